@@ -1,0 +1,150 @@
+"""Pendulums: simple (any amplitude), physical, spherical (conical), double.
+
+Housner & Hudson, *Applied Mechanics: Dynamics*, 7.10 (rotation about a fixed axis, the
+physical pendulum and the center of percussion) and the pendulum results used throughout
+(simple pendulum at large amplitude; conical pendulum; two degrees of freedom, 9.4-9.5).
+SI units, angles in radians measured from the downward vertical.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import special
+
+
+def small_angle_period(length: float, g: float) -> float:
+    """Small-amplitude period of a simple pendulum, T0 = 2 pi sqrt(L/g)  [s]."""
+    return float(2 * np.pi * np.sqrt(length / g))
+
+
+def period(length: float, g: float, amplitude: float) -> float:
+    """Exact period of a simple pendulum released at rest from ``amplitude`` [s].
+
+    T = 4 sqrt(L/g) K(k), k = sin(theta0/2), K the complete elliptic integral of the
+    first kind. scipy's ``ellipk`` takes the parameter m = k^2.
+    """
+    if not 0 <= amplitude < np.pi:
+        raise ValueError(f"amplitude must be in [0, pi), got {amplitude}")
+    k = np.sin(amplitude / 2)
+    return float(4 * np.sqrt(length / g) * special.ellipk(k * k))
+
+
+def period_ratio(amplitude: float) -> float:
+    """T / T0 = (2/pi) K(sin^2(theta0/2)): how much longer a large swing takes."""
+    k = np.sin(amplitude / 2)
+    return float(2 / np.pi * special.ellipk(k * k))
+
+
+def period_series(amplitude: float, terms: int = 4) -> float:
+    """T / T0 from the series 1 + (1/16) theta0^2 + (11/3072) theta0^4 + ...
+
+    The classical expansion in the amplitude, an independent check of :func:`period_ratio`
+    for small and moderate amplitudes (terms up to theta0^6).
+    """
+    coefficients = [1.0, 1 / 16, 11 / 3072, 173 / 737280]
+    return float(sum(c * amplitude ** (2 * i) for i, c in enumerate(coefficients[:terms])))
+
+
+def energy(mass: float, length: float, g: float, theta: np.ndarray,
+           theta_dot: np.ndarray) -> np.ndarray:
+    """E = m g L (1 - cos theta) + m L^2 theta_dot^2 / 2  [J], zero at rest hanging."""
+    return mass * g * length * (1 - np.cos(theta)) + 0.5 * mass * length**2 * theta_dot**2
+
+
+# ---- physical pendulum (7.10) -----------------------------------------------------------
+
+def rod_inertia_about_point(mass: float, rod_length: float, distance: float) -> float:
+    """Moment of inertia of a thin uniform rod about an axis at ``distance`` from its
+    center, perpendicular to it: I_O = m l^2 / 12 + m d^2 (parallel axes, 7.5)  [kg m^2]."""
+    return mass * rod_length**2 / 12 + mass * distance**2
+
+
+def equivalent_length(inertia_pivot: float, mass: float, distance: float) -> float:
+    """Length of the simple pendulum with the same period, L_eq = I_O / (m d)  [m].
+
+    It is also the distance from the pivot to the center of percussion (7.10).
+    """
+    return inertia_pivot / (mass * distance)
+
+
+def physical_period(inertia_pivot: float, mass: float, distance: float, g: float,
+                    amplitude: float = 0.0) -> float:
+    """Period of a physical pendulum, T = 2 pi sqrt(I_O/(m g d)) at small amplitude [s];
+    at amplitude theta0 the simple pendulum's exact period with L = L_eq."""
+    return period(equivalent_length(inertia_pivot, mass, distance), g, amplitude)
+
+
+def center_of_percussion(inertia_pivot: float, mass: float, distance: float) -> float:
+    """Distance from the pivot at which a blow produces no pivot impulse (7.10) [m]:
+    q = I_O / (m d) = L_eq."""
+    return equivalent_length(inertia_pivot, mass, distance)
+
+
+def pivot_impulse_ratio(inertia_pivot: float, mass: float, distance: float,
+                        strike_distance: float) -> float:
+    """Impulse of the pivot on the body over the blow's impulse, both along the blow, for a
+    body at rest struck at distance b from the pivot perpendicular to the line pivot-CM
+    (7.10):
+
+    angular impulse about the pivot  P b = I_O w,  linear  P + R = m d w
+    =>  R / P = m d b / I_O - 1.
+    Negative above the center of percussion (the pivot holds the body back), zero at it,
+    positive below it.
+    """
+    return mass * distance * strike_distance / inertia_pivot - 1
+
+
+# ---- spherical pendulum ----------------------------------------------------------------
+
+def conical_rate(length: float, g: float, cone_angle: float) -> float:
+    """Azimuth rate of the conical pendulum at cone angle alpha from the downward vertical,
+    Omega = sqrt(g / (L cos alpha))  [rad/s] (radial: m Omega^2 L sin a = T sin a,
+    vertical: T cos a = m g)."""
+    return float(np.sqrt(g / (length * np.cos(cone_angle))))
+
+
+def conical_oscillation_frequency(length: float, g: float, cone_angle: float) -> float:
+    """Angular frequency of small oscillations of the polar angle about conical motion
+    with the same angular momentum about the vertical [rad/s]:
+
+    theta'' = h^2 cos(theta)/sin^3(theta) - (g/L) sin(theta), h = sin^2(theta) phi';
+    linearized at alpha:  w^2 = (g / (L cos alpha)) (1 + 3 cos^2 alpha) = Omega^2 (1 + 3 cos^2 alpha).
+    At alpha -> 0 it tends to 2 sqrt(g/L): the orbit is an ellipse centred on the axis.
+    """
+    rate = conical_rate(length, g, cone_angle)
+    return float(rate * np.sqrt(1 + 3 * np.cos(cone_angle) ** 2))
+
+
+# ---- double pendulum (two point masses) -------------------------------------------------
+
+def double_mass_stiffness(m1: float, m2: float, l1: float, l2: float,
+                          g: float) -> tuple[np.ndarray, np.ndarray]:
+    """Mass and stiffness matrices of the linearized double pendulum in (theta1, theta2),
+    absolute angles from the vertical (Lagrange, 9.4):
+
+    M = [[(m1 + m2) l1^2, m2 l1 l2], [m2 l1 l2, m2 l2^2]],  K = diag((m1 + m2) g l1, m2 g l2).
+    """
+    mass = np.array([[(m1 + m2) * l1**2, m2 * l1 * l2], [m2 * l1 * l2, m2 * l2**2]])
+    stiffness = np.diag([(m1 + m2) * g * l1, m2 * g * l2])
+    return mass, stiffness
+
+
+def double_normal_modes(m1: float, m2: float, l1: float, l2: float,
+                        g: float) -> tuple[np.ndarray, np.ndarray]:
+    """Normal-mode angular frequencies (ascending, rad/s) and mode shapes of the double
+    pendulum: K phi = w^2 M phi. Shapes are columns scaled so theta1 = 1."""
+    from scipy import linalg
+
+    mass, stiffness = double_mass_stiffness(m1, m2, l1, l2, g)
+    eigenvalues, vectors = linalg.eigh(stiffness, mass)
+    return np.sqrt(eigenvalues), vectors / vectors[0]
+
+
+def double_energy(m1: float, m2: float, l1: float, l2: float, g: float,
+                  theta1: np.ndarray, theta2: np.ndarray, w1: np.ndarray,
+                  w2: np.ndarray) -> np.ndarray:
+    """Total energy of the double pendulum in absolute angles and rates [J]."""
+    kinetic = 0.5 * (m1 + m2) * l1**2 * w1**2 + 0.5 * m2 * l2**2 * w2**2 \
+        + m2 * l1 * l2 * w1 * w2 * np.cos(theta1 - theta2)
+    potential = -(m1 + m2) * g * l1 * np.cos(theta1) - m2 * g * l2 * np.cos(theta2)
+    return kinetic + potential

@@ -1,0 +1,1 @@
+"""The labs: textbook systems declared on the engine, and the ``dynlab`` tool."""

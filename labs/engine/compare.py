@@ -1,0 +1,292 @@
+"""Runs, sweeps and convergence studies: simulation measured against prediction.
+
+Data flows one way: parameters -> model (MjSpec) -> initial states -> rollout ->
+trajectories -> ``System.measure`` -> compared with ``System.predict`` -> results whose
+``to_json`` is the ``dynlab --json`` contract (fields are only ever added).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from labs.engine.build import build_model, check_positive, initial_states
+from labs.engine.errors import SimulationFailed
+from labs.engine.simulate import Trajectory, simulate
+from labs.engine.system import System
+
+Progress = Callable[[str], None] | None
+
+
+@dataclass
+class QuantityResult:
+    name: str
+    unit: str
+    simulated: float
+    predicted: float
+    error: float
+    error_kind: str
+    tolerance: float
+    passed: bool
+    reason: str = ""
+    description: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        return {k: _finite_or_none(v) for k, v in asdict(self).items()}
+
+
+@dataclass
+class RunResult:
+    system: str
+    parameters: dict[str, float]
+    integrator: str
+    timestep: float
+    duration: float
+    quantities: list[QuantityResult]
+    trajectories: list[Trajectory] = field(default_factory=list, repr=False)
+    wall_time: float = 0.0
+
+    @property
+    def passed(self) -> bool:
+        return all(q.passed for q in self.quantities)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "system": self.system,
+            "parameters": dict(self.parameters),
+            "integrator": self.integrator,
+            "timestep": self.timestep,
+            "duration": self.duration,
+            "passed": self.passed,
+            "quantities": [q.to_json() for q in self.quantities],
+        }
+
+
+@dataclass
+class ConvergenceResult:
+    quantity: str
+    timesteps: list[float]
+    errors: list[float]
+    observed_order: float
+    expected_order: float
+    passed: bool
+    #: the parameter the ladder scales when it is not the timestep, and its values
+    parameter: str | None = None
+    parameter_values: list[float] | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {k: _finite_or_none(v) for k, v in asdict(self).items()}
+
+
+def _finite_or_none(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+def _compare(system: System, p: Any, timestep: float, measured: Mapping[str, float],
+             predicted: Mapping[str, float]) -> list[QuantityResult]:
+    results = []
+    for q in system.quantities:
+        sim, pred = float(measured[q.name]), float(predicted[q.name])
+        error = q.error(sim, pred)
+        tolerance = q.tolerance_at(p, timestep)
+        results.append(
+            QuantityResult(
+                name=q.name, unit=q.unit, simulated=sim, predicted=pred, error=error,
+                error_kind=q.error_kind, tolerance=tolerance,
+                passed=bool(math.isfinite(error) and error <= tolerance),
+                reason=q.reason, description=q.description,
+            )
+        )
+    return results
+
+
+def _params_dict(p: Any) -> dict[str, float]:
+    return {k: float(v) for k, v in asdict(p).items()}
+
+
+@dataclass
+class _Prepared:
+    p: Any
+    model: Any
+    states: np.ndarray
+    nstep: int
+    duration: float
+    timestep: float
+
+
+def _prepare(system: System, p: Any, integrator: str | None, timestep: float | None,
+             duration: float | None) -> _Prepared:
+    dt = check_positive("timestep", timestep) if timestep is not None else system.timestep(p)
+    length = check_positive("duration", duration) if duration is not None else system.duration(p)
+    model = build_model(system, p, integrator=integrator, timestep=dt)
+    nstep = max(1, int(math.ceil(length / dt - 1e-9)))
+    return _Prepared(p, model, initial_states(system, model, p), nstep, nstep * dt, dt)
+
+
+def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
+    """Simulate several prepared parameter points in one batched rollout.
+
+    All cases of all points share one nstep (the largest): a point asked for less simply
+    runs longer, which its measurement may use or ignore.
+    """
+    nstep = max(pt.nstep for pt in points)
+    models, states, controls, owners = [], [], [], []
+    for i, pt in enumerate(points):
+        ncase = pt.states.shape[0]
+        models += [pt.model] * ncase
+        states.append(pt.states)
+        owners += [i] * ncase
+        u = system.controls(pt.model, pt.p, nstep)
+        if u is not None:
+            controls.append(np.broadcast_to(u, (ncase, nstep, u.shape[-1])))
+    control = np.concatenate(controls) if controls else None
+    if controls and len(controls) != len(points):
+        raise ValueError(f"{system.name}: controls given for some points only")
+    spec = system.control_spec
+    trajectories = simulate(models, np.concatenate(states), nstep, controls=control,
+                            **({} if spec is None else {"control_spec": spec}))
+    grouped: list[list[Trajectory]] = [[] for _ in points]
+    for owner, traj in zip(owners, trajectories, strict=True):
+        grouped[owner].append(traj)
+    return grouped
+
+
+def run(system: System, values: Mapping[str, float] | None = None, *,
+        integrator: str | None = None, timestep: float | None = None,
+        duration: float | None = None) -> RunResult:
+    """Simulate ``system`` at ``values`` (over its defaults) and compare with the prediction."""
+    return run_many(system, [values or {}], integrator=integrator, timestep=timestep,
+                    duration=duration)[0]
+
+
+def run_many(system: System, points: Sequence[Mapping[str, float]], *,
+             integrator: str | None = None, timestep: float | None = None,
+             duration: float | None = None) -> list[RunResult]:
+    """Every parameter point in ``points``, simulated in one batched rollout."""
+    start = time.perf_counter()
+    prepared = [_prepare(system, system.params(v), integrator, timestep, duration)
+                for v in points]
+    grouped = simulate_points(system, prepared)
+    results = []
+    for pt, trajectories in zip(prepared, grouped, strict=True):
+        measured = _measure(system, trajectories, pt)
+        results.append(RunResult(
+            system=system.name, parameters=_params_dict(pt.p),
+            integrator=integrator or system.integrator, timestep=pt.timestep,
+            duration=pt.duration, quantities=_compare(system, pt.p, pt.timestep, measured,
+                                                      system.predict(pt.p)),
+            trajectories=trajectories,
+        ))
+    elapsed = time.perf_counter() - start
+    for r in results:
+        r.wall_time = elapsed / len(results)
+    return results
+
+
+def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> dict[str, float]:
+    # a point run longer than asked (shared nstep of a batch) is measured on its own length
+    n = pt.nstep + 1
+    trimmed = [
+        Trajectory(model=tr.model, time=tr.time[:n], qpos=tr.qpos[:n], qvel=tr.qvel[:n],
+                   act=tr.act[:n], ctrl=tr.ctrl[:n], sensordata=tr.sensordata[:n])
+        if tr.time.size > n else tr
+        for tr in trajectories
+    ]
+    try:
+        return system.measure(trimmed, pt.p)
+    except (ValueError, IndexError) as error:
+        raise SimulationFailed(
+            f"{system.name}: could not measure the run ({error}); "
+            "the duration may be too short for this quantity"
+        ) from None
+
+
+def convergence(system: System, values: Mapping[str, float] | None = None, *,
+                integrator: str | None = None, progress: Progress = None
+                ) -> ConvergenceResult:
+    """The convergence quantity at the ladder of timesteps; observed log-log order."""
+    p = system.params(values)
+    study = system.convergence
+    quantity = system.quantity(study.quantity)
+    timesteps, errors, scales = [], [], []
+    for factor in study.factors:
+        if study.parameter is None:
+            point, dt, length = p, system.timestep(p) * factor, system.duration(p)
+            scales.append(dt)
+        else:
+            value = getattr(p, study.parameter) * factor
+            point = dataclasses.replace(p, **{study.parameter: value})
+            system.check(point)
+            dt, length = system.timestep(point), system.duration(point)
+            scales.append(value)
+        if progress:
+            progress(f"{system.name}: dt = {dt:.3g} s")
+        pt = _prepare(system, point, integrator, dt, length)
+        measured = _measure(system, simulate_points(system, [pt])[0], pt)
+        predicted = system.predict(point)[quantity.name]
+        timesteps.append(dt)
+        errors.append(quantity.error(float(measured[quantity.name]), float(predicted)))
+    order = observed_order(scales, errors)
+    return ConvergenceResult(
+        quantity=quantity.name, timesteps=timesteps, errors=errors, observed_order=order,
+        expected_order=study.expected_order, parameter=study.parameter,
+        parameter_values=scales if study.parameter else None,
+        passed=bool(math.isfinite(order) and abs(order - study.expected_order) <= ORDER_SLACK),
+    )
+
+
+#: how far the observed order may sit from the expected one. A study's errors follow
+#: C dt^p (1 + O(dt)); over a ladder of 2x steps starting in the asymptotic range the
+#: fitted slope moves by a few tenths at most, so 0.3 separates order 4 from order 3.
+ORDER_SLACK = 0.3
+
+
+def observed_order(timesteps: Sequence[float], errors: Sequence[float]) -> float:
+    """Least-squares slope of log(error) against log(timestep)."""
+    dt = np.asarray(timesteps, dtype=float)
+    err = np.asarray(errors, dtype=float)
+    if np.any(err <= 0) or not np.all(np.isfinite(err)):
+        return float("nan")
+    return float(np.polyfit(np.log(dt), np.log(err), 1)[0])
+
+
+@dataclass
+class ValidationResult:
+    run: RunResult
+    convergence: ConvergenceResult
+
+    @property
+    def passed(self) -> bool:
+        return self.run.passed and self.convergence.passed
+
+    def to_json(self) -> dict[str, Any]:
+        document = self.run.to_json()
+        document["convergence"] = self.convergence.to_json()
+        document["passed"] = self.passed
+        document["section"] = system_section(self.run.system)
+        return document
+
+
+def system_section(name: str) -> str:
+    from labs.catalog import registry
+
+    return registry().get(name).section
+
+
+def validate(system: System, *, progress: Progress = None) -> ValidationResult:
+    """The system at its defaults, with its convergence study."""
+    if progress:
+        progress(f"{system.name}: run")
+    result = run(system)
+    study = convergence(system, progress=progress)
+    return ValidationResult(result, study)

@@ -1,0 +1,178 @@
+"""Measurements accurate beyond the timestep.
+
+* :func:`crossings`: the times a sampled signal crosses a level, found on the cubic
+  Hermite interpolant built from the samples *and their derivatives* (a state always
+  holds both), so the crossing time carries an O(dt^4) interpolation error instead of
+  linear interpolation's O(dt^2).
+* :func:`period`: the least-squares slope of crossing times against their index.
+* :func:`rate`: the least-squares slope of an unwrapped angle against time.
+* :func:`frequencies`: the frequencies of a sum of sinusoids, from FFT peaks refined by
+  a nonlinear least-squares fit.
+
+Each is tested on signals with known answers in ``tests/test_measure.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import optimize
+
+
+def _hermite_root(y0: float, y1: float, d0: float, d1: float, h: float) -> float:
+    """The root in [0, 1] of the cubic Hermite interpolant (values y, slopes d, step h)."""
+    # p(s) = h00 y0 + h10 h d0 + h01 y1 + h11 h d1, s in [0, 1]
+    a = 2 * y0 - 2 * y1 + h * d0 + h * d1
+    b = -3 * y0 + 3 * y1 - 2 * h * d0 - h * d1
+    c = h * d0
+    d = y0
+    s = y0 / (y0 - y1)  # linear guess, inside the bracket
+    for _ in range(20):  # Newton, safeguarded by the bracket
+        value = ((a * s + b) * s + c) * s + d
+        slope = (3 * a * s + 2 * b) * s + c
+        if slope == 0:
+            break
+        step = value / slope
+        s_new = s - step
+        if not 0.0 <= s_new <= 1.0:
+            break
+        s = s_new
+        if abs(step) < 1e-15:
+            break
+    return s
+
+
+def crossings(
+    t: np.ndarray,
+    x: np.ndarray,
+    dxdt: np.ndarray | None = None,
+    *,
+    level: float = 0.0,
+    direction: int = 0,
+) -> np.ndarray:
+    """Times where ``x(t)`` crosses ``level``.
+
+    Args:
+      t: (n,) sample times, uniformly or not.
+      x: (n,) samples.
+      dxdt: (n,) derivative samples; with them the crossing is the root of the cubic
+        Hermite interpolant (O(dt^4)), without them of the linear one (O(dt^2)).
+      level: the level crossed.
+      direction: +1 upward crossings only, -1 downward only, 0 both.
+
+    Returns:
+      (m,) crossing times in increasing order.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(x, dtype=float) - level
+    below = y[:-1] < 0
+    above_next = y[1:] >= 0
+    up = below & above_next
+    down = (~below) & (~above_next)
+    down &= y[:-1] > 0  # a sample exactly on the level starts no downward crossing
+    if direction > 0:
+        mask = up
+    elif direction < 0:
+        mask = down
+    else:
+        mask = up | down
+    result = []
+    for k in np.flatnonzero(mask):
+        h = t[k + 1] - t[k]
+        if dxdt is None:
+            s = y[k] / (y[k] - y[k + 1])
+        else:
+            s = _hermite_root(y[k], y[k + 1], dxdt[k], dxdt[k + 1], h)
+        result.append(t[k] + s * h)
+    return np.array(result)
+
+
+def period(crossing_times: np.ndarray, *, per_crossing: float = 1.0) -> float:
+    """Period from successive crossing times: least-squares slope of t_k against k.
+
+    ``per_crossing`` is the fraction of a period between successive crossings: 1 for
+    same-direction crossings, 0.5 for crossings in both directions of a symmetric signal.
+    """
+    times = np.asarray(crossing_times, dtype=float)
+    if times.size < 2:
+        raise ValueError(f"need at least two crossings to measure a period, got {times.size}")
+    k = np.arange(times.size)
+    slope = np.polyfit(k, times, 1)[0]
+    return float(slope / per_crossing)
+
+
+def rate(t: np.ndarray, angle: np.ndarray) -> float:
+    """Mean angular rate (rad/s): least-squares slope of the unwrapped angle against time."""
+    return float(np.polyfit(np.asarray(t), np.unwrap(np.asarray(angle)), 1)[0])
+
+
+def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Angular frequencies (rad/s) and amplitudes of the ``count`` strongest sinusoids.
+
+    Fits every column of ``signals`` (n, m) (or a single (n,) signal) with
+    ``sum_j a_j cos(w_j t) + b_j sin(w_j t) + c`` sharing the frequencies ``w_j``; the
+    starting frequencies are the largest peaks of the Hann-windowed, zero-padded
+    spectrum, refined by parabolic interpolation.
+
+    Returns:
+      (count,) frequencies, ascending, and (count, m) signed amplitudes: the component
+      of each column at each frequency, sign relative to the first column, so that
+      ratios between columns are mode-shape ratios.
+    """
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(signals, dtype=float)
+    if y.ndim == 1:
+        y = y[:, None]
+    n, m = y.shape
+    dt = t[1] - t[0]
+    pad = 8 * int(2 ** np.ceil(np.log2(n)))
+    window = np.hanning(n)[:, None]
+    spectrum = np.abs(np.fft.rfft((y - y.mean(axis=0)) * window, n=pad, axis=0)).sum(axis=1)
+    omega_grid = 2 * np.pi * np.fft.rfftfreq(pad, dt)
+    peaks = [
+        k
+        for k in range(1, spectrum.size - 1)
+        if spectrum[k] > spectrum[k - 1] and spectrum[k] >= spectrum[k + 1]
+    ]
+    peaks = sorted(peaks, key=lambda k: spectrum[k], reverse=True)[:count]
+    if len(peaks) < count:
+        raise ValueError(f"found {len(peaks)} spectral peaks, wanted {count}")
+    guesses = []
+    for k in peaks:
+        a, b, c = spectrum[k - 1], spectrum[k], spectrum[k + 1]
+        shift = 0.5 * (a - c) / (a - 2 * b + c)
+        guesses.append(omega_grid[k] + shift * (omega_grid[1] - omega_grid[0]))
+    t0 = t - t[0]
+
+    def design(omegas: np.ndarray) -> np.ndarray:
+        cols = [np.ones(n)]
+        for w in omegas:
+            cols += [np.cos(w * t0), np.sin(w * t0)]
+        return np.stack(cols, axis=1)
+
+    def residual(omegas: np.ndarray) -> np.ndarray:
+        basis = design(omegas)
+        coeffs, *_ = np.linalg.lstsq(basis, y, rcond=None)
+        return (basis @ coeffs - y).ravel()
+
+    fit = optimize.least_squares(residual, np.array(guesses), x_scale="jac", xtol=1e-15,
+                                 ftol=1e-15, gtol=1e-15)
+    omegas = fit.x
+    coeffs, *_ = np.linalg.lstsq(design(omegas), y, rcond=None)
+    amplitudes = np.empty((count, m))
+    for j in range(count):
+        a, b = coeffs[1 + 2 * j], coeffs[2 + 2 * j]
+        magnitude = np.hypot(a, b)
+        # sign: in phase with the first column or opposite
+        phase_ref = np.arctan2(b[0], a[0])
+        phase = np.arctan2(b, a)
+        sign = np.where(np.cos(phase - phase_ref) >= 0, 1.0, -1.0)
+        amplitudes[j] = sign * magnitude
+    order = np.argsort(omegas)
+    return omegas[order], amplitudes[order]
+
+
+def relative_drift(values: np.ndarray, reference: float | None = None) -> float:
+    """max |v - v0| / |scale|, with scale ``reference`` or |v0|: a conserved quantity's drift."""
+    values = np.asarray(values, dtype=float)
+    scale = abs(values[0]) if reference is None else abs(reference)
+    return float(np.max(np.abs(values - values[0])) / scale)

@@ -1,0 +1,245 @@
+"""Batched simulation through ``mujoco.rollout``, with every MuJoCo warning an error.
+
+A :class:`Trajectory` holds one case's samples at ``t_k = t_0 + k dt``, k = 0..nstep:
+the state (``qpos``, ``qvel``, ``act``), the controls in force, and the sensor values,
+all evaluated at the same state (rollout evaluates a step's sensors before integrating,
+so the engine rolls one step more and keeps the states *before* each step).
+
+Why rollout: stepping and recording happen in C on a thread pool; a Python loop that
+records every step is 1.2-1.9x slower (FIDELITY.md). Rollout does not raise on a blown-up
+run: MuJoCo resets the state and rollout repeats it. So the engine installs a warning
+handler for the call (restored afterwards) and also checks that every recorded time
+advanced by exactly one step: either sign of trouble raises :class:`SimulationFailed`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import threading
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+from labs.engine.errors import SimulationFailed
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+_warning_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def mujoco_warnings_collected() -> Iterator[list[str]]:
+    """Collect MuJoCo's warning messages for the duration of the block.
+
+    mju_user_warning is process-global: the previous handler is always restored.
+    """
+    messages: list[str] = []
+    with _warning_lock:
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(messages.append)
+        try:
+            yield messages
+        finally:
+            mujoco.set_mju_user_warning(previous)
+
+
+class NamedView:
+    """Named columns of a trajectory's arrays, by dm_control's axis indexers.
+
+    ``traj.named.qpos['pivot']`` is the pivot joint's qpos over time, shape (n,) or (n, k);
+    ``traj.named.sensordata['bob_pos']`` the sensor's (n, 3) values. dm_control's indexers
+    are used because they know every MuJoCo axis (ragged qpos of ball and free joints,
+    sensor dimensions) by name, which keeps measurement code readable.
+    """
+
+    _axes = {"qpos": "nq", "qvel": "nv", "sensordata": "nsensordata"}
+
+    def __init__(self, trajectory: Trajectory) -> None:
+        from dm_control.mujoco import index, wrapper
+
+        self._traj = trajectory
+        self._indexers = index.make_axis_indexers(wrapper.MjModel(trajectory.model))
+
+    def __getattr__(self, field_name: str) -> _Columns:
+        if field_name not in self._axes:
+            raise AttributeError(field_name)
+        axis = self._indexers[self._axes[field_name]]
+        return _Columns(getattr(self._traj, field_name), axis)
+
+
+@dataclass
+class _Columns:
+    array: np.ndarray
+    axis: object
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        columns = self.array[:, self.axis.convert_key_item(name)]  # type: ignore[attr-defined]
+        return columns[:, 0] if columns.shape[1] == 1 else columns
+
+
+@dataclass
+class Trajectory:
+    """One simulated case: (n,) times and (n, ...) arrays at the same samples."""
+
+    model: mujoco.MjModel
+    time: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    act: np.ndarray
+    ctrl: np.ndarray
+    sensordata: np.ndarray
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @cached_property
+    def named(self) -> NamedView:
+        return NamedView(self)
+
+    def sensor(self, name: str) -> np.ndarray:
+        """Sensor ``name`` over time: (n,) for scalar sensors, else (n, dim)."""
+        sensor = self.model.sensor(name)
+        adr, dim = int(sensor.adr[0]), int(sensor.dim[0])
+        values = self.sensordata[:, adr : adr + dim]
+        return values[:, 0] if dim == 1 else values
+
+
+def state_of(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The full physics state vector of ``data`` (mjSTATE_FULLPHYSICS)."""
+    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, state, STATE_SPEC)
+    return state
+
+
+def _split_state(model: mujoco.MjModel, states: np.ndarray) -> dict[str, np.ndarray]:
+    """Slice (n, nstate) FULLPHYSICS rows into time, qpos, qvel and act."""
+    parts = {}
+    offset = 0
+    for name, flag in (
+        ("time", mujoco.mjtState.mjSTATE_TIME),
+        ("qpos", mujoco.mjtState.mjSTATE_QPOS),
+        ("qvel", mujoco.mjtState.mjSTATE_QVEL),
+        ("act", mujoco.mjtState.mjSTATE_ACT),
+    ):
+        size = mujoco.mj_stateSize(model, flag)
+        parts[name] = states[:, offset : offset + size]
+        offset += size
+    parts["time"] = parts["time"][:, 0]
+    return parts
+
+
+def simulate(
+    models: mujoco.MjModel | Sequence[mujoco.MjModel],
+    initial_states: np.ndarray,
+    nstep: int,
+    *,
+    controls: np.ndarray | None = None,
+    control_spec: int = mujoco.mjtState.mjSTATE_CTRL,
+    nthread: int | None = None,
+) -> list[Trajectory]:
+    """Simulate ``nbatch`` cases for ``nstep`` steps each and return their trajectories.
+
+    Args:
+      models: one model for all cases, or one per case (same sizes, e.g. compiled from
+        one spec with different parameters or timesteps).
+      initial_states: (nbatch, nstate) FULLPHYSICS states.
+      nstep: steps per case; each trajectory has nstep + 1 samples.
+      controls: (nbatch or 1, nstep or 1, ncontrol) open-loop inputs, or None; held
+        constant over each step (RK4's four stages see the same value).
+      control_spec: the mjtState components the controls hold: mjSTATE_CTRL (actuators)
+        by default, or e.g. mjSTATE_XFRC_APPLIED for Cartesian forces on bodies, which
+        the force sensors then see as external (an actuator's force is not).
+      nthread: threads for rollout (default: one per CPU, at most one per case).
+
+    Raises:
+      SimulationFailed: MuJoCo warned during the run, or a recorded time did not advance
+        by one step (a run that MuJoCo reset); the message names the warning and time.
+    """
+    initial_states = np.atleast_2d(np.asarray(initial_states, dtype=float))
+    nbatch = initial_states.shape[0]
+    model_list = [models] * nbatch if isinstance(models, mujoco.MjModel) else list(models)
+    if len(model_list) != nbatch:
+        raise ValueError(f"{len(model_list)} models for {nbatch} initial states")
+    if nstep < 1:
+        raise ValueError(f"nstep must be >= 1, got {nstep}")
+    nthread = nthread or min(os.cpu_count() or 1, nbatch)
+    datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    nu = mujoco.mj_stateSize(model_list[0], int(control_spec))
+    if controls is not None:
+        controls = np.asarray(controls, dtype=float)
+        if controls.ndim != 3 or controls.shape[1] not in (1, nstep) or controls.shape[2] != nu:
+            raise ValueError(f"controls must be (nbatch or 1, {nstep} or 1, {nu}), got {controls.shape}")
+        if controls.shape[1] == nstep:
+            # one more step than asked (see the module docstring): hold the last control
+            controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
+    with mujoco_warnings_collected() as messages:
+        states, sensordata = rollout.rollout(
+            model_list if nbatch > 1 else model_list[0],
+            datas if nthread > 1 else datas[0],
+            initial_states,
+            controls,
+            control_spec=int(control_spec),
+            nstep=nstep + 1,
+        )
+    if messages:
+        raise SimulationFailed(f"MuJoCo warning: {_first_warning(messages)}")
+    trajectories = []
+    for case in range(nbatch):
+        model = model_list[case]
+        rows = np.concatenate([initial_states[case : case + 1], states[case, :-1]], axis=0)
+        parts = _split_state(model, rows)
+        expected = parts["time"][0] + model.opt.timestep * np.arange(nstep + 1)
+        stalled = np.flatnonzero(
+            np.abs(parts["time"] - expected) > 1e-9 * max(1.0, float(expected[-1]))
+        )
+        if stalled.size or not np.all(np.isfinite(rows)):
+            at = expected[stalled[0]] if stalled.size else float("nan")
+            raise SimulationFailed(
+                f"simulation diverged (MuJoCo reset the state) near t = {at:.4f} s "
+                f"in case {case}; reduce the timestep or check the parameters"
+            )
+        if controls is None:
+            ctrl = np.zeros((nstep + 1, nu))
+        else:
+            own = controls[min(case, controls.shape[0] - 1)]
+            ctrl = np.array(np.broadcast_to(own, (max(own.shape[0], nstep + 1), nu))[: nstep + 1])
+        trajectories.append(
+            Trajectory(
+                model=model,
+                time=parts["time"],
+                qpos=parts["qpos"],
+                qvel=parts["qvel"],
+                act=parts["act"],
+                ctrl=ctrl,
+                sensordata=sensordata[case],
+            )
+        )
+    return trajectories
+
+
+_WARNING_NAMES = {
+    "QACC": "mjWARN_BADQACC",
+    "QVEL": "mjWARN_BADQVEL",
+    "QPOS": "mjWARN_BADQPOS",
+    "CTRL": "mjWARN_BADCTRL",
+    "contact": "mjWARN_CONTACTFULL",
+    "constraint": "mjWARN_CNSTRFULL",
+    "Inertia": "mjWARN_INERTIA",
+}
+
+
+def _first_warning(messages: list[str]) -> str:
+    """The first message, prefixed with the mjtWarning name it stands for."""
+    message = messages[0]
+    for key, name in _WARNING_NAMES.items():
+        if re.search(key, message):
+            return f"{name}: {message}"
+    return message

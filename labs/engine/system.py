@@ -1,0 +1,250 @@
+"""Declarations of a textbook system: parameters, quantities, convergence, the registry.
+
+A system is a subclass of :class:`System` registered with :func:`register`. It declares
+
+* ``Params``: a frozen dataclass whose fields are made with :func:`param` (unit, range,
+  meaning); the canonical textbook values are the defaults and stand in the model file;
+* ``quantities``: what is measured and predicted, each with its tolerance and the reason;
+* ``convergence``: which quantity the timestep study follows and the expected order;
+
+and implements the hooks the engine calls, in this order: :meth:`System.check` (parameter
+combinations), :meth:`System.edit` (MjSpec edits), :meth:`System.initial_states` (named
+writes into an ``MjData``: ``data.joint('pivot').qpos = ...``), :meth:`System.controls`, :meth:`System.measure`
+(from the trajectories) and :meth:`System.predict` (from ``analytic/``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
+
+from labs.engine.errors import InputError
+
+if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
+    import mujoco
+    import numpy as np
+    from labs.engine.simulate import Trajectory
+
+INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
+
+
+def param(default: float, *, unit: str, min: float, max: float, description: str) -> Any:
+    """A parameter field of a system's ``Params`` dataclass.
+
+    ``min`` and ``max`` are inclusive bounds in the parameter's unit (SI, radians).
+    """
+    if not (min <= default <= max):
+        raise ValueError(f"default {default} outside [{min}, {max}]")
+    return field(
+        default=float(default),
+        metadata={"unit": unit, "min": float(min), "max": float(max), "description": description},
+    )
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter as the tool shows it: name, unit, default, inclusive range, meaning."""
+
+    name: str
+    unit: str
+    default: float
+    min: float
+    max: float
+    description: str
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+ErrorKind = Literal["relative", "absolute"]
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A measured quantity compared with its prediction.
+
+    ``tolerance`` is either a number or a function ``(params, timestep) -> number``, for
+    tolerances derived from the integrator's error at the step in use; ``reason`` says how
+    it was derived. ``error_kind`` "relative" compares |sim - pred| / |pred|, "absolute"
+    compares |sim - pred| in the quantity's unit.
+    """
+
+    name: str
+    unit: str
+    description: str
+    error_kind: ErrorKind
+    tolerance: float | Callable[[Any, float], float]
+    reason: str
+
+    def tolerance_at(self, params: Any, timestep: float) -> float:
+        if callable(self.tolerance):
+            return float(self.tolerance(params, timestep))
+        return float(self.tolerance)
+
+    def error(self, simulated: float, predicted: float) -> float:
+        if self.error_kind == "relative":
+            if predicted == 0:
+                return math.inf if simulated != 0 else 0.0
+            return abs(simulated - predicted) / abs(predicted)
+        return abs(simulated - predicted)
+
+
+@dataclass(frozen=True)
+class Convergence:
+    """The convergence study of a system: ``quantity`` at ``timestep * factors``.
+
+    ``expected_order`` is the integrator's order for the quantity (4 for RK4 on a smooth
+    system). The factors are chosen so that every error sits above the measurement floor
+    and in the asymptotic range, where the log-log slope is the order.
+
+    Where the textbook's idealization is a limit that the model reaches only as one of
+    its own parameters shrinks (a blow's duration, a contact's stiffness), ``parameter``
+    names it: the ladder then scales that parameter (the timestep follows through
+    :meth:`System.timestep`) and the order is that of the approach to the limit.
+    """
+
+    quantity: str
+    factors: tuple[float, ...] = (4.0, 2.0, 1.0, 0.5)
+    expected_order: float = 4.0
+    parameter: str | None = None
+
+
+class System:
+    """Base of every textbook system. Subclasses set the class attributes and hooks."""
+
+    name: ClassVar[str]
+    title: ClassVar[str]
+    section: ClassVar[str]
+    tags: ClassVar[tuple[str, ...]] = ()
+    model_file: ClassVar[str]  # relative to models/
+    Params: ClassVar[type]
+    quantities: ClassVar[tuple[Quantity, ...]]
+    convergence: ClassVar[Convergence]
+    integrator: ClassVar[str] = "RK4"
+    #: names of model elements the code refers to: checked by the generic tests
+    named_elements: ClassVar[tuple[str, ...]] = ()
+    #: notes shown by `dynlab show` and the report: idealizations, limits
+    notes: ClassVar[str] = ""
+
+    # ---- hooks -------------------------------------------------------------------------
+    def check(self, p: Any) -> None:
+        """Refuse parameter combinations the lab cannot honour (raise :class:`InputError`)."""
+
+    def edit(self, spec: mujoco.MjSpec, p: Any) -> None:
+        """Apply the parameters to the model spec (mass and inertia go through here)."""
+
+    def timestep(self, p: Any) -> float:
+        """The default timestep (s) for these parameters."""
+        raise NotImplementedError
+
+    def duration(self, p: Any) -> float:
+        """The default simulated time (s), computed from the analytic time scale."""
+        raise NotImplementedError
+
+    def initial_states(self, data: mujoco.MjData, p: Any) -> Iterable[None]:
+        """Write each case's initial state into ``data`` and yield once per case.
+
+        The engine calls ``mj_forward`` and records the state at each yield, then resets
+        ``data`` to the model's defaults for the next case.
+
+        Most systems have one case; a system that needs several runs of the same model
+        (two normal modes, two strike points) yields several times.
+        """
+        yield None
+
+    #: the mjtState components that :meth:`controls` returns (None: mjSTATE_CTRL)
+    control_spec: ClassVar[int | None] = None
+
+    def controls(self, model: mujoco.MjModel, p: Any, nstep: int) -> np.ndarray | None:
+        """Open-loop inputs, (ncase or 1, nstep, size of ``control_spec``), or None."""
+        return None
+
+    def measure(self, trajectories: list[Trajectory], p: Any) -> dict[str, float]:
+        raise NotImplementedError
+
+    def predict(self, p: Any) -> dict[str, float]:
+        raise NotImplementedError
+
+    # ---- parameters ----------------------------------------------------------------------
+    @classmethod
+    def parameters(cls) -> tuple[Parameter, ...]:
+        return tuple(
+            Parameter(
+                name=f.name,
+                unit=f.metadata["unit"],
+                default=f.default,
+                min=f.metadata["min"],
+                max=f.metadata["max"],
+                description=f.metadata["description"],
+            )
+            for f in dataclasses.fields(cls.Params)
+        )
+
+    def params(self, values: Mapping[str, float] | None = None) -> Any:
+        """The ``Params`` with ``values`` over the defaults, each checked against its range."""
+        values = dict(values or {})
+        declared = {p.name: p for p in self.parameters()}
+        for name, value in values.items():
+            if name not in declared:
+                raise InputError(
+                    f"unknown parameter {name!r} for system {self.name!r}; "
+                    f"valid: {', '.join(declared)}"
+                )
+            spec = declared[name]
+            if not isinstance(value, int | float) or not math.isfinite(value):
+                raise InputError(f"parameter {name!r} must be a finite number, got {value!r}")
+            if not (spec.min <= value <= spec.max):
+                raise InputError(
+                    f"parameter {name!r} = {value:g} is out of range "
+                    f"[{spec.min:g}, {spec.max:g}] {spec.unit}"
+                )
+        p = self.Params(**{k: float(v) for k, v in values.items()})
+        self.check(p)
+        return p
+
+    def quantity(self, name: str) -> Quantity:
+        for q in self.quantities:
+            if q.name == name:
+                return q
+        raise KeyError(name)
+
+
+class Registry:
+    """Every system by name; a duplicate name is refused."""
+
+    def __init__(self) -> None:
+        self._systems: dict[str, System] = {}
+
+    def add(self, system: System) -> None:
+        if system.name in self._systems:
+            raise ValueError(f"duplicate system name {system.name!r}")
+        self._systems[system.name] = system
+
+    def get(self, name: str) -> System:
+        try:
+            return self._systems[name]
+        except KeyError:
+            raise InputError(
+                f"unknown system {name!r}; valid: {', '.join(sorted(self._systems))}"
+            ) from None
+
+    def names(self) -> list[str]:
+        return list(self._systems)
+
+    def __iter__(self):  # noqa: ANN204
+        return iter(self._systems.values())
+
+    def __len__(self) -> int:
+        return len(self._systems)
+
+
+REGISTRY = Registry()
+
+
+def register(cls: type[System]) -> type[System]:
+    """Class decorator: instantiate the system and add it to :data:`REGISTRY`."""
+    REGISTRY.add(cls())
+    return cls

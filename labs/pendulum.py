@@ -1,0 +1,395 @@
+"""The pendulums: simple (any amplitude), physical, center of percussion, spherical, double.
+
+Housner & Hudson 7.10 and the pendulum results used throughout. Each system declares
+its parameters, what it measures and the closed form it is compared with; the engine
+runs it. Tolerances are derived from RK4's error on an oscillator at the step in use:
+for x'' = -w^2 x the RK4 step multiplies the phase by e^{i w h} with a relative
+frequency error (w h)^4 / 120 and the amplitude by 1 - (w h)^6 / 144, so after N steps
+the energy has drifted by about N (w h)^6 / 72 (relative). A safety factor of 10 covers
+the nonlinear pendulum's higher harmonics and the measurement's own floor.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import pendulum as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.system import Convergence, Quantity, System, param, register
+
+#: RK4's safety factor over its leading-order error (see the module docstring)
+SAFETY = 10.0
+#: what the measurements themselves resolve: Hermite-interpolated crossings carry an
+#: O(dt^4) error of the same order as the integrator's, and float64 sums over a few
+#: thousand samples leave about 1e-12
+FLOOR = 1e-10
+
+
+def rk4_phase_error(omega: float, timestep: float) -> float:
+    """RK4's relative frequency error on an oscillator of angular frequency omega."""
+    return (omega * timestep) ** 4 / 120
+
+
+def rk4_energy_drift(omega: float, timestep: float, nstep: int) -> float:
+    """RK4's relative energy loss after nstep steps on an oscillator."""
+    return nstep * (omega * timestep) ** 6 / 72
+
+
+def _gravity(spec, g: float) -> None:  # noqa: ANN001
+    spec.option.gravity = [0.0, 0.0, -g]
+
+
+# ---- simple pendulum ---------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SimpleParams:
+    length: float = param(1.0, unit="m", min=0.05, max=10.0, description="rod length L")
+    amplitude: float = param(1.0, unit="rad", min=0.001, max=3.1,
+                             description="release angle theta0 from the downward vertical")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    periods: float = param(4.0, unit="1", min=1.0, max=50.0,
+                           description="number of periods simulated")
+
+
+def _simple_nstep(p: SimpleParams, dt: float) -> int:
+    return round(p.periods * theory.period(p.length, p.g, p.amplitude) / dt)
+
+
+def _simple_energy_tolerance(p: SimpleParams, dt: float) -> float:
+    """SAFETY x N (w h)^6 / 72, w = sqrt(g/L): RK4's energy loss over the run."""
+    omega = math.sqrt(p.g / p.length)
+    return SAFETY * rk4_energy_drift(omega, dt, _simple_nstep(p, dt)) + FLOOR
+
+
+def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
+    """RK4's two effects on the measured period, relative:
+
+    * phase: the frequency error (w h)^4 / 120, w = sqrt(g/L), times SAFETY;
+    * decay: RK4 loses energy at a rate that goes as h^5, so the amplitude shrinks during
+      the run by d(theta0) = (1 - cos theta0)/sin theta0 * dE/E and the period, which
+      near pi depends steeply on the amplitude, follows: |d ln T / d theta0| d(theta0),
+      with dE/E RK4's energy loss, times SAFETY. This term dominates above about 2 rad, which is why
+      the period error there falls as h^5 in the convergence study.
+    """
+    omega = math.sqrt(p.g / p.length)
+    phase = SAFETY * rk4_phase_error(omega, dt)
+    step = 1e-6
+    upper = min(p.amplitude + step, math.pi - 1e-9)
+    slope = (math.log(theory.period(p.length, p.g, upper))
+             - math.log(theory.period(p.length, p.g, p.amplitude - step))) \
+        / (upper - p.amplitude + step)
+    energy_lost = rk4_energy_drift(omega, dt, _simple_nstep(p, dt))
+    lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) * energy_lost
+    return phase + SAFETY * abs(slope) * lost + FLOOR
+
+
+@register
+class SimplePendulum(System):
+    name = "simple_pendulum"
+    title = "Simple pendulum at any amplitude"
+    section = "7.10"
+    tags = ("pendulum", "core", "conservative")
+    model_file = "pendulum/simple.xml"
+    Params = SimpleParams
+    named_elements = ("pendulum", "pivot", "rod", "bob", "theta", "theta_rate", "bob_pos")
+    notes = ("The exact period 4 sqrt(L/g) K(k), k = sin(theta0/2), against the small-angle "
+             "2 pi sqrt(L/g): at 2.5 rad the swing takes 1.64x as long. Above about 2 rad "
+             "RK4's period error falls as h^5, not h^4: its energy loss (h^5 per unit time) "
+             "shrinks the amplitude, and there the period depends steeply on it; the "
+             "convergence study runs at the default 1 rad, where the order is 4.")
+    quantities = (
+        Quantity("period", "s", "period of the swing", "relative",
+                 lambda p, dt: _simple_period_tolerance(p, dt),
+                 "RK4 phase error 10 (w h)^4/120, plus the period shift of the amplitude "
+                 "RK4's energy loss removes, |dlnT/dtheta0| dtheta0"),
+        Quantity("period_ratio", "1", "T / T0, exact over small-angle period", "relative",
+                 lambda p, dt: _simple_period_tolerance(p, dt),
+                 "as the period: T0 is exact, so the ratio carries the period's error"),
+        Quantity("energy_drift", "1", "max |E - E0| / (m g L (1 - cos theta0))", "absolute",
+                 lambda p, dt: _simple_energy_tolerance(p, dt),
+                 "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10"),
+    )
+    convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
+
+    def edit(self, spec, p: SimpleParams) -> None:  # noqa: ANN001
+        _gravity(spec, p.g)
+        body = spec.body("pendulum")
+        body.ipos = [0, 0, -p.length]
+        body.mass = p.mass
+        spec.geom("rod").fromto = [0, 0, 0, 0, 0, -p.length]
+        spec.geom("bob").pos = [0, 0, -p.length]
+        spec.site("bob").pos = [0, 0, -p.length]
+
+    def timestep(self, p: SimpleParams) -> float:
+        # 1/50 of the small-angle period: RK4 phase error (2 pi/50)^4/120 = 2e-6, the
+        # least cost for about 1e-6 (measured 1.1e-6 at 1 rad)
+        return theory.small_angle_period(p.length, p.g) / 50
+
+    def duration(self, p: SimpleParams) -> float:
+        return p.periods * theory.period(p.length, p.g, p.amplitude)
+
+    def initial_states(self, data, p: SimpleParams):  # noqa: ANN001, ANN201
+        data.joint("pivot").qpos = p.amplitude
+        yield
+
+    def measure(self, trajectories, p: SimpleParams) -> dict[str, float]:  # noqa: ANN001
+        traj = trajectories[0]
+        theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
+        # crossings of theta = 0 in both directions are half a period apart
+        period = measure.period(measure.crossings(traj.time, theta, rate), per_crossing=0.5)
+        height = traj.sensor("bob_pos")[:, 2] + p.length
+        energy = p.mass * p.g * height + 0.5 * p.mass * p.length**2 * rate**2
+        scale = p.mass * p.g * p.length * (1 - math.cos(p.amplitude))
+        return {
+            "period": period,
+            "period_ratio": period / theory.small_angle_period(p.length, p.g),
+            "energy_drift": float(np.max(np.abs(energy - energy[0])) / scale),
+        }
+
+    def predict(self, p: SimpleParams) -> dict[str, float]:
+        return {
+            "period": theory.period(p.length, p.g, p.amplitude),
+            "period_ratio": theory.period_ratio(p.amplitude),
+            "energy_drift": 0.0,
+        }
+
+
+# ---- physical pendulum -------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BarParams:
+    bar_length: float = param(1.0, unit="m", min=0.1, max=5.0, description="bar length l")
+    bar_width: float = param(0.02, unit="m", min=0.001, max=0.5,
+                             description="bar width w (square section)")
+    pivot_offset: float = param(0.5, unit="m", min=0.01, max=2.5,
+                                description="distance d from the bar's centre of mass to the "
+                                            "pivot, along the bar (at most l/2)")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bar mass m")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+
+
+def _bar_inertia_pivot(p: BarParams) -> float:
+    """I_O of a w x w x l box about a pivot axis perpendicular to it, d from its centre:
+    m (l^2 + w^2)/12 + m d^2 (7.4 table of a rectangular prism, parallel axes 7.5)."""
+    return p.mass * (p.bar_length**2 + p.bar_width**2) / 12 + p.mass * p.pivot_offset**2
+
+
+def _check_bar(p: BarParams) -> None:
+    if p.pivot_offset > p.bar_length / 2:
+        raise InputError(f"pivot_offset = {p.pivot_offset:g} m must be at most bar_length/2 = "
+                         f"{p.bar_length / 2:g} m (the pivot lies on the bar)")
+    if p.bar_width >= p.bar_length:
+        raise InputError(f"bar_width = {p.bar_width:g} m must be less than bar_length = "
+                         f"{p.bar_length:g} m")
+
+
+def _edit_bar(spec, p: BarParams) -> None:  # noqa: ANN001
+    _gravity(spec, p.g)
+    bar = spec.geom("bar")
+    bar.size = [p.bar_width / 2, p.bar_width / 2, p.bar_length / 2]
+    bar.pos = [0, 0, -p.pivot_offset]
+    bar.mass = p.mass
+    spec.site("cm").pos = [0, 0, -p.pivot_offset]
+
+
+@dataclass(frozen=True)
+class PhysicalParams(BarParams):
+    amplitude: float = param(0.5, unit="rad", min=0.001, max=3.0,
+                             description="release angle theta0")
+    periods: float = param(4.0, unit="1", min=1.0, max=50.0,
+                           description="number of periods simulated")
+
+
+def _physical_omega(p: PhysicalParams) -> float:
+    length = theory.equivalent_length(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
+    return math.sqrt(p.g / length) * max(1.0, 2 * math.sin(p.amplitude / 2))
+
+
+@register
+class PhysicalPendulum(System):
+    name = "physical_pendulum"
+    title = "Physical (compound) pendulum"
+    section = "7.10"
+    tags = ("pendulum", "core", "conservative", "rigid body")
+    model_file = "pendulum/physical.xml"
+    Params = PhysicalParams
+    named_elements = ("bar", "pivot", "theta", "theta_rate", "cm")
+    notes = ("A bar swings as a simple pendulum of length L_eq = I_O/(m d); "
+             "MuJoCo's compiler computes I from the box geom, the prediction from the formula.")
+    quantities = (
+        Quantity("period", "s", "period of the swing", "relative",
+                 lambda p, dt: SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
+                 "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x10"),
+        Quantity("equivalent_length", "m", "L_eq = g (T / 4K(k))^2 from the measured period",
+                 "relative",
+                 lambda p, dt: 2 * SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
+                 "L_eq goes as T^2: twice the period's relative tolerance"),
+        Quantity("inertia_about_pivot", "kg m^2", "MuJoCo's compiled I_cm + m d^2", "relative",
+                 1e-12, "compiler arithmetic on a box: exact to float64 roundoff"),
+    )
+    convergence = Convergence("period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def check(self, p: PhysicalParams) -> None:
+        _check_bar(p)
+
+    def edit(self, spec, p: PhysicalParams) -> None:  # noqa: ANN001
+        _edit_bar(spec, p)
+
+    def timestep(self, p: PhysicalParams) -> float:
+        return theory.physical_period(_bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g) / 100
+
+    def duration(self, p: PhysicalParams) -> float:
+        return p.periods * theory.physical_period(
+            _bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g, p.amplitude)
+
+    def initial_states(self, data, p: PhysicalParams):  # noqa: ANN001, ANN201
+        data.joint("pivot").qpos = p.amplitude
+        yield
+
+    def measure(self, trajectories, p: PhysicalParams) -> dict[str, float]:  # noqa: ANN001
+        traj = trajectories[0]
+        model = traj.model
+        theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
+        period = measure.period(measure.crossings(traj.time, theta, rate), per_crossing=0.5)
+        k = math.sin(p.amplitude / 2)
+        from scipy import special
+
+        body = model.body("bar")
+        inertia = float(body.inertia[1]) + float(body.mass[0]) * p.pivot_offset**2
+        return {
+            "period": period,
+            "equivalent_length": p.g * (period / (4 * special.ellipk(k * k))) ** 2,
+            "inertia_about_pivot": inertia,
+        }
+
+    def predict(self, p: PhysicalParams) -> dict[str, float]:
+        inertia = _bar_inertia_pivot(p)
+        return {
+            "period": theory.physical_period(inertia, p.mass, p.pivot_offset, p.g, p.amplitude),
+            "equivalent_length": theory.equivalent_length(inertia, p.mass, p.pivot_offset),
+            "inertia_about_pivot": inertia,
+        }
+
+
+# ---- center of percussion ----------------------------------------------------------------
+
+@dataclass(frozen=True)
+class StrikeParams(BarParams):
+    strike_distance: float = param(0.5, unit="m", min=0.05, max=5.0,
+                                   description="distance b from the pivot to the blow, "
+                                               "along the bar")
+    blow_impulse: float = param(0.01, unit="N s", min=1e-4, max=1.0,
+                                description="impulse P of the blow (perpendicular to the bar)")
+    blow_duration: float = param(0.002, unit="s", min=1e-4, max=0.05,
+                                 description="duration tau of the half-sine force pulse")
+
+
+#: steps per blow: the half-sine pulse is sampled at each step's midpoint
+STEPS_PER_BLOW = 40
+
+
+def _gravity_impulse_bound(p: StrikeParams) -> float:
+    """Bound on the pivot impulse (over P) that gravity adds during a blow of length tau.
+
+    In the bar's frame, F_pivot,x = F (m d b / I - 1) + m g sin(theta) (1 - m d^2 / I):
+    the first term is the textbook's; the second integrates to at most
+    m g |1 - m d^2/I| theta_max tau with theta_max <= w_max tau = P b tau / I.
+    """
+    inertia = _bar_inertia_pivot(p)
+    factor = abs(1 - p.mass * p.pivot_offset**2 / inertia)
+    return p.mass * p.g * factor * p.strike_distance * p.blow_duration**2 / inertia
+
+
+@register
+class CenterOfPercussion(System):
+    name = "center_of_percussion"
+    title = "Center of percussion of a hanging bar"
+    section = "7.10"
+    tags = ("pendulum", "core", "impulse", "rigid body")
+    model_file = "pendulum/physical.xml"
+    Params = StrikeParams
+    named_elements = ("bar", "pivot", "strike", "pivot_force", "theta")
+    notes = ("A blow P at distance b from the pivot: the pivot's impulse is "
+             "P (1 - m d b / I_O), zero at the center of percussion b = I_O/(m d). The "
+             "textbook's blow is instantaneous; here it is a half-sine pulse of length tau, "
+             "and gravity adds O(tau^2) to the pivot impulse (the convergence study shrinks "
+             "tau and shows the order 2).")
+    quantities = (
+        Quantity("pivot_impulse_ratio", "1", "pivot impulse / blow impulse, perpendicular "
+                 "to the bar", "absolute",
+                 lambda p, dt: 2 * _gravity_impulse_bound(p) + FLOOR,
+                 "gravity's impulse during the blow, m g |1 - m d^2/I| b tau^2 / I, x2"),
+        Quantity("center_of_percussion", "m", "b / (1 + R/P) from the measured pivot impulse",
+                 "relative",
+                 lambda p, dt: (2 * _gravity_impulse_bound(p) + FLOOR)
+                 * theory.center_of_percussion(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
+                 / p.strike_distance,
+                 "the ratio's tolerance carried through q = b / (1 + R/P)"),
+    )
+    convergence = Convergence("pivot_impulse_ratio", factors=(4.0, 2.0, 1.0, 0.5),
+                              expected_order=2.0, parameter="blow_duration")
+
+    def check(self, p: StrikeParams) -> None:
+        _check_bar(p)
+        reach = p.pivot_offset + p.bar_length / 2
+        if p.strike_distance > reach:
+            raise InputError(f"strike_distance = {p.strike_distance:g} m is beyond the bar's "
+                             f"end ({reach:g} m from the pivot)")
+
+    def edit(self, spec, p: StrikeParams) -> None:  # noqa: ANN001
+        _edit_bar(spec, p)
+        spec.site("strike").pos = [0, 0, -p.strike_distance]
+
+    def timestep(self, p: StrikeParams) -> float:
+        return p.blow_duration / STEPS_PER_BLOW
+
+    def duration(self, p: StrikeParams) -> float:
+        return p.blow_duration
+
+    control_spec = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+
+    def controls(self, model, p: StrikeParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+        """xfrc_applied per step: the blow F(t) along x at the strike point, as a force and
+        its moment about the bar's centre of mass (where MuJoCo applies xfrc_applied).
+
+        The bar turns by at most P b tau / I (about 1e-5 rad) during the blow, so the
+        blow's direction and arm, fixed at the rest pose, err only at second order."""
+        dt = model.opt.timestep
+        midpoints = (np.arange(nstep) + 0.5) * dt
+        force = np.where(midpoints < p.blow_duration,
+                         np.pi * p.blow_impulse / (2 * p.blow_duration)
+                         * np.sin(np.pi * midpoints / p.blow_duration), 0.0)
+        arm = np.array([0.0, 0.0, -(p.strike_distance - p.pivot_offset)])  # strike - cm
+        body = model.body("bar").id
+        wrench = np.zeros((nstep, model.nbody, 6))
+        wrench[:, body, 0] = force
+        wrench[:, body, 3:] = np.cross(arm, np.array([1.0, 0.0, 0.0])) * force[:, None]
+        return wrench.reshape(1, nstep, model.nbody * 6)
+
+    def measure(self, trajectories, p: StrikeParams) -> dict[str, float]:  # noqa: ANN001
+        traj = trajectories[0]
+        dt = traj.timestep
+        # the force sensor reads the pivot's force on the bar (static check: +m g up) in the
+        # pivot site's frame, the bar's: x is perpendicular to the bar, the blow's direction
+        steps = slice(0, traj.time.size - 1)
+        body = traj.model.body("bar").id
+        blow = float(np.sum(traj.ctrl[steps, 6 * body]) * dt)
+        pivot = float(np.sum(traj.sensor("pivot_force")[steps, 0]) * dt)
+        ratio = pivot / blow
+        return {"pivot_impulse_ratio": ratio,
+                "center_of_percussion": p.strike_distance / (1 + ratio)}
+
+    def predict(self, p: StrikeParams) -> dict[str, float]:
+        inertia = _bar_inertia_pivot(p)
+        return {
+            "pivot_impulse_ratio": theory.pivot_impulse_ratio(
+                inertia, p.mass, p.pivot_offset, p.strike_distance),
+            "center_of_percussion": theory.center_of_percussion(
+                inertia, p.mass, p.pivot_offset),
+        }
