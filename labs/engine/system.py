@@ -128,6 +128,8 @@ class System:
     named_elements: ClassVar[tuple[str, ...]] = ()
     #: notes shown by `dynlab show` and the report: idealizations, limits
     notes: ClassVar[str] = ""
+    #: the report's parameter sweep: (parameter name, start, stop, count), or None
+    report_sweep: ClassVar[tuple[str, float, float, int] | None] = None
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:
@@ -167,6 +169,14 @@ class System:
 
     def predict(self, p: Any) -> dict[str, float]:
         raise NotImplementedError
+
+    def time_history(self, trajectories: list[Trajectory], p: Any) -> dict | None:
+        """Simulated against predicted over time, for the report, or None (no such prediction).
+
+        ``{label: {"time": (n,) s, "simulated": (n,), "predicted": (n,), "unit": str}}``:
+        each curve samples the simulation and the closed form at the same times.
+        """
+        return None
 
     # ---- parameters ----------------------------------------------------------------------
     @classmethod
