@@ -26,6 +26,7 @@ from labs.engine.errors import InputError
 if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
     import mujoco
     import numpy as np
+    from labs.engine.overlays import Overlay
     from labs.engine.simulate import Trajectory
 
 INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
@@ -130,6 +131,8 @@ class System:
     notes: ClassVar[str] = ""
     #: the report's parameter sweep: (parameter name, start, stop, count), or None
     report_sweep: ClassVar[tuple[str, float, float, int] | None] = None
+    #: what the 3-D view draws beside the bodies (labs.engine.overlays: Trail, Vector, Ghost)
+    overlays: ClassVar[tuple[Overlay, ...]] = ()
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:
@@ -175,6 +178,14 @@ class System:
 
         ``{label: {"time": (n,) s, "simulated": (n,), "predicted": (n,), "unit": str}}``:
         each curve samples the simulation and the closed form at the same times.
+        """
+        return None
+
+    def analytic_qpos(self, p: Any, t: np.ndarray) -> np.ndarray | None:
+        """The closed-form generalized positions at times ``t`` (s): (n, nq), or None.
+
+        The 3-D view's :class:`~labs.engine.overlays.Ghost` poses a translucent copy of the
+        model with it; the closed form comes from ``analytic/`` only.
         """
         return None
 
