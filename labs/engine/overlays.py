@@ -1,0 +1,96 @@
+"""What a system asks its 3-D view to draw beside the bodies: pure declarations.
+
+A system lists overlays in its ``overlays`` class attribute; the viewer (``labs/view``)
+turns each into a named path of the meshcat scene (``/meshcat/<system>/overlays/<name>``),
+so it can be switched off in the viewer's tree. Nothing here imports meshcat or runs a
+simulation: every overlay is computed from the recorded trajectory (or, for a ghost, from
+the system's closed form), never by stepping the physics.
+
+* :class:`Trail`: the path a site traces over the run (the pendulum bob, a top's apex,
+  a rolling disk's contact point).
+* :class:`Vector`: an arrow drawn to scale at a site or body, from a 3-vector sensor or a
+  quantity the viewer computes from the state (angular velocity, angular momentum,
+  gravity torque).
+* :class:`Ghost`: a translucent copy of the model posed by a closed-form qpos(t), the
+  system method named by ``qpos`` (signature ``(p, t) -> (n, nq) array or None``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+#: what a :class:`Vector` shows
+VectorKind = Literal["sensor", "angular_velocity", "angular_momentum", "gravity_torque"]
+
+#: the material roles of models/common/materials.xml an overlay may be drawn in
+ROLES = ("bob", "bob_secondary", "body", "body_secondary", "marker", "ball", "rod", "support")
+
+
+@dataclass(frozen=True)
+class Trail:
+    """The path traced by site ``site`` over the whole run, drawn as a line.
+
+    ``role`` names the colour (a material role of models/common/materials.xml).
+    """
+
+    site: str
+    name: str
+    role: str = "bob"
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Vector:
+    """An arrow at ``at`` (a site or body name) showing a 3-vector over time.
+
+    ``kind``:
+
+    * ``"sensor"``: the 3-dimensional MJCF sensor ``sensor``, in the world frame
+      (framelinvel, frameangvel, subtreeangmom and the like), recorded with the run;
+    * ``"angular_velocity"``: body ``body``'s angular velocity w (rad/s), world frame;
+    * ``"angular_momentum"``: the angular momentum of body ``body``'s subtree about the
+      point ``at``, H_P = H_G + (r_G - r_P) x m v_G (kg m^2/s), world frame;
+    * ``"gravity_torque"``: the moment of gravity on that subtree about ``at``,
+      (r_G - r_P) x m g (N m), world frame.
+
+    ``scale`` converts the vector's unit into metres of arrow (m per unit), so that
+    arrows are drawn to a stated scale; ``unit`` is shown with the name.
+    """
+
+    name: str
+    at: str
+    kind: VectorKind
+    scale: float
+    body: str | None = None
+    sensor: str | None = None
+    unit: str = ""
+    role: str = "marker"
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind == "sensor" and not self.sensor:
+            raise ValueError(f"vector {self.name!r}: kind 'sensor' needs sensor=")
+        if self.kind != "sensor" and not self.body:
+            raise ValueError(f"vector {self.name!r}: kind {self.kind!r} needs body=")
+        if not self.scale > 0:
+            raise ValueError(f"vector {self.name!r}: scale must be positive, got {self.scale}")
+
+
+@dataclass(frozen=True)
+class Ghost:
+    """A translucent copy of the moving bodies, posed by the closed form.
+
+    ``qpos`` names the system method ``(p, t) -> (n, nq) array or None`` that gives the
+    generalized positions at the times ``t`` (the default hook is
+    :meth:`~labs.engine.system.System.analytic_qpos`); ``opacity`` in (0, 1).
+    """
+
+    name: str
+    qpos: str = "analytic_qpos"
+    opacity: float = 0.35
+    role: str | None = None
+    description: str = ""
+
+
+Overlay = Trail | Vector | Ghost
