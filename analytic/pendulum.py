@@ -45,6 +45,34 @@ def period_series(amplitude: float, terms: int = 4) -> float:
     return float(sum(c * amplitude ** (2 * i) for i, c in enumerate(coefficients[:terms])))
 
 
+def small_angle_angle(length: float, g: float, amplitude: float,
+                      t: np.ndarray) -> np.ndarray:
+    """Linearized swing released at rest, theta(t) = theta0 cos(w0 t), w0 = sqrt(g/L)
+    [rad]: the small-angle approximation the exact motion is compared with."""
+    return amplitude * np.cos(np.sqrt(g / length) * np.asarray(t, dtype=float))
+
+
+def exact_angle(length: float, g: float, amplitude: float, t: np.ndarray) -> np.ndarray:
+    """Exact swing of a simple pendulum released at rest from ``amplitude`` at t = 0 [rad].
+
+    theta'' = -(g/L) sin theta, theta(0) = theta0, theta'(0) = 0 is solved by Jacobi's
+    elliptic sine (the large-amplitude pendulum, as in the period 4 sqrt(L/g) K(k)):
+
+        sin(theta/2) = k sn(K - w0 t, k),  k = sin(theta0/2),  w0 = sqrt(g/L),
+
+    K = K(k) the complete elliptic integral of the first kind; at t = 0 sn(K) = 1 gives
+    theta = theta0, and the motion repeats after 4K/w0, the exact period. scipy's
+    ``ellipj`` and ``ellipk`` take the parameter m = k^2.
+    """
+    if not 0 <= amplitude < np.pi:
+        raise ValueError(f"amplitude must be in [0, pi), got {amplitude}")
+    k = np.sin(amplitude / 2)
+    quarter = special.ellipk(k * k)
+    sn, _, _, _ = special.ellipj(quarter - np.sqrt(g / length) * np.asarray(t, dtype=float),
+                                 k * k)
+    return 2 * np.arcsin(np.clip(k * sn, -1.0, 1.0))
+
+
 def energy(mass: float, length: float, g: float, theta: np.ndarray,
            theta_dot: np.ndarray) -> np.ndarray:
     """E = m g L (1 - cos theta) + m L^2 theta_dot^2 / 2  [J], zero at rest hanging."""
