@@ -13,7 +13,7 @@ import pkgutil
 import labs
 from labs.engine.system import REGISTRY, Registry
 
-_NOT_LABS = {"cli", "catalog"}
+_NOT_LABS = {"cli", "catalog", "atomic", "bench", "plots"}
 _loaded = False
 
 

@@ -50,11 +50,12 @@ def _gravity(spec, g: float) -> None:  # noqa: ANN001
 class SimpleParams:
     length: float = param(1.0, unit="m", min=0.05, max=10.0, description="rod length L")
     amplitude: float = param(1.0, unit="rad", min=0.001, max=3.1,
-                             description="release angle theta0 from the downward vertical")
+                             description="release angle theta0 from the downward vertical",
+                             state=True)
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                           description="number of periods simulated")
+                           description="number of periods simulated", state=True)
 
 
 def _simple_nstep(p: SimpleParams, dt: float) -> int:
@@ -74,7 +75,9 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
     * decay: RK4 loses energy at a rate that goes as h^5, so the amplitude shrinks during
       the run by d(theta0) = (1 - cos theta0)/sin theta0 * dE/E and the period, which
       near pi depends steeply on the amplitude, follows: |d ln T / d theta0| d(theta0),
-      with dE/E RK4's energy loss, times SAFETY. This term dominates above about 2 rad, which is why
+      with dE/E RK4's energy loss over the whole run: an upper estimate already (the
+      mean amplitude loses about half of it, and the largest excursion of E is counted as
+      a lasting loss), so no safety factor is added. This term dominates above about 2 rad, which is why
       the period error there falls as h^5 in the convergence study.
     """
     omega = math.sqrt(p.g / p.length)
@@ -86,7 +89,7 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
         / (upper - p.amplitude + step)
     energy_lost = rk4_energy_drift(omega, dt, _simple_nstep(p, dt))
     lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) * energy_lost
-    return phase + SAFETY * abs(slope) * lost + FLOOR
+    return phase + abs(slope) * lost + FLOOR
 
 
 @register
@@ -201,9 +204,9 @@ def _edit_bar(spec, p: BarParams) -> None:  # noqa: ANN001
 @dataclass(frozen=True)
 class PhysicalParams(BarParams):
     amplitude: float = param(0.5, unit="rad", min=0.001, max=3.0,
-                             description="release angle theta0")
+                             description="release angle theta0", state=True)
     periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                           description="number of periods simulated")
+                           description="number of periods simulated", state=True)
 
 
 def _physical_omega(p: PhysicalParams) -> float:
@@ -392,4 +395,259 @@ class CenterOfPercussion(System):
                 inertia, p.mass, p.pivot_offset, p.strike_distance),
             "center_of_percussion": theory.center_of_percussion(
                 inertia, p.mass, p.pivot_offset),
+        }
+
+
+# ---- spherical pendulum ------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SphericalParams:
+    length: float = param(1.0, unit="m", min=0.05, max=10.0, description="rod length L")
+    cone_angle: float = param(0.5, unit="rad", min=0.05, max=1.4,
+                              description="cone half-angle alpha from the downward vertical")
+    kick: float = param(1e-5, unit="rad", min=1e-6, max=1e-2,
+                        description="amplitude of the small polar oscillation excited about "
+                                    "the cone (second case)", state=True)
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    oscillations: float = param(6.0, unit="1", min=2.0, max=50.0,
+                                description="polar oscillation periods simulated", state=True)
+
+
+def _polar_frequency(p: SphericalParams) -> float:
+    return theory.conical_oscillation_frequency(p.length, p.g, p.cone_angle)
+
+
+def _spherical_tolerance(p: SphericalParams, dt: float) -> float:
+    """RK4 phase error at the fastest rate, the polar frequency (>= Omega), x10."""
+    return SAFETY * rk4_phase_error(_polar_frequency(p), dt) + FLOOR
+
+
+@register
+class SphericalPendulum(System):
+    name = "spherical_pendulum"
+    title = "Spherical pendulum in conical motion"
+    section = "7.10"
+    tags = ("pendulum", "core", "conservative")
+    model_file = "pendulum/spherical.xml"
+    Params = SphericalParams
+    named_elements = ("pendulum", "pivot", "rod", "bob", "bob_pos", "bob_vel")
+    notes = ("Started on the cone (theta = alpha, azimuth rate Omega = sqrt(g/(L cos alpha))) "
+             "the bob keeps its tilt; kicked radially by a small theta rate, the tilt "
+             "oscillates about alpha at Omega sqrt(1 + 3 cos^2 alpha) (2 sqrt(g/L) as alpha "
+             "-> 0: the ellipse of a 2-D oscillator). The kick's amplitude enters the "
+             "frequency at second order, kick^2. The steady cone itself is integrated "
+             "exactly (to roundoff): it is a uniform rotation, which the ball joint's "
+             "quaternion update reproduces at any step.")
+    quantities = (
+        Quantity("conical_rate", "rad/s", "azimuth rate on the cone (fit)", "relative",
+                 _spherical_tolerance, "RK4 phase error at the polar frequency, x10"),
+        Quantity("tilt_deviation", "rad", "max |theta - alpha| on the cone", "absolute",
+                 lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt)
+                 + FLOOR,
+                 "the cone is an equilibrium in the rotating frame: RK4's local errors "
+                 "excite a polar oscillation of relative size (w h)^4/120, x10"),
+        Quantity("oscillation_frequency", "rad/s", "polar oscillation about the cone",
+                 "relative",
+                 lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
+                 "RK4 phase error x10, plus the kick's second-order shift, 10 kick^2"),
+    )
+    # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
+    # which MuJoCo's ball joint (quaternion exponential map, zero qacc in the body frame)
+    # integrates exactly; its error sits at roundoff (1e-14) at every step.
+    convergence = Convergence("oscillation_frequency", factors=(4.0, 2.0, 1.0, 0.5),
+                              expected_order=4.0)
+
+    def edit(self, spec, p: SphericalParams) -> None:  # noqa: ANN001
+        _gravity(spec, p.g)
+        body = spec.body("pendulum")
+        body.ipos = [0, 0, -p.length]
+        body.mass = p.mass
+        spec.geom("rod").fromto = [0, 0, 0, 0, 0, -p.length]
+        spec.geom("bob").pos = [0, 0, -p.length]
+        spec.site("bob").pos = [0, 0, -p.length]
+
+    def timestep(self, p: SphericalParams) -> float:
+        # 1/100 of the polar period: the fastest rate in the motion
+        return 2 * math.pi / _polar_frequency(p) / 100
+
+    def duration(self, p: SphericalParams) -> float:
+        return p.oscillations * 2 * math.pi / _polar_frequency(p)
+
+    def initial_states(self, data, p: SphericalParams):  # noqa: ANN001, ANN201
+        """Bob at azimuth +y tilted by alpha (a rotation about x); angular velocity Omega
+        about the vertical, plus (second case) a polar rate kick * w about x. A ball joint's
+        qvel is the angular velocity in the body's own frame: rotate the world vector."""
+        rate = theory.conical_rate(p.length, p.g, p.cone_angle)
+        quat = np.array([math.cos(p.cone_angle / 2), math.sin(p.cone_angle / 2), 0, 0])
+        rotation = np.empty(9)
+        mujoco.mju_quat2Mat(rotation, quat)
+        rotation = rotation.reshape(3, 3)
+        for polar_rate in (0.0, p.kick * _polar_frequency(p)):
+            data.joint("pivot").qpos = quat
+            data.joint("pivot").qvel = rotation.T @ np.array([polar_rate, 0.0, rate])
+            yield
+
+    def _angles(self, traj, p: SphericalParams):  # noqa: ANN001, ANN202
+        pos, vel = traj.sensor("bob_pos"), traj.sensor("bob_vel")
+        theta = np.arccos(np.clip(-pos[:, 2] / p.length, -1, 1))
+        theta_rate = vel[:, 2] / (p.length * np.sin(theta))
+        return theta, theta_rate, np.arctan2(pos[:, 1], pos[:, 0])
+
+    def measure(self, trajectories, p: SphericalParams) -> dict[str, float]:  # noqa: ANN001
+        cone, kicked = trajectories
+        theta, _, azimuth = self._angles(cone, p)
+        theta_k, theta_rate_k, _ = self._angles(kicked, p)
+        upward = measure.crossings(kicked.time, theta_k, theta_rate_k, level=p.cone_angle,
+                                   direction=+1)
+        return {
+            "conical_rate": measure.rate(cone.time, azimuth),
+            "tilt_deviation": float(np.max(np.abs(theta - p.cone_angle))),
+            "oscillation_frequency": 2 * math.pi / measure.period(upward),
+        }
+
+    def predict(self, p: SphericalParams) -> dict[str, float]:
+        return {
+            "conical_rate": theory.conical_rate(p.length, p.g, p.cone_angle),
+            "tilt_deviation": 0.0,
+            "oscillation_frequency": _polar_frequency(p),
+        }
+
+
+# ---- double pendulum ---------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class DoubleParams:
+    upper_length: float = param(1.0, unit="m", min=0.05, max=10.0, description="l1")
+    lower_length: float = param(1.0, unit="m", min=0.05, max=10.0, description="l2")
+    upper_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="m1")
+    lower_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="m2")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    amplitude: float = param(1e-4, unit="rad", min=1e-5, max=1e-2,
+                             description="small release angle of the upper rod (modes case)",
+                             state=True)
+    large_amplitude: float = param(2.0, unit="rad", min=0.1, max=3.0,
+                                   description="release angle of both rods (energy case)")
+    slow_periods: float = param(20.0, unit="1", min=5.0, max=200.0,
+                                description="slow-mode periods simulated", state=True)
+
+
+def _modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
+    return theory.double_normal_modes(p.upper_mass, p.lower_mass, p.upper_length,
+                                      p.lower_length, p.g)
+
+
+def _double_fast_rate(p: DoubleParams) -> float:
+    """The fastest rate: the fast mode, or at large amplitude the lower bob's free-fall
+    rate sqrt(2 g (l1 + l2)) / l2 from the energy of the release."""
+    fast = float(_modes(p)[0][1])
+    swing = math.sqrt(2 * p.g * (p.upper_length + p.lower_length)
+                      * (1 - math.cos(p.large_amplitude))) / min(p.upper_length, p.lower_length)
+    return max(fast, swing)
+
+
+def _double_frequency_tolerance(p: DoubleParams, dt: float) -> float:
+    """RK4 phase error at the fast mode x10, plus the amplitude's second-order shift
+    (10 amplitude^2; the period of a pendulum grows by theta0^2 / 16)."""
+    fast = float(_modes(p)[0][1])
+    return SAFETY * rk4_phase_error(fast, dt) + SAFETY * p.amplitude**2 + FLOOR
+
+
+@register
+class DoublePendulum(System):
+    name = "double_pendulum"
+    title = "Double pendulum: normal modes and energy"
+    section = "9.4"
+    tags = ("pendulum", "core", "conservative", "modes")
+    model_file = "pendulum/double.xml"
+    Params = DoubleParams
+    named_elements = ("upper", "lower", "shoulder", "elbow", "upper_bob", "lower_bob",
+                      "upper_pos", "upper_vel", "lower_pos", "lower_vel")
+    notes = ("Released from a small angle of the upper rod alone, the motion is a sum of "
+             "the two normal modes; a two-frequency fit gives their frequencies and, from "
+             "each component's amplitudes, the mode shapes theta2/theta1. Released from a "
+             "large angle the motion is chaotic; only the energy is predicted (constant).")
+    quantities = (
+        Quantity("slow_mode_frequency", "rad/s", "first normal mode", "relative",
+                 _double_frequency_tolerance,
+                 "RK4 phase error at the fast mode x10, plus 10 amplitude^2"),
+        Quantity("fast_mode_frequency", "rad/s", "second normal mode", "relative",
+                 _double_frequency_tolerance,
+                 "RK4 phase error at the fast mode x10, plus 10 amplitude^2"),
+        Quantity("slow_mode_shape", "1", "theta2/theta1 in the first mode", "relative",
+                 lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
+                 "shapes come from the same fit: twice the frequencies' tolerance"),
+        Quantity("fast_mode_shape", "1", "theta2/theta1 in the second mode", "relative",
+                 lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
+                 "shapes come from the same fit: twice the frequencies' tolerance"),
+        Quantity("energy_drift", "1", "max |E - E0| / |E0 - E_rest| at large amplitude",
+                 "absolute",
+                 lambda p, dt: SAFETY * round(DoublePendulum().duration(p) / dt)
+                 * (_double_fast_rate(p) * dt) ** 5 / 120 + FLOOR,
+                 "RK4's local error (w h)^5/120 per step, accumulated without cancellation "
+                 "over N steps (a chaotic motion has no oscillator's h^6), x10"),
+    )
+    # The fast mode: the energy drift of a chaotic motion has no clean power law, and the
+    # slow mode's error sits near the fit's floor sooner.
+    convergence = Convergence("fast_mode_frequency", factors=(8.0, 4.0, 2.0, 1.0),
+                              expected_order=4.0)
+
+    def edit(self, spec, p: DoubleParams) -> None:  # noqa: ANN001
+        _gravity(spec, p.g)
+        l1, l2 = p.upper_length, p.lower_length
+        for body, length, mass in (("upper", l1, p.upper_mass), ("lower", l2, p.lower_mass)):
+            spec.body(body).ipos = [0, 0, -length]
+            spec.body(body).mass = mass
+            spec.geom(f"{body}_rod").fromto = [0, 0, 0, 0, 0, -length]
+            spec.geom(f"{body}_bob").pos = [0, 0, -length]
+            spec.site(f"{body}_bob").pos = [0, 0, -length]
+        spec.body("lower").pos = [0, 0, -l1]
+
+    def timestep(self, p: DoubleParams) -> float:
+        # 1/100 of the fastest rate's period
+        return 2 * math.pi / _double_fast_rate(p) / 100
+
+    def duration(self, p: DoubleParams) -> float:
+        return p.slow_periods * 2 * math.pi / float(_modes(p)[0][0])
+
+    def initial_states(self, data, p: DoubleParams):  # noqa: ANN001, ANN201
+        data.joint("shoulder").qpos = p.amplitude
+        yield
+        # both rods at the same absolute angle: the elbow's relative angle is zero
+        data.joint("shoulder").qpos = p.large_amplitude
+        yield
+
+    def measure(self, trajectories, p: DoubleParams) -> dict[str, float]:  # noqa: ANN001
+        small, large = trajectories
+        theta1 = small.named.qpos["shoulder"]
+        theta2 = theta1 + small.named.qpos["elbow"]
+        omegas, amplitudes = measure.frequencies(small.time, np.stack([theta1, theta2], 1), 2)
+        energy = self._energy(large, p)
+        rest = -(p.upper_mass + p.lower_mass) * p.g * p.upper_length \
+            - p.lower_mass * p.g * (p.upper_length + p.lower_length)
+        return {
+            "slow_mode_frequency": float(omegas[0]),
+            "fast_mode_frequency": float(omegas[1]),
+            "slow_mode_shape": float(amplitudes[0, 1] / amplitudes[0, 0]),
+            "fast_mode_shape": float(amplitudes[1, 1] / amplitudes[1, 0]),
+            "energy_drift": float(np.max(np.abs(energy - energy[0])) / abs(energy[0] - rest)),
+        }
+
+    @staticmethod
+    def _energy(traj, p: DoubleParams) -> np.ndarray:  # noqa: ANN001
+        """Kinetic plus potential energy of the two bobs from their site sensors."""
+        energy = np.zeros(traj.time.size)
+        for body, mass in (("upper", p.upper_mass), ("lower", p.lower_mass)):
+            pos, vel = traj.sensor(f"{body}_pos"), traj.sensor(f"{body}_vel")
+            energy += 0.5 * mass * np.sum(vel**2, axis=1) + mass * p.g * pos[:, 2]
+        return energy
+
+    def predict(self, p: DoubleParams) -> dict[str, float]:
+        omegas, shapes = _modes(p)
+        return {
+            "slow_mode_frequency": float(omegas[0]),
+            "fast_mode_frequency": float(omegas[1]),
+            "slow_mode_shape": float(shapes[1, 0]),
+            "fast_mode_shape": float(shapes[1, 1]),
+            "energy_drift": 0.0,
         }

@@ -74,9 +74,16 @@ def build_model(
         raise InputError(f"model {system.model_file} does not compile: {error}") from None
 
 
-def initial_states(system: System, model: mujoco.MjModel, p: Any) -> np.ndarray:
-    """(ncase, nstate) initial states: one per time the system's hook yields."""
-    data = mujoco.MjData(model)
+def initial_states(system: System, model: mujoco.MjModel, p: Any,
+                   data: mujoco.MjData | None = None) -> np.ndarray:
+    """(ncase, nstate) initial states: one per time the system's hook yields.
+
+    ``data`` may be reused across models of the same sizes (models compiled from one spec
+    with other parameters), as rollout itself does; it saves allocating MuJoCo's arena
+    (about 0.4 ms a point) in a sweep.
+    """
+    data = mujoco.MjData(model) if data is None else data
+    mujoco.mj_resetData(model, data)
     rows = []
     for _ in system.initial_states(data, p):
         mujoco.mj_forward(model, data)

@@ -124,13 +124,45 @@ class _Prepared:
     timestep: float
 
 
+class _ModelCache:
+    """Compiled models of one batch by the parameters that reach them, and one MjData
+    reused for every model of the same sizes (for writing initial states)."""
+
+    def __init__(self) -> None:
+        self._models: dict[tuple, Any] = {}
+        self._data: Any = None
+
+    def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
+        key = (system.model_key(p), integrator, dt)
+        if key not in self._models:
+            self._models[key] = build_model(system, p, integrator=integrator, timestep=dt)
+        return self._models[key]
+
+    def data(self, model: Any) -> Any:
+        import mujoco
+
+        sizes = ("nq", "nv", "na", "nu", "nbody", "ngeom", "nsensordata", "narena", "nmocap")
+        if self._data is None or any(
+                getattr(self._data.model, n) != getattr(model, n) for n in sizes):
+            self._data = _DataFor(mujoco.MjData(model), model)
+        return self._data.data
+
+
+@dataclass
+class _DataFor:
+    data: Any
+    model: Any
+
+
 def _prepare(system: System, p: Any, integrator: str | None, timestep: float | None,
-             duration: float | None) -> _Prepared:
+             duration: float | None, cache: _ModelCache | None = None) -> _Prepared:
+    cache = cache or _ModelCache()
     dt = check_positive("timestep", timestep) if timestep is not None else system.timestep(p)
     length = check_positive("duration", duration) if duration is not None else system.duration(p)
-    model = build_model(system, p, integrator=integrator, timestep=dt)
+    model = cache.model(system, p, integrator, dt)
     nstep = max(1, int(math.ceil(length / dt - 1e-9)))
-    return _Prepared(p, model, initial_states(system, model, p), nstep, nstep * dt, dt)
+    states = initial_states(system, model, p, cache.data(model))
+    return _Prepared(p, model, states, nstep, nstep * dt, dt)
 
 
 def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
@@ -174,7 +206,8 @@ def run_many(system: System, points: Sequence[Mapping[str, float]], *,
              duration: float | None = None) -> list[RunResult]:
     """Every parameter point in ``points``, simulated in one batched rollout."""
     start = time.perf_counter()
-    prepared = [_prepare(system, system.params(v), integrator, timestep, duration)
+    cache = _ModelCache()
+    prepared = [_prepare(system, system.params(v), integrator, timestep, duration, cache)
                 for v in points]
     grouped = simulate_points(system, prepared)
     results = []
@@ -219,6 +252,7 @@ def convergence(system: System, values: Mapping[str, float] | None = None, *,
     study = system.convergence
     quantity = system.quantity(study.quantity)
     timesteps, errors, scales = [], [], []
+    cache = _ModelCache()
     for factor in study.factors:
         if study.parameter is None:
             point, dt, length = p, system.timestep(p) * factor, system.duration(p)
@@ -231,7 +265,7 @@ def convergence(system: System, values: Mapping[str, float] | None = None, *,
             scales.append(value)
         if progress:
             progress(f"{system.name}: dt = {dt:.3g} s")
-        pt = _prepare(system, point, integrator, dt, length)
+        pt = _prepare(system, point, integrator, dt, length, cache)
         measured = _measure(system, simulate_points(system, [pt])[0], pt)
         predicted = system.predict(point)[quantity.name]
         timesteps.append(dt)

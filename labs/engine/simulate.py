@@ -61,6 +61,9 @@ class NamedView:
     _axes = {"qpos": "nq", "qvel": "nv", "sensordata": "nsensordata"}
 
     def __init__(self, trajectory: Trajectory) -> None:
+        # the engine never renders through dm_control: without this, its import probes
+        # for an OpenGL backend (and warns on a machine without a display)
+        os.environ.setdefault("MUJOCO_GL", "disable")
         from dm_control.mujoco import index, wrapper
 
         self._traj = trajectory

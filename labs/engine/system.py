@@ -32,16 +32,23 @@ if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
 INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
 
 
-def param(default: float, *, unit: str, min: float, max: float, description: str) -> Any:
+def param(default: float, *, unit: str, min: float, max: float, description: str,
+          state: bool = False) -> Any:
     """A parameter field of a system's ``Params`` dataclass.
 
     ``min`` and ``max`` are inclusive bounds in the parameter's unit (SI, radians).
+    ``state=True`` declares that the parameter never reaches the model (an initial
+    condition, a run length): points that differ only in such parameters share one
+    compiled model, so a 256-point amplitude sweep compiles once. Leave it False for
+    anything :meth:`System.edit` reads (the timestep is part of the
+    cache's key anyway).
     """
     if not (min <= default <= max):
         raise ValueError(f"default {default} outside [{min}, {max}]")
     return field(
         default=float(default),
-        metadata={"unit": unit, "min": float(min), "max": float(max), "description": description},
+        metadata={"unit": unit, "min": float(min), "max": float(max), "description": description,
+                  "state": bool(state)},
     )
 
 
@@ -225,6 +232,11 @@ class System:
         p = self.Params(**{k: float(v) for k, v in values.items()})
         self.check(p)
         return p
+
+    def model_key(self, p: Any) -> tuple[float, ...]:
+        """The values of the parameters that reach the model (not declared ``state``)."""
+        return tuple(getattr(p, f.name) for f in dataclasses.fields(p)
+                     if not f.metadata.get("state", False))
 
     def quantity(self, name: str) -> Quantity:
         for q in self.quantities:
