@@ -119,6 +119,8 @@ class SimplePendulum(System):
                  "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10"),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
+    #: the report's sweep: period against amplitude, from near-harmonic to near the top
+    report_sweep = ("amplitude", 0.1, 3.0, 12)
 
     def edit(self, spec, p: SimpleParams) -> None:  # noqa: ANN001
         _gravity(spec, p.g)
