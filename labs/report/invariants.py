@@ -1,0 +1,255 @@
+"""Energy and angular momentum along a recorded trajectory, where the model conserves them.
+
+Nothing here is per system: whether a quantity is conserved is derived from the model and
+the recorded states, and the values are recomputed by MuJoCo itself at each sampled state
+(``mj_forward``, then ``mj_energyPos`` + ``mj_energyVel`` for the energy, ``mj_subtreeVel``
+for the momentum), so the report needs no code from the lab.
+
+Energy (Housner & Hudson 3.6, 6.3) ``E = T + V`` (J), with V gravity's and the springs'
+potential, is conserved when no force does net work: no constraint is active (MuJoCo's
+contacts, joint limits and equality constraints are soft and exchange energy), no
+non-conservative passive force (``qfrc_passive - qfrc_spring``: damping, fluid, gravity
+compensation), no actuator, applied force or open-loop input.
+
+Angular momentum (6.4, 7.12) ``L_P = L_c + (c - P) x M v_c`` (kg m^2/s) about a fixed point
+P, along a fixed unit axis n, is conserved when the external torque along n vanishes for
+every configuration: gravity's torque M (c - P) x g has no n component for all c only when
+n is parallel to g (or g = 0); the world's reaction on a body jointed to it has no n
+component only when that joint is free, a ball joint on the line (P, n), or a hinge whose
+axis is n and lies on that line; no constraint is active and no actuator, spring, damper,
+applied or fluid force acts on a joint to the world. P is the common anchor of the joints
+to the world, else the origin. An ``mjcb_passive`` force that the engine installs only for
+its own rollout is not seen here; such a lab's drift plot shows it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from labs.engine.simulate import Trajectory
+
+#: states sampled along a trajectory for the invariants (the plots need no more)
+MAX_SAMPLES = 2000
+
+
+@dataclass
+class Invariant:
+    """A conserved quantity over time: ``drift = (value - value[0]) / scale``."""
+
+    name: str
+    unit: str
+    time: np.ndarray
+    value: np.ndarray
+    scale: float
+    scale_meaning: str
+    why: str
+
+    @property
+    def drift(self) -> np.ndarray:
+        return (self.value - self.value[0]) / self.scale
+
+    @property
+    def max_drift(self) -> float:
+        return float(np.max(np.abs(self.drift)))
+
+
+@dataclass
+class Invariants:
+    """The conserved quantities found on one trajectory and why the others are not."""
+
+    conserved: list[Invariant]
+    not_conserved: list[str]
+
+
+def _samples(n: int) -> np.ndarray:
+    if n <= MAX_SAMPLES:
+        return np.arange(n)
+    return np.unique(np.linspace(0, n - 1, MAX_SAMPLES).round().astype(int))
+
+
+@dataclass
+class _State:
+    """What the conservation tests need from one sampled state."""
+
+    energy: float
+    kinetic: float
+    angmom_com: np.ndarray
+    com: np.ndarray
+    linmom: np.ndarray
+    nefc: int
+    nonconservative: float  # max |generalized force| that may do work
+    world_joint_force: float  # max |force| on the dofs of joints to the world
+
+
+def _world_joints(model: mujoco.MjModel) -> list[list[int]]:
+    """The joints of each body whose parent is the world (bodies that move)."""
+    groups = []
+    for body in range(1, model.nbody):
+        if model.body_parentid[body] == 0 and model.body_jntnum[body] > 0:
+            start = model.body_jntadr[body]
+            groups.append(list(range(start, start + model.body_jntnum[body])))
+    return groups
+
+
+def _dofs(model: mujoco.MjModel, joints: list[int]) -> list[int]:
+    dofs: list[int] = []
+    width = {mujoco.mjtJoint.mjJNT_FREE: 6, mujoco.mjtJoint.mjJNT_BALL: 3}
+    for joint in joints:
+        start = model.jnt_dofadr[joint]
+        dofs += range(start, start + width.get(model.jnt_type[joint], 1))
+    return dofs
+
+
+def _evaluate(model: mujoco.MjModel, data: mujoco.MjData, world_dofs: list[int]) -> _State:
+    mujoco.mj_forward(model, data)
+    mujoco.mj_energyPos(model, data)
+    mujoco.mj_energyVel(model, data)
+    mujoco.mj_subtreeVel(model, data)
+    passive_work = data.qfrc_passive - data.qfrc_spring
+    forces = np.concatenate([passive_work, data.qfrc_actuator, data.qfrc_applied,
+                             data.xfrc_applied.ravel()])
+    on_world = np.concatenate([data.qfrc_passive[world_dofs], data.qfrc_actuator[world_dofs],
+                               data.qfrc_applied[world_dofs], data.qfrc_fluid,
+                               data.qfrc_gravcomp])
+    mass = float(model.body_subtreemass[0])
+    return _State(
+        energy=float(data.energy[0] + data.energy[1]),
+        kinetic=float(data.energy[1]),
+        angmom_com=data.subtree_angmom[0].copy(),
+        com=data.subtree_com[0].copy(),
+        linmom=mass * data.subtree_linvel[0].copy(),
+        nefc=int(data.nefc),
+        nonconservative=float(np.max(np.abs(forces), initial=0.0)),
+        world_joint_force=float(np.max(np.abs(on_world), initial=0.0)),
+    )
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def _angular_momentum_axes(model: mujoco.MjModel, data: mujoco.MjData
+                           ) -> tuple[np.ndarray, list[np.ndarray], str]:
+    """(P, axes n along which L_P is conserved, why or why not) from the model's joints."""
+    groups = _world_joints(model)
+    anchors = []
+    for joints in groups:
+        if len(joints) > 1:
+            return np.zeros(3), [], "a body has several joints to the world (not derived)"
+        kind = model.jnt_type[joints[0]]
+        if kind == mujoco.mjtJoint.mjJNT_SLIDE:
+            return np.zeros(3), [], "a slide joint to the world takes torque on every axis"
+        if kind != mujoco.mjtJoint.mjJNT_FREE:
+            anchors.append(data.xanchor[joints[0]].copy())
+    point = np.zeros(3)
+    if anchors and all(np.allclose(a, anchors[0], atol=1e-12) for a in anchors):
+        point = anchors[0]
+    candidates = [np.eye(3)[i] for i in range(3)]
+    for joints in groups:
+        if model.jnt_type[joints[0]] == mujoco.mjtJoint.mjJNT_HINGE:
+            candidates.append(_unit(data.xaxis[joints[0]].copy()))
+    gravity = np.asarray(model.opt.gravity, dtype=float)
+    if model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY:
+        gravity = np.zeros(3)
+    axes: list[np.ndarray] = []
+    for n in candidates:
+        if np.linalg.norm(np.cross(gravity, n)) > 1e-12 * max(1.0, np.linalg.norm(gravity)):
+            continue
+        ok = True
+        for joints in groups:
+            joint = joints[0]
+            kind = model.jnt_type[joint]
+            if kind == mujoco.mjtJoint.mjJNT_FREE:
+                continue
+            arm = data.xanchor[joint] - point
+            if np.linalg.norm(np.cross(n, arm)) > 1e-12:
+                ok = False
+            if kind == mujoco.mjtJoint.mjJNT_HINGE and \
+                    np.linalg.norm(np.cross(n, _unit(data.xaxis[joint].copy()))) > 1e-12:
+                ok = False
+        if ok and not any(abs(float(n @ a)) > 1 - 1e-12 for a in axes):
+            axes.append(n)
+    why = ("gravity has no torque about these axes and the joints to the world transmit "
+           "none" if axes else
+           "gravity or a joint to the world exerts torque about every axis")
+    return point, axes, why
+
+
+def _axis_name(n: np.ndarray) -> str:
+    for i, label in enumerate("xyz"):
+        if abs(abs(n[i]) - 1) < 1e-12:
+            return label
+    return "(" + ", ".join(f"{c:.3g}" for c in n) + ")"
+
+
+def invariants(trajectory: Trajectory) -> Invariants:
+    """Energy and angular momentum of ``trajectory`` where the model conserves them."""
+    model = trajectory.model
+    data = mujoco.MjData(model)
+    groups = _world_joints(model)
+    world_dofs = _dofs(model, [j for joints in groups for j in joints])
+    index = _samples(trajectory.time.size)
+    states = []
+    for k in index:
+        data.time = trajectory.time[k]
+        data.qpos[:] = trajectory.qpos[k]
+        data.qvel[:] = trajectory.qvel[k]
+        if model.na:
+            data.act[:] = trajectory.act[k]
+        states.append(_evaluate(model, data, world_dofs))
+    time = trajectory.time[index]
+    has_inputs = bool(np.any(trajectory.ctrl != 0))
+    active = max(s.nefc for s in states)
+    conserved, not_conserved = [], []
+
+    energy_reasons = []
+    if has_inputs:
+        energy_reasons.append("open-loop inputs do work")
+    if active:
+        energy_reasons.append(f"up to {active} constraint rows active (contacts, limits or "
+                              "equality constraints: soft, they exchange energy)")
+    if max(s.nonconservative for s in states) > 0:
+        energy_reasons.append("damping, fluid, actuator or applied forces act")
+    if energy_reasons:
+        not_conserved.append("energy: " + "; ".join(energy_reasons))
+    else:
+        kinetic = max(s.kinetic for s in states)
+        energy = np.array([s.energy for s in states])
+        scale, meaning = (kinetic, "the largest kinetic energy") if kinetic > 0 else \
+            (max(abs(energy[0]), 1.0), "|E0| (or 1 J)")
+        conserved.append(Invariant(
+            "energy", "J", time, energy, scale, meaning,
+            "no active constraint, no damping, actuator, applied or fluid force, no input"))
+
+    # the reference point and axes come from the first state (joint anchors to the world
+    # are fixed in space)
+    data.qpos[:] = trajectory.qpos[0]
+    data.qvel[:] = trajectory.qvel[0]
+    mujoco.mj_forward(model, data)
+    point, axes, why = _angular_momentum_axes(model, data)
+    momentum_reasons = []
+    if has_inputs:
+        momentum_reasons.append("open-loop inputs act")
+    if active:
+        momentum_reasons.append("constraints are active (not derived)")
+    if max(s.world_joint_force for s in states) > 0:
+        momentum_reasons.append("forces act on the joints to the world or the fluid")
+    if not axes:
+        momentum_reasons.append(why)
+    if momentum_reasons:
+        not_conserved.append("angular momentum: " + "; ".join(momentum_reasons))
+    else:
+        vectors = np.array([s.angmom_com + np.cross(s.com - point, s.linmom) for s in states])
+        magnitude = float(np.max(np.linalg.norm(vectors, axis=1)))
+        where = "(" + ", ".join(f"{c:.3g}" for c in point) + ") m"
+        for n in axes:
+            if magnitude == 0:
+                not_conserved.append(f"angular momentum {_axis_name(n)}: zero throughout")
+                continue
+            conserved.append(Invariant(
+                f"angular momentum {_axis_name(n)} about {where}", "kg m^2/s", time,
+                vectors @ n, magnitude, "the largest |L|", why))
+    return Invariants(conserved, not_conserved)

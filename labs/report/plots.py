@@ -1,0 +1,137 @@
+"""The report's figures as standalone SVG text (matplotlib, Agg, no pyplot state).
+
+Every figure is drawn with glyphs as paths (no font files needed to view it), a fixed
+``svg.hashsalt`` and no date in the metadata, so the same numbers give the same bytes.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from labs.report.invariants import Invariant  # noqa: E402
+
+_STYLE = {
+    "svg.hashsalt": "dynlab-report",
+    "svg.fonttype": "path",
+    "font.size": 9.0,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+}
+SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
+
+
+def _svg(figure: Figure) -> str:
+    buffer = io.StringIO()
+    with matplotlib.rc_context(_STYLE):
+        figure.savefig(buffer, format="svg", metadata={"Date": None}, bbox_inches="tight")
+    return buffer.getvalue()
+
+
+def _figure(width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
+            ) -> tuple[Figure, np.ndarray]:
+    with matplotlib.rc_context(_STYLE):
+        figure = Figure(figsize=(width, height), layout="constrained")
+        axes = np.atleast_1d(figure.subplots(rows, cols, squeeze=False)).ravel()
+    return figure, axes
+
+
+def convergence(scales: Sequence[float], errors: Sequence[float | None], *,
+                observed_order: float | None, expected_order: float, quantity: str,
+                axis_label: str) -> str:
+    """log-log error against the ladder's step (or parameter), the fitted line of slope
+    ``observed_order`` and a line of slope ``expected_order`` through the smallest step."""
+    with matplotlib.rc_context(_STYLE):
+        figure, (ax,) = _figure()
+        points = [(s, e) for s, e in zip(scales, errors, strict=True)
+                  if e is not None and e > 0 and math.isfinite(e)]
+        if points:
+            x, y = np.array(points).T
+            ax.loglog(x, y, "o", color=SIMULATED, label=f"|error| of {quantity}")
+            span = np.geomspace(x.min() / 1.3, x.max() * 1.3, 50)
+            if len(points) >= 2 and observed_order is not None and math.isfinite(observed_order):
+                slope, intercept = np.polyfit(np.log(x), np.log(y), 1)
+                ax.loglog(span, np.exp(intercept) * span**slope, "-", color=SIMULATED, lw=1,
+                          label=f"fitted order {slope:.3f}")
+            anchor = int(np.argmin(x))
+            ax.loglog(span, y[anchor] * (span / x[anchor]) ** expected_order, "--",
+                      color=PREDICTED, lw=1, label=f"expected slope {expected_order:g}")
+            ax.legend(loc="best")
+        else:
+            ax.text(0.5, 0.5, "no positive finite error to plot", ha="center",
+                    transform=ax.transAxes)
+        ax.set_xlabel(axis_label)
+        ax.set_ylabel("error")
+        ax.set_title(f"convergence of {quantity}")
+        return _svg(figure)
+
+
+def invariant_drift(invariant: Invariant) -> str:
+    """(value - value0) / scale over time."""
+    with matplotlib.rc_context(_STYLE):
+        figure, (ax,) = _figure(height=3.0)
+        ax.plot(invariant.time, invariant.drift, color=SIMULATED, lw=1)
+        ax.axhline(0.0, color=TOLERANCE, lw=0.8)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(f"change / {invariant.scale:.4g} {invariant.unit}")
+        ax.set_title(f"{invariant.name}: drift relative to {invariant.scale_meaning}")
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
+        return _svg(figure)
+
+
+def time_history(label: str, curve: dict) -> str:
+    """Simulated and predicted against time, and their difference."""
+    with matplotlib.rc_context(_STYLE):
+        figure, (top, bottom) = _figure(height=4.6, rows=2)
+        t = np.asarray(curve["time"], dtype=float)
+        sim = np.asarray(curve["simulated"], dtype=float)
+        pred = np.asarray(curve["predicted"], dtype=float)
+        unit = curve.get("unit", "")
+        top.plot(t, pred, "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
+        top.plot(t, sim, "-", color=SIMULATED, lw=0.9, label="simulated")
+        top.set_ylabel(f"{label} ({unit})" if unit else label)
+        top.legend(loc="best")
+        top.set_title(f"{label}: simulated against predicted")
+        bottom.plot(t, sim - pred, color=SIMULATED, lw=0.9)
+        bottom.set_xlabel("time (s)")
+        bottom.set_ylabel("simulated - predicted")
+        bottom.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
+        return _svg(figure)
+
+
+def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequence[dict]
+          ) -> str:
+    """For each quantity: simulated and predicted against the swept parameter (top) and
+    the error with its tolerance (bottom, log scale where positive)."""
+    n = max(1, len(quantities))
+    with matplotlib.rc_context(_STYLE):
+        figure, axes = _figure(width=3.2 * n, height=5.0, rows=2, cols=n)
+        x = np.asarray(values, dtype=float)
+        for i, q in enumerate(quantities):
+            top, bottom = axes[i], axes[n + i]
+            top.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
+            top.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED,
+                     label="simulated")
+            top.set_title(q["name"])
+            top.set_ylabel(q["unit"])
+            top.legend(loc="best", fontsize=7)
+            errors, tolerances = _floats(q["error"]), _floats(q["tolerance"])
+            positive = np.all(errors[np.isfinite(errors)] > 0) and np.all(tolerances > 0)
+            draw = bottom.semilogy if positive else bottom.plot
+            draw(x, errors, "o", ms=3.5, color=SIMULATED, label="error")
+            draw(x, tolerances, "--", color=TOLERANCE, label="tolerance")
+            bottom.set_xlabel(f"{parameter} ({unit})")
+            bottom.legend(loc="best", fontsize=7)
+        return _svg(figure)
+
+
+def _floats(values: Sequence[float | None]) -> np.ndarray:
+    return np.array([math.nan if v is None else float(v) for v in values])

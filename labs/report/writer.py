@@ -1,0 +1,427 @@
+"""``write_report``: validation results to a folder of HTML, SVG and JSON, atomically.
+
+The report only reads what the engine produced (physics and presentation stay apart): the
+run's trajectories and their compiled models, the comparison and the convergence study.
+Two things are computed here, both generic: the conserved quantities recomputed by MuJoCo
+on the recorded states (:mod:`labs.report.invariants`) and, for a system that declares
+``report_sweep``, one batched :func:`labs.engine.compare.run_many` over that parameter.
+
+Layout of ``DIR``::
+
+    index.html              summary and one row per system and quantity
+    results.json            the ``dynlab validate --json`` document, plus "report"
+    systems/<name>.html     a page per system
+    systems/<name>/*.svg    its figures; view.html its 3-D view (when labs.view imports)
+
+The report is built in a temporary folder beside ``DIR`` and moved over it only when
+complete, so an interrupted or failed run leaves the previous report as it was.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+import os
+import platform
+import shutil
+import tempfile
+from collections.abc import Callable, Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from labs.engine import compare
+from labs.engine.errors import InputError, SimulationFailed
+from labs.engine.system import System
+from labs.report import pages, plots
+from labs.report.invariants import invariants
+
+Progress = Callable[[str], None] | None
+
+#: cases of one run whose invariants are plotted (a batched run may hold many)
+MAX_CASES = 4
+
+
+def write_report(validations: Sequence[compare.ValidationResult], directory: str | os.PathLike,
+                 *, wall_time: float, progress: Progress = None) -> Path:
+    """Write the validation report of ``validations`` to ``directory`` and return its path.
+
+    Args:
+      validations: the results of :func:`labs.engine.compare.validate`, one per system,
+        in the order the index lists them.
+      directory: the report's folder; replaced as a whole if it holds a previous report,
+        refused if it holds anything else.
+      wall_time: the total run time (s) shown in the summary.
+      progress: called once per system with a short message, before its page is made
+        (the CLI draws the bar: one step a system).
+
+    Raises:
+      InputError: ``directory`` exists and is not a report (nothing is replaced).
+    """
+    target = Path(directory).absolute()
+    _check_target(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial",
+                                    dir=target.parent))
+    try:
+        _build(list(validations), staging, wall_time=wall_time, progress=progress)
+        _make_public(staging)
+        _replace(staging, target)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return target
+
+
+# ---- the folder --------------------------------------------------------------------------
+
+def _check_target(target: Path) -> None:
+    if not target.exists():
+        return
+    if not target.is_dir():
+        raise InputError(f"report directory {target} exists and is not a directory")
+    if any(target.iterdir()) and not ((target / "results.json").is_file()
+                                      and (target / "index.html").is_file()):
+        raise InputError(f"report directory {target} exists and is not a dynlab report "
+                         "(no results.json and index.html); refusing to replace it")
+
+
+def _make_public(folder: Path) -> None:
+    """mkdtemp makes a private folder: give the report the permissions of a new folder."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(folder, 0o777 & ~umask)
+
+
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths in one step (Linux renameat2 RENAME_EXCHANGE); False if unsupported."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    result = renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
+    return result == 0
+
+
+def _replace(staging: Path, target: Path) -> None:
+    """Put the finished ``staging`` folder at ``target``, removing a previous report."""
+    if not target.exists():
+        os.rename(staging, target)
+        return
+    if _exchange(staging, target):
+        shutil.rmtree(staging)  # now the previous report
+        return
+    previous = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".previous",
+                                     dir=target.parent))
+    os.rmdir(previous)
+    os.rename(target, previous)
+    os.rename(staging, target)
+    shutil.rmtree(previous)
+
+
+# ---- the content -------------------------------------------------------------------------
+
+def _say(progress: Progress, message: str) -> None:
+    if progress:
+        progress(message)
+
+
+def _registry_system(name: str) -> System:
+    from labs.catalog import registry
+
+    return registry().get(name)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return _jsonable(value.item())
+    return value
+
+
+def _environment(wall_time: float) -> dict[str, Any]:
+    try:
+        project = metadata.version("dynlab")
+    except metadata.PackageNotFoundError:
+        project = "unknown"
+    return {
+        "dynlab": project,
+        "mujoco": mujoco.__version__,
+        "python": platform.python_version(),
+        "machine": f"{platform.system()} {platform.release()} {platform.machine()}, "
+                   f"{os.cpu_count()} CPUs",
+        "wall_time": float(wall_time),
+    }
+
+
+def _build(validations: list[compare.ValidationResult], folder: Path, *, wall_time: float,
+           progress: Progress) -> None:
+    documents = [v.to_json() for v in validations]
+    passed = all(v.passed for v in validations)
+    environment = _environment(wall_time)
+    (folder / "systems").mkdir()
+    for i, validation in enumerate(validations):
+        name = validation.run.system
+        _say(progress, f"report: {name}")
+        _system(validation, documents[i], folder / "systems")
+    document = {"passed": passed, "systems": documents, "report": environment}
+    (folder / "results.json").write_text(
+        json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    summary = [
+        ("quantities passing", f"{sum(q['passed'] for d in documents for q in d['quantities'])}"
+                               f" of {sum(len(d['quantities']) for d in documents)}"),
+        ("systems passing", f"{sum(v.passed for v in validations)} of {len(validations)}"),
+        ("total run time", f"{wall_time:.3g} s"),
+        ("dynlab", environment["dynlab"]),
+        ("MuJoCo", environment["mujoco"]),
+        ("Python", environment["python"]),
+        ("machine", environment["machine"]),
+    ]
+    (folder / "index.html").write_text(
+        pages.index_page(documents, summary=summary, passed=passed), encoding="utf-8")
+
+
+def _safe_name(name: str) -> str:
+    if not name or not all(c.isalnum() or c in "_-" for c in name):
+        raise ValueError(f"system name {name!r} is not a safe file name")
+    return name
+
+
+def _system(validation: compare.ValidationResult, document: dict, folder: Path) -> None:
+    run = validation.run
+    name = _safe_name(run.system)
+    system = _registry_system(name)
+    p = system.params(run.parameters)
+    assets = folder / name
+    assets.mkdir()
+    figures: dict[str, list[pages.Figure]] = {}
+
+    def figure(group: str, file: str, svg: str, caption: str) -> None:
+        (assets / file).write_text(svg, encoding="utf-8")
+        figures.setdefault(group, []).append(pages.Figure(file, caption))
+
+    conv = validation.convergence
+    figure("convergence", "convergence.svg", plots.convergence(
+        conv.parameter_values if conv.parameter else conv.timesteps, conv.errors,
+        observed_order=conv.observed_order, expected_order=conv.expected_order,
+        quantity=conv.quantity,
+        axis_label=conv.parameter if conv.parameter else "timestep (s)"),
+        f"error of {conv.quantity} against the "
+        f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope")
+
+    invariant_rows, not_conserved = [], []
+    cases = run.trajectories[:MAX_CASES]
+    for k, trajectory in enumerate(cases):
+        label = f" (case {k + 1})" if len(cases) > 1 else ""
+        found = invariants(trajectory)
+        not_conserved += [reason + label for reason in found.not_conserved]
+        for j, invariant in enumerate(found.conserved):
+            file = f"invariant_{k + 1}_{j + 1}.svg"
+            figure("invariants", file, plots.invariant_drift(invariant),
+                   f"{invariant.name}{label}: change relative to {invariant.scale_meaning} "
+                   f"({invariant.scale:.4g} {invariant.unit})")
+            invariant_rows.append((invariant.name + label, invariant.why, invariant.max_drift,
+                                   file))
+
+    history = _time_history(system, run, p)
+    for j, (label, curve) in enumerate(sorted((history or {}).items())):
+        figure("history", f"history_{j + 1}.svg", plots.time_history(label, curve),
+               f"{label}: simulated and predicted against time, and their difference")
+
+    sweep_table, sweep_note = None, ""
+    if system.report_sweep is not None:
+        sweep_table, sweep_note, svg = _sweep(system, run.parameters)
+        if svg:
+            figure("sweep", "sweep.svg", svg, sweep_note)
+
+    view_file, view_note = _view(system, run, assets)
+
+    model = run.trajectories[0].model if run.trajectories else None
+    page = pages.SystemPage(
+        name=name, title=system.title, section=system.section, notes=system.notes,
+        passed=validation.passed, run=document,
+        parameters=[{**q.to_json(), "value": run.parameters[q.name]}
+                    for q in system.parameters()],
+        model_settings=_model_settings(model, len(run.trajectories)) if model else [],
+        contact_rows=_contact_rows(model) if model else [],
+        joint_rows=_joint_rows(model) if model else [],
+        invariants=invariant_rows, not_conserved=not_conserved, figures=figures,
+        sweep_table=sweep_table, sweep_note=sweep_note, view_file=view_file,
+        view_note=view_note, wall_time=run.wall_time,
+    )
+    (folder / f"{name}.html").write_text(pages.system_page(page), encoding="utf-8")
+
+
+def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None:
+    """The system's own time history, else its closed-form qpos against the simulated one
+    for every hinge and slide joint (first case), else None."""
+    if not run.trajectories:
+        return None
+    history = system.time_history(run.trajectories, p)
+    if history is not None:
+        return history
+    trajectory = run.trajectories[0]
+    predicted = system.analytic_qpos(p, trajectory.time)
+    if predicted is None:
+        return None
+    predicted = np.asarray(predicted, dtype=float)
+    model = trajectory.model
+    curves = {}
+    units = {mujoco.mjtJoint.mjJNT_HINGE: "rad", mujoco.mjtJoint.mjJNT_SLIDE: "m"}
+    for j in range(model.njnt):
+        unit = units.get(model.jnt_type[j])
+        if unit is None:
+            continue
+        adr = model.jnt_qposadr[j]
+        curves[f"joint {_name(model, mujoco.mjtObj.mjOBJ_JOINT, j)}"] = {
+            "time": trajectory.time, "simulated": trajectory.qpos[:, adr],
+            "predicted": predicted[:, adr], "unit": unit}
+    return curves or None
+
+
+def _sweep(system: System, parameters: dict[str, float]
+           ) -> tuple[tuple[list[str], list[list[Any]]] | None, str, str | None]:
+    """One batched run over the declared parameter; (table, caption, svg)."""
+    parameter, start, stop, count = system.report_sweep  # type: ignore[misc]
+    unit = next(q.unit for q in system.parameters() if q.name == parameter)
+    values = [float(v) for v in np.linspace(start, stop, int(count))]
+    points = [{**parameters, parameter: v} for v in values]
+    try:
+        results = compare.run_many(system, points)
+    except (InputError, SimulationFailed) as error:
+        return None, f"the sweep of {parameter} from {start:g} to {stop:g} failed: {error}", None
+    quantities = []
+    for i, q in enumerate(system.quantities):
+        rows = [r.quantities[i] for r in results]
+        quantities.append({
+            "name": q.name, "unit": q.unit,
+            "simulated": [r.simulated for r in rows], "predicted": [r.predicted for r in rows],
+            "error": [r.error for r in rows], "tolerance": [r.tolerance for r in rows],
+        })
+    headers = [f"{parameter} ({unit})"]
+    for q in system.quantities:
+        headers += [f"{q.name} predicted", f"{q.name} simulated", f"{q.name} error",
+                    f"{q.name} tolerance", f"{q.name} result"]
+    table = []
+    for v, r in zip(values, results, strict=True):
+        row: list[Any] = [v]
+        for q in r.quantities:
+            # a str cell is HTML (the verdict); numbers are formatted and escaped
+            row += [q.predicted, q.simulated, q.error, q.tolerance, pages.verdict(q.passed)]
+        table.append(row)
+    failed = sum(not r.passed for r in results)
+    caption = (f"{len(values)} runs of {parameter} from {start:g} to {stop:g} {unit} (the other "
+               f"parameters as validated), in one batched rollout: "
+               f"{len(values) - failed} of {len(values)} within every tolerance")
+    svg = plots.sweep(parameter, unit, values, quantities)
+    return (headers, table), caption, svg
+
+
+def _view(system: System, run: compare.RunResult, assets: Path) -> tuple[str | None, str]:
+    """The self-contained meshcat page of the run, if the viewer package is present."""
+    try:
+        from labs.view import static_html
+    except ImportError as error:
+        return None, f"The 3-D view is unavailable: labs.view does not import ({error})."
+    try:
+        page = static_html(system, run)
+    except (InputError, SimulationFailed, ValueError, RuntimeError) as error:
+        return None, f"The 3-D view could not be made: {type(error).__name__}: {error}"
+    if isinstance(page, os.PathLike):
+        shutil.copyfile(page, assets / "view.html")
+    else:
+        data = page.encode("utf-8") if isinstance(page, str) else bytes(page)
+        (assets / "view.html").write_bytes(data)
+    return "view.html", ("The run in 3-D (meshcat, self-contained: drag to turn, scroll to "
+                         "zoom, the Animations panel plays it).")
+
+
+# ---- model facts -------------------------------------------------------------------------
+
+def _enum_name(enum: Any, value: int, prefix: str) -> str:
+    return enum(int(value)).name.removeprefix(prefix)
+
+
+def _flags(enum: Any, value: int, prefix: str) -> str:
+    names = [name.removeprefix(prefix) for name, member in enum.__members__.items()
+             if name.startswith(prefix) and int(member) and int(value) & int(member)]
+    return ", ".join(names) or "none"
+
+
+def _vec(values: Any) -> str:
+    return " ".join(f"{float(v):.6g}" for v in np.ravel(values))
+
+
+def _model_settings(model: mujoco.MjModel, ncase: int) -> list[tuple[str, str]]:
+    opt = model.opt
+    return [
+        ("integrator", _enum_name(mujoco.mjtIntegrator, opt.integrator, "mjINT_")),
+        ("timestep", f"{opt.timestep:.6g} s"),
+        ("gravity", f"{_vec(opt.gravity)} m/s^2"),
+        ("friction cone", _enum_name(mujoco.mjtCone, opt.cone, "mjCONE_")),
+        ("impratio", f"{opt.impratio:.6g}"),
+        ("constraint solver", f"{_enum_name(mujoco.mjtSolver, opt.solver, 'mjSOL_')}, "
+                              f"{opt.iterations} iterations, tolerance {opt.tolerance:.3g}"),
+        ("noslip iterations", str(opt.noslip_iterations)),
+        ("disabled", _flags(mujoco.mjtDisableBit, opt.disableflags, "mjDSBL_")),
+        ("enabled", _flags(mujoco.mjtEnableBit, opt.enableflags, "mjENBL_")),
+        ("density, viscosity", f"{opt.density:.6g} kg/m^3, {opt.viscosity:.6g} Pa s"),
+        ("sizes", f"nq {model.nq}, nv {model.nv}, bodies {model.nbody}, geoms {model.ngeom}, "
+                  f"actuators {model.nu}, equality constraints {model.neq}, sensors "
+                  f"{model.nsensor}"),
+        ("cases in the run", str(ncase)),
+    ]
+
+
+def _name(model: mujoco.MjModel, kind: mujoco.mjtObj, index: int) -> str:
+    return mujoco.mj_id2name(model, kind, index) or f"#{index}"
+
+
+def _contact_rows(model: mujoco.MjModel) -> list[list[str]]:
+    """The geoms that can collide with some geom of another body, or sit in a pair."""
+    contype, conaffinity = model.geom_contype, model.geom_conaffinity
+    touching = set()
+    for i in range(model.ngeom):
+        for j in range(i + 1, model.ngeom):
+            if model.geom_bodyid[i] == model.geom_bodyid[j]:
+                continue
+            if (contype[i] & conaffinity[j]) or (contype[j] & conaffinity[i]):
+                touching.update((i, j))
+    for k in range(model.npair):
+        touching.update((int(model.pair_geom1[k]), int(model.pair_geom2[k])))
+    return [[
+        _name(model, mujoco.mjtObj.mjOBJ_GEOM, g),
+        _enum_name(mujoco.mjtGeom, model.geom_type[g], "mjGEOM_"),
+        str(int(model.geom_condim[g])), _vec(model.geom_friction[g]),
+        _vec(model.geom_solref[g]), _vec(model.geom_solimp[g]),
+        f"{model.geom_margin[g]:.6g}", str(int(model.geom_priority[g])),
+    ] for g in sorted(touching)]
+
+
+def _joint_rows(model: mujoco.MjModel) -> list[list[str]]:
+    rows = []
+    for j in range(model.njnt):
+        dof = model.jnt_dofadr[j]
+        limited = bool(model.jnt_limited[j])
+        rows.append([
+            _name(model, mujoco.mjtObj.mjOBJ_JOINT, j),
+            _enum_name(mujoco.mjtJoint, model.jnt_type[j], "mjJNT_"),
+            f"{model.dof_damping[dof]:.6g}", f"{model.jnt_stiffness[j]:.6g}",
+            f"{model.dof_armature[dof]:.6g}", f"{model.dof_frictionloss[dof]:.6g}",
+            _vec(model.jnt_range[j]) if limited else "unlimited",
+        ])
+    return rows
