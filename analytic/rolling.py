@@ -1,0 +1,235 @@
+"""Rolling: down an incline, from sliding to rolling, the rolling disk and its stability.
+
+Housner & Hudson, *Applied Mechanics: Dynamics*, 7.11 (plane motion of a rigid body:
+rolling on an incline, the struck ball), 7.15 (the rolling disk in steady motion) and
+7.16 (stability of the upright rolling disk). SI units, angles in radians.
+
+The textbook's contact is rigid: the body touches the ground at one point (or line) that
+does not move. MuJoCo's contact is a soft constraint, and the last part of this module
+states in closed form what that changes for a body at rest on (or rolling over) a plane:
+the steady penetration, the effective rolling radius and the creep (slip) speed. Those
+functions follow MuJoCo's documented constraint model (Computation chapter: solref,
+solimp, impratio) but are written here from the formulas, never by calling MuJoCo.
+"""
+
+from __future__ import annotations
+
+import math
+
+from scipy import optimize
+
+# ---- rolling on an incline (7.11) --------------------------------------------------------
+
+#: k^2 / r^2 (radius of gyration about the rolling axis over the rolling radius)
+INERTIA_RATIO = {"sphere": 2 / 5, "cylinder": 1 / 2, "hoop": 1.0}
+
+
+def incline_acceleration(g: float, alpha: float, inertia_ratio: float) -> float:
+    """Acceleration of a body rolling without slip down an incline of angle alpha (7.11):
+
+    m a = m g sin(alpha) - F,  I a / r = F r  =>  a = g sin(alpha) / (1 + k^2/r^2)  [m/s^2]
+
+    with ``inertia_ratio`` = k^2 / r^2 (2/5 sphere, 1/2 solid cylinder, 1 thin hoop).
+    """
+    return g * math.sin(alpha) / (1 + inertia_ratio)
+
+
+def incline_friction_force(mass: float, g: float, alpha: float, inertia_ratio: float) -> float:
+    """Friction the incline must supply for rolling without slip (7.11):
+    F = m g sin(alpha) (k^2/r^2) / (1 + k^2/r^2)  [N], up the slope."""
+    return mass * g * math.sin(alpha) * inertia_ratio / (1 + inertia_ratio)
+
+
+def friction_needed(alpha: float, inertia_ratio: float) -> float:
+    """Least coefficient of friction for rolling without slip (7.11):
+    F <= mu N = mu m g cos(alpha)  =>  mu >= tan(alpha) / (1 + r^2/k^2)  [1]."""
+    return math.tan(alpha) / (1 + 1 / inertia_ratio)
+
+
+def sliding_acceleration(g: float, alpha: float, mu: float) -> float:
+    """Acceleration of the centre when the body slides (mu below :func:`friction_needed`):
+    a = g (sin(alpha) - mu cos(alpha))  [m/s^2] (7.11)."""
+    return g * (math.sin(alpha) - mu * math.cos(alpha))
+
+
+# ---- the struck ball: sliding, then rolling (7.11) ---------------------------------------
+
+def roll_start_time(v0: float, mu: float, g: float, inertia_ratio: float = 2 / 5,
+                    radius_ratio: float = 1.0) -> float:
+    """Time at which a ball launched at v0 with no spin stops slipping (7.11) [s].
+
+    While it slides, friction mu m g slows the centre, v = v0 - mu g t, and spins the ball,
+    w = mu m g r_c t / I. Slip ends when v = w r_c:
+    t = v0 / (mu g (1 + r_c^2 / k^2)); for a solid sphere rolling on its own radius
+    (r_c = r, k^2 = 2 r^2 / 5) t = 2 v0 / (7 mu g).
+
+    ``radius_ratio`` = r_c / r, the distance from the centre to the contact point over the
+    ball's radius (1 for the rigid contact; see :func:`effective_radius`).
+    """
+    return v0 / (mu * g * (1 + radius_ratio**2 / inertia_ratio))
+
+
+def rolling_speed(v0: float, inertia_ratio: float = 2 / 5, radius_ratio: float = 1.0) -> float:
+    """Speed once rolling, for a ball launched at v0 with no spin (7.11) [m/s].
+
+    Angular momentum about the contact line is kept (friction and the normal force pass
+    through it): m v0 r_c = m v r_c + I w, w = v / r_c  =>  v = v0 / (1 + k^2 / r_c^2);
+    5/7 v0 for a solid sphere on its own radius.
+    """
+    return v0 / (1 + inertia_ratio / radius_ratio**2)
+
+
+def sliding_distance(v0: float, mu: float, g: float, inertia_ratio: float = 2 / 5,
+                     radius_ratio: float = 1.0) -> float:
+    """Distance the centre travels while the ball slides: v0 t - mu g t^2 / 2  [m]."""
+    t = roll_start_time(v0, mu, g, inertia_ratio, radius_ratio)
+    return v0 * t - 0.5 * mu * g * t * t
+
+
+# ---- the rolling disk in steady circular motion (7.15) -----------------------------------
+
+def disk_precession_squared(radius: float, mass: float, axial_inertia: float,
+                            diametral_inertia: float, g: float, tilt: float,
+                            path_radius: float) -> float:
+    """Square of the precession rate Omega of a disk in steady circular rolling (7.15).
+
+    The disk (radius a, axial moment C, diametral A about its centre G) leans by ``tilt``
+    theta from the vertical toward the centre of the circle that G describes with radius
+    R (``path_radius``). Rolling: G's speed V = Omega R = -a w3 (w3 the angular velocity
+    component on the axis). The moment of momentum about G, H = A Omega cos(theta) u +
+    C w3 n, turns with the heading at Omega; its rate equals the moment of the contact
+    force (N = m g, F = -m Omega^2 R toward the centre) about G:
+
+    Omega^2 cos(theta) [R (C/a + m a) + A sin(theta)] = m g a sin(theta)  [rad^2/s^2].
+
+    A thin uniform disk (C = m a^2/2, A = m a^2/4): Omega^2 = g tan(theta)/(3R/2 + a sin(theta)/4).
+    """
+    a, c, A = radius, axial_inertia, diametral_inertia
+    return mass * g * a * math.tan(tilt) / (path_radius * (c / a + mass * a)
+                                            + A * math.sin(tilt))
+
+
+def disk_steady_circle(radius: float, mass: float, axial_inertia: float,
+                       diametral_inertia: float, g: float, tilt: float,
+                       speed: float) -> tuple[float, float]:
+    """Radius R of the circle the centre describes and the precession rate Omega = V / R,
+    for a disk rolling steadily at tilt theta with its centre moving at ``speed`` V (7.15).
+
+    Putting Omega = V / R in :func:`disk_precession_squared` gives a quadratic in 1/R:
+    V^2 A sin(theta) cos(theta) (1/R)^2 + V^2 (C/a + m a) cos(theta) (1/R) - m g a sin(theta)
+    = 0, whose positive root is taken. Returns (R [m], Omega [rad/s]).
+    The contact point's circle has radius R + a sin(theta).
+    """
+    if not 0 < tilt < math.pi / 2:
+        raise ValueError(f"tilt must be in (0, pi/2), got {tilt}")
+    a, c, A = radius, axial_inertia, diametral_inertia
+    q2 = speed**2 * A * math.sin(tilt) * math.cos(tilt)
+    q1 = speed**2 * (c / a + mass * a) * math.cos(tilt)
+    q0 = -mass * g * a * math.sin(tilt)
+    inverse_radius = (-q1 + math.sqrt(q1 * q1 - 4 * q2 * q0)) / (2 * q2)
+    path_radius = 1 / inverse_radius
+    return path_radius, speed / path_radius
+
+
+# ---- stability of the upright rolling disk (7.16) ----------------------------------------
+
+def disk_critical_spin(radius: float, mass: float, axial_inertia: float,
+                       diametral_inertia: float, g: float) -> float:
+    """Least spin w for which upright straight rolling is stable (7.16) [rad/s]:
+
+    w^2 > m g a A / (C (C + m a^2));  thin uniform disk: w^2 > g / (3 a).
+    """
+    a, c, A = radius, axial_inertia, diametral_inertia
+    return math.sqrt(mass * g * a * A / (c * (c + mass * a * a)))
+
+
+def disk_wobble_frequency(radius: float, mass: float, axial_inertia: float,
+                          diametral_inertia: float, g: float, spin: float) -> float:
+    """Angular frequency of the small tilt oscillation of an upright disk rolling straight
+    at spin w (7.16), from the linearized equations:
+
+    lambda^2 = [C (C + m a^2) w^2 - A m g a] / (A (A + m a^2))  [rad^2/s^2];
+
+    real above the critical spin (wobble), imaginary below (the disk falls; the returned
+    value is then negative: minus the growth rate).
+    """
+    a, c, A = radius, axial_inertia, diametral_inertia
+    square = (c * (c + mass * a * a) * spin**2 - A * mass * g * a) / (A * (A + mass * a * a))
+    return math.copysign(math.sqrt(abs(square)), square)
+
+
+def thin_disk_inertia(mass: float, radius: float) -> tuple[float, float]:
+    """Axial and diametral moments of a thin uniform disk: C = m a^2/2, A = m a^2/4 (7.4)."""
+    return mass * radius**2 / 2, mass * radius**2 / 4
+
+
+# ---- MuJoCo's soft contact in closed form ------------------------------------------------
+
+def impedance(violation: float, dmin: float, dmax: float, width: float,
+              midpoint: float = 0.5, power: float = 2.0) -> float:
+    """MuJoCo's constraint impedance d(x) in [dmin, dmax] (solimp) at penetration x [1]:
+
+    r = x / width; y = r^p / m^(p-1) for r < m, 1 - (1 - r)^p / (1 - m)^(p-1) otherwise;
+    d = dmin + y (dmax - dmin); d = dmax beyond the width.
+    """
+    if width <= 0 or violation >= width:
+        return dmax
+    r = max(violation, 0.0) / width
+    if r < midpoint:
+        y = r**power / midpoint ** (power - 1)
+    else:
+        y = 1 - (1 - r) ** power / (1 - midpoint) ** (power - 1)
+    return dmin + y * (dmax - dmin)
+
+
+def contact_penetration(load_per_mass: float, timeconst: float, dampratio: float,
+                        dmin: float, dmax: float, width: float, midpoint: float = 0.5,
+                        power: float = 2.0) -> float:
+    """Steady penetration x [m] of a MuJoCo contact carrying a static load.
+
+    A contact row's reference acceleration is aref = -B v - K d(x) (-x) with
+    K = 1 / (dmax^2 tc^2 zeta^2); its force solves f = (aref - a_free) / (A + R) with the
+    regularizer R = (1 - d)/d * A_hat, where A_hat is MuJoCo's approximation of the row's
+    inverse inertia: 1/m for a contact on a free body's centre-line. At rest the row's
+    acceleration is zero, so aref = R f; with f/m = ``load_per_mass`` (the normal force
+    on this contact over the body's mass, e.g. g cos(alpha) / n for n equal contacts):
+
+    K d(x) x = (1 - d(x))/d(x) * load_per_mass  =>  x = (1-d) dmax^2 tc^2 zeta^2 f/(m d^2).
+    """
+    stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
+
+    def residual(x: float) -> float:
+        d = impedance(x, dmin, dmax, width, midpoint, power)
+        return stiffness * d * x - (1 - d) / d * load_per_mass
+
+    upper = 1.0
+    while residual(upper) < 0:
+        upper *= 2
+    return float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+
+
+def effective_radius(radius: float, penetration: float) -> float:
+    """Rolling radius of a soft contact [m]: the contact point lies midway between the
+    two surfaces, r - x/2 from the centre, and the no-slip row acts on that point, so
+    the body rolls as if its radius were r - x/2 (its centre sits x lower, at r - x)."""
+    return radius - penetration / 2
+
+
+def creep_speed(friction_per_mass: float, timeconst: float, dmax: float, impedance_value: float,
+                impratio: float) -> float:
+    """Steady slip (creep) speed of a soft frictional contact carrying friction F [m/s].
+
+    A friction row has no position term: aref = -B v with B = 2/(dmax tc). At a steady
+    slip its acceleration is zero, so aref = R_t f, with R_t = R_n / impratio and
+    R_n = (1 - d)/d / m (see :func:`contact_penetration`):
+    v = (1 - d)/d * (F/m) / impratio * dmax tc / 2.
+    """
+    d = impedance_value
+    return (1 - d) / d * friction_per_mass / impratio * dmax * timeconst / 2
+
+
+def soft_inertia_ratio(inertia_ratio: float, radius: float, penetration: float) -> float:
+    """k^2 / r_c^2 with the soft contact's rolling radius r_c = r - x/2 [1]: what replaces
+    the textbook's k^2/r^2 in every rolling formula of this module."""
+    return inertia_ratio * (radius / effective_radius(radius, penetration)) ** 2
+
