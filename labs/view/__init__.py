@@ -1,0 +1,80 @@
+"""3-D views of the labs in the browser, with meshcat's viewer and a server of our own.
+
+* :func:`static_html`: one self-contained page that plays the recorded run offline.
+* :func:`serve`: the same scene from an in-process tornado server on 127.0.0.1 (free
+  port from the OS, Host header restricted to localhost names, no child process), or
+  with ``live=True`` an open-ended simulation streamed in real time.
+* :func:`notebook`: the offline page for display in a Jupyter cell.
+
+The viewer reads a ``RunResult``'s trajectories (``labs.engine.compare.run``) and the
+system's declarations (``overlays``, ``analytic_qpos``); it never steps the physics,
+except in live mode, which steps the engine's own compiled model in a background thread.
+meshcat, tornado and umsgpack are imported only inside this package.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from labs.engine.system import System
+
+
+def record(system: System, result: Any, *, case: int = 0, play: bool = True):  # noqa: ANN201
+    """The scene recorder and the :class:`~labs.view.recording.Recording` of a run."""
+    from labs.view.recording import record_run
+    from labs.view.scene import SceneRecorder
+
+    recorder = SceneRecorder()
+    return recorder, record_run(system, result, recorder, case=case, play=play)
+
+
+def static_html(system: System, result: Any, *, case: int = 0) -> str:
+    """A self-contained HTML page that plays ``result`` (a RunResult) offline, looping.
+
+    Inlines meshcat's viewer script (about 0.85 MB) and the scene (float32 msgpack,
+    base64): a few seconds of a pendulum come to about 0.9 MB.
+    """
+    from labs.view.page import offline_page
+
+    recorder, recording = record(system, result, case=case)
+    return offline_page(recording.caption, recording.system_path, recorder.messages())
+
+
+def serve(system: System, result: Any, *, open_browser: bool = True, live: bool = False,
+          block: bool = True, case: int = 0, announce: bool = True) -> Any:
+    """Serve the view of ``result`` on http://127.0.0.1:<free port>/ and print the URL.
+
+    ``live``: instead of the recording, simulate the system at the run's parameters in
+    real time, open-ended, and stream the poses. ``block`` (the CLI's way): serve until
+    Ctrl-C (or SIGTERM, or the parent process dying), then stop and return the stopped
+    :class:`~labs.view.server.ViewServer`; ``block=False`` returns it running (tests,
+    notebooks): call ``close()`` when done.
+    """
+    from labs.view.server import ViewServer
+
+    server = ViewServer.for_run(system, result, live=live, case=case)
+    server.start()
+    if announce:
+        print(f"dynlab view: {server.url}  (Ctrl-C stops)", flush=True)
+    if open_browser:
+        server.open_browser()
+    if block:
+        server.serve_until_interrupted()
+    return server
+
+
+def notebook(system: System, result: Any, *, height: int = 480, case: int = 0):  # noqa: ANN201
+    """The view for a Jupyter cell: the offline page in an iframe (needs no server).
+
+    Return it as the cell's last expression: ``notebook(system, result)``.
+    """
+    import html
+
+    from IPython.display import HTML
+
+    page = static_html(system, result, case=case)
+    return HTML(f'<iframe srcdoc="{html.escape(page, quote=True)}" '
+                f'style="width: 100%; height: {int(height)}px; border: none"></iframe>')
+
+
+__all__ = ["notebook", "record", "serve", "static_html"]

@@ -1,0 +1,148 @@
+"""Poses and overlay vectors from recorded states, through MuJoCo's own kinematics.
+
+Nothing here steps the physics: each recorded state (qpos, qvel, act, time) is written
+into an ``MjData`` and evaluated with ``mj_kinematics`` (poses) or ``mj_forward`` plus
+``mj_subtreeVel`` (velocities and momenta for vectors), so the view shows exactly the
+frames MuJoCo computed (``geom_xpos``, ``geom_xmat``, ``site_xpos``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from labs.engine.overlays import Vector
+
+
+@dataclass
+class Poses:
+    """World poses at n samples: geoms (n, ngeom, 3) and (n, ngeom, 3, 3), sites (n, nsite, 3)."""
+
+    geom_xpos: np.ndarray
+    geom_xmat: np.ndarray
+    site_xpos: np.ndarray
+
+
+def poses(model: mujoco.MjModel, qpos: np.ndarray) -> Poses:
+    """Geom and site frames for each row of ``qpos`` (n, nq), by ``mj_kinematics``."""
+    data = mujoco.MjData(model)
+    qpos = np.atleast_2d(np.asarray(qpos, dtype=float))
+    n = qpos.shape[0]
+    geom_xpos = np.empty((n, model.ngeom, 3))
+    geom_xmat = np.empty((n, model.ngeom, 3, 3))
+    site_xpos = np.empty((n, model.nsite, 3))
+    for k in range(n):
+        data.qpos[:] = qpos[k]
+        mujoco.mj_kinematics(model, data)
+        geom_xpos[k] = data.geom_xpos
+        geom_xmat[k] = data.geom_xmat.reshape(-1, 3, 3)
+        site_xpos[k] = data.site_xpos
+    return Poses(geom_xpos, geom_xmat, site_xpos)
+
+
+def moving_geoms(model: mujoco.MjModel) -> list[int]:
+    """Geoms on bodies that can move (a body with a joint in its chain, or mocap)."""
+    moving = []
+    for geom in range(model.ngeom):
+        body = int(model.geom_bodyid[geom])
+        while body > 0:
+            if model.body_jntnum[body] > 0 or model.body_mocapid[body] >= 0:
+                moving.append(geom)
+                break
+            body = int(model.body_parentid[body])
+    return moving
+
+
+def anchor_position(model: mujoco.MjModel, data: mujoco.MjData, name: str) -> np.ndarray:
+    """World position of site ``name``, else of body ``name`` (its frame's origin)."""
+    try:
+        return np.array(data.site(name).xpos)
+    except KeyError:
+        pass
+    try:
+        return np.array(data.body(name).xpos)
+    except KeyError:
+        raise KeyError(f"overlay anchor {name!r} is neither a site nor a body of the model "
+                       f"{model.names[:40]!r}") from None
+
+
+def vector_value(model: mujoco.MjModel, data: mujoco.MjData, vector: Vector) -> np.ndarray:
+    """The vector of ``vector`` at the state in ``data`` (after mj_forward), world frame.
+
+    angular_velocity: w of the body (mj_objectVelocity, world axes);
+    angular_momentum: H_P = H_G + (r_G - r_P) x m v_G of the body's subtree about the
+    anchor P (mj_subtreeVel gives H_G about the subtree's centre of mass G and v_G);
+    gravity_torque: (r_G - r_P) x m g about P.
+    """
+    if vector.kind == "sensor":
+        sensor = model.sensor(vector.sensor)
+        adr, dim = int(sensor.adr[0]), int(sensor.dim[0])
+        if dim != 3:
+            raise ValueError(f"vector {vector.name!r}: sensor {vector.sensor!r} has {dim} "
+                             "values, not 3")
+        return np.array(data.sensordata[adr : adr + 3])
+    body = model.body(vector.body).id
+    if vector.kind == "angular_velocity":
+        velocity = np.zeros(6)
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, body, velocity, 0)
+        return velocity[:3]
+    point = anchor_position(model, data, vector.at)
+    arm = data.subtree_com[body] - point
+    mass = float(model.body_subtreemass[body])
+    if vector.kind == "angular_momentum":
+        mujoco.mj_subtreeVel(model, data)
+        return data.subtree_angmom[body] + np.cross(arm, mass * data.subtree_linvel[body])
+    if vector.kind == "gravity_torque":
+        return np.cross(arm, mass * model.opt.gravity)
+    raise ValueError(f"vector {vector.name!r}: unknown kind {vector.kind!r}")
+
+
+def vectors_over_time(model: mujoco.MjModel, time: np.ndarray, qpos: np.ndarray,
+                      qvel: np.ndarray, act: np.ndarray, sensordata: np.ndarray,
+                      vectors: tuple[Vector, ...]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """For each vector: (origins (n, 3), values (n, 3)) at the n recorded states.
+
+    Sensor vectors are read from the recorded ``sensordata`` (evaluated with the run);
+    the others from ``mj_forward`` at each state.
+    """
+    data = mujoco.MjData(model)
+    out = {v.name: (np.empty((len(time), 3)), np.empty((len(time), 3))) for v in vectors}
+    for k in range(len(time)):
+        data.time = time[k]
+        data.qpos[:] = qpos[k]
+        data.qvel[:] = qvel[k]
+        if model.na:
+            data.act[:] = act[k]
+        mujoco.mj_forward(model, data)
+        if model.nsensordata:
+            data.sensordata[:] = sensordata[k]
+        for v in vectors:
+            origins, values = out[v.name]
+            origins[k] = anchor_position(model, data, v.at)
+            values[k] = vector_value(model, data, v)
+    return out
+
+
+def rotation_angles(xmat: np.ndarray) -> np.ndarray:
+    """Rotation angle (rad) between successive frames: (n, m, 3, 3) -> (n - 1, m)."""
+    relative = np.einsum("kgji,kgjl->kgil", xmat[:-1], xmat[1:])
+    cos = (np.trace(relative, axis1=-2, axis2=-1) - 1) / 2
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def rotation_z_to(direction: np.ndarray) -> np.ndarray:
+    """A rotation matrix taking +z to the unit vector along ``direction`` (identity at 0)."""
+    length = float(np.linalg.norm(direction))
+    if length == 0:
+        return np.eye(3)
+    z = direction / length
+    axis = np.cross([0.0, 0.0, 1.0], z)
+    s, c = float(np.linalg.norm(axis)), float(z[2])
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    axis /= s
+    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    angle = np.arctan2(s, c)
+    return np.eye(3) + np.sin(angle) * skew + (1 - np.cos(angle)) * skew @ skew

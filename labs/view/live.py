@@ -1,0 +1,232 @@
+"""``--live``: an open-ended simulation streamed to the page in real time.
+
+The one place the viewer drives time. The model, its parameters and its initial state
+come from the engine's own build functions (``build_model``, ``initial_states``, the
+system's ``controls`` for as long as the recorded run lasted); a background thread steps
+that model with ``mj_step`` at the run's integrator and timestep, keeping simulated time
+with the wall clock, and publishes the poses :data:`FRAME_RATE` times a second. Any MuJoCo
+warning stops it with a message (``error``), as in the engine.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from labs.engine.build import build_model, initial_states
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import STATE_SPEC
+from labs.engine.system import System
+from labs.view import kinematics
+from labs.view.recording import (
+    _bounds,
+    _draw_arrow,
+    _draw_trail,
+    arrow_pose,
+    caption_of,
+    role_rgba,
+    system_path,
+)
+from labs.view.scene import (
+    SceneRecorder,
+    drawn_geoms,
+    geom_name,
+    geom_parts,
+    geom_rgba,
+    material,
+    pose,
+    set_camera,
+    set_floor,
+)
+
+FRAME_RATE = 30.0
+#: points kept in a live trail (the last few seconds)
+TRAIL_POINTS = 300
+#: the trail is re-sent every this many frames
+TRAIL_EVERY = 3
+#: if the simulation falls this far behind the clock (s), it skips ahead instead
+MAX_LAG = 0.25
+
+
+class LiveSimulation:
+    """Steps ``system`` at ``result``'s parameters in real time and publishes the scene."""
+
+    def __init__(self, system: System, result: Any, recorder: SceneRecorder, *,
+                 case: int = 0) -> None:
+        self.system, self.recorder = system, recorder
+        self.p = system.params(result.parameters)
+        self.model = build_model(system, self.p, integrator=result.integrator,
+                                 timestep=result.timestep)
+        self.initial_state = initial_states(system, self.model, self.p)[case]
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_setState(self.model, self.data, self.initial_state, STATE_SPEC)
+        mujoco.mj_forward(self.model, self.data)
+        nstep = max(1, int(math.ceil(result.duration / result.timestep - 1e-9)))
+        controls = system.controls(self.model, self.p, nstep)
+        self._controls = None if controls is None else np.asarray(controls)[
+            min(case, np.asarray(controls).shape[0] - 1)]
+        self._control_spec = int(system.control_spec if system.control_spec is not None
+                                 else mujoco.mjtState.mjSTATE_CTRL)
+        self._step = 0
+        self.system_path = system_path(system)
+        self.caption = caption_of(system, result.parameters, float(self.data.time),
+                                  note="live: simulated now, in real time")
+        self.publish: Callable[[list[bytes]], None] = lambda messages: None
+        self.error: str | None = None
+        self.frames = 0
+        #: (simulated time, qpos) of the last frame sent
+        self.last_frame: tuple[float, np.ndarray] = (float(self.data.time),
+                                                     self.data.qpos.copy())
+        self._stop = threading.Event()
+        self._paused = threading.Event()
+        self._idle = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._drawn = drawn_geoms(self.model)
+        self._moving = [g for g in kinematics.moving_geoms(self.model) if g in self._drawn]
+        self._trails = {o.name: collections.deque(maxlen=TRAIL_POINTS)
+                        for o in system.overlays if isinstance(o, Trail)}
+        self._draw_scene()
+
+    # ---- scene -------------------------------------------------------------------------
+    def _path(self, *parts: str) -> str:
+        return "/".join((self.system_path,) + parts)
+
+    def _draw_scene(self) -> None:
+        model, data, recorder = self.model, self.data, self.recorder
+        points = []
+        for geom in self._drawn:
+            path = self._path("geoms", geom_name(model, geom))
+            for child, shape in geom_parts(model, geom, material(geom_rgba(model, geom))).items():
+                recorder[f"{path}/{child}"].set_object(shape)
+            recorder[path].set_transform(pose(data.geom_xpos[geom],
+                                              data.geom_xmat[geom].reshape(3, 3)))
+            if int(model.geom_type[geom]) != 0:
+                # the swing can reach anywhere within the bodies' reach of the fixed frame
+                reach = float(np.linalg.norm(data.geom_xpos[geom])) + model.geom_rbound[geom]
+                points.append((np.array([data.geom_xpos[geom]]), float(model.geom_rbound[geom])))
+                if geom in self._moving:
+                    points.append((np.array([[0.0, 0.0, 0.0]]), reach))
+        centre, radius = _bounds(points)
+        for overlay in self.system.overlays:
+            path = self._path("overlays", overlay.name)
+            if isinstance(overlay, Vector):
+                _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), radius)
+            elif isinstance(overlay, Ghost):
+                for geom in self._moving:
+                    rgba = role_rgba(model, overlay.role, geom_rgba(model, geom))
+                    for child, shape in geom_parts(model, geom,
+                                                   material(rgba, overlay.opacity)).items():
+                        recorder[f"{path}/{geom_name(model, geom)}/{child}"].set_object(shape)
+        if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
+            low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)
+            set_floor(recorder, self.system_path, model, low - 0.05 * radius, centre, radius)
+        else:
+            recorder["/Axes"].set_property("visible", False)
+        set_camera(recorder, centre, radius)
+        self._frame_messages()
+
+    def _frame_messages(self) -> list[bytes]:
+        """Record the current state's poses, overlays and clock; return the messages."""
+        model, data, recorder = self.model, self.data, self.recorder
+        mujoco.mj_forward(model, data)  # derived quantities of the current state only
+        messages = []
+        for geom in self._moving:
+            messages.append(recorder[self._path("geoms", geom_name(model, geom))].set_transform(
+                pose(data.geom_xpos[geom], data.geom_xmat[geom].reshape(3, 3))))
+        for overlay in self.system.overlays:
+            path = self._path("overlays", overlay.name)
+            if isinstance(overlay, Vector):
+                vector = kinematics.vector_value(model, data, overlay) * overlay.scale
+                matrix, length = arrow_pose(kinematics.anchor_position(model, data, overlay.at),
+                                            vector)
+                matrix[:3, 2] *= length  # the arrow's length is its z-scale
+                messages.append(recorder[path].set_transform(matrix))
+            elif isinstance(overlay, Trail):
+                trail = self._trails[overlay.name]
+                trail.append(np.array(data.site(overlay.site).xpos))
+                if len(trail) >= 2 and self.frames % TRAIL_EVERY == 0:
+                    messages.append(_draw_trail(recorder, path, np.array(trail),
+                                                role_rgba(model, overlay.role, np.ones(4))))
+            elif isinstance(overlay, Ghost):
+                qpos = getattr(self.system, overlay.qpos)(self.p, np.array([data.time]))
+                if qpos is None:
+                    continue
+                ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
+                for geom in self._moving:
+                    messages.append(recorder[f"{path}/{geom_name(model, geom)}"].set_transform(
+                        pose(ghost.geom_xpos[0, geom], ghost.geom_xmat[0, geom])))
+        messages.append(recorder[self._path("clock")].set_property("sim_time",
+                                                                    float(data.time)))
+        self.last_frame = (float(data.time), data.qpos.copy())
+        return messages
+
+    # ---- stepping ----------------------------------------------------------------------
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="dynlab-live", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._paused.clear()
+        if self._thread is not None:
+            self._thread.join(5.0)
+
+    def pause(self, timeout: float = 2.0) -> None:
+        """Stop stepping after the frame being sent (returns once it was sent)."""
+        self._idle.clear()
+        self._paused.set()
+        self._idle.wait(timeout)
+
+    def resume(self) -> None:
+        self._paused.clear()
+
+    def _apply_controls(self) -> None:
+        if self._controls is None:
+            return
+        if self._step < self._controls.shape[0]:
+            mujoco.mj_setState(self.model, self.data, self._controls[self._step],
+                               self._control_spec)
+        elif self._step == self._controls.shape[0]:
+            mujoco.mj_setState(self.model, self.data, np.zeros(self._controls.shape[1]),
+                               self._control_spec)
+
+    def _warned(self) -> str | None:
+        for kind, entry in enumerate(self.data.warning):
+            if entry.number > 0:
+                return (f"MuJoCo warning {mujoco.mjtWarning(kind).name} at t = "
+                        f"{self.data.time:.4f} s: the live simulation stopped")
+        return None
+
+    def _run(self) -> None:
+        dt = self.model.opt.timestep
+        wall0, sim0 = time.monotonic(), float(self.data.time)
+        while not self._stop.is_set():
+            started = time.monotonic()
+            if self._paused.is_set():
+                self._idle.set()
+                time.sleep(0.01)
+                wall0, sim0 = time.monotonic(), float(self.data.time)
+                continue
+            target = sim0 + (time.monotonic() - wall0)
+            if target - self.data.time > MAX_LAG:  # fell behind (a busy machine): skip ahead
+                wall0, sim0 = time.monotonic(), float(self.data.time)
+                target = sim0 + 1.0 / FRAME_RATE
+            while self.data.time + 0.5 * dt < target:
+                self._apply_controls()
+                mujoco.mj_step(self.model, self.data)
+                self._step += 1
+            problem = self._warned()
+            if problem is not None:
+                self.error = problem
+                return
+            self.frames += 1
+            self.publish(self._frame_messages())
+            time.sleep(max(0.0, 1.0 / FRAME_RATE - (time.monotonic() - started)))
+        self._idle.set()

@@ -1,0 +1,258 @@
+"""A recorded run as a meshcat scene and animation: every geom, the overlays, the caption.
+
+Reads ``RunResult.trajectories`` (from ``labs.engine.compare.run``) and the system's
+declarations; never steps the physics. The animation plays at true speed: keyframe j is
+recorded sample ``j * stride`` and meshcat's keyframe time is j / fps, so with
+fps = 1 / (stride dt) the page's time is the simulated time. The stride is the largest
+that keeps every geom's turn between keyframes under :data:`MAX_TURN` (three.js slerps
+between keyframes: a spinning top needs more frames than a pendulum) and the frame rate
+at least :data:`MIN_FPS`; a long run is thinned further to at most :data:`MAX_FRAMES`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import meshcat.geometry as mg
+import mujoco
+import numpy as np
+from meshcat.animation import Animation
+
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.system import System
+from labs.view import kinematics
+from labs.view.scene import (
+    Y_TO_Z,
+    SceneRecorder,
+    Shape,
+    drawn_geoms,
+    geom_name,
+    geom_parts,
+    geom_rgba,
+    material,
+    pose,
+    set_camera,
+    set_floor,
+    translation,
+)
+
+MIN_FPS = 30.0
+MAX_FPS = 240.0
+#: largest rotation of a geom between keyframes (rad): slerp then follows the motion
+MAX_TURN = 0.35
+#: keyframes per animation, at most (about 100 kB per moving geom in the offline page)
+MAX_FRAMES = 1500
+#: points of a trail, at most
+MAX_TRAIL_POINTS = 2000
+#: samples examined when choosing the stride (a longer run is examined thinned)
+MAX_EXAMINED = 20000
+
+
+@dataclass
+class Caption:
+    """What the page's caption shows: system, parameters, time."""
+
+    system: str
+    title: str
+    section: str
+    parameters: list[tuple[str, float, str]]
+    start_time: float = 0.0
+    note: str = ""
+
+    def parameter_text(self) -> str:
+        return ", ".join(f"{name} = {value:.4g}{(' ' + unit) if unit and unit != '1' else ''}"
+                         for name, value, unit in self.parameters)
+
+
+@dataclass
+class Recording:
+    """What was recorded: the paths (for tests and the server), timing and the caption."""
+
+    caption: Caption
+    system_path: str
+    geoms: dict[str, str] = field(default_factory=dict)  # geom name -> path
+    overlays: dict[str, str] = field(default_factory=dict)  # overlay name -> path
+    sample_of_frame: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    fps: float = 30.0
+    duration: float = 0.0
+
+
+def system_path(system: System) -> str:
+    return f"/meshcat/{system.name}"
+
+
+def caption_of(system: System, parameters: dict[str, float], start_time: float = 0.0,
+               note: str = "") -> Caption:
+    units = {p.name: p.unit for p in system.parameters()}
+    return Caption(system.name, system.title, system.section,
+                   [(k, float(v), units.get(k, "")) for k, v in parameters.items()],
+                   start_time, note)
+
+
+def choose_stride(dt: float, xmat: np.ndarray, examined_stride: int, nsample: int) -> int:
+    """Samples per keyframe (see the module docstring); ``xmat`` (n, m, 3, 3) are the
+    moving geoms' frames at every ``examined_stride``-th sample."""
+    per_sample = 0.0
+    if xmat.shape[0] > 1 and xmat.shape[1] > 0:
+        per_sample = float(np.max(kinematics.rotation_angles(xmat))) / examined_stride
+    fps = MIN_FPS if per_sample == 0 else min(max(MIN_FPS, per_sample / dt / MAX_TURN), MAX_FPS)
+    stride = max(1, int(math.floor(1.0 / (fps * dt) + 1e-9)))
+    while (nsample - 1) // stride + 1 > MAX_FRAMES:
+        stride *= 2
+    return stride
+
+
+def role_rgba(model: mujoco.MjModel, role: str | None, default: np.ndarray) -> np.ndarray:
+    if role is None:
+        return default
+    try:
+        return np.array(model.material(role).rgba)
+    except KeyError:
+        return default
+
+
+def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: int = 0,
+               play: bool = True) -> Recording:
+    """Record the scene, animation and overlays of ``result`` (a RunResult) into ``recorder``."""
+    traj = result.trajectories[case]
+    model = traj.model
+    p = system.params(result.parameters)
+    dt = traj.timestep
+    nsample = traj.time.size
+    root = system_path(system)
+    recording = Recording(caption_of(system, result.parameters, float(traj.time[0])), root)
+
+    drawn = drawn_geoms(model)
+    moving = [g for g in kinematics.moving_geoms(model) if g in drawn]
+    examined = max(1, -(-nsample // MAX_EXAMINED))
+    sampled = kinematics.poses(model, traj.qpos[::examined])
+    stride = choose_stride(dt, sampled.geom_xmat[:, moving], examined, nsample)
+    samples = np.arange(0, nsample, stride)
+    fps = 1.0 / (stride * dt)
+    frames = kinematics.poses(model, traj.qpos[samples])
+    recording.sample_of_frame, recording.fps = samples, fps
+    recording.duration = float(traj.time[samples[-1]] - traj.time[0])
+    anim = Animation(default_framerate=fps)
+    # (points, radius around them) that the camera and the floor must take in
+    points = [(frames.geom_xpos[:, g], float(model.geom_rbound[g]))
+              for g in drawn if int(model.geom_type[g]) != 0]
+
+    # ---- geoms
+    for geom in drawn:
+        name = geom_name(model, geom)
+        path = f"{root}/geoms/{name}"
+        recording.geoms[name] = path
+        mat = material(geom_rgba(model, geom))
+        for child, shape in geom_parts(model, geom, mat).items():
+            recorder[f"{path}/{child}"].set_object(shape)
+        recorder[path].set_transform(pose(frames.geom_xpos[0, geom], frames.geom_xmat[0, geom]))
+        if geom in moving:
+            relative = path[len("/meshcat/"):]
+            for j in range(len(samples)):
+                anim.at_frame(recorder, j)[relative].set_transform(
+                    pose(frames.geom_xpos[j, geom], frames.geom_xmat[j, geom]))
+
+    # ---- overlays
+    scale = _bounds(points)[1]
+    for overlay in system.overlays:
+        path = f"{root}/overlays/{overlay.name}"
+        if isinstance(overlay, Trail):
+            site = model.site(overlay.site).id
+            step = max(1, -(-nsample // MAX_TRAIL_POINTS))
+            trail = kinematics.poses(model, traj.qpos[::step]).site_xpos[:, site]
+            _draw_trail(recorder, path, trail, role_rgba(model, overlay.role, np.ones(4)))
+            points.append((trail, 0.0))
+        elif isinstance(overlay, Vector):
+            vectors = kinematics.vectors_over_time(
+                model, traj.time[samples], traj.qpos[samples], traj.qvel[samples],
+                traj.act[samples], traj.sensordata[samples], (overlay,))
+            origins, values = vectors[overlay.name]
+            _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), scale)
+            relative = path[len("/meshcat/"):]
+            for j in range(len(samples)):
+                matrix, length = arrow_pose(origins[j], values[j] * overlay.scale)
+                frame = anim.at_frame(recorder, j)[relative]
+                frame.set_transform(matrix)
+                frame.set_property("scale", "vector3", [1.0, 1.0, length])
+            recorder[path].set_transform(arrow_pose(origins[0], values[0] * overlay.scale)[0])
+            recorder[path].set_property("scale", [1.0, 1.0,
+                                                  arrow_pose(origins[0], values[0]
+                                                             * overlay.scale)[1]])
+            points.append((origins + values * overlay.scale, 0.0))
+        elif isinstance(overlay, Ghost):
+            qpos = getattr(system, overlay.qpos)(p, traj.time[samples])
+            if qpos is None:
+                continue
+            ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
+            for geom in moving:
+                gpath = f"{path}/{geom_name(model, geom)}"
+                rgba = role_rgba(model, overlay.role, geom_rgba(model, geom))
+                for child, shape in geom_parts(model, geom, material(rgba, overlay.opacity)
+                                               ).items():
+                    recorder[f"{gpath}/{child}"].set_object(shape)
+                recorder[gpath].set_transform(pose(ghost.geom_xpos[0, geom],
+                                                   ghost.geom_xmat[0, geom]))
+                relative = gpath[len("/meshcat/"):]
+                for j in range(len(samples)):
+                    anim.at_frame(recorder, j)[relative].set_transform(
+                        pose(ghost.geom_xpos[j, geom], ghost.geom_xmat[j, geom]))
+            points += [(ghost.geom_xpos[:, g], float(model.geom_rbound[g])) for g in moving]
+        else:
+            raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
+        recording.overlays[overlay.name] = path
+
+    # ---- floor, camera, animation
+    centre, radius = _bounds(points)
+    has_plane = any(int(model.geom_type[g]) == 0 for g in drawn)
+    if not has_plane:
+        low = min((float(np.min(pts[:, 2])) - r for pts, r in points), default=0.0)
+        set_floor(recorder, root, model, low - max(0.05, 0.15 * radius), centre, radius)
+    else:
+        recorder["/Axes"].set_property("visible", False)
+    set_camera(recorder, centre, radius)
+    if anim.clips:
+        recorder.set_animation(anim, play=play)
+    return recording
+
+
+def arrow_pose(origin: np.ndarray, vector: np.ndarray) -> tuple[np.ndarray, float]:
+    """The arrow group's pose (at ``origin``, +z along ``vector``) and its length (m)."""
+    length = float(np.linalg.norm(vector))
+    return pose(origin, kinematics.rotation_z_to(vector)), max(length, 1e-6)
+
+
+def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: float) -> None:
+    """A unit arrow along +z: shaft 0..0.8, head 0.8..1; the group's z-scale sets its length."""
+    mat = material(rgba)
+    radius = 0.012 * scale
+    shaft = Y_TO_Z.copy()
+    shaft[2, 3] = 0.4
+    head = Y_TO_Z.copy()
+    head[2, 3] = 0.9
+    recorder[f"{path}/shaft"].set_object(Shape(mg.Cylinder(0.8, radius), mat, shaft))
+    recorder[f"{path}/head"].set_object(
+        Shape(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=2.5 * radius), mat, head))
+
+
+def _draw_trail(recorder: SceneRecorder, path: str, points: np.ndarray,
+                rgba: np.ndarray) -> bytes:
+    from labs.view.scene import color_of
+
+    color, _ = color_of(rgba)
+    line = mg.Line(mg.PointsGeometry(np.ascontiguousarray(points.T, dtype=np.float32)),
+                   mg.LineBasicMaterial(color=color, linewidth=2))
+    return recorder[f"{path}/line"].set_object(line)
+
+
+def _bounds(points: list[tuple[np.ndarray, float]]) -> tuple[np.ndarray, float]:
+    """Centre and radius of the box around every (points, radius) pair."""
+    if not points:
+        return np.zeros(3), 1.0
+    low = np.min([pts.min(axis=0) - r for pts, r in points], axis=0)
+    high = np.max([pts.max(axis=0) + r for pts, r in points], axis=0)
+    return (low + high) / 2, float(np.linalg.norm(high - low) / 2)
+
+
+__all__ = ["Caption", "Recording", "record_run", "caption_of", "system_path", "translation"]
