@@ -540,12 +540,22 @@ def _modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _double_fast_rate(p: DoubleParams) -> float:
-    """The fastest rate: the fast mode, or at large amplitude the lower bob's free-fall
-    rate sqrt(2 g (l1 + l2)) / l2 from the energy of the release."""
+    """A bound on the fastest rate of either case, rad/s.
+
+    The modes case: the fast mode. The large-amplitude case is chaotic and a light bob can
+    be whipped far faster than any mode (with m2 = 20 m1 the upper rod reaches 33 rad/s
+    against a fast mode of 20). Energy bounds it: no bob's kinetic energy exceeds the
+    energy above rest, E = (m1 + m2) g l1 (1 - cos a) + m2 g l2 (1 - cos a), so
+    v_i <= sqrt(2 E / m_i), the upper rod turns at most v1/l1 and the elbow at most
+    (v1 + v2)/l2 + v1/l1.
+    """
     fast = float(_modes(p)[0][1])
-    swing = math.sqrt(2 * p.g * (p.upper_length + p.lower_length)
-                      * (1 - math.cos(p.large_amplitude))) / min(p.upper_length, p.lower_length)
-    return max(fast, swing)
+    drop = 1 - math.cos(p.large_amplitude)
+    energy = ((p.upper_mass + p.lower_mass) * p.upper_length
+              + p.lower_mass * p.lower_length) * p.g * drop
+    v1, v2 = (math.sqrt(2 * energy / m) for m in (p.upper_mass, p.lower_mass))
+    elbow = (v1 + v2) / p.lower_length + v1 / p.upper_length
+    return max(fast, elbow)
 
 
 def _double_frequency_tolerance(p: DoubleParams, dt: float) -> float:

@@ -105,13 +105,29 @@ def rate(t: np.ndarray, angle: np.ndarray) -> float:
     return float(np.polyfit(np.asarray(t), np.unwrap(np.asarray(angle)), 1)[0])
 
 
+def _strongest_peak(t: np.ndarray, y: np.ndarray) -> float:
+    """Angular frequency of the largest peak of the Hann-windowed, 8x zero-padded spectrum
+    (summed over columns), refined by parabolic interpolation of the three top bins."""
+    n = y.shape[0]
+    pad = 8 * int(2 ** np.ceil(np.log2(n)))
+    window = np.hanning(n)[:, None]
+    spectrum = np.abs(np.fft.rfft((y - y.mean(axis=0)) * window, n=pad, axis=0)).sum(axis=1)
+    k = int(np.argmax(spectrum[1:-1])) + 1
+    a, b, c = spectrum[k - 1], spectrum[k], spectrum[k + 1]
+    shift = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+    d_omega = 2 * np.pi / (pad * (t[1] - t[0]))
+    return float((k + shift) * d_omega)
+
+
 def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
     """Angular frequencies (rad/s) and amplitudes of the ``count`` strongest sinusoids.
 
     Fits every column of ``signals`` (n, m) (or a single (n,) signal) with
-    ``sum_j a_j cos(w_j t) + b_j sin(w_j t) + c`` sharing the frequencies ``w_j``; the
-    starting frequencies are the largest peaks of the Hann-windowed, zero-padded
-    spectrum, refined by parabolic interpolation.
+    ``sum_j a_j cos(w_j t) + b_j sin(w_j t) + c`` sharing the frequencies ``w_j``. The
+    frequencies are found one at a time: the strongest spectral peak of what the
+    components found so far leave unexplained (so a weak mode is not mistaken for a side
+    lobe of a strong one), then all of them are refined together by nonlinear least
+    squares.
 
     Returns:
       (count,) frequencies, ascending, and (count, m) signed amplitudes: the component
@@ -123,24 +139,6 @@ def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndar
     if y.ndim == 1:
         y = y[:, None]
     n, m = y.shape
-    dt = t[1] - t[0]
-    pad = 8 * int(2 ** np.ceil(np.log2(n)))
-    window = np.hanning(n)[:, None]
-    spectrum = np.abs(np.fft.rfft((y - y.mean(axis=0)) * window, n=pad, axis=0)).sum(axis=1)
-    omega_grid = 2 * np.pi * np.fft.rfftfreq(pad, dt)
-    peaks = [
-        k
-        for k in range(1, spectrum.size - 1)
-        if spectrum[k] > spectrum[k - 1] and spectrum[k] >= spectrum[k + 1]
-    ]
-    peaks = sorted(peaks, key=lambda k: spectrum[k], reverse=True)[:count]
-    if len(peaks) < count:
-        raise ValueError(f"found {len(peaks)} spectral peaks, wanted {count}")
-    guesses = []
-    for k in peaks:
-        a, b, c = spectrum[k - 1], spectrum[k], spectrum[k + 1]
-        shift = 0.5 * (a - c) / (a - 2 * b + c)
-        guesses.append(omega_grid[k] + shift * (omega_grid[1] - omega_grid[0]))
     t0 = t - t[0]
 
     def design(omegas: np.ndarray) -> np.ndarray:
@@ -154,9 +152,17 @@ def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndar
         coeffs, *_ = np.linalg.lstsq(basis, y, rcond=None)
         return (basis @ coeffs - y).ravel()
 
-    fit = optimize.least_squares(residual, np.array(guesses), x_scale="jac", xtol=1e-15,
-                                 ftol=1e-15, gtol=1e-15)
-    omegas = fit.x
+    def refine(guesses: list[float]) -> np.ndarray:
+        fit = optimize.least_squares(residual, np.array(guesses), x_scale="jac", xtol=1e-15,
+                                     ftol=1e-15, gtol=1e-15)
+        return fit.x
+
+    omegas: np.ndarray = np.array([])
+    remainder = y
+    for _ in range(count):
+        guess = _strongest_peak(t, remainder)
+        omegas = refine([*omegas, guess])
+        remainder = -residual(omegas).reshape(n, m)
     coeffs, *_ = np.linalg.lstsq(design(omegas), y, rcond=None)
     amplitudes = np.empty((count, m))
     for j in range(count):

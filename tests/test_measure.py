@@ -1,0 +1,93 @@
+"""The measurement helpers on signals with known answers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from labs.engine import measure
+
+
+def sampled(omega: float, dt: float, duration: float, phase: float = 0.3):
+    t = np.arange(0, duration, dt)
+    return t, np.sin(omega * t + phase), omega * np.cos(omega * t + phase)
+
+
+def exact_crossings(omega: float, duration: float, phase: float = 0.3) -> np.ndarray:
+    """Times where sin(w t + phase) = 1/2: w t + phase = pi/6 or 5 pi/6 (mod 2 pi)."""
+    k = np.arange(0, 100)
+    times = np.sort(np.concatenate([(np.pi / 6 + 2 * np.pi * k - phase),
+                                    (5 * np.pi / 6 + 2 * np.pi * k - phase)]) / omega)
+    return times[(times > 0) & (times < duration)]
+
+
+def test_hermite_crossings_are_fourth_order_and_linear_second_order():
+    # at the level 1/2 neither the second nor the fourth derivative vanishes (at a zero of
+    # sin both would, and the orders seen would be one higher)
+    omega, duration = 2.0, 20.0
+    errors_h, errors_l = [], []
+    for dt in (0.1, 0.05, 0.025):
+        t, x, v = sampled(omega, dt, duration)
+        exact = exact_crossings(omega, t[-1])
+        errors_h.append(np.max(np.abs(measure.crossings(t, x, v, level=0.5) - exact)))
+        errors_l.append(np.max(np.abs(measure.crossings(t, x, level=0.5) - exact)))
+    order_h = np.log2(errors_h[0] / errors_h[1]), np.log2(errors_h[1] / errors_h[2])
+    order_l = np.log2(errors_l[0] / errors_l[1]), np.log2(errors_l[1] / errors_l[2])
+    # cubic Hermite interpolation errs as h^4 f''''/384; linear as h^2 f''/8
+    assert all(3.7 < o < 4.3 for o in order_h), order_h
+    assert all(1.7 < o < 2.3 for o in order_l), order_l
+    assert errors_h[-1] < 1e-6
+
+
+def test_crossing_directions():
+    t, x, v = sampled(1.0, 0.01, 30.0, phase=0.0)
+    up = measure.crossings(t, x, v, direction=+1)
+    down = measure.crossings(t, x, v, direction=-1)
+    both = measure.crossings(t, x, v)
+    assert up.size + down.size == both.size
+    np.testing.assert_allclose(np.diff(up), 2 * np.pi, rtol=1e-9)
+    np.testing.assert_allclose(down, np.pi * (2 * np.arange(down.size) + 1), rtol=1e-9)
+
+
+def test_crossings_of_a_level():
+    t = np.linspace(0, 10, 1001)
+    x = 2 * t
+    np.testing.assert_allclose(measure.crossings(t, x, 2 * np.ones_like(t), level=7.0), [3.5])
+
+
+def test_period_from_crossings():
+    t, x, v = sampled(3.0, 0.02, 40.0)
+    assert measure.period(measure.crossings(t, x, v), per_crossing=0.5) == pytest.approx(
+        2 * np.pi / 3.0, rel=1e-9)
+    with pytest.raises(ValueError, match="two crossings"):
+        measure.period(np.array([1.0]))
+
+
+def test_rate_of_a_wrapped_angle():
+    t = np.linspace(0, 10, 2000)
+    angle = np.angle(np.exp(1j * (1.7 * t + 0.4)))  # wrapped to (-pi, pi]
+    assert measure.rate(t, angle) == pytest.approx(1.7, rel=1e-12)
+
+
+def test_frequencies_and_signed_amplitudes_of_two_modes():
+    t = np.arange(0, 60, 0.01)
+    w1, w2 = 2.397, 5.787
+    first = 1.0 * np.cos(w1 * t) + 0.5 * np.cos(w2 * t)
+    second = 1.4142 * np.cos(w1 * t) - 0.7071 * np.cos(w2 * t)
+    omegas, amplitudes = measure.frequencies(t, np.stack([first, second], 1), 2)
+    np.testing.assert_allclose(omegas, [w1, w2], rtol=1e-10)
+    np.testing.assert_allclose(amplitudes[:, 1] / amplitudes[:, 0], [1.4142, -1.4142],
+                               rtol=1e-8)
+
+
+def test_relative_drift():
+    assert measure.relative_drift(np.array([2.0, 2.1, 1.8])) == pytest.approx(0.1)
+
+
+def test_a_weak_mode_beside_a_strong_one_is_found():
+    """A component 1000x weaker than its neighbour is below the window's side lobes."""
+    t = np.arange(0, 80, 0.01)
+    signal = np.cos(2.2 * t) + 1e-3 * np.sin(20.17 * t + 0.4)
+    omegas, amplitudes = measure.frequencies(t, signal, 2)
+    np.testing.assert_allclose(omegas, [2.2, 20.17], rtol=1e-9)
+    np.testing.assert_allclose(np.abs(amplitudes[:, 0]), [1.0, 1e-3], rtol=1e-6)
