@@ -20,6 +20,7 @@ import numpy as np
 from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: RK4's safety factor over its leading-order error (see the module docstring)
@@ -119,6 +120,16 @@ class SimplePendulum(System):
                  "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10"),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
+    overlays = (
+        Trail("bob", name="bob_trail", role="bob", description="the path of the bob"),
+        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
+              description="the exact swing, sin(theta/2) = k sn(K - w0 t, k)"),
+        Ghost("small_angle_ghost", qpos="small_angle_qpos", role="bob_secondary",
+              opacity=0.4, description="the small-angle swing theta0 cos(w0 t)"),
+        Vector("gravity_torque", at="pendulum", kind="gravity_torque", body="pendulum",
+               scale=lambda p: 0.4 / (p.mass * p.g), unit="N m",
+               description="moment of gravity about the pivot; m g L draws 0.4 L"),
+    )
     #: the report's sweep: period against amplitude, from near-harmonic to near the top
     report_sweep = ("amplitude", 0.1, 3.0, 12)
 
@@ -163,6 +174,14 @@ class SimplePendulum(System):
             "period_ratio": theory.period_ratio(p.amplitude),
             "energy_drift": 0.0,
         }
+
+    def analytic_qpos(self, p: SimpleParams, t: np.ndarray) -> np.ndarray:
+        """The exact swing (Jacobi sn) as the pivot's qpos, (n, 1)."""
+        return theory.exact_angle(p.length, p.g, p.amplitude, t)[:, None]
+
+    def small_angle_qpos(self, p: SimpleParams, t: np.ndarray) -> np.ndarray:
+        """The small-angle swing theta0 cos(w0 t) as the pivot's qpos, (n, 1)."""
+        return theory.small_angle_angle(p.length, p.g, p.amplitude, t)[:, None]
 
 
 # ---- physical pendulum -------------------------------------------------------------------
@@ -239,6 +258,16 @@ class PhysicalPendulum(System):
                  1e-12, "compiler arithmetic on a box: exact to float64 roundoff"),
     )
     convergence = Convergence("period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    overlays = (
+        Trail("cm", name="cm_trail", role="body_secondary",
+              description="the path of the centre of mass"),
+        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
+              description="the exact swing of the equivalent simple pendulum"),
+        Vector("angular_velocity", at="pivot", kind="angular_velocity", body="bar",
+               scale=lambda p: 0.3 * p.bar_length * math.sqrt(
+                   p.mass * p.pivot_offset / (p.g * _bar_inertia_pivot(p))),
+               unit="rad/s", description="the bar's angular velocity; sqrt(g/L_eq) draws 0.3 l"),
+    )
 
     def check(self, p: PhysicalParams) -> None:
         _check_bar(p)
@@ -280,6 +309,11 @@ class PhysicalPendulum(System):
             "equivalent_length": theory.equivalent_length(inertia, p.mass, p.pivot_offset),
             "inertia_about_pivot": inertia,
         }
+
+    def analytic_qpos(self, p: PhysicalParams, t: np.ndarray) -> np.ndarray:
+        """The exact swing of the equivalent simple pendulum L_eq = I_O/(m d), (n, 1)."""
+        length = theory.equivalent_length(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
+        return theory.exact_angle(length, p.g, p.amplitude, t)[:, None]
 
 
 # ---- center of percussion ----------------------------------------------------------------
@@ -339,6 +373,12 @@ class CenterOfPercussion(System):
     )
     convergence = Convergence("pivot_impulse_ratio", factors=(4.0, 2.0, 1.0, 0.5),
                               expected_order=2.0, parameter="blow_duration")
+    overlays = (
+        Vector("angular_velocity", at="pivot", kind="angular_velocity", body="bar",
+               scale=lambda p: 0.3 * p.bar_length * _bar_inertia_pivot(p)
+               / (p.blow_impulse * p.strike_distance),
+               unit="rad/s", description="the spin the blow gives, P b / I_O draws 0.3 l"),
+    )
 
     def check(self, p: StrikeParams) -> None:
         _check_bar(p)

@@ -17,8 +17,9 @@ the system's closed form), never by stepping the physics.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 #: what a :class:`Vector` shows
 VectorKind = Literal["sensor", "angular_velocity", "angular_momentum", "gravity_torque"]
@@ -55,13 +56,14 @@ class Vector:
       (r_G - r_P) x m g (N m), world frame.
 
     ``scale`` converts the vector's unit into metres of arrow (m per unit), so that
-    arrows are drawn to a stated scale; ``unit`` is shown with the name.
+    arrows are drawn to a stated scale: a number, or a function of the parameters
+    ``(p) -> m per unit`` (e.g. a torque scaled by m g L); ``unit`` is shown with the name.
     """
 
     name: str
     at: str
     kind: VectorKind
-    scale: float
+    scale: float | Callable[[Any], float]
     body: str | None = None
     sensor: str | None = None
     unit: str = ""
@@ -73,8 +75,15 @@ class Vector:
             raise ValueError(f"vector {self.name!r}: kind 'sensor' needs sensor=")
         if self.kind != "sensor" and not self.body:
             raise ValueError(f"vector {self.name!r}: kind {self.kind!r} needs body=")
-        if not self.scale > 0:
+        if not callable(self.scale) and not self.scale > 0:
             raise ValueError(f"vector {self.name!r}: scale must be positive, got {self.scale}")
+
+    def scale_at(self, p: Any) -> float:
+        """Metres of arrow per unit of the vector, at parameters ``p``."""
+        scale = float(self.scale(p)) if callable(self.scale) else float(self.scale)
+        if not scale > 0:
+            raise ValueError(f"vector {self.name!r}: scale must be positive, got {scale}")
+        return scale
 
 
 @dataclass(frozen=True)

@@ -143,7 +143,7 @@ class LiveSimulation:
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
             if isinstance(overlay, Vector):
-                vector = kinematics.vector_value(model, data, overlay) * overlay.scale
+                vector = kinematics.vector_value(model, data, overlay) * overlay.scale_at(self.p)
                 matrix, length = arrow_pose(kinematics.anchor_position(model, data, overlay.at),
                                             vector)
                 matrix[:3, 2] *= length  # the arrow's length is its z-scale

@@ -170,17 +170,17 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
                 traj.act[samples], traj.sensordata[samples], (overlay,))
             origins, values = vectors[overlay.name]
             _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), scale)
+            arrows = values * overlay.scale_at(p)
             relative = path[len("/meshcat/"):]
             for j in range(len(samples)):
-                matrix, length = arrow_pose(origins[j], values[j] * overlay.scale)
+                matrix, length = arrow_pose(origins[j], arrows[j])
                 frame = anim.at_frame(recorder, j)[relative]
                 frame.set_transform(matrix)
                 frame.set_property("scale", "vector3", [1.0, 1.0, length])
-            recorder[path].set_transform(arrow_pose(origins[0], values[0] * overlay.scale)[0])
-            recorder[path].set_property("scale", [1.0, 1.0,
-                                                  arrow_pose(origins[0], values[0]
-                                                             * overlay.scale)[1]])
-            points.append((origins + values * overlay.scale, 0.0))
+            matrix, length = arrow_pose(origins[0], arrows[0])
+            recorder[path].set_transform(matrix)
+            recorder[path].set_property("scale", [1.0, 1.0, length])
+            points.append((origins + arrows, 0.0))
         elif isinstance(overlay, Ghost):
             qpos = getattr(system, overlay.qpos)(p, traj.time[samples])
             if qpos is None:

@@ -235,8 +235,8 @@ def set_camera(recorder: SceneRecorder, target: np.ndarray, radius: float) -> No
     is y-up): a world offset (x, y, z) is (x, z, -y) there. Orbiting is about the parent's
     origin, so /Cameras/default goes to the target.
     """
-    direction = np.array([0.3, -1.0, 0.35])
-    offset = direction / np.linalg.norm(direction) * max(radius, 0.05) * 1.9
+    direction = np.array([0.35, -1.0, 0.55])
+    offset = direction / np.linalg.norm(direction) * max(radius, 0.05) * 1.7
     recorder["/Cameras/default"].set_transform(translation(target))
     recorder["/Cameras/default/rotated/<object>"].set_property(
         "position", [float(offset[0]), float(offset[2]), float(-offset[1])])
