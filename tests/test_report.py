@@ -1,0 +1,419 @@
+"""The validation report: structure and numbers, escaping, atomic replacement, browser.
+
+Real validations of a few pendulums (each takes milliseconds); the report is read back as a
+user would: results.json parsed, the HTML parsed with html.parser, every link followed to
+a file, and the pages opened in Debian's headless Chromium.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import re
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from labs.engine import compare
+from labs.engine.errors import InputError
+from labs.engine.simulate import simulate, state_of
+from labs.report import write_report
+from labs.report.invariants import invariants
+from labs.report.pages import number
+
+SYSTEMS = ("simple_pendulum", "spherical_pendulum")
+WALL = 1.25
+
+
+@pytest.fixture(scope="module")
+def validations(registry):
+    return [compare.validate(registry.get(name)) for name in SYSTEMS]
+
+
+@pytest.fixture(scope="module")
+def report(validations, tmp_path_factory) -> Path:
+    return write_report(validations, tmp_path_factory.mktemp("r") / "report", wall_time=WALL)
+
+
+class Page(HTMLParser):
+    """Links, table rows (cell texts) and the text of one HTML file."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__(convert_charrefs=True)
+        self.links: list[str] = []
+        self.rows: list[list[str]] = []
+        self.text: list[str] = []
+        self.tags: list[str] = []
+        self._cell: list[str] | None = None
+        self.feed(path.read_text(encoding="utf-8"))
+        self.close()
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        for key, value in attrs:
+            if key in ("href", "src") and value:
+                self.links.append(value)
+        if tag == "tr":
+            self.rows.append([])
+        elif tag in ("td", "th"):
+            self._cell = []
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None:
+            self.rows[-1].append("".join(self._cell).strip())
+            self._cell = None
+
+    def handle_data(self, data):
+        self.text.append(data)
+        if self._cell is not None:
+            self._cell.append(data)
+
+    @property
+    def all_text(self) -> str:
+        return "".join(self.text)
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file()}
+
+
+# ---- structure and numbers ---------------------------------------------------------------
+
+def test_results_json_is_the_validate_json_document(report, validations):
+    document = json.loads((report / "results.json").read_text())
+    expected = json.loads(json.dumps({"passed": all(v.passed for v in validations),
+                                      "systems": [v.to_json() for v in validations]}))
+    assert {k: document[k] for k in expected} == expected
+    # only added fields beside it
+    assert set(document) - set(expected) == {"report"}
+    assert document["report"]["mujoco"] == mujoco.__version__
+    assert document["report"]["wall_time"] == WALL
+
+
+def test_index_has_a_row_per_system_and_quantity_with_its_numbers(report, validations):
+    page = Page(report / "index.html")
+    rows = {(r[0], r[2]): r for r in page.rows if len(r) == 10}
+    for v in validations:
+        for q in v.run.quantities:
+            row = rows[(v.run.system, q.name)]
+            assert row[1] == v.to_json()["section"]
+            assert row[3] == number(q.predicted) and row[4] == number(q.simulated)
+            assert row[6] == number(q.error) and row[8] == number(q.tolerance)
+            assert row[9] == ("pass" if q.passed else "FAIL")
+    total = sum(len(v.run.quantities) for v in validations)
+    assert f"{total} of {total} quantities pass" in page.all_text
+    assert mujoco.__version__ in page.all_text and "1.25 s" in page.all_text
+
+
+def test_every_link_resolves_to_a_file_in_the_report(report):
+    pages = sorted(report.rglob("*.html"))
+    assert {p.name for p in pages} >= {"index.html", *(f"{n}.html" for n in SYSTEMS)}
+    checked = 0
+    for path in pages:
+        if path.name == "view.html":
+            continue  # the meshcat page: inlined scripts, checked in the browser test
+        for link in Page(path).links:
+            assert "://" not in link and not link.startswith("//"), (path, link)
+            target = (path.parent / link.split("#")[0]).resolve()
+            assert target.is_file(), (path, link)
+            assert report.resolve() in target.parents
+            checked += 1
+    assert checked > 10
+
+
+def test_system_page_shows_parameters_model_comparison_and_plots(report, validations,
+                                                                registry):
+    v = validations[0]
+    system = registry.get(v.run.system)
+    page = Page(report / "systems" / f"{v.run.system}.html")
+    by_first = {r[0]: r for r in page.rows if r}
+    for name, value in v.run.parameters.items():
+        assert by_first[name][1] == number(value)
+    model = v.run.trajectories[0].model
+    assert by_first["integrator"][1] == "RK4" == v.run.integrator
+    assert by_first["timestep"][1] == f"{model.opt.timestep:.6g} s"
+    assert by_first["friction cone"][1] == "PYRAMIDAL"
+    for q in system.quantities:
+        row = by_first[q.name]
+        assert row[-1] == q.reason and row[-2] == "pass"
+    images = [link for link in page.links if link.endswith(".svg")]
+    assert "simple_pendulum/convergence.svg" in images
+    assert "simple_pendulum/sweep.svg" in images  # the declared report_sweep
+    assert any("invariant" in link for link in images)
+    for link in images:
+        svg = (report / "systems" / link).read_text()
+        assert svg.lstrip().startswith("<?xml") and "<svg" in svg
+        assert not re.search(r'(href|src)="(https?:)?//', svg)  # no remote resource
+
+
+def test_failing_quantities_are_written_and_marked(registry, tmp_path):
+    """Euler at the RK4 step misses the RK4-derived tolerances: a real failure."""
+    system = registry.get("simple_pendulum")
+    failing = compare.ValidationResult(compare.run(system, integrator="Euler"),
+                                       compare.convergence(system, integrator="Euler"))
+    assert not failing.passed
+    out = write_report([failing], tmp_path / "r", wall_time=0.5)
+    document = json.loads((out / "results.json").read_text())
+    assert document["passed"] is False
+    index = Page(out / "index.html")
+    failed = [r for r in index.rows if len(r) == 10 and r[9] == "FAIL"]
+    assert {r[2] for r in failed} == {q.name for q in failing.run.quantities if not q.passed}
+    assert "FAIL" in Page(out / "systems" / "simple_pendulum.html").all_text
+
+
+def test_every_string_is_escaped(validations, tmp_path):
+    hostile = '<script>alert("x")</script> & <b>'
+    run = validations[0].run
+    quantities = [dataclasses.replace(q, reason=hostile, description=hostile)
+                  for q in run.quantities]
+    changed = compare.ValidationResult(dataclasses.replace(run, quantities=quantities),
+                                       validations[0].convergence)
+    out = write_report([changed], tmp_path / "r", wall_time=0.0)
+    for path in (out / "index.html", out / "systems" / "simple_pendulum.html"):
+        raw = path.read_text()
+        assert "<script>" not in raw and "<b>" not in raw
+        page = Page(path)
+        assert "script" not in page.tags and "b" not in page.tags
+    assert hostile in Page(out / "systems" / "simple_pendulum.html").all_text
+
+
+def _without_views(files: dict[str, bytes]) -> dict[str, bytes]:
+    return {k: v for k, v in files.items() if not k.endswith("/view.html")}
+
+
+def test_same_inputs_give_the_same_bytes(validations, tmp_path):
+    first = write_report(validations, tmp_path / "a", wall_time=WALL)
+    second = write_report(validations, tmp_path / "b", wall_time=WALL)
+    assert _without_views(_files(first)) == _without_views(_files(second))
+    assert len(_without_views(_files(first))) >= 10
+
+
+@pytest.mark.xfail(strict=True, reason="labs.view.static_html embeds meshcat's uuid1 object "
+                   "ids (time-based), so its page differs between calls; remove this mark "
+                   "when the viewer numbers its objects deterministically")
+def test_the_embedded_view_is_deterministic_too(validations, tmp_path):
+    if not _view_available():
+        raise AssertionError("no view to compare")
+    first = write_report(validations[:1], tmp_path / "a", wall_time=WALL)
+    second = write_report(validations[:1], tmp_path / "b", wall_time=WALL)
+    view = Path("systems/simple_pendulum/view.html")
+    assert (first / view).read_bytes() == (second / view).read_bytes()
+
+
+# ---- atomic replacement ------------------------------------------------------------------
+
+def test_an_interrupted_run_leaves_the_previous_report_intact(validations, tmp_path):
+    target = write_report(validations, tmp_path / "report", wall_time=WALL)
+    before = _files(target)
+    calls = []
+
+    def interrupt(message: str) -> None:
+        calls.append(message)
+        if len(calls) == 2:  # mid-way: the first system's page is written
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_report(validations[:1] * 3, target, wall_time=9.0, progress=interrupt)
+    assert len(calls) == 2
+    assert _files(target) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no temporary left
+
+
+def test_a_finished_run_replaces_the_previous_report(validations, tmp_path):
+    target = write_report(validations, tmp_path / "report", wall_time=WALL)
+    messages = []
+    write_report(validations[1:], target, wall_time=2.0, progress=messages.append)
+    assert messages == [f"report: {SYSTEMS[1]}"]
+    assert not (target / "systems" / f"{SYSTEMS[0]}.html").exists()
+    assert json.loads((target / "results.json").read_text())["report"]["wall_time"] == 2.0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+
+
+def test_a_folder_that_is_not_a_report_is_refused(validations, tmp_path):
+    target = tmp_path / "mine"
+    target.mkdir()
+    (target / "notes.txt").write_text("keep me")
+    with pytest.raises(InputError, match="not a dynlab report"):
+        write_report(validations, target, wall_time=WALL)
+    assert (target / "notes.txt").read_text() == "keep me"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
+
+
+# ---- the 3-D view, present or not ----------------------------------------------------------
+
+def _view_available() -> bool:
+    try:
+        from labs.view import static_html  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def test_without_the_viewer_the_page_says_the_view_is_unavailable(validations, tmp_path,
+                                                                 monkeypatch):
+    monkeypatch.setitem(sys.modules, "labs.view", None)  # import of labs.view fails
+    out = write_report(validations[:1], tmp_path / "r", wall_time=WALL)
+    page = Page(out / "systems" / "simple_pendulum.html")
+    assert "The 3-D view is unavailable" in page.all_text
+    assert "iframe" not in page.tags
+    assert not (out / "systems" / "simple_pendulum" / "view.html").exists()
+
+
+@pytest.mark.skipif(not _view_available(), reason="labs.view.static_html not there yet")
+def test_with_the_viewer_the_page_embeds_the_self_contained_view(report):
+    page = Page(report / "systems" / "simple_pendulum.html")
+    assert "iframe" in page.tags and "simple_pendulum/view.html" in page.links
+    view = (report / "systems" / "simple_pendulum" / "view.html").read_text()
+    assert "<script" in view and "http://" not in view.split("<script")[0]
+
+
+# ---- conserved quantities, derived from the model ----------------------------------------
+
+def test_invariants_of_the_simple_pendulum_agree_with_its_own_energy_measure(validations):
+    run = validations[0].run
+    found = invariants(run.trajectories[0])
+    assert [i.name for i in found.conserved] == ["energy"]
+    assert any("gravity" in reason for reason in found.not_conserved)
+    # the lab measures E from its bob sensor, m g z + m L^2 w^2 / 2, scaled by
+    # m g L (1 - cos theta0); MuJoCo's E also holds the bob's 1e-12 kg m^2 inertia floor,
+    # at most 1e-12 w_max^2 / 2 = 1e-12 g (1 - cos theta0) / L (J): the same drift in J
+    p = run.parameters
+    reach = p["mass"] * p["g"] * p["length"] * (1 - math.cos(p["amplitude"]))
+    measured = next(q.simulated for q in run.quantities if q.name == "energy_drift") * reach
+    energy = found.conserved[0]
+    floor = 1e-12 * p["g"] * (1 - math.cos(p["amplitude"])) / p["length"]
+    assert abs(energy.max_drift * energy.scale - measured) <= floor + 1e-14
+    assert measured > 100 * floor  # the check resolves the drift itself
+    # the scale, the largest sampled kinetic energy, is at most the exact one
+    assert 0.999 * reach < energy.scale <= reach
+
+
+def test_spherical_pendulum_conserves_angular_momentum_about_the_vertical(validations):
+    found = invariants(validations[1].run.trajectories[0])
+    names = [i.name for i in found.conserved]
+    assert names == ["energy", "angular momentum z about (0, 0, 0) m"]
+    momentum = found.conserved[1]
+    assert momentum.scale > 0.1  # conical motion: L_z = m L^2 sin^2(alpha) Omega
+    assert momentum.max_drift < 1e-9
+
+
+def _trajectory(xml: str, qvel: list[float], nstep: int = 2000):
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    data.qvel[:] = qvel
+    mujoco.mj_forward(model, data)
+    return simulate(model, state_of(model, data)[None], nstep)[0]
+
+
+def test_a_free_body_without_gravity_conserves_every_component():
+    xml = """<mujoco><option gravity="0 0 0" integrator="RK4" timestep="0.002"/>
+      <worldbody><body pos="0.3 0 0"><freejoint/>
+      <geom type="box" size="0.1 0.2 0.3" contype="0" conaffinity="0"/></body></worldbody>
+      </mujoco>"""
+    found = invariants(_trajectory(xml, [0.1, 0.0, 0.0, 3.0, 0.2, 0.1]))
+    names = [i.name for i in found.conserved]
+    assert names == ["energy"] + [f"angular momentum {a} about (0, 0, 0) m" for a in "xyz"]
+    # RK4 at w h = 0.006 over 2000 steps: energy and momentum keep about 1e-10 or better
+    assert max(i.max_drift for i in found.conserved) < 1e-8
+
+
+def test_damping_and_contacts_are_not_counted_as_conserving():
+    damped = """<mujoco><worldbody><body><joint type="hinge" axis="0 1 0" damping="0.1"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -1" size="0.02" contype="0" conaffinity="0"/>
+      </body></worldbody></mujoco>"""
+    found = invariants(_trajectory(damped, [1.0]))
+    assert not found.conserved
+    assert any("damping" in reason for reason in found.not_conserved)
+    bouncing = """<mujoco><worldbody><geom type="plane" size="1 1 0.1"/>
+      <body pos="0 0 0.2"><freejoint/><geom type="sphere" size="0.1"/></body>
+      </worldbody></mujoco>"""
+    found = invariants(_trajectory(bouncing, [0, 0, -1.0, 0, 0, 0], nstep=400))
+    assert not found.conserved
+    assert any("constraint" in reason for reason in found.not_conserved)
+
+
+# ---- the tool ------------------------------------------------------------------------------
+
+def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_path):
+    out = tmp_path / "report"
+    result = dynlab("validate", *SYSTEMS, "--json", "--report", str(out))
+    assert result.code == 0, result.stderr
+    stdout = result.json()
+    written = json.loads((out / "results.json").read_text())
+    assert written["systems"] == stdout["systems"] and written["passed"] == stdout["passed"]
+
+
+# ---- a real browser ------------------------------------------------------------------------
+
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    sync_api = pytest.importorskip("playwright.sync_api")
+    if not Path("/usr/bin/chromium").exists():
+        pytest.skip("no /usr/bin/chromium")
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+        yield browser
+        browser.close()
+
+
+def _open(browser, url: str):
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    remote: list[str] = []
+
+    def offline(route) -> None:  # the report must need no network: refuse and record
+        if route.request.url.startswith(("file:", "data:", "blob:")):
+            route.continue_()
+        else:
+            remote.append(route.request.url)
+            route.abort()
+
+    page.route("**/*", offline)
+    page.goto(url)
+    page.wait_for_load_state("load")
+    return page, remote
+
+
+def test_chromium_draws_the_index_and_a_system_page_offline(browser, report):
+    page, remote = _open(browser, (report / "index.html").as_uri())
+    assert page.title() == "dynlab validation report"
+    assert page.locator("a[href='systems/simple_pendulum.html']").count() >= 3
+    page.click("a[href='systems/simple_pendulum.html'] >> nth=0")
+    page.wait_for_load_state("load")
+    assert page.url.endswith("systems/simple_pendulum.html")
+    sizes = page.eval_on_selector_all(
+        "img", "els => els.map(e => [e.getAttribute('src'), e.complete, e.naturalWidth])")
+    assert len(sizes) >= 3
+    for src, complete, width in sizes:
+        assert complete and width > 0, src
+    assert remote == []
+    page.close()
+
+
+@pytest.mark.skipif(not _view_available(), reason="labs.view.static_html not there yet")
+def test_chromium_renders_the_embedded_3d_view(browser, report):
+    page, remote = _open(browser, (report / "systems" / "simple_pendulum.html").as_uri())
+    frame_element = page.wait_for_selector("iframe.view")
+    frame = frame_element.content_frame()
+    frame.wait_for_function("() => window.viewer && document.querySelector('canvas')",
+                            timeout=30000)
+    page.wait_for_timeout(1500)
+    # a blank canvas is one colour: the rendered scene has many
+    from io import BytesIO
+
+    from matplotlib import image
+
+    png = frame_element.screenshot()
+    rgb = image.imread(BytesIO(png), format="png")[..., :3].reshape(-1, 3)
+    assert len(np.unique((rgb * 255).astype(np.uint8), axis=0)) > 20
+    assert remote == []
+    page.close()
