@@ -1,0 +1,325 @@
+"""The gyrocompass: a gyro on the rotating Earth that seeks the meridian.
+
+Housner & Hudson, *Applied Mechanics: Dynamics*, 7.14 (the gyrocompass) and 1.8 (the
+theory of models, for the scaled runs). SI units, angles in radians.
+
+Frames and signs. The local frame at latitude lambda is east-north-up (E, N, U); the
+Earth's angular velocity there is Omega (cos(lambda) N + sin(lambda) U). The azimuth phi
+of the spin axis is measured from north, counter-clockwise seen from above (toward west),
+the elevation theta of the axis's north end upward. The rotor (axial moment C, transverse
+B about its centre, which sits at the pivot) spins about the axis with the *absolute*
+angular velocity w3 (relative spin plus the Earth rate's component on the axis);
+H = C w3 is its spin angular momentum, which a frictionless spin bearing keeps constant.
+
+Everything below is exact for an Earth turning uniformly, with no small-rate assumption,
+unless a function says otherwise (the ``*_gyroscopic`` ones are the textbook's
+approximations). Derivation (Routh's procedure, 9.x): the spin angle is cyclic, so with
+its momentum H fixed the azimuth and tilt move under the reduced Lagrangian
+
+    R = 1/2 sum_i J_i (w . c_i)^2 + H (w . c_1) + 1/2 sum_i A_i (w_g . g_i)^2 + m g l cos(theta)
+
+where w is the case's absolute angular velocity in the case axes c_i (c_1 the spin axis,
+c_2 the tilt axis, c_3 the case's up), w_g the gimbal's in the gimbal axes g_i, J_i the
+case's principal moments about the pivot plus the rotor's transverse B (J_1 without the
+rotor's C, which H carries), A_i the gimbal's, and m l the pendulous mass times arm. With
+the Earth's rate resolved in those axes (phi about U, then theta about the east-west axis),
+
+    w . c_1 = Omega c cos(phi) cos(theta) + (Omega s + phi') sin(theta)
+    w . c_2 = -Omega c sin(phi) - theta'
+    w . c_3 = -Omega c cos(phi) sin(theta) + (Omega s + phi') cos(theta)
+    w_g = (Omega c cos(phi), -Omega c sin(phi), Omega s + phi'),   c = cos(lambda), s = sin(lambda).
+
+The book's approximations follow when Omega is small against the precession rates:
+the terms quadratic in Omega (the rotor and case turning with the Earth) drop, and so
+does the inertia of the slow motion against the gyroscopic couple.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import integrate, linalg, optimize, special
+
+#: the Earth's sidereal rotation rate (rad/s), 2 pi / 86164.0905 s
+EARTH_RATE = 7.2921159e-5
+
+
+def _check_latitude(latitude: float) -> None:
+    if not abs(latitude) < math.pi / 2:
+        raise ValueError(
+            f"latitude = {latitude:g} rad: at the poles (|lambda| = pi/2) the Earth's rate "
+            "has no horizontal component and the gyrocompass has no north to seek"
+        )
+
+
+# ---- spin axis held horizontal, free in azimuth (7.14) ------------------------------------
+
+def horizontal_period_gyroscopic(spin_momentum: float, azimuth_inertia: float,
+                                 earth_rate: float, latitude: float) -> float:
+    """The book's period of a gyro whose spin axis is held horizontal, free in azimuth [s]:
+
+    I_z phi'' + H Omega cos(lambda) phi = 0  =>  T = 2 pi sqrt(I_z / (H Omega cos(lambda))),
+
+    H the spin angular momentum (kg m^2/s), I_z the moment of inertia of everything that
+    turns in azimuth about the vertical (kg m^2), Omega the Earth's rate (rad/s) (7.14).
+    Small amplitude, terms in Omega^2 neglected.
+    """
+    _check_latitude(latitude)
+    return float(2 * np.pi * np.sqrt(azimuth_inertia
+                                     / (spin_momentum * earth_rate * np.cos(latitude))))
+
+
+def horizontal_stiffnesses(spin_momentum: float, rotor_transverse: float,
+                           gimbal_inertias: tuple[float, float, float], earth_rate: float,
+                           latitude: float) -> tuple[float, float, float]:
+    """(I_z, K0, kappa) of the exact azimuth equation of the horizontal gyro (7.14):
+
+    I_z phi'' + K0 sin(phi) - kappa sin(phi) cos(phi) = 0,
+    I_z = B + A_u,  K0 = H Omega cos(lambda),  kappa = (Omega cos(lambda))^2 (A_t + B - A_s),
+
+    A_s, A_t, A_u the gimbal's moments about the spin axis, the horizontal axis across it
+    and the vertical; B the rotor's transverse moment (kg m^2). kappa is the Earth's rate
+    turning the rotor and gimbal with it (the "centrifugal" couple of a rotating frame).
+    """
+    _check_latitude(latitude)
+    a_s, a_t, a_u = gimbal_inertias
+    horizontal_rate = earth_rate * np.cos(latitude)
+    return (float(rotor_transverse + a_u), float(spin_momentum * horizontal_rate),
+            float(horizontal_rate**2 * (a_t + rotor_transverse - a_s)))
+
+
+def horizontal_period(spin_momentum: float, rotor_transverse: float,
+                      gimbal_inertias: tuple[float, float, float], earth_rate: float,
+                      latitude: float, amplitude: float) -> float:
+    """Exact period of the horizontal gyro's azimuth swing of amplitude phi0 [s] (7.14).
+
+    From the energy integral of I_z phi'' = -K0 sin(phi) + kappa sin(phi) cos(phi) and the
+    substitution sin(phi/2) = k sin(u), k = sin(phi0/2) (as for the pendulum's K(k)):
+
+    T = 4 sqrt(I_z) int_0^{pi/2} du / sqrt((1 - k^2 sin^2 u)(K0 - kappa (1 - k^2 - k^2 sin^2 u))).
+
+    With kappa = 0 it is 4 sqrt(I_z/K0) K(k); at small amplitude 2 pi sqrt(I_z/(K0 - kappa)).
+    """
+    inertia, k0, kappa = horizontal_stiffnesses(spin_momentum, rotor_transverse,
+                                                gimbal_inertias, earth_rate, latitude)
+    k = math.sin(abs(amplitude) / 2)
+    if k0 - kappa * (1 - k * k) <= 0 or k0 <= kappa:
+        raise ValueError("no north-seeking oscillation: the Earth-rate couple kappa exceeds "
+                         "the gyroscopic stiffness H Omega cos(lambda)")
+
+    def integrand(u: float) -> float:
+        sin2 = math.sin(u) ** 2
+        return 1 / math.sqrt((1 - k * k * sin2) * (k0 - kappa * (1 - k * k - k * k * sin2)))
+
+    value, _ = integrate.quad(integrand, 0, math.pi / 2, epsabs=0, epsrel=1e-13, limit=200)
+    return float(4 * math.sqrt(inertia) * value)
+
+
+def horizontal_jacobi(inertia: float, k0: float, kappa: float, phi: np.ndarray,
+                      phi_rate: np.ndarray) -> np.ndarray:
+    """The Jacobi integral of the horizontal gyro, conserved when the Earth turns uniformly:
+
+    E_J = I_z phi'^2 / 2 - K0 cos(phi) - kappa sin^2(phi) / 2   [J]   (7.14; Routh 9.x).
+    """
+    return 0.5 * inertia * phi_rate**2 - k0 * np.cos(phi) - 0.5 * kappa * np.sin(phi) ** 2
+
+
+# ---- the pendulous (gravity-controlled) compass (7.14) ----------------------------------
+
+def pendulous_period_gyroscopic(spin_momentum: float, pendulous_moment: float, g: float,
+                                earth_rate: float, latitude: float) -> float:
+    """The book's period of the pendulous gyrocompass [s] (7.14):
+
+    H phi' = -m g l theta,  H theta' = H Omega cos(lambda) phi  =>
+    T = 2 pi sqrt(H / (m g l Omega cos(lambda))),
+
+    m l the pendulous mass times arm (kg m). Gyroscopic approximation: the case's inertia
+    and the terms in Omega that the motion itself adds are neglected.
+    """
+    _check_latitude(latitude)
+    return float(2 * np.pi * np.sqrt(spin_momentum
+                                     / (pendulous_moment * g * earth_rate * np.cos(latitude))))
+
+
+def pendulous_tilt_gyroscopic(spin_momentum: float, pendulous_moment: float, g: float,
+                              earth_rate: float, latitude: float) -> float:
+    """The tilt at which the pendulous compass rests on the meridian, gyroscopic approx.:
+    theta_e = H Omega sin(lambda) / (m g l)  [rad]: the pendulum's couple makes the axis
+    precess about the vertical with the Earth's vertical rate (7.14)."""
+    return float(spin_momentum * earth_rate * np.sin(latitude) / (pendulous_moment * g))
+
+
+class PendulousCompass:
+    """Exact reduced dynamics of the pendulous gyrocompass (7.14, Routh's procedure).
+
+    Args:
+      spin_momentum: H = C w3, absolute (kg m^2/s).
+      case_inertias: (J1, J2, J3), kg m^2, about the pivot in the case's axes (spin, tilt,
+        up), the case's own moments (pendulum included) plus the rotor's transverse B on
+        J2 and J3 (not its axial C, carried by H).
+      gimbal_inertias: (A1, A2, A3), kg m^2, the azimuth gimbal's about the pivot.
+      pendulous_moment: m l, kg m (the case's mass times the depth of its centre below the
+        pivot); g in m/s^2.
+      earth_rate, latitude: Omega (rad/s), lambda (rad).
+      tilt_damping: viscous coefficient c (N m s/rad) on the tilt bearing, torque -c theta'.
+    """
+
+    def __init__(self, *, spin_momentum: float, case_inertias: tuple[float, float, float],
+                 gimbal_inertias: tuple[float, float, float], pendulous_moment: float,
+                 g: float, earth_rate: float, latitude: float, tilt_damping: float = 0.0):
+        _check_latitude(latitude)
+        self.H = float(spin_momentum)
+        self.J = np.asarray(case_inertias, dtype=float)
+        self.A = np.asarray(gimbal_inertias, dtype=float)
+        self.mgl = float(pendulous_moment * g)
+        self.Omega = float(earth_rate)
+        self.latitude = float(latitude)
+        self.damping = float(tilt_damping)
+
+    # the case's and the gimbal's angular velocities at zero relative rates, and the
+    # columns that multiply (phi', theta'): w = w0(q) + E(q) q'
+    def _w0(self, phi: complex, theta: complex) -> tuple:
+        c, s = math.cos(self.latitude), math.sin(self.latitude)
+        o = self.Omega
+        w1 = o * c * np.cos(phi) * np.cos(theta) + o * s * np.sin(theta)
+        w2 = -o * c * np.sin(phi)
+        w3 = -o * c * np.cos(phi) * np.sin(theta) + o * s * np.cos(theta)
+        wg = (o * c * np.cos(phi), -o * c * np.sin(phi), o * s)
+        return (w1, w2, w3), wg
+
+    def potential_gradient(self, phi: complex, theta: complex) -> np.ndarray:
+        """d U0 / d(phi, theta), U0 = R at rest relative to the Earth (the negative of the
+        potential): U0 = 1/2 sum J_i w_i^2 + H w_1 + 1/2 sum A_i wg_i^2 + m g l cos(theta)."""
+        (w1, w2, w3), _ = self._w0(phi, theta)
+        c = math.cos(self.latitude)
+        o = self.Omega
+        J1, J2, J3 = self.J
+        A1, A2, _ = self.A
+        w1_phi = -o * c * np.sin(phi) * np.cos(theta)
+        w2_phi = -o * c * np.cos(phi)
+        w3_phi = o * c * np.sin(phi) * np.sin(theta)
+        d_phi = (J1 * w1 * w1_phi + J2 * w2 * w2_phi + J3 * w3 * w3_phi + self.H * w1_phi
+                 + (A2 - A1) * (o * c) ** 2 * np.sin(phi) * np.cos(phi))
+        d_theta = (J1 - J3) * w1 * w3 + self.H * w3 - self.mgl * np.sin(theta)
+        return np.array([d_phi, d_theta])
+
+    def gyroscopic_vector(self, phi: complex, theta: complex) -> np.ndarray:
+        """b(q), the part of R linear in the rates: R = 1/2 q'^T M q' + b . q' + U0."""
+        (w1, w2, w3), _ = self._w0(phi, theta)
+        J1, J2, J3 = self.J
+        b_phi = (J1 * w1 * np.sin(theta) + J3 * w3 * np.cos(theta) + self.H * np.sin(theta)
+                 + self.A[2] * self.Omega * math.sin(self.latitude))
+        b_theta = -J2 * w2
+        return np.array([b_phi, b_theta])
+
+    def mass_matrix(self, theta: float) -> np.ndarray:
+        """M(theta) = [[J1 sin^2 + J3 cos^2 + A3, 0], [0, J2]]  (kg m^2)."""
+        J1, J2, J3 = self.J
+        return np.array([[J1 * math.sin(theta) ** 2 + J3 * math.cos(theta) ** 2 + self.A[2], 0.0],
+                         [0.0, J2]])
+
+    def equilibrium(self) -> tuple[float, float]:
+        """(phi_e, theta_e): the compass at rest relative to the Earth, on the meridian.
+
+        phi_e = 0 (the mirror symmetry east-west); theta_e solves d U0/d theta = 0:
+        (J1 - J3) Omega^2 cos(theta - lambda) sin(lambda - theta) + H Omega sin(lambda - theta)
+        = m g l sin(theta),  near the gyroscopic H Omega sin(lambda)/(m g l).
+        """
+        guess = pendulous_tilt_gyroscopic(self.H, self.mgl, 1.0, self.Omega, self.latitude)
+        span = abs(guess) * 2 + 0.1
+
+        def f(theta: float) -> float:
+            return float(np.real(self.potential_gradient(0.0, theta)[1]))
+
+        theta = optimize.brentq(f, -span, span, xtol=1e-16, rtol=4 * np.finfo(float).eps)
+        return 0.0, float(theta)
+
+    def _complex_step(self, function, q: np.ndarray) -> np.ndarray:  # noqa: ANN001
+        """Jacobian of an analytic vector function by the complex step (exact to roundoff)."""
+        h = 1e-30
+        columns = []
+        for j in range(2):
+            point = q.astype(complex)
+            point[j] += 1j * h
+            columns.append(np.imag(function(*point)) / h)
+        return np.stack(columns, axis=1)
+
+    def linearized(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, G, K) of M dq'' + G dq' + K dq = 0 about the equilibrium, q = (phi, theta).
+
+        G = (db/dq)^T - db/dq (gyroscopic, skew) plus the damping diag(0, c);
+        K = -d^2 U0 / dq^2. Lagrange's equations of R: d/dt(M q' + b) - dR/dq = Q.
+        """
+        q = np.array(self.equilibrium())
+        db = self._complex_step(self.gyroscopic_vector, q)  # db[i, j] = d b_i / d q_j
+        gyro = db - db.T
+        stiffness = -self._complex_step(self.potential_gradient, q)
+        stiffness = 0.5 * (stiffness + stiffness.T)
+        damping = np.diag([0.0, self.damping])
+        return self.mass_matrix(q[1]), gyro + damping, stiffness
+
+    def modes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Eigenvalues (s, 1/s) of the linearized motion, sorted by |Im| (slow first, one of
+        each conjugate pair, Im > 0), and the matching state eigenvectors (phi, theta, phi',
+        theta'). s = -sigma + i w_d: sigma the decay rate, w_d the damped frequency."""
+        mass, gyro, stiffness = self.linearized()
+        inverse = np.linalg.inv(mass)
+        system = np.block([[np.zeros((2, 2)), np.eye(2)],
+                           [-inverse @ stiffness, -inverse @ gyro]])
+        values, vectors = linalg.eig(system)
+        keep = np.flatnonzero(values.imag > 0)
+        order = keep[np.argsort(values.imag[keep])]
+        return values[order], vectors[:, order]
+
+    def slow_period(self) -> float:
+        """Period of the north-seeking (slow) mode, exact linearization [s]: 2 pi / w_d."""
+        values, _ = self.modes()
+        return float(2 * np.pi / values[0].imag)
+
+    def nutation_frequency(self) -> float:
+        """Angular frequency of the fast (nutation) mode [rad/s], about H / sqrt(J2 M_phi)."""
+        values, _ = self.modes()
+        return float(values[1].imag)
+
+    def decay_rate(self) -> float:
+        """sigma (1/s) of the slow mode: its amplitude goes as exp(-sigma t)."""
+        values, _ = self.modes()
+        return float(-values[0].real)
+
+    def slow_mode_state(self, azimuth_amplitude: float) -> np.ndarray:
+        """(phi, theta, phi', theta') at t = 0 on the slow mode alone, phi = phi_e + phi0:
+        the real part of the complex mode scaled so that its azimuth is phi0 and real."""
+        _, vectors = self.modes()
+        mode = vectors[:, 0] / vectors[0, 0]
+        phi_e, theta_e = self.equilibrium()
+        return np.real(mode * azimuth_amplitude) + np.array([phi_e, theta_e, 0.0, 0.0])
+
+
+def dimensionless_period(period: float, spin_momentum: float, pendulous_moment: float, g: float,
+                         earth_rate: float, latitude: float) -> float:
+    """The theory of models' period group (1.8): Pi_T = T sqrt(m g l Omega cos(lambda) / H).
+
+    2 pi for the book's pendulous compass whatever its size and Earth rate; a scaled model
+    with the same Pi_T as the prototype (and the same small distortion groups) has the same
+    motion in units of its own time scale.
+    """
+    return float(period * np.sqrt(pendulous_moment * g * earth_rate * np.cos(latitude)
+                                  / spin_momentum))
+
+
+def distortion_factor(compass: PendulousCompass) -> float:
+    """Pi_T(exact) / 2 pi: how far the exact linearized period of ``compass`` sits from the
+    book's, through the groups the scaling changes: Omega cos(lambda) H/(m g l) (the Earth
+    rate against the pendulum's precession rate), Omega J/H (the Earth rate against the
+    spin) and w J/H (the slow motion's own inertia) (1.8, 7.14). The first order terms:
+    T/T_book = 1 - Omega cos(lambda) H / (2 m g l) + ..."""
+    book = pendulous_period_gyroscopic(compass.H, compass.mgl, 1.0, compass.Omega,
+                                       compass.latitude)
+    return compass.slow_period() / book
+
+
+def elliptic_period(inertia: float, stiffness: float, amplitude: float) -> float:
+    """4 sqrt(I/K) K(k), k = sin(phi0/2): the period of I phi'' + K sin(phi) = 0 [s]."""
+    k = math.sin(abs(amplitude) / 2)
+    return float(4 * math.sqrt(inertia / stiffness) * special.ellipk(k * k))
