@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from scipy import optimize
 
 # ---- rolling on an incline (7.11) --------------------------------------------------------
@@ -233,3 +234,84 @@ def soft_inertia_ratio(inertia_ratio: float, radius: float, penetration: float) 
     the textbook's k^2/r^2 in every rolling formula of this module."""
     return inertia_ratio * (radius / effective_radius(radius, penetration)) ** 2
 
+
+
+def sliding_penetration(slip_speed: float, slip_acceleration: float, mu: float, g: float,
+                        timeconst: float, dampratio: float, dmin: float, dmax: float,
+                        width: float, midpoint: float = 0.5, power: float = 2.0,
+                        impratio: float = 1.0, depth_rate: float = 0.0) -> float:
+    """Steady penetration x [m] of a ball sliding on a plane through MuJoCo's elliptic cone.
+
+    While it slides, the contact sits on the regularized cone's surface (MuJoCo's
+    "middle zone"). With jar = J qacc - aref per row (normal: -K d x; sliding direction:
+    a_s + B v_s, B = 2/(dmax tc), v_s and a_s the slip speed and its rate), mu_r =
+    mu / sqrt(impratio) and R0 = (1-d)/d / m, the normal force of that zone is
+    f_n = (mu |jar_t| + K d x) / (R0 (1 + mu_r^2)); setting it to m g gives
+
+    K d(x) x = g (1 + mu_r^2) (1 - d)/d - mu |a_s + B v_s|.
+
+    If the depth drifts at ``depth_rate`` x' (the slip, and so the push, changes), the
+    normal row's damping adds B x' to the left side.
+
+    The last term is the soft cone's repulsion: a sliding contact is pushed apart in
+    proportion to mu times the slip speed over the time constant. When it exceeds the
+    first the ball leaves the plane and hops (the function returns a negative number,
+    the depth the rest condition would need; there is then no steady sliding).
+    """
+    stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
+    damping = 2 / (dmax * timeconst)
+    mu_r2 = mu * mu / impratio
+    push = mu * abs(slip_acceleration + damping * slip_speed)
+
+    def residual(x: float) -> float:
+        d = impedance(x, dmin, dmax, width, midpoint, power)
+        return stiffness * d * x + damping * depth_rate - (g * (1 + mu_r2) * (1 - d) / d - push)
+
+    if residual(0.0) >= 0:
+        d = dmin
+        return (g * (1 + mu_r2) * (1 - d) / d - push - damping * depth_rate) / (stiffness * d)
+    upper = 1.0
+    while residual(upper) < 0:
+        upper *= 2
+    return float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+
+
+def soft_roll_start(v0: float, mu: float, g: float, radius: float, inertia_ratio: float,
+                    penetration_of_slip) -> tuple[float, float]:  # noqa: ANN001
+    """Roll-start time and rolling speed of a ball launched sliding at v0 with no spin,
+    on a soft contact whose depth depends on the slip (7.11 with the contact's closed form).
+
+    Coulomb's sliding force mu m g holds exactly on MuJoCo's cone surface, so the centre
+    slows as in the textbook, v = v0 - mu g t; the spin grows at w' = mu g r_c / k^2 with
+    the lever arm r_c = r - x/2 that the slip-dependent depth x (``penetration_of_slip``,
+    a function of slip speed and its rate, e.g. :func:`sliding_penetration`) sets. Slip
+    v - w r_c ends at t*; then v = v0 - mu g t* [s, m/s]. With r_c = r this is
+    t* = 2 v0/(7 mu g), v = 5 v0/7.
+    """
+    from scipy import integrate
+
+    k2 = inertia_ratio * radius**2
+
+    slip_rate = -mu * g * (1 + radius**2 / k2)
+
+    def arm(v: float, w: float) -> float:
+        """r_c solving slip = v - w r_c, r_c = r - x(slip)/2 (fixed point, contracting)."""
+        r_c = radius
+        for _ in range(6):
+            r_c = radius - penetration_of_slip(max(v - w * r_c, 0.0), slip_rate) / 2
+        return r_c
+
+    def rhs(_t: float, y: np.ndarray) -> list[float]:
+        v, w = y
+        return [-mu * g, mu * g * arm(v, w) / k2]
+
+    def stopped(_t: float, y: np.ndarray) -> float:
+        v, w = y
+        return v - w * arm(v, w)
+
+    stopped.terminal = True
+    t_ideal = roll_start_time(v0, mu, g, inertia_ratio)
+    solution = integrate.solve_ivp(rhs, (0.0, 2 * t_ideal), [v0, 0.0], method="DOP853",
+                                   rtol=1e-12, atol=1e-14, events=stopped)
+    t_star = float(solution.t_events[0][0])
+    return t_star, v0 - mu * g * t_star
