@@ -1,0 +1,336 @@
+"""Impacts as contact labs: bouncing ball, two spheres, oblique impact, cradle, struck rod.
+
+Housner & Hudson 4.4 (impact, restitution) and 7.10 (a hinged body struck: the center of
+percussion). The textbook's impacts are instantaneous, with a coefficient of restitution
+e. MuJoCo's contact is a spring-dashpot that cannot pull (analytic/impact.py): it lasts a
+time of order t_c = pi / sqrt(k), the bodies overlap by millimetres, and its e follows
+from the damping ratio by a closed form that is not the textbook spring-dashpot's. Each
+lab asks for e, sets ``solref = "-k -b"`` on BOTH geoms from that closed form, and
+compares the simulation with the contact's own closed form (tight) and with the ideal
+textbook impact (the gap reported, with its reason).
+
+Numerics, measured and derived (RK4, the integrator of every lab here):
+
+* Inside a contact the motion is a linear oscillator: RK4's relative error after M steps
+  per force phase is about (w h)^4 / 120 per unit of w t, w = sqrt(k) (x SAFETY).
+* The force switches on with a jump (the dashpot's b v at touch-down). RK4 evaluates
+  contacts at its stages, so a touch-down inside a step gives an O(h) error: the stages
+  after the jump carry weights 5/6 or 1/6 instead of 1 - s, off by at most 1/3 of the
+  step. The separating speed then errs by up to e (b + g/v) h / 3, relative: the
+  bounces after the first one carry this. The first impact of each case starts at
+  touch-down on the step grid (overlap 1e-12 m, in the closed form too), so it does not.
+* The force ends with a kink (it reaches zero and stays there). A kink inside a step
+  costs RK4 an O(h^2) error, at most |df/dt| h^2 / 8 in velocity (the step's quadrature
+  of a function with a slope jump). The default timestep puts the first impact's
+  release exactly on a step boundary (h = force time / M), so it costs nothing there
+  and the convergence study sees RK4's fourth order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from analytic import impact as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.system import Convergence, Quantity, System, param, register
+
+#: safety factor over the leading-order RK4 error estimates
+SAFETY = 10.0
+#: float64 floor of the velocity and position measurements (relative)
+FLOOR = 1e-11
+#: the contact's impedance d, constant (solimp = "d d width midpoint power")
+IMPEDANCE = 0.99
+SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
+#: each case's first contact starts this far inside (m): touch-down on the step grid
+START_OVERLAP = 1e-12
+#: the fewest steps per contact half period t_c = pi/sqrt(k) the labs accept (FIDELITY.md:
+#: at 3 steps a bounce gave 0.891 for 0.857; too stiff a contact injected energy)
+MIN_STEPS_PER_CONTACT = 30
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    restitution: float = param(0.7, unit="1", min=0.05, max=1.0,
+                               description="coefficient of restitution e asked of the contact "
+                                           "(solref is computed from it)")
+    contact_time: float = param(0.01, unit="s", min=1e-3, max=0.05,
+                                description="undamped half period t_c = pi/sqrt(k) of the "
+                                            "contact spring (k per unit mass)")
+    steps_per_contact: float = param(96.0, unit="1", min=1.0, max=2000.0,
+                                     description="timesteps per t_c (at least 30: a shorter "
+                                                 "contact is not resolved)")
+
+
+def check_contact(p: ContactParams) -> None:
+    """Refuse a contact the timestep cannot resolve: pi/sqrt(k) >= 30 dt."""
+    if p.steps_per_contact < MIN_STEPS_PER_CONTACT:
+        raise InputError(
+            f"steps_per_contact = {p.steps_per_contact:g}: a contact of t_c = pi/sqrt(k) = "
+            f"{p.contact_time:g} s needs at least {MIN_STEPS_PER_CONTACT} timesteps "
+            f"(dt <= {p.contact_time / MIN_STEPS_PER_CONTACT:.3g} s); fewer and the contact "
+            "is unresolved: restitution errs by percents and a stiff contact gains energy")
+
+
+def solref(p: ContactParams) -> tuple[float, float]:
+    """MuJoCo's direct solref (-k, -b) for the asked restitution and contact time."""
+    return theory.solref_for_restitution(p.restitution, p.contact_time)
+
+
+def stiffness_damping(p: ContactParams) -> tuple[float, float]:
+    """(k [1/s^2], b [1/s]) of the contact."""
+    minus_k, minus_b = solref(p)
+    return -minus_k, -minus_b
+
+
+def set_contact(spec, p: ContactParams, geoms: tuple[str, ...]) -> None:  # noqa: ANN001
+    """solref and solimp on every geom named (BOTH geoms of a contact: MuJoCo mixes them)."""
+    ref = list(solref(p))
+    for name in geoms:
+        geom = spec.geom(name)
+        geom.solref = ref
+        geom.solimp = list(SOLIMP)
+
+
+def aligned_timestep(p: ContactParams, force_time: float) -> float:
+    """h = force_time / M, M the multiple of 8 nearest steps_per_contact x force_time / t_c:
+    about steps_per_contact steps per t_c, with the release of the reference impact on a
+    step boundary for every factor (4, 2, 1, 1/2) of the convergence ladder."""
+    steps = max(8, 8 * round(p.steps_per_contact * force_time / p.contact_time / 8))
+    return force_time / steps
+
+
+def rk4_contact_error(p: ContactParams, dt: float) -> float:
+    """SAFETY x (w h)^4 / 120 x w t_c / pi: RK4's relative error over one contact."""
+    k, _ = stiffness_damping(p)
+    return SAFETY * (math.sqrt(k) * dt) ** 4 / 120 + FLOOR
+
+
+def onset_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
+    """Bound on the relative error of the separating speed when the touch-down falls
+    inside a step: the force jumps by (b v + d g) and RK4's stages miss up to a third of
+    the step: (b + g/v) h / 3 (module docstring)."""
+    _, b = stiffness_damping(p)
+    return (b + load / speed) * dt / 3
+
+
+def kink_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
+    """Bound on the relative error of the separating speed when the force's end falls
+    inside a step: |df/dt| h^2 / 8 over the separating speed (module docstring)."""
+    k, b = stiffness_damping(p)
+    response = theory.contact_response(speed, k, b, impedance=IMPEDANCE, load=load)
+    return abs(response.force_rate_at_release) * dt**2 / 8 / response.exit_speed
+
+
+def _aligned(force_time: float, dt: float) -> bool:
+    steps = force_time / dt
+    return abs(steps - round(steps)) < 1e-6 * steps
+
+
+# ---- bouncing ball -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class BallParams(ContactParams):
+    impact_speed: float = param(2.0, unit="m/s", min=0.2, max=10.0,
+                                description="speed v0 at the first touch-down (a drop from "
+                                            "h0 = v0^2 / (2 g))")
+    bounces: float = param(4.0, unit="1", min=2.0, max=8.0,
+                           description="number of bounces followed")
+    g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
+
+
+BALL_RADIUS = 0.05
+#: the second case's impact speed, as a fraction of the first's
+SLOW = 0.5
+
+
+def _ball_sequence(p: BallParams, speed: float) -> theory.BounceSequence:
+    k, b = stiffness_damping(p)
+    return theory.bounce_sequence(speed, int(p.bounces), k, b, impedance=IMPEDANCE, g=p.g)
+
+
+def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(speed, k, b, impedance=IMPEDANCE, load=p.g,
+                                   start_depth=-START_OVERLAP)
+
+
+def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
+    """RK4 over the contact, plus the kink term when the release is not on the grid."""
+    response = _ball_response(p, speed)
+    tolerance = rk4_contact_error(p, dt)
+    if not _aligned(response.force_time, dt):
+        tolerance += kink_error(p, dt, speed, p.g)
+    return tolerance
+
+
+def _ball_sequence_tolerance(p: BallParams, dt: float) -> float:
+    """Relative error bound on the n-th apex height: twice the sum of every impact's
+    separating-speed bound (height ~ v^2): the first impact's, then for each later one
+    the touch-down (onset) and release (kink) terms, both inside a step."""
+    seq = _ball_sequence(p, p.impact_speed)
+    total = _ball_first_tolerance(p, dt, p.impact_speed)
+    for v in seq.impact_speeds[1:]:
+        total += onset_error(p, dt, v, p.g) + kink_error(p, dt, v, p.g) \
+            + rk4_contact_error(p, dt)
+    return 2 * total
+
+
+@register
+class BouncingBall(System):
+    name = "bouncing_ball"
+    title = "Bouncing ball: MuJoCo's coefficient of restitution"
+    section = "4.4"
+    tags = ("impact", "core", "contact")
+    model_file = "impact/ball.xml"
+    Params = BallParams
+    integrator = "RK4"
+    named_elements = ("ball", "floor", "ball_pos", "ball_vel")
+    notes = (
+        "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
+        "h_n = e^(2n) h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
+        "that cannot pull; its e depends on the damping ratio alone, "
+        "e = exp(-(zeta/sqrt(1-zeta^2)) (pi - 2 asin zeta)) (zeta < 1), so the lab asks for "
+        "e and solves for zeta (e = 0.7: zeta = 0.1222; the textbook spring-dashpot formula "
+        "exp(-zeta pi/sqrt(1-zeta^2)) would give 0.679). Where the soft contact parts from "
+        "the ideal: (1) gravity acts during the contact and the contact ends when the "
+        "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6927 at "
+        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than e^(2n); "
+        "(2) the contact lasts about t_c (10.07 ms at 2 m/s), added to every flight; (3) "
+        "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
+        "deep; the heights are measured from the touching position, where the contact "
+        "starts, so the sinking does not bias them. Bounces after the first touch down "
+        "between steps, which costs RK4 an O(h) error bounded in the tolerances.")
+    quantities = (
+        Quantity("restitution", "1", "e of the first impact at v0 (exit / impact speed)",
+                 "relative", lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
+                 "RK4 on the contact oscillator, 10 (w h)^4/120; release on a step boundary "
+                 "(else + |df/dt| h^2/8 / v)"),
+        Quantity("restitution_slow", "1", "e of the first impact at v0/2", "relative",
+                 lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
+                 "RK4 on the contact, plus the release kink inside a step, |df/dt| h^2/8 / v"),
+        Quantity("gravity_shift", "1", "e at v0 minus the e asked (gravity during the "
+                 "contact; 0 for the ideal impact)", "absolute",
+                 lambda p, dt: p.restitution * _ball_first_tolerance(p, dt, p.impact_speed),
+                 "the restitution's tolerance, in absolute terms"),
+        Quantity("max_penetration", "m", "deepest overlap of the first impact", "relative",
+                 lambda p, dt: (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
+                 + _ball_first_tolerance(p, dt, p.impact_speed),
+                 "the deepest sample misses the minimum by at most (w h)^2/8 (parabola "
+                 "through the samples), plus RK4's error"),
+        Quantity("contact_duration", "s", "first contact, touch-down to lift-off", "relative",
+                 lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
+                 "lift-off from the Hermite crossing (O(h^4)); the exit speed's error, x2"),
+        Quantity("height_ratio", "1", "apex after the last bounce over h0 = v0^2/(2g)",
+                 "relative", lambda p, dt: _ball_sequence_tolerance(p, dt),
+                 "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
+                 "(b + g/v) h/3 and release |df/dt| h^2/8 inside a step"),
+        Quantity("textbook_gap", "1", "height ratio / e^(2n) - 1: the distance to the "
+                 "ideal h_n = e^(2n) h0", "absolute",
+                 lambda p, dt: _ball_sequence_tolerance(p, dt)
+                 * _ball_sequence(p, p.impact_speed).apex_heights[-1]
+                 / theory.ideal_bounce_heights(1.0, p.restitution, int(p.bounces))[-1]
+                 * p.g * 2 / p.impact_speed**2,
+                 "the height ratio's tolerance over e^(2n)"),
+        Quantity("bounce_interval", "s", "first to last touch-down", "relative",
+                 lambda p, dt: _ball_sequence_tolerance(p, dt) / 2 + 1e-9,
+                 "flights go as the exit speeds: half the height tolerance"),
+    )
+    convergence = Convergence("restitution", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def check(self, p: BallParams) -> None:
+        check_contact(p)
+        for speed in (p.impact_speed, SLOW * p.impact_speed):
+            try:
+                _ball_sequence(p, speed)
+            except ValueError:
+                raise InputError(
+                    f"impact_speed = {p.impact_speed:g} m/s: the ball stops bouncing within "
+                    f"{int(p.bounces)} bounces (g (1 - d) / k and the release overlap are "
+                    "comparable to its flight); raise impact_speed or restitution") from None
+
+    def edit(self, spec, p: BallParams) -> None:  # noqa: ANN001
+        spec.option.gravity = [0.0, 0.0, -p.g]
+        set_contact(spec, p, ("ball", "floor"))
+        floor = spec.geom("floor")
+        floor.condim = 1
+        floor.friction = [0.0, 0.0, 0.0]
+
+    def timestep(self, p: BallParams) -> float:
+        return aligned_timestep(p, _ball_response(p, p.impact_speed).force_time)
+
+    def duration(self, p: BallParams) -> float:
+        # up to the apex after the last bounce, for both cases
+        ends = []
+        for speed in (p.impact_speed, SLOW * p.impact_speed):
+            seq = _ball_sequence(p, speed)
+            last = theory.contact_response(seq.impact_speeds[-1], *stiffness_damping(p),
+                                           impedance=IMPEDANCE, load=p.g)
+            ends.append(seq.touchdown_times[-1] + last.contact_time + 1.5 * last.exit_speed / p.g)
+        return max(ends)
+
+    def initial_states(self, data, p: BallParams):  # noqa: ANN001, ANN201
+        for speed in (p.impact_speed, SLOW * p.impact_speed):
+            data.joint("ball").qpos[2] = BALL_RADIUS - START_OVERLAP
+            data.joint("ball").qvel[2] = -speed
+            yield
+
+    def _bounces(self, traj, p: BallParams) -> dict[str, np.ndarray]:  # noqa: ANN001
+        """Per bounce: impact and exit speeds from the flight invariant v^2 + 2 g z (exact
+        for RK4 on a parabola), touch-down and lift-off times (Hermite crossings)."""
+        z = traj.sensor("ball_pos")[:, 2] - BALL_RADIUS
+        vz = traj.sensor("ball_vel")[:, 2]
+        downs = np.concatenate([[0.0], measure.crossings(traj.time, z, vz, direction=-1)])
+        ups = measure.crossings(traj.time, z, vz, direction=+1)
+        n = int(p.bounces)
+        if ups.size < n or downs.size < n:
+            raise ValueError(f"saw {ups.size} lift-offs, {downs.size} touch-downs, want {n}")
+        flight = z > 0
+        impact, exit_ = [], []
+        for j in range(n):
+            if j == 0:
+                impact.append(-vz[0])
+            else:
+                k = np.flatnonzero(flight & (traj.time < downs[j]))[-1]
+                impact.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
+            k = np.flatnonzero(flight & (traj.time > ups[j]))[0]
+            exit_.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
+        first = traj.time <= ups[0]
+        return {"impact": np.array(impact), "exit": np.array(exit_), "downs": downs[:n],
+                "ups": ups[:n], "depth": float(-np.min(z[first]))}
+
+    def measure(self, trajectories, p: BallParams) -> dict[str, float]:  # noqa: ANN001
+        fast = self._bounces(trajectories[0], p)
+        slow = self._bounces(trajectories[1], p)
+        e_fast = fast["exit"][0] / fast["impact"][0]
+        height_ratio = float(fast["exit"][-1] ** 2 / fast["impact"][0] ** 2)
+        ideal = p.restitution ** (2 * int(p.bounces))
+        return {
+            "restitution": e_fast,
+            "restitution_slow": slow["exit"][0] / slow["impact"][0],
+            "gravity_shift": e_fast - p.restitution,
+            "max_penetration": fast["depth"],
+            "contact_duration": float(fast["ups"][0]),
+            "height_ratio": height_ratio,
+            "textbook_gap": height_ratio / ideal - 1,
+            "bounce_interval": float(fast["downs"][-1] - fast["downs"][0]),
+        }
+
+    def predict(self, p: BallParams) -> dict[str, float]:
+        first = _ball_response(p, p.impact_speed)
+        slow = _ball_response(p, SLOW * p.impact_speed)
+        seq = _ball_sequence(p, p.impact_speed)
+        height_ratio = float(seq.apex_heights[-1] * 2 * p.g / p.impact_speed**2)
+        return {
+            "restitution": first.restitution,
+            "restitution_slow": slow.restitution,
+            "gravity_shift": first.restitution - p.restitution,
+            "max_penetration": first.max_penetration,
+            "contact_duration": first.contact_time,
+            "height_ratio": height_ratio,
+            "textbook_gap": height_ratio / p.restitution ** (2 * int(p.bounces)) - 1,
+            "bounce_interval": float(seq.touchdown_times[-1]),
+        }
