@@ -1,0 +1,263 @@
+"""The symmetric heavy top on a fixed point, the sleeping top and the gyroscope.
+
+Housner & Hudson, *Applied Mechanics: Dynamics*, 7.13 (motion of a top; steady
+precession; the gyroscope and its approximate precession rate). Symbols:
+
+* m [kg], g [m/s^2], l [m] the distance from the fixed point to the centre of mass;
+* I1 [kg m^2] the transverse moment of inertia ABOUT THE FIXED POINT (I1_cm + m l^2),
+  I3 [kg m^2] the axial moment;
+* theta [rad] the tilt of the symmetry axis from the upward vertical, phi the precession
+  (azimuth) angle, w3 [rad/s] the total spin component along the symmetry axis,
+  w3 = psi' + phi' cos(theta), which is conserved.
+
+Integrals (Euler angles): the momentum about the symmetry axis p_psi = I3 w3, about the
+vertical p_phi = I1 phi' sin^2 theta + I3 w3 cos theta, and the energy
+E = I1 (theta'^2 + phi'^2 sin^2 theta)/2 + I3 w3^2/2 + m g l cos theta.
+With u = cos(theta), a = I3 w3 / I1, b = p_phi / I1, beta = 2 m g l / I1 and
+alpha = (2 E - I3 w3^2)/I1 they give the cubic
+    u'^2 = f(u) = (1 - u^2)(alpha - beta u) - (b - a u)^2,
+whose roots u1 <= u2 in [-1, 1] bound the nutation; phi' = (b - a u)/(1 - u^2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import integrate, special
+
+
+def pivot_inertia(inertia_transverse_cm: float, mass: float, arm: float) -> float:
+    """Transverse moment about the fixed point, I1 = I1_cm + m l^2 (parallel axes, 7.5)
+    [kg m^2]."""
+    return inertia_transverse_cm + mass * arm**2
+
+
+# ---- steady precession ---------------------------------------------------------------
+
+
+def precession_discriminant(inertia_transverse: float, inertia_axial: float, mass: float,
+                            g: float, arm: float, tilt: float, spin: float) -> float:
+    """D = (I3 w3)^2 - 4 I1 cos(theta) m g l of the steady-precession quadratic (7.13)
+    [(kg m^2/s)^2]; steady precession at this tilt needs D >= 0."""
+    return (inertia_axial * spin) ** 2 - 4 * inertia_transverse * math.cos(tilt) * mass * g * arm
+
+
+def minimum_spin_for_steady_precession(inertia_transverse: float, inertia_axial: float,
+                                       mass: float, g: float, arm: float,
+                                       tilt: float) -> float:
+    """Least |w3| at which steady precession at tilt theta exists (7.13) [rad/s]:
+    w3_min = sqrt(4 I1 m g l cos theta) / I3 for theta < 90 deg, 0 at or below the
+    horizontal (the quadratic's roots are then real for any spin)."""
+    c = math.cos(tilt)
+    return math.sqrt(4 * inertia_transverse * mass * g * arm * c) / inertia_axial if c > 0 else 0.0
+
+
+def steady_precession_rates(inertia_transverse: float, inertia_axial: float, mass: float,
+                            g: float, arm: float, tilt: float,
+                            spin: float) -> tuple[float, float]:
+    """Both steady-precession rates (slow, fast) at tilt theta and spin w3 (7.13) [rad/s].
+
+    theta = const needs theta'' = 0 in Lagrange's theta equation, which for
+    sin(theta) != 0 is the quadratic in Omega = phi'
+        I1 cos(theta) Omega^2 - I3 w3 Omega + m g l = 0,
+    Omega = [I3 w3 -+ sqrt(D)] / (2 I1 cos theta), D = (I3 w3)^2 - 4 I1 m g l cos theta.
+    The slow root is written 2 m g l / (I3 w3 + sign(w3) sqrt(D)) (no cancellation); it
+    tends to the gyroscopic m g l/(I3 w3) for a fast top. The fast root tends to
+    I3 w3 / (I1 cos theta); it is infinite (returned as inf) on the horizontal, negative
+    (retrograde) below it.
+
+    Raises:
+      ValueError: D < 0 (the spin is too low for any steady precession at this tilt).
+    """
+    d = precession_discriminant(inertia_transverse, inertia_axial, mass, g, arm, tilt, spin)
+    if d < 0:
+        raise ValueError(
+            f"no steady precession: (I3 w3)^2 = {(inertia_axial * spin) ** 2:.6g} < "
+            f"4 I1 m g l cos(theta) = {(inertia_axial * spin) ** 2 - d:.6g}")
+    h = inertia_axial * spin
+    big = h + math.copysign(math.sqrt(d), h)
+    slow = 2 * mass * g * arm / big
+    c = math.cos(tilt)
+    fast = big / (2 * inertia_transverse * c) if c != 0 else math.inf
+    return slow, fast
+
+
+def gyroscopic_precession(inertia_axial: float, mass: float, g: float, arm: float,
+                          spin: float) -> float:
+    """The gyroscopic approximation Omega = m g l / (I3 w3) (7.13) [rad/s]: the torque
+    m g l sin(theta) turning H = I3 w3 (the spin part alone) at dH/dt = Omega H sin theta.
+    Exact on the horizontal; elsewhere its relative error is about
+    I1 m g l cos(theta) / (I3 w3)^2 (the neglected I1 Omega^2 cos(theta) term)."""
+    return mass * g * arm / (inertia_axial * spin)
+
+
+# ---- released top: nutation ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Nutation:
+    """The nutation of a heavy top (7.13): bounds, period and mean precession rate."""
+
+    #: roots of the cubic f(u), ascending: u1 <= u2 bound the motion, u3 >= 1
+    roots: tuple[float, float, float]
+    theta_min: float  # rad, = acos(u2)
+    theta_max: float  # rad, = acos(u1)
+    period: float  # s, of theta(t)
+    mean_precession_rate: float  # rad/s, phi' averaged over a nutation period
+    a: float  # I3 w3 / I1, rad/s
+    b: float  # p_phi / I1, rad/s
+    alpha: float  # 1/s^2
+    beta: float  # 2 m g l / I1, 1/s^2
+
+
+def _polish(coefficients: np.ndarray, root: float) -> float:
+    """Two Newton steps on the cubic: np.roots is accurate to about eps/|f'|."""
+    d = np.polyder(coefficients)
+    for _ in range(3):
+        slope = np.polyval(d, root)
+        if slope == 0:
+            break
+        root -= np.polyval(coefficients, root) / slope
+    return float(root)
+
+
+def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: float,
+             arm: float, spin: float, tilt: float, tilt_rate: float = 0.0,
+             precession_rate: float = 0.0) -> Nutation:
+    """Nutation of a top started at tilt theta0 with theta0', phi0' and spin w3 (7.13).
+
+    f(u) = beta u^3 - (alpha + a^2) u^2 + (2 a b - beta) u + (alpha - b^2)
+         = beta (u - u1)(u - u2)(u - u3);
+    the bounds are theta = acos(u2) .. acos(u1); the period, from dt = du / sqrt(f),
+        T = 2 int_{u1}^{u2} du / sqrt(f(u)) = 4 K(m) / sqrt(beta (u3 - u1)),
+        m = (u2 - u1)/(u3 - u1)   (complete elliptic integral of the first kind);
+    the mean precession rate (2/T) int_{u1}^{u2} phi'(u) du / sqrt(f(u)), by quadrature
+    after u = u1 + (u2 - u1) sin^2(chi), which removes the endpoint singularities:
+    du / sqrt(f) = 2 d chi / sqrt(beta (u3 - u)).
+    When theta0' = 0, u0 = cos(theta0) is a root: the cubic is deflated by it exactly.
+    """
+    i1, i3 = inertia_transverse, inertia_axial
+    u0 = math.cos(tilt)
+    s2 = math.sin(tilt) ** 2
+    a = i3 * spin / i1
+    b = precession_rate * s2 + a * u0
+    beta = 2 * mass * g * arm / i1
+    alpha = tilt_rate**2 + precession_rate**2 * s2 + beta * u0
+    cubic = np.array([beta, -(alpha + a * a), 2 * a * b - beta, alpha - b * b])
+    if tilt_rate == 0.0:
+        quadratic, _ = np.polydiv(cubic, np.array([1.0, -u0]))
+        others = np.sort(np.roots(quadratic).real)
+        roots = np.sort(np.array([u0, *(_polish(cubic, r) for r in others)]))
+    else:
+        roots = np.sort(np.array([_polish(cubic, r) for r in np.roots(cubic).real]))
+    u1, u2, u3 = (float(r) for r in roots)
+    u1, u2 = max(u1, -1.0), min(u2, 1.0)
+    m = (u2 - u1) / (u3 - u1)
+    period = 4 * special.ellipk(m) / math.sqrt(beta * (u3 - u1))
+
+    def u_of(chi: float) -> float:
+        return u1 + (u2 - u1) * math.sin(chi) ** 2
+
+    def phi_rate(u: float) -> float:
+        return (b - a * u) / (1 - u * u)
+
+    weight = lambda chi: 2 / math.sqrt(beta * (u3 - u_of(chi)))  # noqa: E731
+    swept, _ = integrate.quad(lambda chi: phi_rate(u_of(chi)) * weight(chi), 0, math.pi / 2,
+                              epsabs=0, epsrel=1e-13, limit=200)
+    return Nutation(roots=(u1, u2, u3), theta_min=math.acos(u2), theta_max=math.acos(u1),
+                    period=float(period), mean_precession_rate=2 * swept / period,
+                    a=a, b=b, alpha=alpha, beta=beta)
+
+
+def nutation_period_quadrature(n: Nutation) -> float:
+    """T = 2 int du / sqrt(f(u)) by quadrature (the same substitution as :func:`nutation`):
+    an independent check of the elliptic-integral form [s]."""
+    u1, u2, u3 = n.roots
+    value, _ = integrate.quad(
+        lambda chi: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(chi) ** 2)),
+        0, math.pi / 2, epsabs=0, epsrel=1e-13)
+    return 2 * value
+
+
+def time_to_tilt(n: Nutation, tilt: float) -> float:
+    """Time for the axis to go from its least tilt theta_min to ``tilt`` (7.13) [s]:
+    t = int_{u}^{u2} du / sqrt(f(u)) = int_{chi}^{pi/2} 2 d chi / sqrt(beta (u3 - u)),
+    with u = u1 + (u2 - u1) sin^2(chi); half the nutation period at ``tilt`` = theta_max,
+    infinite beyond it (the axis never gets there)."""
+    u1, u2, u3 = n.roots
+    u = math.cos(tilt)
+    if u > u2:
+        return 0.0
+    if u < u1:
+        return math.inf
+    chi = math.asin(math.sqrt((u - u1) / (u2 - u1)))
+    value, _ = integrate.quad(
+        lambda c: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(c) ** 2)),
+        chi, math.pi / 2, epsabs=0, epsrel=1e-12)
+    return value
+
+
+def fast_top_nutation(inertia_transverse: float, inertia_axial: float, mass: float,
+                      g: float, arm: float, spin: float, tilt: float) -> dict[str, float]:
+    """The fast-top limit of a top released with theta0' = phi0' = 0 (7.13):
+    nutation frequency a = I3 w3 / I1, amplitude in u: beta sin^2(theta0) / a^2 (u falls
+    from u0 by that much), mean precession beta / (2 a) = m g l / (I3 w3)."""
+    a = inertia_axial * spin / inertia_transverse
+    beta = 2 * mass * g * arm / inertia_transverse
+    return {"frequency": a, "u_drop": beta * math.sin(tilt) ** 2 / a**2,
+            "mean_precession_rate": beta / (2 * a)}
+
+
+# ---- sleeping top ----------------------------------------------------------------------
+
+
+def sleeping_threshold_spin(inertia_transverse: float, inertia_axial: float, mass: float,
+                            g: float, arm: float) -> float:
+    """Least spin for which the upright ("sleeping") top is stable (7.13) [rad/s]:
+    (I3 w3)^2 > 4 I1 m g l, i.e. w3 > sqrt(4 I1 m g l) / I3, I1 about the fixed point.
+    From the linearized motion xi = theta e^{i phi}: I1 xi'' - i I3 w3 xi' - m g l xi = 0,
+    xi ~ e^{i s t}, I1 s^2 - I3 w3 s + m g l = 0, real s when the condition holds."""
+    return math.sqrt(4 * inertia_transverse * mass * g * arm) / inertia_axial
+
+
+def sleeping_top_max_tilt(inertia_transverse: float, inertia_axial: float, mass: float,
+                          g: float, arm: float, spin: float, tilt: float) -> float:
+    """Largest tilt of a top released at small tilt theta0 with theta0' = phi0' = 0
+    (7.13) [rad], in closed form. With x = 1 - u (x0 = 1 - cos theta0) the cubic factors
+    as f = (x - x0)[beta x (2 - x) - a^2 (x - x0)], so the far turning point solves
+        beta x^2 + (a^2 - 2 beta) x - a^2 x0 = 0.
+    Above the sleeping spin (a^2 > 2 beta) x_max = x0 a^2/(a^2 - 2 beta) + O(x0^2): the
+    tilt stays of the order of theta0; below it x_max -> 2 (1 - a^2/(2 beta)) as x0 -> 0:
+    the top falls whatever the disturbance."""
+    a2 = (inertia_axial * spin / inertia_transverse) ** 2
+    beta = 2 * mass * g * arm / inertia_transverse
+    x0 = 1 - math.cos(tilt)
+    p = a2 - 2 * beta
+    # positive root of beta x^2 + p x - a2 x0 = 0, written without cancellation
+    x = 2 * a2 * x0 / (p + math.sqrt(p * p + 4 * beta * a2 * x0)) if p > 0 else \
+        (-p + math.sqrt(p * p + 4 * beta * a2 * x0)) / (2 * beta)
+    return math.acos(1 - min(x, 2.0))
+
+
+def sleeping_frequencies(inertia_transverse: float, inertia_axial: float, mass: float,
+                         g: float, arm: float, spin: float) -> tuple[float, float]:
+    """The two precession frequencies of small motions of the upright top (7.13) [rad/s]:
+    s = [I3 w3 -+ sqrt((I3 w3)^2 - 4 I1 m g l)] / (2 I1); the tilt beats at their
+    difference."""
+    h = inertia_axial * spin
+    d = h * h - 4 * inertia_transverse * mass * g * arm
+    if d < 0:
+        raise ValueError("below the sleeping threshold the upright top has no real frequency")
+    return ((h - math.sqrt(d)) / (2 * inertia_transverse),
+            (h + math.sqrt(d)) / (2 * inertia_transverse))
+
+
+# ---- gyroscope: a disk on an axle ------------------------------------------------------
+
+
+def disk_inertias(mass: float, radius: float, thickness: float) -> tuple[float, float]:
+    """(I1_cm, I3) of a uniform solid cylinder (7.4 table) [kg m^2]:
+    I3 = m r^2 / 2 about its axis, I1 = m (3 r^2 + t^2) / 12 about a diameter."""
+    return mass * (3 * radius**2 + thickness**2) / 12, mass * radius**2 / 2

@@ -1,0 +1,83 @@
+"""Extrema and values between samples, accurate beyond the timestep.
+
+Companions of :mod:`labs.engine.measure` (kept in their own module):
+
+* :func:`extrema`: the local maxima (or minima) of a sampled signal, each refined on the
+  polynomial through the ``points`` samples around it. A sample maximum is off by
+  O(dt^2) (the peak falls between samples); the interpolating quartic through five
+  samples has an O(dt^5) error, below RK4's O(dt^4).
+* :func:`hermite_at`: a signal's value at arbitrary times from the cubic Hermite
+  interpolant of its samples and their derivatives (O(dt^4)), e.g. an angle at the
+  crossing times of another signal.
+
+Both are tested on signals with known answers in ``tests/test_measure_top.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def extrema(t: np.ndarray, x: np.ndarray, *, kind: str = "max",
+            points: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """Times and values of the interior local maxima (``kind="max"``) or minima of x(t).
+
+    Each sample extremum k (x[k] >= both neighbours, for a maximum) is refined on the
+    degree ``points - 1`` polynomial through the ``points`` samples centred on it: its
+    stationary point nearest t[k], found by Newton's method from t[k]. Extrema within
+    ``points // 2`` samples of either end are skipped.
+
+    Returns:
+      (times, values), each (m,), in increasing time.
+    """
+    if kind not in ("max", "min"):
+        raise ValueError(f"kind must be 'max' or 'min', got {kind!r}")
+    if points < 3 or points % 2 == 0:
+        raise ValueError(f"points must be odd and >= 3, got {points}")
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(x, dtype=float) * (1.0 if kind == "max" else -1.0)
+    half = points // 2
+    interior = np.arange(half, y.size - half)
+    is_peak = (y[interior] >= y[interior - 1]) & (y[interior] > y[interior + 1])
+    times, values = [], []
+    for k in interior[is_peak]:
+        window = slice(k - half, k + half + 1)
+        h = t[k + 1] - t[k]
+        s = (t[window] - t[k]) / h  # local coordinate: samples at about -half..half
+        coefficients = np.polyfit(s, y[window], points - 1)
+        d1, d2 = np.polyder(coefficients), np.polyder(coefficients, 2)
+        root = 0.0
+        for _ in range(30):
+            slope, curvature = np.polyval(d1, root), np.polyval(d2, root)
+            if curvature == 0:
+                break
+            step = slope / curvature
+            root -= step
+            if abs(step) < 1e-14:
+                break
+        if not -1.0 <= root <= 1.0:  # a flat top: fall back on the sample
+            root = 0.0
+        times.append(t[k] + root * h)
+        values.append(np.polyval(coefficients, root))
+    sign = 1.0 if kind == "max" else -1.0
+    return np.array(times), sign * np.array(values)
+
+
+def hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray,
+               at: np.ndarray) -> np.ndarray:
+    """x at the times ``at`` (inside [t[0], t[-1]]) from the cubic Hermite interpolant of
+    the samples x and their derivatives dxdt: an O(dt^4) interpolation error."""
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    dxdt = np.asarray(dxdt, dtype=float)
+    at = np.atleast_1d(np.asarray(at, dtype=float))
+    if np.any(at < t[0]) or np.any(at > t[-1]):
+        raise ValueError("hermite_at: a requested time lies outside the samples")
+    k = np.clip(np.searchsorted(t, at, side="right") - 1, 0, t.size - 2)
+    h = t[k + 1] - t[k]
+    s = (at - t[k]) / h
+    h00 = 2 * s**3 - 3 * s**2 + 1
+    h10 = s**3 - 2 * s**2 + s
+    h01 = -2 * s**3 + 3 * s**2
+    h11 = s**3 - s**2
+    return h00 * x[k] + h10 * h * dxdt[k] + h01 * x[k + 1] + h11 * h * dxdt[k + 1]
