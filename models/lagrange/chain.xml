@@ -1,0 +1,54 @@
+<!-- Three masses and springs in a line. Housner & Hudson 9.6-9.11 (principal modes,
+     K phi = w^2 M phi, orthogonality). Canonical values: m = 1 kg each, k = 100 N/m each,
+     wall - k1 - m1 - k2 - m2 - k3 - m3, free end (k4 = 0: the optional spring "end_spring"
+     from m3 to a second wall).
+     The generalized coordinates are relative: each mass's slide joint lives in the body of
+     the mass before it, so q_i = x_i - x_(i-1) and each spring between neighbours is the
+     joint's own stiffness (MuJoCo's joint spring). The mass matrix in these coordinates is
+     full (M_ij = sum of m_k for k >= max(i, j)): the lab checks MuJoCo's mj_fullM against
+     it. The end spring, stretched by x3 = q1 + q2 + q3, is a fixed tendon. -->
+<mujoco model="spring_chain">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="0.001" integrator="RK4" gravity="0 0 0"/>
+  <include file="../common/materials.xml"/>
+  <worldbody>
+    <light name="key" pos="1 -3 2" dir="0 1 -0.6"/>
+    <geom name="wall" type="box" size="0.02 0.15 0.15" pos="0 0 0" material="support"
+          contype="0" conaffinity="0"/>
+    <geom name="far_wall" type="box" size="0.02 0.15 0.15" pos="2 0 0" material="support"
+          contype="0" conaffinity="0"/>
+    <body name="mass1" pos="0.5 0 0">
+      <joint name="q1" type="slide" axis="1 0 0" stiffness="100"/>
+      <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
+      <geom name="mass1" type="box" size="0.06 0.06 0.06" material="body" contype="0"
+            conaffinity="0" mass="0"/>
+      <site name="mass1" pos="0 0 0"/>
+      <body name="mass2" pos="0.5 0 0">
+        <joint name="q2" type="slide" axis="1 0 0" stiffness="100"/>
+        <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
+        <geom name="mass2" type="box" size="0.06 0.06 0.06" material="body_secondary"
+              contype="0" conaffinity="0" mass="0"/>
+        <site name="mass2" pos="0 0 0"/>
+        <body name="mass3" pos="0.5 0 0">
+          <joint name="q3" type="slide" axis="1 0 0" stiffness="100"/>
+          <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
+          <geom name="mass3" type="box" size="0.06 0.06 0.06" material="body" contype="0"
+                conaffinity="0" mass="0"/>
+          <site name="mass3" pos="0 0 0"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <tendon>
+    <fixed name="end_spring" stiffness="0">
+      <joint joint="q1" coef="1"/>
+      <joint joint="q2" coef="1"/>
+      <joint joint="q3" coef="1"/>
+    </fixed>
+  </tendon>
+  <sensor>
+    <framepos name="x1" objtype="site" objname="mass1"/>
+    <framepos name="x2" objtype="site" objname="mass2"/>
+    <framepos name="x3" objtype="site" objname="mass3"/>
+  </sensor>
+</mujoco>
