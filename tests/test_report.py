@@ -11,6 +11,7 @@ import dataclasses
 import json
 import math
 import re
+import shutil
 import sys
 from html.parser import HTMLParser
 from pathlib import Path
@@ -169,18 +170,19 @@ def test_failing_quantities_are_written_and_marked(registry, tmp_path):
 
 def test_every_string_is_escaped(validations, tmp_path):
     hostile = '<script>alert("x")</script> & <b>'
-    run = validations[0].run
+    run = validations[1].run
     quantities = [dataclasses.replace(q, reason=hostile, description=hostile)
                   for q in run.quantities]
     changed = compare.ValidationResult(dataclasses.replace(run, quantities=quantities),
-                                       validations[0].convergence)
+                                       validations[1].convergence)
     out = write_report([changed], tmp_path / "r", wall_time=0.0)
-    for path in (out / "index.html", out / "systems" / "simple_pendulum.html"):
+    page_path = out / "systems" / f"{SYSTEMS[1]}.html"
+    for path in (out / "index.html", page_path):
         raw = path.read_text()
         assert "<script>" not in raw and "<b>" not in raw
         page = Page(path)
         assert "script" not in page.tags and "b" not in page.tags
-    assert hostile in Page(out / "systems" / "simple_pendulum.html").all_text
+    assert hostile in Page(page_path).all_text
 
 
 def _without_views(files: dict[str, bytes]) -> dict[str, bytes]:
@@ -200,16 +202,17 @@ def test_same_inputs_give_the_same_bytes(validations, tmp_path):
 def test_the_embedded_view_is_deterministic_too(validations, tmp_path):
     if not _view_available():
         raise AssertionError("no view to compare")
-    first = write_report(validations[:1], tmp_path / "a", wall_time=WALL)
-    second = write_report(validations[:1], tmp_path / "b", wall_time=WALL)
-    view = Path("systems/simple_pendulum/view.html")
+    first = write_report(validations[1:], tmp_path / "a", wall_time=WALL)
+    second = write_report(validations[1:], tmp_path / "b", wall_time=WALL)
+    view = Path(f"systems/{SYSTEMS[1]}/view.html")
     assert (first / view).read_bytes() == (second / view).read_bytes()
 
 
 # ---- atomic replacement ------------------------------------------------------------------
 
-def test_an_interrupted_run_leaves_the_previous_report_intact(validations, tmp_path):
-    target = write_report(validations, tmp_path / "report", wall_time=WALL)
+def test_an_interrupted_run_leaves_the_previous_report_intact(report, validations, tmp_path):
+    target = tmp_path / "report"
+    shutil.copytree(report, target)
     before = _files(target)
     calls = []
 
@@ -225,8 +228,9 @@ def test_an_interrupted_run_leaves_the_previous_report_intact(validations, tmp_p
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no temporary left
 
 
-def test_a_finished_run_replaces_the_previous_report(validations, tmp_path):
-    target = write_report(validations, tmp_path / "report", wall_time=WALL)
+def test_a_finished_run_replaces_the_previous_report(report, validations, tmp_path):
+    target = tmp_path / "report"
+    shutil.copytree(report, target)
     messages = []
     write_report(validations[1:], target, wall_time=2.0, progress=messages.append)
     assert messages == [f"report: {SYSTEMS[1]}"]
@@ -258,11 +262,11 @@ def _view_available() -> bool:
 def test_without_the_viewer_the_page_says_the_view_is_unavailable(validations, tmp_path,
                                                                  monkeypatch):
     monkeypatch.setitem(sys.modules, "labs.view", None)  # import of labs.view fails
-    out = write_report(validations[:1], tmp_path / "r", wall_time=WALL)
-    page = Page(out / "systems" / "simple_pendulum.html")
+    out = write_report(validations[1:], tmp_path / "r", wall_time=WALL)
+    page = Page(out / "systems" / f"{SYSTEMS[1]}.html")
     assert "The 3-D view is unavailable" in page.all_text
     assert "iframe" not in page.tags
-    assert not (out / "systems" / "simple_pendulum" / "view.html").exists()
+    assert not (out / "systems" / SYSTEMS[1] / "view.html").exists()
 
 
 @pytest.mark.skipif(not _view_available(), reason="labs.view.static_html not there yet")
@@ -412,8 +416,9 @@ def test_chromium_renders_the_embedded_3d_view(browser, report):
 
     from matplotlib import image
 
-    png = frame_element.screenshot()
+    png = frame.locator("canvas").first.screenshot()  # the WebGL canvas alone, no panel
     rgb = image.imread(BytesIO(png), format="png")[..., :3].reshape(-1, 3)
+    assert rgb.shape[0] > 10000
     assert len(np.unique((rgb * 255).astype(np.uint8), axis=0)) > 20
     assert remote == []
     page.close()

@@ -218,7 +218,7 @@ def system_page(page: SystemPage) -> str:
 
     if page.sweep_table or page.sweep_note:
         parts.append("<h2>Sweep</h2>")
-        if page.sweep_note:
+        if page.sweep_note and not page.figures.get("sweep"):
             parts.append(f'<p class="note">{esc(page.sweep_note)}</p>')
         parts.append(_figures(page.figures.get("sweep", []), folder))
         if page.sweep_table:

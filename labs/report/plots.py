@@ -16,6 +16,7 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 from labs.report.invariants import Invariant  # noqa: E402
 
@@ -39,8 +40,11 @@ def _svg(figure: Figure) -> str:
 def _figure(width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
             ) -> tuple[Figure, np.ndarray]:
     with matplotlib.rc_context(_STYLE):
-        figure = Figure(figsize=(width, height), layout="constrained")
+        # no layout engine: the tight bounding box at save time trims the margins, at
+        # half the cost of constrained layout (which lays the text out again)
+        figure = Figure(figsize=(width, height))
         axes = np.atleast_1d(figure.subplots(rows, cols, squeeze=False)).ravel()
+        figure.subplots_adjust(wspace=0.45 if cols > 1 else 0.2, hspace=0.35)
     return figure, axes
 
 
@@ -68,6 +72,7 @@ def convergence(scales: Sequence[float], errors: Sequence[float | None], *,
         else:
             ax.text(0.5, 0.5, "no positive finite error to plot", ha="center",
                     transform=ax.transAxes)
+        ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide on a decade
         ax.set_xlabel(axis_label)
         ax.set_ylabel("error")
         ax.set_title(f"convergence of {quantity}")
