@@ -334,3 +334,286 @@ class BouncingBall(System):
             "textbook_gap": height_ratio / p.restitution ** (2 * int(p.bounces)) - 1,
             "bounce_interval": float(seq.touchdown_times[-1]),
         }
+
+
+# ---- direct central impact of two spheres ------------------------------------------------
+
+@dataclass(frozen=True)
+class SpheresParams(ContactParams):
+    mass1: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m1 of sphere 1")
+    mass2: float = param(3.0, unit="kg", min=0.01, max=100.0, description="mass m2 of sphere 2")
+    velocity1: float = param(2.0, unit="m/s", min=-10.0, max=10.0,
+                             description="velocity v1 of sphere 1 along x (it is on the left)")
+    velocity2: float = param(-0.5, unit="m/s", min=-10.0, max=10.0,
+                             description="velocity v2 of sphere 2 along x")
+
+
+SPHERE_RADIUS = 0.05
+
+
+def _spheres_response(p: SpheresParams) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(p.velocity1 - p.velocity2, k, b, impedance=IMPEDANCE,
+                                   start_depth=-START_OVERLAP)
+
+
+def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
+    """Relative error of the separating speed: RK4 over the contact, plus the release kink
+    when it is not on the step grid (no touch-down error: it starts on the grid)."""
+    response = _spheres_response(p)
+    tolerance = rk4_contact_error(p, dt)
+    if not _aligned(response.force_time, dt):
+        tolerance += kink_error(p, dt, p.velocity1 - p.velocity2)
+    return tolerance
+
+
+@register
+class TwoSpheres(System):
+    name = "two_spheres"
+    title = "Direct central impact of two spheres"
+    section = "4.4"
+    tags = ("impact", "core", "contact")
+    model_file = "impact/spheres.xml"
+    Params = SpheresParams
+    integrator = "RK4"
+    named_elements = ("sphere1", "sphere2", "sphere1_vel", "sphere2_vel")
+    notes = (
+        "Textbook: momentum m1 v1 + m2 v2 is kept, the separating speed is e times the "
+        "approach speed, and (1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) of kinetic energy "
+        "is lost, all at one instant. MuJoCo: the contact force is internal (equal and "
+        "opposite), so momentum is kept to roundoff, and it acts on the relative motion per "
+        "unit effective mass, so its restitution is the closed form of the damping ratio "
+        "for any masses: with gravity off the soft contact gives the textbook's final "
+        "velocities exactly. What differs is time and space: the impact lasts about t_c "
+        "(10.07 ms at the defaults, the ideal 0), the spheres overlap by up to "
+        "(v1 - v2) / sqrt(k) (8 mm), and the energy is lost gradually in the dashpot.")
+    quantities = (
+        Quantity("velocity1_final", "m/s", "sphere 1 after the impact", "absolute",
+                 lambda p, dt: _spheres_tolerance(p, dt) * abs(p.velocity1 - p.velocity2),
+                 "the separating speed's relative bound (RK4 over the contact, release on "
+                 "the step grid) times the approach speed"),
+        Quantity("velocity2_final", "m/s", "sphere 2 after the impact", "absolute",
+                 lambda p, dt: _spheres_tolerance(p, dt) * abs(p.velocity1 - p.velocity2),
+                 "as velocity1_final"),
+        Quantity("restitution", "1", "separating over approach speed", "relative",
+                 lambda p, dt: _spheres_tolerance(p, dt),
+                 "RK4 over the contact oscillator, 10 (w h)^4/120"),
+        Quantity("momentum_change", "1", "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
+                 "absolute", 1e-13,
+                 "internal forces: MuJoCo applies J^T f to both bodies; float64 roundoff"),
+        Quantity("energy_loss_fraction", "1", "kinetic energy lost over the initial",
+                 "absolute",
+                 lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
+                 "(1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) / T0 moves by 2 e^2 de/e at "
+                 "most (the relative-motion energy is at most T0)"),
+        Quantity("contact_duration", "s", "touching to parting (ideal: 0)", "relative",
+                 lambda p, dt: 2 * _spheres_tolerance(p, dt),
+                 "parting from the Hermite crossing of the gap, O(h^4); the exit speed's "
+                 "error, x2"),
+    )
+    convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5),
+                              expected_order=4.0)
+
+    def check(self, p: SpheresParams) -> None:
+        check_contact(p)
+        if p.velocity1 - p.velocity2 < 0.05:
+            raise InputError(
+                f"velocity1 - velocity2 = {p.velocity1 - p.velocity2:g} m/s: sphere 1 (on the "
+                "left) must approach sphere 2 at 0.05 m/s or more")
+
+    def edit(self, spec, p: SpheresParams) -> None:  # noqa: ANN001
+        set_contact(spec, p, ("sphere1", "sphere2"))
+        spec.geom("sphere1").mass = p.mass1
+        spec.geom("sphere2").mass = p.mass2
+
+    def timestep(self, p: SpheresParams) -> float:
+        return aligned_timestep(p, _spheres_response(p).force_time)
+
+    def duration(self, p: SpheresParams) -> float:
+        return 1.5 * _spheres_response(p).contact_time
+
+    def initial_states(self, data, p: SpheresParams):  # noqa: ANN001, ANN201
+        one, two = data.joint("sphere1"), data.joint("sphere2")
+        one.qpos[0] = two.qpos[0] - 2 * SPHERE_RADIUS + START_OVERLAP
+        one.qvel[0], two.qvel[0] = p.velocity1, p.velocity2
+        yield
+
+    def measure(self, trajectories, p: SpheresParams) -> dict[str, float]:  # noqa: ANN001
+        traj = trajectories[0]
+        v1 = traj.sensor("sphere1_vel")[:, 0]
+        v2 = traj.sensor("sphere2_vel")[:, 0]
+        x1 = traj.named.qpos["sphere1"][:, 0]
+        x2 = traj.named.qpos["sphere2"][:, 0]
+        gap = x2 - x1 - 2 * SPHERE_RADIUS
+        parting = measure.crossings(traj.time, gap, v2 - v1, direction=+1)
+        if parting.size == 0 or gap[-1] <= 0:
+            raise ValueError("the spheres did not part")
+        m1, m2 = p.mass1, p.mass2
+        before = m1 * v1[0] + m2 * v2[0]
+        after = m1 * v1[-1] + m2 * v2[-1]
+        energy = 0.5 * m1 * v1**2 + 0.5 * m2 * v2**2
+        return {
+            "velocity1_final": float(v1[-1]),
+            "velocity2_final": float(v2[-1]),
+            "restitution": float((v2[-1] - v1[-1]) / (v1[0] - v2[0])),
+            "momentum_change": float(abs(after - before) / (m1 * abs(v1[0]) + m2 * abs(v2[0]))),
+            "energy_loss_fraction": float((energy[0] - energy[-1]) / energy[0]),
+            "contact_duration": float(parting[0]),
+        }
+
+    def predict(self, p: SpheresParams) -> dict[str, float]:
+        m1, m2, v1, v2, e = p.mass1, p.mass2, p.velocity1, p.velocity2, p.restitution
+        w1, w2 = theory.central_impact(m1, m2, v1, v2, e)
+        initial = 0.5 * m1 * v1**2 + 0.5 * m2 * v2**2
+        return {
+            "velocity1_final": w1,
+            "velocity2_final": w2,
+            "restitution": e,
+            "momentum_change": 0.0,
+            "energy_loss_fraction": theory.impact_energy_loss(m1, m2, v1, v2, e) / initial,
+            "contact_duration": _spheres_response(p).contact_time,
+        }
+
+
+# ---- oblique impact on a fixed plane -----------------------------------------------------
+
+@dataclass(frozen=True)
+class ObliqueParams(ContactParams):
+    normal_speed: float = param(1.0, unit="m/s", min=0.05, max=10.0,
+                                description="approach speed v_n along the plane's normal")
+    tangential_speed: float = param(2.0, unit="m/s", min=0.0, max=20.0,
+                                    description="speed v_t along the plane (the second case "
+                                                "runs at v_t / 4)")
+    friction: float = param(0.2, unit="1", min=0.01, max=2.0,
+                            description="Coulomb coefficient mu of the rough ball")
+
+
+OBLIQUE_RADIUS = 0.05
+#: the second case's tangential speed, as a fraction of the first's
+SLOWER_SLIDE = 0.25
+
+
+def _oblique_response(p: ObliqueParams) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(p.normal_speed, k, b, impedance=IMPEDANCE,
+                                   start_depth=-START_OVERLAP)
+
+
+def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
+    tolerance = rk4_contact_error(p, dt)
+    if not _aligned(_oblique_response(p).force_time, dt):
+        tolerance += kink_error(p, dt, p.normal_speed)
+    return tolerance
+
+
+@register
+class ObliqueImpact(System):
+    name = "oblique_impact"
+    title = "Oblique impact of a sphere on a plane, smooth and rough"
+    section = "4.4"
+    tags = ("impact", "core", "contact", "friction")
+    model_file = "impact/wall.xml"
+    Params = ObliqueParams
+    integrator = "RK4"
+    named_elements = ("smooth", "rough", "floor", "smooth_vel", "rough_vel", "rough_spin")
+    notes = (
+        "Textbook, smooth plane: the tangential velocity is kept and the normal one reversed "
+        "and scaled by e; MuJoCo's frictionless contact (condim 1) does exactly that, the "
+        "tangential velocity to roundoff. Textbook, rough plane (Coulomb, instantaneous): "
+        "the tangential impulse is min(mu J_n, J_stick), J_n = (1 + e) v_n, J_stick = "
+        "2 v_t / 7 for a solid sphere, so the ball either slides throughout or leaves "
+        "rolling at 5/7 v_t. MuJoCo (condim 3, elliptic cone): the tangential impulse never "
+        "exceeds mu J_n (the quantity coulomb_excess), but it is much smaller than the "
+        "textbook's: its friction is soft too, a dashpot on the slip velocity with the "
+        "normal contact's rate b (1/s) that the cone caps at mu f_n. Inside the cone the "
+        "slip decays as exp(-b t), and an impact lasts t_f ~ t_c, so b t_f = 2 zeta "
+        "pi t_f / t_c (0.71 at e = 0.7) is too short to stop it. Measured at the defaults "
+        "(e = 0.7, mu = 0.2, v_n = 1 m/s): v_t = 2 m/s: J_t / J_n = 0.159 against the "
+        "textbook's mu = 0.2 (sliding; the cone binds only near the end, when f_n is "
+        "small); v_t = 0.5 m/s: J_t / J_n = 0.044 against 0.084, and the ball leaves "
+        "still slipping at 0.243 m/s instead of rolling (the textbook's 5/7 v_t = 0.357, "
+        "MuJoCo's 0.426). Friction also moves the normal restitution: 0.7041 and 0.7007 "
+        "for 0.7 (the elliptic cone couples the normal and friction forces). impratio "
+        "(1 to 100) and a pyramidal cone change these by less than 1 %.")
+    quantities = (
+        Quantity("smooth_restitution", "1", "smooth ball: normal exit / approach speed",
+                 "relative", lambda p, dt: _oblique_tolerance(p, dt),
+                 "RK4 over the contact, 10 (w h)^4/120; release on the step grid"),
+        Quantity("smooth_tangential_change", "m/s", "smooth ball: change of v_t (ideal 0)",
+                 "absolute", lambda p, dt: 1e-12 * (1 + p.tangential_speed),
+                 "a frictionless contact has no tangential force: roundoff"),
+        Quantity("reflection_angle", "rad", "smooth ball: angle from the normal after the "
+                 "impact, atan(v_t / (e v_n))", "absolute",
+                 lambda p, dt: _oblique_tolerance(p, dt),
+                 "d(angle) <= de/e: the restitution's bound"),
+        Quantity("coulomb_excess", "1", "rough ball, both cases: max(0, J_t / (mu J_n) - 1), "
+                 "the tangential impulse beyond Coulomb's limit", "absolute", 1e-9,
+                 "the cone |f_t| <= mu f_n holds at every step, so the impulses obey it to "
+                 "the solver's tolerance"),
+        Quantity("friction_lever_arm", "m", "rough ball: (2/5) r^2 w / J_t, the arm of the "
+                 "friction impulse about the centre (textbook: r)", "absolute",
+                 lambda p, dt: _oblique_response(p).max_penetration / 4 + 1e-12,
+                 "MuJoCo puts the contact point midway through the overlap, so the arm is "
+                 "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
+                 "tolerance half the range"),
+    )
+    convergence = Convergence("smooth_restitution", factors=(4.0, 2.0, 1.0, 0.5),
+                              expected_order=4.0)
+
+    def check(self, p: ObliqueParams) -> None:
+        check_contact(p)
+
+    def edit(self, spec, p: ObliqueParams) -> None:  # noqa: ANN001
+        set_contact(spec, p, ("smooth", "rough", "floor"))
+        floor = spec.geom("floor")
+        floor.condim = 1
+        floor.friction = [0.0, 0.0, 0.0]
+        spec.geom("rough").friction = [p.friction, 0.0, 0.0]
+
+    def timestep(self, p: ObliqueParams) -> float:
+        return aligned_timestep(p, _oblique_response(p).force_time)
+
+    def duration(self, p: ObliqueParams) -> float:
+        return 1.5 * _oblique_response(p).contact_time
+
+    def initial_states(self, data, p: ObliqueParams):  # noqa: ANN001, ANN201
+        for fraction in (1.0, SLOWER_SLIDE):
+            for ball in ("smooth", "rough"):
+                joint = data.joint(ball)
+                joint.qpos[2] = OBLIQUE_RADIUS - START_OVERLAP
+                joint.qvel[0] = fraction * p.tangential_speed
+                joint.qvel[2] = -p.normal_speed
+            yield
+
+    def measure(self, trajectories, p: ObliqueParams) -> dict[str, float]:  # noqa: ANN001
+        first = trajectories[0]
+        smooth = first.sensor("smooth_vel")
+        excess, arm = 0.0, OBLIQUE_RADIUS
+        for traj in trajectories:
+            rough = traj.sensor("rough_vel")
+            if rough[-1, 2] <= 0 or traj.sensor("smooth_vel")[-1, 2] <= 0:
+                raise ValueError("a ball did not leave the plane")
+            normal = rough[-1, 2] - rough[0, 2]
+            tangential = rough[0, 0] - rough[-1, 0]
+            excess = max(excess, tangential / (p.friction * normal) - 1)
+            if tangential > 1e-9:
+                spin = traj.sensor("rough_spin")[-1, 1]
+                arm = 0.4 * OBLIQUE_RADIUS**2 * spin / tangential
+        return {
+            "smooth_restitution": float(smooth[-1, 2] / -smooth[0, 2]),
+            "smooth_tangential_change": float(abs(smooth[-1, 0] - smooth[0, 0])),
+            "reflection_angle": float(math.atan2(smooth[-1, 0], smooth[-1, 2])),
+            "coulomb_excess": float(max(excess, 0.0)),
+            "friction_lever_arm": float(arm),
+        }
+
+    def predict(self, p: ObliqueParams) -> dict[str, float]:
+        normal, tangential = theory.oblique_frictionless(p.normal_speed, p.tangential_speed,
+                                                         p.restitution)
+        return {
+            "smooth_restitution": p.restitution,
+            "smooth_tangential_change": 0.0,
+            "reflection_angle": math.atan2(tangential, normal),
+            "coulomb_excess": 0.0,
+            "friction_lever_arm": OBLIQUE_RADIUS - _oblique_response(p).max_penetration / 4,
+        }
