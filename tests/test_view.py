@@ -1,0 +1,569 @@
+"""The 3-D view in a real browser: Debian's headless Chromium driven by Playwright.
+
+For one system of each family in the registry (a family is a lab module, labs/<stem>.py):
+the page loads; the scene tree holds each drawn geom with the right three.js geometry
+and size; with the animation paused and seeked to a keyframe time t, every moving geom's
+pose in the page equals MuJoCo's geom_xpos / geom_xmat at t (computed here, afresh, by
+mj_kinematics on the recorded qpos); the overlays exist (ghost poses against the closed
+form); the canvas draws the scene. Both the offline HTML and the server, and the live mode.
+Then the server's lifecycle: 1000 page loads, localhost-only binding and Host header, no
+process or port left after Ctrl-C, SIGTERM or the death of the parent process.
+
+Tolerance of pose comparisons: the page holds positions, quaternions and keyframes in
+float32 (three.js Float32Array), relative rounding 2^-24 = 6e-8 per value, a few roundings
+deep (keyframe, quaternion to matrix): 1e-6 relative to the scene's size (plus 1e-6 m)
+is a 16x margin over 6e-8 x a few, and far below any visible error (a 1 m pendulum: 1 um).
+"""
+
+from __future__ import annotations
+
+import base64
+import http.client
+import io
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import mujoco
+import numpy as np
+import pytest
+
+pytest.importorskip("playwright.sync_api")
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+import labs.view as view  # noqa: E402
+from labs.engine import compare  # noqa: E402
+from labs.engine.overlays import Ghost, Trail, Vector  # noqa: E402
+from labs.view.server import host_allowed, wait_until  # noqa: E402
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]
+GEOMETRY = {0: "PlaneGeometry", 2: "SphereGeometry", 3: "CylinderGeometry",
+            4: "SphereGeometry", 5: "CylinderGeometry", 6: "BoxGeometry", 7: "BufferGeometry"}
+
+pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="no /usr/bin/chromium")
+
+
+# ---- fixtures ----------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield chromium
+        chromium.close()
+
+
+def families(registry) -> list:
+    """The first system of each lab module: one per family, as families appear."""
+    first = {}
+    for system in registry:
+        first.setdefault(type(system).__module__, system)
+    return list(first.values())
+
+
+@pytest.fixture(scope="module")
+def runs(registry):
+    return {s.name: (s, compare.run(s)) for s in families(registry)}
+
+
+def _family_ids():
+    from labs.catalog import registry as load
+
+    return [s.name for s in families(load())]
+
+
+# ---- what the page must show -------------------------------------------------------------
+
+_READ_SCENE = """(args) => {
+  const find = p => {
+    let node = viewer.scene_tree;
+    for (const name of p.split('/').filter(x => x.length)) {
+      node = node.children[name];
+      if (node === undefined) return null;
+    }
+    return node;
+  };
+  viewer.animator.pause();
+  if (args.t !== null) viewer.animator.seek(args.t);
+  const out = {};
+  for (const path of args.paths) {
+    const node = find(path);
+    if (node === null) { out[path] = null; continue; }
+    const o = node.object;
+    const entry = {position: o.position.toArray(), quaternion: o.quaternion.toArray(),
+                   scale: o.scale.toArray(), children: Object.keys(node.children)};
+    const shape = node.children['<object>'];
+    if (shape !== undefined) {
+      const s = shape.object;
+      entry.type = s.type;
+      entry.matrix = s.matrix.elements.slice();
+      if (s.geometry) {
+        entry.geometry = s.geometry.type;
+        entry.parameters = s.geometry.parameters || null;
+        const a = s.geometry.attributes && s.geometry.attributes.position;
+        entry.count = a ? a.count : null;
+        entry.first = a ? [a.array[0], a.array[1], a.array[2]] : null;
+      }
+      if (s.material) { entry.opacity = s.material.opacity; }
+    }
+    out[path] = entry;
+  }
+  out.duration = viewer.animator.duration;
+  return out;
+}"""
+
+
+def _rotation(quaternion_xyzw) -> np.ndarray:
+    x, y, z, w = quaternion_xyzw
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _kinematics(model, qpos) -> mujoco.MjData:
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    return data
+
+
+def _paths(recording, model) -> list[str]:
+    paths = []
+    for path in recording.geoms.values():
+        paths += [path, f"{path}/shape", f"{path}/cap_top", f"{path}/cap_bottom"]
+    for path in recording.overlays.values():
+        paths += [path, f"{path}/line", f"{path}/shaft", f"{path}/head"]
+        paths += [f"{path}/{name}" for name in recording.geoms]
+        paths += [f"{path}/{name}/shape" for name in recording.geoms]
+    return paths
+
+
+def check_page(page, system, result, recording) -> None:
+    """Every check of the issue on a loaded page (offline or served)."""
+    traj = result.trajectories[0]
+    model = traj.model
+    frames = recording.sample_of_frame
+    j = len(frames) // 3
+    k = int(frames[j])
+    # keyframe time j / fps is the simulated time of the sample shown: true speed
+    assert j / recording.fps == pytest.approx(traj.time[k] - traj.time[0], abs=1e-9)
+    # the page's own arithmetic for that time: fps arrives as float32, three.js scales the
+    # frame numbers by 1 / fps and keeps key times in a Float32Array. Seeking to exactly
+    # that time shows keyframe j itself (an unrepresentable time would interpolate, and
+    # a spinning top turns w dt ~ 1e-5 rad in the rounding of 2 s to float32)
+    t = float(np.float32(j * (1.0 / float(np.float32(recording.fps)))))
+    assert t == pytest.approx(traj.time[k] - traj.time[0], rel=3e-7, abs=1e-9)
+    out = page.evaluate(_READ_SCENE, {"t": t, "paths": _paths(recording, model)})
+    data = _kinematics(model, traj.qpos[k])
+    size = float(np.max(np.abs(data.geom_xpos))) + float(np.max(model.geom_rbound)) + 1.0
+    tol = 1e-6 * size + 1e-6
+
+    if len(frames) > 1:
+        assert out["duration"] == pytest.approx(recording.duration, abs=1e-4)
+        assert recording.duration == pytest.approx(traj.time[-1] - traj.time[0],
+                                                   abs=(frames[1] - frames[0]) * traj.timestep)
+    for name, path in recording.geoms.items():
+        geom = _geom_id(model, name)
+        kind = int(model.geom_type[geom])
+        size_ = model.geom_size[geom]
+        shape = out[f"{path}/shape"]
+        assert shape is not None, f"{system.name}: no shape at {path}/shape"
+        assert shape["geometry"] == GEOMETRY[kind], (system.name, name)
+        params = shape["parameters"]
+        if kind == 6:
+            assert [params["width"], params["height"], params["depth"]] == pytest.approx(
+                list(2 * size_), rel=1e-6)
+        elif kind in (3, 5):
+            assert params["radiusTop"] == pytest.approx(size_[0], rel=1e-6)
+            assert params["height"] == pytest.approx(2 * size_[1], rel=1e-6)
+            # three.js's cylinder axis +Y is turned onto the geom's +Z
+            local = np.array(shape["matrix"]).reshape(4, 4).T[:3, :3]
+            np.testing.assert_allclose(local @ [0, 1, 0], [0, 0, 1], atol=1e-6)
+        elif kind == 2:
+            assert params["radius"] == pytest.approx(size_[0], rel=1e-6)
+        elif kind == 4:
+            local = np.array(shape["matrix"]).reshape(4, 4).T
+            np.testing.assert_allclose(np.diag(local)[:3], size_, rtol=1e-6)
+        if kind == 3:
+            for cap, sign in (("cap_top", 1), ("cap_bottom", -1)):
+                entry = out[f"{path}/{cap}"]
+                assert entry["geometry"] == "SphereGeometry"
+                offset = np.array(entry["matrix"]).reshape(4, 4).T[:3, 3]
+                np.testing.assert_allclose(offset, [0, 0, sign * size_[1]], atol=1e-6)
+        # the pose: MuJoCo's own geom frame at t
+        node = out[path]
+        np.testing.assert_allclose(node["position"], data.geom_xpos[geom], atol=tol,
+                                   err_msg=f"{system.name}: {name} position at t = {t}")
+        np.testing.assert_allclose(_rotation(node["quaternion"]),
+                                   data.geom_xmat[geom].reshape(3, 3), atol=1e-6,
+                                   err_msg=f"{system.name}: {name} orientation at t = {t}")
+
+    p = system.params(result.parameters)
+    assert set(recording.overlays) == {o.name for o in system.overlays
+                                       if not (isinstance(o, Ghost) and getattr(
+                                           system, o.qpos)(p, traj.time[:1]) is None)}
+    for overlay in system.overlays:
+        path = recording.overlays.get(overlay.name)
+        if path is None:
+            continue
+        assert out[path] is not None, f"{system.name}: overlay {overlay.name} missing"
+        if isinstance(overlay, Trail):
+            line = out[f"{path}/line"]
+            assert line["type"] == "Line" and line["count"] >= 2
+            start = _kinematics(model, traj.qpos[0]).site(overlay.site).xpos
+            np.testing.assert_allclose(line["first"], start, atol=tol)
+        elif isinstance(overlay, Vector):
+            assert out[f"{path}/shaft"]["geometry"] == "CylinderGeometry"
+            assert out[f"{path}/head"]["geometry"] == "CylinderGeometry"
+            try:
+                anchor = data.site(overlay.at).xpos
+            except KeyError:
+                anchor = data.body(overlay.at).xpos
+            np.testing.assert_allclose(out[path]["position"], anchor, atol=tol)
+            assert out[path]["scale"][2] > 0
+        elif isinstance(overlay, Ghost):
+            qpos = getattr(system, overlay.qpos)(p, np.array([traj.time[k]]))
+            ghost = _kinematics(model, qpos[0])
+            moving = [n for n in recording.geoms if out.get(f"{path}/{n}")]
+            assert moving, f"{system.name}: ghost {overlay.name} has no bodies"
+            for name in moving:
+                geom = _geom_id(model, name)
+                np.testing.assert_allclose(out[f"{path}/{name}"]["position"],
+                                           ghost.geom_xpos[geom], atol=tol)
+                assert out[f"{path}/{name}/shape"]["opacity"] == pytest.approx(
+                    overlay.opacity, rel=1e-6)
+    _check_canvas(page, system.name)
+    assert system.title in page.inner_text("#dynlab-caption")
+    shown = f"{traj.time[0] + t:.3f}"
+    assert wait_until(lambda: page.inner_text("#dynlab-time") == shown, 3.0), \
+        (page.inner_text("#dynlab-time"), shown)
+
+
+def _geom_id(model, name: str) -> int:
+    try:
+        return model.geom(name).id
+    except KeyError:
+        return int(name.removeprefix("geom"))
+
+
+def _image(page) -> np.ndarray:
+    from PIL import Image
+
+    url = page.evaluate("() => viewer.capture_image()")
+    return np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1])))
+                      .convert("RGB"), dtype=int)
+
+
+def _check_canvas(page, name: str) -> None:
+    """The model's scene changes the picture: with /meshcat hidden only the background and
+    grid remain; at least 0.5 % of the pixels must differ (a 640x480 pendulum: ~3 %)."""
+    shown = _image(page)
+    page.evaluate("() => { viewer.scene_tree.find(['meshcat']).object.visible = false; }")
+    hidden = _image(page)
+    page.evaluate("() => { viewer.scene_tree.find(['meshcat']).object.visible = true; }")
+    changed = np.mean(np.any(np.abs(shown - hidden) > 8, axis=-1))
+    assert changed > 0.005, f"{name}: the canvas shows nothing of the scene ({changed:.4f})"
+
+
+# ---- the offline page and the served page, one system per family -------------------------
+
+@pytest.mark.parametrize("name", _family_ids())
+def test_offline_page(browser, runs, name, tmp_path):
+    system, result = runs[name]
+    html = view.static_html(system, result)
+    assert len(html) < 2_000_000, f"{name}: offline page {len(html)} bytes"
+    _, recording = view.record(system, result)
+    target = tmp_path / f"{name}.html"
+    target.write_text(html)
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    errors = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    try:
+        # offline: the page must not fetch anything
+        page.route("**/*", lambda route: route.continue_() if route.request.url.startswith(
+            "file:") else route.abort())
+        page.goto(target.as_uri())
+        page.wait_for_function("window.dynlab_loaded === true", timeout=20000)
+        check_page(page, system, result, recording)
+        assert not errors, errors
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("name", _family_ids())
+def test_served_page(browser, runs, name):
+    system, result = runs[name]
+    server = view.serve(system, result, open_browser=False, block=False, announce=False)
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    errors = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    try:
+        page.goto(server.url)
+        page.wait_for_function("window.dynlab_connected === true", timeout=20000)
+        first = next(iter(server.recording.geoms.values())).split("/")[1:]
+        page.wait_for_function(f"viewer.scene_tree.find({json.dumps(first)}).children"
+                               "['shape'] !== undefined && viewer.animator.actions.length"
+                               f" >= {1 if len(server.recording.sample_of_frame) > 1 else 0}",
+                               timeout=20000)
+        check_page(page, system, result, server.recording)
+        assert not errors, errors
+    finally:
+        page.close()
+        server.close()
+
+
+def test_small_page_for_a_few_seconds_of_a_simple_system(runs):
+    system, result = runs["simple_pendulum"]
+    # 8.6 s of the pendulum: meshcat's viewer 0.85 MB, the scene about 0.15 MB
+    assert len(view.static_html(system, result)) < 1_200_000
+
+
+# ---- live --------------------------------------------------------------------------------
+
+def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
+    system = registry.get("simple_pendulum")
+    result = compare.run(system)
+    server = view.serve(system, result, open_browser=False, block=False, announce=False,
+                        live=True)
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    try:
+        page.goto(server.url)
+        page.wait_for_function("window.dynlab_connected === true", timeout=20000)
+        start = time.monotonic()
+        assert wait_until(lambda: server.live.last_frame[0] > 1.0, 10.0)
+        # real time: simulated time keeps up with the wall clock (within a frame or two,
+        # plus the start-up before the page connected)
+        assert server.live.last_frame[0] <= time.monotonic() - start + 2.0
+        server.live.pause()
+        t, qpos = server.live.last_frame
+        clock = ["meshcat", system.name, "clock"]
+        page.wait_for_function(f"viewer.scene_tree.find({json.dumps(clock)}).object.sim_time"
+                               f" === {json.dumps(float(np.float32(t)))} || "
+                               f"Math.abs(viewer.scene_tree.find({json.dumps(clock)}).object"
+                               f".sim_time - {t!r}) < 1e-9", timeout=5000)
+        bob = page.evaluate("() => viewer.scene_tree.find(['meshcat', 'simple_pendulum', "
+                            "'geoms', 'bob']).object.position.toArray()")
+        # a fresh engine run to the same time gives the same state: the live thread steps
+        # the engine's own model from the engine's initial state
+        dt = result.timestep
+        fresh = compare.run(system, duration=t)
+        steps = int(round(t / dt))
+        assert fresh.trajectories[0].time[-1] == pytest.approx(t, abs=1e-9)
+        model = fresh.trajectories[0].model
+        expected = _kinematics(model, fresh.trajectories[0].qpos[steps]).geom("bob").xpos
+        np.testing.assert_allclose(bob, expected, atol=3e-6)
+        np.testing.assert_allclose(qpos, fresh.trajectories[0].qpos[steps], atol=1e-12)
+        ghost = page.evaluate("() => viewer.scene_tree.find(['meshcat', 'simple_pendulum', "
+                              "'overlays', 'exact_ghost', 'bob']).object.position.toArray()")
+        np.testing.assert_allclose(ghost, expected, atol=1e-3)  # exact theta(t): RK4's 1e-6
+        server.live.resume()
+        assert wait_until(lambda: server.live.last_frame[0] > t + 0.2, 5.0)
+        assert server.live.error is None
+    finally:
+        page.close()
+        server.close()
+    assert not server.live._thread.is_alive()
+
+
+# ---- server lifecycle --------------------------------------------------------------------
+
+def _get(port: int, path: str = "/", host: str | None = None,
+         headers: dict | None = None) -> tuple[int, bytes]:
+    connection = http.client.HTTPConnection("127.0.0.1", port, timeout=5)
+    try:
+        all_headers = dict(headers or {})
+        if host is not None:
+            all_headers["Host"] = host
+        connection.request("GET", path, headers=all_headers)
+        response = connection.getresponse()
+        return response.status, response.read()
+    finally:
+        connection.close()
+
+
+def _upgrade(port: int, host: str, origin: str | None = None) -> int:
+    headers = {"Upgrade": "websocket", "Connection": "Upgrade",
+               "Sec-WebSocket-Key": base64.b64encode(os.urandom(16)).decode(),
+               "Sec-WebSocket-Version": "13"}
+    if origin is not None:
+        headers["Origin"] = origin
+    return _get(port, "/ws", host=host, headers=headers)[0]
+
+
+def _refused(port: int) -> bool:
+    try:
+        socket.create_connection(("127.0.0.1", port), timeout=1).close()
+    except OSError:
+        return True
+    return False
+
+
+def _listening_addresses(port: int) -> list[str]:
+    """Local addresses in LISTEN state (st 0A) on ``port``, from /proc/net/tcp and tcp6."""
+    found = []
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        if not os.path.exists(table):
+            continue
+        for line in open(table).read().splitlines()[1:]:
+            fields = line.split()
+            address, port_hex = fields[1].rsplit(":", 1)
+            if int(port_hex, 16) == port and fields[3] == "0A":
+                found.append(address)
+    return found
+
+
+def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
+    system, result = runs["simple_pendulum"]
+    threads_before = {t.ident for t in threading.enumerate()}
+    server = view.serve(system, result, open_browser=False, block=False, announce=False)
+    port = server.port
+    try:
+        # bound to 127.0.0.1 only (IPv4 loopback, no wildcard, no IPv6)
+        assert _listening_addresses(port) == ["0100007F"]
+        # 20 full page loads in the browser: page, script, WebSocket, the whole scene
+        page = browser.new_page(viewport={"width": 320, "height": 240})
+        bob = json.dumps(["meshcat", system.name, "geoms", "bob", "shape"])
+        for _ in range(20):
+            page.goto(server.url)
+            page.wait_for_function(f"window.dynlab_connected === true && viewer.scene_tree"
+                                   f".find({bob}).children['<object>'] !== undefined",
+                                   timeout=10000)
+        page.close()
+        # 980 more loads as plain requests (the page; every tenth also the 0.85 MB script)
+        for i in range(980):
+            status, body = _get(port, "/")
+            assert status == 200 and b"MeshCat.Viewer" in body
+            if i % 10 == 0:
+                status, script = _get(port, "/static/main.min.js")
+                assert status == 200 and len(script) > 500_000
+        # no hang, and every page's socket forgotten
+        started = time.monotonic()
+        assert _get(port, "/")[0] == 200
+        assert time.monotonic() - started < 1.0
+        assert wait_until(lambda: server.connections == 0, 5.0)
+        # a page opened after all that still gets the scene
+        page = browser.new_page(viewport={"width": 320, "height": 240})
+        page.goto(server.url)
+        page.wait_for_function(f"viewer.scene_tree.find({bob}).children['<object>'] "
+                               "!== undefined", timeout=10000)
+        page.close()
+        # DNS rebinding and cross-site requests are refused
+        assert _get(port, "/", host="evil.example")[0] == 403
+        assert _get(port, "/", host=f"evil.example:{port}")[0] == 403
+        assert _get(port, "/static/main.min.js", host="127.0.0.1.evil.example")[0] == 403
+        assert _upgrade(port, host=f"evil.example:{port}") == 403
+        assert _upgrade(port, host=f"127.0.0.1:{port}", origin="http://evil.example") == 403
+        assert _upgrade(port, host=f"localhost:{port}", origin=f"http://localhost:{port}") \
+            == 101
+        assert _get(port, "/", host=f"localhost:{port}")[0] == 200
+    finally:
+        server.close()
+    assert _refused(port)
+    assert wait_until(lambda: {t.ident for t in threading.enumerate()} <= threads_before, 5.0)
+
+
+def test_host_header_rule():
+    assert host_allowed("127.0.0.1:8000") and host_allowed("localhost") \
+        and host_allowed("LOCALHOST:1")
+    for foreign in ("evil.example", "127.0.0.1.evil.example:80", "[::1]:80", "0.0.0.0:80",
+                    "localhost.evil.example", ""):
+        assert not host_allowed(foreign), foreign
+
+
+def _start_view_process(args: list[str]) -> tuple[subprocess.Popen, int, int]:
+    """Start ``args`` (a process that runs, or starts, `dynlab view`); return the process,
+    the server's pid and its port, read from the announced URL."""
+    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, env={**os.environ,
+                                               "PYTHONPATH": os.pathsep.join(sys.path)})
+    deadline = time.monotonic() + 60
+    pid, port = process.pid, None
+    while time.monotonic() < deadline:
+        line = process.stdout.readline()
+        if not line:
+            break
+        if line.startswith("pid "):
+            pid = int(line.split()[1])
+        if "http://127.0.0.1:" in line:
+            port = int(line.split("http://127.0.0.1:")[1].split("/")[0])
+            break
+    if port is None:
+        process.kill()
+        raise AssertionError(f"no URL announced: {process.stderr.read()}")
+    return process, pid, port
+
+
+def _gone(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().split()[2] == "Z"  # a zombie holds no socket
+    except FileNotFoundError:
+        return True
+
+
+VIEW = [sys.executable, "-m", "labs.cli", "view", "simple_pendulum", "--no-browser",
+        "--set", "periods=1"]
+
+
+def test_ctrl_c_stops_the_command_and_frees_the_port():
+    process, pid, port = _start_view_process(VIEW)
+    try:
+        assert _get(port, "/")[0] == 200
+        process.send_signal(signal.SIGINT)
+        assert process.wait(20) == 0
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert _refused(port)
+
+
+def test_sigterm_stops_the_command():
+    process, pid, port = _start_view_process(VIEW)
+    try:
+        process.send_signal(signal.SIGTERM)
+        assert process.wait(20) == 0
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert _refused(port)
+
+
+def test_no_orphan_server_when_the_parent_is_killed():
+    # a parent process starts `dynlab view` and is then killed outright (SIGKILL): the
+    # server must not outlive it
+    parent = ("import subprocess, sys\n"
+              f"child = subprocess.Popen({VIEW!r})\n"
+              "print('pid', child.pid, flush=True)\n"
+              "child.wait()\n")
+    process, pid, port = _start_view_process([sys.executable, "-c", parent])
+    assert pid != process.pid
+    try:
+        assert _get(port, "/")[0] == 200
+        process.kill()
+        process.wait(10)
+        assert wait_until(lambda: _gone(pid), 15.0), "the server outlived its parent"
+    finally:
+        if not _gone(pid):
+            os.kill(pid, signal.SIGKILL)
+    assert _refused(port)
+
+
+def test_overlay_declarations_are_checked():
+    with pytest.raises(ValueError, match="needs sensor"):
+        Vector("v", at="bob", kind="sensor", scale=1.0)
+    with pytest.raises(ValueError, match="needs body"):
+        Vector("v", at="bob", kind="angular_velocity", scale=1.0)
+    with pytest.raises(ValueError, match="scale"):
+        Vector("v", at="bob", kind="angular_velocity", body="b", scale=0.0)
+    assert math.isclose(Vector("v", at="b", kind="gravity_torque", body="b",
+                               scale=lambda p: 2.0 * p).scale_at(0.5), 1.0)
