@@ -114,21 +114,29 @@ def elliptic_constants(inertia: np.ndarray, omega0: np.ndarray) -> dict[str, flo
         lambda^2 = (I3 - I2)(M^2 - 2T I1)/(I1 I2 I3),
         m = k^2 = (I2 - I1)(2T I3 - M^2)/((I3 - I2)(M^2 - 2T I1)).
 
-    Returns the amplitudes (rad/s), lambda (rad/s), m (1), and ``about``: 3 or 1, the axis
-    that the tip of w circles.
+    Returns the amplitudes (rad/s), lambda (rad/s), m and 1 - m (1, the latter computed
+    without cancellation), and ``about``: 3 or 1, the axis that the tip of w circles.
     """
     inertia = _check_ordered(inertia)
     i_c, w_c, flipped = _circulation(inertia, np.asarray(omega0, dtype=float))
     i1, i2, i3 = i_c
-    t2 = 2 * energy(i_c, w_c)
-    m2 = momentum_squared(i_c, w_c)
-    a1 = np.sqrt((t2 * i3 - m2) / (i1 * (i3 - i1)))
-    a2 = np.sqrt((t2 * i3 - m2) / (i2 * (i3 - i2)))
-    a3 = np.sqrt((m2 - t2 * i1) / (i3 * (i3 - i1)))
-    lam = np.sqrt((i3 - i2) * (m2 - t2 * i1) / (i1 * i2 * i3))
-    m = (i2 - i1) * (t2 * i3 - m2) / ((i3 - i2) * (m2 - t2 * i1))
+    # the differences 2T I_k - M^2 = sum_i I_i (I_k - I_i) w_i^2, summed without cancellation
+    # (near the intermediate axis 1 - m is tiny and 1 - m from m would lose its digits)
+    w2 = w_c**2
+
+    def excess(k: float) -> float:  # M^2 - 2 T k
+        return float(np.sum(i_c * (i_c - k) * w2))
+
+    a1 = np.sqrt(-excess(i3) / (i1 * (i3 - i1)))
+    a2 = np.sqrt(-excess(i3) / (i2 * (i3 - i2)))
+    a3 = np.sqrt(excess(i1) / (i3 * (i3 - i1)))
+    lam = np.sqrt((i3 - i2) * excess(i1) / (i1 * i2 * i3))
+    m = (i2 - i1) * -excess(i3) / ((i3 - i2) * excess(i1))
+    # 1 - m = (I3 - I1)(M^2 - 2T I2) / ((I3 - I2)(M^2 - 2T I1)), from the identity
+    # (I3-I2)(M^2-2T I1) - (I2-I1)(2T I3-M^2) = (I3-I1)(M^2-2T I2)
+    m1 = (i3 - i1) * excess(i2) / ((i3 - i2) * excess(i1))
     return {"A1": float(a1), "A2": float(a2), "A3": float(a3), "lambda": float(lam),
-            "m": float(m), "about": 1 if flipped else 3}
+            "m": float(m), "one_minus_m": float(m1), "about": 1 if flipped else 3}
 
 
 def flip_period(inertia: np.ndarray, omega0: np.ndarray) -> float:
@@ -136,9 +144,10 @@ def flip_period(inertia: np.ndarray, omega0: np.ndarray) -> float:
     have period 4K). For a spin near the intermediate axis, w2 = A2 sn: the axis turns
     over in half of it and back in the other half; K(m) -> infinity (logarithmically) as
     the perturbation -> 0 (m -> 1), so the flips come ever later. K from ``ellipk``
-    (parameter m = k^2)."""
+    (parameter m = k^2), as ``ellipkm1(1 - m)``: near the intermediate axis 1 - m ~ eps^2,
+    which m itself would round away."""
     c = elliptic_constants(inertia, omega0)
-    return float(4 * special.ellipk(c["m"]) / c["lambda"])
+    return float(4 * special.ellipkm1(c["one_minus_m"]) / c["lambda"])
 
 
 def angular_velocity(inertia: np.ndarray, omega0: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -169,15 +178,16 @@ def angular_velocity(inertia: np.ndarray, omega0: np.ndarray, t: np.ndarray) -> 
 
 def max_axis_deviation(inertia: np.ndarray, omega0: np.ndarray) -> float:
     """Largest angle between the circulation axis (3 if M^2 > 2T I2, else 1) and the fixed
-    H over the exact motion [rad] (7.12):
+    H over the exact motion [rad] (7.12).
 
-    cos(angle) = I_c |w_c| / M, and |w_c| = A3 dn(tau) is least at dn = sqrt(1 - m).
+    |w_c| = A3 dn(tau) is least, A3 sqrt(1 - m), where cn = 0 and |sn| = 1, i.e. where
+    w = (0, +-A2, A3 sqrt(1 - m)): there H_perp = I2 A2, so
+        angle = atan2(I2 A2, I_c A3 sqrt(1 - m))   (no acos near 1).
     """
     c = elliptic_constants(inertia, omega0)
     inertia = _check_ordered(inertia)
     i_c = inertia[2] if c["about"] == 3 else inertia[0]
-    m = np.sqrt(momentum_squared(inertia, np.asarray(omega0, dtype=float)))
-    return float(np.arccos(np.clip(i_c * c["A3"] * np.sqrt(1 - c["m"]) / m, -1, 1)))
+    return float(np.arctan2(inertia[1] * c["A2"], i_c * c["A3"] * np.sqrt(c["one_minus_m"])))
 
 
 def linearized_deviation_bound(inertia: np.ndarray, axis: int, perturbation: float) -> float:

@@ -5,7 +5,7 @@ Companions of :mod:`labs.engine.measure` (kept in their own module):
 * :func:`extrema`: the local maxima (or minima) of a sampled signal, each refined on the
   polynomial through the ``points`` samples around it. A sample maximum is off by
   O(dt^2) (the peak falls between samples); the interpolating quartic through five
-  samples has an O(dt^5) error, below RK4's O(dt^4).
+  samples has an O(dt^5) error (O(dt^6) at a symmetric peak), below RK4's O(dt^4).
 * :func:`hermite_at`: a signal's value at arbitrary times from the cubic Hermite
   interpolant of its samples and their derivatives (O(dt^4)), e.g. an angle at the
   crossing times of another signal.

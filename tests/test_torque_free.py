@@ -1,0 +1,249 @@
+"""Torque-free bodies (7.12): the closed forms against independent checks, and the
+simulation against them at several parameter points, near-symmetric bodies included."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from analytic import torque_free as theory
+from labs.engine import compare
+from labs.engine.errors import InputError
+
+INERTIA = np.array([1.0, 2.0, 3.0])
+
+
+def euler_rhs(inertia):
+    i1, i2, i3 = inertia
+
+    def rhs(_, w):
+        return [(i2 - i3) * w[1] * w[2] / i1, (i3 - i1) * w[2] * w[0] / i2,
+                (i1 - i2) * w[0] * w[1] / i3]
+
+    return rhs
+
+
+def rigid_body_rhs(inertia):
+    """w (body frame) and the rotation matrix R (body to space), R' = R [w]x."""
+    euler = euler_rhs(inertia)
+
+    def rhs(t, y):
+        w, rot = y[:3], y[3:].reshape(3, 3)
+        cross = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+        return np.concatenate([euler(t, w), (rot @ cross).ravel()])
+
+    return rhs
+
+
+# ---- analytic -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("omega0", [
+    [0.0, 10.0, 0.1], [0.1, 10.0, 0.0], [0.3, -10.0, -0.2], [5.0, 1.0, -0.5],
+    [0.5, 1.0, -5.0], [2.0, -3.0, -1.0], [-3.0, 0.0, 0.01]])
+def test_exact_solution_matches_solve_ivp(omega0):
+    period = theory.flip_period(INERTIA, omega0)
+    t = np.linspace(0, 2 * period, 400)
+    sol = solve_ivp(euler_rhs(INERTIA), (0, t[-1]), omega0, t_eval=t, method="DOP853",
+                    rtol=1e-12, atol=1e-12)
+    # DOP853 at 1e-12 over two periods: about 1e-10 rad/s on w of order 10
+    np.testing.assert_allclose(theory.angular_velocity(INERTIA, omega0, t), sol.y.T,
+                               atol=1e-8)
+
+
+def test_exact_solution_keeps_both_integrals_and_is_periodic():
+    omega0 = [0.4, 7.0, -0.3]
+    period = theory.flip_period(INERTIA, omega0)
+    t = np.linspace(0, 3 * period, 300)
+    w = theory.angular_velocity(INERTIA, omega0, t)
+    energy, momentum = theory.energy(INERTIA, w), theory.momentum_squared(INERTIA, w)
+    assert np.ptp(energy) / energy[0] < 1e-13 and np.ptp(momentum) / momentum[0] < 1e-13
+    np.testing.assert_allclose(theory.angular_velocity(INERTIA, omega0, t + period), w,
+                               atol=1e-9)
+
+
+def test_flip_period_grows_as_log_of_one_over_the_perturbation():
+    # k'^2 = 1 - m is proportional to eps^2, K ~ ln(4/k'): a tenfold smaller eps adds
+    # 4 ln(10) / lambda, lambda -> s sqrt((I3 - I2)(I2 - I1)/(I1 I3)) (the linear growth rate)
+    s = 10.0
+    growth = -theory.linearized_frequency(INERTIA, 2, s)
+    assert growth == pytest.approx(s * math.sqrt((3 - 2) * (2 - 1) / (1 * 3)), rel=1e-14)
+    gap = (theory.flip_period(INERTIA, [0, s, 1e-6 * s])
+           - theory.flip_period(INERTIA, [0, s, 1e-5 * s]))
+    assert gap == pytest.approx(4 * math.log(10) / growth, rel=1e-8)
+
+
+def test_max_deviation_tends_to_the_linearized_bound_at_second_order():
+    for axis, direction in ((3, [1.0, 0.0, 0.0]), (1, [0.0, 0.0, 1.0])):
+        base = np.array([0.0, 0.0, 10.0]) if axis == 3 else np.array([10.0, 0.0, 0.0])
+        gaps = []
+        for eps in (0.02, 0.01):
+            exact = theory.max_axis_deviation(INERTIA, base + 10 * eps * np.array(direction))
+            linear = theory.linearized_deviation_bound(INERTIA, axis, eps)
+            gaps.append(abs(exact / linear - 1))
+        assert gaps[0] < 1e-2
+        assert gaps[0] / gaps[1] == pytest.approx(4, rel=0.02)  # O(eps^2)
+
+
+def test_symmetric_cones_against_a_rigid_body_integration():
+    # the body cone rate (I3 - I1)/I1 w3 and the space cone rate |H|/I1, from R' = R [w]x
+    i1, i3, w3, wp = 1.0, 1.6, 10.0, 3.0
+    inertia = np.array([i1, i1, i3])
+    t = np.linspace(0, 2.0, 2001)
+    sol = solve_ivp(rigid_body_rhs(inertia), (0, t[-1]),
+                    np.concatenate([[wp, 0, w3], np.eye(3).ravel()]), t_eval=t,
+                    method="DOP853", rtol=1e-12, atol=1e-12)
+    w = sol.y[:3].T
+    rot = sol.y[3:].T.reshape(-1, 3, 3)
+    body_angle = np.unwrap(np.arctan2(w[:, 1], w[:, 0]))
+    assert np.polyfit(t, body_angle, 1)[0] == pytest.approx(
+        theory.body_cone_rate(i1, i3, w3), rel=1e-9)
+    h = rot[0] @ (inertia * w[0])
+    unit = h / np.linalg.norm(h)
+    ref = np.cross(unit, [0.0, 1.0, 0.0])
+    ref /= np.linalg.norm(ref)
+    other = np.cross(unit, ref)
+    axis = rot[:, :, 2]
+    space_angle = np.unwrap(np.arctan2(axis @ other, axis @ ref))
+    assert np.polyfit(t, space_angle, 1)[0] == pytest.approx(
+        theory.space_cone_rate(i1, i3, w3, wp), rel=1e-9)
+    w_space = np.einsum("nij,nj->ni", rot, w)
+    angle = np.arccos(w_space @ unit / np.linalg.norm(w_space, axis=1))
+    np.testing.assert_allclose(angle, theory.space_cone_angle(i1, i3, w3, wp), atol=1e-9)
+    tilt = np.arccos(axis @ unit)
+    np.testing.assert_allclose(tilt, theory.nutation_angle(i1, i3, w3, wp), atol=1e-9)
+
+
+def test_linearized_frequency_signs():
+    assert theory.linearized_frequency(INERTIA, 1, 1.0) > 0
+    assert theory.linearized_frequency(INERTIA, 3, 1.0) > 0
+    assert theory.linearized_frequency(INERTIA, 2, 1.0) < 0  # growth: unstable
+    with pytest.raises(ValueError, match="I1 < I2 < I3"):
+        theory.flip_period(np.array([2.0, 1.0, 3.0]), [0, 1, 0.1])
+
+
+# ---- simulation -------------------------------------------------------------------------
+
+def _assert_within(result):
+    failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
+              for q in result.quantities if not q.passed]
+    assert not failed, failed
+
+
+@pytest.mark.parametrize("values", [
+    {},  # oblate (flat) body, the default
+    {"inertia_axial": 0.5e-3},  # prolate (long): the body cone turns backwards
+    {"inertia_axial": 1.9e-3, "spin": 40.0, "transverse_rate": 1.0},
+    {"inertia_axial": 1.06e-3, "periods": 2.0},  # near-spherical, just allowed: slow cone
+])
+def test_symmetric_body_cones_measured(registry, values):
+    system = registry.get("torque_free_symmetric")
+    result = compare.run(system, values)
+    _assert_within(result)
+    rate = next(q for q in result.quantities if q.name == "body_cone_rate")
+    assert math.copysign(1, rate.simulated) == math.copysign(
+        1, system.params(values).inertia_axial - 1e-3)
+
+
+def test_symmetric_body_refuses_impossible_and_near_spherical_bodies(registry):
+    system = registry.get("torque_free_symmetric")
+    with pytest.raises(InputError, match="inertia_axial.*triangle"):
+        system.params({"inertia_axial": 2.5e-3})
+    with pytest.raises(InputError, match="near-spherical"):
+        system.params({"inertia_axial": 1.02e-3})
+
+
+def test_flip_period_at_several_perturbations_in_one_batch(registry):
+    system = registry.get("torque_free_asymmetric")
+    points = [{"perturbation": eps} for eps in (0.001, 0.01, 0.1)]
+    results = compare.run_many(system, points)
+    periods = []
+    for result in results:
+        _assert_within(result)
+        periods.append(next(q.simulated for q in result.quantities if q.name == "flip_period"))
+    assert periods[0] > periods[1] > periods[2]  # smaller disturbance, later flip
+
+
+@pytest.mark.parametrize("values", [
+    # near-symmetric: I2 close to I1 (axis 1 only marginally stable, large wobble) and
+    # I2 close to I3 (axis 3 marginal); the flip is slow in both
+    {"inertia_1": 1.0e-3, "inertia_2": 1.02e-3, "inertia_3": 1.8e-3, "flips": 1.0},
+    {"inertia_1": 1.0e-3, "inertia_2": 1.78e-3, "inertia_3": 1.8e-3, "flips": 1.0},
+    {"spin": 60.0, "perturbation": 0.05},
+])
+def test_asymmetric_body_near_symmetric_and_fast(registry, values):
+    _assert_within(compare.run(registry.get("torque_free_asymmetric"), values))
+
+
+def test_stable_axes_stay_near_h_and_the_intermediate_turns_over(registry):
+    system = registry.get("torque_free_asymmetric")
+    p = system.params()
+    result = compare.run(system)
+    inertia = np.array([p.inertia_1, p.inertia_2, p.inertia_3])
+    measured = {q.name: q.simulated for q in result.quantities}
+    # exact largest deviations within O(eps^2) of the linearized bounds (eps = 0.01)
+    for name, axis in (("max_deviation_largest", 3), ("max_deviation_smallest", 1)):
+        bound = theory.linearized_deviation_bound(inertia, axis, p.perturbation)
+        assert measured[name] == pytest.approx(bound, rel=5 * p.perturbation)
+        assert measured[name] < 0.05
+    # the intermediate axis: axis 2 reverses in space (angle to H from ~0 to ~pi)
+    flip = result.trajectories[0]
+    w = flip.sensor("omega_body")
+    axes = [flip.sensor(f"axis{i}") for i in (1, 2, 3)]
+    h = sum(inertia[i] * w[0, i] * axes[i][0] for i in range(3))
+    angle = np.arccos(np.clip(axes[1] @ (h / np.linalg.norm(h)), -1, 1))
+    assert angle[0] < 0.02 and angle.max() > math.pi - 0.02
+
+
+def test_simulated_w_follows_the_exact_solution(registry):
+    system = registry.get("torque_free_asymmetric")
+    p = system.params({"perturbation": 0.05})
+    result = compare.run(system, {"perturbation": 0.05})
+    inertia = np.array([p.inertia_1, p.inertia_2, p.inertia_3])
+    flip = result.trajectories[0]
+    exact = theory.angular_velocity(inertia, [0, p.spin, 0.05 * p.spin], flip.time)
+    # a phase error of the flip-period tolerance accumulated over the run, times the
+    # largest rate of change |w'| <= s * lambda: 2 periods * 5e-7 * 2 pi * s ~ 1e-4 rad/s
+    tolerance = 2 * system.quantity("flip_period").tolerance_at(p, result.timestep) \
+        * p.flips * 2 * math.pi * p.spin
+    assert np.max(np.abs(flip.sensor("omega_body") - exact)) < tolerance
+
+
+def test_rk4_keeps_energy_where_euler_does_not(registry):
+    system = registry.get("torque_free_asymmetric")
+    rk4 = compare.run(system, timestep=1e-3)
+    euler = compare.run(system, timestep=1e-3, integrator="Euler")
+    drift = {r.integrator: next(q.simulated for q in r.quantities if q.name == "energy_drift")
+             for r in (rk4, euler)}
+    assert drift["RK4"] < 1e-9 and drift["Euler"] > 1e-3
+
+
+def test_asymmetric_body_refuses_bad_moments(registry):
+    system = registry.get("torque_free_asymmetric")
+    with pytest.raises(InputError, match="ordered"):
+        system.params({"inertia_2": 0.5e-3})
+    with pytest.raises(InputError, match="inertia_3.*exceeds"):
+        system.params({"inertia_3": 2.6e-3})
+    with pytest.raises(InputError, match="symmetric"):
+        system.params({"inertia_2": 1.0005e-3})
+
+
+def test_model_has_every_named_element(registry):
+    from labs.engine.build import build_model
+
+    for name in ("torque_free_symmetric", "torque_free_asymmetric"):
+        system = registry.get(name)
+        model = build_model(system, system.params())
+        for element in system.named_elements:
+            found = False
+            for kind in ("body", "joint", "geom", "site", "sensor"):
+                try:
+                    getattr(model, kind)(element)
+                    found = True
+                except KeyError:
+                    pass
+            assert found, element
+        # the compiled inertia is what the lab asked for
+        expected = ([1e-3, 1e-3, 1.6e-3] if name == "torque_free_symmetric"
+                    else [1e-3, 1.5e-3, 2e-3])
+        np.testing.assert_allclose(model.body("body").inertia, expected)
