@@ -28,10 +28,12 @@ How the tolerances are derived (RK4 at h = T/100 unless said otherwise):
   their derivatives, interpolation error at most h^4 max|x''''|/384.
 * SAFETY = 2 over these leading-order estimates covers the next order in h.
 
-The integrator matters for damping: at zeta = 0.05 and h = T/100, RK4 keeps the damping
-ratio to 3e-8 and Euler, implicit and implicitfast (which treat joint damping
-implicitly) to 2e-3 relative, while `discrete` raises it by 60 % (tests/test_vibration.py
-measures each; FIDELITY.md).
+The integrator matters for damping. Measured from the one-step map of the simulated
+states at h = T/100 (tests/test_vibration.py): RK4 changes zeta = 0.05 by -3.8e-7
+relative, exactly as ln T4(h lambda)/h predicts; Euler, implicit and implicitfast (one
+map here) by -1.7e-3 (-9.4e-3 at zeta = 0.3), first order in h; `discrete` by +62 %
+(+9.3 % at 0.3): it adds about w_n h / 2 to zeta whatever zeta is, the numerical damping
+of a backward-Euler step, so it halves with h (FIDELITY.md said "doubles").
 """
 
 from __future__ import annotations
@@ -245,8 +247,9 @@ class FreeVibration(System):
              "damping) released from x0, v0. The damped frequency comes from the zero "
              "crossings, the logarithmic decrement from the maxima (velocity crossings), "
              "the natural frequency and damping ratio from the two. RK4 keeps a damping "
-             "ratio to about (w_n h)^4/120; `discrete` does not (it raises zeta = 0.05 by "
-             "60 % at h = T/100), so the vibration labs use RK4.")
+             "ratio to about (w_n h)^4/120; the first-order integrators do not: at "
+             "h = T/100 Euler lowers zeta = 0.05 by 0.17 % and `discrete` adds about "
+             "w_n h/2 = 0.031 to it (+62 %), so the vibration labs use RK4.")
     quantities = (
         Quantity("damped_frequency", "rad/s", "w_d = 2 pi / T_d from the zero crossings",
                  "relative", _free_tol("damped_frequency"),
@@ -486,8 +489,8 @@ def _harmonic_duration(p) -> float:  # noqa: ANN001
     return _settle(p) + p.window_periods * 2 * math.pi / _forcing(p)
 
 
-#: the most steps a harmonic run may take (about 5 s of RK4 on this model)
-MAX_STEPS = 1_000_000
+#: the most steps a harmonic run may take (about 2 s of RK4 on these models)
+MAX_STEPS = 500_000
 
 
 def _check_harmonic(p) -> None:  # noqa: ANN001

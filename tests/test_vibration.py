@@ -1,0 +1,374 @@
+"""Chapter 5, vibrating systems: the closed forms against independent checks, the
+simulations against the closed forms at several parameter points (light damping near
+resonance among them), what each integrator does to a damping ratio, and bad inputs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate, optimize
+
+from analytic import vibration as theory
+from labs import vibration as lab
+from labs.catalog import registry
+from labs.engine import compare
+from labs.engine.errors import InputError
+
+W = 2 * math.pi  # the labs' default natural frequency (m = 1 kg, k = 4 pi^2 N/m)
+
+
+def system(name: str):
+    return registry().get(name)
+
+
+def assert_within(result) -> None:
+    """Every quantity of a run within its derived tolerance, with the numbers on failure."""
+    for q in result.quantities:
+        assert q.passed, (f"{result.system} {result.parameters}: {q.name} sim {q.simulated!r} "
+                          f"pred {q.predicted!r} error {q.error:.3e} > tolerance {q.tolerance:.3e}")
+
+
+# ---- closed forms against independent checks -----------------------------------------------
+
+def ode(zeta: float, force=lambda t: 0.0):
+    return lambda t, s: [s[1], force(t) - 2 * zeta * W * s[1] - W * W * s[0]]
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.2, 0.999999, 1.0, 1.000001, 2.0])
+def test_free_response_solves_the_equation(zeta):
+    """x, x' from the closed form match a solve_ivp of m x'' + c x' + k x = 0 in every regime,
+    and the three branches join continuously at zeta = 1."""
+    t = np.linspace(0, 2, 201)
+    x0, v0 = 0.1, -0.3
+    sol = integrate.solve_ivp(ode(zeta), (0, 2), [x0, v0], t_eval=t, rtol=1e-12, atol=1e-14,
+                              method="DOP853")
+    x, v = theory.free_response(t, x0, v0, W, zeta)
+    assert np.max(np.abs(x - sol.y[0])) < 1e-10
+    assert np.max(np.abs(v - sol.y[1])) < 1e-9
+
+
+def test_decrement_and_its_inverse():
+    """delta from zeta and back; and delta is the log ratio of the closed form's successive
+    maxima (impulse_peak gives the first, the next is a damped period later)."""
+    for zeta in (0.0, 0.01, 0.3, 0.9):
+        delta = theory.log_decrement(zeta)
+        assert theory.damping_ratio_from_decrement(delta) == pytest.approx(zeta, abs=1e-15)
+        t_p, _ = theory.impulse_peak(1.0, 1.0, W, zeta)
+        t = np.array([t_p, t_p + 2 * math.pi / theory.damped_frequency(W, zeta)])
+        x, v = theory.free_response(t, 0.0, 1.0, W, zeta)
+        assert np.max(np.abs(v)) < 1e-12  # both are maxima
+        assert math.log(x[0] / x[1]) == pytest.approx(delta, abs=1e-12)
+    assert theory.log_decrement(0.01) == pytest.approx(2 * math.pi * 0.01, rel=1e-4)
+
+
+@pytest.mark.parametrize("zeta", [0.01, 0.1, 0.5])
+def test_resonance_curve(zeta):
+    """Magnification 1 at r = 0, 1/(2 zeta) at r = 1, its maximum 1/(2 zeta sqrt(1 - zeta^2))
+    at r = sqrt(1 - 2 zeta^2) (found by a scalar optimizer); phase pi/2 at r = 1."""
+    assert theory.amplitude_ratio(0.0, zeta) == 1.0
+    assert theory.amplitude_ratio(1.0, zeta) == pytest.approx(1 / (2 * zeta), rel=1e-14)
+    best = optimize.minimize_scalar(lambda r: -theory.amplitude_ratio(r, zeta),
+                                    bounds=(0.0, 1.0), method="bounded",
+                                    options={"xatol": 1e-12})
+    assert best.x == pytest.approx(theory.resonant_frequency_ratio(zeta), abs=1e-6)
+    assert -best.fun == pytest.approx(1 / (2 * zeta * math.sqrt(1 - zeta**2)), rel=1e-10)
+    assert theory.phase_angle(1.0, zeta) == pytest.approx(math.pi / 2, abs=1e-15)
+    # the complex frequency response 1 / (1 - r^2 + 2 i zeta r) written another way
+    for r in (0.3, 1.7, 6.0):
+        h = 1 / (1 - r * r + 2j * zeta * r)
+        assert abs(h) == pytest.approx(theory.amplitude_ratio(r, zeta), rel=1e-14)
+        assert -np.angle(h) == pytest.approx(theory.phase_angle(r, zeta), abs=1e-14)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.3, 0.7, 2.0])
+def test_transmissibility_crossover(zeta):
+    """T = 1 at r = sqrt(2) for every damping; below 1 above it, above 1 below it."""
+    assert theory.transmissibility(math.sqrt(2), zeta) == pytest.approx(1.0, abs=1e-14)
+    assert theory.transmissibility(1.3, zeta) > 1 > theory.transmissibility(1.5, zeta)
+    r = 3.0
+    h = (1 + 2j * zeta * r) / (1 - r * r + 2j * zeta * r)
+    assert abs(h) == pytest.approx(theory.transmissibility(r, zeta), rel=1e-14)
+    assert -np.angle(h) == pytest.approx(theory.transmissibility_phase(r, zeta), abs=1e-14)
+
+
+def test_instruments_limits():
+    """The seismometer reads displacement far above resonance, the accelerometer
+    acceleration far below; the accelerometer's lag is a time delay 2 zeta / w_n."""
+    assert theory.seismometer_ratio(1e3, 0.6) == pytest.approx(1.0, abs=1e-5)
+    assert theory.seismometer_phase_lead(1e3, 0.6) == pytest.approx(2 * 0.6 / 1e3, rel=1e-5)
+    assert theory.accelerometer_ratio(1e-3, 0.7) == pytest.approx(1.0, abs=1e-5)
+    lag = theory.accelerometer_phase_lag(1e-3, 0.7)
+    assert lag / (1e-3 * W) == pytest.approx(2 * 0.7 / W, rel=1e-5)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.1, 0.4])
+def test_step_and_pulse_against_duhamel_quadrature(zeta):
+    """The closed-form step and rectangular-pulse responses against Duhamel's integral
+    evaluated by adaptive quadrature."""
+    t1 = 0.37
+    for t in (0.1, 0.37, 0.5, 1.3):
+        step = theory.step_response(np.array(t), 2.0, W * W, W, zeta)
+        assert float(step) == pytest.approx(
+            theory.duhamel_integral(t, lambda tau: 2.0, 1.0, W, zeta), abs=1e-13)
+        pulse = theory.rectangular_pulse_response(np.array(t), 2.0, t1, W * W, W, zeta)
+        assert float(pulse) == pytest.approx(theory.duhamel_integral(
+            t, lambda tau: 2.0 if tau < t1 else 0.0, 1.0, W, zeta, breakpoints=(t1,)),
+            abs=1e-13)
+    if zeta > 0:
+        x_st = 2.0 / (W * W)
+        peak_t = theory.step_peak_time(W, zeta)
+        peak = float(theory.step_response(np.array(peak_t), 2.0, W * W, W, zeta))
+        assert peak / x_st - 1 == pytest.approx(theory.step_overshoot(zeta), rel=1e-12)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.3])
+def test_shock_spectrum_against_a_dense_search(zeta):
+    """The shock spectrum's closed form against the largest value of the pulse response on
+    a dense grid; undamped, against 2 sin(pi t1/T) and 2."""
+    t = np.linspace(0, 5, 500001)
+    for ratio in (0.02, 0.1, 0.3, 0.5, 0.7, 1.4):
+        x = theory.rectangular_pulse_response(t, 1.0, ratio * 1.0, W * W, W, zeta) * W * W
+        assert theory.shock_spectrum(ratio, zeta) == pytest.approx(np.max(x), abs=2e-9)
+        if zeta == 0:
+            assert theory.shock_spectrum(ratio, 0.0) == pytest.approx(
+                theory.shock_spectrum_undamped(ratio), abs=1e-14)
+
+
+def test_impulse_peak_against_the_response():
+    for zeta in (0.0, 0.1, 0.6):
+        t_p, x_p = theory.impulse_peak(0.2, 1.0, W, zeta)
+        t = np.linspace(0, 1, 1000001)
+        x = theory.impulse_response(t, 0.2, 1.0, W, zeta)
+        assert x_p == pytest.approx(np.max(x), rel=1e-11)
+        assert t_p == pytest.approx(t[np.argmax(x)], abs=2e-6)
+
+
+@pytest.mark.parametrize("zeta", [0.01, 0.2, 0.8])
+@pytest.mark.parametrize("r", [0.2, 1.0, 3.0])
+def test_transient_bound_bounds_the_transient(zeta, r):
+    """The free part started by a harmonic force on a mass at rest is at most
+    transient_bound times the steady amplitude (its envelope at t = 0)."""
+    phi = theory.phase_angle(r, zeta)
+    omega = r * W
+    x0, v0 = -math.sin(phi), -omega * math.cos(phi)  # minus the steady state at t = 0
+    wd = theory.damped_frequency(W, zeta)
+    envelope = math.hypot(x0, (v0 + zeta * W * x0) / wd)
+    assert envelope <= theory.transient_bound(r, zeta)
+
+
+# ---- simulation against the closed forms ---------------------------------------------------
+
+def test_free_vibration_points():
+    """Undamped, very light, moderate and heavy damping, with a starting velocity."""
+    points = [{"damping_ratio": 0.0}, {"damping_ratio": 0.01, "initial_velocity": 0.5},
+              {"damping_ratio": 0.3, "stiffness": 100.0, "mass": 2.0},
+              {"damping_ratio": 0.5, "periods": 3.0}]
+    for result in compare.run_many(system("free_vibration"), points):
+        assert_within(result)
+
+
+def test_rk4_error_estimate_is_the_error():
+    """The leading-order estimate (t h^4/120) A^5 e^{tA} s0 is the error itself (within
+    10 %), not just a bound: the tolerance, which is twice it, is tight by design."""
+    s = system("free_vibration")
+    result = compare.run(s, {"damping_ratio": 0.1})
+    q = {q.name: q for q in result.quantities}["response_error"]
+    estimate = (q.tolerance - lab.FLOOR) / lab.SAFETY
+    assert 0.9 < q.simulated / estimate < 1.1
+
+
+def test_damping_regimes_points():
+    s = system("damping_regimes")
+    points = [{}, {"underdamped_ratio": 0.9, "overdamped_ratio": 1.05},
+              {"underdamped_ratio": 0.02, "overdamped_ratio": 8.0, "initial_velocity": -1.0}]
+    results = compare.run_many(s, points)
+    for result in results:
+        assert_within(result)
+    # released from rest: the under-damped mass crosses zero, the others never do
+    traj = results[0].trajectories[0]
+    assert np.min(traj.sensor("x_under")) < 0
+    assert np.min(traj.sensor("x_critical")) > 0 and np.min(traj.sensor("x_over")) > 0
+    # critical damping returns fastest of the non-crossing two
+    assert traj.sensor("x_critical")[-1] < traj.sensor("x_over")[-1]
+
+
+def test_forced_light_damping_near_resonance():
+    """The hard point: zeta = 0.01 (and 0.005) at resonance, magnification 50 (100), phase
+    pi/2, the transient taking 340 (680) natural periods to fall below 1e-9; and at the
+    peak of the curve, r = sqrt(1 - 2 zeta^2)."""
+    s = system("forced_vibration")
+    peak = theory.resonant_frequency_ratio(0.01)
+    points = [{"damping_ratio": 0.01}, {"damping_ratio": 0.005},
+              {"damping_ratio": 0.01, "frequency_ratio": peak}]
+    results = compare.run_many(s, points)
+    for result in results:
+        assert_within(result)
+    amplitudes = [r.quantities[0].simulated for r in results]
+    assert amplitudes[0] == pytest.approx(50, rel=1e-3)
+    assert amplitudes[2] > amplitudes[0]  # the peak is just below r = 1
+
+
+def test_forced_points_across_the_curve():
+    s = system("forced_vibration")
+    points = [{"frequency_ratio": 0.05}, {"frequency_ratio": 0.5, "damping_ratio": 0.2},
+              {"frequency_ratio": 3.0, "damping_ratio": 0.1},
+              {"frequency_ratio": 1.2, "damping_ratio": 0.9, "mass": 3.0}]
+    for result in compare.run_many(s, points):
+        assert_within(result)
+
+
+def test_forced_error_is_the_hold_and_rk4():
+    """The amplitude error is the zero-order hold's (exact) plus RK4's (leading order):
+    predicted to 2 % of itself; and it is second order, (Omega h)^2/24 at leading order."""
+    s = system("forced_vibration")
+    p = s.params({"damping_ratio": 0.1, "frequency_ratio": 0.7})
+    result = compare.run(s, {"damping_ratio": 0.1, "frequency_ratio": 0.7})
+    dt = result.timestep
+    omega = 0.7 * W
+    expected = (lab.hold_error_forced(W, 0.1, omega, dt)
+                + lab.rk4_forced_error(W, 0.1, omega, dt)).real
+    sim = result.quantities[0]
+    assert (sim.simulated - sim.predicted) / sim.predicted == pytest.approx(expected, rel=0.02)
+    assert expected == pytest.approx(-(omega * dt) ** 2 / 24, rel=0.01)
+    assert p.frequency_ratio == 0.7
+
+
+def test_forced_measured_after_the_transient():
+    """A longer wait leaves the fitted amplitude unchanged (the transient is gone), while
+    a fit started too early (t_s / 4) is off by far more than the tolerance."""
+    s = system("forced_vibration")
+    p = s.params({"damping_ratio": 0.02})
+    tol = s.quantity("amplitude_ratio").tolerance_at(p, s.timestep(p))
+    late = compare.run(s, {"damping_ratio": 0.02}, duration=s.duration(p) + 20.0)
+    early = compare.run(s, {"damping_ratio": 0.02}, duration=lab._settle(p) / 4 + 4.0)
+    normal = compare.run(s, {"damping_ratio": 0.02})
+    assert late.quantities[0].simulated == pytest.approx(normal.quantities[0].simulated,
+                                                         rel=1e-8)
+    assert early.quantities[0].error > 10 * tol
+
+
+def test_isolation_crossover_at_root_two():
+    s = system("vibration_isolation")
+    points = [{"frequency_ratio": math.sqrt(2), "damping_ratio": z} for z in (0.05, 0.3, 0.7)]
+    for result in compare.run_many(s, points):
+        assert_within(result)
+        assert result.quantities[0].simulated == pytest.approx(1.0, abs=1e-6)
+
+
+def test_isolation_points():
+    s = system("vibration_isolation")
+    points = [{"frequency_ratio": 0.3}, {"frequency_ratio": 1.0, "damping_ratio": 0.02},
+              {"frequency_ratio": 6.0, "damping_ratio": 0.05}]
+    results = compare.run_many(s, points)
+    for result in results:
+        assert_within(result)
+    # the base really performs the prescribed motion, to the base mass ratio
+    traj = results[0].trajectories[0]
+    p = s.params(points[0])
+    y = lab.phasor(traj.time[-2000:], traj.sensor("y")[-2000:], lab._forcing(p))
+    assert abs(y) == pytest.approx(p.base_amplitude, rel=3 / lab.BASE_MASS_RATIO)
+
+
+def test_instruments_points():
+    seis, acc = system("seismometer"), system("accelerometer")
+    for result in compare.run_many(seis, [{}, {"frequency_ratio": 1.5, "damping_ratio": 0.2},
+                                          {"frequency_ratio": 10.0, "damping_ratio": 0.7}]):
+        assert_within(result)
+    for result in compare.run_many(acc, [{}, {"frequency_ratio": 0.5, "damping_ratio": 0.05},
+                                         {"frequency_ratio": 0.05}]):
+        assert_within(result)
+    # well above resonance the seismometer's error is small; the accelerometer's well below
+    high = compare.run(seis, {"frequency_ratio": 10.0, "damping_ratio": 0.7})
+    assert abs(high.quantities[0].simulated) < 0.01
+    low = compare.run(acc, {"frequency_ratio": 0.05})
+    assert abs(low.quantities[0].simulated) < 1e-3
+
+
+def test_transients_points():
+    for result in compare.run_many(system("step_response"),
+                                   [{"damping_ratio": 0.0}, {"damping_ratio": 0.5},
+                                    {"damping_ratio": 0.9, "stiffness": 400.0}]):
+        assert_within(result)
+    undamped = compare.run(system("step_response"), {"damping_ratio": 0.0})
+    assert undamped.quantities[0].simulated == pytest.approx(1.0, abs=1e-5)  # peak 2 F0/k
+    for result in compare.run_many(system("rectangular_pulse"),
+                                   [{"pulse_ratio": r, "damping_ratio": z}
+                                    for r in (0.02, 0.25, 0.5, 1.0, 2.5) for z in (0.0, 0.2)]):
+        assert_within(result)
+    for result in compare.run_many(system("impulse_response"),
+                                   [{"damping_ratio": 0.0}, {"damping_ratio": 0.6},
+                                    {"pulse_ratio": 0.002}]):
+        assert_within(result)
+
+
+def test_impulse_blow_error_is_second_order():
+    """Undamped, the blow's peak is the impulse's times sinc(w tau/2): (w tau)^2/24 low."""
+    s = system("impulse_response")
+    result = compare.run(s, {"damping_ratio": 0.0, "pulse_ratio": 0.02})
+    q = result.quantities[0]
+    wtau = W * 0.02
+    assert q.simulated / q.predicted == pytest.approx(math.sin(wtau / 2) / (wtau / 2), rel=1e-6)
+
+
+# ---- what each integrator does to a damping ratio ------------------------------------------
+
+def one_step_damping(traj) -> tuple[float, float]:
+    """Damping ratio and natural frequency of the simulated one-step map s_k+1 = Phi s_k,
+    fitted to the states by least squares (exact for a linear integrator)."""
+    states = np.stack([traj.sensor("x"), traj.sensor("x_rate")])
+    phi = states[:, 1:] @ np.linalg.pinv(states[:, :-1])
+    mu = np.linalg.eigvals(phi)
+    lam = np.log(mu[np.argmax(mu.imag)]) / traj.timestep
+    return float(-lam.real / abs(lam)), float(abs(lam))
+
+
+def test_what_each_integrator_does_to_a_damping_ratio():
+    """zeta = 0.05 at h = T/100: RK4's map is exactly T4(hA) (zeta off by 4e-7 relative,
+    as ln T4(h lambda)/h predicts to 1e-9); Euler, implicit and implicitfast lower it by
+    0.17 %; `discrete` adds about w h/2 to it (+62 %), and halving h halves that."""
+    s = system("free_vibration")
+    found = {}
+    for integrator in ("RK4", "Euler", "implicit", "implicitfast", "discrete"):
+        for dt in (0.01, 0.005):
+            r = compare.run(s, {"damping_ratio": 0.05}, integrator=integrator, timestep=dt)
+            found[integrator, dt] = one_step_damping(r.trajectories[0])[0]
+    assert found["RK4", 0.01] == pytest.approx(lab.rk4_effective(W, 0.05, 0.01)[1], rel=1e-9)
+    assert abs(found["RK4", 0.01] / 0.05 - 1) < 1e-6
+    for integrator in ("Euler", "implicit", "implicitfast"):
+        assert -3e-3 < found[integrator, 0.01] / 0.05 - 1 < -1e-3
+    added = found["discrete", 0.01] - 0.05
+    assert added == pytest.approx(W * 0.01 / 2, rel=0.05)
+    assert found["discrete", 0.005] - 0.05 == pytest.approx(added / 2, rel=0.1)
+
+
+# ---- helpers and bad inputs ------------------------------------------------------------------
+
+def test_hermite_peaks_on_a_known_signal():
+    t = np.arange(0, 3, 0.05)
+    w, s = 2.0, 0.1
+    x = np.exp(-s * t) * np.sin(w * t)
+    v = np.exp(-s * t) * (w * np.cos(w * t) - s * np.sin(w * t))
+    a = np.exp(-s * t) * ((s * s - w * w) * np.sin(w * t) - 2 * s * w * np.cos(w * t))
+    times, peaks = lab.maxima(t, x, v, a)
+    exact_t = (math.atan2(w, s) + 2 * math.pi * np.arange(times.size)) / w
+    assert np.max(np.abs(times - exact_t)) < 1e-5
+    assert np.max(np.abs(peaks - np.exp(-s * exact_t) * np.sin(w * exact_t))) < 1e-6
+    omega = 3.0
+    signal = 0.2 + 0.01 * t + 1.5 * np.sin(omega * t - 0.4)
+    assert lab.phasor(t, signal, omega) == pytest.approx(1.5 * np.exp(-0.4j), abs=1e-12)
+
+
+def test_bad_parameters_refused():
+    with pytest.raises(InputError, match="damping_ratio"):
+        system("forced_vibration").params({"damping_ratio": 0.005, "frequency_ratio": 10.0})
+    with pytest.raises(InputError, match="damping_ratio"):
+        system("vibration_isolation").params({"damping_ratio": 0.005, "frequency_ratio": 10.0})
+    with pytest.raises(InputError, match="damping_ratio"):
+        system("forced_vibration").params({"damping_ratio": 0.0})  # never settles
+    with pytest.raises(InputError, match="overdamped_ratio"):
+        system("damping_regimes").params({"overdamped_ratio": 1.0})
+    with pytest.raises(InputError, match="damping_ratio"):
+        system("free_vibration").params({"damping_ratio": 1.0})  # no oscillation to measure
