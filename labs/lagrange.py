@@ -112,24 +112,34 @@ def _hoop_frequency_tolerance(p: HoopParams, dt: float, case: int) -> float:
     return SAFETY * rk4_phase_error(omega, dt) + 2 * shift + _hoop_inertia_floor(p) + FLOOR
 
 
+#: degree of the polynomial fitted to theta''(theta): its remainder goes as amplitude^8
+HOOP_FIT_DEGREE = 7
+
+
+def _hoop_fit_remainder(p: HoopParams, case: int) -> float:
+    """Bound on the fit's error in the root (rad) or the slope (relative): f's derivatives
+    are O(w^2), so the degree-7 remainder is about w^2 a^8 / 8!, and a root moves by that
+    over the slope Omega^2."""
+    spin = _hoop_spins(p)[case]
+    omega = _hoop_frequencies(p)[case]
+    return (max(spin, omega) / omega) ** 2 * p.amplitude**8 / math.factorial(8)
+
+
 def _equilibrium_from_accelerations(theta: np.ndarray,
                                     theta_acc: np.ndarray) -> tuple[float, float]:
     """The root of theta''(theta) and the slope there, from the simulated points.
 
     With the spin steady, theta'' is a function of theta alone, so the points
-    (theta_k, theta''_k) of the run trace it: a cubic fitted through them (in a scaled
-    variable, for conditioning) has its root at the equilibrium whatever the amplitude,
-    and its slope there is -Omega^2, MuJoCo's own linearization.
+    (theta_k, theta''_k) of the run trace it: a Chebyshev series of degree 7 fitted
+    through them (on the swing's range) has its root at the equilibrium whatever the
+    integrator does, and its slope there is -Omega^2, MuJoCo's own linearization.
     """
-    centre = float(np.mean(theta))
-    scale = float(np.max(np.abs(theta - centre)))
-    u = (theta - centre) / scale
-    coefficients = np.polyfit(u, theta_acc, 3)
-    roots = np.roots(coefficients)
+    fit = np.polynomial.Chebyshev.fit(theta, theta_acc, HOOP_FIT_DEGREE)
+    roots = fit.roots()
     real = roots[np.abs(roots.imag) < 1e-9].real
-    root = float(real[np.argmin(np.abs(real))])
-    slope = float(np.polyval(np.polyder(coefficients), root)) / scale
-    return centre + scale * root, slope
+    centre = float(np.mean(theta))
+    root = float(real[np.argmin(np.abs(real - centre))])
+    return root, float(fit.deriv()(root))
 
 
 @register
@@ -162,9 +172,11 @@ class SpinningHoop(System):
     quantities = (
         Quantity("equilibrium_angle", "rad", "off-axis equilibrium theta0, root of theta''",
                  "absolute",
-                 lambda p, dt: 10 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO) + FLOOR,
+                 lambda p, dt: 10 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO
+                                     + _hoop_fit_remainder(p, 0)) + FLOOR,
                  "independent of the integrator (theta'' is evaluated at each state); the "
-                 "spin's change by the reaction, 2 cot(theta0) dw/w with dw/w < 1e-9, x10"),
+                 "spin's change by the reaction, 2 cot(theta0) dw/w with dw/w < 1e-9, and "
+                 "the degree-7 fit's remainder w^2 a^8/(8! Omega^2), x10"),
         Quantity("off_axis_frequency", "rad/s", "Omega = w sin(theta0), from the period",
                  "relative", lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
                  "RK4 phase error 10 (Omega h)^4/120, plus twice the Lindstedt shift at the "
@@ -174,9 +186,10 @@ class SpinningHoop(System):
                  "RK4 phase error 10 (Omega h)^4/120, plus twice the Lindstedt shift"),
         Quantity("critical_spin", "rad/s", "w_c = sqrt(-dtheta''/dtheta at the bottom + "
                  "w_slow^2), from MuJoCo's linearization at the slow spin", "relative",
-                 lambda p, dt: 10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO) + 1e-9,
-                 "independent of the integrator; the cubic fit's remainder (amplitude^4) "
-                 "and the inertia floor, with 1e-9 for the fit of a slope over +-1e-6 rad"),
+                 lambda p, dt: 10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO
+                                     + _hoop_fit_remainder(p, 1)) + 1e-9,
+                 "independent of the integrator; the inertia floor and the fit's remainder, "
+                 "x10, with 1e-9 for a slope fitted over +-1e-6 rad"),
     )
     convergence = Convergence("off_axis_frequency", factors=(2.0, 1.0, 0.5, 0.25),
                               expected_order=4.0)
