@@ -53,13 +53,18 @@ def serve(system: System, result: Any, *, open_browser: bool = True, live: bool 
     from labs.view.server import ViewServer
 
     server = ViewServer.for_run(system, result, live=live, case=case)
-    server.start()
-    if announce:
-        print(f"dynlab view: {server.url}  (Ctrl-C stops)", flush=True)
-    if open_browser:
-        server.open_browser()
+
+    def ready() -> None:
+        if announce:
+            print(f"dynlab view: {server.url}  (Ctrl-C stops)", flush=True)
+        if open_browser:
+            server.open_browser()
+
     if block:
-        server.serve_until_interrupted()
+        server.serve_until_interrupted(ready)
+    else:
+        server.start()
+        ready()
     return server
 
 

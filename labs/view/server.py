@@ -269,14 +269,23 @@ class ViewServer:
                   file=sys.stderr, flush=True)
         return bool(opened)
 
-    def serve_until_interrupted(self) -> None:
-        """Serve until Ctrl-C, SIGTERM or the parent process's death; then close."""
+    def serve_until_interrupted(self, on_ready: Callable[[], None] | None = None) -> None:
+        """Start (if not started), call ``on_ready``, and serve until Ctrl-C, SIGTERM or
+        the parent process's death; then close.
+
+        The SIGTERM handler and the parent-death signal are in place before the server
+        starts, so a signal sent as soon as the URL is announced still stops it cleanly.
+        """
         die_with_parent()
         parent = _parent_pid()
         previous = None
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
+            if self._thread is None:
+                self.start()
+            if on_ready is not None:
+                on_ready()
             while self._thread is not None and self._thread.is_alive():
                 self._thread.join(0.5)
                 if _parent_pid() != parent:  # re-parented: the parent is gone
@@ -287,9 +296,11 @@ class ViewServer:
         except KeyboardInterrupt:
             pass
         finally:
-            if previous is not None:
-                signal.signal(signal.SIGTERM, previous)
-            self.close()
+            try:
+                self.close()
+            finally:
+                if previous is not None:
+                    signal.signal(signal.SIGTERM, previous)
 
 
 def _raise_interrupt(signum: int, frame: object) -> None:
