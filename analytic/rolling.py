@@ -315,3 +315,116 @@ def soft_roll_start(v0: float, mu: float, g: float, radius: float, inertia_ratio
                                    rtol=1e-12, atol=1e-14, events=stopped)
     t_star = float(solution.t_events[0][0])
     return t_star, v0 - mu * g * t_star
+
+
+def ellipsoid_rim_contact(radius: float, half_thickness: float, tilt: float) -> tuple[float, float]:
+    """Where a disk-shaped ellipsoid (semi-axes a, a, b; b along the axis) touches a plane
+    when its axis is tilted ``tilt`` from the horizontal [m, m]:
+
+    the lowest point of the ellipsoid, G - (a^2 cos(theta) u + b^2 sin(theta) n) / h with
+    h = sqrt(a^2 cos^2(theta) + b^2 sin^2(theta)) its height over the plane, u the in-plane
+    unit vector up the disk and n the axis. Returns (rho, sigma), the distances along -u
+    and -n; a sharp rim (b = 0) gives (a, 0).
+    """
+    a, b = radius, half_thickness
+    height = math.sqrt((a * math.cos(tilt)) ** 2 + (b * math.sin(tilt)) ** 2)
+    return a * a * math.cos(tilt) / height, b * b * math.sin(tilt) / height
+
+
+def disk_steady_circle_offset(mass: float, axial_inertia: float, diametral_inertia: float,
+                              g: float, tilt: float, speed: float, along_up: float,
+                              along_axis: float, lift: float = 0.0) -> tuple[float, float, float]:
+    """Steady circular rolling (7.15) with the contact point anywhere in the disk's plane
+    of symmetry: P - G = -rho u - sigma n + lift z (rho = ``along_up``, sigma =
+    ``along_axis``), as for a rounded rim (:func:`ellipsoid_rim_contact`) and a soft
+    contact (lift = x/2: the contact point lies midway between the surfaces).
+
+    With d = P - G = d_x x + d_z z (x outward from the circle's centre, z up), the
+    rolling condition v_G + w x d = 0 gives the spin about the axis,
+    s = -Omega (R + d_x) / (sin(theta) d_x - cos(theta) d_z), w3 = Omega sin(theta) + s;
+    the moment of momentum about G, turning at Omega, balances the moment of the contact
+    force (m g up, m Omega^2 R inward):
+
+    Omega cos(theta) (C w3 - A Omega sin(theta)) = -m g d_x - m Omega^2 R d_z.
+
+    Solved for R with Omega = V/R. Returns (R [m], Omega [rad/s], w3 [rad/s]). With
+    rho = a, sigma = lift = 0 it is :func:`disk_steady_circle`.
+    """
+    c, A, m = axial_inertia, diametral_inertia, mass
+    sin, cos = math.sin(tilt), math.cos(tilt)
+    d_x = along_up * sin - along_axis * cos
+    d_z = -along_up * cos - along_axis * sin + lift
+
+    def spin3(radius: float) -> float:
+        omega = speed / radius
+        s = -omega * (radius + d_x) / (sin * d_x - cos * d_z)
+        return omega * sin + s
+
+    def residual(radius: float) -> float:
+        omega = speed / radius
+        return (omega * cos * (c * spin3(radius) - A * omega * sin) + m * g * d_x
+                + m * omega * omega * radius * d_z)
+
+    guess = disk_steady_circle(along_up, m, c, A, g, tilt, speed)[0]
+    radius = optimize.brentq(residual, 0.5 * guess, 2 * guess, xtol=1e-15, rtol=1e-14)
+    return float(radius), speed / radius, spin3(radius)
+
+
+def disk_soft_steady_circle(mass: float, axial_inertia: float, diametral_inertia: float,
+                            g: float, tilt: float, speed: float, radius: float,
+                            half_thickness: float, timeconst: float, dampratio: float,
+                            dmin: float, dmax: float, width: float, midpoint: float = 0.5,
+                            power: float = 2.0, impratio: float = 1.0,
+                            soft: bool = True) -> dict[str, float]:
+    """Steady circular rolling (7.15) of an ellipsoid-rimmed disk on MuJoCo's soft contact.
+
+    MuJoCo's contact rows constrain J qacc, the acceleration of the body's material point
+    at the contact, a_G + w' x d, without the velocity-product term; in steady circular
+    rolling w' = s Omega cos(theta) y (the axis turns with the heading), so the rows see
+
+    normal:  a_n = -s Omega cos(theta) d_x,
+    radial (x):  a_x = -Omega^2 R + s Omega cos(theta) d_z,
+
+    and their reference accelerations must supply them. The normal row then sinks to
+    K d(x) x = (1 - d)/d g + a_n (instead of the static depth), and the radial friction
+    row, carrying f_x = -m Omega^2 R, creeps at v_c = -((1-d)/d/impratio (-Omega^2 R) + a_x)/B
+    (B = 2/(dmax tc)), which dissipates the power P = f_x v_c: the disk slowly loses speed.
+    The depth x enters the geometry through the contact point (midway between the surfaces,
+    lift x/2) and is iterated to a fixed point with :func:`disk_steady_circle_offset`.
+
+    ``soft=False`` gives the rigid contact on the same rounded rim (x = 0, no creep).
+    Returns R, Omega, w3 (as :func:`disk_steady_circle_offset`), the depth x [m], the
+    radial creep speed [m/s] (outward positive) and the dissipated power [W] (negative).
+    """
+    rho, sigma = ellipsoid_rim_contact(radius, half_thickness, tilt)
+    sin, cos = math.sin(tilt), math.cos(tilt)
+    stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
+    damping = 2 / (dmax * timeconst)
+    depth = 0.0
+    for _ in range(8 if soft else 1):
+        path_radius, omega, spin3 = disk_steady_circle_offset(
+            mass, axial_inertia, diametral_inertia, g, tilt, speed, rho, sigma, depth / 2)
+        if not soft:
+            break
+        s = spin3 - omega * sin
+        d_x = rho * sin - sigma * cos
+        d_z = -rho * cos - sigma * sin + depth / 2
+        normal_accel = -s * omega * cos * d_x
+
+        def residual(x: float, normal_accel: float = normal_accel) -> float:
+            d = impedance(x, dmin, dmax, width, midpoint, power)
+            return stiffness * d * x - ((1 - d) / d * g + normal_accel)
+
+        upper = 1.0
+        while residual(upper) < 0:
+            upper *= 2
+        depth = float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+    result = {"path_radius": path_radius, "precession_rate": omega, "spin": spin3,
+              "depth": depth, "creep": 0.0, "power": 0.0}
+    if soft:
+        d = impedance(depth, dmin, dmax, width, midpoint, power)
+        radial_force = -omega * omega * path_radius  # per unit mass
+        radial_accel = radial_force + s * omega * cos * d_z
+        creep = -((1 - d) / d / impratio * radial_force + radial_accel) / damping
+        result.update(creep=creep, power=mass * radial_force * creep)
+    return result

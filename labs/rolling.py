@@ -507,3 +507,246 @@ class StruckBall(System):
         """The textbook's values beside the contact-aware ones."""
         return {"roll_start_time": theory.roll_start_time(p.v0, p.mu, p.g),
                 "rolling_speed": theory.rolling_speed(p.v0)}
+
+
+# ---- the rolling disk (7.15, 7.16) -------------------------------------------------------
+
+NOTES_CIRCLE = (
+    "Textbook (7.15): a thin disk (sharp rim, rigid contact) rolling steadily at tilt "
+    "theta with its centre at speed V runs on a circle of radius R with precession rate "
+    "Omega = V/R, Omega^2 cos(theta) [R (C/a + m a) + A sin(theta)] = m g a sin(theta). "
+    "The model's rim is an ellipsoid (a, a, 2 mm), whose contact point sits b^2/a off the "
+    "sharp rim's: Omega is 4.2e-4 lower at the defaults (rigid contact). MuJoCo's rows "
+    "constrain J qacc, the contact material point's acceleration without the velocity-"
+    "product term, and in steady rolling that is not zero (the axis turns: w' = s Omega "
+    "cos(theta) y): the normal row sinks to 1.66e-4 m instead of the static 1.08e-4 m, "
+    "and the radial friction row creeps outward at 4.2e-4 m/s, dissipating 8.4e-4 W, so "
+    "the disk slowly loses speed (5.5e-4 /s at tc = 10 ms, proportional to tc) and "
+    "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
+    "and speed; the contact-aware closed form (depth, creep, power) matches the "
+    "simulation, and the soft contact's own gap to the rigid one (+2.9e-4 on Omega) "
+    "shrinks as tc^2.")
+
+#: half-thickness b of the ellipsoid rim (models/rolling/disk.xml)
+RIM_HALF_THICKNESS = 0.002
+
+
+def _edit_disk(spec: mujoco.MjSpec, p) -> None:  # noqa: ANN001
+    """Gravity, contact and the thin disk's inertia (explicit: the ellipsoid is only the
+    contact shape), C = m a^2/2 on the axis (body z), A = m a^2/4 on diameters (7.4)."""
+    spec.option.gravity = [0.0, 0.0, -p.g]
+    _set_contact(spec, ("floor", "disk"), p.contact_timeconst, p.mu)
+    spec.geom("disk").size = [p.radius, p.radius, RIM_HALF_THICKNESS]
+    body = spec.body("disk")
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    body.mass = p.mass
+    body.inertia = [diametral, diametral, axial]
+
+
+def _disk_depth(p) -> float:  # noqa: ANN001
+    return _penetration(p.g, p.contact_timeconst)
+
+
+def _disk_pose(radius: float, tilt: float, depth: float,
+               centre_x: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Centre position and orientation of a disk leaning by ``tilt`` toward -x while it
+    rolls along +y; body axes (t, u, n): t = y forward, u up the disk, n its axis."""
+    sin, cos = math.sin(tilt), math.cos(tilt)
+    forward = np.array([0.0, 1.0, 0.0])
+    up = np.array([-sin, 0.0, cos])
+    axis = np.array([cos, 0.0, sin])
+    rotation = np.stack([forward, up, axis], axis=1)
+    height = math.hypot(radius * cos, RIM_HALF_THICKNESS * sin) - depth
+    return np.array([centre_x, 0.0, height]), rotation
+
+
+@dataclass(frozen=True)
+class DiskCircleParams:
+    tilt: float = param(0.3, unit="rad", min=0.05, max=1.0,
+                        description="tilt theta of the disk's plane from the vertical")
+    speed: float = param(1.0, unit="m/s", min=0.2, max=5.0,
+                         description="speed V of the disk's centre")
+    radius: float = param(0.1, unit="m", min=0.02, max=0.5, description="disk radius a")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="disk mass m")
+    mu: float = param(1.0, unit="1", min=0.1, max=2.0, description="coefficient of friction")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    contact_timeconst: float = param(0.01, unit="s", min=5e-4, max=0.05,
+                                     description="contact time constant tc (solref[0])")
+    turns: float = param(1.0, unit="1", min=0.25, max=10.0,
+                         description="precession turns simulated")
+
+
+def _circle_state(p: DiskCircleParams, tilt: float, speed: float, *, soft: bool = True,
+                  rim: bool = True) -> dict[str, float]:
+    """Steady circle at this tilt and speed: soft contact on the ellipsoid rim (the
+    model), rigid contact on that rim, or (rim=False) the textbook's thin sharp disk."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    if not rim:
+        path_radius, omega = theory.disk_steady_circle(p.radius, p.mass, axial, diametral,
+                                                       p.g, tilt, speed)
+        return {"path_radius": path_radius, "precession_rate": omega,
+                "spin": -speed / p.radius}
+    return theory.disk_soft_steady_circle(
+        p.mass, axial, diametral, p.g, tilt, speed, p.radius, RIM_HALF_THICKNESS,
+        p.contact_timeconst, DAMPRATIO, *SOLIMP, impratio=IMPRATIO, soft=soft)
+
+
+@lru_cache(maxsize=64)
+def _circle_soft(p: DiskCircleParams) -> dict[str, float]:
+    return _circle_state(p, p.tilt, p.speed)
+
+
+def _circle_gap(p: DiskCircleParams, reference: dict[str, float]) -> float:
+    """Relative gap of the soft-contact precession rate to a reference's."""
+    return abs(_circle_soft(p)["precession_rate"] / reference["precession_rate"] - 1)
+
+
+def _circle_fit(x: np.ndarray, y: np.ndarray) -> float:
+    """Radius of the least-squares circle through the points (x, y) (Kasa's fit) [m]."""
+    design = np.stack([x, y, np.ones_like(x)], axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(design, x * x + y * y, rcond=None)
+    return float(math.sqrt(c + a * a / 4 + b * b / 4))
+
+
+def _disk_energy(traj, p) -> np.ndarray:  # noqa: ANN001
+    """Kinetic plus potential energy of the disk from its sensors [J]."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
+    axis, height = traj.sensor("disk_axis"), traj.sensor("disk_pos")[:, 2]
+    on_axis = np.sum(angvel * axis, axis=1)
+    rotation = 0.5 * (axial * on_axis**2 + diametral * (np.sum(angvel**2, axis=1) - on_axis**2))
+    return 0.5 * p.mass * np.sum(vel**2, axis=1) + rotation + p.mass * p.g * height
+
+
+#: the steady relation is applied to the run's mean tilt and speed: the disk drifts
+#: slowly (it loses the power P), and means of a linear drift are the values at mid-run,
+#: where the relation holds to second order in the drift, (|P| T / E)^2; the nutation left
+#: by the start (its amplitude is set by the closed forms' own neglect, about tc/T of
+#: the soft corrections) averages out over the run to 1/(turns * nutations) of itself
+def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    soft = _circle_soft(p)
+    energy = 0.5 * p.mass * p.speed**2 * 1.75  # translation + spin + precession, thin disk
+    drift = abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
+    return 10 * drift**2 + SOLVER_FLOOR * 10
+
+
+@register
+class RollingDiskCircle(System):
+    name = "rolling_disk_circle"
+    title = "Rolling disk in steady circular motion"
+    section = "7.15"
+    tags = ("rolling", "contact", "core", "rigid body", "gyroscopic")
+    model_file = "rolling/disk.xml"
+    Params = DiskCircleParams
+    integrator = "RK4"
+    named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
+    notes = NOTES_CIRCLE
+    quantities = (
+        Quantity("precession_rate", "rad/s", "rate of the heading, against the soft-contact "
+                 "steady circle at the run's mean tilt and speed", "relative",
+                 _circle_tolerance, "second order in the slow drift, x10 (see code)"),
+        Quantity("path_radius", "m", "radius of the centre's path (least-squares circle), "
+                 "against the steady circle at the mean tilt and speed", "relative",
+                 _circle_tolerance, "as the precession rate"),
+        Quantity("spin", "rad/s", "angular velocity on the disk's axis", "relative",
+                 _circle_tolerance, "as the precession rate"),
+        Quantity("depth", "m", "penetration: rim height over the floor minus the centre's",
+                 "relative", 1e-3,
+                 "the closed form with the normal row's a_n; the nutation left by the "
+                 "start moves the depth by about 1e-4 of itself"),
+        Quantity("power", "W", "rate of change of the energy (the soft contact's creep "
+                 "dissipates it)", "relative", 0.01,
+                 "the creep's closed form neglects the nutation and the drift of the "
+                 "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
+                 "slope carries the nutation's exchange of energy with the contact: 1%"),
+        Quantity("precession_rigid_ratio", "1", "Omega over the rigid contact's steady "
+                 "circle (same rounded rim) at the mean tilt and speed: the soft contact's "
+                 "own gap", "relative",
+                 lambda p, dt: 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed,
+                                                                  soft=False))
+                 + _circle_tolerance(p, dt),
+                 "the closed-form gap between soft and rigid contact, x1.2"),
+        Quantity("precession_textbook_ratio", "1", "Omega over the textbook's thin disk "
+                 "(sharp rim, rigid contact) at the mean tilt and speed", "relative",
+                 lambda p, dt: 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed,
+                                                                  rim=False))
+                 + _circle_tolerance(p, dt),
+                 "the closed-form gap (rounded rim and soft contact), x1.2"),
+    )
+    convergence = Convergence("precession_rigid_ratio", factors=(2.0, 1.0, 0.5),
+                              expected_order=2.0, parameter="contact_timeconst")
+
+    def check(self, p: DiskCircleParams) -> None:
+        soft = _circle_soft(p)
+        if soft["depth"] > MAX_PENETRATION_RATIO * p.radius:
+            raise InputError(
+                f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
+                f"{p.radius:g} m: the disk would sink {soft['depth']:.3g} m")
+        friction = soft["precession_rate"] ** 2 * soft["path_radius"] / p.g
+        if friction > p.mu:
+            raise InputError(
+                f"mu = {p.mu:g} cannot hold the disk on its circle: the centripetal force "
+                f"needs mu >= Omega^2 R / g = {friction:.3g}")
+        if soft["path_radius"] < 2 * p.radius:
+            raise InputError(
+                f"tilt = {p.tilt:g} rad at speed = {p.speed:g} m/s gives a circle of radius "
+                f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
+                "pivot rather than roll on a circle; raise the speed or lower the tilt")
+
+    def edit(self, spec: mujoco.MjSpec, p: DiskCircleParams) -> None:
+        _edit_disk(spec, p)
+
+    def timestep(self, p: DiskCircleParams) -> float:
+        return p.contact_timeconst / STEPS_PER_TIMECONST
+
+    def duration(self, p: DiskCircleParams) -> float:
+        return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
+
+    def initial_states(self, data: mujoco.MjData, p: DiskCircleParams):  # noqa: ANN201
+        soft = _circle_soft(p)
+        omega, spin3 = soft["precession_rate"], soft["spin"]
+        centre, rotation = _disk_pose(p.radius, p.tilt, soft["depth"], soft["path_radius"])
+        axis = rotation[:, 2]
+        angular = omega * np.array([0.0, 0.0, 1.0]) + (spin3 - omega * math.sin(p.tilt)) * axis
+        joint = data.joint("disk")
+        joint.qpos[:3] = centre
+        joint.qpos[3:] = _quat(rotation)
+        # the centre moves on the circle, and outward at the contact's radial creep
+        joint.qvel[:3] = [soft["creep"], p.speed, 0.0]
+        joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
+        yield
+
+    def measure(self, trajectories, p: DiskCircleParams) -> dict[str, float]:  # noqa: ANN001
+        from labs.engine import measure
+
+        traj = trajectories[0]
+        _check_step(traj.timestep, p.contact_timeconst)
+        pos, axis = traj.sensor("disk_pos"), traj.sensor("disk_axis")
+        vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
+        tilt = float(np.mean(np.arcsin(axis[:, 2])))
+        speed = float(np.mean(np.hypot(vel[:, 0], vel[:, 1])))
+        omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
+        rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
+        soft = _circle_state(p, tilt, speed)
+        rigid = _circle_state(p, tilt, speed, soft=False)
+        textbook = _circle_state(p, tilt, speed, rim=False)
+        # the quantities below are ratios to the steady circle at the measured tilt and
+        # speed, scaled by the prediction at the parameters (which predict() reports)
+        nominal = _circle_soft(p)
+        return {
+            "precession_rate": omega / soft["precession_rate"] * nominal["precession_rate"],
+            "path_radius": _circle_fit(pos[:, 0], pos[:, 1]) / soft["path_radius"]
+            * nominal["path_radius"],
+            "spin": float(np.mean(np.sum(angvel * axis, axis=1))) / soft["spin"]
+            * nominal["spin"],
+            "depth": float(np.mean(rim - pos[:, 2])),
+            "power": float(np.polyfit(traj.time, _disk_energy(traj, p), 1)[0]),
+            "precession_rigid_ratio": omega / rigid["precession_rate"],
+            "precession_textbook_ratio": omega / textbook["precession_rate"],
+        }
+
+    def predict(self, p: DiskCircleParams) -> dict[str, float]:
+        soft = _circle_soft(p)
+        return {"precession_rate": soft["precession_rate"], "path_radius": soft["path_radius"],
+                "spin": soft["spin"], "depth": soft["depth"], "power": soft["power"],
+                "precession_rigid_ratio": 1.0, "precession_textbook_ratio": 1.0}
