@@ -80,7 +80,8 @@ def steady_precession_rates(inertia_transverse: float, inertia_axial: float, mas
     big = h + math.copysign(math.sqrt(d), h)
     slow = 2 * mass * g * arm / big
     c = math.cos(tilt)
-    fast = big / (2 * inertia_transverse * c) if c != 0 else math.inf
+    # on the horizontal (cos(pi/2) rounds to 6e-17, not 0) the fast root is infinite
+    fast = big / (2 * inertia_transverse * c) if abs(c) > 1e-12 else math.inf
     return slow, fast
 
 

@@ -1,0 +1,298 @@
+"""The heavy top, the sleeping top and the gyroscope (7.13): closed forms against
+independent checks, the simulation against them at several points (the hard ones: spin just
+above the sleeping threshold, slow spins, the fast root), invariants, bad inputs refused."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from analytic import top as theory
+from labs.engine import compare
+from labs.engine.errors import InputError
+
+# the canonical top of FIDELITY.md: m = 1, l = 0.1, I1_cm = 0.0025, I3 = 0.005
+M, G, L, I3 = 1.0, 9.81, 0.1, 0.005
+I1 = theory.pivot_inertia(0.0025, M, L)
+
+
+def euler_angle_rhs(i1, i3, m, g, l, spin):
+    """theta, theta', phi, psi from Lagrange's equations in Euler angles, written without
+    the cubic: I1 theta'' = I1 phi'^2 sin cos - I3 w3 phi' sin + m g l sin, with
+    phi' from p_phi = I1 phi' sin^2 + I3 w3 cos held at its initial value."""
+
+    def make(p_phi):
+        def rhs(_, y):
+            th, thd = y[0], y[1]
+            s, c = math.sin(th), math.cos(th)
+            phd = (p_phi - i3 * spin * c) / (i1 * s * s)
+            thdd = phd**2 * s * c - (i3 * spin / i1) * phd * s + m * g * l / i1 * s
+            return [thd, thdd, phd, spin - phd * c]
+        return rhs
+
+    return make
+
+
+# ---- analytic: steady precession -------------------------------------------------------
+
+def test_steady_precession_reproduces_the_fidelity_figure_and_solves_the_quadratic():
+    tilt = math.radians(30)
+    slow, fast = theory.steady_precession_rates(I1, I3, M, G, L, tilt, 100.0)
+    assert slow == pytest.approx(2.0533, abs=5e-5)  # FIDELITY.md's measured case
+    for rate in (slow, fast):
+        residual = I1 * math.cos(tilt) * rate**2 - I3 * 100 * rate + M * G * L
+        assert abs(residual) < 1e-12 * M * G * L * 100
+    # fast top: slow -> m g l/(I3 w3) and fast -> I3 w3/(I1 cos theta), both with relative
+    # error about I1 m g l cos(theta)/(I3 w3)^2
+    slow, fast = theory.steady_precession_rates(I1, I3, M, G, L, tilt, 1e4)
+    small = I1 * M * G * L * math.cos(tilt) / (I3 * 1e4) ** 2
+    assert slow == pytest.approx(theory.gyroscopic_precession(I3, M, G, L, 1e4), rel=2 * small)
+    assert fast == pytest.approx(I3 * 1e4 / (I1 * math.cos(tilt)), rel=2 * small)
+
+
+def test_steady_precession_on_and_below_the_horizontal():
+    slow, fast = theory.steady_precession_rates(I1, I3, M, G, L, math.pi / 2, 30.0)
+    assert slow == pytest.approx(M * G * L / (I3 * 30.0), rel=1e-15) and fast == math.inf
+    slow, fast = theory.steady_precession_rates(I1, I3, M, G, L, 2.0, 5.0)  # below
+    assert slow > 0 > fast  # roots of opposite signs: any spin, the fast one retrograde
+    assert theory.minimum_spin_for_steady_precession(I1, I3, M, G, L, 2.0) == 0.0
+
+
+def test_no_steady_precession_below_the_minimum_spin():
+    tilt = 0.4
+    least = theory.minimum_spin_for_steady_precession(I1, I3, M, G, L, tilt)
+    slow, fast = theory.steady_precession_rates(I1, I3, M, G, L, tilt, least * (1 + 1e-12))
+    assert slow == pytest.approx(fast, rel=1e-5)  # the roots merge there
+    with pytest.raises(ValueError, match="no steady precession"):
+        theory.steady_precession_rates(I1, I3, M, G, L, tilt, least * 0.999)
+
+
+# ---- analytic: nutation -------------------------------------------------------------------
+
+@pytest.mark.parametrize("spin, tilt, tilt_rate, precession_rate", [
+    (100.0, math.radians(30), 0.0, 0.0),  # released from rest: the fast top
+    (40.0, 0.8, 0.0, 0.0),  # slower: wide nutation
+    (60.0, 1.0, 1.5, 0.0),  # with a tilt rate (no root known in advance)
+    (60.0, 1.0, -0.5, 4.0),  # with a precession rate
+    (30.0, 2.0, 0.0, -3.0),  # below the horizontal
+])
+def test_nutation_against_solve_ivp(spin, tilt, tilt_rate, precession_rate):
+    n = theory.nutation(I1, I3, M, G, L, spin, tilt, tilt_rate, precession_rate)
+    p_phi = I1 * precession_rate * math.sin(tilt) ** 2 + I3 * spin * math.cos(tilt)
+    rhs = euler_angle_rhs(I1, I3, M, G, L, spin)(p_phi)
+    span = 8 * n.period
+    sol = solve_ivp(rhs, (0, span), [tilt, tilt_rate, 0.0, 0.0], method="DOP853",
+                    rtol=1e-12, atol=1e-12, dense_output=True)
+    t = np.linspace(0, span, 80001)
+    theta = sol.sol(t)[0]
+    # dense sampling: 10^4 samples a period, the sample extremum within
+    # (2 pi / 10^4)^2 * width / 8 of the true one
+    width = n.theta_max - n.theta_min
+    assert theta.min() == pytest.approx(n.theta_min, abs=1e-7 * max(width, 1e-3) + 1e-10)
+    assert theta.max() == pytest.approx(n.theta_max, abs=1e-7 * max(width, 1e-3) + 1e-10)
+    # period from the upward crossings of the mid-level; mean precession over 8 periods
+    mid = 0.5 * (n.theta_min + n.theta_max)
+    ups = t[1:][(theta[:-1] < mid) & (theta[1:] >= mid)]
+    assert np.mean(np.diff(ups)) == pytest.approx(n.period, rel=1e-4)
+    assert theory.nutation_period_quadrature(n) == pytest.approx(n.period, rel=1e-12)
+    phi = sol.sol([ups[0], ups[-1]])[2]
+    assert (phi[1] - phi[0]) / (ups[-1] - ups[0]) == pytest.approx(
+        n.mean_precession_rate, rel=1e-6)
+
+
+def test_nutation_fast_top_limit():
+    # u falls by beta sin^2/a^2, nutation frequency a, mean precession beta/(2a): each is
+    # the leading term of a series in beta/a^2 (the u drop's next term is 2 beta cos/a^2),
+    # so a tenfold spin divides every error by about 100
+    tilt = 0.7
+    errors = []
+    for spin in (100.0, 1000.0):
+        n = theory.nutation(I1, I3, M, G, L, spin, tilt)
+        fast = theory.fast_top_nutation(I1, I3, M, G, L, spin, tilt)
+        errors.append(np.array([
+            (math.cos(tilt) - math.cos(n.theta_max)) / fast["u_drop"] - 1,
+            2 * math.pi / n.period / fast["frequency"] - 1,
+            n.mean_precession_rate / fast["mean_precession_rate"] - 1]))
+    assert np.all(np.abs(errors[0]) < 0.25)
+    # at 100 rad/s the u drop's error (17 %) carries its own next term, (2 beta cos/a^2)^2
+    # relative to 2 beta cos/a^2 = 15 %: the ratio is 100 to within that, 20 %
+    np.testing.assert_allclose(errors[0] / errors[1], 100, rtol=0.2)
+
+
+def test_steady_start_gives_no_nutation_and_the_root():
+    tilt, spin = 0.6, 80.0
+    slow, _ = theory.steady_precession_rates(I1, I3, M, G, L, tilt, spin)
+    n = theory.nutation(I1, I3, M, G, L, spin, tilt, 0.0, slow)
+    assert n.theta_max - n.theta_min < 1e-6
+    assert n.mean_precession_rate == pytest.approx(slow, rel=1e-8)
+
+
+def test_sleeping_closed_forms():
+    threshold = theory.sleeping_threshold_spin(I1, I3, M, G, L)
+    assert (I3 * threshold) ** 2 == pytest.approx(4 * I1 * M * G * L, rel=1e-14)
+    for ratio in (0.9, 0.99, 1.01, 1.3):
+        spin = ratio * threshold
+        closed = theory.sleeping_top_max_tilt(I1, I3, M, G, L, spin, 0.01)
+        assert closed == pytest.approx(theory.nutation(I1, I3, M, G, L, spin, 0.01).theta_max,
+                                       rel=1e-6)
+    # above: the linear amplification x_max/x0 -> r^2/(r^2 - 1)
+    r = 1.2
+    tilt = 1e-4
+    x = 1 - math.cos(theory.sleeping_top_max_tilt(I1, I3, M, G, L, r * threshold, tilt))
+    assert x / (1 - math.cos(tilt)) == pytest.approx(r * r / (r * r - 1), rel=1e-6)
+    low, high = theory.sleeping_frequencies(I1, I3, M, G, L, 1.1 * threshold)
+    assert 0 < low < high
+    with pytest.raises(ValueError):
+        theory.sleeping_frequencies(I1, I3, M, G, L, 0.9 * threshold)
+    n = theory.nutation(I1, I3, M, G, L, 1.05 * threshold, 0.01)
+    assert theory.time_to_tilt(n, n.theta_max) == pytest.approx(n.period / 2, rel=1e-10)
+    assert theory.time_to_tilt(n, n.theta_max + 0.01) == math.inf
+
+
+# ---- simulation ---------------------------------------------------------------------------
+
+def _assert_within(result):
+    failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
+              for q in result.quantities if not q.passed]
+    assert not failed, failed
+
+
+def _value(result, name):
+    return next(q.simulated for q in result.quantities if q.name == name)
+
+
+@pytest.mark.parametrize("values", [
+    {},
+    {"root": 1.0},  # the fast root, 44 rad/s
+    {"tilt": 1.3, "spin": 60.0},
+    {"tilt": 2.2, "spin": 50.0},  # below the horizontal
+    {"tilt": 0.3, "spin": 44.0},  # just above the least spin for steady precession (43.29)
+    {"inertia_transverse_cm": 0.01, "inertia_axial": 0.002, "spin": 300.0, "tilt": 1.0},
+])
+def test_steady_precession_measured(registry, values):
+    _assert_within(compare.run(registry.get("heavy_top_steady"), values))
+
+
+def test_steady_precession_refuses_low_spin_and_bad_roots(registry):
+    system = registry.get("heavy_top_steady")
+    with pytest.raises(InputError, match=r"spin = 40 .*too low.*spin >= 43\.29"):
+        system.params({"spin": 40.0, "tilt": 0.3})
+    with pytest.raises(InputError, match="root"):
+        system.params({"root": 0.5})
+    with pytest.raises(InputError, match="horizontal"):
+        system.params({"root": 1.0, "tilt": 2.0})
+    with pytest.raises(InputError, match="inertia_axial"):
+        system.params({"inertia_axial": 0.006})
+
+
+def test_implicit_loses_the_precession_rate_where_rk4_keeps_it(registry):
+    # FIDELITY.md: implicit -5.5 % at dt = 0.002, RK4 -0.002 %
+    system = registry.get("heavy_top_steady")
+    rk4 = compare.run(system, timestep=0.002)
+    implicit = compare.run(system, timestep=0.002, integrator="implicit")
+    err = {r.integrator: r.quantities[0].error for r in (rk4, implicit)}
+    assert err["RK4"] < 1e-4 and err["implicit"] > 0.01
+
+
+@pytest.mark.parametrize("values", [
+    {},
+    {"spin": 50.0, "tilt": 0.8},  # slower: wide nutation, the approximation 20 % off
+    {"spin": 60.0, "tilt": 1.0, "tilt_rate": 1.5},
+    {"spin": 60.0, "tilt": 1.0, "tilt_rate": -0.5, "precession_rate": 4.0},
+    {"spin": 300.0, "nutations": 30.0},
+])
+def test_nutation_measured(registry, values):
+    _assert_within(compare.run(registry.get("heavy_top_nutation"), values))
+
+
+def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):
+    system = registry.get("heavy_top_nutation")
+    results = compare.run_many(system, [{"spin": 100.0}, {"spin": 200.0}])
+    errors = [_value(r, "gyroscopic_error") for r in results]
+    # leading term I1 m g l/(I3 w3)^2 x (a constant of the tilt): 4x per doubling, to
+    # O(1/w3^2) itself (0.045 -> 0.011)
+    assert errors[0] / errors[1] == pytest.approx(4, rel=0.05)
+
+
+def test_nutation_refuses_a_top_passing_the_vertical(registry):
+    with pytest.raises(InputError, match="vertical"):
+        registry.get("heavy_top_nutation").params({"tilt": 0.1, "spin": 20.0,
+                                                    "tilt_rate": -5.0})
+
+
+def test_sleeping_top_threshold_and_the_spin_just_above(registry):
+    system = registry.get("sleeping_top")
+    result = compare.run(system)
+    _assert_within(result)
+    p = system.params()
+    threshold = theory.sleeping_threshold_spin(I1, I3, M, G, L)
+    assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=p.sweep_span / 20)
+    # every top in the sweep: above the threshold its largest tilt is the exact one, a few
+    # times theta0 (up to 10x in the cell nearest the threshold); below it passes the
+    # criterion (the exact largest tilt at the threshold, about sqrt(2 theta0)) on its way
+    # down to the exact large tilt
+    criterion = theory.sleeping_top_max_tilt(I1, I3, M, G, L, threshold, p.tilt)
+    spins = threshold * (1 - p.sweep_span + (np.arange(20) + 0.5) * 2 * p.sweep_span / 20)
+    for traj, spin in zip(result.trajectories[:20], spins, strict=True):
+        axis = traj.sensor("axis3")
+        tilt = np.arctan2(np.hypot(axis[:, 0], axis[:, 1]), axis[:, 2])
+        exact = theory.sleeping_top_max_tilt(I1, I3, M, G, L, spin, p.tilt)
+        assert tilt.max() <= exact * (1 + 1e-3)
+        if spin > threshold:
+            assert tilt.max() == pytest.approx(exact, rel=1e-3) and exact < 11 * p.tilt
+        else:
+            assert tilt.max() > criterion and exact > 2 * criterion
+
+
+@pytest.mark.parametrize("values", [
+    {"above_ratio": 1.005, "below_ratio": 0.99},  # hard: just above (and below) threshold
+    {"mass": 2.0, "arm": 0.05, "inertia_transverse_cm": 0.004, "tilt": 0.01,
+     "sweep_points": 10.0, "sweep_span": 0.05},
+])
+def test_sleeping_top_hard_points(registry, values):
+    _assert_within(compare.run(registry.get("sleeping_top"), values))
+
+
+def test_sleeping_top_refuses_a_fractional_sweep(registry):
+    with pytest.raises(InputError, match="sweep_points"):
+        registry.get("sleeping_top").params({"sweep_points": 10.5})
+
+
+@pytest.mark.parametrize("values", [
+    {},
+    {"elevation": 0.0},  # horizontal everywhere: the approximation exact
+    {"elevation": -0.5, "low_spin": 20.0},  # below the horizontal: roots for any spin
+    {"elevation": 0.8, "spin": 400.0, "low_spin": 150.0},  # low spin 8 % above the least
+])
+def test_gyroscope_measured(registry, values):
+    _assert_within(compare.run(registry.get("gyroscope"), values))
+
+
+def test_gyroscope_approximation_fails_at_low_spin_and_is_refused_below_it(registry):
+    system = registry.get("gyroscope")
+    result = compare.run(system)
+    # the approximation: 5 % off at 200 rad/s, 37 % at 100 rad/s (elevation 0.3 rad)
+    assert _value(result, "approximation_error") < 0.1 < _value(result,
+                                                                "approximation_error_low_spin")
+    with pytest.raises(InputError, match=r"low_spin = 50 .*too low.*low_spin >= 8"):
+        system.params({"low_spin": 50.0})
+    with pytest.raises(InputError, match="wheel_thickness"):
+        system.params({"wheel_thickness": 0.2})
+
+
+def test_top_models_have_every_named_element(registry):
+    from labs.engine.build import build_model
+
+    for name in ("heavy_top_steady", "heavy_top_nutation", "sleeping_top", "gyroscope"):
+        system = registry.get(name)
+        model = build_model(system, system.params())
+        for element in system.named_elements:
+            found = False
+            for kind in ("body", "joint", "geom", "site", "sensor"):
+                try:
+                    getattr(model, kind)(element)
+                    found = True
+                except KeyError:
+                    pass
+            assert found, (name, element)
