@@ -416,9 +416,19 @@ def test_chromium_renders_the_embedded_3d_view(browser, report):
 
     from matplotlib import image
 
-    png = frame.locator("canvas").first.screenshot()  # the WebGL canvas alone, no panel
+    # the WebGL canvas alone (not the controls panel); the page is clipped to it because
+    # the canvas, redrawn every frame, never counts as "stable" for an element screenshot
+    frame_element.scroll_into_view_if_needed()
+    box = frame.locator("canvas").first.bounding_box()
+    png = page.screenshot(clip=box)
     rgb = image.imread(BytesIO(png), format="png")[..., :3].reshape(-1, 3)
     assert rgb.shape[0] > 10000
-    assert len(np.unique((rgb * 255).astype(np.uint8), axis=0)) > 20
+    # meshcat's background is a two-colour gradient (at most 256 steps): shaded bodies
+    # add many more
+    assert len(np.unique((rgb * 255).astype(np.uint8), axis=0)) > 256
+    meshes = frame.evaluate("""() => { let n = 0;
+        window.viewer.scene.traverse(o => { if (o.isMesh && o.visible) n += 1; });
+        return n; }""")
+    assert meshes >= 2
     assert remote == []
     page.close()
