@@ -46,6 +46,7 @@ import numpy as np
 from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: factor over the leading-order error estimates (see the module docstring)
@@ -271,6 +272,13 @@ class FreeVibration(System):
     )
     convergence = Convergence("damped_frequency", factors=(2.0, 1.0, 0.5, 0.25),
                               expected_order=4.0)
+    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="the closed-form free vibration x(t)"),)
+
+    def analytic_qpos(self, p: FreeParams, t: np.ndarray) -> np.ndarray:
+        x, _ = theory.free_response(t, p.initial_displacement, p.initial_velocity, _wn(p),
+                                    p.damping_ratio)
+        return x[:, None]
 
     def edit(self, spec, p: FreeParams) -> None:  # noqa: ANN001
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
@@ -389,6 +397,11 @@ class DampingRegimes(System):
     )
     convergence = Convergence("response_error_critical", factors=(2.0, 1.0, 0.5, 0.25),
                               expected_order=4.0)
+    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="the three closed-form responses"),)
+
+    def analytic_qpos(self, p: RegimeParams, t: np.ndarray) -> np.ndarray:
+        return np.stack([self._exact(t, p, case) for case in REGIMES], axis=1)
 
     def edit(self, spec, p: RegimeParams) -> None:  # noqa: ANN001
         for case in REGIMES:
@@ -622,6 +635,14 @@ class ForcedVibration(System):
     )
     convergence = Convergence("amplitude_ratio", factors=(2.0, 1.0, 0.5, 0.25),
                               expected_order=2.0)
+    overlays = (Ghost("steady_ghost", role="marker", opacity=0.3,
+                      description="the steady state X sin(Omega t - phi) the motion settles "
+                                  "into once the transient has died out"),)
+
+    def analytic_qpos(self, p: ForcedParams, t: np.ndarray) -> np.ndarray:
+        r, z = p.frequency_ratio, p.damping_ratio
+        amplitude = p.force_amplitude / p.stiffness * theory.amplitude_ratio(r, z)
+        return (amplitude * np.sin(_forcing(p) * t - theory.phase_angle(r, z)))[:, None]
 
     def check(self, p: ForcedParams) -> None:
         _check_harmonic(p)
@@ -664,7 +685,7 @@ class BaseParams:
                                  description="damping ratio zeta (> 0: a steady state exists)")
     frequency_ratio: float = param(2.0, unit="1", min=0.05, max=10.0,
                                    description="base over natural frequency r = Omega/w_n")
-    base_amplitude: float = param(0.01, unit="m", min=1e-4, max=0.1,
+    base_amplitude: float = param(0.05, unit="m", min=1e-4, max=0.1,
                                   description="amplitude Y of the base motion Y sin(Omega t)")
     window_periods: float = param(4.0, unit="1", min=1.0, max=50.0,
                                   description="forcing periods fitted after the transient")
@@ -707,6 +728,17 @@ class _BaseExcited(System):
         total = (BASE_MASS_RATIO + 1) * p.mass
         force = -total * p.base_amplitude * omega**2 * np.sin(omega * midpoints)
         return force.reshape(1, nstep, 1)
+
+    overlays = (Ghost("steady_ghost", role="marker", opacity=0.3,
+                      description="the prescribed base motion and the mass's steady state"),)
+
+    def analytic_qpos(self, p: BaseParams, t: np.ndarray) -> np.ndarray:
+        """(y, z): Y sin(Omega t) and the steady relative motion r^2 A Y sin(Omega t - phi)."""
+        r, z = p.frequency_ratio, p.damping_ratio
+        omega = _forcing(p)
+        relative = theory.seismometer_ratio(r, z) * p.base_amplitude * np.sin(
+            omega * t - theory.phase_angle(r, z))
+        return np.stack([p.base_amplitude * np.sin(omega * t), relative], axis=1)
 
     def phasors(self, traj, p: BaseParams) -> dict[str, complex]:  # noqa: ANN001
         """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""
@@ -886,7 +918,7 @@ class StepParams:
     stiffness: float = _stiffness()
     damping_ratio: float = param(0.1, unit="1", min=0.0, max=0.9,
                                  description="damping ratio zeta (< 1: the response overshoots)")
-    force_amplitude: float = param(1.0, unit="N", min=1e-3, max=1e3,
+    force_amplitude: float = param(4.0, unit="N", min=1e-3, max=1e3,
                                    description="the force F0 switched on at t = 0")
 
 
@@ -897,12 +929,13 @@ def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
     times = np.linspace(0, peak_time + 2 * math.pi / theory.damped_frequency(w, p.damping_ratio),
                         4001)
     whole = float(np.max(_rk4_step_error(p, dt, times))) / x_st
-    _, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
-    # at the peak x'' = -w^2 x_st overshoot: a velocity error dv moves the peak by dv/|x''|
+    ex, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
+    # the peak is stationary: to first order its value moves by the error there, e(t_p);
+    # x'' = -w^2 x_st overshoot there, so a velocity error dv moves it by dv/|x''|
     curvature = w**2 * x_st * theory.step_overshoot(p.damping_ratio)
     interp = 2 * HERMITE * (w * dt) ** 4
     return {
-        "overshoot": SAFETY * whole + interp + FLOOR,
+        "overshoot": SAFETY * float(abs(ex[0])) / x_st + interp + FLOOR,
         "peak_time": SAFETY * float(abs(ev[0])) / curvature / peak_time
         + interp / math.pi + FLOOR,
         "response_error": SAFETY * whole + FLOOR,
@@ -926,7 +959,7 @@ class StepResponse(System):
     quantities = (
         Quantity("overshoot", "1", "(x_max - F0/k) / (F0/k) at the first maximum", "absolute",
                  lambda p, dt: _step_tolerances(p, dt)["overshoot"],
-                 "RK4's leading-order error over the run, x2, plus the Hermite peak error"),
+                 "RK4's leading-order error at the peak time, x2, plus the Hermite peak error"),
         Quantity("peak_time", "s", "time of the first maximum", "relative",
                  lambda p, dt: _step_tolerances(p, dt)["peak_time"],
                  "RK4's velocity error at the peak over the curvature there, x2, plus the "
@@ -936,6 +969,12 @@ class StepResponse(System):
                  "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2"),
     )
     convergence = Convergence("overshoot", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="the closed-form step response"),)
+
+    def analytic_qpos(self, p: StepParams, t: np.ndarray) -> np.ndarray:
+        return theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p),
+                                    p.damping_ratio)[:, None]
 
     def edit(self, spec, p: StepParams) -> None:  # noqa: ANN001
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
@@ -991,7 +1030,7 @@ class PulseParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
     damping_ratio: float = param(0.0, unit="1", min=0.0, max=0.5, description="damping ratio")
-    force_amplitude: float = param(1.0, unit="N", min=1e-3, max=1e3,
+    force_amplitude: float = param(4.0, unit="N", min=1e-3, max=1e3,
                                    description="the pulse's force F0")
     pulse_ratio: float = param(0.3, unit="1", min=0.02, max=3.0,
                                description="pulse length over the natural period, t1/T")
@@ -1040,6 +1079,11 @@ class RectangularPulse(System):
                  "RK4's leading-order error of the two steps, x2"),
     )
     convergence = Convergence("peak_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="Duhamel's closed-form pulse response"),)
+
+    def analytic_qpos(self, p: PulseParams, t: np.ndarray) -> np.ndarray:
+        return self._exact(t, p)[:, None]
 
     def edit(self, spec, p: PulseParams) -> None:  # noqa: ANN001
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
@@ -1080,7 +1124,7 @@ class ImpulseParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
     damping_ratio: float = param(0.1, unit="1", min=0.0, max=0.9, description="damping ratio")
-    impulse: float = param(0.1, unit="N s", min=1e-4, max=100.0,
+    impulse: float = param(0.5, unit="N s", min=1e-4, max=100.0,
                            description="impulse I of the blow")
     pulse_ratio: float = param(0.01, unit="1", min=0.001, max=0.1,
                                description="the blow's length over the natural period, tau/T "
@@ -1135,6 +1179,12 @@ class ImpulseResponse(System):
     )
     convergence = Convergence("peak_ratio", factors=(4.0, 2.0, 1.0, 0.5), expected_order=2.0,
                               parameter="pulse_ratio")
+    overlays = (Ghost("impulse_ghost", role="marker", opacity=0.3,
+                      description="the ideal impulse's response (I/(m w_d)) e^{-zeta w t} "
+                                  "sin(w_d t)"),)
+
+    def analytic_qpos(self, p: ImpulseParams, t: np.ndarray) -> np.ndarray:
+        return theory.impulse_response(t, p.impulse, p.mass, _wn(p), p.damping_ratio)[:, None]
 
     def edit(self, spec, p: ImpulseParams) -> None:  # noqa: ANN001
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
