@@ -43,6 +43,22 @@ def _cases(trajectories: list, count: int) -> list:  # noqa: ANN001
     return trajectories
 
 
+#: samples handed to measure.frequencies: its least-squares fit costs in proportion to
+#: them, and a noise-free sum of sinusoids fixes its frequencies as well from a couple of
+#: thousand samples as from all, provided each period keeps SAMPLES_PER_PERIOD of them
+FIT_SAMPLES = 2000
+SAMPLES_PER_PERIOD = 20
+
+
+def _fit_frequencies(t: np.ndarray, signals: np.ndarray, count: int,
+                     fastest: float) -> tuple[np.ndarray, np.ndarray]:
+    """measure.frequencies on every k-th sample: k = n / FIT_SAMPLES, but no more than
+    keeps SAMPLES_PER_PERIOD samples in a period of the fastest frequency (rad/s)."""
+    per_period = 2 * math.pi / (fastest * (t[1] - t[0]))
+    stride = max(1, min(math.ceil(t.size / FIT_SAMPLES), int(per_period / SAMPLES_PER_PERIOD)))
+    return measure.frequencies(t[::stride], signals[::stride], count)
+
+
 def _frequency_from_crossings(t: np.ndarray, x: np.ndarray, rate: np.ndarray,
                               level: float = 0.0) -> float:
     """2 pi / period from upward crossings of ``level`` (Hermite, O(dt^4))."""
@@ -567,7 +583,7 @@ class SpringChain(System):
         rest = np.array([traj.sensor(f"x{i}")[0, 0] for i in (1, 2, 3)])
         rest[2] -= p.amplitude  # the run starts with mass 3 displaced
         positions = np.stack([traj.sensor(f"x{i}")[:, 0] for i in (1, 2, 3)], axis=1) - rest
-        omegas, amplitudes = measure.frequencies(traj.time, positions, 3)
+        omegas, amplitudes = _fit_frequencies(traj.time, positions, 3, _chain_modes(p)[0][-1])
         simulated = amplitudes.T / np.linalg.norm(amplitudes, axis=1)  # columns: shapes
         _, predicted = _chain_modes(p)
         shape_error = max(
@@ -783,7 +799,7 @@ class VibrationAbsorber(System):
         (a2, _, _), *_ = np.linalg.lstsq(basis, x2, rcond=None)
         free_x = np.stack([free.sensor("main_pos")[:, 0] - rest_main,
                            free.sensor("absorber_pos")[:, 0] - rest_absorber], axis=1)
-        resonances, _ = measure.frequencies(free.time, free_x, 2)
+        resonances, _ = _fit_frequencies(free.time, free_x, 2, _absorber_resonances(p)[1])
         return {"main_amplitude": a1 / y, "main_peak": float(np.max(np.abs(x1))) / y,
                 "absorber_amplitude": a2 / y,
                 "resonance_low": resonances[0], "resonance_high": resonances[1]}
