@@ -262,3 +262,29 @@ def disk_inertias(mass: float, radius: float, thickness: float) -> tuple[float, 
     """(I1_cm, I3) of a uniform solid cylinder (7.4 table) [kg m^2]:
     I3 = m r^2 / 2 about its axis, I1 = m (3 r^2 + t^2) / 12 about a diameter."""
     return mass * (3 * radius**2 + thickness**2) / 12, mass * radius**2 / 2
+
+
+# ---- kinematics: Euler angles --------------------------------------------------------------
+
+
+def euler_quaternion(precession: np.ndarray, tilt: np.ndarray,
+                     spin_angle: np.ndarray) -> np.ndarray:
+    """Unit quaternions (w, x, y, z), (n, 4), of R = Rz(phi) Rx(theta) Rz(psi): the
+    z-x-z Euler angles of 7.13 (phi the precession about the vertical, theta the tilt
+    about the line of nodes, psi the spin about the body axis).
+
+    The body-frame angular velocity of this rotation is
+    phi' Rz(psi)^T Rx(theta)^T z + theta' Rz(psi)^T x + psi' z; at psi = 0:
+    (theta', phi' sin theta, phi' cos theta + psi').
+    """
+    phi, theta, psi = (np.broadcast_to(np.asarray(a, dtype=float), np.broadcast(
+        precession, tilt, spin_angle).shape) for a in (precession, tilt, spin_angle))
+    # q = qz(phi) qx(theta) qz(psi), multiplied out
+    cp, sp = np.cos(phi / 2), np.sin(phi / 2)
+    ct, st = np.cos(theta / 2), np.sin(theta / 2)
+    cs, ss = np.cos(psi / 2), np.sin(psi / 2)
+    w = ct * (cp * cs - sp * ss)
+    x = st * (cp * cs + sp * ss)
+    y = st * (sp * cs - cp * ss)
+    z = ct * (sp * cs + cp * ss)
+    return np.stack([w, x, y, z], axis=-1)

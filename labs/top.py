@@ -29,6 +29,7 @@ from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
+from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: RK4's safety factor over its leading-order error estimate
@@ -178,10 +179,33 @@ def _edit_top(spec, p: TopBody) -> None:  # noqa: ANN001
     spec.site("cm").pos = [0.0, 0.0, p.arm]
     spec.geom("disk").pos = [0.0, 0.0, p.arm]
     spec.geom("stem").fromto = [0.0, 0.0, 0.0, 0.0, 0.0, 1.5 * p.arm]
+    spec.site("apex").pos = [0.0, 0.0, 1.5 * p.arm]
 
 
-_TOP_ELEMENTS = ("top", "tip", "stem", "disk", "spin_marker", "cm", "omega_body",
+_TOP_ELEMENTS = ("top", "tip", "stem", "disk", "spin_marker", "cm", "apex", "omega_body",
                  "omega_world", "axis1", "axis2", "axis3")
+
+
+def _top_overlays(ghost: bool) -> tuple:
+    """The apex's trail (precession, nutation loops), H and the gravity moment about the
+    tip, and for steady motions the closed-form ghost."""
+    overlays = (
+        Trail("apex", name="apex_trail", role="marker",
+              description="the path of the axis's end: a circle in steady precession, "
+                          "loops or cusps in nutation"),
+        Vector("angular_momentum", at="tip", kind="angular_momentum", body="top",
+               scale=lambda p: 0.15 / (p.inertia_axial * p.spin), unit="kg m^2/s",
+               description="H about the tip; I3 w3 draws 0.15 m"),
+        Vector("gravity_torque", at="tip", kind="gravity_torque", body="top",
+               scale=lambda p: 0.1 / (p.mass * p.g * p.arm), unit="N m",
+               description="the moment of gravity about the tip, which turns H; "
+                           "m g l draws 0.1 m"),
+    )
+    if ghost:
+        overlays += (Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
+                           description="the exact steady precession: "
+                                       "Rz(Omega t) Rx(theta) Rz(psi' t)"),)
+    return overlays
 
 
 # ---- steady precession ------------------------------------------------------------------
@@ -222,6 +246,7 @@ class HeavyTopSteady(System):
     model_file = "top/top.xml"
     Params = SteadyParams
     named_elements = _TOP_ELEMENTS
+    overlays = _top_overlays(ghost=True)
     notes = ("theta stays constant when I1 cos(theta) Omega^2 - I3 w3 Omega + m g l = 0 "
              "(I1 about the tip): a slow root near the gyroscopic m g l/(I3 w3) and a fast "
              "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
@@ -283,6 +308,14 @@ class HeavyTopSteady(System):
                 "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
                 **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale)}
 
+    def analytic_qpos(self, p: SteadyParams, t: np.ndarray) -> np.ndarray:
+        """The exact steady precession as the tip's quaternion, (n, 4):
+        Rz(Omega t) Rx(theta) Rz(psi' t), psi' = w3 - Omega cos(theta)."""
+        rate = _steady_rate(p)
+        t = np.asarray(t, dtype=float)
+        return theory.euler_quaternion(rate * t, p.tilt,
+                                       (p.spin - rate * math.cos(p.tilt)) * t)
+
     def predict(self, p: SteadyParams) -> dict[str, float]:
         return {"precession_rate": _steady_rate(p), "tilt_deviation": 0.0,
                 "energy_drift": 0.0, "vertical_momentum_drift": 0.0,
@@ -337,6 +370,7 @@ class HeavyTopNutation(System):
     model_file = "top/top.xml"
     Params = NutationParams
     named_elements = _TOP_ELEMENTS
+    overlays = _top_overlays(ghost=False)
     notes = ("Released at theta0 with theta0', phi0' and spin w3, the axis nods between the "
              "roots u1 <= u2 of the cubic f(u) = (1-u^2)(alpha - beta u) - (b - a u)^2, "
              "u = cos(theta), with period 4 K(m)/sqrt(beta (u3 - u1)), and drifts in azimuth "
@@ -490,6 +524,7 @@ class SleepingTop(System):
     model_file = "top/top.xml"
     Params = SleepingParams
     named_elements = _TOP_ELEMENTS
+    overlays = _top_overlays(ghost=False)
     notes = ("An upright top released at a small tilt theta0 stays up when "
              "(I3 w3)^2 > 4 I1 m g l (I1 about the tip) and falls when below. Exactly, the "
              "largest tilt solves x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0 (x = 1 - cos theta, r "
@@ -640,8 +675,21 @@ class Gyroscope(System):
     tags = ("rigid body", "core", "conservative", "top", "gyroscope")
     model_file = "top/gyroscope.xml"
     Params = GyroscopeParams
-    named_elements = ("gyro", "pivot", "axle", "wheel", "spin_marker", "post", "omega_body",
-                      "omega_world", "axis1", "axis2", "axis3")
+    named_elements = ("gyro", "pivot", "axle", "wheel", "spin_marker", "post", "axle_end",
+                      "omega_body", "omega_world", "axis1", "axis2", "axis3")
+    overlays = (
+        Trail("axle_end", name="axle_trail", role="marker",
+              description="the path of the axle's end: the precession circle"),
+        Vector("angular_momentum", at="pivot", kind="angular_momentum", body="gyro",
+               scale=lambda p: 0.1 / (_gyro_inertias(p)[1] * p.spin), unit="kg m^2/s",
+               description="H about the pivot; the spin momentum I3 w3 draws 0.1 m"),
+        Vector("gravity_torque", at="pivot", kind="gravity_torque", body="gyro",
+               scale=lambda p: 0.1 / (p.wheel_mass * p.g * p.arm), unit="N m",
+               description="the moment of gravity about the pivot, horizontal and "
+                           "perpendicular to the axle: it turns H; m g l draws 0.1 m"),
+        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
+              description="the first case's exact steady precession (horizontal axle)"),
+    )
     notes = ("A spinning wheel on an axle whose end rests on a pivot precesses at "
              "Omega = m g l/(I3 w3): the gravity moment m g l sin(theta) turning the spin "
              "momentum I3 w3. Three cases in one batched run, each started on the exact slow "
@@ -727,6 +775,13 @@ class Gyroscope(System):
                 "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
                 "axial_inertia": float(model.body("gyro").inertia[2]),
                 **{key: max(d[key] for d in drifts) for key in drifts[0]}}
+
+    def analytic_qpos(self, p: GyroscopeParams, t: np.ndarray) -> np.ndarray:
+        """The first case's exact steady precession (horizontal axle) as the pivot's
+        quaternion, (n, 4): Rz(Omega t) Rx(pi/2) Rz(w3 t)."""
+        t = np.asarray(t, dtype=float)
+        rate = _gyro_rates(p)[0]
+        return theory.euler_quaternion(rate * t, math.pi / 2, p.spin * t)
 
     def predict(self, p: GyroscopeParams) -> dict[str, float]:
         rates = _gyro_rates(p)

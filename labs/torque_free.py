@@ -21,10 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analytic import top as top_theory
 from analytic import torque_free as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
+from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: RK4's safety factor over its leading-order error estimate
@@ -118,8 +120,21 @@ class TorqueFreeSymmetric(System):
     tags = ("rigid body", "core", "conservative", "rotation")
     model_file = "torque_free/body.xml"
     Params = SymmetricParams
-    named_elements = ("body", "ball", "shape", "axis_marker", "center", "omega_body",
-                      "omega_world", "axis1", "axis2", "axis3")
+    named_elements = ("body", "ball", "shape", "axis_marker", "center", "axis_tip",
+                      "omega_body", "omega_world", "axis1", "axis2", "axis3")
+    overlays = (
+        Trail("axis_tip", name="axis_trail", role="marker",
+              description="the symmetry axis's end: a circle about H (the space cone)"),
+        Vector("angular_momentum", at="center", kind="angular_momentum", body="body",
+               scale=lambda p: 0.1 / theory.angular_momentum(
+                   p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate),
+               unit="kg m^2/s", description="H, fixed in space; |H| draws 0.1 m"),
+        Vector("angular_velocity", at="center", kind="angular_velocity", body="body",
+               scale=lambda p: 0.1 / math.hypot(p.spin, p.transverse_rate), unit="rad/s",
+               description="w, on the space cone about H; |w| draws 0.1 m"),
+        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
+              description="the exact free motion: Euler angles about H, phi' = |H|/I1"),
+    )
     notes = ("A symmetric body (I1 = I2) under no moment: seen from the body, w turns about "
              "the symmetry axis at (I3 - I1)/I1 w3 (the body cone); in space the symmetry "
              "axis and w turn about the fixed H at |H|/I1 (the space cone). The body cone "
@@ -205,6 +220,20 @@ class TorqueFreeSymmetric(System):
             "momentum_drift": momentum_drift,
         }
 
+    def analytic_qpos(self, p: SymmetricParams, t: np.ndarray) -> np.ndarray:
+        """The exact free motion as the ball joint's quaternion, (n, 4).
+
+        With H along z: z-x-z Euler angles theta = the nutation angle (constant),
+        phi = -pi/2 + (|H|/I1) t, psi = pi/2 + (w3 - phi' cos theta) t; at t = 0 this is
+        the start's rotation Ry(-theta), and its body-frame w is (w_perp, 0, w3).
+        """
+        i1, i3, w3, wp = p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+        theta = theory.nutation_angle(i1, i3, w3, wp)
+        rate = theory.space_cone_rate(i1, i3, w3, wp)
+        t = np.asarray(t, dtype=float)
+        return top_theory.euler_quaternion(-math.pi / 2 + rate * t, theta,
+                                           math.pi / 2 + (w3 - rate * math.cos(theta)) * t)
+
     def predict(self, p: SymmetricParams) -> dict[str, float]:
         i1, i3, w3, wp = p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
         return {
@@ -247,6 +276,13 @@ def _asymmetric_inertia(p: AsymmetricParams) -> np.ndarray:
     return np.array([p.inertia_1, p.inertia_2, p.inertia_3])
 
 
+def _linear_bounds(p: AsymmetricParams) -> tuple[float, float]:
+    """The linearized largest deviations about axis 3 and axis 1 (7.12)."""
+    inertia = _asymmetric_inertia(p)
+    return (theory.linearized_deviation_bound(inertia, 3, p.perturbation),
+            theory.linearized_deviation_bound(inertia, 1, p.perturbation))
+
+
 def _asymmetric_fastest(p: AsymmetricParams) -> float:
     """Fastest rate: the spin, or the wobble about the smallest axis (which can exceed it
     for a flat body), or the flip's growth rate."""
@@ -268,8 +304,19 @@ class TorqueFreeAsymmetric(System):
     tags = ("rigid body", "core", "conservative", "rotation", "stability")
     model_file = "torque_free/body.xml"
     Params = AsymmetricParams
-    named_elements = ("body", "ball", "shape", "center", "omega_body", "omega_world",
-                      "axis1", "axis2", "axis3")
+    named_elements = ("body", "ball", "shape", "center", "axis_tip", "omega_body",
+                      "omega_world", "axis1", "axis2", "axis3")
+    overlays = (
+        Trail("axis_tip", name="axis_trail", role="marker",
+              description="the end of axis 3: near the intermediate axis it swings over "
+                          "and back"),
+        Vector("angular_momentum", at="center", kind="angular_momentum", body="body",
+               scale=lambda p: 0.1 / (p.inertia_2 * p.spin), unit="kg m^2/s",
+               description="H, fixed in space; I2 s draws 0.1 m"),
+        Vector("angular_velocity", at="center", kind="angular_velocity", body="body",
+               scale=lambda p: 0.1 / p.spin, unit="rad/s",
+               description="w: near the intermediate axis it reverses in the body"),
+    )
     notes = ("Three bodies spun about each principal axis in turn, each slightly disturbed "
              "(one batched run). About the largest and the smallest axis the axis stays "
              "within a small angle of H: the exact largest angle (Jacobi dn's least value) "
@@ -288,6 +335,12 @@ class TorqueFreeAsymmetric(System):
         Quantity("max_deviation_smallest", "rad", "largest angle between axis 1 and H, spin "
                  "about the smallest axis", "relative", _asymmetric_tolerance,
                  "as the largest axis"),
+        Quantity("deviation_over_linear_largest", "1", "largest deviation about axis 3 over "
+                 "the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3", "relative",
+                 _asymmetric_tolerance, "as the deviation (the bound is a number)"),
+        Quantity("deviation_over_linear_smallest", "1", "largest deviation about axis 1 over "
+                 "the linearized bound eps sqrt(I3 I2 (I3-I1)/(I2-I1))/I1", "relative",
+                 _asymmetric_tolerance, "as the deviation"),
         Quantity("energy_drift", "1", "max |T - T0| / T0 over the three bodies", "absolute",
                  _asymmetric_tolerance, "bounded by the rate tolerance"),
         Quantity("momentum_drift", "1", "max |H - H0| / |H0| over the three bodies",
@@ -342,15 +395,22 @@ class TorqueFreeAsymmetric(System):
             _, peaks = extrema(traj.time, _angle_between(traj.sensor(axis), momentum))
             deviations.append(float(np.mean(peaks)))
         drifts = np.array([_invariant_drifts(tr, inertia) for tr in trajectories])
+        bounds = _linear_bounds(p)
         return {"flip_period": period, "max_deviation_largest": deviations[0],
                 "max_deviation_smallest": deviations[1],
+                "deviation_over_linear_largest": deviations[0] / bounds[0],
+                "deviation_over_linear_smallest": deviations[1] / bounds[1],
                 "energy_drift": float(drifts[:, 0].max()),
                 "momentum_drift": float(drifts[:, 1].max())}
 
     def predict(self, p: AsymmetricParams) -> dict[str, float]:
         inertia = _asymmetric_inertia(p)
         flip, largest, smallest = _asymmetric_cases(p)
+        exact = (theory.max_axis_deviation(inertia, largest),
+                 theory.max_axis_deviation(inertia, smallest))
+        bounds = _linear_bounds(p)
         return {"flip_period": theory.flip_period(inertia, flip),
-                "max_deviation_largest": theory.max_axis_deviation(inertia, largest),
-                "max_deviation_smallest": theory.max_axis_deviation(inertia, smallest),
+                "max_deviation_largest": exact[0], "max_deviation_smallest": exact[1],
+                "deviation_over_linear_largest": exact[0] / bounds[0],
+                "deviation_over_linear_smallest": exact[1] / bounds[1],
                 "energy_drift": 0.0, "momentum_drift": 0.0}

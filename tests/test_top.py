@@ -296,3 +296,20 @@ def test_top_models_have_every_named_element(registry):
                 except KeyError:
                     pass
             assert found, (name, element)
+
+
+@pytest.mark.parametrize("name, joint", [("heavy_top_steady", "tip"), ("gyroscope", "pivot")])
+def test_simulated_attitude_follows_the_exact_steady_precession(registry, name, joint):
+    # the ghost's closed form Rz(Omega t) Rx(theta) Rz(psi' t) against the simulated
+    # quaternion (up to sign): |dq| ~ half the attitude error, at most the fastest phase's
+    # relative error (the rate tolerance) times W t
+    system = registry.get(name)
+    p = system.params()
+    result = compare.run(system)
+    traj = result.trajectories[0]
+    exact = system.analytic_qpos(p, traj.time)
+    q = traj.named.qpos[joint]
+    distance = np.minimum(np.linalg.norm(q - exact, axis=1), np.linalg.norm(q + exact, axis=1))
+    tolerance = result.quantities[0].tolerance * (p.spin + 10) * traj.time
+    assert distance[0] < 1e-12
+    assert np.all(distance <= tolerance + 1e-12)

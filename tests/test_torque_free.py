@@ -247,3 +247,19 @@ def test_model_has_every_named_element(registry):
         expected = ([1e-3, 1e-3, 1.6e-3] if name == "torque_free_symmetric"
                     else [1e-3, 1.5e-3, 2e-3])
         np.testing.assert_allclose(model.body("body").inertia, expected)
+
+
+def test_simulated_attitude_follows_the_exact_free_motion(registry):
+    # the ghost's Euler angles about H against the simulated quaternion (up to sign);
+    # |dq| ~ half the attitude error, at most the rate tolerance times W t
+    system = registry.get("torque_free_symmetric")
+    p = system.params()
+    result = compare.run(system)
+    traj = result.trajectories[0]
+    exact = system.analytic_qpos(p, traj.time)
+    q = traj.named.qpos["ball"]
+    distance = np.minimum(np.linalg.norm(q - exact, axis=1), np.linalg.norm(q + exact, axis=1))
+    fastest = theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin,
+                                     p.transverse_rate) + p.spin
+    assert distance[0] < 1e-12
+    assert np.all(distance <= result.quantities[0].tolerance * fastest * traj.time + 1e-12)

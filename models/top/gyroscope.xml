@@ -21,6 +21,7 @@
       <geom name="spin_marker" type="box" pos="0.035 0 0.1056" size="0.012 0.004 0.0006"
             material="marker" contype="0" conaffinity="0" mass="0"/>
       <site name="pivot" pos="0 0 0"/>
+      <site name="axle_end" pos="0 0 0.13"/>
     </body>
   </worldbody>
   <sensor>

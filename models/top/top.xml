@@ -25,6 +25,7 @@
             material="marker" contype="0" conaffinity="0" mass="0"/>
       <site name="tip" pos="0 0 0"/>
       <site name="cm" pos="0 0 0.1"/>
+      <site name="apex" pos="0 0 0.15"/>
     </body>
   </worldbody>
   <sensor>

@@ -21,6 +21,7 @@
       <geom name="axis_marker" type="capsule" fromto="0 0 0 0 0 0.08" size="0.004"
             material="marker" contype="0" conaffinity="0" mass="0"/>
       <site name="center" pos="0 0 0"/>
+      <site name="axis_tip" pos="0 0 0.08"/>
     </body>
   </worldbody>
   <sensor>
