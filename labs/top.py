@@ -186,6 +186,13 @@ _TOP_ELEMENTS = ("top", "tip", "stem", "disk", "spin_marker", "cm", "apex", "ome
                  "omega_world", "axis1", "axis2", "axis3")
 
 
+def _reference_spin(p: TopBody) -> float:
+    """The spin that scales the momentum arrow: the run's, or the sleeping threshold."""
+    spin = getattr(p, "spin", None)
+    return float(spin) if spin is not None else theory.sleeping_threshold_spin(
+        _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+
+
 def _top_overlays(ghost: bool) -> tuple:
     """The apex's trail (precession, nutation loops), H and the gravity moment about the
     tip, and for steady motions the closed-form ghost."""
@@ -194,8 +201,9 @@ def _top_overlays(ghost: bool) -> tuple:
               description="the path of the axis's end: a circle in steady precession, "
                           "loops or cusps in nutation"),
         Vector("angular_momentum", at="tip", kind="angular_momentum", body="top",
-               scale=lambda p: 0.15 / (p.inertia_axial * p.spin), unit="kg m^2/s",
-               description="H about the tip; I3 w3 draws 0.15 m"),
+               scale=lambda p: 0.15 / (p.inertia_axial * _reference_spin(p)),
+               unit="kg m^2/s", description="H about the tip; I3 w3 draws 0.15 m (the "
+                                            "sleeping top: at the threshold spin)"),
         Vector("gravity_torque", at="tip", kind="gravity_torque", body="top",
                scale=lambda p: 0.1 / (p.mass * p.g * p.arm), unit="N m",
                description="the moment of gravity about the tip, which turns H; "

@@ -313,3 +313,16 @@ def test_simulated_attitude_follows_the_exact_steady_precession(registry, name, 
     tolerance = result.quantities[0].tolerance * (p.spin + 10) * traj.time
     assert distance[0] < 1e-12
     assert np.all(distance <= tolerance + 1e-12)
+
+
+@pytest.mark.parametrize("name", ["heavy_top_steady", "heavy_top_nutation", "sleeping_top",
+                                  "gyroscope"])
+def test_every_top_records_its_view_with_its_overlays(registry, name):
+    # the 3-D view's recording (no browser): every overlay resolves for this system's
+    # parameters (e.g. the sleeping top has no `spin` of its own)
+    from labs.view.recording import record_run
+    from labs.view.scene import SceneRecorder
+
+    system = registry.get(name)
+    recording = record_run(system, compare.run(system), SceneRecorder())
+    assert set(recording.overlays) == {o.name for o in system.overlays}

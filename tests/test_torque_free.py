@@ -263,3 +263,13 @@ def test_simulated_attitude_follows_the_exact_free_motion(registry):
                                      p.transverse_rate) + p.spin
     assert distance[0] < 1e-12
     assert np.all(distance <= result.quantities[0].tolerance * fastest * traj.time + 1e-12)
+
+
+@pytest.mark.parametrize("name", ["torque_free_symmetric", "torque_free_asymmetric"])
+def test_every_body_records_its_view_with_its_overlays(registry, name):
+    from labs.view.recording import record_run
+    from labs.view.scene import SceneRecorder
+
+    system = registry.get(name)
+    recording = record_run(system, compare.run(system), SceneRecorder())
+    assert set(recording.overlays) == {o.name for o in system.overlays}
