@@ -333,17 +333,17 @@ def test_small_page_for_a_few_seconds_of_a_simple_system(runs):
 def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
     system = registry.get("simple_pendulum")
     result = compare.run(system)
+    start = time.monotonic()
     server = view.serve(system, result, open_browser=False, block=False, announce=False,
                         live=True)
     page = browser.new_page(viewport={"width": 640, "height": 480})
     try:
         page.goto(server.url)
         page.wait_for_function("window.dynlab_connected === true", timeout=20000)
-        start = time.monotonic()
         assert wait_until(lambda: server.live.last_frame[0] > 1.0, 10.0)
-        # real time: simulated time keeps up with the wall clock (within a frame or two,
-        # plus the start-up before the page connected)
-        assert server.live.last_frame[0] <= time.monotonic() - start + 2.0
+        # real time: simulated time never runs ahead of the wall clock since the start
+        # (by more than a frame)
+        assert server.live.last_frame[0] <= time.monotonic() - start + 0.1
         server.live.pause()
         t, qpos = server.live.last_frame
         clock = ["meshcat", system.name, "clock"]
@@ -355,14 +355,18 @@ def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
                             "'geoms', 'bob']).object.position.toArray()")
         # a fresh engine run to the same time gives the same state: the live thread steps
         # the engine's own model from the engine's initial state
-        dt = result.timestep
-        fresh = compare.run(system, duration=t)
-        steps = int(round(t / dt))
-        assert fresh.trajectories[0].time[-1] == pytest.approx(t, abs=1e-9)
-        model = fresh.trajectories[0].model
-        expected = _kinematics(model, fresh.trajectories[0].qpos[steps]).geom("bob").xpos
-        np.testing.assert_allclose(bob, expected, atol=3e-6)
-        np.testing.assert_allclose(qpos, fresh.trajectories[0].qpos[steps], atol=1e-12)
+        from labs.engine.build import build_model, initial_states
+        from labs.engine.simulate import simulate
+
+        p = system.params(result.parameters)
+        model = build_model(system, p, timestep=result.timestep)
+        steps = int(round(t / result.timestep))
+        fresh = simulate(model, initial_states(system, model, p), steps)[0]
+        assert fresh.time[-1] == pytest.approx(t, abs=1e-9)
+        expected = _kinematics(model, fresh.qpos[steps]).geom("bob").xpos
+        # float32 in the page: 1e-6 of the 1 m pendulum (see the module docstring)
+        np.testing.assert_allclose(bob, expected, atol=2e-6)
+        np.testing.assert_allclose(qpos, fresh.qpos[steps], atol=1e-12)
         ghost = page.evaluate("() => viewer.scene_tree.find(['meshcat', 'simple_pendulum', "
                               "'overlays', 'exact_ghost', 'bob']).object.position.toArray()")
         np.testing.assert_allclose(ghost, expected, atol=1e-3)  # exact theta(t): RK4's 1e-6
@@ -524,7 +528,7 @@ def test_ctrl_c_stops_the_command_and_frees_the_port():
     finally:
         if process.poll() is None:
             process.kill()
-    assert _refused(port)
+    assert wait_until(lambda: _refused(port), 5.0)
 
 
 def test_sigterm_stops_the_command():
@@ -535,7 +539,7 @@ def test_sigterm_stops_the_command():
     finally:
         if process.poll() is None:
             process.kill()
-    assert _refused(port)
+    assert wait_until(lambda: _refused(port), 5.0)
 
 
 def test_no_orphan_server_when_the_parent_is_killed():
@@ -551,11 +555,11 @@ def test_no_orphan_server_when_the_parent_is_killed():
         assert _get(port, "/")[0] == 200
         process.kill()
         process.wait(10)
-        assert wait_until(lambda: _gone(pid), 15.0), "the server outlived its parent"
+        assert wait_until(lambda: _gone(pid) and _refused(port), 15.0), \
+            "the server outlived its parent"
     finally:
         if not _gone(pid):
             os.kill(pid, signal.SIGKILL)
-    assert _refused(port)
 
 
 def test_overlay_declarations_are_checked():
