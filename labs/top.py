@@ -36,6 +36,14 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 SAFETY = 10.0
 #: what the measurements resolve on their own (float64 sums, O(dt^5) peak refinement)
 FLOOR = 1e-10
+
+
+def state_param(default: float, **kwargs: object) -> object:
+    """A parameter that never reaches the model (an initial condition, a run length):
+    :func:`param` with ``state=True``, so points differing only in it share a model."""
+    return param(default, state=True, **kwargs)  # type: ignore[arg-type]
+
+
 #: W h at the default timestep: RK4 rate error 10 (0.1)^4/120 = 8e-6
 DEFAULT_WH = 0.1
 
@@ -220,13 +228,13 @@ def _top_overlays(ghost: bool) -> tuple:
 
 @dataclass(frozen=True)
 class SteadyParams(TopBody):
-    spin: float = param(100.0, unit="rad/s", min=1.0, max=2000.0,
+    spin: float = state_param(100.0, unit="rad/s", min=1.0, max=2000.0,
                         description="w3, the spin component along the axis")
-    tilt: float = param(math.radians(30), unit="rad", min=0.05, max=math.pi - 0.05,
+    tilt: float = state_param(math.radians(30), unit="rad", min=0.05, max=math.pi - 0.05,
                         description="theta, the axis's tilt from the upward vertical")
-    root: float = param(0.0, unit="1", min=0.0, max=1.0,
+    root: float = state_param(0.0, unit="1", min=0.0, max=1.0,
                         description="which steady precession: 0 the slow root, 1 the fast")
-    periods: float = param(2.0, unit="1", min=0.5, max=20.0,
+    periods: float = state_param(2.0, unit="1", min=0.5, max=20.0,
                            description="precession periods simulated")
 
 
@@ -334,15 +342,15 @@ class HeavyTopSteady(System):
 
 @dataclass(frozen=True)
 class NutationParams(TopBody):
-    spin: float = param(100.0, unit="rad/s", min=1.0, max=2000.0,
+    spin: float = state_param(100.0, unit="rad/s", min=1.0, max=2000.0,
                         description="w3, the spin component along the axis")
-    tilt: float = param(math.radians(30), unit="rad", min=0.05, max=math.pi - 0.05,
+    tilt: float = state_param(math.radians(30), unit="rad", min=0.05, max=math.pi - 0.05,
                         description="theta0, the tilt at release")
-    tilt_rate: float = param(0.0, unit="rad/s", min=-50.0, max=50.0,
+    tilt_rate: float = state_param(0.0, unit="rad/s", min=-50.0, max=50.0,
                              description="theta0', the tilt rate at release")
-    precession_rate: float = param(0.0, unit="rad/s", min=-100.0, max=100.0,
+    precession_rate: float = state_param(0.0, unit="rad/s", min=-100.0, max=100.0,
                                    description="phi0', the precession rate at release")
-    nutations: float = param(10.0, unit="1", min=2.0, max=200.0,
+    nutations: float = state_param(10.0, unit="1", min=2.0, max=200.0,
                              description="nutation periods simulated")
 
 
@@ -462,18 +470,18 @@ class HeavyTopNutation(System):
 
 @dataclass(frozen=True)
 class SleepingParams(TopBody):
-    tilt: float = param(0.005, unit="rad", min=1e-4, max=0.05,
+    tilt: float = state_param(0.005, unit="rad", min=1e-4, max=0.05,
                         description="theta0, the small tilt the upright top is released at "
                                     "(theta0' = phi0' = 0)")
-    sweep_span: float = param(0.1, unit="1", min=0.01, max=0.5,
+    sweep_span: float = state_param(0.1, unit="1", min=0.01, max=0.5,
                               description="the sweep covers spins (1 -+ span) times the "
                                           "formula's threshold")
-    sweep_points: float = param(20.0, unit="1", min=4.0, max=200.0,
+    sweep_points: float = state_param(20.0, unit="1", min=4.0, max=200.0,
                                 description="spins in the sweep (an integer), centred in "
                                             "equal cells so that none sits on the threshold")
-    above_ratio: float = param(1.02, unit="1", min=1.001, max=1.5,
+    above_ratio: float = state_param(1.02, unit="1", min=1.001, max=1.5,
                                description="spin over the threshold of the case just above")
-    below_ratio: float = param(0.95, unit="1", min=0.5, max=0.999,
+    below_ratio: float = state_param(0.95, unit="1", min=0.5, max=0.999,
                                description="spin over the threshold of the case just below")
 
 
@@ -630,16 +638,16 @@ class GyroscopeParams:
                                    description="wheel thickness t")
     arm: float = param(0.1, unit="m", min=0.01, max=2.0,
                        description="l, pivot to wheel centre along the axle")
-    spin: float = param(200.0, unit="rad/s", min=1.0, max=3000.0,
+    spin: float = state_param(200.0, unit="rad/s", min=1.0, max=3000.0,
                         description="w3, the wheel's spin component along the axle")
-    elevation: float = param(0.3, unit="rad", min=-1.2, max=1.2,
+    elevation: float = state_param(0.3, unit="rad", min=-1.2, max=1.2,
                              description="axle elevation above the horizontal of the "
                                          "second and third cases")
-    low_spin: float = param(100.0, unit="rad/s", min=1.0, max=3000.0,
+    low_spin: float = state_param(100.0, unit="rad/s", min=1.0, max=3000.0,
                             description="the third case's spin, where the approximation "
                                         "fails")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    periods: float = param(1.0, unit="1", min=0.5, max=20.0,
+    periods: float = state_param(1.0, unit="1", min=0.5, max=20.0,
                            description="precession periods simulated (of the slowest case)")
 
 

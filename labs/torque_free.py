@@ -36,6 +36,12 @@ SAFETY = 10.0
 FLOOR = 1e-10
 
 
+def state_param(default: float, **kwargs: object) -> object:
+    """A parameter that never reaches the model (an initial condition, a run length):
+    :func:`param` with ``state=True``, so points differing only in it share a model."""
+    return param(default, state=True, **kwargs)  # type: ignore[arg-type]
+
+
 def _ball_quaternion_about_y(angle: float) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a rotation by ``angle`` about y."""
     return np.array([math.cos(angle / 2), 0.0, math.sin(angle / 2), 0.0])
@@ -90,12 +96,12 @@ class SymmetricParams:
                                                   "through the centre of mass")
     inertia_axial: float = param(1.6e-3, unit="kg m^2", min=1e-5, max=20.0,
                                  description="I3, about the symmetry axis (at most 2 I1)")
-    spin: float = param(10.0, unit="rad/s", min=0.1, max=500.0,
+    spin: float = state_param(10.0, unit="rad/s", min=0.1, max=500.0,
                         description="w3, the angular velocity component along the "
                                     "symmetry axis")
-    transverse_rate: float = param(3.0, unit="rad/s", min=0.01, max=500.0,
+    transverse_rate: float = state_param(3.0, unit="rad/s", min=0.01, max=500.0,
                                    description="w_perp, the component across it")
-    periods: float = param(3.0, unit="1", min=1.0, max=50.0,
+    periods: float = state_param(3.0, unit="1", min=1.0, max=50.0,
                            description="body-cone periods simulated")
 
 
@@ -256,13 +262,13 @@ class AsymmetricParams:
                              description="I2, the intermediate one")
     inertia_3: float = param(2.0e-3, unit="kg m^2", min=1e-5, max=10.0,
                              description="I3, the largest (at most I1 + I2)")
-    spin: float = param(10.0, unit="rad/s", min=0.1, max=500.0,
+    spin: float = state_param(10.0, unit="rad/s", min=0.1, max=500.0,
                         description="s, the spin about each axis in turn")
-    perturbation: float = param(0.01, unit="1", min=1e-4, max=0.3,
+    perturbation: float = state_param(0.01, unit="1", min=1e-4, max=0.3,
                                 description="eps: w starts at s (0, 1, eps) for the "
                                             "intermediate axis, s (eps, 0, 1) and "
                                             "s (1, 0, eps) for the largest and smallest")
-    flips: float = param(2.0, unit="1", min=1.0, max=20.0,
+    flips: float = state_param(2.0, unit="1", min=1.0, max=20.0,
                          description="flip periods simulated")
 
 
