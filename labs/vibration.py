@@ -608,7 +608,7 @@ class ForcedVibration(System):
     model_file = "vibration/oscillator.xml"
     Params = ForcedParams
     named_elements = ("mass", "x", "x_rate", "force", "applied_force", "spring")
-    report_sweep = ("frequency_ratio", 0.1, 3.0, 59)
+    report_sweep = ("frequency_ratio", 0.1, 3.0, 30)
     notes = ("A force F0 sin(Omega t) (the motor actuator, its control prescribed per step) "
              "drives the mass from rest. The free part of the motion decays as "
              "e^{-zeta w_n t}; the steady amplitude and phase are fitted over the last "
@@ -769,7 +769,7 @@ class VibrationIsolation(_BaseExcited):
     section = "5.7"
     tags = ("vibration", "course", "isolation", "sweep")
     Params = BaseParams
-    report_sweep = ("frequency_ratio", 0.1, 4.0, 79)
+    report_sweep = ("frequency_ratio", 0.2, 4.0, 20)
     notes = ("The base moves as Y sin(Omega t) (a heavy body driven by a prescribed force); "
              "the mass rides on a spring and dashpot (the relative slide joint's own "
              "stiffness and damping, acting on z = x - y). The transmissibility X/Y is 1 at "
@@ -818,7 +818,7 @@ class Seismometer(_BaseExcited):
     section = "5.8"
     tags = ("vibration", "course", "instrument", "sweep")
     Params = SeismometerParams
-    report_sweep = ("frequency_ratio", 0.5, 10.0, 39)
+    report_sweep = ("frequency_ratio", 0.5, 10.0, 20)
     notes = ("A soft-sprung mass in a case fixed to the vibrating ground: well above its "
              "natural frequency the mass stays nearly still and the case moves past it, so "
              "the reading -z = y - x reproduces the ground displacement. Amplitude error "
@@ -867,7 +867,7 @@ class Accelerometer(_BaseExcited):
     section = "5.8"
     tags = ("vibration", "course", "instrument", "sweep")
     Params = AccelerometerParams
-    report_sweep = ("frequency_ratio", 0.05, 1.0, 39)
+    report_sweep = ("frequency_ratio", 0.05, 1.0, 20)
     notes = ("A stiff-sprung mass in a case: well below its natural frequency the spring "
              "force k z must accelerate the mass with the case, so -w_n^2 z reads the case's "
              "acceleration. Amplitude error 1/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a "
@@ -1062,7 +1062,7 @@ class RectangularPulse(System):
     model_file = "vibration/oscillator.xml"
     Params = PulseParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
-    report_sweep = ("pulse_ratio", 0.02, 2.0, 50)
+    report_sweep = ("pulse_ratio", 0.02, 2.0, 34)
     notes = ("A force F0 for 0 < t < t1 (the motor actuator; the pulse spans a whole number "
              "of steps, so the held control reproduces it exactly). By Duhamel's integral "
              "the response is the step response minus the step response delayed by t1. The "
