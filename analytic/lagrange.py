@@ -79,6 +79,16 @@ def hoop_bottom_frequency(radius: float, g: float, spin: float) -> float:
     return float(np.sqrt(value))
 
 
+def hoop_bottom_growth_rate(radius: float, g: float, spin: float) -> float:
+    """Above the bifurcation the bottom is unstable: theta'' = (w^2 - g/R) theta, so a bead
+    released at rest at theta(0) leaves as theta(0) cosh(lambda t),
+    lambda = sqrt(w^2 - g/R)  [1/s] (9.3)."""
+    value = spin**2 - g / radius
+    if not value > 0:
+        raise ValueError(f"the bottom is stable: w^2 - g/R = {value:g} <= 0")
+    return float(np.sqrt(value))
+
+
 def hoop_off_axis_frequency(radius: float, g: float, spin: float) -> float:
     """Small-oscillation frequency about the off-axis equilibrium (9.3)  [rad/s]:
     d theta''/d theta = w^2 cos 2 theta0 - (g/R) cos theta0 = -w^2 sin^2 theta0, so

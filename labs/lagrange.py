@@ -158,6 +158,38 @@ def _equilibrium_from_accelerations(theta: np.ndarray,
     return root, float(fit.deriv()(root))
 
 
+#: the unstable bottom is read while |theta| is below this (rad), or 10 release offsets,
+#: before it runs away
+GROWTH_WINDOW = 1e-3
+#: degree of the series in theta^2 fitted to theta''/theta there
+GROWTH_FIT_DEGREE = 6
+
+
+def _growth_window(p: HoopParams) -> float:
+    return max(GROWTH_WINDOW, 10 * p.amplitude)
+
+
+def _growth_fit_remainder(p: HoopParams) -> float:
+    """Relative bound on the fitted slope: theta''/theta's series in theta^2 has
+    coefficients ~ w^2 / (2n + 1)!, so the degree-6 remainder over the window is about
+    w^2 window^14 / 15!, over lambda^2."""
+    fast, _ = _hoop_spins(p)
+    growth = theory.hoop_bottom_growth_rate(p.radius, p.g, fast)
+    return (fast / growth) ** 2 * _growth_window(p) ** 14 / math.factorial(15)
+
+
+def _growth_stiffness(theta: np.ndarray, theta_acc: np.ndarray, window: float) -> float:
+    """d theta''/d theta at the bottom (1/s^2), from the run's points while |theta| is
+    below ``window``: theta'' is odd in theta, so theta''/theta is a series in theta^2
+    whose value at 0 is the slope (a Chebyshev fit of degree 6 in theta^2)."""
+    outside = np.flatnonzero(np.abs(theta) > window)
+    stop = int(outside[0]) if outside.size else theta.size
+    theta, theta_acc = theta[:stop], theta_acc[:stop]
+    fit = np.polynomial.Chebyshev.fit(theta**2, theta_acc / theta, GROWTH_FIT_DEGREE,
+                                      domain=[0.0, window**2])
+    return float(fit(0.0))
+
+
 @register
 class SpinningHoop(System):
     name = "spinning_hoop"
@@ -176,9 +208,12 @@ class SpinningHoop(System):
              "and cos(theta0) = g/(w^2 R) once w^2 > g/R: at w_c = sqrt(g/R) the bottom "
              "loses its stability to the off-axis pair (a pitchfork bifurcation). Small "
              "oscillations: Omega^2 = g/R - w^2 about the bottom, Omega = w sin(theta0) about "
-             "theta0. Two cases run in one rollout: a fast spin (spin_ratio) with the bead "
-             "released near theta0, and a slow spin (slow_spin_ratio) with it released near "
-             "the bottom. The hoop's constant rate is a spin hinge with an armature of "
+             "theta0; above w_c the bottom is unstable, theta ~ cosh(lambda t), "
+             "lambda^2 = w^2 - g/R. Three cases run in one rollout: a fast spin (spin_ratio) "
+             "with the bead released near theta0 (the case the 3-D view shows), a slow spin "
+             "(slow_spin_ratio) with it released near the bottom, and the fast spin with it "
+             "released near the bottom, from which it runs away to theta0. The hoop's "
+             "constant rate is a spin hinge with an armature of "
              "1e9 m R^2 (the reaction changes w by < 1e-9), not a mocap body, which would "
              "carry no velocity into the dynamics. The equilibrium is measured as the root of "
              "MuJoCo's theta''(theta) along the run, which does not depend on the amplitude; "
@@ -186,6 +221,14 @@ class SpinningHoop(System):
              "the nonlinear shift (Lindstedt, ~amplitude^2) is below 1e-10. Near the "
              "bifurcation Omega -> 0: the run, counted in periods, grows as 1/Omega.")
     quantities = (
+        Quantity("bottom_growth_rate", "1/s", "lambda = sqrt(w^2 - g/R): the bottom above "
+                 "the bifurcation, theta ~ cosh(lambda t), from MuJoCo's linearization",
+                 "relative",
+                 lambda p, dt: 10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO
+                                     + _growth_fit_remainder(p)) + 1e-9,
+                 "independent of the integrator (theta'' at each state); the inertia floor "
+                 "and the fit's remainder x10, with 1e-9 for a slope fitted over 1e-6 to "
+                 "1e-3 rad"),
         Quantity("equilibrium_angle", "rad", "off-axis equilibrium theta0, root of theta''",
                  "absolute",
                  lambda p, dt: 10 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO
@@ -248,17 +291,26 @@ class SpinningHoop(System):
         data.joint("spin").qvel = slow
         data.joint("bead").qpos = p.amplitude
         yield
+        data.joint("spin").qvel = fast  # the bottom above the bifurcation: unstable
+        data.joint("bead").qpos = p.amplitude
+        yield
 
     def measure(self, trajectories: list, p: HoopParams) -> dict[str, float]:
         results = []
-        for traj in _cases(trajectories, 2):
+        trajectories = _cases(trajectories, 3)
+        for traj in trajectories[:2]:
             theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
             theta_acc = np.sum(traj.sensor("bead_angacc") * traj.sensor("hoop_yaxis"), axis=1)
             equilibrium, slope = _equilibrium_from_accelerations(theta, theta_acc)
             frequency = _frequency_from_crossings(traj.time, theta, rate, level=equilibrium)
             results.append((equilibrium, slope, frequency))
         _, slow = _hoop_spins(p)
+        unstable = trajectories[2]
         return {
+            "bottom_growth_rate": math.sqrt(_growth_stiffness(
+                unstable.sensor("theta"),
+                np.sum(unstable.sensor("bead_angacc") * unstable.sensor("hoop_yaxis"), axis=1),
+                _growth_window(p))),
             "equilibrium_angle": results[0][0],
             "off_axis_frequency": results[0][2],
             "bottom_frequency": results[1][2],
@@ -269,6 +321,7 @@ class SpinningHoop(System):
         fast, _ = _hoop_spins(p)
         off_axis, bottom = _hoop_frequencies(p)
         return {
+            "bottom_growth_rate": theory.hoop_bottom_growth_rate(p.radius, p.g, fast),
             "equilibrium_angle": theory.hoop_off_axis_angle(p.radius, p.g, fast),
             "off_axis_frequency": off_axis,
             "bottom_frequency": bottom,
@@ -300,6 +353,10 @@ class CoupledParams:
                              description="release angle A of the first pendulum")
     beats: float = param(2.0, unit="1", min=1.5, max=20.0, state=True,
                          description="beat periods simulated")
+    view_amplitude: float = param(0.15, unit="rad", min=0.0, max=0.5, state=True,
+                                  description="release angle of the first case, a beat drawn "
+                                              "at a visible amplitude for the 3-D view (not "
+                                              "measured)")
 
 
 def _coupling(p: CoupledParams) -> float:
@@ -351,8 +408,12 @@ class CoupledPendulums(System):
              "m g L + k a^2]]: the principal modes are in phase, w1 = sqrt(g/L) (the spring "
              "idle), and in opposition, w2 = sqrt(g/L + 2 k a^2/(m L^2)). Released with one "
              "pendulum displaced, each mode carries half the motion and the energy passes "
-             "to the other pendulum and back with the beat period 2 pi/(w2 - w1). Three "
-             "cases run in one rollout: each mode, and the beat. The beat is measured from "
+             "to the other pendulum and back with the beat period 2 pi/(w2 - w1). Four "
+             "cases run in one rollout: a beat at a visible amplitude (view_amplitude, "
+             "0.15 rad) that the 3-D view shows and nothing measures (there the amplitude "
+             "changes the beat period by about A^2/13, 2e-3 at 0.15 rad, measured, which would "
+             "hide RK4's error), then each mode and "
+             "the beat at the small measuring amplitude. The beat is measured from "
              "the zero crossings of W1 - W2, W_i = theta_i'^2 + w1 w2 theta_i^2 with the "
              "measured w1 and w2: for the linear system W1 - W2 = A^2 w1 w2 cos((w2-w1) t) "
              "exactly (a pendulum's own energy would carry a ripple at 2 w). The spring "
@@ -408,13 +469,16 @@ class CoupledPendulums(System):
         return p.beats * theory.beat_period(*_coupled_omegas(p))
 
     def initial_states(self, data: mujoco.MjData, p: CoupledParams):  # noqa: ANN201
+        # case 0, for the 3-D view (which shows the first case): a visible beat
+        data.joint("left_pivot").qpos = p.view_amplitude
+        yield
         for right in (p.amplitude, -p.amplitude, 0.0):  # in phase, opposed, beat
             data.joint("left_pivot").qpos = p.amplitude
             data.joint("right_pivot").qpos = right
             yield
 
     def measure(self, trajectories: list, p: CoupledParams) -> dict[str, float]:
-        in_phase, opposed, beat = _cases(trajectories, 3)
+        _, in_phase, opposed, beat = _cases(trajectories, 4)
         omega1 = _frequency_from_crossings(in_phase.time, in_phase.sensor("theta_left"),
                                            in_phase.sensor("rate_left"))
         omega2 = _frequency_from_crossings(opposed.time, opposed.sensor("theta_left"),
@@ -454,9 +518,10 @@ class ChainParams:
     k3: float = param(100.0, unit="N/m", min=0.1, max=1e5, description="spring mass 2-3")
     k4: float = param(0.0, unit="N/m", min=0.0, max=1e5,
                       description="spring from mass 3 to a second wall (0: free end)")
-    amplitude: float = param(0.01, unit="m", min=1e-5, max=0.1, state=True,
+    amplitude: float = param(0.1, unit="m", min=1e-5, max=0.2, state=True,
                              description="initial displacement of mass 3 (the others at "
-                                         "rest in place)")
+                                         "rest in place); the system is linear, so it only "
+                                         "sets the picture's scale")
     periods: float = param(8.0, unit="1", min=4.0, max=200.0, state=True,
                            description="periods of the slowest mode simulated")
 
@@ -636,8 +701,9 @@ class AbsorberParams:
     forcing_ratio: float = param(1.0, unit="1", min=0.05, max=5.0,
                                  description="forcing frequency W over sqrt(k2/m2) "
                                              "(1: the absorber is tuned to the forcing)")
-    shaker_amplitude: float = param(0.01, unit="m", min=1e-5, max=0.1, state=True,
-                                    description="shaker stroke Y; the force is F0 = k1 Y")
+    shaker_amplitude: float = param(0.02, unit="m", min=1e-5, max=0.05, state=True,
+                                    description="shaker stroke Y; the force is F0 = k1 Y (a "
+                                                "linear system: it sets the picture's scale)")
     periods: float = param(20.0, unit="1", min=5.0, max=200.0, state=True,
                            description="periods of the slowest motion simulated")
 

@@ -323,6 +323,24 @@ def test_hoop_bifurcation_curve_from_a_sweep():
         assert math.cos(angle.simulated) == pytest.approx(1 / ratio**2, abs=1e-9)
 
 
+def test_hoop_unstable_bottom_runs_away_as_cosh():
+    s = system("spinning_hoop")
+    result = compare.run(s)
+    p = s.params()
+    spin = p.spin_ratio * theory.hoop_critical_spin(p.radius, p.g)
+    rate = theory.hoop_bottom_growth_rate(p.radius, p.g, spin)
+    traj = result.trajectories[2]
+    theta = traj.sensor("theta")
+    early = np.abs(theta) < 1e-4  # linear regime: the cubic term is 1e-8 of the linear one
+    expected = p.amplitude * np.cosh(rate * traj.time[early])
+    # RK4's relative error on an exponential: (lambda h)^5/120 a step, times lambda t steps
+    assert np.max(np.abs(theta[early] / expected - 1)) < 1e-6
+    assert np.max(np.abs(theta)) > 1.0  # and then it leaves for the off-axis equilibrium
+    assert rate == pytest.approx(math.sqrt(spin**2 - p.g / p.radius))
+    with pytest.raises(ValueError):
+        theory.hoop_bottom_growth_rate(p.radius, p.g, 0.9 * math.sqrt(p.g / p.radius))
+
+
 def test_hoop_spin_stays_constant():
     result = compare.run(system("spinning_hoop"))
     for traj in result.trajectories:
@@ -343,7 +361,7 @@ def test_coupled_pendulums_weak_coupling_nearly_equal_frequencies():
 
 def test_coupled_in_phase_mode_leaves_the_spring_idle():
     result = compare.run(system("coupled_pendulums"), {"amplitude": 0.2})
-    length = result.trajectories[0].sensor("spring_length")
+    length = result.trajectories[1].sensor("spring_length")  # case 0 is the view's beat
     assert np.max(np.abs(length - 0.5)) < 1e-12
 
 
