@@ -278,3 +278,409 @@ class HorizontalGyrocompass(System):
                                                    _earth_rate(p), p.latitude)
         return {"period": period, "period_over_book": period / book, "jacobi_drift": 0.0,
                 "spin_momentum_drift": 0.0}
+
+
+# ---- the pendulous (gravity-controlled) compass ---------------------------------------------
+
+@dataclass(frozen=True)
+class PendulousParams:
+    spin: float = param(60.0, unit="rad/s", min=1.0, max=5000.0,
+                        description="absolute spin w3 of the rotor at the start; H = C w3")
+    rotor_axial_inertia: float = param(0.01, unit="kg m^2", min=1e-4, max=10.0,
+                                       description="rotor's moment C about its spin axis")
+    rotor_transverse_inertia: float = param(0.005, unit="kg m^2", min=5e-5, max=10.0,
+                                            description="rotor's moment B about a diameter")
+    case_mass: float = param(1.0, unit="kg", min=0.01, max=100.0,
+                             description="mass m of the case (rotor's mass is on the pivot)")
+    pendulous_moment: float = param(0.1, unit="kg m", min=1e-4, max=10.0,
+                                    description="m l: case mass times the depth of its centre "
+                                                "of mass below the pivot")
+    case_inertia: float = param(0.005, unit="kg m^2", min=1e-5, max=10.0,
+                                description="the case's moment about any axis through its "
+                                            "own centre of mass (isotropic)")
+    gimbal_inertia: float = param(0.002, unit="kg m^2", min=1e-5, max=10.0,
+                                  description="the azimuth gimbal's moment about any axis "
+                                              "through the pivot (isotropic)")
+    latitude: float = param(math.radians(45.0), unit="rad", min=-LATITUDE_LIMIT,
+                            max=LATITUDE_LIMIT,
+                            description="latitude lambda of the station (+-85 deg)")
+    earth_rate_scale: float = param(2750.0, unit="1", min=100.0, max=20000.0,
+                                    description="Omega / 7.2921e-5 rad/s")
+    amplitude: float = param(0.01, unit="rad", min=1e-4, max=0.1,
+                             description="initial azimuth of the spin axis from its rest, "
+                                         "started on the slow (north-seeking) mode alone")
+    tilt_damping: float = param(0.0, unit="N m s/rad", min=0.0, max=100.0,
+                                description="viscous damping c of the tilt bearing, "
+                                            "torque -c theta'")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    periods: float = param(1.5, unit="1", min=1.0, max=20.0,
+                           description="number of slow periods simulated")
+
+
+#: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone
+NUTATION_AMPLITUDE = 1e-5
+#: steps per nutation period at the default timestep: 10 (2 pi/30)^4/120 = 1.6e-4
+STEPS_PER_NUTATION = 30
+#: nutation periods the second case's fit uses
+NUTATION_WINDOW = 20
+
+
+def _compass(p: PendulousParams) -> theory.PendulousCompass:
+    b = p.rotor_transverse_inertia
+    depth = p.pendulous_moment / p.case_mass
+    swing = p.case_inertia + p.case_mass * depth**2
+    return theory.PendulousCompass(
+        spin_momentum=p.rotor_axial_inertia * p.spin,
+        case_inertias=(swing, swing + b, p.case_inertia + b),
+        gimbal_inertias=(p.gimbal_inertia,) * 3, pendulous_moment=p.pendulous_moment,
+        g=p.g, earth_rate=_earth_rate(p), latitude=p.latitude, tilt_damping=p.tilt_damping)
+
+
+def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
+    values, _ = _compass(p).modes()
+    if values.size < 2:
+        raise InputError("the nutation is overdamped at this tilt_damping: lower it")
+    return complex(values[0]), complex(values[1])
+
+
+def _book_period(p: PendulousParams) -> float:
+    return theory.pendulous_period_gyroscopic(p.rotor_axial_inertia * p.spin,
+                                              p.pendulous_moment, p.g, _earth_rate(p),
+                                              p.latitude)
+
+
+def _distortion(p: PendulousParams) -> float:
+    """|T_exact / T_book - 1|: the size of the corrections to the gyroscopic limit."""
+    slow, _ = _pendulous_modes(p)
+    return abs(2 * math.pi / slow.imag / _book_period(p) - 1)
+
+
+def _slow_amplitude_shift(p: PendulousParams) -> float:
+    """The slow period at amplitude phi0 over the linear one, gyroscopic limit: the axis
+    obeys the pendulum's phi'' = -w^2 sin(phi) (H theta' = H Omega cos(lambda) sin(phi),
+    H phi' = -m g l theta), so T/T_lin = 1 + phi0^2/16 + 11 phi0^4/3072 (7.10).
+    Applied to an undamped swing only: a damped one's amplitude decays during the run."""
+    if p.tilt_damping > 0:
+        return 1.0
+    a = p.amplitude
+    return 1 + a**2 / 16 + 11 * a**4 / 3072
+
+
+def _amplitude_term(p: PendulousParams) -> float:
+    """The error left by the amplitude correction, relative. Undamped: the pendulum-like
+    shift phi0^2/16 holds in the gyroscopic limit only, and the corrections to that limit
+    (|T/T_book - 1|, from the linearization) change it in proportion, x10; plus the next
+    term of the series, 173 phi0^6/737280. Damped (no shift applied): the amplitude decays
+    from phi0 during the run, so the shift lies between 0 and phi0^2/16 (of both the
+    frequency and the decay rate): 2 phi0^2/16."""
+    a = p.amplitude
+    if p.tilt_damping > 0:
+        return 2 * a**2 / 16
+    return SAFETY * _distortion(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
+
+
+def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
+    """RK4's phase error at the slow frequency (x10), plus :func:`_amplitude_term`."""
+    slow, _ = _pendulous_modes(p)
+    return SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p) + FLOOR
+
+
+def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
+    """RK4's phase error at the nutation frequency (x10); the nutation's amplitude (1e-5 rad)
+    shifts its period by O(1e-10)."""
+    _, fast = _pendulous_modes(p)
+    return SAFETY * rk4_phase_error(abs(fast), dt) + FLOOR
+
+
+#: at most this many samples enter a fit (every k-th sample): the fit's model is exact to
+#: second order, so thinning the samples costs nothing but speed
+FIT_SAMPLES = 3000
+
+
+def _damped_sinusoid_fit(t: np.ndarray, x: np.ndarray, rate: np.ndarray, *,
+                         harmonics: int = 3, trend: int = 0) -> dict[str, float]:
+    """Fit x(t) = c + d exp(-2 sigma t) + sum_{n=1..3} exp(-n sigma t)(a_n cos(n w t)
+    + b_n sin(n w t)) to the samples, by nonlinear least squares in (sigma, w), the rest
+    solved linearly.
+
+    The terms beyond n = 1 are those of a weakly nonlinear swing: the quadratic couplings
+    (the tilt's cos(phi) terms) give the second harmonic and a non-oscillating term, both
+    decaying as exp(-2 sigma t), the cubic ones the third harmonic. Without the harmonics
+    the fitted sigma of an undamped swing was biased by 8.5e-4 phi0 per second; without
+    the d term a damped swing's period by 1.6 phi0^2/16.
+    ``harmonics`` = 1 keeps the fundamental alone (and no d term), for a swing too small
+    to have any (the 1e-5 rad nutation). ``trend`` > 0 adds the powers t, ..., t^trend:
+    a slower motion riding under the fitted one over a short window (the slow mode under
+    the nutation).
+    Starting values from the data only: w from the spacing of the crossings of x about its
+    mean, sigma from the decay of |x'| at those crossings.
+    """
+    from scipy import optimize
+
+    times = measure.crossings(t, x, rate, level=float(np.mean(x)))
+    omega = math.pi / measure.period(times, per_crossing=1.0)
+    speeds = np.abs(np.interp(times, t, rate))
+    sigma = -float(np.polyfit(times, np.log(speeds), 1)[0]) if times.size > 2 else 0.0
+    thin = max(1, t.size // FIT_SAMPLES)
+    t0, x = t[::thin] - t[0], x[::thin]
+
+    # the d term only for a swing that decays noticeably in the run: undamped, it would
+    # duplicate the constant c
+    decays = abs(sigma) * t0[-1] > 0.05 and harmonics > 1
+
+    def basis(params: np.ndarray) -> np.ndarray:
+        s, w = params
+        columns = [np.ones_like(t0)] + ([np.exp(-2 * s * t0)] if decays else [])
+        columns += [(t0 / t0[-1]) ** k for k in range(1, trend + 1)]
+        for n in range(1, harmonics + 1):
+            envelope = np.exp(-n * s * t0)
+            columns += [envelope * np.cos(n * w * t0), envelope * np.sin(n * w * t0)]
+        return np.stack(columns, axis=1)
+
+    def residual(params: np.ndarray) -> np.ndarray:
+        design = basis(params)
+        coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
+        return design @ coefficients - x
+
+    fit = optimize.least_squares(residual, np.array([sigma, omega]), x_scale="jac",
+                                 xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
+    return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
+
+
+def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> float:
+    """The centre c of x(t) for a known sigma and w (same model as the fit, linear)."""
+    thin = max(1, t.size // FIT_SAMPLES)
+    t0, x = t[::thin] - t[0], x[::thin]
+    decays = abs(sigma) * t0[-1] > 0.05  # as in _damped_sinusoid_fit
+    columns = [np.ones_like(t0)] + ([np.exp(-2 * sigma * t0)] if decays else [])
+    for n in (1, 2, 3):
+        envelope = np.exp(-n * sigma * t0)
+        columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
+    return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
+
+
+class _PendulousBase(System):
+    """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
+    in two cases of one batched rollout, each started on its own mode alone."""
+
+    section = "7.14"
+    model_file = "gyrocompass/pendulous.xml"
+    named_elements = ("earth", "earth_spin", "station", "gimbal", "azimuth", "case", "tilt",
+                      "rotor", "spin", "azimuth_rate", "tilt_rate", "earth_rate",
+                      "rotor_rate", "key")
+
+    def check(self, p: PendulousParams) -> None:
+        _check_common(p)
+        depth = p.pendulous_moment / p.case_mass
+        if depth > 1.0:
+            raise InputError(f"pendulous_moment / case_mass = {depth:g} m: the case's centre "
+                             "would hang more than 1 m below the pivot")
+        mass, gyro, stiffness = _compass(p).linearized()
+        if np.any(np.linalg.eigvalsh(stiffness) <= 0):
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too low for earth_rate_scale = "
+                f"{p.earth_rate_scale:g} and pendulous_moment = {p.pendulous_moment:g} kg m: "
+                "the compass has no stable rest on the meridian")
+        _pendulous_modes(p)
+
+    def edit(self, spec, p: PendulousParams) -> None:  # noqa: ANN001
+        _place_station(spec, p.latitude, _earth_rate(p), p.g)
+        spec.body("rotor").inertia = [p.rotor_transverse_inertia, p.rotor_axial_inertia,
+                                      p.rotor_transverse_inertia]
+        case = spec.body("case")
+        case.mass = p.case_mass
+        case.ipos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
+        case.inertia = [p.case_inertia] * 3
+        spec.geom("pendulum").pos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
+        spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
+        spec.body("earth").inertia = [EARTH_INERTIA] * 3
+        spec.joint("tilt").damping = [p.tilt_damping, 0.0, 0.0]  # linear term only
+
+    def timestep(self, p: PendulousParams) -> float:
+        slow, fast = _pendulous_modes(p)
+        return min(2 * math.pi / abs(fast) / STEPS_PER_NUTATION,
+                   2 * math.pi / abs(slow) / STEPS_PER_PERIOD)
+
+    def duration(self, p: PendulousParams) -> float:
+        slow, _ = _pendulous_modes(p)
+        return p.periods * 2 * math.pi / slow.imag
+
+    def initial_states(self, data, p: PendulousParams):  # noqa: ANN001, ANN201
+        compass = _compass(p)
+        _, vectors = compass.modes()
+        phi_e, theta_e = compass.equilibrium()
+        rest = np.array([phi_e, theta_e, 0.0, 0.0])
+        slow = np.real(vectors[:, 0] / vectors[0, 0] * p.amplitude)
+        fast = np.real(vectors[:, 1] / vectors[1, 1] * NUTATION_AMPLITUDE)
+        omega = _earth_rate(p)
+        c, s = math.cos(p.latitude), math.sin(p.latitude)
+        for mode in (slow, fast):
+            phi, theta, phi_rate, theta_rate = rest + mode
+            data.joint("earth_spin").qvel = omega
+            data.joint("azimuth").qpos = phi
+            data.joint("azimuth").qvel = phi_rate
+            data.joint("tilt").qpos = theta
+            data.joint("tilt").qvel = theta_rate
+            # absolute spin = relative spin + the case's absolute rate about the spin axis
+            along_axis = (omega * c * math.cos(phi) * math.cos(theta)
+                          + (omega * s + phi_rate) * math.sin(theta))
+            data.joint("spin").qvel = p.spin - along_axis
+            yield
+
+    def measure(self, trajectories, p: PendulousParams) -> dict[str, float]:  # noqa: ANN001
+        slow, fast = trajectories
+        t = slow.time
+        azimuth = _damped_sinusoid_fit(t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"))
+        tilt_centre = _fit_centre(t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"])
+        # the nutation, over its first NUTATION_WINDOW periods (damping may kill it after)
+        # (or until it has decayed by e^-6). The RK4 map's modes differ from the ODE's by
+        # O(h^4), so the start excites the slow mode at that fraction of the nutation's
+        # amplitude: a quadratic in t (trend=2) takes it out of the short window
+        _, fast_mode = _pendulous_modes(p)
+        span = min(NUTATION_WINDOW * 2 * math.pi / fast_mode.imag,
+                   6 / max(-fast_mode.real, 1e-300))
+        window = fast.time <= fast.time[0] + span
+        nutation = _damped_sinusoid_fit(fast.time[window], fast.sensor("tilt")[window],
+                                        fast.sensor("tilt_rate")[window], harmonics=1,
+                                        trend=2)
+        spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
+        period = 2 * math.pi / azimuth["omega"]
+        return {
+            "period": period,
+            "period_over_book": period / _book_period(p),
+            "nutation_period": 2 * math.pi / nutation["omega"],
+            "decay_rate": azimuth["sigma"],
+            "settled_azimuth": azimuth["centre"],
+            "settled_tilt": tilt_centre,
+            "spin_momentum_drift": measure.relative_drift(spin_momentum),
+        }
+
+    def predict(self, p: PendulousParams) -> dict[str, float]:
+        slow, fast = _pendulous_modes(p)
+        phi_e, theta_e = _compass(p).equilibrium()
+        period = 2 * math.pi / slow.imag * _slow_amplitude_shift(p)
+        return {
+            "period": period,
+            "period_over_book": period / _book_period(p),
+            "nutation_period": 2 * math.pi / fast.imag,
+            "decay_rate": -slow.real,
+            "settled_azimuth": phi_e,
+            "settled_tilt": theta_e,
+            "spin_momentum_drift": 0.0,
+        }
+
+
+def _decay_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
+    whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
+    much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
+    second (x10)."""
+    slow, _ = _pendulous_modes(p)
+    magnitude = abs(slow)
+    return (SAFETY * (magnitude * dt) ** 6 / 144 / dt
+            + magnitude * _pendulous_tolerance_slow(p, dt))
+
+
+def _settled_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
+    the fit's model error counts: the motion's second-order terms, at most the amplitude
+    squared times the corrections to the gyroscopic limit (in which the mean azimuth and
+    the mean tilt are exactly the rest's), x10."""
+    return SAFETY * p.amplitude**2 * _distortion(p) + FLOOR
+
+
+PENDULOUS_QUANTITIES = (
+    Quantity("period", "s", "period of the slow north-seeking swing (damped, if damped)",
+             "relative", lambda p, dt: _pendulous_tolerance_slow(p, dt),
+             "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the corrections "
+             "times the amplitude shift phi0^2/16 the prediction applies"),
+    Quantity("period_over_book", "1", "T / 2 pi sqrt(H/(m g l Omega cos lambda))", "relative",
+             lambda p, dt: _pendulous_tolerance_slow(p, dt),
+             "as the period: the book's period is a closed form"),
+    Quantity("nutation_period", "s", "period of the fast (nutation) mode, second case",
+             "relative", lambda p, dt: _pendulous_tolerance_fast(p, dt),
+             "RK4 phase error 10 (w h)^4/120 at the nutation frequency"),
+    Quantity("decay_rate", "1/s", "sigma of the slow mode, amplitude ~ exp(-sigma t)",
+             "absolute", lambda p, dt: _decay_tolerance(p, dt),
+             "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
+             "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x10"),
+    Quantity("settled_azimuth", "rad", "azimuth the axis settles on (the fit's centre)",
+             "absolute", lambda p, dt: _settled_tolerance(p, dt),
+             "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
+             "corrections to the gyroscopic limit"),
+    Quantity("settled_tilt", "rad", "tilt the axis settles on (the fit's centre)",
+             "absolute", lambda p, dt: _settled_tolerance(p, dt),
+             "as the settled azimuth"),
+    Quantity("spin_momentum_drift", "1", "max |H - H0| / H0 from the rotor's gyro sensor",
+             "absolute", lambda p, dt: SAFETY * _earth_rate(p) * p.amplitude
+             * _pendulous_tolerance_slow(p, dt) * 2 * math.pi * p.periods / p.spin + FLOOR,
+             "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
+             "C Omega sin(phi) dphi, x10"),
+)
+
+
+@register
+class PendulousGyrocompass(_PendulousBase):
+    name = "pendulous_gyrocompass"
+    title = "Pendulous (gravity-controlled) gyrocompass"
+    tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
+    Params = PendulousParams
+    quantities = PENDULOUS_QUANTITIES
+    convergence = Convergence("nutation_period", factors=(2.0, 1.0, 0.5, 0.25),
+                              expected_order=4.0)
+    notes = (
+        "The spin axis is free in azimuth and tilt, the case hangs below the pivot. When the "
+        "axis points east of north the Earth's turning raises its north end; the pendulum's "
+        "couple m g l theta then precesses it back toward the meridian: "
+        "H phi' = -m g l theta, theta' = Omega cos(lambda) phi, "
+        "T = 2 pi sqrt(H/(m g l Omega cos(lambda))) (7.14), about the tilt "
+        "theta_e = H Omega sin(lambda)/(m g l) at which the pendulum makes the axis follow "
+        "the Earth's vertical rate. The prediction is the exact linearization (Routh's "
+        "reduced equations with the Earth's rate in full, analytic/gyrocompass.py): it adds "
+        "the Earth rate against the pendulum's precession rate, Omega cos(lambda) H/(m g l) "
+        "(T shorter by about half of it), and the slow motion's own inertia, "
+        "M_phi m g l / H^2 (T longer by half of it): at the default Earth rate (0.2 rad/s) "
+        "the book's period is 2.8 % long, at 0.05 rad/s 0.5 % short (the inertia term "
+        "wins), at 0.44 rad/s 8 % long. A second case starts on "
+        "the fast nutation mode, frequency about H/sqrt(J2 M_phi), which sets the timestep; "
+        "the convergence study follows its period (order 4; the slow period's RK4 error is "
+        "below 1e-10 at that step). At the poles the horizontal Earth rate vanishes and the "
+        "compass has no north; the period grows as 1/sqrt(cos(lambda)).")
+
+
+@dataclass(frozen=True)
+class DampedParams(PendulousParams):
+    tilt_damping: float = param(0.3, unit="N m s/rad", min=0.0, max=100.0,
+                                description="viscous damping c of the tilt bearing, "
+                                            "torque -c theta'")
+    amplitude: float = param(0.01, unit="rad", min=1e-4, max=0.1,
+                             description="initial azimuth of the spin axis from its rest, "
+                                         "started on the slow mode alone")
+    periods: float = param(1.5, unit="1", min=1.0, max=20.0,
+                           description="number of slow periods simulated")
+
+
+@register
+class DampedGyrocompass(_PendulousBase):
+    name = "damped_gyrocompass"
+    title = "Damped pendulous gyrocompass settling on north"
+    tags = ("gyroscope", "core", "damped", "rigid body", "rotating frame")
+    Params = DampedParams
+    quantities = PENDULOUS_QUANTITIES
+    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5),
+                              expected_order=4.0)
+    notes = (
+        "Viscous damping on the tilt bearing, torque -c theta', damps the north-seeking "
+        "swing (gyroscopic limit: phi'' + (c Omega cos(lambda)/H) phi' + w^2 phi = 0) and "
+        "the axis settles on the meridian, azimuth 0, at the tilt theta_e where the pendulum "
+        "precesses it with the Earth's vertical rate. The settled azimuth and tilt are "
+        "measured as the centre of a damped-sinusoid fit (so the run need not wait for the "
+        "swing to die out); the decay rate and damped period are the fit's, against the "
+        "exact linearization's eigenvalue. Tilt damping settles exactly on north; a damping "
+        "couple about the vertical proportional to the tilt (Sperry's and Anschuetz's "
+        "designs) would settle east of north by an angle proportional to tan(lambda), the "
+        "damped compass's latitude error, not modelled here. The tilt damping also damps "
+        "the nutation strongly (decay 7.5/s against 38 rad/s), so its period is fitted over "
+        "its first 6/decay seconds; the convergence study (order 4) uses steps from 4x to "
+        "1/2 of the default: below that the short window's fit leaves a floor of 1e-7.")
