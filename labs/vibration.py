@@ -843,8 +843,8 @@ class Seismometer(_BaseExcited):
 
     def measure(self, trajectories, p: SeismometerParams) -> dict[str, float]:  # noqa: ANN001
         ph = self.phasors(trajectories[0], p)
-        reading = -ph["z"] / ph["y"]
-        return {"amplitude_error": abs(reading) - 1, "phase_error": -_lag(reading)}
+        relative = ph["z"] / ph["y"]  # r^2 A e^{-i phi}; the reading is its negative
+        return {"amplitude_error": abs(relative) - 1, "phase_error": math.pi - _lag(relative)}
 
     def predict(self, p: SeismometerParams) -> dict[str, float]:
         r, z = p.frequency_ratio, p.damping_ratio

@@ -274,11 +274,14 @@ def test_isolation_points():
 
 def test_instruments_points():
     seis, acc = system("seismometer"), system("accelerometer")
+    # r = 0.05: far below its range the seismometer reads almost nothing, a lead near pi
     for result in compare.run_many(seis, [{}, {"frequency_ratio": 1.5, "damping_ratio": 0.2},
-                                          {"frequency_ratio": 10.0, "damping_ratio": 0.7}]):
+                                          {"frequency_ratio": 10.0, "damping_ratio": 0.7},
+                                          {"frequency_ratio": 0.05}]):
         assert_within(result)
     for result in compare.run_many(acc, [{}, {"frequency_ratio": 0.5, "damping_ratio": 0.05},
-                                         {"frequency_ratio": 0.05}]):
+                                         {"frequency_ratio": 0.05},
+                                         {"frequency_ratio": 8.0, "damping_ratio": 0.3}]):
         assert_within(result)
     # well above resonance the seismometer's error is small; the accelerometer's well below
     high = compare.run(seis, {"frequency_ratio": 10.0, "damping_ratio": 0.7})
