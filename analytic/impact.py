@@ -97,6 +97,23 @@ def solref_for_restitution(restitution: float, contact_time: float) -> tuple[flo
     return -k, -b
 
 
+def soft_contact_scale(impedance: float, inverse_mass: float, approximate_inverse_mass: float
+                       ) -> float:
+    """Factor s on a contact's k and b when MuJoCo's regularizer uses an approximate
+    inverse mass (dimensionless; 4.4 with MuJoCo's contact).
+
+    MuJoCo's soft constraint gives the normal relative acceleration a = A/(A + R) a_ref,
+    with A the exact inverse mass of the contact (J M^-1 J^T), R = (1 - d)/d D and D its
+    approximation from the bodies' inverse weights (for a free body 1/m, exact; for a
+    body on a hinge the mean over three directions of its centre's inverse mass). The
+    spring-dashpot a_ref = -(b x' + k x)/d then acts as s = (A/(A + R))/d times k and b:
+    the contact time shrinks by sqrt(s) and the damping ratio grows by sqrt(s).
+    s = 1 when D = A.
+    """
+    regularizer = (1 - impedance) / impedance * approximate_inverse_mass
+    return inverse_mass / (inverse_mass + regularizer) / impedance
+
+
 @dataclass(frozen=True)
 class ContactResponse:
     """One impact of MuJoCo's contact along its normal (see :func:`contact_response`)."""
