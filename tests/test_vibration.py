@@ -375,3 +375,34 @@ def test_bad_parameters_refused():
         system("damping_regimes").params({"overdamped_ratio": 1.0})
     with pytest.raises(InputError, match="damping_ratio"):
         system("free_vibration").params({"damping_ratio": 1.0})  # no oscillation to measure
+
+
+def test_midpoint_hold_has_no_phase_error_and_an_endpoint_hold_lags_by_half_a_step():
+    """Why the labs sample the force at step midpoints: the same run with the force sampled
+    at the start of each step lags by Omega h/2 (first order), the midpoint hold only by
+    RK4's and the aliasing's tiny amounts; both amplitudes are low by (Omega h)^2/24."""
+    from labs.engine.build import build_model, initial_states
+    from labs.engine.simulate import simulate
+
+    s = system("forced_vibration")
+    p = s.params({"damping_ratio": 0.1, "frequency_ratio": 0.8})
+    model = build_model(s, p)
+    dt, nstep = model.opt.timestep, round(s.duration(p) / model.opt.timestep)
+    omega = lab._forcing(p)
+    lags = {}
+    for name, offset in (("midpoint", 0.5), ("start", 0.0)):
+        force = p.force_amplitude * np.sin(omega * (np.arange(nstep) + offset) * dt)
+        traj = simulate(model, initial_states(s, model, p), nstep,
+                        controls=force.reshape(1, nstep, 1))[0]
+        window = traj.time >= traj.time[-1] - 4 * 2 * math.pi / omega
+        ratio = lab.phasor(traj.time[window], traj.sensor("x")[window], omega)
+        lags[name] = lab._lag(ratio) - theory.phase_angle(0.8, 0.1)
+    assert abs(lags["midpoint"]) < 1e-5
+    assert lags["start"] == pytest.approx(omega * dt / 2, rel=1e-3)
+
+
+def test_more_damping_isolates_worse_above_the_crossover():
+    s = system("vibration_isolation")
+    light, heavy = compare.run_many(s, [{"frequency_ratio": 3.0, "damping_ratio": 0.05},
+                                        {"frequency_ratio": 3.0, "damping_ratio": 0.5}])
+    assert light.quantities[0].simulated < heavy.quantities[0].simulated < 1
