@@ -46,6 +46,8 @@ class Invariant:
     scale: float
     scale_meaning: str
     why: str
+    #: what it is a component of ("energy", "angular momentum"): one figure each
+    family: str = ""
 
     @property
     def drift(self) -> np.ndarray:
@@ -222,7 +224,8 @@ def invariants(trajectory: Trajectory) -> Invariants:
             (max(abs(energy[0]), 1.0), "|E0| (or 1 J)")
         conserved.append(Invariant(
             "energy", "J", time, energy, scale, meaning,
-            "no active constraint, no damping, actuator, applied or fluid force, no input"))
+            "no active constraint, no damping, actuator, applied or fluid force, no input",
+            "energy"))
 
     # the reference point and axes come from the first state (joint anchors to the world
     # are fixed in space)
@@ -251,5 +254,5 @@ def invariants(trajectory: Trajectory) -> Invariants:
                 continue
             conserved.append(Invariant(
                 f"angular momentum {_axis_name(n)} about {where}", "kg m^2/s", time,
-                vectors @ n, magnitude, "the largest |L|", why))
+                vectors @ n, magnitude, "the largest |L|", why, f"angular momentum about {where}"))
     return Invariants(conserved, not_conserved)

@@ -79,26 +79,41 @@ def convergence(scales: Sequence[float], errors: Sequence[float | None], *,
         return _svg(figure)
 
 
-def invariant_drift(invariant: Invariant) -> str:
-    """(value - value0) / scale over time."""
+def invariant_drift(invariants: Sequence[Invariant]) -> str:
+    """(value - value0) / scale over time, one line per invariant (e.g. the components of
+    one angular momentum, which share their scale)."""
     with matplotlib.rc_context(_STYLE):
         figure, (ax,) = _figure(height=3.0)
-        ax.plot(invariant.time, invariant.drift, color=SIMULATED, lw=1)
+        first = invariants[0]
+        for invariant in invariants:
+            ax.plot(invariant.time, invariant.drift, lw=1, label=invariant.name,
+                    **({"color": SIMULATED} if len(invariants) == 1 else {}))
         ax.axhline(0.0, color=TOLERANCE, lw=0.8)
+        if len(invariants) > 1:
+            ax.legend(loc="best", fontsize=7)
         ax.set_xlabel("time (s)")
-        ax.set_ylabel(f"change / {invariant.scale:.4g} {invariant.unit}")
-        ax.set_title(f"{invariant.name}: drift relative to {invariant.scale_meaning}")
+        ax.set_ylabel(f"change / {first.scale:.4g} {first.unit}")
+        title = first.name if len(invariants) == 1 else first.family
+        ax.set_title(f"{title}: drift relative to {first.scale_meaning}")
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
         return _svg(figure)
+
+
+def _decimated(*arrays: np.ndarray, limit: int = 4000) -> list[np.ndarray]:
+    """Every k-th sample (and the last) so that a line has at most about ``limit`` points."""
+    n = arrays[0].shape[0]
+    if n <= limit:
+        return list(arrays)
+    index = np.unique(np.append(np.arange(0, n, int(np.ceil(n / limit))), n - 1))
+    return [a[index] for a in arrays]
 
 
 def time_history(label: str, curve: dict) -> str:
     """Simulated and predicted against time, and their difference."""
     with matplotlib.rc_context(_STYLE):
         figure, (top, bottom) = _figure(height=4.6, rows=2)
-        t = np.asarray(curve["time"], dtype=float)
-        sim = np.asarray(curve["simulated"], dtype=float)
-        pred = np.asarray(curve["predicted"], dtype=float)
+        t, sim, pred = _decimated(*(np.asarray(curve[k], dtype=float)
+                                    for k in ("time", "simulated", "predicted")))
         unit = curve.get("unit", "")
         top.plot(t, pred, "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
         top.plot(t, sim, "-", color=SIMULATED, lw=0.9, label="simulated")

@@ -223,19 +223,26 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         f"error of {conv.quantity} against the "
         f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope")
 
-    invariant_rows, not_conserved = [], []
+    invariant_rows, reasons = [], {}
     cases = run.trajectories[:MAX_CASES]
     for k, trajectory in enumerate(cases):
         label = f" (case {k + 1})" if len(cases) > 1 else ""
         found = invariants(trajectory)
-        not_conserved += [reason + label for reason in found.not_conserved]
-        for j, invariant in enumerate(found.conserved):
-            file = f"invariant_{k + 1}_{j + 1}.svg"
-            figure("invariants", file, plots.invariant_drift(invariant),
-                   f"{invariant.name}{label}: change relative to {invariant.scale_meaning} "
-                   f"({invariant.scale:.4g} {invariant.unit})")
+        for reason in found.not_conserved:
+            reasons.setdefault(reason, []).append(k + 1)
+        groups: dict[str, list] = {}  # energy; the components of the angular momentum
+        for invariant in found.conserved:
+            groups.setdefault(invariant.family, []).append(invariant)
             invariant_rows.append((invariant.name + label, invariant.why, invariant.max_drift,
-                                   file))
+                                   ""))
+        for j, group in enumerate(groups.values()):
+            first = group[0]
+            figure("invariants", f"invariant_{k + 1}_{j + 1}.svg", plots.invariant_drift(group),
+                   f"{', '.join(i.name for i in group)}{label}: change relative to "
+                   f"{first.scale_meaning} ({first.scale:.4g} {first.unit})")
+    not_conserved = [reason + (f" (cases {', '.join(map(str, where))})"
+                               if len(cases) > 1 else "")
+                     for reason, where in reasons.items()]
 
     history = _time_history(system, run, p)
     for j, (label, curve) in enumerate(sorted((history or {}).items())):
