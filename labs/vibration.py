@@ -217,14 +217,16 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     # twice in a log ratio
     crossing = interp / math.pi
     decrement = SAFETY * _free_decrement_error(p, dt) + 2 * interp + FLOOR
-    zeta_per_delta = 4 * math.pi**2 / (4 * math.pi**2 + theory.log_decrement(
-        p.damping_ratio) ** 2) ** 1.5
+    delta = theory.log_decrement(p.damping_ratio)
+    zeta_per_delta = 4 * math.pi**2 / (4 * math.pi**2 + delta**2) ** 1.5
     times = np.linspace(0, p.periods * 2 * math.pi / wd, 4001)
     ex, _ = rk4_response_error(times, p.initial_displacement, p.initial_velocity, w,
                                p.damping_ratio, dt)
     return {
         "damped_frequency": SAFETY * abs(wd_h - wd) / wd + crossing + FLOOR,
-        "natural_frequency": SAFETY * abs(w_h - w) / w + crossing + decrement + FLOOR,
+        # w_n = w_d sqrt(1 + (delta/2 pi)^2): d ln w_n = d ln w_d + delta/(4 pi^2 + delta^2) d delta
+        "natural_frequency": SAFETY * abs(w_h - w) / w + crossing + FLOOR
+        + delta / (4 * math.pi**2 + delta**2) * decrement,
         "log_decrement": decrement,
         "damping_ratio": zeta_per_delta * decrement,
         "response_error": SAFETY * float(np.max(np.abs(ex))) / _free_amplitude(p) + FLOOR,
