@@ -428,3 +428,78 @@ def disk_soft_steady_circle(mass: float, axial_inertia: float, diametral_inertia
         creep = -((1 - d) / d / impratio * radial_force + radial_accel) / damping
         result.update(creep=creep, power=mass * radial_force * creep)
     return result
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def rolling_ellipsoid_rhs(state: np.ndarray, mass: float, inertia: np.ndarray,
+                          semi_axes: np.ndarray, lift: float, g: float) -> np.ndarray:
+    """Equations of motion of a rigid ellipsoid rolling without slip on the plane z = 0
+    (Newton-Euler about the centre G, the contact force eliminated), 7.15-7.16 written
+    for any convex body of this shape rather than the thin disk's reduced equations.
+
+    state: the rotation matrix R (9, row-major) and the angular velocity w (3), world
+    frame. The contact point is the ellipsoid's lowest point, d = R p + lift z with
+    p = -E^2 z_b / |E z_b| (E = diag(semi_axes), z_b = R^T z), raised by ``lift`` (a soft
+    contact's x/2). Rolling: v_G = -w x d, so a_G = -w' x d - w x d'. Moments about G:
+
+    (I_w + m (|d|^2 1 - d d^T)) w' = -w x I_w w + m d x (g z - w x d'),
+
+    with I_w = R diag(inertia) R^T. The centre's position is not needed.
+    """
+    rotation = state[:9].reshape(3, 3)
+    omega = state[9:]
+    up = np.array([0.0, 0.0, 1.0])
+    e2 = semi_axes**2
+    z_body = rotation.T @ up
+    norm = math.sqrt(float(np.sum(e2 * z_body**2)))
+    p = -e2 * z_body / norm
+    d = rotation @ p + lift * up
+    z_body_rate = -rotation.T @ np.cross(omega, up)
+    jac = -np.diag(e2) / norm + np.outer(e2 * z_body, e2 * z_body) / norm**3
+    d_rate = np.cross(omega, rotation @ p) + rotation @ (jac @ z_body_rate)
+    inertia_world = rotation @ np.diag(inertia) @ rotation.T
+    matrix = inertia_world + mass * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+    rhs = -np.cross(omega, inertia_world @ omega) + mass * np.cross(
+        d, g * up - np.cross(omega, d_rate))
+    omega_rate = np.linalg.solve(matrix, rhs)
+    rotation_rate = _skew(omega) @ rotation
+    return np.concatenate([rotation_rate.ravel(), omega_rate])
+
+
+def rolling_disk_wobble_numeric(mass: float, axial_inertia: float, diametral_inertia: float,
+                                g: float, spin: float, radius: float, half_thickness: float,
+                                lift: float = 0.0, periods: int = 3) -> float:
+    """Wobble frequency [rad/s] of an upright ellipsoid-rimmed disk rolling straight at
+    spin w (7.16), from :func:`rolling_ellipsoid_rhs` integrated with scipy (DOP853,
+    rtol 1e-9) after a tilt-rate kick of 1e-7 rad/s (linear: amplitude ~1e-8 rad): the
+    mean spacing of the tilt's upward zero crossings. For a sharp rim (half_thickness -> 0)
+    and lift 0 it is :func:`disk_wobble_frequency`.
+    """
+    from scipy import integrate
+
+    semi_axes = np.array([radius, radius, half_thickness])
+    inertia = np.array([diametral_inertia, diametral_inertia, axial_inertia])
+    # upright, axis along x, rolling toward +y: body axes (forward y, up z, axis x)
+    rotation = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    omega = np.array([-spin, 1e-7, 0.0])
+    guess = max(disk_wobble_frequency(radius, mass, axial_inertia, diametral_inertia, g, spin),
+                1e-3)
+
+    def tilt(_t: float, y: np.ndarray) -> float:
+        return y[8]  # z component of the body's z axis (the disk's axis): sin(tilt)
+
+    tilt.direction = 1.0
+    solution = integrate.solve_ivp(
+        lambda t, y: rolling_ellipsoid_rhs(y, mass, inertia, semi_axes, lift, g),
+        (0.0, (periods + 0.6) * 2 * math.pi / guess),
+        np.concatenate([rotation.ravel(), omega]), method="DOP853", rtol=1e-9, atol=1e-14,
+        events=tilt)
+    crossings = solution.t_events[0]
+    crossings = crossings[crossings > 1e-9]
+    if crossings.size < 2:
+        raise ValueError("no wobble: the disk is not above its critical spin")
+    period = float(np.polyfit(np.arange(crossings.size), crossings, 1)[0])
+    return 2 * math.pi / period

@@ -529,6 +529,9 @@ NOTES_CIRCLE = (
 
 #: half-thickness b of the ellipsoid rim (models/rolling/disk.xml)
 RIM_HALF_THICKNESS = 0.002
+#: the disk is the dearest model per step (RK4): 10 steps per contact time constant gave
+#: the same wobble frequency as 20 to 1e-8 and the same circle to 1e-7 (measured)
+DISK_STEPS_PER_TIMECONST = 10
 
 
 def _edit_disk(spec: mujoco.MjSpec, p) -> None:  # noqa: ANN001
@@ -697,7 +700,7 @@ class RollingDiskCircle(System):
         _edit_disk(spec, p)
 
     def timestep(self, p: DiskCircleParams) -> float:
-        return p.contact_timeconst / STEPS_PER_TIMECONST
+        return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
 
     def duration(self, p: DiskCircleParams) -> float:
         return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
@@ -750,3 +753,278 @@ class RollingDiskCircle(System):
         return {"precession_rate": soft["precession_rate"], "path_radius": soft["path_radius"],
                 "spin": soft["spin"], "depth": soft["depth"], "power": soft["power"],
                 "precession_rigid_ratio": 1.0, "precession_textbook_ratio": 1.0}
+
+
+# ---- stability of the upright rolling disk (7.16) ----------------------------------------
+
+#: a sweep case counts as fallen when its tilt passes this (rad). A stable case wobbles
+#: with the kick's linear amplitude theta'0/lambda (0.028 rad at 1.02 critical for a kick
+#: of 0.05 rad/s); below critical the disk does not lie down but leans into a circle of
+#: tilt about 1.5 sqrt(1 - w/w_c) rad (measured: 0.22 at 0.98), so 0.1 rad separates the
+#: two everywhere except within about 0.4% below critical
+FALLEN_TILT = 0.1
+
+NOTES_STABILITY = (
+    "Textbook (7.16): upright straight rolling of a thin disk is stable above the critical "
+    "spin w^2 = m g a A/(C (C + m a^2)) = g/(3a) (5.72 rad/s for a = 0.1 m); above it the "
+    "tilt wobbles at lambda^2 = [C (C + m a^2) w^2 - A m g a]/(A (A + m a^2)). The lab "
+    "kicks an upright disk (tilt rate theta'0) at a sweep of spins in one batched run: "
+    "below critical the disk does not fall flat but leans over into a circle (tilt about "
+    "1.5 sqrt(1 - w/w_c) rad), above it the tilt stays at the linear theta'0/lambda; the "
+    "simulated threshold lies between the two bracketing spins. `dynlab diagram` draws "
+    "the maximum tilt against spin with the analytic threshold. The wobble frequency is "
+    "compared with the contact-aware value: the equations of a rolling ellipsoid (the "
+    "model's rim, a, a, 2 mm) integrated with scipy, with the soft contact point raised "
+    "by x/2. The rounded rim raises lambda by 9.7e-5, the soft contact lowers it by "
+    "1.03e-4 at tc = 10 ms (shrinking as tc^2): at the defaults they nearly cancel and "
+    "the simulation sits 5.6e-6 below the textbook's 12.7091 rad/s. A start state that "
+    "is not rolling (the kick without the centre's matching sideways velocity) costs a "
+    "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling.")
+
+
+@dataclass(frozen=True)
+class DiskStabilityParams:
+    spin: float = param(10.0, unit="rad/s", min=1.0, max=100.0,
+                        description="spin w of the case whose wobble is measured")
+    kick: float = param(0.1, unit="rad/s", min=1e-3, max=0.5,
+                        description="initial tilt rate theta'0 of the sweep's cases")
+    wobble_kick: float = param(0.01, unit="rad/s", min=1e-4, max=0.5,
+                               description="initial tilt rate of the wobble case (small: "
+                                           "linear)")
+    radius: float = param(0.1, unit="m", min=0.02, max=0.5, description="disk radius a")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="disk mass m")
+    mu: float = param(1.0, unit="1", min=0.1, max=2.0, description="coefficient of friction")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    contact_timeconst: float = param(0.01, unit="s", min=5e-4, max=0.05,
+                                     description="contact time constant tc (solref[0])")
+    sweep_low: float = param(0.62, unit="1", min=0.1, max=1.0,
+                             description="lowest spin of the sweep, over the critical spin")
+    sweep_high: float = param(1.42, unit="1", min=1.0, max=5.0,
+                              description="highest spin of the sweep, over the critical spin")
+    sweep_points: float = param(10, unit="1", min=3, max=200,
+                                description="number of spins in the sweep")
+    duration_s: float = param(1.5, unit="s", min=0.5, max=30.0,
+                              description="time simulated (every case)")
+
+
+def _critical_spin(p: DiskStabilityParams) -> float:
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    return theory.disk_critical_spin(p.radius, p.mass, axial, diametral, p.g)
+
+
+def _sweep_spins(p: DiskStabilityParams) -> np.ndarray:
+    return _critical_spin(p) * np.linspace(p.sweep_low, p.sweep_high, round(p.sweep_points))
+
+
+def _wobble(p: DiskStabilityParams, spin: float) -> float:
+    """The textbook's lambda (thin sharp disk, rigid contact); negative: growth rate."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    return theory.disk_wobble_frequency(p.radius, p.mass, axial, diametral, p.g, spin)
+
+
+def _wobble_rim(p: DiskStabilityParams, soft: bool) -> float:
+    """lambda of the model's ellipsoid rim, rigid or with the soft contact point's lift."""
+    lift = _disk_depth(p) / 2 if soft else 0.0
+    return _wobble_ellipsoid(p.mass, p.radius, p.g, p.spin, lift)
+
+
+@lru_cache(maxsize=64)
+def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: float) -> float:
+    axial, diametral = theory.thin_disk_inertia(mass, radius)
+    return theory.rolling_disk_wobble_numeric(mass, axial, diametral, g, spin, radius,
+                                              RIM_HALF_THICKNESS, lift)
+
+
+def _detection_spin(p: DiskStabilityParams) -> float:
+    """The highest spin below critical at which the sweep still sees the disk fall: the
+    linear tilt theta'0 sinh(mu T)/mu must reach FALLEN_TILT within the run, mu the growth
+    rate (7.16, below critical lambda^2 < 0)."""
+    from scipy import optimize
+
+    critical = _critical_spin(p)
+
+    def reach(spin: float) -> float:
+        growth = max(-_wobble(p, spin), 1e-12)
+        return p.kick * math.sinh(growth * p.duration_s) / growth - FALLEN_TILT
+
+    top = critical * (1 - 1e-9)
+    if reach(top) > 0:
+        return critical
+    return float(optimize.brentq(reach, 1e-6 * critical, top))
+
+
+def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
+    """Relative: the sweep's half step, plus how far below critical a fall goes unseen."""
+    spins = _sweep_spins(p)
+    critical = _critical_spin(p)
+    return ((spins[1] - spins[0]) / 2 + (critical - _detection_spin(p))) / critical
+
+
+def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
+    """Relative: the wobble's nonlinearity, 10 (theta'0/lambda)^2, and the soft contact's
+    second order, 2 (x/a)^2 (the depth itself oscillates with the wobble: measured
+    2.2e-6 at the defaults, 1.1e-5 at tc = 20 ms), over the frequency fit's 1e-7."""
+    amplitude = p.wobble_kick / _wobble(p, p.spin)
+    return 10 * amplitude**2 + 2 * (_disk_depth(p) / p.radius) ** 2 + 1e-7
+
+
+@register
+class RollingDiskStability(System):
+    name = "rolling_disk_stability"
+    title = "Stability of the upright rolling disk"
+    section = "7.16"
+    tags = ("rolling", "contact", "core", "rigid body", "gyroscopic", "stability")
+    model_file = "rolling/disk.xml"
+    Params = DiskStabilityParams
+    integrator = "RK4"
+    named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
+    notes = NOTES_STABILITY
+    quantities = (
+        Quantity("critical_spin", "rad/s", "midway between the fastest disk of the sweep "
+                 "that fell (tilt > 0.1 rad) and the slowest that stayed up", "relative",
+                 _threshold_tolerance,
+                 "half the sweep's step, plus the spins just below critical whose slow "
+                 "fall (growth rate mu) does not reach 0.1 rad within the run"),
+        Quantity("wobble_frequency", "rad/s", "frequency of the tilt at `spin`, against the "
+                 "rolling ellipsoid's with the soft contact point (scipy)", "relative",
+                 _wobble_tolerance,
+                 "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order "
+                 "2 (x/a)^2"),
+        Quantity("wobble_rigid_ratio", "1", "lambda over the rigid contact's on the same "
+                 "rim: the soft contact's own gap", "relative",
+                 lambda p, dt: 1.2 * abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
+                 + _wobble_tolerance(p, dt),
+                 "the closed-form gap (contact point raised x/2), x1.2"),
+        Quantity("wobble_textbook_ratio", "1", "lambda over the textbook's thin sharp disk",
+                 "relative",
+                 lambda p, dt: 1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1)
+                 + _wobble_tolerance(p, dt),
+                 "the gap of rounded rim and soft contact together, x1.2"),
+    )
+    convergence = Convergence("wobble_rigid_ratio", factors=(2.0, 1.0, 0.5), expected_order=2.0,
+                              parameter="contact_timeconst")
+
+    def check(self, p: DiskStabilityParams) -> None:
+        critical = _critical_spin(p)
+        if p.spin <= 1.05 * critical:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s must exceed the critical spin {critical:.4g} rad/s "
+                "by 5% for a wobble to measure (below it the upright disk falls)")
+        if p.sweep_high <= p.sweep_low:
+            raise InputError(f"sweep_high = {p.sweep_high:g} must exceed sweep_low = "
+                             f"{p.sweep_low:g}")
+        if _disk_depth(p) > MAX_PENETRATION_RATIO * p.radius:
+            raise InputError(
+                f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
+                f"{p.radius:g} m")
+
+    def edit(self, spec: mujoco.MjSpec, p: DiskStabilityParams) -> None:
+        _edit_disk(spec, p)
+
+    def timestep(self, p: DiskStabilityParams) -> float:
+        return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
+
+    def duration(self, p: DiskStabilityParams) -> float:
+        return p.duration_s
+
+    def initial_states(self, data: mujoco.MjData, p: DiskStabilityParams):  # noqa: ANN201
+        """One case per spin of the sweep, then the wobble case at ``spin``: the disk
+        upright, rolling toward +y on the radius r_c = a - x/2, tilting at the kick."""
+        depth = _disk_depth(p)
+        rolling_radius = theory.effective_radius(p.radius, depth)
+        centre, rotation = _disk_pose(p.radius, 0.0, depth)
+        axis, forward = rotation[:, 2], rotation[:, 0]
+        cases = [(spin, p.kick) for spin in _sweep_spins(p)] + [(p.spin, p.wobble_kick)]
+        for spin, kick in cases:
+            joint = data.joint("disk")
+            joint.qpos[:3] = centre
+            joint.qpos[3:] = _quat(rotation)
+            angular = -spin * axis + kick * forward
+            # rolling: the contact point (r_c below the centre) is at rest, v = -w x d;
+            # without the kick's sideways share the start would cost a friction impulse
+            contact = np.array([0.0, 0.0, -rolling_radius])
+            joint.qvel[:3] = -np.cross(angular, contact)
+            joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
+            yield
+
+    @staticmethod
+    def _tilts(trajectories) -> list[np.ndarray]:  # noqa: ANN001
+        return [np.arcsin(np.clip(tr.sensor("disk_axis")[:, 2], -1, 1)) for tr in trajectories]
+
+    def _threshold(self, spins: np.ndarray, max_tilts: np.ndarray) -> float:
+        fallen = max_tilts > FALLEN_TILT
+        if fallen.all() or not fallen.any():
+            raise ValueError("the sweep has no threshold: every case fell or none did")
+        last_fall = spins[np.flatnonzero(fallen)[-1]]
+        first_stand = spins[np.flatnonzero(~fallen)[0]]
+        if first_stand < last_fall:
+            raise ValueError("the sweep's falls are not below its stable cases")
+        return float((last_fall + first_stand) / 2)
+
+    def measure(self, trajectories, p: DiskStabilityParams) -> dict[str, float]:  # noqa: ANN001
+        from labs.engine import measure
+
+        _check_step(trajectories[0].timestep, p.contact_timeconst)
+        tilts = self._tilts(trajectories)
+        max_tilts = np.array([np.max(np.abs(t)) for t in tilts[:-1]])
+        wobble = float(measure.frequencies(trajectories[-1].time, tilts[-1], 1)[0][0])
+        return {"critical_spin": self._threshold(_sweep_spins(p), max_tilts),
+                "wobble_frequency": wobble,
+                "wobble_rigid_ratio": wobble / _wobble_rim(p, False),
+                "wobble_textbook_ratio": wobble / _wobble(p, p.spin)}
+
+    def predict(self, p: DiskStabilityParams) -> dict[str, float]:
+        return {"critical_spin": _critical_spin(p), "wobble_frequency": _wobble_rim(p, True),
+                "wobble_rigid_ratio": 1.0, "wobble_textbook_ratio": 1.0}
+
+    def diagram(self, path: str, *, progress=None) -> dict:  # noqa: ANN001
+        """The stability diagram: the sweep's maximum tilt against spin, one batched run
+        through the engine at the defaults, written as PNG or SVG by ``path``'s suffix.
+
+        Returns the spins [rad/s], the maximum tilts [rad], the analytic and simulated
+        thresholds [rad/s] and the linear theory's tilt theta'0/lambda above critical.
+        """
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from matplotlib import pyplot as plt
+
+        from labs.engine import compare
+
+        suffix = str(path).rsplit(".", 1)[-1].lower()
+        if suffix not in ("png", "svg"):
+            raise InputError(f"diagram file {path!r} must end in .png or .svg")
+        if progress:
+            progress(f"{self.name}: sweep")
+        result = compare.run(self)
+        p = self.params({k: v for k, v in result.parameters.items()})
+        spins = _sweep_spins(p)
+        tilts = self._tilts(result.trajectories)
+        max_tilts = np.array([np.max(np.abs(t)) for t in tilts[:-1]])
+        critical = _critical_spin(p)
+        simulated = self._threshold(spins, max_tilts)
+        dense = np.linspace(spins[0], spins[-1], 400)
+        linear = np.array([p.kick / _wobble(p, w) if _wobble(p, w) > 0 else np.nan
+                           for w in dense])
+        figure, axes = plt.subplots(figsize=(7, 4.5))
+        axes.semilogy(spins, max_tilts, "o", label="simulated: maximum tilt")
+        axes.semilogy(dense, linear, "-", lw=1, label="linear theory: theta'0 / lambda")
+        axes.axvline(critical, color="k", ls="--",
+                     label=f"analytic threshold sqrt(g/3a) = {critical:.3f} rad/s")
+        axes.axvline(simulated, color="C3", ls=":",
+                     label=f"simulated threshold {simulated:.3f} rad/s")
+        axes.axhline(FALLEN_TILT, color="0.6", lw=0.8)
+        axes.set_xlabel("spin w (rad/s)")
+        axes.set_ylabel("maximum tilt (rad)")
+        axes.set_title("Upright rolling disk (Housner & Hudson 7.16)")
+        axes.legend(fontsize=8)
+        figure.tight_layout()
+        figure.savefig(path)
+        plt.close(figure)
+        return {"system": self.name, "spins": spins.tolist(), "max_tilts": max_tilts.tolist(),
+                "fallen_tilt": FALLEN_TILT, "analytic_threshold": critical,
+                "simulated_threshold": simulated,
+                "linear_max_tilt": [None if math.isnan(v) else float(v) for v in
+                                    (p.kick / _wobble(p, w) if _wobble(p, w) > 0 else math.nan
+                                     for w in spins)],
+                "path": str(path)}
