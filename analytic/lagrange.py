@@ -272,3 +272,34 @@ def orbit_period(energy: float, mass: float, length: float, g: float) -> float:
         return float("inf")
     omega0 = np.sqrt(g / length)
     return float(2 * special.ellipk(1 / k2) / (np.sqrt(k2) * omega0))
+
+
+# ---- closed-form motions (for the 3-D view's ghosts and the report's time histories) ------
+
+
+def linear_free_response(mass_matrix: np.ndarray, stiffness_matrix: np.ndarray,
+                         q0: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Free motion from rest at q0 of M q'' + K q = 0 by principal modes (9.9):
+    q(t) = sum_j phi_j cos(w_j t) phi_j^T M q0, phi M-orthonormal; (n, ndof)."""
+    omegas, shapes = principal_modes(mass_matrix, stiffness_matrix)
+    weights = shapes.T @ mass_matrix @ np.asarray(q0, dtype=float)
+    t = np.asarray(t, dtype=float)
+    return (np.cos(np.outer(t, omegas)) * weights) @ shapes.T
+
+
+def coupled_beat_response(omega1: float, omega2: float, amplitude: float,
+                          t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Linear coupled pendulums released at rest with theta1 = A, theta2 = 0 (9.5):
+    theta1 = (A/2)(cos w1 t + cos w2 t), theta2 = (A/2)(cos w1 t - cos w2 t)  [rad]."""
+    t = np.asarray(t, dtype=float)
+    first, second = np.cos(omega1 * t), np.cos(omega2 * t)
+    return amplitude / 2 * (first + second), amplitude / 2 * (first - second)
+
+
+def absorber_steady_motion(m1: float, k1: float, m2: float, k2: float, stroke: float,
+                           omega: float, t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Shaker y = Y sin(W t) driving m1 through k1 (F0 = k1 Y) with the absorber on it:
+    the steady motion y, x1 = X1 sin(W t), x2 = X2 sin(W t)  [m] (9.12)."""
+    x1, x2 = absorber_steady_state(m1, k1, m2, k2, k1 * stroke, omega)
+    phase = np.sin(omega * np.asarray(t, dtype=float))
+    return stroke * phase, x1 * phase, x2 * phase

@@ -28,7 +28,7 @@ from analytic import lagrange as theory
 from analytic import pendulum as pendulum_theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.overlays import Trail
+from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.pendulum import SAFETY, rk4_energy_drift, rk4_phase_error
 
@@ -57,6 +57,12 @@ def _fit_frequencies(t: np.ndarray, signals: np.ndarray, count: int,
     per_period = 2 * math.pi / (fastest * (t[1] - t[0]))
     stride = max(1, min(math.ceil(t.size / FIT_SAMPLES), int(per_period / SAMPLES_PER_PERIOD)))
     return measure.frequencies(t[::stride], signals[::stride], count)
+
+
+def _leading(inside: np.ndarray) -> slice:
+    """The samples before ``inside`` first turns False (the first stretch only)."""
+    outside = np.flatnonzero(~inside)
+    return slice(0, int(outside[0]) if outside.size else inside.size)
 
 
 def _frequency_from_crossings(t: np.ndarray, x: np.ndarray, rate: np.ndarray,
@@ -182,9 +188,8 @@ def _growth_stiffness(theta: np.ndarray, theta_acc: np.ndarray, window: float) -
     """d theta''/d theta at the bottom (1/s^2), from the run's points while |theta| is
     below ``window``: theta'' is odd in theta, so theta''/theta is a series in theta^2
     whose value at 0 is the slope (a Chebyshev fit of degree 6 in theta^2)."""
-    outside = np.flatnonzero(np.abs(theta) > window)
-    stop = int(outside[0]) if outside.size else theta.size
-    theta, theta_acc = theta[:stop], theta_acc[:stop]
+    early = _leading(np.abs(theta) <= window)
+    theta, theta_acc = theta[early], theta_acc[early]
     fit = np.polynomial.Chebyshev.fit(theta**2, theta_acc / theta, GROWTH_FIT_DEGREE,
                                       domain=[0.0, window**2])
     return float(fit(0.0))
@@ -201,7 +206,9 @@ class SpinningHoop(System):
     named_elements = ("hoop", "spin", "bead_arm", "bead", "axle", "theta", "theta_rate",
                       "spin_rate", "bead_angacc", "hoop_yaxis", "bead_pos")
     overlays = (Trail(site="bead", name="bead_path", role="bob",
-                      description="the bead's path in space: a curve on the spinning hoop"),)
+                      description="the bead's path in space: a curve on the spinning hoop"),
+                Ghost("linear_ghost", role="marker", opacity=0.3,
+                      description="steady spin and the linearized oscillation about theta0"))
     notes = ("A bead slides without friction on a hoop of radius R turning at a constant "
              "rate w about its vertical diameter. Lagrange's equation "
              "theta'' = sin(theta) (w^2 cos(theta) - g/R) has the equilibria theta = 0 and pi, "
@@ -294,6 +301,28 @@ class SpinningHoop(System):
         data.joint("spin").qvel = fast  # the bottom above the bifurcation: unstable
         data.joint("bead").qpos = p.amplitude
         yield
+
+    def analytic_qpos(self, p: HoopParams, t: np.ndarray) -> np.ndarray:
+        """Case 0: phi = w t, theta = theta0 + offset cos(Omega t) (linearized)."""
+        fast, _ = _hoop_spins(p)
+        theta0 = theory.hoop_off_axis_angle(p.radius, p.g, fast)
+        omega = _hoop_frequencies(p)[0]
+        return np.stack([fast * t, theta0 + p.amplitude * np.cos(omega * t)], axis=1)
+
+    def time_history(self, trajectories: list, p: HoopParams) -> dict:
+        steady, _, unstable = trajectories[:3]
+        fast, _ = _hoop_spins(p)
+        early = _leading(np.abs(unstable.sensor("theta")) < _growth_window(p))
+        growth = theory.hoop_bottom_growth_rate(p.radius, p.g, fast)
+        return {
+            "theta_off_axis": {"time": steady.time, "simulated": steady.sensor("theta"),
+                               "predicted": self.analytic_qpos(p, steady.time)[:, 1],
+                               "unit": "rad"},
+            "theta_unstable_bottom": {
+                "time": unstable.time[early], "simulated": unstable.sensor("theta")[early],
+                "predicted": p.amplitude * np.cosh(growth * unstable.time[early]),
+                "unit": "rad"},
+        }
 
     def measure(self, trajectories: list, p: HoopParams) -> dict[str, float]:
         results = []
@@ -402,7 +431,9 @@ class CoupledPendulums(System):
                       "spring", "support", "theta_left", "rate_left", "theta_right",
                       "rate_right", "spring_length")
     overlays = (Trail(site="left_bob", name="left_path", role="bob"),
-                Trail(site="right_bob", name="right_path", role="bob_secondary"))
+                Trail(site="right_bob", name="right_path", role="bob_secondary"),
+                Ghost("linear_ghost", role="marker", opacity=0.3,
+                      description="the linear beat (A/2)(cos w1 t +- cos w2 t)"))
     notes = ("Two equal pendulums joined by a spring k at a distance a below the pivots. "
              "Linearized, M = m L^2 I and K = [[m g L + k a^2, -k a^2], [-k a^2, "
              "m g L + k a^2]]: the principal modes are in phase, w1 = sqrt(g/L) (the spring "
@@ -476,6 +507,18 @@ class CoupledPendulums(System):
             data.joint("left_pivot").qpos = p.amplitude
             data.joint("right_pivot").qpos = right
             yield
+
+    def analytic_qpos(self, p: CoupledParams, t: np.ndarray) -> np.ndarray:
+        """Case 0 (the view's beat) as the linear theory draws it."""
+        return np.stack(theory.coupled_beat_response(*_coupled_omegas(p), p.view_amplitude, t),
+                        axis=1)
+
+    def time_history(self, trajectories: list, p: CoupledParams) -> dict:
+        beat = trajectories[3]
+        left, right = theory.coupled_beat_response(*_coupled_omegas(p), p.amplitude, beat.time)
+        return {side: {"time": beat.time, "simulated": beat.sensor(f"theta_{side}"),
+                       "predicted": exact, "unit": "rad"}
+                for side, exact in (("left", left), ("right", right))}
 
     def measure(self, trajectories: list, p: CoupledParams) -> dict[str, float]:
         _, in_phase, opposed, beat = _cases(trajectories, 4)
@@ -574,8 +617,11 @@ class SpringChain(System):
     model_file = "lagrange/chain.xml"
     Params = ChainParams
     named_elements = ("mass1", "mass2", "mass3", "q1", "q2", "q3", "end_spring", "wall",
-                      "far_wall", "x1", "x2", "x3")
-    overlays = (Trail(site="mass3", name="end_path", role="marker"),)
+                      "far_wall", "x1", "x2", "x3", "spring1_visual", "spring2_visual",
+                      "spring3_visual")
+    overlays = (Trail(site="mass3", name="end_path", role="marker"),
+                Ghost("modal_ghost", role="marker", opacity=0.3,
+                      description="the sum of the three principal modes (9.9)"))
     notes = ("Wall - k1 - m1 - k2 - m2 - k3 - m3 (- k4 - wall). MuJoCo's generalized "
              "coordinates are the relative displacements q_i = x_i - x_(i-1) (each slide joint "
              "sits in the previous mass's body), in which each spring is the joint's own "
@@ -631,6 +677,8 @@ class SpringChain(System):
             spec.body(f"mass{i}").mass = mass
             spec.joint(f"q{i}").stiffness = [spring, 0, 0]
         spec.tendon("end_spring").stiffness = [p.k4, 0, 0]
+        if p.k4 == 0:  # a free end: no spring to draw to the far wall
+            spec.delete(spec.tendon("spring4_visual"))
 
     def timestep(self, p: ChainParams) -> float:
         return 2 * math.pi / _chain_modes(p)[0][-1] / CHAIN_STEPS_PER_PERIOD
@@ -641,6 +689,17 @@ class SpringChain(System):
     def initial_states(self, data: mujoco.MjData, p: ChainParams):  # noqa: ANN201
         data.joint("q3").qpos = p.amplitude  # x3 = q1 + q2 + q3 = A, x1 = x2 = 0
         yield
+
+    def analytic_qpos(self, p: ChainParams, t: np.ndarray) -> np.ndarray:
+        """Relative coordinates q(t) from the pluck, by principal modes."""
+        return theory.linear_free_response(*_chain_matrices(p), np.array([0, 0, p.amplitude]), t)
+
+    def time_history(self, trajectories: list, p: ChainParams) -> dict:
+        traj = trajectories[0]
+        absolute = np.cumsum(self.analytic_qpos(p, traj.time), axis=1)
+        simulated = np.cumsum(traj.qpos, axis=1)
+        return {f"x{i + 1}": {"time": traj.time, "simulated": simulated[:, i],
+                              "predicted": absolute[:, i], "unit": "m"} for i in range(3)}
 
     def measure(self, trajectories: list, p: ChainParams) -> dict[str, float]:
         (traj,) = _cases(trajectories, 1)
@@ -761,9 +820,11 @@ class VibrationAbsorber(System):
     model_file = "lagrange/absorber.xml"
     Params = AbsorberParams
     named_elements = ("shaker", "main", "absorber", "base_x", "main_pos", "absorber_pos",
-                      "main_vel")
+                      "main_vel", "main_spring_visual", "absorber_spring_visual")
     overlays = (Trail(site="main", name="main_path", role="body"),
-                Trail(site="absorber", name="absorber_path", role="body_secondary"))
+                Trail(site="absorber", name="absorber_path", role="body_secondary"),
+                Ghost("steady_ghost", role="marker", opacity=0.3,
+                      description="the steady state X1 sin(W t), X2 sin(W t)"))
     notes = ("A main mass m1 on a spring k1, driven by F0 sin(W t), carries an absorber m2 on "
              "k2. In steady state X1 = F0 (k2 - m2 W^2)/D, X2 = F0 k2/D, "
              "D = (k1 + k2 - m1 W^2)(k2 - m2 W^2) - k2^2: tuned, k2/m2 = W^2, the main mass "
@@ -848,6 +909,25 @@ class VibrationAbsorber(System):
         data.joint("main").qpos = y
         data.joint("absorber").qpos = -y
         yield
+
+    def _steady_motion(self, p: AbsorberParams, t: np.ndarray) -> tuple[np.ndarray, ...]:
+        m1, k1, m2, k2, omega = _absorber_system(p)
+        return theory.absorber_steady_motion(m1, k1, m2, k2, p.shaker_amplitude, omega, t)
+
+    def analytic_qpos(self, p: AbsorberParams, t: np.ndarray) -> np.ndarray:
+        """Case 0 in the joints' relative coordinates: y, x1 - y, x2 - x1."""
+        y, x1, x2 = self._steady_motion(p, t)
+        return np.stack([y, x1 - y, x2 - x1], axis=1)
+
+    def time_history(self, trajectories: list, p: AbsorberParams) -> dict:
+        forced = trajectories[0]
+        _, x1, x2 = self._steady_motion(p, forced.time)
+        simulated = {name: forced.sensor(f"{name}_pos")[:, 0] - forced.sensor(f"{name}_pos")[0, 0]
+                     for name in ("main", "absorber")}
+        return {"x_main": {"time": forced.time, "simulated": simulated["main"],
+                           "predicted": x1, "unit": "m"},
+                "x_absorber": {"time": forced.time, "simulated": simulated["absorber"],
+                               "predicted": x2, "unit": "m"}}
 
     def measure(self, trajectories: list, p: AbsorberParams) -> dict[str, float]:
         forced, free = _cases(trajectories, 2)
@@ -984,7 +1064,9 @@ class PortraitPendulum(System):
     model_file = "pendulum/simple.xml"
     Params = PortraitParams
     named_elements = ("pendulum", "pivot", "rod", "bob", "theta", "theta_rate", "bob_pos")
-    overlays = (Trail(site="bob", name="bob_path", role="bob"),)
+    overlays = (Trail(site="bob", name="bob_path", role="bob"),
+                Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="the exact libration (Jacobi sn) of the first orbit"))
     notes = ("The pendulum in Hamilton's variables q = theta, p = m L^2 theta': "
              "H = p^2/(2 m L^2) + m g L (1 - cos q), q' = dH/dp, p' = -dH/dq. Orbits are the "
              "contours H = E: librations below the separatrix E = 2 m g L, rotations above, "
@@ -1040,6 +1122,30 @@ class PortraitPendulum(System):
 
     def duration(self, p: PortraitParams) -> float:
         return _portrait_duration(p)
+
+    def analytic_qpos(self, p: PortraitParams, t: np.ndarray) -> np.ndarray:
+        """Case 0, the lowest orbit, started at the bottom moving up: the swing released at
+        rest from its amplitude, three quarters of a period later."""
+        energy = _level_energy(p, PORTRAIT_LEVELS[0])
+        amplitude = math.acos(1 - energy / (p.mass * p.g * p.length))
+        period = theory.orbit_period(energy, p.mass, p.length, p.g)
+        return pendulum_theory.exact_angle(p.length, p.g, amplitude, t + 0.75 * period)[:, None]
+
+    def time_history(self, trajectories: list, p: PortraitParams) -> dict:
+        lowest, separatrix = trajectories[0], trajectories[PORTRAIT_LEVELS.index(1.0)]
+        inertia = p.mass * p.length**2
+        climbing = _leading(separatrix.sensor("theta") < SEPARATRIX_ANGLE)
+        q = separatrix.sensor("theta")[climbing]
+        return {
+            "theta_lowest_orbit": {"time": lowest.time, "simulated": lowest.sensor("theta"),
+                                   "predicted": self.analytic_qpos(p, lowest.time)[:, 0],
+                                   "unit": "rad"},
+            "p_on_separatrix": {
+                "time": separatrix.time[climbing],
+                "simulated": inertia * separatrix.sensor("theta_rate")[climbing],
+                "predicted": theory.separatrix_momentum(q, p.mass, p.length, p.g),
+                "unit": "kg m^2/s"},
+        }
 
     def _patch(self, p: PortraitParams) -> tuple[np.ndarray, np.ndarray]:
         """The patch's initial (q, p): a circle of radius patch_radius in (q, p/(m L^2 w0))

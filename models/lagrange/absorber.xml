@@ -23,22 +23,35 @@
       <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
       <geom name="shaker" type="box" size="0.03 0.2 0.2" material="support" contype="0"
             conaffinity="0" mass="0"/>
+      <site name="shaker_anchor" pos="0.03 0 0"/>
       <body name="main" pos="0.6 0 0">
         <joint name="main" type="slide" axis="1 0 0" stiffness="100"/>
         <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
         <geom name="main" type="box" size="0.1 0.1 0.1" material="body" contype="0"
               conaffinity="0" mass="0"/>
         <site name="main" pos="0 0 0"/>
+        <site name="main_left" pos="-0.1 0 0"/>
+        <site name="main_right" pos="0.1 0 0"/>
         <body name="absorber" pos="0.5 0 0">
           <joint name="absorber" type="slide" axis="1 0 0" stiffness="20"/>
           <inertial pos="0 0 0" mass="0.2" diaginertia="1e-3 1e-3 1e-3"/>
           <geom name="absorber" type="box" size="0.05 0.05 0.05" material="body_secondary"
                 contype="0" conaffinity="0" mass="0"/>
           <site name="absorber" pos="0 0 0"/>
+          <site name="absorber_left" pos="-0.05 0 0"/>
         </body>
       </body>
     </body>
   </worldbody>
+  <tendon>
+    <!-- drawn springs only (no stiffness, so no force): the forces are the joints' own -->
+    <spatial name="main_spring_visual" width="0.008" material="rod">
+      <site site="shaker_anchor"/><site site="main_left"/>
+    </spatial>
+    <spatial name="absorber_spring_visual" width="0.008" material="rod">
+      <site site="main_right"/><site site="absorber_left"/>
+    </spatial>
+  </tendon>
   <sensor>
     <jointpos name="base_x" joint="shaker"/>
     <framepos name="main_pos" objtype="site" objname="main"/>

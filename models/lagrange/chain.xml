@@ -17,29 +17,50 @@
           contype="0" conaffinity="0"/>
     <geom name="far_wall" type="box" size="0.02 0.15 0.15" pos="2 0 0" material="support"
           contype="0" conaffinity="0"/>
+    <site name="wall_anchor" pos="0.02 0 0"/>
+    <site name="far_wall_anchor" pos="1.98 0 0"/>
     <body name="mass1" pos="0.5 0 0">
       <joint name="q1" type="slide" axis="1 0 0" stiffness="100"/>
       <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
       <geom name="mass1" type="box" size="0.06 0.06 0.06" material="body" contype="0"
             conaffinity="0" mass="0"/>
       <site name="mass1" pos="0 0 0"/>
+      <site name="mass1_left" pos="-0.06 0 0"/>
+      <site name="mass1_right" pos="0.06 0 0"/>
       <body name="mass2" pos="0.5 0 0">
         <joint name="q2" type="slide" axis="1 0 0" stiffness="100"/>
         <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
         <geom name="mass2" type="box" size="0.06 0.06 0.06" material="body_secondary"
               contype="0" conaffinity="0" mass="0"/>
         <site name="mass2" pos="0 0 0"/>
+        <site name="mass2_left" pos="-0.06 0 0"/>
+        <site name="mass2_right" pos="0.06 0 0"/>
         <body name="mass3" pos="0.5 0 0">
           <joint name="q3" type="slide" axis="1 0 0" stiffness="100"/>
           <inertial pos="0 0 0" mass="1" diaginertia="1e-3 1e-3 1e-3"/>
           <geom name="mass3" type="box" size="0.06 0.06 0.06" material="body" contype="0"
                 conaffinity="0" mass="0"/>
           <site name="mass3" pos="0 0 0"/>
+          <site name="mass3_left" pos="-0.06 0 0"/>
+          <site name="mass3_right" pos="0.06 0 0"/>
         </body>
       </body>
     </body>
   </worldbody>
   <tendon>
+    <!-- drawn springs only (no stiffness, so no force): the forces are the joints' own -->
+    <spatial name="spring1_visual" width="0.008" material="rod">
+      <site site="wall_anchor"/><site site="mass1_left"/>
+    </spatial>
+    <spatial name="spring2_visual" width="0.008" material="rod">
+      <site site="mass1_right"/><site site="mass2_left"/>
+    </spatial>
+    <spatial name="spring3_visual" width="0.008" material="rod">
+      <site site="mass2_right"/><site site="mass3_left"/>
+    </spatial>
+    <spatial name="spring4_visual" width="0.008" material="rod">
+      <site site="mass3_right"/><site site="far_wall_anchor"/>
+    </spatial>
     <fixed name="end_spring" stiffness="0">
       <joint joint="q1" coef="1"/>
       <joint joint="q2" coef="1"/>
