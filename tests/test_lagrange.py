@@ -443,3 +443,40 @@ def test_bad_combinations_are_refused_with_the_parameter_named():
         system("spinning_hoop").params({"spin_ratio": 1.0})
     with pytest.raises(InputError, match="slow_spin_ratio"):
         system("spinning_hoop").params({"slow_spin_ratio": 1.0})
+
+
+# ---- the closed-form motions the view and report draw ------------------------------------
+
+def test_linear_ghosts_follow_the_simulation_within_rk4s_phase_drift():
+    for name in ("spring_chain", "vibration_absorber"):
+        s = system(name)
+        p = s.params()
+        result = compare.run(s)
+        traj = result.trajectories[0]
+        ghost = s.analytic_qpos(p, traj.time)
+        dt = traj.timestep
+        fastest = max(q.predicted for q in result.quantities if q.unit == "rad/s")
+        # RK4's phase drift w t (w h)^4/120 on the fastest motion, times its size, x10
+        size = np.max(np.abs(ghost))
+        bound = 10 * size * fastest * traj.time[-1] * (fastest * dt) ** 4 / 120
+        assert np.max(np.abs(ghost - traj.qpos)) < bound, name
+
+
+def test_time_histories_match_their_closed_forms():
+    rates = {"spinning_hoop": lambda p, r: max(q.predicted for q in r.quantities
+                                               if q.unit in ("rad/s", "1/s")),
+             "coupled_pendulums": lambda p, r: r.quantities[1].predicted,
+             "phase_portrait": lambda p, r: 2 * math.sqrt(p.g / p.length)}
+    for name, rate in rates.items():
+        s = system(name)
+        p = s.params()
+        result = compare.run(s)
+        omega, dt = rate(p, result), result.timestep
+        for label, curve in s.time_history(result.trajectories, p).items():
+            scale = np.max(np.abs(curve["predicted"]))
+            # RK4's relative drift over the curve, w t (w h)^4/120 (the growth of the
+            # hoop's unstable bottom has the same form with lambda for w), x10
+            bound = 10 * omega * curve["time"][-1] * (omega * dt) ** 4 / 120
+            assert curve["time"].size > 10, (name, label)
+            error = np.max(np.abs(curve["simulated"] - curve["predicted"])) / scale
+            assert error < bound, (name, label, error, bound)
