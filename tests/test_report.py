@@ -432,3 +432,54 @@ def test_chromium_renders_the_embedded_3d_view(browser, report):
     assert meshes >= 2
     assert remote == []
     page.close()
+
+
+# ---- simulated against predicted over time ------------------------------------------------
+
+def test_the_closed_form_qpos_becomes_a_time_history(report, validations, registry):
+    """simple_pendulum declares analytic_qpos (the exact swing): the page plots the pivot's
+    angle against it, and the two agree to the phase the period's tolerance allows."""
+    page = Page(report / "systems" / "simple_pendulum.html")
+    assert "simple_pendulum/history_1.svg" in page.links
+    assert "joint pivot: simulated and predicted against time" in page.all_text
+    from labs.report.writer import _time_history
+
+    run = validations[0].run
+    system = registry.get("simple_pendulum")
+    p = system.params(run.parameters)
+    curve = _time_history(system, run, p)["joint pivot"]
+    trajectory = run.trajectories[0]
+    assert np.array_equal(curve["simulated"], trajectory.qpos[:, 0])
+    assert np.array_equal(curve["predicted"], system.analytic_qpos(p, trajectory.time)[:, 0])
+    # a relative period error e shifts the swing by e t: |d theta| <= theta'_max e t_end,
+    # theta'_max = sqrt(2 g (1 - cos theta0) / L); e the period's derived tolerance
+    tolerance = next(q.tolerance for q in run.quantities if q.name == "period")
+    rate = math.sqrt(2 * p.g * (1 - math.cos(p.amplitude)) / p.length)
+    difference = np.max(np.abs(curve["simulated"] - curve["predicted"]))
+    assert difference <= rate * tolerance * trajectory.time[-1]
+
+
+def test_a_system_time_history_hook_is_plotted(registry, tmp_path):
+    system = registry.get("free_vibration")
+    validation = compare.validate(system)
+    history = system.time_history(validation.run.trajectories,
+                                  system.params(validation.run.parameters))
+    out = write_report([validation], tmp_path / "r", wall_time=0.1)
+    page = Page(out / "systems" / "free_vibration.html")
+    figures = [link for link in page.links if "/history_" in link]
+    assert len(figures) == len(history) >= 1
+    for label in history:
+        assert f"{label}: simulated and predicted against time" in page.all_text
+
+
+def test_a_spring_on_a_ball_joint_to_the_world_breaks_angular_momentum_only():
+    """A torsional spring on every dof of a ball joint to the world: energy is kept (the
+    spring is conservative), the vertical angular momentum is not (the world takes the
+    spring's torque)."""
+    xml = """<mujoco><option integrator="RK4" timestep="0.001"/><worldbody>
+      <body pos="0 0 -1"><joint type="ball" pos="0 0 1" stiffness="0.5"/>
+      <geom type="box" size="0.1 0.2 0.3" contype="0" conaffinity="0"/></body>
+      </worldbody></mujoco>"""
+    found = invariants(_trajectory(xml, [0.3, 0.2, 1.0]))
+    assert [i.name for i in found.conserved] == ["energy"]
+    assert any("joints to the world" in reason for reason in found.not_conserved)

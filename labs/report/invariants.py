@@ -98,10 +98,10 @@ def _world_joints(model: mujoco.MjModel) -> list[list[int]]:
 
 def _dofs(model: mujoco.MjModel, joints: list[int]) -> list[int]:
     dofs: list[int] = []
-    width = {mujoco.mjtJoint.mjJNT_FREE: 6, mujoco.mjtJoint.mjJNT_BALL: 3}
+    width = {int(mujoco.mjtJoint.mjJNT_FREE): 6, int(mujoco.mjtJoint.mjJNT_BALL): 3}
     for joint in joints:
         start = model.jnt_dofadr[joint]
-        dofs += range(start, start + width.get(model.jnt_type[joint], 1))
+        dofs += range(start, start + width.get(int(model.jnt_type[joint]), 1))
     return dofs
 
 

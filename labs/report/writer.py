@@ -288,9 +288,9 @@ def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None
     predicted = np.asarray(predicted, dtype=float)
     model = trajectory.model
     curves = {}
-    units = {mujoco.mjtJoint.mjJNT_HINGE: "rad", mujoco.mjtJoint.mjJNT_SLIDE: "m"}
+    units = {int(mujoco.mjtJoint.mjJNT_HINGE): "rad", int(mujoco.mjtJoint.mjJNT_SLIDE): "m"}
     for j in range(model.njnt):
-        unit = units.get(model.jnt_type[j])
+        unit = units.get(int(model.jnt_type[j]))
         if unit is None:
             continue
         adr = model.jnt_qposadr[j]
