@@ -681,6 +681,11 @@ class RollingDiskCircle(System):
 
     def check(self, p: DiskCircleParams) -> None:
         soft = _circle_soft(p)
+        if soft["path_radius"] < 2 * p.radius:
+            raise InputError(
+                f"tilt = {p.tilt:g} rad at speed = {p.speed:g} m/s gives a circle of radius "
+                f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
+                "pivot rather than roll on a circle; raise the speed or lower the tilt")
         if soft["depth"] > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
@@ -690,11 +695,6 @@ class RollingDiskCircle(System):
             raise InputError(
                 f"mu = {p.mu:g} cannot hold the disk on its circle: the centripetal force "
                 f"needs mu >= Omega^2 R / g = {friction:.3g}")
-        if soft["path_radius"] < 2 * p.radius:
-            raise InputError(
-                f"tilt = {p.tilt:g} rad at speed = {p.speed:g} m/s gives a circle of radius "
-                f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
-                "pivot rather than roll on a circle; raise the speed or lower the tilt")
 
     def edit(self, spec: mujoco.MjSpec, p: DiskCircleParams) -> None:
         _edit_disk(spec, p)
