@@ -197,10 +197,14 @@ def contact_response(impact_speed: float, stiffness: float, damping: float, *,
     omega = math.sqrt(k)
     zeta = b / (2 * omega)
     horizon = (2 * math.pi + 8 * zeta) / omega
-    grid = np.linspace(0.0, horizon, 4001)
-    negative = np.flatnonzero(force(grid) <= 0)
-    if negative.size == 0:
-        raise ValueError("the contact force does not end within the horizon")
+    for _ in range(8):  # an over-damped or heavily loaded contact releases late
+        grid = np.linspace(0.0, horizon, 4001)
+        negative = np.flatnonzero(force(grid) <= 0)
+        if negative.size:
+            break
+        horizon *= 4
+    else:
+        raise ValueError("the contact force does not end: the bodies stay pressed together")
     j = int(negative[0])
 
     def scalar_force(t: float) -> float:

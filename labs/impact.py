@@ -106,7 +106,8 @@ def aligned_timestep(p: ContactParams, force_time: float) -> float:
 
 
 def rk4_contact_error(p: ContactParams, dt: float) -> float:
-    """SAFETY x (w h)^4 / 120 x w t_c / pi: RK4's relative error over one contact."""
+    """SAFETY x (w h)^4 / 120: RK4's error over one contact, relative to the impact speed
+    (the scale of the contact's velocities; over an exit speed e v divide by e)."""
     k, _ = stiffness_damping(p)
     return SAFETY * (math.sqrt(k) * dt) ** 4 / 120 + FLOOR
 
@@ -163,7 +164,7 @@ def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
 def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
     """RK4 over the contact, plus the kink term when the release is not on the grid."""
     response = _ball_response(p, speed)
-    tolerance = rk4_contact_error(p, dt)
+    tolerance = rk4_contact_error(p, dt) / response.restitution
     if not _aligned(response.force_time, dt):
         tolerance += kink_error(p, dt, speed, p.g)
     return tolerance
@@ -175,9 +176,9 @@ def _ball_sequence_tolerance(p: BallParams, dt: float) -> float:
     the touch-down (onset) and release (kink) terms, both inside a step."""
     seq = _ball_sequence(p, p.impact_speed)
     total = _ball_first_tolerance(p, dt, p.impact_speed)
-    for v in seq.impact_speeds[1:]:
-        total += onset_error(p, dt, v, p.g) + kink_error(p, dt, v, p.g) \
-            + rk4_contact_error(p, dt)
+    for v, e in zip(seq.impact_speeds[1:], seq.restitutions[1:], strict=True):
+        total += (onset_error(p, dt, v, p.g) + rk4_contact_error(p, dt)) / e \
+            + kink_error(p, dt, v, p.g)
     return 2 * total
 
 
@@ -199,7 +200,7 @@ class BouncingBall(System):
         "e and solves for zeta (e = 0.7: zeta = 0.1222; the textbook spring-dashpot formula "
         "exp(-zeta pi/sqrt(1-zeta^2)) would give 0.679). Where the soft contact parts from "
         "the ideal: (1) gravity acts during the contact and the contact ends when the "
-        "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6927 at "
+        "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6930 at "
         "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than e^(2n); "
         "(2) the contact lasts about t_c (10.07 ms at 2 m/s), added to every flight; (3) "
         "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
@@ -363,7 +364,7 @@ def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
     """Relative error of the separating speed: RK4 over the contact, plus the release kink
     when it is not on the step grid (no touch-down error: it starts on the grid)."""
     response = _spheres_response(p)
-    tolerance = rk4_contact_error(p, dt)
+    tolerance = rk4_contact_error(p, dt) / response.restitution
     if not _aligned(response.force_time, dt):
         tolerance += kink_error(p, dt, p.velocity1 - p.velocity2)
     return tolerance
@@ -391,11 +392,13 @@ class TwoSpheres(System):
         "(v1 - v2) / sqrt(k) (8 mm), and the energy is lost gradually in the dashpot.")
     quantities = (
         Quantity("velocity1_final", "m/s", "sphere 1 after the impact", "absolute",
-                 lambda p, dt: _spheres_tolerance(p, dt) * abs(p.velocity1 - p.velocity2),
+                 lambda p, dt: _spheres_tolerance(p, dt) * p.restitution
+                 * abs(p.velocity1 - p.velocity2),
                  "the separating speed's relative bound (RK4 over the contact, release on "
-                 "the step grid) times the approach speed"),
+                 "the step grid) times the separating speed e (v1 - v2)"),
         Quantity("velocity2_final", "m/s", "sphere 2 after the impact", "absolute",
-                 lambda p, dt: _spheres_tolerance(p, dt) * abs(p.velocity1 - p.velocity2),
+                 lambda p, dt: _spheres_tolerance(p, dt) * p.restitution
+                 * abs(p.velocity1 - p.velocity2),
                  "as velocity1_final"),
         Quantity("restitution", "1", "separating over approach speed", "relative",
                  lambda p, dt: _spheres_tolerance(p, dt),
@@ -502,7 +505,7 @@ def _oblique_response(p: ObliqueParams) -> theory.ContactResponse:
 
 
 def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
-    tolerance = rk4_contact_error(p, dt)
+    tolerance = rk4_contact_error(p, dt) / p.restitution
     if not _aligned(_oblique_response(p).force_time, dt):
         tolerance += kink_error(p, dt, p.normal_speed)
     return tolerance

@@ -1,0 +1,328 @@
+"""Impacts (4.4, 7.10): the contact's closed forms against independent solutions, the
+simulations against the closed forms at hard parameter points, invariants, refusals."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from scipy import integrate
+
+from analytic import impact as theory
+from analytic import pendulum as pendulum_theory
+from labs import impact as lab
+from labs.catalog import registry
+from labs.engine import compare
+from labs.engine.build import build_model, initial_states
+from labs.engine.errors import InputError
+from labs.engine.simulate import STATE_SPEC
+
+
+def _spring_dashpot_ivp(zeta: float, omega: float = 10.0, load: float = 0.0,
+                        impedance: float = 1.0, speed: float = 1.0) -> tuple[float, float]:
+    """(exit speed, contact time) of the force-limited spring-dashpot by solve_ivp with
+    events: the force's zero, then the free flight back to x = 0."""
+    k, b = omega**2, 2 * zeta * omega
+
+    def pressed(t, y):
+        return [y[1], -(1 - impedance) * load - b * y[1] - k * y[0]]
+
+    def released(t, y):
+        return impedance * load - b * y[1] - k * y[0]
+
+    released.terminal, released.direction = True, -1
+    first = integrate.solve_ivp(pressed, (0, 50 / omega), [0.0, -speed], events=released,
+                                rtol=1e-12, atol=1e-15, method="DOP853")
+    t1, (x1, v1) = first.t_events[0][0], first.y_events[0][0]
+    if load == 0:
+        return v1, t1 - x1 / v1
+
+    def flying(t, y):
+        return [y[1], -load]
+
+    def out(t, y):
+        return y[0]
+
+    out.terminal, out.direction = True, 1
+    second = integrate.solve_ivp(flying, (0, 10), [x1, v1], events=out, rtol=1e-12,
+                                 atol=1e-15, method="DOP853")
+    return second.y_events[0][0][1], t1 + second.t_events[0][0]
+
+
+# ---- analytic: the force-limited spring-dashpot -------------------------------------------
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.3, 0.8, 0.999, 1.0, 1.001, 1.5, 3.0])
+def test_restitution_closed_form_matches_an_ode_solution(zeta):
+    exit_speed, _ = _spring_dashpot_ivp(zeta)
+    assert theory.restitution_of_damping(zeta) == pytest.approx(exit_speed, rel=1e-9)
+
+
+def test_restitution_matches_the_measured_values_in_fidelity():
+    # FIDELITY.md: measured at 1 m/s, dt = 1e-4, from a drop: the touch-down fell inside a
+    # step, an O(h) error bounded by (b + g/v) h / 3 (labs/impact.py); 0.857 is 1.8e-3 low
+    for zeta, measured in [(0.05, 0.857), (0.1, 0.743), (0.3, 0.449), (0.5, 0.297),
+                           (1.0, 0.135)]:
+        assert theory.restitution_of_damping(zeta) == pytest.approx(measured, abs=2e-3)
+
+
+def test_restitution_is_continuous_and_falling_through_critical_damping():
+    zetas = np.linspace(0.0, 4.0, 401)
+    values = np.array([theory.restitution_of_damping(z) for z in zetas])
+    assert np.all(np.diff(values) < 0)
+    assert theory.restitution_of_damping(1 - 1e-7) == pytest.approx(math.exp(-2), rel=1e-5)
+    assert theory.restitution_of_damping(1 + 1e-7) == pytest.approx(math.exp(-2), rel=1e-5)
+
+
+def test_textbook_spring_dashpot_formula_is_not_mujocos():
+    zeta = theory.damping_for_restitution(0.7)
+    textbook = theory.textbook_spring_dashpot_restitution(zeta)
+    assert textbook == pytest.approx(0.6792, abs=1e-4)
+    assert textbook < 0.7 - 0.02
+
+
+@pytest.mark.parametrize("restitution", [0.02, 0.1, 0.135, 0.5, 0.7, 0.95, 1.0])
+def test_damping_for_restitution_inverts(restitution):
+    zeta = theory.damping_for_restitution(restitution)
+    assert theory.restitution_of_damping(zeta) == pytest.approx(restitution, rel=1e-12)
+
+
+def test_solref_is_direct_and_k_follows_the_contact_time():
+    minus_k, minus_b = theory.solref_for_restitution(0.7, 0.01)
+    assert -minus_k == pytest.approx((math.pi / 0.01) ** 2)
+    assert -minus_b / (2 * math.sqrt(-minus_k)) == pytest.approx(
+        theory.damping_for_restitution(0.7))
+
+
+@pytest.mark.parametrize("zeta,speed", [(0.12, 2.0), (0.5, 0.3), (1.4, 5.0)])
+def test_contact_response_with_gravity_and_leak_matches_an_ode_solution(zeta, speed):
+    omega = 300.0
+    response = theory.contact_response(speed, omega**2, 2 * zeta * omega, impedance=0.99,
+                                       load=9.81)
+    exit_speed, contact_time = _spring_dashpot_ivp(zeta, omega, 9.81, 0.99, speed)
+    assert response.exit_speed == pytest.approx(exit_speed, rel=1e-9)
+    assert response.contact_time == pytest.approx(contact_time, rel=1e-9)
+    # gravity during the contact lowers e below the load-free closed form
+    assert response.restitution < theory.restitution_of_damping(zeta)
+
+
+def test_contact_response_without_load_is_independent_of_speed_and_stiffness():
+    zeta = 0.3
+    for speed, omega in [(0.1, 50.0), (3.0, 50.0), (1.0, 2000.0)]:
+        response = theory.contact_response(speed, omega**2, 2 * zeta * omega)
+        assert response.restitution == pytest.approx(theory.restitution_of_damping(zeta),
+                                                     rel=1e-12)
+        # the deepest overlap of the undamped limit is v / w; damping makes it shallower
+        assert response.max_penetration < speed / omega
+
+
+def test_free_oscillator_branches_agree_at_critical_damping():
+    t = np.linspace(0, 0.1, 7)
+    k = 100.0
+    for b in (20.0 - 1e-6, 20.0, 20.0 + 1e-6):
+        y, v = theory.free_oscillator(0.01, -1.0, k, b, t)
+        reference, reference_v = theory.free_oscillator(0.01, -1.0, k, 20.0, t)
+        np.testing.assert_allclose(y, reference, atol=1e-8)
+        np.testing.assert_allclose(v, reference_v, atol=1e-6)
+
+
+def test_soft_contact_scale_is_one_for_an_exact_inverse_mass():
+    assert theory.soft_contact_scale(0.99, 5.0, 5.0) == pytest.approx(1.0, rel=1e-15)
+    assert theory.soft_contact_scale(0.99, 5.0, 2.5) > 1.0
+
+
+# ---- analytic: ideal impacts --------------------------------------------------------------
+
+def test_central_impact_keeps_momentum_and_loses_the_energy_the_formula_says():
+    m1, m2, v1, v2 = 1.3, 0.4, 2.0, -1.0
+    for e in (0.0, 0.4, 1.0):
+        w1, w2 = theory.central_impact(m1, m2, v1, v2, e)
+        assert m1 * w1 + m2 * w2 == pytest.approx(m1 * v1 + m2 * v2, rel=1e-14)
+        assert w2 - w1 == pytest.approx(e * (v1 - v2), rel=1e-14)
+        lost = 0.5 * (m1 * v1**2 + m2 * v2**2 - m1 * w1**2 - m2 * w2**2)
+        assert theory.impact_energy_loss(m1, m2, v1, v2, e) == pytest.approx(lost, abs=1e-14)
+    w1, w2 = theory.central_impact(m1, m2, v1, v2, 0.0)
+    assert w1 == pytest.approx(w2)  # plastic: a common velocity
+
+
+def test_oblique_friction_regimes_meet_at_the_slip_boundary():
+    e, mu, vn = 0.7, 0.2, 1.0
+    boundary = 3.5 * mu * (1 + e) * vn  # mu (1 + e) v_n = 2 v_t / 7
+    _, slow_slide, slides = theory.oblique_with_friction(vn, boundary * 1.001, e, mu)
+    _, stick, sticks = theory.oblique_with_friction(vn, boundary * 0.999, e, mu)
+    assert slides and not sticks
+    assert slow_slide == pytest.approx(stick, rel=3e-3)
+    _, rolled, _ = theory.oblique_with_friction(vn, 0.5, e, 2.0)
+    assert rolled == pytest.approx(5 / 7 * 0.5, rel=1e-14)
+    assert theory.oblique_frictionless(vn, 2.0, e) == (e * vn, 2.0)
+
+
+@pytest.mark.parametrize("count", [3, 4, 5])
+def test_binary_chain_with_gaps_passes_the_velocity_down_the_row(count):
+    masses = np.ones(count)
+    positions = np.arange(count) * 0.07
+    velocities = np.zeros(count)
+    velocities[0] = 1.0
+    final = theory.binary_collision_chain(masses, positions, velocities, 0.025, 1.0)
+    np.testing.assert_allclose(final, np.eye(count)[-1], atol=1e-14)
+    final = theory.binary_collision_chain(masses, positions, velocities, 0.025, 0.8)
+    assert final.sum() == pytest.approx(1.0, rel=1e-14)
+    assert final[-1] == pytest.approx(0.9 ** (count - 1), rel=1e-12)  # ((1 + e)/2)^(n-1)
+
+
+def test_soft_chain_of_two_balls_is_the_central_impact():
+    k, b = (-x for x in theory.solref_for_restitution(0.6, 0.01))
+    final = theory.soft_chain_velocities(np.array([1.0, 2.0]), np.array([0.0]),
+                                         np.array([1.0, 0.0]), k, b, impedance=0.99,
+                                         duration=0.03)
+    np.testing.assert_allclose(final, theory.central_impact(1.0, 2.0, 1.0, 0.0, 0.6),
+                               atol=1e-8)
+
+
+def test_bounce_sequence_tends_to_the_ideal_as_the_contact_stiffens():
+    e, v0, g = 0.7, 2.0, 9.81
+    zeta = theory.damping_for_restitution(e)
+    gaps = []
+    for contact_time in (0.01, 0.001, 0.0001):
+        k = theory.stiffness_of_contact_time(contact_time)
+        seq = theory.bounce_sequence(v0, 4, k, 2 * zeta * math.sqrt(k), g=g)
+        ideal = theory.ideal_bounce_heights(v0**2 / (2 * g), e, 4)
+        gaps.append(abs(seq.apex_heights[-1] / ideal[-1] - 1))
+        np.testing.assert_allclose(seq.touchdown_times,
+                                   theory.ideal_touchdown_times(v0, e, 4, g),
+                                   atol=20 * contact_time)
+    assert gaps[0] > 5 * gaps[1] > 25 * gaps[2]  # first order in the contact time
+
+
+# ---- simulation: instantaneous tier -------------------------------------------------------
+
+def test_contact_acceleration_at_touch_down_is_the_dashpots():
+    system = registry().get("bouncing_ball")
+    p = system.params({})
+    model = build_model(system, p)
+    state = initial_states(system, model, p)[0]
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, state, STATE_SPEC)
+    mujoco.mj_forward(model, data)
+    k, b = lab.stiffness_damping(p)
+    overlap = lab.START_OVERLAP
+    # x'' = -(1 - d) g - b x' - k x  with x = -overlap, x' = -v0
+    expected = -(1 - lab.IMPEDANCE) * p.g + b * p.impact_speed + k * overlap
+    assert data.qacc[2] == pytest.approx(expected, rel=1e-9)
+
+
+# ---- simulation: trajectories against the closed forms ------------------------------------
+
+HARD_POINTS = {
+    "bouncing_ball": [
+        {"restitution": 0.95, "impact_speed": 0.5, "contact_time": 0.003},
+        # over-damped (zeta 1.15), stiff
+        {"restitution": 0.1, "impact_speed": 10.0, "bounces": 2, "contact_time": 0.002},
+        {"restitution": 0.5, "steps_per_contact": 30, "g": 25.0, "impact_speed": 3.0,
+         "bounces": 3},
+    ],
+    "two_spheres": [
+        {"restitution": 1.0},
+        {"restitution": 0.05, "mass1": 100.0, "mass2": 0.01, "velocity1": 0.1,
+         "velocity2": -3.0},
+        {"restitution": 0.5, "contact_time": 0.001, "steps_per_contact": 30},
+    ],
+    "oblique_impact": [
+        {"tangential_speed": 0.0},
+        {"friction": 2.0, "tangential_speed": 10.0, "restitution": 0.2},
+    ],
+    "newtons_cradle": [
+        {"n_balls": 3, "restitution": 1.0},
+        {"n_balls": 4, "restitution": 0.5, "speed": 3.0, "gap": 0.08},
+    ],
+    "struck_rod": [
+        {"strike_distance": 0.6666673333},
+        {"strike_distance": 0.95, "ball_mass": 2.0, "restitution": 0.3},
+    ],
+}
+
+
+@pytest.mark.parametrize("name,values", [(n, v) for n, points in HARD_POINTS.items()
+                                         for v in points])
+def test_simulation_matches_the_contact_closed_form(name, values):
+    result = compare.run(registry().get(name), values)
+    failed = [f"{q.name}: {q.simulated} vs {q.predicted} ({q.error:.2e} > {q.tolerance:.2e})"
+              for q in result.quantities if not q.passed]
+    assert not failed, failed
+
+
+def test_an_unaligned_step_pays_the_release_kink_and_stays_within_its_bound():
+    system = registry().get("two_spheres")
+    aligned = compare.run(system, {})
+    shifted = compare.run(system, {}, timestep=aligned.timestep * 1.037)
+    error = {q.name: q for q in aligned.quantities}["restitution"].error
+    off = {q.name: q for q in shifted.quantities}["restitution"]
+    assert off.passed
+    assert off.error > 3 * error
+
+
+def test_later_bounces_carry_the_touch_down_error_first_ones_do_not():
+    result = compare.run(registry().get("bouncing_ball"), {})
+    quantities = {q.name: q for q in result.quantities}
+    assert quantities["restitution"].error < 1e-7
+    assert 1e-5 < quantities["height_ratio"].error < quantities["height_ratio"].tolerance
+
+
+def test_bounce_heights_fall_and_sit_below_the_ideal_e_2n():
+    result = compare.run(registry().get("bouncing_ball"), {})
+    quantities = {q.name: q for q in result.quantities}
+    assert quantities["textbook_gap"].simulated < -0.03  # gravity during contact: lower e
+    z = result.trajectories[0].sensor("ball_pos")[:, 2]
+    apexes = [z[i] for i in range(1, z.size - 1) if z[i - 1] < z[i] >= z[i + 1]]
+    assert len(apexes) >= 3 and np.all(np.diff(apexes) < 0)
+
+
+def test_cradle_touching_row_misses_the_ideal_gapped_row_meets_it():
+    result = compare.run(registry().get("newtons_cradle"), {"restitution": 1.0, "n_balls": 3})
+    q = {x.name: x for x in result.quantities}
+    assert q["gapped_last_speed"].simulated == pytest.approx(1.0, abs=1e-6)
+    assert q["touching_last_speed"].simulated < 0.7
+    assert q["touching_first_speed"].simulated < -0.3  # the first ball bounces back
+
+
+def test_pivot_impulse_vanishes_only_at_the_center_of_percussion():
+    system = registry().get("struck_rod")
+    result = compare.run(system, {})
+    traj_ratios = []
+    for traj in result.trajectories:
+        ball = traj.sensor("ball_vel")[:, 0]
+        pivot = np.trapezoid(traj.sensor("pivot_force")[:, 0], traj.time)
+        traj_ratios.append(pivot / (0.02 * (ball[0] - ball[-1])))
+    strikes = lab._rod_strikes(system.params({}))
+    inertia = lab._rod_inertia()
+    for strike, ratio in zip(strikes, traj_ratios, strict=True):
+        expected = pendulum_theory.pivot_impulse_ratio(inertia, 1.0, 0.5, strike)
+        assert ratio == pytest.approx(expected, abs=1e-4)
+    assert abs(traj_ratios[1]) < 1e-5  # the COP
+    assert min(abs(r) for i, r in enumerate(traj_ratios) if i != 1) > 0.1
+
+
+def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook():
+    result = compare.run(registry().get("oblique_impact"), {})
+    q = {x.name: x for x in result.quantities}
+    assert q["coulomb_excess"].simulated <= 1e-9
+    rough = result.trajectories[0].sensor("rough_vel")
+    ratio = (rough[0, 0] - rough[-1, 0]) / (rough[-1, 2] - rough[0, 2])
+    assert 0.1 < ratio < 0.2  # textbook: mu = 0.2 (sliding throughout)
+
+
+# ---- refusals -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name,values,match", [
+    ("bouncing_ball", {"steps_per_contact": 20}, "steps_per_contact"),
+    ("two_spheres", {"steps_per_contact": 29.9}, "at least 30"),
+    ("two_spheres", {"velocity1": 0.0, "velocity2": 1.0}, "approach"),
+    ("newtons_cradle", {"gap": 0.005}, "gap"),
+    ("newtons_cradle", {"n_balls": 3.5}, "whole number"),
+    ("bouncing_ball", {"impact_speed": 0.2, "restitution": 0.1, "bounces": 8}, "bouncing"),
+    ("struck_rod", {"steps_per_contact": 10}, "unresolved"),
+])
+def test_unresolvable_or_meaningless_parameters_are_refused(name, values, match):
+    with pytest.raises(InputError, match=match):
+        registry().get(name).params(values)
