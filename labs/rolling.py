@@ -776,8 +776,10 @@ NOTES_STABILITY = (
     "compared with the contact-aware value: the equations of a rolling ellipsoid (the "
     "model's rim, a, a, 2 mm) integrated with scipy, with the soft contact point raised "
     "by x/2. The rounded rim raises lambda by 9.7e-5, the soft contact lowers it by "
-    "1.03e-4 at tc = 10 ms (shrinking as tc^2): at the defaults they nearly cancel and "
-    "the simulation sits 5.6e-6 below the textbook's 12.7091 rad/s. A start state that "
+    "1.03e-4 at tc = 10 ms (shrinking as tc^2): at the defaults they nearly cancel, the "
+    "contact-aware value sits 5.5e-6 and the simulation 7.7e-6 below the textbook's "
+    "12.7091 rad/s. The default sweep (10 spins, 0.62 to 1.42 critical) brackets the "
+    "threshold between 5.58 and 6.09 rad/s (midpoint 5.83; analytic 5.72). A start state that "
     "is not rolling (the kick without the centre's matching sideways velocity) costs a "
     "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling.")
 
