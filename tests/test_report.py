@@ -483,3 +483,16 @@ def test_a_spring_on_a_ball_joint_to_the_world_breaks_angular_momentum_only():
     found = invariants(_trajectory(xml, [0.3, 0.2, 1.0]))
     assert [i.name for i in found.conserved] == ["energy"]
     assert any("joints to the world" in reason for reason in found.not_conserved)
+
+
+def test_a_hinge_armature_counts_in_the_angular_momentum(registry):
+    """spinning_hoop holds its spin with an armature (a rotor outside the bodies): MuJoCo's
+    subtree momentum leaves it out, and without it L_z seemed to drift by 17 % in the
+    third case as the bead climbed; with a qdot along the axis it is kept to roundoff."""
+    run = compare.run(registry.get("spinning_hoop"))
+    assert len(run.trajectories) >= 3
+    for trajectory in run.trajectories:
+        found = invariants(trajectory)
+        momentum = [i for i in found.conserved if i.family.startswith("angular")]
+        assert [i.name for i in momentum] == ["angular momentum z about (0, 0, 0) m"]
+        assert momentum[0].max_drift < 1e-12

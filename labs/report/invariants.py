@@ -18,7 +18,8 @@ n is parallel to g (or g = 0); the world's reaction on a body jointed to it has 
 component only when that joint is free, a ball joint on the line (P, n), or a hinge whose
 axis is n and lies on that line; no constraint is active and no actuator, spring, damper,
 applied or fluid force acts on a joint to the world. P is the common anchor of the joints
-to the world, else the origin. An ``mjcb_passive`` force that the engine installs only for
+to the world, else the origin; a hinge's armature (a rotor MuJoCo keeps outside the bodies)
+adds a qdot along its axis. An ``mjcb_passive`` force that the engine installs only for
 its own rollout is not seen here; such a lab's drift plot shows it.
 """
 
@@ -96,12 +97,16 @@ def _world_joints(model: mujoco.MjModel) -> list[list[int]]:
     return groups
 
 
+def _dof_count(model: mujoco.MjModel, joint: int) -> int:
+    width = {int(mujoco.mjtJoint.mjJNT_FREE): 6, int(mujoco.mjtJoint.mjJNT_BALL): 3}
+    return width.get(int(model.jnt_type[joint]), 1)
+
+
 def _dofs(model: mujoco.MjModel, joints: list[int]) -> list[int]:
     dofs: list[int] = []
-    width = {int(mujoco.mjtJoint.mjJNT_FREE): 6, int(mujoco.mjtJoint.mjJNT_BALL): 3}
     for joint in joints:
         start = model.jnt_dofadr[joint]
-        dofs += range(start, start + width.get(int(model.jnt_type[joint]), 1))
+        dofs += range(start, start + _dof_count(model, joint))
     return dofs
 
 
@@ -120,13 +125,28 @@ def _evaluate(model: mujoco.MjModel, data: mujoco.MjData, world_dofs: list[int])
     return _State(
         energy=float(data.energy[0] + data.energy[1]),
         kinetic=float(data.energy[1]),
-        angmom_com=data.subtree_angmom[0].copy(),
+        angmom_com=data.subtree_angmom[0] + _armature_momentum(model, data),
         com=data.subtree_com[0].copy(),
         linmom=mass * data.subtree_linvel[0].copy(),
         nefc=int(data.nefc),
         nonconservative=float(np.max(np.abs(forces), initial=0.0)),
         world_joint_force=float(np.max(np.abs(on_world), initial=0.0)),
     )
+
+
+def _armature_momentum(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The angular momentum of the hinges' armatures, a qdot along each world axis (kg m^2/s).
+
+    MuJoCo adds a dof's armature to the mass matrix (kinetic energy a qdot^2 / 2) but to no
+    body, so ``subtree_angmom`` leaves it out: a rotor of inertia a turning at qdot about
+    the hinge's axis (a spin hinge with a huge armature that holds a rate) carries it.
+    """
+    total = np.zeros(3)
+    for joint in range(model.njnt):
+        if model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_HINGE:
+            dof = model.jnt_dofadr[joint]
+            total += model.dof_armature[dof] * data.qvel[dof] * data.xaxis[joint]
+    return total
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -137,6 +157,12 @@ def _angular_momentum_axes(model: mujoco.MjModel, data: mujoco.MjData
                            ) -> tuple[np.ndarray, list[np.ndarray], str]:
     """(P, axes n along which L_P is conserved, why or why not) from the model's joints."""
     groups = _world_joints(model)
+    for joint in range(model.njnt):
+        if model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_HINGE:
+            dof, width = model.jnt_dofadr[joint], _dof_count(model, joint)
+            if np.any(model.dof_armature[dof:dof + width] > 0):
+                return np.zeros(3), [], ("armature on a ball, free or slide joint: its "
+                                         "momentum is not derived")
     anchors = []
     for joints in groups:
         if len(joints) > 1:
