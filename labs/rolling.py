@@ -179,6 +179,12 @@ class RollingIncline(System):
                  lambda p, dt: 3 * max(_incline_creep(p, s) for s in SHAPES),
                  "the contact rolls (does not slide) if its slip stays at the creep speed: "
                  "3x the largest closed-form creep"),
+        Quantity("hoop_friction_needed", "1", "hoop: friction over normal force, "
+                 "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
+                 "least mu for rolling", "relative",
+                 lambda p, dt: SOLVER_FLOOR * _incline_soft_ratio(p, "hoop") ** -1,
+                 "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
+                 "times a/F = r_c^2/k^2"),
         Quantity("sphere_inertia_ratio", "1", "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
                  "from the measured acceleration, against the textbook's 2/5",
                  "relative",
@@ -265,6 +271,8 @@ class RollingIncline(System):
         result["max_slip_speed"] = float(max(np.max(np.abs(m["slip"])) for m in motion.values()))
         a = result["sphere_acceleration"]
         result["sphere_inertia_ratio"] = p.g * math.sin(p.alpha) / a - 1
+        result["hoop_friction_needed"] = (p.g * math.sin(p.alpha) - result["hoop_acceleration"]
+                                          ) / (p.g * math.cos(p.alpha))
         return result
 
     def predict(self, p: InclineParams) -> dict[str, float]:
@@ -277,12 +285,9 @@ class RollingIncline(System):
         result["sphere_creep"] = _incline_creep(p, "sphere")
         result["max_slip_speed"] = 0.0
         result["sphere_inertia_ratio"] = theory.INERTIA_RATIO["sphere"]
+        result["hoop_friction_needed"] = theory.friction_needed(
+            p.alpha, _incline_soft_ratio(p, "hoop"))
         return result
-
-    def ideal(self, p: InclineParams) -> dict[str, float]:
-        """The textbook's rigid-contact values, for the report beside the contact-aware ones."""
-        return {f"{shape}_acceleration": theory.incline_acceleration(
-            p.g, p.alpha, theory.INERTIA_RATIO[shape]) for shape in SHAPES}
 
 
 # ---- the struck ball: from sliding to rolling (7.11) ------------------------------------
@@ -502,11 +507,6 @@ class StruckBall(System):
                 p.v0 + _struck_slip_rate(p) * self._depth_time(p), _struck_slip_rate(p)),
             "speed_ratio": 5 / 7,
         }
-
-    def ideal(self, p: StruckParams) -> dict[str, float]:
-        """The textbook's values beside the contact-aware ones."""
-        return {"roll_start_time": theory.roll_start_time(p.v0, p.mu, p.g),
-                "rolling_speed": theory.rolling_speed(p.v0)}
 
 
 # ---- the rolling disk (7.15, 7.16) -------------------------------------------------------
