@@ -126,7 +126,7 @@ def _polish(coefficients: np.ndarray, root: float) -> float:
 
 def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: float,
              arm: float, spin: float, tilt: float, tilt_rate: float = 0.0,
-             precession_rate: float = 0.0) -> Nutation:
+             precession_rate: float = 0.0, *, with_precession: bool = True) -> Nutation:
     """Nutation of a top started at tilt theta0 with theta0', phi0' and spin w3 (7.13).
 
     f(u) = beta u^3 - (alpha + a^2) u^2 + (2 a b - beta) u + (alpha - b^2)
@@ -138,6 +138,9 @@ def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: fl
     after u = u1 + (u2 - u1) sin^2(chi), which removes the endpoint singularities:
     du / sqrt(f) = 2 d chi / sqrt(beta (u3 - u)).
     When theta0' = 0, u0 = cos(theta0) is a root: the cubic is deflated by it exactly.
+    ``with_precession=False`` skips the quadrature (mean_precession_rate is then nan): for
+    a nearly upright top 1 - u^2 ~ theta^2 keeps only the digits u has beyond 1, and the
+    quadrature cannot reach its tolerance (the bounds and the period are unaffected).
     """
     i1, i3 = inertia_transverse, inertia_axial
     u0 = math.cos(tilt)
@@ -165,6 +168,10 @@ def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: fl
         return (b - a * u) / (1 - u * u)
 
     weight = lambda chi: 2 / math.sqrt(beta * (u3 - u_of(chi)))  # noqa: E731
+    if not with_precession:
+        return Nutation(roots=(u1, u2, u3), theta_min=math.acos(u2), theta_max=math.acos(u1),
+                        period=float(period), mean_precession_rate=math.nan,
+                        a=a, b=b, alpha=alpha, beta=beta)
     swept, _ = integrate.quad(lambda chi: phi_rate(u_of(chi)) * weight(chi), 0, math.pi / 2,
                               epsabs=0, epsrel=1e-13, limit=200)
     return Nutation(roots=(u1, u2, u3), theta_min=math.acos(u2), theta_max=math.acos(u1),
@@ -196,7 +203,7 @@ def time_to_tilt(n: Nutation, tilt: float) -> float:
     chi = math.asin(math.sqrt((u - u1) / (u2 - u1)))
     value, _ = integrate.quad(
         lambda c: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(c) ** 2)),
-        chi, math.pi / 2, epsabs=0, epsrel=1e-12)
+        chi, math.pi / 2, epsabs=0, epsrel=1e-10)
     return value
 
 
@@ -240,6 +247,19 @@ def sleeping_top_max_tilt(inertia_transverse: float, inertia_axial: float, mass:
     x = 2 * a2 * x0 / (p + math.sqrt(p * p + 4 * beta * a2 * x0)) if p > 0 else \
         (-p + math.sqrt(p * p + 4 * beta * a2 * x0)) / (2 * beta)
     return math.acos(1 - min(x, 2.0))
+
+
+def sleeping_threshold_from_tilt(spin: float, tilt: float, max_tilt: float) -> float:
+    """The sleeping threshold spin inferred from one released top's largest tilt (7.13)
+    [rad/s]: the turning-point equation x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0
+    (x = 1 - cos theta_max, x0 = 1 - cos theta0, r = w3 / w3_c) solved for r,
+        r^2 = x (2 - x) / (2 (x - x0)),   w3_c = w3 / r.
+    Needs no moments of inertia: the top's own motion measures its threshold."""
+    x0 = 2 * math.sin(tilt / 2) ** 2
+    x = 2 * math.sin(max_tilt / 2) ** 2
+    if not x > x0:
+        raise ValueError(f"the largest tilt {max_tilt} must exceed the release tilt {tilt}")
+    return spin / math.sqrt(x * (2 - x) / (2 * (x - x0)))
 
 
 def sleeping_frequencies(inertia_transverse: float, inertia_axial: float, mass: float,

@@ -531,6 +531,19 @@ def _sleeping_tilt_tolerance(p: SleepingParams, dt: float, ratio: float) -> floa
     return max(1.0, sensitivity) * _sleeping_tolerance(p, dt)
 
 
+def _threshold_from_tilt_tolerance(p: SleepingParams, dt: float) -> float:
+    """|d ln w3_c / d ln theta_max| times the largest tilt's relative tolerance, plus the
+    rate tolerance; the derivative by finite differences of the closed-form inversion."""
+    spin = p.above_ratio * _sleeping_threshold(p)
+    tilt = _sleeping_max_tilt(p, spin)
+    step = 1e-6
+    up, down = (theory.sleeping_threshold_from_tilt(spin, p.tilt, tilt * (1 + s))
+                for s in (step, -step))
+    sensitivity = abs(math.log(up) - math.log(down)) / (2 * step)
+    return (sensitivity * _sleeping_tilt_tolerance(p, dt, p.above_ratio)
+            + _sleeping_tolerance(p, dt))
+
+
 @register
 class SleepingTop(System):
     name = "sleeping_top"
@@ -549,7 +562,9 @@ class SleepingTop(System):
              "across the threshold; a top counts as upright when its largest tilt stays below "
              "the exact value at the threshold spin (about sqrt(2 theta0)), and the simulated "
              "threshold is the middle of the cell where that changes: it cannot be resolved "
-             "finer than the sweep's spacing, which is its tolerance. Close to the threshold "
+             "finer than the sweep's spacing, which is its tolerance. The top just above the "
+             "threshold measures it more finely: its largest tilt, put into the turning-point "
+             "equation, gives w3_c to RK4's accuracy. Close to the threshold "
              "the largest tilt is sensitive to the spin (50x at 1.02), and so to RK4's error: "
              "the tolerance carries that factor. Convergence: the largest tilt just above the "
              "threshold converges as h^4.")
@@ -559,6 +574,11 @@ class SleepingTop(System):
                  lambda p, dt: p.sweep_span / int(p.sweep_points) + _sleeping_tolerance(p, dt),
                  "half the sweep's spacing (span/N of the threshold): the threshold lies "
                  "in the cell where the outcome changes; plus RK4's rate tolerance"),
+        Quantity("threshold_from_tilt", "rad/s", "the threshold inferred from the largest "
+                 "tilt of the top just above it, w3 / r, r^2 = x (2 - x)/(2 (x - x0))",
+                 "relative", lambda p, dt: _threshold_from_tilt_tolerance(p, dt),
+                 "the tilt's tolerance times |d ln r / d ln theta_max| (small: the inversion "
+                 "is well conditioned), plus the rate tolerance"),
         Quantity("max_tilt_above", "rad", "largest tilt at the spin just above the threshold",
                  "relative", lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
                  "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
@@ -590,7 +610,7 @@ class SleepingTop(System):
         needed = []
         for k, spin in enumerate(_sleeping_spins(p)):
             n = theory.nutation(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, float(spin),
-                                p.tilt)
+                                p.tilt, with_precession=False)
             falls = k < int(p.sweep_points) and n.theta_max > criterion
             needed.append(theory.time_to_tilt(n, criterion) if falls else n.period / 2)
         return 1.1 * max(needed)
@@ -616,12 +636,14 @@ class SleepingTop(System):
         drifts = [invariant_drifts(s, 0.5 * p.inertia_axial * w**2, p.inertia_axial * w)
                   for s, w in zip(signals, spins, strict=True)]
         return {"threshold_spin": float(0.5 * (spins[k] + spins[k + 1])),
+                "threshold_from_tilt": theory.sleeping_threshold_from_tilt(
+                    float(spins[n]), p.tilt, peaks[0]),
                 "max_tilt_above": peaks[0], "max_tilt_below": peaks[1],
                 **{key: max(d[key] for d in drifts) for key in drifts[0]}}
 
     def predict(self, p: SleepingParams) -> dict[str, float]:
         threshold = _sleeping_threshold(p)
-        return {"threshold_spin": threshold,
+        return {"threshold_spin": threshold, "threshold_from_tilt": threshold,
                 "max_tilt_above": _sleeping_max_tilt(p, p.above_ratio * threshold),
                 "max_tilt_below": _sleeping_max_tilt(p, p.below_ratio * threshold),
                 "energy_drift": 0.0, "vertical_momentum_drift": 0.0,

@@ -141,6 +141,14 @@ def test_sleeping_closed_forms():
     tilt = 1e-4
     x = 1 - math.cos(theory.sleeping_top_max_tilt(I1, I3, M, G, L, r * threshold, tilt))
     assert x / (1 - math.cos(tilt)) == pytest.approx(r * r / (r * r - 1), rel=1e-6)
+    # the inversion: a top's largest tilt gives back its threshold (no inertia needed)
+    for ratio, tilt in ((1.02, 0.005), (1.3, 0.01), (0.9, 0.002)):
+        spin = ratio * threshold
+        largest = theory.sleeping_top_max_tilt(I1, I3, M, G, L, spin, tilt)
+        assert theory.sleeping_threshold_from_tilt(spin, tilt, largest) == pytest.approx(
+            threshold, rel=1e-9)
+    with pytest.raises(ValueError, match="exceed"):
+        theory.sleeping_threshold_from_tilt(50.0, 0.01, 0.01)
     low, high = theory.sleeping_frequencies(I1, I3, M, G, L, 1.1 * threshold)
     assert 0 < low < high
     with pytest.raises(ValueError):
