@@ -137,15 +137,39 @@ def _kinematics(model, qpos) -> mujoco.MjData:
     return data
 
 
+def _ghost_paths(recording, ghost_path: str) -> dict[str, str]:
+    """Where a ghost's copy of each geom is: <ghost>/<body>/<geom>, like bodies/<body>/<geom>."""
+    bodies = f"{recording.system_path}/bodies"
+    return {name: ghost_path + path[len(bodies):] for name, path in recording.geoms.items()}
+
+
 def _paths(recording, model) -> list[str]:
     paths = []
     for path in recording.geoms.values():
         paths += [path, f"{path}/shape", f"{path}/cap_top", f"{path}/cap_bottom"]
     for path in recording.overlays.values():
         paths += [path, f"{path}/line", f"{path}/shaft", f"{path}/head"]
-        paths += [f"{path}/{name}" for name in recording.geoms]
-        paths += [f"{path}/{name}/shape" for name in recording.geoms]
-    return paths
+        for ghost in _ghost_paths(recording, path).values():
+            paths += [ghost, f"{ghost}/shape"]
+    # every ancestor, to compose world poses from the page's local ones
+    for path in list(paths):
+        parts = path.split("/")
+        paths += ["/".join(parts[:i]) for i in range(2, len(parts))]
+    return sorted(set(paths))
+
+
+def _world(out: dict, path: str) -> np.ndarray:
+    """The 4x4 pose of ``path`` in /meshcat's frame (MuJoCo's world): the product of the
+    page's local position, quaternion and scale of /meshcat and every node down to it."""
+    parts = path.split("/")
+    matrix = np.eye(4)
+    for i in range(2, len(parts) + 1):
+        node = out["/".join(parts[:i])]
+        local = np.eye(4)
+        local[:3, :3] = _rotation(node["quaternion"]) * np.array(node["scale"])
+        local[:3, 3] = node["position"]
+        matrix = matrix @ local
+    return matrix
 
 
 def check_page(page, system, result, recording) -> None:
@@ -201,11 +225,11 @@ def check_page(page, system, result, recording) -> None:
                 offset = np.array(entry["matrix"]).reshape(4, 4).T[:3, 3]
                 np.testing.assert_allclose(offset, [0, 0, sign * size_[1]], atol=1e-6)
         # the pose: MuJoCo's own geom frame at t
-        node = out[path]
-        np.testing.assert_allclose(node["position"], data.geom_xpos[geom], atol=tol,
+        world = _world(out, path)
+        np.testing.assert_allclose(world[:3, 3], data.geom_xpos[geom], atol=tol,
                                    err_msg=f"{system.name}: {name} position at t = {t}")
-        np.testing.assert_allclose(_rotation(node["quaternion"]),
-                                   data.geom_xmat[geom].reshape(3, 3), atol=1e-6,
+        np.testing.assert_allclose(world[:3, :3], data.geom_xmat[geom].reshape(3, 3),
+                                   atol=1e-6,
                                    err_msg=f"{system.name}: {name} orientation at t = {t}")
 
     p = system.params(result.parameters)
@@ -225,28 +249,84 @@ def check_page(page, system, result, recording) -> None:
         elif isinstance(overlay, Vector):
             assert out[f"{path}/shaft"]["geometry"] == "CylinderGeometry"
             assert out[f"{path}/head"]["geometry"] == "CylinderGeometry"
-            try:
-                anchor = data.site(overlay.at).xpos
-            except KeyError:
-                anchor = data.body(overlay.at).xpos
+            full = _forward(model, traj, k)
+            anchor, vector = _expected_vector(model, full, traj.sensordata[k], overlay)
             np.testing.assert_allclose(out[path]["position"], anchor, atol=tol)
-            assert out[path]["scale"][2] > 0
+            # drawn to scale: the arrow's length is |v| times the declared scale, along v
+            length = float(np.linalg.norm(vector)) * overlay.scale_at(p)
+            assert out[path]["scale"][2] == pytest.approx(max(length, 1e-6), rel=1e-5,
+                                                          abs=1e-6), overlay.name
+            if length > 1e-3:
+                np.testing.assert_allclose(_rotation(out[path]["quaternion"])[:, 2],
+                                           vector / np.linalg.norm(vector), atol=1e-5,
+                                           err_msg=f"{system.name}: {overlay.name}")
         elif isinstance(overlay, Ghost):
             qpos = getattr(system, overlay.qpos)(p, np.array([traj.time[k]]))
             ghost = _kinematics(model, qpos[0])
-            moving = [n for n in recording.geoms if out.get(f"{path}/{n}")]
-            assert moving, f"{system.name}: ghost {overlay.name} has no bodies"
-            for name in moving:
+            copies = {n: g for n, g in _ghost_paths(recording, path).items() if out.get(g)}
+            assert copies, f"{system.name}: ghost {overlay.name} has no bodies"
+            for name, gpath in copies.items():
                 geom = _geom_id(model, name)
-                np.testing.assert_allclose(out[f"{path}/{name}"]["position"],
-                                           ghost.geom_xpos[geom], atol=tol)
-                assert out[f"{path}/{name}/shape"]["opacity"] == pytest.approx(
+                world = _world(out, gpath)
+                np.testing.assert_allclose(world[:3, 3], ghost.geom_xpos[geom], atol=tol)
+                np.testing.assert_allclose(world[:3, :3], ghost.geom_xmat[geom].reshape(3, 3),
+                                           atol=1e-6)
+                assert out[f"{gpath}/shape"]["opacity"] == pytest.approx(
                     overlay.opacity, rel=1e-6)
     _check_canvas(page, system.name)
     assert system.title in page.inner_text("#dynlab-caption")
     shown = f"{traj.time[0] + t:.3f}"
     assert wait_until(lambda: page.inner_text("#dynlab-time") == shown, 3.0), \
         (page.inner_text("#dynlab-time"), shown)
+
+
+def _forward(model, traj, k: int) -> mujoco.MjData:
+    data = mujoco.MjData(model)
+    data.time, data.qpos[:], data.qvel[:] = traj.time[k], traj.qpos[k], traj.qvel[k]
+    if model.na:
+        data.act[:] = traj.act[k]
+    mujoco.mj_forward(model, data)
+    return data
+
+
+def _expected_vector(model, data, sensordata, overlay) -> tuple[np.ndarray, np.ndarray]:
+    """Anchor and vector of an overlay, computed here another way than the viewer does:
+    angular velocity from cvel, momentum and gravity torque summed body by body."""
+    try:
+        anchor = data.site(overlay.at).xpos.copy()
+    except KeyError:
+        anchor = data.body(overlay.at).xpos.copy()
+    if overlay.kind == "sensor":
+        sensor = model.sensor(overlay.sensor)
+        return anchor, sensordata[sensor.adr[0]: sensor.adr[0] + 3]
+    root = model.body(overlay.body).id
+    if overlay.kind == "angular_velocity":
+        return anchor, data.cvel[root][:3].copy()  # cvel: [angular; linear], world axes
+    subtree = [b for b in range(model.nbody) if b == root or _descends(model, b, root)]
+    total = np.zeros(3)
+    for b in subtree:
+        mass, arm = model.body_mass[b], data.xipos[b] - anchor
+        if overlay.kind == "gravity_torque":
+            total += np.cross(arm, mass * model.opt.gravity)
+            continue
+        # [angular; linear] at the body's frame origin (XBODY; BODY would give the
+        # centre of mass's), world axes
+        velocity = np.zeros(6)
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_XBODY, b, velocity, 0)
+        omega = velocity[:3]
+        v_com = velocity[3:] + np.cross(omega, data.xipos[b] - data.xpos[b])
+        rotation = data.ximat[b].reshape(3, 3)
+        inertia = rotation @ np.diag(model.body_inertia[b]) @ rotation.T
+        total += inertia @ omega + np.cross(arm, mass * v_com)
+    return anchor, total
+
+
+def _descends(model, body: int, root: int) -> bool:
+    while body > 0:
+        body = int(model.body_parentid[body])
+        if body == root:
+            return True
+    return False
 
 
 def _geom_id(model, name: str) -> int:
@@ -351,8 +431,14 @@ def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
                                f" === {json.dumps(float(np.float32(t)))} || "
                                f"Math.abs(viewer.scene_tree.find({json.dumps(clock)}).object"
                                f".sim_time - {t!r}) < 1e-9", timeout=5000)
-        bob = page.evaluate("() => viewer.scene_tree.find(['meshcat', 'simple_pendulum', "
-                            "'geoms', 'bob']).object.position.toArray()")
+        bob_path = "/meshcat/simple_pendulum/bodies/pendulum/bob"
+        ghost_path = "/meshcat/simple_pendulum/overlays/exact_ghost/pendulum/bob"
+        wanted = set()
+        for path in (bob_path, ghost_path):
+            parts = path.split("/")
+            wanted |= {"/".join(parts[:i]) for i in range(2, len(parts) + 1)}
+        out = page.evaluate(_READ_SCENE, {"t": None, "paths": sorted(wanted)})
+        bob = _world(out, bob_path)[:3, 3]
         # a fresh engine run to the same time gives the same state: the live thread steps
         # the engine's own model from the engine's initial state
         from labs.engine.build import build_model, initial_states
@@ -367,9 +453,9 @@ def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
         # float32 in the page: 1e-6 of the 1 m pendulum (see the module docstring)
         np.testing.assert_allclose(bob, expected, atol=2e-6)
         np.testing.assert_allclose(qpos, fresh.qpos[steps], atol=1e-12)
-        ghost = page.evaluate("() => viewer.scene_tree.find(['meshcat', 'simple_pendulum', "
-                              "'overlays', 'exact_ghost', 'bob']).object.position.toArray()")
-        np.testing.assert_allclose(ghost, expected, atol=1e-3)  # exact theta(t): RK4's 1e-6
+        # the exact theta(t) beside the simulation: RK4's phase error over a few periods is
+        # about 1e-5 rad (the lab's own period tolerance), so 1e-4 m on a 1 m pendulum
+        np.testing.assert_allclose(_world(out, ghost_path)[:3, 3], expected, atol=1e-4)
         server.live.resume()
         assert wait_until(lambda: server.live.last_frame[0] > t + 0.2, 5.0)
         assert server.live.error is None
@@ -436,7 +522,7 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
         assert _listening_addresses(port) == ["0100007F"]
         # 20 full page loads in the browser: page, script, WebSocket, the whole scene
         page = browser.new_page(viewport={"width": 320, "height": 240})
-        bob = json.dumps(["meshcat", system.name, "geoms", "bob", "shape"])
+        bob = json.dumps(["meshcat", system.name, "bodies", "pendulum", "bob", "shape"])
         for _ in range(20):
             page.goto(server.url)
             page.wait_for_function(f"window.dynlab_connected === true && viewer.scene_tree"

@@ -18,8 +18,11 @@ from labs.engine.overlays import Vector
 
 @dataclass
 class Poses:
-    """World poses at n samples: geoms (n, ngeom, 3) and (n, ngeom, 3, 3), sites (n, nsite, 3)."""
+    """World poses at n samples: bodies (n, nbody, 3) and (n, nbody, 3, 3), geoms likewise,
+    sites (n, nsite, 3)."""
 
+    xpos: np.ndarray
+    xmat: np.ndarray
     geom_xpos: np.ndarray
     geom_xmat: np.ndarray
     site_xpos: np.ndarray
@@ -30,29 +33,45 @@ def poses(model: mujoco.MjModel, qpos: np.ndarray) -> Poses:
     data = mujoco.MjData(model)
     qpos = np.atleast_2d(np.asarray(qpos, dtype=float))
     n = qpos.shape[0]
+    xpos = np.empty((n, model.nbody, 3))
+    xmat = np.empty((n, model.nbody, 3, 3))
     geom_xpos = np.empty((n, model.ngeom, 3))
     geom_xmat = np.empty((n, model.ngeom, 3, 3))
     site_xpos = np.empty((n, model.nsite, 3))
     for k in range(n):
         data.qpos[:] = qpos[k]
         mujoco.mj_kinematics(model, data)
+        xpos[k] = data.xpos
+        xmat[k] = data.xmat.reshape(-1, 3, 3)
         geom_xpos[k] = data.geom_xpos
         geom_xmat[k] = data.geom_xmat.reshape(-1, 3, 3)
         site_xpos[k] = data.site_xpos
-    return Poses(geom_xpos, geom_xmat, site_xpos)
+    return Poses(xpos, xmat, geom_xpos, geom_xmat, site_xpos)
+
+
+def body_moves(model: mujoco.MjModel, body: int) -> bool:
+    """True if the body can move: a joint in its chain to the world, or mocap."""
+    while body > 0:
+        if model.body_jntnum[body] > 0 or model.body_mocapid[body] >= 0:
+            return True
+        body = int(model.body_parentid[body])
+    return False
 
 
 def moving_geoms(model: mujoco.MjModel) -> list[int]:
-    """Geoms on bodies that can move (a body with a joint in its chain, or mocap)."""
-    moving = []
-    for geom in range(model.ngeom):
-        body = int(model.geom_bodyid[geom])
-        while body > 0:
-            if model.body_jntnum[body] > 0 or model.body_mocapid[body] >= 0:
-                moving.append(geom)
-                break
-            body = int(model.body_parentid[body])
-    return moving
+    """Geoms on bodies that can move."""
+    return [g for g in range(model.ngeom) if body_moves(model, int(model.geom_bodyid[g]))]
+
+
+def geom_local_pose(model: mujoco.MjModel, geom: int) -> np.ndarray:
+    """The geom's fixed 4x4 pose in its body's frame (compiled geom_pos, geom_quat):
+    MuJoCo's geom_xpos = xpos + xmat geom_pos, geom_xmat = xmat R(geom_quat)."""
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, model.geom_quat[geom])
+    matrix = np.eye(4)
+    matrix[:3, :3] = rotation.reshape(3, 3)
+    matrix[:3, 3] = model.geom_pos[geom]
+    return matrix
 
 
 def anchor_position(model: mujoco.MjModel, data: mujoco.MjData, name: str) -> np.ndarray:

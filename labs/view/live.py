@@ -30,15 +30,15 @@ from labs.view.recording import (
     _draw_arrow,
     _draw_trail,
     arrow_pose,
+    body_name,
     caption_of,
+    draw_bodies,
     role_rgba,
     system_path,
 )
 from labs.view.scene import (
     SceneRecorder,
     drawn_geoms,
-    geom_name,
-    geom_parts,
     geom_rgba,
     material,
     pose,
@@ -90,6 +90,7 @@ class LiveSimulation:
         self._thread: threading.Thread | None = None
         self._drawn = drawn_geoms(self.model)
         self._moving = [g for g in kinematics.moving_geoms(self.model) if g in self._drawn]
+        self._moving_bodies = sorted({int(self.model.geom_bodyid[g]) for g in self._moving})
         self._trails = {o.name: collections.deque(maxlen=TRAIL_POINTS)
                         for o in system.overlays if isinstance(o, Trail)}
         self._draw_scene()
@@ -101,12 +102,12 @@ class LiveSimulation:
     def _draw_scene(self) -> None:
         model, data, recorder = self.model, self.data, self.recorder
         points = []
+        draw_bodies(recorder, self._path("bodies"), model, self._drawn,
+                    lambda g: material(geom_rgba(model, g)))
+        for body in sorted({int(model.geom_bodyid[g]) for g in self._drawn}):
+            recorder[self._path("bodies", body_name(model, body))].set_transform(
+                pose(data.xpos[body], data.xmat[body].reshape(3, 3)))
         for geom in self._drawn:
-            path = self._path("geoms", geom_name(model, geom))
-            for child, shape in geom_parts(model, geom, material(geom_rgba(model, geom))).items():
-                recorder[f"{path}/{child}"].set_object(shape)
-            recorder[path].set_transform(pose(data.geom_xpos[geom],
-                                              data.geom_xmat[geom].reshape(3, 3)))
             if int(model.geom_type[geom]) != 0:
                 # the swing can reach anywhere within the bodies' reach of the fixed frame
                 reach = float(np.linalg.norm(data.geom_xpos[geom])) + model.geom_rbound[geom]
@@ -119,11 +120,8 @@ class LiveSimulation:
             if isinstance(overlay, Vector):
                 _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), radius)
             elif isinstance(overlay, Ghost):
-                for geom in self._moving:
-                    rgba = role_rgba(model, overlay.role, geom_rgba(model, geom))
-                    for child, shape in geom_parts(model, geom,
-                                                   material(rgba, overlay.opacity)).items():
-                        recorder[f"{path}/{geom_name(model, geom)}/{child}"].set_object(shape)
+                draw_bodies(recorder, path, model, self._moving, lambda g, o=overlay: material(
+                    role_rgba(model, o.role, geom_rgba(model, g)), o.opacity))
         if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
             low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)
             set_floor(recorder, self.system_path, model, low - 0.05 * radius, centre, radius)
@@ -137,9 +135,9 @@ class LiveSimulation:
         model, data, recorder = self.model, self.data, self.recorder
         mujoco.mj_forward(model, data)  # derived quantities of the current state only
         messages = []
-        for geom in self._moving:
-            messages.append(recorder[self._path("geoms", geom_name(model, geom))].set_transform(
-                pose(data.geom_xpos[geom], data.geom_xmat[geom].reshape(3, 3))))
+        for body in self._moving_bodies:
+            messages.append(recorder[self._path("bodies", body_name(model, body))]
+                            .set_transform(pose(data.xpos[body], data.xmat[body].reshape(3, 3))))
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
             if isinstance(overlay, Vector):
@@ -159,9 +157,9 @@ class LiveSimulation:
                 if qpos is None:
                     continue
                 ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
-                for geom in self._moving:
-                    messages.append(recorder[f"{path}/{geom_name(model, geom)}"].set_transform(
-                        pose(ghost.geom_xpos[0, geom], ghost.geom_xmat[0, geom])))
+                for body in self._moving_bodies:
+                    messages.append(recorder[f"{path}/{body_name(model, body)}"].set_transform(
+                        pose(ghost.xpos[0, body], ghost.xmat[0, body])))
         messages.append(recorder[self._path("clock")].set_property("sim_time",
                                                                     float(data.time)))
         self.last_frame = (float(data.time), data.qpos.copy())

@@ -73,6 +73,7 @@ class Recording:
     caption: Caption
     system_path: str
     geoms: dict[str, str] = field(default_factory=dict)  # geom name -> path
+    bodies: dict[str, str] = field(default_factory=dict)  # body name -> path
     overlays: dict[str, str] = field(default_factory=dict)  # overlay name -> path
     sample_of_frame: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     fps: float = 30.0
@@ -126,9 +127,10 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
 
     drawn = drawn_geoms(model)
     moving = [g for g in kinematics.moving_geoms(model) if g in drawn]
+    moving_bodies = sorted({int(model.geom_bodyid[g]) for g in moving})
     examined = max(1, -(-nsample // MAX_EXAMINED))
     sampled = kinematics.poses(model, traj.qpos[::examined])
-    stride = choose_stride(dt, sampled.geom_xmat[:, moving], examined, nsample)
+    stride = choose_stride(dt, sampled.xmat[:, moving_bodies], examined, nsample)
     samples = np.arange(0, nsample, stride)
     fps = 1.0 / (stride * dt)
     frames = kinematics.poses(model, traj.qpos[samples])
@@ -139,20 +141,15 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     points = [(frames.geom_xpos[:, g], float(model.geom_rbound[g]))
               for g in drawn if int(model.geom_type[g]) != 0]
 
-    # ---- geoms
-    for geom in drawn:
-        name = geom_name(model, geom)
-        path = f"{root}/geoms/{name}"
-        recording.geoms[name] = path
-        mat = material(geom_rgba(model, geom))
-        for child, shape in geom_parts(model, geom, mat).items():
-            recorder[f"{path}/{child}"].set_object(shape)
-        recorder[path].set_transform(pose(frames.geom_xpos[0, geom], frames.geom_xmat[0, geom]))
-        if geom in moving:
-            relative = path[len("/meshcat/"):]
-            for j in range(len(samples)):
-                anim.at_frame(recorder, j)[relative].set_transform(
-                    pose(frames.geom_xpos[j, geom], frames.geom_xmat[j, geom]))
+    # ---- bodies (animated) and their geoms (fixed in the body frame)
+    recording.geoms = draw_bodies(recorder, f"{root}/bodies", model, drawn,
+                                  lambda g: material(geom_rgba(model, g)))
+    for body in sorted({int(model.geom_bodyid[g]) for g in drawn}):
+        path = f"{root}/bodies/{body_name(model, body)}"
+        recording.bodies[body_name(model, body)] = path
+        recorder[path].set_transform(pose(frames.xpos[0, body], frames.xmat[0, body]))
+        if body in moving_bodies:
+            _animate(anim, recorder, path, frames.xpos[:, body], frames.xmat[:, body])
 
     # ---- overlays
     scale = _bounds(points)[1]
@@ -186,18 +183,12 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
             if qpos is None:
                 continue
             ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
-            for geom in moving:
-                gpath = f"{path}/{geom_name(model, geom)}"
-                rgba = role_rgba(model, overlay.role, geom_rgba(model, geom))
-                for child, shape in geom_parts(model, geom, material(rgba, overlay.opacity)
-                                               ).items():
-                    recorder[f"{gpath}/{child}"].set_object(shape)
-                recorder[gpath].set_transform(pose(ghost.geom_xpos[0, geom],
-                                                   ghost.geom_xmat[0, geom]))
-                relative = gpath[len("/meshcat/"):]
-                for j in range(len(samples)):
-                    anim.at_frame(recorder, j)[relative].set_transform(
-                        pose(ghost.geom_xpos[j, geom], ghost.geom_xmat[j, geom]))
+            draw_bodies(recorder, path, model, moving, lambda g, o=overlay: material(
+                role_rgba(model, o.role, geom_rgba(model, g)), o.opacity))
+            for body in moving_bodies:
+                bpath = f"{path}/{body_name(model, body)}"
+                recorder[bpath].set_transform(pose(ghost.xpos[0, body], ghost.xmat[0, body]))
+                _animate(anim, recorder, bpath, ghost.xpos[:, body], ghost.xmat[:, body])
             points += [(ghost.geom_xpos[:, g], float(model.geom_rbound[g])) for g in moving]
         else:
             raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
@@ -215,6 +206,33 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     if anim.clips:
         recorder.set_animation(anim, play=play)
     return recording
+
+
+def body_name(model: mujoco.MjModel, body: int) -> str:
+    return "world" if body == 0 else (model.body(body).name or f"body{body}")
+
+
+def draw_bodies(recorder: SceneRecorder, path: str, model: mujoco.MjModel, geoms: list[int],
+                material_of: Any) -> dict[str, str]:
+    """Each geom's shape at ``path/<body>/<geom>``, the geom fixed in its body's frame;
+    returns geom name -> its path. The body paths' poses are the caller's to set."""
+    paths = {}
+    for geom in geoms:
+        body = int(model.geom_bodyid[geom])
+        gpath = f"{path}/{body_name(model, body)}/{geom_name(model, geom)}"
+        paths[geom_name(model, geom)] = gpath
+        recorder[gpath].set_transform(kinematics.geom_local_pose(model, geom))
+        for child, shape in geom_parts(model, geom, material_of(geom)).items():
+            recorder[f"{gpath}/{child}"].set_object(shape)
+    return paths
+
+
+def _animate(anim: Animation, recorder: SceneRecorder, path: str, xpos: np.ndarray,
+             xmat: np.ndarray) -> None:
+    """Keyframe j of ``path`` (under /meshcat) at pose (xpos[j], xmat[j])."""
+    relative = path[len("/meshcat/"):]
+    for j in range(len(xpos)):
+        anim.at_frame(recorder, j)[relative].set_transform(pose(xpos[j], xmat[j]))
 
 
 def arrow_pose(origin: np.ndarray, vector: np.ndarray) -> tuple[np.ndarray, float]:

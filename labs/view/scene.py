@@ -2,17 +2,22 @@
 
 Layout of the viewer's tree (each a path the user can switch off in "Open Controls"):
 
-    /meshcat/<system>/geoms/<geom>              the geom's world pose (animated)
-    /meshcat/<system>/geoms/<geom>/shape        its shape, fixed in the geom frame
-    /meshcat/<system>/geoms/<geom>/cap_top      (capsules: cylinder + two spheres)
-    /meshcat/<system>/overlays/<overlay>/...    trails, vectors, ghosts
-    /meshcat/<system>/floor                     a floor under the motion
+    /meshcat/<system>/bodies/<body>                    the body's world pose (xpos, xmat;
+                                                       animated)
+    /meshcat/<system>/bodies/<body>/<geom>             the geom's fixed pose in the body
+                                                       (geom_pos, geom_quat)
+    /meshcat/<system>/bodies/<body>/<geom>/shape       its shape
+    /meshcat/<system>/bodies/<body>/<geom>/cap_top     (capsules: cylinder + two spheres)
+    /meshcat/<system>/overlays/<overlay>/...           trails, vectors, ghosts
+    /meshcat/<system>/floor                            a floor under the motion
 
-The pose goes on a parent path and the shape on a child (FIDELITY.md, meshcat 0.3.2):
-the shape's own fixed transform (a cylinder turned from three.js's +Y axis to MuJoCo's
-+Z, an ellipsoid's radii, a capsule's cap offsets) is the object's matrix, never touched
-by an animation. meshcat refuses numpy scalars and arrays as property values: every value
-sent is a Python float, int, bool, str or list.
+So a geom's world pose is MuJoCo's own composition, geom_xpos = xpos + xmat geom_pos,
+and one track per moving body (not per geom) keeps the offline page small: a hoop of 37
+capsules animates as one body. The pose goes on a parent path and the shape on a child
+(FIDELITY.md, meshcat 0.3.2): the shape's own fixed transform (a cylinder turned from
+three.js's +Y axis to MuJoCo's +Z, an ellipsoid's radii, a capsule's cap offsets) is the
+object's matrix, never touched by an animation. meshcat refuses numpy scalars and
+arrays as property values: every value sent is a Python float, int, bool, str or list.
 
 :class:`SceneRecorder` keeps the commands as meshcat's own server tree does (the last
 object, transform or property of a path wins; one animation) so that a page opened at
