@@ -38,7 +38,7 @@ IMPRATIO = 10.0
 #: measured here
 STEPS_PER_TIMECONST = 20
 #: the largest timestep at which the contact closed forms hold, in time constants:
-#: beyond tc/2 MuJoCo silently stiffens nothing but replaces tc by 2 dt
+#: beyond tc/2 MuJoCo (refsafe) silently replaces tc by 2 dt, a softer contact than asked
 MAX_STEP_FRACTION = 0.5
 #: largest penetration over radius the labs accept: beyond it the soft contact is no
 #: longer a small correction to the textbook's rigid one
@@ -363,10 +363,11 @@ def _struck_ideal_ratio_gap(p: StruckParams) -> float:
     return abs(_struck_soft(p)[1] / theory.rolling_speed(p.v0) - 1)
 
 
-#: the contact-aware prediction neglects the normal row's damping term B v_n (the depth
-#: drifts at a constant rate while the slip falls: v_n ~ x / t*, which shifts x by
-#: B v_n / (K d) ~ tc / t* of itself) and the second-order slip terms: 2 tc / t* of the
-#: rolling-radius change x/(2r), bounded here by x/r
+#: the contact-aware prediction carries the depth's drift to first order (the normal
+#: row's damping of it, B x'); what it leaves out happens on the contact's own time
+#: scale: the drift's start and the switch of cone zone at the roll start, each a few
+#: tc long, a fraction of about tc/t* of the soft contact's whole effect on the lever
+#: arm, x/(2r). Twice tc/t* times x/r bounds it
 def _struck_tolerance(p: StruckParams, _dt: float) -> float:
     t_star = theory.roll_start_time(p.v0, p.mu, p.g)
     return 2 * p.contact_timeconst / t_star * _struck_rest_depth(p) / p.radius + SOLVER_FLOOR
@@ -408,8 +409,8 @@ class StruckBall(System):
                  "|x'|/(g t*)"),
         Quantity("roll_start_time", "s", "when slip ends: the sliding line v0 - mu g t "
                  "meets the rolling speed", "relative", _struck_tolerance,
-                 "the contact-aware model neglects the normal row's damping of the depth's "
-                 "drift: 2 tc/t* of x/r"),
+                 "what the contact-aware model leaves out lasts a few tc (the drift's start, "
+                 "the zone switch at the roll start): 2 tc/t* of x/r"),
         Quantity("rolling_speed", "m/s", "speed of the centre once rolling", "relative",
                  _struck_tolerance, "as the roll-start time"),
         Quantity("sliding_depth", "m", "penetration r - z 3 tc after launch, pushed up "
