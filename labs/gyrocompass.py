@@ -53,24 +53,35 @@ def _earth_rate(p) -> float:  # noqa: ANN001
     return p.earth_rate_scale * theory.EARTH_RATE
 
 
-def _place_station(spec, latitude: float, earth_rate: float, g: float) -> None:  # noqa: ANN001
-    """The station R = g cos(lambda)/Omega^2 from the Earth's axis, axes east-north-up.
+def _place_station(spec, latitude: float, earth_rate: float, g: float,  # noqa: ANN001
+                   prefix: str = "") -> None:
+    """Gravity (0, 0, -g sin(lambda)) and the station R = g cos(lambda)/Omega^2 from the
+    Earth's axis, axes east-north-up (see :func:`_place_station_only`)."""
+    spec.option.gravity = [0.0, 0.0, -g * math.sin(latitude)]
+    radius = _place_station_only(spec, latitude, earth_rate, g, prefix)
+    spec.light("key").pos = [-radius, -3.0, 3.0]
+
+
+def _place_station_only(spec, latitude: float, earth_rate: float, g: float,  # noqa: ANN001
+                        prefix: str = "") -> float:
+    """The station of the compass ``prefix`` R = g cos(lambda)/Omega^2 from its Earth's
+    axis, axes east-north-up; returns R (m).
 
     With the station at (-R, 0, 0) in the Earth's frame, up is (cos l, 0, sin l): the
     centrifugal field Omega^2 R along -x plus gravity -g sin(l) along z make -g up.
     """
     c, s = math.cos(latitude), math.sin(latitude)
     radius = g * c / earth_rate**2
-    spec.option.gravity = [0.0, 0.0, -g * s]
-    station = spec.body("station")
+    station = spec.body(prefix + "station")
     station.pos = [-radius, 0.0, 0.0]
     # x = east (0, 1, 0), y = north (-s, 0, c) in the Earth's frame; up = (c, 0, s)
     station.alt.xyaxes = [0.0, 1.0, 0.0, -s, 0.0, c]
     # the Earth's centre of mass at the station: MuJoCo computes a tree's composite
     # inertias about its root's subtree centre of mass, and an offset of R there would cost
     # the gyro's dynamics log10(m R^2 / I) digits (1e-3 relative at R = 1.3e5 m)
-    spec.body("earth").ipos = [-radius, 0.0, 0.0]
-    spec.light("key").pos = [-radius, -3.0, 3.0]
+    spec.body(prefix + "earth").ipos = [-radius, 0.0, 0.0]
+    spec.body(prefix + "earth").inertia = [EARTH_INERTIA] * 3
+    return radius
 
 
 def _check_common(p) -> None:  # noqa: ANN001
@@ -379,10 +390,21 @@ def _amplitude_term(p: PendulousParams) -> float:
     return SAFETY * _distortion(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
 
 
+def _position_roundoff(p: PendulousParams) -> float:
+    """Relative: MuJoCo's positions carry eps R of roundoff at the station's distance R from
+    the Earth's axis (8e5 m for the slowest scaled model), against a swing that moves the
+    pendulum by l phi0. Measured: 4e-7 at R = 8e5 m, l phi0 = 1.2e-4 m (bound 7e-7)."""
+    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    depth = p.pendulous_moment / p.case_mass
+    return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
+
+
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the slow frequency (x10), plus :func:`_amplitude_term`."""
+    """RK4's phase error at the slow frequency (x10), plus :func:`_amplitude_term` and
+    :func:`_position_roundoff`."""
     slow, _ = _pendulous_modes(p)
-    return SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p) + FLOOR
+    return (SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p)
+            + _position_roundoff(p) + FLOOR)
 
 
 def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
@@ -394,7 +416,7 @@ def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
 
 #: at most this many samples enter a fit (every k-th sample): the fit's model is exact to
 #: second order, so thinning the samples costs nothing but speed
-FIT_SAMPLES = 3000
+FIT_SAMPLES = 1200
 
 
 def _damped_sinusoid_fit(t: np.ndarray, x: np.ndarray, rate: np.ndarray, *,
@@ -460,6 +482,49 @@ def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> flo
     return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
 
 
+def _edit_compass(spec, p: PendulousParams, prefix: str = "",  # noqa: ANN001
+                  gravity_fraction: float = 1.0) -> None:
+    """Masses, moments and damping of the compass ``prefix`` through the spec.
+
+    ``gravity_fraction`` < 1 scales the gravity its moving bodies feel (MuJoCo's gravcomp,
+    a passive force at each body's centre of mass, evaluated at every RK4 stage), for
+    compasses that share one model's gravity but not its g (the scaled models)."""
+    spec.body(prefix + "rotor").inertia = [p.rotor_transverse_inertia, p.rotor_axial_inertia,
+                                           p.rotor_transverse_inertia]
+    case = spec.body(prefix + "case")
+    case.mass = p.case_mass
+    case.ipos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
+    case.inertia = [p.case_inertia] * 3
+    spec.geom(prefix + "pendulum").pos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
+    spec.body(prefix + "gimbal").inertia = [p.gimbal_inertia] * 3
+    spec.joint(prefix + "tilt").damping = [p.tilt_damping, 0.0, 0.0]  # linear term only
+    for name in ("gimbal", "case", "rotor"):
+        spec.body(prefix + name).gravcomp = 1.0 - gravity_fraction
+
+
+def _write_mode(data, p: PendulousParams, mode: int, amplitude: float,  # noqa: ANN001
+                prefix: str = "") -> None:
+    """Start the compass ``prefix`` on its linear mode ``mode`` alone (0 slow, 1 nutation):
+    the rest plus the real part of the mode, scaled so that its azimuth (slow) or its tilt
+    (nutation) is ``amplitude``; the rotor's absolute spin is p.spin."""
+    compass = _compass(p)
+    _, vectors = compass.modes()
+    phi_e, theta_e = compass.equilibrium()
+    shape = np.real(vectors[:, mode] / vectors[mode, mode] * amplitude)
+    phi, theta, phi_rate, theta_rate = np.array([phi_e, theta_e, 0.0, 0.0]) + shape
+    omega = _earth_rate(p)
+    c, s = math.cos(p.latitude), math.sin(p.latitude)
+    data.joint(prefix + "earth_spin").qvel = omega
+    data.joint(prefix + "azimuth").qpos = phi
+    data.joint(prefix + "azimuth").qvel = phi_rate
+    data.joint(prefix + "tilt").qpos = theta
+    data.joint(prefix + "tilt").qvel = theta_rate
+    # absolute spin = relative spin + the case's absolute rate about the spin axis
+    along_axis = (omega * c * math.cos(phi) * math.cos(theta)
+                  + (omega * s + phi_rate) * math.sin(theta))
+    data.joint(prefix + "spin").qvel = p.spin - along_axis
+
+
 class _PendulousBase(System):
     """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
     in two cases of one batched rollout, each started on its own mode alone."""
@@ -486,16 +551,7 @@ class _PendulousBase(System):
 
     def edit(self, spec, p: PendulousParams) -> None:  # noqa: ANN001
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
-        spec.body("rotor").inertia = [p.rotor_transverse_inertia, p.rotor_axial_inertia,
-                                      p.rotor_transverse_inertia]
-        case = spec.body("case")
-        case.mass = p.case_mass
-        case.ipos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
-        case.inertia = [p.case_inertia] * 3
-        spec.geom("pendulum").pos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
-        spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
-        spec.body("earth").inertia = [EARTH_INERTIA] * 3
-        spec.joint("tilt").damping = [p.tilt_damping, 0.0, 0.0]  # linear term only
+        _edit_compass(spec, p)
 
     def timestep(self, p: PendulousParams) -> float:
         slow, fast = _pendulous_modes(p)
@@ -507,26 +563,10 @@ class _PendulousBase(System):
         return p.periods * 2 * math.pi / slow.imag
 
     def initial_states(self, data, p: PendulousParams):  # noqa: ANN001, ANN201
-        compass = _compass(p)
-        _, vectors = compass.modes()
-        phi_e, theta_e = compass.equilibrium()
-        rest = np.array([phi_e, theta_e, 0.0, 0.0])
-        slow = np.real(vectors[:, 0] / vectors[0, 0] * p.amplitude)
-        fast = np.real(vectors[:, 1] / vectors[1, 1] * NUTATION_AMPLITUDE)
-        omega = _earth_rate(p)
-        c, s = math.cos(p.latitude), math.sin(p.latitude)
-        for mode in (slow, fast):
-            phi, theta, phi_rate, theta_rate = rest + mode
-            data.joint("earth_spin").qvel = omega
-            data.joint("azimuth").qpos = phi
-            data.joint("azimuth").qvel = phi_rate
-            data.joint("tilt").qpos = theta
-            data.joint("tilt").qvel = theta_rate
-            # absolute spin = relative spin + the case's absolute rate about the spin axis
-            along_axis = (omega * c * math.cos(phi) * math.cos(theta)
-                          + (omega * s + phi_rate) * math.sin(theta))
-            data.joint("spin").qvel = p.spin - along_axis
-            yield
+        _write_mode(data, p, 0, p.amplitude)
+        yield
+        _write_mode(data, p, 1, NUTATION_AMPLITUDE)
+        yield
 
     def measure(self, trajectories, p: PendulousParams) -> dict[str, float]:  # noqa: ANN001
         slow, fast = trajectories
@@ -684,3 +724,206 @@ class DampedGyrocompass(_PendulousBase):
         "the nutation strongly (decay 7.5/s against 38 rad/s), so its period is fitted over "
         "its first 6/decay seconds; the convergence study (order 4) uses steps from 4x to "
         "1/2 of the default: below that the short window's fit leaves a floor of 1e-7.")
+
+
+# ---- scaled models of a full-scale compass (theory of models, 1.8) ------------------------
+
+#: the copies in models/gyrocompass/scaled.xml and their Earth-rate scales over the largest
+SCALED_COPIES = (("n1_", 1.0), ("n2_", 0.5), ("n4_", 0.25))
+#: the scaled models' step: nutation frequency times step = 1.5. The nutation is not
+#: excited (each copy starts on its slow mode) and RK4 damps it there (|R(1.5 i)| = 0.95
+#: per step; stable below 2.83); the slow mode's RK4 error at this step is below 1e-10.
+SCALED_NUTATION_STEP = 1.5
+
+
+@dataclass(frozen=True)
+class ScaledParams:
+    spin: float = param(2000.0, unit="rad/s", min=100.0, max=5000.0,
+                        description="the prototype rotor's absolute spin w3; H = C w3")
+    rotor_axial_inertia: float = param(0.01, unit="kg m^2", min=1e-4, max=10.0,
+                                       description="rotor's moment C about its spin axis")
+    rotor_transverse_inertia: float = param(0.005, unit="kg m^2", min=5e-5, max=10.0,
+                                            description="rotor's moment B about a diameter")
+    case_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="case mass m")
+    pendulous_moment: float = param(0.06, unit="kg m", min=1e-4, max=10.0,
+                                    description="m l of the prototype (kg m)")
+    case_inertia: float = param(0.005, unit="kg m^2", min=1e-5, max=10.0,
+                                description="the case's moment about its centre of mass")
+    gimbal_inertia: float = param(0.002, unit="kg m^2", min=1e-5, max=10.0,
+                                  description="the azimuth gimbal's moment (isotropic)")
+    latitude: float = param(math.radians(45.0), unit="rad", min=-LATITUDE_LIMIT,
+                            max=LATITUDE_LIMIT, description="latitude lambda (+-85 deg)")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0,
+                     description="the prototype's gravity g")
+    earth_rate_scale: float = param(6400.0, unit="1", min=200.0, max=20000.0,
+                                    description="n: the fastest model's Earth rate over the "
+                                                "real one (the others run at n/2 and n/4); "
+                                                "each model's gravity is g n_k")
+    amplitude: float = param(0.01, unit="rad", min=1e-3, max=0.05,
+                             description="initial azimuth of each model's axis from its rest, "
+                                         "on the slow mode alone")
+    periods: float = param(1.2, unit="1", min=1.0, max=10.0,
+                           description="slow periods of the slowest model simulated")
+
+
+def _prototype(p: ScaledParams) -> PendulousParams:
+    """The full-scale compass: the real Earth rate, the prototype's g."""
+    return _copy(p, 1.0)
+
+
+def _copy(p: ScaledParams, scale: float) -> PendulousParams:
+    """A scaled model: Earth rate x scale, gravity x scale, rotor and case unchanged."""
+    return PendulousParams(
+        spin=p.spin, rotor_axial_inertia=p.rotor_axial_inertia,
+        rotor_transverse_inertia=p.rotor_transverse_inertia, case_mass=p.case_mass,
+        pendulous_moment=p.pendulous_moment, case_inertia=p.case_inertia,
+        gimbal_inertia=p.gimbal_inertia, latitude=p.latitude, earth_rate_scale=scale,
+        amplitude=p.amplitude, tilt_damping=0.0, g=p.g * scale, periods=p.periods)
+
+
+def _copies(p: ScaledParams) -> list[tuple[str, PendulousParams]]:
+    return [(prefix, _copy(p, p.earth_rate_scale * ratio)) for prefix, ratio in SCALED_COPIES]
+
+
+def _model_law(q: PendulousParams) -> float:
+    """sqrt(m g l Omega cos(lambda) / H) (1/s): Pi_T = T x this (1.8)."""
+    return math.sqrt(q.pendulous_moment * q.g * _earth_rate(q) * math.cos(q.latitude)
+                     / (q.rotor_axial_inertia * q.spin))
+
+
+def _exact_period(q: PendulousParams) -> float:
+    """The exact linearized slow period with the pendulum-like amplitude shift."""
+    return _compass(q).slow_period() * _slow_amplitude_shift(q)
+
+
+def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
+    """The largest of the copies' slow-period tolerances (RK4 phase, amplitude term)."""
+    return max(_pendulous_tolerance_slow(q, dt) for _, q in _copies(p))
+
+
+def _raw_tolerance(p: ScaledParams, dt: float) -> float:
+    """The uncorrected model law carries the fastest model's distortion, which the
+    linearization gives: |T_n Pi-scaled / T_prototype - 1|; plus the period tolerance."""
+    _, top = _copies(p)[0]
+    implied = _exact_period(top) * _model_law(top) / _model_law(_prototype(p))
+    return abs(implied / _compass(_prototype(p)).slow_period() - 1) + _scaled_tolerance(p, dt)
+
+
+@register
+class ScaledGyrocompass(System):
+    name = "gyrocompass_scaled"
+    title = "Scaled models of a full-scale gyrocompass (theory of models)"
+    section = "1.8, 7.14"
+    tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")
+    model_file = "gyrocompass/scaled.xml"
+    Params = ScaledParams
+    named_elements = tuple(prefix + name for prefix, _ in SCALED_COPIES
+                           for name in ("earth", "earth_spin", "station", "gimbal", "azimuth",
+                                        "case", "tilt", "rotor", "spin", "azimuth_rate",
+                                        "pendulum")) + ("key",)
+    notes = (
+        "A full-scale pendulous compass (here H = 20 kg m^2/s, m l = 0.06 kg m: an 85-minute "
+        "period at 45 deg) cannot be simulated at the real Earth rate: its nutation is a "
+        "million times faster than its north-seeking swing. The theory of models (1.8) says "
+        "what a faster model must keep: the period group Pi_T = T sqrt(m g l Omega "
+        "cos(lambda)/H) is 2 pi for every compass whose other groups are small. Three models "
+        "run side by side with the Earth turning n, n/2 and n/4 times faster and gravity "
+        "scaled with it (a centrifuge model), so that Omega cos(lambda) H/(m g l) stays the "
+        "prototype's and T scales as 1/n. The groups that the scaling changes, the slow "
+        "motion's inertia M_phi m g l/H^2 and the Earth rate against the spin, Omega J/H, "
+        "both grow as n: the raw Pi_T of the models differs by 4 % between n/4 and n "
+        "(n = 6400). Corrected by the exact linearization (Pi_T x f_prototype/f_model, f the "
+        "period over the book's), the three agree to 1e-8 and give the full-scale period. "
+        "Read with the book's model law alone, the fastest model's period maps to a "
+        "full-scale period 5 % long; the convergence study halves n and shows that "
+        "error falling as n^1 (order 1): the distortion is first order in Omega/s.")
+    quantities = (
+        Quantity("full_scale_period", "s", "the prototype's period from the models' corrected "
+                 "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
+                 "relative", lambda p, dt: _scaled_tolerance(p, dt),
+                 "the largest of the models' period tolerances (RK4 phase x10, amplitude)"),
+        Quantity("dimensionless_period", "1", "mean corrected Pi_T of the models", "relative",
+                 lambda p, dt: _scaled_tolerance(p, dt), "as the full-scale period"),
+        Quantity("corrected_spread", "1", "(max - min)/mean of the corrected Pi_T", "absolute",
+                 lambda p, dt: 2 * _scaled_tolerance(p, dt),
+                 "two periods' tolerances (the largest and the smallest may err oppositely)"),
+        Quantity("raw_spread", "1", "(max - min)/mean of the raw Pi_T: the distortion",
+                 "absolute", lambda p, dt: 2 * _scaled_tolerance(p, dt),
+                 "two periods' tolerances"),
+        Quantity("raw_full_scale_period", "s", "the full-scale period read from the fastest "
+                 "model with the book's model law alone", "relative",
+                 lambda p, dt: _raw_tolerance(p, dt),
+                 "the fastest model's distortion from the linearization, plus the period "
+                 "tolerance: this reading is expected to be off by that much"),
+    )
+    convergence = Convergence("raw_full_scale_period", factors=(1.0, 0.5, 0.25),
+                              expected_order=1.0, parameter="earth_rate_scale")
+
+    def check(self, p: ScaledParams) -> None:
+        for _, q in _copies(p) + [("", _prototype(p))]:
+            _check_common(q)
+            _, _, stiffness = _compass(q).linearized()
+            if np.any(np.linalg.eigvalsh(stiffness) <= 0):
+                raise InputError(
+                    f"earth_rate_scale = {p.earth_rate_scale:g} is too large for spin = "
+                    f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian")
+
+    def edit(self, spec, p: ScaledParams) -> None:  # noqa: ANN001
+        copies = _copies(p)
+        g_max = max(q.g for _, q in copies)
+        spec.option.gravity = [0.0, 0.0, -g_max * math.sin(p.latitude)]
+        for prefix, q in copies:
+            _place_station_only(spec, q.latitude, _earth_rate(q), q.g, prefix)
+            _edit_compass(spec, q, prefix, gravity_fraction=q.g / g_max)
+
+    def timestep(self, p: ScaledParams) -> float:
+        fastest = max(abs(_pendulous_modes(q)[1]) for _, q in _copies(p))
+        return SCALED_NUTATION_STEP / fastest
+
+    def duration(self, p: ScaledParams) -> float:
+        return p.periods * max(_compass(q).slow_period() for _, q in _copies(p))
+
+    def initial_states(self, data, p: ScaledParams):  # noqa: ANN001, ANN201
+        for prefix, q in _copies(p):
+            _write_mode(data, q, 0, p.amplitude, prefix)
+        yield
+
+    def _pi(self, p: ScaledParams, periods: list[float]) -> tuple[np.ndarray, np.ndarray]:
+        """(raw, corrected) Pi_T of the copies from their periods."""
+        prototype = _compass(_prototype(p))
+        f_prototype = theory.distortion_factor(prototype)
+        raw, corrected = [], []
+        for (_, q), period in zip(_copies(p), periods, strict=True):
+            pi = period * _model_law(q)
+            # the model's distortion, with the amplitude shift its period carries
+            f_model = _exact_period(q) / _book_period(q)
+            raw.append(pi)
+            corrected.append(pi * f_prototype / f_model)
+        return np.array(raw), np.array(corrected)
+
+    def _readings(self, p: ScaledParams, periods: list[float]) -> dict[str, float]:
+        raw, corrected = self._pi(p, periods)
+        law = _model_law(_prototype(p))
+        return {
+            "full_scale_period": float(np.mean(corrected)) / law,
+            "dimensionless_period": float(np.mean(corrected)),
+            "corrected_spread": float(np.ptp(corrected) / np.mean(corrected)),
+            "raw_spread": float(np.ptp(raw) / np.mean(raw)),
+            "raw_full_scale_period": float(raw[0]) / law,
+        }
+
+    def measure(self, trajectories, p: ScaledParams) -> dict[str, float]:  # noqa: ANN001
+        traj = trajectories[0]
+        periods = []
+        for prefix, _ in SCALED_COPIES:
+            fit = _damped_sinusoid_fit(traj.time, traj.sensor(prefix + "azimuth"),
+                                       traj.sensor(prefix + "azimuth_rate"))
+            periods.append(2 * math.pi / fit["omega"])
+        return self._readings(p, periods)
+
+    def predict(self, p: ScaledParams) -> dict[str, float]:
+        prototype = _compass(_prototype(p))
+        readings = self._readings(p, [_exact_period(q) for _, q in _copies(p)])
+        return {**readings, "full_scale_period": prototype.slow_period(),
+                "dimensionless_period": prototype.slow_period() * _model_law(_prototype(p)),
+                "corrected_spread": 0.0, "raw_full_scale_period": prototype.slow_period()}
