@@ -179,6 +179,35 @@ def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: fl
                     a=a, b=b, alpha=alpha, beta=beta)
 
 
+def tilt_history(n: Nutation, t: np.ndarray, since_least: float = 0.0) -> np.ndarray:
+    """The exact tilt theta(t) of a nutating top (7.13) [rad], (n,):
+
+        u(t) = u1 + (u2 - u1) sn^2(lambda (t + t0) + K | m)
+             = u1 + (u2 - u1) cn^2 / dn^2 (lambda (t + t0) | m),
+        lambda = sqrt(beta (u3 - u1)) / 2,  m = (u2 - u1)/(u3 - u1):
+    then u - u1 = (u2 - u1) sn^2, u2 - u = (u2 - u1) cn^2, u3 - u = (u3 - u1) dn^2 (of the
+    shifted argument) and u'^2 = beta (u - u1)(u2 - u)(u3 - u); the period is
+    2K/lambda, that of :func:`nutation`. ``since_least`` = t0, the time since the axis
+    was last at its least tilt theta_min (0 for a top released from rest, which starts
+    there)."""
+    u1, u2, u3 = n.roots
+    lam = math.sqrt(n.beta * (u3 - u1)) / 2
+    m = (u2 - u1) / (u3 - u1)
+    _, cn, dn, _ = special.ellipj(lam * (np.asarray(t, dtype=float) + since_least), m)
+    return np.arccos(np.clip(u1 + (u2 - u1) * (cn / dn) ** 2, -1.0, 1.0))
+
+
+def time_since_least_tilt(n: Nutation, tilt: float, tilt_rate: float) -> float:
+    """t0 of :func:`tilt_history` for a start at ``tilt`` with ``tilt_rate`` [s]: the time
+    from theta_min to theta0, negative if the tilt is falling back toward theta_min, half
+    a period if the start is the other turning point."""
+    if tilt_rate == 0.0:
+        return 0.0 if abs(math.cos(tilt) - n.roots[1]) <= abs(math.cos(tilt) - n.roots[0]) \
+            else n.period / 2
+    t0 = time_to_tilt(n, tilt)
+    return t0 if tilt_rate > 0 else -t0
+
+
 def nutation_period_quadrature(n: Nutation) -> float:
     """T = 2 int du / sqrt(f(u)) by quadrature (the same substitution as :func:`nutation`):
     an independent check of the elliptic-integral form [s]."""

@@ -456,6 +456,18 @@ class HeavyTopNutation(System):
                 "gyroscopic_error": mean_rate / approx - 1,
                 **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale)}
 
+    def exact_tilt(self, p: NutationParams, t: np.ndarray) -> np.ndarray:
+        """theta(t) from the Jacobi-function solution of the cubic (analytic.top)."""
+        n = _nutation(p)
+        return theory.tilt_history(n, t, theory.time_since_least_tilt(n, p.tilt,
+                                                                       p.tilt_rate))
+
+    def time_history(self, trajectories, p: NutationParams) -> dict:  # noqa: ANN001
+        """The tilt, simulated (framezaxis) and exact, over the run."""
+        s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+        return {"tilt theta": {"time": s.time, "simulated": s.tilt,
+                               "predicted": self.exact_tilt(p, s.time), "unit": "rad"}}
+
     def predict(self, p: NutationParams) -> dict[str, float]:
         n = _nutation(p)
         approx = theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)

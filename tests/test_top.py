@@ -334,3 +334,25 @@ def test_every_top_records_its_view_with_its_overlays(registry, name):
     system = registry.get(name)
     recording = record_run(system, compare.run(system), SceneRecorder())
     assert set(recording.overlays) == {o.name for o in system.overlays}
+
+
+def test_exact_tilt_against_solve_ivp_and_the_simulation(registry):
+    # theta(t) = acos(u1 + (u2 - u1) cd^2(lambda (t + t0))) against the ODE (tight) and
+    # against the simulation: a period error e (the rate tolerance) shifts the phase by
+    # 2 pi e t/T, moving theta by at most (width/2) 2 pi e t/T, plus the bounds' own error
+    system = registry.get("heavy_top_nutation")
+    for values in ({}, {"spin": 60.0, "tilt": 1.0, "tilt_rate": 1.5}):
+        p = system.params(values)
+        n = theory.nutation(I1, I3, M, G, L, p.spin, p.tilt, p.tilt_rate, p.precession_rate)
+        p_phi = I1 * p.precession_rate * math.sin(p.tilt) ** 2 + I3 * p.spin * math.cos(p.tilt)
+        rhs = euler_angle_rhs(I1, I3, M, G, L, p.spin)(p_phi)
+        t = np.linspace(0, 3 * n.period, 601)
+        sol = solve_ivp(rhs, (0, t[-1]), [p.tilt, p.tilt_rate, 0, 0], t_eval=t,
+                        method="DOP853", rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(system.exact_tilt(p, t), sol.y[0], atol=1e-8)
+        result = compare.run(system, values)
+        history = system.time_history(result.trajectories, p)["tilt theta"]
+        rel = system.quantity("nutation_period").tolerance_at(p, result.timestep)
+        width = n.theta_max - n.theta_min
+        bound = width * (math.pi * rel * history["time"] / n.period + rel) + 1e-12
+        assert np.all(np.abs(history["simulated"] - history["predicted"]) <= bound)
