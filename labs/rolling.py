@@ -647,12 +647,16 @@ class RollingDiskCircle(System):
     notes = NOTES_CIRCLE
     quantities = (
         Quantity("precession_rate", "rad/s", "rate of the heading, against the soft-contact "
-                 "steady circle at the run's mean tilt and speed", "relative",
+                 "steady circle at the run's mean tilt and speed (shown rescaled to the "
+                 "parameters' tilt and speed: Omega_sim Omega(theta, V)/Omega(theta_mean, "
+                 "V_mean))", "relative",
                  _circle_tolerance, "second order in the slow drift, x10 (see code)"),
         Quantity("path_radius", "m", "radius of the centre's path (least-squares circle), "
-                 "against the steady circle at the mean tilt and speed", "relative",
+                 "against the steady circle at the mean tilt and speed (rescaled likewise)",
+                 "relative",
                  _circle_tolerance, "as the precession rate"),
-        Quantity("spin", "rad/s", "angular velocity on the disk's axis", "relative",
+        Quantity("spin", "rad/s", "angular velocity on the disk's axis (rescaled likewise)",
+                 "relative",
                  _circle_tolerance, "as the precession rate"),
         Quantity("depth", "m", "penetration: rim height over the floor minus the centre's",
                  "relative", 1e-3,

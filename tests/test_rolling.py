@@ -208,6 +208,19 @@ def test_disk_circle_other_point() -> None:
                               {"tilt": 0.5, "speed": 1.5, "turns": 0.5}))
 
 
+def test_disk_circle_sinks_deeper_than_at_rest() -> None:
+    """MuJoCo's rows see J qacc (no velocity-product term): the circling disk's normal row
+    carries a_n = -s Omega cos(theta) d_x and sinks 54% deeper than the static depth."""
+    s = system("rolling_disk_circle")
+    result = compare.run(s)
+    depth = next(q for q in result.quantities if q.name == "depth")
+    static = theory.contact_penetration(9.81, 0.01, 1.0, *SOLIMP)
+    assert depth.simulated / static - 1 > 0.4
+    assert depth.passed
+    power = next(q for q in result.quantities if q.name == "power")
+    assert power.simulated < 0  # the creep dissipates: no steady circle in MuJoCo
+
+
 def test_disk_circle_refuses_a_pivot() -> None:
     with pytest.raises(InputError, match="pivot"):
         system("rolling_disk_circle").params({"tilt": 1.0, "speed": 0.2})
