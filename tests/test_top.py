@@ -356,3 +356,35 @@ def test_exact_tilt_against_solve_ivp_and_the_simulation(registry):
         width = n.theta_max - n.theta_min
         bound = width * (math.pi * rel * history["time"] / n.period + rel) + 1e-12
         assert np.all(np.abs(history["simulated"] - history["predicted"]) <= bound)
+
+
+@pytest.mark.parametrize("name, joint, body", [("heavy_top_steady", "tip", "top"),
+                                               ("gyroscope", "pivot", "gyro")])
+def test_angular_acceleration_at_an_instant_is_eulers(registry, name, joint, body):
+    # instantaneous tier: for any state, MuJoCo's qacc (the body-frame angular acceleration
+    # of the ball joint) solves I_O w' = -w x I_O w + r_c x m g_body, I_O about the fixed
+    # point (the compiled centre-of-mass inertia plus m l^2 across the axis)
+    import mujoco
+
+    from labs.engine.build import build_model
+
+    system = registry.get(name)
+    model = build_model(system, system.params())
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(3)
+    i_cm = model.body(body).inertia
+    mass = float(model.body(body).mass[0])
+    arm = float(model.body(body).ipos[2])
+    inertia = i_cm + mass * arm**2 * np.array([1.0, 1.0, 0.0])
+    for _ in range(5):
+        quat = rng.normal(size=4)
+        data.joint(joint).qpos = quat / np.linalg.norm(quat)
+        data.joint(joint).qvel = rng.normal(size=3) * np.array([3.0, 3.0, 100.0])
+        mujoco.mj_forward(model, data)
+        w = data.joint(joint).qvel.copy()
+        rotation = data.body(body).xmat.reshape(3, 3)
+        gravity = rotation.T @ model.opt.gravity
+        torque = np.cross([0.0, 0.0, arm], mass * gravity)
+        expected = (-np.cross(w, inertia * w) + torque) / inertia
+        np.testing.assert_allclose(data.joint(joint).qacc, expected, rtol=1e-10,
+                                   atol=1e-10 * np.abs(expected).max())

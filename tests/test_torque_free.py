@@ -273,3 +273,26 @@ def test_every_body_records_its_view_with_its_overlays(registry, name):
     system = registry.get(name)
     recording = record_run(system, compare.run(system), SceneRecorder())
     assert set(recording.overlays) == {o.name for o in system.overlays}
+
+
+def test_angular_acceleration_at_an_instant_is_eulers(registry):
+    # instantaneous tier: with no moment, qacc of the ball joint (body frame) is Euler's
+    # I w' = -w x I w, for any attitude and w
+    import mujoco
+
+    from labs.engine.build import build_model
+
+    system = registry.get("torque_free_asymmetric")
+    model = build_model(system, system.params())
+    data = mujoco.MjData(model)
+    inertia = model.body("body").inertia.copy()
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        quat = rng.normal(size=4)
+        data.joint("ball").qpos = quat / np.linalg.norm(quat)
+        data.joint("ball").qvel = rng.normal(size=3) * 10
+        mujoco.mj_forward(model, data)
+        w = data.joint("ball").qvel.copy()
+        expected = -np.cross(w, inertia * w) / inertia
+        np.testing.assert_allclose(data.joint("ball").qacc, expected, rtol=1e-10,
+                                   atol=1e-12 * np.abs(expected).max())
