@@ -109,6 +109,16 @@ def _rk4_step_error(p, dt: float, times: np.ndarray) -> np.ndarray:  # noqa: ANN
 
 # ---- measurement helpers ----------------------------------------------------------------
 
+def step_times(traj) -> np.ndarray:  # noqa: ANN001
+    """t_k = t_0 + k h, the sample times as the controls were laid out (by step index).
+
+    MuJoCo advances ``data.time`` by adding h each step, and the rounding accumulates:
+    after 1.2e5 steps to t = 584 s it was 1.2e-9 s off k h (2.8e-9 s after 5e5 steps),
+    which shifts a fitted phase at 13 rad/s by 4e-8 rad, ten times a phase tolerance.
+    The dynamics are autonomous (the forces come by step index), so k h is the time."""
+    return traj.time[0] + traj.timestep * np.arange(traj.time.size)
+
+
 def hermite_value(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
     """The cubic Hermite interpolant of samples x with slopes dxdt, evaluated at ``at``."""
     at = np.atleast_1d(np.asarray(at, dtype=float))
@@ -298,7 +308,7 @@ class FreeVibration(System):
 
     def measure(self, trajectories, p: FreeParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
-        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         a = traj.sensor("acceleration")[:, 0]
         period = measure.period(measure.crossings(t, x, v), per_crossing=0.5)
         wd = 2 * math.pi / period
@@ -328,7 +338,7 @@ class FreeVibration(System):
 
     def time_history(self, trajectories, p: FreeParams) -> dict:  # noqa: ANN001
         traj = trajectories[0]
-        exact, _ = theory.free_response(traj.time, p.initial_displacement,
+        exact, _ = theory.free_response(step_times(traj), p.initial_displacement,
                                         p.initial_velocity, _wn(p), p.damping_ratio)
         return {"x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact,
                       "unit": "m"}}
@@ -434,7 +444,8 @@ class DampingRegimes(System):
         traj = trajectories[0]
         return {
             f"response_error_{case}": float(np.max(np.abs(
-                traj.sensor(f"x_{case}") - self._exact(traj.time, p, case)))) / _regime_scale(p)
+                traj.sensor(f"x_{case}") - self._exact(step_times(traj), p, case))))
+            / _regime_scale(p)
             for case in REGIMES
         }
 
@@ -666,7 +677,7 @@ class ForcedVibration(System):
 
     def measure(self, trajectories, p: ForcedParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
-        t = traj.time
+        t = step_times(traj)
         window = t >= t[-1] - p.window_periods * 2 * math.pi / _forcing(p) - 1e-9
         response = phasor(t[window], traj.sensor("x")[window], _forcing(p))
         ratio = response / p.force_amplitude
@@ -744,7 +755,7 @@ class _BaseExcited(System):
 
     def phasors(self, traj, p: BaseParams) -> dict[str, complex]:  # noqa: ANN001
         """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""
-        t = traj.time
+        t = step_times(traj)
         window = t >= t[-1] - p.window_periods * 2 * math.pi / _forcing(p) - 1e-9
         omega = _forcing(p)
         return {
@@ -993,7 +1004,7 @@ class StepResponse(System):
 
     def measure(self, trajectories, p: StepParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
-        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         times, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
         x_st = p.force_amplitude / p.stiffness
         exact = theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)
@@ -1007,7 +1018,7 @@ class StepResponse(System):
 
     def time_history(self, trajectories, p: StepParams) -> dict:  # noqa: ANN001
         traj = trajectories[0]
-        exact = theory.step_response(traj.time, p.force_amplitude, p.stiffness, _wn(p),
+        exact = theory.step_response(step_times(traj), p.force_amplitude, p.stiffness, _wn(p),
                                      p.damping_ratio)
         return {"x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact,
                       "unit": "m"}}
@@ -1105,7 +1116,7 @@ class RectangularPulse(System):
 
     def measure(self, trajectories, p: PulseParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
-        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
         x_st = p.force_amplitude / p.stiffness
         return {"peak_ratio": float(np.max(peaks)) / x_st,
@@ -1204,7 +1215,7 @@ class ImpulseResponse(System):
 
     def measure(self, trajectories, p: ImpulseParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
-        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
         return {"peak_ratio": float(peaks[0]) * p.mass * _wn(p) / p.impulse}
 

@@ -220,6 +220,20 @@ def test_forced_points_across_the_curve():
         assert_within(result)
 
 
+def test_forced_long_run_phase_uses_step_times():
+    """A long light-damped run far above resonance (1.2e5 steps to t = 584 s): MuJoCo's
+    accumulated data.time drifts from k h by about 1e-9 s, which would shift the fitted
+    phase by 1e-8 rad against a 3e-9 tolerance; the labs fit against k h."""
+    s = system("forced_vibration")
+    values = {"mass": 0.7358, "stiffness": 2.3232, "damping_ratio": 0.0221,
+              "frequency_ratio": 7.5579, "force_amplitude": 589.4141}
+    result = compare.run(s, values)
+    assert_within(result)
+    traj = result.trajectories[0]
+    drift = np.max(np.abs(traj.time - lab.step_times(traj)))
+    assert drift < 1e-7  # the engine's own stall check allows 1e-9 of the end time
+
+
 def test_forced_error_is_the_hold_and_rk4():
     """The amplitude error is the zero-order hold's (exact) plus RK4's (leading order):
     predicted to 2 % of itself; and it is second order, (Omega h)^2/24 at leading order."""
