@@ -112,7 +112,10 @@ _READ_SCENE = """(args) => {
         entry.count = a ? a.count : null;
         entry.first = a ? [a.array[0], a.array[1], a.array[2]] : null;
       }
-      if (s.material) { entry.opacity = s.material.opacity; }
+      if (s.material) {
+        entry.opacity = s.material.opacity;
+        entry.color = s.material.color ? s.material.color.toArray() : null;
+      }
     }
     out[path] = entry;
   }
@@ -224,6 +227,11 @@ def check_page(page, system, result, recording) -> None:
                 assert entry["geometry"] == "SphereGeometry"
                 offset = np.array(entry["matrix"]).reshape(4, 4).T[:3, 3]
                 np.testing.assert_allclose(offset, [0, 0, sign * size_[1]], atol=1e-6)
+        # the model's colour: the geom's material's rgba where it has one, else its own
+        material = int(model.geom_matid[geom])
+        rgba = model.mat_rgba[material] if material >= 0 else model.geom_rgba[geom]
+        np.testing.assert_allclose(shape["color"], rgba[:3], atol=0.5 / 255 + 1e-6)
+        assert shape["opacity"] == pytest.approx(rgba[3], abs=1e-6)
         # the pose: MuJoCo's own geom frame at t
         world = _world(out, path)
         np.testing.assert_allclose(world[:3, 3], data.geom_xpos[geom], atol=tol,
@@ -657,3 +665,119 @@ def test_overlay_declarations_are_checked():
         Vector("v", at="bob", kind="angular_velocity", body="b", scale=0.0)
     assert math.isclose(Vector("v", at="b", kind="gravity_torque", body="b",
                                scale=lambda p: 2.0 * p).scale_at(0.5), 1.0)
+
+
+# ---- every geom type and every vector kind, on a model made for the purpose --------------
+
+_ALL_GEOMS = """
+<mujoco model="all_geoms">
+  <compiler angle="radian"/>
+  <option timestep="0.002" integrator="RK4" gravity="0 0 -9.81"/>
+  <asset>
+    <mesh name="tetra" vertex="0 0 0  0.1 0 0  0 0.1 0  0 0 0.1"/>
+    <material name="red" rgba="0.8 0.1 0.1 1"/>
+    <material name="floor" rgba="0.7 0.7 0.7 1"/>
+  </asset>
+  <worldbody>
+    <geom name="ground" type="plane" size="2 2 0.1" material="floor"/>
+    <body name="thing" pos="0 0 1">
+      <freejoint name="free"/>
+      <inertial pos="0 0 0" mass="2" diaginertia="0.02 0.03 0.04"/>
+      <geom name="ball" type="sphere" size="0.05" pos="0.2 0 0" material="red"
+            contype="0" conaffinity="0"/>
+      <geom name="pill" type="capsule" size="0.03 0.1" pos="0 0.2 0" euler="0.3 0.2 0.1"
+            contype="0" conaffinity="0" rgba="0.1 0.8 0.1 1"/>
+      <geom name="egg" type="ellipsoid" size="0.05 0.08 0.12" pos="0 0 0.2"
+            euler="0.4 -0.3 0.2" contype="0" conaffinity="0"/>
+      <geom name="can" type="cylinder" size="0.04 0.09" pos="-0.2 0 0" euler="0.5 0 0.3"
+            contype="0" conaffinity="0"/>
+      <geom name="brick" type="box" size="0.05 0.07 0.09" pos="0 -0.2 0" euler="0 0.4 0"
+            contype="0" conaffinity="0"/>
+      <geom name="tetra" type="mesh" mesh="tetra" pos="0 0 -0.2" contype="0" conaffinity="0"/>
+      <geom type="sphere" size="0.02" pos="0.1 0.1 0.1" contype="0" conaffinity="0"/>
+      <site name="tip" pos="0.25 0 0"/>
+    </body>
+  </worldbody>
+  <sensor>
+    <framelinvel name="velocity" objtype="body" objname="thing"/>
+  </sensor>
+</mujoco>
+"""
+
+
+def test_every_geom_type_and_vector_kind(browser, tmp_path):
+    """A free body carrying a sphere, capsule, ellipsoid, cylinder, box, mesh and an
+    unnamed geom over a plane, thrown and spinning; every kind of overlay."""
+    from dataclasses import dataclass
+    from types import SimpleNamespace
+
+    from labs.engine.simulate import simulate, state_of
+    from labs.engine.system import System
+
+    @dataclass(frozen=True)
+    class NoParams:
+        pass
+
+    v0, w0 = np.array([0.5, 0.2, 3.0]), np.array([2.0, -1.0, 4.0])
+
+    class AllGeoms(System):  # not registered: exists for this test only
+        name, title, section = "all_geoms", "Every geom type", "-"
+        Params = NoParams
+        overlays = (
+            Trail("tip", name="tip_trail", role="red"),
+            Vector("omega", at="thing", kind="angular_velocity", body="thing", scale=0.05),
+            Vector("momentum", at="tip", kind="angular_momentum", body="thing", scale=0.5),
+            Vector("torque", at="tip", kind="gravity_torque", body="thing", scale=0.02),
+            Vector("velocity", at="thing", kind="sensor", sensor="velocity", scale=0.1),
+            Ghost("ballistic"),
+        )
+
+        def analytic_qpos(self, p, t):
+            """Free flight of the centre of mass, orientation held: x0 + v0 t + g t^2 / 2."""
+            t = np.asarray(t)[:, None]
+            position = np.array([0, 0, 1.0]) + v0 * t + 0.5 * np.array([0, 0, -9.81]) * t**2
+            return np.hstack([position, np.tile([1.0, 0, 0, 0], (len(t), 1))])
+
+    model = mujoco.MjModel.from_xml_string(_ALL_GEOMS)
+    data = mujoco.MjData(model)
+    data.qvel[:3], data.qvel[3:] = v0, w0
+    mujoco.mj_forward(model, data)
+    traj = simulate(model, state_of(model, data)[None], 250)[0]
+    result = SimpleNamespace(trajectories=[traj], parameters={})
+    system = AllGeoms()
+    assert {int(t) for t in model.geom_type} == {0, 2, 3, 4, 5, 6, 7}
+    html = view.static_html(system, result)
+    _, recording = view.record(system, result)
+    assert set(recording.geoms) == {"ground", "ball", "pill", "egg", "can", "brick", "tetra",
+                                    "geom7"}
+    target = tmp_path / "all_geoms.html"
+    target.write_text(html)
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    errors = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    try:
+        page.goto(target.as_uri())
+        page.wait_for_function("window.dynlab_loaded === true", timeout=20000)
+        check_page(page, system, result, recording)
+        # the mesh: MuJoCo's compiled vertices, in the geom frame
+        mesh = page.evaluate(_READ_SCENE, {"t": None, "paths": [
+            recording.geoms["tetra"] + "/shape"]})[recording.geoms["tetra"] + "/shape"]
+        assert mesh["count"] == model.mesh_vertnum[0]
+        np.testing.assert_allclose(mesh["first"], model.mesh_vert[0], atol=1e-7)
+        assert not errors, errors
+    finally:
+        page.close()
+
+
+def test_notebook_view_plays_in_an_iframe(browser, runs):
+    system, result = runs["simple_pendulum"]
+    cell = view.notebook(system, result, height=300)
+    assert "<iframe srcdoc=" in cell.data
+    page = browser.new_page(viewport={"width": 640, "height": 400})
+    try:
+        page.set_content(cell.data)
+        frame = page.frames[1]
+        frame.wait_for_function("window.dynlab_loaded === true", timeout=20000)
+        assert frame.evaluate("viewer.animator.actions.length") >= 1
+    finally:
+        page.close()
