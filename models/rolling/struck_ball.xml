@@ -7,9 +7,9 @@
      condim 3, elliptic cone, impratio 10, solref "0.02 1", solimp "0.9 0.95 0.001 0.5 2".
      Why so little friction: MuJoCo's soft cone pushes a sliding contact apart with a
      force that grows as mu times the slip speed over the time constant
-     (analytic/rolling.py, sliding_penetration). Above mu v0 of about 0.4 tc (SI) the
-     ball leaves the plane and hops along (2 m/s at mu = 0.2 hops at once), and the lab
-     refuses such parameters. Keeping mu v0 small and the slide long against tc leaves
+     (analytic/rolling.py, sliding_penetration). Above mu v0 = 0.52 tc (SI) the ball
+     leaves the plane and hops along (2 m/s at mu = 0.2 hops at once); the lab refuses
+     from 0.41 tc. Keeping mu v0 small and the slide long against tc leaves
      mu of order 0.01. -->
 <mujoco model="struck_ball">
   <compiler angle="radian"/>
