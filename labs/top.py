@@ -284,6 +284,8 @@ class HeavyTopSteady(System):
     )
     convergence = Convergence("precession_rate", factors=(4.0, 2.0, 1.0, 0.5),
                               expected_order=4.0)
+    #: the report's sweep: the slow root from a nearly upright to a hanging top
+    report_sweep = ("tilt", 0.2, 2.8, 8)
 
     def check(self, p: SteadyParams) -> None:
         _check_body(p)
@@ -414,6 +416,8 @@ class HeavyTopNutation(System):
     # at the largest step (h^4.5 there), the rate's ratios are 15.5, 15.8, 15.9
     convergence = Convergence("mean_precession_rate", factors=(4.0, 2.0, 1.0, 0.5),
                               expected_order=4.0)
+    #: the report's sweep: the gyroscopic approximation's error closing as 1/w3^2
+    report_sweep = ("spin", 50.0, 400.0, 8)
 
     def check(self, p: NutationParams) -> None:
         _check_body(p)
@@ -768,6 +772,8 @@ class Gyroscope(System):
     )
     convergence = Convergence("precession_elevated", factors=(4.0, 2.0, 1.0, 0.5),
                               expected_order=4.0)
+    #: the report's sweep: where the approximation fails, down to near the least spin
+    report_sweep = ("low_spin", 95.0, 400.0, 8)
 
     def check(self, p: GyroscopeParams) -> None:
         if p.wheel_thickness > 2 * p.wheel_radius:

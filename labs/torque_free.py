@@ -171,6 +171,8 @@ class TorqueFreeSymmetric(System):
     )
     convergence = Convergence("body_cone_rate", factors=(4.0, 2.0, 1.0, 0.5),
                               expected_order=4.0)
+    #: the report's sweep: cone angles from a nearly pure spin to a wide wobble
+    report_sweep = ("transverse_rate", 0.5, 10.0, 8)
 
     def check(self, p: SymmetricParams) -> None:
         if p.inertia_axial > 2 * p.inertia_transverse:
@@ -354,6 +356,8 @@ class TorqueFreeAsymmetric(System):
     )
     convergence = Convergence("flip_period", factors=(4.0, 2.0, 1.0, 0.5),
                               expected_order=4.0)
+    #: the report's sweep: the flip period growing as ln(1/eps)
+    report_sweep = ("perturbation", 0.001, 0.1, 8)
 
     def check(self, p: AsymmetricParams) -> None:
         if not p.inertia_1 < p.inertia_2 < p.inertia_3:
