@@ -20,12 +20,17 @@ How the tolerances are derived (RK4 at h = T/100 unless said otherwise):
   labs sample the force at each step's midpoint. The staircase's component at the
   forcing frequency is then F0 sinc(Omega h/2) sin(Omega t): the same phase, an
   amplitude short by (Omega h)^2/24. That is second order in h, and it is why the
-  forced-vibration study converges at order 2. A rectangular pulse whose ends fall on
-  steps is held exactly (no error); the base-excited labs cancel the factor, because
-  the base and the mass respond to the same staircase and the ratio of the two motions
-  is measured.
+  forced-vibration study converges at order 2. The staircase's harmonics, sampled at
+  the steps, alias onto Omega as well; :func:`hold_error_forced` gives the whole effect
+  exactly (from the exact discretization of the held system). Under a held input RK4
+  adds its own O(h^4): :func:`rk4_forced_error`. A rectangular pulse whose ends fall on
+  steps is held exactly (no error). The base-excited labs cancel the sinc factor,
+  because the base and the mass respond to the same staircase and the ratio of the two
+  motions is measured; what is left is O((Omega h)^4) (:func:`hold_error_base`), so
+  they converge at RK4's order 4.
 * Measurements: crossings and peaks on cubic Hermite interpolants of the samples and
-  their derivatives, interpolation error at most h^4 max|x''''|/384.
+  their derivatives, interpolation error at most h^4 max|x''''|/384; sinusoid fits
+  against the step times k h (:func:`step_times`), not MuJoCo's accumulated clock.
 * SAFETY = 2 over these leading-order estimates covers the next order in h.
 
 The integrator matters for damping. Measured from the one-step map of the simulated
