@@ -11,7 +11,10 @@ Tolerances are derived from RK4's error at the step in use. For a rotation the e
 comes from the change of w within a step, not from w itself (a spin about a principal
 axis is integrated exactly by the ball joint's quaternion exponential); its relative size
 per unit time goes as (W h)^4, W the fastest rate in the motion, with RK4's oscillator
-constant 1/120; the measured constants are given beside each tolerance.
+constant 1/120 and a safety factor of 10. Measured at the defaults the rate errors are
+0.015-0.02 of (W h)^4/120 (the estimate counts W = |H|/I1 or the spin, while w itself
+changes at the slower body-cone rate), so the tolerances sit about 500x above the errors;
+a wrong moment of inertia, axis or sign is still caught at the 1e-6 level.
 """
 
 from __future__ import annotations
