@@ -189,6 +189,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("system")
     p.add_argument("--out", required=True, metavar="FILE", help="output .png or .svg")
 
+    p = command("check", "grade a student's functions for an exercise, with hints")
+    p.add_argument("exercise", help="pendulum, tops, gyrocompass, impacts or rolling_disk")
+    p.add_argument("file", help="the student's Python file defining the task functions")
+    p.add_argument("--time-limit", type=float, default=10.0, metavar="S",
+                   help="seconds allowed per task (default 10)")
+
     p = command("view", "show a run in the browser (meshcat)")
     p.add_argument("system")
     simulation_options(p)
@@ -435,7 +441,50 @@ def cmd_view(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"list": cmd_list, "show": cmd_show, "run": cmd_run, "validate": cmd_validate,
+def cmd_check(args: argparse.Namespace) -> int:
+    import os
+
+    import labs.exercises as exercises
+    from labs.exercises.checker import check_file
+
+    exercise = exercises.get(args.exercise)
+    if not os.path.isfile(args.file):
+        raise InputError(f"no such file: {args.file!r}")
+    if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
+        raise InputError(f"--time-limit must be a positive number of seconds, "
+                         f"got {args.time_limit:g}")
+    progress = Progress(len(exercise.tasks), enabled=not args.json)
+    reports = []
+    try:
+        for task in exercise.tasks:
+            progress.show(task.function)
+            reports += check_file(_only(exercise, task), args.file, time_limit=args.time_limit)
+            progress.step(task.function)
+    finally:
+        progress.close()
+    passed = all(r.passed for r in reports)
+    if args.json:
+        _print_json({"exercise": exercise.name, "file": args.file, "passed": passed,
+                     "right": sum(r.passed for r in reports), "tasks": [r.to_json()
+                                                                       for r in reports]})
+    else:
+        print(f"{exercise.title} (book section {exercise.section})")
+        for r in reports:
+            mark = {"right": "right", "wrong": "WRONG", "error": "ERROR"}[r.status]
+            print(f"  {r.signature}: {mark}: {r.message}")
+            if r.hint:
+                print(f"      hint: {r.hint}")
+        print(f"{sum(r.passed for r in reports)}/{len(reports)} tasks right")
+    return 0 if passed else 1
+
+
+def _only(exercise: Any, task: Any) -> Any:
+    import dataclasses
+
+    return dataclasses.replace(exercise, tasks=(task,))
+
+
+COMMANDS = {"check": cmd_check, "list": cmd_list, "show": cmd_show, "run": cmd_run, "validate": cmd_validate,
             "sweep": cmd_sweep, "bench": cmd_bench, "diagram": cmd_diagram, "view": cmd_view}
 
 

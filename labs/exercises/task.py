@@ -1,0 +1,126 @@
+"""What an exercise task is: the function a student writes, where it is evaluated, the
+reference it is graded against, and the typical wrong answers with the hint for each.
+
+A task is graded at ``points`` (some of them never shown in the worksheet) against the
+``reference`` from ``analytic/`` at a relative ``tolerance``, and, where the lab can
+measure the same number, against the simulation at ``simulation_points``. A wrong answer
+is matched against each :class:`Hypothesis` (a typical mistake written out as a function);
+the first that reproduces the student's values gives the hint.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+Point = Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """A typical wrong answer: ``function(**point)`` is what it returns; ``hint`` is shown
+    when it reproduces the student's values. The hint may use ``{worst}`` (the relative
+    error at the worst point, in percent) and ``{where}`` (that point)."""
+
+    name: str
+    function: Callable[..., Any]
+    hint: str
+
+
+@dataclass(frozen=True)
+class SimulationCheck:
+    """The lab measures the task's quantity: ``measure(point)`` runs the engine and returns
+    the simulated value; the student's answer must agree within ``tolerance`` (relative),
+    which is the lab's own tolerance plus the task's."""
+
+    measure: Callable[[Point], float]
+    points: tuple[dict[str, float], ...]
+    tolerance: float
+    reason: str
+
+
+@dataclass(frozen=True)
+class Task:
+    function: str
+    arguments: tuple[str, ...]
+    unit: str
+    description: str
+    reference: Callable[..., Any]
+    points: tuple[dict[str, float], ...]
+    tolerance: float
+    reason: str
+    hypotheses: tuple[Hypothesis, ...] = ()
+    simulation: SimulationCheck | None = None
+    #: number of values returned (a tuple of that length when > 1)
+    outputs: int = 1
+    #: arguments that are angles in radians (for the degrees-for-radians hint)
+    angles: tuple[str, ...] = ()
+
+    def signature(self) -> str:
+        return f"{self.function}({', '.join(self.arguments)})"
+
+
+@dataclass(frozen=True)
+class Exercise:
+    name: str
+    title: str
+    section: str
+    worksheet: str  # file name under labs/exercises/worksheets/
+    tasks: tuple[Task, ...]
+    notes: str = ""
+
+    def task(self, function: str) -> Task:
+        for t in self.tasks:
+            if t.function == function:
+                return t
+        raise KeyError(function)
+
+
+def as_values(value: Any, outputs: int) -> tuple[float, ...] | None:
+    """The returned value as a tuple of ``outputs`` floats, or None if it has another shape."""
+    try:
+        if outputs == 1:
+            if isinstance(value, (list, tuple)):
+                return None
+            number = float(value)
+            return (number,)
+        items = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        return None
+    return items if len(items) == outputs else None
+
+
+def relative_difference(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    """max_i |a_i - b_i| / max(|b_i|, tiny); infinite when either is not finite."""
+    worst = 0.0
+    for x, y in zip(a, b, strict=True):
+        if not (math.isfinite(x) and math.isfinite(y)):
+            if x == y:
+                continue
+            return math.inf
+        worst = max(worst, abs(x - y) / max(abs(y), 1e-300))
+    return worst
+
+
+@dataclass
+class TaskReport:
+    task: str
+    signature: str
+    status: str  # "right", "wrong" or "error"
+    message: str
+    hint: str = ""
+    checked_points: int = 0
+    worst: dict[str, Any] | None = None
+    simulation: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return self.status == "right"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"task": self.task, "signature": self.signature, "status": self.status,
+                "passed": self.passed, "message": self.message, "hint": self.hint,
+                "checked_points": self.checked_points, "worst": self.worst,
+                "simulation": self.simulation}
