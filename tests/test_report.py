@@ -496,3 +496,31 @@ def test_a_hinge_armature_counts_in_the_angular_momentum(registry):
         momentum = [i for i in found.conserved if i.family.startswith("angular")]
         assert [i.name for i in momentum] == ["angular momentum z about (0, 0, 0) m"]
         assert momentum[0].max_drift < 1e-12
+
+
+def test_a_force_from_outside_the_model_is_not_taken_for_conservation():
+    """A central spring force installed as mjcb_passive for the run only (as a drag or
+    orbit lab would): replaying recorded steps with the model alone disagrees, so the
+    report claims nothing (it would otherwise draw the kinetic energy as a false drift)."""
+    xml = """<mujoco><option gravity="0 0 0" integrator="RK4" timestep="0.002"/>
+      <worldbody><body pos="0.3 0 0"><freejoint/>
+      <geom type="sphere" size="0.05" contype="0" conaffinity="0"/></body></worldbody>
+      </mujoco>"""
+
+    def central(model, data):
+        data.qfrc_passive[:3] += -4.0 * data.qpos[:3]
+
+    plain = invariants(_trajectory(xml, [0, 0.5, 0, 0, 0, 0], nstep=500))
+    assert [i.name for i in plain.conserved][0] == "energy"
+    model = mujoco.MjModel.from_xml_string(xml)  # compiled before the callback is in
+    data = mujoco.MjData(model)
+    data.qvel[:] = [0, 0.5, 0, 0, 0, 0]
+    mujoco.mj_forward(model, data)
+    mujoco.set_mjcb_passive(central)
+    try:
+        trajectory = simulate(model, state_of(model, data)[None], 500)[0]
+    finally:
+        mujoco.set_mjcb_passive(None)
+    found = invariants(trajectory)
+    assert found.conserved == []
+    assert "not reproduced by the model alone" in found.not_conserved[0]

@@ -213,6 +213,35 @@ def _axis_name(n: np.ndarray) -> str:
     return "(" + ", ".join(f"{c:.3g}" for c in n) + ")"
 
 
+#: recorded steps replayed to check that the model alone reproduces the run
+REPLAYED_STEPS = 5
+
+
+def _replays(trajectory: Trajectory, data: mujoco.MjData) -> bool:
+    """Whether ``mj_step`` of the model alone turns recorded states into the next ones.
+
+    With no input and no active constraint, a step is a deterministic function of the
+    state, the one the engine's rollout took: any difference beyond a few roundoffs means a
+    force from outside the model (e.g. ``mjcb_passive``) acted during the run.
+    """
+    model = trajectory.model
+    n = trajectory.time.size
+    for k in np.unique(np.linspace(0, n - 2, REPLAYED_STEPS).round().astype(int)):
+        mujoco.mj_resetData(model, data)
+        data.time = trajectory.time[k]
+        data.qpos[:] = trajectory.qpos[k]
+        data.qvel[:] = trajectory.qvel[k]
+        if model.na:
+            data.act[:] = trajectory.act[k]
+        mujoco.mj_step(model, data)
+        for recorded, stepped in ((trajectory.qpos[k + 1], data.qpos),
+                                  (trajectory.qvel[k + 1], data.qvel)):
+            scale = max(1.0, float(np.max(np.abs(recorded), initial=0.0)))
+            if np.max(np.abs(stepped - recorded), initial=0.0) > 1e-12 * scale:
+                return False
+    return True
+
+
 def invariants(trajectory: Trajectory) -> Invariants:
     """Energy and angular momentum of ``trajectory`` where the model conserves them."""
     model = trajectory.model
@@ -232,6 +261,12 @@ def invariants(trajectory: Trajectory) -> Invariants:
     has_inputs = bool(np.any(trajectory.ctrl != 0))
     active = max(s.nefc for s in states)
     conserved, not_conserved = [], []
+    if not has_inputs and not active and not _replays(trajectory, data):
+        # a force the compiled model does not hold (a passive-force callback installed for
+        # the run, a moving mocap body) acted: nothing here can say what it conserves
+        return Invariants([], ["energy and angular momentum: the recorded steps are not "
+                               "reproduced by the model alone (forces from outside it, "
+                               "such as a callback, act): not derived"])
 
     energy_reasons = []
     if has_inputs:
