@@ -198,7 +198,7 @@ def tilt_history(n: Nutation, t: np.ndarray, since_least: float = 0.0) -> np.nda
 
 
 def time_since_least_tilt(n: Nutation, tilt: float, tilt_rate: float) -> float:
-    """t0 of :func:`tilt_history` for a start at ``tilt`` with ``tilt_rate`` [s]: the time
+    """t0 of :func:`tilt_history` for a start at ``tilt`` with ``tilt_rate`` (7.13) [s]: the time
     from theta_min to theta0, negative if the tilt is falling back toward theta_min, half
     a period if the start is the other turning point."""
     if tilt_rate == 0.0:
@@ -210,7 +210,7 @@ def time_since_least_tilt(n: Nutation, tilt: float, tilt_rate: float) -> float:
 
 def nutation_period_quadrature(n: Nutation) -> float:
     """T = 2 int du / sqrt(f(u)) by quadrature (the same substitution as :func:`nutation`):
-    an independent check of the elliptic-integral form [s]."""
+    an independent check of the elliptic-integral form (7.13) [s]."""
     u1, u2, u3 = n.roots
     value, _ = integrate.quad(
         lambda chi: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(chi) ** 2)),

@@ -71,12 +71,12 @@ def space_cone_angle(inertia_transverse: float, inertia_axial: float, spin: floa
 
 
 def energy(inertia: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """Kinetic energy T = (I1 w1^2 + I2 w2^2 + I3 w3^2)/2 [J]; omega (..., 3)."""
+    """Kinetic energy T = (I1 w1^2 + I2 w2^2 + I3 w3^2)/2 [J] (7.12); omega (..., 3)."""
     return 0.5 * np.sum(np.asarray(inertia) * np.asarray(omega) ** 2, axis=-1)
 
 
 def momentum_squared(inertia: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """M^2 = |H|^2 = sum (I_i w_i)^2 [(kg m^2/s)^2]; omega (..., 3)."""
+    """M^2 = |H|^2 = sum (I_i w_i)^2 [(kg m^2/s)^2] (7.12); omega (..., 3)."""
     return np.sum((np.asarray(inertia) * np.asarray(omega)) ** 2, axis=-1)
 
 

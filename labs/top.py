@@ -10,6 +10,11 @@ space (framezaxis) gives theta and phi; the world-frame angular velocity gives t
 (e3' = w x e3); the body axes and the gyro give the energy and the angular momentum about
 the vertical and about the symmetry axis, the three integrals of the motion.
 
+The momentum about the symmetry axis, I3 w3, stays constant to roundoff (4e-15) in every
+run: with I1 = I2 and the gravity moment perpendicular to the axis, each RK4 stage's axial
+acceleration is exactly zero. The energy and the momentum about the vertical show RK4's
+real drift.
+
 Integrator: RK4 only (../shared FIDELITY.md: Euler, implicitfast and discrete diverge on a
 fast-spinning ball joint, implicit loses several percent of the precession rate).
 Tolerances: RK4's relative frequency error (W h)^4/120 for the fastest rate W of the
