@@ -772,7 +772,7 @@ def test_every_geom_type_and_vector_kind(browser, tmp_path):
 def test_notebook_view_plays_in_an_iframe(browser, runs):
     system, result = runs["simple_pendulum"]
     cell = view.notebook(system, result, height=300)
-    assert "<iframe srcdoc=" in cell.data
+    assert "<iframe srcdoc=" in cell.data and cell._repr_html_() == cell.data
     page = browser.new_page(viewport={"width": 640, "height": 400})
     try:
         page.set_content(cell.data)

@@ -68,18 +68,26 @@ def serve(system: System, result: Any, *, open_browser: bool = True, live: bool 
     return server
 
 
-def notebook(system: System, result: Any, *, height: int = 480, case: int = 0):  # noqa: ANN201
-    """The view for a Jupyter cell: the offline page in an iframe (needs no server).
+class NotebookView:
+    """A view for a Jupyter cell: displays as the offline page in an iframe (no server).
 
-    Return it as the cell's last expression: ``notebook(system, result)``.
+    Jupyter calls ``_repr_html_``; ``data`` holds the same HTML.
     """
-    import html
 
-    from IPython.display import HTML
+    def __init__(self, page: str, height: int) -> None:
+        import html
 
-    page = static_html(system, result, case=case)
-    return HTML(f'<iframe srcdoc="{html.escape(page, quote=True)}" '
-                f'style="width: 100%; height: {int(height)}px; border: none"></iframe>')
+        self.data = (f'<iframe srcdoc="{html.escape(page, quote=True)}" '
+                     f'style="width: 100%; height: {int(height)}px; border: none"></iframe>')
+
+    def _repr_html_(self) -> str:
+        return self.data
 
 
-__all__ = ["notebook", "record", "serve", "static_html"]
+def notebook(system: System, result: Any, *, height: int = 480, case: int = 0) -> NotebookView:
+    """The view of ``result`` for a Jupyter cell: make it the cell's last expression,
+    ``notebook(system, result)``. It plays offline, like :func:`static_html`."""
+    return NotebookView(static_html(system, result, case=case), height)
+
+
+__all__ = ["NotebookView", "notebook", "record", "serve", "static_html"]

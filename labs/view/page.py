@@ -17,11 +17,9 @@ import base64
 import html
 import json
 from functools import lru_cache
-from pathlib import Path
 
+from labs.view._meshcat import VIEWER_SCRIPT
 from labs.view.recording import Caption
-
-VIEWER_SCRIPT = Path(__import__("meshcat").__file__).parent / "viewer" / "dist" / "main.min.js"
 
 
 @lru_cache(maxsize=1)

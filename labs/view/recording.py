@@ -15,14 +15,14 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import meshcat.geometry as mg
 import mujoco
 import numpy as np
-from meshcat.animation import Animation
 
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import System
 from labs.view import kinematics
+from labs.view._meshcat import Animation
+from labs.view._meshcat import geometry as mg
 from labs.view.scene import (
     Y_TO_Z,
     SceneRecorder,

@@ -29,12 +29,18 @@ from __future__ import annotations
 import threading
 from collections.abc import Iterable
 
-import meshcat.geometry as mg
 import mujoco
 import numpy as np
-import umsgpack
-from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
-from meshcat.path import Path
+
+from labs.view._meshcat import (
+    Path,
+    SetAnimation,
+    SetObject,
+    SetProperty,
+    SetTransform,
+    umsgpack,
+)
+from labs.view._meshcat import geometry as mg
 
 # mjtGeom values
 _PLANE, _HFIELD, _SPHERE, _CAPSULE, _ELLIPSOID, _CYLINDER, _BOX, _MESH = range(8)
