@@ -57,19 +57,21 @@ def test_declarations_are_complete(system):
         assert q.reason, f"{q.name}: a tolerance needs its reason"
 
 
+ELEMENT_KINDS = (
+    (mujoco.mjtObj.mjOBJ_BODY, "nbody"), (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
+    (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"), (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
+    (mujoco.mjtObj.mjOBJ_SENSOR, "nsensor"), (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
+    (mujoco.mjtObj.mjOBJ_TENDON, "ntendon"), (mujoco.mjtObj.mjOBJ_EQUALITY, "neq"),
+    (mujoco.mjtObj.mjOBJ_CAMERA, "ncam"), (mujoco.mjtObj.mjOBJ_LIGHT, "nlight"),
+    (mujoco.mjtObj.mjOBJ_MATERIAL, "nmat"), (mujoco.mjtObj.mjOBJ_MESH, "nmesh"),
+    (mujoco.mjtObj.mjOBJ_PAIR, "npair"), (mujoco.mjtObj.mjOBJ_KEY, "nkey"),
+)
+
+
 def test_compiles_and_names_every_element_the_code_uses(system):
     model = build_model(system, system.params())
-    known = set()
-    for kind in mujoco.mjtObj:
-        count = {"mjOBJ_BODY": model.nbody, "mjOBJ_JOINT": model.njnt, "mjOBJ_GEOM": model.ngeom,
-                 "mjOBJ_SITE": model.nsite, "mjOBJ_SENSOR": model.nsensor,
-                 "mjOBJ_ACTUATOR": model.nu, "mjOBJ_TENDON": model.ntendon,
-                 "mjOBJ_EQUALITY": model.neq, "mjOBJ_CAMERA": model.ncam,
-                 "mjOBJ_LIGHT": model.nlight, "mjOBJ_MATERIAL": model.nmat}.get(kind.name, 0)
-        for i in range(count):
-            name = mujoco.mj_id2name(model, kind, i)
-            if name:
-                known.add(name)
+    known = {mujoco.mj_id2name(model, kind, i) for kind, count in ELEMENT_KINDS
+             for i in range(getattr(model, count))}
     missing = [n for n in system.named_elements if n not in known]
     assert not missing, f"{system.name}: elements not in the model: {missing}"
 
