@@ -222,7 +222,7 @@ def test_an_interrupted_run_leaves_the_previous_report_intact(report, validation
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        write_report(validations[:1] * 3, target, wall_time=9.0, progress=interrupt)
+        write_report(validations, target, wall_time=9.0, progress=interrupt)
     assert len(calls) == 2
     assert _files(target) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no temporary left
@@ -237,6 +237,12 @@ def test_a_finished_run_replaces_the_previous_report(report, validations, tmp_pa
     assert not (target / "systems" / f"{SYSTEMS[0]}.html").exists()
     assert json.loads((target / "results.json").read_text())["report"]["wall_time"] == 2.0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+
+
+def test_a_system_given_twice_is_refused(validations, tmp_path):
+    with pytest.raises(InputError, match="given twice: simple_pendulum"):
+        write_report(validations[:1] * 2, tmp_path / "r", wall_time=WALL)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_folder_that_is_not_a_report_is_refused(validations, tmp_path):

@@ -60,9 +60,14 @@ def write_report(validations: Sequence[compare.ValidationResult], directory: str
         (the CLI draws the bar: one step a system).
 
     Raises:
-      InputError: ``directory`` exists and is not a report (nothing is replaced).
+      InputError: ``directory`` exists and is not a report, or a system is given twice
+        (nothing is written).
     """
     target = Path(directory).absolute()
+    names = [v.run.system for v in validations]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InputError(f"the report lists each system once; given twice: {', '.join(twice)}")
     _check_target(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial",
