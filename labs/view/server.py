@@ -39,6 +39,7 @@ import tornado.netutil
 import tornado.web
 import tornado.websocket
 
+from labs.engine.errors import DynlabError, SimulationFailed
 from labs.view.page import served_page, viewer_script
 from labs.view.recording import Caption, Recording, record_run
 from labs.view.scene import SceneRecorder
@@ -174,10 +175,9 @@ class ViewServer:
                                         daemon=True)
         self._thread.start()
         if not self._ready.wait(timeout):
-            raise RuntimeError("the view server did not start within "
-                               f"{timeout:g} s")
+            raise DynlabError(f"the view server did not start within {timeout:g} s")
         if self._error is not None:
-            raise RuntimeError(f"the view server failed to start: {self._error}") \
+            raise DynlabError(f"the view server failed to start: {self._error}") \
                 from self._error
         if self.live is not None:
             self.live.start()
@@ -271,7 +271,8 @@ class ViewServer:
 
     def serve_until_interrupted(self, on_ready: Callable[[], None] | None = None) -> None:
         """Start (if not started), call ``on_ready``, and serve until Ctrl-C, SIGTERM or
-        the parent process's death; then close.
+        the parent process's death; then close. A live simulation that MuJoCo flagged
+        stops the server and raises :class:`SimulationFailed` (the CLI's exit 3).
 
         The SIGTERM handler and the parent-death signal are in place before the server
         starts, so a signal sent as soon as the URL is announced still stops it cleanly.
@@ -291,7 +292,6 @@ class ViewServer:
                 if _parent_pid() != parent:  # re-parented: the parent is gone
                     break
                 if self.live is not None and self.live.error is not None:
-                    print(f"dynlab view: {self.live.error}", file=sys.stderr, flush=True)
                     break
         except KeyboardInterrupt:
             pass
@@ -301,6 +301,8 @@ class ViewServer:
             finally:
                 if previous is not None:
                     signal.signal(signal.SIGTERM, previous)
+        if self.live is not None and self.live.error is not None:
+            raise SimulationFailed(self.live.error)
 
 
 def _raise_interrupt(signum: int, frame: object) -> None:
