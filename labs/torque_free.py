@@ -165,6 +165,9 @@ class TorqueFreeSymmetric(System):
         Quantity("space_cone_angle", "rad", "mean angle between w and H in space",
                  "absolute", lambda p, dt: _symmetric_rate_tolerance(p, dt),
                  "as the body-cone angle"),
+        Quantity("nutation_angle", "rad", "mean angle between the symmetry axis "
+                 "(framezaxis) and H", "absolute",
+                 lambda p, dt: _symmetric_rate_tolerance(p, dt), "as the body-cone angle"),
         Quantity("energy_drift", "1", "max |T - T0| / T0", "absolute",
                  lambda p, dt: _symmetric_rate_tolerance(p, dt),
                  "RK4's energy error over the run is bounded by the rate tolerance"),
@@ -227,6 +230,7 @@ class TorqueFreeSymmetric(System):
             "body_cone_angle": float(np.mean(_angle_between(w_body, np.array([0, 0, 1.0])))),
             "space_cone_angle": float(np.mean(_angle_between(traj.sensor("omega_world"),
                                                              momentum))),
+            "nutation_angle": float(np.mean(_angle_between(axis, momentum))),
             "energy_drift": energy_drift,
             "momentum_drift": momentum_drift,
         }
@@ -252,6 +256,7 @@ class TorqueFreeSymmetric(System):
             "space_cone_rate": theory.space_cone_rate(i1, i3, w3, wp),
             "body_cone_angle": theory.body_cone_angle(w3, wp),
             "space_cone_angle": theory.space_cone_angle(i1, i3, w3, wp),
+            "nutation_angle": theory.nutation_angle(i1, i3, w3, wp),
             "energy_drift": 0.0,
             "momentum_drift": 0.0,
         }
