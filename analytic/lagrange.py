@@ -98,16 +98,37 @@ def hoop_off_axis_frequency(radius: float, g: float, spin: float) -> float:
     return float(spin * np.sin(hoop_off_axis_angle(radius, g, spin)))
 
 
+def _hoop_taylor(radius: float, g: float, spin: float, theta0: float) -> list[float]:
+    """f(theta0) and its first five derivatives, f = (w^2/2) sin 2 theta - (g/R) sin theta."""
+    s2, c2 = np.sin(2 * theta0), np.cos(2 * theta0)
+    s, c = np.sin(theta0), np.cos(theta0)
+    w2, q = spin**2, g / radius
+    return [w2 * s2 / 2 - q * s, w2 * c2 - q * c, -2 * w2 * s2 + q * s, -4 * w2 * c2 + q * c,
+            8 * w2 * s2 - q * s, 16 * w2 * c2 - q * c]
+
+
 def hoop_amplitude_shift(radius: float, g: float, spin: float, theta0: float,
                          amplitude: float) -> float:
     """Frequency shift (rad/s) of oscillations of amplitude a about the equilibrium theta0,
     from :func:`amplitude_frequency_shift` with the Taylor coefficients of
     f(theta) = (w^2/2) sin 2 theta - (g/R) sin theta at theta0: a2 = f''/2, a3 = f'''/6."""
-    s, c = np.sin(theta0), np.cos(theta0)
-    d1 = spin**2 * np.cos(2 * theta0) - (g / radius) * c
-    d2 = -2 * spin**2 * np.sin(2 * theta0) + (g / radius) * s
-    d3 = -4 * spin**2 * np.cos(2 * theta0) + (g / radius) * c
-    return amplitude_frequency_shift(float(np.sqrt(-d1)), d2 / 2, d3 / 6, amplitude)
+    d = _hoop_taylor(radius, g, spin, theta0)
+    return amplitude_frequency_shift(float(np.sqrt(-d[1])), d[2] / 2, d[3] / 6, amplitude)
+
+
+def hoop_fourth_order_bound(radius: float, g: float, spin: float, theta0: float,
+                            amplitude: float) -> float:
+    """Size (rad/s) of the a^4 terms of the Lindstedt series about theta0, estimated term by
+    term: the pure quintic a5 x^5 shifts omega by -(5/16) a5 a^4 / Omega (averaging), the
+    quartic through the quadratic by about a2 a4 a^4 / Omega^3, and the square of the
+    second-order coefficient c2 = shift / (Omega a^2) by c2^2 a^4 Omega. Needed where the
+    second-order term vanishes: at the bottom with w^2 = g/(4R), a3 = 0."""
+    d = _hoop_taylor(radius, g, spin, theta0)
+    omega = float(np.sqrt(-d[1]))
+    a2, a4, a5 = d[2] / 2, d[4] / 24, d[5] / 120
+    c2 = abs(hoop_amplitude_shift(radius, g, spin, theta0, 1.0)) / omega
+    return float(amplitude**4 * (5 / 16 * abs(a5) / omega + abs(a2 * a4) / omega**3
+                                 + c2**2 * omega))
 
 
 # ---- coupled pendulums (9.4-9.5) -----------------------------------------------------------

@@ -124,13 +124,15 @@ def _hoop_frequencies(p: HoopParams) -> tuple[float, float]:
 
 
 def _hoop_frequency_tolerance(p: HoopParams, dt: float, case: int) -> float:
-    """RK4 phase error x SAFETY + twice the Lindstedt shift at the release amplitude
-    (the book's frequency is the amplitude -> 0 limit) + the bead's inertia floor."""
+    """RK4 phase error x SAFETY + twice the Lindstedt shift at the release amplitude and
+    its a^4 terms (the book's frequency is the amplitude -> 0 limit) + the bead's inertia
+    floor."""
     fast, slow = _hoop_spins(p)
     omega = _hoop_frequencies(p)[case]
     spin = (fast, slow)[case]
     theta0 = theory.hoop_off_axis_angle(p.radius, p.g, fast) if case == 0 else 0.0
-    shift = abs(theory.hoop_amplitude_shift(p.radius, p.g, spin, theta0, p.amplitude)) / omega
+    shift = (abs(theory.hoop_amplitude_shift(p.radius, p.g, spin, theta0, p.amplitude))
+             + theory.hoop_fourth_order_bound(p.radius, p.g, spin, theta0, p.amplitude)) / omega
     return SAFETY * rk4_phase_error(omega, dt) + 2 * shift + _hoop_inertia_floor(p) + FLOOR
 
 
@@ -234,8 +236,8 @@ class SpinningHoop(System):
                  lambda p, dt: 10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO
                                      + _growth_fit_remainder(p)) + 1e-9,
                  "independent of the integrator (theta'' at each state); the inertia floor "
-                 "and the fit's remainder x10, with 1e-9 for a slope fitted over 1e-6 to "
-                 "1e-3 rad"),
+                 "and the fit's remainder x10, and 1e-9 for the roundoff of a slope fitted "
+                 "over 1e-6 to 1e-3 rad (measured 3e-12 at the defaults)"),
         Quantity("equilibrium_angle", "rad", "off-axis equilibrium theta0, root of theta''",
                  "absolute",
                  lambda p, dt: 10 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO
@@ -255,7 +257,8 @@ class SpinningHoop(System):
                  lambda p, dt: 10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO
                                      + _hoop_fit_remainder(p, 1)) + 1e-9,
                  "independent of the integrator; the inertia floor and the fit's remainder, "
-                 "x10, with 1e-9 for a slope fitted over +-1e-6 rad"),
+                 "x10, and 1e-9 for the roundoff of a slope fitted over +-1e-6 rad (measured "
+                 "2e-12 at the defaults)"),
     )
     convergence = Convergence("off_axis_frequency", factors=(2.0, 1.0, 0.5, 0.25),
                               expected_order=4.0)
@@ -497,7 +500,10 @@ class CoupledPendulums(System):
         return 2 * math.pi / _coupled_omegas(p)[1] / COUPLED_STEPS_PER_PERIOD
 
     def duration(self, p: CoupledParams) -> float:
-        return p.beats * theory.beat_period(*_coupled_omegas(p))
+        # strong coupling makes the beat shorter than a swing: keep 4 swings at least, so
+        # that each mode's period has crossings to be measured from
+        omega1, omega2 = _coupled_omegas(p)
+        return max(p.beats * theory.beat_period(omega1, omega2), 4 * 2 * math.pi / omega1)
 
     def initial_states(self, data: mujoco.MjData, p: CoupledParams):  # noqa: ANN201
         # case 0, for the 3-D view (which shows the first case): a visible beat
@@ -562,9 +568,9 @@ class ChainParams:
     k4: float = param(0.0, unit="N/m", min=0.0, max=1e5,
                       description="spring from mass 3 to a second wall (0: free end)")
     amplitude: float = param(0.1, unit="m", min=1e-5, max=0.2, state=True,
-                             description="initial displacement of mass 3 (the others at "
-                                         "rest in place); the system is linear, so it only "
-                                         "sets the picture's scale")
+                             description="largest initial displacement (the three modes "
+                                         "started with equal amplitude); the system is "
+                                         "linear, so it only sets the picture's scale")
     periods: float = param(8.0, unit="1", min=4.0, max=200.0, state=True,
                            description="periods of the slowest mode simulated")
 
@@ -599,6 +605,24 @@ def _chain_shape_tolerance(p: ChainParams, dt: float) -> float:
     return SAFETY * decay * 2 / (np.min(np.diff(omegas)) * length) + FLOOR
 
 
+def _orthogonality_factor(p: ChainParams, matrix: np.ndarray) -> float:
+    """First-order bound on how much a shape error (the infinity norm of unit shapes in
+    absolute displacements, sqrt(3) of it in the 2-norm) can raise the normalized
+    off-diagonal |phi_i^T A phi_j| / sqrt(phi_i^T A phi_i phi_j^T A phi_j): in relative
+    coordinates the error is at most ||T^-1|| of it, and phi_i^T A d_j is at most
+    |A phi_i| |d_j| (Cauchy-Schwarz), so the factor is
+    sqrt(3) ||T^-1|| (|A phi_i| + |A phi_j|) / sqrt(phi_i^T A phi_i phi_j^T A phi_j),
+    the worst pair, with the predicted shapes."""
+    _, shapes = _chain_modes(p)
+    inverse = np.linalg.inv(theory.relative_to_absolute(3))
+    relative = inverse @ shapes
+    images = np.linalg.norm(matrix @ relative, axis=0)
+    energies = np.einsum("ij,ik,kj->j", relative, matrix, relative)
+    worst = max((images[i] + images[j]) / math.sqrt(energies[i] * energies[j])
+                for i in range(3) for j in range(3) if i != j)
+    return math.sqrt(3) * np.linalg.norm(inverse, 2) * worst
+
+
 def _normalized_off_diagonal(shapes: np.ndarray, matrix: np.ndarray) -> float:
     """max over i != j of |phi_i^T A phi_j| / sqrt(phi_i^T A phi_i phi_j^T A phi_j)."""
     gram = shapes.T @ matrix @ shapes
@@ -627,7 +651,9 @@ class SpringChain(System):
              "sits in the previous mass's body), in which each spring is the joint's own "
              "stiffness and the mass matrix is full, M_ij = sum of m_k for k >= max(i, j); "
              "MuJoCo's mj_fullM is checked against it. The eigenproblem K phi = w^2 M phi "
-             "gives the three frequencies and shapes; the run plucks mass 3 and a "
+             "gives the three frequencies and shapes; the run starts from rest with the "
+             "three predicted shapes added at equal amplitude (any start excites the "
+             "model's own modes; equal amplitudes keep each above the fit's floor) and a "
              "three-sinusoid least-squares fit of x1, x2, x3 gives the simulated spectrum "
              "and shapes. RK4's step is the polynomial R(hA) of the linear system's matrix, "
              "so it keeps the eigenvectors: the simulated shapes match to the fit's "
@@ -652,12 +678,15 @@ class SpringChain(System):
                  "leaking between modes through their overlap 2/(gap T), x10"),
         Quantity("orthogonality_mass", "1", "max |phi_i^T M phi_j| / norms, simulated "
                  "shapes, MuJoCo's M", "absolute",
-                 lambda p, dt: 3 * _chain_shape_tolerance(p, dt),
-                 "the shapes' error, times at most 3 (sum of two errors, condition of M)"),
+                 lambda p, dt: _chain_shape_tolerance(p, dt)
+                 * _orthogonality_factor(p, _chain_matrices(p)[0]),
+                 "the shapes' tolerance carried through the normalized product to first "
+                 "order (sqrt(3) ||T^-1|| (|M phi_i| + |M phi_j|) / norms)"),
         Quantity("orthogonality_stiffness", "1", "max |phi_i^T K phi_j| / norms, simulated "
                  "shapes, MuJoCo's joint and tendon stiffness", "absolute",
-                 lambda p, dt: 3 * _chain_shape_tolerance(p, dt),
-                 "as orthogonality_mass"),
+                 lambda p, dt: _chain_shape_tolerance(p, dt)
+                 * _orthogonality_factor(p, _chain_matrices(p)[1]),
+                 "as orthogonality_mass, with K"),
         Quantity("mass_matrix_error", "1", "max |M_mujoco - M| / max |M| (mj_fullM at rest)",
                  "absolute", 1e-14, "float64 sums of three masses: exact to roundoff"),
     )
@@ -686,13 +715,27 @@ class SpringChain(System):
     def duration(self, p: ChainParams) -> float:
         return _chain_duration(p)
 
+    def initial_displacement(self, p: ChainParams) -> np.ndarray:
+        """x(0): the three predicted shapes added with equal amplitude, scaled so that the
+        largest displacement is ``amplitude``. Every mode then stands well above the
+        fit's floor (a pluck of one mass can leave a mode a thousandth of the others).
+        The measurement does not rest on it: the run's modes are the model's own, and a
+        wrong prediction would only make the three amplitudes unequal."""
+        _, shapes = _chain_modes(p)
+        signed = shapes / np.max(np.abs(shapes), axis=0) * np.sign(shapes[-1])
+        total = signed.sum(axis=1)
+        return p.amplitude * total / np.max(np.abs(total))
+
     def initial_states(self, data: mujoco.MjData, p: ChainParams):  # noqa: ANN201
-        data.joint("q3").qpos = p.amplitude  # x3 = q1 + q2 + q3 = A, x1 = x2 = 0
+        relative = np.diff(self.initial_displacement(p), prepend=0.0)  # q_i = x_i - x_(i-1)
+        for i in range(3):
+            data.joint(f"q{i + 1}").qpos = relative[i]
         yield
 
     def analytic_qpos(self, p: ChainParams, t: np.ndarray) -> np.ndarray:
         """Relative coordinates q(t) from the pluck, by principal modes."""
-        return theory.linear_free_response(*_chain_matrices(p), np.array([0, 0, p.amplitude]), t)
+        relative = np.diff(self.initial_displacement(p), prepend=0.0)
+        return theory.linear_free_response(*_chain_matrices(p), relative, t)
 
     def time_history(self, trajectories: list, p: ChainParams) -> dict:
         traj = trajectories[0]
@@ -704,8 +747,9 @@ class SpringChain(System):
     def measure(self, trajectories: list, p: ChainParams) -> dict[str, float]:
         (traj,) = _cases(trajectories, 1)
         model = traj.model
-        rest = np.array([traj.sensor(f"x{i}")[0, 0] for i in (1, 2, 3)])
-        rest[2] -= p.amplitude  # the run starts with mass 3 displaced
+        # rest positions: the sensors at t = 0 less the initial displacements
+        rest = np.array([traj.sensor(f"x{i}")[0, 0] for i in (1, 2, 3)]) \
+            - self.initial_displacement(p)
         positions = np.stack([traj.sensor(f"x{i}")[:, 0] for i in (1, 2, 3)], axis=1) - rest
         omegas, amplitudes = _fit_frequencies(traj.time, positions, 3, _chain_modes(p)[0][-1])
         simulated = amplitudes.T / np.linalg.norm(amplitudes, axis=1)  # columns: shapes
@@ -980,9 +1024,10 @@ class PortraitParams:
     patch_radius: float = param(0.1, unit="1", min=0.01, max=0.2, state=True,
                                 description="radius of the circular patch in (q, p/(m L^2 w0)),"
                                             " w0 = sqrt(g/L)")
-    periods: float = param(3.0, unit="1", min=1.0, max=10.0, state=True,
+    periods: float = param(3.0, unit="1", min=2.0, max=10.0, state=True,
                            description="libration periods (at half the separatrix energy) "
-                                       "simulated")
+                                       "simulated (two at least: the period is measured "
+                                       "between upward crossings)")
 
 
 def _omega0(p: PortraitParams) -> float:

@@ -480,3 +480,31 @@ def test_time_histories_match_their_closed_forms():
             assert curve["time"].size > 10, (name, label)
             error = np.max(np.abs(curve["simulated"] - curve["predicted"])) / scale
             assert error < bound, (name, label, error, bound)
+
+
+def test_hoop_finite_amplitude_matches_lindstedt():
+    # at amplitude 0.05 rad the measured frequency sits off the small-oscillation one by
+    # the Lindstedt shift (to its a^4 terms); at slow_spin_ratio 0.5 the bottom's cubic
+    # term vanishes (w^2 = g/(4R)) and the a^4 term is all there is
+    s = system("spinning_hoop")
+    for slow in (0.5, 0.9):
+        result = compare.run(s, {"amplitude": 0.05, "slow_spin_ratio": slow})
+        p = s.params({"amplitude": 0.05, "slow_spin_ratio": slow})
+        spin = slow * theory.hoop_critical_spin(p.radius, p.g)
+        bottom = next(q for q in result.quantities if q.name == "bottom_frequency")
+        shift = theory.hoop_amplitude_shift(p.radius, p.g, spin, 0.0, 0.05)
+        fourth = theory.hoop_fourth_order_bound(p.radius, p.g, spin, 0.0, 0.05)
+        rk4 = 10 * (bottom.predicted * result.timestep) ** 4 / 120 * bottom.predicted
+        assert abs(bottom.simulated - (bottom.predicted + shift)) <= fourth + rk4
+        assert bottom.passed
+
+
+def test_extreme_parameter_points_pass():
+    cases = {
+        "spring_chain": [{"k4": 1e5}, {"m1": 0.01}, {"k2": 0.1}],
+        "coupled_pendulums": [{"mass": 0.01}],  # strong coupling: the beat outruns a swing
+        "spinning_hoop": [{"amplitude": 0.2}, {"radius": 5.0, "mass": 10.0}],
+    }
+    for name, points in cases.items():
+        s = system(name)
+        assert_all_pass([compare.run(s, point) for point in points])
