@@ -1,7 +1,7 @@
 """The gyrocompass on a turning Earth (Housner & Hudson 7.14; scaled models, 1.8).
 
 How the Earth turns in the model. The Earth is a body on a hinge ("earth_spin") with a
-moment of inertia of 1e12 kg m^2, started at the Earth rate Omega: a mocap Earth would
+moment of inertia of 1e16 kg m^2, started at the Earth rate Omega: a mocap Earth would
 carry no velocity into the dynamics and the gyro would never seek north (FIDELITY.md).
 Gravity turns with the Earth: the compass's station sits R = g cos(lambda)/Omega^2 from the
 Earth's axis, so that the centrifugal field there is exactly the horizontal part of the
@@ -31,8 +31,13 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 
 SAFETY = 10.0
 FLOOR = 1e-10
-#: the Earth's moment of inertia in the model (kg m^2), as in the model files
-EARTH_INERTIA = 1e12
+#: the Earth's moment of inertia in the model (kg m^2), as in the model files. The compass
+#: sits R from the Earth's axis, so a pendulum swinging east-west trades momentum with the
+#: Earth through the mass-matrix term m R l: its accelerations change by about
+#: (m R l)^2 / (I_E J). At 1e12 kg m^2 that was 1.7e-8 at R = 200 m, phi = 1.2 rad (a test
+#: caught it) and would reach 1e-4 on the nutation at the smallest Earth-rate scale; at
+#: 1e16 it is below 1e-8 everywhere in the parameter ranges.
+EARTH_INERTIA = 1e16
 #: latitude range (rad): +-85 deg; at the poles there is no north to seek
 LATITUDE_LIMIT = math.radians(85.0)
 #: steps per period of the slow motion at the default timestep
@@ -202,8 +207,8 @@ class HorizontalGyrocompass(System):
         "prediction with the exact large-amplitude integral. Only the horizontal component "
         "of the Earth's rate directs the axis: at the poles there is none and the gyro has "
         "no preferred azimuth (its period grows as 1/sqrt(cos(lambda))); latitudes beyond "
-        "+-85 deg are refused. The Earth is a hinge with 1e12 kg m^2 started at Omega; the "
-        "gyro's reaction changes Omega by less than 1e-10. Convergence: the period error "
+        "+-85 deg are refused. The Earth is a hinge with 1e16 kg m^2 started at Omega; the "
+        "gyro's reaction changes Omega by less than 1e-13. Convergence: the period error "
         "falls as h^4 (RK4).")
     quantities = (
         Quantity("period", "s", "period of the azimuth swing about the meridian", "relative",
@@ -360,10 +365,16 @@ def _book_period(p: PendulousParams) -> float:
                                               p.latitude)
 
 
-def _distortion(p: PendulousParams) -> float:
-    """|T_exact / T_book - 1|: the size of the corrections to the gyroscopic limit."""
-    slow, _ = _pendulous_modes(p)
-    return abs(2 * math.pi / slow.imag / _book_period(p) - 1)
+def _correction_size(p: PendulousParams) -> float:
+    """eps_a + eps_p: the sizes of the two corrections to the gyroscopic limit, the Earth
+    rate against the pendulum's precession rate, Omega cos(lambda) H/(m g l), and the slow
+    motion's inertia, M_phi m g l/H^2. Their effects on the period partly cancel (T/T_book
+    = 1 - eps_a/2 + eps_p/2), so the net distortion is no measure of how far the motion
+    is from the limit (at 80 deg it is 4e-4 while the groups are 0.02 and 0.03)."""
+    compass = _compass(p)
+    mass, _, _ = compass.linearized()
+    horizontal_rate = compass.Omega * math.cos(compass.latitude)
+    return abs(horizontal_rate * compass.H / compass.mgl) + mass[0, 0] * compass.mgl / compass.H**2
 
 
 def _slow_amplitude_shift(p: PendulousParams) -> float:
@@ -380,14 +391,15 @@ def _slow_amplitude_shift(p: PendulousParams) -> float:
 def _amplitude_term(p: PendulousParams) -> float:
     """The error left by the amplitude correction, relative. Undamped: the pendulum-like
     shift phi0^2/16 holds in the gyroscopic limit only, and the corrections to that limit
-    (|T/T_book - 1|, from the linearization) change it in proportion, x10; plus the next
+    (their size eps_a + eps_p, :func:`_correction_size`) change it in proportion, x10; plus
+    the next
     term of the series, 173 phi0^6/737280. Damped (no shift applied): the amplitude decays
     from phi0 during the run, so the shift lies between 0 and phi0^2/16 (of both the
     frequency and the decay rate): 2 phi0^2/16."""
     a = p.amplitude
     if p.tilt_damping > 0:
         return 2 * a**2 / 16
-    return SAFETY * _distortion(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
+    return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
 
 
 def _position_roundoff(p: PendulousParams) -> float:
@@ -625,16 +637,16 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
     the fit's model error counts: the motion's second-order terms, at most the amplitude
-    squared times the corrections to the gyroscopic limit (in which the mean azimuth and
-    the mean tilt are exactly the rest's), x10."""
-    return SAFETY * p.amplitude**2 * _distortion(p) + FLOOR
+    squared times the size of the corrections to the gyroscopic limit (in which the mean
+    azimuth and the mean tilt are exactly the rest's), x10."""
+    return SAFETY * p.amplitude**2 * _correction_size(p) + FLOOR
 
 
 PENDULOUS_QUANTITIES = (
     Quantity("period", "s", "period of the slow north-seeking swing (damped, if damped)",
              "relative", lambda p, dt: _pendulous_tolerance_slow(p, dt),
-             "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the corrections "
-             "times the amplitude shift phi0^2/16 the prediction applies"),
+             "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the size of the "
+             "corrections times the amplitude shift phi0^2/16 the prediction applies"),
     Quantity("period_over_book", "1", "T / 2 pi sqrt(H/(m g l Omega cos lambda))", "relative",
              lambda p, dt: _pendulous_tolerance_slow(p, dt),
              "as the period: the book's period is a closed form"),

@@ -1,7 +1,7 @@
 <!-- Gyrocompass with its spin axis held horizontal, free in azimuth.
      Housner & Hudson 7.14. The Earth is the body "earth", turning about the world z axis
      on the hinge "earth_spin" at the (exaggerated) Earth rate Omega, which the lab writes
-     as its initial velocity; its moment of inertia (1e12 kg m^2, set here and checked by
+     as its initial velocity; its moment of inertia (1e16 kg m^2, set here and checked by
      the lab) makes the gyro's reaction change Omega by less than 1e-10 relative.
      A mocap Earth would not do: it carries no velocity into the dynamics (FIDELITY.md).
      Gravity turns with the Earth: the station (the compass's site on the Earth, frame
@@ -20,7 +20,7 @@
     <light name="key" pos="-27.7 -3 3" dir="0 1 -1"/>
     <body name="earth">
       <joint name="earth_spin" type="hinge" axis="0 0 1"/>
-      <inertial pos="0 0 0" mass="1" diaginertia="1e12 1e12 1e12"/>
+      <inertial pos="0 0 0" mass="1" diaginertia="1e16 1e16 1e16"/>
       <geom name="earth_axis" type="cylinder" fromto="0 0 -1 0 0 1" size="0.05" mass="0"
             material="support" contype="0" conaffinity="0"/>
       <!-- east-north-up at 45 deg: x = east (0 1 0), y = north (-sin, 0, cos) -->

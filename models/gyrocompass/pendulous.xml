@@ -1,6 +1,6 @@
 <!-- Pendulous (gravity-controlled) gyrocompass: the spin axis free in azimuth and tilt,
      the case hanging below the pivot as a pendulum. Housner & Hudson 7.14.
-     The Earth and the station are as in horizontal.xml (a hinge with 1e12 kg m^2 started
+     The Earth and the station are as in horizontal.xml (a hinge with 1e16 kg m^2 started
      at the Earth rate; gravity turned with the Earth by placing the station
      R = g cos(lambda)/Omega^2 from the axis; the lab sets R, the station's axes and the
      gravity). In the station's east-north-up axes the gimbal turns in azimuth about up
@@ -18,7 +18,7 @@
     <light name="key" pos="-2774.6 -3 3" dir="0 1 -1"/>
     <body name="earth">
       <joint name="earth_spin" type="hinge" axis="0 0 1"/>
-      <inertial pos="0 0 0" mass="1" diaginertia="1e12 1e12 1e12"/>
+      <inertial pos="0 0 0" mass="1" diaginertia="1e16 1e16 1e16"/>
       <geom name="earth_axis" type="cylinder" fromto="0 0 -1 0 0 1" size="0.05" mass="0"
             material="support" contype="0" conaffinity="0"/>
       <body name="station" pos="-2774.6 0 0" xyaxes="0 1 0 -0.70711 0 0.70711">

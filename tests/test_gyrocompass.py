@@ -1,0 +1,340 @@
+"""The gyrocompass labs (Housner & Hudson 7.14; theory of models 1.8).
+
+Tiers: the closed forms against independent checks (elliptic limits, a scipy solve_ivp of
+the azimuth equation, a rotation-matrix Routhian linearized by finite differences),
+MuJoCo's accelerations at t = 0 against the reduced equations (tight), the simulations
+against the predictions at several points (high latitude, the southern hemisphere, a
+slow Earth rate, a large swing), invariants, and refused parameters.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from scipy import integrate, linalg, special
+
+from analytic import gyrocompass as theory
+from labs import gyrocompass as lab
+from labs.catalog import registry
+from labs.engine import compare
+from labs.engine.build import build_model, initial_states
+from labs.engine.errors import InputError
+
+LAT45 = math.radians(45.0)
+
+
+def system(name: str):
+    return registry().get(name)
+
+
+# ---- analytic: the horizontal gyro ---------------------------------------------------------
+
+def test_horizontal_period_reduces_to_the_pendulum_integral_without_the_omega_squared_term():
+    # kappa = 0 when A_t + B = A_s: gimbal moments (A_s, A_t, A_u) = (0.02, 0.01, 0.01), B 0.01
+    gimbal = (0.02, 0.01, 0.01)
+    inertia, k0, kappa = theory.horizontal_stiffnesses(2.0, 0.01, gimbal, 0.3, LAT45)
+    assert kappa == pytest.approx(0.0, abs=1e-18)
+    for amplitude in (0.01, 1.0, 2.5):
+        exact = theory.horizontal_period(2.0, 0.01, gimbal, 0.3, LAT45, amplitude)
+        k = math.sin(amplitude / 2)
+        assert exact == pytest.approx(4 * math.sqrt(inertia / k0) * special.ellipk(k * k),
+                                      rel=1e-12)
+
+
+def test_horizontal_small_amplitude_period_includes_kappa():
+    gimbal = (0.01, 0.01, 0.01)
+    inertia, k0, kappa = theory.horizontal_stiffnesses(0.5, 0.005, gimbal, 0.5, LAT45)
+    assert kappa > 0
+    period = theory.horizontal_period(0.5, 0.005, gimbal, 0.5, LAT45, 1e-6)
+    assert period == pytest.approx(2 * math.pi * math.sqrt(inertia / (k0 - kappa)), rel=1e-11)
+    # and the book's formula is its kappa -> 0, small-amplitude limit
+    book = theory.horizontal_period_gyroscopic(0.5, inertia, 0.5, LAT45)
+    assert book == pytest.approx(2 * math.pi * math.sqrt(inertia / k0), rel=1e-14)
+
+
+def test_horizontal_period_against_solve_ivp_of_the_azimuth_equation():
+    """I_z phi'' = -K0 sin(phi) + kappa sin(phi) cos(phi), integrated by DOP853; the period
+    from the time between the release at rest and the next rest at the far side (x2)."""
+    gimbal = (0.004, 0.01, 0.01)
+    h, b, omega, lat, amplitude = 0.1, 0.006, 0.6, math.radians(30), 2.2
+    inertia, k0, kappa = theory.horizontal_stiffnesses(h, b, gimbal, omega, lat)
+    assert kappa > 0.05 * k0  # a strong Omega^2 couple
+
+    def rhs(t, y):
+        return [y[1], (-k0 * math.sin(y[0]) + kappa * math.sin(y[0]) * math.cos(y[0])) / inertia]
+
+    def at_rest(t, y):
+        return y[1]
+    at_rest.direction = 1.0  # phi' crosses 0 upward at the far turning point
+    solution = integrate.solve_ivp(rhs, (0, 100), [amplitude, 0.0], method="DOP853",
+                                   rtol=1e-13, atol=1e-15, events=at_rest)
+    half = solution.t_events[0][0]
+    assert 2 * half == pytest.approx(
+        theory.horizontal_period(h, b, gimbal, omega, lat, amplitude), rel=1e-9)
+
+
+def test_no_north_at_the_poles():
+    with pytest.raises(ValueError, match="poles"):
+        theory.horizontal_period_gyroscopic(1.0, 0.01, 0.1, math.pi / 2)
+    with pytest.raises(ValueError, match="poles"):
+        theory.PendulousCompass(spin_momentum=1, case_inertias=(0.01, 0.01, 0.01),
+                                gimbal_inertias=(0.001,) * 3, pendulous_moment=0.1, g=9.81,
+                                earth_rate=0.1, latitude=-math.pi / 2)
+
+
+# ---- analytic: the pendulous compass ---------------------------------------------------------
+
+def _compass(omega: float, lat: float = LAT45, spin_momentum: float = 1.0,
+             inertia: float = 0.01, damping: float = 0.0) -> theory.PendulousCompass:
+    return theory.PendulousCompass(
+        spin_momentum=spin_momentum, case_inertias=(inertia, inertia * 1.2, inertia * 0.9),
+        gimbal_inertias=(0.002, 0.002, 0.002), pendulous_moment=0.1, g=9.81,
+        earth_rate=omega, latitude=lat, tilt_damping=damping)
+
+
+def _routhian_matrices(compass: theory.PendulousCompass, q: np.ndarray, h: float = 1e-4):
+    """M, G, K of the same compass from a Routhian written with rotation matrices, not the
+    hand-expanded components, linearized by central finite differences at rest at q."""
+    c, s = math.cos(compass.latitude), math.sin(compass.latitude)
+    earth = compass.Omega * np.array([0.0, c, s])  # in the station's (E, N, U)
+
+    def rotation(axis: int, angle: float) -> np.ndarray:
+        r = np.eye(3)
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        r[i, i] = r[j, j] = math.cos(angle)
+        r[i, j], r[j, i] = -math.sin(angle), math.sin(angle)
+        return r
+
+    def routhian(x: np.ndarray) -> float:
+        phi, theta, phi_rate, theta_rate = x
+        gimbal = rotation(2, phi)           # about up
+        case = gimbal @ rotation(0, theta)  # then about the gimbal's x (east at phi = 0)
+        w_gimbal = gimbal.T @ earth + np.array([0, 0, phi_rate])
+        w_case = case.T @ earth + rotation(0, theta).T @ np.array([0, 0, phi_rate]) \
+            + np.array([theta_rate, 0, 0])
+        # case axes (x: tilt axis, y: spin axis, z: up): J2 about x, J1 about y, J3 about z
+        moments = np.array([compass.J[1], compass.J[0], compass.J[2]])
+        return (0.5 * w_case @ (moments * w_case) + compass.H * w_case[1]
+                + 0.5 * w_gimbal @ (compass.A * w_gimbal) + compass.mgl * math.cos(theta))
+
+    point = np.concatenate([q, [0.0, 0.0]])
+
+    def second(i: int, j: int) -> float:
+        e_i, e_j = np.eye(4)[i] * h, np.eye(4)[j] * h
+        return (routhian(point + e_i + e_j) - routhian(point + e_i - e_j)
+                - routhian(point - e_i + e_j) + routhian(point - e_i - e_j)) / (4 * h * h)
+
+    mass = np.array([[second(2 + i, 2 + j) for j in range(2)] for i in range(2)])
+    mixed = np.array([[second(2 + i, j) for j in range(2)] for i in range(2)])  # d2R/dq'_i dq_j
+    gyro = mixed - mixed.T
+    stiffness = -np.array([[second(i, j) for j in range(2)] for i in range(2)])
+    return mass, gyro, stiffness
+
+
+@pytest.mark.parametrize("omega, lat", [(0.05, LAT45), (0.2, math.radians(80)),
+                                        (0.3, math.radians(-30))])
+def test_linearization_against_a_rotation_matrix_routhian(omega, lat):
+    compass = _compass(omega, lat)
+    mass, gyro, stiffness = compass.linearized()
+    q = np.array(compass.equilibrium())
+    m_fd, g_fd, k_fd = _routhian_matrices(compass, q)
+    assert np.allclose(mass, m_fd, rtol=1e-6, atol=1e-9)
+    assert np.allclose(gyro, g_fd, rtol=1e-6, atol=1e-8)
+    assert np.allclose(stiffness, k_fd, rtol=1e-5, atol=1e-8)
+    state = np.block([[np.zeros((2, 2)), np.eye(2)],
+                      [-np.linalg.solve(m_fd, k_fd), -np.linalg.solve(m_fd, g_fd)]])
+    values = linalg.eigvals(state)
+    slow = min(v.imag for v in values if v.imag > 0)
+    assert 2 * math.pi / slow == pytest.approx(compass.slow_period(), rel=1e-5)
+
+
+def test_slow_period_tends_to_the_book_as_the_distortion_groups_vanish():
+    """The book's T = 2 pi sqrt(H/(m g l Omega cos l)) is the limit Omega cos(l) H/(m g l)
+    -> 0 and M_phi m g l / H^2 -> 0; to first order T/T_book = 1 - eps_a/2 + eps_p/2."""
+    for omega, spin_momentum in ((1e-4, 10.0), (1e-5, 30.0)):
+        compass = _compass(omega, spin_momentum=spin_momentum)
+        mass, _, _ = compass.linearized()
+        eps_a = omega * math.cos(LAT45) * spin_momentum / compass.mgl
+        eps_p = mass[0, 0] * compass.mgl / spin_momentum**2
+        first_order = 1 - eps_a / 2 + eps_p / 2
+        assert theory.distortion_factor(compass) == pytest.approx(first_order, abs=2e-5)
+
+
+def test_rest_tilt_tends_to_the_gyroscopic_value():
+    compass = _compass(1e-4)
+    _, theta = compass.equilibrium()
+    assert theta == pytest.approx(
+        theory.pendulous_tilt_gyroscopic(1.0, 0.1, 9.81, 1e-4, LAT45), rel=1e-3)
+    # southern hemisphere: the north end dips
+    assert _compass(0.05, math.radians(-40)).equilibrium()[1] < 0
+
+
+def test_tilt_damping_damps_the_slow_mode_as_the_gyroscopic_limit_says():
+    """Gyroscopic limit: phi'' + (c Omega cos l / H) phi' + w^2 phi = 0: sigma = c Omega c/(2H)."""
+    c, omega = 0.01, 1e-3
+    compass = _compass(omega, spin_momentum=3.0, damping=c)
+    assert compass.decay_rate() == pytest.approx(c * omega * math.cos(LAT45) / (2 * 3.0),
+                                                 rel=1e-2)
+    assert _compass(0.05).decay_rate() == pytest.approx(0.0, abs=1e-12)
+
+
+# ---- instantaneous: MuJoCo's accelerations at t = 0 against the reduced equations ---------
+
+def _accelerations(name: str, values: dict, joints: dict[str, float],
+                   rates: dict[str, float] | None = None) -> tuple:
+    sys_ = system(name)
+    p = sys_.params(values)
+    model = build_model(sys_, p)
+    data = mujoco.MjData(model)
+    omega = lab._earth_rate(p)
+    data.joint("earth_spin").qvel = omega
+    for joint, value in joints.items():
+        data.joint(joint).qpos = value
+    for joint, value in (rates or {}).items():
+        data.joint(joint).qvel = value
+    mujoco.mj_forward(model, data)
+    return p, data
+
+
+@pytest.mark.parametrize("lat, phi", [(LAT45, 0.7), (math.radians(80), -1.9),
+                                      (math.radians(-20), 2.8)])
+def test_horizontal_azimuth_acceleration_matches_the_reduced_equation(lat, phi):
+    p, data = _accelerations("gyrocompass", {"latitude": lat}, {"azimuth": phi},
+                             {"spin": 50.0})
+    # the absolute spin: relative 50 rad/s plus the Earth rate's component on the axis
+    spin = 50.0 + lab._earth_rate(p) * math.cos(lat) * math.cos(phi)
+    inertia, k0, kappa = theory.horizontal_stiffnesses(
+        p.rotor_axial_inertia * spin, p.rotor_transverse_inertia, (p.gimbal_inertia,) * 3,
+        lab._earth_rate(p), lat)
+    expected = (-k0 * math.sin(phi) + kappa * math.sin(phi) * math.cos(phi)) / inertia
+    assert data.joint("azimuth").qacc[0] == pytest.approx(expected, rel=1e-9)
+    assert abs(data.joint("earth_spin").qacc[0]) < 1e-10 * lab._earth_rate(p)
+
+
+@pytest.mark.parametrize("lat, phi, theta", [(LAT45, 0.3, 0.2), (math.radians(80), -0.5, 0.4),
+                                             (math.radians(-35), 1.2, -0.3)])
+def test_pendulous_accelerations_match_the_reduced_equations(lat, phi, theta):
+    """At rest relative to the Earth the gyroscopic terms vanish: M q'' = dU0/dq."""
+    p, data = _accelerations("pendulous_gyrocompass", {"latitude": lat},
+                             {"azimuth": phi, "tilt": theta})
+    omega = lab._earth_rate(p)
+    c, s = math.cos(lat), math.sin(lat)
+    along_axis = omega * c * math.cos(phi) * math.cos(theta) + omega * s * math.sin(theta)
+    data.joint("spin").qvel = p.spin - along_axis
+    mujoco.mj_forward(build_model(system("pendulous_gyrocompass"), p), data)
+    compass = lab._compass(p)
+    expected = np.linalg.solve(compass.mass_matrix(theta),
+                               np.real(compass.potential_gradient(phi, theta)))
+    simulated = np.array([data.joint("azimuth").qacc[0], data.joint("tilt").qacc[0]])
+    assert simulated == pytest.approx(expected, rel=1e-8, abs=1e-12 * np.abs(expected).max())
+
+
+def test_gravity_turned_with_the_earth_points_down_the_station_axis():
+    """Model gravity plus the centrifugal field at the station is -g along the station's up."""
+    sys_ = system("pendulous_gyrocompass")
+    for lat in (LAT45, math.radians(80), math.radians(-60)):
+        p = sys_.params({"latitude": lat})
+        model = build_model(sys_, p)
+        data = mujoco.MjData(model)
+        data.joint("earth_spin").qvel = lab._earth_rate(p)
+        mujoco.mj_forward(model, data)
+        station = data.body("station")
+        position = station.xpos
+        centrifugal = lab._earth_rate(p) ** 2 * np.array([position[0], position[1], 0.0])
+        apparent = model.opt.gravity + centrifugal
+        up = station.xmat.reshape(3, 3)[:, 2]
+        assert apparent == pytest.approx(-p.g * up, abs=1e-12 * p.g)
+
+
+# ---- trajectories: simulation against prediction ------------------------------------------
+
+def _assert_passed(result) -> None:
+    failures = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
+                for q in result.quantities if not q.passed]
+    assert not failures, failures
+
+
+def test_horizontal_gyro_at_several_latitudes_and_amplitudes():
+    points = [{"latitude": 0.0}, {"latitude": math.radians(60)},
+              {"latitude": math.radians(80)}, {"latitude": math.radians(-45), "amplitude": 2.0},
+              {"earth_rate_scale": 200.0, "amplitude": 0.05}]
+    results = compare.run_many(system("gyrocompass"), points)
+    for result in results:
+        _assert_passed(result)
+    periods = {round(r.parameters["latitude"], 6): r.quantities[0].simulated for r in results[:3]}
+    # the period grows as 1/sqrt(cos(lambda)) (small Omega^2 terms aside)
+    ratio = periods[round(math.radians(80), 6)] / periods[0.0]
+    assert ratio == pytest.approx(1 / math.sqrt(math.cos(math.radians(80))), rel=0.02)
+
+
+@pytest.mark.parametrize("values", [
+    {"latitude": math.radians(80)},
+    {"latitude": math.radians(-30)},
+    {"earth_rate_scale": 686.0},  # Omega = 0.05 rad/s
+])
+def test_pendulous_compass_at_hard_points(values):
+    result = compare.run(system("pendulous_gyrocompass"), values)
+    _assert_passed(result)
+    tilt = {q.name: q.simulated for q in result.quantities}["settled_tilt"]
+    assert math.copysign(1.0, tilt) == math.copysign(1.0, values.get("latitude", LAT45))
+
+
+def test_book_period_is_off_by_the_predicted_distortion():
+    result = compare.run(system("pendulous_gyrocompass"), {"earth_rate_scale": 6000.0})
+    ratio = {q.name: q for q in result.quantities}["period_over_book"]
+    assert ratio.passed and ratio.simulated < 0.95  # the book's period is 8 % long here
+
+
+def test_damped_compass_settles_on_north_at_high_latitude():
+    values = {"latitude": math.radians(80), "tilt_damping": 0.1}
+    result = compare.run(system("damped_gyrocompass"), values)
+    _assert_passed(result)
+    q = {x.name: x for x in result.quantities}
+    assert abs(q["settled_azimuth"].simulated) < 1e-6
+    assert q["decay_rate"].simulated > 0
+    # and the swing has really died down by the end of a long run
+    long = compare.run(system("damped_gyrocompass"), {"periods": 12.0})
+    azimuth = long.trajectories[0].sensor("azimuth")
+    assert abs(azimuth[-1]) < 0.01 * abs(azimuth[0])
+
+
+def test_scaled_models_give_one_dimensionless_period_and_the_full_scale_period():
+    result = compare.run(system("gyrocompass_scaled"))
+    _assert_passed(result)
+    q = {x.name: x.simulated for x in result.quantities}
+    assert q["raw_spread"] > 1e4 * q["corrected_spread"]  # the correction is what makes it
+    assert q["dimensionless_period"] == pytest.approx(2 * math.pi, rel=2e-3)
+    assert q["full_scale_period"] / 60 == pytest.approx(84.9, abs=0.1)  # minutes
+
+
+def test_mocap_like_earth_without_rate_does_not_seek_north():
+    """With the Earth's hinge at rest (what a mocap Earth amounts to) the axis stays put."""
+    sys_ = system("gyrocompass")
+    p = sys_.params()
+    model = build_model(sys_, p)
+    states = initial_states(sys_, model, p)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, states[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    data.joint("earth_spin").qvel = 0.0
+    mujoco.mj_forward(model, data)
+    assert abs(data.joint("azimuth").qacc[0]) < 1e-12
+
+
+# ---- refused parameters ------------------------------------------------------------------
+
+def test_bad_combinations_are_refused():
+    with pytest.raises(InputError, match="spin"):
+        system("gyrocompass").params({"spin": 1.0, "rotor_transverse_inertia": 1.0,
+                                      "earth_rate_scale": 20000.0})
+    with pytest.raises(InputError, match="rotor_axial_inertia"):
+        system("gyrocompass").params({"rotor_axial_inertia": 0.5,
+                                      "rotor_transverse_inertia": 0.1})
+    with pytest.raises(InputError, match="latitude"):
+        system("pendulous_gyrocompass").params({"latitude": math.radians(89)})
+    with pytest.raises(InputError, match="pendulous_moment"):
+        system("pendulous_gyrocompass").params({"pendulous_moment": 5.0, "case_mass": 1.0})
+    with pytest.raises(InputError, match="overdamped"):
+        system("damped_gyrocompass").params({"tilt_damping": 100.0})
