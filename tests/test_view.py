@@ -498,6 +498,38 @@ def _upgrade(port: int, host: str, origin: str | None = None) -> int:
     return _get(port, "/ws", host=host, headers=headers)[0]
 
 
+def _scene_loads(port: int, count: int, expected: int) -> list[int]:
+    """Open the WebSocket ``count`` times, read the scene's ``expected`` messages each time
+    (at most 5 s for each), close; the number of messages received each time."""
+    import asyncio
+
+    import tornado.websocket
+
+    async def load() -> int:
+        connection = await tornado.websocket.websocket_connect(f"ws://127.0.0.1:{port}/ws")
+        received = 0
+        while received < expected:
+            try:
+                message = await asyncio.wait_for(connection.read_message(), 5.0)
+            except TimeoutError:
+                break
+            if message is None:
+                break
+            received += 1
+        connection.close()
+        return received
+
+    async def loads() -> list[int]:
+        return [await load() for _ in range(count)]
+
+    # in a thread of its own: Playwright's sync API keeps an event loop in this one
+    results: list[list[int]] = []
+    worker = threading.Thread(target=lambda: results.append(asyncio.run(loads())))
+    worker.start()
+    worker.join(120)
+    return results[0] if results else []
+
+
 def _refused(port: int) -> bool:
     try:
         socket.create_connection(("127.0.0.1", port), timeout=1).close()
@@ -537,8 +569,12 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
                                    f".find({bob}).children['<object>'] !== undefined",
                                    timeout=10000)
         page.close()
-        # 980 more loads as plain requests (the page; every tenth also the 0.85 MB script)
-        for i in range(980):
+        # 480 more loads of the scene over the WebSocket (meshcat's own server hung after
+        # about 500 such connections), each reading every scene message, then closing
+        expected = len(server.recorder.messages())
+        assert _scene_loads(port, 480, expected) == [expected] * 480
+        # and 500 as plain requests (the page; every tenth also the 0.85 MB script)
+        for i in range(500):
             status, body = _get(port, "/")
             assert status == 200 and b"MeshCat.Viewer" in body
             if i % 10 == 0:
