@@ -586,7 +586,8 @@ class SleepingTop(System):
              "finer than the sweep's spacing, which is its tolerance. The top just above the "
              "threshold measures it more finely: its largest tilt, put into the turning-point "
              "equation, gives w3_c to RK4's accuracy. Close to the threshold "
-             "the largest tilt is sensitive to the spin (50x at 1.02), and so to RK4's error: "
+             "the largest tilt is sensitive to the spin (d ln theta_max / d ln r^2 = 12 at "
+             "r = 1.02, going as 1/(2 (r^2 - 1))), and so to RK4's error: "
              "the tolerance carries that factor. Convergence: the largest tilt just above the "
              "threshold converges as h^4.")
     quantities = (
@@ -754,9 +755,10 @@ class Gyroscope(System):
              "momentum I3 w3. Three cases in one batched run, each started on the exact slow "
              "steady precession: the horizontal axle, where the approximation is exact "
              "(cos theta = 0 removes the I1 Omega^2 cos theta term); the axle raised by the "
-             "elevation at the same spin, where it is short by about I1 m g l sin(e)/(I3 w3)^2; "
-             "and the raised axle at a low spin, where the error grows (8 % at 100 rad/s and "
-             "0.3 rad) and below sqrt(4 I1 m g l sin e)/I3 no steady precession exists at "
+             "elevation at the same spin, where the approximation is low by about "
+             "I1 m g l sin(e)/(I3 w3)^2 (5.5 % at 200 rad/s and 0.3 rad); and the raised axle "
+             "at a low spin, where the error grows (37 % at 100 rad/s) until, below "
+             "sqrt(4 I1 m g l sin e)/I3 (89 rad/s), no steady precession exists at "
              "all (refused). The wheel's inertia is MuJoCo's, computed from the cylinder "
              "geom; the prediction uses the solid-cylinder formulas. Convergence: the raised "
              "axle's precession rate converges as h^4.")
