@@ -377,6 +377,13 @@ def _nutation_tolerance(p: NutationParams, dt: float) -> float:
     return rk4_rate_tolerance(_nutation_fastest(p), dt, _i1(p) / p.inertia_axial)
 
 
+def _nutation_ratio(p: NutationParams) -> float:
+    """Predicted mean precession over the gyroscopic approximation: carries the mean
+    rate's relative error into the approximation's error."""
+    return abs(_nutation(p).mean_precession_rate / theory.gyroscopic_precession(
+        p.inertia_axial, p.mass, p.g, p.arm, p.spin))
+
+
 def _bounds_tolerance(p: NutationParams, dt: float) -> float:
     """The rate tolerance times the nutation's width theta_max - theta_min (its relative
     error), plus the floor."""
@@ -413,8 +420,9 @@ class HeavyTopNutation(System):
         Quantity("mean_precession_rate", "rad/s", "phi advance over whole nutation periods",
                  "relative", _nutation_tolerance, "as the nutation period"),
         Quantity("gyroscopic_error", "1", "mean precession / (m g l/(I3 w3)) - 1", "absolute",
-                 lambda p, dt: _nutation_tolerance(p, dt) * 1.5,
-                 "the mean rate's relative tolerance, times the ratio (about 1)"),
+                 lambda p, dt: _nutation_tolerance(p, dt) * _nutation_ratio(p),
+                 "the mean rate's relative tolerance, times the predicted ratio "
+                 "mean / approximation"),
         *_drift_quantities(_nutation_tolerance),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic
@@ -719,6 +727,11 @@ def _gyro_approx(p: GyroscopeParams, spin: float) -> float:
     return theory.gyroscopic_precession(_gyro_inertias(p)[1], p.wheel_mass, p.g, p.arm, spin)
 
 
+def _gyro_ratio(p: GyroscopeParams, case: int) -> float:
+    """The exact slow root of a case over the gyroscopic approximation at its spin."""
+    return abs(_gyro_rates(p)[case] / _gyro_approx(p, _gyro_cases(p)[case][1]))
+
+
 def _gyro_tolerance(p: GyroscopeParams, dt: float) -> float:
     """The rate tolerance at W = the fastest spin plus its precession."""
     fastest = max(spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p),
@@ -769,10 +782,12 @@ class Gyroscope(System):
         Quantity("precession_elevated", "rad/s", "precession of the raised axle, against the "
                  "exact slow root", "relative", _gyro_tolerance, "as above"),
         Quantity("approximation_error", "1", "measured precession / (m g l/(I3 w3)) - 1, "
-                 "raised axle", "absolute", lambda p, dt: 1.5 * _gyro_tolerance(p, dt),
-                 "the rate's relative tolerance times the ratio (about 1)"),
+                 "raised axle", "absolute",
+                 lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 1),
+                 "the rate's relative tolerance times the predicted ratio exact / "
+                 "approximation (up to 2, at the least spin)"),
         Quantity("approximation_error_low_spin", "1", "the same at the low spin", "absolute",
-                 lambda p, dt: 1.5 * _gyro_tolerance(p, dt), "as above"),
+                 lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 2), "as above"),
         Quantity("axial_inertia", "kg m^2", "MuJoCo's compiled I3 of the wheel", "relative",
                  1e-12, "compiler arithmetic on a cylinder: exact to float64 roundoff"),
         *_drift_quantities(_gyro_tolerance),
