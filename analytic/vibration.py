@@ -112,6 +112,26 @@ def phase_angle(frequency_ratio: float, damping_ratio: float) -> float:
     return math.atan2(2 * z * r, 1 - r * r)
 
 
+def harmonic_response_from_rest(t: np.ndarray, static: float, natural: float,
+                                damping_ratio: float, frequency_ratio: float) -> np.ndarray:
+    """Complete response of x'' + 2 zeta w_n x' + w_n^2 x = w_n^2 x_st sin(Omega t) from
+    x(0) = x'(0) = 0 (5.6): the steady state x_st A sin(Omega t - phi) plus the free
+    vibration that cancels its starting displacement and velocity  [m].
+
+    ``static`` is x_st (F0/k for a force; r^2 Y for the relative motion under a base
+    motion Y sin(Omega t), whose equation has -y'' = Omega^2 Y sin(Omega t) on the right).
+    """
+    t = np.asarray(t, dtype=float)
+    r, z = frequency_ratio, damping_ratio
+    omega = r * natural
+    amplitude = static * amplitude_ratio(r, z)
+    phi = phase_angle(r, z)
+    steady = amplitude * np.sin(omega * t - phi)
+    free, _ = free_response(t, amplitude * math.sin(phi), -amplitude * omega * math.cos(phi),
+                            natural, z)
+    return steady + free
+
+
 def resonant_frequency_ratio(damping_ratio: float) -> float:
     """Frequency ratio of the largest magnification, r = sqrt(1 - 2 zeta^2), zeta < 1/sqrt 2,
     where X k / F0 = 1 / (2 zeta sqrt(1 - zeta^2)) (5.6)."""

@@ -653,14 +653,14 @@ class ForcedVibration(System):
     )
     convergence = Convergence("amplitude_ratio", factors=(2.0, 1.0, 0.5, 0.25),
                               expected_order=2.0)
-    overlays = (Ghost("steady_ghost", role="marker", opacity=0.3,
-                      description="the steady state X sin(Omega t - phi) the motion settles "
-                                  "into once the transient has died out"),)
+    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="the closed-form response from rest: the steady state "
+                                  "X sin(Omega t - phi) plus the decaying transient"),)
 
     def analytic_qpos(self, p: ForcedParams, t: np.ndarray) -> np.ndarray:
-        r, z = p.frequency_ratio, p.damping_ratio
-        amplitude = p.force_amplitude / p.stiffness * theory.amplitude_ratio(r, z)
-        return (amplitude * np.sin(_forcing(p) * t - theory.phase_angle(r, z)))[:, None]
+        return theory.harmonic_response_from_rest(
+            t, p.force_amplitude / p.stiffness, _wn(p), p.damping_ratio,
+            p.frequency_ratio)[:, None]
 
     def check(self, p: ForcedParams) -> None:
         _check_harmonic(p)
@@ -747,16 +747,17 @@ class _BaseExcited(System):
         force = -total * p.base_amplitude * omega**2 * np.sin(omega * midpoints)
         return force.reshape(1, nstep, 1)
 
-    overlays = (Ghost("steady_ghost", role="marker", opacity=0.3,
-                      description="the prescribed base motion and the mass's steady state"),)
+    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
+                      description="the prescribed base motion and the closed-form relative "
+                                  "motion from rest (steady state plus transient)"),)
 
     def analytic_qpos(self, p: BaseParams, t: np.ndarray) -> np.ndarray:
-        """(y, z): Y sin(Omega t) and the steady relative motion r^2 A Y sin(Omega t - phi)."""
-        r, z = p.frequency_ratio, p.damping_ratio
-        omega = _forcing(p)
-        relative = theory.seismometer_ratio(r, z) * p.base_amplitude * np.sin(
-            omega * t - theory.phase_angle(r, z))
-        return np.stack([p.base_amplitude * np.sin(omega * t), relative], axis=1)
+        """(y, z): Y sin(Omega t) and the relative motion from rest, whose equation is the
+        forced one with x_st = r^2 Y."""
+        relative = theory.harmonic_response_from_rest(
+            t, p.frequency_ratio**2 * p.base_amplitude, _wn(p), p.damping_ratio,
+            p.frequency_ratio)
+        return np.stack([p.base_amplitude * np.sin(_forcing(p) * t), relative], axis=1)
 
     def phasors(self, traj, p: BaseParams) -> dict[str, complex]:  # noqa: ANN001
         """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""

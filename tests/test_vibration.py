@@ -420,3 +420,35 @@ def test_more_damping_isolates_worse_above_the_crossover():
     light, heavy = compare.run_many(s, [{"frequency_ratio": 3.0, "damping_ratio": 0.05},
                                         {"frequency_ratio": 3.0, "damping_ratio": 0.5}])
     assert light.quantities[0].simulated < heavy.quantities[0].simulated < 1
+
+
+@pytest.mark.parametrize("zeta, r", [(0.01, 1.0), (0.2, 0.6), (0.05, 2.5)])
+def test_harmonic_response_from_rest_solves_the_equation(zeta, r):
+    """Steady state plus transient from rest against solve_ivp of x'' + 2 zeta w x' + w^2 x
+    = w^2 x_st sin(Omega t)."""
+    t = np.linspace(0, 10, 1001)
+    omega = r * W
+    sol = integrate.solve_ivp(ode(zeta, lambda s: W * W * 0.02 * math.sin(omega * s)),
+                              (0, 10), [0.0, 0.0], t_eval=t, rtol=1e-12, atol=1e-15,
+                              method="DOP853")
+    x = theory.harmonic_response_from_rest(t, 0.02, W, zeta, r)
+    assert np.max(np.abs(x - sol.y[0])) < 1e-10
+
+
+def test_forced_whole_history_light_damping_at_resonance():
+    """zeta = 0.01 at r = 1: the amplitude builds up over hundreds of periods; the whole
+    simulated history follows the closed form from rest, low by the held force's
+    sinc(Omega h/2) (the response is linear in the force). The rest is smaller: the
+    staircase's start (its first step holds F0 sin(Omega h/2), not the ramp) leaves an
+    O(h^2) transient of its own, measured at 8 % of the sinc term, and RK4's O(h^4)."""
+    s = system("forced_vibration")
+    values = {"damping_ratio": 0.01}
+    p = s.params(values)
+    traj = compare.run(s, values).trajectories[0]
+    exact = s.analytic_qpos(p, lab.step_times(traj))[:, 0]
+    omega_h = lab._forcing(p) * traj.timestep
+    sinc = math.sin(omega_h / 2) / (omega_h / 2)
+    peak = np.max(np.abs(exact))
+    error = np.max(np.abs(traj.sensor("x") - exact)) / peak
+    assert 0.5 * (1 - sinc) < error < 2 * (1 - sinc)
+    assert np.max(np.abs(traj.sensor("x") - sinc * exact)) / peak < 0.5 * (1 - sinc)
