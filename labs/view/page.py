@@ -127,16 +127,21 @@ def offline_page(caption: Caption, system_path: str, messages: list[bytes]) -> s
     return _page(caption, system_path, f"<script>{script}</script>", start)
 
 
-def served_page(caption: Caption, system_path: str, token: str) -> str:
+def served_page(caption: Caption, system_path: str, token: str, *, extra_script: str = "",
+                extra_config: dict | None = None) -> str:
     """The page a server sends: the viewer script by URL, the scene over its WebSocket.
 
     ``token`` is the run's secret for state-changing requests (none yet; controls will
     send it back); it is random, URL-safe, and JSON-encoded into the page.
+
+    Hook for interactive pages (``labs.view.interactive``): ``extra_script`` (a constant
+    script, never built from input) runs after the viewer connects; ``extra_config`` is
+    JSON-encoded into the page's config beside the token.
     """
     start = """(function () {
   var ws = "ws://" + location.host + "/ws";
   viewer.connect(ws);
   viewer.connection.addEventListener("open", function () { window.dynlab_connected = true; });
 })();"""
-    return _page(caption, system_path, '<script src="/static/main.min.js"></script>', start,
-                 {"token": token})
+    return _page(caption, system_path, '<script src="/static/main.min.js"></script>',
+                 start + extra_script, {**(extra_config or {}), "token": token})
