@@ -817,3 +817,28 @@ def test_notebook_view_plays_in_an_iframe(browser, runs):
         assert frame.evaluate("viewer.animator.actions.length") >= 1
     finally:
         page.close()
+
+
+def test_server_replaces_the_run_in_open_pages(browser, runs):
+    """A re-simulated run (what interactive controls will do) reaches an open page: the
+    new scene, animation and caption, checked like any page."""
+    system, result = runs["simple_pendulum"]
+    server = view.serve(system, result, open_browser=False, block=False, announce=False)
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    try:
+        page.goto(server.url)
+        page.wait_for_function("window.dynlab_connected === true && "
+                               "viewer.animator.actions.length > 0", timeout=20000)
+        rerun = compare.run(system, {"amplitude": 2.0, "length": 0.5})
+        recording = server.show(system, rerun)
+        page.wait_for_function(
+            "document.getElementById('dynlab-parameters').textContent"
+            ".includes('amplitude = 2')"
+            f" && Math.abs(viewer.animator.duration - {recording.duration}) < 1e-3",
+            timeout=10000)
+        check_page(page, system, rerun, recording)
+        # a page opened now gets the new run directly
+        assert "amplitude = 2" in _get(server.port, "/")[1].decode()
+    finally:
+        page.close()
+        server.close()

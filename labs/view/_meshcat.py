@@ -17,11 +17,11 @@ with warnings.catch_warnings():
     import meshcat.geometry as geometry
     import umsgpack
     from meshcat.animation import Animation
-    from meshcat.commands import SetAnimation, SetObject, SetProperty, SetTransform
+    from meshcat.commands import Delete, SetAnimation, SetObject, SetProperty, SetTransform
     from meshcat.path import Path
 
 #: meshcat's bundled viewer (three.js and the command handler)
 VIEWER_SCRIPT = _FilePath(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 
-__all__ = ["Animation", "Path", "SetAnimation", "SetObject", "SetProperty", "SetTransform",
-           "VIEWER_SCRIPT", "geometry", "umsgpack"]
+__all__ = ["Animation", "Delete", "Path", "SetAnimation", "SetObject", "SetProperty",
+           "SetTransform", "VIEWER_SCRIPT", "geometry", "umsgpack"]

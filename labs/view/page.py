@@ -7,8 +7,9 @@ from the server and connects to its WebSocket, which sends the same commands.
 
 The caption's time is the animation's (the largest action time, plus the run's start
 time) or, in live mode, the ``sim_time`` property the server sets on
-``<system path>/clock``. Every string put into the page is HTML-escaped or JSON-encoded;
-no script is built from user input.
+``<system path>/clock``; that node's ``parameters`` (text) and ``start_time`` properties,
+when set, replace the caption's parameters and start time (a re-simulated run). Every
+string put into the page is HTML-escaped or JSON-encoded; no script is built from input.
 """
 
 from __future__ import annotations
@@ -43,13 +44,22 @@ _CAPTION_SCRIPT = """
   var config = JSON.parse(document.getElementById("dynlab-config").textContent);
   var clockPath = config.clock_path.split("/").filter(function (x) { return x.length; });
   var span = document.getElementById("dynlab-time");
-  function clock() {
+  var params = document.getElementById("dynlab-parameters");
+  function clockNode() {
     var node = viewer.scene_tree;
     for (var i = 0; i < clockPath.length && node; i++) { node = node.children[clockPath[i]]; }
-    return node && typeof node.object.sim_time === "number" ? node.object.sim_time : null;
+    return node;
   }
   function tick() {
-    var live = clock();
+    var node = clockNode();
+    var live = node && typeof node.object.sim_time === "number" ? node.object.sim_time : null;
+    if (node && typeof node.object.parameters === "string"
+        && params.textContent !== node.object.parameters) {
+      params.textContent = node.object.parameters;  // text, never markup
+    }
+    if (node && typeof node.object.start_time === "number") {
+      config.start_time = node.object.start_time;
+    }
     var t;
     if (live !== null) {
       t = live;
@@ -73,7 +83,8 @@ def _caption_html(caption: Caption) -> str:
             if caption.note else "")
     return (f'<div id="dynlab-caption"><div class="dynlab-title">{html.escape(caption.title)}'
             f' <small>({html.escape(caption.system)}, section {html.escape(caption.section)})'
-            f'</small></div><div>{html.escape(caption.parameter_text())}</div>'
+            f'</small></div><div id="dynlab-parameters">'
+            f'{html.escape(caption.parameter_text())}</div>'
             f'<div>t = <span id="dynlab-time">0.000</span> s</div>{note}</div>')
 
 

@@ -203,6 +203,9 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     else:
         recorder["/Axes"].set_property("visible", False)
     set_camera(recorder, centre, radius)
+    clock = recorder[f"{root}/clock"]
+    clock.set_property("parameters", recording.caption.parameter_text())
+    clock.set_property("start_time", recording.caption.start_time)
     if anim.clips:
         recorder.set_animation(anim, play=play)
     return recording

@@ -40,9 +40,10 @@ import tornado.web
 import tornado.websocket
 
 from labs.engine.errors import DynlabError, SimulationFailed
+from labs.view._meshcat import Delete, Path
 from labs.view.page import served_page, viewer_script
 from labs.view.recording import Caption, Recording, record_run
-from labs.view.scene import SceneRecorder
+from labs.view.scene import SceneRecorder, pack
 
 ALLOWED_HOSTS = ("127.0.0.1", "localhost")
 
@@ -56,7 +57,10 @@ def host_allowed(host_header: str) -> bool:
     return name in ALLOWED_HOSTS
 
 
-class _Guarded(tornado.web.RequestHandler):
+class GuardedHandler(tornado.web.RequestHandler):
+    """Base of every route: refuses a foreign Host header (403); ``self.server`` is the
+    :class:`ViewServer`. Routes added through ``handlers=`` should derive from it."""
+
     def initialize(self, server: ViewServer) -> None:
         self.server = server
 
@@ -69,19 +73,19 @@ class _Guarded(tornado.web.RequestHandler):
         self.set_header("Cache-Control", "no-store")
 
 
-class _PageHandler(_Guarded):
+class _PageHandler(GuardedHandler):
     def get(self) -> None:
         self.set_header("Content-Type", "text/html; charset=utf-8")
         self.write(self.server.page())
 
 
-class _ScriptHandler(_Guarded):
+class _ScriptHandler(GuardedHandler):
     def get(self) -> None:
         self.set_header("Content-Type", "application/javascript")
         self.write(viewer_script())
 
 
-class _NoContent(_Guarded):
+class _NoContent(GuardedHandler):
     def get(self) -> None:
         self.set_status(204)
 
@@ -165,6 +169,17 @@ class ViewServer:
     def connections(self) -> int:
         """Pages connected now (WebSockets open)."""
         return len(self._sockets)
+
+    def show(self, system: Any, result: Any, *, case: int = 0) -> Recording:
+        """Replace the recorded scene by ``result``'s (a re-simulated run) and push it to
+        every page: the system's subtree is deleted and drawn again, the new animation
+        loaded, the caption's parameters updated. Thread-safe; returns the recording."""
+        recorder = SceneRecorder()
+        recording = record_run(system, result, recorder, case=case)
+        self.recorder, self.recording, self.caption = recorder, recording, recording.caption
+        delete = pack(Delete(Path(tuple(recording.system_path.strip("/").split("/")))))
+        self.broadcast([delete] + recorder.messages())
+        return recording
 
     def page(self) -> str:
         return served_page(self.caption, self.system_path, self.token)
