@@ -274,9 +274,18 @@ class ViewServer:
             pass
 
     def open_browser(self) -> bool:
-        """Open the URL in a browser where one is available; say so where none is."""
+        """Open the URL in a graphical browser where one is available; say so where none is.
+
+        Without a display (no DISPLAY or WAYLAND_DISPLAY on Linux) nothing is tried:
+        Python's webbrowser would fall back to a console browser (lynx, w3m) and take
+        over the terminal that Ctrl-C must reach.
+        """
+        import os
+
+        headless = sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
         try:
-            opened = webbrowser.open(self.url, new=2)
+            opened = False if headless else webbrowser.open(self.url, new=2)
         except Exception:  # webbrowser raises various errors without a display
             opened = False
         if not opened:
