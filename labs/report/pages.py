@@ -30,6 +30,7 @@ figure { margin: 0.5rem 0 1.5rem; }
 figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
 iframe.view { width: 100%; height: 34rem; border: 1px solid #ccc; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
+div.wide { overflow-x: auto; }
 """
 
 
@@ -223,8 +224,9 @@ def system_page(page: SystemPage) -> str:
         parts.append(_figures(page.figures.get("sweep", []), folder))
         if page.sweep_table:
             headers, sweep_rows = page.sweep_table
-            parts.append(table(headers, [[num(c) if not isinstance(c, str) else
-                                          (c, "") for c in row] for row in sweep_rows]))
+            parts.append('<div class="wide">' + table(
+                headers, [[num(c) if not isinstance(c, str) else (c, "") for c in row]
+                          for row in sweep_rows]) + "</div>")
 
     parts.append("<h2>3-D view</h2>")
     if page.view_file:

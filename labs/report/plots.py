@@ -79,22 +79,24 @@ def convergence(scales: Sequence[float], errors: Sequence[float | None], *,
         return _svg(figure)
 
 
-def invariant_drift(invariants: Sequence[Invariant]) -> str:
-    """(value - value0) / scale over time, one line per invariant (e.g. the components of
-    one angular momentum, which share their scale)."""
+def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
+    """(value - value0) / scale over time, one labelled line per invariant (the cases of a
+    run, the components of one angular momentum), all of one family."""
     with matplotlib.rc_context(_STYLE):
         figure, (ax,) = _figure(height=3.0)
-        first = invariants[0]
-        for invariant in invariants:
-            ax.plot(invariant.time, invariant.drift, lw=1, label=invariant.name,
-                    **({"color": SIMULATED} if len(invariants) == 1 else {}))
+        first = lines[0][1]
+        for label, invariant in lines:
+            ax.plot(invariant.time, invariant.drift, lw=1,
+                    label=f"{label} (/ {invariant.scale:.4g} {invariant.unit})",
+                    **({"color": SIMULATED} if len(lines) == 1 else {}))
         ax.axhline(0.0, color=TOLERANCE, lw=0.8)
-        if len(invariants) > 1:
+        if len(lines) > 1:
             ax.legend(loc="best", fontsize=7)
+            ax.set_ylabel("relative change")
+        else:
+            ax.set_ylabel(f"change / {first.scale:.4g} {first.unit}")
         ax.set_xlabel("time (s)")
-        ax.set_ylabel(f"change / {first.scale:.4g} {first.unit}")
-        title = first.name if len(invariants) == 1 else first.family
-        ax.set_title(f"{title}: drift relative to {first.scale_meaning}")
+        ax.set_title(f"{first.family}: drift relative to {first.scale_meaning}")
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
         return _svg(figure)
 

@@ -229,22 +229,24 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope")
 
     invariant_rows, reasons = [], {}
+    families: dict[str, list] = {}  # energy; angular momentum: every case and component
     cases = run.trajectories[:MAX_CASES]
     for k, trajectory in enumerate(cases):
         label = f" (case {k + 1})" if len(cases) > 1 else ""
         found = invariants(trajectory)
         for reason in found.not_conserved:
             reasons.setdefault(reason, []).append(k + 1)
-        groups: dict[str, list] = {}  # energy; the components of the angular momentum
         for invariant in found.conserved:
-            groups.setdefault(invariant.family, []).append(invariant)
+            families.setdefault(invariant.family, []).append(
+                (invariant.name.split(" about ")[0] + label, invariant))
             invariant_rows.append((invariant.name + label, invariant.why, invariant.max_drift,
                                    ""))
-        for j, group in enumerate(groups.values()):
-            first = group[0]
-            figure("invariants", f"invariant_{k + 1}_{j + 1}.svg", plots.invariant_drift(group),
-                   f"{', '.join(i.name for i in group)}{label}: change relative to "
-                   f"{first.scale_meaning} ({first.scale:.4g} {first.unit})")
+    for j, lines in enumerate(families.values()):
+        first = lines[0][1]
+        figure("invariants", f"invariant_{j + 1}.svg", plots.invariant_drift(lines),
+               f"{first.family}: change relative to {first.scale_meaning}"
+               + (f" ({first.scale:.4g} {first.unit})" if len(lines) == 1 else
+                  " of each line (in its legend)"))
     not_conserved = [reason + (f" (cases {', '.join(map(str, where))})"
                                if len(cases) > 1 else "")
                      for reason, where in reasons.items()]
