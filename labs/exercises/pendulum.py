@@ -7,30 +7,13 @@ import math
 from scipy import special
 
 from analytic import pendulum as theory
-from labs.exercises.task import Exercise, Hypothesis, SimulationCheck, Task
+from labs.exercises.task import Exercise, Hypothesis, SimulationCheck, Task, lab_measurement
 
 G = 9.81
 
 
 def _small_angle(length: float, g: float, amplitude: float) -> float:
     return theory.small_angle_period(length, g)
-
-
-def _simulated(system: str, quantity: str, **fixed: float):  # noqa: ANN202
-    """The lab's measured ``quantity`` at a task's point (its arguments that are the
-    system's parameters) with ``fixed`` parameters over them."""
-
-    def measure(point: dict[str, float]) -> float:
-        from labs.catalog import registry
-        from labs.engine import compare
-
-        lab = registry().get(system)
-        names = {p.name for p in lab.parameters()}
-        values = {k: v for k, v in point.items() if k in names} | fixed
-        result = compare.run(lab, values)
-        return next(q.simulated for q in result.quantities if q.name == quantity)
-
-    return measure
 
 
 def _thin_bar_inertia(bar_length: float, pivot_offset: float) -> float:
@@ -100,7 +83,7 @@ EXERCISE = Exercise(
                            "series 1 + theta0^2/16 needs its higher terms (or K itself)"),
             ),
             simulation=SimulationCheck(
-                measure=_simulated("simple_pendulum", "period"),
+                measure=lab_measurement("simple_pendulum", "period"),
                 points=({"length": 1.0, "g": G, "amplitude": 1.0},
                         {"length": 1.0, "g": G, "amplitude": 2.6}),
                 tolerance=2e-4,
@@ -130,7 +113,7 @@ EXERCISE = Exercise(
                            "I_O/(m d), not d"),
             ),
             simulation=SimulationCheck(
-                measure=_simulated("physical_pendulum", "period", bar_width=0.001,
+                measure=lab_measurement("physical_pendulum", "period", bar_width=0.001,
                                    amplitude=0.001),
                 points=({"bar_length": 1.0, "mass": 1.0, "pivot_offset": 0.5, "g": G},),
                 tolerance=1e-5,
@@ -153,7 +136,7 @@ EXERCISE = Exercise(
                            "axes)"),
             ),
             simulation=SimulationCheck(
-                measure=_simulated("center_of_percussion", "center_of_percussion",
+                measure=lab_measurement("center_of_percussion", "center_of_percussion",
                                    bar_width=0.001, strike_distance=0.6),
                 points=({"bar_length": 1.0, "pivot_offset": 0.5},),
                 tolerance=1e-4,
