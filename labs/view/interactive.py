@@ -1,0 +1,567 @@
+"""``dynlab view SYSTEM --interactive``: move a slider, watch the physics answer.
+
+The page is the served view (``labs.view.server.ViewServer``, composed here, not
+changed) plus meshcat's own controls (``labs.view.controls``: a slider per parameter,
+the duration, a button per integrator, reset) and a readout of every quantity, simulated
+against predicted with its error and tolerance.
+
+What happens when a slider moves:
+
+1. The page script sends ``{"type": "set", "name", "value", "token"}`` over the viewer's
+   WebSocket (or a script POSTs the same JSON to ``/control``). On the server's event loop
+   the message is checked (token, rate, control, range: ``controls.parse_request``) and
+   merged into the latest requested settings; a refused message is answered to that page
+   alone, with its reason.
+2. :class:`Resimulator`, one worker thread, simulates the latest settings with the
+   engine's ``compare.run`` (never on the event loop). Settings that arrive while it
+   works replace each other: a burst of moves costs one run for the move being simulated
+   and one for the last (coalescing).
+3. The new run is recorded (``recording.record_run``) into a fresh scene, which becomes
+   what a newly opened page receives, and is pushed to every page as ONE message (the
+   old system subtree deleted, the new one drawn, the new animation, the readout), so no
+   page ever draws half of it. The camera is left where the user put it.
+4. A refused setting (``InputError``: out of range, a combination the system's ``check``
+   refuses, such as a top that cannot precess steadily there; or ``SimulationFailed``)
+   leaves the previous run on screen; every page shows the reason and its sliders return
+   to the run shown. The server keeps serving.
+
+Security (one process, no child process, 127.0.0.1, Host restricted, by ViewServer):
+every state-changing request carries the run's token; messages are bounded in size and
+rate (``controls.RateLimit``); values are range-checked; the callback strings are
+constants; the page writes every text with ``textContent``, never as markup.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+import urllib.parse
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+import tornado.web
+
+from labs.engine import compare
+from labs.engine.build import check_integrator
+from labs.engine.errors import InputError, SimulationFailed
+from labs.engine.system import System
+from labs.view._meshcat import umsgpack
+from labs.view.controls import (
+    ControlTable,
+    RateLimit,
+    Request,
+    TokenRefused,
+    parse_request,
+)
+from labs.view.page import served_page
+from labs.view.recording import Recording, record_run
+from labs.view.scene import SceneRecorder
+from labs.view.server import ViewServer, host_allowed
+
+#: the most steps one re-simulation may take (a few seconds of RK4 on the dearest model)
+MAX_STEPS = 2_000_000
+#: what the camera's paths start with: not re-sent on an update (the user's view stays)
+CAMERA_PREFIX = "/meshcat/Cameras"
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What a run is made from: every parameter's value, the integrator, the duration
+    (None: the system's own ``duration(p)``) and the timestep (None: ``timestep(p)``)."""
+
+    values: dict[str, float]
+    integrator: str
+    duration: float | None = None
+    timestep: float | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"values": dict(self.values), "integrator": self.integrator,
+                "duration": self.duration, "timestep": self.timestep}
+
+
+def apply_request(system: System, settings: Settings, request: Request,
+                  defaults: Settings) -> Settings:
+    """``settings`` with ``request`` applied (a checked control message)."""
+    control = request.control
+    if control.target == "reset":
+        return defaults
+    if control.target == "integrator":
+        return replace(settings, integrator=check_integrator(control.choice))
+    if control.target == "duration":
+        return replace(settings, duration=float(request.value))
+    return replace(settings, values={**settings.values, control.target: float(request.value)})
+
+
+class Resimulator:
+    """One worker thread that runs ``work(settings)`` for the latest submitted settings.
+
+    ``submit`` replaces whatever is waiting (a burst coalesces into its last value) and
+    returns at once; the worker takes the waiting settings when it is free. ``pending``
+    tells whether newer settings wait behind the run in progress.
+    """
+
+    def __init__(self, work: Callable[[Settings], None]) -> None:
+        self._work = work
+        self._condition = threading.Condition()
+        self._waiting: Settings | None = None
+        self._stopping = False
+        self.busy = False
+        self.runs = 0
+        self._thread = threading.Thread(target=self._loop, name="dynlab-resimulate",
+                                        daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def submit(self, settings: Settings) -> None:
+        with self._condition:
+            self._waiting = settings
+            self._condition.notify()
+
+    @property
+    def pending(self) -> bool:
+        with self._condition:
+            return self._waiting is not None
+
+    def idle(self) -> bool:
+        """Nothing running, nothing waiting."""
+        with self._condition:
+            return self._waiting is None and not self.busy
+
+    def _loop(self) -> None:
+        while True:
+            with self._condition:
+                while self._waiting is None and not self._stopping:
+                    self._condition.wait()
+                if self._stopping:
+                    return
+                settings, self._waiting = self._waiting, None
+                self.busy = True
+            try:
+                self._work(settings)
+            finally:
+                with self._condition:
+                    self.busy = False
+                    self.runs += 1
+
+    def stop(self, timeout: float = 30.0) -> None:
+        with self._condition:
+            self._stopping = True
+            self._waiting = None
+            self._condition.notify()
+        if self._thread.is_alive():
+            self._thread.join(timeout)
+
+
+class _KeyedRecorder(SceneRecorder):
+    """A scene recorder that also keeps each command's path, so that an update can leave
+    the camera out (a page keeps the view its user chose)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.paths: list[tuple[str, bytes]] = []
+
+    def record(self, key: tuple, command: object) -> bytes:
+        message = super().record(key, command)
+        self.paths.append((str(key[1]), message))
+        return message
+
+    def update_messages(self) -> list[bytes]:
+        """The scene's commands for a page that already shows a scene: all but the
+        camera's, in the recorder's order (the animation last)."""
+        camera = {m for path, m in self.paths if path.startswith(CAMERA_PREFIX)}
+        return [m for m in self.messages() if m not in camera]
+
+
+def _pack(message: dict) -> bytes:
+    """A dynlab message for the page: msgpack, full double precision (the readout's
+    numbers and the sliders' values are shown as computed)."""
+    return umsgpack.packb(message)
+
+
+class InteractiveScene:
+    """What a newly opened page receives (the server reads ``messages()``): the current
+    run's scene, the controls, and the current state for the readout."""
+
+    def __init__(self, scene: SceneRecorder, controls: list[bytes], state: bytes) -> None:
+        self.scene, self.controls, self.state = scene, controls, state
+        self._lock = threading.Lock()
+
+    def replace(self, scene: SceneRecorder | None = None, state: bytes | None = None) -> None:
+        with self._lock:
+            self.scene = scene or self.scene
+            self.state = state or self.state
+
+    def messages(self) -> list[bytes]:
+        with self._lock:
+            return self.scene.messages() + self.controls + [self.state]
+
+
+# ---- the page script (a constant) --------------------------------------------------------
+
+INTERACTIVE_SCRIPT = r"""
+(function () {
+  var config = JSON.parse(document.getElementById("dynlab-config").textContent);
+  var sliders = {};
+  config.controls.forEach(function (c) { if (c.kind === "slider") { sliders[c.label] = c; } });
+  var style = document.createElement("style");
+  style.textContent = "#dynlab-readout { position: absolute; left: 10px; bottom: 10px; " +
+    "padding: 6px 10px; background: rgba(255, 255, 255, 0.88); border-radius: 4px; " +
+    "color: #222; font: 12px/1.35 system-ui, sans-serif; max-width: 70vw; } " +
+    "#dynlab-readout td, #dynlab-readout th { padding: 0 6px; text-align: right; } " +
+    "#dynlab-readout td:first-child, #dynlab-readout th:first-child { text-align: left; } " +
+    "#dynlab-status.dynlab-refused, #dynlab-readout .dynlab-fail { color: #b00; } " +
+    "#dynlab-readout .dynlab-pass { color: #070; }";
+  document.head.appendChild(style);
+  var panel = document.createElement("div");
+  panel.id = "dynlab-readout";
+  var status = document.createElement("div");
+  status.id = "dynlab-status";
+  var run = document.createElement("div");
+  run.id = "dynlab-run";
+  var table = document.createElement("table");
+  table.id = "dynlab-quantities";
+  panel.appendChild(status);
+  panel.appendChild(run);
+  panel.appendChild(table);
+  document.body.appendChild(panel);
+  if (viewer.gui && viewer.gui.closed) { viewer.gui.open(); }  // the controls in sight
+  var pending = {};
+  var dynlab = {state: null, received: 0, drawn: 0, drawnAt: 0, refused: "", sent: 0,
+                busy: false};
+  window.dynlab = dynlab;
+  function send(message) {
+    message.token = config.token;
+    if (viewer.connection && viewer.connection.readyState === 1) {
+      viewer.connection.send(JSON.stringify(message));
+      dynlab.sent++;
+    }
+  }
+  dynlab.changed = function (label, value) {
+    var c = sliders[label];
+    if (c === undefined) { return; }
+    // dat.GUI rounds to a multiple of the step: bring the value back into the range
+    value = Math.min(c.max, Math.max(c.min, Number(value)));
+    pending[label] = value;
+    send({type: "set", name: label, value: value});
+  };
+  dynlab.pressed = function (label) { pending = {}; send({type: "press", name: label}); };
+  function showStatus(text, refused) {
+    status.textContent = text;
+    status.className = refused ? "dynlab-refused" : "";
+  }
+  function cells(row, texts, tag, classes) {
+    texts.forEach(function (text, i) {
+      var cell = document.createElement(tag);
+      cell.textContent = text;
+      if (classes && classes[i]) { cell.className = classes[i]; }
+      row.appendChild(cell);
+    });
+  }
+  function number(x) {
+    if (x === null || x === undefined) { return "-"; }
+    var a = Math.abs(x);
+    if (a === 0) { return "0"; }
+    return (a !== 0 && (a < 1e-3 || a >= 1e5)) ? x.toExponential(4) : x.toPrecision(6);
+  }
+  function showRun(state) {
+    var s = state.settings;
+    run.textContent = "run " + state.run + ": " + s.integrator + ", dt = " +
+      number(state.timestep) + " s, " + number(state.duration) + " s simulated in " +
+      (1000 * state.wall_time).toFixed(0) + " ms";
+    while (table.firstChild) { table.removeChild(table.firstChild); }
+    var head = document.createElement("tr");
+    cells(head, ["quantity", "simulated", "predicted", "error", "tolerance", ""], "th");
+    table.appendChild(head);
+    state.quantities.forEach(function (q) {
+      var row = document.createElement("tr");
+      var unit = q.unit && q.unit !== "1" ? " [" + q.unit + "]" : "";
+      cells(row, [q.name + unit, number(q.simulated), number(q.predicted),
+                  (q.error === null ? "-" : q.error.toExponential(2)) +
+                  (q.error_kind === "relative" ? " rel" : ""),
+                  q.tolerance === null ? "-" : q.tolerance.toExponential(2),
+                  q.passed ? "pass" : "FAIL"], "td",
+            [null, null, null, null, null, q.passed ? "dynlab-pass" : "dynlab-fail"]);
+      row.setAttribute("data-quantity", q.name);
+      table.appendChild(row);
+    });
+    var caption = document.getElementById("dynlab-parameters") ||
+      document.querySelector("#dynlab-caption > div:nth-child(2)");
+    if (caption && typeof state.parameter_text === "string") {
+      caption.textContent = state.parameter_text;
+    }
+  }
+  function showSliders(state, revert) {
+    Object.keys(state.sliders).forEach(function (label) {
+      var value = state.sliders[label];
+      if (!revert && pending[label] !== undefined) {
+        if (Math.abs(pending[label] - value) > 1e-12 * Math.max(1, Math.abs(value))) {
+          return;  // a newer value of this slider is on its way: leave the user's drag alone
+        }
+        delete pending[label];
+      }
+      viewer.set_control_value(label, value, false);
+    });
+    if (revert) { pending = {}; }
+  }
+  function applyState(state, drawn) {
+    dynlab.state = state;
+    dynlab.busy = state.busy;
+    if (state.refused) {
+      dynlab.refused = state.refused;
+      showStatus("refused: " + state.refused + " (the run shown is unchanged)", true);
+      showSliders(state, !state.more);
+      return;
+    }
+    dynlab.refused = "";
+    showStatus(state.busy ? "simulating..." : "", false);
+    showRun(state);
+    showSliders(state, false);
+    if (drawn) {
+      dynlab.received = state.run;
+      requestAnimationFrame(function () {
+        requestAnimationFrame(function () {  // the frame with the new run has been painted
+          dynlab.drawn = state.run;
+          dynlab.drawnAt = performance.now();
+        });
+      });
+    }
+  }
+  var handle = viewer.handle_command.bind(viewer);
+  viewer.handle_command = function (cmd) {
+    if (cmd.type === "dynlab_batch") {
+      for (var i = 0; i < cmd.messages.length; i++) {
+        viewer.handle_command_bytearray(cmd.messages[i]);
+      }
+      applyState(cmd.state, true);
+      viewer.set_dirty();
+    } else if (cmd.type === "dynlab_state") {
+      applyState(cmd, cmd.run > dynlab.received);
+    } else if (cmd.type === "dynlab_busy") {
+      dynlab.busy = true;
+      if (!dynlab.refused) { showStatus("simulating...", false); }
+    } else if (cmd.type === "dynlab_refused") {
+      dynlab.refused = cmd.reason;
+      showStatus("refused: " + cmd.reason, true);
+    } else {
+      handle(cmd);
+    }
+  };
+})();
+"""
+
+
+# ---- the server -----------------------------------------------------------------------------
+
+class _ControlPost(tornado.web.RequestHandler):
+    """POST /control: the same JSON as a WebSocket control message (for scripts)."""
+
+    def initialize(self, server: InteractiveServer) -> None:
+        self.server = server
+
+    def prepare(self) -> None:
+        if not host_allowed(self.request.host):
+            raise tornado.web.HTTPError(403, "foreign Host")
+        origin = self.request.headers.get("Origin")
+        if origin is not None and urllib.parse.urlsplit(origin).netloc.lower() \
+                != self.request.host.lower():
+            raise tornado.web.HTTPError(403, "foreign Origin")
+
+    def set_default_headers(self) -> None:
+        self.set_header("X-Content-Type-Options", "nosniff")
+        self.set_header("Cache-Control", "no-store")
+
+    def post(self) -> None:
+        status, reason = self.server.control(self.request.body, key=None)
+        self.set_status(status)
+        self.set_header("Content-Type", "application/json")
+        self.write(json.dumps({"accepted": status == 202, "reason": reason}))
+
+    def get(self) -> None:
+        raise tornado.web.HTTPError(405)
+
+
+class InteractiveServer(ViewServer):
+    """The served view of ``system`` with controls that re-simulate it.
+
+    Built from a first run (``result``, a RunResult); ``timestep`` and ``duration`` are
+    the command line's (None: the system's own, recomputed for every parameter point).
+    ``start()``, ``close()`` and ``serve_until_interrupted()`` are ViewServer's; close
+    also stops the worker thread.
+    """
+
+    def __init__(self, system: System, result: Any, *, timestep: float | None = None,
+                 duration: float | None = None) -> None:
+        self.system = system
+        self.defaults = Settings({p.name: float(p.default) for p in system.parameters()},
+                                 system.integrator, None, timestep)
+        settings = Settings(dict(result.parameters), result.integrator, duration, timestep)
+        self.table = ControlTable(system, settings.values, result.duration,
+                                  system.duration(system.params()))
+        self.accepted = settings
+        self.requested = settings
+        self.run_count = 1
+        self.last_result = result
+        self._lock = threading.Lock()
+        self._rate: dict[Any, RateLimit] = {}
+        recorder = _KeyedRecorder()
+        recording = record_run(system, result, recorder)
+        self.scene = InteractiveScene(recorder, [_pack(c) for c in self.table.commands()],
+                                      _pack(self._state(result, settings)))
+        super().__init__(self.scene, recording.caption, recording.system_path,
+                         handlers=[(r"/control", _ControlPost)],
+                         on_message=self._socket_message)
+        self.recording: Recording = recording
+        self.worker = Resimulator(self._simulate)
+
+    # ---- lifecycle
+    def start(self, timeout: float = 10.0) -> InteractiveServer:
+        super().start(timeout)
+        self.worker.start()
+        return self
+
+    def close(self, timeout: float = 10.0) -> None:
+        self.worker.stop(timeout=max(timeout, 30.0))
+        super().close(timeout)
+
+    def page(self) -> str:
+        return served_page(self.caption, self.system_path, self.token,
+                           extra_script=INTERACTIVE_SCRIPT,
+                           extra_config={"controls": self.table.to_json()})
+
+    # ---- requests (on the server's event loop)
+    def _socket_message(self, handler: Any, message: str | bytes) -> None:
+        status, reason = self.control(message, key=handler)
+        if status != 202:
+            try:
+                handler.write_message(_pack({"type": "dynlab_refused", "reason": reason,
+                                             "status": status}), binary=True)
+            except Exception:  # the page closed meanwhile  # noqa: BLE001
+                pass
+
+    def control(self, message: str | bytes, *, key: Any) -> tuple[int, str]:
+        """Check one control message (from page ``key``, or a POST when None) and hand it
+        to the worker: (202, "") when accepted, else an HTTP status and the reason."""
+        limit = self._rate.get(key)
+        if limit is None:
+            if len(self._rate) > 64:  # forget closed pages' buckets
+                self._rate = {k: v for k, v in self._rate.items()
+                              if k is None or getattr(k, "ws_connection", None) is not None}
+            limit = self._rate[key] = RateLimit()
+        if not limit.allow():
+            return 429, (f"too many control messages: at most {limit.rate:g} a second "
+                         f"(bursts of {limit.burst:g})")
+        try:
+            request = parse_request(message, self.token, self.table)
+        except TokenRefused as error:
+            return 403, str(error)
+        except InputError as error:
+            return 400, str(error)
+        with self._lock:
+            self.requested = apply_request(self.system, self.requested, request,
+                                           self.defaults)
+            self.worker.submit(self.requested)
+        return 202, ""
+
+    # ---- the worker thread
+    def _simulate(self, settings: Settings) -> None:
+        self.broadcast([_pack({"type": "dynlab_busy"})])
+        try:
+            result = run_settings(self.system, settings)
+            recorder = _KeyedRecorder()
+            recording = record_run(self.system, result, recorder)
+        except (InputError, SimulationFailed) as error:
+            self._refuse(str(error))
+            return
+        except Exception as error:  # noqa: BLE001 - the server keeps serving
+            self._refuse(f"could not simulate this: {type(error).__name__}: {error}")
+            return
+        with self._lock:
+            self.accepted = settings
+            self.run_count += 1
+            self.last_result = result
+            state = self._state(result, settings)
+        delete = _pack({"type": "delete", "path": self.system_path})
+        packed_state = _pack(state)
+        self.scene.replace(recorder, packed_state)
+        self.recording, self.caption = recording, recording.caption
+        self.broadcast([_pack({"type": "dynlab_batch",
+                               "messages": [delete] + recorder.update_messages(),
+                               "state": state})])
+
+    def _refuse(self, reason: str) -> None:
+        with self._lock:
+            more = self.worker.pending
+            if not more:
+                self.requested = self.accepted
+            state = {**self._state(self.last_result, self.accepted), "refused": reason,
+                     "more": more}
+        self.broadcast([_pack(state)])
+
+    def _state(self, result: Any, settings: Settings) -> dict[str, Any]:
+        sliders = {self.table.by_target[name].label: float(value)
+                   for name, value in result.parameters.items() if name in self.table.by_target}
+        sliders[self.table.by_target["duration"].label] = float(result.duration)
+        from labs.view.recording import caption_of
+
+        return {"type": "dynlab_state", "run": self.run_count, "busy": False, "refused": "",
+                "more": False, "settings": settings.to_json(),
+                "timestep": float(result.timestep), "duration": float(result.duration),
+                "wall_time": float(result.wall_time), "passed": bool(result.passed),
+                "quantities": [q.to_json() for q in result.quantities],
+                "parameter_text": caption_of(self.system, result.parameters).parameter_text(),
+                "sliders": sliders}
+
+
+def run_settings(system: System, settings: Settings) -> Any:
+    """``compare.run`` at ``settings``; refuses (InputError) a run of more than MAX_STEPS."""
+    p = system.params(settings.values)
+    timestep = settings.timestep if settings.timestep is not None else system.timestep(p)
+    duration = settings.duration if settings.duration is not None else system.duration(p)
+    if not (math.isfinite(duration / timestep) and duration / timestep <= MAX_STEPS):
+        raise InputError(f"duration {duration:g} s at timestep {timestep:g} s is "
+                         f"{duration / timestep:.3g} steps; at most {MAX_STEPS} here")
+    return compare.run(system, settings.values, integrator=settings.integrator,
+                       timestep=settings.timestep, duration=settings.duration)
+
+
+def serve_interactive(system: System, result: Any, *, timestep: float | None = None,
+                      duration: float | None = None, open_browser: bool = True,
+                      block: bool = True, announce: bool = True) -> InteractiveServer:
+    """Serve ``result``'s view with controls on http://127.0.0.1:<free port>/.
+
+    ``block`` (the CLI's way): serve until Ctrl-C, SIGTERM or the parent's death, then stop
+    (worker and server) and return the stopped server; ``block=False`` returns it running:
+    call ``close()`` when done.
+    """
+    server = InteractiveServer(system, result, timestep=timestep, duration=duration)
+
+    def ready() -> None:
+        if announce:
+            print(f"dynlab view: {server.url}  (interactive; Ctrl-C stops)", flush=True)
+        if open_browser:
+            server.open_browser()
+
+    if block:
+        server.serve_until_interrupted(ready)
+    else:
+        server.start()
+        ready()
+    return server
+
+
+def wait_idle(server: InteractiveServer, timeout: float = 30.0) -> bool:
+    """Wait until the worker has nothing running or waiting (tests, benchmarks)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if server.worker.idle():
+            return True
+        time.sleep(0.005)
+    return server.worker.idle()
+
+
+__all__ = ["INTERACTIVE_SCRIPT", "InteractiveServer", "Resimulator", "Settings",
+           "apply_request", "run_settings", "serve_interactive", "wait_idle"]
