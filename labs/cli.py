@@ -200,6 +200,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulation_options(p)
     p.add_argument("--html", metavar="FILE", help="write a self-contained offline page instead")
     p.add_argument("--live", action="store_true", help="stream an open-ended simulation")
+    p.add_argument("--interactive", action="store_true",
+                   help="sliders per parameter that re-simulate, with a readout")
     p.add_argument("--no-browser", action="store_true", help="print the URL only")
     return parser
 
@@ -427,7 +429,15 @@ def cmd_view(args: argparse.Namespace) -> int:
         import labs.view as view
     except ImportError as error:
         raise DynlabError(f"the viewer is not available: {error}") from None
+    if args.interactive and (args.live or args.html):
+        raise InputError("--interactive cannot be combined with --live or --html")
     result = compare.run(system, values, **options)
+    if args.interactive:
+        from labs.view.interactive import serve_interactive
+
+        serve_interactive(system, result, timestep=options["timestep"],
+                          duration=options["duration"], open_browser=not args.no_browser)
+        return 0
     if args.html:
         from labs.atomic import write_text_atomically
 
