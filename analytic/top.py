@@ -134,13 +134,17 @@ def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: fl
     the bounds are theta = acos(u2) .. acos(u1); the period, from dt = du / sqrt(f),
         T = 2 int_{u1}^{u2} du / sqrt(f(u)) = 4 K(m) / sqrt(beta (u3 - u1)),
         m = (u2 - u1)/(u3 - u1)   (complete elliptic integral of the first kind);
-    the mean precession rate (2/T) int_{u1}^{u2} phi'(u) du / sqrt(f(u)), by quadrature
-    after u = u1 + (u2 - u1) sin^2(chi), which removes the endpoint singularities:
-    du / sqrt(f) = 2 d chi / sqrt(beta (u3 - u)).
+    the mean precession rate (2/T) int_{u1}^{u2} phi'(u) du / sqrt(f(u)) with
+    phi' = (b - a u)/(1 - u^2) = [(b - a)/(1 - u) + (b + a)/(1 + u)] / 2, whose two
+    integrals are complete elliptic integrals of the third kind: with
+    u = u1 + (u2 - u1) sin^2(chi),
+        int du / ((1 -+ u) sqrt(f)) = 2 Pi(n_-+ | m) / ((1 -+ u1) sqrt(beta (u3 - u1))),
+        n_- = (u2 - u1)/(1 - u1),  n_+ = -(u2 - u1)/(1 + u1),
+    Pi(n | m) = R_F(0, 1 - m, 1) + (n/3) R_J(0, 1 - m, 1, 1 - n) (Carlson's forms, exact
+    even when the axis passes close to the vertical, n_- -> 1, where a quadrature of the
+    peaked phi' struggles; :func:`mean_precession_quadrature` is the independent check).
     When theta0' = 0, u0 = cos(theta0) is a root: the cubic is deflated by it exactly.
-    ``with_precession=False`` skips the quadrature (mean_precession_rate is then nan): for
-    a nearly upright top 1 - u^2 ~ theta^2 keeps only the digits u has beyond 1, and the
-    quadrature cannot reach its tolerance (the bounds and the period are unaffected).
+    ``with_precession=False`` leaves mean_precession_rate nan (not needed by the caller).
     """
     i1, i3 = inertia_transverse, inertia_axial
     u0 = math.cos(tilt)
@@ -161,22 +165,45 @@ def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: fl
     m = (u2 - u1) / (u3 - u1)
     period = 4 * special.ellipk(m) / math.sqrt(beta * (u3 - u1))
 
-    def u_of(chi: float) -> float:
-        return u1 + (u2 - u1) * math.sin(chi) ** 2
-
-    def phi_rate(u: float) -> float:
-        return (b - a * u) / (1 - u * u)
-
-    weight = lambda chi: 2 / math.sqrt(beta * (u3 - u_of(chi)))  # noqa: E731
-    if not with_precession:
-        return Nutation(roots=(u1, u2, u3), theta_min=math.acos(u2), theta_max=math.acos(u1),
-                        period=float(period), mean_precession_rate=math.nan,
-                        a=a, b=b, alpha=alpha, beta=beta)
-    swept, _ = integrate.quad(lambda chi: phi_rate(u_of(chi)) * weight(chi), 0, math.pi / 2,
-                              epsabs=0, epsrel=1e-13, limit=200)
+    mean_rate = math.nan
+    if with_precession:
+        # b -+ a without cancellation: 1 - u0 = 2 sin^2(theta0/2)
+        one_minus_u0 = 2 * math.sin(tilt / 2) ** 2
+        b_minus_a = precession_rate * s2 - a * one_minus_u0
+        b_plus_a = precession_rate * s2 + a * (2 - one_minus_u0)
+        scale = 2 / math.sqrt(beta * (u3 - u1))
+        width = u2 - u1
+        # 1 - n_- = (1 - u2)/(1 - u1): from the cosines' complements when u2 is u0
+        one_minus_u2 = one_minus_u0 if u2 == u0 else 1 - u2
+        minus = scale * _elliptic_pi_complement(one_minus_u2 / (1 - u1), width / (1 - u1),
+                                                m) / (1 - u1)
+        plus = scale * _elliptic_pi_complement(1 + width / (1 + u1), -width / (1 + u1),
+                                               m) / (1 + u1)
+        mean_rate = float((b_minus_a * minus + b_plus_a * plus) / period)
     return Nutation(roots=(u1, u2, u3), theta_min=math.acos(u2), theta_max=math.acos(u1),
-                    period=float(period), mean_precession_rate=2 * swept / period,
+                    period=float(period), mean_precession_rate=mean_rate,
                     a=a, b=b, alpha=alpha, beta=beta)
+
+
+def _elliptic_pi_complement(one_minus_n: float, n: float, m: float) -> float:
+    """Pi(n | m) = R_F(0, 1 - m, 1) + (n/3) R_J(0, 1 - m, 1, 1 - n), given 1 - n apart
+    (near n = 1 it is not 1 - n computed from n)."""
+    return float(special.elliprf(0.0, 1 - m, 1.0)
+                 + n / 3 * special.elliprj(0.0, 1 - m, 1.0, one_minus_n))
+
+
+def mean_precession_quadrature(n: Nutation) -> float:
+    """The mean precession rate (2/T) int phi'(u) du / sqrt(f) by quadrature after
+    u = u1 + (u2 - u1) sin^2(chi) (du / sqrt(f) = 2 d chi / sqrt(beta (u3 - u))): an
+    independent check of the elliptic form of :func:`nutation` (7.13) [rad/s]."""
+    u1, u2, u3 = n.roots
+
+    def integrand(chi: float) -> float:
+        u = u1 + (u2 - u1) * math.sin(chi) ** 2
+        return (n.b - n.a * u) / (1 - u * u) * 2 / math.sqrt(n.beta * (u3 - u))
+
+    swept, _ = integrate.quad(integrand, 0, math.pi / 2, epsabs=0, epsrel=1e-12, limit=200)
+    return 2 * swept / n.period
 
 
 def tilt_history(n: Nutation, t: np.ndarray, since_least: float = 0.0) -> np.ndarray:

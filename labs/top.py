@@ -391,6 +391,39 @@ def _bounds_tolerance(p: NutationParams, dt: float) -> float:
     return _nutation_tolerance(p, dt) * max(n.theta_max - n.theta_min, 1e-3)
 
 
+def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
+    """|d ln T / d theta0| and |d ln (mean phi') / d theta0| (1/rad), by central
+    differences of the closed form.
+
+    RK4's error moves the nutation's bounds a little each cycle (by up to the bounds'
+    tolerance); the period and the mean precession follow them with these slopes. For a
+    fast top they are small; for a top below the sleeping spin released near the vertical
+    they are large (the top lingers near the unstable upright position for a time that
+    goes as ln(1/theta_min)): measured 25x the plain rate estimate at theta0 = 0.11 rad.
+    """
+    step = 1e-6
+    up, down = (theory.nutation(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin,
+                                p.tilt + s, p.tilt_rate, p.precession_rate)
+                for s in (step, -step))
+    period = abs(math.log(up.period / down.period)) / (2 * step)
+    rate = abs(math.log(abs(up.mean_precession_rate / down.mean_precession_rate))) / (2 * step)
+    return period, rate
+
+
+def _period_tolerance(p: NutationParams, dt: float) -> float:
+    """The rate tolerance plus the period's sensitivity to the bounds times twice their
+    tolerance: the bounds' error is a mean over the run, and it grows linearly with time
+    (measured), so by the run's end it is up to twice that."""
+    return (_nutation_tolerance(p, dt)
+            + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt))
+
+
+def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
+    """As the period's, with the mean precession's sensitivity."""
+    return (_nutation_tolerance(p, dt)
+            + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt))
+
+
 @register
 class HeavyTopNutation(System):
     name = "heavy_top_nutation"
@@ -415,12 +448,14 @@ class HeavyTopNutation(System):
         Quantity("theta_max", "rad", "largest tilt (peak-refined)", "absolute",
                  _bounds_tolerance, "rate tolerance times the nutation width"),
         Quantity("nutation_period", "s", "period of theta(t), upward crossings of its "
-                 "mid-level", "relative", _nutation_tolerance,
-                 "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + nutation frequency"),
+                 "mid-level", "relative", _period_tolerance,
+                 "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + nutation frequency, "
+                 "plus |d ln T/d theta0| times the bounds' tolerance"),
         Quantity("mean_precession_rate", "rad/s", "phi advance over whole nutation periods",
-                 "relative", _nutation_tolerance, "as the nutation period"),
+                 "relative", _mean_rate_tolerance,
+                 "as the nutation period, with the mean rate's sensitivity to the bounds"),
         Quantity("gyroscopic_error", "1", "mean precession / (m g l/(I3 w3)) - 1", "absolute",
-                 lambda p, dt: _nutation_tolerance(p, dt) * _nutation_ratio(p),
+                 lambda p, dt: _mean_rate_tolerance(p, dt) * _nutation_ratio(p),
                  "the mean rate's relative tolerance, times the predicted ratio "
                  "mean / approximation"),
         *_drift_quantities(_nutation_tolerance),

@@ -96,6 +96,8 @@ def test_nutation_against_solve_ivp(spin, tilt, tilt_rate, precession_rate):
     ups = t[1:][(theta[:-1] < mid) & (theta[1:] >= mid)]
     assert np.mean(np.diff(ups)) == pytest.approx(n.period, rel=1e-4)
     assert theory.nutation_period_quadrature(n) == pytest.approx(n.period, rel=1e-12)
+    assert theory.mean_precession_quadrature(n) == pytest.approx(n.mean_precession_rate,
+                                                               rel=1e-10)
     phi = sol.sol([ups[0], ups[-1]])[2]
     assert (phi[1] - phi[0]) / (ups[-1] - ups[0]) == pytest.approx(
         n.mean_precession_rate, rel=1e-6)
@@ -209,6 +211,11 @@ def test_implicit_loses_the_precession_rate_where_rk4_keeps_it(registry):
     {"spin": 60.0, "tilt": 1.0, "tilt_rate": 1.5},
     {"spin": 60.0, "tilt": 1.0, "tilt_rate": -0.5, "precession_rate": 4.0},
     {"spin": 300.0, "nutations": 30.0},
+    # hard: a slender top below its sleeping spin released near the vertical falls to
+    # 125 deg and lingers near the unstable upright each cycle; its period is 25x more
+    # sensitive to RK4's error than the plain estimate (the tolerance carries the slope
+    # d ln T/d theta0 of the closed form)
+    {"inertia_axial": 0.00114, "g": 12.3, "tilt": 0.11},
 ])
 def test_nutation_measured(registry, values):
     _assert_within(compare.run(registry.get("heavy_top_nutation"), values))
