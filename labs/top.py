@@ -440,7 +440,13 @@ class HeavyTopNutation(System):
              "at a mean rate found by quadrature. The gyroscopic approximation m g l/(I3 w3) "
              "is shown beside it: for the default top (w3 = 100 rad/s, released from rest "
              "at 30 deg) the mean rate is 4.5 % above it, and the gap closes as 1/w3^2 "
-             "(I1 m g l/(I3 w3)^2 relative). Convergence: the mean precession rate's error "
+             "(I1 m g l/(I3 w3)^2 relative). A top below its sleeping spin released near the "
+             "vertical lingers near the unstable upright position each cycle: its period "
+             "and mean rate depend steeply on the nutation bound, which carries RK4's error "
+             "(25x the plain estimate at theta0 = 0.11 rad, I1/I3 = 11); their tolerances "
+             "include that slope, d ln T/d theta0 of the closed form. The mean rate is in "
+             "closed form too (complete elliptic integrals of the third kind). "
+             "Convergence: the mean precession rate's error "
              "falls as h^4 (the period's too, reaching it from h^4.5 at the largest step).")
     quantities = (
         Quantity("theta_min", "rad", "least tilt (peak-refined)", "absolute",
