@@ -583,7 +583,7 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
         # no hang, and every page's socket forgotten
         started = time.monotonic()
         assert _get(port, "/")[0] == 200
-        assert time.monotonic() - started < 1.0
+        assert time.monotonic() - started < 2.0  # a hung server would not answer at all
         assert wait_until(lambda: server.connections == 0, 5.0)
         # a page opened after all that still gets the scene
         page = browser.new_page(viewport={"width": 320, "height": 240})

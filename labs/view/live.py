@@ -33,6 +33,7 @@ from labs.view.recording import (
     body_name,
     caption_of,
     draw_bodies,
+    focus_points,
     role_rgba,
     system_path,
 )
@@ -88,6 +89,7 @@ class LiveSimulation:
         self._paused = threading.Event()
         self._idle = threading.Event()
         self._thread: threading.Thread | None = None
+        self._recorded_qpos = result.trajectories[case].qpos
         self._drawn = drawn_geoms(self.model)
         self._moving = [g for g in kinematics.moving_geoms(self.model) if g in self._drawn]
         self._moving_bodies = sorted({int(self.model.geom_bodyid[g]) for g in self._moving})
@@ -101,19 +103,16 @@ class LiveSimulation:
 
     def _draw_scene(self) -> None:
         model, data, recorder = self.model, self.data, self.recorder
-        points = []
         draw_bodies(recorder, self._path("bodies"), model, self._drawn,
                     lambda g: material(geom_rgba(model, g)))
         for body in sorted({int(model.geom_bodyid[g]) for g in self._drawn}):
             recorder[self._path("bodies", body_name(model, body))].set_transform(
                 pose(data.xpos[body], data.xmat[body].reshape(3, 3)))
-        for geom in self._drawn:
-            if int(model.geom_type[geom]) != 0:
-                # the swing can reach anywhere within the bodies' reach of the fixed frame
-                reach = float(np.linalg.norm(data.geom_xpos[geom])) + model.geom_rbound[geom]
-                points.append((np.array([data.geom_xpos[geom]]), float(model.geom_rbound[geom])))
-                if geom in self._moving:
-                    points.append((np.array([[0.0, 0.0, 0.0]]), reach))
+        # frame the motion the recorded run showed (the live one continues it)
+        recorded = self._recorded_qpos
+        step = max(1, len(recorded) // 400)
+        points = focus_points(model, kinematics.poses(model, recorded[::step]).geom_xpos,
+                              self._drawn, self._moving)
         centre, radius = _bounds(points)
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)

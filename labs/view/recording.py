@@ -137,9 +137,7 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     recording.sample_of_frame, recording.fps = samples, fps
     recording.duration = float(traj.time[samples[-1]] - traj.time[0])
     anim = Animation(default_framerate=fps)
-    # (points, radius around them) that the camera and the floor must take in
-    points = [(frames.geom_xpos[:, g], float(model.geom_rbound[g]))
-              for g in drawn if int(model.geom_type[g]) != 0]
+    points = focus_points(model, frames.geom_xpos, drawn, moving)
 
     # ---- bodies (animated) and their geoms (fixed in the body frame)
     recording.geoms = draw_bodies(recorder, f"{root}/bodies", model, drawn,
@@ -209,6 +207,15 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     if anim.clips:
         recorder.set_animation(anim, play=play)
     return recording
+
+
+def focus_points(model: mujoco.MjModel, geom_xpos: np.ndarray, drawn: list[int],
+                 moving: list[int]) -> list[tuple[np.ndarray, float]]:
+    """(points, radius around them) the camera and the floor must take in: the moving geoms
+    over the run (the static ones only if nothing moves). A model's far-away static parts
+    (the gyrocompass's Earth axis, 27 m from the compass) then do not shrink the motion."""
+    chosen = [g for g in (moving or drawn) if int(model.geom_type[g]) != 0]
+    return [(geom_xpos[:, g], float(model.geom_rbound[g])) for g in chosen]
 
 
 def body_name(model: mujoco.MjModel, body: int) -> str:
