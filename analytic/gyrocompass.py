@@ -226,13 +226,17 @@ class PendulousCompass:
         (J1 - J3) Omega^2 cos(theta - lambda) sin(lambda - theta) + H Omega sin(lambda - theta)
         = m g l sin(theta),  near the gyroscopic H Omega sin(lambda)/(m g l).
         """
-        guess = pendulous_tilt_gyroscopic(self.H, self.mgl, 1.0, self.Omega, self.latitude)
-        span = abs(guess) * 2 + 0.1
-
         def f(theta: float) -> float:
             return float(np.real(self.potential_gradient(0.0, theta)[1]))
 
-        theta = optimize.brentq(f, -span, span, xtol=1e-16, rtol=4 * np.finfo(float).eps)
+        # the rest lies between the horizontal and the Earth's axis (theta = lambda), where
+        # the pendulum's couple alone remains: f(lambda) = -m g l sin(lambda)
+        low, high = sorted((0.0, self.latitude))
+        if not f(low) * f(high) < 0:
+            guess = pendulous_tilt_gyroscopic(self.H, self.mgl, 1.0, self.Omega,
+                                              self.latitude)
+            low, high = -abs(guess) * 2 - 0.1, abs(guess) * 2 + 0.1
+        theta = optimize.brentq(f, low, high, xtol=1e-16, rtol=4 * np.finfo(float).eps)
         return 0.0, float(theta)
 
     def _complex_step(self, function, q: np.ndarray) -> np.ndarray:  # noqa: ANN001

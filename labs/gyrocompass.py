@@ -300,7 +300,7 @@ class HorizontalGyrocompass(System):
 
 @dataclass(frozen=True)
 class PendulousParams:
-    spin: float = param(60.0, unit="rad/s", min=1.0, max=5000.0,
+    spin: float = param(60.0, unit="rad/s", min=1.0, max=1000.0,
                         description="absolute spin w3 of the rotor at the start; H = C w3")
     rotor_axial_inertia: float = param(0.01, unit="kg m^2", min=1e-4, max=10.0,
                                        description="rotor's moment C about its spin axis")
@@ -333,12 +333,17 @@ class PendulousParams:
                            description="number of slow periods simulated")
 
 
+#: the largest rest tilt of the axis (rad) the pendulous labs accept: beyond it the compass
+#: is no longer a compass with a near-horizontal axis (the rest tends to the Earth's axis)
+MAX_REST_TILT = math.radians(30.0)
 #: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone
-NUTATION_AMPLITUDE = 1e-5
+NUTATION_AMPLITUDE = 2e-6
 #: steps per nutation period at the default timestep: 10 (2 pi/30)^4/120 = 1.6e-4
 STEPS_PER_NUTATION = 30
 #: nutation periods the second case's fit uses
 NUTATION_WINDOW = 20
+#: ... or until it has decayed by exp(-NUTATION_DECAYS)
+NUTATION_DECAYS = 6.0
 
 
 def _compass(p: PendulousParams) -> theory.PendulousCompass:
@@ -352,11 +357,23 @@ def _compass(p: PendulousParams) -> theory.PendulousCompass:
         g=p.g, earth_rate=_earth_rate(p), latitude=p.latitude, tilt_damping=p.tilt_damping)
 
 
+#: the largest damping ratio of the nutation the labs accept: the nutation case measures
+#: its period over a few cycles, which a more strongly damped nutation does not last
+MAX_NUTATION_DAMPING = 0.4
+
+
 def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
     values, _ = _compass(p).modes()
     if values.size < 2:
-        raise InputError("the nutation is overdamped at this tilt_damping: lower it")
-    return complex(values[0]), complex(values[1])
+        raise InputError(f"tilt_damping = {p.tilt_damping:g} N m s/rad overdamps the "
+                         "nutation: lower it")
+    fast = complex(values[1])
+    if -fast.real / abs(fast) > MAX_NUTATION_DAMPING:
+        raise InputError(
+            f"tilt_damping = {p.tilt_damping:g} N m s/rad damps the nutation with a ratio of "
+            f"{-fast.real / abs(fast):.2f} (at most {MAX_NUTATION_DAMPING}): it dies out "
+            "before its period can be measured; lower it")
+    return complex(values[0]), fast
 
 
 def _book_period(p: PendulousParams) -> float:
@@ -446,15 +463,18 @@ def _damped_sinusoid_fit(t: np.ndarray, x: np.ndarray, rate: np.ndarray, *,
     to have any (the 1e-5 rad nutation). ``trend`` > 0 adds the powers t, ..., t^trend:
     a slower motion riding under the fitted one over a short window (the slow mode under
     the nutation).
-    Starting values from the data only: w from the spacing of the crossings of x about its
-    mean, sigma from the decay of |x'| at those crossings.
+    Starting values from the data only: w from the spacing of the turning points (x' = 0),
+    sigma from the decay of the swings between them.
     """
     from scipy import optimize
 
-    times = measure.crossings(t, x, rate, level=float(np.mean(x)))
-    omega = math.pi / measure.period(times, per_crossing=1.0)
-    speeds = np.abs(np.interp(times, t, rate))
-    sigma = -float(np.polyfit(times, np.log(speeds), 1)[0]) if times.size > 2 else 0.0
+    # the turning points (x' = 0, linear interpolation: a guess only) are half a period
+    # apart whatever the centre; successive swings between them shrink as exp(-sigma T/2)
+    turns = measure.crossings(t, rate)
+    omega = math.pi / measure.period(turns, per_crossing=1.0)
+    swings = np.abs(np.diff(np.interp(turns, t, x)))
+    middles = 0.5 * (turns[1:] + turns[:-1])
+    sigma = -float(np.polyfit(middles, np.log(swings), 1)[0]) if swings.size > 1 else 0.0
     thin = max(1, t.size // FIT_SAMPLES)
     t0, x = t[::thin] - t[0], x[::thin]
 
@@ -480,6 +500,23 @@ def _damped_sinusoid_fit(t: np.ndarray, x: np.ndarray, rate: np.ndarray, *,
                                  xtol=1e-15, ftol=1e-15, gtol=1e-15)
     coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
+
+
+def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
+    """The complex rate s = -sigma + i w of a signal that is one damped sinusoid about a
+    constant, by Prony's method: such samples obey x_{k+2m} = a1 x_{k+m} + a2 x_k + b
+    exactly, a linear least-squares problem; the roots z of z^2 - a1 z - a2 are
+    exp(s m h). The stride m (about 0.8 rad of the oscillation) keeps the roots apart, so
+    that noise in the samples does not blow up in s (at m = 1, 30 samples a cycle, it is
+    amplified by 1/(2 (w h)^2) = 10). No starting values, no local minima."""
+    h = float(t[1] - t[0])
+    stride = max(1, int(round(0.8 / (omega_guess * h))))
+    rows = x.size - 2 * stride
+    design = np.stack([x[stride:stride + rows], x[:rows], np.ones(rows)], axis=1)
+    (a1, a2, _), *_ = np.linalg.lstsq(design, x[2 * stride:], rcond=None)
+    roots = np.roots([1.0, -a1, -a2])
+    root = roots[np.argmax(roots.imag)]
+    return complex(np.log(root) / (stride * h))
 
 
 def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> float:
@@ -553,7 +590,16 @@ class _PendulousBase(System):
         if depth > 1.0:
             raise InputError(f"pendulous_moment / case_mass = {depth:g} m: the case's centre "
                              "would hang more than 1 m below the pivot")
-        mass, gyro, stiffness = _compass(p).linearized()
+        compass = _compass(p)
+        _, tilt = compass.equilibrium()
+        if abs(tilt) > MAX_REST_TILT:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too high for pendulous_moment = "
+                f"{p.pendulous_moment:g} kg m at this Earth rate: the pendulum holds the axis "
+                f"at a tilt of {math.degrees(tilt):.0f} deg (at most "
+                f"{math.degrees(MAX_REST_TILT):.0f}), H Omega sin(lambda)/(m g l) is not "
+                "small: raise pendulous_moment or lower spin or earth_rate_scale")
+        mass, gyro, stiffness = compass.linearized()
         if np.any(np.linalg.eigvalsh(stiffness) <= 0):
             raise InputError(
                 f"spin = {p.spin:g} rad/s is too low for earth_rate_scale = "
@@ -585,23 +631,23 @@ class _PendulousBase(System):
         t = slow.time
         azimuth = _damped_sinusoid_fit(t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"))
         tilt_centre = _fit_centre(t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"])
-        # the nutation, over its first NUTATION_WINDOW periods (damping may kill it after)
-        # (or until it has decayed by e^-6). The RK4 map's modes differ from the ODE's by
-        # O(h^4), so the start excites the slow mode at that fraction of the nutation's
-        # amplitude: a quadratic in t (trend=2) takes it out of the short window
+        # the nutation (tilt, second case) over its first NUTATION_WINDOW periods, or until
+        # it has decayed by exp(-NUTATION_DECAYS) (the tilt damping kills it fast); the
+        # predicted period only sizes the window and Prony's stride
         _, fast_mode = _pendulous_modes(p)
-        span = min(NUTATION_WINDOW * 2 * math.pi / fast_mode.imag,
-                   6 / max(-fast_mode.real, 1e-300))
+        nutation_period = 2 * math.pi / fast_mode.imag
+        span = max(min(NUTATION_WINDOW * nutation_period,
+                       NUTATION_DECAYS / max(-fast_mode.real, 1e-300)),
+                   3 * nutation_period)
         window = fast.time <= fast.time[0] + span
-        nutation = _damped_sinusoid_fit(fast.time[window], fast.sensor("tilt")[window],
-                                        fast.sensor("tilt_rate")[window], harmonics=1,
-                                        trend=2)
+        nutation = _prony_mode(fast.time[window], fast.sensor("tilt")[window],
+                               fast_mode.imag)
         spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
         period = 2 * math.pi / azimuth["omega"]
         return {
             "period": period,
             "period_over_book": period / _book_period(p),
-            "nutation_period": 2 * math.pi / nutation["omega"],
+            "nutation_period": 2 * math.pi / nutation.imag,
             "decay_rate": azimuth["sigma"],
             "settled_azimuth": azimuth["centre"],
             "settled_tilt": tilt_centre,
@@ -703,7 +749,7 @@ class PendulousGyrocompass(_PendulousBase):
 
 @dataclass(frozen=True)
 class DampedParams(PendulousParams):
-    tilt_damping: float = param(0.3, unit="N m s/rad", min=0.0, max=100.0,
+    tilt_damping: float = param(0.15, unit="N m s/rad", min=0.0, max=100.0,
                                 description="viscous damping c of the tilt bearing, "
                                             "torque -c theta'")
     amplitude: float = param(0.01, unit="rad", min=1e-4, max=0.1,
@@ -733,9 +779,14 @@ class DampedGyrocompass(_PendulousBase):
         "couple about the vertical proportional to the tilt (Sperry's and Anschuetz's "
         "designs) would settle east of north by an angle proportional to tan(lambda), the "
         "damped compass's latitude error, not modelled here. The tilt damping also damps "
-        "the nutation strongly (decay 7.5/s against 38 rad/s), so its period is fitted over "
-        "its first 6/decay seconds; the convergence study (order 4) uses steps from 4x to "
-        "1/2 of the default: below that the short window's fit leaves a floor of 1e-7.")
+        "the nutation, much faster (3.7/s against the swing's 0.017/s at the default "
+        "c = 0.15 N m s/rad), so its period is measured (Prony's method) over its first "
+        "6/decay seconds, and a nutation damped beyond a ratio of 0.4 is refused. "
+        "Convergence (order 4) uses steps from 4x to 1/2 of the default: for a damped mode "
+        "RK4's error has a (lambda h)^5 term beside the (lambda h)^4 one, which at "
+        "c = 0.3 lifted the fitted slope to 4.27; and below 1/4 of the default step the "
+        "nutation's 2e-6 rad amplitude meets the positions' roundoff (eps R/l, R = 173 m) "
+        "at about 3e-8.")
 
 
 # ---- scaled models of a full-scale compass (theory of models, 1.8) ------------------------

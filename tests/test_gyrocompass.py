@@ -296,7 +296,7 @@ def test_damped_compass_settles_on_north_at_high_latitude():
     assert abs(q["settled_azimuth"].simulated) < 1e-6
     assert q["decay_rate"].simulated > 0
     # and the swing has really died down by the end of a long run
-    long = compare.run(system("damped_gyrocompass"), {"periods": 12.0})
+    long = compare.run(system("damped_gyrocompass"), {"periods": 12.0, "tilt_damping": 0.3})
     azimuth = long.trajectories[0].sensor("azimuth")
     assert abs(azimuth[-1]) < 0.01 * abs(azimuth[0])
 
@@ -336,5 +336,9 @@ def test_bad_combinations_are_refused():
         system("pendulous_gyrocompass").params({"latitude": math.radians(89)})
     with pytest.raises(InputError, match="pendulous_moment"):
         system("pendulous_gyrocompass").params({"pendulous_moment": 5.0, "case_mass": 1.0})
-    with pytest.raises(InputError, match="overdamped"):
+    with pytest.raises(InputError, match="overdamps"):
         system("damped_gyrocompass").params({"tilt_damping": 100.0})
+    with pytest.raises(InputError, match="tilt_damping"):
+        system("damped_gyrocompass").params({"tilt_damping": 1.0})
+    with pytest.raises(InputError, match="tilt of"):
+        system("pendulous_gyrocompass").params({"spin": 1000.0})
