@@ -27,6 +27,7 @@ from labs.view.scene import (
     Y_TO_Z,
     SceneRecorder,
     Shape,
+    color_of,
     drawn_geoms,
     geom_name,
     geom_parts,
@@ -35,7 +36,6 @@ from labs.view.scene import (
     pose,
     set_camera,
     set_floor,
-    translation,
 )
 
 MIN_FPS = 30.0
@@ -180,7 +180,12 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
             qpos = getattr(system, overlay.qpos)(p, traj.time[samples])
             if qpos is None:
                 continue
-            ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
+            qpos = np.asarray(qpos, dtype=float)
+            if qpos.shape != (len(samples), model.nq):
+                raise ValueError(f"{system.name}.{overlay.qpos}(p, t) returned shape "
+                                 f"{qpos.shape} for {len(samples)} times; expected "
+                                 f"({len(samples)}, nq = {model.nq})")
+            ghost = kinematics.poses(model, qpos)
             draw_bodies(recorder, path, model, moving, lambda g, o=overlay: material(
                 role_rgba(model, o.role, geom_rgba(model, g)), o.opacity))
             for body in moving_bodies:
@@ -266,8 +271,6 @@ def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: flo
 
 def _draw_trail(recorder: SceneRecorder, path: str, points: np.ndarray,
                 rgba: np.ndarray) -> bytes:
-    from labs.view.scene import color_of
-
     color, _ = color_of(rgba)
     line = mg.Line(mg.PointsGeometry(np.ascontiguousarray(points.T, dtype=np.float32)),
                    mg.LineBasicMaterial(color=color, linewidth=2))
@@ -283,4 +286,4 @@ def _bounds(points: list[tuple[np.ndarray, float]]) -> tuple[np.ndarray, float]:
     return (low + high) / 2, float(np.linalg.norm(high - low) / 2)
 
 
-__all__ = ["Caption", "Recording", "record_run", "caption_of", "system_path", "translation"]
+__all__ = ["Caption", "Recording", "caption_of", "record_run", "system_path"]
