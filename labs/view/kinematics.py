@@ -75,16 +75,19 @@ def geom_local_pose(model: mujoco.MjModel, geom: int) -> np.ndarray:
 
 
 def anchor_position(model: mujoco.MjModel, data: mujoco.MjData, name: str) -> np.ndarray:
-    """World position of site ``name``, else of body ``name`` (its frame's origin)."""
-    try:
-        return np.array(data.site(name).xpos)
-    except KeyError:
-        pass
-    try:
-        return np.array(data.body(name).xpos)
-    except KeyError:
-        raise KeyError(f"overlay anchor {name!r} is neither a site nor a body of the model "
-                       f"{model.names[:40]!r}") from None
+    """World position of site ``name``, else of body ``name`` (its frame's origin).
+
+    Looked up with ``mj_name2id``: the named accessor's KeyError for a body anchor
+    cost 0.5 ms a call (a pendulum's 215 keyframes: 0.2 s of a 0.4 s recording).
+    """
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
+    if site >= 0:
+        return np.array(data.site_xpos[site])
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    if body >= 0:
+        return np.array(data.xpos[body])
+    raise KeyError(f"overlay anchor {name!r} is neither a site nor a body of the model "
+                   f"{model.names[:40]!r}")
 
 
 def vector_value(model: mujoco.MjModel, data: mujoco.MjData, vector: Vector) -> np.ndarray:
