@@ -72,7 +72,7 @@ def slider_latency(system_name: str = "simple_pendulum", *, moves: int = 20,
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
             try:
-                page = browser.new_page(viewport={"width": 800, "height": 600})
+                page = browser.new_page(viewport={"width": 640, "height": 480})
                 page.goto(server.url)
                 page.wait_for_function("window.dynlab && window.dynlab.state !== null",
                                        timeout=timeout * 1000)

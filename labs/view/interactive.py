@@ -17,9 +17,9 @@ What happens when a slider moves:
    works replace each other: a burst of moves costs one run for the move being simulated
    and one for the last (coalescing).
 3. The new run is recorded (``recording.record_run``) into a fresh scene, which becomes
-   what a newly opened page receives, and is pushed to every page as ONE message (the
-   old system subtree deleted, the new one drawn, the new animation, the readout), so no
-   page ever draws half of it. The camera is left where the user put it.
+   what a newly opened page receives, and is pushed to every page as ONE message (what
+   changed in the scene, the new animation, the readout), so no page ever draws half of
+   it. The camera is left where the user put it.
 4. A refused setting (``InputError``: out of range, a combination the system's ``check``
    refuses, such as a top that cannot precess steadily there; or ``SimulationFailed``)
    leaves the previous run on screen; every page shows the reason and its sliders return
@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import threading
 import time
 import urllib.parse
@@ -156,24 +157,51 @@ class Resimulator:
             self._thread.join(timeout)
 
 
+_UUID = re.compile(rb"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+
+
+def _signature(message: bytes) -> bytes:
+    """``message`` with its three.js uuids numbered in order of appearance: two objects
+    built alike (meshcat gives every geometry and material a fresh uuid) sign alike."""
+    seen: dict[bytes, bytes] = {}
+    return _UUID.sub(lambda m: seen.setdefault(m.group(0), b"#%d" % len(seen)), message)
+
+
 class _KeyedRecorder(SceneRecorder):
-    """A scene recorder that also keeps each command's path, so that an update can leave
-    the camera out (a page keeps the view its user chose)."""
+    """A scene recorder that also keeps each command's path and signature, so that an
+    update sends only what changed (:meth:`update_messages`)."""
 
     def __init__(self) -> None:
         super().__init__()
-        self.paths: list[tuple[str, bytes]] = []
+        self.entries: dict[tuple, tuple[str, bytes, bytes]] = {}
 
     def record(self, key: tuple, command: object) -> bytes:
         message = super().record(key, command)
-        self.paths.append((str(key[1]), message))
+        if key[0] == "animation":
+            self.entries.pop(key, None)  # last, as in SceneRecorder
+        self.entries[key] = (str(key[1]), _signature(message), message)
         return message
 
-    def update_messages(self) -> list[bytes]:
-        """The scene's commands for a page that already shows a scene: all but the
-        camera's, in the recorder's order (the animation last)."""
-        camera = {m for path, m in self.paths if path.startswith(CAMERA_PREFIX)}
-        return [m for m in self.messages() if m not in camera]
+    def update_messages(self, shown: _KeyedRecorder | None) -> list[bytes]:
+        """The commands that turn a page showing ``shown``'s scene into this one: a delete
+        for each object path no longer drawn, then every command whose signature changed
+        (the new animation always), never the camera's (the user's view stays).
+
+        Objects drawn alike are not sent again: meshcat disposes a replaced object, and
+        disposing every user of a shader (a whole subtree) makes three.js compile it again
+        on the next frame, which costs SwiftShader hundreds of milliseconds.
+        """
+        before = shown.entries if shown is not None else {}
+        gone = sorted({path for key, (path, _, _) in before.items()
+                       if key[0] == "object" and key not in self.entries})
+        messages = [_pack({"type": "delete", "path": path}) for path in gone]
+        for key, (path, signature, message) in self.entries.items():
+            if path.startswith(CAMERA_PREFIX):
+                continue
+            if key[0] != "animation" and key in before and before[key][1] == signature:
+                continue
+            messages.append(message)
+        return messages
 
 
 def _pack(message: dict) -> bytes:
@@ -484,12 +512,11 @@ class InteractiveServer(ViewServer):
             self.run_count += 1
             self.last_result = result
             state = self._state(result, settings)
-        delete = _pack({"type": "delete", "path": self.system_path})
         packed_state = _pack(state)
+        messages = recorder.update_messages(self.scene.scene)
         self.scene.replace(recorder, packed_state)
         self.recording, self.caption = recording, recording.caption
-        self.broadcast([_pack({"type": "dynlab_batch",
-                               "messages": [delete] + recorder.update_messages(),
+        self.broadcast([_pack({"type": "dynlab_batch", "messages": messages,
                                "state": state})])
 
     def _refuse(self, reason: str) -> None:
