@@ -120,6 +120,8 @@ _READ_SCENE = """(args) => {
     out[path] = entry;
   }
   out.duration = viewer.animator.duration;
+  out.loops = viewer.animator.actions.map(a => [a.loop, a.repetitions]);
+  out.time_scale = viewer.animator.mixer.timeScale;
   return out;
 }"""
 
@@ -196,6 +198,9 @@ def check_page(page, system, result, recording) -> None:
     tol = 1e-6 * size + 1e-6
 
     if len(frames) > 1:
+        # looping (THREE.LoopRepeat = 2201, endlessly) at true speed (time scale 1)
+        assert out["loops"] and all(loop == [2201, math.inf] for loop in out["loops"])
+        assert out["time_scale"] == 1
         assert out["duration"] == pytest.approx(recording.duration, abs=1e-4)
         assert recording.duration == pytest.approx(traj.time[-1] - traj.time[0],
                                                    abs=(frames[1] - frames[0]) * traj.timestep)
