@@ -33,18 +33,20 @@ SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
 def _svg(figure: Figure) -> str:
     buffer = io.StringIO()
     with matplotlib.rc_context(_STYLE):
-        figure.savefig(buffer, format="svg", metadata={"Date": None}, bbox_inches="tight")
+        figure.savefig(buffer, format="svg", metadata={"Date": None})
     return buffer.getvalue()
 
 
 def _figure(width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
             ) -> tuple[Figure, np.ndarray]:
     with matplotlib.rc_context(_STYLE):
-        # no layout engine: the tight bounding box at save time trims the margins, at
-        # half the cost of constrained layout (which lays the text out again)
+        # fixed margins in inches, room for tick labels, axis labels and titles: a layout
+        # engine or a tight bounding box lays the text out again, 1.7x the cost of a figure
         figure = Figure(figsize=(width, height))
         axes = np.atleast_1d(figure.subplots(rows, cols, squeeze=False)).ravel()
-        figure.subplots_adjust(wspace=0.45 if cols > 1 else 0.2, hspace=0.35)
+        figure.subplots_adjust(left=0.85 / width, right=1 - 0.2 / width,
+                               bottom=0.5 / height, top=1 - 0.35 / height,
+                               wspace=0.5 if cols > 1 else 0.2, hspace=0.3)
     return figure, axes
 
 
