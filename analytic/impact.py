@@ -126,6 +126,8 @@ class ContactResponse:
     release_speed: float  #: separating speed when the force ends [m/s]
     max_penetration: float  #: largest overlap (> 0) [m]
     force_rate_at_release: float  #: d f / dt just before the force ends [m/s^3]
+    #: force per unit mass still acting when the overlap ends first (else 0) [m/s^2]
+    force_at_release: float = 0.0
 
 
 def free_oscillator(y0: float, v0: float, stiffness: float, damping: float,
@@ -175,6 +177,9 @@ def contact_response(impact_speed: float, stiffness: float, damping: float, *,
       x'' = -b x' - k x - (1 - d) g_n   while  f = d g_n - b x' - k x > 0,
       x'' = -g_n                         after (until x = 0: the overlap ends),
 
+    unless the overlap ends (x = 0) while f > 0 still, which a light damper under a load
+    does (b x' < d g_n there): then the contact ends at x = 0 with a jump of the force.
+
     k = ``stiffness`` [1/s^2], b = ``damping`` [1/s], d = ``impedance``, g_n = ``load``
     [m/s^2]. The linear phase is :func:`free_oscillator` about the static overlap
     -(1 - d) g_n / k; the force's end is the first root of f (Brent); then
@@ -199,25 +204,46 @@ def contact_response(impact_speed: float, stiffness: float, damping: float, *,
     horizon = (2 * math.pi + 8 * zeta) / omega
     for _ in range(8):  # an over-damped or heavily loaded contact releases late
         grid = np.linspace(0.0, horizon, 4001)
-        negative = np.flatnonzero(force(grid) <= 0)
-        if negative.size:
+        x_grid, _ = state(grid)
+        later = grid > 0
+        force_ends = np.flatnonzero((force(grid) <= 0) & later)
+        overlap_ends = np.flatnonzero((x_grid >= 0) & later)
+        if force_ends.size or overlap_ends.size:
             break
         horizon *= 4
     else:
         raise ValueError("the contact force does not end: the bodies stay pressed together")
-    j = int(negative[0])
+    never = grid.size
 
     def scalar_force(t: float) -> float:
         return float(force(t))
 
-    t_release = float(optimize.brentq(scalar_force, grid[j - 1], grid[j], xtol=1e-16,
-                                      rtol=1e-15))
-    x_r, v_r = (float(a) for a in state(t_release))
+    def overlap(t: float) -> float:
+        return float(state(t)[0])
+
+    j_force = int(force_ends[0]) if force_ends.size else never
+    j_overlap = int(overlap_ends[0]) if overlap_ends.size else never
+    jump = 0.0
+    if j_force <= j_overlap:
+        t_release = float(optimize.brentq(scalar_force, grid[j_force - 1], grid[j_force],
+                                          xtol=1e-16, rtol=1e-15))
+        x_r, v_r = (float(a) for a in state(t_release))
+    if j_force > j_overlap or x_r > 1e-9 * impact_speed / omega:
+        # the overlap ends while the contact still pushes (a light damper under a load:
+        # b x' < d g at x = 0): the force drops from d g - b x' to zero at separation
+        j = min(j_overlap, j_force)
+        t_release = float(optimize.brentq(overlap, grid[j - 1], grid[j], xtol=1e-16,
+                                          rtol=1e-15))
+        x_r, v_r = 0.0, float(state(t_release)[1])
+        jump = max(0.0, float(force(t_release)))
+    x_r = min(x_r, 0.0)
     radicand = v_r * v_r + 2 * g * x_r
     if v_r <= 0 or radicand <= 0:
         raise ValueError("the bodies do not separate: the impact is too slow for the load")
     exit_speed = math.sqrt(radicand)
-    if g > 0:
+    if x_r == 0:
+        flight = 0.0
+    elif g > 0:
         flight = (v_r - exit_speed) / g
     else:
         flight = -x_r / v_r
@@ -229,7 +255,8 @@ def contact_response(impact_speed: float, stiffness: float, damping: float, *,
         exit_speed=exit_speed, restitution=exit_speed / impact_speed,
         force_time=t_release, contact_time=float(t_release + flight), release_depth=x_r,
         release_speed=v_r, max_penetration=float(-state(t_deep)[0]),
-        force_rate_at_release=float(-b * accel - k * v_r),
+        force_rate_at_release=0.0 if jump > 0 else float(-b * accel - k * v_r),
+        force_at_release=jump,
     )
 
 

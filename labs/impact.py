@@ -16,9 +16,13 @@ Numerics, measured and derived (RK4, the integrator of every lab here):
 * The force switches on with a jump (the dashpot's b v at touch-down). RK4 evaluates
   contacts at its stages, so a touch-down inside a step gives an O(h) error: the stages
   after the jump carry weights 5/6 or 1/6 instead of 1 - s, off by at most 1/3 of the
-  step. The separating speed then errs by up to e (b + g/v) h / 3, relative: the
-  bounces after the first one carry this. The first impact of each case starts at
-  touch-down on the step grid (overlap 1e-12 m, in the closed form too), so it does not.
+  step (a plain RK4 on the same law: 0.24 at most over 41 step sizes; MuJoCo measured
+  up to 0.36, its stages straddling the jump at their own positions), bounded here by
+  1/2: the separating speed errs by up to (b + g/v) h / 2 of the impact speed: the
+  bounces after the first one carry this. A force that ends with a jump (a light
+  damper under a load leaves the overlap still pushing) costs the same, f h / 2. The
+  first impact of each case starts at touch-down on the step grid (overlap 1e-12 m, in
+  the closed form too), so it does not.
 * The force ends with a kink (it reaches zero and stays there). A kink inside a step
   costs RK4 an O(h^2) error, at most |df/dt| h^2 / 8 in velocity (the step's quadrature
   of a function with a slope jump). The default timestep puts the first impact's
@@ -49,6 +53,9 @@ IMPEDANCE = 0.99
 SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
 #: each case's first contact starts this far inside (m): touch-down on the step grid
 START_OVERLAP = 1e-12
+#: the share of a step by which RK4's stages can mis-weigh a jump of the contact force
+#: (module docstring: 1/3 from the weights, up to 0.36 measured in MuJoCo)
+JUMP_FRACTION = 0.5
 #: the fewest steps per contact half period t_c = pi/sqrt(k) the labs accept (FIDELITY.md:
 #: at 3 steps a bounce gave 0.891 for 0.857; too stiff a contact injected energy)
 MIN_STEPS_PER_CONTACT = 30
@@ -75,6 +82,17 @@ def check_contact(p: ContactParams) -> None:
             f"{p.contact_time:g} s needs at least {MIN_STEPS_PER_CONTACT} timesteps "
             f"(dt <= {p.contact_time / MIN_STEPS_PER_CONTACT:.3g} s); fewer and the contact "
             "is unresolved: restitution errs by percents and a stiff contact gains energy")
+
+
+def check_depth(depth: float, limit: float, what: str) -> None:
+    """Refuse an impact whose overlap reaches ``limit``: the contact's distance is linear in
+    the motion only while the bodies' centres have not crossed, and an impact that deep is
+    no model of a brief collision; stiffen the contact (shorter contact_time) or slow it."""
+    if depth > limit:
+        raise InputError(
+            f"contact_time / speed: the {what} would overlap by {1000 * depth:.3g} mm, more "
+            f"than {1000 * limit:.3g} mm (half the radii it may use); lower contact_time "
+            "(a stiffer contact) or the impact speed")
 
 
 def solref(p: ContactParams) -> tuple[float, float]:
@@ -113,19 +131,29 @@ def rk4_contact_error(p: ContactParams, dt: float) -> float:
 
 
 def onset_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
-    """Bound on the relative error of the separating speed when the touch-down falls
-    inside a step: the force jumps by (b v + d g) and RK4's stages miss up to a third of
-    the step: (b + g/v) h / 3 (module docstring)."""
+    """Bound on the error of the separating speed, relative to the impact speed, when the
+    touch-down falls inside a step: the force jumps by (b v + d g) and RK4's stages miss
+    up to half the step: (b + g/v) h / 2 (module docstring)."""
     _, b = stiffness_damping(p)
-    return (b + load / speed) * dt / 3
+    return (b + load / speed) * dt * JUMP_FRACTION
 
 
 def kink_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
     """Bound on the relative error of the separating speed when the force's end falls
-    inside a step: |df/dt| h^2 / 8 over the separating speed (module docstring)."""
+    inside a step: |df/dt| h^2 / 8 over the separating speed (module docstring). When the
+    overlap ends while the contact still pushes (a light damper under a load), the force
+    jumps instead and the bound is the touch-down's, f h / 2, on or off the grid (RK4's
+    last stage may fall on either side)."""
     k, b = stiffness_damping(p)
     response = theory.contact_response(speed, k, b, impedance=IMPEDANCE, load=load)
+    if response.force_at_release > 0:
+        return response.force_at_release * dt * JUMP_FRACTION / response.exit_speed
     return abs(response.force_rate_at_release) * dt**2 / 8 / response.exit_speed
+
+
+def _release_on_grid(response: theory.ContactResponse, dt: float) -> bool:
+    """The force's end falls on a step boundary (and is a kink, not a jump)."""
+    return response.force_at_release == 0 and _aligned(response.force_time, dt)
 
 
 def _aligned(force_time: float, dt: float) -> bool:
@@ -148,6 +176,9 @@ class BallParams(ContactParams):
 BALL_RADIUS = 0.05
 #: the second case's impact speed, as a fraction of the first's
 SLOW = 0.5
+#: the largest g / (sqrt(k) v) of a bounce the lab follows: beyond it gravity during the
+#: contact dominates and the ball soon stops bouncing (it rests in the soft floor)
+MAX_LOAD_RATIO = 0.25
 
 
 def _ball_sequence(p: BallParams, speed: float) -> theory.BounceSequence:
@@ -165,7 +196,7 @@ def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
     """RK4 over the contact, plus the kink term when the release is not on the grid."""
     response = _ball_response(p, speed)
     tolerance = rk4_contact_error(p, dt) / response.restitution
-    if not _aligned(response.force_time, dt):
+    if not _release_on_grid(response, dt):
         tolerance += kink_error(p, dt, speed, p.g)
     return tolerance
 
@@ -230,7 +261,7 @@ class BouncingBall(System):
         Quantity("height_ratio", "1", "apex after the last bounce over h0 = v0^2/(2g)",
                  "relative", lambda p, dt: _ball_sequence_tolerance(p, dt),
                  "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
-                 "(b + g/v) h/3 and release |df/dt| h^2/8 inside a step"),
+                 "(b + g/v) h/2 and release |df/dt| h^2/8 inside a step"),
         Quantity("textbook_gap", "1", "height ratio / e^(2n) - 1: the distance to the "
                  "ideal h_n = e^(2n) h0", "absolute",
                  lambda p, dt: _ball_sequence_tolerance(p, dt)
@@ -254,6 +285,17 @@ class BouncingBall(System):
                     f"impact_speed = {p.impact_speed:g} m/s: the ball stops bouncing within "
                     f"{int(p.bounces)} bounces (g (1 - d) / k and the release overlap are "
                     "comparable to its flight); raise impact_speed or restitution") from None
+        check_depth(_ball_response(p, p.impact_speed).max_penetration, BALL_RADIUS / 2,
+                    "ball and floor")
+        k, _ = stiffness_damping(p)
+        last = _ball_sequence(p, SLOW * p.impact_speed).impact_speeds[-1]
+        load = p.g / (math.sqrt(k) * last)
+        if load > MAX_LOAD_RATIO:
+            raise InputError(
+                f"impact_speed / bounces: the last bounce lands at {last:.3g} m/s, where "
+                f"gravity during the contact, g / (sqrt(k) v) = {load:.2f}, exceeds "
+                f"{MAX_LOAD_RATIO:g}: the ball is nearly resting, not bouncing; fewer "
+                "bounces, a faster drop or a stiffer contact")
 
     def edit(self, spec, p: BallParams) -> None:  # noqa: ANN001
         spec.option.gravity = [0.0, 0.0, -p.g]
@@ -365,7 +407,7 @@ def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
     when it is not on the step grid (no touch-down error: it starts on the grid)."""
     response = _spheres_response(p)
     tolerance = rk4_contact_error(p, dt) / response.restitution
-    if not _aligned(response.force_time, dt):
+    if not _release_on_grid(response, dt):
         tolerance += kink_error(p, dt, p.velocity1 - p.velocity2)
     return tolerance
 
@@ -425,6 +467,7 @@ class TwoSpheres(System):
             raise InputError(
                 f"velocity1 - velocity2 = {p.velocity1 - p.velocity2:g} m/s: sphere 1 (on the "
                 "left) must approach sphere 2 at 0.05 m/s or more")
+        check_depth(_spheres_response(p).max_penetration, SPHERE_RADIUS, "spheres")
 
     def edit(self, spec, p: SpheresParams) -> None:  # noqa: ANN001
         set_contact(spec, p, ("sphere1", "sphere2"))
@@ -506,7 +549,7 @@ def _oblique_response(p: ObliqueParams) -> theory.ContactResponse:
 
 def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
     tolerance = rk4_contact_error(p, dt) / p.restitution
-    if not _aligned(_oblique_response(p).force_time, dt):
+    if not _release_on_grid(_oblique_response(p), dt):
         tolerance += kink_error(p, dt, p.normal_speed)
     return tolerance
 
@@ -567,6 +610,7 @@ class ObliqueImpact(System):
 
     def check(self, p: ObliqueParams) -> None:
         check_contact(p)
+        check_depth(_oblique_response(p).max_penetration, OBLIQUE_RADIUS / 2, "ball and plane")
 
     def edit(self, spec, p: ObliqueParams) -> None:  # noqa: ANN001
         set_contact(spec, p, ("smooth", "rough", "floor"))
@@ -628,8 +672,10 @@ class ObliqueImpact(System):
 
 @dataclass(frozen=True)
 class CradleParams(ContactParams):
-    restitution: float = param(0.8, unit="1", min=0.05, max=1.0,
-                               description="coefficient of restitution e asked of each contact")
+    restitution: float = param(0.8, unit="1", min=0.3, max=1.0,
+                               description="coefficient of restitution e asked of each contact "
+                                           "(below 0.3 the gapped row collapses into endless "
+                                           "slow collisions)")
     n_balls: float = param(5.0, unit="1", min=3.0, max=5.0,
                            description="number of balls in the row (3, 4 or 5)")
     speed: float = param(1.0, unit="m/s", min=0.05, max=5.0,
@@ -702,11 +748,11 @@ def _cradle_touching_tolerance(p: CradleParams, dt: float) -> float:
 
 def _cradle_gapped_tolerance(p: CradleParams, dt: float) -> float:
     """Relative to v0: the first collision is on the step grid (RK4 only); each later one
-    touches down inside a step, (b h / 3) of the approach speed (<= v0), and releases
+    touches down inside a step, (b h / 2) of the approach speed (<= v0), and releases
     inside a step, (w h)^2 / 8; errors pass down the row undiminished (x the count)."""
     k, b = stiffness_damping(p)
     later = _cradle_n(p) - 2
-    per = b * dt / 3 + k * dt**2 / 8 + rk4_contact_error(p, dt)
+    per = b * dt * JUMP_FRACTION + k * dt**2 / 8 + rk4_contact_error(p, dt)
     return rk4_contact_error(p, dt) + later * per * (later + 1) / 2 + 1e-12
 
 
@@ -754,7 +800,7 @@ class NewtonsCradle(System):
                  1e-12, "contact forces are internal: roundoff"),
         Quantity("gapped_last_speed", "1", "gapped row: last ball's speed / v0", "absolute",
                  lambda p, dt: _cradle_gapped_tolerance(p, dt),
-                 "first impact RK4 only; each later one touch-down b h/3 and release "
+                 "first impact RK4 only; each later one touch-down b h/2 and release "
                  "(w h)^2/8 inside a step, accumulated down the row"),
         Quantity("first_exchange", "1", "gapped row: second ball's speed / v0 right after "
                  "the first impact, (1 + e)/2", "relative",
@@ -776,6 +822,7 @@ class NewtonsCradle(System):
             raise InputError(
                 f"gap = {p.gap:g} m: the gapped row's contacts would overlap in time (a ball "
                 f"moves {reach:.3g} m during one contact); use gap >= {2 * reach:.3g} m")
+        check_depth(_cradle_response(p).max_penetration, CRADLE_RADIUS, "balls")
 
     def edit(self, spec, p: CradleParams) -> None:  # noqa: ANN001
         n = _cradle_n(p)
@@ -849,6 +896,9 @@ class RodParams(ContactParams):
 ROD_LENGTH, ROD_WIDTH, ROD_MASS = 1.0, 0.002, 1.0
 ROD_CM = ROD_LENGTH / 2  # pivot to centre of mass
 STRIKE_BALL_RADIUS = 0.01
+#: the largest turn of the rod during the blow the lab accepts (rad): the arm and the
+#: directions move at first order in it
+MAX_ROD_TURN = 0.02
 #: strike points of the sweep across the rod (fractions of its length), beside the
 #: reported case and the center of percussion
 SWEEP = (0.3, 0.5, 0.85, 0.95)
@@ -983,6 +1033,15 @@ class StruckRod(System):
 
     def check(self, p: RodParams) -> None:
         check_contact(p)
+        check_depth(_rod_response(p).max_penetration, (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) / 2,
+                    "ball and rod")
+        turn = max(_rod_turn(p, b) for b in _rod_strikes(p))
+        if turn > MAX_ROD_TURN:
+            raise InputError(
+                f"ball_mass / ball_speed / contact_time: the rod would turn {turn:.3g} rad "
+                f"while the ball presses it (more than {MAX_ROD_TURN:g}); the textbook's "
+                "impulse analysis needs a blow that ends before the rod moves: a lighter or "
+                "slower ball, or a shorter contact_time")
 
     def edit(self, spec, p: RodParams) -> None:  # noqa: ANN001
         set_contact(spec, p, ("rod_face", "ball"))
