@@ -259,7 +259,7 @@ INTERACTIVE_SCRIPT = r"""
   if (viewer.gui && viewer.gui.closed) { viewer.gui.open(); }  // the controls in sight
   var pending = {};
   var dynlab = {state: null, received: 0, drawn: 0, drawnAt: 0, refused: "", sent: 0,
-                busy: false};
+                busy: false, refusals: []};
   window.dynlab = dynlab;
   function send(message) {
     message.token = config.token;
@@ -373,6 +373,7 @@ INTERACTIVE_SCRIPT = r"""
       if (!dynlab.refused) { showStatus("simulating...", false); }
     } else if (cmd.type === "dynlab_refused") {
       dynlab.refused = cmd.reason;
+      dynlab.refusals.push(cmd.reason);
       showStatus("refused: " + cmd.reason, true);
     } else {
       handle(cmd);
