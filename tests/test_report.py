@@ -95,6 +95,8 @@ def test_results_json_is_the_validate_json_document(report, validations):
     assert set(document) - set(expected) == {"report"}
     assert document["report"]["mujoco"] == mujoco.__version__
     assert document["report"]["wall_time"] == WALL
+    if _view_available():
+        assert document["report"]["problems"] == []
 
 
 def test_index_has_a_row_per_system_and_quantity_with_its_numbers(report, validations):
@@ -273,6 +275,10 @@ def test_without_the_viewer_the_page_says_the_view_is_unavailable(validations, t
     assert "The 3-D view is unavailable" in page.all_text
     assert "iframe" not in page.tags
     assert not (out / "systems" / SYSTEMS[1] / "view.html").exists()
+    # and the index and results.json say so
+    problems = json.loads((out / "results.json").read_text())["report"]["problems"]
+    assert len(problems) == 1 and problems[0].startswith(f"{SYSTEMS[1]}: The 3-D view is")
+    assert problems[0] in Page(out / "index.html").all_text
 
 
 @pytest.mark.skipif(not _view_available(), reason="labs.view.static_html not there yet")

@@ -238,7 +238,7 @@ def system_page(page: SystemPage) -> str:
 
 
 def index_page(documents: list[dict], *, summary: list[tuple[str, str]],
-               passed: bool) -> str:
+               passed: bool, problems: Sequence[str] = ()) -> str:
     """The report's front page: the summary and one row per system and quantity."""
     total = sum(len(d["quantities"]) for d in documents)
     good = sum(q["passed"] for d in documents for q in d["quantities"])
@@ -250,8 +250,11 @@ def index_page(documents: list[dict], *, summary: list[tuple[str, str]],
         table(["", ""], [[text(k), text(v)] for k, v in summary]),
         '<p class="note">The same numbers are in <a href="results.json">results.json</a> '
         "(the document of <code>dynlab validate --json</code>).</p>",
-        "<h2>Quantities</h2>",
     ]
+    if problems:
+        parts.append("<h2>Problems met while writing the report</h2><ul>"
+                     + "".join(f'<li class="fail">{esc(p)}</li>' for p in problems) + "</ul>")
+    parts.append("<h2>Quantities</h2>")
     rows, classes = [], []
     for d in documents:
         link = f'<a href="systems/{esc(d["system"])}.html">{esc(d["system"])}</a>'

@@ -179,10 +179,12 @@ def _build(validations: list[compare.ValidationResult], folder: Path, *, wall_ti
     passed = all(v.passed for v in validations)
     environment = _environment(wall_time)
     (folder / "systems").mkdir()
+    problems: list[str] = []
     for i, validation in enumerate(validations):
         name = validation.run.system
         _say(progress, f"report: {name}")
-        _system(validation, documents[i], folder / "systems")
+        problems += _system(validation, documents[i], folder / "systems")
+    environment["problems"] = problems
     document = {"passed": passed, "systems": documents, "report": environment}
     (folder / "results.json").write_text(
         json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n", encoding="utf-8")
@@ -197,7 +199,8 @@ def _build(validations: list[compare.ValidationResult], folder: Path, *, wall_ti
         ("machine", environment["machine"]),
     ]
     (folder / "index.html").write_text(
-        pages.index_page(documents, summary=summary, passed=passed), encoding="utf-8")
+        pages.index_page(documents, summary=summary, passed=passed, problems=problems),
+        encoding="utf-8")
 
 
 def _safe_name(name: str) -> str:
@@ -206,8 +209,10 @@ def _safe_name(name: str) -> str:
     return name
 
 
-def _system(validation: compare.ValidationResult, document: dict, folder: Path) -> None:
+def _system(validation: compare.ValidationResult, document: dict, folder: Path) -> list[str]:
+    """Write the system's page and figures; return the problems met (sweep, view)."""
     run = validation.run
+    problems = []
     name = _safe_name(run.system)
     system = _registry_system(name)
     p = system.params(run.parameters)
@@ -261,8 +266,12 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         sweep_table, sweep_note, svg = _sweep(system, run.parameters)
         if svg:
             figure("sweep", "sweep.svg", svg, sweep_note)
+        else:
+            problems.append(f"{name}: {sweep_note}")
 
     view_file, view_note = _view(system, run, assets)
+    if view_file is None:
+        problems.append(f"{name}: {view_note}")
 
     model = run.trajectories[0].model if run.trajectories else None
     page = pages.SystemPage(
@@ -278,6 +287,7 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         view_note=view_note, wall_time=run.wall_time,
     )
     (folder / f"{name}.html").write_text(pages.system_page(page), encoding="utf-8")
+    return problems
 
 
 def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None:
@@ -353,7 +363,7 @@ def _view(system: System, run: compare.RunResult, assets: Path) -> tuple[str | N
         return None, f"The 3-D view is unavailable: labs.view does not import ({error})."
     try:
         page = static_html(system, run)
-    except (InputError, SimulationFailed, ValueError, RuntimeError) as error:
+    except Exception as error:  # a viewer bug: shown on the page, the index and the JSON
         return None, f"The 3-D view could not be made: {type(error).__name__}: {error}"
     if isinstance(page, os.PathLike):
         shutil.copyfile(page, assets / "view.html")
