@@ -60,8 +60,11 @@ def verdict(passed: bool) -> str:
 
 def table(headers: Sequence[str], rows: Iterable[Sequence[tuple[str, str]]], *,
           row_classes: Sequence[str] | None = None) -> str:
-    """A table; each cell is (html, css class) with the html already escaped."""
-    out = ["<table>", "<tr>" + "".join(f"<th>{esc(h)}</th>" for h in headers) + "</tr>"]
+    """A table; each cell is (html, css class) with the html already escaped; no header
+    row when ``headers`` is empty."""
+    out = ["<table>"]
+    if headers:
+        out.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in headers) + "</tr>")
     for i, row in enumerate(rows):
         klass = row_classes[i] if row_classes else ""
         attr = f' class="{esc(klass)}"' if klass else ""
@@ -247,7 +250,7 @@ def index_page(documents: list[dict], *, summary: list[tuple[str, str]],
         "<h1>dynlab validation report</h1>",
         f"<p>Overall: {verdict(passed)}. {good} of {total} quantities pass; "
         f"{orders} of {len(documents)} convergence studies observe the expected order.</p>",
-        table(["", ""], [[text(k), text(v)] for k, v in summary]),
+        table([], [[text(k), text(v)] for k, v in summary]),
         '<p class="note">The same numbers are in <a href="results.json">results.json</a> '
         "(the document of <code>dynlab validate --json</code>).</p>",
     ]
