@@ -140,6 +140,10 @@ class System:
     report_sweep: ClassVar[tuple[str, float, float, int] | None] = None
     #: what the 3-D view draws beside the bodies (labs.engine.overlays: Trail, Vector, Ghost)
     overlays: ClassVar[tuple[Overlay, ...]] = ()
+    #: the body whose frame the 3-D view holds fixed (None: the world's): every pose, trail,
+    #: vector and ghost is drawn relative to that body's pose at each frame (a compass on a
+    #: turning Earth, seen from its station)
+    view_frame: ClassVar[str | None] = None
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:
