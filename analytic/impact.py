@@ -308,6 +308,24 @@ def ideal_touchdown_times(impact_speed: float, restitution: float, bounces: int,
     return np.concatenate([[0.0], np.cumsum(flights)])
 
 
+def ideal_ball_height(t: np.ndarray, impact_speed: float, restitution: float,
+                      g: float = 9.81) -> np.ndarray:
+    """Height above touching of an ideal bouncing ball that lands at t = 0 [m] (4.4).
+
+    After the n-th impact (n = 1, 2, ...) it leaves at e^n v0 and flies for 2 e^n v0 / g:
+    z = e^n v0 tau - g tau^2 / 2, tau the time since that impact; the impacts accumulate
+    at t = 2 e v0 / (g (1 - e)), after which it rests (z = 0).
+    """
+    t = np.asarray(t, dtype=float)
+    count = 200
+    speeds = impact_speed * restitution ** np.arange(1, count + 1)
+    starts = np.concatenate([[0.0], np.cumsum(2 * speeds / g)])[:-1]
+    n = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, count - 1)
+    tau = t - starts[n]
+    height = speeds[n] * tau - 0.5 * g * tau**2
+    return np.where((tau <= 2 * speeds[n] / g) & (t >= 0), np.maximum(height, 0.0), 0.0)
+
+
 # ---- direct central impact (4.4) ---------------------------------------------------------
 
 

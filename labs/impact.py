@@ -42,6 +42,7 @@ from analytic import impact as theory
 from analytic import pendulum as pendulum_theory
 from labs.engine import measure
 from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: safety factor over the leading-order RK4 error estimates
@@ -223,6 +224,13 @@ class BouncingBall(System):
     Params = BallParams
     integrator = "RK4"
     named_elements = ("ball", "floor", "ball_pos", "ball_vel")
+    overlays = (
+        Trail("ball", name="ball_path", role="ball", description="the ball's centre"),
+        Ghost("ideal_ghost", qpos="analytic_qpos", role="marker", opacity=0.35,
+              description="the textbook's ball: instantaneous impacts with the asked e"),
+        Vector("velocity", at="ball", kind="sensor", sensor="ball_vel", scale=0.05,
+               unit="m/s", description="the ball's velocity; 1 m/s draws 5 cm"),
+    )
     notes = (
         "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
         "h_n = e^(2n) h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
@@ -323,6 +331,16 @@ class BouncingBall(System):
             data.joint("ball").qvel[2] = -speed
             yield
 
+    def analytic_qpos(self, p: BallParams, t: np.ndarray) -> np.ndarray:
+        """The ideal ball of the first case (lands at t = 0 with v0, bounces with the asked
+        e, no contact time) as the free joint's qpos, (n, 7)."""
+        t = np.asarray(t, dtype=float)
+        qpos = np.zeros((t.size, 7))
+        qpos[:, 2] = BALL_RADIUS + theory.ideal_ball_height(t, p.impact_speed, p.restitution,
+                                                            p.g)
+        qpos[:, 3] = 1.0
+        return qpos
+
     def _bounces(self, traj, p: BallParams) -> dict[str, np.ndarray]:  # noqa: ANN001
         """Per bounce: impact and exit speeds from the flight invariant v^2 + 2 g z (exact
         for RK4 on a parabola), touch-down and lift-off times (Hermite crossings)."""
@@ -422,6 +440,13 @@ class TwoSpheres(System):
     Params = SpheresParams
     integrator = "RK4"
     named_elements = ("sphere1", "sphere2", "sphere1_vel", "sphere2_vel")
+    overlays = (
+        Vector("velocity1", at="sphere1", kind="sensor", sensor="sphere1_vel", scale=0.05,
+               unit="m/s", role="ball", description="sphere 1's velocity; 1 m/s draws 5 cm"),
+        Vector("velocity2", at="sphere2", kind="sensor", sensor="sphere2_vel", scale=0.05,
+               unit="m/s", role="body_secondary",
+               description="sphere 2's velocity; 1 m/s draws 5 cm"),
+    )
     notes = (
         "Textbook: momentum m1 v1 + m2 v2 is kept, the separating speed is e times the "
         "approach speed, and (1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) of kinetic energy "
@@ -564,6 +589,15 @@ class ObliqueImpact(System):
     Params = ObliqueParams
     integrator = "RK4"
     named_elements = ("smooth", "rough", "floor", "smooth_vel", "rough_vel", "rough_spin")
+    overlays = (
+        Trail("smooth", name="smooth_path", role="ball", description="the smooth ball"),
+        Trail("rough", name="rough_path", role="body_secondary",
+              description="the rough ball"),
+        Vector("smooth_velocity", at="smooth", kind="sensor", sensor="smooth_vel",
+               scale=0.05, unit="m/s", description="1 m/s draws 5 cm"),
+        Vector("rough_velocity", at="rough", kind="sensor", sensor="rough_vel", scale=0.05,
+               unit="m/s", description="1 m/s draws 5 cm"),
+    )
     notes = (
         "Textbook, smooth plane: the tangential velocity is kept and the normal one reversed "
         "and scaled by e; MuJoCo's frictionless contact (condim 1) does exactly that, the "
@@ -984,8 +1018,14 @@ class StruckRod(System):
     model_file = "impact/rod.xml"
     Params = RodParams
     integrator = "RK4"
-    named_elements = ("rod", "rod_face", "pivot", "ball", "pivot_force", "rod_rate",
-                      "ball_vel")
+    named_elements = ("rod", "rod_face", "pivot", "rod_end", "ball", "pivot_force",
+                      "rod_rate", "ball_vel")
+    overlays = (
+        Trail("ball", name="ball_path", role="ball", description="the ball's centre"),
+        Trail("rod_end", name="rod_end_path", role="marker", description="the rod's end"),
+        Vector("ball_velocity", at="ball", kind="sensor", sensor="ball_vel", scale=0.05,
+               unit="m/s", description="1 m/s draws 5 cm"),
+    )
     notes = (
         "Textbook (7.10): a blow P at distance b from the pivot of a body at rest gives the "
         "pivot an impulse R = P (m d b / I_O - 1), zero at the center of percussion "

@@ -107,6 +107,42 @@ def test_contact_response_with_gravity_and_leak_matches_an_ode_solution(zeta, sp
     assert response.restitution < theory.restitution_of_damping(zeta)
 
 
+def test_a_light_damper_under_load_leaves_the_overlap_still_pushing():
+    # zeta 0.01, w = 150, g = 25: b x' < d g when x returns to 0, so the contact ends at
+    # x = 0 with a force jump; check it against an event-driven ODE solution
+    omega, zeta, g, d, speed = 150.0, 0.01, 25.0, 0.99, 0.5
+    k, b = omega**2, 2 * zeta * omega
+    response = theory.contact_response(speed, k, b, impedance=d, load=g)
+    assert response.release_depth == 0.0 and response.force_at_release > 0
+
+    def pressed(t, y):
+        return [y[1], -(1 - d) * g - b * y[1] - k * y[0]]
+
+    def out(t, y):
+        return y[0]
+
+    out.terminal, out.direction = True, 1
+    solution = integrate.solve_ivp(pressed, (0, 1), [0.0, -speed], events=out, rtol=1e-12,
+                                   atol=1e-15, method="DOP853")
+    t_out, (_, v_out) = solution.t_events[0][0], solution.y_events[0][0]
+    assert response.exit_speed == pytest.approx(v_out, rel=1e-9)
+    assert response.contact_time == pytest.approx(t_out, rel=1e-9)
+    assert response.force_at_release == pytest.approx(d * g - b * v_out, rel=1e-9)
+
+
+def test_ideal_ball_height_lands_at_the_ideal_touchdown_times():
+    v0, e, g = 2.0, 0.6, 9.81
+    touchdowns = theory.ideal_touchdown_times(v0, e, 5, g)
+    heights = theory.ideal_ball_height(touchdowns[1:] - 1e-12, v0, e, g)
+    np.testing.assert_allclose(heights, 0.0, atol=1e-10)
+    apex_times = touchdowns[:-1] + e ** np.arange(1, 5) * v0 / g
+    np.testing.assert_allclose(theory.ideal_ball_height(apex_times, v0, e, g),
+                               theory.ideal_bounce_heights(v0**2 / (2 * g), e, 4),
+                               rtol=1e-12)
+    rest = 2 * e * v0 / (g * (1 - e))
+    assert theory.ideal_ball_height(np.array([rest + 0.1]), v0, e, g)[0] == 0.0
+
+
 def test_contact_response_without_load_is_independent_of_speed_and_stiffness():
     zeta = 0.3
     for speed, omega in [(0.1, 50.0), (3.0, 50.0), (1.0, 2000.0)]:
@@ -322,6 +358,10 @@ def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook(
     ("newtons_cradle", {"n_balls": 3.5}, "whole number"),
     ("bouncing_ball", {"impact_speed": 0.2, "restitution": 0.1, "bounces": 8}, "bouncing"),
     ("struck_rod", {"steps_per_contact": 10}, "unresolved"),
+    ("struck_rod", {"ball_mass": 5.0, "ball_speed": 1.0}, "turn"),
+    ("struck_rod", {"contact_time": 0.05, "ball_speed": 5.0}, "overlap"),
+    ("two_spheres", {"contact_time": 0.05, "velocity1": 10.0}, "overlap"),
+    ("bouncing_ball", {"impact_speed": 0.5, "bounces": 6, "restitution": 0.5}, "resting"),
 ])
 def test_unresolvable_or_meaningless_parameters_are_refused(name, values, match):
     with pytest.raises(InputError, match=match):

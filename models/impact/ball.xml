@@ -20,6 +20,7 @@
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.05" mass="0.1" material="ball" condim="1"
             solref="-98696.044 -76.7898" solimp="0.99 0.99 0.001 0.5 2"/>
+      <site name="ball" pos="0 0 0"/>
     </body>
   </worldbody>
   <sensor>

@@ -35,10 +35,12 @@
       <geom name="rod_face" type="capsule" size="0.001" fromto="0 0 0 0 0 -1" mass="0"
             group="3"/>
       <site name="pivot" pos="0 0 0"/>
+      <site name="rod_end" pos="0 0 -1"/>
     </body>
     <body name="ball" pos="-0.011 0 -0.5">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.01" mass="0.02" material="ball"/>
+      <site name="ball" pos="0 0 0"/>
     </body>
   </worldbody>
   <sensor>

@@ -19,10 +19,12 @@
     <body name="sphere1" pos="-0.2 0 0.5">
       <freejoint name="sphere1"/>
       <geom name="sphere1" type="sphere" size="0.05" mass="1" material="ball"/>
+      <site name="sphere1" pos="0 0 0"/>
     </body>
     <body name="sphere2" pos="0.0 0 0.5">
       <freejoint name="sphere2"/>
       <geom name="sphere2" type="sphere" size="0.05" mass="3" material="body_secondary"/>
+      <site name="sphere2" pos="0 0 0"/>
     </body>
   </worldbody>
   <sensor>

@@ -21,11 +21,13 @@
       <freejoint name="smooth"/>
       <geom name="smooth" type="sphere" size="0.05" mass="0.1" material="ball" condim="1"
             friction="0 0 0"/>
+      <site name="smooth" pos="0 0 0"/>
     </body>
     <body name="rough" pos="0 0.3 0.05">
       <freejoint name="rough"/>
       <geom name="rough" type="sphere" size="0.05" mass="0.1" material="body_secondary"
             condim="3" friction="0.2 0 0"/>
+      <site name="rough" pos="0 0 0"/>
     </body>
   </worldbody>
   <sensor>
