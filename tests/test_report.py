@@ -198,6 +198,18 @@ def test_same_inputs_give_the_same_bytes(validations, tmp_path):
     assert len(_without_views(_files(first))) >= 10
 
 
+def test_rerun_validations_differ_only_in_their_timings(registry, tmp_path):
+    """Validating again gives the same report but for the measured wall times."""
+    system = registry.get(SYSTEMS[1])
+    first = write_report([compare.validate(system)], tmp_path / "a", wall_time=WALL)
+    second = write_report([compare.validate(system)], tmp_path / "b", wall_time=WALL)
+    timing = re.compile(rb"wall time [0-9.e+-]+ s")
+    a, b = _without_views(_files(first)), _without_views(_files(second))
+    assert a.keys() == b.keys()
+    for name in a:
+        assert timing.sub(b"", a[name]) == timing.sub(b"", b[name]), name
+
+
 @pytest.mark.xfail(strict=True, reason="labs.view.static_html embeds meshcat's uuid1 object "
                    "ids (time-based), so its page differs between calls; remove this mark "
                    "when the viewer numbers its objects deterministically")

@@ -229,7 +229,8 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         conv.parameter_values if conv.parameter else conv.timesteps, conv.errors,
         observed_order=conv.observed_order, expected_order=conv.expected_order,
         quantity=conv.quantity,
-        axis_label=conv.parameter if conv.parameter else "timestep (s)"),
+        axis_label=_parameter_label(system, conv.parameter) if conv.parameter
+        else "timestep (s)"),
         f"error of {conv.quantity} against the "
         f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope")
 
@@ -288,6 +289,11 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
     )
     (folder / f"{name}.html").write_text(pages.system_page(page), encoding="utf-8")
     return problems
+
+
+def _parameter_label(system: System, name: str) -> str:
+    unit = next((q.unit for q in system.parameters() if q.name == name), "")
+    return f"{name} ({unit})" if unit else name
 
 
 def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None:
