@@ -83,6 +83,29 @@ def damping_for_restitution(restitution: float) -> float:
                                  xtol=1e-15, rtol=1e-14))
 
 
+def damping_for_restitution_under_load(restitution: float, impact_speed: float,
+                                       stiffness: float, *, impedance: float = 1.0,
+                                       load: float = 0.0) -> float:
+    """The damping ratio zeta that gives ``restitution`` at ``impact_speed`` [m/s] when a
+    load g_n [m/s^2] presses during the contact (a ball on a floor), k = ``stiffness``
+    [1/s^2]: the root in zeta of :func:`contact_response`'s restitution (Brent). Under a
+    load e falls with the speed, so this calibrates the contact for one speed (4.4)."""
+    def excess(zeta: float) -> float:
+        damping = 2 * zeta * math.sqrt(stiffness)
+        response = contact_response(impact_speed, stiffness, damping, impedance=impedance,
+                                    load=load)
+        return response.restitution - restitution
+
+    guess = damping_for_restitution(restitution)
+    if excess(0.0) < 0:
+        raise ValueError(f"restitution {restitution} is out of reach at {impact_speed} m/s "
+                         "under this load (even an undamped contact gives less)")
+    upper = max(2 * guess, 0.05)
+    while excess(upper) > 0:
+        upper *= 2
+    return float(optimize.brentq(excess, 0.0, upper, xtol=1e-14, rtol=1e-13))
+
+
 def stiffness_of_contact_time(contact_time: float) -> float:
     """k = (pi / t_c)^2  [1/s^2]: the stiffness whose undamped half period is t_c [s]."""
     return (math.pi / contact_time) ** 2

@@ -88,6 +88,21 @@ def test_damping_for_restitution_inverts(restitution):
     assert theory.restitution_of_damping(zeta) == pytest.approx(restitution, rel=1e-12)
 
 
+def test_inverse_under_load_calibrates_the_ball_for_one_speed():
+    k = theory.stiffness_of_contact_time(0.01)
+    zeta = theory.damping_for_restitution_under_load(0.7, 2.0, k, impedance=0.99, load=9.81)
+    response = theory.contact_response(2.0, k, 2 * zeta * math.sqrt(k), impedance=0.99,
+                                       load=9.81)
+    assert response.restitution == pytest.approx(0.7, rel=1e-11)
+    assert zeta < theory.damping_for_restitution(0.7)  # gravity's loss is made up
+    # and the lab's ball, given that damping (asked for the load-free e of that zeta),
+    # measures 0.7 at 2 m/s in MuJoCo
+    asked = theory.restitution_of_damping(zeta)
+    result = compare.run(registry().get("bouncing_ball"), {"restitution": asked})
+    measured = {q.name: q for q in result.quantities}["restitution"]
+    assert measured.simulated == pytest.approx(0.7, rel=1e-6)
+
+
 def test_solref_is_direct_and_k_follows_the_contact_time():
     minus_k, minus_b = theory.solref_for_restitution(0.7, 0.01)
     assert -minus_k == pytest.approx((math.pi / 0.01) ** 2)
