@@ -253,6 +253,17 @@ def test_a_finished_run_replaces_the_previous_report(report, validations, tmp_pa
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
 
 
+def test_a_link_to_a_report_is_kept_and_its_report_replaced(report, validations, tmp_path):
+    real = tmp_path / "real"
+    shutil.copytree(report, real)
+    link = tmp_path / "link"
+    link.symlink_to(real, target_is_directory=True)
+    write_report(validations[1:], link, wall_time=3.0)
+    assert link.is_symlink() and link.resolve() == real.resolve()
+    assert json.loads((real / "results.json").read_text())["report"]["wall_time"] == 3.0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]
+
+
 def test_a_system_given_twice_is_refused(validations, tmp_path):
     with pytest.raises(InputError, match="given twice: simple_pendulum"):
         write_report(validations[:1] * 2, tmp_path / "r", wall_time=WALL)

@@ -64,6 +64,8 @@ def write_report(validations: Sequence[compare.ValidationResult], directory: str
         (nothing is written).
     """
     target = Path(directory).absolute()
+    if target.is_symlink():  # replace the folder it points to, keep the link
+        target = target.resolve()
     names = [v.run.system for v in validations]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
