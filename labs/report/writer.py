@@ -124,15 +124,16 @@ def _replace(staging: Path, target: Path) -> None:
     if not target.exists():
         os.rename(staging, target)
         return
+    # once the new report is in place, failing to delete the old one is not a failure
     if _exchange(staging, target):
-        shutil.rmtree(staging)  # now the previous report
+        shutil.rmtree(staging, ignore_errors=True)  # now the previous report
         return
     previous = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".previous",
                                      dir=target.parent))
     os.rmdir(previous)
     os.rename(target, previous)
     os.rename(staging, target)
-    shutil.rmtree(previous)
+    shutil.rmtree(previous, ignore_errors=True)
 
 
 # ---- the content -------------------------------------------------------------------------
