@@ -613,10 +613,14 @@ class ObliqueImpact(System):
         "(e = 0.7, mu = 0.2, v_n = 1 m/s): v_t = 2 m/s: J_t / J_n = 0.159 against the "
         "textbook's mu = 0.2 (sliding; the cone binds only near the end, when f_n is "
         "small); v_t = 0.5 m/s: J_t / J_n = 0.044 against 0.084, and the ball leaves "
-        "still slipping at 0.243 m/s instead of rolling (the textbook's 5/7 v_t = 0.357, "
-        "MuJoCo's 0.426). Friction also moves the normal restitution: 0.7041 and 0.7007 "
-        "for 0.7 (the elliptic cone couples the normal and friction forces). impratio "
-        "(1 to 100) and a pyramidal cone change these by less than 1 %.")
+        "still slipping at 0.244 m/s instead of rolling (the textbook's 5/7 v_t = 0.357, "
+        "MuJoCo's 0.426). A slip dashpot f_t = m b u (2/7) capped at mu f_n, integrated "
+        "alongside the normal contact, gives 0.153 and 0.042 for these ratios: the "
+        "mechanism, within 4 %, but not MuJoCo's exact soft-cone solution, so the lab "
+        "reports these numbers rather than testing them. Friction also moves the normal "
+        "restitution: 0.7042 and 0.7007 for 0.7 (the elliptic cone couples the normal and "
+        "friction forces). impratio (1 to 100) and a pyramidal cone change these by less "
+        "than 1 %.")
     quantities = (
         Quantity("smooth_restitution", "1", "smooth ball: normal exit / approach speed",
                  "relative", lambda p, dt: _oblique_tolerance(p, dt),
