@@ -253,6 +253,41 @@ def test_a_burst_of_50_moves_ends_on_the_last_value(page, pendulum):
     # the slider shows the value simulated
     shown = page.evaluate(f"viewer.gui_controllers[{json.dumps(LENGTH)}].getValue()")
     assert shown == pytest.approx(0.75, abs=1e-12)
+    # the page sent the burst throttled (the first at once, the last always)
+    assert page.evaluate("window.dynlab.sent") < 10
+    # 50 messages straight over the socket, as a page without the throttle would send them:
+    # the server coalesces them and ends on the last value too
+    runs = server.worker.runs
+    drawn = page.evaluate("window.dynlab.drawn")
+    page.evaluate("""(values) => {
+      const token = JSON.parse(document.getElementById('dynlab-config').textContent).token;
+      for (const value of values) {
+        viewer.connection.send(JSON.stringify({type: 'set', name: 'length [m]', value: value,
+                                               token: token}));
+      }
+    }""", [round(0.6 + 0.01 * i, 2) for i in range(49)] + [0.8])
+    page.wait_for_function("(drawn) => window.dynlab.drawn > drawn && "
+                           "window.dynlab.state.settings.values.length === 0.8", arg=drawn,
+                           timeout=30000)
+    assert wait_idle(server)
+    assert server.worker.runs - runs < 10
+    check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 0.8})
+
+
+def test_a_page_opened_later_shows_the_latest_run(browser, pendulum):
+    system, server = pendulum
+    assert wait_idle(server)
+    values = dict(server.accepted.values)
+    page = browser.new_page(viewport={"width": 320, "height": 240})
+    try:
+        page.goto(server.url)
+        page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
+        assert page.evaluate("window.dynlab.state.settings.values") == values
+        check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": values["length"]})
+        shown = page.evaluate(f"viewer.gui_controllers[{json.dumps(LENGTH)}].getValue()")
+        assert shown == pytest.approx(values["length"], abs=1e-12)
+    finally:
+        page.close()
 
 
 _SEND = """(message) => {
@@ -370,7 +405,7 @@ def test_foreign_host_foreign_origin_or_no_token_refused(pendulum):
                     body={**message, "token": token}) == 403
     assert _request(port, "POST", "/control", body={**message, "value": 99.0,
                                                       "token": token}) == 400
-    assert _request(port, "GET", "/control") in (403, 405)
+    assert _request(port, "GET", "/control") == 405
     time.sleep(0.2)
     assert server.worker.runs == runs
     # with the token, from the page's origin: accepted and simulated

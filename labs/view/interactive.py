@@ -51,6 +51,7 @@ from labs.engine.errors import InputError, SimulationFailed
 from labs.engine.system import System
 from labs.view._meshcat import umsgpack
 from labs.view.controls import (
+    RESET,
     ControlTable,
     RateLimit,
     Request,
@@ -268,15 +269,38 @@ INTERACTIVE_SCRIPT = r"""
       dynlab.sent++;
     }
   }
+  // a drag fires on every mouse move: send at most one message per MIN_INTERVAL ms, the
+  // first at once, the latest value of each slider always (the server's rate bound is
+  // twice this page's rate, so a long drag is never refused)
+  var MIN_INTERVAL = 34;
+  var latest = {};
+  var lastSent = -1e9;
+  var timer = null;
+  function flush() {
+    timer = null;
+    lastSent = performance.now();
+    var values = latest;
+    latest = {};
+    Object.keys(values).forEach(function (label) {
+      send({type: "set", name: label, value: values[label]});
+    });
+  }
   dynlab.changed = function (label, value) {
     var c = sliders[label];
     if (c === undefined) { return; }
     // dat.GUI rounds to a multiple of the step: bring the value back into the range
     value = Math.min(c.max, Math.max(c.min, Number(value)));
     pending[label] = value;
-    send({type: "set", name: label, value: value});
+    latest[label] = value;
+    if (timer !== null) { return; }
+    var wait = lastSent + MIN_INTERVAL - performance.now();
+    if (wait <= 0) { flush(); } else { timer = setTimeout(flush, wait); }
   };
-  dynlab.pressed = function (label) { pending = {}; send({type: "press", name: label}); };
+  dynlab.pressed = function (label) {
+    if (timer !== null) { clearTimeout(timer); timer = null; }
+    if (label === config.reset_label) { latest = {}; pending = {}; } else { flush(); }
+    send({type: "press", name: label});
+  };
   function showStatus(text, refused) {
     status.textContent = text;
     status.className = refused ? "dynlab-refused" : "";
@@ -392,12 +416,19 @@ class _ControlPost(tornado.web.RequestHandler):
         self.server = server
 
     def prepare(self) -> None:
-        if not host_allowed(self.request.host):
-            raise tornado.web.HTTPError(403, "foreign Host")
+        # refused with a status, not an HTTPError: tornado logs an HTTPError's message (a
+        # line per request on stderr), and a page can send many
         origin = self.request.headers.get("Origin")
-        if origin is not None and urllib.parse.urlsplit(origin).netloc.lower() \
+        if not host_allowed(self.request.host):
+            self._refuse(403, "foreign Host")
+        elif origin is not None and urllib.parse.urlsplit(origin).netloc.lower() \
                 != self.request.host.lower():
-            raise tornado.web.HTTPError(403, "foreign Origin")
+            self._refuse(403, "foreign Origin")
+
+    def _refuse(self, status: int, reason: str) -> None:
+        self.set_status(status)
+        self.set_header("Content-Type", "application/json")
+        self.finish(json.dumps({"accepted": False, "reason": reason}))
 
     def set_default_headers(self) -> None:
         self.set_header("X-Content-Type-Options", "nosniff")
@@ -410,7 +441,7 @@ class _ControlPost(tornado.web.RequestHandler):
         self.write(json.dumps({"accepted": status == 202, "reason": reason}))
 
     def get(self) -> None:
-        raise tornado.web.HTTPError(405)
+        self._refuse(405, "POST a control message")
 
 
 class InteractiveServer(ViewServer):
@@ -459,7 +490,8 @@ class InteractiveServer(ViewServer):
     def page(self) -> str:
         return served_page(self.caption, self.system_path, self.token,
                            extra_script=INTERACTIVE_SCRIPT,
-                           extra_config={"controls": self.table.to_json()})
+                           extra_config={"controls": self.table.to_json(),
+                                         "reset_label": RESET})
 
     # ---- requests (on the server's event loop)
     def _socket_message(self, handler: Any, message: str | bytes) -> None:
