@@ -274,6 +274,35 @@ def test_a_burst_of_50_moves_ends_on_the_last_value(page, pendulum):
     check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 0.8})
 
 
+def test_dragging_a_slider_with_the_mouse_ends_on_the_value_under_it(browser, pendulum):
+    system, server = pendulum
+    page = browser.new_page(viewport={"width": 640, "height": 480})
+    try:
+        page.goto(server.url)
+        page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
+        x, y, width, height = page.evaluate(f"""() => {{
+          const c = viewer.gui_controllers[{json.dumps(LENGTH)}];
+          const r = c.domElement.parentElement.querySelector('.slider').getBoundingClientRect();
+          return [r.x, r.y, r.width, r.height];
+        }}""")
+        assert 0 <= y and y + height <= 480, "the slider is not in view"
+        page.mouse.move(x + 0.1 * width, y + height / 2)
+        page.mouse.down()
+        for i in range(30):
+            page.mouse.move(x + (0.1 + 0.3 * i / 29) * width, y + height / 2)
+        page.mouse.up()
+        shown = page.evaluate(f"viewer.gui_controllers[{json.dumps(LENGTH)}].getValue()")
+        page.wait_for_function("(value) => !window.dynlab.busy && "
+                               "window.dynlab.state.settings.values.length === value",
+                               arg=shown, timeout=30000)
+        assert wait_idle(server)
+        assert server.accepted.values["length"] == shown
+        assert 0.05 + 0.39 * (10 - 0.05) < shown < 0.05 + 0.41 * (10 - 0.05)
+        check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": shown})
+    finally:
+        page.close()
+
+
 def test_a_page_opened_later_shows_the_latest_run(browser, pendulum):
     system, server = pendulum
     assert wait_idle(server)

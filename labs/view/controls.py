@@ -79,12 +79,14 @@ class Control:
                 "min": self.min, "max": self.max, "step": self.step}
 
 
-def slider_step(low: float, high: float) -> float:
+def slider_step(low: float, high: float, default: float | None = None) -> float:
     """A slider's step for the inclusive range [low, high]: a 1-2-5 number times a power of
-    ten, at most (high - low) / MIN_TICKS, the largest such that both ends are whole
-    multiples of it (dat.GUI rounds every value to a multiple of the step, so an end that
-    is not one could not be reached); where no step down to (high - low) / 1e6 divides both
-    ends, the largest that divides ``low``, else (high - low) / 1000 rounded down to 1-2-5.
+    ten, at most (high - low) / MIN_TICKS, the largest such that both ends (and the
+    ``default``, where one down to (high - low) / 1e6 does) are whole multiples of it:
+    dat.GUI rounds every value to a multiple of the step and shows the step's decimals, so
+    an end that is not one could not be reached and g = 9.81 would show as 9.8. Where no
+    step divides both ends, the largest that divides ``low``, else (high - low) / 1000
+    rounded down to 1-2-5.
     """
     span = float(high) - float(low)
     if not (math.isfinite(span) and span > 0):
@@ -104,6 +106,10 @@ def slider_step(low: float, high: float) -> float:
         ratio = value / step
         return abs(ratio - round(ratio)) <= 1e-9 * max(1.0, abs(ratio))
 
+    if default is not None:
+        for step in candidates:
+            if multiple(low, step) and multiple(high, step) and multiple(default, step):
+                return step
     for step in candidates:
         if multiple(low, step) and multiple(high, step):
             return step
@@ -127,7 +133,7 @@ class ControlTable:
                 label=f"{parameter.name}{unit}", kind="slider", target=parameter.name,
                 value=float(values.get(parameter.name, parameter.default)),
                 min=parameter.min, max=parameter.max,
-                step=slider_step(parameter.min, parameter.max)))
+                step=slider_step(parameter.min, parameter.max, parameter.default)))
         low, high = duration_range(default_duration)
         controls.append(Control(DURATION, "slider", "duration", float(duration), low, high,
                                 slider_step(low, high)))
