@@ -177,8 +177,19 @@ def _world(out: dict, path: str) -> np.ndarray:
     return matrix
 
 
+def view_frame_pose(system, data) -> tuple[np.ndarray, np.ndarray]:
+    """(p_F, R_F): the world pose of the system's ``view_frame`` body in ``data`` (after
+    mj_kinematics), or the world's own (0, I) for a system without one. The page draws a
+    world point x at R_F^T (x - p_F) and a world frame X as R_F^T X."""
+    if system.view_frame is None:
+        return np.zeros(3), np.eye(3)
+    body = data.body(system.view_frame)
+    return np.array(body.xpos), np.array(body.xmat).reshape(3, 3)
+
+
 def check_page(page, system, result, recording) -> None:
-    """Every check of the issue on a loaded page (offline or served)."""
+    """Every check of the issue on a loaded page (offline or served); poses are expected
+    in the system's view frame (the world's where it declares none)."""
     traj = result.trajectories[0]
     model = traj.model
     frames = recording.sample_of_frame
@@ -194,7 +205,9 @@ def check_page(page, system, result, recording) -> None:
     assert t == pytest.approx(traj.time[k] - traj.time[0], rel=3e-7, abs=1e-9)
     out = page.evaluate(_READ_SCENE, {"t": t, "paths": _paths(recording, model)})
     data = _kinematics(model, traj.qpos[k])
-    size = float(np.max(np.abs(data.geom_xpos))) + float(np.max(model.geom_rbound)) + 1.0
+    origin, axes = view_frame_pose(system, data)
+    seen_xpos = (data.geom_xpos - origin) @ axes  # rows: R_F^T (x - p_F)
+    size = float(np.max(np.abs(seen_xpos))) + float(np.max(model.geom_rbound)) + 1.0
     tol = 1e-6 * size + 1e-6
 
     if len(frames) > 1:
@@ -239,9 +252,9 @@ def check_page(page, system, result, recording) -> None:
         assert shape["opacity"] == pytest.approx(rgba[3], abs=1e-6)
         # the pose: MuJoCo's own geom frame at t
         world = _world(out, path)
-        np.testing.assert_allclose(world[:3, 3], data.geom_xpos[geom], atol=tol,
+        np.testing.assert_allclose(world[:3, 3], seen_xpos[geom], atol=tol,
                                    err_msg=f"{system.name}: {name} position at t = {t}")
-        np.testing.assert_allclose(world[:3, :3], data.geom_xmat[geom].reshape(3, 3),
+        np.testing.assert_allclose(world[:3, :3], axes.T @ data.geom_xmat[geom].reshape(3, 3),
                                    atol=1e-6,
                                    err_msg=f"{system.name}: {name} orientation at t = {t}")
 
@@ -257,13 +270,16 @@ def check_page(page, system, result, recording) -> None:
         if isinstance(overlay, Trail):
             line = out[f"{path}/line"]
             assert line["type"] == "Line" and line["count"] >= 2
-            start = _kinematics(model, traj.qpos[0]).site(overlay.site).xpos
+            first = _kinematics(model, traj.qpos[0])
+            origin0, axes0 = view_frame_pose(system, first)
+            start = axes0.T @ (first.site(overlay.site).xpos - origin0)
             np.testing.assert_allclose(line["first"], start, atol=tol)
         elif isinstance(overlay, Vector):
             assert out[f"{path}/shaft"]["geometry"] == "CylinderGeometry"
             assert out[f"{path}/head"]["geometry"] == "CylinderGeometry"
             full = _forward(model, traj, k)
             anchor, vector = _expected_vector(model, full, traj.sensordata[k], overlay)
+            anchor, vector = axes.T @ (anchor - origin), axes.T @ vector
             np.testing.assert_allclose(out[path]["position"], anchor, atol=tol)
             # drawn to scale: the arrow's length is |v| times the declared scale, along v
             length = float(np.linalg.norm(vector)) * overlay.scale_at(p)
@@ -281,13 +297,18 @@ def check_page(page, system, result, recording) -> None:
             for name, gpath in copies.items():
                 geom = _geom_id(model, name)
                 world = _world(out, gpath)
-                np.testing.assert_allclose(world[:3, 3], ghost.geom_xpos[geom], atol=tol)
-                np.testing.assert_allclose(world[:3, :3], ghost.geom_xmat[geom].reshape(3, 3),
+                # relative to the simulated frame at t, as everything else
+                np.testing.assert_allclose(world[:3, 3],
+                                           axes.T @ (ghost.geom_xpos[geom] - origin), atol=tol)
+                np.testing.assert_allclose(world[:3, :3],
+                                           axes.T @ ghost.geom_xmat[geom].reshape(3, 3),
                                            atol=1e-6)
                 assert out[f"{gpath}/shape"]["opacity"] == pytest.approx(
                     overlay.opacity, rel=1e-6)
     _check_canvas(page, system.name)
     assert system.title in page.inner_text("#dynlab-caption")
+    if system.view_frame is not None:
+        assert f"seen from the {system.view_frame} frame" in page.inner_text("#dynlab-caption")
     shown = f"{traj.time[0] + t:.3f}"
     assert wait_until(lambda: page.inner_text("#dynlab-time") == shown, 3.0), \
         (page.inner_text("#dynlab-time"), shown)

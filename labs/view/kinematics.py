@@ -49,18 +49,80 @@ def poses(model: mujoco.MjModel, qpos: np.ndarray) -> Poses:
     return Poses(xpos, xmat, geom_xpos, geom_xmat, site_xpos)
 
 
-def body_moves(model: mujoco.MjModel, body: int) -> bool:
-    """True if the body can move: a joint in its chain to the world, or mocap."""
+def welded_root(model: mujoco.MjModel, body: int) -> int:
+    """The nearest ancestor-or-self of ``body`` that has a joint or is mocap (0: the world):
+    two bodies with the same welded root never move relative to each other."""
     while body > 0:
         if model.body_jntnum[body] > 0 or model.body_mocapid[body] >= 0:
-            return True
+            return body
         body = int(model.body_parentid[body])
-    return False
+    return 0
 
 
-def moving_geoms(model: mujoco.MjModel) -> list[int]:
-    """Geoms on bodies that can move."""
-    return [g for g in range(model.ngeom) if body_moves(model, int(model.geom_bodyid[g]))]
+def body_moves(model: mujoco.MjModel, body: int, frame: int = 0) -> bool:
+    """True if the body can move relative to body ``frame`` (0, the world: a joint in its
+    chain to the world, or mocap)."""
+    return welded_root(model, body) != welded_root(model, frame)
+
+
+def moving_geoms(model: mujoco.MjModel, frame: int = 0) -> list[int]:
+    """Geoms on bodies that can move (relative to body ``frame``; 0: the world)."""
+    return [g for g in range(model.ngeom)
+            if body_moves(model, int(model.geom_bodyid[g]), frame)]
+
+
+def in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
+    """True if ``body`` is ``root`` or one of its descendants."""
+    while body > root:
+        body = int(model.body_parentid[body])
+    return body == root
+
+
+def frame_body(model: mujoco.MjModel, name: str | None, system: str = "") -> int:
+    """The body id of a system's ``view_frame`` (0, the world, for None)."""
+    if name is None:
+        return 0
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    if body < 0:
+        raise ValueError(f"{system}: view_frame {name!r} is not a body of the model")
+    return body
+
+
+def relative_poses(world: Poses, frame: int, reference: Poses | None = None) -> Poses:
+    """The poses of ``world`` expressed in body ``frame``'s frame at each sample:
+    x_F = R_F^T (x - p_F), X_F = R_F^T X, with (p_F, R_F) the frame body's world pose
+    (xpos, xmat) at that sample of ``reference`` (default ``world`` itself: a ghost is
+    drawn relative to the simulated frame, as everything else). Frame 0 (the world)
+    returns ``world`` itself.
+
+    Done in float64 here, before the page's float32: a station 8e5 m from the Earth's axis
+    keeps its compass's millimetres (float32 there would round to 0.06 m).
+    """
+    if frame == 0:
+        return world
+    reference = world if reference is None else reference
+    origin, axes = reference.xpos[:, frame], reference.xmat[:, frame]
+    return Poses(points_in_frame(world.xpos, origin, axes), frames_in_frame(world.xmat, axes),
+                 points_in_frame(world.geom_xpos, origin, axes),
+                 frames_in_frame(world.geom_xmat, axes),
+                 points_in_frame(world.site_xpos, origin, axes))
+
+
+def points_in_frame(points: np.ndarray, origin: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """R^T (x - p) for points (n, m, 3) or (n, 3), frame origins (n, 3), axes (n, 3, 3)."""
+    if points.ndim == 2:
+        return np.einsum("nji,nj->ni", axes, points - origin)
+    return np.einsum("nji,nmj->nmi", axes, points - origin[:, None])
+
+
+def vectors_in_frame(vectors: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """R^T v for vectors (n, 3) and frame axes (n, 3, 3): the same vectors, frame axes."""
+    return np.einsum("nji,nj->ni", axes, vectors)
+
+
+def frames_in_frame(frames: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """R^T X for orientations (n, m, 3, 3) and frame axes (n, 3, 3)."""
+    return np.einsum("nji,nmjk->nmik", axes, frames)
 
 
 def geom_local_pose(model: mujoco.MjModel, geom: int) -> np.ndarray:
@@ -88,6 +150,17 @@ def anchor_position(model: mujoco.MjModel, data: mujoco.MjData, name: str) -> np
         return np.array(data.xpos[body])
     raise KeyError(f"overlay anchor {name!r} is neither a site nor a body of the model "
                    f"{model.names[:40]!r}")
+
+
+def anchor_body(model: mujoco.MjModel, name: str) -> int:
+    """The body of site ``name``, else body ``name`` itself (an overlay's anchor)."""
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
+    if site >= 0:
+        return int(model.site_bodyid[site])
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    if body >= 0:
+        return body
+    raise KeyError(f"overlay anchor {name!r} is neither a site nor a body of the model")
 
 
 def vector_value(model: mujoco.MjModel, data: mujoco.MjData, vector: Vector) -> np.ndarray:

@@ -7,6 +7,12 @@ fps = 1 / (stride dt) the page's time is the simulated time. The stride is the l
 that keeps every geom's turn between keyframes under :data:`MAX_TURN` (three.js slerps
 between keyframes: a spinning top needs more frames than a pendulum) and the frame rate
 at least :data:`MIN_FPS`; a long run is thinned further to at most :data:`MAX_FRAMES`.
+
+A system that declares ``view_frame`` (a body) is seen from that body: every pose, trail
+point, vector and ghost is drawn relative to the body's simulated world pose at the same
+sample (x -> R_F^T (x - p_F)), the bodies that move relative to it are animated, and the
+camera frames the motion in its subtree (the gyrocompass's station, which turns with the
+Earth 27 m to 8e5 m from its axis). The caption says "seen from the <body> frame".
 """
 
 from __future__ import annotations
@@ -123,21 +129,29 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     dt = traj.timestep
     nsample = traj.time.size
     root = system_path(system)
-    recording = Recording(caption_of(system, result.parameters, float(traj.time[0])), root)
+    # a declared view frame: everything is drawn relative to that body's pose at each frame
+    view_body = kinematics.frame_body(model, system.view_frame, system.name)
+    note = f"seen from the {system.view_frame} frame" if view_body else ""
+    recording = Recording(caption_of(system, result.parameters, float(traj.time[0]), note),
+                          root)
 
     drawn = drawn_geoms(model)
-    moving = [g for g in kinematics.moving_geoms(model) if g in drawn]
+    moving = [g for g in kinematics.moving_geoms(model, view_body) if g in drawn]
     moving_bodies = sorted({int(model.geom_bodyid[g]) for g in moving})
     examined = max(1, -(-nsample // MAX_EXAMINED))
-    sampled = kinematics.poses(model, traj.qpos[::examined])
+    sampled = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::examined]),
+                                        view_body)
     stride = choose_stride(dt, sampled.xmat[:, moving_bodies], examined, nsample)
     samples = np.arange(0, nsample, stride)
     fps = 1.0 / (stride * dt)
-    frames = kinematics.poses(model, traj.qpos[samples])
+    world = kinematics.poses(model, traj.qpos[samples])
+    frames = kinematics.relative_poses(world, view_body)
     recording.sample_of_frame, recording.fps = samples, fps
     recording.duration = float(traj.time[samples[-1]] - traj.time[0])
     anim = Animation(default_framerate=fps)
-    points = focus_points(model, frames.geom_xpos, drawn, moving)
+    in_view = view_focus(model, view_body, moving)
+    points = focus_points(model, frames.geom_xpos, drawn,
+                          [g for g in moving if in_view(int(model.geom_bodyid[g]))])
 
     # ---- bodies (animated) and their geoms (fixed in the body frame)
     recording.geoms = draw_bodies(recorder, f"{root}/bodies", model, drawn,
@@ -156,14 +170,20 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
         if isinstance(overlay, Trail):
             site = model.site(overlay.site).id
             step = max(1, -(-nsample // MAX_TRAIL_POINTS))
-            trail = kinematics.poses(model, traj.qpos[::step]).site_xpos[:, site]
+            trail = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::step]),
+                                              view_body).site_xpos[:, site]
             _draw_trail(recorder, path, trail, role_rgba(model, overlay.role, np.ones(4)))
-            points.append((trail, 0.0))
+            if in_view(int(model.site_bodyid[site])):
+                points.append((trail, 0.0))
         elif isinstance(overlay, Vector):
             vectors = kinematics.vectors_over_time(
                 model, traj.time[samples], traj.qpos[samples], traj.qvel[samples],
                 traj.act[samples], traj.sensordata[samples], (overlay,))
             origins, values = vectors[overlay.name]
+            if view_body:
+                origin, axes = world.xpos[:, view_body], world.xmat[:, view_body]
+                origins = kinematics.points_in_frame(origins, origin, axes)
+                values = kinematics.vectors_in_frame(values, axes)
             _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), scale)
             arrows = values * overlay.scale_at(p)
             relative = path[len("/meshcat/"):]
@@ -175,7 +195,8 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
             matrix, length = arrow_pose(origins[0], arrows[0])
             recorder[path].set_transform(matrix)
             recorder[path].set_property("scale", [1.0, 1.0, length])
-            points.append((origins + arrows, 0.0))
+            if in_view(kinematics.anchor_body(model, overlay.at)):
+                points.append((origins + arrows, 0.0))
         elif isinstance(overlay, Ghost):
             qpos = getattr(system, overlay.qpos)(p, traj.time[samples])
             if qpos is None:
@@ -185,14 +206,15 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
                 raise ValueError(f"{system.name}.{overlay.qpos}(p, t) returned shape "
                                  f"{qpos.shape} for {len(samples)} times; expected "
                                  f"({len(samples)}, nq = {model.nq})")
-            ghost = kinematics.poses(model, qpos)
+            ghost = kinematics.relative_poses(kinematics.poses(model, qpos), view_body, world)
             draw_bodies(recorder, path, model, moving, lambda g, o=overlay: material(
                 role_rgba(model, o.role, geom_rgba(model, g)), o.opacity))
             for body in moving_bodies:
                 bpath = f"{path}/{body_name(model, body)}"
                 recorder[bpath].set_transform(pose(ghost.xpos[0, body], ghost.xmat[0, body]))
                 _animate(anim, recorder, bpath, ghost.xpos[:, body], ghost.xmat[:, body])
-            points += [(ghost.geom_xpos[:, g], float(model.geom_rbound[g])) for g in moving]
+            points += [(ghost.geom_xpos[:, g], float(model.geom_rbound[g])) for g in moving
+                       if in_view(int(model.geom_bodyid[g]))]
         else:
             raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
         recording.overlays[overlay.name] = path
@@ -221,6 +243,17 @@ def focus_points(model: mujoco.MjModel, geom_xpos: np.ndarray, drawn: list[int],
     (the gyrocompass's Earth axis, 27 m from the compass) then do not shrink the motion."""
     chosen = [g for g in (moving or drawn) if int(model.geom_type[g]) != 0]
     return [(geom_xpos[:, g], float(model.geom_rbound[g])) for g in chosen]
+
+
+def view_focus(model: mujoco.MjModel, frame: int, moving: list[int]) -> Any:
+    """Which bodies the camera frames, as a predicate on body ids: with a view frame, the
+    frame body's own subtree (the gyrocompass's station and what it carries; the scaled
+    models' other copies turn with their own Earths, far away), if a moving geom is there;
+    otherwise (and without a view frame) every body."""
+    if frame and any(kinematics.in_subtree(model, int(model.geom_bodyid[g]), frame)
+                     for g in moving):
+        return lambda body: kinematics.in_subtree(model, body, frame)
+    return lambda body: True
 
 
 def body_name(model: mujoco.MjModel, body: int) -> str:
