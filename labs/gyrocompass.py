@@ -194,6 +194,9 @@ class HorizontalGyrocompass(System):
     Params = HorizontalParams
     named_elements = ("earth", "earth_spin", "station", "gimbal", "azimuth", "rotor", "spin",
                       "azimuth_rate", "earth_rate", "rotor_rate", "key")
+    #: the 3-D view holds the station (east-north-up, turning with the Earth 27 m from its
+    #: axis) fixed: the compass swings about the local meridian instead of orbiting
+    view_frame = "station"
     notes = (
         "A rotor spinning about a horizontal axis that is free to turn about the vertical, on "
         "an Earth turning at Omega: the axis swings about the meridian as a pendulum swings "
@@ -583,6 +586,8 @@ class _PendulousBase(System):
     named_elements = ("earth", "earth_spin", "station", "gimbal", "azimuth", "case", "tilt",
                       "rotor", "spin", "azimuth_rate", "tilt_rate", "earth_rate",
                       "rotor_rate", "key")
+    #: the view holds the station fixed (2.8 km from the Earth's axis at the defaults)
+    view_frame = "station"
 
     def check(self, p: PendulousParams) -> None:
         _check_common(p)
@@ -884,6 +889,9 @@ class ScaledGyrocompass(System):
                            for name in ("earth", "earth_spin", "station", "gimbal", "azimuth",
                                         "case", "tilt", "rotor", "spin", "azimuth_rate",
                                         "pendulum")) + ("key",)
+    #: the view holds the fastest model's station fixed; the slower models' stations turn
+    #: with their own Earths, up to 8e5 m away, out of the picture
+    view_frame = SCALED_COPIES[0][0] + "station"
     notes = (
         "A full-scale pendulous compass (here H = 20 kg m^2/s, m l = 0.06 kg m: an 85-minute "
         "period at 45 deg) cannot be simulated at the real Earth rate: its nutation is a "
