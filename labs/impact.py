@@ -44,9 +44,8 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import SAFETY, rk4_phase_error
 
-#: safety factor over the leading-order RK4 error estimates
-SAFETY = 10.0
 #: float64 floor of the velocity and position measurements (relative)
 FLOOR = 1e-11
 #: the contact's impedance d, constant (solimp = "d d width midpoint power")
@@ -128,7 +127,7 @@ def rk4_contact_error(p: ContactParams, dt: float) -> float:
     """SAFETY x (w h)^4 / 120: RK4's error over one contact, relative to the impact speed
     (the scale of the contact's velocities; over an exit speed e v divide by e)."""
     k, _ = stiffness_damping(p)
-    return SAFETY * (math.sqrt(k) * dt) ** 4 / 120 + FLOOR
+    return SAFETY * rk4_phase_error(math.sqrt(k), dt) + FLOOR
 
 
 def onset_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:

@@ -30,7 +30,8 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.pendulum import SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.pendulum import edit_simple_pendulum
 
 #: what the fits and crossings themselves resolve on these smooth signals (float64 sums
 #: over some thousand samples, least-squares fits): measured 1e-12 to 1e-11
@@ -1154,13 +1155,7 @@ class PortraitPendulum(System):
                               expected_order=5.0)
 
     def edit(self, spec: mujoco.MjSpec, p: PortraitParams) -> None:
-        spec.option.gravity = [0.0, 0.0, -p.g]
-        body = spec.body("pendulum")
-        body.ipos = [0, 0, -p.length]
-        body.mass = p.mass
-        spec.geom("rod").fromto = [0, 0, 0, 0, 0, -p.length]
-        spec.geom("bob").pos = [0, 0, -p.length]
-        spec.site("bob").pos = [0, 0, -p.length]
+        edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
     def timestep(self, p: PortraitParams) -> float:
         return pendulum_theory.small_angle_period(p.length, p.g) / PORTRAIT_STEPS_PER_PERIOD

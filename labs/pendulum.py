@@ -22,27 +22,23 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-
-#: RK4's safety factor over its leading-order error (see the module docstring)
-SAFETY = 10.0
-#: what the measurements themselves resolve: Hermite-interpolated crossings carry an
-#: O(dt^4) error of the same order as the integrator's, and float64 sums over a few
-#: thousand samples leave about 1e-12
-FLOOR = 1e-10
-
-
-def rk4_phase_error(omega: float, timestep: float) -> float:
-    """RK4's relative frequency error on an oscillator of angular frequency omega."""
-    return (omega * timestep) ** 4 / 120
-
-
-def rk4_energy_drift(omega: float, timestep: float, nstep: int) -> float:
-    """RK4's relative energy loss after nstep steps on an oscillator."""
-    return nstep * (omega * timestep) ** 6 / 72
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 
 
 def _gravity(spec, g: float) -> None:  # noqa: ANN001
     spec.option.gravity = [0.0, 0.0, -g]
+
+
+def edit_simple_pendulum(spec, length: float, mass: float, g: float) -> None:  # noqa: ANN001
+    """Apply L, m and g to ``models/pendulum/simple.xml`` (or spherical.xml): the bob's
+    inertial, the rod, the bob's geom and site move to L below the pivot."""
+    _gravity(spec, g)
+    body = spec.body("pendulum")
+    body.ipos = [0, 0, -length]
+    body.mass = mass
+    spec.geom("rod").fromto = [0, 0, 0, 0, 0, -length]
+    spec.geom("bob").pos = [0, 0, -length]
+    spec.site("bob").pos = [0, 0, -length]
 
 
 # ---- simple pendulum ---------------------------------------------------------------------
@@ -78,8 +74,8 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
       near pi depends steeply on the amplitude, follows: |d ln T / d theta0| d(theta0),
       with dE/E RK4's energy loss over the whole run: an upper estimate already (the
       mean amplitude loses about half of it, and the largest excursion of E is counted as
-      a lasting loss), so no safety factor is added. This term dominates above about 2 rad, which is why
-      the period error there falls as h^5 in the convergence study.
+      a lasting loss), so no safety factor is added. This term dominates above about
+      2 rad, which is why the period error there falls as h^5 in the convergence study.
     """
     omega = math.sqrt(p.g / p.length)
     phase = SAFETY * rk4_phase_error(omega, dt)
@@ -134,13 +130,7 @@ class SimplePendulum(System):
     report_sweep = ("amplitude", 0.1, 3.0, 12)
 
     def edit(self, spec, p: SimpleParams) -> None:  # noqa: ANN001
-        _gravity(spec, p.g)
-        body = spec.body("pendulum")
-        body.ipos = [0, 0, -p.length]
-        body.mass = p.mass
-        spec.geom("rod").fromto = [0, 0, 0, 0, 0, -p.length]
-        spec.geom("bob").pos = [0, 0, -p.length]
-        spec.site("bob").pos = [0, 0, -p.length]
+        edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
     def timestep(self, p: SimpleParams) -> float:
         # 1/50 of the small-angle period: RK4 phase error (2 pi/50)^4/120 = 2e-6, the
@@ -501,13 +491,7 @@ class SphericalPendulum(System):
                               expected_order=4.0)
 
     def edit(self, spec, p: SphericalParams) -> None:  # noqa: ANN001
-        _gravity(spec, p.g)
-        body = spec.body("pendulum")
-        body.ipos = [0, 0, -p.length]
-        body.mass = p.mass
-        spec.geom("rod").fromto = [0, 0, 0, 0, 0, -p.length]
-        spec.geom("bob").pos = [0, 0, -p.length]
-        spec.site("bob").pos = [0, 0, -p.length]
+        edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
     def timestep(self, p: SphericalParams) -> float:
         # 1/100 of the polar period: the fastest rate in the motion

@@ -36,11 +36,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-
-#: RK4's safety factor over its leading-order error estimate
-SAFETY = 10.0
-#: what the measurements resolve on their own (float64 sums, O(dt^5) peak refinement)
-FLOOR = 1e-10
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
 
 def state_param(default: float, **kwargs: object) -> object:
@@ -63,7 +59,7 @@ def rk4_rate_tolerance(fastest: float, dt: float, inertia_ratio: float = 1.0) ->
     a slender top (small I3) reacts to a given error of the spin's phase with a larger
     error of its slow transverse motion.
     """
-    return SAFETY * max(1.0, inertia_ratio) * (fastest * dt) ** 4 / 120 + FLOOR
+    return SAFETY * max(1.0, inertia_ratio) * rk4_phase_error(fastest, dt) + FLOOR
 
 
 def _tilt_quaternion(tilt: float) -> list[float]:

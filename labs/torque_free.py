@@ -31,12 +31,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-
-#: RK4's safety factor over its leading-order error estimate
-SAFETY = 10.0
-#: what the measurements resolve on their own: float64 sums over ~1e4 samples, the
-#: O(dt^5) peak refinement, acos near its flat end
-FLOOR = 1e-10
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
 
 def state_param(default: float, **kwargs: object) -> object:
@@ -118,7 +113,7 @@ def _symmetric_fastest(p: SymmetricParams) -> float:
 
 def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
     """SAFETY (W h)^4 / 120, W the fastest rate (see the module docstring)."""
-    return SAFETY * (_symmetric_fastest(p) * dt) ** 4 / 120 + FLOOR
+    return SAFETY * rk4_phase_error(_symmetric_fastest(p), dt) + FLOOR
 
 
 @register
@@ -309,7 +304,7 @@ def _asymmetric_fastest(p: AsymmetricParams) -> float:
 
 def _asymmetric_tolerance(p: AsymmetricParams, dt: float) -> float:
     """SAFETY (W h)^4 / 120, W the fastest rate (module docstring)."""
-    return SAFETY * (_asymmetric_fastest(p) * dt) ** 4 / 120 + FLOOR
+    return SAFETY * rk4_phase_error(_asymmetric_fastest(p), dt) + FLOOR
 
 
 @register
