@@ -189,8 +189,9 @@ def move(page, server, label: str, *values: float) -> None:
     drawn = page.evaluate(_MOVE, {"label": label, "values": list(values)})
     control = server.table[label]
     page.wait_for_function(
-        "([drawn, target, value]) => window.dynlab.drawn > drawn && !window.dynlab.busy "
-        "&& window.dynlab.state.settings.values[target] === value",
+        "([drawn, target, value]) => { const s = window.dynlab.state.settings; "
+        "return window.dynlab.drawn > drawn && !window.dynlab.busy && "
+        "(target === 'duration' ? s.duration : s.values[target]) === value; }",
         arg=[drawn, control.target, values[-1]], timeout=30000)
     assert wait_idle(server)
 
@@ -301,6 +302,43 @@ def test_dragging_a_slider_with_the_mouse_ends_on_the_value_under_it(browser, pe
         check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": shown})
     finally:
         page.close()
+
+
+def test_duration_slider_and_reset(browser, registry):
+    system = registry.get("simple_pendulum")
+    server = serve_interactive(system, compare.run(system, {"amplitude": 0.5}),
+                               open_browser=False, block=False, announce=False)
+    try:
+        page = browser.new_page(viewport={"width": 320, "height": 240})
+        page.goto(server.url)
+        page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
+        auto = page.evaluate("window.dynlab.state.duration")
+        assert auto == pytest.approx(system.duration(system.params({"amplitude": 0.5})),
+                                     abs=system.timestep(system.params({"amplitude": 0.5})))
+        move(page, server, "duration [s]", 5.0)
+        state = page.evaluate("window.dynlab.state")
+        assert state["settings"]["duration"] == 5.0
+        # the run is a whole number of steps, the first at or past 5 s
+        assert 5.0 <= state["duration"] < 5.0 + state["timestep"] + 1e-12
+        assert server.last_result.trajectories[0].time[-1] == pytest.approx(state["duration"])
+        # reset: the system's defaults, its own duration and integrator
+        drawn = page.evaluate("window.dynlab.drawn")
+        page.evaluate("viewer.gui_controllers['reset to defaults'].__button.click()")
+        page.wait_for_function("(drawn) => window.dynlab.drawn > drawn && !window.dynlab.busy",
+                               arg=drawn, timeout=30000)
+        state = page.evaluate("window.dynlab.state")
+        assert state["settings"]["values"] == {p.name: p.default for p in system.parameters()}
+        assert state["settings"]["duration"] is None
+        assert state["settings"]["integrator"] == system.integrator
+        page.close()
+    finally:
+        server.close()
+
+
+def test_interactive_is_refused_with_live_or_html(dynlab):
+    for extra in (["--live"], ["--html", "/tmp/never-written.html"]):
+        result = dynlab("view", "simple_pendulum", "--interactive", "--no-browser", *extra)
+        assert result.code == 2 and "--interactive cannot be combined" in result.stderr
 
 
 def test_a_page_opened_later_shows_the_latest_run(browser, pendulum):
