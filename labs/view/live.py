@@ -36,6 +36,7 @@ from labs.view.recording import (
     focus_points,
     role_rgba,
     system_path,
+    view_focus,
 )
 from labs.view.scene import (
     SceneRecorder,
@@ -77,8 +78,11 @@ class LiveSimulation:
                                  else mujoco.mjtState.mjSTATE_CTRL)
         self._step = 0
         self.system_path = system_path(system)
+        #: the system's view frame body (0: the world): poses are drawn relative to it
+        self._frame = kinematics.frame_body(self.model, system.view_frame, system.name)
+        seen = f"; seen from the {system.view_frame} frame" if self._frame else ""
         self.caption = caption_of(system, result.parameters, float(self.data.time),
-                                  note="live: simulated now, in real time")
+                                  note="live: simulated now, in real time" + seen)
         self.publish: Callable[[list[bytes]], None] = lambda messages: None
         self.error: str | None = None
         self.frames = 0
@@ -91,7 +95,8 @@ class LiveSimulation:
         self._thread: threading.Thread | None = None
         self._recorded_qpos = result.trajectories[case].qpos
         self._drawn = drawn_geoms(self.model)
-        self._moving = [g for g in kinematics.moving_geoms(self.model) if g in self._drawn]
+        self._moving = [g for g in kinematics.moving_geoms(self.model, self._frame)
+                        if g in self._drawn]
         self._moving_bodies = sorted({int(self.model.geom_bodyid[g]) for g in self._moving})
         self._trails = {o.name: collections.deque(maxlen=TRAIL_POINTS)
                         for o in system.overlays if isinstance(o, Trail)}
@@ -101,18 +106,28 @@ class LiveSimulation:
     def _path(self, *parts: str) -> str:
         return "/".join((self.system_path,) + parts)
 
+    def _seen(self, position: np.ndarray, rotation: np.ndarray | None = None) -> np.ndarray:
+        """The 4x4 pose (or, without ``rotation``, the point) as the view frame sees it at
+        the current state: R_F^T (x - p_F), R_F^T X (the world's own without a frame)."""
+        origin = self.data.xpos[self._frame]
+        axes = self.data.xmat[self._frame].reshape(3, 3)
+        point = axes.T @ (np.asarray(position) - origin)
+        return point if rotation is None else pose(point, axes.T @ rotation)
+
     def _draw_scene(self) -> None:
         model, data, recorder = self.model, self.data, self.recorder
         draw_bodies(recorder, self._path("bodies"), model, self._drawn,
                     lambda g: material(geom_rgba(model, g)))
         for body in sorted({int(model.geom_bodyid[g]) for g in self._drawn}):
             recorder[self._path("bodies", body_name(model, body))].set_transform(
-                pose(data.xpos[body], data.xmat[body].reshape(3, 3)))
+                self._seen(data.xpos[body], data.xmat[body].reshape(3, 3)))
         # frame the motion the recorded run showed (the live one continues it)
         recorded = self._recorded_qpos
         step = max(1, len(recorded) // 400)
-        points = focus_points(model, kinematics.poses(model, recorded[::step]).geom_xpos,
-                              self._drawn, self._moving)
+        in_view = view_focus(model, self._frame, self._moving)
+        seen = kinematics.relative_poses(kinematics.poses(model, recorded[::step]), self._frame)
+        points = focus_points(model, seen.geom_xpos, self._drawn,
+                              [g for g in self._moving if in_view(int(model.geom_bodyid[g]))])
         centre, radius = _bounds(points)
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
@@ -136,18 +151,21 @@ class LiveSimulation:
         messages = []
         for body in self._moving_bodies:
             messages.append(recorder[self._path("bodies", body_name(model, body))]
-                            .set_transform(pose(data.xpos[body], data.xmat[body].reshape(3, 3))))
+                            .set_transform(self._seen(data.xpos[body],
+                                                      data.xmat[body].reshape(3, 3))))
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
             if isinstance(overlay, Vector):
                 vector = kinematics.vector_value(model, data, overlay) * overlay.scale_at(self.p)
-                matrix, length = arrow_pose(kinematics.anchor_position(model, data, overlay.at),
-                                            vector)
+                axes = data.xmat[self._frame].reshape(3, 3)
+                matrix, length = arrow_pose(
+                    self._seen(kinematics.anchor_position(model, data, overlay.at)),
+                    axes.T @ vector)
                 matrix[:3, 2] *= length  # the arrow's length is its z-scale
                 messages.append(recorder[path].set_transform(matrix))
             elif isinstance(overlay, Trail):
                 trail = self._trails[overlay.name]
-                trail.append(np.array(data.site(overlay.site).xpos))
+                trail.append(self._seen(data.site(overlay.site).xpos))
                 if len(trail) >= 2 and self.frames % TRAIL_EVERY == 0:
                     messages.append(_draw_trail(recorder, path, np.array(trail),
                                                 role_rgba(model, overlay.role, np.ones(4))))
@@ -158,7 +176,7 @@ class LiveSimulation:
                 ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
                 for body in self._moving_bodies:
                     messages.append(recorder[f"{path}/{body_name(model, body)}"].set_transform(
-                        pose(ghost.xpos[0, body], ghost.xmat[0, body])))
+                        self._seen(ghost.xpos[0, body], ghost.xmat[0, body])))
         messages.append(recorder[self._path("clock")].set_property("sim_time",
                                                                     float(data.time)))
         self.last_frame = (float(data.time), data.qpos.copy())
