@@ -484,7 +484,9 @@ class InteractiveServer(ViewServer):
         return self
 
     def close(self, timeout: float = 10.0) -> None:
-        self.worker.stop(timeout=max(timeout, 30.0))
+        """Stop the worker (a run in progress gets a moment to finish; the thread is a
+        daemon, and a closed server broadcasts nothing), then the server."""
+        self.worker.stop(timeout=min(timeout, 2.0))
         super().close(timeout)
 
     def page(self) -> str:
