@@ -225,3 +225,94 @@ def test_frame_kinematics(registry):
     assert kinematics.frame_body(model, None) == 0
     with pytest.raises(ValueError, match="gyrocompass: view_frame 'nowhere'"):
         kinematics.frame_body(model, "nowhere", system.name)
+
+
+# ---- every overlay kind seen from a frame, on a model made for the purpose ----------------
+
+_TURNTABLE = """
+<mujoco model="turntable">
+  <compiler angle="radian"/>
+  <option timestep="0.002" integrator="RK4" gravity="0 0 -9.81"/>
+  <worldbody>
+    <geom name="base" type="cylinder" size="0.6 0.02" pos="0 0 -0.02" rgba="0.5 0.5 0.5 1"
+          contype="0" conaffinity="0"/>
+    <body name="table" pos="3 0 0">
+      <joint name="table_spin" type="hinge" axis="0 0 1" pos="-3 0 0"/>
+      <inertial pos="0 0 0" mass="1e6" diaginertia="1e6 1e6 1e6"/>
+      <geom name="deck" type="box" size="0.3 0.3 0.01" rgba="0.7 0.7 0.7 1"
+            contype="0" conaffinity="0"/>
+      <body name="arm" pos="0 0 0.6">
+        <joint name="swing" type="hinge" axis="1 0 0"/>
+        <inertial pos="0 0 -0.4" mass="1" diaginertia="0.001 0.001 0.001"/>
+        <geom name="rod" type="capsule" fromto="0 0 0 0 0 -0.4" size="0.01"
+              rgba="0.2 0.2 0.8 1" contype="0" conaffinity="0"/>
+        <geom name="bob" type="sphere" pos="0 0 -0.4" size="0.04" rgba="0.8 0.2 0.2 1"
+              contype="0" conaffinity="0"/>
+        <site name="pivot" pos="0 0 0"/>
+        <site name="bob" pos="0 0 -0.4"/>
+      </body>
+    </body>
+  </worldbody>
+  <sensor>
+    <framelinvel name="bob_velocity" objtype="site" objname="bob"/>
+  </sensor>
+</mujoco>
+"""
+
+
+def test_every_overlay_kind_seen_from_a_turning_table(browser, tmp_path):
+    """A pendulum on a table that turns about an axis 3 m away (a small gyrocompass
+    station): trail, every vector kind and a ghost, all checked by test_view.check_page,
+    which expects them in the view frame from mj_kinematics / mj_forward of its own."""
+    from dataclasses import dataclass
+    from types import SimpleNamespace
+
+    from test_view import check_page
+
+    from labs.engine.overlays import Ghost, Trail, Vector
+    from labs.engine.simulate import simulate, state_of
+    from labs.engine.system import System
+
+    @dataclass(frozen=True)
+    class NoParams:
+        pass
+
+    spin, swing0 = 1.5, 0.6
+
+    class Turntable(System):  # not registered: exists for this test only
+        name, title, section = "turntable", "A pendulum on a turning table", "-"
+        Params = NoParams
+        view_frame = "table"
+        overlays = (
+            Trail("bob", name="bob_trail", role="bob"),
+            Vector("omega", at="pivot", kind="angular_velocity", body="arm", scale=0.1),
+            Vector("momentum", at="pivot", kind="angular_momentum", body="arm", scale=0.5),
+            Vector("torque", at="pivot", kind="gravity_torque", body="arm", scale=0.05),
+            Vector("velocity", at="bob", kind="sensor", sensor="bob_velocity", scale=0.05),
+            Ghost("analytic_qpos"),
+        )
+
+        def analytic_qpos(self, p, t):
+            """The table at its constant rate, the arm held at its release angle."""
+            t = np.asarray(t)
+            return np.stack([spin * t, np.full_like(t, swing0)], axis=1)
+
+    model = mujoco.MjModel.from_xml_string(_TURNTABLE)
+    data = mujoco.MjData(model)
+    data.joint("table_spin").qvel = spin
+    data.joint("swing").qpos = swing0
+    mujoco.mj_forward(model, data)
+    traj = simulate(model, state_of(model, data)[None], 1500)[0]
+    result = SimpleNamespace(trajectories=[traj], parameters={})
+    system = Turntable()
+    _, recording = view.record(system, result)
+    # the table turns the world's base under the view: it is animated; the deck is not
+    assert set(recording.geoms) == {"base", "deck", "rod", "bob"}
+    page = _open(browser, view.static_html(system, result), tmp_path, system.name)
+    errors = []
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    try:
+        check_page(page, system, result, recording)
+        assert not errors, errors
+    finally:
+        page.close()
