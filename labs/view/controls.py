@@ -82,7 +82,7 @@ class Control:
 def slider_step(low: float, high: float, default: float | None = None) -> float:
     """A slider's step for the inclusive range [low, high]: a 1-2-5 number times a power of
     ten, at most (high - low) / MIN_TICKS, the largest such that both ends (and the
-    ``default``, where one down to (high - low) / 1e6 does) are whole multiples of it:
+    ``default``, where one down to 1e-9 (high - low) does) are whole multiples of it:
     dat.GUI rounds every value to a multiple of the step and shows the step's decimals, so
     an end that is not one could not be reached and g = 9.81 would show as 9.8. Where no
     step divides both ends, the largest that divides ``low``, else (high - low) / 1000
@@ -99,7 +99,7 @@ def slider_step(low: float, high: float, default: float | None = None) -> float:
             if step <= span / MIN_TICKS * (1 + 1e-12):
                 candidates.append(step)
         exponent -= 1
-        if 10.0 ** exponent < span / 1e6:
+        if 10.0 ** exponent < span * 1e-9:
             break
 
     def multiple(value: float, step: float) -> bool:

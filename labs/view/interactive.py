@@ -258,6 +258,8 @@ INTERACTIVE_SCRIPT = r"""
   panel.appendChild(table);
   document.body.appendChild(panel);
   if (viewer.gui && viewer.gui.closed) { viewer.gui.open(); }  // the controls in sight
+  var folders = (viewer.gui && viewer.gui.__folders) || {};
+  if (folders.Scene) { folders.Scene.close(); }  // the tree folded: the sliders fit above
   var pending = {};
   var dynlab = {state: null, received: 0, drawn: 0, drawnAt: 0, refused: "", sent: 0,
                 busy: false, refusals: []};
