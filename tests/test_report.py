@@ -210,9 +210,6 @@ def test_rerun_validations_differ_only_in_their_timings(registry, tmp_path):
         assert timing.sub(b"", a[name]) == timing.sub(b"", b[name]), name
 
 
-@pytest.mark.xfail(strict=True, reason="labs.view.static_html embeds meshcat's uuid1 object "
-                   "ids (time-based), so its page differs between calls; remove this mark "
-                   "when the viewer numbers its objects deterministically")
 def test_the_embedded_view_is_deterministic_too(validations, tmp_path):
     if not _view_available():
         raise AssertionError("no view to compare")
@@ -559,3 +556,12 @@ def test_a_force_from_outside_the_model_is_not_taken_for_conservation():
     found = invariants(trajectory)
     assert found.conserved == []
     assert "not reproduced by the model alone" in found.not_conserved[0]
+
+
+def test_a_killed_runs_staging_folder_is_removed_by_the_next_run(validations, tmp_path):
+    stale = tmp_path / ".report.abc123.partial"
+    stale.mkdir()
+    (stale / "index.html").write_text("half")
+    write_report(validations[:1], tmp_path / "report", wall_time=WALL)
+    assert not stale.exists()
+    assert (tmp_path / "report" / "index.html").is_file()

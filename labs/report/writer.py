@@ -72,6 +72,7 @@ def write_report(validations: Sequence[compare.ValidationResult], directory: str
         raise InputError(f"the report lists each system once; given twice: {', '.join(twice)}")
     _check_target(target)
     target.parent.mkdir(parents=True, exist_ok=True)
+    _remove_stale_staging(target)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial",
                                     dir=target.parent))
     try:
@@ -85,6 +86,14 @@ def write_report(validations: Sequence[compare.ValidationResult], directory: str
 
 
 # ---- the folder --------------------------------------------------------------------------
+
+def _remove_stale_staging(target: Path) -> None:
+    """Remove staging folders that a killed run (SIGKILL: no cleanup ran) left beside
+    ``target``; a report is written by one run at a time."""
+    for stale in target.parent.glob(f".{target.name}.*.partial"):
+        if stale.is_dir() and not stale.is_symlink():
+            shutil.rmtree(stale, ignore_errors=True)
+
 
 def _check_target(target: Path) -> None:
     if not target.exists():

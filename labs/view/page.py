@@ -17,6 +17,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import re
 from functools import lru_cache
 
 from labs.view._meshcat import VIEWER_SCRIPT
@@ -119,8 +120,28 @@ window.viewer = viewer;
 """
 
 
+_UUID = re.compile(rb"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+
+
+def numbered_uuids(messages: list[bytes]) -> list[bytes]:
+    """``messages`` with meshcat's time-based uuid1s replaced by ``00000000-...-<n>`` in
+    order of first appearance, the same uuid getting the same number in every message.
+
+    meshcat gives each geometry and material a fresh uuid1 (from the clock), which made
+    two pages of the same run differ; a uuid is a msgpack string of fixed length, so the
+    substitution keeps every message valid. The same run now writes the same page.
+    """
+    seen: dict[bytes, bytes] = {}
+
+    def number(match: re.Match) -> bytes:
+        return seen.setdefault(match.group(0), b"00000000-0000-4000-8000-%012x" % len(seen))
+
+    return [_UUID.sub(number, message) for message in messages]
+
+
 def offline_page(caption: Caption, system_path: str, messages: list[bytes]) -> str:
     """A self-contained page: viewer script and scene commands inline, no server needed."""
+    messages = numbered_uuids(messages)
     script = viewer_script().decode("utf-8")
     if "</script" in script.lower():  # pragma: no cover - meshcat's bundle has none
         raise ValueError("meshcat's viewer script cannot be inlined")
