@@ -28,9 +28,8 @@ from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 
-SAFETY = 10.0
-FLOOR = 1e-10
 #: the Earth's moment of inertia in the model (kg m^2), as in the model files. The compass
 #: sits R from the Earth's axis, so a pendulum swinging east-west trades momentum with the
 #: Earth through the mass-matrix term m R l: its accelerations change by about
@@ -42,16 +41,6 @@ EARTH_INERTIA = 1e16
 LATITUDE_LIMIT = math.radians(85.0)
 #: steps per period of the slow motion at the default timestep
 STEPS_PER_PERIOD = 60
-
-
-def rk4_phase_error(omega: float, timestep: float) -> float:
-    """RK4's relative frequency error on an oscillation of angular frequency omega."""
-    return (omega * timestep) ** 4 / 120
-
-
-def rk4_energy_drift(omega: float, timestep: float, nstep: int) -> float:
-    """RK4's relative energy loss after nstep steps on an oscillation of frequency omega."""
-    return nstep * (omega * timestep) ** 6 / 72
 
 
 def _earth_rate(p) -> float:  # noqa: ANN001
