@@ -55,8 +55,10 @@ def _check_latitude(latitude: float) -> None:
 
 # ---- spin axis held horizontal, free in azimuth (7.14) ------------------------------------
 
-def horizontal_period_gyroscopic(spin_momentum: float, azimuth_inertia: float,
-                                 earth_rate: float, latitude: float) -> float:
+
+def horizontal_period_gyroscopic(
+    spin_momentum: float, azimuth_inertia: float, earth_rate: float, latitude: float
+) -> float:
     """The book's period of a gyro whose spin axis is held horizontal, free in azimuth [s]:
 
     I_z phi'' + H Omega cos(lambda) phi = 0  =>  T = 2 pi sqrt(I_z / (H Omega cos(lambda))),
@@ -66,13 +68,18 @@ def horizontal_period_gyroscopic(spin_momentum: float, azimuth_inertia: float,
     Small amplitude, terms in Omega^2 neglected.
     """
     _check_latitude(latitude)
-    return float(2 * np.pi * np.sqrt(azimuth_inertia
-                                     / (spin_momentum * earth_rate * np.cos(latitude))))
+    return float(
+        2 * np.pi * np.sqrt(azimuth_inertia / (spin_momentum * earth_rate * np.cos(latitude)))
+    )
 
 
-def horizontal_stiffnesses(spin_momentum: float, rotor_transverse: float,
-                           gimbal_inertias: tuple[float, float, float], earth_rate: float,
-                           latitude: float) -> tuple[float, float, float]:
+def horizontal_stiffnesses(
+    spin_momentum: float,
+    rotor_transverse: float,
+    gimbal_inertias: tuple[float, float, float],
+    earth_rate: float,
+    latitude: float,
+) -> tuple[float, float, float]:
     """(I_z, K0, kappa) of the exact azimuth equation of the horizontal gyro (7.14):
 
     I_z phi'' + K0 sin(phi) - kappa sin(phi) cos(phi) = 0,
@@ -85,13 +92,21 @@ def horizontal_stiffnesses(spin_momentum: float, rotor_transverse: float,
     _check_latitude(latitude)
     a_s, a_t, a_u = gimbal_inertias
     horizontal_rate = earth_rate * np.cos(latitude)
-    return (float(rotor_transverse + a_u), float(spin_momentum * horizontal_rate),
-            float(horizontal_rate**2 * (a_t + rotor_transverse - a_s)))
+    return (
+        float(rotor_transverse + a_u),
+        float(spin_momentum * horizontal_rate),
+        float(horizontal_rate**2 * (a_t + rotor_transverse - a_s)),
+    )
 
 
-def horizontal_period(spin_momentum: float, rotor_transverse: float,
-                      gimbal_inertias: tuple[float, float, float], earth_rate: float,
-                      latitude: float, amplitude: float) -> float:
+def horizontal_period(
+    spin_momentum: float,
+    rotor_transverse: float,
+    gimbal_inertias: tuple[float, float, float],
+    earth_rate: float,
+    latitude: float,
+    amplitude: float,
+) -> float:
     """Exact period of the horizontal gyro's azimuth swing of amplitude phi0 [s] (7.14).
 
     From the energy integral of I_z phi'' = -K0 sin(phi) + kappa sin(phi) cos(phi) and the
@@ -101,12 +116,15 @@ def horizontal_period(spin_momentum: float, rotor_transverse: float,
 
     With kappa = 0 it is 4 sqrt(I_z/K0) K(k); at small amplitude 2 pi sqrt(I_z/(K0 - kappa)).
     """
-    inertia, k0, kappa = horizontal_stiffnesses(spin_momentum, rotor_transverse,
-                                                gimbal_inertias, earth_rate, latitude)
+    inertia, k0, kappa = horizontal_stiffnesses(
+        spin_momentum, rotor_transverse, gimbal_inertias, earth_rate, latitude
+    )
     k = math.sin(abs(amplitude) / 2)
     if k0 - kappa * (1 - k * k) <= 0 or k0 <= kappa:
-        raise ValueError("no north-seeking oscillation: the Earth-rate couple kappa exceeds "
-                         "the gyroscopic stiffness H Omega cos(lambda)")
+        raise ValueError(
+            "no north-seeking oscillation: the Earth-rate couple kappa exceeds "
+            "the gyroscopic stiffness H Omega cos(lambda)"
+        )
 
     def integrand(u: float) -> float:
         sin2 = math.sin(u) ** 2
@@ -116,8 +134,9 @@ def horizontal_period(spin_momentum: float, rotor_transverse: float,
     return float(4 * math.sqrt(inertia) * value)
 
 
-def horizontal_jacobi(inertia: float, k0: float, kappa: float, phi: np.ndarray,
-                      phi_rate: np.ndarray) -> np.ndarray:
+def horizontal_jacobi(
+    inertia: float, k0: float, kappa: float, phi: np.ndarray, phi_rate: np.ndarray
+) -> np.ndarray:
     """The Jacobi integral of the horizontal gyro, conserved when the Earth turns uniformly:
 
     E_J = I_z phi'^2 / 2 - K0 cos(phi) - kappa sin^2(phi) / 2   [J]   (7.14; Routh 9.x).
@@ -127,8 +146,10 @@ def horizontal_jacobi(inertia: float, k0: float, kappa: float, phi: np.ndarray,
 
 # ---- the pendulous (gravity-controlled) compass (7.14) ----------------------------------
 
-def pendulous_period_gyroscopic(spin_momentum: float, pendulous_moment: float, g: float,
-                                earth_rate: float, latitude: float) -> float:
+
+def pendulous_period_gyroscopic(
+    spin_momentum: float, pendulous_moment: float, g: float, earth_rate: float, latitude: float
+) -> float:
     """The book's period of the pendulous gyrocompass [s] (7.14):
 
     H phi' = -m g l theta,  H theta' = H Omega cos(lambda) phi  =>
@@ -138,12 +159,14 @@ def pendulous_period_gyroscopic(spin_momentum: float, pendulous_moment: float, g
     and the terms in Omega that the motion itself adds are neglected.
     """
     _check_latitude(latitude)
-    return float(2 * np.pi * np.sqrt(spin_momentum
-                                     / (pendulous_moment * g * earth_rate * np.cos(latitude))))
+    return float(
+        2 * np.pi * np.sqrt(spin_momentum / (pendulous_moment * g * earth_rate * np.cos(latitude)))
+    )
 
 
-def pendulous_tilt_gyroscopic(spin_momentum: float, pendulous_moment: float, g: float,
-                              earth_rate: float, latitude: float) -> float:
+def pendulous_tilt_gyroscopic(
+    spin_momentum: float, pendulous_moment: float, g: float, earth_rate: float, latitude: float
+) -> float:
     """The tilt at which the pendulous compass rests on the meridian, gyroscopic approx.:
     theta_e = H Omega sin(lambda) / (m g l)  [rad]: the pendulum's couple makes the axis
     precess about the vertical with the Earth's vertical rate (7.14)."""
@@ -165,9 +188,18 @@ class PendulousCompass:
       tilt_damping: viscous coefficient c (N m s/rad) on the tilt bearing, torque -c theta'.
     """
 
-    def __init__(self, *, spin_momentum: float, case_inertias: tuple[float, float, float],
-                 gimbal_inertias: tuple[float, float, float], pendulous_moment: float,
-                 g: float, earth_rate: float, latitude: float, tilt_damping: float = 0.0):
+    def __init__(
+        self,
+        *,
+        spin_momentum: float,
+        case_inertias: tuple[float, float, float],
+        gimbal_inertias: tuple[float, float, float],
+        pendulous_moment: float,
+        g: float,
+        earth_rate: float,
+        latitude: float,
+        tilt_damping: float = 0.0,
+    ):
         _check_latitude(latitude)
         self.H = float(spin_momentum)
         self.J = np.asarray(case_inertias, dtype=float)
@@ -199,8 +231,13 @@ class PendulousCompass:
         w1_phi = -o * c * np.sin(phi) * np.cos(theta)
         w2_phi = -o * c * np.cos(phi)
         w3_phi = o * c * np.sin(phi) * np.sin(theta)
-        d_phi = (J1 * w1 * w1_phi + J2 * w2 * w2_phi + J3 * w3 * w3_phi + self.H * w1_phi
-                 + (A2 - A1) * (o * c) ** 2 * np.sin(phi) * np.cos(phi))
+        d_phi = (
+            J1 * w1 * w1_phi
+            + J2 * w2 * w2_phi
+            + J3 * w3 * w3_phi
+            + self.H * w1_phi
+            + (A2 - A1) * (o * c) ** 2 * np.sin(phi) * np.cos(phi)
+        )
         d_theta = (J1 - J3) * w1 * w3 + self.H * w3 - self.mgl * np.sin(theta)
         return np.array([d_phi, d_theta])
 
@@ -208,16 +245,21 @@ class PendulousCompass:
         """b(q), the part of R linear in the rates: R = 1/2 q'^T M q' + b . q' + U0."""
         (w1, w2, w3), _ = self._w0(phi, theta)
         J1, J2, J3 = self.J
-        b_phi = (J1 * w1 * np.sin(theta) + J3 * w3 * np.cos(theta) + self.H * np.sin(theta)
-                 + self.A[2] * self.Omega * math.sin(self.latitude))
+        b_phi = (
+            J1 * w1 * np.sin(theta)
+            + J3 * w3 * np.cos(theta)
+            + self.H * np.sin(theta)
+            + self.A[2] * self.Omega * math.sin(self.latitude)
+        )
         b_theta = -J2 * w2
         return np.array([b_phi, b_theta])
 
     def mass_matrix(self, theta: float) -> np.ndarray:
         """M(theta) = [[J1 sin^2 + J3 cos^2 + A3, 0], [0, J2]]  (kg m^2)."""
         J1, J2, J3 = self.J
-        return np.array([[J1 * math.sin(theta) ** 2 + J3 * math.cos(theta) ** 2 + self.A[2], 0.0],
-                         [0.0, J2]])
+        return np.array(
+            [[J1 * math.sin(theta) ** 2 + J3 * math.cos(theta) ** 2 + self.A[2], 0.0], [0.0, J2]]
+        )
 
     def equilibrium(self) -> tuple[float, float]:
         """(phi_e, theta_e): the compass at rest relative to the Earth, on the meridian.
@@ -226,6 +268,7 @@ class PendulousCompass:
         (J1 - J3) Omega^2 cos(theta - lambda) sin(lambda - theta) + H Omega sin(lambda - theta)
         = m g l sin(theta),  near the gyroscopic H Omega sin(lambda)/(m g l).
         """
+
         def f(theta: float) -> float:
             return float(np.real(self.potential_gradient(0.0, theta)[1]))
 
@@ -233,8 +276,7 @@ class PendulousCompass:
         # the pendulum's couple alone remains: f(lambda) = -m g l sin(lambda)
         low, high = sorted((0.0, self.latitude))
         if not f(low) * f(high) < 0:
-            guess = pendulous_tilt_gyroscopic(self.H, self.mgl, 1.0, self.Omega,
-                                              self.latitude)
+            guess = pendulous_tilt_gyroscopic(self.H, self.mgl, 1.0, self.Omega, self.latitude)
             low, high = -abs(guess) * 2 - 0.1, abs(guess) * 2 + 0.1
         theta = optimize.brentq(f, low, high, xtol=1e-16, rtol=4 * np.finfo(float).eps)
         return 0.0, float(theta)
@@ -269,8 +311,7 @@ class PendulousCompass:
         theta'). s = -sigma + i w_d: sigma the decay rate, w_d the damped frequency."""
         mass, gyro, stiffness = self.linearized()
         inverse = np.linalg.inv(mass)
-        system = np.block([[np.zeros((2, 2)), np.eye(2)],
-                           [-inverse @ stiffness, -inverse @ gyro]])
+        system = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
         values, vectors = linalg.eig(system)
         keep = np.flatnonzero(values.imag > 0)
         order = keep[np.argsort(values.imag[keep])]
@@ -300,16 +341,23 @@ class PendulousCompass:
         return np.real(mode * azimuth_amplitude) + np.array([phi_e, theta_e, 0.0, 0.0])
 
 
-def dimensionless_period(period: float, spin_momentum: float, pendulous_moment: float, g: float,
-                         earth_rate: float, latitude: float) -> float:
+def dimensionless_period(
+    period: float,
+    spin_momentum: float,
+    pendulous_moment: float,
+    g: float,
+    earth_rate: float,
+    latitude: float,
+) -> float:
     """The theory of models' period group (1.8): Pi_T = T sqrt(m g l Omega cos(lambda) / H).
 
     2 pi for the book's pendulous compass whatever its size and Earth rate; a scaled model
     with the same Pi_T as the prototype (and the same small distortion groups) has the same
     motion in units of its own time scale.
     """
-    return float(period * np.sqrt(pendulous_moment * g * earth_rate * np.cos(latitude)
-                                  / spin_momentum))
+    return float(
+        period * np.sqrt(pendulous_moment * g * earth_rate * np.cos(latitude) / spin_momentum)
+    )
 
 
 def distortion_factor(compass: PendulousCompass) -> float:
@@ -318,8 +366,7 @@ def distortion_factor(compass: PendulousCompass) -> float:
     rate against the pendulum's precession rate), Omega J/H (the Earth rate against the
     spin) and w J/H (the slow motion's own inertia) (1.8, 7.14). The first order terms:
     T/T_book = 1 - Omega cos(lambda) H / (2 m g l) + ..."""
-    book = pendulous_period_gyroscopic(compass.H, compass.mgl, 1.0, compass.Omega,
-                                       compass.latitude)
+    book = pendulous_period_gyroscopic(compass.H, compass.mgl, 1.0, compass.Omega, compass.latitude)
     return compass.slow_period() / book
 
 

@@ -79,27 +79,39 @@ def damping_for_restitution(restitution: float) -> float:
     upper = 1.0
     while restitution_of_damping(upper) > restitution:
         upper *= 2
-    return float(optimize.brentq(lambda z: restitution_of_damping(z) - restitution, 0.0, upper,
-                                 xtol=1e-15, rtol=1e-14))
+    return float(
+        optimize.brentq(
+            lambda z: restitution_of_damping(z) - restitution, 0.0, upper, xtol=1e-15, rtol=1e-14
+        )
+    )
 
 
-def damping_for_restitution_under_load(restitution: float, impact_speed: float,
-                                       stiffness: float, *, impedance: float = 1.0,
-                                       load: float = 0.0) -> float:
+def damping_for_restitution_under_load(
+    restitution: float,
+    impact_speed: float,
+    stiffness: float,
+    *,
+    impedance: float = 1.0,
+    load: float = 0.0,
+) -> float:
     """The damping ratio zeta that gives ``restitution`` at ``impact_speed`` [m/s] when a
     load g_n [m/s^2] presses during the contact (a ball on a floor), k = ``stiffness``
     [1/s^2]: the root in zeta of :func:`contact_response`'s restitution (Brent). Under a
     load e falls with the speed, so this calibrates the contact for one speed (4.4)."""
+
     def excess(zeta: float) -> float:
         damping = 2 * zeta * math.sqrt(stiffness)
-        response = contact_response(impact_speed, stiffness, damping, impedance=impedance,
-                                    load=load)
+        response = contact_response(
+            impact_speed, stiffness, damping, impedance=impedance, load=load
+        )
         return response.restitution - restitution
 
     guess = damping_for_restitution(restitution)
     if excess(0.0) < 0:
-        raise ValueError(f"restitution {restitution} is out of reach at {impact_speed} m/s "
-                         "under this load (even an undamped contact gives less)")
+        raise ValueError(
+            f"restitution {restitution} is out of reach at {impact_speed} m/s "
+            "under this load (even an undamped contact gives less)"
+        )
     upper = max(2 * guess, 0.05)
     while excess(upper) > 0:
         upper *= 2
@@ -120,8 +132,9 @@ def solref_for_restitution(restitution: float, contact_time: float) -> tuple[flo
     return -k, -b
 
 
-def soft_contact_scale(impedance: float, inverse_mass: float, approximate_inverse_mass: float
-                       ) -> float:
+def soft_contact_scale(
+    impedance: float, inverse_mass: float, approximate_inverse_mass: float
+) -> float:
     """Factor s on a contact's k and b when MuJoCo's regularizer uses an approximate
     inverse mass (dimensionless; 4.4 with MuJoCo's contact).
 
@@ -153,8 +166,9 @@ class ContactResponse:
     force_at_release: float = 0.0
 
 
-def free_oscillator(y0: float, v0: float, stiffness: float, damping: float,
-                    t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def free_oscillator(
+    y0: float, v0: float, stiffness: float, damping: float, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """y(t), y'(t) of y'' + b y' + k y = 0 from y(0) = y0, y'(0) = v0 (k [1/s^2], b [1/s]).
 
     Under-damped (b^2 < 4k): y = e^(-s t) (y0 cos(w t) + (v0 + s y0)/w sin(w t)),
@@ -189,9 +203,15 @@ def free_oscillator(y0: float, v0: float, stiffness: float, damping: float,
 
 
 @lru_cache(maxsize=4096)
-def contact_response(impact_speed: float, stiffness: float, damping: float, *,
-                     impedance: float = 1.0, load: float = 0.0,
-                     start_depth: float = 0.0) -> ContactResponse:
+def contact_response(
+    impact_speed: float,
+    stiffness: float,
+    damping: float,
+    *,
+    impedance: float = 1.0,
+    load: float = 0.0,
+    start_depth: float = 0.0,
+) -> ContactResponse:
     """Exact response of MuJoCo's contact to an impact at ``impact_speed`` (> 0) [m/s].
 
     Normal overlap x (< 0 when overlapping) from x(0) = start_depth (<= 0, usually 0),
@@ -248,15 +268,15 @@ def contact_response(impact_speed: float, stiffness: float, damping: float, *,
     j_overlap = int(overlap_ends[0]) if overlap_ends.size else never
     jump = 0.0
     if j_force <= j_overlap:
-        t_release = float(optimize.brentq(scalar_force, grid[j_force - 1], grid[j_force],
-                                          xtol=1e-16, rtol=1e-15))
+        t_release = float(
+            optimize.brentq(scalar_force, grid[j_force - 1], grid[j_force], xtol=1e-16, rtol=1e-15)
+        )
         x_r, v_r = (float(a) for a in state(t_release))
     if j_force > j_overlap or x_r > 1e-9 * impact_speed / omega:
         # the overlap ends while the contact still pushes (a light damper under a load:
         # b x' < d g at x = 0): the force drops from d g - b x' to zero at separation
         j = min(j_overlap, j_force)
-        t_release = float(optimize.brentq(overlap, grid[j - 1], grid[j], xtol=1e-16,
-                                          rtol=1e-15))
+        t_release = float(optimize.brentq(overlap, grid[j - 1], grid[j], xtol=1e-16, rtol=1e-15))
         x_r, v_r = 0.0, float(state(t_release)[1])
         jump = max(0.0, float(force(t_release)))
     x_r = min(x_r, 0.0)
@@ -271,13 +291,18 @@ def contact_response(impact_speed: float, stiffness: float, damping: float, *,
     else:
         flight = -x_r / v_r
     # deepest point: x' = 0 inside the force phase
-    t_deep = float(optimize.brentq(lambda t: float(state(t)[1]), 0.0, t_release, xtol=1e-16,
-                                   rtol=1e-15))
+    t_deep = float(
+        optimize.brentq(lambda t: float(state(t)[1]), 0.0, t_release, xtol=1e-16, rtol=1e-15)
+    )
     accel = -b * v_r - k * x_r - (1 - d) * g
     return ContactResponse(
-        exit_speed=exit_speed, restitution=exit_speed / impact_speed,
-        force_time=t_release, contact_time=float(t_release + flight), release_depth=x_r,
-        release_speed=v_r, max_penetration=float(-state(t_deep)[0]),
+        exit_speed=exit_speed,
+        restitution=exit_speed / impact_speed,
+        force_time=t_release,
+        contact_time=float(t_release + flight),
+        release_depth=x_r,
+        release_speed=v_r,
+        max_penetration=float(-state(t_deep)[0]),
         force_rate_at_release=0.0 if jump > 0 else float(-b * accel - k * v_r),
         force_at_release=jump,
     )
@@ -296,8 +321,15 @@ class BounceSequence:
     touchdown_times: np.ndarray  #: (n,) time of each touch-down, the first at 0 [s]
 
 
-def bounce_sequence(impact_speed: float, bounces: int, stiffness: float, damping: float, *,
-                    impedance: float = 1.0, g: float = 9.81) -> BounceSequence:
+def bounce_sequence(
+    impact_speed: float,
+    bounces: int,
+    stiffness: float,
+    damping: float,
+    *,
+    impedance: float = 1.0,
+    g: float = 9.81,
+) -> BounceSequence:
     """A ball's bounces on MuJoCo's contact, starting at the first touch-down [m/s].
 
     Each impact is :func:`contact_response` at its own speed (gravity as the load), each
@@ -315,8 +347,9 @@ def bounce_sequence(impact_speed: float, bounces: int, stiffness: float, damping
         times.append(t)
         t += response.contact_time + 2 * response.exit_speed / g
         v = response.exit_speed
-    return BounceSequence(np.array(speeds), np.array(restitutions), np.array(heights),
-                          np.array(times))
+    return BounceSequence(
+        np.array(speeds), np.array(restitutions), np.array(heights), np.array(times)
+    )
 
 
 def ideal_bounce_heights(drop_height: float, restitution: float, bounces: int) -> np.ndarray:
@@ -324,15 +357,17 @@ def ideal_bounce_heights(drop_height: float, restitution: float, bounces: int) -
     return drop_height * restitution ** (2 * np.arange(1, bounces + 1))
 
 
-def ideal_touchdown_times(impact_speed: float, restitution: float, bounces: int,
-                          g: float = 9.81) -> np.ndarray:
+def ideal_touchdown_times(
+    impact_speed: float, restitution: float, bounces: int, g: float = 9.81
+) -> np.ndarray:
     """Touch-down times of an ideal ball, the first at 0: t_n = sum_{j<n} 2 e^j v_0 / g [s]."""
     flights = 2 * impact_speed * restitution ** np.arange(1, bounces) / g
     return np.concatenate([[0.0], np.cumsum(flights)])
 
 
-def ideal_ball_height(t: np.ndarray, impact_speed: float, restitution: float,
-                      g: float = 9.81) -> np.ndarray:
+def ideal_ball_height(
+    t: np.ndarray, impact_speed: float, restitution: float, g: float = 9.81
+) -> np.ndarray:
     """Height above touching of an ideal bouncing ball that lands at t = 0 [m] (4.4).
 
     After the n-th impact (n = 1, 2, ...) it leaves at e^n v0 and flies for 2 e^n v0 / g:
@@ -352,8 +387,9 @@ def ideal_ball_height(t: np.ndarray, impact_speed: float, restitution: float,
 # ---- direct central impact (4.4) ---------------------------------------------------------
 
 
-def central_impact(m1: float, m2: float, v1: float, v2: float,
-                   restitution: float) -> tuple[float, float]:
+def central_impact(
+    m1: float, m2: float, v1: float, v2: float, restitution: float
+) -> tuple[float, float]:
     """Velocities after a direct central impact [m/s] (4.4).
 
     Momentum m1 v1 + m2 v2 is kept and the separating speed is e times the approach speed:
@@ -362,12 +398,13 @@ def central_impact(m1: float, m2: float, v1: float, v2: float,
     """
     momentum = m1 * v1 + m2 * v2
     total = m1 + m2
-    return ((momentum - m2 * restitution * (v1 - v2)) / total,
-            (momentum + m1 * restitution * (v1 - v2)) / total)
+    return (
+        (momentum - m2 * restitution * (v1 - v2)) / total,
+        (momentum + m1 * restitution * (v1 - v2)) / total,
+    )
 
 
-def impact_energy_loss(m1: float, m2: float, v1: float, v2: float,
-                       restitution: float) -> float:
+def impact_energy_loss(m1: float, m2: float, v1: float, v2: float, restitution: float) -> float:
     """Kinetic energy lost in a direct central impact [J] (4.4):
     Delta T = (1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2))."""
     return (1 - restitution**2) * m1 * m2 * (v1 - v2) ** 2 / (2 * (m1 + m2))
@@ -376,16 +413,22 @@ def impact_energy_loss(m1: float, m2: float, v1: float, v2: float,
 # ---- oblique impact on a fixed plane (4.4) -----------------------------------------------
 
 
-def oblique_frictionless(normal_speed: float, tangential_speed: float,
-                         restitution: float) -> tuple[float, float]:
+def oblique_frictionless(
+    normal_speed: float, tangential_speed: float, restitution: float
+) -> tuple[float, float]:
     """A smooth sphere hitting a fixed smooth plane (4.4): (normal, tangential) velocity
     after the impact [m/s]: (e v_n, v_t), the normal one away from the plane."""
     return restitution * normal_speed, tangential_speed
 
 
-def oblique_with_friction(normal_speed: float, tangential_speed: float, restitution: float,
-                          friction: float, *, gyration_ratio_sq: float = 0.4
-                          ) -> tuple[float, float, bool]:
+def oblique_with_friction(
+    normal_speed: float,
+    tangential_speed: float,
+    restitution: float,
+    friction: float,
+    *,
+    gyration_ratio_sq: float = 0.4,
+) -> tuple[float, float, bool]:
     """A sphere (no spin) hitting a fixed rough plane, Coulomb friction mu (4.4, 7.11).
 
     Normal impulse per unit mass J_n = (1 + e) v_n. The tangential impulse per unit mass
@@ -404,9 +447,15 @@ def oblique_with_friction(normal_speed: float, tangential_speed: float, restitut
 # ---- a row of balls: Newton's cradle (4.4) -----------------------------------------------
 
 
-def binary_collision_chain(masses: np.ndarray, positions: np.ndarray, velocities: np.ndarray,
-                           radius: float, restitution: float, *, max_events: int = 1000
-                           ) -> np.ndarray:
+def binary_collision_chain(
+    masses: np.ndarray,
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    radius: float,
+    restitution: float,
+    *,
+    max_events: int = 1000,
+) -> np.ndarray:
     """Final velocities of balls on a line colliding one pair at a time [m/s] (4.4).
 
     Event-driven: the next collision is the earliest touching of neighbours i, i+1 that
@@ -420,9 +469,9 @@ def binary_collision_chain(masses: np.ndarray, positions: np.ndarray, velocities
     for _ in range(max_events):
         gaps = x[1:] - x[:-1] - 2 * radius
         closing = v[:-1] - v[1:]
-        times = np.where(closing > 1e-15, np.maximum(gaps, 0.0) / np.where(closing > 0,
-                                                                           closing, 1.0),
-                         np.inf)
+        times = np.where(
+            closing > 1e-15, np.maximum(gaps, 0.0) / np.where(closing > 0, closing, 1.0), np.inf
+        )
         i = int(np.argmin(times))
         if not np.isfinite(times[i]):
             return v
@@ -431,9 +480,17 @@ def binary_collision_chain(masses: np.ndarray, positions: np.ndarray, velocities
     raise ValueError(f"more than {max_events} collisions")
 
 
-def soft_chain_velocities(masses: np.ndarray, gaps: np.ndarray, velocities: np.ndarray,
-                          stiffness: float, damping: float, *, impedance: float = 1.0,
-                          duration: float, rtol: float = 1e-11) -> np.ndarray:
+def soft_chain_velocities(
+    masses: np.ndarray,
+    gaps: np.ndarray,
+    velocities: np.ndarray,
+    stiffness: float,
+    damping: float,
+    *,
+    impedance: float = 1.0,
+    duration: float,
+    rtol: float = 1e-11,
+) -> np.ndarray:
     """Velocities of balls on a line after ``duration`` [s] under MuJoCo's soft contacts,
     integrated with scipy's DOP853 (4.4; the model of the contact, not its integration).
 
@@ -470,6 +527,13 @@ def soft_chain_velocities(masses: np.ndarray, gaps: np.ndarray, velocities: np.n
         return np.concatenate([v, inverse_mass @ jac.T @ forces])
 
     y0 = np.concatenate([np.zeros(n), np.asarray(velocities, float)])
-    solution = integrate.solve_ivp(rhs, (0.0, duration), y0, method="DOP853", rtol=rtol,
-                                   atol=rtol * 1e-3, max_step=math.pi / math.sqrt(k) / 20)
+    solution = integrate.solve_ivp(
+        rhs,
+        (0.0, duration),
+        y0,
+        method="DOP853",
+        rtol=rtol,
+        atol=rtol * 1e-3,
+        max_step=math.pi / math.sqrt(k) / 20,
+    )
     return solution.y[n:, -1]

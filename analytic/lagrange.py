@@ -103,12 +103,19 @@ def _hoop_taylor(radius: float, g: float, spin: float, theta0: float) -> list[fl
     s2, c2 = np.sin(2 * theta0), np.cos(2 * theta0)
     s, c = np.sin(theta0), np.cos(theta0)
     w2, q = spin**2, g / radius
-    return [w2 * s2 / 2 - q * s, w2 * c2 - q * c, -2 * w2 * s2 + q * s, -4 * w2 * c2 + q * c,
-            8 * w2 * s2 - q * s, 16 * w2 * c2 - q * c]
+    return [
+        w2 * s2 / 2 - q * s,
+        w2 * c2 - q * c,
+        -2 * w2 * s2 + q * s,
+        -4 * w2 * c2 + q * c,
+        8 * w2 * s2 - q * s,
+        16 * w2 * c2 - q * c,
+    ]
 
 
-def hoop_amplitude_shift(radius: float, g: float, spin: float, theta0: float,
-                         amplitude: float) -> float:
+def hoop_amplitude_shift(
+    radius: float, g: float, spin: float, theta0: float, amplitude: float
+) -> float:
     """Frequency shift (rad/s) of oscillations of amplitude a about the equilibrium theta0,
     from :func:`amplitude_frequency_shift` with the Taylor coefficients of
     f(theta) = (w^2/2) sin 2 theta - (g/R) sin theta at theta0: a2 = f''/2, a3 = f'''/6."""
@@ -116,8 +123,9 @@ def hoop_amplitude_shift(radius: float, g: float, spin: float, theta0: float,
     return amplitude_frequency_shift(float(np.sqrt(-d[1])), d[2] / 2, d[3] / 6, amplitude)
 
 
-def hoop_fourth_order_bound(radius: float, g: float, spin: float, theta0: float,
-                            amplitude: float) -> float:
+def hoop_fourth_order_bound(
+    radius: float, g: float, spin: float, theta0: float, amplitude: float
+) -> float:
     """Size (rad/s) of the a^4 terms of the Lindstedt series about theta0, estimated term by
     term: the pure quintic a5 x^5 shifts omega by -(5/16) a5 a^4 / Omega (averaging), the
     quartic through the quadratic by about a2 a4 a^4 / Omega^3, and the square of the
@@ -127,15 +135,17 @@ def hoop_fourth_order_bound(radius: float, g: float, spin: float, theta0: float,
     omega = float(np.sqrt(-d[1]))
     a2, a4, a5 = d[2] / 2, d[4] / 24, d[5] / 120
     c2 = abs(hoop_amplitude_shift(radius, g, spin, theta0, 1.0)) / omega
-    return float(amplitude**4 * (5 / 16 * abs(a5) / omega + abs(a2 * a4) / omega**3
-                                 + c2**2 * omega))
+    return float(
+        amplitude**4 * (5 / 16 * abs(a5) / omega + abs(a2 * a4) / omega**3 + c2**2 * omega)
+    )
 
 
 # ---- coupled pendulums (9.4-9.5) -----------------------------------------------------------
 
 
-def coupled_mass_stiffness(mass: float, length: float, g: float, stiffness: float,
-                           attach: float) -> tuple[np.ndarray, np.ndarray]:
+def coupled_mass_stiffness(
+    mass: float, length: float, g: float, stiffness: float, attach: float
+) -> tuple[np.ndarray, np.ndarray]:
     """M and K of two equal pendulums (point bobs m on rods L) joined by a spring k at
     distance a below the pivots, linearized in (theta1, theta2) (9.4):
 
@@ -143,18 +153,22 @@ def coupled_mass_stiffness(mass: float, length: float, g: float, stiffness: floa
     """
     coupling = stiffness * attach**2
     mass_matrix = mass * length**2 * np.eye(2)
-    stiffness_matrix = np.array([[mass * g * length + coupling, -coupling],
-                                 [-coupling, mass * g * length + coupling]])
+    stiffness_matrix = np.array(
+        [[mass * g * length + coupling, -coupling], [-coupling, mass * g * length + coupling]]
+    )
     return mass_matrix, stiffness_matrix
 
 
-def coupled_mode_frequencies(mass: float, length: float, g: float, stiffness: float,
-                             attach: float) -> tuple[float, float]:
+def coupled_mode_frequencies(
+    mass: float, length: float, g: float, stiffness: float, attach: float
+) -> tuple[float, float]:
     """The two principal frequencies (9.5)  [rad/s]: in phase (theta1 = theta2, the spring
     idle) w1 = sqrt(g/L), and in opposition (theta1 = -theta2)
     w2 = sqrt(g/L + 2 k a^2 / (m L^2))."""
-    return (float(np.sqrt(g / length)),
-            float(np.sqrt(g / length + 2 * stiffness * attach**2 / (mass * length**2))))
+    return (
+        float(np.sqrt(g / length)),
+        float(np.sqrt(g / length + 2 * stiffness * attach**2 / (mass * length**2))),
+    )
 
 
 def beat_period(omega1: float, omega2: float) -> float:
@@ -164,8 +178,9 @@ def beat_period(omega1: float, omega2: float) -> float:
     return float(2 * np.pi / (omega2 - omega1))
 
 
-def coupled_amplitude_shifts(mass: float, length: float, g: float, stiffness: float,
-                             attach: float, amplitude: float) -> tuple[float, float]:
+def coupled_amplitude_shifts(
+    mass: float, length: float, g: float, stiffness: float, attach: float, amplitude: float
+) -> tuple[float, float]:
     """Duffing shifts (rad/s) of the two modes at angular amplitude A, from the exact
     one-mode equations m L^2 theta'' = -m g L sin theta (in phase) and
     m L^2 theta'' = -m g L sin theta - k a^2 sin 2 theta (in opposition, the spring
@@ -173,8 +188,10 @@ def coupled_amplitude_shifts(mass: float, length: float, g: float, stiffness: fl
     beta = -w1^2/6 and -(w1^2 + 8 c)/6, c = k a^2/(m L^2); shift = 3 beta A^2/(8 w)."""
     w1, w2 = coupled_mode_frequencies(mass, length, g, stiffness, attach)
     c = stiffness * attach**2 / (mass * length**2)
-    return (amplitude_frequency_shift(w1, 0.0, w1**2 / 6, amplitude),
-            amplitude_frequency_shift(w2, 0.0, (w1**2 + 8 * c) / 6, amplitude))
+    return (
+        amplitude_frequency_shift(w1, 0.0, w1**2 / 6, amplitude),
+        amplitude_frequency_shift(w2, 0.0, (w1**2 + 8 * c) / 6, amplitude),
+    )
 
 
 # ---- chain of masses and springs (9.6-9.11) ------------------------------------------------
@@ -203,8 +220,9 @@ def chain_stiffness_matrix(springs: np.ndarray, end_spring: float = 0.0) -> np.n
     return np.diag(springs) + end_spring * np.ones((springs.size, springs.size))
 
 
-def principal_modes(mass_matrix: np.ndarray,
-                    stiffness_matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def principal_modes(
+    mass_matrix: np.ndarray, stiffness_matrix: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Solutions of K phi = w^2 M phi (9.8): frequencies ascending (rad/s) and the mode
     shapes as columns, M-orthonormal (phi_i^T M phi_j = delta_ij, 9.10)."""
     eigenvalues, vectors = linalg.eigh(stiffness_matrix, mass_matrix)
@@ -221,8 +239,9 @@ def uniform_chain_frequencies(n: int, stiffness: float, mass: float) -> np.ndarr
 # ---- vibration absorber (9.12) -------------------------------------------------------------
 
 
-def absorber_steady_state(m1: float, k1: float, m2: float, k2: float, force: float,
-                          omega: float) -> tuple[float, float]:
+def absorber_steady_state(
+    m1: float, k1: float, m2: float, k2: float, force: float, omega: float
+) -> tuple[float, float]:
     """Steady-state amplitudes (X1, X2) [m] of main mass m1 (spring k1 to ground) carrying
     an undamped absorber m2 on k2, driven by F0 sin(W t) on m1 (9.12):
 
@@ -235,8 +254,7 @@ def absorber_steady_state(m1: float, k1: float, m2: float, k2: float, force: flo
     return float(force * (k2 - m2 * omega**2) / det), float(force * k2 / det)
 
 
-def absorber_natural_frequencies(m1: float, k1: float, m2: float,
-                                 k2: float) -> tuple[float, float]:
+def absorber_natural_frequencies(m1: float, k1: float, m2: float, k2: float) -> tuple[float, float]:
     """The two resonances of the main mass with its absorber (9.12), the roots of D = 0:
     m1 m2 W^4 - (m1 k2 + m2 (k1 + k2)) W^2 + k1 k2 = 0  [rad/s], ascending."""
     a, b, c = m1 * m2, -(m1 * k2 + m2 * (k1 + k2)), k1 * k2
@@ -247,14 +265,16 @@ def absorber_natural_frequencies(m1: float, k1: float, m2: float,
 # ---- Hamilton's equations for the pendulum (9.16) ------------------------------------------
 
 
-def pendulum_hamiltonian(q: np.ndarray, p: np.ndarray, mass: float, length: float,
-                         g: float) -> np.ndarray:
+def pendulum_hamiltonian(
+    q: np.ndarray, p: np.ndarray, mass: float, length: float, g: float
+) -> np.ndarray:
     """H(q, p) = p^2 / (2 m L^2) + m g L (1 - cos q)  [J], p = m L^2 q' (9.16)."""
     return np.asarray(p) ** 2 / (2 * mass * length**2) + mass * g * length * (1 - np.cos(q))
 
 
-def hamilton_rates(q: np.ndarray, p: np.ndarray, mass: float, length: float,
-                   g: float) -> tuple[np.ndarray, np.ndarray]:
+def hamilton_rates(
+    q: np.ndarray, p: np.ndarray, mass: float, length: float, g: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Hamilton's equations (9.16): q' = dH/dp = p / (m L^2), p' = -dH/dq = -m g L sin q."""
     return np.asarray(p) / (mass * length**2), -mass * g * length * np.sin(q)
 
@@ -298,8 +318,9 @@ def orbit_period(energy: float, mass: float, length: float, g: float) -> float:
 # ---- closed-form motions (for the 3-D view's ghosts and the report's time histories) ------
 
 
-def linear_free_response(mass_matrix: np.ndarray, stiffness_matrix: np.ndarray,
-                         q0: np.ndarray, t: np.ndarray) -> np.ndarray:
+def linear_free_response(
+    mass_matrix: np.ndarray, stiffness_matrix: np.ndarray, q0: np.ndarray, t: np.ndarray
+) -> np.ndarray:
     """Free motion from rest at q0 of M q'' + K q = 0 by principal modes (9.9):
     q(t) = sum_j phi_j cos(w_j t) phi_j^T M q0, phi M-orthonormal; (n, ndof)."""
     omegas, shapes = principal_modes(mass_matrix, stiffness_matrix)
@@ -308,8 +329,9 @@ def linear_free_response(mass_matrix: np.ndarray, stiffness_matrix: np.ndarray,
     return (np.cos(np.outer(t, omegas)) * weights) @ shapes.T
 
 
-def coupled_beat_response(omega1: float, omega2: float, amplitude: float,
-                          t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def coupled_beat_response(
+    omega1: float, omega2: float, amplitude: float, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Linear coupled pendulums released at rest with theta1 = A, theta2 = 0 (9.5):
     theta1 = (A/2)(cos w1 t + cos w2 t), theta2 = (A/2)(cos w1 t - cos w2 t)  [rad]."""
     t = np.asarray(t, dtype=float)
@@ -317,8 +339,9 @@ def coupled_beat_response(omega1: float, omega2: float, amplitude: float,
     return amplitude / 2 * (first + second), amplitude / 2 * (first - second)
 
 
-def absorber_steady_motion(m1: float, k1: float, m2: float, k2: float, stroke: float,
-                           omega: float, t: np.ndarray) -> tuple[np.ndarray, ...]:
+def absorber_steady_motion(
+    m1: float, k1: float, m2: float, k2: float, stroke: float, omega: float, t: np.ndarray
+) -> tuple[np.ndarray, ...]:
     """Shaker y = Y sin(W t) driving m1 through k1 (F0 = k1 Y) with the absorber on it:
     the steady motion y, x1 = X1 sin(W t), x2 = X2 sin(W t)  [m] (9.12)."""
     x1, x2 = absorber_steady_state(m1, k1, m2, k2, k1 * stroke, omega)

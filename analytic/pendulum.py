@@ -45,8 +45,7 @@ def period_series(amplitude: float, terms: int = 4) -> float:
     return float(sum(c * amplitude ** (2 * i) for i, c in enumerate(coefficients[:terms])))
 
 
-def small_angle_angle(length: float, g: float, amplitude: float,
-                      t: np.ndarray) -> np.ndarray:
+def small_angle_angle(length: float, g: float, amplitude: float, t: np.ndarray) -> np.ndarray:
     """Linearized swing released at rest, theta(t) = theta0 cos(w0 t), w0 = sqrt(g/L)
     [rad]: the small-angle approximation the exact motion is compared with."""
     return amplitude * np.cos(np.sqrt(g / length) * np.asarray(t, dtype=float))
@@ -68,18 +67,19 @@ def exact_angle(length: float, g: float, amplitude: float, t: np.ndarray) -> np.
         raise ValueError(f"amplitude must be in [0, pi), got {amplitude}")
     k = np.sin(amplitude / 2)
     quarter = special.ellipk(k * k)
-    sn, _, _, _ = special.ellipj(quarter - np.sqrt(g / length) * np.asarray(t, dtype=float),
-                                 k * k)
+    sn, _, _, _ = special.ellipj(quarter - np.sqrt(g / length) * np.asarray(t, dtype=float), k * k)
     return 2 * np.arcsin(np.clip(k * sn, -1.0, 1.0))
 
 
-def energy(mass: float, length: float, g: float, theta: np.ndarray,
-           theta_dot: np.ndarray) -> np.ndarray:
+def energy(
+    mass: float, length: float, g: float, theta: np.ndarray, theta_dot: np.ndarray
+) -> np.ndarray:
     """E = m g L (1 - cos theta) + m L^2 theta_dot^2 / 2  [J], zero at rest hanging."""
     return mass * g * length * (1 - np.cos(theta)) + 0.5 * mass * length**2 * theta_dot**2
 
 
 # ---- physical pendulum (7.10) -----------------------------------------------------------
+
 
 def rod_inertia_about_point(mass: float, rod_length: float, distance: float) -> float:
     """Moment of inertia of a thin uniform rod about an axis at ``distance`` from its
@@ -95,8 +95,9 @@ def equivalent_length(inertia_pivot: float, mass: float, distance: float) -> flo
     return inertia_pivot / (mass * distance)
 
 
-def physical_period(inertia_pivot: float, mass: float, distance: float, g: float,
-                    amplitude: float = 0.0) -> float:
+def physical_period(
+    inertia_pivot: float, mass: float, distance: float, g: float, amplitude: float = 0.0
+) -> float:
     """Period of a physical pendulum, T = 2 pi sqrt(I_O/(m g d)) at small amplitude [s];
     at amplitude theta0 the simple pendulum's exact period with L = L_eq."""
     return period(equivalent_length(inertia_pivot, mass, distance), g, amplitude)
@@ -108,8 +109,9 @@ def center_of_percussion(inertia_pivot: float, mass: float, distance: float) -> 
     return equivalent_length(inertia_pivot, mass, distance)
 
 
-def pivot_impulse_ratio(inertia_pivot: float, mass: float, distance: float,
-                        strike_distance: float) -> float:
+def pivot_impulse_ratio(
+    inertia_pivot: float, mass: float, distance: float, strike_distance: float
+) -> float:
     """Impulse of the pivot on the body over the blow's impulse, both along the blow, for a
     body at rest struck at distance b from the pivot perpendicular to the line pivot-CM
     (7.10):
@@ -124,6 +126,7 @@ def pivot_impulse_ratio(inertia_pivot: float, mass: float, distance: float,
 
 # ---- spherical pendulum ----------------------------------------------------------------
 
+
 def conical_rate(length: float, g: float, cone_angle: float) -> float:
     """Azimuth rate of the conical pendulum at cone angle alpha from the downward vertical,
     Omega = sqrt(g / (L cos alpha))  [rad/s] (radial: m Omega^2 L sin a = T sin a,
@@ -136,7 +139,8 @@ def conical_oscillation_frequency(length: float, g: float, cone_angle: float) ->
     with the same angular momentum about the vertical [rad/s]:
 
     theta'' = h^2 cos(theta)/sin^3(theta) - (g/L) sin(theta), h = sin^2(theta) phi';
-    linearized at alpha:  w^2 = (g / (L cos alpha)) (1 + 3 cos^2 alpha) = Omega^2 (1 + 3 cos^2 alpha).
+    linearized at alpha:
+        w^2 = (g / (L cos alpha)) (1 + 3 cos^2 alpha) = Omega^2 (1 + 3 cos^2 alpha).
     At alpha -> 0 it tends to 2 sqrt(g/L): the orbit is an ellipse centred on the axis.
     """
     rate = conical_rate(length, g, cone_angle)
@@ -145,8 +149,10 @@ def conical_oscillation_frequency(length: float, g: float, cone_angle: float) ->
 
 # ---- double pendulum (two point masses) -------------------------------------------------
 
-def double_mass_stiffness(m1: float, m2: float, l1: float, l2: float,
-                          g: float) -> tuple[np.ndarray, np.ndarray]:
+
+def double_mass_stiffness(
+    m1: float, m2: float, l1: float, l2: float, g: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Mass and stiffness matrices of the linearized double pendulum in (theta1, theta2),
     absolute angles from the vertical (Lagrange, 9.4):
 
@@ -157,8 +163,9 @@ def double_mass_stiffness(m1: float, m2: float, l1: float, l2: float,
     return mass, stiffness
 
 
-def double_normal_modes(m1: float, m2: float, l1: float, l2: float,
-                        g: float) -> tuple[np.ndarray, np.ndarray]:
+def double_normal_modes(
+    m1: float, m2: float, l1: float, l2: float, g: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Normal-mode angular frequencies (ascending, rad/s) and mode shapes of the double
     pendulum: K phi = w^2 M phi. Shapes are columns scaled so theta1 = 1."""
     from scipy import linalg
@@ -168,11 +175,22 @@ def double_normal_modes(m1: float, m2: float, l1: float, l2: float,
     return np.sqrt(eigenvalues), vectors / vectors[0]
 
 
-def double_energy(m1: float, m2: float, l1: float, l2: float, g: float,
-                  theta1: np.ndarray, theta2: np.ndarray, w1: np.ndarray,
-                  w2: np.ndarray) -> np.ndarray:
+def double_energy(
+    m1: float,
+    m2: float,
+    l1: float,
+    l2: float,
+    g: float,
+    theta1: np.ndarray,
+    theta2: np.ndarray,
+    w1: np.ndarray,
+    w2: np.ndarray,
+) -> np.ndarray:
     """Total energy of the double pendulum in absolute angles and rates [J]."""
-    kinetic = 0.5 * (m1 + m2) * l1**2 * w1**2 + 0.5 * m2 * l2**2 * w2**2 \
+    kinetic = (
+        0.5 * (m1 + m2) * l1**2 * w1**2
+        + 0.5 * m2 * l2**2 * w2**2
         + m2 * l1 * l2 * w1 * w2 * np.cos(theta1 - theta2)
+    )
     potential = -(m1 + m2) * g * l1 * np.cos(theta1) - m2 * g * l2 * np.cos(theta2)
     return kinetic + potential

@@ -15,6 +15,7 @@ solimp, impratio) but are written here from the formulas, never by calling MuJoC
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from scipy import optimize
@@ -55,8 +56,10 @@ def sliding_acceleration(g: float, alpha: float, mu: float) -> float:
 
 # ---- the struck ball: sliding, then rolling (7.11) ---------------------------------------
 
-def roll_start_time(v0: float, mu: float, g: float, inertia_ratio: float = 2 / 5,
-                    radius_ratio: float = 1.0) -> float:
+
+def roll_start_time(
+    v0: float, mu: float, g: float, inertia_ratio: float = 2 / 5, radius_ratio: float = 1.0
+) -> float:
     """Time at which a ball launched at v0 with no spin stops slipping (7.11) [s].
 
     While it slides, friction mu m g slows the centre, v = v0 - mu g t, and spins the ball,
@@ -80,8 +83,9 @@ def rolling_speed(v0: float, inertia_ratio: float = 2 / 5, radius_ratio: float =
     return v0 / (1 + inertia_ratio / radius_ratio**2)
 
 
-def sliding_distance(v0: float, mu: float, g: float, inertia_ratio: float = 2 / 5,
-                     radius_ratio: float = 1.0) -> float:
+def sliding_distance(
+    v0: float, mu: float, g: float, inertia_ratio: float = 2 / 5, radius_ratio: float = 1.0
+) -> float:
     """Distance the centre travels while the ball slides: v0 t - mu g t^2 / 2  [m]."""
     t = roll_start_time(v0, mu, g, inertia_ratio, radius_ratio)
     return v0 * t - 0.5 * mu * g * t * t
@@ -89,9 +93,16 @@ def sliding_distance(v0: float, mu: float, g: float, inertia_ratio: float = 2 / 
 
 # ---- the rolling disk in steady circular motion (7.15) -----------------------------------
 
-def disk_precession_squared(radius: float, mass: float, axial_inertia: float,
-                            diametral_inertia: float, g: float, tilt: float,
-                            path_radius: float) -> float:
+
+def disk_precession_squared(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+    path_radius: float,
+) -> float:
     """Square of the precession rate Omega of a disk in steady circular rolling (7.15).
 
     The disk (radius a, axial moment C, diametral A about its centre G) leans by ``tilt``
@@ -106,13 +117,18 @@ def disk_precession_squared(radius: float, mass: float, axial_inertia: float,
     A thin uniform disk (C = m a^2/2, A = m a^2/4): Omega^2 = g tan(theta)/(3R/2 + a sin(theta)/4).
     """
     a, c, A = radius, axial_inertia, diametral_inertia
-    return mass * g * a * math.tan(tilt) / (path_radius * (c / a + mass * a)
-                                            + A * math.sin(tilt))
+    return mass * g * a * math.tan(tilt) / (path_radius * (c / a + mass * a) + A * math.sin(tilt))
 
 
-def disk_steady_circle(radius: float, mass: float, axial_inertia: float,
-                       diametral_inertia: float, g: float, tilt: float,
-                       speed: float) -> tuple[float, float]:
+def disk_steady_circle(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+    speed: float,
+) -> tuple[float, float]:
     """Radius R of the circle the centre describes and the precession rate Omega = V / R,
     for a disk rolling steadily at tilt theta with its centre moving at ``speed`` V (7.15).
 
@@ -134,8 +150,10 @@ def disk_steady_circle(radius: float, mass: float, axial_inertia: float,
 
 # ---- stability of the upright rolling disk (7.16) ----------------------------------------
 
-def disk_critical_spin(radius: float, mass: float, axial_inertia: float,
-                       diametral_inertia: float, g: float) -> float:
+
+def disk_critical_spin(
+    radius: float, mass: float, axial_inertia: float, diametral_inertia: float, g: float
+) -> float:
     """Least spin w for which upright straight rolling is stable (7.16) [rad/s]:
 
     w^2 > m g a A / (C (C + m a^2));  thin uniform disk: w^2 > g / (3 a).
@@ -144,8 +162,14 @@ def disk_critical_spin(radius: float, mass: float, axial_inertia: float,
     return math.sqrt(mass * g * a * A / (c * (c + mass * a * a)))
 
 
-def disk_wobble_frequency(radius: float, mass: float, axial_inertia: float,
-                          diametral_inertia: float, g: float, spin: float) -> float:
+def disk_wobble_frequency(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    spin: float,
+) -> float:
     """Angular frequency of the small tilt oscillation of an upright disk rolling straight
     at spin w (7.16), from the linearized equations:
 
@@ -166,8 +190,15 @@ def thin_disk_inertia(mass: float, radius: float) -> tuple[float, float]:
 
 # ---- MuJoCo's soft contact in closed form ------------------------------------------------
 
-def impedance(violation: float, dmin: float, dmax: float, width: float,
-              midpoint: float = 0.5, power: float = 2.0) -> float:
+
+def impedance(
+    violation: float,
+    dmin: float,
+    dmax: float,
+    width: float,
+    midpoint: float = 0.5,
+    power: float = 2.0,
+) -> float:
     """MuJoCo's constraint impedance d(x) in [dmin, dmax] (solimp) at penetration x [1]:
 
     r = x / width; y = r^p / m^(p-1) for r < m, 1 - (1 - r)^p / (1 - m)^(p-1) otherwise;
@@ -183,9 +214,16 @@ def impedance(violation: float, dmin: float, dmax: float, width: float,
     return dmin + y * (dmax - dmin)
 
 
-def contact_penetration(load_per_mass: float, timeconst: float, dampratio: float,
-                        dmin: float, dmax: float, width: float, midpoint: float = 0.5,
-                        power: float = 2.0) -> float:
+def contact_penetration(
+    load_per_mass: float,
+    timeconst: float,
+    dampratio: float,
+    dmin: float,
+    dmax: float,
+    width: float,
+    midpoint: float = 0.5,
+    power: float = 2.0,
+) -> float:
     """Steady penetration x [m] of a MuJoCo contact carrying a static load.
 
     A contact row's reference acceleration is aref = -B v - K d(x) (-x) with
@@ -216,8 +254,9 @@ def effective_radius(radius: float, penetration: float) -> float:
     return radius - penetration / 2
 
 
-def creep_speed(friction_per_mass: float, timeconst: float, dmax: float, impedance_value: float,
-                impratio: float) -> float:
+def creep_speed(
+    friction_per_mass: float, timeconst: float, dmax: float, impedance_value: float, impratio: float
+) -> float:
     """Steady slip (creep) speed of a soft frictional contact carrying friction F [m/s].
 
     A friction row has no position term: aref = -B v with B = 2/(dmax tc). At a steady
@@ -235,11 +274,21 @@ def soft_inertia_ratio(inertia_ratio: float, radius: float, penetration: float) 
     return inertia_ratio * (radius / effective_radius(radius, penetration)) ** 2
 
 
-
-def sliding_penetration(slip_speed: float, slip_acceleration: float, mu: float, g: float,
-                        timeconst: float, dampratio: float, dmin: float, dmax: float,
-                        width: float, midpoint: float = 0.5, power: float = 2.0,
-                        impratio: float = 1.0, depth_rate: float = 0.0) -> float:
+def sliding_penetration(
+    slip_speed: float,
+    slip_acceleration: float,
+    mu: float,
+    g: float,
+    timeconst: float,
+    dampratio: float,
+    dmin: float,
+    dmax: float,
+    width: float,
+    midpoint: float = 0.5,
+    power: float = 2.0,
+    impratio: float = 1.0,
+    depth_rate: float = 0.0,
+) -> float:
     """Steady penetration x [m] of a ball sliding on a plane through MuJoCo's elliptic cone.
 
     While it slides, the contact sits on the regularized cone's surface (MuJoCo's
@@ -276,8 +325,14 @@ def sliding_penetration(slip_speed: float, slip_acceleration: float, mu: float, 
     return float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
 
 
-def soft_roll_start(v0: float, mu: float, g: float, radius: float, inertia_ratio: float,
-                    penetration_of_slip) -> tuple[float, float]:  # noqa: ANN001
+def soft_roll_start(
+    v0: float,
+    mu: float,
+    g: float,
+    radius: float,
+    inertia_ratio: float,
+    penetration_of_slip: Callable[[float], float],
+) -> tuple[float, float]:
     """Roll-start time and rolling speed of a ball launched sliding at v0 with no spin,
     on a soft contact whose depth depends on the slip (7.11 with the contact's closed form).
 
@@ -311,8 +366,9 @@ def soft_roll_start(v0: float, mu: float, g: float, radius: float, inertia_ratio
 
     stopped.terminal = True
     t_ideal = roll_start_time(v0, mu, g, inertia_ratio)
-    solution = integrate.solve_ivp(rhs, (0.0, 2 * t_ideal), [v0, 0.0], method="DOP853",
-                                   rtol=1e-12, atol=1e-14, events=stopped)
+    solution = integrate.solve_ivp(
+        rhs, (0.0, 2 * t_ideal), [v0, 0.0], method="DOP853", rtol=1e-12, atol=1e-14, events=stopped
+    )
     t_star = float(solution.t_events[0][0])
     return t_star, v0 - mu * g * t_star
 
@@ -331,9 +387,17 @@ def ellipsoid_rim_contact(radius: float, half_thickness: float, tilt: float) -> 
     return a * a * math.cos(tilt) / height, b * b * math.sin(tilt) / height
 
 
-def disk_steady_circle_offset(mass: float, axial_inertia: float, diametral_inertia: float,
-                              g: float, tilt: float, speed: float, along_up: float,
-                              along_axis: float, lift: float = 0.0) -> tuple[float, float, float]:
+def disk_steady_circle_offset(
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+    speed: float,
+    along_up: float,
+    along_axis: float,
+    lift: float = 0.0,
+) -> tuple[float, float, float]:
     """Steady circular rolling (7.15) with the contact point anywhere in the disk's plane
     of symmetry: P - G = -rho u - sigma n + lift z (rho = ``along_up``, sigma =
     ``along_axis``), as for a rounded rim (:func:`ellipsoid_rim_contact`) and a soft
@@ -362,20 +426,36 @@ def disk_steady_circle_offset(mass: float, axial_inertia: float, diametral_inert
 
     def residual(radius: float) -> float:
         omega = speed / radius
-        return (omega * cos * (c * spin3(radius) - A * omega * sin) + m * g * d_x
-                + m * omega * omega * radius * d_z)
+        return (
+            omega * cos * (c * spin3(radius) - A * omega * sin)
+            + m * g * d_x
+            + m * omega * omega * radius * d_z
+        )
 
     guess = disk_steady_circle(along_up, m, c, A, g, tilt, speed)[0]
     radius = optimize.brentq(residual, 0.5 * guess, 2 * guess, xtol=1e-15, rtol=1e-14)
     return float(radius), speed / radius, spin3(radius)
 
 
-def disk_soft_steady_circle(mass: float, axial_inertia: float, diametral_inertia: float,
-                            g: float, tilt: float, speed: float, radius: float,
-                            half_thickness: float, timeconst: float, dampratio: float,
-                            dmin: float, dmax: float, width: float, midpoint: float = 0.5,
-                            power: float = 2.0, impratio: float = 1.0,
-                            soft: bool = True) -> dict[str, float]:
+def disk_soft_steady_circle(
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+    speed: float,
+    radius: float,
+    half_thickness: float,
+    timeconst: float,
+    dampratio: float,
+    dmin: float,
+    dmax: float,
+    width: float,
+    midpoint: float = 0.5,
+    power: float = 2.0,
+    impratio: float = 1.0,
+    soft: bool = True,
+) -> dict[str, float]:
     """Steady circular rolling (7.15) of an ellipsoid-rimmed disk on MuJoCo's soft contact.
 
     MuJoCo's contact rows constrain J qacc, the acceleration of the body's material point
@@ -403,7 +483,8 @@ def disk_soft_steady_circle(mass: float, axial_inertia: float, diametral_inertia
     depth = 0.0
     for _ in range(8 if soft else 1):
         path_radius, omega, spin3 = disk_steady_circle_offset(
-            mass, axial_inertia, diametral_inertia, g, tilt, speed, rho, sigma, depth / 2)
+            mass, axial_inertia, diametral_inertia, g, tilt, speed, rho, sigma, depth / 2
+        )
         if not soft:
             break
         s = spin3 - omega * sin
@@ -419,8 +500,14 @@ def disk_soft_steady_circle(mass: float, axial_inertia: float, diametral_inertia
         while residual(upper) < 0:
             upper *= 2
         depth = float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
-    result = {"path_radius": path_radius, "precession_rate": omega, "spin": spin3,
-              "depth": depth, "creep": 0.0, "power": 0.0}
+    result = {
+        "path_radius": path_radius,
+        "precession_rate": omega,
+        "spin": spin3,
+        "depth": depth,
+        "creep": 0.0,
+        "power": 0.0,
+    }
     if soft:
         d = impedance(depth, dmin, dmax, width, midpoint, power)
         radial_force = -omega * omega * path_radius  # per unit mass
@@ -434,8 +521,14 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def rolling_ellipsoid_rhs(state: np.ndarray, mass: float, inertia: np.ndarray,
-                          semi_axes: np.ndarray, lift: float, g: float) -> np.ndarray:
+def rolling_ellipsoid_rhs(
+    state: np.ndarray,
+    mass: float,
+    inertia: np.ndarray,
+    semi_axes: np.ndarray,
+    lift: float,
+    g: float,
+) -> np.ndarray:
     """Equations of motion of a rigid ellipsoid rolling without slip on the plane z = 0
     (Newton-Euler about the centre G, the contact force eliminated), 7.15-7.16 written
     for any convex body of this shape rather than the thin disk's reduced equations.
@@ -463,15 +556,24 @@ def rolling_ellipsoid_rhs(state: np.ndarray, mass: float, inertia: np.ndarray,
     inertia_world = rotation @ np.diag(inertia) @ rotation.T
     matrix = inertia_world + mass * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
     rhs = -np.cross(omega, inertia_world @ omega) + mass * np.cross(
-        d, g * up - np.cross(omega, d_rate))
+        d, g * up - np.cross(omega, d_rate)
+    )
     omega_rate = np.linalg.solve(matrix, rhs)
     rotation_rate = _skew(omega) @ rotation
     return np.concatenate([rotation_rate.ravel(), omega_rate])
 
 
-def rolling_disk_wobble_numeric(mass: float, axial_inertia: float, diametral_inertia: float,
-                                g: float, spin: float, radius: float, half_thickness: float,
-                                lift: float = 0.0, periods: int = 3) -> float:
+def rolling_disk_wobble_numeric(
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    spin: float,
+    radius: float,
+    half_thickness: float,
+    lift: float = 0.0,
+    periods: int = 3,
+) -> float:
     """Wobble frequency [rad/s] of an upright ellipsoid-rimmed disk rolling straight at
     spin w (7.16), from :func:`rolling_ellipsoid_rhs` integrated with scipy (DOP853,
     rtol 1e-9) after a tilt-rate kick of 1e-7 rad/s (linear: amplitude ~1e-8 rad): the
@@ -485,8 +587,9 @@ def rolling_disk_wobble_numeric(mass: float, axial_inertia: float, diametral_ine
     # upright, axis along x, rolling toward +y: body axes (forward y, up z, axis x)
     rotation = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     omega = np.array([-spin, 1e-7, 0.0])
-    guess = max(disk_wobble_frequency(radius, mass, axial_inertia, diametral_inertia, g, spin),
-                1e-3)
+    guess = max(
+        disk_wobble_frequency(radius, mass, axial_inertia, diametral_inertia, g, spin), 1e-3
+    )
 
     def tilt(_t: float, y: np.ndarray) -> float:
         return y[8]  # z component of the body's z axis (the disk's axis): sin(tilt)
@@ -495,8 +598,12 @@ def rolling_disk_wobble_numeric(mass: float, axial_inertia: float, diametral_ine
     solution = integrate.solve_ivp(
         lambda t, y: rolling_ellipsoid_rhs(y, mass, inertia, semi_axes, lift, g),
         (0.0, (periods + 0.6) * 2 * math.pi / guess),
-        np.concatenate([rotation.ravel(), omega]), method="DOP853", rtol=1e-9, atol=1e-14,
-        events=tilt)
+        np.concatenate([rotation.ravel(), omega]),
+        method="DOP853",
+        rtol=1e-9,
+        atol=1e-14,
+        events=tilt,
+    )
     crossings = solution.t_events[0]
     crossings = crossings[crossings > 1e-9]
     if crossings.size < 2:

@@ -37,16 +37,23 @@ def pivot_inertia(inertia_transverse_cm: float, mass: float, arm: float) -> floa
 # ---- steady precession ---------------------------------------------------------------
 
 
-def precession_discriminant(inertia_transverse: float, inertia_axial: float, mass: float,
-                            g: float, arm: float, tilt: float, spin: float) -> float:
+def precession_discriminant(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    tilt: float,
+    spin: float,
+) -> float:
     """D = (I3 w3)^2 - 4 I1 cos(theta) m g l of the steady-precession quadratic (7.13)
     [(kg m^2/s)^2]; steady precession at this tilt needs D >= 0."""
     return (inertia_axial * spin) ** 2 - 4 * inertia_transverse * math.cos(tilt) * mass * g * arm
 
 
-def minimum_spin_for_steady_precession(inertia_transverse: float, inertia_axial: float,
-                                       mass: float, g: float, arm: float,
-                                       tilt: float) -> float:
+def minimum_spin_for_steady_precession(
+    inertia_transverse: float, inertia_axial: float, mass: float, g: float, arm: float, tilt: float
+) -> float:
     """Least |w3| at which steady precession at tilt theta exists (7.13) [rad/s]:
     w3_min = sqrt(4 I1 m g l cos theta) / I3 for theta < 90 deg, 0 at or below the
     horizontal (the quadratic's roots are then real for any spin)."""
@@ -54,9 +61,15 @@ def minimum_spin_for_steady_precession(inertia_transverse: float, inertia_axial:
     return math.sqrt(4 * inertia_transverse * mass * g * arm * c) / inertia_axial if c > 0 else 0.0
 
 
-def steady_precession_rates(inertia_transverse: float, inertia_axial: float, mass: float,
-                            g: float, arm: float, tilt: float,
-                            spin: float) -> tuple[float, float]:
+def steady_precession_rates(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    tilt: float,
+    spin: float,
+) -> tuple[float, float]:
     """Both steady-precession rates (slow, fast) at tilt theta and spin w3 (7.13) [rad/s].
 
     theta = const needs theta'' = 0 in Lagrange's theta equation, which for
@@ -75,7 +88,8 @@ def steady_precession_rates(inertia_transverse: float, inertia_axial: float, mas
     if d < 0:
         raise ValueError(
             f"no steady precession: (I3 w3)^2 = {(inertia_axial * spin) ** 2:.6g} < "
-            f"4 I1 m g l cos(theta) = {(inertia_axial * spin) ** 2 - d:.6g}")
+            f"4 I1 m g l cos(theta) = {(inertia_axial * spin) ** 2 - d:.6g}"
+        )
     h = inertia_axial * spin
     big = h + math.copysign(math.sqrt(d), h)
     slow = 2 * mass * g * arm / big
@@ -85,8 +99,9 @@ def steady_precession_rates(inertia_transverse: float, inertia_axial: float, mas
     return slow, fast
 
 
-def gyroscopic_precession(inertia_axial: float, mass: float, g: float, arm: float,
-                          spin: float) -> float:
+def gyroscopic_precession(
+    inertia_axial: float, mass: float, g: float, arm: float, spin: float
+) -> float:
     """The gyroscopic approximation Omega = m g l / (I3 w3) (7.13) [rad/s]: the torque
     m g l sin(theta) turning H = I3 w3 (the spin part alone) at dH/dt = Omega H sin theta.
     Exact on the horizontal; elsewhere its relative error is about
@@ -124,9 +139,19 @@ def _polish(coefficients: np.ndarray, root: float) -> float:
     return float(root)
 
 
-def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: float,
-             arm: float, spin: float, tilt: float, tilt_rate: float = 0.0,
-             precession_rate: float = 0.0, *, with_precession: bool = True) -> Nutation:
+def nutation(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    spin: float,
+    tilt: float,
+    tilt_rate: float = 0.0,
+    precession_rate: float = 0.0,
+    *,
+    with_precession: bool = True,
+) -> Nutation:
     """Nutation of a top started at tilt theta0 with theta0', phi0' and spin w3 (7.13).
 
     f(u) = beta u^3 - (alpha + a^2) u^2 + (2 a b - beta) u + (alpha - b^2)
@@ -175,21 +200,32 @@ def nutation(inertia_transverse: float, inertia_axial: float, mass: float, g: fl
         width = u2 - u1
         # 1 - n_- = (1 - u2)/(1 - u1): from the cosines' complements when u2 is u0
         one_minus_u2 = one_minus_u0 if u2 == u0 else 1 - u2
-        minus = scale * _elliptic_pi_complement(one_minus_u2 / (1 - u1), width / (1 - u1),
-                                                m) / (1 - u1)
-        plus = scale * _elliptic_pi_complement(1 + width / (1 + u1), -width / (1 + u1),
-                                               m) / (1 + u1)
+        minus = (
+            scale * _elliptic_pi_complement(one_minus_u2 / (1 - u1), width / (1 - u1), m) / (1 - u1)
+        )
+        plus = (
+            scale * _elliptic_pi_complement(1 + width / (1 + u1), -width / (1 + u1), m) / (1 + u1)
+        )
         mean_rate = float((b_minus_a * minus + b_plus_a * plus) / period)
-    return Nutation(roots=(u1, u2, u3), theta_min=math.acos(u2), theta_max=math.acos(u1),
-                    period=float(period), mean_precession_rate=mean_rate,
-                    a=a, b=b, alpha=alpha, beta=beta)
+    return Nutation(
+        roots=(u1, u2, u3),
+        theta_min=math.acos(u2),
+        theta_max=math.acos(u1),
+        period=float(period),
+        mean_precession_rate=mean_rate,
+        a=a,
+        b=b,
+        alpha=alpha,
+        beta=beta,
+    )
 
 
 def _elliptic_pi_complement(one_minus_n: float, n: float, m: float) -> float:
     """Pi(n | m) = R_F(0, 1 - m, 1) + (n/3) R_J(0, 1 - m, 1, 1 - n), given 1 - n apart
     (near n = 1 it is not 1 - n computed from n)."""
-    return float(special.elliprf(0.0, 1 - m, 1.0)
-                 + n / 3 * special.elliprj(0.0, 1 - m, 1.0, one_minus_n))
+    return float(
+        special.elliprf(0.0, 1 - m, 1.0) + n / 3 * special.elliprj(0.0, 1 - m, 1.0, one_minus_n)
+    )
 
 
 def mean_precession_quadrature(n: Nutation) -> float:
@@ -229,8 +265,11 @@ def time_since_least_tilt(n: Nutation, tilt: float, tilt_rate: float) -> float:
     from theta_min to theta0, negative if the tilt is falling back toward theta_min, half
     a period if the start is the other turning point."""
     if tilt_rate == 0.0:
-        return 0.0 if abs(math.cos(tilt) - n.roots[1]) <= abs(math.cos(tilt) - n.roots[0]) \
+        return (
+            0.0
+            if abs(math.cos(tilt) - n.roots[1]) <= abs(math.cos(tilt) - n.roots[0])
             else n.period / 2
+        )
     t0 = time_to_tilt(n, tilt)
     return t0 if tilt_rate > 0 else -t0
 
@@ -241,7 +280,11 @@ def nutation_period_quadrature(n: Nutation) -> float:
     u1, u2, u3 = n.roots
     value, _ = integrate.quad(
         lambda chi: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(chi) ** 2)),
-        0, math.pi / 2, epsabs=0, epsrel=1e-13)
+        0,
+        math.pi / 2,
+        epsabs=0,
+        epsrel=1e-13,
+    )
     return 2 * value
 
 
@@ -259,26 +302,41 @@ def time_to_tilt(n: Nutation, tilt: float) -> float:
     chi = math.asin(math.sqrt((u - u1) / (u2 - u1)))
     value, _ = integrate.quad(
         lambda c: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(c) ** 2)),
-        chi, math.pi / 2, epsabs=0, epsrel=1e-10)
+        chi,
+        math.pi / 2,
+        epsabs=0,
+        epsrel=1e-10,
+    )
     return value
 
 
-def fast_top_nutation(inertia_transverse: float, inertia_axial: float, mass: float,
-                      g: float, arm: float, spin: float, tilt: float) -> dict[str, float]:
+def fast_top_nutation(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    spin: float,
+    tilt: float,
+) -> dict[str, float]:
     """The fast-top limit of a top released with theta0' = phi0' = 0 (7.13):
     nutation frequency a = I3 w3 / I1, amplitude in u: beta sin^2(theta0) / a^2 (u falls
     from u0 by that much), mean precession beta / (2 a) = m g l / (I3 w3)."""
     a = inertia_axial * spin / inertia_transverse
     beta = 2 * mass * g * arm / inertia_transverse
-    return {"frequency": a, "u_drop": beta * math.sin(tilt) ** 2 / a**2,
-            "mean_precession_rate": beta / (2 * a)}
+    return {
+        "frequency": a,
+        "u_drop": beta * math.sin(tilt) ** 2 / a**2,
+        "mean_precession_rate": beta / (2 * a),
+    }
 
 
 # ---- sleeping top ----------------------------------------------------------------------
 
 
-def sleeping_threshold_spin(inertia_transverse: float, inertia_axial: float, mass: float,
-                            g: float, arm: float) -> float:
+def sleeping_threshold_spin(
+    inertia_transverse: float, inertia_axial: float, mass: float, g: float, arm: float
+) -> float:
     """Least spin for which the upright ("sleeping") top is stable (7.13) [rad/s]:
     (I3 w3)^2 > 4 I1 m g l, i.e. w3 > sqrt(4 I1 m g l) / I3, I1 about the fixed point.
     From the linearized motion xi = theta e^{i phi}: I1 xi'' - i I3 w3 xi' - m g l xi = 0,
@@ -286,8 +344,15 @@ def sleeping_threshold_spin(inertia_transverse: float, inertia_axial: float, mas
     return math.sqrt(4 * inertia_transverse * mass * g * arm) / inertia_axial
 
 
-def sleeping_top_max_tilt(inertia_transverse: float, inertia_axial: float, mass: float,
-                          g: float, arm: float, spin: float, tilt: float) -> float:
+def sleeping_top_max_tilt(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    spin: float,
+    tilt: float,
+) -> float:
     """Largest tilt of a top released at small tilt theta0 with theta0' = phi0' = 0
     (7.13) [rad], in closed form. With x = 1 - u (x0 = 1 - cos theta0) the cubic factors
     as f = (x - x0)[beta x (2 - x) - a^2 (x - x0)], so the far turning point solves
@@ -300,8 +365,11 @@ def sleeping_top_max_tilt(inertia_transverse: float, inertia_axial: float, mass:
     x0 = 1 - math.cos(tilt)
     p = a2 - 2 * beta
     # positive root of beta x^2 + p x - a2 x0 = 0, written without cancellation
-    x = 2 * a2 * x0 / (p + math.sqrt(p * p + 4 * beta * a2 * x0)) if p > 0 else \
-        (-p + math.sqrt(p * p + 4 * beta * a2 * x0)) / (2 * beta)
+    x = (
+        2 * a2 * x0 / (p + math.sqrt(p * p + 4 * beta * a2 * x0))
+        if p > 0
+        else (-p + math.sqrt(p * p + 4 * beta * a2 * x0)) / (2 * beta)
+    )
     return math.acos(1 - min(x, 2.0))
 
 
@@ -318,8 +386,9 @@ def sleeping_threshold_from_tilt(spin: float, tilt: float, max_tilt: float) -> f
     return spin / math.sqrt(x * (2 - x) / (2 * (x - x0)))
 
 
-def sleeping_frequencies(inertia_transverse: float, inertia_axial: float, mass: float,
-                         g: float, arm: float, spin: float) -> tuple[float, float]:
+def sleeping_frequencies(
+    inertia_transverse: float, inertia_axial: float, mass: float, g: float, arm: float, spin: float
+) -> tuple[float, float]:
     """The two precession frequencies of small motions of the upright top (7.13) [rad/s]:
     s = [I3 w3 -+ sqrt((I3 w3)^2 - 4 I1 m g l)] / (2 I1); the tilt beats at their
     difference."""
@@ -327,8 +396,10 @@ def sleeping_frequencies(inertia_transverse: float, inertia_axial: float, mass: 
     d = h * h - 4 * inertia_transverse * mass * g * arm
     if d < 0:
         raise ValueError("below the sleeping threshold the upright top has no real frequency")
-    return ((h - math.sqrt(d)) / (2 * inertia_transverse),
-            (h + math.sqrt(d)) / (2 * inertia_transverse))
+    return (
+        (h - math.sqrt(d)) / (2 * inertia_transverse),
+        (h + math.sqrt(d)) / (2 * inertia_transverse),
+    )
 
 
 # ---- gyroscope: a disk on an axle ------------------------------------------------------
@@ -343,8 +414,9 @@ def disk_inertias(mass: float, radius: float, thickness: float) -> tuple[float, 
 # ---- kinematics: Euler angles --------------------------------------------------------------
 
 
-def euler_quaternion(precession: np.ndarray, tilt: np.ndarray,
-                     spin_angle: np.ndarray) -> np.ndarray:
+def euler_quaternion(
+    precession: np.ndarray, tilt: np.ndarray, spin_angle: np.ndarray
+) -> np.ndarray:
     """Unit quaternions (w, x, y, z), (n, 4), of R = Rz(phi) Rx(theta) Rz(psi): the
     z-x-z Euler angles of 7.13 (phi the precession about the vertical, theta the tilt
     about the line of nodes, psi the spin about the body axis).
@@ -353,8 +425,12 @@ def euler_quaternion(precession: np.ndarray, tilt: np.ndarray,
     phi' Rz(psi)^T Rx(theta)^T z + theta' Rz(psi)^T x + psi' z; at psi = 0:
     (theta', phi' sin theta, phi' cos theta + psi').
     """
-    phi, theta, psi = (np.broadcast_to(np.asarray(a, dtype=float), np.broadcast(
-        precession, tilt, spin_angle).shape) for a in (precession, tilt, spin_angle))
+    phi, theta, psi = (
+        np.broadcast_to(
+            np.asarray(a, dtype=float), np.broadcast(precession, tilt, spin_angle).shape
+        )
+        for a in (precession, tilt, spin_angle)
+    )
     # q = qz(phi) qx(theta) qz(psi), multiplied out
     cp, sp = np.cos(phi / 2), np.sin(phi / 2)
     ct, st = np.cos(theta / 2), np.sin(theta / 2)

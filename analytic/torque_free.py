@@ -29,19 +29,23 @@ def body_cone_rate(inertia_transverse: float, inertia_axial: float, spin: float)
     return (inertia_axial - inertia_transverse) / inertia_transverse * spin
 
 
-def angular_momentum(inertia_transverse: float, inertia_axial: float, spin: float,
-                     transverse_rate: float) -> float:
+def angular_momentum(
+    inertia_transverse: float, inertia_axial: float, spin: float, transverse_rate: float
+) -> float:
     """|H| = sqrt((I1 w_perp)^2 + (I3 w3)^2) of a symmetric body [kg m^2/s] (7.12)."""
     return float(np.hypot(inertia_transverse * transverse_rate, inertia_axial * spin))
 
 
-def space_cone_rate(inertia_transverse: float, inertia_axial: float, spin: float,
-                    transverse_rate: float) -> float:
+def space_cone_rate(
+    inertia_transverse: float, inertia_axial: float, spin: float, transverse_rate: float
+) -> float:
     """Rate at which the symmetry axis (and w) turn about the fixed H, in space (7.12)
     [rad/s]:  phi' = |H| / I1  (the Euler-angle precession rate of a free symmetric body).
     """
-    return angular_momentum(inertia_transverse, inertia_axial, spin,
-                            transverse_rate) / inertia_transverse
+    return (
+        angular_momentum(inertia_transverse, inertia_axial, spin, transverse_rate)
+        / inertia_transverse
+    )
 
 
 def body_cone_angle(spin: float, transverse_rate: float) -> float:
@@ -50,21 +54,25 @@ def body_cone_angle(spin: float, transverse_rate: float) -> float:
     return float(np.arctan2(abs(transverse_rate), spin))
 
 
-def nutation_angle(inertia_transverse: float, inertia_axial: float, spin: float,
-                   transverse_rate: float) -> float:
+def nutation_angle(
+    inertia_transverse: float, inertia_axial: float, spin: float, transverse_rate: float
+) -> float:
     """Angle between the symmetry axis and H, constant in free motion (7.12):
     tan(theta) = I1 w_perp / (I3 w3)  [rad]."""
     return float(np.arctan2(inertia_transverse * abs(transverse_rate), inertia_axial * spin))
 
 
-def space_cone_angle(inertia_transverse: float, inertia_axial: float, spin: float,
-                     transverse_rate: float) -> float:
+def space_cone_angle(
+    inertia_transverse: float, inertia_axial: float, spin: float, transverse_rate: float
+) -> float:
     """Half-angle of the space cone, the angle between w and H (7.12) [rad]:
     |theta - beta|. The axis, w and H lie in one plane: H between the axis and w for a
     flat (oblate, I3 > I1) body, whose space cone rolls inside the body cone; w between
     the axis and H for a long (prolate) one, whose body cone rolls on the outside."""
-    return abs(nutation_angle(inertia_transverse, inertia_axial, spin, transverse_rate)
-               - body_cone_angle(spin, transverse_rate))
+    return abs(
+        nutation_angle(inertia_transverse, inertia_axial, spin, transverse_rate)
+        - body_cone_angle(spin, transverse_rate)
+    )
 
 
 # ---- asymmetric body: the exact solution ------------------------------------------------
@@ -87,8 +95,7 @@ def _check_ordered(inertia: np.ndarray) -> np.ndarray:
     return inertia
 
 
-def _circulation(inertia: np.ndarray, omega0: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                    bool]:
+def _circulation(inertia: np.ndarray, omega0: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
     """Relabel so that the motion circulates about the new third axis.
 
     If M^2 > 2 T I2 the tip of w circles axis 3; else axis 1. Exchanging axes 1 and 3
@@ -135,8 +142,15 @@ def elliptic_constants(inertia: np.ndarray, omega0: np.ndarray) -> dict[str, flo
     # 1 - m = (I3 - I1)(M^2 - 2T I2) / ((I3 - I2)(M^2 - 2T I1)), from the identity
     # (I3-I2)(M^2-2T I1) - (I2-I1)(2T I3-M^2) = (I3-I1)(M^2-2T I2)
     m1 = (i3 - i1) * excess(i2) / ((i3 - i2) * excess(i1))
-    return {"A1": float(a1), "A2": float(a2), "A3": float(a3), "lambda": float(lam),
-            "m": float(m), "one_minus_m": float(m1), "about": 1 if flipped else 3}
+    return {
+        "A1": float(a1),
+        "A2": float(a2),
+        "A3": float(a3),
+        "lambda": float(lam),
+        "m": float(m),
+        "one_minus_m": float(m1),
+        "about": 1 if flipped else 3,
+    }
 
 
 def flip_period(inertia: np.ndarray, omega0: np.ndarray) -> float:
@@ -220,6 +234,5 @@ def linearized_frequency(inertia: np.ndarray, axis: int, spin: float) -> float:
     inertia = np.asarray(inertia, dtype=float)
     a = axis - 1
     b, c = [k for k in range(3) if k != a]
-    w2 = spin**2 * (inertia[a] - inertia[b]) * (inertia[a] - inertia[c]) / (
-        inertia[b] * inertia[c])
+    w2 = spin**2 * (inertia[a] - inertia[b]) * (inertia[a] - inertia[c]) / (inertia[b] * inertia[c])
     return float(np.sqrt(w2)) if w2 >= 0 else -float(np.sqrt(-w2))

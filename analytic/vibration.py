@@ -38,8 +38,9 @@ def damping_coefficient(damping_ratio: float, stiffness: float, mass: float) -> 
 def damped_frequency(natural: float, damping_ratio: float) -> float:
     """Damped natural angular frequency w_d = w_n sqrt(1 - zeta^2)  [rad/s], zeta < 1 (5.5)."""
     if not 0 <= damping_ratio < 1:
-        raise ValueError(f"damping_ratio must be in [0, 1) for a damped frequency, "
-                         f"got {damping_ratio}")
+        raise ValueError(
+            f"damping_ratio must be in [0, 1) for a damped frequency, got {damping_ratio}"
+        )
     return natural * math.sqrt(1 - damping_ratio**2)
 
 
@@ -58,8 +59,9 @@ def damping_ratio_from_decrement(decrement: float) -> float:
     return decrement / math.sqrt(4 * math.pi**2 + decrement**2)
 
 
-def free_response(t: np.ndarray, x0: float, v0: float, natural: float,
-                  damping_ratio: float) -> tuple[np.ndarray, np.ndarray]:
+def free_response(
+    t: np.ndarray, x0: float, v0: float, natural: float, damping_ratio: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Displacement [m] and velocity [m/s] of free vibration from x(0) = x0, x'(0) = v0
     (5.4-5.5), for every damping ratio zeta >= 0, sigma = zeta w_n:
 
@@ -112,8 +114,9 @@ def phase_angle(frequency_ratio: float, damping_ratio: float) -> float:
     return math.atan2(2 * z * r, 1 - r * r)
 
 
-def harmonic_response_from_rest(t: np.ndarray, static: float, natural: float,
-                                damping_ratio: float, frequency_ratio: float) -> np.ndarray:
+def harmonic_response_from_rest(
+    t: np.ndarray, static: float, natural: float, damping_ratio: float, frequency_ratio: float
+) -> np.ndarray:
     """Complete response of x'' + 2 zeta w_n x' + w_n^2 x = w_n^2 x_st sin(Omega t) from
     x(0) = x'(0) = 0 (5.6): the steady state x_st A sin(Omega t - phi) plus the free
     vibration that cancels its starting displacement and velocity  [m].
@@ -127,8 +130,9 @@ def harmonic_response_from_rest(t: np.ndarray, static: float, natural: float,
     amplitude = static * amplitude_ratio(r, z)
     phi = phase_angle(r, z)
     steady = amplitude * np.sin(omega * t - phi)
-    free, _ = free_response(t, amplitude * math.sin(phi), -amplitude * omega * math.cos(phi),
-                            natural, z)
+    free, _ = free_response(
+        t, amplitude * math.sin(phi), -amplitude * omega * math.cos(phi), natural, z
+    )
     return steady + free
 
 
@@ -149,8 +153,9 @@ def transient_bound(frequency_ratio: float, damping_ratio: float) -> float:
     return 1 + (r + z) / math.sqrt(1 - z * z)
 
 
-def settling_time(frequency_ratio: float, damping_ratio: float, natural: float,
-                  residual: float) -> float:
+def settling_time(
+    frequency_ratio: float, damping_ratio: float, natural: float, residual: float
+) -> float:
     """Time after which the transient is below ``residual`` times the steady amplitude [s]:
 
     the free part decays as e^{-zeta w_n t}, so t_s = ln(B / residual) / (zeta w_n),
@@ -225,8 +230,9 @@ def accelerometer_phase_lag(frequency_ratio: float, damping_ratio: float) -> flo
 # ---- non-periodic forces (5.9) -----------------------------------------------------------
 
 
-def step_response(t: np.ndarray, force: float, stiffness: float, natural: float,
-                  damping_ratio: float) -> np.ndarray:
+def step_response(
+    t: np.ndarray, force: float, stiffness: float, natural: float, damping_ratio: float
+) -> np.ndarray:
     """Response to a force F0 applied suddenly at t = 0 to a mass at rest (5.9):
 
     x = (F0/k) (1 - g(t)),  g the free response from x(0) = 1, x'(0) = 0 (Duhamel's
@@ -249,8 +255,9 @@ def step_peak_time(natural: float, damping_ratio: float) -> float:
     return math.pi / damped_frequency(natural, damping_ratio)
 
 
-def impulse_response(t: np.ndarray, impulse: float, mass: float, natural: float,
-                     damping_ratio: float) -> np.ndarray:
+def impulse_response(
+    t: np.ndarray, impulse: float, mass: float, natural: float, damping_ratio: float
+) -> np.ndarray:
     """Response to an impulse I at t = 0 on a mass at rest: the free vibration from
     x(0) = 0, x'(0) = I/m (5.9):  x = (I/(m w_d)) e^{-zeta w_n t} sin(w_d t)  [m]."""
     t = np.asarray(t, dtype=float)
@@ -258,8 +265,9 @@ def impulse_response(t: np.ndarray, impulse: float, mass: float, natural: float,
     return np.where(t >= 0, x, 0.0)
 
 
-def impulse_peak(impulse: float, mass: float, natural: float, damping_ratio: float
-                 ) -> tuple[float, float]:
+def impulse_peak(
+    impulse: float, mass: float, natural: float, damping_ratio: float
+) -> tuple[float, float]:
     """Time [s] and value [m] of the impulse response's maximum (5.9):
 
     x' = 0 at tan(w_d t) = sqrt(1 - zeta^2)/zeta  =>  t_p = atan2(sqrt(1 - zeta^2), zeta)/w_d,
@@ -271,15 +279,21 @@ def impulse_peak(impulse: float, mass: float, natural: float, damping_ratio: flo
     return time, impulse / (mass * natural) * math.exp(-z * natural * time)
 
 
-def rectangular_pulse_response(t: np.ndarray, force: float, duration: float,
-                               stiffness: float, natural: float,
-                               damping_ratio: float) -> np.ndarray:
+def rectangular_pulse_response(
+    t: np.ndarray,
+    force: float,
+    duration: float,
+    stiffness: float,
+    natural: float,
+    damping_ratio: float,
+) -> np.ndarray:
     """Response to a rectangular pulse F0 for 0 < t < t1, by Duhamel's integral (5.9):
     the pulse is a step F0 at 0 and a step -F0 at t1, so
     x = x_step(t) - x_step(t - t1) (x_step = 0 before its start)  [m]."""
     t = np.asarray(t, dtype=float)
-    return (step_response(t, force, stiffness, natural, damping_ratio)
-            - step_response(t - duration, force, stiffness, natural, damping_ratio))
+    return step_response(t, force, stiffness, natural, damping_ratio) - step_response(
+        t - duration, force, stiffness, natural, damping_ratio
+    )
 
 
 def shock_spectrum_undamped(pulse_ratio: float) -> float:
@@ -326,8 +340,14 @@ def shock_spectrum(pulse_ratio: float, damping_ratio: float) -> float:
     return max(during, after, x1)
 
 
-def duhamel_integral(t: float, force: Callable[[float], float], mass: float, natural: float,
-                     damping_ratio: float, breakpoints: tuple[float, ...] = ()) -> float:
+def duhamel_integral(
+    t: float,
+    force: Callable[[float], float],
+    mass: float,
+    natural: float,
+    damping_ratio: float,
+    breakpoints: tuple[float, ...] = (),
+) -> float:
     """x(t) = (1/(m w_d)) int_0^t F(tau) e^{-zeta w_n (t - tau)} sin(w_d (t - tau)) d tau  [m],
     Duhamel's integral for a mass starting at rest (5.9), by adaptive quadrature.
 
@@ -341,6 +361,7 @@ def duhamel_integral(t: float, force: Callable[[float], float], mass: float, nat
         return force(tau) * math.exp(-sigma * (t - tau)) * math.sin(wd * (t - tau))
 
     points = [b for b in breakpoints if 0 < b < t]
-    value, _ = integrate.quad(integrand, 0.0, t, points=points or None, limit=200,
-                              epsabs=1e-14, epsrel=1e-12)
+    value, _ = integrate.quad(
+        integrand, 0.0, t, points=points or None, limit=200, epsabs=1e-14, epsrel=1e-12
+    )
     return value / (mass * wd)

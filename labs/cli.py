@@ -19,8 +19,8 @@ from typing import Any
 from labs.engine.errors import DynlabError, InputError
 from labs.engine.system import INTEGRATORS
 
-
 # ---- output helpers ------------------------------------------------------------------------
+
 
 class Progress:
     """A one-line progress bar on stderr, drawn only on a terminal and never with --json."""
@@ -69,17 +69,34 @@ def _table(rows: list[list[str]], header: list[str]) -> str:
 
 def _quantity_rows(result: Any) -> list[list[str]]:
     return [
-        [q.name, q.unit, _fmt(q.simulated), _fmt(q.predicted), f"{q.error:.3g}",
-         q.error_kind[:3], f"{q.tolerance:.3g}", "pass" if q.passed else "FAIL"]
+        [
+            q.name,
+            q.unit,
+            _fmt(q.simulated),
+            _fmt(q.predicted),
+            f"{q.error:.3g}",
+            q.error_kind[:3],
+            f"{q.tolerance:.3g}",
+            "pass" if q.passed else "FAIL",
+        ]
         for q in result.quantities
     ]
 
 
-QUANTITY_HEADER = ["quantity", "unit", "simulated", "predicted", "error", "kind", "tolerance",
-                   "result"]
+QUANTITY_HEADER = [
+    "quantity",
+    "unit",
+    "simulated",
+    "predicted",
+    "error",
+    "kind",
+    "tolerance",
+    "result",
+]
 
 
 # ---- argument parsing ------------------------------------------------------------------------
+
 
 def _parse_assignment(text: str, option: str) -> tuple[str, str]:
     if "=" not in text:
@@ -146,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="dynlab",
         description="MuJoCo course lab for Housner & Hudson's Applied Mechanics: Dynamics. "
-                    "Simulate the textbook's systems and compare them with the closed forms.",
+        "Simulate the textbook's systems and compare them with the closed forms.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
@@ -161,10 +178,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("system")
 
     def simulation_options(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                       help="set a parameter (repeatable)")
-        p.add_argument("--integrator", choices=None, metavar="NAME",
-                       help=f"one of {', '.join(INTEGRATORS)}")
+        p.add_argument(
+            "--set", action="append", metavar="NAME=VALUE", help="set a parameter (repeatable)"
+        )
+        p.add_argument(
+            "--integrator", choices=None, metavar="NAME", help=f"one of {', '.join(INTEGRATORS)}"
+        )
         p.add_argument("--timestep", type=float, metavar="S", help="timestep in seconds")
         p.add_argument("--duration", type=float, metavar="S", help="simulated time in seconds")
 
@@ -192,23 +211,32 @@ def build_parser() -> argparse.ArgumentParser:
     p = command("check", "grade a student's functions for an exercise, with hints")
     p.add_argument("exercise", help="pendulum, tops, gyrocompass, impacts or rolling_disk")
     p.add_argument("file", help="the student's Python file defining the task functions")
-    p.add_argument("--time-limit", type=float, default=10.0, metavar="S",
-                   help="seconds allowed per task (default 10)")
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds allowed per task (default 10)",
+    )
 
     p = command("view", "show a run in the browser (meshcat)")
     p.add_argument("system")
     simulation_options(p)
     p.add_argument("--html", metavar="FILE", help="write a self-contained offline page instead")
     p.add_argument("--live", action="store_true", help="stream an open-ended simulation")
-    p.add_argument("--interactive", action="store_true",
-                   help="sliders per parameter that re-simulate, with a readout")
+    p.add_argument(
+        "--interactive",
+        action="store_true",
+        help="sliders per parameter that re-simulate, with a readout",
+    )
     p.add_argument("--no-browser", action="store_true", help="print the URL only")
     return parser
 
 
 # ---- commands ----------------------------------------------------------------------------
 
-def _registry():  # noqa: ANN202
+
+def _registry():
     from labs.catalog import registry
 
     return registry()
@@ -217,9 +245,14 @@ def _registry():  # noqa: ANN202
 def cmd_list(args: argparse.Namespace) -> int:
     systems = list(_registry())
     if args.json:
-        _print_json({"systems": [
-            {"name": s.name, "title": s.title, "section": s.section, "tags": list(s.tags)}
-            for s in systems]})
+        _print_json(
+            {
+                "systems": [
+                    {"name": s.name, "title": s.title, "section": s.section, "tags": list(s.tags)}
+                    for s in systems
+                ]
+            }
+        )
         return 0
     rows = [[s.name, s.section, s.title, ", ".join(s.tags)] for s in systems]
     print(_table(rows, ["system", "section", "title", "tags"]))
@@ -229,15 +262,33 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_show(args: argparse.Namespace) -> int:
     system = _registry().get(args.system)
     parameters = [p.to_json() for p in system.parameters()]
-    quantities = [{"name": q.name, "unit": q.unit, "description": q.description,
-                   "error_kind": q.error_kind, "reason": q.reason} for q in system.quantities]
+    quantities = [
+        {
+            "name": q.name,
+            "unit": q.unit,
+            "description": q.description,
+            "error_kind": q.error_kind,
+            "reason": q.reason,
+        }
+        for q in system.quantities
+    ]
     study = system.convergence
     document = {
-        "name": system.name, "title": system.title, "section": system.section,
-        "tags": list(system.tags), "model": system.model_file, "integrator": system.integrator,
-        "notes": system.notes, "parameters": parameters, "quantities": quantities,
-        "convergence": {"quantity": study.quantity, "factors": list(study.factors),
-                        "expected_order": study.expected_order, "parameter": study.parameter},
+        "name": system.name,
+        "title": system.title,
+        "section": system.section,
+        "tags": list(system.tags),
+        "model": system.model_file,
+        "integrator": system.integrator,
+        "notes": system.notes,
+        "parameters": parameters,
+        "quantities": quantities,
+        "convergence": {
+            "quantity": study.quantity,
+            "factors": list(study.factors),
+            "expected_order": study.expected_order,
+            "parameter": study.parameter,
+        },
     }
     if args.json:
         _print_json(document)
@@ -247,19 +298,37 @@ def cmd_show(args: argparse.Namespace) -> int:
     if system.notes:
         print(f"\n{system.notes}")
     print("\nparameters:")
-    print(_table([[p["name"], p["unit"], _fmt(p["default"]), f"[{_fmt(p['min'])}, "
-                   f"{_fmt(p['max'])}]", p["description"]] for p in parameters],
-                 ["name", "unit", "default", "range", "meaning"]))
+    print(
+        _table(
+            [
+                [
+                    p["name"],
+                    p["unit"],
+                    _fmt(p["default"]),
+                    f"[{_fmt(p['min'])}, {_fmt(p['max'])}]",
+                    p["description"],
+                ]
+                for p in parameters
+            ],
+            ["name", "unit", "default", "range", "meaning"],
+        )
+    )
     print("\nquantities:")
-    print(_table([[q["name"], q["unit"], q["error_kind"], q["description"]]
-                  for q in quantities], ["name", "unit", "error", "meaning"]))
+    print(
+        _table(
+            [[q["name"], q["unit"], q["error_kind"], q["description"]] for q in quantities],
+            ["name", "unit", "error", "meaning"],
+        )
+    )
     return 0
 
 
 def _run_options(args: argparse.Namespace) -> dict[str, Any]:
-    return {"integrator": _integrator(args.integrator),
-            "timestep": _positive("timestep", args.timestep),
-            "duration": _positive("duration", args.duration)}
+    return {
+        "integrator": _integrator(args.integrator),
+        "timestep": _positive("timestep", args.timestep),
+        "duration": _positive("duration", args.duration),
+    }
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -273,8 +342,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         return 0
     print(f"{system.name}: {system.title} (book section {system.section})")
     print("parameters: " + ", ".join(f"{k}={_fmt(v)}" for k, v in result.parameters.items()))
-    print(f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
-          f"duration {result.duration:.4g} s")
+    print(
+        f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
+        f"duration {result.duration:.4g} s"
+    )
     print(_table(_quantity_rows(result), QUANTITY_HEADER))
     return 0
 
@@ -302,8 +373,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
         report_progress = Progress(len(results), enabled=not args.json)
         try:
-            write_report(results, args.report, wall_time=wall,
-                         progress=lambda label: report_progress.step(label))
+            write_report(
+                results,
+                args.report,
+                wall_time=wall,
+                progress=lambda label: report_progress.step(label),
+            )
         finally:
             report_progress.close()
     if args.json:
@@ -314,20 +389,34 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(f"\n{v.run.system} ({'pass' if v.passed else 'FAIL'})")
             print(_table(_quantity_rows(v.run), QUANTITY_HEADER))
             errors = ", ".join(f"{e:.2e}" for e in c.errors)
-            print(f"convergence of {c.quantity}: errors {errors}; observed order "
-                  f"{c.observed_order:.2f}, expected {c.expected_order:g} "
-                  f"({'pass' if c.passed else 'FAIL'})")
+            print(
+                f"convergence of {c.quantity}: errors {errors}; observed order "
+                f"{c.observed_order:.2f}, expected {c.expected_order:g} "
+                f"({'pass' if c.passed else 'FAIL'})"
+            )
         total = sum(len(v.run.quantities) for v in results)
         good = sum(q.passed for v in results for q in v.run.quantities)
         orders = sum(v.convergence.passed for v in results)
         print("\nsummary")
-        print(_table([[v.run.system, v.to_json()["section"],
-                       f"{sum(q.passed for q in v.run.quantities)}/{len(v.run.quantities)}",
-                       f"{v.convergence.observed_order:.2f}/{v.convergence.expected_order:g}",
-                       "pass" if v.passed else "FAIL"] for v in results],
-                     ["system", "section", "quantities", "order", "result"]))
-        print(f"{good}/{total} quantities within tolerance, {orders}/{len(results)} "
-              f"convergence orders as expected, {wall:.1f} s")
+        print(
+            _table(
+                [
+                    [
+                        v.run.system,
+                        v.to_json()["section"],
+                        f"{sum(q.passed for q in v.run.quantities)}/{len(v.run.quantities)}",
+                        f"{v.convergence.observed_order:.2f}/{v.convergence.expected_order:g}",
+                        "pass" if v.passed else "FAIL",
+                    ]
+                    for v in results
+                ],
+                ["system", "section", "quantities", "order", "result"],
+            )
+        )
+        print(
+            f"{good}/{total} quantities within tolerance, {orders}/{len(results)} "
+            f"convergence orders as expected, {wall:.1f} s"
+        )
         if args.report:
             print(f"report written to {args.report}/index.html")
     return 0 if passed else 1
@@ -346,16 +435,22 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         raise InputError(f"--plot must end in .png or .svg, got {args.plot!r}")
     options = _run_options(args)
     results = compare.run_many(system, [base | {name: v} for v in values], **options)
-    document = {"system": system.name, "vary": name, "values": values,
-                "runs": [r.to_json() for r in results]}
+    document = {
+        "system": system.name,
+        "vary": name,
+        "values": values,
+        "runs": [r.to_json() for r in results],
+    }
     if args.plot:
         _plot_sweep(document, args.plot)
     if args.json:
         _print_json(document)
         return 0
     header = [name] + [f"{q.name} sim/pred" for q in system.quantities]
-    rows = [[_fmt(v)] + [f"{_fmt(q.simulated)} / {_fmt(q.predicted)}" for q in r.quantities]
-            for v, r in zip(values, results, strict=True)]
+    rows = [
+        [_fmt(v)] + [f"{_fmt(q.simulated)} / {_fmt(q.predicted)}" for q in r.quantities]
+        for v, r in zip(values, results, strict=True)
+    ]
     print(_table(rows, header))
     if args.plot:
         print(f"plot written to {args.plot}")
@@ -377,13 +472,26 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.json:
         total_engine = sum(r["engine_s"] for r in rows)
         total_bare = sum(r["rollout_s"] for r in rows)
-        _print_json({"machine": _machine(), "cases": rows,
-                     "engine_over_rollout": total_engine / total_bare})
+        _print_json(
+            {"machine": _machine(), "cases": rows, "engine_over_rollout": total_engine / total_bare}
+        )
         return 0
     print(f"machine: {_machine()}")
-    print(_table([[r["case"], str(r["steps"]), f"{r['rollout_s'] * 1e3:.1f}",
-                   f"{r['engine_s'] * 1e3:.1f}", f"{r['ratio']:.3f}"] for r in rows],
-                 ["case", "steps", "rollout ms", "engine ms", "engine/rollout"]))
+    print(
+        _table(
+            [
+                [
+                    r["case"],
+                    str(r["steps"]),
+                    f"{r['rollout_s'] * 1e3:.1f}",
+                    f"{r['engine_s'] * 1e3:.1f}",
+                    f"{r['ratio']:.3f}",
+                ]
+                for r in rows
+            ],
+            ["case", "steps", "rollout ms", "engine ms", "engine/rollout"],
+        )
+    )
     total_engine = sum(r["engine_s"] for r in rows)
     total_bare = sum(r["rollout_s"] for r in rows)
     print(f"engine/rollout: {total_engine / total_bare:.3f}")
@@ -395,16 +503,20 @@ def _machine() -> str:
 
     import mujoco
 
-    return (f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()},"
-            f" MuJoCo {mujoco.__version__}")
+    return (
+        f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()},"
+        f" MuJoCo {mujoco.__version__}"
+    )
 
 
 def cmd_diagram(args: argparse.Namespace) -> int:
     system = _registry().get(args.system)
     if not hasattr(system, "diagram"):
         with_diagram = [s.name for s in _registry() if hasattr(s, "diagram")]
-        raise InputError(f"system {system.name!r} has no diagram; systems with one: "
-                         f"{', '.join(with_diagram) or 'none'}")
+        raise InputError(
+            f"system {system.name!r} has no diagram; systems with one: "
+            f"{', '.join(with_diagram) or 'none'}"
+        )
     if not args.out.lower().endswith((".png", ".svg")):
         raise InputError(f"--out must end in .png or .svg, got {args.out!r}")
     progress = Progress(1, enabled=not args.json)
@@ -435,8 +547,13 @@ def cmd_view(args: argparse.Namespace) -> int:
     if args.interactive:
         from labs.view.interactive import serve_interactive
 
-        serve_interactive(system, result, timestep=options["timestep"],
-                          duration=options["duration"], open_browser=not args.no_browser)
+        serve_interactive(
+            system,
+            result,
+            timestep=options["timestep"],
+            duration=options["duration"],
+            open_browser=not args.no_browser,
+        )
         return 0
     if args.html:
         from labs.atomic import write_text_atomically
@@ -461,8 +578,9 @@ def cmd_check(args: argparse.Namespace) -> int:
     if not os.path.isfile(args.file):
         raise InputError(f"no such file: {args.file!r}")
     if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
-        raise InputError(f"--time-limit must be a positive number of seconds, "
-                         f"got {args.time_limit:g}")
+        raise InputError(
+            f"--time-limit must be a positive number of seconds, got {args.time_limit:g}"
+        )
     progress = Progress(len(exercise.tasks), enabled=not args.json)
     reports = []
     try:
@@ -474,9 +592,15 @@ def cmd_check(args: argparse.Namespace) -> int:
         progress.close()
     passed = all(r.passed for r in reports)
     if args.json:
-        _print_json({"exercise": exercise.name, "file": args.file, "passed": passed,
-                     "right": sum(r.passed for r in reports), "tasks": [r.to_json()
-                                                                       for r in reports]})
+        _print_json(
+            {
+                "exercise": exercise.name,
+                "file": args.file,
+                "passed": passed,
+                "right": sum(r.passed for r in reports),
+                "tasks": [r.to_json() for r in reports],
+            }
+        )
     else:
         print(f"{exercise.title} (book section {exercise.section})")
         for r in reports:
@@ -494,8 +618,17 @@ def _only(exercise: Any, task: Any) -> Any:
     return dataclasses.replace(exercise, tasks=(task,))
 
 
-COMMANDS = {"check": cmd_check, "list": cmd_list, "show": cmd_show, "run": cmd_run, "validate": cmd_validate,
-            "sweep": cmd_sweep, "bench": cmd_bench, "diagram": cmd_diagram, "view": cmd_view}
+COMMANDS = {
+    "check": cmd_check,
+    "list": cmd_list,
+    "show": cmd_show,
+    "run": cmd_run,
+    "validate": cmd_validate,
+    "sweep": cmd_sweep,
+    "bench": cmd_bench,
+    "diagram": cmd_diagram,
+    "view": cmd_view,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from analytic import gyrocompass as theory
@@ -47,8 +48,13 @@ def _earth_rate(p) -> float:  # noqa: ANN001
     return p.earth_rate_scale * theory.EARTH_RATE
 
 
-def _place_station(spec, latitude: float, earth_rate: float, g: float,  # noqa: ANN001
-                   prefix: str = "") -> None:
+def _place_station(
+    spec: mujoco.MjSpec,
+    latitude: float,
+    earth_rate: float,
+    g: float,
+    prefix: str = "",
+) -> None:
     """Gravity (0, 0, -g sin(lambda)) and the station R = g cos(lambda)/Omega^2 from the
     Earth's axis, axes east-north-up (see :func:`_place_station_only`)."""
     spec.option.gravity = [0.0, 0.0, -g * math.sin(latitude)]
@@ -56,8 +62,13 @@ def _place_station(spec, latitude: float, earth_rate: float, g: float,  # noqa: 
     spec.light("key").pos = [-radius, -3.0, 3.0]
 
 
-def _place_station_only(spec, latitude: float, earth_rate: float, g: float,  # noqa: ANN001
-                        prefix: str = "") -> float:
+def _place_station_only(
+    spec: mujoco.MjSpec,
+    latitude: float,
+    earth_rate: float,
+    g: float,
+    prefix: str = "",
+) -> float:
     """The station of the compass ``prefix`` R = g cos(lambda)/Omega^2 from its Earth's
     axis, axes east-north-up; returns R (m).
 
@@ -83,50 +94,86 @@ def _check_common(p) -> None:  # noqa: ANN001
         raise InputError(
             f"rotor_axial_inertia = {p.rotor_axial_inertia:g} kg m^2 exceeds twice "
             f"rotor_transverse_inertia = {p.rotor_transverse_inertia:g} kg m^2: no rigid "
-            "body has such moments (triangle inequality C <= 2 B for a symmetric rotor)")
+            "body has such moments (triangle inequality C <= 2 B for a symmetric rotor)"
+        )
 
 
 # ---- the gyro held horizontal, free in azimuth --------------------------------------------
 
+
 @dataclass(frozen=True)
 class HorizontalParams:
-    spin: float = param(50.0, unit="rad/s", min=1.0, max=5000.0,
-                        description="absolute spin w3 of the rotor about its axis at the start "
-                                    "(relative spin plus the Earth rate's component on the "
-                                    "axis); H = C w3 stays constant")
-    rotor_axial_inertia: float = param(0.01, unit="kg m^2", min=1e-4, max=10.0,
-                                       description="rotor's moment C about its spin axis")
-    rotor_transverse_inertia: float = param(0.005, unit="kg m^2", min=5e-5, max=10.0,
-                                            description="rotor's moment B about a diameter")
-    gimbal_inertia: float = param(0.01, unit="kg m^2", min=1e-5, max=10.0,
-                                  description="the azimuth gimbal's moment about any axis "
-                                              "through the pivot (isotropic)")
-    latitude: float = param(math.radians(45.0), unit="rad", min=-LATITUDE_LIMIT,
-                            max=LATITUDE_LIMIT,
-                            description="latitude lambda of the station (+-85 deg; none at "
-                                        "the poles)")
-    earth_rate_scale: float = param(7000.0, unit="1", min=100.0, max=20000.0,
-                                    description="Omega / 7.2921e-5 rad/s: how much faster the "
-                                                "model Earth turns than the real one")
-    amplitude: float = param(0.5, unit="rad", min=0.001, max=2.5,
-                             description="initial azimuth phi0 of the spin axis from north, "
-                                         "released at rest relative to the Earth")
+    spin: float = param(
+        50.0,
+        unit="rad/s",
+        min=1.0,
+        max=5000.0,
+        description="absolute spin w3 of the rotor about its axis at the start "
+        "(relative spin plus the Earth rate's component on the "
+        "axis); H = C w3 stays constant",
+    )
+    rotor_axial_inertia: float = param(
+        0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
+    )
+    rotor_transverse_inertia: float = param(
+        0.005, unit="kg m^2", min=5e-5, max=10.0, description="rotor's moment B about a diameter"
+    )
+    gimbal_inertia: float = param(
+        0.01,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the azimuth gimbal's moment about any axis through the pivot (isotropic)",
+    )
+    latitude: float = param(
+        math.radians(45.0),
+        unit="rad",
+        min=-LATITUDE_LIMIT,
+        max=LATITUDE_LIMIT,
+        description="latitude lambda of the station (+-85 deg; none at the poles)",
+    )
+    earth_rate_scale: float = param(
+        7000.0,
+        unit="1",
+        min=100.0,
+        max=20000.0,
+        description="Omega / 7.2921e-5 rad/s: how much faster the "
+        "model Earth turns than the real one",
+    )
+    amplitude: float = param(
+        0.5,
+        unit="rad",
+        min=0.001,
+        max=2.5,
+        description="initial azimuth phi0 of the spin axis from north, "
+        "released at rest relative to the Earth",
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                           description="number of periods simulated")
+    periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated"
+    )
 
 
 def _horizontal_terms(p: HorizontalParams) -> tuple[float, float, float]:
     spin_momentum = p.rotor_axial_inertia * p.spin
     return theory.horizontal_stiffnesses(
-        spin_momentum, p.rotor_transverse_inertia, (p.gimbal_inertia,) * 3, _earth_rate(p),
-        p.latitude)
+        spin_momentum,
+        p.rotor_transverse_inertia,
+        (p.gimbal_inertia,) * 3,
+        _earth_rate(p),
+        p.latitude,
+    )
 
 
 def _horizontal_period(p: HorizontalParams) -> float:
     return theory.horizontal_period(
-        p.rotor_axial_inertia * p.spin, p.rotor_transverse_inertia, (p.gimbal_inertia,) * 3,
-        _earth_rate(p), p.latitude, p.amplitude)
+        p.rotor_axial_inertia * p.spin,
+        p.rotor_transverse_inertia,
+        (p.gimbal_inertia,) * 3,
+        _earth_rate(p),
+        p.latitude,
+        p.amplitude,
+    )
 
 
 def _horizontal_omega(p: HorizontalParams) -> float:
@@ -158,12 +205,24 @@ def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
     phase = SAFETY * rk4_phase_error(_horizontal_omega(p), dt)
     step = 1e-6
     amplitudes = (p.amplitude - step, min(p.amplitude + step, math.pi - 1e-6))
-    periods = [theory.horizontal_period(p.rotor_axial_inertia * p.spin,
-                                        p.rotor_transverse_inertia, (p.gimbal_inertia,) * 3,
-                                        _earth_rate(p), p.latitude, a) for a in amplitudes]
+    periods = [
+        theory.horizontal_period(
+            p.rotor_axial_inertia * p.spin,
+            p.rotor_transverse_inertia,
+            (p.gimbal_inertia,) * 3,
+            _earth_rate(p),
+            p.latitude,
+            a,
+        )
+        for a in amplitudes
+    ]
     slope = (math.log(periods[1]) - math.log(periods[0])) / (amplitudes[1] - amplitudes[0])
-    lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) \
-        * _horizontal_energy_tolerance(p, dt) / SAFETY
+    lost = (
+        (1 - math.cos(p.amplitude))
+        / math.sin(p.amplitude)
+        * _horizontal_energy_tolerance(p, dt)
+        / SAFETY
+    )
     return phase + abs(slope) * lost + FLOOR
 
 
@@ -181,8 +240,19 @@ class HorizontalGyrocompass(System):
     tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
     model_file = "gyrocompass/horizontal.xml"
     Params = HorizontalParams
-    named_elements = ("earth", "earth_spin", "station", "gimbal", "azimuth", "rotor", "spin",
-                      "azimuth_rate", "earth_rate", "rotor_rate", "key")
+    named_elements = (
+        "earth",
+        "earth_spin",
+        "station",
+        "gimbal",
+        "azimuth",
+        "rotor",
+        "spin",
+        "azimuth_rate",
+        "earth_rate",
+        "rotor_rate",
+        "key",
+    )
     #: the 3-D view holds the station (east-north-up, turning with the Earth 27 m from its
     #: axis) fixed: the compass swings about the local meridian instead of orbiting
     view_frame = "station"
@@ -201,31 +271,60 @@ class HorizontalGyrocompass(System):
         "no preferred azimuth (its period grows as 1/sqrt(cos(lambda))); latitudes beyond "
         "+-85 deg are refused. The Earth is a hinge with 1e16 kg m^2 started at Omega; the "
         "gyro's reaction changes Omega by less than 1e-13. Convergence: the period error "
-        "falls as h^4 (RK4).")
+        "falls as h^4 (RK4)."
+    )
     quantities = (
-        Quantity("period", "s", "period of the azimuth swing about the meridian", "relative",
-                 lambda p, dt: _horizontal_period_tolerance(p, dt),
-                 "RK4 frequency error 10 (w h)^4/120 at the swing's fastest phase rate, plus the "
-                 "period shift of the amplitude RK4's energy loss removes"),
-        Quantity("period_over_book", "1",
-                 "T / (2 pi sqrt(I_z/(H Omega cos lambda))): amplitude and Omega^2 effects",
-                 "relative", lambda p, dt: _horizontal_period_tolerance(p, dt),
-                 "as the period: the book's period is a closed form"),
-        Quantity("jacobi_drift", "1",
-                 "max |E_J - E_J0| / (H Omega cos(lambda) (1 - cos phi0)), "
-                 "E_J = I_z phi'^2/2 - K0 cos(phi) - kappa sin^2(phi)/2", "absolute",
-                 lambda p, dt: _horizontal_energy_tolerance(p, dt)
-                 + _earth_rate_change(p, p.rotor_axial_inertia * p.spin) + FLOOR,
-                 "RK4 energy loss N (w h)^6/72 x10, plus the Earth's rate change "
-                 "2 H/(I_E Omega)"),
-        Quantity("spin_momentum_drift", "1", "max |H - H0| / H0, H = C w3 from the rotor's "
-                 "gyro sensor", "absolute",
-                 lambda p, dt: SAFETY * p.rotor_axial_inertia * _earth_rate(p)
-                 * math.cos(p.latitude) * p.amplitude / (p.rotor_axial_inertia * p.spin)
-                 * rk4_phase_error(_horizontal_omega(p), dt) * 2 * math.pi * p.periods
-                 + FLOOR,
-                 "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
-                 "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x10"),
+        Quantity(
+            "period",
+            "s",
+            "period of the azimuth swing about the meridian",
+            "relative",
+            lambda p, dt: _horizontal_period_tolerance(p, dt),
+            "RK4 frequency error 10 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "period shift of the amplitude RK4's energy loss removes",
+        ),
+        Quantity(
+            "period_over_book",
+            "1",
+            "T / (2 pi sqrt(I_z/(H Omega cos lambda))): amplitude and Omega^2 effects",
+            "relative",
+            lambda p, dt: _horizontal_period_tolerance(p, dt),
+            "as the period: the book's period is a closed form",
+        ),
+        Quantity(
+            "jacobi_drift",
+            "1",
+            "max |E_J - E_J0| / (H Omega cos(lambda) (1 - cos phi0)), "
+            "E_J = I_z phi'^2/2 - K0 cos(phi) - kappa sin^2(phi)/2",
+            "absolute",
+            lambda p, dt: (
+                _horizontal_energy_tolerance(p, dt)
+                + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
+                + FLOOR
+            ),
+            "RK4 energy loss N (w h)^6/72 x10, plus the Earth's rate change 2 H/(I_E Omega)",
+        ),
+        Quantity(
+            "spin_momentum_drift",
+            "1",
+            "max |H - H0| / H0, H = C w3 from the rotor's gyro sensor",
+            "absolute",
+            lambda p, dt: (
+                SAFETY
+                * p.rotor_axial_inertia
+                * _earth_rate(p)
+                * math.cos(p.latitude)
+                * p.amplitude
+                / (p.rotor_axial_inertia * p.spin)
+                * rk4_phase_error(_horizontal_omega(p), dt)
+                * 2
+                * math.pi
+                * p.periods
+                + FLOOR
+            ),
+            "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
+            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x10",
+        ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
 
@@ -237,13 +336,17 @@ class HorizontalGyrocompass(System):
                 f"spin = {p.spin:g} rad/s is too low for earth_rate_scale = "
                 f"{p.earth_rate_scale:g}: the Earth rate's couple on the turning rotor "
                 f"(kappa = {kappa:.3g} N m) exceeds the gyroscopic one (H Omega cos(lambda) = "
-                f"{k0:.3g} N m) and the axis does not seek north")
+                f"{k0:.3g} N m) and the axis does not seek north"
+            )
 
     def edit(self, spec, p: HorizontalParams) -> None:  # noqa: ANN001
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
         rotor = spec.body("rotor")
-        rotor.inertia = [p.rotor_transverse_inertia, p.rotor_axial_inertia,
-                         p.rotor_transverse_inertia]
+        rotor.inertia = [
+            p.rotor_transverse_inertia,
+            p.rotor_axial_inertia,
+            p.rotor_transverse_inertia,
+        ]
         spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
         spec.body("earth").inertia = [EARTH_INERTIA] * 3
 
@@ -269,60 +372,107 @@ class HorizontalGyrocompass(System):
         inertia, k0, kappa = _horizontal_terms(p)
         jacobi = theory.horizontal_jacobi(inertia, k0, kappa, phi, rate)
         spin_momentum = p.rotor_axial_inertia * traj.sensor("rotor_rate")[:, 1]
-        book = theory.horizontal_period_gyroscopic(p.rotor_axial_inertia * p.spin, inertia,
-                                                   _earth_rate(p), p.latitude)
+        book = theory.horizontal_period_gyroscopic(
+            p.rotor_axial_inertia * p.spin, inertia, _earth_rate(p), p.latitude
+        )
         return {
             "period": period,
             "period_over_book": period / book,
-            "jacobi_drift": float(np.max(np.abs(jacobi - jacobi[0]))
-                                  / (k0 * (1 - math.cos(p.amplitude)))),
+            "jacobi_drift": float(
+                np.max(np.abs(jacobi - jacobi[0])) / (k0 * (1 - math.cos(p.amplitude)))
+            ),
             "spin_momentum_drift": measure.relative_drift(spin_momentum),
         }
 
     def predict(self, p: HorizontalParams) -> dict[str, float]:
         inertia, _, _ = _horizontal_terms(p)
         period = _horizontal_period(p)
-        book = theory.horizontal_period_gyroscopic(p.rotor_axial_inertia * p.spin, inertia,
-                                                   _earth_rate(p), p.latitude)
-        return {"period": period, "period_over_book": period / book, "jacobi_drift": 0.0,
-                "spin_momentum_drift": 0.0}
+        book = theory.horizontal_period_gyroscopic(
+            p.rotor_axial_inertia * p.spin, inertia, _earth_rate(p), p.latitude
+        )
+        return {
+            "period": period,
+            "period_over_book": period / book,
+            "jacobi_drift": 0.0,
+            "spin_momentum_drift": 0.0,
+        }
 
 
 # ---- the pendulous (gravity-controlled) compass ---------------------------------------------
 
+
 @dataclass(frozen=True)
 class PendulousParams:
-    spin: float = param(60.0, unit="rad/s", min=1.0, max=1000.0,
-                        description="absolute spin w3 of the rotor at the start; H = C w3")
-    rotor_axial_inertia: float = param(0.01, unit="kg m^2", min=1e-4, max=10.0,
-                                       description="rotor's moment C about its spin axis")
-    rotor_transverse_inertia: float = param(0.005, unit="kg m^2", min=5e-5, max=10.0,
-                                            description="rotor's moment B about a diameter")
-    case_mass: float = param(1.0, unit="kg", min=0.01, max=100.0,
-                             description="mass m of the case (rotor's mass is on the pivot)")
-    pendulous_moment: float = param(0.1, unit="kg m", min=1e-4, max=10.0,
-                                    description="m l: case mass times the depth of its centre "
-                                                "of mass below the pivot")
-    case_inertia: float = param(0.005, unit="kg m^2", min=1e-5, max=10.0,
-                                description="the case's moment about any axis through its "
-                                            "own centre of mass (isotropic)")
-    gimbal_inertia: float = param(0.002, unit="kg m^2", min=1e-5, max=10.0,
-                                  description="the azimuth gimbal's moment about any axis "
-                                              "through the pivot (isotropic)")
-    latitude: float = param(math.radians(45.0), unit="rad", min=-LATITUDE_LIMIT,
-                            max=LATITUDE_LIMIT,
-                            description="latitude lambda of the station (+-85 deg)")
-    earth_rate_scale: float = param(2750.0, unit="1", min=100.0, max=20000.0,
-                                    description="Omega / 7.2921e-5 rad/s")
-    amplitude: float = param(0.01, unit="rad", min=1e-4, max=0.1,
-                             description="initial azimuth of the spin axis from its rest, "
-                                         "started on the slow (north-seeking) mode alone")
-    tilt_damping: float = param(0.0, unit="N m s/rad", min=0.0, max=100.0,
-                                description="viscous damping c of the tilt bearing, "
-                                            "torque -c theta'")
+    spin: float = param(
+        60.0,
+        unit="rad/s",
+        min=1.0,
+        max=1000.0,
+        description="absolute spin w3 of the rotor at the start; H = C w3",
+    )
+    rotor_axial_inertia: float = param(
+        0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
+    )
+    rotor_transverse_inertia: float = param(
+        0.005, unit="kg m^2", min=5e-5, max=10.0, description="rotor's moment B about a diameter"
+    )
+    case_mass: float = param(
+        1.0,
+        unit="kg",
+        min=0.01,
+        max=100.0,
+        description="mass m of the case (rotor's mass is on the pivot)",
+    )
+    pendulous_moment: float = param(
+        0.1,
+        unit="kg m",
+        min=1e-4,
+        max=10.0,
+        description="m l: case mass times the depth of its centre of mass below the pivot",
+    )
+    case_inertia: float = param(
+        0.005,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the case's moment about any axis through its own centre of mass (isotropic)",
+    )
+    gimbal_inertia: float = param(
+        0.002,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the azimuth gimbal's moment about any axis through the pivot (isotropic)",
+    )
+    latitude: float = param(
+        math.radians(45.0),
+        unit="rad",
+        min=-LATITUDE_LIMIT,
+        max=LATITUDE_LIMIT,
+        description="latitude lambda of the station (+-85 deg)",
+    )
+    earth_rate_scale: float = param(
+        2750.0, unit="1", min=100.0, max=20000.0, description="Omega / 7.2921e-5 rad/s"
+    )
+    amplitude: float = param(
+        0.01,
+        unit="rad",
+        min=1e-4,
+        max=0.1,
+        description="initial azimuth of the spin axis from its rest, "
+        "started on the slow (north-seeking) mode alone",
+    )
+    tilt_damping: float = param(
+        0.0,
+        unit="N m s/rad",
+        min=0.0,
+        max=100.0,
+        description="viscous damping c of the tilt bearing, torque -c theta'",
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    periods: float = param(1.5, unit="1", min=1.0, max=20.0,
-                           description="number of slow periods simulated")
+    periods: float = param(
+        1.5, unit="1", min=1.0, max=20.0, description="number of slow periods simulated"
+    )
 
 
 #: the largest rest tilt of the axis (rad) the pendulous labs accept: beyond it the compass
@@ -345,8 +495,13 @@ def _compass(p: PendulousParams) -> theory.PendulousCompass:
     return theory.PendulousCompass(
         spin_momentum=p.rotor_axial_inertia * p.spin,
         case_inertias=(swing, swing + b, p.case_inertia + b),
-        gimbal_inertias=(p.gimbal_inertia,) * 3, pendulous_moment=p.pendulous_moment,
-        g=p.g, earth_rate=_earth_rate(p), latitude=p.latitude, tilt_damping=p.tilt_damping)
+        gimbal_inertias=(p.gimbal_inertia,) * 3,
+        pendulous_moment=p.pendulous_moment,
+        g=p.g,
+        earth_rate=_earth_rate(p),
+        latitude=p.latitude,
+        tilt_damping=p.tilt_damping,
+    )
 
 
 #: the largest damping ratio of the nutation the labs accept: the nutation case measures
@@ -357,21 +512,23 @@ MAX_NUTATION_DAMPING = 0.4
 def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
     values, _ = _compass(p).modes()
     if values.size < 2:
-        raise InputError(f"tilt_damping = {p.tilt_damping:g} N m s/rad overdamps the "
-                         "nutation: lower it")
+        raise InputError(
+            f"tilt_damping = {p.tilt_damping:g} N m s/rad overdamps the nutation: lower it"
+        )
     fast = complex(values[1])
     if -fast.real / abs(fast) > MAX_NUTATION_DAMPING:
         raise InputError(
             f"tilt_damping = {p.tilt_damping:g} N m s/rad damps the nutation with a ratio of "
             f"{-fast.real / abs(fast):.2f} (at most {MAX_NUTATION_DAMPING}): it dies out "
-            "before its period can be measured; lower it")
+            "before its period can be measured; lower it"
+        )
     return complex(values[0]), fast
 
 
 def _book_period(p: PendulousParams) -> float:
-    return theory.pendulous_period_gyroscopic(p.rotor_axial_inertia * p.spin,
-                                              p.pendulous_moment, p.g, _earth_rate(p),
-                                              p.latitude)
+    return theory.pendulous_period_gyroscopic(
+        p.rotor_axial_inertia * p.spin, p.pendulous_moment, p.g, _earth_rate(p), p.latitude
+    )
 
 
 def _correction_size(p: PendulousParams) -> float:
@@ -424,8 +581,9 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     """RK4's phase error at the slow frequency (x10), plus :func:`_amplitude_term` and
     :func:`_position_roundoff`."""
     slow, _ = _pendulous_modes(p)
-    return (SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p)
-            + _position_roundoff(p) + FLOOR)
+    return (
+        SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p) + _position_roundoff(p) + FLOOR
+    )
 
 
 def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
@@ -440,8 +598,9 @@ def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
 FIT_SAMPLES = 1200
 
 
-def _damped_sinusoid_fit(t: np.ndarray, x: np.ndarray, rate: np.ndarray, *,
-                         harmonics: int = 3, trend: int = 0) -> dict[str, float]:
+def _damped_sinusoid_fit(
+    t: np.ndarray, x: np.ndarray, rate: np.ndarray, *, harmonics: int = 3, trend: int = 0
+) -> dict[str, float]:
     """Fit x(t) = c + d exp(-2 sigma t) + sum_{n=1..3} exp(-n sigma t)(a_n cos(n w t)
     + b_n sin(n w t)) to the samples, by nonlinear least squares in (sigma, w), the rest
     solved linearly.
@@ -488,8 +647,9 @@ def _damped_sinusoid_fit(t: np.ndarray, x: np.ndarray, rate: np.ndarray, *,
         coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
         return design @ coefficients - x
 
-    fit = optimize.least_squares(residual, np.array([sigma, omega]), x_scale="jac",
-                                 xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    fit = optimize.least_squares(
+        residual, np.array([sigma, omega]), x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+    )
     coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
 
@@ -504,8 +664,8 @@ def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
     h = float(t[1] - t[0])
     stride = max(1, int(round(0.8 / (omega_guess * h))))
     rows = x.size - 2 * stride
-    design = np.stack([x[stride:stride + rows], x[:rows], np.ones(rows)], axis=1)
-    (a1, a2, _), *_ = np.linalg.lstsq(design, x[2 * stride:], rcond=None)
+    design = np.stack([x[stride : stride + rows], x[:rows], np.ones(rows)], axis=1)
+    (a1, a2, _), *_ = np.linalg.lstsq(design, x[2 * stride :], rcond=None)
     roots = np.roots([1.0, -a1, -a2])
     root = roots[np.argmax(roots.imag)]
     return complex(np.log(root) / (stride * h))
@@ -523,15 +683,22 @@ def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> flo
     return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
 
 
-def _edit_compass(spec, p: PendulousParams, prefix: str = "",  # noqa: ANN001
-                  gravity_fraction: float = 1.0) -> None:
+def _edit_compass(
+    spec: mujoco.MjSpec,
+    p: PendulousParams,
+    prefix: str = "",
+    gravity_fraction: float = 1.0,
+) -> None:
     """Masses, moments and damping of the compass ``prefix`` through the spec.
 
     ``gravity_fraction`` < 1 scales the gravity its moving bodies feel (MuJoCo's gravcomp,
     a passive force at each body's centre of mass, evaluated at every RK4 stage), for
     compasses that share one model's gravity but not its g (the scaled models)."""
-    spec.body(prefix + "rotor").inertia = [p.rotor_transverse_inertia, p.rotor_axial_inertia,
-                                           p.rotor_transverse_inertia]
+    spec.body(prefix + "rotor").inertia = [
+        p.rotor_transverse_inertia,
+        p.rotor_axial_inertia,
+        p.rotor_transverse_inertia,
+    ]
     case = spec.body(prefix + "case")
     case.mass = p.case_mass
     case.ipos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
@@ -543,8 +710,13 @@ def _edit_compass(spec, p: PendulousParams, prefix: str = "",  # noqa: ANN001
         spec.body(prefix + name).gravcomp = 1.0 - gravity_fraction
 
 
-def _write_mode(data, p: PendulousParams, mode: int, amplitude: float,  # noqa: ANN001
-                prefix: str = "") -> None:
+def _write_mode(
+    data: mujoco.MjData,
+    p: PendulousParams,
+    mode: int,
+    amplitude: float,
+    prefix: str = "",
+) -> None:
     """Start the compass ``prefix`` on its linear mode ``mode`` alone (0 slow, 1 nutation):
     the rest plus the real part of the mode, scaled so that its azimuth (slow) or its tilt
     (nutation) is ``amplitude``; the rotor's absolute spin is p.spin."""
@@ -561,8 +733,9 @@ def _write_mode(data, p: PendulousParams, mode: int, amplitude: float,  # noqa: 
     data.joint(prefix + "tilt").qpos = theta
     data.joint(prefix + "tilt").qvel = theta_rate
     # absolute spin = relative spin + the case's absolute rate about the spin axis
-    along_axis = (omega * c * math.cos(phi) * math.cos(theta)
-                  + (omega * s + phi_rate) * math.sin(theta))
+    along_axis = omega * c * math.cos(phi) * math.cos(theta) + (omega * s + phi_rate) * math.sin(
+        theta
+    )
     data.joint(prefix + "spin").qvel = p.spin - along_axis
 
 
@@ -572,9 +745,22 @@ class _PendulousBase(System):
 
     section = "7.14"
     model_file = "gyrocompass/pendulous.xml"
-    named_elements = ("earth", "earth_spin", "station", "gimbal", "azimuth", "case", "tilt",
-                      "rotor", "spin", "azimuth_rate", "tilt_rate", "earth_rate",
-                      "rotor_rate", "key")
+    named_elements = (
+        "earth",
+        "earth_spin",
+        "station",
+        "gimbal",
+        "azimuth",
+        "case",
+        "tilt",
+        "rotor",
+        "spin",
+        "azimuth_rate",
+        "tilt_rate",
+        "earth_rate",
+        "rotor_rate",
+        "key",
+    )
     #: the view holds the station fixed (2.8 km from the Earth's axis at the defaults)
     view_frame = "station"
 
@@ -582,8 +768,10 @@ class _PendulousBase(System):
         _check_common(p)
         depth = p.pendulous_moment / p.case_mass
         if depth > 1.0:
-            raise InputError(f"pendulous_moment / case_mass = {depth:g} m: the case's centre "
-                             "would hang more than 1 m below the pivot")
+            raise InputError(
+                f"pendulous_moment / case_mass = {depth:g} m: the case's centre "
+                "would hang more than 1 m below the pivot"
+            )
         compass = _compass(p)
         _, tilt = compass.equilibrium()
         if abs(tilt) > MAX_REST_TILT:
@@ -592,13 +780,15 @@ class _PendulousBase(System):
                 f"{p.pendulous_moment:g} kg m at this Earth rate: the pendulum holds the axis "
                 f"at a tilt of {math.degrees(tilt):.0f} deg (at most "
                 f"{math.degrees(MAX_REST_TILT):.0f}), H Omega sin(lambda)/(m g l) is not "
-                "small: raise pendulous_moment or lower spin or earth_rate_scale")
+                "small: raise pendulous_moment or lower spin or earth_rate_scale"
+            )
         mass, gyro, stiffness = compass.linearized()
         if np.any(np.linalg.eigvalsh(stiffness) <= 0):
             raise InputError(
                 f"spin = {p.spin:g} rad/s is too low for earth_rate_scale = "
                 f"{p.earth_rate_scale:g} and pendulous_moment = {p.pendulous_moment:g} kg m: "
-                "the compass has no stable rest on the meridian")
+                "the compass has no stable rest on the meridian"
+            )
         _pendulous_modes(p)
 
     def edit(self, spec, p: PendulousParams) -> None:  # noqa: ANN001
@@ -607,14 +797,15 @@ class _PendulousBase(System):
 
     def timestep(self, p: PendulousParams) -> float:
         slow, fast = _pendulous_modes(p)
-        return min(2 * math.pi / abs(fast) / STEPS_PER_NUTATION,
-                   2 * math.pi / abs(slow) / STEPS_PER_PERIOD)
+        return min(
+            2 * math.pi / abs(fast) / STEPS_PER_NUTATION, 2 * math.pi / abs(slow) / STEPS_PER_PERIOD
+        )
 
     def duration(self, p: PendulousParams) -> float:
         slow, _ = _pendulous_modes(p)
         return p.periods * 2 * math.pi / slow.imag
 
-    def initial_states(self, data, p: PendulousParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data, p: PendulousParams):  # noqa: ANN001
         _write_mode(data, p, 0, p.amplitude)
         yield
         _write_mode(data, p, 1, NUTATION_AMPLITUDE)
@@ -630,12 +821,12 @@ class _PendulousBase(System):
         # predicted period only sizes the window and Prony's stride
         _, fast_mode = _pendulous_modes(p)
         nutation_period = 2 * math.pi / fast_mode.imag
-        span = max(min(NUTATION_WINDOW * nutation_period,
-                       NUTATION_DECAYS / max(-fast_mode.real, 1e-300)),
-                   3 * nutation_period)
+        span = max(
+            min(NUTATION_WINDOW * nutation_period, NUTATION_DECAYS / max(-fast_mode.real, 1e-300)),
+            3 * nutation_period,
+        )
         window = fast.time <= fast.time[0] + span
-        nutation = _prony_mode(fast.time[window], fast.sensor("tilt")[window],
-                               fast_mode.imag)
+        nutation = _prony_mode(fast.time[window], fast.sensor("tilt")[window], fast_mode.imag)
         spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
         period = 2 * math.pi / azimuth["omega"]
         return {
@@ -670,8 +861,7 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     second (x10)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
-    return (SAFETY * (magnitude * dt) ** 6 / 144 / dt
-            + magnitude * _pendulous_tolerance_slow(p, dt))
+    return SAFETY * (magnitude * dt) ** 6 / 144 / dt + magnitude * _pendulous_tolerance_slow(p, dt)
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
@@ -683,32 +873,76 @@ def _settled_tolerance(p: PendulousParams, dt: float) -> float:
 
 
 PENDULOUS_QUANTITIES = (
-    Quantity("period", "s", "period of the slow north-seeking swing (damped, if damped)",
-             "relative", lambda p, dt: _pendulous_tolerance_slow(p, dt),
-             "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the size of the "
-             "corrections times the amplitude shift phi0^2/16 the prediction applies"),
-    Quantity("period_over_book", "1", "T / 2 pi sqrt(H/(m g l Omega cos lambda))", "relative",
-             lambda p, dt: _pendulous_tolerance_slow(p, dt),
-             "as the period: the book's period is a closed form"),
-    Quantity("nutation_period", "s", "period of the fast (nutation) mode, second case",
-             "relative", lambda p, dt: _pendulous_tolerance_fast(p, dt),
-             "RK4 phase error 10 (w h)^4/120 at the nutation frequency"),
-    Quantity("decay_rate", "1/s", "sigma of the slow mode, amplitude ~ exp(-sigma t)",
-             "absolute", lambda p, dt: _decay_tolerance(p, dt),
-             "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
-             "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x10"),
-    Quantity("settled_azimuth", "rad", "azimuth the axis settles on (the fit's centre)",
-             "absolute", lambda p, dt: _settled_tolerance(p, dt),
-             "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
-             "corrections to the gyroscopic limit"),
-    Quantity("settled_tilt", "rad", "tilt the axis settles on (the fit's centre)",
-             "absolute", lambda p, dt: _settled_tolerance(p, dt),
-             "as the settled azimuth"),
-    Quantity("spin_momentum_drift", "1", "max |H - H0| / H0 from the rotor's gyro sensor",
-             "absolute", lambda p, dt: SAFETY * _earth_rate(p) * p.amplitude
-             * _pendulous_tolerance_slow(p, dt) * 2 * math.pi * p.periods / p.spin + FLOOR,
-             "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-             "C Omega sin(phi) dphi, x10"),
+    Quantity(
+        "period",
+        "s",
+        "period of the slow north-seeking swing (damped, if damped)",
+        "relative",
+        lambda p, dt: _pendulous_tolerance_slow(p, dt),
+        "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the size of the "
+        "corrections times the amplitude shift phi0^2/16 the prediction applies",
+    ),
+    Quantity(
+        "period_over_book",
+        "1",
+        "T / 2 pi sqrt(H/(m g l Omega cos lambda))",
+        "relative",
+        lambda p, dt: _pendulous_tolerance_slow(p, dt),
+        "as the period: the book's period is a closed form",
+    ),
+    Quantity(
+        "nutation_period",
+        "s",
+        "period of the fast (nutation) mode, second case",
+        "relative",
+        lambda p, dt: _pendulous_tolerance_fast(p, dt),
+        "RK4 phase error 10 (w h)^4/120 at the nutation frequency",
+    ),
+    Quantity(
+        "decay_rate",
+        "1/s",
+        "sigma of the slow mode, amplitude ~ exp(-sigma t)",
+        "absolute",
+        lambda p, dt: _decay_tolerance(p, dt),
+        "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
+        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x10",
+    ),
+    Quantity(
+        "settled_azimuth",
+        "rad",
+        "azimuth the axis settles on (the fit's centre)",
+        "absolute",
+        lambda p, dt: _settled_tolerance(p, dt),
+        "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
+        "corrections to the gyroscopic limit",
+    ),
+    Quantity(
+        "settled_tilt",
+        "rad",
+        "tilt the axis settles on (the fit's centre)",
+        "absolute",
+        lambda p, dt: _settled_tolerance(p, dt),
+        "as the settled azimuth",
+    ),
+    Quantity(
+        "spin_momentum_drift",
+        "1",
+        "max |H - H0| / H0 from the rotor's gyro sensor",
+        "absolute",
+        lambda p, dt: (
+            SAFETY
+            * _earth_rate(p)
+            * p.amplitude
+            * _pendulous_tolerance_slow(p, dt)
+            * 2
+            * math.pi
+            * p.periods
+            / p.spin
+            + FLOOR
+        ),
+        "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
+        "C Omega sin(phi) dphi, x10",
+    ),
 )
 
 
@@ -719,8 +953,7 @@ class PendulousGyrocompass(_PendulousBase):
     tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
     Params = PendulousParams
     quantities = PENDULOUS_QUANTITIES
-    convergence = Convergence("nutation_period", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=4.0)
+    convergence = Convergence("nutation_period", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
     notes = (
         "The spin axis is free in azimuth and tilt, the case hangs below the pivot. When the "
         "axis points east of north the Earth's turning raises its north end; the pendulum's "
@@ -738,19 +971,30 @@ class PendulousGyrocompass(_PendulousBase):
         "the fast nutation mode, frequency about H/sqrt(J2 M_phi), which sets the timestep; "
         "the convergence study follows its period (order 4; the slow period's RK4 error is "
         "below 1e-10 at that step). At the poles the horizontal Earth rate vanishes and the "
-        "compass has no north; the period grows as 1/sqrt(cos(lambda)).")
+        "compass has no north; the period grows as 1/sqrt(cos(lambda))."
+    )
 
 
 @dataclass(frozen=True)
 class DampedParams(PendulousParams):
-    tilt_damping: float = param(0.15, unit="N m s/rad", min=0.0, max=100.0,
-                                description="viscous damping c of the tilt bearing, "
-                                            "torque -c theta'")
-    amplitude: float = param(0.01, unit="rad", min=1e-4, max=0.1,
-                             description="initial azimuth of the spin axis from its rest, "
-                                         "started on the slow mode alone")
-    periods: float = param(1.5, unit="1", min=1.0, max=20.0,
-                           description="number of slow periods simulated")
+    tilt_damping: float = param(
+        0.15,
+        unit="N m s/rad",
+        min=0.0,
+        max=100.0,
+        description="viscous damping c of the tilt bearing, torque -c theta'",
+    )
+    amplitude: float = param(
+        0.01,
+        unit="rad",
+        min=1e-4,
+        max=0.1,
+        description="initial azimuth of the spin axis from its rest, "
+        "started on the slow mode alone",
+    )
+    periods: float = param(
+        1.5, unit="1", min=1.0, max=20.0, description="number of slow periods simulated"
+    )
 
 
 @register
@@ -760,8 +1004,7 @@ class DampedGyrocompass(_PendulousBase):
     tags = ("gyroscope", "core", "damped", "rigid body", "rotating frame")
     Params = DampedParams
     quantities = PENDULOUS_QUANTITIES
-    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     notes = (
         "Viscous damping on the tilt bearing, torque -c theta', damps the north-seeking "
         "swing (gyroscopic limit: phi'' + (c Omega cos(lambda)/H) phi' + w^2 phi = 0) and "
@@ -780,7 +1023,8 @@ class DampedGyrocompass(_PendulousBase):
         "RK4's error has a (lambda h)^5 term beside the (lambda h)^4 one, which at "
         "c = 0.3 lifted the fitted slope to 4.27; and below 1/4 of the default step the "
         "nutation's 2e-6 rad amplitude meets the positions' roundoff (eps R/l, R = 173 m) "
-        "at about 3e-8.")
+        "at about 3e-8."
+    )
 
 
 # ---- scaled models of a full-scale compass (theory of models, 1.8) ------------------------
@@ -795,32 +1039,66 @@ SCALED_NUTATION_STEP = 1.5
 
 @dataclass(frozen=True)
 class ScaledParams:
-    spin: float = param(2000.0, unit="rad/s", min=100.0, max=5000.0,
-                        description="the prototype rotor's absolute spin w3; H = C w3")
-    rotor_axial_inertia: float = param(0.01, unit="kg m^2", min=1e-4, max=10.0,
-                                       description="rotor's moment C about its spin axis")
-    rotor_transverse_inertia: float = param(0.005, unit="kg m^2", min=5e-5, max=10.0,
-                                            description="rotor's moment B about a diameter")
+    spin: float = param(
+        2000.0,
+        unit="rad/s",
+        min=100.0,
+        max=5000.0,
+        description="the prototype rotor's absolute spin w3; H = C w3",
+    )
+    rotor_axial_inertia: float = param(
+        0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
+    )
+    rotor_transverse_inertia: float = param(
+        0.005, unit="kg m^2", min=5e-5, max=10.0, description="rotor's moment B about a diameter"
+    )
     case_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="case mass m")
-    pendulous_moment: float = param(0.06, unit="kg m", min=1e-4, max=10.0,
-                                    description="m l of the prototype (kg m)")
-    case_inertia: float = param(0.005, unit="kg m^2", min=1e-5, max=10.0,
-                                description="the case's moment about its centre of mass")
-    gimbal_inertia: float = param(0.002, unit="kg m^2", min=1e-5, max=10.0,
-                                  description="the azimuth gimbal's moment (isotropic)")
-    latitude: float = param(math.radians(45.0), unit="rad", min=-LATITUDE_LIMIT,
-                            max=LATITUDE_LIMIT, description="latitude lambda (+-85 deg)")
-    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0,
-                     description="the prototype's gravity g")
-    earth_rate_scale: float = param(6400.0, unit="1", min=200.0, max=20000.0,
-                                    description="n: the fastest model's Earth rate over the "
-                                                "real one (the others run at n/2 and n/4); "
-                                                "each model's gravity is g n_k")
-    amplitude: float = param(0.01, unit="rad", min=1e-3, max=0.05,
-                             description="initial azimuth of each model's axis from its rest, "
-                                         "on the slow mode alone")
-    periods: float = param(1.2, unit="1", min=1.0, max=10.0,
-                           description="slow periods of the slowest model simulated")
+    pendulous_moment: float = param(
+        0.06, unit="kg m", min=1e-4, max=10.0, description="m l of the prototype (kg m)"
+    )
+    case_inertia: float = param(
+        0.005,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the case's moment about its centre of mass",
+    )
+    gimbal_inertia: float = param(
+        0.002,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the azimuth gimbal's moment (isotropic)",
+    )
+    latitude: float = param(
+        math.radians(45.0),
+        unit="rad",
+        min=-LATITUDE_LIMIT,
+        max=LATITUDE_LIMIT,
+        description="latitude lambda (+-85 deg)",
+    )
+    g: float = param(
+        9.81, unit="m/s^2", min=0.1, max=100.0, description="the prototype's gravity g"
+    )
+    earth_rate_scale: float = param(
+        6400.0,
+        unit="1",
+        min=200.0,
+        max=20000.0,
+        description="n: the fastest model's Earth rate over the "
+        "real one (the others run at n/2 and n/4); "
+        "each model's gravity is g n_k",
+    )
+    amplitude: float = param(
+        0.01,
+        unit="rad",
+        min=1e-3,
+        max=0.05,
+        description="initial azimuth of each model's axis from its rest, on the slow mode alone",
+    )
+    periods: float = param(
+        1.2, unit="1", min=1.0, max=10.0, description="slow periods of the slowest model simulated"
+    )
 
 
 def _prototype(p: ScaledParams) -> PendulousParams:
@@ -831,11 +1109,20 @@ def _prototype(p: ScaledParams) -> PendulousParams:
 def _copy(p: ScaledParams, scale: float) -> PendulousParams:
     """A scaled model: Earth rate x scale, gravity x scale, rotor and case unchanged."""
     return PendulousParams(
-        spin=p.spin, rotor_axial_inertia=p.rotor_axial_inertia,
-        rotor_transverse_inertia=p.rotor_transverse_inertia, case_mass=p.case_mass,
-        pendulous_moment=p.pendulous_moment, case_inertia=p.case_inertia,
-        gimbal_inertia=p.gimbal_inertia, latitude=p.latitude, earth_rate_scale=scale,
-        amplitude=p.amplitude, tilt_damping=0.0, g=p.g * scale, periods=p.periods)
+        spin=p.spin,
+        rotor_axial_inertia=p.rotor_axial_inertia,
+        rotor_transverse_inertia=p.rotor_transverse_inertia,
+        case_mass=p.case_mass,
+        pendulous_moment=p.pendulous_moment,
+        case_inertia=p.case_inertia,
+        gimbal_inertia=p.gimbal_inertia,
+        latitude=p.latitude,
+        earth_rate_scale=scale,
+        amplitude=p.amplitude,
+        tilt_damping=0.0,
+        g=p.g * scale,
+        periods=p.periods,
+    )
 
 
 def _copies(p: ScaledParams) -> list[tuple[str, PendulousParams]]:
@@ -844,8 +1131,13 @@ def _copies(p: ScaledParams) -> list[tuple[str, PendulousParams]]:
 
 def _model_law(q: PendulousParams) -> float:
     """sqrt(m g l Omega cos(lambda) / H) (1/s): Pi_T = T x this (1.8)."""
-    return math.sqrt(q.pendulous_moment * q.g * _earth_rate(q) * math.cos(q.latitude)
-                     / (q.rotor_axial_inertia * q.spin))
+    return math.sqrt(
+        q.pendulous_moment
+        * q.g
+        * _earth_rate(q)
+        * math.cos(q.latitude)
+        / (q.rotor_axial_inertia * q.spin)
+    )
 
 
 def _exact_period(q: PendulousParams) -> float:
@@ -874,10 +1166,23 @@ class ScaledGyrocompass(System):
     tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")
     model_file = "gyrocompass/scaled.xml"
     Params = ScaledParams
-    named_elements = tuple(prefix + name for prefix, _ in SCALED_COPIES
-                           for name in ("earth", "earth_spin", "station", "gimbal", "azimuth",
-                                        "case", "tilt", "rotor", "spin", "azimuth_rate",
-                                        "pendulum")) + ("key",)
+    named_elements = tuple(
+        prefix + name
+        for prefix, _ in SCALED_COPIES
+        for name in (
+            "earth",
+            "earth_spin",
+            "station",
+            "gimbal",
+            "azimuth",
+            "case",
+            "tilt",
+            "rotor",
+            "spin",
+            "azimuth_rate",
+            "pendulum",
+        )
+    ) + ("key",)
     #: the view holds the fastest model's station fixed; the slower models' stations turn
     #: with their own Earths, up to 8e5 m away, out of the picture
     view_frame = SCALED_COPIES[0][0] + "station"
@@ -896,28 +1201,58 @@ class ScaledGyrocompass(System):
         "period over the book's), the three agree to 1e-8 and give the full-scale period. "
         "Read with the book's model law alone, the fastest model's period maps to a "
         "full-scale period 5 % long; the convergence study halves n and shows that "
-        "error falling as n^1 (order 1): the distortion is first order in Omega/s.")
-    quantities = (
-        Quantity("full_scale_period", "s", "the prototype's period from the models' corrected "
-                 "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
-                 "relative", lambda p, dt: _scaled_tolerance(p, dt),
-                 "the largest of the models' period tolerances (RK4 phase x10, amplitude)"),
-        Quantity("dimensionless_period", "1", "mean corrected Pi_T of the models", "relative",
-                 lambda p, dt: _scaled_tolerance(p, dt), "as the full-scale period"),
-        Quantity("corrected_spread", "1", "(max - min)/mean of the corrected Pi_T", "absolute",
-                 lambda p, dt: 2 * _scaled_tolerance(p, dt),
-                 "two periods' tolerances (the largest and the smallest may err oppositely)"),
-        Quantity("raw_spread", "1", "(max - min)/mean of the raw Pi_T: the distortion",
-                 "absolute", lambda p, dt: 2 * _scaled_tolerance(p, dt),
-                 "two periods' tolerances"),
-        Quantity("raw_full_scale_period", "s", "the full-scale period read from the fastest "
-                 "model with the book's model law alone", "relative",
-                 lambda p, dt: _raw_tolerance(p, dt),
-                 "the fastest model's distortion from the linearization, plus the period "
-                 "tolerance: this reading is expected to be off by that much"),
+        "error falling as n^1 (order 1): the distortion is first order in Omega/s."
     )
-    convergence = Convergence("raw_full_scale_period", factors=(1.0, 0.5, 0.25),
-                              expected_order=1.0, parameter="earth_rate_scale")
+    quantities = (
+        Quantity(
+            "full_scale_period",
+            "s",
+            "the prototype's period from the models' corrected "
+            "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
+            "relative",
+            lambda p, dt: _scaled_tolerance(p, dt),
+            "the largest of the models' period tolerances (RK4 phase x10, amplitude)",
+        ),
+        Quantity(
+            "dimensionless_period",
+            "1",
+            "mean corrected Pi_T of the models",
+            "relative",
+            lambda p, dt: _scaled_tolerance(p, dt),
+            "as the full-scale period",
+        ),
+        Quantity(
+            "corrected_spread",
+            "1",
+            "(max - min)/mean of the corrected Pi_T",
+            "absolute",
+            lambda p, dt: 2 * _scaled_tolerance(p, dt),
+            "two periods' tolerances (the largest and the smallest may err oppositely)",
+        ),
+        Quantity(
+            "raw_spread",
+            "1",
+            "(max - min)/mean of the raw Pi_T: the distortion",
+            "absolute",
+            lambda p, dt: 2 * _scaled_tolerance(p, dt),
+            "two periods' tolerances",
+        ),
+        Quantity(
+            "raw_full_scale_period",
+            "s",
+            "the full-scale period read from the fastest model with the book's model law alone",
+            "relative",
+            lambda p, dt: _raw_tolerance(p, dt),
+            "the fastest model's distortion from the linearization, plus the period "
+            "tolerance: this reading is expected to be off by that much",
+        ),
+    )
+    convergence = Convergence(
+        "raw_full_scale_period",
+        factors=(1.0, 0.5, 0.25),
+        expected_order=1.0,
+        parameter="earth_rate_scale",
+    )
 
     def check(self, p: ScaledParams) -> None:
         for _, q in _copies(p) + [("", _prototype(p))]:
@@ -926,7 +1261,8 @@ class ScaledGyrocompass(System):
             if np.any(np.linalg.eigvalsh(stiffness) <= 0):
                 raise InputError(
                     f"earth_rate_scale = {p.earth_rate_scale:g} is too large for spin = "
-                    f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian")
+                    f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian"
+                )
 
     def edit(self, spec, p: ScaledParams) -> None:  # noqa: ANN001
         copies = _copies(p)
@@ -976,14 +1312,19 @@ class ScaledGyrocompass(System):
         traj = trajectories[0]
         periods = []
         for prefix, _ in SCALED_COPIES:
-            fit = _damped_sinusoid_fit(traj.time, traj.sensor(prefix + "azimuth"),
-                                       traj.sensor(prefix + "azimuth_rate"))
+            fit = _damped_sinusoid_fit(
+                traj.time, traj.sensor(prefix + "azimuth"), traj.sensor(prefix + "azimuth_rate")
+            )
             periods.append(2 * math.pi / fit["omega"])
         return self._readings(p, periods)
 
     def predict(self, p: ScaledParams) -> dict[str, float]:
         prototype = _compass(_prototype(p))
         readings = self._readings(p, [_exact_period(q) for _, q in _copies(p)])
-        return {**readings, "full_scale_period": prototype.slow_period(),
-                "dimensionless_period": prototype.slow_period() * _model_law(_prototype(p)),
-                "corrected_spread": 0.0, "raw_full_scale_period": prototype.slow_period()}
+        return {
+            **readings,
+            "full_scale_period": prototype.slow_period(),
+            "dimensionless_period": prototype.slow_period() * _model_law(_prototype(p)),
+            "corrected_spread": 0.0,
+            "raw_full_scale_period": prototype.slow_period(),
+        }

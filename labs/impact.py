@@ -63,15 +63,28 @@ MIN_STEPS_PER_CONTACT = 30
 
 @dataclass(frozen=True)
 class ContactParams:
-    restitution: float = param(0.7, unit="1", min=0.05, max=1.0,
-                               description="coefficient of restitution e asked of the contact "
-                                           "(solref is computed from it)")
-    contact_time: float = param(0.01, unit="s", min=1e-3, max=0.05,
-                                description="undamped half period t_c = pi/sqrt(k) of the "
-                                            "contact spring (k per unit mass)")
-    steps_per_contact: float = param(96.0, unit="1", min=1.0, max=2000.0,
-                                     description="timesteps per t_c (at least 30: a shorter "
-                                                 "contact is not resolved)")
+    restitution: float = param(
+        0.7,
+        unit="1",
+        min=0.05,
+        max=1.0,
+        description="coefficient of restitution e asked of the contact "
+        "(solref is computed from it)",
+    )
+    contact_time: float = param(
+        0.01,
+        unit="s",
+        min=1e-3,
+        max=0.05,
+        description="undamped half period t_c = pi/sqrt(k) of the contact spring (k per unit mass)",
+    )
+    steps_per_contact: float = param(
+        96.0,
+        unit="1",
+        min=1.0,
+        max=2000.0,
+        description="timesteps per t_c (at least 30: a shorter contact is not resolved)",
+    )
 
 
 def check_contact(p: ContactParams) -> None:
@@ -81,7 +94,8 @@ def check_contact(p: ContactParams) -> None:
             f"steps_per_contact = {p.steps_per_contact:g}: a contact of t_c = pi/sqrt(k) = "
             f"{p.contact_time:g} s needs at least {MIN_STEPS_PER_CONTACT} timesteps "
             f"(dt <= {p.contact_time / MIN_STEPS_PER_CONTACT:.3g} s); fewer and the contact "
-            "is unresolved: restitution errs by percents and a stiff contact gains energy")
+            "is unresolved: restitution errs by percents and a stiff contact gains energy"
+        )
 
 
 def check_depth(depth: float, limit: float, what: str) -> None:
@@ -92,7 +106,8 @@ def check_depth(depth: float, limit: float, what: str) -> None:
         raise InputError(
             f"contact_time / speed: the {what} would overlap by {1000 * depth:.3g} mm, more "
             f"than {1000 * limit:.3g} mm (half the radii it may use); lower contact_time "
-            "(a stiffer contact) or the impact speed")
+            "(a stiffer contact) or the impact speed"
+        )
 
 
 def solref(p: ContactParams) -> tuple[float, float]:
@@ -163,13 +178,19 @@ def _aligned(force_time: float, dt: float) -> bool:
 
 # ---- bouncing ball -----------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class BallParams(ContactParams):
-    impact_speed: float = param(2.0, unit="m/s", min=0.2, max=10.0,
-                                description="speed v0 at the first touch-down (a drop from "
-                                            "h0 = v0^2 / (2 g))")
-    bounces: float = param(4.0, unit="1", min=2.0, max=8.0,
-                           description="number of bounces followed")
+    impact_speed: float = param(
+        2.0,
+        unit="m/s",
+        min=0.2,
+        max=10.0,
+        description="speed v0 at the first touch-down (a drop from h0 = v0^2 / (2 g))",
+    )
+    bounces: float = param(
+        4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed"
+    )
     g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
 
 
@@ -188,8 +209,9 @@ def _ball_sequence(p: BallParams, speed: float) -> theory.BounceSequence:
 
 def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
     k, b = stiffness_damping(p)
-    return theory.contact_response(speed, k, b, impedance=IMPEDANCE, load=p.g,
-                                   start_depth=-START_OVERLAP)
+    return theory.contact_response(
+        speed, k, b, impedance=IMPEDANCE, load=p.g, start_depth=-START_OVERLAP
+    )
 
 
 def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
@@ -208,8 +230,9 @@ def _ball_sequence_tolerance(p: BallParams, dt: float) -> float:
     seq = _ball_sequence(p, p.impact_speed)
     total = _ball_first_tolerance(p, dt, p.impact_speed)
     for v, e in zip(seq.impact_speeds[1:], seq.restitutions[1:], strict=True):
-        total += (onset_error(p, dt, v, p.g) + rk4_contact_error(p, dt)) / e \
-            + kink_error(p, dt, v, p.g)
+        total += (onset_error(p, dt, v, p.g) + rk4_contact_error(p, dt)) / e + kink_error(
+            p, dt, v, p.g
+        )
     return 2 * total
 
 
@@ -225,10 +248,22 @@ class BouncingBall(System):
     named_elements = ("ball", "floor", "ball_pos", "ball_vel")
     overlays = (
         Trail("ball", name="ball_path", role="ball", description="the ball's centre"),
-        Ghost("ideal_ghost", qpos="analytic_qpos", role="marker", opacity=0.35,
-              description="the textbook's ball: instantaneous impacts with the asked e"),
-        Vector("velocity", at="ball", kind="sensor", sensor="ball_vel", scale=0.05,
-               unit="m/s", description="the ball's velocity; 1 m/s draws 5 cm"),
+        Ghost(
+            "ideal_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.35,
+            description="the textbook's ball: instantaneous impacts with the asked e",
+        ),
+        Vector(
+            "velocity",
+            at="ball",
+            kind="sensor",
+            sensor="ball_vel",
+            scale=0.05,
+            unit="m/s",
+            description="the ball's velocity; 1 m/s draws 5 cm",
+        ),
     )
     notes = (
         "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
@@ -244,41 +279,86 @@ class BouncingBall(System):
         "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
         "deep; the heights are measured from the touching position, where the contact "
         "starts, so the sinking does not bias them. Bounces after the first touch down "
-        "between steps, which costs RK4 an O(h) error bounded in the tolerances.")
+        "between steps, which costs RK4 an O(h) error bounded in the tolerances."
+    )
     quantities = (
-        Quantity("restitution", "1", "e of the first impact at v0 (exit / impact speed)",
-                 "relative", lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
-                 "RK4 on the contact oscillator, 10 (w h)^4/120; release on a step boundary "
-                 "(else + |df/dt| h^2/8 / v)"),
-        Quantity("restitution_slow", "1", "e of the first impact at v0/2", "relative",
-                 lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
-                 "RK4 on the contact, plus the release kink inside a step, |df/dt| h^2/8 / v"),
-        Quantity("gravity_shift", "1", "e at v0 minus the e asked (gravity during the "
-                 "contact; 0 for the ideal impact)", "absolute",
-                 lambda p, dt: p.restitution * _ball_first_tolerance(p, dt, p.impact_speed),
-                 "the restitution's tolerance, in absolute terms"),
-        Quantity("max_penetration", "m", "deepest overlap of the first impact", "relative",
-                 lambda p, dt: (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
-                 + _ball_first_tolerance(p, dt, p.impact_speed),
-                 "the deepest sample misses the minimum by at most (w h)^2/8 (parabola "
-                 "through the samples), plus RK4's error"),
-        Quantity("contact_duration", "s", "first contact, touch-down to lift-off", "relative",
-                 lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
-                 "lift-off from the Hermite crossing (O(h^4)); the exit speed's error, x2"),
-        Quantity("height_ratio", "1", "apex after the last bounce over h0 = v0^2/(2g)",
-                 "relative", lambda p, dt: _ball_sequence_tolerance(p, dt),
-                 "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
-                 "(b + g/v) h/2 and release |df/dt| h^2/8 inside a step"),
-        Quantity("textbook_gap", "1", "height ratio / e^(2n) - 1: the distance to the "
-                 "ideal h_n = e^(2n) h0", "absolute",
-                 lambda p, dt: _ball_sequence_tolerance(p, dt)
-                 * _ball_sequence(p, p.impact_speed).apex_heights[-1]
-                 / theory.ideal_bounce_heights(1.0, p.restitution, int(p.bounces))[-1]
-                 * p.g * 2 / p.impact_speed**2,
-                 "the height ratio's tolerance over e^(2n)"),
-        Quantity("bounce_interval", "s", "first to last touch-down", "relative",
-                 lambda p, dt: _ball_sequence_tolerance(p, dt) / 2 + 1e-9,
-                 "flights go as the exit speeds: half the height tolerance"),
+        Quantity(
+            "restitution",
+            "1",
+            "e of the first impact at v0 (exit / impact speed)",
+            "relative",
+            lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
+            "RK4 on the contact oscillator, 10 (w h)^4/120; release on a step boundary "
+            "(else + |df/dt| h^2/8 / v)",
+        ),
+        Quantity(
+            "restitution_slow",
+            "1",
+            "e of the first impact at v0/2",
+            "relative",
+            lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
+            "RK4 on the contact, plus the release kink inside a step, |df/dt| h^2/8 / v",
+        ),
+        Quantity(
+            "gravity_shift",
+            "1",
+            "e at v0 minus the e asked (gravity during the contact; 0 for the ideal impact)",
+            "absolute",
+            lambda p, dt: p.restitution * _ball_first_tolerance(p, dt, p.impact_speed),
+            "the restitution's tolerance, in absolute terms",
+        ),
+        Quantity(
+            "max_penetration",
+            "m",
+            "deepest overlap of the first impact",
+            "relative",
+            lambda p, dt: (
+                (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
+                + _ball_first_tolerance(p, dt, p.impact_speed)
+            ),
+            "the deepest sample misses the minimum by at most (w h)^2/8 (parabola "
+            "through the samples), plus RK4's error",
+        ),
+        Quantity(
+            "contact_duration",
+            "s",
+            "first contact, touch-down to lift-off",
+            "relative",
+            lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
+            "lift-off from the Hermite crossing (O(h^4)); the exit speed's error, x2",
+        ),
+        Quantity(
+            "height_ratio",
+            "1",
+            "apex after the last bounce over h0 = v0^2/(2g)",
+            "relative",
+            lambda p, dt: _ball_sequence_tolerance(p, dt),
+            "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
+            "(b + g/v) h/2 and release |df/dt| h^2/8 inside a step",
+        ),
+        Quantity(
+            "textbook_gap",
+            "1",
+            "height ratio / e^(2n) - 1: the distance to the ideal h_n = e^(2n) h0",
+            "absolute",
+            lambda p, dt: (
+                _ball_sequence_tolerance(p, dt)
+                * _ball_sequence(p, p.impact_speed).apex_heights[-1]
+                / theory.ideal_bounce_heights(1.0, p.restitution, int(p.bounces))[-1]
+                * p.g
+                * 2
+                / p.impact_speed**2
+            ),
+            "the height ratio's tolerance over e^(2n)",
+        ),
+        Quantity(
+            "bounce_interval",
+            "s",
+            "first to last touch-down",
+            "relative",
+            lambda p, dt: _ball_sequence_tolerance(p, dt) / 2 + 1e-9,
+            "flights go as the exit speeds: half the height tolerance",
+        ),
     )
     convergence = Convergence("restitution", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
 
@@ -291,9 +371,11 @@ class BouncingBall(System):
                 raise InputError(
                     f"impact_speed = {p.impact_speed:g} m/s: the ball stops bouncing within "
                     f"{int(p.bounces)} bounces (g (1 - d) / k and the release overlap are "
-                    "comparable to its flight); raise impact_speed or restitution") from None
-        check_depth(_ball_response(p, p.impact_speed).max_penetration, BALL_RADIUS / 2,
-                    "ball and floor")
+                    "comparable to its flight); raise impact_speed or restitution"
+                ) from None
+        check_depth(
+            _ball_response(p, p.impact_speed).max_penetration, BALL_RADIUS / 2, "ball and floor"
+        )
         k, _ = stiffness_damping(p)
         last = _ball_sequence(p, SLOW * p.impact_speed).impact_speeds[-1]
         load = p.g / (math.sqrt(k) * last)
@@ -302,7 +384,8 @@ class BouncingBall(System):
                 f"impact_speed / bounces: the last bounce lands at {last:.3g} m/s, where "
                 f"gravity during the contact, g / (sqrt(k) v) = {load:.2f}, exceeds "
                 f"{MAX_LOAD_RATIO:g}: the ball is nearly resting, not bouncing; fewer "
-                "bounces, a faster drop or a stiffer contact")
+                "bounces, a faster drop or a stiffer contact"
+            )
 
     def edit(self, spec, p: BallParams) -> None:  # noqa: ANN001
         spec.option.gravity = [0.0, 0.0, -p.g]
@@ -319,8 +402,9 @@ class BouncingBall(System):
         ends = []
         for speed in (p.impact_speed, SLOW * p.impact_speed):
             seq = _ball_sequence(p, speed)
-            last = theory.contact_response(seq.impact_speeds[-1], *stiffness_damping(p),
-                                           impedance=IMPEDANCE, load=p.g)
+            last = theory.contact_response(
+                seq.impact_speeds[-1], *stiffness_damping(p), impedance=IMPEDANCE, load=p.g
+            )
             ends.append(seq.touchdown_times[-1] + last.contact_time + 1.5 * last.exit_speed / p.g)
         return max(ends)
 
@@ -335,8 +419,7 @@ class BouncingBall(System):
         e, no contact time) as the free joint's qpos, (n, 7)."""
         t = np.asarray(t, dtype=float)
         qpos = np.zeros((t.size, 7))
-        qpos[:, 2] = BALL_RADIUS + theory.ideal_ball_height(t, p.impact_speed, p.restitution,
-                                                            p.g)
+        qpos[:, 2] = BALL_RADIUS + theory.ideal_ball_height(t, p.impact_speed, p.restitution, p.g)
         qpos[:, 3] = 1.0
         return qpos
 
@@ -361,8 +444,13 @@ class BouncingBall(System):
             k = np.flatnonzero(flight & (traj.time > ups[j]))[0]
             exit_.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
         first = traj.time <= ups[0]
-        return {"impact": np.array(impact), "exit": np.array(exit_), "downs": downs[:n],
-                "ups": ups[:n], "depth": float(-np.min(z[first]))}
+        return {
+            "impact": np.array(impact),
+            "exit": np.array(exit_),
+            "downs": downs[:n],
+            "ups": ups[:n],
+            "depth": float(-np.min(z[first])),
+        }
 
     def measure(self, trajectories, p: BallParams) -> dict[str, float]:  # noqa: ANN001
         fast = self._bounces(trajectories[0], p)
@@ -400,14 +488,21 @@ class BouncingBall(System):
 
 # ---- direct central impact of two spheres ------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SpheresParams(ContactParams):
     mass1: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m1 of sphere 1")
     mass2: float = param(3.0, unit="kg", min=0.01, max=100.0, description="mass m2 of sphere 2")
-    velocity1: float = param(2.0, unit="m/s", min=-10.0, max=10.0,
-                             description="velocity v1 of sphere 1 along x (it is on the left)")
-    velocity2: float = param(-0.5, unit="m/s", min=-10.0, max=10.0,
-                             description="velocity v2 of sphere 2 along x")
+    velocity1: float = param(
+        2.0,
+        unit="m/s",
+        min=-10.0,
+        max=10.0,
+        description="velocity v1 of sphere 1 along x (it is on the left)",
+    )
+    velocity2: float = param(
+        -0.5, unit="m/s", min=-10.0, max=10.0, description="velocity v2 of sphere 2 along x"
+    )
 
 
 SPHERE_RADIUS = 0.05
@@ -415,8 +510,9 @@ SPHERE_RADIUS = 0.05
 
 def _spheres_response(p: SpheresParams) -> theory.ContactResponse:
     k, b = stiffness_damping(p)
-    return theory.contact_response(p.velocity1 - p.velocity2, k, b, impedance=IMPEDANCE,
-                                   start_depth=-START_OVERLAP)
+    return theory.contact_response(
+        p.velocity1 - p.velocity2, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
 
 
 def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
@@ -440,11 +536,26 @@ class TwoSpheres(System):
     integrator = "RK4"
     named_elements = ("sphere1", "sphere2", "sphere1_vel", "sphere2_vel")
     overlays = (
-        Vector("velocity1", at="sphere1", kind="sensor", sensor="sphere1_vel", scale=0.05,
-               unit="m/s", role="ball", description="sphere 1's velocity; 1 m/s draws 5 cm"),
-        Vector("velocity2", at="sphere2", kind="sensor", sensor="sphere2_vel", scale=0.05,
-               unit="m/s", role="body_secondary",
-               description="sphere 2's velocity; 1 m/s draws 5 cm"),
+        Vector(
+            "velocity1",
+            at="sphere1",
+            kind="sensor",
+            sensor="sphere1_vel",
+            scale=0.05,
+            unit="m/s",
+            role="ball",
+            description="sphere 1's velocity; 1 m/s draws 5 cm",
+        ),
+        Vector(
+            "velocity2",
+            at="sphere2",
+            kind="sensor",
+            sensor="sphere2_vel",
+            scale=0.05,
+            unit="m/s",
+            role="body_secondary",
+            description="sphere 2's velocity; 1 m/s draws 5 cm",
+        ),
     )
     notes = (
         "Textbook: momentum m1 v1 + m2 v2 is kept, the separating speed is e times the "
@@ -455,42 +566,73 @@ class TwoSpheres(System):
         "for any masses: with gravity off the soft contact gives the textbook's final "
         "velocities exactly. What differs is time and space: the impact lasts about t_c "
         "(10.07 ms at the defaults, the ideal 0), the spheres overlap by up to "
-        "(v1 - v2) / sqrt(k) (8 mm), and the energy is lost gradually in the dashpot.")
-    quantities = (
-        Quantity("velocity1_final", "m/s", "sphere 1 after the impact", "absolute",
-                 lambda p, dt: _spheres_tolerance(p, dt) * p.restitution
-                 * abs(p.velocity1 - p.velocity2),
-                 "the separating speed's relative bound (RK4 over the contact, release on "
-                 "the step grid) times the separating speed e (v1 - v2)"),
-        Quantity("velocity2_final", "m/s", "sphere 2 after the impact", "absolute",
-                 lambda p, dt: _spheres_tolerance(p, dt) * p.restitution
-                 * abs(p.velocity1 - p.velocity2),
-                 "as velocity1_final"),
-        Quantity("restitution", "1", "separating over approach speed", "relative",
-                 lambda p, dt: _spheres_tolerance(p, dt),
-                 "RK4 over the contact oscillator, 10 (w h)^4/120"),
-        Quantity("momentum_change", "1", "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
-                 "absolute", 1e-13,
-                 "internal forces: MuJoCo applies J^T f to both bodies; float64 roundoff"),
-        Quantity("energy_loss_fraction", "1", "kinetic energy lost over the initial",
-                 "absolute",
-                 lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
-                 "(1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) / T0 moves by 2 e^2 de/e at "
-                 "most (the relative-motion energy is at most T0)"),
-        Quantity("contact_duration", "s", "touching to parting (ideal: 0)", "relative",
-                 lambda p, dt: 2 * _spheres_tolerance(p, dt),
-                 "parting from the Hermite crossing of the gap, O(h^4); the exit speed's "
-                 "error, x2"),
+        "(v1 - v2) / sqrt(k) (8 mm), and the energy is lost gradually in the dashpot."
     )
-    convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    quantities = (
+        Quantity(
+            "velocity1_final",
+            "m/s",
+            "sphere 1 after the impact",
+            "absolute",
+            lambda p, dt: (
+                _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
+            ),
+            "the separating speed's relative bound (RK4 over the contact, release on "
+            "the step grid) times the separating speed e (v1 - v2)",
+        ),
+        Quantity(
+            "velocity2_final",
+            "m/s",
+            "sphere 2 after the impact",
+            "absolute",
+            lambda p, dt: (
+                _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
+            ),
+            "as velocity1_final",
+        ),
+        Quantity(
+            "restitution",
+            "1",
+            "separating over approach speed",
+            "relative",
+            lambda p, dt: _spheres_tolerance(p, dt),
+            "RK4 over the contact oscillator, 10 (w h)^4/120",
+        ),
+        Quantity(
+            "momentum_change",
+            "1",
+            "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
+            "absolute",
+            1e-13,
+            "internal forces: MuJoCo applies J^T f to both bodies; float64 roundoff",
+        ),
+        Quantity(
+            "energy_loss_fraction",
+            "1",
+            "kinetic energy lost over the initial",
+            "absolute",
+            lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
+            "(1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) / T0 moves by 2 e^2 de/e at "
+            "most (the relative-motion energy is at most T0)",
+        ),
+        Quantity(
+            "contact_duration",
+            "s",
+            "touching to parting (ideal: 0)",
+            "relative",
+            lambda p, dt: 2 * _spheres_tolerance(p, dt),
+            "parting from the Hermite crossing of the gap, O(h^4); the exit speed's error, x2",
+        ),
+    )
+    convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
 
     def check(self, p: SpheresParams) -> None:
         check_contact(p)
         if p.velocity1 - p.velocity2 < 0.05:
             raise InputError(
                 f"velocity1 - velocity2 = {p.velocity1 - p.velocity2:g} m/s: sphere 1 (on the "
-                "left) must approach sphere 2 at 0.05 m/s or more")
+                "left) must approach sphere 2 at 0.05 m/s or more"
+            )
         check_depth(_spheres_response(p).max_penetration, SPHERE_RADIUS, "spheres")
 
     def edit(self, spec, p: SpheresParams) -> None:  # noqa: ANN001
@@ -549,15 +691,26 @@ class TwoSpheres(System):
 
 # ---- oblique impact on a fixed plane -----------------------------------------------------
 
+
 @dataclass(frozen=True)
 class ObliqueParams(ContactParams):
-    normal_speed: float = param(1.0, unit="m/s", min=0.05, max=10.0,
-                                description="approach speed v_n along the plane's normal")
-    tangential_speed: float = param(2.0, unit="m/s", min=0.0, max=20.0,
-                                    description="speed v_t along the plane (the second case "
-                                                "runs at v_t / 4)")
-    friction: float = param(0.2, unit="1", min=0.01, max=2.0,
-                            description="Coulomb coefficient mu of the rough ball")
+    normal_speed: float = param(
+        1.0,
+        unit="m/s",
+        min=0.05,
+        max=10.0,
+        description="approach speed v_n along the plane's normal",
+    )
+    tangential_speed: float = param(
+        2.0,
+        unit="m/s",
+        min=0.0,
+        max=20.0,
+        description="speed v_t along the plane (the second case runs at v_t / 4)",
+    )
+    friction: float = param(
+        0.2, unit="1", min=0.01, max=2.0, description="Coulomb coefficient mu of the rough ball"
+    )
 
 
 OBLIQUE_RADIUS = 0.05
@@ -567,8 +720,9 @@ SLOWER_SLIDE = 0.25
 
 def _oblique_response(p: ObliqueParams) -> theory.ContactResponse:
     k, b = stiffness_damping(p)
-    return theory.contact_response(p.normal_speed, k, b, impedance=IMPEDANCE,
-                                   start_depth=-START_OVERLAP)
+    return theory.contact_response(
+        p.normal_speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
 
 
 def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
@@ -590,12 +744,25 @@ class ObliqueImpact(System):
     named_elements = ("smooth", "rough", "floor", "smooth_vel", "rough_vel", "rough_spin")
     overlays = (
         Trail("smooth", name="smooth_path", role="ball", description="the smooth ball"),
-        Trail("rough", name="rough_path", role="body_secondary",
-              description="the rough ball"),
-        Vector("smooth_velocity", at="smooth", kind="sensor", sensor="smooth_vel",
-               scale=0.05, unit="m/s", description="1 m/s draws 5 cm"),
-        Vector("rough_velocity", at="rough", kind="sensor", sensor="rough_vel", scale=0.05,
-               unit="m/s", description="1 m/s draws 5 cm"),
+        Trail("rough", name="rough_path", role="body_secondary", description="the rough ball"),
+        Vector(
+            "smooth_velocity",
+            at="smooth",
+            kind="sensor",
+            sensor="smooth_vel",
+            scale=0.05,
+            unit="m/s",
+            description="1 m/s draws 5 cm",
+        ),
+        Vector(
+            "rough_velocity",
+            at="rough",
+            kind="sensor",
+            sensor="rough_vel",
+            scale=0.05,
+            unit="m/s",
+            description="1 m/s draws 5 cm",
+        ),
     )
     notes = (
         "Textbook, smooth plane: the tangential velocity is kept and the normal one reversed "
@@ -619,31 +786,58 @@ class ObliqueImpact(System):
         "reports these numbers rather than testing them. Friction also moves the normal "
         "restitution: 0.7042 and 0.7007 for 0.7 (the elliptic cone couples the normal and "
         "friction forces). impratio (1 to 100) and a pyramidal cone change these by less "
-        "than 1 %.")
-    quantities = (
-        Quantity("smooth_restitution", "1", "smooth ball: normal exit / approach speed",
-                 "relative", lambda p, dt: _oblique_tolerance(p, dt),
-                 "RK4 over the contact, 10 (w h)^4/120; release on the step grid"),
-        Quantity("smooth_tangential_change", "m/s", "smooth ball: change of v_t (ideal 0)",
-                 "absolute", lambda p, dt: 1e-12 * (1 + p.tangential_speed),
-                 "a frictionless contact has no tangential force: roundoff"),
-        Quantity("reflection_angle", "rad", "smooth ball: angle from the normal after the "
-                 "impact, atan(v_t / (e v_n))", "absolute",
-                 lambda p, dt: _oblique_tolerance(p, dt),
-                 "d(angle) <= de/e: the restitution's bound"),
-        Quantity("coulomb_excess", "1", "rough ball, both cases: max(0, J_t / (mu J_n) - 1), "
-                 "the tangential impulse beyond Coulomb's limit", "absolute", 1e-9,
-                 "the cone |f_t| <= mu f_n holds at every step, so the impulses obey it to "
-                 "the solver's tolerance"),
-        Quantity("friction_lever_arm", "m", "rough ball: (2/5) r^2 w / J_t, the arm of the "
-                 "friction impulse about the centre (textbook: r)", "absolute",
-                 lambda p, dt: _oblique_response(p).max_penetration / 4 + 1e-12,
-                 "MuJoCo puts the contact point midway through the overlap, so the arm is "
-                 "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
-                 "tolerance half the range"),
+        "than 1 %."
     )
-    convergence = Convergence("smooth_restitution", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    quantities = (
+        Quantity(
+            "smooth_restitution",
+            "1",
+            "smooth ball: normal exit / approach speed",
+            "relative",
+            lambda p, dt: _oblique_tolerance(p, dt),
+            "RK4 over the contact, 10 (w h)^4/120; release on the step grid",
+        ),
+        Quantity(
+            "smooth_tangential_change",
+            "m/s",
+            "smooth ball: change of v_t (ideal 0)",
+            "absolute",
+            lambda p, dt: 1e-12 * (1 + p.tangential_speed),
+            "a frictionless contact has no tangential force: roundoff",
+        ),
+        Quantity(
+            "reflection_angle",
+            "rad",
+            "smooth ball: angle from the normal after the impact, atan(v_t / (e v_n))",
+            "absolute",
+            lambda p, dt: _oblique_tolerance(p, dt),
+            "d(angle) <= de/e: the restitution's bound",
+        ),
+        Quantity(
+            "coulomb_excess",
+            "1",
+            "rough ball, both cases: max(0, J_t / (mu J_n) - 1), "
+            "the tangential impulse beyond Coulomb's limit",
+            "absolute",
+            1e-9,
+            "the cone |f_t| <= mu f_n holds at every step, so the impulses obey it to "
+            "the solver's tolerance",
+        ),
+        Quantity(
+            "friction_lever_arm",
+            "m",
+            "rough ball: (2/5) r^2 w / J_t, the arm of the "
+            "friction impulse about the centre (textbook: r)",
+            "absolute",
+            lambda p, dt: _oblique_response(p).max_penetration / 4 + 1e-12,
+            "MuJoCo puts the contact point midway through the overlap, so the arm is "
+            "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
+            "tolerance half the range",
+        ),
+    )
+    convergence = Convergence(
+        "smooth_restitution", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
 
     def check(self, p: ObliqueParams) -> None:
         check_contact(p)
@@ -694,8 +888,9 @@ class ObliqueImpact(System):
         }
 
     def predict(self, p: ObliqueParams) -> dict[str, float]:
-        normal, tangential = theory.oblique_frictionless(p.normal_speed, p.tangential_speed,
-                                                         p.restitution)
+        normal, tangential = theory.oblique_frictionless(
+            p.normal_speed, p.tangential_speed, p.restitution
+        )
         return {
             "smooth_restitution": p.restitution,
             "smooth_tangential_change": 0.0,
@@ -707,18 +902,35 @@ class ObliqueImpact(System):
 
 # ---- Newton's cradle ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class CradleParams(ContactParams):
-    restitution: float = param(0.8, unit="1", min=0.3, max=1.0,
-                               description="coefficient of restitution e asked of each contact "
-                                           "(below 0.3 the gapped row collapses into endless "
-                                           "slow collisions)")
-    n_balls: float = param(5.0, unit="1", min=3.0, max=5.0,
-                           description="number of balls in the row (3, 4 or 5)")
-    speed: float = param(1.0, unit="m/s", min=0.05, max=5.0,
-                         description="speed v0 of the first ball as it touches the second")
-    gap: float = param(0.03, unit="m", min=0.0, max=0.2,
-                       description="gap between resting neighbours in the gapped case")
+    restitution: float = param(
+        0.8,
+        unit="1",
+        min=0.3,
+        max=1.0,
+        description="coefficient of restitution e asked of each contact "
+        "(below 0.3 the gapped row collapses into endless "
+        "slow collisions)",
+    )
+    n_balls: float = param(
+        5.0, unit="1", min=3.0, max=5.0, description="number of balls in the row (3, 4 or 5)"
+    )
+    speed: float = param(
+        1.0,
+        unit="m/s",
+        min=0.05,
+        max=5.0,
+        description="speed v0 of the first ball as it touches the second",
+    )
+    gap: float = param(
+        0.03,
+        unit="m",
+        min=0.0,
+        max=0.2,
+        description="gap between resting neighbours in the gapped case",
+    )
 
 
 CRADLE_RADIUS = 0.025
@@ -732,8 +944,7 @@ def _cradle_n(p: CradleParams) -> int:
 
 def _cradle_response(p: CradleParams) -> theory.ContactResponse:
     k, b = stiffness_damping(p)
-    return theory.contact_response(p.speed, k, b, impedance=IMPEDANCE,
-                                   start_depth=-START_OVERLAP)
+    return theory.contact_response(p.speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP)
 
 
 def _cradle_positions(p: CradleParams, gap: float) -> np.ndarray:
@@ -762,16 +973,24 @@ def _cradle_touching_reference(p: CradleParams) -> np.ndarray:
     gaps[0] = -START_OVERLAP
     velocities = np.zeros(n)
     velocities[0] = p.speed
-    return theory.soft_chain_velocities(np.full(n, CRADLE_MASS), gaps, velocities, k, b,
-                                        impedance=IMPEDANCE, duration=_cradle_duration(p))
+    return theory.soft_chain_velocities(
+        np.full(n, CRADLE_MASS),
+        gaps,
+        velocities,
+        k,
+        b,
+        impedance=IMPEDANCE,
+        duration=_cradle_duration(p),
+    )
 
 
 def _cradle_ideal(p: CradleParams, gap: float) -> np.ndarray:
     n = _cradle_n(p)
     velocities = np.zeros(n)
     velocities[0] = p.speed
-    return theory.binary_collision_chain(np.full(n, CRADLE_MASS), _cradle_positions(p, gap),
-                                         velocities, CRADLE_RADIUS, p.restitution)
+    return theory.binary_collision_chain(
+        np.full(n, CRADLE_MASS), _cradle_positions(p, gap), velocities, CRADLE_RADIUS, p.restitution
+    )
 
 
 def _cradle_touching_tolerance(p: CradleParams, dt: float) -> float:
@@ -820,35 +1039,63 @@ class NewtonsCradle(System):
         "(soft_chain_velocities: MuJoCo's coupled soft-constraint problem, NNLS form). A "
         "real cradle's steel balls are Hertzian (force ~ x^1.5), stiffer as they press, "
         "and come nearer the ideal than linear springs. The strings are left out: in the "
-        "milliseconds of the impacts they exert nothing along the row.")
+        "milliseconds of the impacts they exert nothing along the row."
+    )
     quantities = (
-        Quantity("touching_last_speed", "1", "touching row: last ball's speed / v0", "absolute",
-                 lambda p, dt: _cradle_touching_tolerance(p, dt),
-                 "each contact's release kink inside a step, (w h)^2/8, x 2(n-1) "
-                 "engagements, plus RK4"),
-        Quantity("touching_first_speed", "1", "touching row: first ball's speed / v0",
-                 "absolute", lambda p, dt: _cradle_touching_tolerance(p, dt),
-                 "as touching_last_speed"),
-        Quantity("touching_textbook_gap", "1", "touching row: last ball's speed minus the "
-                 "textbook's (binary impacts), over v0", "absolute",
-                 lambda p, dt: _cradle_touching_tolerance(p, dt),
-                 "as touching_last_speed (the textbook value is exact)"),
-        Quantity("momentum_change", "1", "touching row: |sum m v - m v0| / (m v0)", "absolute",
-                 1e-12, "contact forces are internal: roundoff"),
-        Quantity("gapped_last_speed", "1", "gapped row: last ball's speed / v0", "absolute",
-                 lambda p, dt: _cradle_gapped_tolerance(p, dt),
-                 "first impact RK4 only; each later one touch-down b h/2 and release "
-                 "(w h)^2/8 inside a step, accumulated down the row"),
-        Quantity("first_exchange", "1", "gapped row: second ball's speed / v0 right after "
-                 "the first impact, (1 + e)/2", "relative",
-                 lambda p, dt: rk4_contact_error(p, dt),
-                 "one impact on the step grid: RK4 over the contact, 10 (w h)^4/120"),
+        Quantity(
+            "touching_last_speed",
+            "1",
+            "touching row: last ball's speed / v0",
+            "absolute",
+            lambda p, dt: _cradle_touching_tolerance(p, dt),
+            "each contact's release kink inside a step, (w h)^2/8, x 2(n-1) engagements, plus RK4",
+        ),
+        Quantity(
+            "touching_first_speed",
+            "1",
+            "touching row: first ball's speed / v0",
+            "absolute",
+            lambda p, dt: _cradle_touching_tolerance(p, dt),
+            "as touching_last_speed",
+        ),
+        Quantity(
+            "touching_textbook_gap",
+            "1",
+            "touching row: last ball's speed minus the textbook's (binary impacts), over v0",
+            "absolute",
+            lambda p, dt: _cradle_touching_tolerance(p, dt),
+            "as touching_last_speed (the textbook value is exact)",
+        ),
+        Quantity(
+            "momentum_change",
+            "1",
+            "touching row: |sum m v - m v0| / (m v0)",
+            "absolute",
+            1e-12,
+            "contact forces are internal: roundoff",
+        ),
+        Quantity(
+            "gapped_last_speed",
+            "1",
+            "gapped row: last ball's speed / v0",
+            "absolute",
+            lambda p, dt: _cradle_gapped_tolerance(p, dt),
+            "first impact RK4 only; each later one touch-down b h/2 and release "
+            "(w h)^2/8 inside a step, accumulated down the row",
+        ),
+        Quantity(
+            "first_exchange",
+            "1",
+            "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
+            "relative",
+            lambda p, dt: rk4_contact_error(p, dt),
+            "one impact on the step grid: RK4 over the contact, 10 (w h)^4/120",
+        ),
     )
     #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term
     #: competes until w h << zeta: at e = 0.9 (zeta = 0.034) the ladder shows 3.1-3.7, at
     #: e = 0.8 (zeta = 0.071) 3.7-3.9, hence the default e = 0.8
-    convergence = Convergence("first_exchange", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence("first_exchange", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
 
     def check(self, p: CradleParams) -> None:
         check_contact(p)
@@ -858,7 +1105,8 @@ class NewtonsCradle(System):
         if p.gap < 2 * reach:
             raise InputError(
                 f"gap = {p.gap:g} m: the gapped row's contacts would overlap in time (a ball "
-                f"moves {reach:.3g} m during one contact); use gap >= {2 * reach:.3g} m")
+                f"moves {reach:.3g} m during one contact); use gap >= {2 * reach:.3g} m"
+            )
         check_depth(_cradle_response(p).max_penetration, CRADLE_RADIUS, "balls")
 
     def edit(self, spec, p: CradleParams) -> None:  # noqa: ANN001
@@ -890,8 +1138,9 @@ class NewtonsCradle(System):
         vt, vg = velocities(touching) / p.speed, velocities(gapped) / p.speed
         # the second ball's speed between the first and second impacts of the gapped row
         k, b = stiffness_damping(p)
-        first = theory.contact_response(p.speed, k, b, impedance=IMPEDANCE,
-                                        start_depth=-START_OVERLAP)
+        first = theory.contact_response(
+            p.speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+        )
         between = first.contact_time + 0.5 * p.gap / ((1 + p.restitution) * p.speed / 2)
         sample = int(np.searchsorted(gapped.time, between))
         ideal = _cradle_ideal(p, 0.0) / p.speed
@@ -920,14 +1169,25 @@ class NewtonsCradle(System):
 
 # ---- a hanging rod struck by a ball (center of percussion) -------------------------------
 
+
 @dataclass(frozen=True)
 class RodParams(ContactParams):
-    strike_distance: float = param(0.5, unit="m", min=0.05, max=0.97,
-                                   description="distance b from the pivot to the strike point "
-                                               "of the reported case, along the rod")
+    strike_distance: float = param(
+        0.5,
+        unit="m",
+        min=0.05,
+        max=0.97,
+        description="distance b from the pivot to the strike point "
+        "of the reported case, along the rod",
+    )
     ball_mass: float = param(0.02, unit="kg", min=0.001, max=10.0, description="ball mass")
-    ball_speed: float = param(1.0, unit="m/s", min=0.05, max=10.0,
-                              description="ball's speed along x as it touches the rod")
+    ball_speed: float = param(
+        1.0,
+        unit="m/s",
+        min=0.05,
+        max=10.0,
+        description="ball's speed along x as it touches the rod",
+    )
 
 
 ROD_LENGTH, ROD_WIDTH, ROD_MASS = 1.0, 0.002, 1.0
@@ -944,8 +1204,10 @@ SWEEP = (0.3, 0.5, 0.85, 0.95)
 def _rod_inertia() -> float:
     """I_O of the 2 cm square, 1 m box about the pivot: the thin rod's m l^2/12 + m d^2
     (analytic.pendulum) plus the square section's m w^2/12."""
-    return pendulum_theory.rod_inertia_about_point(ROD_MASS, ROD_LENGTH, ROD_CM) \
+    return (
+        pendulum_theory.rod_inertia_about_point(ROD_MASS, ROD_LENGTH, ROD_CM)
         + ROD_MASS * ROD_WIDTH**2 / 12
+    )
 
 
 def _rod_percussion() -> float:
@@ -972,8 +1234,9 @@ def _rod_response(p: RodParams) -> theory.ContactResponse:
     """The contact along its normal at the reported strike point."""
     k, b = stiffness_damping(p)
     s = _rod_scale(p, p.strike_distance)
-    return theory.contact_response(p.ball_speed, s * k, s * b, impedance=IMPEDANCE,
-                                   start_depth=-START_OVERLAP)
+    return theory.contact_response(
+        p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
 
 
 def _rod_effective_mass(b: float) -> float:
@@ -993,8 +1256,12 @@ def _rod_ratio_tolerance(p: RodParams, dt: float, strike: float) -> float:
     k, b = stiffness_damping(p)
     c = abs(ROD_MASS * ROD_CM * strike / _rod_inertia() - 1)
     quadrature = c * dt**2 / 12 * abs(k - b * b / (1 + p.restitution))
-    return 2 * quadrature + (1 + c) * rk4_contact_error(p, dt) \
-        + ROD_MASS * ROD_CM / _rod_inertia() * _rod_arm_shift(p, strike) + FLOOR
+    return (
+        2 * quadrature
+        + (1 + c) * rk4_contact_error(p, dt)
+        + ROD_MASS * ROD_CM / _rod_inertia() * _rod_arm_shift(p, strike)
+        + FLOOR
+    )
 
 
 def _rod_turn(p: RodParams, strike: float) -> float:
@@ -1021,13 +1288,28 @@ class StruckRod(System):
     model_file = "impact/rod.xml"
     Params = RodParams
     integrator = "RK4"
-    named_elements = ("rod", "rod_face", "pivot", "rod_end", "ball", "pivot_force",
-                      "rod_rate", "ball_vel")
+    named_elements = (
+        "rod",
+        "rod_face",
+        "pivot",
+        "rod_end",
+        "ball",
+        "pivot_force",
+        "rod_rate",
+        "ball_vel",
+    )
     overlays = (
         Trail("ball", name="ball_path", role="ball", description="the ball's centre"),
         Trail("rod_end", name="rod_end_path", role="marker", description="the rod's end"),
-        Vector("ball_velocity", at="ball", kind="sensor", sensor="ball_vel", scale=0.05,
-               unit="m/s", description="1 m/s draws 5 cm"),
+        Vector(
+            "ball_velocity",
+            at="ball",
+            kind="sensor",
+            sensor="ball_vel",
+            scale=0.05,
+            unit="m/s",
+            description="1 m/s draws 5 cm",
+        ),
     )
     notes = (
         "Textbook (7.10): a blow P at distance b from the pivot of a body at rest gives the "
@@ -1042,49 +1324,91 @@ class StruckRod(System):
         "that). P itself is not the ideal one either: the ball and the rod's effective "
         "mass I_O / b^2 exchange it with the contact's e, as two spheres would. The "
         "pivot impulse is the trapezoid sum of the pivot's force sensor, whose h^2 "
-        "error the convergence study follows (order 2).")
-    quantities = (
-        Quantity("pivot_impulse_ratio", "1", "R/P at the reported strike point", "absolute",
-                 lambda p, dt: _rod_ratio_tolerance(p, dt, p.strike_distance),
-                 "trapezoid h^2/12 |F'(t_f) - F'(0)| x |m d b/I - 1| (x2), RK4, and the arm's "
-                 "shift (r + w/2) theta as the rod turns, x m d/I"),
-        Quantity("percussion_pivot_impulse", "1", "R/P when struck at the center of percussion",
-                 "absolute", lambda p, dt: _rod_ratio_tolerance(p, dt, _rod_percussion()),
-                 "as pivot_impulse_ratio: the quadrature term vanishes with m d b/I - 1"),
-        Quantity("center_of_percussion", "m", "strike distance where the fitted R/P(b) line "
-                 "crosses zero, from all the strike points", "relative",
-                 lambda p, dt: max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
-                 * _rod_inertia() / (ROD_MASS * ROD_CM * _rod_percussion())
-                 * 2 / (SWEEP[-1] - SWEEP[0]),
-                 "the ratios' largest tolerance over the line's slope m d / I, over the "
-                 "spread of the strike points"),
-        Quantity("ratio_slope", "1/m", "slope of R/P against b across the strike points "
-                 "(textbook m d / I_O)", "relative",
-                 lambda p, dt: max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
-                 * 2 / (ROD_MASS * ROD_CM / _rod_inertia() * (SWEEP[-1] - SWEEP[0])),
-                 "the ratios' largest tolerance over the slope times the strike spread"),
-        Quantity("ball_rebound", "m/s", "ball's velocity after the blow at the reported "
-                 "point", "absolute",
-                 lambda p, dt: (rk4_contact_error(p, dt) + 2 * (1 + p.restitution)
-                                * _rod_arm_shift(p, p.strike_distance) / p.strike_distance
-                                ) * p.ball_speed,
-                 "RK4 over the contact, and the rod's effective mass I_O/arm^2 changing as "
-                 "the arm moves by (r + w/2) theta (x 2 (1 + e) v)"),
+        "error the convergence study follows (order 2)."
     )
-    convergence = Convergence("pivot_impulse_ratio", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=2.0)
+    quantities = (
+        Quantity(
+            "pivot_impulse_ratio",
+            "1",
+            "R/P at the reported strike point",
+            "absolute",
+            lambda p, dt: _rod_ratio_tolerance(p, dt, p.strike_distance),
+            "trapezoid h^2/12 |F'(t_f) - F'(0)| x |m d b/I - 1| (x2), RK4, and the arm's "
+            "shift (r + w/2) theta as the rod turns, x m d/I",
+        ),
+        Quantity(
+            "percussion_pivot_impulse",
+            "1",
+            "R/P when struck at the center of percussion",
+            "absolute",
+            lambda p, dt: _rod_ratio_tolerance(p, dt, _rod_percussion()),
+            "as pivot_impulse_ratio: the quadrature term vanishes with m d b/I - 1",
+        ),
+        Quantity(
+            "center_of_percussion",
+            "m",
+            "strike distance where the fitted R/P(b) line crosses zero, from all the strike points",
+            "relative",
+            lambda p, dt: (
+                max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
+                * _rod_inertia()
+                / (ROD_MASS * ROD_CM * _rod_percussion())
+                * 2
+                / (SWEEP[-1] - SWEEP[0])
+            ),
+            "the ratios' largest tolerance over the line's slope m d / I, over the "
+            "spread of the strike points",
+        ),
+        Quantity(
+            "ratio_slope",
+            "1/m",
+            "slope of R/P against b across the strike points (textbook m d / I_O)",
+            "relative",
+            lambda p, dt: (
+                max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
+                * 2
+                / (ROD_MASS * ROD_CM / _rod_inertia() * (SWEEP[-1] - SWEEP[0]))
+            ),
+            "the ratios' largest tolerance over the slope times the strike spread",
+        ),
+        Quantity(
+            "ball_rebound",
+            "m/s",
+            "ball's velocity after the blow at the reported point",
+            "absolute",
+            lambda p, dt: (
+                (
+                    rk4_contact_error(p, dt)
+                    + 2
+                    * (1 + p.restitution)
+                    * _rod_arm_shift(p, p.strike_distance)
+                    / p.strike_distance
+                )
+                * p.ball_speed
+            ),
+            "RK4 over the contact, and the rod's effective mass I_O/arm^2 changing as "
+            "the arm moves by (r + w/2) theta (x 2 (1 + e) v)",
+        ),
+    )
+    convergence = Convergence(
+        "pivot_impulse_ratio", factors=(4.0, 2.0, 1.0, 0.5), expected_order=2.0
+    )
 
     def check(self, p: RodParams) -> None:
         check_contact(p)
-        check_depth(_rod_response(p).max_penetration, (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) / 2,
-                    "ball and rod")
+        check_depth(
+            _rod_response(p).max_penetration,
+            (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) / 2,
+            "ball and rod",
+        )
         turn = max(_rod_turn(p, b) for b in _rod_strikes(p))
         if turn > MAX_ROD_TURN:
             raise InputError(
                 f"ball_mass / ball_speed / contact_time: the rod would turn {turn:.3g} rad "
                 f"while the ball presses it (more than {MAX_ROD_TURN:g}); the textbook's "
                 "impulse analysis needs a blow that ends before the rod moves: a lighter or "
-                "slower ball, or a shorter contact_time")
+                "slower ball, or a shorter contact_time"
+            )
 
     def edit(self, spec, p: RodParams) -> None:  # noqa: ANN001
         set_contact(spec, p, ("rod_face", "ball"))
@@ -1100,8 +1424,7 @@ class StruckRod(System):
         ball = data.joint("ball")
         for strike in _rod_strikes(p):
             # the free joint's qpos is the world position: the body's pos is not added
-            ball.qpos[:3] = [-(ROD_WIDTH / 2 + STRIKE_BALL_RADIUS) + START_OVERLAP, 0.0,
-                             -strike]
+            ball.qpos[:3] = [-(ROD_WIDTH / 2 + STRIKE_BALL_RADIUS) + START_OVERLAP, 0.0, -strike]
             ball.qvel[0] = p.ball_speed
             yield
 
@@ -1128,12 +1451,14 @@ class StruckRod(System):
         m_eff = _rod_effective_mass(p.strike_distance)
         # the contact's own e at this strike point (k and b scaled by MuJoCo's regularizer)
         zeta = theory.damping_for_restitution(p.restitution) * math.sqrt(
-            _rod_scale(p, p.strike_distance))
+            _rod_scale(p, p.strike_distance)
+        )
         restitution = theory.restitution_of_damping(zeta)
         rebound, _ = theory.central_impact(p.ball_mass, m_eff, p.ball_speed, 0.0, restitution)
         return {
             "pivot_impulse_ratio": pendulum_theory.pivot_impulse_ratio(
-                inertia, ROD_MASS, ROD_CM, p.strike_distance),
+                inertia, ROD_MASS, ROD_CM, p.strike_distance
+            ),
             "percussion_pivot_impulse": 0.0,
             "center_of_percussion": _rod_percussion(),
             "ratio_slope": ROD_MASS * ROD_CM / inertia,

@@ -43,16 +43,23 @@ def edit_simple_pendulum(spec, length: float, mass: float, g: float) -> None:  #
 
 # ---- simple pendulum ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SimpleParams:
     length: float = param(1.0, unit="m", min=0.05, max=10.0, description="rod length L")
-    amplitude: float = param(1.0, unit="rad", min=0.001, max=3.1,
-                             description="release angle theta0 from the downward vertical",
-                             state=True)
+    amplitude: float = param(
+        1.0,
+        unit="rad",
+        min=0.001,
+        max=3.1,
+        description="release angle theta0 from the downward vertical",
+        state=True,
+    )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                           description="number of periods simulated", state=True)
+    periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
+    )
 
 
 def _simple_nstep(p: SimpleParams, dt: float) -> int:
@@ -81,9 +88,10 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
     phase = SAFETY * rk4_phase_error(omega, dt)
     step = 1e-6
     upper = min(p.amplitude + step, math.pi - 1e-9)
-    slope = (math.log(theory.period(p.length, p.g, upper))
-             - math.log(theory.period(p.length, p.g, p.amplitude - step))) \
-        / (upper - p.amplitude + step)
+    slope = (
+        math.log(theory.period(p.length, p.g, upper))
+        - math.log(theory.period(p.length, p.g, p.amplitude - step))
+    ) / (upper - p.amplitude + step)
     energy_lost = rk4_energy_drift(omega, dt, _simple_nstep(p, dt))
     lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) * energy_lost
     return phase + abs(slope) * lost + FLOOR
@@ -98,33 +106,66 @@ class SimplePendulum(System):
     model_file = "pendulum/simple.xml"
     Params = SimpleParams
     named_elements = ("pendulum", "pivot", "rod", "bob", "theta", "theta_rate", "bob_pos")
-    notes = ("The exact period 4 sqrt(L/g) K(k), k = sin(theta0/2), against the small-angle "
-             "2 pi sqrt(L/g): at 2.5 rad the swing takes 1.64x as long. Above about 2 rad "
-             "RK4's period error falls as h^5, not h^4: its energy loss (h^5 per unit time) "
-             "shrinks the amplitude, and there the period depends steeply on it; the "
-             "convergence study runs at the default 1 rad, where the order is 4.")
+    notes = (
+        "The exact period 4 sqrt(L/g) K(k), k = sin(theta0/2), against the small-angle "
+        "2 pi sqrt(L/g): at 2.5 rad the swing takes 1.64x as long. Above about 2 rad "
+        "RK4's period error falls as h^5, not h^4: its energy loss (h^5 per unit time) "
+        "shrinks the amplitude, and there the period depends steeply on it; the "
+        "convergence study runs at the default 1 rad, where the order is 4."
+    )
     quantities = (
-        Quantity("period", "s", "period of the swing", "relative",
-                 lambda p, dt: _simple_period_tolerance(p, dt),
-                 "RK4 phase error 10 (w h)^4/120, plus the period shift of the amplitude "
-                 "RK4's energy loss removes, |dlnT/dtheta0| dtheta0"),
-        Quantity("period_ratio", "1", "T / T0, exact over small-angle period", "relative",
-                 lambda p, dt: _simple_period_tolerance(p, dt),
-                 "as the period: T0 is exact, so the ratio carries the period's error"),
-        Quantity("energy_drift", "1", "max |E - E0| / (m g L (1 - cos theta0))", "absolute",
-                 lambda p, dt: _simple_energy_tolerance(p, dt),
-                 "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10"),
+        Quantity(
+            "period",
+            "s",
+            "period of the swing",
+            "relative",
+            lambda p, dt: _simple_period_tolerance(p, dt),
+            "RK4 phase error 10 (w h)^4/120, plus the period shift of the amplitude "
+            "RK4's energy loss removes, |dlnT/dtheta0| dtheta0",
+        ),
+        Quantity(
+            "period_ratio",
+            "1",
+            "T / T0, exact over small-angle period",
+            "relative",
+            lambda p, dt: _simple_period_tolerance(p, dt),
+            "as the period: T0 is exact, so the ratio carries the period's error",
+        ),
+        Quantity(
+            "energy_drift",
+            "1",
+            "max |E - E0| / (m g L (1 - cos theta0))",
+            "absolute",
+            lambda p, dt: _simple_energy_tolerance(p, dt),
+            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10",
+        ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
     overlays = (
         Trail("bob", name="bob_trail", role="bob", description="the path of the bob"),
-        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
-              description="the exact swing, sin(theta/2) = k sn(K - w0 t, k)"),
-        Ghost("small_angle_ghost", qpos="small_angle_qpos", role="bob_secondary",
-              opacity=0.4, description="the small-angle swing theta0 cos(w0 t)"),
-        Vector("gravity_torque", at="pendulum", kind="gravity_torque", body="pendulum",
-               scale=lambda p: 0.4 / (p.mass * p.g), unit="N m",
-               description="moment of gravity about the pivot; m g L draws 0.4 L"),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the exact swing, sin(theta/2) = k sn(K - w0 t, k)",
+        ),
+        Ghost(
+            "small_angle_ghost",
+            qpos="small_angle_qpos",
+            role="bob_secondary",
+            opacity=0.4,
+            description="the small-angle swing theta0 cos(w0 t)",
+        ),
+        Vector(
+            "gravity_torque",
+            at="pendulum",
+            kind="gravity_torque",
+            body="pendulum",
+            scale=lambda p: 0.4 / (p.mass * p.g),
+            unit="N m",
+            description="moment of gravity about the pivot; m g L draws 0.4 L",
+        ),
     )
     #: the report's sweep: period against amplitude, from near-harmonic to near the top
     report_sweep = ("amplitude", 0.1, 3.0, 12)
@@ -176,14 +217,21 @@ class SimplePendulum(System):
 
 # ---- physical pendulum -------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class BarParams:
     bar_length: float = param(1.0, unit="m", min=0.1, max=5.0, description="bar length l")
-    bar_width: float = param(0.02, unit="m", min=0.001, max=0.5,
-                             description="bar width w (square section)")
-    pivot_offset: float = param(0.5, unit="m", min=0.01, max=2.5,
-                                description="distance d from the bar's centre of mass to the "
-                                            "pivot, along the bar (at most l/2)")
+    bar_width: float = param(
+        0.02, unit="m", min=0.001, max=0.5, description="bar width w (square section)"
+    )
+    pivot_offset: float = param(
+        0.5,
+        unit="m",
+        min=0.01,
+        max=2.5,
+        description="distance d from the bar's centre of mass to the "
+        "pivot, along the bar (at most l/2)",
+    )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bar mass m")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
 
@@ -196,11 +244,14 @@ def _bar_inertia_pivot(p: BarParams) -> float:
 
 def _check_bar(p: BarParams) -> None:
     if p.pivot_offset > p.bar_length / 2:
-        raise InputError(f"pivot_offset = {p.pivot_offset:g} m must be at most bar_length/2 = "
-                         f"{p.bar_length / 2:g} m (the pivot lies on the bar)")
+        raise InputError(
+            f"pivot_offset = {p.pivot_offset:g} m must be at most bar_length/2 = "
+            f"{p.bar_length / 2:g} m (the pivot lies on the bar)"
+        )
     if p.bar_width >= p.bar_length:
-        raise InputError(f"bar_width = {p.bar_width:g} m must be less than bar_length = "
-                         f"{p.bar_length:g} m")
+        raise InputError(
+            f"bar_width = {p.bar_width:g} m must be less than bar_length = {p.bar_length:g} m"
+        )
 
 
 def _edit_bar(spec, p: BarParams) -> None:  # noqa: ANN001
@@ -214,10 +265,12 @@ def _edit_bar(spec, p: BarParams) -> None:  # noqa: ANN001
 
 @dataclass(frozen=True)
 class PhysicalParams(BarParams):
-    amplitude: float = param(0.5, unit="rad", min=0.001, max=3.0,
-                             description="release angle theta0", state=True)
-    periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                           description="number of periods simulated", state=True)
+    amplitude: float = param(
+        0.5, unit="rad", min=0.001, max=3.0, description="release angle theta0", state=True
+    )
+    periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
+    )
 
 
 def _physical_omega(p: PhysicalParams) -> float:
@@ -234,29 +287,64 @@ class PhysicalPendulum(System):
     model_file = "pendulum/physical.xml"
     Params = PhysicalParams
     named_elements = ("bar", "pivot", "theta", "theta_rate", "cm")
-    notes = ("A bar swings as a simple pendulum of length L_eq = I_O/(m d); "
-             "MuJoCo's compiler computes I from the box geom, the prediction from the formula.")
+    notes = (
+        "A bar swings as a simple pendulum of length L_eq = I_O/(m d); "
+        "MuJoCo's compiler computes I from the box geom, the prediction from the formula."
+    )
     quantities = (
-        Quantity("period", "s", "period of the swing", "relative",
-                 lambda p, dt: SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
-                 "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x10"),
-        Quantity("equivalent_length", "m", "L_eq = g (T / 4K(k))^2 from the measured period",
-                 "relative",
-                 lambda p, dt: 2 * SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
-                 "L_eq goes as T^2: twice the period's relative tolerance"),
-        Quantity("inertia_about_pivot", "kg m^2", "MuJoCo's compiled I_cm + m d^2", "relative",
-                 1e-12, "compiler arithmetic on a box: exact to float64 roundoff"),
+        Quantity(
+            "period",
+            "s",
+            "period of the swing",
+            "relative",
+            lambda p, dt: SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
+            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x10",
+        ),
+        Quantity(
+            "equivalent_length",
+            "m",
+            "L_eq = g (T / 4K(k))^2 from the measured period",
+            "relative",
+            lambda p, dt: 2 * SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
+            "L_eq goes as T^2: twice the period's relative tolerance",
+        ),
+        Quantity(
+            "inertia_about_pivot",
+            "kg m^2",
+            "MuJoCo's compiled I_cm + m d^2",
+            "relative",
+            1e-12,
+            "compiler arithmetic on a box: exact to float64 roundoff",
+        ),
     )
     convergence = Convergence("period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     overlays = (
-        Trail("cm", name="cm_trail", role="body_secondary",
-              description="the path of the centre of mass"),
-        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
-              description="the exact swing of the equivalent simple pendulum"),
-        Vector("angular_velocity", at="pivot", kind="angular_velocity", body="bar",
-               scale=lambda p: 0.3 * p.bar_length * math.sqrt(
-                   p.mass * p.pivot_offset / (p.g * _bar_inertia_pivot(p))),
-               unit="rad/s", description="the bar's angular velocity; sqrt(g/L_eq) draws 0.3 l"),
+        Trail(
+            "cm",
+            name="cm_trail",
+            role="body_secondary",
+            description="the path of the centre of mass",
+        ),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the exact swing of the equivalent simple pendulum",
+        ),
+        Vector(
+            "angular_velocity",
+            at="pivot",
+            kind="angular_velocity",
+            body="bar",
+            scale=lambda p: (
+                0.3
+                * p.bar_length
+                * math.sqrt(p.mass * p.pivot_offset / (p.g * _bar_inertia_pivot(p)))
+            ),
+            unit="rad/s",
+            description="the bar's angular velocity; sqrt(g/L_eq) draws 0.3 l",
+        ),
     )
 
     def check(self, p: PhysicalParams) -> None:
@@ -270,7 +358,8 @@ class PhysicalPendulum(System):
 
     def duration(self, p: PhysicalParams) -> float:
         return p.periods * theory.physical_period(
-            _bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g, p.amplitude)
+            _bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g, p.amplitude
+        )
 
     def initial_states(self, data, p: PhysicalParams):  # noqa: ANN001, ANN201
         data.joint("pivot").qpos = p.amplitude
@@ -308,15 +397,26 @@ class PhysicalPendulum(System):
 
 # ---- center of percussion ----------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class StrikeParams(BarParams):
-    strike_distance: float = param(0.5, unit="m", min=0.05, max=5.0,
-                                   description="distance b from the pivot to the blow, "
-                                               "along the bar")
-    blow_impulse: float = param(0.01, unit="N s", min=1e-4, max=1.0,
-                                description="impulse P of the blow (perpendicular to the bar)")
-    blow_duration: float = param(0.002, unit="s", min=1e-4, max=0.05,
-                                 description="duration tau of the half-sine force pulse")
+    strike_distance: float = param(
+        0.5,
+        unit="m",
+        min=0.05,
+        max=5.0,
+        description="distance b from the pivot to the blow, along the bar",
+    )
+    blow_impulse: float = param(
+        0.01,
+        unit="N s",
+        min=1e-4,
+        max=1.0,
+        description="impulse P of the blow (perpendicular to the bar)",
+    )
+    blow_duration: float = param(
+        0.002, unit="s", min=1e-4, max=0.05, description="duration tau of the half-sine force pulse"
+    )
 
 
 #: steps per blow: the half-sine pulse is sampled at each step's midpoint
@@ -344,38 +444,63 @@ class CenterOfPercussion(System):
     model_file = "pendulum/physical.xml"
     Params = StrikeParams
     named_elements = ("bar", "pivot", "strike", "pivot_force", "theta")
-    notes = ("A blow P at distance b from the pivot: the pivot's impulse is "
-             "P (1 - m d b / I_O), zero at the center of percussion b = I_O/(m d). The "
-             "textbook's blow is instantaneous; here it is a half-sine pulse of length tau, "
-             "and gravity adds O(tau^2) to the pivot impulse (the convergence study shrinks "
-             "tau and shows the order 2).")
-    quantities = (
-        Quantity("pivot_impulse_ratio", "1", "pivot impulse / blow impulse, perpendicular "
-                 "to the bar", "absolute",
-                 lambda p, dt: 2 * _gravity_impulse_bound(p) + FLOOR,
-                 "gravity's impulse during the blow, m g |1 - m d^2/I| b tau^2 / I, x2"),
-        Quantity("center_of_percussion", "m", "b / (1 + R/P) from the measured pivot impulse",
-                 "relative",
-                 lambda p, dt: (2 * _gravity_impulse_bound(p) + FLOOR)
-                 * theory.center_of_percussion(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
-                 / p.strike_distance,
-                 "the ratio's tolerance carried through q = b / (1 + R/P)"),
+    notes = (
+        "A blow P at distance b from the pivot: the pivot's impulse is "
+        "P (1 - m d b / I_O), zero at the center of percussion b = I_O/(m d). The "
+        "textbook's blow is instantaneous; here it is a half-sine pulse of length tau, "
+        "and gravity adds O(tau^2) to the pivot impulse (the convergence study shrinks "
+        "tau and shows the order 2)."
     )
-    convergence = Convergence("pivot_impulse_ratio", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=2.0, parameter="blow_duration")
+    quantities = (
+        Quantity(
+            "pivot_impulse_ratio",
+            "1",
+            "pivot impulse / blow impulse, perpendicular to the bar",
+            "absolute",
+            lambda p, dt: 2 * _gravity_impulse_bound(p) + FLOOR,
+            "gravity's impulse during the blow, m g |1 - m d^2/I| b tau^2 / I, x2",
+        ),
+        Quantity(
+            "center_of_percussion",
+            "m",
+            "b / (1 + R/P) from the measured pivot impulse",
+            "relative",
+            lambda p, dt: (
+                (2 * _gravity_impulse_bound(p) + FLOOR)
+                * theory.center_of_percussion(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
+                / p.strike_distance
+            ),
+            "the ratio's tolerance carried through q = b / (1 + R/P)",
+        ),
+    )
+    convergence = Convergence(
+        "pivot_impulse_ratio",
+        factors=(4.0, 2.0, 1.0, 0.5),
+        expected_order=2.0,
+        parameter="blow_duration",
+    )
     overlays = (
-        Vector("angular_velocity", at="pivot", kind="angular_velocity", body="bar",
-               scale=lambda p: 0.3 * p.bar_length * _bar_inertia_pivot(p)
-               / (p.blow_impulse * p.strike_distance),
-               unit="rad/s", description="the spin the blow gives, P b / I_O draws 0.3 l"),
+        Vector(
+            "angular_velocity",
+            at="pivot",
+            kind="angular_velocity",
+            body="bar",
+            scale=lambda p: (
+                0.3 * p.bar_length * _bar_inertia_pivot(p) / (p.blow_impulse * p.strike_distance)
+            ),
+            unit="rad/s",
+            description="the spin the blow gives, P b / I_O draws 0.3 l",
+        ),
     )
 
     def check(self, p: StrikeParams) -> None:
         _check_bar(p)
         reach = p.pivot_offset + p.bar_length / 2
         if p.strike_distance > reach:
-            raise InputError(f"strike_distance = {p.strike_distance:g} m is beyond the bar's "
-                             f"end ({reach:g} m from the pivot)")
+            raise InputError(
+                f"strike_distance = {p.strike_distance:g} m is beyond the bar's "
+                f"end ({reach:g} m from the pivot)"
+            )
 
     def edit(self, spec, p: StrikeParams) -> None:  # noqa: ANN001
         _edit_bar(spec, p)
@@ -397,9 +522,14 @@ class CenterOfPercussion(System):
         blow's direction and arm, fixed at the rest pose, err only at second order."""
         dt = model.opt.timestep
         midpoints = (np.arange(nstep) + 0.5) * dt
-        force = np.where(midpoints < p.blow_duration,
-                         np.pi * p.blow_impulse / (2 * p.blow_duration)
-                         * np.sin(np.pi * midpoints / p.blow_duration), 0.0)
+        force = np.where(
+            midpoints < p.blow_duration,
+            np.pi
+            * p.blow_impulse
+            / (2 * p.blow_duration)
+            * np.sin(np.pi * midpoints / p.blow_duration),
+            0.0,
+        )
         arm = np.array([0.0, 0.0, -(p.strike_distance - p.pivot_offset)])  # strike - cm
         body = model.body("bar").id
         wrench = np.zeros((nstep, model.nbody, 6))
@@ -417,33 +547,52 @@ class CenterOfPercussion(System):
         blow = float(np.sum(traj.ctrl[steps, 6 * body]) * dt)
         pivot = float(np.sum(traj.sensor("pivot_force")[steps, 0]) * dt)
         ratio = pivot / blow
-        return {"pivot_impulse_ratio": ratio,
-                "center_of_percussion": p.strike_distance / (1 + ratio)}
+        return {
+            "pivot_impulse_ratio": ratio,
+            "center_of_percussion": p.strike_distance / (1 + ratio),
+        }
 
     def predict(self, p: StrikeParams) -> dict[str, float]:
         inertia = _bar_inertia_pivot(p)
         return {
             "pivot_impulse_ratio": theory.pivot_impulse_ratio(
-                inertia, p.mass, p.pivot_offset, p.strike_distance),
-            "center_of_percussion": theory.center_of_percussion(
-                inertia, p.mass, p.pivot_offset),
+                inertia, p.mass, p.pivot_offset, p.strike_distance
+            ),
+            "center_of_percussion": theory.center_of_percussion(inertia, p.mass, p.pivot_offset),
         }
 
 
 # ---- spherical pendulum ------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SphericalParams:
     length: float = param(1.0, unit="m", min=0.05, max=10.0, description="rod length L")
-    cone_angle: float = param(0.5, unit="rad", min=0.05, max=1.4,
-                              description="cone half-angle alpha from the downward vertical")
-    kick: float = param(1e-5, unit="rad", min=1e-6, max=1e-2,
-                        description="amplitude of the small polar oscillation excited about "
-                                    "the cone (second case)", state=True)
+    cone_angle: float = param(
+        0.5,
+        unit="rad",
+        min=0.05,
+        max=1.4,
+        description="cone half-angle alpha from the downward vertical",
+    )
+    kick: float = param(
+        1e-5,
+        unit="rad",
+        min=1e-6,
+        max=1e-2,
+        description="amplitude of the small polar oscillation excited about the cone (second case)",
+        state=True,
+    )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    oscillations: float = param(6.0, unit="1", min=2.0, max=50.0,
-                                description="polar oscillation periods simulated", state=True)
+    oscillations: float = param(
+        6.0,
+        unit="1",
+        min=2.0,
+        max=50.0,
+        description="polar oscillation periods simulated",
+        state=True,
+    )
 
 
 def _polar_frequency(p: SphericalParams) -> float:
@@ -464,31 +613,48 @@ class SphericalPendulum(System):
     model_file = "pendulum/spherical.xml"
     Params = SphericalParams
     named_elements = ("pendulum", "pivot", "rod", "bob", "bob_pos", "bob_vel")
-    notes = ("Started on the cone (theta = alpha, azimuth rate Omega = sqrt(g/(L cos alpha))) "
-             "the bob keeps its tilt; kicked radially by a small theta rate, the tilt "
-             "oscillates about alpha at Omega sqrt(1 + 3 cos^2 alpha) (2 sqrt(g/L) as alpha "
-             "-> 0: the ellipse of a 2-D oscillator). The kick's amplitude enters the "
-             "frequency at second order, kick^2. The steady cone itself is integrated "
-             "exactly (to roundoff): it is a uniform rotation, which the ball joint's "
-             "quaternion update reproduces at any step.")
+    notes = (
+        "Started on the cone (theta = alpha, azimuth rate Omega = sqrt(g/(L cos alpha))) "
+        "the bob keeps its tilt; kicked radially by a small theta rate, the tilt "
+        "oscillates about alpha at Omega sqrt(1 + 3 cos^2 alpha) (2 sqrt(g/L) as alpha "
+        "-> 0: the ellipse of a 2-D oscillator). The kick's amplitude enters the "
+        "frequency at second order, kick^2. The steady cone itself is integrated "
+        "exactly (to roundoff): it is a uniform rotation, which the ball joint's "
+        "quaternion update reproduces at any step."
+    )
     quantities = (
-        Quantity("conical_rate", "rad/s", "azimuth rate on the cone (fit)", "relative",
-                 _spherical_tolerance, "RK4 phase error at the polar frequency, x10"),
-        Quantity("tilt_deviation", "rad", "max |theta - alpha| on the cone", "absolute",
-                 lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt)
-                 + FLOOR,
-                 "the cone is an equilibrium in the rotating frame: RK4's local errors "
-                 "excite a polar oscillation of relative size (w h)^4/120, x10"),
-        Quantity("oscillation_frequency", "rad/s", "polar oscillation about the cone",
-                 "relative",
-                 lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
-                 "RK4 phase error x10, plus the kick's second-order shift, 10 kick^2"),
+        Quantity(
+            "conical_rate",
+            "rad/s",
+            "azimuth rate on the cone (fit)",
+            "relative",
+            _spherical_tolerance,
+            "RK4 phase error at the polar frequency, x10",
+        ),
+        Quantity(
+            "tilt_deviation",
+            "rad",
+            "max |theta - alpha| on the cone",
+            "absolute",
+            lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
+            "the cone is an equilibrium in the rotating frame: RK4's local errors "
+            "excite a polar oscillation of relative size (w h)^4/120, x10",
+        ),
+        Quantity(
+            "oscillation_frequency",
+            "rad/s",
+            "polar oscillation about the cone",
+            "relative",
+            lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
+            "RK4 phase error x10, plus the kick's second-order shift, 10 kick^2",
+        ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
     # which MuJoCo's ball joint (quaternion exponential map, zero qacc in the body frame)
     # integrates exactly; its error sits at roundoff (1e-14) at every step.
-    convergence = Convergence("oscillation_frequency", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence(
+        "oscillation_frequency", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
 
     def edit(self, spec, p: SphericalParams) -> None:  # noqa: ANN001
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
@@ -514,7 +680,7 @@ class SphericalPendulum(System):
             data.joint("pivot").qvel = rotation.T @ np.array([polar_rate, 0.0, rate])
             yield
 
-    def _angles(self, traj, p: SphericalParams):  # noqa: ANN001, ANN202
+    def _angles(self, traj, p: SphericalParams):  # noqa: ANN001
         pos, vel = traj.sensor("bob_pos"), traj.sensor("bob_vel")
         theta = np.arccos(np.clip(-pos[:, 2] / p.length, -1, 1))
         theta_rate = vel[:, 2] / (p.length * np.sin(theta))
@@ -524,8 +690,9 @@ class SphericalPendulum(System):
         cone, kicked = trajectories
         theta, _, azimuth = self._angles(cone, p)
         theta_k, theta_rate_k, _ = self._angles(kicked, p)
-        upward = measure.crossings(kicked.time, theta_k, theta_rate_k, level=p.cone_angle,
-                                   direction=+1)
+        upward = measure.crossings(
+            kicked.time, theta_k, theta_rate_k, level=p.cone_angle, direction=+1
+        )
         return {
             "conical_rate": measure.rate(cone.time, azimuth),
             "tilt_deviation": float(np.max(np.abs(theta - p.cone_angle))),
@@ -542,6 +709,7 @@ class SphericalPendulum(System):
 
 # ---- double pendulum ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class DoubleParams:
     upper_length: float = param(1.0, unit="m", min=0.05, max=10.0, description="l1")
@@ -549,18 +717,26 @@ class DoubleParams:
     upper_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="m1")
     lower_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="m2")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    amplitude: float = param(1e-4, unit="rad", min=1e-5, max=1e-2,
-                             description="small release angle of the upper rod (modes case)",
-                             state=True)
-    large_amplitude: float = param(2.0, unit="rad", min=0.1, max=3.0,
-                                   description="release angle of both rods (energy case)")
-    slow_periods: float = param(20.0, unit="1", min=5.0, max=200.0,
-                                description="slow-mode periods simulated", state=True)
+    amplitude: float = param(
+        1e-4,
+        unit="rad",
+        min=1e-5,
+        max=1e-2,
+        description="small release angle of the upper rod (modes case)",
+        state=True,
+    )
+    large_amplitude: float = param(
+        2.0, unit="rad", min=0.1, max=3.0, description="release angle of both rods (energy case)"
+    )
+    slow_periods: float = param(
+        20.0, unit="1", min=5.0, max=200.0, description="slow-mode periods simulated", state=True
+    )
 
 
 def _modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
-    return theory.double_normal_modes(p.upper_mass, p.lower_mass, p.upper_length,
-                                      p.lower_length, p.g)
+    return theory.double_normal_modes(
+        p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
+    )
 
 
 def _double_fast_rate(p: DoubleParams) -> float:
@@ -575,8 +751,11 @@ def _double_fast_rate(p: DoubleParams) -> float:
     """
     fast = float(_modes(p)[0][1])
     drop = 1 - math.cos(p.large_amplitude)
-    energy = ((p.upper_mass + p.lower_mass) * p.upper_length
-              + p.lower_mass * p.lower_length) * p.g * drop
+    energy = (
+        ((p.upper_mass + p.lower_mass) * p.upper_length + p.lower_mass * p.lower_length)
+        * p.g
+        * drop
+    )
     v1, v2 = (math.sqrt(2 * energy / m) for m in (p.upper_mass, p.lower_mass))
     elbow = (v1 + v2) / p.lower_length + v1 / p.upper_length
     return max(fast, elbow)
@@ -597,36 +776,78 @@ class DoublePendulum(System):
     tags = ("pendulum", "core", "conservative", "modes")
     model_file = "pendulum/double.xml"
     Params = DoubleParams
-    named_elements = ("upper", "lower", "shoulder", "elbow", "upper_bob", "lower_bob",
-                      "upper_pos", "upper_vel", "lower_pos", "lower_vel")
-    notes = ("Released from a small angle of the upper rod alone, the motion is a sum of "
-             "the two normal modes; a two-frequency fit gives their frequencies and, from "
-             "each component's amplitudes, the mode shapes theta2/theta1. Released from a "
-             "large angle the motion is chaotic; only the energy is predicted (constant).")
+    named_elements = (
+        "upper",
+        "lower",
+        "shoulder",
+        "elbow",
+        "upper_bob",
+        "lower_bob",
+        "upper_pos",
+        "upper_vel",
+        "lower_pos",
+        "lower_vel",
+    )
+    notes = (
+        "Released from a small angle of the upper rod alone, the motion is a sum of "
+        "the two normal modes; a two-frequency fit gives their frequencies and, from "
+        "each component's amplitudes, the mode shapes theta2/theta1. Released from a "
+        "large angle the motion is chaotic; only the energy is predicted (constant)."
+    )
     quantities = (
-        Quantity("slow_mode_frequency", "rad/s", "first normal mode", "relative",
-                 _double_frequency_tolerance,
-                 "RK4 phase error at the fast mode x10, plus 10 amplitude^2"),
-        Quantity("fast_mode_frequency", "rad/s", "second normal mode", "relative",
-                 _double_frequency_tolerance,
-                 "RK4 phase error at the fast mode x10, plus 10 amplitude^2"),
-        Quantity("slow_mode_shape", "1", "theta2/theta1 in the first mode", "relative",
-                 lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
-                 "shapes come from the same fit: twice the frequencies' tolerance"),
-        Quantity("fast_mode_shape", "1", "theta2/theta1 in the second mode", "relative",
-                 lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
-                 "shapes come from the same fit: twice the frequencies' tolerance"),
-        Quantity("energy_drift", "1", "max |E - E0| / |E0 - E_rest| at large amplitude",
-                 "absolute",
-                 lambda p, dt: SAFETY * round(DoublePendulum().duration(p) / dt)
-                 * (_double_fast_rate(p) * dt) ** 5 / 120 + FLOOR,
-                 "RK4's local error (w h)^5/120 per step, accumulated without cancellation "
-                 "over N steps (a chaotic motion has no oscillator's h^6), x10"),
+        Quantity(
+            "slow_mode_frequency",
+            "rad/s",
+            "first normal mode",
+            "relative",
+            _double_frequency_tolerance,
+            "RK4 phase error at the fast mode x10, plus 10 amplitude^2",
+        ),
+        Quantity(
+            "fast_mode_frequency",
+            "rad/s",
+            "second normal mode",
+            "relative",
+            _double_frequency_tolerance,
+            "RK4 phase error at the fast mode x10, plus 10 amplitude^2",
+        ),
+        Quantity(
+            "slow_mode_shape",
+            "1",
+            "theta2/theta1 in the first mode",
+            "relative",
+            lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
+            "shapes come from the same fit: twice the frequencies' tolerance",
+        ),
+        Quantity(
+            "fast_mode_shape",
+            "1",
+            "theta2/theta1 in the second mode",
+            "relative",
+            lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
+            "shapes come from the same fit: twice the frequencies' tolerance",
+        ),
+        Quantity(
+            "energy_drift",
+            "1",
+            "max |E - E0| / |E0 - E_rest| at large amplitude",
+            "absolute",
+            lambda p, dt: (
+                SAFETY
+                * round(DoublePendulum().duration(p) / dt)
+                * (_double_fast_rate(p) * dt) ** 5
+                / 120
+                + FLOOR
+            ),
+            "RK4's local error (w h)^5/120 per step, accumulated without cancellation "
+            "over N steps (a chaotic motion has no oscillator's h^6), x10",
+        ),
     )
     # The fast mode: the energy drift of a chaotic motion has no clean power law, and the
     # slow mode's error sits near the fit's floor sooner.
-    convergence = Convergence("fast_mode_frequency", factors=(8.0, 4.0, 2.0, 1.0),
-                              expected_order=4.0)
+    convergence = Convergence(
+        "fast_mode_frequency", factors=(8.0, 4.0, 2.0, 1.0), expected_order=4.0
+    )
 
     def edit(self, spec, p: DoubleParams) -> None:  # noqa: ANN001
         _gravity(spec, p.g)
@@ -659,8 +880,9 @@ class DoublePendulum(System):
         theta2 = theta1 + small.named.qpos["elbow"]
         omegas, amplitudes = measure.frequencies(small.time, np.stack([theta1, theta2], 1), 2)
         energy = self._energy(large, p)
-        rest = -(p.upper_mass + p.lower_mass) * p.g * p.upper_length \
-            - p.lower_mass * p.g * (p.upper_length + p.lower_length)
+        rest = -(p.upper_mass + p.lower_mass) * p.g * p.upper_length - p.lower_mass * p.g * (
+            p.upper_length + p.lower_length
+        )
         return {
             "slow_mode_frequency": float(omegas[0]),
             "fast_mode_frequency": float(omegas[1]),

@@ -53,18 +53,23 @@ def sweep_figure(document: dict[str, Any], path: str | Path) -> None:
     values = document["values"]
     runs = document["runs"]
     names = [q["name"] for q in runs[0]["quantities"]]
-    figure, axes = plt.subplots(len(names), 1, figsize=(6.4, 2.4 * len(names)), sharex=True,
-                                squeeze=False)
+    figure, axes = plt.subplots(
+        len(names), 1, figsize=(6.4, 2.4 * len(names)), sharex=True, squeeze=False
+    )
     for axis, name in zip(axes[:, 0], names, strict=True):
         quantity = [next(q for q in r["quantities"] if q["name"] == name) for r in runs]
         simulated = [q["simulated"] for q in quantity]
         predicted = [q["predicted"] for q in quantity]
         unit = quantity[0]["unit"]
         if all(p == 0 for p in predicted):
-            axis.semilogy(values, [abs(s) if s else float("nan") for s in simulated], "o",
-                          ms=3, label="simulated |value| (predicted 0)")
-            axis.semilogy(values, [q["tolerance"] for q in quantity], "--", lw=1,
-                          label="tolerance")
+            axis.semilogy(
+                values,
+                [abs(s) if s else float("nan") for s in simulated],
+                "o",
+                ms=3,
+                label="simulated |value| (predicted 0)",
+            )
+            axis.semilogy(values, [q["tolerance"] for q in quantity], "--", lw=1, label="tolerance")
         else:
             axis.plot(values, predicted, "-", lw=1.5, label="predicted")
             axis.plot(values, simulated, "o", ms=3, label="simulated")

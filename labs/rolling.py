@@ -54,8 +54,9 @@ def _impedance(penetration: float) -> float:
     return theory.impedance(penetration, *SOLIMP)
 
 
-def _set_contact(spec: mujoco.MjSpec, geoms: tuple[str, ...], timeconst: float,
-                 friction: float) -> None:
+def _set_contact(
+    spec: mujoco.MjSpec, geoms: tuple[str, ...], timeconst: float, friction: float
+) -> None:
     """solref and friction on every geom of the pair (both, so nothing is averaged)."""
     for name in geoms:
         geom = spec.geom(name)
@@ -70,7 +71,8 @@ def _check_step(trajectory_timestep: float, timeconst: float) -> None:
             f"timestep {trajectory_timestep:g} s does not resolve the contact: "
             f"contact_timeconst = {timeconst:g} s needs a step of at most "
             f"{MAX_STEP_FRACTION * timeconst:g} s (MuJoCo would replace the time constant "
-            "by 2 dt and the contact closed forms would no longer apply)")
+            "by 2 dt and the contact closed forms would no longer apply)"
+        )
 
 
 def _rotation_y(angle: float) -> np.ndarray:
@@ -95,14 +97,17 @@ CONTACTS = {"sphere": 1, "cylinder": 2, "hoop": 2}
 @dataclass(frozen=True)
 class InclineParams:
     alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle alpha")
-    radius: float = param(0.05, unit="m", min=0.01, max=0.5,
-                          description="rolling radius r of all three bodies")
+    radius: float = param(
+        0.05, unit="m", min=0.01, max=0.5, description="rolling radius r of all three bodies"
+    )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m of each body")
-    mu: float = param(0.5, unit="1", min=0.0, max=2.0,
-                      description="coefficient of friction mu (all contacts)")
+    mu: float = param(
+        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction mu (all contacts)"
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    contact_timeconst: float = param(0.01, unit="s", min=5e-4, max=0.05,
-                                     description="contact time constant tc (solref[0])")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
     duration_s: float = param(0.6, unit="s", min=0.2, max=5.0, description="time simulated")
 
 
@@ -111,8 +116,9 @@ def _incline_penetration(p: InclineParams, shape: str) -> float:
 
 
 def _incline_soft_ratio(p: InclineParams, shape: str) -> float:
-    return theory.soft_inertia_ratio(theory.INERTIA_RATIO[shape], p.radius,
-                                     _incline_penetration(p, shape))
+    return theory.soft_inertia_ratio(
+        theory.INERTIA_RATIO[shape], p.radius, _incline_penetration(p, shape)
+    )
 
 
 def _incline_creep(p: InclineParams, shape: str) -> float:
@@ -141,9 +147,21 @@ class RollingIncline(System):
     model_file = "rolling/incline.xml"
     Params = InclineParams
     integrator = "implicitfast"
-    named_elements = ("incline", "sphere", "cylinder", "hoop", "sphere_pos", "sphere_vel",
-                      "sphere_angvel", "cylinder_pos", "cylinder_vel", "cylinder_angvel",
-                      "hoop_pos", "hoop_vel", "hoop_angvel")
+    named_elements = (
+        "incline",
+        "sphere",
+        "cylinder",
+        "hoop",
+        "sphere_pos",
+        "sphere_vel",
+        "sphere_angvel",
+        "cylinder_pos",
+        "cylinder_vel",
+        "cylinder_angvel",
+        "hoop_pos",
+        "hoop_vel",
+        "hoop_angvel",
+    )
     notes = (
         "Textbook: a rigid body rolls without slip on a rigid incline, a = g sin(alpha)/"
         "(1 + k^2/r^2) (k^2/r^2 = 2/5 sphere, 1/2 cylinder, 1 hoop), if mu >= tan(alpha)/"
@@ -156,44 +174,85 @@ class RollingIncline(System):
         "value is x/r times k^2/r^2/(1 + k^2/r^2): -5.9e-4 (sphere), -3.5e-4 (cylinder), "
         "-5.2e-4 (hoop) at the defaults, "
         "shrinking as tc^2 (the convergence study). The centre's velocity, not its "
-        "position, is fitted: the position carries the initial creep transient.")
-    quantities = (
-        *(Quantity(f"{shape}_acceleration", "m/s^2",
-                   f"{shape}: acceleration down the slope (fit of the centre's velocity)",
-                   "relative", SOLVER_FLOOR,
-                   "steady rolling is at constant force, integrated exactly; the floor is "
-                   "MuJoCo's solver tolerance (1e-8 of the cost) on the contact force")
-          for shape in SHAPES),
-        Quantity("sphere_penetration", "m", "sphere: r - height of the centre over the incline",
-                 "relative", SOLVER_FLOOR,
-                 "the closed form solves MuJoCo's steady normal row exactly (brentq to "
-                 "1e-14): the solver floor"),
-        Quantity("cylinder_penetration", "m", "cylinder: r - height of the axis over the "
-                 "incline (two contacts)", "relative", SOLVER_FLOOR, "as for the sphere"),
-        Quantity("sphere_creep", "m/s", "sphere: slip speed of the contact point (r - x/2 "
-                 "below the centre) down the slope", "relative", 1e-5,
-                 "the closed form is exact to first order in x/r (it neglects the contact "
-                 "frame's tilt by the creep and terms of order (x/r)^2 ~ 4e-6): 1e-5"),
-        Quantity("max_slip_speed", "m/s", "largest contact-point slip of the three bodies "
-                 "after the contact settles (no slip, to the creep)", "absolute",
-                 lambda p, dt: 3 * max(_incline_creep(p, s) for s in SHAPES),
-                 "the contact rolls (does not slide) if its slip stays at the creep speed: "
-                 "3x the largest closed-form creep"),
-        Quantity("hoop_friction_needed", "1", "hoop: friction over normal force, "
-                 "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
-                 "least mu for rolling", "relative",
-                 lambda p, dt: SOLVER_FLOOR * _incline_soft_ratio(p, "hoop") ** -1,
-                 "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
-                 "times a/F = r_c^2/k^2"),
-        Quantity("sphere_inertia_ratio", "1", "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
-                 "from the measured acceleration, against the textbook's 2/5",
-                 "relative",
-                 lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + SOLVER_FLOOR,
-                 "the gap to the ideal is the soft contact's: (r/(r - x/2))^2 - 1 ~ x/r, "
-                 "closed form; 1.2x that"),
+        "position, is fitted: the position carries the initial creep transient."
     )
-    convergence = Convergence("sphere_inertia_ratio", factors=(1.0, 0.5, 0.25, 0.125),
-                              expected_order=2.0, parameter="contact_timeconst")
+    quantities = (
+        *(
+            Quantity(
+                f"{shape}_acceleration",
+                "m/s^2",
+                f"{shape}: acceleration down the slope (fit of the centre's velocity)",
+                "relative",
+                SOLVER_FLOOR,
+                "steady rolling is at constant force, integrated exactly; the floor is "
+                "MuJoCo's solver tolerance (1e-8 of the cost) on the contact force",
+            )
+            for shape in SHAPES
+        ),
+        Quantity(
+            "sphere_penetration",
+            "m",
+            "sphere: r - height of the centre over the incline",
+            "relative",
+            SOLVER_FLOOR,
+            "the closed form solves MuJoCo's steady normal row exactly (brentq to "
+            "1e-14): the solver floor",
+        ),
+        Quantity(
+            "cylinder_penetration",
+            "m",
+            "cylinder: r - height of the axis over the incline (two contacts)",
+            "relative",
+            SOLVER_FLOOR,
+            "as for the sphere",
+        ),
+        Quantity(
+            "sphere_creep",
+            "m/s",
+            "sphere: slip speed of the contact point (r - x/2 below the centre) down the slope",
+            "relative",
+            1e-5,
+            "the closed form is exact to first order in x/r (it neglects the contact "
+            "frame's tilt by the creep and terms of order (x/r)^2 ~ 4e-6): 1e-5",
+        ),
+        Quantity(
+            "max_slip_speed",
+            "m/s",
+            "largest contact-point slip of the three bodies "
+            "after the contact settles (no slip, to the creep)",
+            "absolute",
+            lambda p, dt: 3 * max(_incline_creep(p, s) for s in SHAPES),
+            "the contact rolls (does not slide) if its slip stays at the creep speed: "
+            "3x the largest closed-form creep",
+        ),
+        Quantity(
+            "hoop_friction_needed",
+            "1",
+            "hoop: friction over normal force, "
+            "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
+            "least mu for rolling",
+            "relative",
+            lambda p, dt: SOLVER_FLOOR * _incline_soft_ratio(p, "hoop") ** -1,
+            "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
+            "times a/F = r_c^2/k^2",
+        ),
+        Quantity(
+            "sphere_inertia_ratio",
+            "1",
+            "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
+            "from the measured acceleration, against the textbook's 2/5",
+            "relative",
+            lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + SOLVER_FLOOR,
+            "the gap to the ideal is the soft contact's: (r/(r - x/2))^2 - 1 ~ x/r, "
+            "closed form; 1.2x that",
+        ),
+    )
+    convergence = Convergence(
+        "sphere_inertia_ratio",
+        factors=(1.0, 0.5, 0.25, 0.125),
+        expected_order=2.0,
+        parameter="contact_timeconst",
+    )
 
     def check(self, p: InclineParams) -> None:
         needed = {s: theory.friction_needed(p.alpha, theory.INERTIA_RATIO[s]) for s in SHAPES}
@@ -203,13 +262,15 @@ class RollingIncline(System):
                 f"mu = {p.mu:g} is below the friction the {shape} needs to roll without "
                 f"slip on alpha = {p.alpha:g} rad: mu >= tan(alpha)/(1 + r^2/k^2) = "
                 f"{needed[shape]:.4g}; it would slide with a = g (sin(alpha) - mu cos(alpha)) "
-                f"= {theory.sliding_acceleration(p.g, p.alpha, p.mu):.4g} m/s^2")
+                f"= {theory.sliding_acceleration(p.g, p.alpha, p.mu):.4g} m/s^2"
+            )
         x = _incline_penetration(p, "sphere")
         if x > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
                 f"{p.radius:g} m: the sphere would sink {x:.3g} m, more than "
-                f"{MAX_PENETRATION_RATIO:g} r; shorten the time constant")
+                f"{MAX_PENETRATION_RATIO:g} r; shorten the time constant"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: InclineParams) -> None:
         spec.option.gravity = [0.0, 0.0, -p.g]
@@ -255,8 +316,12 @@ class RollingIncline(System):
         penetration = p.radius - pos @ normal
         contact_arm = -(p.radius - penetration / 2)[:, None] * normal
         slip = (vel + np.cross(angvel, contact_arm)) @ down
-        return {"time": traj.time[settled], "speed": vel @ down, "penetration": penetration,
-                "slip": slip}
+        return {
+            "time": traj.time[settled],
+            "speed": vel @ down,
+            "penetration": penetration,
+            "slip": slip,
+        }
 
     def measure(self, trajectories, p: InclineParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
@@ -271,22 +336,25 @@ class RollingIncline(System):
         result["max_slip_speed"] = float(max(np.max(np.abs(m["slip"])) for m in motion.values()))
         a = result["sphere_acceleration"]
         result["sphere_inertia_ratio"] = p.g * math.sin(p.alpha) / a - 1
-        result["hoop_friction_needed"] = (p.g * math.sin(p.alpha) - result["hoop_acceleration"]
-                                          ) / (p.g * math.cos(p.alpha))
+        result["hoop_friction_needed"] = (p.g * math.sin(p.alpha) - result["hoop_acceleration"]) / (
+            p.g * math.cos(p.alpha)
+        )
         return result
 
     def predict(self, p: InclineParams) -> dict[str, float]:
         result = {}
         for shape in SHAPES:
             result[f"{shape}_acceleration"] = theory.incline_acceleration(
-                p.g, p.alpha, _incline_soft_ratio(p, shape))
+                p.g, p.alpha, _incline_soft_ratio(p, shape)
+            )
         result["sphere_penetration"] = _incline_penetration(p, "sphere")
         result["cylinder_penetration"] = _incline_penetration(p, "cylinder")
         result["sphere_creep"] = _incline_creep(p, "sphere")
         result["max_slip_speed"] = 0.0
         result["sphere_inertia_ratio"] = theory.INERTIA_RATIO["sphere"]
         result["hoop_friction_needed"] = theory.friction_needed(
-            p.alpha, _incline_soft_ratio(p, "hoop"))
+            p.alpha, _incline_soft_ratio(p, "hoop")
+        )
         return result
 
 
@@ -302,14 +370,16 @@ MIN_SLIDE_TIMECONSTS = 10.0
 
 @dataclass(frozen=True)
 class StruckParams:
-    v0: float = param(0.1, unit="m/s", min=0.001, max=10.0,
-                      description="launch speed v0 of the centre (no spin)")
+    v0: float = param(
+        0.1, unit="m/s", min=0.001, max=10.0, description="launch speed v0 of the centre (no spin)"
+    )
     radius: float = param(0.1, unit="m", min=0.01, max=0.5, description="ball radius r")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="ball mass m")
     mu: float = param(0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction mu")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    contact_timeconst: float = param(0.01, unit="s", min=5e-4, max=0.05,
-                                     description="contact time constant tc (solref[0])")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
 
 
 #: the struck ball starts in its steady sliding state (depth included), so only the
@@ -318,19 +388,30 @@ class StruckParams:
 STRUCK_SETTLE_TIMECONSTS = 3.0
 
 
-def _struck_depth_of_slip(p: StruckParams):  # noqa: ANN202
+def _struck_depth_of_slip(p: StruckParams):
     """Depth x(slip, slip rate) while sliding, with the drift x' = dx/dv_s a_s that the
     falling slip gives it (first order: the drift's own correction is tc/t* smaller)."""
+
     def steady(slip: float, slip_rate: float, depth_rate: float = 0.0) -> float:
-        return theory.sliding_penetration(slip, slip_rate, p.mu, p.g, p.contact_timeconst,
-                                          DAMPRATIO, *SOLIMP, impratio=IMPRATIO,
-                                          depth_rate=depth_rate)
+        return theory.sliding_penetration(
+            slip,
+            slip_rate,
+            p.mu,
+            p.g,
+            p.contact_timeconst,
+            DAMPRATIO,
+            *SOLIMP,
+            impratio=IMPRATIO,
+            depth_rate=depth_rate,
+        )
 
     def depth(slip: float, slip_rate: float) -> float:
         step = 1e-4 * max(p.v0, 1e-3)
-        slope = (steady(slip + step, slip_rate) - steady(max(slip - step, 0.0), slip_rate)) \
-            / (slip + step - max(slip - step, 0.0))
+        slope = (steady(slip + step, slip_rate) - steady(max(slip - step, 0.0), slip_rate)) / (
+            slip + step - max(slip - step, 0.0)
+        )
         return steady(slip, slip_rate, slope * slip_rate)
+
     return depth
 
 
@@ -354,8 +435,9 @@ def _struck_rest_depth(p: StruckParams) -> float:
 
 @lru_cache(maxsize=64)
 def _struck_soft(p: StruckParams) -> tuple[float, float]:
-    return theory.soft_roll_start(p.v0, p.mu, p.g, p.radius, theory.INERTIA_RATIO["sphere"],
-                                  _struck_depth_of_slip(p))
+    return theory.soft_roll_start(
+        p.v0, p.mu, p.g, p.radius, theory.INERTIA_RATIO["sphere"], _struck_depth_of_slip(p)
+    )
 
 
 def _struck_ideal_ratio_gap(p: StruckParams) -> float:
@@ -400,39 +482,75 @@ class StruckBall(System):
         "textbook's equations with the slip-dependent depth, integrated) matches the "
         "roll-start time to 4e-6 and the rolling speed to 2e-6; the gaps to the textbook "
         "are +7.3e-4 (time) and -2.9e-4 (speed, about (2/7) x/r), shrinking as tc^2 "
-        "(with an order-1 part from the push that the ladder keeps small).")
-    quantities = (
-        Quantity("deceleration", "m/s^2", "slope of v(t) while the ball slides, against "
-                 "mu g", "relative",
-                 lambda p, dt: abs(_struck_depth_rate(p)) / (
-                     p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + SOLVER_FLOOR,
-                 "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
-                 "and the depth's drift x' changes by at most itself over the slide: "
-                 "|x'|/(g t*)"),
-        Quantity("roll_start_time", "s", "when slip ends: the sliding line v0 - mu g t "
-                 "meets the rolling speed", "relative", _struck_tolerance,
-                 "what the contact-aware model leaves out lasts a few tc (the drift's start, "
-                 "the zone switch at the roll start): 2 tc/t* of x/r"),
-        Quantity("rolling_speed", "m/s", "speed of the centre once rolling", "relative",
-                 _struck_tolerance, "as the roll-start time"),
-        Quantity("sliding_depth", "m", "penetration r - z 3 tc after launch, pushed up "
-                 "by the sliding cone", "relative", 1e-4,
-                 "the middle-zone closed form at the slip v0 + a_s t (the spin's share of "
-                 "the slip, w x/2, is neglected: 1e-4 of the slip, times the push's 40% "
-                 "share of the depth)"),
-        Quantity("speed_ratio", "1", "v / v0 once rolling, against the textbook's 5/7",
-                 "relative", lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + SOLVER_FLOOR,
-                 "the gap to the ideal is the soft contact's (lever arm r - x/2): the "
-                 "closed form's gap, x1.2"),
+        "(with an order-1 part from the push that the ladder keeps small)."
     )
-    convergence = Convergence("speed_ratio", factors=(2.0, 1.0, 0.5), expected_order=2.0,
-                              parameter="contact_timeconst")
+    quantities = (
+        Quantity(
+            "deceleration",
+            "m/s^2",
+            "slope of v(t) while the ball slides, against mu g",
+            "relative",
+            lambda p, dt: (
+                abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g))
+                + SOLVER_FLOOR
+            ),
+            "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
+            "and the depth's drift x' changes by at most itself over the slide: "
+            "|x'|/(g t*)",
+        ),
+        Quantity(
+            "roll_start_time",
+            "s",
+            "when slip ends: the sliding line v0 - mu g t meets the rolling speed",
+            "relative",
+            _struck_tolerance,
+            "what the contact-aware model leaves out lasts a few tc (the drift's start, "
+            "the zone switch at the roll start): 2 tc/t* of x/r",
+        ),
+        Quantity(
+            "rolling_speed",
+            "m/s",
+            "speed of the centre once rolling",
+            "relative",
+            _struck_tolerance,
+            "as the roll-start time",
+        ),
+        Quantity(
+            "sliding_depth",
+            "m",
+            "penetration r - z 3 tc after launch, pushed up by the sliding cone",
+            "relative",
+            1e-4,
+            "the middle-zone closed form at the slip v0 + a_s t (the spin's share of "
+            "the slip, w x/2, is neglected: 1e-4 of the slip, times the push's 40% "
+            "share of the depth)",
+        ),
+        Quantity(
+            "speed_ratio",
+            "1",
+            "v / v0 once rolling, against the textbook's 5/7",
+            "relative",
+            lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + SOLVER_FLOOR,
+            "the gap to the ideal is the soft contact's (lever arm r - x/2): the "
+            "closed form's gap, x1.2",
+        ),
+    )
+    convergence = Convergence(
+        "speed_ratio", factors=(2.0, 1.0, 0.5), expected_order=2.0, parameter="contact_timeconst"
+    )
 
     def check(self, p: StruckParams) -> None:
         rest = _struck_rest_depth(p)
-        launch = theory.sliding_penetration(p.v0, _struck_slip_rate(p), p.mu, p.g,
-                                            p.contact_timeconst, DAMPRATIO, *SOLIMP,
-                                            impratio=IMPRATIO)
+        launch = theory.sliding_penetration(
+            p.v0,
+            _struck_slip_rate(p),
+            p.mu,
+            p.g,
+            p.contact_timeconst,
+            DAMPRATIO,
+            *SOLIMP,
+            impratio=IMPRATIO,
+        )
         if launch < MIN_SLIDING_DEPTH * rest:
             raise InputError(
                 f"mu = {p.mu:g} and v0 = {p.v0:g} m/s are too much for the soft contact "
@@ -440,17 +558,20 @@ class StruckBall(System):
                 f"sliding ball up by mu (2 v_slip/(dmax tc)), which leaves "
                 f"{max(launch, 0) / rest:.0%} of its rest depth (at least "
                 f"{MIN_SLIDING_DEPTH:.0%} needed); the ball would hop. Lower mu or v0, or "
-                "lengthen contact_timeconst")
+                "lengthen contact_timeconst"
+            )
         slide = theory.roll_start_time(p.v0, p.mu, p.g)
         if slide < MIN_SLIDE_TIMECONSTS * p.contact_timeconst:
             raise InputError(
                 f"the slide lasts {slide:.3g} s, less than {MIN_SLIDE_TIMECONSTS:g} contact "
                 f"time constants ({p.contact_timeconst:g} s): the roll start would be "
-                "blurred by the contact's own response; raise v0 or lower mu")
+                "blurred by the contact's own response; raise v0 or lower mu"
+            )
         if rest > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
-                f"{p.radius:g} m: the ball would sink {rest:.3g} m; shorten the time constant")
+                f"{p.radius:g} m: the ball would sink {rest:.3g} m; shorten the time constant"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: StruckParams) -> None:
         spec.option.gravity = [0.0, 0.0, -p.g]
@@ -507,7 +628,8 @@ class StruckBall(System):
             "roll_start_time": t_star,
             "rolling_speed": speed,
             "sliding_depth": _struck_depth_of_slip(p)(
-                p.v0 + _struck_slip_rate(p) * self._depth_time(p), _struck_slip_rate(p)),
+                p.v0 + _struck_slip_rate(p) * self._depth_time(p), _struck_slip_rate(p)
+            ),
             "speed_ratio": 5 / 7,
         }
 
@@ -528,7 +650,8 @@ NOTES_CIRCLE = (
     "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
     "and speed; the contact-aware closed form (depth, creep, power) matches the "
     "simulation, and the soft contact's own gap to the rigid one (+2.9e-4 on Omega) "
-    "shrinks as tc^2.")
+    "shrinks as tc^2."
+)
 
 #: half-thickness b of the ellipsoid rim (models/rolling/disk.xml)
 RIM_HALF_THICKNESS = 0.002
@@ -553,8 +676,9 @@ def _disk_depth(p) -> float:  # noqa: ANN001
     return _penetration(p.g, p.contact_timeconst)
 
 
-def _disk_pose(radius: float, tilt: float, depth: float,
-               centre_x: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def _disk_pose(
+    radius: float, tilt: float, depth: float, centre_x: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Centre position and orientation of a disk leaning by ``tilt`` toward -x while it
     rolls along +y; body axes (t, u, n): t = y forward, u up the disk, n its axis."""
     sin, cos = math.sin(tilt), math.cos(tilt)
@@ -568,33 +692,54 @@ def _disk_pose(radius: float, tilt: float, depth: float,
 
 @dataclass(frozen=True)
 class DiskCircleParams:
-    tilt: float = param(0.3, unit="rad", min=0.05, max=1.0,
-                        description="tilt theta of the disk's plane from the vertical")
-    speed: float = param(1.0, unit="m/s", min=0.2, max=5.0,
-                         description="speed V of the disk's centre")
+    tilt: float = param(
+        0.3,
+        unit="rad",
+        min=0.05,
+        max=1.0,
+        description="tilt theta of the disk's plane from the vertical",
+    )
+    speed: float = param(
+        1.0, unit="m/s", min=0.2, max=5.0, description="speed V of the disk's centre"
+    )
     radius: float = param(0.1, unit="m", min=0.02, max=0.5, description="disk radius a")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="disk mass m")
     mu: float = param(1.0, unit="1", min=0.1, max=2.0, description="coefficient of friction")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    contact_timeconst: float = param(0.01, unit="s", min=5e-4, max=0.05,
-                                     description="contact time constant tc (solref[0])")
-    turns: float = param(1.0, unit="1", min=0.25, max=10.0,
-                         description="precession turns simulated")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
+    turns: float = param(
+        1.0, unit="1", min=0.25, max=10.0, description="precession turns simulated"
+    )
 
 
-def _circle_state(p: DiskCircleParams, tilt: float, speed: float, *, soft: bool = True,
-                  rim: bool = True) -> dict[str, float]:
+def _circle_state(
+    p: DiskCircleParams, tilt: float, speed: float, *, soft: bool = True, rim: bool = True
+) -> dict[str, float]:
     """Steady circle at this tilt and speed: soft contact on the ellipsoid rim (the
     model), rigid contact on that rim, or (rim=False) the textbook's thin sharp disk."""
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     if not rim:
-        path_radius, omega = theory.disk_steady_circle(p.radius, p.mass, axial, diametral,
-                                                       p.g, tilt, speed)
-        return {"path_radius": path_radius, "precession_rate": omega,
-                "spin": -speed / p.radius}
+        path_radius, omega = theory.disk_steady_circle(
+            p.radius, p.mass, axial, diametral, p.g, tilt, speed
+        )
+        return {"path_radius": path_radius, "precession_rate": omega, "spin": -speed / p.radius}
     return theory.disk_soft_steady_circle(
-        p.mass, axial, diametral, p.g, tilt, speed, p.radius, RIM_HALF_THICKNESS,
-        p.contact_timeconst, DAMPRATIO, *SOLIMP, impratio=IMPRATIO, soft=soft)
+        p.mass,
+        axial,
+        diametral,
+        p.g,
+        tilt,
+        speed,
+        p.radius,
+        RIM_HALF_THICKNESS,
+        p.contact_timeconst,
+        DAMPRATIO,
+        *SOLIMP,
+        impratio=IMPRATIO,
+        soft=soft,
+    )
 
 
 @lru_cache(maxsize=64)
@@ -648,43 +793,85 @@ class RollingDiskCircle(System):
     named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
     notes = NOTES_CIRCLE
     quantities = (
-        Quantity("precession_rate", "rad/s", "rate of the heading, against the soft-contact "
-                 "steady circle at the run's mean tilt and speed (shown rescaled to the "
-                 "parameters' tilt and speed: Omega_sim Omega(theta, V)/Omega(theta_mean, "
-                 "V_mean))", "relative",
-                 _circle_tolerance, "second order in the slow drift, x10 (see code)"),
-        Quantity("path_radius", "m", "radius of the centre's path (least-squares circle), "
-                 "against the steady circle at the mean tilt and speed (rescaled likewise)",
-                 "relative",
-                 _circle_tolerance, "as the precession rate"),
-        Quantity("spin", "rad/s", "angular velocity on the disk's axis (rescaled likewise)",
-                 "relative",
-                 _circle_tolerance, "as the precession rate"),
-        Quantity("depth", "m", "penetration: rim height over the floor minus the centre's",
-                 "relative", 1e-3,
-                 "the closed form with the normal row's a_n; the nutation left by the "
-                 "start moves the depth by about 1e-4 of itself"),
-        Quantity("power", "W", "rate of change of the energy (the soft contact's creep "
-                 "dissipates it)", "relative", 0.01,
-                 "the creep's closed form neglects the nutation and the drift of the "
-                 "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
-                 "slope carries the nutation's exchange of energy with the contact: 1%"),
-        Quantity("precession_rigid_ratio", "1", "Omega over the rigid contact's steady "
-                 "circle (same rounded rim) at the mean tilt and speed: the soft contact's "
-                 "own gap", "relative",
-                 lambda p, dt: 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed,
-                                                                  soft=False))
-                 + _circle_tolerance(p, dt),
-                 "the closed-form gap between soft and rigid contact, x1.2"),
-        Quantity("precession_textbook_ratio", "1", "Omega over the textbook's thin disk "
-                 "(sharp rim, rigid contact) at the mean tilt and speed", "relative",
-                 lambda p, dt: 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed,
-                                                                  rim=False))
-                 + _circle_tolerance(p, dt),
-                 "the closed-form gap (rounded rim and soft contact), x1.2"),
+        Quantity(
+            "precession_rate",
+            "rad/s",
+            "rate of the heading, against the soft-contact "
+            "steady circle at the run's mean tilt and speed (shown rescaled to the "
+            "parameters' tilt and speed: Omega_sim Omega(theta, V)/Omega(theta_mean, "
+            "V_mean))",
+            "relative",
+            _circle_tolerance,
+            "second order in the slow drift, x10 (see code)",
+        ),
+        Quantity(
+            "path_radius",
+            "m",
+            "radius of the centre's path (least-squares circle), "
+            "against the steady circle at the mean tilt and speed (rescaled likewise)",
+            "relative",
+            _circle_tolerance,
+            "as the precession rate",
+        ),
+        Quantity(
+            "spin",
+            "rad/s",
+            "angular velocity on the disk's axis (rescaled likewise)",
+            "relative",
+            _circle_tolerance,
+            "as the precession rate",
+        ),
+        Quantity(
+            "depth",
+            "m",
+            "penetration: rim height over the floor minus the centre's",
+            "relative",
+            1e-3,
+            "the closed form with the normal row's a_n; the nutation left by the "
+            "start moves the depth by about 1e-4 of itself",
+        ),
+        Quantity(
+            "power",
+            "W",
+            "rate of change of the energy (the soft contact's creep dissipates it)",
+            "relative",
+            0.01,
+            "the creep's closed form neglects the nutation and the drift of the "
+            "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
+            "slope carries the nutation's exchange of energy with the contact: 1%",
+        ),
+        Quantity(
+            "precession_rigid_ratio",
+            "1",
+            "Omega over the rigid contact's steady "
+            "circle (same rounded rim) at the mean tilt and speed: the soft contact's "
+            "own gap",
+            "relative",
+            lambda p, dt: (
+                1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
+                + _circle_tolerance(p, dt)
+            ),
+            "the closed-form gap between soft and rigid contact, x1.2",
+        ),
+        Quantity(
+            "precession_textbook_ratio",
+            "1",
+            "Omega over the textbook's thin disk "
+            "(sharp rim, rigid contact) at the mean tilt and speed",
+            "relative",
+            lambda p, dt: (
+                1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, rim=False))
+                + _circle_tolerance(p, dt)
+            ),
+            "the closed-form gap (rounded rim and soft contact), x1.2",
+        ),
     )
-    convergence = Convergence("precession_rigid_ratio", factors=(2.0, 1.0, 0.5),
-                              expected_order=2.0, parameter="contact_timeconst")
+    convergence = Convergence(
+        "precession_rigid_ratio",
+        factors=(2.0, 1.0, 0.5),
+        expected_order=2.0,
+        parameter="contact_timeconst",
+    )
 
     def check(self, p: DiskCircleParams) -> None:
         soft = _circle_soft(p)
@@ -692,16 +879,19 @@ class RollingDiskCircle(System):
             raise InputError(
                 f"tilt = {p.tilt:g} rad at speed = {p.speed:g} m/s gives a circle of radius "
                 f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
-                "pivot rather than roll on a circle; raise the speed or lower the tilt")
+                "pivot rather than roll on a circle; raise the speed or lower the tilt"
+            )
         if soft["depth"] > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
-                f"{p.radius:g} m: the disk would sink {soft['depth']:.3g} m")
+                f"{p.radius:g} m: the disk would sink {soft['depth']:.3g} m"
+            )
         friction = soft["precession_rate"] ** 2 * soft["path_radius"] / p.g
         if friction > p.mu:
             raise InputError(
                 f"mu = {p.mu:g} cannot hold the disk on its circle: the centripetal force "
-                f"needs mu >= Omega^2 R / g = {friction:.3g}")
+                f"needs mu >= Omega^2 R / g = {friction:.3g}"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: DiskCircleParams) -> None:
         _edit_disk(spec, p)
@@ -745,10 +935,10 @@ class RollingDiskCircle(System):
         nominal = _circle_soft(p)
         return {
             "precession_rate": omega / soft["precession_rate"] * nominal["precession_rate"],
-            "path_radius": _circle_fit(pos[:, 0], pos[:, 1]) / soft["path_radius"]
+            "path_radius": _circle_fit(pos[:, 0], pos[:, 1])
+            / soft["path_radius"]
             * nominal["path_radius"],
-            "spin": float(np.mean(np.sum(angvel * axis, axis=1))) / soft["spin"]
-            * nominal["spin"],
+            "spin": float(np.mean(np.sum(angvel * axis, axis=1))) / soft["spin"] * nominal["spin"],
             "depth": float(np.mean(rim - pos[:, 2])),
             "power": float(np.polyfit(traj.time, _disk_energy(traj, p), 1)[0]),
             "precession_rigid_ratio": omega / rigid["precession_rate"],
@@ -757,9 +947,15 @@ class RollingDiskCircle(System):
 
     def predict(self, p: DiskCircleParams) -> dict[str, float]:
         soft = _circle_soft(p)
-        return {"precession_rate": soft["precession_rate"], "path_radius": soft["path_radius"],
-                "spin": soft["spin"], "depth": soft["depth"], "power": soft["power"],
-                "precession_rigid_ratio": 1.0, "precession_textbook_ratio": 1.0}
+        return {
+            "precession_rate": soft["precession_rate"],
+            "path_radius": soft["path_radius"],
+            "spin": soft["spin"],
+            "depth": soft["depth"],
+            "power": soft["power"],
+            "precession_rigid_ratio": 1.0,
+            "precession_textbook_ratio": 1.0,
+        }
 
 
 # ---- stability of the upright rolling disk (7.16) ----------------------------------------
@@ -788,32 +984,60 @@ NOTES_STABILITY = (
     "12.7091 rad/s. The default sweep (10 spins, 0.62 to 1.42 critical) brackets the "
     "threshold between 5.58 and 6.09 rad/s (midpoint 5.83; analytic 5.72). A start state that "
     "is not rolling (the kick without the centre's matching sideways velocity) costs a "
-    "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling.")
+    "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling."
+)
 
 
 @dataclass(frozen=True)
 class DiskStabilityParams:
-    spin: float = param(10.0, unit="rad/s", min=1.0, max=100.0,
-                        description="spin w of the case whose wobble is measured")
-    kick: float = param(0.1, unit="rad/s", min=1e-3, max=0.5,
-                        description="initial tilt rate theta'0 of the sweep's cases")
-    wobble_kick: float = param(0.01, unit="rad/s", min=1e-4, max=0.5,
-                               description="initial tilt rate of the wobble case (small: "
-                                           "linear)")
+    spin: float = param(
+        10.0,
+        unit="rad/s",
+        min=1.0,
+        max=100.0,
+        description="spin w of the case whose wobble is measured",
+    )
+    kick: float = param(
+        0.1,
+        unit="rad/s",
+        min=1e-3,
+        max=0.5,
+        description="initial tilt rate theta'0 of the sweep's cases",
+    )
+    wobble_kick: float = param(
+        0.01,
+        unit="rad/s",
+        min=1e-4,
+        max=0.5,
+        description="initial tilt rate of the wobble case (small: linear)",
+    )
     radius: float = param(0.1, unit="m", min=0.02, max=0.5, description="disk radius a")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="disk mass m")
     mu: float = param(1.0, unit="1", min=0.1, max=2.0, description="coefficient of friction")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    contact_timeconst: float = param(0.01, unit="s", min=5e-4, max=0.05,
-                                     description="contact time constant tc (solref[0])")
-    sweep_low: float = param(0.62, unit="1", min=0.1, max=1.0,
-                             description="lowest spin of the sweep, over the critical spin")
-    sweep_high: float = param(1.42, unit="1", min=1.0, max=5.0,
-                              description="highest spin of the sweep, over the critical spin")
-    sweep_points: float = param(10, unit="1", min=3, max=200,
-                                description="number of spins in the sweep")
-    duration_s: float = param(1.5, unit="s", min=0.5, max=30.0,
-                              description="time simulated (every case)")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
+    sweep_low: float = param(
+        0.62,
+        unit="1",
+        min=0.1,
+        max=1.0,
+        description="lowest spin of the sweep, over the critical spin",
+    )
+    sweep_high: float = param(
+        1.42,
+        unit="1",
+        min=1.0,
+        max=5.0,
+        description="highest spin of the sweep, over the critical spin",
+    )
+    sweep_points: float = param(
+        10, unit="1", min=3, max=200, description="number of spins in the sweep"
+    )
+    duration_s: float = param(
+        1.5, unit="s", min=0.5, max=30.0, description="time simulated (every case)"
+    )
 
 
 def _critical_spin(p: DiskStabilityParams) -> float:
@@ -840,8 +1064,9 @@ def _wobble_rim(p: DiskStabilityParams, soft: bool) -> float:
 @lru_cache(maxsize=64)
 def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: float) -> float:
     axial, diametral = theory.thin_disk_inertia(mass, radius)
-    return theory.rolling_disk_wobble_numeric(mass, axial, diametral, g, spin, radius,
-                                              RIM_HALF_THICKNESS, lift)
+    return theory.rolling_disk_wobble_numeric(
+        mass, axial, diametral, g, spin, radius, RIM_HALF_THICKNESS, lift
+    )
 
 
 def _detection_spin(p: DiskStabilityParams) -> float:
@@ -889,43 +1114,70 @@ class RollingDiskStability(System):
     named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
     notes = NOTES_STABILITY
     quantities = (
-        Quantity("critical_spin", "rad/s", "midway between the fastest disk of the sweep "
-                 "that fell (tilt > 0.1 rad) and the slowest that stayed up", "relative",
-                 _threshold_tolerance,
-                 "half the sweep's step, plus the spins just below critical whose slow "
-                 "fall (growth rate mu) does not reach 0.1 rad within the run"),
-        Quantity("wobble_frequency", "rad/s", "frequency of the tilt at `spin`, against the "
-                 "rolling ellipsoid's with the soft contact point (scipy)", "relative",
-                 _wobble_tolerance,
-                 "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order "
-                 "2 (x/a)^2"),
-        Quantity("wobble_rigid_ratio", "1", "lambda over the rigid contact's on the same "
-                 "rim: the soft contact's own gap", "relative",
-                 lambda p, dt: 1.2 * abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
-                 + _wobble_tolerance(p, dt),
-                 "the closed-form gap (contact point raised x/2), x1.2"),
-        Quantity("wobble_textbook_ratio", "1", "lambda over the textbook's thin sharp disk",
-                 "relative",
-                 lambda p, dt: 1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1)
-                 + _wobble_tolerance(p, dt),
-                 "the gap of rounded rim and soft contact together, x1.2"),
+        Quantity(
+            "critical_spin",
+            "rad/s",
+            "midway between the fastest disk of the sweep "
+            "that fell (tilt > 0.1 rad) and the slowest that stayed up",
+            "relative",
+            _threshold_tolerance,
+            "half the sweep's step, plus the spins just below critical whose slow "
+            "fall (growth rate mu) does not reach 0.1 rad within the run",
+        ),
+        Quantity(
+            "wobble_frequency",
+            "rad/s",
+            "frequency of the tilt at `spin`, against the "
+            "rolling ellipsoid's with the soft contact point (scipy)",
+            "relative",
+            _wobble_tolerance,
+            "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order 2 (x/a)^2",
+        ),
+        Quantity(
+            "wobble_rigid_ratio",
+            "1",
+            "lambda over the rigid contact's on the same rim: the soft contact's own gap",
+            "relative",
+            lambda p, dt: (
+                1.2 * abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
+                + _wobble_tolerance(p, dt)
+            ),
+            "the closed-form gap (contact point raised x/2), x1.2",
+        ),
+        Quantity(
+            "wobble_textbook_ratio",
+            "1",
+            "lambda over the textbook's thin sharp disk",
+            "relative",
+            lambda p, dt: (
+                1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1) + _wobble_tolerance(p, dt)
+            ),
+            "the gap of rounded rim and soft contact together, x1.2",
+        ),
     )
-    convergence = Convergence("wobble_rigid_ratio", factors=(2.0, 1.0, 0.5), expected_order=2.0,
-                              parameter="contact_timeconst")
+    convergence = Convergence(
+        "wobble_rigid_ratio",
+        factors=(2.0, 1.0, 0.5),
+        expected_order=2.0,
+        parameter="contact_timeconst",
+    )
 
     def check(self, p: DiskStabilityParams) -> None:
         critical = _critical_spin(p)
         if p.spin <= 1.05 * critical:
             raise InputError(
                 f"spin = {p.spin:g} rad/s must exceed the critical spin {critical:.4g} rad/s "
-                "by 5% for a wobble to measure (below it the upright disk falls)")
+                "by 5% for a wobble to measure (below it the upright disk falls)"
+            )
         if p.sweep_high <= p.sweep_low:
-            raise InputError(f"sweep_high = {p.sweep_high:g} must exceed sweep_low = "
-                             f"{p.sweep_low:g}")
+            raise InputError(
+                f"sweep_high = {p.sweep_high:g} must exceed sweep_low = {p.sweep_low:g}"
+            )
         if _disk_depth(p) > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
-                f"{p.radius:g} m")
+                f"{p.radius:g} m"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: DiskStabilityParams) -> None:
         _edit_disk(spec, p)
@@ -977,14 +1229,20 @@ class RollingDiskStability(System):
         tilts = self._tilts(trajectories)
         max_tilts = np.array([np.max(np.abs(t)) for t in tilts[:-1]])
         wobble = float(measure.frequencies(trajectories[-1].time, tilts[-1], 1)[0][0])
-        return {"critical_spin": self._threshold(_sweep_spins(p), max_tilts),
-                "wobble_frequency": wobble,
-                "wobble_rigid_ratio": wobble / _wobble_rim(p, False),
-                "wobble_textbook_ratio": wobble / _wobble(p, p.spin)}
+        return {
+            "critical_spin": self._threshold(_sweep_spins(p), max_tilts),
+            "wobble_frequency": wobble,
+            "wobble_rigid_ratio": wobble / _wobble_rim(p, False),
+            "wobble_textbook_ratio": wobble / _wobble(p, p.spin),
+        }
 
     def predict(self, p: DiskStabilityParams) -> dict[str, float]:
-        return {"critical_spin": _critical_spin(p), "wobble_frequency": _wobble_rim(p, True),
-                "wobble_rigid_ratio": 1.0, "wobble_textbook_ratio": 1.0}
+        return {
+            "critical_spin": _critical_spin(p),
+            "wobble_frequency": _wobble_rim(p, True),
+            "wobble_rigid_ratio": 1.0,
+            "wobble_textbook_ratio": 1.0,
+        }
 
     def diagram(self, path: str, *, progress=None) -> dict:  # noqa: ANN001
         """The stability diagram: the sweep's maximum tilt against spin, one batched run
@@ -1013,15 +1271,19 @@ class RollingDiskStability(System):
         critical = _critical_spin(p)
         simulated = self._threshold(spins, max_tilts)
         dense = np.linspace(spins[0], spins[-1], 400)
-        linear = np.array([p.kick / _wobble(p, w) if _wobble(p, w) > 0 else np.nan
-                           for w in dense])
+        linear = np.array([p.kick / _wobble(p, w) if _wobble(p, w) > 0 else np.nan for w in dense])
         figure, axes = plt.subplots(figsize=(7, 4.5))
         axes.semilogy(spins, max_tilts, "o", label="simulated: maximum tilt")
         axes.semilogy(dense, linear, "-", lw=1, label="linear theory: theta'0 / lambda")
-        axes.axvline(critical, color="k", ls="--",
-                     label=f"analytic threshold sqrt(g/3a) = {critical:.3f} rad/s")
-        axes.axvline(simulated, color="C3", ls=":",
-                     label=f"simulated threshold {simulated:.3f} rad/s")
+        axes.axvline(
+            critical,
+            color="k",
+            ls="--",
+            label=f"analytic threshold sqrt(g/3a) = {critical:.3f} rad/s",
+        )
+        axes.axvline(
+            simulated, color="C3", ls=":", label=f"simulated threshold {simulated:.3f} rad/s"
+        )
         axes.axhline(FALLEN_TILT, color="0.6", lw=0.8)
         axes.set_xlabel("spin w (rad/s)")
         axes.set_ylabel("maximum tilt (rad)")
@@ -1030,10 +1292,16 @@ class RollingDiskStability(System):
         figure.tight_layout()
         figure.savefig(path)
         plt.close(figure)
-        return {"system": self.name, "spins": spins.tolist(), "max_tilts": max_tilts.tolist(),
-                "fallen_tilt": FALLEN_TILT, "analytic_threshold": critical,
-                "simulated_threshold": simulated,
-                "linear_max_tilt": [None if math.isnan(v) else float(v) for v in
-                                    (p.kick / _wobble(p, w) if _wobble(p, w) > 0 else math.nan
-                                     for w in spins)],
-                "path": str(path)}
+        return {
+            "system": self.name,
+            "spins": spins.tolist(),
+            "max_tilts": max_tilts.tolist(),
+            "fallen_tilt": FALLEN_TILT,
+            "analytic_threshold": critical,
+            "simulated_threshold": simulated,
+            "linear_max_tilt": [
+                None if math.isnan(v) else float(v)
+                for v in (p.kick / _wobble(p, w) if _wobble(p, w) > 0 else math.nan for w in spins)
+            ],
+            "path": str(path),
+        }

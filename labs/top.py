@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from analytic import top as theory
@@ -35,6 +36,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
@@ -68,8 +70,14 @@ def _tilt_quaternion(tilt: float) -> list[float]:
     return [math.cos(tilt / 2), math.sin(tilt / 2), 0.0, 0.0]
 
 
-def _start(data, joint: str, tilt: float, tilt_rate: float, precession_rate: float,  # noqa: ANN001
-           spin: float) -> None:
+def _start(
+    data: mujoco.MjData,
+    joint: str,
+    tilt: float,
+    tilt_rate: float,
+    precession_rate: float,
+    spin: float,
+) -> None:
     """Write the state of a top at tilt theta with theta', phi' and spin w3.
 
     In the tilted body the vertical is (0, sin theta, cos theta), so the precession adds
@@ -94,8 +102,14 @@ class TopSignals:
     axial_momentum: np.ndarray
 
 
-def top_signals(traj, inertia_pivot: float, inertia_axial: float, mass: float,  # noqa: ANN001
-                g: float, arm: float) -> TopSignals:
+def top_signals(
+    traj: Trajectory,
+    inertia_pivot: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+) -> TopSignals:
     """The angles and integrals of a top from its sensors.
 
     theta = atan2(|e3_xy|, e3_z), phi = atan2(e3_y, e3_x); e3' = w x e3 gives
@@ -112,59 +126,106 @@ def top_signals(traj, inertia_pivot: float, inertia_axial: float, mass: float,  
     azimuth = np.unwrap(np.arctan2(e3[:, 1], e3[:, 0]))
     azimuth_rate = (e3[:, 0] * e3_rate[:, 1] - e3[:, 1] * e3_rate[:, 0]) / horizontal**2
     e1z, e2z = traj.sensor("axis1")[:, 2], traj.sensor("axis2")[:, 2]
-    energy = (0.5 * (inertia_pivot * (w[:, 0] ** 2 + w[:, 1] ** 2) + inertia_axial * w[:, 2] ** 2)
-              + mass * g * arm * e3[:, 2])
+    energy = (
+        0.5 * (inertia_pivot * (w[:, 0] ** 2 + w[:, 1] ** 2) + inertia_axial * w[:, 2] ** 2)
+        + mass * g * arm * e3[:, 2]
+    )
     vertical = inertia_pivot * (w[:, 0] * e1z + w[:, 1] * e2z) + inertia_axial * w[:, 2] * e3[:, 2]
-    return TopSignals(traj.time, tilt, -e3_rate[:, 2] / np.sin(tilt), azimuth, azimuth_rate,
-                      energy, vertical, inertia_axial * w[:, 2])
+    return TopSignals(
+        traj.time,
+        tilt,
+        -e3_rate[:, 2] / np.sin(tilt),
+        azimuth,
+        azimuth_rate,
+        energy,
+        vertical,
+        inertia_axial * w[:, 2],
+    )
 
 
-def invariant_drifts(signals: TopSignals, scale_energy: float,
-                     scale_momentum: float) -> dict[str, float]:
+def invariant_drifts(
+    signals: TopSignals, scale_energy: float, scale_momentum: float
+) -> dict[str, float]:
     """Largest changes of E, H_z and H_3 over the run, relative to the given scales (the
     kinetic energy of the spin and |H|: H_z itself may be near zero)."""
     return {
         "energy_drift": measure.relative_drift(signals.energy, scale_energy),
-        "vertical_momentum_drift": measure.relative_drift(signals.vertical_momentum,
-                                                          scale_momentum),
+        "vertical_momentum_drift": measure.relative_drift(
+            signals.vertical_momentum, scale_momentum
+        ),
         "axial_momentum_drift": measure.relative_drift(signals.axial_momentum, scale_momentum),
     }
 
 
 def _drift_quantities(tolerance) -> tuple[Quantity, ...]:  # noqa: ANN001
-    reason = ("RK4's relative error over the run is bounded by the rate tolerance "
-              "(measured drifts are 10-1000x smaller)")
+    reason = (
+        "RK4's relative error over the run is bounded by the rate tolerance "
+        "(measured drifts are 10-1000x smaller)"
+    )
     return (
-        Quantity("energy_drift", "1", "max |E - E0| / (I3 w3^2 / 2)", "absolute", tolerance,
-                 reason),
-        Quantity("vertical_momentum_drift", "1", "max |H_z - H_z0| / |H|, momentum about "
-                 "the vertical", "absolute", tolerance, reason),
-        Quantity("axial_momentum_drift", "1", "max |H_3 - H_30| / |H|, momentum about the "
-                 "symmetry axis", "absolute", tolerance, reason),
+        Quantity(
+            "energy_drift", "1", "max |E - E0| / (I3 w3^2 / 2)", "absolute", tolerance, reason
+        ),
+        Quantity(
+            "vertical_momentum_drift",
+            "1",
+            "max |H_z - H_z0| / |H|, momentum about the vertical",
+            "absolute",
+            tolerance,
+            reason,
+        ),
+        Quantity(
+            "axial_momentum_drift",
+            "1",
+            "max |H_3 - H_30| / |H|, momentum about the symmetry axis",
+            "absolute",
+            tolerance,
+            reason,
+        ),
     )
 
 
-def _momentum_scale(inertia_pivot: float, inertia_axial: float, spin: float,
-                    tilt: float, precession_rate: float, tilt_rate: float) -> float:
+def _momentum_scale(
+    inertia_pivot: float,
+    inertia_axial: float,
+    spin: float,
+    tilt: float,
+    precession_rate: float,
+    tilt_rate: float,
+) -> float:
     """|H| at the start, from the body-frame w (moments about the tip)."""
-    return math.sqrt((inertia_pivot * tilt_rate) ** 2
-                     + (inertia_pivot * precession_rate * math.sin(tilt)) ** 2
-                     + (inertia_axial * spin) ** 2)
+    return math.sqrt(
+        (inertia_pivot * tilt_rate) ** 2
+        + (inertia_pivot * precession_rate * math.sin(tilt)) ** 2
+        + (inertia_axial * spin) ** 2
+    )
 
 
 # ---- the heavy top's parameters ---------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class TopBody:
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m")
-    arm: float = param(0.1, unit="m", min=0.005, max=2.0,
-                       description="l, tip to centre of mass along the axis")
-    inertia_transverse_cm: float = param(0.0025, unit="kg m^2", min=1e-6, max=10.0,
-                                         description="I1_cm about a transverse axis through "
-                                                     "the centre of mass (I1 = I1_cm + m l^2 "
-                                                     "about the tip)")
-    inertia_axial: float = param(0.005, unit="kg m^2", min=1e-6, max=20.0,
-                                 description="I3 about the symmetry axis (at most 2 I1_cm)")
+    arm: float = param(
+        0.1, unit="m", min=0.005, max=2.0, description="l, tip to centre of mass along the axis"
+    )
+    inertia_transverse_cm: float = param(
+        0.0025,
+        unit="kg m^2",
+        min=1e-6,
+        max=10.0,
+        description="I1_cm about a transverse axis through "
+        "the centre of mass (I1 = I1_cm + m l^2 "
+        "about the tip)",
+    )
+    inertia_axial: float = param(
+        0.005,
+        unit="kg m^2",
+        min=1e-6,
+        max=20.0,
+        description="I3 about the symmetry axis (at most 2 I1_cm)",
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
 
 
@@ -174,9 +235,11 @@ def _i1(p: TopBody) -> float:
 
 def _check_body(p: TopBody) -> None:
     if p.inertia_axial > 2 * p.inertia_transverse_cm:
-        raise InputError(f"inertia_axial = {p.inertia_axial:g} exceeds 2 inertia_transverse_cm "
-                         f"= {2 * p.inertia_transverse_cm:g} kg m^2: no body has I3 > I1 + I2 "
-                         "about its centre of mass")
+        raise InputError(
+            f"inertia_axial = {p.inertia_axial:g} exceeds 2 inertia_transverse_cm "
+            f"= {2 * p.inertia_transverse_cm:g} kg m^2: no body has I3 > I1 + I2 "
+            "about its centre of mass"
+        )
 
 
 def _edit_top(spec, p: TopBody) -> None:  # noqa: ANN001
@@ -191,57 +254,111 @@ def _edit_top(spec, p: TopBody) -> None:  # noqa: ANN001
     spec.site("apex").pos = [0.0, 0.0, 1.5 * p.arm]
 
 
-_TOP_ELEMENTS = ("top", "tip", "stem", "disk", "spin_marker", "cm", "apex", "omega_body",
-                 "omega_world", "axis1", "axis2", "axis3")
+_TOP_ELEMENTS = (
+    "top",
+    "tip",
+    "stem",
+    "disk",
+    "spin_marker",
+    "cm",
+    "apex",
+    "omega_body",
+    "omega_world",
+    "axis1",
+    "axis2",
+    "axis3",
+)
 
 
 def _reference_spin(p: TopBody) -> float:
     """The spin that scales the momentum arrow: the run's, or the sleeping threshold."""
     spin = getattr(p, "spin", None)
-    return float(spin) if spin is not None else theory.sleeping_threshold_spin(
-        _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+    return (
+        float(spin)
+        if spin is not None
+        else theory.sleeping_threshold_spin(_i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+    )
 
 
 def _top_overlays(ghost: bool) -> tuple:
     """The apex's trail (precession, nutation loops), H and the gravity moment about the
     tip, and for steady motions the closed-form ghost."""
     overlays = (
-        Trail("apex", name="apex_trail", role="marker",
-              description="the path of the axis's end: a circle in steady precession, "
-                          "loops or cusps in nutation"),
-        Vector("angular_momentum", at="tip", kind="angular_momentum", body="top",
-               scale=lambda p: 0.15 / (p.inertia_axial * _reference_spin(p)),
-               unit="kg m^2/s", description="H about the tip; I3 w3 draws 0.15 m (the "
-                                            "sleeping top: at the threshold spin)"),
-        Vector("gravity_torque", at="tip", kind="gravity_torque", body="top",
-               scale=lambda p: 0.1 / (p.mass * p.g * p.arm), unit="N m",
-               description="the moment of gravity about the tip, which turns H; "
-                           "m g l draws 0.1 m"),
+        Trail(
+            "apex",
+            name="apex_trail",
+            role="marker",
+            description="the path of the axis's end: a circle in steady precession, "
+            "loops or cusps in nutation",
+        ),
+        Vector(
+            "angular_momentum",
+            at="tip",
+            kind="angular_momentum",
+            body="top",
+            scale=lambda p: 0.15 / (p.inertia_axial * _reference_spin(p)),
+            unit="kg m^2/s",
+            description="H about the tip; I3 w3 draws 0.15 m (the "
+            "sleeping top: at the threshold spin)",
+        ),
+        Vector(
+            "gravity_torque",
+            at="tip",
+            kind="gravity_torque",
+            body="top",
+            scale=lambda p: 0.1 / (p.mass * p.g * p.arm),
+            unit="N m",
+            description="the moment of gravity about the tip, which turns H; m g l draws 0.1 m",
+        ),
     )
     if ghost:
-        overlays += (Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
-                           description="the exact steady precession: "
-                                       "Rz(Omega t) Rx(theta) Rz(psi' t)"),)
+        overlays += (
+            Ghost(
+                "exact_ghost",
+                qpos="analytic_qpos",
+                role="marker",
+                opacity=0.3,
+                description="the exact steady precession: Rz(Omega t) Rx(theta) Rz(psi' t)",
+            ),
+        )
     return overlays
 
 
 # ---- steady precession ------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SteadyParams(TopBody):
-    spin: float = state_param(100.0, unit="rad/s", min=1.0, max=2000.0,
-                        description="w3, the spin component along the axis")
-    tilt: float = state_param(math.radians(30), unit="rad", min=0.05, max=math.pi - 0.05,
-                        description="theta, the axis's tilt from the upward vertical")
-    root: float = state_param(0.0, unit="1", min=0.0, max=1.0,
-                        description="which steady precession: 0 the slow root, 1 the fast")
-    periods: float = state_param(2.0, unit="1", min=0.5, max=20.0,
-                           description="precession periods simulated")
+    spin: float = state_param(
+        100.0,
+        unit="rad/s",
+        min=1.0,
+        max=2000.0,
+        description="w3, the spin component along the axis",
+    )
+    tilt: float = state_param(
+        math.radians(30),
+        unit="rad",
+        min=0.05,
+        max=math.pi - 0.05,
+        description="theta, the axis's tilt from the upward vertical",
+    )
+    root: float = state_param(
+        0.0,
+        unit="1",
+        min=0.0,
+        max=1.0,
+        description="which steady precession: 0 the slow root, 1 the fast",
+    )
+    periods: float = state_param(
+        2.0, unit="1", min=0.5, max=20.0, description="precession periods simulated"
+    )
 
 
 def _steady_rate(p: SteadyParams) -> float:
-    slow, fast = theory.steady_precession_rates(_i1(p), p.inertia_axial, p.mass, p.g, p.arm,
-                                                p.tilt, p.spin)
+    slow, fast = theory.steady_precession_rates(
+        _i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.tilt, p.spin
+    )
     return fast if p.root == 1.0 else slow
 
 
@@ -264,27 +381,38 @@ class HeavyTopSteady(System):
     Params = SteadyParams
     named_elements = _TOP_ELEMENTS
     overlays = _top_overlays(ghost=True)
-    notes = ("theta stays constant when I1 cos(theta) Omega^2 - I3 w3 Omega + m g l = 0 "
-             "(I1 about the tip): a slow root near the gyroscopic m g l/(I3 w3) and a fast "
-             "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
-             "(refused). Started exactly on a root the simulated top keeps its tilt and "
-             "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
-             "falls as h^4 in the convergence study: about 0.7 (I1/I3) (W h)^4/120 on the "
-             "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
-             "10; it grows with I1/I3 (up to 1.4 (I1/I3) (W h)^4/120 measured).")
+    notes = (
+        "theta stays constant when I1 cos(theta) Omega^2 - I3 w3 Omega + m g l = 0 "
+        "(I1 about the tip): a slow root near the gyroscopic m g l/(I3 w3) and a fast "
+        "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
+        "(refused). Started exactly on a root the simulated top keeps its tilt and "
+        "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
+        "falls as h^4 in the convergence study: about 0.7 (I1/I3) (W h)^4/120 on the "
+        "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
+        "10; it grows with I1/I3 (up to 1.4 (I1/I3) (W h)^4/120 measured)."
+    )
     quantities = (
-        Quantity("precession_rate", "rad/s", "mean phi' of the axis (framezaxis)", "relative",
-                 lambda p, dt: _steady_tolerance(p, dt),
-                 "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
-                 "growth measured, see rk4_rate_tolerance)"),
-        Quantity("tilt_deviation", "rad", "max |theta - theta0| over the run", "absolute",
-                 lambda p, dt: _steady_tolerance(p, dt),
-                 "the rate tolerance: a relative error of the balance of moments turns into "
-                 "a nutation of at most that many radians"),
+        Quantity(
+            "precession_rate",
+            "rad/s",
+            "mean phi' of the axis (framezaxis)",
+            "relative",
+            lambda p, dt: _steady_tolerance(p, dt),
+            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "growth measured, see rk4_rate_tolerance)",
+        ),
+        Quantity(
+            "tilt_deviation",
+            "rad",
+            "max |theta - theta0| over the run",
+            "absolute",
+            lambda p, dt: _steady_tolerance(p, dt),
+            "the rate tolerance: a relative error of the balance of moments turns into "
+            "a nutation of at most that many radians",
+        ),
         *_drift_quantities(lambda p, dt: _steady_tolerance(p, dt)),
     )
-    convergence = Convergence("precession_rate", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence("precession_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     #: the report's sweep: the slow root from a nearly upright to a hanging top
     report_sweep = ("tilt", 0.2, 2.8, 8)
 
@@ -294,18 +422,21 @@ class HeavyTopSteady(System):
             raise InputError(f"root = {p.root:g}: choose 0 (slow precession) or 1 (fast)")
         i1 = _i1(p)
         try:
-            theory.steady_precession_rates(i1, p.inertia_axial, p.mass, p.g, p.arm, p.tilt,
-                                           p.spin)
+            theory.steady_precession_rates(i1, p.inertia_axial, p.mass, p.g, p.arm, p.tilt, p.spin)
         except ValueError:
-            least = theory.minimum_spin_for_steady_precession(i1, p.inertia_axial, p.mass,
-                                                              p.g, p.arm, p.tilt)
+            least = theory.minimum_spin_for_steady_precession(
+                i1, p.inertia_axial, p.mass, p.g, p.arm, p.tilt
+            )
             raise InputError(
                 f"spin = {p.spin:g} rad/s is too low for any steady precession at tilt = "
                 f"{p.tilt:g} rad: it needs (I3 w3)^2 >= 4 I1 m g l cos(theta), "
-                f"spin >= {least:.6g} rad/s") from None
+                f"spin >= {least:.6g} rad/s"
+            ) from None
         if p.root == 1.0 and math.cos(p.tilt) <= 0.0:
-            raise InputError(f"tilt = {p.tilt:g} rad is at or below the horizontal: the fast "
-                             "root is infinite there or retrograde below; use root = 0")
+            raise InputError(
+                f"tilt = {p.tilt:g} rad is at or below the horizontal: the fast "
+                "root is infinite there or retrograde below; use root = 0"
+            )
 
     def edit(self, spec, p: SteadyParams) -> None:  # noqa: ANN001
         _edit_top(spec, p)
@@ -323,50 +454,75 @@ class HeavyTopSteady(System):
     def measure(self, trajectories, p: SteadyParams) -> dict[str, float]:  # noqa: ANN001
         s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
         scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, _steady_rate(p), 0)
-        return {"precession_rate": measure.rate(s.time, s.azimuth),
-                "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
-                **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale)}
+        return {
+            "precession_rate": measure.rate(s.time, s.azimuth),
+            "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
+            **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+        }
 
     def analytic_qpos(self, p: SteadyParams, t: np.ndarray) -> np.ndarray:
         """The exact steady precession as the tip's quaternion, (n, 4):
         Rz(Omega t) Rx(theta) Rz(psi' t), psi' = w3 - Omega cos(theta)."""
         rate = _steady_rate(p)
         t = np.asarray(t, dtype=float)
-        return theory.euler_quaternion(rate * t, p.tilt,
-                                       (p.spin - rate * math.cos(p.tilt)) * t)
+        return theory.euler_quaternion(rate * t, p.tilt, (p.spin - rate * math.cos(p.tilt)) * t)
 
     def predict(self, p: SteadyParams) -> dict[str, float]:
-        return {"precession_rate": _steady_rate(p), "tilt_deviation": 0.0,
-                "energy_drift": 0.0, "vertical_momentum_drift": 0.0,
-                "axial_momentum_drift": 0.0}
+        return {
+            "precession_rate": _steady_rate(p),
+            "tilt_deviation": 0.0,
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }
 
 
 # ---- released top: nutation --------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class NutationParams(TopBody):
-    spin: float = state_param(100.0, unit="rad/s", min=1.0, max=2000.0,
-                        description="w3, the spin component along the axis")
-    tilt: float = state_param(math.radians(30), unit="rad", min=0.05, max=math.pi - 0.05,
-                        description="theta0, the tilt at release")
-    tilt_rate: float = state_param(0.0, unit="rad/s", min=-50.0, max=50.0,
-                             description="theta0', the tilt rate at release")
-    precession_rate: float = state_param(0.0, unit="rad/s", min=-100.0, max=100.0,
-                                   description="phi0', the precession rate at release")
-    nutations: float = state_param(10.0, unit="1", min=2.0, max=200.0,
-                             description="nutation periods simulated")
+    spin: float = state_param(
+        100.0,
+        unit="rad/s",
+        min=1.0,
+        max=2000.0,
+        description="w3, the spin component along the axis",
+    )
+    tilt: float = state_param(
+        math.radians(30),
+        unit="rad",
+        min=0.05,
+        max=math.pi - 0.05,
+        description="theta0, the tilt at release",
+    )
+    tilt_rate: float = state_param(
+        0.0, unit="rad/s", min=-50.0, max=50.0, description="theta0', the tilt rate at release"
+    )
+    precession_rate: float = state_param(
+        0.0,
+        unit="rad/s",
+        min=-100.0,
+        max=100.0,
+        description="phi0', the precession rate at release",
+    )
+    nutations: float = state_param(
+        10.0, unit="1", min=2.0, max=200.0, description="nutation periods simulated"
+    )
 
 
 def _nutation(p: NutationParams) -> theory.Nutation:
-    return theory.nutation(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt,
-                           p.tilt_rate, p.precession_rate)
+    return theory.nutation(
+        _i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt, p.tilt_rate, p.precession_rate
+    )
 
 
 def _nutation_fastest(p: NutationParams) -> float:
     """W: the spin plus the fastest of the nutation frequency and the precession."""
     n = _nutation(p)
-    return abs(p.spin) + max(2 * math.pi / n.period, abs(n.mean_precession_rate),
-                             abs(p.precession_rate))
+    return abs(p.spin) + max(
+        2 * math.pi / n.period, abs(n.mean_precession_rate), abs(p.precession_rate)
+    )
 
 
 def _nutation_tolerance(p: NutationParams, dt: float) -> float:
@@ -376,8 +532,10 @@ def _nutation_tolerance(p: NutationParams, dt: float) -> float:
 def _nutation_ratio(p: NutationParams) -> float:
     """Predicted mean precession over the gyroscopic approximation: carries the mean
     rate's relative error into the approximation's error."""
-    return abs(_nutation(p).mean_precession_rate / theory.gyroscopic_precession(
-        p.inertia_axial, p.mass, p.g, p.arm, p.spin))
+    return abs(
+        _nutation(p).mean_precession_rate
+        / theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
+    )
 
 
 def _bounds_tolerance(p: NutationParams, dt: float) -> float:
@@ -398,9 +556,20 @@ def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
     goes as ln(1/theta_min)): measured 25x the plain rate estimate at theta0 = 0.11 rad.
     """
     step = 1e-6
-    up, down = (theory.nutation(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin,
-                                p.tilt + s, p.tilt_rate, p.precession_rate)
-                for s in (step, -step))
+    up, down = (
+        theory.nutation(
+            _i1(p),
+            p.inertia_axial,
+            p.mass,
+            p.g,
+            p.arm,
+            p.spin,
+            p.tilt + s,
+            p.tilt_rate,
+            p.precession_rate,
+        )
+        for s in (step, -step)
+    )
     period = abs(math.log(up.period / down.period)) / (2 * step)
     rate = abs(math.log(abs(up.mean_precession_rate / down.mean_precession_rate))) / (2 * step)
     return period, rate
@@ -410,14 +579,12 @@ def _period_tolerance(p: NutationParams, dt: float) -> float:
     """The rate tolerance plus the period's sensitivity to the bounds times twice their
     tolerance: the bounds' error is a mean over the run, and it grows linearly with time
     (measured), so by the run's end it is up to twice that."""
-    return (_nutation_tolerance(p, dt)
-            + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt))
+    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
 
 
 def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
     """As the period's, with the mean precession's sensitivity."""
-    return (_nutation_tolerance(p, dt)
-            + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt))
+    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
 
 
 @register
@@ -430,42 +597,71 @@ class HeavyTopNutation(System):
     Params = NutationParams
     named_elements = _TOP_ELEMENTS
     overlays = _top_overlays(ghost=False)
-    notes = ("Released at theta0 with theta0', phi0' and spin w3, the axis nods between the "
-             "roots u1 <= u2 of the cubic f(u) = (1-u^2)(alpha - beta u) - (b - a u)^2, "
-             "u = cos(theta), with period 4 K(m)/sqrt(beta (u3 - u1)), and drifts in azimuth "
-             "at a mean rate found by quadrature. The gyroscopic approximation m g l/(I3 w3) "
-             "is shown beside it: for the default top (w3 = 100 rad/s, released from rest "
-             "at 30 deg) the mean rate is 4.5 % above it, and the gap closes as 1/w3^2 "
-             "(I1 m g l/(I3 w3)^2 relative). A top below its sleeping spin released near the "
-             "vertical lingers near the unstable upright position each cycle: its period "
-             "and mean rate depend steeply on the nutation bound, which carries RK4's error "
-             "(25x the plain estimate at theta0 = 0.11 rad, I1/I3 = 11); their tolerances "
-             "include that slope, d ln T/d theta0 of the closed form. The mean rate is in "
-             "closed form too (complete elliptic integrals of the third kind). "
-             "Convergence: the mean precession rate's error "
-             "falls as h^4 (the period's too, reaching it from h^4.5 at the largest step).")
+    notes = (
+        "Released at theta0 with theta0', phi0' and spin w3, the axis nods between the "
+        "roots u1 <= u2 of the cubic f(u) = (1-u^2)(alpha - beta u) - (b - a u)^2, "
+        "u = cos(theta), with period 4 K(m)/sqrt(beta (u3 - u1)), and drifts in azimuth "
+        "at a mean rate found by quadrature. The gyroscopic approximation m g l/(I3 w3) "
+        "is shown beside it: for the default top (w3 = 100 rad/s, released from rest "
+        "at 30 deg) the mean rate is 4.5 % above it, and the gap closes as 1/w3^2 "
+        "(I1 m g l/(I3 w3)^2 relative). A top below its sleeping spin released near the "
+        "vertical lingers near the unstable upright position each cycle: its period "
+        "and mean rate depend steeply on the nutation bound, which carries RK4's error "
+        "(25x the plain estimate at theta0 = 0.11 rad, I1/I3 = 11); their tolerances "
+        "include that slope, d ln T/d theta0 of the closed form. The mean rate is in "
+        "closed form too (complete elliptic integrals of the third kind). "
+        "Convergence: the mean precession rate's error "
+        "falls as h^4 (the period's too, reaching it from h^4.5 at the largest step)."
+    )
     quantities = (
-        Quantity("theta_min", "rad", "least tilt (peak-refined)", "absolute",
-                 _bounds_tolerance, "rate tolerance times the nutation width"),
-        Quantity("theta_max", "rad", "largest tilt (peak-refined)", "absolute",
-                 _bounds_tolerance, "rate tolerance times the nutation width"),
-        Quantity("nutation_period", "s", "period of theta(t), upward crossings of its "
-                 "mid-level", "relative", _period_tolerance,
-                 "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + nutation frequency, "
-                 "plus |d ln T/d theta0| times the bounds' tolerance"),
-        Quantity("mean_precession_rate", "rad/s", "phi advance over whole nutation periods",
-                 "relative", _mean_rate_tolerance,
-                 "as the nutation period, with the mean rate's sensitivity to the bounds"),
-        Quantity("gyroscopic_error", "1", "mean precession / (m g l/(I3 w3)) - 1", "absolute",
-                 lambda p, dt: _mean_rate_tolerance(p, dt) * _nutation_ratio(p),
-                 "the mean rate's relative tolerance, times the predicted ratio "
-                 "mean / approximation"),
+        Quantity(
+            "theta_min",
+            "rad",
+            "least tilt (peak-refined)",
+            "absolute",
+            _bounds_tolerance,
+            "rate tolerance times the nutation width",
+        ),
+        Quantity(
+            "theta_max",
+            "rad",
+            "largest tilt (peak-refined)",
+            "absolute",
+            _bounds_tolerance,
+            "rate tolerance times the nutation width",
+        ),
+        Quantity(
+            "nutation_period",
+            "s",
+            "period of theta(t), upward crossings of its mid-level",
+            "relative",
+            _period_tolerance,
+            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + nutation frequency, "
+            "plus |d ln T/d theta0| times the bounds' tolerance",
+        ),
+        Quantity(
+            "mean_precession_rate",
+            "rad/s",
+            "phi advance over whole nutation periods",
+            "relative",
+            _mean_rate_tolerance,
+            "as the nutation period, with the mean rate's sensitivity to the bounds",
+        ),
+        Quantity(
+            "gyroscopic_error",
+            "1",
+            "mean precession / (m g l/(I3 w3)) - 1",
+            "absolute",
+            lambda p, dt: _mean_rate_tolerance(p, dt) * _nutation_ratio(p),
+            "the mean rate's relative tolerance, times the predicted ratio mean / approximation",
+        ),
         *_drift_quantities(_nutation_tolerance),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic
     # at the largest step (h^4.5 there), the rate's ratios are 15.5, 15.8, 15.9
-    convergence = Convergence("mean_precession_rate", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence(
+        "mean_precession_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
     #: the report's sweep: the gyroscopic approximation's error closing as 1/w3^2
     report_sweep = ("spin", 50.0, 400.0, 8)
 
@@ -477,7 +673,8 @@ class HeavyTopNutation(System):
                 f"the axis would pass within 0.02 rad of the vertical (theta from "
                 f"{n.theta_min:.4g} to {n.theta_max:.4g} rad), where the precession angle "
                 "is undefined; use sleeping_top for an upright top, or change tilt, "
-                "tilt_rate or precession_rate")
+                "tilt_rate or precession_rate"
+            )
 
     def edit(self, spec, p: NutationParams) -> None:  # noqa: ANN001
         _edit_top(spec, p)
@@ -503,52 +700,91 @@ class HeavyTopNutation(System):
         phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
         mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
         approx = theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
-        scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, p.precession_rate,
-                                p.tilt_rate)
-        return {"theta_min": float(np.mean(lows)), "theta_max": float(np.mean(highs)),
-                "nutation_period": measure.period(ups), "mean_precession_rate": mean_rate,
-                "gyroscopic_error": mean_rate / approx - 1,
-                **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale)}
+        scale = _momentum_scale(
+            _i1(p), p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate
+        )
+        return {
+            "theta_min": float(np.mean(lows)),
+            "theta_max": float(np.mean(highs)),
+            "nutation_period": measure.period(ups),
+            "mean_precession_rate": mean_rate,
+            "gyroscopic_error": mean_rate / approx - 1,
+            **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+        }
 
     def exact_tilt(self, p: NutationParams, t: np.ndarray) -> np.ndarray:
         """theta(t) from the Jacobi-function solution of the cubic (analytic.top)."""
         n = _nutation(p)
-        return theory.tilt_history(n, t, theory.time_since_least_tilt(n, p.tilt,
-                                                                       p.tilt_rate))
+        return theory.tilt_history(n, t, theory.time_since_least_tilt(n, p.tilt, p.tilt_rate))
 
     def time_history(self, trajectories, p: NutationParams) -> dict:  # noqa: ANN001
         """The tilt, simulated (framezaxis) and exact, over the run."""
         s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
-        return {"tilt theta": {"time": s.time, "simulated": s.tilt,
-                               "predicted": self.exact_tilt(p, s.time), "unit": "rad"}}
+        return {
+            "tilt theta": {
+                "time": s.time,
+                "simulated": s.tilt,
+                "predicted": self.exact_tilt(p, s.time),
+                "unit": "rad",
+            }
+        }
 
     def predict(self, p: NutationParams) -> dict[str, float]:
         n = _nutation(p)
         approx = theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
-        return {"theta_min": n.theta_min, "theta_max": n.theta_max,
-                "nutation_period": n.period, "mean_precession_rate": n.mean_precession_rate,
-                "gyroscopic_error": n.mean_precession_rate / approx - 1,
-                "energy_drift": 0.0, "vertical_momentum_drift": 0.0,
-                "axial_momentum_drift": 0.0}
+        return {
+            "theta_min": n.theta_min,
+            "theta_max": n.theta_max,
+            "nutation_period": n.period,
+            "mean_precession_rate": n.mean_precession_rate,
+            "gyroscopic_error": n.mean_precession_rate / approx - 1,
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }
 
 
 # ---- sleeping top ------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SleepingParams(TopBody):
-    tilt: float = state_param(0.005, unit="rad", min=1e-4, max=0.05,
-                        description="theta0, the small tilt the upright top is released at "
-                                    "(theta0' = phi0' = 0)")
-    sweep_span: float = state_param(0.1, unit="1", min=0.01, max=0.5,
-                              description="the sweep covers spins (1 -+ span) times the "
-                                          "formula's threshold")
-    sweep_points: float = state_param(20.0, unit="1", min=4.0, max=200.0,
-                                description="spins in the sweep (an integer), centred in "
-                                            "equal cells so that none sits on the threshold")
-    above_ratio: float = state_param(1.02, unit="1", min=1.001, max=1.5,
-                               description="spin over the threshold of the case just above")
-    below_ratio: float = state_param(0.95, unit="1", min=0.5, max=0.999,
-                               description="spin over the threshold of the case just below")
+    tilt: float = state_param(
+        0.005,
+        unit="rad",
+        min=1e-4,
+        max=0.05,
+        description="theta0, the small tilt the upright top is released at (theta0' = phi0' = 0)",
+    )
+    sweep_span: float = state_param(
+        0.1,
+        unit="1",
+        min=0.01,
+        max=0.5,
+        description="the sweep covers spins (1 -+ span) times the formula's threshold",
+    )
+    sweep_points: float = state_param(
+        20.0,
+        unit="1",
+        min=4.0,
+        max=200.0,
+        description="spins in the sweep (an integer), centred in "
+        "equal cells so that none sits on the threshold",
+    )
+    above_ratio: float = state_param(
+        1.02,
+        unit="1",
+        min=1.001,
+        max=1.5,
+        description="spin over the threshold of the case just above",
+    )
+    below_ratio: float = state_param(
+        0.95,
+        unit="1",
+        min=0.5,
+        max=0.999,
+        description="spin over the threshold of the case just below",
+    )
 
 
 def _sleeping_threshold(p: TopBody) -> float:
@@ -568,8 +804,7 @@ def _sleeping_spins(p: SleepingParams) -> np.ndarray:
 
 
 def _sleeping_max_tilt(p: SleepingParams, spin: float) -> float:
-    return theory.sleeping_top_max_tilt(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, spin,
-                                        p.tilt)
+    return theory.sleeping_top_max_tilt(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, spin, p.tilt)
 
 
 def _sleeping_fastest(p: SleepingParams) -> float:
@@ -603,11 +838,11 @@ def _threshold_from_tilt_tolerance(p: SleepingParams, dt: float) -> float:
     spin = p.above_ratio * _sleeping_threshold(p)
     tilt = _sleeping_max_tilt(p, spin)
     step = 1e-6
-    up, down = (theory.sleeping_threshold_from_tilt(spin, p.tilt, tilt * (1 + s))
-                for s in (step, -step))
+    up, down = (
+        theory.sleeping_threshold_from_tilt(spin, p.tilt, tilt * (1 + s)) for s in (step, -step)
+    )
     sensitivity = abs(math.log(up) - math.log(down)) / (2 * step)
-    return (sensitivity * _sleeping_tilt_tolerance(p, dt, p.above_ratio)
-            + _sleeping_tolerance(p, dt))
+    return sensitivity * _sleeping_tilt_tolerance(p, dt, p.above_ratio) + _sleeping_tolerance(p, dt)
 
 
 @register
@@ -620,43 +855,63 @@ class SleepingTop(System):
     Params = SleepingParams
     named_elements = _TOP_ELEMENTS
     overlays = _top_overlays(ghost=False)
-    notes = ("An upright top released at a small tilt theta0 stays up when "
-             "(I3 w3)^2 > 4 I1 m g l (I1 about the tip) and falls when below. Exactly, the "
-             "largest tilt solves x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0 (x = 1 - cos theta, r "
-             "the spin over the threshold): above the threshold x_max ~ x0 r^2/(r^2 - 1), "
-             "below it x_max -> 2 (1 - r^2) whatever theta0. One batched run sweeps the spin "
-             "across the threshold; a top counts as upright when its largest tilt stays below "
-             "the exact value at the threshold spin (about sqrt(2 theta0)), and the simulated "
-             "threshold is the middle of the cell where that changes: it cannot be resolved "
-             "finer than the sweep's spacing, which is its tolerance. The top just above the "
-             "threshold measures it more finely: its largest tilt, put into the turning-point "
-             "equation, gives w3_c to RK4's accuracy. Close to the threshold "
-             "the largest tilt is sensitive to the spin (d ln theta_max / d ln r^2 = 12 at "
-             "r = 1.02, going as 1/(2 (r^2 - 1))), and so to RK4's error: "
-             "the tolerance carries that factor. Convergence: the largest tilt just above the "
-             "threshold converges as h^4.")
+    notes = (
+        "An upright top released at a small tilt theta0 stays up when "
+        "(I3 w3)^2 > 4 I1 m g l (I1 about the tip) and falls when below. Exactly, the "
+        "largest tilt solves x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0 (x = 1 - cos theta, r "
+        "the spin over the threshold): above the threshold x_max ~ x0 r^2/(r^2 - 1), "
+        "below it x_max -> 2 (1 - r^2) whatever theta0. One batched run sweeps the spin "
+        "across the threshold; a top counts as upright when its largest tilt stays below "
+        "the exact value at the threshold spin (about sqrt(2 theta0)), and the simulated "
+        "threshold is the middle of the cell where that changes: it cannot be resolved "
+        "finer than the sweep's spacing, which is its tolerance. The top just above the "
+        "threshold measures it more finely: its largest tilt, put into the turning-point "
+        "equation, gives w3_c to RK4's accuracy. Close to the threshold "
+        "the largest tilt is sensitive to the spin (d ln theta_max / d ln r^2 = 12 at "
+        "r = 1.02, going as 1/(2 (r^2 - 1))), and so to RK4's error: "
+        "the tolerance carries that factor. Convergence: the largest tilt just above the "
+        "threshold converges as h^4."
+    )
     quantities = (
-        Quantity("threshold_spin", "rad/s", "spin between the fastest top that fell and the "
-                 "slowest that stayed up, in the sweep", "relative",
-                 lambda p, dt: p.sweep_span / int(p.sweep_points) + _sleeping_tolerance(p, dt),
-                 "half the sweep's spacing (span/N of the threshold): the threshold lies "
-                 "in the cell where the outcome changes; plus RK4's rate tolerance"),
-        Quantity("threshold_from_tilt", "rad/s", "the threshold inferred from the largest "
-                 "tilt of the top just above it, w3 / r, r^2 = x (2 - x)/(2 (x - x0))",
-                 "relative", lambda p, dt: _threshold_from_tilt_tolerance(p, dt),
-                 "the tilt's tolerance times |d ln r / d ln theta_max| (small: the inversion "
-                 "is well conditioned), plus the rate tolerance"),
-        Quantity("max_tilt_above", "rad", "largest tilt at the spin just above the threshold",
-                 "relative", lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
-                 "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
-                 "exact turning point"),
-        Quantity("max_tilt_below", "rad", "largest tilt at the spin just below the threshold",
-                 "relative", lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.below_ratio),
-                 "as above"),
+        Quantity(
+            "threshold_spin",
+            "rad/s",
+            "spin between the fastest top that fell and the slowest that stayed up, in the sweep",
+            "relative",
+            lambda p, dt: p.sweep_span / int(p.sweep_points) + _sleeping_tolerance(p, dt),
+            "half the sweep's spacing (span/N of the threshold): the threshold lies "
+            "in the cell where the outcome changes; plus RK4's rate tolerance",
+        ),
+        Quantity(
+            "threshold_from_tilt",
+            "rad/s",
+            "the threshold inferred from the largest "
+            "tilt of the top just above it, w3 / r, r^2 = x (2 - x)/(2 (x - x0))",
+            "relative",
+            lambda p, dt: _threshold_from_tilt_tolerance(p, dt),
+            "the tilt's tolerance times |d ln r / d ln theta_max| (small: the inversion "
+            "is well conditioned), plus the rate tolerance",
+        ),
+        Quantity(
+            "max_tilt_above",
+            "rad",
+            "largest tilt at the spin just above the threshold",
+            "relative",
+            lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
+            "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
+            "exact turning point",
+        ),
+        Quantity(
+            "max_tilt_below",
+            "rad",
+            "largest tilt at the spin just below the threshold",
+            "relative",
+            lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.below_ratio),
+            "as above",
+        ),
         *_drift_quantities(_sleeping_tolerance),
     )
-    convergence = Convergence("max_tilt_above", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence("max_tilt_above", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
 
     def check(self, p: SleepingParams) -> None:
         _check_body(p)
@@ -676,8 +931,16 @@ class SleepingTop(System):
         criterion = _sleeping_max_tilt(p, _sleeping_threshold(p))
         needed = []
         for k, spin in enumerate(_sleeping_spins(p)):
-            n = theory.nutation(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, float(spin),
-                                p.tilt, with_precession=False)
+            n = theory.nutation(
+                _i1(p),
+                p.inertia_axial,
+                p.mass,
+                p.g,
+                p.arm,
+                float(spin),
+                p.tilt,
+                with_precession=False,
+            )
             falls = k < int(p.sweep_points) and n.theta_max > criterion
             needed.append(theory.time_to_tilt(n, criterion) if falls else n.period / 2)
         return 1.1 * max(needed)
@@ -690,54 +953,88 @@ class SleepingTop(System):
     def measure(self, trajectories, p: SleepingParams) -> dict[str, float]:  # noqa: ANN001
         spins = _sleeping_spins(p)
         n = int(p.sweep_points)
-        signals = [top_signals(tr, _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
-                   for tr in trajectories]
+        signals = [
+            top_signals(tr, _i1(p), p.inertia_axial, p.mass, p.g, p.arm) for tr in trajectories
+        ]
         criterion = _sleeping_max_tilt(p, _sleeping_threshold(p))
         upright = np.array([np.max(s.tilt) < criterion for s in signals[:n]])
         changes = np.flatnonzero(np.diff(upright.astype(int)))
         if changes.size != 1 or upright[changes[0]]:
-            raise ValueError(f"the sweep does not change once from fallen to upright "
-                             f"(upright: {upright.astype(int).tolist()}); widen sweep_span")
+            raise ValueError(
+                f"the sweep does not change once from fallen to upright "
+                f"(upright: {upright.astype(int).tolist()}); widen sweep_span"
+            )
         k = int(changes[0])
         peaks = [float(np.mean(extrema(s.time, s.tilt)[1])) for s in signals[n:]]
-        drifts = [invariant_drifts(s, 0.5 * p.inertia_axial * w**2, p.inertia_axial * w)
-                  for s, w in zip(signals, spins, strict=True)]
-        return {"threshold_spin": float(0.5 * (spins[k] + spins[k + 1])),
-                "threshold_from_tilt": theory.sleeping_threshold_from_tilt(
-                    float(spins[n]), p.tilt, peaks[0]),
-                "max_tilt_above": peaks[0], "max_tilt_below": peaks[1],
-                **{key: max(d[key] for d in drifts) for key in drifts[0]}}
+        drifts = [
+            invariant_drifts(s, 0.5 * p.inertia_axial * w**2, p.inertia_axial * w)
+            for s, w in zip(signals, spins, strict=True)
+        ]
+        return {
+            "threshold_spin": float(0.5 * (spins[k] + spins[k + 1])),
+            "threshold_from_tilt": theory.sleeping_threshold_from_tilt(
+                float(spins[n]), p.tilt, peaks[0]
+            ),
+            "max_tilt_above": peaks[0],
+            "max_tilt_below": peaks[1],
+            **{key: max(d[key] for d in drifts) for key in drifts[0]},
+        }
 
     def predict(self, p: SleepingParams) -> dict[str, float]:
         threshold = _sleeping_threshold(p)
-        return {"threshold_spin": threshold, "threshold_from_tilt": threshold,
-                "max_tilt_above": _sleeping_max_tilt(p, p.above_ratio * threshold),
-                "max_tilt_below": _sleeping_max_tilt(p, p.below_ratio * threshold),
-                "energy_drift": 0.0, "vertical_momentum_drift": 0.0,
-                "axial_momentum_drift": 0.0}
+        return {
+            "threshold_spin": threshold,
+            "threshold_from_tilt": threshold,
+            "max_tilt_above": _sleeping_max_tilt(p, p.above_ratio * threshold),
+            "max_tilt_below": _sleeping_max_tilt(p, p.below_ratio * threshold),
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }
 
 
 # ---- gyroscope ---------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class GyroscopeParams:
     wheel_mass: float = param(0.5, unit="kg", min=0.01, max=50.0, description="wheel mass m")
     wheel_radius: float = param(0.05, unit="m", min=0.005, max=1.0, description="wheel radius r")
-    wheel_thickness: float = param(0.01, unit="m", min=0.001, max=0.5,
-                                   description="wheel thickness t")
-    arm: float = param(0.1, unit="m", min=0.01, max=2.0,
-                       description="l, pivot to wheel centre along the axle")
-    spin: float = state_param(200.0, unit="rad/s", min=1.0, max=3000.0,
-                        description="w3, the wheel's spin component along the axle")
-    elevation: float = state_param(0.3, unit="rad", min=-1.2, max=1.2,
-                             description="axle elevation above the horizontal of the "
-                                         "second and third cases")
-    low_spin: float = state_param(100.0, unit="rad/s", min=1.0, max=3000.0,
-                            description="the third case's spin, where the approximation "
-                                        "fails")
+    wheel_thickness: float = param(
+        0.01, unit="m", min=0.001, max=0.5, description="wheel thickness t"
+    )
+    arm: float = param(
+        0.1, unit="m", min=0.01, max=2.0, description="l, pivot to wheel centre along the axle"
+    )
+    spin: float = state_param(
+        200.0,
+        unit="rad/s",
+        min=1.0,
+        max=3000.0,
+        description="w3, the wheel's spin component along the axle",
+    )
+    elevation: float = state_param(
+        0.3,
+        unit="rad",
+        min=-1.2,
+        max=1.2,
+        description="axle elevation above the horizontal of the second and third cases",
+    )
+    low_spin: float = state_param(
+        100.0,
+        unit="rad/s",
+        min=1.0,
+        max=3000.0,
+        description="the third case's spin, where the approximation fails",
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
-    periods: float = state_param(1.0, unit="1", min=0.5, max=20.0,
-                           description="precession periods simulated (of the slowest case)")
+    periods: float = state_param(
+        1.0,
+        unit="1",
+        min=0.5,
+        max=20.0,
+        description="precession periods simulated (of the slowest case)",
+    )
 
 
 def _gyro_inertias(p: GyroscopeParams) -> tuple[float, float]:
@@ -756,8 +1053,10 @@ def _gyro_cases(p: GyroscopeParams) -> list[tuple[float, float]]:
 def _gyro_rates(p: GyroscopeParams) -> list[float]:
     """The exact slow steady-precession rate of each case."""
     i1, i3 = _gyro_inertias(p)
-    return [theory.steady_precession_rates(i1, i3, p.wheel_mass, p.g, p.arm, tilt, spin)[0]
-            for tilt, spin in _gyro_cases(p)]
+    return [
+        theory.steady_precession_rates(i1, i3, p.wheel_mass, p.g, p.arm, tilt, spin)[0]
+        for tilt, spin in _gyro_cases(p)
+    ]
 
 
 def _gyro_approx(p: GyroscopeParams, spin: float) -> float:
@@ -771,8 +1070,9 @@ def _gyro_ratio(p: GyroscopeParams, case: int) -> float:
 
 def _gyro_tolerance(p: GyroscopeParams, dt: float) -> float:
     """The rate tolerance at W = the fastest spin plus its precession."""
-    fastest = max(spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p),
-                                                             strict=True))
+    fastest = max(
+        spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+    )
     i1, i3 = _gyro_inertias(p)
     return rk4_rate_tolerance(fastest, dt, i1 / i3)
 
@@ -785,72 +1085,139 @@ class Gyroscope(System):
     tags = ("rigid body", "core", "conservative", "top", "gyroscope")
     model_file = "top/gyroscope.xml"
     Params = GyroscopeParams
-    named_elements = ("gyro", "pivot", "axle", "wheel", "spin_marker", "post", "axle_end",
-                      "omega_body", "omega_world", "axis1", "axis2", "axis3")
-    overlays = (
-        Trail("axle_end", name="axle_trail", role="marker",
-              description="the path of the axle's end: the precession circle"),
-        Vector("angular_momentum", at="pivot", kind="angular_momentum", body="gyro",
-               scale=lambda p: 0.1 / (_gyro_inertias(p)[1] * p.spin), unit="kg m^2/s",
-               description="H about the pivot; the spin momentum I3 w3 draws 0.1 m"),
-        Vector("gravity_torque", at="pivot", kind="gravity_torque", body="gyro",
-               scale=lambda p: 0.1 / (p.wheel_mass * p.g * p.arm), unit="N m",
-               description="the moment of gravity about the pivot, horizontal and "
-                           "perpendicular to the axle: it turns H; m g l draws 0.1 m"),
-        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
-              description="the first case's exact steady precession (horizontal axle)"),
+    named_elements = (
+        "gyro",
+        "pivot",
+        "axle",
+        "wheel",
+        "spin_marker",
+        "post",
+        "axle_end",
+        "omega_body",
+        "omega_world",
+        "axis1",
+        "axis2",
+        "axis3",
     )
-    notes = ("A spinning wheel on an axle whose end rests on a pivot precesses at "
-             "Omega = m g l/(I3 w3): the gravity moment m g l sin(theta) turning the spin "
-             "momentum I3 w3. Three cases in one batched run, each started on the exact slow "
-             "steady precession: the horizontal axle, where the approximation is exact "
-             "(cos theta = 0 removes the I1 Omega^2 cos theta term); the axle raised by the "
-             "elevation at the same spin, where the approximation is low by about "
-             "I1 m g l sin(e)/(I3 w3)^2 (5.5 % at 200 rad/s and 0.3 rad); and the raised axle "
-             "at a low spin, where the error grows (37 % at 100 rad/s) until, below "
-             "sqrt(4 I1 m g l sin e)/I3 (89 rad/s), no steady precession exists at "
-             "all (refused). The wheel's inertia is MuJoCo's, computed from the cylinder "
-             "geom; the prediction uses the solid-cylinder formulas. Convergence: the raised "
-             "axle's precession rate converges as h^4.")
+    overlays = (
+        Trail(
+            "axle_end",
+            name="axle_trail",
+            role="marker",
+            description="the path of the axle's end: the precession circle",
+        ),
+        Vector(
+            "angular_momentum",
+            at="pivot",
+            kind="angular_momentum",
+            body="gyro",
+            scale=lambda p: 0.1 / (_gyro_inertias(p)[1] * p.spin),
+            unit="kg m^2/s",
+            description="H about the pivot; the spin momentum I3 w3 draws 0.1 m",
+        ),
+        Vector(
+            "gravity_torque",
+            at="pivot",
+            kind="gravity_torque",
+            body="gyro",
+            scale=lambda p: 0.1 / (p.wheel_mass * p.g * p.arm),
+            unit="N m",
+            description="the moment of gravity about the pivot, horizontal and "
+            "perpendicular to the axle: it turns H; m g l draws 0.1 m",
+        ),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the first case's exact steady precession (horizontal axle)",
+        ),
+    )
+    notes = (
+        "A spinning wheel on an axle whose end rests on a pivot precesses at "
+        "Omega = m g l/(I3 w3): the gravity moment m g l sin(theta) turning the spin "
+        "momentum I3 w3. Three cases in one batched run, each started on the exact slow "
+        "steady precession: the horizontal axle, where the approximation is exact "
+        "(cos theta = 0 removes the I1 Omega^2 cos theta term); the axle raised by the "
+        "elevation at the same spin, where the approximation is low by about "
+        "I1 m g l sin(e)/(I3 w3)^2 (5.5 % at 200 rad/s and 0.3 rad); and the raised axle "
+        "at a low spin, where the error grows (37 % at 100 rad/s) until, below "
+        "sqrt(4 I1 m g l sin e)/I3 (89 rad/s), no steady precession exists at "
+        "all (refused). The wheel's inertia is MuJoCo's, computed from the cylinder "
+        "geom; the prediction uses the solid-cylinder formulas. Convergence: the raised "
+        "axle's precession rate converges as h^4."
+    )
     quantities = (
-        Quantity("precession_horizontal", "rad/s", "precession of the horizontal axle, "
-                 "against m g l/(I3 w3)", "relative", _gyro_tolerance,
-                 "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = spin + precession"),
-        Quantity("precession_elevated", "rad/s", "precession of the raised axle, against the "
-                 "exact slow root", "relative", _gyro_tolerance, "as above"),
-        Quantity("approximation_error", "1", "measured precession / (m g l/(I3 w3)) - 1, "
-                 "raised axle", "absolute",
-                 lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 1),
-                 "the rate's relative tolerance times the predicted ratio exact / "
-                 "approximation (up to 2, at the least spin)"),
-        Quantity("approximation_error_low_spin", "1", "the same at the low spin", "absolute",
-                 lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 2), "as above"),
-        Quantity("axial_inertia", "kg m^2", "MuJoCo's compiled I3 of the wheel", "relative",
-                 1e-12, "compiler arithmetic on a cylinder: exact to float64 roundoff"),
+        Quantity(
+            "precession_horizontal",
+            "rad/s",
+            "precession of the horizontal axle, against m g l/(I3 w3)",
+            "relative",
+            _gyro_tolerance,
+            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+        ),
+        Quantity(
+            "precession_elevated",
+            "rad/s",
+            "precession of the raised axle, against the exact slow root",
+            "relative",
+            _gyro_tolerance,
+            "as above",
+        ),
+        Quantity(
+            "approximation_error",
+            "1",
+            "measured precession / (m g l/(I3 w3)) - 1, raised axle",
+            "absolute",
+            lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 1),
+            "the rate's relative tolerance times the predicted ratio exact / "
+            "approximation (up to 2, at the least spin)",
+        ),
+        Quantity(
+            "approximation_error_low_spin",
+            "1",
+            "the same at the low spin",
+            "absolute",
+            lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 2),
+            "as above",
+        ),
+        Quantity(
+            "axial_inertia",
+            "kg m^2",
+            "MuJoCo's compiled I3 of the wheel",
+            "relative",
+            1e-12,
+            "compiler arithmetic on a cylinder: exact to float64 roundoff",
+        ),
         *_drift_quantities(_gyro_tolerance),
     )
-    convergence = Convergence("precession_elevated", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence(
+        "precession_elevated", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
     #: the report's sweep: where the approximation fails, down to near the least spin
     report_sweep = ("low_spin", 95.0, 400.0, 8)
 
     def check(self, p: GyroscopeParams) -> None:
         if p.wheel_thickness > 2 * p.wheel_radius:
-            raise InputError(f"wheel_thickness = {p.wheel_thickness:g} m exceeds the wheel's "
-                             f"diameter {2 * p.wheel_radius:g} m: that is a drum, not a wheel")
+            raise InputError(
+                f"wheel_thickness = {p.wheel_thickness:g} m exceeds the wheel's "
+                f"diameter {2 * p.wheel_radius:g} m: that is a drum, not a wheel"
+            )
         if p.arm < p.wheel_thickness:
-            raise InputError(f"arm = {p.arm:g} m must exceed wheel_thickness = "
-                             f"{p.wheel_thickness:g} m (the wheel would overlap the pivot)")
+            raise InputError(
+                f"arm = {p.arm:g} m must exceed wheel_thickness = "
+                f"{p.wheel_thickness:g} m (the wheel would overlap the pivot)"
+            )
         i1, i3 = _gyro_inertias(p)
         tilt = math.pi / 2 - p.elevation
-        least = theory.minimum_spin_for_steady_precession(i1, i3, p.wheel_mass, p.g, p.arm,
-                                                          tilt)
+        least = theory.minimum_spin_for_steady_precession(i1, i3, p.wheel_mass, p.g, p.arm, tilt)
         for name, spin in (("spin", p.spin), ("low_spin", p.low_spin)):
             if spin < least:
                 raise InputError(
                     f"{name} = {spin:g} rad/s is too low for any steady precession at "
                     f"elevation = {p.elevation:g} rad: it needs (I3 w3)^2 >= "
-                    f"4 I1 m g l sin(elevation), {name} >= {least:.6g} rad/s")
+                    f"4 I1 m g l sin(elevation), {name} >= {least:.6g} rad/s"
+                )
 
     def edit(self, spec, p: GyroscopeParams) -> None:  # noqa: ANN001
         spec.option.gravity = [0.0, 0.0, -p.g]
@@ -859,12 +1226,16 @@ class Gyroscope(System):
         wheel.pos = [0.0, 0.0, p.arm]
         wheel.mass = p.wheel_mass
         spec.geom("axle").fromto = [0.0, 0.0, 0.0, 0.0, 0.0, p.arm * 1.3]
-        spec.geom("spin_marker").pos = [0.7 * p.wheel_radius, 0.0,
-                                        p.arm + p.wheel_thickness / 2 + 0.0006]
+        spec.geom("spin_marker").pos = [
+            0.7 * p.wheel_radius,
+            0.0,
+            p.arm + p.wheel_thickness / 2 + 0.0006,
+        ]
 
     def timestep(self, p: GyroscopeParams) -> float:
-        fastest = max(spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p),
-                                                                 _gyro_rates(p), strict=True))
+        fastest = max(
+            spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+        )
         return DEFAULT_WH / fastest
 
     def duration(self, p: GyroscopeParams) -> float:
@@ -878,18 +1249,25 @@ class Gyroscope(System):
     def measure(self, trajectories, p: GyroscopeParams) -> dict[str, float]:  # noqa: ANN001
         i1, i3 = _gyro_inertias(p)
         rates, drifts = [], []
-        for traj, (tilt, spin), rate in zip(trajectories, _gyro_cases(p), _gyro_rates(p),
-                                            strict=True):
+        for traj, (tilt, spin), rate in zip(
+            trajectories, _gyro_cases(p), _gyro_rates(p), strict=True
+        ):
             s = top_signals(traj, i1, i3, p.wheel_mass, p.g, p.arm)
             rates.append(measure.rate(s.time, s.azimuth))
-            drifts.append(invariant_drifts(s, 0.5 * i3 * spin**2,
-                                           _momentum_scale(i1, i3, spin, tilt, rate, 0.0)))
+            drifts.append(
+                invariant_drifts(
+                    s, 0.5 * i3 * spin**2, _momentum_scale(i1, i3, spin, tilt, rate, 0.0)
+                )
+            )
         model = trajectories[0].model
-        return {"precession_horizontal": rates[0], "precession_elevated": rates[1],
-                "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
-                "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
-                "axial_inertia": float(model.body("gyro").inertia[2]),
-                **{key: max(d[key] for d in drifts) for key in drifts[0]}}
+        return {
+            "precession_horizontal": rates[0],
+            "precession_elevated": rates[1],
+            "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
+            "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
+            "axial_inertia": float(model.body("gyro").inertia[2]),
+            **{key: max(d[key] for d in drifts) for key in drifts[0]},
+        }
 
     def analytic_qpos(self, p: GyroscopeParams, t: np.ndarray) -> np.ndarray:
         """The first case's exact steady precession (horizontal axle) as the pivot's
@@ -900,10 +1278,13 @@ class Gyroscope(System):
 
     def predict(self, p: GyroscopeParams) -> dict[str, float]:
         rates = _gyro_rates(p)
-        return {"precession_horizontal": _gyro_approx(p, p.spin),
-                "precession_elevated": rates[1],
-                "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
-                "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
-                "axial_inertia": _gyro_inertias(p)[1],
-                "energy_drift": 0.0, "vertical_momentum_drift": 0.0,
-                "axial_momentum_drift": 0.0}
+        return {
+            "precession_horizontal": _gyro_approx(p, p.spin),
+            "precession_elevated": rates[1],
+            "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
+            "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
+            "axial_inertia": _gyro_inertias(p)[1],
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }

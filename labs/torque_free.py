@@ -49,8 +49,10 @@ def _ellipsoid_semi_axes(inertia: tuple[float, float, float], mass: float) -> li
     """Semi-axes of the uniform solid ellipsoid with these principal moments (7.4 table):
     I1 = m (b^2 + c^2)/5 etc., so a^2 = 5 (I2 + I3 - I1) / (2 m)  [m]; for the view."""
     i1, i2, i3 = inertia
-    return [math.sqrt(max(5 * (j + k - i) / (2 * mass), 1e-8))
-            for i, j, k in ((i1, i2, i3), (i2, i3, i1), (i3, i1, i2))]
+    return [
+        math.sqrt(max(5 * (j + k - i) / (2 * mass), 1e-8))
+        for i, j, k in ((i1, i2, i3), (i2, i3, i1), (i3, i1, i2))
+    ]
 
 
 def _edit_inertia(spec, inertia: tuple[float, float, float]) -> None:  # noqa: ANN001
@@ -71,9 +73,10 @@ def _invariant_drifts(traj, inertia: np.ndarray) -> tuple[float, float]:  # noqa
     w = traj.sensor("omega_body")
     energy = theory.energy(inertia, w)
     momentum = _momentum_world(traj, inertia)
-    return (measure.relative_drift(energy),
-            float(np.max(np.linalg.norm(momentum - momentum[0], axis=1))
-                  / np.linalg.norm(momentum[0])))
+    return (
+        measure.relative_drift(energy),
+        float(np.max(np.linalg.norm(momentum - momentum[0], axis=1)) / np.linalg.norm(momentum[0])),
+    )
 
 
 def _angle_between(vectors: np.ndarray, direction: np.ndarray) -> np.ndarray:
@@ -87,28 +90,45 @@ def _angle_between(vectors: np.ndarray, direction: np.ndarray) -> np.ndarray:
 
 # ---- symmetric body ----------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class SymmetricParams:
-    inertia_transverse: float = param(1.0e-3, unit="kg m^2", min=1e-5, max=10.0,
-                                      description="I1 = I2, about a transverse axis "
-                                                  "through the centre of mass")
-    inertia_axial: float = param(1.6e-3, unit="kg m^2", min=1e-5, max=20.0,
-                                 description="I3, about the symmetry axis (at most 2 I1)")
-    spin: float = state_param(10.0, unit="rad/s", min=0.1, max=500.0,
-                        description="w3, the angular velocity component along the "
-                                    "symmetry axis")
-    transverse_rate: float = state_param(3.0, unit="rad/s", min=0.01, max=500.0,
-                                   description="w_perp, the component across it")
-    periods: float = state_param(3.0, unit="1", min=1.0, max=50.0,
-                           description="body-cone periods simulated")
+    inertia_transverse: float = param(
+        1.0e-3,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="I1 = I2, about a transverse axis through the centre of mass",
+    )
+    inertia_axial: float = param(
+        1.6e-3,
+        unit="kg m^2",
+        min=1e-5,
+        max=20.0,
+        description="I3, about the symmetry axis (at most 2 I1)",
+    )
+    spin: float = state_param(
+        10.0,
+        unit="rad/s",
+        min=0.1,
+        max=500.0,
+        description="w3, the angular velocity component along the symmetry axis",
+    )
+    transverse_rate: float = state_param(
+        3.0, unit="rad/s", min=0.01, max=500.0, description="w_perp, the component across it"
+    )
+    periods: float = state_param(
+        3.0, unit="1", min=1.0, max=50.0, description="body-cone periods simulated"
+    )
 
 
 def _symmetric_fastest(p: SymmetricParams) -> float:
     """The fastest rate of the motion: the space-cone rate |H|/I1 (for the default oblate
     body, 1.6 |w|) or the body-cone rate; w itself turns at the body-cone rate."""
-    return max(theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin,
-                                      p.transverse_rate),
-               abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin)))
+    return max(
+        theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate),
+        abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin)),
+    )
 
 
 def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
@@ -124,66 +144,142 @@ class TorqueFreeSymmetric(System):
     tags = ("rigid body", "core", "conservative", "rotation")
     model_file = "torque_free/body.xml"
     Params = SymmetricParams
-    named_elements = ("body", "ball", "shape", "axis_marker", "center", "axis_tip",
-                      "omega_body", "omega_world", "axis1", "axis2", "axis3")
+    named_elements = (
+        "body",
+        "ball",
+        "shape",
+        "axis_marker",
+        "center",
+        "axis_tip",
+        "omega_body",
+        "omega_world",
+        "axis1",
+        "axis2",
+        "axis3",
+    )
     overlays = (
-        Trail("axis_tip", name="axis_trail", role="marker",
-              description="the symmetry axis's end: a circle about H (the space cone)"),
-        Vector("angular_momentum", at="center", kind="angular_momentum", body="body",
-               scale=lambda p: 0.1 / theory.angular_momentum(
-                   p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate),
-               unit="kg m^2/s", description="H, fixed in space; |H| draws 0.1 m"),
-        Vector("angular_velocity", at="center", kind="angular_velocity", body="body",
-               scale=lambda p: 0.1 / math.hypot(p.spin, p.transverse_rate), unit="rad/s",
-               description="w, on the space cone about H; |w| draws 0.1 m"),
-        Ghost("exact_ghost", qpos="analytic_qpos", role="marker", opacity=0.3,
-              description="the exact free motion: Euler angles about H, phi' = |H|/I1"),
+        Trail(
+            "axis_tip",
+            name="axis_trail",
+            role="marker",
+            description="the symmetry axis's end: a circle about H (the space cone)",
+        ),
+        Vector(
+            "angular_momentum",
+            at="center",
+            kind="angular_momentum",
+            body="body",
+            scale=lambda p: (
+                0.1
+                / theory.angular_momentum(
+                    p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+                )
+            ),
+            unit="kg m^2/s",
+            description="H, fixed in space; |H| draws 0.1 m",
+        ),
+        Vector(
+            "angular_velocity",
+            at="center",
+            kind="angular_velocity",
+            body="body",
+            scale=lambda p: 0.1 / math.hypot(p.spin, p.transverse_rate),
+            unit="rad/s",
+            description="w, on the space cone about H; |w| draws 0.1 m",
+        ),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the exact free motion: Euler angles about H, phi' = |H|/I1",
+        ),
     )
-    notes = ("A symmetric body (I1 = I2) under no moment: seen from the body, w turns about "
-             "the symmetry axis at (I3 - I1)/I1 w3 (the body cone); in space the symmetry "
-             "axis and w turn about the fixed H at |H|/I1 (the space cone). The body cone "
-             "half-angle is atan(w_perp/w3); the axis keeps the angle atan(I1 w_perp/(I3 "
-             "w3)) to H; the space cone's half-angle is the difference. The body starts "
-             "with H along +z. A near-spherical body (|I3 - I1| < 5 % of I1) is refused: its "
-             "body cone rate is too small to measure relative to the motion. Convergence: "
-             "RK4's rate errors fall as h^4 (observed in the study).")
+    notes = (
+        "A symmetric body (I1 = I2) under no moment: seen from the body, w turns about "
+        "the symmetry axis at (I3 - I1)/I1 w3 (the body cone); in space the symmetry "
+        "axis and w turn about the fixed H at |H|/I1 (the space cone). The body cone "
+        "half-angle is atan(w_perp/w3); the axis keeps the angle atan(I1 w_perp/(I3 "
+        "w3)) to H; the space cone's half-angle is the difference. The body starts "
+        "with H along +z. A near-spherical body (|I3 - I1| < 5 % of I1) is refused: its "
+        "body cone rate is too small to measure relative to the motion. Convergence: "
+        "RK4's rate errors fall as h^4 (observed in the study)."
+    )
     quantities = (
-        Quantity("body_cone_rate", "rad/s", "rate of w about the symmetry axis, in the body "
-                 "(gyro sensor)", "relative", _symmetric_rate_tolerance,
-                 "RK4 frequency error 10 (W h)^4/120, W = max(|H|/I1, body-cone rate)"),
-        Quantity("space_cone_rate", "rad/s", "rate of the symmetry axis about H, in space "
-                 "(framezaxis sensor)", "relative", _symmetric_rate_tolerance,
-                 "as the body-cone rate"),
-        Quantity("body_cone_angle", "rad", "mean angle between w and the symmetry axis",
-                 "absolute", lambda p, dt: _symmetric_rate_tolerance(p, dt),
-                 "the rate tolerance (a relative error of the components) as an angle"),
-        Quantity("space_cone_angle", "rad", "mean angle between w and H in space",
-                 "absolute", lambda p, dt: _symmetric_rate_tolerance(p, dt),
-                 "as the body-cone angle"),
-        Quantity("nutation_angle", "rad", "mean angle between the symmetry axis "
-                 "(framezaxis) and H", "absolute",
-                 lambda p, dt: _symmetric_rate_tolerance(p, dt), "as the body-cone angle"),
-        Quantity("energy_drift", "1", "max |T - T0| / T0", "absolute",
-                 lambda p, dt: _symmetric_rate_tolerance(p, dt),
-                 "RK4's energy error over the run is bounded by the rate tolerance"),
-        Quantity("momentum_drift", "1", "max |H - H0| / |H0|, H in space", "absolute",
-                 lambda p, dt: _symmetric_rate_tolerance(p, dt),
-                 "as the energy drift"),
+        Quantity(
+            "body_cone_rate",
+            "rad/s",
+            "rate of w about the symmetry axis, in the body (gyro sensor)",
+            "relative",
+            _symmetric_rate_tolerance,
+            "RK4 frequency error 10 (W h)^4/120, W = max(|H|/I1, body-cone rate)",
+        ),
+        Quantity(
+            "space_cone_rate",
+            "rad/s",
+            "rate of the symmetry axis about H, in space (framezaxis sensor)",
+            "relative",
+            _symmetric_rate_tolerance,
+            "as the body-cone rate",
+        ),
+        Quantity(
+            "body_cone_angle",
+            "rad",
+            "mean angle between w and the symmetry axis",
+            "absolute",
+            lambda p, dt: _symmetric_rate_tolerance(p, dt),
+            "the rate tolerance (a relative error of the components) as an angle",
+        ),
+        Quantity(
+            "space_cone_angle",
+            "rad",
+            "mean angle between w and H in space",
+            "absolute",
+            lambda p, dt: _symmetric_rate_tolerance(p, dt),
+            "as the body-cone angle",
+        ),
+        Quantity(
+            "nutation_angle",
+            "rad",
+            "mean angle between the symmetry axis (framezaxis) and H",
+            "absolute",
+            lambda p, dt: _symmetric_rate_tolerance(p, dt),
+            "as the body-cone angle",
+        ),
+        Quantity(
+            "energy_drift",
+            "1",
+            "max |T - T0| / T0",
+            "absolute",
+            lambda p, dt: _symmetric_rate_tolerance(p, dt),
+            "RK4's energy error over the run is bounded by the rate tolerance",
+        ),
+        Quantity(
+            "momentum_drift",
+            "1",
+            "max |H - H0| / |H0|, H in space",
+            "absolute",
+            lambda p, dt: _symmetric_rate_tolerance(p, dt),
+            "as the energy drift",
+        ),
     )
-    convergence = Convergence("body_cone_rate", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence("body_cone_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     #: the report's sweep: cone angles from a nearly pure spin to a wide wobble
     report_sweep = ("transverse_rate", 0.5, 10.0, 8)
 
     def check(self, p: SymmetricParams) -> None:
         if p.inertia_axial > 2 * p.inertia_transverse:
-            raise InputError(f"inertia_axial = {p.inertia_axial:g} kg m^2 exceeds 2 "
-                             f"inertia_transverse = {2 * p.inertia_transverse:g}: no body has "
-                             "I3 > I1 + I2 (the triangle inequality of principal moments)")
+            raise InputError(
+                f"inertia_axial = {p.inertia_axial:g} kg m^2 exceeds 2 "
+                f"inertia_transverse = {2 * p.inertia_transverse:g}: no body has "
+                "I3 > I1 + I2 (the triangle inequality of principal moments)"
+            )
         if abs(p.inertia_axial - p.inertia_transverse) < 0.05 * p.inertia_transverse:
-            raise InputError(f"inertia_axial = {p.inertia_axial:g} is within 5 % of "
-                             f"inertia_transverse = {p.inertia_transverse:g} kg m^2: a "
-                             "near-spherical body's body-cone rate is too small to measure")
+            raise InputError(
+                f"inertia_axial = {p.inertia_axial:g} is within 5 % of "
+                f"inertia_transverse = {p.inertia_transverse:g} kg m^2: a "
+                "near-spherical body's body-cone rate is too small to measure"
+            )
 
     def edit(self, spec, p: SymmetricParams) -> None:  # noqa: ANN001
         _edit_inertia(spec, (p.inertia_transverse, p.inertia_transverse, p.inertia_axial))
@@ -193,16 +289,19 @@ class TorqueFreeSymmetric(System):
         return 0.05 / _symmetric_fastest(p)
 
     def duration(self, p: SymmetricParams) -> float:
-        slowest = min(abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial,
-                                                p.spin)),
-                      theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin,
-                                             p.transverse_rate))
+        slowest = min(
+            abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin)),
+            theory.space_cone_rate(
+                p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+            ),
+        )
         return p.periods * 2 * math.pi / slowest
 
     def initial_states(self, data, p: SymmetricParams):  # noqa: ANN001, ANN201
         # tilt the body about y by the nutation angle so that H points along +z
-        theta = theory.nutation_angle(p.inertia_transverse, p.inertia_axial, p.spin,
-                                      p.transverse_rate)
+        theta = theory.nutation_angle(
+            p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+        )
         data.joint("ball").qpos = _ball_quaternion_about_y(-theta)
         data.joint("ball").qvel = [p.transverse_rate, 0.0, p.spin]
         yield
@@ -223,8 +322,9 @@ class TorqueFreeSymmetric(System):
             "body_cone_rate": measure.rate(traj.time, np.arctan2(w_body[:, 1], w_body[:, 0])),
             "space_cone_rate": measure.rate(traj.time, np.arctan2(axis @ other, axis @ ref)),
             "body_cone_angle": float(np.mean(_angle_between(w_body, np.array([0, 0, 1.0])))),
-            "space_cone_angle": float(np.mean(_angle_between(traj.sensor("omega_world"),
-                                                             momentum))),
+            "space_cone_angle": float(
+                np.mean(_angle_between(traj.sensor("omega_world"), momentum))
+            ),
             "nutation_angle": float(np.mean(_angle_between(axis, momentum))),
             "energy_drift": energy_drift,
             "momentum_drift": momentum_drift,
@@ -241,8 +341,9 @@ class TorqueFreeSymmetric(System):
         theta = theory.nutation_angle(i1, i3, w3, wp)
         rate = theory.space_cone_rate(i1, i3, w3, wp)
         t = np.asarray(t, dtype=float)
-        return top_theory.euler_quaternion(-math.pi / 2 + rate * t, theta,
-                                           math.pi / 2 + (w3 - rate * math.cos(theta)) * t)
+        return top_theory.euler_quaternion(
+            -math.pi / 2 + rate * t, theta, math.pi / 2 + (w3 - rate * math.cos(theta)) * t
+        )
 
     def predict(self, p: SymmetricParams) -> dict[str, float]:
         i1, i3, w3, wp = p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
@@ -259,22 +360,33 @@ class TorqueFreeSymmetric(System):
 
 # ---- asymmetric body ---------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class AsymmetricParams:
-    inertia_1: float = param(1.0e-3, unit="kg m^2", min=1e-5, max=10.0,
-                             description="I1, the smallest principal moment")
-    inertia_2: float = param(1.5e-3, unit="kg m^2", min=1e-5, max=10.0,
-                             description="I2, the intermediate one")
-    inertia_3: float = param(2.0e-3, unit="kg m^2", min=1e-5, max=10.0,
-                             description="I3, the largest (at most I1 + I2)")
-    spin: float = state_param(10.0, unit="rad/s", min=0.1, max=500.0,
-                        description="s, the spin about each axis in turn")
-    perturbation: float = state_param(0.01, unit="1", min=1e-4, max=0.3,
-                                description="eps: w starts at s (0, 1, eps) for the "
-                                            "intermediate axis, s (eps, 0, 1) and "
-                                            "s (1, 0, eps) for the largest and smallest")
-    flips: float = state_param(2.0, unit="1", min=1.0, max=20.0,
-                         description="flip periods simulated")
+    inertia_1: float = param(
+        1.0e-3, unit="kg m^2", min=1e-5, max=10.0, description="I1, the smallest principal moment"
+    )
+    inertia_2: float = param(
+        1.5e-3, unit="kg m^2", min=1e-5, max=10.0, description="I2, the intermediate one"
+    )
+    inertia_3: float = param(
+        2.0e-3, unit="kg m^2", min=1e-5, max=10.0, description="I3, the largest (at most I1 + I2)"
+    )
+    spin: float = state_param(
+        10.0, unit="rad/s", min=0.1, max=500.0, description="s, the spin about each axis in turn"
+    )
+    perturbation: float = state_param(
+        0.01,
+        unit="1",
+        min=1e-4,
+        max=0.3,
+        description="eps: w starts at s (0, 1, eps) for the "
+        "intermediate axis, s (eps, 0, 1) and "
+        "s (1, 0, eps) for the largest and smallest",
+    )
+    flips: float = state_param(
+        2.0, unit="1", min=1.0, max=20.0, description="flip periods simulated"
+    )
 
 
 def _asymmetric_cases(p: AsymmetricParams) -> list[np.ndarray]:
@@ -290,16 +402,19 @@ def _asymmetric_inertia(p: AsymmetricParams) -> np.ndarray:
 def _linear_bounds(p: AsymmetricParams) -> tuple[float, float]:
     """The linearized largest deviations about axis 3 and axis 1 (7.12)."""
     inertia = _asymmetric_inertia(p)
-    return (theory.linearized_deviation_bound(inertia, 3, p.perturbation),
-            theory.linearized_deviation_bound(inertia, 1, p.perturbation))
+    return (
+        theory.linearized_deviation_bound(inertia, 3, p.perturbation),
+        theory.linearized_deviation_bound(inertia, 1, p.perturbation),
+    )
 
 
 def _asymmetric_fastest(p: AsymmetricParams) -> float:
     """Fastest rate: the spin, or the wobble about the smallest axis (which can exceed it
     for a flat body), or the flip's growth rate."""
     inertia = _asymmetric_inertia(p)
-    return max(p.spin, *(abs(theory.linearized_frequency(inertia, axis, p.spin))
-                         for axis in (1, 2, 3)))
+    return max(
+        p.spin, *(abs(theory.linearized_frequency(inertia, axis, p.spin)) for axis in (1, 2, 3))
+    )
 
 
 def _asymmetric_tolerance(p: AsymmetricParams, dt: float) -> float:
@@ -315,67 +430,140 @@ class TorqueFreeAsymmetric(System):
     tags = ("rigid body", "core", "conservative", "rotation", "stability")
     model_file = "torque_free/body.xml"
     Params = AsymmetricParams
-    named_elements = ("body", "ball", "shape", "center", "axis_tip", "omega_body",
-                      "omega_world", "axis1", "axis2", "axis3")
+    named_elements = (
+        "body",
+        "ball",
+        "shape",
+        "center",
+        "axis_tip",
+        "omega_body",
+        "omega_world",
+        "axis1",
+        "axis2",
+        "axis3",
+    )
     overlays = (
-        Trail("axis_tip", name="axis_trail", role="marker",
-              description="the end of axis 3: near the intermediate axis it swings over "
-                          "and back"),
-        Vector("angular_momentum", at="center", kind="angular_momentum", body="body",
-               scale=lambda p: 0.1 / (p.inertia_2 * p.spin), unit="kg m^2/s",
-               description="H, fixed in space; I2 s draws 0.1 m"),
-        Vector("angular_velocity", at="center", kind="angular_velocity", body="body",
-               scale=lambda p: 0.1 / p.spin, unit="rad/s",
-               description="w: near the intermediate axis it reverses in the body"),
+        Trail(
+            "axis_tip",
+            name="axis_trail",
+            role="marker",
+            description="the end of axis 3: near the intermediate axis it swings over and back",
+        ),
+        Vector(
+            "angular_momentum",
+            at="center",
+            kind="angular_momentum",
+            body="body",
+            scale=lambda p: 0.1 / (p.inertia_2 * p.spin),
+            unit="kg m^2/s",
+            description="H, fixed in space; I2 s draws 0.1 m",
+        ),
+        Vector(
+            "angular_velocity",
+            at="center",
+            kind="angular_velocity",
+            body="body",
+            scale=lambda p: 0.1 / p.spin,
+            unit="rad/s",
+            description="w: near the intermediate axis it reverses in the body",
+        ),
     )
-    notes = ("Three bodies spun about each principal axis in turn, each slightly disturbed "
-             "(one batched run). About the largest and the smallest axis the axis stays "
-             "within a small angle of H: the exact largest angle (Jacobi dn's least value) "
-             "is compared; the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3 (axis 3) "
-             "agrees to O(eps^2) and grows without bound as the body nears symmetry about "
-             "that axis. About the intermediate axis the body flips over and back with the "
-             "period 4 K(m)/lambda of the exact solution, which grows as ln(1/eps). "
-             "Convergence: the flip period's error falls as h^4.")
+    notes = (
+        "Three bodies spun about each principal axis in turn, each slightly disturbed "
+        "(one batched run). About the largest and the smallest axis the axis stays "
+        "within a small angle of H: the exact largest angle (Jacobi dn's least value) "
+        "is compared; the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3 (axis 3) "
+        "agrees to O(eps^2) and grows without bound as the body nears symmetry about "
+        "that axis. About the intermediate axis the body flips over and back with the "
+        "period 4 K(m)/lambda of the exact solution, which grows as ln(1/eps). "
+        "Convergence: the flip period's error falls as h^4."
+    )
     quantities = (
-        Quantity("flip_period", "s", "period of w2 (axis 2 over and back) near the "
-                 "intermediate axis", "relative", _asymmetric_tolerance,
-                 "RK4 frequency error 10 (W h)^4/120, W the fastest rate"),
-        Quantity("max_deviation_largest", "rad", "largest angle between axis 3 and H, spin "
-                 "about the largest axis", "relative", _asymmetric_tolerance,
-                 "as the flip period: the wobble's amplitude carries RK4's relative error"),
-        Quantity("max_deviation_smallest", "rad", "largest angle between axis 1 and H, spin "
-                 "about the smallest axis", "relative", _asymmetric_tolerance,
-                 "as the largest axis"),
-        Quantity("deviation_over_linear_largest", "1", "largest deviation about axis 3 over "
-                 "the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3", "relative",
-                 _asymmetric_tolerance, "as the deviation (the bound is a number)"),
-        Quantity("deviation_over_linear_smallest", "1", "largest deviation about axis 1 over "
-                 "the linearized bound eps sqrt(I3 I2 (I3-I1)/(I2-I1))/I1", "relative",
-                 _asymmetric_tolerance, "as the deviation"),
-        Quantity("energy_drift", "1", "max |T - T0| / T0 over the three bodies", "absolute",
-                 _asymmetric_tolerance, "bounded by the rate tolerance"),
-        Quantity("momentum_drift", "1", "max |H - H0| / |H0| over the three bodies",
-                 "absolute", _asymmetric_tolerance, "bounded by the rate tolerance"),
+        Quantity(
+            "flip_period",
+            "s",
+            "period of w2 (axis 2 over and back) near the intermediate axis",
+            "relative",
+            _asymmetric_tolerance,
+            "RK4 frequency error 10 (W h)^4/120, W the fastest rate",
+        ),
+        Quantity(
+            "max_deviation_largest",
+            "rad",
+            "largest angle between axis 3 and H, spin about the largest axis",
+            "relative",
+            _asymmetric_tolerance,
+            "as the flip period: the wobble's amplitude carries RK4's relative error",
+        ),
+        Quantity(
+            "max_deviation_smallest",
+            "rad",
+            "largest angle between axis 1 and H, spin about the smallest axis",
+            "relative",
+            _asymmetric_tolerance,
+            "as the largest axis",
+        ),
+        Quantity(
+            "deviation_over_linear_largest",
+            "1",
+            "largest deviation about axis 3 over "
+            "the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3",
+            "relative",
+            _asymmetric_tolerance,
+            "as the deviation (the bound is a number)",
+        ),
+        Quantity(
+            "deviation_over_linear_smallest",
+            "1",
+            "largest deviation about axis 1 over "
+            "the linearized bound eps sqrt(I3 I2 (I3-I1)/(I2-I1))/I1",
+            "relative",
+            _asymmetric_tolerance,
+            "as the deviation",
+        ),
+        Quantity(
+            "energy_drift",
+            "1",
+            "max |T - T0| / T0 over the three bodies",
+            "absolute",
+            _asymmetric_tolerance,
+            "bounded by the rate tolerance",
+        ),
+        Quantity(
+            "momentum_drift",
+            "1",
+            "max |H - H0| / |H0| over the three bodies",
+            "absolute",
+            _asymmetric_tolerance,
+            "bounded by the rate tolerance",
+        ),
     )
-    convergence = Convergence("flip_period", factors=(4.0, 2.0, 1.0, 0.5),
-                              expected_order=4.0)
+    convergence = Convergence("flip_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     #: the report's sweep: the flip period growing as ln(1/eps)
     report_sweep = ("perturbation", 0.001, 0.1, 8)
 
     def check(self, p: AsymmetricParams) -> None:
         if not p.inertia_1 < p.inertia_2 < p.inertia_3:
-            raise InputError(f"the moments must be ordered inertia_1 < inertia_2 < "
-                             f"inertia_3, got {p.inertia_1:g}, {p.inertia_2:g}, "
-                             f"{p.inertia_3:g} kg m^2")
+            raise InputError(
+                f"the moments must be ordered inertia_1 < inertia_2 < "
+                f"inertia_3, got {p.inertia_1:g}, {p.inertia_2:g}, "
+                f"{p.inertia_3:g} kg m^2"
+            )
         if p.inertia_3 > p.inertia_1 + p.inertia_2:
-            raise InputError(f"inertia_3 = {p.inertia_3:g} exceeds inertia_1 + inertia_2 = "
-                             f"{p.inertia_1 + p.inertia_2:g} kg m^2: no body has such moments")
-        for name, gap in (("inertia_2 - inertia_1", p.inertia_2 - p.inertia_1),
-                          ("inertia_3 - inertia_2", p.inertia_3 - p.inertia_2)):
+            raise InputError(
+                f"inertia_3 = {p.inertia_3:g} exceeds inertia_1 + inertia_2 = "
+                f"{p.inertia_1 + p.inertia_2:g} kg m^2: no body has such moments"
+            )
+        for name, gap in (
+            ("inertia_2 - inertia_1", p.inertia_2 - p.inertia_1),
+            ("inertia_3 - inertia_2", p.inertia_3 - p.inertia_2),
+        ):
             if gap < 1e-3 * p.inertia_3:
-                raise InputError(f"{name} = {gap:g} kg m^2 is below 1e-3 of inertia_3: the "
-                                 "body is symmetric to this precision, use "
-                                 "torque_free_symmetric")
+                raise InputError(
+                    f"{name} = {gap:g} kg m^2 is below 1e-3 of inertia_3: the "
+                    "body is symmetric to this precision, use "
+                    "torque_free_symmetric"
+                )
 
     def edit(self, spec, p: AsymmetricParams) -> None:  # noqa: ANN001
         _edit_inertia(spec, (p.inertia_1, p.inertia_2, p.inertia_3))
@@ -400,8 +588,7 @@ class TorqueFreeAsymmetric(System):
         flip, largest, smallest = trajectories
         w = flip.sensor("omega_body")
         w2_rate = (inertia[2] - inertia[0]) * w[:, 2] * w[:, 0] / inertia[1]  # Euler
-        period = measure.period(measure.crossings(flip.time, w[:, 1], w2_rate),
-                                per_crossing=0.5)
+        period = measure.period(measure.crossings(flip.time, w[:, 1], w2_rate), per_crossing=0.5)
         deviations = []
         for traj, axis in ((largest, "axis3"), (smallest, "axis1")):
             momentum = _momentum_world(traj, inertia)[0]
@@ -409,21 +596,30 @@ class TorqueFreeAsymmetric(System):
             deviations.append(float(np.mean(peaks)))
         drifts = np.array([_invariant_drifts(tr, inertia) for tr in trajectories])
         bounds = _linear_bounds(p)
-        return {"flip_period": period, "max_deviation_largest": deviations[0],
-                "max_deviation_smallest": deviations[1],
-                "deviation_over_linear_largest": deviations[0] / bounds[0],
-                "deviation_over_linear_smallest": deviations[1] / bounds[1],
-                "energy_drift": float(drifts[:, 0].max()),
-                "momentum_drift": float(drifts[:, 1].max())}
+        return {
+            "flip_period": period,
+            "max_deviation_largest": deviations[0],
+            "max_deviation_smallest": deviations[1],
+            "deviation_over_linear_largest": deviations[0] / bounds[0],
+            "deviation_over_linear_smallest": deviations[1] / bounds[1],
+            "energy_drift": float(drifts[:, 0].max()),
+            "momentum_drift": float(drifts[:, 1].max()),
+        }
 
     def predict(self, p: AsymmetricParams) -> dict[str, float]:
         inertia = _asymmetric_inertia(p)
         flip, largest, smallest = _asymmetric_cases(p)
-        exact = (theory.max_axis_deviation(inertia, largest),
-                 theory.max_axis_deviation(inertia, smallest))
+        exact = (
+            theory.max_axis_deviation(inertia, largest),
+            theory.max_axis_deviation(inertia, smallest),
+        )
         bounds = _linear_bounds(p)
-        return {"flip_period": theory.flip_period(inertia, flip),
-                "max_deviation_largest": exact[0], "max_deviation_smallest": exact[1],
-                "deviation_over_linear_largest": exact[0] / bounds[0],
-                "deviation_over_linear_smallest": exact[1] / bounds[1],
-                "energy_drift": 0.0, "momentum_drift": 0.0}
+        return {
+            "flip_period": theory.flip_period(inertia, flip),
+            "max_deviation_largest": exact[0],
+            "max_deviation_smallest": exact[1],
+            "deviation_over_linear_largest": exact[0] / bounds[0],
+            "deviation_over_linear_smallest": exact[1] / bounds[1],
+            "energy_drift": 0.0,
+            "momentum_drift": 0.0,
+        }

@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from analytic import vibration as theory
@@ -72,6 +73,7 @@ HERMITE = 1 / 384
 
 # ---- integrator error ------------------------------------------------------------------------
 
+
 def rk4_amplification(z: complex) -> complex:
     """RK4's one-step factor on y' = lambda y, T4(z) = 1 + z + z^2/2 + z^3/6 + z^4/24."""
     return 1 + z + z * z / 2 + z**3 / 6 + z**4 / 24
@@ -88,8 +90,9 @@ def rk4_effective(natural: float, damping_ratio: float, timestep: float) -> tupl
     return float(abs(lam_h)), float(-lam_h.real / abs(lam_h))
 
 
-def rk4_response_error(times: np.ndarray, x0: float, v0: float, natural: float,
-                       damping_ratio: float, timestep: float) -> tuple[np.ndarray, np.ndarray]:
+def rk4_response_error(
+    times: np.ndarray, x0: float, v0: float, natural: float, damping_ratio: float, timestep: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Leading-order RK4 error of free vibration from (x0, v0), displacement and velocity.
 
     e(t) = -(t h^4 / 120) A^5 e^{tA} s0, A = [[0, 1], [-w^2, -2 zeta w]]; e^{tA} q is the
@@ -114,6 +117,7 @@ def _rk4_step_error(p, dt: float, times: np.ndarray) -> np.ndarray:  # noqa: ANN
 
 # ---- measurement helpers ----------------------------------------------------------------
 
+
 def step_times(traj) -> np.ndarray:  # noqa: ANN001
     """t_k = t_0 + k h, the sample times as the controls were laid out (by step index).
 
@@ -135,8 +139,9 @@ def hermite_value(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray
     return h00 * x[k] + h10 * h * dxdt[k] + h01 * x[k + 1] + h11 * h * dxdt[k + 1]
 
 
-def maxima(t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray]:
+def maxima(
+    t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Times and values of the maxima of x: downward zero crossings of the velocity v
     (Hermite with the acceleration a as its slope, O(h^4)), x there by Hermite (x, v)."""
     times = measure.crossings(t, v, a, direction=-1)
@@ -162,13 +167,19 @@ def _lag(ratio: complex) -> float:
 
 # ---- common parameters and edits ---------------------------------------------------------
 
-def _mass(default: float = 1.0):  # noqa: ANN202
+
+def _mass(default: float = 1.0):
     return param(default, unit="kg", min=0.01, max=100.0, description="mass m")
 
 
-def _stiffness(default: float = 4 * math.pi**2):  # noqa: ANN202
-    return param(default, unit="N/m", min=0.1, max=1e4,
-                 description="spring stiffness k (default 4 pi^2: natural period 1 s at 1 kg)")
+def _stiffness(default: float = 4 * math.pi**2):
+    return param(
+        default,
+        unit="N/m",
+        min=0.1,
+        max=1e4,
+        description="spring stiffness k (default 4 pi^2: natural period 1 s at 1 kg)",
+    )
 
 
 def _wn(p) -> float:  # noqa: ANN001
@@ -179,8 +190,14 @@ def _period(p) -> float:  # noqa: ANN001
     return 2 * math.pi / _wn(p)
 
 
-def _set_oscillator(spec, joint: str, body: str, mass: float, stiffness: float,  # noqa: ANN001
-                    damping_ratio: float) -> None:
+def _set_oscillator(
+    spec: mujoco.MjSpec,
+    joint: str,
+    body: str,
+    mass: float,
+    stiffness: float,
+    damping_ratio: float,
+) -> None:
     spec.body(body).mass = mass
     j = spec.joint(joint)
     j.stiffness = [stiffness, 0.0, 0.0]
@@ -189,17 +206,19 @@ def _set_oscillator(spec, joint: str, body: str, mass: float, stiffness: float, 
 
 # ---- free vibration (5.4-5.5) -------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class FreeParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
-    damping_ratio: float = param(0.05, unit="1", min=0.0, max=0.5,
-                                 description="damping ratio zeta = c / (2 sqrt(k m))")
-    initial_displacement: float = param(0.1, unit="m", min=1e-4, max=1.0,
-                                        description="x(0), from the spring's rest length")
+    damping_ratio: float = param(
+        0.05, unit="1", min=0.0, max=0.5, description="damping ratio zeta = c / (2 sqrt(k m))"
+    )
+    initial_displacement: float = param(
+        0.1, unit="m", min=1e-4, max=1.0, description="x(0), from the spring's rest length"
+    )
     initial_velocity: float = param(0.0, unit="m/s", min=-10.0, max=10.0, description="x'(0)")
-    periods: float = param(6.0, unit="1", min=2.0, max=50.0,
-                           description="damped periods simulated")
+    periods: float = param(6.0, unit="1", min=2.0, max=50.0, description="damped periods simulated")
 
 
 def _free_wd(p: FreeParams) -> float:
@@ -235,12 +254,15 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     delta = theory.log_decrement(p.damping_ratio)
     zeta_per_delta = 4 * math.pi**2 / (4 * math.pi**2 + delta**2) ** 1.5
     times = np.linspace(0, p.periods * 2 * math.pi / wd, 4001)
-    ex, _ = rk4_response_error(times, p.initial_displacement, p.initial_velocity, w,
-                               p.damping_ratio, dt)
+    ex, _ = rk4_response_error(
+        times, p.initial_displacement, p.initial_velocity, w, p.damping_ratio, dt
+    )
     return {
         "damped_frequency": SAFETY * abs(wd_h - wd) / wd + crossing + FLOOR,
         # w_n = w_d sqrt(1 + (delta/2 pi)^2): d ln w_n = d ln w_d + delta/(4 pi^2 + delta^2) d delta
-        "natural_frequency": SAFETY * abs(w_h - w) / w + crossing + FLOOR
+        "natural_frequency": SAFETY * abs(w_h - w) / w
+        + crossing
+        + FLOOR
         + delta / (4 * math.pi**2 + delta**2) * decrement,
         "log_decrement": decrement,
         "damping_ratio": zeta_per_delta * decrement,
@@ -248,7 +270,7 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     }
 
 
-def _free_tol(name: str):  # noqa: ANN202
+def _free_tol(name: str):
     return lambda p, dt: _free_tolerances(p, dt)[name]
 
 
@@ -261,40 +283,73 @@ class FreeVibration(System):
     model_file = "vibration/oscillator.xml"
     Params = FreeParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "center", "spring", "force")
-    notes = ("A mass on a spring (the slide joint's stiffness) and a viscous dashpot (its "
-             "damping) released from x0, v0. The damped frequency comes from the zero "
-             "crossings, the logarithmic decrement from the maxima (velocity crossings), "
-             "the natural frequency and damping ratio from the two. RK4 keeps a damping "
-             "ratio to about (w_n h)^4/120; the first-order integrators do not: at "
-             "h = T/100 Euler lowers zeta = 0.05 by 0.17 % and `discrete` adds about "
-             "w_n h/2 = 0.031 to it (+62 %), so the vibration labs use RK4.")
-    quantities = (
-        Quantity("damped_frequency", "rad/s", "w_d = 2 pi / T_d from the zero crossings",
-                 "relative", _free_tol("damped_frequency"),
-                 "RK4's effective w_d (ln T4(h lambda)/h) against the exact one, x2, plus "
-                 "the Hermite crossing error (w h)^4/(384 pi)"),
-        Quantity("natural_frequency", "rad/s", "w_n = w_d sqrt(1 + (delta/2 pi)^2)",
-                 "relative", _free_tol("natural_frequency"),
-                 "RK4's effective |lambda| against w_n, x2, plus the errors of w_d and delta"),
-        Quantity("log_decrement", "1", "delta = ln(x_n / x_n+1), least squares over the "
-                 "maxima", "absolute", _free_tol("log_decrement"),
-                 "RK4's effective decrement against 2 pi zeta/sqrt(1 - zeta^2), x2, plus "
-                 "twice the Hermite peak error (w h)^4/384"),
-        Quantity("damping_ratio", "1", "zeta = delta / sqrt(4 pi^2 + delta^2)", "absolute",
-                 _free_tol("damping_ratio"),
-                 "the decrement's tolerance times d zeta / d delta"),
-        Quantity("response_error", "1", "max |x - x_exact(t)| / initial amplitude, x_exact "
-                 "the closed form", "absolute", _free_tol("response_error"),
-                 "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2"),
+    notes = (
+        "A mass on a spring (the slide joint's stiffness) and a viscous dashpot (its "
+        "damping) released from x0, v0. The damped frequency comes from the zero "
+        "crossings, the logarithmic decrement from the maxima (velocity crossings), "
+        "the natural frequency and damping ratio from the two. RK4 keeps a damping "
+        "ratio to about (w_n h)^4/120; the first-order integrators do not: at "
+        "h = T/100 Euler lowers zeta = 0.05 by 0.17 % and `discrete` adds about "
+        "w_n h/2 = 0.031 to it (+62 %), so the vibration labs use RK4."
     )
-    convergence = Convergence("damped_frequency", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=4.0)
-    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
-                      description="the closed-form free vibration x(t)"),)
+    quantities = (
+        Quantity(
+            "damped_frequency",
+            "rad/s",
+            "w_d = 2 pi / T_d from the zero crossings",
+            "relative",
+            _free_tol("damped_frequency"),
+            "RK4's effective w_d (ln T4(h lambda)/h) against the exact one, x2, plus "
+            "the Hermite crossing error (w h)^4/(384 pi)",
+        ),
+        Quantity(
+            "natural_frequency",
+            "rad/s",
+            "w_n = w_d sqrt(1 + (delta/2 pi)^2)",
+            "relative",
+            _free_tol("natural_frequency"),
+            "RK4's effective |lambda| against w_n, x2, plus the errors of w_d and delta",
+        ),
+        Quantity(
+            "log_decrement",
+            "1",
+            "delta = ln(x_n / x_n+1), least squares over the maxima",
+            "absolute",
+            _free_tol("log_decrement"),
+            "RK4's effective decrement against 2 pi zeta/sqrt(1 - zeta^2), x2, plus "
+            "twice the Hermite peak error (w h)^4/384",
+        ),
+        Quantity(
+            "damping_ratio",
+            "1",
+            "zeta = delta / sqrt(4 pi^2 + delta^2)",
+            "absolute",
+            _free_tol("damping_ratio"),
+            "the decrement's tolerance times d zeta / d delta",
+        ),
+        Quantity(
+            "response_error",
+            "1",
+            "max |x - x_exact(t)| / initial amplitude, x_exact the closed form",
+            "absolute",
+            _free_tol("response_error"),
+            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+        ),
+    )
+    convergence = Convergence("damped_frequency", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    overlays = (
+        Ghost(
+            "exact_ghost",
+            role="marker",
+            opacity=0.3,
+            description="the closed-form free vibration x(t)",
+        ),
+    )
 
     def analytic_qpos(self, p: FreeParams, t: np.ndarray) -> np.ndarray:
-        x, _ = theory.free_response(t, p.initial_displacement, p.initial_velocity, _wn(p),
-                                    p.damping_ratio)
+        x, _ = theory.free_response(
+            t, p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
+        )
         return x[:, None]
 
     def edit(self, spec, p: FreeParams) -> None:  # noqa: ANN001
@@ -322,8 +377,9 @@ class FreeVibration(System):
             raise ValueError("fewer than two maxima: simulate more periods")
         decrement = -float(np.polyfit(np.arange(peaks.size), np.log(peaks), 1)[0])
         zeta = theory.damping_ratio_from_decrement(decrement)
-        exact, _ = theory.free_response(t, p.initial_displacement, p.initial_velocity, _wn(p),
-                                        p.damping_ratio)
+        exact, _ = theory.free_response(
+            t, p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
+        )
         return {
             "damped_frequency": wd,
             "natural_frequency": wd / math.sqrt(1 - zeta**2),
@@ -343,10 +399,12 @@ class FreeVibration(System):
 
     def time_history(self, trajectories, p: FreeParams) -> dict:  # noqa: ANN001
         traj = trajectories[0]
-        exact, _ = theory.free_response(step_times(traj), p.initial_displacement,
-                                        p.initial_velocity, _wn(p), p.damping_ratio)
-        return {"x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact,
-                      "unit": "m"}}
+        exact, _ = theory.free_response(
+            step_times(traj), p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
+        )
+        return {
+            "x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact, "unit": "m"}
+        }
 
 
 # ---- damping regimes (5.5) ----------------------------------------------------------------
@@ -358,16 +416,21 @@ REGIMES = ("under", "critical", "over")
 class RegimeParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
-    underdamped_ratio: float = param(0.2, unit="1", min=0.01, max=0.95,
-                                     description="damping ratio of the under-damped mass")
-    overdamped_ratio: float = param(2.0, unit="1", min=1.05, max=20.0,
-                                    description="damping ratio of the over-damped mass")
-    initial_displacement: float = param(0.1, unit="m", min=1e-4, max=1.0,
-                                        description="x(0) of all three masses")
-    initial_velocity: float = param(0.0, unit="m/s", min=-10.0, max=10.0,
-                                    description="x'(0) of all three masses")
-    periods: float = param(3.0, unit="1", min=0.5, max=20.0,
-                           description="undamped natural periods simulated")
+    underdamped_ratio: float = param(
+        0.2, unit="1", min=0.01, max=0.95, description="damping ratio of the under-damped mass"
+    )
+    overdamped_ratio: float = param(
+        2.0, unit="1", min=1.05, max=20.0, description="damping ratio of the over-damped mass"
+    )
+    initial_displacement: float = param(
+        0.1, unit="m", min=1e-4, max=1.0, description="x(0) of all three masses"
+    )
+    initial_velocity: float = param(
+        0.0, unit="m/s", min=-10.0, max=10.0, description="x'(0) of all three masses"
+    )
+    periods: float = param(
+        3.0, unit="1", min=0.5, max=20.0, description="undamped natural periods simulated"
+    )
 
 
 def _regime_ratio(p: RegimeParams, case: str) -> float:
@@ -379,12 +442,14 @@ def _regime_scale(p: RegimeParams) -> float:
     return max(abs(p.initial_displacement), abs(p.initial_velocity) / _wn(p))
 
 
-def _regime_tolerance(case: str):  # noqa: ANN202
+def _regime_tolerance(case: str):
     def tolerance(p: RegimeParams, dt: float) -> float:
         times = np.linspace(0, p.periods * _period(p), 4001)
-        ex, _ = rk4_response_error(times, p.initial_displacement, p.initial_velocity, _wn(p),
-                                   _regime_ratio(p, case), dt)
+        ex, _ = rk4_response_error(
+            times, p.initial_displacement, p.initial_velocity, _wn(p), _regime_ratio(p, case), dt
+        )
         return SAFETY * float(np.max(np.abs(ex))) / _regime_scale(p) + FLOOR
+
     return tolerance
 
 
@@ -396,34 +461,46 @@ class DampingRegimes(System):
     tags = ("vibration", "course", "damping")
     model_file = "vibration/regimes.xml"
     Params = RegimeParams
-    named_elements = tuple(f"{kind}_{case}" for case in REGIMES
-                           for kind in ("mass", "x", "x_rate", "spring"))
-    notes = ("Three equal masses on equal springs released together with three dashpots: "
-             "under-damped (oscillates in a decaying envelope), critically damped "
-             "(c = 2 sqrt(k m), the quickest return without crossing for v0 = 0) and "
-             "over-damped (creeps back). Each response is compared with its closed form "
-             "over the whole run; the error is RK4's, (t h^4/120) A^5 e^{tA} s0 to leading "
-             "order. At critical damping the two real roots merge and the closed form "
-             "changes shape (t e^{-w t}); the simulation has no such special case.")
+    named_elements = tuple(
+        f"{kind}_{case}" for case in REGIMES for kind in ("mass", "x", "x_rate", "spring")
+    )
+    notes = (
+        "Three equal masses on equal springs released together with three dashpots: "
+        "under-damped (oscillates in a decaying envelope), critically damped "
+        "(c = 2 sqrt(k m), the quickest return without crossing for v0 = 0) and "
+        "over-damped (creeps back). Each response is compared with its closed form "
+        "over the whole run; the error is RK4's, (t h^4/120) A^5 e^{tA} s0 to leading "
+        "order. At critical damping the two real roots merge and the closed form "
+        "changes shape (t e^{-w t}); the simulation has no such special case."
+    )
     quantities = tuple(
-        Quantity(f"response_error_{case}", "1",
-                 f"max |x - x_exact(t)| / max(|x0|, |v0|/w_n), {case}-damped", "absolute",
-                 _regime_tolerance(case),
-                 "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2")
+        Quantity(
+            f"response_error_{case}",
+            "1",
+            f"max |x - x_exact(t)| / max(|x0|, |v0|/w_n), {case}-damped",
+            "absolute",
+            _regime_tolerance(case),
+            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+        )
         for case in REGIMES
     )
-    convergence = Convergence("response_error_critical", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=4.0)
-    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
-                      description="the three closed-form responses"),)
+    convergence = Convergence(
+        "response_error_critical", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0
+    )
+    overlays = (
+        Ghost(
+            "exact_ghost", role="marker", opacity=0.3, description="the three closed-form responses"
+        ),
+    )
 
     def analytic_qpos(self, p: RegimeParams, t: np.ndarray) -> np.ndarray:
         return np.stack([self._exact(t, p, case) for case in REGIMES], axis=1)
 
     def edit(self, spec, p: RegimeParams) -> None:  # noqa: ANN001
         for case in REGIMES:
-            _set_oscillator(spec, f"x_{case}", f"mass_{case}", p.mass, p.stiffness,
-                            _regime_ratio(p, case))
+            _set_oscillator(
+                spec, f"x_{case}", f"mass_{case}", p.mass, p.stiffness, _regime_ratio(p, case)
+            )
 
     def timestep(self, p: RegimeParams) -> float:
         # the over-damped mass's fast root -w_n (zeta + sqrt(zeta^2 - 1)) sets the step:
@@ -441,15 +518,17 @@ class DampingRegimes(System):
         yield
 
     def _exact(self, t: np.ndarray, p: RegimeParams, case: str) -> np.ndarray:
-        x, _ = theory.free_response(t, p.initial_displacement, p.initial_velocity, _wn(p),
-                                    _regime_ratio(p, case))
+        x, _ = theory.free_response(
+            t, p.initial_displacement, p.initial_velocity, _wn(p), _regime_ratio(p, case)
+        )
         return x
 
     def measure(self, trajectories, p: RegimeParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
         return {
-            f"response_error_{case}": float(np.max(np.abs(
-                traj.sensor(f"x_{case}") - self._exact(step_times(traj), p, case))))
+            f"response_error_{case}": float(
+                np.max(np.abs(traj.sensor(f"x_{case}") - self._exact(step_times(traj), p, case)))
+            )
             / _regime_scale(p)
             for case in REGIMES
         }
@@ -460,26 +539,43 @@ class DampingRegimes(System):
     def time_history(self, trajectories, p: RegimeParams) -> dict:  # noqa: ANN001
         traj = trajectories[0]
         return {
-            f"x_{case}": {"time": traj.time, "simulated": traj.sensor(f"x_{case}"),
-                          "predicted": self._exact(traj.time, p, case), "unit": "m"}
+            f"x_{case}": {
+                "time": traj.time,
+                "simulated": traj.sensor(f"x_{case}"),
+                "predicted": self._exact(traj.time, p, case),
+                "unit": "m",
+            }
             for case in REGIMES
         }
 
 
 # ---- forced vibration (5.6) -------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class ForcedParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
-    damping_ratio: float = param(0.05, unit="1", min=0.005, max=0.9,
-                                 description="damping ratio zeta (> 0: a steady state exists)")
-    frequency_ratio: float = param(1.0, unit="1", min=0.05, max=10.0,
-                                   description="forcing over natural frequency r = Omega/w_n")
-    force_amplitude: float = param(1.0, unit="N", min=1e-3, max=1e3,
-                                   description="amplitude F0 of the force F0 sin(Omega t)")
-    window_periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                                  description="forcing periods fitted after the transient")
+    damping_ratio: float = param(
+        0.05,
+        unit="1",
+        min=0.005,
+        max=0.9,
+        description="damping ratio zeta (> 0: a steady state exists)",
+    )
+    frequency_ratio: float = param(
+        1.0,
+        unit="1",
+        min=0.05,
+        max=10.0,
+        description="forcing over natural frequency r = Omega/w_n",
+    )
+    force_amplitude: float = param(
+        1.0, unit="N", min=1e-3, max=1e3, description="amplitude F0 of the force F0 sin(Omega t)"
+    )
+    window_periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="forcing periods fitted after the transient"
+    )
 
 
 def _forcing(p) -> float:  # noqa: ANN001
@@ -512,8 +608,9 @@ def _z_over_x(p) -> float:  # noqa: ANN001
 
 
 def _settle(p) -> float:  # noqa: ANN001
-    return theory.settling_time(p.frequency_ratio, p.damping_ratio, _wn(p),
-                                RESIDUAL / _transient_scale(p))
+    return theory.settling_time(
+        p.frequency_ratio, p.damping_ratio, _wn(p), RESIDUAL / _transient_scale(p)
+    )
 
 
 def _harmonic_duration(p) -> float:  # noqa: ANN001
@@ -531,11 +628,13 @@ def _check_harmonic(p) -> None:  # noqa: ANN001
         raise InputError(
             f"damping_ratio = {p.damping_ratio:g} at frequency_ratio = {p.frequency_ratio:g} "
             f"needs {steps:.3g} steps for the transient to decay below {RESIDUAL:g} "
-            f"(limit {MAX_STEPS:g}); raise damping_ratio or lower frequency_ratio")
+            f"(limit {MAX_STEPS:g}); raise damping_ratio or lower frequency_ratio"
+        )
 
 
-def rk4_forced_error(natural: float, damping_ratio: float, omega: float,
-                     timestep: float) -> complex:
+def rk4_forced_error(
+    natural: float, damping_ratio: float, omega: float, timestep: float
+) -> complex:
     """Leading-order relative error of the steady displacement phasor that RK4 computes
     under a force held over each step, against the exact response to the held force.
 
@@ -554,13 +653,13 @@ def rk4_forced_error(natural: float, damping_ratio: float, omega: float,
     steady = np.linalg.solve(1j * omega * np.eye(2) - a, b)
     ha4 = np.linalg.matrix_power(timestep * a, 4)
     rhs = -timestep * ha4 @ (1j * omega * steady) / 120
-    ds = np.linalg.solve(np.exp(1j * omega * timestep) * np.eye(2) - linalg.expm(timestep * a),
-                         rhs)
+    ds = np.linalg.solve(np.exp(1j * omega * timestep) * np.eye(2) - linalg.expm(timestep * a), rhs)
     return complex(ds[0] / steady[0])
 
 
-def _held_oscillator(natural: float, damping_ratio: float, omega: float,
-                     timestep: float) -> tuple[complex, complex]:
+def _held_oscillator(
+    natural: float, damping_ratio: float, omega: float, timestep: float
+) -> tuple[complex, complex]:
     """Displacement phasors per unit input of the oscillator x'' + 2 zeta w x' + w^2 x = u:
     sampled at the steps under u held over each step at its midpoint value (exact
     discretization: e^{hA} and int_0^h e^{sA} ds B), and continuous."""
@@ -579,8 +678,9 @@ def _held_oscillator(natural: float, damping_ratio: float, omega: float,
     return complex(held), complex(continuous)
 
 
-def hold_error_forced(natural: float, damping_ratio: float, omega: float,
-                      timestep: float) -> complex:
+def hold_error_forced(
+    natural: float, damping_ratio: float, omega: float, timestep: float
+) -> complex:
     """dX/X that holding the force over each step (at its midpoint value) causes in the
     sampled steady state, exactly: to leading order -(Omega h)^2/24, the staircase's
     fundamental sinc(Omega h/2) (no phase), plus its harmonics aliased onto Omega."""
@@ -588,8 +688,7 @@ def hold_error_forced(natural: float, damping_ratio: float, omega: float,
     return held / continuous - 1
 
 
-def hold_error_base(natural: float, damping_ratio: float, omega: float,
-                    timestep: float) -> complex:
+def hold_error_base(natural: float, damping_ratio: float, omega: float, timestep: float) -> complex:
     """d(Z/Y)/(Z/Y) that holding the base's acceleration over each step causes in the
     ratio of the sampled relative and base motions, exactly: the base integrates the held
     acceleration without error, y_k has the phasor h^2 (q + 1)/(2 (q - 1)^2) e^{i Omega h/2}
@@ -627,40 +726,57 @@ class ForcedVibration(System):
     Params = ForcedParams
     named_elements = ("mass", "x", "x_rate", "force", "applied_force", "spring")
     report_sweep = ("frequency_ratio", 0.1, 3.0, 30)
-    notes = ("A force F0 sin(Omega t) (the motor actuator, its control prescribed per step) "
-             "drives the mass from rest. The free part of the motion decays as "
-             "e^{-zeta w_n t}; the steady amplitude and phase are fitted over the last "
-             "window_periods forcing periods once that part is below 1e-9 of the steady "
-             "amplitude, after t_s = ln(B/1e-9)/(zeta w_n), B = 1 + (r + zeta)/sqrt(1 - zeta^2) "
-             "the largest starting transient: at zeta = 0.05 and r = 1 that is 68 s (68 "
-             "natural periods); at zeta = 0.01 it is 340 s. The force is held constant over each "
-             "step at its midpoint value, so the mass feels F0 sinc(Omega h/2) at the "
-             "forcing frequency: the amplitude ratio is low by (Omega h)^2/24 (1.6e-4 at "
-             "100 steps a period) and converges at order 2, the phase at RK4's order. "
-             "`dynlab sweep forced_vibration --vary frequency_ratio=0.1:3:59` draws the "
-             "resonance curve.")
-    quantities = (
-        Quantity("amplitude_ratio", "1", "X k / F0, steady-state magnification", "relative",
-                 _forced_amplitude_tolerance,
-                 "zero-order hold (exactly; leading term (Omega h)^2/24) plus RK4's error "
-                 "under a held force (h (hA)^4/120 through the steady state), x2, plus "
-                 "twice the transient left"),
-        Quantity("phase", "rad", "lag phi of x behind the force", "absolute",
-                 _forced_phase_tolerance,
-                 "RK4's error under a held force (h (hA)^4/120 through the steady state) "
-                 "and the hold's aliased harmonics (the midpoint hold's fundamental adds "
-                 "no phase), x2, plus twice the transient left"),
+    notes = (
+        "A force F0 sin(Omega t) (the motor actuator, its control prescribed per step) "
+        "drives the mass from rest. The free part of the motion decays as "
+        "e^{-zeta w_n t}; the steady amplitude and phase are fitted over the last "
+        "window_periods forcing periods once that part is below 1e-9 of the steady "
+        "amplitude, after t_s = ln(B/1e-9)/(zeta w_n), B = 1 + (r + zeta)/sqrt(1 - zeta^2) "
+        "the largest starting transient: at zeta = 0.05 and r = 1 that is 68 s (68 "
+        "natural periods); at zeta = 0.01 it is 340 s. The force is held constant over each "
+        "step at its midpoint value, so the mass feels F0 sinc(Omega h/2) at the "
+        "forcing frequency: the amplitude ratio is low by (Omega h)^2/24 (1.6e-4 at "
+        "100 steps a period) and converges at order 2, the phase at RK4's order. "
+        "`dynlab sweep forced_vibration --vary frequency_ratio=0.1:3:59` draws the "
+        "resonance curve."
     )
-    convergence = Convergence("amplitude_ratio", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=2.0)
-    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
-                      description="the closed-form response from rest: the steady state "
-                                  "X sin(Omega t - phi) plus the decaying transient"),)
+    quantities = (
+        Quantity(
+            "amplitude_ratio",
+            "1",
+            "X k / F0, steady-state magnification",
+            "relative",
+            _forced_amplitude_tolerance,
+            "zero-order hold (exactly; leading term (Omega h)^2/24) plus RK4's error "
+            "under a held force (h (hA)^4/120 through the steady state), x2, plus "
+            "twice the transient left",
+        ),
+        Quantity(
+            "phase",
+            "rad",
+            "lag phi of x behind the force",
+            "absolute",
+            _forced_phase_tolerance,
+            "RK4's error under a held force (h (hA)^4/120 through the steady state) "
+            "and the hold's aliased harmonics (the midpoint hold's fundamental adds "
+            "no phase), x2, plus twice the transient left",
+        ),
+    )
+    convergence = Convergence("amplitude_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=2.0)
+    overlays = (
+        Ghost(
+            "exact_ghost",
+            role="marker",
+            opacity=0.3,
+            description="the closed-form response from rest: the steady state "
+            "X sin(Omega t - phi) plus the decaying transient",
+        ),
+    )
 
     def analytic_qpos(self, p: ForcedParams, t: np.ndarray) -> np.ndarray:
         return theory.harmonic_response_from_rest(
-            t, p.force_amplitude / p.stiffness, _wn(p), p.damping_ratio,
-            p.frequency_ratio)[:, None]
+            t, p.force_amplitude / p.stiffness, _wn(p), p.damping_ratio, p.frequency_ratio
+        )[:, None]
 
     def check(self, p: ForcedParams) -> None:
         _check_harmonic(p)
@@ -689,32 +805,60 @@ class ForcedVibration(System):
         return {"amplitude_ratio": abs(ratio) * p.stiffness, "phase": _lag(ratio)}
 
     def predict(self, p: ForcedParams) -> dict[str, float]:
-        return {"amplitude_ratio": theory.amplitude_ratio(p.frequency_ratio, p.damping_ratio),
-                "phase": theory.phase_angle(p.frequency_ratio, p.damping_ratio)}
+        return {
+            "amplitude_ratio": theory.amplitude_ratio(p.frequency_ratio, p.damping_ratio),
+            "phase": theory.phase_angle(p.frequency_ratio, p.damping_ratio),
+        }
 
 
 # ---- base excitation: isolation and instruments (5.7-5.8) -------------------------------
+
 
 @dataclass(frozen=True)
 class BaseParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
-    damping_ratio: float = param(0.1, unit="1", min=0.005, max=0.9,
-                                 description="damping ratio zeta (> 0: a steady state exists)")
-    frequency_ratio: float = param(2.0, unit="1", min=0.05, max=10.0,
-                                   description="base over natural frequency r = Omega/w_n")
-    base_amplitude: float = param(0.05, unit="m", min=1e-4, max=0.1,
-                                  description="amplitude Y of the base motion Y sin(Omega t)")
-    window_periods: float = param(4.0, unit="1", min=1.0, max=50.0,
-                                  description="forcing periods fitted after the transient")
+    damping_ratio: float = param(
+        0.1,
+        unit="1",
+        min=0.005,
+        max=0.9,
+        description="damping ratio zeta (> 0: a steady state exists)",
+    )
+    frequency_ratio: float = param(
+        2.0, unit="1", min=0.05, max=10.0, description="base over natural frequency r = Omega/w_n"
+    )
+    base_amplitude: float = param(
+        0.05,
+        unit="m",
+        min=1e-4,
+        max=0.1,
+        description="amplitude Y of the base motion Y sin(Omega t)",
+    )
+    window_periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="forcing periods fitted after the transient"
+    )
 
 
 class _BaseExcited(System):
     """Shared by the base-excited labs: the heavy base driven by a prescribed force."""
 
     model_file = "vibration/base_excited.xml"
-    named_elements = ("base", "base_x", "mass", "z", "center", "base_drive", "y", "y_rate",
-                      "z_rate", "x", "x_rate", "spring", "case")
+    named_elements = (
+        "base",
+        "base_x",
+        "mass",
+        "z",
+        "center",
+        "base_drive",
+        "y",
+        "y_rate",
+        "z_rate",
+        "x",
+        "x_rate",
+        "spring",
+        "case",
+    )
 
     def check(self, p: BaseParams) -> None:
         _check_harmonic(p)
@@ -729,7 +873,7 @@ class _BaseExcited(System):
     def duration(self, p: BaseParams) -> float:
         return _harmonic_duration(p)
 
-    def initial_states(self, data, p: BaseParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data, p: BaseParams):  # noqa: ANN001
         # y = Y sin(Omega t) driven by a midpoint staircase of accelerations moves at
         # v_k = Y Omega cos(Omega t_k) / sinc(Omega h/2) (sum of sin over midpoints): start
         # there, so the base does not drift; the mass starts at rest relative to the base
@@ -747,16 +891,22 @@ class _BaseExcited(System):
         force = -total * p.base_amplitude * omega**2 * np.sin(omega * midpoints)
         return force.reshape(1, nstep, 1)
 
-    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
-                      description="the prescribed base motion and the closed-form relative "
-                                  "motion from rest (steady state plus transient)"),)
+    overlays = (
+        Ghost(
+            "exact_ghost",
+            role="marker",
+            opacity=0.3,
+            description="the prescribed base motion and the closed-form relative "
+            "motion from rest (steady state plus transient)",
+        ),
+    )
 
     def analytic_qpos(self, p: BaseParams, t: np.ndarray) -> np.ndarray:
         """(y, z): Y sin(Omega t) and the relative motion from rest, whose equation is the
         forced one with x_st = r^2 Y."""
         relative = theory.harmonic_response_from_rest(
-            t, p.frequency_ratio**2 * p.base_amplitude, _wn(p), p.damping_ratio,
-            p.frequency_ratio)
+            t, p.frequency_ratio**2 * p.base_amplitude, _wn(p), p.damping_ratio, p.frequency_ratio
+        )
         return np.stack([p.base_amplitude * np.sin(_forcing(p) * t), relative], axis=1)
 
     def phasors(self, traj, p: BaseParams) -> dict[str, complex]:  # noqa: ANN001
@@ -789,28 +939,38 @@ class VibrationIsolation(_BaseExcited):
     tags = ("vibration", "course", "isolation", "sweep")
     Params = BaseParams
     report_sweep = ("frequency_ratio", 0.2, 4.0, 20)
-    notes = ("The base moves as Y sin(Omega t) (a heavy body driven by a prescribed force); "
-             "the mass rides on a spring and dashpot (the relative slide joint's own "
-             "stiffness and damping, acting on z = x - y). The transmissibility X/Y is 1 at "
-             "r = sqrt(2) for every damping ratio and below 1 (isolation) only above it, "
-             "where more damping makes isolation worse. X and Y are both fitted from the "
-             "simulation after the transient (as in forced_vibration), so the base's own "
-             "small deviations (1e-4 from the reaction, the hold's sinc factor) cancel. "
-             "`dynlab sweep vibration_isolation --vary frequency_ratio=0.1:4:79` draws the "
-             "curve.")
-    quantities = (
-        Quantity("transmissibility", "1", "X / Y, absolute motion of the mass over the base's",
-                 "relative",
-                 lambda p, dt: _base_tolerance(p, dt, _z_over_x(p)),
-                 "RK4's error of z under the held base acceleration and the hold's "
-                 "aliasing, x2, plus twice the transient left"),
-        Quantity("phase", "rad", "lag of the mass's motion behind the base's", "absolute",
-                 lambda p, dt: _base_tolerance(p, dt, _z_over_x(p)),
-                 "RK4's error of z under the held base acceleration and the hold's "
-                 "aliasing, x2, plus twice the transient left"),
+    notes = (
+        "The base moves as Y sin(Omega t) (a heavy body driven by a prescribed force); "
+        "the mass rides on a spring and dashpot (the relative slide joint's own "
+        "stiffness and damping, acting on z = x - y). The transmissibility X/Y is 1 at "
+        "r = sqrt(2) for every damping ratio and below 1 (isolation) only above it, "
+        "where more damping makes isolation worse. X and Y are both fitted from the "
+        "simulation after the transient (as in forced_vibration), so the base's own "
+        "small deviations (1e-4 from the reaction, the hold's sinc factor) cancel. "
+        "`dynlab sweep vibration_isolation --vary frequency_ratio=0.1:4:79` draws the "
+        "curve."
     )
-    convergence = Convergence("transmissibility", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=4.0)
+    quantities = (
+        Quantity(
+            "transmissibility",
+            "1",
+            "X / Y, absolute motion of the mass over the base's",
+            "relative",
+            lambda p, dt: _base_tolerance(p, dt, _z_over_x(p)),
+            "RK4's error of z under the held base acceleration and the hold's "
+            "aliasing, x2, plus twice the transient left",
+        ),
+        Quantity(
+            "phase",
+            "rad",
+            "lag of the mass's motion behind the base's",
+            "absolute",
+            lambda p, dt: _base_tolerance(p, dt, _z_over_x(p)),
+            "RK4's error of z under the held base acceleration and the hold's "
+            "aliasing, x2, plus twice the transient left",
+        ),
+    )
+    convergence = Convergence("transmissibility", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
     def measure(self, trajectories, p: BaseParams) -> dict[str, float]:  # noqa: ANN001
         ph = self.phasors(trajectories[0], p)
@@ -818,16 +978,24 @@ class VibrationIsolation(_BaseExcited):
         return {"transmissibility": abs(ratio), "phase": _lag(ratio)}
 
     def predict(self, p: BaseParams) -> dict[str, float]:
-        return {"transmissibility": theory.transmissibility(p.frequency_ratio, p.damping_ratio),
-                "phase": theory.transmissibility_phase(p.frequency_ratio, p.damping_ratio)}
+        return {
+            "transmissibility": theory.transmissibility(p.frequency_ratio, p.damping_ratio),
+            "phase": theory.transmissibility_phase(p.frequency_ratio, p.damping_ratio),
+        }
 
 
 @dataclass(frozen=True)
 class SeismometerParams(BaseParams):
-    damping_ratio: float = param(0.6, unit="1", min=0.005, max=0.9,
-                                 description="damping ratio zeta of the instrument")
-    frequency_ratio: float = param(4.0, unit="1", min=0.05, max=10.0,
-                                   description="measured over natural frequency r = Omega/w_n")
+    damping_ratio: float = param(
+        0.6, unit="1", min=0.005, max=0.9, description="damping ratio zeta of the instrument"
+    )
+    frequency_ratio: float = param(
+        4.0,
+        unit="1",
+        min=0.05,
+        max=10.0,
+        description="measured over natural frequency r = Omega/w_n",
+    )
 
 
 @register
@@ -838,27 +1006,37 @@ class Seismometer(_BaseExcited):
     tags = ("vibration", "course", "instrument", "sweep")
     Params = SeismometerParams
     report_sweep = ("frequency_ratio", 0.5, 10.0, 20)
-    notes = ("A soft-sprung mass in a case fixed to the vibrating ground: well above its "
-             "natural frequency the mass stays nearly still and the case moves past it, so "
-             "the reading -z = y - x reproduces the ground displacement. Amplitude error "
-             "r^2/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a phase lead pi - phi that falls "
-             "as 2 zeta / r; zeta about 0.6-0.7 flattens the amplitude error closest to the "
-             "resonance.")
-    quantities = (
-        Quantity("amplitude_error", "1", "Z/Y - 1: reading amplitude over the base's, minus 1",
-                 "absolute",
-                 lambda p, dt: _base_tolerance(p, dt, theory.seismometer_ratio(p.frequency_ratio,
-                                                                p.damping_ratio)),
-                 "RK4's error of z under the held base acceleration and the hold's "
-                 "aliasing, x2, plus twice the transient left"),
-        Quantity("phase_error", "rad", "lead of the reading -z over the base displacement",
-                 "absolute",
-                 lambda p, dt: _base_tolerance(p, dt),
-                 "RK4's error of z under the held base acceleration and the hold's "
-                 "aliasing, x2, plus twice the transient left"),
+    notes = (
+        "A soft-sprung mass in a case fixed to the vibrating ground: well above its "
+        "natural frequency the mass stays nearly still and the case moves past it, so "
+        "the reading -z = y - x reproduces the ground displacement. Amplitude error "
+        "r^2/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a phase lead pi - phi that falls "
+        "as 2 zeta / r; zeta about 0.6-0.7 flattens the amplitude error closest to the "
+        "resonance."
     )
-    convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=4.0)
+    quantities = (
+        Quantity(
+            "amplitude_error",
+            "1",
+            "Z/Y - 1: reading amplitude over the base's, minus 1",
+            "absolute",
+            lambda p, dt: _base_tolerance(
+                p, dt, theory.seismometer_ratio(p.frequency_ratio, p.damping_ratio)
+            ),
+            "RK4's error of z under the held base acceleration and the hold's "
+            "aliasing, x2, plus twice the transient left",
+        ),
+        Quantity(
+            "phase_error",
+            "rad",
+            "lead of the reading -z over the base displacement",
+            "absolute",
+            lambda p, dt: _base_tolerance(p, dt),
+            "RK4's error of z under the held base acceleration and the hold's "
+            "aliasing, x2, plus twice the transient left",
+        ),
+    )
+    convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
     def measure(self, trajectories, p: SeismometerParams) -> dict[str, float]:  # noqa: ANN001
         ph = self.phasors(trajectories[0], p)
@@ -867,16 +1045,24 @@ class Seismometer(_BaseExcited):
 
     def predict(self, p: SeismometerParams) -> dict[str, float]:
         r, z = p.frequency_ratio, p.damping_ratio
-        return {"amplitude_error": theory.seismometer_ratio(r, z) - 1,
-                "phase_error": theory.seismometer_phase_lead(r, z)}
+        return {
+            "amplitude_error": theory.seismometer_ratio(r, z) - 1,
+            "phase_error": theory.seismometer_phase_lead(r, z),
+        }
 
 
 @dataclass(frozen=True)
 class AccelerometerParams(BaseParams):
-    damping_ratio: float = param(0.7, unit="1", min=0.005, max=0.9,
-                                 description="damping ratio zeta of the instrument")
-    frequency_ratio: float = param(0.2, unit="1", min=0.05, max=10.0,
-                                   description="measured over natural frequency r = Omega/w_n")
+    damping_ratio: float = param(
+        0.7, unit="1", min=0.005, max=0.9, description="damping ratio zeta of the instrument"
+    )
+    frequency_ratio: float = param(
+        0.2,
+        unit="1",
+        min=0.05,
+        max=10.0,
+        description="measured over natural frequency r = Omega/w_n",
+    )
 
 
 @register
@@ -887,31 +1073,48 @@ class Accelerometer(_BaseExcited):
     tags = ("vibration", "course", "instrument", "sweep")
     Params = AccelerometerParams
     report_sweep = ("frequency_ratio", 0.05, 1.0, 20)
-    notes = ("A stiff-sprung mass in a case: well below its natural frequency the spring "
-             "force k z must accelerate the mass with the case, so -w_n^2 z reads the case's "
-             "acceleration. Amplitude error 1/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a "
-             "phase lag phi; near zeta = 0.7 the lag grows in proportion to the frequency "
-             "(a pure time delay of about 2 zeta / w_n), so a waveform of many frequencies "
-             "is delayed but not distorted.")
-    quantities = (
-        Quantity("amplitude_error", "1", "reading -w_n^2 z over the base acceleration "
-                 "amplitude, minus 1", "absolute",
-                 lambda p, dt: _base_tolerance(p, dt, theory.accelerometer_ratio(p.frequency_ratio,
-                                                                  p.damping_ratio)),
-                 "RK4's error of z under the held base acceleration and the hold's "
-                 "aliasing, x2, plus twice the transient left"),
-        Quantity("phase_error", "rad", "lag of the reading behind the base acceleration",
-                 "absolute",
-                 lambda p, dt: _base_tolerance(p, dt),
-                 "RK4's error of z under the held base acceleration and the hold's "
-                 "aliasing, x2, plus twice the transient left"),
-        Quantity("time_delay", "s", "the lag as a time, phi / Omega", "relative",
-                 lambda p, dt: _base_tolerance(p, dt) / theory.accelerometer_phase_lag(
-                     p.frequency_ratio, p.damping_ratio),
-                 "the phase's tolerance relative to the phase"),
+    notes = (
+        "A stiff-sprung mass in a case: well below its natural frequency the spring "
+        "force k z must accelerate the mass with the case, so -w_n^2 z reads the case's "
+        "acceleration. Amplitude error 1/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a "
+        "phase lag phi; near zeta = 0.7 the lag grows in proportion to the frequency "
+        "(a pure time delay of about 2 zeta / w_n), so a waveform of many frequencies "
+        "is delayed but not distorted."
     )
-    convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25),
-                              expected_order=4.0)
+    quantities = (
+        Quantity(
+            "amplitude_error",
+            "1",
+            "reading -w_n^2 z over the base acceleration amplitude, minus 1",
+            "absolute",
+            lambda p, dt: _base_tolerance(
+                p, dt, theory.accelerometer_ratio(p.frequency_ratio, p.damping_ratio)
+            ),
+            "RK4's error of z under the held base acceleration and the hold's "
+            "aliasing, x2, plus twice the transient left",
+        ),
+        Quantity(
+            "phase_error",
+            "rad",
+            "lag of the reading behind the base acceleration",
+            "absolute",
+            lambda p, dt: _base_tolerance(p, dt),
+            "RK4's error of z under the held base acceleration and the hold's "
+            "aliasing, x2, plus twice the transient left",
+        ),
+        Quantity(
+            "time_delay",
+            "s",
+            "the lag as a time, phi / Omega",
+            "relative",
+            lambda p, dt: (
+                _base_tolerance(p, dt)
+                / theory.accelerometer_phase_lag(p.frequency_ratio, p.damping_ratio)
+            ),
+            "the phase's tolerance relative to the phase",
+        ),
+    )
+    convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
     def measure(self, trajectories, p: AccelerometerParams) -> dict[str, float]:  # noqa: ANN001
         ph = self.phasors(trajectories[0], p)
@@ -919,34 +1122,44 @@ class Accelerometer(_BaseExcited):
         # the base's acceleration phasor is -Omega^2 Y; the reading's -w_n^2 Z
         reading = (-(_wn(p) ** 2) * ph["z"]) / (-(omega**2) * ph["y"])
         lag = _lag(reading)
-        return {"amplitude_error": abs(reading) - 1, "phase_error": lag,
-                "time_delay": lag / omega}
+        return {"amplitude_error": abs(reading) - 1, "phase_error": lag, "time_delay": lag / omega}
 
     def predict(self, p: AccelerometerParams) -> dict[str, float]:
         r, z = p.frequency_ratio, p.damping_ratio
         lag = theory.accelerometer_phase_lag(r, z)
-        return {"amplitude_error": theory.accelerometer_ratio(r, z) - 1, "phase_error": lag,
-                "time_delay": lag / _forcing(p)}
+        return {
+            "amplitude_error": theory.accelerometer_ratio(r, z) - 1,
+            "phase_error": lag,
+            "time_delay": lag / _forcing(p),
+        }
 
 
 # ---- non-periodic forces (5.9) -----------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class StepParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
-    damping_ratio: float = param(0.1, unit="1", min=0.0, max=0.9,
-                                 description="damping ratio zeta (< 1: the response overshoots)")
-    force_amplitude: float = param(4.0, unit="N", min=1e-3, max=1e3,
-                                   description="the force F0 switched on at t = 0")
+    damping_ratio: float = param(
+        0.1,
+        unit="1",
+        min=0.0,
+        max=0.9,
+        description="damping ratio zeta (< 1: the response overshoots)",
+    )
+    force_amplitude: float = param(
+        4.0, unit="N", min=1e-3, max=1e3, description="the force F0 switched on at t = 0"
+    )
 
 
 def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
     w = _wn(p)
     x_st = p.force_amplitude / p.stiffness
     peak_time = theory.step_peak_time(w, p.damping_ratio)
-    times = np.linspace(0, peak_time + 2 * math.pi / theory.damped_frequency(w, p.damping_ratio),
-                        4001)
+    times = np.linspace(
+        0, peak_time + 2 * math.pi / theory.damped_frequency(w, p.damping_ratio), 4001
+    )
     whole = float(np.max(_rk4_step_error(p, dt, times))) / x_st
     ex, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
     # the peak is stationary: to first order its value moves by the error there, e(t_p);
@@ -955,8 +1168,7 @@ def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
     interp = 2 * HERMITE * (w * dt) ** 4
     return {
         "overshoot": SAFETY * float(abs(ex[0])) / x_st + interp + FLOOR,
-        "peak_time": SAFETY * float(abs(ev[0])) / curvature / peak_time
-        + interp / math.pi + FLOOR,
+        "peak_time": SAFETY * float(abs(ev[0])) / curvature / peak_time + interp / math.pi + FLOOR,
         "response_error": SAFETY * whole + FLOOR,
     }
 
@@ -970,30 +1182,51 @@ class StepResponse(System):
     model_file = "vibration/oscillator.xml"
     Params = StepParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
-    notes = ("A force F0 switched on at t = 0 (the motor actuator; a constant control is "
-             "held exactly) on a mass at rest: Duhamel's integral gives "
-             "x = (F0/k)(1 - e^{-zeta w t}(cos w_d t + zeta/sqrt(1 - zeta^2) sin w_d t)), "
-             "twice the static deflection at the first peak when undamped, overshoot "
-             "exp(-pi zeta/sqrt(1 - zeta^2)) at t = pi/w_d.")
+    notes = (
+        "A force F0 switched on at t = 0 (the motor actuator; a constant control is "
+        "held exactly) on a mass at rest: Duhamel's integral gives "
+        "x = (F0/k)(1 - e^{-zeta w t}(cos w_d t + zeta/sqrt(1 - zeta^2) sin w_d t)), "
+        "twice the static deflection at the first peak when undamped, overshoot "
+        "exp(-pi zeta/sqrt(1 - zeta^2)) at t = pi/w_d."
+    )
     quantities = (
-        Quantity("overshoot", "1", "(x_max - F0/k) / (F0/k) at the first maximum", "absolute",
-                 lambda p, dt: _step_tolerances(p, dt)["overshoot"],
-                 "RK4's leading-order error at the peak time, x2, plus the Hermite peak error"),
-        Quantity("peak_time", "s", "time of the first maximum", "relative",
-                 lambda p, dt: _step_tolerances(p, dt)["peak_time"],
-                 "RK4's velocity error at the peak over the curvature there, x2, plus the "
-                 "Hermite crossing error"),
-        Quantity("response_error", "1", "max |x - x_exact(t)| / (F0/k)", "absolute",
-                 lambda p, dt: _step_tolerances(p, dt)["response_error"],
-                 "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2"),
+        Quantity(
+            "overshoot",
+            "1",
+            "(x_max - F0/k) / (F0/k) at the first maximum",
+            "absolute",
+            lambda p, dt: _step_tolerances(p, dt)["overshoot"],
+            "RK4's leading-order error at the peak time, x2, plus the Hermite peak error",
+        ),
+        Quantity(
+            "peak_time",
+            "s",
+            "time of the first maximum",
+            "relative",
+            lambda p, dt: _step_tolerances(p, dt)["peak_time"],
+            "RK4's velocity error at the peak over the curvature there, x2, plus the "
+            "Hermite crossing error",
+        ),
+        Quantity(
+            "response_error",
+            "1",
+            "max |x - x_exact(t)| / (F0/k)",
+            "absolute",
+            lambda p, dt: _step_tolerances(p, dt)["response_error"],
+            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+        ),
     )
     convergence = Convergence("overshoot", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
-    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
-                      description="the closed-form step response"),)
+    overlays = (
+        Ghost(
+            "exact_ghost", role="marker", opacity=0.3, description="the closed-form step response"
+        ),
+    )
 
     def analytic_qpos(self, p: StepParams, t: np.ndarray) -> np.ndarray:
-        return theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p),
-                                    p.damping_ratio)[:, None]
+        return theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)[
+            :, None
+        ]
 
     def edit(self, spec, p: StepParams) -> None:  # noqa: ANN001
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
@@ -1014,20 +1247,27 @@ class StepResponse(System):
         times, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
         x_st = p.force_amplitude / p.stiffness
         exact = theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)
-        return {"overshoot": float(peaks[0]) / x_st - 1, "peak_time": float(times[0]),
-                "response_error": float(np.max(np.abs(x - exact))) / x_st}
+        return {
+            "overshoot": float(peaks[0]) / x_st - 1,
+            "peak_time": float(times[0]),
+            "response_error": float(np.max(np.abs(x - exact))) / x_st,
+        }
 
     def predict(self, p: StepParams) -> dict[str, float]:
-        return {"overshoot": theory.step_overshoot(p.damping_ratio),
-                "peak_time": theory.step_peak_time(_wn(p), p.damping_ratio),
-                "response_error": 0.0}
+        return {
+            "overshoot": theory.step_overshoot(p.damping_ratio),
+            "peak_time": theory.step_peak_time(_wn(p), p.damping_ratio),
+            "response_error": 0.0,
+        }
 
     def time_history(self, trajectories, p: StepParams) -> dict:  # noqa: ANN001
         traj = trajectories[0]
-        exact = theory.step_response(step_times(traj), p.force_amplitude, p.stiffness, _wn(p),
-                                     p.damping_ratio)
-        return {"x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact,
-                      "unit": "m"}}
+        exact = theory.step_response(
+            step_times(traj), p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio
+        )
+        return {
+            "x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact, "unit": "m"}
+        }
 
 
 def _pulse_steps(duration: float, period: float) -> tuple[int, float]:
@@ -1049,10 +1289,12 @@ class PulseParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
     damping_ratio: float = param(0.0, unit="1", min=0.0, max=0.5, description="damping ratio")
-    force_amplitude: float = param(4.0, unit="N", min=1e-3, max=1e3,
-                                   description="the pulse's force F0")
-    pulse_ratio: float = param(0.3, unit="1", min=0.02, max=3.0,
-                               description="pulse length over the natural period, t1/T")
+    force_amplitude: float = param(
+        4.0, unit="N", min=1e-3, max=1e3, description="the pulse's force F0"
+    )
+    pulse_ratio: float = param(
+        0.3, unit="1", min=0.02, max=3.0, description="pulse length over the natural period, t1/T"
+    )
 
 
 def _pulse_length(p: PulseParams) -> float:
@@ -1066,10 +1308,13 @@ def _pulse_tolerances(p: PulseParams, dt: float) -> dict[str, float]:
     t1 = _pulse_length(p)
     times = np.linspace(0, t1 + _period(p), 4001)
     bound = _rk4_step_error(p, dt, times) + np.where(
-        times > t1, _rk4_step_error(p, dt, np.maximum(times - t1, 0)), 0.0)
+        times > t1, _rk4_step_error(p, dt, np.maximum(times - t1, 0)), 0.0
+    )
     whole = float(np.max(bound)) / x_st
-    return {"peak_ratio": SAFETY * whole + 2 * HERMITE * (_wn(p) * dt) ** 4 + FLOOR,
-            "response_error": SAFETY * whole + FLOOR}
+    return {
+        "peak_ratio": SAFETY * whole + 2 * HERMITE * (_wn(p) * dt) ** 4 + FLOOR,
+        "response_error": SAFETY * whole + FLOOR,
+    }
 
 
 @register
@@ -1082,24 +1327,42 @@ class RectangularPulse(System):
     Params = PulseParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
     report_sweep = ("pulse_ratio", 0.02, 2.0, 34)
-    notes = ("A force F0 for 0 < t < t1 (the motor actuator; the pulse spans a whole number "
-             "of steps, so the held control reproduces it exactly). By Duhamel's integral "
-             "the response is the step response minus the step response delayed by t1. The "
-             "largest displacement over F0/k against t1/T is the shock spectrum: "
-             "2 sin(pi t1/T) for short pulses (the peak comes after the pulse), 2 for "
-             "t1 >= T/2 when undamped. `dynlab sweep rectangular_pulse --vary "
-             "pulse_ratio=0.02:2:50` draws it.")
+    notes = (
+        "A force F0 for 0 < t < t1 (the motor actuator; the pulse spans a whole number "
+        "of steps, so the held control reproduces it exactly). By Duhamel's integral "
+        "the response is the step response minus the step response delayed by t1. The "
+        "largest displacement over F0/k against t1/T is the shock spectrum: "
+        "2 sin(pi t1/T) for short pulses (the peak comes after the pulse), 2 for "
+        "t1 >= T/2 when undamped. `dynlab sweep rectangular_pulse --vary "
+        "pulse_ratio=0.02:2:50` draws it."
+    )
     quantities = (
-        Quantity("peak_ratio", "1", "max x / (F0/k): the shock spectrum at t1/T", "absolute",
-                 lambda p, dt: _pulse_tolerances(p, dt)["peak_ratio"],
-                 "RK4's leading-order error of the two steps, x2, plus the Hermite peak error"),
-        Quantity("response_error", "1", "max |x - x_Duhamel(t)| / (F0/k)", "absolute",
-                 lambda p, dt: _pulse_tolerances(p, dt)["response_error"],
-                 "RK4's leading-order error of the two steps, x2"),
+        Quantity(
+            "peak_ratio",
+            "1",
+            "max x / (F0/k): the shock spectrum at t1/T",
+            "absolute",
+            lambda p, dt: _pulse_tolerances(p, dt)["peak_ratio"],
+            "RK4's leading-order error of the two steps, x2, plus the Hermite peak error",
+        ),
+        Quantity(
+            "response_error",
+            "1",
+            "max |x - x_Duhamel(t)| / (F0/k)",
+            "absolute",
+            lambda p, dt: _pulse_tolerances(p, dt)["response_error"],
+            "RK4's leading-order error of the two steps, x2",
+        ),
     )
     convergence = Convergence("peak_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
-    overlays = (Ghost("exact_ghost", role="marker", opacity=0.3,
-                      description="Duhamel's closed-form pulse response"),)
+    overlays = (
+        Ghost(
+            "exact_ghost",
+            role="marker",
+            opacity=0.3,
+            description="Duhamel's closed-form pulse response",
+        ),
+    )
 
     def analytic_qpos(self, p: PulseParams, t: np.ndarray) -> np.ndarray:
         return self._exact(t, p)[:, None]
@@ -1117,25 +1380,36 @@ class RectangularPulse(System):
         return _pulse_controls(model, p.force_amplitude, _pulse_length(p), nstep)
 
     def _exact(self, t: np.ndarray, p: PulseParams) -> np.ndarray:
-        return theory.rectangular_pulse_response(t, p.force_amplitude, _pulse_length(p),
-                                                 p.stiffness, _wn(p), p.damping_ratio)
+        return theory.rectangular_pulse_response(
+            t, p.force_amplitude, _pulse_length(p), p.stiffness, _wn(p), p.damping_ratio
+        )
 
     def measure(self, trajectories, p: PulseParams) -> dict[str, float]:  # noqa: ANN001
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
         x_st = p.force_amplitude / p.stiffness
-        return {"peak_ratio": float(np.max(peaks)) / x_st,
-                "response_error": float(np.max(np.abs(x - self._exact(t, p)))) / x_st}
+        return {
+            "peak_ratio": float(np.max(peaks)) / x_st,
+            "response_error": float(np.max(np.abs(x - self._exact(t, p)))) / x_st,
+        }
 
     def predict(self, p: PulseParams) -> dict[str, float]:
-        return {"peak_ratio": theory.shock_spectrum(p.pulse_ratio, p.damping_ratio),
-                "response_error": 0.0}
+        return {
+            "peak_ratio": theory.shock_spectrum(p.pulse_ratio, p.damping_ratio),
+            "response_error": 0.0,
+        }
 
     def time_history(self, trajectories, p: PulseParams) -> dict:  # noqa: ANN001
         traj = trajectories[0]
-        return {"x": {"time": traj.time, "simulated": traj.sensor("x"),
-                      "predicted": self._exact(traj.time, p), "unit": "m"}}
+        return {
+            "x": {
+                "time": traj.time,
+                "simulated": traj.sensor("x"),
+                "predicted": self._exact(traj.time, p),
+                "unit": "m",
+            }
+        }
 
 
 @dataclass(frozen=True)
@@ -1143,11 +1417,17 @@ class ImpulseParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
     damping_ratio: float = param(0.1, unit="1", min=0.0, max=0.9, description="damping ratio")
-    impulse: float = param(0.5, unit="N s", min=1e-4, max=100.0,
-                           description="impulse I of the blow")
-    pulse_ratio: float = param(0.01, unit="1", min=0.001, max=0.1,
-                               description="the blow's length over the natural period, tau/T "
-                                           "(the textbook's impulse is the limit tau -> 0)")
+    impulse: float = param(
+        0.5, unit="N s", min=1e-4, max=100.0, description="impulse I of the blow"
+    )
+    pulse_ratio: float = param(
+        0.01,
+        unit="1",
+        min=0.001,
+        max=0.1,
+        description="the blow's length over the natural period, tau/T "
+        "(the textbook's impulse is the limit tau -> 0)",
+    )
 
 
 def _impulse_peak_exact(p: ImpulseParams) -> float:
@@ -1156,8 +1436,9 @@ def _impulse_peak_exact(p: ImpulseParams) -> float:
     tau = p.pulse_ratio * _period(p)
     t_p, _ = theory.impulse_peak(p.impulse, p.mass, _wn(p), p.damping_ratio)
     times = np.linspace(0.5 * t_p, 1.5 * t_p + tau, 20001)
-    x = theory.rectangular_pulse_response(times, p.impulse / tau, tau, p.stiffness, _wn(p),
-                                          p.damping_ratio)
+    x = theory.rectangular_pulse_response(
+        times, p.impulse / tau, tau, p.stiffness, _wn(p), p.damping_ratio
+    )
     k = int(np.argmax(x))
     a, b, c = x[k - 1], x[k], x[k + 1]
     return float(b + 0.125 * (a - c) ** 2 / (2 * b - a - c))
@@ -1185,22 +1466,36 @@ class ImpulseResponse(System):
     model_file = "vibration/oscillator.xml"
     Params = ImpulseParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
-    notes = ("A blow of impulse I on a mass at rest starts a free vibration with x'(0) = I/m: "
-             "x = (I/(m w_d)) e^{-zeta w t} sin(w_d t). The blow here is a rectangular force "
-             "I/tau for a short tau (the motor actuator, tau a whole number of steps); the "
-             "peak differs from the impulse's by a relative (w tau)^2/24 when undamped (the "
-             "pulse acts like the impulse delayed by tau/2, which moves the peak in time "
-             "but not in height), so the convergence study shrinks tau and shows order 2.")
-    quantities = (
-        Quantity("peak_ratio", "1", "x_max m w_n / I", "relative", _impulse_tolerance,
-                 "the finite blow's effect from the closed-form pulse response, plus RK4's "
-                 "error of the free motion, x2, plus the Hermite peak error"),
+    notes = (
+        "A blow of impulse I on a mass at rest starts a free vibration with x'(0) = I/m: "
+        "x = (I/(m w_d)) e^{-zeta w t} sin(w_d t). The blow here is a rectangular force "
+        "I/tau for a short tau (the motor actuator, tau a whole number of steps); the "
+        "peak differs from the impulse's by a relative (w tau)^2/24 when undamped (the "
+        "pulse acts like the impulse delayed by tau/2, which moves the peak in time "
+        "but not in height), so the convergence study shrinks tau and shows order 2."
     )
-    convergence = Convergence("peak_ratio", factors=(4.0, 2.0, 1.0, 0.5), expected_order=2.0,
-                              parameter="pulse_ratio")
-    overlays = (Ghost("impulse_ghost", role="marker", opacity=0.3,
-                      description="the ideal impulse's response (I/(m w_d)) e^{-zeta w t} "
-                                  "sin(w_d t)"),)
+    quantities = (
+        Quantity(
+            "peak_ratio",
+            "1",
+            "x_max m w_n / I",
+            "relative",
+            _impulse_tolerance,
+            "the finite blow's effect from the closed-form pulse response, plus RK4's "
+            "error of the free motion, x2, plus the Hermite peak error",
+        ),
+    )
+    convergence = Convergence(
+        "peak_ratio", factors=(4.0, 2.0, 1.0, 0.5), expected_order=2.0, parameter="pulse_ratio"
+    )
+    overlays = (
+        Ghost(
+            "impulse_ghost",
+            role="marker",
+            opacity=0.3,
+            description="the ideal impulse's response (I/(m w_d)) e^{-zeta w t} sin(w_d t)",
+        ),
+    )
 
     def analytic_qpos(self, p: ImpulseParams, t: np.ndarray) -> np.ndarray:
         return theory.impulse_response(t, p.impulse, p.mass, _wn(p), p.damping_ratio)[:, None]
@@ -1228,4 +1523,3 @@ class ImpulseResponse(System):
     def predict(self, p: ImpulseParams) -> dict[str, float]:
         _, peak = theory.impulse_peak(p.impulse, p.mass, _wn(p), p.damping_ratio)
         return {"peak_ratio": peak * p.mass * _wn(p) / p.impulse}
-

@@ -35,8 +35,11 @@ def dynlab():
 
     def call(*args: str, timeout: float = 300) -> ToolResult:
         completed = subprocess.run(
-            [sys.executable, "-m", "labs.cli", *args], capture_output=True, text=True,
-            timeout=timeout, cwd="/tmp" if os.path.isdir("/tmp") else None,
+            [sys.executable, "-m", "labs.cli", *args],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            cwd="/tmp" if os.path.isdir("/tmp") else None,
             env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
         )
         return ToolResult(completed)

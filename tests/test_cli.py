@@ -8,8 +8,16 @@ import time
 import pytest
 
 RUN_FIELDS = {"system", "parameters", "integrator", "timestep", "duration", "quantities"}
-QUANTITY_FIELDS = {"name", "unit", "simulated", "predicted", "error", "error_kind",
-                   "tolerance", "passed"}
+QUANTITY_FIELDS = {
+    "name",
+    "unit",
+    "simulated",
+    "predicted",
+    "error",
+    "error_kind",
+    "tolerance",
+    "passed",
+}
 CONVERGENCE_FIELDS = {"quantity", "timesteps", "errors", "observed_order", "expected_order"}
 
 
@@ -42,8 +50,9 @@ def test_show(dynlab):
 def test_run_text_and_json(dynlab):
     text = dynlab("run", "simple_pendulum", "--set", "amplitude=2.0")
     assert text.code == 0 and "period" in text.stdout and "pass" in text.stdout
-    result = dynlab("run", "simple_pendulum", "--set", "amplitude=2.0", "--set", "length=0.5",
-                    "--json")
+    result = dynlab(
+        "run", "simple_pendulum", "--set", "amplitude=2.0", "--set", "length=0.5", "--json"
+    )
     assert result.code == 0 and result.stderr == ""
     document = result.json()
     assert set(document) >= RUN_FIELDS
@@ -57,8 +66,17 @@ def test_run_text_and_json(dynlab):
 
 
 def test_run_options(dynlab):
-    document = dynlab("run", "simple_pendulum", "--integrator", "Euler", "--timestep", "0.001",
-                      "--duration", "9", "--json").json()
+    document = dynlab(
+        "run",
+        "simple_pendulum",
+        "--integrator",
+        "Euler",
+        "--timestep",
+        "0.001",
+        "--duration",
+        "9",
+        "--json",
+    ).json()
     assert document["integrator"] == "Euler" and document["timestep"] == 0.001
     assert document["duration"] == pytest.approx(9.0)
 
@@ -68,8 +86,7 @@ def test_validate_named_systems(dynlab):
     assert result.code == 0, result.stderr
     document = result.json()
     assert document["passed"] is True
-    assert [s["system"] for s in document["systems"]] == ["simple_pendulum",
-                                                          "physical_pendulum"]
+    assert [s["system"] for s in document["systems"]] == ["simple_pendulum", "physical_pendulum"]
     for entry in document["systems"]:
         assert set(entry) >= RUN_FIELDS | {"convergence"}
         assert set(entry["convergence"]) >= CONVERGENCE_FIELDS
@@ -80,15 +97,18 @@ def test_validate_named_systems(dynlab):
 
 def test_sweep_table_json_and_plot(dynlab, tmp_path):
     plot = tmp_path / "period.png"
-    result = dynlab("sweep", "simple_pendulum", "--vary", "amplitude=0.05:3.1:7",
-                    "--plot", str(plot), "--json")
+    result = dynlab(
+        "sweep", "simple_pendulum", "--vary", "amplitude=0.05:3.1:7", "--plot", str(plot), "--json"
+    )
     assert result.code == 0, result.stderr
     document = result.json()
     assert document["system"] == "simple_pendulum" and document["vary"] == "amplitude"
     assert len(document["values"]) == len(document["runs"]) == 7
     assert document["values"][0] == 0.05 and document["values"][-1] == 3.1
-    periods = [next(q for q in r["quantities"] if q["name"] == "period")["simulated"]
-               for r in document["runs"]]
+    periods = [
+        next(q for q in r["quantities"] if q["name"] == "period")["simulated"]
+        for r in document["runs"]
+    ]
     assert periods == sorted(periods)  # the period grows with the amplitude
     assert all(set(r) >= RUN_FIELDS for r in document["runs"])
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -105,26 +125,29 @@ def test_bench_prints_ratios(dynlab):
     assert float(last.split(":")[1]) > 0
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["run", "no_such_system"], "valid: "),
-    (["show", "no_such_system"], "simple_pendulum"),
-    (["run", "simple_pendulum", "--set", "colour=3"], "valid: length"),
-    (["run", "simple_pendulum", "--set", "amplitude=big"], "not a number"),
-    (["run", "simple_pendulum", "--set", "amplitude=4"], "[0.001, 3.1] rad"),
-    (["run", "simple_pendulum", "--set", "amplitude"], "NAME=VALUE"),
-    (["run", "simple_pendulum", "--integrator", "Verlet"], "RK4"),
-    (["run", "simple_pendulum", "--timestep", "0"], "positive"),
-    (["run", "simple_pendulum", "--timestep", "-1"], "positive"),
-    (["run", "simple_pendulum", "--duration", "0"], "positive"),
-    (["run", "simple_pendulum", "--timestep", "x"], "invalid float"),
-    (["sweep", "simple_pendulum", "--vary", "amplitude=0:1"], "START:STOP:COUNT"),
-    (["sweep", "simple_pendulum", "--vary", "amplitude=0.1:5:3"], "out of range"),
-    (["sweep", "simple_pendulum", "--vary", "amplitude=0.1:1:3", "--plot", "x.pdf"], ".png"),
-    (["validate", "no_such_system"], "valid: "),
-    (["frobnicate"], "invalid choice"),
-    (["diagram", "simple_pendulum", "--out", "x.png"], "no diagram"),
-    (["run", "physical_pendulum", "--set", "pivot_offset=0.9"], "bar_length/2"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["run", "no_such_system"], "valid: "),
+        (["show", "no_such_system"], "simple_pendulum"),
+        (["run", "simple_pendulum", "--set", "colour=3"], "valid: length"),
+        (["run", "simple_pendulum", "--set", "amplitude=big"], "not a number"),
+        (["run", "simple_pendulum", "--set", "amplitude=4"], "[0.001, 3.1] rad"),
+        (["run", "simple_pendulum", "--set", "amplitude"], "NAME=VALUE"),
+        (["run", "simple_pendulum", "--integrator", "Verlet"], "RK4"),
+        (["run", "simple_pendulum", "--timestep", "0"], "positive"),
+        (["run", "simple_pendulum", "--timestep", "-1"], "positive"),
+        (["run", "simple_pendulum", "--duration", "0"], "positive"),
+        (["run", "simple_pendulum", "--timestep", "x"], "invalid float"),
+        (["sweep", "simple_pendulum", "--vary", "amplitude=0:1"], "START:STOP:COUNT"),
+        (["sweep", "simple_pendulum", "--vary", "amplitude=0.1:5:3"], "out of range"),
+        (["sweep", "simple_pendulum", "--vary", "amplitude=0.1:1:3", "--plot", "x.pdf"], ".png"),
+        (["validate", "no_such_system"], "valid: "),
+        (["frobnicate"], "invalid choice"),
+        (["diagram", "simple_pendulum", "--out", "x.png"], "no diagram"),
+        (["run", "physical_pendulum", "--set", "pivot_offset=0.9"], "bar_length/2"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_and_nothing_on_stdout(dynlab, args, needle):
     result = dynlab(*args, "--json") if args[0] != "frobnicate" else dynlab(*args)
     assert result.code == 2, (result.code, result.stderr)
@@ -134,8 +157,9 @@ def test_bad_input_is_one_line_exit_2_and_nothing_on_stdout(dynlab, args, needle
 
 
 def test_a_run_mujoco_flags_exits_3_naming_the_warning(dynlab):
-    result = dynlab("run", "double_pendulum", "--timestep", "0.5", "--set",
-                    "large_amplitude=3", "--json")
+    result = dynlab(
+        "run", "double_pendulum", "--timestep", "0.5", "--set", "large_amplitude=3", "--json"
+    )
     assert result.code == 3
     assert result.stdout == ""
     assert "mjWARN_BADQ" in result.stderr and "Time =" in result.stderr

@@ -28,15 +28,17 @@ def worksheet_with_solutions(name: str):
         if cell.cell_type == "code" and first.startswith("# TASK: "):
             function = first.removeprefix("# TASK: ").strip()
             module_source = inspect.getsource(solution)
-            imports = "\n".join(line for line in module_source.splitlines()
-                                if line.startswith(("import ", "from ")))
+            imports = "\n".join(
+                line for line in module_source.splitlines() if line.startswith(("import ", "from "))
+            )
             cell.source = imports + "\n\n" + inspect.getsource(getattr(solution, function))
             replaced.add(function)
     assert replaced == {t.function for t in exercise.tasks}, "a task without its cell"
     import nbformat
 
-    notebook.cells.append(nbformat.v4.new_code_cell(
-        f"assert labs.exercises.check({name!r}, globals())"))
+    notebook.cells.append(
+        nbformat.v4.new_code_cell(f"assert labs.exercises.check({name!r}, globals())")
+    )
     return notebook
 
 
@@ -45,8 +47,12 @@ def test_worksheet_runs_headless_with_the_reference_solutions(name, tmp_path):
     from nbclient import NotebookClient
 
     notebook = worksheet_with_solutions(name)
-    NotebookClient(notebook, timeout=600, kernel_name="python3",
-                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    NotebookClient(
+        notebook,
+        timeout=600,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(tmp_path)}},
+    ).execute()
     outputs = "".join(o.get("text", "") for c in notebook.cells for o in c.get("outputs", []))
     assert "WRONG" not in outputs and "ERROR" not in outputs
 
@@ -81,21 +87,34 @@ PENDULUM_RIGHT = """
 """
 
 
-@pytest.mark.parametrize("period_body,hint", [
-    ("return 2 * math.pi * math.sqrt(length / g)", "is it the small-angle formula?"),
-    ("return 4 * math.sqrt(length / g) * ellipk(math.sin(amplitude / 2))",
-     "parameter m = k^2"),
-    ("return 4 * math.sqrt(length / g) * ellipk(math.sin(amplitude) ** 2)", "half the amplitude"),
-    ("return 4 * math.sqrt(length / g) * ellipk(math.sin(math.radians(amplitude) / 2) ** 2)",
-     "radians"),
-    ("return 2 * math.pi * 4 * math.sqrt(length / g) * ellipk(math.sin(amplitude / 2) ** 2)",
-     "factor of 2 pi"),
-])
+@pytest.mark.parametrize(
+    "period_body,hint",
+    [
+        ("return 2 * math.pi * math.sqrt(length / g)", "is it the small-angle formula?"),
+        ("return 4 * math.sqrt(length / g) * ellipk(math.sin(amplitude / 2))", "parameter m = k^2"),
+        (
+            "return 4 * math.sqrt(length / g) * ellipk(math.sin(amplitude) ** 2)",
+            "half the amplitude",
+        ),
+        (
+            "return 4 * math.sqrt(length / g) * ellipk(math.sin(math.radians(amplitude) / 2) ** 2)",
+            "radians",
+        ),
+        (
+            "return 2 * math.pi * 4 * math.sqrt(length / g) * ellipk(math.sin(amplitude / 2) ** 2)",
+            "factor of 2 pi",
+        ),
+    ],
+)
 def test_typical_wrong_periods_get_their_hint(tmp_path, period_body, hint):
-    path = student(tmp_path, PENDULUM_RIGHT + f"""
+    path = student(
+        tmp_path,
+        PENDULUM_RIGHT
+        + f"""
     def period(length, g, amplitude):
         {period_body}
-    """)
+    """,
+    )
     reports = {r.task: r for r in check_file(exercises.get("pendulum"), path)}
     assert reports["period"].status == "wrong"
     assert hint in reports["period"].hint, reports["period"].hint
@@ -103,27 +122,37 @@ def test_typical_wrong_periods_get_their_hint(tmp_path, period_body, hint):
 
 
 def test_inertia_about_the_centre_instead_of_the_pivot(tmp_path):
-    path = student(tmp_path, """
+    path = student(
+        tmp_path,
+        """
         import math
         def bar_period(bar_length, mass, pivot_offset, g):
             return 2 * math.pi * math.sqrt(bar_length**2 / 12 / (g * pivot_offset))
-    """)
+    """,
+    )
     report = {r.task: r for r in check_file(exercises.get("pendulum"), path)}["bar_period"]
     assert report.status == "wrong" and "about the pivot" in report.hint
 
 
-@pytest.mark.parametrize("body,message", [
-    ("raise ValueError('oops')", "ValueError: oops"),
-    ("return float('nan')", "NaN"),
-    ("return (1.0, 2.0)", "must return one number"),
-    ("return 'two seconds'", "must return one number"),
-    ("while True: pass", "time limit"),
-])
+@pytest.mark.parametrize(
+    "body,message",
+    [
+        ("raise ValueError('oops')", "ValueError: oops"),
+        ("return float('nan')", "NaN"),
+        ("return (1.0, 2.0)", "must return one number"),
+        ("return 'two seconds'", "must return one number"),
+        ("while True: pass", "time limit"),
+    ],
+)
 def test_misbehaving_code_is_contained_to_its_task(tmp_path, body, message):
-    path = student(tmp_path, PENDULUM_RIGHT + f"""
+    path = student(
+        tmp_path,
+        PENDULUM_RIGHT
+        + f"""
     def period(length, g, amplitude):
         {body}
-    """)
+    """,
+    )
     reports = {r.task: r for r in check_file(exercises.get("pendulum"), path, time_limit=3)}
     assert reports["period"].status == "error"
     assert message in reports["period"].message, reports["period"].message
@@ -131,11 +160,14 @@ def test_misbehaving_code_is_contained_to_its_task(tmp_path, body, message):
 
 
 def test_wrong_signature_and_missing_function(tmp_path):
-    path = student(tmp_path, """
+    path = student(
+        tmp_path,
+        """
         import math
         def small_angle_period(L):
             return 2 * math.pi * math.sqrt(L / 9.81)
-    """)
+    """,
+    )
     reports = {r.task: r for r in check_file(exercises.get("pendulum"), path)}
     assert "wrong arguments" in reports["small_angle_period"].message
     assert "defines no function period()" in reports["period"].message
@@ -153,8 +185,12 @@ def test_the_check_command(dynlab, tmp_path):
     assert text.code == 1 and "hint" not in text.stdout.split("period(")[0]
     document = dynlab("check", "pendulum", str(path), "--json").json()
     assert document["exercise"] == "pendulum" and document["passed"] is False
-    assert {t["task"] for t in document["tasks"]} == {"small_angle_period", "period",
-                                                      "bar_period", "center_of_percussion"}
+    assert {t["task"] for t in document["tasks"]} == {
+        "small_angle_period",
+        "period",
+        "bar_period",
+        "center_of_percussion",
+    }
     good = dynlab("check", "pendulum", str(exercises.SOLUTIONS / "pendulum.py"), "--json")
     assert good.code == 0 and good.json()["passed"] is True
     bad = dynlab("check", "no_such", str(path))

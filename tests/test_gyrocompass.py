@@ -32,6 +32,7 @@ def system(name: str):
 
 # ---- analytic: the horizontal gyro ---------------------------------------------------------
 
+
 def test_horizontal_period_reduces_to_the_pendulum_integral_without_the_omega_squared_term():
     # kappa = 0 when A_t + B = A_s: gimbal moments (A_s, A_t, A_u) = (0.02, 0.01, 0.01), B 0.01
     gimbal = (0.02, 0.01, 0.01)
@@ -40,8 +41,9 @@ def test_horizontal_period_reduces_to_the_pendulum_integral_without_the_omega_sq
     for amplitude in (0.01, 1.0, 2.5):
         exact = theory.horizontal_period(2.0, 0.01, gimbal, 0.3, LAT45, amplitude)
         k = math.sin(amplitude / 2)
-        assert exact == pytest.approx(4 * math.sqrt(inertia / k0) * special.ellipk(k * k),
-                                      rel=1e-12)
+        assert exact == pytest.approx(
+            4 * math.sqrt(inertia / k0) * special.ellipk(k * k), rel=1e-12
+        )
 
 
 def test_horizontal_small_amplitude_period_includes_kappa():
@@ -68,31 +70,52 @@ def test_horizontal_period_against_solve_ivp_of_the_azimuth_equation():
 
     def at_rest(t, y):
         return y[1]
+
     at_rest.direction = 1.0  # phi' crosses 0 upward at the far turning point
-    solution = integrate.solve_ivp(rhs, (0, 100), [amplitude, 0.0], method="DOP853",
-                                   rtol=1e-13, atol=1e-15, events=at_rest)
+    solution = integrate.solve_ivp(
+        rhs, (0, 100), [amplitude, 0.0], method="DOP853", rtol=1e-13, atol=1e-15, events=at_rest
+    )
     half = solution.t_events[0][0]
     assert 2 * half == pytest.approx(
-        theory.horizontal_period(h, b, gimbal, omega, lat, amplitude), rel=1e-9)
+        theory.horizontal_period(h, b, gimbal, omega, lat, amplitude), rel=1e-9
+    )
 
 
 def test_no_north_at_the_poles():
     with pytest.raises(ValueError, match="poles"):
         theory.horizontal_period_gyroscopic(1.0, 0.01, 0.1, math.pi / 2)
     with pytest.raises(ValueError, match="poles"):
-        theory.PendulousCompass(spin_momentum=1, case_inertias=(0.01, 0.01, 0.01),
-                                gimbal_inertias=(0.001,) * 3, pendulous_moment=0.1, g=9.81,
-                                earth_rate=0.1, latitude=-math.pi / 2)
+        theory.PendulousCompass(
+            spin_momentum=1,
+            case_inertias=(0.01, 0.01, 0.01),
+            gimbal_inertias=(0.001,) * 3,
+            pendulous_moment=0.1,
+            g=9.81,
+            earth_rate=0.1,
+            latitude=-math.pi / 2,
+        )
 
 
 # ---- analytic: the pendulous compass ---------------------------------------------------------
 
-def _compass(omega: float, lat: float = LAT45, spin_momentum: float = 1.0,
-             inertia: float = 0.01, damping: float = 0.0) -> theory.PendulousCompass:
+
+def _compass(
+    omega: float,
+    lat: float = LAT45,
+    spin_momentum: float = 1.0,
+    inertia: float = 0.01,
+    damping: float = 0.0,
+) -> theory.PendulousCompass:
     return theory.PendulousCompass(
-        spin_momentum=spin_momentum, case_inertias=(inertia, inertia * 1.2, inertia * 0.9),
-        gimbal_inertias=(0.002, 0.002, 0.002), pendulous_moment=0.1, g=9.81,
-        earth_rate=omega, latitude=lat, tilt_damping=damping)
+        spin_momentum=spin_momentum,
+        case_inertias=(inertia, inertia * 1.2, inertia * 0.9),
+        gimbal_inertias=(0.002, 0.002, 0.002),
+        pendulous_moment=0.1,
+        g=9.81,
+        earth_rate=omega,
+        latitude=lat,
+        tilt_damping=damping,
+    )
 
 
 def _routhian_matrices(compass: theory.PendulousCompass, q: np.ndarray, h: float = 1e-4):
@@ -110,22 +133,33 @@ def _routhian_matrices(compass: theory.PendulousCompass, q: np.ndarray, h: float
 
     def routhian(x: np.ndarray) -> float:
         phi, theta, phi_rate, theta_rate = x
-        gimbal = rotation(2, phi)           # about up
+        gimbal = rotation(2, phi)  # about up
         case = gimbal @ rotation(0, theta)  # then about the gimbal's x (east at phi = 0)
         w_gimbal = gimbal.T @ earth + np.array([0, 0, phi_rate])
-        w_case = case.T @ earth + rotation(0, theta).T @ np.array([0, 0, phi_rate]) \
+        w_case = (
+            case.T @ earth
+            + rotation(0, theta).T @ np.array([0, 0, phi_rate])
             + np.array([theta_rate, 0, 0])
+        )
         # case axes (x: tilt axis, y: spin axis, z: up): J2 about x, J1 about y, J3 about z
         moments = np.array([compass.J[1], compass.J[0], compass.J[2]])
-        return (0.5 * w_case @ (moments * w_case) + compass.H * w_case[1]
-                + 0.5 * w_gimbal @ (compass.A * w_gimbal) + compass.mgl * math.cos(theta))
+        return (
+            0.5 * w_case @ (moments * w_case)
+            + compass.H * w_case[1]
+            + 0.5 * w_gimbal @ (compass.A * w_gimbal)
+            + compass.mgl * math.cos(theta)
+        )
 
     point = np.concatenate([q, [0.0, 0.0]])
 
     def second(i: int, j: int) -> float:
         e_i, e_j = np.eye(4)[i] * h, np.eye(4)[j] * h
-        return (routhian(point + e_i + e_j) - routhian(point + e_i - e_j)
-                - routhian(point - e_i + e_j) + routhian(point - e_i - e_j)) / (4 * h * h)
+        return (
+            routhian(point + e_i + e_j)
+            - routhian(point + e_i - e_j)
+            - routhian(point - e_i + e_j)
+            + routhian(point - e_i - e_j)
+        ) / (4 * h * h)
 
     mass = np.array([[second(2 + i, 2 + j) for j in range(2)] for i in range(2)])
     mixed = np.array([[second(2 + i, j) for j in range(2)] for i in range(2)])  # d2R/dq'_i dq_j
@@ -134,8 +168,9 @@ def _routhian_matrices(compass: theory.PendulousCompass, q: np.ndarray, h: float
     return mass, gyro, stiffness
 
 
-@pytest.mark.parametrize("omega, lat", [(0.05, LAT45), (0.2, math.radians(80)),
-                                        (0.3, math.radians(-30))])
+@pytest.mark.parametrize(
+    "omega, lat", [(0.05, LAT45), (0.2, math.radians(80)), (0.3, math.radians(-30))]
+)
 def test_linearization_against_a_rotation_matrix_routhian(omega, lat):
     compass = _compass(omega, lat)
     mass, gyro, stiffness = compass.linearized()
@@ -144,8 +179,12 @@ def test_linearization_against_a_rotation_matrix_routhian(omega, lat):
     assert np.allclose(mass, m_fd, rtol=1e-6, atol=1e-9)
     assert np.allclose(gyro, g_fd, rtol=1e-6, atol=1e-8)
     assert np.allclose(stiffness, k_fd, rtol=1e-5, atol=1e-8)
-    state = np.block([[np.zeros((2, 2)), np.eye(2)],
-                      [-np.linalg.solve(m_fd, k_fd), -np.linalg.solve(m_fd, g_fd)]])
+    state = np.block(
+        [
+            [np.zeros((2, 2)), np.eye(2)],
+            [-np.linalg.solve(m_fd, k_fd), -np.linalg.solve(m_fd, g_fd)],
+        ]
+    )
     values = linalg.eigvals(state)
     slow = min(v.imag for v in values if v.imag > 0)
     assert 2 * math.pi / slow == pytest.approx(compass.slow_period(), rel=1e-5)
@@ -167,7 +206,8 @@ def test_rest_tilt_tends_to_the_gyroscopic_value():
     compass = _compass(1e-4)
     _, theta = compass.equilibrium()
     assert theta == pytest.approx(
-        theory.pendulous_tilt_gyroscopic(1.0, 0.1, 9.81, 1e-4, LAT45), rel=1e-3)
+        theory.pendulous_tilt_gyroscopic(1.0, 0.1, 9.81, 1e-4, LAT45), rel=1e-3
+    )
     # southern hemisphere: the north end dips
     assert _compass(0.05, math.radians(-40)).equilibrium()[1] < 0
 
@@ -176,15 +216,16 @@ def test_tilt_damping_damps_the_slow_mode_as_the_gyroscopic_limit_says():
     """Gyroscopic limit: phi'' + (c Omega cos l / H) phi' + w^2 phi = 0: sigma = c Omega c/(2H)."""
     c, omega = 0.01, 1e-3
     compass = _compass(omega, spin_momentum=3.0, damping=c)
-    assert compass.decay_rate() == pytest.approx(c * omega * math.cos(LAT45) / (2 * 3.0),
-                                                 rel=1e-2)
+    assert compass.decay_rate() == pytest.approx(c * omega * math.cos(LAT45) / (2 * 3.0), rel=1e-2)
     assert _compass(0.05).decay_rate() == pytest.approx(0.0, abs=1e-12)
 
 
 # ---- instantaneous: MuJoCo's accelerations at t = 0 against the reduced equations ---------
 
-def _accelerations(name: str, values: dict, joints: dict[str, float],
-                   rates: dict[str, float] | None = None) -> tuple:
+
+def _accelerations(
+    name: str, values: dict, joints: dict[str, float], rates: dict[str, float] | None = None
+) -> tuple:
     sys_ = system(name)
     p = sys_.params(values)
     model = build_model(sys_, p)
@@ -199,35 +240,43 @@ def _accelerations(name: str, values: dict, joints: dict[str, float],
     return p, data
 
 
-@pytest.mark.parametrize("lat, phi", [(LAT45, 0.7), (math.radians(80), -1.9),
-                                      (math.radians(-20), 2.8)])
+@pytest.mark.parametrize(
+    "lat, phi", [(LAT45, 0.7), (math.radians(80), -1.9), (math.radians(-20), 2.8)]
+)
 def test_horizontal_azimuth_acceleration_matches_the_reduced_equation(lat, phi):
-    p, data = _accelerations("gyrocompass", {"latitude": lat}, {"azimuth": phi},
-                             {"spin": 50.0})
+    p, data = _accelerations("gyrocompass", {"latitude": lat}, {"azimuth": phi}, {"spin": 50.0})
     # the absolute spin: relative 50 rad/s plus the Earth rate's component on the axis
     spin = 50.0 + lab._earth_rate(p) * math.cos(lat) * math.cos(phi)
     inertia, k0, kappa = theory.horizontal_stiffnesses(
-        p.rotor_axial_inertia * spin, p.rotor_transverse_inertia, (p.gimbal_inertia,) * 3,
-        lab._earth_rate(p), lat)
+        p.rotor_axial_inertia * spin,
+        p.rotor_transverse_inertia,
+        (p.gimbal_inertia,) * 3,
+        lab._earth_rate(p),
+        lat,
+    )
     expected = (-k0 * math.sin(phi) + kappa * math.sin(phi) * math.cos(phi)) / inertia
     assert data.joint("azimuth").qacc[0] == pytest.approx(expected, rel=1e-9)
     assert abs(data.joint("earth_spin").qacc[0]) < 1e-10 * lab._earth_rate(p)
 
 
-@pytest.mark.parametrize("lat, phi, theta", [(LAT45, 0.3, 0.2), (math.radians(80), -0.5, 0.4),
-                                             (math.radians(-35), 1.2, -0.3)])
+@pytest.mark.parametrize(
+    "lat, phi, theta",
+    [(LAT45, 0.3, 0.2), (math.radians(80), -0.5, 0.4), (math.radians(-35), 1.2, -0.3)],
+)
 def test_pendulous_accelerations_match_the_reduced_equations(lat, phi, theta):
     """At rest relative to the Earth the gyroscopic terms vanish: M q'' = dU0/dq."""
-    p, data = _accelerations("pendulous_gyrocompass", {"latitude": lat},
-                             {"azimuth": phi, "tilt": theta})
+    p, data = _accelerations(
+        "pendulous_gyrocompass", {"latitude": lat}, {"azimuth": phi, "tilt": theta}
+    )
     omega = lab._earth_rate(p)
     c, s = math.cos(lat), math.sin(lat)
     along_axis = omega * c * math.cos(phi) * math.cos(theta) + omega * s * math.sin(theta)
     data.joint("spin").qvel = p.spin - along_axis
     mujoco.mj_forward(build_model(system("pendulous_gyrocompass"), p), data)
     compass = lab._compass(p)
-    expected = np.linalg.solve(compass.mass_matrix(theta),
-                               np.real(compass.potential_gradient(phi, theta)))
+    expected = np.linalg.solve(
+        compass.mass_matrix(theta), np.real(compass.potential_gradient(phi, theta))
+    )
     simulated = np.array([data.joint("azimuth").qacc[0], data.joint("tilt").qacc[0]])
     assert simulated == pytest.approx(expected, rel=1e-8, abs=1e-12 * np.abs(expected).max())
 
@@ -251,16 +300,24 @@ def test_gravity_turned_with_the_earth_points_down_the_station_axis():
 
 # ---- trajectories: simulation against prediction ------------------------------------------
 
+
 def _assert_passed(result) -> None:
-    failures = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
-                for q in result.quantities if not q.passed]
+    failures = [
+        (q.name, q.simulated, q.predicted, q.error, q.tolerance)
+        for q in result.quantities
+        if not q.passed
+    ]
     assert not failures, failures
 
 
 def test_horizontal_gyro_at_several_latitudes_and_amplitudes():
-    points = [{"latitude": 0.0}, {"latitude": math.radians(60)},
-              {"latitude": math.radians(80)}, {"latitude": math.radians(-45), "amplitude": 2.0},
-              {"earth_rate_scale": 200.0, "amplitude": 0.05}]
+    points = [
+        {"latitude": 0.0},
+        {"latitude": math.radians(60)},
+        {"latitude": math.radians(80)},
+        {"latitude": math.radians(-45), "amplitude": 2.0},
+        {"earth_rate_scale": 200.0, "amplitude": 0.05},
+    ]
     results = compare.run_many(system("gyrocompass"), points)
     for result in results:
         _assert_passed(result)
@@ -270,11 +327,14 @@ def test_horizontal_gyro_at_several_latitudes_and_amplitudes():
     assert ratio == pytest.approx(1 / math.sqrt(math.cos(math.radians(80))), rel=0.02)
 
 
-@pytest.mark.parametrize("values", [
-    {"latitude": math.radians(80)},
-    {"latitude": math.radians(-30)},
-    {"earth_rate_scale": 686.0},  # Omega = 0.05 rad/s
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {"latitude": math.radians(80)},
+        {"latitude": math.radians(-30)},
+        {"earth_rate_scale": 686.0},  # Omega = 0.05 rad/s
+    ],
+)
 def test_pendulous_compass_at_hard_points(values):
     result = compare.run(system("pendulous_gyrocompass"), values)
     _assert_passed(result)
@@ -325,13 +385,14 @@ def test_mocap_like_earth_without_rate_does_not_seek_north():
 
 # ---- refused parameters ------------------------------------------------------------------
 
+
 def test_bad_combinations_are_refused():
     with pytest.raises(InputError, match="spin"):
-        system("gyrocompass").params({"spin": 1.0, "rotor_transverse_inertia": 1.0,
-                                      "earth_rate_scale": 20000.0})
+        system("gyrocompass").params(
+            {"spin": 1.0, "rotor_transverse_inertia": 1.0, "earth_rate_scale": 20000.0}
+        )
     with pytest.raises(InputError, match="rotor_axial_inertia"):
-        system("gyrocompass").params({"rotor_axial_inertia": 0.5,
-                                      "rotor_transverse_inertia": 0.1})
+        system("gyrocompass").params({"rotor_axial_inertia": 0.5, "rotor_transverse_inertia": 0.1})
     with pytest.raises(InputError, match="latitude"):
         system("pendulous_gyrocompass").params({"latitude": math.radians(89)})
     with pytest.raises(InputError, match="pendulous_moment"):

@@ -20,8 +20,9 @@ from labs.engine.errors import InputError
 from labs.engine.simulate import STATE_SPEC
 
 
-def _spring_dashpot_ivp(zeta: float, omega: float = 10.0, load: float = 0.0,
-                        impedance: float = 1.0, speed: float = 1.0) -> tuple[float, float]:
+def _spring_dashpot_ivp(
+    zeta: float, omega: float = 10.0, load: float = 0.0, impedance: float = 1.0, speed: float = 1.0
+) -> tuple[float, float]:
     """(exit speed, contact time) of the force-limited spring-dashpot by solve_ivp with
     events: the force's zero, then the free flight back to x = 0."""
     k, b = omega**2, 2 * zeta * omega
@@ -33,8 +34,15 @@ def _spring_dashpot_ivp(zeta: float, omega: float = 10.0, load: float = 0.0,
         return impedance * load - b * y[1] - k * y[0]
 
     released.terminal, released.direction = True, -1
-    first = integrate.solve_ivp(pressed, (0, 50 / omega), [0.0, -speed], events=released,
-                                rtol=1e-12, atol=1e-15, method="DOP853")
+    first = integrate.solve_ivp(
+        pressed,
+        (0, 50 / omega),
+        [0.0, -speed],
+        events=released,
+        rtol=1e-12,
+        atol=1e-15,
+        method="DOP853",
+    )
     t1, (x1, v1) = first.t_events[0][0], first.y_events[0][0]
     if load == 0:
         return v1, t1 - x1 / v1
@@ -46,12 +54,14 @@ def _spring_dashpot_ivp(zeta: float, omega: float = 10.0, load: float = 0.0,
         return y[0]
 
     out.terminal, out.direction = True, 1
-    second = integrate.solve_ivp(flying, (0, 10), [x1, v1], events=out, rtol=1e-12,
-                                 atol=1e-15, method="DOP853")
+    second = integrate.solve_ivp(
+        flying, (0, 10), [x1, v1], events=out, rtol=1e-12, atol=1e-15, method="DOP853"
+    )
     return second.y_events[0][0][1], t1 + second.t_events[0][0]
 
 
 # ---- analytic: the force-limited spring-dashpot -------------------------------------------
+
 
 @pytest.mark.parametrize("zeta", [0.0, 0.05, 0.3, 0.8, 0.999, 1.0, 1.001, 1.5, 3.0])
 def test_restitution_closed_form_matches_an_ode_solution(zeta):
@@ -62,8 +72,7 @@ def test_restitution_closed_form_matches_an_ode_solution(zeta):
 def test_restitution_matches_the_measured_values_in_fidelity():
     # FIDELITY.md: measured at 1 m/s, dt = 1e-4, from a drop: the touch-down fell inside a
     # step, an O(h) error bounded by (b + g/v) h / 3 (labs/impact.py); 0.857 is 1.8e-3 low
-    for zeta, measured in [(0.05, 0.857), (0.1, 0.743), (0.3, 0.449), (0.5, 0.297),
-                           (1.0, 0.135)]:
+    for zeta, measured in [(0.05, 0.857), (0.1, 0.743), (0.3, 0.449), (0.5, 0.297), (1.0, 0.135)]:
         assert theory.restitution_of_damping(zeta) == pytest.approx(measured, abs=2e-3)
 
 
@@ -91,8 +100,7 @@ def test_damping_for_restitution_inverts(restitution):
 def test_inverse_under_load_calibrates_the_ball_for_one_speed():
     k = theory.stiffness_of_contact_time(0.01)
     zeta = theory.damping_for_restitution_under_load(0.7, 2.0, k, impedance=0.99, load=9.81)
-    response = theory.contact_response(2.0, k, 2 * zeta * math.sqrt(k), impedance=0.99,
-                                       load=9.81)
+    response = theory.contact_response(2.0, k, 2 * zeta * math.sqrt(k), impedance=0.99, load=9.81)
     assert response.restitution == pytest.approx(0.7, rel=1e-11)
     assert zeta < theory.damping_for_restitution(0.7)  # gravity's loss is made up
     # and the lab's ball, given that damping (asked for the load-free e of that zeta),
@@ -107,14 +115,14 @@ def test_solref_is_direct_and_k_follows_the_contact_time():
     minus_k, minus_b = theory.solref_for_restitution(0.7, 0.01)
     assert -minus_k == pytest.approx((math.pi / 0.01) ** 2)
     assert -minus_b / (2 * math.sqrt(-minus_k)) == pytest.approx(
-        theory.damping_for_restitution(0.7))
+        theory.damping_for_restitution(0.7)
+    )
 
 
 @pytest.mark.parametrize("zeta,speed", [(0.12, 2.0), (0.5, 0.3), (1.4, 5.0)])
 def test_contact_response_with_gravity_and_leak_matches_an_ode_solution(zeta, speed):
     omega = 300.0
-    response = theory.contact_response(speed, omega**2, 2 * zeta * omega, impedance=0.99,
-                                       load=9.81)
+    response = theory.contact_response(speed, omega**2, 2 * zeta * omega, impedance=0.99, load=9.81)
     exit_speed, contact_time = _spring_dashpot_ivp(zeta, omega, 9.81, 0.99, speed)
     assert response.exit_speed == pytest.approx(exit_speed, rel=1e-9)
     assert response.contact_time == pytest.approx(contact_time, rel=1e-9)
@@ -137,8 +145,9 @@ def test_a_light_damper_under_load_leaves_the_overlap_still_pushing():
         return y[0]
 
     out.terminal, out.direction = True, 1
-    solution = integrate.solve_ivp(pressed, (0, 1), [0.0, -speed], events=out, rtol=1e-12,
-                                   atol=1e-15, method="DOP853")
+    solution = integrate.solve_ivp(
+        pressed, (0, 1), [0.0, -speed], events=out, rtol=1e-12, atol=1e-15, method="DOP853"
+    )
     t_out, (_, v_out) = solution.t_events[0][0], solution.y_events[0][0]
     assert response.exit_speed == pytest.approx(v_out, rel=1e-9)
     assert response.contact_time == pytest.approx(t_out, rel=1e-9)
@@ -151,9 +160,11 @@ def test_ideal_ball_height_lands_at_the_ideal_touchdown_times():
     heights = theory.ideal_ball_height(touchdowns[1:] - 1e-12, v0, e, g)
     np.testing.assert_allclose(heights, 0.0, atol=1e-10)
     apex_times = touchdowns[:-1] + e ** np.arange(1, 5) * v0 / g
-    np.testing.assert_allclose(theory.ideal_ball_height(apex_times, v0, e, g),
-                               theory.ideal_bounce_heights(v0**2 / (2 * g), e, 4),
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        theory.ideal_ball_height(apex_times, v0, e, g),
+        theory.ideal_bounce_heights(v0**2 / (2 * g), e, 4),
+        rtol=1e-12,
+    )
     rest = 2 * e * v0 / (g * (1 - e))
     assert theory.ideal_ball_height(np.array([rest + 0.1]), v0, e, g)[0] == 0.0
 
@@ -162,8 +173,7 @@ def test_contact_response_without_load_is_independent_of_speed_and_stiffness():
     zeta = 0.3
     for speed, omega in [(0.1, 50.0), (3.0, 50.0), (1.0, 2000.0)]:
         response = theory.contact_response(speed, omega**2, 2 * zeta * omega)
-        assert response.restitution == pytest.approx(theory.restitution_of_damping(zeta),
-                                                     rel=1e-12)
+        assert response.restitution == pytest.approx(theory.restitution_of_damping(zeta), rel=1e-12)
         # the deepest overlap of the undamped limit is v / w; damping makes it shallower
         assert response.max_penetration < speed / omega
 
@@ -184,6 +194,7 @@ def test_soft_contact_scale_is_one_for_an_exact_inverse_mass():
 
 
 # ---- analytic: ideal impacts --------------------------------------------------------------
+
 
 def test_central_impact_keeps_momentum_and_loses_the_energy_the_formula_says():
     m1, m2, v1, v2 = 1.3, 0.4, 2.0, -1.0
@@ -224,11 +235,16 @@ def test_binary_chain_with_gaps_passes_the_velocity_down_the_row(count):
 
 def test_soft_chain_of_two_balls_is_the_central_impact():
     k, b = (-x for x in theory.solref_for_restitution(0.6, 0.01))
-    final = theory.soft_chain_velocities(np.array([1.0, 2.0]), np.array([0.0]),
-                                         np.array([1.0, 0.0]), k, b, impedance=0.99,
-                                         duration=0.03)
-    np.testing.assert_allclose(final, theory.central_impact(1.0, 2.0, 1.0, 0.0, 0.6),
-                               atol=1e-8)
+    final = theory.soft_chain_velocities(
+        np.array([1.0, 2.0]),
+        np.array([0.0]),
+        np.array([1.0, 0.0]),
+        k,
+        b,
+        impedance=0.99,
+        duration=0.03,
+    )
+    np.testing.assert_allclose(final, theory.central_impact(1.0, 2.0, 1.0, 0.0, 0.6), atol=1e-8)
 
 
 def test_bounce_sequence_tends_to_the_ideal_as_the_contact_stiffens():
@@ -240,13 +256,14 @@ def test_bounce_sequence_tends_to_the_ideal_as_the_contact_stiffens():
         seq = theory.bounce_sequence(v0, 4, k, 2 * zeta * math.sqrt(k), g=g)
         ideal = theory.ideal_bounce_heights(v0**2 / (2 * g), e, 4)
         gaps.append(abs(seq.apex_heights[-1] / ideal[-1] - 1))
-        np.testing.assert_allclose(seq.touchdown_times,
-                                   theory.ideal_touchdown_times(v0, e, 4, g),
-                                   atol=20 * contact_time)
+        np.testing.assert_allclose(
+            seq.touchdown_times, theory.ideal_touchdown_times(v0, e, 4, g), atol=20 * contact_time
+        )
     assert gaps[0] > 5 * gaps[1] > 25 * gaps[2]  # first order in the contact time
 
 
 # ---- simulation: instantaneous tier -------------------------------------------------------
+
 
 def test_contact_acceleration_at_touch_down_is_the_dashpots():
     system = registry().get("bouncing_ball")
@@ -270,13 +287,11 @@ HARD_POINTS = {
         {"restitution": 0.95, "impact_speed": 0.5, "contact_time": 0.003},
         # over-damped (zeta 1.15), stiff
         {"restitution": 0.1, "impact_speed": 10.0, "bounces": 2, "contact_time": 0.002},
-        {"restitution": 0.5, "steps_per_contact": 30, "g": 25.0, "impact_speed": 3.0,
-         "bounces": 3},
+        {"restitution": 0.5, "steps_per_contact": 30, "g": 25.0, "impact_speed": 3.0, "bounces": 3},
     ],
     "two_spheres": [
         {"restitution": 1.0},
-        {"restitution": 0.05, "mass1": 100.0, "mass2": 0.01, "velocity1": 0.1,
-         "velocity2": -3.0},
+        {"restitution": 0.05, "mass1": 100.0, "mass2": 0.01, "velocity1": 0.1, "velocity2": -3.0},
         {"restitution": 0.5, "contact_time": 0.001, "steps_per_contact": 30},
     ],
     "oblique_impact": [
@@ -294,12 +309,16 @@ HARD_POINTS = {
 }
 
 
-@pytest.mark.parametrize("name,values", [(n, v) for n, points in HARD_POINTS.items()
-                                         for v in points])
+@pytest.mark.parametrize(
+    "name,values", [(n, v) for n, points in HARD_POINTS.items() for v in points]
+)
 def test_simulation_matches_the_contact_closed_form(name, values):
     result = compare.run(registry().get(name), values)
-    failed = [f"{q.name}: {q.simulated} vs {q.predicted} ({q.error:.2e} > {q.tolerance:.2e})"
-              for q in result.quantities if not q.passed]
+    failed = [
+        f"{q.name}: {q.simulated} vs {q.predicted} ({q.error:.2e} > {q.tolerance:.2e})"
+        for q in result.quantities
+        if not q.passed
+    ]
     assert not failed, failed
 
 
@@ -365,19 +384,23 @@ def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook(
 
 # ---- refusals -----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name,values,match", [
-    ("bouncing_ball", {"steps_per_contact": 20}, "steps_per_contact"),
-    ("two_spheres", {"steps_per_contact": 29.9}, "at least 30"),
-    ("two_spheres", {"velocity1": 0.0, "velocity2": 1.0}, "approach"),
-    ("newtons_cradle", {"gap": 0.005}, "gap"),
-    ("newtons_cradle", {"n_balls": 3.5}, "whole number"),
-    ("bouncing_ball", {"impact_speed": 0.2, "restitution": 0.1, "bounces": 8}, "bouncing"),
-    ("struck_rod", {"steps_per_contact": 10}, "unresolved"),
-    ("struck_rod", {"ball_mass": 5.0, "ball_speed": 1.0}, "turn"),
-    ("struck_rod", {"contact_time": 0.05, "ball_speed": 5.0}, "overlap"),
-    ("two_spheres", {"contact_time": 0.05, "velocity1": 10.0}, "overlap"),
-    ("bouncing_ball", {"impact_speed": 0.5, "bounces": 6, "restitution": 0.5}, "resting"),
-])
+
+@pytest.mark.parametrize(
+    "name,values,match",
+    [
+        ("bouncing_ball", {"steps_per_contact": 20}, "steps_per_contact"),
+        ("two_spheres", {"steps_per_contact": 29.9}, "at least 30"),
+        ("two_spheres", {"velocity1": 0.0, "velocity2": 1.0}, "approach"),
+        ("newtons_cradle", {"gap": 0.005}, "gap"),
+        ("newtons_cradle", {"n_balls": 3.5}, "whole number"),
+        ("bouncing_ball", {"impact_speed": 0.2, "restitution": 0.1, "bounces": 8}, "bouncing"),
+        ("struck_rod", {"steps_per_contact": 10}, "unresolved"),
+        ("struck_rod", {"ball_mass": 5.0, "ball_speed": 1.0}, "turn"),
+        ("struck_rod", {"contact_time": 0.05, "ball_speed": 5.0}, "overlap"),
+        ("two_spheres", {"contact_time": 0.05, "velocity1": 10.0}, "overlap"),
+        ("bouncing_ball", {"impact_speed": 0.5, "bounces": 6, "restitution": 0.5}, "resting"),
+    ],
+)
 def test_unresolvable_or_meaningless_parameters_are_refused(name, values, match):
     with pytest.raises(InputError, match=match):
         registry().get(name).params(values)

@@ -29,12 +29,12 @@ import numpy as np
 import pytest
 
 pytest.importorskip("playwright.sync_api")
-from playwright.sync_api import sync_playwright  # noqa: E402
+from playwright.sync_api import sync_playwright
 
-from labs.engine import compare  # noqa: E402
-from labs.engine.errors import InputError  # noqa: E402
-from labs.engine.system import INTEGRATORS  # noqa: E402
-from labs.view.controls import (  # noqa: E402
+from labs.engine import compare
+from labs.engine.errors import InputError
+from labs.engine.system import INTEGRATORS
+from labs.view.controls import (
     BUTTON_CALLBACK,
     SLIDER_CALLBACK,
     ControlTable,
@@ -43,14 +43,20 @@ from labs.view.controls import (  # noqa: E402
     parse_request,
     slider_step,
 )
-from labs.view.interactive import serve_interactive, wait_idle  # noqa: E402
-from labs.view.recording import record_run  # noqa: E402
-from labs.view.scene import SceneRecorder  # noqa: E402
-from labs.view.server import wait_until  # noqa: E402
+from labs.view.interactive import serve_interactive, wait_idle
+from labs.view.recording import record_run
+from labs.view.scene import SceneRecorder
+from labs.view.server import wait_until
 
 CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
+ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 LENGTH = "length [m]"
 
 pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="no /usr/bin/chromium")
@@ -58,14 +64,18 @@ pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="no /usr/bi
 
 # ---- controls and request checks (no browser) --------------------------------------------
 
+
 def test_a_control_per_parameter_ranged_and_stepped_from_its_declaration(registry):
     for system in registry:
         default = system.duration(system.params())
         table = ControlTable(system, {}, default, default)
         for parameter in system.parameters():
             control = table.by_target[parameter.name]
-            assert (control.min, control.max, control.value) == \
-                (parameter.min, parameter.max, parameter.default)
+            assert (control.min, control.max, control.value) == (
+                parameter.min,
+                parameter.max,
+                parameter.default,
+            )
             assert parameter.name in control.label
             if parameter.unit not in ("", "1"):
                 assert control.label.endswith(f"[{parameter.unit}]")
@@ -73,8 +83,7 @@ def test_a_control_per_parameter_ranged_and_stepped_from_its_declaration(registr
         duration = table.by_target["duration"]
         assert duration.min < default < duration.max
         buttons = [c for c in table.controls.values() if c.kind == "button"]
-        assert sorted(c.choice for c in buttons if c.target == "integrator") \
-            == sorted(INTEGRATORS)
+        assert sorted(c.choice for c in buttons if c.target == "integrator") == sorted(INTEGRATORS)
         # the callback strings the viewer evals are the two constants, whatever the control
         for command in table.commands():
             assert command["callback"] in (SLIDER_CALLBACK, BUTTON_CALLBACK)
@@ -82,8 +91,13 @@ def test_a_control_per_parameter_ranged_and_stepped_from_its_declaration(registr
 
 
 def test_slider_step_reaches_both_ends():
-    for low, high, step in [(0.05, 10.0, 0.01), (0.1, 100.0, 0.1), (0.0, 1e5, 500.0),
-                            (1.05, 5.0, 0.01), (0.001, 3.1, 0.001)]:
+    for low, high, step in [
+        (0.05, 10.0, 0.01),
+        (0.1, 100.0, 0.1),
+        (0.0, 1e5, 500.0),
+        (1.05, 5.0, 0.01),
+        (0.001, 3.1, 0.001),
+    ]:
         assert slider_step(low, high) == pytest.approx(step)
         for end in (low, high):
             assert abs(end / step - round(end / step)) < 1e-9 * max(1.0, end / step)
@@ -95,24 +109,32 @@ def test_control_messages_are_checked(registry):
     system = registry.get("simple_pendulum")
     table = ControlTable(system, {}, 8.0, 8.0)
     token = "secret-token"
-    ok = parse_request(json.dumps({"type": "set", "name": LENGTH, "value": 2.0,
-                                   "token": token}), token, table)
+    ok = parse_request(
+        json.dumps({"type": "set", "name": LENGTH, "value": 2.0, "token": token}), token, table
+    )
     assert (ok.control.target, ok.value) == ("length", 2.0)
-    assert parse_request({"type": "press", "name": "integrator: Euler", "token": token},
-                         token, table).control.choice == "Euler"
+    assert (
+        parse_request(
+            {"type": "press", "name": "integrator: Euler", "token": token}, token, table
+        ).control.choice
+        == "Euler"
+    )
     with pytest.raises(TokenRefused):
         parse_request({"type": "set", "name": LENGTH, "value": 2.0}, token, table)
     with pytest.raises(TokenRefused):
-        parse_request({"type": "set", "name": LENGTH, "value": 2.0, "token": "secret-toke"},
-                      token, table)
-    bad = [({"type": "set", "name": LENGTH, "value": 50.0}, "out of range"),
-           ({"type": "set", "name": LENGTH, "value": float("nan")}, "finite"),
-           ({"type": "set", "name": LENGTH, "value": True}, "finite"),
-           ({"type": "set", "name": LENGTH, "value": "1"}, "finite"),
-           ({"type": "set", "name": "lenght", "value": 1.0}, "unknown control"),
-           ({"type": "eval", "name": LENGTH, "value": 1.0}, "unknown control message type"),
-           ({"type": "press", "name": LENGTH}, "slider"),
-           ({"type": "set", "name": "reset to defaults", "value": 1.0}, "button")]
+        parse_request(
+            {"type": "set", "name": LENGTH, "value": 2.0, "token": "secret-toke"}, token, table
+        )
+    bad = [
+        ({"type": "set", "name": LENGTH, "value": 50.0}, "out of range"),
+        ({"type": "set", "name": LENGTH, "value": float("nan")}, "finite"),
+        ({"type": "set", "name": LENGTH, "value": True}, "finite"),
+        ({"type": "set", "name": LENGTH, "value": "1"}, "finite"),
+        ({"type": "set", "name": "lenght", "value": 1.0}, "unknown control"),
+        ({"type": "eval", "name": LENGTH, "value": 1.0}, "unknown control message type"),
+        ({"type": "press", "name": LENGTH}, "slider"),
+        ({"type": "set", "name": "reset to defaults", "value": 1.0}, "button"),
+    ]
     for message, reason in bad:
         with pytest.raises(InputError, match=reason):
             parse_request({**message, "token": token}, token, table)
@@ -131,6 +153,7 @@ def test_rate_limit_bounds_a_burst():
 
 # ---- in the browser ------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def browser():
     with sync_playwright() as pw:
@@ -142,8 +165,13 @@ def browser():
 @pytest.fixture(scope="module")
 def pendulum(registry):
     system = registry.get("simple_pendulum")
-    server = serve_interactive(system, compare.run(system, {"periods": 2.0}),
-                               open_browser=False, block=False, announce=False)
+    server = serve_interactive(
+        system,
+        compare.run(system, {"periods": 2.0}),
+        open_browser=False,
+        block=False,
+        announce=False,
+    )
     yield system, server
     server.close()
 
@@ -192,7 +220,9 @@ def move(page, server, label: str, *values: float) -> None:
         "([drawn, target, value]) => { const s = window.dynlab.state.settings; "
         "return window.dynlab.drawn > drawn && !window.dynlab.busy && "
         "(target === 'duration' ? s.duration : s.values[target]) === value; }",
-        arg=[drawn, control.target, values[-1]], timeout=30000)
+        arg=[drawn, control.target, values[-1]],
+        timeout=30000,
+    )
     assert wait_idle(server)
 
 
@@ -214,10 +244,8 @@ def check_bob_against_fresh_run(page, system, values: dict[str, float]) -> None:
     size = float(np.max(np.abs(data.geom_xpos))) + float(np.max(traj.model.geom_rbound)) + 1
     np.testing.assert_allclose(elements[12:15], data.geom_xpos[bob], atol=1e-6 * size + 1e-6)
     state = page.evaluate("window.dynlab.state")
-    assert [q["simulated"] for q in state["quantities"]] == \
-        [q.simulated for q in fresh.quantities]
-    assert [q["predicted"] for q in state["quantities"]] == \
-        [q.predicted for q in fresh.quantities]
+    assert [q["simulated"] for q in state["quantities"]] == [q.simulated for q in fresh.quantities]
+    assert [q["predicted"] for q in state["quantities"]] == [q.predicted for q in fresh.quantities]
     readout = page.inner_text("#dynlab-quantities")
     for q in fresh.quantities:
         assert q.name in readout
@@ -233,12 +261,14 @@ def test_moving_a_slider_resimulates_and_redraws(page, pendulum):
     assert "length = 1.5 m" in page.inner_text("#dynlab-caption")
     # an integrator button: the run is RK4 -> Euler, and the readout says so
     page.evaluate("viewer.gui_controllers['integrator: Euler'].__button.click()")
-    page.wait_for_function("window.dynlab.state.settings.integrator === 'Euler' "
-                           "&& !window.dynlab.busy", timeout=30000)
+    page.wait_for_function(
+        "window.dynlab.state.settings.integrator === 'Euler' && !window.dynlab.busy", timeout=30000
+    )
     assert "Euler" in page.inner_text("#dynlab-run")
     page.evaluate("viewer.gui_controllers['integrator: RK4'].__button.click()")
-    page.wait_for_function("window.dynlab.state.settings.integrator === 'RK4' "
-                           "&& !window.dynlab.busy", timeout=30000)
+    page.wait_for_function(
+        "window.dynlab.state.settings.integrator === 'RK4' && !window.dynlab.busy", timeout=30000
+    )
 
 
 def test_a_burst_of_50_moves_ends_on_the_last_value(page, pendulum):
@@ -260,16 +290,22 @@ def test_a_burst_of_50_moves_ends_on_the_last_value(page, pendulum):
     # the server coalesces them and ends on the last value too
     runs = server.worker.runs
     drawn = page.evaluate("window.dynlab.drawn")
-    page.evaluate("""(values) => {
+    page.evaluate(
+        """(values) => {
       const token = JSON.parse(document.getElementById('dynlab-config').textContent).token;
       for (const value of values) {
         viewer.connection.send(JSON.stringify({type: 'set', name: 'length [m]', value: value,
                                                token: token}));
       }
-    }""", [round(0.6 + 0.01 * i, 2) for i in range(49)] + [0.8])
-    page.wait_for_function("(drawn) => window.dynlab.drawn > drawn && "
-                           "window.dynlab.state.settings.values.length === 0.8", arg=drawn,
-                           timeout=30000)
+    }""",
+        [round(0.6 + 0.01 * i, 2) for i in range(49)] + [0.8],
+    )
+    page.wait_for_function(
+        "(drawn) => window.dynlab.drawn > drawn && "
+        "window.dynlab.state.settings.values.length === 0.8",
+        arg=drawn,
+        timeout=30000,
+    )
     assert wait_idle(server)
     assert server.worker.runs - runs < 10
     check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 0.8})
@@ -293,9 +329,12 @@ def test_dragging_a_slider_with_the_mouse_ends_on_the_value_under_it(browser, pe
             page.mouse.move(x + (0.1 + 0.3 * i / 29) * width, y + height / 2)
         page.mouse.up()
         shown = page.evaluate(f"viewer.gui_controllers[{json.dumps(LENGTH)}].getValue()")
-        page.wait_for_function("(value) => !window.dynlab.busy && "
-                               "window.dynlab.state.settings.values.length === value",
-                               arg=shown, timeout=30000)
+        page.wait_for_function(
+            "(value) => !window.dynlab.busy && "
+            "window.dynlab.state.settings.values.length === value",
+            arg=shown,
+            timeout=30000,
+        )
         assert wait_idle(server)
         assert server.accepted.values["length"] == shown
         assert 0.05 + 0.39 * (10 - 0.05) < shown < 0.05 + 0.41 * (10 - 0.05)
@@ -306,15 +345,22 @@ def test_dragging_a_slider_with_the_mouse_ends_on_the_value_under_it(browser, pe
 
 def test_duration_slider_and_reset(browser, registry):
     system = registry.get("simple_pendulum")
-    server = serve_interactive(system, compare.run(system, {"amplitude": 0.5}),
-                               open_browser=False, block=False, announce=False)
+    server = serve_interactive(
+        system,
+        compare.run(system, {"amplitude": 0.5}),
+        open_browser=False,
+        block=False,
+        announce=False,
+    )
     try:
         page = browser.new_page(viewport={"width": 320, "height": 240})
         page.goto(server.url)
         page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
         auto = page.evaluate("window.dynlab.state.duration")
-        assert auto == pytest.approx(system.duration(system.params({"amplitude": 0.5})),
-                                     abs=system.timestep(system.params({"amplitude": 0.5})))
+        assert auto == pytest.approx(
+            system.duration(system.params({"amplitude": 0.5})),
+            abs=system.timestep(system.params({"amplitude": 0.5})),
+        )
         move(page, server, "duration [s]", 5.0)
         state = page.evaluate("window.dynlab.state")
         assert state["settings"]["duration"] == 5.0
@@ -324,8 +370,11 @@ def test_duration_slider_and_reset(browser, registry):
         # reset: the system's defaults, its own duration and integrator
         drawn = page.evaluate("window.dynlab.drawn")
         page.evaluate("viewer.gui_controllers['reset to defaults'].__button.click()")
-        page.wait_for_function("(drawn) => window.dynlab.drawn > drawn && !window.dynlab.busy",
-                               arg=drawn, timeout=30000)
+        page.wait_for_function(
+            "(drawn) => window.dynlab.drawn > drawn && !window.dynlab.busy",
+            arg=drawn,
+            timeout=30000,
+        )
         state = page.evaluate("window.dynlab.state")
         assert state["settings"]["values"] == {p.name: p.default for p in system.parameters()}
         assert state["settings"]["duration"] is None
@@ -388,8 +437,9 @@ def test_a_refused_value_shows_its_reason_and_the_server_keeps_serving(page, pen
 
 def test_a_top_that_cannot_precess_steadily_is_refused_in_the_page(browser, registry):
     system = registry.get("heavy_top_steady")
-    server = serve_interactive(system, compare.run(system), open_browser=False, block=False,
-                               announce=False)
+    server = serve_interactive(
+        system, compare.run(system), open_browser=False, block=False, announce=False
+    )
     try:
         page = browser.new_page(viewport={"width": 320, "height": 240})
         page.goto(server.url)
@@ -397,19 +447,22 @@ def test_a_top_that_cannot_precess_steadily_is_refused_in_the_page(browser, regi
         label = server.table.by_target["spin"].label
         before = page.evaluate("[window.dynlab.drawn, window.dynlab.state.quantities]")
         page.evaluate(_MOVE, {"label": label, "values": [10.0]})
-        page.wait_for_function("window.dynlab.refused !== '' && !window.dynlab.state.more",
-                               timeout=30000)
+        page.wait_for_function(
+            "window.dynlab.refused !== '' && !window.dynlab.state.more", timeout=30000
+        )
         status = page.inner_text("#dynlab-status")
         assert "spin = 10 rad/s is too low for any steady precession" in status
         # the previous run stays: same run drawn, same readout, the slider back at its value
         assert page.evaluate("[window.dynlab.drawn, window.dynlab.state.quantities]") == before
-        assert page.evaluate(f"viewer.gui_controllers[{json.dumps(label)}].getValue()") \
-            == pytest.approx(100.0)
+        assert page.evaluate(
+            f"viewer.gui_controllers[{json.dumps(label)}].getValue()"
+        ) == pytest.approx(100.0)
         assert server.accepted.values["spin"] == 100.0
         # and the server keeps serving
         page.evaluate(_MOVE, {"label": label, "values": [150.0]})
-        page.wait_for_function("window.dynlab.drawn > 1 && window.dynlab.refused === ''",
-                               timeout=30000)
+        page.wait_for_function(
+            "window.dynlab.drawn > 1 && window.dynlab.refused === ''", timeout=30000
+        )
         assert page.evaluate("window.dynlab.state.settings.values.spin") == 150.0
         page.close()
     finally:
@@ -426,24 +479,37 @@ def test_too_many_messages_are_refused(page, pendulum):
       }
     }""")
     page.wait_for_function(
-        "window.dynlab.refusals.some(r => r.startsWith('too many control messages'))",
-        timeout=10000)
+        "window.dynlab.refusals.some(r => r.startsWith('too many control messages'))", timeout=10000
+    )
     assert wait_idle(server)
 
 
 # ---- the security of state-changing requests --------------------------------------------
 
-def _request(port: int, method: str, path: str, *, host: str | None = None,
-             origin: str | None = None, body: dict | None = None,
-             upgrade: bool = False) -> int:
+
+def _request(
+    port: int,
+    method: str,
+    path: str,
+    *,
+    host: str | None = None,
+    origin: str | None = None,
+    body: dict | None = None,
+    upgrade: bool = False,
+) -> int:
     connection = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
     headers = {"Host": host or f"127.0.0.1:{port}"}
     if origin:
         headers["Origin"] = origin
     if upgrade:
-        headers.update({"Connection": "Upgrade", "Upgrade": "websocket",
-                        "Sec-WebSocket-Version": "13",
-                        "Sec-WebSocket-Key": "dGhlIHNhbXBsZSBub25jZQ=="})
+        headers.update(
+            {
+                "Connection": "Upgrade",
+                "Upgrade": "websocket",
+                "Sec-WebSocket-Version": "13",
+                "Sec-WebSocket-Key": "dGhlIHNhbXBsZSBub25jZQ==",
+            }
+        )
     payload = json.dumps(body).encode() if body is not None else None
     connection.request(method, path, body=payload, headers=headers)
     status = connection.getresponse().status
@@ -459,31 +525,41 @@ def test_foreign_host_foreign_origin_or_no_token_refused(pendulum):
     message = {"type": "set", "name": LENGTH, "value": 1.1}
     local = f"http://127.0.0.1:{port}"
     # the WebSocket: DNS rebinding (foreign Host) and cross-site pages (foreign Origin)
-    assert _request(port, "GET", "/ws", host=f"evil.example:{port}", origin=local,
-                    upgrade=True) == 403
+    assert (
+        _request(port, "GET", "/ws", host=f"evil.example:{port}", origin=local, upgrade=True) == 403
+    )
     assert _request(port, "GET", "/ws", origin="http://evil.example", upgrade=True) == 403
     assert _request(port, "GET", "/ws", origin=local, upgrade=True) == 101
     # POST /control: the same checks, and the token
     assert _request(port, "POST", "/control", body=message) == 403
     assert _request(port, "POST", "/control", body={**message, "token": token[:-1]}) == 403
-    assert _request(port, "POST", "/control", host=f"evil.example:{port}",
-                    body={**message, "token": token}) == 403
-    assert _request(port, "POST", "/control", origin="http://evil.example",
-                    body={**message, "token": token}) == 403
-    assert _request(port, "POST", "/control", body={**message, "value": 99.0,
-                                                      "token": token}) == 400
+    assert (
+        _request(
+            port, "POST", "/control", host=f"evil.example:{port}", body={**message, "token": token}
+        )
+        == 403
+    )
+    assert (
+        _request(
+            port, "POST", "/control", origin="http://evil.example", body={**message, "token": token}
+        )
+        == 403
+    )
+    assert (
+        _request(port, "POST", "/control", body={**message, "value": 99.0, "token": token}) == 400
+    )
     assert _request(port, "GET", "/control") == 405
     time.sleep(0.2)
     assert server.worker.runs == runs
     # with the token, from the page's origin: accepted and simulated
-    assert _request(port, "POST", "/control", origin=local,
-                    body={**message, "token": token}) == 202
+    assert _request(port, "POST", "/control", origin=local, body={**message, "token": token}) == 202
     assert wait_until(lambda: server.worker.runs == runs + 1, 30)
     assert wait_idle(server)
     assert server.accepted.values["length"] == 1.1
 
 
 # ---- the command's lifecycle --------------------------------------------------------------
+
 
 def _children(pid: int) -> list[int]:
     children = []
@@ -508,10 +584,22 @@ def _refused(port: int) -> bool:
 
 def test_stopping_the_command_leaves_no_process_and_no_open_port():
     process = subprocess.Popen(
-        [sys.executable, "-m", "labs.cli", "view", "simple_pendulum", "--interactive",
-         "--no-browser", "--set", "periods=1"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+        [
+            sys.executable,
+            "-m",
+            "labs.cli",
+            "view",
+            "simple_pendulum",
+            "--interactive",
+            "--no-browser",
+            "--set",
+            "periods=1",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
     port = None
     try:
         deadline = time.monotonic() + 60
@@ -523,8 +611,10 @@ def test_stopping_the_command_leaves_no_process_and_no_open_port():
                 port = int(line.split("http://127.0.0.1:")[1].split("/")[0])
         assert port is not None, process.stderr.read()
         assert _request(port, "GET", "/") == 200
-        assert _request(port, "POST", "/control", body={"type": "set", "name": LENGTH,
-                                                        "value": 1.2}) == 403
+        assert (
+            _request(port, "POST", "/control", body={"type": "set", "name": LENGTH, "value": 1.2})
+            == 403
+        )
         assert _children(process.pid) == []  # one process: no child server
         process.send_signal(signal.SIGINT)
         assert process.wait(30) == 0

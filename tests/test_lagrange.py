@@ -34,17 +34,22 @@ def system(name: str):
 
 def assert_all_pass(results) -> None:
     for result in results:
-        failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
-                  for q in result.quantities if not q.passed]
+        failed = [
+            (q.name, q.simulated, q.predicted, q.error, q.tolerance)
+            for q in result.quantities
+            if not q.passed
+        ]
         assert not failed, (result.parameters, failed)
 
 
 def solve(rhs, y0, t_end, **kwargs):
-    return integrate.solve_ivp(rhs, (0, t_end), y0, method="DOP853", rtol=1e-12,
-                               atol=1e-14, dense_output=True, **kwargs)
+    return integrate.solve_ivp(
+        rhs, (0, t_end), y0, method="DOP853", rtol=1e-12, atol=1e-14, dense_output=True, **kwargs
+    )
 
 
 # ---- analytic: the one-dof amplitude correction ------------------------------------------
+
 
 def test_amplitude_shift_reproduces_the_pendulum_series():
     # the pendulum's T/T0 = 1 + A^2/16 + ...: the shift is -w0 A^2/16
@@ -58,8 +63,12 @@ def test_amplitude_shift_reproduces_the_pendulum_series():
 def test_amplitude_shift_quadratic_term_against_solve_ivp():
     # x'' = -x + a2 x^2: the quadratic term lowers the frequency by 5 a2^2 A^2 / 12
     a2, amplitude = 0.3, 0.02
-    solution = solve(lambda t, y: [y[1], -y[0] + a2 * y[0] ** 2], [amplitude, 0.0], 40.0,
-                     events=lambda t, y: y[1])
+    solution = solve(
+        lambda t, y: [y[1], -y[0] + a2 * y[0] ** 2],
+        [amplitude, 0.0],
+        40.0,
+        events=lambda t, y: y[1],
+    )
     turning = solution.t_events[0]
     turning = turning[turning > 1.0]
     period = 2 * np.mean(np.diff(turning))
@@ -68,6 +77,7 @@ def test_amplitude_shift_quadratic_term_against_solve_ivp():
 
 
 # ---- analytic: bead on the hoop ----------------------------------------------------------
+
 
 def test_hoop_equilibria_and_bifurcation():
     radius = 0.2
@@ -94,10 +104,12 @@ def test_hoop_bottom_frequency_is_the_slope_of_the_acceleration(ratio):
     radius = 0.3
     spin = ratio * theory.hoop_critical_spin(radius, G)
     h = 1e-5
-    slope = (theory.hoop_acceleration(h, radius, G, spin)
-             - theory.hoop_acceleration(-h, radius, G, spin)) / (2 * h)
-    assert theory.hoop_bottom_frequency(radius, G, spin) == pytest.approx(math.sqrt(-slope),
-                                                                         rel=1e-8)
+    slope = (
+        theory.hoop_acceleration(h, radius, G, spin) - theory.hoop_acceleration(-h, radius, G, spin)
+    ) / (2 * h)
+    assert theory.hoop_bottom_frequency(radius, G, spin) == pytest.approx(
+        math.sqrt(-slope), rel=1e-8
+    )
 
 
 def test_hoop_off_axis_frequency_against_solve_ivp_of_the_energy_form():
@@ -108,7 +120,7 @@ def test_hoop_off_axis_frequency_against_solve_ivp_of_the_energy_form():
 
     def rhs(t, y):
         # dE/dt = 0  =>  theta'' = -(dV/dtheta)/(m R^2), V = -m R^2 w^2 sin^2/2 - m g R cos
-        dv = -spin**2 * math.sin(y[0]) * math.cos(y[0]) + (G / radius) * math.sin(y[0])
+        dv = -(spin**2) * math.sin(y[0]) * math.cos(y[0]) + (G / radius) * math.sin(y[0])
         return [y[1], -dv]
 
     def upward(t, y):
@@ -126,6 +138,7 @@ def test_hoop_off_axis_frequency_against_solve_ivp_of_the_energy_form():
 
 # ---- analytic: coupled pendulums ---------------------------------------------------------
 
+
 def test_coupled_modes_are_the_eigenproblem_and_beat_against_solve_ivp():
     m, length, k, a = 1.0, 1.0, 0.5, 0.4
     mass, stiffness = theory.coupled_mass_stiffness(m, length, G, k, a)
@@ -138,17 +151,23 @@ def test_coupled_modes_are_the_eigenproblem_and_beat_against_solve_ivp():
     # A |sin(dw t/2)| peaks (complete transfer) at half the beat period
     inverse = np.linalg.inv(mass)
     beat = theory.beat_period(w1, w2)
-    solution = solve(lambda t, y: np.concatenate([y[2:], -inverse @ stiffness @ y[:2]]),
-                     [1e-3, 0, 0, 0], beat)
+    solution = solve(
+        lambda t, y: np.concatenate([y[2:], -inverse @ stiffness @ y[:2]]), [1e-3, 0, 0, 0], beat
+    )
     t = np.linspace(0, beat, 20001)
     theta1, theta2 = solution.sol(t)[:2]
-    assert np.max(np.abs(theta1 - 1e-3 * np.cos((w1 + w2) / 2 * t)
-                         * np.cos((w2 - w1) / 2 * t))) < 1e-12
-    assert np.max(np.abs(theta2 - 1e-3 * np.sin((w1 + w2) / 2 * t)
-                         * np.sin((w2 - w1) / 2 * t))) < 1e-12
+    assert (
+        np.max(np.abs(theta1 - 1e-3 * np.cos((w1 + w2) / 2 * t) * np.cos((w2 - w1) / 2 * t)))
+        < 1e-12
+    )
+    assert (
+        np.max(np.abs(theta2 - 1e-3 * np.sin((w1 + w2) / 2 * t) * np.sin((w2 - w1) / 2 * t)))
+        < 1e-12
+    )
 
 
 # ---- analytic: the chain -----------------------------------------------------------------
+
 
 def test_chain_uniform_closed_form_and_coordinates():
     k, m = 100.0, 2.0
@@ -178,6 +197,7 @@ def test_chain_end_spring_makes_a_fixed_fixed_chain():
 
 # ---- analytic: the absorber --------------------------------------------------------------
 
+
 def test_absorber_closed_forms():
     m1, k1, m2, k2, force = 1.0, 100.0, 0.2, 20.0, 1.0
     # tuned: the main mass is still and the absorber's spring balances the force
@@ -190,8 +210,7 @@ def test_absorber_closed_forms():
         assert -m2 * omega**2 * x2 + k2 * (x2 - x1) == pytest.approx(0.0, abs=1e-14)
     # the resonances are the eigenvalues of the free system, and straddle the tuning
     low, high = theory.absorber_natural_frequencies(m1, k1, m2, k2)
-    omegas, _ = theory.principal_modes(np.diag([m1, m2]),
-                                       np.array([[k1 + k2, -k2], [-k2, k2]]))
+    omegas, _ = theory.principal_modes(np.diag([m1, m2]), np.array([[k1 + k2, -k2], [-k2, k2]]))
     assert [low, high] == pytest.approx(list(omegas), rel=1e-13)
     # Den Hartog's form for tuning 1, mass ratio mu: (W/w)^2 = 1 + mu/2 -+ sqrt(mu + mu^2/4)
     mu = m2 / m1
@@ -200,6 +219,7 @@ def test_absorber_closed_forms():
 
 
 # ---- analytic: Hamilton's equations ------------------------------------------------------
+
 
 def test_orbit_periods_against_solve_ivp_of_hamiltons_equations():
     m, length = 2.0, 0.5
@@ -216,34 +236,44 @@ def test_orbit_periods_against_solve_ivp_of_hamiltons_equations():
             solution = solve(rhs, [0.0, momentum], 3 * period, events=lambda t, y: y[0])
             times = solution.t_events[0][::2]  # upward crossings of q = 0
         else:
-            solution = solve(rhs, [0.0, momentum], 3 * period,
-                             events=lambda t, y: math.sin(y[0] / 2))
+            solution = solve(
+                rhs, [0.0, momentum], 3 * period, events=lambda t, y: math.sin(y[0] / 2)
+            )
             times = solution.t_events[0]  # q = 0, 2 pi, 4 pi, ...
         assert np.mean(np.diff(times)) == pytest.approx(period, rel=1e-9)
-        energies = theory.pendulum_hamiltonian(*solution.sol(np.linspace(0, 3 * period, 50)),
-                                               m, length, G)
+        energies = theory.pendulum_hamiltonian(
+            *solution.sol(np.linspace(0, 3 * period, 50)), m, length, G
+        )
         assert np.max(np.abs(energies - energy)) < 1e-9 * separatrix
     assert theory.orbit_period(separatrix, m, length, G) == math.inf
     # a libration's period is the pendulum's period at its amplitude
     amplitude = 2.0
     energy = m * G * length * (1 - math.cos(amplitude))
     assert theory.orbit_period(energy, m, length, G) == pytest.approx(
-        pendulum_theory.period(length, G, amplitude), rel=1e-14)
+        pendulum_theory.period(length, G, amplitude), rel=1e-14
+    )
 
 
 def test_separatrix_time_and_branch():
     length = 1.0
     omega0 = math.sqrt(G / length)
-    solution = solve(lambda t, y: [y[1], -omega0**2 * math.sin(y[0])], [0.0, 2 * omega0], 2.0,
-                     events=lambda t, y: y[0] - 3.0)
-    assert solution.t_events[0][0] == pytest.approx(theory.separatrix_time(3.0, length, G),
-                                                    rel=1e-9)
+    solution = solve(
+        lambda t, y: [y[1], -(omega0**2) * math.sin(y[0])],
+        [0.0, 2 * omega0],
+        2.0,
+        events=lambda t, y: y[0] - 3.0,
+    )
+    assert solution.t_events[0][0] == pytest.approx(
+        theory.separatrix_time(3.0, length, G), rel=1e-9
+    )
     q = np.linspace(-3, 3, 7)
-    assert theory.pendulum_hamiltonian(q, theory.separatrix_momentum(q, 1.0, length, G),
-                                       1.0, length, G) == pytest.approx(2 * G * length)
+    assert theory.pendulum_hamiltonian(
+        q, theory.separatrix_momentum(q, 1.0, length, G), 1.0, length, G
+    ) == pytest.approx(2 * G * length)
 
 
 # ---- instantaneous: MuJoCo's accelerations against the equations -------------------------
+
 
 def _forward(name: str, values: dict, qpos: dict, qvel: dict) -> tuple:
     s = system(name)
@@ -272,8 +302,9 @@ def test_hoop_acceleration_is_lagranges_equation(theta):
 
 
 def test_portrait_accelerations_are_hamiltons_equations():
-    model, data, p = _forward("phase_portrait", {"length": 0.7, "mass": 3.0},
-                              {"pivot": 2.2}, {"pivot": 1.3})
+    model, data, p = _forward(
+        "phase_portrait", {"length": 0.7, "mass": 3.0}, {"pivot": 2.2}, {"pivot": 1.3}
+    )
     inertia = p.mass * p.length**2
     q_rate, p_rate = theory.hamilton_rates(2.2, inertia * 1.3, p.mass, p.length, p.g)
     assert data.joint("pivot").qvel[0] == pytest.approx(q_rate)
@@ -285,8 +316,7 @@ def test_chain_mass_matrix_is_constant_and_analytic():
     model, data, p = _forward("spring_chain", values, {"q1": 0.05, "q2": -0.03, "q3": 0.02}, {})
     full = np.zeros((3, 3))
     mujoco.mj_fullM(model, data, full)
-    assert full == pytest.approx(theory.chain_mass_matrix(np.array([1.5, 0.7, 2.2])),
-                                 abs=1e-14)
+    assert full == pytest.approx(theory.chain_mass_matrix(np.array([1.5, 0.7, 2.2])), abs=1e-14)
     # the spring forces are K q with the end spring on x3 = q1 + q2 + q3
     stiffness = theory.chain_stiffness_matrix(np.array([p.k1, p.k2, p.k3]), p.k4)
     assert -data.qfrc_passive == pytest.approx(stiffness @ data.qpos, rel=1e-12)
@@ -295,22 +325,28 @@ def test_chain_mass_matrix_is_constant_and_analytic():
 def test_coupled_spring_is_linear_coupling_at_small_angles():
     values = {"spring_stiffness": 3.0, "spring_height": 0.6}
     theta = (1e-5, -2e-5)
-    model, data, p = _forward("coupled_pendulums", values,
-                              {"left_pivot": theta[0], "right_pivot": theta[1]}, {})
-    mass, stiffness = theory.coupled_mass_stiffness(p.mass, p.length, p.g,
-                                                    p.spring_stiffness, p.spring_height)
+    model, data, p = _forward(
+        "coupled_pendulums", values, {"left_pivot": theta[0], "right_pivot": theta[1]}, {}
+    )
+    mass, stiffness = theory.coupled_mass_stiffness(
+        p.mass, p.length, p.g, p.spring_stiffness, p.spring_height
+    )
     expected = -np.linalg.solve(mass, stiffness @ np.array(theta))
     assert data.qacc == pytest.approx(expected, rel=1e-8)
 
 
 # ---- simulations against the closed forms, several points ---------------------------------
 
+
 def test_hoop_points_including_near_the_bifurcation():
-    results = compare.run_many(system("spinning_hoop"), [
-        {"spin_ratio": 1.1, "slow_spin_ratio": 0.9},
-        {"spin_ratio": 3.0, "slow_spin_ratio": 0.0, "radius": 1.0, "mass": 0.3},
-        {"spin_ratio": 1.5, "amplitude": 0.05},  # the amplitude shift enters the tolerance
-    ])
+    results = compare.run_many(
+        system("spinning_hoop"),
+        [
+            {"spin_ratio": 1.1, "slow_spin_ratio": 0.9},
+            {"spin_ratio": 3.0, "slow_spin_ratio": 0.0, "radius": 1.0, "mass": 0.3},
+            {"spin_ratio": 1.5, "amplitude": 0.05},  # the amplitude shift enters the tolerance
+        ],
+    )
     assert_all_pass(results)
 
 
@@ -367,8 +403,7 @@ def test_coupled_in_phase_mode_leaves_the_spring_idle():
 
 def test_chain_points_including_a_near_degenerate_pair():
     s = system("spring_chain")
-    uneven = compare.run(s, {"m1": 2.0, "m2": 0.5, "m3": 1.0, "k1": 300.0, "k2": 50.0,
-                             "k3": 120.0})
+    uneven = compare.run(s, {"m1": 2.0, "m2": 0.5, "m3": 1.0, "k1": 300.0, "k2": 50.0, "k3": 120.0})
     # two masses on stiff walls, weakly linked through the middle: w2, w3 1 % apart
     close = compare.run(s, {"k1": 100.0, "k2": 10.0, "k3": 10.0, "k4": 100.0})
     assert_all_pass([uneven, close])
@@ -377,12 +412,15 @@ def test_chain_points_including_a_near_degenerate_pair():
 
 
 def test_absorber_points_detuned_and_small_mass_ratio():
-    results = compare.run_many(system("vibration_absorber"), [
-        {"forcing_ratio": 0.7},
-        {"forcing_ratio": 1.3},
-        {"mass_ratio": 0.02, "tuning": 1.0},  # resonances 7 % either side of the tuning
-        {"tuning": 1.5, "mass_ratio": 0.5, "forcing_ratio": 1.0},
-    ])
+    results = compare.run_many(
+        system("vibration_absorber"),
+        [
+            {"forcing_ratio": 0.7},
+            {"forcing_ratio": 1.3},
+            {"mass_ratio": 0.02, "tuning": 1.0},  # resonances 7 % either side of the tuning
+            {"tuning": 1.5, "mass_ratio": 0.5, "forcing_ratio": 1.0},
+        ],
+    )
     assert_all_pass(results)
     # tuned: the main mass still to 1e-10 of the static deflection
     for result in (results[2], results[3]):
@@ -393,17 +431,21 @@ def test_absorber_points_detuned_and_small_mass_ratio():
 def test_absorber_response_curve_changes_sign_through_the_tuning():
     s = system("vibration_absorber")
     results = compare.run_many(s, [{"forcing_ratio": r} for r in (0.9, 0.95, 1.05, 1.1)])
-    amplitudes = [next(q.simulated for q in r.quantities if q.name == "main_amplitude")
-                  for r in results]
+    amplitudes = [
+        next(q.simulated for q in r.quantities if q.name == "main_amplitude") for r in results
+    ]
     # X1 = F0 (k2 - m2 W^2)/D: negative below the tuning, zero at it, positive above
     assert amplitudes[0] < amplitudes[1] < 0 < amplitudes[2] < amplitudes[3]
 
 
 def test_portrait_points():
-    results = compare.run_many(system("phase_portrait"), [
-        {"length": 0.3, "mass": 5.0, "patch_energy": 0.3, "patch_radius": 0.2},
-        {"g": 1.6, "periods": 5.0},
-    ])
+    results = compare.run_many(
+        system("phase_portrait"),
+        [
+            {"length": 0.3, "mass": 5.0, "patch_energy": 0.3, "patch_radius": 0.2},
+            {"g": 1.6, "periods": 5.0},
+        ],
+    )
     assert_all_pass(results)
 
 
@@ -429,6 +471,7 @@ def test_enclosed_area_is_spectrally_exact_on_an_ellipse():
 
 # ---- bad parameter combinations ----------------------------------------------------------
 
+
 def test_bad_combinations_are_refused_with_the_parameter_named():
     with pytest.raises(InputError, match="spring_height"):
         system("coupled_pendulums").params({"spring_height": 1.5, "length": 1.0})
@@ -447,6 +490,7 @@ def test_bad_combinations_are_refused_with_the_parameter_named():
 
 # ---- the closed-form motions the view and report draw ------------------------------------
 
+
 def test_linear_ghosts_follow_the_simulation_within_rk4s_phase_drift():
     for name in ("spring_chain", "vibration_absorber"):
         s = system(name)
@@ -463,10 +507,13 @@ def test_linear_ghosts_follow_the_simulation_within_rk4s_phase_drift():
 
 
 def test_time_histories_match_their_closed_forms():
-    rates = {"spinning_hoop": lambda p, r: max(q.predicted for q in r.quantities
-                                               if q.unit in ("rad/s", "1/s")),
-             "coupled_pendulums": lambda p, r: r.quantities[1].predicted,
-             "phase_portrait": lambda p, r: 2 * math.sqrt(p.g / p.length)}
+    rates = {
+        "spinning_hoop": lambda p, r: max(
+            q.predicted for q in r.quantities if q.unit in ("rad/s", "1/s")
+        ),
+        "coupled_pendulums": lambda p, r: r.quantities[1].predicted,
+        "phase_portrait": lambda p, r: 2 * math.sqrt(p.g / p.length),
+    }
     for name, rate in rates.items():
         s = system(name)
         p = s.params()

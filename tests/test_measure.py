@@ -16,8 +16,12 @@ def sampled(omega: float, dt: float, duration: float, phase: float = 0.3):
 def exact_crossings(omega: float, duration: float, phase: float = 0.3) -> np.ndarray:
     """Times where sin(w t + phase) = 1/2: w t + phase = pi/6 or 5 pi/6 (mod 2 pi)."""
     k = np.arange(0, 100)
-    times = np.sort(np.concatenate([(np.pi / 6 + 2 * np.pi * k - phase),
-                                    (5 * np.pi / 6 + 2 * np.pi * k - phase)]) / omega)
+    times = np.sort(
+        np.concatenate(
+            [(np.pi / 6 + 2 * np.pi * k - phase), (5 * np.pi / 6 + 2 * np.pi * k - phase)]
+        )
+        / omega
+    )
     return times[(times > 0) & (times < duration)]
 
 
@@ -58,7 +62,8 @@ def test_crossings_of_a_level():
 def test_period_from_crossings():
     t, x, v = sampled(3.0, 0.02, 40.0)
     assert measure.period(measure.crossings(t, x, v), per_crossing=0.5) == pytest.approx(
-        2 * np.pi / 3.0, rel=1e-9)
+        2 * np.pi / 3.0, rel=1e-9
+    )
     with pytest.raises(ValueError, match="two crossings"):
         measure.period(np.array([1.0]))
 
@@ -76,8 +81,7 @@ def test_frequencies_and_signed_amplitudes_of_two_modes():
     second = 1.4142 * np.cos(w1 * t) - 0.7071 * np.cos(w2 * t)
     omegas, amplitudes = measure.frequencies(t, np.stack([first, second], 1), 2)
     np.testing.assert_allclose(omegas, [w1, w2], rtol=1e-10)
-    np.testing.assert_allclose(amplitudes[:, 1] / amplitudes[:, 0], [1.4142, -1.4142],
-                               rtol=1e-8)
+    np.testing.assert_allclose(amplitudes[:, 1] / amplitudes[:, 0], [1.4142, -1.4142], rtol=1e-8)
 
 
 def test_relative_drift():

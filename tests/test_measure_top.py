@@ -51,14 +51,16 @@ def test_hermite_is_exact_on_cubics_and_fourth_order_on_smooth_signals():
     cubic = 2 * t**3 - t**2 + 0.5 * t - 1
     slope = 6 * t**2 - 2 * t + 0.5
     at = np.array([0.0, 0.013, 0.77, 1.999, 2.0])
-    np.testing.assert_allclose(hermite_at(t, cubic, slope, at),
-                               2 * at**3 - at**2 + 0.5 * at - 1, atol=1e-13)
+    np.testing.assert_allclose(
+        hermite_at(t, cubic, slope, at), 2 * at**3 - at**2 + 0.5 * at - 1, atol=1e-13
+    )
     errors = []
     for n in (21, 41):
         t = np.linspace(0, 2, n)
         at = np.linspace(0.01, 1.99, 97)
-        errors.append(np.max(np.abs(hermite_at(t, np.sin(3 * t), 3 * np.cos(3 * t), at)
-                                    - np.sin(3 * at))))
+        errors.append(
+            np.max(np.abs(hermite_at(t, np.sin(3 * t), 3 * np.cos(3 * t), at) - np.sin(3 * at)))
+        )
     assert 12 < errors[0] / errors[1] < 20  # O(dt^4): 16x per halving
     with pytest.raises(ValueError, match="outside"):
         hermite_at(t, np.sin(t), np.cos(t), [2.5])

@@ -25,16 +25,19 @@ G = 9.81
 
 # ---- analytic tier -------------------------------------------------------------------------
 
+
 def test_ninety_degree_period_uses_the_published_elliptic_integral():
     # K(m = 1/2) = 1.8540746773013719 (Abramowitz & Stegun, table 17.1)
     assert special.ellipk(0.5) == pytest.approx(1.8540746773013719, rel=1e-15)
-    assert theory.period_ratio(math.pi / 2) == pytest.approx(2 / math.pi * 1.8540746773013719,
-                                                             rel=1e-14)
+    assert theory.period_ratio(math.pi / 2) == pytest.approx(
+        2 / math.pi * 1.8540746773013719, rel=1e-14
+    )
 
 
 def test_period_tends_to_the_small_angle_period_and_grows_without_bound():
-    assert theory.period(1.0, G, 1e-8) == pytest.approx(theory.small_angle_period(1.0, G),
-                                                        rel=1e-15)
+    assert theory.period(1.0, G, 1e-8) == pytest.approx(
+        theory.small_angle_period(1.0, G), rel=1e-15
+    )
     assert theory.period_ratio(3.14159) > 5
     with pytest.raises(ValueError):
         theory.period(1.0, G, math.pi)
@@ -44,7 +47,8 @@ def test_period_tends_to_the_small_angle_period_and_grows_without_bound():
 def test_period_matches_its_series(amplitude):
     # the series' first omitted term is of order theta0^8 (coefficient ~ 2e-5)
     assert theory.period_ratio(amplitude) == pytest.approx(
-        theory.period_series(amplitude), abs=3e-5 * amplitude**8 + 1e-15)
+        theory.period_series(amplitude), abs=3e-5 * amplitude**8 + 1e-15
+    )
 
 
 @pytest.mark.parametrize("amplitude", [0.5, 2.0, 3.0])
@@ -56,11 +60,16 @@ def test_period_matches_an_integration_of_the_equation_of_motion(amplitude):
         return y[0]
 
     crossing.terminal = True
-    solution = integrate.solve_ivp(lambda t, y: [y[1], -G * math.sin(y[0])], (0, 100),
-                                   [amplitude, 0.0], method="DOP853", rtol=1e-12, atol=1e-14,
-                                   events=crossing)
-    assert 4 * solution.t_events[0][0] == pytest.approx(theory.period(1.0, G, amplitude),
-                                                        rel=1e-9)
+    solution = integrate.solve_ivp(
+        lambda t, y: [y[1], -G * math.sin(y[0])],
+        (0, 100),
+        [amplitude, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        events=crossing,
+    )
+    assert 4 * solution.t_events[0][0] == pytest.approx(theory.period(1.0, G, amplitude), rel=1e-9)
 
 
 def test_center_of_percussion_of_a_thin_rod_hinged_at_its_end_is_two_thirds_down():
@@ -68,8 +77,9 @@ def test_center_of_percussion_of_a_thin_rod_hinged_at_its_end_is_two_thirds_down
     inertia = theory.rod_inertia_about_point(mass, length, length / 2)
     assert inertia == pytest.approx(mass * length**2 / 3)
     assert theory.center_of_percussion(inertia, mass, length / 2) == pytest.approx(2 * length / 3)
-    assert theory.pivot_impulse_ratio(inertia, mass, length / 2, 2 * length / 3) == \
-        pytest.approx(0.0, abs=1e-15)
+    assert theory.pivot_impulse_ratio(inertia, mass, length / 2, 2 * length / 3) == pytest.approx(
+        0.0, abs=1e-15
+    )
     # struck at the hinge the pivot takes the whole blow back; at the end it pushes
     assert theory.pivot_impulse_ratio(inertia, mass, length / 2, 0.0) == -1.0
     assert theory.pivot_impulse_ratio(inertia, mass, length / 2, length) == pytest.approx(0.5)
@@ -90,19 +100,28 @@ def test_conical_pendulum_integration():
         return y[0] - alpha
 
     upward.direction = 1
-    solution = integrate.solve_ivp(rhs, (0, 12 * 2 * math.pi / omega), [alpha, kick * omega],
-                                   method="DOP853", rtol=1e-12, atol=1e-16, events=upward)
+    solution = integrate.solve_ivp(
+        rhs,
+        (0, 12 * 2 * math.pi / omega),
+        [alpha, kick * omega],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-16,
+        events=upward,
+    )
     times = solution.t_events[0][1:]  # the first event is the start itself
     assert 2 * math.pi / np.mean(np.diff(times)) == pytest.approx(omega, rel=1e-8)
     assert theory.conical_oscillation_frequency(1.0, G, 1e-6) == pytest.approx(
-        2 * math.sqrt(G), rel=1e-10)
+        2 * math.sqrt(G), rel=1e-10
+    )
 
 
 def test_double_pendulum_modes_for_equal_masses_and_lengths():
     # det(K - w^2 M) = 0 for m1 = m2, l1 = l2 = l: w^2 = (g/l)(2 -/+ sqrt 2), shapes +-sqrt 2
     omegas, shapes = theory.double_normal_modes(1.0, 1.0, 1.0, 1.0, G)
-    np.testing.assert_allclose(omegas**2, G * np.array([2 - math.sqrt(2), 2 + math.sqrt(2)]),
-                               rtol=1e-14)
+    np.testing.assert_allclose(
+        omegas**2, G * np.array([2 - math.sqrt(2), 2 + math.sqrt(2)]), rtol=1e-14
+    )
     np.testing.assert_allclose(shapes[1], [math.sqrt(2), -math.sqrt(2)], rtol=1e-14)
 
 
@@ -117,14 +136,16 @@ def test_double_pendulum_modes_solve_the_frequency_equation(m1, m2, l1, l2):
 
 # ---- instantaneous tier ----------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("amplitude,length", [(0.3, 1.0), (2.9, 0.4)])
 def test_initial_angular_acceleration_is_the_pendulum_equation(registry, amplitude, length):
     system = registry.get("simple_pendulum")
     p = system.params({"amplitude": amplitude, "length": length})
     model = build_model(system, p)
     data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, initial_states(system, model, p)[0],
-                       mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_setState(
+        model, data, initial_states(system, model, p)[0], mujoco.mjtState.mjSTATE_FULLPHYSICS
+    )
     mujoco.mj_forward(model, data)
     assert data.qacc[0] == pytest.approx(-G / length * math.sin(amplitude), rel=1e-10)
 
@@ -133,23 +154,30 @@ def test_compiled_bar_inertia_is_the_box_formula(registry):
     system = registry.get("physical_pendulum")
     p = system.params({"bar_length": 0.8, "bar_width": 0.05, "pivot_offset": 0.3, "mass": 2.5})
     model = build_model(system, p)
-    assert model.body("bar").inertia[1] == pytest.approx(2.5 * (0.8**2 + 0.05**2) / 12,
-                                                         rel=1e-12)
+    assert model.body("bar").inertia[1] == pytest.approx(2.5 * (0.8**2 + 0.05**2) / 12, rel=1e-12)
 
 
 # ---- trajectory tier -------------------------------------------------------------------------
 
+
 def assert_within_tolerance(result):
     for q in result.quantities:
-        assert q.passed, (f"{result.system} {result.parameters}: {q.name} simulated "
-                          f"{q.simulated} predicted {q.predicted} error {q.error:.3g} > "
-                          f"{q.tolerance:.3g}")
+        assert q.passed, (
+            f"{result.system} {result.parameters}: {q.name} simulated "
+            f"{q.simulated} predicted {q.predicted} error {q.error:.3g} > "
+            f"{q.tolerance:.3g}"
+        )
 
 
-@pytest.mark.parametrize("values", [
-    {"amplitude": 0.01}, {"amplitude": 1.5, "length": 0.2}, {"amplitude": 3.0},
-    {"amplitude": 3.1, "length": 5.0, "g": 1.62},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {"amplitude": 0.01},
+        {"amplitude": 1.5, "length": 0.2},
+        {"amplitude": 3.0},
+        {"amplitude": 3.1, "length": 5.0, "g": 1.62},
+    ],
+)
 def test_simple_pendulum_at_several_points(registry, values):
     assert_within_tolerance(compare.run(registry.get("simple_pendulum"), values))
 
@@ -162,10 +190,15 @@ def test_the_small_angle_formula_fails_at_large_amplitude(registry):
     assert period / theory.small_angle_period(1.0, G) > 1.74
 
 
-@pytest.mark.parametrize("values", [
-    {}, {"amplitude": 3.0}, {"pivot_offset": 0.05, "bar_length": 2.0},
-    {"bar_width": 0.3, "mass": 10.0},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"amplitude": 3.0},
+        {"pivot_offset": 0.05, "bar_length": 2.0},
+        {"bar_width": 0.3, "mass": 10.0},
+    ],
+)
 def test_physical_pendulum_at_several_points(registry, values):
     assert_within_tolerance(compare.run(registry.get("physical_pendulum"), values))
 
@@ -179,28 +212,43 @@ def test_center_of_percussion_across_strike_points(registry, strike):
     assert np.sign(ratio.simulated) == np.sign(ratio.predicted) or abs(ratio.predicted) < 1e-3
 
 
-@pytest.mark.parametrize("values", [
-    {}, {"cone_angle": 0.05}, {"cone_angle": 1.4, "length": 0.3}, {"kick": 1e-3},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"cone_angle": 0.05},
+        {"cone_angle": 1.4, "length": 0.3},
+        {"kick": 1e-3},
+    ],
+)
 def test_spherical_pendulum_at_several_points(registry, values):
     assert_within_tolerance(compare.run(registry.get("spherical_pendulum"), values))
 
 
-@pytest.mark.parametrize("values", [
-    {}, {"upper_mass": 20.0, "lower_mass": 1.0}, {"upper_mass": 1.0, "lower_mass": 20.0},
-    {"upper_length": 0.5, "lower_length": 2.0, "large_amplitude": 3.0},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"upper_mass": 20.0, "lower_mass": 1.0},
+        {"upper_mass": 1.0, "lower_mass": 20.0},
+        {"upper_length": 0.5, "lower_length": 2.0, "large_amplitude": 3.0},
+    ],
+)
 def test_double_pendulum_at_several_points(registry, values):
     assert_within_tolerance(compare.run(registry.get("double_pendulum"), values))
 
 
 # ---- invariants and orderings ------------------------------------------------------------
 
+
 def test_rk4_keeps_energy_better_than_euler_and_implicit(registry):
     system = registry.get("simple_pendulum")
-    drift = {name: next(q for q in compare.run(system, integrator=name).quantities
-                        if q.name == "energy_drift").simulated
-             for name in ("RK4", "Euler", "implicit")}
+    drift = {
+        name: next(
+            q for q in compare.run(system, integrator=name).quantities if q.name == "energy_drift"
+        ).simulated
+        for name in ("RK4", "Euler", "implicit")
+    }
     assert drift["RK4"] < 1e-3 * drift["Euler"]
     assert drift["RK4"] < 1e-3 * drift["implicit"]
 

@@ -14,20 +14,29 @@ def test_exact_angle_matches_ode_solution(amplitude):
     length, g = 0.8, 9.81
     period = theory.period(length, g, amplitude)
     t = np.linspace(0, 2 * period, 401)
-    sol = solve_ivp(lambda _, y: [y[1], -(g / length) * np.sin(y[0])], (0, t[-1]),
-                    [amplitude, 0.0], t_eval=t, method="DOP853", rtol=1e-12, atol=1e-12)
+    sol = solve_ivp(
+        lambda _, y: [y[1], -(g / length) * np.sin(y[0])],
+        (0, t[-1]),
+        [amplitude, 0.0],
+        t_eval=t,
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+    )
     # DOP853 at rtol 1e-12 over two periods: global error about 1e-10 rad; 1e-8 leaves
     # room for the growth of a phase error near pi, where the motion is stiffest
-    np.testing.assert_allclose(theory.exact_angle(length, g, amplitude, t), sol.y[0],
-                               atol=1e-8)
+    np.testing.assert_allclose(theory.exact_angle(length, g, amplitude, t), sol.y[0], atol=1e-8)
 
 
 def test_exact_angle_is_periodic_with_the_exact_period():
     length, g, amplitude = 1.0, 9.81, 2.0
     period = theory.period(length, g, amplitude)
     t = np.linspace(0, period, 50)
-    np.testing.assert_allclose(theory.exact_angle(length, g, amplitude, t + period),
-                               theory.exact_angle(length, g, amplitude, t), atol=1e-12)
+    np.testing.assert_allclose(
+        theory.exact_angle(length, g, amplitude, t + period),
+        theory.exact_angle(length, g, amplitude, t),
+        atol=1e-12,
+    )
     # a quarter period after release the bob passes the bottom
     assert abs(theory.exact_angle(length, g, amplitude, period / 4)) < 1e-12
 
@@ -37,8 +46,11 @@ def test_exact_angle_tends_to_small_angle_solution():
     # theta0^2/16 shift accumulated over a period, times theta0): at 1e-3 rad, < 1e-8
     length, g, amplitude = 1.0, 9.81, 1e-3
     t = np.linspace(0, theory.small_angle_period(length, g), 100)
-    np.testing.assert_allclose(theory.exact_angle(length, g, amplitude, t),
-                               theory.small_angle_angle(length, g, amplitude, t), atol=1e-8)
+    np.testing.assert_allclose(
+        theory.exact_angle(length, g, amplitude, t),
+        theory.small_angle_angle(length, g, amplitude, t),
+        atol=1e-8,
+    )
 
 
 def test_exact_angle_conserves_energy():

@@ -58,20 +58,30 @@ def test_declarations_are_complete(system):
 
 
 ELEMENT_KINDS = (
-    (mujoco.mjtObj.mjOBJ_BODY, "nbody"), (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
-    (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"), (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
-    (mujoco.mjtObj.mjOBJ_SENSOR, "nsensor"), (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
-    (mujoco.mjtObj.mjOBJ_TENDON, "ntendon"), (mujoco.mjtObj.mjOBJ_EQUALITY, "neq"),
-    (mujoco.mjtObj.mjOBJ_CAMERA, "ncam"), (mujoco.mjtObj.mjOBJ_LIGHT, "nlight"),
-    (mujoco.mjtObj.mjOBJ_MATERIAL, "nmat"), (mujoco.mjtObj.mjOBJ_MESH, "nmesh"),
-    (mujoco.mjtObj.mjOBJ_PAIR, "npair"), (mujoco.mjtObj.mjOBJ_KEY, "nkey"),
+    (mujoco.mjtObj.mjOBJ_BODY, "nbody"),
+    (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
+    (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"),
+    (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
+    (mujoco.mjtObj.mjOBJ_SENSOR, "nsensor"),
+    (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
+    (mujoco.mjtObj.mjOBJ_TENDON, "ntendon"),
+    (mujoco.mjtObj.mjOBJ_EQUALITY, "neq"),
+    (mujoco.mjtObj.mjOBJ_CAMERA, "ncam"),
+    (mujoco.mjtObj.mjOBJ_LIGHT, "nlight"),
+    (mujoco.mjtObj.mjOBJ_MATERIAL, "nmat"),
+    (mujoco.mjtObj.mjOBJ_MESH, "nmesh"),
+    (mujoco.mjtObj.mjOBJ_PAIR, "npair"),
+    (mujoco.mjtObj.mjOBJ_KEY, "nkey"),
 )
 
 
 def test_compiles_and_names_every_element_the_code_uses(system):
     model = build_model(system, system.params())
-    known = {mujoco.mj_id2name(model, kind, i) for kind, count in ELEMENT_KINDS
-             for i in range(getattr(model, count))}
+    known = {
+        mujoco.mj_id2name(model, kind, i)
+        for kind, count in ELEMENT_KINDS
+        for i in range(getattr(model, count))
+    }
     missing = [n for n in system.named_elements if n not in known]
     assert not missing, f"{system.name}: elements not in the model: {missing}"
 
@@ -107,9 +117,14 @@ def test_runs_without_warnings_and_reruns_identically(system):
 
 def test_validates_at_the_defaults(system):
     result = compare.validate(system)
-    failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
-              for q in result.run.quantities if not q.passed]
+    failed = [
+        (q.name, q.simulated, q.predicted, q.error, q.tolerance)
+        for q in result.run.quantities
+        if not q.passed
+    ]
     assert not failed, f"{system.name}: outside tolerance: {failed}"
     study = result.convergence
-    assert study.passed, (f"{system.name}: observed order {study.observed_order:.2f} vs "
-                          f"{study.expected_order} (errors {study.errors})")
+    assert study.passed, (
+        f"{system.name}: observed order {study.observed_order:.2f} vs "
+        f"{study.expected_order} (errors {study.errors})"
+    )

@@ -80,16 +80,24 @@ class Page(HTMLParser):
 
 
 def _files(folder: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
-            if p.is_file()}
+    return {
+        str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()
+    }
 
 
 # ---- structure and numbers ---------------------------------------------------------------
 
+
 def test_results_json_is_the_validate_json_document(report, validations):
     document = json.loads((report / "results.json").read_text())
-    expected = json.loads(json.dumps({"passed": all(v.passed for v in validations),
-                                      "systems": [v.to_json() for v in validations]}))
+    expected = json.loads(
+        json.dumps(
+            {
+                "passed": all(v.passed for v in validations),
+                "systems": [v.to_json() for v in validations],
+            }
+        )
+    )
     assert {k: document[k] for k in expected} == expected
     # only added fields beside it
     assert set(document) - set(expected) == {"report"}
@@ -130,8 +138,7 @@ def test_every_link_resolves_to_a_file_in_the_report(report):
     assert checked > 10
 
 
-def test_system_page_shows_parameters_model_comparison_and_plots(report, validations,
-                                                                registry):
+def test_system_page_shows_parameters_model_comparison_and_plots(report, validations, registry):
     v = validations[0]
     system = registry.get(v.run.system)
     page = Page(report / "systems" / f"{v.run.system}.html")
@@ -158,8 +165,9 @@ def test_system_page_shows_parameters_model_comparison_and_plots(report, validat
 def test_failing_quantities_are_written_and_marked(registry, tmp_path):
     """Euler at the RK4 step misses the RK4-derived tolerances: a real failure."""
     system = registry.get("simple_pendulum")
-    failing = compare.ValidationResult(compare.run(system, integrator="Euler"),
-                                       compare.convergence(system, integrator="Euler"))
+    failing = compare.ValidationResult(
+        compare.run(system, integrator="Euler"), compare.convergence(system, integrator="Euler")
+    )
     assert not failing.passed
     out = write_report([failing], tmp_path / "r", wall_time=0.5)
     document = json.loads((out / "results.json").read_text())
@@ -173,10 +181,12 @@ def test_failing_quantities_are_written_and_marked(registry, tmp_path):
 def test_every_string_is_escaped(validations, tmp_path):
     hostile = '<script>alert("x")</script> & <b>'
     run = validations[1].run
-    quantities = [dataclasses.replace(q, reason=hostile, description=hostile)
-                  for q in run.quantities]
-    changed = compare.ValidationResult(dataclasses.replace(run, quantities=quantities),
-                                       validations[1].convergence)
+    quantities = [
+        dataclasses.replace(q, reason=hostile, description=hostile) for q in run.quantities
+    ]
+    changed = compare.ValidationResult(
+        dataclasses.replace(run, quantities=quantities), validations[1].convergence
+    )
     out = write_report([changed], tmp_path / "r", wall_time=0.0)
     page_path = out / "systems" / f"{SYSTEMS[1]}.html"
     for path in (out / "index.html", page_path):
@@ -220,6 +230,7 @@ def test_the_embedded_view_is_deterministic_too(validations, tmp_path):
 
 
 # ---- atomic replacement ------------------------------------------------------------------
+
 
 def test_an_interrupted_run_leaves_the_previous_report_intact(report, validations, tmp_path):
     target = tmp_path / "report"
@@ -279,6 +290,7 @@ def test_a_folder_that_is_not_a_report_is_refused(validations, tmp_path):
 
 # ---- the 3-D view, present or not ----------------------------------------------------------
 
+
 def _view_available() -> bool:
     try:
         from labs.view import static_html  # noqa: F401
@@ -287,8 +299,9 @@ def _view_available() -> bool:
     return True
 
 
-def test_without_the_viewer_the_page_says_the_view_is_unavailable(validations, tmp_path,
-                                                                 monkeypatch):
+def test_without_the_viewer_the_page_says_the_view_is_unavailable(
+    validations, tmp_path, monkeypatch
+):
     monkeypatch.setitem(sys.modules, "labs.view", None)  # import of labs.view fails
     out = write_report(validations[1:], tmp_path / "r", wall_time=WALL)
     page = Page(out / "systems" / f"{SYSTEMS[1]}.html")
@@ -310,6 +323,7 @@ def test_with_the_viewer_the_page_embeds_the_self_contained_view(report):
 
 
 # ---- conserved quantities, derived from the model ----------------------------------------
+
 
 def test_invariants_of_the_simple_pendulum_agree_with_its_own_energy_measure(validations):
     run = validations[0].run
@@ -376,6 +390,7 @@ def test_damping_and_contacts_are_not_counted_as_conserving():
 
 # ---- the tool ------------------------------------------------------------------------------
 
+
 def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_path):
     out = tmp_path / "report"
     result = dynlab("validate", *SYSTEMS, "--json", "--report", str(out))
@@ -387,8 +402,14 @@ def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_pat
 
 # ---- a real browser ------------------------------------------------------------------------
 
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 
 
 @pytest.fixture(scope="module")
@@ -427,7 +448,8 @@ def test_chromium_draws_the_index_and_a_system_page_offline(browser, report):
     page.wait_for_load_state("load")
     assert page.url.endswith("systems/simple_pendulum.html")
     sizes = page.eval_on_selector_all(
-        "img", "els => els.map(e => [e.getAttribute('src'), e.complete, e.naturalWidth])")
+        "img", "els => els.map(e => [e.getAttribute('src'), e.complete, e.naturalWidth])"
+    )
     assert len(sizes) >= 3
     for src, complete, width in sizes:
         assert complete and width > 0, src
@@ -440,8 +462,9 @@ def test_chromium_renders_the_embedded_3d_view(browser, report):
     page, remote = _open(browser, (report / "systems" / "simple_pendulum.html").as_uri())
     frame_element = page.wait_for_selector("iframe.view")
     frame = frame_element.content_frame()
-    frame.wait_for_function("() => window.viewer && document.querySelector('canvas')",
-                            timeout=30000)
+    frame.wait_for_function(
+        "() => window.viewer && document.querySelector('canvas')", timeout=30000
+    )
     page.wait_for_timeout(1500)
     # a blank canvas is one colour: the rendered scene has many
     from io import BytesIO
@@ -467,6 +490,7 @@ def test_chromium_renders_the_embedded_3d_view(browser, report):
 
 
 # ---- simulated against predicted over time ------------------------------------------------
+
 
 def test_the_closed_form_qpos_becomes_a_time_history(report, validations, registry):
     """simple_pendulum declares analytic_qpos (the exact swing): the page plots the pivot's
@@ -494,8 +518,9 @@ def test_the_closed_form_qpos_becomes_a_time_history(report, validations, regist
 def test_a_system_time_history_hook_is_plotted(registry, tmp_path):
     system = registry.get("free_vibration")
     validation = compare.validate(system)
-    history = system.time_history(validation.run.trajectories,
-                                  system.params(validation.run.parameters))
+    history = system.time_history(
+        validation.run.trajectories, system.params(validation.run.parameters)
+    )
     out = write_report([validation], tmp_path / "r", wall_time=0.1)
     page = Page(out / "systems" / "free_vibration.html")
     figures = [link for link in page.links if "/history_" in link]

@@ -25,20 +25,25 @@ from labs.engine.errors import InputError, SimulationFailed
 SOLIMP = lab.SOLIMP
 
 
-def system(name: str):  # noqa: ANN201
+def system(name: str):
     return registry().get(name)
 
 
 def assert_passes(result: compare.RunResult) -> None:
-    failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
-              for q in result.quantities if not q.passed]
+    failed = [
+        (q.name, q.simulated, q.predicted, q.error, q.tolerance)
+        for q in result.quantities
+        if not q.passed
+    ]
     assert not failed, failed
 
 
 # ---- closed forms against independent checks --------------------------------------------
 
-@pytest.mark.parametrize(("shape", "fraction"), [("sphere", 5 / 7), ("cylinder", 2 / 3),
-                                                 ("hoop", 1 / 2)])
+
+@pytest.mark.parametrize(
+    ("shape", "fraction"), [("sphere", 5 / 7), ("cylinder", 2 / 3), ("hoop", 1 / 2)]
+)
 def test_incline_acceleration_textbook_fractions(shape: str, fraction: float) -> None:
     alpha, g = 0.4, 9.81
     a = theory.incline_acceleration(g, alpha, theory.INERTIA_RATIO[shape])
@@ -47,7 +52,8 @@ def test_incline_acceleration_textbook_fractions(shape: str, fraction: float) ->
     force = theory.incline_friction_force(1.0, g, alpha, theory.INERTIA_RATIO[shape])
     assert force == pytest.approx(g * math.sin(alpha) - a, rel=1e-13)
     assert theory.friction_needed(alpha, theory.INERTIA_RATIO[shape]) == pytest.approx(
-        force / (g * math.cos(alpha)), rel=1e-13)
+        force / (g * math.cos(alpha)), rel=1e-13
+    )
 
 
 def test_struck_ball_closed_forms_against_integrated_sliding() -> None:
@@ -59,14 +65,21 @@ def test_struck_ball_closed_forms_against_integrated_sliding() -> None:
         return y[0] - y[1] * r
 
     stop.terminal = True
-    solution = integrate.solve_ivp(lambda t, y: [-mu * g, mu * g * r / k2], (0, 10),
-                                   [v0, 0.0], events=stop, rtol=1e-12, atol=1e-14)
+    solution = integrate.solve_ivp(
+        lambda t, y: [-mu * g, mu * g * r / k2],
+        (0, 10),
+        [v0, 0.0],
+        events=stop,
+        rtol=1e-12,
+        atol=1e-14,
+    )
     t_star = solution.t_events[0][0]
     assert theory.roll_start_time(v0, mu, g) == pytest.approx(2 * v0 / (7 * mu * g), rel=1e-14)
     assert theory.roll_start_time(v0, mu, g) == pytest.approx(t_star, rel=1e-10)
     assert theory.rolling_speed(v0) == pytest.approx(5 / 7 * v0, rel=1e-14)
-    assert theory.sliding_distance(v0, mu, g) == pytest.approx(12 * v0**2 / (49 * mu * g),
-                                                               rel=1e-13)
+    assert theory.sliding_distance(v0, mu, g) == pytest.approx(
+        12 * v0**2 / (49 * mu * g), rel=1e-13
+    )
     # with a depth that never changes, the soft model is the textbook's on r - x/2
     t_soft, v_soft = theory.soft_roll_start(v0, mu, g, r, 0.4, lambda s, a: 0.0)
     assert t_soft == pytest.approx(t_star, rel=1e-9)
@@ -77,9 +90,11 @@ def test_critical_spin_published_value() -> None:
     """sympy.physics.mechanics' rolling disc: critical speed 1/sqrt(3) at r = g = m = 1."""
     axial, diametral = theory.thin_disk_inertia(1.0, 1.0)
     assert theory.disk_critical_spin(1.0, 1.0, axial, diametral, 1.0) == pytest.approx(
-        1 / math.sqrt(3), rel=1e-14)
-    assert theory.disk_wobble_frequency(1.0, 1.0, axial, diametral, 1.0, 1 / math.sqrt(3)) \
-        == pytest.approx(0.0, abs=1e-7)
+        1 / math.sqrt(3), rel=1e-14
+    )
+    assert theory.disk_wobble_frequency(
+        1.0, 1.0, axial, diametral, 1.0, 1 / math.sqrt(3)
+    ) == pytest.approx(0.0, abs=1e-7)
 
 
 def test_wobble_closed_form_against_rolling_body_equations() -> None:
@@ -87,12 +102,12 @@ def test_wobble_closed_form_against_rolling_body_equations() -> None:
     axial, diametral = theory.thin_disk_inertia(1.0, 0.1)
     for spin in (7.0, 10.0, 30.0):
         closed = theory.disk_wobble_frequency(0.1, 1.0, axial, diametral, 9.81, spin)
-        numeric = theory.rolling_disk_wobble_numeric(1.0, axial, diametral, 9.81, spin, 0.1,
-                                                     1e-6)
+        numeric = theory.rolling_disk_wobble_numeric(1.0, axial, diametral, 9.81, spin, 0.1, 1e-6)
         assert numeric == pytest.approx(closed, rel=1e-7)
     # FIDELITY.md measured 12.72 rad/s at w = 10 for a = 0.1 m; linear theory 12.71
-    assert theory.disk_wobble_frequency(0.1, 1.0, axial, diametral, 9.81, 10.0) \
-        == pytest.approx(12.709, abs=1e-3)
+    assert theory.disk_wobble_frequency(0.1, 1.0, axial, diametral, 9.81, 10.0) == pytest.approx(
+        12.709, abs=1e-3
+    )
 
 
 def test_steady_circle_satisfies_rolling_body_equations() -> None:
@@ -102,14 +117,20 @@ def test_steady_circle_satisfies_rolling_body_equations() -> None:
     axial, diametral = theory.thin_disk_inertia(m, a)
     for tilt, speed in ((0.3, 1.0), (0.7, 2.0)):
         rho, sigma = theory.ellipsoid_rim_contact(a, b, tilt)
-        radius, omega, spin3 = theory.disk_steady_circle_offset(m, axial, diametral, g, tilt,
-                                                                speed, rho, sigma)
+        radius, omega, spin3 = theory.disk_steady_circle_offset(
+            m, axial, diametral, g, tilt, speed, rho, sigma
+        )
         _, rotation = lab._disk_pose(a, tilt, 0.0)
         axis = rotation[:, 2]
         w = omega * np.array([0, 0, 1.0]) + (spin3 - omega * math.sin(tilt)) * axis
-        rate = theory.rolling_ellipsoid_rhs(np.concatenate([rotation.ravel(), w]), m,
-                                            np.array([diametral, diametral, axial]),
-                                            np.array([a, a, b]), 0.0, g)[9:]
+        rate = theory.rolling_ellipsoid_rhs(
+            np.concatenate([rotation.ravel(), w]),
+            m,
+            np.array([diametral, diametral, axial]),
+            np.array([a, a, b]),
+            0.0,
+            g,
+        )[9:]
         np.testing.assert_allclose(rate, np.cross([0, 0, omega], w), atol=1e-10)
         # rolling: the centre moves at V = Omega R
         assert omega * radius == pytest.approx(speed, rel=1e-13)
@@ -120,14 +141,16 @@ def test_steady_circle_thin_disk_limits() -> None:
     axial, diametral = theory.thin_disk_inertia(1.0, a)
     radius, omega = theory.disk_steady_circle(a, 1.0, axial, diametral, g, tilt, speed)
     assert omega**2 == pytest.approx(
-        g * math.tan(tilt) / (1.5 * radius + 0.25 * a * math.sin(tilt)), rel=1e-12)
+        g * math.tan(tilt) / (1.5 * radius + 0.25 * a * math.sin(tilt)), rel=1e-12
+    )
     # a sharp rim is the rho = a, sigma = 0 case of the general contact point
     general = theory.disk_steady_circle_offset(1.0, axial, diametral, g, tilt, speed, a, 0.0)
     assert general[0] == pytest.approx(radius, rel=1e-12)
     assert general[2] == pytest.approx(-speed / a, rel=1e-12)
     # a large circle: V^2 -> (2/3) g R tan(theta)
-    radius, _ = theory.disk_steady_circle(1e-4, 1.0, *theory.thin_disk_inertia(1.0, 1e-4),
-                                          g, tilt, speed)
+    radius, _ = theory.disk_steady_circle(
+        1e-4, 1.0, *theory.thin_disk_inertia(1.0, 1e-4), g, tilt, speed
+    )
     assert speed**2 == pytest.approx(2 / 3 * g * radius * math.tan(tilt), rel=1e-3)
 
 
@@ -141,25 +164,33 @@ def test_impedance_and_penetration_closed_forms() -> None:
     assert x == pytest.approx(0.05 * 0.95**2 * 1e-4 * 9.81 / 0.95**2, rel=1e-12)
     # the sliding depth without friction is the resting depth, and the push lowers it
     rest = theory.contact_penetration(9.81, 0.01, 1.0, *SOLIMP)
-    assert theory.sliding_penetration(0.5, 0.0, 0.0, 9.81, 0.01, 1.0, *SOLIMP) \
-        == pytest.approx(rest, rel=1e-12)
-    depths = [theory.sliding_penetration(v, -1.0, 0.01, 9.81, 0.01, 1.0, *SOLIMP, impratio=10)
-              for v in (0.0, 0.1, 0.3)]
+    assert theory.sliding_penetration(0.5, 0.0, 0.0, 9.81, 0.01, 1.0, *SOLIMP) == pytest.approx(
+        rest, rel=1e-12
+    )
+    depths = [
+        theory.sliding_penetration(v, -1.0, 0.01, 9.81, 0.01, 1.0, *SOLIMP, impratio=10)
+        for v in (0.0, 0.1, 0.3)
+    ]
     assert depths[0] > depths[1] > depths[2] > 0
-    assert theory.sliding_penetration(2.0, -1.0, 0.2, 9.81, 0.01, 1.0, *SOLIMP,
-                                      impratio=10) < 0  # lifted off: the ball hops
+    assert (
+        theory.sliding_penetration(2.0, -1.0, 0.2, 9.81, 0.01, 1.0, *SOLIMP, impratio=10) < 0
+    )  # lifted off: the ball hops
 
 
 # ---- simulation against the contact-aware prediction -------------------------------------
 
+
 def test_incline_steep_and_near_the_friction_limit() -> None:
     """alpha = 0.6 with mu 5% above what the hoop needs (0.342): still rolling."""
-    result = compare.run(system("rolling_incline"),
-                         {"alpha": 0.6, "mu": 0.36, "radius": 0.1, "contact_timeconst": 0.005})
+    result = compare.run(
+        system("rolling_incline"),
+        {"alpha": 0.6, "mu": 0.36, "radius": 0.1, "contact_timeconst": 0.005},
+    )
     assert_passes(result)
     accel = {q.name: q.simulated for q in result.quantities}
-    assert accel["sphere_acceleration"] > accel["cylinder_acceleration"] \
-        > accel["hoop_acceleration"]
+    assert (
+        accel["sphere_acceleration"] > accel["cylinder_acceleration"] > accel["hoop_acceleration"]
+    )
 
 
 def test_incline_refuses_sliding() -> None:
@@ -177,9 +208,12 @@ def test_incline_refuses_unresolved_contact_step() -> None:
 
 
 def test_struck_ball_other_point() -> None:
-    assert_passes(compare.run(system("struck_ball"),
-                              {"v0": 0.3, "mu": 0.005, "radius": 0.05,
-                               "contact_timeconst": 0.02}))
+    assert_passes(
+        compare.run(
+            system("struck_ball"),
+            {"v0": 0.3, "mu": 0.005, "radius": 0.05, "contact_timeconst": 0.02},
+        )
+    )
 
 
 def test_struck_ball_hops_where_refused() -> None:
@@ -204,8 +238,9 @@ def test_struck_ball_refuses_a_short_slide() -> None:
 
 
 def test_disk_circle_other_point() -> None:
-    assert_passes(compare.run(system("rolling_disk_circle"),
-                              {"tilt": 0.5, "speed": 1.5, "turns": 0.5}))
+    assert_passes(
+        compare.run(system("rolling_disk_circle"), {"tilt": 0.5, "speed": 1.5, "turns": 0.5})
+    )
 
 
 def test_disk_circle_sinks_deeper_than_at_rest() -> None:
@@ -228,8 +263,9 @@ def test_disk_circle_refuses_a_pivot() -> None:
 
 def test_disk_stability_smaller_disk() -> None:
     """a = 0.05 m: critical spin sqrt(g/(3a)) = 8.09 rad/s, wobble measured at 15 rad/s."""
-    result = compare.run(system("rolling_disk_stability"),
-                         {"radius": 0.05, "spin": 15.0, "contact_timeconst": 0.005})
+    result = compare.run(
+        system("rolling_disk_stability"), {"radius": 0.05, "spin": 15.0, "contact_timeconst": 0.005}
+    )
     assert_passes(result)
 
 
@@ -238,7 +274,7 @@ def test_disk_stability_refuses_spin_below_critical() -> None:
         system("rolling_disk_stability").params({"spin": 5.0})
 
 
-def test_stability_diagram(tmp_path) -> None:  # noqa: ANN001
+def test_stability_diagram(tmp_path) -> None:
     s = system("rolling_disk_stability")
     summary = s.diagram(str(tmp_path / "stability.svg"))
     assert (tmp_path / "stability.svg").read_text().lstrip().startswith(("<?xml", "<svg"))

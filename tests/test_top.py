@@ -29,12 +29,14 @@ def euler_angle_rhs(i1, i3, m, g, l, spin):
             phd = (p_phi - i3 * spin * c) / (i1 * s * s)
             thdd = phd**2 * s * c - (i3 * spin / i1) * phd * s + m * g * l / i1 * s
             return [thd, thdd, phd, spin - phd * c]
+
         return rhs
 
     return make
 
 
 # ---- analytic: steady precession -------------------------------------------------------
+
 
 def test_steady_precession_reproduces_the_fidelity_figure_and_solves_the_quadratic():
     tilt = math.radians(30)
@@ -70,20 +72,31 @@ def test_no_steady_precession_below_the_minimum_spin():
 
 # ---- analytic: nutation -------------------------------------------------------------------
 
-@pytest.mark.parametrize("spin, tilt, tilt_rate, precession_rate", [
-    (100.0, math.radians(30), 0.0, 0.0),  # released from rest: the fast top
-    (40.0, 0.8, 0.0, 0.0),  # slower: wide nutation
-    (60.0, 1.0, 1.5, 0.0),  # with a tilt rate (no root known in advance)
-    (60.0, 1.0, -0.5, 4.0),  # with a precession rate
-    (30.0, 2.0, 0.0, -3.0),  # below the horizontal
-])
+
+@pytest.mark.parametrize(
+    "spin, tilt, tilt_rate, precession_rate",
+    [
+        (100.0, math.radians(30), 0.0, 0.0),  # released from rest: the fast top
+        (40.0, 0.8, 0.0, 0.0),  # slower: wide nutation
+        (60.0, 1.0, 1.5, 0.0),  # with a tilt rate (no root known in advance)
+        (60.0, 1.0, -0.5, 4.0),  # with a precession rate
+        (30.0, 2.0, 0.0, -3.0),  # below the horizontal
+    ],
+)
 def test_nutation_against_solve_ivp(spin, tilt, tilt_rate, precession_rate):
     n = theory.nutation(I1, I3, M, G, L, spin, tilt, tilt_rate, precession_rate)
     p_phi = I1 * precession_rate * math.sin(tilt) ** 2 + I3 * spin * math.cos(tilt)
     rhs = euler_angle_rhs(I1, I3, M, G, L, spin)(p_phi)
     span = 8 * n.period
-    sol = solve_ivp(rhs, (0, span), [tilt, tilt_rate, 0.0, 0.0], method="DOP853",
-                    rtol=1e-12, atol=1e-12, dense_output=True)
+    sol = solve_ivp(
+        rhs,
+        (0, span),
+        [tilt, tilt_rate, 0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+        dense_output=True,
+    )
     t = np.linspace(0, span, 80001)
     theta = sol.sol(t)[0]
     # dense sampling: 10^4 samples a period, the sample extremum within
@@ -96,11 +109,9 @@ def test_nutation_against_solve_ivp(spin, tilt, tilt_rate, precession_rate):
     ups = t[1:][(theta[:-1] < mid) & (theta[1:] >= mid)]
     assert np.mean(np.diff(ups)) == pytest.approx(n.period, rel=1e-4)
     assert theory.nutation_period_quadrature(n) == pytest.approx(n.period, rel=1e-12)
-    assert theory.mean_precession_quadrature(n) == pytest.approx(n.mean_precession_rate,
-                                                               rel=1e-10)
+    assert theory.mean_precession_quadrature(n) == pytest.approx(n.mean_precession_rate, rel=1e-10)
     phi = sol.sol([ups[0], ups[-1]])[2]
-    assert (phi[1] - phi[0]) / (ups[-1] - ups[0]) == pytest.approx(
-        n.mean_precession_rate, rel=1e-6)
+    assert (phi[1] - phi[0]) / (ups[-1] - ups[0]) == pytest.approx(n.mean_precession_rate, rel=1e-6)
 
 
 def test_nutation_fast_top_limit():
@@ -112,10 +123,15 @@ def test_nutation_fast_top_limit():
     for spin in (100.0, 1000.0):
         n = theory.nutation(I1, I3, M, G, L, spin, tilt)
         fast = theory.fast_top_nutation(I1, I3, M, G, L, spin, tilt)
-        errors.append(np.array([
-            (math.cos(tilt) - math.cos(n.theta_max)) / fast["u_drop"] - 1,
-            2 * math.pi / n.period / fast["frequency"] - 1,
-            n.mean_precession_rate / fast["mean_precession_rate"] - 1]))
+        errors.append(
+            np.array(
+                [
+                    (math.cos(tilt) - math.cos(n.theta_max)) / fast["u_drop"] - 1,
+                    2 * math.pi / n.period / fast["frequency"] - 1,
+                    n.mean_precession_rate / fast["mean_precession_rate"] - 1,
+                ]
+            )
+        )
     assert np.all(np.abs(errors[0]) < 0.25)
     # at 100 rad/s the u drop's error (17 %) carries its own next term, (2 beta cos/a^2)^2
     # relative to 2 beta cos/a^2 = 15 %: the ratio is 100 to within that, 20 %
@@ -136,8 +152,9 @@ def test_sleeping_closed_forms():
     for ratio in (0.9, 0.99, 1.01, 1.3):
         spin = ratio * threshold
         closed = theory.sleeping_top_max_tilt(I1, I3, M, G, L, spin, 0.01)
-        assert closed == pytest.approx(theory.nutation(I1, I3, M, G, L, spin, 0.01).theta_max,
-                                       rel=1e-6)
+        assert closed == pytest.approx(
+            theory.nutation(I1, I3, M, G, L, spin, 0.01).theta_max, rel=1e-6
+        )
     # above: the linear amplification x_max/x0 -> r^2/(r^2 - 1)
     r = 1.2
     tilt = 1e-4
@@ -148,7 +165,8 @@ def test_sleeping_closed_forms():
         spin = ratio * threshold
         largest = theory.sleeping_top_max_tilt(I1, I3, M, G, L, spin, tilt)
         assert theory.sleeping_threshold_from_tilt(spin, tilt, largest) == pytest.approx(
-            threshold, rel=1e-9)
+            threshold, rel=1e-9
+        )
     with pytest.raises(ValueError, match="exceed"):
         theory.sleeping_threshold_from_tilt(50.0, 0.01, 0.01)
     low, high = theory.sleeping_frequencies(I1, I3, M, G, L, 1.1 * threshold)
@@ -162,9 +180,13 @@ def test_sleeping_closed_forms():
 
 # ---- simulation ---------------------------------------------------------------------------
 
+
 def _assert_within(result):
-    failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
-              for q in result.quantities if not q.passed]
+    failed = [
+        (q.name, q.simulated, q.predicted, q.error, q.tolerance)
+        for q in result.quantities
+        if not q.passed
+    ]
     assert not failed, failed
 
 
@@ -172,14 +194,17 @@ def _value(result, name):
     return next(q.simulated for q in result.quantities if q.name == name)
 
 
-@pytest.mark.parametrize("values", [
-    {},
-    {"root": 1.0},  # the fast root, 44 rad/s
-    {"tilt": 1.3, "spin": 60.0},
-    {"tilt": 2.2, "spin": 50.0},  # below the horizontal
-    {"tilt": 0.3, "spin": 44.0},  # just above the least spin for steady precession (43.29)
-    {"inertia_transverse_cm": 0.01, "inertia_axial": 0.002, "spin": 300.0, "tilt": 1.0},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"root": 1.0},  # the fast root, 44 rad/s
+        {"tilt": 1.3, "spin": 60.0},
+        {"tilt": 2.2, "spin": 50.0},  # below the horizontal
+        {"tilt": 0.3, "spin": 44.0},  # just above the least spin for steady precession (43.29)
+        {"inertia_transverse_cm": 0.01, "inertia_axial": 0.002, "spin": 300.0, "tilt": 1.0},
+    ],
+)
 def test_steady_precession_measured(registry, values):
     _assert_within(compare.run(registry.get("heavy_top_steady"), values))
 
@@ -205,18 +230,21 @@ def test_implicit_loses_the_precession_rate_where_rk4_keeps_it(registry):
     assert err["RK4"] < 1e-4 and err["implicit"] > 0.01
 
 
-@pytest.mark.parametrize("values", [
-    {},
-    {"spin": 50.0, "tilt": 0.8},  # slower: wide nutation, the approximation 20 % off
-    {"spin": 60.0, "tilt": 1.0, "tilt_rate": 1.5},
-    {"spin": 60.0, "tilt": 1.0, "tilt_rate": -0.5, "precession_rate": 4.0},
-    {"spin": 300.0, "nutations": 30.0},
-    # hard: a slender top below its sleeping spin released near the vertical falls to
-    # 125 deg and lingers near the unstable upright each cycle; its period is 25x more
-    # sensitive to RK4's error than the plain estimate (the tolerance carries the slope
-    # d ln T/d theta0 of the closed form)
-    {"inertia_axial": 0.00114, "g": 12.3, "tilt": 0.11},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"spin": 50.0, "tilt": 0.8},  # slower: wide nutation, the approximation 20 % off
+        {"spin": 60.0, "tilt": 1.0, "tilt_rate": 1.5},
+        {"spin": 60.0, "tilt": 1.0, "tilt_rate": -0.5, "precession_rate": 4.0},
+        {"spin": 300.0, "nutations": 30.0},
+        # hard: a slender top below its sleeping spin released near the vertical falls to
+        # 125 deg and lingers near the unstable upright each cycle; its period is 25x more
+        # sensitive to RK4's error than the plain estimate (the tolerance carries the slope
+        # d ln T/d theta0 of the closed form)
+        {"inertia_axial": 0.00114, "g": 12.3, "tilt": 0.11},
+    ],
+)
 def test_nutation_measured(registry, values):
     _assert_within(compare.run(registry.get("heavy_top_nutation"), values))
 
@@ -232,8 +260,7 @@ def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):
 
 def test_nutation_refuses_a_top_passing_the_vertical(registry):
     with pytest.raises(InputError, match="vertical"):
-        registry.get("heavy_top_nutation").params({"tilt": 0.1, "spin": 20.0,
-                                                    "tilt_rate": -5.0})
+        registry.get("heavy_top_nutation").params({"tilt": 0.1, "spin": 20.0, "tilt_rate": -5.0})
 
 
 def test_sleeping_top_threshold_and_the_spin_just_above(registry):
@@ -260,11 +287,20 @@ def test_sleeping_top_threshold_and_the_spin_just_above(registry):
             assert tilt.max() > criterion and exact > 2 * criterion
 
 
-@pytest.mark.parametrize("values", [
-    {"above_ratio": 1.005, "below_ratio": 0.99},  # hard: just above (and below) threshold
-    {"mass": 2.0, "arm": 0.05, "inertia_transverse_cm": 0.004, "tilt": 0.01,
-     "sweep_points": 10.0, "sweep_span": 0.05},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {"above_ratio": 1.005, "below_ratio": 0.99},  # hard: just above (and below) threshold
+        {
+            "mass": 2.0,
+            "arm": 0.05,
+            "inertia_transverse_cm": 0.004,
+            "tilt": 0.01,
+            "sweep_points": 10.0,
+            "sweep_span": 0.05,
+        },
+    ],
+)
 def test_sleeping_top_hard_points(registry, values):
     _assert_within(compare.run(registry.get("sleeping_top"), values))
 
@@ -274,12 +310,15 @@ def test_sleeping_top_refuses_a_fractional_sweep(registry):
         registry.get("sleeping_top").params({"sweep_points": 10.5})
 
 
-@pytest.mark.parametrize("values", [
-    {},
-    {"elevation": 0.0},  # horizontal everywhere: the approximation exact
-    {"elevation": -0.5, "low_spin": 20.0},  # below the horizontal: roots for any spin
-    {"elevation": 0.8, "spin": 400.0, "low_spin": 150.0},  # low spin 8 % above the least
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"elevation": 0.0},  # horizontal everywhere: the approximation exact
+        {"elevation": -0.5, "low_spin": 20.0},  # below the horizontal: roots for any spin
+        {"elevation": 0.8, "spin": 400.0, "low_spin": 150.0},  # low spin 8 % above the least
+    ],
+)
 def test_gyroscope_measured(registry, values):
     _assert_within(compare.run(registry.get("gyroscope"), values))
 
@@ -288,8 +327,9 @@ def test_gyroscope_approximation_fails_at_low_spin_and_is_refused_below_it(regis
     system = registry.get("gyroscope")
     result = compare.run(system)
     # the approximation: 5 % off at 200 rad/s, 37 % at 100 rad/s (elevation 0.3 rad)
-    assert _value(result, "approximation_error") < 0.1 < _value(result,
-                                                                "approximation_error_low_spin")
+    assert (
+        _value(result, "approximation_error") < 0.1 < _value(result, "approximation_error_low_spin")
+    )
     with pytest.raises(InputError, match=r"low_spin = 50 .*too low.*low_spin >= 8"):
         system.params({"low_spin": 50.0})
     with pytest.raises(InputError, match="wheel_thickness"):
@@ -330,8 +370,9 @@ def test_simulated_attitude_follows_the_exact_steady_precession(registry, name, 
     assert np.all(distance <= tolerance + 1e-12)
 
 
-@pytest.mark.parametrize("name", ["heavy_top_steady", "heavy_top_nutation", "sleeping_top",
-                                  "gyroscope"])
+@pytest.mark.parametrize(
+    "name", ["heavy_top_steady", "heavy_top_nutation", "sleeping_top", "gyroscope"]
+)
 def test_every_top_records_its_view_with_its_overlays(registry, name):
     # the 3-D view's recording (no browser): every overlay resolves for this system's
     # parameters (e.g. the sleeping top has no `spin` of its own)
@@ -354,8 +395,15 @@ def test_exact_tilt_against_solve_ivp_and_the_simulation(registry):
         p_phi = I1 * p.precession_rate * math.sin(p.tilt) ** 2 + I3 * p.spin * math.cos(p.tilt)
         rhs = euler_angle_rhs(I1, I3, M, G, L, p.spin)(p_phi)
         t = np.linspace(0, 3 * n.period, 601)
-        sol = solve_ivp(rhs, (0, t[-1]), [p.tilt, p.tilt_rate, 0, 0], t_eval=t,
-                        method="DOP853", rtol=1e-12, atol=1e-12)
+        sol = solve_ivp(
+            rhs,
+            (0, t[-1]),
+            [p.tilt, p.tilt_rate, 0, 0],
+            t_eval=t,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-12,
+        )
         np.testing.assert_allclose(system.exact_tilt(p, t), sol.y[0], atol=1e-8)
         result = compare.run(system, values)
         history = system.time_history(result.trajectories, p)["tilt theta"]
@@ -365,8 +413,9 @@ def test_exact_tilt_against_solve_ivp_and_the_simulation(registry):
         assert np.all(np.abs(history["simulated"] - history["predicted"]) <= bound)
 
 
-@pytest.mark.parametrize("name, joint, body", [("heavy_top_steady", "tip", "top"),
-                                               ("gyroscope", "pivot", "gyro")])
+@pytest.mark.parametrize(
+    "name, joint, body", [("heavy_top_steady", "tip", "top"), ("gyroscope", "pivot", "gyro")]
+)
 def test_angular_acceleration_at_an_instant_is_eulers(registry, name, joint, body):
     # instantaneous tier: for any state, MuJoCo's qacc (the body-frame angular acceleration
     # of the ball joint) solves I_O w' = -w x I_O w + r_c x m g_body, I_O about the fixed
@@ -393,5 +442,6 @@ def test_angular_acceleration_at_an_instant_is_eulers(registry, name, joint, bod
         gravity = rotation.T @ model.opt.gravity
         torque = np.cross([0.0, 0.0, arm], mass * gravity)
         expected = (-np.cross(w, inertia * w) + torque) / inertia
-        np.testing.assert_allclose(data.joint(joint).qacc, expected, rtol=1e-10,
-                                   atol=1e-10 * np.abs(expected).max())
+        np.testing.assert_allclose(
+            data.joint(joint).qacc, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max()
+        )

@@ -18,8 +18,11 @@ def euler_rhs(inertia):
     i1, i2, i3 = inertia
 
     def rhs(_, w):
-        return [(i2 - i3) * w[1] * w[2] / i1, (i3 - i1) * w[2] * w[0] / i2,
-                (i1 - i2) * w[0] * w[1] / i3]
+        return [
+            (i2 - i3) * w[1] * w[2] / i1,
+            (i3 - i1) * w[2] * w[0] / i2,
+            (i1 - i2) * w[0] * w[1] / i3,
+        ]
 
     return rhs
 
@@ -38,17 +41,27 @@ def rigid_body_rhs(inertia):
 
 # ---- analytic -----------------------------------------------------------------------------
 
-@pytest.mark.parametrize("omega0", [
-    [0.0, 10.0, 0.1], [0.1, 10.0, 0.0], [0.3, -10.0, -0.2], [5.0, 1.0, -0.5],
-    [0.5, 1.0, -5.0], [2.0, -3.0, -1.0], [-3.0, 0.0, 0.01]])
+
+@pytest.mark.parametrize(
+    "omega0",
+    [
+        [0.0, 10.0, 0.1],
+        [0.1, 10.0, 0.0],
+        [0.3, -10.0, -0.2],
+        [5.0, 1.0, -0.5],
+        [0.5, 1.0, -5.0],
+        [2.0, -3.0, -1.0],
+        [-3.0, 0.0, 0.01],
+    ],
+)
 def test_exact_solution_matches_solve_ivp(omega0):
     period = theory.flip_period(INERTIA, omega0)
     t = np.linspace(0, 2 * period, 400)
-    sol = solve_ivp(euler_rhs(INERTIA), (0, t[-1]), omega0, t_eval=t, method="DOP853",
-                    rtol=1e-12, atol=1e-12)
+    sol = solve_ivp(
+        euler_rhs(INERTIA), (0, t[-1]), omega0, t_eval=t, method="DOP853", rtol=1e-12, atol=1e-12
+    )
     # DOP853 at 1e-12 over two periods: about 1e-10 rad/s on w of order 10
-    np.testing.assert_allclose(theory.angular_velocity(INERTIA, omega0, t), sol.y.T,
-                               atol=1e-8)
+    np.testing.assert_allclose(theory.angular_velocity(INERTIA, omega0, t), sol.y.T, atol=1e-8)
 
 
 def test_exact_solution_keeps_both_integrals_and_is_periodic():
@@ -58,8 +71,7 @@ def test_exact_solution_keeps_both_integrals_and_is_periodic():
     w = theory.angular_velocity(INERTIA, omega0, t)
     energy, momentum = theory.energy(INERTIA, w), theory.momentum_squared(INERTIA, w)
     assert np.ptp(energy) / energy[0] < 1e-13 and np.ptp(momentum) / momentum[0] < 1e-13
-    np.testing.assert_allclose(theory.angular_velocity(INERTIA, omega0, t + period), w,
-                               atol=1e-9)
+    np.testing.assert_allclose(theory.angular_velocity(INERTIA, omega0, t + period), w, atol=1e-9)
 
 
 def test_flip_period_grows_as_log_of_one_over_the_perturbation():
@@ -68,8 +80,9 @@ def test_flip_period_grows_as_log_of_one_over_the_perturbation():
     s = 10.0
     growth = -theory.linearized_frequency(INERTIA, 2, s)
     assert growth == pytest.approx(s * math.sqrt((3 - 2) * (2 - 1) / (1 * 3)), rel=1e-14)
-    gap = (theory.flip_period(INERTIA, [0, s, 1e-6 * s])
-           - theory.flip_period(INERTIA, [0, s, 1e-5 * s]))
+    gap = theory.flip_period(INERTIA, [0, s, 1e-6 * s]) - theory.flip_period(
+        INERTIA, [0, s, 1e-5 * s]
+    )
     assert gap == pytest.approx(4 * math.log(10) / growth, rel=1e-8)
 
 
@@ -90,14 +103,21 @@ def test_symmetric_cones_against_a_rigid_body_integration():
     i1, i3, w3, wp = 1.0, 1.6, 10.0, 3.0
     inertia = np.array([i1, i1, i3])
     t = np.linspace(0, 2.0, 2001)
-    sol = solve_ivp(rigid_body_rhs(inertia), (0, t[-1]),
-                    np.concatenate([[wp, 0, w3], np.eye(3).ravel()]), t_eval=t,
-                    method="DOP853", rtol=1e-12, atol=1e-12)
+    sol = solve_ivp(
+        rigid_body_rhs(inertia),
+        (0, t[-1]),
+        np.concatenate([[wp, 0, w3], np.eye(3).ravel()]),
+        t_eval=t,
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+    )
     w = sol.y[:3].T
     rot = sol.y[3:].T.reshape(-1, 3, 3)
     body_angle = np.unwrap(np.arctan2(w[:, 1], w[:, 0]))
     assert np.polyfit(t, body_angle, 1)[0] == pytest.approx(
-        theory.body_cone_rate(i1, i3, w3), rel=1e-9)
+        theory.body_cone_rate(i1, i3, w3), rel=1e-9
+    )
     h = rot[0] @ (inertia * w[0])
     unit = h / np.linalg.norm(h)
     ref = np.cross(unit, [0.0, 1.0, 0.0])
@@ -106,7 +126,8 @@ def test_symmetric_cones_against_a_rigid_body_integration():
     axis = rot[:, :, 2]
     space_angle = np.unwrap(np.arctan2(axis @ other, axis @ ref))
     assert np.polyfit(t, space_angle, 1)[0] == pytest.approx(
-        theory.space_cone_rate(i1, i3, w3, wp), rel=1e-9)
+        theory.space_cone_rate(i1, i3, w3, wp), rel=1e-9
+    )
     w_space = np.einsum("nij,nj->ni", rot, w)
     angle = np.arccos(w_space @ unit / np.linalg.norm(w_space, axis=1))
     np.testing.assert_allclose(angle, theory.space_cone_angle(i1, i3, w3, wp), atol=1e-9)
@@ -124,25 +145,33 @@ def test_linearized_frequency_signs():
 
 # ---- simulation -------------------------------------------------------------------------
 
+
 def _assert_within(result):
-    failed = [(q.name, q.simulated, q.predicted, q.error, q.tolerance)
-              for q in result.quantities if not q.passed]
+    failed = [
+        (q.name, q.simulated, q.predicted, q.error, q.tolerance)
+        for q in result.quantities
+        if not q.passed
+    ]
     assert not failed, failed
 
 
-@pytest.mark.parametrize("values", [
-    {},  # oblate (flat) body, the default
-    {"inertia_axial": 0.5e-3},  # prolate (long): the body cone turns backwards
-    {"inertia_axial": 1.9e-3, "spin": 40.0, "transverse_rate": 1.0},
-    {"inertia_axial": 1.06e-3, "periods": 2.0},  # near-spherical, just allowed: slow cone
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},  # oblate (flat) body, the default
+        {"inertia_axial": 0.5e-3},  # prolate (long): the body cone turns backwards
+        {"inertia_axial": 1.9e-3, "spin": 40.0, "transverse_rate": 1.0},
+        {"inertia_axial": 1.06e-3, "periods": 2.0},  # near-spherical, just allowed: slow cone
+    ],
+)
 def test_symmetric_body_cones_measured(registry, values):
     system = registry.get("torque_free_symmetric")
     result = compare.run(system, values)
     _assert_within(result)
     rate = next(q for q in result.quantities if q.name == "body_cone_rate")
     assert math.copysign(1, rate.simulated) == math.copysign(
-        1, system.params(values).inertia_axial - 1e-3)
+        1, system.params(values).inertia_axial - 1e-3
+    )
 
 
 def test_symmetric_body_refuses_impossible_and_near_spherical_bodies(registry):
@@ -164,13 +193,16 @@ def test_flip_period_at_several_perturbations_in_one_batch(registry):
     assert periods[0] > periods[1] > periods[2]  # smaller disturbance, later flip
 
 
-@pytest.mark.parametrize("values", [
-    # near-symmetric: I2 close to I1 (axis 1 only marginally stable, large wobble) and
-    # I2 close to I3 (axis 3 marginal); the flip is slow in both
-    {"inertia_1": 1.0e-3, "inertia_2": 1.02e-3, "inertia_3": 1.8e-3, "flips": 1.0},
-    {"inertia_1": 1.0e-3, "inertia_2": 1.78e-3, "inertia_3": 1.8e-3, "flips": 1.0},
-    {"spin": 60.0, "perturbation": 0.05},
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        # near-symmetric: I2 close to I1 (axis 1 only marginally stable, large wobble) and
+        # I2 close to I3 (axis 3 marginal); the flip is slow in both
+        {"inertia_1": 1.0e-3, "inertia_2": 1.02e-3, "inertia_3": 1.8e-3, "flips": 1.0},
+        {"inertia_1": 1.0e-3, "inertia_2": 1.78e-3, "inertia_3": 1.8e-3, "flips": 1.0},
+        {"spin": 60.0, "perturbation": 0.05},
+    ],
+)
 def test_asymmetric_body_near_symmetric_and_fast(registry, values):
     _assert_within(compare.run(registry.get("torque_free_asymmetric"), values))
 
@@ -204,8 +236,14 @@ def test_simulated_w_follows_the_exact_solution(registry):
     exact = theory.angular_velocity(inertia, [0, p.spin, 0.05 * p.spin], flip.time)
     # a phase error of the flip-period tolerance accumulated over the run, times the
     # largest rate of change |w'| <= s * lambda: 2 periods * 5e-7 * 2 pi * s ~ 1e-4 rad/s
-    tolerance = 2 * system.quantity("flip_period").tolerance_at(p, result.timestep) \
-        * p.flips * 2 * math.pi * p.spin
+    tolerance = (
+        2
+        * system.quantity("flip_period").tolerance_at(p, result.timestep)
+        * p.flips
+        * 2
+        * math.pi
+        * p.spin
+    )
     assert np.max(np.abs(flip.sensor("omega_body") - exact)) < tolerance
 
 
@@ -213,8 +251,10 @@ def test_rk4_keeps_energy_where_euler_does_not(registry):
     system = registry.get("torque_free_asymmetric")
     rk4 = compare.run(system, timestep=1e-3)
     euler = compare.run(system, timestep=1e-3, integrator="Euler")
-    drift = {r.integrator: next(q.simulated for q in r.quantities if q.name == "energy_drift")
-             for r in (rk4, euler)}
+    drift = {
+        r.integrator: next(q.simulated for q in r.quantities if q.name == "energy_drift")
+        for r in (rk4, euler)
+    }
     assert drift["RK4"] < 1e-9 and drift["Euler"] > 1e-3
 
 
@@ -244,8 +284,7 @@ def test_model_has_every_named_element(registry):
                     pass
             assert found, element
         # the compiled inertia is what the lab asked for
-        expected = ([1e-3, 1e-3, 1.6e-3] if name == "torque_free_symmetric"
-                    else [1e-3, 1.5e-3, 2e-3])
+        expected = [1e-3, 1e-3, 1.6e-3] if name == "torque_free_symmetric" else [1e-3, 1.5e-3, 2e-3]
         np.testing.assert_allclose(model.body("body").inertia, expected)
 
 
@@ -259,8 +298,10 @@ def test_simulated_attitude_follows_the_exact_free_motion(registry):
     exact = system.analytic_qpos(p, traj.time)
     q = traj.named.qpos["ball"]
     distance = np.minimum(np.linalg.norm(q - exact, axis=1), np.linalg.norm(q + exact, axis=1))
-    fastest = theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin,
-                                     p.transverse_rate) + p.spin
+    fastest = (
+        theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate)
+        + p.spin
+    )
     assert distance[0] < 1e-12
     assert np.all(distance <= result.quantities[0].tolerance * fastest * traj.time + 1e-12)
 
@@ -294,5 +335,6 @@ def test_angular_acceleration_at_an_instant_is_eulers(registry):
         mujoco.mj_forward(model, data)
         w = data.joint("ball").qvel.copy()
         expected = -np.cross(w, inertia * w) / inertia
-        np.testing.assert_allclose(data.joint("ball").qacc, expected, rtol=1e-10,
-                                   atol=1e-12 * np.abs(expected).max())
+        np.testing.assert_allclose(
+            data.joint("ball").qacc, expected, rtol=1e-10, atol=1e-12 * np.abs(expected).max()
+        )

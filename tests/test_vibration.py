@@ -27,11 +27,14 @@ def system(name: str):
 def assert_within(result) -> None:
     """Every quantity of a run within its derived tolerance, with the numbers on failure."""
     for q in result.quantities:
-        assert q.passed, (f"{result.system} {result.parameters}: {q.name} sim {q.simulated!r} "
-                          f"pred {q.predicted!r} error {q.error:.3e} > tolerance {q.tolerance:.3e}")
+        assert q.passed, (
+            f"{result.system} {result.parameters}: {q.name} sim {q.simulated!r} "
+            f"pred {q.predicted!r} error {q.error:.3e} > tolerance {q.tolerance:.3e}"
+        )
 
 
 # ---- closed forms against independent checks -----------------------------------------------
+
 
 def ode(zeta: float, force=lambda t: 0.0):
     return lambda t, s: [s[1], force(t) - 2 * zeta * W * s[1] - W * W * s[0]]
@@ -43,8 +46,9 @@ def test_free_response_solves_the_equation(zeta):
     and the three branches join continuously at zeta = 1."""
     t = np.linspace(0, 2, 201)
     x0, v0 = 0.1, -0.3
-    sol = integrate.solve_ivp(ode(zeta), (0, 2), [x0, v0], t_eval=t, rtol=1e-12, atol=1e-14,
-                              method="DOP853")
+    sol = integrate.solve_ivp(
+        ode(zeta), (0, 2), [x0, v0], t_eval=t, rtol=1e-12, atol=1e-14, method="DOP853"
+    )
     x, v = theory.free_response(t, x0, v0, W, zeta)
     assert np.max(np.abs(x - sol.y[0])) < 1e-10
     assert np.max(np.abs(v - sol.y[1])) < 1e-9
@@ -70,9 +74,12 @@ def test_resonance_curve(zeta):
     at r = sqrt(1 - 2 zeta^2) (found by a scalar optimizer); phase pi/2 at r = 1."""
     assert theory.amplitude_ratio(0.0, zeta) == 1.0
     assert theory.amplitude_ratio(1.0, zeta) == pytest.approx(1 / (2 * zeta), rel=1e-14)
-    best = optimize.minimize_scalar(lambda r: -theory.amplitude_ratio(r, zeta),
-                                    bounds=(0.0, 1.0), method="bounded",
-                                    options={"xatol": 1e-12})
+    best = optimize.minimize_scalar(
+        lambda r: -theory.amplitude_ratio(r, zeta),
+        bounds=(0.0, 1.0),
+        method="bounded",
+        options={"xatol": 1e-12},
+    )
     assert best.x == pytest.approx(theory.resonant_frequency_ratio(zeta), abs=1e-6)
     assert -best.fun == pytest.approx(1 / (2 * zeta * math.sqrt(1 - zeta**2)), rel=1e-10)
     assert theory.phase_angle(1.0, zeta) == pytest.approx(math.pi / 2, abs=1e-15)
@@ -112,11 +119,15 @@ def test_step_and_pulse_against_duhamel_quadrature(zeta):
     for t in (0.1, 0.37, 0.5, 1.3):
         step = theory.step_response(np.array(t), 2.0, W * W, W, zeta)
         assert float(step) == pytest.approx(
-            theory.duhamel_integral(t, lambda tau: 2.0, 1.0, W, zeta), abs=1e-13)
+            theory.duhamel_integral(t, lambda tau: 2.0, 1.0, W, zeta), abs=1e-13
+        )
         pulse = theory.rectangular_pulse_response(np.array(t), 2.0, t1, W * W, W, zeta)
-        assert float(pulse) == pytest.approx(theory.duhamel_integral(
-            t, lambda tau: 2.0 if tau < t1 else 0.0, 1.0, W, zeta, breakpoints=(t1,)),
-            abs=1e-13)
+        assert float(pulse) == pytest.approx(
+            theory.duhamel_integral(
+                t, lambda tau: 2.0 if tau < t1 else 0.0, 1.0, W, zeta, breakpoints=(t1,)
+            ),
+            abs=1e-13,
+        )
     if zeta > 0:
         x_st = 2.0 / (W * W)
         peak_t = theory.step_peak_time(W, zeta)
@@ -134,7 +145,8 @@ def test_shock_spectrum_against_a_dense_search(zeta):
         assert theory.shock_spectrum(ratio, zeta) == pytest.approx(np.max(x), abs=2e-9)
         if zeta == 0:
             assert theory.shock_spectrum(ratio, 0.0) == pytest.approx(
-                theory.shock_spectrum_undamped(ratio), abs=1e-14)
+                theory.shock_spectrum_undamped(ratio), abs=1e-14
+            )
 
 
 def test_impulse_peak_against_the_response():
@@ -161,11 +173,15 @@ def test_transient_bound_bounds_the_transient(zeta, r):
 
 # ---- simulation against the closed forms ---------------------------------------------------
 
+
 def test_free_vibration_points():
     """Undamped, very light, moderate and heavy damping, with a starting velocity."""
-    points = [{"damping_ratio": 0.0}, {"damping_ratio": 0.01, "initial_velocity": 0.5},
-              {"damping_ratio": 0.3, "stiffness": 100.0, "mass": 2.0},
-              {"damping_ratio": 0.5, "periods": 3.0}]
+    points = [
+        {"damping_ratio": 0.0},
+        {"damping_ratio": 0.01, "initial_velocity": 0.5},
+        {"damping_ratio": 0.3, "stiffness": 100.0, "mass": 2.0},
+        {"damping_ratio": 0.5, "periods": 3.0},
+    ]
     for result in compare.run_many(system("free_vibration"), points):
         assert_within(result)
 
@@ -182,8 +198,11 @@ def test_rk4_error_estimate_is_the_error():
 
 def test_damping_regimes_points():
     s = system("damping_regimes")
-    points = [{}, {"underdamped_ratio": 0.9, "overdamped_ratio": 1.05},
-              {"underdamped_ratio": 0.02, "overdamped_ratio": 8.0, "initial_velocity": -1.0}]
+    points = [
+        {},
+        {"underdamped_ratio": 0.9, "overdamped_ratio": 1.05},
+        {"underdamped_ratio": 0.02, "overdamped_ratio": 8.0, "initial_velocity": -1.0},
+    ]
     results = compare.run_many(s, points)
     for result in results:
         assert_within(result)
@@ -201,8 +220,11 @@ def test_forced_light_damping_near_resonance():
     peak of the curve, r = sqrt(1 - 2 zeta^2)."""
     s = system("forced_vibration")
     peak = theory.resonant_frequency_ratio(0.01)
-    points = [{"damping_ratio": 0.01}, {"damping_ratio": 0.005},
-              {"damping_ratio": 0.01, "frequency_ratio": peak}]
+    points = [
+        {"damping_ratio": 0.01},
+        {"damping_ratio": 0.005},
+        {"damping_ratio": 0.01, "frequency_ratio": peak},
+    ]
     results = compare.run_many(s, points)
     for result in results:
         assert_within(result)
@@ -213,9 +235,12 @@ def test_forced_light_damping_near_resonance():
 
 def test_forced_points_across_the_curve():
     s = system("forced_vibration")
-    points = [{"frequency_ratio": 0.05}, {"frequency_ratio": 0.5, "damping_ratio": 0.2},
-              {"frequency_ratio": 3.0, "damping_ratio": 0.1},
-              {"frequency_ratio": 1.2, "damping_ratio": 0.9, "mass": 3.0}]
+    points = [
+        {"frequency_ratio": 0.05},
+        {"frequency_ratio": 0.5, "damping_ratio": 0.2},
+        {"frequency_ratio": 3.0, "damping_ratio": 0.1},
+        {"frequency_ratio": 1.2, "damping_ratio": 0.9, "mass": 3.0},
+    ]
     for result in compare.run_many(s, points):
         assert_within(result)
 
@@ -225,8 +250,13 @@ def test_forced_long_run_phase_uses_step_times():
     accumulated data.time drifts from k h by about 1e-9 s, which would shift the fitted
     phase by 1e-8 rad against a 3e-9 tolerance; the labs fit against k h."""
     s = system("forced_vibration")
-    values = {"mass": 0.7358, "stiffness": 2.3232, "damping_ratio": 0.0221,
-              "frequency_ratio": 7.5579, "force_amplitude": 589.4141}
+    values = {
+        "mass": 0.7358,
+        "stiffness": 2.3232,
+        "damping_ratio": 0.0221,
+        "frequency_ratio": 7.5579,
+        "force_amplitude": 589.4141,
+    }
     result = compare.run(s, values)
     assert_within(result)
     traj = result.trajectories[0]
@@ -242,11 +272,12 @@ def test_forced_error_is_the_hold_and_rk4():
     result = compare.run(s, {"damping_ratio": 0.1, "frequency_ratio": 0.7})
     dt = result.timestep
     omega = 0.7 * W
-    expected = (lab.hold_error_forced(W, 0.1, omega, dt)
-                + lab.rk4_forced_error(W, 0.1, omega, dt)).real
+    expected = (
+        lab.hold_error_forced(W, 0.1, omega, dt) + lab.rk4_forced_error(W, 0.1, omega, dt)
+    ).real
     sim = result.quantities[0]
     assert (sim.simulated - sim.predicted) / sim.predicted == pytest.approx(expected, rel=0.02)
-    assert expected == pytest.approx(-(omega * dt) ** 2 / 24, rel=0.01)
+    assert expected == pytest.approx(-((omega * dt) ** 2) / 24, rel=0.01)
     assert p.frequency_ratio == 0.7
 
 
@@ -259,8 +290,7 @@ def test_forced_measured_after_the_transient():
     late = compare.run(s, {"damping_ratio": 0.02}, duration=s.duration(p) + 20.0)
     early = compare.run(s, {"damping_ratio": 0.02}, duration=lab._settle(p) / 4 + 4.0)
     normal = compare.run(s, {"damping_ratio": 0.02})
-    assert late.quantities[0].simulated == pytest.approx(normal.quantities[0].simulated,
-                                                         rel=1e-8)
+    assert late.quantities[0].simulated == pytest.approx(normal.quantities[0].simulated, rel=1e-8)
     assert early.quantities[0].error > 10 * tol
 
 
@@ -274,8 +304,11 @@ def test_isolation_crossover_at_root_two():
 
 def test_isolation_points():
     s = system("vibration_isolation")
-    points = [{"frequency_ratio": 0.3}, {"frequency_ratio": 1.0, "damping_ratio": 0.02},
-              {"frequency_ratio": 6.0, "damping_ratio": 0.05}]
+    points = [
+        {"frequency_ratio": 0.3},
+        {"frequency_ratio": 1.0, "damping_ratio": 0.02},
+        {"frequency_ratio": 6.0, "damping_ratio": 0.05},
+    ]
     results = compare.run_many(s, points)
     for result in results:
         assert_within(result)
@@ -289,13 +322,25 @@ def test_isolation_points():
 def test_instruments_points():
     seis, acc = system("seismometer"), system("accelerometer")
     # r = 0.05: far below its range the seismometer reads almost nothing, a lead near pi
-    for result in compare.run_many(seis, [{}, {"frequency_ratio": 1.5, "damping_ratio": 0.2},
-                                          {"frequency_ratio": 10.0, "damping_ratio": 0.7},
-                                          {"frequency_ratio": 0.05}]):
+    for result in compare.run_many(
+        seis,
+        [
+            {},
+            {"frequency_ratio": 1.5, "damping_ratio": 0.2},
+            {"frequency_ratio": 10.0, "damping_ratio": 0.7},
+            {"frequency_ratio": 0.05},
+        ],
+    ):
         assert_within(result)
-    for result in compare.run_many(acc, [{}, {"frequency_ratio": 0.5, "damping_ratio": 0.05},
-                                         {"frequency_ratio": 0.05},
-                                         {"frequency_ratio": 8.0, "damping_ratio": 0.3}]):
+    for result in compare.run_many(
+        acc,
+        [
+            {},
+            {"frequency_ratio": 0.5, "damping_ratio": 0.05},
+            {"frequency_ratio": 0.05},
+            {"frequency_ratio": 8.0, "damping_ratio": 0.3},
+        ],
+    ):
         assert_within(result)
     # well above resonance the seismometer's error is small; the accelerometer's well below
     high = compare.run(seis, {"frequency_ratio": 10.0, "damping_ratio": 0.7})
@@ -305,19 +350,30 @@ def test_instruments_points():
 
 
 def test_transients_points():
-    for result in compare.run_many(system("step_response"),
-                                   [{"damping_ratio": 0.0}, {"damping_ratio": 0.5},
-                                    {"damping_ratio": 0.9, "stiffness": 400.0}]):
+    for result in compare.run_many(
+        system("step_response"),
+        [
+            {"damping_ratio": 0.0},
+            {"damping_ratio": 0.5},
+            {"damping_ratio": 0.9, "stiffness": 400.0},
+        ],
+    ):
         assert_within(result)
     undamped = compare.run(system("step_response"), {"damping_ratio": 0.0})
     assert undamped.quantities[0].simulated == pytest.approx(1.0, abs=1e-5)  # peak 2 F0/k
-    for result in compare.run_many(system("rectangular_pulse"),
-                                   [{"pulse_ratio": r, "damping_ratio": z}
-                                    for r in (0.02, 0.25, 0.5, 1.0, 2.5) for z in (0.0, 0.2)]):
+    for result in compare.run_many(
+        system("rectangular_pulse"),
+        [
+            {"pulse_ratio": r, "damping_ratio": z}
+            for r in (0.02, 0.25, 0.5, 1.0, 2.5)
+            for z in (0.0, 0.2)
+        ],
+    ):
         assert_within(result)
-    for result in compare.run_many(system("impulse_response"),
-                                   [{"damping_ratio": 0.0}, {"damping_ratio": 0.6},
-                                    {"pulse_ratio": 0.002}]):
+    for result in compare.run_many(
+        system("impulse_response"),
+        [{"damping_ratio": 0.0}, {"damping_ratio": 0.6}, {"pulse_ratio": 0.002}],
+    ):
         assert_within(result)
 
 
@@ -331,6 +387,7 @@ def test_impulse_blow_error_is_second_order():
 
 
 # ---- what each integrator does to a damping ratio ------------------------------------------
+
 
 def one_step_damping(traj) -> tuple[float, float]:
     """Damping ratio and natural frequency of the simulated one-step map s_k+1 = Phi s_k,
@@ -362,6 +419,7 @@ def test_what_each_integrator_does_to_a_damping_ratio():
 
 
 # ---- helpers and bad inputs ------------------------------------------------------------------
+
 
 def test_hermite_peaks_on_a_known_signal():
     t = np.arange(0, 3, 0.05)
@@ -406,8 +464,9 @@ def test_midpoint_hold_has_no_phase_error_and_an_endpoint_hold_lags_by_half_a_st
     lags = {}
     for name, offset in (("midpoint", 0.5), ("start", 0.0)):
         force = p.force_amplitude * np.sin(omega * (np.arange(nstep) + offset) * dt)
-        traj = simulate(model, initial_states(s, model, p), nstep,
-                        controls=force.reshape(1, nstep, 1))[0]
+        traj = simulate(
+            model, initial_states(s, model, p), nstep, controls=force.reshape(1, nstep, 1)
+        )[0]
         window = traj.time >= traj.time[-1] - 4 * 2 * math.pi / omega
         ratio = lab.phasor(traj.time[window], traj.sensor("x")[window], omega)
         lags[name] = lab._lag(ratio) - theory.phase_angle(0.8, 0.1)
@@ -417,8 +476,13 @@ def test_midpoint_hold_has_no_phase_error_and_an_endpoint_hold_lags_by_half_a_st
 
 def test_more_damping_isolates_worse_above_the_crossover():
     s = system("vibration_isolation")
-    light, heavy = compare.run_many(s, [{"frequency_ratio": 3.0, "damping_ratio": 0.05},
-                                        {"frequency_ratio": 3.0, "damping_ratio": 0.5}])
+    light, heavy = compare.run_many(
+        s,
+        [
+            {"frequency_ratio": 3.0, "damping_ratio": 0.05},
+            {"frequency_ratio": 3.0, "damping_ratio": 0.5},
+        ],
+    )
     assert light.quantities[0].simulated < heavy.quantities[0].simulated < 1
 
 
@@ -428,9 +492,15 @@ def test_harmonic_response_from_rest_solves_the_equation(zeta, r):
     = w^2 x_st sin(Omega t)."""
     t = np.linspace(0, 10, 1001)
     omega = r * W
-    sol = integrate.solve_ivp(ode(zeta, lambda s: W * W * 0.02 * math.sin(omega * s)),
-                              (0, 10), [0.0, 0.0], t_eval=t, rtol=1e-12, atol=1e-15,
-                              method="DOP853")
+    sol = integrate.solve_ivp(
+        ode(zeta, lambda s: W * W * 0.02 * math.sin(omega * s)),
+        (0, 10),
+        [0.0, 0.0],
+        t_eval=t,
+        rtol=1e-12,
+        atol=1e-15,
+        method="DOP853",
+    )
     x = theory.harmonic_response_from_rest(t, 0.02, W, zeta, r)
     assert np.max(np.abs(x - sol.y[0])) < 1e-10
 

@@ -35,23 +35,37 @@ import numpy as np
 import pytest
 
 pytest.importorskip("playwright.sync_api")
-from playwright.sync_api import sync_playwright  # noqa: E402
+from playwright.sync_api import sync_playwright
 
-import labs.view as view  # noqa: E402
-from labs.engine import compare  # noqa: E402
-from labs.engine.overlays import Ghost, Trail, Vector  # noqa: E402
-from labs.view.server import host_allowed, wait_until  # noqa: E402
+import labs.view as view
+from labs.engine import compare
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.view.server import host_allowed, wait_until
 
 CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]
-GEOMETRY = {0: "PlaneGeometry", 2: "SphereGeometry", 3: "CylinderGeometry",
-            4: "SphereGeometry", 5: "CylinderGeometry", 6: "BoxGeometry", 7: "BufferGeometry"}
+ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+GEOMETRY = {
+    0: "PlaneGeometry",
+    2: "SphereGeometry",
+    3: "CylinderGeometry",
+    4: "SphereGeometry",
+    5: "CylinderGeometry",
+    6: "BoxGeometry",
+    7: "BufferGeometry",
+}
 
 pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="no /usr/bin/chromium")
 
 
 # ---- fixtures ----------------------------------------------------------------------------
+
 
 @pytest.fixture(scope="module")
 def browser():
@@ -128,11 +142,13 @@ _READ_SCENE = """(args) => {
 
 def _rotation(quaternion_xyzw) -> np.ndarray:
     x, y, z, w = quaternion_xyzw
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def _kinematics(model, qpos) -> mujoco.MjData:
@@ -145,7 +161,7 @@ def _kinematics(model, qpos) -> mujoco.MjData:
 def _ghost_paths(recording, ghost_path: str) -> dict[str, str]:
     """Where a ghost's copy of each geom is: <ghost>/<body>/<geom>, like bodies/<body>/<geom>."""
     bodies = f"{recording.system_path}/bodies"
-    return {name: ghost_path + path[len(bodies):] for name, path in recording.geoms.items()}
+    return {name: ghost_path + path[len(bodies) :] for name, path in recording.geoms.items()}
 
 
 def _paths(recording, model) -> list[str]:
@@ -215,8 +231,9 @@ def check_page(page, system, result, recording) -> None:
         assert out["loops"] and all(loop == [2201, math.inf] for loop in out["loops"])
         assert out["time_scale"] == 1
         assert out["duration"] == pytest.approx(recording.duration, abs=1e-4)
-        assert recording.duration == pytest.approx(traj.time[-1] - traj.time[0],
-                                                   abs=(frames[1] - frames[0]) * traj.timestep)
+        assert recording.duration == pytest.approx(
+            traj.time[-1] - traj.time[0], abs=(frames[1] - frames[0]) * traj.timestep
+        )
     for name, path in recording.geoms.items():
         geom = _geom_id(model, name)
         kind = int(model.geom_type[geom])
@@ -227,7 +244,8 @@ def check_page(page, system, result, recording) -> None:
         params = shape["parameters"]
         if kind == 6:
             assert [params["width"], params["height"], params["depth"]] == pytest.approx(
-                list(2 * size_), rel=1e-6)
+                list(2 * size_), rel=1e-6
+            )
         elif kind in (3, 5):
             assert params["radiusTop"] == pytest.approx(size_[0], rel=1e-6)
             assert params["height"] == pytest.approx(2 * size_[1], rel=1e-6)
@@ -252,16 +270,25 @@ def check_page(page, system, result, recording) -> None:
         assert shape["opacity"] == pytest.approx(rgba[3], abs=1e-6)
         # the pose: MuJoCo's own geom frame at t
         world = _world(out, path)
-        np.testing.assert_allclose(world[:3, 3], seen_xpos[geom], atol=tol,
-                                   err_msg=f"{system.name}: {name} position at t = {t}")
-        np.testing.assert_allclose(world[:3, :3], axes.T @ data.geom_xmat[geom].reshape(3, 3),
-                                   atol=1e-6,
-                                   err_msg=f"{system.name}: {name} orientation at t = {t}")
+        np.testing.assert_allclose(
+            world[:3, 3],
+            seen_xpos[geom],
+            atol=tol,
+            err_msg=f"{system.name}: {name} position at t = {t}",
+        )
+        np.testing.assert_allclose(
+            world[:3, :3],
+            axes.T @ data.geom_xmat[geom].reshape(3, 3),
+            atol=1e-6,
+            err_msg=f"{system.name}: {name} orientation at t = {t}",
+        )
 
     p = system.params(result.parameters)
-    assert set(recording.overlays) == {o.name for o in system.overlays
-                                       if not (isinstance(o, Ghost) and getattr(
-                                           system, o.qpos)(p, traj.time[:1]) is None)}
+    assert set(recording.overlays) == {
+        o.name
+        for o in system.overlays
+        if not (isinstance(o, Ghost) and getattr(system, o.qpos)(p, traj.time[:1]) is None)
+    }
     for overlay in system.overlays:
         path = recording.overlays.get(overlay.name)
         if path is None:
@@ -283,12 +310,16 @@ def check_page(page, system, result, recording) -> None:
             np.testing.assert_allclose(out[path]["position"], anchor, atol=tol)
             # drawn to scale: the arrow's length is |v| times the declared scale, along v
             length = float(np.linalg.norm(vector)) * overlay.scale_at(p)
-            assert out[path]["scale"][2] == pytest.approx(max(length, 1e-6), rel=1e-5,
-                                                          abs=1e-6), overlay.name
+            assert out[path]["scale"][2] == pytest.approx(max(length, 1e-6), rel=1e-5, abs=1e-6), (
+                overlay.name
+            )
             if length > 1e-3:
-                np.testing.assert_allclose(_rotation(out[path]["quaternion"])[:, 2],
-                                           vector / np.linalg.norm(vector), atol=1e-5,
-                                           err_msg=f"{system.name}: {overlay.name}")
+                np.testing.assert_allclose(
+                    _rotation(out[path]["quaternion"])[:, 2],
+                    vector / np.linalg.norm(vector),
+                    atol=1e-5,
+                    err_msg=f"{system.name}: {overlay.name}",
+                )
         elif isinstance(overlay, Ghost):
             qpos = getattr(system, overlay.qpos)(p, np.array([traj.time[k]]))
             ghost = _kinematics(model, qpos[0])
@@ -298,20 +329,22 @@ def check_page(page, system, result, recording) -> None:
                 geom = _geom_id(model, name)
                 world = _world(out, gpath)
                 # relative to the simulated frame at t, as everything else
-                np.testing.assert_allclose(world[:3, 3],
-                                           axes.T @ (ghost.geom_xpos[geom] - origin), atol=tol)
-                np.testing.assert_allclose(world[:3, :3],
-                                           axes.T @ ghost.geom_xmat[geom].reshape(3, 3),
-                                           atol=1e-6)
-                assert out[f"{gpath}/shape"]["opacity"] == pytest.approx(
-                    overlay.opacity, rel=1e-6)
+                np.testing.assert_allclose(
+                    world[:3, 3], axes.T @ (ghost.geom_xpos[geom] - origin), atol=tol
+                )
+                np.testing.assert_allclose(
+                    world[:3, :3], axes.T @ ghost.geom_xmat[geom].reshape(3, 3), atol=1e-6
+                )
+                assert out[f"{gpath}/shape"]["opacity"] == pytest.approx(overlay.opacity, rel=1e-6)
     _check_canvas(page, system.name)
     assert system.title in page.inner_text("#dynlab-caption")
     if system.view_frame is not None:
         assert f"seen from the {system.view_frame} frame" in page.inner_text("#dynlab-caption")
     shown = f"{traj.time[0] + t:.3f}"
-    assert wait_until(lambda: page.inner_text("#dynlab-time") == shown, 3.0), \
-        (page.inner_text("#dynlab-time"), shown)
+    assert wait_until(lambda: page.inner_text("#dynlab-time") == shown, 3.0), (
+        page.inner_text("#dynlab-time"),
+        shown,
+    )
 
 
 def _forward(model, traj, k: int) -> mujoco.MjData:
@@ -332,7 +365,7 @@ def _expected_vector(model, data, sensordata, overlay) -> tuple[np.ndarray, np.n
         anchor = data.body(overlay.at).xpos.copy()
     if overlay.kind == "sensor":
         sensor = model.sensor(overlay.sensor)
-        return anchor, sensordata[sensor.adr[0]: sensor.adr[0] + 3]
+        return anchor, sensordata[sensor.adr[0] : sensor.adr[0] + 3]
     root = model.body(overlay.body).id
     if overlay.kind == "angular_velocity":
         return anchor, data.cvel[root][:3].copy()  # cvel: [angular; linear], world axes
@@ -374,8 +407,9 @@ def _image(page) -> np.ndarray:
     from PIL import Image
 
     url = page.evaluate("() => viewer.capture_image()")
-    return np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1])))
-                      .convert("RGB"), dtype=int)
+    return np.asarray(
+        Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"), dtype=int
+    )
 
 
 def _check_canvas(page, name: str) -> None:
@@ -391,6 +425,7 @@ def _check_canvas(page, name: str) -> None:
 
 # ---- the offline page and the served page, one system per family -------------------------
 
+
 @pytest.mark.parametrize("name", _family_ids())
 def test_offline_page(browser, runs, name, tmp_path):
     system, result = runs[name]
@@ -404,8 +439,12 @@ def test_offline_page(browser, runs, name, tmp_path):
     page.on("pageerror", lambda error: errors.append(str(error)))
     try:
         # offline: the page must not fetch anything
-        page.route("**/*", lambda route: route.continue_() if route.request.url.startswith(
-            "file:") else route.abort())
+        page.route(
+            "**/*",
+            lambda route: (
+                route.continue_() if route.request.url.startswith("file:") else route.abort()
+            ),
+        )
         page.goto(target.as_uri())
         page.wait_for_function("window.dynlab_loaded === true", timeout=20000)
         check_page(page, system, result, recording)
@@ -425,10 +464,12 @@ def test_served_page(browser, runs, name):
         page.goto(server.url)
         page.wait_for_function("window.dynlab_connected === true", timeout=20000)
         first = next(iter(server.recording.geoms.values())).split("/")[1:]
-        page.wait_for_function(f"viewer.scene_tree.find({json.dumps(first)}).children"
-                               "['shape'] !== undefined && viewer.animator.actions.length"
-                               f" >= {1 if len(server.recording.sample_of_frame) > 1 else 0}",
-                               timeout=20000)
+        page.wait_for_function(
+            f"viewer.scene_tree.find({json.dumps(first)}).children"
+            "['shape'] !== undefined && viewer.animator.actions.length"
+            f" >= {1 if len(server.recording.sample_of_frame) > 1 else 0}",
+            timeout=20000,
+        )
         check_page(page, system, result, server.recording)
         assert not errors, errors
     finally:
@@ -444,12 +485,12 @@ def test_small_page_for_a_few_seconds_of_a_simple_system(runs):
 
 # ---- live --------------------------------------------------------------------------------
 
+
 def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
     system = registry.get("simple_pendulum")
     result = compare.run(system)
     start = time.monotonic()
-    server = view.serve(system, result, open_browser=False, block=False, announce=False,
-                        live=True)
+    server = view.serve(system, result, open_browser=False, block=False, announce=False, live=True)
     page = browser.new_page(viewport={"width": 640, "height": 480})
     try:
         page.goto(server.url)
@@ -461,10 +502,13 @@ def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
         server.live.pause()
         t, qpos = server.live.last_frame
         clock = ["meshcat", system.name, "clock"]
-        page.wait_for_function(f"viewer.scene_tree.find({json.dumps(clock)}).object.sim_time"
-                               f" === {json.dumps(float(np.float32(t)))} || "
-                               f"Math.abs(viewer.scene_tree.find({json.dumps(clock)}).object"
-                               f".sim_time - {t!r}) < 1e-9", timeout=5000)
+        page.wait_for_function(
+            f"viewer.scene_tree.find({json.dumps(clock)}).object.sim_time"
+            f" === {json.dumps(float(np.float32(t)))} || "
+            f"Math.abs(viewer.scene_tree.find({json.dumps(clock)}).object"
+            f".sim_time - {t!r}) < 1e-9",
+            timeout=5000,
+        )
         bob_path = "/meshcat/simple_pendulum/bodies/pendulum/bob"
         ghost_path = "/meshcat/simple_pendulum/overlays/exact_ghost/pendulum/bob"
         wanted = set()
@@ -501,8 +545,10 @@ def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
 
 # ---- server lifecycle --------------------------------------------------------------------
 
-def _get(port: int, path: str = "/", host: str | None = None,
-         headers: dict | None = None) -> tuple[int, bytes]:
+
+def _get(
+    port: int, path: str = "/", host: str | None = None, headers: dict | None = None
+) -> tuple[int, bytes]:
     connection = http.client.HTTPConnection("127.0.0.1", port, timeout=5)
     try:
         all_headers = dict(headers or {})
@@ -516,9 +562,12 @@ def _get(port: int, path: str = "/", host: str | None = None,
 
 
 def _upgrade(port: int, host: str, origin: str | None = None) -> int:
-    headers = {"Upgrade": "websocket", "Connection": "Upgrade",
-               "Sec-WebSocket-Key": base64.b64encode(os.urandom(16)).decode(),
-               "Sec-WebSocket-Version": "13"}
+    headers = {
+        "Upgrade": "websocket",
+        "Connection": "Upgrade",
+        "Sec-WebSocket-Key": base64.b64encode(os.urandom(16)).decode(),
+        "Sec-WebSocket-Version": "13",
+    }
     if origin is not None:
         headers["Origin"] = origin
     return _get(port, "/ws", host=host, headers=headers)[0]
@@ -591,9 +640,11 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
         bob = json.dumps(["meshcat", system.name, "bodies", "pendulum", "bob", "shape"])
         for _ in range(20):
             page.goto(server.url)
-            page.wait_for_function(f"window.dynlab_connected === true && viewer.scene_tree"
-                                   f".find({bob}).children['<object>'] !== undefined",
-                                   timeout=10000)
+            page.wait_for_function(
+                f"window.dynlab_connected === true && viewer.scene_tree"
+                f".find({bob}).children['<object>'] !== undefined",
+                timeout=10000,
+            )
         page.close()
         # 480 more loads of the scene over the WebSocket (meshcat's own server hung after
         # about 500 such connections), each reading every scene message, then closing
@@ -614,8 +665,9 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
         # a page opened after all that still gets the scene
         page = browser.new_page(viewport={"width": 320, "height": 240})
         page.goto(server.url)
-        page.wait_for_function(f"viewer.scene_tree.find({bob}).children['<object>'] "
-                               "!== undefined", timeout=10000)
+        page.wait_for_function(
+            f"viewer.scene_tree.find({bob}).children['<object>'] !== undefined", timeout=10000
+        )
         page.close()
         # DNS rebinding and cross-site requests are refused
         assert _get(port, "/", host="evil.example")[0] == 403
@@ -623,8 +675,7 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
         assert _get(port, "/static/main.min.js", host="127.0.0.1.evil.example")[0] == 403
         assert _upgrade(port, host=f"evil.example:{port}") == 403
         assert _upgrade(port, host=f"127.0.0.1:{port}", origin="http://evil.example") == 403
-        assert _upgrade(port, host=f"localhost:{port}", origin=f"http://localhost:{port}") \
-            == 101
+        assert _upgrade(port, host=f"localhost:{port}", origin=f"http://localhost:{port}") == 101
         assert _get(port, "/", host=f"localhost:{port}")[0] == 200
     finally:
         server.close()
@@ -633,19 +684,30 @@ def test_server_lifecycle_1000_page_loads_localhost_only(browser, runs):
 
 
 def test_host_header_rule():
-    assert host_allowed("127.0.0.1:8000") and host_allowed("localhost") \
-        and host_allowed("LOCALHOST:1")
-    for foreign in ("evil.example", "127.0.0.1.evil.example:80", "[::1]:80", "0.0.0.0:80",
-                    "localhost.evil.example", ""):
+    assert (
+        host_allowed("127.0.0.1:8000") and host_allowed("localhost") and host_allowed("LOCALHOST:1")
+    )
+    for foreign in (
+        "evil.example",
+        "127.0.0.1.evil.example:80",
+        "[::1]:80",
+        "0.0.0.0:80",
+        "localhost.evil.example",
+        "",
+    ):
         assert not host_allowed(foreign), foreign
 
 
 def _start_view_process(args: list[str]) -> tuple[subprocess.Popen, int, int]:
     """Start ``args`` (a process that runs, or starts, `dynlab view`); return the process,
     the server's pid and its port, read from the announced URL."""
-    process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, env={**os.environ,
-                                               "PYTHONPATH": os.pathsep.join(sys.path)})
+    process = subprocess.Popen(
+        args,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
     deadline = time.monotonic() + 60
     pid, port = process.pid, None
     while time.monotonic() < deadline:
@@ -671,8 +733,16 @@ def _gone(pid: int) -> bool:
         return True
 
 
-VIEW = [sys.executable, "-m", "labs.cli", "view", "simple_pendulum", "--no-browser",
-        "--set", "periods=1"]
+VIEW = [
+    sys.executable,
+    "-m",
+    "labs.cli",
+    "view",
+    "simple_pendulum",
+    "--no-browser",
+    "--set",
+    "periods=1",
+]
 
 
 def test_ctrl_c_stops_the_command_and_frees_the_port():
@@ -701,18 +771,21 @@ def test_sigterm_stops_the_command():
 def test_no_orphan_server_when_the_parent_is_killed():
     # a parent process starts `dynlab view` and is then killed outright (SIGKILL): the
     # server must not outlive it
-    parent = ("import subprocess, sys\n"
-              f"child = subprocess.Popen({VIEW!r})\n"
-              "print('pid', child.pid, flush=True)\n"
-              "child.wait()\n")
+    parent = (
+        "import subprocess, sys\n"
+        f"child = subprocess.Popen({VIEW!r})\n"
+        "print('pid', child.pid, flush=True)\n"
+        "child.wait()\n"
+    )
     process, pid, port = _start_view_process([sys.executable, "-c", parent])
     assert pid != process.pid
     try:
         assert _get(port, "/")[0] == 200
         process.kill()
         process.wait(10)
-        assert wait_until(lambda: _gone(pid) and _refused(port), 15.0), \
+        assert wait_until(lambda: _gone(pid) and _refused(port), 15.0), (
             "the server outlived its parent"
+        )
     finally:
         if not _gone(pid):
             os.kill(pid, signal.SIGKILL)
@@ -725,8 +798,10 @@ def test_overlay_declarations_are_checked():
         Vector("v", at="bob", kind="angular_velocity", scale=1.0)
     with pytest.raises(ValueError, match="scale"):
         Vector("v", at="bob", kind="angular_velocity", body="b", scale=0.0)
-    assert math.isclose(Vector("v", at="b", kind="gravity_torque", body="b",
-                               scale=lambda p: 2.0 * p).scale_at(0.5), 1.0)
+    assert math.isclose(
+        Vector("v", at="b", kind="gravity_torque", body="b", scale=lambda p: 2.0 * p).scale_at(0.5),
+        1.0,
+    )
 
 
 # ---- every geom type and every vector kind, on a model made for the purpose --------------
@@ -810,8 +885,16 @@ def test_every_geom_type_and_vector_kind(browser, tmp_path):
     assert {int(t) for t in model.geom_type} == {0, 2, 3, 4, 5, 6, 7}
     html = view.static_html(system, result)
     _, recording = view.record(system, result)
-    assert set(recording.geoms) == {"ground", "ball", "pill", "egg", "can", "brick", "tetra",
-                                    "geom7"}
+    assert set(recording.geoms) == {
+        "ground",
+        "ball",
+        "pill",
+        "egg",
+        "can",
+        "brick",
+        "tetra",
+        "geom7",
+    }
     target = tmp_path / "all_geoms.html"
     target.write_text(html)
     page = browser.new_page(viewport={"width": 640, "height": 480})
@@ -822,8 +905,9 @@ def test_every_geom_type_and_vector_kind(browser, tmp_path):
         page.wait_for_function("window.dynlab_loaded === true", timeout=20000)
         check_page(page, system, result, recording)
         # the mesh: MuJoCo's compiled vertices, in the geom frame
-        mesh = page.evaluate(_READ_SCENE, {"t": None, "paths": [
-            recording.geoms["tetra"] + "/shape"]})[recording.geoms["tetra"] + "/shape"]
+        mesh = page.evaluate(
+            _READ_SCENE, {"t": None, "paths": [recording.geoms["tetra"] + "/shape"]}
+        )[recording.geoms["tetra"] + "/shape"]
         assert mesh["count"] == model.mesh_vertnum[0]
         np.testing.assert_allclose(mesh["first"], model.mesh_vert[0], atol=1e-7)
         assert not errors, errors
@@ -853,15 +937,17 @@ def test_server_replaces_the_run_in_open_pages(browser, runs):
     page = browser.new_page(viewport={"width": 640, "height": 480})
     try:
         page.goto(server.url)
-        page.wait_for_function("window.dynlab_connected === true && "
-                               "viewer.animator.actions.length > 0", timeout=20000)
+        page.wait_for_function(
+            "window.dynlab_connected === true && viewer.animator.actions.length > 0", timeout=20000
+        )
         rerun = compare.run(system, {"amplitude": 2.0, "length": 0.5})
         recording = server.show(system, rerun)
         page.wait_for_function(
             "document.getElementById('dynlab-parameters').textContent"
             ".includes('amplitude = 2')"
             f" && Math.abs(viewer.animator.duration - {recording.duration}) < 1e-3",
-            timeout=10000)
+            timeout=10000,
+        )
         check_page(page, system, rerun, recording)
         # a page opened now gets the new run directly
         assert "amplitude = 2" in _get(server.port, "/")[1].decode()

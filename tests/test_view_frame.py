@@ -28,8 +28,8 @@ import pytest
 
 pytest.importorskip("playwright.sync_api")
 
-from playwright.sync_api import sync_playwright  # noqa: E402
-from test_view import (  # noqa: E402  (tests/ is on sys.path under pytest)
+from playwright.sync_api import sync_playwright
+from test_view import (
     _READ_SCENE,
     ARGS,
     CHROMIUM,
@@ -38,10 +38,10 @@ from test_view import (  # noqa: E402  (tests/ is on sys.path under pytest)
     _world,
 )
 
-import labs.view as view  # noqa: E402
-from labs.engine import compare  # noqa: E402
-from labs.view import kinematics  # noqa: E402
-from labs.view.server import wait_until  # noqa: E402
+import labs.view as view
+from labs.engine import compare
+from labs.view import kinematics
+from labs.view.server import wait_until
 
 pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="no /usr/bin/chromium")
 
@@ -91,8 +91,7 @@ def _seek_time(recording, j: int) -> float:
     return float(np.float32(j * (1.0 / float(np.float32(recording.fps)))))
 
 
-@pytest.mark.parametrize("name, prefix", [("gyrocompass", ""),
-                                          ("gyrocompass_scaled", "n1_")])
+@pytest.mark.parametrize("name, prefix", [("gyrocompass", ""), ("gyrocompass_scaled", "n1_")])
 def test_compass_seen_from_its_station(browser, registry, tmp_path, name, prefix):
     system = registry.get(name)
     assert system.view_frame == prefix + "station"
@@ -112,16 +111,22 @@ def test_compass_seen_from_its_station(browser, registry, tmp_path, name, prefix
         # eight instants over the run, the last keyframe included
         for j in np.linspace(0, len(frames) - 1, 8).round().astype(int):
             k = int(frames[j])
-            out = page.evaluate(_READ_SCENE, {"t": _seek_time(recording, j),
-                                              "paths": _ancestors(paths.values())})
+            out = page.evaluate(
+                _READ_SCENE, {"t": _seek_time(recording, j), "paths": _ancestors(paths.values())}
+            )
             seen_xpos, seen_xmat = _seen_from(model, traj.qpos[k], prefix + "station")
             for geom, path in paths.items():
                 g = model.geom(geom).id
                 pose = _world(out, path)
-                np.testing.assert_allclose(pose[:3, 3], seen_xpos[g], atol=TOL,
-                                           err_msg=f"{name}: {geom} at sample {k}")
-                np.testing.assert_allclose(pose[:3, :3], seen_xmat[g], atol=TOL,
-                                           err_msg=f"{name}: {geom} frame at sample {k}")
+                np.testing.assert_allclose(
+                    pose[:3, 3], seen_xpos[g], atol=TOL, err_msg=f"{name}: {geom} at sample {k}"
+                )
+                np.testing.assert_allclose(
+                    pose[:3, :3],
+                    seen_xmat[g],
+                    atol=TOL,
+                    err_msg=f"{name}: {geom} frame at sample {k}",
+                )
                 far = max(far, float(np.linalg.norm(pose[:3, 3])))
             # the spin axis swings about the local north (+y, about up +z) by the azimuth
             # phi and tilts (pendulous compass) by theta: its centre in the station frame
@@ -143,8 +148,7 @@ def test_compass_seen_from_its_station(browser, registry, tmp_path, name, prefix
         for body in ("gimbal", "case", "rotor"):
             if prefix + body in recording.bodies:
                 tree = json.dumps(recording.bodies[prefix + body].split("/")[1:])
-                page.evaluate(f"() => {{ viewer.scene_tree.find({tree})"
-                              ".object.visible = false; }")
+                page.evaluate(f"() => {{ viewer.scene_tree.find({tree}).object.visible = false; }}")
         hidden = _image(page)
         changed = float(np.mean(np.any(np.abs(shown - hidden) > 8, axis=-1)))
         assert changed > 0.02, f"{name}: the compass covers {changed:.4f} of the canvas"
@@ -171,14 +175,17 @@ def test_system_without_view_frame_is_drawn_in_the_world(browser, registry, tmp_
         assert "seen from" not in page.inner_text("#dynlab-caption")
         j = len(recording.sample_of_frame) // 3
         k = int(recording.sample_of_frame[j])
-        out = page.evaluate(_READ_SCENE, {"t": _seek_time(recording, j),
-                                          "paths": _ancestors(recording.geoms.values())})
+        out = page.evaluate(
+            _READ_SCENE,
+            {"t": _seek_time(recording, j), "paths": _ancestors(recording.geoms.values())},
+        )
         data = mujoco.MjData(traj.model)
         data.qpos[:] = traj.qpos[k]
         mujoco.mj_kinematics(traj.model, data)
         for geom, path in recording.geoms.items():
-            np.testing.assert_allclose(_world(out, path)[:3, 3], data.geom(geom).xpos,
-                                       atol=3e-6, err_msg=geom)  # 1e-6 of ~2 m + 1e-6
+            np.testing.assert_allclose(
+                _world(out, path)[:3, 3], data.geom(geom).xpos, atol=3e-6, err_msg=geom
+            )  # 1e-6 of ~2 m + 1e-6
     finally:
         page.close()
 
@@ -186,8 +193,7 @@ def test_system_without_view_frame_is_drawn_in_the_world(browser, registry, tmp_
 def test_live_mode_is_seen_from_the_station(browser, registry):
     system = registry.get("gyrocompass")
     result = compare.run(system)
-    server = view.serve(system, result, open_browser=False, block=False, announce=False,
-                        live=True)
+    server = view.serve(system, result, open_browser=False, block=False, announce=False, live=True)
     page = browser.new_page(viewport={"width": 640, "height": 480})
     try:
         page.goto(server.url)
@@ -197,8 +203,10 @@ def test_live_mode_is_seen_from_the_station(browser, registry):
         server.live.pause()
         t, qpos = server.live.last_frame
         clock = json.dumps(["meshcat", system.name, "clock"])
-        page.wait_for_function(f"Math.abs(viewer.scene_tree.find({clock}).object.sim_time"
-                               f" - {t!r}) < 1e-5", timeout=5000)
+        page.wait_for_function(
+            f"Math.abs(viewer.scene_tree.find({clock}).object.sim_time - {t!r}) < 1e-5",
+            timeout=5000,
+        )
         path = f"/meshcat/{system.name}/bodies/rotor/spin_axis"  # the recorded layout
         out = page.evaluate(_READ_SCENE, {"t": None, "paths": _ancestors([path])})
         model = server.live.model
@@ -221,7 +229,13 @@ def test_frame_kinematics(registry):
     # the Earth's axis, the station's ground and north mark turn with the station
     assert moving == {"gimbal", "rotor", "spin_axis"}
     assert {model.geom(g).name for g in kinematics.moving_geoms(model)} == {
-        "earth_axis", "ground", "north", "gimbal", "rotor", "spin_axis"}
+        "earth_axis",
+        "ground",
+        "north",
+        "gimbal",
+        "rotor",
+        "spin_axis",
+    }
     assert kinematics.frame_body(model, None) == 0
     with pytest.raises(ValueError, match="gyrocompass: view_frame 'nowhere'"):
         kinematics.frame_body(model, "nowhere", system.name)

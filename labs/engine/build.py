@@ -74,8 +74,9 @@ def build_model(
         raise InputError(f"model {system.model_file} does not compile: {error}") from None
 
 
-def initial_states(system: System, model: mujoco.MjModel, p: Any,
-                   data: mujoco.MjData | None = None) -> np.ndarray:
+def initial_states(
+    system: System, model: mujoco.MjModel, p: Any, data: mujoco.MjData | None = None
+) -> np.ndarray:
     """(ncase, nstate) initial states: one per time the system's hook yields.
 
     ``data`` may be reused across models of the same sizes (models compiled from one spec

@@ -92,8 +92,13 @@ def _finite_or_none(value: Any) -> Any:
     return value
 
 
-def _compare(system: System, p: Any, timestep: float, measured: Mapping[str, float],
-             predicted: Mapping[str, float]) -> list[QuantityResult]:
+def _compare(
+    system: System,
+    p: Any,
+    timestep: float,
+    measured: Mapping[str, float],
+    predicted: Mapping[str, float],
+) -> list[QuantityResult]:
     results = []
     for q in system.quantities:
         sim, pred = float(measured[q.name]), float(predicted[q.name])
@@ -101,10 +106,16 @@ def _compare(system: System, p: Any, timestep: float, measured: Mapping[str, flo
         tolerance = q.tolerance_at(p, timestep)
         results.append(
             QuantityResult(
-                name=q.name, unit=q.unit, simulated=sim, predicted=pred, error=error,
-                error_kind=q.error_kind, tolerance=tolerance,
+                name=q.name,
+                unit=q.unit,
+                simulated=sim,
+                predicted=pred,
+                error=error,
+                error_kind=q.error_kind,
+                tolerance=tolerance,
                 passed=bool(math.isfinite(error) and error <= tolerance),
-                reason=q.reason, description=q.description,
+                reason=q.reason,
+                description=q.description,
             )
         )
     return results
@@ -143,7 +154,8 @@ class _ModelCache:
 
         sizes = ("nq", "nv", "na", "nu", "nbody", "ngeom", "nsensordata", "narena", "nmocap")
         if self._data is None or any(
-                getattr(self._data.model, n) != getattr(model, n) for n in sizes):
+            getattr(self._data.model, n) != getattr(model, n) for n in sizes
+        ):
             self._data = _DataFor(mujoco.MjData(model), model)
         return self._data.data
 
@@ -154,8 +166,14 @@ class _DataFor:
     model: Any
 
 
-def _prepare(system: System, p: Any, integrator: str | None, timestep: float | None,
-             duration: float | None, cache: _ModelCache | None = None) -> _Prepared:
+def _prepare(
+    system: System,
+    p: Any,
+    integrator: str | None,
+    timestep: float | None,
+    duration: float | None,
+    cache: _ModelCache | None = None,
+) -> _Prepared:
     cache = cache or _ModelCache()
     dt = check_positive("timestep", timestep) if timestep is not None else system.timestep(p)
     length = check_positive("duration", duration) if duration is not None else system.duration(p)
@@ -185,41 +203,62 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     if controls and len(controls) != len(points):
         raise ValueError(f"{system.name}: controls given for some points only")
     spec = system.control_spec
-    trajectories = simulate(models, np.concatenate(states), nstep, controls=control,
-                            **({} if spec is None else {"control_spec": spec}))
+    trajectories = simulate(
+        models,
+        np.concatenate(states),
+        nstep,
+        controls=control,
+        **({} if spec is None else {"control_spec": spec}),
+    )
     grouped: list[list[Trajectory]] = [[] for _ in points]
     for owner, traj in zip(owners, trajectories, strict=True):
         grouped[owner].append(traj)
     return grouped
 
 
-def run(system: System, values: Mapping[str, float] | None = None, *,
-        integrator: str | None = None, timestep: float | None = None,
-        duration: float | None = None) -> RunResult:
+def run(
+    system: System,
+    values: Mapping[str, float] | None = None,
+    *,
+    integrator: str | None = None,
+    timestep: float | None = None,
+    duration: float | None = None,
+) -> RunResult:
     """Simulate ``system`` at ``values`` (over its defaults) and compare with the prediction."""
-    return run_many(system, [values or {}], integrator=integrator, timestep=timestep,
-                    duration=duration)[0]
+    return run_many(
+        system, [values or {}], integrator=integrator, timestep=timestep, duration=duration
+    )[0]
 
 
-def run_many(system: System, points: Sequence[Mapping[str, float]], *,
-             integrator: str | None = None, timestep: float | None = None,
-             duration: float | None = None) -> list[RunResult]:
+def run_many(
+    system: System,
+    points: Sequence[Mapping[str, float]],
+    *,
+    integrator: str | None = None,
+    timestep: float | None = None,
+    duration: float | None = None,
+) -> list[RunResult]:
     """Every parameter point in ``points``, simulated in one batched rollout."""
     start = time.perf_counter()
     cache = _ModelCache()
-    prepared = [_prepare(system, system.params(v), integrator, timestep, duration, cache)
-                for v in points]
+    prepared = [
+        _prepare(system, system.params(v), integrator, timestep, duration, cache) for v in points
+    ]
     grouped = simulate_points(system, prepared)
     results = []
     for pt, trajectories in zip(prepared, grouped, strict=True):
         measured = _measure(system, trajectories, pt)
-        results.append(RunResult(
-            system=system.name, parameters=_params_dict(pt.p),
-            integrator=integrator or system.integrator, timestep=pt.timestep,
-            duration=pt.duration, quantities=_compare(system, pt.p, pt.timestep, measured,
-                                                      system.predict(pt.p)),
-            trajectories=trajectories,
-        ))
+        results.append(
+            RunResult(
+                system=system.name,
+                parameters=_params_dict(pt.p),
+                integrator=integrator or system.integrator,
+                timestep=pt.timestep,
+                duration=pt.duration,
+                quantities=_compare(system, pt.p, pt.timestep, measured, system.predict(pt.p)),
+                trajectories=trajectories,
+            )
+        )
     elapsed = time.perf_counter() - start
     for r in results:
         r.wall_time = elapsed / len(results)
@@ -230,9 +269,17 @@ def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> d
     # a point run longer than asked (shared nstep of a batch) is measured on its own length
     n = pt.nstep + 1
     trimmed = [
-        Trajectory(model=tr.model, time=tr.time[:n], qpos=tr.qpos[:n], qvel=tr.qvel[:n],
-                   act=tr.act[:n], ctrl=tr.ctrl[:n], sensordata=tr.sensordata[:n])
-        if tr.time.size > n else tr
+        Trajectory(
+            model=tr.model,
+            time=tr.time[:n],
+            qpos=tr.qpos[:n],
+            qvel=tr.qvel[:n],
+            act=tr.act[:n],
+            ctrl=tr.ctrl[:n],
+            sensordata=tr.sensordata[:n],
+        )
+        if tr.time.size > n
+        else tr
         for tr in trajectories
     ]
     try:
@@ -244,9 +291,13 @@ def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> d
         ) from None
 
 
-def convergence(system: System, values: Mapping[str, float] | None = None, *,
-                integrator: str | None = None, progress: Progress = None
-                ) -> ConvergenceResult:
+def convergence(
+    system: System,
+    values: Mapping[str, float] | None = None,
+    *,
+    integrator: str | None = None,
+    progress: Progress = None,
+) -> ConvergenceResult:
     """The convergence quantity at the ladder of timesteps; observed log-log order."""
     p = system.params(values)
     study = system.convergence
@@ -272,8 +323,12 @@ def convergence(system: System, values: Mapping[str, float] | None = None, *,
         errors.append(quantity.error(float(measured[quantity.name]), float(predicted)))
     order = observed_order(scales, errors)
     return ConvergenceResult(
-        quantity=quantity.name, timesteps=timesteps, errors=errors, observed_order=order,
-        expected_order=study.expected_order, parameter=study.parameter,
+        quantity=quantity.name,
+        timesteps=timesteps,
+        errors=errors,
+        observed_order=order,
+        expected_order=study.expected_order,
+        parameter=study.parameter,
         parameter_values=scales if study.parameter else None,
         passed=bool(math.isfinite(order) and abs(order - study.expected_order) <= ORDER_SLACK),
     )

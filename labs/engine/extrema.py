@@ -18,8 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def extrema(t: np.ndarray, x: np.ndarray, *, kind: str = "max",
-            points: int = 5) -> tuple[np.ndarray, np.ndarray]:
+def extrema(
+    t: np.ndarray, x: np.ndarray, *, kind: str = "max", points: int = 5
+) -> tuple[np.ndarray, np.ndarray]:
     """Times and values of the interior local maxima (``kind="max"``) or minima of x(t).
 
     Each sample extremum k (x[k] >= both neighbours, for a maximum) is refined on the
@@ -63,8 +64,7 @@ def extrema(t: np.ndarray, x: np.ndarray, *, kind: str = "max",
     return np.array(times), sign * np.array(values)
 
 
-def hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray,
-               at: np.ndarray) -> np.ndarray:
+def hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
     """x at the times ``at`` (inside [t[0], t[-1]]) from the cubic Hermite interpolant of
     the samples x and their derivatives dxdt: an O(dt^4) interpolation error."""
     t = np.asarray(t, dtype=float)

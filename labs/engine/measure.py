@@ -153,8 +153,9 @@ def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndar
         return (basis @ coeffs - y).ravel()
 
     def refine(guesses: list[float]) -> np.ndarray:
-        fit = optimize.least_squares(residual, np.array(guesses), x_scale="jac", xtol=1e-15,
-                                     ftol=1e-15, gtol=1e-15)
+        fit = optimize.least_squares(
+            residual, np.array(guesses), x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+        )
         return fit.x
 
     omegas: np.ndarray = np.array([])

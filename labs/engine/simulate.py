@@ -179,7 +179,9 @@ def simulate(
     if controls is not None:
         controls = np.asarray(controls, dtype=float)
         if controls.ndim != 3 or controls.shape[1] not in (1, nstep) or controls.shape[2] != nu:
-            raise ValueError(f"controls must be (nbatch or 1, {nstep} or 1, {nu}), got {controls.shape}")
+            raise ValueError(
+                f"controls must be (nbatch or 1, {nstep} or 1, {nu}), got {controls.shape}"
+            )
         if controls.shape[1] == nstep:
             # one more step than asked (see the module docstring): hold the last control
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)

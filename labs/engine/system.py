@@ -9,8 +9,9 @@ A system is a subclass of :class:`System` registered with :func:`register`. It d
 
 and implements the hooks the engine calls, in this order: :meth:`System.check` (parameter
 combinations), :meth:`System.edit` (MjSpec edits), :meth:`System.initial_states` (named
-writes into an ``MjData``: ``data.joint('pivot').qpos = ...``), :meth:`System.controls`, :meth:`System.measure`
-(from the trajectories) and :meth:`System.predict` (from ``analytic/``).
+writes into an ``MjData``: ``data.joint('pivot').qpos = ...``), :meth:`System.controls`,
+:meth:`System.measure` (from the trajectories) and :meth:`System.predict` (from
+``analytic/``).
 """
 
 from __future__ import annotations
@@ -26,14 +27,16 @@ from labs.engine.errors import InputError
 if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
     import mujoco
     import numpy as np
+
     from labs.engine.overlays import Overlay
     from labs.engine.simulate import Trajectory
 
 INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
 
 
-def param(default: float, *, unit: str, min: float, max: float, description: str,
-          state: bool = False) -> Any:
+def param(
+    default: float, *, unit: str, min: float, max: float, description: str, state: bool = False
+) -> Any:
     """A parameter field of a system's ``Params`` dataclass.
 
     ``min`` and ``max`` are inclusive bounds in the parameter's unit (SI, radians).
@@ -47,8 +50,13 @@ def param(default: float, *, unit: str, min: float, max: float, description: str
         raise ValueError(f"default {default} outside [{min}, {max}]")
     return field(
         default=float(default),
-        metadata={"unit": unit, "min": float(min), "max": float(max), "description": description,
-                  "state": bool(state)},
+        metadata={
+            "unit": unit,
+            "min": float(min),
+            "max": float(max),
+            "description": description,
+            "state": bool(state),
+        },
     )
 
 
@@ -239,8 +247,9 @@ class System:
 
     def model_key(self, p: Any) -> tuple[float, ...]:
         """The values of the parameters that reach the model (not declared ``state``)."""
-        return tuple(getattr(p, f.name) for f in dataclasses.fields(p)
-                     if not f.metadata.get("state", False))
+        return tuple(
+            getattr(p, f.name) for f in dataclasses.fields(p) if not f.metadata.get("state", False)
+        )
 
     def quantity(self, name: str) -> Quantity:
         for q in self.quantities:
@@ -271,7 +280,7 @@ class Registry:
     def names(self) -> list[str]:
         return list(self._systems)
 
-    def __iter__(self):  # noqa: ANN204
+    def __iter__(self):
         return iter(self._systems.values())
 
     def __len__(self) -> int:

@@ -15,8 +15,13 @@ from typing import Any
 from labs.engine.errors import InputError
 
 #: exercise name -> module under labs.exercises declaring ``EXERCISE``
-MODULES = {"pendulum": "pendulum", "tops": "tops", "gyrocompass": "gyrocompass",
-           "impacts": "impacts", "rolling_disk": "rolling_disk"}
+MODULES = {
+    "pendulum": "pendulum",
+    "tops": "tops",
+    "gyrocompass": "gyrocompass",
+    "impacts": "impacts",
+    "rolling_disk": "rolling_disk",
+}
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 SOLUTIONS = Path(__file__).resolve().parent / "solutions"
 

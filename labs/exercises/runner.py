@@ -20,7 +20,7 @@ import sys
 import traceback
 
 
-def _plain(value):  # noqa: ANN001, ANN202
+def _plain(value):  # noqa: ANN001
     """The value as JSON-able data: numbers (NaN kept), sequences, or a repr."""
     try:
         import numpy as np
@@ -54,17 +54,23 @@ def main() -> None:
     try:
         with contextlib.redirect_stdout(sink):
             namespace = runpy.run_path(path, run_name="student")
-    except BaseException as error:  # noqa: BLE001 - anything the student's file does
-        reply = {"status": "error", "kind": "load",
-                 "message": f"the file does not run: {_last_frame(error, path)}"}
+    except BaseException as error:
+        reply = {
+            "status": "error",
+            "kind": "load",
+            "message": f"the file does not run: {_last_frame(error, path)}",
+        }
         out.write(json.dumps(reply) + "\n")
         return
     out.write(json.dumps({"status": "loaded"}) + "\n")
     out.flush()
     function = namespace.get(name)
     if not callable(function):
-        reply = {"status": "error", "kind": "missing",
-                 "message": f"the file defines no function {name}()"}
+        reply = {
+            "status": "error",
+            "kind": "missing",
+            "message": f"the file defines no function {name}()",
+        }
         out.write(json.dumps(reply) + "\n")
         return
     try:
@@ -78,21 +84,33 @@ def main() -> None:
                 values.append(_plain(function(**point)))
         except TypeError as error:
             if "argument" in str(error):
-                reply = {"status": "error", "kind": "signature",
-                         "message": f"{name}({', '.join(parameters)}) takes the wrong "
-                                    f"arguments: {error}"}
+                reply = {
+                    "status": "error",
+                    "kind": "signature",
+                    "message": f"{name}({', '.join(parameters)}) takes the wrong "
+                    f"arguments: {error}",
+                }
             else:
-                reply = {"status": "error", "kind": "raised",
-                         "message": f"raised {_last_frame(error, path)} at {point}"}
+                reply = {
+                    "status": "error",
+                    "kind": "raised",
+                    "message": f"raised {_last_frame(error, path)} at {point}",
+                }
             out.write(json.dumps(reply) + "\n")
             return
-        except BaseException as error:  # noqa: BLE001
-            reply = {"status": "error", "kind": "raised",
-                     "message": f"raised {_last_frame(error, path)} at {point}"}
+        except BaseException as error:
+            reply = {
+                "status": "error",
+                "kind": "raised",
+                "message": f"raised {_last_frame(error, path)} at {point}",
+            }
             out.write(json.dumps(reply) + "\n")
             return
-    reply = {"status": "ok", "values": values,
-             "nan": [isinstance(v, float) and math.isnan(v) for v in values]}
+    reply = {
+        "status": "ok",
+        "values": values,
+        "nan": [isinstance(v, float) and math.isnan(v) for v in values],
+    }
     out.write(json.dumps(reply) + "\n")
 
 

@@ -138,7 +138,14 @@ class TaskReport:
         return self.status == "right"
 
     def to_json(self) -> dict[str, Any]:
-        return {"task": self.task, "signature": self.signature, "status": self.status,
-                "passed": self.passed, "message": self.message, "hint": self.hint,
-                "checked_points": self.checked_points, "worst": self.worst,
-                "simulation": self.simulation}
+        return {
+            "task": self.task,
+            "signature": self.signature,
+            "status": self.status,
+            "passed": self.passed,
+            "message": self.message,
+            "hint": self.hint,
+            "checked_points": self.checked_points,
+            "worst": self.worst,
+            "simulation": self.simulation,
+        }

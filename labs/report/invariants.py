@@ -116,11 +116,18 @@ def _evaluate(model: mujoco.MjModel, data: mujoco.MjData, world_dofs: list[int])
     mujoco.mj_energyVel(model, data)
     mujoco.mj_subtreeVel(model, data)
     passive_work = data.qfrc_passive - data.qfrc_spring
-    forces = np.concatenate([passive_work, data.qfrc_actuator, data.qfrc_applied,
-                             data.xfrc_applied.ravel()])
-    on_world = np.concatenate([data.qfrc_passive[world_dofs], data.qfrc_actuator[world_dofs],
-                               data.qfrc_applied[world_dofs], data.qfrc_fluid,
-                               data.qfrc_gravcomp])
+    forces = np.concatenate(
+        [passive_work, data.qfrc_actuator, data.qfrc_applied, data.xfrc_applied.ravel()]
+    )
+    on_world = np.concatenate(
+        [
+            data.qfrc_passive[world_dofs],
+            data.qfrc_actuator[world_dofs],
+            data.qfrc_applied[world_dofs],
+            data.qfrc_fluid,
+            data.qfrc_gravcomp,
+        ]
+    )
     mass = float(model.body_subtreemass[0])
     return _State(
         energy=float(data.energy[0] + data.energy[1]),
@@ -153,16 +160,20 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def _angular_momentum_axes(model: mujoco.MjModel, data: mujoco.MjData
-                           ) -> tuple[np.ndarray, list[np.ndarray], str]:
+def _angular_momentum_axes(
+    model: mujoco.MjModel, data: mujoco.MjData
+) -> tuple[np.ndarray, list[np.ndarray], str]:
     """(P, axes n along which L_P is conserved, why or why not) from the model's joints."""
     groups = _world_joints(model)
     for joint in range(model.njnt):
         if model.jnt_type[joint] != mujoco.mjtJoint.mjJNT_HINGE:
             dof, width = model.jnt_dofadr[joint], _dof_count(model, joint)
-            if np.any(model.dof_armature[dof:dof + width] > 0):
-                return np.zeros(3), [], ("armature on a ball, free or slide joint: its "
-                                         "momentum is not derived")
+            if np.any(model.dof_armature[dof : dof + width] > 0):
+                return (
+                    np.zeros(3),
+                    [],
+                    ("armature on a ball, free or slide joint: its momentum is not derived"),
+                )
     anchors = []
     for joints in groups:
         if len(joints) > 1:
@@ -195,14 +206,18 @@ def _angular_momentum_axes(model: mujoco.MjModel, data: mujoco.MjData
             arm = data.xanchor[joint] - point
             if np.linalg.norm(np.cross(n, arm)) > 1e-12:
                 ok = False
-            if kind == mujoco.mjtJoint.mjJNT_HINGE and \
-                    np.linalg.norm(np.cross(n, _unit(data.xaxis[joint].copy()))) > 1e-12:
+            if (
+                kind == mujoco.mjtJoint.mjJNT_HINGE
+                and np.linalg.norm(np.cross(n, _unit(data.xaxis[joint].copy()))) > 1e-12
+            ):
                 ok = False
         if ok and not any(abs(float(n @ a)) > 1 - 1e-12 for a in axes):
             axes.append(n)
-    why = ("gravity has no torque about these axes and the joints to the world transmit "
-           "none" if axes else
-           "gravity or a joint to the world exerts torque about every axis")
+    why = (
+        "gravity has no torque about these axes and the joints to the world transmit none"
+        if axes
+        else "gravity or a joint to the world exerts torque about every axis"
+    )
     return point, axes, why
 
 
@@ -234,8 +249,10 @@ def _replays(trajectory: Trajectory, data: mujoco.MjData) -> bool:
         if model.na:
             data.act[:] = trajectory.act[k]
         mujoco.mj_step(model, data)
-        for recorded, stepped in ((trajectory.qpos[k + 1], data.qpos),
-                                  (trajectory.qvel[k + 1], data.qvel)):
+        for recorded, stepped in (
+            (trajectory.qpos[k + 1], data.qpos),
+            (trajectory.qvel[k + 1], data.qvel),
+        ):
             scale = max(1.0, float(np.max(np.abs(recorded), initial=0.0)))
             if np.max(np.abs(stepped - recorded), initial=0.0) > 1e-12 * scale:
                 return False
@@ -264,16 +281,23 @@ def invariants(trajectory: Trajectory) -> Invariants:
     if not has_inputs and not active and not _replays(trajectory, data):
         # a force the compiled model does not hold (a passive-force callback installed for
         # the run, a moving mocap body) acted: nothing here can say what it conserves
-        return Invariants([], ["energy and angular momentum: the recorded steps are not "
-                               "reproduced by the model alone (forces from outside it, "
-                               "such as a callback, act): not derived"])
+        return Invariants(
+            [],
+            [
+                "energy and angular momentum: the recorded steps are not "
+                "reproduced by the model alone (forces from outside it, "
+                "such as a callback, act): not derived"
+            ],
+        )
 
     energy_reasons = []
     if has_inputs:
         energy_reasons.append("open-loop inputs do work")
     if active:
-        energy_reasons.append(f"up to {active} constraint rows active (contacts, limits or "
-                              "equality constraints: soft, they exchange energy)")
+        energy_reasons.append(
+            f"up to {active} constraint rows active (contacts, limits or "
+            "equality constraints: soft, they exchange energy)"
+        )
     if max(s.nonconservative for s in states) > 0:
         energy_reasons.append("damping, fluid, actuator or applied forces act")
     if energy_reasons:
@@ -281,12 +305,23 @@ def invariants(trajectory: Trajectory) -> Invariants:
     else:
         kinetic = max(s.kinetic for s in states)
         energy = np.array([s.energy for s in states])
-        scale, meaning = (kinetic, "the largest kinetic energy") if kinetic > 0 else \
-            (max(abs(energy[0]), 1.0), "|E0| (or 1 J)")
-        conserved.append(Invariant(
-            "energy", "J", time, energy, scale, meaning,
-            "no active constraint, no damping, actuator, applied or fluid force, no input",
-            "energy"))
+        scale, meaning = (
+            (kinetic, "the largest kinetic energy")
+            if kinetic > 0
+            else (max(abs(energy[0]), 1.0), "|E0| (or 1 J)")
+        )
+        conserved.append(
+            Invariant(
+                "energy",
+                "J",
+                time,
+                energy,
+                scale,
+                meaning,
+                "no active constraint, no damping, actuator, applied or fluid force, no input",
+                "energy",
+            )
+        )
 
     # the reference point and axes come from the first state (joint anchors to the world
     # are fixed in space)
@@ -313,7 +348,16 @@ def invariants(trajectory: Trajectory) -> Invariants:
             if magnitude == 0:
                 not_conserved.append(f"angular momentum {_axis_name(n)}: zero throughout")
                 continue
-            conserved.append(Invariant(
-                f"angular momentum {_axis_name(n)} about {where}", "kg m^2/s", time,
-                vectors @ n, magnitude, "the largest |L|", why, f"angular momentum about {where}"))
+            conserved.append(
+                Invariant(
+                    f"angular momentum {_axis_name(n)} about {where}",
+                    "kg m^2/s",
+                    time,
+                    vectors @ n,
+                    magnitude,
+                    "the largest |L|",
+                    why,
+                    f"angular momentum about {where}",
+                )
+            )
     return Invariants(conserved, not_conserved)

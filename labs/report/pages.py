@@ -58,8 +58,12 @@ def verdict(passed: bool) -> str:
     return '<span class="pass">pass</span>' if passed else '<span class="fail">FAIL</span>'
 
 
-def table(headers: Sequence[str], rows: Iterable[Sequence[tuple[str, str]]], *,
-          row_classes: Sequence[str] | None = None) -> str:
+def table(
+    headers: Sequence[str],
+    rows: Iterable[Sequence[tuple[str, str]]],
+    *,
+    row_classes: Sequence[str] | None = None,
+) -> str:
     """A table; each cell is (html, css class) with the html already escaped; no header
     row when ``headers`` is empty."""
     out = ["<table>"]
@@ -68,8 +72,7 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[tuple[str, str]]], *,
     for i, row in enumerate(rows):
         klass = row_classes[i] if row_classes else ""
         attr = f' class="{esc(klass)}"' if klass else ""
-        cells = "".join(f'<td class="{esc(c)}">{h}</td>' if c else f"<td>{h}</td>"
-                        for h, c in row)
+        cells = "".join(f'<td class="{esc(c)}">{h}</td>' if c else f"<td>{h}</td>" for h, c in row)
         out.append(f"<tr{attr}>{cells}</tr>")
     out.append("</table>")
     return "\n".join(out)
@@ -85,7 +88,7 @@ def num(value: Any) -> tuple[str, str]:
 
 def document(title: str, body: str) -> str:
     return (
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         f"<title>{esc(title)}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
         f"{body}\n</body>\n</html>\n"
     )
@@ -126,11 +129,20 @@ class SystemPage:
 def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
     rows, classes = [], []
     for q in quantities:
-        rows.append([
-            text(q["name"]), text(q.get("description", "")), num(q["predicted"]),
-            num(q["simulated"]), text(q["unit"]), num(q["error"]), text(q["error_kind"]),
-            num(q["tolerance"]), (verdict(q["passed"]), ""), text(q.get("reason", "")),
-        ])
+        rows.append(
+            [
+                text(q["name"]),
+                text(q.get("description", "")),
+                num(q["predicted"]),
+                num(q["simulated"]),
+                text(q["unit"]),
+                num(q["error"]),
+                text(q["error_kind"]),
+                num(q["tolerance"]),
+                (verdict(q["passed"]), ""),
+                text(q.get("reason", "")),
+            ]
+        )
         classes.append("" if q["passed"] else "failed")
     return rows, classes
 
@@ -138,7 +150,7 @@ def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
 def _figures(figures: list[Figure], folder: str) -> str:
     return "\n".join(
         f'<figure><img src="{esc(folder)}/{esc(f.file)}" alt="{esc(f.caption)}">'
-        f"<figcaption class=\"note\">{esc(f.caption)}</figcaption></figure>"
+        f'<figcaption class="note">{esc(f.caption)}</figcaption></figure>'
         for f in figures
     )
 
@@ -160,33 +172,68 @@ def system_page(page: SystemPage) -> str:
         parts.append(f'<p class="note">{esc(page.notes)}</p>')
 
     parts.append("<h2>Parameters</h2>")
-    parts.append(table(
-        ["parameter", "value", "unit", "default", "min", "max", "meaning"],
-        [[text(p["name"]), num(p["value"]), text(p["unit"]), num(p["default"]),
-          num(p["min"]), num(p["max"]), text(p["description"])] for p in page.parameters]))
+    parts.append(
+        table(
+            ["parameter", "value", "unit", "default", "min", "max", "meaning"],
+            [
+                [
+                    text(p["name"]),
+                    num(p["value"]),
+                    text(p["unit"]),
+                    num(p["default"]),
+                    num(p["min"]),
+                    num(p["max"]),
+                    text(p["description"]),
+                ]
+                for p in page.parameters
+            ],
+        )
+    )
 
     parts.append("<h2>Model settings</h2>")
-    parts.append(table(["setting", "value"], [[text(k), text(v)] for k, v in
-                                              page.model_settings]))
+    parts.append(table(["setting", "value"], [[text(k), text(v)] for k, v in page.model_settings]))
     if page.contact_rows:
         parts.append("<h3>Geoms that can touch</h3>")
-        parts.append(table(["geom", "type", "condim", "friction", "solref", "solimp",
-                            "margin", "priority"],
-                           [[text(c) for c in row] for row in page.contact_rows]))
+        parts.append(
+            table(
+                ["geom", "type", "condim", "friction", "solref", "solimp", "margin", "priority"],
+                [[text(c) for c in row] for row in page.contact_rows],
+            )
+        )
     else:
-        parts.append('<p class="note">No pair of geoms can collide in this model '
-                     "(contype/conaffinity), so no contact setting applies.</p>")
+        parts.append(
+            '<p class="note">No pair of geoms can collide in this model '
+            "(contype/conaffinity), so no contact setting applies.</p>"
+        )
     if page.joint_rows:
         parts.append("<h3>Joints</h3>")
-        parts.append(table(["joint", "type", "damping", "stiffness", "armature",
-                            "frictionloss", "range"],
-                           [[text(c) for c in row] for row in page.joint_rows]))
+        parts.append(
+            table(
+                ["joint", "type", "damping", "stiffness", "armature", "frictionloss", "range"],
+                [[text(c) for c in row] for row in page.joint_rows],
+            )
+        )
 
     parts.append("<h2>Comparison</h2>")
     rows, classes = _quantity_rows(run["quantities"])
-    parts.append(table(["quantity", "meaning", "predicted", "simulated", "unit", "error",
-                        "error kind", "tolerance", "result", "tolerance's reason"],
-                       rows, row_classes=classes))
+    parts.append(
+        table(
+            [
+                "quantity",
+                "meaning",
+                "predicted",
+                "simulated",
+                "unit",
+                "error",
+                "error kind",
+                "tolerance",
+                "result",
+                "tolerance's reason",
+            ],
+            rows,
+            row_classes=classes,
+        )
+    )
 
     parts.append("<h2>Convergence</h2>")
     scaled = conv.get("parameter")
@@ -195,25 +242,51 @@ def system_page(page: SystemPage) -> str:
     parts.append(
         f"<p>{esc(conv['quantity'])}: observed order {esc(number(conv['observed_order']))}"
         f", expected {esc(number(conv['expected_order']))}: {verdict(conv['passed'])}"
-        + (f" (the ladder scales the parameter <code>{esc(scaled)}</code>; the timestep "
-           "follows)" if scaled else "") + ".</p>")
+        + (
+            f" (the ladder scales the parameter <code>{esc(scaled)}</code>; the timestep follows)"
+            if scaled
+            else ""
+        )
+        + ".</p>"
+    )
     if scaled:
-        parts.append(table([label, "timestep (s)", "error"],
-                           [[num(s), num(dt), num(e)] for s, dt, e in
-                            zip(ladder, conv["timesteps"], conv["errors"], strict=True)]))
+        parts.append(
+            table(
+                [label, "timestep (s)", "error"],
+                [
+                    [num(s), num(dt), num(e)]
+                    for s, dt, e in zip(ladder, conv["timesteps"], conv["errors"], strict=True)
+                ],
+            )
+        )
     else:
-        parts.append(table([label, "error"], [[num(dt), num(e)] for dt, e in
-                                              zip(conv["timesteps"], conv["errors"],
-                                                  strict=True)]))
+        parts.append(
+            table(
+                [label, "error"],
+                [
+                    [num(dt), num(e)]
+                    for dt, e in zip(conv["timesteps"], conv["errors"], strict=True)
+                ],
+            )
+        )
     parts.append(_figures(page.figures.get("convergence", []), folder))
 
     parts.append("<h2>Conserved quantities</h2>")
     if page.invariants:
-        parts.append(table(["quantity", "why conserved", "max |drift| (relative)"],
-                           [[text(n), text(w), num(d)] for n, w, d, _ in page.invariants]))
+        parts.append(
+            table(
+                ["quantity", "why conserved", "max |drift| (relative)"],
+                [[text(n), text(w), num(d)] for n, w, d, _ in page.invariants],
+            )
+        )
     if page.not_conserved:
-        parts.append("<ul>" + "".join(f'<li class="note">Not conserved here: {esc(r)}</li>'
-                                      for r in page.not_conserved) + "</ul>")
+        parts.append(
+            "<ul>"
+            + "".join(
+                f'<li class="note">Not conserved here: {esc(r)}</li>' for r in page.not_conserved
+            )
+            + "</ul>"
+        )
     parts.append(_figures(page.figures.get("invariants", []), folder))
 
     if page.figures.get("history"):
@@ -227,21 +300,36 @@ def system_page(page: SystemPage) -> str:
         parts.append(_figures(page.figures.get("sweep", []), folder))
         if page.sweep_table:
             headers, sweep_rows = page.sweep_table
-            parts.append('<div class="wide">' + table(
-                headers, [[num(c) if not isinstance(c, str) else (c, "") for c in row]
-                          for row in sweep_rows]) + "</div>")
+            parts.append(
+                '<div class="wide">'
+                + table(
+                    headers,
+                    [
+                        [num(c) if not isinstance(c, str) else (c, "") for c in row]
+                        for row in sweep_rows
+                    ],
+                )
+                + "</div>"
+            )
 
     parts.append("<h2>3-D view</h2>")
     if page.view_file:
-        parts.append(f'<iframe class="view" src="{esc(folder)}/{esc(page.view_file)}" '
-                     f'title="{esc(page.title)}: 3-D view"></iframe>')
+        parts.append(
+            f'<iframe class="view" src="{esc(folder)}/{esc(page.view_file)}" '
+            f'title="{esc(page.title)}: 3-D view"></iframe>'
+        )
     if page.view_note:
         parts.append(f'<p class="note">{esc(page.view_note)}</p>')
     return document(f"{page.title}: dynlab validation", "\n".join(parts))
 
 
-def index_page(documents: list[dict], *, summary: list[tuple[str, str]],
-               passed: bool, problems: Sequence[str] = ()) -> str:
+def index_page(
+    documents: list[dict],
+    *,
+    summary: list[tuple[str, str]],
+    passed: bool,
+    problems: Sequence[str] = (),
+) -> str:
     """The report's front page: the summary and one row per system and quantity."""
     total = sum(len(d["quantities"]) for d in documents)
     good = sum(q["passed"] for d in documents for q in d["quantities"])
@@ -255,29 +343,69 @@ def index_page(documents: list[dict], *, summary: list[tuple[str, str]],
         "(the document of <code>dynlab validate --json</code>).</p>",
     ]
     if problems:
-        parts.append("<h2>Problems met while writing the report</h2><ul>"
-                     + "".join(f'<li class="fail">{esc(p)}</li>' for p in problems) + "</ul>")
+        parts.append(
+            "<h2>Problems met while writing the report</h2><ul>"
+            + "".join(f'<li class="fail">{esc(p)}</li>' for p in problems)
+            + "</ul>"
+        )
     parts.append("<h2>Quantities</h2>")
     rows, classes = [], []
     for d in documents:
         link = f'<a href="systems/{esc(d["system"])}.html">{esc(d["system"])}</a>'
         for q in d["quantities"]:
-            rows.append([(link, ""), text(d.get("section", "")), text(q["name"]),
-                         num(q["predicted"]), num(q["simulated"]), text(q["unit"]),
-                         num(q["error"]), text(q["error_kind"]), num(q["tolerance"]),
-                         (verdict(q["passed"]), "")])
+            rows.append(
+                [
+                    (link, ""),
+                    text(d.get("section", "")),
+                    text(q["name"]),
+                    num(q["predicted"]),
+                    num(q["simulated"]),
+                    text(q["unit"]),
+                    num(q["error"]),
+                    text(q["error_kind"]),
+                    num(q["tolerance"]),
+                    (verdict(q["passed"]), ""),
+                ]
+            )
             classes.append("" if q["passed"] else "failed")
-    parts.append(table(["system", "section", "quantity", "predicted", "simulated", "unit",
-                        "error", "error kind", "tolerance", "result"], rows,
-                       row_classes=classes))
+    parts.append(
+        table(
+            [
+                "system",
+                "section",
+                "quantity",
+                "predicted",
+                "simulated",
+                "unit",
+                "error",
+                "error kind",
+                "tolerance",
+                "result",
+            ],
+            rows,
+            row_classes=classes,
+        )
+    )
     parts.append("<h2>Convergence</h2>")
     conv_rows, conv_classes = [], []
     for d in documents:
         c = d["convergence"]
         link = f'<a href="systems/{esc(d["system"])}.html">{esc(d["system"])}</a>'
-        conv_rows.append([(link, ""), text(c["quantity"]), num(c["expected_order"]),
-                          num(c["observed_order"]), (verdict(c["passed"]), "")])
+        conv_rows.append(
+            [
+                (link, ""),
+                text(c["quantity"]),
+                num(c["expected_order"]),
+                num(c["observed_order"]),
+                (verdict(c["passed"]), ""),
+            ]
+        )
         conv_classes.append("" if c["passed"] else "failed")
-    parts.append(table(["system", "quantity", "expected order", "observed order", "result"],
-                       conv_rows, row_classes=conv_classes))
+    parts.append(
+        table(
+            ["system", "quantity", "expected order", "observed order", "result"],
+            conv_rows,
+            row_classes=conv_classes,
+        )
+    )
     return document("dynlab validation report", "\n".join(parts))

@@ -14,11 +14,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
-from labs.report.invariants import Invariant  # noqa: E402
+from labs.report.invariants import Invariant
 
 _STYLE = {
     "svg.hashsalt": "dynlab-report",
@@ -37,43 +37,71 @@ def _svg(figure: Figure) -> str:
     return buffer.getvalue()
 
 
-def _figure(width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
-            ) -> tuple[Figure, np.ndarray]:
+def _figure(
+    width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
+) -> tuple[Figure, np.ndarray]:
     with matplotlib.rc_context(_STYLE):
         # fixed margins in inches, room for tick labels, axis labels and titles: a layout
         # engine or a tight bounding box lays the text out again, 1.7x the cost of a figure
         figure = Figure(figsize=(width, height))
         axes = np.atleast_1d(figure.subplots(rows, cols, squeeze=False)).ravel()
-        figure.subplots_adjust(left=0.85 / width, right=1 - 0.2 / width,
-                               bottom=0.5 / height, top=1 - 0.35 / height,
-                               wspace=0.5 if cols > 1 else 0.2, hspace=0.3)
+        figure.subplots_adjust(
+            left=0.85 / width,
+            right=1 - 0.2 / width,
+            bottom=0.5 / height,
+            top=1 - 0.35 / height,
+            wspace=0.5 if cols > 1 else 0.2,
+            hspace=0.3,
+        )
     return figure, axes
 
 
-def convergence(scales: Sequence[float], errors: Sequence[float | None], *,
-                observed_order: float | None, expected_order: float, quantity: str,
-                axis_label: str) -> str:
+def convergence(
+    scales: Sequence[float],
+    errors: Sequence[float | None],
+    *,
+    observed_order: float | None,
+    expected_order: float,
+    quantity: str,
+    axis_label: str,
+) -> str:
     """log-log error against the ladder's step (or parameter), the fitted line of slope
     ``observed_order`` and a line of slope ``expected_order`` through the smallest step."""
     with matplotlib.rc_context(_STYLE):
         figure, (ax,) = _figure()
-        points = [(s, e) for s, e in zip(scales, errors, strict=True)
-                  if e is not None and e > 0 and math.isfinite(e)]
+        points = [
+            (s, e)
+            for s, e in zip(scales, errors, strict=True)
+            if e is not None and e > 0 and math.isfinite(e)
+        ]
         if points:
             x, y = np.array(points).T
             ax.loglog(x, y, "o", color=SIMULATED, label=f"|error| of {quantity}")
             span = np.geomspace(x.min() / 1.3, x.max() * 1.3, 50)
             if len(points) >= 2 and observed_order is not None and math.isfinite(observed_order):
                 slope, intercept = np.polyfit(np.log(x), np.log(y), 1)
-                ax.loglog(span, np.exp(intercept) * span**slope, "-", color=SIMULATED, lw=1,
-                          label=f"fitted order {slope:.3f}")
+                ax.loglog(
+                    span,
+                    np.exp(intercept) * span**slope,
+                    "-",
+                    color=SIMULATED,
+                    lw=1,
+                    label=f"fitted order {slope:.3f}",
+                )
             anchor = int(np.argmin(x))
-            ax.loglog(span, y[anchor] * (span / x[anchor]) ** expected_order, "--",
-                      color=PREDICTED, lw=1, label=f"expected slope {expected_order:g}")
+            ax.loglog(
+                span,
+                y[anchor] * (span / x[anchor]) ** expected_order,
+                "--",
+                color=PREDICTED,
+                lw=1,
+                label=f"expected slope {expected_order:g}",
+            )
             ax.legend(loc="best")
         else:
-            ax.text(0.5, 0.5, "no positive finite error to plot", ha="center",
-                    transform=ax.transAxes)
+            ax.text(
+                0.5, 0.5, "no positive finite error to plot", ha="center", transform=ax.transAxes
+            )
         ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide on a decade
         ax.set_xlabel(axis_label)
         ax.set_ylabel("error")
@@ -88,9 +116,13 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
         figure, (ax,) = _figure(height=3.0)
         first = lines[0][1]
         for label, invariant in lines:
-            ax.plot(invariant.time, invariant.drift, lw=1,
-                    label=f"{label} (/ {invariant.scale:.4g} {invariant.unit})",
-                    **({"color": SIMULATED} if len(lines) == 1 else {}))
+            ax.plot(
+                invariant.time,
+                invariant.drift,
+                lw=1,
+                label=f"{label} (/ {invariant.scale:.4g} {invariant.unit})",
+                **({"color": SIMULATED} if len(lines) == 1 else {}),
+            )
         ax.axhline(0.0, color=TOLERANCE, lw=0.8)
         if len(lines) > 1:
             ax.legend(loc="best", fontsize=7)
@@ -116,8 +148,9 @@ def time_history(label: str, curve: dict) -> str:
     """Simulated and predicted against time, and their difference."""
     with matplotlib.rc_context(_STYLE):
         figure, (top, bottom) = _figure(height=4.6, rows=2)
-        t, sim, pred = _decimated(*(np.asarray(curve[k], dtype=float)
-                                    for k in ("time", "simulated", "predicted")))
+        t, sim, pred = _decimated(
+            *(np.asarray(curve[k], dtype=float) for k in ("time", "simulated", "predicted"))
+        )
         unit = curve.get("unit", "")
         top.plot(t, pred, "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
         top.plot(t, sim, "-", color=SIMULATED, lw=0.9, label="simulated")
@@ -131,8 +164,7 @@ def time_history(label: str, curve: dict) -> str:
         return _svg(figure)
 
 
-def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequence[dict]
-          ) -> str:
+def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequence[dict]) -> str:
     """For each quantity: simulated and predicted against the swept parameter (top) and
     the error with its tolerance (bottom, log scale where positive)."""
     n = max(1, len(quantities))
@@ -142,8 +174,7 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
         for i, q in enumerate(quantities):
             top, bottom = axes[i], axes[n + i]
             top.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
-            top.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED,
-                     label="simulated")
+            top.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED, label="simulated")
             top.set_title(q["name"])
             top.set_ylabel(q["unit"])
             top.legend(loc="best", fontsize=7)

@@ -46,8 +46,13 @@ Progress = Callable[[str], None] | None
 MAX_CASES = 4
 
 
-def write_report(validations: Sequence[compare.ValidationResult], directory: str | os.PathLike,
-                 *, wall_time: float, progress: Progress = None) -> Path:
+def write_report(
+    validations: Sequence[compare.ValidationResult],
+    directory: str | os.PathLike,
+    *,
+    wall_time: float,
+    progress: Progress = None,
+) -> Path:
     """Write the validation report of ``validations`` to ``directory`` and return its path.
 
     Args:
@@ -73,8 +78,9 @@ def write_report(validations: Sequence[compare.ValidationResult], directory: str
     _check_target(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     _remove_stale_staging(target)
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial",
-                                    dir=target.parent))
+    staging = Path(
+        tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    )
     try:
         _build(list(validations), staging, wall_time=wall_time, progress=progress)
         _make_public(staging)
@@ -86,6 +92,7 @@ def write_report(validations: Sequence[compare.ValidationResult], directory: str
 
 
 # ---- the folder --------------------------------------------------------------------------
+
 
 def _remove_stale_staging(target: Path) -> None:
     """Remove staging folders that a killed run (SIGKILL: no cleanup ran) left beside
@@ -100,10 +107,13 @@ def _check_target(target: Path) -> None:
         return
     if not target.is_dir():
         raise InputError(f"report directory {target} exists and is not a directory")
-    if any(target.iterdir()) and not ((target / "results.json").is_file()
-                                      and (target / "index.html").is_file()):
-        raise InputError(f"report directory {target} exists and is not a dynlab report "
-                         "(no results.json and index.html); refusing to replace it")
+    if any(target.iterdir()) and not (
+        (target / "results.json").is_file() and (target / "index.html").is_file()
+    ):
+        raise InputError(
+            f"report directory {target} exists and is not a dynlab report "
+            "(no results.json and index.html); refusing to replace it"
+        )
 
 
 def _make_public(folder: Path) -> None:
@@ -137,8 +147,9 @@ def _replace(staging: Path, target: Path) -> None:
     if _exchange(staging, target):
         shutil.rmtree(staging, ignore_errors=True)  # now the previous report
         return
-    previous = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".previous",
-                                     dir=target.parent))
+    previous = Path(
+        tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".previous", dir=target.parent)
+    )
     os.rmdir(previous)
     os.rename(target, previous)
     os.rename(staging, target)
@@ -146,6 +157,7 @@ def _replace(staging: Path, target: Path) -> None:
 
 
 # ---- the content -------------------------------------------------------------------------
+
 
 def _say(progress: Progress, message: str) -> None:
     if progress:
@@ -180,13 +192,18 @@ def _environment(wall_time: float) -> dict[str, Any]:
         "mujoco": mujoco.__version__,
         "python": platform.python_version(),
         "machine": f"{platform.system()} {platform.release()} {platform.machine()}, "
-                   f"{os.cpu_count()} CPUs",
+        f"{os.cpu_count()} CPUs",
         "wall_time": float(wall_time),
     }
 
 
-def _build(validations: list[compare.ValidationResult], folder: Path, *, wall_time: float,
-           progress: Progress) -> None:
+def _build(
+    validations: list[compare.ValidationResult],
+    folder: Path,
+    *,
+    wall_time: float,
+    progress: Progress,
+) -> None:
     documents = [v.to_json() for v in validations]
     passed = all(v.passed for v in validations)
     environment = _environment(wall_time)
@@ -199,10 +216,14 @@ def _build(validations: list[compare.ValidationResult], folder: Path, *, wall_ti
     environment["problems"] = problems
     document = {"passed": passed, "systems": documents, "report": environment}
     (folder / "results.json").write_text(
-        json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n", encoding="utf-8")
+        json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+    )
     summary = [
-        ("quantities passing", f"{sum(q['passed'] for d in documents for q in d['quantities'])}"
-                               f" of {sum(len(d['quantities']) for d in documents)}"),
+        (
+            "quantities passing",
+            f"{sum(q['passed'] for d in documents for q in d['quantities'])}"
+            f" of {sum(len(d['quantities']) for d in documents)}",
+        ),
         ("systems passing", f"{sum(v.passed for v in validations)} of {len(validations)}"),
         ("total run time", f"{wall_time:.3g} s"),
         ("dynlab", environment["dynlab"]),
@@ -212,7 +233,8 @@ def _build(validations: list[compare.ValidationResult], folder: Path, *, wall_ti
     ]
     (folder / "index.html").write_text(
         pages.index_page(documents, summary=summary, passed=passed, problems=problems),
-        encoding="utf-8")
+        encoding="utf-8",
+    )
 
 
 def _safe_name(name: str) -> str:
@@ -237,14 +259,22 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         figures.setdefault(group, []).append(pages.Figure(file, caption))
 
     conv = validation.convergence
-    figure("convergence", "convergence.svg", plots.convergence(
-        conv.parameter_values if conv.parameter else conv.timesteps, conv.errors,
-        observed_order=conv.observed_order, expected_order=conv.expected_order,
-        quantity=conv.quantity,
-        axis_label=_parameter_label(system, conv.parameter) if conv.parameter
-        else "timestep (s)"),
+    figure(
+        "convergence",
+        "convergence.svg",
+        plots.convergence(
+            conv.parameter_values if conv.parameter else conv.timesteps,
+            conv.errors,
+            observed_order=conv.observed_order,
+            expected_order=conv.expected_order,
+            quantity=conv.quantity,
+            axis_label=_parameter_label(system, conv.parameter)
+            if conv.parameter
+            else "timestep (s)",
+        ),
         f"error of {conv.quantity} against the "
-        f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope")
+        f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope",
+    )
 
     invariant_rows, reasons = [], {}
     families: dict[str, list] = {}  # energy; angular momentum: every case and component
@@ -256,23 +286,35 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
             reasons.setdefault(reason, []).append(k + 1)
         for invariant in found.conserved:
             families.setdefault(invariant.family, []).append(
-                (invariant.name.split(" about ")[0] + label, invariant))
-            invariant_rows.append((invariant.name + label, invariant.why, invariant.max_drift,
-                                   ""))
+                (invariant.name.split(" about ")[0] + label, invariant)
+            )
+            invariant_rows.append((invariant.name + label, invariant.why, invariant.max_drift, ""))
     for j, lines in enumerate(families.values()):
         first = lines[0][1]
-        figure("invariants", f"invariant_{j + 1}.svg", plots.invariant_drift(lines),
-               f"{first.family}: change relative to {first.scale_meaning}"
-               + (f" ({first.scale:.4g} {first.unit})" if len(lines) == 1 else
-                  " of each line (in its legend)"))
-    not_conserved = [reason + (f" (cases {', '.join(map(str, where))})"
-                               if len(cases) > 1 else "")
-                     for reason, where in reasons.items()]
+        figure(
+            "invariants",
+            f"invariant_{j + 1}.svg",
+            plots.invariant_drift(lines),
+            f"{first.family}: change relative to {first.scale_meaning}"
+            + (
+                f" ({first.scale:.4g} {first.unit})"
+                if len(lines) == 1
+                else " of each line (in its legend)"
+            ),
+        )
+    not_conserved = [
+        reason + (f" (cases {', '.join(map(str, where))})" if len(cases) > 1 else "")
+        for reason, where in reasons.items()
+    ]
 
     history = _time_history(system, run, p)
     for j, (label, curve) in enumerate(sorted((history or {}).items())):
-        figure("history", f"history_{j + 1}.svg", plots.time_history(label, curve),
-               f"{label}: simulated and predicted against time, and their difference")
+        figure(
+            "history",
+            f"history_{j + 1}.svg",
+            plots.time_history(label, curve),
+            f"{label}: simulated and predicted against time, and their difference",
+        )
 
     sweep_table, sweep_note = None, ""
     if system.report_sweep is not None:
@@ -288,16 +330,24 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
 
     model = run.trajectories[0].model if run.trajectories else None
     page = pages.SystemPage(
-        name=name, title=system.title, section=system.section, notes=system.notes,
-        passed=validation.passed, run=document,
-        parameters=[{**q.to_json(), "value": run.parameters[q.name]}
-                    for q in system.parameters()],
+        name=name,
+        title=system.title,
+        section=system.section,
+        notes=system.notes,
+        passed=validation.passed,
+        run=document,
+        parameters=[{**q.to_json(), "value": run.parameters[q.name]} for q in system.parameters()],
         model_settings=_model_settings(model, len(run.trajectories)) if model else [],
         contact_rows=_contact_rows(model) if model else [],
         joint_rows=_joint_rows(model) if model else [],
-        invariants=invariant_rows, not_conserved=not_conserved, figures=figures,
-        sweep_table=sweep_table, sweep_note=sweep_note, view_file=view_file,
-        view_note=view_note, wall_time=run.wall_time,
+        invariants=invariant_rows,
+        not_conserved=not_conserved,
+        figures=figures,
+        sweep_table=sweep_table,
+        sweep_note=sweep_note,
+        view_file=view_file,
+        view_note=view_note,
+        wall_time=run.wall_time,
     )
     (folder / f"{name}.html").write_text(pages.system_page(page), encoding="utf-8")
     return problems
@@ -330,13 +380,17 @@ def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None
             continue
         adr = model.jnt_qposadr[j]
         curves[f"joint {_name(model, mujoco.mjtObj.mjOBJ_JOINT, j)}"] = {
-            "time": trajectory.time, "simulated": trajectory.qpos[:, adr],
-            "predicted": predicted[:, adr], "unit": unit}
+            "time": trajectory.time,
+            "simulated": trajectory.qpos[:, adr],
+            "predicted": predicted[:, adr],
+            "unit": unit,
+        }
     return curves or None
 
 
-def _sweep(system: System, parameters: dict[str, float]
-           ) -> tuple[tuple[list[str], list[list[Any]]] | None, str, str | None]:
+def _sweep(
+    system: System, parameters: dict[str, float]
+) -> tuple[tuple[list[str], list[list[Any]]] | None, str, str | None]:
     """One batched run over the declared parameter; (table, caption, svg)."""
     parameter, start, stop, count = system.report_sweep  # type: ignore[misc]
     unit = next(q.unit for q in system.parameters() if q.name == parameter)
@@ -349,15 +403,25 @@ def _sweep(system: System, parameters: dict[str, float]
     quantities = []
     for i, q in enumerate(system.quantities):
         rows = [r.quantities[i] for r in results]
-        quantities.append({
-            "name": q.name, "unit": q.unit,
-            "simulated": [r.simulated for r in rows], "predicted": [r.predicted for r in rows],
-            "error": [r.error for r in rows], "tolerance": [r.tolerance for r in rows],
-        })
+        quantities.append(
+            {
+                "name": q.name,
+                "unit": q.unit,
+                "simulated": [r.simulated for r in rows],
+                "predicted": [r.predicted for r in rows],
+                "error": [r.error for r in rows],
+                "tolerance": [r.tolerance for r in rows],
+            }
+        )
     headers = [f"{parameter} ({unit})"]
     for q in system.quantities:
-        headers += [f"{q.name} predicted", f"{q.name} simulated", f"{q.name} error",
-                    f"{q.name} tolerance", f"{q.name} result"]
+        headers += [
+            f"{q.name} predicted",
+            f"{q.name} simulated",
+            f"{q.name} error",
+            f"{q.name} tolerance",
+            f"{q.name} result",
+        ]
     table = []
     for v, r in zip(values, results, strict=True):
         row: list[Any] = [v]
@@ -366,9 +430,11 @@ def _sweep(system: System, parameters: dict[str, float]
             row += [q.predicted, q.simulated, q.error, q.tolerance, pages.verdict(q.passed)]
         table.append(row)
     failed = sum(not r.passed for r in results)
-    caption = (f"{len(values)} runs of {parameter} from {start:g} to {stop:g} {unit} (the other "
-               f"parameters as validated), in one batched rollout: "
-               f"{len(values) - failed} of {len(values)} within every tolerance")
+    caption = (
+        f"{len(values)} runs of {parameter} from {start:g} to {stop:g} {unit} (the other "
+        f"parameters as validated), in one batched rollout: "
+        f"{len(values) - failed} of {len(values)} within every tolerance"
+    )
     svg = plots.sweep(parameter, unit, values, quantities)
     return (headers, table), caption, svg
 
@@ -388,19 +454,25 @@ def _view(system: System, run: compare.RunResult, assets: Path) -> tuple[str | N
     else:
         data = page.encode("utf-8") if isinstance(page, str) else bytes(page)
         (assets / "view.html").write_bytes(data)
-    return "view.html", ("The run in 3-D (meshcat, self-contained: drag to turn, scroll to "
-                         "zoom, the Animations panel plays it).")
+    return "view.html", (
+        "The run in 3-D (meshcat, self-contained: drag to turn, scroll to "
+        "zoom, the Animations panel plays it)."
+    )
 
 
 # ---- model facts -------------------------------------------------------------------------
+
 
 def _enum_name(enum: Any, value: int, prefix: str) -> str:
     return enum(int(value)).name.removeprefix(prefix)
 
 
 def _flags(enum: Any, value: int, prefix: str) -> str:
-    names = [name.removeprefix(prefix) for name, member in enum.__members__.items()
-             if name.startswith(prefix) and int(member) and int(value) & int(member)]
+    names = [
+        name.removeprefix(prefix)
+        for name, member in enum.__members__.items()
+        if name.startswith(prefix) and int(member) and int(value) & int(member)
+    ]
     return ", ".join(names) or "none"
 
 
@@ -416,15 +488,21 @@ def _model_settings(model: mujoco.MjModel, ncase: int) -> list[tuple[str, str]]:
         ("gravity", f"{_vec(opt.gravity)} m/s^2"),
         ("friction cone", _enum_name(mujoco.mjtCone, opt.cone, "mjCONE_")),
         ("impratio", f"{opt.impratio:.6g}"),
-        ("constraint solver", f"{_enum_name(mujoco.mjtSolver, opt.solver, 'mjSOL_')}, "
-                              f"{opt.iterations} iterations, tolerance {opt.tolerance:.3g}"),
+        (
+            "constraint solver",
+            f"{_enum_name(mujoco.mjtSolver, opt.solver, 'mjSOL_')}, "
+            f"{opt.iterations} iterations, tolerance {opt.tolerance:.3g}",
+        ),
         ("noslip iterations", str(opt.noslip_iterations)),
         ("disabled", _flags(mujoco.mjtDisableBit, opt.disableflags, "mjDSBL_")),
         ("enabled", _flags(mujoco.mjtEnableBit, opt.enableflags, "mjENBL_")),
         ("density, viscosity", f"{opt.density:.6g} kg/m^3, {opt.viscosity:.6g} Pa s"),
-        ("sizes", f"nq {model.nq}, nv {model.nv}, bodies {model.nbody}, geoms {model.ngeom}, "
-                  f"actuators {model.nu}, equality constraints {model.neq}, sensors "
-                  f"{model.nsensor}"),
+        (
+            "sizes",
+            f"nq {model.nq}, nv {model.nv}, bodies {model.nbody}, geoms {model.ngeom}, "
+            f"actuators {model.nu}, equality constraints {model.neq}, sensors "
+            f"{model.nsensor}",
+        ),
         ("cases in the run", str(ncase)),
     ]
 
@@ -445,13 +523,19 @@ def _contact_rows(model: mujoco.MjModel) -> list[list[str]]:
                 touching.update((i, j))
     for k in range(model.npair):
         touching.update((int(model.pair_geom1[k]), int(model.pair_geom2[k])))
-    return [[
-        _name(model, mujoco.mjtObj.mjOBJ_GEOM, g),
-        _enum_name(mujoco.mjtGeom, model.geom_type[g], "mjGEOM_"),
-        str(int(model.geom_condim[g])), _vec(model.geom_friction[g]),
-        _vec(model.geom_solref[g]), _vec(model.geom_solimp[g]),
-        f"{model.geom_margin[g]:.6g}", str(int(model.geom_priority[g])),
-    ] for g in sorted(touching)]
+    return [
+        [
+            _name(model, mujoco.mjtObj.mjOBJ_GEOM, g),
+            _enum_name(mujoco.mjtGeom, model.geom_type[g], "mjGEOM_"),
+            str(int(model.geom_condim[g])),
+            _vec(model.geom_friction[g]),
+            _vec(model.geom_solref[g]),
+            _vec(model.geom_solimp[g]),
+            f"{model.geom_margin[g]:.6g}",
+            str(int(model.geom_priority[g])),
+        ]
+        for g in sorted(touching)
+    ]
 
 
 def _joint_rows(model: mujoco.MjModel) -> list[list[str]]:
@@ -459,11 +543,15 @@ def _joint_rows(model: mujoco.MjModel) -> list[list[str]]:
     for j in range(model.njnt):
         dof = model.jnt_dofadr[j]
         limited = bool(model.jnt_limited[j])
-        rows.append([
-            _name(model, mujoco.mjtObj.mjOBJ_JOINT, j),
-            _enum_name(mujoco.mjtJoint, model.jnt_type[j], "mjJNT_"),
-            f"{model.dof_damping[dof]:.6g}", f"{model.jnt_stiffness[j]:.6g}",
-            f"{model.dof_armature[dof]:.6g}", f"{model.dof_frictionloss[dof]:.6g}",
-            _vec(model.jnt_range[j]) if limited else "unlimited",
-        ])
+        rows.append(
+            [
+                _name(model, mujoco.mjtObj.mjOBJ_JOINT, j),
+                _enum_name(mujoco.mjtJoint, model.jnt_type[j], "mjJNT_"),
+                f"{model.dof_damping[dof]:.6g}",
+                f"{model.jnt_stiffness[j]:.6g}",
+                f"{model.dof_armature[dof]:.6g}",
+                f"{model.dof_frictionloss[dof]:.6g}",
+                _vec(model.jnt_range[j]) if limited else "unlimited",
+            ]
+        )
     return rows

@@ -40,8 +40,16 @@ def static_html(system: System, result: Any, *, case: int = 0) -> str:
     return offline_page(recording.caption, recording.system_path, recorder.messages())
 
 
-def serve(system: System, result: Any, *, open_browser: bool = True, live: bool = False,
-          block: bool = True, case: int = 0, announce: bool = True) -> Any:
+def serve(
+    system: System,
+    result: Any,
+    *,
+    open_browser: bool = True,
+    live: bool = False,
+    block: bool = True,
+    case: int = 0,
+    announce: bool = True,
+) -> Any:
     """Serve the view of ``result`` on http://127.0.0.1:<free port>/ and print the URL.
 
     ``live``: instead of the recording, simulate the system at the run's parameters in
@@ -77,8 +85,10 @@ class NotebookView:
     def __init__(self, page: str, height: int) -> None:
         import html
 
-        self.data = (f'<iframe srcdoc="{html.escape(page, quote=True)}" '
-                     f'style="width: 100%; height: {int(height)}px; border: none"></iframe>')
+        self.data = (
+            f'<iframe srcdoc="{html.escape(page, quote=True)}" '
+            f'style="width: 100%; height: {int(height)}px; border: none"></iframe>'
+        )
 
     def _repr_html_(self) -> str:
         return self.data

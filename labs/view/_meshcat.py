@@ -23,5 +23,15 @@ with warnings.catch_warnings():
 #: meshcat's bundled viewer (three.js and the command handler)
 VIEWER_SCRIPT = _FilePath(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
 
-__all__ = ["Animation", "Delete", "Path", "SetAnimation", "SetObject", "SetProperty",
-           "SetTransform", "VIEWER_SCRIPT", "geometry", "umsgpack"]
+__all__ = [
+    "Animation",
+    "Delete",
+    "Path",
+    "SetAnimation",
+    "SetObject",
+    "SetProperty",
+    "SetTransform",
+    "VIEWER_SCRIPT",
+    "geometry",
+    "umsgpack",
+]

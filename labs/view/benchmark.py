@@ -19,8 +19,14 @@ import sys
 from typing import Any
 
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
 
 #: one move, timed in the page: the returned figure is milliseconds to the painted frame
 _MOVE = """async (args) => {
@@ -43,9 +49,14 @@ _MOVE = """async (args) => {
 }"""
 
 
-def slider_latency(system_name: str = "simple_pendulum", *, moves: int = 20,
-                   parameter: str | None = None, values: list[float] | None = None,
-                   timeout: float = 30.0) -> dict[str, Any]:
+def slider_latency(
+    system_name: str = "simple_pendulum",
+    *,
+    moves: int = 20,
+    parameter: str | None = None,
+    values: list[float] | None = None,
+    timeout: float = 30.0,
+) -> dict[str, Any]:
     """Milliseconds from a slider move to the new view drawn, over ``moves`` moves.
 
     ``parameter`` (default the system's first) takes ``values`` in turn (default: its
@@ -64,8 +75,9 @@ def slider_latency(system_name: str = "simple_pendulum", *, moves: int = 20,
     spec = declared[parameter]
     if values is None:
         values = [min(spec.max, max(spec.min, spec.default * f)) for f in (0.8, 0.9, 1.1, 1.2)]
-    server = serve_interactive(system, compare.run(system), open_browser=False, block=False,
-                               announce=False)
+    server = serve_interactive(
+        system, compare.run(system), open_browser=False, block=False, announce=False
+    )
     label = server.table.by_target[parameter].label
     latencies, simulated = [], []
     try:
@@ -74,11 +86,18 @@ def slider_latency(system_name: str = "simple_pendulum", *, moves: int = 20,
             try:
                 page = browser.new_page(viewport={"width": 640, "height": 480})
                 page.goto(server.url)
-                page.wait_for_function("window.dynlab && window.dynlab.state !== null",
-                                       timeout=timeout * 1000)
+                page.wait_for_function(
+                    "window.dynlab && window.dynlab.state !== null", timeout=timeout * 1000
+                )
                 for i in range(moves):
-                    out = page.evaluate(_MOVE, {"label": label, "value": values[i % len(values)],
-                                                "timeout_ms": timeout * 1000})
+                    out = page.evaluate(
+                        _MOVE,
+                        {
+                            "label": label,
+                            "value": values[i % len(values)],
+                            "timeout_ms": timeout * 1000,
+                        },
+                    )
                     if out["refused"]:
                         raise RuntimeError(f"move {i} refused: {out['refused']}")
                     latencies.append(float(out["ms"]))
@@ -88,15 +107,22 @@ def slider_latency(system_name: str = "simple_pendulum", *, moves: int = 20,
                 browser.close()
     finally:
         server.close()
-    return {"system": system.name, "parameter": parameter, "moves": moves,
-            "median_ms": statistics.median(latencies), "worst_ms": max(latencies),
-            "latencies_ms": latencies, "simulation_median_ms": statistics.median(simulated),
-            "target_ms": 250.0}
+    return {
+        "system": system.name,
+        "parameter": parameter,
+        "moves": moves,
+        "median_ms": statistics.median(latencies),
+        "worst_ms": max(latencies),
+        "latencies_ms": latencies,
+        "simulation_median_ms": statistics.median(simulated),
+        "target_ms": 250.0,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m labs.view.benchmark",
-                                     description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m labs.view.benchmark", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("system", nargs="?", default="simple_pendulum")
     parser.add_argument("--moves", type=int, default=20)
     parser.add_argument("--parameter")
@@ -106,10 +132,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"{out['system']}: slider ({out['parameter']}) moved -> new view drawn, "
-              f"{out['moves']} moves: median {out['median_ms']:.0f} ms, worst "
-              f"{out['worst_ms']:.0f} ms (target {out['target_ms']:.0f} ms); the simulation "
-              f"itself {out['simulation_median_ms']:.0f} ms median")
+        print(
+            f"{out['system']}: slider ({out['parameter']}) moved -> new view drawn, "
+            f"{out['moves']} moves: median {out['median_ms']:.0f} ms, worst "
+            f"{out['worst_ms']:.0f} ms (target {out['target_ms']:.0f} ms); the simulation "
+            f"itself {out['simulation_median_ms']:.0f} ms median"
+        )
     return 0
 
 

@@ -68,15 +68,27 @@ class Control:
         """The viewer's ``set_control`` command for this control (before msgpack)."""
         if self.kind == "button":
             return {"type": "set_control", "name": self.label, "callback": BUTTON_CALLBACK}
-        return {"type": "set_control", "name": self.label, "callback": SLIDER_CALLBACK,
-                "value": float(self.value), "min": float(self.min), "max": float(self.max),
-                "step": float(self.step)}
+        return {
+            "type": "set_control",
+            "name": self.label,
+            "callback": SLIDER_CALLBACK,
+            "value": float(self.value),
+            "min": float(self.min),
+            "max": float(self.max),
+            "step": float(self.step),
+        }
 
     def to_json(self) -> dict[str, Any]:
         """What the page script needs to know of a slider: its range (to clamp dat.GUI's
         step rounding back into the declared range before sending)."""
-        return {"label": self.label, "kind": self.kind, "target": self.target,
-                "min": self.min, "max": self.max, "step": self.step}
+        return {
+            "label": self.label,
+            "kind": self.kind,
+            "target": self.target,
+            "min": self.min,
+            "max": self.max,
+            "step": self.step,
+        }
 
 
 def slider_step(low: float, high: float, default: float | None = None) -> float:
@@ -95,11 +107,11 @@ def slider_step(low: float, high: float, default: float | None = None) -> float:
     exponent = math.floor(math.log10(span / MIN_TICKS))
     while True:
         for mantissa in (5.0, 2.0, 1.0):
-            step = mantissa * 10.0 ** exponent
+            step = mantissa * 10.0**exponent
             if step <= span / MIN_TICKS * (1 + 1e-12):
                 candidates.append(step)
         exponent -= 1
-        if 10.0 ** exponent < span * 1e-9:
+        if 10.0**exponent < span * 1e-9:
             break
 
     def multiple(value: float, step: float) -> bool:
@@ -124,21 +136,33 @@ class ControlTable:
     stepped from its declaration, labelled with its unit), the duration, a button per
     integrator, and a reset button."""
 
-    def __init__(self, system: System, values: dict[str, float], duration: float,
-                 default_duration: float) -> None:
+    def __init__(
+        self, system: System, values: dict[str, float], duration: float, default_duration: float
+    ) -> None:
         controls = []
         for parameter in system.parameters():
             unit = "" if parameter.unit in ("", "1") else f" [{parameter.unit}]"
-            controls.append(Control(
-                label=f"{parameter.name}{unit}", kind="slider", target=parameter.name,
-                value=float(values.get(parameter.name, parameter.default)),
-                min=parameter.min, max=parameter.max,
-                step=slider_step(parameter.min, parameter.max, parameter.default)))
+            controls.append(
+                Control(
+                    label=f"{parameter.name}{unit}",
+                    kind="slider",
+                    target=parameter.name,
+                    value=float(values.get(parameter.name, parameter.default)),
+                    min=parameter.min,
+                    max=parameter.max,
+                    step=slider_step(parameter.min, parameter.max, parameter.default),
+                )
+            )
         low, high = duration_range(default_duration)
-        controls.append(Control(DURATION, "slider", "duration", float(duration), low, high,
-                                slider_step(low, high)))
-        controls += [Control(f"{INTEGRATOR_PREFIX}{name}", "button", "integrator", choice=name)
-                     for name in INTEGRATORS]
+        controls.append(
+            Control(
+                DURATION, "slider", "duration", float(duration), low, high, slider_step(low, high)
+            )
+        )
+        controls += [
+            Control(f"{INTEGRATOR_PREFIX}{name}", "button", "integrator", choice=name)
+            for name in INTEGRATORS
+        ]
         controls.append(Control(RESET, "button", "reset"))
         self.controls = {c.label: c for c in controls}
         self.by_target = {c.target: c for c in controls if c.kind == "slider"}
@@ -183,8 +207,7 @@ def parse_request(raw: str | bytes | dict, token: str, table: ControlTable) -> R
         message = raw
     else:
         if len(raw) > MAX_MESSAGE:
-            raise InputError(f"control message too long ({len(raw)} bytes; at most "
-                             f"{MAX_MESSAGE})")
+            raise InputError(f"control message too long ({len(raw)} bytes; at most {MAX_MESSAGE})")
         try:
             message = json.loads(raw)
         except (ValueError, UnicodeDecodeError):
@@ -207,13 +230,13 @@ def parse_request(raw: str | bytes | dict, token: str, table: ControlTable) -> R
     if control.kind != "slider":
         raise InputError(f"control {name!r} is a button, not a slider")
     value = message.get("value")
-    if isinstance(value, bool) or not isinstance(value, int | float) \
-            or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise InputError(f"{control.target} must be a finite number, got {str(value)[:40]}")
     value = float(value)
     if not (control.min <= value <= control.max):
-        raise InputError(f"{control.target} = {value:g} is out of range "
-                         f"[{control.min:g}, {control.max:g}]")
+        raise InputError(
+            f"{control.target} = {value:g} is out of range [{control.min:g}, {control.max:g}]"
+        )
     return Request(control, value)
 
 
@@ -236,5 +259,15 @@ class RateLimit:
             return False
 
 
-__all__ = ["BUTTON_CALLBACK", "SLIDER_CALLBACK", "Control", "ControlTable", "RateLimit",
-           "Request", "TokenRefused", "duration_range", "parse_request", "slider_step"]
+__all__ = [
+    "BUTTON_CALLBACK",
+    "SLIDER_CALLBACK",
+    "Control",
+    "ControlTable",
+    "RateLimit",
+    "Request",
+    "TokenRefused",
+    "duration_range",
+    "parse_request",
+    "slider_step",
+]

@@ -80,12 +80,17 @@ class Settings:
     timestep: float | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"values": dict(self.values), "integrator": self.integrator,
-                "duration": self.duration, "timestep": self.timestep}
+        return {
+            "values": dict(self.values),
+            "integrator": self.integrator,
+            "duration": self.duration,
+            "timestep": self.timestep,
+        }
 
 
-def apply_request(system: System, settings: Settings, request: Request,
-                  defaults: Settings) -> Settings:
+def apply_request(
+    system: System, settings: Settings, request: Request, defaults: Settings
+) -> Settings:
     """``settings`` with ``request`` applied (a checked control message)."""
     control = request.control
     if control.target == "reset":
@@ -112,8 +117,7 @@ class Resimulator:
         self._stopping = False
         self.busy = False
         self.runs = 0
-        self._thread = threading.Thread(target=self._loop, name="dynlab-resimulate",
-                                        daemon=True)
+        self._thread = threading.Thread(target=self._loop, name="dynlab-resimulate", daemon=True)
 
     def start(self) -> None:
         self._thread.start()
@@ -193,8 +197,13 @@ class _KeyedRecorder(SceneRecorder):
         on the next frame, which costs SwiftShader hundreds of milliseconds.
         """
         before = shown.entries if shown is not None else {}
-        gone = sorted({path for key, (path, _, _) in before.items()
-                       if key[0] == "object" and key not in self.entries})
+        gone = sorted(
+            {
+                path
+                for key, (path, _, _) in before.items()
+                if key[0] == "object" and key not in self.entries
+            }
+        )
         messages = [_pack({"type": "delete", "path": path}) for path in gone]
         for key, (path, signature, message) in self.entries.items():
             if path.startswith(CAMERA_PREFIX):
@@ -411,6 +420,7 @@ INTERACTIVE_SCRIPT = r"""
 
 # ---- the server -----------------------------------------------------------------------------
 
+
 class _ControlPost(tornado.web.RequestHandler):
     """POST /control: the same JSON as a WebSocket control message (for scripts)."""
 
@@ -423,8 +433,10 @@ class _ControlPost(tornado.web.RequestHandler):
         origin = self.request.headers.get("Origin")
         if not host_allowed(self.request.host):
             self._refuse(403, "foreign Host")
-        elif origin is not None and urllib.parse.urlsplit(origin).netloc.lower() \
-                != self.request.host.lower():
+        elif (
+            origin is not None
+            and urllib.parse.urlsplit(origin).netloc.lower() != self.request.host.lower()
+        ):
             self._refuse(403, "foreign Origin")
 
     def _refuse(self, status: int, reason: str) -> None:
@@ -455,14 +467,25 @@ class InteractiveServer(ViewServer):
     also stops the worker thread.
     """
 
-    def __init__(self, system: System, result: Any, *, timestep: float | None = None,
-                 duration: float | None = None) -> None:
+    def __init__(
+        self,
+        system: System,
+        result: Any,
+        *,
+        timestep: float | None = None,
+        duration: float | None = None,
+    ) -> None:
         self.system = system
-        self.defaults = Settings({p.name: float(p.default) for p in system.parameters()},
-                                 system.integrator, None, timestep)
+        self.defaults = Settings(
+            {p.name: float(p.default) for p in system.parameters()},
+            system.integrator,
+            None,
+            timestep,
+        )
         settings = Settings(dict(result.parameters), result.integrator, duration, timestep)
-        self.table = ControlTable(system, settings.values, result.duration,
-                                  system.duration(system.params()))
+        self.table = ControlTable(
+            system, settings.values, result.duration, system.duration(system.params())
+        )
         self.accepted = settings
         self.requested = settings
         self.run_count = 1
@@ -471,11 +494,18 @@ class InteractiveServer(ViewServer):
         self._rate: dict[Any, RateLimit] = {}
         recorder = _KeyedRecorder()
         recording = record_run(system, result, recorder)
-        self.scene = InteractiveScene(recorder, [_pack(c) for c in self.table.commands()],
-                                      _pack(self._state(result, settings)))
-        super().__init__(self.scene, recording.caption, recording.system_path,
-                         handlers=[(r"/control", _ControlPost)],
-                         on_message=self._socket_message)
+        self.scene = InteractiveScene(
+            recorder,
+            [_pack(c) for c in self.table.commands()],
+            _pack(self._state(result, settings)),
+        )
+        super().__init__(
+            self.scene,
+            recording.caption,
+            recording.system_path,
+            handlers=[(r"/control", _ControlPost)],
+            on_message=self._socket_message,
+        )
         self.recording: Recording = recording
         self.worker = Resimulator(self._simulate)
 
@@ -492,19 +522,24 @@ class InteractiveServer(ViewServer):
         super().close(timeout)
 
     def page(self) -> str:
-        return served_page(self.caption, self.system_path, self.token,
-                           extra_script=INTERACTIVE_SCRIPT,
-                           extra_config={"controls": self.table.to_json(),
-                                         "reset_label": RESET})
+        return served_page(
+            self.caption,
+            self.system_path,
+            self.token,
+            extra_script=INTERACTIVE_SCRIPT,
+            extra_config={"controls": self.table.to_json(), "reset_label": RESET},
+        )
 
     # ---- requests (on the server's event loop)
     def _socket_message(self, handler: Any, message: str | bytes) -> None:
         status, reason = self.control(message, key=handler)
         if status != 202:
             try:
-                handler.write_message(_pack({"type": "dynlab_refused", "reason": reason,
-                                             "status": status}), binary=True)
-            except Exception:  # the page closed meanwhile  # noqa: BLE001
+                handler.write_message(
+                    _pack({"type": "dynlab_refused", "reason": reason, "status": status}),
+                    binary=True,
+                )
+            except Exception:  # the page closed meanwhile
                 pass
 
     def control(self, message: str | bytes, *, key: Any) -> tuple[int, str]:
@@ -513,12 +548,17 @@ class InteractiveServer(ViewServer):
         limit = self._rate.get(key)
         if limit is None:
             if len(self._rate) > 64:  # forget closed pages' buckets
-                self._rate = {k: v for k, v in self._rate.items()
-                              if k is None or getattr(k, "ws_connection", None) is not None}
+                self._rate = {
+                    k: v
+                    for k, v in self._rate.items()
+                    if k is None or getattr(k, "ws_connection", None) is not None
+                }
             limit = self._rate[key] = RateLimit()
         if not limit.allow():
-            return 429, (f"too many control messages: at most {limit.rate:g} a second "
-                         f"(bursts of {limit.burst:g})")
+            return 429, (
+                f"too many control messages: at most {limit.rate:g} a second "
+                f"(bursts of {limit.burst:g})"
+            )
         try:
             request = parse_request(message, self.token, self.table)
         except TokenRefused as error:
@@ -526,8 +566,7 @@ class InteractiveServer(ViewServer):
         except InputError as error:
             return 400, str(error)
         with self._lock:
-            self.requested = apply_request(self.system, self.requested, request,
-                                           self.defaults)
+            self.requested = apply_request(self.system, self.requested, request, self.defaults)
             self.worker.submit(self.requested)
         return 202, ""
 
@@ -541,7 +580,7 @@ class InteractiveServer(ViewServer):
         except (InputError, SimulationFailed) as error:
             self._refuse(str(error))
             return
-        except Exception as error:  # noqa: BLE001 - the server keeps serving
+        except Exception as error:
             self._refuse(f"could not simulate this: {type(error).__name__}: {error}")
             return
         with self._lock:
@@ -553,31 +592,44 @@ class InteractiveServer(ViewServer):
         messages = recorder.update_messages(self.scene.scene)
         self.scene.replace(recorder, packed_state)
         self.recording, self.caption = recording, recording.caption
-        self.broadcast([_pack({"type": "dynlab_batch", "messages": messages,
-                               "state": state})])
+        self.broadcast([_pack({"type": "dynlab_batch", "messages": messages, "state": state})])
 
     def _refuse(self, reason: str) -> None:
         with self._lock:
             more = self.worker.pending
             if not more:
                 self.requested = self.accepted
-            state = {**self._state(self.last_result, self.accepted), "refused": reason,
-                     "more": more}
+            state = {
+                **self._state(self.last_result, self.accepted),
+                "refused": reason,
+                "more": more,
+            }
         self.broadcast([_pack(state)])
 
     def _state(self, result: Any, settings: Settings) -> dict[str, Any]:
-        sliders = {self.table.by_target[name].label: float(value)
-                   for name, value in result.parameters.items() if name in self.table.by_target}
+        sliders = {
+            self.table.by_target[name].label: float(value)
+            for name, value in result.parameters.items()
+            if name in self.table.by_target
+        }
         sliders[self.table.by_target["duration"].label] = float(result.duration)
         from labs.view.recording import caption_of
 
-        return {"type": "dynlab_state", "run": self.run_count, "busy": False, "refused": "",
-                "more": False, "settings": settings.to_json(),
-                "timestep": float(result.timestep), "duration": float(result.duration),
-                "wall_time": float(result.wall_time), "passed": bool(result.passed),
-                "quantities": [q.to_json() for q in result.quantities],
-                "parameter_text": caption_of(self.system, result.parameters).parameter_text(),
-                "sliders": sliders}
+        return {
+            "type": "dynlab_state",
+            "run": self.run_count,
+            "busy": False,
+            "refused": "",
+            "more": False,
+            "settings": settings.to_json(),
+            "timestep": float(result.timestep),
+            "duration": float(result.duration),
+            "wall_time": float(result.wall_time),
+            "passed": bool(result.passed),
+            "quantities": [q.to_json() for q in result.quantities],
+            "parameter_text": caption_of(self.system, result.parameters).parameter_text(),
+            "sliders": sliders,
+        }
 
 
 def run_settings(system: System, settings: Settings) -> Any:
@@ -586,15 +638,29 @@ def run_settings(system: System, settings: Settings) -> Any:
     timestep = settings.timestep if settings.timestep is not None else system.timestep(p)
     duration = settings.duration if settings.duration is not None else system.duration(p)
     if not (math.isfinite(duration / timestep) and duration / timestep <= MAX_STEPS):
-        raise InputError(f"duration {duration:g} s at timestep {timestep:g} s is "
-                         f"{duration / timestep:.3g} steps; at most {MAX_STEPS} here")
-    return compare.run(system, settings.values, integrator=settings.integrator,
-                       timestep=settings.timestep, duration=settings.duration)
+        raise InputError(
+            f"duration {duration:g} s at timestep {timestep:g} s is "
+            f"{duration / timestep:.3g} steps; at most {MAX_STEPS} here"
+        )
+    return compare.run(
+        system,
+        settings.values,
+        integrator=settings.integrator,
+        timestep=settings.timestep,
+        duration=settings.duration,
+    )
 
 
-def serve_interactive(system: System, result: Any, *, timestep: float | None = None,
-                      duration: float | None = None, open_browser: bool = True,
-                      block: bool = True, announce: bool = True) -> InteractiveServer:
+def serve_interactive(
+    system: System,
+    result: Any,
+    *,
+    timestep: float | None = None,
+    duration: float | None = None,
+    open_browser: bool = True,
+    block: bool = True,
+    announce: bool = True,
+) -> InteractiveServer:
     """Serve ``result``'s view with controls on http://127.0.0.1:<free port>/.
 
     ``block`` (the CLI's way): serve until Ctrl-C, SIGTERM or the parent's death, then stop
@@ -627,5 +693,13 @@ def wait_idle(server: InteractiveServer, timeout: float = 30.0) -> bool:
     return server.worker.idle()
 
 
-__all__ = ["INTERACTIVE_SCRIPT", "InteractiveServer", "Resimulator", "Settings",
-           "apply_request", "run_settings", "serve_interactive", "wait_idle"]
+__all__ = [
+    "INTERACTIVE_SCRIPT",
+    "InteractiveServer",
+    "Resimulator",
+    "Settings",
+    "apply_request",
+    "run_settings",
+    "serve_interactive",
+    "wait_idle",
+]

@@ -67,8 +67,7 @@ def body_moves(model: mujoco.MjModel, body: int, frame: int = 0) -> bool:
 
 def moving_geoms(model: mujoco.MjModel, frame: int = 0) -> list[int]:
     """Geoms on bodies that can move (relative to body ``frame``; 0: the world)."""
-    return [g for g in range(model.ngeom)
-            if body_moves(model, int(model.geom_bodyid[g]), frame)]
+    return [g for g in range(model.ngeom) if body_moves(model, int(model.geom_bodyid[g]), frame)]
 
 
 def in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
@@ -102,10 +101,13 @@ def relative_poses(world: Poses, frame: int, reference: Poses | None = None) -> 
         return world
     reference = world if reference is None else reference
     origin, axes = reference.xpos[:, frame], reference.xmat[:, frame]
-    return Poses(points_in_frame(world.xpos, origin, axes), frames_in_frame(world.xmat, axes),
-                 points_in_frame(world.geom_xpos, origin, axes),
-                 frames_in_frame(world.geom_xmat, axes),
-                 points_in_frame(world.site_xpos, origin, axes))
+    return Poses(
+        points_in_frame(world.xpos, origin, axes),
+        frames_in_frame(world.xmat, axes),
+        points_in_frame(world.geom_xpos, origin, axes),
+        frames_in_frame(world.geom_xmat, axes),
+        points_in_frame(world.site_xpos, origin, axes),
+    )
 
 
 def points_in_frame(points: np.ndarray, origin: np.ndarray, axes: np.ndarray) -> np.ndarray:
@@ -148,8 +150,9 @@ def anchor_position(model: mujoco.MjModel, data: mujoco.MjData, name: str) -> np
     body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
     if body >= 0:
         return np.array(data.xpos[body])
-    raise KeyError(f"overlay anchor {name!r} is neither a site nor a body of the model "
-                   f"{model.names[:40]!r}")
+    raise KeyError(
+        f"overlay anchor {name!r} is neither a site nor a body of the model {model.names[:40]!r}"
+    )
 
 
 def anchor_body(model: mujoco.MjModel, name: str) -> int:
@@ -175,8 +178,9 @@ def vector_value(model: mujoco.MjModel, data: mujoco.MjData, vector: Vector) -> 
         sensor = model.sensor(vector.sensor)
         adr, dim = int(sensor.adr[0]), int(sensor.dim[0])
         if dim != 3:
-            raise ValueError(f"vector {vector.name!r}: sensor {vector.sensor!r} has {dim} "
-                             "values, not 3")
+            raise ValueError(
+                f"vector {vector.name!r}: sensor {vector.sensor!r} has {dim} values, not 3"
+            )
         return np.array(data.sensordata[adr : adr + 3])
     body = model.body(vector.body).id
     if vector.kind == "angular_velocity":
@@ -194,9 +198,15 @@ def vector_value(model: mujoco.MjModel, data: mujoco.MjData, vector: Vector) -> 
     raise ValueError(f"vector {vector.name!r}: unknown kind {vector.kind!r}")
 
 
-def vectors_over_time(model: mujoco.MjModel, time: np.ndarray, qpos: np.ndarray,
-                      qvel: np.ndarray, act: np.ndarray, sensordata: np.ndarray,
-                      vectors: tuple[Vector, ...]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def vectors_over_time(
+    model: mujoco.MjModel,
+    time: np.ndarray,
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    act: np.ndarray,
+    sensordata: np.ndarray,
+    vectors: tuple[Vector, ...],
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """For each vector: (origins (n, 3), values (n, 3)) at the n recorded states.
 
     Sensor vectors are read from the recorded ``sensordata`` (evaluated with the run);

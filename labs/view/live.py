@@ -60,46 +60,59 @@ MAX_LAG = 0.25
 class LiveSimulation:
     """Steps ``system`` at ``result``'s parameters in real time and publishes the scene."""
 
-    def __init__(self, system: System, result: Any, recorder: SceneRecorder, *,
-                 case: int = 0) -> None:
+    def __init__(
+        self, system: System, result: Any, recorder: SceneRecorder, *, case: int = 0
+    ) -> None:
         self.system, self.recorder = system, recorder
         self.p = system.params(result.parameters)
-        self.model = build_model(system, self.p, integrator=result.integrator,
-                                 timestep=result.timestep)
+        self.model = build_model(
+            system, self.p, integrator=result.integrator, timestep=result.timestep
+        )
         self.initial_state = initial_states(system, self.model, self.p)[case]
         self.data = mujoco.MjData(self.model)
         mujoco.mj_setState(self.model, self.data, self.initial_state, STATE_SPEC)
         mujoco.mj_forward(self.model, self.data)
         nstep = max(1, int(math.ceil(result.duration / result.timestep - 1e-9)))
         controls = system.controls(self.model, self.p, nstep)
-        self._controls = None if controls is None else np.asarray(controls)[
-            min(case, np.asarray(controls).shape[0] - 1)]
-        self._control_spec = int(system.control_spec if system.control_spec is not None
-                                 else mujoco.mjtState.mjSTATE_CTRL)
+        self._controls = (
+            None
+            if controls is None
+            else np.asarray(controls)[min(case, np.asarray(controls).shape[0] - 1)]
+        )
+        self._control_spec = int(
+            system.control_spec if system.control_spec is not None else mujoco.mjtState.mjSTATE_CTRL
+        )
         self._step = 0
         self.system_path = system_path(system)
         #: the system's view frame body (0: the world): poses are drawn relative to it
         self._frame = kinematics.frame_body(self.model, system.view_frame, system.name)
         seen = f"; seen from the {system.view_frame} frame" if self._frame else ""
-        self.caption = caption_of(system, result.parameters, float(self.data.time),
-                                  note="live: simulated now, in real time" + seen)
+        self.caption = caption_of(
+            system,
+            result.parameters,
+            float(self.data.time),
+            note="live: simulated now, in real time" + seen,
+        )
         self.publish: Callable[[list[bytes]], None] = lambda messages: None
         self.error: str | None = None
         self.frames = 0
         #: (simulated time, qpos) of the last frame sent
-        self.last_frame: tuple[float, np.ndarray] = (float(self.data.time),
-                                                     self.data.qpos.copy())
+        self.last_frame: tuple[float, np.ndarray] = (float(self.data.time), self.data.qpos.copy())
         self._stop = threading.Event()
         self._paused = threading.Event()
         self._idle = threading.Event()
         self._thread: threading.Thread | None = None
         self._recorded_qpos = result.trajectories[case].qpos
         self._drawn = drawn_geoms(self.model)
-        self._moving = [g for g in kinematics.moving_geoms(self.model, self._frame)
-                        if g in self._drawn]
+        self._moving = [
+            g for g in kinematics.moving_geoms(self.model, self._frame) if g in self._drawn
+        ]
         self._moving_bodies = sorted({int(self.model.geom_bodyid[g]) for g in self._moving})
-        self._trails = {o.name: collections.deque(maxlen=TRAIL_POINTS)
-                        for o in system.overlays if isinstance(o, Trail)}
+        self._trails = {
+            o.name: collections.deque(maxlen=TRAIL_POINTS)
+            for o in system.overlays
+            if isinstance(o, Trail)
+        }
         self._draw_scene()
 
     # ---- scene -------------------------------------------------------------------------
@@ -116,26 +129,43 @@ class LiveSimulation:
 
     def _draw_scene(self) -> None:
         model, data, recorder = self.model, self.data, self.recorder
-        draw_bodies(recorder, self._path("bodies"), model, self._drawn,
-                    lambda g: material(geom_rgba(model, g)))
+        draw_bodies(
+            recorder,
+            self._path("bodies"),
+            model,
+            self._drawn,
+            lambda g: material(geom_rgba(model, g)),
+        )
         for body in sorted({int(model.geom_bodyid[g]) for g in self._drawn}):
             recorder[self._path("bodies", body_name(model, body))].set_transform(
-                self._seen(data.xpos[body], data.xmat[body].reshape(3, 3)))
+                self._seen(data.xpos[body], data.xmat[body].reshape(3, 3))
+            )
         # frame the motion the recorded run showed (the live one continues it)
         recorded = self._recorded_qpos
         step = max(1, len(recorded) // 400)
         in_view = view_focus(model, self._frame, self._moving)
         seen = kinematics.relative_poses(kinematics.poses(model, recorded[::step]), self._frame)
-        points = focus_points(model, seen.geom_xpos, self._drawn,
-                              [g for g in self._moving if in_view(int(model.geom_bodyid[g]))])
+        points = focus_points(
+            model,
+            seen.geom_xpos,
+            self._drawn,
+            [g for g in self._moving if in_view(int(model.geom_bodyid[g]))],
+        )
         centre, radius = _bounds(points)
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
             if isinstance(overlay, Vector):
                 _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), radius)
             elif isinstance(overlay, Ghost):
-                draw_bodies(recorder, path, model, self._moving, lambda g, o=overlay: material(
-                    role_rgba(model, o.role, geom_rgba(model, g)), o.opacity))
+                draw_bodies(
+                    recorder,
+                    path,
+                    model,
+                    self._moving,
+                    lambda g, o=overlay: material(
+                        role_rgba(model, o.role, geom_rgba(model, g)), o.opacity
+                    ),
+                )
         if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
             low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)
             set_floor(recorder, self.system_path, model, low - 0.05 * radius, centre, radius)
@@ -150,35 +180,45 @@ class LiveSimulation:
         mujoco.mj_forward(model, data)  # derived quantities of the current state only
         messages = []
         for body in self._moving_bodies:
-            messages.append(recorder[self._path("bodies", body_name(model, body))]
-                            .set_transform(self._seen(data.xpos[body],
-                                                      data.xmat[body].reshape(3, 3))))
+            messages.append(
+                recorder[self._path("bodies", body_name(model, body))].set_transform(
+                    self._seen(data.xpos[body], data.xmat[body].reshape(3, 3))
+                )
+            )
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
             if isinstance(overlay, Vector):
                 vector = kinematics.vector_value(model, data, overlay) * overlay.scale_at(self.p)
                 axes = data.xmat[self._frame].reshape(3, 3)
                 matrix, length = arrow_pose(
-                    self._seen(kinematics.anchor_position(model, data, overlay.at)),
-                    axes.T @ vector)
+                    self._seen(kinematics.anchor_position(model, data, overlay.at)), axes.T @ vector
+                )
                 matrix[:3, 2] *= length  # the arrow's length is its z-scale
                 messages.append(recorder[path].set_transform(matrix))
             elif isinstance(overlay, Trail):
                 trail = self._trails[overlay.name]
                 trail.append(self._seen(data.site(overlay.site).xpos))
                 if len(trail) >= 2 and self.frames % TRAIL_EVERY == 0:
-                    messages.append(_draw_trail(recorder, path, np.array(trail),
-                                                role_rgba(model, overlay.role, np.ones(4))))
+                    messages.append(
+                        _draw_trail(
+                            recorder,
+                            path,
+                            np.array(trail),
+                            role_rgba(model, overlay.role, np.ones(4)),
+                        )
+                    )
             elif isinstance(overlay, Ghost):
                 qpos = getattr(self.system, overlay.qpos)(self.p, np.array([data.time]))
                 if qpos is None:
                     continue
                 ghost = kinematics.poses(model, np.asarray(qpos, dtype=float))
                 for body in self._moving_bodies:
-                    messages.append(recorder[f"{path}/{body_name(model, body)}"].set_transform(
-                        self._seen(ghost.xpos[0, body], ghost.xmat[0, body])))
-        messages.append(recorder[self._path("clock")].set_property("sim_time",
-                                                                    float(data.time)))
+                    messages.append(
+                        recorder[f"{path}/{body_name(model, body)}"].set_transform(
+                            self._seen(ghost.xpos[0, body], ghost.xmat[0, body])
+                        )
+                    )
+        messages.append(recorder[self._path("clock")].set_property("sim_time", float(data.time)))
         self.last_frame = (float(data.time), data.qpos.copy())
         return messages
 
@@ -206,17 +246,21 @@ class LiveSimulation:
         if self._controls is None:
             return
         if self._step < self._controls.shape[0]:
-            mujoco.mj_setState(self.model, self.data, self._controls[self._step],
-                               self._control_spec)
+            mujoco.mj_setState(
+                self.model, self.data, self._controls[self._step], self._control_spec
+            )
         elif self._step == self._controls.shape[0]:
-            mujoco.mj_setState(self.model, self.data, np.zeros(self._controls.shape[1]),
-                               self._control_spec)
+            mujoco.mj_setState(
+                self.model, self.data, np.zeros(self._controls.shape[1]), self._control_spec
+            )
 
     def _warned(self) -> str | None:
         for kind, entry in enumerate(self.data.warning):
             if entry.number > 0:
-                return (f"MuJoCo warning {mujoco.mjtWarning(kind).name} at t = "
-                        f"{self.data.time:.4f} s: the live simulation stopped")
+                return (
+                    f"MuJoCo warning {mujoco.mjtWarning(kind).name} at t = "
+                    f"{self.data.time:.4f} s: the live simulation stopped"
+                )
         return None
 
     def _run(self) -> None:

@@ -80,25 +80,34 @@ _CAPTION_SCRIPT = """
 
 
 def _caption_html(caption: Caption) -> str:
-    note = (f'<div class="dynlab-note">{html.escape(caption.note)}</div>'
-            if caption.note else "")
-    return (f'<div id="dynlab-caption"><div class="dynlab-title">{html.escape(caption.title)}'
-            f' <small>({html.escape(caption.system)}, section {html.escape(caption.section)})'
-            f'</small></div><div id="dynlab-parameters">'
-            f'{html.escape(caption.parameter_text())}</div>'
-            f'<div>t = <span id="dynlab-time">0.000</span> s</div>{note}</div>')
+    note = f'<div class="dynlab-note">{html.escape(caption.note)}</div>' if caption.note else ""
+    return (
+        f'<div id="dynlab-caption"><div class="dynlab-title">{html.escape(caption.title)}'
+        f" <small>({html.escape(caption.system)}, section {html.escape(caption.section)})"
+        f'</small></div><div id="dynlab-parameters">'
+        f"{html.escape(caption.parameter_text())}</div>"
+        f'<div>t = <span id="dynlab-time">0.000</span> s</div>{note}</div>'
+    )
 
 
 def _config_json(caption: Caption, system_path: str, extra: dict | None = None) -> str:
-    config = {"system": caption.system, "start_time": caption.start_time,
-              "clock_path": f"{system_path}/clock"}
+    config = {
+        "system": caption.system,
+        "start_time": caption.start_time,
+        "clock_path": f"{system_path}/clock",
+    }
     config.update(extra or {})
     # JSON inside <script type="application/json">: "<" escaped so no tag can close it
     return json.dumps(config).replace("<", "\\u003c")
 
 
-def _page(caption: Caption, system_path: str, viewer_tag: str, start_script: str,
-          extra_config: dict | None = None) -> str:
+def _page(
+    caption: Caption,
+    system_path: str,
+    viewer_tag: str,
+    start_script: str,
+    extra_config: dict | None = None,
+) -> str:
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>{html.escape(caption.title)} - dynlab</title>
@@ -106,8 +115,9 @@ def _page(caption: Caption, system_path: str, viewer_tag: str, start_script: str
 <body>
 <div id="meshcat-pane"></div>
 {_caption_html(caption)}
-<script type="application/json" id="dynlab-config">{_config_json(caption, system_path,
-                                                                  extra_config)}</script>
+<script type="application/json" id="dynlab-config">{
+        _config_json(caption, system_path, extra_config)
+    }</script>
 {viewer_tag}
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
@@ -159,8 +169,14 @@ def offline_page(caption: Caption, system_path: str, messages: list[bytes]) -> s
     return _page(caption, system_path, f"<script>{script}</script>", start)
 
 
-def served_page(caption: Caption, system_path: str, token: str, *, extra_script: str = "",
-                extra_config: dict | None = None) -> str:
+def served_page(
+    caption: Caption,
+    system_path: str,
+    token: str,
+    *,
+    extra_script: str = "",
+    extra_config: dict | None = None,
+) -> str:
     """The page a server sends: the viewer script by URL, the scene over its WebSocket.
 
     ``token`` is the run's secret for state-changing requests (none yet; controls will
@@ -175,5 +191,10 @@ def served_page(caption: Caption, system_path: str, token: str, *, extra_script:
   viewer.connect(ws);
   viewer.connection.addEventListener("open", function () { window.dynlab_connected = true; });
 })();"""
-    return _page(caption, system_path, '<script src="/static/main.min.js"></script>',
-                 start + extra_script, {**(extra_config or {}), "token": token})
+    return _page(
+        caption,
+        system_path,
+        '<script src="/static/main.min.js"></script>',
+        start + extra_script,
+        {**(extra_config or {}), "token": token},
+    )

@@ -68,8 +68,10 @@ class Caption:
     note: str = ""
 
     def parameter_text(self) -> str:
-        return ", ".join(f"{name} = {value:.4g}{(' ' + unit) if unit and unit != '1' else ''}"
-                         for name, value, unit in self.parameters)
+        return ", ".join(
+            f"{name} = {value:.4g}{(' ' + unit) if unit and unit != '1' else ''}"
+            for name, value, unit in self.parameters
+        )
 
 
 @dataclass
@@ -90,12 +92,18 @@ def system_path(system: System) -> str:
     return f"/meshcat/{system.name}"
 
 
-def caption_of(system: System, parameters: dict[str, float], start_time: float = 0.0,
-               note: str = "") -> Caption:
+def caption_of(
+    system: System, parameters: dict[str, float], start_time: float = 0.0, note: str = ""
+) -> Caption:
     units = {p.name: p.unit for p in system.parameters()}
-    return Caption(system.name, system.title, system.section,
-                   [(k, float(v), units.get(k, "")) for k, v in parameters.items()],
-                   start_time, note)
+    return Caption(
+        system.name,
+        system.title,
+        system.section,
+        [(k, float(v), units.get(k, "")) for k, v in parameters.items()],
+        start_time,
+        note,
+    )
 
 
 def choose_stride(dt: float, xmat: np.ndarray, examined_stride: int, nsample: int) -> int:
@@ -120,8 +128,9 @@ def role_rgba(model: mujoco.MjModel, role: str | None, default: np.ndarray) -> n
         return default
 
 
-def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: int = 0,
-               play: bool = True) -> Recording:
+def record_run(
+    system: System, result: Any, recorder: SceneRecorder, *, case: int = 0, play: bool = True
+) -> Recording:
     """Record the scene, animation and overlays of ``result`` (a RunResult) into ``recorder``."""
     traj = result.trajectories[case]
     model = traj.model
@@ -132,15 +141,13 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     # a declared view frame: everything is drawn relative to that body's pose at each frame
     view_body = kinematics.frame_body(model, system.view_frame, system.name)
     note = f"seen from the {system.view_frame} frame" if view_body else ""
-    recording = Recording(caption_of(system, result.parameters, float(traj.time[0]), note),
-                          root)
+    recording = Recording(caption_of(system, result.parameters, float(traj.time[0]), note), root)
 
     drawn = drawn_geoms(model)
     moving = [g for g in kinematics.moving_geoms(model, view_body) if g in drawn]
     moving_bodies = sorted({int(model.geom_bodyid[g]) for g in moving})
     examined = max(1, -(-nsample // MAX_EXAMINED))
-    sampled = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::examined]),
-                                        view_body)
+    sampled = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::examined]), view_body)
     stride = choose_stride(dt, sampled.xmat[:, moving_bodies], examined, nsample)
     samples = np.arange(0, nsample, stride)
     fps = 1.0 / (stride * dt)
@@ -150,12 +157,14 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     recording.duration = float(traj.time[samples[-1]] - traj.time[0])
     anim = Animation(default_framerate=fps)
     in_view = view_focus(model, view_body, moving)
-    points = focus_points(model, frames.geom_xpos, drawn,
-                          [g for g in moving if in_view(int(model.geom_bodyid[g]))])
+    points = focus_points(
+        model, frames.geom_xpos, drawn, [g for g in moving if in_view(int(model.geom_bodyid[g]))]
+    )
 
     # ---- bodies (animated) and their geoms (fixed in the body frame)
-    recording.geoms = draw_bodies(recorder, f"{root}/bodies", model, drawn,
-                                  lambda g: material(geom_rgba(model, g)))
+    recording.geoms = draw_bodies(
+        recorder, f"{root}/bodies", model, drawn, lambda g: material(geom_rgba(model, g))
+    )
     for body in sorted({int(model.geom_bodyid[g]) for g in drawn}):
         path = f"{root}/bodies/{body_name(model, body)}"
         recording.bodies[body_name(model, body)] = path
@@ -170,15 +179,22 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
         if isinstance(overlay, Trail):
             site = model.site(overlay.site).id
             step = max(1, -(-nsample // MAX_TRAIL_POINTS))
-            trail = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::step]),
-                                              view_body).site_xpos[:, site]
+            trail = kinematics.relative_poses(
+                kinematics.poses(model, traj.qpos[::step]), view_body
+            ).site_xpos[:, site]
             _draw_trail(recorder, path, trail, role_rgba(model, overlay.role, np.ones(4)))
             if in_view(int(model.site_bodyid[site])):
                 points.append((trail, 0.0))
         elif isinstance(overlay, Vector):
             vectors = kinematics.vectors_over_time(
-                model, traj.time[samples], traj.qpos[samples], traj.qvel[samples],
-                traj.act[samples], traj.sensordata[samples], (overlay,))
+                model,
+                traj.time[samples],
+                traj.qpos[samples],
+                traj.qvel[samples],
+                traj.act[samples],
+                traj.sensordata[samples],
+                (overlay,),
+            )
             origins, values = vectors[overlay.name]
             if view_body:
                 origin, axes = world.xpos[:, view_body], world.xmat[:, view_body]
@@ -186,7 +202,7 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
                 values = kinematics.vectors_in_frame(values, axes)
             _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), scale)
             arrows = values * overlay.scale_at(p)
-            relative = path[len("/meshcat/"):]
+            relative = path[len("/meshcat/") :]
             for j in range(len(samples)):
                 matrix, length = arrow_pose(origins[j], arrows[j])
                 frame = anim.at_frame(recorder, j)[relative]
@@ -203,18 +219,30 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
                 continue
             qpos = np.asarray(qpos, dtype=float)
             if qpos.shape != (len(samples), model.nq):
-                raise ValueError(f"{system.name}.{overlay.qpos}(p, t) returned shape "
-                                 f"{qpos.shape} for {len(samples)} times; expected "
-                                 f"({len(samples)}, nq = {model.nq})")
+                raise ValueError(
+                    f"{system.name}.{overlay.qpos}(p, t) returned shape "
+                    f"{qpos.shape} for {len(samples)} times; expected "
+                    f"({len(samples)}, nq = {model.nq})"
+                )
             ghost = kinematics.relative_poses(kinematics.poses(model, qpos), view_body, world)
-            draw_bodies(recorder, path, model, moving, lambda g, o=overlay: material(
-                role_rgba(model, o.role, geom_rgba(model, g)), o.opacity))
+            draw_bodies(
+                recorder,
+                path,
+                model,
+                moving,
+                lambda g, o=overlay: material(
+                    role_rgba(model, o.role, geom_rgba(model, g)), o.opacity
+                ),
+            )
             for body in moving_bodies:
                 bpath = f"{path}/{body_name(model, body)}"
                 recorder[bpath].set_transform(pose(ghost.xpos[0, body], ghost.xmat[0, body]))
                 _animate(anim, recorder, bpath, ghost.xpos[:, body], ghost.xmat[:, body])
-            points += [(ghost.geom_xpos[:, g], float(model.geom_rbound[g])) for g in moving
-                       if in_view(int(model.geom_bodyid[g]))]
+            points += [
+                (ghost.geom_xpos[:, g], float(model.geom_rbound[g]))
+                for g in moving
+                if in_view(int(model.geom_bodyid[g]))
+            ]
         else:
             raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
         recording.overlays[overlay.name] = path
@@ -236,8 +264,9 @@ def record_run(system: System, result: Any, recorder: SceneRecorder, *, case: in
     return recording
 
 
-def focus_points(model: mujoco.MjModel, geom_xpos: np.ndarray, drawn: list[int],
-                 moving: list[int]) -> list[tuple[np.ndarray, float]]:
+def focus_points(
+    model: mujoco.MjModel, geom_xpos: np.ndarray, drawn: list[int], moving: list[int]
+) -> list[tuple[np.ndarray, float]]:
     """(points, radius around them) the camera and the floor must take in: the moving geoms
     over the run (the static ones only if nothing moves). A model's far-away static parts
     (the gyrocompass's Earth axis, 27 m from the compass) then do not shrink the motion."""
@@ -250,8 +279,9 @@ def view_focus(model: mujoco.MjModel, frame: int, moving: list[int]) -> Any:
     frame body's own subtree (the gyrocompass's station and what it carries; the scaled
     models' other copies turn with their own Earths, far away), if a moving geom is there;
     otherwise (and without a view frame) every body."""
-    if frame and any(kinematics.in_subtree(model, int(model.geom_bodyid[g]), frame)
-                     for g in moving):
+    if frame and any(
+        kinematics.in_subtree(model, int(model.geom_bodyid[g]), frame) for g in moving
+    ):
         return lambda body: kinematics.in_subtree(model, body, frame)
     return lambda body: True
 
@@ -260,8 +290,9 @@ def body_name(model: mujoco.MjModel, body: int) -> str:
     return "world" if body == 0 else (model.body(body).name or f"body{body}")
 
 
-def draw_bodies(recorder: SceneRecorder, path: str, model: mujoco.MjModel, geoms: list[int],
-                material_of: Any) -> dict[str, str]:
+def draw_bodies(
+    recorder: SceneRecorder, path: str, model: mujoco.MjModel, geoms: list[int], material_of: Any
+) -> dict[str, str]:
     """Each geom's shape at ``path/<body>/<geom>``, the geom fixed in its body's frame;
     returns geom name -> its path. The body paths' poses are the caller's to set."""
     paths = {}
@@ -275,10 +306,11 @@ def draw_bodies(recorder: SceneRecorder, path: str, model: mujoco.MjModel, geoms
     return paths
 
 
-def _animate(anim: Animation, recorder: SceneRecorder, path: str, xpos: np.ndarray,
-             xmat: np.ndarray) -> None:
+def _animate(
+    anim: Animation, recorder: SceneRecorder, path: str, xpos: np.ndarray, xmat: np.ndarray
+) -> None:
     """Keyframe j of ``path`` (under /meshcat) at pose (xpos[j], xmat[j])."""
-    relative = path[len("/meshcat/"):]
+    relative = path[len("/meshcat/") :]
     for j in range(len(xpos)):
         anim.at_frame(recorder, j)[relative].set_transform(pose(xpos[j], xmat[j]))
 
@@ -299,14 +331,16 @@ def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: flo
     head[2, 3] = 0.9
     recorder[f"{path}/shaft"].set_object(Shape(mg.Cylinder(0.8, radius), mat, shaft))
     recorder[f"{path}/head"].set_object(
-        Shape(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=2.5 * radius), mat, head))
+        Shape(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=2.5 * radius), mat, head)
+    )
 
 
-def _draw_trail(recorder: SceneRecorder, path: str, points: np.ndarray,
-                rgba: np.ndarray) -> bytes:
+def _draw_trail(recorder: SceneRecorder, path: str, points: np.ndarray, rgba: np.ndarray) -> bytes:
     color, _ = color_of(rgba)
-    line = mg.Line(mg.PointsGeometry(np.ascontiguousarray(points.T, dtype=np.float32)),
-                   mg.LineBasicMaterial(color=color, linewidth=2))
+    line = mg.Line(
+        mg.PointsGeometry(np.ascontiguousarray(points.T, dtype=np.float32)),
+        mg.LineBasicMaterial(color=color, linewidth=2),
+    )
     return recorder[f"{path}/line"].set_object(line)
 
 

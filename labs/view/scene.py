@@ -85,14 +85,17 @@ class SceneRecorder:
     def delete_under(self, prefix: str) -> None:
         """Forget every recorded command on ``prefix`` and below."""
         with self._lock:
-            for key in [k for k in self._commands if k[1] == prefix
-                        or k[1].startswith(prefix + "/")]:
+            for key in [
+                k for k in self._commands if k[1] == prefix or k[1].startswith(prefix + "/")
+            ]:
                 del self._commands[key]
 
-    def set_animation(self, animation: object, *, play: bool = True,
-                      repetitions: float = float("inf")) -> bytes:
-        return self.record(("animation", ""), SetAnimation(animation, play=play,
-                                                           repetitions=repetitions))
+    def set_animation(
+        self, animation: object, *, play: bool = True, repetitions: float = float("inf")
+    ) -> bytes:
+        return self.record(
+            ("animation", ""), SetAnimation(animation, play=play, repetitions=repetitions)
+        )
 
     def messages(self) -> list[bytes]:
         with self._lock:
@@ -113,15 +116,18 @@ class _Node:
 
     def set_transform(self, matrix: np.ndarray) -> bytes:
         matrix = np.asarray(matrix, dtype=float)
-        return self.recorder.record(("transform", self.path.lower()),
-                                    SetTransform(matrix, self.path))
+        return self.recorder.record(
+            ("transform", self.path.lower()), SetTransform(matrix, self.path)
+        )
 
     def set_property(self, key: str, value: object) -> bytes:
-        return self.recorder.record(("property", self.path.lower(), key),
-                                    SetProperty(key, value, self.path))
+        return self.recorder.record(
+            ("property", self.path.lower(), key), SetProperty(key, value, self.path)
+        )
 
 
 # ---- shapes ------------------------------------------------------------------------------
+
 
 class Shape(mg.Mesh):
     """A mesh whose fixed transform in its parent frame is ``matrix`` (4x4).
@@ -131,8 +137,9 @@ class Shape(mg.Mesh):
     rotation, so the matrix is written column-major here.
     """
 
-    def __init__(self, geometry: mg.Geometry, material: mg.Material,
-                 matrix: np.ndarray | None = None) -> None:
+    def __init__(
+        self, geometry: mg.Geometry, material: mg.Material, matrix: np.ndarray | None = None
+    ) -> None:
         super().__init__(geometry, material)
         self.matrix = np.eye(4) if matrix is None else np.asarray(matrix, dtype=float)
 
@@ -150,8 +157,14 @@ class Plane(mg.Geometry):
         self.width, self.height = float(width), float(height)
 
     def lower(self, object_data: dict) -> dict:
-        return {"uuid": self.uuid, "type": "PlaneGeometry", "width": self.width,
-                "height": self.height, "widthSegments": 1, "heightSegments": 1}
+        return {
+            "uuid": self.uuid,
+            "type": "PlaneGeometry",
+            "width": self.width,
+            "height": self.height,
+            "widthSegments": 1,
+            "heightSegments": 1,
+        }
 
 
 def translation(offset: Iterable[float]) -> np.ndarray:
@@ -183,16 +196,18 @@ def geom_rgba(model: mujoco.MjModel, geom: int) -> np.ndarray:
 def material(rgba: Iterable[float], opacity: float | None = None) -> mg.MeshPhongMaterial:
     color, alpha = color_of(rgba)
     alpha = alpha if opacity is None else float(opacity)
-    return mg.MeshPhongMaterial(color=color, opacity=alpha, transparent=alpha < 1,
-                                depthWrite=alpha >= 1)
+    return mg.MeshPhongMaterial(
+        color=color, opacity=alpha, transparent=alpha < 1, depthWrite=alpha >= 1
+    )
 
 
 def geom_name(model: mujoco.MjModel, geom: int) -> str:
     return model.geom(geom).name or f"geom{geom}"
 
 
-def geom_parts(model: mujoco.MjModel, geom: int, mat: mg.Material,
-               plane_extent: float = 10.0) -> dict[str, Shape]:
+def geom_parts(
+    model: mujoco.MjModel, geom: int, mat: mg.Material, plane_extent: float = 10.0
+) -> dict[str, Shape]:
     """The meshcat shapes of geom ``geom`` in its own frame, by child name.
 
     sphere: radius size[0]; capsule: a cylinder of length 2 size[1] (along z) and two
@@ -206,9 +221,11 @@ def geom_parts(model: mujoco.MjModel, geom: int, mat: mg.Material,
     if kind == _SPHERE:
         return {"shape": Shape(mg.Sphere(size[0]), mat)}
     if kind == _CAPSULE:
-        return {"shape": Shape(mg.Cylinder(2 * size[1], size[0]), mat, Y_TO_Z),
-                "cap_top": Shape(mg.Sphere(size[0]), mat, translation([0, 0, size[1]])),
-                "cap_bottom": Shape(mg.Sphere(size[0]), mat, translation([0, 0, -size[1]]))}
+        return {
+            "shape": Shape(mg.Cylinder(2 * size[1], size[0]), mat, Y_TO_Z),
+            "cap_top": Shape(mg.Sphere(size[0]), mat, translation([0, 0, size[1]])),
+            "cap_bottom": Shape(mg.Sphere(size[0]), mat, translation([0, 0, -size[1]])),
+        }
     if kind == _CYLINDER:
         return {"shape": Shape(mg.Cylinder(2 * size[1], size[0]), mat, Y_TO_Z)}
     if kind == _BOX:
@@ -226,16 +243,21 @@ def geom_parts(model: mujoco.MjModel, geom: int, mat: mg.Material,
         vertices = model.mesh_vert[v0 : v0 + nv]
         faces = model.mesh_face[f0 : f0 + nf]
         return {"shape": Shape(mg.TriangularMeshGeometry(vertices, faces), mat)}
-    raise ValueError(f"geom {geom_name(model, geom)!r}: type {kind} (height field or SDF) "
-                     "is not drawn by the viewer")
+    raise ValueError(
+        f"geom {geom_name(model, geom)!r}: type {kind} (height field or SDF) "
+        "is not drawn by the viewer"
+    )
 
 
 def drawn_geoms(model: mujoco.MjModel) -> list[int]:
     """The geoms the view draws: visible groups, not fully transparent, drawable types."""
-    return [g for g in range(model.ngeom)
-            if int(model.geom_group[g]) in VISIBLE_GROUPS
-            and geom_rgba(model, g)[3] > 0
-            and int(model.geom_type[g]) not in (_HFIELD, 8)]
+    return [
+        g
+        for g in range(model.ngeom)
+        if int(model.geom_group[g]) in VISIBLE_GROUPS
+        and geom_rgba(model, g)[3] > 0
+        and int(model.geom_type[g]) not in (_HFIELD, 8)
+    ]
 
 
 def set_camera(recorder: SceneRecorder, target: np.ndarray, radius: float) -> None:
@@ -250,11 +272,18 @@ def set_camera(recorder: SceneRecorder, target: np.ndarray, radius: float) -> No
     offset = direction / np.linalg.norm(direction) * max(radius, 0.05) * 1.7
     recorder["/Cameras/default"].set_transform(translation(target))
     recorder["/Cameras/default/rotated/<object>"].set_property(
-        "position", [float(offset[0]), float(offset[2]), float(-offset[1])])
+        "position", [float(offset[0]), float(offset[2]), float(-offset[1])]
+    )
 
 
-def set_floor(recorder: SceneRecorder, system_path: str, model: mujoco.MjModel,
-              height: float, centre: np.ndarray, radius: float) -> None:
+def set_floor(
+    recorder: SceneRecorder,
+    system_path: str,
+    model: mujoco.MjModel,
+    height: float,
+    centre: np.ndarray,
+    radius: float,
+) -> None:
     """A floor plane at ``height`` (the model's "floor" material where it has one) and
     meshcat's grid moved onto it; meshcat's axes at the origin are hidden."""
     try:

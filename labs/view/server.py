@@ -102,7 +102,7 @@ class _SocketHandler(tornado.websocket.WebSocketHandler):
         if not host_allowed(self.request.host):
             raise tornado.web.HTTPError(403, "foreign Host")
 
-    def open(self) -> None:  # noqa: ANN201 - tornado's signature
+    def open(self) -> None:
         self.server._sockets.add(self)
         for message in self.server.recorder.messages():
             self.write_message(message, binary=True)
@@ -122,9 +122,15 @@ class ViewServer:
     thread; ``broadcast()`` (from any thread) records commands and sends them to every page.
     """
 
-    def __init__(self, recorder: SceneRecorder, caption: Caption, system_path: str, *,
-                 handlers: Sequence[tuple[str, type]] = (),
-                 on_message: Callable[[Any, str | bytes], None] | None = None) -> None:
+    def __init__(
+        self,
+        recorder: SceneRecorder,
+        caption: Caption,
+        system_path: str,
+        *,
+        handlers: Sequence[tuple[str, type]] = (),
+        on_message: Callable[[Any, str | bytes], None] | None = None,
+    ) -> None:
         self.recorder = recorder
         self.caption = caption
         self.system_path = system_path
@@ -143,8 +149,7 @@ class ViewServer:
         self._closed = False
 
     @classmethod
-    def for_run(cls, system: Any, result: Any, *, live: bool = False,
-                case: int = 0) -> ViewServer:
+    def for_run(cls, system: Any, result: Any, *, live: bool = False, case: int = 0) -> ViewServer:
         """A server of ``result``'s recording, or with ``live`` of a real-time simulation."""
         recorder = SceneRecorder()
         if live:
@@ -186,14 +191,12 @@ class ViewServer:
 
     def start(self, timeout: float = 10.0) -> ViewServer:
         """Bind 127.0.0.1:<free port> and serve in a daemon thread; raise if that fails."""
-        self._thread = threading.Thread(target=self._run, name="dynlab-view-server",
-                                        daemon=True)
+        self._thread = threading.Thread(target=self._run, name="dynlab-view-server", daemon=True)
         self._thread.start()
         if not self._ready.wait(timeout):
             raise DynlabError(f"the view server did not start within {timeout:g} s")
         if self._error is not None:
-            raise DynlabError(f"the view server failed to start: {self._error}") \
-                from self._error
+            raise DynlabError(f"the view server failed to start: {self._error}") from self._error
         if self.live is not None:
             self.live.start()
         return self
@@ -203,13 +206,18 @@ class ViewServer:
         asyncio.set_event_loop(loop)
         self._loop = loop
         try:
-            routes = [(r"/", _PageHandler), (r"/static/main\.min\.js", _ScriptHandler),
-                      (r"/ws", _SocketHandler), (r"/favicon\.ico", _NoContent)] \
-                + self._handlers
+            routes = [
+                (r"/", _PageHandler),
+                (r"/static/main\.min\.js", _ScriptHandler),
+                (r"/ws", _SocketHandler),
+                (r"/favicon\.ico", _NoContent),
+            ] + self._handlers
             app = tornado.web.Application(
                 [(pattern, handler, {"server": self}) for pattern, handler in routes],
-                websocket_ping_interval=None, compress_response=False,
-                log_function=_no_log)
+                websocket_ping_interval=None,
+                compress_response=False,
+                log_function=_no_log,
+            )
             sockets = tornado.netutil.bind_sockets(0, "127.0.0.1", family=socket.AF_INET)
             self._http = tornado.httpserver.HTTPServer(app, xheaders=False)
             self._http.add_sockets(sockets)
@@ -235,6 +243,7 @@ class ViewServer:
             self.live.stop()
         loop = self._loop
         if loop is not None and self._thread is not None and self._thread.is_alive():
+
             def shutdown() -> None:
                 if self._http is not None:
                     self._http.stop()
@@ -283,14 +292,18 @@ class ViewServer:
         import os
 
         headless = sys.platform.startswith("linux") and not (
-            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        )
         try:
             opened = False if headless else webbrowser.open(self.url, new=2)
         except Exception:  # webbrowser raises various errors without a display
             opened = False
         if not opened:
-            print("dynlab view: no browser available here; open the URL above yourself",
-                  file=sys.stderr, flush=True)
+            print(
+                "dynlab view: no browser available here; open the URL above yourself",
+                file=sys.stderr,
+                flush=True,
+            )
         return bool(opened)
 
     def serve_until_interrupted(self, on_ready: Callable[[], None] | None = None) -> None:

@@ -16,8 +16,10 @@ def final_velocities(mass1, mass2, velocity1, velocity2, restitution):
     momentum = mass1 * velocity1 + mass2 * velocity2
     approach = velocity1 - velocity2
     total = mass1 + mass2
-    return ((momentum - mass2 * restitution * approach) / total,
-            (momentum + mass1 * restitution * approach) / total)
+    return (
+        (momentum - mass2 * restitution * approach) / total,
+        (momentum + mass1 * restitution * approach) / total,
+    )
 
 
 def bounce_height(drop_height, restitution, bounce):

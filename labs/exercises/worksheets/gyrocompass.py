@@ -34,6 +34,7 @@ print([(p.name, p.default, p.unit) for p in pendulous.parameters()])
 # %% [markdown]
 # ## 1. Predict
 
+
 # %%
 # TASK: horizontal_period
 def horizontal_period(spin_momentum, azimuth_inertia, earth_rate, latitude):
@@ -62,8 +63,10 @@ labs.exercises.check("gyrocompass", globals())
 for system in (compass, pendulous):
     result = compare.run(system)
     for q in result.quantities[:2]:
-        print(f"{system.name:22s} {q.name:16s} simulated {q.simulated:.8g} "
-              f"predicted {q.predicted:.8g}")
+        print(
+            f"{system.name:22s} {q.name:16s} simulated {q.simulated:.8g} "
+            f"predicted {q.predicted:.8g}"
+        )
 
 # %%
 import labs.view

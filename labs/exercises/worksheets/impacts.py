@@ -35,6 +35,7 @@ spheres = registry().get("two_spheres")
 # $x = 0$, $\dot x = -v$ until the force $-(2\zeta\omega\dot x + \omega^2 x)$ returns to zero,
 # on paper or numerically, and return the speed ratio.
 
+
 # %%
 # TASK: mujoco_restitution
 def mujoco_restitution(zeta):
@@ -68,8 +69,10 @@ labs.exercises.check("impacts", globals())
 for system in (ball, spheres):
     result = compare.run(system)
     for q in result.quantities:
-        print(f"{system.name:14s} {q.name:22s} simulated {q.simulated:.8g} "
-              f"predicted {q.predicted:.8g}")
+        print(
+            f"{system.name:14s} {q.name:22s} simulated {q.simulated:.8g} "
+            f"predicted {q.predicted:.8g}"
+        )
 
 # %%
 import labs.view

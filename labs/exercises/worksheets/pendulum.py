@@ -44,6 +44,7 @@ print(simple.title, "- parameters:", [p.name for p in simple.parameters()])
 # $m = k^2$. Do not look up the lab's own `analytic` module: the checker compares against
 # it, and against the simulation.
 
+
 # %%
 # TASK: small_angle_period
 def small_angle_period(length, g):
@@ -89,8 +90,10 @@ labs.exercises.check("pendulum", globals())
 # %%
 result = compare.run(simple, {"amplitude": 2.6})
 for q in result.quantities:
-    print(f"{q.name:14s} simulated {q.simulated:.8g}  predicted {q.predicted:.8g}  "
-          f"error {q.error:.2g} (tolerance {q.tolerance:.2g})")
+    print(
+        f"{q.name:14s} simulated {q.simulated:.8g}  predicted {q.predicted:.8g}  "
+        f"error {q.error:.2g} (tolerance {q.tolerance:.2g})"
+    )
 
 # %% [markdown]
 # ## 3. Compare

@@ -20,7 +20,6 @@
 # creeps; the lab shows both the contact-aware and the textbook numbers.
 
 # %%
-import numpy as np
 
 from labs.catalog import registry
 from labs.engine import compare
@@ -31,6 +30,7 @@ disk = registry().get("rolling_disk_stability")
 
 # %% [markdown]
 # ## 1. Predict
+
 
 # %%
 # TASK: incline_acceleration
@@ -72,8 +72,10 @@ labs.exercises.check("rolling_disk", globals())
 for system in (incline, ball, disk):
     result = compare.run(system)
     for q in result.quantities[:3]:
-        print(f"{system.name:22s} {q.name:22s} simulated {q.simulated:.8g} "
-              f"predicted {q.predicted:.8g}")
+        print(
+            f"{system.name:22s} {q.name:22s} simulated {q.simulated:.8g} "
+            f"predicted {q.predicted:.8g}"
+        )
 
 # %%
 import labs.view

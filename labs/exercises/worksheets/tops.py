@@ -36,6 +36,7 @@ print([(p.name, p.default, p.unit) for p in steady.parameters()])
 # The lab's parameter is `inertia_transverse_cm`, the transverse moment about the **centre
 # of mass**: the equations above want it about the point.
 
+
 # %%
 # TASK: steady_precession_rates
 def steady_precession_rates(inertia_transverse_cm, inertia_axial, mass, g, arm, tilt, spin):
@@ -70,8 +71,10 @@ labs.exercises.check("tops", globals())
 for root in (0.0, 1.0):
     result = compare.run(steady, {"root": root})
     for q in result.quantities[:2]:
-        print(f"root {root:g}: {q.name:16s} simulated {q.simulated:.8g} "
-              f"predicted {q.predicted:.8g} error {q.error:.2g}")
+        print(
+            f"root {root:g}: {q.name:16s} simulated {q.simulated:.8g} "
+            f"predicted {q.predicted:.8g} error {q.error:.2g}"
+        )
 
 # %% [markdown]
 # ## 3. Compare: where the gyroscopic approximation fails
@@ -81,12 +84,16 @@ for root in (0.0, 1.0):
 import matplotlib.pyplot as plt
 
 spins = np.linspace(45, 400, 30)  # the least spin here is 41.2 rad/s
-point = {k: steady.params().__dict__[k] for k in ("inertia_transverse_cm", "inertia_axial",
-                                                   "mass", "g", "arm", "tilt")}
+point = {
+    k: steady.params().__dict__[k]
+    for k in ("inertia_transverse_cm", "inertia_axial", "mass", "g", "arm", "tilt")
+}
 try:
     slow = [steady_precession_rates(spin=s, **point)[0] for s in spins]
-    approx = [gyroscopic_precession(point["inertia_axial"], point["mass"], point["g"],
-                                    point["arm"], s) for s in spins]
+    approx = [
+        gyroscopic_precession(point["inertia_axial"], point["mass"], point["g"], point["arm"], s)
+        for s in spins
+    ]
     plt.plot(spins, np.array(approx) / np.array(slow) - 1)
     plt.xlabel("spin [rad/s]")
     plt.ylabel("gyroscopic approximation / slow root - 1")
