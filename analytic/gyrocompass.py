@@ -37,6 +37,7 @@ does the inertia of the slow motion against the gyroscopic couple.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from scipy import integrate, linalg, optimize, special
@@ -281,7 +282,9 @@ class PendulousCompass:
         theta = optimize.brentq(f, low, high, xtol=1e-16, rtol=4 * np.finfo(float).eps)
         return 0.0, float(theta)
 
-    def _complex_step(self, function, q: np.ndarray) -> np.ndarray:  # noqa: ANN001
+    def _complex_step(
+        self, function: Callable[[np.ndarray], np.ndarray], q: np.ndarray
+    ) -> np.ndarray:
         """Jacobian of an analytic vector function by the complex step (exact to roundoff)."""
         h = 1e-30
         columns = []

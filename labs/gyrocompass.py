@@ -20,7 +20,9 @@ measurement itself resolves (Hermite crossings, float64 sums).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -28,6 +30,7 @@ import numpy as np
 from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 
@@ -44,7 +47,7 @@ LATITUDE_LIMIT = math.radians(85.0)
 STEPS_PER_PERIOD = 60
 
 
-def _earth_rate(p) -> float:  # noqa: ANN001
+def _earth_rate(p: Any) -> float:
     return p.earth_rate_scale * theory.EARTH_RATE
 
 
@@ -89,7 +92,7 @@ def _place_station_only(
     return radius
 
 
-def _check_common(p) -> None:  # noqa: ANN001
+def _check_common(p: Any) -> None:
     if p.rotor_transverse_inertia * 2 < p.rotor_axial_inertia - 1e-15:
         raise InputError(
             f"rotor_axial_inertia = {p.rotor_axial_inertia:g} kg m^2 exceeds twice "
@@ -226,7 +229,7 @@ def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
     return phase + abs(slope) * lost + FLOOR
 
 
-def _earth_rate_change(p, spin_momentum: float) -> float:  # noqa: ANN001
+def _earth_rate_change(p: Any, spin_momentum: float) -> float:
     """Bound on the Earth's relative rate change from the gyro's reaction: the gyro's
     angular momentum about the Earth's axis changes by at most 2 (H + I_gyro Omega)."""
     return 2 * spin_momentum / (EARTH_INERTIA * _earth_rate(p))
@@ -339,7 +342,7 @@ class HorizontalGyrocompass(System):
                 f"{k0:.3g} N m) and the axis does not seek north"
             )
 
-    def edit(self, spec, p: HorizontalParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: HorizontalParams) -> None:
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
         rotor = spec.body("rotor")
         rotor.inertia = [
@@ -357,7 +360,7 @@ class HorizontalGyrocompass(System):
     def duration(self, p: HorizontalParams) -> float:
         return p.periods * _horizontal_period(p)
 
-    def initial_states(self, data, p: HorizontalParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: HorizontalParams) -> Iterator[None]:
         omega = _earth_rate(p)
         data.joint("earth_spin").qvel = omega
         data.joint("azimuth").qpos = p.amplitude
@@ -365,7 +368,7 @@ class HorizontalGyrocompass(System):
         data.joint("spin").qvel = p.spin - omega * math.cos(p.latitude) * math.cos(p.amplitude)
         yield
 
-    def measure(self, trajectories, p: HorizontalParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: HorizontalParams) -> dict[str, float]:
         traj = trajectories[0]
         phi, rate = traj.sensor("azimuth"), traj.sensor("azimuth_rate")
         period = measure.period(measure.crossings(traj.time, phi, rate), per_crossing=0.5)
@@ -791,7 +794,7 @@ class _PendulousBase(System):
             )
         _pendulous_modes(p)
 
-    def edit(self, spec, p: PendulousParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: PendulousParams) -> None:
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
         _edit_compass(spec, p)
 
@@ -805,13 +808,13 @@ class _PendulousBase(System):
         slow, _ = _pendulous_modes(p)
         return p.periods * 2 * math.pi / slow.imag
 
-    def initial_states(self, data, p: PendulousParams):  # noqa: ANN001
+    def initial_states(self, data: mujoco.MjData, p: PendulousParams) -> Iterator[None]:
         _write_mode(data, p, 0, p.amplitude)
         yield
         _write_mode(data, p, 1, NUTATION_AMPLITUDE)
         yield
 
-    def measure(self, trajectories, p: PendulousParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: PendulousParams) -> dict[str, float]:
         slow, fast = trajectories
         t = slow.time
         azimuth = _damped_sinusoid_fit(t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"))
@@ -1264,7 +1267,7 @@ class ScaledGyrocompass(System):
                     f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian"
                 )
 
-    def edit(self, spec, p: ScaledParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: ScaledParams) -> None:
         copies = _copies(p)
         g_max = max(q.g for _, q in copies)
         spec.option.gravity = [0.0, 0.0, -g_max * math.sin(p.latitude)]
@@ -1279,7 +1282,7 @@ class ScaledGyrocompass(System):
     def duration(self, p: ScaledParams) -> float:
         return p.periods * max(_compass(q).slow_period() for _, q in _copies(p))
 
-    def initial_states(self, data, p: ScaledParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: ScaledParams) -> Iterator[None]:
         for prefix, q in _copies(p):
             _write_mode(data, q, 0, p.amplitude, prefix)
         yield
@@ -1308,7 +1311,7 @@ class ScaledGyrocompass(System):
             "raw_full_scale_period": float(raw[0]) / law,
         }
 
-    def measure(self, trajectories, p: ScaledParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: ScaledParams) -> dict[str, float]:
         traj = trajectories[0]
         periods = []
         for prefix, _ in SCALED_COPIES:

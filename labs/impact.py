@@ -33,9 +33,11 @@ Numerics, measured and derived (RK4, the integrator of every lab here):
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
 
+import mujoco
 import numpy as np
 
 from analytic import impact as theory
@@ -43,6 +45,7 @@ from analytic import pendulum as pendulum_theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import SAFETY, rk4_phase_error
 
@@ -121,7 +124,7 @@ def stiffness_damping(p: ContactParams) -> tuple[float, float]:
     return -minus_k, -minus_b
 
 
-def set_contact(spec, p: ContactParams, geoms: tuple[str, ...]) -> None:  # noqa: ANN001
+def set_contact(spec: mujoco.MjSpec, p: ContactParams, geoms: tuple[str, ...]) -> None:
     """solref and solimp on every geom named (BOTH geoms of a contact: MuJoCo mixes them)."""
     ref = list(solref(p))
     for name in geoms:
@@ -387,7 +390,7 @@ class BouncingBall(System):
                 "bounces, a faster drop or a stiffer contact"
             )
 
-    def edit(self, spec, p: BallParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: BallParams) -> None:
         spec.option.gravity = [0.0, 0.0, -p.g]
         set_contact(spec, p, ("ball", "floor"))
         floor = spec.geom("floor")
@@ -408,7 +411,7 @@ class BouncingBall(System):
             ends.append(seq.touchdown_times[-1] + last.contact_time + 1.5 * last.exit_speed / p.g)
         return max(ends)
 
-    def initial_states(self, data, p: BallParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: BallParams) -> Iterator[None]:
         for speed in (p.impact_speed, SLOW * p.impact_speed):
             data.joint("ball").qpos[2] = BALL_RADIUS - START_OVERLAP
             data.joint("ball").qvel[2] = -speed
@@ -423,7 +426,7 @@ class BouncingBall(System):
         qpos[:, 3] = 1.0
         return qpos
 
-    def _bounces(self, traj, p: BallParams) -> dict[str, np.ndarray]:  # noqa: ANN001
+    def _bounces(self, traj: Trajectory, p: BallParams) -> dict[str, np.ndarray]:
         """Per bounce: impact and exit speeds from the flight invariant v^2 + 2 g z (exact
         for RK4 on a parabola), touch-down and lift-off times (Hermite crossings)."""
         z = traj.sensor("ball_pos")[:, 2] - BALL_RADIUS
@@ -452,7 +455,7 @@ class BouncingBall(System):
             "depth": float(-np.min(z[first])),
         }
 
-    def measure(self, trajectories, p: BallParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: BallParams) -> dict[str, float]:
         fast = self._bounces(trajectories[0], p)
         slow = self._bounces(trajectories[1], p)
         e_fast = fast["exit"][0] / fast["impact"][0]
@@ -635,7 +638,7 @@ class TwoSpheres(System):
             )
         check_depth(_spheres_response(p).max_penetration, SPHERE_RADIUS, "spheres")
 
-    def edit(self, spec, p: SpheresParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: SpheresParams) -> None:
         set_contact(spec, p, ("sphere1", "sphere2"))
         spec.geom("sphere1").mass = p.mass1
         spec.geom("sphere2").mass = p.mass2
@@ -646,13 +649,13 @@ class TwoSpheres(System):
     def duration(self, p: SpheresParams) -> float:
         return 1.5 * _spheres_response(p).contact_time
 
-    def initial_states(self, data, p: SpheresParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: SpheresParams) -> Iterator[None]:
         one, two = data.joint("sphere1"), data.joint("sphere2")
         one.qpos[0] = two.qpos[0] - 2 * SPHERE_RADIUS + START_OVERLAP
         one.qvel[0], two.qvel[0] = p.velocity1, p.velocity2
         yield
 
-    def measure(self, trajectories, p: SpheresParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SpheresParams) -> dict[str, float]:
         traj = trajectories[0]
         v1 = traj.sensor("sphere1_vel")[:, 0]
         v2 = traj.sensor("sphere2_vel")[:, 0]
@@ -843,7 +846,7 @@ class ObliqueImpact(System):
         check_contact(p)
         check_depth(_oblique_response(p).max_penetration, OBLIQUE_RADIUS / 2, "ball and plane")
 
-    def edit(self, spec, p: ObliqueParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: ObliqueParams) -> None:
         set_contact(spec, p, ("smooth", "rough", "floor"))
         floor = spec.geom("floor")
         floor.condim = 1
@@ -856,7 +859,7 @@ class ObliqueImpact(System):
     def duration(self, p: ObliqueParams) -> float:
         return 1.5 * _oblique_response(p).contact_time
 
-    def initial_states(self, data, p: ObliqueParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: ObliqueParams) -> Iterator[None]:
         for fraction in (1.0, SLOWER_SLIDE):
             for ball in ("smooth", "rough"):
                 joint = data.joint(ball)
@@ -865,7 +868,7 @@ class ObliqueImpact(System):
                 joint.qvel[2] = -p.normal_speed
             yield
 
-    def measure(self, trajectories, p: ObliqueParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: ObliqueParams) -> dict[str, float]:
         first = trajectories[0]
         smooth = first.sensor("smooth_vel")
         excess, arm = 0.0, OBLIQUE_RADIUS
@@ -1109,7 +1112,7 @@ class NewtonsCradle(System):
             )
         check_depth(_cradle_response(p).max_penetration, CRADLE_RADIUS, "balls")
 
-    def edit(self, spec, p: CradleParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: CradleParams) -> None:
         n = _cradle_n(p)
         for i in range(n + 1, MAX_BALLS + 1):
             spec.delete(spec.body(f"ball{i}"))
@@ -1121,18 +1124,18 @@ class NewtonsCradle(System):
     def duration(self, p: CradleParams) -> float:
         return _cradle_duration(p)
 
-    def initial_states(self, data, p: CradleParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: CradleParams) -> Iterator[None]:
         for gap in (0.0, p.gap):
             for i, x in enumerate(_cradle_positions(p, gap)):
                 data.joint(f"ball{i + 1}").qpos[0] = x
             data.joint("ball1").qvel[0] = p.speed
             yield
 
-    def measure(self, trajectories, p: CradleParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: CradleParams) -> dict[str, float]:
         n = _cradle_n(p)
         touching, gapped = trajectories
 
-        def velocities(traj) -> np.ndarray:  # noqa: ANN001
+        def velocities(traj: Trajectory) -> np.ndarray:
             return np.stack([traj.named.qvel[f"ball{i}"][:, 0] for i in range(1, n + 1)])
 
         vt, vg = velocities(touching) / p.speed, velocities(gapped) / p.speed
@@ -1410,7 +1413,7 @@ class StruckRod(System):
                 "slower ball, or a shorter contact_time"
             )
 
-    def edit(self, spec, p: RodParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: RodParams) -> None:
         set_contact(spec, p, ("rod_face", "ball"))
         spec.geom("ball").mass = p.ball_mass
 
@@ -1420,7 +1423,7 @@ class StruckRod(System):
     def duration(self, p: RodParams) -> float:
         return 1.5 * _rod_response(p).contact_time
 
-    def initial_states(self, data, p: RodParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: RodParams) -> Iterator[None]:
         ball = data.joint("ball")
         for strike in _rod_strikes(p):
             # the free joint's qpos is the world position: the body's pos is not added
@@ -1428,7 +1431,7 @@ class StruckRod(System):
             ball.qvel[0] = p.ball_speed
             yield
 
-    def measure(self, trajectories, p: RodParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: RodParams) -> dict[str, float]:
         ratios, finals = [], []
         for traj in trajectories:
             ball = traj.sensor("ball_vel")[:, 0]

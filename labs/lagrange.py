@@ -19,6 +19,7 @@ stays on it.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import mujoco
@@ -387,7 +388,7 @@ class SpinningHoop(System):
     def duration(self, p: HoopParams) -> float:
         return p.periods * 2 * math.pi / min(_hoop_frequencies(p))
 
-    def initial_states(self, data: mujoco.MjData, p: HoopParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: HoopParams) -> Iterator[None]:
         fast, slow = _hoop_spins(p)
         data.joint("spin").qvel = fast
         data.joint("bead").qpos = theory.hoop_off_axis_angle(p.radius, p.g, fast) + p.amplitude
@@ -675,7 +676,7 @@ class CoupledPendulums(System):
         omega1, omega2 = _coupled_omegas(p)
         return max(p.beats * theory.beat_period(omega1, omega2), 4 * 2 * math.pi / omega1)
 
-    def initial_states(self, data: mujoco.MjData, p: CoupledParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: CoupledParams) -> Iterator[None]:
         # case 0, for the 3-D view (which shows the first case): a visible beat
         data.joint("left_pivot").qpos = p.view_amplitude
         yield
@@ -993,7 +994,7 @@ class SpringChain(System):
         total = signed.sum(axis=1)
         return p.amplitude * total / np.max(np.abs(total))
 
-    def initial_states(self, data: mujoco.MjData, p: ChainParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: ChainParams) -> Iterator[None]:
         relative = np.diff(self.initial_displacement(p), prepend=0.0)  # q_i = x_i - x_(i-1)
         for i in range(3):
             data.joint(f"q{i + 1}").qpos = relative[i]
@@ -1298,7 +1299,7 @@ class VibrationAbsorber(System):
     def duration(self, p: AbsorberParams) -> float:
         return _absorber_duration(p)
 
-    def initial_states(self, data: mujoco.MjData, p: AbsorberParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: AbsorberParams) -> Iterator[None]:
         omega = _absorber_system(p)[4]
         x1, x2 = _absorber_steady(p)
         y = p.shaker_amplitude
@@ -1632,7 +1633,7 @@ class PortraitPendulum(System):
         s = 2 * np.pi * np.arange(PATCH_POINTS) / PATCH_POINTS
         return p.patch_radius * np.cos(s), centre + p.patch_radius * scale * np.sin(s)
 
-    def initial_states(self, data: mujoco.MjData, p: PortraitParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: PortraitParams) -> Iterator[None]:
         inertia = p.mass * p.length**2
         for level in PORTRAIT_LEVELS:
             data.joint("pivot").qvel = math.sqrt(2 * _level_energy(p, level) / inertia)

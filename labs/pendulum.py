@@ -12,6 +12,7 @@ the nonlinear pendulum's higher harmonics and the measurement's own floor.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import mujoco
@@ -21,15 +22,16 @@ from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 
 
-def _gravity(spec, g: float) -> None:  # noqa: ANN001
+def _gravity(spec: mujoco.MjSpec, g: float) -> None:
     spec.option.gravity = [0.0, 0.0, -g]
 
 
-def edit_simple_pendulum(spec, length: float, mass: float, g: float) -> None:  # noqa: ANN001
+def edit_simple_pendulum(spec: mujoco.MjSpec, length: float, mass: float, g: float) -> None:
     """Apply L, m and g to ``models/pendulum/simple.xml`` (or spherical.xml): the bob's
     inertial, the rod, the bob's geom and site move to L below the pivot."""
     _gravity(spec, g)
@@ -170,7 +172,7 @@ class SimplePendulum(System):
     #: the report's sweep: period against amplitude, from near-harmonic to near the top
     report_sweep = ("amplitude", 0.1, 3.0, 12)
 
-    def edit(self, spec, p: SimpleParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: SimpleParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
     def timestep(self, p: SimpleParams) -> float:
@@ -181,11 +183,11 @@ class SimplePendulum(System):
     def duration(self, p: SimpleParams) -> float:
         return p.periods * theory.period(p.length, p.g, p.amplitude)
 
-    def initial_states(self, data, p: SimpleParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: SimpleParams) -> Iterator[None]:
         data.joint("pivot").qpos = p.amplitude
         yield
 
-    def measure(self, trajectories, p: SimpleParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SimpleParams) -> dict[str, float]:
         traj = trajectories[0]
         theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
         # crossings of theta = 0 in both directions are half a period apart
@@ -254,7 +256,7 @@ def _check_bar(p: BarParams) -> None:
         )
 
 
-def _edit_bar(spec, p: BarParams) -> None:  # noqa: ANN001
+def _edit_bar(spec: mujoco.MjSpec, p: BarParams) -> None:
     _gravity(spec, p.g)
     bar = spec.geom("bar")
     bar.size = [p.bar_width / 2, p.bar_width / 2, p.bar_length / 2]
@@ -350,7 +352,7 @@ class PhysicalPendulum(System):
     def check(self, p: PhysicalParams) -> None:
         _check_bar(p)
 
-    def edit(self, spec, p: PhysicalParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: PhysicalParams) -> None:
         _edit_bar(spec, p)
 
     def timestep(self, p: PhysicalParams) -> float:
@@ -361,11 +363,11 @@ class PhysicalPendulum(System):
             _bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g, p.amplitude
         )
 
-    def initial_states(self, data, p: PhysicalParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: PhysicalParams) -> Iterator[None]:
         data.joint("pivot").qpos = p.amplitude
         yield
 
-    def measure(self, trajectories, p: PhysicalParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: PhysicalParams) -> dict[str, float]:
         traj = trajectories[0]
         model = traj.model
         theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
@@ -502,7 +504,7 @@ class CenterOfPercussion(System):
                 f"end ({reach:g} m from the pivot)"
             )
 
-    def edit(self, spec, p: StrikeParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: StrikeParams) -> None:
         _edit_bar(spec, p)
         spec.site("strike").pos = [0, 0, -p.strike_distance]
 
@@ -514,7 +516,7 @@ class CenterOfPercussion(System):
 
     control_spec = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
 
-    def controls(self, model, p: StrikeParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+    def controls(self, model: mujoco.MjModel, p: StrikeParams, nstep: int) -> np.ndarray:
         """xfrc_applied per step: the blow F(t) along x at the strike point, as a force and
         its moment about the bar's centre of mass (where MuJoCo applies xfrc_applied).
 
@@ -537,7 +539,7 @@ class CenterOfPercussion(System):
         wrench[:, body, 3:] = np.cross(arm, np.array([1.0, 0.0, 0.0])) * force[:, None]
         return wrench.reshape(1, nstep, model.nbody * 6)
 
-    def measure(self, trajectories, p: StrikeParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: StrikeParams) -> dict[str, float]:
         traj = trajectories[0]
         dt = traj.timestep
         # the force sensor reads the pivot's force on the bar (static check: +m g up) in the
@@ -656,7 +658,7 @@ class SphericalPendulum(System):
         "oscillation_frequency", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
     )
 
-    def edit(self, spec, p: SphericalParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: SphericalParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
     def timestep(self, p: SphericalParams) -> float:
@@ -666,7 +668,7 @@ class SphericalPendulum(System):
     def duration(self, p: SphericalParams) -> float:
         return p.oscillations * 2 * math.pi / _polar_frequency(p)
 
-    def initial_states(self, data, p: SphericalParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: SphericalParams) -> Iterator[None]:
         """Bob at azimuth +y tilted by alpha (a rotation about x); angular velocity Omega
         about the vertical, plus (second case) a polar rate kick * w about x. A ball joint's
         qvel is the angular velocity in the body's own frame: rotate the world vector."""
@@ -680,13 +682,13 @@ class SphericalPendulum(System):
             data.joint("pivot").qvel = rotation.T @ np.array([polar_rate, 0.0, rate])
             yield
 
-    def _angles(self, traj, p: SphericalParams):  # noqa: ANN001
+    def _angles(self, traj: Trajectory, p: SphericalParams):
         pos, vel = traj.sensor("bob_pos"), traj.sensor("bob_vel")
         theta = np.arccos(np.clip(-pos[:, 2] / p.length, -1, 1))
         theta_rate = vel[:, 2] / (p.length * np.sin(theta))
         return theta, theta_rate, np.arctan2(pos[:, 1], pos[:, 0])
 
-    def measure(self, trajectories, p: SphericalParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SphericalParams) -> dict[str, float]:
         cone, kicked = trajectories
         theta, _, azimuth = self._angles(cone, p)
         theta_k, theta_rate_k, _ = self._angles(kicked, p)
@@ -849,7 +851,7 @@ class DoublePendulum(System):
         "fast_mode_frequency", factors=(8.0, 4.0, 2.0, 1.0), expected_order=4.0
     )
 
-    def edit(self, spec, p: DoubleParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: DoubleParams) -> None:
         _gravity(spec, p.g)
         l1, l2 = p.upper_length, p.lower_length
         for body, length, mass in (("upper", l1, p.upper_mass), ("lower", l2, p.lower_mass)):
@@ -867,14 +869,14 @@ class DoublePendulum(System):
     def duration(self, p: DoubleParams) -> float:
         return p.slow_periods * 2 * math.pi / float(_modes(p)[0][0])
 
-    def initial_states(self, data, p: DoubleParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: DoubleParams) -> Iterator[None]:
         data.joint("shoulder").qpos = p.amplitude
         yield
         # both rods at the same absolute angle: the elbow's relative angle is zero
         data.joint("shoulder").qpos = p.large_amplitude
         yield
 
-    def measure(self, trajectories, p: DoubleParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: DoubleParams) -> dict[str, float]:
         small, large = trajectories
         theta1 = small.named.qpos["shoulder"]
         theta2 = theta1 + small.named.qpos["elbow"]
@@ -892,7 +894,7 @@ class DoublePendulum(System):
         }
 
     @staticmethod
-    def _energy(traj, p: DoubleParams) -> np.ndarray:  # noqa: ANN001
+    def _energy(traj: Trajectory, p: DoubleParams) -> np.ndarray:
         """Kinetic plus potential energy of the two bobs from their site sensors."""
         energy = np.zeros(traj.time.size)
         for body, mass in (("upper", p.upper_mass), ("lower", p.lower_mass)):

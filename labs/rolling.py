@@ -16,14 +16,17 @@ constant and shows that gap closing at the order the closed form gives (x ~ tc^2
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: solimp written in the model files (MuJoCo's default), used by the closed forms
@@ -297,7 +300,7 @@ class RollingIncline(System):
     def duration(self, p: InclineParams) -> float:
         return max(p.duration_s, 2 * SETTLE_TIMECONSTS * p.contact_timeconst)
 
-    def initial_states(self, data: mujoco.MjData, p: InclineParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: InclineParams) -> Iterator[None]:
         rotation = _rotation_y(p.alpha)
         for lateral, shape in zip((-6.0, 0.0, 6.0), SHAPES, strict=True):
             height = p.radius - _incline_penetration(p, shape)
@@ -306,7 +309,9 @@ class RollingIncline(System):
             joint.qpos[3:] = _quat(rotation)
         yield
 
-    def _shape_motion(self, traj, p: InclineParams, shape: str) -> dict[str, np.ndarray]:  # noqa: ANN001
+    def _shape_motion(
+        self, traj: Trajectory, p: InclineParams, shape: str
+    ) -> dict[str, np.ndarray]:
         rotation = _rotation_y(p.alpha)
         down, normal = rotation[:, 0], rotation[:, 2]
         settled = traj.time >= SETTLE_TIMECONSTS * p.contact_timeconst
@@ -323,7 +328,7 @@ class RollingIncline(System):
             "slip": slip,
         }
 
-    def measure(self, trajectories, p: InclineParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: InclineParams) -> dict[str, float]:
         traj = trajectories[0]
         _check_step(traj.timestep, p.contact_timeconst)
         motion = {s: self._shape_motion(traj, p, s) for s in SHAPES}
@@ -586,7 +591,7 @@ class StruckBall(System):
     def duration(self, p: StruckParams) -> float:
         return 2.0 * theory.roll_start_time(p.v0, p.mu, p.g) + 40 * p.contact_timeconst
 
-    def initial_states(self, data: mujoco.MjData, p: StruckParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: StruckParams) -> Iterator[None]:
         depth = _struck_depth_of_slip(p)(p.v0, _struck_slip_rate(p))
         joint = data.joint("ball")
         joint.qpos[:3] = [0.0, 0.0, p.radius - depth]
@@ -600,7 +605,7 @@ class StruckBall(System):
         dt = p.contact_timeconst / STEPS_PER_TIMECONST
         return math.ceil(STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst / dt - 1e-9) * dt
 
-    def measure(self, trajectories, p: StruckParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: StruckParams) -> dict[str, float]:
         traj = trajectories[0]
         _check_step(traj.timestep, p.contact_timeconst)
         t = traj.time
@@ -660,7 +665,7 @@ RIM_HALF_THICKNESS = 0.002
 DISK_STEPS_PER_TIMECONST = 10
 
 
-def _edit_disk(spec: mujoco.MjSpec, p) -> None:  # noqa: ANN001
+def _edit_disk(spec: mujoco.MjSpec, p: Any) -> None:
     """Gravity, contact and the thin disk's inertia (explicit: the ellipsoid is only the
     contact shape), C = m a^2/2 on the axis (body z), A = m a^2/4 on diameters (7.4)."""
     spec.option.gravity = [0.0, 0.0, -p.g]
@@ -672,7 +677,7 @@ def _edit_disk(spec: mujoco.MjSpec, p) -> None:  # noqa: ANN001
     body.inertia = [diametral, diametral, axial]
 
 
-def _disk_depth(p) -> float:  # noqa: ANN001
+def _disk_depth(p: Any) -> float:
     return _penetration(p.g, p.contact_timeconst)
 
 
@@ -759,7 +764,7 @@ def _circle_fit(x: np.ndarray, y: np.ndarray) -> float:
     return float(math.sqrt(c + a * a / 4 + b * b / 4))
 
 
-def _disk_energy(traj, p) -> np.ndarray:  # noqa: ANN001
+def _disk_energy(traj: Trajectory, p: Any) -> np.ndarray:
     """Kinetic plus potential energy of the disk from its sensors [J]."""
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
@@ -902,7 +907,7 @@ class RollingDiskCircle(System):
     def duration(self, p: DiskCircleParams) -> float:
         return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
 
-    def initial_states(self, data: mujoco.MjData, p: DiskCircleParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: DiskCircleParams) -> Iterator[None]:
         soft = _circle_soft(p)
         omega, spin3 = soft["precession_rate"], soft["spin"]
         centre, rotation = _disk_pose(p.radius, p.tilt, soft["depth"], soft["path_radius"])
@@ -916,7 +921,7 @@ class RollingDiskCircle(System):
         joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
         yield
 
-    def measure(self, trajectories, p: DiskCircleParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: DiskCircleParams) -> dict[str, float]:
         from labs.engine import measure
 
         traj = trajectories[0]
@@ -1188,7 +1193,7 @@ class RollingDiskStability(System):
     def duration(self, p: DiskStabilityParams) -> float:
         return p.duration_s
 
-    def initial_states(self, data: mujoco.MjData, p: DiskStabilityParams):  # noqa: ANN201
+    def initial_states(self, data: mujoco.MjData, p: DiskStabilityParams) -> Iterator[None]:
         """One case per spin of the sweep, then the wobble case at ``spin``: the disk
         upright, rolling toward +y on the radius r_c = a - x/2, tilting at the kick."""
         depth = _disk_depth(p)
@@ -1209,7 +1214,7 @@ class RollingDiskStability(System):
             yield
 
     @staticmethod
-    def _tilts(trajectories) -> list[np.ndarray]:  # noqa: ANN001
+    def _tilts(trajectories: list[Trajectory]) -> list[np.ndarray]:
         return [np.arcsin(np.clip(tr.sensor("disk_axis")[:, 2], -1, 1)) for tr in trajectories]
 
     def _threshold(self, spins: np.ndarray, max_tilts: np.ndarray) -> float:
@@ -1222,7 +1227,7 @@ class RollingDiskStability(System):
             raise ValueError("the sweep's falls are not below its stable cases")
         return float((last_fall + first_stand) / 2)
 
-    def measure(self, trajectories, p: DiskStabilityParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: DiskStabilityParams) -> dict[str, float]:
         from labs.engine import measure
 
         _check_step(trajectories[0].timestep, p.contact_timeconst)
@@ -1244,7 +1249,7 @@ class RollingDiskStability(System):
             "wobble_textbook_ratio": 1.0,
         }
 
-    def diagram(self, path: str, *, progress=None) -> dict:  # noqa: ANN001
+    def diagram(self, path: str, *, progress: Callable[[str], None] | None = None) -> dict:
         """The stability diagram: the sweep's maximum tilt against spin, one batched run
         through the engine at the defaults, written as PNG or SVG by ``path``'s suffix.
 

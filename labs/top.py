@@ -26,7 +26,9 @@ their h^4 convergence are in the notes of each system.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -157,7 +159,7 @@ def invariant_drifts(
     }
 
 
-def _drift_quantities(tolerance) -> tuple[Quantity, ...]:  # noqa: ANN001
+def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantity, ...]:
     reason = (
         "RK4's relative error over the run is bounded by the rate tolerance "
         "(measured drifts are 10-1000x smaller)"
@@ -242,7 +244,7 @@ def _check_body(p: TopBody) -> None:
         )
 
 
-def _edit_top(spec, p: TopBody) -> None:  # noqa: ANN001
+def _edit_top(spec: mujoco.MjSpec, p: TopBody) -> None:
     spec.option.gravity = [0.0, 0.0, -p.g]
     body = spec.body("top")
     body.mass = p.mass
@@ -438,7 +440,7 @@ class HeavyTopSteady(System):
                 "root is infinite there or retrograde below; use root = 0"
             )
 
-    def edit(self, spec, p: SteadyParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: SteadyParams) -> None:
         _edit_top(spec, p)
 
     def timestep(self, p: SteadyParams) -> float:
@@ -447,11 +449,11 @@ class HeavyTopSteady(System):
     def duration(self, p: SteadyParams) -> float:
         return p.periods * 2 * math.pi / abs(_steady_rate(p))
 
-    def initial_states(self, data, p: SteadyParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: SteadyParams) -> Iterator[None]:
         _start(data, "tip", p.tilt, 0.0, _steady_rate(p), p.spin)
         yield
 
-    def measure(self, trajectories, p: SteadyParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SteadyParams) -> dict[str, float]:
         s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
         scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, _steady_rate(p), 0)
         return {
@@ -676,7 +678,7 @@ class HeavyTopNutation(System):
                 "tilt_rate or precession_rate"
             )
 
-    def edit(self, spec, p: NutationParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: NutationParams) -> None:
         _edit_top(spec, p)
 
     def timestep(self, p: NutationParams) -> float:
@@ -685,11 +687,11 @@ class HeavyTopNutation(System):
     def duration(self, p: NutationParams) -> float:
         return p.nutations * _nutation(p).period
 
-    def initial_states(self, data, p: NutationParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: NutationParams) -> Iterator[None]:
         _start(data, "tip", p.tilt, p.tilt_rate, p.precession_rate, p.spin)
         yield
 
-    def measure(self, trajectories, p: NutationParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: NutationParams) -> dict[str, float]:
         s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
         _, highs = extrema(s.time, s.tilt, kind="max")
         _, lows = extrema(s.time, s.tilt, kind="min")
@@ -717,7 +719,7 @@ class HeavyTopNutation(System):
         n = _nutation(p)
         return theory.tilt_history(n, t, theory.time_since_least_tilt(n, p.tilt, p.tilt_rate))
 
-    def time_history(self, trajectories, p: NutationParams) -> dict:  # noqa: ANN001
+    def time_history(self, trajectories: list[Trajectory], p: NutationParams) -> dict:
         """The tilt, simulated (framezaxis) and exact, over the run."""
         s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
         return {
@@ -918,7 +920,7 @@ class SleepingTop(System):
         if p.sweep_points != int(p.sweep_points):
             raise InputError(f"sweep_points = {p.sweep_points:g} must be an integer")
 
-    def edit(self, spec, p: SleepingParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: SleepingParams) -> None:
         _edit_top(spec, p)
 
     def timestep(self, p: SleepingParams) -> float:
@@ -945,12 +947,12 @@ class SleepingTop(System):
             needed.append(theory.time_to_tilt(n, criterion) if falls else n.period / 2)
         return 1.1 * max(needed)
 
-    def initial_states(self, data, p: SleepingParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: SleepingParams) -> Iterator[None]:
         for spin in _sleeping_spins(p):
             _start(data, "tip", p.tilt, 0.0, 0.0, float(spin))
             yield
 
-    def measure(self, trajectories, p: SleepingParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SleepingParams) -> dict[str, float]:
         spins = _sleeping_spins(p)
         n = int(p.sweep_points)
         signals = [
@@ -1219,7 +1221,7 @@ class Gyroscope(System):
                     f"4 I1 m g l sin(elevation), {name} >= {least:.6g} rad/s"
                 )
 
-    def edit(self, spec, p: GyroscopeParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: GyroscopeParams) -> None:
         spec.option.gravity = [0.0, 0.0, -p.g]
         wheel = spec.geom("wheel")
         wheel.size = [p.wheel_radius, p.wheel_thickness / 2, 0.0]
@@ -1241,12 +1243,12 @@ class Gyroscope(System):
     def duration(self, p: GyroscopeParams) -> float:
         return p.periods * 2 * math.pi / min(abs(r) for r in _gyro_rates(p))
 
-    def initial_states(self, data, p: GyroscopeParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: GyroscopeParams) -> Iterator[None]:
         for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True):
             _start(data, "pivot", tilt, 0.0, rate, spin)
             yield
 
-    def measure(self, trajectories, p: GyroscopeParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: GyroscopeParams) -> dict[str, float]:
         i1, i3 = _gyro_inertias(p)
         rates, drifts = [], []
         for traj, (tilt, spin), rate in zip(

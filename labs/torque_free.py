@@ -20,8 +20,10 @@ a wrong moment of inertia, axis or sign is still caught at the 1e-6 level.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from analytic import top as top_theory
@@ -30,6 +32,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
@@ -55,20 +58,20 @@ def _ellipsoid_semi_axes(inertia: tuple[float, float, float], mass: float) -> li
     ]
 
 
-def _edit_inertia(spec, inertia: tuple[float, float, float]) -> None:  # noqa: ANN001
+def _edit_inertia(spec: mujoco.MjSpec, inertia: tuple[float, float, float]) -> None:
     body = spec.body("body")
     body.inertia = list(inertia)
     spec.geom("shape").size = _ellipsoid_semi_axes(inertia, float(body.mass))
 
 
-def _momentum_world(traj, inertia: np.ndarray) -> np.ndarray:  # noqa: ANN001
+def _momentum_world(traj: Trajectory, inertia: np.ndarray) -> np.ndarray:
     """H in space (n, 3): sum_i I_i w_i e_i, e_i the body axes from the axis sensors."""
     w = traj.sensor("omega_body")
     axes = [traj.sensor(f"axis{i}") for i in (1, 2, 3)]
     return sum(inertia[i] * w[:, i : i + 1] * axes[i] for i in range(3))
 
 
-def _invariant_drifts(traj, inertia: np.ndarray) -> tuple[float, float]:  # noqa: ANN001
+def _invariant_drifts(traj: Trajectory, inertia: np.ndarray) -> tuple[float, float]:
     """(max |T - T0| / T0, max |H - H0| / |H0|): energy and momentum-vector drift."""
     w = traj.sensor("omega_body")
     energy = theory.energy(inertia, w)
@@ -281,7 +284,7 @@ class TorqueFreeSymmetric(System):
                 "near-spherical body's body-cone rate is too small to measure"
             )
 
-    def edit(self, spec, p: SymmetricParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: SymmetricParams) -> None:
         _edit_inertia(spec, (p.inertia_transverse, p.inertia_transverse, p.inertia_axial))
 
     def timestep(self, p: SymmetricParams) -> float:
@@ -297,7 +300,7 @@ class TorqueFreeSymmetric(System):
         )
         return p.periods * 2 * math.pi / slowest
 
-    def initial_states(self, data, p: SymmetricParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: SymmetricParams) -> Iterator[None]:
         # tilt the body about y by the nutation angle so that H points along +z
         theta = theory.nutation_angle(
             p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
@@ -306,7 +309,7 @@ class TorqueFreeSymmetric(System):
         data.joint("ball").qvel = [p.transverse_rate, 0.0, p.spin]
         yield
 
-    def measure(self, trajectories, p: SymmetricParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SymmetricParams) -> dict[str, float]:
         traj = trajectories[0]
         inertia = np.array([p.inertia_transverse, p.inertia_transverse, p.inertia_axial])
         w_body = traj.sensor("omega_body")
@@ -565,7 +568,7 @@ class TorqueFreeAsymmetric(System):
                     "torque_free_symmetric"
                 )
 
-    def edit(self, spec, p: AsymmetricParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: AsymmetricParams) -> None:
         _edit_inertia(spec, (p.inertia_1, p.inertia_2, p.inertia_3))
 
     def timestep(self, p: AsymmetricParams) -> float:
@@ -577,13 +580,13 @@ class TorqueFreeAsymmetric(System):
         periods = [theory.flip_period(inertia, w) for w in _asymmetric_cases(p)]
         return max(p.flips * periods[0], 2 * max(periods[1:]))
 
-    def initial_states(self, data, p: AsymmetricParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: AsymmetricParams) -> Iterator[None]:
         for w in _asymmetric_cases(p):
             data.joint("ball").qpos = [1.0, 0.0, 0.0, 0.0]
             data.joint("ball").qvel = w
             yield
 
-    def measure(self, trajectories, p: AsymmetricParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: AsymmetricParams) -> dict[str, float]:
         inertia = _asymmetric_inertia(p)
         flip, largest, smallest = trajectories
         w = flip.sensor("omega_body")

@@ -44,7 +44,9 @@ of a backward-Euler step, so it halves with h (FIDELITY.md said "doubles").
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -53,6 +55,7 @@ from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost
+from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 #: factor over the leading-order error estimates (see the module docstring)
@@ -106,7 +109,7 @@ def rk4_response_error(
     return scale * ex, scale * ev
 
 
-def _rk4_step_error(p, dt: float, times: np.ndarray) -> np.ndarray:  # noqa: ANN001
+def _rk4_step_error(p: Any, dt: float, times: np.ndarray) -> np.ndarray:
     """|e(t)| of the response to a force F0 switched on at t = 0: the free vibration
     about x_st from (-x_st, 0) (RK4 holds the static deflection exactly: its fixed point
     solves (1 - T4(hA)) s = h R4(hA) B u, and 1 - T4(z) = -z R4(z))."""
@@ -118,7 +121,7 @@ def _rk4_step_error(p, dt: float, times: np.ndarray) -> np.ndarray:  # noqa: ANN
 # ---- measurement helpers ----------------------------------------------------------------
 
 
-def step_times(traj) -> np.ndarray:  # noqa: ANN001
+def step_times(traj: Trajectory) -> np.ndarray:
     """t_k = t_0 + k h, the sample times as the controls were laid out (by step index).
 
     MuJoCo advances ``data.time`` by adding h each step, and the rounding accumulates:
@@ -182,11 +185,11 @@ def _stiffness(default: float = 4 * math.pi**2):
     )
 
 
-def _wn(p) -> float:  # noqa: ANN001
+def _wn(p: Any) -> float:
     return theory.natural_frequency(p.stiffness, p.mass)
 
 
-def _period(p) -> float:  # noqa: ANN001
+def _period(p: Any) -> float:
     return 2 * math.pi / _wn(p)
 
 
@@ -352,7 +355,7 @@ class FreeVibration(System):
         )
         return x[:, None]
 
-    def edit(self, spec, p: FreeParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: FreeParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
     def timestep(self, p: FreeParams) -> float:
@@ -361,12 +364,12 @@ class FreeVibration(System):
     def duration(self, p: FreeParams) -> float:
         return p.periods * 2 * math.pi / _free_wd(p)
 
-    def initial_states(self, data, p: FreeParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: FreeParams) -> Iterator[None]:
         data.joint("x").qpos = p.initial_displacement
         data.joint("x").qvel = p.initial_velocity
         yield
 
-    def measure(self, trajectories, p: FreeParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: FreeParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         a = traj.sensor("acceleration")[:, 0]
@@ -397,7 +400,7 @@ class FreeVibration(System):
             "response_error": 0.0,
         }
 
-    def time_history(self, trajectories, p: FreeParams) -> dict:  # noqa: ANN001
+    def time_history(self, trajectories: list[Trajectory], p: FreeParams) -> dict:
         traj = trajectories[0]
         exact, _ = theory.free_response(
             step_times(traj), p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
@@ -496,7 +499,7 @@ class DampingRegimes(System):
     def analytic_qpos(self, p: RegimeParams, t: np.ndarray) -> np.ndarray:
         return np.stack([self._exact(t, p, case) for case in REGIMES], axis=1)
 
-    def edit(self, spec, p: RegimeParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: RegimeParams) -> None:
         for case in REGIMES:
             _set_oscillator(
                 spec, f"x_{case}", f"mass_{case}", p.mass, p.stiffness, _regime_ratio(p, case)
@@ -511,7 +514,7 @@ class DampingRegimes(System):
     def duration(self, p: RegimeParams) -> float:
         return p.periods * _period(p)
 
-    def initial_states(self, data, p: RegimeParams):  # noqa: ANN001, ANN201
+    def initial_states(self, data: mujoco.MjData, p: RegimeParams) -> Iterator[None]:
         for case in REGIMES:
             data.joint(f"x_{case}").qpos = p.initial_displacement
             data.joint(f"x_{case}").qvel = p.initial_velocity
@@ -523,7 +526,7 @@ class DampingRegimes(System):
         )
         return x
 
-    def measure(self, trajectories, p: RegimeParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: RegimeParams) -> dict[str, float]:
         traj = trajectories[0]
         return {
             f"response_error_{case}": float(
@@ -536,7 +539,7 @@ class DampingRegimes(System):
     def predict(self, p: RegimeParams) -> dict[str, float]:
         return {f"response_error_{case}": 0.0 for case in REGIMES}
 
-    def time_history(self, trajectories, p: RegimeParams) -> dict:  # noqa: ANN001
+    def time_history(self, trajectories: list[Trajectory], p: RegimeParams) -> dict:
         traj = trajectories[0]
         return {
             f"x_{case}": {
@@ -578,16 +581,16 @@ class ForcedParams:
     )
 
 
-def _forcing(p) -> float:  # noqa: ANN001
+def _forcing(p: Any) -> float:
     return p.frequency_ratio * _wn(p)
 
 
-def _harmonic_timestep(p) -> float:  # noqa: ANN001
+def _harmonic_timestep(p: Any) -> float:
     """1/100 of the shorter of the natural and the forcing periods."""
     return 2 * math.pi / max(_wn(p), _forcing(p)) / STEPS_PER_PERIOD
 
 
-def _transient_scale(p) -> float:  # noqa: ANN001
+def _transient_scale(p: Any) -> float:
     """The transient's amplitude scale over the smallest amplitude measured.
 
     Forced: the transient is bounded relative to the steady X itself (1). Base-excited:
@@ -600,20 +603,20 @@ def _transient_scale(p) -> float:  # noqa: ANN001
     return max(1.0, _z_over_x(p))
 
 
-def _z_over_x(p) -> float:  # noqa: ANN001
+def _z_over_x(p: Any) -> float:
     """Relative over absolute amplitude of the base-excited mass,
     Z/X = r^2 / sqrt(1 + (2 zeta r)^2)."""
     r, z = p.frequency_ratio, p.damping_ratio
     return r * r / math.sqrt(1 + (2 * z * r) ** 2)
 
 
-def _settle(p) -> float:  # noqa: ANN001
+def _settle(p: Any) -> float:
     return theory.settling_time(
         p.frequency_ratio, p.damping_ratio, _wn(p), RESIDUAL / _transient_scale(p)
     )
 
 
-def _harmonic_duration(p) -> float:  # noqa: ANN001
+def _harmonic_duration(p: Any) -> float:
     return _settle(p) + p.window_periods * 2 * math.pi / _forcing(p)
 
 
@@ -621,7 +624,7 @@ def _harmonic_duration(p) -> float:  # noqa: ANN001
 MAX_STEPS = 500_000
 
 
-def _check_harmonic(p) -> None:  # noqa: ANN001
+def _check_harmonic(p: Any) -> None:
     """Refuse a run whose transient would take more than MAX_STEPS to die out."""
     steps = _harmonic_duration(p) / _harmonic_timestep(p)
     if steps > MAX_STEPS:
@@ -701,7 +704,7 @@ def hold_error_base(natural: float, damping_ratio: float, omega: float, timestep
     return (held / base_held) / (continuous / base_continuous) - 1
 
 
-def _rk4_relative(p, dt: float) -> float:  # noqa: ANN001
+def _rk4_relative(p: Any, dt: float) -> float:
     """|dX/X| of :func:`rk4_forced_error` at the lab's frequencies."""
     return abs(rk4_forced_error(_wn(p), p.damping_ratio, _forcing(p), dt))
 
@@ -781,7 +784,7 @@ class ForcedVibration(System):
     def check(self, p: ForcedParams) -> None:
         _check_harmonic(p)
 
-    def edit(self, spec, p: ForcedParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: ForcedParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
     def timestep(self, p: ForcedParams) -> float:
@@ -790,13 +793,13 @@ class ForcedVibration(System):
     def duration(self, p: ForcedParams) -> float:
         return _harmonic_duration(p)
 
-    def controls(self, model, p: ForcedParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+    def controls(self, model: mujoco.MjModel, p: ForcedParams, nstep: int) -> np.ndarray:
         """F0 sin(Omega t) at each step's midpoint, held over the step."""
         midpoints = (np.arange(nstep) + 0.5) * model.opt.timestep
         force = p.force_amplitude * np.sin(_forcing(p) * midpoints)
         return force.reshape(1, nstep, 1)
 
-    def measure(self, trajectories, p: ForcedParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: ForcedParams) -> dict[str, float]:
         traj = trajectories[0]
         t = step_times(traj)
         window = t >= t[-1] - p.window_periods * 2 * math.pi / _forcing(p) - 1e-9
@@ -863,7 +866,7 @@ class _BaseExcited(System):
     def check(self, p: BaseParams) -> None:
         _check_harmonic(p)
 
-    def edit(self, spec, p: BaseParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: BaseParams) -> None:
         _set_oscillator(spec, "z", "mass", p.mass, p.stiffness, p.damping_ratio)
         spec.body("base").mass = BASE_MASS_RATIO * p.mass
 
@@ -873,7 +876,7 @@ class _BaseExcited(System):
     def duration(self, p: BaseParams) -> float:
         return _harmonic_duration(p)
 
-    def initial_states(self, data, p: BaseParams):  # noqa: ANN001
+    def initial_states(self, data: mujoco.MjData, p: BaseParams) -> Iterator[None]:
         # y = Y sin(Omega t) driven by a midpoint staircase of accelerations moves at
         # v_k = Y Omega cos(Omega t_k) / sinc(Omega h/2) (sum of sin over midpoints): start
         # there, so the base does not drift; the mass starts at rest relative to the base
@@ -882,7 +885,7 @@ class _BaseExcited(System):
         data.joint("z").qvel = 0.0
         yield
 
-    def controls(self, model, p: BaseParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+    def controls(self, model: mujoco.MjModel, p: BaseParams, nstep: int) -> np.ndarray:
         """(M_b + m) y''(t) at each step's midpoint: the force that gives base and mass,
         moving together, the acceleration of Y sin(Omega t)."""
         midpoints = (np.arange(nstep) + 0.5) * model.opt.timestep
@@ -909,7 +912,7 @@ class _BaseExcited(System):
         )
         return np.stack([p.base_amplitude * np.sin(_forcing(p) * t), relative], axis=1)
 
-    def phasors(self, traj, p: BaseParams) -> dict[str, complex]:  # noqa: ANN001
+    def phasors(self, traj: Trajectory, p: BaseParams) -> dict[str, complex]:
         """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""
         t = step_times(traj)
         window = t >= t[-1] - p.window_periods * 2 * math.pi / _forcing(p) - 1e-9
@@ -921,7 +924,7 @@ class _BaseExcited(System):
         }
 
 
-def _base_tolerance(p, dt: float, scale: float = 1.0) -> float:  # noqa: ANN001
+def _base_tolerance(p: Any, dt: float, scale: float = 1.0) -> float:
     """RK4's error of the relative motion z, |dZ/Z| of :func:`rk4_forced_error` (the
     base's acceleration is the held input of z's equation, as M_b >> m), times ``scale``
     (how large Z is against the quantity), plus the hold's effect on the ratio
@@ -972,7 +975,7 @@ class VibrationIsolation(_BaseExcited):
     )
     convergence = Convergence("transmissibility", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
-    def measure(self, trajectories, p: BaseParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: BaseParams) -> dict[str, float]:
         ph = self.phasors(trajectories[0], p)
         ratio = ph["x"] / ph["y"]
         return {"transmissibility": abs(ratio), "phase": _lag(ratio)}
@@ -1038,7 +1041,7 @@ class Seismometer(_BaseExcited):
     )
     convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
-    def measure(self, trajectories, p: SeismometerParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: SeismometerParams) -> dict[str, float]:
         ph = self.phasors(trajectories[0], p)
         relative = ph["z"] / ph["y"]  # r^2 A e^{-i phi}; the reading is its negative
         return {"amplitude_error": abs(relative) - 1, "phase_error": math.pi - _lag(relative)}
@@ -1116,7 +1119,7 @@ class Accelerometer(_BaseExcited):
     )
     convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
-    def measure(self, trajectories, p: AccelerometerParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: AccelerometerParams) -> dict[str, float]:
         ph = self.phasors(trajectories[0], p)
         omega = _forcing(p)
         # the base's acceleration phasor is -Omega^2 Y; the reading's -w_n^2 Z
@@ -1228,7 +1231,7 @@ class StepResponse(System):
             :, None
         ]
 
-    def edit(self, spec, p: StepParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: StepParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
     def timestep(self, p: StepParams) -> float:
@@ -1238,10 +1241,10 @@ class StepResponse(System):
         wd = theory.damped_frequency(_wn(p), p.damping_ratio)
         return theory.step_peak_time(_wn(p), p.damping_ratio) + 2 * math.pi / wd
 
-    def controls(self, model, p: StepParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+    def controls(self, model: mujoco.MjModel, p: StepParams, nstep: int) -> np.ndarray:
         return np.full((1, nstep, 1), p.force_amplitude)
 
-    def measure(self, trajectories, p: StepParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: StepParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         times, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
@@ -1260,7 +1263,7 @@ class StepResponse(System):
             "response_error": 0.0,
         }
 
-    def time_history(self, trajectories, p: StepParams) -> dict:  # noqa: ANN001
+    def time_history(self, trajectories: list[Trajectory], p: StepParams) -> dict:
         traj = trajectories[0]
         exact = theory.step_response(
             step_times(traj), p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio
@@ -1277,7 +1280,7 @@ def _pulse_steps(duration: float, period: float) -> tuple[int, float]:
     return steps, duration / steps
 
 
-def _pulse_controls(model, force: float, pulse: float, nstep: int) -> np.ndarray:  # noqa: ANN001
+def _pulse_controls(model: mujoco.MjModel, force: float, pulse: float, nstep: int) -> np.ndarray:
     steps = round(pulse / model.opt.timestep)
     u = np.zeros((1, nstep, 1))
     u[0, :steps, 0] = force
@@ -1367,7 +1370,7 @@ class RectangularPulse(System):
     def analytic_qpos(self, p: PulseParams, t: np.ndarray) -> np.ndarray:
         return self._exact(t, p)[:, None]
 
-    def edit(self, spec, p: PulseParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: PulseParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
     def timestep(self, p: PulseParams) -> float:
@@ -1376,7 +1379,7 @@ class RectangularPulse(System):
     def duration(self, p: PulseParams) -> float:
         return _pulse_length(p) + _period(p)
 
-    def controls(self, model, p: PulseParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+    def controls(self, model: mujoco.MjModel, p: PulseParams, nstep: int) -> np.ndarray:
         return _pulse_controls(model, p.force_amplitude, _pulse_length(p), nstep)
 
     def _exact(self, t: np.ndarray, p: PulseParams) -> np.ndarray:
@@ -1384,7 +1387,7 @@ class RectangularPulse(System):
             t, p.force_amplitude, _pulse_length(p), p.stiffness, _wn(p), p.damping_ratio
         )
 
-    def measure(self, trajectories, p: PulseParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: PulseParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
@@ -1400,7 +1403,7 @@ class RectangularPulse(System):
             "response_error": 0.0,
         }
 
-    def time_history(self, trajectories, p: PulseParams) -> dict:  # noqa: ANN001
+    def time_history(self, trajectories: list[Trajectory], p: PulseParams) -> dict:
         traj = trajectories[0]
         return {
             "x": {
@@ -1500,7 +1503,7 @@ class ImpulseResponse(System):
     def analytic_qpos(self, p: ImpulseParams, t: np.ndarray) -> np.ndarray:
         return theory.impulse_response(t, p.impulse, p.mass, _wn(p), p.damping_ratio)[:, None]
 
-    def edit(self, spec, p: ImpulseParams) -> None:  # noqa: ANN001
+    def edit(self, spec: mujoco.MjSpec, p: ImpulseParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
     def timestep(self, p: ImpulseParams) -> float:
@@ -1510,11 +1513,11 @@ class ImpulseResponse(System):
         t_p, _ = theory.impulse_peak(p.impulse, p.mass, _wn(p), p.damping_ratio)
         return p.pulse_ratio * _period(p) + t_p + 0.25 * _period(p)
 
-    def controls(self, model, p: ImpulseParams, nstep: int) -> np.ndarray:  # noqa: ANN001
+    def controls(self, model: mujoco.MjModel, p: ImpulseParams, nstep: int) -> np.ndarray:
         tau = p.pulse_ratio * _period(p)
         return _pulse_controls(model, p.impulse / tau, tau, nstep)
 
-    def measure(self, trajectories, p: ImpulseParams) -> dict[str, float]:  # noqa: ANN001
+    def measure(self, trajectories: list[Trajectory], p: ImpulseParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])

@@ -18,9 +18,10 @@ import math
 import runpy
 import sys
 import traceback
+from typing import Any
 
 
-def _plain(value):  # noqa: ANN001
+def _plain(value: Any) -> Any:
     """The value as JSON-able data: numbers (NaN kept), sequences, or a repr."""
     try:
         import numpy as np

@@ -19,7 +19,7 @@ from typing import Any
 from labs.engine.system import System
 
 
-def record(system: System, result: Any, *, case: int = 0, play: bool = True):  # noqa: ANN201
+def record(system: System, result: Any, *, case: int = 0, play: bool = True) -> tuple[Any, Any]:
     """The scene recorder and the :class:`~labs.view.recording.Recording` of a run."""
     from labs.view.recording import record_run
     from labs.view.scene import SceneRecorder
