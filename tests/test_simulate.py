@@ -58,3 +58,24 @@ def test_bad_control_shapes_are_refused():
     model = mujoco.MjModel.from_xml_string(STIFF)
     with pytest.raises(ValueError, match="controls must be"):
         simulate.simulate(model, initial(model, 0.0)[None], 10, controls=np.zeros((1, 3, 2)))
+
+
+def test_a_malformed_or_missing_model_file_is_named(tmp_path):
+    from labs.engine.build import build_model
+    from labs.engine.errors import InputError
+    from labs.pendulum import SimplePendulum
+
+    bad = tmp_path / "broken.xml"
+    bad.write_text("<mujoco><worldbody><body name='b'><geom type='sphere'/></worldbody>")
+
+    class Broken(SimplePendulum):
+        model_file = str(bad)  # an absolute path joins onto models/ as itself
+
+    with pytest.raises(InputError, match=r"malformed model file .*broken\.xml"):
+        build_model(Broken(), Broken().params())
+
+    class Missing(SimplePendulum):
+        model_file = str(tmp_path / "nowhere.xml")
+
+    with pytest.raises(InputError, match=r"nowhere\.xml does not exist"):
+        build_model(Missing(), Missing().params())
