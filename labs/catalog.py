@@ -1,8 +1,15 @@
 """The registry with every lab module imported.
 
-Each module directly under ``labs/`` (other than the tool's own) declares systems with
-``@register``; importing them all fills :data:`labs.engine.system.REGISTRY`. Discovery
-means a new lab is a new file, with no list to edit.
+Systems are declared with ``@register`` in two places, and importing them all fills
+:data:`labs.engine.system.REGISTRY`:
+
+* a module directly under ``labs/`` (a family in one file, e.g. ``labs/pendulum.py``);
+* a family package under ``labs/`` (``labs/bicycle/``, one module per system beside the
+  family's shared helpers): every module in it, at any depth, is imported.
+
+The tool's own modules and packages (the engine, the viewer, the report, the exercises,
+the command line) are not labs. Discovery means a new lab is a new file, with no list to
+edit.
 """
 
 from __future__ import annotations
@@ -13,16 +20,36 @@ import pkgutil
 import labs
 from labs.engine.system import REGISTRY, Registry
 
-_NOT_LABS = {"cli", "catalog", "atomic", "bench", "plots"}
+#: modules and packages under labs/ that declare no systems
+NOT_LABS = frozenset(
+    {"cli", "catalog", "atomic", "bench", "plots", "engine", "view", "report", "exercises"}
+)
 _loaded = False
+
+
+def lab_modules() -> list[str]:
+    """The dotted names of every module that may declare systems, in a stable order."""
+    names: list[str] = []
+    for module in sorted(pkgutil.iter_modules(labs.__path__), key=lambda m: m.name):
+        if module.name in NOT_LABS or module.name.startswith("_"):
+            continue
+        dotted = f"labs.{module.name}"
+        names.append(dotted)
+        if module.ispkg:
+            package = importlib.import_module(dotted)
+            for inner in sorted(
+                pkgutil.walk_packages(package.__path__, prefix=f"{dotted}."),
+                key=lambda m: m.name,
+            ):
+                names.append(inner.name)
+    return names
 
 
 def registry() -> Registry:
     """The registry, after importing every lab module once."""
     global _loaded
     if not _loaded:
-        for module in pkgutil.iter_modules(labs.__path__):
-            if not module.ispkg and module.name not in _NOT_LABS:
-                importlib.import_module(f"labs.{module.name}")
+        for name in lab_modules():
+            importlib.import_module(name)
         _loaded = True
     return REGISTRY
