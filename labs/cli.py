@@ -1,8 +1,10 @@
 """`dynlab`: the command-line tool. Arguments in, formatted results out; no physics.
 
-Exit codes: 0 success; 1 a quantity outside its tolerance (validate); 2 bad input (the
-message names it and what is valid); 3 MuJoCo flagged a simulation. With ``--json`` every
-command prints one JSON document and nothing else on stdout.
+Exit codes: 0 success; 1 a graded quantity outside its tolerance (run, validate); 2 bad
+input (the message names it and what is valid); 3 MuJoCo flagged a simulation; 4 a quantity
+could not be measured from the run. Informational quantities (``graded`` false) are shown
+with the result "info" and never change the exit code. With ``--json`` every command prints
+one JSON document and nothing else on stdout.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from labs.engine.errors import DynlabError, InputError
+from labs.engine.errors import EXIT_CODES, DynlabError, InputError
 from labs.engine.system import INTEGRATORS
 
 # ---- output helpers ------------------------------------------------------------------------
@@ -59,6 +61,10 @@ def _fmt(value: float) -> str:
     return f"{value:.10g}"
 
 
+def _count(value: float) -> str:
+    return str(int(value))
+
+
 def _table(rows: list[list[str]], header: list[str]) -> str:
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
     lines = ["  ".join(str(c).ljust(w) for c, w in zip(header, widths, strict=True))]
@@ -77,7 +83,7 @@ def _quantity_rows(result: Any) -> list[list[str]]:
             f"{q.error:.3g}",
             q.error_kind[:3],
             f"{q.tolerance:.3g}",
-            "pass" if q.passed else "FAIL",
+            q.verdict,
         ]
         for q in result.quantities
     ]
@@ -164,6 +170,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="dynlab",
         description="MuJoCo course lab for Housner & Hudson's Applied Mechanics: Dynamics. "
         "Simulate the textbook's systems and compare them with the closed forms.",
+        epilog="exit codes: "
+        + "; ".join(f"{code} {meaning}" for code, meaning in EXIT_CODES)
+        + '. A quantity shown as "info" is informational (the gap to an idealization) '
+        "and never changes the exit code.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
@@ -269,6 +279,7 @@ def cmd_show(args: argparse.Namespace) -> int:
             "description": q.description,
             "error_kind": q.error_kind,
             "reason": q.reason,
+            "graded": q.graded,
         }
         for q in system.quantities
     ]
@@ -304,8 +315,9 @@ def cmd_show(args: argparse.Namespace) -> int:
                 [
                     p["name"],
                     p["unit"],
-                    _fmt(p["default"]),
-                    f"[{_fmt(p['min'])}, {_fmt(p['max'])}]",
+                    _count(p["default"]) if p["integer"] else _fmt(p["default"]),
+                    f"[{_fmt(p['min'])}, {_fmt(p['max'])}]"
+                    + (" (whole number)" if p["integer"] else ""),
                     p["description"],
                 ]
                 for p in parameters
@@ -316,8 +328,17 @@ def cmd_show(args: argparse.Namespace) -> int:
     print("\nquantities:")
     print(
         _table(
-            [[q["name"], q["unit"], q["error_kind"], q["description"]] for q in quantities],
-            ["name", "unit", "error", "meaning"],
+            [
+                [
+                    q["name"],
+                    q["unit"],
+                    q["error_kind"],
+                    "graded" if q["graded"] else "info",
+                    q["description"],
+                ]
+                for q in quantities
+            ],
+            ["name", "unit", "error", "counts", "meaning"],
         )
     )
     return 0
@@ -337,9 +358,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     system = _registry().get(args.system)
     options = _run_options(args)
     result = compare.run(system, _parse_sets(args.set), **options)
+    code = 0 if result.passed else 1
     if args.json:
         _print_json(result.to_json())
-        return 0
+        return code
     print(f"{system.name}: {system.title} (book section {system.section})")
     print("parameters: " + ", ".join(f"{k}={_fmt(v)}" for k, v in result.parameters.items()))
     print(
@@ -347,7 +369,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"duration {result.duration:.4g} s"
     )
     print(_table(_quantity_rows(result), QUANTITY_HEADER))
-    return 0
+    _print_informational(result)
+    return code
+
+
+def _print_informational(result: Any) -> None:
+    info = [q for q in result.quantities if not q.graded]
+    if info:
+        print("\ninformational (the gap to an idealization; not counted):")
+        for q in info:
+            print(f"  {q.name}: {q.reason}")
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -394,8 +425,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
                 f"{c.observed_order:.2f}, expected {c.expected_order:g} "
                 f"({'pass' if c.passed else 'FAIL'})"
             )
-        total = sum(len(v.run.quantities) for v in results)
-        good = sum(q.passed for v in results for q in v.run.quantities)
+        total = sum(len(v.run.graded) for v in results)
+        good = sum(q.passed for v in results for q in v.run.graded)
+        info = sum(len(v.run.quantities) - len(v.run.graded) for v in results)
         orders = sum(v.convergence.passed for v in results)
         print("\nsummary")
         print(
@@ -403,8 +435,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
                 [
                     [
                         v.run.system,
-                        v.to_json()["section"],
-                        f"{sum(q.passed for q in v.run.quantities)}/{len(v.run.quantities)}",
+                        v.run.section,
+                        f"{sum(q.passed for q in v.run.graded)}/{len(v.run.graded)}",
                         f"{v.convergence.observed_order:.2f}/{v.convergence.expected_order:g}",
                         "pass" if v.passed else "FAIL",
                     ]
@@ -414,8 +446,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
             )
         )
         print(
-            f"{good}/{total} quantities within tolerance, {orders}/{len(results)} "
-            f"convergence orders as expected, {wall:.1f} s"
+            f"{good}/{total} graded quantities within tolerance ({info} informational), "
+            f"{orders}/{len(results)} convergence orders as expected, {wall:.1f} s"
         )
         if args.report:
             print(f"report written to {args.report}/index.html")

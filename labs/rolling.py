@@ -16,7 +16,7 @@ constant and shows that gap closing at the order the closed form gives (x ~ tc^2
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -246,8 +246,11 @@ class RollingIncline(System):
             "from the measured acceleration, against the textbook's 2/5",
             "relative",
             lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + SOLVER_FLOOR,
-            "the gap to the ideal is the soft contact's: (r/(r - x/2))^2 - 1 ~ x/r, "
-            "closed form; 1.2x that",
+            "informational: the gap to the ideal is the soft contact's, "
+            "$(r/(r - x/2))^2 - 1 \\approx x/r$ (the acceleration is graded against the "
+            "contact-aware closed form); 1.2x the closed-form gap for scale. Its convergence "
+            "as $t_c^2$ is the graded check",
+            graded=False,
         ),
     )
     convergence = Convergence(
@@ -460,6 +463,27 @@ def _struck_tolerance(p: StruckParams, _dt: float) -> float:
     return 2 * p.contact_timeconst / t_star * _struck_rest_depth(p) / p.radius + SOLVER_FLOOR
 
 
+def _slip_end(t: np.ndarray, v: np.ndarray, settle: float) -> float:
+    """When the ball stops sliding [s], read from its velocity alone.
+
+    While it slides the centre decelerates at a steady rate, once it rolls it keeps its
+    speed: the roll start is the first time after the start's settling that the
+    acceleration dv/dt (central differences) rises past the midpoint of its median over
+    the first and the last ``settle`` seconds of the run's settled part.
+    """
+    acceleration = np.gradient(v, t)
+    settled = t >= settle
+    early = acceleration[settled & (t <= 2 * settle)]
+    late = acceleration[t >= t[-1] - settle]
+    if early.size < 3 or late.size < 3:
+        raise ValueError("the run is too short to see both the slide and the roll")
+    midpoint = 0.5 * (float(np.median(early)) + float(np.median(late)))
+    rising = np.flatnonzero(settled & (acceleration > midpoint))
+    if rising.size == 0:
+        raise ValueError("the ball never stops sliding within the run")
+    return float(t[rising[0]])
+
+
 @register
 class StruckBall(System):
     name = "struck_ball"
@@ -536,8 +560,11 @@ class StruckBall(System):
             "v / v0 once rolling, against the textbook's 5/7",
             "relative",
             lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + SOLVER_FLOOR,
-            "the gap to the ideal is the soft contact's (lever arm r - x/2): the "
-            "closed form's gap, x1.2",
+            "informational: the gap to the ideal is the soft contact's (lever arm "
+            "r - x/2; the rolling speed is graded against the contact-aware closed form); "
+            "the closed form's gap, x1.2, for scale. Its convergence as $t_c^2$ is the "
+            "graded check",
+            graded=False,
         ),
     )
     convergence = Convergence(
@@ -610,10 +637,10 @@ class StruckBall(System):
         _check_step(traj.timestep, p.contact_timeconst)
         t = traj.time
         v = traj.sensor("ball_vel")[:, 0]
-        t_ideal = theory.roll_start_time(p.v0, p.mu, p.g)
         settle = STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst
-        sliding = (t >= settle) & (t <= t_ideal - settle)
-        rolling = t >= t_ideal + 2 * settle
+        switch = _slip_end(t, v, settle)
+        sliding = (t >= settle) & (t <= switch - settle)
+        rolling = t >= switch + 2 * settle
         if np.count_nonzero(sliding) < 10 or np.count_nonzero(rolling) < 10:
             raise ValueError("too few samples in the sliding or rolling phase")
         slope, intercept = np.polyfit(t[sliding], v[sliding], 1)
@@ -765,13 +792,17 @@ def _circle_fit(x: np.ndarray, y: np.ndarray) -> float:
 
 
 def _disk_energy(traj: Trajectory, p: Any) -> np.ndarray:
-    """Kinetic plus potential energy of the disk from its sensors [J]."""
-    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    """Kinetic plus potential energy of the disk from its sensors [J], with the mass and
+    the principal moments the compiled model carries (diametral, diametral, axial)."""
+    body = traj.model.body("disk")
+    diametral, axial = float(body.inertia[0]), float(body.inertia[2])
+    mass = float(body.mass[0])
     vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
     axis, height = traj.sensor("disk_axis"), traj.sensor("disk_pos")[:, 2]
     on_axis = np.sum(angvel * axis, axis=1)
     rotation = 0.5 * (axial * on_axis**2 + diametral * (np.sum(angvel**2, axis=1) - on_axis**2))
-    return 0.5 * p.mass * np.sum(vel**2, axis=1) + rotation + p.mass * p.g * height
+    gravity = -float(traj.model.opt.gravity[2])
+    return 0.5 * mass * np.sum(vel**2, axis=1) + rotation + mass * gravity * height
 
 
 #: the steady relation is applied to the run's mean tilt and speed: the disk drifts
@@ -801,10 +832,8 @@ class RollingDiskCircle(System):
         Quantity(
             "precession_rate",
             "rad/s",
-            "rate of the heading, against the soft-contact "
-            "steady circle at the run's mean tilt and speed (shown rescaled to the "
-            "parameters' tilt and speed: Omega_sim Omega(theta, V)/Omega(theta_mean, "
-            "V_mean))",
+            "rate of the heading (raw), against the soft-contact steady circle at the "
+            "run's mean tilt and speed (the prediction is evaluated at that measured state)",
             "relative",
             _circle_tolerance,
             "second order in the slow drift, x10 (see code)",
@@ -812,8 +841,8 @@ class RollingDiskCircle(System):
         Quantity(
             "path_radius",
             "m",
-            "radius of the centre's path (least-squares circle), "
-            "against the steady circle at the mean tilt and speed (rescaled likewise)",
+            "radius of the centre's path (least-squares circle, raw), "
+            "against the steady circle at the mean tilt and speed",
             "relative",
             _circle_tolerance,
             "as the precession rate",
@@ -821,7 +850,8 @@ class RollingDiskCircle(System):
         Quantity(
             "spin",
             "rad/s",
-            "angular velocity on the disk's axis (rescaled likewise)",
+            "angular velocity on the disk's axis (raw mean), against the steady circle "
+            "at the mean tilt and speed",
             "relative",
             _circle_tolerance,
             "as the precession rate",
@@ -847,28 +877,33 @@ class RollingDiskCircle(System):
         ),
         Quantity(
             "precession_rigid_ratio",
-            "1",
-            "Omega over the rigid contact's steady "
-            "circle (same rounded rim) at the mean tilt and speed: the soft contact's "
-            "own gap",
+            "rad/s",
+            "the simulated Omega against the rigid contact's steady "
+            "circle (same rounded rim) at the mean tilt and speed: the error is the soft "
+            "contact's own gap (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
                 + _circle_tolerance(p, dt)
             ),
-            "the closed-form gap between soft and rigid contact, x1.2",
+            "informational: the gap to a rigid contact the model does not have; the "
+            "closed-form gap between soft and rigid contact, x1.2, for scale. Its "
+            "convergence as $t_c^2$ is the graded check",
+            graded=False,
         ),
         Quantity(
             "precession_textbook_ratio",
-            "1",
-            "Omega over the textbook's thin disk "
-            "(sharp rim, rigid contact) at the mean tilt and speed",
+            "rad/s",
+            "the simulated Omega against the textbook's thin disk "
+            "(sharp rim, rigid contact) at the mean tilt and speed (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, rim=False))
                 + _circle_tolerance(p, dt)
             ),
-            "the closed-form gap (rounded rim and soft contact), x1.2",
+            "informational: the gap of rounded rim and soft contact to the textbook's "
+            "idealization; the closed-form gap, x1.2, for scale",
+            graded=False,
         ),
     )
     convergence = Convergence(
@@ -928,26 +963,38 @@ class RollingDiskCircle(System):
         _check_step(traj.timestep, p.contact_timeconst)
         pos, axis = traj.sensor("disk_pos"), traj.sensor("disk_axis")
         vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
-        tilt = float(np.mean(np.arcsin(axis[:, 2])))
-        speed = float(np.mean(np.hypot(vel[:, 0], vel[:, 1])))
         omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
-        soft = _circle_state(p, tilt, speed)
-        rigid = _circle_state(p, tilt, speed, soft=False)
-        textbook = _circle_state(p, tilt, speed, rim=False)
-        # the quantities below are ratios to the steady circle at the measured tilt and
-        # speed, scaled by the prediction at the parameters (which predict() reports)
-        nominal = _circle_soft(p)
+        # the raw measured values; the closed forms are in predict (at the parameters)
         return {
-            "precession_rate": omega / soft["precession_rate"] * nominal["precession_rate"],
-            "path_radius": _circle_fit(pos[:, 0], pos[:, 1])
-            / soft["path_radius"]
-            * nominal["path_radius"],
-            "spin": float(np.mean(np.sum(angvel * axis, axis=1))) / soft["spin"] * nominal["spin"],
+            "precession_rate": omega,
+            "path_radius": _circle_fit(pos[:, 0], pos[:, 1]),
+            "spin": float(np.mean(np.sum(angvel * axis, axis=1))),
             "depth": float(np.mean(rim - pos[:, 2])),
             "power": float(np.polyfit(traj.time, _disk_energy(traj, p), 1)[0]),
-            "precession_rigid_ratio": omega / rigid["precession_rate"],
-            "precession_textbook_ratio": omega / textbook["precession_rate"],
+            "precession_rigid_ratio": omega,
+            "precession_textbook_ratio": omega,
+            "mean_tilt": float(np.mean(np.arcsin(axis[:, 2]))),
+            "mean_speed": float(np.mean(np.hypot(vel[:, 0], vel[:, 1]))),
+        }
+
+    def predict_measured(
+        self, p: DiskCircleParams, measured: Mapping[str, float]
+    ) -> dict[str, float]:
+        """The steady circle at the run's mean tilt and speed (the disk slowly loses speed,
+        8.6e-4 of it by mid-run at the defaults, so the parameters' circle is 1.2e-3 off in
+        Omega): the relation holds there to second order in the drift. Depth and power
+        are the closed forms at the parameters."""
+        tilt, speed = measured["mean_tilt"], measured["mean_speed"]
+        at_state = _circle_state(p, tilt, speed)
+        return self.predict(p) | {
+            "precession_rate": at_state["precession_rate"],
+            "path_radius": at_state["path_radius"],
+            "spin": at_state["spin"],
+            "precession_rigid_ratio": _circle_state(p, tilt, speed, soft=False)["precession_rate"],
+            "precession_textbook_ratio": _circle_state(p, tilt, speed, rim=False)[
+                "precession_rate"
+            ],
         }
 
     def predict(self, p: DiskCircleParams) -> dict[str, float]:
@@ -958,36 +1005,79 @@ class RollingDiskCircle(System):
             "spin": soft["spin"],
             "depth": soft["depth"],
             "power": soft["power"],
-            "precession_rigid_ratio": 1.0,
-            "precession_textbook_ratio": 1.0,
+            "precession_rigid_ratio": _circle_state(p, p.tilt, p.speed, soft=False)[
+                "precession_rate"
+            ],
+            "precession_textbook_ratio": _circle_state(p, p.tilt, p.speed, rim=False)[
+                "precession_rate"
+            ],
         }
 
 
 # ---- stability of the upright rolling disk (7.16) ----------------------------------------
 
-#: a sweep case counts as fallen when its tilt passes this (rad). A stable case wobbles
-#: with the kick's linear amplitude theta'0/lambda (0.028 rad at 1.02 critical for a kick
-#: of 0.05 rad/s); below critical the disk does not lie down but leans into a circle of
-#: tilt about 1.5 sqrt(1 - w/w_c) rad (measured: 0.22 at 0.98), so 0.1 rad separates the
-#: two everywhere except within about 0.4% below critical
+#: a case of the diagram's sweep counts as fallen when its tilt passes this (rad). A
+#: stable case wobbles with the kick's linear amplitude theta'0/lambda (0.028 rad at 1.02
+#: critical for a kick of 0.05 rad/s); below critical the disk does not lie down but leans
+#: into a circle of tilt about 1.5 sqrt(1 - w/w_c) rad (measured: 0.22 at 0.98). The
+#: diagram shows it; the threshold itself is measured from the linear wobble (below)
 FALLEN_TILT = 0.1
+#: tilt rate (rad/s) of the threshold's cases: small enough that the motion stays linear
+#: (the largest tilt over 1.5 s is 0.04 rad at 0.9 critical, 1.5e-3 rad at critical), so
+#: the fitted lambda^2 is the linear theory's; at 1e-2 rad/s the fit at 0.9 critical
+#: already reads -6.5 instead of -14.8 (1/s^2): the nonlinear lean into a circle
+THRESHOLD_KICK = 1e-3
+#: the fit of lambda^2 uses the samples before the tilt first reaches this (rad): past it
+#: a falling disk is no longer linear
+LINEAR_TILT = 0.02
+#: the threshold's refinement: rounds of batched runs, each at this many spins evenly
+#: inside the bracket, which shrinks the bracket (REFINE_POINTS + 1)-fold a round
+REFINE_ROUNDS = 3
+REFINE_POINTS = 3
+
+
+def _fitted_lambda_squared(time: np.ndarray, tilt: np.ndarray) -> float:
+    """lambda^2 [1/s^2] of the linear wobble theta'' = -lambda^2 theta, fitted to a run.
+
+    A disk started upright at tilt 0 with a tilt rate and no heading rate obeys the
+    homogeneous equation of 7.16 (the heading rate it gains is proportional to the tilt);
+    lambda^2 > 0 wobbles, lambda^2 < 0 falls. theta'' is the central second difference of
+    the sampled tilt; the least-squares lambda^2 = -sum(theta theta'') / sum(theta^2) over
+    the samples before the tilt first reaches :data:`LINEAR_TILT`.
+    """
+    large = np.flatnonzero(np.abs(tilt) >= LINEAR_TILT)
+    end = int(large[0]) if large.size else tilt.size
+    if end < 20:
+        raise ValueError(f"the tilt reached {LINEAR_TILT} rad within {end} samples")
+    theta = tilt[:end]
+    h = float(time[1] - time[0])
+    second = (theta[2:] - 2 * theta[1:-1] + theta[:-2]) / h**2
+    middle = theta[1:-1]
+    return float(-np.sum(second * middle) / np.sum(middle * middle))
+
 
 NOTES_STABILITY = (
     "Textbook (7.16): upright straight rolling of a thin disk is stable above the critical "
     "spin w^2 = m g a A/(C (C + m a^2)) = g/(3a) (5.72 rad/s for a = 0.1 m); above it the "
     "tilt wobbles at lambda^2 = [C (C + m a^2) w^2 - A m g a]/(A (A + m a^2)). The lab "
-    "kicks an upright disk (tilt rate theta'0) at a sweep of spins in one batched run: "
-    "below critical the disk does not fall flat but leans over into a circle (tilt about "
-    "1.5 sqrt(1 - w/w_c) rad), above it the tilt stays at the linear theta'0/lambda; the "
-    "simulated threshold lies between the two bracketing spins. `dynlab diagram` draws "
+    "measures the threshold from the simulated tilt alone: an upright disk kicked at a "
+    "small tilt rate (1e-3 rad/s, linear) at each spin of a sweep built from the "
+    "parameters (0.35 to 0.85 sqrt(g/a), 10 spins), the fit of theta'' = -lambda^2 theta "
+    "to each run, the sign change of lambda^2 bracketed, then 3 rounds of 3 batched runs "
+    "inside the bracket (64x narrower: 8.6e-3 rad/s) and a secant. At the defaults it "
+    "reads 5.71939 rad/s, 1.75e-4 above the textbook's 5.71839 (the rim and the soft "
+    "contact each shift it by about 2e-4, in opposite senses); kicked at 1e-2 rad/s the "
+    "fit would already be nonlinear (-6.5 instead of -14.8 s^-2 at 0.9 critical). A "
+    "second sweep at `kick` (below critical the disk does not fall flat but leans over "
+    "into a circle, tilt about 1.5 sqrt(1 - w/w_c) rad; above it the tilt stays at the "
+    "linear theta'0/lambda) is what `dynlab diagram` draws: "
     "the maximum tilt against spin with the analytic threshold. The wobble frequency is "
     "compared with the contact-aware value: the equations of a rolling ellipsoid (the "
     "model's rim, a, a, 2 mm) integrated with scipy, with the soft contact point raised "
     "by x/2. The rounded rim raises lambda by 9.7e-5, the soft contact lowers it by "
     "1.03e-4 at tc = 10 ms (shrinking as tc^2): at the defaults they nearly cancel, the "
     "contact-aware value sits 5.5e-6 and the simulation 7.7e-6 below the textbook's "
-    "12.7091 rad/s. The default sweep (10 spins, 0.62 to 1.42 critical) brackets the "
-    "threshold between 5.58 and 6.09 rad/s (midpoint 5.83; analytic 5.72). A start state that "
+    "12.7091 rad/s. A start state that "
     "is not rolling (the kick without the centre's matching sideways velocity) costs a "
     "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling."
 )
@@ -1024,21 +1114,21 @@ class DiskStabilityParams:
         0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
     )
     sweep_low: float = param(
-        0.62,
+        0.35,
         unit="1",
-        min=0.1,
-        max=1.0,
-        description="lowest spin of the sweep, over the critical spin",
+        min=0.05,
+        max=2.0,
+        description="lowest spin of the sweep, in units of the disk's own rate sqrt(g/a)",
     )
     sweep_high: float = param(
-        1.42,
+        0.85,
         unit="1",
-        min=1.0,
+        min=0.1,
         max=5.0,
-        description="highest spin of the sweep, over the critical spin",
+        description="highest spin of the sweep, in units of sqrt(g/a)",
     )
     sweep_points: float = param(
-        10, unit="1", min=3, max=200, description="number of spins in the sweep"
+        10, unit="1", min=3, max=200, description="number of spins in the sweep", integer=True
     )
     duration_s: float = param(
         1.5, unit="s", min=0.5, max=30.0, description="time simulated (every case)"
@@ -1051,7 +1141,16 @@ def _critical_spin(p: DiskStabilityParams) -> float:
 
 
 def _sweep_spins(p: DiskStabilityParams) -> np.ndarray:
-    return _critical_spin(p) * np.linspace(p.sweep_low, p.sweep_high, round(p.sweep_points))
+    """The sweep's spins [rad/s]: from the parameters alone, in units of the disk's own
+    rate sqrt(g/a) (dimensional analysis; no closed form of the threshold)."""
+    return math.sqrt(p.g / p.radius) * np.linspace(p.sweep_low, p.sweep_high, int(p.sweep_points))
+
+
+def _refined_bracket_width(p: DiskStabilityParams) -> float:
+    """Width [rad/s] of the bracket the refinement leaves: one sweep step, shrunk
+    (REFINE_POINTS + 1)-fold by each of REFINE_ROUNDS rounds."""
+    spins = _sweep_spins(p)
+    return float(spins[1] - spins[0]) / (REFINE_POINTS + 1) ** REFINE_ROUNDS
 
 
 def _wobble(p: DiskStabilityParams, spin: float) -> float:
@@ -1074,29 +1173,45 @@ def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: f
     )
 
 
-def _detection_spin(p: DiskStabilityParams) -> float:
-    """The highest spin below critical at which the sweep still sees the disk fall: the
-    linear tilt theta'0 sinh(mu T)/mu must reach FALLEN_TILT within the run, mu the growth
-    rate (7.16, below critical lambda^2 < 0)."""
-    from scipy import optimize
+def _simulate_between(
+    low: tuple[float, Trajectory], high: tuple[float, Trajectory], spins: np.ndarray
+) -> list[Trajectory]:
+    """Runs of the upright disk at ``spins`` between two simulated ones, in one rollout.
 
-    critical = _critical_spin(p)
+    Each starts from the two runs' first states interpolated linearly in spin (exact: at
+    a fixed kick the rolling start's velocities are linear in the spin, its pose is the
+    same), so the new runs need no closed form; they last as long as the given ones.
+    """
+    from labs.engine.simulate import simulate, state_of
 
-    def reach(spin: float) -> float:
-        growth = max(-_wobble(p, spin), 1e-12)
-        return p.kick * math.sinh(growth * p.duration_s) / growth - FALLEN_TILT
-
-    top = critical * (1 - 1e-9)
-    if reach(top) > 0:
-        return critical
-    return float(optimize.brentq(reach, 1e-6 * critical, top))
+    (w0, a), (w1, b) = low, high
+    model = a.model
+    data = mujoco.MjData(model)
+    rows = []
+    for spin in spins:
+        f = (spin - w0) / (w1 - w0)
+        data.time = a.time[0]
+        data.qpos[:] = a.qpos[0]
+        data.qvel[:] = (1 - f) * a.qvel[0] + f * b.qvel[0]
+        data.act[:] = a.act[0]
+        rows.append(state_of(model, data))
+    return simulate(model, np.array(rows), a.time.size - 1)
 
 
 def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
-    """Relative: the sweep's half step, plus how far below critical a fall goes unseen."""
-    spins = _sweep_spins(p)
+    """Relative: the refined bracket's width (the simulated zero of lambda^2 lies in it),
+    plus the model's known shift of the threshold from the textbook's sharp rigid disk.
+
+    The rounded rim and the soft contact each shift lambda by a relative e at ``spin``;
+    with 7.16's lambda^2 = K (w^2 - w_c^2), d(lambda^2) = 2 e lambda^2 moves w_c by
+    e (w^2 - w_c^2)/w_c^2 relative. The two are bounded separately (at the defaults they
+    nearly cancel: +9.7e-5 and -1.03e-4 of lambda at 10 rad/s, 2e-4 each of w_c)."""
     critical = _critical_spin(p)
-    return ((spins[1] - spins[0]) / 2 + (critical - _detection_spin(p))) / critical
+    textbook = _wobble(p, p.spin)
+    lever = (p.spin**2 - critical**2) / critical**2
+    rim = abs(_wobble_rim(p, False) / textbook - 1)
+    soft = abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
+    return _refined_bracket_width(p) / critical + (rim + soft) * lever
 
 
 def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
@@ -1122,12 +1237,14 @@ class RollingDiskStability(System):
         Quantity(
             "critical_spin",
             "rad/s",
-            "midway between the fastest disk of the sweep "
-            "that fell (tilt > 0.1 rad) and the slowest that stayed up",
+            "spin where the fitted lambda^2 of the simulated tilt (theta'' = -lambda^2 "
+            "theta, kicked at 1e-3 rad/s) changes sign: bracketed on the sweep (spins in "
+            "units of sqrt(g/a)), refined by 3 rounds of 3 batched runs, then a secant",
             "relative",
             _threshold_tolerance,
-            "half the sweep's step, plus the spins just below critical whose slow "
-            "fall (growth rate mu) does not reach 0.1 rad within the run",
+            "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "
+            "and the soft contact's shifts of the threshold, each $e (w^2 - w_c^2)/w_c^2$ "
+            "from their relative shift $e$ of lambda at `spin`",
         ),
         Quantity(
             "wobble_frequency",
@@ -1140,24 +1257,30 @@ class RollingDiskStability(System):
         ),
         Quantity(
             "wobble_rigid_ratio",
-            "1",
-            "lambda over the rigid contact's on the same rim: the soft contact's own gap",
+            "rad/s",
+            "the simulated lambda against the rigid contact's on the same rim: the error is "
+            "the soft contact's own gap (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
                 + _wobble_tolerance(p, dt)
             ),
-            "the closed-form gap (contact point raised x/2), x1.2",
+            "informational: the gap to an idealization the model does not reach (a rigid "
+            "contact); the closed-form gap (contact point raised x/2), x1.2, is shown for "
+            "scale. Its convergence as $t_c^2$ is the graded check",
+            graded=False,
         ),
         Quantity(
             "wobble_textbook_ratio",
-            "1",
-            "lambda over the textbook's thin sharp disk",
+            "rad/s",
+            "the simulated lambda against the textbook's thin sharp disk (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1) + _wobble_tolerance(p, dt)
             ),
-            "the gap of rounded rim and soft contact together, x1.2",
+            "informational: the gap of rounded rim and soft contact together to the "
+            "textbook's sharp rigid disk; x1.2 the closed-form gap for scale",
+            graded=False,
         ),
     )
     convergence = Convergence(
@@ -1194,14 +1317,16 @@ class RollingDiskStability(System):
         return p.duration_s
 
     def initial_states(self, data: mujoco.MjData, p: DiskStabilityParams) -> Iterator[None]:
-        """One case per spin of the sweep, then the wobble case at ``spin``: the disk
-        upright, rolling toward +y on the radius r_c = a - x/2, tilting at the kick."""
+        """The disk upright, rolling toward +y on the radius r_c = a - x/2, tilting at a
+        kick: the diagram's sweep (at ``kick``), the same spins for the threshold (at
+        :data:`THRESHOLD_KICK`), then the wobble case at ``spin`` (``wobble_kick``)."""
         depth = _disk_depth(p)
         rolling_radius = theory.effective_radius(p.radius, depth)
         centre, rotation = _disk_pose(p.radius, 0.0, depth)
         axis, forward = rotation[:, 2], rotation[:, 0]
-        cases = [(spin, p.kick) for spin in _sweep_spins(p)] + [(p.spin, p.wobble_kick)]
-        for spin, kick in cases:
+        spins = _sweep_spins(p)
+        cases = [(spin, p.kick) for spin in spins] + [(spin, THRESHOLD_KICK) for spin in spins]
+        for spin, kick in [*cases, (p.spin, p.wobble_kick)]:
             joint = data.joint("disk")
             joint.qpos[:3] = centre
             joint.qpos[3:] = _quat(rotation)
@@ -1217,36 +1342,75 @@ class RollingDiskStability(System):
     def _tilts(trajectories: list[Trajectory]) -> list[np.ndarray]:
         return [np.arcsin(np.clip(tr.sensor("disk_axis")[:, 2], -1, 1)) for tr in trajectories]
 
-    def _threshold(self, spins: np.ndarray, max_tilts: np.ndarray) -> float:
-        fallen = max_tilts > FALLEN_TILT
-        if fallen.all() or not fallen.any():
-            raise ValueError("the sweep has no threshold: every case fell or none did")
-        last_fall = spins[np.flatnonzero(fallen)[-1]]
-        first_stand = spins[np.flatnonzero(~fallen)[0]]
-        if first_stand < last_fall:
-            raise ValueError("the sweep's falls are not below its stable cases")
-        return float((last_fall + first_stand) / 2)
+    def _lambda_squared(self, trajectories: list[Trajectory]) -> np.ndarray:
+        return np.array(
+            [
+                _fitted_lambda_squared(tr.time, tilt)
+                for tr, tilt in zip(trajectories, self._tilts(trajectories), strict=True)
+            ]
+        )
+
+    def refine_threshold(
+        self, spins: np.ndarray, trajectories: list[Trajectory]
+    ) -> tuple[float, list[tuple[float, float]]]:
+        """The simulated threshold [rad/s]: where the fitted lambda^2 changes sign.
+
+        The sweep's runs (one per spin, kicked at :data:`THRESHOLD_KICK`) bracket the sign
+        change; each of REFINE_ROUNDS rounds then simulates REFINE_POINTS spins evenly inside
+        the bracket in one batched rollout and keeps the sub-bracket of the sign change;
+        the threshold is the secant's zero of lambda^2 across the last bracket. A new run
+        starts from the bracketing runs' first states interpolated in spin (the state is
+        linear in the spin at a fixed kick), so no closed form enters the measurement.
+        Returns the threshold and every (spin, lambda^2) measured.
+        """
+        lam2 = self._lambda_squared(trajectories)
+        seen = list(zip(spins.tolist(), lam2.tolist(), strict=True))
+        unstable = lam2 < 0
+        changes = np.flatnonzero(unstable[:-1] & ~unstable[1:])
+        if not unstable[0] or unstable[-1] or changes.size != 1:
+            raise ValueError(
+                f"the sweep's spins {spins[0]:.4g} to {spins[-1]:.4g} rad/s do not bracket "
+                "one sign change of the fitted lambda^2 (falling below, wobbling above); "
+                "widen sweep_low..sweep_high"
+            )
+        k = int(changes[0])
+        low, high = (float(spins[k]), trajectories[k]), (float(spins[k + 1]), trajectories[k + 1])
+        values = (float(lam2[k]), float(lam2[k + 1]))
+        for _ in range(REFINE_ROUNDS):
+            inner = np.linspace(low[0], high[0], REFINE_POINTS + 2)[1:-1]
+            runs = _simulate_between(low, high, inner)
+            inner_lam2 = self._lambda_squared(runs)
+            seen += list(zip(inner.tolist(), inner_lam2.tolist(), strict=True))
+            ladder = [low, *zip(inner.tolist(), runs, strict=True), high]
+            rates = [values[0], *inner_lam2.tolist(), values[1]]
+            j = next(i for i in range(len(rates) - 1) if rates[i] < 0 <= rates[i + 1])
+            low, high = ladder[j], ladder[j + 1]
+            values = (rates[j], rates[j + 1])
+        secant = low[0] - values[0] * (high[0] - low[0]) / (values[1] - values[0])
+        return float(secant), seen
 
     def measure(self, trajectories: list[Trajectory], p: DiskStabilityParams) -> dict[str, float]:
         from labs.engine import measure
 
         _check_step(trajectories[0].timestep, p.contact_timeconst)
-        tilts = self._tilts(trajectories)
-        max_tilts = np.array([np.max(np.abs(t)) for t in tilts[:-1]])
-        wobble = float(measure.frequencies(trajectories[-1].time, tilts[-1], 1)[0][0])
+        n = int(p.sweep_points)
+        critical, _ = self.refine_threshold(_sweep_spins(p), trajectories[n : 2 * n])
+        tilt = self._tilts(trajectories[-1:])[0]
+        wobble = float(measure.frequencies(trajectories[-1].time, tilt, 1)[0][0])
         return {
-            "critical_spin": self._threshold(_sweep_spins(p), max_tilts),
+            "critical_spin": critical,
             "wobble_frequency": wobble,
-            "wobble_rigid_ratio": wobble / _wobble_rim(p, False),
-            "wobble_textbook_ratio": wobble / _wobble(p, p.spin),
+            # the simulated lambda itself: the gaps are the errors against the references
+            "wobble_rigid_ratio": wobble,
+            "wobble_textbook_ratio": wobble,
         }
 
     def predict(self, p: DiskStabilityParams) -> dict[str, float]:
         return {
             "critical_spin": _critical_spin(p),
             "wobble_frequency": _wobble_rim(p, True),
-            "wobble_rigid_ratio": 1.0,
-            "wobble_textbook_ratio": 1.0,
+            "wobble_rigid_ratio": _wobble_rim(p, False),
+            "wobble_textbook_ratio": _wobble(p, p.spin),
         }
 
     def diagram(self, path: str, *, progress: Callable[[str], None] | None = None) -> dict:
@@ -1271,10 +1435,10 @@ class RollingDiskStability(System):
         result = compare.run(self)
         p = self.params({k: v for k, v in result.parameters.items()})
         spins = _sweep_spins(p)
-        tilts = self._tilts(result.trajectories)
-        max_tilts = np.array([np.max(np.abs(t)) for t in tilts[:-1]])
+        tilts = self._tilts(result.trajectories[: spins.size])
+        max_tilts = np.array([np.max(np.abs(t)) for t in tilts])
         critical = _critical_spin(p)
-        simulated = self._threshold(spins, max_tilts)
+        simulated = next(q.simulated for q in result.quantities if q.name == "critical_spin")
         dense = np.linspace(spins[0], spins[-1], 400)
         linear = np.array([p.kick / _wobble(p, w) if _wobble(p, w) > 0 else np.nan for w in dense])
         figure, axes = plt.subplots(figsize=(7, 4.5))

@@ -119,7 +119,7 @@ def test_validates_at_the_defaults(system):
     result = compare.validate(system)
     failed = [
         (q.name, q.simulated, q.predicted, q.error, q.tolerance)
-        for q in result.run.quantities
+        for q in result.run.graded
         if not q.passed
     ]
     assert not failed, f"{system.name}: outside tolerance: {failed}"

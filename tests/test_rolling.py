@@ -20,7 +20,7 @@ from analytic import rolling as theory
 from labs import rolling as lab
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
-from labs.engine.errors import InputError, SimulationFailed
+from labs.engine.errors import InputError
 
 SOLIMP = lab.SOLIMP
 
@@ -202,8 +202,9 @@ def test_incline_refuses_sliding() -> None:
 
 
 def test_incline_refuses_unresolved_contact_step() -> None:
+    """Bad input (exit 2), raised by measure(): no longer turned into exit 3."""
     s = system("rolling_incline")
-    with pytest.raises(SimulationFailed, match="does not resolve the contact"):
+    with pytest.raises(InputError, match="does not resolve the contact"):
         compare.run(s, timestep=0.006)  # tc = 0.01 s needs dt <= 0.005 s
 
 

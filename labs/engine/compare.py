@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from labs.engine.build import build_model, check_positive, initial_states
-from labs.engine.errors import SimulationFailed
+from labs.engine.errors import DynlabError, MeasurementFailed
 from labs.engine.simulate import Trajectory, simulate
 from labs.engine.system import System
 
@@ -36,6 +36,16 @@ class QuantityResult:
     passed: bool
     reason: str = ""
     description: str = ""
+    #: False: informational (the gap to an idealization); never counted as a pass or a fail.
+    #: ``passed`` then says only whether the gap lies within its expected size.
+    graded: bool = True
+
+    @property
+    def verdict(self) -> str:
+        """'pass', 'FAIL' or 'info' (an informational quantity)."""
+        if not self.graded:
+            return "info"
+        return "pass" if self.passed else "FAIL"
 
     def to_json(self) -> dict[str, Any]:
         return {k: _finite_or_none(v) for k, v in asdict(self).items()}
@@ -51,14 +61,22 @@ class RunResult:
     quantities: list[QuantityResult]
     trajectories: list[Trajectory] = field(default_factory=list, repr=False)
     wall_time: float = 0.0
+    #: the system's book section, carried so that a result needs no registry to be shown
+    section: str = ""
+
+    @property
+    def graded(self) -> list[QuantityResult]:
+        """The quantities that count (informational ones left out)."""
+        return [q for q in self.quantities if q.graded]
 
     @property
     def passed(self) -> bool:
-        return all(q.passed for q in self.quantities)
+        return all(q.passed for q in self.graded)
 
     def to_json(self) -> dict[str, Any]:
         return {
             "system": self.system,
+            "section": self.section,
             "parameters": dict(self.parameters),
             "integrator": self.integrator,
             "timestep": self.timestep,
@@ -116,6 +134,7 @@ def _compare(
                 passed=bool(math.isfinite(error) and error <= tolerance),
                 reason=q.reason,
                 description=q.description,
+                graded=q.graded,
             )
         )
     return results
@@ -255,8 +274,11 @@ def run_many(
                 integrator=integrator or system.integrator,
                 timestep=pt.timestep,
                 duration=pt.duration,
-                quantities=_compare(system, pt.p, pt.timestep, measured, system.predict(pt.p)),
+                quantities=_compare(
+                    system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+                ),
                 trajectories=trajectories,
+                section=system.section,
             )
         )
     elapsed = time.perf_counter() - start
@@ -284,11 +306,51 @@ def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> d
     ]
     try:
         return system.measure(trimmed, pt.p)
-    except (ValueError, IndexError) as error:
-        raise SimulationFailed(
-            f"{system.name}: could not measure the run ({error}); "
-            "the duration may be too short for this quantity"
+    except DynlabError:
+        raise
+    except MEASUREMENT_ERRORS as error:
+        raise MeasurementFailed(
+            f"{system.name}: could not measure {_stage(error)} over {pt.duration:.4g} s "
+            f"of simulation ({type(error).__name__}: {error}); lengthen --duration or move "
+            "the parameters back toward their defaults"
         ) from None
+
+
+def _stage(error: BaseException) -> str:
+    """What was being measured when ``error`` was raised, in words, and where.
+
+    The innermost frame of the traceback in the measurement code (a lab under ``labs/``
+    or the engine's measurement helpers) names the stage: ``measure.period`` -> "the
+    period", a lab's ``_fit_decay`` -> "the decay"; the innermost frame in the lab itself
+    gives the line ("the period (labs/pendulum.py line 194)").
+    """
+    import os
+    import traceback
+
+    stage, where = "the run", ""
+    for frame in traceback.extract_tb(error.__traceback__):
+        path = frame.filename.replace(os.sep, "/")
+        if "/labs/" not in path:
+            continue
+        module = path[path.rindex("/labs/") + 1 :]
+        if module.startswith("labs/engine/") and module not in _MEASUREMENT_HELPERS:
+            continue
+        words = frame.name.strip("_").replace("_", " ")
+        for prefix in ("measured ", "measure ", "fitted ", "fit ", "find "):
+            if words.startswith(prefix):
+                words = words[len(prefix) :]
+        stage = "the run" if words in ("measure", "<lambda>") else f"the {words}"
+        if not module.startswith("labs/engine/"):
+            where = f" ({module} line {frame.lineno})"
+    return stage + where
+
+
+_MEASUREMENT_HELPERS = ("labs/engine/measure.py", "labs/engine/extrema.py")
+
+
+#: what measurement code raises on a trajectory it cannot read (no crossing, empty window,
+#: a fit on too few samples): reported as :class:`MeasurementFailed`, never a traceback
+MEASUREMENT_ERRORS = (ValueError, IndexError, ZeroDivisionError, FloatingPointError, KeyError)
 
 
 def convergence(
@@ -318,7 +380,7 @@ def convergence(
             progress(f"{system.name}: dt = {dt:.3g} s")
         pt = _prepare(system, point, integrator, dt, length, cache)
         measured = _measure(system, simulate_points(system, [pt])[0], pt)
-        predicted = system.predict(point)[quantity.name]
+        predicted = system.predict_measured(point, measured)[quantity.name]
         timesteps.append(dt)
         errors.append(quantity.error(float(measured[quantity.name]), float(predicted)))
     order = observed_order(scales, errors)
@@ -362,14 +424,7 @@ class ValidationResult:
         document = self.run.to_json()
         document["convergence"] = self.convergence.to_json()
         document["passed"] = self.passed
-        document["section"] = system_section(self.run.system)
         return document
-
-
-def system_section(name: str) -> str:
-    from labs.catalog import registry
-
-    return registry().get(name).section
 
 
 def validate(system: System, *, progress: Progress = None) -> ValidationResult:

@@ -35,11 +35,20 @@ INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
 
 
 def param(
-    default: float, *, unit: str, min: float, max: float, description: str, state: bool = False
+    default: float,
+    *,
+    unit: str,
+    min: float,
+    max: float,
+    description: str,
+    state: bool = False,
+    integer: bool = False,
 ) -> Any:
     """A parameter field of a system's ``Params`` dataclass.
 
     ``min`` and ``max`` are inclusive bounds in the parameter's unit (SI, radians).
+    ``integer=True`` declares a count (sweep points, periods, cycles): a value that is
+    not a whole number is refused, and ``dynlab show`` prints it as an integer.
     ``state=True`` declares that the parameter never reaches the model (an initial
     condition, a run length): points that differ only in such parameters share one
     compiled model, so a 256-point amplitude sweep compiles once. Leave it False for
@@ -48,6 +57,8 @@ def param(
     """
     if not (min <= default <= max):
         raise ValueError(f"default {default} outside [{min}, {max}]")
+    if integer and not all(float(v).is_integer() for v in (default, min, max)):
+        raise ValueError(f"an integer parameter needs whole default and bounds, got {default}")
     return field(
         default=float(default),
         metadata={
@@ -56,6 +67,7 @@ def param(
             "max": float(max),
             "description": description,
             "state": bool(state),
+            "integer": bool(integer),
         },
     )
 
@@ -70,6 +82,8 @@ class Parameter:
     min: float
     max: float
     description: str
+    #: a count: only whole numbers are accepted
+    integer: bool = False
 
     def to_json(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -86,6 +100,12 @@ class Quantity:
     tolerances derived from the integrator's error at the step in use; ``reason`` says how
     it was derived. ``error_kind`` "relative" compares |sim - pred| / |pred|, "absolute"
     compares |sim - pred| in the quantity's unit.
+
+    ``graded=False`` makes the quantity informational: it shows the gap between the
+    simulation and an idealization the model does not reach (a rigid contact, a textbook
+    limit) with its value, error and reason, and is never counted as a pass or a fail
+    (summary counts, exit codes, :attr:`RunResult.passed`). Its tolerance, if any, is the
+    expected size of that gap, for the reader.
     """
 
     name: str
@@ -94,6 +114,7 @@ class Quantity:
     error_kind: ErrorKind
     tolerance: float | Callable[[Any, float], float]
     reason: str
+    graded: bool = True
 
     def tolerance_at(self, params: Any, timestep: float) -> float:
         if callable(self.tolerance):
@@ -192,6 +213,16 @@ class System:
     def predict(self, p: Any) -> dict[str, float]:
         raise NotImplementedError
 
+    def predict_measured(self, p: Any, measured: Mapping[str, float]) -> dict[str, float]:
+        """The predictions the comparison uses: :meth:`predict` unless overridden.
+
+        A lab whose closed form holds at the state the run actually kept (a rolling disk
+        that slowly loses speed) overrides this to evaluate it at the measured state that
+        :meth:`measure` returns beside its quantities (e.g. ``mean_speed``); the closed
+        form stays here, out of :meth:`measure`, which reads the trajectory only.
+        """
+        return self.predict(p)
+
     def time_history(self, trajectories: list[Trajectory], p: Any) -> dict | None:
         """Simulated against predicted over time, for the report, or None (no such prediction).
 
@@ -219,6 +250,7 @@ class System:
                 min=f.metadata["min"],
                 max=f.metadata["max"],
                 description=f.metadata["description"],
+                integer=bool(f.metadata.get("integer", False)),
             )
             for f in dataclasses.fields(cls.Params)
         )
@@ -241,6 +273,8 @@ class System:
                     f"parameter {name!r} = {value:g} is out of range "
                     f"[{spec.min:g}, {spec.max:g}] {spec.unit}"
                 )
+            if spec.integer and not float(value).is_integer():
+                raise InputError(f"{name} must be a whole number, got {value:g}")
         p = self.Params(**{k: float(v) for k, v in values.items()})
         self.check(p)
         return p

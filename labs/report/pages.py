@@ -25,6 +25,8 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 .pass { color: #146c2e; font-weight: 600; }
 .fail { color: #b00020; font-weight: 700; }
 tr.failed td { background: #fdecee; }
+.info { color: #555; font-style: italic; }
+tr.informational td { color: #555; background: #f3f3f3; }
 .note { color: #555; font-size: 0.9rem; }
 figure { margin: 0.5rem 0 1.5rem; }
 figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
@@ -56,6 +58,20 @@ def number(value: Any) -> str:
 
 def verdict(passed: bool) -> str:
     return '<span class="pass">pass</span>' if passed else '<span class="fail">FAIL</span>'
+
+
+def quantity_verdict(q: dict) -> str:
+    """A quantity's result cell: pass, FAIL, or info for an informational quantity."""
+    if not q.get("graded", True):
+        return '<span class="info">info</span>'
+    return verdict(q["passed"])
+
+
+def quantity_class(q: dict) -> str:
+    """A quantity row's class: "informational" (never counted), "failed" or none."""
+    if not q.get("graded", True):
+        return "informational"
+    return "" if q["passed"] else "failed"
 
 
 def table(
@@ -139,11 +155,11 @@ def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
                 num(q["error"]),
                 text(q["error_kind"]),
                 num(q["tolerance"]),
-                (verdict(q["passed"]), ""),
+                (quantity_verdict(q), ""),
                 text(q.get("reason", "")),
             ]
         )
-        classes.append("" if q["passed"] else "failed")
+        classes.append(quantity_class(q))
     return rows, classes
 
 
@@ -331,12 +347,15 @@ def index_page(
     problems: Sequence[str] = (),
 ) -> str:
     """The report's front page: the summary and one row per system and quantity."""
-    total = sum(len(d["quantities"]) for d in documents)
-    good = sum(q["passed"] for d in documents for q in d["quantities"])
+    graded = [q for d in documents for q in d["quantities"] if q.get("graded", True)]
+    total = len(graded)
+    good = sum(q["passed"] for q in graded)
+    info = sum(len(d["quantities"]) for d in documents) - total
     orders = sum(d["convergence"]["passed"] for d in documents)
     parts = [
         "<h1>dynlab validation report</h1>",
-        f"<p>Overall: {verdict(passed)}. {good} of {total} quantities pass; "
+        f"<p>Overall: {verdict(passed)}. {good} of {total} graded quantities pass "
+        f"({info} informational, shown as info, are not counted); "
         f"{orders} of {len(documents)} convergence studies observe the expected order.</p>",
         table([], [[text(k), text(v)] for k, v in summary]),
         '<p class="note">The same numbers are in <a href="results.json">results.json</a> '
@@ -364,10 +383,10 @@ def index_page(
                     num(q["error"]),
                     text(q["error_kind"]),
                     num(q["tolerance"]),
-                    (verdict(q["passed"]), ""),
+                    (quantity_verdict(q), ""),
                 ]
             )
-            classes.append("" if q["passed"] else "failed")
+            classes.append(quantity_class(q))
     parts.append(
         table(
             [

@@ -35,7 +35,7 @@ import mujoco
 import numpy as np
 
 from labs.engine import compare
-from labs.engine.errors import InputError, SimulationFailed
+from labs.engine.errors import InputError, MeasurementFailed, SimulationFailed
 from labs.engine.system import System
 from labs.report import pages, plots
 from labs.report.invariants import invariants
@@ -220,9 +220,11 @@ def _build(
     )
     summary = [
         (
-            "quantities passing",
-            f"{sum(q['passed'] for d in documents for q in d['quantities'])}"
-            f" of {sum(len(d['quantities']) for d in documents)}",
+            "graded quantities passing",
+            f"{sum(q.passed for v in validations for q in v.run.graded)}"
+            f" of {sum(len(v.run.graded) for v in validations)}"
+            f" ({sum(len(v.run.quantities) - len(v.run.graded) for v in validations)}"
+            " informational)",
         ),
         ("systems passing", f"{sum(v.passed for v in validations)} of {len(validations)}"),
         ("total run time", f"{wall_time:.3g} s"),
@@ -398,7 +400,7 @@ def _sweep(
     points = [{**parameters, parameter: v} for v in values]
     try:
         results = compare.run_many(system, points)
-    except (InputError, SimulationFailed) as error:
+    except (InputError, SimulationFailed, MeasurementFailed) as error:
         return None, f"the sweep of {parameter} from {start:g} to {stop:g} failed: {error}", None
     quantities = []
     for i, q in enumerate(system.quantities):
@@ -427,7 +429,13 @@ def _sweep(
         row: list[Any] = [v]
         for q in r.quantities:
             # a str cell is HTML (the verdict); numbers are formatted and escaped
-            row += [q.predicted, q.simulated, q.error, q.tolerance, pages.verdict(q.passed)]
+            row += [
+                q.predicted,
+                q.simulated,
+                q.error,
+                q.tolerance,
+                pages.quantity_verdict(q.to_json()),
+            ]
         table.append(row)
     failed = sum(not r.passed for r in results)
     caption = (

@@ -47,7 +47,7 @@ import tornado.web
 
 from labs.engine import compare
 from labs.engine.build import check_integrator
-from labs.engine.errors import InputError, SimulationFailed
+from labs.engine.errors import InputError, MeasurementFailed, SimulationFailed
 from labs.engine.system import System
 from labs.view._meshcat import umsgpack
 from labs.view.controls import (
@@ -577,7 +577,7 @@ class InteractiveServer(ViewServer):
             result = run_settings(self.system, settings)
             recorder = _KeyedRecorder()
             recording = record_run(self.system, result, recorder)
-        except (InputError, SimulationFailed) as error:
+        except (InputError, SimulationFailed, MeasurementFailed) as error:
             self._refuse(str(error))
             return
         except Exception as error:
