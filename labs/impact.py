@@ -192,7 +192,7 @@ class BallParams(ContactParams):
         description="speed v0 at the first touch-down (a drop from h0 = v0^2 / (2 g))",
     )
     bounces: float = param(
-        4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed"
+        4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed", integer=True
     )
     g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
 
@@ -918,7 +918,12 @@ class CradleParams(ContactParams):
         "slow collisions)",
     )
     n_balls: float = param(
-        5.0, unit="1", min=3.0, max=5.0, description="number of balls in the row (3, 4 or 5)"
+        5.0,
+        unit="1",
+        min=3.0,
+        max=5.0,
+        description="number of balls in the row (3, 4 or 5)",
+        integer=True,
     )
     speed: float = param(
         1.0,

@@ -28,6 +28,7 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.threshold import Threshold, refine_threshold
 
 #: solimp written in the model files (MuJoCo's default), used by the closed forms
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
@@ -1173,31 +1174,6 @@ def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: f
     )
 
 
-def _simulate_between(
-    low: tuple[float, Trajectory], high: tuple[float, Trajectory], spins: np.ndarray
-) -> list[Trajectory]:
-    """Runs of the upright disk at ``spins`` between two simulated ones, in one rollout.
-
-    Each starts from the two runs' first states interpolated linearly in spin (exact: at
-    a fixed kick the rolling start's velocities are linear in the spin, its pose is the
-    same), so the new runs need no closed form; they last as long as the given ones.
-    """
-    from labs.engine.simulate import simulate, state_of
-
-    (w0, a), (w1, b) = low, high
-    model = a.model
-    data = mujoco.MjData(model)
-    rows = []
-    for spin in spins:
-        f = (spin - w0) / (w1 - w0)
-        data.time = a.time[0]
-        data.qpos[:] = a.qpos[0]
-        data.qvel[:] = (1 - f) * a.qvel[0] + f * b.qvel[0]
-        data.act[:] = a.act[0]
-        rows.append(state_of(model, data))
-    return simulate(model, np.array(rows), a.time.size - 1)
-
-
 def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     """Relative: the refined bracket's width (the simulated zero of lambda^2 lies in it),
     plus the model's known shift of the threshold from the textbook's sharp rigid disk.
@@ -1342,59 +1318,29 @@ class RollingDiskStability(System):
     def _tilts(trajectories: list[Trajectory]) -> list[np.ndarray]:
         return [np.arcsin(np.clip(tr.sensor("disk_axis")[:, 2], -1, 1)) for tr in trajectories]
 
-    def _lambda_squared(self, trajectories: list[Trajectory]) -> np.ndarray:
-        return np.array(
-            [
-                _fitted_lambda_squared(tr.time, tilt)
-                for tr, tilt in zip(trajectories, self._tilts(trajectories), strict=True)
-            ]
+    def threshold(self, p: DiskStabilityParams, trajectories: list[Trajectory]) -> Threshold:
+        """The simulated threshold: where the fitted lambda^2 of the threshold's runs
+        (kicked at THRESHOLD_KICK) changes sign, bracketed on the sweep and refined by
+        REFINE_ROUNDS rounds of REFINE_POINTS batched runs (labs.engine.threshold)."""
+        n = int(p.sweep_points)
+
+        def growth(run: Trajectory) -> float:
+            return -_fitted_lambda_squared(run.time, self._tilts([run])[0])
+
+        return refine_threshold(
+            _sweep_spins(p),
+            trajectories[n : 2 * n],
+            growth,
+            rounds=REFINE_ROUNDS,
+            points=REFINE_POINTS,
+            name="the spin",
         )
-
-    def refine_threshold(
-        self, spins: np.ndarray, trajectories: list[Trajectory]
-    ) -> tuple[float, list[tuple[float, float]]]:
-        """The simulated threshold [rad/s]: where the fitted lambda^2 changes sign.
-
-        The sweep's runs (one per spin, kicked at :data:`THRESHOLD_KICK`) bracket the sign
-        change; each of REFINE_ROUNDS rounds then simulates REFINE_POINTS spins evenly inside
-        the bracket in one batched rollout and keeps the sub-bracket of the sign change;
-        the threshold is the secant's zero of lambda^2 across the last bracket. A new run
-        starts from the bracketing runs' first states interpolated in spin (the state is
-        linear in the spin at a fixed kick), so no closed form enters the measurement.
-        Returns the threshold and every (spin, lambda^2) measured.
-        """
-        lam2 = self._lambda_squared(trajectories)
-        seen = list(zip(spins.tolist(), lam2.tolist(), strict=True))
-        unstable = lam2 < 0
-        changes = np.flatnonzero(unstable[:-1] & ~unstable[1:])
-        if not unstable[0] or unstable[-1] or changes.size != 1:
-            raise ValueError(
-                f"the sweep's spins {spins[0]:.4g} to {spins[-1]:.4g} rad/s do not bracket "
-                "one sign change of the fitted lambda^2 (falling below, wobbling above); "
-                "widen sweep_low..sweep_high"
-            )
-        k = int(changes[0])
-        low, high = (float(spins[k]), trajectories[k]), (float(spins[k + 1]), trajectories[k + 1])
-        values = (float(lam2[k]), float(lam2[k + 1]))
-        for _ in range(REFINE_ROUNDS):
-            inner = np.linspace(low[0], high[0], REFINE_POINTS + 2)[1:-1]
-            runs = _simulate_between(low, high, inner)
-            inner_lam2 = self._lambda_squared(runs)
-            seen += list(zip(inner.tolist(), inner_lam2.tolist(), strict=True))
-            ladder = [low, *zip(inner.tolist(), runs, strict=True), high]
-            rates = [values[0], *inner_lam2.tolist(), values[1]]
-            j = next(i for i in range(len(rates) - 1) if rates[i] < 0 <= rates[i + 1])
-            low, high = ladder[j], ladder[j + 1]
-            values = (rates[j], rates[j + 1])
-        secant = low[0] - values[0] * (high[0] - low[0]) / (values[1] - values[0])
-        return float(secant), seen
 
     def measure(self, trajectories: list[Trajectory], p: DiskStabilityParams) -> dict[str, float]:
         from labs.engine import measure
 
         _check_step(trajectories[0].timestep, p.contact_timeconst)
-        n = int(p.sweep_points)
-        critical, _ = self.refine_threshold(_sweep_spins(p), trajectories[n : 2 * n])
+        critical = self.threshold(p, trajectories).value
         tilt = self._tilts(trajectories[-1:])[0]
         wobble = float(measure.frequencies(trajectories[-1].time, tilt, 1)[0][0])
         return {

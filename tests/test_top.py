@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 from analytic import top as theory
 from labs.engine import compare
-from labs.engine.errors import InputError
+from labs.engine.errors import InputError, MeasurementFailed
 
 # the canonical top of FIDELITY.md: m = 1, l = 0.1, I1_cm = 0.0025, I3 = 0.005
 M, G, L, I3 = 1.0, 9.81, 0.1, 0.005
@@ -264,27 +264,45 @@ def test_nutation_refuses_a_top_passing_the_vertical(registry):
 
 
 def test_sleeping_top_threshold_and_the_spin_just_above(registry):
+    """The threshold from the fitted discriminant, refined: within 1e-4 of the closed
+    form (measured 6.6e-5), well inside 3 % (a prediction scaled by 1.03 fails); every
+    sweep run's discriminant has the sign of the closed form's (I3 w)^2 < 4 I1 m g l."""
+    from labs import top as lab
+
     system = registry.get("sleeping_top")
     result = compare.run(system)
     _assert_within(result)
     p = system.params()
     threshold = theory.sleeping_threshold_spin(I1, I3, M, G, L)
-    assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=p.sweep_span / 20)
-    # every top in the sweep: above the threshold its largest tilt is the exact one, a few
-    # times theta0 (up to 10x in the cell nearest the threshold); below it passes the
-    # criterion (the exact largest tilt at the threshold, about sqrt(2 theta0)) on its way
-    # down to the exact large tilt
-    criterion = theory.sleeping_top_max_tilt(I1, I3, M, G, L, threshold, p.tilt)
-    spins = threshold * (1 - p.sweep_span + (np.arange(20) + 0.5) * 2 * p.sweep_span / 20)
-    for traj, spin in zip(result.trajectories[:20], spins, strict=True):
-        axis = traj.sensor("axis3")
-        tilt = np.arctan2(np.hypot(axis[:, 0], axis[:, 1]), axis[:, 2])
-        exact = theory.sleeping_top_max_tilt(I1, I3, M, G, L, spin, p.tilt)
-        assert tilt.max() <= exact * (1 + 1e-3)
-        if spin > threshold:
-            assert tilt.max() == pytest.approx(exact, rel=1e-3) and exact < 11 * p.tilt
-        else:
-            assert tilt.max() > criterion and exact > 2 * criterion
+    assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=1e-4)
+    quantity = next(q for q in result.quantities if q.name == "threshold_spin")
+    assert quantity.error_kind == "relative" and 0.03 > 10 * quantity.tolerance
+    spins = lab._sweep_spins(p)
+    assert not np.any(np.isclose(spins, threshold, rtol=1e-3))  # the grid ignores it
+    for traj, spin in zip(result.trajectories[: spins.size], spins, strict=True):
+        assert (lab._fitted_discriminant(traj) > 0) == (spin < threshold), spin
+    # the refinement's bracket holds the closed form and is a 256th of the sweep's step
+    found = system.threshold(p, result.trajectories)
+    assert found.bracket[0] < threshold < found.bracket[1]
+    assert found.bracket[1] - found.bracket[0] == pytest.approx((spins[1] - spins[0]) / 256)
+
+
+def test_sleeping_top_threshold_whatever_the_sweep(registry):
+    """An odd number of spins, a narrow and a wide range: the same threshold to 1e-4."""
+    threshold = theory.sleeping_threshold_spin(I1, I3, M, G, L)
+    for values in (
+        {"sweep_points": 11.0},
+        {"sweep_low": 3.0, "sweep_high": 3.5},
+        {"sweep_low": 0.5, "sweep_high": 20.0, "sweep_points": 5.0},
+    ):
+        result = compare.run(registry.get("sleeping_top"), values)
+        _assert_within(result)
+        assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=1e-4), values
+
+
+def test_sleeping_top_sweep_that_misses_the_threshold_is_a_measurement_failure(registry):
+    with pytest.raises(MeasurementFailed, match="does not bracket"):
+        compare.run(registry.get("sleeping_top"), {"sweep_low": 4.0, "sweep_high": 6.0})
 
 
 @pytest.mark.parametrize(
@@ -297,7 +315,6 @@ def test_sleeping_top_threshold_and_the_spin_just_above(registry):
             "inertia_transverse_cm": 0.004,
             "tilt": 0.01,
             "sweep_points": 10.0,
-            "sweep_span": 0.05,
         },
     ],
 )

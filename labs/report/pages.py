@@ -354,8 +354,8 @@ def index_page(
     orders = sum(d["convergence"]["passed"] for d in documents)
     parts = [
         "<h1>dynlab validation report</h1>",
-        f"<p>Overall: {verdict(passed)}. {good} of {total} graded quantities pass "
-        f"({info} informational, shown as info, are not counted); "
+        f"<p>Overall: {verdict(passed)}. {good} of {total} quantities pass "
+        f"({info} informational, shown as info, not counted); "
         f"{orders} of {len(documents)} convergence studies observe the expected order.</p>",
         table([], [[text(k), text(v)] for k, v in summary]),
         '<p class="note">The same numbers are in <a href="results.json">results.json</a> '
