@@ -174,39 +174,29 @@ def nutation(
     i1, i3 = inertia_transverse, inertia_axial
     u0 = math.cos(tilt)
     s2 = math.sin(tilt) ** 2
+    # 1 - u0 = 2 sin^2(theta0/2), without cancellation near the vertical
+    one_minus_u0 = 2 * math.sin(tilt / 2) ** 2
     a = i3 * spin / i1
     b = precession_rate * s2 + a * u0
     beta = 2 * mass * g * arm / i1
     alpha = tilt_rate**2 + precession_rate**2 * s2 + beta * u0
-    cubic = np.array([beta, -(alpha + a * a), 2 * a * b - beta, alpha - b * b])
-    if tilt_rate == 0.0:
-        quadratic, _ = np.polydiv(cubic, np.array([1.0, -u0]))
-        others = np.sort(np.roots(quadratic).real)
-        roots = np.sort(np.array([u0, *(_polish(cubic, r) for r in others)]))
-    else:
-        roots = np.sort(np.array([_polish(cubic, r) for r in np.roots(cubic).real]))
-    u1, u2, u3 = (float(r) for r in roots)
-    u1, u2 = max(u1, -1.0), min(u2, 1.0)
-    m = (u2 - u1) / (u3 - u1)
-    period = 4 * special.ellipk(m) / math.sqrt(beta * (u3 - u1))
+    depths = _nutation_depths(a, beta, u0, s2, tilt_rate, precession_rate)
+    # u = u0 - x: the deepest point is u1, the shallowest u2, the root above 1 is u3
+    x1, x2, x3 = depths
+    u1, u2, u3 = u0 - x1, u0 - x2, u0 - x3
+    if u1 < -1.0:
+        u1, x1 = -1.0, u0 + 1.0
+    if u2 > 1.0:
+        u2, x2 = 1.0, -one_minus_u0
+    width = x1 - x2  # u2 - u1
+    m = width / (x1 - x3)
+    period = 4 * special.ellipk(m) / math.sqrt(beta * (x1 - x3))
 
     mean_rate = math.nan
     if with_precession:
-        # b -+ a without cancellation: 1 - u0 = 2 sin^2(theta0/2)
-        one_minus_u0 = 2 * math.sin(tilt / 2) ** 2
-        b_minus_a = precession_rate * s2 - a * one_minus_u0
-        b_plus_a = precession_rate * s2 + a * (2 - one_minus_u0)
-        scale = 2 / math.sqrt(beta * (u3 - u1))
-        width = u2 - u1
-        # 1 - n_- = (1 - u2)/(1 - u1): from the cosines' complements when u2 is u0
-        one_minus_u2 = one_minus_u0 if u2 == u0 else 1 - u2
-        minus = (
-            scale * _elliptic_pi_complement(one_minus_u2 / (1 - u1), width / (1 - u1), m) / (1 - u1)
+        mean_rate = _mean_precession(
+            a, precession_rate * s2, one_minus_u0, x1, x2, x3, beta, float(period)
         )
-        plus = (
-            scale * _elliptic_pi_complement(1 + width / (1 + u1), -width / (1 + u1), m) / (1 + u1)
-        )
-        mean_rate = float((b_minus_a * minus + b_plus_a * plus) / period)
     return Nutation(
         roots=(u1, u2, u3),
         theta_min=math.acos(u2),
@@ -220,12 +210,74 @@ def nutation(
     )
 
 
-def _elliptic_pi_complement(one_minus_n: float, n: float, m: float) -> float:
-    """Pi(n | m) = R_F(0, 1 - m, 1) + (n/3) R_J(0, 1 - m, 1, 1 - n), given 1 - n apart
-    (near n = 1 it is not 1 - n computed from n)."""
-    return float(
-        special.elliprf(0.0, 1 - m, 1.0) + n / 3 * special.elliprj(0.0, 1 - m, 1.0, one_minus_n)
+def _nutation_depths(
+    a: float, beta: float, u0: float, s2: float, tilt_rate: float, precession_rate: float
+) -> tuple[float, float, float]:
+    """The roots of f in the depth x = u0 - u below the start, descending (x1 >= x2 >= x3).
+
+    f(u0 - x) = (c0 + beta x)(s^2 + 2 u0 x - x^2) - (d0 + a x)^2, with c0 = theta0'^2 +
+    phi0'^2 s^2 and d0 = phi0' s^2 (s = sin theta0), is the cubic
+        -beta x^3 + (2 beta u0 - c0 - a^2) x^2 + (beta s^2 + 2 u0 c0 - 2 a d0) x + theta0'^2 s^2,
+    whose coefficients carry no cancellation: the nutation's depth, about beta s^2/a^2 for a
+    fast top, is found to full relative precision (in u the cubic's coefficients cancel to
+    that depth: 1.7e-9 relative lost at I3 w3/I1 = 268). Released with theta0' = 0, x = 0
+    is a root and the quadratic is solved by the stable formula; else Newton polishes the
+    companion-matrix roots."""
+    c0 = tilt_rate**2 + precession_rate**2 * s2
+    d0 = precession_rate * s2
+    cubic = np.array(
+        [-beta, 2 * beta * u0 - c0 - a * a, beta * s2 + 2 * u0 * c0 - 2 * a * d0, tilt_rate**2 * s2]
     )
+    if tilt_rate == 0.0:
+        qa, qb, qc = cubic[:3]
+        q = -0.5 * (qb + math.copysign(math.sqrt(qb * qb - 4 * qa * qc), qb))
+        others = [q / qa, qc / q]
+        roots = [0.0, *(_polish(cubic, r) for r in others)]
+    else:
+        roots = [_polish(cubic, r) for r in np.roots(cubic).real]
+    x1, x2, x3 = sorted(roots, reverse=True)
+    return float(x1), float(x2), float(x3)
+
+
+def _mean_precession(
+    a: float,
+    d0: float,
+    one_minus_u0: float,
+    x1: float,
+    x2: float,
+    x3: float,
+    beta: float,
+    period: float,
+) -> float:
+    """phi' averaged over a nutation period [rad/s], from the depths x = u0 - u.
+
+    phi' = (b - a u)/(1 - u^2) = (d0 + a x)/(1 - u^2), d0 = phi0' sin^2(theta0); with
+    I+- = int du/((1 +- u) sqrt f) (Carlson's Pi, see :func:`nutation`) and
+    I0 = int du/sqrt f = T/2 over [u1, u2],
+        int x/(1 - u^2) du/sqrt f = [I0 - (1 - u0) I-]/2 + [(1 + u0) I+ - I0]/2,
+    and each bracket is written with Pi(n | m) - K(m) = (n/3) R_J(0, 1 - m, 1, 1 - n) so
+    that no O(1) terms cancel to the O(x) result (the partial fractions (b -+ a)/(1 -+ u)
+    lose the ratio of the nutation's depth to 1 - u0 that way)."""
+    width = x1 - x2
+    m = width / (x1 - x3)
+    scale = 2 / math.sqrt(beta * (x1 - x3))
+    one_minus_u1 = one_minus_u0 + x1
+    one_plus_u1 = 2 - one_minus_u0 - x1
+    one_minus_u2 = one_minus_u0 + x2
+    n_minus, n_plus = width / one_minus_u1, -width / one_plus_u1
+    k = float(special.ellipk(m))
+    rj_minus = float(special.elliprj(0.0, 1 - m, 1.0, one_minus_u2 / one_minus_u1))
+    rj_plus = float(special.elliprj(0.0, 1 - m, 1.0, 1 - n_plus))
+    pi_minus = k + n_minus / 3 * rj_minus
+    pi_plus = k + n_plus / 3 * rj_plus
+    i_minus = scale * pi_minus / one_minus_u1
+    i_plus = scale * pi_plus / one_plus_u1
+    # I0 - (1 - u0) I- = scale/(1 - u1) [x1 K - (1 - u0) (n-/3) R_J(n-)]
+    below = scale / one_minus_u1 * (x1 * k - one_minus_u0 * n_minus / 3 * rj_minus)
+    # (1 + u0) I+ - I0 = scale/(1 + u1) [x1 K + (1 + u0) (n+/3) R_J(n+)]
+    above = scale / one_plus_u1 * (x1 * k + (2 - one_minus_u0) * n_plus / 3 * rj_plus)
+    swept = d0 * (i_minus + i_plus) + a * (below + above)
+    return float(swept / period)
 
 
 def mean_precession_quadrature(n: Nutation) -> float:

@@ -115,6 +115,17 @@ def model_top(traj: Trajectory, body: str = "top") -> tuple[float, float, float,
     return pivot, float(b.inertia[2]), mass, -float(traj.model.opt.gravity[2]), arm
 
 
+def initial_momentum(traj: Trajectory, inertia_pivot: float, inertia_axial: float) -> float:
+    """|H| at the run's first sample [kg m^2/s], from the body-frame w (the gyro sensor)
+    and the moments about the pivot: the scale of the momentum drifts, read from the run."""
+    w = traj.sensor("omega_body")[0]
+    return float(
+        math.sqrt(
+            (inertia_pivot * w[0]) ** 2 + (inertia_pivot * w[1]) ** 2 + (inertia_axial * w[2]) ** 2
+        )
+    )
+
+
 def top_signals(
     traj: Trajectory,
     inertia_pivot: float,
@@ -465,8 +476,9 @@ class HeavyTopSteady(System):
         yield
 
     def measure(self, trajectories: list[Trajectory], p: SteadyParams) -> dict[str, float]:
-        s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
-        scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, _steady_rate(p), 0)
+        body = model_top(trajectories[0])
+        s = top_signals(trajectories[0], *body)
+        scale = initial_momentum(trajectories[0], body[0], body[1])
         return {
             "precession_rate": measure.rate(s.time, s.azimuth),
             "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
@@ -703,7 +715,8 @@ class HeavyTopNutation(System):
         yield
 
     def measure(self, trajectories: list[Trajectory], p: NutationParams) -> dict[str, float]:
-        s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+        body = model_top(trajectories[0])
+        s = top_signals(trajectories[0], *body)
         _, highs = extrema(s.time, s.tilt, kind="max")
         _, lows = extrema(s.time, s.tilt, kind="min")
         if p.tilt_rate == 0.0 and p.precession_rate == 0.0:
@@ -713,9 +726,7 @@ class HeavyTopNutation(System):
         phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
         mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
         approx = theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
-        scale = _momentum_scale(
-            _i1(p), p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate
-        )
+        scale = initial_momentum(trajectories[0], body[0], body[1])
         return {
             "theta_min": float(np.mean(lows)),
             "theta_max": float(np.mean(highs)),
@@ -1313,17 +1324,13 @@ class Gyroscope(System):
             yield
 
     def measure(self, trajectories: list[Trajectory], p: GyroscopeParams) -> dict[str, float]:
-        i1, i3 = _gyro_inertias(p)
         rates, drifts = [], []
-        for traj, (tilt, spin), rate in zip(
-            trajectories, _gyro_cases(p), _gyro_rates(p), strict=True
-        ):
-            s = top_signals(traj, i1, i3, p.wheel_mass, p.g, p.arm)
+        for traj, (_, spin) in zip(trajectories, _gyro_cases(p), strict=True):
+            body = model_top(traj, "gyro")
+            s = top_signals(traj, *body)
             rates.append(measure.rate(s.time, s.azimuth))
             drifts.append(
-                invariant_drifts(
-                    s, 0.5 * i3 * spin**2, _momentum_scale(i1, i3, spin, tilt, rate, 0.0)
-                )
+                invariant_drifts(s, 0.5 * body[1] * spin**2, initial_momentum(traj, *body[:2]))
             )
         model = trajectories[0].model
         return {

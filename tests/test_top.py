@@ -138,6 +138,55 @@ def test_nutation_fast_top_limit():
     np.testing.assert_allclose(errors[0] / errors[1], 100, rtol=0.2)
 
 
+def _mean_precession_reference(spin, tilt, tilt_rate=0.0, precession_rate=0.0):
+    """phi' averaged over a nutation period at 40 digits (mpmath): the roots of the cubic
+    in u by mpmath's polyroots, then (2/T) int phi'(u) du/sqrt(f) by mpmath's quadrature
+    after u = u1 + (u2 - u1) sin^2(chi): independent of the elliptic forms and of the
+    depth expansion."""
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 40
+    i1, i3, m, g, l, w, th, th_rate, ph_rate = map(
+        mp.mpf, (I1, I3, M, G, L, spin, tilt, tilt_rate, precession_rate)
+    )
+    u0, s2 = mp.cos(th), mp.sin(th) ** 2
+    a, beta = i3 * w / i1, 2 * m * g * l / i1
+    b = ph_rate * s2 + a * u0
+    alpha = th_rate**2 + ph_rate**2 * s2 + beta * u0
+    cubic = [beta, -(alpha + a * a), 2 * a * b - beta, alpha - b * b]
+    try:  # mpmath >= 1.4 takes ascending coefficients (descending is deprecated)
+        roots = mp.polyroots(cubic[::-1], maxsteps=200, extraprec=200, asc=True)
+    except TypeError:
+        roots = mp.polyroots(cubic, maxsteps=200, extraprec=200)
+    u1, u2, u3 = sorted(mp.re(r) for r in roots)
+
+    def u(chi):
+        return u1 + (u2 - u1) * mp.sin(chi) ** 2
+
+    def weight(chi):
+        return 1 / mp.sqrt(u3 - u(chi))
+
+    swept = mp.quad(lambda c: (b - a * u(c)) / (1 - u(c) ** 2) * weight(c), [0, mp.pi / 2])
+    return float(swept / mp.quad(weight, [0, mp.pi / 2]))
+
+
+@pytest.mark.parametrize(
+    ("spin", "tilt", "tilt_rate", "precession_rate"),
+    [
+        (100.0, math.radians(30), 0.0, 0.0),
+        (670.0, math.radians(30), 0.0, 0.0),  # I3 w3 / I1 = 268: the cubic in u lost 3.4e-10
+        (2000.0, math.radians(30), 0.0, 0.0),  # I3 w3 / I1 = 800: it lost 7.3e-8
+        (2000.0, 1.0, 0.5, 1.0),
+        (670.0, 0.05, 0.0, 0.0),  # near the vertical
+    ],
+)
+def test_mean_precession_to_full_precision_at_large_spin(spin, tilt, tilt_rate, precession_rate):
+    """The depth expansion keeps the mean precession to 1e-13 relative at any spin (measured
+    <= 5e-15); the gyroscopic error, mean / approximation - 1, inherits it."""
+    n = theory.nutation(I1, I3, M, G, L, spin, tilt, tilt_rate, precession_rate)
+    reference = _mean_precession_reference(spin, tilt, tilt_rate, precession_rate)
+    assert n.mean_precession_rate == pytest.approx(reference, rel=1e-13, abs=0)
+
+
 def test_steady_start_gives_no_nutation_and_the_root():
     tilt, spin = 0.6, 80.0
     slow, _ = theory.steady_precession_rates(I1, I3, M, G, L, tilt, spin)
