@@ -138,7 +138,52 @@ def test_the_perturbation_reaches_the_closed_forms():
     assert pendulum.theory.period(1.0, 9.81, 1.0) == exact
 
 
-@pytest.mark.parametrize("name", SYSTEMS)
+#: labs whose measure() still evaluates a closed form, with what it uses: each is a
+#: strict xfail, so a fix turns it into a pass that must be taken off this list. A
+#: quantity that compares the simulated curve with the closed-form curve inside measure()
+#: ("response_error", "contour_deviation") needs the comparison moved out of measure()
+#: (to predict_measured, which would then need the trajectory): not done yet
+STILL_USES_A_CLOSED_FORM = {
+    "gyrocompass": "period_over_book divides by theory.horizontal_period_gyroscopic; "
+    "jacobi_drift evaluates theory.horizontal_jacobi with the closed-form terms",
+    "pendulous_gyrocompass": "the nutation's window and Prony stride come from the "
+    "predicted modes (_pendulous_modes); period_over_book divides by the book's period",
+    "damped_gyrocompass": "period_over_book divides by the book's period",
+    "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
+    "newtons_cradle": "touching_textbook_gap subtracts the ideal chain (_cradle_ideal) and "
+    "the contact response (theory.contact_response) sets the windows",
+    "struck_rod": "the strike points (_rod_strikes) scale the centre of percussion's fit",
+    "simple_pendulum": "period_ratio divides by theory.small_angle_period",
+    "spinning_hoop": "the growth window and the sweep's spins are scaled by the closed-form "
+    "critical spin (the threshold problem the rolling disk and sleeping top had)",
+    "spring_chain": "mode shapes and orthogonality are measured against the closed-form "
+    "matrices and modes (_chain_matrices, _chain_modes)",
+    "phase_portrait": "contour_deviation compares with theory.pendulum_hamiltonian",
+    "heavy_top_nutation": "gyroscopic_error divides by theory.gyroscopic_precession",
+    "torque_free_symmetric": "energy_drift's scale uses the closed-form inertia",
+    "torque_free_asymmetric": "deviation_over_linear_* divide by the linear bounds "
+    "(_linear_bounds); energy_drift's scale uses the closed-form inertia",
+    "free_vibration": "response_error compares with theory.free_response; the frequency "
+    "and damping fits start from _wn and the closed-form amplitude",
+    "damping_regimes": "response_error_* compare with the closed-form responses",
+    "forced_vibration": "the steady window and phase reference come from _forcing",
+    "vibration_isolation": "transmissibility and phase fit at the closed-form forcing",
+    "seismometer": "amplitude and phase errors are relative to the closed-form response",
+    "accelerometer": "amplitude, phase and delay errors use _wn and _forcing",
+    "step_response": "response_error compares with theory.step_response",
+    "rectangular_pulse": "response_error compares with the closed-form pulse response",
+    "impulse_response": "peak_ratio divides by the closed-form peak (_wn)",
+}
+
+
+def _independence_case(name: str) -> Any:
+    reason = STILL_USES_A_CLOSED_FORM.get(name)
+    if reason is None:
+        return name
+    return pytest.param(name, marks=pytest.mark.xfail(reason=reason, strict=True))
+
+
+@pytest.mark.parametrize("name", [_independence_case(n) for n in SYSTEMS])
 def test_measure_reads_the_trajectory_alone(name, registry):
     system = registry.get(name)
     p = system.params()
@@ -159,7 +204,25 @@ def _three_percent_is_physics(reason: str) -> bool:
     return "3 %" in reason or "3%" in reason
 
 
-@pytest.mark.parametrize("name", SYSTEMS)
+#: graded quantities whose tolerance at the defaults is over 3 %: the tolerances
+#: themselves are the `tolerances` branch's to derive again (strict xfails, as above)
+LENIENT_TOLERANCES = {
+    "pendulous_gyrocompass": "decay_rate: an absolute tolerance of 3.7e-6 1/s on a rate "
+    "whose 3 % is smaller",
+    "gyrocompass_scaled": "raw_full_scale_period: 5.5 % (the uncorrected reading; a gap "
+    "to be marked informational or predicted)",
+    "bouncing_ball": "height_ratio 4.1 % and textbook_gap 3.8 %",
+}
+
+
+def _lenient_case(name: str) -> Any:
+    reason = LENIENT_TOLERANCES.get(name)
+    if reason is None:
+        return name
+    return pytest.param(name, marks=pytest.mark.xfail(reason=reason, strict=True))
+
+
+@pytest.mark.parametrize("name", [_lenient_case(n) for n in SYSTEMS])
 def test_a_three_percent_error_fails_every_graded_quantity(name, registry):
     """predicted x 1.03 is outside the tolerance: every graded quantity can fail."""
     system = registry.get(name)

@@ -20,7 +20,7 @@ from analytic import rolling as theory
 from labs import rolling as lab
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
-from labs.engine.errors import InputError
+from labs.engine.errors import InputError, MeasurementFailed
 
 SOLIMP = lab.SOLIMP
 
@@ -273,6 +273,44 @@ def test_disk_stability_smaller_disk() -> None:
 def test_disk_stability_refuses_spin_below_critical() -> None:
     with pytest.raises(InputError, match="critical spin"):
         system("rolling_disk_stability").params({"spin": 5.0})
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},
+        {"kick": 0.5},  # the declared maximum: the old "fell past 0.1 rad" read 6.341
+        {"sweep_points": 11.0},
+        {"sweep_points": 3.0, "sweep_low": 0.5, "sweep_high": 0.7},
+    ],
+)
+def test_disk_threshold_from_the_simulated_wobble(values) -> None:
+    """The threshold where the fitted lambda^2 changes sign, within 5e-4 of sqrt(g/3a)
+    (measured 1.75e-4) whatever the sweep or the diagram's kick, the textbook value inside
+    the refined bracket, and a tolerance far below 3 %."""
+    s = system("rolling_disk_stability")
+    result = compare.run(s, values)
+    assert_passes(result)
+    critical = math.sqrt(9.81 / 0.3)
+    q = next(q for q in result.quantities if q.name == "critical_spin")
+    assert q.simulated == pytest.approx(critical, rel=5e-4)
+    assert q.tolerance < 0.003
+    p = s.params(values)
+    found = s.threshold(p, result.trajectories)
+    low, high = found.bracket
+    assert low < critical < high
+    spins = lab._sweep_spins(p)
+    assert high - low == pytest.approx((spins[1] - spins[0]) / 64)
+    # the sweep's fitted lambda^2 changes sign once, where the textbook says
+    n = spins.size
+    for spin, run in zip(spins, result.trajectories[n : 2 * n], strict=True):
+        tilt = s._tilts([run])[0]
+        assert (lab._fitted_lambda_squared(run.time, tilt) > 0) == (spin > critical), spin
+
+
+def test_disk_sweep_that_misses_the_threshold_is_a_measurement_failure() -> None:
+    with pytest.raises(MeasurementFailed, match="does not bracket"):
+        compare.run(system("rolling_disk_stability"), {"sweep_low": 0.6, "sweep_high": 0.9})
 
 
 def test_stability_diagram(tmp_path) -> None:

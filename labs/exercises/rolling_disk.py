@@ -118,9 +118,11 @@ EXERCISE = Exercise(
             simulation=SimulationCheck(
                 measure=lab_measurement("rolling_disk_stability", "critical_spin"),
                 points=({"radius": 0.1, "g": G},),
-                tolerance=0.05,
-                reason="the lab finds the threshold from a 10-point sweep (its tolerance is "
-                "4.4 %: half a step plus the slow falls just below it)",
+                tolerance=2e-3,
+                reason="the lab measures the threshold where the fitted lambda^2 of the "
+                "simulated wobble changes sign, refined to a bracket of 8.6e-3 rad/s: it "
+                "reads 5.71939 rad/s, 1.75e-4 above sqrt(g/3a) (the rounded rim and the "
+                "soft contact); its tolerance is 1.9e-3",
             ),
         ),
     ),
