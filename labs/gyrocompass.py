@@ -168,6 +168,14 @@ def _horizontal_terms(p: HorizontalParams) -> tuple[float, float, float]:
     )
 
 
+def _horizontal_book_period(p: HorizontalParams) -> float:
+    """The book's gyroscopic period 2 pi sqrt(I_z/(H Omega cos lambda)) [s]."""
+    inertia, _, _ = _horizontal_terms(p)
+    return theory.horizontal_period_gyroscopic(
+        p.rotor_axial_inertia * p.spin, inertia, _earth_rate(p), p.latitude
+    )
+
+
 def _horizontal_period(p: HorizontalParams) -> float:
     return theory.horizontal_period(
         p.rotor_axial_inertia * p.spin,
@@ -293,6 +301,7 @@ class HorizontalGyrocompass(System):
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
             "as the period: the book's period is a closed form",
+            presented=lambda p, period: period / _horizontal_book_period(p),
         ),
         Quantity(
             "jacobi_drift",
@@ -375,12 +384,9 @@ class HorizontalGyrocompass(System):
         inertia, k0, kappa = _horizontal_terms(p)
         jacobi = theory.horizontal_jacobi(inertia, k0, kappa, phi, rate)
         spin_momentum = p.rotor_axial_inertia * traj.sensor("rotor_rate")[:, 1]
-        book = theory.horizontal_period_gyroscopic(
-            p.rotor_axial_inertia * p.spin, inertia, _earth_rate(p), p.latitude
-        )
         return {
             "period": period,
-            "period_over_book": period / book,
+            "period_over_book": period,  # presented as T / the book's period
             "jacobi_drift": float(
                 np.max(np.abs(jacobi - jacobi[0])) / (k0 * (1 - math.cos(p.amplitude)))
             ),
@@ -834,7 +840,7 @@ class _PendulousBase(System):
         period = 2 * math.pi / azimuth["omega"]
         return {
             "period": period,
-            "period_over_book": period / _book_period(p),
+            "period_over_book": period,  # presented as T / the book's period
             "nutation_period": 2 * math.pi / nutation.imag,
             "decay_rate": azimuth["sigma"],
             "settled_azimuth": azimuth["centre"],
@@ -892,6 +898,7 @@ PENDULOUS_QUANTITIES = (
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
         "as the period: the book's period is a closed form",
+        presented=lambda p, period: period / _book_period(p),
     ),
     Quantity(
         "nutation_period",

@@ -1444,7 +1444,10 @@ class StruckRod(System):
             pivot = float(np.trapezoid(traj.sensor("pivot_force")[:, 0], traj.time))
             ratios.append(pivot / blow)
             finals.append(float(ball[-1]))
-        strikes = np.array(_rod_strikes(p))
+        # the strike points as each run started (the ball's height: z = -b)
+        strikes = np.array(
+            [-tr.qpos[0, tr.model.joint("ball").qposadr[0] + 2] for tr in trajectories]
+        )
         slope, intercept = np.polyfit(strikes, np.array(ratios), 1)
         return {
             "pivot_impulse_ratio": ratios[0],

@@ -132,6 +132,7 @@ class SimplePendulum(System):
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
             "as the period: T0 is exact, so the ratio carries the period's error",
+            presented=lambda p, period: period / theory.small_angle_period(p.length, p.g),
         ),
         Quantity(
             "energy_drift",
@@ -197,7 +198,7 @@ class SimplePendulum(System):
         scale = p.mass * p.g * p.length * (1 - math.cos(p.amplitude))
         return {
             "period": period,
-            "period_ratio": period / theory.small_angle_period(p.length, p.g),
+            "period_ratio": period,  # presented as T / T0 by the quantity
             "energy_drift": float(np.max(np.abs(energy - energy[0])) / scale),
         }
 

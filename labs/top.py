@@ -505,6 +505,11 @@ class HeavyTopSteady(System):
 # ---- released top: nutation --------------------------------------------------------------
 
 
+def _gyroscopic_rate(p: Any) -> float:
+    """The gyroscopic approximation m g l / (I3 w3) [rad/s] (7.13)."""
+    return theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
+
+
 @dataclass(frozen=True)
 class NutationParams(TopBody):
     spin: float = state_param(
@@ -679,6 +684,7 @@ class HeavyTopNutation(System):
             "absolute",
             lambda p, dt: _mean_rate_tolerance(p, dt) * _nutation_ratio(p),
             "the mean rate's relative tolerance, times the predicted ratio mean / approximation",
+            presented=lambda p, rate: rate / _gyroscopic_rate(p) - 1,
         ),
         *_drift_quantities(_nutation_tolerance),
     )
@@ -725,14 +731,13 @@ class HeavyTopNutation(System):
         ups = measure.crossings(s.time, s.tilt, s.tilt_rate, level=mid, direction=+1)
         phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
         mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
-        approx = theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
         scale = initial_momentum(trajectories[0], body[0], body[1])
         return {
             "theta_min": float(np.mean(lows)),
             "theta_max": float(np.mean(highs)),
             "nutation_period": measure.period(ups),
             "mean_precession_rate": mean_rate,
-            "gyroscopic_error": mean_rate / approx - 1,
+            "gyroscopic_error": mean_rate,  # presented as mean / approximation - 1
             **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
         }
 
@@ -755,13 +760,12 @@ class HeavyTopNutation(System):
 
     def predict(self, p: NutationParams) -> dict[str, float]:
         n = _nutation(p)
-        approx = theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
         return {
             "theta_min": n.theta_min,
             "theta_max": n.theta_max,
             "nutation_period": n.period,
             "mean_precession_rate": n.mean_precession_rate,
-            "gyroscopic_error": n.mean_precession_rate / approx - 1,
+            "gyroscopic_error": n.mean_precession_rate / _gyroscopic_rate(p) - 1,
             "energy_drift": 0.0,
             "vertical_momentum_drift": 0.0,
             "axial_momentum_drift": 0.0,

@@ -74,7 +74,7 @@ def _momentum_world(traj: Trajectory, inertia: np.ndarray) -> np.ndarray:
 def _invariant_drifts(traj: Trajectory, inertia: np.ndarray) -> tuple[float, float]:
     """(max |T - T0| / T0, max |H - H0| / |H0|): energy and momentum-vector drift."""
     w = traj.sensor("omega_body")
-    energy = theory.energy(inertia, w)
+    energy = 0.5 * np.sum(inertia * w**2, axis=1)  # T = (I1 w1^2 + I2 w2^2 + I3 w3^2)/2
     momentum = _momentum_world(traj, inertia)
     return (
         measure.relative_drift(energy),
@@ -514,6 +514,7 @@ class TorqueFreeAsymmetric(System):
             "relative",
             _asymmetric_tolerance,
             "as the deviation (the bound is a number)",
+            presented=lambda p, deviation: deviation / _linear_bounds(p)[0],
         ),
         Quantity(
             "deviation_over_linear_smallest",
@@ -523,6 +524,7 @@ class TorqueFreeAsymmetric(System):
             "relative",
             _asymmetric_tolerance,
             "as the deviation",
+            presented=lambda p, deviation: deviation / _linear_bounds(p)[1],
         ),
         Quantity(
             "energy_drift",
@@ -598,13 +600,13 @@ class TorqueFreeAsymmetric(System):
             _, peaks = extrema(traj.time, _angle_between(traj.sensor(axis), momentum))
             deviations.append(float(np.mean(peaks)))
         drifts = np.array([_invariant_drifts(tr, inertia) for tr in trajectories])
-        bounds = _linear_bounds(p)
         return {
             "flip_period": period,
             "max_deviation_largest": deviations[0],
             "max_deviation_smallest": deviations[1],
-            "deviation_over_linear_largest": deviations[0] / bounds[0],
-            "deviation_over_linear_smallest": deviations[1] / bounds[1],
+            # presented over the linearized bounds by the quantities
+            "deviation_over_linear_largest": deviations[0],
+            "deviation_over_linear_smallest": deviations[1],
             "energy_drift": float(drifts[:, 0].max()),
             "momentum_drift": float(drifts[:, 1].max()),
         }

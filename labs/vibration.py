@@ -1486,6 +1486,7 @@ class ImpulseResponse(System):
             _impulse_tolerance,
             "the finite blow's effect from the closed-form pulse response, plus RK4's "
             "error of the free motion, x2, plus the Hermite peak error",
+            presented=lambda p, peak: peak * p.mass * _wn(p) / p.impulse,
         ),
     )
     convergence = Convergence(
@@ -1521,7 +1522,7 @@ class ImpulseResponse(System):
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
-        return {"peak_ratio": float(peaks[0]) * p.mass * _wn(p) / p.impulse}
+        return {"peak_ratio": float(peaks[0])}  # x_max [m], presented as x_max m w_n / I
 
     def predict(self, p: ImpulseParams) -> dict[str, float]:
         _, peak = theory.impulse_peak(p.impulse, p.mass, _wn(p), p.damping_ratio)

@@ -144,25 +144,18 @@ def test_the_perturbation_reaches_the_closed_forms():
 #: ("response_error", "contour_deviation") needs the comparison moved out of measure()
 #: (to predict_measured, which would then need the trajectory): not done yet
 STILL_USES_A_CLOSED_FORM = {
-    "gyrocompass": "period_over_book divides by theory.horizontal_period_gyroscopic; "
-    "jacobi_drift evaluates theory.horizontal_jacobi with the closed-form terms",
+    "gyrocompass": "jacobi_drift evaluates theory.horizontal_jacobi with the closed-form "
+    "stiffnesses",
     "pendulous_gyrocompass": "the nutation's window and Prony stride come from the "
-    "predicted modes (_pendulous_modes); period_over_book divides by the book's period",
-    "damped_gyrocompass": "period_over_book divides by the book's period",
+    "predicted modes (_pendulous_modes)",
     "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
     "newtons_cradle": "touching_textbook_gap subtracts the ideal chain (_cradle_ideal) and "
     "the contact response (theory.contact_response) sets the windows",
-    "struck_rod": "the strike points (_rod_strikes) scale the centre of percussion's fit",
-    "simple_pendulum": "period_ratio divides by theory.small_angle_period",
     "spinning_hoop": "the growth window and the sweep's spins are scaled by the closed-form "
     "critical spin (the threshold problem the rolling disk and sleeping top had)",
     "spring_chain": "mode shapes and orthogonality are measured against the closed-form "
     "matrices and modes (_chain_matrices, _chain_modes)",
     "phase_portrait": "contour_deviation compares with theory.pendulum_hamiltonian",
-    "heavy_top_nutation": "gyroscopic_error divides by theory.gyroscopic_precession",
-    "torque_free_symmetric": "energy_drift's scale uses the closed-form inertia",
-    "torque_free_asymmetric": "deviation_over_linear_* divide by the linear bounds "
-    "(_linear_bounds); energy_drift's scale uses the closed-form inertia",
     "free_vibration": "response_error compares with theory.free_response; the frequency "
     "and damping fits start from _wn and the closed-form amplitude",
     "damping_regimes": "response_error_* compare with the closed-form responses",
@@ -172,7 +165,6 @@ STILL_USES_A_CLOSED_FORM = {
     "accelerometer": "amplitude, phase and delay errors use _wn and _forcing",
     "step_response": "response_error compares with theory.step_response",
     "rectangular_pulse": "response_error compares with the closed-form pulse response",
-    "impulse_response": "peak_ratio divides by the closed-form peak (_wn)",
 }
 
 

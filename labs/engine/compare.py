@@ -119,7 +119,7 @@ def _compare(
 ) -> list[QuantityResult]:
     results = []
     for q in system.quantities:
-        sim, pred = float(measured[q.name]), float(predicted[q.name])
+        sim, pred = q.present(p, measured[q.name]), float(predicted[q.name])
         error = q.error(sim, pred)
         tolerance = q.tolerance_at(p, timestep)
         results.append(
@@ -382,7 +382,8 @@ def convergence(
         measured = _measure(system, simulate_points(system, [pt])[0], pt)
         predicted = system.predict_measured(point, measured)[quantity.name]
         timesteps.append(dt)
-        errors.append(quantity.error(float(measured[quantity.name]), float(predicted)))
+        simulated = quantity.present(point, measured[quantity.name])
+        errors.append(quantity.error(simulated, float(predicted)))
     order = observed_order(scales, errors)
     return ConvergenceResult(
         quantity=quantity.name,

@@ -106,6 +106,12 @@ class Quantity:
     limit) with its value, error and reason, and is never counted as a pass or a fail
     (summary counts, exit codes, :attr:`RunResult.passed`). Its tolerance, if any, is the
     expected size of that gap, for the reader.
+
+    ``presented`` ``(params, value) -> value`` turns a raw measurement into the form the
+    quantity is stated in (a ratio to the book's value, ``T / T0``): :meth:`System.measure`
+    returns the raw value under the quantity's name, the comparison applies ``presented``
+    to it, and :meth:`System.predict` gives the prediction in the stated form. A closed
+    form that only scales a quantity so stays out of the measurement.
     """
 
     name: str
@@ -115,6 +121,12 @@ class Quantity:
     tolerance: float | Callable[[Any, float], float]
     reason: str
     graded: bool = True
+    presented: Callable[[Any, float], float] | None = None
+
+    def present(self, params: Any, value: float) -> float:
+        """The raw ``value`` as the quantity shows it (itself, unless ``presented``)."""
+        value = float(value)
+        return value if self.presented is None else float(self.presented(params, value))
 
     def tolerance_at(self, params: Any, timestep: float) -> float:
         if callable(self.tolerance):
