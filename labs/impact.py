@@ -1010,6 +1010,20 @@ def _cradle_touching_tolerance(p: CradleParams, dt: float) -> float:
     return engagements * (k * dt**2 / 8 + rk4_contact_error(p, dt)) + 1e-9
 
 
+def _coasting_speed(velocity: np.ndarray) -> float:
+    """A ball's speed while it coasts between its first and second impacts: the middle
+    of the first run of samples after it has moved where its velocity stops changing (no
+    contact force acts; the velocity is constant to the last bit), read from the run."""
+    change = np.abs(np.diff(velocity))
+    moving = np.abs(velocity[1:]) > 0.1 * np.max(np.abs(velocity))
+    coasting = np.flatnonzero((change <= 1e-12 * np.max(change)) & moving)
+    if coasting.size == 0:
+        raise ValueError("the second ball never coasts between impacts")
+    breaks = np.flatnonzero(np.diff(coasting) > 1)
+    first = coasting[: breaks[0] + 1] if breaks.size else coasting
+    return float(velocity[first[first.size // 2] + 1])
+
+
 def _cradle_gapped_tolerance(p: CradleParams, dt: float) -> float:
     """Relative to v0: the first collision is on the step grid (RK4 only); each later one
     touches down inside a step, (b h / 2) of the approach speed (<= v0), and releases
@@ -1073,6 +1087,7 @@ class NewtonsCradle(System):
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
             "as touching_last_speed (the textbook value is exact)",
+            presented=lambda p, last: last - float(_cradle_ideal(p, 0.0)[-1]) / p.speed,
         ),
         Quantity(
             "momentum_change",
@@ -1144,21 +1159,14 @@ class NewtonsCradle(System):
             return np.stack([traj.named.qvel[f"ball{i}"][:, 0] for i in range(1, n + 1)])
 
         vt, vg = velocities(touching) / p.speed, velocities(gapped) / p.speed
-        # the second ball's speed between the first and second impacts of the gapped row
-        k, b = stiffness_damping(p)
-        first = theory.contact_response(
-            p.speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
-        )
-        between = first.contact_time + 0.5 * p.gap / ((1 + p.restitution) * p.speed / 2)
-        sample = int(np.searchsorted(gapped.time, between))
-        ideal = _cradle_ideal(p, 0.0) / p.speed
         return {
             "touching_last_speed": float(vt[-1, -1]),
             "touching_first_speed": float(vt[0, -1]),
-            "touching_textbook_gap": float(vt[-1, -1] - ideal[-1]),
+            # presented as the gap to the textbook's binary chain by the quantity
+            "touching_textbook_gap": float(vt[-1, -1]),
             "momentum_change": float(abs(vt[:, -1].sum() - 1)),
             "gapped_last_speed": float(vg[-1, -1]),
-            "first_exchange": float(vg[1, sample]),
+            "first_exchange": _coasting_speed(vg[1]),
         }
 
     def predict(self, p: CradleParams) -> dict[str, float]:

@@ -436,7 +436,9 @@ class SpinningHoop(System):
             equilibrium, slope = _equilibrium_from_accelerations(theta, theta_acc)
             frequency = _frequency_from_crossings(traj.time, theta, rate, level=equilibrium)
             results.append((equilibrium, slope, frequency))
-        _, slow = _hoop_spins(p)
+        # the slow case's spin as the run kept it (the hoop's joint rate, nearly constant
+        # under its armature)
+        slow = float(np.mean(trajectories[1].sensor("spin_rate")))
         unstable = trajectories[2]
         return {
             "bottom_growth_rate": math.sqrt(
@@ -1549,6 +1551,7 @@ class PortraitPendulum(System):
             "absolute",
             lambda p, dt: _portrait_energy_tolerance(p, dt, max(PORTRAIT_LEVELS)),
             "RK4 energy loss N (w0 h)^6/72 of the top orbit's energy, x10",
+            presented=lambda p, joules: joules / theory.separatrix_energy(p.mass, p.length, p.g),
         ),
         Quantity(
             "libration_period",
@@ -1650,7 +1653,8 @@ class PortraitPendulum(System):
         deviation = 0.0
         for traj in orbits.values():
             q, momentum = traj.sensor("theta"), inertia * traj.sensor("theta_rate")
-            energy = theory.pendulum_hamiltonian(q, momentum, p.mass, p.length, p.g)
+            # the state's energy, H = p^2/(2 m L^2) + m g L (1 - cos q)
+            energy = momentum**2 / (2 * inertia) + p.mass * p.g * p.length * (1 - np.cos(q))
             deviation = max(deviation, float(np.max(np.abs(energy - energy[0]))))
         libration = orbits[LIBRATION_LEVEL]
         libration_period = measure.period(
@@ -1686,7 +1690,7 @@ class PortraitPendulum(System):
             inertia * np.array([tr.sensor("theta_rate")[-1] for tr in patch]),
         )
         return {
-            "contour_deviation": deviation / theory.separatrix_energy(p.mass, p.length, p.g),
+            "contour_deviation": deviation,  # [J], presented over 2 m g L
             "libration_period": libration_period,
             "rotation_period": rotation_period,
             "separatrix_time": float(reach[0]) - float(separatrix.time[0]),

@@ -149,13 +149,8 @@ STILL_USES_A_CLOSED_FORM = {
     "pendulous_gyrocompass": "the nutation's window and Prony stride come from the "
     "predicted modes (_pendulous_modes)",
     "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
-    "newtons_cradle": "touching_textbook_gap subtracts the ideal chain (_cradle_ideal) and "
-    "the contact response (theory.contact_response) sets the windows",
-    "spinning_hoop": "the growth window and the sweep's spins are scaled by the closed-form "
-    "critical spin (the threshold problem the rolling disk and sleeping top had)",
     "spring_chain": "mode shapes and orthogonality are measured against the closed-form "
     "matrices and modes (_chain_matrices, _chain_modes)",
-    "phase_portrait": "contour_deviation compares with theory.pendulum_hamiltonian",
     "free_vibration": "response_error compares with theory.free_response; the frequency "
     "and damping fits start from _wn and the closed-form amplitude",
     "damping_regimes": "response_error_* compare with the closed-form responses",
