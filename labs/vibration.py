@@ -44,7 +44,7 @@ of a backward-Euler step, so it halves with h (FIDELITY.md said "doubles").
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -235,6 +235,15 @@ def _free_amplitude(p: FreeParams) -> float:
     return math.hypot(p.initial_displacement, b)
 
 
+def _free_response_gap(p: FreeParams, t: np.ndarray, x: np.ndarray) -> float:
+    """max |x - x_exact(t)| over the initial amplitude: the sampled curve against the
+    closed-form free vibration (the comparison, outside the measurement)."""
+    exact, _ = theory.free_response(
+        t, p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
+    )
+    return float(np.max(np.abs(x - exact))) / _free_amplitude(p)
+
+
 def _free_decrement_error(p: FreeParams, dt: float) -> float:
     w_h, z_h = rk4_effective(_wn(p), p.damping_ratio, dt)
     return abs(theory.log_decrement(z_h) - theory.log_decrement(p.damping_ratio))
@@ -312,6 +321,9 @@ class FreeVibration(System):
             "relative",
             _free_tol("natural_frequency"),
             "RK4's effective |lambda| against w_n, x2, plus the errors of w_d and delta",
+            presented=lambda p, raw: (
+                raw[0] / math.sqrt(1 - theory.damping_ratio_from_decrement(raw[1]) ** 2)
+            ),
         ),
         Quantity(
             "log_decrement",
@@ -329,6 +341,7 @@ class FreeVibration(System):
             "absolute",
             _free_tol("damping_ratio"),
             "the decrement's tolerance times d zeta / d delta",
+            presented=lambda p, decrement: theory.damping_ratio_from_decrement(decrement),
         ),
         Quantity(
             "response_error",
@@ -337,6 +350,7 @@ class FreeVibration(System):
             "absolute",
             _free_tol("response_error"),
             "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            presented=lambda p, curve: _free_response_gap(p, *curve),
         ),
     )
     convergence = Convergence("damped_frequency", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -379,16 +393,14 @@ class FreeVibration(System):
         if peaks.size < 2:
             raise ValueError("fewer than two maxima: simulate more periods")
         decrement = -float(np.polyfit(np.arange(peaks.size), np.log(peaks), 1)[0])
-        zeta = theory.damping_ratio_from_decrement(decrement)
-        exact, _ = theory.free_response(
-            t, p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
-        )
+        # raw measurements; the quantities present them (zeta from the decrement, w_n from
+        # w_d and zeta, the largest gap of the sampled curve to the closed form)
         return {
             "damped_frequency": wd,
-            "natural_frequency": wd / math.sqrt(1 - zeta**2),
+            "natural_frequency": (wd, decrement),
             "log_decrement": decrement,
-            "damping_ratio": zeta,
-            "response_error": float(np.max(np.abs(x - exact))) / _free_amplitude(p),
+            "damping_ratio": decrement,
+            "response_error": (t, x),
         }
 
     def predict(self, p: FreeParams) -> dict[str, float]:
@@ -445,6 +457,33 @@ def _regime_scale(p: RegimeParams) -> float:
     return max(abs(p.initial_displacement), abs(p.initial_velocity) / _wn(p))
 
 
+def _step_response_gap(p: Any, t: np.ndarray, x: np.ndarray) -> float:
+    """max |x - x_exact(t)| / (F0/k): the sampled step response against the closed form."""
+    exact = theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)
+    return float(np.max(np.abs(x - exact))) / (p.force_amplitude / p.stiffness)
+
+
+def _pulse_response_gap(p: Any, t: np.ndarray, x: np.ndarray) -> float:
+    """max |x - x_exact(t)| / (F0/k): the sampled pulse response against the closed form."""
+    exact = theory.rectangular_pulse_response(
+        t, p.force_amplitude, _pulse_length(p), p.stiffness, _wn(p), p.damping_ratio
+    )
+    return float(np.max(np.abs(x - exact))) / (p.force_amplitude / p.stiffness)
+
+
+def _regime_gap(case: str) -> Callable[[Any, Any], float]:
+    """max |x - x_exact(t)| / max(|x0|, |v0|/w_n) of one damping case's sampled curve."""
+
+    def gap(p: RegimeParams, curve: tuple[np.ndarray, np.ndarray]) -> float:
+        t, x = curve
+        exact, _ = theory.free_response(
+            t, p.initial_displacement, p.initial_velocity, _wn(p), _regime_ratio(p, case)
+        )
+        return float(np.max(np.abs(x - exact))) / _regime_scale(p)
+
+    return gap
+
+
 def _regime_tolerance(case: str):
     def tolerance(p: RegimeParams, dt: float) -> float:
         times = np.linspace(0, p.periods * _period(p), 4001)
@@ -484,6 +523,7 @@ class DampingRegimes(System):
             "absolute",
             _regime_tolerance(case),
             "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            presented=_regime_gap(case),
         )
         for case in REGIMES
     )
@@ -528,11 +568,9 @@ class DampingRegimes(System):
 
     def measure(self, trajectories: list[Trajectory], p: RegimeParams) -> dict[str, float]:
         traj = trajectories[0]
+        # the sampled curves; each quantity presents its largest gap to the closed form
         return {
-            f"response_error_{case}": float(
-                np.max(np.abs(traj.sensor(f"x_{case}") - self._exact(step_times(traj), p, case)))
-            )
-            / _regime_scale(p)
+            f"response_error_{case}": (step_times(traj), traj.sensor(f"x_{case}"))
             for case in REGIMES
         }
 
@@ -1217,6 +1255,7 @@ class StepResponse(System):
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["response_error"],
             "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            presented=lambda p, curve: _step_response_gap(p, *curve),
         ),
     )
     convergence = Convergence("overshoot", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -1249,11 +1288,10 @@ class StepResponse(System):
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
         times, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
         x_st = p.force_amplitude / p.stiffness
-        exact = theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)
         return {
             "overshoot": float(peaks[0]) / x_st - 1,
             "peak_time": float(times[0]),
-            "response_error": float(np.max(np.abs(x - exact))) / x_st,
+            "response_error": (t, x),  # presented as the largest gap to the closed form
         }
 
     def predict(self, p: StepParams) -> dict[str, float]:
@@ -1355,6 +1393,7 @@ class RectangularPulse(System):
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["response_error"],
             "RK4's leading-order error of the two steps, x2",
+            presented=lambda p, curve: _pulse_response_gap(p, *curve),
         ),
     )
     convergence = Convergence("peak_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -1394,7 +1433,7 @@ class RectangularPulse(System):
         x_st = p.force_amplitude / p.stiffness
         return {
             "peak_ratio": float(np.max(peaks)) / x_st,
-            "response_error": float(np.max(np.abs(x - self._exact(t, p)))) / x_st,
+            "response_error": (t, x),  # presented as the largest gap to the closed form
         }
 
     def predict(self, p: PulseParams) -> dict[str, float]:

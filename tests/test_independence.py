@@ -139,10 +139,9 @@ def test_the_perturbation_reaches_the_closed_forms():
 
 
 #: labs whose measure() still evaluates a closed form, with what it uses: each is a
-#: strict xfail, so a fix turns it into a pass that must be taken off this list. A
-#: quantity that compares the simulated curve with the closed-form curve inside measure()
-#: ("response_error", "contour_deviation") needs the comparison moved out of measure()
-#: (to predict_measured, which would then need the trajectory): not done yet
+#: strict xfail, so a fix turns it into a pass that must be taken off this list. (A ratio
+#: to a closed form, a conversion or a comparison of a sampled curve with the closed-form
+#: curve moves to the quantity's ``presented``, applied at the comparison)
 STILL_USES_A_CLOSED_FORM = {
     "gyrocompass": "jacobi_drift evaluates theory.horizontal_jacobi with the closed-form "
     "stiffnesses",
@@ -151,15 +150,10 @@ STILL_USES_A_CLOSED_FORM = {
     "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
     "spring_chain": "mode shapes and orthogonality are measured against the closed-form "
     "matrices and modes (_chain_matrices, _chain_modes)",
-    "free_vibration": "response_error compares with theory.free_response; the frequency "
-    "and damping fits start from _wn and the closed-form amplitude",
-    "damping_regimes": "response_error_* compare with the closed-form responses",
     "forced_vibration": "the steady window and phase reference come from _forcing",
     "vibration_isolation": "transmissibility and phase fit at the closed-form forcing",
     "seismometer": "amplitude and phase errors are relative to the closed-form response",
     "accelerometer": "amplitude, phase and delay errors use _wn and _forcing",
-    "step_response": "response_error compares with theory.step_response",
-    "rectangular_pulse": "response_error compares with the closed-form pulse response",
 }
 
 

@@ -107,11 +107,14 @@ class Quantity:
     (summary counts, exit codes, :attr:`RunResult.passed`). Its tolerance, if any, is the
     expected size of that gap, for the reader.
 
-    ``presented`` ``(params, value) -> value`` turns a raw measurement into the form the
-    quantity is stated in (a ratio to the book's value, ``T / T0``): :meth:`System.measure`
-    returns the raw value under the quantity's name, the comparison applies ``presented``
-    to it, and :meth:`System.predict` gives the prediction in the stated form. A closed
-    form that only scales a quantity so stays out of the measurement.
+    ``presented`` ``(params, raw) -> value`` turns a raw measurement into the form the
+    quantity is stated in: a ratio to the book's value (``T / T0``), a conversion by a
+    kinematic identity (the damping ratio from the measured decrement), or the largest
+    gap between a sampled curve ``(t, x)`` that :meth:`System.measure` returns and the
+    closed-form curve. :meth:`System.measure` returns the raw measurement under the
+    quantity's name, the comparison applies ``presented`` to it, and
+    :meth:`System.predict` gives the prediction in the stated form: a closed form that only
+    scales, converts or compares stays out of the measurement.
     """
 
     name: str
@@ -121,12 +124,11 @@ class Quantity:
     tolerance: float | Callable[[Any, float], float]
     reason: str
     graded: bool = True
-    presented: Callable[[Any, float], float] | None = None
+    presented: Callable[[Any, Any], float] | None = None
 
-    def present(self, params: Any, value: float) -> float:
-        """The raw ``value`` as the quantity shows it (itself, unless ``presented``)."""
-        value = float(value)
-        return value if self.presented is None else float(self.presented(params, value))
+    def present(self, params: Any, raw: Any) -> float:
+        """The raw measurement as the quantity states it (itself, unless ``presented``)."""
+        return float(raw) if self.presented is None else float(self.presented(params, raw))
 
     def tolerance_at(self, params: Any, timestep: float) -> float:
         if callable(self.tolerance):
