@@ -162,6 +162,20 @@ def phasor(t: np.ndarray, signal: np.ndarray, omega: float) -> complex:
     return complex(coeffs[0], coeffs[1])
 
 
+def drive_frequency(traj: Trajectory) -> float:
+    """Omega [rad/s] of the sinusoidal drive a run applied, read from its recorded controls.
+
+    Held samples c_k = C sin(Omega t_k) on the step grid obey c_{k+1} + c_{k-1} =
+    2 cos(Omega h) c_k, so cos(Omega h) = sum (c_{k+1} + c_{k-1}) c_k / (2 sum c_k^2), exact
+    to rounding: the phasor fits use the frequency the run was driven at, no formula for it.
+    """
+    c = traj.ctrl[:-1, 0]  # the last row repeats the last control (see simulate)
+    if c.size < 3 or not np.any(c):
+        raise ValueError("the run carries no sinusoidal drive to read its frequency from")
+    cosine = float(np.sum((c[2:] + c[:-2]) * c[1:-1]) / (2 * np.sum(c[1:-1] ** 2)))
+    return math.acos(min(1.0, max(-1.0, cosine))) / traj.timestep
+
+
 def _lag(ratio: complex) -> float:
     """The phase lag -arg(ratio) in [-pi/2, 3 pi/2): lags near pi do not wrap."""
     lag = -math.atan2(ratio.imag, ratio.real)
@@ -840,8 +854,9 @@ class ForcedVibration(System):
     def measure(self, trajectories: list[Trajectory], p: ForcedParams) -> dict[str, float]:
         traj = trajectories[0]
         t = step_times(traj)
-        window = t >= t[-1] - p.window_periods * 2 * math.pi / _forcing(p) - 1e-9
-        response = phasor(t[window], traj.sensor("x")[window], _forcing(p))
+        omega = drive_frequency(traj)
+        window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
+        response = phasor(t[window], traj.sensor("x")[window], omega)
         ratio = response / p.force_amplitude
         return {"amplitude_ratio": abs(ratio) * p.stiffness, "phase": _lag(ratio)}
 
@@ -953,8 +968,8 @@ class _BaseExcited(System):
     def phasors(self, traj: Trajectory, p: BaseParams) -> dict[str, complex]:
         """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""
         t = step_times(traj)
-        window = t >= t[-1] - p.window_periods * 2 * math.pi / _forcing(p) - 1e-9
-        omega = _forcing(p)
+        omega = drive_frequency(traj)
+        window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
         return {
             "y": phasor(t[window], traj.sensor("y")[window], omega),
             "x": phasor(t[window], traj.sensor("x")[window, 0], omega),
@@ -1159,9 +1174,10 @@ class Accelerometer(_BaseExcited):
 
     def measure(self, trajectories: list[Trajectory], p: AccelerometerParams) -> dict[str, float]:
         ph = self.phasors(trajectories[0], p)
-        omega = _forcing(p)
-        # the base's acceleration phasor is -Omega^2 Y; the reading's -w_n^2 Z
-        reading = (-(_wn(p) ** 2) * ph["z"]) / (-(omega**2) * ph["y"])
+        omega = drive_frequency(trajectories[0])
+        # the base's acceleration phasor is -Omega^2 Y; the reading's -(k/m) Z (the
+        # instrument's calibration: its spring over its mass)
+        reading = (-(p.stiffness / p.mass) * ph["z"]) / (-(omega**2) * ph["y"])
         lag = _lag(reading)
         return {"amplitude_error": abs(reading) - 1, "phase_error": lag, "time_delay": lag / omega}
 

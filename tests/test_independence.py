@@ -150,10 +150,6 @@ STILL_USES_A_CLOSED_FORM = {
     "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
     "spring_chain": "mode shapes and orthogonality are measured against the closed-form "
     "matrices and modes (_chain_matrices, _chain_modes)",
-    "forced_vibration": "the steady window and phase reference come from _forcing",
-    "vibration_isolation": "transmissibility and phase fit at the closed-form forcing",
-    "seismometer": "amplitude and phase errors are relative to the closed-form response",
-    "accelerometer": "amplitude, phase and delay errors use _wn and _forcing",
 }
 
 
