@@ -21,9 +21,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
+from scipy import linalg as scipy_linalg
 
 from analytic import lagrange as theory
 from analytic import pendulum as pendulum_theory
@@ -50,6 +52,27 @@ def _cases(trajectories: list, count: int) -> list:
 #: thousand samples as from all, provided each period keeps SAMPLES_PER_PERIOD of them
 FIT_SAMPLES = 2000
 SAMPLES_PER_PERIOD = 20
+
+
+def _chain_shape_gap(p: Any, simulated: np.ndarray) -> float:
+    """max |phi_sim - phi| over the modes (either sign of each unit shape): the simulated
+    shapes (columns) against the closed-form ones."""
+    _, predicted = _chain_modes(p)
+    return float(
+        max(
+            min(
+                np.max(np.abs(simulated[:, j] - predicted[:, j])),
+                np.max(np.abs(simulated[:, j] + predicted[:, j])),
+            )
+            for j in range(simulated.shape[1])
+        )
+    )
+
+
+def _chain_mass_gap(p: Any, mass: np.ndarray) -> float:
+    """max |M_mujoco - M| / max |M|: MuJoCo's mass matrix against the closed form."""
+    analytic, _ = _chain_matrices(p)
+    return float(np.max(np.abs(mass - analytic)) / np.max(np.abs(analytic)))
 
 
 def _fit_frequencies(
@@ -928,6 +951,7 @@ class SpringChain(System):
             lambda p, dt: _chain_shape_tolerance(p, dt),
             "RK4 keeps the eigenvectors; the fit's own error: RK4's decay N (w3 h)^6/144 "
             "leaking between modes through their overlap 2/(gap T), x10",
+            presented=lambda p, shapes: _chain_shape_gap(p, shapes),
         ),
         Quantity(
             "orthogonality_mass",
@@ -957,6 +981,7 @@ class SpringChain(System):
             "absolute",
             1e-14,
             "float64 sums of three masses: exact to roundoff",
+            presented=lambda p, mass: _chain_mass_gap(p, mass),
         ),
     )
     convergence = Convergence("omega_3", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -1029,16 +1054,6 @@ class SpringChain(System):
             [traj.sensor(f"x{i}")[0, 0] for i in (1, 2, 3)]
         ) - self.initial_displacement(p)
         positions = np.stack([traj.sensor(f"x{i}")[:, 0] for i in (1, 2, 3)], axis=1) - rest
-        omegas, amplitudes = _fit_frequencies(traj.time, positions, 3, _chain_modes(p)[0][-1])
-        simulated = amplitudes.T / np.linalg.norm(amplitudes, axis=1)  # columns: shapes
-        _, predicted = _chain_modes(p)
-        shape_error = max(
-            min(
-                np.max(np.abs(simulated[:, j] - predicted[:, j])),
-                np.max(np.abs(simulated[:, j] + predicted[:, j])),
-            )
-            for j in range(3)
-        )
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         mass_mujoco = np.zeros((model.nv, model.nv))
@@ -1046,18 +1061,20 @@ class SpringChain(System):
         stiffness_mujoco = np.diag(model.jnt_stiffness) + float(
             model.tendon_stiffness[model.tendon("end_spring").id]
         ) * np.ones((3, 3))
-        relative = np.linalg.solve(theory.relative_to_absolute(3), simulated)
-        mass_analytic, _ = _chain_matrices(p)
+        # the fit's stride from the model's own fastest mode (its M and K, no closed form)
+        fastest = math.sqrt(float(np.max(scipy_linalg.eigvalsh(stiffness_mujoco, mass_mujoco))))
+        omegas, amplitudes = _fit_frequencies(traj.time, positions, 3, fastest)
+        simulated = amplitudes.T / np.linalg.norm(amplitudes, axis=1)  # columns: shapes
+        # absolute displacements x = T q from the relative (joint) ones: T lower-triangular ones
+        relative = np.linalg.solve(np.tril(np.ones((3, 3))), simulated)
         return {
             "omega_1": omegas[0],
             "omega_2": omegas[1],
             "omega_3": omegas[2],
-            "mode_shape_error": float(shape_error),
+            "mode_shape_error": simulated,  # presented against the closed-form shapes
             "orthogonality_mass": _normalized_off_diagonal(relative, mass_mujoco),
             "orthogonality_stiffness": _normalized_off_diagonal(relative, stiffness_mujoco),
-            "mass_matrix_error": float(
-                np.max(np.abs(mass_mujoco - mass_analytic)) / np.max(np.abs(mass_analytic))
-            ),
+            "mass_matrix_error": mass_mujoco,  # presented against the closed-form M
         }
 
     def predict(self, p: ChainParams) -> dict[str, float]:

@@ -148,8 +148,6 @@ STILL_USES_A_CLOSED_FORM = {
     "pendulous_gyrocompass": "the nutation's window and Prony stride come from the "
     "predicted modes (_pendulous_modes)",
     "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
-    "spring_chain": "mode shapes and orthogonality are measured against the closed-form "
-    "matrices and modes (_chain_matrices, _chain_modes)",
 }
 
 
