@@ -1,8 +1,10 @@
 """`dynlab`: the command-line tool. Arguments in, formatted results out; no physics.
 
-Exit codes: 0 success; 1 a quantity outside its tolerance (validate); 2 bad input (the
-message names it and what is valid); 3 MuJoCo flagged a simulation. With ``--json`` every
-command prints one JSON document and nothing else on stdout.
+Exit codes (:data:`EXIT_CODES`, also in every ``--help``): 0 success; 1 a quantity outside
+its tolerance; 2 bad input (the message names it and what is valid); 3 MuJoCo flagged a
+simulation; 4 a measurement failed. With ``--json`` every command prints one JSON document
+and nothing else on stdout. Text output fits the terminal's width (80 columns when stdout is
+not a terminal); output cut short by a closed pipe (``dynlab list | head``) ends quietly.
 """
 
 from __future__ import annotations
@@ -10,8 +12,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import platform
+import shutil
 import sys
+import textwrap
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -59,12 +64,91 @@ def _fmt(value: float) -> str:
     return f"{value:.10g}"
 
 
-def _table(rows: list[list[str]], header: list[str]) -> str:
-    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
-    lines = ["  ".join(str(c).ljust(w) for c, w in zip(header, widths, strict=True))]
-    lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
-    return "\n".join(lines)
+def _table(rows: list[list[str]], header: list[str], *, wrap: Sequence[int] = ()) -> str:
+    """Columns padded to their widest cell. ``wrap``: the indices of free-text columns whose
+    cells are wrapped so that the table fits :func:`_width` where it can. When the last
+    column is wrapped and would be left under :data:`NARROWEST` characters, its text goes
+    on indented lines under each row instead."""
+    last = len(header) - 1
+    if last in wrap and _room(rows, header, wrap)[last] < NARROWEST:
+        return _table_with_text_below(rows, header, [i for i in wrap if i != last])
+    groups = _wrapped_rows(rows, header, wrap) if wrap else [[r] for r in rows]
+    return "\n".join(line for group in _table_lines(groups, header) for line in group)
+
+
+#: a wrapped column narrower than this is put under its row instead
+NARROWEST = 16
+
+
+def _table_lines(groups: list[list[list[str]]], header: list[str]) -> list[list[str]]:
+    """The header and rule, then each group of rows (a row and its continuation rows), as
+    lists of lines."""
+    flat = [header, *(r for g in groups for r in g)]
+    widths = [max(len(str(r[i])) for r in flat) for i in range(len(header))]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=True)).rstrip()
+
+    return [[line(header), line(["-" * w for w in widths])]] + [
+        [line(r) for r in g] for g in groups
+    ]
+
+
+def _table_with_text_below(rows: list[list[str]], header: list[str], wrap: Sequence[int]) -> str:
+    narrowed = [r[:-1] for r in rows]
+    groups = _wrapped_rows(narrowed, header[:-1], wrap) if wrap else [[r] for r in narrowed]
+    head, *body = _table_lines(groups, header[:-1])
+    indent = "    "
+    out = list(head)
+    for row, lines in zip(rows, body, strict=True):
+        out += lines
+        out += textwrap.wrap(
+            str(row[-1]), _width(), initial_indent=indent, subsequent_indent=indent
+        )
+    return "\n".join(out)
+
+
+def _width() -> int:
+    """The terminal's width in columns; 80 when stdout is not a terminal (or ``COLUMNS``)."""
+    return max(40, shutil.get_terminal_size((80, 24)).columns)
+
+
+def _room(rows: list[list[str]], header: list[str], columns: Sequence[int]) -> dict[int, int]:
+    """The width each of ``columns`` may wrap to: the room the other columns leave, shared
+    in proportion to their natural widths."""
+    natural = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+    fixed = sum(natural[i] for i in range(len(header)) if i not in columns)
+    room = _width() - fixed - 2 * (len(header) - 1)
+    wanted = sum(natural[i] for i in columns) or 1
+    return {i: room * natural[i] // wanted for i in columns}
+
+
+def _wrapped_rows(
+    rows: list[list[str]], header: list[str], columns: Sequence[int]
+) -> list[list[list[str]]]:
+    """Each row with the cells of ``columns`` wrapped, each to its :func:`_room` (at least 12
+    characters), as a group: the row, then continuation rows with the other cells blank."""
+    limit = {i: max(12, len(header[i]), r) for i, r in _room(rows, header, columns).items()}
+    groups: list[list[list[str]]] = []
+    for row in rows:
+        pieces = {i: textwrap.wrap(str(row[i]), limit[i]) or [""] for i in columns}
+        groups.append(
+            [
+                [
+                    (pieces[i][k] if k < len(pieces[i]) else "")
+                    if i in columns
+                    else (str(cell) if k == 0 else "")
+                    for i, cell in enumerate(row)
+                ]
+                for k in range(max(len(p) for p in pieces.values()))
+            ]
+        )
+    return groups
+
+
+def _paragraph(text: str) -> str:
+    """Free text wrapped to the terminal's width."""
+    return textwrap.fill(text, _width())
 
 
 def _quantity_rows(result: Any) -> list[list[str]]:
@@ -135,9 +219,22 @@ def _parse_vary(text: str) -> tuple[str, list[float]]:
         raise InputError(f"--vary COUNT must be a whole number, got {parts[2]!r}") from None
     if not 1 <= count <= 4096:
         raise InputError(f"--vary COUNT must be from 1 to 4096, got {count}")
+    return name, evenly_spaced(start, stop, count)
+
+
+def evenly_spaced(start: float, stop: float, count: int) -> list[float]:
+    """``count`` evenly spaced values from ``start`` to ``stop``, whose ends are exactly
+    ``start`` and ``stop`` and whose every value lies between them.
+
+    ``start + (stop - start) * i / (count - 1)`` rounds: 3.1 + (0.001 - 3.1) * 1 comes to
+    0.00099999999999989, below a range that starts at 0.001, so the ends are set, not
+    computed, and the inner values are kept within the ends.
+    """
     if count == 1:
-        return name, [start]
-    return name, [start + (stop - start) * i / (count - 1) for i in range(count)]
+        return [start]
+    low, high = min(start, stop), max(start, stop)
+    inner = [start + (stop - start) * i / (count - 1) for i in range(1, count - 1)]
+    return [start, *(min(high, max(low, v)) for v in inner), stop]
 
 
 def _positive(name: str, value: float | None) -> float | None:
@@ -152,6 +249,50 @@ def _integrator(name: str | None) -> str | None:
     return name
 
 
+#: the exit codes, as every ``--help`` lists them
+EXIT_CODES = {
+    0: "success",
+    1: "a quantity is outside its tolerance",
+    2: "bad input (the message names it and what is valid)",
+    3: "MuJoCo flagged the simulation (the message names the warning and the time)",
+    4: "a measurement failed (the trajectory did not show what was to be measured)",
+}
+#: the systems that declare a ``diagram`` (tests/test_cli.py checks this against the
+#: registry; spelled out here so that ``--help`` imports no system)
+DIAGRAM_SYSTEMS = ("rolling_disk_stability",)
+SYSTEM_HELP = "a system's name, as `dynlab list` shows them (e.g. simple_pendulum)"
+
+
+def _epilog() -> str:
+    return "exit codes:\n" + "\n".join(f"  {code}  {text}" for code, text in EXIT_CODES.items())
+
+
+def version_text() -> str:
+    """dynlab's version and those of the simulator stack, read from the installed
+    packages' metadata (no import: ``--version`` answers at once)."""
+    from importlib import metadata
+
+    def installed(name: str) -> str:
+        try:
+            return metadata.version(name)
+        except metadata.PackageNotFoundError:
+            return "not installed"
+
+    import labs
+
+    stack = ", ".join(f"{n} {installed(n)}" for n in ("mujoco", "dm-control", "meshcat"))
+    return f"dynlab {labs.__version__} ({stack}, Python {platform.python_version()})"
+
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's formatter, except that the exit-code table keeps its lines."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        if text.startswith("exit codes:"):
+            return text
+        return super()._fill_text(text, width, indent)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, with its usage errors reported as one line and exit code 2."""
 
@@ -164,18 +305,26 @@ def build_parser() -> argparse.ArgumentParser:
         prog="dynlab",
         description="MuJoCo course lab for Housner & Hudson's Applied Mechanics: Dynamics. "
         "Simulate the textbook's systems and compare them with the closed forms.",
+        epilog=_epilog(),
+        formatter_class=_Formatter,
     )
+    parser.add_argument("--version", action="version", version=version_text())
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    sub.required = True
 
     def command(name: str, help_text: str) -> argparse.ArgumentParser:
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        p = sub.add_parser(
+            name,
+            help=help_text,
+            description=help_text,
+            epilog=_epilog(),
+            formatter_class=_Formatter,
+        )
         p.add_argument("--json", action="store_true", help="print one JSON document only")
         return p
 
     command("list", "list the systems with title, book section and tags")
     p = command("show", "a system's parameters (unit, default, range, meaning) and quantities")
-    p.add_argument("system")
+    p.add_argument("system", help=SYSTEM_HELP)
 
     def simulation_options(p: argparse.ArgumentParser) -> None:
         p.add_argument(
@@ -188,24 +337,35 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--duration", type=float, metavar="S", help="simulated time in seconds")
 
     p = command("run", "simulate a system; print measured against predicted")
-    p.add_argument("system")
+    p.add_argument("system", help=SYSTEM_HELP)
     simulation_options(p)
 
     p = command("validate", "every system (or those named) with its convergence study")
-    p.add_argument("systems", nargs="*", metavar="SYSTEM")
+    p.add_argument(
+        "systems", nargs="*", metavar="SYSTEM", help="systems to validate (default: every one)"
+    )
     p.add_argument("--report", metavar="DIR", help="also write the HTML report to DIR")
 
     p = command("sweep", "a system at each value of one parameter, in one batched run")
-    p.add_argument("system")
-    p.add_argument("--vary", required=True, metavar="NAME=START:STOP:COUNT")
+    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument(
+        "--vary",
+        required=True,
+        metavar="NAME=START:STOP:COUNT",
+        help="the parameter to vary and COUNT (1-4096) evenly spaced values from START to "
+        "STOP, both included exactly (e.g. amplitude=0.05:3.1:64)",
+    )
     p.add_argument("--plot", metavar="FILE", help="write a plot (.png or .svg)")
     simulation_options(p)
 
     p = command("bench", "the engine's cost against bare mujoco.rollout, as ratios")
     p.add_argument("--repeat", type=int, default=3, help="best of N timings (default 3)")
 
-    p = command("diagram", "a system's diagram (e.g. the rolling disk's stability diagram)")
-    p.add_argument("system")
+    p = command(
+        "diagram",
+        "a system's diagram; systems with one: " + ", ".join(DIAGRAM_SYSTEMS),
+    )
+    p.add_argument("system", help="one of " + ", ".join(DIAGRAM_SYSTEMS))
     p.add_argument("--out", required=True, metavar="FILE", help="output .png or .svg")
 
     p = command("check", "grade a student's functions for an exercise, with hints")
@@ -220,7 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     p = command("view", "show a run in the browser (meshcat)")
-    p.add_argument("system")
+    p.add_argument("system", help=SYSTEM_HELP)
     simulation_options(p)
     p.add_argument("--html", metavar="FILE", help="write a self-contained offline page instead")
     p.add_argument("--live", action="store_true", help="stream an open-ended simulation")
@@ -255,7 +415,7 @@ def cmd_list(args: argparse.Namespace) -> int:
         )
         return 0
     rows = [[s.name, s.section, s.title, ", ".join(s.tags)] for s in systems]
-    print(_table(rows, ["system", "section", "title", "tags"]))
+    print(_table(rows, ["system", "section", "title", "tags"], wrap=(2, 3)))
     return 0
 
 
@@ -293,10 +453,10 @@ def cmd_show(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(document)
         return 0
-    print(f"{system.name}: {system.title} (book section {system.section})")
+    print(_paragraph(f"{system.name}: {system.title} (book section {system.section})"))
     print(f"model: models/{system.model_file}   integrator: {system.integrator}")
     if system.notes:
-        print(f"\n{system.notes}")
+        print(f"\n{_paragraph(system.notes)}")
     print("\nparameters:")
     print(
         _table(
@@ -311,6 +471,7 @@ def cmd_show(args: argparse.Namespace) -> int:
                 for p in parameters
             ],
             ["name", "unit", "default", "range", "meaning"],
+            wrap=(4,),
         )
     )
     print("\nquantities:")
@@ -318,6 +479,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         _table(
             [[q["name"], q["unit"], q["error_kind"], q["description"]] for q in quantities],
             ["name", "unit", "error", "meaning"],
+            wrap=(3,),
         )
     )
     return 0
@@ -446,15 +608,20 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(document)
         return 0
-    header = [name] + [f"{q.name} sim/pred" for q in system.quantities]
-    rows = [
-        [_fmt(v)] + [f"{_fmt(q.simulated)} / {_fmt(q.predicted)}" for q in r.quantities]
-        for v, r in zip(values, results, strict=True)
-    ]
-    print(_table(rows, header))
+    print(_sweep_table(name, values, results))
     if args.plot:
         print(f"plot written to {args.plot}")
     return 0
+
+
+def _sweep_table(name: str, values: list[float], results: list[Any]) -> str:
+    """One row per swept value and quantity: simulated, predicted, error, tolerance, result."""
+    rows = [
+        [_fmt(v) if k == 0 else "", *row]
+        for v, r in zip(values, results, strict=True)
+        for k, row in enumerate(_quantity_rows(r))
+    ]
+    return _table(rows, [name, *QUANTITY_HEADER])
 
 
 def _plot_sweep(document: dict[str, Any], path: str) -> None:
@@ -553,6 +720,8 @@ def cmd_view(args: argparse.Namespace) -> int:
             timestep=options["timestep"],
             duration=options["duration"],
             open_browser=not args.no_browser,
+            announce=not args.json,
+            on_ready=_announce_json(args, system.name, "interactive"),
         )
         return 0
     if args.html:
@@ -564,8 +733,29 @@ def cmd_view(args: argparse.Namespace) -> int:
         else:
             print(f"view written to {args.html}")
         return 0
-    view.serve(system, result, open_browser=not args.no_browser, live=args.live)
+    view.serve(
+        system,
+        result,
+        open_browser=not args.no_browser,
+        live=args.live,
+        announce=not args.json,
+        on_ready=_announce_json(args, system.name, "live" if args.live else "recording"),
+    )
     return 0
+
+
+def _announce_json(args: argparse.Namespace, system: str, mode: str) -> Any:
+    """With ``--json``, the served view's one document, printed once the server listens:
+    ``{"system", "mode", "url", "pid"}`` (the pid is this process, which Ctrl-C or SIGTERM
+    stops); None without ``--json`` (the text line is printed instead)."""
+    if not args.json:
+        return None
+
+    def announce(server: Any) -> None:
+        _print_json({"system": system, "mode": mode, "url": server.url, "pid": os.getpid()})
+        sys.stdout.flush()
+
+    return announce
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -634,14 +824,31 @@ COMMANDS = {
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``dynlab`` console script; returns the exit code."""
     try:
-        args = build_parser().parse_args(argv)
-        return COMMANDS[args.command](args)
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.command is None:  # `dynlab` alone: the help, not an error
+            parser.print_help()
+            return 0
+        code = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a closed pipe shows here, inside the handler below
+        return code
     except DynlabError as error:
         sys.stderr.write(f"dynlab: {error}\n")
         return error.exit_code
     except KeyboardInterrupt:
         sys.stderr.write("dynlab: interrupted\n")
         return 130
+    except BrokenPipeError:
+        return _closed_pipe()
+
+
+def _closed_pipe() -> int:
+    """The reader of stdout went away (``dynlab list | head``): end quietly, as a tool
+    killed by SIGPIPE would (128 + 13), without the interpreter's second error when it
+    flushes stdout at exit."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return 141
 
 
 if __name__ == "__main__":

@@ -168,3 +168,198 @@ def test_a_run_mujoco_flags_exits_3_naming_the_warning(dynlab):
 def test_json_documents_are_strict_json(dynlab):
     result = dynlab("run", "spherical_pendulum", "--json")
     json.loads(result.stdout, parse_constant=lambda name: pytest.fail(f"non-JSON {name}"))
+
+
+# ---- general behaviour: help, version, widths, pipes ----------------------------------------
+
+COMMAND_NAMES = ["list", "show", "run", "validate", "sweep", "bench", "diagram", "check", "view"]
+
+
+def test_dynlab_alone_prints_the_help(dynlab):
+    result = dynlab()
+    assert result.code == 0 and result.stderr == ""
+    assert result.stdout.startswith("usage: dynlab")
+    assert all(name in result.stdout for name in COMMAND_NAMES)
+
+
+def test_version_names_dynlab_and_the_simulator_stack(dynlab):
+    from importlib import metadata
+
+    import labs
+
+    result = dynlab("--version")
+    assert result.code == 0
+    line = result.stdout.strip()
+    assert line.startswith(f"dynlab {labs.__version__} (")
+    assert f"mujoco {metadata.version('mujoco')}" in line
+    assert f"meshcat {metadata.version('meshcat')}" in line
+
+
+@pytest.mark.parametrize("command", [None, *COMMAND_NAMES])
+def test_every_help_lists_the_exit_codes(command):
+    from labs.cli import EXIT_CODES, build_parser
+
+    parser = build_parser()
+    if command is not None:
+        parser = parser._subparsers._group_actions[0].choices[command]
+    text = parser.format_help()
+    for code, meaning in EXIT_CODES.items():
+        assert f"  {code}  {meaning}" in text, (command, code)
+
+
+def test_positionals_and_vary_have_help():
+    from labs.cli import build_parser
+
+    commands = build_parser()._subparsers._group_actions[0].choices
+    for name, parser in commands.items():
+        for action in parser._actions:
+            assert action.help, f"{name}: {action.dest} has no help text"
+    assert "STOP, both included exactly" in commands["sweep"].format_help()
+
+
+def test_diagram_help_names_exactly_the_systems_with_a_diagram(registry):
+    from labs.cli import DIAGRAM_SYSTEMS, build_parser
+
+    assert set(DIAGRAM_SYSTEMS) == {s.name for s in registry if hasattr(s, "diagram")}
+    text = build_parser()._subparsers._group_actions[0].choices["diagram"].format_help()
+    assert all(name in text for name in DIAGRAM_SYSTEMS)
+
+
+def _output_of(argv, capsys):
+    from labs.cli import main
+
+    code = main(argv)
+    out = capsys.readouterr().out
+    assert code == 0
+    return out.splitlines()
+
+
+@pytest.mark.parametrize("columns", [80, 120])
+def test_list_and_every_show_fit_the_terminal(registry, capsys, monkeypatch, columns):
+    # shutil.get_terminal_size reads COLUMNS first; without it and without a terminal it is 80
+    monkeypatch.setenv("COLUMNS", str(columns))
+    lines = _output_of(["list"], capsys)
+    assert max(map(len, lines)) <= columns
+    names = {line.split()[0] for line in lines[2:] if line and not line.startswith(" ")}
+    assert names == {s.name for s in registry}  # wrapping leaves one name per system
+    for system in registry:
+        lines = _output_of(["show", system.name], capsys)
+        assert max(map(len, lines)) <= columns, system.name
+        assert all(line == line.rstrip() for line in lines)
+
+
+def test_show_keeps_every_word_of_the_notes_and_meanings(capsys, monkeypatch):
+    from labs.catalog import registry as load
+
+    monkeypatch.setenv("COLUMNS", "60")
+    system = load().get("heavy_top_nutation")
+    words = " ".join(_output_of(["show", system.name], capsys)).split()
+    text = " ".join(words)
+    assert " ".join(system.notes.split()) in text
+    for p in system.parameters():
+        assert " ".join(p.description.split()) in text
+
+
+def test_a_closed_pipe_ends_quietly():
+    """`dynlab list | head -1`: the reader goes before the output is written."""
+    import os
+    import subprocess
+    import sys
+
+    process = subprocess.Popen(
+        [sys.executable, "-m", "labs.cli", "list"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    process.stdout.close()
+    stderr = process.stderr.read().decode()
+    assert process.wait(timeout=60) == 141
+    assert stderr == ""
+
+
+# ---- sweep: exact ends, the table ---------------------------------------------------------------
+
+
+def test_sweep_ends_are_exactly_the_values_given_for_every_parameter(registry):
+    from labs.cli import evenly_spaced
+
+    checked = 0
+    for system in registry:
+        for p in system.parameters():
+            for start, stop in ((p.max, p.min), (p.min, p.max)):
+                for count in (2, 3, 7, 64):
+                    values = evenly_spaced(start, stop, count)
+                    assert len(values) == count
+                    assert values[0] == start and values[-1] == stop
+                    assert all(p.min <= v <= p.max for v in values), (system.name, p.name)
+                    assert values == sorted(values, reverse=start > stop)
+            checked += 1
+    assert checked > 200
+
+
+def test_sweep_from_the_top_of_a_range_down_to_its_bottom(dynlab):
+    result = dynlab("sweep", "simple_pendulum", "--vary", "amplitude=3.1:0.001:3", "--json")
+    assert result.code == 0, result.stderr
+    assert result.json()["values"] == [3.1, 1.5505, 0.001]
+
+
+def test_a_refused_value_is_printed_with_all_its_digits(dynlab):
+    result = dynlab("run", "simple_pendulum", "--set", "amplitude=3.1000000001")
+    assert result.code == 2
+    assert "3.1000000001 is out of range [0.001, 3.1] rad" in result.stderr
+
+
+def test_sweep_table_has_tolerance_and_result(dynlab):
+    result = dynlab("sweep", "simple_pendulum", "--vary", "amplitude=0.5:1:2")
+    assert result.code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].split() == [
+        "amplitude",
+        "quantity",
+        "unit",
+        "simulated",
+        "predicted",
+        "error",
+        "kind",
+        "tolerance",
+        "result",
+    ]
+    rows = [line.split() for line in lines[2:]]
+    assert [r[0] for r in rows if r[1] == "period"] == ["0.5", "1"]
+    assert all(r[-1] == "pass" for r in rows)
+    assert len(rows) == 2 * 3  # every quantity at every value
+
+
+# ---- view --json in server mode ------------------------------------------------------------------
+
+
+def test_view_json_serving_prints_one_document_with_url_and_pid():
+    import os
+    import signal
+    import subprocess
+    import sys
+    import urllib.request
+
+    process = subprocess.Popen(
+        [sys.executable, "-m", "labs.cli", "view", "simple_pendulum", "--json", "--no-browser"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    try:
+        lines = []
+        while not lines or lines[-1] != "}\n":
+            line = process.stdout.readline()
+            assert line, process.stderr.read()
+            lines.append(line)
+        document = json.loads("".join(lines))
+        assert document["system"] == "simple_pendulum" and document["mode"] == "recording"
+        assert document["pid"] == process.pid
+        with urllib.request.urlopen(document["url"], timeout=30) as response:
+            assert response.status == 200
+    finally:
+        process.send_signal(signal.SIGTERM)
+        process.wait(timeout=30)
+    assert process.stdout.read() == ""  # nothing after the document

@@ -238,7 +238,7 @@ class System:
                 raise InputError(f"parameter {name!r} must be a finite number, got {value!r}")
             if not (spec.min <= value <= spec.max):
                 raise InputError(
-                    f"parameter {name!r} = {value:g} is out of range "
+                    f"parameter {name!r} = {value!r} is out of range "
                     f"[{spec.min:g}, {spec.max:g}] {spec.unit}"
                 )
         p = self.Params(**{k: float(v) for k, v in values.items()})

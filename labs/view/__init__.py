@@ -14,6 +14,7 @@ meshcat, tornado and umsgpack are imported only inside this package.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from labs.engine.system import System
@@ -49,12 +50,15 @@ def serve(
     block: bool = True,
     case: int = 0,
     announce: bool = True,
+    on_ready: Callable[[Any], None] | None = None,
 ) -> Any:
     """Serve the view of ``result`` on http://127.0.0.1:<free port>/ and print the URL.
 
     ``live``: instead of the recording, simulate the system at the run's parameters in
-    real time, open-ended, and stream the poses. ``block`` (the CLI's way): serve until
-    Ctrl-C (or SIGTERM, or the parent process dying), then stop and return the stopped
+    real time, open-ended, and stream the poses. ``on_ready(server)`` is called once the
+    server listens (the CLI's ``--json`` prints its document there). ``block`` (the CLI's
+    way): serve until Ctrl-C (or SIGTERM, or the parent process dying), then stop and return
+    the stopped
     :class:`~labs.view.server.ViewServer`; ``block=False`` returns it running (tests,
     notebooks): call ``close()`` when done.
     """
@@ -65,6 +69,8 @@ def serve(
     def ready() -> None:
         if announce:
             print(f"dynlab view: {server.url}  (Ctrl-C stops)", flush=True)
+        if on_ready is not None:
+            on_ready(server)
         if open_browser:
             server.open_browser()
 

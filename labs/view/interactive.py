@@ -660,18 +660,21 @@ def serve_interactive(
     open_browser: bool = True,
     block: bool = True,
     announce: bool = True,
+    on_ready: Callable[[Any], None] | None = None,
 ) -> InteractiveServer:
     """Serve ``result``'s view with controls on http://127.0.0.1:<free port>/.
 
     ``block`` (the CLI's way): serve until Ctrl-C, SIGTERM or the parent's death, then stop
     (worker and server) and return the stopped server; ``block=False`` returns it running:
-    call ``close()`` when done.
+    call ``close()`` when done. ``on_ready(server)`` is called once it listens.
     """
     server = InteractiveServer(system, result, timestep=timestep, duration=duration)
 
     def ready() -> None:
         if announce:
             print(f"dynlab view: {server.url}  (interactive; Ctrl-C stops)", flush=True)
+        if on_ready is not None:
+            on_ready(server)
         if open_browser:
             server.open_browser()
 
