@@ -45,3 +45,32 @@ def dynlab():
         return ToolResult(completed)
 
     return call
+
+
+#: words in a skip's reason that mark a browser test (tests/test_view.py and the others skip
+#: with "no /usr/bin/chromium", or when ``playwright`` cannot be imported)
+BROWSER_SKIP_WORDS = ("chromium", "playwright")
+
+
+def browser_skips(skipped: list) -> int:
+    """How many of pytest's ``skipped`` reports are browser tests that did not run."""
+    count = 0
+    for report in skipped:
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        if any(word in reason.lower() for word in BROWSER_SKIP_WORDS):
+            count += 1
+    return count
+
+
+def pytest_terminal_summary(terminalreporter) -> None:
+    """Say loudly, at the end of the run, that the browser tests were skipped and why: a
+    machine without Debian's chromium (or without playwright) otherwise passes quietly."""
+    count = browser_skips(terminalreporter.stats.get("skipped", []))
+    if count:
+        terminalreporter.write_sep("=", "browser tests skipped", yellow=True, bold=True)
+        terminalreporter.write_line(
+            f"{count} browser test(s) or module(s) did not run: they need Debian's chromium at "
+            "/usr/bin/chromium (`apt-get install chromium`) and the test extras' playwright "
+            "(`pip install '.[test]'`); .ci/run installs both.",
+            yellow=True,
+        )
