@@ -368,6 +368,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("system", help="one of " + ", ".join(DIAGRAM_SYSTEMS))
     p.add_argument("--out", required=True, metavar="FILE", help="output .png or .svg")
 
+    p = command(
+        "record",
+        "a lecture clip of a run: MuJoCo's renderer offscreen (no display), captioned, "
+        "written as .mp4 or .gif; MUJOCO_GL chooses the OpenGL (default egl, or osmesa)",
+    )
+    p.add_argument("system", help=SYSTEM_HELP)
+    simulation_options(p)
+    p.add_argument("--out", required=True, metavar="FILE", help="output .mp4 or .gif")
+    p.add_argument("--width", type=int, default=640, metavar="PX", help="default 640")
+    p.add_argument("--height", type=int, default=480, metavar="PX", help="default 480")
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second (default 30)")
+    p.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="clip time per simulated time: 1 true speed (default), 0.25 four times slower",
+    )
+
     p = command("check", "grade a student's functions for an exercise, with hints")
     p.add_argument("exercise", help="pendulum, tops, gyrocompass, impacts or rolling_disk")
     p.add_argument("file", help="the student's Python file defining the task functions")
@@ -758,6 +776,38 @@ def _announce_json(args: argparse.Namespace, system: str, mode: str) -> Any:
     return announce
 
 
+def cmd_record(args: argparse.Namespace) -> int:
+    # MuJoCo reads MUJOCO_GL when first imported (by the registry, below): without a
+    # display, EGL is the offscreen context that works (labs/view/clip.py)
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from labs.view.clip import ClipSettings, check_output, check_settings, record_clip
+
+    out = check_output(args.out)
+    settings = check_settings(
+        ClipSettings(width=args.width, height=args.height, fps=args.fps, speed=args.speed),
+        out.suffix.lower(),
+    )
+    if os.environ["MUJOCO_GL"].lower() in ("disable", "disabled", "off", "false", "0"):
+        raise InputError(
+            f"MUJOCO_GL={os.environ['MUJOCO_GL']} turns rendering off; "
+            "unset it or set MUJOCO_GL=egl or osmesa"
+        )
+    from labs.engine import compare
+
+    system = _registry().get(args.system)
+    result = compare.run(system, _parse_sets(args.set), **_run_options(args))
+    summary = record_clip(system, result, out, settings)
+    if args.json:
+        _print_json({"system": system.name, "parameters": result.parameters, **summary})
+    else:
+        print(
+            f"clip written to {args.out}: {summary['frames']} frames, {args.width}x"
+            f"{args.height}, {args.fps:g} fps, {summary['seconds']:.2f} s "
+            f"({summary['simulated_seconds']:.3g} s simulated at {args.speed:g}x)"
+        )
+    return 0
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     import os
 
@@ -818,6 +868,7 @@ COMMANDS = {
     "bench": cmd_bench,
     "diagram": cmd_diagram,
     "view": cmd_view,
+    "record": cmd_record,
 }
 
 

@@ -172,7 +172,9 @@ def test_json_documents_are_strict_json(dynlab):
 
 # ---- general behaviour: help, version, widths, pipes ----------------------------------------
 
-COMMAND_NAMES = ["list", "show", "run", "validate", "sweep", "bench", "diagram", "check", "view"]
+COMMAND_NAMES = [
+    "list", "show", "run", "validate", "sweep", "bench", "diagram", "check", "view", "record"
+]  # fmt: skip
 
 
 def test_dynlab_alone_prints_the_help(dynlab):
