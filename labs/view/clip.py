@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from labs.engine.errors import DynlabError, InputError
+from labs.engine.errors import InputError
 from labs.engine.system import System
 
 #: what ``--out`` may end in, and what encodes it
@@ -217,7 +217,7 @@ def render_frames(
     try:
         renderer = mujoco.Renderer(model, settings.height, settings.width, max_geom=10000)
     except Exception as error:  # no OpenGL context: which MUJOCO_GL, which packages
-        raise DynlabError(_no_context_message(error)) from None
+        raise InputError(_no_context_message(error)) from None
     try:
         for k, t in enumerate(times):
             data.qpos[:] = qpos[k]
