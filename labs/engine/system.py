@@ -284,7 +284,7 @@ class System:
                 raise InputError(f"parameter {name!r} must be a finite number, got {value!r}")
             if not (spec.min <= value <= spec.max):
                 raise InputError(
-                    f"parameter {name!r} = {value:g} is out of range "
+                    f"parameter {name!r} = {value!r} is out of range "
                     f"[{spec.min:g}, {spec.max:g}] {spec.unit}"
                 )
             if spec.integer and not float(value).is_integer():
