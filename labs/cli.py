@@ -582,12 +582,14 @@ def cmd_check(args: argparse.Namespace) -> int:
             f"--time-limit must be a positive number of seconds, got {args.time_limit:g}"
         )
     progress = Progress(len(exercise.tasks), enabled=not args.json)
-    reports = []
     try:
-        for task in exercise.tasks:
-            progress.show(task.function)
-            reports += check_file(_only(exercise, task), args.file, time_limit=args.time_limit)
-            progress.step(task.function)
+        progress.show("loading")
+        reports = check_file(
+            exercise,
+            args.file,
+            time_limit=args.time_limit,
+            on_task=lambda task: progress.step(task.function),
+        )
     finally:
         progress.close()
     passed = all(r.passed for r in reports)

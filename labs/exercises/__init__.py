@@ -42,8 +42,17 @@ def get(name: str) -> Any:
 
 
 def check(name: str, namespace: dict[str, Any]) -> bool:
-    """Grade the worksheet's functions in ``namespace`` and print the result (notebooks)."""
+    """Grade the worksheet's functions in ``namespace`` and print the result (notebooks).
+    Inside ``dynlab check`` (a handed-in worksheet's last cell) it does nothing: the checker
+    grades the functions itself, contained."""
+    import os
+
     from labs.exercises.checker import check_namespace
+    from labs.exercises.runner import CHECKER_ENVIRONMENT
+
+    if os.environ.get(CHECKER_ENVIRONMENT):
+        print("graded by dynlab check")
+        return True
 
     reports = check_namespace(get(name), namespace)
     for report in reports:

@@ -1,9 +1,11 @@
 """Grading a student's functions: against the analytic module, against the simulation,
 with a hint that points at the physics when an answer is wrong.
 
-Each task runs in its own child process (:mod:`labs.exercises.runner`) under a time limit,
-so student code that raises, hangs, returns NaN or the wrong shape, or takes the wrong
-arguments fails that task with a clear message, and the other tasks are still graded.
+A submission runs once in a contained child process (:mod:`labs.exercises.runner`,
+:mod:`labs.exercises.containment`) that answers every task under one deadline, so student
+code that raises, hangs, returns NaN or the wrong shape, takes the wrong arguments, forks,
+floods memory or writes to the checker's pipe fails that task with a clear message, and
+the other tasks are still graded.
 """
 
 from __future__ import annotations
@@ -28,89 +30,297 @@ from labs.exercises.task import (
 
 #: default time limit per task, seconds: generous for a few dozen calls of a closed form
 TIME_LIMIT = 10.0
+#: time for the child to start, contain itself and import numpy and scipy: the grader's
+#: own cost (about 1 s alone, several on a loaded machine), not charged to the student
+STARTUP_LIMIT = 60.0
+#: the most a child may write on its reply pipe before the parent stops reading
+MAX_REPLY_BYTES = 4 << 20
 
 Evaluator = Callable[[Task], dict[str, Any]]
 
 
-#: time allowed for the interpreter to start and the student's file to run (its imports)
-LOAD_LIMIT = 120.0
+def _error(kind: str, message: str) -> dict[str, Any]:
+    return {"status": "error", "kind": kind, "message": message}
 
 
-def _read_line(process: subprocess.Popen, deadline: float) -> str | None:
-    """The child's next stdout line, or None if the deadline passes first."""
-    import selectors
-    import time
+class _Channel:
+    """The parent's end of the reply pipe: whole lines, read without blocking, against a
+    deadline (a child that writes half a line and sleeps cannot stall the parent)."""
 
-    selector = selectors.DefaultSelector()
-    selector.register(process.stdout, selectors.EVENT_READ)
-    try:
-        remaining = deadline - time.monotonic()
-        if remaining <= 0 or not selector.select(timeout=remaining):
-            return None
-        return process.stdout.readline()
-    finally:
-        selector.close()
+    def __init__(self, fd: int) -> None:
+        self.fd = fd
+        os.set_blocking(fd, False)
+        self.buffer = b""
+        self.received = 0
+        self.closed = False
 
-
-def _subprocess_evaluator(path: Path, time_limit: float) -> Evaluator:
-    def evaluate(task: Task) -> dict[str, Any]:
+    def line(self, deadline: float) -> bytes | None:
+        """The next line, or None at the deadline or when the child has closed the pipe."""
+        import select
         import time
 
-        points = list(task.points) + [
-            dict(p) for p in (task.simulation.points if task.simulation else ())
-        ]
-        import tempfile
+        while b"\n" not in self.buffer:
+            if self.closed:
+                return None
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return None
+            readable, _, _ = select.select([self.fd], [], [], remaining)
+            if not readable:
+                return None
+            try:
+                chunk = os.read(self.fd, 65536)
+            except BlockingIOError:
+                continue
+            if not chunk:
+                self.closed = True
+                continue
+            self.received += len(chunk)
+            if self.received > MAX_REPLY_BYTES:
+                self.closed = True
+                self.buffer = b""
+                return None
+            self.buffer += chunk
+        line, self.buffer = self.buffer.split(b"\n", 1)
+        return line
 
-        request = json.dumps({"file": str(path), "function": task.function, "points": points})
-        # stderr to a file: a student's flood of warnings must not fill a pipe and stall it
-        errors = tempfile.TemporaryFile(mode="w+")
+    def close(self) -> None:
+        os.close(self.fd)
+
+
+def _reply(channel: _Channel, deadline: float, token: str) -> dict[str, Any] | None:
+    """The child's next reply (a JSON object carrying the token), or None at the deadline
+    or when the pipe closes. Lines without the token are not the checker's (student code
+    that wrote to the pipe) and are skipped; a reply glued to a student's unterminated
+    line is read from its own opening brace."""
+    while True:
+        line = channel.line(deadline)
+        if line is None:
+            return None
+        for candidate in (line, line[line.rfind(b'{"status"') :]):
+            try:
+                reply = json.loads(candidate)
+            except (ValueError, RecursionError):
+                continue
+            if isinstance(reply, dict) and reply.get("token") == token:
+                return reply
+
+
+def _start_child(uid: int | None, directory: str, output: Any) -> tuple[subprocess.Popen, int]:
+    import shutil
+
+    read_end, write_end = os.pipe()
+    environment = {
+        "PATH": os.environ.get("PATH", "/usr/bin:/bin"),
+        "PYTHONPATH": os.pathsep.join(p for p in sys.path if p),
+        "HOME": directory,
+        "TMPDIR": directory,
+        "LANG": "C.UTF-8",
+        "MPLBACKEND": "Agg",
+        "MUJOCO_GL": "disable",
+        # one BLAS thread: the process limit counts threads, and grading runs in parallel
+        "OPENBLAS_NUM_THREADS": "1",
+        "OMP_NUM_THREADS": "1",
+        "MKL_NUM_THREADS": "1",
+        "PYTHONDONTWRITEBYTECODE": "1",
+    }
+    python = sys.executable or shutil.which("python3")
+    try:
         process = subprocess.Popen(
-            [sys.executable, "-m", "labs.exercises.runner"],
+            [python, "-m", "labs.exercises.runner", str(write_end)],
             stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=errors,
-            text=True,
-            env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+            stdout=output,
+            stderr=output,
+            pass_fds=(write_end,),
+            start_new_session=True,
+            cwd=directory,
+            env=environment,
         )
-        try:
-            process.stdin.write(request)
-            process.stdin.close()
-            line = _read_line(process, time.monotonic() + LOAD_LIMIT)
-            if line is None:
-                return {
-                    "status": "error",
-                    "kind": "timeout",
-                    "message": f"the file did not finish loading within {LOAD_LIMIT:g} s",
-                }
-            reply = json.loads(line) if line.strip() else None
-            if reply and reply.get("status") == "loaded":
-                line = _read_line(process, time.monotonic() + time_limit)
-                if line is None:
-                    return {
-                        "status": "error",
-                        "kind": "timeout",
-                        "message": f"{task.function}() ran past the time limit of "
-                        f"{time_limit:g} s (an endless loop?)",
-                    }
-                reply = json.loads(line) if line.strip() else None
-            if reply is None:
-                process.wait(timeout=5)
-                errors.seek(0)
-                tail = (errors.read().strip().splitlines() or ["no output"])[-1]
-                return {
-                    "status": "error",
-                    "kind": "crash",
-                    "message": f"the student process died ({tail})",
-                }
-            return reply
-        finally:
-            if process.poll() is None:
-                process.kill()
-            process.wait()
-            process.stdout.close()
-            errors.close()
+    finally:
+        os.close(write_end)
+    return process, read_end
 
-    return evaluate
+
+def evaluate_submission(
+    tasks: tuple[Task, ...],
+    cells: list[Any],
+    *,
+    filename: str,
+    notebook: bool = False,
+    time_limit: float = TIME_LIMIT,
+    on_task: Callable[[int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Run the submission's ``cells`` once in a contained child and call each task's
+    function at its points; one outcome per task ({"status": "ok", "values"} or an error).
+
+    The student's code (loading the file and every task) gets one deadline,
+    ``time_limit`` seconds per task, counted from the moment the child is ready; each task
+    also gets at most ``time_limit`` of it. A task that runs over, a child that dies or a
+    malformed reply fails that task; the tasks after it are answered by a fresh child with
+    what is left of the deadline.
+    """
+    outcomes: list[dict[str, Any] | None] = [None] * len(tasks)
+    budget = time_limit * len(tasks)
+    pending = list(range(len(tasks)))
+    while pending:
+        if budget <= 0:
+            for index in pending:
+                outcomes[index] = _error(
+                    "timeout",
+                    f"no time left: loading the file and the tasks before this one used the "
+                    f"whole limit ({time_limit:g} s per task, {len(tasks)} tasks)",
+                )
+                if on_task:
+                    on_task(index)
+            break
+        answered, used = _run_child(tasks, pending, cells, filename, notebook, time_limit, budget)
+        budget -= used
+        for index, outcome in answered.items():
+            outcomes[index] = outcome
+            if on_task:
+                on_task(index)
+        pending = [i for i in pending if i not in answered]
+    return [o if o is not None else _error("crash", "not evaluated") for o in outcomes]
+
+
+def _run_child(
+    tasks: tuple[Task, ...],
+    indices: list[int],
+    cells: list[Any],
+    filename: str,
+    notebook: bool,
+    time_limit: float,
+    budget: float,
+) -> tuple[dict[int, dict[str, Any]], float]:
+    """One child for the tasks ``indices``: their outcomes (at least the first one's) and
+    the seconds of student time used."""
+    import secrets
+    import shutil
+    import tempfile
+    import time
+
+    from labs.exercises import containment
+
+    token = secrets.token_hex(16)
+    request = {
+        "token": token,
+        "filename": filename,
+        "notebook": notebook,
+        "cells": [[c.label, c.first_line, c.source] for c in cells],
+        "tasks": [
+            {
+                "function": tasks[i].function,
+                "points": list(tasks[i].points)
+                + [dict(p) for p in (tasks[i].simulation.points if tasks[i].simulation else ())],
+            }
+            for i in indices
+        ],
+    }
+    uid = containment.UIDS.take()
+    directory = containment.private_directory(uid)
+    request["containment"] = containment.child_settings(
+        directory, uid, cpu_seconds=math.ceil(STARTUP_LIMIT + budget)
+    )
+    # the student's prints and tracebacks: to a file, read only for a dead child's last words
+    output = tempfile.TemporaryFile()
+    answered: dict[int, dict[str, Any]] = {}
+    process, read_end = _start_child(uid, directory, output)
+    channel = _Channel(read_end)
+
+    def last_words() -> str:
+        output.seek(0, os.SEEK_END)
+        size = output.tell()
+        output.seek(max(0, size - 4000))
+        text = output.read().decode("utf-8", "replace").strip().splitlines()
+        return text[-1][:200] if text else "no output"
+
+    def failed(kind: str, message: str) -> None:
+        answered[indices[len(answered)]] = _error(kind, message)
+
+    def every(kind: str, message: str) -> None:
+        for index in indices:
+            answered[index] = _error(kind, message)
+
+    try:
+        try:
+            process.stdin.write(json.dumps(request).encode())
+            process.stdin.close()
+        except BrokenPipeError:
+            pass
+        ready = _reply(channel, time.monotonic() + STARTUP_LIMIT, token)
+        if ready is None or ready.get("status") != "ready":
+            every("crash", f"the checker's child process did not start ({last_words()})")
+            return answered, 0.0
+        start = time.monotonic()
+        deadline = start + budget
+        loaded = _reply(channel, deadline, token)
+        if loaded is None or loaded.get("status") != "loaded":
+            if time.monotonic() >= deadline:
+                every(
+                    "timeout",
+                    f"the file did not finish loading within the time limit ({time_limit:g} s "
+                    f"per task x {len(tasks)} tasks, loading included: an endless loop at "
+                    "the top level?)",
+                )
+            else:
+                every("crash", _died("while loading the file", channel, last_words()))
+            return answered, time.monotonic() - start
+        errors = [str(e) for e in loaded.get("errors", [])][:5]
+        for position, index in enumerate(indices):
+            task_start = time.monotonic()
+            task_deadline = min(deadline, task_start + time_limit)
+            reply = _reply(channel, task_deadline, token)
+            function = tasks[index].function
+            if reply is None:
+                if time.monotonic() >= task_deadline:
+                    limit = "the time limit" if task_deadline < deadline else "the whole limit"
+                    failed(
+                        "timeout",
+                        f"{function}() ran past {limit} of {task_deadline - task_start:.3g} s "
+                        "(an endless loop, or a sleep?)",
+                    )
+                else:
+                    failed("crash", _died(f"in {function}()", channel, last_words()))
+                break
+            if reply.get("task") != position or reply.get("status") not in ("ok", "error"):
+                failed(
+                    "reply",
+                    f"the checker got a malformed reply for {function}() (did the code write "
+                    "to the checker's pipe?)",
+                )
+                break
+            outcome = {k: v for k, v in reply.items() if k not in ("token", "task")}
+            if outcome.get("kind") == "missing" and errors:
+                outcome["message"] = f"the file does not run: {errors[0]}"
+            elif errors:
+                outcome["load_errors"] = errors
+            answered[index] = _checked_outcome(outcome, function)
+        return answered, time.monotonic() - start
+    finally:
+        containment.kill_everything(process, uid)
+        containment.UIDS.give_back(uid)
+        channel.close()
+        output.close()
+        shutil.rmtree(directory, ignore_errors=True)
+
+
+def _died(when: str, channel: _Channel, words: str) -> str:
+    if channel.received > MAX_REPLY_BYTES:
+        return f"the student process wrote more than {MAX_REPLY_BYTES >> 20} MB to the checker"
+    return f"the student process died {when} ({words})"
+
+
+def _checked_outcome(outcome: dict[str, Any], function: str) -> dict[str, Any]:
+    """A reply's outcome with the shape the grader relies on, or an error saying why not."""
+    if outcome.get("status") == "ok":
+        if not isinstance(outcome.get("values"), list):
+            return _error("reply", f"the checker got a malformed reply for {function}()")
+        return outcome
+    return {
+        "status": "error",
+        "kind": str(outcome.get("kind", "raised")),
+        "message": str(outcome.get("message", "the task could not be evaluated"))[:1000],
+    }
 
 
 def _namespace_evaluator(namespace: Mapping[str, Any]) -> Evaluator:
@@ -150,11 +360,10 @@ def _namespace_evaluator(namespace: Mapping[str, Any]) -> Evaluator:
 
 def _values(task: Task, raw: list[Any]) -> tuple[list[tuple[float, ...]] | None, str]:
     shaped = []
-    for point, value in zip(
-        list(task.points) + list(task.simulation.points if task.simulation else ()),
-        raw,
-        strict=True,
-    ):
+    expected = list(task.points) + list(task.simulation.points if task.simulation else ())
+    if len(raw) != len(expected):
+        return None, f"the checker got {len(raw)} values for {len(expected)} points"
+    for point, value in zip(expected, raw, strict=True):
         values = as_values(value, task.outputs)
         if values is None:
             shape = "one number" if task.outputs == 1 else f"a tuple of {task.outputs} numbers"
@@ -286,12 +495,20 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
         return report
     report.status = "wrong"
     where = ", ".join(f"{k}={v:g}" for k, v in points[worst].items())
-    report.message = (
-        f"off by {100 * errors[worst]:.3g} % at {where} (tolerance {100 * task.tolerance:g} %)"
-    )
+    if math.isfinite(errors[worst]):
+        report.message = (
+            f"off by {100 * errors[worst]:.3g} % at {where} (tolerance {100 * task.tolerance:g} %)"
+        )
+    else:
+        got = ", ".join(f"{v:g}" for v in student[worst])
+        report.message = (
+            f"returned {got} at {where}, where the answer is "
+            f"{', '.join(f'{v:g}' for v in _reference(task, points[worst]))}"
+        )
     for hypothesis in (*task.hypotheses, *_generic_hypotheses(task)):
         if _matches(task, hypothesis, points, student):
-            signed = student[worst][0] / _reference(task, points[worst])[0] - 1
+            reference = _reference(task, points[worst])[0]
+            signed = student[worst][0] / reference - 1 if reference else math.inf
             report.hint = hypothesis.hint.format(
                 worst=f"{100 * abs(signed):.0f} % {'short' if signed < 0 else 'long'}", where=where
             )
@@ -321,10 +538,27 @@ def grade(exercise: Exercise, evaluate: Evaluator) -> list[TaskReport]:
 
 
 def check_file(
-    exercise: Exercise, path: str | os.PathLike, *, time_limit: float = TIME_LIMIT
+    exercise: Exercise,
+    path: str | os.PathLike,
+    *,
+    time_limit: float = TIME_LIMIT,
+    on_task: Callable[[Task], None] | None = None,
 ) -> list[TaskReport]:
-    """Grade the functions defined in the student's Python file ``path``."""
-    return grade(exercise, _subprocess_evaluator(Path(path).resolve(), time_limit))
+    """Grade the functions defined in the student's file ``path`` (.py or .ipynb), run once
+    in a contained child process (see :func:`evaluate_submission`)."""
+    from labs.exercises import submission
+
+    path = Path(path)
+    cells = submission.read(path)
+    outcomes = evaluate_submission(
+        exercise.tasks,
+        cells,
+        filename=path.name,
+        notebook=path.suffix == ".ipynb",
+        time_limit=time_limit,
+        on_task=(lambda i: on_task(exercise.tasks[i])) if on_task else None,
+    )
+    return [grade_task(t, o) for t, o in zip(exercise.tasks, outcomes, strict=True)]
 
 
 def check_namespace(exercise: Exercise, namespace: Mapping[str, Any]) -> list[TaskReport]:

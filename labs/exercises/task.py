@@ -138,14 +138,28 @@ class TaskReport:
         return self.status == "right"
 
     def to_json(self) -> dict[str, Any]:
-        return {
-            "task": self.task,
-            "signature": self.signature,
-            "status": self.status,
-            "passed": self.passed,
-            "message": self.message,
-            "hint": self.hint,
-            "checked_points": self.checked_points,
-            "worst": self.worst,
-            "simulation": self.simulation,
-        }
+        """The report as strict JSON: a non-finite number (a student's inf) is null."""
+        return json_safe(
+            {
+                "task": self.task,
+                "signature": self.signature,
+                "status": self.status,
+                "passed": self.passed,
+                "message": self.message,
+                "hint": self.hint,
+                "checked_points": self.checked_points,
+                "worst": self.worst,
+                "simulation": self.simulation,
+            }
+        )
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (JSON has no inf or NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
