@@ -152,6 +152,31 @@ def _integrator(name: str | None) -> str | None:
     return name
 
 
+_CONTAINMENT_HELP = """\
+Containment: the submission runs once, in a child process of its own session and process
+group (the whole group is killed at the end), under resource limits (1 GiB of address
+space, 32 processes, 16 MB files, 64 open files, CPU seconds), replying on a pipe of its
+own; the time limit counts loading the file too. On Linux as root it also runs as a uid of
+its own, with no network and a private temporary directory. Elsewhere it runs as your
+user: the checker limits resources but is not a sandbox."""
+
+
+def _time_limit_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds per task; loading the file and all tasks share S x tasks (default 10)",
+    )
+
+
+def _checked_time_limit(value: float) -> float:
+    if not (value > 0 and math.isfinite(value)):
+        raise InputError(f"--time-limit must be a positive number of seconds, got {value:g}")
+    return value
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, with its usage errors reported as one line and exit code 2."""
 
@@ -209,15 +234,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="FILE", help="output .png or .svg")
 
     p = command("check", "grade a student's functions for an exercise, with hints")
-    p.add_argument("exercise", help="pendulum, tops, gyrocompass, impacts or rolling_disk")
-    p.add_argument("file", help="the student's Python file defining the task functions")
+    p.epilog = _CONTAINMENT_HELP
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.add_argument("exercise", nargs="?", help="the exercise (dynlab check --list)")
     p.add_argument(
-        "--time-limit",
-        type=float,
-        default=10.0,
-        metavar="S",
-        help="seconds allowed per task (default 10)",
+        "file",
+        nargs="?",
+        help="the student's worksheet (.py or .ipynb), or a folder holding one",
     )
+    p.add_argument("--list", action="store_true", help="list the exercises and exit")
+    p.add_argument(
+        "--gradescope",
+        metavar="FILE",
+        help="also write Gradescope's autograder results.json to FILE",
+    )
+    _time_limit_option(p)
+
+    p = command("grade", "grade a folder of submissions in parallel: scores, feedback, summary")
+    p.epilog = _CONTAINMENT_HELP
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.add_argument("exercise", help="the exercise (dynlab check --list)")
+    p.add_argument(
+        "directory",
+        metavar="DIR",
+        help="one .py/.ipynb per student, or one folder per student holding one",
+    )
+    p.add_argument(
+        "--jobs", type=int, default=None, metavar="N", help="submissions at once (default: cores)"
+    )
+    p.add_argument(
+        "--out",
+        metavar="OUTDIR",
+        default=None,
+        help="where scores.csv, summary.txt/.json and feedback/ go (default grades-EXERCISE)",
+    )
+    _time_limit_option(p)
 
     p = command("view", "show a run in the browser (meshcat)")
     p.add_argument("system")
@@ -569,30 +620,43 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    import os
-
     import labs.exercises as exercises
+
+    if args.list:
+        return _list_exercises(args)
+    if args.exercise is None or args.file is None:
+        raise InputError(
+            "dynlab check needs an EXERCISE and a FILE; valid exercises: "
+            f"{', '.join(exercises.names())}"
+        )
+    from pathlib import Path
+
     from labs.exercises.checker import check_file
+    from labs.exercises.grading import check_writable_file, gradescope, resolve
 
     exercise = exercises.get(args.exercise)
-    if not os.path.isfile(args.file):
-        raise InputError(f"no such file: {args.file!r}")
-    if not (args.time_limit > 0 and math.isfinite(args.time_limit)):
-        raise InputError(
-            f"--time-limit must be a positive number of seconds, got {args.time_limit:g}"
-        )
+    path = resolve(args.file)
+    time_limit = _checked_time_limit(args.time_limit)
+    if args.gradescope:
+        check_writable_file(Path(args.gradescope))
     progress = Progress(len(exercise.tasks), enabled=not args.json)
+    start = time.monotonic()
     try:
         progress.show("loading")
         reports = check_file(
             exercise,
-            args.file,
-            time_limit=args.time_limit,
+            path,
+            time_limit=time_limit,
             on_task=lambda task: progress.step(task.function),
         )
     finally:
         progress.close()
     passed = all(r.passed for r in reports)
+    if args.gradescope:
+        from labs.atomic import write_text_atomically
+
+        document = gradescope(exercise, reports, time.monotonic() - start)
+        write_text_atomically(args.gradescope, json.dumps(document, indent=2, allow_nan=False))
     if args.json:
         _print_json(
             {
@@ -614,14 +678,84 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 0 if passed else 1
 
 
-def _only(exercise: Any, task: Any) -> Any:
-    import dataclasses
+def _list_exercises(args: argparse.Namespace) -> int:
+    import labs.exercises as exercises
 
-    return dataclasses.replace(exercise, tasks=(task,))
+    rows = []
+    for name in exercises.names():
+        exercise = exercises.get(name)
+        rows.append(
+            {
+                "name": name,
+                "title": exercise.title,
+                "section": exercise.section,
+                "worksheet": exercise.worksheet,
+                "tasks": [t.signature() for t in exercise.tasks],
+            }
+        )
+    if args.json:
+        _print_json({"exercises": rows})
+    else:
+        print(
+            _table(
+                [[r["name"], r["section"], str(len(r["tasks"])), r["title"]] for r in rows],
+                ["exercise", "section", "tasks", "title"],
+            )
+        )
+    return 0
+
+
+def cmd_grade(args: argparse.Namespace) -> int:
+    import os
+    from pathlib import Path
+
+    import labs.exercises as exercises
+    from labs.exercises import grading
+
+    exercise = exercises.get(args.exercise)
+    time_limit = _checked_time_limit(args.time_limit)
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        raise InputError(f"--jobs must be a whole number of at least 1, got {jobs}")
+    submissions = grading.find_submissions(args.directory)
+    out = Path(args.out if args.out is not None else f"grades-{exercise.name}")
+    grading.check_writable(out)
+    progress = Progress(len(submissions), enabled=not args.json)
+    start = time.monotonic()
+    try:
+        progress.show("simulating")
+        results = grading.grade_class(
+            exercise,
+            submissions,
+            jobs=jobs,
+            time_limit=time_limit,
+            on_done=lambda graded: progress.step(graded.submission.student),
+        )
+    finally:
+        progress.close()
+    seconds = time.monotonic() - start
+    document = grading.write_outputs(exercise, results, out)
+    document |= {
+        "out": str(out),
+        "jobs": jobs,
+        "seconds": round(seconds, 2),
+        "submissions_per_minute": round(60 * len(results) / seconds, 1) if seconds else None,
+        "scores": {g.submission.student: g.score for g in results},
+    }
+    if args.json:
+        _print_json(document)
+    else:
+        sys.stdout.write(grading.summary_text(document))
+        print(
+            f"\n{len(results)} submissions in {seconds:.1f} s with {jobs} jobs; scores in "
+            f"{out / 'scores.csv'}, feedback in {out / 'feedback'}"
+        )
+    return 0
 
 
 COMMANDS = {
     "check": cmd_check,
+    "grade": cmd_grade,
     "list": cmd_list,
     "show": cmd_show,
     "run": cmd_run,

@@ -37,7 +37,16 @@ def _available(name: str) -> bool:
 def get(name: str) -> Any:
     """The :class:`~labs.exercises.task.Exercise` called ``name``."""
     if name not in MODULES or not _available(name):
-        raise InputError(f"unknown exercise {name!r}; valid: {', '.join(names())}")
+        import difflib
+
+        close = difflib.get_close_matches(name, names(), n=1, cutoff=0.5)
+        # "rolling" is a prefix of "rolling_disk" but too short for a 0.5 similarity
+        close = close or [n for n in names() if n.startswith(name) or name.startswith(n)][:1]
+        suggestion = f" (did you mean {close[0]!r}?)" if close else ""
+        raise InputError(
+            f"unknown exercise {name!r}{suggestion}; valid: {', '.join(names())} "
+            "(dynlab check --list)"
+        )
     return importlib.import_module(f"labs.exercises.{MODULES[name]}").EXERCISE
 
 

@@ -471,7 +471,7 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
     }
     if task.simulation:
         for point, values in zip(task.simulation.points, at_simulation, strict=True):
-            simulated = float(task.simulation.measure(point))
+            simulated = _simulated(task, point)
             error = relative_difference((values[0],), (simulated,))
             report.simulation.append(
                 {
@@ -516,6 +516,18 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
     else:
         report.hint = _partial_hint(task, points, errors)
     return report
+
+
+#: simulated values by (task function, point): a simulation is deterministic, so a class
+#: graded in one process runs each lab once, not once per student
+_SIMULATED: dict[tuple[int, tuple[tuple[str, float], ...]], float] = {}
+
+
+def _simulated(task: Task, point: Mapping[str, float]) -> float:
+    key = (id(task.simulation), tuple(sorted(point.items())))
+    if key not in _SIMULATED:
+        _SIMULATED[key] = float(task.simulation.measure(point))
+    return _SIMULATED[key]
 
 
 def _partial_hint(task: Task, points: list[dict[str, float]], errors: list[float]) -> str:
