@@ -15,12 +15,15 @@ from labs.exercises.checker import check_file
 
 def worksheet_with_solutions(name: str):
     """The worksheet as a notebook, each `# TASK: f` cell replaced by the reference f."""
-    import importlib
+    import importlib.util
 
     import jupytext
 
     exercise = exercises.get(name)
-    solution = importlib.import_module(f"labs.exercises.solutions.{exercises.MODULES[name]}")
+    path = exercises.SOLUTIONS / f"{exercises.MODULES[name]}.py"
+    spec = importlib.util.spec_from_file_location(f"solution_{name}", path)
+    solution = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(solution)
     notebook = jupytext.read(exercises.WORKSHEETS / exercise.worksheet)
     replaced = set()
     for cell in notebook.cells:

@@ -1,6 +1,10 @@
-"""Lab exercises: worksheets for students (``worksheets/``, jupytext percent scripts),
-reference solutions for instructors (``solutions/``, kept apart), and the checker that
-grades a student's functions with hints that point at the physics.
+"""Lab exercises: worksheets for students (``worksheets/``, jupytext percent scripts) and
+the checker that grades a student's functions with hints that point at the physics.
+
+The reference solutions are for instructors: they live in the repository's
+``instructors/solutions/`` (one ``<exercise>.py`` each), outside the installed package, so a
+student's ``pip install`` does not carry them; the checker grades against ``analytic/`` and
+never needs them.
 
 ``dynlab check EXERCISE FILE`` grades a file; in a notebook,
 ``labs.exercises.check("pendulum", globals())`` grades and prints.
@@ -23,7 +27,8 @@ MODULES = {
     "rolling_disk": "rolling_disk",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
-SOLUTIONS = Path(__file__).resolve().parent / "solutions"
+#: the instructors' reference solutions, in a source checkout only (not installed)
+SOLUTIONS = Path(__file__).resolve().parents[2] / "instructors" / "solutions"
 
 
 def names() -> list[str]:
