@@ -4,6 +4,7 @@ contained to its task."""
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import textwrap
 
@@ -200,3 +201,107 @@ def test_the_check_command(dynlab, tmp_path):
     assert bad.code == 2 and "valid: pendulum" in bad.stderr and bad.stdout == ""
     missing = dynlab("check", "pendulum", str(tmp_path / "nope.py"))
     assert missing.code == 2 and "no such file" in missing.stderr
+
+
+TOPIC_MISTAKES = [
+    (
+        "vibration",
+        "natural_frequency",
+        "def natural_frequency(stiffness, mass):\n"
+        "    return math.sqrt(stiffness / mass) / (2 * math.pi)",
+        "frequency f in Hz",
+    ),
+    (
+        "vibration",
+        "damped_frequency",
+        "def damped_frequency(stiffness, mass, damping_constant):\n"
+        "    return math.sqrt(stiffness / mass) * math.sqrt(1 - damping_constant**2)",
+        "not the damping ratio",
+    ),
+    (
+        "vibration",
+        "damped_frequency",
+        "def damped_frequency(stiffness, mass, damping_constant):\n"
+        "    return math.sqrt(stiffness / mass)",
+        "damping slows the vibration",
+    ),
+    (
+        "vibration",
+        "log_decrement",
+        "def log_decrement(damping_ratio):\n    return 2 * math.pi * damping_ratio",
+        "light-damping form",
+    ),
+    (
+        "vibration",
+        "amplitude_ratio",
+        "def amplitude_ratio(frequency_ratio, damping_ratio):\n"
+        "    return 1 / abs(1 - frequency_ratio**2)",
+        "infinite at resonance",
+    ),
+    (
+        "vibration",
+        "transmissibility",
+        "def transmissibility(frequency_ratio, damping_ratio):\n"
+        "    r, z = frequency_ratio, damping_ratio\n"
+        "    return math.sqrt(1 + (2 * z * r) ** 2) / math.sqrt((1 - r) ** 2 + (2 * z * r) ** 2)",
+        "r squared inside the first bracket",
+    ),
+    (
+        "vibration",
+        "transmissibility",
+        "def transmissibility(frequency_ratio, damping_ratio):\n"
+        "    r, z = frequency_ratio, damping_ratio\n"
+        "    return 1 / math.sqrt((1 - r**2) ** 2 + (2 * z * r) ** 2)",
+        "through the dashpot as well as the spring",
+    ),
+    (
+        "lagrange",
+        "hoop_equilibrium",
+        "def hoop_equilibrium(radius, g, spin):\n    return math.acos(g / (spin**2 * radius))",
+        "only above the critical rate",
+    ),
+    (
+        "lagrange",
+        "hoop_equilibrium",
+        "def hoop_equilibrium(radius, g, spin):\n"
+        "    ratio = g / (spin**2 * radius)\n"
+        "    return math.asin(ratio) if ratio < 1 else 0.0",
+        "not sin",
+    ),
+    (
+        "lagrange",
+        "hoop_frequency",
+        "def hoop_frequency(radius, g, spin):\n    return math.sqrt(g / radius - spin**2)",
+        "bottom is unstable",
+    ),
+    (
+        "lagrange",
+        "mode_frequencies",
+        "def mode_frequencies(length, mass, g, spring_stiffness, spring_height):\n"
+        "    return math.sqrt(g / length), math.sqrt(g / length + 2 * spring_stiffness / mass)",
+        "not at the bob",
+    ),
+    (
+        "lagrange",
+        "beat_period",
+        "def beat_period(length, mass, g, spring_stiffness, spring_height):\n"
+        "    w1 = math.sqrt(g / length)\n"
+        "    w2 = math.sqrt(g / length + 2 * spring_stiffness * spring_height**2"
+        " / (mass * length**2))\n"
+        "    return math.pi / (w2 - w1)",
+        "reach the other pendulum",
+    ),
+]
+
+
+@pytest.mark.parametrize("name,task,source,hint", TOPIC_MISTAKES)
+def test_typical_mistakes_of_vibration_and_lagrange_get_their_hint(name, task, source, hint):
+    from labs.exercises.checker import check_namespace
+
+    namespace = {"math": __import__("math")}
+    exec(source, namespace)
+    exercise = exercises.get(name)
+    only = dataclasses.replace(exercise, tasks=(exercise.task(task),))
+    (report,) = check_namespace(only, namespace)
+    assert report.status in ("wrong", "error"), report.message
+    assert hint in report.hint, (report.message, report.hint)

@@ -25,6 +25,8 @@ MODULES = {
     "gyrocompass": "gyrocompass",
     "impacts": "impacts",
     "rolling_disk": "rolling_disk",
+    "vibration": "vibration",
+    "lagrange": "lagrange",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)

@@ -451,10 +451,14 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
     report = TaskReport(task=task.function, signature=task.signature(), status="error", message="")
     if outcome.get("status") != "ok":
         report.message = outcome.get("message", "the task could not be evaluated")
+        if outcome.get("kind") == "raised":
+            report.hint = task.failure_hint
         return report
     shaped, problem = _values(task, outcome["values"])
     if shaped is None:
         report.message = problem
+        if "returned NaN" in problem:
+            report.hint = task.failure_hint
         return report
     points = [dict(p) for p in task.points]
     student, at_simulation = shaped[: len(points)], shaped[len(points) :]

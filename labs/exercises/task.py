@@ -75,6 +75,9 @@ class Task:
     outputs: int = 1
     #: arguments that are angles in radians (for the degrees-for-radians hint)
     angles: tuple[str, ...] = ()
+    #: the hint when the function raises or returns NaN (a formula used outside the range
+    #: where it holds: a square root of a negative number, arccos of more than one)
+    failure_hint: str = ""
 
     def signature(self) -> str:
         return f"{self.function}({', '.join(self.arguments)})"
