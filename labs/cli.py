@@ -631,11 +631,11 @@ def cmd_check(args: argparse.Namespace) -> int:
         )
     from pathlib import Path
 
+    from labs.atomic import write_text_atomically
     from labs.exercises.checker import check_file
     from labs.exercises.grading import check_writable_file, gradescope, resolve
 
     exercise = exercises.get(args.exercise)
-    path = resolve(args.file)
     time_limit = _checked_time_limit(args.time_limit)
     if args.gradescope:
         check_writable_file(Path(args.gradescope))
@@ -645,16 +645,19 @@ def cmd_check(args: argparse.Namespace) -> int:
         progress.show("loading")
         reports = check_file(
             exercise,
-            path,
+            resolve(args.file),
             time_limit=time_limit,
             on_task=lambda task: progress.step(task.function),
         )
+    except InputError as error:
+        if args.gradescope:  # the student sees why nothing was graded, with a score of 0
+            document = gradescope(exercise, [], time.monotonic() - start, problem=str(error))
+            write_text_atomically(args.gradescope, json.dumps(document, indent=2))
+        raise
     finally:
         progress.close()
     passed = all(r.passed for r in reports)
     if args.gradescope:
-        from labs.atomic import write_text_atomically
-
         document = gradescope(exercise, reports, time.monotonic() - start)
         write_text_atomically(args.gradescope, json.dumps(document, indent=2, allow_nan=False))
     if args.json:

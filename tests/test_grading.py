@@ -13,7 +13,6 @@ import zipfile
 from pathlib import Path
 
 import nbformat
-import pytest
 
 import labs.exercises as exercises
 from labs.exercises.checker import check_file
@@ -157,6 +156,13 @@ def test_gradescope_document(dynlab, tmp_path):
     shutil.copy(SOLUTION, upload / "answers.py")
     run = dynlab("check", "pendulum", str(upload), "--gradescope", str(results))
     assert run.code == 0 and strict_json(results.read_text())["score"] == 4.0
+    # nothing to grade: the student still gets a document saying why, with 0 points
+    (upload / "notes.py").write_text("")
+    run = dynlab("check", "pendulum", str(upload), "--gradescope", str(results))
+    assert run.code == 2 and "hand in one" in run.stderr
+    document = strict_json(results.read_text())
+    assert document["score"] == 0.0 and document["max_score"] == 4.0
+    assert all("hand in one" in t["output"] for t in document["tests"])
 
 
 def test_unwritable_outputs_are_refused_before_grading(dynlab, tmp_path):
@@ -220,7 +226,6 @@ def test_grade_a_class_of_right_wrong_broken_and_malicious_submissions(dynlab, t
     assert sleepers.stdout == ""
 
 
-@pytest.mark.skipif(shutil.which("unzip") is None, reason="needs unzip")
 def test_the_wheel_carries_no_solutions(tmp_path):
     build = tmp_path / "src"
     shutil.copytree(ROOT, build, ignore=shutil.ignore_patterns(".git", "*.egg-info", "build"))
@@ -240,7 +245,7 @@ def test_the_wheel_carries_no_solutions(tmp_path):
         check=True,
         capture_output=True,
     )
-    (wheel,) = (tmp_path / "w").glob("dynlab-*.whl")
+    (wheel,) = (tmp_path / "w").glob("dynlab-*.whl")  # what `unzip -l` lists
     names = zipfile.ZipFile(wheel).namelist()
     assert any(n.startswith("labs/exercises/worksheets/pendulum.py") for n in names)
     assert "labs/exercises/checker.py" in names

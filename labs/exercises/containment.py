@@ -98,6 +98,9 @@ def enter(settings: dict) -> dict:
 
     achieved: dict = {"network_cut": False, "uid": None}
     uid = settings.get("uid")
+    # RLIMIT_NPROC counts every process of the real user: count them before a user
+    # namespace makes this process see itself as someone else
+    existing = 0 if os.geteuid() == 0 else _processes_of(os.getuid())
     if sys.platform.startswith("linux") and os.geteuid() == 0:
         # root: a network namespace, and a mount namespace in which the interpreter stays
         # readable once the uid is dropped (and the rest of a private home is hidden)
@@ -119,8 +122,8 @@ def enter(settings: dict) -> dict:
     limits = Limits(**settings["limits"])
     processes = limits.processes
     if achieved["uid"] is None:
-        # shared with every process of this user: count those that exist already
-        processes += _processes_of(os.getuid())
+        # shared with every process of this user: those that exist already do not count
+        processes += existing
     for name, value in (
         ("RLIMIT_AS", limits.address_space),
         ("RLIMIT_NPROC", processes),

@@ -246,8 +246,32 @@ def summary_text(document: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def gradescope(exercise: Exercise, reports: list[TaskReport], seconds: float) -> dict[str, Any]:
-    """Gradescope's autograder results document for one submission (one point per task)."""
+def gradescope(
+    exercise: Exercise, reports: list[TaskReport], seconds: float, *, problem: str = ""
+) -> dict[str, Any]:
+    """Gradescope's autograder results document for one submission (one point per task).
+    With ``problem`` (nothing could be graded: no file, not a notebook) every task scores 0
+    and says why."""
+    if problem:
+        return {
+            "score": 0.0,
+            "max_score": float(len(exercise.tasks)),
+            "execution_time": round(seconds, 3),
+            "output": f"not graded: {problem}",
+            "visibility": "visible",
+            "tests": [
+                {
+                    "name": task.signature(),
+                    "number": str(number),
+                    "score": 0.0,
+                    "max_score": 1.0,
+                    "status": "failed",
+                    "output": f"not graded: {problem}",
+                    "visibility": "visible",
+                }
+                for number, task in enumerate(exercise.tasks, start=1)
+            ],
+        }
     tests = []
     for number, report in enumerate(reports, start=1):
         output = f"{report.status}: {report.message}"
