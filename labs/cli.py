@@ -733,6 +733,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
             jobs=jobs,
             time_limit=time_limit,
             on_done=lambda graded: progress.step(graded.submission.student),
+            hide=(Path(args.directory).resolve(),),
         )
     finally:
         progress.close()

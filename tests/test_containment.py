@@ -219,9 +219,28 @@ def period(length, g, amplitude):
     reason="a uid of its own and no network need Linux as root",
 )
 def test_as_root_the_student_has_no_network_its_own_uid_and_a_private_directory(tmp_path):
+    # a class folder anyone may read (pytest's own tmp_path is private to root already)
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    folder = Path(tempfile.mkdtemp(prefix="dynlab-class-", dir="/tmp"))
+    folder.chmod(0o755)
+    try:
+        _as_root_facts(folder)
+    finally:
+        shutil.rmtree(folder)
+
+
+def _as_root_facts(tmp_path):
+    (tmp_path / "classmate.py").write_text("def period(length, g, amplitude): ...")
+    (tmp_path / "classmate.py").chmod(0o644)
     path = student(
         tmp_path,
         RIGHT
+        + f"""
+CLASS = {str(tmp_path)!r}
+"""
         + """
 import os, socket, tempfile
 
@@ -233,20 +252,22 @@ def reach():
         return type(error).__name__
 
 FACTS = (os.getuid(), os.getcwd(), tempfile.gettempdir(), reach(),
-         os.path.exists("/root/.bashrc"))
+         os.path.exists("/root/.bashrc"), os.listdir(CLASS))
 
 def period(length, g, amplitude):
     raise RuntimeError(repr(FACTS))
 """,
     )
     reports, _ = graded(path)
-    uid, cwd, tmp, network, sees_root_home = eval(
+    assert "RuntimeError: " in reports["period"].message, reports["period"].message
+    uid, cwd, tmp, network, sees_root_home, classmates = eval(
         reports["period"].message.split("RuntimeError: ")[1].rsplit(" (line", 1)[0]
     )
     assert uid != os.getuid() and uid >= 61000
     assert "dynlab-student-" in cwd and tmp == cwd
     assert network != "connected"
     assert sees_root_home is False
+    assert classmates == []  # the submissions' folder is covered over
     assert reports["small_angle_period"].passed
 
 

@@ -149,6 +149,7 @@ def evaluate_submission(
     notebook: bool = False,
     time_limit: float = TIME_LIMIT,
     on_task: Callable[[int], None] | None = None,
+    hide: tuple[str, ...] = (),
 ) -> list[dict[str, Any]]:
     """Run the submission's ``cells`` once in a contained child and call each task's
     function at its points; one outcome per task ({"status": "ok", "values"} or an error).
@@ -157,7 +158,8 @@ def evaluate_submission(
     ``time_limit`` seconds per task, counted from the moment the child is ready; each task
     also gets at most ``time_limit`` of it. A task that runs over, a child that dies or a
     malformed reply fails that task; the tasks after it are answered by a fresh child with
-    what is left of the deadline.
+    what is left of the deadline. The folders ``hide`` (where the submissions are) are
+    covered over in the child where the OS allows it (Linux as root).
     """
     outcomes: list[dict[str, Any] | None] = [None] * len(tasks)
     budget = time_limit * len(tasks)
@@ -173,7 +175,9 @@ def evaluate_submission(
                 if on_task:
                     on_task(index)
             break
-        answered, used = _run_child(tasks, pending, cells, filename, notebook, time_limit, budget)
+        answered, used = _run_child(
+            tasks, pending, cells, filename, notebook, time_limit, budget, hide
+        )
         budget -= used
         for index, outcome in answered.items():
             outcomes[index] = outcome
@@ -191,6 +195,7 @@ def _run_child(
     notebook: bool,
     time_limit: float,
     budget: float,
+    hide: tuple[str, ...],
 ) -> tuple[dict[int, dict[str, Any]], float]:
     """One child for the tasks ``indices``: their outcomes (at least the first one's) and
     the seconds of student time used."""
@@ -219,7 +224,7 @@ def _run_child(
     uid = containment.UIDS.take()
     directory = containment.private_directory(uid)
     request["containment"] = containment.child_settings(
-        directory, uid, cpu_seconds=math.ceil(STARTUP_LIMIT + budget)
+        directory, uid, cpu_seconds=math.ceil(STARTUP_LIMIT + budget), hide=list(hide)
     )
     # the student's prints and tracebacks: to a file, read only for a dead child's last words
     output = tempfile.TemporaryFile()
@@ -559,9 +564,12 @@ def check_file(
     *,
     time_limit: float = TIME_LIMIT,
     on_task: Callable[[Task], None] | None = None,
+    hide: tuple[str | os.PathLike, ...] | None = None,
 ) -> list[TaskReport]:
     """Grade the functions defined in the student's file ``path`` (.py or .ipynb), run once
-    in a contained child process (see :func:`evaluate_submission`)."""
+    in a contained child process (see :func:`evaluate_submission`). The student's code
+    cannot see the folders ``hide`` (by default the file's own folder; a class's folder
+    when grading a class) where the OS allows it."""
     from labs.exercises import submission
 
     path = Path(path)
@@ -573,6 +581,7 @@ def check_file(
         notebook=path.suffix == ".ipynb",
         time_limit=time_limit,
         on_task=(lambda i: on_task(exercise.tasks[i])) if on_task else None,
+        hide=tuple(str(h) for h in (hide if hide is not None else (path.resolve().parent,))),
     )
     return [grade_task(t, o) for t, o in zip(exercise.tasks, outcomes, strict=True)]
 

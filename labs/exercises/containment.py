@@ -6,6 +6,8 @@ before the student's code runs, calls :func:`enter` with the limits the parent c
 - resource limits (``setrlimit``): address space, CPU seconds, processes, file size, open
   files (:data:`LIMITS`; measured needs below);
 - a private temporary directory as the working directory, ``HOME`` and ``TMPDIR``;
+- as root, the submissions' folder covered by an empty read-only tmpfs (the source comes
+  on stdin), so a submission cannot read or run a classmate's;
 - where the OS allows it, no network (a new network namespace: Linux as root, or an
   unprivileged user namespace) and, as root, a uid of its own (:data:`UID_BASE` + a slot)
   so that it cannot act as the grader's user, its process limit is its own, and every
@@ -39,6 +41,7 @@ UID_SLOTS = 64
 _CLONE_NEWNS = 0x00020000
 _CLONE_NEWUSER = 0x10000000
 _CLONE_NEWNET = 0x40000000
+_MS_RDONLY = 1
 _MS_BIND = 4096
 _MS_REC = 16384
 _MS_PRIVATE = 1 << 18
@@ -96,7 +99,7 @@ def enter(settings: dict) -> dict:
     Returns what was achieved: {"network": bool (cut), "uid": int | None}."""
     import resource
 
-    achieved: dict = {"network_cut": False, "uid": None}
+    achieved: dict = {"network_cut": False, "uid": None, "hidden": []}
     uid = settings.get("uid")
     # RLIMIT_NPROC counts every process of the real user: count them before a user
     # namespace makes this process see itself as someone else
@@ -105,11 +108,11 @@ def enter(settings: dict) -> dict:
         # root: a network namespace, and a mount namespace in which the interpreter stays
         # readable once the uid is dropped (and the rest of a private home is hidden)
         achieved["network_cut"] = _unshare(_CLONE_NEWNET | _CLONE_NEWNS)
-        if (
-            uid is not None
-            and achieved["network_cut"]
-            and _expose_interpreter(settings["directory"])
-        ):
+        # mounts made from here on stay in this namespace
+        private = achieved["network_cut"] and _mount(None, "/", None, _MS_REC | _MS_PRIVATE, None)
+        if private:
+            achieved["hidden"] = _hide(settings.get("hide", []), settings["directory"])
+        if uid is not None and private and _expose_interpreter(settings["directory"]):
             os.setgroups([])
             os.setgid(uid)
             os.setuid(uid)
@@ -180,11 +183,7 @@ def _expose_interpreter(staging: str) -> bool:
     the import path readable by any uid: a directory others may not enter (a pyenv under a
     0700 /root) is covered by an empty tmpfs into which only the needed trees are bound
     back. Returns False if that cannot be done (the uid is then not dropped)."""
-    needed = {
-        os.path.realpath(p)
-        for p in (sys.base_prefix, sys.prefix, sys.exec_prefix, *sys.path)
-        if p and os.path.isdir(p)
-    }
+    needed = _needed_paths()
     blocked: dict[str, list[str]] = {}
     kept: list[str] = []
     for path in sorted(needed):  # a parent sorts before its children: bind only the parent
@@ -196,8 +195,6 @@ def _expose_interpreter(staging: str) -> bool:
             kept.append(path)
     if not blocked:
         return True
-    if not _mount(None, "/", None, _MS_REC | _MS_PRIVATE, None):
-        return False
     staged = []
     for number, path in enumerate(p for paths in blocked.values() for p in paths):
         stage = os.path.join(staging, f".interpreter-{number}")
@@ -215,6 +212,30 @@ def _expose_interpreter(staging: str) -> bool:
         _libc().umount2(stage.encode(), 2)  # MNT_DETACH: the staging point goes away
         os.rmdir(stage)
     return True
+
+
+def _needed_paths() -> set[str]:
+    return {
+        os.path.realpath(p)
+        for p in (sys.base_prefix, sys.prefix, sys.exec_prefix, *sys.path)
+        if p and os.path.isdir(p)
+    }
+
+
+def _hide(paths: list[str], private: str) -> list[str]:
+    """Cover each folder in ``paths`` (the class's submissions) with an empty read-only
+    tmpfs, so student code cannot read the other students' files (it gets its own source
+    on stdin). A folder holding the interpreter, the import path or the private
+    directory is left alone. Returns the folders hidden."""
+    keep = [*_needed_paths(), os.path.realpath(private)]
+    hidden = []
+    for path in paths:
+        path = os.path.realpath(path)
+        if not os.path.isdir(path) or any(k == path or k.startswith(path + os.sep) for k in keep):
+            continue
+        if _mount("tmpfs", path, "tmpfs", _MS_RDONLY, "mode=555,size=16k"):
+            hidden.append(path)
+    return hidden
 
 
 def _processes_of(uid: int) -> int:
@@ -262,9 +283,11 @@ class UidPool:
 UIDS = UidPool()
 
 
-def child_settings(directory: str, uid: int | None, cpu_seconds: int) -> dict:
+def child_settings(
+    directory: str, uid: int | None, cpu_seconds: int, hide: list[str] | None = None
+) -> dict:
     limits = asdict(LIMITS) | {"cpu_seconds": cpu_seconds}
-    return {"directory": directory, "uid": uid, "limits": limits}
+    return {"directory": directory, "uid": uid, "limits": limits, "hide": hide or []}
 
 
 def private_directory(uid: int | None) -> str:

@@ -127,8 +127,10 @@ def grade_class(
     jobs: int,
     time_limit: float,
     on_done: Callable[[Graded], None] | None = None,
+    hide: tuple[Path, ...] = (),
 ) -> list[Graded]:
-    """Grade every submission, ``jobs`` at a time (each its own contained child)."""
+    """Grade every submission, ``jobs`` at a time (each its own contained child that
+    cannot see its own folder nor the folders ``hide``: the class's)."""
     from labs.exercises.checker import check_file
 
     prepare(exercise)
@@ -139,9 +141,13 @@ def grade_class(
             graded = Graded(submission, problem=submission.problem)
         else:
             try:
-                graded = Graded(
-                    submission, check_file(exercise, submission.path, time_limit=time_limit)
+                reports = check_file(
+                    exercise,
+                    submission.path,
+                    time_limit=time_limit,
+                    hide=(submission.path.resolve().parent, *hide),
                 )
+                graded = Graded(submission, reports)
             except InputError as error:  # unreadable, too large, not a notebook
                 graded = Graded(submission, problem=str(error))
         graded.seconds = time.monotonic() - start
