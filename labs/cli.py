@@ -266,8 +266,8 @@ def _epilog() -> str:
     return (
         "exit codes:\n"
         + "\n".join(f"  {code}  {text}" for code, text in EXIT_CODES)
-        + '\nA quantity shown as "info" is informational (the gap to an idealization) and '
-        "never changes the exit code."
+        + '\nA quantity shown as "info" is informational (the gap to an idealization)\n'
+        "and never changes the exit code."
     )
 
 
@@ -295,6 +295,8 @@ class _Formatter(argparse.HelpFormatter):
         if text.startswith("exit codes:"):
             return text
         return super()._fill_text(text, width, indent)
+
+
 _CONTAINMENT_HELP = """\
 Containment: the submission runs once, in a child process of its own session and process
 group (the whole group is killed at the end), under resource limits (1 GiB of address
