@@ -7,10 +7,12 @@ trajectories -> ``System.measure`` -> compared with ``System.predict`` -> result
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -18,6 +20,7 @@ import numpy as np
 
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import SimulationFailed
+from labs.engine.forces import THREADS, has_passive_force, passive_forces
 from labs.engine.simulate import Trajectory, simulate
 from labs.engine.system import System
 
@@ -203,17 +206,35 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     if controls and len(controls) != len(points):
         raise ValueError(f"{system.name}: controls given for some points only")
     spec = system.control_spec
-    trajectories = simulate(
-        models,
-        np.concatenate(states),
-        nstep,
-        controls=control,
-        **({} if spec is None else {"control_spec": spec}),
-    )
+    with _applied_forces(system, points) as nthread:
+        trajectories = simulate(
+            models,
+            np.concatenate(states),
+            nstep,
+            controls=control,
+            nthread=nthread,
+            **({} if spec is None else {"control_spec": spec}),
+        )
     grouped: list[list[Trajectory]] = [[] for _ in points]
     for owner, traj in zip(owners, trajectories, strict=True):
         grouped[owner].append(traj)
     return grouped
+
+
+@contextlib.contextmanager
+def _applied_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int | None]:
+    """The system's passive force installed for the block, and the rollout threads to use
+    (one with a Python callback: labs/engine/forces.py; None: the engine's default)."""
+    if not has_passive_force(system):
+        yield None
+        return
+    table = {id(pt.model): functools.partial(_call_passive_force, system, pt.p) for pt in points}
+    with passive_forces(table):
+        yield THREADS
+
+
+def _call_passive_force(system: System, p: Any, model: Any, data: Any) -> None:
+    system.passive_force(model, data, p)
 
 
 def run(

@@ -10,6 +10,7 @@ A system is a subclass of :class:`System` registered with :func:`register`. It d
 and implements the hooks the engine calls, in this order: :meth:`System.check` (parameter
 combinations), :meth:`System.edit` (MjSpec edits), :meth:`System.initial_states` (named
 writes into an ``MjData``: ``data.joint('pivot').qpos = ...``), :meth:`System.controls`,
+:meth:`System.passive_force` (applied forces, at every integrator stage),
 :meth:`System.measure` (from the trajectories) and :meth:`System.predict` (from
 ``analytic/``).
 """
@@ -185,6 +186,16 @@ class System:
     def controls(self, model: mujoco.MjModel, p: Any, nstep: int) -> np.ndarray | None:
         """Open-loop inputs, (ncase or 1, nstep, size of ``control_spec``), or None."""
         return None
+
+    def passive_force(self, model: mujoco.MjModel, data: mujoco.MjData, p: Any) -> None:
+        """An applied force (drag, central, Lorentz) added into ``data.qfrc_passive``.
+
+        Override it to declare one: the engine then installs it as MuJoCo's
+        ``mjcb_passive`` for its rollout only (``labs/engine/forces.py``), which MuJoCo
+        evaluates at every RK4 stage, and simulates on one thread. It reads the state in
+        ``data`` (qpos, qvel, time) and only the parameters that reach the model (not
+        ``state=True``): points sharing a compiled model share the force.
+        """
 
     def measure(self, trajectories: list[Trajectory], p: Any) -> dict[str, float]:
         raise NotImplementedError
