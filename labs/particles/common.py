@@ -1,9 +1,17 @@
-"""Helpers shared by the particle labs: gravity, a particle's mass, the drag laws."""
+"""Helpers shared by the particle labs: gravity, a particle's mass, the drag laws.
+
+The drag helpers run inside MuJoCo's ``mjcb_passive`` callback, four times a step, so they
+are written for a few scalar dofs: the velocities read once as Python floats and the forces
+added element by element. Measured on this project's 2-core machine under load, for two
+dofs: 6.8 us a call this way, 21 us with numpy slice arithmetic on ``data`` (each
+temporary array costs more than the arithmetic).
+"""
 
 from __future__ import annotations
 
+import math
+
 import mujoco
-import numpy as np
 
 
 def set_gravity(spec: mujoco.MjSpec, g: float) -> None:
@@ -16,12 +24,18 @@ def set_mass(spec: mujoco.MjSpec, body: str, mass: float) -> None:
     spec.body(body).mass = mass
 
 
-def add_linear_drag(data: mujoco.MjData, dofs: slice, coefficient: float) -> None:
+def add_linear_drag(data: mujoco.MjData, dofs: range, coefficient: float) -> None:
     """Linear drag F = -c v (c in N s/m) on Cartesian slide dofs ``dofs`` (qvel = v)."""
-    data.qfrc_passive[dofs] -= coefficient * data.qvel[dofs]
+    velocity = data.qvel.tolist()
+    force = data.qfrc_passive
+    for i in dofs:
+        force[i] -= coefficient * velocity[i]
 
 
-def add_quadratic_drag(data: mujoco.MjData, dofs: slice, coefficient: float) -> None:
+def add_quadratic_drag(data: mujoco.MjData, dofs: range, coefficient: float) -> None:
     """Quadratic drag F = -k |v| v (k in N s^2/m^2) on Cartesian slide dofs ``dofs``."""
-    velocity = data.qvel[dofs]
-    data.qfrc_passive[dofs] -= coefficient * float(np.sqrt(velocity @ velocity)) * velocity
+    velocity = data.qvel.tolist()
+    speed = math.sqrt(sum(velocity[i] ** 2 for i in dofs))
+    force = data.qfrc_passive
+    for i in dofs:
+        force[i] -= coefficient * speed * velocity[i]

@@ -218,7 +218,7 @@ class Projectile(System):
     def passive_force(
         self, model: mujoco.MjModel, data: mujoco.MjData, p: ProjectileParams
     ) -> None:
-        add_linear_drag(data, slice(0, 2), p.drag)
+        add_linear_drag(data, range(2), p.drag)
 
     def measure(self, trajectories: list[Trajectory], p: ProjectileParams) -> dict[str, float]:
         traj = trajectories[0]

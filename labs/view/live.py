@@ -11,6 +11,7 @@ warning stops it with a message (``error``), as in the engine.
 from __future__ import annotations
 
 import collections
+import contextlib
 import math
 import threading
 import time
@@ -21,6 +22,7 @@ import mujoco
 import numpy as np
 
 from labs.engine.build import build_model, initial_states
+from labs.engine.forces import has_passive_force, passive_forces
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import STATE_SPEC
 from labs.engine.system import System
@@ -263,6 +265,16 @@ class LiveSimulation:
                 )
         return None
 
+    def _applied_forces(self) -> contextlib.AbstractContextManager:
+        """The system's passive force (drag, central, Lorentz) for one frame's steps, as the
+        engine installs it for its rollout (labs/engine/forces.py), or nothing."""
+        if not has_passive_force(self.system):
+            return contextlib.nullcontext()
+        p = self.p
+        return passive_forces(
+            {id(self.model): lambda model, data: self.system.passive_force(model, data, p)}
+        )
+
     def _run(self) -> None:
         dt = self.model.opt.timestep
         wall0, sim0 = time.monotonic(), float(self.data.time)
@@ -277,10 +289,11 @@ class LiveSimulation:
             if target - self.data.time > MAX_LAG:  # fell behind (a busy machine): skip ahead
                 wall0, sim0 = time.monotonic(), float(self.data.time)
                 target = sim0 + 1.0 / FRAME_RATE
-            while self.data.time + 0.5 * dt < target:
-                self._apply_controls()
-                mujoco.mj_step(self.model, self.data)
-                self._step += 1
+            with self._applied_forces():
+                while self.data.time + 0.5 * dt < target:
+                    self._apply_controls()
+                    mujoco.mj_step(self.model, self.data)
+                    self._step += 1
             problem = self._warned()
             if problem is not None:
                 self.error = problem
