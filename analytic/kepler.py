@@ -13,6 +13,7 @@ both constant. Escape: E >= 0, i.e. v >= sqrt(2 mu/r) (e >= 1).
 from __future__ import annotations
 
 import numpy as np
+from scipy import integrate
 
 
 def period(mu: float, a: float) -> float:
@@ -88,3 +89,56 @@ def asymptote_angle(e: float) -> float:
     """The angle of the outgoing asymptote from the pericentre direction, arccos(-1/e)
     [rad] (e > 1)."""
     return float(np.arccos(-1 / e))
+
+
+def semi_latus_rectum(mu: float, r_p: float, v_p: float) -> float:
+    """p = h^2/mu = (r_p v_p)^2/mu  [m], for a launch at the pericentre r_p with speed v_p."""
+    return float((r_p * v_p) ** 2 / mu)
+
+
+def true_anomaly_at(mu: float, r_p: float, v_p: float, r: float) -> float:
+    """The polar angle from the pericentre where the orbit reaches distance r on the way out,
+    theta = arccos((p/r - 1)/e), from r = p/(1 + e cos theta)  [rad]."""
+    e = hyperbola_eccentricity(mu, r_p, v_p)
+    p = semi_latus_rectum(mu, r_p, v_p)
+    return float(np.arccos(np.clip((p / r - 1) / e, -1.0, 1.0)))
+
+
+def time_to_distance(mu: float, r_p: float, v_p: float, r: float) -> float:
+    """Time from the pericentre to distance r, by the area law dt = r^2 dtheta/h  [s].
+
+    t = (1/h) int_0^theta (p/(1 + e cos phi))^2 dphi with h = r_p v_p, for any conic
+    (ellipse, parabola or hyperbola alike): the integrand is smooth, and the integral is
+    evaluated by adaptive Gauss-Kronrod quadrature to 1e-13 relative.
+    """
+    e = hyperbola_eccentricity(mu, r_p, v_p)
+    p = semi_latus_rectum(mu, r_p, v_p)
+    h = r_p * v_p
+    theta = true_anomaly_at(mu, r_p, v_p, r)
+    value, _ = integrate.quad(
+        lambda phi: (p / (1 + e * np.cos(phi))) ** 2, 0.0, theta, epsabs=0.0, epsrel=1e-13,
+        limit=200,
+    )
+    return float(value / h)
+
+
+def speed_at(mu: float, r_p: float, v_p: float, r: float) -> float:
+    """Speed at distance r by the energy: sqrt(v_p^2 - 2 mu/r_p + 2 mu/r)  [m/s]."""
+    return float(np.sqrt(v_p**2 - 2 * mu / r_p + 2 * mu / r))
+
+
+def hyperbolic_time_to_distance(mu: float, r_p: float, v_p: float, r: float) -> float:
+    """The same time for a hyperbola (e > 1) from the hyperbolic Kepler equation, an
+    independent check: r = a (e cosh F - 1), t = sqrt(a^3/mu)(e sinh F - F), a = mu/v_inf^2."""
+    e = hyperbola_eccentricity(mu, r_p, v_p)
+    a = mu / hyperbolic_excess_speed(mu, r_p, v_p) ** 2
+    anomaly = np.arccosh((r / a + 1) / e)
+    return float(np.sqrt(a**3 / mu) * (e * np.sinh(anomaly) - anomaly))
+
+
+def parabolic_time_to_distance(mu: float, r_p: float, r: float) -> float:
+    """The same time for the parabola (launch at the escape speed) by Barker's equation,
+    t = sqrt(p^3/mu) (D + D^3/3)/2, D = tan(theta/2), p = 2 r_p, r = p/(1 + cos theta)."""
+    p = 2 * r_p
+    d = np.sqrt(r / r_p - 1)  # tan(theta/2) from r = r_p (1 + D^2)
+    return float(np.sqrt(p**3 / mu) * (d + d**3 / 3) / 2)

@@ -39,3 +39,13 @@ def add_quadratic_drag(data: mujoco.MjData, dofs: range, coefficient: float) -> 
     force = data.qfrc_passive
     for i in dofs:
         force[i] -= coefficient * speed * velocity[i]
+
+
+def add_inverse_square(model: mujoco.MjModel, data: mujoco.MjData, mu: float) -> None:
+    """The attraction -mu m r/r^3 toward the origin (mu in m^3/s^2) on a particle whose
+    first two dofs are slides along x and y, m its body's mass (body 1)."""
+    x, y = data.qpos.tolist()[:2]
+    pull = float(model.body_mass[1]) * mu / (x * x + y * y) ** 1.5
+    force = data.qfrc_passive
+    force[0] -= pull * x
+    force[1] -= pull * y

@@ -34,6 +34,7 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR
+from labs.particles.common import add_inverse_square
 
 #: steps per perihelion time scale sqrt(rp^3/mu)
 STEPS_PER_SCALE = 20
@@ -245,12 +246,7 @@ class Kepler(System):
         yield
 
     def passive_force(self, model: mujoco.MjModel, data: mujoco.MjData, p: KeplerParams) -> None:
-        x, y = data.qpos.tolist()
-        pull = p.mu / (x * x + y * y) ** 1.5  # mu/r^3, per unit mass; the mass is 1 kg
-        force = data.qfrc_passive
-        mass = model.body_mass[1]
-        force[0] -= mass * pull * x
-        force[1] -= mass * pull * y
+        add_inverse_square(model, data, p.mu)
 
     def measure(self, trajectories: list[Trajectory], p: KeplerParams) -> dict[str, float]:
         traj = trajectories[0]
