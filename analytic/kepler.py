@@ -116,7 +116,11 @@ def time_to_distance(mu: float, r_p: float, v_p: float, r: float) -> float:
     h = r_p * v_p
     theta = true_anomaly_at(mu, r_p, v_p, r)
     value, _ = integrate.quad(
-        lambda phi: (p / (1 + e * np.cos(phi))) ** 2, 0.0, theta, epsabs=0.0, epsrel=1e-13,
+        lambda phi: (p / (1 + e * np.cos(phi))) ** 2,
+        0.0,
+        theta,
+        epsabs=0.0,
+        epsrel=1e-13,
         limit=200,
     )
     return float(value / h)
