@@ -274,6 +274,14 @@ def set_camera(recorder: SceneRecorder, target: np.ndarray, radius: float) -> No
     recorder["/Cameras/default/rotated/<object>"].set_property(
         "position", [float(offset[0]), float(offset[2]), float(-offset[1])]
     )
+    if radius > FAR_PLANE / 4:
+        # meshcat's camera clips beyond 100 m: a run of a few hundred metres (a fall
+        # through 30 time constants) would show nothing
+        recorder["/Cameras/default/rotated/<object>"].set_property("far", float(8 * radius))
+
+
+#: meshcat's camera far plane (m), PerspectiveCamera(75, 1, 0.01, 100) in its viewer
+FAR_PLANE = 100.0
 
 
 def set_floor(
