@@ -1,0 +1,284 @@
+"""A bead on a frictionless rod turning at a constant rate: r0 cosh(w t) and the Coriolis push.
+
+Housner & Hudson 2.3. The rod turns about a vertical axis at w, held by a huge armature
+started at the rate (see ``models/particles/bead_on_rod.xml``); the bead slides freely
+along it from rest relative to the rod. Measured at ``at_time``: its distance along the
+rod and its speed along it (from the slide joint), and the rod's push across itself (the
+force sensor at the bead), which is the Coriolis force 2 m w r'; and the rod's rate drift.
+
+Tolerances. Along the rod r'' = w^2 r: a growing mode e^{wt} and a decaying one. RK4
+multiplies e^{wh} by its Taylor polynomial of degree 4, short by (w h)^5/120 a step, so after
+t/h steps the growing mode is low by w t (w h)^4/120 (relative), which is the relative error
+of r and r' once the decaying mode has faded. The side force is read between samples by
+the cubic through the four nearest samples (it is sampled, with no derivative recorded):
+its error is at most (9/16) h^4 |N^(4)|/24 = (w h)^4 (9/384) N for N ~ sinh(w t), and
+nothing when ``at_time`` is a sample (the defaults' step divides it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import bead_on_rod as theory
+from labs.engine.errors import InputError
+from labs.engine.extrema import hermite_at
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY
+from labs.particles.common import set_gravity, set_mass
+
+#: steps per 1/w
+STEPS_PER_RADIAN = 40
+#: the hinge's armature (kg m^2) that holds the rate: (I + m r^2) w is kept
+ARMATURE = 1e12
+
+
+@dataclass(frozen=True)
+class BeadParams:
+    rate: float = param(1.0, unit="rad/s", min=0.1, max=100.0, description="rod's rate w")
+    start: float = param(
+        0.1, unit="m", min=0.01, max=1.0, description="release distance r0 along the rod"
+    )
+    rod_length: float = param(
+        2.0, unit="m", min=0.1, max=10.0, description="rod length L (the bead must stay on)"
+    )
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bead mass m")
+    at_time: float = param(
+        2.0,
+        unit="s",
+        min=0.001,
+        max=100.0,
+        description="time after release at which r, r' and the side force are read",
+        state=True,
+    )
+
+
+def _growth(p: BeadParams, dt: float) -> float:
+    """w t (w h)^4/120: RK4's relative error on either mode by ``at_time``."""
+    return p.rate * p.at_time * (p.rate * dt) ** 4 / 120
+
+
+def _on_grid(p: BeadParams, dt: float) -> bool:
+    steps = p.at_time / dt
+    return abs(steps - round(steps)) < 1e-9 * max(1.0, steps)
+
+
+def _between_samples(p: BeadParams, dt: float, constant: float) -> float:
+    """An interpolation's error off the sample grid, constant (w h)^4 (the fourth
+    derivative of cosh or sinh over itself is w^4); none on a sample."""
+    return 0.0 if _on_grid(p, dt) else constant * (p.rate * dt) ** 4
+
+
+def _distance_tolerance(p: BeadParams, dt: float) -> float:
+    """r = r0 (e^{wt} + e^{-wt})/2: RK4 lowers the growing mode and raises the decaying
+    one by the same fraction, so r is off by that fraction times tanh(w t); the cubic
+    Hermite between samples adds (w h)^4/384; x SAFETY."""
+    wt = p.rate * p.at_time
+    return SAFETY * (_growth(p, dt) * math.tanh(wt) + _between_samples(p, dt, 1 / 384)) + FLOOR
+
+
+def _speed_tolerance(p: BeadParams, dt: float) -> float:
+    """r' = r0 w (e^{wt} - e^{-wt})/2: off by the same fraction times coth(w t); the cubic
+    Hermite between samples adds (w h)^4/384; x SAFETY."""
+    wt, wh = p.rate * p.at_time, p.rate * dt
+    # the Hermite error takes the fourth derivative anywhere in the interval: up to one
+    # step later, sinh(w (t + h))/sinh(w t) times its value at t
+    spread = math.sinh(wt + wh) / math.sinh(wt)
+    return (
+        SAFETY * (_growth(p, dt) / math.tanh(wt) + spread * _between_samples(p, dt, 1 / 384))
+        + FLOOR
+    )
+
+
+def _force_tolerance(p: BeadParams, dt: float) -> float:
+    """N = 2 m w r': the error of r', and between samples that of the cubic through the
+    four nearest, at most (9/16) h^4 max|N^(4)|/24 = (w h)^4 (9/384) max N over them;
+    x SAFETY."""
+    wt, wh = p.rate * p.at_time, p.rate * dt
+    # the four samples reach up to three steps past at_time (two past it, one before, in
+    # the run's interior; three at its start), where N^(4) is sinh(w (t + 3h))/sinh(w t)
+    # times its value at t
+    spread = math.sinh(wt + 3 * wh) / math.sinh(wt)
+    return (
+        SAFETY * (_growth(p, dt) / math.tanh(wt) + spread * _between_samples(p, dt, 9 / 384))
+        + FLOOR
+    )
+
+
+def _rate_tolerance(p: BeadParams, dt: float) -> float:
+    """The armature keeps (I + m r^2) w: w falls by m r^2/I at most, r <= L."""
+    return 2 * p.mass * p.rod_length**2 / ARMATURE + FLOOR
+
+
+_RK4_REASON = (
+    "RK4 is short on the growing mode $e^{\\omega t}$ by $(\\omega h)^5/120$ a step: "
+    "$\\omega t (\\omega h)^4/120$ by then; x10"
+)
+
+
+@register
+class BeadOnRod(System):
+    name = "bead_on_rod"
+    title = "Bead on a uniformly rotating frictionless rod"
+    section = "2.3"
+    tags = ("particles", "rotating frame", "Coriolis")
+    model_file = "particles/bead_on_rod.xml"
+    Params = BeadParams
+    named_elements = (
+        "rod",
+        "bead",
+        "spin",
+        "slide",
+        "r",
+        "r_rate",
+        "rate",
+        "rod_push",
+        "post",
+    )
+    notes = (
+        "Released at rest relative to the rod, the bead moves out as r0 cosh(w t): no force "
+        "acts along a frictionless rod, and in the rod's frame the centrifugal m w^2 r "
+        "pushes it out. The rod pushes it sideways with the Coriolis force 2 m w r' (the "
+        "force sensor at the bead). The rate is held constant by a huge armature on the "
+        "rod's hinge (1e12 kg m^2) started at the rate: a body moved as a mocap body "
+        "carries no velocity into the dynamics, and a velocity actuator stiff enough to "
+        "hold w to 1e-12 would need a gain far beyond RK4's stability at this step. The "
+        "hinge keeps (I + m r^2) w, so w falls by at most m L^2/1e12. A time at which the "
+        "bead would be off the end of the rod is refused."
+    )
+    quantities = (
+        Quantity(
+            "distance",
+            "m",
+            "r along the rod at at_time",
+            "relative",
+            _distance_tolerance,
+            _RK4_REASON.replace("by then", "by then, times $\\tanh \\omega t$"),
+        ),
+        Quantity(
+            "radial_speed",
+            "m/s",
+            "r' along the rod at at_time",
+            "relative",
+            _speed_tolerance,
+            _RK4_REASON.replace("by then", "by then, times $\\coth \\omega t$"),
+        ),
+        Quantity(
+            "side_force",
+            "N",
+            "the rod's push across itself at at_time (force sensor)",
+            "relative",
+            _force_tolerance,
+            _RK4_REASON.replace("by then", "by then, times $\\coth \\omega t$")
+            + ", plus the cubic interpolation's $(\\omega h)^4 \\, 9/384$ between samples",
+        ),
+        Quantity(
+            "rate_drift",
+            "1",
+            "max |w - w0|/w0 of the rod over the run",
+            "absolute",
+            _rate_tolerance,
+            "the armature I keeps $(I + m r^2) \\omega$: $2 m L^2/I$ at most",
+        ),
+    )
+    convergence = Convergence("distance", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    overlays = (
+        Trail("bead", name="bead_path", role="bob", description="the bead's spiral path"),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the closed form r0 cosh(w t) on the rod turning at w",
+        ),
+        Vector(
+            "rod_push",
+            at="bead",
+            kind="sensor",
+            sensor="bead_acc",
+            scale=lambda p: 0.25 * p.rod_length / (p.rate**2 * p.rod_length),
+            unit="m/s^2",
+            description="the bead's acceleration (the rod's push over m, with g's offset "
+            "upward); w^2 L draws L/4",
+        ),
+    )
+    #: the report's sweep: the distance against the reading time, the cosh curve
+    report_sweep = ("at_time", 0.2, 2.6, 13)
+
+    def check(self, p: BeadParams) -> None:
+        if p.start >= p.rod_length:
+            raise InputError(
+                f"start = {p.start:g} m must be less than rod_length = {p.rod_length:g} m"
+            )
+        leaves = theory.time_to_reach(p.start, p.rate, p.rod_length)
+        if p.at_time > leaves:
+            raise InputError(
+                f"at_time = {p.at_time:g} s is after the bead leaves the end of the rod "
+                f"(r = L at {leaves:.4g} s): choose a smaller at_time or a longer rod"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: BeadParams) -> None:
+        set_gravity(spec, 9.81)
+        set_mass(spec, "bead", p.mass)
+        spec.joint("spin").armature = ARMATURE
+        spec.geom("rod").fromto = [0, 0, 0, p.rod_length, 0, 0]
+
+    def timestep(self, p: BeadParams) -> float:
+        return 1 / (p.rate * STEPS_PER_RADIAN)
+
+    def duration(self, p: BeadParams) -> float:
+        # two steps past at_time, so that the four samples around it are in the run
+        return p.at_time + 2 * self.timestep(p)
+
+    def initial_states(self, data: mujoco.MjData, p: BeadParams) -> Iterator[None]:
+        data.joint("spin").qvel = p.rate
+        data.joint("slide").qpos = p.start
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: BeadParams) -> dict[str, float]:
+        traj = trajectories[0]
+        t = traj.time
+        r, speed, rate = traj.sensor("r"), traj.sensor("r_rate"), traj.sensor("rate")
+        # along the rod the bead's acceleration is r'' = (radial part of a) + w^2 r; the
+        # radial part is the rod's x-axis component of framelinacc: zero with no force
+        # along a frictionless rod, and read, not assumed
+        angle = traj.qpos[:, 0]
+        acc = traj.sensor("bead_acc")
+        along = acc[:, 0] * np.cos(angle) + acc[:, 1] * np.sin(angle)
+        r_acc = along + rate**2 * r
+        at = np.array([p.at_time])
+        push = traj.sensor("rod_push")[:, 1]
+        if t.size < 4 or t[-1] < p.at_time + traj.timestep * (1 - 1e-9):
+            raise ValueError(
+                "the side force is read on the four samples around at_time: the run must "
+                "go at least one step past it"
+            )
+        k = int(np.clip(np.searchsorted(t, p.at_time) - 2, 0, t.size - 4))
+        window = slice(k, k + 4)
+        # in units of the step, so that the fit is well conditioned at any timestep
+        coefficients = np.polyfit((t[window] - p.at_time) / traj.timestep, push[window], 3)
+        return {
+            "distance": float(hermite_at(t, r, speed, at)[0]),
+            "radial_speed": float(hermite_at(t, speed, r_acc, at)[0]),
+            "side_force": float(coefficients[-1]),
+            "rate_drift": float(np.max(np.abs(rate - rate[0])) / rate[0]),
+        }
+
+    def predict(self, p: BeadParams) -> dict[str, float]:
+        t = np.array([p.at_time])
+        return {
+            "distance": float(theory.distance(p.start, p.rate, t)[0]),
+            "radial_speed": float(theory.radial_speed(p.start, p.rate, t)[0]),
+            "side_force": float(theory.side_force(p.mass, p.start, p.rate, t)[0]),
+            "rate_drift": 0.0,
+        }
+
+    def analytic_qpos(self, p: BeadParams, t: np.ndarray) -> np.ndarray:
+        """The rod at w t and the bead at r0 cosh(w t) as (spin, slide) qpos, (n, 2)."""
+        return np.column_stack([p.rate * np.asarray(t), theory.distance(p.start, p.rate, t)])
