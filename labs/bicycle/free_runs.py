@@ -1,0 +1,195 @@
+"""Free runs of the uncontrolled benchmark bicycle below, inside and above its
+self-stable speed range (Meijaard et al. 2007, section 6 and figure 3).
+
+Three runs, each started upright at its speed with a small lean rate, no rider:
+
+* below v_w (3 m/s): the weave oscillation grows and the bicycle falls;
+* inside (5 m/s): lean and steer die away, the bicycle recovers by itself;
+* above v_c (8 m/s): the capsize root is positive, the bicycle leans over slowly.
+
+Measured against the linear theory: whether each run falls (its lean passes
+:data:`FALLEN_LEAN`), and the rate at which the lean grows or decays over the run's
+second half, against the same rate read off the linearized bicycle's lean response.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import bicycle as theory
+from labs.bicycle import common
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+
+#: a lean (rad) past which the bicycle is down: 46 degrees, far outside the linear range
+FALLEN_LEAN = 0.8
+CASES = ("slow", "stable", "fast")
+#: |measured - linear theory| of the stable run's decay rate per second of contact time
+#: constant (1/s per s), measured at tc = 2, 1, 0.5 ms: 1.99e-3, 1.00e-3, 5.3e-4 (order 1)
+DECAY_SLOPE = 1.07
+
+
+@dataclass(frozen=True)
+class FreeRunParams:
+    slow_speed: float = param(
+        3.0,
+        unit="m/s",
+        min=1.0,
+        max=3.5,
+        description="speed of the run below v_w (above 3.5 m/s the weave saturates "
+        "at about 0.19 rad instead of falling, a nonlinear limit the linear theory misses)",
+    )
+    stable_speed: float = param(
+        5.0, unit="m/s", min=4.8, max=5.6, description="speed of the run inside v_w < v < v_c"
+    )
+    fast_speed: float = param(
+        8.0, unit="m/s", min=6.5, max=10.0, description="speed of the run above v_c"
+    )
+    lean_rate: float = param(
+        0.01,
+        unit="rad/s",
+        min=0.001,
+        max=0.05,
+        description="initial lean rate of each run",
+        state=True,
+    )
+    contact_timeconst: float = param(
+        0.002, unit="s", min=2e-4, max=0.004, description="contact time constant tc (solref[0])"
+    )
+    duration_s: float = param(
+        12.0, unit="s", min=8.0, max=30.0, description="time simulated", state=True
+    )
+
+
+def _speeds(p: FreeRunParams) -> dict[str, float]:
+    return {"slow": p.slow_speed, "stable": p.stable_speed, "fast": p.fast_speed}
+
+
+def _second_half(duration: float, t: np.ndarray) -> np.ndarray:
+    return t >= duration / 2
+
+
+def _fast_tolerance(p: FreeRunParams, dt: float) -> float:
+    return common.contact_tolerance("capsize", p.fast_speed, p.contact_timeconst)
+
+
+def _stable_tolerance(p: FreeRunParams, dt: float) -> float:
+    return common.CONTACT_MARGIN * DECAY_SLOPE * p.contact_timeconst
+
+
+@register
+class BicycleFreeRuns(System):
+    name = "bicycle_free_runs"
+    title = "Whipple bicycle: free runs below, inside and above the stable speed range"
+    section = "7.16"
+    tags = ("bicycle", "rolling", "contact", "stability")
+    model_file = "bicycle/free_runs.xml"
+    Params = FreeRunParams
+    integrator = "implicitfast"
+    named_elements = ("rear_frame", "steer", "rear_contact", "front_contact", "handlebar_tip")
+    notes = (
+        "No rider control. At 3 m/s the weave grows (+1.71 1/s) and the bicycle falls "
+        "within seconds; at 5 m/s every mode decays and the slowest, the capsize root "
+        "(-0.323 1/s), sets the lean's late decay; at 8 m/s the capsize root is +0.143 "
+        "1/s and the lean grows slowly (e-folding in 7 s), without a fall in 12 s. "
+        "Between v_w and 3.5 m/s the weave grows but saturates at about 0.19 rad "
+        "(4 m/s: a limit cycle, no fall in 15 s): the linear theory predicts a fall there, "
+        "so the slow run is held at or below 3.5 m/s. The rear wheel keeps its speed: "
+        "the soft contact dissipates only with slip, 1e-4 W against 1175 J at 5 m/s."
+    )
+    quantities = (
+        *(
+            Quantity(
+                f"{case}_fell",
+                "1",
+                f"{case} run: 1 if the lean passed {FALLEN_LEAN} rad, else 0 "
+                "(predicted: the linear theory's lean response passes it within the run)",
+                "absolute",
+                0.5,
+                "an outcome, 0 or 1: any disagreement fails",
+            )
+            for case in CASES
+        ),
+        Quantity(
+            "stable_decay_rate",
+            "1/s",
+            "stable run: slope of log|lean| over the second half (capsize-dominated decay)",
+            "absolute",
+            _stable_tolerance,
+            "first order in the contact time constant, $k\\,t_c$ with $k$ = 1.07 "
+            "measured at $t_c$ = 2 to 0.5 ms; tolerance $1.5\\,k\\,t_c$",
+        ),
+        Quantity(
+            "fast_growth_rate",
+            "1/s",
+            "fast run: slope of log|lean| over the second half (the capsize root)",
+            "absolute",
+            _fast_tolerance,
+            "the capsize root's contact error, $k(v)\\,t_c + e_0$ with its rim floor "
+            "$e_0 = 10^{-4}$/s; tolerance $1.5\\,(k(v)\\,t_c + e_0)$",
+        ),
+    )
+    convergence = Convergence(
+        "stable_decay_rate",
+        factors=(2.0, 1.0, 0.5),
+        expected_order=1.0,
+        parameter="contact_timeconst",
+    )
+
+    def edit(self, spec: mujoco.MjSpec, p: FreeRunParams) -> None:
+        common.set_contact(spec, p.contact_timeconst)
+
+    def timestep(self, p: FreeRunParams) -> float:
+        return common.timestep(p.contact_timeconst)
+
+    def duration(self, p: FreeRunParams) -> float:
+        return p.duration_s
+
+    def initial_states(self, data: mujoco.MjData, p: FreeRunParams) -> Iterator[None]:
+        for case in CASES:
+            common.start_rolling(data, _speeds(p)[case], p.lean_rate)
+            yield
+
+    def measure(self, trajectories: list[Trajectory], p: FreeRunParams) -> dict[str, float]:
+        result = {}
+        for case, trajectory in zip(CASES, trajectories, strict=True):
+            lean, _ = common.lean_and_steer(trajectory)
+            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
+            late = _second_half(p.duration_s, trajectory.time)
+            if case == "stable":
+                result["stable_decay_rate"] = common.log_slope(trajectory.time[late], lean[late])
+            if case == "fast":
+                result["fast_growth_rate"] = common.log_slope(trajectory.time[late], lean[late])
+        return result
+
+    def predict(self, p: FreeRunParams) -> dict[str, float]:
+        t = np.linspace(0.0, p.duration_s, 4001)
+        late = _second_half(p.duration_s, t)
+        result = {}
+        for case, speed in _speeds(p).items():
+            lean = theory.lean_response(speed, p.lean_rate, t)
+            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
+        stable = theory.lean_response(p.stable_speed, p.lean_rate, t[late])
+        result["stable_decay_rate"] = common.log_slope(t[late], stable)
+        result["fast_growth_rate"] = theory.max_growth_rate(p.fast_speed)
+        return result
+
+    def time_history(self, trajectories: list[Trajectory], p: FreeRunParams) -> dict | None:
+        """Lean against the linear theory's lean response, each run."""
+        curves = {}
+        for case, trajectory in zip(CASES, trajectories, strict=True):
+            lean, _ = common.lean_and_steer(trajectory)
+            speed = _speeds(p)[case]
+            predicted = theory.lean_response(speed, p.lean_rate, trajectory.time)
+            keep = np.abs(predicted) < 2 * FALLEN_LEAN
+            curves[f"lean, {case} run ({speed:g} m/s)"] = {
+                "time": trajectory.time[keep],
+                "simulated": lean[keep],
+                "predicted": predicted[keep],
+                "unit": "rad",
+            }
+        return curves

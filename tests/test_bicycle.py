@@ -1,0 +1,150 @@
+"""The Whipple benchmark bicycle: the closed form against an independent peer and the
+paper's table, the measurement helpers on known signals, and the simulation at the
+stiffest contact the labs run, with its extrapolated limit against the paper.
+
+The generic tier (tests/test_registry.py -k bicycle) validates every bicycle system at
+its defaults, with its convergence study in the contact time constant (order 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from analytic import bicycle as theory
+from labs.bicycle import common, stable_range
+from labs.engine import compare
+
+#: the stiffest contact the labs' ladders reach (s): 2 ms / 8
+STIFFEST = 0.00025
+
+
+def test_matrices_match_the_bicycleparameters_package():
+    """bicycleparameters' benchmark_par_to_canonical (written from the same appendix by
+    other hands) from its own copy of Table 1 (dtk.bicycle.benchmark_parameters)."""
+    from bicycleparameters.bicycle import benchmark_par_to_canonical
+    from dtk.bicycle import benchmark_parameters
+
+    peer_parameters = benchmark_parameters()
+    for name, value in vars(theory.BENCHMARK).items():
+        assert peer_parameters[name] == pytest.approx(value, rel=1e-15), name
+    peer_matrices = benchmark_par_to_canonical(peer_parameters)
+    for ours, peer in zip(theory.matrices(), peer_matrices, strict=True):
+        np.testing.assert_allclose(ours, np.asarray(peer, dtype=float), rtol=1e-13, atol=1e-13)
+
+
+def test_closed_form_reproduces_the_papers_table():
+    """Table 2 prints 14 digits: the formulas reproduce them to float64 round-off
+    (an eigenvalue of a 4x4 matrix, a root found to xtol 1e-12)."""
+    modes = theory.modes(5.0)
+    for name in ("weave_real", "weave_imag", "capsize", "castering"):
+        assert modes[name] == pytest.approx(theory.PUBLISHED[name], rel=1e-12), name
+    assert theory.weave_speed() == pytest.approx(theory.PUBLISHED["weave_speed"], rel=1e-11)
+    assert theory.capsize_speed() == pytest.approx(theory.PUBLISHED["capsize_speed"], rel=1e-11)
+    # at rest: an inverted pendulum pair, +-3.1316 and +-5.5331 (the paper's figure 3)
+    np.testing.assert_allclose(
+        np.abs(theory.eigenvalues(0.0).real), [5.5331, 3.1316, 3.1316, 5.5331], atol=2e-2
+    )
+
+
+def test_lean_response_solves_the_linear_equations():
+    """The modal lean response against an ODE integration (rtol 1e-10)."""
+    speed, rate = 3.0, 0.01
+    A = theory.state_matrix(speed)
+    t = np.linspace(0, 3, 31)
+    solution = integrate.solve_ivp(
+        lambda _, x: A @ x, (0, 3), [0, 0, rate, 0], t_eval=t, rtol=1e-11, atol=1e-14
+    )
+    np.testing.assert_allclose(
+        theory.lean_response(speed, rate, t), solution.y[0], rtol=1e-8, atol=1e-12
+    )
+
+
+def test_fit_recovers_known_exponents():
+    """Two signals sharing a damped cosine and two exponentials: the fit returns the
+    exponents to 1e-8 (noise-free data; the start comes from the matrix pencil)."""
+    t = np.arange(0.1, 2.5, 0.002)
+    weave, frequency, capsize, castering = -0.7, 4.4, -0.3, -14.0
+    decay = np.exp(weave * t)
+    lean = 0.02 * decay * np.cos(frequency * t + 0.3) + 0.01 * np.exp(capsize * t)
+    lean += 0.005 * np.exp(castering * t)
+    steer = -0.03 * decay * np.cos(frequency * t - 1.1) + 0.002 * np.exp(capsize * t)
+    steer += 0.04 * np.exp(castering * t)
+    fitted = common.fit_modes(t, lean, steer)
+    expected = {"weave_real": weave, "weave_imag": frequency, "capsize": capsize}
+    for name, value in {**expected, "castering": castering}.items():
+        assert fitted[name] == pytest.approx(value, rel=1e-8), name
+
+
+@pytest.fixture(scope="module")
+def eigen_ladder(registry):
+    """bicycle_eigenvalues at tc = 0.5 ms and the stiffest, 0.25 ms (1.5 s runs)."""
+    system = registry.get("bicycle_eigenvalues")
+    return {
+        tc: compare.run(system, {"contact_timeconst": tc, "duration_s": 1.5})
+        for tc in (2 * STIFFEST, STIFFEST)
+    }
+
+
+@pytest.fixture(scope="module")
+def speed_ladder(registry):
+    system = registry.get("bicycle_stable_range")
+    return {tc: compare.run(system, {"contact_timeconst": tc}) for tc in (2 * STIFFEST, STIFFEST)}
+
+
+def _relative(result, name: str) -> float:
+    q = next(q for q in result.quantities if q.name == name)
+    return abs(q.simulated - q.predicted) / abs(q.predicted)
+
+
+def test_stiffest_contact_meets_the_targets(eigen_ladder, speed_ladder):
+    """At tc = 0.25 ms: every 5 m/s eigenvalue within 0.5 % of the paper, both ends
+    of the stable range within 0.2 %, each inside its derived tolerance."""
+    eigen, speeds = eigen_ladder[STIFFEST], speed_ladder[STIFFEST]
+    assert eigen.passed and speeds.passed, [q for q in eigen.quantities + speeds.quantities]
+    for q in eigen.quantities:
+        assert _relative(eigen, q.name) < 5e-3, q
+    for q in speeds.quantities:
+        assert _relative(speeds, q.name) < 2e-3, q
+
+
+def test_extrapolated_limit_is_the_benchmark(eigen_ladder, speed_ladder):
+    """First order in tc: x(tc) = x* + a tc + e_0, so 2 x(tc/2) - x(tc) = x* + e_0 (to
+    O(tc^2)). The floor e_0 (the rim's, at most 1e-4 1/s, 5.2e-5 of v_c) bounds its gap
+    to the paper; the linearization's values, not the fit's."""
+    coarse, fine = eigen_ladder[2 * STIFFEST], eigen_ladder[STIFFEST]
+    for name in ("weave_real", "weave_imag", "capsize", "castering"):
+        a = next(q for q in coarse.quantities if q.name == name)
+        b = next(q for q in fine.quantities if q.name == name)
+        limit = 2 * b.simulated - a.simulated
+        bound = common.CONTACT_MARGIN * common.CONTACT_FLOOR["capsize"]
+        assert abs(limit - theory.PUBLISHED[name]) < bound, (name, limit)
+    floor = stable_range.SPEED_FLOOR["capsize_speed"]
+    for name in ("weave_speed", "capsize_speed"):
+        a = next(q for q in speed_ladder[2 * STIFFEST].quantities if q.name == name)
+        b = next(q for q in speed_ladder[STIFFEST].quantities if q.name == name)
+        limit = 2 * b.simulated - a.simulated
+        assert limit == pytest.approx(theory.PUBLISHED[name], rel=common.CONTACT_MARGIN * floor)
+
+
+def test_bicycle_steers_into_its_fall(registry):
+    """Started leaning right (positive, the paper's sign), the front wheel steers right
+    first: the steer's first extremum after the start has the lean's sign."""
+    system = registry.get("bicycle_eigenvalues")
+    result = compare.run(system, {"duration_s": 1.5})
+    lean, steer = common.lean_and_steer(result.trajectories[1])
+    early = slice(0, int(np.searchsorted(result.trajectories[1].time, 0.6)))
+    first = np.argmax(np.abs(steer[early]))
+    assert lean[early][first] > 0 and steer[early][first] > 0
+
+
+def test_free_runs_fall_recover_and_capsize(registry):
+    """The measured outcomes themselves: 3 m/s falls, 5 m/s does not, 8 m/s leans over
+    slowly (growing, not fallen) in 12 s."""
+    result = compare.run(registry.get("bicycle_free_runs"))
+    measured = {q.name: q.simulated for q in result.quantities}
+    assert measured["slow_fell"] == 1.0
+    assert measured["stable_fell"] == 0.0 and measured["stable_decay_rate"] < 0
+    assert measured["fast_fell"] == 0.0 and measured["fast_growth_rate"] > 0
+    assert result.passed
