@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 from scipy import optimize
 
+from labs.engine.overlays import Trail, Vector
 from labs.engine.simulate import Trajectory
 
 #: the geoms whose contact pairs carry the bicycle: both are given tc, so nothing is mixed
@@ -59,6 +60,42 @@ CONTACT_FLOOR = {"capsize": 1e-4}
 CONTACT_MARGIN = 1.5
 
 
+#: the 3-D view of a run: the two contact paths, the rear frame's up axis (its lean) and
+#: the front frame's heading (the steer); the wheels' spokes and red sectors show spin
+OVERLAYS = (
+    Trail("rear_contact", name="rear_contact_path", role="bob", description="rear contact"),
+    Trail(
+        "front_contact",
+        name="front_contact_path",
+        role="bob_secondary",
+        description="front contact",
+    ),
+    Vector(
+        "lean",
+        at="rear_hub",
+        kind="sensor",
+        sensor="rear_frame_up",
+        scale=0.8,
+        unit="1",
+        role="marker",
+        description="the rear frame's up axis: its tilt from vertical is the lean (0.8 m)",
+    ),
+    Vector(
+        "steer",
+        at="front_hub",
+        kind="sensor",
+        sensor="front_frame_forward",
+        scale=0.6,
+        unit="1",
+        role="body_secondary",
+        description="the front frame's forward axis: its turn from the rear frame's is the steer",
+    ),
+)
+#: the floor's drawn half-size (m): the plane collides everywhere, but is drawn this big
+#: so that a 12 s run at 8 m/s (96 m) stays over it
+FLOOR_HALF_SIZE = 120.0
+
+
 def contact_tolerance(quantity: str, speed: float, timeconst: float) -> float:
     """Tolerance (1/s) of a measured eigenvalue: the contact model's first-order error,
     slope(v) x tc + floor (:data:`CONTACT_SLOPE` interpolated in speed,
@@ -71,6 +108,9 @@ def set_contact(spec: mujoco.MjSpec, timeconst: float) -> None:
     """solref (tc, 1) on both wheels and the floor."""
     for name in CONTACT_GEOMS:
         spec.geom(name).solref = [timeconst, DAMPRATIO]
+    spec.geom("floor").size = [FLOOR_HALF_SIZE, FLOOR_HALF_SIZE, 0.1]
+    # the checker keeps its 1 m squares on the larger floor (one repeat is 2 x 2 squares)
+    spec.material("floor").texrepeat = [FLOOR_HALF_SIZE, FLOOR_HALF_SIZE]
 
 
 def timestep(timeconst: float) -> float:

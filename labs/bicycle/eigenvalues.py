@@ -105,6 +105,7 @@ class BicycleEigenvalues(System):
     model_file = "bicycle/eigenvalues.xml"
     Params = EigenvalueParams
     integrator = "implicitfast"
+    overlays = common.OVERLAYS
     named_elements = (
         "rear_frame",
         "front_frame",

@@ -90,6 +90,7 @@ class BicycleFreeRuns(System):
     model_file = "bicycle/free_runs.xml"
     Params = FreeRunParams
     integrator = "implicitfast"
+    overlays = common.OVERLAYS
     named_elements = ("rear_frame", "steer", "rear_contact", "front_contact", "handlebar_tip")
     notes = (
         "No rider control. At 3 m/s the weave grows (+1.71 1/s) and the bicycle falls "

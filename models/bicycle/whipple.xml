@@ -74,6 +74,7 @@
               fromto="-0.1535 -0.25 0.4724 -0.1535 0.25 0.4724" material="rod"/>
         <site name="front_contact" pos="0 0 -0.35" size="0.01"/>
         <site name="handlebar_tip" pos="-0.1535 0.25 0.4724" size="0.01"/>
+        <site name="front_hub" pos="0 0 0" size="0.01"/>
         <body name="front_wheel">
           <joint name="front_wheel" type="hinge" axis="0 1 0"/>
           <inertial pos="0 0 0" mass="3" diaginertia="0.1405 0.28 0.1405"/>
@@ -99,6 +100,7 @@
     <framexaxis name="rear_frame_forward" objtype="xbody" objname="rear_frame"/>
     <framezaxis name="rear_frame_up" objtype="xbody" objname="rear_frame"/>
     <framepos name="rear_hub_pos" objtype="site" objname="rear_hub"/>
+    <framexaxis name="front_frame_forward" objtype="xbody" objname="front_frame"/>
     <jointpos name="steer_angle" joint="steer"/>
     <jointvel name="steer_rate" joint="steer"/>
   </sensor>
