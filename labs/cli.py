@@ -209,7 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="FILE", help="output .png or .svg")
 
     p = command("check", "grade a student's functions for an exercise, with hints")
-    p.add_argument("exercise", help="pendulum, tops, gyrocompass, impacts or rolling_disk")
+    p.add_argument("exercise", help="pendulum, tops, gyrocompass, impacts, rolling_disk or bicycle")
     p.add_argument("file", help="the student's Python file defining the task functions")
     p.add_argument(
         "--time-limit",

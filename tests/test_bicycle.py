@@ -148,3 +148,63 @@ def test_free_runs_fall_recover_and_capsize(registry):
     assert measured["stable_fell"] == 0.0 and measured["stable_decay_rate"] < 0
     assert measured["fast_fell"] == 0.0 and measured["fast_growth_rate"] > 0
     assert result.passed
+
+
+BICYCLE_IMPORTS = """
+import numpy as np
+from scipy import optimize
+from analytic.bicycle import matrices
+
+M, C1, K0, K2 = matrices()
+
+def _growth(speed, g, power):
+    stiffness = np.linalg.solve(M, g * K0 + speed**power * K2)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)],
+                  [-stiffness, -np.linalg.solve(M, speed * C1)]])
+    return np.linalg.eigvals(A).real.max()
+"""
+
+
+@pytest.mark.parametrize(
+    "source,task,hint",
+    [
+        (
+            "def steer_acceleration(lean, g):\n"
+            "    return -np.linalg.solve(M, -g * K0 @ np.array([lean, 0.0]))[1]",
+            "steer_acceleration",
+            "into its fall",
+        ),
+        (
+            "def steer_acceleration(lean, g):\n    return -g * K0[1, 0] * lean / M[1, 1]",
+            "steer_acceleration",
+            "M is not diagonal",
+        ),
+        (
+            "def growth_rate(speed):\n    return _growth(speed, 9.81, 1)",
+            "growth_rate",
+            "K2 multiplies v^2",
+        ),
+        ("def weave_speed(g):\n    return 4.292382536341086", "weave_speed", "sqrt(g)"),
+        (
+            "def weave_speed(g):\n"
+            "    v = np.arange(0.05, 60, 0.05)\n"
+            "    r = [_growth(x, g, 1) for x in v]\n"
+            "    i = next(k for k in range(len(v) - 1) if r[k] > 0 >= r[k + 1])\n"
+            "    return optimize.brentq(lambda x: _growth(x, g, 1), v[i], v[i + 1], xtol=1e-12)",
+            "weave_speed",
+            "K2 multiplies v^2",
+        ),
+    ],
+)
+def test_typical_wrong_answers_get_their_hint(source, task, hint):
+    """Graded at hidden points (other leans, speeds and gravities): each typical mistake
+    gets its hint. In process, as a notebook grades (the file checker runs the same
+    grading in one child process a task)."""
+    from labs.exercises import get
+    from labs.exercises.checker import check_namespace
+
+    namespace: dict = {}
+    exec(compile(BICYCLE_IMPORTS + "\n\n" + source + "\n", "student.py", "exec"), namespace)
+    report = {r.task: r for r in check_namespace(get("bicycle"), namespace)}[task]
+    assert report.status == "wrong", report.message
+    assert hint in report.hint, report.hint

@@ -21,6 +21,7 @@ MODULES = {
     "gyrocompass": "gyrocompass",
     "impacts": "impacts",
     "rolling_disk": "rolling_disk",
+    "bicycle": "bicycle",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 SOLUTIONS = Path(__file__).resolve().parent / "solutions"
