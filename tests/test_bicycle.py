@@ -186,6 +186,11 @@ def _growth(speed, g, power):
         ),
         ("def weave_speed(g):\n    return 4.292382536341086", "weave_speed", "sqrt(g)"),
         (
+            "def weave_speed_for_trail(trail):\n    return 4.292382536341086",
+            "weave_speed_for_trail",
+            "the trail is missing",
+        ),
+        (
             "def weave_speed(g):\n"
             "    v = np.arange(0.05, 60, 0.05)\n"
             "    r = [_growth(x, g, 1) for x in v]\n"

@@ -19,10 +19,19 @@ def _steer_acceleration(lean: float, g: float) -> float:
     return float(np.linalg.solve(M, -g * K0 @ np.array([lean, 0.0]))[1])
 
 
-def _growth(speed: float, g: float = G, *, k2_power: int = 2, c1: float = 1.0) -> float:
-    """Largest real part of det(M s^2 + c1 v C1 s + g K0 + v^k K2) = 0 (1/s)."""
-    stiffness = np.linalg.solve(M, g * K0 + speed**k2_power * K2)
-    damping = np.linalg.solve(M, c1 * speed * C1)
+def _growth(
+    speed: float,
+    g: float = G,
+    *,
+    k2_power: int = 2,
+    c1: float = 1.0,
+    trail: float = theory.BENCHMARK.c,
+) -> float:
+    """Largest real part of det(M s^2 + c1 v C1 s + g K0 + v^k K2) = 0 (1/s), the
+    matrices of the benchmark bicycle with trail ``trail`` (m)."""
+    m, c, k0, k2 = theory.matrices(theory.Benchmark(c=trail))
+    stiffness = np.linalg.solve(m, g * k0 + speed**k2_power * k2)
+    damping = np.linalg.solve(m, c1 * speed * c)
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-stiffness, -damping]])
     return float(np.linalg.eigvals(A).real.max())
 
@@ -53,6 +62,10 @@ def _weave_speed(g: float, **kwargs: float) -> float:
 
 def _capsize_speed(g: float, **kwargs: float) -> float:
     return _crossings(g, **kwargs)[1]
+
+
+def _weave_speed_for_trail(trail: float) -> float:
+    return _crossings(G, trail=trail)[0]
 
 
 GRAVITIES = ({"g": G}, {"g": 1.62}, {"g": 3.71}, {"g": 24.79})
@@ -181,6 +194,30 @@ EXERCISE = Exercise(
                 points=({"g": G},),
                 tolerance=1e-3,
                 reason="the lab's v_c is 2e-5 below the benchmark's",
+            ),
+        ),
+        Task(
+            function="weave_speed_for_trail",
+            arguments=("trail",),
+            unit="m/s",
+            description="v_w of the benchmark bicycle with another trail c (m)",
+            reference=_weave_speed_for_trail,
+            points=tuple({"trail": c} for c in (0.08, 0.05, 0.1, 0.12)),
+            tolerance=1e-8,
+            reason="a root found to 1e-12 m/s",
+            hypotheses=(
+                Hypothesis(
+                    "trail forgotten",
+                    lambda trail: theory.PUBLISHED["weave_speed"],
+                    "the trail is missing: it enters M, C1, K0 and K2 through "
+                    "mu = (c/w) cos(lambda) and u_A; rebuild the matrices with "
+                    "matrices(Benchmark(c=trail)) for each trail",
+                ),
+                Hypothesis(
+                    "v in K2",
+                    lambda trail: _crossings(G, trail=trail, k2_power=1)[0],
+                    "K2 multiplies v^2, not v",
+                ),
             ),
         ),
     ),

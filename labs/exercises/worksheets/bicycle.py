@@ -25,12 +25,13 @@
 
 # %%
 
-from analytic.bicycle import matrices
+from analytic.bicycle import Benchmark, matrices
 from labs.catalog import registry
 from labs.engine import compare
 
 M, C1, K0, K2 = matrices()
 print("M =", M, "\nC1 =", C1, "\nK0 =", K0, "\nK2 =", K2, sep="\n")
+print("trail c =", Benchmark().c, "m")
 
 eigen = registry().get("bicycle_eigenvalues")
 speed_range = registry().get("bicycle_stable_range")
@@ -77,6 +78,19 @@ def capsize_speed(g):
     raise NotImplementedError("your answer")
 
 
+# %% [markdown]
+# The trail $c$ (0.08 m: how far the steer axis meets the ground ahead of the front
+# contact) makes the front wheel castor. `Benchmark(c=...)` is the benchmark bicycle with
+# another trail, and `matrices(Benchmark(c=...))` its four matrices.
+
+
+# %%
+# TASK: weave_speed_for_trail
+def weave_speed_for_trail(trail):
+    """v_w (m/s) of the benchmark bicycle with trail c (m), g = 9.81."""
+    raise NotImplementedError("your answer")
+
+
 # %%
 import labs.exercises
 
@@ -104,8 +118,8 @@ labs.view.notebook(eigen, compare.run(eigen))
 # 1. Your `steer_acceleration` is positive for a lean to the right. Which terms of $K_0$
 #    and $M$ make the front frame turn into the lean? (The front frame's centre of mass sits
 #    ahead of the steer axis, and the contact force acts the trail behind it.)
-# 2. Set the trail to zero (`analytic.bicycle.Benchmark(c=0.0)`, then `max_growth_rate`):
-#    what is left of the stable range? And at c = 0.04 m?
+# 2. Set the trail to zero (`Benchmark(c=0.0)`): what is left of the stable range? And at
+#    c = 0.04 m?
 # 3. Watch the free runs (`dynlab view bicycle_free_runs`): at 3 m/s the bicycle falls, at
 #    5 m/s it recovers, at 8 m/s it leans over slowly. Which eigenvalue decides each?
 # 4. The simulated weave is slightly less damped than the benchmark's. Read
