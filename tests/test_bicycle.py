@@ -13,7 +13,7 @@ import pytest
 from scipy import integrate
 
 from analytic import bicycle as theory
-from labs.bicycle import common, stable_range
+from labs.bicycle import common, spectrum, stable_range
 from labs.engine import compare
 
 #: the stiffest contact the labs' ladders reach (s): 2 ms / 8
@@ -213,3 +213,27 @@ def test_typical_wrong_answers_get_their_hint(source, task, hint):
     report = {r.task: r for r in check_namespace(get("bicycle"), namespace)}[task]
     assert report.status == "wrong", report.message
     assert hint in report.hint, report.hint
+
+
+def test_figure_3_diagram(dynlab, tmp_path):
+    """`dynlab diagram bicycle_spectrum`: the paper's figure 3 written as SVG, its
+    simulated points each within the spectrum lab's tolerance of the closed form."""
+    target = tmp_path / "figure3.svg"
+    result = dynlab("diagram", "bicycle_spectrum", "--out", str(target), "--json")
+    assert result.code == 0, result.stderr
+    document = result.json()
+    assert target.is_file() and target.read_text().lstrip().startswith("<?xml")
+    assert len(document["speeds"]) == 21
+    lab = spectrum.BicycleSpectrum
+    for k, name in enumerate(spectrum.NAMES[:4]):
+        for v, sim, pred in zip(
+            document["speeds"],
+            document["simulated_real"][k],
+            document["predicted_real"][k],
+            strict=True,
+        ):
+            tolerance = lab.quantity(lab, name).tolerance_at(lab.Params(speed=v), 0.0)
+            assert abs(sim - pred) <= tolerance, (name, v, sim, pred)
+    assert document["weave_speed"] == pytest.approx(theory.PUBLISHED["weave_speed"], rel=1e-10)
+    bad = dynlab("diagram", "bicycle_spectrum", "--out", str(tmp_path / "figure3.txt"))
+    assert bad.code == 2 and ".png or .svg" in bad.stderr

@@ -15,7 +15,7 @@ parts sorted ascending (``real_1`` .. ``real_4``) and the largest imaginary part
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import mujoco
@@ -23,6 +23,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
+from labs.engine.errors import InputError
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
@@ -358,3 +359,82 @@ class BicycleSpectrum(System):
 
     def predict(self, p: SpectrumParams) -> dict[str, float]:
         return sorted_parts(theory.eigenvalues(p.speed))
+
+    def diagram(self, path: str, *, progress: Callable[[str], None] | None = None) -> dict:
+        """The paper's figure 3: the real parts of the four eigenvalues (solid) and the
+        weave's imaginary part (dashed) from the closed form, 0-10 m/s, with the
+        simulation's linearization at every 0.5 m/s as points (one batched run through
+        the engine at the defaults). PNG or SVG by the suffix of ``path``.
+
+        Returns the speeds (m/s), the simulated and predicted real parts and imaginary
+        parts (1/s), and v_w, v_c of the closed form (m/s).
+        """
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from matplotlib.figure import Figure
+
+        from labs.engine import compare
+        from labs.plots import save_figure
+
+        if not str(path).lower().endswith((".png", ".svg")):
+            raise InputError(f"diagram file {path!r} must end in .png or .svg")
+        speeds = [0.5 * k for k in range(21)]
+        if progress:
+            progress(f"{self.name}: {len(speeds)} speeds")
+        results = compare.run_many(self, [{"speed": v} for v in speeds])
+
+        def column(name: str, kind: str) -> list[float]:
+            return [getattr(next(q for q in r.quantities if q.name == name), kind) for r in results]
+
+        dense = np.linspace(0.0, 10.0, 401)
+        curves = np.array([theory.eigenvalues(v) for v in dense])
+        figure = Figure(figsize=(7.5, 5.0))
+        axes = figure.subplots()
+        for k in range(4):
+            axes.plot(dense, curves[:, k].real, "-", color="#1f4e79", lw=1.2)
+        axes.plot(dense, np.abs(curves.imag).max(axis=1), "--", color="#1f4e79", lw=1.2)
+        for k, name in enumerate(NAMES[:4]):
+            axes.plot(
+                speeds,
+                column(name, "simulated"),
+                "o",
+                ms=3.5,
+                color="#c0392b",
+                label="simulated real parts (mjd_transitionFD)" if k == 0 else None,
+            )
+        axes.plot(
+            speeds,
+            column("imag", "simulated"),
+            "s",
+            ms=3.5,
+            mfc="none",
+            color="#c0392b",
+            label="simulated imaginary part",
+        )
+        axes.plot([], [], "-", color="#1f4e79", label="benchmark: real parts")
+        axes.plot([], [], "--", color="#1f4e79", label="benchmark: imaginary part (weave)")
+        weave, capsize = theory.weave_speed(), theory.capsize_speed()
+        axes.axvspan(weave, capsize, color="0.85", label=f"stable: {weave:.3f}-{capsize:.3f} m/s")
+        axes.axhline(0.0, color="k", lw=0.6)
+        axes.set_ylim(-10.0, 10.0)
+        axes.set_xlim(0.0, 10.0)
+        axes.set_xlabel("speed v (m/s)")
+        axes.set_ylabel("eigenvalue (1/s)")
+        axes.set_title(
+            "Benchmark bicycle: eigenvalues against speed (Meijaard et al. 2007, fig. 3)"
+        )
+        axes.legend(fontsize=7, loc="lower right")
+        axes.grid(alpha=0.3)
+        save_figure(figure, path)
+        return {
+            "system": self.name,
+            "speeds": speeds,
+            "simulated_real": [column(n, "simulated") for n in NAMES[:4]],
+            "predicted_real": [column(n, "predicted") for n in NAMES[:4]],
+            "simulated_imag": column("imag", "simulated"),
+            "predicted_imag": column("imag", "predicted"),
+            "weave_speed": weave,
+            "capsize_speed": capsize,
+            "path": str(path),
+        }
