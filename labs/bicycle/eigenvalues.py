@@ -29,8 +29,9 @@ from labs.bicycle import common
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
-#: the fit starts after the start's contact transient (about 60 tc = 0.12 ms at the
-#: defaults); the castering root (-14/s) is then at e^-1.4 and is fitted with the rest
+#: the fit starts after the start's contact transient (the wheels settle into the floor
+#: at 0.65/tc or faster: e^-32 by 0.1 s at tc = 2 ms, e^-16 at 4 ms); the castering
+#: root (-14/s) is then at e^-1.4 and is fitted with the rest
 FIT_START = 0.1
 #: the fit's samples are this far apart (s): 500 per second resolve the 14/s castering
 FIT_SPACING = 0.002

@@ -39,9 +39,9 @@ class FreeRunParams:
         3.0,
         unit="m/s",
         min=1.0,
-        max=3.5,
-        description="speed of the run below v_w (above 3.5 m/s the weave saturates "
-        "at about 0.19 rad instead of falling, a nonlinear limit the linear theory misses)",
+        max=3.2,
+        description="speed of the run below v_w (from 3.35 m/s up the weave saturates "
+        "in a limit cycle instead of falling, a nonlinear limit the linear theory misses)",
     )
     stable_speed: float = param(
         5.0, unit="m/s", min=4.8, max=5.6, description="speed of the run inside v_w < v < v_c"
@@ -97,10 +97,11 @@ class BicycleFreeRuns(System):
         "within seconds; at 5 m/s every mode decays and the slowest, the capsize root "
         "(-0.323 1/s), sets the lean's late decay; at 8 m/s the capsize root is +0.143 "
         "1/s and the lean grows slowly (e-folding in 7 s), without a fall in 12 s. "
-        "Between v_w and 3.5 m/s the weave grows but saturates at about 0.19 rad "
-        "(4 m/s: a limit cycle, no fall in 15 s): the linear theory predicts a fall there, "
-        "so the slow run is held at or below 3.5 m/s. The rear wheel keeps its speed: "
-        "the soft contact dissipates only with slip, 1e-4 W against 1175 J at 5 m/s."
+        "Between 3.35 m/s and v_w the weave grows but saturates (at about 0.19 rad at "
+        "4 m/s: a limit cycle, no fall in 15 s): the linear theory predicts a fall there, "
+        "so the slow run is held at or below 3.2 m/s (measured: falls at 3.2, not at "
+        "3.35). No motor holds the speed: the soft contact dissipates only where it "
+        "slips, and the stable run's rear wheel keeps its spin rate to 1e-5 over 12 s."
     )
     quantities = (
         *(
