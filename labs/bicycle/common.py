@@ -26,17 +26,18 @@ CONTACT_GEOMS = ("rear_wheel", "front_wheel", "floor")
 #: critical damping of the contact (solref's second number)
 DAMPRATIO = 1.0
 #: steps per contact time constant: implicitfast at dt = tc/4 resolves the contact
-#: (MuJoCo clamps tc to 2 dt beyond tc/2); at a fixed tc, dt from tc/4 to tc/10 changes
-#: the 5 m/s eigenvalues by less than 1e-4 of their size
+#: (MuJoCo clamps tc to 2 dt beyond tc/2). At a fixed tc = 2 ms, dt = tc/10 instead
+#: moves the 5 m/s eigenvalues by 3.4e-4 (weave real part), 1.6e-4 (imaginary part),
+#: 5e-5 (capsize) and 2.2e-3 (castering) of themselves: the step's share of the error,
+#: first order in tc too since dt follows tc
 STEPS_PER_TIMECONST = 4
 #: contact transients die as e^{-t/tc} and slower (the slowest in-plane contact mode,
 #: the pitch bounce, at about 0.65/tc): 60 tc leave e^{-39}
 SETTLE_TIMECONSTS = 60.0
 #: wheel radii of the model file (m): the rolling start spins each wheel at v/r
 REAR_RADIUS, FRONT_RADIUS = 0.3, 0.35
-#: FD step of mjd_transitionFD (centred differences): the O(eps^2) truncation and the
-#: O(1e-16/eps) round-off balance near 1e-6 (eigenvalue changes below 1e-7 between 1e-5
-#: and 1e-7)
+#: FD step of mjd_transitionFD (centred differences): from 1e-5 to 1e-6 the 5 m/s
+#: eigenvalues move by at most 4e-7 1/s, from 1e-6 to 1e-7 by 4e-9 1/s
 FD_EPSILON = 1e-6
 #: speeds (m/s) of the error tables below
 TABLE_SPEEDS = (4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0, 8.0, 9.0, 10.0)
@@ -52,8 +53,9 @@ CONTACT_SLOPE = {
     "castering": (39.0, 48.8, 59.7, 71.8, 85.1, 99.6, 115.3, 150.5, 190.6, 235.6),
 }
 #: the capsize root's error at tc -> 0 (1/s), e(2 ms) = 5.1e-4, e(0.5 ms) = 1.9e-4 at
-#: 5 m/s: e = 0.88e-4 + 0.21 tc. It does not shrink with tc: the ellipsoid's rounded
-#: rim (b = 1 mm; 20 mm shift the root by 0.03 1/s)
+#: 5 m/s: e = 0.88e-4 + 0.21 tc. It does not shrink with tc; it is mostly the
+#: ellipsoid's rounded rim: halving its half-width b from 1 to 0.5 mm lowers the error by
+#: 5.7e-5 at both tc
 CONTACT_FLOOR = {"capsize": 1e-4}
 #: margin of each tolerance over the contact model's measured error (slope x tc +
 #: floor): the tables interpolate linearly between speeds 0.5 to 1 m/s apart

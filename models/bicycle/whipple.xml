@@ -11,15 +11,17 @@
      massless, so the contact shapes do not carry the mass distribution.
 
      Wheels touch the ground as thin ellipsoids (semi-axes r, 1 mm, r): a knife-edge
-     wheel, as the benchmark's. A cylinder's sharp rim gives a wrong, unstable weave
-     (+0.74 +- 2.09i at 5 m/s); an ellipsoid's rounded rim moves the contact by b^2/r of
+     wheel, as the benchmark's. Cylinders (5 mm half-width), with their sharp rim
+     edges, give a wrong, unstable oscillation (+0.19 +- 11.56i at 5 m/s, castering at
+     -700 s^-1); an ellipsoid's rounded rim moves the contact by b^2/r of
      the lean (3e-6 m per rad at b = 1 mm), and a 20 mm half-width shifts the capsize
      root from -0.322 to -0.292 s^-1.
 
      Contact: condim 3, elliptic cone, impratio 20, friction 2 (no slip), solref
      "0.002 1" (the lab sets tc and runs at dt = tc/4), solimp "0.95 0.99 0.001".
-     noslip iterations, impratio 1-100, friction 1-5, the cone and solimp change the
-     5 m/s eigenvalues by less than 1e-4 of their size. -->
+     A preliminary study (MuJoCo 4.0.1) found noslip iterations, impratio 1-100,
+     friction 1-5, the cone and solimp to leave the 5 m/s eigenvalues unchanged to 4
+     digits (README.md). -->
 <mujoco model="whipple_bicycle">
   <compiler angle="radian"/>
   <option timestep="0.0005" integrator="implicitfast" cone="elliptic" impratio="20"
