@@ -130,13 +130,20 @@ def test_extrapolated_limit_is_the_benchmark(eigen_ladder, speed_ladder):
 
 def test_bicycle_steers_into_its_fall(registry):
     """Started leaning right (positive, the paper's sign), the front wheel steers right
-    first: the steer's first extremum after the start has the lean's sign."""
+    first: the steer's largest excursion in the first 0.6 s has the lean's sign. The signs
+    are checked against the geometry: leaning right moves the rear hub to the right (-y in
+    MuJoCo's axes), steering right turns the front frame's heading to the right of the
+    rear frame's."""
     system = registry.get("bicycle_eigenvalues")
     result = compare.run(system, {"duration_s": 1.5})
-    lean, steer = common.lean_and_steer(result.trajectories[1])
-    early = slice(0, int(np.searchsorted(result.trajectories[1].time, 0.6)))
+    leaning = result.trajectories[1]
+    lean, steer = common.lean_and_steer(leaning)
+    early = slice(0, int(np.searchsorted(leaning.time, 0.6)))
     first = np.argmax(np.abs(steer[early]))
     assert lean[early][first] > 0 and steer[early][first] > 0
+    assert leaning.sensor("rear_hub_pos")[first, 1] < 0
+    rear, front = leaning.sensor("rear_frame_forward"), leaning.sensor("front_frame_forward")
+    assert np.cross(rear[first], front[first])[2] < 0  # turned clockwise seen from above
 
 
 def test_free_runs_fall_recover_and_capsize(registry):
