@@ -10,8 +10,10 @@ rolling disk (Housner & Hudson 7.15-7.16).
 * The time-domain fit: a second run, started leaning at a small rate; its lean and
   steer after the start, fitted together to a damped cosine and two exponentials.
 
-Both measure the same soft-contact bicycle: they agree with each other to 1e-5 (weave)
-and 1e-4 (castering, which has decayed by e^-1.4 at the fit's start), and both differ
+Both measure the same soft-contact bicycle: at 5 m/s they agree with each other to
+2e-5 of the weave's real part and 1e-4 of the castering root (which has decayed by
+e^-1.4 at the fit's start), less closely at 4 m/s, where the weave grows and the run
+leaves the linear range (:data:`FIT_GAP`), and both differ
 from the rigid-contact benchmark by the tyre-like compliance of the soft contact, an
 error proportional to its time constant tc (the convergence study, order 1).
 """
@@ -127,9 +129,10 @@ class BicycleEigenvalues(System):
         "linearization gives weave -0.7612 +- 4.4788i (real part -1.8 %, imaginary "
         "+0.3 %), capsize -0.3224 (-0.2 %), castering -14.198 (+0.8 %); the errors "
         "halve with tc (order 1 in tc, the convergence study), and the extrapolation "
-        "2 x(tc/2) - x(tc) from tc = 0.5 and 0.25 ms lands on the benchmark (see "
-        "models/bicycle/README.md). The free run's fit agrees with the linearization "
-        "to 1e-5. Signs: lean and steer are the paper's (positive to the right)."
+        "2 x(tc/2) - x(tc) from tc = 0.5 and 0.25 ms lands within 1e-4 1/s of the "
+        "benchmark: weave -0.77540 +- 4.46488i, capsize -0.32279, castering -14.0783 "
+        "(models/bicycle/README.md). The free run's fit agrees with the linearization "
+        "to 2e-5 at 5 m/s. Signs: lean and steer are the paper's (positive to the right)."
     )
     quantities = (
         *(
