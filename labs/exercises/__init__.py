@@ -27,6 +27,7 @@ MODULES = {
     "rolling_disk": "rolling_disk",
     "vibration": "vibration",
     "lagrange": "lagrange",
+    "bicycle": "bicycle",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)

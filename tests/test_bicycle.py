@@ -1,0 +1,246 @@
+"""The Whipple benchmark bicycle: the closed form against an independent peer and the
+paper's table, the measurement helpers on known signals, and the simulation at the
+stiffest contact the labs run, with its extrapolated limit against the paper.
+
+The generic tier (tests/test_registry.py -k bicycle) validates every bicycle system at
+its defaults, with its convergence study in the contact time constant (order 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from analytic import bicycle as theory
+from labs.bicycle import common, spectrum, stable_range
+from labs.engine import compare
+
+#: the stiffest contact the labs' ladders reach (s): 2 ms / 8
+STIFFEST = 0.00025
+
+
+def test_matrices_match_the_bicycleparameters_package():
+    """bicycleparameters' benchmark_par_to_canonical (written from the same appendix by
+    other hands) from its own copy of Table 1 (dtk.bicycle.benchmark_parameters)."""
+    from bicycleparameters.bicycle import benchmark_par_to_canonical
+    from dtk.bicycle import benchmark_parameters
+
+    peer_parameters = benchmark_parameters()
+    for name, value in vars(theory.BENCHMARK).items():
+        assert peer_parameters[name] == pytest.approx(value, rel=1e-15), name
+    peer_matrices = benchmark_par_to_canonical(peer_parameters)
+    for ours, peer in zip(theory.matrices(), peer_matrices, strict=True):
+        np.testing.assert_allclose(ours, np.asarray(peer, dtype=float), rtol=1e-13, atol=1e-13)
+
+
+def test_closed_form_reproduces_the_papers_table():
+    """Table 2 prints 14 digits: the formulas reproduce them to float64 round-off
+    (an eigenvalue of a 4x4 matrix, a root found to xtol 1e-12)."""
+    modes = theory.modes(5.0)
+    for name in ("weave_real", "weave_imag", "capsize", "castering"):
+        assert modes[name] == pytest.approx(theory.PUBLISHED[name], rel=1e-12), name
+    assert theory.weave_speed() == pytest.approx(theory.PUBLISHED["weave_speed"], rel=1e-11)
+    assert theory.capsize_speed() == pytest.approx(theory.PUBLISHED["capsize_speed"], rel=1e-11)
+    # at rest: an inverted pendulum pair, +-3.1316 and +-5.5331 (the paper's figure 3)
+    np.testing.assert_allclose(
+        np.abs(theory.eigenvalues(0.0).real), [5.5331, 3.1316, 3.1316, 5.5331], atol=2e-2
+    )
+
+
+def test_lean_response_solves_the_linear_equations():
+    """The modal lean response against an ODE integration (rtol 1e-10)."""
+    speed, rate = 3.0, 0.01
+    A = theory.state_matrix(speed)
+    t = np.linspace(0, 3, 31)
+    solution = integrate.solve_ivp(
+        lambda _, x: A @ x, (0, 3), [0, 0, rate, 0], t_eval=t, rtol=1e-11, atol=1e-14
+    )
+    np.testing.assert_allclose(
+        theory.lean_response(speed, rate, t), solution.y[0], rtol=1e-8, atol=1e-12
+    )
+
+
+def test_fit_recovers_known_exponents():
+    """Two signals sharing a damped cosine and two exponentials: the fit returns the
+    exponents to 1e-8 (noise-free data; the start comes from the matrix pencil)."""
+    t = np.arange(0.1, 2.5, 0.002)
+    weave, frequency, capsize, castering = -0.7, 4.4, -0.3, -14.0
+    decay = np.exp(weave * t)
+    lean = 0.02 * decay * np.cos(frequency * t + 0.3) + 0.01 * np.exp(capsize * t)
+    lean += 0.005 * np.exp(castering * t)
+    steer = -0.03 * decay * np.cos(frequency * t - 1.1) + 0.002 * np.exp(capsize * t)
+    steer += 0.04 * np.exp(castering * t)
+    fitted = common.fit_modes(t, lean, steer)
+    expected = {"weave_real": weave, "weave_imag": frequency, "capsize": capsize}
+    for name, value in {**expected, "castering": castering}.items():
+        assert fitted[name] == pytest.approx(value, rel=1e-8), name
+
+
+@pytest.fixture(scope="module")
+def eigen_ladder(registry):
+    """bicycle_eigenvalues at tc = 0.5 ms and the stiffest, 0.25 ms (1.5 s runs)."""
+    system = registry.get("bicycle_eigenvalues")
+    return {
+        tc: compare.run(system, {"contact_timeconst": tc, "duration_s": 1.5})
+        for tc in (2 * STIFFEST, STIFFEST)
+    }
+
+
+@pytest.fixture(scope="module")
+def speed_ladder(registry):
+    system = registry.get("bicycle_stable_range")
+    return {tc: compare.run(system, {"contact_timeconst": tc}) for tc in (2 * STIFFEST, STIFFEST)}
+
+
+def _relative(result, name: str) -> float:
+    q = next(q for q in result.quantities if q.name == name)
+    return abs(q.simulated - q.predicted) / abs(q.predicted)
+
+
+def test_stiffest_contact_meets_the_targets(eigen_ladder, speed_ladder):
+    """At tc = 0.25 ms: every 5 m/s eigenvalue within 0.5 % of the paper, both ends
+    of the stable range within 0.2 %, each inside its derived tolerance."""
+    eigen, speeds = eigen_ladder[STIFFEST], speed_ladder[STIFFEST]
+    assert eigen.passed and speeds.passed, [q for q in eigen.quantities + speeds.quantities]
+    for q in eigen.quantities:
+        assert _relative(eigen, q.name) < 5e-3, q
+    for q in speeds.quantities:
+        assert _relative(speeds, q.name) < 2e-3, q
+
+
+def test_extrapolated_limit_is_the_benchmark(eigen_ladder, speed_ladder):
+    """First order in tc: x(tc) = x* + a tc + e_0, so 2 x(tc/2) - x(tc) = x* + e_0 (to
+    O(tc^2)). The floor e_0 (the rim's, at most 1e-4 1/s, 5.2e-5 of v_c) bounds its gap
+    to the paper; the linearization's values, not the fit's."""
+    coarse, fine = eigen_ladder[2 * STIFFEST], eigen_ladder[STIFFEST]
+    for name in ("weave_real", "weave_imag", "capsize", "castering"):
+        a = next(q for q in coarse.quantities if q.name == name)
+        b = next(q for q in fine.quantities if q.name == name)
+        limit = 2 * b.simulated - a.simulated
+        bound = common.CONTACT_MARGIN * common.CONTACT_FLOOR["capsize"]
+        assert abs(limit - theory.PUBLISHED[name]) < bound, (name, limit)
+    floor = stable_range.SPEED_FLOOR["capsize_speed"]
+    for name in ("weave_speed", "capsize_speed"):
+        a = next(q for q in speed_ladder[2 * STIFFEST].quantities if q.name == name)
+        b = next(q for q in speed_ladder[STIFFEST].quantities if q.name == name)
+        limit = 2 * b.simulated - a.simulated
+        assert limit == pytest.approx(theory.PUBLISHED[name], rel=common.CONTACT_MARGIN * floor)
+
+
+def test_bicycle_steers_into_its_fall(registry):
+    """Started leaning right (positive, the paper's sign), the front wheel steers right
+    first: the steer's largest excursion in the first 0.6 s has the lean's sign. The signs
+    are checked against the geometry: leaning right moves the rear hub to the right (-y in
+    MuJoCo's axes), steering right turns the front frame's heading to the right of the
+    rear frame's."""
+    system = registry.get("bicycle_eigenvalues")
+    result = compare.run(system, {"duration_s": 1.5})
+    leaning = result.trajectories[1]
+    lean, steer = common.lean_and_steer(leaning)
+    early = slice(0, int(np.searchsorted(leaning.time, 0.6)))
+    first = np.argmax(np.abs(steer[early]))
+    assert lean[early][first] > 0 and steer[early][first] > 0
+    assert leaning.sensor("rear_hub_pos")[first, 1] < 0
+    rear, front = leaning.sensor("rear_frame_forward"), leaning.sensor("front_frame_forward")
+    assert np.cross(rear[first], front[first])[2] < 0  # turned clockwise seen from above
+
+
+def test_free_runs_fall_recover_and_capsize(registry):
+    """The measured outcomes themselves: 3 m/s falls, 5 m/s does not, 8 m/s leans over
+    slowly (growing, not fallen) in 12 s."""
+    result = compare.run(registry.get("bicycle_free_runs"))
+    measured = {q.name: q.simulated for q in result.quantities}
+    assert measured["slow_fell"] == 1.0
+    assert measured["stable_fell"] == 0.0 and measured["stable_decay_rate"] < 0
+    assert measured["fast_fell"] == 0.0 and measured["fast_growth_rate"] > 0
+    assert result.passed
+
+
+BICYCLE_IMPORTS = """
+import numpy as np
+from scipy import optimize
+from analytic.bicycle import matrices
+
+M, C1, K0, K2 = matrices()
+
+def _growth(speed, g, power):
+    stiffness = np.linalg.solve(M, g * K0 + speed**power * K2)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)],
+                  [-stiffness, -np.linalg.solve(M, speed * C1)]])
+    return np.linalg.eigvals(A).real.max()
+"""
+
+
+@pytest.mark.parametrize(
+    "source,task,hint",
+    [
+        (
+            "def steer_acceleration(lean, g):\n"
+            "    return -np.linalg.solve(M, -g * K0 @ np.array([lean, 0.0]))[1]",
+            "steer_acceleration",
+            "into its fall",
+        ),
+        (
+            "def steer_acceleration(lean, g):\n    return -g * K0[1, 0] * lean / M[1, 1]",
+            "steer_acceleration",
+            "M is not diagonal",
+        ),
+        (
+            "def growth_rate(speed):\n    return _growth(speed, 9.81, 1)",
+            "growth_rate",
+            "K2 multiplies v^2",
+        ),
+        ("def weave_speed(g):\n    return 4.292382536341086", "weave_speed", "sqrt(g)"),
+        (
+            "def weave_speed_for_trail(trail):\n    return 4.292382536341086",
+            "weave_speed_for_trail",
+            "the trail is missing",
+        ),
+        (
+            "def weave_speed(g):\n"
+            "    v = np.arange(0.05, 60, 0.05)\n"
+            "    r = [_growth(x, g, 1) for x in v]\n"
+            "    i = next(k for k in range(len(v) - 1) if r[k] > 0 >= r[k + 1])\n"
+            "    return optimize.brentq(lambda x: _growth(x, g, 1), v[i], v[i + 1], xtol=1e-12)",
+            "weave_speed",
+            "K2 multiplies v^2",
+        ),
+    ],
+)
+def test_typical_wrong_answers_get_their_hint(source, task, hint):
+    """Graded at hidden points (other leans, speeds and gravities): each typical mistake
+    gets its hint. In process, as a notebook grades (the file checker runs the same
+    grading in one child process a task)."""
+    from labs.exercises import get
+    from labs.exercises.checker import check_namespace
+
+    namespace: dict = {}
+    exec(compile(BICYCLE_IMPORTS + "\n\n" + source + "\n", "student.py", "exec"), namespace)
+    report = {r.task: r for r in check_namespace(get("bicycle"), namespace)}[task]
+    assert report.status == "wrong", report.message
+    assert hint in report.hint, report.hint
+
+
+def test_figure_3_diagram(dynlab, tmp_path):
+    """`dynlab diagram bicycle_spectrum`: the paper's figure 3 written as SVG, its
+    simulated points each within the spectrum lab's tolerance of the closed form."""
+    target = tmp_path / "figure3.svg"
+    result = dynlab("diagram", "bicycle_spectrum", "--out", str(target), "--json")
+    assert result.code == 0, result.stderr
+    document = result.json()
+    assert target.is_file() and target.read_text().lstrip().startswith("<?xml")
+    assert len(document["speeds"]) == 21
+    lab = spectrum.BicycleSpectrum
+    for k, name in enumerate(spectrum.NAMES[:4]):
+        for v, sim, pred in zip(
+            document["speeds"],
+            document["simulated_real"][k],
+            document["predicted_real"][k],
+            strict=True,
+        ):
+            tolerance = lab.quantity(lab, name).tolerance_at(lab.Params(speed=v), 0.0)
+            assert abs(sim - pred) <= tolerance, (name, v, sim, pred)
+    assert document["weave_speed"] == pytest.approx(theory.PUBLISHED["weave_speed"], rel=1e-10)
+    bad = dynlab("diagram", "bicycle_spectrum", "--out", str(tmp_path / "figure3.txt"))
+    assert bad.code == 2 and ".png or .svg" in bad.stderr
