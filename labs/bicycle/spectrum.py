@@ -27,20 +27,52 @@ from labs.engine.errors import InputError
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
-#: speeds (m/s) of :data:`SPECTRUM_SLOPE`
-SPECTRUM_SPEEDS = tuple(0.25 * k for k in range(41))
+#: speeds (m/s) of :data:`SPECTRUM_SLOPE`: every 0.25 m/s, and every 0.01 m/s from 0.55
+#: to 0.8 m/s, around the double root at 0.6843 m/s where the weave is born
+SPECTRUM_SPEEDS = tuple(
+    sorted(
+        {0.25 * k for k in range(41) if not 0.55 <= 0.25 * k <= 0.8}
+        | {round(0.55 + 0.01 * k, 2) for k in range(26)}
+    )
+)
 #: |linearization - benchmark| / tc (1/s per s of contact time constant) of each sorted
 #: real part and of the largest imaginary part, at each speed of
 #: :data:`SPECTRUM_SPEEDS`: the larger of the values measured at tc = 2 ms and 0.5 ms
 #: (they agree to a few per cent: first order in tc). A sorted value changes its mode
 #: where two real parts cross (4.5-4.75 m/s), so the tolerance takes the largest of
-#: each speed's neighbours (:func:`_slope`)
+#: each speed's neighbours (:func:`_slope`). Near the double root the slope peaks
+#: (10 1/s per s at 0.68 m/s against 2.3 at 0.55)
 SPECTRUM_SLOPE = {
     "real_1": (
         0.0585,
         0.9,
         1.92,
+        2.14,
+        2.18,
+        2.23,
+        2.27,
+        2.32,
+        2.36,
+        2.41,
+        2.45,
+        2.5,
+        2.54,
+        2.59,
+        2.64,
+        2.69,
+        2.73,
+        2.78,
+        2.83,
+        2.88,
+        2.93,
+        2.98,
+        3.02,
         3.07,
+        3.12,
+        3.17,
+        3.22,
+        3.27,
+        3.32,
         4.4,
         5.91,
         7.63,
@@ -83,7 +115,32 @@ SPECTRUM_SLOPE = {
         0.0216,
         0.0289,
         0.0157,
+        0.013,
+        0.012,
+        0.012,
+        0.011,
+        0.011,
+        0.01,
+        0.009,
+        0.009,
+        0.009,
+        0.008,
+        0.008,
+        0.007,
+        0.007,
+        0.006,
+        0.006,
+        0.006,
+        0.005,
+        0.005,
+        0.005,
+        0.004,
         0.00407,
+        0.004,
+        0.004,
+        0.004,
+        0.004,
+        0.004,
         0.00782,
         0.038,
         0.104,
@@ -126,7 +183,32 @@ SPECTRUM_SLOPE = {
         0.0119,
         0.0848,
         0.478,
+        0.703,
+        0.766,
+        0.836,
+        0.918,
+        1.01,
+        1.12,
+        1.26,
+        1.42,
+        1.63,
+        1.91,
+        2.3,
+        2.92,
+        4.09,
+        8.14,
+        0.977,
+        0.989,
+        1,
+        1.01,
+        1.02,
+        1.03,
         1.05,
+        1.06,
+        1.07,
+        1.08,
+        1.09,
+        1.1,
         1.32,
         1.55,
         1.77,
@@ -169,7 +251,32 @@ SPECTRUM_SLOPE = {
         0.0505,
         0.865,
         1.94,
+        2.29,
+        2.38,
+        2.47,
+        2.58,
+        2.69,
+        2.83,
+        2.98,
+        3.17,
+        3.4,
+        3.69,
+        4.11,
+        4.75,
+        5.94,
+        10,
+        0.977,
+        0.989,
+        1,
+        1.01,
+        1.02,
+        1.03,
         1.05,
+        1.06,
+        1.07,
+        1.08,
+        1.09,
+        1.1,
         1.32,
         1.55,
         1.77,
@@ -212,7 +319,32 @@ SPECTRUM_SLOPE = {
         0,
         0,
         0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        8.78,
+        5.03,
+        3.91,
+        3.32,
+        2.94,
+        2.68,
         2.48,
+        2.32,
+        2.19,
+        2.08,
+        1.99,
+        1.91,
         1.2,
         0.849,
         0.587,
@@ -310,10 +442,14 @@ class BicycleSpectrum(System):
     report_sweep = ("speed", 0.0, 10.0, 21)
     notes = (
         "Sorted real parts: real_1 is the castering root at every speed; real_4 is the "
-        "largest real part (positive below v_w = 4.29 and above v_c = 6.02 m/s). Near "
-        "0.68 m/s, where the two positive roots meet and the weave is born, a double "
-        "root's error grows as the square root of the perturbation: the tolerance there "
-        "is the table's, measured at 0.5, 0.75 and 1 m/s, and may not hold between."
+        "largest real part (positive below v_w = 4.29 and above v_c = 6.02 m/s). A "
+        "limit of the lab: at 0.6843 m/s the two positive roots meet and the weave is "
+        "born; at that double root the error goes as the square root of tc, not as tc "
+        "(0.057 1/s at 2 ms, 0.020 at 0.25 ms: 2.85x for 8x), and the first-order "
+        "tolerance fails within about 3 mm/s of it (measured: 0.683-0.686 m/s at "
+        "tc = 2 ms). Around it the slope table is measured every 0.01 m/s (the slope "
+        "peaks at 10 1/s per s at 0.68 m/s), and every point of 0.40-0.89 m/s at that "
+        "spacing passes at tc = 4, 2 and 0.25 ms."
     )
     quantities = tuple(
         Quantity(
