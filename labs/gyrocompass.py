@@ -1253,8 +1253,11 @@ class ScaledGyrocompass(System):
             "the full-scale period read from the fastest model with the book's model law alone",
             "relative",
             lambda p, dt: _raw_tolerance(p, dt),
-            "the fastest model's distortion from the linearization, plus the period "
-            "tolerance: this reading is expected to be off by that much",
+            "informational: the gap of the book's model law alone to the full scale (the "
+            "fastest model's distortion from the linearization, plus the period "
+            "tolerance, is the expected size); the corrected reading is graded, and this "
+            "gap's convergence (order 1 in the Earth-rate scale) is the graded check",
+            graded=False,
         ),
     )
     convergence = Convergence(

@@ -184,8 +184,6 @@ def _three_percent_is_physics(reason: str) -> bool:
 LENIENT_TOLERANCES = {
     "pendulous_gyrocompass": "decay_rate: an absolute tolerance of 3.7e-6 1/s on a rate "
     "whose 3 % is smaller",
-    "gyrocompass_scaled": "raw_full_scale_period: 5.5 % (the uncorrected reading; a gap "
-    "to be marked informational or predicted)",
     "bouncing_ball": "height_ratio 4.1 % and textbook_gap 3.8 %",
 }
 
