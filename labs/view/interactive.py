@@ -252,7 +252,8 @@ INTERACTIVE_SCRIPT = r"""
     "#dynlab-readout td, #dynlab-readout th { padding: 0 6px; text-align: right; } " +
     "#dynlab-readout td:first-child, #dynlab-readout th:first-child { text-align: left; } " +
     "#dynlab-status.dynlab-refused, #dynlab-readout .dynlab-fail { color: #b00; } " +
-    "#dynlab-readout .dynlab-pass { color: #070; }";
+    "#dynlab-readout .dynlab-pass { color: #070; } " +
+    "#dynlab-readout .dynlab-info { color: #666; font-style: italic; }";
   document.head.appendChild(style);
   var panel = document.createElement("div");
   panel.id = "dynlab-readout";
@@ -346,8 +347,9 @@ INTERACTIVE_SCRIPT = r"""
                   (q.error === null ? "-" : q.error.toExponential(2)) +
                   (q.error_kind === "relative" ? " rel" : ""),
                   q.tolerance === null ? "-" : q.tolerance.toExponential(2),
-                  q.passed ? "pass" : "FAIL"], "td",
-            [null, null, null, null, null, q.passed ? "dynlab-pass" : "dynlab-fail"]);
+                  q.graded === false ? "info" : (q.passed ? "pass" : "FAIL")], "td",
+            [null, null, null, null, null, q.graded === false ? "dynlab-info" :
+             (q.passed ? "dynlab-pass" : "dynlab-fail")]);
       row.setAttribute("data-quantity", q.name);
       table.appendChild(row);
     });
