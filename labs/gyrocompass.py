@@ -663,6 +663,17 @@ def _damped_sinusoid_fit(
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
 
 
+def _crossing_rate(t: np.ndarray, x: np.ndarray) -> float:
+    """A first estimate of an oscillation's rate [rad/s] from the run alone: 2 pi over the
+    mean spacing of the upward crossings of its mean over the first quarter of the run."""
+    quarter = t <= t[0] + (t[-1] - t[0]) / 4
+    centred = x[quarter] - np.mean(x[quarter])
+    ups = np.flatnonzero((centred[:-1] < 0) & (centred[1:] >= 0))
+    if ups.size < 2:
+        raise ValueError("the nutation shows fewer than two oscillations in the run")
+    return 2 * math.pi / float(np.mean(np.diff(t[quarter][ups])))
+
+
 def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
     """The complex rate s = -sigma + i w of a signal that is one damped sinusoid about a
     constant, by Prony's method: such samples obey x_{k+2m} = a1 x_{k+m} + a2 x_k + b
@@ -827,15 +838,20 @@ class _PendulousBase(System):
         tilt_centre = _fit_centre(t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"])
         # the nutation (tilt, second case) over its first NUTATION_WINDOW periods, or until
         # it has decayed by exp(-NUTATION_DECAYS) (the tilt damping kills it fast); the
-        # predicted period only sizes the window and Prony's stride
-        _, fast_mode = _pendulous_modes(p)
+        # window and Prony's stride are sized from the run itself: a first estimate of the
+        # rate from the tilt's crossings of its mean, a first Prony fit over three of those
+        # periods, then the fit over the window
+        tilt = fast.sensor("tilt")
+        first = _crossing_rate(fast.time, tilt)
+        early = fast.time <= fast.time[0] + 3 * 2 * math.pi / first
+        fast_mode = _prony_mode(fast.time[early], tilt[early], first)
         nutation_period = 2 * math.pi / fast_mode.imag
         span = max(
             min(NUTATION_WINDOW * nutation_period, NUTATION_DECAYS / max(-fast_mode.real, 1e-300)),
             3 * nutation_period,
         )
         window = fast.time <= fast.time[0] + span
-        nutation = _prony_mode(fast.time[window], fast.sensor("tilt")[window], fast_mode.imag)
+        nutation = _prony_mode(fast.time[window], tilt[window], fast_mode.imag)
         spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
         period = 2 * math.pi / azimuth["omega"]
         return {

@@ -145,8 +145,6 @@ def test_the_perturbation_reaches_the_closed_forms():
 STILL_USES_A_CLOSED_FORM = {
     "gyrocompass": "jacobi_drift evaluates theory.horizontal_jacobi with the closed-form "
     "stiffnesses",
-    "pendulous_gyrocompass": "the nutation's window and Prony stride come from the "
-    "predicted modes (_pendulous_modes)",
     "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
 }
 
@@ -182,8 +180,6 @@ def _three_percent_is_physics(reason: str) -> bool:
 #: graded quantities whose tolerance at the defaults is over 3 %: the tolerances
 #: themselves are the `tolerances` branch's to derive again (strict xfails, as above)
 LENIENT_TOLERANCES = {
-    "pendulous_gyrocompass": "decay_rate: an absolute tolerance of 3.7e-6 1/s on a rate "
-    "whose 3 % is smaller",
     "bouncing_ball": "height_ratio 4.1 % and textbook_gap 3.8 %",
 }
 
@@ -207,8 +203,8 @@ def test_a_three_percent_error_fails_every_graded_quantity(name, registry):
         if not q.graded or _three_percent_is_physics(q.reason):
             continue
         value = float(predicted[q.name])
-        if value == 0:
-            continue  # a drift or a residual predicted zero: scaling it changes nothing
+        if q.error_kind == "absolute" and abs(value) <= q.tolerance_at(p, dt):
+            continue  # a drift or a residual predicted to vanish (to within its tolerance)
         if q.error(value * 1.03, value) <= q.tolerance_at(p, dt):
             lenient.append((q.name, q.tolerance_at(p, dt)))
     assert not lenient, f"{name}: a 3 % error passes {lenient}"
