@@ -20,7 +20,7 @@ measurement itself resolves (Hermite crossings, float64 sums).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -166,6 +166,15 @@ def _horizontal_terms(p: HorizontalParams) -> tuple[float, float, float]:
         _earth_rate(p),
         p.latitude,
     )
+
+
+def _jacobi_drift(p: HorizontalParams, phi: np.ndarray, rate: np.ndarray) -> float:
+    """max |E_J - E_J0| / (K0 (1 - cos phi0)) of the simulated swing (phi, phi'): the Jacobi
+    integral E_J = I_z phi'^2/2 - K0 cos(phi) - kappa sin^2(phi)/2 with the closed-form
+    terms, so it is evaluated at the comparison, outside the measurement."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    jacobi = theory.horizontal_jacobi(inertia, k0, kappa, phi, rate)
+    return float(np.max(np.abs(jacobi - jacobi[0])) / (k0 * (1 - math.cos(p.amplitude))))
 
 
 def _horizontal_book_period(p: HorizontalParams) -> float:
@@ -315,6 +324,7 @@ class HorizontalGyrocompass(System):
                 + FLOOR
             ),
             "RK4 energy loss N (w h)^6/72 x10, plus the Earth's rate change 2 H/(I_E Omega)",
+            presented=lambda p, swing: _jacobi_drift(p, *swing),
         ),
         Quantity(
             "spin_momentum_drift",
@@ -381,15 +391,11 @@ class HorizontalGyrocompass(System):
         traj = trajectories[0]
         phi, rate = traj.sensor("azimuth"), traj.sensor("azimuth_rate")
         period = measure.period(measure.crossings(traj.time, phi, rate), per_crossing=0.5)
-        inertia, k0, kappa = _horizontal_terms(p)
-        jacobi = theory.horizontal_jacobi(inertia, k0, kappa, phi, rate)
         spin_momentum = p.rotor_axial_inertia * traj.sensor("rotor_rate")[:, 1]
         return {
             "period": period,
             "period_over_book": period,  # presented as T / the book's period
-            "jacobi_drift": float(
-                np.max(np.abs(jacobi - jacobi[0])) / (k0 * (1 - math.cos(p.amplitude)))
-            ),
+            "jacobi_drift": (phi, rate),  # presented as E_J's drift (its terms are closed forms)
             "spin_momentum_drift": measure.relative_drift(spin_momentum),
         }
 
@@ -1184,6 +1190,52 @@ def _raw_tolerance(p: ScaledParams, dt: float) -> float:
     return abs(implied / _compass(_prototype(p)).slow_period() - 1) + _scaled_tolerance(p, dt)
 
 
+def _scaled_pi(p: ScaledParams, periods: list[float]) -> tuple[np.ndarray, np.ndarray]:
+    """(raw, corrected) Pi_T of the copies from their periods."""
+    prototype = _compass(_prototype(p))
+    f_prototype = theory.distortion_factor(prototype)
+    raw, corrected = [], []
+    for (_, q), period in zip(_copies(p), periods, strict=True):
+        pi = period * _model_law(q)
+        # the model's distortion, with the amplitude shift its period carries
+        f_model = _exact_period(q) / _book_period(q)
+        raw.append(pi)
+        corrected.append(pi * f_prototype / f_model)
+    return np.array(raw), np.array(corrected)
+
+
+def _scaled_readings(p: ScaledParams, periods: list[float]) -> dict[str, float]:
+    raw, corrected = _scaled_pi(p, periods)
+    law = _model_law(_prototype(p))
+    return {
+        "full_scale_period": float(np.mean(corrected)) / law,
+        "dimensionless_period": float(np.mean(corrected)),
+        "corrected_spread": float(np.ptp(corrected) / np.mean(corrected)),
+        "raw_spread": float(np.ptp(raw) / np.mean(raw)),
+        "raw_full_scale_period": float(raw[0]) / law,
+    }
+
+
+#: the scaled lab's quantities, each a reading of the copies' periods
+SCALED_QUANTITIES = (
+    "full_scale_period",
+    "dimensionless_period",
+    "corrected_spread",
+    "raw_spread",
+    "raw_full_scale_period",
+)
+
+
+def _scaled_reading(name: str) -> Callable[[Any, Any], float]:
+    """The quantity ``name`` read from the copies' measured periods (the model law and the
+    distortion corrections are closed forms, applied at the comparison)."""
+
+    def reading(p: ScaledParams, periods: list[float]) -> float:
+        return _scaled_readings(p, periods)[name]
+
+    return reading
+
+
 @register
 class ScaledGyrocompass(System):
     name = "gyrocompass_scaled"
@@ -1238,6 +1290,7 @@ class ScaledGyrocompass(System):
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "the largest of the models' period tolerances (RK4 phase x10, amplitude)",
+            presented=_scaled_reading("full_scale_period"),
         ),
         Quantity(
             "dimensionless_period",
@@ -1246,6 +1299,7 @@ class ScaledGyrocompass(System):
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "as the full-scale period",
+            presented=_scaled_reading("dimensionless_period"),
         ),
         Quantity(
             "corrected_spread",
@@ -1254,6 +1308,7 @@ class ScaledGyrocompass(System):
             "absolute",
             lambda p, dt: 2 * _scaled_tolerance(p, dt),
             "two periods' tolerances (the largest and the smallest may err oppositely)",
+            presented=_scaled_reading("corrected_spread"),
         ),
         Quantity(
             "raw_spread",
@@ -1262,6 +1317,7 @@ class ScaledGyrocompass(System):
             "absolute",
             lambda p, dt: 2 * _scaled_tolerance(p, dt),
             "two periods' tolerances",
+            presented=_scaled_reading("raw_spread"),
         ),
         Quantity(
             "raw_full_scale_period",
@@ -1274,6 +1330,7 @@ class ScaledGyrocompass(System):
             "tolerance, is the expected size); the corrected reading is graded, and this "
             "gap's convergence (order 1 in the Earth-rate scale) is the graded check",
             graded=False,
+            presented=_scaled_reading("raw_full_scale_period"),
         ),
     )
     convergence = Convergence(
@@ -1313,29 +1370,8 @@ class ScaledGyrocompass(System):
             _write_mode(data, q, 0, p.amplitude, prefix)
         yield
 
-    def _pi(self, p: ScaledParams, periods: list[float]) -> tuple[np.ndarray, np.ndarray]:
-        """(raw, corrected) Pi_T of the copies from their periods."""
-        prototype = _compass(_prototype(p))
-        f_prototype = theory.distortion_factor(prototype)
-        raw, corrected = [], []
-        for (_, q), period in zip(_copies(p), periods, strict=True):
-            pi = period * _model_law(q)
-            # the model's distortion, with the amplitude shift its period carries
-            f_model = _exact_period(q) / _book_period(q)
-            raw.append(pi)
-            corrected.append(pi * f_prototype / f_model)
-        return np.array(raw), np.array(corrected)
-
     def _readings(self, p: ScaledParams, periods: list[float]) -> dict[str, float]:
-        raw, corrected = self._pi(p, periods)
-        law = _model_law(_prototype(p))
-        return {
-            "full_scale_period": float(np.mean(corrected)) / law,
-            "dimensionless_period": float(np.mean(corrected)),
-            "corrected_spread": float(np.ptp(corrected) / np.mean(corrected)),
-            "raw_spread": float(np.ptp(raw) / np.mean(raw)),
-            "raw_full_scale_period": float(raw[0]) / law,
-        }
+        return _scaled_readings(p, periods)
 
     def measure(self, trajectories: list[Trajectory], p: ScaledParams) -> dict[str, float]:
         traj = trajectories[0]
@@ -1345,7 +1381,8 @@ class ScaledGyrocompass(System):
                 traj.time, traj.sensor(prefix + "azimuth"), traj.sensor(prefix + "azimuth_rate")
             )
             periods.append(2 * math.pi / fit["omega"])
-        return self._readings(p, periods)
+        # the raw periods; each quantity presents its reading of them
+        return {name: periods for name in SCALED_QUANTITIES}
 
     def predict(self, p: ScaledParams) -> dict[str, float]:
         prototype = _compass(_prototype(p))

@@ -17,7 +17,6 @@ import contextlib
 import functools
 import importlib
 import inspect
-import math
 import pkgutil
 import sys
 from collections.abc import Iterator
@@ -122,8 +121,18 @@ def analytic_perturbed() -> Iterator[int]:
             cache.cache_clear()
 
 
-def _same(a: float, b: float) -> bool:
-    return (math.isnan(a) and math.isnan(b)) or a == b
+def _same(a: Any, b: Any) -> bool:
+    """Bit-identical raw measurements: numbers, arrays, and tuples or lists of them (a
+    sampled curve, a list of periods), NaN equal to NaN."""
+    if isinstance(a, tuple | list) or isinstance(b, tuple | list):
+        return (
+            isinstance(a, tuple | list)
+            and isinstance(b, tuple | list)
+            and len(a) == len(b)
+            and all(_same(x, y) for x, y in zip(a, b, strict=True))
+        )
+    x, y = np.asarray(a), np.asarray(b)
+    return x.shape == y.shape and bool(np.array_equal(x, y, equal_nan=x.dtype.kind in "fc"))
 
 
 def test_the_perturbation_reaches_the_closed_forms():
@@ -138,15 +147,11 @@ def test_the_perturbation_reaches_the_closed_forms():
     assert pendulum.theory.period(1.0, 9.81, 1.0) == exact
 
 
-#: labs whose measure() still evaluates a closed form, with what it uses: each is a
+#: labs whose measure() still evaluates a closed form, with what it uses: each would be a
 #: strict xfail, so a fix turns it into a pass that must be taken off this list. (A ratio
 #: to a closed form, a conversion or a comparison of a sampled curve with the closed-form
 #: curve moves to the quantity's ``presented``, applied at the comparison)
-STILL_USES_A_CLOSED_FORM = {
-    "gyrocompass": "jacobi_drift evaluates theory.horizontal_jacobi with the closed-form "
-    "stiffnesses",
-    "gyrocompass_scaled": "the corrected readings (_readings) apply closed-form corrections",
-}
+STILL_USES_A_CLOSED_FORM: dict[str, str] = {}  # none today
 
 
 def _independence_case(name: str) -> Any:
@@ -165,11 +170,7 @@ def test_measure_reads_the_trajectory_alone(name, registry):
     exact = compare._measure(system, trajectories, point)
     with analytic_perturbed():
         perturbed = compare._measure(system, trajectories, point)
-    moved = {
-        q: (exact[q], perturbed[q])
-        for q in exact
-        if not _same(float(exact[q]), float(perturbed[q]))
-    }
+    moved = {q: (exact[q], perturbed[q]) for q in exact if not _same(exact[q], perturbed[q])}
     assert not moved, f"{name}: measure() uses a closed form for {sorted(moved)}: {moved}"
 
 
