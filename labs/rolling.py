@@ -1098,7 +1098,8 @@ class DiskStabilityParams:
         unit="rad/s",
         min=1e-3,
         max=0.5,
-        description="initial tilt rate theta'0 of the sweep's cases",
+        description="initial tilt rate theta'0 of the diagram's sweep (the threshold's "
+        "own runs are kicked at 1e-3 rad/s, linear)",
     )
     wobble_kick: float = param(
         0.01,
