@@ -1049,13 +1049,11 @@ class SpringChain(System):
     def measure(self, trajectories: list, p: ChainParams) -> dict[str, float]:
         (traj,) = _cases(trajectories, 1)
         model = traj.model
-        # rest positions: the sensors at t = 0 less the initial displacements
-        rest = np.array(
-            [traj.sensor(f"x{i}")[0, 0] for i in (1, 2, 3)]
-        ) - self.initial_displacement(p)
-        positions = np.stack([traj.sensor(f"x{i}")[:, 0] for i in (1, 2, 3)], axis=1) - rest
+        # rest positions: the sensors of the compiled model at its rest pose (qpos0)
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
+        rest = np.array([data.sensor(f"x{i}").data[0] for i in (1, 2, 3)])
+        positions = np.stack([traj.sensor(f"x{i}")[:, 0] for i in (1, 2, 3)], axis=1) - rest
         mass_mujoco = np.zeros((model.nv, model.nv))
         mujoco.mj_fullM(model, data, mass_mujoco)
         stiffness_mujoco = np.diag(model.jnt_stiffness) + float(
