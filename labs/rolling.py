@@ -1069,10 +1069,10 @@ NOTES_STABILITY = (
     "reads 5.71939 rad/s, 1.75e-4 above the textbook's 5.71839 (the rim and the soft "
     "contact each shift it by about 2e-4, in opposite senses); kicked at 1e-2 rad/s the "
     "fit would already be nonlinear (-6.5 instead of -14.8 s^-2 at 0.9 critical). A "
-    "second sweep at `kick` (below critical the disk does not fall flat but leans over "
-    "into a circle, tilt about 1.5 sqrt(1 - w/w_c) rad; above it the tilt stays at the "
-    "linear theta'0/lambda) is what `dynlab diagram` draws: "
-    "the maximum tilt against spin with the analytic threshold. The wobble frequency is "
+    "sweep at `kick`, simulated by `dynlab diagram` only (below critical the disk does "
+    "not fall flat but leans over into a circle, tilt about 1.5 sqrt(1 - w/w_c) rad; "
+    "above it the tilt stays at the linear theta'0/lambda), draws the maximum tilt "
+    "against spin with the analytic and the simulated thresholds. The wobble frequency is "
     "compared with the contact-aware value: the equations of a rolling ellipsoid (the "
     "model's rim, a, a, 2 mm) integrated with scipy, with the soft contact point raised "
     "by x/2. The rounded rim raises lambda by 9.7e-5, the soft contact lowers it by "
@@ -1173,6 +1173,22 @@ def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: f
     return theory.rolling_disk_wobble_numeric(
         mass, axial, diametral, g, spin, radius, RIM_HALF_THICKNESS, lift
     )
+
+
+def _rolling_start(data: mujoco.MjData, p: DiskStabilityParams, spin: float, kick: float) -> None:
+    """The disk upright, rolling toward +y on the radius r_c = a - x/2 at ``spin``, tilting
+    at the rate ``kick``: the contact point (r_c below the centre) at rest, v = -w x d
+    (without the kick's sideways share the start would cost a friction impulse)."""
+    depth = _disk_depth(p)
+    rolling_radius = theory.effective_radius(p.radius, depth)
+    centre, rotation = _disk_pose(p.radius, 0.0, depth)
+    axis, forward = rotation[:, 2], rotation[:, 0]
+    joint = data.joint("disk")
+    joint.qpos[:3] = centre
+    joint.qpos[3:] = _quat(rotation)
+    angular = -spin * axis + kick * forward
+    joint.qvel[:3] = -np.cross(angular, np.array([0.0, 0.0, -rolling_radius]))
+    joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
 
 
 def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
@@ -1294,26 +1310,13 @@ class RollingDiskStability(System):
         return p.duration_s
 
     def initial_states(self, data: mujoco.MjData, p: DiskStabilityParams) -> Iterator[None]:
-        """The disk upright, rolling toward +y on the radius r_c = a - x/2, tilting at a
-        kick: the diagram's sweep (at ``kick``), the same spins for the threshold (at
+        """The threshold's runs, one per spin of the sweep (kicked at
         :data:`THRESHOLD_KICK`), then the wobble case at ``spin`` (``wobble_kick``)."""
-        depth = _disk_depth(p)
-        rolling_radius = theory.effective_radius(p.radius, depth)
-        centre, rotation = _disk_pose(p.radius, 0.0, depth)
-        axis, forward = rotation[:, 2], rotation[:, 0]
-        spins = _sweep_spins(p)
-        cases = [(spin, p.kick) for spin in spins] + [(spin, THRESHOLD_KICK) for spin in spins]
-        for spin, kick in [*cases, (p.spin, p.wobble_kick)]:
-            joint = data.joint("disk")
-            joint.qpos[:3] = centre
-            joint.qpos[3:] = _quat(rotation)
-            angular = -spin * axis + kick * forward
-            # rolling: the contact point (r_c below the centre) is at rest, v = -w x d;
-            # without the kick's sideways share the start would cost a friction impulse
-            contact = np.array([0.0, 0.0, -rolling_radius])
-            joint.qvel[:3] = -np.cross(angular, contact)
-            joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
+        for spin in _sweep_spins(p):
+            _rolling_start(data, p, float(spin), THRESHOLD_KICK)
             yield
+        _rolling_start(data, p, p.spin, p.wobble_kick)
+        yield
 
     @staticmethod
     def _tilts(trajectories: list[Trajectory]) -> list[np.ndarray]:
@@ -1330,7 +1333,7 @@ class RollingDiskStability(System):
 
         return refine_threshold(
             _sweep_spins(p),
-            trajectories[n : 2 * n],
+            trajectories[:n],
             growth,
             rounds=REFINE_ROUNDS,
             points=REFINE_POINTS,
@@ -1360,6 +1363,21 @@ class RollingDiskStability(System):
             "wobble_textbook_ratio": _wobble(p, p.spin),
         }
 
+    def _kicked_sweep(self, p: DiskStabilityParams, like: Trajectory) -> list[Trajectory]:
+        """The sweep's spins kicked at ``kick`` (the diagram's runs), in one rollout on the
+        model of ``like`` and as long as it."""
+        from labs.engine.simulate import simulate, state_of
+
+        model = like.model
+        data = mujoco.MjData(model)
+        rows = []
+        for spin in _sweep_spins(p):
+            mujoco.mj_resetData(model, data)
+            _rolling_start(data, p, float(spin), p.kick)
+            mujoco.mj_forward(model, data)
+            rows.append(state_of(model, data))
+        return simulate(model, np.array(rows), like.time.size - 1)
+
     def diagram(self, path: str, *, progress: Callable[[str], None] | None = None) -> dict:
         """The stability diagram: the sweep's maximum tilt against spin, one batched run
         through the engine at the defaults, written as PNG or SVG by ``path``'s suffix.
@@ -1382,7 +1400,9 @@ class RollingDiskStability(System):
         result = compare.run(self)
         p = self.params({k: v for k, v in result.parameters.items()})
         spins = _sweep_spins(p)
-        tilts = self._tilts(result.trajectories[: spins.size])
+        if progress:
+            progress(f"{self.name}: the diagram's sweep at the kick")
+        tilts = self._tilts(self._kicked_sweep(p, result.trajectories[0]))
         max_tilts = np.array([np.max(np.abs(t)) for t in tilts])
         critical = _critical_spin(p)
         simulated = next(q.simulated for q in result.quantities if q.name == "critical_spin")

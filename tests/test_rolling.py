@@ -303,7 +303,8 @@ def test_disk_threshold_from_the_simulated_wobble(values) -> None:
     assert high - low == pytest.approx((spins[1] - spins[0]) / 64)
     # the sweep's fitted lambda^2 changes sign once, where the textbook says
     n = spins.size
-    for spin, run in zip(spins, result.trajectories[n : 2 * n], strict=True):
+    assert len(result.trajectories) == n + 1  # the threshold's runs and the wobble case
+    for spin, run in zip(spins, result.trajectories[:n], strict=True):
         tilt = s._tilts([run])[0]
         assert (lab._fitted_lambda_squared(run.time, tilt) > 0) == (spin > critical), spin
 
