@@ -186,6 +186,16 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--timestep", type=float, metavar="S", help="timestep in seconds")
         p.add_argument("--duration", type=float, metavar="S", help="simulated time in seconds")
+        accuracy_option(p)
+
+    def accuracy_option(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--accuracy",
+            type=float,
+            metavar="TOL",
+            help="estimated relative error the default step is chosen for "
+            "(default: each system's own target, 1e-6 on the smooth systems)",
+        )
 
     p = command("run", "simulate a system; print measured against predicted")
     p.add_argument("system")
@@ -194,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = command("validate", "every system (or those named) with its convergence study")
     p.add_argument("systems", nargs="*", metavar="SYSTEM")
     p.add_argument("--report", metavar="DIR", help="also write the HTML report to DIR")
+    accuracy_option(p)
 
     p = command("sweep", "a system at each value of one parameter, in one batched run")
     p.add_argument("system")
@@ -273,6 +284,14 @@ def cmd_show(args: argparse.Namespace) -> int:
         for q in system.quantities
     ]
     study = system.convergence
+    defaults = system.params()
+    step = system.timestep(defaults)
+    cost = {
+        "target": system.default_accuracy(defaults),
+        "stated": system.accuracy is not None,
+        "timestep": step,
+        "steps": max(1, math.ceil(system.duration(defaults) / step - 1e-9)),
+    }
     document = {
         "name": system.name,
         "title": system.title,
@@ -289,6 +308,7 @@ def cmd_show(args: argparse.Namespace) -> int:
             "expected_order": study.expected_order,
             "parameter": study.parameter,
         },
+        "accuracy": cost,
     }
     if args.json:
         _print_json(document)
@@ -297,6 +317,11 @@ def cmd_show(args: argparse.Namespace) -> int:
     print(f"model: models/{system.model_file}   integrator: {system.integrator}")
     if system.notes:
         print(f"\n{system.notes}")
+    how = "its target" if cost["stated"] else "estimated at the default step"
+    print(
+        f"\naccuracy: {cost['target']:.3g} relative error of {study.quantity} ({how}), "
+        f"timestep {step:.4g} s, {cost['steps']} steps at the defaults"
+    )
     print("\nparameters:")
     print(
         _table(
@@ -323,11 +348,20 @@ def cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _accuracy(value: float | None) -> float | None:
+    if value is not None and not (0 < value < 1 and math.isfinite(value)):
+        raise InputError(f"--accuracy must be a relative error between 0 and 1, got {value:g}")
+    return value
+
+
 def _run_options(args: argparse.Namespace) -> dict[str, Any]:
+    if args.accuracy is not None and args.timestep is not None:
+        raise InputError("--accuracy chooses the timestep: give one of --accuracy, --timestep")
     return {
         "integrator": _integrator(args.integrator),
         "timestep": _positive("timestep", args.timestep),
         "duration": _positive("duration", args.duration),
+        "accuracy": _accuracy(args.accuracy),
     }
 
 
@@ -344,7 +378,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     print("parameters: " + ", ".join(f"{k}={_fmt(v)}" for k, v in result.parameters.items()))
     print(
         f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
-        f"duration {result.duration:.4g} s"
+        f"duration {result.duration:.4g} s, {result.steps} steps"
+        + ("" if result.accuracy is None else f" (accuracy target {result.accuracy:.3g})")
     )
     print(_table(_quantity_rows(result), QUANTITY_HEADER))
     return 0
@@ -361,7 +396,13 @@ def cmd_validate(args: argparse.Namespace) -> int:
     try:
         for system in systems:
             progress.show(system.name)
-            results.append(compare.validate(system, progress=lambda label: progress.show(label)))
+            results.append(
+                compare.validate(
+                    system,
+                    progress=lambda label: progress.show(label),
+                    accuracy=_accuracy(args.accuracy),
+                )
+            )
             progress.step(system.name)
     finally:
         progress.close()

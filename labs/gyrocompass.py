@@ -283,7 +283,7 @@ class HorizontalGyrocompass(System):
             "period of the azimuth swing about the meridian",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
-            "RK4 frequency error 10 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "RK4 frequency error 5 (w h)^4/120 at the swing's fastest phase rate, plus the "
             "period shift of the amplitude RK4's energy loss removes",
         ),
         Quantity(
@@ -354,7 +354,7 @@ class HorizontalGyrocompass(System):
         spec.body("earth").inertia = [EARTH_INERTIA] * 3
 
     def timestep(self, p: HorizontalParams) -> float:
-        # 60 steps per radian-cycle of the fastest phase rate: 10 (2 pi/60)^4/120 = 1e-5
+        # 60 steps per radian-cycle of the fastest phase rate: 5 (2 pi/60)^4/120 = 5e-6
         return 2 * math.pi / _horizontal_omega(p) / STEPS_PER_PERIOD
 
     def duration(self, p: HorizontalParams) -> float:
@@ -483,7 +483,7 @@ class PendulousParams:
 MAX_REST_TILT = math.radians(30.0)
 #: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone
 NUTATION_AMPLITUDE = 2e-6
-#: steps per nutation period at the default timestep: 10 (2 pi/30)^4/120 = 1.6e-4
+#: steps per nutation period at the default timestep: 5 (2 pi/30)^4/120 = 8e-5
 STEPS_PER_NUTATION = 30
 #: nutation periods the second case's fit uses
 NUTATION_WINDOW = 20
@@ -882,7 +882,7 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the size of the "
+        "RK4 phase error 5 (w h)^4/120 at the slow frequency, plus 10x the size of the "
         "corrections times the amplitude shift phi0^2/16 the prediction applies",
     ),
     Quantity(
@@ -899,7 +899,7 @@ PENDULOUS_QUANTITIES = (
         "period of the fast (nutation) mode, second case",
         "relative",
         lambda p, dt: _pendulous_tolerance_fast(p, dt),
-        "RK4 phase error 10 (w h)^4/120 at the nutation frequency",
+        "RK4 phase error 5 (w h)^4/120 at the nutation frequency",
     ),
     Quantity(
         "decay_rate",

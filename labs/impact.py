@@ -47,10 +47,8 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import SAFETY, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
-#: float64 floor of the velocity and position measurements (relative)
-FLOOR = 1e-11
 #: the contact's impedance d, constant (solimp = "d d width midpoint power")
 IMPEDANCE = 0.99
 SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
@@ -291,7 +289,7 @@ class BouncingBall(System):
             "e of the first impact at v0 (exit / impact speed)",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
-            "RK4 on the contact oscillator, 10 (w h)^4/120; release on a step boundary "
+            "RK4 on the contact oscillator, 5 (w h)^4/120; release on a step boundary "
             "(else + |df/dt| h^2/8 / v)",
         ),
         Quantity(
@@ -599,7 +597,7 @@ class TwoSpheres(System):
             "separating over approach speed",
             "relative",
             lambda p, dt: _spheres_tolerance(p, dt),
-            "RK4 over the contact oscillator, 10 (w h)^4/120",
+            "RK4 over the contact oscillator, 5 (w h)^4/120",
         ),
         Quantity(
             "momentum_change",
@@ -798,7 +796,7 @@ class ObliqueImpact(System):
             "smooth ball: normal exit / approach speed",
             "relative",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "RK4 over the contact, 10 (w h)^4/120; release on the step grid",
+            "RK4 over the contact, 5 (w h)^4/120; release on the step grid",
         ),
         Quantity(
             "smooth_tangential_change",
@@ -1092,7 +1090,7 @@ class NewtonsCradle(System):
             "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
             "relative",
             lambda p, dt: rk4_contact_error(p, dt),
-            "one impact on the step grid: RK4 over the contact, 10 (w h)^4/120",
+            "one impact on the step grid: RK4 over the contact, 5 (w h)^4/120",
         ),
     )
     #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term

@@ -8,8 +8,9 @@ portrait in Hamilton's variables with Liouville's conserved area.
 
 Every model here is integrated with RK4. Tolerances follow labs/pendulum.py: for an
 oscillator of angular frequency w the RK4 step has the relative frequency error
-(w h)^4 / 120 and loses (w h)^6 / 72 of the energy a step; a safety factor of 10 covers
-the measurement and the higher harmonics. Two facts of RK4 on a *linear* system
+(w h)^4 / 120 and loses (w h)^6 / 72 of the energy a step; the safety factor SAFETY = 5
+(labs/engine/tolerance.py) covers the measurement and the higher harmonics. Two facts of
+RK4 on a *linear* system
 x' = A x make some tolerances tighter than that: its step is the polynomial R(hA), so it
 keeps every eigenvector of A (the simulated mode shapes of the chain are exact, only the
 frequencies move), and a start on an invariant subspace (the absorber's steady motion)
@@ -31,12 +32,8 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.pendulum import edit_simple_pendulum
-
-#: what the fits and crossings themselves resolve on these smooth signals (float64 sums
-#: over some thousand samples, least-squares fits): measured 1e-12 to 1e-11
-FLOOR = 1e-10
 
 
 def _cases(trajectories: list, count: int) -> list:
@@ -317,7 +314,7 @@ class SpinningHoop(System):
             "Omega = w sin(theta0), from the period",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
-            "RK4 phase error 10 (Omega h)^4/120, plus twice the Lindstedt shift at the "
+            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift at the "
             "release amplitude",
         ),
         Quantity(
@@ -326,7 +323,7 @@ class SpinningHoop(System):
             "Omega = sqrt(g/R - w^2) at the slow spin",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 1),
-            "RK4 phase error 10 (Omega h)^4/120, plus twice the Lindstedt shift",
+            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift",
         ),
         Quantity(
             "critical_spin",
@@ -615,7 +612,7 @@ class CoupledPendulums(System):
             "w1 = sqrt(g/L), theta1 = theta2",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 0),
-            "RK4 phase error 10 (w1 h)^4/120 plus twice the Duffing shift A^2/16",
+            "RK4 phase error 5 (w1 h)^4/120 plus twice the Duffing shift A^2/16",
         ),
         Quantity(
             "anti_phase_frequency",
@@ -623,7 +620,7 @@ class CoupledPendulums(System):
             "w2 = sqrt(g/L + 2 k a^2/(m L^2)), theta1 = -theta2",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 1),
-            "RK4 phase error 10 (w2 h)^4/120 plus twice the Duffing shift",
+            "RK4 phase error 5 (w2 h)^4/120 plus twice the Duffing shift",
         ),
         Quantity(
             "beat_period",
@@ -1463,7 +1460,7 @@ def _portrait_energy_tolerance(p: PortraitParams, dt: float, level: float) -> fl
 
 
 def _portrait_period_tolerance(p: PortraitParams, dt: float, level: float) -> float:
-    """RK4 phase error 10 (w h)^4/120 with w = 2 pi / T of the orbit, and the period's
+    """RK4 phase error 5 (w h)^4/120 with w = 2 pi / T of the orbit, and the period's
     change with the energy RK4 loses over the run, |dlnT/dE| dE (a numerical slope)."""
     energy = _level_energy(p, level)
     period = theory.orbit_period(energy, p.mass, p.length, p.g)
@@ -1556,7 +1553,7 @@ class PortraitPendulum(System):
             "period at E = m g L (amplitude pi/2), 4 K(k^2)/w0",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, LIBRATION_LEVEL),
-            "RK4 phase error 10 (w h)^4/120, plus |dlnT/dE| times the energy lost",
+            "RK4 phase error 5 (w h)^4/120, plus |dlnT/dE| times the energy lost",
         ),
         Quantity(
             "rotation_period",
@@ -1564,7 +1561,7 @@ class PortraitPendulum(System):
             "time for q to advance 2 pi at E = 3 m g L, 2 K(1/k^2)/(k w0)",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, ROTATION_LEVEL),
-            "RK4 phase error 10 (w h)^4/120, plus |dlnT/dE| times the energy lost",
+            "RK4 phase error 5 (w h)^4/120, plus |dlnT/dE| times the energy lost",
         ),
         Quantity(
             "separatrix_time",

@@ -5,8 +5,9 @@ its parameters, what it measures and the closed form it is compared with; the en
 runs it. Tolerances are derived from RK4's error on an oscillator at the step in use:
 for x'' = -w^2 x the RK4 step multiplies the phase by e^{i w h} with a relative
 frequency error (w h)^4 / 120 and the amplitude by 1 - (w h)^6 / 144, so after N steps
-the energy has drifted by about N (w h)^6 / 72 (relative). A safety factor of 10 covers
-the nonlinear pendulum's higher harmonics and the measurement's own floor.
+the energy has drifted by about N (w h)^6 / 72 (relative). The safety factor SAFETY = 5
+(labs/engine/tolerance.py) covers the nonlinear pendulum's higher harmonics and the
+measurement's own floor.
 """
 
 from __future__ import annotations
@@ -24,7 +25,13 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+)
 
 
 def _gravity(spec: mujoco.MjSpec, g: float) -> None:
@@ -74,20 +81,19 @@ def _simple_energy_tolerance(p: SimpleParams, dt: float) -> float:
     return SAFETY * rk4_energy_drift(omega, dt, _simple_nstep(p, dt)) + FLOOR
 
 
-def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
-    """RK4's two effects on the measured period, relative:
+def _simple_period_terms(p: SimpleParams, dt: float) -> tuple[float, float]:
+    """RK4's two effects on the measured period, relative, as estimates (no safety factor):
 
-    * phase: the frequency error (w h)^4 / 120, w = sqrt(g/L), times SAFETY;
+    * phase: the frequency error (w h)^4 / 120, w = sqrt(g/L);
     * decay: RK4 loses energy at a rate that goes as h^5, so the amplitude shrinks during
       the run by d(theta0) = (1 - cos theta0)/sin theta0 * dE/E and the period, which
       near pi depends steeply on the amplitude, follows: |d ln T / d theta0| d(theta0),
       with dE/E RK4's energy loss over the whole run: an upper estimate already (the
       mean amplitude loses about half of it, and the largest excursion of E is counted as
-      a lasting loss), so no safety factor is added. This term dominates above about
-      2 rad, which is why the period error there falls as h^5 in the convergence study.
+      a lasting loss). This term dominates above about 2 rad, which is why the period
+      error there falls as h^5 in the convergence study.
     """
     omega = math.sqrt(p.g / p.length)
-    phase = SAFETY * rk4_phase_error(omega, dt)
     step = 1e-6
     upper = min(p.amplitude + step, math.pi - 1e-9)
     slope = (
@@ -96,7 +102,31 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
     ) / (upper - p.amplitude + step)
     energy_lost = rk4_energy_drift(omega, dt, _simple_nstep(p, dt))
     lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) * energy_lost
-    return phase + abs(slope) * lost + FLOOR
+    return rk4_phase_error(omega, dt), abs(slope) * lost
+
+
+def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
+    """SAFETY times the phase term, plus the decay term (already an upper estimate, so no
+    safety factor), plus the measurement floor: :func:`_simple_period_terms`."""
+    phase, decay = _simple_period_terms(p, dt)
+    return SAFETY * phase + decay + FLOOR
+
+
+def simple_timestep(p: SimpleParams, accuracy: float) -> float:
+    """The step at which the estimated period error, phase + decay
+    (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate
+    grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period."""
+    period = theory.small_angle_period(p.length, p.g)
+    low, high = math.log(period * 1e-7), math.log(period / 20)
+    if sum(_simple_period_terms(p, math.exp(high))) <= accuracy:
+        return math.exp(high)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        if sum(_simple_period_terms(p, math.exp(middle))) > accuracy:
+            high = middle
+        else:
+            low = middle
+    return math.exp(low)
 
 
 @register
@@ -122,7 +152,7 @@ class SimplePendulum(System):
             "period of the swing",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
-            "RK4 phase error 10 (w h)^4/120, plus the period shift of the amplitude "
+            "RK4 phase error 5 (w h)^4/120, plus the period shift of the amplitude "
             "RK4's energy loss removes, |dlnT/dtheta0| dtheta0",
         ),
         Quantity(
@@ -175,10 +205,18 @@ class SimplePendulum(System):
     def edit(self, spec: mujoco.MjSpec, p: SimpleParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
+    #: the period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: SimpleParams) -> float:
-        # 1/50 of the small-angle period: RK4 phase error (2 pi/50)^4/120 = 2e-6, the
-        # least cost for about 1e-6 (measured 1.1e-6 at 1 rad)
-        return theory.small_angle_period(p.length, p.g) / 50
+        # from the period's own error model (phase and decay, simple_timestep): the
+        # amplitude matters, since near pi the decay term dominates. Was 1/50 of the
+        # small-angle period whatever the amplitude: 1.1e-6 at 1 rad but 3.6e-5 at 2.9
+        # rad and 2.0e-4 at 3.05 rad (measured)
+        return simple_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: SimpleParams, accuracy: float | None) -> float:
+        return simple_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: SimpleParams) -> float:
         return p.periods * theory.period(p.length, p.g, p.amplitude)

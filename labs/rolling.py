@@ -28,6 +28,7 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, FLOOR, roundoff
 
 #: solimp written in the model files (MuJoCo's default), used by the closed forms
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
@@ -134,11 +135,23 @@ def _incline_creep(p: InclineParams, shape: str) -> float:
 #: when the contact's transients have died out: the friction row relaxes at the rate
 #: d B = 2 d/(dmax tc) (about 190/s at tc = 10 ms), so 20 tc leave exp(-38)
 SETTLE_TIMECONSTS = 20.0
-#: what the fits resolve: velocities are exact to float64 under the constant forces of
-#: steady rolling, and MuJoCo's solver stops at a relative cost change of 1e-8
-#: (tolerance option), which leaves contact forces, and so accelerations, accurate to
-#: about 1e-8 of g
-SOLVER_FLOOR = 1e-7
+
+
+#: steady rolling is at constant force: its velocities change linearly in time, which the
+#: integrator reproduces exactly, and the contact's steady rows are solved to the
+#: solver's tolerance. The model asks for 1e-12 (models/rolling/incline.xml): at MuJoCo's
+#: default 1e-8 the hoop's two elliptic-cone contacts stop short and its acceleration
+#: was off by 1.75e-11 (2.2e-13 at 1e-10, round-off at 1e-12, measured); what is left is
+#: round-off over the run's steps
+def _incline_roundoff(p: InclineParams, dt: float) -> float:
+    return roundoff(round(p.duration_s / dt))
+
+
+_INCLINE_ROUNDOFF_REASON = (
+    f"{BOUND} constant forces are integrated exactly and the solver runs to 1e-12, so "
+    "round-off is left: $4 \\epsilon N$ over the $N$ steps, linear in $N$ "
+    "(a worst case; round-off usually adds up as $\\sqrt{N}$)"
+)
 
 
 @register
@@ -186,9 +199,8 @@ class RollingIncline(System):
                 "m/s^2",
                 f"{shape}: acceleration down the slope (fit of the centre's velocity)",
                 "relative",
-                SOLVER_FLOOR,
-                "steady rolling is at constant force, integrated exactly; the floor is "
-                "MuJoCo's solver tolerance (1e-8 of the cost) on the contact force",
+                _incline_roundoff,
+                _INCLINE_ROUNDOFF_REASON,
             )
             for shape in SHAPES
         ),
@@ -197,16 +209,16 @@ class RollingIncline(System):
             "m",
             "sphere: r - height of the centre over the incline",
             "relative",
-            SOLVER_FLOOR,
+            _incline_roundoff,
             "the closed form solves MuJoCo's steady normal row exactly (brentq to "
-            "1e-14): the solver floor",
+            f"1e-14); {_INCLINE_ROUNDOFF_REASON}",
         ),
         Quantity(
             "cylinder_penetration",
             "m",
             "cylinder: r - height of the axis over the incline (two contacts)",
             "relative",
-            SOLVER_FLOOR,
+            _incline_roundoff,
             "as for the sphere",
         ),
         Quantity(
@@ -235,9 +247,9 @@ class RollingIncline(System):
             "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
             "least mu for rolling",
             "relative",
-            lambda p, dt: SOLVER_FLOOR * _incline_soft_ratio(p, "hoop") ** -1,
+            lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
             "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
-            "times a/F = r_c^2/k^2",
+            "times a/F = r_c^2/k^2 (a round-off bound: the acceleration's)",
         ),
         Quantity(
             "sphere_inertia_ratio",
@@ -245,7 +257,7 @@ class RollingIncline(System):
             "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
             "from the measured acceleration, against the textbook's 2/5",
             "relative",
-            lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + SOLVER_FLOOR,
+            lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + FLOOR,
             "the gap to the ideal is the soft contact's: (r/(r - x/2))^2 - 1 ~ x/r, "
             "closed form; 1.2x that",
         ),
@@ -457,7 +469,7 @@ def _struck_ideal_ratio_gap(p: StruckParams) -> float:
 #: arm, x/(2r). Twice tc/t* times x/r bounds it
 def _struck_tolerance(p: StruckParams, _dt: float) -> float:
     t_star = theory.roll_start_time(p.v0, p.mu, p.g)
-    return 2 * p.contact_timeconst / t_star * _struck_rest_depth(p) / p.radius + SOLVER_FLOOR
+    return 2 * p.contact_timeconst / t_star * _struck_rest_depth(p) / p.radius + FLOOR
 
 
 @register
@@ -496,8 +508,7 @@ class StruckBall(System):
             "slope of v(t) while the ball slides, against mu g",
             "relative",
             lambda p, dt: (
-                abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g))
-                + SOLVER_FLOOR
+                abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
             ),
             "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
             "and the depth's drift x' changes by at most itself over the slide: "
@@ -535,7 +546,7 @@ class StruckBall(System):
             "1",
             "v / v0 once rolling, against the textbook's 5/7",
             "relative",
-            lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + SOLVER_FLOOR,
+            lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + FLOOR,
             "the gap to the ideal is the soft contact's (lever arm r - x/2): the "
             "closed form's gap, x1.2",
         ),
@@ -783,7 +794,7 @@ def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
     soft = _circle_soft(p)
     energy = 0.5 * p.mass * p.speed**2 * 1.75  # translation + spin + precession, thin disk
     drift = abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
-    return 10 * drift**2 + SOLVER_FLOOR * 10
+    return 10 * drift**2 + FLOOR
 
 
 @register

@@ -19,7 +19,7 @@ Integrator: RK4 only (../shared FIDELITY.md: Euler, implicitfast and discrete di
 fast-spinning ball joint, implicit loses several percent of the precession rate).
 Tolerances: RK4's relative frequency error (W h)^4/120 for the fastest rate W of the
 motion (the spin for a fast top), times I1/I3 (measured: a slender top's error grows so,
-see :func:`rk4_rate_tolerance`), times a safety factor of 10; the measured errors and
+see :func:`rk4_rate_tolerance`), times the safety factor SAFETY = 5; the measured errors and
 their h^4 convergence are in the notes of each system.
 """
 
@@ -39,8 +39,8 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
-from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.system import REGISTRY, Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff
 
 
 def state_param(default: float, **kwargs: object) -> object:
@@ -49,7 +49,7 @@ def state_param(default: float, **kwargs: object) -> object:
     return param(default, state=True, **kwargs)  # type: ignore[arg-type]
 
 
-#: W h at the default timestep: RK4 rate error 10 (0.1)^4/120 = 8e-6
+#: W h at the default timestep: RK4 rate error 5 (0.1)^4/120 = 4.2e-6
 DEFAULT_WH = 0.1
 
 
@@ -181,10 +181,19 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
             "1",
             "max |H_3 - H_30| / |H|, momentum about the symmetry axis",
             "absolute",
-            tolerance,
-            reason,
+            _axial_roundoff,
+            f"{BOUND} every RK4 stage's axial acceleration is exactly zero (I1 = I2, the "
+            "gravity moment is perpendicular to the axis), so only round-off is left: "
+            "$4 \\epsilon N$ over the $N$ steps (linear in $N$, a worst case; measured "
+            "4e-15)",
         ),
     )
+
+
+def _axial_roundoff(p: Any, dt: float) -> float:
+    """Round-off over the default run's steps (the axial momentum is conserved exactly)."""
+    (system,) = (s for s in REGISTRY if s.Params is type(p))
+    return roundoff(math.ceil(system.duration(p) / dt - 1e-9))
 
 
 def _momentum_scale(

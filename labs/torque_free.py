@@ -11,7 +11,7 @@ Tolerances are derived from RK4's error at the step in use. For a rotation the e
 comes from the change of w within a step, not from w itself (a spin about a principal
 axis is integrated exactly by the ball joint's quaternion exponential); its relative size
 per unit time goes as (W h)^4, W the fastest rate in the motion, with RK4's oscillator
-constant 1/120 and a safety factor of 10. Measured at the defaults the rate errors are
+constant 1/120 and the safety factor SAFETY = 5. Measured at the defaults the rate errors are
 0.015-0.02 of (W h)^4/120 (the estimate counts W = |H|/I1 or the spin, while w itself
 changes at the slower body-cone rate), so the tolerances sit about 500x above the errors;
 a wrong moment of inertia, axis or sign is still caught at the 1e-6 level.
@@ -215,7 +215,7 @@ class TorqueFreeSymmetric(System):
             "rate of w about the symmetry axis, in the body (gyro sensor)",
             "relative",
             _symmetric_rate_tolerance,
-            "RK4 frequency error 10 (W h)^4/120, W = max(|H|/I1, body-cone rate)",
+            "RK4 frequency error 5 (W h)^4/120, W = max(|H|/I1, body-cone rate)",
         ),
         Quantity(
             "space_cone_rate",
@@ -288,7 +288,7 @@ class TorqueFreeSymmetric(System):
         _edit_inertia(spec, (p.inertia_transverse, p.inertia_transverse, p.inertia_axial))
 
     def timestep(self, p: SymmetricParams) -> float:
-        # W h = 0.05: RK4 rate error 10 (0.05)^4/120 = 5e-7
+        # W h = 0.05: RK4 rate error 5 (0.05)^4/120 = 2.6e-7
         return 0.05 / _symmetric_fastest(p)
 
     def duration(self, p: SymmetricParams) -> float:
@@ -488,7 +488,7 @@ class TorqueFreeAsymmetric(System):
             "period of w2 (axis 2 over and back) near the intermediate axis",
             "relative",
             _asymmetric_tolerance,
-            "RK4 frequency error 10 (W h)^4/120, W the fastest rate",
+            "RK4 frequency error 5 (W h)^4/120, W the fastest rate",
         ),
         Quantity(
             "max_deviation_largest",
@@ -572,7 +572,7 @@ class TorqueFreeAsymmetric(System):
         _edit_inertia(spec, (p.inertia_1, p.inertia_2, p.inertia_3))
 
     def timestep(self, p: AsymmetricParams) -> float:
-        # W h = 0.05: 10 (0.05)^4/120 = 5e-7
+        # W h = 0.05: 5 (0.05)^4/120 = 2.6e-7
         return 0.05 / _asymmetric_fastest(p)
 
     def duration(self, p: AsymmetricParams) -> float:

@@ -31,7 +31,7 @@ How the tolerances are derived (RK4 at h = T/100 unless said otherwise):
 * Measurements: crossings and peaks on cubic Hermite interpolants of the samples and
   their derivatives, interpolation error at most h^4 max|x''''|/384; sinusoid fits
   against the step times k h (:func:`step_times`), not MuJoCo's accumulated clock.
-* SAFETY = 2 over these leading-order estimates covers the next order in h.
+* SAFETY (labs/engine/tolerance.py) over these estimates covers the next order in h.
 
 The integrator matters for damping. Measured from the one-step map of the simulated
 states at h = T/100 (tests/test_vibration.py): RK4 changes zeta = 0.05 by -3.8e-7
@@ -57,11 +57,8 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY
 
-#: factor over the leading-order error estimates (see the module docstring)
-SAFETY = 2.0
-#: what float64 measurement resolves (sums over up to a few 1e5 samples)
-FLOOR = 1e-10
 #: default steps per shortest period (natural or forcing): RK4 error (2 pi/100)^4/120 ~ 1e-7
 STEPS_PER_PERIOD = 100
 #: transient left at the start of the measured window, relative to the measured amplitude:

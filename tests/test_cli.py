@@ -158,7 +158,7 @@ def test_bad_input_is_one_line_exit_2_and_nothing_on_stdout(dynlab, args, needle
 
 def test_a_run_mujoco_flags_exits_3_naming_the_warning(dynlab):
     result = dynlab(
-        "run", "double_pendulum", "--timestep", "0.5", "--set", "large_amplitude=3", "--json"
+        "run", "heavy_top_steady", "--integrator", "Euler", "--timestep", "0.02", "--json"
     )
     assert result.code == 3
     assert result.stdout == ""

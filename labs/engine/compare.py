@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from labs.engine import budget
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import SimulationFailed
 from labs.engine.simulate import Trajectory, simulate
@@ -51,6 +52,10 @@ class RunResult:
     quantities: list[QuantityResult]
     trajectories: list[Trajectory] = field(default_factory=list, repr=False)
     wall_time: float = 0.0
+    #: the accuracy target the step was chosen for (the estimated relative error of the
+    #: convergence quantity; None when --timestep set the step) and the steps it cost
+    accuracy: float | None = None
+    steps: int = 0
 
     @property
     def passed(self) -> bool:
@@ -63,6 +68,8 @@ class RunResult:
             "integrator": self.integrator,
             "timestep": self.timestep,
             "duration": self.duration,
+            "accuracy": self.accuracy,
+            "steps": self.steps,
             "passed": self.passed,
             "quantities": [q.to_json() for q in self.quantities],
         }
@@ -133,6 +140,7 @@ class _Prepared:
     nstep: int
     duration: float
     timestep: float
+    accuracy: float | None = None
 
 
 class _ModelCache:
@@ -173,14 +181,57 @@ def _prepare(
     timestep: float | None,
     duration: float | None,
     cache: _ModelCache | None = None,
+    accuracy: float | None = None,
 ) -> _Prepared:
     cache = cache or _ModelCache()
-    dt = check_positive("timestep", timestep) if timestep is not None else system.timestep(p)
-    length = check_positive("duration", duration) if duration is not None else system.duration(p)
+    if timestep is not None:
+        dt = check_positive("timestep", timestep)
+        budget.check_timestep(system, p, dt)
+        target = None
+    else:
+        if accuracy is not None:
+            check_positive("accuracy", accuracy, "relative error")
+        dt = system.timestep_for(p, accuracy)
+        target = accuracy if accuracy is not None else system.default_accuracy(p)
+    if duration is not None:
+        length = check_positive("duration", duration)
+        budget.check_duration(system, p, length)
+    else:
+        length = system.duration(p)
+    steps = length / dt - 1e-9
     model = cache.model(system, p, integrator, dt)
-    nstep = max(1, int(math.ceil(length / dt - 1e-9)))
     states = initial_states(system, model, p, cache.data(model))
-    return _Prepared(p, model, states, nstep, nstep * dt, dt)
+    # the point alone against the budget, before any integer or array is made of its steps
+    budget.check_budget(
+        system,
+        [p],
+        steps,
+        states.shape[0],
+        _row_size(model),
+        {"timestep": timestep, "duration": duration},
+    )
+    nstep = max(1, int(math.ceil(steps)))
+    return _Prepared(p, model, states, nstep, nstep * dt, dt, target)
+
+
+def _row_size(model: Any) -> int:
+    """float64 values a trajectory records per step: full physics state, controls, sensors."""
+    import mujoco
+
+    return (
+        mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        + max(model.nu, 1)
+        + model.nsensordata
+    )
+
+
+def check_points(system: System, points: Sequence[_Prepared], options: Mapping) -> None:
+    """The budget over one batch: all its cases run the batch's largest nstep."""
+    nstep = max(pt.nstep for pt in points)
+    ncase = sum(pt.states.shape[0] for pt in points)
+    budget.check_budget(
+        system, [pt.p for pt in points], nstep, ncase, _row_size(points[0].model), options
+    )
 
 
 def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
@@ -223,10 +274,20 @@ def run(
     integrator: str | None = None,
     timestep: float | None = None,
     duration: float | None = None,
+    accuracy: float | None = None,
 ) -> RunResult:
-    """Simulate ``system`` at ``values`` (over its defaults) and compare with the prediction."""
+    """Simulate ``system`` at ``values`` (over its defaults) and compare with the prediction.
+
+    ``accuracy`` asks for the step whose estimated error meets it (default: the lab's own
+    target); ``timestep`` sets the step itself.
+    """
     return run_many(
-        system, [values or {}], integrator=integrator, timestep=timestep, duration=duration
+        system,
+        [values or {}],
+        integrator=integrator,
+        timestep=timestep,
+        duration=duration,
+        accuracy=accuracy,
     )[0]
 
 
@@ -237,13 +298,17 @@ def run_many(
     integrator: str | None = None,
     timestep: float | None = None,
     duration: float | None = None,
+    accuracy: float | None = None,
 ) -> list[RunResult]:
-    """Every parameter point in ``points``, simulated in one batched rollout."""
+    """Every parameter point in ``points``, simulated in one batched rollout, after the
+    whole batch is checked against the budget (labs/engine/budget.py)."""
     start = time.perf_counter()
     cache = _ModelCache()
     prepared = [
-        _prepare(system, system.params(v), integrator, timestep, duration, cache) for v in points
+        _prepare(system, system.params(v), integrator, timestep, duration, cache, accuracy)
+        for v in points
     ]
+    check_points(system, prepared, {"timestep": timestep, "duration": duration})
     grouped = simulate_points(system, prepared)
     results = []
     for pt, trajectories in zip(prepared, grouped, strict=True):
@@ -257,6 +322,8 @@ def run_many(
                 duration=pt.duration,
                 quantities=_compare(system, pt.p, pt.timestep, measured, system.predict(pt.p)),
                 trajectories=trajectories,
+                accuracy=pt.accuracy,
+                steps=pt.nstep,
             )
         )
     elapsed = time.perf_counter() - start
@@ -304,6 +371,7 @@ def convergence(
     quantity = system.quantity(study.quantity)
     timesteps, errors, scales = [], [], []
     cache = _ModelCache()
+    ladder = []
     for factor in study.factors:
         if study.parameter is None:
             point, dt, length = p, system.timestep(p) * factor, system.duration(p)
@@ -314,12 +382,15 @@ def convergence(
             system.check(point)
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
-        if progress:
-            progress(f"{system.name}: dt = {dt:.3g} s")
         pt = _prepare(system, point, integrator, dt, length, cache)
+        check_points(system, [pt], {})
+        ladder.append(pt)
+    for pt in ladder:
+        if progress:
+            progress(f"{system.name}: dt = {pt.timestep:.3g} s")
         measured = _measure(system, simulate_points(system, [pt])[0], pt)
-        predicted = system.predict(point)[quantity.name]
-        timesteps.append(dt)
+        predicted = system.predict(pt.p)[quantity.name]
+        timesteps.append(pt.timestep)
         errors.append(quantity.error(float(measured[quantity.name]), float(predicted)))
     order = observed_order(scales, errors)
     return ConvergenceResult(
@@ -372,10 +443,13 @@ def system_section(name: str) -> str:
     return registry().get(name).section
 
 
-def validate(system: System, *, progress: Progress = None) -> ValidationResult:
-    """The system at its defaults, with its convergence study."""
+def validate(
+    system: System, *, progress: Progress = None, accuracy: float | None = None
+) -> ValidationResult:
+    """The system at its defaults (at the step for ``accuracy``, default the lab's own
+    target), with its convergence study (always on the default step's ladder)."""
     if progress:
         progress(f"{system.name}: run")
-    result = run(system)
+    result = run(system, accuracy=accuracy)
     study = convergence(system, progress=progress)
     return ValidationResult(result, study)

@@ -164,6 +164,43 @@ class System:
         """The default timestep (s) for these parameters."""
         raise NotImplementedError
 
+    #: the accuracy target the default timestep meets (relative error of the convergence
+    #: quantity), or None: the lab estimates what its default step gives
+    #: (:meth:`default_accuracy`)
+    accuracy: ClassVar[float | None] = None
+
+    def default_accuracy(self, p: Any) -> float:
+        """The estimated error of the convergence quantity at the default step: the lab's
+        stated target, or its tolerance there over SAFETY (the integrator's error model
+        without the safety factor)."""
+        from labs.engine.tolerance import SAFETY
+
+        if self.accuracy is not None:
+            return self.accuracy
+        tolerance = self.quantity(self.convergence.quantity).tolerance_at(p, self.timestep(p))
+        return tolerance / SAFETY
+
+    def timestep_for(self, p: Any, accuracy: float | None) -> float:
+        """The step whose estimated error meets ``accuracy`` (None: the default step).
+
+        The default's estimate scales as h^order (the convergence study's expected order),
+        so h = h_default (accuracy / estimate)^(1/order). A lab whose accuracy is set by a
+        model parameter (its convergence ladder scales that parameter, not the step)
+        refuses: its step cannot buy accuracy.
+        """
+        default = self.timestep(p)
+        if accuracy is None:
+            return default
+        study = self.convergence
+        if study.parameter is not None:
+            raise InputError(
+                f"{self.name}: its accuracy is set by {study.parameter}, not by the "
+                f"timestep (the gap to the textbook's limit shrinks with {study.parameter}); "
+                "--accuracy does not apply"
+            )
+        estimate = self.default_accuracy(p)
+        return default * (accuracy / estimate) ** (1 / study.expected_order)
+
     def duration(self, p: Any) -> float:
         """The default simulated time (s), computed from the analytic time scale."""
         raise NotImplementedError

@@ -1,20 +1,46 @@
-"""RK4's error on an oscillator, the estimate the labs' tolerances are derived from.
+"""The one safety factor, the one floor, and the integrator's error model the labs derive from.
 
-For x'' = -w^2 x one RK4 step multiplies the complex amplitude by
+RK4 on an oscillator x'' = -w^2 x multiplies the complex amplitude by
 R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, z = i w h, whose phase is w h - (w h)^5/120 + ...
 and whose modulus is 1 - (w h)^6/144 + ...: the frequency is off by (w h)^4/120
-(relative) and the energy, |R|^2 per step, decays by (w h)^6/72. Each lab applies these at
-the fastest rate in its motion and multiplies by :data:`SAFETY` to cover the nonlinear
-terms the linear estimate leaves out; where a lab measured its error's constant it says so.
+(relative, :func:`rk4_phase_error`) and the energy, |R|^2 per step, decays by (w h)^6/72,
+so it drifts linearly in time, N (w h)^6/72 after N steps (:func:`rk4_energy_drift`).
+Each lab applies these at the fastest rate in its motion and multiplies by
+:data:`SAFETY` to cover the terms the linear, leading-order estimate leaves out.
+
+A quantity conserved exactly by the discrete scheme (a momentum about an axis the model
+has no torque about, a velocity under a constant force) has no integrator error; what is
+left is round-off: :func:`roundoff`, a few ulps per step, at most linear in the number of
+steps. That is a worst-case bound (round-off usually adds up as a random walk, sqrt(N)),
+so its reason carries the marker :data:`BOUND`, which tests/test_tolerance_ratio.py reads
+as "this tolerance is a worst-case bound, far above the typical error on purpose".
+
+:func:`rk4_timestep` inverts the phase error: the step at which the estimated error meets
+an accuracy target, which is how the smooth labs choose their default timestep.
 """
 
 from __future__ import annotations
 
-#: the safety factor over RK4's leading-order error estimates
-SAFETY = 10.0
-#: what the measurements themselves resolve: Hermite-interpolated crossings and fits carry
-#: errors of the integrator's order, and float64 sums over a few thousand samples about 1e-12
+import math
+
+#: the one safety factor over the labs' leading-order error estimates. Measured over the
+#: registry at the defaults, the error sits at 0.5 to 3.5 times its leading-order
+#: estimate: half of it on the simple pendulum (the swing spends little time at its
+#: fastest rate), 1.0 on the linear chains and absorbers (the estimate is exact there),
+#: 1.5 x 1.4 on the top's tilt (labs/top.py) and 3.5 on the damped gyrocompass's period;
+#: 5 covers the largest with room for the parameters' ranges
+SAFETY = 5.0
+#: what the measurements themselves resolve on smooth signals: Hermite-interpolated
+#: crossings and least-squares fits over a few thousand float64 samples, measured 1e-12
+#: to 1e-11 (relative), so 1e-10
 FLOOR = 1e-10
+#: float64's unit round-off (2^-52)
+EPS = 2.0**-52
+#: ulps a MuJoCo step adds to a conserved quantity: RK4's four stages each round the
+#: state update once, and the quantity is a sum of a few such terms
+ULPS_PER_STEP = 4
+#: the marker of a reason whose tolerance is a worst-case bound (read by the ratio test)
+BOUND = "bound:"
 
 
 def rk4_phase_error(omega: float, timestep: float) -> float:
@@ -25,3 +51,24 @@ def rk4_phase_error(omega: float, timestep: float) -> float:
 def rk4_energy_drift(omega: float, timestep: float, nstep: int) -> float:
     """RK4's relative energy loss N (w h)^6 / 72 after ``nstep`` steps on an oscillator."""
     return nstep * (omega * timestep) ** 6 / 72
+
+
+def roundoff(nstep: int, magnitude: float = 1.0) -> float:
+    """Round-off bound on a quantity the scheme conserves exactly: ULPS_PER_STEP x EPS x N
+    x magnitude (its relative size against the scale it is divided by)."""
+    return ULPS_PER_STEP * EPS * max(1, nstep) * magnitude
+
+
+#: the default accuracy target of the smooth labs: 1e-6 relative on their frequencies
+DEFAULT_ACCURACY = 1e-6
+
+
+def rk4_timestep(omega: float, accuracy: float) -> float:
+    """The step h at which SAFETY (w h)^4 / 120 equals ``accuracy``: (120 acc / SAFETY)^(1/4) / w.
+
+    The estimate with its safety factor meets the target, so the error itself sits
+    below it by the factor the estimate over-covers (1 to 10 over the registry).
+    """
+    if not (accuracy > 0 and math.isfinite(accuracy)):
+        raise ValueError(f"accuracy must be positive, got {accuracy!r}")
+    return (120 * accuracy / SAFETY) ** 0.25 / omega

@@ -337,7 +337,9 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         passed=validation.passed,
         run=document,
         parameters=[{**q.to_json(), "value": run.parameters[q.name]} for q in system.parameters()],
-        model_settings=_model_settings(model, len(run.trajectories)) if model else [],
+        model_settings=[*_model_settings(model, len(run.trajectories)), _accuracy_row(run)]
+        if model
+        else [],
         contact_rows=_contact_rows(model) if model else [],
         joint_rows=_joint_rows(model) if model else [],
         invariants=invariant_rows,
@@ -478,6 +480,12 @@ def _flags(enum: Any, value: int, prefix: str) -> str:
 
 def _vec(values: Any) -> str:
     return " ".join(f"{float(v):.6g}" for v in np.ravel(values))
+
+
+def _accuracy_row(run: Any) -> tuple[str, str]:
+    """The accuracy target the default step was chosen for, and the steps it cost."""
+    target = "set by --timestep" if run.accuracy is None else f"{run.accuracy:.3g} relative"
+    return ("accuracy target", f"{target}: {run.steps} steps per case")
 
 
 def _model_settings(model: mujoco.MjModel, ncase: int) -> list[tuple[str, str]]:

@@ -13,13 +13,16 @@
        which cuts the soft contact's creep (steady slip) tenfold.
      * solref "0.01 1": time constant 10 ms, critical damping; the lab sets the time
        constant (contact_timeconst) and keeps the step at 1/20 of it.
+     * tolerance 1e-12: the solver runs to round-off. At MuJoCo's default 1e-8 the hoop's
+       two elliptic-cone contacts stop short and its acceleration was off by 1.75e-11
+       (2.2e-13 at 1e-10); the lab's tolerances are round-off bounds.
      * solimp "0.9 0.95 0.001 0.5 2": MuJoCo's default impedance, written out because the
        closed forms in analytic/rolling.py use it.
      The steady penetration x (about 1e-4 m for the sphere here) lowers each centre by x and shortens the
      rolling radius to r - x/2: analytic/rolling.py gives both in closed form. -->
 <mujoco model="rolling_incline">
   <compiler angle="radian"/>
-  <option timestep="0.0005" integrator="implicitfast" cone="elliptic" impratio="10"
+  <option timestep="0.0005" integrator="implicitfast" cone="elliptic" impratio="10" tolerance="1e-12"
           gravity="0 0 -9.81"/>
   <include file="../common/materials.xml"/>
   <default>

@@ -1,0 +1,144 @@
+"""The one budget every simulation is checked against before it starts, and the refusals of
+a timestep or a duration the system's own time scales make meaningless.
+
+A run records every step of every case: the full physics state, the controls and the
+sensors, 8 bytes each (rollout's buffers, then the trajectories sliced from them). The
+budget is on that recorded size and on the steps themselves (the wall time: a top's step
+with its sensors costs about 30 us on one core, so 10 M case-steps are about 5 minutes).
+run, sweep, validate, view and the interactive page all go through
+:func:`check_budget` (labs/engine/compare.py calls it for every batch it prepares).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from labs.engine.errors import InputError
+
+#: recorded state the engine may allocate for one batch, bytes
+BYTES_BUDGET = 2e9
+#: steps x cases one batch may take (about 5 minutes of the slowest lab on one core)
+STEPS_BUDGET = 10e6
+#: RK4's error grows as h^4: at (1/accuracy)^(1/4) times the default step the estimated
+#: relative error of a lab whose default meets 1e-6 reaches 1 (31.6x the step), and
+#: past that the run measures nothing (RK4 is unstable on an oscillator from w h = 2.83,
+#: 28x to 47x the labs' default steps)
+COARSEST_FACTOR = 1e6**0.25
+
+
+def _size(value: float) -> str:
+    if not math.isfinite(value):
+        return "unbounded bytes"
+    for unit, scale in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if value >= scale:
+            return f"{value / scale:.3g} {unit}"
+    return f"{value:.3g} bytes"
+
+
+def _steps(value: float) -> str:
+    if not math.isfinite(value):
+        return "more steps than a float counts"
+    if value >= 1e6:
+        return f"{value / 1e6:.3g} M steps"
+    if value >= 1e3:
+        return f"{value / 1e3:.3g} k steps"
+    return f"{value:.0f} steps"
+
+
+def recorded_bytes(nstep: float, ncase: int, row_size: int) -> float:
+    """Bytes of recorded state: (nstep + 1) rows of ``row_size`` float64 per case."""
+    return (nstep + 1) * ncase * row_size * 8.0
+
+
+def check_budget(
+    system: Any, points: list[Any], nstep: float, ncase: int, row_size: int, user_set: dict
+) -> None:
+    """Refuse a batch of ``ncase`` cases of ``nstep`` steps over the budget, naming it and
+    what to lower. ``points`` are the batch's parameters (for the advice)."""
+    size = recorded_bytes(nstep, ncase, row_size)
+    steps = nstep * ncase
+    if math.isfinite(size) and size <= BYTES_BUDGET and steps <= STEPS_BUDGET:
+        return
+    over = (
+        f"the budget is {_size(BYTES_BUDGET)}"
+        if not (size <= BYTES_BUDGET)
+        else f"the budget is {_steps(STEPS_BUDGET)}"
+    )
+    cases = f"{ncase} case" + ("s" if ncase != 1 else "")
+    raise InputError(
+        f"{system.name}: needs {_steps(nstep)} x {cases}, about {_size(size)} of recorded "
+        f"state; {over}: {_advice(system, points[0], user_set)}"
+    )
+
+
+def _advice(system: Any, p: Any, user_set: dict) -> str:
+    """Which parameters lengthen the run (lower them) and which shorten the step."""
+    lower, higher = [], []
+    length = user_set.get("duration")
+    base = _nstep_of(system, p, length)
+    for f in dataclasses.fields(p):
+        lo, hi = f.metadata["min"], f.metadata["max"]
+        value = getattr(p, f.name)
+        for target, bucket in ((lo, lower), (hi, higher)):
+            if target == value:
+                continue
+            trial = value + 0.5 * (target - value)
+            try:
+                point = dataclasses.replace(p, **{f.name: trial})
+                system.check(point)
+                fewer = _nstep_of(system, point, length) < 0.9 * base
+            except Exception:  # a combination the lab refuses is no advice
+                continue
+            if fewer:
+                bucket.append(f.name)
+    parts = []
+    if lower:
+        parts.append("lower " + " or ".join(lower))
+    if higher:
+        parts.append("raise " + " or ".join(higher))
+    if user_set.get("duration") is not None:
+        parts.append("shorten --duration")
+    parts.append("raise --timestep (or --accuracy)")
+    return ", ".join(parts[:-1]) + (", or " if len(parts) > 1 else "") + parts[-1]
+
+
+def _nstep_of(system: Any, p: Any, duration: float | None) -> float:
+    return (duration or system.duration(p)) / system.timestep(p)
+
+
+def check_timestep(system: Any, p: Any, timestep: float) -> None:
+    """Refuse a step coarser than :data:`COARSEST_FACTOR` times the system's default."""
+    default = system.timestep(p)
+    if timestep > COARSEST_FACTOR * default:
+        raise InputError(
+            f"timestep {timestep:g} s is coarse against {system.name}'s own time scale: "
+            f"its default step is {default:.4g} s, and at more than {COARSEST_FACTOR:.3g}x "
+            f"that (here {timestep / default:.3g}x) RK4's error, growing as h^4, reaches "
+            f"the size of the motion; use at most {COARSEST_FACTOR * default:.4g} s"
+        )
+
+
+def check_duration(system: Any, p: Any, duration: float) -> None:
+    """Refuse a duration shorter than the shortest run the lab's own ranges allow: its
+    default duration with every run-length (``state``) parameter at its minimum."""
+    shortest = system.duration(p)
+    changes = {
+        f.name: f.metadata["min"]
+        for f in dataclasses.fields(p)
+        if f.metadata.get("state") and f.metadata["min"] < getattr(p, f.name)
+    }
+    for name, value in changes.items():
+        try:
+            point = dataclasses.replace(p, **{name: value})
+            system.check(point)
+            shortest = min(shortest, system.duration(point))
+        except Exception:  # a combination the lab refuses sets no limit
+            continue
+    if duration < shortest * (1 - 1e-9):
+        raise InputError(
+            f"duration {duration:g} s is too short to measure {system.name}: it needs at "
+            f"least {shortest:.4g} s (the default run with its run-length parameters at "
+            "their minimum)"
+        )

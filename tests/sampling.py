@@ -1,0 +1,44 @@
+"""Seeded points over a system's declared parameter ranges, for the registry-wide tests.
+
+A range that spans more than a decade of positive values is sampled uniformly in its
+logarithm (a stiffness from 1 to 1e4 N/m is as likely to be 10 as 5000), any other one
+uniformly. Corners put every parameter at one end of its range.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import zlib
+from typing import Any
+
+
+def _draw(rng: random.Random, low: float, high: float) -> float:
+    if low > 0 and high / low > 10:
+        return math.exp(rng.uniform(math.log(low), math.log(high)))
+    return rng.uniform(low, high)
+
+
+def random_points(system: Any, count: int, seed: int = 0) -> list[dict[str, float]]:
+    """``count`` points, every parameter drawn over its range; the same for the same seed
+    and system name (the name is mixed into the seed, so systems differ)."""
+    rng = random.Random(seed * 1_000_003 + zlib.crc32(system.name.encode()))
+    return [
+        {q.name: _draw(rng, q.min, q.max) for q in system.parameters()} for _ in range(count)
+    ]
+
+
+def corner_points(system: Any) -> list[dict[str, float]]:
+    """Every parameter at its minimum, and every one at its maximum."""
+    parameters = system.parameters()
+    return [{q.name: q.min for q in parameters}, {q.name: q.max for q in parameters}]
+
+
+def one_at_a_time(system: Any) -> list[dict[str, float]]:
+    """Each parameter alone at each end of its range, the others at their defaults."""
+    points = []
+    for q in system.parameters():
+        for value in (q.min, q.max):
+            if value != q.default:
+                points.append({q.name: value})
+    return points
