@@ -305,7 +305,7 @@ class HorizontalGyrocompass(System):
                 + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
                 + FLOOR
             ),
-            "RK4 energy loss N (w h)^6/72 x10, plus the Earth's rate change 2 H/(I_E Omega)",
+            "RK4 energy loss N (w h)^6/72 x SAFETY, plus the Earth's rate change 2 H/(I_E Omega)",
         ),
         Quantity(
             "spin_momentum_drift",
@@ -326,7 +326,7 @@ class HorizontalGyrocompass(System):
                 + FLOOR
             ),
             "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
-            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x10",
+            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x SAFETY",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -581,7 +581,7 @@ def _position_roundoff(p: PendulousParams) -> float:
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the slow frequency (x10), plus :func:`_amplitude_term` and
+    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term` and
     :func:`_position_roundoff`."""
     slow, _ = _pendulous_modes(p)
     return (
@@ -590,7 +590,7 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
 
 
 def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the nutation frequency (x10); the nutation's amplitude (1e-5 rad)
+    """RK4's phase error at the nutation frequency (x SAFETY); the nutation's amplitude (1e-5 rad)
     shifts its period by O(1e-10)."""
     _, fast = _pendulous_modes(p)
     return SAFETY * rk4_phase_error(abs(fast), dt) + FLOOR
@@ -861,7 +861,7 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
     whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
     much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
-    second (x10)."""
+    second (x SAFETY)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
     return SAFETY * (magnitude * dt) ** 6 / 144 / dt + magnitude * _pendulous_tolerance_slow(p, dt)
@@ -908,7 +908,7 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
         "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
-        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x10",
+        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x SAFETY",
     ),
     Quantity(
         "settled_azimuth",
@@ -944,7 +944,7 @@ PENDULOUS_QUANTITIES = (
             + FLOOR
         ),
         "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "C Omega sin(phi) dphi, x10",
+        "C Omega sin(phi) dphi, x SAFETY",
     ),
 )
 
@@ -1214,7 +1214,7 @@ class ScaledGyrocompass(System):
             "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
-            "the largest of the models' period tolerances (RK4 phase x10, amplitude)",
+            "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
         ),
         Quantity(
             "dimensionless_period",

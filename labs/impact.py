@@ -47,7 +47,7 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 
 #: the contact's impedance d, constant (solimp = "d d width midpoint power")
 IMPEDANCE = 0.99
@@ -604,8 +604,9 @@ class TwoSpheres(System):
             "1",
             "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
             "absolute",
-            1e-13,
-            "internal forces: MuJoCo applies J^T f to both bodies; float64 roundoff",
+            lambda p, dt: roundoff_over_run(p, dt),
+            f"{BOUND} internal forces: MuJoCo applies J^T f to both bodies, so momentum "
+            "is kept to round-off, $4 \\epsilon N$ over the $N$ steps",
         ),
         Quantity(
             "energy_loss_fraction",
@@ -803,8 +804,9 @@ class ObliqueImpact(System):
             "m/s",
             "smooth ball: change of v_t (ideal 0)",
             "absolute",
-            lambda p, dt: 1e-12 * (1 + p.tangential_speed),
-            "a frictionless contact has no tangential force: roundoff",
+            lambda p, dt: roundoff_over_run(p, dt, 1 + p.tangential_speed),
+            f"{BOUND} a frictionless contact has no tangential force: round-off, "
+            "$4 \\epsilon N (1 + v_t)$ over the $N$ steps",
         ),
         Quantity(
             "reflection_angle",
@@ -821,8 +823,8 @@ class ObliqueImpact(System):
             "the tangential impulse beyond Coulomb's limit",
             "absolute",
             1e-9,
-            "the cone |f_t| <= mu f_n holds at every step, so the impulses obey it to "
-            "the solver's tolerance",
+            f"{BOUND} the cone |f_t| <= mu f_n holds at every step, so the impulses obey "
+            "it to the solver's tolerance, 1e-9 (measured exact)",
         ),
         Quantity(
             "friction_lever_arm",
@@ -830,7 +832,7 @@ class ObliqueImpact(System):
             "rough ball: (2/5) r^2 w / J_t, the arm of the "
             "friction impulse about the centre (textbook: r)",
             "absolute",
-            lambda p, dt: _oblique_response(p).max_penetration / 4 + 1e-12,
+            lambda p, dt: _oblique_response(p).max_penetration / 4 + FLOOR,
             "MuJoCo puts the contact point midway through the overlap, so the arm is "
             "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
             "tolerance half the range",
@@ -1072,8 +1074,9 @@ class NewtonsCradle(System):
             "1",
             "touching row: |sum m v - m v0| / (m v0)",
             "absolute",
-            1e-12,
-            "contact forces are internal: roundoff",
+            lambda p, dt: roundoff_over_run(p, dt),
+            f"{BOUND} contact forces are internal: round-off, $4 \\epsilon N$ over the "
+            "$N$ steps (measured exact)",
         ),
         Quantity(
             "gapped_last_speed",

@@ -32,7 +32,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import BOUND, EPS, FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.pendulum import edit_simple_pendulum
 
 
@@ -288,12 +288,14 @@ class SpinningHoop(System):
             "the bifurcation, theta ~ cosh(lambda t), from MuJoCo's linearization",
             "relative",
             lambda p, dt: (
-                10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _growth_fit_remainder(p))
+                SAFETY
+                * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _growth_fit_remainder(p))
                 + 1e-9
             ),
-            "independent of the integrator (theta'' at each state); the inertia floor "
-            "and the fit's remainder x10, and 1e-9 for the roundoff of a slope fitted "
-            "over 1e-6 to 1e-3 rad (measured 3e-12 at the defaults)",
+            f"{BOUND} independent of the integrator (theta'' at each state); the inertia "
+            "floor and the fit's remainder x SAFETY, and 1e-9 for the round-off of a slope "
+            "fitted over 1e-6 to 1e-3 rad, a few $\\epsilon/10^{-6}$ at worst (the fit "
+            "averages it: measured 3e-12 at the defaults)",
         ),
         Quantity(
             "equilibrium_angle",
@@ -301,12 +303,13 @@ class SpinningHoop(System):
             "off-axis equilibrium theta0, root of theta''",
             "absolute",
             lambda p, dt: (
-                10 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 0))
+                SAFETY
+                * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 0))
                 + FLOOR
             ),
             "independent of the integrator (theta'' is evaluated at each state); the "
             "spin's change by the reaction, 2 cot(theta0) dw/w with dw/w < 1e-9, and "
-            "the degree-7 fit's remainder w^2 a^8/(8! Omega^2), x10",
+            "the degree-7 fit's remainder w^2 a^8/(8! Omega^2), x SAFETY",
         ),
         Quantity(
             "off_axis_frequency",
@@ -332,11 +335,13 @@ class SpinningHoop(System):
             "w_slow^2), from MuJoCo's linearization at the slow spin",
             "relative",
             lambda p, dt: (
-                10 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 1))
+                SAFETY
+                * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 1))
                 + 1e-9
             ),
-            "independent of the integrator; the inertia floor and the fit's remainder, "
-            "x10, and 1e-9 for the roundoff of a slope fitted over +-1e-6 rad (measured "
+            f"{BOUND} independent of the integrator; the inertia floor and the fit's "
+            "remainder, x SAFETY, and 1e-9 for the round-off of a slope fitted over +-1e-6 "
+            "rad, a few $\\epsilon/10^{-6}$ at worst (the fit averages it: measured "
             "2e-12 at the defaults)",
         ),
     )
@@ -537,12 +542,23 @@ def _mode_tolerance(p: CoupledParams, dt: float, mode: int) -> float:
 def _beat_tolerance(p: CoupledParams, dt: float) -> float:
     """Relative error of 2 pi / (w2 - w1). RK4 moves each w by w (w h)^4/120, so the
     difference by about 5 (w2 h)^4/120 (w2 - w1): not amplified by the weak coupling.
-    The amplitude shifts are: their difference over w2 - w1, bounded by the sum, x2."""
+    The amplitude shifts are: their difference over w2 - w1, bounded by the sum, x2.
+
+    In the beat both modes run at once, and the spring couples them at fourth order: with
+    u, v the in-phase and opposed angles, its energy 2 k a^2 v^2 (1 - u^2) softens each
+    mode by the other's amplitude (A/2 each): w1^2 - c A^2/4 and w2^2 - c A^2/4,
+    c = k a^2/(m L^2), so w2 - w1 moves by c A^2/8 (1/w1 - 1/w2) and the beat period by
+    c A^2/(8 w1 w2) of itself. That is the coupling k a^2/(m g L) times A^2 w1/(8 w2):
+    measured 4.7e-6, 4.9e-5 and 5.2e-4 where this gives 4.9e-6, 4.9e-5 and 4.9e-4 (strong
+    coupling, w2/w1 = 256, k a^2/(m g L) A^2 = 0.01, 0.1, 1). Twice it, as the shifts."""
     w1, w2 = _coupled_omegas(p)
     s1, s2 = _coupled_shifts(p)
+    c = p.spring_stiffness * p.spring_height**2 / (p.mass * p.length**2)
+    cross = c * p.amplitude**2 / (8 * w1 * w2)
     return (
         SAFETY * 5 * rk4_phase_error(w2, dt)
         + 2 * (abs(s1) + abs(s2)) / (w2 - w1)
+        + 2 * cross
         + FLOOR * w2 / (w2 - w1)
     )
 
@@ -628,8 +644,9 @@ class CoupledPendulums(System):
             "2 pi/(w2 - w1), from the energy exchange",
             "relative",
             lambda p, dt: _beat_tolerance(p, dt),
-            "RK4 moves w2 - w1 by 5 (w h)^4/120 of itself, x10; the amplitude shifts "
-            "over w2 - w1, x2",
+            "RK4 moves w2 - w1 by 5 (w h)^4/120 of itself, x SAFETY; the amplitude shifts "
+            "over w2 - w1, x2; the modes' cross-coupling through the spring in the beat, "
+            "$c A^2/(8 \\omega_1 \\omega_2)$ with $c = k a^2/(m L^2)$, x2",
         ),
     )
     convergence = Convergence(
@@ -637,6 +654,24 @@ class CoupledPendulums(System):
     )
 
     def check(self, p: CoupledParams) -> None:
+        swing = max(p.amplitude, p.view_amplitude)
+        if 2 * p.spring_height * math.sin(swing) >= p.separation:
+            raise InputError(
+                f"amplitude {swing:g} rad is too large for separation = {p.separation:g} m: "
+                f"the spring's ends would move together by up to 2 a sin(A) = "
+                f"{2 * p.spring_height * math.sin(swing):.3g} m and cross; the spring "
+                "between the rods needs 2 a sin(A) < d (lower amplitude or view_amplitude, "
+                "or raise separation)"
+            )
+        softening = _coupling(p) * p.amplitude**2 / 4
+        if softening >= 1:
+            raise InputError(
+                f"amplitude = {p.amplitude:g} rad is too large for the coupling "
+                f"k a^2/(m g L) = {_coupling(p):.3g}: in the beat the spring softens the "
+                f"in-phase mode by c A^2/4 = {softening:.3g} w1^2 (c = k a^2/(m L^2)), which "
+                "leaves it no stiffness (the beat grew from 0.017 to 2 rad at 2.3 w1^2); "
+                f"use amplitude < {2 / math.sqrt(_coupling(p)):.3g} rad"
+            )
         if p.spring_height > p.length:
             raise InputError(
                 f"spring_height = {p.spring_height:g} m must be at most length = "
@@ -897,7 +932,7 @@ class SpringChain(System):
             "lowest principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][0], dt) + FLOOR,
-            "RK4 phase error (w1 h)^4/120, x10",
+            "RK4 phase error (w1 h)^4/120, x SAFETY",
         ),
         Quantity(
             "omega_2",
@@ -905,7 +940,7 @@ class SpringChain(System):
             "second principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][1], dt) + FLOOR,
-            "RK4 phase error (w2 h)^4/120, x10",
+            "RK4 phase error (w2 h)^4/120, x SAFETY",
         ),
         Quantity(
             "omega_3",
@@ -913,7 +948,7 @@ class SpringChain(System):
             "highest principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][2], dt) + FLOOR,
-            "RK4 phase error (w3 h)^4/120, x10",
+            "RK4 phase error (w3 h)^4/120, x SAFETY",
         ),
         Quantity(
             "mode_shape_error",
@@ -922,7 +957,7 @@ class SpringChain(System):
             "absolute",
             lambda p, dt: _chain_shape_tolerance(p, dt),
             "RK4 keeps the eigenvectors; the fit's own error: RK4's decay N (w3 h)^6/144 "
-            "leaking between modes through their overlap 2/(gap T), x10",
+            "leaking between modes through their overlap 2/(gap T), x SAFETY",
         ),
         Quantity(
             "orthogonality_mass",
@@ -950,8 +985,8 @@ class SpringChain(System):
             "1",
             "max |M_mujoco - M| / max |M| (mj_fullM at rest)",
             "absolute",
-            1e-14,
-            "float64 sums of three masses: exact to roundoff",
+            8 * EPS,
+            f"{BOUND} float64 sums of three masses: $8 \\epsilon$ (measured exact)",
         ),
     )
     convergence = Convergence("omega_3", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -1162,8 +1197,8 @@ def _absorber_amplitude_tolerance(p: AbsorberParams, dt: float, which: int) -> f
     """In units of Y, for X1 (which = 0) or X2 (1). The steady motion is an invariant
     subspace of the linear system and RK4's step R(hA) keeps it: a start on it stays on
     it, scaled by RK4's amplitude loss, so the error is that loss times the amplitude
-    itself (x10), plus the shaker's share of the springs' reaction, 1/armature ratio of
-    the largest amplitude (x10)."""
+    itself (x SAFETY), plus the shaker's share of the springs' reaction, 1/armature ratio of
+    the largest amplitude (x SAFETY)."""
     amplitudes = _absorber_steady(p)
     largest = max(abs(amplitudes[0]), abs(amplitudes[1]), 1.0)
     return (
@@ -1226,7 +1261,7 @@ class VibrationAbsorber(System):
             "absolute",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
             "RK4 keeps the steady motion's subspace: its amplitude loss N (W h)^6/144 "
-            "times |X1|, and the shaker's reaction share 1e-12, x10",
+            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY",
         ),
         Quantity(
             "main_peak",
@@ -1253,7 +1288,7 @@ class VibrationAbsorber(System):
             "lower natural frequency, free vibration",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[0], dt) + FLOOR,
-            "RK4 phase error (w h)^4/120, x10",
+            "RK4 phase error (w h)^4/120, x SAFETY",
         ),
         Quantity(
             "resonance_high",
@@ -1261,7 +1296,7 @@ class VibrationAbsorber(System):
             "upper natural frequency, free vibration",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[1], dt) + FLOOR,
-            "RK4 phase error (w h)^4/120, x10",
+            "RK4 phase error (w h)^4/120, x SAFETY",
         ),
     )
     convergence = Convergence("resonance_high", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -1477,7 +1512,7 @@ def _portrait_period_tolerance(p: PortraitParams, dt: float, level: float) -> fl
 
 def _separatrix_tolerance(p: PortraitParams, dt: float) -> float:
     """Relative, on t(q = 3 rad) = atanh(sin(q/2))/w0: RK4 phase error at the orbit's top
-    rate 2 w0, x10, and the time's change with the energy lost,
+    rate 2 w0, x SAFETY, and the time's change with the energy lost,
     dt/dE = -(1/(m L^2)) int_0^q dtheta / v^3, v the separatrix speed (quadrature)."""
     from scipy import integrate
 
@@ -1545,7 +1580,7 @@ class PortraitPendulum(System):
             "max |H(q, p) - H0| / (2 m g L) over the portrait's orbits",
             "absolute",
             lambda p, dt: _portrait_energy_tolerance(p, dt, max(PORTRAIT_LEVELS)),
-            "RK4 energy loss N (w0 h)^6/72 of the top orbit's energy, x10",
+            "RK4 energy loss N (w0 h)^6/72 of the top orbit's energy, x SAFETY",
         ),
         Quantity(
             "libration_period",
@@ -1569,7 +1604,7 @@ class PortraitPendulum(System):
             "time from the bottom to q = 3 rad on the separatrix, atanh(sin(q/2))/w0",
             "relative",
             lambda p, dt: _separatrix_tolerance(p, dt),
-            "RK4 phase error at 2 w0, x10, plus dt/dE times the energy lost",
+            "RK4 phase error at 2 w0, x SAFETY, plus dt/dE times the energy lost",
         ),
         Quantity(
             "patch_area_ratio",
@@ -1577,7 +1612,7 @@ class PortraitPendulum(System):
             "phase-space area of the patch at the end over its area at the start (Liouville: 1)",
             "relative",
             lambda p, dt: _portrait_energy_tolerance(p, dt, 1.0),
-            "RK4 shrinks a patch by |R(i w0 h)|^2 = 1 - (w0 h)^6/72 a step, N steps, x10",
+            "RK4 shrinks a patch by |R(i w0 h)|^2 = 1 - (w0 h)^6/72 a step, N steps, x SAFETY",
         ),
     )
     #: RK4 loses (w h)^6/72 of the area a step, T/h steps: order 5 in h. (The

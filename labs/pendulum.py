@@ -26,7 +26,9 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
+    BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     rk4_energy_drift,
@@ -169,7 +171,7 @@ class SimplePendulum(System):
             "max |E - E0| / (m g L (1 - cos theta0))",
             "absolute",
             lambda p, dt: _simple_energy_tolerance(p, dt),
-            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10",
+            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x SAFETY (5)",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -338,7 +340,7 @@ class PhysicalPendulum(System):
             "period of the swing",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
-            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x10",
+            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5)",
         ),
         Quantity(
             "equivalent_length",
@@ -353,8 +355,9 @@ class PhysicalPendulum(System):
             "kg m^2",
             "MuJoCo's compiled I_cm + m d^2",
             "relative",
-            1e-12,
-            "compiler arithmetic on a box: exact to float64 roundoff",
+            8 * EPS,
+            f"{BOUND} compiler arithmetic on a box, a few float64 operations: "
+            "$8 \\epsilon$ (measured exact)",
         ),
     )
     convergence = Convergence("period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
@@ -640,7 +643,7 @@ def _polar_frequency(p: SphericalParams) -> float:
 
 
 def _spherical_tolerance(p: SphericalParams, dt: float) -> float:
-    """RK4 phase error at the fastest rate, the polar frequency (>= Omega), x10."""
+    """RK4 phase error at the fastest rate, the polar frequency (>= Omega), x SAFETY."""
     return SAFETY * rk4_phase_error(_polar_frequency(p), dt) + FLOOR
 
 
@@ -669,7 +672,9 @@ class SphericalPendulum(System):
             "azimuth rate on the cone (fit)",
             "relative",
             _spherical_tolerance,
-            "RK4 phase error at the polar frequency, x10",
+            "RK4 phase error at the polar frequency, x SAFETY (at the defaults the cone "
+            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at L = 6.8 m, "
+            "alpha = 0.9 rad)",
         ),
         Quantity(
             "tilt_deviation",
@@ -678,7 +683,7 @@ class SphericalPendulum(System):
             "absolute",
             lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
             "the cone is an equilibrium in the rotating frame: RK4's local errors "
-            "excite a polar oscillation of relative size (w h)^4/120, x10",
+            "excite a polar oscillation of relative size (w h)^4/120, x SAFETY",
         ),
         Quantity(
             "oscillation_frequency",
@@ -686,7 +691,7 @@ class SphericalPendulum(System):
             "polar oscillation about the cone",
             "relative",
             lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
-            "RK4 phase error x10, plus the kick's second-order shift, 10 kick^2",
+            "RK4 phase error x SAFETY, plus the kick's second-order shift, SAFETY kick^2",
         ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
@@ -802,10 +807,14 @@ def _double_fast_rate(p: DoubleParams) -> float:
 
 
 def _double_frequency_tolerance(p: DoubleParams, dt: float) -> float:
-    """RK4 phase error at the fast mode x10, plus the amplitude's second-order shift
-    (10 amplitude^2; the period of a pendulum grows by theta0^2 / 16)."""
-    fast = float(_modes(p)[0][1])
-    return SAFETY * rk4_phase_error(fast, dt) + SAFETY * p.amplitude**2 + FLOOR
+    """SAFETY x (RK4 phase error at the fast mode + the amplitude's second-order shift).
+
+    A pendulum's period grows by A^2/16 at amplitude A (7.10); here A is the largest rod
+    angle of the small motion, theta0 max(1, |theta2/theta1| of either mode) (the lower
+    rod swings up to 1.41 theta0 at the defaults), so the shift is at most A^2/16."""
+    omegas, shapes = _modes(p)
+    largest = p.amplitude * max(1.0, float(np.max(np.abs(shapes))))
+    return SAFETY * (rk4_phase_error(float(omegas[1]), dt) + largest**2 / 16) + FLOOR
 
 
 @register
@@ -841,7 +850,8 @@ class DoublePendulum(System):
             "first normal mode",
             "relative",
             _double_frequency_tolerance,
-            "RK4 phase error at the fast mode x10, plus 10 amplitude^2",
+            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$ at the fast mode, plus the "
+            "amplitude's period shift $A^2/16$, A the largest rod angle)",
         ),
         Quantity(
             "fast_mode_frequency",
@@ -849,7 +859,8 @@ class DoublePendulum(System):
             "second normal mode",
             "relative",
             _double_frequency_tolerance,
-            "RK4 phase error at the fast mode x10, plus 10 amplitude^2",
+            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$ at the fast mode, plus the "
+            "amplitude's period shift $A^2/16$, A the largest rod angle)",
         ),
         Quantity(
             "slow_mode_shape",
@@ -873,14 +884,14 @@ class DoublePendulum(System):
             "max |E - E0| / |E0 - E_rest| at large amplitude",
             "absolute",
             lambda p, dt: (
-                SAFETY
-                * round(DoublePendulum().duration(p) / dt)
-                * (_double_fast_rate(p) * dt) ** 5
-                / 120
+                round(DoublePendulum().duration(p) / dt) * (_double_fast_rate(p) * dt) ** 5 / 120
                 + FLOOR
             ),
-            "RK4's local error (w h)^5/120 per step, accumulated without cancellation "
-            "over N steps (a chaotic motion has no oscillator's h^6), x10",
+            f"{BOUND} RK4's local error $(W h)^5/120$ per step at W, an energy bound on "
+            "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
+            "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
+            "over the N steps (a chaotic motion has no oscillator's h^6); measured "
+            "1.3e-7 against 9.3e-4 at the defaults, and it falls as h^4.5",
         ),
     )
     # The fast mode: the energy drift of a chaotic motion has no clean power law, and the

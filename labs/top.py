@@ -39,8 +39,8 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
-from labs.engine.system import REGISTRY, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, EPS, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 
 
 def state_param(default: float, **kwargs: object) -> object:
@@ -192,8 +192,7 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
 
 def _axial_roundoff(p: Any, dt: float) -> float:
     """Round-off over the default run's steps (the axial momentum is conserved exactly)."""
-    (system,) = (s for s in REGISTRY if s.Params is type(p))
-    return roundoff(math.ceil(system.duration(p) / dt - 1e-9))
+    return roundoff_over_run(p, dt)
 
 
 def _momentum_scale(
@@ -1197,8 +1196,9 @@ class Gyroscope(System):
             "kg m^2",
             "MuJoCo's compiled I3 of the wheel",
             "relative",
-            1e-12,
-            "compiler arithmetic on a cylinder: exact to float64 roundoff",
+            8 * EPS,
+            f"{BOUND} compiler arithmetic on a cylinder, a few float64 operations: "
+            "$8 \\epsilon$ (measured exact)",
         ),
         *_drift_quantities(_gyro_tolerance),
     )

@@ -11,10 +11,14 @@ Tolerances are derived from RK4's error at the step in use. For a rotation the e
 comes from the change of w within a step, not from w itself (a spin about a principal
 axis is integrated exactly by the ball joint's quaternion exponential); its relative size
 per unit time goes as (W h)^4, W the fastest rate in the motion, with RK4's oscillator
-constant 1/120 and the safety factor SAFETY = 5. Measured at the defaults the rate errors are
-0.015-0.02 of (W h)^4/120 (the estimate counts W = |H|/I1 or the spin, while w itself
-changes at the slower body-cone rate), so the tolerances sit about 500x above the errors;
-a wrong moment of inertia, axis or sign is still caught at the 1e-6 level.
+constant 1/120 and the safety factor SAFETY = 5. On the symmetric body w turns in the
+body at the body-cone rate lambda = (I3 - I1) w3 / I1, like a 2-D oscillator: the
+body-cone rate, the body-cone angle and the energy follow RK4's oscillator error at
+lambda exactly (measured 1.0 +- 0.05 of (lambda h)^4/120, N (lambda h)^6/144 and
+N (lambda h)^6/72 of the transverse energy, at the defaults and at random points).
+What is seen in space (the axis, H) carries the orientation's error, which has no such
+clean model: it is graded against the fastest rate max(|H|/I1, lambda), 300-800x above
+its error at the defaults, and past it on slender bodies over long runs.
 """
 
 from __future__ import annotations
@@ -34,7 +38,13 @@ from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import (
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_energy_drift,
+    rk4_phase_error,
+)
 
 
 def state_param(default: float, **kwargs: object) -> object:
@@ -134,9 +144,51 @@ def _symmetric_fastest(p: SymmetricParams) -> float:
     )
 
 
+def _body_rate(p: SymmetricParams) -> float:
+    """|lambda| = |I3 - I1|/I1 |w3|: the rate at which w turns in the body, the rate of
+    the change RK4 integrates (the spin itself is exact, see the module docstring)."""
+    return abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin))
+
+
 def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
-    """SAFETY (W h)^4 / 120, W the fastest rate (see the module docstring)."""
-    return SAFETY * rk4_phase_error(_symmetric_fastest(p), dt) + FLOOR
+    """SAFETY (lambda h)^4 / 120: RK4's phase error on w's turning in the body."""
+    return SAFETY * rk4_phase_error(_body_rate(p), dt) + FLOOR
+
+
+def _space_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY max(1, I1/I3) (W h)^4 / 120 at W = max(|H|/I1, lambda), the fastest rate:
+    what is seen in space (the axis, H) carries the integrated orientation's error, which
+    turns at the space-cone rate |H|/I1 as well as at the body's lambda, and which grows
+    with I1/I3 on a slender body, as on the top (labs/top.py, rk4_rate_tolerance: a given
+    error of the spin's phase moves the slow transverse motion I1/I3 times as much;
+    measured here 6.5x the I1/I3 = 1 estimate at I1/I3 = 25). At the defaults these
+    quantities sit 300-800x under it."""
+    ratio = max(1.0, p.inertia_transverse / p.inertia_axial)
+    return SAFETY * ratio * rk4_phase_error(_symmetric_fastest(p), dt) + FLOOR
+
+
+def _transverse_share(p: SymmetricParams) -> tuple[float, float]:
+    """The transverse part's share of the kinetic energy, I1 w_perp^2 / (2 T), and
+    sin(2 beta)/2 = w_perp w3 / |w|^2, beta the body-cone angle."""
+    perp, axial = p.inertia_transverse * p.transverse_rate**2, p.inertia_axial * p.spin**2
+    return perp / (perp + axial), p.transverse_rate * p.spin / (p.transverse_rate**2 + p.spin**2)
+
+
+def _symmetric_energy_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY N (lambda h)^6 / 72 of the transverse part's energy: w_perp turns in the body
+    like a 2-D oscillator at lambda, whose energy RK4 loses at (lambda h)^6/72 a step, and
+    only that part of T oscillates (the spin w3 stays constant, I1 = I2)."""
+    share, _ = _transverse_share(p)
+    return SAFETY * share * rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) + FLOOR
+
+
+def _body_angle_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY x the body-cone angle's change as w_perp shrinks by N (lambda h)^6/144
+    (RK4's amplitude loss): d beta = sin(2 beta)/2 dw_perp/w_perp, halved (the mean angle
+    over the run moves by half the last one's change)."""
+    _, half_sine = _transverse_share(p)
+    loss = rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) / 2
+    return SAFETY * half_sine * loss / 2 + FLOOR
 
 
 @register
@@ -215,55 +267,64 @@ class TorqueFreeSymmetric(System):
             "rate of w about the symmetry axis, in the body (gyro sensor)",
             "relative",
             _symmetric_rate_tolerance,
-            "RK4 frequency error 5 (W h)^4/120, W = max(|H|/I1, body-cone rate)",
+            "RK4 frequency error $5 (\\lambda h)^4/120$ at the body-cone rate "
+            "$\\lambda = (I_3 - I_1) \\omega_3/I_1$, the rate at which w changes in the "
+            "body (a spin alone is integrated exactly)",
         ),
         Quantity(
             "space_cone_rate",
             "rad/s",
             "rate of the symmetry axis about H, in space (framezaxis sensor)",
             "relative",
-            _symmetric_rate_tolerance,
-            "as the body-cone rate",
+            _space_tolerance,
+            "RK4 frequency error $5 \\max(1, I_1/I_3) (W h)^4/120$ at "
+            "$W = \\max(|H|/I_1, \\lambda)$: "
+            "the axis in space carries the integrated orientation's error",
         ),
         Quantity(
             "body_cone_angle",
             "rad",
             "mean angle between w and the symmetry axis",
             "absolute",
-            lambda p, dt: _symmetric_rate_tolerance(p, dt),
-            "the rate tolerance (a relative error of the components) as an angle",
+            _body_angle_tolerance,
+            "RK4's amplitude loss $N (\\lambda h)^6/144$ of $\\omega_\\perp$ moves the "
+            "angle by $\\sin(2\\beta)/2$ of it, half of that on the mean, x SAFETY "
+            "(a phase error does not change the angle)",
         ),
         Quantity(
             "space_cone_angle",
             "rad",
             "mean angle between w and H in space",
             "absolute",
-            lambda p, dt: _symmetric_rate_tolerance(p, dt),
-            "as the body-cone angle",
+            lambda p, dt: _space_tolerance(p, dt),
+            "RK4 frequency error $5 (W h)^4/120$ at the fastest rate "
+            "$W = \\max(|H|/I_1, \\lambda)$: H is computed from the integrated orientation",
         ),
         Quantity(
             "nutation_angle",
             "rad",
             "mean angle between the symmetry axis (framezaxis) and H",
             "absolute",
-            lambda p, dt: _symmetric_rate_tolerance(p, dt),
-            "as the body-cone angle",
+            lambda p, dt: _space_tolerance(p, dt),
+            "as the space-cone angle",
         ),
         Quantity(
             "energy_drift",
             "1",
             "max |T - T0| / T0",
             "absolute",
-            lambda p, dt: _symmetric_rate_tolerance(p, dt),
-            "RK4's energy error over the run is bounded by the rate tolerance",
+            _symmetric_energy_tolerance,
+            "RK4's energy loss $N (\\lambda h)^6/72$ on the transverse part "
+            "$I_1 \\omega_\\perp^2/2$ (w turns in the body like a 2-D oscillator at "
+            "$\\lambda$), over T0, x SAFETY",
         ),
         Quantity(
             "momentum_drift",
             "1",
             "max |H - H0| / |H0|, H in space",
             "absolute",
-            lambda p, dt: _symmetric_rate_tolerance(p, dt),
-            "as the energy drift",
+            lambda p, dt: _space_tolerance(p, dt),
+            "H in space carries the integrated orientation's error: as the space-cone angle",
         ),
     )
     convergence = Convergence("body_cone_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)

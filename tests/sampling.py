@@ -23,9 +23,7 @@ def random_points(system: Any, count: int, seed: int = 0) -> list[dict[str, floa
     """``count`` points, every parameter drawn over its range; the same for the same seed
     and system name (the name is mixed into the seed, so systems differ)."""
     rng = random.Random(seed * 1_000_003 + zlib.crc32(system.name.encode()))
-    return [
-        {q.name: _draw(rng, q.min, q.max) for q in system.parameters()} for _ in range(count)
-    ]
+    return [{q.name: _draw(rng, q.min, q.max) for q in system.parameters()} for _ in range(count)]
 
 
 def corner_points(system: Any) -> list[dict[str, float]]:

@@ -22,6 +22,7 @@ an accuracy target, which is how the smooth labs choose their default timestep.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 #: the one safety factor over the labs' leading-order error estimates. Measured over the
 #: registry at the defaults, the error sits at 0.5 to 3.5 times its leading-order
@@ -57,6 +58,19 @@ def roundoff(nstep: int, magnitude: float = 1.0) -> float:
     """Round-off bound on a quantity the scheme conserves exactly: ULPS_PER_STEP x EPS x N
     x magnitude (its relative size against the scale it is divided by)."""
     return ULPS_PER_STEP * EPS * max(1, nstep) * magnitude
+
+
+def default_steps(p: Any, timestep: float) -> int:
+    """The steps of the default run of the system whose ``Params`` ``p`` is, at ``timestep``."""
+    from labs.engine.system import REGISTRY
+
+    (system,) = (s for s in REGISTRY if s.Params is type(p))
+    return max(1, math.ceil(system.duration(p) / timestep - 1e-9))
+
+
+def roundoff_over_run(p: Any, timestep: float, magnitude: float = 1.0) -> float:
+    """:func:`roundoff` over the default run's steps (:func:`default_steps`)."""
+    return roundoff(default_steps(p, timestep), magnitude)
 
 
 #: the default accuracy target of the smooth labs: 1e-6 relative on their frequencies

@@ -1,0 +1,74 @@
+"""Every in-range point of every system passes or is refused (issue 12).
+
+Each system's parameters are sampled over their declared ranges (tests/sampling.py:
+seeded random points, log-uniform over ranges wider than a decade; the two corners; each
+parameter alone at each end). At each point the run either passes every graded quantity,
+or the lab refuses the point (InputError, exit 2) with a one-line reason naming one of
+its parameters or the engine's budget; never a failing quantity, never a MuJoCo flag or
+a traceback.
+
+The default run takes one seeded random point per system (about 40 s on a quiet
+machine); the corners, the one-at-a-time extremes and more random points are marked
+``slow``: run them with ``pytest -m slow tests/test_ranges.py`` (several minutes).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from labs.catalog import registry as load_registry
+from labs.engine import compare
+from labs.engine.errors import InputError
+from tests.sampling import corner_points, one_at_a_time, random_points
+
+#: what the lead re-enables after the merge: its measurement is being rewritten on the
+#: `trust` branch (issue 12), and its failures at random points are that measurement's
+SKIPPED = {"rolling_disk_stability"}
+
+SYSTEMS = [s.name for s in load_registry() if s.name not in SKIPPED]
+
+
+def outcome(system, values: dict[str, float]) -> str:
+    """'' if the point passes or is refused with a reason; else what went wrong."""
+    try:
+        result = compare.run(system, values)
+    except InputError as error:
+        message = str(error)
+        names = [q.name for q in system.parameters()] + ["budget", "timestep", "duration"]
+        if "\n" in message or not any(name in message for name in names):
+            return f"refused without naming a parameter: {message!r}"
+        return ""
+    except Exception as error:  # a MuJoCo flag or a traceback: never acceptable here
+        return f"{type(error).__name__}: {error}"
+    quantities = {q.name: q for q in system.quantities}
+    failed = [
+        f"{q.name} error {q.error:.3g} > tolerance {q.tolerance:.3g}"
+        for q in result.quantities
+        if getattr(quantities[q.name], "graded", True) and not q.passed
+    ]
+    return "; ".join(failed)
+
+
+def check(system, points: list[dict[str, float]]) -> None:
+    problems = [f"{values}: {what}" for values in points if (what := outcome(system, values))]
+    assert not problems, "\n".join(problems)
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_a_seeded_random_point(registry, name):
+    system = registry.get(name)
+    check(system, random_points(system, 1, seed=12))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_corners_and_extremes(registry, name):
+    system = registry.get(name)
+    check(system, corner_points(system) + one_at_a_time(system))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_more_random_points(registry, name):
+    system = registry.get(name)
+    check(system, random_points(system, 3, seed=1))
