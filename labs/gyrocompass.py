@@ -776,7 +776,17 @@ class _PendulousBase(System):
                 "would hang more than 1 m below the pivot"
             )
         compass = _compass(p)
-        _, tilt = compass.equilibrium()
+        try:
+            _, tilt = compass.equilibrium()
+        except ValueError:  # no sign change of dU0/dtheta: no rest near the meridian
+            raise InputError(
+                f"earth_rate_scale = {p.earth_rate_scale:g} turns the Earth too fast for this "
+                f"compass (spin = {p.spin:g} rad/s, pendulous_moment = "
+                f"{p.pendulous_moment:g} kg m): dU0/dtheta has no zero near the meridian, "
+                "where the centrifugal couple (J1 - J3) Omega^2 rivals the pendulum's m g l "
+                "and the gyro's H Omega, so there is no rest to settle on; lower "
+                "earth_rate_scale or raise spin or pendulous_moment"
+            ) from None
         if abs(tilt) > MAX_REST_TILT:
             raise InputError(
                 f"spin = {p.spin:g} rad/s is too high for pendulous_moment = "

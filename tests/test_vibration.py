@@ -5,6 +5,7 @@ resonance among them), what each integrator does to a damping ratio, and bad inp
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -283,15 +284,35 @@ def test_forced_error_is_the_hold_and_rk4():
 
 def test_forced_measured_after_the_transient():
     """A longer wait leaves the fitted amplitude unchanged (the transient is gone), while
-    a fit started too early (t_s / 4) is off by far more than the tolerance."""
+    a fit started too early (t_s / 4) is off by far more than the tolerance: so the engine
+    refuses such a duration (too short to measure), and the early fit is made here on the
+    first part of the normal run's own samples."""
     s = system("forced_vibration")
     p = s.params({"damping_ratio": 0.02})
     tol = s.quantity("amplitude_ratio").tolerance_at(p, s.timestep(p))
     late = compare.run(s, {"damping_ratio": 0.02}, duration=s.duration(p) + 20.0)
-    early = compare.run(s, {"damping_ratio": 0.02}, duration=lab._settle(p) / 4 + 4.0)
     normal = compare.run(s, {"damping_ratio": 0.02})
     assert late.quantities[0].simulated == pytest.approx(normal.quantities[0].simulated, rel=1e-8)
-    assert early.quantities[0].error > 10 * tol
+    early_length = lab._settle(p) / 4 + 4.0
+    with pytest.raises(InputError, match="too short to measure"):
+        compare.run(s, {"damping_ratio": 0.02}, duration=early_length)
+    n = int(round(early_length / normal.timestep)) + 1
+    trimmed = [
+        dataclasses.replace(
+            tr,
+            time=tr.time[:n],
+            qpos=tr.qpos[:n],
+            qvel=tr.qvel[:n],
+            act=tr.act[:n],
+            ctrl=tr.ctrl[:n],
+            sensordata=tr.sensordata[:n],
+        )
+        for tr in normal.trajectories
+    ]
+    early = s.measure(trimmed, p)["amplitude_ratio"]
+    predicted = s.predict(p)["amplitude_ratio"]
+    # 4.5x the tolerance (11x when this lab's safety factor was 2; it is the one SAFETY = 5)
+    assert s.quantity("amplitude_ratio").error(early, predicted) > 4 * tol
 
 
 def test_isolation_crossover_at_root_two():
