@@ -320,6 +320,17 @@ def _physical_omega(p: PhysicalParams) -> float:
     return math.sqrt(p.g / length) * max(1.0, 2 * math.sin(p.amplitude / 2))
 
 
+def _physical_period_tolerance(p: PhysicalParams, dt: float) -> float:
+    """SAFETY x RK4's phase error at the swing's fastest rate, plus the decay term of the
+    equivalent simple pendulum (the same equation, theta'' = -(g/L_eq) sin theta):
+    the period shift of the amplitude RK4's energy loss removes, which dominates near pi
+    (at 3 rad it was 3.75e-5 against a phase-only tolerance of 1.03e-5)."""
+    length = theory.equivalent_length(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
+    equivalent = SimpleParams(length=length, amplitude=p.amplitude, g=p.g, periods=p.periods)
+    _, decay = _simple_period_terms(equivalent, dt)
+    return SAFETY * rk4_phase_error(_physical_omega(p), dt) + decay + FLOOR
+
+
 @register
 class PhysicalPendulum(System):
     name = "physical_pendulum"
@@ -339,15 +350,17 @@ class PhysicalPendulum(System):
             "s",
             "period of the swing",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
-            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5)",
+            _physical_period_tolerance,
+            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5), "
+            "plus the period shift of the amplitude RK4's energy loss removes, "
+            "|dlnT/dtheta0| dtheta0, as for the simple pendulum",
         ),
         Quantity(
             "equivalent_length",
             "m",
             "L_eq = g (T / 4K(k))^2 from the measured period",
             "relative",
-            lambda p, dt: 2 * SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
+            lambda p, dt: 2 * _physical_period_tolerance(p, dt),
             "L_eq goes as T^2: twice the period's relative tolerance",
         ),
         Quantity(

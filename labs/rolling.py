@@ -254,7 +254,8 @@ class RollingIncline(System):
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
             "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
-            "times a/F = r_c^2/k^2 (a round-off bound: the acceleration's)",
+            f"times a/F = r_c^2/k^2 ({BOUND} the acceleration's round-off over the run, "
+            "carried through)",
         ),
         Quantity(
             "sphere_inertia_ratio",

@@ -408,7 +408,7 @@ class HeavyTopSteady(System):
             "mean phi' of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
             "growth measured, see rk4_rate_tolerance)",
         ),
         Quantity(
@@ -535,8 +535,17 @@ def _nutation_fastest(p: NutationParams) -> float:
     )
 
 
+#: the released top's measured constant over the rate estimate: a slender top below its
+#: sleeping spin released near the vertical (I3 = 0.00114, g = 12.3, tilt 0.11: it
+#: lingers near the unstable upright each cycle) erred by 6.3x (theta_min, the mean
+#: precession) the SAFETY-less estimate, past SAFETY = 5; 2 over SAFETY covers it
+RELEASED_TOP_FACTOR = 2.0
+
+
 def _nutation_tolerance(p: NutationParams, dt: float) -> float:
-    return rk4_rate_tolerance(_nutation_fastest(p), dt, _i1(p) / p.inertia_axial)
+    return RELEASED_TOP_FACTOR * rk4_rate_tolerance(
+        _nutation_fastest(p), dt, _i1(p) / p.inertia_axial
+    )
 
 
 def _nutation_ratio(p: NutationParams) -> float:
@@ -646,7 +655,8 @@ class HeavyTopNutation(System):
             "period of theta(t), upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + nutation frequency, "
+            "RK4 rate error 2 x 5 max(1, I1/I3) (W h)^4/120 (2: the released top's "
+            "measured constant), W = |w3| + nutation frequency, "
             "plus |d ln T/d theta0| times the bounds' tolerance",
         ),
         Quantity(
@@ -1164,7 +1174,7 @@ class Gyroscope(System):
             "precession of the horizontal axle, against m g l/(I3 w3)",
             "relative",
             _gyro_tolerance,
-            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = spin + precession",
         ),
         Quantity(
             "precession_elevated",

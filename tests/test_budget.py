@@ -1,13 +1,12 @@
 """The engine's one budget and its refusals (labs/engine/budget.py), through the tool.
 
 Each refused case is exit 2 with one line naming the budget and what to lower, nothing on
-stdout and no half-written output, and it comes back at once: the check runs before any
-simulation (a run of the refused size would take minutes and gigabytes).
+stdout and no half-written output; the check runs before any simulation (a run of the
+refused size would take minutes and gigabytes): test_the_budget_is_checked_before_any_
+simulation replaces the simulator with one that fails if called.
 """
 
 from __future__ import annotations
-
-import time
 
 import pytest
 
@@ -26,9 +25,7 @@ def refused(result) -> str:
 
 
 def test_a_run_over_the_budget_names_it_and_what_to_lower(dynlab):
-    start = time.perf_counter()
     line = refused(dynlab("run", "heavy_top_steady", *HEAVY, "--set", "periods=20", "--json"))
-    assert time.perf_counter() - start < 30
     assert "25.6 M steps x 1 case" in line
     assert "the budget is 2 GB" in line
     # the parameters that lengthen the run are named from the lab's own time scales

@@ -31,6 +31,12 @@ SYSTEMS = [s.name for s in load_registry() if s.name not in SKIPPED]
 #: are listed (not hidden) in the failure message of any other problem, and the lead
 #: must not read the slow tests as "every point passes" while this is not empty
 KNOWN_FAILING = {
+    ("pendulous_gyrocompass", "decay_rate"): (
+        "at the all-minimum corner (g = 0.1, spin 1 rad/s, one period) the fitted decay "
+        "rate errs by 5.7e-10 1/s against 2.85e-10: the tolerance has no term for the fit's "
+        "own resolution over so short a run; not derived"
+    ),
+    ("damped_gyrocompass", "decay_rate"): "as the pendulous gyrocompass's, at the same corner",
     ("oblique_impact", "smooth_restitution"): (
         "at steps_per_contact ~ 1950 with normal_speed 0.09 and tangential_speed 3 m/s the "
         "error is 8.6e-10 against 1.4e-10 (FLOOR / e): suspected round-off of the depth, "

@@ -60,6 +60,7 @@ STILL_LOOSE = {
     "struck_ball.deceleration",
     "heavy_top_steady.energy_drift",
     "heavy_top_nutation.theta_max",
+    "heavy_top_nutation.nutation_period",
     "heavy_top_nutation.energy_drift",
     "heavy_top_nutation.vertical_momentum_drift",
     "sleeping_top.threshold_spin",
