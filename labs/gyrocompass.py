@@ -300,7 +300,7 @@ class HorizontalGyrocompass(System):
             "period of the azimuth swing about the meridian",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
-            "RK4 frequency error 10 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "RK4 frequency error 5 (w h)^4/120 at the swing's fastest phase rate, plus the "
             "period shift of the amplitude RK4's energy loss removes",
         ),
         Quantity(
@@ -323,7 +323,7 @@ class HorizontalGyrocompass(System):
                 + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
                 + FLOOR
             ),
-            "RK4 energy loss N (w h)^6/72 x10, plus the Earth's rate change 2 H/(I_E Omega)",
+            "RK4 energy loss N (w h)^6/72 x SAFETY, plus the Earth's rate change 2 H/(I_E Omega)",
             presented=lambda p, swing: _jacobi_drift(p, *swing),
         ),
         Quantity(
@@ -345,7 +345,7 @@ class HorizontalGyrocompass(System):
                 + FLOOR
             ),
             "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
-            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x10",
+            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x SAFETY",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -373,7 +373,7 @@ class HorizontalGyrocompass(System):
         spec.body("earth").inertia = [EARTH_INERTIA] * 3
 
     def timestep(self, p: HorizontalParams) -> float:
-        # 60 steps per radian-cycle of the fastest phase rate: 10 (2 pi/60)^4/120 = 1e-5
+        # 60 steps per radian-cycle of the fastest phase rate: 5 (2 pi/60)^4/120 = 5e-6
         return 2 * math.pi / _horizontal_omega(p) / STEPS_PER_PERIOD
 
     def duration(self, p: HorizontalParams) -> float:
@@ -495,7 +495,7 @@ class PendulousParams:
 MAX_REST_TILT = math.radians(30.0)
 #: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone
 NUTATION_AMPLITUDE = 2e-6
-#: steps per nutation period at the default timestep: 10 (2 pi/30)^4/120 = 1.6e-4
+#: steps per nutation period at the default timestep: 5 (2 pi/30)^4/120 = 8e-5
 STEPS_PER_NUTATION = 30
 #: nutation periods the second case's fit uses
 NUTATION_WINDOW = 20
@@ -593,7 +593,7 @@ def _position_roundoff(p: PendulousParams) -> float:
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the slow frequency (x10), plus :func:`_amplitude_term` and
+    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term` and
     :func:`_position_roundoff`."""
     slow, _ = _pendulous_modes(p)
     return (
@@ -602,7 +602,7 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
 
 
 def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the nutation frequency (x10); the nutation's amplitude (1e-5 rad)
+    """RK4's phase error at the nutation frequency (x SAFETY); the nutation's amplitude (1e-5 rad)
     shifts its period by O(1e-10)."""
     _, fast = _pendulous_modes(p)
     return SAFETY * rk4_phase_error(abs(fast), dt) + FLOOR
@@ -799,7 +799,17 @@ class _PendulousBase(System):
                 "would hang more than 1 m below the pivot"
             )
         compass = _compass(p)
-        _, tilt = compass.equilibrium()
+        try:
+            _, tilt = compass.equilibrium()
+        except ValueError:  # no sign change of dU0/dtheta: no rest near the meridian
+            raise InputError(
+                f"earth_rate_scale = {p.earth_rate_scale:g} turns the Earth too fast for this "
+                f"compass (spin = {p.spin:g} rad/s, pendulous_moment = "
+                f"{p.pendulous_moment:g} kg m): dU0/dtheta has no zero near the meridian, "
+                "where the centrifugal couple (J1 - J3) Omega^2 rivals the pendulum's m g l "
+                "and the gyro's H Omega, so there is no rest to settle on; lower "
+                "earth_rate_scale or raise spin or pendulous_moment"
+            ) from None
         if abs(tilt) > MAX_REST_TILT:
             raise InputError(
                 f"spin = {p.spin:g} rad/s is too high for pendulous_moment = "
@@ -889,7 +899,7 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
     whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
     much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
-    second (x10)."""
+    second (x SAFETY)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
     return SAFETY * (magnitude * dt) ** 6 / 144 / dt + magnitude * _pendulous_tolerance_slow(p, dt)
@@ -910,7 +920,7 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error 10 (w h)^4/120 at the slow frequency, plus 10x the size of the "
+        "RK4 phase error 5 (w h)^4/120 at the slow frequency, plus 10x the size of the "
         "corrections times the amplitude shift phi0^2/16 the prediction applies",
     ),
     Quantity(
@@ -928,7 +938,7 @@ PENDULOUS_QUANTITIES = (
         "period of the fast (nutation) mode, second case",
         "relative",
         lambda p, dt: _pendulous_tolerance_fast(p, dt),
-        "RK4 phase error 10 (w h)^4/120 at the nutation frequency",
+        "RK4 phase error 5 (w h)^4/120 at the nutation frequency",
     ),
     Quantity(
         "decay_rate",
@@ -937,7 +947,7 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
         "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
-        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x10",
+        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x SAFETY",
     ),
     Quantity(
         "settled_azimuth",
@@ -973,7 +983,7 @@ PENDULOUS_QUANTITIES = (
             + FLOOR
         ),
         "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "C Omega sin(phi) dphi, x10",
+        "C Omega sin(phi) dphi, x SAFETY",
     ),
 )
 
@@ -1289,7 +1299,7 @@ class ScaledGyrocompass(System):
             "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
-            "the largest of the models' period tolerances (RK4 phase x10, amplitude)",
+            "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
             presented=_scaled_reading("full_scale_period"),
         ),
         Quantity(

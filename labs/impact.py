@@ -47,10 +47,8 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import SAFETY, rk4_phase_error
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 
-#: float64 floor of the velocity and position measurements (relative)
-FLOOR = 1e-11
 #: the contact's impedance d, constant (solimp = "d d width midpoint power")
 IMPEDANCE = 0.99
 SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
@@ -291,7 +289,7 @@ class BouncingBall(System):
             "e of the first impact at v0 (exit / impact speed)",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
-            "RK4 on the contact oscillator, 10 (w h)^4/120; release on a step boundary "
+            "RK4 on the contact oscillator, 5 (w h)^4/120; release on a step boundary "
             "(else + |df/dt| h^2/8 / v)",
         ),
         Quantity(
@@ -599,15 +597,16 @@ class TwoSpheres(System):
             "separating over approach speed",
             "relative",
             lambda p, dt: _spheres_tolerance(p, dt),
-            "RK4 over the contact oscillator, 10 (w h)^4/120",
+            "RK4 over the contact oscillator, 5 (w h)^4/120",
         ),
         Quantity(
             "momentum_change",
             "1",
             "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
             "absolute",
-            1e-13,
-            "internal forces: MuJoCo applies J^T f to both bodies; float64 roundoff",
+            lambda p, dt: roundoff_over_run(p, dt),
+            f"{BOUND} internal forces: MuJoCo applies J^T f to both bodies, so momentum "
+            "is kept to round-off, $4 \\epsilon N$ over the $N$ steps",
         ),
         Quantity(
             "energy_loss_fraction",
@@ -798,15 +797,16 @@ class ObliqueImpact(System):
             "smooth ball: normal exit / approach speed",
             "relative",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "RK4 over the contact, 10 (w h)^4/120; release on the step grid",
+            "RK4 over the contact, 5 (w h)^4/120; release on the step grid",
         ),
         Quantity(
             "smooth_tangential_change",
             "m/s",
             "smooth ball: change of v_t (ideal 0)",
             "absolute",
-            lambda p, dt: 1e-12 * (1 + p.tangential_speed),
-            "a frictionless contact has no tangential force: roundoff",
+            lambda p, dt: roundoff_over_run(p, dt, 1 + p.tangential_speed),
+            f"{BOUND} a frictionless contact has no tangential force: round-off, "
+            "$4 \\epsilon N (1 + v_t)$ over the $N$ steps",
         ),
         Quantity(
             "reflection_angle",
@@ -823,8 +823,8 @@ class ObliqueImpact(System):
             "the tangential impulse beyond Coulomb's limit",
             "absolute",
             1e-9,
-            "the cone |f_t| <= mu f_n holds at every step, so the impulses obey it to "
-            "the solver's tolerance",
+            f"{BOUND} the cone |f_t| <= mu f_n holds at every step, so the impulses obey "
+            "it to the solver's tolerance, 1e-9 (measured exact)",
         ),
         Quantity(
             "friction_lever_arm",
@@ -832,7 +832,7 @@ class ObliqueImpact(System):
             "rough ball: (2/5) r^2 w / J_t, the arm of the "
             "friction impulse about the centre (textbook: r)",
             "absolute",
-            lambda p, dt: _oblique_response(p).max_penetration / 4 + 1e-12,
+            lambda p, dt: _oblique_response(p).max_penetration / 4 + FLOOR,
             "MuJoCo puts the contact point midway through the overlap, so the arm is "
             "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
             "tolerance half the range",
@@ -1094,8 +1094,9 @@ class NewtonsCradle(System):
             "1",
             "touching row: |sum m v - m v0| / (m v0)",
             "absolute",
-            1e-12,
-            "contact forces are internal: roundoff",
+            lambda p, dt: roundoff_over_run(p, dt),
+            f"{BOUND} contact forces are internal: round-off, $4 \\epsilon N$ over the "
+            "$N$ steps (measured exact)",
         ),
         Quantity(
             "gapped_last_speed",
@@ -1112,7 +1113,7 @@ class NewtonsCradle(System):
             "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
             "relative",
             lambda p, dt: rk4_contact_error(p, dt),
-            "one impact on the step grid: RK4 over the contact, 10 (w h)^4/120",
+            "one impact on the step grid: RK4 over the contact, 5 (w h)^4/120",
         ),
     )
     #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term

@@ -5,8 +5,9 @@ its parameters, what it measures and the closed form it is compared with; the en
 runs it. Tolerances are derived from RK4's error on an oscillator at the step in use:
 for x'' = -w^2 x the RK4 step multiplies the phase by e^{i w h} with a relative
 frequency error (w h)^4 / 120 and the amplitude by 1 - (w h)^6 / 144, so after N steps
-the energy has drifted by about N (w h)^6 / 72 (relative). A safety factor of 10 covers
-the nonlinear pendulum's higher harmonics and the measurement's own floor.
+the energy has drifted by about N (w h)^6 / 72 (relative). The safety factor SAFETY = 5
+(labs/engine/tolerance.py) covers the nonlinear pendulum's higher harmonics and the
+measurement's own floor.
 """
 
 from __future__ import annotations
@@ -24,7 +25,15 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    EPS,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+)
 
 
 def _gravity(spec: mujoco.MjSpec, g: float) -> None:
@@ -74,20 +83,19 @@ def _simple_energy_tolerance(p: SimpleParams, dt: float) -> float:
     return SAFETY * rk4_energy_drift(omega, dt, _simple_nstep(p, dt)) + FLOOR
 
 
-def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
-    """RK4's two effects on the measured period, relative:
+def _simple_period_terms(p: SimpleParams, dt: float) -> tuple[float, float]:
+    """RK4's two effects on the measured period, relative, as estimates (no safety factor):
 
-    * phase: the frequency error (w h)^4 / 120, w = sqrt(g/L), times SAFETY;
+    * phase: the frequency error (w h)^4 / 120, w = sqrt(g/L);
     * decay: RK4 loses energy at a rate that goes as h^5, so the amplitude shrinks during
       the run by d(theta0) = (1 - cos theta0)/sin theta0 * dE/E and the period, which
       near pi depends steeply on the amplitude, follows: |d ln T / d theta0| d(theta0),
       with dE/E RK4's energy loss over the whole run: an upper estimate already (the
       mean amplitude loses about half of it, and the largest excursion of E is counted as
-      a lasting loss), so no safety factor is added. This term dominates above about
-      2 rad, which is why the period error there falls as h^5 in the convergence study.
+      a lasting loss). This term dominates above about 2 rad, which is why the period
+      error there falls as h^5 in the convergence study.
     """
     omega = math.sqrt(p.g / p.length)
-    phase = SAFETY * rk4_phase_error(omega, dt)
     step = 1e-6
     upper = min(p.amplitude + step, math.pi - 1e-9)
     slope = (
@@ -96,7 +104,31 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
     ) / (upper - p.amplitude + step)
     energy_lost = rk4_energy_drift(omega, dt, _simple_nstep(p, dt))
     lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) * energy_lost
-    return phase + abs(slope) * lost + FLOOR
+    return rk4_phase_error(omega, dt), abs(slope) * lost
+
+
+def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
+    """SAFETY times the phase term, plus the decay term (already an upper estimate, so no
+    safety factor), plus the measurement floor: :func:`_simple_period_terms`."""
+    phase, decay = _simple_period_terms(p, dt)
+    return SAFETY * phase + decay + FLOOR
+
+
+def simple_timestep(p: SimpleParams, accuracy: float) -> float:
+    """The step at which the estimated period error, phase + decay
+    (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate
+    grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period."""
+    period = theory.small_angle_period(p.length, p.g)
+    low, high = math.log(period * 1e-7), math.log(period / 20)
+    if sum(_simple_period_terms(p, math.exp(high))) <= accuracy:
+        return math.exp(high)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        if sum(_simple_period_terms(p, math.exp(middle))) > accuracy:
+            high = middle
+        else:
+            low = middle
+    return math.exp(low)
 
 
 @register
@@ -122,7 +154,7 @@ class SimplePendulum(System):
             "period of the swing",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
-            "RK4 phase error 10 (w h)^4/120, plus the period shift of the amplitude "
+            "RK4 phase error 5 (w h)^4/120, plus the period shift of the amplitude "
             "RK4's energy loss removes, |dlnT/dtheta0| dtheta0",
         ),
         Quantity(
@@ -140,7 +172,7 @@ class SimplePendulum(System):
             "max |E - E0| / (m g L (1 - cos theta0))",
             "absolute",
             lambda p, dt: _simple_energy_tolerance(p, dt),
-            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x10",
+            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x SAFETY (5)",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -176,10 +208,18 @@ class SimplePendulum(System):
     def edit(self, spec: mujoco.MjSpec, p: SimpleParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
+    #: the period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: SimpleParams) -> float:
-        # 1/50 of the small-angle period: RK4 phase error (2 pi/50)^4/120 = 2e-6, the
-        # least cost for about 1e-6 (measured 1.1e-6 at 1 rad)
-        return theory.small_angle_period(p.length, p.g) / 50
+        # from the period's own error model (phase and decay, simple_timestep): the
+        # amplitude matters, since near pi the decay term dominates. Was 1/50 of the
+        # small-angle period whatever the amplitude: 1.1e-6 at 1 rad but 3.6e-5 at 2.9
+        # rad and 2.0e-4 at 3.05 rad (measured)
+        return simple_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: SimpleParams, accuracy: float | None) -> float:
+        return simple_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: SimpleParams) -> float:
         return p.periods * theory.period(p.length, p.g, p.amplitude)
@@ -281,6 +321,17 @@ def _physical_omega(p: PhysicalParams) -> float:
     return math.sqrt(p.g / length) * max(1.0, 2 * math.sin(p.amplitude / 2))
 
 
+def _physical_period_tolerance(p: PhysicalParams, dt: float) -> float:
+    """SAFETY x RK4's phase error at the swing's fastest rate, plus the decay term of the
+    equivalent simple pendulum (the same equation, theta'' = -(g/L_eq) sin theta):
+    the period shift of the amplitude RK4's energy loss removes, which dominates near pi
+    (at 3 rad it was 3.75e-5 against a phase-only tolerance of 1.03e-5)."""
+    length = theory.equivalent_length(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
+    equivalent = SimpleParams(length=length, amplitude=p.amplitude, g=p.g, periods=p.periods)
+    _, decay = _simple_period_terms(equivalent, dt)
+    return SAFETY * rk4_phase_error(_physical_omega(p), dt) + decay + FLOOR
+
+
 @register
 class PhysicalPendulum(System):
     name = "physical_pendulum"
@@ -300,15 +351,17 @@ class PhysicalPendulum(System):
             "s",
             "period of the swing",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
-            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x10",
+            _physical_period_tolerance,
+            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5), "
+            "plus the period shift of the amplitude RK4's energy loss removes, "
+            "|dlnT/dtheta0| dtheta0, as for the simple pendulum",
         ),
         Quantity(
             "equivalent_length",
             "m",
             "L_eq = g (T / 4K(k))^2 from the measured period",
             "relative",
-            lambda p, dt: 2 * SAFETY * rk4_phase_error(_physical_omega(p), dt) + FLOOR,
+            lambda p, dt: 2 * _physical_period_tolerance(p, dt),
             "L_eq goes as T^2: twice the period's relative tolerance",
         ),
         Quantity(
@@ -316,8 +369,9 @@ class PhysicalPendulum(System):
             "kg m^2",
             "MuJoCo's compiled I_cm + m d^2",
             "relative",
-            1e-12,
-            "compiler arithmetic on a box: exact to float64 roundoff",
+            8 * EPS,
+            f"{BOUND} compiler arithmetic on a box, a few float64 operations: "
+            "$8 \\epsilon$ (measured exact)",
         ),
     )
     convergence = Convergence("period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
@@ -603,7 +657,7 @@ def _polar_frequency(p: SphericalParams) -> float:
 
 
 def _spherical_tolerance(p: SphericalParams, dt: float) -> float:
-    """RK4 phase error at the fastest rate, the polar frequency (>= Omega), x10."""
+    """RK4 phase error at the fastest rate, the polar frequency (>= Omega), x SAFETY."""
     return SAFETY * rk4_phase_error(_polar_frequency(p), dt) + FLOOR
 
 
@@ -632,7 +686,9 @@ class SphericalPendulum(System):
             "azimuth rate on the cone (fit)",
             "relative",
             _spherical_tolerance,
-            "RK4 phase error at the polar frequency, x10",
+            "RK4 phase error at the polar frequency, x SAFETY (at the defaults the cone "
+            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at L = 6.8 m, "
+            "alpha = 0.9 rad)",
         ),
         Quantity(
             "tilt_deviation",
@@ -641,7 +697,7 @@ class SphericalPendulum(System):
             "absolute",
             lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
             "the cone is an equilibrium in the rotating frame: RK4's local errors "
-            "excite a polar oscillation of relative size (w h)^4/120, x10",
+            "excite a polar oscillation of relative size (w h)^4/120, x SAFETY",
         ),
         Quantity(
             "oscillation_frequency",
@@ -649,7 +705,7 @@ class SphericalPendulum(System):
             "polar oscillation about the cone",
             "relative",
             lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
-            "RK4 phase error x10, plus the kick's second-order shift, 10 kick^2",
+            "RK4 phase error x SAFETY, plus the kick's second-order shift, SAFETY kick^2",
         ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
@@ -765,10 +821,14 @@ def _double_fast_rate(p: DoubleParams) -> float:
 
 
 def _double_frequency_tolerance(p: DoubleParams, dt: float) -> float:
-    """RK4 phase error at the fast mode x10, plus the amplitude's second-order shift
-    (10 amplitude^2; the period of a pendulum grows by theta0^2 / 16)."""
-    fast = float(_modes(p)[0][1])
-    return SAFETY * rk4_phase_error(fast, dt) + SAFETY * p.amplitude**2 + FLOOR
+    """SAFETY x (RK4 phase error at the fast mode + the amplitude's second-order shift).
+
+    A pendulum's period grows by A^2/16 at amplitude A (7.10); here A is the largest rod
+    angle of the small motion, theta0 max(1, |theta2/theta1| of either mode) (the lower
+    rod swings up to 1.41 theta0 at the defaults), so the shift is at most A^2/16."""
+    omegas, shapes = _modes(p)
+    largest = p.amplitude * max(1.0, float(np.max(np.abs(shapes))))
+    return SAFETY * (rk4_phase_error(float(omegas[1]), dt) + largest**2 / 16) + FLOOR
 
 
 @register
@@ -804,7 +864,8 @@ class DoublePendulum(System):
             "first normal mode",
             "relative",
             _double_frequency_tolerance,
-            "RK4 phase error at the fast mode x10, plus 10 amplitude^2",
+            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$ at the fast mode, plus the "
+            "amplitude's period shift $A^2/16$, A the largest rod angle)",
         ),
         Quantity(
             "fast_mode_frequency",
@@ -812,7 +873,8 @@ class DoublePendulum(System):
             "second normal mode",
             "relative",
             _double_frequency_tolerance,
-            "RK4 phase error at the fast mode x10, plus 10 amplitude^2",
+            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$ at the fast mode, plus the "
+            "amplitude's period shift $A^2/16$, A the largest rod angle)",
         ),
         Quantity(
             "slow_mode_shape",
@@ -836,14 +898,14 @@ class DoublePendulum(System):
             "max |E - E0| / |E0 - E_rest| at large amplitude",
             "absolute",
             lambda p, dt: (
-                SAFETY
-                * round(DoublePendulum().duration(p) / dt)
-                * (_double_fast_rate(p) * dt) ** 5
-                / 120
+                round(DoublePendulum().duration(p) / dt) * (_double_fast_rate(p) * dt) ** 5 / 120
                 + FLOOR
             ),
-            "RK4's local error (w h)^5/120 per step, accumulated without cancellation "
-            "over N steps (a chaotic motion has no oscillator's h^6), x10",
+            f"{BOUND} RK4's local error $(W h)^5/120$ per step at W, an energy bound on "
+            "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
+            "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
+            "over the N steps (a chaotic motion has no oscillator's h^6); measured "
+            "1.3e-7 against 9.3e-4 at the defaults, and it falls as h^4.5",
         ),
     )
     # The fast mode: the energy drift of a chaotic motion has no clean power law, and the

@@ -19,7 +19,7 @@ Integrator: RK4 only (../shared FIDELITY.md: Euler, implicitfast and discrete di
 fast-spinning ball joint, implicit loses several percent of the precession rate).
 Tolerances: RK4's relative frequency error (W h)^4/120 for the fastest rate W of the
 motion (the spin for a fast top), times I1/I3 (measured: a slender top's error grows so,
-see :func:`rk4_rate_tolerance`), times a safety factor of 10; the measured errors and
+see :func:`rk4_rate_tolerance`), times the safety factor SAFETY = 5; the measured errors and
 their h^4 convergence are in the notes of each system.
 """
 
@@ -41,7 +41,7 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.threshold import Threshold, refine_threshold
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import BOUND, EPS, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 
 
 def state_param(default: float, **kwargs: object) -> object:
@@ -50,7 +50,7 @@ def state_param(default: float, **kwargs: object) -> object:
     return param(default, state=True, **kwargs)  # type: ignore[arg-type]
 
 
-#: W h at the default timestep: RK4 rate error 10 (0.1)^4/120 = 8e-6
+#: W h at the default timestep: RK4 rate error 5 (0.1)^4/120 = 4.2e-6
 DEFAULT_WH = 0.1
 
 
@@ -203,10 +203,18 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
             "1",
             "max |H_3 - H_30| / |H|, momentum about the symmetry axis",
             "absolute",
-            tolerance,
-            reason,
+            _axial_roundoff,
+            f"{BOUND} every RK4 stage's axial acceleration is exactly zero (I1 = I2, the "
+            "gravity moment is perpendicular to the axis), so only round-off is left: "
+            "$4 \\epsilon N$ over the $N$ steps (linear in $N$, a worst case; measured "
+            "4e-15)",
         ),
     )
+
+
+def _axial_roundoff(p: Any, dt: float) -> float:
+    """Round-off over the default run's steps (the axial momentum is conserved exactly)."""
+    return roundoff_over_run(p, dt)
 
 
 def _momentum_scale(
@@ -422,7 +430,7 @@ class HeavyTopSteady(System):
             "mean phi' of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
             "growth measured, see rk4_rate_tolerance)",
         ),
         Quantity(
@@ -555,8 +563,17 @@ def _nutation_fastest(p: NutationParams) -> float:
     )
 
 
+#: the released top's measured constant over the rate estimate: a slender top below its
+#: sleeping spin released near the vertical (I3 = 0.00114, g = 12.3, tilt 0.11: it
+#: lingers near the unstable upright each cycle) erred by 6.3x (theta_min, the mean
+#: precession) the SAFETY-less estimate, past SAFETY = 5; 2 over SAFETY covers it
+RELEASED_TOP_FACTOR = 2.0
+
+
 def _nutation_tolerance(p: NutationParams, dt: float) -> float:
-    return rk4_rate_tolerance(_nutation_fastest(p), dt, _i1(p) / p.inertia_axial)
+    return RELEASED_TOP_FACTOR * rk4_rate_tolerance(
+        _nutation_fastest(p), dt, _i1(p) / p.inertia_axial
+    )
 
 
 def _nutation_ratio(p: NutationParams) -> float:
@@ -666,7 +683,8 @@ class HeavyTopNutation(System):
             "period of theta(t), upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = |w3| + nutation frequency, "
+            "RK4 rate error 2 x 5 max(1, I1/I3) (W h)^4/120 (2: the released top's "
+            "measured constant), W = |w3| + nutation frequency, "
             "plus |d ln T/d theta0| times the bounds' tolerance",
         ),
         Quantity(
@@ -1235,7 +1253,7 @@ class Gyroscope(System):
             "precession of the horizontal axle, against m g l/(I3 w3)",
             "relative",
             _gyro_tolerance,
-            "RK4 rate error 10 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = spin + precession",
         ),
         Quantity(
             "precession_elevated",
@@ -1267,8 +1285,9 @@ class Gyroscope(System):
             "kg m^2",
             "MuJoCo's compiled I3 of the wheel",
             "relative",
-            1e-12,
-            "compiler arithmetic on a cylinder: exact to float64 roundoff",
+            8 * EPS,
+            f"{BOUND} compiler arithmetic on a cylinder, a few float64 operations: "
+            "$8 \\epsilon$ (measured exact)",
         ),
         *_drift_quantities(_gyro_tolerance),
     )
