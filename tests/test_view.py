@@ -76,10 +76,11 @@ def browser():
 
 
 def families(registry) -> list:
-    """The first system of each lab module: one per family, as families appear."""
+    """The first system of each family, as families appear: a module directly under labs/
+    (labs/pendulum.py) or a family package (labs/particles/, one module a system)."""
     first = {}
     for system in registry:
-        first.setdefault(type(system).__module__, system)
+        first.setdefault(type(system).__module__.split(".")[1], system)
     return list(first.values())
 
 
