@@ -180,3 +180,22 @@ def test_bad_combinations_are_refused(registry):
         system.params({"linear_drag": 100.0, "quadratic_drag": 0.001})
     with pytest.raises(InputError, match="at_time"):
         system.params({"at_time": 500.0})
+
+
+def test_the_view_of_the_whole_fall_is_inside_the_cameras_reach(registry):
+    """meshcat's camera clips beyond 100 m, and the fall spans about 290 m: the view sets the
+    far plane beyond the camera's distance plus the scene's radius (test_view, which pages
+    one system a family, caught the empty canvas when fall was its family's first)."""
+    import umsgpack
+
+    from labs.view.scene import FAR_PLANE, SceneRecorder, set_camera
+
+    result = compare.run(registry.get("fall"))
+    depth = -result.trajectories[0].sensor("linear_pos")[:, 2]
+    radius = float(np.ptp(depth)) / 2
+    assert radius > FAR_PLANE / 4
+    recorder = SceneRecorder()
+    set_camera(recorder, np.zeros(3), radius)
+    key = ("property", "/Cameras/default/rotated/<object>", "far")
+    far = umsgpack.unpackb(recorder.messages()[list(recorder._commands).index(key)])["value"]
+    assert far > 1.7 * radius + radius
