@@ -30,6 +30,7 @@ import numpy as np
 from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
+from labs.engine.overlays import Plot
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
@@ -238,6 +239,7 @@ def _earth_rate_change(p: Any, spin_momentum: float) -> float:
 @register
 class HorizontalGyrocompass(System):
     name = "gyrocompass"
+    view_plot = Plot("joint", ("azimuth",), "azimuth of the gimbal")
     title = "Gyrocompass: spin axis held horizontal, free in azimuth"
     section = "7.14"
     tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
@@ -743,6 +745,7 @@ def _write_mode(
 
 
 class _PendulousBase(System):
+    view_plot = Plot("joint", ("azimuth", "tilt"), "azimuth and tilt of the case")
     """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
     in two cases of one batched rollout, each started on its own mode alone."""
 
@@ -1164,6 +1167,7 @@ def _raw_tolerance(p: ScaledParams, dt: float) -> float:
 @register
 class ScaledGyrocompass(System):
     name = "gyrocompass_scaled"
+    view_plot = Plot("joint", ("n1_azimuth",), "azimuth of the first compass's gimbal")
     title = "Scaled models of a full-scale gyrocompass (theory of models)"
     section = "1.8, 7.14"
     tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")

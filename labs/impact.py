@@ -44,7 +44,7 @@ from analytic import impact as theory
 from analytic import pendulum as pendulum_theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.overlays import Ghost, Plot, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import SAFETY, rk4_phase_error
@@ -531,6 +531,7 @@ def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
 @register
 class TwoSpheres(System):
     name = "two_spheres"
+    view_plot = Plot("speed", ("sphere1", "sphere2"), "speeds of the spheres")
     title = "Direct central impact of two spheres"
     section = "4.4"
     tags = ("impact", "core", "contact")
@@ -738,6 +739,7 @@ def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
 @register
 class ObliqueImpact(System):
     name = "oblique_impact"
+    view_plot = Plot("speed", ("smooth", "rough"), "speeds of the balls")
     title = "Oblique impact of a sphere on a plane, smooth and rough"
     section = "4.4"
     tags = ("impact", "core", "contact", "friction")
@@ -1018,6 +1020,8 @@ def _cradle_gapped_tolerance(p: CradleParams, dt: float) -> float:
 @register
 class NewtonsCradle(System):
     name = "newtons_cradle"
+    #: every ball the model has (n_balls of them; the plot skips the names it lacks)
+    view_plot = Plot("speed", tuple(f"ball{k}" for k in range(1, 10)), "speeds of the balls")
     title = "Newton's cradle: touching and gapped rows of balls"
     section = "4.4"
     tags = ("impact", "core", "contact")
@@ -1285,6 +1289,7 @@ def _rod_arm_shift(p: RodParams, strike: float) -> float:
 @register
 class StruckRod(System):
     name = "struck_rod"
+    view_plot = Plot("joint", ("pivot",), "the rod's angle")
     title = "A hanging rod struck by a ball: the center of percussion"
     section = "7.10"
     tags = ("impact", "core", "contact", "rigid body", "pendulum")

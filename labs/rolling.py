@@ -26,6 +26,7 @@ import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
+from labs.engine.overlays import Plot
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
@@ -144,6 +145,7 @@ SOLVER_FLOOR = 1e-7
 @register
 class RollingIncline(System):
     name = "rolling_incline"
+    view_plot = Plot("speed", ("sphere", "cylinder", "hoop"), "speeds down the incline")
     title = "Rolling down an incline: sphere, cylinder, hoop"
     section = "7.11"
     tags = ("rolling", "contact", "rigid body")
@@ -463,6 +465,7 @@ def _struck_tolerance(p: StruckParams, _dt: float) -> float:
 @register
 class StruckBall(System):
     name = "struck_ball"
+    view_plot = Plot("speed", ("ball",), "speed of the ball")
     title = "A ball launched sliding: from sliding to rolling"
     section = "7.11"
     tags = ("rolling", "contact", "friction", "rigid body")
@@ -789,6 +792,7 @@ def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
 @register
 class RollingDiskCircle(System):
     name = "rolling_disk_circle"
+    view_plot = Plot("lean", ("disk",), "lean of the disk")
     title = "Rolling disk in steady circular motion"
     section = "7.15"
     tags = ("rolling", "contact", "core", "rigid body", "gyroscopic")
@@ -1109,6 +1113,7 @@ def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
 
 @register
 class RollingDiskStability(System):
+    view_plot = Plot("lean", ("disk",), "lean of the disk")
     name = "rolling_disk_stability"
     title = "Stability of the upright rolling disk"
     section = "7.16"

@@ -227,9 +227,15 @@ def check_page(page, system, result, recording) -> None:
     tol = 1e-6 * size + 1e-6
 
     if len(frames) > 1:
-        # looping (THREE.LoopRepeat = 2201, endlessly) at true speed (time scale 1)
+        # looping (THREE.LoopRepeat = 2201, endlessly) at the run's default speed (true
+        # speed, time scale 1, for runs of 4 s and more; slow motion for shorter ones)
         assert out["loops"] and all(loop == [2201, math.inf] for loop in out["loops"])
-        assert out["time_scale"] == 1
+        assert out["time_scale"] == pytest.approx(recording.time_scale, rel=1e-12)
+        run = traj.time[-1] - traj.time[0]
+        if run >= 4.0:
+            assert recording.time_scale == 1.0
+        else:  # slowed so that a loop lasts 4 s of wall time, by at most 2.5x more
+            assert 4.0 <= run / recording.time_scale < 10.0
         assert out["duration"] == pytest.approx(recording.duration, abs=1e-4)
         assert recording.duration == pytest.approx(
             traj.time[-1] - traj.time[0], abs=(frames[1] - frames[0]) * traj.timestep

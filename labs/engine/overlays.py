@@ -103,3 +103,37 @@ class Ghost:
 
 
 Overlay = Trail | Vector | Ghost
+
+
+#: what a :class:`Plot` draws against time
+PlotKind = Literal["joint", "speed", "tilt", "lean", "height", "time_history"]
+
+
+@dataclass(frozen=True)
+class Plot:
+    """The quantity the 3-D view plots beside the scene against time, with a cursor.
+
+    ``kind``:
+
+    * ``"joint"``: the position of each hinge or slide joint in ``names`` (rad shown in
+      degrees, m);
+    * ``"speed"``: the speed |v| (m/s) of each body in ``names`` (its centre of mass);
+    * ``"tilt"``: the angle (degrees) between each body's own z axis and the world's
+      vertical (a top's tilt);
+    * ``"lean"``: the angle (degrees) of each body's z axis out of the horizontal plane,
+      asin(z_z) (a rolling disk's lean: 0 upright, its axle level);
+    * ``"height"``: the height z (m) of each body's centre of mass;
+    * ``"time_history"``: the curve of the system's ``time_history`` labelled ``names[0]``
+      (simulated against the closed form at the same times).
+
+    The simulated curve is measured from the recorded trajectory; where the system has a
+    closed-form ``analytic_qpos``, the same quantity of the closed-form pose is drawn too.
+    """
+
+    kind: PlotKind
+    names: tuple[str, ...]
+    label: str
+
+    def __post_init__(self) -> None:
+        if not self.names:
+            raise ValueError(f"plot {self.label!r}: names must not be empty")

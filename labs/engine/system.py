@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
     import mujoco
     import numpy as np
 
-    from labs.engine.overlays import Overlay
+    from labs.engine.overlays import Overlay, Plot
     from labs.engine.simulate import Trajectory
 
 INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
@@ -152,6 +152,12 @@ class System:
     #: vector and ghost is drawn relative to that body's pose at each frame (a compass on a
     #: turning Earth, seen from its station)
     view_frame: ClassVar[str | None] = None
+    #: the quantity the 3-D view plots beside the scene (labs.engine.overlays.Plot); None:
+    #: the first curve of ``time_history``, else the first joint's position
+    view_plot: ClassVar[Plot | None] = None
+    #: the 3-D view's default playback speed (1: true speed, 0.01: slow motion); None: the
+    #: largest of 1, 0.5, 0.2, 0.1, ... that makes the run's loop last a few seconds
+    view_time_scale: ClassVar[float | None] = None
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

@@ -191,6 +191,11 @@ class TokenRefused(InputError):
     """A state-changing request without the run's token (or with a wrong one)."""
 
 
+class MalformedMessage(InputError):
+    """A control message refused before its token could be checked (too long, not JSON,
+    not an object): like a refused token, it is never charged to the rate limit."""
+
+
 @dataclass(frozen=True)
 class Request:
     """A checked control message: set ``control`` to ``value``, or press a button."""
@@ -207,13 +212,15 @@ def parse_request(raw: str | bytes | dict, token: str, table: ControlTable) -> R
         message = raw
     else:
         if len(raw) > MAX_MESSAGE:
-            raise InputError(f"control message too long ({len(raw)} bytes; at most {MAX_MESSAGE})")
+            raise MalformedMessage(
+                f"control message too long ({len(raw)} bytes; at most {MAX_MESSAGE})"
+            )
         try:
             message = json.loads(raw)
-        except (ValueError, UnicodeDecodeError):
-            raise InputError("a control message must be JSON") from None
+        except (ValueError, UnicodeDecodeError, RecursionError):
+            raise MalformedMessage("a control message must be JSON") from None
     if not isinstance(message, dict):
-        raise InputError("a control message must be a JSON object")
+        raise MalformedMessage("a control message must be a JSON object")
     given = message.get("token")
     if not isinstance(given, str) or not secrets.compare_digest(given.encode(), token.encode()):
         raise TokenRefused("refused: missing or wrong token (reload the page)")
@@ -230,9 +237,13 @@ def parse_request(raw: str | bytes | dict, token: str, table: ControlTable) -> R
     if control.kind != "slider":
         raise InputError(f"control {name!r} is a button, not a slider")
     value = message.get("value")
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    try:  # a 400-digit integer is a number Python cannot make a float of: OverflowError
+        number = None if isinstance(value, bool) else float(value)
+    except (TypeError, ValueError, OverflowError):
+        number = None
+    if number is None or not isinstance(value, int | float) or not math.isfinite(number):
         raise InputError(f"{control.target} must be a finite number, got {str(value)[:40]}")
-    value = float(value)
+    value = number
     if not (control.min <= value <= control.max):
         raise InputError(
             f"{control.target} = {value:g} is out of range [{control.min:g}, {control.max:g}]"
@@ -264,6 +275,7 @@ __all__ = [
     "SLIDER_CALLBACK",
     "Control",
     "ControlTable",
+    "MalformedMessage",
     "RateLimit",
     "Request",
     "TokenRefused",

@@ -53,6 +53,7 @@ from labs.view._meshcat import umsgpack
 from labs.view.controls import (
     RESET,
     ControlTable,
+    MalformedMessage,
     RateLimit,
     Request,
     TokenRefused,
@@ -246,9 +247,10 @@ INTERACTIVE_SCRIPT = r"""
   var sliders = {};
   config.controls.forEach(function (c) { if (c.kind === "slider") { sliders[c.label] = c; } });
   var style = document.createElement("style");
-  style.textContent = "#dynlab-readout { position: absolute; left: 10px; bottom: 10px; " +
-    "padding: 6px 10px; background: rgba(255, 255, 255, 0.88); border-radius: 4px; " +
-    "color: #222; font: 12px/1.35 system-ui, sans-serif; max-width: 70vw; } " +
+  // in the page's side panel, under the caption: never over the scene
+  style.textContent = "#dynlab-readout { margin: 6px 0; padding: 6px 8px; " +
+    "background: #fff; border: 1px solid #ccd; border-radius: 4px; " +
+    "color: #222; font: 12px/1.35 system-ui, sans-serif; overflow-x: auto; } " +
     "#dynlab-readout td, #dynlab-readout th { padding: 0 6px; text-align: right; } " +
     "#dynlab-readout td:first-child, #dynlab-readout th:first-child { text-align: left; } " +
     "#dynlab-status.dynlab-refused, #dynlab-readout .dynlab-fail { color: #b00; } " +
@@ -265,7 +267,12 @@ INTERACTIVE_SCRIPT = r"""
   panel.appendChild(status);
   panel.appendChild(run);
   panel.appendChild(table);
-  document.body.appendChild(panel);
+  var caption = document.getElementById("dynlab-caption");
+  if (caption && caption.parentNode) {
+    caption.parentNode.insertBefore(panel, caption.nextSibling);
+  } else {
+    document.body.appendChild(panel);
+  }
   if (viewer.gui && viewer.gui.closed) { viewer.gui.open(); }  // the controls in sight
   var folders = (viewer.gui && viewer.gui.__folders) || {};
   if (folders.Scene) { folders.Scene.close(); }  // the tree folded: the sliders fit above
@@ -491,7 +498,9 @@ class InteractiveServer(ViewServer):
         self.run_count = 1
         self.last_result = result
         self._lock = threading.Lock()
-        self._rate: dict[Any, RateLimit] = {}
+        # one bucket for the server (not per connection: 20 sockets were 20 buckets),
+        # charged after the token check
+        self._rate = RateLimit()
         recorder = _KeyedRecorder()
         recording = record_run(system, result, recorder)
         self.scene = InteractiveScene(
@@ -545,26 +554,24 @@ class InteractiveServer(ViewServer):
     def control(self, message: str | bytes, *, key: Any) -> tuple[int, str]:
         """Check one control message (from page ``key``, or a POST when None) and hand it
         to the worker: (202, "") when accepted, else an HTTP status and the reason."""
-        limit = self._rate.get(key)
-        if limit is None:
-            if len(self._rate) > 64:  # forget closed pages' buckets
-                self._rate = {
-                    k: v
-                    for k, v in self._rate.items()
-                    if k is None or getattr(k, "ws_connection", None) is not None
-                }
-            limit = self._rate[key] = RateLimit()
+        try:
+            request = parse_request(message, self.token, self.table)
+        except TokenRefused as error:  # not charged: a foreign page cannot lock the real one out
+            return 403, str(error)
+        except MalformedMessage as error:  # nor before its token could be read
+            return 400, str(error)
+        except InputError as error:
+            request, refusal = None, str(error)
+        except Exception as error:  # every parse error is the sender's: a 400, never a 500
+            request, refusal = None, f"malformed control message ({type(error).__name__})"
+        limit = self._rate
         if not limit.allow():
             return 429, (
                 f"too many control messages: at most {limit.rate:g} a second "
-                f"(bursts of {limit.burst:g})"
+                f"(bursts of {limit.burst:g}) for this server"
             )
-        try:
-            request = parse_request(message, self.token, self.table)
-        except TokenRefused as error:
-            return 403, str(error)
-        except InputError as error:
-            return 400, str(error)
+        if request is None:
+            return 400, refusal
         with self._lock:
             self.requested = apply_request(self.system, self.requested, request, self.defaults)
             self.worker.submit(self.requested)

@@ -1,15 +1,28 @@
 """The HTML page around meshcat's viewer: offline (everything inlined) or served.
 
-Both pages create ``window.viewer`` (meshcat's Viewer) and a caption (system, parameters,
-time). The offline page carries meshcat's ``main.min.js`` and the scene's commands
-(msgpack, base64) inline and replays them at load; the served page loads the script
-from the server and connects to its WebSocket, which sends the same commands.
+Both pages are one template (:func:`_page`): a stage with meshcat's canvas (``window.viewer``)
+beside a side panel that holds the caption (system, parameters, time, playback speed), a
+playback bar (play/pause, one frame back and on, speed, scrub, "fit"; Space and the arrow
+keys), the legend (one line per overlay in its colour; arrows are also labelled in the
+scene), the plot of the system's main quantity against time with a cursor that follows
+the animation (a click seeks), and meshcat's own controls, folded. On a narrow screen
+(720 px and less) the panel goes under the stage, so nothing covers the scene.
 
-The caption's time is the animation's (the largest action time, plus the run's start
-time) or, in live mode, the ``sim_time`` property the server sets on
-``<system path>/clock``; that node's ``parameters`` (text) and ``start_time`` properties,
-when set, replace the caption's parameters and start time (a re-simulated run). Every
-string put into the page is HTML-escaped or JSON-encoded; no script is built from input.
+The camera is fitted by the page's script to the run's framing points (the moving bodies,
+trails, arrows and ghosts over the whole run, ``labs.view.presentation``) at the canvas's
+aspect ratio, with a 30-degree field of view: on load, on every resize, after every
+re-simulated run, and on "fit". The animation's clock is the simulated time; the default
+playback speed (mixer time scale) comes with the run.
+
+The offline page carries meshcat's ``main.min.js`` and the scene's commands (msgpack,
+base64) inline and replays them at load; the served page loads the script from the server
+and connects to its WebSocket, which sends the same commands. The caption's time is the
+animation's (the largest action time, plus the run's start time) or, in live mode, the
+``sim_time`` property the server sets on ``<system path>/clock``; that node's
+``parameters`` (text), ``start_time`` and ``view`` (JSON) properties, when set, replace
+the caption's parameters, start time, framing, legend and plot (a re-simulated run).
+Every string put into the page is HTML-escaped, JSON-encoded or set as text; no script
+is built from input.
 """
 
 from __future__ import annotations
@@ -31,25 +44,379 @@ def viewer_script() -> bytes:
 
 
 _STYLE = """
-body { margin: 0; }
-#meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
-#dynlab-caption { position: absolute; left: 10px; top: 10px; padding: 6px 10px;
-  background: rgba(255, 255, 255, 0.82); border-radius: 4px; color: #222;
-  font: 13px/1.4 system-ui, sans-serif; max-width: 55vw; pointer-events: none; }
+html, body { margin: 0; height: 100%; overflow: hidden; }
+#dynlab-app { display: flex; flex-direction: row; width: 100vw; height: 100vh;
+  font: 13px/1.4 system-ui, sans-serif; color: #222; }
+#dynlab-stage { position: relative; flex: 1 1 auto; min-width: 0; height: 100%; }
+#meshcat-pane { width: 100%; height: 100%; overflow: hidden; }
+#dynlab-labels { position: absolute; left: 0; top: 0; width: 100%; height: 100%;
+  pointer-events: none; overflow: hidden; }
+.dynlab-label { position: absolute; padding: 0 4px; border-radius: 3px; color: #fff;
+  font: 600 12px/1.4 system-ui, sans-serif; white-space: nowrap;
+  transform: translate(6px, -50%); }
+#dynlab-side { flex: 0 0 340px; height: 100%; overflow-y: auto; box-sizing: border-box;
+  padding: 8px 10px; background: #f4f5f7; border-left: 1px solid #ccd; }
 #dynlab-caption .dynlab-title { font-weight: 600; }
 #dynlab-caption .dynlab-note { color: #a33; }
+#dynlab-speed-text { color: #145; font-weight: 600; }
+#dynlab-playback { display: flex; flex-wrap: wrap; gap: 4px; align-items: center;
+  margin: 8px 0; }
+#dynlab-playback button { font: 13px system-ui, sans-serif; min-width: 34px; height: 28px; }
+#dynlab-scrub { flex: 1 1 100%; margin: 2px 0; }
+#dynlab-legend { margin: 6px 0; padding: 0; list-style: none; }
+#dynlab-legend li { margin: 3px 0; display: flex; gap: 6px; align-items: baseline; }
+.dynlab-swatch { flex: 0 0 22px; height: 10px; border-radius: 2px; display: inline-block; }
+.dynlab-swatch-trail { height: 3px; margin-bottom: 3px; }
+.dynlab-swatch-ghost { opacity: 0.45; border: 1px solid #888; }
+.dynlab-swatch-bodies { background: #889; }
+#dynlab-plot svg { width: 100%; height: auto; background: #fff; border: 1px solid #ccd;
+  cursor: crosshair; }
+#dynlab-plot .dynlab-plot-title { font-weight: 600; margin-top: 6px; }
+#dynlab-plot .dynlab-plot-key { font-size: 12px; }
+#dynlab-side .dg.main { position: static !important; width: 100% !important; }
+@media (max-width: 720px) {
+  #dynlab-app { flex-direction: column; }
+  #dynlab-stage { flex: 0 0 56vh; height: 56vh; width: 100%; }
+  #dynlab-side { flex: 1 1 auto; height: auto; border-left: none; border-top: 1px solid #ccd;
+    padding: 4px 8px; font-size: 12px; }
+  #dynlab-playback button { height: 32px; min-width: 40px; }
+}
 """
 
-_CAPTION_SCRIPT = """
+#: the page's own script: caption, framing, playback bar, legend, arrow labels, plot. It
+#: reads the scene's clock node (``<system>/clock``): ``sim_time`` (live mode),
+#: ``parameters``, ``start_time`` and ``view`` (JSON: default speed, framing points, legend,
+#: plot; see ``labs.view.presentation``), so a re-simulated run brings its own.
+_VIEW_SCRIPT = r"""
 (function () {
   var config = JSON.parse(document.getElementById("dynlab-config").textContent);
   var clockPath = config.clock_path.split("/").filter(function (x) { return x.length; });
-  var span = document.getElementById("dynlab-time");
-  var params = document.getElementById("dynlab-parameters");
+  var $ = function (id) { return document.getElementById(id); };
+  var span = $("dynlab-time"), params = $("dynlab-parameters"), pane = $("meshcat-pane");
+  var side = $("dynlab-side"), labels = $("dynlab-labels");
+  var THREE = MeshCat.THREE;
+  var FOV = 30;  // degrees, vertical: a long lens, little stretching at the edges
+  var MARGIN = 0.9;  // the motion fills at most 90 % of the canvas each way
+  var dynlab = window.dynlab_view = {view: null, viewText: null, speed: 1, fits: 0,
+                                     defaultSpeed: 1, mixer: null};
+  // meshcat sizes its canvas to the window; here the canvas is the stage's
+  var baseSize = viewer.set_3d_pane_size.bind(viewer);
+  viewer.set_3d_pane_size = function () {
+    baseSize(Math.max(1, pane.clientWidth), Math.max(1, pane.clientHeight));
+    fit();
+  };
+  if (window.ResizeObserver) {
+    new ResizeObserver(function () { viewer.set_3d_pane_size(); }).observe(pane);
+  }
+  if (viewer.gui && viewer.gui.domElement) {  // meshcat's own controls, folded, in the side
+    side.appendChild(viewer.gui.domElement);
+    viewer.gui.domElement.style.position = "static";
+  }
   function clockNode() {
     var node = viewer.scene_tree;
     for (var i = 0; i < clockPath.length && node; i++) { node = node.children[clockPath[i]]; }
     return node;
+  }
+  // ---- framing: the camera takes in every framing point, at the canvas's aspect ratio
+  function fit() {
+    var v = dynlab.view;
+    if (!v || !v.frame_points || !v.frame_points.length || !viewer.camera) { return false; }
+    var cam = viewer.camera;
+    var w = Math.max(1, pane.clientWidth), h = Math.max(1, pane.clientHeight);
+    cam.fov = FOV;
+    cam.aspect = w / h;
+    var tanV = Math.tan(FOV * Math.PI / 360) * MARGIN, tanH = tanV * w / h;
+    // the camera's direction (world, z up) from what it looks at: kept, so a user's orbit
+    // stays. OrbitControls looks at its target in three.js's world frame, whose (a, b, c)
+    // is MuJoCo's (a, -c, b): the camera's parent goes to the origin and the target moves.
+    var parent = viewer.scene_tree.find(["Cameras", "default"]).object;
+    var eye = new THREE.Vector3(), look = new THREE.Vector3();
+    cam.getWorldPosition(eye);
+    if (dynlab.fits > 0 && viewer.controls) { look.copy(viewer.controls.target); }
+    else { parent.getWorldPosition(look); }
+    var d = [eye.x - look.x, -(eye.z - look.z), eye.y - look.y];
+    var n = Math.hypot(d[0], d[1], d[2]);
+    d = n > 1e-12 ? [d[0] / n, d[1] / n, d[2] / n] : [0.3, -0.86, 0.4];
+    var up = Math.abs(d[2]) > 0.999 ? [0, 1, 0] : [0, 0, 1];
+    var r = [up[1] * d[2] - up[2] * d[1], up[2] * d[0] - up[0] * d[2], up[0] * d[1] - up[1] * d[0]];
+    n = Math.hypot(r[0], r[1], r[2]);
+    r = [r[0] / n, r[1] / n, r[2] / n];
+    var u = [d[1] * r[2] - d[2] * r[1], d[2] * r[0] - d[0] * r[2], d[0] * r[1] - d[1] * r[0]];
+    var pts = v.frame_points;
+    var c = [0, 0, 0];
+    pts.forEach(function (q) { c[0] += q[0]; c[1] += q[1]; c[2] += q[2]; });
+    c = [c[0] / pts.length, c[1] / pts.length, c[2] / pts.length];
+    var D = 0;
+    for (var iter = 0; iter < 6; iter++) {
+      var xs = [], ys = [], zs = [];
+      pts.forEach(function (q) {
+        var e = [q[0] - c[0], q[1] - c[1], q[2] - c[2]];
+        xs.push(e[0] * r[0] + e[1] * r[1] + e[2] * r[2]);
+        ys.push(e[0] * u[0] + e[1] * u[1] + e[2] * u[2]);
+        zs.push(e[0] * d[0] + e[1] * d[1] + e[2] * d[2]);
+      });
+      D = 1e-3;
+      for (var k = 0; k < xs.length; k++) {
+        D = Math.max(D, zs[k] + Math.abs(xs[k]) / tanH, zs[k] + Math.abs(ys[k]) / tanV);
+      }
+      // centre the projected extent: shift the target across the line of sight
+      var lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
+      for (k = 0; k < xs.length; k++) {
+        var px = xs[k] / ((D - zs[k]) * tanH), py = ys[k] / ((D - zs[k]) * tanV);
+        lo = [Math.min(lo[0], px), Math.min(lo[1], py)];
+        hi = [Math.max(hi[0], px), Math.max(hi[1], py)];
+      }
+      var sx = (lo[0] + hi[0]) / 2 * tanH * D, sy = (lo[1] + hi[1]) / 2 * tanV * D;
+      if (Math.abs(sx) + Math.abs(sy) < 1e-9 * D) { break; }
+      for (var a = 0; a < 3; a++) { c[a] += sx * r[a] + sy * u[a]; }
+    }
+    parent.position.set(0, 0, 0);
+    parent.updateMatrixWorld(true);
+    var e = [c[0] + D * d[0], c[1] + D * d[1], c[2] + D * d[2]];
+    cam.position.set(e[0], e[2], -e[1]);  // MuJoCo's (x, y, z) is (x, z, -y) there
+    if (viewer.controls) { viewer.controls.target.set(c[0], c[2], -c[1]); }
+    cam.near = Math.max(1e-5, D / 200);
+    cam.far = D * 200;
+    cam.updateProjectionMatrix();
+    if (viewer.controls) { viewer.controls.update(); }
+    viewer.set_dirty();
+    dynlab.fits++;
+    return true;
+  }
+  dynlab.fit = fit;
+  // ---- playback
+  var animator = viewer.animator;
+  var playButton = $("dynlab-play"), scrub = $("dynlab-scrub"), speedSelect = $("dynlab-speed");
+  var speedText = $("dynlab-speed-text");
+  function animationTime() {
+    var actions = animator.actions;
+    return actions.length ? Math.max.apply(null, actions.map(function (x) { return x.time; })) : 0;
+  }
+  function frameStep() { return dynlab.view && dynlab.view.fps ? 1 / dynlab.view.fps : 1 / 30; }
+  function speedLabel(s) {
+    return Math.abs(s - 1) < 1e-12 ? "true speed" :
+      "x" + Number(s.toPrecision(3)) + (s < 1 ? " slow motion" : " fast motion");
+  }
+  function speeds(base) {  // 1-2-5 ladder around the default, true speed included
+    var out = [];
+    for (var e = -5; e <= 1; e++) {
+      [1, 2, 5].forEach(function (m) {
+        var s = Number((m * Math.pow(10, e)).toPrecision(3));
+        if (s >= base / 60 && s <= Math.max(2, base * 20)) { out.push(s); }
+      });
+    }
+    if (out.indexOf(base) < 0) { out.push(base); }
+    return out.sort(function (x, y) { return x - y; });
+  }
+  function setSpeed(s) {
+    dynlab.speed = s;
+    if (animator.mixer) { animator.mixer.timeScale = s; }
+    speedSelect.value = String(s);
+    speedText.textContent = speedLabel(s);
+  }
+  dynlab.setSpeed = setSpeed;
+  function fillSpeeds(base) {
+    while (speedSelect.firstChild) { speedSelect.removeChild(speedSelect.firstChild); }
+    speeds(base).forEach(function (s) {
+      var o = document.createElement("option");
+      o.value = String(s);
+      o.textContent = "x" + s + (Math.abs(s - 1) < 1e-12 ? " (true speed)" : "");
+      speedSelect.appendChild(o);
+    });
+  }
+  function play() { if (!animator.playing && animator.actions.length) { animator.play(); } }
+  function pause() { if (animator.playing) { animator.pause(); } }
+  function seek(t) {
+    var duration = animator.duration || 0;
+    animator.seek(Math.max(0, Math.min(duration, t)));
+    animator.display_progress(animationTime());
+  }
+  function step(frames) { pause(); seek(animationTime() + frames * frameStep()); }
+  dynlab.play = play; dynlab.pause = pause; dynlab.seek = seek; dynlab.step = step;
+  playButton.addEventListener("click", function () { animator.playing ? pause() : play(); });
+  $("dynlab-back").addEventListener("click", function () { step(-1); });
+  $("dynlab-forward").addEventListener("click", function () { step(1); });
+  $("dynlab-fit").addEventListener("click", function () { fit(); });
+  scrub.addEventListener("input", function () { pause(); seek(Number(scrub.value)); });
+  speedSelect.addEventListener("change", function () { setSpeed(Number(speedSelect.value)); });
+  document.addEventListener("keydown", function (event) {
+    var tag = event.target && event.target.tagName;
+    if (tag === "INPUT" || tag === "SELECT" || tag === "TEXTAREA") { return; }
+    var list = speeds(dynlab.defaultSpeed), i = list.indexOf(dynlab.speed);
+    if (event.key === " " || event.code === "Space") {
+      animator.playing ? pause() : play();
+    } else if (event.key === "ArrowRight") { step(1); }
+    else if (event.key === "ArrowLeft") { step(-1); }
+    else if (event.key === "ArrowUp" && i >= 0 && i + 1 < list.length) { setSpeed(list[i + 1]); }
+    else if (event.key === "ArrowDown" && i > 0) { setSpeed(list[i - 1]); }
+    else { return; }
+    event.preventDefault();
+  });
+  // ---- legend and arrow labels
+  function showLegend(v) {
+    var list = $("dynlab-legend");
+    while (list.firstChild) { list.removeChild(list.firstChild); }
+    while (labels.firstChild) { labels.removeChild(labels.firstChild); }
+    var bodies = document.createElement("li");
+    bodies.className = "dynlab-legend-bodies";
+    bodies.innerHTML = '<span class="dynlab-swatch dynlab-swatch-bodies"></span>';
+    bodies.appendChild(document.createTextNode("solid bodies: the MuJoCo simulation"));
+    list.appendChild(bodies);
+    dynlab.labels = [];
+    (v.legend || []).forEach(function (entry) {
+      var li = document.createElement("li");
+      li.setAttribute("data-overlay", entry.name);
+      var swatch = document.createElement("span");
+      swatch.className = "dynlab-swatch dynlab-swatch-" + entry.kind;
+      swatch.style.background = entry.colour;
+      li.appendChild(swatch);
+      li.appendChild(document.createTextNode(entry.text));
+      list.appendChild(li);
+      if (entry.kind === "arrow") {
+        var label = document.createElement("div");
+        label.className = "dynlab-label";
+        label.setAttribute("data-overlay", entry.name);
+        label.style.background = entry.colour;
+        label.textContent = entry.name.replace(/_/g, " ");
+        labels.appendChild(label);
+        dynlab.labels.push({entry: entry, div: label,
+                            path: entry.path.split("/").filter(function (x) { return x.length; })});
+      }
+    });
+  }
+  var tip = new THREE.Vector3();
+  function placeLabels() {
+    var w = pane.clientWidth, h = pane.clientHeight;
+    (dynlab.labels || []).forEach(function (l) {
+      var node = viewer.scene_tree;
+      for (var i = 0; i < l.path.length && node; i++) { node = node.children[l.path[i]]; }
+      var shown = node && node.object.visible && node.object.scale.z > 1e-5;
+      if (shown) {
+        node.object.updateWorldMatrix(true, false);
+        tip.set(0, 0, 1).applyMatrix4(node.object.matrixWorld).project(viewer.camera);
+        shown = tip.z < 1 && Math.abs(tip.x) <= 1 && Math.abs(tip.y) <= 1;
+      }
+      l.div.style.display = shown ? "block" : "none";
+      if (shown) {
+        l.div.style.left = ((tip.x + 1) / 2 * w).toFixed(1) + "px";
+        l.div.style.top = ((1 - tip.y) / 2 * h).toFixed(1) + "px";
+      }
+    });
+  }
+  // ---- the plot: the system's main quantity against time, a cursor, click to seek
+  var SVG = "http://www.w3.org/2000/svg";
+  var plotGeometry = null;
+  function svg(tag, attributes, parent) {
+    var e = document.createElementNS(SVG, tag);
+    Object.keys(attributes).forEach(function (k) { e.setAttribute(k, attributes[k]); });
+    if (parent) { parent.appendChild(e); }
+    return e;
+  }
+  function tickText(x) {
+    var a = Math.abs(x);
+    if (a !== 0 && (a < 1e-3 || a >= 1e4)) { return x.toExponential(2); }
+    return String(Number(x.toPrecision(4)));
+  }
+  function showPlot(v) {
+    var box = $("dynlab-plot");
+    while (box.firstChild) { box.removeChild(box.firstChild); }
+    plotGeometry = null;
+    var plot = v.plot;
+    if (!plot || !plot.time || plot.time.length < 2) { box.style.display = "none"; return; }
+    box.style.display = "block";
+    var title = document.createElement("div");
+    title.className = "dynlab-plot-title";
+    title.textContent = plot.label + (plot.unit ? " [" + plot.unit + "]" : "") + " against time";
+    box.appendChild(title);
+    var W = 320, H = 170, L = 46, R = 8, T = 8, B = 22;
+    var root = svg("svg", {viewBox: "0 0 " + W + " " + H, id: "dynlab-plot-svg"}, box);
+    var t = plot.time, t0 = t[0], t1 = t[t.length - 1];
+    var lo = Infinity, hi = -Infinity;
+    plot.series.forEach(function (s) {
+      s.values.forEach(function (y) {
+        if (y !== null) { lo = Math.min(lo, y); hi = Math.max(hi, y); }
+      });
+    });
+    if (!(hi > lo)) {  // a constant: a band around it
+      var m = isFinite(lo) ? lo : 0;
+      lo = m - 1e-9 - Math.abs(m) * 0.05;
+      hi = 2 * m - lo;
+    }
+    var pad = (hi - lo) * 0.06;
+    lo -= pad; hi += pad;
+    var X = function (x) { return L + (x - t0) / (t1 - t0) * (W - L - R); };
+    var Y = function (y) { return T + (hi - y) / (hi - lo) * (H - T - B); };
+    svg("rect", {x: L, y: T, width: W - L - R, height: H - T - B, fill: "none",
+                 stroke: "#bbb"}, root);
+    [lo + pad, (lo + hi) / 2, hi - pad].forEach(function (y) {
+      svg("line", {x1: L, x2: W - R, y1: Y(y), y2: Y(y), stroke: "#eee"}, root);
+      var text = svg("text", {x: L - 3, y: Y(y) + 4, "text-anchor": "end", "font-size": 10}, root);
+      text.textContent = tickText(y);
+    });
+    [t0, (t0 + t1) / 2, t1].forEach(function (x, i) {
+      var text = svg("text", {x: X(x), y: H - 6, "font-size": 10,
+                              "text-anchor": i === 0 ? "start" : i === 2 ? "end" : "middle"}, root);
+      text.textContent = tickText(x) + (i === 2 ? " s" : "");
+    });
+    plot.series.forEach(function (s) {
+      var d = "", pen = false;
+      for (var k = 0; k < t.length; k++) {
+        var y = s.values[k];
+        if (y === null) { pen = false; continue; }
+        d += (pen ? "L" : "M") + X(t[k]).toFixed(2) + " " + Y(y).toFixed(2);
+        pen = true;
+      }
+      var attrs = {d: d, fill: "none", stroke: s.colour, "stroke-width": 1.6,
+                   "data-series": s.name};
+      if (s.dashed) { attrs["stroke-dasharray"] = "5 3"; }
+      svg("path", attrs, root);
+    });
+    var cursor = svg("line", {id: "dynlab-cursor", x1: L, x2: L, y1: T, y2: H - B,
+                              stroke: "#111", "stroke-width": 1.2}, root);
+    var key = document.createElement("div");
+    key.className = "dynlab-plot-key";
+    plot.series.forEach(function (s) {
+      var item = document.createElement("span");
+      item.style.marginRight = "10px";
+      item.innerHTML = '<span class="dynlab-swatch dynlab-swatch-trail"></span> ';
+      item.firstChild.style.background = s.colour;
+      item.appendChild(document.createTextNode(s.name + (s.dashed ? " (dashed)" : "")));
+      key.appendChild(item);
+    });
+    box.appendChild(key);
+    plotGeometry = {root: root, cursor: cursor, X: X, t0: t0, t1: t1, L: L, R: R, W: W};
+    root.addEventListener("click", function (event) {
+      var rect = root.getBoundingClientRect();
+      var x = (event.clientX - rect.left) / rect.width * W;
+      var time = t0 + (x - L) / (W - L - R) * (t1 - t0);
+      pause();
+      seek(time - config.start_time);
+    });
+  }
+  function moveCursor(t) {
+    if (!plotGeometry) { return; }
+    var g = plotGeometry, x = g.X(Math.max(g.t0, Math.min(g.t1, t)));
+    g.cursor.setAttribute("x1", x.toFixed(2));
+    g.cursor.setAttribute("x2", x.toFixed(2));
+    dynlab.cursorTime = Math.max(g.t0, Math.min(g.t1, t));
+  }
+  // ---- a new view (the page's first, or a re-simulated run's)
+  function showView(text) {
+    var v;
+    try { v = JSON.parse(text); } catch (error) { return; }
+    var first = dynlab.view === null;
+    dynlab.view = v;
+    dynlab.viewText = text;
+    if (first || v.time_scale !== dynlab.defaultSpeed) {
+      dynlab.defaultSpeed = v.time_scale;
+      fillSpeeds(v.time_scale);
+      setSpeed(v.time_scale);
+    }
+    scrub.max = String(v.duration);
+    scrub.step = String(1 / v.fps);
+    showLegend(v);
+    showPlot(v);
+    fit();
   }
   function tick() {
     var node = clockNode();
@@ -61,17 +428,20 @@ _CAPTION_SCRIPT = """
     if (node && typeof node.object.start_time === "number") {
       config.start_time = node.object.start_time;
     }
-    var t;
-    if (live !== null) {
-      t = live;
-    } else {
-      var actions = viewer.animator.actions;
-      t = config.start_time;
-      if (actions.length) {
-        t += Math.max.apply(null, actions.map(function (a) { return a.time; }));
-      }
+    if (node && typeof node.object.view === "string" && node.object.view !== dynlab.viewText) {
+      showView(node.object.view);
     }
+    if (animator.mixer !== dynlab.mixer) {  // meshcat makes a new mixer for each animation
+      dynlab.mixer = animator.mixer;
+      animator.mixer.timeScale = dynlab.speed;
+    }
+    var t = live !== null ? live : config.start_time + animationTime();
     span.textContent = t.toFixed(3);
+    playButton.textContent = animator.playing ? "\u275a\u275a" : "\u25b6";
+    playButton.title = animator.playing ? "pause (Space)" : "play (Space)";
+    if (document.activeElement !== scrub) { scrub.value = String(animationTime()); }
+    moveCursor(t);
+    placeLabels();
     requestAnimationFrame(tick);
   }
   requestAnimationFrame(tick);
@@ -86,8 +456,22 @@ def _caption_html(caption: Caption) -> str:
         f" <small>({html.escape(caption.system)}, section {html.escape(caption.section)})"
         f'</small></div><div id="dynlab-parameters">'
         f"{html.escape(caption.parameter_text())}</div>"
-        f'<div>t = <span id="dynlab-time">0.000</span> s</div>{note}</div>'
+        f'<div>t = <span id="dynlab-time">0.000</span> s, '
+        f'<span id="dynlab-speed-text">true speed</span></div>{note}</div>'
     )
+
+
+_SIDE_HTML = """<div id="dynlab-playback">
+<button id="dynlab-back" title="one frame back (Left arrow)">&#9664;&#9646;</button>
+<button id="dynlab-play" title="play / pause (Space)">&#9654;</button>
+<button id="dynlab-forward" title="one frame on (Right arrow)">&#9646;&#9654;</button>
+<label>speed <select id="dynlab-speed" title="playback speed (Up / Down arrows)"></select></label>
+<button id="dynlab-fit" title="frame the whole motion">fit</button>
+<input id="dynlab-scrub" type="range" min="0" max="1" step="0.001" value="0"
+  aria-label="animation time">
+</div>
+<ul id="dynlab-legend"></ul>
+<div id="dynlab-plot"></div>"""
 
 
 def _config_json(caption: Caption, system_path: str, extra: dict | None = None) -> str:
@@ -108,13 +492,23 @@ def _page(
     start_script: str,
     extra_config: dict | None = None,
 ) -> str:
+    """The one page template: the stage (meshcat's canvas and the arrow labels) beside a
+    side panel (caption, playback bar, legend, plot, meshcat's folded controls), which
+    moves under the stage on a narrow screen; ``viewer_tag`` brings meshcat's script."""
     return f"""<!DOCTYPE html>
 <html>
-<head><meta charset="utf-8"><title>{html.escape(caption.title)} - dynlab</title>
+<head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{html.escape(caption.title)} - dynlab</title>
 <style>{_STYLE}</style></head>
 <body>
-<div id="meshcat-pane"></div>
+<div id="dynlab-app">
+<div id="dynlab-stage"><div id="meshcat-pane"></div><div id="dynlab-labels"></div></div>
+<div id="dynlab-side">
 {_caption_html(caption)}
+{_SIDE_HTML}
+</div>
+</div>
 <script type="application/json" id="dynlab-config">{
         _config_json(caption, system_path, extra_config)
     }</script>
@@ -122,8 +516,8 @@ def _page(
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 window.viewer = viewer;
+{_VIEW_SCRIPT}
 {start_script}
-{_CAPTION_SCRIPT}
 </script>
 </body>
 </html>

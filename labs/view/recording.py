@@ -1,12 +1,22 @@
 """A recorded run as a meshcat scene and animation: every geom, the overlays, the caption.
 
 Reads ``RunResult.trajectories`` (from ``labs.engine.compare.run``) and the system's
-declarations; never steps the physics. The animation plays at true speed: keyframe j is
-recorded sample ``j * stride`` and meshcat's keyframe time is j / fps, so with
-fps = 1 / (stride dt) the page's time is the simulated time. The stride is the largest
-that keeps every geom's turn between keyframes under :data:`MAX_TURN` (three.js slerps
-between keyframes: a spinning top needs more frames than a pendulum) and the frame rate
-at least :data:`MIN_FPS`; a long run is thinned further to at most :data:`MAX_FRAMES`.
+declarations; never steps the physics. The animation's clock is the simulated time:
+keyframe j is recorded sample ``j * stride`` and meshcat's keyframe time is j / fps, so
+with fps = 1 / (stride dt) the page's time is the simulated time. The page plays it at a
+default speed (``presentation.default_time_scale``: true speed for runs of 4 s and more,
+slow motion for shorter ones, a 15 ms impact at x0.002) through three.js's mixer time
+scale, which the playback bar changes. The stride is the largest that keeps every geom's
+turn between keyframes under :data:`MAX_TURN` (three.js slerps between keyframes: a
+spinning top needs more frames than a pendulum), the frame rate at least :data:`MIN_FPS`
+of wall time at the default speed, and at least :data:`MIN_FRAMES` keyframes over the
+run (an impact shorter than a frame still animates); a long run is thinned further to at
+most :data:`MAX_FRAMES`.
+
+Overlays are drawn in distinct colours (``presentation.PALETTE``, one per overlay, in
+declaration order) and the scene's clock node carries one JSON property, ``view``: the
+default speed, the framing points of the whole run (bodies, trails, arrows, ghosts), the
+legend and the plot, which the page's script reads (``labs.view.page``).
 
 A system that declares ``view_frame`` (a body) is seen from that body: every pose, trail
 point, vector and ghost is drawn relative to the body's simulated world pose at the same
@@ -17,6 +27,7 @@ Earth 27 m to 8e5 m from its axis). The caption says "seen from the <body> frame
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -26,7 +37,7 @@ import numpy as np
 
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import System
-from labs.view import kinematics
+from labs.view import kinematics, presentation
 from labs.view._meshcat import Animation
 from labs.view._meshcat import geometry as mg
 from labs.view.scene import (
@@ -44,8 +55,11 @@ from labs.view.scene import (
     set_floor,
 )
 
+#: keyframes per second of wall time at the default speed, at least (and at most MAX_FPS)
 MIN_FPS = 30.0
 MAX_FPS = 240.0
+#: keyframes over the whole run, at least (where the run has that many samples)
+MIN_FRAMES = 120
 #: largest rotation of a geom between keyframes (rad): slerp then follows the motion
 MAX_TURN = 0.35
 #: keyframes per animation, at most (about 100 kB per moving geom in the offline page)
@@ -86,6 +100,9 @@ class Recording:
     sample_of_frame: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     fps: float = 30.0
     duration: float = 0.0
+    time_scale: float = 1.0  # the page's default playback speed (1: true speed)
+    view: dict = field(default_factory=dict)  # the clock's ``view`` property, decoded
+    framed: list[str] = field(default_factory=list)  # paths of the bodies the camera frames
 
 
 def system_path(system: System) -> str:
@@ -106,13 +123,20 @@ def caption_of(
     )
 
 
-def choose_stride(dt: float, xmat: np.ndarray, examined_stride: int, nsample: int) -> int:
+def choose_stride(
+    dt: float, xmat: np.ndarray, examined_stride: int, nsample: int, time_scale: float = 1.0
+) -> int:
     """Samples per keyframe (see the module docstring); ``xmat`` (n, m, 3, 3) are the
-    moving geoms' frames at every ``examined_stride``-th sample."""
+    moving geoms' frames at every ``examined_stride``-th sample; ``time_scale`` the page's
+    default speed (frame rates are of wall time: slow motion needs more frames)."""
     per_sample = 0.0
     if xmat.shape[0] > 1 and xmat.shape[1] > 0:
         per_sample = float(np.max(kinematics.rotation_angles(xmat))) / examined_stride
-    fps = MIN_FPS if per_sample == 0 else min(max(MIN_FPS, per_sample / dt / MAX_TURN), MAX_FPS)
+    low, high = MIN_FPS / time_scale, MAX_FPS / time_scale
+    fps = low if per_sample == 0 else min(max(low, per_sample / dt / MAX_TURN), high)
+    duration = (nsample - 1) * dt
+    if duration > 0:
+        fps = max(fps, (MIN_FRAMES - 1) / duration)
     stride = max(1, int(math.floor(1.0 / (fps * dt) + 1e-9)))
     while (nsample - 1) // stride + 1 > MAX_FRAMES:
         stride *= 2
@@ -148,18 +172,33 @@ def record_run(
     moving_bodies = sorted({int(model.geom_bodyid[g]) for g in moving})
     examined = max(1, -(-nsample // MAX_EXAMINED))
     sampled = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::examined]), view_body)
-    stride = choose_stride(dt, sampled.xmat[:, moving_bodies], examined, nsample)
+    time_scale = presentation.default_time_scale(
+        float(traj.time[-1] - traj.time[0]), system.view_time_scale
+    )
+    stride = choose_stride(dt, sampled.xmat[:, moving_bodies], examined, nsample, time_scale)
     samples = np.arange(0, nsample, stride)
     fps = 1.0 / (stride * dt)
     world = kinematics.poses(model, traj.qpos[samples])
     frames = kinematics.relative_poses(world, view_body)
     recording.sample_of_frame, recording.fps = samples, fps
     recording.duration = float(traj.time[samples[-1]] - traj.time[0])
+    recording.time_scale = time_scale
     anim = Animation(default_framerate=fps)
     in_view = view_focus(model, view_body, moving)
-    points = focus_points(
-        model, frames.geom_xpos, drawn, [g for g in moving if in_view(int(model.geom_bodyid[g]))]
-    )
+    framed = [g for g in moving if in_view(int(model.geom_bodyid[g]))]
+    points = focus_points(model, frames.geom_xpos, drawn, framed)
+    chosen = presentation.instants(len(samples))
+    # what the page's camera takes in: the moving geoms' boxes at many instants, and below
+    # every trail, arrow and ghost (the static geoms if nothing moves)
+    framing = [
+        presentation.geom_box_corners(
+            model,
+            [g for g in (framed or drawn) if int(model.geom_type[g]) != 0],
+            frames.geom_xpos[chosen],
+            frames.geom_xmat[chosen],
+        )
+    ]
+    legend: list[presentation.LegendEntry] = []
 
     # ---- bodies (animated) and their geoms (fixed in the body frame)
     recording.geoms = draw_bodies(
@@ -171,20 +210,25 @@ def record_run(
         recorder[path].set_transform(pose(frames.xpos[0, body], frames.xmat[0, body]))
         if body in moving_bodies:
             _animate(anim, recorder, path, frames.xpos[:, body], frames.xmat[:, body])
+        if any(int(model.geom_bodyid[g]) == body for g in framed):
+            recording.framed.append(path)
 
     # ---- overlays
     scale = _bounds(points)[1]
-    for overlay in system.overlays:
+    for index, overlay in enumerate(system.overlays):
         path = f"{root}/overlays/{overlay.name}"
+        colour = presentation.hex_colour(index)
+        rgba = presentation.rgba_of_hex(colour)
         if isinstance(overlay, Trail):
             site = model.site(overlay.site).id
             step = max(1, -(-nsample // MAX_TRAIL_POINTS))
             trail = kinematics.relative_poses(
                 kinematics.poses(model, traj.qpos[::step]), view_body
             ).site_xpos[:, site]
-            _draw_trail(recorder, path, trail, role_rgba(model, overlay.role, np.ones(4)))
+            _draw_trail(recorder, path, trail, rgba)
             if in_view(int(model.site_bodyid[site])):
                 points.append((trail, 0.0))
+                framing.append(trail)
         elif isinstance(overlay, Vector):
             vectors = kinematics.vectors_over_time(
                 model,
@@ -200,7 +244,7 @@ def record_run(
                 origin, axes = world.xpos[:, view_body], world.xmat[:, view_body]
                 origins = kinematics.points_in_frame(origins, origin, axes)
                 values = kinematics.vectors_in_frame(values, axes)
-            _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), scale)
+            _draw_arrow(recorder, path, rgba, scale)
             arrows = values * overlay.scale_at(p)
             relative = path[len("/meshcat/") :]
             for j in range(len(samples)):
@@ -213,6 +257,7 @@ def record_run(
             recorder[path].set_property("scale", [1.0, 1.0, length])
             if in_view(kinematics.anchor_body(model, overlay.at)):
                 points.append((origins + arrows, 0.0))
+                framing += [origins, origins + arrows]
         elif isinstance(overlay, Ghost):
             qpos = getattr(system, overlay.qpos)(p, traj.time[samples])
             if qpos is None:
@@ -230,9 +275,7 @@ def record_run(
                 path,
                 model,
                 moving,
-                lambda g, o=overlay: material(
-                    role_rgba(model, o.role, geom_rgba(model, g)), o.opacity
-                ),
+                lambda g, o=overlay, c=rgba: material(c, o.opacity),
             )
             for body in moving_bodies:
                 bpath = f"{path}/{body_name(model, body)}"
@@ -243,9 +286,21 @@ def record_run(
                 for g in moving
                 if in_view(int(model.geom_bodyid[g]))
             ]
+            framing.append(
+                presentation.geom_box_corners(
+                    model,
+                    [g for g in framed if int(model.geom_type[g]) != 0],
+                    ghost.geom_xpos[chosen],
+                    ghost.geom_xmat[chosen],
+                )
+            )
         else:
             raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
         recording.overlays[overlay.name] = path
+        kind, text = presentation.legend_text(
+            overlay, overlay.scale_at(p) if isinstance(overlay, Vector) else None
+        )
+        legend.append(presentation.LegendEntry(overlay.name, kind, colour, text, path))
 
     # ---- floor, camera, animation
     centre, radius = _bounds(points)
@@ -259,6 +314,16 @@ def record_run(
     clock = recorder[f"{root}/clock"]
     clock.set_property("parameters", recording.caption.parameter_text())
     clock.set_property("start_time", recording.caption.start_time)
+    recording.view = {
+        "time_scale": time_scale,
+        "speed_text": presentation.speed_text(time_scale),
+        "fps": fps,
+        "duration": recording.duration,
+        "frame_points": presentation.frame_points(framing),
+        "legend": [entry.to_json() for entry in legend],
+        "plot": presentation.plot_data(system, result.trajectories, case, p, samples),
+    }
+    clock.set_property("view", json.dumps(recording.view, separators=(",", ":")))
     if anim.clips:
         recorder.set_animation(anim, play=play)
     return recording

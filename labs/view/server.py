@@ -9,8 +9,15 @@ is orphaned if the parent is killed (FIDELITY.md). This server:
 * listens on 127.0.0.1 only, on a port the OS picks (``bind_sockets(0, "127.0.0.1")``);
 * answers only requests whose Host header names 127.0.0.1 or localhost (a DNS-rebinding
   page carries its own name), and tornado refuses cross-origin WebSockets;
-* writes no output per request (tornado's access log is INFO, unhandled here), so
-  nothing can fill a pipe, and forgets a WebSocket as soon as it closes;
+* writes no output per request, so nothing can fill a pipe nobody reads (a server that
+  logged a line per foreign-Host request hung for good after about 1800 of them with
+  stderr an unread pipe): the access log is off (``log_function``) and a refusal is a
+  status, never an ``HTTPError`` with a message (tornado logs those as warnings); it
+  forgets a WebSocket as soon as it closes;
+* buffers no more than the protocol needs: a WebSocket message or a request body of
+  more than :data:`MAX_INBOUND` bytes (a control message is at most 1 KiB) closes the
+  connection or gets 400 before it is read into memory (tornado's defaults, 10 MiB and
+  100 MB, took the server from 127 MB to 585 MB with 40 sockets);
 * serves the page, meshcat's ``main.min.js`` (from the meshcat package, held in memory)
   and a WebSocket at ``/ws`` that sends the recorded scene to each new page (msgpack, as
   meshcat's own bridge does) and broadcasts later commands to every page.
@@ -46,6 +53,11 @@ from labs.view.recording import Caption, Recording, record_run
 from labs.view.scene import SceneRecorder, pack
 
 ALLOWED_HOSTS = ("127.0.0.1", "localhost")
+#: the largest WebSocket message or request body read (bytes): a control message is at
+#: most 1 KiB (``controls.MAX_MESSAGE``), the page sends nothing larger
+MAX_INBOUND = 4096
+#: the most bytes tornado reads into memory for one request (headers included)
+MAX_BUFFER = 256 * 1024
 
 
 def host_allowed(host_header: str) -> bool:
@@ -66,11 +78,19 @@ class GuardedHandler(tornado.web.RequestHandler):
 
     def prepare(self) -> None:
         if not host_allowed(self.request.host):
-            raise tornado.web.HTTPError(403, "foreign Host")
+            refuse_quietly(self, 403, "foreign Host")
 
     def set_default_headers(self) -> None:
         self.set_header("X-Content-Type-Options", "nosniff")
         self.set_header("Cache-Control", "no-store")
+
+
+def refuse_quietly(handler: tornado.web.RequestHandler, status: int, reason: str) -> None:
+    """Finish the request with ``status`` and ``reason`` as text, logging nothing (an
+    ``HTTPError`` with a message is a warning line on stderr per request)."""
+    handler.set_status(status)
+    handler.set_header("Content-Type", "text/plain; charset=utf-8")
+    handler.finish(reason)
 
 
 class _PageHandler(GuardedHandler):
@@ -100,7 +120,7 @@ class _SocketHandler(tornado.websocket.WebSocketHandler):
 
     def prepare(self) -> None:
         if not host_allowed(self.request.host):
-            raise tornado.web.HTTPError(403, "foreign Host")
+            refuse_quietly(self, 403, "foreign Host")
 
     def open(self) -> None:
         self.server._sockets.add(self)
@@ -217,9 +237,12 @@ class ViewServer:
                 websocket_ping_interval=None,
                 compress_response=False,
                 log_function=_no_log,
+                websocket_max_message_size=MAX_INBOUND,
             )
             sockets = tornado.netutil.bind_sockets(0, "127.0.0.1", family=socket.AF_INET)
-            self._http = tornado.httpserver.HTTPServer(app, xheaders=False)
+            self._http = tornado.httpserver.HTTPServer(
+                app, xheaders=False, max_body_size=MAX_INBOUND, max_buffer_size=MAX_BUFFER
+            )
             self._http.add_sockets(sockets)
             self.port = sockets[0].getsockname()[1]
         except BaseException as error:  # reported to start()'s caller
