@@ -317,9 +317,12 @@ def test_dragging_a_slider_with_the_mouse_ends_on_the_value_under_it(browser, pe
     try:
         page.goto(server.url)
         page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
+        # the sliders are in the side panel, under the scene on a small screen: scrolled to
         x, y, width, height = page.evaluate(f"""() => {{
           const c = viewer.gui_controllers[{json.dumps(LENGTH)}];
-          const r = c.domElement.parentElement.querySelector('.slider').getBoundingClientRect();
+          const slider = c.domElement.parentElement.querySelector('.slider');
+          slider.scrollIntoView({{block: "center"}});
+          const r = slider.getBoundingClientRect();
           return [r.x, r.y, r.width, r.height];
         }}""")
         assert 0 <= y and y + height <= 480, "the slider is not in view"

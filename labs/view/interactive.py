@@ -270,6 +270,9 @@ INTERACTIVE_SCRIPT = r"""
   var caption = document.getElementById("dynlab-caption");
   if (caption && caption.parentNode) {
     caption.parentNode.insertBefore(panel, caption.nextSibling);
+    if (viewer.gui && viewer.gui.domElement) {  // the sliders next, above the playback bar
+      caption.parentNode.insertBefore(viewer.gui.domElement, panel.nextSibling);
+    }
   } else {
     document.body.appendChild(panel);
   }

@@ -65,7 +65,8 @@ html, body { margin: 0; height: 100%; overflow: hidden; }
 #dynlab-scrub { flex: 1 1 100%; margin: 2px 0; }
 #dynlab-legend { margin: 6px 0; padding: 0; list-style: none; }
 #dynlab-legend li { margin: 3px 0; display: flex; gap: 6px; align-items: baseline; }
-.dynlab-swatch { flex: 0 0 22px; height: 10px; border-radius: 2px; display: inline-block; }
+.dynlab-swatch { flex: 0 0 22px; width: 22px; height: 10px; border-radius: 2px;
+  display: inline-block; }
 .dynlab-swatch-trail { height: 3px; margin-bottom: 3px; }
 .dynlab-swatch-ghost { opacity: 0.45; border: 1px solid #888; }
 .dynlab-swatch-bodies { background: #889; }
@@ -297,8 +298,9 @@ _VIEW_SCRIPT = r"""
         shown = tip.z < 1 && Math.abs(tip.x) <= 1 && Math.abs(tip.y) <= 1;
       }
       l.div.style.display = shown ? "block" : "none";
-      if (shown) {
-        l.div.style.left = ((tip.x + 1) / 2 * w).toFixed(1) + "px";
+      if (shown) {  // beside the arrow's head, kept inside the canvas
+        var x = Math.min((tip.x + 1) / 2 * w, w - l.div.offsetWidth - 8);
+        l.div.style.left = Math.max(0, x).toFixed(1) + "px";
         l.div.style.top = ((1 - tip.y) / 2 * h).toFixed(1) + "px";
       }
     });
@@ -312,10 +314,20 @@ _VIEW_SCRIPT = r"""
     if (parent) { parent.appendChild(e); }
     return e;
   }
-  function tickText(x) {
-    var a = Math.abs(x);
-    if (a !== 0 && (a < 1e-3 || a >= 1e4)) { return x.toExponential(2); }
-    return String(Number(x.toPrecision(4)));
+  function niceTicks(lo, hi, count) {  // multiples of 1, 2 or 5 x 10^k inside [lo, hi]
+    var raw = (hi - lo) / count, mag = Math.pow(10, Math.floor(Math.log10(raw)));
+    var step = [1, 2, 5, 10].map(function (m) { return m * mag; })
+      .filter(function (s) { return s >= raw; })[0];
+    var ticks = [];
+    for (var v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+      ticks.push(Math.abs(v) < 1e-9 * step ? 0 : v);
+    }
+    return {ticks: ticks, step: step};
+  }
+  function tickText(x, step) {
+    var a = Math.max(Math.abs(x), step);
+    if (x !== 0 && (a < 1e-3 || a >= 1e5)) { return x.toExponential(1); }
+    return x.toFixed(Math.max(0, -Math.floor(Math.log10(step) + 1e-9)));
   }
   function showPlot(v) {
     var box = $("dynlab-plot");
@@ -326,7 +338,8 @@ _VIEW_SCRIPT = r"""
     box.style.display = "block";
     var title = document.createElement("div");
     title.className = "dynlab-plot-title";
-    title.textContent = plot.label + (plot.unit ? " [" + plot.unit + "]" : "") + " against time";
+    title.textContent = plot.label + (plot.unit ? " [" + plot.unit + "]" : "") +
+      " against time t [s]";
     box.appendChild(title);
     var W = 320, H = 170, L = 46, R = 8, T = 8, B = 22;
     var root = svg("svg", {viewBox: "0 0 " + W + " " + H, id: "dynlab-plot-svg"}, box);
@@ -348,16 +361,19 @@ _VIEW_SCRIPT = r"""
     var Y = function (y) { return T + (hi - y) / (hi - lo) * (H - T - B); };
     svg("rect", {x: L, y: T, width: W - L - R, height: H - T - B, fill: "none",
                  stroke: "#bbb"}, root);
-    [lo + pad, (lo + hi) / 2, hi - pad].forEach(function (y) {
+    var yTicks = niceTicks(lo, hi, 4);
+    yTicks.ticks.forEach(function (y) {
       svg("line", {x1: L, x2: W - R, y1: Y(y), y2: Y(y), stroke: "#eee"}, root);
       var text = svg("text", {x: L - 3, y: Y(y) + 4, "text-anchor": "end", "font-size": 10}, root);
-      text.textContent = tickText(y);
+      text.textContent = tickText(y, yTicks.step);
     });
-    [t0, (t0 + t1) / 2, t1].forEach(function (x, i) {
-      var text = svg("text", {x: X(x), y: H - 6, "font-size": 10,
-                              "text-anchor": i === 0 ? "start" : i === 2 ? "end" : "middle"}, root);
-      text.textContent = tickText(x) + (i === 2 ? " s" : "");
+    var xTicks = niceTicks(t0, t1, 4);
+    xTicks.ticks.forEach(function (x) {
+      svg("line", {x1: X(x), x2: X(x), y1: H - B, y2: H - B + 3, stroke: "#888"}, root);
+      var text = svg("text", {x: X(x), y: H - 6, "font-size": 10, "text-anchor": "middle"}, root);
+      text.textContent = tickText(x, xTicks.step);
     });
+
     plot.series.forEach(function (s) {
       var d = "", pen = false;
       for (var k = 0; k < t.length; k++) {
