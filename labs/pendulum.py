@@ -773,6 +773,14 @@ def _double_frequency_tolerance(p: DoubleParams, dt: float) -> float:
 @register
 class DoublePendulum(System):
     name = "double_pendulum"
+    #: the view shows the large-amplitude release (case 2): the modes case moves 1e-4 rad
+    view_case = 1
+    overlays = (
+        Trail("upper_bob", name="upper_path", role="bob", description="the upper bob's path"),
+        Trail(
+            "lower_bob", name="lower_path", role="bob_secondary", description="the lower bob's path"
+        ),
+    )
     title = "Double pendulum: normal modes and energy"
     section = "9.4"
     tags = ("pendulum", "core", "conservative", "modes")

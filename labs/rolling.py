@@ -26,7 +26,7 @@ import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
-from labs.engine.overlays import Plot
+from labs.engine.overlays import Plot, Trail
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
@@ -791,6 +791,9 @@ def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
 
 @register
 class RollingDiskCircle(System):
+    overlays = (
+        Trail("disk", name="disk_path", role="marker", description="the path of the disk's centre"),
+    )
     name = "rolling_disk_circle"
     view_plot = Plot("lean", ("disk",), "lean of the disk")
     title = "Rolling disk in steady circular motion"
@@ -1113,6 +1116,9 @@ def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
 
 @register
 class RollingDiskStability(System):
+    overlays = (
+        Trail("disk", name="disk_path", role="marker", description="the path of the disk's centre"),
+    )
     view_plot = Plot("lean", ("disk",), "lean of the disk")
     name = "rolling_disk_stability"
     title = "Stability of the upright rolling disk"

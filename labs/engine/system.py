@@ -158,6 +158,8 @@ class System:
     #: the 3-D view's default playback speed (1: true speed, 0.01: slow motion); None: the
     #: largest of 1, 0.5, 0.2, 0.1, ... that makes the run's loop last a few seconds
     view_time_scale: ClassVar[float | None] = None
+    #: the case (0-based, of those ``initial_states`` yields) the 3-D view shows by default
+    view_case: ClassVar[int] = 0
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

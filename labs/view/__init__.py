@@ -19,7 +19,9 @@ from typing import Any
 from labs.engine.system import System
 
 
-def record(system: System, result: Any, *, case: int = 0, play: bool = True) -> tuple[Any, Any]:
+def record(
+    system: System, result: Any, *, case: int | None = None, play: bool = True
+) -> tuple[Any, Any]:
     """The scene recorder and the :class:`~labs.view.recording.Recording` of a run."""
     from labs.view.recording import record_run
     from labs.view.scene import SceneRecorder
@@ -28,7 +30,7 @@ def record(system: System, result: Any, *, case: int = 0, play: bool = True) -> 
     return recorder, record_run(system, result, recorder, case=case, play=play)
 
 
-def static_html(system: System, result: Any, *, case: int = 0) -> str:
+def static_html(system: System, result: Any, *, case: int | None = None) -> str:
     """A self-contained HTML page that plays ``result`` (a RunResult) offline, looping.
 
     Inlines meshcat's viewer script (about 0.85 MB) and the scene (float32 msgpack,
@@ -47,7 +49,7 @@ def serve(
     open_browser: bool = True,
     live: bool = False,
     block: bool = True,
-    case: int = 0,
+    case: int | None = None,
     announce: bool = True,
 ) -> Any:
     """Serve the view of ``result`` on http://127.0.0.1:<free port>/ and print the URL.
@@ -94,7 +96,9 @@ class NotebookView:
         return self.data
 
 
-def notebook(system: System, result: Any, *, height: int = 480, case: int = 0) -> NotebookView:
+def notebook(
+    system: System, result: Any, *, height: int = 480, case: int | None = None
+) -> NotebookView:
     """The view of ``result`` for a Jupyter cell: make it the cell's last expression,
     ``notebook(system, result)``. It plays offline, like :func:`static_html`."""
     return NotebookView(static_html(system, result, case=case), height)

@@ -61,8 +61,11 @@ class LiveSimulation:
     """Steps ``system`` at ``result``'s parameters in real time and publishes the scene."""
 
     def __init__(
-        self, system: System, result: Any, recorder: SceneRecorder, *, case: int = 0
+        self, system: System, result: Any, recorder: SceneRecorder, *, case: int | None = None
     ) -> None:
+        from labs.view.recording import resolve_case
+
+        case = resolve_case(system, result, case)
         self.system, self.recorder = system, recorder
         self.p = system.params(result.parameters)
         self.model = build_model(

@@ -123,6 +123,15 @@ def caption_of(
     )
 
 
+def resolve_case(system: System, result: Any, case: int | None) -> int:
+    """The case the view shows: ``case``, or the system's ``view_case``; checked."""
+    case = system.view_case if case is None else int(case)
+    count = len(result.trajectories)
+    if not 0 <= case < count:
+        raise ValueError(f"{system.name}: case {case} does not exist; the run has {count}")
+    return case
+
+
 def choose_stride(
     dt: float, xmat: np.ndarray, examined_stride: int, nsample: int, time_scale: float = 1.0
 ) -> int:
@@ -153,9 +162,16 @@ def role_rgba(model: mujoco.MjModel, role: str | None, default: np.ndarray) -> n
 
 
 def record_run(
-    system: System, result: Any, recorder: SceneRecorder, *, case: int = 0, play: bool = True
+    system: System,
+    result: Any,
+    recorder: SceneRecorder,
+    *,
+    case: int | None = None,
+    play: bool = True,
 ) -> Recording:
-    """Record the scene, animation and overlays of ``result`` (a RunResult) into ``recorder``."""
+    """Record the scene, animation and overlays of ``result`` (a RunResult) into ``recorder``:
+    case ``case`` of the run (None: the system's ``view_case``)."""
+    case = resolve_case(system, result, case)
     traj = result.trajectories[case]
     model = traj.model
     p = system.params(result.parameters)
@@ -165,6 +181,9 @@ def record_run(
     # a declared view frame: everything is drawn relative to that body's pose at each frame
     view_body = kinematics.frame_body(model, system.view_frame, system.name)
     note = f"seen from the {system.view_frame} frame" if view_body else ""
+    if len(result.trajectories) > 1:
+        shown = f"case {case + 1} of {len(result.trajectories)}"
+        note = f"{shown}; {note}" if note else shown
     recording = Recording(caption_of(system, result.parameters, float(traj.time[0]), note), root)
 
     drawn = drawn_geoms(model)

@@ -169,7 +169,9 @@ class ViewServer:
         self._closed = False
 
     @classmethod
-    def for_run(cls, system: Any, result: Any, *, live: bool = False, case: int = 0) -> ViewServer:
+    def for_run(
+        cls, system: Any, result: Any, *, live: bool = False, case: int | None = None
+    ) -> ViewServer:
         """A server of ``result``'s recording, or with ``live`` of a real-time simulation."""
         recorder = SceneRecorder()
         if live:
@@ -195,7 +197,7 @@ class ViewServer:
         """Pages connected now (WebSockets open)."""
         return len(self._sockets)
 
-    def show(self, system: Any, result: Any, *, case: int = 0) -> Recording:
+    def show(self, system: Any, result: Any, *, case: int | None = None) -> Recording:
         """Replace the recorded scene by ``result``'s (a re-simulated run) and push it to
         every page: the system's subtree is deleted and drawn again, the new animation
         loaded, the caption's parameters updated. Thread-safe; returns the recording."""
