@@ -30,7 +30,7 @@ import numpy as np
 from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.overlays import Plot
+from labs.engine.overlays import Plot, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
@@ -240,6 +240,17 @@ def _earth_rate_change(p: Any, spin_momentum: float) -> float:
 class HorizontalGyrocompass(System):
     name = "gyrocompass"
     view_plot = Plot("joint", ("azimuth",), "azimuth of the gimbal")
+    overlays = (
+        Vector(
+            "spin_axis",
+            at="rotor",
+            kind="angular_momentum",
+            body="rotor",
+            scale=lambda p: 0.35 / (p.rotor_axial_inertia * p.spin),
+            unit="kg m^2/s",
+            description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
+        ),
+    )
     title = "Gyrocompass: spin axis held horizontal, free in azimuth"
     section = "7.14"
     tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
@@ -746,6 +757,17 @@ def _write_mode(
 
 class _PendulousBase(System):
     view_plot = Plot("joint", ("azimuth", "tilt"), "azimuth and tilt of the case")
+    overlays = (
+        Vector(
+            "spin_axis",
+            at="rotor",
+            kind="angular_momentum",
+            body="rotor",
+            scale=lambda p: 0.35 / (p.rotor_axial_inertia * p.spin),
+            unit="kg m^2/s",
+            description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
+        ),
+    )
     """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
     in two cases of one batched rollout, each started on its own mode alone."""
 
