@@ -26,6 +26,7 @@ import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Trail
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.threshold import Threshold, refine_threshold
@@ -161,6 +162,7 @@ _INCLINE_ROUNDOFF_REASON = (
 @register
 class RollingIncline(System):
     name = "rolling_incline"
+    view_plot = Plot("speed", ("sphere", "cylinder", "hoop"), "speeds down the incline")
     title = "Rolling down an incline: sphere, cylinder, hoop"
     section = "7.11"
     tags = ("rolling", "contact", "rigid body")
@@ -506,6 +508,7 @@ def _slip_end(t: np.ndarray, v: np.ndarray, settle: float) -> float:
 @register
 class StruckBall(System):
     name = "struck_ball"
+    view_plot = Plot("speed", ("ball",), "speed of the ball")
     title = "A ball launched sliding: from sliding to rolling"
     section = "7.11"
     tags = ("rolling", "contact", "friction", "rigid body")
@@ -837,7 +840,11 @@ def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
 
 @register
 class RollingDiskCircle(System):
+    overlays = (
+        Trail("disk", name="disk_path", role="marker", description="the path of the disk's centre"),
+    )
     name = "rolling_disk_circle"
+    view_plot = Plot("lean", ("disk",), "lean of the disk")
     title = "Rolling disk in steady circular motion"
     section = "7.15"
     tags = ("rolling", "contact", "core", "rigid body", "gyroscopic")
@@ -1234,6 +1241,10 @@ def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
 
 @register
 class RollingDiskStability(System):
+    overlays = (
+        Trail("disk", name="disk_path", role="marker", description="the path of the disk's centre"),
+    )
+    view_plot = Plot("lean", ("disk",), "lean of the disk")
     name = "rolling_disk_stability"
     title = "Stability of the upright rolling disk"
     section = "7.16"
