@@ -15,6 +15,7 @@ constant and shows that gap closing at the order the closed form gives (x ~ tc^2
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
@@ -1191,19 +1192,27 @@ def _rolling_start(data: mujoco.MjData, p: DiskStabilityParams, spin: float, kic
     joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
 
 
+#: the spin, over the textbook's threshold, at which the rim's and the soft contact's shifts
+#: of lambda are evaluated for the threshold's tolerance: near the threshold, where they
+#: act, and far enough above it for the numeric wobble to oscillate
+SHIFT_REFERENCE = 1.2
+
+
 def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     """Relative: the refined bracket's width (the simulated zero of lambda^2 lies in it),
     plus the model's known shift of the threshold from the textbook's sharp rigid disk.
 
-    The rounded rim and the soft contact each shift lambda by a relative e at ``spin``;
-    with 7.16's lambda^2 = K (w^2 - w_c^2), d(lambda^2) = 2 e lambda^2 moves w_c by
-    e (w^2 - w_c^2)/w_c^2 relative. The two are bounded separately (at the defaults they
-    nearly cancel: +9.7e-5 and -1.03e-4 of lambda at 10 rad/s, 2e-4 each of w_c)."""
+    The rounded rim and the soft contact each shift lambda by a relative e at the spin
+    w = 1.2 w_c; with 7.16's lambda^2 = K (w^2 - w_c^2), d(lambda^2) = 2 e lambda^2 moves
+    w_c by e (w^2 - w_c^2)/w_c^2 relative. The two are bounded separately: at the defaults
+    they nearly cancel (2.0e-4 and 3.3e-4 of w_c, the measured threshold 1.75e-4 high); a
+    soft, wide disk (a = 0.39 m, tc = 36 ms) shifts it by 3.0e-3 (measured 3.3e-3)."""
     critical = _critical_spin(p)
-    textbook = _wobble(p, p.spin)
-    lever = (p.spin**2 - critical**2) / critical**2
-    rim = abs(_wobble_rim(p, False) / textbook - 1)
-    soft = abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
+    near = dataclasses.replace(p, spin=SHIFT_REFERENCE * critical)
+    textbook = _wobble(near, near.spin)
+    lever = SHIFT_REFERENCE**2 - 1
+    rim = abs(_wobble_rim(near, False) / textbook - 1)
+    soft = abs(_wobble_rim(near, True) / _wobble_rim(near, False) - 1)
     return _refined_bracket_width(p) / critical + (rim + soft) * lever
 
 
@@ -1237,7 +1246,8 @@ class RollingDiskStability(System):
             _threshold_tolerance,
             "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "
             "and the soft contact's shifts of the threshold, each $e (w^2 - w_c^2)/w_c^2$ "
-            "from their relative shift $e$ of lambda at `spin`",
+            "from their relative shift $e$ of lambda at $w = 1.2 w_c$ (the prediction is "
+            "the textbook's sharp rigid disk, $\\sqrt{g/3a}$)",
         ),
         Quantity(
             "wobble_frequency",

@@ -309,6 +309,17 @@ def test_disk_threshold_from_the_simulated_wobble(values) -> None:
         assert (lab._fitted_lambda_squared(run.time, tilt) > 0) == (spin > critical), spin
 
 
+def test_disk_threshold_of_a_soft_wide_disk_carries_the_contact_shift() -> None:
+    """a = 0.39 m on a 36 ms contact: the soft contact shifts the simulated threshold by
+    3.3e-3 above sqrt(g/3a) (3.0e-3 estimated at 1.2 w_c); the tolerance covers it and
+    stays far below 3 %."""
+    values = {"spin": 42.4817, "radius": 0.3946, "mass": 91.4533, "mu": 1.4849, "g": 60.0685}
+    values |= {"contact_timeconst": 0.0357, "kick": 0.1626, "wobble_kick": 0.0852}
+    result = compare.run(system("rolling_disk_stability"), values)
+    q = next(q for q in result.quantities if q.name == "critical_spin")
+    assert q.passed and 2e-3 < q.error < q.tolerance < 0.01
+
+
 def test_disk_sweep_that_misses_the_threshold_is_a_measurement_failure() -> None:
     with pytest.raises(MeasurementFailed, match="does not bracket"):
         compare.run(system("rolling_disk_stability"), {"sweep_low": 0.6, "sweep_high": 0.9})

@@ -122,7 +122,7 @@ EXERCISE = Exercise(
                 reason="the lab measures the threshold where the fitted lambda^2 of the "
                 "simulated wobble changes sign, refined to a bracket of 8.6e-3 rad/s: it "
                 "reads 5.71939 rad/s, 1.75e-4 above sqrt(g/3a) (the rounded rim and the "
-                "soft contact); its tolerance is 1.9e-3",
+                "soft contact); its tolerance is 2.0e-3",
             ),
         ),
     ),
