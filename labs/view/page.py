@@ -149,12 +149,22 @@ def numbered_uuids(messages: list[bytes]) -> list[bytes]:
     return [_UUID.sub(number, message) for message in messages]
 
 
-def offline_page(caption: Caption, system_path: str, messages: list[bytes]) -> str:
-    """A self-contained page: viewer script and scene commands inline, no server needed."""
+def offline_page(
+    caption: Caption, system_path: str, messages: list[bytes], *, viewer_src: str | None = None
+) -> str:
+    """A self-contained page: viewer script and scene commands inline, no server needed.
+
+    ``viewer_src``: instead of inlining meshcat's script (0.85 MB), load it from this
+    relative URL (the report's pages share one copy of it beside them).
+    """
     messages = numbered_uuids(messages)
-    script = viewer_script().decode("utf-8")
-    if "</script" in script.lower():  # pragma: no cover - meshcat's bundle has none
-        raise ValueError("meshcat's viewer script cannot be inlined")
+    if viewer_src is not None:
+        viewer_tag = f'<script src="{html.escape(viewer_src, quote=True)}"></script>'
+    else:
+        script = viewer_script().decode("utf-8")
+        if "</script" in script.lower():  # pragma: no cover - meshcat's bundle has none
+            raise ValueError("meshcat's viewer script cannot be inlined")
+        viewer_tag = f"<script>{script}</script>"
     encoded = json.dumps([base64.b64encode(m).decode("ascii") for m in messages])
     start = f"""(function () {{
   var commands = {encoded};
@@ -166,7 +176,7 @@ def offline_page(caption: Caption, system_path: str, messages: list[bytes]) -> s
   }}
   window.dynlab_loaded = true;
 }})();"""
-    return _page(caption, system_path, f"<script>{script}</script>", start)
+    return _page(caption, system_path, viewer_tag, start)
 
 
 def served_page(
