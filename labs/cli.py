@@ -23,15 +23,23 @@ from labs.engine.system import INTEGRATORS
 
 
 class Progress:
-    """A one-line progress bar on stderr, drawn only on a terminal and never with --json."""
+    """Progress on stderr: on a terminal a one-line bar (never with --json); otherwise
+    (a log, a pipe, CI) one line per finished step that has a ``line`` to print, with
+    --json too (stdout keeps its one document)."""
 
     def __init__(self, total: int, *, enabled: bool) -> None:
         self.total = max(1, total)
         self.done = 0
-        self.enabled = enabled and sys.stderr.isatty()
+        terminal = sys.stderr.isatty()
+        self.enabled = enabled and terminal
+        self.lines = not terminal
 
-    def step(self, label: str = "") -> None:
+    def step(self, label: str = "", line: str = "", began: float | None = None) -> None:
         self.done = min(self.total, self.done + 1)
+        if self.lines and line:
+            took = f" ({time.perf_counter() - began:.1f} s)" if began is not None else ""
+            sys.stderr.write(f"dynlab: [{self.done}/{self.total}] {line.strip()}{took}\n")
+            sys.stderr.flush()
         self.show(label)
 
     def show(self, label: str = "") -> None:
@@ -351,36 +359,52 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    from labs.engine import compare
-
     registry = _registry()
     systems = [registry.get(n) for n in args.systems] if args.systems else list(registry)
+    if args.report is None:
+        return _validate(args, systems, None)
+    from labs.output import directory_target, report_lock
+
+    # the folder is checked and locked before any simulation, held until it is written
+    target = directory_target(args.report, "--report")
+    with report_lock(target):
+        return _validate(args, systems, target)
+
+
+def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
+    from labs.engine import compare
+
     progress = Progress(len(systems), enabled=not args.json)
     start = time.perf_counter()
     results = []
     try:
         for system in systems:
             progress.show(system.name)
+            began = time.perf_counter()
             results.append(compare.validate(system, progress=lambda label: progress.show(label)))
-            progress.step(system.name)
+            verdict = "pass" if results[-1].passed else "FAIL"
+            progress.step(system.name, f"validated {system.name}: {verdict} ", began)
     finally:
         progress.close()
-    wall = time.perf_counter() - start
+    validated = time.perf_counter()
     passed = all(v.passed for v in results)
     document = {"passed": passed, "systems": [v.to_json() for v in results]}
-    if args.report:
+    if report is not None:
         from labs.report import write_report
 
         report_progress = Progress(len(results), enabled=not args.json)
         try:
             write_report(
                 results,
-                args.report,
-                wall_time=wall,
-                progress=lambda label: report_progress.step(label),
+                report,
+                wall_time=validated - start,
+                progress=lambda label: report_progress.step(
+                    label, label.replace("report: ", "report page ") + " written"
+                ),
             )
         finally:
             report_progress.close()
+    wall = time.perf_counter() - start
     if args.json:
         _print_json(document)
     else:
@@ -413,12 +437,17 @@ def cmd_validate(args: argparse.Namespace) -> int:
                 ["system", "section", "quantities", "order", "result"],
             )
         )
+        timing = (
+            f"{wall:.1f} s (validation {validated - start:.1f} s, report {wall - validated:.1f} s)"
+            if report is not None
+            else f"{wall:.1f} s"
+        )
         print(
             f"{good}/{total} quantities within tolerance, {orders}/{len(results)} "
-            f"convergence orders as expected, {wall:.1f} s"
+            f"convergence orders as expected, {timing}"
         )
-        if args.report:
-            print(f"report written to {args.report}/index.html")
+        if report is not None:
+            print(f"report written to {report / 'index.html'}")
     return 0 if passed else 1
 
 
@@ -431,8 +460,11 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if name in base:
         raise InputError(f"parameter {name!r} is both --set and --vary")
     system.params({name: values[0]} | base)  # names the bad parameter before any work
-    if args.plot and not args.plot.lower().endswith((".png", ".svg")):
-        raise InputError(f"--plot must end in .png or .svg, got {args.plot!r}")
+    plot = None
+    if args.plot is not None:
+        from labs.output import file_target
+
+        plot = file_target(args.plot, "--plot", suffixes=(".png", ".svg"))
     options = _run_options(args)
     results = compare.run_many(system, [base | {name: v} for v in values], **options)
     document = {
@@ -441,8 +473,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         "values": values,
         "runs": [r.to_json() for r in results],
     }
-    if args.plot:
-        _plot_sweep(document, args.plot)
+    if plot is not None:
+        _plot_sweep(document, str(plot))
     if args.json:
         _print_json(document)
         return 0
@@ -452,8 +484,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         for v, r in zip(values, results, strict=True)
     ]
     print(_table(rows, header))
-    if args.plot:
-        print(f"plot written to {args.plot}")
+    if plot is not None:
+        print(f"plot written to {_written(args.plot, plot)}")
     return 0
 
 
@@ -517,17 +549,20 @@ def cmd_diagram(args: argparse.Namespace) -> int:
             f"system {system.name!r} has no diagram; systems with one: "
             f"{', '.join(with_diagram) or 'none'}"
         )
-    if not args.out.lower().endswith((".png", ".svg")):
-        raise InputError(f"--out must end in .png or .svg, got {args.out!r}")
+    from labs.atomic import atomic_path
+    from labs.output import file_target
+
+    target = file_target(args.out, "--out", suffixes=(".png", ".svg"))
     progress = Progress(1, enabled=not args.json)
     try:
-        summary = system.diagram(args.out, progress=lambda label: progress.show(label))
+        with atomic_path(target) as temporary:
+            summary = system.diagram(str(temporary), progress=lambda label: progress.show(label))
     finally:
         progress.close()
     if args.json:
         _print_json({"system": system.name, "file": args.out, **summary})
     else:
-        print(f"diagram written to {args.out}")
+        print(f"diagram written to {_written(args.out, target)}")
     return 0
 
 
@@ -541,8 +576,13 @@ def cmd_view(args: argparse.Namespace) -> int:
         import labs.view as view
     except ImportError as error:
         raise DynlabError(f"the viewer is not available: {error}") from None
-    if args.interactive and (args.live or args.html):
+    if args.interactive and (args.live or args.html is not None):
         raise InputError("--interactive cannot be combined with --live or --html")
+    html_target = None
+    if args.html is not None:
+        from labs.output import file_target
+
+        html_target = file_target(args.html, "--html")
     result = compare.run(system, values, **options)
     if args.interactive:
         from labs.view.interactive import serve_interactive
@@ -555,17 +595,26 @@ def cmd_view(args: argparse.Namespace) -> int:
             open_browser=not args.no_browser,
         )
         return 0
-    if args.html:
+    if html_target is not None:
         from labs.atomic import write_text_atomically
 
-        write_text_atomically(args.html, view.static_html(system, result))
+        write_text_atomically(html_target, view.static_html(system, result))
         if args.json:
             _print_json({"system": system.name, "html": args.html})
         else:
-            print(f"view written to {args.html}")
+            print(f"view written to {_written(args.html, html_target)}")
         return 0
     view.serve(system, result, open_browser=not args.no_browser, live=args.live)
     return 0
+
+
+def _written(given: str, target: Any) -> str:
+    """The path as given, and the file written when a symbolic link led elsewhere."""
+    from pathlib import Path
+
+    if Path(given).absolute() == target:
+        return given
+    return f"{given} (through the symbolic link, to {target})"
 
 
 def cmd_check(args: argparse.Namespace) -> int:

@@ -10,7 +10,7 @@ import io
 from pathlib import Path
 from typing import Any
 
-from labs.atomic import write_text_atomically
+from labs.atomic import write_bytes_atomically, write_text_atomically
 
 PLOT_SUFFIXES = (".png", ".svg")
 
@@ -36,10 +36,7 @@ def save_figure(figure: Any, path: str | Path) -> None:
         matplotlib.rcParams["svg.hashsalt"] = "dynlab"
     data = _figure_bytes(figure, suffix)
     plt.close(figure)
-    temporary = target.with_name(f".{target.name}.tmp")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    temporary.write_bytes(data)
-    temporary.replace(target)
+    write_bytes_atomically(target, data)
 
 
 def sweep_figure(document: dict[str, Any], path: str | Path) -> None:

@@ -1,7 +1,10 @@
 """The report's figures as standalone SVG text (matplotlib, Agg, no pyplot state).
 
-Every figure is drawn with glyphs as paths (no font files needed to view it), a fixed
-``svg.hashsalt`` and no date in the metadata, so the same numbers give the same bytes.
+Text is SVG text in the browser's sans-serif font (glyphs drawn as paths made every
+figure 40 kB before its first data point), a fixed ``svg.hashsalt`` and no date in the
+metadata, so the same numbers give the same bytes. A long line is thinned to the minimum
+and maximum of each of about 600 buckets (:func:`_envelope`): at the figure's width (about
+1100 px) that draws the same line as every sample, at a tenth of the bytes.
 """
 
 from __future__ import annotations
@@ -22,7 +25,9 @@ from labs.report.invariants import Invariant
 
 _STYLE = {
     "svg.hashsalt": "dynlab-report",
-    "svg.fonttype": "path",
+    "svg.fonttype": "none",
+    "font.family": "sans-serif",
+    "font.sans-serif": ["DejaVu Sans", "Arial", "Helvetica"],
     "font.size": 9.0,
     "axes.grid": True,
     "grid.alpha": 0.3,
@@ -54,6 +59,18 @@ def _figure(
             hspace=0.3,
         )
     return figure, axes
+
+
+def warm_up() -> None:
+    """Draw a small log-log figure once: the first one loads matplotlib's fonts and
+    mathtext parser (about 1.5 s), which forked workers then inherit instead of each
+    paying it again."""
+    with matplotlib.rc_context(_STYLE):
+        figure, (ax,) = _figure()
+        ax.loglog([1e-3, 1e-2], [1e-6, 1e-4], "o-", label="x")
+        ax.legend()
+        ax.set_xlabel("x (s)")
+        _svg(figure)
 
 
 def convergence(
@@ -117,8 +134,7 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
         first = lines[0][1]
         for label, invariant in lines:
             ax.plot(
-                invariant.time,
-                invariant.drift,
+                *_envelope(np.asarray(invariant.time), np.asarray(invariant.drift)),
                 lw=1,
                 label=f"{label} (/ {invariant.scale:.4g} {invariant.unit})",
                 **({"color": SIMULATED} if len(lines) == 1 else {}),
@@ -135,29 +151,37 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
         return _svg(figure)
 
 
-def _decimated(*arrays: np.ndarray, limit: int = 4000) -> list[np.ndarray]:
-    """Every k-th sample (and the last) so that a line has at most about ``limit`` points."""
-    n = arrays[0].shape[0]
-    if n <= limit:
-        return list(arrays)
-    index = np.unique(np.append(np.arange(0, n, int(np.ceil(n / limit))), n - 1))
-    return [a[index] for a in arrays]
+def _envelope(x: np.ndarray, y: np.ndarray, buckets: int = 600) -> tuple[np.ndarray, ...]:
+    """``(x, y)`` thinned to the first, smallest, largest and last sample of each of
+    ``buckets`` runs of samples, in order: every peak and trough stays where it was (an
+    every-k-th thinning would alias an oscillation), at most 4 points a bucket."""
+    n = x.shape[0]
+    if n <= 4 * buckets:
+        return x, y
+    edges = np.linspace(0, n, buckets + 1).astype(int)
+    keep = [edges[:-1], edges[1:] - 1]
+    finite = np.where(np.isfinite(y), y, 0.0)
+    for low, high in zip(edges[:-1], edges[1:], strict=True):
+        part = finite[low:high]
+        keep.append(np.array([low + int(np.argmin(part)), low + int(np.argmax(part))]))
+    index = np.unique(np.concatenate(keep))
+    return x[index], y[index]
 
 
 def time_history(label: str, curve: dict) -> str:
     """Simulated and predicted against time, and their difference."""
     with matplotlib.rc_context(_STYLE):
         figure, (top, bottom) = _figure(height=4.6, rows=2)
-        t, sim, pred = _decimated(
-            *(np.asarray(curve[k], dtype=float) for k in ("time", "simulated", "predicted"))
+        t, sim, pred = (
+            np.asarray(curve[k], dtype=float) for k in ("time", "simulated", "predicted")
         )
         unit = curve.get("unit", "")
-        top.plot(t, pred, "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
-        top.plot(t, sim, "-", color=SIMULATED, lw=0.9, label="simulated")
+        top.plot(*_envelope(t, pred), "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
+        top.plot(*_envelope(t, sim), "-", color=SIMULATED, lw=0.9, label="simulated")
         top.set_ylabel(f"{label} ({unit})" if unit else label)
         top.legend(loc="best")
         top.set_title(f"{label}: simulated against predicted")
-        bottom.plot(t, sim - pred, color=SIMULATED, lw=0.9)
+        bottom.plot(*_envelope(t, sim - pred), color=SIMULATED, lw=0.9)
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel("simulated - predicted")
         bottom.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))

@@ -22,11 +22,13 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import multiprocessing
 import os
 import platform
 import shutil
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -37,6 +39,7 @@ import numpy as np
 from labs.engine import compare
 from labs.engine.errors import InputError, SimulationFailed
 from labs.engine.system import System
+from labs.output import directory_target, report_lock
 from labs.report import pages, plots
 from labs.report.invariants import invariants
 
@@ -61,33 +64,33 @@ def write_report(
       directory: the report's folder; replaced as a whole if it holds a previous report,
         refused if it holds anything else.
       wall_time: the total run time (s) shown in the summary.
-      progress: called once per system with a short message, before its page is made
-        (the CLI draws the bar: one step a system).
+      progress: called once per system with a short message (``report: <name>``) as its
+        page is finished (pages are made in parallel, one process per core).
 
     Raises:
-      InputError: ``directory`` exists and is not a report, or a system is given twice
-        (nothing is written).
+      InputError: ``directory`` exists and is not a report, cannot be written
+        (:func:`labs.output.directory_target`), is being written by another run (its
+        lock), or a system is given twice (nothing is written).
     """
-    target = Path(directory).absolute()
-    if target.is_symlink():  # replace the folder it points to, keep the link
-        target = target.resolve()
     names = [v.run.system for v in validations]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
         raise InputError(f"the report lists each system once; given twice: {', '.join(twice)}")
-    _check_target(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    _remove_stale_staging(target)
-    staging = Path(
-        tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
-    )
-    try:
-        _build(list(validations), staging, wall_time=wall_time, progress=progress)
-        _make_public(staging)
-        _replace(staging, target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+    # a link to a folder: the folder it points to is replaced, the link kept
+    target = directory_target(os.fspath(directory), "report directory")
+    with report_lock(target):  # the CLI holds it already, from before the validation
+        _check_target(target)
+        _remove_stale_staging(target)
+        staging = Path(
+            tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+        )
+        try:
+            _build(list(validations), staging, wall_time=wall_time, progress=progress)
+            _make_public(staging)
+            _replace(staging, target)
+        except BaseException:
+            shutil.rmtree(staging, ignore_errors=True)
+            raise
     return target
 
 
@@ -96,7 +99,7 @@ def write_report(
 
 def _remove_stale_staging(target: Path) -> None:
     """Remove staging folders that a killed run (SIGKILL: no cleanup ran) left beside
-    ``target``; a report is written by one run at a time."""
+    ``target``; safe because the caller holds the report's lock (one run at a time)."""
     for stale in target.parent.glob(f".{target.name}.*.partial"):
         if stale.is_dir() and not stale.is_symlink():
             shutil.rmtree(stale, ignore_errors=True)
@@ -208,11 +211,12 @@ def _build(
     passed = all(v.passed for v in validations)
     environment = _environment(wall_time)
     (folder / "systems").mkdir()
-    problems: list[str] = []
-    for i, validation in enumerate(validations):
-        name = validation.run.system
-        _say(progress, f"report: {name}")
-        problems += _system(validation, documents[i], folder / "systems")
+    viewer_src = _shared_viewer_script(folder)
+    found: dict[int, list[str]] = {}
+    for i, problems in _system_pages(validations, documents, folder / "systems", viewer_src):
+        _say(progress, f"report: {validations[i].run.system}")
+        found[i] = problems
+    problems = [p for i in sorted(found) for p in found[i]]
     environment["problems"] = problems
     document = {"passed": passed, "systems": documents, "report": environment}
     (folder / "results.json").write_text(
@@ -225,7 +229,7 @@ def _build(
             f" of {sum(len(d['quantities']) for d in documents)}",
         ),
         ("systems passing", f"{sum(v.passed for v in validations)} of {len(validations)}"),
-        ("total run time", f"{wall_time:.3g} s"),
+        ("validation time", f"{wall_time:.3g} s"),
         ("dynlab", environment["dynlab"]),
         ("MuJoCo", environment["mujoco"]),
         ("Python", environment["python"]),
@@ -237,13 +241,91 @@ def _build(
     )
 
 
+#: the shared copy of meshcat's viewer script, relative to the report's folder
+VIEWER_SCRIPT = "assets/meshcat-viewer.min.js"
+
+
+def _shared_viewer_script(folder: Path) -> str | None:
+    """Copy meshcat's viewer script (0.85 MB) once into the report; the URL of that copy
+    from a system's view page, or None if the viewer package is unavailable."""
+    try:
+        from labs.view.page import viewer_script
+    except ImportError:
+        return None
+    (folder / VIEWER_SCRIPT).parent.mkdir(parents=True, exist_ok=True)
+    (folder / VIEWER_SCRIPT).write_bytes(viewer_script())
+    return f"../../{VIEWER_SCRIPT}"  # from systems/<name>/view.html
+
+
+# The pages are made in worker processes forked from this one: a fork inherits the
+# validations (trajectories and compiled models, tens of MB) without pickling them.
+_JOBS: tuple | None = None
+
+
+def _page_job(i: int) -> tuple[int, list[str]]:
+    validations, documents, folder, viewer_src = _JOBS  # type: ignore[misc]
+    return i, _system(validations[i], documents[i], folder, viewer_src)
+
+
+def _workers(count: int) -> int:
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, count))
+
+
+def _system_pages(
+    validations: list[compare.ValidationResult],
+    documents: list[dict],
+    folder: Path,
+    viewer_src: str | None,
+) -> Iterator[tuple[int, list[str]]]:
+    """Make every system's page, yielding (index, problems) as each one is finished.
+
+    One process per core (a page's plots, invariants, sweep and view are independent of
+    every other page's); in this process when there is one core or one system, or when
+    the platform cannot fork.
+    """
+    global _JOBS
+    workers = _workers(len(validations))
+    try:
+        context = multiprocessing.get_context("fork")
+    except ValueError:  # pragma: no cover - no fork on this platform
+        workers = 1
+    if workers == 1:
+        for i in range(len(validations)):
+            yield i, _system(validations[i], documents[i], folder, viewer_src)
+        return
+    plots.warm_up()
+    _JOBS = (validations, documents, folder, viewer_src)
+    # the costliest pages first, so that no long page starts last (sample count as cost)
+    order = sorted(
+        range(len(validations)),
+        key=lambda i: -sum(t.time.size for t in validations[i].run.trajectories),
+    )
+    pool = context.Pool(workers)
+    try:
+        yield from pool.imap_unordered(_page_job, order)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
+        _JOBS = None
+
+
 def _safe_name(name: str) -> str:
     if not name or not all(c.isalnum() or c in "_-" for c in name):
         raise ValueError(f"system name {name!r} is not a safe file name")
     return name
 
 
-def _system(validation: compare.ValidationResult, document: dict, folder: Path) -> list[str]:
+def _system(
+    validation: compare.ValidationResult,
+    document: dict,
+    folder: Path,
+    viewer_src: str | None = None,
+) -> list[str]:
     """Write the system's page and figures; return the problems met (sweep, view)."""
     run = validation.run
     problems = []
@@ -324,7 +406,7 @@ def _system(validation: compare.ValidationResult, document: dict, folder: Path) 
         else:
             problems.append(f"{name}: {sweep_note}")
 
-    view_file, view_note = _view(system, run, assets)
+    view_file, view_note = _view(system, run, assets, viewer_src)
     if view_file is None:
         problems.append(f"{name}: {view_note}")
 
@@ -439,24 +521,50 @@ def _sweep(
     return (headers, table), caption, svg
 
 
-def _view(system: System, run: compare.RunResult, assets: Path) -> tuple[str | None, str]:
-    """The self-contained meshcat page of the run, if the viewer package is present."""
+#: keyframes of a report's 3-D view, at most (the standalone ``view --html`` page keeps
+#: labs.view's own budget, 1500). The animation is nearly all of a view's bytes (about
+#: 28 bytes a moving body a keyframe, 4/3 of that in base64): with 1500 the 38 views came
+#: to 6.3 MB; the recorder keeps true speed at any budget (a longer stride, a lower rate).
+REPORT_KEYFRAMES = 400
+
+
+@contextmanager
+def _keyframe_budget(frames: int) -> Iterator[None]:
+    """labs.view.recording's MAX_FRAMES lowered for the block (set back after it)."""
+    from labs.view import recording
+
+    saved = recording.MAX_FRAMES
+    recording.MAX_FRAMES = min(saved, frames)
     try:
-        from labs.view import static_html
+        yield
+    finally:
+        recording.MAX_FRAMES = saved
+
+
+def _view(
+    system: System, run: compare.RunResult, assets: Path, viewer_src: str | None
+) -> tuple[str | None, str]:
+    """The meshcat page of the run, if the viewer package is present: its scene inline,
+    the viewer script from the report's shared copy at ``viewer_src``."""
+    try:
+        from labs.view import record
+        from labs.view.page import offline_page
     except ImportError as error:
         return None, f"The 3-D view is unavailable: labs.view does not import ({error})."
+    if viewer_src is None:
+        return None, "The 3-D view is unavailable: meshcat's viewer script is missing."
     try:
-        page = static_html(system, run)
+        with _keyframe_budget(REPORT_KEYFRAMES):
+            recorder, recording = record(system, run)
+        page = offline_page(
+            recording.caption, recording.system_path, recorder.messages(), viewer_src=viewer_src
+        )
     except Exception as error:  # a viewer bug: shown on the page, the index and the JSON
         return None, f"The 3-D view could not be made: {type(error).__name__}: {error}"
-    if isinstance(page, os.PathLike):
-        shutil.copyfile(page, assets / "view.html")
-    else:
-        data = page.encode("utf-8") if isinstance(page, str) else bytes(page)
-        (assets / "view.html").write_bytes(data)
+    (assets / "view.html").write_text(page, encoding="utf-8")
     return "view.html", (
-        "The run in 3-D (meshcat, self-contained: drag to turn, scroll to "
-        "zoom, the Animations panel plays it)."
+        "The run in 3-D (meshcat, offline: drag to turn, scroll to zoom, the Animations "
+        "panel plays it; the viewer script is the report's one shared copy)."
     )
 
 
