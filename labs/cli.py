@@ -438,7 +438,8 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
             )
         )
         timing = (
-            f"{wall:.1f} s (validation {validated - start:.1f} s, report {wall - validated:.1f} s)"
+            f"{wall:.1f} s (validation {validated - start:.1f} s, "
+            f"report {start + wall - validated:.1f} s)"
             if report is not None
             else f"{wall:.1f} s"
         )

@@ -19,9 +19,11 @@ matplotlib.use("Agg")
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter
+from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from labs.report.invariants import Invariant
+from labs.report.units import axis_label as labelled
+from labs.report.units import unit_text
 
 _STYLE = {
     "svg.hashsalt": "dynlab-report",
@@ -30,6 +32,7 @@ _STYLE = {
     "font.sans-serif": ["DejaVu Sans", "Arial", "Helvetica"],
     "font.size": 9.0,
     "axes.grid": True,
+    "axes.formatter.useoffset": False,
     "grid.alpha": 0.3,
 }
 SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
@@ -61,6 +64,30 @@ def _figure(
     return figure, axes
 
 
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def _power_of_ten(value: float, _position: int | None = None) -> str:
+    """A log axis's tick as text, ``10⁻³`` or ``2×10⁻³``: matplotlib's default typesets
+    each one with mathtext, which was a third of the report's drawing time."""
+    if not (value > 0 and math.isfinite(value)):
+        return ""
+    exponent = math.floor(math.log10(value) + 1e-9)
+    mantissa = value / 10.0**exponent
+    power = f"10{str(exponent).translate(_SUPERSCRIPT)}"
+    if abs(mantissa - 1) < 1e-6:
+        return power
+    return f"{mantissa:.2g}×{power}"
+
+
+def _plain_log_ticks(ax: object) -> None:
+    """Label a log axis's decades as text and leave its minor ticks unlabelled."""
+    for axis in (ax.xaxis, ax.yaxis):  # type: ignore[attr-defined]
+        if axis.get_scale() == "log":
+            axis.set_major_formatter(FuncFormatter(_power_of_ten))
+            axis.set_minor_formatter(NullFormatter())
+
+
 def warm_up() -> None:
     """Draw a small log-log figure once: the first one loads matplotlib's fonts and
     mathtext parser (about 1.5 s), which forked workers then inherit instead of each
@@ -81,9 +108,11 @@ def convergence(
     expected_order: float,
     quantity: str,
     axis_label: str,
+    error_label: str = "|error|",
 ) -> str:
     """log-log error against the ladder's step (or parameter), the fitted line of slope
-    ``observed_order`` and a line of slope ``expected_order`` through the smallest step."""
+    ``observed_order`` and a line of slope ``expected_order`` through the smallest step.
+    ``error_label``: the y axis, e.g. "relative |error| (dimensionless)"."""
     with matplotlib.rc_context(_STYLE):
         figure, (ax,) = _figure()
         points = [
@@ -119,9 +148,9 @@ def convergence(
             ax.text(
                 0.5, 0.5, "no positive finite error to plot", ha="center", transform=ax.transAxes
             )
-        ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide on a decade
+        _plain_log_ticks(ax)
         ax.set_xlabel(axis_label)
-        ax.set_ylabel("error")
+        ax.set_ylabel(error_label)
         ax.set_title(f"convergence of {quantity}")
         return _svg(figure)
 
@@ -136,15 +165,15 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
             ax.plot(
                 *_envelope(np.asarray(invariant.time), np.asarray(invariant.drift)),
                 lw=1,
-                label=f"{label} (/ {invariant.scale:.4g} {invariant.unit})",
+                label=f"{label} (/ {invariant.scale:.4g} {unit_text(invariant.unit)})",
                 **({"color": SIMULATED} if len(lines) == 1 else {}),
             )
         ax.axhline(0.0, color=TOLERANCE, lw=0.8)
         if len(lines) > 1:
             ax.legend(loc="best", fontsize=7)
-            ax.set_ylabel("relative change")
+            ax.set_ylabel("relative change (dimensionless)")
         else:
-            ax.set_ylabel(f"change / {first.scale:.4g} {first.unit}")
+            ax.set_ylabel(f"change / {first.scale:.4g} {unit_text(first.unit)}")
         ax.set_xlabel("time (s)")
         ax.set_title(f"{first.family}: drift relative to {first.scale_meaning}")
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
@@ -178,37 +207,69 @@ def time_history(label: str, curve: dict) -> str:
         unit = curve.get("unit", "")
         top.plot(*_envelope(t, pred), "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
         top.plot(*_envelope(t, sim), "-", color=SIMULATED, lw=0.9, label="simulated")
-        top.set_ylabel(f"{label} ({unit})" if unit else label)
+        top.set_ylabel(labelled(label, unit))
         top.legend(loc="best")
         top.set_title(f"{label}: simulated against predicted")
         bottom.plot(*_envelope(t, sim - pred), color=SIMULATED, lw=0.9)
         bottom.set_xlabel("time (s)")
-        bottom.set_ylabel("simulated - predicted")
+        bottom.set_ylabel(labelled("simulated − predicted", unit))
         bottom.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
         return _svg(figure)
 
 
+#: panels a row in a sweep's grid; the figure is as wide as the page (11 in, 1056 px)
+SWEEP_COLUMNS = 3
+
+
 def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequence[dict]) -> str:
-    """For each quantity: simulated and predicted against the swept parameter (top) and
-    the error with its tolerance (bottom, log scale where positive)."""
-    n = max(1, len(quantities))
+    """A grid of panels, three a row at the page's width: one per quantity, simulated
+    (points) and predicted (line) against the swept parameter, its worst error against
+    tolerance in the title; and a last panel with every quantity's error divided by its
+    tolerance (log scale; at most 1 passes)."""
+    n = len(quantities)
+    cols = min(SWEEP_COLUMNS, n + 1)
+    rows = -(-(n + 1) // cols)
+    width = 11.0
     with matplotlib.rc_context(_STYLE):
-        figure, axes = _figure(width=3.2 * n, height=5.0, rows=2, cols=n)
+        figure, axes = _figure(width=width, height=2.7 * rows, rows=rows, cols=cols)
+        figure.subplots_adjust(
+            left=0.8 / width,
+            right=1 - 0.2 / width,
+            wspace=0.45,
+            hspace=0.75,
+            bottom=0.55 / (2.7 * rows),
+        )
         x = np.asarray(values, dtype=float)
+        xlabel = labelled(parameter, unit)
         for i, q in enumerate(quantities):
-            top, bottom = axes[i], axes[n + i]
-            top.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
-            top.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED, label="simulated")
-            top.set_title(q["name"])
-            top.set_ylabel(q["unit"])
-            top.legend(loc="best", fontsize=7)
-            errors, tolerances = _floats(q["error"]), _floats(q["tolerance"])
-            positive = np.all(errors[np.isfinite(errors)] > 0) and np.all(tolerances > 0)
-            draw = bottom.semilogy if positive else bottom.plot
-            draw(x, errors, "o", ms=3.5, color=SIMULATED, label="error")
-            draw(x, tolerances, "--", color=TOLERANCE, label="tolerance")
-            bottom.set_xlabel(f"{parameter} ({unit})")
-            bottom.legend(loc="best", fontsize=7)
+            ax = axes[i]
+            ratio = _floats(q["error"]) / _floats(q["tolerance"])
+            worst = np.nanmax(ratio) if np.any(np.isfinite(ratio)) else math.nan
+            ax.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
+            ax.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED, label="simulated")
+            ax.set_title(f"{q['name']}: error ≤ {worst:.2g} × tolerance", fontsize=8.5)
+            ax.set_ylabel(labelled(q["name"], q["unit"]), fontsize=8)
+            ax.set_xlabel(xlabel, fontsize=8)
+            if i == 0:
+                ax.legend(loc="best", fontsize=7)
+        ax = axes[n]
+        positive = False
+        for q in quantities:
+            ratio = _floats(q["error"]) / _floats(q["tolerance"])
+            ratio = np.where(ratio > 0, ratio, np.nan)
+            positive = positive or bool(np.any(np.isfinite(ratio)))
+            ax.plot(x, ratio, "o-", ms=2.5, lw=0.8, label=q["name"])
+        ax.axhline(1.0, color=TOLERANCE, ls="--", lw=1, label="tolerance")
+        if positive:
+            ax.set_yscale("log")
+            _plain_log_ticks(ax)
+        ax.set_title("every quantity: error / tolerance (≤ 1 passes)", fontsize=8.5)
+        ax.set_ylabel("error / tolerance (dimensionless)", fontsize=8)
+        ax.set_xlabel(xlabel, fontsize=8)
+        if n <= 6:
+            ax.legend(loc="best", fontsize=6.5)
+        for ax in axes[n + 1 :]:
+            ax.set_visible(False)
         return _svg(figure)
 
 

@@ -42,6 +42,7 @@ from labs.engine.system import System
 from labs.output import directory_target, report_lock
 from labs.report import pages, plots
 from labs.report.invariants import invariants
+from labs.report.units import axis_label
 
 Progress = Callable[[str], None] | None
 
@@ -350,9 +351,10 @@ def _system(
             observed_order=conv.observed_order,
             expected_order=conv.expected_order,
             quantity=conv.quantity,
+            error_label=_error_label(system, conv.quantity),
             axis_label=_parameter_label(system, conv.parameter)
             if conv.parameter
-            else "timestep (s)",
+            else "timestep h (s)",
         ),
         f"error of {conv.quantity} against the "
         f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope",
@@ -437,7 +439,17 @@ def _system(
 
 def _parameter_label(system: System, name: str) -> str:
     unit = next((q.unit for q in system.parameters() if q.name == name), "")
-    return f"{name} ({unit})" if unit else name
+    return axis_label(name, unit)
+
+
+def _error_label(system: System, quantity: str) -> str:
+    """The convergence plot's y axis: relative or absolute error, with the unit."""
+    q = next((q for q in system.quantities if q.name == quantity), None)
+    if q is None:
+        return "|error|"
+    if q.error_kind.startswith("rel"):
+        return "relative |error| (dimensionless)"
+    return axis_label("absolute |error|", q.unit)
 
 
 def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None:
