@@ -67,6 +67,14 @@ def _fmt(value: float) -> str:
     return f"{value:.10g}"
 
 
+def _plain(text: str) -> str:
+    """Math in a description is TeX between $...$ (the report typesets it): here the TeX
+    is kept, the dollars dropped."""
+    import re
+
+    return re.sub(r"\$([^$]+)\$", r"\1", text)
+
+
 def _table(rows: list[list[str]], header: list[str]) -> str:
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
     lines = ["  ".join(str(c).ljust(w) for c, w in zip(header, widths, strict=True))]
@@ -304,7 +312,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     print(f"{system.name}: {system.title} (book section {system.section})")
     print(f"model: models/{system.model_file}   integrator: {system.integrator}")
     if system.notes:
-        print(f"\n{system.notes}")
+        print(f"\n{_plain(system.notes)}")
     print("\nparameters:")
     print(
         _table(
@@ -314,7 +322,7 @@ def cmd_show(args: argparse.Namespace) -> int:
                     p["unit"],
                     _fmt(p["default"]),
                     f"[{_fmt(p['min'])}, {_fmt(p['max'])}]",
-                    p["description"],
+                    _plain(p["description"]),
                 ]
                 for p in parameters
             ],
@@ -324,7 +332,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     print("\nquantities:")
     print(
         _table(
-            [[q["name"], q["unit"], q["error_kind"], q["description"]] for q in quantities],
+            [[q["name"], q["unit"], q["error_kind"], _plain(q["description"])] for q in quantities],
             ["name", "unit", "error", "meaning"],
         )
     )

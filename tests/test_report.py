@@ -25,7 +25,7 @@ from labs.engine.errors import InputError
 from labs.engine.simulate import simulate, state_of
 from labs.report import write_report
 from labs.report.invariants import invariants
-from labs.report.pages import number
+from labs.report.pages import fitted, number, resolution
 
 SYSTEMS = ("simple_pendulum", "spherical_pendulum")
 WALL = 1.25
@@ -114,8 +114,12 @@ def test_index_has_a_row_per_system_and_quantity_with_its_numbers(report, valida
         for q in v.run.quantities:
             row = rows[(v.run.system, q.name)]
             assert row[1] == v.to_json()["section"]
-            assert row[3] == number(q.predicted) and row[4] == number(q.simulated)
-            assert row[6] == number(q.error) and row[8] == number(q.tolerance)
+            # values with the digits the tolerance resolves, error and tolerance 2 digits
+            shown = resolution(q.to_json())
+            assert row[3] == fitted(q.predicted, shown) and row[4] == fitted(q.simulated, shown)
+            assert float(row[3]) == pytest.approx(q.predicted, abs=shown / 5)
+            assert float(row[4]) == pytest.approx(q.simulated, abs=shown / 5)
+            assert row[6] == f"{q.error:.2g}" and row[8] == f"{q.tolerance:.2g}"
             assert row[9] == ("pass" if q.passed else "FAIL")
     total = sum(len(v.run.quantities) for v in validations)
     assert f"{total} of {total} quantities pass" in page.all_text
@@ -129,7 +133,11 @@ def test_every_link_resolves_to_a_file_in_the_report(report):
     for path in pages:
         if path.name == "view.html":
             continue  # the meshcat page: inlined scripts, checked in the browser test
-        for link in Page(path).links:
+        page = Page(path)
+        for link in page.links:
+            if link.startswith("#"):  # the index's contents: an id on the same page
+                assert f'id="{link[1:]}"' in path.read_text(), (path, link)
+                continue
             assert "://" not in link and not link.startswith("//"), (path, link)
             target = (path.parent / link.split("#")[0]).resolve()
             assert target.is_file(), (path, link)
@@ -590,3 +598,110 @@ def test_a_killed_runs_staging_folder_is_removed_by_the_next_run(validations, tm
     write_report(validations[:1], tmp_path / "report", wall_time=WALL)
     assert not stale.exists()
     assert (tmp_path / "report" / "index.html").is_file()
+
+
+# ---- one shared viewer script, typeset math, desktop and phone widths ----------------------
+
+MATH_REASON = r"RK4's phase error $10 (\omega h)^4/120$ per period, $\frac{T - T_0}{T_0}$"
+
+
+@pytest.fixture(scope="module")
+def math_report(validations, tmp_path_factory) -> Path:
+    """The report with a reason in the project's convention: TeX between $...$."""
+    run = validations[0].run
+    quantities = [dataclasses.replace(q, reason=MATH_REASON) for q in run.quantities]
+    changed = compare.ValidationResult(
+        dataclasses.replace(run, quantities=quantities), validations[0].convergence
+    )
+    return write_report(
+        [changed, validations[1]], tmp_path_factory.mktemp("m") / "report", wall_time=WALL
+    )
+
+
+def test_the_views_share_one_copy_of_the_viewer_script(report):
+    if not _view_available():
+        raise AssertionError("no view to check")
+    from labs.view.page import viewer_script
+
+    shared = report / "assets" / "meshcat-viewer.min.js"
+    assert shared.read_bytes() == viewer_script()
+    for name in SYSTEMS:
+        view = (report / "systems" / name / "view.html").read_text()
+        assert '<script src="../../assets/meshcat-viewer.min.js"></script>' in view
+        # the scene only: without the script's 0.85 MB inlined
+        assert len(view) < len(viewer_script()) / 4
+        assert viewer_script()[:2000].decode() not in view
+
+
+def test_math_in_a_reason_is_mathml_and_plain_text_is_kept(math_report):
+    raw = (math_report / "systems" / f"{SYSTEMS[0]}.html").read_text()
+    assert raw.count('<math xmlns="http://www.w3.org/1998/Math/MathML"') >= 2
+    assert "<mfrac>" in raw and "&#x003C9;" in raw  # the fraction, omega
+    assert "$" not in raw.split("<body>")[1]
+    assert "RK4&#x27;s phase error " in raw  # the text around it, escaped
+
+
+def test_tex_that_does_not_convert_is_shown_as_written():
+    from labs.report.pages import rich
+
+    assert rich(r"a $\frac{1}{$ b") == r"a <code>\frac{1}{</code> b"
+    assert rich("<b>$x^2$</b>").startswith("&lt;b&gt;<math")
+
+
+VIEWPORTS = {"desktop": (1280, 800), "phone": (390, 844)}
+
+
+@pytest.mark.parametrize("device", list(VIEWPORTS))
+def test_chromium_index_and_system_page_fit_the_width_with_mathml(
+    browser, math_report, device, tmp_path
+):
+    width, height = VIEWPORTS[device]
+    for path in (math_report / "index.html", math_report / "systems" / f"{SYSTEMS[0]}.html"):
+        page = browser.new_page(viewport={"width": width, "height": height})
+        page.goto(path.as_uri())
+        page.wait_for_load_state("load")
+        assert page.locator("meta[name=viewport]").count() == 1
+        # no horizontal overflow of the body: wide tables scroll inside their box
+        overflow = page.evaluate("() => [document.documentElement.scrollWidth, window.innerWidth]")
+        assert overflow[0] <= overflow[1], (path.name, overflow)
+        boxes = page.eval_on_selector_all(
+            "div.scroll", "els => els.map(e => e.getBoundingClientRect().right)"
+        )
+        assert boxes and max(boxes) <= width + 0.5
+        if path.name != "index.html":
+            # Chromium lays MathML out: a fraction's denominator sits under its
+            # numerator (as unknown inline elements they would sit side by side)
+            sizes = page.evaluate("""() => {
+                const f = document.querySelector('mfrac');
+                const [top, bottom] = [...f.children].map(c => c.getBoundingClientRect());
+                return [f.namespaceURI, top.bottom, bottom.top, top.left, bottom.right]; }""")
+            assert sizes[0] == "http://www.w3.org/1998/Math/MathML"
+            assert sizes[2] >= sizes[1] - 1 and sizes[3] < sizes[4], sizes
+            images = page.eval_on_selector_all(
+                "figure img", "els => els.map(e => [e.complete, e.naturalWidth, e.width])"
+            )
+            # figures fill the column (but never overflow it)
+            assert all(c and n > 0 and w <= width for c, n, w in images)
+            if device == "desktop":
+                assert min(w for _, _, w in images) > 900
+        page.screenshot(path=str(tmp_path / f"{device}-{path.stem}.png"), full_page=True)
+        page.close()
+
+
+@pytest.mark.skipif(not _view_available(), reason="labs.view.static_html not there yet")
+def test_chromium_plays_the_view_from_the_shared_script_offline(browser, report):
+    page, remote = _open(browser, (report / "systems" / f"{SYSTEMS[1]}.html").as_uri())
+    scripts: list[str] = []
+    page.on("request", lambda r: scripts.append(r.url) if r.url.endswith(".js") else None)
+    page.reload()
+    page.wait_for_load_state("load")
+    frame = page.wait_for_selector("iframe.view").content_frame()
+    frame.wait_for_function("() => window.viewer && window.dynlab_loaded", timeout=60000)
+    assert scripts == [(report / "assets" / "meshcat-viewer.min.js").as_uri()]
+    # it plays: the caption's animation time advances
+    frame.wait_for_function(
+        "() => parseFloat(document.getElementById('dynlab-time').textContent) > 0.05",
+        timeout=60000,
+    )
+    assert remote == []
+    page.close()

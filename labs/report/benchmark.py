@@ -10,6 +10,7 @@ kind of file. Targets (README): the whole report at most 5 MB, the report part a
 from __future__ import annotations
 
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -29,6 +30,13 @@ def _kind(path: Path) -> str:
     return "results.json and other"
 
 
+def _cpu() -> float:
+    """CPU seconds (user + system) of this process and its finished children."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def main(argv: list[str]) -> int:
     from labs.catalog import registry
     from labs.engine import compare
@@ -37,12 +45,15 @@ def main(argv: list[str]) -> int:
 
     systems = [registry().get(n) for n in argv] if argv else list(registry())
     load_before = os.getloadavg()
+    cpu_start = _cpu()
     start = time.perf_counter()
     validations = [compare.validate(s) for s in systems]
     validated = time.perf_counter()
+    cpu_validated = _cpu()
     with tempfile.TemporaryDirectory() as scratch:
         out = write_report(validations, Path(scratch) / "report", wall_time=0.0)
         written = time.perf_counter()
+        cpu_written = _cpu()
         sizes: Counter[str] = Counter()
         for path in out.rglob("*"):
             if path.is_file():
@@ -50,7 +61,12 @@ def main(argv: list[str]) -> int:
     load_after = os.getloadavg()
     total = sum(sizes.values())
     print(f"systems: {len(systems)}, report workers: {_workers(len(systems))}")
-    print(f"validation: {validated - start:.1f} s, report: {written - validated:.1f} s")
+    print(f"validation CPU time: {cpu_validated - cpu_start:.1f} s")
+    print(f"validation: {validated - start:.1f} s, report: {written - validated:.1f} s (wall)")
+    print(
+        f"report CPU time: {cpu_written - cpu_validated:.1f} s over all processes "
+        "(on an otherwise idle machine the wall time is about this over the workers)"
+    )
     print(
         "load average (1 min) before and after: "
         f"{load_before[0]:.2f}, {load_after[0]:.2f} on {os.cpu_count()} CPUs"

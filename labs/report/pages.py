@@ -2,22 +2,39 @@
 
 The pages are plain HTML with an inline style sheet: no script, no font or style from a
 network, so they open from a file system or any static host. Figures are separate SVG
-files shown with ``<img>``; the 3-D view is the self-contained meshcat page in an
-``<iframe>``.
+files shown with ``<img>``; the 3-D view is a meshcat page in an ``<iframe>`` that loads
+the report's one copy of the viewer script.
+
+Math in a reason or description string is TeX between ``$...$`` (the project's
+convention); :func:`rich` typesets those spans as MathML (latex2mathml, no script: the
+browser lays MathML out). Numbers are shown with the digits their tolerance resolves
+(:func:`fitted`), units as users write them (:mod:`labs.report.units`).
 """
 
 from __future__ import annotations
 
 import html
 import math
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from labs.report.units import unit_text
+
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 1.5rem auto; max-width: 75rem;
-       color: #222; line-height: 1.4; padding: 0 1rem; }
+       color: #222; line-height: 1.4; padding: 0 1rem; overflow-wrap: anywhere; }
+div.scroll { overflow-x: auto; max-width: 100%; margin: 0.5rem 0 1.2rem; }
+div.scroll > table { margin: 0; }
 table { border-collapse: collapse; margin: 0.5rem 0 1.2rem; font-size: 0.9rem; }
+td, th { overflow-wrap: normal; }
+math { font-size: 1.05em; }
+ul.contents { columns: 2 18rem; }
+ul.summary { list-style: none; padding-left: 0; }
+ul.summary li { margin: 0.2rem 0; }
+.info { color: #555; font-style: italic; }
+h2 { margin-top: 2rem; border-bottom: 1px solid #ddd; }
 th, td { border: 1px solid #ccc; padding: 0.25rem 0.5rem; text-align: left;
          vertical-align: top; }
 th { background: #f0f2f5; }
@@ -27,7 +44,7 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 tr.failed td { background: #fdecee; }
 .note { color: #555; font-size: 0.9rem; }
 figure { margin: 0.5rem 0 1.5rem; }
-figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figure img { width: 100%; max-width: 66rem; height: auto; border: 1px solid #eee; }
 iframe.view { width: 100%; height: 34rem; border: 1px solid #ccc; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
 div.wide { overflow-x: auto; }
@@ -54,8 +71,104 @@ def number(value: Any) -> str:
     return str(value)
 
 
+def fitted(value: Any, resolution: float | None) -> str:
+    """``value`` with the significant digits that resolve ``resolution`` (the absolute
+    tolerance it is judged by) and one more; a value below the resolution (a roundoff
+    drift, a zero) with 2 significant digits. Without a resolution: :func:`number`."""
+    if not isinstance(value, float) or isinstance(value, bool) or not math.isfinite(value):
+        return number(value)
+    if resolution is None or not (resolution > 0 and math.isfinite(resolution)):
+        return number(value)
+    if value == 0.0:
+        return "0"
+    if abs(value) < resolution:
+        return f"{value:.2g}"
+    digits = math.floor(math.log10(abs(value))) - math.floor(math.log10(resolution)) + 2
+    return f"{value:.{max(2, min(12, digits))}g}"
+
+
+def brief(value: Any) -> str:
+    """An error or a tolerance: 2 significant digits (1.0e-05, not 1.00931e-05)."""
+    if isinstance(value, float) and not isinstance(value, bool) and math.isfinite(value):
+        return f"{value:.2g}"
+    return number(value)
+
+
+def brief3(value: Any) -> str:
+    """An observed order: 3 significant digits."""
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{value:.3g}"
+    return number(value)
+
+
+def resolution(q: dict) -> float | None:
+    """The absolute size a quantity's tolerance allows (a relative one times |predicted|)."""
+    tolerance, predicted = q.get("tolerance"), q.get("predicted")
+    if not isinstance(tolerance, int | float) or not math.isfinite(tolerance):
+        return None
+    if str(q.get("error_kind", "")).startswith("rel"):
+        if not isinstance(predicted, int | float) or not math.isfinite(predicted):
+            return None
+        return tolerance * abs(predicted) or None
+    return tolerance or None
+
+
+def graded(q: dict) -> bool:
+    """False for an informational quantity (shown, not counted): ``"graded": false``."""
+    return q.get("graded", True) is not False
+
+
 def verdict(passed: bool) -> str:
     return '<span class="pass">pass</span>' if passed else '<span class="fail">FAIL</span>'
+
+
+def quantity_verdict(q: dict) -> str:
+    """pass / FAIL, or "informational" for a quantity that is not graded."""
+    if not graded(q):
+        return '<span class="info">informational</span>'
+    return verdict(q["passed"])
+
+
+_MATH = re.compile(r"\$([^$]+)\$")
+_MATHML_TAGS = frozenset(
+    "math mrow mi mn mo ms mtext mspace msup msub msubsup mfrac msqrt mroot mover munder "
+    "munderover mtable mtr mtd mstyle mpadded mphantom menclose semantics annotation".split()
+)
+_TAG = re.compile(r"</?([A-Za-z][\w-]*)")
+_BARE_AMP = re.compile(r"&(?!#x[0-9A-Fa-f]+;|#\d+;|[A-Za-z]+;)")
+
+
+def _mathml(tex: str) -> str | None:
+    """``tex`` as inline MathML, or None if latex2mathml fails or emits anything but
+    MathML elements (its output is checked, never trusted as HTML)."""
+    try:
+        from latex2mathml.converter import convert
+
+        out = convert(tex)
+    except Exception:  # a TeX error: the span is shown as written
+        return None
+    if any(tag.lower() not in _MATHML_TAGS for tag in _TAG.findall(out)):
+        return None
+    return _BARE_AMP.sub("&amp;", out).replace("\n", "")
+
+
+def rich(value: Any) -> str:
+    """Text as HTML, every ``$...$`` span typeset as MathML (TeX that does not convert is
+    shown as written, in code); everything else escaped."""
+    text_value = str(value)
+    out, last = [], 0
+    for match in _MATH.finditer(text_value):
+        out.append(esc(text_value[last : match.start()]))
+        math_html = _mathml(match.group(1))
+        out.append(math_html if math_html else f"<code>{esc(match.group(1))}</code>")
+        last = match.end()
+    out.append(esc(text_value[last:]))
+    return "".join(out)
+
+
+def plain(value: Any) -> str:
+    """A ``$...$`` string for plain text (the CLI): the TeX kept, the dollars dropped."""
+    return _MATH.sub(lambda m: m.group(1), str(value))
 
 
 def table(
@@ -66,7 +179,7 @@ def table(
 ) -> str:
     """A table; each cell is (html, css class) with the html already escaped; no header
     row when ``headers`` is empty."""
-    out = ["<table>"]
+    out = ['<div class="scroll"><table>']
     if headers:
         out.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in headers) + "</tr>")
     for i, row in enumerate(rows):
@@ -74,7 +187,7 @@ def table(
         attr = f' class="{esc(klass)}"' if klass else ""
         cells = "".join(f'<td class="{esc(c)}">{h}</td>' if c else f"<td>{h}</td>" for h, c in row)
         out.append(f"<tr{attr}>{cells}</tr>")
-    out.append("</table>")
+    out.append("</table></div>")
     return "\n".join(out)
 
 
@@ -86,9 +199,18 @@ def num(value: Any) -> tuple[str, str]:
     return esc(number(value)), "num"
 
 
+def math_text(value: Any) -> tuple[str, str]:
+    return rich(value), ""
+
+
+def unit(value: Any) -> tuple[str, str]:
+    return esc(unit_text(str(value)) or "\u2013"), ""
+
+
 def document(title: str, body: str) -> str:
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
         f"<title>{esc(title)}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
         f"{body}\n</body>\n</html>\n"
     )
@@ -129,21 +251,22 @@ class SystemPage:
 def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
     rows, classes = [], []
     for q in quantities:
+        shown = resolution(q)
         rows.append(
             [
                 text(q["name"]),
-                text(q.get("description", "")),
-                num(q["predicted"]),
-                num(q["simulated"]),
-                text(q["unit"]),
-                num(q["error"]),
+                math_text(q.get("description", "")),
+                (esc(fitted(q["predicted"], shown)), "num"),
+                (esc(fitted(q["simulated"], shown)), "num"),
+                unit(q["unit"]),
+                (esc(brief(q["error"])), "num"),
                 text(q["error_kind"]),
-                num(q["tolerance"]),
-                (verdict(q["passed"]), ""),
-                text(q.get("reason", "")),
+                (esc(brief(q["tolerance"])), "num"),
+                (quantity_verdict(q), ""),
+                math_text(q.get("reason", "")),
             ]
         )
-        classes.append("" if q["passed"] else "failed")
+        classes.append("" if q["passed"] or not graded(q) else "failed")
     return rows, classes
 
 
@@ -169,7 +292,10 @@ def system_page(page: SystemPage) -> str:
         f"(wall time {page.wall_time:.3g} s for the run).</p>",
     ]
     if page.notes:
-        parts.append(f'<p class="note">{esc(page.notes)}</p>')
+        parts.append(f'<p class="note">{rich(page.notes)}</p>')
+    extra = _run_extras(run)
+    if extra:
+        parts.append(table(["run setting", "value"], extra))
 
     parts.append("<h2>Parameters</h2>")
     parts.append(
@@ -179,11 +305,11 @@ def system_page(page: SystemPage) -> str:
                 [
                     text(p["name"]),
                     num(p["value"]),
-                    text(p["unit"]),
+                    unit(p["unit"]),
                     num(p["default"]),
                     num(p["min"]),
                     num(p["max"]),
-                    text(p["description"]),
+                    math_text(p["description"]),
                 ]
                 for p in page.parameters
             ],
@@ -323,24 +449,190 @@ def system_page(page: SystemPage) -> str:
     return document(f"{page.title}: dynlab validation", "\n".join(parts))
 
 
+_KNOWN_RUN_FIELDS = frozenset(
+    "system parameters integrator timestep duration passed quantities convergence section "
+    "wall_time".split()
+)
+
+
+def _run_extras(run: dict) -> list[list[tuple[str, str]]]:
+    """Scalar fields of a run's document beyond the known ones (e.g. an accuracy target
+    another part of dynlab adds), shown as they are."""
+    return [
+        [text(k), num(v) if isinstance(v, int | float) else text(v)]
+        for k, v in run.items()
+        if k not in _KNOWN_RUN_FIELDS and isinstance(v, str | int | float | bool)
+    ]
+
+
+#: Housner & Hudson's chapters (the book's own grouping of the systems)
+CHAPTERS = {
+    1: "Principles, dimensions and models",
+    2: "Kinematics and moving frames",
+    3: "Dynamics of a particle",
+    4: "Dynamics of a particle: impact and impulse",
+    5: "Vibration",
+    6: "Systems of particles",
+    7: "Dynamics of rigid bodies",
+    8: "Non-rigid systems",
+    9: "Lagrange's equations and small oscillations",
+}
+
+
+def chapter_of(section: str) -> int | None:
+    """The chapter of a section such as "7.13" or "9.4-9.5" (its first number)."""
+    match = re.match(r"\s*(\d+)", section or "")
+    return int(match.group(1)) if match else None
+
+
+@dataclass
+class SystemEntry:
+    """What the index knows of a system besides its JSON document."""
+
+    title: str
+    family: str  # the lab module, e.g. "top"
+    chapter: int | None
+
+
+def _headline(d: dict) -> dict | None:
+    """A system's headline: its first graded quantity (the labs declare the main one
+    first), else its first."""
+    quantities = d["quantities"]
+    return next((q for q in quantities if graded(q)), quantities[0] if quantities else None)
+
+
+def _ratio(q: dict) -> str:
+    error, tolerance = q.get("error"), q.get("tolerance")
+    if not all(isinstance(v, int | float) and math.isfinite(v) for v in (error, tolerance)):
+        return "\u2014"
+    return f"{error / tolerance:.2g}" if tolerance else "\u2014"
+
+
+def _summary_line(d: dict, entry: SystemEntry) -> str:
+    name = d["system"]
+    quantities = d["quantities"]
+    counted = [q for q in quantities if graded(q)]
+    good = sum(q["passed"] for q in counted)
+    head = _headline(d)
+    parts = [
+        f'<a href="systems/{esc(name)}.html">{esc(name)}</a>',
+        f"{esc(entry.title)} ({esc(d.get('section', ''))}):",
+        verdict(d["passed"]) + ".",
+    ]
+    if head is not None:
+        shown = resolution(head)
+        unit_shown = unit_text(head["unit"])
+        parts.append(
+            f"{esc(head['name'])} {esc(fitted(head['simulated'], shown))}"
+            f"{(' ' + esc(unit_shown)) if unit_shown else ''} against "
+            f"{esc(fitted(head['predicted'], shown))}, {esc(head['error_kind'])} error "
+            f"{esc(brief(head['error']))} = {esc(_ratio(head))} of its tolerance;"
+        )
+    informational = len(quantities) - len(counted)
+    parts.append(
+        f"{good} of {len(counted)} quantities pass"
+        + (f" ({informational} informational)" if informational else "")
+        + f"; order {esc(brief3(d['convergence']['observed_order']))} of "
+        f"{esc(number(d['convergence']['expected_order']))}."
+    )
+    return " ".join(parts)
+
+
+def _groups(
+    documents: list[dict], entries: dict[str, SystemEntry]
+) -> list[tuple[int | None, str, list[dict]]]:
+    """(chapter, family, documents) in the book's order: a family sits in the chapter of
+    most of its systems; families by chapter, then by their first section."""
+    families: dict[str, list[dict]] = {}
+    for d in documents:
+        families.setdefault(entries[d["system"]].family, []).append(d)
+
+    def chapter(docs: list[dict]) -> int | None:
+        chapters = [entries[d["system"]].chapter for d in docs]
+        known = [c for c in chapters if c is not None]
+        return max(set(known), key=known.count) if known else None
+
+    def section_key(d: dict) -> list[int]:
+        return [int(n) for n in re.findall(r"\d+", d.get("section", ""))[:2]] or [999]
+
+    groups = [(chapter(docs), family, docs) for family, docs in families.items()]
+    groups.sort(key=lambda g: (g[0] or 999, min(section_key(d) for d in g[2]), g[1]))
+    return groups
+
+
+def _anchor(family: str) -> str:
+    return "family-" + re.sub(r"[^A-Za-z0-9_-]", "-", family)
+
+
+def _quantity_table(documents: list[dict]) -> str:
+    rows, classes = [], []
+    for d in documents:
+        link = f'<a href="systems/{esc(d["system"])}.html">{esc(d["system"])}</a>'
+        for q in d["quantities"]:
+            shown = resolution(q)
+            rows.append(
+                [
+                    (link, ""),
+                    text(d.get("section", "")),
+                    text(q["name"]),
+                    (esc(fitted(q["predicted"], shown)), "num"),
+                    (esc(fitted(q["simulated"], shown)), "num"),
+                    unit(q["unit"]),
+                    (esc(brief(q["error"])), "num"),
+                    text(q["error_kind"]),
+                    (esc(brief(q["tolerance"])), "num"),
+                    (quantity_verdict(q), ""),
+                ]
+            )
+            classes.append("" if q["passed"] or not graded(q) else "failed")
+    return table(
+        [
+            "system",
+            "section",
+            "quantity",
+            "predicted",
+            "simulated",
+            "unit",
+            "error",
+            "error kind",
+            "tolerance",
+            "result",
+        ],
+        rows,
+        row_classes=classes,
+    )
+
+
 def index_page(
     documents: list[dict],
     *,
     summary: list[tuple[str, str]],
     passed: bool,
     problems: Sequence[str] = (),
+    entries: dict[str, SystemEntry] | None = None,
 ) -> str:
-    """The report's front page: the summary and one row per system and quantity."""
-    total = sum(len(d["quantities"]) for d in documents)
-    good = sum(q["passed"] for d in documents for q in d["quantities"])
+    """The report's front page: the summary, the contents (chapters and families), a line
+    per system (its headline quantity against its tolerance), then per family the table
+    of every quantity, and the convergence studies."""
+    entries = entries or {}
+    for d in documents:
+        entries.setdefault(
+            d["system"], SystemEntry(d["system"], "systems", chapter_of(d.get("section", "")))
+        )
+    counted = [q for d in documents for q in d["quantities"] if graded(q)]
+    total, good = len(counted), sum(q["passed"] for q in counted)
+    informational = sum(len(d["quantities"]) for d in documents) - total
     orders = sum(d["convergence"]["passed"] for d in documents)
     parts = [
         "<h1>dynlab validation report</h1>",
-        f"<p>Overall: {verdict(passed)}. {good} of {total} quantities pass; "
-        f"{orders} of {len(documents)} convergence studies observe the expected order.</p>",
+        f"<p>Overall: {verdict(passed)}. {good} of {total} quantities pass"
+        + (f" ({informational} more are informational, not counted)" if informational else "")
+        + f"; {orders} of {len(documents)} convergence studies observe the expected order.</p>",
         table([], [[text(k), text(v)] for k, v in summary]),
-        '<p class="note">The same numbers are in <a href="results.json">results.json</a> '
-        "(the document of <code>dynlab validate --json</code>).</p>",
+        '<p class="note">The same numbers, in full precision, are in '
+        '<a href="results.json">results.json</a> (the document of '
+        "<code>dynlab validate --json</code>). Values here carry the digits their tolerance "
+        "resolves; errors and tolerances two significant digits.</p>",
     ]
     if problems:
         parts.append(
@@ -348,45 +640,29 @@ def index_page(
             + "".join(f'<li class="fail">{esc(p)}</li>' for p in problems)
             + "</ul>"
         )
-    parts.append("<h2>Quantities</h2>")
-    rows, classes = [], []
-    for d in documents:
-        link = f'<a href="systems/{esc(d["system"])}.html">{esc(d["system"])}</a>'
-        for q in d["quantities"]:
-            rows.append(
-                [
-                    (link, ""),
-                    text(d.get("section", "")),
-                    text(q["name"]),
-                    num(q["predicted"]),
-                    num(q["simulated"]),
-                    text(q["unit"]),
-                    num(q["error"]),
-                    text(q["error_kind"]),
-                    num(q["tolerance"]),
-                    (verdict(q["passed"]), ""),
-                ]
-            )
-            classes.append("" if q["passed"] else "failed")
-    parts.append(
-        table(
-            [
-                "system",
-                "section",
-                "quantity",
-                "predicted",
-                "simulated",
-                "unit",
-                "error",
-                "error kind",
-                "tolerance",
-                "result",
-            ],
-            rows,
-            row_classes=classes,
+    groups = _groups(documents, entries)
+    parts.append('<h2>Contents</h2><ul class="contents">')
+    for chapter, family, docs in groups:
+        fails = sum(not d["passed"] for d in docs)
+        state = f", {fails} failing" if fails else ""
+        parts.append(
+            f'<li><a href="#{_anchor(family)}">{esc(_group_title(chapter, family))}</a> '
+            f"({len(docs)} system{'s' if len(docs) > 1 else ''}{state})</li>"
         )
-    )
-    parts.append("<h2>Convergence</h2>")
+    parts.append('<li><a href="#convergence">Convergence studies</a></li></ul>')
+    for chapter, family, docs in groups:
+        parts.append(f'<h2 id="{_anchor(family)}">{esc(_group_title(chapter, family))}</h2>')
+        parts.append(
+            '<ul class="summary">'
+            + "".join(f"<li>{_summary_line(d, entries[d['system']])}</li>" for d in docs)
+            + "</ul>"
+        )
+        parts.append(
+            f"<details open><summary>every quantity of the {esc(family)} family</summary>"
+            + _quantity_table(docs)
+            + "</details>"
+        )
+    parts.append('<h2 id="convergence">Convergence</h2>')
     conv_rows, conv_classes = [], []
     for d in documents:
         c = d["convergence"]
@@ -396,7 +672,12 @@ def index_page(
                 (link, ""),
                 text(c["quantity"]),
                 num(c["expected_order"]),
-                num(c["observed_order"]),
+                (
+                    esc(f"{c['observed_order']:.3g}")
+                    if isinstance(c["observed_order"], float) and math.isfinite(c["observed_order"])
+                    else esc(number(c["observed_order"])),
+                    "num",
+                ),
                 (verdict(c["passed"]), ""),
             ]
         )
@@ -409,3 +690,10 @@ def index_page(
         )
     )
     return document("dynlab validation report", "\n".join(parts))
+
+
+def _group_title(chapter: int | None, family: str) -> str:
+    name = family.replace("_", " ")
+    if chapter is None:
+        return name
+    return f"Chapter {chapter}, {CHAPTERS.get(chapter, '')}: {name}".replace(", :", ":")

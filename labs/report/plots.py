@@ -45,8 +45,13 @@ def _svg(figure: Figure) -> str:
     return buffer.getvalue()
 
 
+#: every figure is as wide as the page's column (11 in at 96 px/in: 1056 px), so that an
+#: <img> at 100 % shows its text at the size it was drawn
+WIDTH = 11.0
+
+
 def _figure(
-    width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
+    width: float = WIDTH, height: float = 3.8, *, rows: int = 1, cols: int = 1
 ) -> tuple[Figure, np.ndarray]:
     with matplotlib.rc_context(_STYLE):
         # fixed margins in inches, room for tick labels, axis labels and titles: a layout
@@ -159,7 +164,7 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
     """(value - value0) / scale over time, one labelled line per invariant (the cases of a
     run, the components of one angular momentum), all of one family."""
     with matplotlib.rc_context(_STYLE):
-        figure, (ax,) = _figure(height=3.0)
+        figure, (ax,) = _figure(height=3.4)
         first = lines[0][1]
         for label, invariant in lines:
             ax.plot(
@@ -200,7 +205,7 @@ def _envelope(x: np.ndarray, y: np.ndarray, buckets: int = 600) -> tuple[np.ndar
 def time_history(label: str, curve: dict) -> str:
     """Simulated and predicted against time, and their difference."""
     with matplotlib.rc_context(_STYLE):
-        figure, (top, bottom) = _figure(height=4.6, rows=2)
+        figure, (top, bottom) = _figure(height=5.2, rows=2)
         t, sim, pred = (
             np.asarray(curve[k], dtype=float) for k in ("time", "simulated", "predicted")
         )
@@ -229,7 +234,7 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
     n = len(quantities)
     cols = min(SWEEP_COLUMNS, n + 1)
     rows = -(-(n + 1) // cols)
-    width = 11.0
+    width = WIDTH
     with matplotlib.rc_context(_STYLE):
         figure, axes = _figure(width=width, height=2.7 * rows, rows=rows, cols=cols)
         figure.subplots_adjust(

@@ -237,7 +237,13 @@ def _build(
         ("machine", environment["machine"]),
     ]
     (folder / "index.html").write_text(
-        pages.index_page(documents, summary=summary, passed=passed, problems=problems),
+        pages.index_page(
+            documents,
+            summary=summary,
+            passed=passed,
+            problems=problems,
+            entries={d["system"]: _entry(d) for d in documents},
+        ),
         encoding="utf-8",
     )
 
@@ -313,6 +319,13 @@ def _system_pages(
         pool.terminate()
         pool.join()
         _JOBS = None
+
+
+def _entry(document: dict) -> pages.SystemEntry:
+    """The index's facts of a system: title, family (its lab module), chapter."""
+    system = _registry_system(document["system"])
+    family = type(system).__module__.removeprefix("labs.").split(".")[0]
+    return pages.SystemEntry(system.title, family, pages.chapter_of(system.section))
 
 
 def _safe_name(name: str) -> str:
