@@ -698,7 +698,9 @@ def test_chromium_plays_the_view_from_the_shared_script_offline(browser, report)
     frame = page.wait_for_selector("iframe.view").content_frame()
     frame.wait_for_function("() => window.viewer && window.dynlab_loaded", timeout=60000)
     assert scripts == [(report / "assets" / "meshcat-viewer.min.js").as_uri()]
-    # it plays: the caption's animation time advances
+    # it plays: the caption's animation time advances (Chromium runs an iframe's
+    # animation frames only while it is on screen)
+    page.locator("iframe.view").scroll_into_view_if_needed()
     frame.wait_for_function(
         "() => parseFloat(document.getElementById('dynlab-time').textContent) > 0.05",
         timeout=60000,

@@ -366,7 +366,7 @@ def system_page(page: SystemPage) -> str:
     ladder = conv.get("parameter_values") if scaled else conv["timesteps"]
     label = f"{scaled}" if scaled else "timestep (s)"
     parts.append(
-        f"<p>{esc(conv['quantity'])}: observed order {esc(number(conv['observed_order']))}"
+        f"<p>{esc(conv['quantity'])}: observed order {esc(brief3(conv['observed_order']))}"
         f", expected {esc(number(conv['expected_order']))}: {verdict(conv['passed'])}"
         + (
             f" (the ladder scales the parameter <code>{esc(scaled)}</code>; the timestep follows)"

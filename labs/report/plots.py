@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import math
+import re
 from collections.abc import Sequence
 
 import matplotlib
@@ -19,7 +20,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import FuncFormatter, NullFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
 from labs.report.invariants import Invariant
 from labs.report.units import axis_label as labelled
@@ -29,7 +30,7 @@ _STYLE = {
     "svg.hashsalt": "dynlab-report",
     "svg.fonttype": "none",
     "font.family": "sans-serif",
-    "font.sans-serif": ["DejaVu Sans", "Arial", "Helvetica"],
+    "font.sans-serif": ["DejaVu Sans"],
     "font.size": 9.0,
     "axes.grid": True,
     "axes.formatter.useoffset": False,
@@ -38,11 +39,29 @@ _STYLE = {
 SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
 
 
+_GEOMETRY = re.compile(r'\s(d|x|y|transform)="([^"]*)"')
+_LONG_DECIMAL = re.compile(r"(-?\d+\.\d)\d+")
+_NO_ROTATION = re.compile(r' transform="rotate\(-?0 [-\d.]+ [-\d.]+\)"')
+
+
+def _rounded(match: re.Match) -> str:
+    return f' {match.group(1)}="{_LONG_DECIMAL.sub(lambda m: m.group(1), match.group(2))}"'
+
+
+def _compact(svg: str) -> str:
+    """matplotlib's SVG, smaller: coordinates in points to 0.1 pt (a tenth of a pixel;
+    matplotlib writes 6 decimals), no zero rotations, no indentation. Text content is
+    left as it is (only geometry attributes are rounded). About 40 % fewer bytes."""
+    svg = _NO_ROTATION.sub("", svg)
+    svg = _GEOMETRY.sub(_rounded, svg)
+    return "\n".join(line.lstrip() for line in svg.split("\n"))
+
+
 def _svg(figure: Figure) -> str:
     buffer = io.StringIO()
     with matplotlib.rc_context(_STYLE):
         figure.savefig(buffer, format="svg", metadata={"Date": None})
-    return buffer.getvalue()
+    return _compact(buffer.getvalue())
 
 
 #: every figure is as wide as the page's column (11 in at 96 px/in: 1056 px), so that an
@@ -86,11 +105,19 @@ def _power_of_ten(value: float, _position: int | None = None) -> str:
 
 
 def _plain_log_ticks(ax: object) -> None:
-    """Label a log axis's decades as text and leave its minor ticks unlabelled."""
+    """Label a log axis's decades as text, without minor ticks (each tick is an object
+    to lay out: a log-log figure's 60 minor ticks were a fifth of its drawing time)."""
     for axis in (ax.xaxis, ax.yaxis):  # type: ignore[attr-defined]
         if axis.get_scale() == "log":
             axis.set_major_formatter(FuncFormatter(_power_of_ten))
             axis.set_minor_formatter(NullFormatter())
+            axis.set_minor_locator(NullLocator())
+
+
+def _title(ax: object, text: str, **style: object) -> None:
+    """A title at a fixed height: matplotlib otherwise measures every tick label of the
+    axes to place it (a quarter of the drawing time)."""
+    ax.set_title(text, y=1.0, pad=5.0, **style)  # type: ignore[attr-defined]
 
 
 def warm_up() -> None:
@@ -154,9 +181,11 @@ def convergence(
                 0.5, 0.5, "no positive finite error to plot", ha="center", transform=ax.transAxes
             )
         _plain_log_ticks(ax)
+        # a ladder spans about one decade: label 1, 2 and 5 of each (no minor ticks)
+        ax.xaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
         ax.set_xlabel(axis_label)
         ax.set_ylabel(error_label)
-        ax.set_title(f"convergence of {quantity}")
+        _title(ax, f"convergence of {quantity}")
         return _svg(figure)
 
 
@@ -180,7 +209,7 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
         else:
             ax.set_ylabel(f"change / {first.scale:.4g} {unit_text(first.unit)}")
         ax.set_xlabel("time (s)")
-        ax.set_title(f"{first.family}: drift relative to {first.scale_meaning}")
+        _title(ax, f"{first.family}: drift relative to {first.scale_meaning}")
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
         return _svg(figure)
 
@@ -214,7 +243,7 @@ def time_history(label: str, curve: dict) -> str:
         top.plot(*_envelope(t, sim), "-", color=SIMULATED, lw=0.9, label="simulated")
         top.set_ylabel(labelled(label, unit))
         top.legend(loc="best")
-        top.set_title(f"{label}: simulated against predicted")
+        _title(top, f"{label}: simulated against predicted")
         bottom.plot(*_envelope(t, sim - pred), color=SIMULATED, lw=0.9)
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel(labelled("simulated − predicted", unit))
@@ -252,7 +281,7 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
             worst = np.nanmax(ratio) if np.any(np.isfinite(ratio)) else math.nan
             ax.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
             ax.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED, label="simulated")
-            ax.set_title(f"{q['name']}: error ≤ {worst:.2g} × tolerance", fontsize=8.5)
+            _title(ax, f"{q['name']}: error ≤ {worst:.2g} × tolerance", fontsize=8.5)
             ax.set_ylabel(labelled(q["name"], q["unit"]), fontsize=8)
             ax.set_xlabel(xlabel, fontsize=8)
             if i == 0:
@@ -268,7 +297,7 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
         if positive:
             ax.set_yscale("log")
             _plain_log_ticks(ax)
-        ax.set_title("every quantity: error / tolerance (≤ 1 passes)", fontsize=8.5)
+        _title(ax, "every quantity: error / tolerance (≤ 1 passes)", fontsize=8.5)
         ax.set_ylabel("error / tolerance (dimensionless)", fontsize=8)
         ax.set_xlabel(xlabel, fontsize=8)
         if n <= 6:

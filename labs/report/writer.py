@@ -550,7 +550,7 @@ def _sweep(
 #: labs.view's own budget, 1500). The animation is nearly all of a view's bytes (about
 #: 28 bytes a moving body a keyframe, 4/3 of that in base64): with 1500 the 38 views came
 #: to 6.3 MB; the recorder keeps true speed at any budget (a longer stride, a lower rate).
-REPORT_KEYFRAMES = 400
+REPORT_KEYFRAMES = 200
 
 
 @contextmanager
