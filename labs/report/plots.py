@@ -3,7 +3,7 @@
 Text is SVG text in the browser's sans-serif font (glyphs drawn as paths made every
 figure 40 kB before its first data point), a fixed ``svg.hashsalt`` and no date in the
 metadata, so the same numbers give the same bytes. A long line is thinned to the minimum
-and maximum of each of about 600 buckets (:func:`_envelope`): at the figure's width (about
+and maximum of each of 500 buckets (:func:`_envelope`): at the figure's width (about
 1100 px) that draws the same line as every sample, at a tenth of the bytes.
 """
 
@@ -214,16 +214,17 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
         return _svg(figure)
 
 
-def _envelope(x: np.ndarray, y: np.ndarray, buckets: int = 600) -> tuple[np.ndarray, ...]:
-    """``(x, y)`` thinned to the first, smallest, largest and last sample of each of
-    ``buckets`` runs of samples, in order: every peak and trough stays where it was (an
-    every-k-th thinning would alias an oscillation), at most 4 points a bucket."""
+def _envelope(x: np.ndarray, y: np.ndarray, buckets: int = 500) -> tuple[np.ndarray, ...]:
+    """``(x, y)`` thinned to the smallest and largest sample of each of ``buckets`` runs
+    of samples (and the first and last sample), in order: every peak and trough stays
+    where it was (an every-k-th thinning would alias an oscillation). At the figure's
+    1056 px, a bucket is about 2 px wide: the line drawn is the line of every sample."""
     n = x.shape[0]
-    if n <= 4 * buckets:
+    if n <= 2 * buckets:
         return x, y
     edges = np.linspace(0, n, buckets + 1).astype(int)
-    keep = [edges[:-1], edges[1:] - 1]
     finite = np.where(np.isfinite(y), y, 0.0)
+    keep = [np.array([0, n - 1])]
     for low, high in zip(edges[:-1], edges[1:], strict=True):
         part = finite[low:high]
         keep.append(np.array([low + int(np.argmin(part)), low + int(np.argmax(part))]))

@@ -549,8 +549,12 @@ def _sweep(
 #: keyframes of a report's 3-D view, at most (the standalone ``view --html`` page keeps
 #: labs.view's own budget, 1500). The animation is nearly all of a view's bytes (about
 #: 28 bytes a moving body a keyframe, 4/3 of that in base64): with 1500 the 38 views came
-#: to 6.3 MB; the recorder keeps true speed at any budget (a longer stride, a lower rate).
-REPORT_KEYFRAMES = 200
+#: to 6.3 MB, with 200 to 2.3 MB. The recorder keeps true speed at any budget (a longer
+#: stride, a lower keyframe rate; three.js interpolates between keyframes), but a fast
+#: spin seen at 120 keyframes turns further between two of them than labs.view's
+#: 0.35 rad: a spinning top's spin may look slower than it is (the standalone page and
+#: ``dynlab view`` show it at full rate).
+REPORT_KEYFRAMES = 120
 
 
 @contextmanager
