@@ -406,6 +406,19 @@ def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_pat
     stdout = result.json()
     written = json.loads((out / "results.json").read_text())
     assert written["systems"] == stdout["systems"] and written["passed"] == stdout["passed"]
+    # stderr is not a terminal here: a line per system as it is validated, then as its
+    # page is written (stdout stays the one JSON document parsed above)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 2 * len(SYSTEMS), result.stderr
+    for k, name in enumerate(SYSTEMS):
+        assert re.fullmatch(
+            rf"dynlab: \[{k + 1}/2\] validated {name}: pass \([0-9.]+ s\)", lines[k]
+        ), lines[k]
+    # the pages are made in parallel: in the order they finish, counted in order
+    assert [line.split("] ")[0] for line in lines[2:]] == ["dynlab: [1/2", "dynlab: [2/2"]
+    assert {line.split("] ")[1] for line in lines[2:]} == {
+        f"report page {name} written" for name in SYSTEMS
+    }
 
 
 # ---- a real browser ------------------------------------------------------------------------
