@@ -22,7 +22,18 @@ from labs.engine.system import REGISTRY, Registry
 
 #: modules and packages under labs/ that declare no systems
 NOT_LABS = frozenset(
-    {"cli", "catalog", "atomic", "bench", "plots", "engine", "view", "report", "exercises"}
+    {
+        "cli",
+        "catalog",
+        "atomic",
+        "output",
+        "bench",
+        "plots",
+        "engine",
+        "view",
+        "report",
+        "exercises",
+    }
 )
 _loaded = False
 
