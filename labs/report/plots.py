@@ -48,12 +48,32 @@ def _rounded(match: re.Match) -> str:
     return f' {match.group(1)}="{_LONG_DECIMAL.sub(lambda m: m.group(1), match.group(2))}"'
 
 
+_STYLE_ATTRIBUTE = re.compile(r' style="([^"]*)"')
+_GROUP_ID = re.compile(r'<g id="[^"]*">')
+
+
 def _compact(svg: str) -> str:
     """matplotlib's SVG, smaller: coordinates in points to 0.1 pt (a tenth of a pixel;
-    matplotlib writes 6 decimals), no zero rotations, no indentation. Text content is
-    left as it is (only geometry attributes are rounded). About 40 % fewer bytes."""
+    matplotlib writes 6 decimals), no zero rotations, no indentation, the ids of groups
+    dropped (nothing refers to them: references go to clip paths and markers), and each
+    distinct inline style written once, as a class in a style sheet (every tick and
+    grid line repeated its style). Text content is left as it is."""
     svg = _NO_ROTATION.sub("", svg)
     svg = _GEOMETRY.sub(_rounded, svg)
+    svg = _GROUP_ID.sub("<g>", svg)
+    classes: dict[str, str] = {}
+
+    def classed(match: re.Match) -> str:
+        name = classes.setdefault(match.group(1), f"s{len(classes)}")
+        return f' class="{name}"'
+
+    svg = _STYLE_ATTRIBUTE.sub(classed, svg)
+    sheet = "".join(f".{name}{{{style}}}" for style, name in classes.items())
+    head, tag, rest = svg.partition("<defs>")
+    if tag:  # matplotlib writes one <defs> near the top: the sheet goes in it
+        svg = f"{head}<defs><style>{sheet}</style>{rest}"
+    else:
+        svg = svg.replace("</svg>", f"<style>{sheet}</style></svg>")
     return "\n".join(line.lstrip() for line in svg.split("\n"))
 
 
