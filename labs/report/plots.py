@@ -1,13 +1,17 @@
 """The report's figures as standalone SVG text (matplotlib, Agg, no pyplot state).
 
-Every figure is drawn with glyphs as paths (no font files needed to view it), a fixed
-``svg.hashsalt`` and no date in the metadata, so the same numbers give the same bytes.
+Text is SVG text in the browser's sans-serif font (glyphs drawn as paths made every
+figure 40 kB before its first data point), a fixed ``svg.hashsalt`` and no date in the
+metadata, so the same numbers give the same bytes. A long line is thinned to the minimum
+and maximum of each of 500 buckets (:func:`_envelope`): at the figure's width (about
+1100 px) that draws the same line as every sample, at a tenth of the bytes.
 """
 
 from __future__ import annotations
 
 import io
 import math
+import re
 from collections.abc import Sequence
 
 import matplotlib
@@ -16,29 +20,77 @@ matplotlib.use("Agg")
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
 
 from labs.report.invariants import Invariant
+from labs.report.units import axis_label as labelled
+from labs.report.units import unit_text
 
 _STYLE = {
     "svg.hashsalt": "dynlab-report",
-    "svg.fonttype": "path",
+    "svg.fonttype": "none",
+    "font.family": "sans-serif",
+    "font.sans-serif": ["DejaVu Sans"],
     "font.size": 9.0,
     "axes.grid": True,
+    "axes.formatter.useoffset": False,
     "grid.alpha": 0.3,
 }
 SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
+
+
+_GEOMETRY = re.compile(r'\s(d|x|y|transform)="([^"]*)"')
+_LONG_DECIMAL = re.compile(r"(-?\d+\.\d)\d+")
+_NO_ROTATION = re.compile(r' transform="rotate\(-?0 [-\d.]+ [-\d.]+\)"')
+
+
+def _rounded(match: re.Match) -> str:
+    return f' {match.group(1)}="{_LONG_DECIMAL.sub(lambda m: m.group(1), match.group(2))}"'
+
+
+_STYLE_ATTRIBUTE = re.compile(r' style="([^"]*)"')
+_GROUP_ID = re.compile(r'<g id="[^"]*">')
+
+
+def _compact(svg: str) -> str:
+    """matplotlib's SVG, smaller: coordinates in points to 0.1 pt (a tenth of a pixel;
+    matplotlib writes 6 decimals), no zero rotations, no indentation, the ids of groups
+    dropped (nothing refers to them: references go to clip paths and markers), and each
+    distinct inline style written once, as a class in a style sheet (every tick and
+    grid line repeated its style). Text content is left as it is."""
+    svg = _NO_ROTATION.sub("", svg)
+    svg = _GEOMETRY.sub(_rounded, svg)
+    svg = _GROUP_ID.sub("<g>", svg)
+    classes: dict[str, str] = {}
+
+    def classed(match: re.Match) -> str:
+        name = classes.setdefault(match.group(1), f"s{len(classes)}")
+        return f' class="{name}"'
+
+    svg = _STYLE_ATTRIBUTE.sub(classed, svg)
+    sheet = "".join(f".{name}{{{style}}}" for style, name in classes.items())
+    head, tag, rest = svg.partition("<defs>")
+    if tag:  # matplotlib writes one <defs> near the top: the sheet goes in it
+        svg = f"{head}<defs><style>{sheet}</style>{rest}"
+    else:
+        svg = svg.replace("</svg>", f"<style>{sheet}</style></svg>")
+    return "\n".join(line.lstrip() for line in svg.split("\n"))
 
 
 def _svg(figure: Figure) -> str:
     buffer = io.StringIO()
     with matplotlib.rc_context(_STYLE):
         figure.savefig(buffer, format="svg", metadata={"Date": None})
-    return buffer.getvalue()
+    return _compact(buffer.getvalue())
+
+
+#: every figure is as wide as the page's column (11 in at 96 px/in: 1056 px), so that an
+#: <img> at 100 % shows its text at the size it was drawn
+WIDTH = 11.0
 
 
 def _figure(
-    width: float = 6.0, height: float = 3.6, *, rows: int = 1, cols: int = 1
+    width: float = WIDTH, height: float = 3.8, *, rows: int = 1, cols: int = 1
 ) -> tuple[Figure, np.ndarray]:
     with matplotlib.rc_context(_STYLE):
         # fixed margins in inches, room for tick labels, axis labels and titles: a layout
@@ -56,6 +108,50 @@ def _figure(
     return figure, axes
 
 
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+def _power_of_ten(value: float, _position: int | None = None) -> str:
+    """A log axis's tick as text, ``10⁻³`` or ``2×10⁻³``: matplotlib's default typesets
+    each one with mathtext, which was a third of the report's drawing time."""
+    if not (value > 0 and math.isfinite(value)):
+        return ""
+    exponent = math.floor(math.log10(value) + 1e-9)
+    mantissa = value / 10.0**exponent
+    power = f"10{str(exponent).translate(_SUPERSCRIPT)}"
+    if abs(mantissa - 1) < 1e-6:
+        return power
+    return f"{mantissa:.2g}×{power}"
+
+
+def _plain_log_ticks(ax: object) -> None:
+    """Label a log axis's decades as text, without minor ticks (each tick is an object
+    to lay out: a log-log figure's 60 minor ticks were a fifth of its drawing time)."""
+    for axis in (ax.xaxis, ax.yaxis):  # type: ignore[attr-defined]
+        if axis.get_scale() == "log":
+            axis.set_major_formatter(FuncFormatter(_power_of_ten))
+            axis.set_minor_formatter(NullFormatter())
+            axis.set_minor_locator(NullLocator())
+
+
+def _title(ax: object, text: str, **style: object) -> None:
+    """A title at a fixed height: matplotlib otherwise measures every tick label of the
+    axes to place it (a quarter of the drawing time)."""
+    ax.set_title(text, y=1.0, pad=5.0, **style)  # type: ignore[attr-defined]
+
+
+def warm_up() -> None:
+    """Draw a small log-log figure once: the first one loads matplotlib's fonts and
+    mathtext parser (about 1.5 s), which forked workers then inherit instead of each
+    paying it again."""
+    with matplotlib.rc_context(_STYLE):
+        figure, (ax,) = _figure()
+        ax.loglog([1e-3, 1e-2], [1e-6, 1e-4], "o-", label="x")
+        ax.legend()
+        ax.set_xlabel("x (s)")
+        _svg(figure)
+
+
 def convergence(
     scales: Sequence[float],
     errors: Sequence[float | None],
@@ -64,9 +160,11 @@ def convergence(
     expected_order: float,
     quantity: str,
     axis_label: str,
+    error_label: str = "|error|",
 ) -> str:
     """log-log error against the ladder's step (or parameter), the fitted line of slope
-    ``observed_order`` and a line of slope ``expected_order`` through the smallest step."""
+    ``observed_order`` and a line of slope ``expected_order`` through the smallest step.
+    ``error_label``: the y axis, e.g. "relative |error| (dimensionless)"."""
     with matplotlib.rc_context(_STYLE):
         figure, (ax,) = _figure()
         points = [
@@ -102,10 +200,12 @@ def convergence(
             ax.text(
                 0.5, 0.5, "no positive finite error to plot", ha="center", transform=ax.transAxes
             )
-        ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide on a decade
+        _plain_log_ticks(ax)
+        # a ladder spans about one decade: label 1, 2 and 5 of each (no minor ticks)
+        ax.xaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
         ax.set_xlabel(axis_label)
-        ax.set_ylabel("error")
-        ax.set_title(f"convergence of {quantity}")
+        ax.set_ylabel(error_label)
+        _title(ax, f"convergence of {quantity}")
         return _svg(figure)
 
 
@@ -113,78 +213,118 @@ def invariant_drift(lines: Sequence[tuple[str, Invariant]]) -> str:
     """(value - value0) / scale over time, one labelled line per invariant (the cases of a
     run, the components of one angular momentum), all of one family."""
     with matplotlib.rc_context(_STYLE):
-        figure, (ax,) = _figure(height=3.0)
+        figure, (ax,) = _figure(height=3.4)
         first = lines[0][1]
         for label, invariant in lines:
             ax.plot(
-                invariant.time,
-                invariant.drift,
+                *_envelope(np.asarray(invariant.time), np.asarray(invariant.drift)),
                 lw=1,
-                label=f"{label} (/ {invariant.scale:.4g} {invariant.unit})",
+                label=f"{label} (/ {invariant.scale:.4g} {unit_text(invariant.unit)})",
                 **({"color": SIMULATED} if len(lines) == 1 else {}),
             )
         ax.axhline(0.0, color=TOLERANCE, lw=0.8)
         if len(lines) > 1:
             ax.legend(loc="best", fontsize=7)
-            ax.set_ylabel("relative change")
+            ax.set_ylabel("relative change (dimensionless)")
         else:
-            ax.set_ylabel(f"change / {first.scale:.4g} {first.unit}")
+            ax.set_ylabel(f"change / {first.scale:.4g} {unit_text(first.unit)}")
         ax.set_xlabel("time (s)")
-        ax.set_title(f"{first.family}: drift relative to {first.scale_meaning}")
+        _title(ax, f"{first.family}: drift relative to {first.scale_meaning}")
         ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
         return _svg(figure)
 
 
-def _decimated(*arrays: np.ndarray, limit: int = 4000) -> list[np.ndarray]:
-    """Every k-th sample (and the last) so that a line has at most about ``limit`` points."""
-    n = arrays[0].shape[0]
-    if n <= limit:
-        return list(arrays)
-    index = np.unique(np.append(np.arange(0, n, int(np.ceil(n / limit))), n - 1))
-    return [a[index] for a in arrays]
+def _envelope(x: np.ndarray, y: np.ndarray, buckets: int = 500) -> tuple[np.ndarray, ...]:
+    """``(x, y)`` thinned to the smallest and largest sample of each of ``buckets`` runs
+    of samples (and the first and last sample), in order: every peak and trough stays
+    where it was (an every-k-th thinning would alias an oscillation). At the figure's
+    1056 px, a bucket is about 2 px wide: the line drawn is the line of every sample."""
+    n = x.shape[0]
+    if n <= 2 * buckets:
+        return x, y
+    edges = np.linspace(0, n, buckets + 1).astype(int)
+    finite = np.where(np.isfinite(y), y, 0.0)
+    keep = [np.array([0, n - 1])]
+    for low, high in zip(edges[:-1], edges[1:], strict=True):
+        part = finite[low:high]
+        keep.append(np.array([low + int(np.argmin(part)), low + int(np.argmax(part))]))
+    index = np.unique(np.concatenate(keep))
+    return x[index], y[index]
 
 
 def time_history(label: str, curve: dict) -> str:
     """Simulated and predicted against time, and their difference."""
     with matplotlib.rc_context(_STYLE):
-        figure, (top, bottom) = _figure(height=4.6, rows=2)
-        t, sim, pred = _decimated(
-            *(np.asarray(curve[k], dtype=float) for k in ("time", "simulated", "predicted"))
+        figure, (top, bottom) = _figure(height=5.2, rows=2)
+        t, sim, pred = (
+            np.asarray(curve[k], dtype=float) for k in ("time", "simulated", "predicted")
         )
         unit = curve.get("unit", "")
-        top.plot(t, pred, "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
-        top.plot(t, sim, "-", color=SIMULATED, lw=0.9, label="simulated")
-        top.set_ylabel(f"{label} ({unit})" if unit else label)
+        top.plot(*_envelope(t, pred), "-", color=PREDICTED, lw=2.2, alpha=0.6, label="predicted")
+        top.plot(*_envelope(t, sim), "-", color=SIMULATED, lw=0.9, label="simulated")
+        top.set_ylabel(labelled(label, unit))
         top.legend(loc="best")
-        top.set_title(f"{label}: simulated against predicted")
-        bottom.plot(t, sim - pred, color=SIMULATED, lw=0.9)
+        _title(top, f"{label}: simulated against predicted")
+        bottom.plot(*_envelope(t, sim - pred), color=SIMULATED, lw=0.9)
         bottom.set_xlabel("time (s)")
-        bottom.set_ylabel("simulated - predicted")
+        bottom.set_ylabel(labelled("simulated − predicted", unit))
         bottom.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
         return _svg(figure)
 
 
+#: panels a row in a sweep's grid; the figure is as wide as the page (11 in, 1056 px)
+SWEEP_COLUMNS = 3
+
+
 def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequence[dict]) -> str:
-    """For each quantity: simulated and predicted against the swept parameter (top) and
-    the error with its tolerance (bottom, log scale where positive)."""
-    n = max(1, len(quantities))
+    """A grid of panels, three a row at the page's width: one per quantity, simulated
+    (points) and predicted (line) against the swept parameter, its worst error against
+    tolerance in the title; and a last panel with every quantity's error divided by its
+    tolerance (log scale; at most 1 passes)."""
+    n = len(quantities)
+    cols = min(SWEEP_COLUMNS, n + 1)
+    rows = -(-(n + 1) // cols)
+    width = WIDTH
     with matplotlib.rc_context(_STYLE):
-        figure, axes = _figure(width=3.2 * n, height=5.0, rows=2, cols=n)
+        figure, axes = _figure(width=width, height=2.7 * rows, rows=rows, cols=cols)
+        figure.subplots_adjust(
+            left=0.8 / width,
+            right=1 - 0.2 / width,
+            wspace=0.45,
+            hspace=0.75,
+            bottom=0.55 / (2.7 * rows),
+        )
         x = np.asarray(values, dtype=float)
+        xlabel = labelled(parameter, unit)
         for i, q in enumerate(quantities):
-            top, bottom = axes[i], axes[n + i]
-            top.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
-            top.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED, label="simulated")
-            top.set_title(q["name"])
-            top.set_ylabel(q["unit"])
-            top.legend(loc="best", fontsize=7)
-            errors, tolerances = _floats(q["error"]), _floats(q["tolerance"])
-            positive = np.all(errors[np.isfinite(errors)] > 0) and np.all(tolerances > 0)
-            draw = bottom.semilogy if positive else bottom.plot
-            draw(x, errors, "o", ms=3.5, color=SIMULATED, label="error")
-            draw(x, tolerances, "--", color=TOLERANCE, label="tolerance")
-            bottom.set_xlabel(f"{parameter} ({unit})")
-            bottom.legend(loc="best", fontsize=7)
+            ax = axes[i]
+            ratio = _floats(q["error"]) / _floats(q["tolerance"])
+            worst = np.nanmax(ratio) if np.any(np.isfinite(ratio)) else math.nan
+            ax.plot(x, _floats(q["predicted"]), "-", color=PREDICTED, label="predicted")
+            ax.plot(x, _floats(q["simulated"]), "o", ms=3.5, color=SIMULATED, label="simulated")
+            _title(ax, f"{q['name']}: error ≤ {worst:.2g} × tolerance", fontsize=8.5)
+            ax.set_ylabel(labelled(q["name"], q["unit"]), fontsize=8)
+            ax.set_xlabel(xlabel, fontsize=8)
+            if i == 0:
+                ax.legend(loc="best", fontsize=7)
+        ax = axes[n]
+        positive = False
+        for q in quantities:
+            ratio = _floats(q["error"]) / _floats(q["tolerance"])
+            ratio = np.where(ratio > 0, ratio, np.nan)
+            positive = positive or bool(np.any(np.isfinite(ratio)))
+            ax.plot(x, ratio, "o-", ms=2.5, lw=0.8, label=q["name"])
+        ax.axhline(1.0, color=TOLERANCE, ls="--", lw=1, label="tolerance")
+        if positive:
+            ax.set_yscale("log")
+            _plain_log_ticks(ax)
+        _title(ax, "every quantity: error / tolerance (≤ 1 passes)", fontsize=8.5)
+        ax.set_ylabel("error / tolerance (dimensionless)", fontsize=8)
+        ax.set_xlabel(xlabel, fontsize=8)
+        if n <= 6:
+            ax.legend(loc="best", fontsize=6.5)
+        for ax in axes[n + 1 :]:
+            ax.set_visible(False)
         return _svg(figure)
 
 
