@@ -1,0 +1,480 @@
+"""Moments and products of inertia, parallel and rotated axes, principal axes.
+
+Housner & Hudson 7.3-7.7: MuJoCo's compiler integrates each geom's mass distribution from
+its density (a closed form per primitive, a sum over tetrahedra for a mesh, the surface for
+``shellinertia``), moves the parts' tensors to the body's centre of mass (parallel axes),
+turns them into the body's frame (rotated axes) and diagonalizes the sum: ``body_inertia``
+holds the principal moments and ``body_iquat`` the principal axes. The lab reads those
+arrays only and compares them with the textbook's formulas.
+
+Tolerances. A primitive's moment is a few floating-point operations: its error is a few
+ulps of its size, and a composite's eigen-decomposition adds a few ulps of the tensor's
+norm (over the gap between moments, for an axis). The cone is a mesh: a pyramid on a
+regular n-gon, whose moments differ from the cone's by O(1/n^2) (``analytic.inertia.
+pyramid_moments``), and whose vertices MuJoCo stores in float32.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import inertia as theory
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+
+#: double precision's unit round-off
+EPS = float(np.finfo(float).eps)
+#: float32's: MuJoCo stores a mesh's vertices in single precision
+EPS32 = float(np.finfo(np.float32).eps)
+#: ulps allowed on a primitive's moment: a product of four or five rounded factors, each
+#: within half an ulp, so about 3 ulps (2.3 measured at worst over 180 parameter points),
+#: with the usual factor 10
+PRIMITIVE_ULPS = 10 * 3
+#: the shell's wall thickness (m): its surface density is the density times this
+SHELL_WALL = 0.001
+
+# the model's sizes (m): full lengths, radii (models/inertia/README.md)
+SPHERE_R = 0.1
+BOX = (0.4, 0.2, 0.1)
+CYLINDER_R, CYLINDER_L = 0.05, 0.3
+ROD_R, ROD_L = 0.005, 0.5
+DISK_R, DISK_T = 0.1, 0.004
+CONE_R, CONE_H = 0.1, 0.3
+COMPOSITE_BOX = (0.4, 0.1, 0.05)
+COMPOSITE_SPHERE_R = 0.05
+
+
+@dataclass(frozen=True)
+class InertiaParams:
+    density: float = param(
+        7800.0, unit="kg/m^3", min=100.0, max=25000.0, description="density of every solid"
+    )
+    box_angle: float = param(
+        0.4,
+        unit="rad",
+        min=-0.6,
+        max=0.6,
+        description="the composite's box turned about z by this angle",
+    )
+    sphere_offset: float = param(
+        0.3,
+        unit="m",
+        min=0.0,
+        max=0.5,
+        description="the composite's sphere: its centre this far along x from the box's",
+    )
+    cone_facets: float = param(
+        256,
+        unit="1",
+        min=8,
+        max=1024,
+        description="side facets of the cone's mesh (a pyramid on a regular n-gon)",
+        integer=True,
+    )
+
+
+def _primitive_tolerance(p: InertiaParams, dt: float) -> float:
+    return PRIMITIVE_ULPS * EPS
+
+
+_PRIMITIVE_REASON = (
+    "a closed form per primitive in double precision: four or five rounded factors, "
+    "$3 \\epsilon$ with $\\epsilon = 2.2 \\times 10^{-16}$, x10"
+)
+
+
+def cone_error_estimates(p: InertiaParams) -> dict[str, float]:
+    """The mesh's relative gap to the smooth cone, per quantity, and float32's share.
+
+    The mesh is a right pyramid on a regular n-gon inscribed in the base circle: its mass
+    is low by 1 - sin(2 pi/n)/(2 pi/n) ~ (2 pi/n)^2/6 and its r^2 terms by
+    (2/3) sin^2(pi/n) (``analytic.inertia.pyramid_moments``); the centre of mass stays at
+    h/4. The vertices in float32 move each coordinate by up to half an ulp, 6e-8: a
+    moment (five such factors) by about 5 float32 ulps, the centre (a mean) by half of one.
+    """
+    n = int(p.cone_facets)
+    smooth_mass = theory.cone_mass(p.density, CONE_R, CONE_H)
+    mesh_mass = theory.pyramid_mass(p.density, CONE_R, CONE_H, n)
+    smooth = theory.cone_moments(smooth_mass, CONE_R, CONE_H)
+    mesh = theory.pyramid_moments(mesh_mass, CONE_R, CONE_H, n)
+    float32 = 5 * EPS32
+    return {
+        "cone_mass": abs(mesh_mass / smooth_mass - 1) + float32,
+        "cone_moment_axis": abs(mesh[0] / smooth[0] - 1) + float32,
+        "cone_moment_transverse": abs(mesh[1] / smooth[1] - 1) + float32,
+        # a mean of vertex coordinates: half a float32 ulp (0.33 measured at worst)
+        "cone_centre_height": EPS32 / 2,
+    }
+
+
+def _cone_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
+    def tolerance(p: InertiaParams, dt: float) -> float:
+        return 10 * cone_error_estimates(p)[name]
+
+    return tolerance
+
+
+_CONE_REASON = (
+    "the mesh is a pyramid on a regular n-gon: mass low by $(2\\pi/n)^2/6$, the $r^2$ "
+    "terms by $(2/3)\\sin^2(\\pi/n)$ (exact gap from the pyramid's closed form), plus "
+    "float32 vertices ($5 \\epsilon_{32}$); x10"
+)
+
+
+def _composite_parts(p: InertiaParams) -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """The composite's box and sphere as (mass, centre, tensor about the centre)."""
+    box_mass = theory.box_mass(p.density, *COMPOSITE_BOX)
+    box = theory.rotated(
+        np.diag(theory.box_moments(box_mass, *COMPOSITE_BOX)), theory.rotation_z(p.box_angle)
+    )
+    sphere_mass = theory.sphere_mass(p.density, COMPOSITE_SPHERE_R)
+    sphere = np.eye(3) * theory.solid_sphere_moment(sphere_mass, COMPOSITE_SPHERE_R)
+    return [
+        (box_mass, np.zeros(3), box),
+        (sphere_mass, np.array([p.sphere_offset, 0.0, 0.0]), sphere),
+    ]
+
+
+def _composite(p: InertiaParams) -> tuple[float, np.ndarray, np.ndarray]:
+    return theory.composite(_composite_parts(p))
+
+
+#: the composite's tensor: two parts' tensors shifted and summed, diagonalized, then
+#: rebuilt here from MuJoCo's principal form (R diag R^T, three rotated terms of the
+#: norm's size each): a product of inertia, a small difference of such terms, is left
+#: with 16 ulps of the norm at worst over 180 parameter points. With the factor 10.
+TENSOR_ULPS = 10 * 16
+#: Jacobi rotations (MuJoCo's eigen-decomposition) find the eigenvalues of a positive
+#: definite matrix to a few ulps of each (high relative accuracy, Demmel and Veselic
+#: 1992): 5 ulps measured at worst; 6 with the factor 10
+EIGENVALUE_ULPS = 10 * 6
+#: an eigenvector turns by the round-off over the gap to the next eigenvalue: eps |I|/gap,
+#: 1.7 of that measured at worst; 2 with the factor 10
+EIGENVECTOR_ULPS = 10 * 2
+
+
+def _tensor_tolerance(p: InertiaParams, dt: float) -> float:
+    _, _, tensor = _composite(p)
+    return TENSOR_ULPS * EPS * float(np.linalg.norm(tensor, 2))
+
+
+def _moment_tolerance(p: InertiaParams, dt: float) -> float:
+    return EIGENVALUE_ULPS * EPS
+
+
+def _angle_tolerance(p: InertiaParams, dt: float) -> float:
+    moments = np.linalg.eigvalsh(_composite(p)[2])
+    gap = float(moments[1] - moments[0])
+    return EIGENVECTOR_ULPS * EPS * float(moments[-1]) / gap
+
+
+_TENSOR_REASON = (
+    "two parts' tensors shifted to the centre of mass and summed, rebuilt from the "
+    "principal form: $16 \\epsilon \\lVert I \\rVert$ (measured), x10"
+)
+_EIGEN_REASON = (
+    "Jacobi rotations give a positive definite tensor's eigenvalues to a few ulps of "
+    "each: $6 \\epsilon$, x10"
+)
+_ANGLE_REASON = (
+    "an eigenvector turns by the tensor's round-off over the gap between its moment and "
+    "the next: $2 \\epsilon \\lVert I \\rVert / (I_2 - I_1)$, x10"
+)
+
+
+def _q(name: str, unit: str, description: str, tolerance, reason: str, **kw) -> Quantity:  # noqa: ANN001
+    return Quantity(
+        name, unit, description, kw.pop("error_kind", "relative"), tolerance, reason, **kw
+    )
+
+
+SOLIDS = (
+    "solid_sphere",
+    "box",
+    "cylinder",
+    "rod",
+    "disk",
+    "cone",
+    "composite_box",
+    "composite_sphere",
+)
+
+
+def cone_vertices(facets: int) -> list[float]:
+    """The cone's mesh: its apex and ``facets`` points on the base circle, flattened."""
+    vertices = [0.0, 0.0, CONE_H]
+    for k in range(facets):
+        angle = 2.0 * math.pi * k / facets
+        vertices += [CONE_R * math.cos(angle), CONE_R * math.sin(angle), 0.0]
+    return vertices
+
+
+def body_tensor(model: mujoco.MjModel, body: str) -> np.ndarray:
+    """The compiled inertia tensor about the body's centre of mass, in the body's frame:
+    R diag(body_inertia) R^T, R the rotation of ``body_iquat``."""
+    b = model.body(body)
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, b.iquat)
+    rotation = rotation.reshape(3, 3)
+    return rotation @ np.diag(b.inertia) @ rotation.T
+
+
+@register
+class Inertia(System):
+    name = "inertia"
+    title = "Moments and products of inertia, principal axes"
+    section = "7.3-7.7"
+    tags = ("rigid body", "inertia", "compiled model")
+    model_file = "inertia/inertia.xml"
+    Params = InertiaParams
+    named_elements = (
+        *SOLIDS,
+        "shell_sphere",
+        "composite",
+        "cone",
+    )
+    notes = (
+        "Nothing moves: every value is read from MuJoCo's compiled model (body_mass, "
+        "body_ipos, body_inertia, body_iquat), which the compiler integrates from the geoms' "
+        "density. The rod and the disk are MuJoCo cylinders: the thin-rod m L^2/12 and "
+        "thin-disk m r^2/4 are their limits and are shown as gaps, not graded. The shell "
+        f"uses MuJoCo's shellinertia, whose density is per unit area: a {SHELL_WALL * 1000:g} "
+        "mm wall of the solid's density. The cone is a mesh, a pyramid on a regular n-gon: "
+        "its moments approach the cone's as 1/n^2 (the convergence study doubles n), and "
+        "MuJoCo keeps its vertices in float32 (3e-8 gaps remain against the pyramid's exact "
+        "moments). The composite (a box turned about z and a sphere along x, one body) "
+        "shows the parallel-axis theorem, rotated axes and its principal axes."
+    )
+    quantities = (
+        _q(
+            "solid_sphere_moment",
+            "kg m^2",
+            "solid sphere about a diameter, (2/5) m r^2",
+            _primitive_tolerance,
+            _PRIMITIVE_REASON,
+        ),
+        _q(
+            "shell_sphere_moment",
+            "kg m^2",
+            "thin shell about a diameter, (2/3) m r^2",
+            _primitive_tolerance,
+            _PRIMITIVE_REASON,
+        ),
+        _q(
+            "box_moment_x",
+            "kg m^2",
+            "box about its x axis, m (b^2 + c^2)/12",
+            _primitive_tolerance,
+            _PRIMITIVE_REASON,
+        ),
+        _q(
+            "box_moment_z",
+            "kg m^2",
+            "box about its z axis, m (a^2 + b^2)/12",
+            _primitive_tolerance,
+            _PRIMITIVE_REASON,
+        ),
+        _q(
+            "cylinder_moment_axis",
+            "kg m^2",
+            "cylinder about its axis, m r^2/2",
+            _primitive_tolerance,
+            _PRIMITIVE_REASON,
+        ),
+        _q(
+            "cylinder_moment_diameter",
+            "kg m^2",
+            "cylinder about a diameter through its centre, m (3 r^2 + L^2)/12",
+            _primitive_tolerance,
+            _PRIMITIVE_REASON,
+        ),
+        _q(
+            "rod_thin_moment",
+            "kg m^2",
+            "rod (a cylinder, r/L = 0.01) against the thin rod's m L^2/12",
+            lambda p, dt: 3 * ROD_R**2 / ROD_L**2,
+            "the cylinder's $m r^2/4$ beyond the thin rod: $3 r^2/L^2$",
+            graded=False,
+        ),
+        _q(
+            "disk_thin_moment",
+            "kg m^2",
+            "disk (a cylinder, t/r = 0.04) about a diameter against the thin disk's m r^2/4",
+            lambda p, dt: DISK_T**2 / (3 * DISK_R**2),
+            "the cylinder's $m t^2/12$ beyond the thin disk: $t^2/(3 r^2)$",
+            graded=False,
+        ),
+        _q(
+            "cone_mass",
+            "kg",
+            "mesh cone's mass, rho pi r^2 h/3",
+            _cone_tolerance("cone_mass"),
+            _CONE_REASON,
+        ),
+        _q(
+            "cone_centre_height",
+            "m",
+            "mesh cone's centre of mass above its base, h/4",
+            _cone_tolerance("cone_centre_height"),
+            _CONE_REASON,
+        ),
+        _q(
+            "cone_moment_axis",
+            "kg m^2",
+            "mesh cone about its axis, 3 m r^2/10",
+            _cone_tolerance("cone_moment_axis"),
+            _CONE_REASON,
+        ),
+        _q(
+            "cone_moment_transverse",
+            "kg m^2",
+            "mesh cone about a transverse axis through its centre of mass, 3 m r^2/20 + 3 m h^2/80",
+            _cone_tolerance("cone_moment_transverse"),
+            _CONE_REASON,
+        ),
+        _q(
+            "composite_centre_x",
+            "m",
+            "composite's centre of mass along x, m_s d/(m_b + m_s)",
+            lambda p, dt: 10 * EPS * 0.5,
+            "a mass-weighted mean of two positions: an ulp of the 0.5 m span, x10",
+            error_kind="absolute",
+        ),
+        _q(
+            "composite_product_xy",
+            "kg m^2",
+            "composite's product of inertia P_xy = sum of x y dm about its centre of mass "
+            "(rotated box plus the parallel-axis shift of both parts)",
+            _tensor_tolerance,
+            _TENSOR_REASON,
+            error_kind="absolute",
+        ),
+        _q(
+            "composite_moment_least",
+            "kg m^2",
+            "composite's least principal moment",
+            _moment_tolerance,
+            _EIGEN_REASON,
+        ),
+        _q(
+            "composite_moment_greatest",
+            "kg m^2",
+            "composite's greatest principal moment",
+            _moment_tolerance,
+            _EIGEN_REASON,
+        ),
+        _q(
+            "composite_principal_angle",
+            "rad",
+            "angle from x of the composite's principal axis of least moment (in the x-y plane)",
+            _angle_tolerance,
+            _ANGLE_REASON,
+            error_kind="absolute",
+        ),
+    )
+    #: the mesh cone's gap to the smooth cone against the facets: order -2 (1/n^2)
+    convergence = Convergence(
+        "cone_moment_axis",
+        factors=(1 / 16, 1 / 8, 1 / 4, 1 / 2),
+        expected_order=-2.0,
+        parameter="cone_facets",
+    )
+    #: the report's sweep: the composite's principal angle and moments against the box's turn
+    report_sweep = ("box_angle", -0.6, 0.6, 13)
+
+    def edit(self, spec: mujoco.MjSpec, p: InertiaParams) -> None:
+        for name in SOLIDS:
+            spec.geom(name).density = p.density
+        spec.geom("shell_sphere").density = p.density * SHELL_WALL
+        half = p.box_angle / 2
+        spec.geom("composite_box").quat = [math.cos(half), 0.0, 0.0, math.sin(half)]
+        spec.geom("composite_sphere").pos = [p.sphere_offset, 0.0, 0.0]
+        spec.mesh("cone").uservert = cone_vertices(int(p.cone_facets))
+
+    def timestep(self, p: InertiaParams) -> float:
+        return 1e-3  # nothing moves; one step keeps the engine's run uniform
+
+    def duration(self, p: InertiaParams) -> float:
+        return 1e-3
+
+    def measure(self, trajectories: list[Trajectory], p: InertiaParams) -> dict[str, float]:
+        model = trajectories[0].model
+        box, cylinder = body_tensor(model, "box"), body_tensor(model, "cylinder")
+        composite = body_tensor(model, "composite")
+        moments = np.sort(model.body("composite").inertia)
+        least = int(np.argmin(model.body("composite").inertia))
+        rotation = np.empty(9)
+        mujoco.mju_quat2Mat(rotation, model.body("composite").iquat)
+        axis = rotation.reshape(3, 3)[:, least]
+        cone = body_tensor(model, "cone")
+        return {
+            "solid_sphere_moment": float(model.body("solid_sphere").inertia[0]),
+            "shell_sphere_moment": float(model.body("shell_sphere").inertia[0]),
+            "box_moment_x": float(box[0, 0]),
+            "box_moment_z": float(box[2, 2]),
+            "cylinder_moment_axis": float(cylinder[2, 2]),
+            "cylinder_moment_diameter": float(cylinder[0, 0]),
+            "rod_thin_moment": float(body_tensor(model, "rod")[0, 0]),
+            "disk_thin_moment": float(body_tensor(model, "disk")[0, 0]),
+            "cone_mass": float(model.body("cone").mass[0]),
+            "cone_centre_height": float(model.body("cone").ipos[2]),
+            "cone_moment_axis": float(cone[2, 2]),
+            "cone_moment_transverse": float(cone[0, 0]),
+            "composite_centre_x": float(model.body("composite").ipos[0]),
+            "composite_product_xy": float(-composite[0, 1]),
+            "composite_moment_least": float(moments[0]),
+            "composite_moment_greatest": float(moments[-1]),
+            "composite_principal_angle": theory_free_angle(axis),
+        }
+
+    def predict(self, p: InertiaParams) -> dict[str, float]:
+        rho = p.density
+        sphere = theory.sphere_mass(rho, SPHERE_R)
+        shell = theory.shell_mass(rho * SHELL_WALL, SPHERE_R)
+        box = theory.box_moments(theory.box_mass(rho, *BOX), *BOX)
+        cylinder = theory.cylinder_moments(
+            theory.cylinder_mass(rho, CYLINDER_R, CYLINDER_L), CYLINDER_R, CYLINDER_L
+        )
+        cone_mass = theory.cone_mass(rho, CONE_R, CONE_H)
+        cone = theory.cone_moments(cone_mass, CONE_R, CONE_H)
+        mass, centre, tensor = _composite(p)
+        moments, axes = theory.principal_axes(tensor)
+        return {
+            "solid_sphere_moment": theory.solid_sphere_moment(sphere, SPHERE_R),
+            "shell_sphere_moment": theory.shell_sphere_moment(shell, SPHERE_R),
+            "box_moment_x": box[0],
+            "box_moment_z": box[2],
+            "cylinder_moment_axis": cylinder[0],
+            "cylinder_moment_diameter": cylinder[1],
+            "rod_thin_moment": theory.thin_rod_moment(
+                theory.cylinder_mass(rho, ROD_R, ROD_L), ROD_L
+            ),
+            "disk_thin_moment": theory.thin_disk_diameter_moment(
+                theory.cylinder_mass(rho, DISK_R, DISK_T), DISK_R
+            ),
+            "cone_mass": cone_mass,
+            "cone_centre_height": CONE_H / 4,
+            "cone_moment_axis": cone[0],
+            "cone_moment_transverse": cone[1],
+            "composite_centre_x": float(centre[0]),
+            "composite_product_xy": float(-tensor[0, 1]),
+            "composite_moment_least": float(moments[0]),
+            "composite_moment_greatest": float(moments[-1]),
+            "composite_principal_angle": theory.in_plane_angle(axes[:, 0]),
+        }
+
+
+def theory_free_angle(axis: np.ndarray) -> float:
+    """The angle (rad) in (-pi/2, pi/2] of a measured axis's x-y projection from x (an axis
+    has no sign). Written here, not taken from ``analytic/``: a measurement reads no closed
+    form."""
+    angle = math.atan2(float(axis[1]), float(axis[0]))
+    if angle <= -math.pi / 2:
+        angle += math.pi
+    elif angle > math.pi / 2:
+        angle -= math.pi
+    return angle

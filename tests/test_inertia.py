@@ -1,0 +1,216 @@
+"""Moments and products of inertia: the closed forms against independent integrations,
+MuJoCo's compiled inertia against them, principal axes of a composite body, refusals.
+
+Tiers: analytic (scipy quadratures of r^2 dm over each solid, the square pyramid's
+textbook m s^2/10, the parallel-axis theorem against point masses, rotation invariants);
+compiled model (several parameter points within their derived tolerances, the mesh cone's
+1/n^2 approach, the principal axis of a box alone is its own turn); refusals.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from analytic import inertia as theory
+from labs.catalog import registry
+from labs.engine import compare
+from labs.engine.build import build_model
+from labs.engine.errors import InputError
+from labs.inertia.inertia import CONE_H, CONE_R, body_tensor
+
+SYSTEM = registry().get("inertia")
+
+
+# ---- analytic ---------------------------------------------------------------------------
+def test_solid_and_shell_sphere_against_quadrature():
+    r, rho = 0.3, 2.0
+    # solid: slices at height z carry disks of radius a(z) = sqrt(r^2 - z^2), I = a^2/2 dm
+    moment = integrate.quad(lambda z: rho * math.pi * (r * r - z * z) ** 2 / 2, -r, r)[0]
+    mass = integrate.quad(lambda z: rho * math.pi * (r * r - z * z), -r, r)[0]
+    assert mass == pytest.approx(theory.sphere_mass(rho, r), rel=1e-13)
+    assert moment == pytest.approx(theory.solid_sphere_moment(mass, r), rel=1e-13)
+    # shell: rings at polar angle t, distance r sin t from the axis
+    shell = integrate.quad(
+        lambda t: rho * 2 * math.pi * r * r * math.sin(t) * (r * math.sin(t)) ** 2, 0, math.pi
+    )[0]
+    m_shell = theory.shell_mass(rho, r)
+    assert shell == pytest.approx(theory.shell_sphere_moment(m_shell, r), rel=1e-13)
+
+
+def test_box_cylinder_and_cone_against_triple_quadrature():
+    a, b, c, rho = 0.4, 0.2, 0.1, 3.0
+    izz = integrate.tplquad(
+        lambda z, y, x: rho * (x * x + y * y), -a / 2, a / 2, -b / 2, b / 2, -c / 2, c / 2
+    )[0]
+    box = theory.box_moments(theory.box_mass(rho, a, b, c), a, b, c)
+    assert izz == pytest.approx(box[2], rel=1e-12)
+    r, length = 0.05, 0.3
+    # cylinder about a diameter (x) through its centre, cylindrical coordinates (s, phi, z)
+    ixx = integrate.tplquad(
+        lambda z, phi, s: rho * s * ((s * math.sin(phi)) ** 2 + z * z),
+        0,
+        r,
+        0,
+        2 * math.pi,
+        -length / 2,
+        length / 2,
+    )[0]
+    m_cyl = theory.cylinder_mass(rho, r, length)
+    assert ixx == pytest.approx(theory.cylinder_moments(m_cyl, r, length)[1], rel=1e-12)
+    # cone, base on z = 0, apex at h: radius r (1 - z/h); centre of mass, then both moments
+    r, h = 0.1, 0.3
+
+    def cone(f):
+        return integrate.tplquad(
+            lambda s, phi, z: rho * s * f(s, phi, z),
+            0,
+            h,
+            0,
+            2 * math.pi,
+            0,
+            lambda z, phi: r * (1 - z / h),
+        )[0]
+
+    mass = cone(lambda s, phi, z: 1.0)
+    centre = cone(lambda s, phi, z: z) / mass
+    axial = cone(lambda s, phi, z: s * s)
+    transverse = cone(lambda s, phi, z: (s * math.sin(phi)) ** 2 + (z - centre) ** 2)
+    assert mass == pytest.approx(theory.cone_mass(rho, r, h), rel=1e-12)
+    assert centre == pytest.approx(h / 4, rel=1e-12)
+    expected = theory.cone_moments(mass, r, h)
+    assert axial == pytest.approx(expected[0], rel=1e-12)
+    assert transverse == pytest.approx(expected[1], rel=1e-12)
+
+
+def test_the_square_pyramid_is_the_textbook_s2_over_10():
+    # n = 4, circumradius r: side s = r sqrt 2, I_axis = m s^2/10, I_transverse about the
+    # centre of mass = m (s^2/20 + 3 h^2/80)
+    r, h, m = 0.1, 0.3, 2.0
+    s = r * math.sqrt(2)
+    axial, transverse = theory.pyramid_moments(m, r, h, 4)
+    assert axial == pytest.approx(m * s * s / 10, rel=1e-14)
+    assert transverse == pytest.approx(m * (s * s / 20 + 3 * h * h / 80), rel=1e-14)
+    assert theory.pyramid_mass(1.0, r, h, 4) == pytest.approx(s * s * h / 3, rel=1e-14)
+    # and the pyramid tends to the cone as 1/n^2
+    gaps = [
+        1 - theory.pyramid_moments(m, r, h, n)[0] / theory.cone_moments(m, r, h)[0]
+        for n in (64, 128)
+    ]
+    assert gaps[0] / gaps[1] == pytest.approx(4.0, rel=1e-3)
+
+
+def test_parallel_axis_and_composite_against_point_masses():
+    masses = [1.0, 3.0]
+    points = [np.array([0.2, -0.1, 0.05]), np.array([-0.3, 0.4, 0.1])]
+    mass, centre, tensor = theory.composite(
+        [(m, c, np.zeros((3, 3))) for m, c in zip(masses, points, strict=True)]
+    )
+    direct = np.zeros((3, 3))
+    for m, c in zip(masses, points, strict=True):
+        d = c - centre
+        direct += m * (d @ d * np.eye(3) - np.outer(d, d))
+    np.testing.assert_allclose(tensor, direct, rtol=1e-14, atol=1e-16)
+    assert mass == 4.0
+    # the product of inertia P_xy = sum m x y about the centre of mass
+    pxy = sum(m * (c - centre)[0] * (c - centre)[1] for m, c in zip(masses, points, strict=True))
+    assert -tensor[0, 1] == pytest.approx(pxy, rel=1e-14)
+
+
+def test_rotation_keeps_the_principal_moments_and_turns_the_axes():
+    tensor = np.diag(theory.box_moments(2.0, 0.4, 0.1, 0.05))
+    turned = theory.rotated(tensor, theory.rotation_z(0.3))
+    moments, axes = theory.principal_axes(turned)
+    np.testing.assert_allclose(moments, np.sort(np.diag(tensor)), rtol=1e-14)
+    assert theory.in_plane_angle(axes[:, 0]) == pytest.approx(0.3, abs=1e-14)
+    # P_xy of a body turned by t about z: (I_yy - I_xx) sin t cos t
+    assert -turned[0, 1] == pytest.approx(
+        (tensor[1, 1] - tensor[0, 0]) * math.sin(0.3) * math.cos(0.3), rel=1e-13
+    )
+
+
+# ---- MuJoCo's compiled model ------------------------------------------------------------
+POINTS = [
+    {},
+    {"density": 100.0, "box_angle": -0.6, "sphere_offset": 0.0, "cone_facets": 8},
+    {"density": 25000.0, "box_angle": 0.6, "sphere_offset": 0.5, "cone_facets": 1024},
+    {"density": 1000.0, "box_angle": 0.0, "sphere_offset": 0.1, "cone_facets": 37},
+]
+
+
+@pytest.mark.parametrize(
+    "values", POINTS, ids=lambda v: ",".join(f"{k}={x:g}" for k, x in v.items()) or "defaults"
+)
+def test_compiled_inertia_within_the_derived_tolerances(values):
+    result = compare.run(SYSTEM, values)
+    failed = [(q.name, q.error, q.tolerance) for q in result.graded if not q.passed]
+    assert not failed
+
+
+def test_the_mesh_cone_is_the_exact_pyramid_up_to_float32():
+    # MuJoCo integrates the mesh exactly (tetrahedra); what is left is float32 vertices
+    for facets in (8, 64):
+        model = build_model(SYSTEM, SYSTEM.params({"cone_facets": facets}))
+        mass = theory.pyramid_mass(7800.0, CONE_R, CONE_H, facets)
+        axial, transverse = theory.pyramid_moments(mass, CONE_R, CONE_H, facets)
+        tensor = body_tensor(model, "cone")
+        assert model.body("cone").mass[0] == pytest.approx(mass, rel=3e-7)
+        assert tensor[2, 2] == pytest.approx(axial, rel=6e-7)
+        assert tensor[0, 0] == pytest.approx(transverse, rel=6e-7)
+
+
+def test_the_cone_approaches_the_smooth_cone_as_one_over_n_squared():
+    study = compare.convergence(SYSTEM)
+    assert study.parameter == "cone_facets"
+    assert study.parameter_values == [16.0, 32.0, 64.0, 128.0]
+    assert study.observed_order == pytest.approx(-2.0, abs=0.05)
+
+
+def test_a_box_alone_has_its_turn_as_principal_axis():
+    # the sphere at the box's centre adds the same moment about every axis: the least
+    # principal axis is the box's long axis, turned by box_angle
+    for angle in (-0.5, 0.2):
+        result = compare.run(SYSTEM, {"box_angle": angle, "sphere_offset": 0.0})
+        measured = {q.name: q.simulated for q in result.quantities}
+        assert measured["composite_principal_angle"] == pytest.approx(angle, abs=1e-13)
+        assert measured["composite_centre_x"] == pytest.approx(0.0, abs=1e-16)
+
+
+def test_moments_scale_with_density():
+    light, heavy = (
+        {q.name: q.simulated for q in compare.run(SYSTEM, {"density": d}).quantities}
+        for d in (1000.0, 3000.0)
+    )
+    for name in ("solid_sphere_moment", "shell_sphere_moment", "box_moment_z", "cone_mass"):
+        assert heavy[name] == pytest.approx(3 * light[name], rel=1e-14)
+    assert heavy["composite_principal_angle"] == pytest.approx(
+        light["composite_principal_angle"], abs=1e-14
+    )
+
+
+# ---- refusals ---------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("values", "match"),
+    [
+        ({"cone_facets": 10.5}, "whole number"),
+        ({"cone_facets": 4}, "cone_facets"),
+        ({"density": 0.0}, "density"),
+        ({"box_angle": 1.0}, "box_angle"),
+    ],
+)
+def test_refusals(values, match):
+    with pytest.raises(InputError, match=match):
+        SYSTEM.params(values)
+
+
+def test_the_command_line_runs_it_and_refuses_a_fractional_facet_count(dynlab):
+    out = dynlab("run", "inertia", "--set", "box_angle=0.2", "--json")
+    assert out.code == 0, out.stderr
+    document = out.json()
+    angle = next(q for q in document["quantities"] if q["name"] == "composite_principal_angle")
+    assert angle["passed"]
+    bad = dynlab("run", "inertia", "--set", "cone_facets=10.5")
+    assert bad.code == 2 and "whole number" in bad.stderr and "Traceback" not in bad.stderr
