@@ -110,7 +110,7 @@ def default_runs(registry):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue 12 item 2 open: the median margin at the defaults is 18 (was 24, then "
+    reason="issue 12 item 2 open: the median margin at the defaults is 19 (was 24, then "
     "35 with the 38 systems of this branch), over the limit of 10 while STILL_LOOSE is not empty",
 )
 def test_median_margin_at_the_defaults(default_runs):
