@@ -904,7 +904,8 @@ class DoublePendulum(System):
             "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
             "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
             "over the N steps (a chaotic motion has no oscillator's h^6); measured "
-            "1.3e-7 against 9.3e-4 at the defaults, and it falls as h^4.5",
+            "1.3e-7 against 1.9e-4 at the defaults, and it falls as h^4.5. Not a bound "
+            "everywhere: with a light upper bob (m1 = 0.01 kg) the drift is 20x over it",
         ),
     )
     # The fast mode: the energy drift of a chaotic motion has no clean power law, and the
