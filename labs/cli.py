@@ -274,7 +274,7 @@ def _integrator(name: str | None) -> str | None:
 #: the exit codes, as every ``--help`` lists them
 #: the systems that declare a ``diagram`` (tests/test_cli.py checks this against the
 #: registry; spelled out here so that ``--help`` imports no system)
-DIAGRAM_SYSTEMS = ("rolling_disk_stability",)
+DIAGRAM_SYSTEMS = ("bicycle_spectrum", "rolling_disk_stability")
 SYSTEM_HELP = "a system's name, as `dynlab list` shows them (e.g. simple_pendulum)"
 
 

@@ -188,7 +188,7 @@ def test_failing_quantities_are_written_and_marked(registry, tmp_path):
 
 def test_informational_quantities_are_shown_apart_and_not_counted(registry, tmp_path):
     """The struck ball's speed_ratio (the gap to the textbook's 5/7) is informational:
-    its row reads info, carries the class "informational" on the index and on the
+    its row reads informational, carries the class "informational" on the index and on the
     system's page, and the index's count leaves it out."""
     system = registry.get("struck_ball")
     validation = compare.ValidationResult(compare.run(system), compare.convergence(system))
@@ -196,7 +196,7 @@ def test_informational_quantities_are_shown_apart_and_not_counted(registry, tmp_
     assert informational == {"speed_ratio"}
     out = write_report([validation], tmp_path / "r", wall_time=0.5)
     index = Page(out / "index.html")
-    assert {r[2] for r in index.rows if len(r) == 10 and r[9] == "info"} == informational
+    assert {r[2] for r in index.rows if len(r) == 10 and r[9] == "informational"} == informational
     for page in (out / "index.html", out / "systems" / "struck_ball.html"):
         rows = re.findall(r'<tr class="informational">(.*?)</tr>', page.read_text(), re.S)
         assert len(rows) == 1 and "speed_ratio" in rows[0], page
