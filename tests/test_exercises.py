@@ -305,3 +305,57 @@ def test_typical_mistakes_of_vibration_and_lagrange_get_their_hint(name, task, s
     (report,) = check_namespace(only, namespace)
     assert report.status in ("wrong", "error"), report.message
     assert hint in report.hint, (report.message, report.hint)
+
+
+PARTICLE_MISTAKES = [
+    (
+        "projectile",
+        "range_free",
+        "def range_free(speed, angle, g):\n"
+        "    return speed**2 * math.sin(2 * math.radians(angle)) / g",
+        "converted as if it were degrees",
+    ),
+    (
+        "projectile",
+        "range_free",
+        "def range_free(speed, angle, g):\n    return speed**2 * math.sin(angle) / g",
+        "= sin(2 alpha)",
+    ),
+    (
+        "projectile",
+        "horizontal_distance",
+        "def horizontal_distance(speed, angle, drag, mass, time):\n"
+        "    return speed * math.cos(angle) * time",
+        "it acts along -v",
+    ),
+    (
+        "projectile",
+        "horizontal_distance",
+        "def horizontal_distance(speed, angle, drag, mass, time):\n"
+        "    tau = drag / mass\n"
+        "    return speed * math.cos(angle) * tau * (1 - math.exp(-time / tau))",
+        "time constant m/c",
+    ),
+    (
+        "projectile",
+        "apex_drag",
+        "def apex_drag(speed, angle, g, drag, mass):\n"
+        "    k = mass / drag\n"
+        "    vz = speed * math.sin(angle)\n"
+        "    return vz / k - g / k**2 * math.log(1 + k * vz / g)",
+        "k = c/m",
+    ),
+]
+
+
+@pytest.mark.parametrize("name,task,source,hint", PARTICLE_MISTAKES)
+def test_typical_mistakes_of_the_particle_labs_get_their_hint(name, task, source, hint):
+    from labs.exercises.checker import check_namespace
+
+    namespace = {"math": __import__("math")}
+    exec(source, namespace)
+    exercise = exercises.get(name)
+    only = dataclasses.replace(exercise, tasks=(exercise.task(task),))
+    (report,) = check_namespace(only, namespace)
+    assert report.status in ("wrong", "error"), report.message
+    assert hint in report.hint, (report.message, report.hint)

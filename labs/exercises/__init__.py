@@ -28,6 +28,7 @@ MODULES = {
     "vibration": "vibration",
     "lagrange": "lagrange",
     "bicycle": "bicycle",
+    "projectile": "projectile",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)

@@ -421,15 +421,19 @@ def _generic_hypotheses(task: Task) -> list[Hypothesis]:
             "the right size with the wrong sign: check the direction you took as positive",
         ),
     ]
-    for angle in task.angles:
 
-        def in_degrees(angle: str = angle, **point: float) -> Any:
+    def converted(angle: str) -> Callable[..., Any]:
+        # a closure, not a default argument: a task's argument may itself be called "angle"
+        def in_degrees(**point: float) -> Any:
             return ref(**{**point, angle: math.radians(point[angle])})
 
+        return in_degrees
+
+    for angle in task.angles:
         found.append(
             Hypothesis(
                 f"degrees ({angle})",
-                in_degrees,
+                converted(angle),
                 f"{angle} is given in radians; it looks converted as if it were degrees",
             )
         )
