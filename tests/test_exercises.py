@@ -345,6 +345,48 @@ PARTICLE_MISTAKES = [
         "    return vz / k - g / k**2 * math.log(1 + k * vz / g)",
         "k = c/m",
     ),
+    (
+        "kepler",
+        "orbit_period",
+        "def orbit_period(mu, radius, speed):\n    return 2 * math.pi * math.sqrt(radius**3 / mu)",
+        "not the radius at the start",
+    ),
+    (
+        "kepler",
+        "period",
+        "def period(mu, semi_major_axis):\n"
+        "    G = 6.674e-11\n"
+        "    return 2 * math.pi * math.sqrt(semi_major_axis**3 / (G * mu))",
+        "mu is already G M",
+    ),
+    (
+        "kepler",
+        "period",
+        "def period(mu, semi_major_axis):\n    return math.sqrt(semi_major_axis**3 / mu)",
+        "a whole orbit is 2 pi",
+    ),
+    (
+        "kepler",
+        "orbit_period",
+        "def orbit_period(mu, radius, speed):\n"
+        "    a = mu / (2 * mu / radius - speed**2)\n"
+        "    return math.sqrt(a**3 / mu)",
+        "2 pi radians",
+    ),
+    (
+        "kepler",
+        "perihelion",
+        "def perihelion(semi_major_axis, eccentricity):\n"
+        "    return semi_major_axis * (1 + eccentricity)",
+        "that is the aphelion",
+    ),
+    (
+        "kepler",
+        "aphelion",
+        "def aphelion(semi_major_axis, eccentricity):\n"
+        "    return semi_major_axis * (1 - eccentricity)",
+        "that is the perihelion",
+    ),
 ]
 
 

@@ -29,6 +29,7 @@ MODULES = {
     "lagrange": "lagrange",
     "bicycle": "bicycle",
     "projectile": "projectile",
+    "kepler": "kepler",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)
