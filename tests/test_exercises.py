@@ -387,6 +387,39 @@ PARTICLE_MISTAKES = [
         "    return semi_major_axis * (1 - eccentricity)",
         "that is the perihelion",
     ),
+    (
+        "charged_particle",
+        "cyclotron_radius",
+        "def cyclotron_radius(charge, mass, field, speed, angle_to_field):\n"
+        "    return speed * math.sin(angle_to_field) * charge * field / mass",
+        "r = v/omega with omega = q B/m",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_radius",
+        "def cyclotron_radius(charge, mass, field, speed, angle_to_field):\n"
+        "    return mass * speed / (charge * field)",
+        "v x B turns just the component across the field",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_period",
+        "def cyclotron_period(charge, mass, field):\n    return mass / (charge * field)",
+        "a whole turn is 2 pi",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_period",
+        "def cyclotron_period(charge, mass, field):\n"
+        "    return 2 * math.pi * charge * field / mass",
+        "a heavier particle turns more slowly",
+    ),
+    (
+        "charged_particle",
+        "drift_speed",
+        "def drift_speed(electric, field):\n    return electric * field",
+        "E B is not a speed",
+    ),
 ]
 
 

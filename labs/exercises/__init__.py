@@ -30,6 +30,7 @@ MODULES = {
     "bicycle": "bicycle",
     "projectile": "projectile",
     "kepler": "kepler",
+    "charged_particle": "charged_particle",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)
