@@ -305,3 +305,132 @@ def test_typical_mistakes_of_vibration_and_lagrange_get_their_hint(name, task, s
     (report,) = check_namespace(only, namespace)
     assert report.status in ("wrong", "error"), report.message
     assert hint in report.hint, (report.message, report.hint)
+
+
+PARTICLE_MISTAKES = [
+    (
+        "projectile",
+        "range_free",
+        "def range_free(speed, angle, g):\n"
+        "    return speed**2 * math.sin(2 * math.radians(angle)) / g",
+        "converted as if it were degrees",
+    ),
+    (
+        "projectile",
+        "range_free",
+        "def range_free(speed, angle, g):\n    return speed**2 * math.sin(angle) / g",
+        "= sin(2 alpha)",
+    ),
+    (
+        "projectile",
+        "horizontal_distance",
+        "def horizontal_distance(speed, angle, drag, mass, time):\n"
+        "    return speed * math.cos(angle) * time",
+        "it acts along -v",
+    ),
+    (
+        "projectile",
+        "horizontal_distance",
+        "def horizontal_distance(speed, angle, drag, mass, time):\n"
+        "    tau = drag / mass\n"
+        "    return speed * math.cos(angle) * tau * (1 - math.exp(-time / tau))",
+        "time constant m/c",
+    ),
+    (
+        "projectile",
+        "apex_drag",
+        "def apex_drag(speed, angle, g, drag, mass):\n"
+        "    k = mass / drag\n"
+        "    vz = speed * math.sin(angle)\n"
+        "    return vz / k - g / k**2 * math.log(1 + k * vz / g)",
+        "k = c/m",
+    ),
+    (
+        "kepler",
+        "orbit_period",
+        "def orbit_period(mu, radius, speed):\n    return 2 * math.pi * math.sqrt(radius**3 / mu)",
+        "not the radius at the start",
+    ),
+    (
+        "kepler",
+        "period",
+        "def period(mu, semi_major_axis):\n"
+        "    G = 6.674e-11\n"
+        "    return 2 * math.pi * math.sqrt(semi_major_axis**3 / (G * mu))",
+        "mu is already G M",
+    ),
+    (
+        "kepler",
+        "period",
+        "def period(mu, semi_major_axis):\n    return math.sqrt(semi_major_axis**3 / mu)",
+        "a whole orbit is 2 pi",
+    ),
+    (
+        "kepler",
+        "orbit_period",
+        "def orbit_period(mu, radius, speed):\n"
+        "    a = mu / (2 * mu / radius - speed**2)\n"
+        "    return math.sqrt(a**3 / mu)",
+        "2 pi radians",
+    ),
+    (
+        "kepler",
+        "perihelion",
+        "def perihelion(semi_major_axis, eccentricity):\n"
+        "    return semi_major_axis * (1 + eccentricity)",
+        "that is the aphelion",
+    ),
+    (
+        "kepler",
+        "aphelion",
+        "def aphelion(semi_major_axis, eccentricity):\n"
+        "    return semi_major_axis * (1 - eccentricity)",
+        "that is the perihelion",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_radius",
+        "def cyclotron_radius(charge, mass, field, speed, angle_to_field):\n"
+        "    return speed * math.sin(angle_to_field) * charge * field / mass",
+        "r = v/omega with omega = q B/m",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_radius",
+        "def cyclotron_radius(charge, mass, field, speed, angle_to_field):\n"
+        "    return mass * speed / (charge * field)",
+        "v x B turns just the component across the field",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_period",
+        "def cyclotron_period(charge, mass, field):\n    return mass / (charge * field)",
+        "a whole turn is 2 pi",
+    ),
+    (
+        "charged_particle",
+        "cyclotron_period",
+        "def cyclotron_period(charge, mass, field):\n"
+        "    return 2 * math.pi * charge * field / mass",
+        "a heavier particle turns more slowly",
+    ),
+    (
+        "charged_particle",
+        "drift_speed",
+        "def drift_speed(electric, field):\n    return electric * field",
+        "E B is not a speed",
+    ),
+]
+
+
+@pytest.mark.parametrize("name,task,source,hint", PARTICLE_MISTAKES)
+def test_typical_mistakes_of_the_particle_labs_get_their_hint(name, task, source, hint):
+    from labs.exercises.checker import check_namespace
+
+    namespace = {"math": __import__("math")}
+    exec(source, namespace)
+    exercise = exercises.get(name)
+    only = dataclasses.replace(exercise, tasks=(exercise.task(task),))
+    (report,) = check_namespace(only, namespace)
+    assert report.status in ("wrong", "error"), report.message
+    assert hint in report.hint, (report.message, report.hint)

@@ -28,6 +28,9 @@ MODULES = {
     "vibration": "vibration",
     "lagrange": "lagrange",
     "bicycle": "bicycle",
+    "projectile": "projectile",
+    "kepler": "kepler",
+    "charged_particle": "charged_particle",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)
