@@ -9,6 +9,7 @@ import inspect
 import textwrap
 
 import pytest
+from checkout import SOLUTIONS
 
 import labs.exercises as exercises
 from labs.exercises.checker import check_file
@@ -21,7 +22,7 @@ def worksheet_with_solutions(name: str):
     import jupytext
 
     exercise = exercises.get(name)
-    path = exercises.SOLUTIONS / f"{exercises.MODULES[name]}.py"
+    path = SOLUTIONS / f"{exercises.MODULES[name]}.py"
     spec = importlib.util.spec_from_file_location(f"solution_{name}", path)
     solution = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(solution)
@@ -64,7 +65,7 @@ def test_worksheet_runs_headless_with_the_reference_solutions(name, tmp_path):
 @pytest.mark.parametrize("name", exercises.names())
 def test_reference_solutions_pass_the_checker(name):
     exercise = exercises.get(name)
-    path = exercises.SOLUTIONS / f"{exercises.MODULES[name]}.py"
+    path = SOLUTIONS / f"{exercises.MODULES[name]}.py"
     reports = check_file(exercise, path)
     assert all(r.passed for r in reports), [(r.task, r.message) for r in reports]
 
@@ -195,7 +196,7 @@ def test_the_check_command(dynlab, tmp_path):
         "bar_period",
         "center_of_percussion",
     }
-    good = dynlab("check", "pendulum", str(exercises.SOLUTIONS / "pendulum.py"), "--json")
+    good = dynlab("check", "pendulum", str(SOLUTIONS / "pendulum.py"), "--json")
     assert good.code == 0 and good.json()["passed"] is True
     bad = dynlab("check", "no_such", str(path))
     assert bad.code == 2 and "valid: pendulum" in bad.stderr and bad.stdout == ""

@@ -13,13 +13,14 @@ import zipfile
 from pathlib import Path
 
 import nbformat
+from checkout import SOLUTIONS
 
 import labs.exercises as exercises
 from labs.exercises.checker import check_file
 from labs.exercises.submission import notebook_cells, script_cells
 
 ROOT = Path(__file__).resolve().parents[1]
-SOLUTION = exercises.SOLUTIONS / "pendulum.py"
+SOLUTION = SOLUTIONS / "pendulum.py"
 
 WRONG = SOLUTION.read_text().replace(
     "return 4 * math.sqrt(length / g) * ellipk(k * k)",

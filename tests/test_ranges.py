@@ -15,11 +15,11 @@ machine); the corners, the one-at-a-time extremes and more random points are mar
 from __future__ import annotations
 
 import pytest
+from sampling import corner_points, one_at_a_time, random_points
 
 from labs.catalog import registry as load_registry
 from labs.engine import compare
 from labs.engine.errors import InputError
-from tests.sampling import corner_points, one_at_a_time, random_points
 
 #: what the lead re-enables after the merge: its measurement is being rewritten on the
 #: `trust` branch (issue 12), and its failures at random points are that measurement's

@@ -17,11 +17,11 @@ import math
 import statistics
 
 import pytest
+from sampling import random_points
 
 from labs.engine import compare
 from labs.engine.errors import InputError
 from labs.engine.tolerance import BOUND
-from tests.sampling import random_points
 
 MEDIAN_LIMIT = 10.0
 RATIO_LIMIT = 100.0
