@@ -7,6 +7,7 @@ import dataclasses
 import json
 import math
 
+import numpy as np
 import pytest
 
 from labs.engine import compare
@@ -129,18 +130,39 @@ def test_run_exits_1_when_a_graded_quantity_fails(dynlab):
     assert out.code == 1 and out.json()["passed"] is False
 
 
-def test_a_quantity_that_cannot_be_measured_exits_4_naming_the_stage(dynlab):
+def _period_without_crossings(trajectories, p):
+    """The pendulum's own crossing finder, handed a record too short to hold two
+    crossings: the measurement error a user meets when a run shows too little motion."""
+    from labs.engine import measure
+
+    t = trajectories[0].time[:3]
+    return {"period": measure.period(measure.crossings(t, np.cos(t)))}
+
+
+def test_a_quantity_that_cannot_be_measured_exits_4_naming_the_stage(registry, monkeypatch, capsys):
+    """A run too short to measure is refused before any simulation (exit 2); a
+    measurement that still fails on what the run shows is exit 4, naming the stage."""
+    from labs import cli
+
+    monkeypatch.setattr(registry.get("simple_pendulum"), "measure", _period_without_crossings)
+    code = cli.main(["run", "simple_pendulum"])
+    out = capsys.readouterr()
+    assert code == 4 and out.out == ""
+    message = out.err.strip()
+    assert message.startswith("dynlab: simple_pendulum: could not measure"), message
+    assert "--duration" in message and "Traceback" not in out.err
+
+
+def test_a_run_too_short_to_measure_is_refused_before_simulating(dynlab):
     out = dynlab("run", "simple_pendulum", "--duration", "0.01")
-    assert out.code == 4 and out.stdout == ""
-    message = out.stderr.strip()
-    assert message.startswith("dynlab: simple_pendulum: could not measure the period")
-    assert "labs/pendulum.py line" in message and "--duration" in message
-    assert "Traceback" not in out.stderr
+    assert out.code == 2 and out.stdout == ""
+    assert "too short to measure simple_pendulum" in out.stderr
 
 
-def test_measurement_failed_is_not_a_simulation_failure(registry):
+def test_measurement_failed_is_not_a_simulation_failure(registry, monkeypatch):
+    monkeypatch.setattr(registry.get("simple_pendulum"), "measure", _period_without_crossings)
     with pytest.raises(MeasurementFailed) as caught:
-        compare.run(registry.get("simple_pendulum"), duration=0.01)
+        compare.run(registry.get("simple_pendulum"))
     assert caught.value.exit_code == 4 != 3
 
 

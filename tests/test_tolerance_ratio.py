@@ -63,8 +63,6 @@ STILL_LOOSE = {
     "heavy_top_nutation.nutation_period",
     "heavy_top_nutation.energy_drift",
     "heavy_top_nutation.vertical_momentum_drift",
-    "sleeping_top.threshold_spin",
-    "sleeping_top.threshold_from_tilt",
     "sleeping_top.energy_drift",
     "sleeping_top.vertical_momentum_drift",
     "gyroscope.approximation_error_low_spin",
@@ -76,6 +74,20 @@ STILL_LOOSE = {
     "torque_free_asymmetric.flip_period",
     "torque_free_asymmetric.energy_drift",
     "vibration_isolation.phase",
+    # came with the families and measurements merged beside this test (particles, the
+    # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
+    # open under issue 12. The bicycle's *_fell are yes-or-no outcomes (error 0 or 1).
+    "bead_on_rod.rate_drift",
+    "bicycle_free_runs.fast_fell",
+    "bicycle_free_runs.fast_growth_rate",
+    "bicycle_free_runs.slow_fell",
+    "bicycle_free_runs.stable_fell",
+    "brachistochrone.chute_time",
+    "fall.terminal_speed_linear",
+    "fall.terminal_speed_quadratic",
+    "inertia.composite_centre_x",
+    "sleeping_top.max_tilt_above",
+    "sleeping_top.max_tilt_below",
 }
 
 #: what the lead re-enables after the merge: its measurement is being rewritten on the

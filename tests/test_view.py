@@ -227,7 +227,7 @@ def check_page(page, system, result, recording) -> None:
     size = float(np.max(np.abs(seen_xpos))) + float(np.max(model.geom_rbound)) + 1.0
     tol = 1e-6 * size + 1e-6
 
-    if len(frames) > 1:
+    if len(frames) > 1 and recording.animated:
         # looping (THREE.LoopRepeat = 2201, endlessly) at the run's default speed (true
         # speed, time scale 1, for runs of 4 s and more; slow motion for shorter ones)
         assert out["loops"] and all(loop == [2201, math.inf] for loop in out["loops"])
@@ -471,10 +471,11 @@ def test_served_page(browser, runs, name):
         page.goto(server.url)
         page.wait_for_function("window.dynlab_connected === true", timeout=20000)
         first = next(iter(server.recording.geoms.values())).split("/")[1:]
+        animated = len(server.recording.sample_of_frame) > 1 and server.recording.animated
         page.wait_for_function(
             f"viewer.scene_tree.find({json.dumps(first)}).children"
             "['shape'] !== undefined && viewer.animator.actions.length"
-            f" >= {1 if len(server.recording.sample_of_frame) > 1 else 0}",
+            f" >= {1 if animated else 0}",
             timeout=20000,
         )
         check_page(page, system, result, server.recording)

@@ -252,28 +252,30 @@ def test_view_frames_explains_and_plays(browser, pages, name):
         )
 
         # ---- time: the default speed, pause, speed control, loop length
-        scale = recording.time_scale
-        loop = out["duration"] / scale
-        assert out["duration"] > 0, f"{name}: the animation does not animate"
-        # the loop: MIN_LOOP_WALL of the run's duration, less the last stride's rest
-        assert loop >= 0.75 * MIN_LOOP_WALL, f"{name}: a loop lasts {loop:.2f} s of wall time"
-        caption = page.inner_text("#dynlab-speed-text")
-        assert caption == ("true speed" if scale == 1 else f"x{scale:g} slow motion")
-        rate = page.evaluate(_RATE, None)
-        assert rate["paused"] == 0, f"{name}: time moves while paused"
-        assert rate["scale"] == pytest.approx(scale)
-        # the animation's time against the wall clock read at the same frames: float32 key
-        # times and the mixer's float arithmetic, far below 1e-3
-        assert rate["rate"] == pytest.approx(scale, rel=1e-3), rate
-        options = page.eval_on_selector_all(
-            "#dynlab-speed option", "els => els.map(e => Number(e.value))"
-        )
-        assert scale in options and 1.0 in options, options
-        faster = options[options.index(scale) + 1]  # the next speed up
-        changed = page.evaluate(_RATE, faster)
-        assert changed["scale"] == pytest.approx(faster)
-        assert changed["rate"] == pytest.approx(faster, rel=1e-3), changed
-        assert changed["text"] != caption
+        # (a system where nothing moves, such as the compiled inertias, has no clock to run)
+        if recording.animated:
+            scale = recording.time_scale
+            loop = out["duration"] / scale
+            assert out["duration"] > 0, f"{name}: the animation does not animate"
+            # the loop: MIN_LOOP_WALL of the run's duration, less the last stride's rest
+            assert loop >= 0.75 * MIN_LOOP_WALL, f"{name}: a loop lasts {loop:.2f} s of wall time"
+            caption = page.inner_text("#dynlab-speed-text")
+            assert caption == ("true speed" if scale == 1 else f"x{scale:g} slow motion")
+            rate = page.evaluate(_RATE, None)
+            assert rate["paused"] == 0, f"{name}: time moves while paused"
+            assert rate["scale"] == pytest.approx(scale)
+            # the animation's time against the wall clock read at the same frames: float32 key
+            # times and the mixer's float arithmetic, far below 1e-3
+            assert rate["rate"] == pytest.approx(scale, rel=1e-3), rate
+            options = page.eval_on_selector_all(
+                "#dynlab-speed option", "els => els.map(e => Number(e.value))"
+            )
+            assert scale in options and 1.0 in options, options
+            faster = options[options.index(scale) + 1]  # the next speed up
+            changed = page.evaluate(_RATE, faster)
+            assert changed["scale"] == pytest.approx(faster)
+            assert changed["rate"] == pytest.approx(faster, rel=1e-3), changed
+            assert changed["text"] != caption
 
         # ---- the plot: the cursor at the animation's time; a click seeks
         if recording.view["plot"] is not None:

@@ -112,7 +112,8 @@ class BicycleFreeRuns(System):
                 "(predicted: the linear theory's lean response passes it within the run)",
                 "absolute",
                 0.5,
-                "an outcome, 0 or 1: any disagreement fails",
+                "an outcome, 0 or 1: any disagreement (fell against stayed up) fails; a 3 % "
+                "error has no meaning for a yes-or-no outcome",
             )
             for case in CASES
         ),

@@ -425,7 +425,10 @@ class SpectrumParams:
 REASON = (
     "first order in the contact time constant: $k(v)\\,t_c + e_0$, the slope $k(v)$ "
     "measured at $t_c$ = 2 and 0.5 ms every 0.25 m/s, $e_0 = 10^{-4}$/s the rim's floor; "
-    "tolerance $1.5\\,(k(v)\\,t_c + e_0)$"
+    "tolerance $1.5\\,(k(v)\\,t_c + e_0)$. At the default $t_c$ = 2 ms the compliant "
+    "tyre moves the weave's real part by 1.8 %, so its tolerance (1.5x that) admits a 3 % "
+    "error: the contact's, not the theory's; the stiff runs (0.25 ms) carry the 0.5 % "
+    "check"
 )
 
 

@@ -340,6 +340,9 @@ def write_outputs(exercise: Exercise, results: list[Graded], out: Path) -> dict[
     from labs.atomic import write_text_atomically
 
     document = summary(exercise, results)
+    # the atomic writer makes no folders (every target is checked before any work, in
+    # labs.output): OUTDIR was checked and made by the command, its feedback folder is ours
+    (out / "feedback").mkdir(parents=True, exist_ok=True)
     used: set[str] = set()
     for graded in results:
         name = safe_name(graded.submission.student)

@@ -103,6 +103,7 @@ class Recording:
     time_scale: float = 1.0  # the page's default playback speed (1: true speed)
     view: dict = field(default_factory=dict)  # the clock's ``view`` property, decoded
     framed: list[str] = field(default_factory=list)  # paths of the bodies the camera frames
+    animated: bool = False  # whether any body moves (a lab of compiled inertias: none)
 
 
 def system_path(system: System) -> str:
@@ -205,6 +206,9 @@ def record_run(
     anim = Animation(default_framerate=fps)
     in_view = view_focus(model, view_body, moving)
     framed = [g for g in moving if in_view(int(model.geom_bodyid[g]))]
+    if not moving:  # nothing moves (a lab of compiled inertias): the camera frames the bodies
+        framed = [g for g in drawn if int(model.geom_type[g]) != mujoco.mjtGeom.mjGEOM_PLANE]
+    recording.animated = bool(moving_bodies)
     points = focus_points(model, frames.geom_xpos, drawn, framed)
     chosen = presentation.instants(len(samples))
     # what the page's camera takes in: the moving geoms' boxes at many instants, and below
