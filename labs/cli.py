@@ -315,7 +315,7 @@ class _Formatter(argparse.HelpFormatter):
 
 _CONTAINMENT_HELP = """\
 Containment: the submission runs once, in a child process of its own session and process
-group (the whole group is killed at the end), under resource limits (1 GiB of address
+group (the whole group is killed at the end), under resource limits (2 GiB of address
 space, 32 processes, 16 MB files, 64 open files, CPU seconds), replying on a pipe of its
 own; the time limit counts loading the file too. On Linux as root it also runs as a uid of
 its own, with no network and a private temporary directory. Elsewhere it runs as your

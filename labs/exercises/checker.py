@@ -122,6 +122,9 @@ def _start_child(uid: int | None, directory: str, output: Any) -> tuple[subproce
         "OPENBLAS_NUM_THREADS": "1",
         "OMP_NUM_THREADS": "1",
         "MKL_NUM_THREADS": "1",
+        # malloc reserves an arena per thread (64 MB of address space each): hold them to
+        # two so the address-space limit (containment.Limits) is spent on the student's data
+        "MALLOC_ARENA_MAX": "2",
         "PYTHONDONTWRITEBYTECODE": "1",
     }
     python = sys.executable or shutil.which("python3")

@@ -20,7 +20,8 @@ Measured on the project's machine (Linux, Python 3.11, numpy, scipy, MuJoCo 4.1,
 thread): importing numpy, scipy.special/integrate/optimize, mujoco and the lab catalog
 peaks at 0.27 GiB of address space (0.35 GiB with three BLAS threads), 0.11 GiB resident,
 6 open files; a whole worksheet run as a script (its simulations included) peaks at
-0.16 GiB resident and takes 6-7 s. The limits below are several times those needs.
+0.16 GiB resident and takes 6-7 s. The limits below are several times those needs (the
+address space more: see :class:`Limits`).
 """
 
 from __future__ import annotations
@@ -49,8 +50,13 @@ _MS_PRIVATE = 1 << 18
 
 @dataclass(frozen=True)
 class Limits:
-    #: address space, bytes: 4x the 0.27 GiB that numpy+scipy+mujoco imports peak at
-    address_space: int = 1 << 30
+    #: address space, bytes. The imports (numpy, scipy, mujoco) peak at 0.27 GiB, but a
+    #: notebook's simulation cells run MuJoCo's rollout on threads, each with its stack and
+    #: a malloc arena reserved: at 1 GiB such a run died now and then in a failed allocation
+    #: ("libc++abi: terminating", 1 to 2 runs of 6); at 2 GiB, with malloc's arenas held to
+    #: two (MALLOC_ARENA_MAX in the child's environment), 8 of 8 passed. Still far below the
+    #: 3 GiB a student's array was once allowed to touch.
+    address_space: int = 2 << 30
     #: processes (threads count) of the child's uid: BLAS is held to one thread; a student
     #: may use a few; a fork bomb stops here
     processes: int = 32
