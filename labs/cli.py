@@ -639,11 +639,17 @@ def cmd_run(args: argparse.Namespace) -> int:
         _print_json(result.to_json())
         return code
     print(f"{system.name}: {system.title} (book section {system.section})")
-    print("parameters: " + ", ".join(f"{k}={_fmt(v)}" for k, v in result.parameters.items()))
     print(
-        f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
-        f"duration {result.duration:.4g} s, {result.steps} steps"
-        + ("" if result.accuracy is None else f" (accuracy target {result.accuracy:.3g})")
+        _paragraph(
+            "parameters: " + ", ".join(f"{k}={_fmt(v)}" for k, v in result.parameters.items())
+        )
+    )
+    print(
+        _paragraph(
+            f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
+            f"duration {result.duration:.4g} s, {result.steps} steps"
+            + ("" if result.accuracy is None else f" (accuracy target {result.accuracy:.3g})")
+        )
     )
     print(_table(_quantity_rows(result), QUANTITY_HEADER))
     _print_informational(result)
@@ -655,7 +661,14 @@ def _print_informational(result: Any) -> None:
     if info:
         print("\ninformational (the gap to an idealization; not counted):")
         for q in info:
-            print(f"  {q.name}: {q.reason}")
+            print(
+                textwrap.fill(
+                    f"{q.name}: {_plain(q.reason)}",
+                    _width(),
+                    initial_indent="  ",
+                    subsequent_indent="    ",
+                )
+            )
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
