@@ -27,7 +27,7 @@ from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error
 from labs.particles.common import set_mass
 
 #: steps per cyclotron period
@@ -127,9 +127,13 @@ class ChargedParticle(System):
             "distance advanced along x over whole turns, over their time",
             "absolute",
             _drift_tolerance,
-            "the drift is RK4's fixed point and the turns are counted where the gyration "
-            "adds nothing to x: roundoff, $\\epsilon \\sqrt{N} \\max(v_0, E/B)$ over N "
-            "steps; x10",
+            f"{BOUND} the drift is RK4's fixed point and the turns are counted where the "
+            "gyration adds nothing to x: roundoff, $\\epsilon \\sqrt{N} \\max(v_0, E/B)$ "
+            "over N steps; x10. A worst case: launched far faster than the drift the "
+            "error stays at 1e-15 m/s (5.2e-15 at $v_0$ = 100 m/s, 250 drift speeds, "
+            "against 1.4e-12; 1.2e-15 over 20 turns against 3.5e-12), the same-phase "
+            "crossings cancelling the gyration's round-off, so the bound is up to 3000x "
+            "above the error there; at the defaults 11x",
         ),
     )
     convergence = Convergence("period", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)

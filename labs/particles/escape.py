@@ -189,7 +189,11 @@ class Escape(System):
             "polar angle there, from the pericentre direction",
             "absolute",
             _tolerance("angle_at_distance"),
-            _REASON,
+            _REASON + "; the angle's error changes sign between 2 and 5 $r_p$ at 2.5-3 "
+            "escape speeds (measured +5.1e-9, +9.0e-10, +3.3e-9 rad at 2, 3, 5 $r_p$ and "
+            "2.5 escape speeds; -4.4e-9, -1.0e-9, +1.7e-9 at 3) and, at 3 escape speeds "
+            "and 2 $r_p$, between the step and its double (+1.7e-7 at 2h): near that zero "
+            "a bound on its size lies up to 60x above it",
         ),
         Quantity(
             "energy_drift",

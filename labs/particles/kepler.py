@@ -13,9 +13,12 @@ fraction of it, so the steps per orbit grow as (1 - e)^{-3/2}. No closed form gi
 error on the nonlinear orbit, so it was measured against the closed forms at 11
 eccentricities, three steps and two run lengths (``KEPLER_CONSTANTS``): every quantity's
 error is at most C(e) N (h/tau_p)^4 over N orbits, and the tolerance is 3 C(e) N (h/tau_p)^4
-(without the N for the aphelion, whose error does not grow with the run). The other errors
-grow more slowly than N, so over 20 orbits their tolerances sit about 10x above the errors
-(the perihelion's at e = 0.5 120x: its error grows with the run only below e = 0.3).
+(without the N for the aphelion, whose error does not grow with the run; the perihelion's
+grows only below e = 0.3, so its tolerance is 3 (C(e) + C_grow(e) (N - 1)) (h/tau_p)^4,
+5-14x its error at every e measured and N = 1, 3, 20, where C(e) N made it 120x at
+e = 0.5 over 20 orbits; near e = 0.35, where the perihelion's error changes sign, any
+bound on its size is far above it: 930x at 20 orbits). The other errors grow more slowly
+than N, so over 20 orbits their tolerances sit about 10x above the errors.
 """
 
 from __future__ import annotations
@@ -75,12 +78,13 @@ MEASURED_AT = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 #: eccentricity and the drifts): the largest over h = tau_p/10, /20, /40 and N = 1, 3
 KEPLER_CONSTANTS = {
     "period": (0.045, 0.021, 0.014, 0.014, 0.016, 0.019, 0.026, 0.035, 0.051, 0.096, 0.25),
+    # the first perihelion's error (N = 1): the largest over h = tau_p/10, /20, /40
     "perihelion": (
         0.041,
         0.0092,
         0.005,
         0.0015,
-        0.00032,
+        0.00025,
         0.00032,
         0.00083,
         0.0014,
@@ -105,6 +109,12 @@ KEPLER_CONSTANTS = {
         0.0029,
     ),
 }
+#: measured C_grow in the perihelion's |error| <= (C + C_grow (N - 1)) (h/tau_p)^4: its
+#: growth per orbit after the first, the largest over h = tau_p/10, /20, /40 and N = 3, 20.
+#: Below e = 0.3 the energy's drift moves a nearly round orbit's nearest point, orbit by
+#: orbit; from e = 0.4 on the later perihelia lie farther out, and the least of them, the
+#: first, is read (measured: the same error at N = 1, 3 and 20 to 3 digits)
+PERIHELION_GROWTH = (0.017, 0.0092, 0.0051, 0.0016, 0.00035, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 #: over the measured constants: they move by up to 1.5x per halving of the step (the
 #: period's and the drifts' orders are 4-5, not yet asymptotic), and between the
 #: eccentricities measured the larger neighbour is taken
@@ -121,25 +131,36 @@ def error_constant(name: str, eccentricity: float) -> float:
 
 
 #: the quantities whose errors do not grow with the run (measured: the aphelion's error is
-#: 2.05e-7 after 3 orbits and after 20 at e = 0.5). The perihelion's does below e = 0.3
-#: (6x over 20 orbits at e = 0.2, where the energy's drift moves a nearly round orbit's
-#: nearest point) and not above, so it keeps the factor N and is loose there.
+#: 2.05e-7 after 3 orbits and after 20 at e = 0.5)
 NOT_GROWING = ("aphelion",)
+
+
+def _growth_constant(eccentricity: float) -> float:
+    """PERIHELION_GROWTH at ``eccentricity``, the larger of the two measured around it."""
+    upper = min(int(np.searchsorted(MEASURED_AT, eccentricity)), len(MEASURED_AT) - 1)
+    lower = max(upper - 1, 0) if MEASURED_AT[upper] != eccentricity else upper
+    return float(max(PERIHELION_GROWTH[lower], PERIHELION_GROWTH[upper]))
 
 
 def _tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
     def tolerance(p: KeplerParams, dt: float) -> float:
-        orbits = 1.0 if name in NOT_GROWING else p.orbits
-        scale = orbits * _scaled_step(p, dt) ** 4
-        return MARGIN * error_constant(name, p.eccentricity) * scale + FLOOR
+        constant = error_constant(name, p.eccentricity)
+        if name == "perihelion":
+            constant += _growth_constant(p.eccentricity) * (p.orbits - 1)
+        elif name not in NOT_GROWING:
+            constant *= p.orbits
+        return MARGIN * constant * _scaled_step(p, dt) ** 4 + FLOOR
 
     return tolerance
 
 
 _REASON = (
     "RK4 at the perihelion's time scale $\\tau_p = \\sqrt{r_p^3/\\mu}$: "
-    "$C(e) \\, N (h/\\tau_p)^4$ over N orbits (N = 1 for the aphelion), C measured "
-    "at e = 0, 0.05, ..., 0.9, the larger neighbour between; x3"
+    "$C(e) \\, N (h/\\tau_p)^4$ over N orbits (N = 1 for the aphelion; "
+    "$C + C_{grow} (N - 1)$ for the perihelion, whose error grows only below e = 0.3), "
+    "C measured at e = 0, 0.05, ..., 0.9, the larger neighbour between; x3. The "
+    "perihelion's error changes sign between e = 0.3 and 0.4 (1.4e-10 at e = 0.35 over 20 "
+    "orbits, against 2.6e-9 at 0.5): near that zero the bound lies far above it"
 )
 
 
