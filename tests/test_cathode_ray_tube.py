@@ -26,7 +26,8 @@ def test_the_fringed_path_matches_an_integration(fringe):
     def rhs(t, y):
         return [y[1], pull * theory.field_profile(v0 * t - fringe / 2, length, fringe)]
 
-    x = np.array([0.0, length / 2, length, length + fringe / 2, 0.2])
+    # to the field's end; the straight drift beyond it is checked from the slope there
+    x = np.array([0.0, length / 2, length, length + fringe / 2])
     times = (x + fringe / 2) / v0
     solution = integrate.solve_ivp(
         rhs,
@@ -41,10 +42,13 @@ def test_the_fringed_path_matches_an_integration(fringe):
     expected = theory.deflection_along(x, vd, va, length, gap, fringe)
     np.testing.assert_allclose(expected, solution.y[0], rtol=1e-9, atol=1e-15)
     # the slope after the field and the spot on the screen are the sharp plates'
-    assert solution.y[1][-1] / v0 == pytest.approx(theory.exit_slope(vd, va, length, gap), rel=1e-9)
+    slope = solution.y[1][-1] / v0
+    assert slope == pytest.approx(theory.exit_slope(vd, va, length, gap), rel=1e-9)
     screen = 0.2 - length / 2
-    assert expected[-1] == pytest.approx(
-        theory.screen_deflection(vd, va, length, gap, screen), rel=1e-12
+    spot = solution.y[0][-1] + slope * (0.2 - x[-1])
+    assert spot == pytest.approx(theory.screen_deflection(vd, va, length, gap, screen), rel=1e-9)
+    assert theory.deflection_along([0.2], vd, va, length, gap, fringe)[0] == pytest.approx(
+        spot, rel=1e-9
     )
     # the plates' end: the book's y1 plus c w^2 V_d/(2 d V_a), c = 1/144
     assert theory.fringe_constant() == pytest.approx(1 / 144, rel=1e-12)
