@@ -84,12 +84,17 @@ def test_the_contact_pushes_with_the_stiffness_asked_for(registry):
     radius = p.particle_radius + p.target_radius
     overlap = 1e-3
     direction = np.array([-0.6, 0.8])
-    data.qpos[:2] = (radius - overlap) * direction
+    data.qpos[:] = [*((radius - overlap) * direction), 0.0]
     data.qvel[:] = 0
     mujoco.mj_forward(model, data)
     # k (pi/t_c)^2 times the overlap, along the line of centres
     k = (math.pi / 0.005) ** 2
     np.testing.assert_allclose(data.qacc, [*(k * overlap * direction), 0.0], rtol=1e-9)
+    data.qpos[:] = [direction[0] * (radius - overlap), 0.0, direction[1] * (radius - overlap)]
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(
+        data.qacc, [k * overlap * direction[0], 0.0, k * overlap * direction[1]], rtol=1e-9
+    )
 
 
 POINTS = [

@@ -102,9 +102,9 @@ def _inside(p: HardSphereParams) -> float:
 
 
 def _approach_steps(p: HardSphereParams, dt: float) -> int:
-    """Free flight before the touch-down, in whole steps: half the radius sum, or 50
-    contact times if that is shorter (a slow, stiff contact would need 1e5 steps)."""
-    return math.ceil(min(0.5 * _radius(p) / p.speed, 50 * p.contact_time) / dt)
+    """Free flight before the touch-down, in whole steps: the radius sum, or 100 contact
+    times if that is shorter (a slow, stiff contact would need 1e5 steps)."""
+    return math.ceil(min(_radius(p) / p.speed, 100 * p.contact_time) / dt)
 
 
 def _measured_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
@@ -282,7 +282,7 @@ class HardSphereScattering(System):
         dt = float(data.model.opt.timestep)  # the step in use (--timestep too)
         touch = -math.sqrt(_radius(p) ** 2 - p.impact_parameter**2)
         data.joint("x").qpos = touch - _approach_steps(p, dt) * dt * p.speed
-        data.joint("y").qpos = p.impact_parameter
+        data.joint("z").qpos = p.impact_parameter
         data.joint("x").qvel = p.speed
         yield
 
@@ -290,8 +290,9 @@ class HardSphereScattering(System):
         traj = trajectories[0]
         position, velocity = traj.sensor("position"), traj.sensor("velocity")
         t = traj.time
-        x, y = position[:, 0], position[:, 1]
-        vx, vy = velocity[:, 0], velocity[:, 1]
+        # the plane of the motion is x-z (the view's camera looks across it)
+        x, y = position[:, 0], position[:, 2]
+        vx, vy = velocity[:, 0], velocity[:, 2]
         r = np.hypot(x, y)
         radial = (x * vx + y * vy) / r
         radius = p.particle_radius + p.target_radius

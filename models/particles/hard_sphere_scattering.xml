@@ -2,7 +2,8 @@
      at the origin. Housner & Hudson 4.5. Three slide joints x, y, z (a free point mass:
      MuJoCo's approximate inverse mass of the contact, from the body's inverse weight,
      is then its exact 1/m and the contact acts with the stiffness asked for); the motion
-     stays in the x-y plane, since the contact pushes along the line of centres.
+     stays in the x-z plane (offset b along z; the view's camera looks across that
+     plane), since the contact pushes along the line of centres.
      The contact is frictionless (condim 1) and undamped: solref = (-k, 0), k = (pi/t_c)^2
      per unit mass, with a constant impedance (solimp 0.99 0.99), on BOTH geoms (MuJoCo
      mixes the two); the lab sets k from the contact time t_c through MjSpec. Canonical
