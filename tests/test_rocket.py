@@ -112,6 +112,8 @@ def test_the_jump_at_burnout_needs_its_mean(registry):
 
 
 def test_writing_the_body_mass_during_the_run_changes_nothing(registry):
+    # MuJoCo builds the mass matrix from what the compiler derived: a body_mass written
+    # after compiling is not read, outside the callback either
     system = registry.get("rocket")
     p = system.params({})
     model = build_model(system, p)
@@ -122,8 +124,14 @@ def test_writing_the_body_mass_during_the_run_changes_nothing(registry):
         m.body_mass[1] = p.launch_mass - p.burn_rate * min(d.time, 75.0)
         d.qfrc_passive[0] += p.exhaust_speed * p.burn_rate  # the thrust u mu itself
 
+    probe = mujoco.MjData(model)
+    model.body_mass[1] = p.launch_mass / 2
+    mujoco.mj_forward(model, probe)
+    assert probe.M[0] == pytest.approx(p.launch_mass)  # the mass matrix kept m0
+    model.body_mass[1] = p.launch_mass
     _burn(model, data, with_mass_written, steps)
     # the body accelerated as if it kept m0: u mu t_b/m0 = 1500 m/s, not u ln r = 2773
+    assert model.body_mass[1] == pytest.approx(p.launch_mass / p.mass_ratio)  # written
     assert data.qvel[0] == pytest.approx(
         p.exhaust_speed * p.burn_rate * 75.0 / p.launch_mass, rel=1e-6
     )

@@ -5,10 +5,12 @@ u until the mass ratio m0/m1 is spent, one free of gravity, one under g, side by
 Measured from the runs: the free rocket's burnout speed (the rocket equation) and distance,
 and the other's burnout speed, height and apex after its coast.
 
-How the mass changes. A compiled MuJoCo body's mass is a constant of the model. Writing
-``model.body_mass`` from the ``mjcb_passive`` callback during the run changed nothing
-(measured: the burnout speed came out as a 1 kg body's, 64 m/s from u ln r, since the
-mass matrix is built before the callback runs at each stage), and recompiling through
+How the mass changes. A compiled MuJoCo body's mass is a constant of the model: MuJoCo
+4.1 builds the mass matrix from what the compiler derived, so writing ``model.body_mass``
+after compiling, from the ``mjcb_passive`` callback during the run or between two
+``mj_forward`` calls, changes nothing (measured: the mass matrix stayed 1000 kg with
+body_mass set to 500, and the burnout speed came out as a constant-mass body's, 1500 m/s
+against u ln r = 2773 m/s), and recompiling through
 MjSpec between steps would hold the mass constant over each step (a first-order error)
 at the cost of a compile a step (tests/test_rocket.py measures both). So the body keeps
 the launch mass m0 and the callback applies, at every RK4 stage, the force that makes it
