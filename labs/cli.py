@@ -500,6 +500,18 @@ def _registry():
     return registry()
 
 
+#: the book's topics no lab covers, with the reason: (sections, topic, why)
+OUT_OF_SCOPE = (
+    (
+        "8.4-8.8",
+        "fluid flow",
+        "MuJoCo simulates rigid bodies, joints and contacts, not fluids: its drag and "
+        "buoyancy models are forces on rigid bodies, with no flow field to compare with "
+        "the book's",
+    ),
+)
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     systems = list(_registry())
     if args.json:
@@ -508,12 +520,18 @@ def cmd_list(args: argparse.Namespace) -> int:
                 "systems": [
                     {"name": s.name, "title": s.title, "section": s.section, "tags": list(s.tags)}
                     for s in systems
-                ]
+                ],
+                "out_of_scope": [
+                    {"section": section, "topic": topic, "reason": why}
+                    for section, topic, why in OUT_OF_SCOPE
+                ],
             }
         )
         return 0
     rows = [[s.name, s.section, s.title, ", ".join(s.tags)] for s in systems]
     print(_table(rows, ["system", "section", "title", "tags"], wrap=(2, 3)))
+    for section, topic, why in OUT_OF_SCOPE:
+        print("\n" + _paragraph(f"not a lab: {topic} (book {section}): {why}"))
     return 0
 
 
@@ -548,6 +566,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         "model": system.model_file,
         "integrator": system.integrator,
         "notes": system.notes,
+        "related": list(system.related),
         "parameters": parameters,
         "quantities": quantities,
         "convergence": {
@@ -565,6 +584,10 @@ def cmd_show(args: argparse.Namespace) -> int:
     print(f"model: models/{system.model_file}   integrator: {system.integrator}")
     if system.notes:
         print(f"\n{_paragraph(_plain(system.notes))}")
+    if system.related:
+        registry = _registry()
+        also = "; ".join(f"{name} ({registry.get(name).title})" for name in system.related)
+        print(f"\n{_paragraph(f'see also: {also}')}")
     how = "its target" if cost["stated"] else "estimated at the default step"
     print(
         "\n"

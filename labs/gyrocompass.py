@@ -1280,6 +1280,8 @@ class ScaledGyrocompass(System):
     tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")
     model_file = "gyrocompass/scaled.xml"
     Params = ScaledParams
+    #: the other lab of the theory of models: the pendulum's period group over scaled copies
+    related = ("pendulum_similarity",)
     named_elements = tuple(
         prefix + name
         for prefix, _ in SCALED_COPIES

@@ -37,6 +37,17 @@ def test_list(dynlab):
     assert set(entry) >= {"name", "title", "section", "tags"}
 
 
+def test_list_says_fluid_flow_is_not_a_lab_and_why(dynlab):
+    text = dynlab("list").stdout
+    assert "not a lab: fluid flow (book 8.4-8.8)" in " ".join(text.split())
+    assert "not fluids" in " ".join(text.split())
+    (fluids,) = dynlab("list", "--json").json()["out_of_scope"]
+    assert fluids["section"] == "8.4-8.8" and "rigid bodies" in fluids["reason"]
+    assert not any(
+        s["section"].startswith("8.4") for s in dynlab("list", "--json").json()["systems"]
+    )
+
+
 def test_show(dynlab):
     text = dynlab("show", "simple_pendulum")
     assert text.code == 0 and "amplitude" in text.stdout and "rad" in text.stdout
@@ -242,7 +253,9 @@ def test_list_and_every_show_fit_the_terminal(registry, capsys, monkeypatch, col
     monkeypatch.setenv("COLUMNS", str(columns))
     lines = _output_of(["list"], capsys)
     assert max(map(len, lines)) <= columns
-    names = {line.split()[0] for line in lines[2:] if line and not line.startswith(" ")}
+    # the table ends at the first blank line (the out-of-scope notes follow it)
+    table = lines[: lines.index("")] if "" in lines else lines
+    names = {line.split()[0] for line in table[2:] if not line.startswith(" ")}
     assert names == {s.name for s in registry}  # wrapping leaves one name per system
     for system in registry:
         lines = _output_of(["show", system.name], capsys)

@@ -57,6 +57,13 @@ def test_declarations_are_complete(system):
         assert q.reason, f"{q.name}: a tolerance needs its reason"
 
 
+def test_related_systems_are_registered_and_link_back(system, registry):
+    # a "see also" names systems of the registry, never itself, and the link goes both ways
+    for other in system.related:
+        assert other != system.name
+        assert system.name in registry.get(other).related, f"{other} does not link back"
+
+
 ELEMENT_KINDS = (
     (mujoco.mjtObj.mjOBJ_BODY, "nbody"),
     (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),

@@ -180,6 +180,9 @@ class System:
     named_elements: ClassVar[tuple[str, ...]] = ()
     #: notes shown by `dynlab show` and the report: idealizations, limits
     notes: ClassVar[str] = ""
+    #: other systems shown with this one as "see also" (`dynlab show`, the report): names
+    #: in the registry, another use of the same idea (two labs of similarity)
+    related: ClassVar[tuple[str, ...]] = ()
     #: the report's parameter sweep: (parameter name, start, stop, count), or None
     report_sweep: ClassVar[tuple[str, float, float, int] | None] = None
     #: what the 3-D view draws beside the bodies (labs.engine.overlays: Trail, Vector, Ghost)

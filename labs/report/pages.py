@@ -255,6 +255,8 @@ class SystemPage:
     view_file: str | None = None
     view_note: str = ""
     wall_time: float = 0.0
+    #: "see also": (name, title, has a page in this report) of the related systems
+    related: list[tuple[str, str, bool]] = field(default_factory=list)
 
 
 def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
@@ -302,6 +304,14 @@ def system_page(page: SystemPage) -> str:
     ]
     if page.notes:
         parts.append(f'<p class="note">{rich(page.notes)}</p>')
+    if page.related:
+        links = ", ".join(
+            f'<a href="{esc(name)}.html">{esc(title)}</a> ({esc(name)})'
+            if linked
+            else f"{esc(title)} ({esc(name)}, not in this report)"
+            for name, title, linked in page.related
+        )
+        parts.append(f'<p class="see-also">See also: {links}.</p>')
     extra = _run_extras(run)
     if extra:
         parts.append(table(["run setting", "value"], extra))

@@ -273,7 +273,8 @@ _JOBS: tuple | None = None
 
 def _page_job(i: int) -> tuple[int, list[str]]:
     validations, documents, folder, viewer_src = _JOBS  # type: ignore[misc]
-    return i, _system(validations[i], documents[i], folder, viewer_src)
+    names = frozenset(v.run.system for v in validations)
+    return i, _system(validations[i], documents[i], folder, viewer_src, names)
 
 
 def _workers(count: int) -> int:
@@ -303,8 +304,9 @@ def _system_pages(
     except ValueError:  # pragma: no cover - no fork on this platform
         workers = 1
     if workers == 1:
+        names = frozenset(v.run.system for v in validations)
         for i in range(len(validations)):
-            yield i, _system(validations[i], documents[i], folder, viewer_src)
+            yield i, _system(validations[i], documents[i], folder, viewer_src, names)
         return
     plots.warm_up()
     _JOBS = (validations, documents, folder, viewer_src)
@@ -341,8 +343,11 @@ def _system(
     document: dict,
     folder: Path,
     viewer_src: str | None = None,
+    included: frozenset[str] = frozenset(),
 ) -> list[str]:
-    """Write the system's page and figures; return the problems met (sweep, view)."""
+    """Write the system's page and figures; return the problems met (sweep, view).
+
+    ``included``: the systems the report has pages for (a "see also" links only those)."""
     run = validation.run
     problems = []
     name = _safe_name(run.system)
@@ -433,6 +438,9 @@ def _system(
         title=system.title,
         section=system.section,
         notes=system.notes,
+        related=[
+            (other, _registry_system(other).title, other in included) for other in system.related
+        ],
         passed=validation.passed,
         run=document,
         parameters=[{**q.to_json(), "value": run.parameters[q.name]} for q in system.parameters()],
