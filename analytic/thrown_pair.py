@@ -1,0 +1,113 @@
+"""A thrown pair of masses joined by a spring: the centre of mass and the relative motion.
+
+Housner & Hudson 6.1-6.4. For a system of particles the internal forces cancel in pairs,
+so the centre of mass r_cm = (m1 r1 + m2 r2)/(m1 + m2) moves as one particle of the whole
+mass under the external forces (6.1-6.2): in uniform gravity g (m/s^2) it follows the
+projectile's parabola r_cm(t) = r0 + v0 t - g t^2/2 (m), whatever the spring does. The
+kinetic energy splits (6.3, König) into the centre of mass's share and the motion
+relative to it, KE = (m1 + m2) |v_cm|^2/2 + KE_rel (J), and the relative motion, a
+particle of the reduced mass mu = m1 m2/(m1 + m2) (kg) on the spring, feels no gravity:
+KE_rel + k (d - l0)^2/2 stays constant. The moment of momentum about the centre of mass
+(6.4), H = mu d x d' (kg m^2/s), stays constant too: gravity exerts no moment about it,
+and the spring's force is central.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import optimize
+
+
+def reduced_mass(m1: float, m2: float) -> float:
+    """mu = m1 m2/(m1 + m2) (kg) (6.3)."""
+    return m1 * m2 / (m1 + m2)
+
+
+def launch_velocity(speed: float, angle: float) -> np.ndarray:
+    """v0 = speed (cos angle, 0, sin angle) (m/s): the centre of mass's throw in the x-z
+    plane, angle (rad) above the horizontal (4.2)."""
+    return np.array([speed * math.cos(angle), 0.0, speed * math.sin(angle)])
+
+
+def centre_of_mass(
+    start: np.ndarray, speed: float, angle: float, g: float, t: np.ndarray
+) -> np.ndarray:
+    """r_cm(t) = r0 + v0 t - g t^2/2 z (m), (n, 3): the parabola (6.2 with 4.2); r0 (m),
+    t (s)."""
+    t = np.asarray(t, dtype=float)[:, None]
+    gravity = np.array([0.0, 0.0, -g])
+    return np.asarray(start, dtype=float) + launch_velocity(speed, angle) * t + 0.5 * gravity * t**2
+
+
+def centre_of_mass_velocity(speed: float, angle: float, g: float, t: np.ndarray) -> np.ndarray:
+    """v_cm(t) = v0 - g t z (m/s), (n, 3) (6.2)."""
+    t = np.asarray(t, dtype=float)[:, None]
+    return launch_velocity(speed, angle) + np.array([0.0, 0.0, -g]) * t
+
+
+def centre_of_mass_energy(
+    m1: float, m2: float, speed: float, angle: float, g: float, t: np.ndarray
+) -> np.ndarray:
+    """KE_cm(t) = (m1 + m2) |v0 - g t|^2/2 (J), (n,): the centre of mass's share (6.3)."""
+    v = centre_of_mass_velocity(speed, angle, g, t)
+    return 0.5 * (m1 + m2) * np.sum(v * v, axis=1)
+
+
+def flight_time(speed: float, angle: float, g: float) -> float:
+    """T = 2 v0 sin(angle)/g (s): the centre of mass back at its launch height (4.2)."""
+    return 2 * speed * math.sin(angle) / g
+
+
+def relative_energy(
+    m1: float, m2: float, stiffness: float, natural_length: float, separation: float, spin: float
+) -> float:
+    """E_rel = mu (d w)^2/2 + k (d - l0)^2/2 (J): the pair released at separation d (m)
+    with no stretching rate, turning at w (rad/s) about the centre of mass; k (N/m), l0 (m)
+    (6.3)."""
+    mu = reduced_mass(m1, m2)
+    return (
+        0.5 * mu * (separation * spin) ** 2 + 0.5 * stiffness * (separation - natural_length) ** 2
+    )
+
+
+def spin_momentum(m1: float, m2: float, separation: float, spin: float) -> float:
+    """H = mu d^2 w (kg m^2/s): the moment of momentum about the centre of mass (6.4) of
+    the pair at separation d (m) turning at w (rad/s) with no stretching rate."""
+    return reduced_mass(m1, m2) * separation**2 * spin
+
+
+def vibration_frequency(m1: float, m2: float, stiffness: float) -> float:
+    """w_v = sqrt(k/mu) (rad/s): the pair's vibration when it does not spin (5.2, 6.3)."""
+    return math.sqrt(stiffness / reduced_mass(m1, m2))
+
+
+def turning_radius(
+    m1: float, m2: float, stiffness: float, natural_length: float, momentum: float
+) -> float:
+    """r_e (m): the separation at which the pair turns steadily with moment of momentum H
+    (kg m^2/s) about its centre of mass, k (r - l0) = H^2/(mu r^3) (the spring holds the
+    centrifugal pull mu w^2 r, w = H/(mu r^2)) (6.4 with 3.5's central-force motion)."""
+    mu = reduced_mass(m1, m2)
+    if momentum == 0:
+        return natural_length
+
+    def excess(r: float) -> float:
+        return stiffness * (r - natural_length) * mu * r**3 - momentum**2
+
+    high = natural_length * 2
+    while excess(high) < 0:
+        high *= 2
+    return float(optimize.brentq(excess, natural_length, high, xtol=1e-15, rtol=1e-15))
+
+
+def radial_frequency(
+    m1: float, m2: float, stiffness: float, radius: float, momentum: float
+) -> float:
+    """w_r = sqrt(k/mu + 3 w_e^2) (rad/s), w_e = H/(mu r_e^2): the small radial vibration
+    about the steady turning at r_e (m) with moment of momentum H (kg m^2/s) (6.4; the
+    effective potential's curvature k + 3 H^2/(mu r_e^4))."""
+    mu = reduced_mass(m1, m2)
+    turning = momentum / (mu * radius**2)
+    return math.sqrt(stiffness / mu + 3 * turning**2)

@@ -1,0 +1,400 @@
+"""A thrown pair of masses joined by a spring: the centre of mass flies the parabola.
+
+Housner & Hudson 6.1-6.4. Two point masses on a spring are thrown: the centre of mass
+leaves at speed v0 and angle alpha while the pair turns about it at the rate w0, stretched
+by s0 beyond the spring's natural length. The spring's forces are internal: they cancel
+in pairs, so the centre of mass flies the projectile's parabola while the pair vibrates
+and spins (6.1-6.2). The kinetic energy splits as KE_cm + KE_rel (6.3): what the two
+masses' kinetic energy holds beyond the energy of their motion relative to the centre of
+mass is (m1 + m2) |v_cm|^2/2 of the parabola's speed. The relative motion feels no
+gravity: its energy and its moment of momentum about the centre of mass (6.4) are kept.
+
+The centre of mass is MuJoCo's own (``subtreecom`` of the world, from its mass
+distribution); each mass is a particle on three slide joints; the spring is a spatial
+tendon. What the scheme keeps: the centre of mass obeys a closed linear equation,
+r_cm'' = g, whose solution is a quadratic in t, which RK4 integrates exactly; only
+round-off is left. The relative motion is nonlinear (a spinning spring), and RK4 loses
+its energy and its moment of momentum as it does an oscillator's amplitude.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import thrown_pair as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Plot, Trail
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_timestep, roundoff
+
+#: the height of the launch (m): the centre of mass starts 1 m above the ground
+LAUNCH_HEIGHT = 1.0
+
+
+@dataclass(frozen=True)
+class ThrownPairParams:
+    mass1: float = param(1.0, unit="kg", min=0.1, max=10.0, description="first mass m1")
+    mass2: float = param(2.0, unit="kg", min=0.1, max=10.0, description="second mass m2")
+    stiffness: float = param(
+        200.0, unit="N/m", min=10.0, max=2000.0, description="spring stiffness k"
+    )
+    natural_length: float = param(
+        0.5, unit="m", min=0.1, max=2.0, description="spring's natural length l0"
+    )
+    speed: float = param(
+        8.0, unit="m/s", min=1.0, max=30.0, description="centre of mass's launch speed v0"
+    )
+    angle: float = param(
+        1.0471975511965976,
+        unit="rad",
+        min=0.1,
+        max=1.5,
+        description="launch angle alpha above the horizontal (pi/3 = 60 degrees)",
+        state=True,
+    )
+    spin: float = param(
+        6.0,
+        unit="rad/s",
+        min=0.0,
+        max=20.0,
+        description="the pair's initial rate of turning w0 about the centre of mass "
+        "(about y: it tumbles in the plane of the throw)",
+        state=True,
+    )
+    stretch: float = param(
+        0.05,
+        unit="m",
+        min=0.0,
+        max=0.3,
+        description="initial stretch s0 beyond the natural length (the vibration)",
+        state=True,
+    )
+    g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
+
+
+def _total_mass(p: ThrownPairParams) -> float:
+    return p.mass1 + p.mass2
+
+
+def _separation(p: ThrownPairParams) -> float:
+    return p.natural_length + p.stretch
+
+
+class RelativeMotion:
+    """The relative motion's scales from the throw (closed forms, for the step and the
+    tolerances): the moment of momentum H, the steady turning radius r_e, the radial
+    vibration's rate w_r and amplitude a = |d0 - r_e|, the fastest turning rate."""
+
+    def __init__(self, p: ThrownPairParams) -> None:
+        d0 = _separation(p)
+        mu = theory.reduced_mass(p.mass1, p.mass2)
+        self.momentum = theory.spin_momentum(p.mass1, p.mass2, d0, p.spin)
+        self.radius = theory.turning_radius(
+            p.mass1, p.mass2, p.stiffness, p.natural_length, self.momentum
+        )
+        self.radial_rate = theory.radial_frequency(
+            p.mass1, p.mass2, p.stiffness, self.radius, self.momentum
+        )
+        self.amplitude = abs(d0 - self.radius)
+        self.turning_rate = self.momentum / (mu * self.radius**2)
+        # the closest approach of the linear vibration, where the turning is fastest
+        closest = max(self.radius - self.amplitude, 0.5 * self.radius)
+        self.fastest_turning = self.momentum / (mu * closest**2)
+        energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
+        vibration = 0.5 * mu * self.radial_rate**2 * self.amplitude**2
+        self.vibration_share = min(1.0, vibration / energy)
+
+
+def _fastest_rate(p: ThrownPairParams) -> float:
+    """The fastest rate in the relative motion (rad/s): the radial vibration's."""
+    return RelativeMotion(p).radial_rate
+
+
+def _nstep(p: ThrownPairParams, dt: float) -> int:
+    return max(1, math.ceil(theory.flight_time(p.speed, p.angle, p.g) / dt - 1e-9))
+
+
+def _reach(p: ThrownPairParams) -> float:
+    """The largest distance from the origin over the flight (m): range, apex, the pair."""
+    t = theory.flight_time(p.speed, p.angle, p.g)
+    apex = (p.speed * math.sin(p.angle)) ** 2 / (2 * p.g)
+    return p.speed * math.cos(p.angle) * t + LAUNCH_HEIGHT + apex + 2 * _separation(p)
+
+
+def _path_tolerance(p: ThrownPairParams, dt: float) -> float:
+    """Round-off on the centre of mass's position: ULPS_PER_STEP ulps a step of the largest
+    distance over the flight (RK4 is exact on the quadratic in t)."""
+    return roundoff(_nstep(p, dt), _reach(p))
+
+
+def _energy_scale(p: ThrownPairParams) -> float:
+    return 0.5 * _total_mass(p) * p.speed**2
+
+
+def _split_tolerance(p: ThrownPairParams, dt: float) -> float:
+    """Round-off on the centre of mass's kinetic energy, relative to KE_cm at launch: the
+    velocity's ulps, twice (a square), over the steps."""
+    return 2 * roundoff(_nstep(p, dt), 1.0) + FLOOR
+
+
+def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
+    r"""RK4's error on the relative energy, three terms, x SAFETY, plus the floor:
+
+    * the turning and the vibration trade energy through the centrifugal potential
+      $H^2/(2\mu r^2)$, which the vibration of relative amplitude a/r_e moves by
+      $2 a/r_e$ of the turning's share; RK4 misses the vibration's phase by
+      $(\omega_r h)^4/120$, so the energy by that much of the trade (bounded, order 4);
+    * the vibration's own secular loss, $N (\omega_r h)^6/72$ of its share;
+    * the turning's, $N (\omega h)^6/72$ at its fastest rate.
+
+    Measured at the defaults: 1.04e-8 against 6.0e-9 for the sum without SAFETY; 1.2e-9
+    when the pair starts at r_e (a = 0), the trade gone.
+    """
+    motion = RelativeMotion(p)
+    n = _nstep(p, dt)
+    radial = motion.radial_rate * dt
+    trade = (1 - motion.vibration_share) * 2 * motion.amplitude / motion.radius
+    estimate = (
+        trade * radial**4 / 120
+        + motion.vibration_share * n * radial**6 / 72
+        + n * (motion.fastest_turning * dt) ** 6 / 72
+    )
+    return SAFETY * estimate + FLOOR
+
+
+def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
+    r"""RK4's loss of H over the flight, x SAFETY, plus the floor.
+
+    In the plane of the motion z = x + i y, the pair turning at $\omega_e$ on the radius
+    $r_e$ while it vibrates (amplitude a, rate $\omega_r$, and the turning rate modulated
+    by $-2 (a/r_e) \omega_e$ to keep H) is three circles: $r_e$ at $\omega_e$,
+    $a (1/2 - \beta)$ at $\omega_e + \omega_r$ and $a (1/2 + \beta)$ at
+    $\omega_e - \omega_r$, $\beta = \omega_e/\omega_r$. Each carries
+    $\mu A^2 \nu$ of H, and RK4 shrinks each radius by $(\nu h)^6/144$ a step: H loses
+    $\mu \sum A^2 \nu (\nu h)^6/72$ a step. Measured: 4.4e-10 at the defaults against
+    7.3e-10 of this estimate; 1.6e-8 against 5.9e-8 with m1 = 0.1 kg, m2 = 10 kg,
+    k = 2000 N/m (the fast vibration's sidebands).
+    """
+    motion = RelativeMotion(p)
+    if motion.momentum == 0:
+        return FLOOR
+    w, wr, a = motion.turning_rate, motion.radial_rate, motion.amplitude
+    beta = w / wr
+    circles = (
+        (motion.radius, w),
+        (a * abs(0.5 - beta), w + wr),
+        (a * (0.5 + beta), w - wr),
+    )
+    per_step = sum(size**2 * rate * abs(rate * dt) ** 6 / 72 for size, rate in circles)
+    relative = abs(per_step) / (motion.radius**2 * w)
+    return SAFETY * _nstep(p, dt) * relative + FLOOR
+
+
+def _path_gap(p: ThrownPairParams, curve: tuple[np.ndarray, np.ndarray]) -> float:
+    """The largest distance (m) of the measured centre of mass from the parabola."""
+    t, measured = curve
+    start = np.array([0.0, 0.0, LAUNCH_HEIGHT])
+    exact = theory.centre_of_mass(start, p.speed, p.angle, p.g, t)
+    return float(np.max(np.linalg.norm(measured - exact, axis=1)))
+
+
+def _split_gap(p: ThrownPairParams, curve: tuple[np.ndarray, np.ndarray]) -> float:
+    """The largest |KE - KE_rel - KE_cm(parabola)| over KE_cm at launch."""
+    t, remainder = curve
+    exact = theory.centre_of_mass_energy(p.mass1, p.mass2, p.speed, p.angle, p.g, t)
+    return float(np.max(np.abs(remainder - exact)) / _energy_scale(p))
+
+
+@register
+class ThrownPair(System):
+    name = "thrown_pair"
+    title = "A thrown pair on a spring: the centre of mass flies the parabola"
+    section = "6.1-6.4"
+    tags = ("system of particles", "centre of mass", "course", "conservative")
+    model_file = "particle_systems/thrown_pair.xml"
+    Params = ThrownPairParams
+    named_elements = (
+        "first",
+        "second",
+        "spring",
+        "first_pos",
+        "second_pos",
+        "first_vel",
+        "second_vel",
+        "centre_of_mass",
+        "centre_velocity",
+        "separation",
+    )
+    notes = (
+        "Two point masses on a spring are thrown: the centre of mass leaves at $v_0$, "
+        "$\\alpha$ while the pair turns at $\\omega_0$ about it, stretched by $s_0$. The "
+        "spring's forces cancel in pairs, so the centre of mass (MuJoCo's own, from its "
+        "mass distribution) flies the parabola while the pair vibrates and spins; the "
+        "kinetic energy beyond that of the motion relative to the centre of mass is "
+        "$\\frac{1}{2}(m_1 + m_2) v_{cm}^2$ of the parabola (6.3); the relative motion "
+        "feels no gravity and keeps its energy and its moment of momentum about the centre "
+        "of mass (6.4). RK4 integrates the centre of mass's quadratic exactly: only "
+        "round-off is left there. The run ends when the centre of mass is back at its "
+        "launch height; nothing touches the ground."
+    )
+    quantities = (
+        Quantity(
+            "centre_of_mass_path",
+            "m",
+            "largest distance of the centre of mass from the parabola $r_0 + v_0 t - g t^2/2$",
+            "absolute",
+            _path_tolerance,
+            f"{BOUND} round-off only: RK4 is exact on $r_{{cm}}'' = g$ (a quadratic in t); "
+            "4 ulps a step of the largest distance over the flight",
+            presented=_path_gap,
+        ),
+        Quantity(
+            "kinetic_energy_split",
+            "1",
+            "largest $|KE - KE_{rel} - \\frac{1}{2} M |v_0 - g t|^2|$ over the launch "
+            "$KE_{cm}$: König's split with the parabola's speed",
+            "absolute",
+            _split_tolerance,
+            f"{BOUND} round-off only: the centre of mass's velocity is linear in t, exact "
+            "under RK4; 4 ulps a step, twice (a square)",
+            presented=_split_gap,
+        ),
+        Quantity(
+            "relative_energy_drift",
+            "1",
+            "largest $|E_{rel}(t) - E_{rel}(0)|/E_{rel}(0)$, "
+            "$E_{rel} = KE_{rel} + k (d - l_0)^2/2$: kept, gravity does not reach it",
+            "absolute",
+            _energy_tolerance,
+            "RK4 misses the radial vibration's phase by $(\\omega_r h)^4/120$, "
+            "$\\omega_r = \\sqrt{k/\\mu + 3\\omega_e^2}$, on the energy the vibration of "
+            "amplitude $a$ trades with the turning ($2 a/r_e$ of its share), plus the "
+            "secular losses $N (\\omega h)^6/72$ of vibration and turning, x5",
+        ),
+        Quantity(
+            "spin_momentum_drift",
+            "1",
+            "largest $|H(t) - H(0)|/H(0)$ of the moment of momentum about the centre of mass",
+            "absolute",
+            _momentum_tolerance,
+            "the motion is three circles (the turning at $\\omega_e$, the vibration's "
+            "sidebands at $\\omega_e \\pm \\omega_r$); RK4 shrinks each radius by "
+            "$(\\nu h)^6/144$ a step, so H by $\\sum A^2 \\nu (\\nu h)^6/72$ of "
+            "$\\mu$, over N steps, x5",
+        ),
+    )
+    convergence = Convergence(
+        "spin_momentum_drift", factors=(4.0, 2.0, 1.0, 0.5), expected_order=5.0
+    )
+    overlays = (
+        Trail("first", name="first_path", role="bob", description="the first mass's path"),
+        Trail(
+            "second",
+            name="second_path",
+            role="bob_secondary",
+            description="the second mass's path",
+        ),
+        Ghost(
+            "parabola",
+            role="marker",
+            opacity=0.3,
+            description="the centre of mass on the parabola $r_0 + v_0 t - g t^2/2$ "
+            "(both masses drawn there)",
+        ),
+    )
+    view_plot = Plot("height", ("first", "second"), "the two masses' heights")
+
+    def check(self, p: ThrownPairParams) -> None:
+        vibration = theory.vibration_frequency(p.mass1, p.mass2, p.stiffness)
+        if p.spin > 0.5 * vibration:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is above half the vibration's rate sqrt(k/mu) = "
+                f"{vibration:.4g} rad/s: the spring would stretch far (by 1/3 of its length "
+                f"at half); give spin <= {0.5 * vibration:.4g} rad/s or a stiffer spring"
+            )
+        if p.spin == 0 and p.stretch == 0:
+            raise InputError(
+                "spin = 0 and stretch = 0: the pair has no motion relative to its centre "
+                "of mass to measure; give a spin (rad/s) or a stretch (m) above 0"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: ThrownPairParams) -> None:
+        spec.option.gravity = [0.0, 0.0, -p.g]
+        spec.body("first").mass = p.mass1
+        spec.body("second").mass = p.mass2
+        heaviest = max(p.mass1, p.mass2)
+        for name, mass in (("first", p.mass1), ("second", p.mass2)):
+            spec.geom(name).size = [0.1 * (mass / heaviest) ** (1 / 3), 0.0, 0.0]
+        spring = spec.tendon("spring")
+        spring.stiffness = [p.stiffness, 0.0, 0.0]  # linear term only
+        spring.springlength = [p.natural_length, p.natural_length]
+
+    #: the default step's target: RK4's relative frequency error on the fastest rate
+    accuracy = DEFAULT_ACCURACY
+
+    def timestep(self, p: ThrownPairParams) -> float:
+        return rk4_timestep(_fastest_rate(p), DEFAULT_ACCURACY)
+
+    def duration(self, p: ThrownPairParams) -> float:
+        return theory.flight_time(p.speed, p.angle, p.g)
+
+    def initial_states(self, data: mujoco.MjData, p: ThrownPairParams) -> Iterator[None]:
+        total = _total_mass(p)
+        d = _separation(p)
+        # along x: the first mass ahead of the centre of mass by m2 d/M, the second behind
+        data.joint("first_x").qpos = p.mass2 / total * d
+        data.joint("second_x").qpos = -p.mass1 / total * d
+        v_cm = theory.launch_velocity(p.speed, p.angle)
+        # turning at w0 about y: w y x (d x) = -w d z for the first relative to the second
+        v_rel = np.array([0.0, 0.0, -p.spin * d])
+        for name, share in (("first", p.mass2 / total), ("second", -p.mass1 / total)):
+            v = v_cm + share * v_rel
+            for axis, value in zip("xyz", v, strict=True):
+                data.joint(f"{name}_{axis}").qvel = value
+        yield
+
+    def _relative(self, traj: Trajectory, p: ThrownPairParams):
+        r1, r2 = traj.sensor("first_pos"), traj.sensor("second_pos")
+        v1, v2 = traj.sensor("first_vel"), traj.sensor("second_vel")
+        v_cm = traj.sensor("centre_velocity")
+        ke = 0.5 * p.mass1 * np.sum(v1 * v1, axis=1) + 0.5 * p.mass2 * np.sum(v2 * v2, axis=1)
+        u1, u2 = v1 - v_cm, v2 - v_cm
+        ke_rel = 0.5 * p.mass1 * np.sum(u1 * u1, axis=1) + 0.5 * p.mass2 * np.sum(u2 * u2, axis=1)
+        r_cm = traj.sensor("centre_of_mass")
+        h = p.mass1 * np.cross(r1 - r_cm, u1) + p.mass2 * np.cross(r2 - r_cm, u2)
+        return ke, ke_rel, h
+
+    def measure(self, trajectories: list[Trajectory], p: ThrownPairParams) -> dict[str, object]:
+        traj = trajectories[0]
+        ke, ke_rel, h = self._relative(traj, p)
+        spring = 0.5 * p.stiffness * (traj.sensor("separation") - p.natural_length) ** 2
+        e_rel = ke_rel + spring
+        h_size = np.linalg.norm(h, axis=1)
+        drift_h = float(np.max(np.linalg.norm(h - h[0], axis=1)) / h_size[0]) if h_size[0] else 0.0
+        return {
+            "centre_of_mass_path": (traj.time, traj.sensor("centre_of_mass")),
+            "kinetic_energy_split": (traj.time, ke - ke_rel),
+            "relative_energy_drift": float(np.max(np.abs(e_rel - e_rel[0])) / e_rel[0]),
+            "spin_momentum_drift": drift_h,
+        }
+
+    def predict(self, p: ThrownPairParams) -> dict[str, float]:
+        return {
+            "centre_of_mass_path": 0.0,
+            "kinetic_energy_split": 0.0,
+            "relative_energy_drift": 0.0,
+            "spin_momentum_drift": 0.0,
+        }
+
+    def analytic_qpos(self, p: ThrownPairParams, t: np.ndarray) -> np.ndarray:
+        """Both masses on the centre of mass's parabola (their slides from the bodies'
+        start at the launch height): (n, 6)."""
+        start = np.array([0.0, 0.0, LAUNCH_HEIGHT])
+        offset = theory.centre_of_mass(start, p.speed, p.angle, p.g, t) - start
+        return np.hstack([offset, offset])
