@@ -1,0 +1,329 @@
+"""Two beads pulled inward on a freely spinning rod: the rod spins up, H is kept.
+
+Housner & Hudson 6.4 (the moment of momentum of a system of particles), with 7.10's
+rotation about a fixed axis. A rod turns freely on a vertical hinge; two beads, released
+at rest on it at r0 while it turns at w0, are pulled inward by springs. The springs and
+the rod's push on the beads are internal forces with no moment about the axis: the
+moment of momentum H = (I_rod + 2 m r^2) w stays constant, so as the beads move in the
+rod spins up, w = H/(I_rod + 2 m r^2), and spins down again as they swing back out.
+
+Measured: MuJoCo's own moment of momentum (``subtreeangmom`` of the rod), the book's
+I w from the measured radius and spin, the fastest spin and the innermost radius (each
+read on the 5-point polynomial at the extrema, ``labs.engine.extrema``), and the period
+of the beads' in-and-out motion (the crossings of the middle radius).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import masses_on_spinning_rod as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.extrema import extrema
+from labs.engine.overlays import Plot, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_timestep
+
+#: the rod's half length (m): the beads must stay on it
+ROD_HALF_LENGTH = 0.6
+
+
+@dataclass(frozen=True)
+class RodParams:
+    rod_inertia: float = param(
+        0.02, unit="kg m^2", min=0.001, max=1.0, description="the rod's I_rod about its axis"
+    )
+    bead_mass: float = param(0.5, unit="kg", min=0.01, max=10.0, description="each bead's m")
+    stiffness: float = param(
+        20.0, unit="N/m", min=0.1, max=1000.0, description="each bead's spring k"
+    )
+    rest_radius: float = param(
+        0.05, unit="m", min=0.0, max=0.5, description="the radius r_s the springs pull toward"
+    )
+    start_radius: float = param(
+        0.5,
+        unit="m",
+        min=0.05,
+        max=ROD_HALF_LENGTH,
+        description="the beads' release radius r0, at rest on the rod",
+        state=True,
+    )
+    spin: float = param(
+        2.0,
+        unit="rad/s",
+        min=0.1,
+        max=20.0,
+        description="the rod's spin w0 at release",
+        state=True,
+    )
+    cycles: float = param(
+        3,
+        unit="1",
+        min=2,
+        max=30,
+        description="in-and-out cycles of the beads simulated",
+        state=True,
+        integer=True,
+    )
+
+
+def _outward_limit(p: RodParams) -> float:
+    """The spin (rad/s) above which the centrifugal pull beats the springs at release."""
+    return math.sqrt(
+        p.stiffness * (p.start_radius - p.rest_radius) / (p.bead_mass * p.start_radius)
+    )
+
+
+def _args(p: RodParams) -> tuple[float, ...]:
+    return (p.rod_inertia, p.bead_mass, p.stiffness, p.rest_radius, p.start_radius, p.spin)
+
+
+def _innermost(p: RodParams) -> float:
+    return theory.innermost_radius(*_args(p))
+
+
+def _fastest_spin(p: RodParams) -> float:
+    return theory.spin_rate(p.rod_inertia, p.bead_mass, p.start_radius, p.spin, _innermost(p))
+
+
+def _radial_period(p: RodParams) -> float:
+    return theory.radial_period(*_args(p))
+
+
+def _fastest_rate(p: RodParams) -> float:
+    """The fastest rate of the motion (rad/s): the spin at the innermost radius, or the
+    beads' radial motion there (its rate sqrt(k/m + 3 w^2) at the largest spin, the
+    centrifugal barrier's stiffness)."""
+    spin = _fastest_spin(p)
+    return math.sqrt(p.stiffness / p.bead_mass + 3 * spin**2)
+
+
+#: the in-and-out period errs by up to 4.1 times the spin's estimate (measured at the
+#: points tried: rest_radius 0.2 m, spin 3 rad/s, where the spin-up is only 2.3 and the
+#: radial motion, at sqrt(k/m + 3 w^2), is faster than the spin): carried beside SAFETY
+PERIOD_FACTOR = 2.0
+
+
+def _rk4_error(p: RodParams, dt: float) -> float:
+    """RK4's error on this motion, relative, as an estimate: its frequency error
+    $(\\omega h)^4/120$ at the largest spin $\\omega_{max}$, where the beads pass the
+    innermost point. The errors are bounded (an oscillation, not a drift: over 10 cycles
+    as over 3); measured at six points between 0.3 and 2.3 times this (H, the extrema)."""
+    return (_fastest_spin(p) * dt) ** 4 / 120
+
+
+def _tolerance(p: RodParams, dt: float) -> float:
+    return SAFETY * _rk4_error(p, dt) + FLOOR
+
+
+def _period_tolerance(p: RodParams, dt: float) -> float:
+    return PERIOD_FACTOR * SAFETY * _rk4_error(p, dt) + FLOOR
+
+
+@register
+class MassesOnSpinningRod(System):
+    name = "masses_on_spinning_rod"
+    title = "Beads pulled inward on a spinning rod: the spin-up that keeps H"
+    section = "6.4, 7.10"
+    tags = ("system of particles", "moment of momentum", "course", "conservative")
+    model_file = "particle_systems/masses_on_spinning_rod.xml"
+    Params = RodParams
+    named_elements = (
+        "rod",
+        "spin",
+        "bead1",
+        "bead2",
+        "slide1",
+        "slide2",
+        "axis",
+        "spin_rate",
+        "radius1",
+        "radius2",
+        "radial_speed1",
+        "angular_momentum",
+    )
+    notes = (
+        "A rod turns freely on a vertical hinge; two beads, released at rest on it at "
+        "$r_0$ while it turns at $\\omega_0$, are pulled inward by springs toward $r_s$. "
+        "Springs and rod push the beads along the rod: internal forces with no moment "
+        "about the axis, so $H = (I_{rod} + 2 m r^2)\\omega$ is kept (6.4) and the rod "
+        "spins up as the beads move in (at the defaults from 2 to 16.7 rad/s at 0.111 m), "
+        "down as they swing back out. The innermost radius is where energy and H leave "
+        "the beads no radial speed: $E = H^2/(2 I(r)) + k (r - r_s)^2$."
+    )
+    quantities = (
+        Quantity(
+            "momentum_drift",
+            "1",
+            "largest $|H(t) - H(0)|/H(0)$ of MuJoCo's moment of momentum about the axis",
+            "absolute",
+            _tolerance,
+            "RK4's frequency error $(\\omega_{max} h)^4/120$ at the largest spin, where the "
+            "beads pass innermost, x5 (bounded: the same over 10 cycles as over 3)",
+        ),
+        Quantity(
+            "moment_times_spin",
+            "1",
+            "largest $|I(t)\\omega(t) - I(0)\\omega(0)|/(I(0)\\omega(0))$, "
+            "$I = I_{rod} + 2 m r^2$ from the measured radius: the book's $I\\omega$ = const",
+            "absolute",
+            _tolerance,
+            "as the momentum: the same H, written with the book's moment of inertia",
+        ),
+        Quantity(
+            "fastest_spin",
+            "rad/s",
+            "the rod's largest spin: $H/(I_{rod} + 2 m r_{min}^2)$",
+            "relative",
+            _tolerance,
+            "RK4's frequency error $(\\omega_{max} h)^4/120$ at the largest spin, x5 (the "
+            "5-point read of the peak adds $0.012 (\\omega h)^5$, far less)",
+        ),
+        Quantity(
+            "spin_up",
+            "1",
+            "largest spin over the release spin: $I(r_0)/I(r_{min})$",
+            "relative",
+            _tolerance,
+            "as the fastest spin ($\\omega_0$ is written exactly)",
+            presented=lambda p, fastest: fastest / p.spin,
+        ),
+        Quantity(
+            "innermost_radius",
+            "m",
+            "the beads' smallest radius, where $E = H^2/(2 I(r)) + k (r - r_s)^2$",
+            "relative",
+            _tolerance,
+            "as the fastest spin: $(\\omega_{max} h)^4/120$, x5",
+        ),
+        Quantity(
+            "radial_period",
+            "s",
+            "the beads' in-and-out period, $2\\int dr/\\dot r$ from $r_{min}$ to $r_0$",
+            "relative",
+            _period_tolerance,
+            "$(\\omega_{max} h)^4/120$ x5, x2: measured up to 4.1 times the estimate where "
+            "the radial motion outruns the spin",
+        ),
+    )
+    convergence = Convergence("fastest_spin", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    overlays = (
+        Trail("bead1", name="bead1_path", role="bob", description="the first bead's path"),
+        Trail(
+            "bead2",
+            name="bead2_path",
+            role="bob_secondary",
+            description="the second bead's path",
+        ),
+        Vector(
+            "spin_vector",
+            at="axis",
+            kind="angular_velocity",
+            body="rod",
+            scale=lambda p: 0.3 / max(_fastest_spin(p), 1e-9),
+            unit="rad/s",
+            description="the rod's angular velocity: it grows as the beads move in; the "
+            "largest drawn 0.3 m",
+        ),
+        Vector(
+            "momentum_vector",
+            at="axis",
+            kind="angular_momentum",
+            body="rod",
+            scale=lambda p: (
+                0.3 / theory.angular_momentum(p.rod_inertia, p.bead_mass, p.start_radius, p.spin)
+            ),
+            unit="kg m^2/s",
+            description="the moment of momentum about the axis: constant, drawn 0.3 m",
+        ),
+    )
+    view_plot = Plot("joint", ("slide1",), "the beads' radius (m)")
+    #: the report's sweep: the spin-up against the release spin, from the slowest that
+    #: stops the beads before the axis (2 rad/s at the defaults) to near the fastest the
+    #: springs still pull inward against (6 rad/s)
+    report_sweep = ("spin", 2.0, 5.5, 8)
+
+    def check(self, p: RodParams) -> None:
+        if p.rest_radius >= p.start_radius:
+            raise InputError(
+                f"rest_radius = {p.rest_radius:g} m must be inside start_radius = "
+                f"{p.start_radius:g} m: the springs pull the beads inward"
+            )
+        if theory.radial_force(*_args(p)) >= 0:
+            raise InputError(
+                f"at spin = {p.spin:g} rad/s the centrifugal pull m w^2 r0 beats the springs' "
+                f"k (r0 - r_s): the beads would slide outward; give a stiffer spring or a "
+                f"slower spin (below {_outward_limit(p):.4g} rad/s)"
+            )
+        try:
+            _innermost(p)
+        except ValueError:
+            raise InputError(
+                "the beads would reach the axis: the spin-up is too weak to stop them before "
+                "it; give a faster spin, a lighter rod_inertia or a larger rest_radius"
+            ) from None
+
+    def edit(self, spec: mujoco.MjSpec, p: RodParams) -> None:
+        spec.body("rod").inertia = [p.rod_inertia] * 3
+        for k in (1, 2):
+            spec.body(f"bead{k}").mass = p.bead_mass
+            slide = spec.joint(f"slide{k}")
+            slide.stiffness = [p.stiffness, 0.0, 0.0]  # linear term only
+            slide.springref = p.rest_radius
+
+    #: the default step's target: RK4's frequency error at the fastest rate
+    accuracy = DEFAULT_ACCURACY
+
+    def timestep(self, p: RodParams) -> float:
+        return rk4_timestep(_fastest_rate(p), DEFAULT_ACCURACY)
+
+    def duration(self, p: RodParams) -> float:
+        # a quarter cycle more, so that the last innermost point is bracketed
+        return (p.cycles + 0.25) * _radial_period(p)
+
+    def initial_states(self, data: mujoco.MjData, p: RodParams) -> Iterator[None]:
+        data.joint("slide1").qpos = p.start_radius
+        data.joint("slide2").qpos = p.start_radius
+        data.joint("spin").qvel = p.spin
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: RodParams) -> dict[str, float]:
+        traj = trajectories[0]
+        spin = traj.sensor("spin_rate")
+        radius = traj.sensor("radius1")
+        h = traj.sensor("angular_momentum")[:, 2]
+        inertia = p.rod_inertia + 2 * p.bead_mass * radius**2
+        book = inertia * spin
+        _, fastest = extrema(traj.time, spin, kind="max")
+        _, innermost = extrema(traj.time, radius, kind="min")
+        if fastest.size == 0 or innermost.size == 0:
+            raise ValueError("no innermost point inside the run")
+        middle = 0.5 * (float(np.max(radius)) + float(np.mean(innermost)))
+        inward = measure.crossings(
+            traj.time, radius, traj.sensor("radial_speed1"), level=middle, direction=-1
+        )
+        return {
+            "momentum_drift": float(np.max(np.abs(h - h[0])) / abs(h[0])),
+            "moment_times_spin": float(np.max(np.abs(book - book[0])) / abs(book[0])),
+            "fastest_spin": float(np.mean(fastest)),
+            "spin_up": float(np.mean(fastest)),
+            "innermost_radius": float(np.mean(innermost)),
+            "radial_period": measure.period(inward),
+        }
+
+    def predict(self, p: RodParams) -> dict[str, float]:
+        return {
+            "momentum_drift": 0.0,
+            "moment_times_spin": 0.0,
+            "fastest_spin": _fastest_spin(p),
+            "spin_up": _fastest_spin(p) / p.spin,
+            "innermost_radius": _innermost(p),
+            "radial_period": _radial_period(p),
+        }

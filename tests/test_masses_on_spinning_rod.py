@@ -1,0 +1,141 @@
+"""Beads pulled inward on a freely spinning rod (6.4): the spin-up that keeps H.
+
+Tiers: analytic (the innermost radius and the in-and-out period against a scipy DOP853
+integration of the radial equation, energy and H at the turning point); instantaneous
+(MuJoCo's moment of momentum at release is the book's (I_rod + 2 m r0^2) w0); simulation
+(several points within their derived tolerances; a torque on the rod breaks H; RK4's
+order on the fastest spin); refusals.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+from scipy import integrate
+
+from analytic import masses_on_spinning_rod as theory
+from labs.catalog import registry
+from labs.engine import compare
+from labs.engine.build import build_model
+from labs.engine.errors import InputError
+
+SYSTEM = registry().get("masses_on_spinning_rod")
+DEFAULTS = (0.02, 0.5, 20.0, 0.05, 0.5, 2.0)
+
+
+def _integrated(args):
+    """(innermost radius, in-and-out period) from DOP853 on m r'' = m w^2 r - k (r - r_s),
+    w = H/(I_rod + 2 m r^2)."""
+    rod, m, k, rs, r0, w0 = args
+    h = theory.angular_momentum(rod, m, r0, w0)
+
+    def rhs(t, y):
+        w = h / theory.moment_of_inertia(rod, m, y[0])
+        return [y[1], w * w * y[0] - k / m * (y[0] - rs)]
+
+    def turning(t, y):
+        return y[1]
+
+    turning.direction = 1  # the radial speed turns from inward to outward: innermost
+    solution = integrate.solve_ivp(
+        rhs, (0, 20), [r0, 0.0], method="DOP853", rtol=1e-12, atol=1e-14, events=turning
+    )
+    times, states = solution.t_events[0], solution.y_events[0]
+    return states[0, 0], float(np.mean(np.diff(times)))
+
+
+@pytest.mark.parametrize(
+    "args", [DEFAULTS, (0.005, 0.5, 5.0, 0.05, 0.5, 1.0), (0.02, 0.5, 20.0, 0.2, 0.5, 3.0)]
+)
+def test_innermost_radius_and_period_against_the_radial_equation(args):
+    inner, period = _integrated(args)
+    assert theory.innermost_radius(*args) == pytest.approx(inner, rel=1e-9)
+    assert theory.radial_period(*args) == pytest.approx(period, rel=1e-9)
+
+
+def test_energy_and_momentum_at_the_turning_point():
+    rod, m, k, rs, r0, w0 = DEFAULTS
+    inner = theory.innermost_radius(*DEFAULTS)
+    w = theory.spin_rate(rod, m, r0, w0, inner)
+    # H kept, and all the energy in the spin and the springs (no radial speed)
+    assert theory.moment_of_inertia(rod, m, inner) * w == pytest.approx(
+        theory.angular_momentum(rod, m, r0, w0), rel=1e-14
+    )
+    at_turn = 0.5 * theory.moment_of_inertia(rod, m, inner) * w**2 + k * (inner - rs) ** 2
+    assert at_turn == pytest.approx(theory.energy(*DEFAULTS), rel=1e-12)
+    # the book's spin-up: I(r0)/I(r_min) = 0.27/0.0323 = 8.36
+    assert w / w0 == pytest.approx(0.27 / (0.02 + inner**2), rel=1e-12)
+
+
+def test_mujocos_momentum_at_release_is_the_books():
+    p = SYSTEM.params()
+    model = build_model(SYSTEM, p)
+    data = mujoco.MjData(model)
+    next(iter(SYSTEM.initial_states(data, p)))
+    mujoco.mj_forward(model, data)
+    h = data.sensor("angular_momentum").data
+    expected = theory.angular_momentum(0.02, 0.5, 0.5, 2.0)  # 0.27 kg m^2 x 2 rad/s
+    assert h[2] == pytest.approx(expected, rel=1e-9)  # the beads' 1e-12 floors: 1e-10
+    np.testing.assert_allclose(h[:2], 0.0, atol=1e-15)
+
+
+POINTS = [
+    {},
+    {"spin": 4.0, "stiffness": 100.0},
+    {"spin": 6.0, "stiffness": 100.0, "start_radius": 0.6},
+    {"spin": 1.0, "stiffness": 5.0, "rod_inertia": 0.005},
+    {"rest_radius": 0.2, "spin": 3.0, "cycles": 10},
+    {"bead_mass": 2.0, "stiffness": 100.0, "spin": 3.0, "rod_inertia": 0.2},
+]
+
+
+@pytest.mark.parametrize(
+    "values", POINTS, ids=lambda v: ",".join(f"{k}={x:g}" for k, x in v.items()) or "defaults"
+)
+def test_simulation_within_the_derived_tolerances(values):
+    result = compare.run(SYSTEM, values)
+    failed = [(q.name, q.error, q.tolerance) for q in result.graded if not q.passed]
+    assert not failed
+
+
+def test_the_rod_spins_up_as_the_beads_move_in():
+    result = compare.run(SYSTEM)
+    traj = result.trajectories[0]
+    spin, radius = traj.sensor("spin_rate"), traj.sensor("radius1")
+    inner = int(np.argmin(radius))
+    assert spin[inner] > 8 * spin[0]  # 2 -> 16.7 rad/s
+    # the spin follows H / I(r) over the whole run, through every in and out
+    predicted = theory.spin_rate(0.02, 0.5, 0.5, 2.0, radius)
+    assert np.max(np.abs(spin - predicted) / predicted) < 1e-6
+
+
+def test_a_torque_on_the_rod_breaks_the_momentum():
+    # the check can fail: a friction on the rod's hinge is an external moment, and H leaks
+    class Braked(type(SYSTEM)):
+        def edit(self, spec, p):
+            super().edit(spec, p)
+            spec.joint("spin").damping = [1e-4, 0.0, 0.0]
+
+    result = compare.run(Braked.__new__(Braked))
+    drift = next(q for q in result.quantities if q.name == "momentum_drift")
+    assert not drift.passed and drift.simulated > 1e-4
+
+
+def test_fastest_spin_converges_at_rk4_order():
+    study = compare.convergence(SYSTEM)
+    assert study.observed_order == pytest.approx(4.0, abs=0.3)
+
+
+@pytest.mark.parametrize(
+    ("values", "match"),
+    [
+        ({"spin": 20.0}, "outward"),
+        ({"start_radius": 0.2}, "reach the axis"),
+        ({"rest_radius": 0.5}, "rest_radius"),
+        ({"cycles": 2.5}, "whole number"),
+    ],
+)
+def test_refusals(values, match):
+    with pytest.raises(InputError, match=match):
+        SYSTEM.params(values)
