@@ -126,14 +126,36 @@ def test_show_names_the_related_lab_both_ways(dynlab):
 
 
 def test_the_report_links_the_related_lab(tmp_path):
+    from labs.report import pages
     from labs.report.writer import write_report
 
-    alone = write_report([compare.validate(SYSTEM)], tmp_path / "alone", wall_time=1.0)
+    validation = compare.validate(SYSTEM)
+    alone = write_report([validation], tmp_path / "alone", wall_time=1.0)
     page = (alone / "systems" / "pendulum_similarity.html").read_text()
     # the scaled gyrocompass has no page in this report: named, not linked
     assert "See also:" in page
     assert "gyrocompass_scaled, not in this report" in page
     assert 'href="gyrocompass_scaled.html"' not in page
+    # with its page in the report, the name is a link to it (the page itself, measured
+    # once above, rendered again with the link)
+    linked = pages.system_page(
+        pages.SystemPage(
+            name="pendulum_similarity",
+            title=SYSTEM.title,
+            section=SYSTEM.section,
+            notes="",
+            passed=validation.passed,
+            run=validation.to_json(),
+            parameters=[],
+            model_settings=[],
+            contact_rows=[],
+            joint_rows=[],
+            invariants=[],
+            not_conserved=[],
+            related=[("gyrocompass_scaled", "Scaled models", True)],
+        )
+    )
+    assert '<a href="gyrocompass_scaled.html">Scaled models</a>' in linked
 
 
 @pytest.mark.parametrize(
