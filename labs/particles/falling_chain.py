@@ -17,12 +17,15 @@ at the midpoints between landings (``analytic/falling_chain.py``: -2.2e-4 at N =
 -7.5e-7 at N = 20, -5.0e-8 at N = 40). The convergence study follows that gap as N grows.
 
 The table. A MuJoCo joint limit (or contact) cannot pull, so a soft one releases a link
-whose damper would pull it back: measured with solref (1 ms, 1) and fixed impedance 0.9,
-the landed links left the table again at up to 5 % of their landing speed (0.2 m/s at
-N = 20), and with solref damping ratio 4 at 0.5-1 % (0.01-0.03 m/s); a smooth impedance
-(dmin 1e-4) bounced them at 4-7 %. A bounced link carries momentum across a window's
-end, which put the window's mean force 0.1-0.3 % off the lumped value and made it
-converge in no order. So the lab's callback is the table: on a link below z = 0 it adds
+whose damper would pull it back. Measured (tests/test_falling_chain.py): one link dropped
+0.5 m (3.1 m/s) onto a joint limit with solref (1 ms, damping ratio 1, 2, 4) and
+impedance 0.9-0.95 left the table again at 14 %, 4.9 %, 1.4 % of its landing speed; in
+the 20-link chain, landed links bounced at up to 0.21 m/s (ratio 1) and 0.06 m/s (ratio
+4, 0.5 ms), and a smooth impedance (dmin 1e-4) at 0.09-0.31 m/s. A bounced link carries
+momentum across a window's end: the window's mean force came out 0.07-0.33 % off the
+lumped value and did not converge with the step (-0.074 %, -0.084 % at 20, 10 us) nor
+in a clean order with the time constant (slope 0.7 over tau = 2 to 0.25 ms).
+So the lab's callback is the table: on a link below z = 0 it adds
 the critically damped spring-damper m (w^2 p + 2 w p'), p the depth, which may pull
 while the link is below the surface (the links stick where they land, a perfectly
 inelastic landing): from p = 0 such a link crosses its rest depth g/w^2 at most once and
@@ -38,8 +41,10 @@ besides its weight, so its impulse over [s1, s2] is P(s2) - P(s1) + M g (s2 - s1
 the momentum P of the links still falling carried to s1 and s2 by their free fall (RK4
 integrates a constant force exactly). That is the impulse as the integrator delivered it,
 four RK4 stages a step: the force law sampled once a step (what a force plate would
-read, drawn in the view's plot) misses the damper's jump 2 m w v_k at each landing by up
-to h/2 of it, 6 % of m v_k at the default step (h = tau/4), which is why it is not graded.
+read, drawn in the view's plot) starts each landing's pulse with the damper's jump
+2 m w v_k somewhere inside a step, and a once-a-step sum misses or doubles up to h/2 of
+it, w h m v_k = m v_k/4 a landing at the default step (h = tau/4): measured, its window
+mean is +11 % off at N = 5 and -3.2 %, -2.5 % at N = 10, 20, which is why it is not graded.
 """
 
 from __future__ import annotations
@@ -145,9 +150,9 @@ class FallingChain(System):
         "the second half of the fall, in whole landing periods, is 3 times the mean weight "
         "to O(N^-4) (7.5e-7 at N = 20). The table is a critically damped spring-damper "
         "added by the callback that may pull while a link is below its surface, so links "
-        "stick where they land: MuJoCo's soft limits cannot pull and let landed links "
-        "bounce at 0.5-7 % of their speed, which carried momentum across the window's "
-        "ends (0.1-0.3 % on its mean). The mean force is read from the links' momenta "
+        "stick where they land: MuJoCo's soft limits cannot pull and let a landed link "
+        "bounce (1.4-14 % of its speed, measured), which carried momentum across the "
+        "window's ends (0.07-0.33 % on its mean). The mean force is read from the links' momenta "
         "(the table is the only force on the chain besides its weight). Landed links "
         "are drawn in one heap at the landing point."
     )
