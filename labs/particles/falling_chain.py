@@ -49,6 +49,7 @@ mean is +11 % off at N = 5 and -3.2 %, -2.5 % at N = 10, 20, which is why it is 
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -94,6 +95,16 @@ def _shortest_period(p: FallingChainParams) -> float:
 def _contact_rate(p: FallingChainParams) -> float:
     """w = 1/tau (1/s) of the table's spring-damper."""
     return 1.0 / (CONTACT_FRACTION * _shortest_period(p))
+
+
+@functools.lru_cache(maxsize=64)
+def _table_constants(p: FallingChainParams) -> tuple[float, float]:
+    """(m w^2, 2 m w): the table's stiffness (N/m) and damping (N s/m) on a link, m = M/N;
+    cached, since the callback runs four times a step (the landing times' closed form
+    there took half the run)."""
+    rate = _contact_rate(p)
+    link_mass = p.mass / _links(p)
+    return link_mass * rate * rate, 2 * link_mass * rate
 
 
 def _steps(p: FallingChainParams, dt: float) -> int:
@@ -237,19 +248,15 @@ class FallingChain(System):
         self, model: mujoco.MjModel, data: mujoco.MjData, p: FallingChainParams
     ) -> None:
         # the table: m (w^2 p + 2 w p') on each link at depth p = -z > 0 (module docstring)
-        rate = _contact_rate(p)
-        link_mass = p.mass / _links(p)
-        z, v = data.qpos, data.qvel
-        below = z < 0
-        if below.any():
-            data.qfrc_passive[below] -= link_mass * (rate * rate * z[below] + 2 * rate * v[below])
+        stiffness, damping = _table_constants(p)
+        z = data.qpos
+        data.qfrc_passive -= np.where(z < 0, stiffness * z + damping * data.qvel, 0.0)
 
     def _table_force(self, traj: Trajectory, p: FallingChainParams) -> np.ndarray:
         """The table's force law at the samples, summed over the links (N)."""
-        rate = _contact_rate(p)
+        stiffness, damping = _table_constants(p)
         z, v = traj.qpos, traj.qvel
-        per_link = np.where(z < 0, -(p.mass / _links(p)) * (rate * rate * z + 2 * rate * v), 0.0)
-        return per_link.sum(axis=1)
+        return np.where(z < 0, -(stiffness * z + damping * v), 0.0).sum(axis=1)
 
     def measure(self, trajectories: list[Trajectory], p: FallingChainParams) -> dict[str, float]:
         traj = trajectories[0]
