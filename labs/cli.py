@@ -487,6 +487,14 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="sliders per parameter that re-simulate, with a readout",
     )
+    p.add_argument(
+        "--case",
+        type=int,
+        metavar="N",
+        default=None,
+        help="show case N (1-based) of the run (default: the system's own; an offline "
+        "page of a system with several cases offers them all in a menu)",
+    )
     p.add_argument("--no-browser", action="store_true", help="print the URL only")
     return parser
 
@@ -904,12 +912,24 @@ def cmd_view(args: argparse.Namespace) -> int:
         raise DynlabError(f"the viewer is not available: {error}") from None
     if args.interactive and (args.live or args.html is not None):
         raise InputError("--interactive cannot be combined with --live or --html")
+    if args.interactive and args.case is not None:
+        raise InputError("--interactive shows the system's own case: drop --case")
     html_target = None
     if args.html is not None:
         from labs.output import file_target
 
         html_target = file_target(args.html, "--html")
     result = compare.run(system, values, **options)
+    case = None
+    if args.case is not None:
+        count = len(result.trajectories)
+        if not 1 <= args.case <= count:
+            labels = "".join(f"; {i + 1}: {label}" for i, label in enumerate(system.view_cases))
+            raise InputError(
+                f"--case {args.case}: {system.name}'s run has case"
+                f"{'s 1 to ' + str(count) if count > 1 else ' 1 only'}{labels}"
+            )
+        case = args.case - 1
     if args.interactive:
         from labs.view.interactive import serve_interactive
 
@@ -926,7 +946,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     if html_target is not None:
         from labs.atomic import write_text_atomically
 
-        write_text_atomically(html_target, view.static_html(system, result))
+        write_text_atomically(html_target, view.static_html(system, result, case=case))
         if args.json:
             _print_json({"system": system.name, "html": args.html})
         else:
@@ -935,6 +955,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     view.serve(
         system,
         result,
+        case=case,
         open_browser=not args.no_browser,
         live=args.live,
         announce=not args.json,

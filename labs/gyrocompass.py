@@ -253,6 +253,23 @@ def _earth_rate_change(p: Any, spin_momentum: float) -> float:
     return 2 * spin_momentum / (EARTH_INERTIA * _earth_rate(p))
 
 
+def _north(prefix: str = "") -> Vector:
+    """The view's meridian: an arrow along the station's north axis (a frameyaxis sensor,
+    a unit vector, drawn 0.6 m long) on the ground, the line the spin axis settles on."""
+    return Vector(
+        "north",
+        at=f"{prefix}meridian",
+        kind="sensor",
+        sensor=f"{prefix}north",
+        scale=0.6,
+        description="the local meridian on the ground, fixed to the Earth: the spin axis "
+        "swings about it and settles on it",
+    )
+
+
+NORTH = _north()
+
+
 @register
 class HorizontalGyrocompass(System):
     name = "gyrocompass"
@@ -267,6 +284,7 @@ class HorizontalGyrocompass(System):
             unit="kg m^2/s",
             description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
         ),
+        NORTH,
     )
     title = "Gyrocompass: spin axis held horizontal, free in azimuth"
     section = "7.14"
@@ -790,6 +808,7 @@ class _PendulousBase(System):
             unit="kg m^2/s",
             description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
         ),
+        NORTH,
     )
     """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
     in two cases of one batched rollout, each started on its own mode alone."""
@@ -1275,6 +1294,7 @@ def _scaled_reading(name: str) -> Callable[[Any, Any], float]:
 class ScaledGyrocompass(System):
     name = "gyrocompass_scaled"
     view_plot = Plot("joint", ("n1_azimuth",), "azimuth of the first compass's gimbal")
+    overlays = (_north(SCALED_COPIES[0][0]),)
     title = "Scaled models of a full-scale gyrocompass (theory of models)"
     section = "1.8, 7.14"
     tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")

@@ -1041,6 +1041,8 @@ class NewtonsCradle(System):
     name = "newtons_cradle"
     #: every ball the model has (n_balls of them; the plot skips the names it lacks)
     view_plot = Plot("speed", tuple(f"ball{k}" for k in range(1, 10)), "speeds of the balls")
+    #: the page offers both rows, in the order initial_states yields them
+    view_cases = ("touching row", "gapped row")
     title = "Newton's cradle: touching and gapped rows of balls"
     section = "4.4"
     tags = ("impact", "core", "contact")

@@ -22,7 +22,7 @@ import numpy as np
 from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.overlays import Ghost, Plot, Trail, Vector
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
@@ -664,6 +664,8 @@ def _spherical_tolerance(p: SphericalParams, dt: float) -> float:
 @register
 class SphericalPendulum(System):
     name = "spherical_pendulum"
+    #: the cone's base circle (and the kicked case's precessing ellipse), traced by the bob
+    overlays = (Trail("bob", name="bob_path", role="bob", description="the path of the bob"),)
     title = "Spherical pendulum in conical motion"
     section = "7.10"
     tags = ("pendulum", "core", "conservative")
@@ -787,6 +789,14 @@ class DoubleParams:
     large_amplitude: float = param(
         2.0, unit="rad", min=0.1, max=3.0, description="release angle of both rods (energy case)"
     )
+    mode_amplitude: float = param(
+        0.1,
+        unit="rad",
+        min=1e-3,
+        max=0.3,
+        description="upper rod's angle in the mode-shape releases (cases 3, 4: each mode alone)",
+        state=True,
+    )
     slow_periods: float = param(
         20.0, unit="1", min=5.0, max=200.0, description="slow-mode periods simulated", state=True
     )
@@ -836,6 +846,18 @@ class DoublePendulum(System):
     name = "double_pendulum"
     #: the view shows the large-amplitude release (case 2): the modes case moves 1e-4 rad
     view_case = 1
+    #: the page offers every case; cases 3 and 4 release each normal mode alone at a
+    #: visible small amplitude (0.1 rad: the period shifts by $A^2/16$ = 6e-4), so the
+    #: mode shapes can be watched: rods in step (slow), in opposition (fast)
+    #: both joints: in step (slow mode) or in opposition (fast mode), the elbow's angle
+    #: being the lower rod's relative to the upper
+    view_plot = Plot("joint", ("shoulder", "elbow"), "shoulder and elbow angles")
+    view_cases = (
+        "small release of the upper rod: both modes (1e-4 rad, measured)",
+        "large release of both rods: chaotic (energy measured)",
+        "slow mode alone: the rods swing in step",
+        "fast mode alone: the rods swing in opposition",
+    )
     overlays = (
         Trail("upper_bob", name="upper_path", role="bob", description="the upper bob's path"),
         Trail(
@@ -947,9 +969,16 @@ class DoublePendulum(System):
         # both rods at the same absolute angle: the elbow's relative angle is zero
         data.joint("shoulder").qpos = p.large_amplitude
         yield
+        # each mode alone, for the view: theta1 = A, theta2 = shape A (absolute angles), so
+        # the elbow's relative angle is (shape - 1) A
+        _, shapes = _modes(p)
+        for mode in (0, 1):
+            data.joint("shoulder").qpos = p.mode_amplitude
+            data.joint("elbow").qpos = (float(shapes[1, mode]) - 1.0) * p.mode_amplitude
+            yield
 
     def measure(self, trajectories: list[Trajectory], p: DoubleParams) -> dict[str, float]:
-        small, large = trajectories
+        small, large = trajectories[:2]  # cases 3 and 4 (the modes alone) are the view's
         theta1 = small.named.qpos["shoulder"]
         theta2 = theta1 + small.named.qpos["elbow"]
         omegas, amplitudes = measure.frequencies(small.time, np.stack([theta1, theta2], 1), 2)

@@ -26,6 +26,7 @@ import mujoco
 import numpy as np
 
 from analytic import rolling as theory
+from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.simulate import Trajectory
@@ -312,6 +313,9 @@ class RollingIncline(System):
         cylinder.mass = m
         hoop_half_width = 0.4 * r
         spec.geom("hoop").size = [r, hoop_half_width, 0]
+        marks.fit_band(spec, "sphere_band", r)
+        marks.fit_spoke(spec, "cylinder_spoke", r, r)
+        marks.fit_spoke(spec, "hoop_spoke", r, hoop_half_width)
         body = spec.body("hoop")
         body.mass = m
         # thin cylindrical shell: m r^2 about its axis (body y), m r^2/2 + m w^2/3 about a
@@ -633,6 +637,7 @@ class StruckBall(System):
         ball = spec.geom("ball")
         ball.size = [p.radius, 0, 0]
         ball.mass = p.mass
+        marks.fit_band(spec, "ball_band", p.radius)
 
     def timestep(self, p: StruckParams) -> float:
         return p.contact_timeconst / STEPS_PER_TIMECONST
@@ -720,6 +725,7 @@ def _edit_disk(spec: mujoco.MjSpec, p: Any) -> None:
     spec.option.gravity = [0.0, 0.0, -p.g]
     _set_contact(spec, ("floor", "disk"), p.contact_timeconst, p.mu)
     spec.geom("disk").size = [p.radius, p.radius, RIM_HALF_THICKNESS]
+    marks.fit_spoke(spec, "disk_spoke", p.radius, RIM_HALF_THICKNESS)
     body = spec.body("disk")
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     body.mass = p.mass

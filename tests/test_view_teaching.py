@@ -10,7 +10,9 @@ several seeks at each size:
 * time: pausing stops the animation's clock, playing advances it at the chosen speed
   (default and changed through the speed control), a loop lasts a few seconds of wall
   time at the default speed, and an event shorter than a frame still animates;
-* the plot's cursor sits at the animation's time and a click on the plot seeks there.
+* the plot's cursor sits at the animation's time and a click on the plot seeks there;
+* on the phone's screen the caption folds to one line with a toggle, and the scene keeps
+  at least half the screen's height.
 """
 
 from __future__ import annotations
@@ -219,6 +221,30 @@ def check_cursor(page, recording, duration: float) -> None:
         assert cursor == pytest.approx(recording.caption.start_time + shown, rel=1e-9, abs=1e-12)
 
 
+def check_folded_caption(page, name: str) -> None:
+    """On a phone the caption is one line (title, time, speed, a "more" toggle) under a
+    scene that keeps most of the screen; "more" opens the parameters and "less" folds
+    them again; the canvas keeps its size (the panel scrolls below it)."""
+    caption = page.locator("#dynlab-caption")
+    line = page.evaluate(
+        "() => parseFloat(getComputedStyle(document.getElementById('dynlab-caption')).lineHeight)"
+    )
+    folded = caption.bounding_box()
+    # one line of 12 px text beside a 26 px button: under two lines' height
+    assert folded["height"] < 2 * max(line, 26), f"{name}: the folded caption is {folded}"
+    assert not page.locator("#dynlab-parameters").is_visible()
+    assert page.locator("#dynlab-time").is_visible()
+    assert page.locator("#dynlab-speed-text").is_visible()
+    pane = page.locator("#meshcat-pane").bounding_box()
+    assert pane["height"] >= 0.5 * 844 and pane["width"] >= 389, f"{name}: scene {pane}"
+    page.click("#dynlab-fold")
+    assert page.locator("#dynlab-parameters").is_visible()
+    assert caption.bounding_box()["height"] > folded["height"]
+    assert page.locator("#meshcat-pane").bounding_box() == pane
+    page.click("#dynlab-fold")
+    assert not page.locator("#dynlab-parameters").is_visible()
+
+
 @pytest.mark.parametrize("name", _names())
 def test_view_frames_explains_and_plays(browser, pages, name):
     """One page load per system: every check at 1280x800, then the window made a phone's
@@ -301,6 +327,7 @@ def test_view_frames_explains_and_plays(browser, pages, name):
         check_framing(page, recording, name, viewport)
         if recording.view["plot"] is not None:
             check_cursor(page, recording, out["duration"])
+        check_folded_caption(page, name)
         assert not errors, errors
     finally:
         page.close()

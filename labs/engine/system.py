@@ -196,6 +196,10 @@ class System:
     view_time_scale: ClassVar[float | None] = None
     #: the case (0-based, of those ``initial_states`` yields) the 3-D view shows by default
     view_case: ClassVar[int] = 0
+    #: the cases the offline 3-D view offers as a choice, one label per case in the order
+    #: ``initial_states`` yields them (the cradle's touching and gapped rows); empty: the
+    #: page shows ``view_case`` alone (``dynlab view --case N`` shows another)
+    view_cases: ClassVar[tuple[str, ...]] = ()
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

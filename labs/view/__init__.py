@@ -36,11 +36,26 @@ def static_html(system: System, result: Any, *, case: int | None = None) -> str:
 
     Inlines meshcat's viewer script (about 0.85 MB) and the scene (float32 msgpack,
     base64): a few seconds of a pendulum come to about 0.9 MB.
-    """
-    from labs.view.page import offline_page
 
-    recorder, recording = record(system, result, case=case)
-    return offline_page(recording.caption, recording.system_path, recorder.messages())
+    With ``case`` None and a system that declares ``view_cases``, every case is inlined
+    and the page offers them in a menu (``view_case`` first); otherwise it shows ``case``
+    (0-based; None: the system's ``view_case``) alone.
+    """
+    from labs.view.page import CaseChoice, offline_page
+    from labs.view.recording import offered_cases, resolve_case
+
+    offered = offered_cases(system, result) if case is None else []
+    if not offered:
+        recorder, recording = record(system, result, case=case)
+        return offline_page(recording.caption, recording.system_path, recorder.messages())
+    chosen = resolve_case(system, result, None)
+    choices, recordings = [], []
+    for index, label in enumerate(offered):
+        recorder, recording = record(system, result, case=index)
+        choices.append(CaseChoice(label, recording.caption.note, recorder.messages()))
+        recordings.append(recording)
+    first = recordings[chosen]
+    return offline_page(first.caption, first.system_path, [], choices=choices, chosen=chosen)
 
 
 def serve(

@@ -6,7 +6,8 @@ playback bar (play/pause, one frame back and on, speed, scrub, "fit"; Space and 
 keys), the legend (one line per overlay in its colour; arrows are also labelled in the
 scene), the plot of the system's main quantity against time with a cursor that follows
 the animation (a click seeks), and meshcat's own controls, folded. On a narrow screen
-(720 px and less) the panel goes under the stage, so nothing covers the scene.
+(720 px and less) the panel goes under the stage, so nothing covers the scene, and the
+caption folds to one line (title, time, speed) with a "more" toggle for the parameters.
 
 The camera is fitted by the page's script to the run's framing points (the moving bodies,
 trails, arrows and ghosts over the whole run, ``labs.view.presentation``) at the canvas's
@@ -31,6 +32,7 @@ import base64
 import html
 import json
 import re
+from dataclasses import dataclass
 from functools import lru_cache
 
 from labs.view._meshcat import VIEWER_SCRIPT
@@ -59,6 +61,9 @@ html, body { margin: 0; height: 100%; overflow: hidden; }
 #dynlab-caption .dynlab-title { font-weight: 600; }
 #dynlab-caption .dynlab-note { color: #a33; }
 #dynlab-speed-text { color: #145; font-weight: 600; }
+#dynlab-fold { display: none; font: 12px system-ui, sans-serif; height: 26px; }
+#dynlab-cases { margin: 6px 0 0; }
+#dynlab-case { max-width: 100%; }
 #dynlab-playback { display: flex; flex-wrap: wrap; gap: 4px; align-items: center;
   margin: 8px 0; }
 #dynlab-playback button { font: 13px system-ui, sans-serif; min-width: 34px; height: 28px; }
@@ -81,6 +86,16 @@ html, body { margin: 0; height: 100%; overflow: hidden; }
   #dynlab-side { flex: 1 1 auto; height: auto; border-left: none; border-top: 1px solid #ccd;
     padding: 4px 8px; font-size: 12px; }
   #dynlab-playback button { height: 32px; min-width: 40px; }
+  #dynlab-fold { display: inline-block; }
+  /* folded (the default on a phone): the caption is one line, title, time and a toggle */
+  #dynlab-side:not(.dynlab-open) #dynlab-caption { display: flex; align-items: center;
+    gap: 6px; white-space: nowrap; }
+  #dynlab-side:not(.dynlab-open) .dynlab-title { flex: 1 1 auto; min-width: 0;
+    overflow: hidden; text-overflow: ellipsis; }
+  #dynlab-side:not(.dynlab-open) #dynlab-parameters,
+  #dynlab-side:not(.dynlab-open) .dynlab-note,
+  #dynlab-side:not(.dynlab-open) .dynlab-title small { display: none; }
+  #dynlab-side:not(.dynlab-open) #dynlab-clock-line { flex: 0 0 auto; }
 }
 """
 
@@ -238,6 +253,13 @@ _VIEW_SCRIPT = r"""
   $("dynlab-back").addEventListener("click", function () { step(-1); });
   $("dynlab-forward").addEventListener("click", function () { step(1); });
   $("dynlab-fit").addEventListener("click", function () { fit(); });
+  // a phone's folded caption: one line (title, time, speed) until "more" opens it
+  var fold = $("dynlab-fold");
+  fold.addEventListener("click", function () {
+    var open = side.classList.toggle("dynlab-open");
+    fold.textContent = open ? "less" : "more";
+    fold.setAttribute("aria-expanded", open ? "true" : "false");
+  });
   scrub.addEventListener("input", function () { pause(); seek(Number(scrub.value)); });
   speedSelect.addEventListener("change", function () { setSpeed(Number(speedSelect.value)); });
   document.addEventListener("keydown", function (event) {
@@ -466,14 +488,19 @@ _VIEW_SCRIPT = r"""
 
 
 def _caption_html(caption: Caption) -> str:
-    note = f'<div class="dynlab-note">{html.escape(caption.note)}</div>' if caption.note else ""
+    note = f'<div class="dynlab-note" id="dynlab-note">{html.escape(caption.note)}</div>'
+    if not caption.note:
+        note = '<div class="dynlab-note" id="dynlab-note"></div>'
+
     return (
         f'<div id="dynlab-caption"><div class="dynlab-title">{html.escape(caption.title)}'
         f" <small>({html.escape(caption.system)}, section {html.escape(caption.section)})"
         f'</small></div><div id="dynlab-parameters">'
         f"{html.escape(caption.parameter_text())}</div>"
-        f'<div>t = <span id="dynlab-time">0.000</span> s, '
-        f'<span id="dynlab-speed-text">true speed</span></div>{note}</div>'
+        f'<div id="dynlab-clock-line">t = <span id="dynlab-time">0.000</span> s, '
+        f'<span id="dynlab-speed-text">true speed</span></div>{note}'
+        '<button id="dynlab-fold" aria-expanded="false" aria-controls="dynlab-parameters" '
+        'title="show or hide the parameters">more</button></div>'
     )
 
 
@@ -511,6 +538,19 @@ def _page(
     """The one page template: the stage (meshcat's canvas and the arrow labels) beside a
     side panel (caption, playback bar, legend, plot, meshcat's folded controls), which
     moves under the stage on a narrow screen; ``viewer_tag`` brings meshcat's script."""
+    menu = ""
+    cases = (extra_config or {}).get("cases")
+    if cases:
+        chosen = int((extra_config or {}).get("chosen", 0))
+        options = "".join(
+            f'<option value="{i}"{" selected" if i == chosen else ""}>'
+            f"{i + 1}: {html.escape(c['label'])}</option>"
+            for i, c in enumerate(cases)
+        )
+        menu = (
+            '<div id="dynlab-cases"><label>case <select id="dynlab-case" '
+            f'title="which case of the run the scene shows">{options}</select></label></div>'
+        )
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8">
@@ -522,6 +562,7 @@ def _page(
 <div id="dynlab-stage"><div id="meshcat-pane"></div><div id="dynlab-labels"></div></div>
 <div id="dynlab-side">
 {_caption_html(caption)}
+{menu}
 {_SIDE_HTML}
 </div>
 </div>
@@ -559,15 +600,46 @@ def numbered_uuids(messages: list[bytes]) -> list[bytes]:
     return [_UUID.sub(number, message) for message in messages]
 
 
+@dataclass(frozen=True)
+class CaseChoice:
+    """One case the offline page offers: its label, its caption's note and its scene."""
+
+    label: str
+    note: str
+    messages: list[bytes]
+
+
 def offline_page(
-    caption: Caption, system_path: str, messages: list[bytes], *, viewer_src: str | None = None
+    caption: Caption,
+    system_path: str,
+    messages: list[bytes],
+    *,
+    viewer_src: str | None = None,
+    choices: list[CaseChoice] | None = None,
+    chosen: int = 0,
 ) -> str:
     """A self-contained page: viewer script and scene commands inline, no server needed.
 
     ``viewer_src``: instead of inlining meshcat's script (0.85 MB), load it from this
     relative URL (the report's pages share one copy of it beside them).
+
+    ``choices``: the cases the page offers in a "case" menu (each case's whole scene
+    inline, so the page grows by each case's scene); ``chosen`` (0-based) is shown first
+    and ``messages`` is then ignored. Choosing another case deletes the system's scene
+    tree and replays that case's commands: its own framing, legend and plot come with it.
     """
-    messages = numbered_uuids(messages)
+    if choices:
+        if not 0 <= chosen < len(choices):
+            raise ValueError(f"chosen = {chosen}: the page offers {len(choices)} cases")
+        every = numbered_uuids([m for c in choices for m in c.messages])
+        cases, start = [], 0
+        for choice in choices:
+            cases.append(every[start : start + len(choice.messages)])
+            start += len(choice.messages)
+        messages = cases[chosen]
+    else:
+        messages = numbered_uuids(messages)
+        cases = [messages]
     if viewer_src is not None:
         viewer_tag = f'<script src="{html.escape(viewer_src, quote=True)}"></script>'
     else:
@@ -575,18 +647,40 @@ def offline_page(
         if "</script" in script.lower():  # pragma: no cover - meshcat's bundle has none
             raise ValueError("meshcat's viewer script cannot be inlined")
         viewer_tag = f"<script>{script}</script>"
-    encoded = json.dumps([base64.b64encode(m).decode("ascii") for m in messages])
+    encoded = json.dumps([[base64.b64encode(m).decode("ascii") for m in c] for c in cases])
     start = f"""(function () {{
-  var commands = {encoded};
-  for (var i = 0; i < commands.length; i++) {{
-    var raw = atob(commands[i]);
-    var bytes = new Uint8Array(raw.length);
-    for (var k = 0; k < raw.length; k++) {{ bytes[k] = raw.charCodeAt(k); }}
-    viewer.handle_command_bytearray(bytes);
+  var cases = {encoded};
+  var config = JSON.parse(document.getElementById("dynlab-config").textContent);
+  function replay(commands) {{
+    for (var i = 0; i < commands.length; i++) {{
+      var raw = atob(commands[i]);
+      var bytes = new Uint8Array(raw.length);
+      for (var k = 0; k < raw.length; k++) {{ bytes[k] = raw.charCodeAt(k); }}
+      viewer.handle_command_bytearray(bytes);
+    }}
   }}
+  var choose = document.getElementById("dynlab-case");
+  if (choose && config.cases) {{
+    choose.addEventListener("change", function () {{
+      var i = Number(choose.value);
+      viewer.handle_command({{type: "delete", path: config.clock_path.slice(0, -"/clock".length)}});
+      replay(cases[i]);
+      var note = document.getElementById("dynlab-note");
+      if (note) {{ note.textContent = config.cases[i].note; }}
+      window.dynlab_case = i;
+    }});
+  }}
+  replay(cases[config.cases ? config.chosen : 0]);
+  window.dynlab_case = config.cases ? config.chosen : 0;
   window.dynlab_loaded = true;
 }})();"""
-    return _page(caption, system_path, viewer_tag, start)
+    extra = None
+    if choices:
+        extra = {
+            "cases": [{"label": c.label, "note": c.note} for c in choices],
+            "chosen": chosen,
+        }
+    return _page(caption, system_path, viewer_tag, start, extra)
 
 
 def served_page(

@@ -190,7 +190,8 @@ def legend_text(overlay: Any, scale: float | None = None) -> tuple[str, str]:
         name = _readable(overlay.name)
         head = name if not overlay.description else f"{name}, {overlay.description}"
         unit = f" [{overlay.unit}]" if overlay.unit else ""
-        reading = f", {arrow_scale_text(scale, overlay.unit)}" if scale else ""
+        # a unit-less arrow is a direction (north): its length reads nothing
+        reading = f", {arrow_scale_text(scale, overlay.unit)}" if scale and overlay.unit else ""
         return "arrow", f"arrow: {head}{unit}{reading}"
     raise TypeError(f"unknown overlay {overlay!r}")
 

@@ -133,6 +133,18 @@ def resolve_case(system: System, result: Any, case: int | None) -> int:
     return case
 
 
+def offered_cases(system: System, result: Any) -> list[str]:
+    """The labels of the cases the offline page offers (``system.view_cases``), or none
+    if the system declares none or the run has a single case; checked against the run."""
+    labels = list(system.view_cases)
+    count = len(result.trajectories)
+    if not labels or count < 2:
+        return []
+    if len(labels) != count:
+        raise ValueError(f"{system.name}.view_cases names {len(labels)} cases; the run has {count}")
+    return labels
+
+
 def choose_stride(
     dt: float, xmat: np.ndarray, examined_stride: int, nsample: int, time_scale: float = 1.0
 ) -> int:

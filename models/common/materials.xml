@@ -12,5 +12,7 @@
     <material name="body_secondary" rgba="0.90 0.70 0.20 1"/>
     <material name="marker" rgba="0.95 0.95 0.95 1"/>
     <material name="ball" rgba="0.80 0.25 0.30 1"/>
+    <!-- a see-through case: the parts inside it (a compass's rotor) stay in view -->
+    <material name="glass" rgba="0.55 0.60 0.68 0.3"/>
   </asset>
 </mujoco>

@@ -31,6 +31,9 @@
         <geom name="north" type="box" size="0.01 0.2 0.002" pos="0 0.1 -0.11" mass="0"
               material="marker" contype="0" conaffinity="0"/>
         <site name="station" pos="0 0 0"/>
+        <!-- the meridian on the ground: the view's "north" arrow starts here and runs along
+             the station's y axis (north), read by the frameyaxis sensor "north" -->
+        <site name="meridian" pos="0 -0.3 -0.11"/>
         <body name="gimbal">
           <joint name="azimuth" type="hinge" axis="0 0 1"/>
           <inertial pos="0 0 0" mass="1" diaginertia="0.01 0.01 0.01"/>
@@ -50,6 +53,7 @@
     </body>
   </worldbody>
   <sensor>
+    <frameyaxis name="north" objtype="body" objname="station"/>
     <jointpos name="azimuth" joint="azimuth"/>
     <jointvel name="azimuth_rate" joint="azimuth"/>
     <jointvel name="earth_rate" joint="earth_spin"/>

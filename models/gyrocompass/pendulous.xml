@@ -28,6 +28,9 @@
         <geom name="north" type="box" size="0.01 0.2 0.002" pos="0 0.1 -0.19" mass="0"
               material="marker" contype="0" conaffinity="0"/>
         <site name="station" pos="0 0 0"/>
+        <!-- the meridian on the ground: the view's "north" arrow starts here and runs along
+             the station's y axis (north), read by the frameyaxis sensor "north" -->
+        <site name="meridian" pos="0 -0.3 -0.19"/>
         <body name="gimbal">
           <joint name="azimuth" type="hinge" axis="0 0 1"/>
           <inertial pos="0 0 0" mass="1" diaginertia="0.002 0.002 0.002"/>
@@ -36,7 +39,7 @@
           <body name="case">
             <joint name="tilt" type="hinge" axis="1 0 0"/>
             <inertial pos="0 0 -0.1" mass="1" diaginertia="0.005 0.005 0.01"/>
-            <geom name="case" type="box" size="0.08 0.03 0.08" mass="0" material="support"
+            <geom name="case" type="box" size="0.08 0.03 0.08" mass="0" material="glass"
                   contype="0" conaffinity="0"/>
             <geom name="pendulum" type="sphere" pos="0 0 -0.1" size="0.03" mass="0"
                   material="bob" contype="0" conaffinity="0"/>
@@ -55,6 +58,7 @@
     </body>
   </worldbody>
   <sensor>
+    <frameyaxis name="north" objtype="body" objname="station"/>
     <jointpos name="azimuth" joint="azimuth"/>
     <jointvel name="azimuth_rate" joint="azimuth"/>
     <jointpos name="tilt" joint="tilt"/>

@@ -27,6 +27,10 @@
       <freejoint name="disk"/>
       <inertial pos="0 0 0" mass="1" diaginertia="0.0025 0.0025 0.005"/>
       <geom name="disk" type="ellipsoid" size="0.1 0.1 0.002" material="body"/>
+      <!-- a spoke that shows the spin in the view: no contact, no mass (the inertial
+           above is the body's); labs/engine/marks.py sizes it with the radius -->
+      <geom name="disk_spoke" type="box" size="0.04 0.008 0.0025" pos="0.045 0 0"
+            material="marker" contype="0" conaffinity="0" mass="0"/>
       <site name="disk" pos="0 0 0"/>
     </body>
   </worldbody>

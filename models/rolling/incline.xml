@@ -37,17 +37,27 @@
     <body name="sphere" pos="0 -0.3 0.05">
       <freejoint name="sphere"/>
       <geom name="sphere" type="sphere" size="0.05" mass="1" material="ball"/>
+      <!-- marks that show the spin in the view: no contact, no mass; labs/engine/marks.py
+           sizes them with the radius -->
+      <geom name="sphere_band" type="ellipsoid" size="0.0515 0.0515 0.015" material="marker"
+            contype="0" conaffinity="0" mass="0"/>
     </body>
     <body name="cylinder" pos="0 0 0.05">
       <freejoint name="cylinder"/>
       <geom name="cylinder" type="cylinder" size="0.05 0.05" quat="0.70710678 0.70710678 0 0"
             mass="1" material="body"/>
+      <geom name="cylinder_spoke" type="box" size="0.02 0.004 0.0505" pos="0.0225 0 0"
+            quat="0.70710678 0.70710678 0 0" material="marker" contype="0" conaffinity="0"
+            mass="0"/>
     </body>
     <body name="hoop" pos="0 0.3 0.05">
       <freejoint name="hoop"/>
       <inertial pos="0 0 0" mass="1" diaginertia="0.00138333 0.0025 0.00138333"/>
       <geom name="hoop" type="cylinder" size="0.05 0.02" quat="0.70710678 0.70710678 0 0"
             material="body_secondary"/>
+      <geom name="hoop_spoke" type="box" size="0.02 0.004 0.0205" pos="0.0225 0 0"
+            quat="0.70710678 0.70710678 0 0" material="support" contype="0" conaffinity="0"
+            mass="0"/>
     </body>
   </worldbody>
   <sensor>

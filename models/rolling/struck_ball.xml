@@ -24,6 +24,10 @@
     <body name="ball" pos="0 0 0.1">
       <freejoint name="ball"/>
       <geom name="ball" type="sphere" size="0.1" mass="1" material="ball"/>
+      <!-- a belt that shows the spin in the view (the slide-to-roll change): no contact,
+           no mass; labs/engine/marks.py sizes it with the radius -->
+      <geom name="ball_band" type="ellipsoid" size="0.103 0.103 0.03" material="marker"
+            contype="0" conaffinity="0" mass="0"/>
     </body>
   </worldbody>
   <sensor>
