@@ -815,6 +815,8 @@ class _PendulousBase(System):
 
     section = "7.14"
     model_file = "gyrocompass/pendulous.xml"
+    #: the page offers both modes, each started alone
+    view_cases = ("the slow north-seeking swing alone", "the fast nutation alone")
     named_elements = (
         "earth",
         "earth_spin",

@@ -517,6 +517,19 @@ def test_live_mode_streams_the_simulation_in_real_time(browser, registry):
             f".sim_time - {t!r}) < 1e-9",
             timeout=5000,
         )
+        # framed, explained and plotted as the offline page: the recorded run's framing,
+        # legend and plot; the plot's cursor at the live time (the page's next frame)
+        page.wait_for_function("dynlab_view.fits > 0 && dynlab_view.view.live === true")
+        legend = page.eval_on_selector_all(
+            "#dynlab-legend li[data-overlay]", "els => els.map(e => e.getAttribute('data-overlay'))"
+        )
+        assert sorted(legend) == sorted(o.name for o in system.overlays)
+        page.wait_for_function(
+            f"Math.abs(dynlab_view.cursorTime - Math.min({t!r}, "
+            "dynlab_view.view.plot.time[dynlab_view.view.plot.time.length - 1])) < 1e-6",
+            timeout=5000,
+        )
+        assert page.locator("#dynlab-plot-svg path").count() >= 1
         bob_path = "/meshcat/simple_pendulum/bodies/pendulum/bob"
         ghost_path = "/meshcat/simple_pendulum/overlays/exact_ghost/pendulum/bob"
         wanted = set()

@@ -89,6 +89,12 @@ class BicycleFreeRuns(System):
     tags = ("bicycle", "rolling", "contact", "stability")
     model_file = "bicycle/free_runs.xml"
     Params = FreeRunParams
+    #: the page offers the three runs, in the order of CASES
+    view_cases = (
+        "slow run, below v_w: the weave grows",
+        "stable run, inside v_w < v < v_c: the lean dies out",
+        "fast run, above v_c: the slow capsize",
+    )
     integrator = "implicitfast"
     overlays = common.OVERLAYS
     named_elements = ("rear_frame", "steer", "rear_contact", "front_contact", "handlebar_tip")

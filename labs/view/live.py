@@ -6,12 +6,19 @@ system's ``controls`` for as long as the recorded run lasted); a background thre
 that model with ``mj_step`` at the run's integrator and timestep, keeping simulated time
 with the wall clock, and publishes the poses :data:`FRAME_RATE` times a second. Any MuJoCo
 warning stops it with a message (``error``), as in the engine.
+
+The page frames, explains and plots the live run as the offline page does: the clock's
+``view`` property is the recorded run's (framing points of the whole run, legend, plot),
+since the live simulation starts from the same state with the same model and step and so
+retraces it; the plot's cursor follows the live simulated time and stops at the recorded
+run's end, where the live run goes on alone.
 """
 
 from __future__ import annotations
 
 import collections
 import contextlib
+import json
 import math
 import threading
 import time
@@ -26,7 +33,7 @@ from labs.engine.forces import has_passive_force, passive_forces
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.simulate import STATE_SPEC
 from labs.engine.system import System
-from labs.view import kinematics
+from labs.view import kinematics, presentation
 from labs.view.recording import (
     _bounds,
     _draw_arrow,
@@ -36,7 +43,7 @@ from labs.view.recording import (
     caption_of,
     draw_bodies,
     focus_points,
-    role_rgba,
+    record_run,
     system_path,
     view_focus,
 )
@@ -113,10 +120,26 @@ class LiveSimulation:
             g for g in kinematics.moving_geoms(self.model, self._frame) if g in self._drawn
         ]
         self._moving_bodies = sorted({int(self.model.geom_bodyid[g]) for g in self._moving})
+        #: each overlay in the recorded page's colour (presentation.PALETTE, in order)
+        self._colours = {
+            o.name: presentation.rgba_of_hex(presentation.hex_colour(i))
+            for i, o in enumerate(system.overlays)
+        }
         self._trails = {
             o.name: collections.deque(maxlen=TRAIL_POINTS)
             for o in system.overlays
             if isinstance(o, Trail)
+        }
+        #: the page's framing, legend and plot: the recorded run's (the live simulation
+        #: starts from the same state and steps the same model, so it retraces that run
+        #: before going on), at true speed; drawn in the recorded page's overlay colours
+        recorded_view = record_run(system, result, SceneRecorder(), case=case, play=False).view
+        self.view = {
+            **recorded_view,
+            "time_scale": 1.0,
+            "speed_text": presentation.speed_text(1.0),
+            "fps": FRAME_RATE,
+            "live": True,
         }
         self._draw_scene()
 
@@ -159,17 +182,16 @@ class LiveSimulation:
         centre, radius = _bounds(points)
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
+            rgba = self._colours[overlay.name]
             if isinstance(overlay, Vector):
-                _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), radius)
+                _draw_arrow(recorder, path, rgba, radius)
             elif isinstance(overlay, Ghost):
                 draw_bodies(
                     recorder,
                     path,
                     model,
                     self._moving,
-                    lambda g, o=overlay: material(
-                        role_rgba(model, o.role, geom_rgba(model, g)), o.opacity
-                    ),
+                    lambda g, o=overlay, c=rgba: material(c, o.opacity),
                 )
         if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
             low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)
@@ -177,6 +199,8 @@ class LiveSimulation:
         else:
             recorder["/Axes"].set_property("visible", False)
         set_camera(recorder, centre, radius)
+        clock = recorder[self._path("clock")]
+        clock.set_property("view", json.dumps(self.view, separators=(",", ":")))
         self._frame_messages()
 
     def _frame_messages(self) -> list[bytes]:
@@ -205,12 +229,7 @@ class LiveSimulation:
                 trail.append(self._seen(data.site(overlay.site).xpos))
                 if len(trail) >= 2 and self.frames % TRAIL_EVERY == 0:
                     messages.append(
-                        _draw_trail(
-                            recorder,
-                            path,
-                            np.array(trail),
-                            role_rgba(model, overlay.role, np.ones(4)),
-                        )
+                        _draw_trail(recorder, path, np.array(trail), self._colours[overlay.name])
                     )
             elif isinstance(overlay, Ghost):
                 qpos = getattr(self.system, overlay.qpos)(self.p, np.array([data.time]))

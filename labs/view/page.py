@@ -6,8 +6,9 @@ playback bar (play/pause, one frame back and on, speed, scrub, "fit"; Space and 
 keys), the legend (one line per overlay in its colour; arrows are also labelled in the
 scene), the plot of the system's main quantity against time with a cursor that follows
 the animation (a click seeks), and meshcat's own controls, folded. On a narrow screen
-(720 px and less) the panel goes under the stage, so nothing covers the scene, and the
-caption folds to one line (title, time, speed) with a "more" toggle for the parameters.
+(720 px and less) the panel goes under the stage, so nothing covers the scene; on a
+phone's (480 px and less) the caption folds to one line (title, time, speed) with a
+"more" toggle for the parameters.
 
 The camera is fitted by the page's script to the run's framing points (the moving bodies,
 trails, arrows and ghosts over the whole run, ``labs.view.presentation``) at the canvas's
@@ -86,6 +87,8 @@ html, body { margin: 0; height: 100%; overflow: hidden; }
   #dynlab-side { flex: 1 1 auto; height: auto; border-left: none; border-top: 1px solid #ccd;
     padding: 4px 8px; font-size: 12px; }
   #dynlab-playback button { height: 32px; min-width: 40px; }
+}
+@media (max-width: 480px) {
   #dynlab-fold { display: inline-block; }
   /* folded (the default on a phone): the caption is one line, title, time and a toggle */
   #dynlab-side:not(.dynlab-open) #dynlab-caption { display: flex; align-items: center;
