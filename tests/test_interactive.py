@@ -258,7 +258,8 @@ def test_moving_a_slider_resimulates_and_redraws(page, pendulum):
     move(page, server, LENGTH, 1.5)
     assert server.worker.runs == runs + 1
     check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 1.5})
-    assert "length = 1.5 m" in page.inner_text("#dynlab-caption")
+    # the caption's parameters (text, folded away under "more" on a 320 px screen)
+    assert "length = 1.5 m" in page.text_content("#dynlab-parameters")
     # an integrator button: the run is RK4 -> Euler, and the readout says so
     page.evaluate("viewer.gui_controllers['integrator: Euler'].__button.click()")
     page.wait_for_function(

@@ -13,6 +13,11 @@ of wall time at the default speed, and at least :data:`MIN_FRAMES` keyframes ove
 run (an impact shorter than a frame still animates); a long run is thinned further to at
 most :data:`MAX_FRAMES`.
 
+A spatial tendon that runs between sites (a spring from an anchor to a mass) is drawn
+as MuJoCo's viewer draws it, a rod of its width and colour from site to site, one
+animated segment per pair of sites (``<system>/tendons/<tendon>/<k>``); tendons that
+wrap geoms or joints are not drawn.
+
 Overlays are drawn in distinct colours (``presentation.PALETTE``, one per overlay, in
 declaration order) and the scene's clock node carries one JSON property, ``view``: the
 default speed, the framing points of the whole run (bodies, trails, arrows, ghosts), the
@@ -41,6 +46,7 @@ from labs.view import kinematics, presentation
 from labs.view._meshcat import Animation
 from labs.view._meshcat import geometry as mg
 from labs.view.scene import (
+    VISIBLE_GROUPS,
     Y_TO_Z,
     SceneRecorder,
     Shape,
@@ -248,6 +254,23 @@ def record_run(
         if any(int(model.geom_bodyid[g]) == body for g in framed):
             recording.framed.append(path)
 
+    # ---- spatial tendons between sites (the springs), each segment a stretched cylinder
+    for tendon, segments in spatial_tendons(model):
+        rgba = tendon_rgba(model, tendon)
+        for k, (a, b) in enumerate(segments):
+            path = f"{root}/tendons/{tendon_name(model, tendon)}/{k}"
+            _draw_segment(recorder, path, rgba, float(model.tendon_width[tendon]))
+            starts, ends = frames.site_xpos[:, a], frames.site_xpos[:, b]
+            relative = path[len("/meshcat/") :]
+            for j in range(len(samples)):
+                matrix, length = arrow_pose(starts[j], ends[j] - starts[j])
+                frame = anim.at_frame(recorder, j)[relative]
+                frame.set_transform(matrix)
+                frame.set_property("scale", "vector3", [1.0, 1.0, length])
+            matrix, length = arrow_pose(starts[0], ends[0] - starts[0])
+            recorder[path].set_transform(matrix)
+            recorder[path].set_property("scale", [1.0, 1.0, length])
+
     # ---- overlays
     scale = _bounds(points)[1]
     for index, overlay in enumerate(system.overlays):
@@ -432,6 +455,45 @@ def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: flo
     recorder[f"{path}/shaft"].set_object(Shape(mg.Cylinder(0.8, radius), mat, shaft))
     recorder[f"{path}/head"].set_object(
         Shape(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=2.5 * radius), mat, head)
+    )
+
+
+def spatial_tendons(model: mujoco.MjModel) -> list[tuple[int, list[tuple[int, int]]]]:
+    """The drawn spatial tendons that run between sites only (a spring from an anchor to
+    a mass), each with its segments as (site, site) pairs; a tendon that wraps a geom or
+    a joint (a fixed tendon), or sits in a hidden group, is left out."""
+    out = []
+    for tendon in range(model.ntendon):
+        if int(model.tendon_group[tendon]) not in VISIBLE_GROUPS:
+            continue
+        adr, num = int(model.tendon_adr[tendon]), int(model.tendon_num[tendon])
+        kinds = model.wrap_type[adr : adr + num]
+        if num < 2 or np.any(kinds != int(mujoco.mjtWrap.mjWRAP_SITE)):
+            continue
+        sites = [int(x) for x in model.wrap_objid[adr : adr + num]]
+        out.append((tendon, list(zip(sites[:-1], sites[1:], strict=True))))
+    return out
+
+
+def tendon_name(model: mujoco.MjModel, tendon: int) -> str:
+    return model.tendon(tendon).name or f"tendon{tendon}"
+
+
+def tendon_rgba(model: mujoco.MjModel, tendon: int) -> np.ndarray:
+    """The tendon's colour: its material's, else its own rgba (MuJoCo's rule)."""
+    material_id = int(model.tendon_matid[tendon])
+    if material_id >= 0:
+        return np.array(model.mat_rgba[material_id])
+    return np.array(model.tendon_rgba[tendon])
+
+
+def _draw_segment(recorder: SceneRecorder, path: str, rgba: np.ndarray, radius: float) -> None:
+    """A unit cylinder along +z (0..1) of the tendon's radius; the group's z-scale sets
+    its length (MuJoCo draws a spatial tendon as capsules of its width)."""
+    shape = Y_TO_Z.copy()
+    shape[2, 3] = 0.5
+    recorder[f"{path}/shape"].set_object(
+        Shape(mg.Cylinder(1.0, max(radius, 1e-4)), material(rgba), shape)
     )
 
 
