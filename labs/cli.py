@@ -41,10 +41,21 @@ class Progress:
         self.enabled = enabled and terminal
         self.lines = not terminal
 
-    def step(self, label: str = "", line: str = "", began: float | None = None) -> None:
+    def step(
+        self,
+        label: str = "",
+        line: str = "",
+        began: float | None = None,
+        *,
+        seconds: float | None = None,
+    ) -> None:
+        """One step done: ``line`` printed with the seconds it took (``seconds``, or since
+        ``began``)."""
         self.done = min(self.total, self.done + 1)
+        if seconds is None and began is not None:
+            seconds = time.perf_counter() - began
         if self.lines and line:
-            took = f" ({time.perf_counter() - began:.1f} s)" if began is not None else ""
+            took = f" ({seconds:.1f} s)" if seconds is not None else ""
             sys.stderr.write(f"dynlab: [{self.done}/{self.total}] {line.strip()}{took}\n")
             sys.stderr.flush()
         self.show(label)
@@ -274,6 +285,8 @@ def _integrator(name: str | None) -> str | None:
 #: the exit codes, as every ``--help`` lists them
 #: the systems that declare a ``diagram`` (tests/test_cli.py checks this against the
 #: registry; spelled out here so that ``--help`` imports no system)
+#: the systems named in validate's "slowest" line and JSON field
+SLOWEST = 5
 DIAGRAM_SYSTEMS = ("bicycle_spectrum", "rolling_disk_stability")
 SYSTEM_HELP = "a system's name, as `dynlab list` shows them (e.g. simple_pendulum)"
 
@@ -685,29 +698,37 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
-    from labs.engine import compare
+    from labs.engine import validation
 
     progress = Progress(len(systems), enabled=not args.json)
     start = time.perf_counter()
-    results = []
+
+    def finished(_index: int, timed: Any) -> None:
+        name = timed.validation.run.system
+        verdict = "pass" if timed.validation.passed else "FAIL"
+        progress.step(name, f"validated {name}: {verdict} ", seconds=timed.seconds)
+
+    progress.show(systems[0].name if systems else "")
     try:
-        for system in systems:
-            progress.show(system.name)
-            began = time.perf_counter()
-            results.append(
-                compare.validate(
-                    system,
-                    progress=lambda label: progress.show(label),
-                    accuracy=_accuracy(args.accuracy),
-                )
-            )
-            verdict = "pass" if results[-1].passed else "FAIL"
-            progress.step(system.name, f"validated {system.name}: {verdict} ", began)
+        timings = validation.validate_all(
+            systems,
+            accuracy=_accuracy(args.accuracy),
+            finished=finished,
+            keep_trajectories=report is not None,
+        )
     finally:
         progress.close()
+    results = [t.validation for t in timings]
+    slowest = sorted(timings, key=lambda t: -t.seconds)[:SLOWEST]
     validated = time.perf_counter()
     passed = all(v.passed for v in results)
-    document = {"passed": passed, "systems": [v.to_json() for v in results]}
+    document = {
+        "passed": passed,
+        "systems": [v.to_json() for v in results],
+        "slowest": [
+            {"system": t.validation.run.system, "seconds": round(t.seconds, 3)} for t in slowest
+        ],
+    }
     if report is not None:
         from labs.report import write_report
 
@@ -766,6 +787,14 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
         print(
             f"{good}/{total} graded quantities within tolerance ({info} informational), "
             f"{orders}/{len(results)} convergence orders as expected, {timing}"
+        )
+        print(
+            textwrap.fill(
+                "slowest: "
+                + ", ".join(f"{t.validation.run.system} {t.seconds:.1f} s" for t in slowest),
+                _width(),
+                subsequent_indent="  ",
+            )
         )
         if report is not None:
             print(f"report written to {report / 'index.html'}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import time
 
 import pytest
@@ -91,8 +92,14 @@ def test_validate_named_systems(dynlab):
         assert set(entry) >= RUN_FIELDS | {"convergence"}
         assert set(entry["convergence"]) >= CONVERGENCE_FIELDS
         assert len(entry["convergence"]["timesteps"]) == len(entry["convergence"]["errors"])
+    # the slowest systems (at most five), dearest first, with the seconds they took
+    slowest = document["slowest"]
+    assert {s["system"] for s in slowest} == {"simple_pendulum", "physical_pendulum"}
+    seconds = [s["seconds"] for s in slowest]
+    assert seconds == sorted(seconds, reverse=True) and all(s > 0 for s in seconds)
     text = dynlab("validate", "simple_pendulum")
     assert text.code == 0 and "summary" in text.stdout and "observed order" in text.stdout
+    assert re.search(r"^slowest: simple_pendulum \d+\.\d s$", text.stdout, re.M), text.stdout
 
 
 def test_sweep_table_json_and_plot(dynlab, tmp_path):

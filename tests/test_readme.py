@@ -48,3 +48,15 @@ def test_only_timings_are_forgiven():
     assert TOOL.without_timings(line) != TOOL.without_timings(line.replace("12/12", "11/12"))
     table = "period        s     3.295931184  3.295932087  2.7e-07"
     assert TOOL.without_timings(table) != TOOL.without_timings(table.replace("184", "185"))
+
+
+def test_the_slowest_line_is_forgiven_and_only_it():
+    summary = "3/3 graded quantities within tolerance, 1/1 convergence orders as expected, 0.2 s"
+    slowest = "slowest: simple_pendulum 0.1 s, kepler 0.4 s,\n  fall 0.1 s"
+    other = slowest.replace("0.1 s, kepler 0.4", "0.3 s, escape 0.2")
+    assert TOOL.without_timings(f"{summary}\n{slowest}\n") == TOOL.without_timings(
+        f"{summary}\n{other}\n"
+    )
+    assert TOOL.without_timings(f"{slowest}\nperiod 1.0\n") != TOOL.without_timings(
+        f"{slowest}\nperiod 1.1\n"
+    )

@@ -431,10 +431,13 @@ def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_pat
     # page is written (stdout stays the one JSON document parsed above)
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 2 * len(SYSTEMS), result.stderr
-    for k, name in enumerate(SYSTEMS):
-        assert re.fullmatch(
-            rf"dynlab: \[{k + 1}/2\] validated {name}: pass \([0-9.]+ s\)", lines[k]
-        ), lines[k]
+    # the systems are validated in parallel: a line as each one finishes, counted in order
+    names = []
+    for k, line in enumerate(lines[: len(SYSTEMS)]):
+        found = re.fullmatch(rf"dynlab: \[{k + 1}/2\] validated (\w+): pass \([0-9.]+ s\)", line)
+        assert found, line
+        names.append(found[1])
+    assert sorted(names) == sorted(SYSTEMS), lines
     # the pages are made in parallel: in the order they finish, counted in order
     assert [line.split("] ")[0] for line in lines[2:]] == ["dynlab: [1/2", "dynlab: [2/2"]
     assert {line.split("] ")[1] for line in lines[2:]} == {

@@ -33,8 +33,12 @@ SAMPLE = re.compile(
     r"(?P<marker><!-- sample: (?P<command>[^\n]*?) -->\n```text\n)(?P<output>.*?)(?P<end>```)",
     re.S,
 )
-#: wall-clock figures in outputs: the only text a sample may differ by
-TIMINGS = (re.compile(r"(?<=convergence orders as expected, )\d+(\.\d+)? s"),)
+#: wall-clock figures in outputs: the only text a sample may differ by (validate's
+#: "slowest" line is all timings: which systems it names depends on them)
+TIMINGS = (
+    re.compile(r"(?<=convergence orders as expected, )\d+(\.\d+)? s"),
+    re.compile(r"(?m)(?<=^slowest: ).*(\n  .*)*$"),
+)
 
 
 def samples(text: str) -> list[tuple[str, str]]:

@@ -350,29 +350,35 @@ def run_many(
     ]
     check_points(system, prepared, {"timestep": timestep, "duration": duration})
     grouped = simulate_points(system, prepared)
-    results = []
-    for pt, trajectories in zip(prepared, grouped, strict=True):
-        measured = _measure(system, trajectories, pt)
-        results.append(
-            RunResult(
-                system=system.name,
-                parameters=_params_dict(pt.p),
-                integrator=integrator or system.integrator,
-                timestep=pt.timestep,
-                duration=pt.duration,
-                quantities=_compare(
-                    system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
-                ),
-                trajectories=trajectories,
-                section=system.section,
-                accuracy=pt.accuracy,
-                steps=pt.nstep,
-            )
-        )
+    results = [
+        run_result(system, pt, trajectories, integrator)
+        for pt, trajectories in zip(prepared, grouped, strict=True)
+    ]
     elapsed = time.perf_counter() - start
     for r in results:
         r.wall_time = elapsed / len(results)
     return results
+
+
+def run_result(
+    system: System, pt: _Prepared, trajectories: list[Trajectory], integrator: str | None
+) -> RunResult:
+    """The comparison of one prepared point's simulated ``trajectories``."""
+    measured = _measure(system, trajectories, pt)
+    return RunResult(
+        system=system.name,
+        parameters=_params_dict(pt.p),
+        integrator=integrator or system.integrator,
+        timestep=pt.timestep,
+        duration=pt.duration,
+        quantities=_compare(
+            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+        ),
+        trajectories=trajectories,
+        section=system.section,
+        accuracy=pt.accuracy,
+        steps=pt.nstep,
+    )
 
 
 def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> dict[str, float]:
@@ -441,20 +447,28 @@ _MEASUREMENT_HELPERS = ("labs/engine/measure.py", "labs/engine/extrema.py")
 MEASUREMENT_ERRORS = (ValueError, IndexError, ZeroDivisionError, FloatingPointError, KeyError)
 
 
-def convergence(
-    system: System,
-    values: Mapping[str, float] | None = None,
-    *,
-    integrator: str | None = None,
-    progress: Progress = None,
-) -> ConvergenceResult:
-    """The convergence quantity at the ladder of timesteps; observed log-log order."""
+@dataclass
+class Ladder:
+    """A convergence study prepared: every rung compiled and checked against the budget
+    before any is simulated. ``scales`` are the timesteps, or the values of the
+    parameter the study scales."""
+
+    system: System
+    quantity: Any
+    rungs: list[_Prepared]
+    scales: list[float]
+
+
+def convergence_ladder(
+    system: System, values: Mapping[str, float] | None = None, *, integrator: str | None = None
+) -> Ladder:
+    """The rungs of the system's convergence study at ``values``."""
     p = system.params(values)
     study = system.convergence
     quantity = system.quantity(study.quantity)
-    timesteps, errors, scales = [], [], []
+    scales: list[float] = []
     cache = _ModelCache()
-    ladder = []
+    rungs = []
     for factor in study.factors:
         if study.parameter is None:
             point, dt, length = p, system.timestep(p) * factor, system.duration(p)
@@ -467,26 +481,50 @@ def convergence(
             scales.append(value)
         pt = _prepare(system, point, integrator, dt, length, cache)
         check_points(system, [pt], {})
-        ladder.append(pt)
-    for pt in ladder:
-        if progress:
-            progress(f"{system.name}: dt = {pt.timestep:.3g} s")
-        measured = _measure(system, simulate_points(system, [pt])[0], pt)
-        predicted = system.predict_measured(pt.p, measured)[quantity.name]
-        timesteps.append(pt.timestep)
-        simulated = quantity.present(pt.p, measured[quantity.name])
-        errors.append(quantity.error(simulated, float(predicted)))
-    order = observed_order(scales, errors)
+        rungs.append(pt)
+    return Ladder(system, quantity, rungs, scales)
+
+
+def rung_error(ladder: Ladder, index: int) -> float:
+    """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there."""
+    system, quantity, pt = ladder.system, ladder.quantity, ladder.rungs[index]
+    measured = _measure(system, simulate_points(system, [pt])[0], pt)
+    predicted = system.predict_measured(pt.p, measured)[quantity.name]
+    simulated = quantity.present(pt.p, measured[quantity.name])
+    return quantity.error(simulated, float(predicted))
+
+
+def convergence_result(ladder: Ladder, errors: Sequence[float]) -> ConvergenceResult:
+    """The study's observed log-log order from the errors of every rung."""
+    study = ladder.system.convergence
+    order = observed_order(ladder.scales, errors)
     return ConvergenceResult(
-        quantity=quantity.name,
-        timesteps=timesteps,
-        errors=errors,
+        quantity=ladder.quantity.name,
+        timesteps=[pt.timestep for pt in ladder.rungs],
+        errors=list(errors),
         observed_order=order,
         expected_order=study.expected_order,
         parameter=study.parameter,
-        parameter_values=scales if study.parameter else None,
+        parameter_values=list(ladder.scales) if study.parameter else None,
         passed=bool(math.isfinite(order) and abs(order - study.expected_order) <= ORDER_SLACK),
     )
+
+
+def convergence(
+    system: System,
+    values: Mapping[str, float] | None = None,
+    *,
+    integrator: str | None = None,
+    progress: Progress = None,
+) -> ConvergenceResult:
+    """The convergence quantity at the ladder of timesteps; observed log-log order."""
+    ladder = convergence_ladder(system, values, integrator=integrator)
+    errors = []
+    for k, pt in enumerate(ladder.rungs):
+        if progress:
+            progress(f"{system.name}: dt = {pt.timestep:.3g} s")
+        errors.append(rung_error(ladder, k))
+    return convergence_result(ladder, errors)
 
 
 #: how far the observed order may sit from the expected one. A study's errors follow
@@ -520,13 +558,55 @@ class ValidationResult:
         return document
 
 
+def shared_rung(point: _Prepared, ladder: Ladder) -> int | None:
+    """The rung of ``ladder`` that is the run ``point`` itself (the same parameters, step,
+    length and initial states: the default step's rung at factor 1), or None. Its error is
+    the run's own error of the convergence quantity, so it is not simulated twice."""
+    for k, rung in enumerate(ladder.rungs):
+        if (
+            rung.p == point.p
+            and rung.timestep == point.timestep
+            and rung.nstep == point.nstep
+            and np.array_equal(rung.states, point.states)
+        ):
+            return k
+    return None
+
+
+def run_error(result: RunResult, ladder: Ladder) -> float:
+    """The convergence quantity's error in ``result`` (the run a shared rung stands for)."""
+    return next(q.error for q in result.quantities if q.name == ladder.quantity.name)
+
+
+def prepare_default(system: System, accuracy: float | None = None) -> _Prepared:
+    """The run at the defaults, prepared and checked against the budget."""
+    point = _prepare(system, system.params(None), None, None, None, _ModelCache(), accuracy)
+    check_points(system, [point], {"timestep": None, "duration": None})
+    return point
+
+
 def validate(
     system: System, *, progress: Progress = None, accuracy: float | None = None
 ) -> ValidationResult:
     """The system at its defaults (at the step for ``accuracy``, default the lab's own
-    target), with its convergence study (always on the default step's ladder)."""
+    target), with its convergence study (always on the default step's ladder).
+
+    The rung of the study that is the run itself is taken from the run, not simulated
+    again (:func:`shared_rung`)."""
     if progress:
         progress(f"{system.name}: run")
-    result = run(system, accuracy=accuracy)
-    study = convergence(system, progress=progress)
-    return ValidationResult(result, study)
+    start = time.perf_counter()
+    point = prepare_default(system, accuracy)
+    result = run_result(system, point, simulate_points(system, [point])[0], None)
+    result.wall_time = time.perf_counter() - start
+    ladder = convergence_ladder(system)
+    shared = shared_rung(point, ladder)
+    errors = []
+    for k, rung in enumerate(ladder.rungs):
+        if k == shared:
+            errors.append(run_error(result, ladder))
+            continue
+        if progress:
+            progress(f"{system.name}: dt = {rung.timestep:.3g} s")
+        errors.append(rung_error(ladder, k))
+    return ValidationResult(result, convergence_result(ladder, errors))

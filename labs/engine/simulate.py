@@ -49,6 +49,16 @@ def mujoco_warnings_collected() -> Iterator[list[str]]:
             mujoco.set_mju_user_warning(previous)
 
 
+def dm_control_indexing() -> tuple:
+    """dm_control's ``index`` and ``wrapper`` modules (imported on first use: 0.3 s)."""
+    # the engine never renders through dm_control: without this, its import probes
+    # for an OpenGL backend (and warns on a machine without a display)
+    os.environ.setdefault("MUJOCO_GL", "disable")
+    from dm_control.mujoco import index, wrapper
+
+    return index, wrapper
+
+
 class NamedView:
     """Named columns of a trajectory's arrays, by dm_control's axis indexers.
 
@@ -61,11 +71,7 @@ class NamedView:
     _axes = {"qpos": "nq", "qvel": "nv", "sensordata": "nsensordata"}
 
     def __init__(self, trajectory: Trajectory) -> None:
-        # the engine never renders through dm_control: without this, its import probes
-        # for an OpenGL backend (and warns on a machine without a display)
-        os.environ.setdefault("MUJOCO_GL", "disable")
-        from dm_control.mujoco import index, wrapper
-
+        index, wrapper = dm_control_indexing()
         self._traj = trajectory
         self._indexers = index.make_axis_indexers(wrapper.MjModel(trajectory.model))
 
@@ -102,6 +108,13 @@ class Trajectory:
     @property
     def timestep(self) -> float:
         return float(self.model.opt.timestep)
+
+    def __getstate__(self) -> dict:
+        # the named view (dm_control's indexers) is rebuilt on demand, never pickled: a
+        # trajectory crosses from a worker process to the parent (labs/engine/validation.py)
+        state = dict(self.__dict__)
+        state.pop("named", None)
+        return state
 
     @cached_property
     def named(self) -> NamedView:

@@ -1,0 +1,218 @@
+"""Validating many systems at once: every run and every convergence rung one task on a
+pool of processes, one per core.
+
+Each system's validation is its run at the defaults and the rungs of its convergence
+study (3-4 runs at other steps), all independent. They are prepared here (compiled and
+checked against the budget, in registry order, so that bad input is refused before any
+simulation, as in the serial :func:`labs.engine.compare.validate`), then simulated and
+measured by worker processes forked from this one: a fork inherits the compiled models,
+so nothing is compiled twice and nothing but results crosses a pipe. The tasks start in
+order of their cost (steps times cases), dearest first, so that no long task starts last.
+
+Why processes and not rollout's threads: one validation is mostly one rollout of one case
+at a time (a run, then each rung), which rollout cannot split; MuJoCo's warning handler
+and ``mjcb_passive`` are process-global (labs/engine/simulate.py and forces.py hold a
+lock over a rollout, so threads over systems would queue); and the measurements (fits,
+closed forms integrated by scipy) hold the GIL.
+
+The results are the serial ones, number for number: every task runs the same code on
+the same inputs in a process of its own, and they are put back in registry order. A
+failure (bad input, a flagged simulation, a measurement that could not be made) is raised
+as the serial loop would meet it: the first in registry order.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+
+from labs.engine import compare
+from labs.engine.errors import DynlabError
+from labs.engine.simulate import dm_control_indexing
+from labs.engine.system import System
+
+
+@dataclass
+class _Plan:
+    """One system's validation, prepared: its run's point and its convergence ladder."""
+
+    system: System
+    run: compare._Prepared
+    ladder: compare.Ladder
+    #: the rung that is the run itself (its error is the run's), or None
+    shared: int | None
+
+
+@dataclass
+class Timed:
+    """A validation and the seconds its tasks took (simulation and measurement, summed
+    over its run and rungs: its cost, whichever worker ran them)."""
+
+    validation: compare.ValidationResult
+    seconds: float
+
+
+@dataclass
+class _Done:
+    """What the workers returned for one system so far."""
+
+    run: compare.RunResult | None = None
+    errors: dict[int, float] = field(default_factory=dict)
+    seconds: float = 0.0
+    failure: DynlabError | None = None
+    failed_at: int = 0
+
+
+def _plan(system: System, accuracy: float | None) -> _Plan:
+    point = compare.prepare_default(system, accuracy)
+    ladder = compare.convergence_ladder(system)
+    return _Plan(system, point, ladder, compare.shared_rung(point, ladder))
+
+
+# The tasks run in processes forked from this one: a fork inherits the plans (compiled
+# models, initial states) without pickling them.
+_PLANS: list[_Plan] | None = None
+_KEEP_TRAJECTORIES = True
+
+#: task (system index, step): step -1 is the run, k >= 0 the convergence ladder's rung k
+Task = tuple[int, int]
+
+
+def _execute(task: Task) -> tuple[Task, object, float]:
+    """Run one task; a DynlabError is returned (raised later, in registry order)."""
+    plans = _PLANS
+    assert plans is not None
+    index, step = task
+    plan = plans[index]
+    began = time.perf_counter()
+    try:
+        if step < 0:
+            trajectories = compare.simulate_points(plan.system, [plan.run])[0]
+            value: object = compare.run_result(plan.system, plan.run, trajectories, None)
+            if not _KEEP_TRAJECTORIES:
+                value.trajectories = []  # type: ignore[attr-defined]
+        else:
+            value = compare.rung_error(plan.ladder, step)
+    except DynlabError as error:
+        value = error
+    seconds = time.perf_counter() - began
+    if isinstance(value, compare.RunResult):
+        value.wall_time = seconds
+    return task, value, seconds
+
+
+def _cost(plans: Sequence[_Plan], task: Task) -> int:
+    index, step = task
+    point = plans[index].run if step < 0 else plans[index].ladder.rungs[step]
+    return point.nstep * point.states.shape[0]
+
+
+#: steps (times cases) below which the tasks run in this process: at 5-10 us a step they
+#: take under half a second, about what starting two workers costs on a loaded machine
+POOL_STEPS = 50_000
+
+
+def workers(count: int) -> int:
+    """Processes for ``count`` tasks: one per core this process may run on."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, count))
+
+
+def _results(plans: list[_Plan], tasks: list[Task], processes: int) -> Iterator[tuple]:
+    """Each task's (task, value, seconds), in the order they finish."""
+    global _PLANS
+    _PLANS = plans
+    try:
+        if processes == 1:
+            for task in tasks:
+                yield _execute(task)
+            return
+        # imported once here rather than in every worker (the measurements' named views)
+        dm_control_indexing()
+        context = multiprocessing.get_context("fork")
+        pool = context.Pool(processes)
+        try:
+            yield from pool.imap_unordered(_execute, tasks)
+            pool.close()
+        finally:
+            pool.terminate()
+            pool.join()
+    finally:
+        _PLANS = None
+
+
+def validate_all(
+    systems: Sequence[System],
+    *,
+    accuracy: float | None = None,
+    finished: Callable[[int, Timed], None] | None = None,
+    keep_trajectories: bool = True,
+    processes: int | None = None,
+) -> list[Timed]:
+    """Every system validated as :func:`labs.engine.compare.validate` does, in parallel.
+
+    Args:
+      systems: the systems, in the order their results are returned.
+      accuracy: the run's accuracy target (None: each system's own).
+      finished: called as each system's last task finishes, with its index and result.
+      keep_trajectories: False drops the runs' trajectories in the workers (the JSON
+        documents do not need them; a report does), so that only numbers cross the pipe.
+      processes: worker processes (default: one per core; 1 runs every task here).
+
+    Raises:
+      DynlabError: the first failure in registry order, after the tasks finish.
+    """
+    global _KEEP_TRAJECTORIES
+    plans = [_plan(system, accuracy) for system in systems]
+    tasks: list[Task] = []
+    remaining: list[int] = []
+    for i, plan in enumerate(plans):
+        own = [(i, -1)] + [(i, k) for k in range(len(plan.ladder.rungs)) if k != plan.shared]
+        tasks += own
+        remaining.append(len(own))
+    tasks.sort(key=lambda task: -_cost(plans, task))
+    done = [_Done() for _ in plans]
+    timed: list[Timed | None] = [None] * len(plans)
+    try:
+        fork_supported = "fork" in multiprocessing.get_all_start_methods()
+    except ValueError:  # pragma: no cover
+        fork_supported = False
+    count = processes or (workers(len(tasks)) if fork_supported else 1)
+    if processes is None and sum(_cost(plans, task) for task in tasks) < POOL_STEPS:
+        count = 1  # a pool's start (forks, an import of dm_control) would cost more
+    _KEEP_TRAJECTORIES = keep_trajectories
+    try:
+        for (index, step), value, seconds in _results(plans, tasks, count):
+            record = done[index]
+            record.seconds += seconds
+            if isinstance(value, DynlabError):
+                if record.failure is None or step < record.failed_at:
+                    record.failure, record.failed_at = value, step
+            elif step < 0:
+                record.run = value  # type: ignore[assignment]
+                if plans[index].shared is not None:
+                    shared_error = compare.run_error(record.run, plans[index].ladder)
+                    record.errors[plans[index].shared] = shared_error
+            else:
+                record.errors[step] = value  # type: ignore[assignment]
+            remaining[index] -= 1
+            if remaining[index] == 0 and record.failure is None:
+                plan = plans[index]
+                errors = [record.errors[k] for k in range(len(plan.ladder.rungs))]
+                study = compare.convergence_result(plan.ladder, errors)
+                assert record.run is not None
+                timed[index] = Timed(compare.ValidationResult(record.run, study), record.seconds)
+                if finished:
+                    finished(index, timed[index])
+    finally:
+        _KEEP_TRAJECTORIES = True
+    for record in done:
+        if record.failure is not None:
+            raise record.failure
+    return [t for t in timed if t is not None]

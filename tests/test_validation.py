@@ -1,0 +1,77 @@
+"""Validation over a process pool (labs/engine/validation.py) gives the serial results,
+number for number, and fails as the serial loop would.
+
+The systems: a plain RK4 ladder (simple_pendulum, whose run is its ladder's first rung),
+a passive force simulated on one thread (charged_particle), a contact (struck_rod), and
+a ladder that scales a model parameter instead of the step (rolling_disk_circle).
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from labs.engine import compare, validation
+from labs.engine.errors import MeasurementFailed
+
+SYSTEMS = ("simple_pendulum", "charged_particle", "struck_rod", "rolling_disk_circle")
+
+
+def _documents(validations) -> str:
+    return json.dumps([v.to_json() for v in validations], sort_keys=True)
+
+
+def test_the_pool_gives_the_serial_numbers(registry):
+    systems = [registry.get(name) for name in SYSTEMS]
+    serial = [compare.validate(system) for system in systems]
+    pooled = validation.validate_all(systems, processes=2)
+    assert [t.validation.run.system for t in pooled] == list(SYSTEMS)
+    assert _documents(t.validation for t in pooled) == _documents(serial)
+    # the runs' trajectories come back from the workers with their models
+    for timed, alone in zip(pooled, serial, strict=True):
+        assert timed.seconds > 0
+        got, want = timed.validation.run.trajectories, alone.run.trajectories
+        assert len(got) == len(want)
+        assert (got[0].qpos == want[0].qpos).all()
+        assert got[0].model.nq == want[0].model.nq
+
+
+def test_the_shared_rung_is_the_rung_simulated_again(registry):
+    # validate takes the default step's rung from the run; a study that simulates every
+    # rung must find the same error there, and the same order
+    for name in ("simple_pendulum", "rolling_disk_circle"):
+        system = registry.get(name)
+        ladder = compare.convergence_ladder(system)
+        assert compare.shared_rung(compare.prepare_default(system), ladder) is not None
+        assert compare.validate(system).convergence == compare.convergence(system)
+
+
+def test_without_trajectories_only_numbers_come_back(registry):
+    system = registry.get("simple_pendulum")
+    (timed,) = validation.validate_all([system], keep_trajectories=False, processes=2)
+    assert timed.validation.run.trajectories == []
+    assert _documents([timed.validation]) == _documents([compare.validate(system)])
+
+
+def test_the_first_failure_in_registry_order_is_raised(registry):
+    pendulum = registry.get("simple_pendulum")
+    shortest = min(compare.convergence_ladder(pendulum).rungs, key=lambda r: r.timestep)
+
+    class FailsOnTheFinestRung(type(pendulum)):
+        name = "failing_pendulum"
+
+        def measure(self, trajectories, p):
+            if trajectories[0].timestep == shortest.timestep:
+                raise ValueError("no crossing on the finest rung")
+            return super().measure(trajectories, p)
+
+    failing = FailsOnTheFinestRung()
+    systems = [registry.get("physical_pendulum"), failing, registry.get("struck_rod")]
+    with pytest.raises(MeasurementFailed) as serial:
+        for system in systems:
+            compare.validate(system)
+    with pytest.raises(MeasurementFailed) as pooled:
+        validation.validate_all(systems, processes=2)
+    assert str(pooled.value) == str(serial.value)
+    assert "failing_pendulum" in str(pooled.value)
