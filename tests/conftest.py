@@ -74,3 +74,25 @@ def pytest_terminal_summary(terminalreporter) -> None:
             "(`pip install '.[test]'`); .ci/run installs both.",
             yellow=True,
         )
+
+
+#: modules whose module-scoped fixtures simulate (validations, every system's default run,
+#: the bicycle's eigenvalue ladder): under `pytest -n 2 --dist loadgroup` (the README's test
+#: command) each runs on one worker, so those fixtures are built once, not once a worker;
+#: every other test is handed to whichever worker is free
+ONE_WORKER_MODULES = (
+    "test_report.py",
+    "test_tolerance_ratio.py",
+    "test_view.py",
+    "test_bicycle.py",
+)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(items) -> None:
+    """Group the tests of :data:`ONE_WORKER_MODULES` by module for pytest-xdist (before its
+    own hook reads the groups)."""
+    for item in items:
+        module = item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1]
+        if module in ONE_WORKER_MODULES:
+            item.add_marker(pytest.mark.xdist_group(module.removesuffix(".py")))
