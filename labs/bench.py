@@ -22,13 +22,16 @@ from labs.engine import compare
 from labs.engine.build import build_model, initial_states
 
 
-def _best(function: Any, repeat: int) -> float:
-    best = math.inf
+def _best_pair(engine: Any, bare: Any, repeat: int) -> tuple[float, float]:
+    """Best-of-``repeat`` wall times of ``engine`` and ``bare``, timed in turns (engine,
+    bare, engine, ...) so that a change of the machine's load falls on both alike."""
+    times = [math.inf, math.inf]
     for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
+        for k, function in enumerate((engine, bare)):
+            start = time.perf_counter()
+            function()
+            times[k] = min(times[k], time.perf_counter() - start)
+    return times[0], times[1]
 
 
 def _bare(models: list[mujoco.MjModel], states: np.ndarray, nstep: int) -> None:
@@ -54,8 +57,11 @@ def bench_convergence(system: Any, repeat: int) -> dict[str, Any]:
     p = system.params()
     study = system.convergence
     runs = [_prepared(system, p, system.timestep(p) * f, system.duration(p)) for f in study.factors]
-    engine = _best(lambda: compare.convergence(system), repeat)
-    bare = _best(lambda: [_bare([m] * s.shape[0], s, n) for m, s, n in runs], repeat)
+    engine, bare = _best_pair(
+        lambda: compare.convergence(system),
+        lambda: [_bare([m] * s.shape[0], s, n) for m, s, n in runs],
+        repeat,
+    )
     steps = sum(n * s.shape[0] for _, s, n in runs)
     return {
         "case": f"convergence study, {system.name}",
@@ -82,8 +88,9 @@ def bench_sweep(system: Any, parameter: str, count: int, repeat: int) -> dict[st
     nstep = max(n for _, _, n in prepared)
     models = [m for m, s, _ in prepared for _ in range(s.shape[0])]
     states = np.concatenate([s for _, s, _ in prepared])
-    engine = _best(lambda: compare.run_many(system, points), repeat)
-    bare = _best(lambda: _bare(models, states, nstep), repeat)
+    engine, bare = _best_pair(
+        lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep), repeat
+    )
     return {
         "case": f"{count}-point sweep of {parameter}, {system.name}",
         "steps": nstep * len(models),
@@ -93,8 +100,61 @@ def bench_sweep(system: Any, parameter: str, count: int, repeat: int) -> dict[st
     }
 
 
+def _bare_as_engine(system: Any, point: Any) -> None:
+    """The rollout the engine makes for ``point``, bare: the same models, states, steps
+    (one more than asked, as the engine records), controls, passive force and threads."""
+    nstep = point.nstep + 1
+    u = system.controls(point.model, point.p, point.nstep)
+    ncase = point.states.shape[0]
+    controls = None
+    if u is not None:
+        controls = np.broadcast_to(u, (ncase, u.shape[1], u.shape[-1]))
+        if controls.shape[1] == point.nstep:
+            controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
+    spec = system.control_spec
+    with compare._applied_forces(system, [point]) as nthread:
+        threads = nthread or min(os.cpu_count() or 1, ncase)
+        datas = [mujoco.MjData(point.model) for _ in range(threads)]
+        rollout.rollout(
+            [point.model] * ncase if ncase > 1 else point.model,
+            datas if threads > 1 else datas[0],
+            point.states,
+            controls,
+            control_spec=int(mujoco.mjtState.mjSTATE_CTRL if spec is None else spec),
+            nstep=nstep,
+        )
+
+
+def family_of(system: Any) -> str:
+    """The lab package (or old module) a system is declared in: its family."""
+    return type(system).__module__.removeprefix("labs.").split(".")[0]
+
+
+def bench_run(system: Any, repeat: int) -> dict[str, Any]:
+    """One run at the defaults (``dynlab run``) against its rollout alone."""
+    point = compare.prepare_default(system)
+    engine, bare = _best_pair(
+        lambda: compare.run(system), lambda: _bare_as_engine(system, point), repeat
+    )
+    return {
+        "case": f"run, {system.name} ({family_of(system)})",
+        "steps": (point.nstep + 1) * point.states.shape[0],
+        "rollout_s": bare,
+        "engine_s": engine,
+        "ratio": engine / bare,
+    }
+
+
 def benchmark(registry: Any, *, repeat: int = 3) -> list[dict[str, Any]]:
-    """The benchmark cases: the simple pendulum's convergence study and a 256-point
-    amplitude sweep (the first use of ``dynlab sweep``)."""
+    """The benchmark cases: a run at the defaults of each family's first system (in
+    registry order: contacts, passive forces and controls included), then the simple
+    pendulum's convergence study and a 256-point amplitude sweep."""
+    first: dict[str, Any] = {}
+    for system in registry:
+        first.setdefault(family_of(system), system)
     pendulum = registry.get("simple_pendulum")
-    return [bench_convergence(pendulum, repeat), bench_sweep(pendulum, "amplitude", 256, repeat)]
+    return [
+        *(bench_run(system, repeat) for system in first.values()),
+        bench_convergence(pendulum, repeat),
+        bench_sweep(pendulum, "amplitude", 256, repeat),
+    ]

@@ -124,12 +124,17 @@ def test_sweep_table_json_and_plot(dynlab, tmp_path):
     assert text.code == 0 and "<svg" in svg.read_text()[:500]
 
 
-def test_bench_prints_ratios(dynlab):
+def test_bench_prints_ratios(dynlab, registry):
     result = dynlab("bench", "--repeat", "1")
     assert result.code == 0, result.stderr
     last = result.stdout.strip().splitlines()[-1]
     assert last.startswith("engine/rollout: ")
     assert float(last.split(":")[1]) > 0
+    # a run of one system of every family (its lab package), each with its own ratio
+    families = {type(s).__module__.removeprefix("labs.").split(".")[0] for s in registry}
+    runs = [line for line in result.stdout.splitlines() if line.startswith("run, ")]
+    assert {line.split("(")[1].split(")")[0] for line in runs} == families
+    assert all(float(line.split()[-1]) > 0 for line in runs)
 
 
 @pytest.mark.parametrize(
