@@ -9,7 +9,7 @@
 The viewer reads a ``RunResult``'s trajectories (``labs.engine.compare.run``) and the
 system's declarations (``overlays``, ``analytic_qpos``); it never steps the physics,
 except in live mode, which steps the engine's own compiled model in a background thread.
-meshcat, tornado and umsgpack are imported only inside this package.
+meshcat, tornado, umsgpack and msgpack are imported only inside this package.
 """
 
 from __future__ import annotations

@@ -49,7 +49,6 @@ from labs.engine import compare
 from labs.engine.build import check_integrator
 from labs.engine.errors import InputError, MeasurementFailed, SimulationFailed
 from labs.engine.system import System
-from labs.view._meshcat import umsgpack
 from labs.view.controls import (
     RESET,
     ControlTable,
@@ -61,7 +60,7 @@ from labs.view.controls import (
 )
 from labs.view.page import served_page
 from labs.view.recording import Recording, record_run
-from labs.view.scene import SceneRecorder
+from labs.view.scene import SceneRecorder, packb
 from labs.view.server import ViewServer, host_allowed
 
 #: the most steps one re-simulation may take (a few seconds of RK4 on the dearest model)
@@ -218,7 +217,7 @@ class _KeyedRecorder(SceneRecorder):
 def _pack(message: dict) -> bytes:
     """A dynlab message for the page: msgpack, full double precision (the readout's
     numbers and the sliders' values are shown as computed)."""
-    return umsgpack.packb(message)
+    return packb(message)
 
 
 class InteractiveScene:

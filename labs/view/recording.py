@@ -269,12 +269,11 @@ def record_run(
                 values = kinematics.vectors_in_frame(values, axes)
             _draw_arrow(recorder, path, rgba, scale)
             arrows = values * overlay.scale_at(p)
-            relative = path[len("/meshcat/") :]
+            clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
             for j in range(len(samples)):
                 matrix, length = arrow_pose(origins[j], arrows[j])
-                frame = anim.at_frame(recorder, j)[relative]
-                frame.set_transform(matrix)
-                frame.set_property("scale", "vector3", [1.0, 1.0, length])
+                _keyframe_pose(clip, j, matrix[:3, 3], matrix[:3, :3])
+                clip.set_property(j, "scale", "vector3", [1.0, 1.0, length])
             matrix, length = arrow_pose(origins[0], arrows[0])
             recorder[path].set_transform(matrix)
             recorder[path].set_property("scale", [1.0, 1.0, length])
@@ -397,10 +396,26 @@ def draw_bodies(
 def _animate(
     anim: Animation, recorder: SceneRecorder, path: str, xpos: np.ndarray, xmat: np.ndarray
 ) -> None:
-    """Keyframe j of ``path`` (under /meshcat) at pose (xpos[j], xmat[j])."""
-    relative = path[len("/meshcat/") :]
+    """Keyframe j of ``path`` (under /meshcat) at pose (xpos[j], xmat[j]).
+
+    The keyframes go straight into meshcat's clip (position, then quaternion x, y, z, w,
+    as its ``set_transform`` writes them), with the quaternion from MuJoCo's
+    ``mju_mat2Quat``, w made >= 0 as meshcat's own ``quaternion_from_matrix`` gives it:
+    that one solves a 4x4 eigenproblem a frame (0.2 ms; a third of a slider move's new
+    view on the server was there)."""
+    clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
     for j in range(len(xpos)):
-        anim.at_frame(recorder, j)[relative].set_transform(pose(xpos[j], xmat[j]))
+        _keyframe_pose(clip, j, xpos[j], xmat[j])
+
+
+def _keyframe_pose(clip: Any, frame: int, position: np.ndarray, rotation: np.ndarray) -> None:
+    """meshcat's ``set_transform`` keyframe (position; quaternion x, y, z, w with w >= 0),
+    the quaternion by MuJoCo's mju_mat2Quat (see :func:`_animate`)."""
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
+    w, x, y, z = (float(v) for v in (quat if quat[0] >= 0 else -quat))
+    clip.set_property(frame, "position", "vector3", [float(v) for v in position])
+    clip.set_property(frame, "quaternion", "quaternion", [x, y, z, w])
 
 
 def arrow_pose(origin: np.ndarray, vector: np.ndarray) -> tuple[np.ndarray, float]:
