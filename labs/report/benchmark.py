@@ -39,7 +39,7 @@ def _cpu() -> float:
 
 def main(argv: list[str]) -> int:
     from labs.catalog import registry
-    from labs.engine import compare
+    from labs.engine.validation import validate_all
     from labs.report import write_report
     from labs.report.writer import _workers
 
@@ -47,7 +47,7 @@ def main(argv: list[str]) -> int:
     load_before = os.getloadavg()
     cpu_start = _cpu()
     start = time.perf_counter()
-    validations = [compare.validate(s) for s in systems]
+    validations = [t.validation for t in validate_all(systems)]  # as `dynlab validate`
     validated = time.perf_counter()
     cpu_validated = _cpu()
     with tempfile.TemporaryDirectory() as scratch:
