@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -104,6 +105,12 @@ def _execute(task: Task) -> tuple[Task, object, float]:
     return task, value, seconds
 
 
+def _ignore_interrupts() -> None:
+    """In a worker: Ctrl-C is the parent's to handle (it stops the pool; a worker's own
+    KeyboardInterrupt would print a traceback per worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _cost(plans: Sequence[_Plan], task: Task) -> int:
     index, step = task
     point = plans[index].run if step < 0 else plans[index].ladder.rungs[step]
@@ -136,7 +143,7 @@ def _results(plans: list[_Plan], tasks: list[Task], processes: int) -> Iterator[
         # imported once here rather than in every worker (the measurements' named views)
         dm_control_indexing()
         context = multiprocessing.get_context("fork")
-        pool = context.Pool(processes)
+        pool = context.Pool(processes, initializer=_ignore_interrupts)
         try:
             yield from pool.imap_unordered(_execute, tasks)
             pool.close()
