@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import time
 
 import pytest
@@ -102,8 +103,14 @@ def test_validate_named_systems(dynlab):
         assert set(entry) >= RUN_FIELDS | {"convergence"}
         assert set(entry["convergence"]) >= CONVERGENCE_FIELDS
         assert len(entry["convergence"]["timesteps"]) == len(entry["convergence"]["errors"])
+    # the slowest systems (at most five), dearest first, with the seconds they took
+    slowest = document["slowest"]
+    assert {s["system"] for s in slowest} == {"simple_pendulum", "physical_pendulum"}
+    seconds = [s["seconds"] for s in slowest]
+    assert seconds == sorted(seconds, reverse=True) and all(s > 0 for s in seconds)
     text = dynlab("validate", "simple_pendulum")
     assert text.code == 0 and "summary" in text.stdout and "observed order" in text.stdout
+    assert re.search(r"^slowest: simple_pendulum \d+\.\d s$", text.stdout, re.M), text.stdout
 
 
 def test_sweep_table_json_and_plot(dynlab, tmp_path):
@@ -128,12 +135,17 @@ def test_sweep_table_json_and_plot(dynlab, tmp_path):
     assert text.code == 0 and "<svg" in svg.read_text()[:500]
 
 
-def test_bench_prints_ratios(dynlab):
+def test_bench_prints_ratios(dynlab, registry):
     result = dynlab("bench", "--repeat", "1")
     assert result.code == 0, result.stderr
     last = result.stdout.strip().splitlines()[-1]
     assert last.startswith("engine/rollout: ")
     assert float(last.split(":")[1]) > 0
+    # a run of one system of every family (its lab package), each with its own ratio
+    families = {type(s).__module__.removeprefix("labs.").split(".")[0] for s in registry}
+    runs = [line for line in result.stdout.splitlines() if line.startswith("run, ")]
+    assert {line.split("(")[1].split(")")[0] for line in runs} == families
+    assert all(float(line.split()[-1]) > 0 for line in runs)
 
 
 @pytest.mark.parametrize(
