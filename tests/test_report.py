@@ -667,6 +667,37 @@ def test_the_views_share_one_copy_of_the_viewer_script(report):
         assert viewer_script()[:2000].decode() not in view
 
 
+def test_a_view_carries_every_command_of_its_scene_deflated(report, validations, registry):
+    """The view page inlines the scene as one zlib stream (length-prefixed msgpack
+    commands): inflated, it is exactly the recorder's commands, uuids numbered as the
+    standalone page numbers them; and it is a fraction of their base64."""
+    import base64
+    import struct
+    import zlib
+
+    from labs.report.writer import REPORT_KEYFRAMES, _keyframe_budget
+    from labs.view import record
+    from labs.view.page import numbered_uuids
+
+    view = (report / "systems" / SYSTEMS[0] / "view.html").read_text()
+    packed = re.search(r'var packed = "([A-Za-z0-9+/=]+)";', view).group(1)
+    blob, messages, at = zlib.decompress(base64.b64decode(packed)), [], 0
+    while at < len(blob):
+        (size,) = struct.unpack_from("<I", blob, at)
+        messages.append(blob[at + 4 : at + 4 + size])
+        at += 4 + size
+    with _keyframe_budget(REPORT_KEYFRAMES):
+        recorder, _ = record(registry.get(SYSTEMS[0]), validations[0].run)
+    expected = numbered_uuids(recorder.messages())
+    assert messages == expected
+    assert len(packed) < 0.5 * sum(len(base64.b64encode(m)) for m in expected)
+    # the page's own script and style are the shared files, not inlined
+    assert '<link rel="stylesheet" href="../../assets/dynlab-view.css">' in view
+    assert "function fit()" not in view and "function fit()" in (
+        report / "assets" / "dynlab-view.js"
+    ).read_text(encoding="utf-8")
+
+
 def test_math_in_a_reason_is_mathml_and_plain_text_is_kept(math_report):
     raw = (math_report / "systems" / f"{SYSTEMS[0]}.html").read_text()
     assert raw.count('<math xmlns="http://www.w3.org/1998/Math/MathML"') >= 2
@@ -731,7 +762,11 @@ def test_chromium_plays_the_view_from_the_shared_script_offline(browser, report)
     page.wait_for_load_state("load")
     frame = page.wait_for_selector("iframe.view").content_frame()
     frame.wait_for_function("() => window.viewer && window.dynlab_loaded", timeout=60000)
-    assert scripts == [(report / "assets" / "meshcat-viewer.min.js").as_uri()]
+    # the shared copies only: meshcat's viewer, then the page's own script
+    assert scripts == [
+        (report / "assets" / "meshcat-viewer.min.js").as_uri(),
+        (report / "assets" / "dynlab-view.js").as_uri(),
+    ]
     # it plays: the caption's animation time advances (Chromium runs an iframe's
     # animation frames only while it is on screen)
     page.locator("iframe.view").scroll_into_view_if_needed()

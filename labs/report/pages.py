@@ -1,9 +1,9 @@
 """HTML of the report: the index and one page per system, every string escaped.
 
-The pages are plain HTML with an inline style sheet: no script, no font or style from a
-network, so they open from a file system or any static host. Figures are separate SVG
-files shown with ``<img>``; the 3-D view is a meshcat page in an ``<iframe>`` that loads
-the report's one copy of the viewer script.
+The pages are plain HTML with one shared style sheet (``assets/report.css``): no script,
+no font or style from a network, so they open from a file system or any static host.
+Figures are separate SVG files shown with ``<img>``; the 3-D view is a meshcat page in an
+``<iframe>`` that loads the report's one copy of the viewer's script and style.
 
 Math in a reason or description string is TeX between ``$...$`` (the project's
 convention); :func:`rich` typesets those spans as MathML (latex2mathml, no script: the
@@ -216,11 +216,18 @@ def unit(value: Any) -> tuple[str, str]:
     return esc(unit_text(str(value)) or "\u2013"), ""
 
 
-def document(title: str, body: str) -> str:
+#: the report's one style sheet, relative to its folder (every page links it)
+STYLESHEET = "assets/report.css"
+
+
+def document(title: str, body: str, *, root: str = "") -> str:
+    """An HTML page; ``root`` is the report's folder relative to the page ("../" from
+    systems/), where the shared style sheet :data:`STYLESHEET` (:data:`STYLE`) is."""
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
         '<meta name="viewport" content="width=device-width, initial-scale=1">\n'
-        f"<title>{esc(title)}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
+        f"<title>{esc(title)}</title>\n"
+        f'<link rel="stylesheet" href="{esc(root + STYLESHEET)}">\n</head>\n<body>\n'
         f"{body}\n</body>\n</html>\n"
     )
 
@@ -250,6 +257,7 @@ class SystemPage:
     invariants: list[tuple[str, str, float | None, str]]  # name, why, max drift, figure
     not_conserved: list[str]
     figures: dict[str, list[Figure]] = field(default_factory=dict)
+    #: headers and rows; a cell is a number, or (html, css class) shown as it is
     sweep_table: tuple[list[str], list[list[Any]]] | None = None
     sweep_note: str = ""
     view_file: str | None = None
@@ -439,10 +447,7 @@ def system_page(page: SystemPage) -> str:
                 '<div class="wide">'
                 + table(
                     headers,
-                    [
-                        [num(c) if not isinstance(c, str) else (c, "") for c in row]
-                        for row in sweep_rows
-                    ],
+                    [[c if isinstance(c, tuple) else num(c) for c in row] for row in sweep_rows],
                 )
                 + "</div>"
             )
@@ -455,7 +460,7 @@ def system_page(page: SystemPage) -> str:
         )
     if page.view_note:
         parts.append(f'<p class="note">{esc(page.view_note)}</p>')
-    return document(f"{page.title}: dynlab validation", "\n".join(parts))
+    return document(f"{page.title}: dynlab validation", "\n".join(parts), root="../")
 
 
 _KNOWN_RUN_FIELDS = frozenset(
@@ -474,17 +479,23 @@ def _run_extras(run: dict) -> list[list[tuple[str, str]]]:
     ]
 
 
-#: Housner & Hudson's chapters (the book's own grouping of the systems)
+#: Housner & Hudson's chapters (the book's own grouping of the systems), from its table of
+#: contents: 2.3 is moving frames (the bead on the rod, Foucault), 4 the particle's special
+#: problems (4.1 resisting medium, 4.2 projectile, 4.3 planetary motion, 4.4 impact,
+#: 4.5 scattering, 4.9-4.11 charged particles), 7 the rigid bodies (inertia 7.3-7.7,
+#: rotation about an axis 7.10, tops 7.13, gyrocompass 7.14, rolling 7.11 and 7.15-7.16,
+#: D'Alembert 7.17), 8 the continua (8.1-8.3 waves in a bar), 9 Lagrange's equations and
+#: the calculus of variations (9.13-9.14 the brachistochrone)
 CHAPTERS = {
-    1: "Principles, dimensions and models",
-    2: "Kinematics and moving frames",
+    1: "Principles of dynamics and models",
+    2: "Kinematics of a particle",
     3: "Dynamics of a particle",
-    4: "Dynamics of a particle: impact and impulse",
+    4: "Dynamics of a particle: special problems",
     5: "Vibration",
     6: "Systems of particles",
     7: "Dynamics of rigid bodies",
-    8: "Non-rigid systems",
-    9: "Lagrange's equations and small oscillations",
+    8: "Dynamics of continua",
+    9: "Lagrange's equations and the calculus of variations",
 }
 
 
@@ -550,27 +561,27 @@ def _summary_line(d: dict, entry: SystemEntry) -> str:
 def _groups(
     documents: list[dict], entries: dict[str, SystemEntry]
 ) -> list[tuple[int | None, str, list[dict]]]:
-    """(chapter, family, documents) in the book's order: a family sits in the chapter of
-    most of its systems; families by chapter, then by their first section."""
-    families: dict[str, list[dict]] = {}
+    """(chapter, family, documents) in the book's order: each system sits in the chapter
+    of its own section (the particle family's bead on the rod and Foucault pendulum in
+    chapter 2, its projectile in chapter 4), the systems of one family and one chapter
+    together; by chapter, then by the group's first section, then by family."""
+    groups: dict[tuple[int | None, str], list[dict]] = {}
     for d in documents:
-        families.setdefault(entries[d["system"]].family, []).append(d)
-
-    def chapter(docs: list[dict]) -> int | None:
-        chapters = [entries[d["system"]].chapter for d in docs]
-        known = [c for c in chapters if c is not None]
-        return max(set(known), key=known.count) if known else None
+        entry = entries[d["system"]]
+        groups.setdefault((entry.chapter, entry.family), []).append(d)
 
     def section_key(d: dict) -> list[int]:
         return [int(n) for n in re.findall(r"\d+", d.get("section", ""))[:2]] or [999]
 
-    groups = [(chapter(docs), family, docs) for family, docs in families.items()]
-    groups.sort(key=lambda g: (g[0] or 999, min(section_key(d) for d in g[2]), g[1]))
-    return groups
+    ordered = [(chapter, family, docs) for (chapter, family), docs in groups.items()]
+    ordered.sort(key=lambda g: (g[0] or 999, min(section_key(d) for d in g[2]), g[1]))
+    return ordered
 
 
-def _anchor(family: str) -> str:
-    return "family-" + re.sub(r"[^A-Za-z0-9_-]", "-", family)
+def _anchor(chapter: int | None, family: str | None) -> str:
+    """The id of a chapter's heading (``family`` None) or of a family's within it."""
+    head = f"chapter-{chapter if chapter is not None else 'other'}"
+    return head if family is None else f"{head}-" + re.sub(r"[^A-Za-z0-9_-]", "-", family)
 
 
 def _quantity_table(documents: list[dict]) -> str:
@@ -650,27 +661,38 @@ def index_page(
             + "</ul>"
         )
     groups = _groups(documents, entries)
-    parts.append('<h2>Contents</h2><ul class="contents">')
+    chapters: dict[int | None, list[tuple[str, list[dict]]]] = {}
     for chapter, family, docs in groups:
-        fails = sum(not d["passed"] for d in docs)
-        state = f", {fails} failing" if fails else ""
+        chapters.setdefault(chapter, []).append((family, docs))
+    parts.append('<h2>Contents</h2><ul class="contents">')
+    for chapter, families in chapters.items():
+        items = []
+        for family, docs in families:
+            fails = sum(not d["passed"] for d in docs)
+            state = f", {fails} failing" if fails else ""
+            items.append(
+                f'<li><a href="#{_anchor(chapter, family)}">{esc(_family_title(family))}</a> '
+                f"({len(docs)} system{'s' if len(docs) > 1 else ''}{state})</li>"
+            )
         parts.append(
-            f'<li><a href="#{_anchor(family)}">{esc(_group_title(chapter, family))}</a> '
-            f"({len(docs)} system{'s' if len(docs) > 1 else ''}{state})</li>"
+            f'<li><a href="#{_anchor(chapter, None)}">{esc(_chapter_title(chapter))}</a>'
+            f"<ul>{''.join(items)}</ul></li>"
         )
     parts.append('<li><a href="#convergence">Convergence studies</a></li></ul>')
-    for chapter, family, docs in groups:
-        parts.append(f'<h2 id="{_anchor(family)}">{esc(_group_title(chapter, family))}</h2>')
-        parts.append(
-            '<ul class="summary">'
-            + "".join(f"<li>{_summary_line(d, entries[d['system']])}</li>" for d in docs)
-            + "</ul>"
-        )
-        parts.append(
-            f"<details open><summary>every quantity of the {esc(family)} family</summary>"
-            + _quantity_table(docs)
-            + "</details>"
-        )
+    for chapter, families in chapters.items():
+        parts.append(f'<h2 id="{_anchor(chapter, None)}">{esc(_chapter_title(chapter))}</h2>')
+        for family, docs in families:
+            parts.append(f'<h3 id="{_anchor(chapter, family)}">{esc(_family_title(family))}</h3>')
+            parts.append(
+                '<ul class="summary">'
+                + "".join(f"<li>{_summary_line(d, entries[d['system']])}</li>" for d in docs)
+                + "</ul>"
+            )
+            parts.append(
+                f"<details open><summary>every quantity of these {len(docs)} "
+                f"{esc(_family_title(family))} system{'s' if len(docs) > 1 else ''}"
+                "</summary>" + _quantity_table(docs) + "</details>"
+            )
     parts.append('<h2 id="convergence">Convergence</h2>')
     conv_rows, conv_classes = [], []
     for d in documents:
@@ -701,8 +723,14 @@ def index_page(
     return document("dynlab validation report", "\n".join(parts))
 
 
-def _group_title(chapter: int | None, family: str) -> str:
-    name = family.replace("_", " ")
+def _chapter_title(chapter: int | None) -> str:
+    """ "Chapter 4: Dynamics of a particle: special problems", or "Other systems"."""
     if chapter is None:
-        return name
-    return f"Chapter {chapter}, {CHAPTERS.get(chapter, '')}: {name}".replace(", :", ":")
+        return "Other systems (no book section)"
+    title = CHAPTERS.get(chapter)
+    return f"Chapter {chapter}: {title}" if title else f"Chapter {chapter}"
+
+
+def _family_title(family: str) -> str:
+    """A family (its lab module) as a heading: "accelerated frames", "torque free"."""
+    return family.replace("_", " ")

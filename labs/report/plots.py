@@ -39,27 +39,131 @@ _STYLE = {
 SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
 
 
-_GEOMETRY = re.compile(r'\s(d|x|y|transform)="([^"]*)"')
-_LONG_DECIMAL = re.compile(r"(-?\d+\.\d)\d+")
+_PROLOGUE = re.compile(r"\A.*?(?=<svg)", re.S)  # the XML declaration and the DOCTYPE
+_METADATA = re.compile(r"<metadata>.*?</metadata>\s*", re.S)
 _NO_ROTATION = re.compile(r' transform="rotate\(-?0 [-\d.]+ [-\d.]+\)"')
-
-
-def _rounded(match: re.Match) -> str:
-    return f' {match.group(1)}="{_LONG_DECIMAL.sub(lambda m: m.group(1), match.group(2))}"'
-
-
+_COORDINATE = re.compile(r'\s(x|y|transform)="([^"]*)"')
+_PATH_DATA = re.compile(r'\sd="([^"]*)"')
+_PATH_TOKEN = re.compile(r"[MLCQz]|-?\d+(?:\.\d*)?(?:e-?\d+)?")
+_LONG_DECIMAL = re.compile(r"(-?\d+\.\d)\d+")
 _STYLE_ATTRIBUTE = re.compile(r' style="([^"]*)"')
 _GROUP_ID = re.compile(r'<g id="[^"]*">')
+_GROUP_TAG = re.compile(r"<g\b[^>]*>|</g>")
+_ID = re.compile(r'\sid="([^"]+)"')
+
+
+def _tenths(value: str) -> int:
+    return round(float(value) * 10)
+
+
+def _decimal(tenths: int) -> str:
+    """A length in tenths of a point as SVG's shortest decimal: 12.3, -.5, 40."""
+    sign, tenths = ("-" if tenths < 0 else ""), abs(tenths)
+    whole, tenth = divmod(tenths, 10)
+    if not tenth:
+        return f"{sign}{whole}"
+    return f"{sign}{whole if whole else ''}.{tenth}"
+
+
+def _joined(numbers: list[str]) -> str:
+    """Numbers one after another, a space only where a sign or a point does not part them."""
+    out = numbers[0]
+    for previous, n in zip(numbers, numbers[1:], strict=False):
+        out += n if n[0] == "-" or (n[0] == "." and "." in previous) else f" {n}"
+    return out
+
+
+def _path_data(data: str) -> str:
+    """matplotlib's path data ("M 61.2 161.3 \nL 777.6 161.3 \n...") in SVG's short
+    form: coordinates to 0.1 pt, a run of line segments as relative steps after one "l"
+    ("M61.2 161.3l716.4 0 0-136.1"); each step is taken between the rounded points, so
+    rounding never accumulates along a line. Curves (markers) are kept absolute."""
+    tokens = _PATH_TOKEN.findall(data)
+    out: list[str] = []
+    x = y = 0
+    command = ""
+    numbers: list[str] = []
+    i = 0
+
+    def flush() -> None:
+        if numbers:
+            out.append(_joined(numbers))
+            numbers.clear()
+
+    while i < len(tokens):
+        token = tokens[i]
+        if token == "z":
+            flush()
+            out.append("z")
+            command = "z"
+            i += 1
+        elif token == "M" or token == "L":
+            nx, ny = _tenths(tokens[i + 1]), _tenths(tokens[i + 2])
+            if token == "M":
+                flush()
+                out.append("M")
+                numbers += [_decimal(nx), _decimal(ny)]
+                command = "M"
+            else:
+                if command != "l":
+                    flush()
+                    out.append("l")
+                    command = "l"
+                numbers += [_decimal(nx - x), _decimal(ny - y)]
+            x, y = nx, ny
+            i += 3
+        else:  # C or Q: absolute control points, rounded
+            count = 6 if token == "C" else 4
+            flush()
+            out.append(token)
+            points = [_tenths(v) for v in tokens[i + 1 : i + 1 + count]]
+            numbers += [_decimal(v) for v in points]
+            x, y = points[-2], points[-1]
+            command = token
+            i += 1 + count
+    flush()
+    return "".join(out)
+
+
+def _without_plain_groups(svg: str) -> str:
+    """Drop every ``<g>`` without attributes and its ``</g>`` (matplotlib nests them about
+    each artist: without an id, transform, clip or style they change nothing drawn)."""
+    kept: list[bool] = []
+
+    def tag(match: re.Match) -> str:
+        if match.group(0) == "</g>":
+            return "</g>" if kept.pop() else ""
+        kept.append(match.group(0) != "<g>")
+        return match.group(0) if kept[-1] else ""
+
+    return _GROUP_TAG.sub(tag, svg)
+
+
+def _short_ids(svg: str) -> str:
+    """matplotlib's ids (a hash: "p58e0b28735", "m89686075b3") as "i0", "i1", ... and every
+    reference to them (``url(#...)``, ``xlink:href="#..."``) with them."""
+    names = {old: f"i{k}" for k, old in enumerate(dict.fromkeys(_ID.findall(svg)))}
+    if not names:
+        return svg
+    pattern = re.compile(r'(id="|#)(' + "|".join(map(re.escape, names)) + r')(?=["\)])')
+    return pattern.sub(lambda m: m.group(1) + names[m.group(2)], svg)
 
 
 def _compact(svg: str) -> str:
-    """matplotlib's SVG, smaller: coordinates in points to 0.1 pt (a tenth of a pixel;
-    matplotlib writes 6 decimals), no zero rotations, no indentation, the ids of groups
-    dropped (nothing refers to them: references go to clip paths and markers), and each
-    distinct inline style written once, as a class in a style sheet (every tick and
-    grid line repeated its style). Text content is left as it is."""
+    """matplotlib's SVG, smaller, the same drawing: the XML declaration without DOCTYPE
+    or metadata (an ``<img>`` needs neither), coordinates to 0.1 pt (a tenth of a pixel;
+    matplotlib writes 6 decimals) and paths in relative steps (:func:`_path_data`), no
+    zero rotations, no indentation or line breaks, the ids of groups dropped (nothing
+    refers to them) and the groups that are left without attributes, the other ids
+    shortened, and each distinct inline style written once, as a class in a style sheet
+    (every tick and grid line repeated its style). Text content is left as it is."""
+    svg = _PROLOGUE.sub('<?xml version="1.0" encoding="utf-8"?>\n', svg, count=1)
+    svg = _METADATA.sub("", svg, count=1)
     svg = _NO_ROTATION.sub("", svg)
-    svg = _GEOMETRY.sub(_rounded, svg)
+    svg = _PATH_DATA.sub(lambda m: f' d="{_path_data(m.group(1))}"', svg)
+    svg = _COORDINATE.sub(
+        lambda m: f' {m.group(1)}="{_LONG_DECIMAL.sub(lambda d: d.group(1), m.group(2))}"', svg
+    )
     svg = _GROUP_ID.sub("<g>", svg)
     classes: dict[str, str] = {}
 
@@ -74,7 +178,9 @@ def _compact(svg: str) -> str:
         svg = f"{head}<defs><style>{sheet}</style>{rest}"
     else:
         svg = svg.replace("</svg>", f"<style>{sheet}</style></svg>")
-    return "\n".join(line.lstrip() for line in svg.split("\n"))
+    head, _, body = svg.partition("\n")  # the XML declaration on a line of its own
+    body = "".join(line.strip() for line in body.split("\n"))
+    return f"{head}\n{_short_ids(_without_plain_groups(body))}\n"
 
 
 def _svg(figure: Figure) -> str:

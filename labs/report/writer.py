@@ -212,6 +212,8 @@ def _build(
     passed = all(v.passed for v in validations)
     environment = _environment(wall_time)
     (folder / "systems").mkdir()
+    (folder / pages.STYLESHEET).parent.mkdir(parents=True, exist_ok=True)
+    (folder / pages.STYLESHEET).write_text(pages.STYLE, encoding="utf-8")
     viewer_src = _shared_viewer_script(folder)
     found: dict[int, list[str]] = {}
     for i, problems in _system_pages(validations, documents, folder / "systems", viewer_src):
@@ -250,20 +252,23 @@ def _build(
     )
 
 
+#: the shared files of the 3-D views (meshcat's viewer script, the page's own script and
+#: style), relative to the report's folder
+VIEW_ASSETS = "assets"
 #: the shared copy of meshcat's viewer script, relative to the report's folder
 VIEWER_SCRIPT = "assets/meshcat-viewer.min.js"
 
 
 def _shared_viewer_script(folder: Path) -> str | None:
-    """Copy meshcat's viewer script (0.85 MB) once into the report; the URL of that copy
-    from a system's view page, or None if the viewer package is unavailable."""
+    """Write the views' shared files once into the report (meshcat's script, 0.85 MB, and
+    the page's own script and style, 22 kB, which every view would otherwise inline);
+    their folder's URL from a system's view page, or None if labs.view is unavailable."""
     try:
-        from labs.view.page import viewer_script
+        from labs.view.page import write_shared_assets
     except ImportError:
         return None
-    (folder / VIEWER_SCRIPT).parent.mkdir(parents=True, exist_ok=True)
-    (folder / VIEWER_SCRIPT).write_bytes(viewer_script())
-    return f"../../{VIEWER_SCRIPT}"  # from systems/<name>/view.html
+    write_shared_assets(folder / VIEW_ASSETS)
+    return f"../../{VIEW_ASSETS}"  # from systems/<name>/view.html
 
 
 # The pages are made in worker processes forked from this one: a fork inherits the
@@ -308,11 +313,17 @@ def _system_pages(
         return
     plots.warm_up()
     _JOBS = (validations, documents, folder, viewer_src)
-    # the costliest pages first, so that no long page starts last (sample count as cost)
-    order = sorted(
-        range(len(validations)),
-        key=lambda i: -sum(t.time.size for t in validations[i].run.trajectories),
-    )
+
+    # the costliest pages first, so that no long page starts last: the cost is the run's
+    # sample count, once for the invariants and the view and once more for each run of
+    # the page's sweep (a sweep's batched rollout is most of a page's time: 8.6 of 93
+    # CPU seconds went to forced_vibration's 30 runs of 7227 steps)
+    def cost(i: int) -> int:
+        sweep = _registry_system(validations[i].run.system).report_sweep
+        runs = 1 + (int(sweep[3]) if sweep else 0)
+        return runs * sum(t.time.size for t in validations[i].run.trajectories)
+
+    order = sorted(range(len(validations)), key=lambda i: -cost(i))
     pool = context.Pool(workers)
     try:
         yield from pool.imap_unordered(_page_job, order)
@@ -537,13 +548,15 @@ def _sweep(
     for v, r in zip(values, results, strict=True):
         row: list[Any] = [v]
         for q in r.quantities:
-            # a str cell is HTML (the verdict); numbers are formatted and escaped
+            # as in the comparison: values with the digits their tolerance resolves, error
+            # and tolerance two significant digits; a (html, class) cell is shown as it is
+            shown = pages.resolution(q.to_json())
             row += [
-                q.predicted,
-                q.simulated,
-                q.error,
-                q.tolerance,
-                pages.quantity_verdict(q.to_json()),
+                (pages.esc(pages.fitted(q.predicted, shown)), "num"),
+                (pages.esc(pages.fitted(q.simulated, shown)), "num"),
+                (pages.esc(pages.brief(q.error)), "num"),
+                (pages.esc(pages.brief(q.tolerance)), "num"),
+                (pages.quantity_verdict(q.to_json()), ""),
             ]
         table.append(row)
     failed = sum(not r.passed for r in results)
@@ -583,11 +596,12 @@ def _keyframe_budget(frames: int) -> Iterator[None]:
 def _view(
     system: System, run: compare.RunResult, assets: Path, viewer_src: str | None
 ) -> tuple[str | None, str]:
-    """The meshcat page of the run, if the viewer package is present: its scene inline,
-    the viewer script from the report's shared copy at ``viewer_src``."""
+    """The meshcat page of the run, if the viewer package is present: its scene inline
+    (deflated), the viewer's scripts and style from the report's shared copies in the
+    folder at ``viewer_src``."""
     try:
         from labs.view import record
-        from labs.view.page import offline_page
+        from labs.view.page import shared_assets_page
     except ImportError as error:
         return None, f"The 3-D view is unavailable: labs.view does not import ({error})."
     if viewer_src is None:
@@ -595,8 +609,8 @@ def _view(
     try:
         with _keyframe_budget(REPORT_KEYFRAMES):
             recorder, recording = record(system, run)
-        page = offline_page(
-            recording.caption, recording.system_path, recorder.messages(), viewer_src=viewer_src
+        page = shared_assets_page(
+            recording.caption, recording.system_path, recorder.messages(), assets=viewer_src
         )
     except Exception as error:  # a viewer bug: shown on the page, the index and the JSON
         return None, f"The 3-D view could not be made: {type(error).__name__}: {error}"

@@ -31,7 +31,10 @@ import base64
 import html
 import json
 import re
+import struct
+import zlib
 from functools import lru_cache
+from pathlib import Path as _FilePath
 
 from labs.view._meshcat import VIEWER_SCRIPT
 from labs.view.recording import Caption
@@ -617,4 +620,73 @@ def served_page(
         '<script src="/static/main.min.js"></script>',
         start + extra_script,
         {**(extra_config or {}), "token": token},
+    )
+
+
+# ---- a folder of pages (the validation report): shared assets, the scene deflated --------
+
+#: the files :func:`write_shared_assets` writes, by role (names inside the assets folder)
+SHARED_ASSETS = {
+    "viewer": "meshcat-viewer.min.js",
+    "script": "dynlab-view.js",
+    "style": "dynlab-view.css",
+}
+
+
+def write_shared_assets(folder: _FilePath) -> None:
+    """Write meshcat's viewer script (0.85 MB), this page's own script and its style sheet
+    into ``folder``, once, for every :func:`shared_assets_page` that links them."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / SHARED_ASSETS["viewer"]).write_bytes(viewer_script())
+    (folder / SHARED_ASSETS["script"]).write_text(_VIEW_SCRIPT, encoding="utf-8")
+    (folder / SHARED_ASSETS["style"]).write_text(_STYLE, encoding="utf-8")
+
+
+def _packed(messages: list[bytes]) -> str:
+    """The commands as one zlib stream (each a 4-byte little-endian length and its
+    msgpack), base64: meshcat's commands repeat their structure (a hoop's 37 capsules are
+    37 near-identical objects), so the scene deflates to a fifth of its msgpack."""
+    blob = b"".join(struct.pack("<I", len(m)) + m for m in numbered_uuids(messages))
+    return base64.b64encode(zlib.compress(blob, 9)).decode("ascii")
+
+
+def shared_assets_page(
+    caption: Caption, system_path: str, messages: list[bytes], *, assets: str
+) -> str:
+    """The offline page for a folder of pages: the same page as :func:`offline_page`, but
+    meshcat's script, the page's script and its style come from the shared copies at the
+    relative URL ``assets`` (:func:`write_shared_assets`), and the scene is inlined
+    deflated (:func:`_packed`), inflated at load by the browser's DecompressionStream
+    (Chromium 80, Firefox 113, Safari 16.4) before it is replayed; ``window.dynlab_loaded``
+    is set once every command is handled."""
+    base = assets.rstrip("/") + "/"
+    links = {role: html.escape(base + name, quote=True) for role, name in SHARED_ASSETS.items()}
+    start = f"""(function () {{
+  var packed = "{_packed(messages)}";
+  if (typeof DecompressionStream === "undefined") {{
+    document.getElementById("dynlab-caption").textContent = "This browser cannot " +
+      "inflate the scene (no DecompressionStream): open the page in a recent one.";
+    return;
+  }}
+  var raw = atob(packed), bytes = new Uint8Array(raw.length);
+  for (var k = 0; k < raw.length; k++) {{ bytes[k] = raw.charCodeAt(k); }}
+  var inflated = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
+  new Response(inflated).arrayBuffer().then(function (buffer) {{
+    var data = new Uint8Array(buffer), lengths = new DataView(buffer), at = 0;
+    while (at + 4 <= data.length) {{
+      var size = lengths.getUint32(at, true);
+      viewer.handle_command_bytearray(data.slice(at + 4, at + 4 + size));
+      at += 4 + size;
+    }}
+    window.dynlab_loaded = true;
+  }});
+}})();"""
+    page = _page(caption, system_path, f'<script src="{links["viewer"]}"></script>', start)
+    inline_style, inline_script = f"<style>{_STYLE}</style>", f"{_VIEW_SCRIPT}\n"
+    if inline_style not in page or inline_script not in page:  # pragma: no cover
+        raise ValueError("the page template no longer inlines its style and script")
+    page = page.replace(inline_style, f'<link rel="stylesheet" href="{links["style"]}">', 1)
+    # the page's script runs where it stood: after the viewer is made, before the scene
+    return page.replace(
+        inline_script, f'</script>\n<script src="{links["script"]}"></script>\n<script>\n', 1
     )
