@@ -313,7 +313,7 @@ class HorizontalGyrocompass(System):
             "period of the azimuth swing about the meridian",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
-            "RK4 frequency error 5 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "RK4 frequency error $5 (\\omega h)^4/120$ at the swing's fastest phase rate, plus the "
             "period shift of the amplitude RK4's energy loss removes",
         ),
         Quantity(
@@ -336,7 +336,8 @@ class HorizontalGyrocompass(System):
                 + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
                 + FLOOR
             ),
-            "RK4 energy loss N (w h)^6/72 x SAFETY, plus the Earth's rate change 2 H/(I_E Omega)",
+            "RK4 energy loss $N (\\omega h)^6/72$ x SAFETY, plus the Earth's rate change "
+            "$2 H/(I_E \\Omega)$",
             presented=lambda p, swing: _jacobi_drift(p, *swing),
         ),
         Quantity(
@@ -357,8 +358,9 @@ class HorizontalGyrocompass(System):
                 * p.periods
                 + FLOOR
             ),
-            "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
-            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x SAFETY",
+            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4's phase error "
+            "in $\\varphi$, $\\varphi_0\\, 2 \\pi n\\, (\\omega h)^4/120$, enters through "
+            "$C \\Omega c \\sin\\varphi\\, d\\varphi$, x SAFETY",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -945,8 +947,8 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error 5 (w h)^4/120 at the slow frequency, plus 10x the size of the "
-        "corrections times the amplitude shift phi0^2/16 the prediction applies",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency, plus 10x the size of the "
+        "corrections times the amplitude shift $\\varphi_0^2/16$ the prediction applies",
     ),
     Quantity(
         "period_over_book",
@@ -963,7 +965,7 @@ PENDULOUS_QUANTITIES = (
         "period of the fast (nutation) mode, second case",
         "relative",
         lambda p, dt: _pendulous_tolerance_fast(p, dt),
-        "RK4 phase error 5 (w h)^4/120 at the nutation frequency",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the nutation frequency",
     ),
     Quantity(
         "decay_rate",
@@ -971,8 +973,8 @@ PENDULOUS_QUANTITIES = (
         "sigma of the slow mode, amplitude ~ exp(-sigma t)",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
-        "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
-        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x SAFETY",
+        "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
+        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY",
     ),
     Quantity(
         "settled_azimuth",
@@ -980,7 +982,7 @@ PENDULOUS_QUANTITIES = (
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
-        "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
+        "fixed point exact under RK4; second-order terms of the swing, $10 \\varphi_0^2$ x the "
         "corrections to the gyroscopic limit",
     ),
     Quantity(
@@ -1008,7 +1010,7 @@ PENDULOUS_QUANTITIES = (
             + FLOOR
         ),
         "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "C Omega sin(phi) dphi, x SAFETY",
+        "$C \\Omega \\sin\\varphi\\, d\\varphi$, x SAFETY",
     ),
 )
 

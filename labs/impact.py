@@ -268,14 +268,14 @@ class BouncingBall(System):
     )
     notes = (
         "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
-        "h_n = e^(2n) h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
+        "h_n = $e^{2n}$ h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
         "that cannot pull; its e depends on the damping ratio alone, "
         "e = exp(-(zeta/sqrt(1-zeta^2)) (pi - 2 asin zeta)) (zeta < 1), so the lab asks for "
         "e and solves for zeta (e = 0.7: zeta = 0.1222; the textbook spring-dashpot formula "
         "exp(-zeta pi/sqrt(1-zeta^2)) would give 0.679). Where the soft contact parts from "
         "the ideal: (1) gravity acts during the contact and the contact ends when the "
         "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6930 at "
-        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than e^(2n); "
+        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than $e^{2n}$; "
         "(2) the contact lasts about t_c (10.07 ms at 2 m/s), added to every flight; (3) "
         "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
         "deep; the heights are measured from the touching position, where the contact "
@@ -289,8 +289,8 @@ class BouncingBall(System):
             "e of the first impact at v0 (exit / impact speed)",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
-            "RK4 on the contact oscillator, 5 (w h)^4/120; release on a step boundary "
-            "(else + |df/dt| h^2/8 / v)",
+            "RK4 on the contact oscillator, $5 (\\omega h)^4/120$; release on a step boundary "
+            "(else + $|df/dt|\\, h^2/8v$)",
         ),
         Quantity(
             "restitution_slow",
@@ -298,7 +298,7 @@ class BouncingBall(System):
             "e of the first impact at v0/2",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
-            "RK4 on the contact, plus the release kink inside a step, |df/dt| h^2/8 / v",
+            "RK4 on the contact, plus the release kink inside a step, $|df/dt|\\, h^2/8v$",
         ),
         Quantity(
             "gravity_shift",
@@ -317,7 +317,7 @@ class BouncingBall(System):
                 (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
                 + _ball_first_tolerance(p, dt, p.impact_speed)
             ),
-            "the deepest sample misses the minimum by at most (w h)^2/8 (parabola "
+            "the deepest sample misses the minimum by at most $(\\omega h)^2/8$ (parabola "
             "through the samples), plus RK4's error",
         ),
         Quantity(
@@ -326,7 +326,7 @@ class BouncingBall(System):
             "first contact, touch-down to lift-off",
             "relative",
             lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
-            "lift-off from the Hermite crossing (O(h^4)); the exit speed's error, x2",
+            "lift-off from the Hermite crossing ($O(h^4)$); the exit speed's error, x2",
         ),
         Quantity(
             "height_ratio",
@@ -335,12 +335,12 @@ class BouncingBall(System):
             "relative",
             lambda p, dt: _ball_sequence_tolerance(p, dt),
             "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
-            "(b + g/v) h/2 and release |df/dt| h^2/8 inside a step",
+            "$(b + g/v)\\, h/2$ and release $|df/dt|\\, h^2/8$ inside a step",
         ),
         Quantity(
             "textbook_gap",
             "1",
-            "height ratio / e^(2n) - 1: the distance to the ideal h_n = e^(2n) h0",
+            "height ratio / $e^{2n}$ - 1: the distance to the ideal h_n = $e^{2n}$ h0",
             "absolute",
             lambda p, dt: (
                 _ball_sequence_tolerance(p, dt)
@@ -350,7 +350,7 @@ class BouncingBall(System):
                 * 2
                 / p.impact_speed**2
             ),
-            "the height ratio's tolerance over e^(2n)",
+            "the height ratio's tolerance over $e^{2n}$",
         ),
         Quantity(
             "bounce_interval",
@@ -598,7 +598,7 @@ class TwoSpheres(System):
             "separating over approach speed",
             "relative",
             lambda p, dt: _spheres_tolerance(p, dt),
-            "RK4 over the contact oscillator, 5 (w h)^4/120",
+            "RK4 over the contact oscillator, $5 (\\omega h)^4/120$",
         ),
         Quantity(
             "momentum_change",
@@ -606,7 +606,7 @@ class TwoSpheres(System):
             "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt),
-            f"{BOUND} internal forces: MuJoCo applies J^T f to both bodies, so momentum "
+            f"{BOUND} internal forces: MuJoCo applies $J^T f$ to both bodies, so momentum "
             "is kept to round-off, $4 \\epsilon N$ over the $N$ steps",
         ),
         Quantity(
@@ -615,7 +615,7 @@ class TwoSpheres(System):
             "kinetic energy lost over the initial",
             "absolute",
             lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
-            "(1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) / T0 moves by 2 e^2 de/e at "
+            "$(1 - e^2) m_1 m_2 (v_1 - v_2)^2 / (2 (m_1 + m_2)) / T_0$ moves by $2 e^2\\, de/e$ at "
             "most (the relative-motion energy is at most T0)",
         ),
         Quantity(
@@ -624,7 +624,7 @@ class TwoSpheres(System):
             "touching to parting (ideal: 0)",
             "relative",
             lambda p, dt: 2 * _spheres_tolerance(p, dt),
-            "parting from the Hermite crossing of the gap, O(h^4); the exit speed's error, x2",
+            "parting from the Hermite crossing of the gap, $O(h^4)$; the exit speed's error, x2",
         ),
     )
     convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
@@ -799,7 +799,7 @@ class ObliqueImpact(System):
             "smooth ball: normal exit / approach speed",
             "relative",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "RK4 over the contact, 5 (w h)^4/120; release on the step grid",
+            "RK4 over the contact, $5 (\\omega h)^4/120$; release on the step grid",
         ),
         Quantity(
             "smooth_tangential_change",
@@ -816,7 +816,7 @@ class ObliqueImpact(System):
             "smooth ball: angle from the normal after the impact, atan(v_t / (e v_n))",
             "absolute",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "d(angle) <= de/e: the restitution's bound",
+            "$d(\\mathrm{angle}) \\le de/e$: the restitution's bound",
         ),
         Quantity(
             "coulomb_excess",
@@ -825,7 +825,7 @@ class ObliqueImpact(System):
             "the tangential impulse beyond Coulomb's limit",
             "absolute",
             1e-9,
-            f"{BOUND} the cone |f_t| <= mu f_n holds at every step, so the impulses obey "
+            f"{BOUND} the cone $|f_t| \\le \\mu f_n$ holds at every step, so the impulses obey "
             "it to the solver's tolerance, 1e-9 (measured exact)",
         ),
         Quantity(
@@ -836,7 +836,8 @@ class ObliqueImpact(System):
             "absolute",
             lambda p, dt: _oblique_response(p).max_penetration / 4 + FLOOR,
             "MuJoCo puts the contact point midway through the overlap, so the arm is "
-            "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
+            "$r - \\mathrm{depth}/2$, between $r - \\mathrm{depth}_{max}/2$ and $r$: predicted the "
+            "middle, "
             "tolerance half the range",
         ),
     )
@@ -1074,7 +1075,8 @@ class NewtonsCradle(System):
             "touching row: last ball's speed / v0",
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
-            "each contact's release kink inside a step, (w h)^2/8, x 2(n-1) engagements, plus RK4",
+            "each contact's release kink inside a step, $(\\omega h)^2/8$, x $2(n-1)$ engagements, "
+            "plus RK4",
         ),
         Quantity(
             "touching_first_speed",
@@ -1108,8 +1110,8 @@ class NewtonsCradle(System):
             "gapped row: last ball's speed / v0",
             "absolute",
             lambda p, dt: _cradle_gapped_tolerance(p, dt),
-            "first impact RK4 only; each later one touch-down b h/2 and release "
-            "(w h)^2/8 inside a step, accumulated down the row",
+            "first impact RK4 only; each later one touch-down $b h/2$ and release "
+            "$(\\omega h)^2/8$ inside a step, accumulated down the row",
         ),
         Quantity(
             "first_exchange",
@@ -1117,7 +1119,7 @@ class NewtonsCradle(System):
             "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
             "relative",
             lambda p, dt: rk4_contact_error(p, dt),
-            "one impact on the step grid: RK4 over the contact, 5 (w h)^4/120",
+            "one impact on the step grid: RK4 over the contact, $5 (\\omega h)^4/120$",
         ),
     )
     #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term
@@ -1355,8 +1357,8 @@ class StruckRod(System):
             "R/P at the reported strike point",
             "absolute",
             lambda p, dt: _rod_ratio_tolerance(p, dt, p.strike_distance),
-            "trapezoid h^2/12 |F'(t_f) - F'(0)| x |m d b/I - 1| (x2), RK4, and the arm's "
-            "shift (r + w/2) theta as the rod turns, x m d/I",
+            "trapezoid $h^2/12\\, |F'(t_f) - F'(0)|$ x $|m d b/I - 1|$ (x2), RK4, and the arm's "
+            "shift $(r + w/2)\\,\\theta$ as the rod turns, x $m d/I$",
         ),
         Quantity(
             "percussion_pivot_impulse",
@@ -1364,7 +1366,7 @@ class StruckRod(System):
             "R/P when struck at the center of percussion",
             "absolute",
             lambda p, dt: _rod_ratio_tolerance(p, dt, _rod_percussion()),
-            "as pivot_impulse_ratio: the quadrature term vanishes with m d b/I - 1",
+            "as pivot_impulse_ratio: the quadrature term vanishes with $m d b/I - 1$",
         ),
         Quantity(
             "center_of_percussion",
@@ -1378,7 +1380,7 @@ class StruckRod(System):
                 * 2
                 / (SWEEP[-1] - SWEEP[0])
             ),
-            "the ratios' largest tolerance over the line's slope m d / I, over the "
+            "the ratios' largest tolerance over the line's slope $m d/I$, over the "
             "spread of the strike points",
         ),
         Quantity(
@@ -1408,8 +1410,8 @@ class StruckRod(System):
                 )
                 * p.ball_speed
             ),
-            "RK4 over the contact, and the rod's effective mass I_O/arm^2 changing as "
-            "the arm moves by (r + w/2) theta (x 2 (1 + e) v)",
+            "RK4 over the contact, and the rod's effective mass $I_O/\\mathrm{arm}^2$ changing as "
+            "the arm moves by $(r + w/2)\\,\\theta$ (x 2 (1 + e) v)",
         ),
     )
     convergence = Convergence(

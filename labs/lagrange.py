@@ -315,7 +315,7 @@ class SpinningHoop(System):
                 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _growth_fit_remainder(p))
                 + 1e-9
             ),
-            f"{BOUND} independent of the integrator (theta'' at each state); the inertia "
+            f"{BOUND} independent of the integrator ($\\theta''$ at each state); the inertia "
             "floor and the fit's remainder x SAFETY, and 1e-9 for the round-off of a slope "
             "fitted over 1e-6 to 1e-3 rad, a few $\\epsilon/10^{-6}$ at worst (the fit "
             "averages it: measured 3e-12 at the defaults)",
@@ -330,9 +330,10 @@ class SpinningHoop(System):
                 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 0))
                 + FLOOR
             ),
-            "independent of the integrator (theta'' is evaluated at each state); the "
-            "spin's change by the reaction, 2 cot(theta0) dw/w with dw/w < 1e-9, and "
-            "the degree-7 fit's remainder w^2 a^8/(8! Omega^2), x SAFETY",
+            "independent of the integrator ($\\theta''$ is evaluated at each state); the "
+            "spin's change by the reaction, $2 \\cot\\theta_0\\, d\\omega/\\omega$ with "
+            "$d\\omega/\\omega < 10^{-9}$, and "
+            "the degree-7 fit's remainder $\\omega^2 a^8/(8!\\, \\Omega^2)$, x SAFETY",
         ),
         Quantity(
             "off_axis_frequency",
@@ -340,7 +341,7 @@ class SpinningHoop(System):
             "Omega = w sin(theta0), from the period",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
-            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift at the "
+            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift at the "
             "release amplitude",
         ),
         Quantity(
@@ -349,7 +350,7 @@ class SpinningHoop(System):
             "Omega = sqrt(g/R - w^2) at the slow spin",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 1),
-            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift",
+            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift",
         ),
         Quantity(
             "critical_spin",
@@ -641,7 +642,7 @@ class CoupledPendulums(System):
         "measured w1 and w2: for the linear system W1 - W2 = A^2 w1 w2 cos((w2-w1) t) "
         "exactly (a pendulum's own energy would carry a ripple at 2 w). The spring "
         "is a MuJoCo spatial tendon with its rest length at qpos0; its geometry and "
-        "sin(theta) make the frequencies depend on amplitude as A^2/16 (Duffing), "
+        "sin(theta) make the frequencies depend on amplitude as $A^2/16$ (Duffing), "
         "hence the small default amplitude. Weak coupling (the hard case: nearly equal "
         "frequencies) lengthens the beat as 1/coupling; coupling k a^2/(m g L) below "
         "1e-3 is refused."
@@ -653,7 +654,7 @@ class CoupledPendulums(System):
             "w1 = sqrt(g/L), theta1 = theta2",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 0),
-            "RK4 phase error 5 (w1 h)^4/120 plus twice the Duffing shift A^2/16",
+            "RK4 phase error $5 (\\omega_1 h)^4/120$ plus twice the Duffing shift $A^2/16$",
         ),
         Quantity(
             "anti_phase_frequency",
@@ -661,7 +662,7 @@ class CoupledPendulums(System):
             "w2 = sqrt(g/L + 2 k a^2/(m L^2)), theta1 = -theta2",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 1),
-            "RK4 phase error 5 (w2 h)^4/120 plus twice the Duffing shift",
+            "RK4 phase error $5 (\\omega_2 h)^4/120$ plus twice the Duffing shift",
         ),
         Quantity(
             "beat_period",
@@ -669,7 +670,7 @@ class CoupledPendulums(System):
             "2 pi/(w2 - w1), from the energy exchange",
             "relative",
             lambda p, dt: _beat_tolerance(p, dt),
-            "RK4 moves w2 - w1 by 5 (w h)^4/120 of itself, x SAFETY; the amplitude shifts "
+            "RK4 moves w2 - w1 by $5 (\\omega h)^4/120$ of itself, x SAFETY; the amplitude shifts "
             "over w2 - w1, x2; the modes' cross-coupling through the spring in the beat, "
             "$c A^2/(8 \\omega_1 \\omega_2)$ with $c = k a^2/(m L^2)$, x2",
         ),
@@ -945,7 +946,7 @@ class SpringChain(System):
         "three-sinusoid least-squares fit of x1, x2, x3 gives the simulated spectrum "
         "and shapes. RK4's step is the polynomial R(hA) of the linear system's matrix, "
         "so it keeps the eigenvectors: the simulated shapes match to the fit's "
-        "precision while the frequencies carry RK4's (w h)^4/120. Orthogonality "
+        "precision while the frequencies carry RK4's $(\\omega h)^4/120$. Orthogonality "
         "phi_i^T M phi_j = phi_i^T K phi_j = 0 is checked on the simulated shapes with "
         "MuJoCo's M and K. Nearly equal frequencies need a run of 8 pi/gap; more than "
         "200000 steps is refused."
@@ -957,7 +958,7 @@ class SpringChain(System):
             "lowest principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][0], dt) + FLOOR,
-            "RK4 phase error (w1 h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega_1 h)^4/120$, x SAFETY",
         ),
         Quantity(
             "omega_2",
@@ -965,7 +966,7 @@ class SpringChain(System):
             "second principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][1], dt) + FLOOR,
-            "RK4 phase error (w2 h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega_2 h)^4/120$, x SAFETY",
         ),
         Quantity(
             "omega_3",
@@ -973,7 +974,7 @@ class SpringChain(System):
             "highest principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][2], dt) + FLOOR,
-            "RK4 phase error (w3 h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega_3 h)^4/120$, x SAFETY",
         ),
         Quantity(
             "mode_shape_error",
@@ -981,8 +982,8 @@ class SpringChain(System):
             "max |phi_sim - phi| over modes, unit shapes in absolute displacements",
             "absolute",
             lambda p, dt: _chain_shape_tolerance(p, dt),
-            "RK4 keeps the eigenvectors; the fit's own error: RK4's decay N (w3 h)^6/144 "
-            "leaking between modes through their overlap 2/(gap T), x SAFETY",
+            "RK4 keeps the eigenvectors; the fit's own error: RK4's decay $N (\\omega_3 h)^6/144$ "
+            "leaking between modes through their overlap $2/(\\mathrm{gap}\\, T)$, x SAFETY",
             presented=lambda p, shapes: _chain_shape_gap(p, shapes),
         ),
         Quantity(
@@ -994,7 +995,7 @@ class SpringChain(System):
                 _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[0])
             ),
             "the shapes' tolerance carried through the normalized product to first "
-            "order (sqrt(3) ||T^-1|| (|M phi_i| + |M phi_j|) / norms)",
+            "order ($\\sqrt{3} \\|T^{-1}\\| (|M \\varphi_i| + |M \\varphi_j|)/\\mathrm{norms}$)",
         ),
         Quantity(
             "orthogonality_stiffness",
@@ -1277,7 +1278,7 @@ class VibrationAbsorber(System):
             "X1 / (F0/k1): the main mass's steady amplitude (signed, least squares at W)",
             "absolute",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
-            "RK4 keeps the steady motion's subspace: its amplitude loss N (W h)^6/144 "
+            "RK4 keeps the steady motion's subspace: its amplitude loss $N (W h)^6/144$ "
             "times |X1|, and the shaker's reaction share 1e-12, x SAFETY",
         ),
         Quantity(
@@ -1289,7 +1290,7 @@ class VibrationAbsorber(System):
                 _absorber_amplitude_tolerance(p, dt, 0)
                 + abs(_absorber_steady(p)[0]) * (1 - math.cos(_absorber_system(p)[4] * dt / 2))
             ),
-            "as main_amplitude, plus the sampled peak's shortfall 1 - cos(W h/2)",
+            "as main_amplitude, plus the sampled peak's shortfall $1 - \\cos(W h/2)$",
         ),
         Quantity(
             "absorber_amplitude",
@@ -1305,7 +1306,7 @@ class VibrationAbsorber(System):
             "lower natural frequency, free vibration",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[0], dt) + FLOOR,
-            "RK4 phase error (w h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
         ),
         Quantity(
             "resonance_high",
@@ -1313,7 +1314,7 @@ class VibrationAbsorber(System):
             "upper natural frequency, free vibration",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[1], dt) + FLOOR,
-            "RK4 phase error (w h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
         ),
     )
     convergence = Convergence("resonance_high", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
@@ -1587,7 +1588,7 @@ class PortraitPendulum(System):
         "theorem keeps the patch's area while the flow shears it (the period grows "
         "with the energy). The area is taken spectrally along the patch's boundary. "
         "RK4 is not symplectic: it shrinks areas as it loses energy, by about "
-        "N (w h)^6/72 over N steps, far below the tolerances at 100 steps a period. "
+        "$N (\\omega h)^6/72$ over N steps, far below the tolerances at 100 steps a period. "
         "Reuses models/pendulum/simple.xml and analytic.pendulum.period."
     )
     quantities = (
@@ -1597,7 +1598,7 @@ class PortraitPendulum(System):
             "max |H(q, p) - H0| / (2 m g L) over the portrait's orbits",
             "absolute",
             lambda p, dt: _portrait_energy_tolerance(p, dt, max(PORTRAIT_LEVELS)),
-            "RK4 energy loss N (w0 h)^6/72 of the top orbit's energy, x SAFETY",
+            "RK4 energy loss $N (\\omega_0 h)^6/72$ of the top orbit's energy, x SAFETY",
             presented=lambda p, joules: joules / theory.separatrix_energy(p.mass, p.length, p.g),
         ),
         Quantity(
@@ -1606,7 +1607,7 @@ class PortraitPendulum(System):
             "period at E = m g L (amplitude pi/2), 4 K(k^2)/w0",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, LIBRATION_LEVEL),
-            "RK4 phase error 5 (w h)^4/120, plus |dlnT/dE| times the energy lost",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus $|d\\ln T/dE|$ times the energy lost",
         ),
         Quantity(
             "rotation_period",
@@ -1614,7 +1615,7 @@ class PortraitPendulum(System):
             "time for q to advance 2 pi at E = 3 m g L, 2 K(1/k^2)/(k w0)",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, ROTATION_LEVEL),
-            "RK4 phase error 5 (w h)^4/120, plus |dlnT/dE| times the energy lost",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus $|d\\ln T/dE|$ times the energy lost",
         ),
         Quantity(
             "separatrix_time",
@@ -1622,7 +1623,7 @@ class PortraitPendulum(System):
             "time from the bottom to q = 3 rad on the separatrix, atanh(sin(q/2))/w0",
             "relative",
             lambda p, dt: _separatrix_tolerance(p, dt),
-            "RK4 phase error at 2 w0, x SAFETY, plus dt/dE times the energy lost",
+            "RK4 phase error at $2 \\omega_0$, x SAFETY, plus $dt/dE$ times the energy lost",
         ),
         Quantity(
             "patch_area_ratio",
@@ -1630,7 +1631,8 @@ class PortraitPendulum(System):
             "phase-space area of the patch at the end over its area at the start (Liouville: 1)",
             "relative",
             lambda p, dt: _portrait_energy_tolerance(p, dt, 1.0),
-            "RK4 shrinks a patch by |R(i w0 h)|^2 = 1 - (w0 h)^6/72 a step, N steps, x SAFETY",
+            "RK4 shrinks a patch by $|R(i \\omega_0 h)|^2$ = $1 - (\\omega_0 h)^6/72$ a step, N "
+            "steps, x SAFETY",
         ),
     )
     #: RK4 loses (w h)^6/72 of the area a step, T/h steps: order 5 in h. (The

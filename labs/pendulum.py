@@ -154,8 +154,8 @@ class SimplePendulum(System):
             "period of the swing",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
-            "RK4 phase error 5 (w h)^4/120, plus the period shift of the amplitude "
-            "RK4's energy loss removes, |dlnT/dtheta0| dtheta0",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus the period shift of the amplitude "
+            "RK4's energy loss removes, $|d\\ln T/d\\theta_0|\\, d\\theta_0$",
         ),
         Quantity(
             "period_ratio",
@@ -172,7 +172,8 @@ class SimplePendulum(System):
             "max |E - E0| / (m g L (1 - cos theta0))",
             "absolute",
             lambda p, dt: _simple_energy_tolerance(p, dt),
-            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x SAFETY (5)",
+            "RK4 energy loss $N (\\omega h)^6/72$ after N steps, $\\omega = \\sqrt{g/L}$, x SAFETY "
+            "(5)",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -352,9 +353,10 @@ class PhysicalPendulum(System):
             "period of the swing",
             "relative",
             _physical_period_tolerance,
-            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5), "
+            "RK4 frequency error $(\\omega h)^4/120$ at the equivalent pendulum's rate, x SAFETY "
+            "(5), "
             "plus the period shift of the amplitude RK4's energy loss removes, "
-            "|dlnT/dtheta0| dtheta0, as for the simple pendulum",
+            "$|d\\ln T/d\\theta_0|\\, d\\theta_0$, as for the simple pendulum",
         ),
         Quantity(
             "equivalent_length",
@@ -362,7 +364,7 @@ class PhysicalPendulum(System):
             "L_eq = g (T / 4K(k))^2 from the measured period",
             "relative",
             lambda p, dt: 2 * _physical_period_tolerance(p, dt),
-            "L_eq goes as T^2: twice the period's relative tolerance",
+            "$L_{eq}$ goes as $T^2$: twice the period's relative tolerance",
         ),
         Quantity(
             "inertia_about_pivot",
@@ -515,7 +517,7 @@ class CenterOfPercussion(System):
             "pivot impulse / blow impulse, perpendicular to the bar",
             "absolute",
             lambda p, dt: 2 * _gravity_impulse_bound(p) + FLOOR,
-            "gravity's impulse during the blow, m g |1 - m d^2/I| b tau^2 / I, x2",
+            "gravity's impulse during the blow, $m g |1 - m d^2/I|\\, b \\tau^2/I$, x2",
         ),
         Quantity(
             "center_of_percussion",
@@ -527,7 +529,7 @@ class CenterOfPercussion(System):
                 * theory.center_of_percussion(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
                 / p.strike_distance
             ),
-            "the ratio's tolerance carried through q = b / (1 + R/P)",
+            "the ratio's tolerance carried through $q = b/(1 + R/P)$",
         ),
     )
     convergence = Convergence(
@@ -687,8 +689,8 @@ class SphericalPendulum(System):
             "relative",
             _spherical_tolerance,
             "RK4 phase error at the polar frequency, x SAFETY (at the defaults the cone "
-            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at L = 6.8 m, "
-            "alpha = 0.9 rad)",
+            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at $L$ = 6.8 m, "
+            "$\\alpha$ = 0.9 rad)",
         ),
         Quantity(
             "tilt_deviation",
@@ -697,7 +699,7 @@ class SphericalPendulum(System):
             "absolute",
             lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
             "the cone is an equilibrium in the rotating frame: RK4's local errors "
-            "excite a polar oscillation of relative size (w h)^4/120, x SAFETY",
+            "excite a polar oscillation of relative size $(\\omega h)^4/120$, x SAFETY",
         ),
         Quantity(
             "oscillation_frequency",
@@ -705,7 +707,8 @@ class SphericalPendulum(System):
             "polar oscillation about the cone",
             "relative",
             lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
-            "RK4 phase error x SAFETY, plus the kick's second-order shift, SAFETY kick^2",
+            "RK4 phase error x SAFETY, plus the kick's second-order shift, "
+            "$\\mathrm{SAFETY}\\, \\mathrm{kick}^2$",
         ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
@@ -912,8 +915,8 @@ class DoublePendulum(System):
             f"{BOUND} RK4's local error $(W h)^5/120$ per step at W, an energy bound on "
             "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
             "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
-            "over the N steps (a chaotic motion has no oscillator's h^6); measured "
-            "1.3e-7 against 1.9e-4 at the defaults, and it falls as h^4.5. Not a bound "
+            "over the N steps (a chaotic motion has no oscillator's $h^6$); measured "
+            "1.3e-7 against 1.9e-4 at the defaults, and it falls as $h^{4.5}$. Not a bound "
             "everywhere: with a light upper bob (m1 = 0.01 kg) the drift is 20x over it",
         ),
     )

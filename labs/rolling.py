@@ -219,7 +219,7 @@ class RollingIncline(System):
             PENETRATION_FLOOR,
             "the closed form solves MuJoCo's steady normal row exactly (brentq to "
             "1e-14); round-off at the defaults (2e-14), but 4e-10 (sphere) and 7e-10 "
-            "(cylinder) at alpha = 0.81, tc = 1.2 ms, r = 0.26 m, from a source not yet "
+            "(cylinder) at $\\alpha$ = 0.81, $t_c$ = 1.2 ms, r = 0.26 m, from a source not yet "
             "found: 1e-7, MuJoCo's default solver tolerance of 1e-8 on the force, kept",
         ),
         Quantity(
@@ -237,7 +237,8 @@ class RollingIncline(System):
             "relative",
             1e-5,
             "the closed form is exact to first order in x/r (it neglects the contact "
-            "frame's tilt by the creep and terms of order (x/r)^2 ~ 4e-6): 1e-5",
+            "frame's tilt by the creep and terms of order $(x/r)^2 \\approx 4 \\times 10^{-6}$): "
+            "1e-5",
         ),
         Quantity(
             "max_slip_speed",
@@ -257,8 +258,8 @@ class RollingIncline(System):
             "least mu for rolling",
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
-            "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
-            f"times a/F = r_c^2/k^2 ({BOUND} the acceleration's round-off over the run, "
+            "the acceleration's tolerance carried through $F = m (g \\sin\\alpha - a)$: "
+            f"times $a/F = r_c^2/k^2$ ({BOUND} the acceleration's round-off over the run, "
             "carried through)",
         ),
         Quantity(
@@ -545,9 +546,9 @@ class StruckBall(System):
             lambda p, dt: (
                 abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
             ),
-            "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
+            "Coulomb's $\\mu f_n$ holds exactly on the cone's surface; $f_n = m (g + x'')$, "
             "and the depth's drift x' changes by at most itself over the slide: "
-            "|x'|/(g t*)",
+            "$|x'|/(g t^*)$",
         ),
         Quantity(
             "roll_start_time",
@@ -556,7 +557,7 @@ class StruckBall(System):
             "relative",
             _struck_tolerance,
             "what the contact-aware model leaves out lasts a few tc (the drift's start, "
-            "the zone switch at the roll start): 2 tc/t* of x/r",
+            "the zone switch at the roll start): $2 t_c/t^*$ of $x/r$",
         ),
         Quantity(
             "rolling_speed",
@@ -572,8 +573,8 @@ class StruckBall(System):
             "penetration r - z 3 tc after launch, pushed up by the sliding cone",
             "relative",
             1e-4,
-            "the middle-zone closed form at the slip v0 + a_s t (the spin's share of "
-            "the slip, w x/2, is neglected: 1e-4 of the slip, times the push's 40% "
+            "the middle-zone closed form at the slip $v_0 + a_s t$ (the spin's share of "
+            "the slip, $\\omega x/2$, is neglected: 1e-4 of the slip, times the push's 40% "
             "share of the depth)",
         ),
         Quantity(
@@ -898,7 +899,7 @@ class RollingDiskCircle(System):
             "relative",
             0.01,
             "the creep's closed form neglects the nutation and the drift of the "
-            "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
+            "state over the run ($|P| T/E = 3 \\times 10^{-3}$ at the defaults), and the energy's "
             "slope carries the nutation's exchange of energy with the contact: 1%",
         ),
         Quantity(
@@ -1274,7 +1275,7 @@ class RollingDiskStability(System):
             _threshold_tolerance,
             "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "
             "and the soft contact's shifts of the threshold, each $e (w^2 - w_c^2)/w_c^2$ "
-            "from their relative shift $e$ of lambda at $w = 1.2 w_c$ (the prediction is "
+            "from their relative shift $e$ of $\\lambda$ at $w = 1.2 w_c$ (the prediction is "
             "the textbook's sharp rigid disk, $\\sqrt{g/3a}$)",
         ),
         Quantity(
@@ -1284,7 +1285,8 @@ class RollingDiskStability(System):
             "rolling ellipsoid's with the soft contact point (scipy)",
             "relative",
             _wobble_tolerance,
-            "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order 2 (x/a)^2",
+            "nonlinearity $10 (\\theta'_0/\\lambda)^2$ plus the soft contact's second order "
+            "$2 (x/a)^2$",
         ),
         Quantity(
             "wobble_rigid_ratio",

@@ -419,9 +419,9 @@ class HeavyTopSteady(System):
         "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
         "(refused). Started exactly on a root the simulated top keeps its tilt and "
         "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
-        "falls as h^4 in the convergence study: about 0.7 (I1/I3) (W h)^4/120 on the "
+        "falls as h^4 in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
         "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
-        "10; it grows with I1/I3 (up to 1.4 (I1/I3) (W h)^4/120 measured)."
+        "10; it grows with I1/I3 (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
     )
     quantities = (
         Quantity(
@@ -430,7 +430,8 @@ class HeavyTopSteady(System):
             "mean phi' of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\omega_3| + |\\Omega|$ (the "
+            "$I_1/I_3$ "
             "growth measured, see rk4_rate_tolerance)",
         ),
         Quantity(
@@ -683,9 +684,9 @@ class HeavyTopNutation(System):
             "period of theta(t), upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4 rate error 2 x 5 max(1, I1/I3) (W h)^4/120 (2: the released top's "
-            "measured constant), W = |w3| + nutation frequency, "
-            "plus |d ln T/d theta0| times the bounds' tolerance",
+            "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
+            "measured constant), $W = |\\omega_3|$ + nutation frequency, "
+            "plus $|d\\ln T/d\\theta_0|$ times the bounds' tolerance",
         ),
         Quantity(
             "mean_precession_rate",
@@ -994,7 +995,7 @@ class SleepingTop(System):
             "largest tilt at the spin just above the threshold",
             "relative",
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
-            "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
+            "rate tolerance times the sensitivity $d\\ln\\theta_{max}/d\\ln r^2$ of the "
             "exact turning point",
         ),
         Quantity(
@@ -1253,7 +1254,7 @@ class Gyroscope(System):
             "precession of the horizontal axle, against m g l/(I3 w3)",
             "relative",
             _gyro_tolerance,
-            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = spin + precession",
         ),
         Quantity(
             "precession_elevated",

@@ -549,7 +549,7 @@ class TorqueFreeAsymmetric(System):
             "period of w2 (axis 2 over and back) near the intermediate axis",
             "relative",
             _asymmetric_tolerance,
-            "RK4 frequency error 5 (W h)^4/120, W the fastest rate",
+            "RK4 frequency error $5 (W h)^4/120$, $W$ the fastest rate",
         ),
         Quantity(
             "max_deviation_largest",

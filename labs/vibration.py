@@ -322,8 +322,9 @@ class FreeVibration(System):
             "w_d = 2 pi / T_d from the zero crossings",
             "relative",
             _free_tol("damped_frequency"),
-            "RK4's effective w_d (ln T4(h lambda)/h) against the exact one, x2, plus "
-            "the Hermite crossing error (w h)^4/(384 pi)",
+            "RK4's effective $\\omega_d$ ($\\ln T_4(h \\lambda)/h$) against the exact one, x2, "
+            "plus "
+            "the Hermite crossing error $(\\omega h)^4/(384 \\pi)$",
         ),
         Quantity(
             "natural_frequency",
@@ -331,7 +332,8 @@ class FreeVibration(System):
             "w_n = w_d sqrt(1 + (delta/2 pi)^2)",
             "relative",
             _free_tol("natural_frequency"),
-            "RK4's effective |lambda| against w_n, x2, plus the errors of w_d and delta",
+            "RK4's effective $|\\lambda|$ against $\\omega_n$, x2, plus the errors of $\\omega_d$ "
+            "and $\\delta$",
             presented=lambda p, raw: (
                 raw[0] / math.sqrt(1 - theory.damping_ratio_from_decrement(raw[1]) ** 2)
             ),
@@ -342,8 +344,8 @@ class FreeVibration(System):
             "delta = ln(x_n / x_n+1), least squares over the maxima",
             "absolute",
             _free_tol("log_decrement"),
-            "RK4's effective decrement against 2 pi zeta/sqrt(1 - zeta^2), x2, plus "
-            "twice the Hermite peak error (w h)^4/384",
+            "RK4's effective decrement against $2 \\pi \\zeta/\\sqrt{1 - \\zeta^2}$, x2, plus "
+            "twice the Hermite peak error $(\\omega h)^4/384$",
         ),
         Quantity(
             "damping_ratio",
@@ -351,7 +353,7 @@ class FreeVibration(System):
             "zeta = delta / sqrt(4 pi^2 + delta^2)",
             "absolute",
             _free_tol("damping_ratio"),
-            "the decrement's tolerance times d zeta / d delta",
+            "the decrement's tolerance times $d\\zeta/d\\delta$",
             presented=lambda p, decrement: theory.damping_ratio_from_decrement(decrement),
         ),
         Quantity(
@@ -360,7 +362,7 @@ class FreeVibration(System):
             "max |x - x_exact(t)| / initial amplitude, x_exact the closed form",
             "absolute",
             _free_tol("response_error"),
-            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
             presented=lambda p, curve: _free_response_gap(p, *curve),
         ),
     )
@@ -522,7 +524,7 @@ class DampingRegimes(System):
         "under-damped (oscillates in a decaying envelope), critically damped "
         "(c = 2 sqrt(k m), the quickest return without crossing for v0 = 0) and "
         "over-damped (creeps back). Each response is compared with its closed form "
-        "over the whole run; the error is RK4's, (t h^4/120) A^5 e^{tA} s0 to leading "
+        "over the whole run; the error is RK4's, $(t h^4/120) A^5 e^{tA} s_0$ to leading "
         "order. At critical damping the two real roots merge and the closed form "
         "changes shape (t e^{-w t}); the simulation has no such special case."
     )
@@ -533,7 +535,7 @@ class DampingRegimes(System):
             f"max |x - x_exact(t)| / max(|x0|, |v0|/w_n), {case}-damped",
             "absolute",
             _regime_tolerance(case),
-            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
             presented=_regime_gap(case),
         )
         for case in REGIMES
@@ -787,7 +789,7 @@ class ForcedVibration(System):
         "the largest starting transient: at zeta = 0.05 and r = 1 that is 68 s (68 "
         "natural periods); at zeta = 0.01 it is 340 s. The force is held constant over each "
         "step at its midpoint value, so the mass feels F0 sinc(Omega h/2) at the "
-        "forcing frequency: the amplitude ratio is low by (Omega h)^2/24 (1.6e-4 at "
+        "forcing frequency: the amplitude ratio is low by $(\\Omega h)^2/24$ (1.6e-4 at "
         "100 steps a period) and converges at order 2, the phase at RK4's order. "
         "`dynlab sweep forced_vibration --vary frequency_ratio=0.1:3:59` draws the "
         "resonance curve."
@@ -799,8 +801,8 @@ class ForcedVibration(System):
             "X k / F0, steady-state magnification",
             "relative",
             _forced_amplitude_tolerance,
-            "zero-order hold (exactly; leading term (Omega h)^2/24) plus RK4's error "
-            "under a held force (h (hA)^4/120 through the steady state), x2, plus "
+            "zero-order hold (exactly; leading term $(\\Omega h)^2/24$) plus RK4's error "
+            "under a held force ($h (hA)^4/120$ through the steady state), x2, plus "
             "twice the transient left",
         ),
         Quantity(
@@ -809,7 +811,7 @@ class ForcedVibration(System):
             "lag phi of x behind the force",
             "absolute",
             _forced_phase_tolerance,
-            "RK4's error under a held force (h (hA)^4/120 through the steady state) "
+            "RK4's error under a held force ($h (hA)^4/120$ through the steady state) "
             "and the hold's aliased harmonics (the midpoint hold's fundamental adds "
             "no phase), x2, plus twice the transient left",
         ),
@@ -1267,7 +1269,7 @@ class StepResponse(System):
             "max |x - x_exact(t)| / (F0/k)",
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["response_error"],
-            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
             presented=lambda p, curve: _step_response_gap(p, *curve),
         ),
     )

@@ -116,7 +116,7 @@ class Dalembert(System):
         "the amplitude; the rest angle is measured as the centre of the swing, (max + min)/2, "
         "which in the uniform effective gravity is the rest angle at any amplitude. The "
         "book's small-oscillation period 2 pi sqrt(L/sqrt(g^2 + a^2)) is shown as a gap "
-        "(A^2/16 at amplitude A); the graded period is the exact one in the effective gravity."
+        "($A^2/16$ at amplitude A); the graded period is the exact one in the effective gravity."
     )
     quantities = (
         Quantity(

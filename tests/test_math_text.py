@@ -1,0 +1,83 @@
+"""Math in the systems' own text is TeX between $...$ (the report typesets it as MathML,
+the CLI prints it without the dollars): every span converts, and no tolerance reason
+writes a formula in plain text beside it."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from labs.report.pages import _MATH, _mathml, plain
+
+#: what marks a formula written as plain text: a power (``h^4``, ``(w h)^4``), a square
+#: root or pi written out, or a Greek letter's name as a word (``omega``, ``theta0``)
+_GREEK = "alpha beta gamma delta epsilon zeta eta theta lambda mu nu rho sigma tau phi psi omega"
+PLAIN_FORMULA = re.compile(
+    r"[\w)]\^|\bsqrt\b|\bpi\b|\b(?:" + "|".join(_GREEK.split()) + r")(?:_?\d+)?\b"
+)
+
+
+def _texts(registry) -> list[tuple[str, str, str]]:
+    """(system, where, text) of every string the report shows through ``rich``."""
+    out = []
+    for system in registry:
+        out.append((system.name, "notes", system.notes or ""))
+        for q in system.quantities:
+            out.append((system.name, f"{q.name} reason", q.reason))
+            out.append((system.name, f"{q.name} description", q.description))
+        for p in system.parameters():
+            out.append((system.name, f"parameter {p.name}", p.description))
+    return out
+
+
+def test_every_tex_span_converts_to_mathml(registry):
+    spans, bad = 0, []
+    for name, where, text in _texts(registry):
+        for match in _MATH.finditer(text):
+            spans += 1
+            if _mathml(match.group(1)) is None:
+                bad.append(f"{name} {where}: ${match.group(1)}$")
+        # an odd dollar would swallow the text up to the next span's
+        assert text.count("$") % 2 == 0, f"{name} {where}: unpaired $ in {text!r}"
+    assert not bad, "TeX that latex2mathml refuses:\n" + "\n".join(bad)
+    assert spans > 300  # the reasons are TeX, not a handful
+
+
+def test_no_reason_writes_a_formula_in_plain_text(registry):
+    plain_ones = []
+    for name, where, text in _texts(registry):
+        if not where.endswith("reason"):
+            continue
+        outside = _MATH.sub(" ", text)
+        found = PLAIN_FORMULA.search(outside)
+        if found:
+            plain_ones.append(f"{name} {where}: {found.group(0)!r} in {text!r}")
+    assert not plain_ones, "plain formulas in reasons (write them as $TeX$):\n" + "\n".join(
+        plain_ones
+    )
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["RK4 phase error 5 (w h)^4/120", "w = sqrt(g/L)", "drift over 2 pi n turns", "theta0"],
+)
+def test_the_plain_formula_check_catches_plain_math(text):
+    assert PLAIN_FORMULA.search(text)
+
+
+@pytest.mark.parametrize(
+    "text", ["RK4 phase error $5 (\\omega h)^4/120$", "x SAFETY (5), 1e-9 m/s", "the thetas"]
+)
+def test_the_plain_formula_check_passes_tex_and_prose(text):
+    assert not PLAIN_FORMULA.search(_MATH.sub(" ", text))
+
+
+def test_the_cli_shows_the_tex_without_dollars(registry):
+    """The CLI's text (``labs.cli._plain``, as the report's ``plain``) keeps the TeX and
+    drops the dollars of every reason."""
+    from labs.cli import _plain
+
+    for name, where, text in _texts(registry):
+        assert "$" not in _plain(text) and _plain(text) == plain(text), (name, where)
+    assert plain("error $5 (\\omega h)^4/120$ x") == "error 5 (\\omega h)^4/120 x"
