@@ -134,7 +134,7 @@ class HorizontalParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda of the station (+-85 deg; none at the poles)",
+        description="latitude $\\lambda$ of the station (+-85 deg; none at the poles)",
     )
     earth_rate_scale: float = param(
         7000.0,
@@ -149,7 +149,7 @@ class HorizontalParams:
         unit="rad",
         min=0.001,
         max=2.5,
-        description="initial azimuth phi0 of the spin axis from north, "
+        description="initial azimuth $\\varphi_0$ of the spin axis from north, "
         "released at rest relative to the Earth",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
@@ -319,7 +319,7 @@ class HorizontalGyrocompass(System):
         Quantity(
             "period_over_book",
             "1",
-            "T / (2 pi sqrt(I_z/(H Omega cos lambda))): amplitude and Omega^2 effects",
+            "$T / (2 \\pi \\sqrt{I_z/(H \\Omega \\cos\\lambda)})$: amplitude and Omega^2 effects",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
             "as the period: the book's period is a closed form",
@@ -479,7 +479,7 @@ class PendulousParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda of the station (+-85 deg)",
+        description="latitude $\\lambda$ of the station (+-85 deg)",
     )
     earth_rate_scale: float = param(
         2750.0, unit="1", min=100.0, max=20000.0, description="Omega / 7.2921e-5 rad/s"
@@ -497,7 +497,7 @@ class PendulousParams:
         unit="N m s/rad",
         min=0.0,
         max=100.0,
-        description="viscous damping c of the tilt bearing, torque -c theta'",
+        description="viscous damping c of the tilt bearing, torque $-c \\theta'$",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(
@@ -953,7 +953,7 @@ PENDULOUS_QUANTITIES = (
     Quantity(
         "period_over_book",
         "1",
-        "T / 2 pi sqrt(H/(m g l Omega cos lambda))",
+        "$T / 2 \\pi \\sqrt{H/(m g l \\Omega \\cos\\lambda)}$",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
         "as the period: the book's period is a closed form",
@@ -970,7 +970,7 @@ PENDULOUS_QUANTITIES = (
     Quantity(
         "decay_rate",
         "1/s",
-        "sigma of the slow mode, amplitude ~ exp(-sigma t)",
+        "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
@@ -1051,7 +1051,7 @@ class DampedParams(PendulousParams):
         unit="N m s/rad",
         min=0.0,
         max=100.0,
-        description="viscous damping c of the tilt bearing, torque -c theta'",
+        description="viscous damping c of the tilt bearing, torque $-c \\theta'$",
     )
     amplitude: float = param(
         0.01,
@@ -1075,7 +1075,7 @@ class DampedGyrocompass(_PendulousBase):
     quantities = PENDULOUS_QUANTITIES
     convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     notes = (
-        "Viscous damping on the tilt bearing, torque -c theta', damps the north-seeking "
+        "Viscous damping on the tilt bearing, torque $-c \\theta'$, damps the north-seeking "
         "swing (gyroscopic limit: phi'' + (c Omega cos(lambda)/H) phi' + w^2 phi = 0) and "
         "the axis settles on the meridian, azimuth 0, at the tilt theta_e where the pendulum "
         "precesses it with the Earth's vertical rate. The settled azimuth and tilt are "
@@ -1144,7 +1144,7 @@ class ScaledParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda (+-85 deg)",
+        description="latitude $\\lambda$ (+-85 deg)",
     )
     g: float = param(
         9.81, unit="m/s^2", min=0.1, max=100.0, description="the prototype's gravity g"
@@ -1324,7 +1324,7 @@ class ScaledGyrocompass(System):
             "full_scale_period",
             "s",
             "the prototype's period from the models' corrected "
-            "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
+            "Pi_T (mean of the three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
@@ -1333,7 +1333,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "dimensionless_period",
             "1",
-            "mean corrected Pi_T of the models",
+            "mean corrected $\\Pi_T$ of the models",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "as the full-scale period",
@@ -1342,7 +1342,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "corrected_spread",
             "1",
-            "(max - min)/mean of the corrected Pi_T",
+            "(max - min)/mean of the corrected $\\Pi_T$",
             "absolute",
             lambda p, dt: 2 * _scaled_tolerance(p, dt),
             "two periods' tolerances (the largest and the smallest may err oppositely)",

@@ -77,7 +77,9 @@ class ContactParams:
         unit="s",
         min=1e-3,
         max=0.05,
-        description="undamped half period t_c = pi/sqrt(k) of the contact spring (k per unit mass)",
+        description=(
+            "undamped half period $t_c = \\pi/\\sqrt{k}$ of the contact spring (k per unit mass)"
+        ),
     )
     steps_per_contact: float = param(
         96.0,
@@ -92,7 +94,7 @@ def check_contact(p: ContactParams) -> None:
     """Refuse a contact the timestep cannot resolve: pi/sqrt(k) >= 30 dt."""
     if p.steps_per_contact < MIN_STEPS_PER_CONTACT:
         raise InputError(
-            f"steps_per_contact = {p.steps_per_contact:g}: a contact of t_c = pi/sqrt(k) = "
+            f"steps_per_contact = {p.steps_per_contact:g}: a contact of $t_c = \\pi/\\sqrt{{k}}$ = "
             f"{p.contact_time:g} s needs at least {MIN_STEPS_PER_CONTACT} timesteps "
             f"(dt <= {p.contact_time / MIN_STEPS_PER_CONTACT:.3g} s); fewer and the contact "
             "is unresolved: restitution errs by percents and a stiff contact gains energy"
@@ -187,7 +189,7 @@ class BallParams(ContactParams):
         unit="m/s",
         min=0.2,
         max=10.0,
-        description="speed v0 at the first touch-down (a drop from h0 = v0^2 / (2 g))",
+        description="speed v0 at the first touch-down (a drop from $h_0 = v_0^2/(2 g)$)",
     )
     bounces: float = param(
         4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed", integer=True
@@ -331,7 +333,7 @@ class BouncingBall(System):
         Quantity(
             "height_ratio",
             "1",
-            "apex after the last bounce over h0 = v0^2/(2g)",
+            "apex after the last bounce over $h_0 = v_0^2/(2g)$",
             "relative",
             lambda p, dt: _ball_sequence_tolerance(p, dt),
             "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
@@ -712,7 +714,7 @@ class ObliqueParams(ContactParams):
         description="speed v_t along the plane (the second case runs at v_t / 4)",
     )
     friction: float = param(
-        0.2, unit="1", min=0.01, max=2.0, description="Coulomb coefficient mu of the rough ball"
+        0.2, unit="1", min=0.01, max=2.0, description="Coulomb coefficient $\\mu$ of the rough ball"
     )
 
 
@@ -821,7 +823,7 @@ class ObliqueImpact(System):
         Quantity(
             "coulomb_excess",
             "1",
-            "rough ball, both cases: max(0, J_t / (mu J_n) - 1), "
+            "rough ball, both cases: $\\max(0, J_t/(\\mu J_n) - 1)$, "
             "the tangential impulse beyond Coulomb's limit",
             "absolute",
             1e-9,
@@ -831,7 +833,7 @@ class ObliqueImpact(System):
         Quantity(
             "friction_lever_arm",
             "m",
-            "rough ball: (2/5) r^2 w / J_t, the arm of the "
+            "rough ball: $(2/5) r^2 \\omega / J_t$, the arm of the "
             "friction impulse about the centre (textbook: r)",
             "absolute",
             lambda p, dt: _oblique_response(p).max_penetration / 4 + FLOOR,

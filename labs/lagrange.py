@@ -118,7 +118,7 @@ class HoopParams:
         unit="1",
         min=1.05,
         max=5.0,
-        description="fast spin w / sqrt(g/R), above the bifurcation: "
+        description="fast spin $\\omega / \\sqrt{g/R}$, above the bifurcation: "
         "the bead oscillates about the off-axis equilibrium",
     )
     slow_spin_ratio: float = param(
@@ -126,7 +126,7 @@ class HoopParams:
         unit="1",
         min=0.0,
         max=0.95,
-        description="slow spin w / sqrt(g/R), below the "
+        description="slow spin $\\omega / \\sqrt{g/R}$, below the "
         "bifurcation: the bead oscillates about the "
         "bottom",
     )
@@ -289,8 +289,9 @@ class SpinningHoop(System):
         "theta'' = sin(theta) (w^2 cos(theta) - g/R) has the equilibria theta = 0 and pi, "
         "and cos(theta0) = g/(w^2 R) once w^2 > g/R: at w_c = sqrt(g/R) the bottom "
         "loses its stability to the off-axis pair (a pitchfork bifurcation). Small "
-        "oscillations: Omega^2 = g/R - w^2 about the bottom, Omega = w sin(theta0) about "
-        "theta0; above w_c the bottom is unstable, theta ~ cosh(lambda t), "
+        "oscillations: Omega^2 = g/R - w^2 about the bottom, $\\Omega = \\omega \\sin\\theta_0$ "
+        "about "
+        "theta0; above w_c the bottom is unstable, $\\theta \\sim \\cosh \\lambda t$, "
         "lambda^2 = w^2 - g/R. Three cases run in one rollout: a fast spin (spin_ratio) "
         "with the bead released near theta0 (the case the 3-D view shows), a slow spin "
         "(slow_spin_ratio) with it released near the bottom, and the fast spin with it "
@@ -307,8 +308,8 @@ class SpinningHoop(System):
         Quantity(
             "bottom_growth_rate",
             "1/s",
-            "lambda = sqrt(w^2 - g/R): the bottom above "
-            "the bifurcation, theta ~ cosh(lambda t), from MuJoCo's linearization",
+            "$\\lambda = \\sqrt{\\omega^2 - g/R}$: the bottom above "
+            "the bifurcation, $\\theta \\sim \\cosh \\lambda t$, from MuJoCo's linearization",
             "relative",
             lambda p, dt: (
                 SAFETY
@@ -323,7 +324,7 @@ class SpinningHoop(System):
         Quantity(
             "equilibrium_angle",
             "rad",
-            "off-axis equilibrium theta0, root of theta''",
+            "off-axis equilibrium $\\theta_0$, root of $\\theta''$",
             "absolute",
             lambda p, dt: (
                 SAFETY
@@ -338,7 +339,7 @@ class SpinningHoop(System):
         Quantity(
             "off_axis_frequency",
             "rad/s",
-            "Omega = w sin(theta0), from the period",
+            "$\\Omega = \\omega \\sin\\theta_0$, from the period",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
             "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift at the "
@@ -347,7 +348,7 @@ class SpinningHoop(System):
         Quantity(
             "bottom_frequency",
             "rad/s",
-            "Omega = sqrt(g/R - w^2) at the slow spin",
+            "$\\Omega = \\sqrt{g/R - \\omega^2}$ at the slow spin",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 1),
             "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift",
@@ -632,7 +633,8 @@ class CoupledPendulums(System):
         "m g L + k a^2]]: the principal modes are in phase, w1 = sqrt(g/L) (the spring "
         "idle), and in opposition, w2 = sqrt(g/L + 2 k a^2/(m L^2)). Released with one "
         "pendulum displaced, each mode carries half the motion and the energy passes "
-        "to the other pendulum and back with the beat period 2 pi/(w2 - w1). Four "
+        "to the other pendulum and back with the beat period $2 \\pi/(\\omega_2 - \\omega_1)$. "
+        "Four "
         "cases run in one rollout: a beat at a visible amplitude (view_amplitude, "
         "0.15 rad) that the 3-D view shows and nothing measures (there the amplitude "
         "changes the beat period by about A^2/13, 2e-3 at 0.15 rad, measured, which would "
@@ -651,7 +653,7 @@ class CoupledPendulums(System):
         Quantity(
             "in_phase_frequency",
             "rad/s",
-            "w1 = sqrt(g/L), theta1 = theta2",
+            "$\\omega_1 = \\sqrt{g/L}$, $\\theta_1 = \\theta_2$",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 0),
             "RK4 phase error $5 (\\omega_1 h)^4/120$ plus twice the Duffing shift $A^2/16$",
@@ -659,7 +661,7 @@ class CoupledPendulums(System):
         Quantity(
             "anti_phase_frequency",
             "rad/s",
-            "w2 = sqrt(g/L + 2 k a^2/(m L^2)), theta1 = -theta2",
+            "$\\omega_2 = \\sqrt{g/L + 2 k a^2/(m L^2)}$, $\\theta_1 = -\\theta_2$",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 1),
             "RK4 phase error $5 (\\omega_2 h)^4/120$ plus twice the Duffing shift",
@@ -667,7 +669,7 @@ class CoupledPendulums(System):
         Quantity(
             "beat_period",
             "s",
-            "2 pi/(w2 - w1), from the energy exchange",
+            "$2 \\pi/(\\omega_2 - \\omega_1)$, from the energy exchange",
             "relative",
             lambda p, dt: _beat_tolerance(p, dt),
             "RK4 moves w2 - w1 by $5 (\\omega h)^4/120$ of itself, x SAFETY; the amplitude shifts "
@@ -979,7 +981,7 @@ class SpringChain(System):
         Quantity(
             "mode_shape_error",
             "1",
-            "max |phi_sim - phi| over modes, unit shapes in absolute displacements",
+            "$\\max |\\varphi_{sim} - \\varphi|$ over modes, unit shapes in absolute displacements",
             "absolute",
             lambda p, dt: _chain_shape_tolerance(p, dt),
             "RK4 keeps the eigenvectors; the fit's own error: RK4's decay $N (\\omega_3 h)^6/144$ "
@@ -989,7 +991,7 @@ class SpringChain(System):
         Quantity(
             "orthogonality_mass",
             "1",
-            "max |phi_i^T M phi_j| / norms, simulated shapes, MuJoCo's M",
+            "$\\max |\\varphi_i^T M \\varphi_j| / \\mathrm{norms}$, simulated shapes, MuJoCo's M",
             "absolute",
             lambda p, dt: (
                 _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[0])
@@ -1000,7 +1002,8 @@ class SpringChain(System):
         Quantity(
             "orthogonality_stiffness",
             "1",
-            "max |phi_i^T K phi_j| / norms, simulated shapes, MuJoCo's joint and tendon stiffness",
+            "$\\max |\\varphi_i^T K \\varphi_j| / \\mathrm{norms}$, simulated shapes, MuJoCo's "
+            "joint and tendon stiffness",
             "absolute",
             lambda p, dt: (
                 _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[1])
@@ -1145,14 +1148,14 @@ class AbsorberParams:
         unit="1",
         min=0.2,
         max=5.0,
-        description="absorber frequency sqrt(k2/m2) over sqrt(k1/m1)",
+        description="absorber frequency $\\sqrt{k_2/m_2}$ over $\\sqrt{k_1/m_1}$",
     )
     forcing_ratio: float = param(
         1.0,
         unit="1",
         min=0.05,
         max=5.0,
-        description="forcing frequency W over sqrt(k2/m2) "
+        description="forcing frequency $W$ over $\\sqrt{k_2/m_2}$ "
         "(1: the absorber is tuned to the forcing)",
     )
     shaker_amplitude: float = param(
@@ -1473,7 +1476,9 @@ class PortraitParams:
         min=0.01,
         max=0.2,
         state=True,
-        description="radius of the circular patch in (q, p/(m L^2 w0)), w0 = sqrt(g/L)",
+        description=(
+            "radius of the circular patch in $(q, p/(m L^2 \\omega_0))$, $\\omega_0 = \\sqrt{g/L}$"
+        ),
     )
     periods: float = param(
         3.0,
@@ -1604,7 +1609,7 @@ class PortraitPendulum(System):
         Quantity(
             "libration_period",
             "s",
-            "period at E = m g L (amplitude pi/2), 4 K(k^2)/w0",
+            "period at E = m g L (amplitude $\\pi/2$), $4 K(k^2)/\\omega_0$",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, LIBRATION_LEVEL),
             "RK4 phase error $5 (\\omega h)^4/120$, plus $|d\\ln T/dE|$ times the energy lost",
@@ -1612,7 +1617,7 @@ class PortraitPendulum(System):
         Quantity(
             "rotation_period",
             "s",
-            "time for q to advance 2 pi at E = 3 m g L, 2 K(1/k^2)/(k w0)",
+            "time for $q$ to advance $2 \\pi$ at $E = 3 m g L$, $2 K(1/k^2)/(k \\omega_0)$",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, ROTATION_LEVEL),
             "RK4 phase error $5 (\\omega h)^4/120$, plus $|d\\ln T/dE|$ times the energy lost",

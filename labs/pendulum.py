@@ -63,7 +63,7 @@ class SimpleParams:
         unit="rad",
         min=0.001,
         max=3.1,
-        description="release angle theta0 from the downward vertical",
+        description="release angle $\\theta_0$ from the downward vertical",
         state=True,
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
@@ -160,7 +160,7 @@ class SimplePendulum(System):
         Quantity(
             "period_ratio",
             "1",
-            "T / T0, exact over small-angle period",
+            "$T / T_0$, exact over small-angle period",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
             "as the period: T0 is exact, so the ratio carries the period's error",
@@ -169,7 +169,7 @@ class SimplePendulum(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0| / (m g L (1 - cos theta0))",
+            "$\\max |E - E_0| / (m g L (1 - \\cos\\theta_0))$",
             "absolute",
             lambda p, dt: _simple_energy_tolerance(p, dt),
             "RK4 energy loss $N (\\omega h)^6/72$ after N steps, $\\omega = \\sqrt{g/L}$, x SAFETY "
@@ -310,7 +310,7 @@ def _edit_bar(spec: mujoco.MjSpec, p: BarParams) -> None:
 @dataclass(frozen=True)
 class PhysicalParams(BarParams):
     amplitude: float = param(
-        0.5, unit="rad", min=0.001, max=3.0, description="release angle theta0", state=True
+        0.5, unit="rad", min=0.001, max=3.0, description="release angle $\\theta_0$", state=True
     )
     periods: float = param(
         4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
@@ -361,7 +361,7 @@ class PhysicalPendulum(System):
         Quantity(
             "equivalent_length",
             "m",
-            "L_eq = g (T / 4K(k))^2 from the measured period",
+            "$L_{eq} = g (T / 4K(k))^2$ from the measured period",
             "relative",
             lambda p, dt: 2 * _physical_period_tolerance(p, dt),
             "$L_{eq}$ goes as $T^2$: twice the period's relative tolerance",
@@ -369,7 +369,7 @@ class PhysicalPendulum(System):
         Quantity(
             "inertia_about_pivot",
             "kg m^2",
-            "MuJoCo's compiled I_cm + m d^2",
+            "MuJoCo's compiled $I_{cm} + m d^2$",
             "relative",
             8 * EPS,
             f"{BOUND} compiler arithmetic on a box, a few float64 operations: "
@@ -474,7 +474,11 @@ class StrikeParams(BarParams):
         description="impulse P of the blow (perpendicular to the bar)",
     )
     blow_duration: float = param(
-        0.002, unit="s", min=1e-4, max=0.05, description="duration tau of the half-sine force pulse"
+        0.002,
+        unit="s",
+        min=1e-4,
+        max=0.05,
+        description="duration $\\tau$ of the half-sine force pulse",
     )
 
 
@@ -632,7 +636,7 @@ class SphericalParams:
         unit="rad",
         min=0.05,
         max=1.4,
-        description="cone half-angle alpha from the downward vertical",
+        description="cone half-angle $\\alpha$ from the downward vertical",
     )
     kick: float = param(
         1e-5,
@@ -695,7 +699,7 @@ class SphericalPendulum(System):
         Quantity(
             "tilt_deviation",
             "rad",
-            "max |theta - alpha| on the cone",
+            "$\\max |\\theta - \\alpha|$ on the cone",
             "absolute",
             lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
             "the cone is an equilibrium in the rotating frame: RK4's local errors "
@@ -890,7 +894,7 @@ class DoublePendulum(System):
         Quantity(
             "slow_mode_shape",
             "1",
-            "theta2/theta1 in the first mode",
+            "$\\theta_2/\\theta_1$ in the first mode",
             "relative",
             lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
             "shapes come from the same fit: twice the frequencies' tolerance",
@@ -898,7 +902,7 @@ class DoublePendulum(System):
         Quantity(
             "fast_mode_shape",
             "1",
-            "theta2/theta1 in the second mode",
+            "$\\theta_2/\\theta_1$ in the second mode",
             "relative",
             lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
             "shapes come from the same fit: twice the frequencies' tolerance",

@@ -103,13 +103,13 @@ CONTACTS = {"sphere": 1, "cylinder": 2, "hoop": 2}
 
 @dataclass(frozen=True)
 class InclineParams:
-    alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle alpha")
+    alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle $\\alpha$")
     radius: float = param(
         0.05, unit="m", min=0.01, max=0.5, description="rolling radius r of all three bodies"
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m of each body")
     mu: float = param(
-        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction mu (all contacts)"
+        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction $\\mu$ (all contacts)"
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     contact_timeconst: float = param(
@@ -254,7 +254,7 @@ class RollingIncline(System):
             "hoop_friction_needed",
             "1",
             "hoop: friction over normal force, "
-            "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
+            "$(g \\sin\\alpha - a)/(g \\cos\\alpha)$ from its measured acceleration: the "
             "least mu for rolling",
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
@@ -265,7 +265,7 @@ class RollingIncline(System):
         Quantity(
             "sphere_inertia_ratio",
             "1",
-            "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
+            "sphere: $k^2/r^2 = g \\sin\\alpha/a - 1$ read "
             "from the measured acceleration, against the textbook's 2/5",
             "relative",
             lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + FLOOR,
@@ -406,7 +406,9 @@ class StruckParams:
     )
     radius: float = param(0.1, unit="m", min=0.01, max=0.5, description="ball radius r")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="ball mass m")
-    mu: float = param(0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction mu")
+    mu: float = param(
+        0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction $\\mu$"
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     contact_timeconst: float = param(
         0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
@@ -541,7 +543,7 @@ class StruckBall(System):
         Quantity(
             "deceleration",
             "m/s^2",
-            "slope of v(t) while the ball slides, against mu g",
+            "slope of v(t) while the ball slides, against $\\mu g$",
             "relative",
             lambda p, dt: (
                 abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
@@ -553,7 +555,7 @@ class StruckBall(System):
         Quantity(
             "roll_start_time",
             "s",
-            "when slip ends: the sliding line v0 - mu g t meets the rolling speed",
+            "when slip ends: the sliding line $v_0 - \\mu g t$ meets the rolling speed",
             "relative",
             _struck_tolerance,
             "what the contact-aware model leaves out lasts a few tc (the drift's start, "
@@ -752,7 +754,7 @@ class DiskCircleParams:
         unit="rad",
         min=0.05,
         max=1.0,
-        description="tilt theta of the disk's plane from the vertical",
+        description="tilt $\\theta$ of the disk's plane from the vertical",
     )
     speed: float = param(
         1.0, unit="m/s", min=0.2, max=5.0, description="speed V of the disk's centre"
@@ -1124,7 +1126,7 @@ class DiskStabilityParams:
         unit="rad/s",
         min=1e-3,
         max=0.5,
-        description="initial tilt rate theta'0 of the diagram's sweep (the threshold's "
+        description="initial tilt rate $\\theta'_0$ of the diagram's sweep (the threshold's "
         "own runs are kicked at 1e-3 rad/s, linear)",
     )
     wobble_kick: float = param(
@@ -1146,14 +1148,14 @@ class DiskStabilityParams:
         unit="1",
         min=0.05,
         max=2.0,
-        description="lowest spin of the sweep, in units of the disk's own rate sqrt(g/a)",
+        description="lowest spin of the sweep, in units of the disk's own rate $\\sqrt{g/a}$",
     )
     sweep_high: float = param(
         0.85,
         unit="1",
         min=0.1,
         max=5.0,
-        description="highest spin of the sweep, in units of sqrt(g/a)",
+        description="highest spin of the sweep, in units of $\\sqrt{g/a}$",
     )
     sweep_points: float = param(
         10, unit="1", min=3, max=200, description="number of spins in the sweep", integer=True
@@ -1291,7 +1293,7 @@ class RollingDiskStability(System):
         Quantity(
             "wobble_rigid_ratio",
             "rad/s",
-            "the simulated lambda against the rigid contact's on the same rim: the error is "
+            "the simulated $\\lambda$ against the rigid contact's on the same rim: the error is "
             "the soft contact's own gap (informational)",
             "relative",
             lambda p, dt: (
@@ -1306,7 +1308,7 @@ class RollingDiskStability(System):
         Quantity(
             "wobble_textbook_ratio",
             "rad/s",
-            "the simulated lambda against the textbook's thin sharp disk (informational)",
+            "the simulated $\\lambda$ against the textbook's thin sharp disk (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1) + _wobble_tolerance(p, dt)

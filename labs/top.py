@@ -188,7 +188,12 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
     )
     return (
         Quantity(
-            "energy_drift", "1", "max |E - E0| / (I3 w3^2 / 2)", "absolute", tolerance, reason
+            "energy_drift",
+            "1",
+            "$\\max |E - E_0| / (I_3 \\omega_3^2/2)$",
+            "absolute",
+            tolerance,
+            reason,
         ),
         Quantity(
             "vertical_momentum_drift",
@@ -373,7 +378,7 @@ class SteadyParams(TopBody):
         unit="rad",
         min=0.05,
         max=math.pi - 0.05,
-        description="theta, the axis's tilt from the upward vertical",
+        description="$\\theta$, the axis's tilt from the upward vertical",
     )
     root: float = state_param(
         0.0,
@@ -427,7 +432,7 @@ class HeavyTopSteady(System):
         Quantity(
             "precession_rate",
             "rad/s",
-            "mean phi' of the axis (framezaxis)",
+            "mean $\\varphi'$ of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
             "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\omega_3| + |\\Omega|$ (the "
@@ -437,7 +442,7 @@ class HeavyTopSteady(System):
         Quantity(
             "tilt_deviation",
             "rad",
-            "max |theta - theta0| over the run",
+            "$\\max |\\theta - \\theta_0|$ over the run",
             "absolute",
             lambda p, dt: _steady_tolerance(p, dt),
             "the rate tolerance: a relative error of the balance of moments turns into "
@@ -533,17 +538,17 @@ class NutationParams(TopBody):
         unit="rad",
         min=0.05,
         max=math.pi - 0.05,
-        description="theta0, the tilt at release",
+        description="$\\theta_0$, the tilt at release",
     )
     tilt_rate: float = state_param(
-        0.0, unit="rad/s", min=-50.0, max=50.0, description="theta0', the tilt rate at release"
+        0.0, unit="rad/s", min=-50.0, max=50.0, description="$\\theta'_0$, the tilt rate at release"
     )
     precession_rate: float = state_param(
         0.0,
         unit="rad/s",
         min=-100.0,
         max=100.0,
-        description="phi0', the precession rate at release",
+        description="$\\varphi'_0$, the precession rate at release",
     )
     nutations: float = state_param(
         10.0, unit="1", min=2.0, max=200.0, description="nutation periods simulated"
@@ -681,7 +686,7 @@ class HeavyTopNutation(System):
         Quantity(
             "nutation_period",
             "s",
-            "period of theta(t), upward crossings of its mid-level",
+            "period of $\\theta(t)$, upward crossings of its mid-level",
             "relative",
             _period_tolerance,
             "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
@@ -691,7 +696,7 @@ class HeavyTopNutation(System):
         Quantity(
             "mean_precession_rate",
             "rad/s",
-            "phi advance over whole nutation periods",
+            "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
             "as the nutation period, with the mean rate's sensitivity to the bounds",
@@ -801,8 +806,8 @@ class SleepingParams(TopBody):
         unit="rad",
         min=1e-4,
         max=0.05,
-        description="theta0, the small tilt the upright tops of the two single cases are "
-        "released at (theta0' = phi0' = 0)",
+        description="$\\theta_0$, the small tilt the upright tops of the two single cases are "
+        "released at ($\\theta'_0 = \\varphi'_0 = 0$)",
     )
     sweep_low: float = state_param(
         2.0,

@@ -700,8 +700,9 @@ def test_a_view_carries_every_command_of_its_scene_deflated(report, validations,
 
 def test_math_in_a_reason_is_mathml_and_plain_text_is_kept(math_report):
     raw = (math_report / "systems" / f"{SYSTEMS[0]}.html").read_text()
-    assert raw.count('<math xmlns="http://www.w3.org/1998/Math/MathML"') >= 2
-    assert "<mfrac>" in raw and "&#x003C9;" in raw  # the fraction, omega
+    # HTML's parser puts <math> in the MathML namespace (checked in Chromium below)
+    assert raw.count("<math>") >= 2
+    assert "<mfrac>" in raw and "<mi>\u03c9</mi>" in raw  # the fraction, omega
     assert "$" not in raw.split("<body>")[1]
     assert "RK4&#x27;s phase error " in raw  # the text around it, escaped
 

@@ -132,7 +132,7 @@ class Dalembert(System):
         Quantity(
             "period",
             "s",
-            "swing period: 4 sqrt(L/g_eff) K(sin^2(A/2)), g_eff = sqrt(g^2 + a^2)",
+            "swing period: $4 \\sqrt{L/g_{eff}}\\, K(\\sin^2(A/2))$, $g_{eff} = \\sqrt{g^2 + a^2}$",
             "relative",
             _period_tolerance,
             "RK4's frequency error $(\\omega h)^4/120$ at $\\omega = \\sqrt{g_{eff}/L}$, x10 "
@@ -141,7 +141,7 @@ class Dalembert(System):
         Quantity(
             "small_oscillation_period",
             "s",
-            "the same swing against the book's 2 pi sqrt(L / sqrt(g^2 + a^2))",
+            "the same swing against the book's $2 \\pi \\sqrt{L/\\sqrt{g^2 + a^2}}$",
             "relative",
             lambda p, dt: p.amplitude**2 / 16 + 11 * p.amplitude**4 / 3072,
             "a finite swing is longer by $A^2/16 + 11 A^4/3072$ (the elliptic integral's series)",

@@ -43,7 +43,7 @@ class BrachistochroneParams:
         unit="m",
         min=0.1,
         max=10.0,
-        description="the cycloid's rolling radius: the end is pi a across and 2 a down",
+        description="the cycloid's rolling radius: the end is $\\pi a$ across and $2 a$ down",
     )
     g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
     late_start: float = param(
@@ -124,7 +124,7 @@ class Brachistochrone(System):
         Quantity(
             "cycloid_time",
             "s",
-            "descent along the cycloid from the cusp, pi sqrt(a/g)",
+            "descent along the cycloid from the cusp, $\\pi \\sqrt{a/g}$",
             "relative",
             _tolerance("cycloid_time"),
             _REASON,
@@ -132,7 +132,7 @@ class Brachistochrone(System):
         Quantity(
             "tautochrone_time",
             "s",
-            "descent along the cycloid from part way down to the bottom, pi sqrt(a/g)",
+            "descent along the cycloid from part way down to the bottom, $\\pi \\sqrt{a/g}$",
             "relative",
             _tolerance("tautochrone_time"),
             _REASON,
@@ -140,7 +140,7 @@ class Brachistochrone(System):
         Quantity(
             "chute_time",
             "s",
-            "descent down the straight chute, sqrt(pi^2 + 4) sqrt(a/g)",
+            "descent down the straight chute, $\\sqrt{\\pi^2 + 4}\\, \\sqrt{a/g}$",
             "relative",
             _chute_tolerance,
             _CHUTE_REASON,
@@ -148,7 +148,7 @@ class Brachistochrone(System):
         Quantity(
             "arc_time",
             "s",
-            "descent along the circular arc, sqrt(R/g) K(sin^2(phi0/2))",
+            "descent along the circular arc, $\\sqrt{R/g}\\, K(\\sin^2(\\varphi_0/2))$",
             "relative",
             _tolerance("arc_time"),
             _REASON,

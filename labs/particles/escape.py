@@ -113,7 +113,7 @@ class EscapeParams:
         unit="1",
         min=1.0,
         max=3.0,
-        description="launch speed over the escape speed sqrt(2 mu/r_p) (1: a parabola)",
+        description="launch speed over the escape speed $\\sqrt{2 \\mu/r_p}$ (1: a parabola)",
         state=True,
     )
     distance_ratio: float = param(
@@ -158,7 +158,7 @@ class Escape(System):
     Params = EscapeParams
     named_elements = ("probe", "x", "y", "sun", "position", "velocity", "acceleration")
     notes = (
-        "At the escape speed sqrt(2 mu/r_p) the energy v^2/2 - mu/r is zero and the path a "
+        "At the escape speed $\\sqrt{2 \\mu/r_p}$ the energy v^2/2 - mu/r is zero and the path a "
         "parabola (e = 1); above it the energy is positive, the path a hyperbola with "
         "e = r_p v_p^2/mu - 1 whose asymptote makes arccos(-1/e) with the pericentre "
         "direction, and the probe keeps v_inf = sqrt(v^2 - 2 mu/r) at any distance. The "
@@ -194,7 +194,7 @@ class Escape(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0| / (mu/r_p), E = v^2/2 - mu/r",
+            "$\\max |E - E_0| / (\\mu/r_p)$, $E = v^2/2 - \\mu/r$",
             "absolute",
             _tolerance("energy_drift"),
             _REASON,

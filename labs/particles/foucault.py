@@ -152,7 +152,7 @@ class Foucault(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0|/(m g L (1 - cos theta0)): the Coriolis force does no work",
+            "$\\max |E - E_0| / (m g L (1 - \\cos\\theta_0))$: the Coriolis force does no work",
             "absolute",
             _energy_tolerance,
             "RK4's energy loss $N (\\omega_0 h)^6/72$ over N steps, x10",

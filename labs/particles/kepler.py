@@ -193,7 +193,7 @@ class Kepler(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0|/|E0|, E = v^2/2 - mu/r",
+            "$\\max |E - E_0|/|E_0|$, $E = v^2/2 - \\mu/r$",
             "absolute",
             _tolerance("energy_drift"),
             _REASON,

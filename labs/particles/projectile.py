@@ -40,7 +40,7 @@ class ProjectileParams:
         unit="rad",
         min=0.02,
         max=1.55,
-        description="launch angle alpha above the horizontal (radians: pi/4 = 45 degrees)",
+        description="launch angle $\\alpha$ above the horizontal (radians: $\\pi/4$ = 45 degrees)",
         state=True,
     )
     drag: float = param(

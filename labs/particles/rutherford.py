@@ -55,7 +55,7 @@ MARGIN = 3.0
 @dataclass(frozen=True)
 class RutherfordParams:
     strength: float = param(
-        1.0, unit="N m^2", min=0.1, max=10.0, description="repulsion k (force k/r^2)"
+        1.0, unit="N m^2", min=0.1, max=10.0, description="repulsion k (force $k/r^2$)"
     )
     mass: float = param(1.0, unit="kg", min=0.1, max=10.0, description="particle mass m")
     speed: float = param(1.0, unit="m/s", min=0.3, max=3.0, description="arrival speed v0")
@@ -150,7 +150,7 @@ class Rutherford(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0|/(v0^2/2), E = v^2/2 + k/(m r)",
+            "$\\max |E - E_0|/(v_0^2/2)$, $E = v^2/2 + k/(m r)$",
             "absolute",
             _tolerance("energy_drift"),
             _REASON,

@@ -110,24 +110,17 @@ def _dofs(model: mujoco.MjModel, joints: list[int]) -> list[int]:
     return dofs
 
 
+def _largest(*arrays: np.ndarray) -> float:
+    """max |x| over every element of ``arrays`` (0 for none): no concatenated copy."""
+    return max((float(np.max(np.abs(a))) for a in arrays if a.size), default=0.0)
+
+
 def _evaluate(model: mujoco.MjModel, data: mujoco.MjData, world_dofs: list[int]) -> _State:
     mujoco.mj_forward(model, data)
     mujoco.mj_energyPos(model, data)
     mujoco.mj_energyVel(model, data)
     mujoco.mj_subtreeVel(model, data)
-    passive_work = data.qfrc_passive - data.qfrc_spring
-    forces = np.concatenate(
-        [passive_work, data.qfrc_actuator, data.qfrc_applied, data.xfrc_applied.ravel()]
-    )
-    on_world = np.concatenate(
-        [
-            data.qfrc_passive[world_dofs],
-            data.qfrc_actuator[world_dofs],
-            data.qfrc_applied[world_dofs],
-            data.qfrc_fluid,
-            data.qfrc_gravcomp,
-        ]
-    )
+    passive, spring = data.qfrc_passive, data.qfrc_spring
     mass = float(model.body_subtreemass[0])
     return _State(
         energy=float(data.energy[0] + data.energy[1]),
@@ -136,8 +129,16 @@ def _evaluate(model: mujoco.MjModel, data: mujoco.MjData, world_dofs: list[int])
         com=data.subtree_com[0].copy(),
         linmom=mass * data.subtree_linvel[0].copy(),
         nefc=int(data.nefc),
-        nonconservative=float(np.max(np.abs(forces), initial=0.0)),
-        world_joint_force=float(np.max(np.abs(on_world), initial=0.0)),
+        nonconservative=_largest(
+            passive - spring, data.qfrc_actuator, data.qfrc_applied, data.xfrc_applied
+        ),
+        world_joint_force=_largest(
+            passive[world_dofs],
+            data.qfrc_actuator[world_dofs],
+            data.qfrc_applied[world_dofs],
+            data.qfrc_fluid,
+            data.qfrc_gravcomp,
+        ),
     )
 
 
@@ -148,12 +149,12 @@ def _armature_momentum(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray
     body, so ``subtree_angmom`` leaves it out: a rotor of inertia a turning at qdot about
     the hinge's axis (a spin hinge with a huge armature that holds a rate) carries it.
     """
-    total = np.zeros(3)
-    for joint in range(model.njnt):
-        if model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_HINGE:
-            dof = model.jnt_dofadr[joint]
-            total += model.dof_armature[dof] * data.qvel[dof] * data.xaxis[joint]
-    return total
+    hinges = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+    dofs = model.jnt_dofadr[hinges]
+    armature = model.dof_armature[dofs]
+    if not np.any(armature):
+        return np.zeros(3)
+    return (armature * data.qvel[dofs]) @ data.xaxis[hinges]
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -151,7 +151,21 @@ def _mathml(tex: str) -> str | None:
         return None
     if any(tag.lower() not in _MATHML_TAGS for tag in _TAG.findall(out)):
         return None
-    return _BARE_AMP.sub("&amp;", out).replace("\n", "")
+    out = _BARE_AMP.sub("&amp;", out).replace("\n", "")
+    # shorter, the same MathML: HTML's parser puts <math> in the MathML namespace and
+    # inline is its default display; a character reference (&#x003C9;, 10 bytes) as the
+    # character (2 in UTF-8), except the three that HTML needs escaped
+    out = out.replace(_MATH_OPEN, "<math>", 1)
+    return _CHARACTER.sub(_character, out)
+
+
+_MATH_OPEN = '<math xmlns="http://www.w3.org/1998/Math/MathML" display="inline">'
+_CHARACTER = re.compile(r"&#x([0-9A-Fa-f]+);")
+
+
+def _character(match: re.Match) -> str:
+    char = chr(int(match.group(1), 16))
+    return match.group(0) if char in "&<>\"'" or not char.isprintable() else char
 
 
 def rich(value: Any) -> str:

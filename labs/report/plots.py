@@ -35,6 +35,9 @@ _STYLE = {
     "axes.grid": True,
     "axes.formatter.useoffset": False,
     "grid.alpha": 0.3,
+    # a long line's vertices merged where they stray less than 0.25 pt (a third of a
+    # pixel at the page's 1.33 px/pt) from the line drawn; matplotlib's default is 1/9
+    "path.simplify_threshold": 0.25,
 }
 SIMULATED, PREDICTED, TOLERANCE = "#c0392b", "#1f4e79", "#7f8c8d"
 
@@ -172,7 +175,10 @@ def _compact(svg: str) -> str:
         return f' class="{name}"'
 
     svg = _STYLE_ATTRIBUTE.sub(classed, svg)
-    sheet = "".join(f".{name}{{{style}}}" for style, name in classes.items())
+    sheet = "".join(
+        f".{name}{{{style.replace(': ', ':').replace('; ', ';')}}}"
+        for style, name in classes.items()
+    )
     head, tag, rest = svg.partition("<defs>")
     if tag:  # matplotlib writes one <defs> near the top: the sheet goes in it
         svg = f"{head}<defs><style>{sheet}</style>{rest}"

@@ -223,7 +223,8 @@ def _build(
     environment["problems"] = problems
     document = {"passed": passed, "systems": documents, "report": environment}
     (folder / "results.json").write_text(
-        json.dumps(_jsonable(document), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+        json.dumps(_jsonable(document), separators=(",", ":"), allow_nan=False) + "\n",
+        encoding="utf-8",
     )
     summary = [
         (
@@ -580,17 +581,25 @@ def _sweep(
 REPORT_KEYFRAMES = 120
 
 
+#: points of the plot in a report view's side panel, at most (labs.view's own budget is
+#: 600): the panel is 340 px wide, so 300 points are about one a pixel, and the view's
+#: JSON (plot and framing, 4 to 27 kB a view before deflating) about halves
+REPORT_PLOT_POINTS = 300
+
+
 @contextmanager
 def _keyframe_budget(frames: int) -> Iterator[None]:
-    """labs.view.recording's MAX_FRAMES lowered for the block (set back after it)."""
-    from labs.view import recording
+    """labs.view.recording's MAX_FRAMES (and presentation's MAX_PLOT_POINTS) lowered to the
+    report's budgets for the block, and set back after it."""
+    from labs.view import presentation, recording
 
-    saved = recording.MAX_FRAMES
-    recording.MAX_FRAMES = min(saved, frames)
+    saved = recording.MAX_FRAMES, presentation.MAX_PLOT_POINTS
+    recording.MAX_FRAMES = min(saved[0], frames)
+    presentation.MAX_PLOT_POINTS = min(saved[1], REPORT_PLOT_POINTS)
     try:
         yield
     finally:
-        recording.MAX_FRAMES = saved
+        recording.MAX_FRAMES, presentation.MAX_PLOT_POINTS = saved
 
 
 def _view(
