@@ -25,7 +25,7 @@ from labs.engine.errors import InputError
 from labs.engine.simulate import simulate, state_of
 from labs.report import write_report
 from labs.report.invariants import invariants
-from labs.report.pages import fitted, number, resolution
+from labs.report.pages import fitted, number, resolution, rich
 
 SYSTEMS = ("simple_pendulum", "spherical_pendulum")
 WALL = 1.25
@@ -77,6 +77,16 @@ class Page(HTMLParser):
     @property
     def all_text(self) -> str:
         return "".join(self.text)
+
+
+def _shown_text(markup: str) -> str:
+    """The text a browser shows of an HTML fragment (its character data, in order)."""
+    parts: list[str] = []
+    parser = HTMLParser(convert_charrefs=True)
+    parser.handle_data = parts.append  # type: ignore[method-assign]
+    parser.feed(markup)
+    parser.close()
+    return "".join(parts)
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -159,7 +169,8 @@ def test_system_page_shows_parameters_model_comparison_and_plots(report, validat
     assert by_first["friction cone"][1] == "PYRAMIDAL"
     for q in system.quantities:
         row = by_first[q.name]
-        assert row[-1] == q.reason and row[-2] == "pass"
+        # the reason as shown: its TeX typeset (rich), read back as text
+        assert row[-1] == _shown_text(rich(q.reason)).strip() and row[-2] == "pass"
     images = [link for link in page.links if link.endswith(".svg")]
     assert "simple_pendulum/convergence.svg" in images
     assert "simple_pendulum/sweep.svg" in images  # the declared report_sweep

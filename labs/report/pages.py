@@ -38,11 +38,12 @@ h2 { margin-top: 2rem; border-bottom: 1px solid #ddd; }
 th, td { border: 1px solid #ccc; padding: 0.25rem 0.5rem; text-align: left;
          vertical-align: top; }
 th { background: #f0f2f5; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.num, table.nums td { text-align: right; font-variant-numeric: tabular-nums;
+  white-space: nowrap; }
+table.nums td.t { text-align: left; }
 .pass { color: #146c2e; font-weight: 600; }
 .fail { color: #b00020; font-weight: 700; }
 tr.failed td { background: #fdecee; }
-.info { color: #555; font-style: italic; }
 tr.informational td { color: #555; background: #f3f3f3; }
 .note { color: #555; font-size: 0.9rem; }
 figure { margin: 0.5rem 0 1.5rem; }
@@ -199,16 +200,25 @@ def table(
     rows: Iterable[Sequence[tuple[str, str]]],
     *,
     row_classes: Sequence[str] | None = None,
+    numeric: bool = False,
 ) -> str:
     """A table; each cell is (html, css class) with the html already escaped; no header
-    row when ``headers`` is empty."""
-    out = ['<div class="scroll"><table>']
+    row when ``headers`` is empty. ``numeric``: a table of mostly numbers (a sweep's),
+    whose cells are numbers by default (``table.nums``): a "num" cell carries no class,
+    any other cell the class "t" (text)."""
+    out = ['<div class="scroll"><table class="nums">' if numeric else '<div class="scroll"><table>']
     if headers:
         out.append("<tr>" + "".join(f"<th>{esc(h)}</th>" for h in headers) + "</tr>")
+
+    def cell(h: str, c: str) -> str:
+        if numeric:
+            c = "" if c == "num" else (c or "t")
+        return f'<td class="{esc(c)}">{h}</td>' if c else f"<td>{h}</td>"
+
     for i, row in enumerate(rows):
         klass = row_classes[i] if row_classes else ""
         attr = f' class="{esc(klass)}"' if klass else ""
-        cells = "".join(f'<td class="{esc(c)}">{h}</td>' if c else f"<td>{h}</td>" for h, c in row)
+        cells = "".join(cell(h, c) for h, c in row)
         out.append(f"<tr{attr}>{cells}</tr>")
     out.append("</table></div>")
     return "\n".join(out)
@@ -462,6 +472,7 @@ def system_page(page: SystemPage) -> str:
                 + table(
                     headers,
                     [[c if isinstance(c, tuple) else num(c) for c in row] for row in sweep_rows],
+                    numeric=True,
                 )
                 + "</div>"
             )

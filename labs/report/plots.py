@@ -186,7 +186,44 @@ def _compact(svg: str) -> str:
         svg = svg.replace("</svg>", f"<style>{sheet}</style></svg>")
     head, _, body = svg.partition("\n")  # the XML declaration on a line of its own
     body = "".join(line.strip() for line in body.split("\n"))
+    body = _unclipped_segments(body)
+    # SVG 2's href (every browser since 2019) for xlink:href, and no xlink namespace
+    body = body.replace(" xlink:href=", " href=").replace(
+        ' xmlns:xlink="http://www.w3.org/1999/xlink"', "", 1
+    )
     return f"{head}\n{_short_ids(_without_plain_groups(body))}\n"
+
+
+_CLIP_RECT = re.compile(
+    r'<clipPath id="([^"]+)"><rect x="([-\d.]+)" y="([-\d.]+)" width="([\d.]+)" '
+    r'height="([\d.]+)"/></clipPath>'
+)
+_SEGMENT = re.compile(
+    r'<path d="M([-\d.]+) ([-\d.]+)l([-\d.]+) ([-\d.]+)" clip-path="url\(#([^)]+)\)"'
+)
+
+
+def _unclipped_segments(svg: str) -> str:
+    """Drop the clip of a one-segment path (a grid line) whose ends lie in its clip
+    rectangle: a straight segment between two points of a rectangle lies in it, so the
+    clip cut nothing but the square cap's 0.4 pt past an end on the rectangle's edge,
+    where the axes' frame is drawn over it."""
+    rects = {
+        m.group(1): tuple(float(v) for v in m.group(2, 3, 4, 5)) for m in _CLIP_RECT.finditer(svg)
+    }
+
+    def inside(x: float, y: float, rect: tuple[float, ...]) -> bool:
+        left, top, width, height = rect
+        return left - 0.05 <= x <= left + width + 0.05 and top - 0.05 <= y <= top + height + 0.05
+
+    def segment(match: re.Match) -> str:
+        x, y, dx, dy = (float(v) for v in match.group(1, 2, 3, 4))
+        rect = rects.get(match.group(5))
+        if rect and inside(x, y, rect) and inside(x + dx, y + dy, rect):
+            return f'<path d="M{match.group(1)} {match.group(2)}l{match.group(3)} {match.group(4)}"'
+        return match.group(0)
+
+    return _SEGMENT.sub(segment, svg)
 
 
 def _svg(figure: Figure) -> str:
@@ -287,7 +324,8 @@ def convergence(
         if points:
             x, y = np.array(points).T
             ax.loglog(x, y, "o", color=SIMULATED, label=f"|error| of {quantity}")
-            span = np.geomspace(x.min() / 1.3, x.max() * 1.3, 50)
+            # a power law is a straight line on log-log axes: its two ends draw it
+            span = np.array([x.min() / 1.3, x.max() * 1.3])
             if len(points) >= 2 and observed_order is not None and math.isfinite(observed_order):
                 slope, intercept = np.polyfit(np.log(x), np.log(y), 1)
                 ax.loglog(
