@@ -788,3 +788,69 @@ def test_chromium_plays_the_view_from_the_shared_script_offline(browser, report)
     )
     assert remote == []
     page.close()
+
+
+# ---- the book's chapters -------------------------------------------------------------------
+
+
+def _document(name: str, section: str) -> dict:
+    quantity = {
+        "name": "q",
+        "unit": "s",
+        "predicted": 1.0,
+        "simulated": 1.0,
+        "error": 0.0,
+        "error_kind": "relative",
+        "tolerance": 1e-6,
+        "passed": True,
+        "graded": True,
+    }
+    convergence = {"quantity": "q", "observed_order": 4.0, "expected_order": 4.0, "passed": True}
+    return {
+        "system": name,
+        "section": section,
+        "passed": True,
+        "quantities": [quantity],
+        "convergence": convergence,
+    }
+
+
+def test_the_index_files_each_system_under_the_chapter_of_its_own_section():
+    """One family spread over chapters (the particles: 2.3 and 4.x) appears in each, with
+    the systems of that chapter only; chapters in the book's order, titled as the book."""
+    from labs.report.pages import SystemEntry, chapter_of, index_page
+
+    systems = [
+        ("projectile", "4.2", "particles"),
+        ("bead_on_rod", "2.3", "particles"),
+        ("foucault", "2.3", "particles"),
+        ("double_pendulum", "9.4", "pendulum"),
+        ("simple_pendulum", "7.10", "pendulum"),
+        ("gyrocompass_scaled", "1.8, 7.14", "gyrocompass"),
+    ]
+    documents = [_document(name, section) for name, section, _ in systems]
+    entries = {
+        name: SystemEntry(name, family, chapter_of(section)) for name, section, family in systems
+    }
+    html = index_page(documents, summary=[], passed=True, entries=entries)
+    body = html.split('<h2 id="convergence">')[0]
+    headings = re.findall(r'<h([23]) id="([^"]+)">([^<]+)</h\1>', body)
+    assert [(level, title) for level, _, title in headings] == [
+        ("2", "Chapter 1: Principles of dynamics and models"),
+        ("3", "gyrocompass"),
+        ("2", "Chapter 2: Kinematics of a particle"),
+        ("3", "particles"),
+        ("2", "Chapter 4: Dynamics of a particle: special problems"),
+        ("3", "particles"),
+        ("2", "Chapter 7: Dynamics of rigid bodies"),
+        ("3", "pendulum"),
+        ("2", "Chapter 9: Lagrange&#x27;s equations and the calculus of variations"),
+        ("3", "pendulum"),
+    ]
+    ids = [anchor for _, anchor, _ in headings]
+    assert len(set(ids)) == len(ids)  # every contents link has one target
+    sections = body.split('<h3 id="')
+    chapter2 = next(s for s in sections if s.startswith("chapter-2-particles"))
+    assert "bead_on_rod" in chapter2 and "foucault" in chapter2 and "projectile" not in chapter2
+    chapter4 = next(s for s in sections if s.startswith("chapter-4-particles"))
+    assert "projectile" in chapter4 and "bead_on_rod" not in chapter4
