@@ -134,7 +134,7 @@ class HorizontalParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda of the station (+-85 deg; none at the poles)",
+        description="latitude $\\lambda$ of the station (+-85 deg; none at the poles)",
     )
     earth_rate_scale: float = param(
         7000.0,
@@ -149,7 +149,7 @@ class HorizontalParams:
         unit="rad",
         min=0.001,
         max=2.5,
-        description="initial azimuth phi0 of the spin axis from north, "
+        description="initial azimuth $\\varphi_0$ of the spin axis from north, "
         "released at rest relative to the Earth",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
@@ -331,13 +331,13 @@ class HorizontalGyrocompass(System):
             "period of the azimuth swing about the meridian",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
-            "RK4 frequency error 5 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "RK4 frequency error $5 (\\omega h)^4/120$ at the swing's fastest phase rate, plus the "
             "period shift of the amplitude RK4's energy loss removes",
         ),
         Quantity(
             "period_over_book",
             "1",
-            "T / (2 pi sqrt(I_z/(H Omega cos lambda))): amplitude and Omega^2 effects",
+            "$T / (2 \\pi \\sqrt{I_z/(H \\Omega \\cos\\lambda)})$: amplitude and Omega^2 effects",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
             "as the period: the book's period is a closed form",
@@ -354,7 +354,8 @@ class HorizontalGyrocompass(System):
                 + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
                 + FLOOR
             ),
-            "RK4 energy loss N (w h)^6/72 x SAFETY, plus the Earth's rate change 2 H/(I_E Omega)",
+            "RK4 energy loss $N (\\omega h)^6/72$ x SAFETY, plus the Earth's rate change "
+            "$2 H/(I_E \\Omega)$",
             presented=lambda p, swing: _jacobi_drift(p, *swing),
         ),
         Quantity(
@@ -375,8 +376,9 @@ class HorizontalGyrocompass(System):
                 * p.periods
                 + FLOOR
             ),
-            "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
-            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x SAFETY",
+            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4's phase error "
+            "in $\\varphi$, $\\varphi_0\\, 2 \\pi n\\, (\\omega h)^4/120$, enters through "
+            "$C \\Omega c \\sin\\varphi\\, d\\varphi$, x SAFETY",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -495,7 +497,7 @@ class PendulousParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda of the station (+-85 deg)",
+        description="latitude $\\lambda$ of the station (+-85 deg)",
     )
     earth_rate_scale: float = param(
         2750.0, unit="1", min=100.0, max=20000.0, description="Omega / 7.2921e-5 rad/s"
@@ -513,7 +515,7 @@ class PendulousParams:
         unit="N m s/rad",
         min=0.0,
         max=100.0,
-        description="viscous damping c of the tilt bearing, torque -c theta'",
+        description="viscous damping c of the tilt bearing, torque $-c \\theta'$",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(
@@ -966,13 +968,13 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error 5 (w h)^4/120 at the slow frequency, plus 10x the size of the "
-        "corrections times the amplitude shift phi0^2/16 the prediction applies",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency, plus 10x the size of the "
+        "corrections times the amplitude shift $\\varphi_0^2/16$ the prediction applies",
     ),
     Quantity(
         "period_over_book",
         "1",
-        "T / 2 pi sqrt(H/(m g l Omega cos lambda))",
+        "$T / 2 \\pi \\sqrt{H/(m g l \\Omega \\cos\\lambda)}$",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
         "as the period: the book's period is a closed form",
@@ -984,16 +986,16 @@ PENDULOUS_QUANTITIES = (
         "period of the fast (nutation) mode, second case",
         "relative",
         lambda p, dt: _pendulous_tolerance_fast(p, dt),
-        "RK4 phase error 5 (w h)^4/120 at the nutation frequency",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the nutation frequency",
     ),
     Quantity(
         "decay_rate",
         "1/s",
-        "sigma of the slow mode, amplitude ~ exp(-sigma t)",
+        "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
-        "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
-        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x SAFETY",
+        "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
+        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY",
     ),
     Quantity(
         "settled_azimuth",
@@ -1001,7 +1003,7 @@ PENDULOUS_QUANTITIES = (
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
-        "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
+        "fixed point exact under RK4; second-order terms of the swing, $10 \\varphi_0^2$ x the "
         "corrections to the gyroscopic limit",
     ),
     Quantity(
@@ -1029,7 +1031,7 @@ PENDULOUS_QUANTITIES = (
             + FLOOR
         ),
         "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "C Omega sin(phi) dphi, x SAFETY",
+        "$C \\Omega \\sin\\varphi\\, d\\varphi$, x SAFETY",
     ),
 )
 
@@ -1070,7 +1072,7 @@ class DampedParams(PendulousParams):
         unit="N m s/rad",
         min=0.0,
         max=100.0,
-        description="viscous damping c of the tilt bearing, torque -c theta'",
+        description="viscous damping c of the tilt bearing, torque $-c \\theta'$",
     )
     amplitude: float = param(
         0.01,
@@ -1094,7 +1096,7 @@ class DampedGyrocompass(_PendulousBase):
     quantities = PENDULOUS_QUANTITIES
     convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     notes = (
-        "Viscous damping on the tilt bearing, torque -c theta', damps the north-seeking "
+        "Viscous damping on the tilt bearing, torque $-c \\theta'$, damps the north-seeking "
         "swing (gyroscopic limit: phi'' + (c Omega cos(lambda)/H) phi' + w^2 phi = 0) and "
         "the axis settles on the meridian, azimuth 0, at the tilt theta_e where the pendulum "
         "precesses it with the Earth's vertical rate. The settled azimuth and tilt are "
@@ -1163,7 +1165,7 @@ class ScaledParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda (+-85 deg)",
+        description="latitude $\\lambda$ (+-85 deg)",
     )
     g: float = param(
         9.81, unit="m/s^2", min=0.1, max=100.0, description="the prototype's gravity g"
@@ -1346,7 +1348,7 @@ class ScaledGyrocompass(System):
             "full_scale_period",
             "s",
             "the prototype's period from the models' corrected "
-            "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
+            "Pi_T (mean of the three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
@@ -1355,7 +1357,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "dimensionless_period",
             "1",
-            "mean corrected Pi_T of the models",
+            "mean corrected $\\Pi_T$ of the models",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "as the full-scale period",
@@ -1364,7 +1366,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "corrected_spread",
             "1",
-            "(max - min)/mean of the corrected Pi_T",
+            "(max - min)/mean of the corrected $\\Pi_T$",
             "absolute",
             lambda p, dt: 2 * _scaled_tolerance(p, dt),
             "two periods' tolerances (the largest and the smallest may err oppositely)",

@@ -63,7 +63,7 @@ class SimpleParams:
         unit="rad",
         min=0.001,
         max=3.1,
-        description="release angle theta0 from the downward vertical",
+        description="release angle $\\theta_0$ from the downward vertical",
         state=True,
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
@@ -154,13 +154,13 @@ class SimplePendulum(System):
             "period of the swing",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
-            "RK4 phase error 5 (w h)^4/120, plus the period shift of the amplitude "
-            "RK4's energy loss removes, |dlnT/dtheta0| dtheta0",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus the period shift of the amplitude "
+            "RK4's energy loss removes, $|d\\ln T/d\\theta_0|\\, d\\theta_0$",
         ),
         Quantity(
             "period_ratio",
             "1",
-            "T / T0, exact over small-angle period",
+            "$T / T_0$, exact over small-angle period",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
             "as the period: T0 is exact, so the ratio carries the period's error",
@@ -169,10 +169,11 @@ class SimplePendulum(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0| / (m g L (1 - cos theta0))",
+            "$\\max |E - E_0| / (m g L (1 - \\cos\\theta_0))$",
             "absolute",
             lambda p, dt: _simple_energy_tolerance(p, dt),
-            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x SAFETY (5)",
+            "RK4 energy loss $N (\\omega h)^6/72$ after N steps, $\\omega = \\sqrt{g/L}$, x SAFETY "
+            "(5)",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -309,7 +310,7 @@ def _edit_bar(spec: mujoco.MjSpec, p: BarParams) -> None:
 @dataclass(frozen=True)
 class PhysicalParams(BarParams):
     amplitude: float = param(
-        0.5, unit="rad", min=0.001, max=3.0, description="release angle theta0", state=True
+        0.5, unit="rad", min=0.001, max=3.0, description="release angle $\\theta_0$", state=True
     )
     periods: float = param(
         4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
@@ -352,22 +353,23 @@ class PhysicalPendulum(System):
             "period of the swing",
             "relative",
             _physical_period_tolerance,
-            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5), "
+            "RK4 frequency error $(\\omega h)^4/120$ at the equivalent pendulum's rate, x SAFETY "
+            "(5), "
             "plus the period shift of the amplitude RK4's energy loss removes, "
-            "|dlnT/dtheta0| dtheta0, as for the simple pendulum",
+            "$|d\\ln T/d\\theta_0|\\, d\\theta_0$, as for the simple pendulum",
         ),
         Quantity(
             "equivalent_length",
             "m",
-            "L_eq = g (T / 4K(k))^2 from the measured period",
+            "$L_{eq} = g (T / 4K(k))^2$ from the measured period",
             "relative",
             lambda p, dt: 2 * _physical_period_tolerance(p, dt),
-            "L_eq goes as T^2: twice the period's relative tolerance",
+            "$L_{eq}$ goes as $T^2$: twice the period's relative tolerance",
         ),
         Quantity(
             "inertia_about_pivot",
             "kg m^2",
-            "MuJoCo's compiled I_cm + m d^2",
+            "MuJoCo's compiled $I_{cm} + m d^2$",
             "relative",
             8 * EPS,
             f"{BOUND} compiler arithmetic on a box, a few float64 operations: "
@@ -472,7 +474,11 @@ class StrikeParams(BarParams):
         description="impulse P of the blow (perpendicular to the bar)",
     )
     blow_duration: float = param(
-        0.002, unit="s", min=1e-4, max=0.05, description="duration tau of the half-sine force pulse"
+        0.002,
+        unit="s",
+        min=1e-4,
+        max=0.05,
+        description="duration $\\tau$ of the half-sine force pulse",
     )
 
 
@@ -515,7 +521,7 @@ class CenterOfPercussion(System):
             "pivot impulse / blow impulse, perpendicular to the bar",
             "absolute",
             lambda p, dt: 2 * _gravity_impulse_bound(p) + FLOOR,
-            "gravity's impulse during the blow, m g |1 - m d^2/I| b tau^2 / I, x2",
+            "gravity's impulse during the blow, $m g |1 - m d^2/I|\\, b \\tau^2/I$, x2",
         ),
         Quantity(
             "center_of_percussion",
@@ -527,7 +533,7 @@ class CenterOfPercussion(System):
                 * theory.center_of_percussion(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
                 / p.strike_distance
             ),
-            "the ratio's tolerance carried through q = b / (1 + R/P)",
+            "the ratio's tolerance carried through $q = b/(1 + R/P)$",
         ),
     )
     convergence = Convergence(
@@ -630,7 +636,7 @@ class SphericalParams:
         unit="rad",
         min=0.05,
         max=1.4,
-        description="cone half-angle alpha from the downward vertical",
+        description="cone half-angle $\\alpha$ from the downward vertical",
     )
     kick: float = param(
         1e-5,
@@ -689,17 +695,17 @@ class SphericalPendulum(System):
             "relative",
             _spherical_tolerance,
             "RK4 phase error at the polar frequency, x SAFETY (at the defaults the cone "
-            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at L = 6.8 m, "
-            "alpha = 0.9 rad)",
+            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at $L$ = 6.8 m, "
+            "$\\alpha$ = 0.9 rad)",
         ),
         Quantity(
             "tilt_deviation",
             "rad",
-            "max |theta - alpha| on the cone",
+            "$\\max |\\theta - \\alpha|$ on the cone",
             "absolute",
             lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
             "the cone is an equilibrium in the rotating frame: RK4's local errors "
-            "excite a polar oscillation of relative size (w h)^4/120, x SAFETY",
+            "excite a polar oscillation of relative size $(\\omega h)^4/120$, x SAFETY",
         ),
         Quantity(
             "oscillation_frequency",
@@ -707,7 +713,8 @@ class SphericalPendulum(System):
             "polar oscillation about the cone",
             "relative",
             lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
-            "RK4 phase error x SAFETY, plus the kick's second-order shift, SAFETY kick^2",
+            "RK4 phase error x SAFETY, plus the kick's second-order shift, "
+            "$\\mathrm{SAFETY}\\, \\mathrm{kick}^2$",
         ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
@@ -909,7 +916,7 @@ class DoublePendulum(System):
         Quantity(
             "slow_mode_shape",
             "1",
-            "theta2/theta1 in the first mode",
+            "$\\theta_2/\\theta_1$ in the first mode",
             "relative",
             lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
             "shapes come from the same fit: twice the frequencies' tolerance",
@@ -917,7 +924,7 @@ class DoublePendulum(System):
         Quantity(
             "fast_mode_shape",
             "1",
-            "theta2/theta1 in the second mode",
+            "$\\theta_2/\\theta_1$ in the second mode",
             "relative",
             lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
             "shapes come from the same fit: twice the frequencies' tolerance",
@@ -934,8 +941,8 @@ class DoublePendulum(System):
             f"{BOUND} RK4's local error $(W h)^5/120$ per step at W, an energy bound on "
             "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
             "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
-            "over the N steps (a chaotic motion has no oscillator's h^6); measured "
-            "1.3e-7 against 1.9e-4 at the defaults, and it falls as h^4.5. Not a bound "
+            "over the N steps (a chaotic motion has no oscillator's $h^6$); measured "
+            "1.3e-7 against 1.9e-4 at the defaults, and it falls as $h^{4.5}$. Not a bound "
             "everywhere: with a light upper bob (m1 = 0.01 kg) the drift is 20x over it",
         ),
     )

@@ -104,13 +104,13 @@ CONTACTS = {"sphere": 1, "cylinder": 2, "hoop": 2}
 
 @dataclass(frozen=True)
 class InclineParams:
-    alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle alpha")
+    alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle $\\alpha$")
     radius: float = param(
         0.05, unit="m", min=0.01, max=0.5, description="rolling radius r of all three bodies"
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m of each body")
     mu: float = param(
-        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction mu (all contacts)"
+        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction $\\mu$ (all contacts)"
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     contact_timeconst: float = param(
@@ -220,7 +220,7 @@ class RollingIncline(System):
             PENETRATION_FLOOR,
             "the closed form solves MuJoCo's steady normal row exactly (brentq to "
             "1e-14); round-off at the defaults (2e-14), but 4e-10 (sphere) and 7e-10 "
-            "(cylinder) at alpha = 0.81, tc = 1.2 ms, r = 0.26 m, from a source not yet "
+            "(cylinder) at $\\alpha$ = 0.81, $t_c$ = 1.2 ms, r = 0.26 m, from a source not yet "
             "found: 1e-7, MuJoCo's default solver tolerance of 1e-8 on the force, kept",
         ),
         Quantity(
@@ -238,7 +238,8 @@ class RollingIncline(System):
             "relative",
             1e-5,
             "the closed form is exact to first order in x/r (it neglects the contact "
-            "frame's tilt by the creep and terms of order (x/r)^2 ~ 4e-6): 1e-5",
+            "frame's tilt by the creep and terms of order $(x/r)^2 \\approx 4 \\times 10^{-6}$): "
+            "1e-5",
         ),
         Quantity(
             "max_slip_speed",
@@ -254,18 +255,18 @@ class RollingIncline(System):
             "hoop_friction_needed",
             "1",
             "hoop: friction over normal force, "
-            "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
+            "$(g \\sin\\alpha - a)/(g \\cos\\alpha)$ from its measured acceleration: the "
             "least mu for rolling",
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
-            "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
-            f"times a/F = r_c^2/k^2 ({BOUND} the acceleration's round-off over the run, "
+            "the acceleration's tolerance carried through $F = m (g \\sin\\alpha - a)$: "
+            f"times $a/F = r_c^2/k^2$ ({BOUND} the acceleration's round-off over the run, "
             "carried through)",
         ),
         Quantity(
             "sphere_inertia_ratio",
             "1",
-            "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
+            "sphere: $k^2/r^2 = g \\sin\\alpha/a - 1$ read "
             "from the measured acceleration, against the textbook's 2/5",
             "relative",
             lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + FLOOR,
@@ -409,7 +410,9 @@ class StruckParams:
     )
     radius: float = param(0.1, unit="m", min=0.01, max=0.5, description="ball radius r")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="ball mass m")
-    mu: float = param(0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction mu")
+    mu: float = param(
+        0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction $\\mu$"
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     contact_timeconst: float = param(
         0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
@@ -544,23 +547,23 @@ class StruckBall(System):
         Quantity(
             "deceleration",
             "m/s^2",
-            "slope of v(t) while the ball slides, against mu g",
+            "slope of v(t) while the ball slides, against $\\mu g$",
             "relative",
             lambda p, dt: (
                 abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
             ),
-            "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
+            "Coulomb's $\\mu f_n$ holds exactly on the cone's surface; $f_n = m (g + x'')$, "
             "and the depth's drift x' changes by at most itself over the slide: "
-            "|x'|/(g t*)",
+            "$|x'|/(g t^*)$",
         ),
         Quantity(
             "roll_start_time",
             "s",
-            "when slip ends: the sliding line v0 - mu g t meets the rolling speed",
+            "when slip ends: the sliding line $v_0 - \\mu g t$ meets the rolling speed",
             "relative",
             _struck_tolerance,
             "what the contact-aware model leaves out lasts a few tc (the drift's start, "
-            "the zone switch at the roll start): 2 tc/t* of x/r",
+            "the zone switch at the roll start): $2 t_c/t^*$ of $x/r$",
         ),
         Quantity(
             "rolling_speed",
@@ -576,8 +579,8 @@ class StruckBall(System):
             "penetration r - z 3 tc after launch, pushed up by the sliding cone",
             "relative",
             1e-4,
-            "the middle-zone closed form at the slip v0 + a_s t (the spin's share of "
-            "the slip, w x/2, is neglected: 1e-4 of the slip, times the push's 40% "
+            "the middle-zone closed form at the slip $v_0 + a_s t$ (the spin's share of "
+            "the slip, $\\omega x/2$, is neglected: 1e-4 of the slip, times the push's 40% "
             "share of the depth)",
         ),
         Quantity(
@@ -757,7 +760,7 @@ class DiskCircleParams:
         unit="rad",
         min=0.05,
         max=1.0,
-        description="tilt theta of the disk's plane from the vertical",
+        description="tilt $\\theta$ of the disk's plane from the vertical",
     )
     speed: float = param(
         1.0, unit="m/s", min=0.2, max=5.0, description="speed V of the disk's centre"
@@ -904,7 +907,7 @@ class RollingDiskCircle(System):
             "relative",
             0.01,
             "the creep's closed form neglects the nutation and the drift of the "
-            "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
+            "state over the run ($|P| T/E = 3 \\times 10^{-3}$ at the defaults), and the energy's "
             "slope carries the nutation's exchange of energy with the contact: 1%",
         ),
         Quantity(
@@ -1129,7 +1132,7 @@ class DiskStabilityParams:
         unit="rad/s",
         min=1e-3,
         max=0.5,
-        description="initial tilt rate theta'0 of the diagram's sweep (the threshold's "
+        description="initial tilt rate $\\theta'_0$ of the diagram's sweep (the threshold's "
         "own runs are kicked at 1e-3 rad/s, linear)",
     )
     wobble_kick: float = param(
@@ -1151,14 +1154,14 @@ class DiskStabilityParams:
         unit="1",
         min=0.05,
         max=2.0,
-        description="lowest spin of the sweep, in units of the disk's own rate sqrt(g/a)",
+        description="lowest spin of the sweep, in units of the disk's own rate $\\sqrt{g/a}$",
     )
     sweep_high: float = param(
         0.85,
         unit="1",
         min=0.1,
         max=5.0,
-        description="highest spin of the sweep, in units of sqrt(g/a)",
+        description="highest spin of the sweep, in units of $\\sqrt{g/a}$",
     )
     sweep_points: float = param(
         10, unit="1", min=3, max=200, description="number of spins in the sweep", integer=True
@@ -1280,7 +1283,7 @@ class RollingDiskStability(System):
             _threshold_tolerance,
             "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "
             "and the soft contact's shifts of the threshold, each $e (w^2 - w_c^2)/w_c^2$ "
-            "from their relative shift $e$ of lambda at $w = 1.2 w_c$ (the prediction is "
+            "from their relative shift $e$ of $\\lambda$ at $w = 1.2 w_c$ (the prediction is "
             "the textbook's sharp rigid disk, $\\sqrt{g/3a}$)",
         ),
         Quantity(
@@ -1290,12 +1293,13 @@ class RollingDiskStability(System):
             "rolling ellipsoid's with the soft contact point (scipy)",
             "relative",
             _wobble_tolerance,
-            "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order 2 (x/a)^2",
+            "nonlinearity $10 (\\theta'_0/\\lambda)^2$ plus the soft contact's second order "
+            "$2 (x/a)^2$",
         ),
         Quantity(
             "wobble_rigid_ratio",
             "rad/s",
-            "the simulated lambda against the rigid contact's on the same rim: the error is "
+            "the simulated $\\lambda$ against the rigid contact's on the same rim: the error is "
             "the soft contact's own gap (informational)",
             "relative",
             lambda p, dt: (
@@ -1310,7 +1314,7 @@ class RollingDiskStability(System):
         Quantity(
             "wobble_textbook_ratio",
             "rad/s",
-            "the simulated lambda against the textbook's thin sharp disk (informational)",
+            "the simulated $\\lambda$ against the textbook's thin sharp disk (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1) + _wobble_tolerance(p, dt)

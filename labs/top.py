@@ -188,7 +188,12 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
     )
     return (
         Quantity(
-            "energy_drift", "1", "max |E - E0| / (I3 w3^2 / 2)", "absolute", tolerance, reason
+            "energy_drift",
+            "1",
+            "$\\max |E - E_0| / (I_3 \\omega_3^2/2)$",
+            "absolute",
+            tolerance,
+            reason,
         ),
         Quantity(
             "vertical_momentum_drift",
@@ -373,7 +378,7 @@ class SteadyParams(TopBody):
         unit="rad",
         min=0.05,
         max=math.pi - 0.05,
-        description="theta, the axis's tilt from the upward vertical",
+        description="$\\theta$, the axis's tilt from the upward vertical",
     )
     root: float = state_param(
         0.0,
@@ -419,24 +424,25 @@ class HeavyTopSteady(System):
         "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
         "(refused). Started exactly on a root the simulated top keeps its tilt and "
         "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
-        "falls as h^4 in the convergence study: about 0.7 (I1/I3) (W h)^4/120 on the "
+        "falls as h^4 in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
         "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
-        "10; it grows with I1/I3 (up to 1.4 (I1/I3) (W h)^4/120 measured)."
+        "10; it grows with I1/I3 (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
     )
     quantities = (
         Quantity(
             "precession_rate",
             "rad/s",
-            "mean phi' of the axis (framezaxis)",
+            "mean $\\varphi'$ of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\omega_3| + |\\Omega|$ (the "
+            "$I_1/I_3$ "
             "growth measured, see rk4_rate_tolerance)",
         ),
         Quantity(
             "tilt_deviation",
             "rad",
-            "max |theta - theta0| over the run",
+            "$\\max |\\theta - \\theta_0|$ over the run",
             "absolute",
             lambda p, dt: _steady_tolerance(p, dt),
             "the rate tolerance: a relative error of the balance of moments turns into "
@@ -532,17 +538,17 @@ class NutationParams(TopBody):
         unit="rad",
         min=0.05,
         max=math.pi - 0.05,
-        description="theta0, the tilt at release",
+        description="$\\theta_0$, the tilt at release",
     )
     tilt_rate: float = state_param(
-        0.0, unit="rad/s", min=-50.0, max=50.0, description="theta0', the tilt rate at release"
+        0.0, unit="rad/s", min=-50.0, max=50.0, description="$\\theta'_0$, the tilt rate at release"
     )
     precession_rate: float = state_param(
         0.0,
         unit="rad/s",
         min=-100.0,
         max=100.0,
-        description="phi0', the precession rate at release",
+        description="$\\varphi'_0$, the precession rate at release",
     )
     nutations: float = state_param(
         10.0, unit="1", min=2.0, max=200.0, description="nutation periods simulated"
@@ -680,17 +686,17 @@ class HeavyTopNutation(System):
         Quantity(
             "nutation_period",
             "s",
-            "period of theta(t), upward crossings of its mid-level",
+            "period of $\\theta(t)$, upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4 rate error 2 x 5 max(1, I1/I3) (W h)^4/120 (2: the released top's "
-            "measured constant), W = |w3| + nutation frequency, "
-            "plus |d ln T/d theta0| times the bounds' tolerance",
+            "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
+            "measured constant), $W = |\\omega_3|$ + nutation frequency, "
+            "plus $|d\\ln T/d\\theta_0|$ times the bounds' tolerance",
         ),
         Quantity(
             "mean_precession_rate",
             "rad/s",
-            "phi advance over whole nutation periods",
+            "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
             "as the nutation period, with the mean rate's sensitivity to the bounds",
@@ -800,8 +806,8 @@ class SleepingParams(TopBody):
         unit="rad",
         min=1e-4,
         max=0.05,
-        description="theta0, the small tilt the upright tops of the two single cases are "
-        "released at (theta0' = phi0' = 0)",
+        description="$\\theta_0$, the small tilt the upright tops of the two single cases are "
+        "released at ($\\theta'_0 = \\varphi'_0 = 0$)",
     )
     sweep_low: float = state_param(
         2.0,
@@ -994,7 +1000,7 @@ class SleepingTop(System):
             "largest tilt at the spin just above the threshold",
             "relative",
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
-            "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
+            "rate tolerance times the sensitivity $d\\ln\\theta_{max}/d\\ln r^2$ of the "
             "exact turning point",
         ),
         Quantity(
@@ -1253,7 +1259,7 @@ class Gyroscope(System):
             "precession of the horizontal axle, against m g l/(I3 w3)",
             "relative",
             _gyro_tolerance,
-            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = spin + precession",
         ),
         Quantity(
             "precession_elevated",

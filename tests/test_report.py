@@ -25,7 +25,7 @@ from labs.engine.errors import InputError
 from labs.engine.simulate import simulate, state_of
 from labs.report import write_report
 from labs.report.invariants import invariants
-from labs.report.pages import fitted, number, resolution
+from labs.report.pages import fitted, number, resolution, rich
 
 SYSTEMS = ("simple_pendulum", "spherical_pendulum")
 WALL = 1.25
@@ -77,6 +77,16 @@ class Page(HTMLParser):
     @property
     def all_text(self) -> str:
         return "".join(self.text)
+
+
+def _shown_text(markup: str) -> str:
+    """The text a browser shows of an HTML fragment (its character data, in order)."""
+    parts: list[str] = []
+    parser = HTMLParser(convert_charrefs=True)
+    parser.handle_data = parts.append  # type: ignore[method-assign]
+    parser.feed(markup)
+    parser.close()
+    return "".join(parts)
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -159,7 +169,8 @@ def test_system_page_shows_parameters_model_comparison_and_plots(report, validat
     assert by_first["friction cone"][1] == "PYRAMIDAL"
     for q in system.quantities:
         row = by_first[q.name]
-        assert row[-1] == q.reason and row[-2] == "pass"
+        # the reason as shown: its TeX typeset (rich), read back as text
+        assert row[-1] == _shown_text(rich(q.reason)).strip() and row[-2] == "pass"
     images = [link for link in page.links if link.endswith(".svg")]
     assert "simple_pendulum/convergence.svg" in images
     assert "simple_pendulum/sweep.svg" in images  # the declared report_sweep
@@ -670,10 +681,42 @@ def test_the_views_share_one_copy_of_the_viewer_script(report):
         assert viewer_script()[:2000].decode() not in view
 
 
+def test_a_view_carries_every_command_of_its_scene_deflated(report, validations, registry):
+    """The view page inlines the scene as one zlib stream (length-prefixed msgpack
+    commands): inflated, it is exactly the recorder's commands, uuids numbered as the
+    standalone page numbers them; and it is a fraction of their base64."""
+    import base64
+    import struct
+    import zlib
+
+    from labs.report.writer import REPORT_KEYFRAMES, _keyframe_budget
+    from labs.view import record
+    from labs.view.page import numbered_uuids
+
+    view = (report / "systems" / SYSTEMS[0] / "view.html").read_text()
+    packed = re.search(r'var packed = "([A-Za-z0-9+/=]+)";', view).group(1)
+    blob, messages, at = zlib.decompress(base64.b64decode(packed)), [], 0
+    while at < len(blob):
+        (size,) = struct.unpack_from("<I", blob, at)
+        messages.append(blob[at + 4 : at + 4 + size])
+        at += 4 + size
+    with _keyframe_budget(REPORT_KEYFRAMES):
+        recorder, _ = record(registry.get(SYSTEMS[0]), validations[0].run)
+    expected = numbered_uuids(recorder.messages())
+    assert messages == expected
+    assert len(packed) < 0.5 * sum(len(base64.b64encode(m)) for m in expected)
+    # the page's own script and style are the shared files, not inlined
+    assert '<link rel="stylesheet" href="../../assets/dynlab-view.css">' in view
+    assert "function fit()" not in view and "function fit()" in (
+        report / "assets" / "dynlab-view.js"
+    ).read_text(encoding="utf-8")
+
+
 def test_math_in_a_reason_is_mathml_and_plain_text_is_kept(math_report):
     raw = (math_report / "systems" / f"{SYSTEMS[0]}.html").read_text()
-    assert raw.count('<math xmlns="http://www.w3.org/1998/Math/MathML"') >= 2
-    assert "<mfrac>" in raw and "&#x003C9;" in raw  # the fraction, omega
+    # HTML's parser puts <math> in the MathML namespace (checked in Chromium below)
+    assert raw.count("<math>") >= 2
+    assert "<mfrac>" in raw and "<mi>\u03c9</mi>" in raw  # the fraction, omega
     assert "$" not in raw.split("<body>")[1]
     assert "RK4&#x27;s phase error " in raw  # the text around it, escaped
 
@@ -734,7 +777,11 @@ def test_chromium_plays_the_view_from_the_shared_script_offline(browser, report)
     page.wait_for_load_state("load")
     frame = page.wait_for_selector("iframe.view").content_frame()
     frame.wait_for_function("() => window.viewer && window.dynlab_loaded", timeout=60000)
-    assert scripts == [(report / "assets" / "meshcat-viewer.min.js").as_uri()]
+    # the shared copies only: meshcat's viewer, then the page's own script
+    assert scripts == [
+        (report / "assets" / "meshcat-viewer.min.js").as_uri(),
+        (report / "assets" / "dynlab-view.js").as_uri(),
+    ]
     # it plays: the caption's animation time advances (Chromium runs an iframe's
     # animation frames only while it is on screen)
     page.locator("iframe.view").scroll_into_view_if_needed()
@@ -744,3 +791,69 @@ def test_chromium_plays_the_view_from_the_shared_script_offline(browser, report)
     )
     assert remote == []
     page.close()
+
+
+# ---- the book's chapters -------------------------------------------------------------------
+
+
+def _document(name: str, section: str) -> dict:
+    quantity = {
+        "name": "q",
+        "unit": "s",
+        "predicted": 1.0,
+        "simulated": 1.0,
+        "error": 0.0,
+        "error_kind": "relative",
+        "tolerance": 1e-6,
+        "passed": True,
+        "graded": True,
+    }
+    convergence = {"quantity": "q", "observed_order": 4.0, "expected_order": 4.0, "passed": True}
+    return {
+        "system": name,
+        "section": section,
+        "passed": True,
+        "quantities": [quantity],
+        "convergence": convergence,
+    }
+
+
+def test_the_index_files_each_system_under_the_chapter_of_its_own_section():
+    """One family spread over chapters (the particles: 2.3 and 4.x) appears in each, with
+    the systems of that chapter only; chapters in the book's order, titled as the book."""
+    from labs.report.pages import SystemEntry, chapter_of, index_page
+
+    systems = [
+        ("projectile", "4.2", "particles"),
+        ("bead_on_rod", "2.3", "particles"),
+        ("foucault", "2.3", "particles"),
+        ("double_pendulum", "9.4", "pendulum"),
+        ("simple_pendulum", "7.10", "pendulum"),
+        ("gyrocompass_scaled", "1.8, 7.14", "gyrocompass"),
+    ]
+    documents = [_document(name, section) for name, section, _ in systems]
+    entries = {
+        name: SystemEntry(name, family, chapter_of(section)) for name, section, family in systems
+    }
+    html = index_page(documents, summary=[], passed=True, entries=entries)
+    body = html.split('<h2 id="convergence">')[0]
+    headings = re.findall(r'<h([23]) id="([^"]+)">([^<]+)</h\1>', body)
+    assert [(level, title) for level, _, title in headings] == [
+        ("2", "Chapter 1: Principles of dynamics and models"),
+        ("3", "gyrocompass"),
+        ("2", "Chapter 2: Kinematics of a particle"),
+        ("3", "particles"),
+        ("2", "Chapter 4: Dynamics of a particle: special problems"),
+        ("3", "particles"),
+        ("2", "Chapter 7: Dynamics of rigid bodies"),
+        ("3", "pendulum"),
+        ("2", "Chapter 9: Lagrange&#x27;s equations and the calculus of variations"),
+        ("3", "pendulum"),
+    ]
+    ids = [anchor for _, anchor, _ in headings]
+    assert len(set(ids)) == len(ids)  # every contents link has one target
+    sections = body.split('<h3 id="')
+    chapter2 = next(s for s in sections if s.startswith("chapter-2-particles"))
+    assert "bead_on_rod" in chapter2 and "foucault" in chapter2 and "projectile" not in chapter2
+    chapter4 = next(s for s in sections if s.startswith("chapter-4-particles"))
+    assert "projectile" in chapter4 and "bead_on_rod" not in chapter4

@@ -116,7 +116,7 @@ class Dalembert(System):
         "the amplitude; the rest angle is measured as the centre of the swing, (max + min)/2, "
         "which in the uniform effective gravity is the rest angle at any amplitude. The "
         "book's small-oscillation period 2 pi sqrt(L/sqrt(g^2 + a^2)) is shown as a gap "
-        "(A^2/16 at amplitude A); the graded period is the exact one in the effective gravity."
+        "($A^2/16$ at amplitude A); the graded period is the exact one in the effective gravity."
     )
     quantities = (
         Quantity(
@@ -132,7 +132,7 @@ class Dalembert(System):
         Quantity(
             "period",
             "s",
-            "swing period: 4 sqrt(L/g_eff) K(sin^2(A/2)), g_eff = sqrt(g^2 + a^2)",
+            "swing period: $4 \\sqrt{L/g_{eff}}\\, K(\\sin^2(A/2))$, $g_{eff} = \\sqrt{g^2 + a^2}$",
             "relative",
             _period_tolerance,
             "RK4's frequency error $(\\omega h)^4/120$ at $\\omega = \\sqrt{g_{eff}/L}$, x10 "
@@ -141,7 +141,7 @@ class Dalembert(System):
         Quantity(
             "small_oscillation_period",
             "s",
-            "the same swing against the book's 2 pi sqrt(L / sqrt(g^2 + a^2))",
+            "the same swing against the book's $2 \\pi \\sqrt{L/\\sqrt{g^2 + a^2}}$",
             "relative",
             lambda p, dt: p.amplitude**2 / 16 + 11 * p.amplitude**4 / 3072,
             "a finite swing is longer by $A^2/16 + 11 A^4/3072$ (the elliptic integral's series)",
