@@ -1,0 +1,128 @@
+"""Longitudinal waves in an elastic bar, continuous and lumped.
+
+Housner & Hudson 8.1-8.3. A bar of length L (m), Young's modulus E (Pa), density rho
+(kg/m^3) and cross-section A (m^2) carries longitudinal waves u(x, t) (m) obeying
+u_tt = c^2 u_xx with c = sqrt(E/rho) (m/s) (8.1). Lumped into N segments of length
+dx = L/N, its mass sits at the N + 1 segment ends (rho A dx at each interior node, half
+of it at each end node) joined by N springs of stiffness k = E A/dx (N/m). Times in s,
+angular frequencies in rad/s.
+
+The lumped chain's equation at an interior node, m u_i'' = k (u_(i+1) - 2 u_i + u_(i-1)),
+is the wave equation's central difference; its long waves travel at dx sqrt(k/m) = c
+exactly, and a wave of wavenumber kappa at the phase speed c sin(kappa dx/2)/(kappa dx/2):
+the lumping makes the bar dispersive, by O((kappa dx)^2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def wave_speed(youngs_modulus: float, density: float) -> float:
+    """c = sqrt(E/rho) (m/s): the speed of longitudinal waves in the bar (8.1)."""
+    return math.sqrt(youngs_modulus / density)
+
+
+def lump_mass(density: float, area: float, length: float, lumps: int) -> float:
+    """m = rho A L/N (kg): the mass of one segment, carried by an interior node (an end
+    node carries m/2)."""
+    return density * area * length / lumps
+
+
+def lump_stiffness(youngs_modulus: float, area: float, length: float, lumps: int) -> float:
+    """k = E A N/L (N/m): the stiffness of one segment of length L/N in tension."""
+    return youngs_modulus * area * lumps / length
+
+
+def clamped_free_continuum_frequencies(speed: float, length: float, count: int) -> np.ndarray:
+    """w_n = (2n - 1) pi c/(2L) (rad/s), n = 1..count: the natural frequencies of a bar
+    clamped at x = 0 and free at x = L (8.2), whose modes are sin((2n - 1) pi x/(2L))."""
+    n = np.arange(1, count + 1)
+    return (2 * n - 1) * math.pi * speed / (2 * length)
+
+
+def clamped_free_chain_frequencies(
+    stiffness: float, mass: float, lumps: int, count: int
+) -> np.ndarray:
+    """w_n = 2 sqrt(k/m) sin((2n - 1) pi/(4N)) (rad/s), n = 1..count: the natural
+    frequencies of the lumped clamped-free bar (N springs k, interior masses m, the free
+    end's mass m/2).
+
+    Derivation: u_i = sin(i theta) solves the interior equation with
+    w = 2 sqrt(k/m) sin(theta/2) and vanishes at the clamp (i = 0); the free end's half
+    mass, (m/2) u_N'' = k (u_(N-1) - u_N), is the interior equation with the mirror node
+    u_(N+1) = u_(N-1), which holds when cos(N theta) = 0: theta = (2n - 1) pi/(2N). The
+    mode shapes are the continuum's, sampled at the nodes. With sqrt(k/m) = N c/L the
+    frequency is the continuum's times sin(phi)/phi, phi = (2n - 1) pi/(4N).
+    """
+    n = np.arange(1, count + 1)
+    return 2.0 * math.sqrt(stiffness / mass) * np.sin((2 * n - 1) * math.pi / (4 * lumps))
+
+
+def lumping_frequency_gap(mode: int, lumps: int) -> float:
+    """1 - sin(phi)/phi, phi = (2n - 1) pi/(4N): the lumped bar's relative shortfall of
+    its n-th natural frequency against the continuum's; phi^2/6 to leading order, so it
+    falls as 1/N^2."""
+    phi = (2 * mode - 1) * math.pi / (4 * lumps)
+    return 1.0 - math.sin(phi) / phi
+
+
+def clamped_free_mode_shape(x: np.ndarray, length: float, mode: int) -> np.ndarray:
+    """sin((2n - 1) pi x/(2L)) (dimensionless): the n-th mode of the clamped-free bar, of
+    the continuum and (at the nodes x = i L/N) of the lumped bar alike."""
+    return np.sin((2 * mode - 1) * math.pi * np.asarray(x, dtype=float) / (2 * length))
+
+
+def pulse_peak_speed_gap(spacing: float, width: float) -> float:
+    """dx^2/(8 sigma^2): the leading-order relative slowdown of the peak of a Gaussian
+    pulse exp(-xi^2/(2 sigma^2)) travelling along the lumped bar of node spacing dx.
+
+    Derivation: the chain's dispersion w = c kappa (1 - (kappa dx)^2/24 + ...) adds to the
+    travelling shape f(x - c t) the term -(c dx^2 t/24) f'''(x - c t); the peak, where
+    f' - (c dx^2 t/24) f'''' = 0, sits at xi = (c dx^2 t/24) f''''(0)/f''(0) =
+    -c t dx^2/(8 sigma^2) behind x = c t (f''''(0)/f''(0) = -3/sigma^2 for a Gaussian):
+    it moves at c (1 - dx^2/(8 sigma^2)).
+    """
+    return spacing**2 / (8.0 * width**2)
+
+
+def clamped_free_pulse(
+    x: np.ndarray,
+    t: np.ndarray,
+    *,
+    centre: float,
+    width: float,
+    amplitude: float,
+    length: float,
+    speed: float,
+) -> np.ndarray:
+    """u(x, t) (m) of the continuous clamped-free bar released at rest from the Gaussian
+    u(x, 0) = A exp(-(x - x0)^2/(2 sigma^2)) (8.1, d'Alembert's solution).
+
+    u = (F(x - c t) + F(x + c t))/2, F the initial shape extended odd about the clamp
+    x = 0 (u = 0 there) and even about the free end x = L (u_x = 0), hence with period 4L:
+    a sum over the images at 4 L j +- x0 (odd about 0) and 4 L j + 2 L -+ x0 (even
+    about L). ``x`` and ``t`` broadcast against each other.
+    """
+    x = np.asarray(x, dtype=float)
+    t = np.asarray(t, dtype=float)
+
+    def extended(s: np.ndarray) -> np.ndarray:
+        total = np.zeros(np.broadcast(s).shape)
+        period = 4.0 * length
+        lowest = math.floor((float(np.min(s)) - 2 * length) / period) - 1
+        highest = math.ceil((float(np.max(s)) + 2 * length) / period) + 1
+        for j in range(lowest, highest + 1):
+            shift = period * j
+            for image, sign in (
+                (shift + centre, 1.0),
+                (shift - centre, -1.0),
+                (shift + 2 * length - centre, 1.0),
+                (shift + 2 * length + centre, -1.0),
+            ):
+                total = total + sign * np.exp(-((s - image) ** 2) / (2 * width**2))
+        return amplitude * total
+
+    return 0.5 * (extended(x - speed * t) + extended(x + speed * t))
