@@ -1,4 +1,4 @@
-"""Longitudinal waves in an elastic bar, continuous and lumped.
+"""Longitudinal waves in an elastic bar, continuous and lumped; the bar striking a wall.
 
 Housner & Hudson 8.1-8.3. A bar of length L (m), Young's modulus E (Pa), density rho
 (kg/m^3) and cross-section A (m^2) carries longitudinal waves u(x, t) (m) obeying
@@ -11,6 +11,9 @@ The lumped chain's equation at an interior node, m u_i'' = k (u_(i+1) - 2 u_i + 
 is the wave equation's central difference; its long waves travel at dx sqrt(k/m) = c
 exactly, and a wave of wavenumber kappa at the phase speed c sin(kappa dx/2)/(kappa dx/2):
 the lumping makes the bar dispersive, by O((kappa dx)^2).
+
+A continuous bar striking a rigid wall at speed v stays in contact for 2L/c: the
+compression wave runs to the free end and back, and the bar leaves at v (8.3).
 """
 
 from __future__ import annotations
@@ -126,3 +129,66 @@ def clamped_free_pulse(
         return amplitude * total
 
     return 0.5 * (extended(x - speed * t) + extended(x + speed * t))
+
+
+def free_free_lumped_matrices(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(K, M) of the free-free lumped bar pressed on a wall: N + 1 nodes (the end nodes
+    carry m/2), N springs k between neighbours, and the wall's spring k_w on node 0 (N/m,
+    kg): K = sum over segments of k (e_i - e_(i+1)) (e_i - e_(i+1))^T + k_w e_0 e_0^T."""
+    n = lumps + 1
+    main = np.full(n, 2.0 * stiffness)
+    main[0] = main[-1] = stiffness
+    main[0] += wall_stiffness
+    k_matrix = np.diag(main) - stiffness * (np.eye(n, k=1) + np.eye(n, k=-1))
+    masses = np.full(n, float(mass))
+    masses[0] = masses[-1] = mass / 2
+    return k_matrix, np.diag(masses)
+
+
+def lumped_impact(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float, speed: float
+) -> tuple[float, float]:
+    """(contact time (s), speed after it (m/s)) of the free-free lumped bar striking a
+    wall at ``speed`` (m/s), the wall a one-sided linear spring k_w on the leading node.
+
+    In contact the bar is linear, M u'' = -K u (``free_free_lumped_matrices``), from u = 0
+    and u' = -v (every node): by its modes phi_j (phi^T M phi = 1, frequencies w_j),
+    u(t) = sum_j phi_j (phi_j^T M u'(0)) sin(w_j t)/w_j. Contact ends at the first t > 0
+    where the leading node's penetration -u_0 returns to zero (the wall spring's force
+    with it); found on a grid of 40 points a period of the fastest mode and refined by
+    Brent's method. The speed after it is the centre of mass's, (sum m_i u_i')/M, which
+    no force changes once the bar has left the wall.
+    """
+    from scipy import linalg, optimize
+
+    k_matrix, m_matrix = free_free_lumped_matrices(stiffness, mass, lumps, wall_stiffness)
+    squares, modes = linalg.eigh(k_matrix, m_matrix)
+    omegas = np.sqrt(np.maximum(squares, 0.0))
+    masses = np.diag(m_matrix)
+    amplitudes = modes.T @ (masses * -speed)  # phi_j^T M u'(0)
+
+    def lead(t: float) -> float:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            terms = np.where(omegas > 0, np.sin(omegas * t) / omegas, t)
+        return float(np.sum(modes[0] * amplitudes * terms))
+
+    # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that
+    horizon = 6.0 * lumps / math.sqrt(stiffness / mass)
+    grid = np.linspace(0.0, horizon, int(40 * horizon * omegas[-1] / (2 * math.pi)) + 2)[1:]
+    values = np.array([lead(t) for t in grid])
+    rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))
+    if rising.size == 0:
+        raise ValueError("the bar does not leave the wall within three times 2L/c")
+    end = optimize.brentq(lead, grid[rising[0]], grid[rising[0] + 1], xtol=1e-16, rtol=1e-15)
+    velocities = modes @ (amplitudes * np.cos(omegas * end))
+    return float(end), float(np.sum(masses * velocities) / np.sum(masses))
+
+
+def continuum_contact_time(length: float, speed: float) -> float:
+    """t = 2 L/c (s): the contact of a continuous free bar with a rigid wall it strikes
+    end-on (8.3): the compression wave reaches the free end at L/c and the relief wave
+    returns to the wall at 2 L/c, when the bar, at rest in compression no more, leaves at
+    its striking speed."""
+    return 2.0 * length / speed

@@ -1,0 +1,327 @@
+"""A lumped elastic bar striking a rigid wall end-on: contact time and rebound.
+
+Housner & Hudson 8.3. The continuous bar striking a rigid wall at speed v stays in contact
+for 2L/c and leaves at v. Here the bar is lumped into N segments (N + 1 nodes on slide
+joints, the end nodes with half a segment's mass, springs E A N/L between neighbours)
+and the wall is a one-sided linear spring k_w on the leading node, k_w max(0, -u_0),
+added through ``mjcb_passive`` at every RK4 stage. MuJoCo's own contact is a constraint
+whose force solves for the node's acceleration (f = d m (a_ref - a_0): it cancels a
+fraction d of the bar's own push on the node), so it is not a spring on the node with a
+closed form; the one-sided spring is.
+
+The bar starts touching the wall (u = 0) with every node at -v, so the contact begins on
+the step grid (t = 0). In contact the bar is a linear system whose exact solution by
+modes gives the contact's end (the leading node's penetration back to zero) and the
+centre of mass's speed then (``analytic.bar_waves.lumped_impact``): the graded
+prediction. Against the continuum's 2L/c and v the lumped bar shows two gaps, each
+computed from that solution and shown (informational):
+
+* the wall's stiffness: the wall spring gives the bar's impedance Z = E A/c a
+  compliance time Z/k_w = L/(kappa N c) (kappa = k_w/k), which delays the start of the
+  compression wave, and the contact's end with it;
+* the lumps: the compression front is a step that the lumped bar disperses (its
+  shortest waves lag, Airy-like ripples behind the front), so the relief returns
+  smeared over a time that shrinks with N, and some of the energy stays behind as
+  vibration: the bar leaves slower than it came (e < 1).
+
+A stiff wall does not approach the rigid one on a lumped bar: at kappa above about 3 the
+leading node (mass m/2) bounces off the wall spring before the bar behind it has been
+stopped, and chatters (measured with the exact solution: at kappa = 5 the first
+separation comes after 1 % of 2L/c; at kappa = 2 and N = 50 or 400 the bar, once off,
+strikes the wall again within the run). The lab keeps kappa in [0.25, 1.5].
+
+Tolerances. The contact ends where the wall's force k_w (-u_0) reaches zero with a
+non-zero slope: a kink in the force's derivative that RK4 steps across and the cubic
+Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
+step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
+error at the bound on the fastest rate. The exit speed's error does not fall as h^4 below
+the default step (1e-8 to 5e-7, no clean order: the impulse of the step across the kink);
+its tolerance is the same bound, 19 times its error at the defaults.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import bar_waves as theory
+from labs.engine import measure
+from labs.engine.overlays import Plot, Trail
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+#: the bar's cross-section (m^2); it cancels from every result (models/waves/README.md)
+AREA = 1e-4
+#: the run: the continuum's contact time 2L/c, times this (the lumped contact lasts up to
+#: 9 % longer over the ranges, and the speed is read after it)
+RUN_CONTACTS = 1.3
+
+
+@dataclass(frozen=True)
+class BarImpactParams:
+    length: float = param(1.0, unit="m", min=0.1, max=10.0, description="bar length L")
+    youngs_modulus: float = param(
+        2.0e11, unit="Pa", min=1e6, max=5e11, description="Young's modulus E (steel: 2e11)"
+    )
+    density: float = param(
+        7800.0, unit="kg/m^3", min=500.0, max=25000.0, description="density rho (steel: 7800)"
+    )
+    lumps: float = param(
+        50,
+        unit="1",
+        min=25,
+        max=400,
+        description="segments N the bar is lumped into (N + 1 nodes)",
+        integer=True,
+    )
+    wall_stiffness: float = param(
+        1.0,
+        unit="1",
+        min=0.25,
+        max=1.5,
+        description="the wall's spring over a segment's, kappa = k_w/k (E A N/L)",
+    )
+    impact_speed: float = param(
+        1.0,
+        unit="m/s",
+        min=1e-3,
+        max=10.0,
+        description="the bar's speed toward the wall (a linear bar: the picture's scale)",
+        state=True,
+    )
+
+
+def _segment(p: BarImpactParams) -> tuple[float, float, int]:
+    """(k, m, N): a segment's stiffness (N/m) and mass (kg), the segments."""
+    n = int(p.lumps)
+    return (
+        theory.lump_stiffness(p.youngs_modulus, AREA, p.length, n),
+        theory.lump_mass(p.density, AREA, p.length, n),
+        n,
+    )
+
+
+def fastest_rate(p: BarImpactParams) -> float:
+    """A bound on the bar's fastest frequency (rad/s), Gershgorin's on M^-1 K: interior
+    rows 4 k/m, the leading node's (2k + k_w)/(m/2) = (4 + 2 kappa) k/m."""
+    k, m, _ = _segment(p)
+    return math.sqrt((4.0 + 2.0 * p.wall_stiffness) * k / m)
+
+
+def _prediction(p: BarImpactParams) -> tuple[float, float]:
+    k, m, n = _segment(p)
+    return theory.lumped_impact(k, m, n, p.wall_stiffness * k, p.impact_speed)
+
+
+#: the step over 1/(the fastest rate): RK4's error on the leading node's ringing (at
+#: about the fastest rate) and on the contact's end, where the wall force's slope jumps
+#: (an O(h^3) term of the step and the Hermite crossing across it), reaches its order-4
+#: range only below w h = 0.25 (measured orders of the contact time 2.5, 3.7, 3.9 from
+#: w h = 0.5 to 0.06); at 0.125 the error is 0.4 of (w h)^4/120, the exit speed's 0.03
+STEP_RATE = 0.125
+
+
+def rk4_tolerance(p: BarImpactParams, dt: float) -> float:
+    """RK4's phase error (w h)^4/120 at the bound on the fastest rate, x SAFETY, plus the
+    crossing's floor: the modes near the fastest, which the striking end's ringing
+    excites, carry the largest phase error, and the contact's end is read from them."""
+    return SAFETY * rk4_phase_error(fastest_rate(p), dt) + FLOOR
+
+
+_RK4_REASON = (
+    "RK4's phase error $(\\omega h)^4/120$ at the bound on the fastest rate, "
+    "$\\omega^2 = (4 + 2\\kappa) k/m$ (the striking end's ringing), x5, plus the "
+    "Hermite crossing's floor $10^{-10}$"
+)
+
+
+def _continuum_gap(name: str):  # noqa: ANN202 - a tolerance function for Quantity
+    def tolerance(p: BarImpactParams, dt: float) -> float:
+        contact, speed = _prediction(p)
+        c = theory.wave_speed(p.youngs_modulus, p.density)
+        if name == "contact_time_continuum":
+            gap = abs(contact / theory.continuum_contact_time(p.length, c) - 1)
+        else:
+            gap = abs(speed / p.impact_speed - 1)
+        return gap + rk4_tolerance(p, dt)
+
+    return tolerance
+
+
+_GAP_REASON = (
+    "the lumped bar's own gap to the continuum, from its exact modal solution (the wall's "
+    "compliance time $Z/k_w$ and the lumps' dispersed front), plus RK4's share"
+)
+
+
+@register
+class BarImpact(System):
+    name = "bar_impact"
+    title = "A lumped elastic bar striking a wall: contact time 2L/c"
+    section = "8.3"
+    tags = ("continuum", "waves", "impact", "lumped model", "applied force")
+    model_file = "waves/bar_impact.xml"
+    Params = BarImpactParams
+    named_elements = ("wall", "node_0", "u_0", "lead", "tail")
+    notes = (
+        "A free steel bar (c = 5064 m/s), lumped into N segments (N + 1 nodes, the ends "
+        "with half a segment's mass), strikes a wall end-on at 1 m/s. The wall is a "
+        "one-sided linear spring kappa k on the leading node, added through mjcb_passive "
+        "(MuJoCo's contact is a constraint, not a spring with a closed form). Graded: the "
+        "contact time and the speed after it, against the lumped bar's exact solution by "
+        "modes. Shown: their gaps to the continuous bar's 2L/c and v. The wall's "
+        "compliance (time Z/k_w = L/(kappa N c), Z = E A/c) delays the compression wave "
+        "and lengthens the contact; the lumps disperse the compression front (its short "
+        "waves lag), so the relief returns smeared and some energy stays behind as "
+        "vibration (restitution below 1). At the defaults the contact lasts 2.3 % longer "
+        "than 2L/c and the bar leaves at 0.991 v. A stiffer wall does not reach the rigid "
+        "limit on a lumped bar: above kappa of about 2 the light leading node bounces off "
+        "the wall spring before the bar behind it stops, and chatters; kappa is kept in "
+        "[0.25, 1.5]."
+    )
+    quantities = (
+        Quantity(
+            "contact_time",
+            "s",
+            "contact time of the lumped bar on the wall spring (its exact modal solution)",
+            "relative",
+            rk4_tolerance,
+            _RK4_REASON,
+        ),
+        Quantity(
+            "exit_speed",
+            "m/s",
+            "the bar's centre-of-mass speed after the contact (its exact modal solution)",
+            "relative",
+            rk4_tolerance,
+            _RK4_REASON,
+        ),
+        Quantity(
+            "contact_time_continuum",
+            "s",
+            "the lumped bar's contact time against the continuous bar's 2L/c",
+            "relative",
+            _continuum_gap("contact_time_continuum"),
+            _GAP_REASON,
+            graded=False,
+        ),
+        Quantity(
+            "restitution",
+            "1",
+            "speed after over speed before, against the continuous bar's 1",
+            "relative",
+            _continuum_gap("restitution"),
+            _GAP_REASON,
+            graded=False,
+            presented=lambda p, speed: speed / p.impact_speed,
+        ),
+    )
+    #: from the default step down: at twice it the kink's O(h^3) terms still show (order 1.9)
+    convergence = Convergence("contact_time", factors=(1.0, 0.5, 0.25), expected_order=4.0)
+    overlays = (
+        Trail("lead", name="leading_end", role="ball", description="the striking end"),
+        Trail("tail", name="free_end", role="bob", description="the far end"),
+    )
+    view_plot = Plot("time_history", ("wall force",), "the wall's force on the bar")
+
+    def edit(self, spec: mujoco.MjSpec, p: BarImpactParams) -> None:
+        k, m, n = _segment(p)
+        dx = p.length / n
+        plate = [0.15 * dx, 0.03, 0.03]
+        for i in range(n + 1):
+            body = spec.worldbody.add_body(name=f"node_{i}", pos=[i * dx, 0.0, 0.0])
+            body.add_joint(name=f"u_{i}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1.0, 0.0, 0.0])
+            body.mass = m / 2 if i in (0, n) else m
+            body.inertia = [1e-9, 1e-9, 1e-9]
+            body.explicitinertial = True
+            body.add_geom(
+                name=f"plate_{i}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=plate,
+                material="body" if i % 2 else "body_secondary",
+                contype=0,
+                conaffinity=0,
+                mass=0,
+            )
+            if i == 0:
+                body.add_site(name="lead", pos=[0.0, 0.0, 0.04])
+            if i == n:
+                body.add_site(name="tail", pos=[0.0, 0.0, 0.04])
+            if i > 0:
+                tendon = spec.add_tendon(name=f"spring_{i}", stiffness=[k, 0.0, 0.0])
+                tendon.springlength = [0.0, 0.0]
+                tendon.wrap_joint(f"u_{i}", 1.0)
+                tendon.wrap_joint(f"u_{i - 1}", -1.0)
+
+    def timestep(self, p: BarImpactParams) -> float:
+        return STEP_RATE / fastest_rate(p)
+
+    def duration(self, p: BarImpactParams) -> float:
+        c = theory.wave_speed(p.youngs_modulus, p.density)
+        return RUN_CONTACTS * theory.continuum_contact_time(p.length, c)
+
+    def initial_states(self, data: mujoco.MjData, p: BarImpactParams) -> Iterator[None]:
+        data.qvel[:] = -p.impact_speed
+        yield
+
+    def passive_force(self, model: mujoco.MjModel, data: mujoco.MjData, p: BarImpactParams) -> None:
+        # the wall: a one-sided spring on the leading node, k_w max(0, -u_0)
+        penetration = -float(data.qpos[0])
+        if penetration > 0:
+            data.qfrc_passive[0] += (
+                p.wall_stiffness * float(model.tendon_stiffness[0]) * penetration
+            )
+
+    def measure(self, trajectories: list[Trajectory], p: BarImpactParams) -> dict[str, float]:
+        (traj,) = trajectories
+        model = traj.model
+        lead, lead_speed = traj.qpos[:, 0], traj.qvel[:, 0]
+        leaving = measure.crossings(traj.time, lead, lead_speed, level=0.0, direction=1)
+        if leaving.size == 0:
+            raise ValueError("the bar did not leave the wall")
+        end = float(leaving[0])
+        after = traj.time > end
+        if np.any(lead[after] < 0):
+            raise ValueError("the bar struck the wall again after leaving it")
+        masses = np.asarray(model.body_mass[1:], dtype=float)
+        momentum = float(masses @ traj.qvel[-1])
+        speed = momentum / float(masses.sum())
+        return {
+            "contact_time": end,
+            "exit_speed": speed,
+            "contact_time_continuum": end,
+            "restitution": speed,  # presented over the striking speed
+        }
+
+    def time_history(self, trajectories: list[Trajectory], p: BarImpactParams) -> dict:
+        """The wall's force k_w max(0, -u_0) against the continuous bar's on a rigid wall:
+        Z v (Z = E A/c, the bar's impedance) while the compression wave runs to the free
+        end and back, 0 from 2L/c on."""
+        (traj,) = trajectories
+        wall = p.wall_stiffness * float(traj.model.tendon_stiffness[0])
+        c = theory.wave_speed(p.youngs_modulus, p.density)
+        plateau = p.youngs_modulus * AREA / c * p.impact_speed
+        ends = theory.continuum_contact_time(p.length, c)
+        return {
+            "wall force": {
+                "time": traj.time,
+                "simulated": wall * np.maximum(0.0, -traj.qpos[:, 0]),
+                "predicted": np.where(traj.time < ends, plateau, 0.0),
+                "unit": "N",
+            }
+        }
+
+    def predict(self, p: BarImpactParams) -> dict[str, float]:
+        contact, speed = _prediction(p)
+        c = theory.wave_speed(p.youngs_modulus, p.density)
+        return {
+            "contact_time": contact,
+            "exit_speed": speed,
+            "contact_time_continuum": theory.continuum_contact_time(p.length, c),
+            "restitution": 1.0,
+        }
