@@ -214,3 +214,106 @@ def test_the_command_line_runs_it_and_refuses_a_fractional_facet_count(dynlab):
     assert angle["passed"]
     bad = dynlab("run", "inertia", "--set", "cone_facets=10.5")
     assert bad.code == 2 and "whole number" in bad.stderr and "Traceback" not in bad.stderr
+
+
+# ---- the view's ellipsoid of inertia (7.7) ----------------------------------------------
+
+
+def _principal_axes_in_mujoco_order(model, p):
+    """The closed-form composite's principal moments and axes, matched to MuJoCo's order
+    of body_inertia (each MuJoCo moment with the closed-form moment nearest it)."""
+    parts = [
+        (
+            theory.box_mass(p.density, 0.4, 0.1, 0.05),
+            np.zeros(3),
+            theory.rotated(
+                np.diag(
+                    theory.box_moments(theory.box_mass(p.density, 0.4, 0.1, 0.05), 0.4, 0.1, 0.05)
+                ),
+                theory.rotation_z(p.box_angle),
+            ),
+        ),
+        (
+            theory.sphere_mass(p.density, 0.05),
+            np.array([p.sphere_offset, 0.0, 0.0]),
+            np.eye(3) * theory.solid_sphere_moment(theory.sphere_mass(p.density, 0.05), 0.05),
+        ),
+    ]
+    _, centre, tensor = theory.composite(parts)
+    moments, axes = theory.principal_axes(tensor)
+    order = [int(np.argmin(abs(moments - m))) for m in model.body("composite").inertia]
+    return centre, moments[order], axes[:, order]
+
+
+def test_the_ellipsoid_of_inertia_is_the_composites_principal_form():
+    from labs.view import kinematics
+
+    p = SYSTEM.params({"box_angle": 0.3, "sphere_offset": 0.25})
+    model = build_model(SYSTEM, p)
+    local, semi_axes = kinematics.inertia_ellipsoid(model, "composite")
+    centre, moments, axes = _principal_axes_in_mujoco_order(model, p)
+    np.testing.assert_allclose(local[:3, 3], centre, atol=1e-15)
+    # each drawn axis is a principal axis (either sign), each semi-axis 1/sqrt(I)
+    np.testing.assert_allclose(np.abs(np.sum(local[:3, :3] * axes, axis=0)), 1.0, atol=1e-12)
+    np.testing.assert_allclose(
+        semi_axes / semi_axes.max(), np.sqrt(moments.min() / moments), rtol=1e-12
+    )
+    # the longest along the least moment's axis, the body's extent from its centre
+    # the farther of the box's bounding sphere (its half-diagonal, about the body origin)
+    # and the sphere, from the centre of mass
+    extent = max(abs(centre[0]) + math.sqrt(0.2**2 + 0.05**2 + 0.025**2), 0.3 - centre[0])
+    assert semi_axes.max() == pytest.approx(extent, rel=1e-12)
+    assert int(np.argmax(semi_axes)) == int(np.argmin(moments))
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/usr/bin/chromium"), reason="no chromium")
+def test_the_page_poses_the_ellipsoid_on_the_principal_axes(tmp_path):
+    """In the real page (headless Chromium), the ellipsoid's shell relative to the
+    composite body's node is R diag(a) at the centre of mass: three.js's own matrices."""
+    pytest.importorskip("playwright.sync_api")
+    from playwright.sync_api import sync_playwright
+
+    import labs.view as view
+    from labs.view.page import offline_page
+
+    result = compare.run(SYSTEM)
+    recorder, recording = view.record(SYSTEM, result)
+    path = tmp_path / "inertia.html"
+    path.write_text(offline_page(recording.caption, recording.system_path, recorder.messages()))
+    root = recording.system_path
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(
+            executable_path="/usr/bin/chromium", args=["--no-sandbox", "--disable-gpu"]
+        )
+        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        page.goto(path.as_uri())
+        page.wait_for_function("window.dynlab_loaded === true", polling=50, timeout=60000)
+        relative = page.evaluate(
+            """(p) => {
+              const find = q => viewer.scene_tree.find(q.split('/').filter(x => x.length));
+              const body = find(p.body).object, shell = find(p.shell).object;
+              body.updateMatrixWorld(true);
+              const inverse = body.matrixWorld.clone().invert();
+              // the shell's object is a child of its path's node: its own matrix included
+              const world = shell.children[0].matrixWorld.clone();
+              return inverse.multiply(world).elements;
+            }""",
+            {
+                "body": f"{root}/bodies/composite",
+                "shell": f"{root}/overlays/inertia_ellipsoid/shell",
+            },
+        )
+        browser.close()
+    matrix = np.array(relative).reshape(4, 4).T  # three.js stores column-major
+    p = SYSTEM.params()
+    model = build_model(SYSTEM, p)
+    centre, moments, axes = _principal_axes_in_mujoco_order(model, p)
+    from labs.view import kinematics
+
+    _, semi_axes = kinematics.inertia_ellipsoid(model, "composite")
+    # float32 matrices in the page
+    np.testing.assert_allclose(matrix[:3, 3], centre, atol=1e-6)
+    lengths = np.linalg.norm(matrix[:3, :3], axis=0)
+    np.testing.assert_allclose(lengths, semi_axes, rtol=1e-5)
+    directions = matrix[:3, :3] / lengths
+    np.testing.assert_allclose(np.abs(np.sum(directions * axes, axis=0)), 1.0, atol=1e-5)

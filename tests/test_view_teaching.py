@@ -243,7 +243,7 @@ def test_view_frames_explains_and_plays(browser, pages, name):
         assert sorted(i[0] for i in items) == sorted(in_tree) == sorted(recording.overlays)
         assert len({i[1] for i in items}) == len(items), f"{name}: two overlays share a colour"
         for _name, _colour, text in items:
-            assert text.split(":")[0] in ("trail", "arrow", "ghost"), text
+            assert text.split(":")[0] in ("trail", "arrow", "ghost", "ellipsoid"), text
         arrows = page.eval_on_selector_all(
             "#dynlab-labels .dynlab-label", "els => els.map(e => e.getAttribute('data-overlay'))"
         )

@@ -13,6 +13,8 @@ the system's closed form), never by stepping the physics.
   gravity torque).
 * :class:`Ghost`: a translucent copy of the model posed by a closed-form qpos(t), the
   system method named by ``qpos`` (signature ``(p, t) -> (n, nq) array or None``).
+* :class:`InertiaEllipsoid`: a body's ellipsoid of inertia (Housner & Hudson 7.7), from
+  MuJoCo's compiled principal moments and axes, with its three principal axes drawn.
 """
 
 from __future__ import annotations
@@ -102,7 +104,32 @@ class Ghost:
     description: str = ""
 
 
-Overlay = Trail | Vector | Ghost
+@dataclass(frozen=True)
+class InertiaEllipsoid:
+    """Body ``body``'s ellipsoid of inertia about its centre of mass, drawn with its
+    principal axes, posed with the body.
+
+    The ellipsoid x^T I x = const (7.7) has its semi-axes along the principal axes, in
+    proportion to 1/sqrt(I_i): longest along the axis of least moment. The viewer reads
+    MuJoCo's compiled ``body_ipos``, ``body_iquat`` and ``body_inertia`` (the model's own
+    principal form) and scales the ellipsoid so that its longest semi-axis is the body's
+    extent from its centre of mass (the largest of its geoms' distances plus bounding
+    radii): the shape and the axes are the tensor's, the size is for the eye.
+    ``opacity`` in (0, 1).
+    """
+
+    name: str
+    body: str
+    role: str = "marker"
+    opacity: float = 0.35
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if not 0 < self.opacity < 1:
+            raise ValueError(f"ellipsoid {self.name!r}: opacity must be in (0, 1)")
+
+
+Overlay = Trail | Vector | Ghost | InertiaEllipsoid
 
 
 #: what a :class:`Plot` draws against time

@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 from analytic import inertia as theory
+from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 
@@ -374,6 +375,17 @@ class Inertia(System):
             _angle_tolerance,
             _ANGLE_REASON,
             error_kind="absolute",
+        ),
+    )
+    #: the composite's ellipsoid of inertia (7.7) with its principal axes: the least
+    #: moment's axis, turned from x by composite_principal_angle, is its longest
+    overlays = (
+        InertiaEllipsoid(
+            "inertia_ellipsoid",
+            body="composite",
+            role="marker",
+            description="the composite's ellipsoid of inertia on its principal axes "
+            "(semi-axes in proportion to 1/sqrt(I))",
         ),
     )
     #: the mesh cone's gap to the smooth cone against the facets: order -2 (1/n^2)

@@ -251,3 +251,31 @@ def rotation_z_to(direction: np.ndarray) -> np.ndarray:
     skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     angle = np.arctan2(s, c)
     return np.eye(3) + np.sin(angle) * skew + (1 - np.cos(angle)) * skew @ skew
+
+
+def inertia_ellipsoid(model: mujoco.MjModel, body: str) -> tuple[np.ndarray, np.ndarray]:
+    """(the ellipsoid's 4x4 pose in the body's frame, its three semi-axes (m)): centred on
+    the body's centre of mass (``body_ipos``), its axes the principal axes
+    (``body_iquat``, columns in the body frame), semi-axes in proportion to
+    1/sqrt(I_i) (``body_inertia``, the ellipsoid of inertia x^T I x = const), the longest
+    equal to the body's extent from its centre of mass: the largest over its geoms of
+    |geom_pos - ipos| + geom_rbound."""
+    b = model.body(body)
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, b.iquat)
+    local = np.eye(4)
+    local[:3, :3] = rotation.reshape(3, 3)
+    local[:3, 3] = b.ipos
+    moments = np.asarray(b.inertia, dtype=float)
+    if not np.all(moments > 0):
+        raise ValueError(f"body {body!r} has a zero principal moment: no ellipsoid of inertia")
+    geoms = [g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == b.id]
+    extent = max(
+        (
+            float(np.linalg.norm(model.geom_pos[g] - b.ipos)) + float(model.geom_rbound[g])
+            for g in geoms
+        ),
+        default=float(np.sqrt(np.sum(moments) / (2 * max(float(b.mass[0]), 1e-300)))),
+    )
+    axes = 1.0 / np.sqrt(moments)
+    return local, extent * axes / np.max(axes)

@@ -23,7 +23,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from labs.engine.overlays import Ghost, Plot, Trail, Vector
+from labs.engine.overlays import Ghost, InertiaEllipsoid, Plot, Trail, Vector
 
 #: a loop of the animation lasts at least this long in wall time (s) at the default speed
 MIN_LOOP_WALL = 4.0
@@ -154,7 +154,7 @@ def instants(count: int, limit: int = FRAME_INSTANTS) -> np.ndarray:
 @dataclass(frozen=True)
 class LegendEntry:
     name: str
-    kind: str  # "trail", "arrow", "ghost"
+    kind: str  # "trail", "arrow", "ghost", "ellipsoid"
     colour: str
     text: str
     path: str
@@ -186,6 +186,8 @@ def legend_text(overlay: Any, scale: float | None = None) -> tuple[str, str]:
         return "trail", f"trail: {what}"
     if isinstance(overlay, Ghost):
         return "ghost", f"ghost: {what}"
+    if isinstance(overlay, InertiaEllipsoid):
+        return "ellipsoid", f"ellipsoid: {what}"
     if isinstance(overlay, Vector):
         name = _readable(overlay.name)
         head = name if not overlay.description else f"{name}, {overlay.description}"

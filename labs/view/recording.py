@@ -35,7 +35,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.overlays import Ghost, InertiaEllipsoid, Trail, Vector
 from labs.engine.system import System
 from labs.view import kinematics, presentation
 from labs.view._meshcat import Animation
@@ -317,6 +317,22 @@ def record_run(
                     ghost.geom_xmat[chosen],
                 )
             )
+        elif isinstance(overlay, InertiaEllipsoid):
+            body = model.body(overlay.body).id
+            local, semi_axes = kinematics.inertia_ellipsoid(model, overlay.body)
+            _draw_ellipsoid(recorder, path, semi_axes, rgba, overlay.opacity)
+            centres = frames.xpos[:, body] + np.einsum(
+                "nij,j->ni", frames.xmat[:, body], local[:3, 3]
+            )
+            turns = np.einsum("nij,jk->nik", frames.xmat[:, body], local[:3, :3])
+            recorder[path].set_transform(pose(centres[0], turns[0]))
+            if body in moving_bodies:
+                _animate(anim, recorder, path, centres, turns)
+            corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+            box = centres[:, None, :] + np.einsum("nij,cj->nci", turns, corners * semi_axes)
+            if in_view(body):
+                points.append((box.reshape(-1, 3), 0.0))
+                framing.append(box.reshape(-1, 3))
         else:
             raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
         recording.overlays[overlay.name] = path
@@ -421,6 +437,30 @@ def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: flo
     recorder[f"{path}/head"].set_object(
         Shape(mg.Cylinder(0.2, radiusTop=0.0, radiusBottom=2.5 * radius), mat, head)
     )
+
+
+#: rotations taking three.js's cylinder axis (+y) onto x, y and z
+_Y_TO_AXIS = (
+    np.array([[0.0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
+    np.eye(4),
+    Y_TO_Z,
+)
+
+
+def _draw_ellipsoid(
+    recorder: SceneRecorder, path: str, semi_axes: np.ndarray, rgba: np.ndarray, opacity: float
+) -> None:
+    """A translucent ellipsoid with semi-axes ``semi_axes`` along its frame's x, y, z (a
+    unit sphere scaled, on a child path: the group's pose is the caller's) and its three
+    principal axes as thin opaque rods through the centre, each the ellipsoid's length."""
+    recorder[f"{path}/shell"].set_object(
+        Shape(mg.Sphere(1.0), material(rgba, opacity), np.diag([*semi_axes, 1.0]))
+    )
+    radius = 0.02 * float(np.max(semi_axes))
+    for i, length in enumerate(semi_axes):
+        recorder[f"{path}/axis_{i + 1}"].set_object(
+            Shape(mg.Cylinder(2 * float(length), radius), material(rgba), _Y_TO_AXIS[i])
+        )
 
 
 def _draw_trail(recorder: SceneRecorder, path: str, points: np.ndarray, rgba: np.ndarray) -> bytes:
