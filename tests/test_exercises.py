@@ -435,3 +435,128 @@ def test_typical_mistakes_of_the_particle_labs_get_their_hint(name, task, source
     (report,) = check_namespace(only, namespace)
     assert report.status in ("wrong", "error"), report.message
     assert hint in report.hint, (report.message, report.hint)
+
+
+#: inertia, bar waves, brachistochrone: each typical mistake gets its own hint
+CHAPTER_7_8_9_MISTAKES = [
+    (
+        "inertia",
+        "rod_moment_about_end",
+        "def rod_moment_about_end(mass, length):\n    return mass * length**2 / 12",
+        "the moment about the centre",
+    ),
+    (
+        "inertia",
+        "rod_moment_about_end",
+        "def rod_moment_about_end(mass, length):\n    return mass * length**2 / 4",
+        "only the shift",
+    ),
+    (
+        "inertia",
+        "composite_moment_z",
+        "def composite_moment_z(box_mass, a, b, sphere_mass, radius, offset):\n"
+        "    return box_mass * (a**2 + b**2) / 12 + 0.4 * sphere_mass * radius**2",
+        "each adds m_i d_i^2",
+    ),
+    (
+        "inertia",
+        "composite_moment_z",
+        "def composite_moment_z(box_mass, a, b, sphere_mass, radius, offset):\n"
+        "    return (box_mass * (a**2 + b**2) / 12 + 0.4 * sphere_mass * radius**2\n"
+        "            + sphere_mass * offset**2)",
+        "the moment about the box's centre",
+    ),
+    (
+        "inertia",
+        "box_product_xy",
+        "def box_product_xy(mass, a, b, angle):\n"
+        "    return -mass * (a**2 - b**2) * math.sin(2 * angle) / 24",
+        "I_xy = -P_xy",
+    ),
+    (
+        "inertia",
+        "box_product_xy",
+        "def box_product_xy(mass, a, b, angle):\n"
+        "    return mass * (a**2 - b**2) * math.sin(angle) / 12",
+        "sin(2 beta)/2",
+    ),
+    (
+        "inertia",
+        "principal_angle",
+        "def principal_angle(moment_xx, moment_yy, product_xy):\n"
+        "    return math.atan(2 * product_xy / (moment_yy - moment_xx))",
+        "that is 2 theta",
+    ),
+    (
+        "bar_waves",
+        "wave_speed",
+        "def wave_speed(youngs_modulus, density):\n    return youngs_modulus / density",
+        "E/rho is c squared",
+    ),
+    (
+        "bar_waves",
+        "natural_frequency",
+        "def natural_frequency(youngs_modulus, density, length, mode):\n"
+        "    return mode * math.pi * math.sqrt(youngs_modulus / density) / length",
+        "odd quarter waves: (2n - 1) pi c/(2L)",
+    ),
+    (
+        "bar_waves",
+        "natural_frequency",
+        "def natural_frequency(youngs_modulus, density, length, mode):\n"
+        "    return mode * math.pi * math.sqrt(youngs_modulus / density) / (2 * length)",
+        "right for the fundamental",
+    ),
+    (
+        "bar_waves",
+        "natural_frequency",
+        "def natural_frequency(youngs_modulus, density, length, mode):\n"
+        "    return (2 * mode - 1) * math.sqrt(youngs_modulus / density) / (4 * length)",
+        "frequency f in Hz",
+    ),
+    (
+        "bar_waves",
+        "contact_time",
+        "def contact_time(youngs_modulus, density, length):\n"
+        "    return length / math.sqrt(youngs_modulus / density)",
+        "relief wave has come back",
+    ),
+    (
+        "brachistochrone",
+        "cycloid_time",
+        "def cycloid_time(a, g):\n    return 4 * math.pi * math.sqrt(a / g)",
+        "whole oscillation",
+    ),
+    (
+        "brachistochrone",
+        "cycloid_time",
+        "def cycloid_time(a, g):\n    return math.sqrt(4 * a / g)",
+        "free fall of the height 2a",
+    ),
+    (
+        "brachistochrone",
+        "chute_time",
+        "def chute_time(a, g):\n    return math.sqrt(2 * a * math.sqrt(math.pi**2 + 4) / g)",
+        "only g sin(beta)",
+    ),
+    (
+        "brachistochrone",
+        "tautochrone_time",
+        "def tautochrone_time(a, g, start_fraction):\n"
+        "    return (1 - start_fraction) * math.pi * math.sqrt(a / g)",
+        "does not depend on the amplitude",
+    ),
+]
+
+
+@pytest.mark.parametrize("name,task,source,hint", CHAPTER_7_8_9_MISTAKES)
+def test_typical_mistakes_of_inertia_waves_and_curves_get_their_hint(name, task, source, hint):
+    from labs.exercises.checker import check_namespace
+
+    namespace = {"math": __import__("math")}
+    exec(source, namespace)
+    exercise = exercises.get(name)
+    only = dataclasses.replace(exercise, tasks=(exercise.task(task),))
+    (report,) = check_namespace(only, namespace)
+    assert report.status in ("wrong", "error"), report.message
+    assert hint in report.hint, (report.message, report.hint)

@@ -31,6 +31,9 @@ MODULES = {
     "projectile": "projectile",
     "kepler": "kepler",
     "charged_particle": "charged_particle",
+    "inertia": "inertia",
+    "bar_waves": "bar_waves",
+    "brachistochrone": "brachistochrone",
 }
 WORKSHEETS = Path(__file__).resolve().parent / "worksheets"
 #: the instructors' reference solutions, in a source checkout only (not installed)
