@@ -23,13 +23,14 @@ import numpy as np
 
 from labs.engine.build import build_model, initial_states
 from labs.engine.forces import has_passive_force, passive_forces
-from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.overlays import Ghost, InertiaEllipsoid, Trail, Vector
 from labs.engine.simulate import STATE_SPEC
 from labs.engine.system import System
 from labs.view import kinematics
 from labs.view.recording import (
     _bounds,
     _draw_arrow,
+    _draw_ellipsoid,
     _draw_trail,
     arrow_pose,
     body_name,
@@ -171,6 +172,10 @@ class LiveSimulation:
                         role_rgba(model, o.role, geom_rgba(model, g)), o.opacity
                     ),
                 )
+            elif isinstance(overlay, InertiaEllipsoid):
+                _, semi_axes = kinematics.inertia_ellipsoid(model, overlay.body)
+                rgba = role_rgba(model, overlay.role, np.ones(4))
+                _draw_ellipsoid(recorder, path, semi_axes, rgba, overlay.opacity)
         if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
             low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)
             set_floor(recorder, self.system_path, model, low - 0.05 * radius, centre, radius)
@@ -223,6 +228,17 @@ class LiveSimulation:
                             self._seen(ghost.xpos[0, body], ghost.xmat[0, body])
                         )
                     )
+            elif isinstance(overlay, InertiaEllipsoid):
+                local, _ = kinematics.inertia_ellipsoid(model, overlay.body)
+                body = model.body(overlay.body).id
+                rotation = data.xmat[body].reshape(3, 3)
+                messages.append(
+                    recorder[path].set_transform(
+                        self._seen(
+                            data.xpos[body] + rotation @ local[:3, 3], rotation @ local[:3, :3]
+                        )
+                    )
+                )
         messages.append(recorder[self._path("clock")].set_property("sim_time", float(data.time)))
         self.last_frame = (float(data.time), data.qpos.copy())
         return messages

@@ -69,6 +69,7 @@ html, body { margin: 0; height: 100%; overflow: hidden; }
   display: inline-block; }
 .dynlab-swatch-trail { height: 3px; margin-bottom: 3px; }
 .dynlab-swatch-ghost { opacity: 0.45; border: 1px solid #888; }
+.dynlab-swatch-ellipsoid { opacity: 0.6; border-radius: 50%; border: 1px solid #888; }
 .dynlab-swatch-bodies { background: #889; }
 #dynlab-plot svg { width: 100%; height: auto; background: #fff; border: 1px solid #ccd;
   cursor: crosshair; }
