@@ -144,3 +144,12 @@ def test_the_lumping_gap_falls_as_one_over_n_squared():
 def test_refusals(values, match):
     with pytest.raises(InputError, match=match):
         SYSTEM.params(values)
+
+
+def test_a_sweep_over_the_lumps_runs_each_model_size_as_alone():
+    """Points whose models differ in size (50 and 100 nodes) run in one sweep, each in a
+    rollout of its own size, and measure what they measure alone."""
+    swept = compare.run_many(SYSTEM, [{"lumps": 50}, {"lumps": 100}, {"lumps": 50}])
+    for values, result in zip(({"lumps": 50}, {"lumps": 100}, {"lumps": 50}), swept, strict=True):
+        alone = compare.run(SYSTEM, values)
+        assert [q.simulated for q in result.quantities] == [q.simulated for q in alone.quantities]

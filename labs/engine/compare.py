@@ -291,6 +291,22 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     return grouped
 
 
+def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
+    """:func:`simulate_points` for points whose models may differ in size (a bar lumped
+    into 50 and into 200 masses): one batched rollout per state size, in the points'
+    order (rollout takes models of one state size only)."""
+    sizes: dict[int, list[int]] = {}
+    for i, pt in enumerate(points):
+        sizes.setdefault(int(pt.states.shape[1]), []).append(i)
+    grouped: list[list[Trajectory]] = [[] for _ in points]
+    for indices in sizes.values():
+        for i, trajectories in zip(
+            indices, simulate_points(system, [points[i] for i in indices]), strict=True
+        ):
+            grouped[i] = trajectories
+    return grouped
+
+
 @contextlib.contextmanager
 def _applied_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int | None]:
     """The system's passive force installed for the block, and the rollout threads to use
@@ -349,7 +365,7 @@ def run_many(
         for v in points
     ]
     check_points(system, prepared, {"timestep": timestep, "duration": duration})
-    grouped = simulate_points(system, prepared)
+    grouped = simulate_by_state_size(system, prepared)
     results = []
     for pt, trajectories in zip(prepared, grouped, strict=True):
         measured = _measure(system, trajectories, pt)

@@ -251,7 +251,7 @@ class BarWaves(System):
     )
     view_plot = Plot("time_history", ("u at 0.8 L",), "displacement at the far station")
     #: the report's sweep: the frequencies' gap to the continuum against N
-    report_sweep = ("lumps", 50, 400, 8)
+    report_sweep = ("lumps", 50, 200, 4)
 
     def check(self, p: BarWavesParams) -> None:
         per_width = p.pulse_width * p.length / _spacing(p)
