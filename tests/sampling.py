@@ -2,7 +2,8 @@
 
 A range that spans more than a decade of positive values is sampled uniformly in its
 logarithm (a stiffness from 1 to 1e4 N/m is as likely to be 10 as 5000), any other one
-uniformly. Corners put every parameter at one end of its range.
+uniformly; a count (an integer parameter) is rounded to a whole number. Corners put every
+parameter at one end of its range.
 """
 
 from __future__ import annotations
@@ -23,7 +24,18 @@ def random_points(system: Any, count: int, seed: int = 0) -> list[dict[str, floa
     """``count`` points, every parameter drawn over its range; the same for the same seed
     and system name (the name is mixed into the seed, so systems differ)."""
     rng = random.Random(seed * 1_000_003 + zlib.crc32(system.name.encode()))
-    return [{q.name: _draw(rng, q.min, q.max) for q in system.parameters()} for _ in range(count)]
+    return [
+        {q.name: _whole(q, _draw(rng, q.min, q.max)) for q in system.parameters()}
+        for _ in range(count)
+    ]
+
+
+def _whole(parameter: Any, value: float) -> float:
+    """A count (``integer=True``) rounded to the nearest whole number in its range: a
+    fractional count is refused, and a point refused for it tests nothing else."""
+    if not getattr(parameter, "integer", False):
+        return value
+    return float(min(max(round(value), parameter.min), parameter.max))
 
 
 def corner_points(system: Any) -> list[dict[str, float]]:

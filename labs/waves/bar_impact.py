@@ -34,9 +34,11 @@ Tolerances. The contact ends where the wall's force k_w (-u_0) reaches zero with
 non-zero slope: a kink in the force's derivative that RK4 steps across and the cubic
 Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
 step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
-error at the bound on the fastest rate. The exit speed's error does not fall as h^4 below
-the default step (1e-8 to 5e-7, no clean order: the impulse of the step across the kink);
-its tolerance is the same bound, 19 times its error at the defaults.
+error at the striking end's rate on the wall spring (``rk4_tolerance``). The exit speed's
+error does not fall as h^4 below the default step (no clean order: the impulse of the step
+across the kink, and a soft wall on a coarse bar errs by more than the wall rate's
+estimate); its tolerance is RK4's phase error at the bound on the fastest rate
+(``exit_speed_tolerance``), 19 times its error at the defaults.
 """
 
 from __future__ import annotations
@@ -118,25 +120,50 @@ def _prediction(p: BarImpactParams) -> tuple[float, float]:
     return theory.lumped_impact(k, m, n, p.wall_stiffness * k, p.impact_speed)
 
 
-#: the step over 1/(the fastest rate): RK4's error on the leading node's ringing (at
-#: about the fastest rate) and on the contact's end, where the wall force's slope jumps
-#: (an O(h^3) term of the step and the Hermite crossing across it), reaches its order-4
-#: range only below w h = 0.25 (measured orders of the contact time 2.5, 3.7, 3.9 from
-#: w h = 0.5 to 0.06); at 0.125 the error is 0.4 of (w h)^4/120, the exit speed's 0.03
+#: the step over 1/(the fastest rate): RK4's error on the striking end's ringing and on
+#: the contact's end, where the wall force's slope jumps (an O(h^3) term of the step and
+#: of the Hermite crossing across it), reaches its order-4 range only below w h = 0.25
+#: (measured orders of the contact time 2.5, 3.7, 3.9 from w h = 0.5 to 0.06)
 STEP_RATE = 0.125
 
 
+def wall_rate(p: BarImpactParams) -> float:
+    """The striking end's own rate on the wall spring, sqrt(k_w/(m/2)) (rad/s): the
+    leading node rings at about it while it presses on the wall."""
+    k, m, _ = _segment(p)
+    return math.sqrt(p.wall_stiffness * k / (m / 2))
+
+
 def rk4_tolerance(p: BarImpactParams, dt: float) -> float:
-    """RK4's phase error (w h)^4/120 at the bound on the fastest rate, x SAFETY, plus the
-    crossing's floor: the modes near the fastest, which the striking end's ringing
-    excites, carry the largest phase error, and the contact's end is read from them."""
+    """RK4's phase error (w h)^4/120 at the striking end's rate on the wall spring, x SAFETY,
+    plus the crossing's floor. The contact's end is read from that node, whose ringing
+    carries the run's largest phase error: measured over kappa = 0.25..1.5 and N = 25..300,
+    the contact time's error is 0.1 to 0.55 of SAFETY times it."""
+    return SAFETY * rk4_phase_error(wall_rate(p), dt) + FLOOR
+
+
+def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
+    """RK4's phase error (w h)^4/120 at the bound on the fastest rate (``fastest_rate``), x
+    SAFETY, plus the floor. The exit speed follows no clean error model: it has no order
+    below the default step (the impulse of the step across the kink), and against a soft
+    wall on a coarse bar (kappa = 0.25, N = 25) it errs by 2.4 times the wall rate's
+    estimate. The bound on the fastest rate covers it everywhere measured, at 19 to 3100
+    times its error (19 at the defaults; loosest at soft walls on fine bars: kappa = 0.25,
+    N = 400), so it guards the exit speed weakly there."""
     return SAFETY * rk4_phase_error(fastest_rate(p), dt) + FLOOR
 
 
-_RK4_REASON = (
+_SPEED_REASON = (
     "RK4's phase error $(\\omega h)^4/120$ at the bound on the fastest rate, "
-    "$\\omega^2 = (4 + 2\\kappa) k/m$ (the striking end's ringing), x5, plus the "
-    "Hermite crossing's floor $10^{-10}$"
+    "$\\omega^2 = (4 + 2\\kappa) k/m$, x5, plus the floor: the exit speed has no clean "
+    "order below the default step (the impulse of the step across the wall force's kink); "
+    "measured 0.0003 (soft wall, 400 lumps) to 0.05 of it"
+)
+
+_RK4_REASON = (
+    "RK4's phase error $(\\omega h)^4/120$ at the striking end's rate on the wall spring, "
+    "$\\omega^2 = k_w/(m/2)$ (its ringing carries the largest error), x5, plus the "
+    "Hermite crossing's floor $10^{-10}$; measured 0.1 to 0.55 of it"
 )
 
 
@@ -198,8 +225,8 @@ class BarImpact(System):
             "m/s",
             "the bar's centre-of-mass speed after the contact (its exact modal solution)",
             "relative",
-            rk4_tolerance,
-            _RK4_REASON,
+            exit_speed_tolerance,
+            _SPEED_REASON,
         ),
         Quantity(
             "contact_time_continuum",
