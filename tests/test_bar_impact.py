@@ -86,7 +86,7 @@ def test_mujoco_forces_are_the_lumped_bars_and_the_walls():
     )
 
 
-POINTS = [{}, {"lumps": 25, "wall_stiffness": 1.5}, {"lumps": 80, "wall_stiffness": 0.25}]
+POINTS = [{}, {"lumps": 25, "wall_stiffness": 1.25}, {"lumps": 80, "wall_stiffness": 0.25}]
 
 
 @pytest.mark.parametrize(
@@ -106,7 +106,7 @@ def test_contact_time_converges_at_rk4_order():
     assert study.observed_order == pytest.approx(4.0, abs=0.3)
 
 
-@pytest.mark.parametrize(("values", "match"), [({"wall_stiffness": 2.0}, "wall_stiffness")])
+@pytest.mark.parametrize(("values", "match"), [({"wall_stiffness": 1.5}, "wall_stiffness")])
 def test_refusals(values, match):
     with pytest.raises(InputError, match=match):
         SYSTEM.params(values)

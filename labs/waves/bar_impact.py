@@ -27,14 +27,16 @@ computed from that solution and shown (informational):
 A stiff wall does not approach the rigid one on a lumped bar: at kappa above about 3 the
 leading node (mass m/2) bounces off the wall spring before the bar behind it has been
 stopped, and chatters (measured with the exact solution: at kappa = 5 the first
-separation comes after 1 % of 2L/c; at kappa = 2 and N = 50 or 400 the bar, once off,
-strikes the wall again within the run). The lab keeps kappa in [0.25, 1.5].
+separation comes after 1 % of 2L/c; at kappa = 1.42 and N = 50, 105 or 400 the bar, once
+off, strikes the wall again within the run, and at 1.5 for N = 64, 105, 150; none from
+0.25 to 1.25 over N = 25..400, by the exact solution). The lab keeps kappa in
+[0.25, 1.25].
 
 Tolerances. The contact ends where the wall's force k_w (-u_0) reaches zero with a
 non-zero slope: a kink in the force's derivative that RK4 steps across and the cubic
 Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
 step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
-error at the striking end's rate on the wall spring (``rk4_tolerance``). The exit speed's
+error at the bound on the fastest rate (``rk4_tolerance``). The exit speed's
 error does not fall as h^4 below the default step (no clean order: the impulse of the step
 across the kink, and a soft wall on a coarse bar errs by more than the wall rate's
 estimate); its tolerance is RK4's phase error at the bound on the fastest rate
@@ -85,7 +87,7 @@ class BarImpactParams:
         1.0,
         unit="1",
         min=0.25,
-        max=1.5,
+        max=1.25,
         description="the wall's spring over a segment's, kappa = k_w/k (E A N/L)",
     )
     impact_speed: float = param(
@@ -127,19 +129,22 @@ def _prediction(p: BarImpactParams) -> tuple[float, float]:
 STEP_RATE = 0.125
 
 
-def wall_rate(p: BarImpactParams) -> float:
-    """The striking end's own rate on the wall spring, sqrt(k_w/(m/2)) (rad/s): the
-    leading node rings at about it while it presses on the wall."""
-    k, m, _ = _segment(p)
-    return math.sqrt(p.wall_stiffness * k / (m / 2))
-
-
 def rk4_tolerance(p: BarImpactParams, dt: float) -> float:
-    """RK4's phase error (w h)^4/120 at the striking end's rate on the wall spring, x SAFETY,
-    plus the crossing's floor. The contact's end is read from that node, whose ringing
-    carries the run's largest phase error: measured over kappa = 0.25..1.5 and N = 25..300,
-    the contact time's error is 0.1 to 0.55 of SAFETY times it."""
-    return SAFETY * rk4_phase_error(wall_rate(p), dt) + FLOOR
+    """RK4's phase error (w h)^4/120 at the bound on the fastest rate (``fastest_rate``), x
+    SAFETY, plus the crossing's floor: the modes near the fastest, which the striking end's
+    ringing excites, carry the run's largest phase error, and the contact's end is read
+    from that node. Measured over kappa = 0.25..1.25 and N = 25..400 (seeded random points
+    too), the contact time's error is 0.001 to 0.1 of it: a bound, loosest on a soft wall
+    (the striking end's own rate there is well below the bound; an estimate at that rate
+    alone, sqrt(k_w/(m/2)), was exceeded 2x at kappa 0.5-0.6, N 300)."""
+    return SAFETY * rk4_phase_error(fastest_rate(p), dt) + FLOOR
+
+
+_RK4_REASON = (
+    "RK4's phase error $(\\omega h)^4/120$ at the bound on the fastest rate, "
+    "$\\omega^2 = (4 + 2\\kappa) k/m$ (the striking end's ringing), x5, plus the "
+    "Hermite crossing's floor $10^{-10}$; measured 0.001 (soft wall) to 0.1 of it"
+)
 
 
 def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
@@ -158,12 +163,6 @@ _SPEED_REASON = (
     "$\\omega^2 = (4 + 2\\kappa) k/m$, x5, plus the floor: the exit speed has no clean "
     "order below the default step (the impulse of the step across the wall force's kink); "
     "measured 0.0003 (soft wall, 400 lumps) to 0.05 of it"
-)
-
-_RK4_REASON = (
-    "RK4's phase error $(\\omega h)^4/120$ at the striking end's rate on the wall spring, "
-    "$\\omega^2 = k_w/(m/2)$ (its ringing carries the largest error), x5, plus the "
-    "Hermite crossing's floor $10^{-10}$; measured 0.1 to 0.55 of it"
 )
 
 
@@ -208,8 +207,8 @@ class BarImpact(System):
         "vibration (restitution below 1). At the defaults the contact lasts 2.3 % longer "
         "than 2L/c and the bar leaves at 0.991 v. A stiffer wall does not reach the rigid "
         "limit on a lumped bar: above kappa of about 2 the light leading node bounces off "
-        "the wall spring before the bar behind it stops, and chatters; kappa is kept in "
-        "[0.25, 1.5]."
+        "the wall spring before the bar behind it stops, and chatters (from kappa 1.4 the "
+        "bar may strike again after leaving); kappa is kept in [0.25, 1.25]."
     )
     quantities = (
         Quantity(
