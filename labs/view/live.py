@@ -196,7 +196,6 @@ class LiveSimulation:
                 )
             elif isinstance(overlay, InertiaEllipsoid):
                 _, semi_axes = kinematics.inertia_ellipsoid(model, overlay.body)
-                rgba = role_rgba(model, overlay.role, np.ones(4))
                 _draw_ellipsoid(recorder, path, semi_axes, rgba, overlay.opacity)
         if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
             low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)

@@ -33,9 +33,9 @@ import base64
 import html
 import json
 import re
-from dataclasses import dataclass
 import struct
 import zlib
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path as _FilePath
 

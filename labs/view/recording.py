@@ -531,6 +531,8 @@ def _draw_segment(recorder: SceneRecorder, path: str, rgba: np.ndarray, radius: 
     recorder[f"{path}/shape"].set_object(
         Shape(mg.Cylinder(1.0, max(radius, 1e-4)), material(rgba), shape)
     )
+
+
 #: rotations taking three.js's cylinder axis (+y) onto x, y and z
 _Y_TO_AXIS = (
     np.array([[0.0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
