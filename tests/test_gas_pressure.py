@@ -102,7 +102,7 @@ def test_one_bounce_changes_the_energy_by_at_most_the_constant_at_order_four():
 
 POINTS = [
     {},
-    {"particles": 40, "seed": 7},
+    {"particles": 39, "seed": 7},
     {"side": 3.0, "contact_time": 0.03, "radius": 0.2, "speed_scale": 2.0, "mass": 0.1},
 ]
 
@@ -117,21 +117,24 @@ def test_gas_pressure_at_several_points(registry):
 
 def test_the_gas_is_ideal_and_the_wall_pushes_with_the_stiffness_asked_for(registry):
     system = registry.get("gas_pressure")
-    p = system.params({"particles": 2})
+    p = system.params({"particles": 3})
     model = build_model(system, p)
     data = mujoco.MjData(model)
     mujoco.mj_setState(
         model, data, initial_states(system, model, p)[0], mujoco.mjtState.mjSTATE_FULLPHYSICS
     )
-    # both particles at the same place, one 1 mm into the wall x = L: no contact between
-    # them, and the wall's push k times the overlap on the one
-    data.qpos[:] = [p.side - p.radius + 1e-3, 0.5, 0.5, p.side - p.radius + 1e-3, 0.5, 0.5]
-    data.qpos[3] -= 0.01
+    # two particles at the same place, 1 mm into the wall x = L, the third 9 mm clear of
+    # it and overlapping them: no contact between particles, and the wall's push k times
+    # the overlap on each of the two
+    inside = p.side - p.radius + 1e-3
+    data.qpos[:] = [inside, 0.5, 0.5, inside, 0.5, 0.5, inside - 0.01, 0.5, 0.5]
     data.qvel[:] = 0
     mujoco.mj_forward(model, data)
-    assert data.ncon == 1
+    assert data.ncon == 2
     k = (math.pi / p.contact_time) ** 2
-    np.testing.assert_allclose(data.qacc, [-k * 1e-3, 0, 0, 0, 0, 0], rtol=1e-9, atol=1e-9)
+    expected = np.zeros(9)
+    expected[[0, 3]] = -k * 1e-3
+    np.testing.assert_allclose(data.qacc, expected, rtol=1e-9, atol=1e-9)
 
 
 def test_the_draw_is_seeded(registry):
@@ -141,11 +144,15 @@ def test_the_draw_is_seeded(registry):
     other = lab._draw(system.params({"seed": 6}))[1]
     np.testing.assert_array_equal(first, again)
     assert not np.allclose(first, other)
-    assert np.all(np.abs(first[:, 0]) >= lab.SLOWEST)
+    assert np.all(np.abs(first) >= lab.SLOWEST)
+    # each draw and its cyclic permutations: the book's <v_x^2> = <v^2>/3 holds exactly
+    assert (first[:, 0] ** 2).sum() == pytest.approx((first**2).sum() / 3, rel=1e-15)
 
 
 def test_refusals(registry, dynlab):
     system = registry.get("gas_pressure")
+    with pytest.raises(InputError, match="multiple of 3"):
+        system.params({"particles": 10})
     with pytest.raises(InputError, match="radius"):
         system.params({"radius": 0.3})
     with pytest.raises(InputError, match="sink"):

@@ -12,14 +12,18 @@ t_c = pi/sqrt(k) whatever its speed, and its centre travels L - 2 r between touc
 its period between hits on one wall is T = 2 (L - 2 r)/|v_x| + 2 t_c and its mean force
 2 m |v_x|/T (``analytic/gas_pressure.py``). The lab grades the run against the sum of
 those exact per-particle means over L^2 and shows the gap to the book (informational:
-it holds the spheres' size, the time in the walls, and the sample's <v_x^2> against
-<v^2>/3).
+it is the spheres' size and the time in the walls: (2 r - t_c |v_x|)/L per particle to
+first order, since the draw makes <v_x^2> = <v^2>/3 exactly).
 
 Seeded initial state. The velocity components are drawn from N(0, sigma^2) with numpy's
-``default_rng(seed)`` (seed 46 by default, a parameter), redrawing a particle whose
-|v_x| is below sigma/4 (it would take too long to come back); the positions uniform in
-the box, clear of the walls. No statistics by luck: the prediction is computed from the
-very velocities the run starts with.
+``default_rng(seed)`` (seed 46 by default, a parameter), redrawn while a component is
+below sigma/4 (a slow particle would take too long to come back), and each draw gives
+three particles: (a, b, c), (c, a, b), (b, c, a). So the sample is isotropic in the
+book's sense, sum v_x^2 = sum v^2/3 exactly, whatever N: the book's <v_x^2> = <v^2>/3
+holds, and the gap to p = N m <v^2>/(3 V) is the walls' and the spheres' alone (a
+plain draw of 10 gave 19 %, the sample's <v_x^2> with the slow redraw's bias). The
+positions are uniform in the box, clear of the walls. No statistics by luck: the
+prediction is computed from the very velocities the run starts with.
 
 Measured from the particles' states only, at the wall x = L. A particle touches it when
 its centre reaches L - r: the touch-down time is the last sample in free flight carried
@@ -32,7 +36,15 @@ sum of the particles' means over L^2. The mean square speed is read from the las
 free-flight sample of each particle on each axis.
 
 Numerics. The touch-downs fall inside steps (N particles, no common grid), where the
-contact force has a kink; the step is t_c/40.
+contact force has a kink; the step is t_c/40. A point mass on three slides against
+orthogonal walls makes each axis its own linear oscillator in contact, so one bounce's
+error depends on w h (w = pi/t_c) and the touch-down's phase in the step alone: measured
+(BOUNCE_ENERGY, tests/test_gas_pressure.py), the energy changes by at most 0.035 (w h)^4
+(mean -0.0155 (w h)^4: RK4 keeps its order 4 through these kinks, above the smooth
+oscillation's (w h)^5 pi/72 drain) and the contact lasts t_c (1 +- (w h)^4/120). The
+tolerances add those bounce by bounce over the run, a worst-case bound: at the defaults
+the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5; the pressure's order over
+2, 1, 1/2, 1/4 the step is 4.12 (the convergence study).
 """
 
 from __future__ import annotations
@@ -74,7 +86,13 @@ MAX_SINK = 0.5
 @dataclass(frozen=True)
 class GasPressureParams:
     particles: float = param(
-        10, unit="1", min=1, max=40, integer=True, description="number of particles N"
+        12,
+        unit="1",
+        min=3,
+        max=39,
+        integer=True,
+        description="number of particles N, a multiple of 3 (each draw and its two cyclic "
+        "permutations)",
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="particle mass m")
     side: float = param(1.0, unit="m", min=0.2, max=10.0, description="the box's inner side L")
@@ -111,11 +129,11 @@ def _draw(p: GasPressureParams) -> tuple[np.ndarray, np.ndarray]:
     rng = np.random.default_rng(int(p.seed))
     n = int(p.particles)
     velocities = np.empty((n, 3))
-    for i in range(n):
+    for i in range(0, n, 3):
         v = rng.normal(0.0, p.speed_scale, 3)
-        while abs(v[0]) < SLOWEST * p.speed_scale:
+        while np.abs(v).min() < SLOWEST * p.speed_scale:
             v = rng.normal(0.0, p.speed_scale, 3)
-        velocities[i] = v
+        velocities[i : i + 3] = [v, np.roll(v, 1), np.roll(v, 2)]
     low, high = p.radius, p.side - p.radius
     clear = 0.1 * (high - low)
     positions = rng.uniform(low + clear, high - clear, (n, 3))
@@ -209,8 +227,10 @@ class GasPressure(System):
         "for t_c at every speed, so a particle's period between hits on one wall is "
         "2 (L - 2 r)/|v_x| + 2 t_c: the lab grades the mean force on the wall x = L, over "
         "whole periods per particle, against that soft wall's exact sum, and shows the gap "
-        "to the book (the spheres' size, the time in the walls, the sample's <v_x^2> "
-        "against <v^2>/3) as information. The initial velocities are a seeded draw."
+        "to the book (the spheres' size and the time in the walls, about (2 r - t_c |v_x|)/L "
+        "a particle) as information. The initial velocities are a seeded draw, each "
+        "with its two cyclic permutations, so sum v_x^2 = sum v^2/3 exactly (N a "
+        "multiple of 3)."
     )
     quantities = (
         Quantity(
@@ -242,9 +262,9 @@ class GasPressure(System):
             "relative",
             _book_gap,
             "the soft wall's exact sum $\\sum m v_x^2/((L - 2 r) + t_c |v_x|)/L^2$ against "
-            "$N m \\langle v^2 \\rangle/(3 V)$: the spheres' size, the time in the walls "
-            "and the sample's $\\langle v_x^2 \\rangle$ against $\\langle v^2 "
-            "\\rangle/3$; x2",
+            "$N m \\langle v^2 \\rangle/(3 V)$ (the draw makes $\\sum v_x^2 = \\sum v^2/3$ "
+            "exactly): the spheres' size and the time in the walls, $(2 r - t_c |v_x|)/L$ a "
+            "particle to first order; x2",
             graded=False,
         ),
     )
@@ -254,6 +274,12 @@ class GasPressure(System):
     view_plot = Plot("speed", ("particle0",), "speed of one particle")
 
     def check(self, p: GasPressureParams) -> None:
+        if int(p.particles) % 3:
+            raise InputError(
+                f"particles = {int(p.particles)}: N must be a multiple of 3 (each seeded "
+                "draw comes with its two cyclic permutations, which makes sum v_x^2 = "
+                "sum v^2/3 exactly); use 3, 6, ..., 39"
+            )
         if 2 * p.radius >= 0.5 * p.side:
             raise InputError(
                 f"radius = {p.radius:g} m: the particles' diameter must be under half the "

@@ -8,8 +8,9 @@
      The wall contact is frictionless (condim 1) and undamped: solref = (-k, 0),
      k = (pi/t_c)^2 per unit mass, constant impedance (solimp 0.99 0.99) on both geoms.
      Solver tolerance 1e-15 (as hard_sphere_scattering.xml: the default 1e-8 leaves a
-     floor). No gravity. Canonical values: N = 10, m = 1 kg, L = 1 m, r = 0.05 m,
-     t_c = 10 ms, velocity components N(0, 1 m/s) drawn with seed 46. -->
+     floor). No gravity. Canonical values: N = 12, m = 1 kg, L = 1 m, r = 0.05 m,
+     t_c = 10 ms, velocity components N(0, (1 m/s)^2) drawn with seed 46, each draw with
+     its two cyclic permutations. -->
 <mujoco model="gas_pressure">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="2.5e-4" integrator="RK4" gravity="0 0 0" tolerance="1e-15" iterations="50"/>
