@@ -25,6 +25,7 @@ NOT_LABS = frozenset(
     {
         "cli",
         "catalog",
+        "math_text",
         "atomic",
         "output",
         "bench",

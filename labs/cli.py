@@ -25,6 +25,7 @@ from typing import Any
 
 from labs.engine.errors import EXIT_CODES, DynlabError, InputError
 from labs.engine.system import INTEGRATORS
+from labs.math_text import plain
 
 # ---- output helpers ------------------------------------------------------------------------
 
@@ -174,14 +175,6 @@ def _wrapped_rows(
 def _paragraph(text: str) -> str:
     """Free text wrapped to the terminal's width."""
     return textwrap.fill(text, _width())
-
-
-def _plain(text: str) -> str:
-    """Math in a description is TeX between $...$ (the report typesets it): here the TeX
-    is kept, the dollars dropped."""
-    import re
-
-    return re.sub(r"\$([^$]+)\$", r"\1", text)
 
 
 def _quantity_rows(result: Any) -> list[list[str]]:
@@ -604,7 +597,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     print(_paragraph(f"{system.name}: {system.title} (book section {system.section})"))
     print(f"model: models/{system.model_file}   integrator: {system.integrator}")
     if system.notes:
-        print(f"\n{_paragraph(_plain(system.notes))}")
+        print(f"\n{_paragraph(plain(system.notes))}")
     if system.related:
         registry = _registry()
         also = "; ".join(f"{name} ({registry.get(name).title})" for name in system.related)
@@ -627,7 +620,7 @@ def cmd_show(args: argparse.Namespace) -> int:
                     _count(p["default"]) if p["integer"] else _fmt(p["default"]),
                     f"[{_fmt(p['min'])}, {_fmt(p['max'])}]"
                     + (" (whole number)" if p["integer"] else ""),
-                    _plain(p["description"]),
+                    plain(p["description"]),
                 ]
                 for p in parameters
             ],
@@ -644,7 +637,7 @@ def cmd_show(args: argparse.Namespace) -> int:
                     q["unit"],
                     q["error_kind"],
                     "graded" if q["graded"] else "info",
-                    _plain(q["description"]),
+                    plain(q["description"]),
                 ]
                 for q in quantities
             ],
@@ -707,7 +700,7 @@ def _print_informational(result: Any) -> None:
         for q in info:
             print(
                 textwrap.fill(
-                    f"{q.name}: {_plain(q.reason)}",
+                    f"{q.name}: {plain(q.reason)}",
                     _width(),
                     initial_indent="  ",
                     subsequent_indent="    ",

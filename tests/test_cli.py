@@ -282,12 +282,12 @@ def test_show_keeps_every_word_of_the_notes_and_meanings(capsys, monkeypatch):
     system = load().get("heavy_top_nutation")
     words = " ".join(_output_of(["show", system.name], capsys)).split()
     text = " ".join(words)
-    # the TeX of a description is shown with its dollars dropped (labs.cli._plain)
-    from labs.cli import _plain
+    # the TeX of a description is shown with its dollars dropped (labs.math_text.plain)
+    from labs.math_text import plain
 
-    assert " ".join(_plain(system.notes).split()) in text
+    assert " ".join(plain(system.notes).split()) in text
     for p in system.parameters():
-        assert " ".join(_plain(p.description).split()) in text
+        assert " ".join(plain(p.description).split()) in text
 
 
 def test_a_closed_pipe_ends_quietly():

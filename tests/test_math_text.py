@@ -8,7 +8,8 @@ import re
 
 import pytest
 
-from labs.report.pages import _MATH, _mathml, plain
+from labs.math_text import MATH, plain
+from labs.report.pages import _mathml
 
 #: what marks a formula written as plain text: a power (``h^4``, ``(w h)^4``), a square
 #: root or pi written out, or a Greek letter's name as a word (``omega``, ``theta0``)
@@ -34,7 +35,7 @@ def _texts(registry) -> list[tuple[str, str, str]]:
 def test_every_tex_span_converts_to_mathml(registry):
     spans, bad = 0, []
     for name, where, text in _texts(registry):
-        for match in _MATH.finditer(text):
+        for match in MATH.finditer(text):
             spans += 1
             if _mathml(match.group(1)) is None:
                 bad.append(f"{name} {where}: ${match.group(1)}$")
@@ -49,7 +50,7 @@ def test_no_reason_writes_a_formula_in_plain_text(registry):
     for name, where, text in _texts(registry):
         if not where.endswith("reason"):
             continue
-        outside = _MATH.sub(" ", text)
+        outside = MATH.sub(" ", text)
         found = PLAIN_FORMULA.search(outside)
         if found:
             plain_ones.append(f"{name} {where}: {found.group(0)!r} in {text!r}")
@@ -70,14 +71,15 @@ def test_the_plain_formula_check_catches_plain_math(text):
     "text", ["RK4 phase error $5 (\\omega h)^4/120$", "x SAFETY (5), 1e-9 m/s", "the thetas"]
 )
 def test_the_plain_formula_check_passes_tex_and_prose(text):
-    assert not PLAIN_FORMULA.search(_MATH.sub(" ", text))
+    assert not PLAIN_FORMULA.search(MATH.sub(" ", text))
 
 
 def test_the_cli_shows_the_tex_without_dollars(registry):
-    """The CLI's text (``labs.cli._plain``, as the report's ``plain``) keeps the TeX and
-    drops the dollars of every reason."""
-    from labs.cli import _plain
+    """The CLI's text (``labs.math_text.plain``, the one the report's pages use too)
+    keeps the TeX and drops the dollars of every reason."""
+    import labs.cli
 
+    assert labs.cli.plain is plain
     for name, where, text in _texts(registry):
-        assert "$" not in _plain(text) and _plain(text) == plain(text), (name, where)
+        assert "$" not in plain(text), (name, where)
     assert plain("error $5 (\\omega h)^4/120$ x") == "error 5 (\\omega h)^4/120 x"

@@ -20,6 +20,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from labs.math_text import MATH
 from labs.report.units import unit_text
 
 STYLE = """
@@ -132,7 +133,6 @@ def quantity_verdict(q: dict) -> str:
     return verdict(q["passed"])
 
 
-_MATH = re.compile(r"\$([^$]+)\$")
 _MATHML_TAGS = frozenset(
     "math mrow mi mn mo ms mtext mspace msup msub msubsup mfrac msqrt mroot mover munder "
     "munderover mtable mtr mtd mstyle mpadded mphantom menclose semantics annotation".split()
@@ -174,18 +174,13 @@ def rich(value: Any) -> str:
     shown as written, in code); everything else escaped."""
     text_value = str(value)
     out, last = [], 0
-    for match in _MATH.finditer(text_value):
+    for match in MATH.finditer(text_value):
         out.append(esc(text_value[last : match.start()]))
         math_html = _mathml(match.group(1))
         out.append(math_html if math_html else f"<code>{esc(match.group(1))}</code>")
         last = match.end()
     out.append(esc(text_value[last:]))
     return "".join(out)
-
-
-def plain(value: Any) -> str:
-    """A ``$...$`` string for plain text (the CLI): the TeX kept, the dollars dropped."""
-    return _MATH.sub(lambda m: m.group(1), str(value))
 
 
 def quantity_class(q: dict) -> str:
