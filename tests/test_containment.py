@@ -311,3 +311,54 @@ def checker_cell(source: str):
 def test_the_checker_reports_what_containment_it_has(dynlab):
     text = dynlab("check", "--help")
     assert "not a sandbox" in text.stdout or "uid of its own" in text.stdout
+
+
+@pytest.mark.skipif(
+    not (sys.platform.startswith("linux") and os.geteuid() == 0),
+    reason="uids of their own are given only as root on Linux",
+)
+def test_two_graders_never_share_a_childs_uid(tmp_path, monkeypatch):
+    """A uid is leased machine-wide: a second grader (here another process holding one)
+    gets another, and gets the first back once it is returned. Found when the suite ran
+    on two workers: both gave out 61000, and one's clean-up (kill every process of that
+    uid) killed the other's student child ("did not start (no output)"). The leases live
+    in a folder of this test's own, so graders of other tests running beside it cannot
+    take the uids it counts on."""
+    import subprocess
+
+    from labs.exercises import containment
+
+    leases = str(tmp_path / "uids")
+    monkeypatch.setattr(containment, "UID_LEASES", leases)
+
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys\nfrom labs.exercises import containment\n"
+            "containment.UID_LEASES = sys.argv[1]\n"
+            "print(containment.UIDS.take(), flush=True)\nsys.stdin.read()",
+            leases,
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        env=os.environ | {"PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    try:
+        theirs = int(holder.stdout.readline())
+        ours = containment.UIDS.take()
+        try:
+            assert theirs == containment.UID_BASE
+            assert ours == containment.UID_BASE + 1
+        finally:
+            containment.UIDS.give_back(ours)
+    finally:
+        holder.stdin.close()
+        holder.wait(timeout=30)
+    # the holder has exited: its lease went with it, so its uid is free again
+    again = containment.UIDS.take()
+    try:
+        assert again == theirs
+    finally:
+        containment.UIDS.give_back(again)

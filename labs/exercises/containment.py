@@ -36,8 +36,10 @@ from dataclasses import asdict, dataclass
 
 #: first uid given to a child when the grader runs as root (one per concurrent child)
 UID_BASE = 61000
-#: how many children may run at once with uids of their own
+#: how many children may run at once with uids of their own (over every grader)
 UID_SLOTS = 64
+#: where a grader running as root leases its children's uids (one locked file per uid)
+UID_LEASES = "/run/dynlab-uids"
 
 _CLONE_NEWNS = 0x00020000
 _CLONE_NEWUSER = 0x10000000
@@ -268,22 +270,45 @@ def _processes_of(uid: int) -> int:
 
 
 class UidPool:
-    """Uids for concurrent children when the grader is root (none otherwise)."""
+    """Uids for concurrent children when the grader is root (none otherwise).
+
+    A uid is leased machine-wide, not per process: each is held by an exclusive ``flock``
+    on its own file in :data:`UID_LEASES`, kept while the child runs and dropped by the
+    kernel if the grader dies. Two graders at once (two ``dynlab grade`` commands, or the
+    test suite on two workers) would otherwise both give out 61000, and one's clean-up
+    (kill every process of that uid) would kill the other's student."""
 
     def __init__(self) -> None:
-        self._free = list(range(UID_BASE, UID_BASE + UID_SLOTS))
+        self._held: dict[int, int] = {}
         self._lock = threading.Lock()
 
     def take(self) -> int | None:
         if not (sys.platform.startswith("linux") and os.geteuid() == 0):
             return None
+        import fcntl
+
+        os.makedirs(UID_LEASES, mode=0o700, exist_ok=True)
         with self._lock:
-            return self._free.pop(0) if self._free else None
+            for uid in range(UID_BASE, UID_BASE + UID_SLOTS):
+                if uid in self._held:
+                    continue
+                fd = os.open(os.path.join(UID_LEASES, str(uid)), os.O_RDWR | os.O_CREAT, 0o600)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except OSError:
+                    os.close(fd)
+                    continue
+                self._held[uid] = fd
+                return uid
+        return None
 
     def give_back(self, uid: int | None) -> None:
-        if uid is not None:
-            with self._lock:
-                self._free.append(uid)
+        if uid is None:
+            return
+        with self._lock:
+            fd = self._held.pop(uid, None)
+        if fd is not None:
+            os.close(fd)  # closing the only descriptor releases the flock
 
 
 UIDS = UidPool()
