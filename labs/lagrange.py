@@ -35,7 +35,7 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, EPS, FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
-from labs.pendulum import edit_simple_pendulum
+from labs.pendulum.common import edit_simple_pendulum
 
 
 def _cases(trajectories: list, count: int) -> list:

@@ -138,7 +138,7 @@ def _same(a: Any, b: Any) -> bool:
 def test_the_perturbation_reaches_the_closed_forms():
     """The harness itself: a closed form called through a lab's name for its module
     returns 1 + 1e-3 of itself while perturbed, and exactly itself after."""
-    from labs import pendulum
+    from labs.pendulum import simple_pendulum as pendulum
 
     exact = pendulum.theory.period(1.0, 9.81, 1.0)
     with analytic_perturbed() as count:

@@ -63,7 +63,7 @@ def test_bad_control_shapes_are_refused():
 def test_a_malformed_or_missing_model_file_is_named(tmp_path):
     from labs.engine.build import build_model
     from labs.engine.errors import InputError
-    from labs.pendulum import SimplePendulum
+    from labs.pendulum.simple_pendulum import SimplePendulum
 
     bad = tmp_path / "broken.xml"
     bad.write_text("<mujoco><worldbody><body name='b'><geom type='sphere'/></worldbody>")
