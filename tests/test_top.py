@@ -316,7 +316,7 @@ def test_sleeping_top_threshold_and_the_spin_just_above(registry):
     """The threshold from the fitted discriminant, refined: within 1e-4 of the closed
     form (measured 6.6e-5), well inside 3 % (a prediction scaled by 1.03 fails); every
     sweep run's discriminant has the sign of the closed form's (I3 w)^2 < 4 I1 m g l."""
-    from labs import top as lab
+    from labs.top.sleeping_top import _fitted_discriminant, _sweep_spins
 
     system = registry.get("sleeping_top")
     result = compare.run(system)
@@ -326,10 +326,10 @@ def test_sleeping_top_threshold_and_the_spin_just_above(registry):
     assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=1e-4)
     quantity = next(q for q in result.quantities if q.name == "threshold_spin")
     assert quantity.error_kind == "relative" and 0.03 > 10 * quantity.tolerance
-    spins = lab._sweep_spins(p)
+    spins = _sweep_spins(p)
     assert not np.any(np.isclose(spins, threshold, rtol=1e-3))  # the grid ignores it
     for traj, spin in zip(result.trajectories[: spins.size], spins, strict=True):
-        assert (lab._fitted_discriminant(traj) > 0) == (spin < threshold), spin
+        assert (_fitted_discriminant(traj) > 0) == (spin < threshold), spin
     # the refinement's bracket holds the closed form and is a 256th of the sweep's step
     found = system.threshold(p, result.trajectories)
     assert found.bracket[0] < threshold < found.bracket[1]

@@ -1,0 +1,329 @@
+"""What the top labs share: the helpers, parameter bases and tolerances that more
+than one of the family's systems (or its tests) use."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import top as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Quantity, param
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
+
+
+def state_param(default: float, **kwargs: object) -> object:
+    """A parameter that never reaches the model (an initial condition, a run length):
+    :func:`param` with ``state=True``, so points differing only in it share a model."""
+    return param(default, state=True, **kwargs)  # type: ignore[arg-type]
+
+
+#: W h at the default timestep: RK4 rate error 5 (0.1)^4/120 = 4.2e-6
+DEFAULT_WH = 0.1
+
+
+def rk4_rate_tolerance(fastest: float, dt: float, inertia_ratio: float = 1.0) -> float:
+    """SAFETY max(1, I1/I3) (W h)^4 / 120 + FLOOR: RK4's relative rate error on a top.
+
+    (W h)^4/120 is RK4's frequency error at rate W, step h. On a spinning top the error
+    also grows with I1/I3 (I1 about the tip): measured on steady precession over
+    I1/I3 = 2.5 .. 25, tilts 30 and 70 deg, spins 100 and 300 rad/s, the precession-rate
+    error was (0.7 .. 1.4) (I1/I3) (W h)^4/120 and the tilt's wander up to 1.5 times that;
+    a slender top (small I3) reacts to a given error of the spin's phase with a larger
+    error of its slow transverse motion.
+    """
+    return SAFETY * max(1.0, inertia_ratio) * rk4_phase_error(fastest, dt) + FLOOR
+
+
+def _tilt_quaternion(tilt: float) -> list[float]:
+    """(w, x, y, z) of a rotation by ``tilt`` about world x: the axis goes to
+    (0, -sin theta, cos theta)."""
+    return [math.cos(tilt / 2), math.sin(tilt / 2), 0.0, 0.0]
+
+
+def _start(
+    data: mujoco.MjData,
+    joint: str,
+    tilt: float,
+    tilt_rate: float,
+    precession_rate: float,
+    spin: float,
+) -> None:
+    """Write the state of a top at tilt theta with theta', phi' and spin w3.
+
+    In the tilted body the vertical is (0, sin theta, cos theta), so the precession adds
+    phi' (0, sin theta, cos theta) to the body-frame w; the spin w3 is the whole axial
+    component, psi' + phi' cos theta; the tilt rate turns about the line of nodes, x.
+    """
+    data.joint(joint).qpos = _tilt_quaternion(tilt)
+    data.joint(joint).qvel = [tilt_rate, precession_rate * math.sin(tilt), spin]
+
+
+@dataclass
+class TopSignals:
+    """theta, phi and their rates, and the three integrals, over a trajectory."""
+
+    time: np.ndarray
+    tilt: np.ndarray
+    tilt_rate: np.ndarray
+    azimuth: np.ndarray  # unwrapped, rad
+    azimuth_rate: np.ndarray
+    energy: np.ndarray
+    vertical_momentum: np.ndarray
+    axial_momentum: np.ndarray
+
+
+def model_top(traj: Trajectory, body: str = "top") -> tuple[float, float, float, float, float]:
+    """(I1 about the pivot, I3, m, g, l) as the compiled model carries them: the body's
+    principal moments about its centre of mass, its mass and centre on the axis (body
+    z), moved to the pivot by the parallel-axis sum I_cm + m l^2 on the model's numbers."""
+    b = traj.model.body(body)
+    mass, arm = float(b.mass[0]), float(b.ipos[2])
+    pivot = float(b.inertia[0]) + mass * arm**2
+    return pivot, float(b.inertia[2]), mass, -float(traj.model.opt.gravity[2]), arm
+
+
+def initial_momentum(traj: Trajectory, inertia_pivot: float, inertia_axial: float) -> float:
+    """|H| at the run's first sample [kg m^2/s], from the body-frame w (the gyro sensor)
+    and the moments about the pivot: the scale of the momentum drifts, read from the run."""
+    w = traj.sensor("omega_body")[0]
+    return float(
+        math.sqrt(
+            (inertia_pivot * w[0]) ** 2 + (inertia_pivot * w[1]) ** 2 + (inertia_axial * w[2]) ** 2
+        )
+    )
+
+
+def top_signals(
+    traj: Trajectory,
+    inertia_pivot: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+) -> TopSignals:
+    """The angles and integrals of a top from its sensors.
+
+    theta = atan2(|e3_xy|, e3_z), phi = atan2(e3_y, e3_x); e3' = w x e3 gives
+    theta' = -e3_z' / sin theta and phi' = (e3_x e3_y' - e3_y e3_x') / |e3_xy|^2.
+    E = (I1 (w1^2 + w2^2) + I3 w3^2)/2 + m g l e3_z (body-frame w, moments about the tip);
+    H_z = I1 (w1 e1_z + w2 e2_z) + I3 w3 e3_z; H_3 = I3 w3.
+    """
+    e3 = traj.sensor("axis3")
+    w_world = traj.sensor("omega_world")
+    w = traj.sensor("omega_body")
+    e3_rate = np.cross(w_world, e3)
+    horizontal = np.hypot(e3[:, 0], e3[:, 1])
+    tilt = np.arctan2(horizontal, e3[:, 2])
+    azimuth = np.unwrap(np.arctan2(e3[:, 1], e3[:, 0]))
+    azimuth_rate = (e3[:, 0] * e3_rate[:, 1] - e3[:, 1] * e3_rate[:, 0]) / horizontal**2
+    e1z, e2z = traj.sensor("axis1")[:, 2], traj.sensor("axis2")[:, 2]
+    energy = (
+        0.5 * (inertia_pivot * (w[:, 0] ** 2 + w[:, 1] ** 2) + inertia_axial * w[:, 2] ** 2)
+        + mass * g * arm * e3[:, 2]
+    )
+    vertical = inertia_pivot * (w[:, 0] * e1z + w[:, 1] * e2z) + inertia_axial * w[:, 2] * e3[:, 2]
+    return TopSignals(
+        traj.time,
+        tilt,
+        -e3_rate[:, 2] / np.sin(tilt),
+        azimuth,
+        azimuth_rate,
+        energy,
+        vertical,
+        inertia_axial * w[:, 2],
+    )
+
+
+def invariant_drifts(
+    signals: TopSignals, scale_energy: float, scale_momentum: float
+) -> dict[str, float]:
+    """Largest changes of E, H_z and H_3 over the run, relative to the given scales (the
+    kinetic energy of the spin and |H|: H_z itself may be near zero)."""
+    return {
+        "energy_drift": measure.relative_drift(signals.energy, scale_energy),
+        "vertical_momentum_drift": measure.relative_drift(
+            signals.vertical_momentum, scale_momentum
+        ),
+        "axial_momentum_drift": measure.relative_drift(signals.axial_momentum, scale_momentum),
+    }
+
+
+def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantity, ...]:
+    reason = (
+        "RK4's relative error over the run is bounded by the rate tolerance "
+        "(measured drifts are 10-1000x smaller)"
+    )
+    return (
+        Quantity(
+            "energy_drift", "1", "max |E - E0| / (I3 w3^2 / 2)", "absolute", tolerance, reason
+        ),
+        Quantity(
+            "vertical_momentum_drift",
+            "1",
+            "max |H_z - H_z0| / |H|, momentum about the vertical",
+            "absolute",
+            tolerance,
+            reason,
+        ),
+        Quantity(
+            "axial_momentum_drift",
+            "1",
+            "max |H_3 - H_30| / |H|, momentum about the symmetry axis",
+            "absolute",
+            _axial_roundoff,
+            f"{BOUND} every RK4 stage's axial acceleration is exactly zero (I1 = I2, the "
+            "gravity moment is perpendicular to the axis), so only round-off is left: "
+            "$4 \\epsilon N$ over the $N$ steps (linear in $N$, a worst case; measured "
+            "4e-15)",
+        ),
+    )
+
+
+def _axial_roundoff(p: Any, dt: float) -> float:
+    """Round-off over the default run's steps (the axial momentum is conserved exactly)."""
+    return roundoff_over_run(p, dt)
+
+
+def _momentum_scale(
+    inertia_pivot: float,
+    inertia_axial: float,
+    spin: float,
+    tilt: float,
+    precession_rate: float,
+    tilt_rate: float,
+) -> float:
+    """|H| at the start, from the body-frame w (moments about the tip)."""
+    return math.sqrt(
+        (inertia_pivot * tilt_rate) ** 2
+        + (inertia_pivot * precession_rate * math.sin(tilt)) ** 2
+        + (inertia_axial * spin) ** 2
+    )
+
+
+@dataclass(frozen=True)
+class TopBody:
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m")
+    arm: float = param(
+        0.1, unit="m", min=0.005, max=2.0, description="l, tip to centre of mass along the axis"
+    )
+    inertia_transverse_cm: float = param(
+        0.0025,
+        unit="kg m^2",
+        min=1e-6,
+        max=10.0,
+        description="I1_cm about a transverse axis through "
+        "the centre of mass (I1 = I1_cm + m l^2 "
+        "about the tip)",
+    )
+    inertia_axial: float = param(
+        0.005,
+        unit="kg m^2",
+        min=1e-6,
+        max=20.0,
+        description="I3 about the symmetry axis (at most 2 I1_cm)",
+    )
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+
+
+def _i1(p: TopBody) -> float:
+    return theory.pivot_inertia(p.inertia_transverse_cm, p.mass, p.arm)
+
+
+def _check_body(p: TopBody) -> None:
+    if p.inertia_axial > 2 * p.inertia_transverse_cm:
+        raise InputError(
+            f"inertia_axial = {p.inertia_axial:g} exceeds 2 inertia_transverse_cm "
+            f"= {2 * p.inertia_transverse_cm:g} kg m^2: no body has I3 > I1 + I2 "
+            "about its centre of mass"
+        )
+
+
+def _edit_top(spec: mujoco.MjSpec, p: TopBody) -> None:
+    spec.option.gravity = [0.0, 0.0, -p.g]
+    body = spec.body("top")
+    body.mass = p.mass
+    body.ipos = [0.0, 0.0, p.arm]
+    body.inertia = [p.inertia_transverse_cm, p.inertia_transverse_cm, p.inertia_axial]
+    spec.site("cm").pos = [0.0, 0.0, p.arm]
+    spec.geom("disk").pos = [0.0, 0.0, p.arm]
+    spec.geom("stem").fromto = [0.0, 0.0, 0.0, 0.0, 0.0, 1.5 * p.arm]
+    spec.site("apex").pos = [0.0, 0.0, 1.5 * p.arm]
+
+
+_TOP_ELEMENTS = (
+    "top",
+    "tip",
+    "stem",
+    "disk",
+    "spin_marker",
+    "cm",
+    "apex",
+    "omega_body",
+    "omega_world",
+    "axis1",
+    "axis2",
+    "axis3",
+)
+
+
+def _reference_spin(p: TopBody) -> float:
+    """The spin that scales the momentum arrow: the run's, or the sleeping threshold."""
+    spin = getattr(p, "spin", None)
+    return (
+        float(spin)
+        if spin is not None
+        else theory.sleeping_threshold_spin(_i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+    )
+
+
+def _top_overlays(ghost: bool) -> tuple:
+    """The apex's trail (precession, nutation loops), H and the gravity moment about the
+    tip, and for steady motions the closed-form ghost."""
+    overlays = (
+        Trail(
+            "apex",
+            name="apex_trail",
+            role="marker",
+            description="the path of the axis's end: a circle in steady precession, "
+            "loops or cusps in nutation",
+        ),
+        Vector(
+            "angular_momentum",
+            at="tip",
+            kind="angular_momentum",
+            body="top",
+            scale=lambda p: 0.15 / (p.inertia_axial * _reference_spin(p)),
+            unit="kg m^2/s",
+            description="H about the tip; I3 w3 draws 0.15 m (the "
+            "sleeping top: at the threshold spin)",
+        ),
+        Vector(
+            "gravity_torque",
+            at="tip",
+            kind="gravity_torque",
+            body="top",
+            scale=lambda p: 0.1 / (p.mass * p.g * p.arm),
+            unit="N m",
+            description="the moment of gravity about the tip, which turns H; m g l draws 0.1 m",
+        ),
+    )
+    if ghost:
+        overlays += (
+            Ghost(
+                "exact_ghost",
+                qpos="analytic_qpos",
+                role="marker",
+                opacity=0.3,
+                description="the exact steady precession: Rz(Omega t) Rx(theta) Rz(psi' t)",
+            ),
+        )
+    return overlays

@@ -1,0 +1,323 @@
+"""Gyroscope on a pivot: precession rate against torque over spin momentum (Housner & Hudson
+7.13): the declaration of ``gyroscope``; the family's shared helpers are in
+``labs.top.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import top as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, EPS
+from labs.top.common import (
+    DEFAULT_WH,
+    _drift_quantities,
+    _start,
+    initial_momentum,
+    invariant_drifts,
+    model_top,
+    rk4_rate_tolerance,
+    state_param,
+    top_signals,
+)
+
+
+@dataclass(frozen=True)
+class GyroscopeParams:
+    wheel_mass: float = param(0.5, unit="kg", min=0.01, max=50.0, description="wheel mass m")
+    wheel_radius: float = param(0.05, unit="m", min=0.005, max=1.0, description="wheel radius r")
+    wheel_thickness: float = param(
+        0.01, unit="m", min=0.001, max=0.5, description="wheel thickness t"
+    )
+    arm: float = param(
+        0.1, unit="m", min=0.01, max=2.0, description="l, pivot to wheel centre along the axle"
+    )
+    spin: float = state_param(
+        200.0,
+        unit="rad/s",
+        min=1.0,
+        max=3000.0,
+        description="w3, the wheel's spin component along the axle",
+    )
+    elevation: float = state_param(
+        0.3,
+        unit="rad",
+        min=-1.2,
+        max=1.2,
+        description="axle elevation above the horizontal of the second and third cases",
+    )
+    low_spin: float = state_param(
+        100.0,
+        unit="rad/s",
+        min=1.0,
+        max=3000.0,
+        description="the third case's spin, where the approximation fails",
+    )
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    periods: float = state_param(
+        1.0,
+        unit="1",
+        min=0.5,
+        max=20.0,
+        description="precession periods simulated (of the slowest case)",
+    )
+
+
+def _gyro_inertias(p: GyroscopeParams) -> tuple[float, float]:
+    """(I1 about the pivot, I3) of the wheel: solid-cylinder formulas plus m l^2."""
+    i1_cm, i3 = theory.disk_inertias(p.wheel_mass, p.wheel_radius, p.wheel_thickness)
+    return theory.pivot_inertia(i1_cm, p.wheel_mass, p.arm), i3
+
+
+def _gyro_cases(p: GyroscopeParams) -> list[tuple[float, float]]:
+    """(tilt from the upward vertical, spin): horizontal at the spin; elevated at the spin;
+    elevated at the low spin."""
+    tilt = math.pi / 2 - p.elevation
+    return [(math.pi / 2, p.spin), (tilt, p.spin), (tilt, p.low_spin)]
+
+
+def _gyro_rates(p: GyroscopeParams) -> list[float]:
+    """The exact slow steady-precession rate of each case."""
+    i1, i3 = _gyro_inertias(p)
+    return [
+        theory.steady_precession_rates(i1, i3, p.wheel_mass, p.g, p.arm, tilt, spin)[0]
+        for tilt, spin in _gyro_cases(p)
+    ]
+
+
+def _gyro_approx(p: GyroscopeParams, spin: float) -> float:
+    return theory.gyroscopic_precession(_gyro_inertias(p)[1], p.wheel_mass, p.g, p.arm, spin)
+
+
+def _gyro_ratio(p: GyroscopeParams, case: int) -> float:
+    """The exact slow root of a case over the gyroscopic approximation at its spin."""
+    return abs(_gyro_rates(p)[case] / _gyro_approx(p, _gyro_cases(p)[case][1]))
+
+
+def _gyro_tolerance(p: GyroscopeParams, dt: float) -> float:
+    """The rate tolerance at W = the fastest spin plus its precession."""
+    fastest = max(
+        spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+    )
+    i1, i3 = _gyro_inertias(p)
+    return rk4_rate_tolerance(fastest, dt, i1 / i3)
+
+
+@register
+class Gyroscope(System):
+    name = "gyroscope"
+    title = "Gyroscope on a pivot: precession rate against torque over spin momentum"
+    section = "7.13"
+    tags = ("rigid body", "core", "conservative", "top", "gyroscope")
+    model_file = "top/gyroscope.xml"
+    Params = GyroscopeParams
+    named_elements = (
+        "gyro",
+        "pivot",
+        "axle",
+        "wheel",
+        "spin_marker",
+        "post",
+        "axle_end",
+        "omega_body",
+        "omega_world",
+        "axis1",
+        "axis2",
+        "axis3",
+    )
+    overlays = (
+        Trail(
+            "axle_end",
+            name="axle_trail",
+            role="marker",
+            description="the path of the axle's end: the precession circle",
+        ),
+        Vector(
+            "angular_momentum",
+            at="pivot",
+            kind="angular_momentum",
+            body="gyro",
+            scale=lambda p: 0.1 / (_gyro_inertias(p)[1] * p.spin),
+            unit="kg m^2/s",
+            description="H about the pivot; the spin momentum I3 w3 draws 0.1 m",
+        ),
+        Vector(
+            "gravity_torque",
+            at="pivot",
+            kind="gravity_torque",
+            body="gyro",
+            scale=lambda p: 0.1 / (p.wheel_mass * p.g * p.arm),
+            unit="N m",
+            description="the moment of gravity about the pivot, horizontal and "
+            "perpendicular to the axle: it turns H; m g l draws 0.1 m",
+        ),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the first case's exact steady precession (horizontal axle)",
+        ),
+    )
+    notes = (
+        "A spinning wheel on an axle whose end rests on a pivot precesses at "
+        "Omega = m g l/(I3 w3): the gravity moment m g l sin(theta) turning the spin "
+        "momentum I3 w3. Three cases in one batched run, each started on the exact slow "
+        "steady precession: the horizontal axle, where the approximation is exact "
+        "(cos theta = 0 removes the I1 Omega^2 cos theta term); the axle raised by the "
+        "elevation at the same spin, where the approximation is low by about "
+        "I1 m g l sin(e)/(I3 w3)^2 (5.5 % at 200 rad/s and 0.3 rad); and the raised axle "
+        "at a low spin, where the error grows (37 % at 100 rad/s) until, below "
+        "sqrt(4 I1 m g l sin e)/I3 (89 rad/s), no steady precession exists at "
+        "all (refused). The wheel's inertia is MuJoCo's, computed from the cylinder "
+        "geom; the prediction uses the solid-cylinder formulas. Convergence: the raised "
+        "axle's precession rate converges as h^4."
+    )
+    quantities = (
+        Quantity(
+            "precession_horizontal",
+            "rad/s",
+            "precession of the horizontal axle, against m g l/(I3 w3)",
+            "relative",
+            _gyro_tolerance,
+            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+        ),
+        Quantity(
+            "precession_elevated",
+            "rad/s",
+            "precession of the raised axle, against the exact slow root",
+            "relative",
+            _gyro_tolerance,
+            "as above",
+        ),
+        Quantity(
+            "approximation_error",
+            "1",
+            "measured precession / (m g l/(I3 w3)) - 1, raised axle",
+            "absolute",
+            lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 1),
+            "the rate's relative tolerance times the predicted ratio exact / "
+            "approximation (up to 2, at the least spin)",
+        ),
+        Quantity(
+            "approximation_error_low_spin",
+            "1",
+            "the same at the low spin",
+            "absolute",
+            lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 2),
+            "as above",
+        ),
+        Quantity(
+            "axial_inertia",
+            "kg m^2",
+            "MuJoCo's compiled I3 of the wheel",
+            "relative",
+            8 * EPS,
+            f"{BOUND} compiler arithmetic on a cylinder, a few float64 operations: "
+            "$8 \\epsilon$ (measured exact)",
+        ),
+        *_drift_quantities(_gyro_tolerance),
+    )
+    convergence = Convergence(
+        "precession_elevated", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
+    #: the report's sweep: where the approximation fails, down to near the least spin
+    report_sweep = ("low_spin", 95.0, 400.0, 8)
+
+    def check(self, p: GyroscopeParams) -> None:
+        if p.wheel_thickness > 2 * p.wheel_radius:
+            raise InputError(
+                f"wheel_thickness = {p.wheel_thickness:g} m exceeds the wheel's "
+                f"diameter {2 * p.wheel_radius:g} m: that is a drum, not a wheel"
+            )
+        if p.arm < p.wheel_thickness:
+            raise InputError(
+                f"arm = {p.arm:g} m must exceed wheel_thickness = "
+                f"{p.wheel_thickness:g} m (the wheel would overlap the pivot)"
+            )
+        i1, i3 = _gyro_inertias(p)
+        tilt = math.pi / 2 - p.elevation
+        least = theory.minimum_spin_for_steady_precession(i1, i3, p.wheel_mass, p.g, p.arm, tilt)
+        for name, spin in (("spin", p.spin), ("low_spin", p.low_spin)):
+            if spin < least:
+                raise InputError(
+                    f"{name} = {spin:g} rad/s is too low for any steady precession at "
+                    f"elevation = {p.elevation:g} rad: it needs (I3 w3)^2 >= "
+                    f"4 I1 m g l sin(elevation), {name} >= {least:.6g} rad/s"
+                )
+
+    def edit(self, spec: mujoco.MjSpec, p: GyroscopeParams) -> None:
+        spec.option.gravity = [0.0, 0.0, -p.g]
+        wheel = spec.geom("wheel")
+        wheel.size = [p.wheel_radius, p.wheel_thickness / 2, 0.0]
+        wheel.pos = [0.0, 0.0, p.arm]
+        wheel.mass = p.wheel_mass
+        spec.geom("axle").fromto = [0.0, 0.0, 0.0, 0.0, 0.0, p.arm * 1.3]
+        spec.geom("spin_marker").pos = [
+            0.7 * p.wheel_radius,
+            0.0,
+            p.arm + p.wheel_thickness / 2 + 0.0006,
+        ]
+
+    def timestep(self, p: GyroscopeParams) -> float:
+        fastest = max(
+            spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+        )
+        return DEFAULT_WH / fastest
+
+    def duration(self, p: GyroscopeParams) -> float:
+        return p.periods * 2 * math.pi / min(abs(r) for r in _gyro_rates(p))
+
+    def initial_states(self, data: mujoco.MjData, p: GyroscopeParams) -> Iterator[None]:
+        for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True):
+            _start(data, "pivot", tilt, 0.0, rate, spin)
+            yield
+
+    def measure(self, trajectories: list[Trajectory], p: GyroscopeParams) -> dict[str, float]:
+        rates, drifts = [], []
+        for traj, (_, spin) in zip(trajectories, _gyro_cases(p), strict=True):
+            body = model_top(traj, "gyro")
+            s = top_signals(traj, *body)
+            rates.append(measure.rate(s.time, s.azimuth))
+            drifts.append(
+                invariant_drifts(s, 0.5 * body[1] * spin**2, initial_momentum(traj, *body[:2]))
+            )
+        model = trajectories[0].model
+        return {
+            "precession_horizontal": rates[0],
+            "precession_elevated": rates[1],
+            "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
+            "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
+            "axial_inertia": float(model.body("gyro").inertia[2]),
+            **{key: max(d[key] for d in drifts) for key in drifts[0]},
+        }
+
+    def analytic_qpos(self, p: GyroscopeParams, t: np.ndarray) -> np.ndarray:
+        """The first case's exact steady precession (horizontal axle) as the pivot's
+        quaternion, (n, 4): Rz(Omega t) Rx(pi/2) Rz(w3 t)."""
+        t = np.asarray(t, dtype=float)
+        rate = _gyro_rates(p)[0]
+        return theory.euler_quaternion(rate * t, math.pi / 2, p.spin * t)
+
+    def predict(self, p: GyroscopeParams) -> dict[str, float]:
+        rates = _gyro_rates(p)
+        return {
+            "precession_horizontal": _gyro_approx(p, p.spin),
+            "precession_elevated": rates[1],
+            "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
+            "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
+            "axial_inertia": _gyro_inertias(p)[1],
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }

@@ -1,0 +1,315 @@
+"""Heavy top released: nutation bounds, period and mean precession (Housner & Hudson 7.13): the
+declaration of ``heavy_top_nutation``; the family's shared helpers are in
+``labs.top.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import top as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.extrema import extrema, hermite_at
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, register
+from labs.top.common import (
+    _TOP_ELEMENTS,
+    DEFAULT_WH,
+    TopBody,
+    _check_body,
+    _drift_quantities,
+    _edit_top,
+    _i1,
+    _start,
+    _top_overlays,
+    initial_momentum,
+    invariant_drifts,
+    model_top,
+    rk4_rate_tolerance,
+    state_param,
+    top_signals,
+)
+
+
+def _gyroscopic_rate(p: Any) -> float:
+    """The gyroscopic approximation m g l / (I3 w3) [rad/s] (7.13)."""
+    return theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
+
+
+@dataclass(frozen=True)
+class NutationParams(TopBody):
+    spin: float = state_param(
+        100.0,
+        unit="rad/s",
+        min=1.0,
+        max=2000.0,
+        description="w3, the spin component along the axis",
+    )
+    tilt: float = state_param(
+        math.radians(30),
+        unit="rad",
+        min=0.05,
+        max=math.pi - 0.05,
+        description="theta0, the tilt at release",
+    )
+    tilt_rate: float = state_param(
+        0.0, unit="rad/s", min=-50.0, max=50.0, description="theta0', the tilt rate at release"
+    )
+    precession_rate: float = state_param(
+        0.0,
+        unit="rad/s",
+        min=-100.0,
+        max=100.0,
+        description="phi0', the precession rate at release",
+    )
+    nutations: float = state_param(
+        10.0, unit="1", min=2.0, max=200.0, description="nutation periods simulated"
+    )
+
+
+def _nutation(p: NutationParams) -> theory.Nutation:
+    return theory.nutation(
+        _i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt, p.tilt_rate, p.precession_rate
+    )
+
+
+def _nutation_fastest(p: NutationParams) -> float:
+    """W: the spin plus the fastest of the nutation frequency and the precession."""
+    n = _nutation(p)
+    return abs(p.spin) + max(
+        2 * math.pi / n.period, abs(n.mean_precession_rate), abs(p.precession_rate)
+    )
+
+
+#: the released top's measured constant over the rate estimate: a slender top below its
+#: sleeping spin released near the vertical (I3 = 0.00114, g = 12.3, tilt 0.11: it
+#: lingers near the unstable upright each cycle) erred by 6.3x (theta_min, the mean
+#: precession) the SAFETY-less estimate, past SAFETY = 5; 2 over SAFETY covers it
+RELEASED_TOP_FACTOR = 2.0
+
+
+def _nutation_tolerance(p: NutationParams, dt: float) -> float:
+    return RELEASED_TOP_FACTOR * rk4_rate_tolerance(
+        _nutation_fastest(p), dt, _i1(p) / p.inertia_axial
+    )
+
+
+def _nutation_ratio(p: NutationParams) -> float:
+    """Predicted mean precession over the gyroscopic approximation: carries the mean
+    rate's relative error into the approximation's error."""
+    return abs(
+        _nutation(p).mean_precession_rate
+        / theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
+    )
+
+
+def _bounds_tolerance(p: NutationParams, dt: float) -> float:
+    """The rate tolerance times the nutation's width theta_max - theta_min (its relative
+    error), plus the floor."""
+    n = _nutation(p)
+    return _nutation_tolerance(p, dt) * max(n.theta_max - n.theta_min, 1e-3)
+
+
+def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
+    """|d ln T / d theta0| and |d ln (mean phi') / d theta0| (1/rad), by central
+    differences of the closed form.
+
+    RK4's error moves the nutation's bounds a little each cycle (by up to the bounds'
+    tolerance); the period and the mean precession follow them with these slopes. For a
+    fast top they are small; for a top below the sleeping spin released near the vertical
+    they are large (the top lingers near the unstable upright position for a time that
+    goes as ln(1/theta_min)): measured 25x the plain rate estimate at theta0 = 0.11 rad.
+    """
+    step = 1e-6
+    up, down = (
+        theory.nutation(
+            _i1(p),
+            p.inertia_axial,
+            p.mass,
+            p.g,
+            p.arm,
+            p.spin,
+            p.tilt + s,
+            p.tilt_rate,
+            p.precession_rate,
+        )
+        for s in (step, -step)
+    )
+    period = abs(math.log(up.period / down.period)) / (2 * step)
+    rate = abs(math.log(abs(up.mean_precession_rate / down.mean_precession_rate))) / (2 * step)
+    return period, rate
+
+
+def _period_tolerance(p: NutationParams, dt: float) -> float:
+    """The rate tolerance plus the period's sensitivity to the bounds times twice their
+    tolerance: the bounds' error is a mean over the run, and it grows linearly with time
+    (measured), so by the run's end it is up to twice that."""
+    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
+
+
+def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
+    """As the period's, with the mean precession's sensitivity."""
+    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
+
+
+@register
+class HeavyTopNutation(System):
+    name = "heavy_top_nutation"
+    title = "Heavy top released: nutation bounds, period and mean precession"
+    section = "7.13"
+    tags = ("rigid body", "core", "conservative", "top")
+    model_file = "top/top.xml"
+    Params = NutationParams
+    named_elements = _TOP_ELEMENTS
+    overlays = _top_overlays(ghost=False)
+    notes = (
+        "Released at theta0 with theta0', phi0' and spin w3, the axis nods between the "
+        "roots u1 <= u2 of the cubic f(u) = (1-u^2)(alpha - beta u) - (b - a u)^2, "
+        "u = cos(theta), with period 4 K(m)/sqrt(beta (u3 - u1)), and drifts in azimuth "
+        "at a mean rate found by quadrature. The gyroscopic approximation m g l/(I3 w3) "
+        "is shown beside it: for the default top (w3 = 100 rad/s, released from rest "
+        "at 30 deg) the mean rate is 4.5 % above it, and the gap closes as 1/w3^2 "
+        "(I1 m g l/(I3 w3)^2 relative). A top below its sleeping spin released near the "
+        "vertical lingers near the unstable upright position each cycle: its period "
+        "and mean rate depend steeply on the nutation bound, which carries RK4's error "
+        "(25x the plain estimate at theta0 = 0.11 rad, I1/I3 = 11); their tolerances "
+        "include that slope, d ln T/d theta0 of the closed form. The mean rate is in "
+        "closed form too (complete elliptic integrals of the third kind). "
+        "Convergence: the mean precession rate's error "
+        "falls as h^4 (the period's too, reaching it from h^4.5 at the largest step)."
+    )
+    quantities = (
+        Quantity(
+            "theta_min",
+            "rad",
+            "least tilt (peak-refined)",
+            "absolute",
+            _bounds_tolerance,
+            "rate tolerance times the nutation width",
+        ),
+        Quantity(
+            "theta_max",
+            "rad",
+            "largest tilt (peak-refined)",
+            "absolute",
+            _bounds_tolerance,
+            "rate tolerance times the nutation width",
+        ),
+        Quantity(
+            "nutation_period",
+            "s",
+            "period of theta(t), upward crossings of its mid-level",
+            "relative",
+            _period_tolerance,
+            "RK4 rate error 2 x 5 max(1, I1/I3) (W h)^4/120 (2: the released top's "
+            "measured constant), W = |w3| + nutation frequency, "
+            "plus |d ln T/d theta0| times the bounds' tolerance",
+        ),
+        Quantity(
+            "mean_precession_rate",
+            "rad/s",
+            "phi advance over whole nutation periods",
+            "relative",
+            _mean_rate_tolerance,
+            "as the nutation period, with the mean rate's sensitivity to the bounds",
+        ),
+        Quantity(
+            "gyroscopic_error",
+            "1",
+            "mean precession / (m g l/(I3 w3)) - 1",
+            "absolute",
+            lambda p, dt: _mean_rate_tolerance(p, dt) * _nutation_ratio(p),
+            "the mean rate's relative tolerance, times the predicted ratio mean / approximation",
+            presented=lambda p, rate: rate / _gyroscopic_rate(p) - 1,
+        ),
+        *_drift_quantities(_nutation_tolerance),
+    )
+    # the mean precession rate, not the period: the period's error is still pre-asymptotic
+    # at the largest step (h^4.5 there), the rate's ratios are 15.5, 15.8, 15.9
+    convergence = Convergence(
+        "mean_precession_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
+    #: the report's sweep: the gyroscopic approximation's error closing as 1/w3^2
+    report_sweep = ("spin", 50.0, 400.0, 8)
+
+    def check(self, p: NutationParams) -> None:
+        _check_body(p)
+        n = _nutation(p)
+        if n.theta_min < 0.02 or n.theta_max > math.pi - 0.02:
+            raise InputError(
+                f"the axis would pass within 0.02 rad of the vertical (theta from "
+                f"{n.theta_min:.4g} to {n.theta_max:.4g} rad), where the precession angle "
+                "is undefined; use sleeping_top for an upright top, or change tilt, "
+                "tilt_rate or precession_rate"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: NutationParams) -> None:
+        _edit_top(spec, p)
+
+    def timestep(self, p: NutationParams) -> float:
+        return DEFAULT_WH / _nutation_fastest(p)
+
+    def duration(self, p: NutationParams) -> float:
+        return p.nutations * _nutation(p).period
+
+    def initial_states(self, data: mujoco.MjData, p: NutationParams) -> Iterator[None]:
+        _start(data, "tip", p.tilt, p.tilt_rate, p.precession_rate, p.spin)
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: NutationParams) -> dict[str, float]:
+        body = model_top(trajectories[0])
+        s = top_signals(trajectories[0], *body)
+        _, highs = extrema(s.time, s.tilt, kind="max")
+        _, lows = extrema(s.time, s.tilt, kind="min")
+        if p.tilt_rate == 0.0 and p.precession_rate == 0.0:
+            lows = np.append(lows, s.tilt[0])  # released from rest at a turning point
+        mid = 0.5 * (np.mean(highs) + np.mean(lows))
+        ups = measure.crossings(s.time, s.tilt, s.tilt_rate, level=mid, direction=+1)
+        phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
+        mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
+        scale = initial_momentum(trajectories[0], body[0], body[1])
+        return {
+            "theta_min": float(np.mean(lows)),
+            "theta_max": float(np.mean(highs)),
+            "nutation_period": measure.period(ups),
+            "mean_precession_rate": mean_rate,
+            "gyroscopic_error": mean_rate,  # presented as mean / approximation - 1
+            **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+        }
+
+    def exact_tilt(self, p: NutationParams, t: np.ndarray) -> np.ndarray:
+        """theta(t) from the Jacobi-function solution of the cubic (analytic.top)."""
+        n = _nutation(p)
+        return theory.tilt_history(n, t, theory.time_since_least_tilt(n, p.tilt, p.tilt_rate))
+
+    def time_history(self, trajectories: list[Trajectory], p: NutationParams) -> dict:
+        """The tilt, simulated (framezaxis) and exact, over the run."""
+        s = top_signals(trajectories[0], _i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+        return {
+            "tilt theta": {
+                "time": s.time,
+                "simulated": s.tilt,
+                "predicted": self.exact_tilt(p, s.time),
+                "unit": "rad",
+            }
+        }
+
+    def predict(self, p: NutationParams) -> dict[str, float]:
+        n = _nutation(p)
+        return {
+            "theta_min": n.theta_min,
+            "theta_max": n.theta_max,
+            "nutation_period": n.period,
+            "mean_precession_rate": n.mean_precession_rate,
+            "gyroscopic_error": n.mean_precession_rate / _gyroscopic_rate(p) - 1,
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }

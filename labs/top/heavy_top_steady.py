@@ -1,0 +1,186 @@
+"""Heavy top: steady precession (slow and fast roots) (Housner & Hudson 7.13): the declaration
+of ``heavy_top_steady``; the family's shared helpers are in ``labs.top.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import top as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, register
+from labs.top.common import (
+    _TOP_ELEMENTS,
+    DEFAULT_WH,
+    TopBody,
+    _check_body,
+    _drift_quantities,
+    _edit_top,
+    _i1,
+    _start,
+    _top_overlays,
+    initial_momentum,
+    invariant_drifts,
+    model_top,
+    rk4_rate_tolerance,
+    state_param,
+    top_signals,
+)
+
+
+@dataclass(frozen=True)
+class SteadyParams(TopBody):
+    spin: float = state_param(
+        100.0,
+        unit="rad/s",
+        min=1.0,
+        max=2000.0,
+        description="w3, the spin component along the axis",
+    )
+    tilt: float = state_param(
+        math.radians(30),
+        unit="rad",
+        min=0.05,
+        max=math.pi - 0.05,
+        description="theta, the axis's tilt from the upward vertical",
+    )
+    root: float = state_param(
+        0.0,
+        unit="1",
+        min=0.0,
+        max=1.0,
+        description="which steady precession: 0 the slow root, 1 the fast",
+    )
+    periods: float = state_param(
+        2.0, unit="1", min=0.5, max=20.0, description="precession periods simulated"
+    )
+
+
+def _steady_rate(p: SteadyParams) -> float:
+    slow, fast = theory.steady_precession_rates(
+        _i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.tilt, p.spin
+    )
+    return fast if p.root == 1.0 else slow
+
+
+def _steady_fastest(p: SteadyParams) -> float:
+    """W = |w3| + |Omega|: the spin and the precession add in the body's rotation."""
+    return abs(p.spin) + abs(_steady_rate(p))
+
+
+def _steady_tolerance(p: SteadyParams, dt: float) -> float:
+    return rk4_rate_tolerance(_steady_fastest(p), dt, _i1(p) / p.inertia_axial)
+
+
+@register
+class HeavyTopSteady(System):
+    name = "heavy_top_steady"
+    title = "Heavy top: steady precession (slow and fast roots)"
+    section = "7.13"
+    tags = ("rigid body", "core", "conservative", "top")
+    model_file = "top/top.xml"
+    Params = SteadyParams
+    named_elements = _TOP_ELEMENTS
+    overlays = _top_overlays(ghost=True)
+    notes = (
+        "theta stays constant when I1 cos(theta) Omega^2 - I3 w3 Omega + m g l = 0 "
+        "(I1 about the tip): a slow root near the gyroscopic m g l/(I3 w3) and a fast "
+        "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
+        "(refused). Started exactly on a root the simulated top keeps its tilt and "
+        "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
+        "falls as h^4 in the convergence study: about 0.7 (I1/I3) (W h)^4/120 on the "
+        "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
+        "10; it grows with I1/I3 (up to 1.4 (I1/I3) (W h)^4/120 measured)."
+    )
+    quantities = (
+        Quantity(
+            "precession_rate",
+            "rad/s",
+            "mean phi' of the axis (framezaxis)",
+            "relative",
+            lambda p, dt: _steady_tolerance(p, dt),
+            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "growth measured, see rk4_rate_tolerance)",
+        ),
+        Quantity(
+            "tilt_deviation",
+            "rad",
+            "max |theta - theta0| over the run",
+            "absolute",
+            lambda p, dt: _steady_tolerance(p, dt),
+            "the rate tolerance: a relative error of the balance of moments turns into "
+            "a nutation of at most that many radians",
+        ),
+        *_drift_quantities(lambda p, dt: _steady_tolerance(p, dt)),
+    )
+    convergence = Convergence("precession_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    #: the report's sweep: the slow root from a nearly upright to a hanging top
+    report_sweep = ("tilt", 0.2, 2.8, 8)
+
+    def check(self, p: SteadyParams) -> None:
+        _check_body(p)
+        if p.root not in (0.0, 1.0):
+            raise InputError(f"root = {p.root:g}: choose 0 (slow precession) or 1 (fast)")
+        i1 = _i1(p)
+        try:
+            theory.steady_precession_rates(i1, p.inertia_axial, p.mass, p.g, p.arm, p.tilt, p.spin)
+        except ValueError:
+            least = theory.minimum_spin_for_steady_precession(
+                i1, p.inertia_axial, p.mass, p.g, p.arm, p.tilt
+            )
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too low for any steady precession at tilt = "
+                f"{p.tilt:g} rad: it needs (I3 w3)^2 >= 4 I1 m g l cos(theta), "
+                f"spin >= {least:.6g} rad/s"
+            ) from None
+        if p.root == 1.0 and math.cos(p.tilt) <= 0.0:
+            raise InputError(
+                f"tilt = {p.tilt:g} rad is at or below the horizontal: the fast "
+                "root is infinite there or retrograde below; use root = 0"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: SteadyParams) -> None:
+        _edit_top(spec, p)
+
+    def timestep(self, p: SteadyParams) -> float:
+        return DEFAULT_WH / _steady_fastest(p)
+
+    def duration(self, p: SteadyParams) -> float:
+        return p.periods * 2 * math.pi / abs(_steady_rate(p))
+
+    def initial_states(self, data: mujoco.MjData, p: SteadyParams) -> Iterator[None]:
+        _start(data, "tip", p.tilt, 0.0, _steady_rate(p), p.spin)
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: SteadyParams) -> dict[str, float]:
+        body = model_top(trajectories[0])
+        s = top_signals(trajectories[0], *body)
+        scale = initial_momentum(trajectories[0], body[0], body[1])
+        return {
+            "precession_rate": measure.rate(s.time, s.azimuth),
+            "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
+            **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+        }
+
+    def analytic_qpos(self, p: SteadyParams, t: np.ndarray) -> np.ndarray:
+        """The exact steady precession as the tip's quaternion, (n, 4):
+        Rz(Omega t) Rx(theta) Rz(psi' t), psi' = w3 - Omega cos(theta)."""
+        rate = _steady_rate(p)
+        t = np.asarray(t, dtype=float)
+        return theory.euler_quaternion(rate * t, p.tilt, (p.spin - rate * math.cos(p.tilt)) * t)
+
+    def predict(self, p: SteadyParams) -> dict[str, float]:
+        return {
+            "precession_rate": _steady_rate(p),
+            "tilt_deviation": 0.0,
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }

@@ -1,0 +1,340 @@
+"""Sleeping top: the stability threshold (I3 w3)^2 = 4 I1 m g l (Housner & Hudson 7.13): the
+declaration of ``sleeping_top``; the family's shared helpers are in ``labs.top.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import top as theory
+from labs.engine.errors import InputError
+from labs.engine.extrema import extrema
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, register
+from labs.engine.threshold import Threshold, refine_threshold
+from labs.top.common import (
+    _TOP_ELEMENTS,
+    DEFAULT_WH,
+    TopBody,
+    _check_body,
+    _drift_quantities,
+    _edit_top,
+    _i1,
+    _start,
+    _top_overlays,
+    invariant_drifts,
+    model_top,
+    rk4_rate_tolerance,
+    state_param,
+    top_signals,
+)
+
+
+@dataclass(frozen=True)
+class SleepingParams(TopBody):
+    tilt: float = state_param(
+        0.005,
+        unit="rad",
+        min=1e-4,
+        max=0.05,
+        description="theta0, the small tilt the upright tops of the two single cases are "
+        "released at (theta0' = phi0' = 0)",
+    )
+    sweep_low: float = state_param(
+        2.0,
+        unit="1",
+        min=0.1,
+        max=100.0,
+        description="lowest spin of the sweep, in units of the top's own rate sqrt(m g l/I3)",
+    )
+    sweep_high: float = state_param(
+        5.0,
+        unit="1",
+        min=0.2,
+        max=200.0,
+        description="highest spin of the sweep, in units of sqrt(m g l/I3)",
+    )
+    sweep_points: float = state_param(
+        12.0,
+        unit="1",
+        min=4.0,
+        max=200.0,
+        description="spins in the sweep",
+        integer=True,
+    )
+    above_ratio: float = state_param(
+        1.02,
+        unit="1",
+        min=1.001,
+        max=1.5,
+        description="spin over the threshold of the case just above",
+    )
+    below_ratio: float = state_param(
+        0.95,
+        unit="1",
+        min=0.5,
+        max=0.999,
+        description="spin over the threshold of the case just below",
+    )
+
+
+#: release tilt (rad) of the threshold's sweep: small, so that the motion is linear over
+#: the fit (it keeps tilts under LINEAR_TILT: nonlinear terms ~ 4e-4 of the linear ones)
+THRESHOLD_TILT = 1e-3
+
+
+#: the fit of the linear equation uses the samples before the tilt first reaches this
+LINEAR_TILT = 0.02
+
+
+#: the threshold's refinement: rounds of batched runs inside the bracket (labs.engine.threshold);
+#: four rounds bring the bracket (1.3e-3 of the threshold after three) under the fit's bias
+REFINE_ROUNDS = 4
+
+
+REFINE_POINTS = 3
+
+
+def _sleeping_threshold(p: TopBody) -> float:
+    return theory.sleeping_threshold_spin(_i1(p), p.inertia_axial, p.mass, p.g, p.arm)
+
+
+def _sweep_spins(p: SleepingParams) -> np.ndarray:
+    """The sweep's spins [rad/s], from the parameters alone: in units of sqrt(m g l/I3),
+    the spin whose kinetic energy I3 w^2 is m g l (no closed form of the threshold)."""
+    scale = math.sqrt(p.mass * p.g * p.arm / p.inertia_axial)
+    return scale * np.linspace(p.sweep_low, p.sweep_high, int(p.sweep_points))
+
+
+def _sleeping_spins(p: SleepingParams) -> np.ndarray:
+    """The sweep's spins, then the case just above and the case just below."""
+    threshold = _sleeping_threshold(p)
+    return np.append(_sweep_spins(p), [p.above_ratio * threshold, p.below_ratio * threshold])
+
+
+def _refined_bracket_width(p: SleepingParams) -> float:
+    """Width [rad/s] of the bracket the refinement leaves: a sweep step / 4^4."""
+    spins = _sweep_spins(p)
+    return float(spins[1] - spins[0]) / (REFINE_POINTS + 1) ** REFINE_ROUNDS
+
+
+def _fitted_discriminant(traj: Trajectory) -> float:
+    """Re(a^2 + 4 b) [1/s^2] of the linear equation xi'' = a xi' + b xi fitted to a run.
+
+    xi = e3_x + i e3_y is the axis's horizontal part (theta e^{i phi} for a small tilt);
+    near the vertical the top obeys I1 xi'' - i I3 w3 xi' - m g l xi = 0, whose roots are
+    real-parted (the top falls) when the discriminant a^2 + 4 b > 0 and imaginary (it
+    nutates, bounded) when it is negative. xi' is exact (e3' = w x e3 from the sensors),
+    xi'' its central difference; the complex least squares runs over the samples before
+    the tilt first reaches :data:`LINEAR_TILT`. Nothing but the trajectory enters.
+    """
+    e3 = traj.sensor("axis3")
+    rate = np.cross(traj.sensor("omega_world"), e3)
+    xi = e3[:, 0] + 1j * e3[:, 1]
+    xi_rate = rate[:, 0] + 1j * rate[:, 1]
+    large = np.flatnonzero(np.abs(xi) >= LINEAR_TILT)
+    end = int(large[0]) if large.size else xi.size
+    if end < 20:
+        raise ValueError(f"the tilt reached {LINEAR_TILT} rad within {end} samples")
+    h = traj.timestep
+    second = (xi_rate[2:end] - xi_rate[: end - 2]) / (2 * h)
+    design = np.stack([xi_rate[1 : end - 1], xi[1 : end - 1]], axis=1)
+    (a, b), *_ = np.linalg.lstsq(design, second, rcond=None)
+    return float((a * a + 4 * b).real)
+
+
+def _threshold_tolerance(p: SleepingParams, dt: float) -> float:
+    """Relative: the refined bracket's width (the sign change lies inside it), plus RK4's
+    rate tolerance and the fit's own bias: the central difference of xi' ((w h)^2/6
+    relative on the coefficients, w = I3 w_c/I1 the nutation rate at the threshold) and
+    the nonlinear terms at LINEAR_TILT^2 = 4e-4 (measured: 6.7e-5 in all at the
+    defaults)."""
+    nutation = p.inertia_axial * _sleeping_threshold(p) / _i1(p)
+    difference = (nutation * dt) ** 2 / 6
+    return (
+        _refined_bracket_width(p) / _sleeping_threshold(p)
+        + _sleeping_tolerance(p, dt)
+        + difference
+        + LINEAR_TILT**2
+    )
+
+
+def _sleeping_max_tilt(p: SleepingParams, spin: float) -> float:
+    return theory.sleeping_top_max_tilt(_i1(p), p.inertia_axial, p.mass, p.g, p.arm, spin, p.tilt)
+
+
+def _sleeping_fastest(p: SleepingParams) -> float:
+    """W = fastest spin + its nutation frequency I3 w3 / I1."""
+    spin = float(np.max(_sleeping_spins(p)))
+    return spin * (1 + p.inertia_axial / _i1(p))
+
+
+def _sleeping_tolerance(p: SleepingParams, dt: float) -> float:
+    return rk4_rate_tolerance(_sleeping_fastest(p), dt, _i1(p) / p.inertia_axial)
+
+
+def _sleeping_tilt_tolerance(p: SleepingParams, dt: float, ratio: float) -> float:
+    """Relative tolerance of the largest tilt at spin ratio r = w3 / w3_c.
+
+    Near the threshold the turning point x_max = 1 - cos(theta_max) solves
+    x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0, so a relative error e in the effective r^2 (RK4's
+    rate error) moves ln(theta_max) by |d ln theta / d ln r^2| e = (r^2 / 2) |x_r2| / x.
+    That sensitivity (by finite differences of the closed form), times the rate tolerance.
+    """
+    spin = ratio * _sleeping_threshold(p)
+    step = 1e-6
+    up, down = (_sleeping_max_tilt(p, spin * math.sqrt(1 + s)) for s in (step, -step))
+    sensitivity = abs(math.log(up) - math.log(down)) / (2 * step)
+    return max(1.0, sensitivity) * _sleeping_tolerance(p, dt)
+
+
+@register
+class SleepingTop(System):
+    name = "sleeping_top"
+    title = "Sleeping top: the stability threshold (I3 w3)^2 = 4 I1 m g l"
+    section = "7.13"
+    tags = ("rigid body", "core", "conservative", "top", "stability", "sweep")
+    model_file = "top/top.xml"
+    Params = SleepingParams
+    named_elements = _TOP_ELEMENTS
+    overlays = _top_overlays(ghost=False)
+    notes = (
+        "An upright top released at a small tilt theta0 stays up when "
+        "(I3 w3)^2 > 4 I1 m g l (I1 about the tip) and falls when below. Exactly, the "
+        "largest tilt solves x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0 (x = 1 - cos theta, r "
+        "the spin over the threshold): above the threshold x_max ~ x0 r^2/(r^2 - 1), "
+        "below it x_max -> 2 (1 - r^2) whatever theta0. The threshold is measured from "
+        "the simulation alone: one batched run sweeps spins built from the parameters "
+        "(2 to 5 times sqrt(m g l/I3), 12 spins), each top released at 1e-3 rad; to each "
+        "run the linear equation xi'' = a xi' + b xi (xi = e3_x + i e3_y) is fitted, and "
+        "the sign of its discriminant a^2 + 4 b says whether the top falls (> 0) or "
+        "nutates (< 0). The sign change is bracketed on the sweep, refined by 4 rounds "
+        "of 3 batched runs (the bracket 256x narrower, 0.015 rad/s) and closed by a "
+        "secant: 44.2915 rad/s at the defaults against the closed form's 44.2945 "
+        "(6.7e-5 below: the fit's finite-difference and nonlinear bias). Two single "
+        "tops just above and below the threshold (released at theta0) check the largest "
+        "tilt against the exact turning point. Close to the threshold the largest tilt is "
+        "sensitive to the spin (d ln theta_max / d ln r^2 = 12 at r = 1.02, going as "
+        "1/(2 (r^2 - 1))), and so to RK4's error: the tolerance carries that factor. "
+        "Convergence: the largest tilt just above the threshold converges as h^4."
+    )
+    quantities = (
+        Quantity(
+            "threshold_spin",
+            "rad/s",
+            "spin where the discriminant of the linear equation fitted to the simulated "
+            "axis changes sign (falls below, nutates above): bracketed on the sweep, "
+            "refined by batched bisection, closed by a secant",
+            "relative",
+            _threshold_tolerance,
+            "the refined bracket's width (the sweep's step $/4^4$) plus RK4's rate "
+            "tolerance and the fit's bias ($(W h)^2/6$ from the central difference, "
+            "LINEAR_TILT$^2$ from the nonlinear terms)",
+        ),
+        Quantity(
+            "max_tilt_above",
+            "rad",
+            "largest tilt at the spin just above the threshold",
+            "relative",
+            lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
+            "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
+            "exact turning point",
+        ),
+        Quantity(
+            "max_tilt_below",
+            "rad",
+            "largest tilt at the spin just below the threshold",
+            "relative",
+            lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.below_ratio),
+            "as above",
+        ),
+        *_drift_quantities(_sleeping_tolerance),
+    )
+    convergence = Convergence("max_tilt_above", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def check(self, p: SleepingParams) -> None:
+        _check_body(p)
+        if p.sweep_high <= p.sweep_low:
+            raise InputError(
+                f"sweep_high = {p.sweep_high:g} must exceed sweep_low = {p.sweep_low:g}"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: SleepingParams) -> None:
+        _edit_top(spec, p)
+
+    def timestep(self, p: SleepingParams) -> float:
+        return DEFAULT_WH / _sleeping_fastest(p)
+
+    def duration(self, p: SleepingParams) -> float:
+        """1.1 times the longest a case needs: a top of the sweep until its tilt reaches
+        LINEAR_TILT (the fit's window) or half a nutation period, whichever is first; the
+        two single cases until their largest tilt (half a nutation period), found by
+        quadrature of dt = du / sqrt(f(u))."""
+        needed = []
+        n = int(p.sweep_points)
+        for k, spin in enumerate(_sleeping_spins(p)):
+            tilt = THRESHOLD_TILT if k < n else p.tilt
+            nutation = theory.nutation(
+                _i1(p),
+                p.inertia_axial,
+                p.mass,
+                p.g,
+                p.arm,
+                float(spin),
+                tilt,
+                with_precession=False,
+            )
+            if k < n and nutation.theta_max > LINEAR_TILT:
+                needed.append(theory.time_to_tilt(nutation, LINEAR_TILT))
+            else:
+                needed.append(nutation.period / 2)
+        return 1.1 * max(needed)
+
+    def initial_states(self, data: mujoco.MjData, p: SleepingParams) -> Iterator[None]:
+        n = int(p.sweep_points)
+        for k, spin in enumerate(_sleeping_spins(p)):
+            _start(data, "tip", THRESHOLD_TILT if k < n else p.tilt, 0.0, 0.0, float(spin))
+            yield
+
+    def threshold(self, p: SleepingParams, trajectories: list[Trajectory]) -> Threshold:
+        """The simulated threshold from the sweep's runs (labs.engine.threshold)."""
+        return refine_threshold(
+            _sweep_spins(p),
+            trajectories[: int(p.sweep_points)],
+            _fitted_discriminant,
+            rounds=REFINE_ROUNDS,
+            points=REFINE_POINTS,
+            name="the spin",
+        )
+
+    def measure(self, trajectories: list[Trajectory], p: SleepingParams) -> dict[str, float]:
+        spins = _sleeping_spins(p)
+        n = int(p.sweep_points)
+        signals = [top_signals(tr, *model_top(tr)) for tr in trajectories]
+        peaks = [float(np.mean(extrema(s.time, s.tilt)[1])) for s in signals[n:]]
+        drifts = [
+            invariant_drifts(s, 0.5 * p.inertia_axial * w**2, p.inertia_axial * w)
+            for s, w in zip(signals, spins, strict=True)
+        ]
+        return {
+            "threshold_spin": self.threshold(p, trajectories).value,
+            "max_tilt_above": peaks[0],
+            "max_tilt_below": peaks[1],
+            **{key: max(d[key] for d in drifts) for key in drifts[0]},
+        }
+
+    def predict(self, p: SleepingParams) -> dict[str, float]:
+        threshold = _sleeping_threshold(p)
+        return {
+            "threshold_spin": threshold,
+            "max_tilt_above": _sleeping_max_tilt(p, p.above_ratio * threshold),
+            "max_tilt_below": _sleeping_max_tilt(p, p.below_ratio * threshold),
+            "energy_drift": 0.0,
+            "vertical_momentum_drift": 0.0,
+            "axial_momentum_drift": 0.0,
+        }
