@@ -1,0 +1,62 @@
+"""What the torque_free labs share: the helpers, parameter bases and tolerances that more
+than one of the family's systems (or its tests) use."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from labs.engine import measure
+from labs.engine.simulate import Trajectory
+from labs.engine.system import param
+
+
+def state_param(default: float, **kwargs: object) -> object:
+    """A parameter that never reaches the model (an initial condition, a run length):
+    :func:`param` with ``state=True``, so points differing only in it share a model."""
+    return param(default, state=True, **kwargs)  # type: ignore[arg-type]
+
+
+def _ellipsoid_semi_axes(inertia: tuple[float, float, float], mass: float) -> list[float]:
+    """Semi-axes of the uniform solid ellipsoid with these principal moments (7.4 table):
+    I1 = m (b^2 + c^2)/5 etc., so a^2 = 5 (I2 + I3 - I1) / (2 m)  [m]; for the view."""
+    i1, i2, i3 = inertia
+    return [
+        math.sqrt(max(5 * (j + k - i) / (2 * mass), 1e-8))
+        for i, j, k in ((i1, i2, i3), (i2, i3, i1), (i3, i1, i2))
+    ]
+
+
+def _edit_inertia(spec: mujoco.MjSpec, inertia: tuple[float, float, float]) -> None:
+    body = spec.body("body")
+    body.inertia = list(inertia)
+    spec.geom("shape").size = _ellipsoid_semi_axes(inertia, float(body.mass))
+
+
+def _momentum_world(traj: Trajectory, inertia: np.ndarray) -> np.ndarray:
+    """H in space (n, 3): sum_i I_i w_i e_i, e_i the body axes from the axis sensors."""
+    w = traj.sensor("omega_body")
+    axes = [traj.sensor(f"axis{i}") for i in (1, 2, 3)]
+    return sum(inertia[i] * w[:, i : i + 1] * axes[i] for i in range(3))
+
+
+def _invariant_drifts(traj: Trajectory, inertia: np.ndarray) -> tuple[float, float]:
+    """(max |T - T0| / T0, max |H - H0| / |H0|): energy and momentum-vector drift."""
+    w = traj.sensor("omega_body")
+    energy = 0.5 * np.sum(inertia * w**2, axis=1)  # T = (I1 w1^2 + I2 w2^2 + I3 w3^2)/2
+    momentum = _momentum_world(traj, inertia)
+    return (
+        measure.relative_drift(energy),
+        float(np.max(np.linalg.norm(momentum - momentum[0], axis=1)) / np.linalg.norm(momentum[0])),
+    )
+
+
+def _angle_between(vectors: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Angle (rad) between each row of ``vectors`` and ``direction``, by atan2 (accurate
+    at small angles, where acos loses half the digits)."""
+    unit = direction / np.linalg.norm(direction)
+    along = vectors @ unit
+    across = np.linalg.norm(np.cross(vectors, unit), axis=1)
+    return np.arctan2(across, along)
