@@ -17,11 +17,11 @@ import pytest
 from scipy import integrate, linalg, special
 
 from analytic import gyrocompass as theory
-from labs import gyrocompass as lab
 from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
+from labs.gyrocompass import common as lab
 
 LAT45 = math.radians(45.0)
 

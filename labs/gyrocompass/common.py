@@ -1,0 +1,682 @@
+"""What the gyrocompass labs share: the helpers, parameter bases and tolerances that more
+than one of the family's systems (or its tests) use."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import gyrocompass as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Quantity, System, param
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+#: the Earth's moment of inertia in the model (kg m^2), as in the model files. The compass
+#: sits R from the Earth's axis, so a pendulum swinging east-west trades momentum with the
+#: Earth through the mass-matrix term m R l: its accelerations change by about
+#: (m R l)^2 / (I_E J). At 1e12 kg m^2 that was 1.7e-8 at R = 200 m, phi = 1.2 rad (a test
+#: caught it) and would reach 1e-4 on the nutation at the smallest Earth-rate scale; at
+#: 1e16 it is below 1e-8 everywhere in the parameter ranges.
+EARTH_INERTIA = 1e16
+
+
+#: latitude range (rad): +-85 deg; at the poles there is no north to seek
+LATITUDE_LIMIT = math.radians(85.0)
+
+
+#: steps per period of the slow motion at the default timestep
+STEPS_PER_PERIOD = 60
+
+
+def _earth_rate(p: Any) -> float:
+    return p.earth_rate_scale * theory.EARTH_RATE
+
+
+def _place_station(
+    spec: mujoco.MjSpec,
+    latitude: float,
+    earth_rate: float,
+    g: float,
+    prefix: str = "",
+) -> None:
+    """Gravity (0, 0, -g sin(lambda)) and the station R = g cos(lambda)/Omega^2 from the
+    Earth's axis, axes east-north-up (see :func:`_place_station_only`)."""
+    spec.option.gravity = [0.0, 0.0, -g * math.sin(latitude)]
+    radius = _place_station_only(spec, latitude, earth_rate, g, prefix)
+    spec.light("key").pos = [-radius, -3.0, 3.0]
+
+
+def _place_station_only(
+    spec: mujoco.MjSpec,
+    latitude: float,
+    earth_rate: float,
+    g: float,
+    prefix: str = "",
+) -> float:
+    """The station of the compass ``prefix`` R = g cos(lambda)/Omega^2 from its Earth's
+    axis, axes east-north-up; returns R (m).
+
+    With the station at (-R, 0, 0) in the Earth's frame, up is (cos l, 0, sin l): the
+    centrifugal field Omega^2 R along -x plus gravity -g sin(l) along z make -g up.
+    """
+    c, s = math.cos(latitude), math.sin(latitude)
+    radius = g * c / earth_rate**2
+    station = spec.body(prefix + "station")
+    station.pos = [-radius, 0.0, 0.0]
+    # x = east (0, 1, 0), y = north (-s, 0, c) in the Earth's frame; up = (c, 0, s)
+    station.alt.xyaxes = [0.0, 1.0, 0.0, -s, 0.0, c]
+    # the Earth's centre of mass at the station: MuJoCo computes a tree's composite
+    # inertias about its root's subtree centre of mass, and an offset of R there would cost
+    # the gyro's dynamics log10(m R^2 / I) digits (1e-3 relative at R = 1.3e5 m)
+    spec.body(prefix + "earth").ipos = [-radius, 0.0, 0.0]
+    spec.body(prefix + "earth").inertia = [EARTH_INERTIA] * 3
+    return radius
+
+
+def _check_common(p: Any) -> None:
+    if p.rotor_transverse_inertia * 2 < p.rotor_axial_inertia - 1e-15:
+        raise InputError(
+            f"rotor_axial_inertia = {p.rotor_axial_inertia:g} kg m^2 exceeds twice "
+            f"rotor_transverse_inertia = {p.rotor_transverse_inertia:g} kg m^2: no rigid "
+            "body has such moments (triangle inequality C <= 2 B for a symmetric rotor)"
+        )
+
+
+@dataclass(frozen=True)
+class PendulousParams:
+    spin: float = param(
+        60.0,
+        unit="rad/s",
+        min=1.0,
+        max=1000.0,
+        description="absolute spin w3 of the rotor at the start; H = C w3",
+    )
+    rotor_axial_inertia: float = param(
+        0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
+    )
+    rotor_transverse_inertia: float = param(
+        0.005, unit="kg m^2", min=5e-5, max=10.0, description="rotor's moment B about a diameter"
+    )
+    case_mass: float = param(
+        1.0,
+        unit="kg",
+        min=0.01,
+        max=100.0,
+        description="mass m of the case (rotor's mass is on the pivot)",
+    )
+    pendulous_moment: float = param(
+        0.1,
+        unit="kg m",
+        min=1e-4,
+        max=10.0,
+        description="m l: case mass times the depth of its centre of mass below the pivot",
+    )
+    case_inertia: float = param(
+        0.005,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the case's moment about any axis through its own centre of mass (isotropic)",
+    )
+    gimbal_inertia: float = param(
+        0.002,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the azimuth gimbal's moment about any axis through the pivot (isotropic)",
+    )
+    latitude: float = param(
+        math.radians(45.0),
+        unit="rad",
+        min=-LATITUDE_LIMIT,
+        max=LATITUDE_LIMIT,
+        description="latitude lambda of the station (+-85 deg)",
+    )
+    earth_rate_scale: float = param(
+        2750.0, unit="1", min=100.0, max=20000.0, description="Omega / 7.2921e-5 rad/s"
+    )
+    amplitude: float = param(
+        0.01,
+        unit="rad",
+        min=1e-4,
+        max=0.1,
+        description="initial azimuth of the spin axis from its rest, "
+        "started on the slow (north-seeking) mode alone",
+    )
+    tilt_damping: float = param(
+        0.0,
+        unit="N m s/rad",
+        min=0.0,
+        max=100.0,
+        description="viscous damping c of the tilt bearing, torque -c theta'",
+    )
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    periods: float = param(
+        1.5, unit="1", min=1.0, max=20.0, description="number of slow periods simulated"
+    )
+
+
+#: the largest rest tilt of the axis (rad) the pendulous labs accept: beyond it the compass
+#: is no longer a compass with a near-horizontal axis (the rest tends to the Earth's axis)
+MAX_REST_TILT = math.radians(30.0)
+
+
+#: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone
+NUTATION_AMPLITUDE = 2e-6
+
+
+#: steps per nutation period at the default timestep: 5 (2 pi/30)^4/120 = 8e-5
+STEPS_PER_NUTATION = 30
+
+
+#: nutation periods the second case's fit uses
+NUTATION_WINDOW = 20
+
+
+#: ... or until it has decayed by exp(-NUTATION_DECAYS)
+NUTATION_DECAYS = 6.0
+
+
+def _compass(p: PendulousParams) -> theory.PendulousCompass:
+    b = p.rotor_transverse_inertia
+    depth = p.pendulous_moment / p.case_mass
+    swing = p.case_inertia + p.case_mass * depth**2
+    return theory.PendulousCompass(
+        spin_momentum=p.rotor_axial_inertia * p.spin,
+        case_inertias=(swing, swing + b, p.case_inertia + b),
+        gimbal_inertias=(p.gimbal_inertia,) * 3,
+        pendulous_moment=p.pendulous_moment,
+        g=p.g,
+        earth_rate=_earth_rate(p),
+        latitude=p.latitude,
+        tilt_damping=p.tilt_damping,
+    )
+
+
+#: the largest damping ratio of the nutation the labs accept: the nutation case measures
+#: its period over a few cycles, which a more strongly damped nutation does not last
+MAX_NUTATION_DAMPING = 0.4
+
+
+def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
+    values, _ = _compass(p).modes()
+    if values.size < 2:
+        raise InputError(
+            f"tilt_damping = {p.tilt_damping:g} N m s/rad overdamps the nutation: lower it"
+        )
+    fast = complex(values[1])
+    if -fast.real / abs(fast) > MAX_NUTATION_DAMPING:
+        raise InputError(
+            f"tilt_damping = {p.tilt_damping:g} N m s/rad damps the nutation with a ratio of "
+            f"{-fast.real / abs(fast):.2f} (at most {MAX_NUTATION_DAMPING}): it dies out "
+            "before its period can be measured; lower it"
+        )
+    return complex(values[0]), fast
+
+
+def _book_period(p: PendulousParams) -> float:
+    return theory.pendulous_period_gyroscopic(
+        p.rotor_axial_inertia * p.spin, p.pendulous_moment, p.g, _earth_rate(p), p.latitude
+    )
+
+
+def _correction_size(p: PendulousParams) -> float:
+    """eps_a + eps_p: the sizes of the two corrections to the gyroscopic limit, the Earth
+    rate against the pendulum's precession rate, Omega cos(lambda) H/(m g l), and the slow
+    motion's inertia, M_phi m g l/H^2. Their effects on the period partly cancel (T/T_book
+    = 1 - eps_a/2 + eps_p/2), so the net distortion is no measure of how far the motion
+    is from the limit (at 80 deg it is 4e-4 while the groups are 0.02 and 0.03)."""
+    compass = _compass(p)
+    mass, _, _ = compass.linearized()
+    horizontal_rate = compass.Omega * math.cos(compass.latitude)
+    return abs(horizontal_rate * compass.H / compass.mgl) + mass[0, 0] * compass.mgl / compass.H**2
+
+
+def _slow_amplitude_shift(p: PendulousParams) -> float:
+    """The slow period at amplitude phi0 over the linear one, gyroscopic limit: the axis
+    obeys the pendulum's phi'' = -w^2 sin(phi) (H theta' = H Omega cos(lambda) sin(phi),
+    H phi' = -m g l theta), so T/T_lin = 1 + phi0^2/16 + 11 phi0^4/3072 (7.10).
+    Applied to an undamped swing only: a damped one's amplitude decays during the run."""
+    if p.tilt_damping > 0:
+        return 1.0
+    a = p.amplitude
+    return 1 + a**2 / 16 + 11 * a**4 / 3072
+
+
+def _amplitude_term(p: PendulousParams) -> float:
+    """The error left by the amplitude correction, relative. Undamped: the pendulum-like
+    shift phi0^2/16 holds in the gyroscopic limit only, and the corrections to that limit
+    (their size eps_a + eps_p, :func:`_correction_size`) change it in proportion, x10; plus
+    the next
+    term of the series, 173 phi0^6/737280. Damped (no shift applied): the amplitude decays
+    from phi0 during the run, so the shift lies between 0 and phi0^2/16 (of both the
+    frequency and the decay rate): 2 phi0^2/16."""
+    a = p.amplitude
+    if p.tilt_damping > 0:
+        return 2 * a**2 / 16
+    return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
+
+
+def _position_roundoff(p: PendulousParams) -> float:
+    """Relative: MuJoCo's positions carry eps R of roundoff at the station's distance R from
+    the Earth's axis (8e5 m for the slowest scaled model), against a swing that moves the
+    pendulum by l phi0. Measured: 4e-7 at R = 8e5 m, l phi0 = 1.2e-4 m (bound 7e-7)."""
+    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    depth = p.pendulous_moment / p.case_mass
+    return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
+
+
+def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
+    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term` and
+    :func:`_position_roundoff`."""
+    slow, _ = _pendulous_modes(p)
+    return (
+        SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p) + _position_roundoff(p) + FLOOR
+    )
+
+
+def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
+    """RK4's phase error at the nutation frequency (x SAFETY); the nutation's amplitude (1e-5 rad)
+    shifts its period by O(1e-10)."""
+    _, fast = _pendulous_modes(p)
+    return SAFETY * rk4_phase_error(abs(fast), dt) + FLOOR
+
+
+#: at most this many samples enter a fit (every k-th sample): the fit's model is exact to
+#: second order, so thinning the samples costs nothing but speed
+FIT_SAMPLES = 1200
+
+
+def _damped_sinusoid_fit(
+    t: np.ndarray, x: np.ndarray, rate: np.ndarray, *, harmonics: int = 3, trend: int = 0
+) -> dict[str, float]:
+    """Fit x(t) = c + d exp(-2 sigma t) + sum_{n=1..3} exp(-n sigma t)(a_n cos(n w t)
+    + b_n sin(n w t)) to the samples, by nonlinear least squares in (sigma, w), the rest
+    solved linearly.
+
+    The terms beyond n = 1 are those of a weakly nonlinear swing: the quadratic couplings
+    (the tilt's cos(phi) terms) give the second harmonic and a non-oscillating term, both
+    decaying as exp(-2 sigma t), the cubic ones the third harmonic. Without the harmonics
+    the fitted sigma of an undamped swing was biased by 8.5e-4 phi0 per second; without
+    the d term a damped swing's period by 1.6 phi0^2/16.
+    ``harmonics`` = 1 keeps the fundamental alone (and no d term), for a swing too small
+    to have any (the 1e-5 rad nutation). ``trend`` > 0 adds the powers t, ..., t^trend:
+    a slower motion riding under the fitted one over a short window (the slow mode under
+    the nutation).
+    Starting values from the data only: w from the spacing of the turning points (x' = 0),
+    sigma from the decay of the swings between them.
+    """
+    from scipy import optimize
+
+    # the turning points (x' = 0, linear interpolation: a guess only) are half a period
+    # apart whatever the centre; successive swings between them shrink as exp(-sigma T/2)
+    turns = measure.crossings(t, rate)
+    omega = math.pi / measure.period(turns, per_crossing=1.0)
+    swings = np.abs(np.diff(np.interp(turns, t, x)))
+    middles = 0.5 * (turns[1:] + turns[:-1])
+    sigma = -float(np.polyfit(middles, np.log(swings), 1)[0]) if swings.size > 1 else 0.0
+    thin = max(1, t.size // FIT_SAMPLES)
+    t0, x = t[::thin] - t[0], x[::thin]
+
+    # the d term only for a swing that decays noticeably in the run: undamped, it would
+    # duplicate the constant c
+    decays = abs(sigma) * t0[-1] > 0.05 and harmonics > 1
+
+    def basis(params: np.ndarray) -> np.ndarray:
+        s, w = params
+        columns = [np.ones_like(t0)] + ([np.exp(-2 * s * t0)] if decays else [])
+        columns += [(t0 / t0[-1]) ** k for k in range(1, trend + 1)]
+        for n in range(1, harmonics + 1):
+            envelope = np.exp(-n * s * t0)
+            columns += [envelope * np.cos(n * w * t0), envelope * np.sin(n * w * t0)]
+        return np.stack(columns, axis=1)
+
+    def residual(params: np.ndarray) -> np.ndarray:
+        design = basis(params)
+        coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
+        return design @ coefficients - x
+
+    fit = optimize.least_squares(
+        residual, np.array([sigma, omega]), x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+    )
+    coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
+    return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
+
+
+def _crossing_rate(t: np.ndarray, x: np.ndarray) -> float:
+    """A first estimate of an oscillation's rate [rad/s] from the run alone: 2 pi over the
+    mean spacing of the upward crossings of its mean over the first quarter of the run."""
+    quarter = t <= t[0] + (t[-1] - t[0]) / 4
+    centred = x[quarter] - np.mean(x[quarter])
+    ups = np.flatnonzero((centred[:-1] < 0) & (centred[1:] >= 0))
+    if ups.size < 2:
+        raise ValueError("the nutation shows fewer than two oscillations in the run")
+    return 2 * math.pi / float(np.mean(np.diff(t[quarter][ups])))
+
+
+def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
+    """The complex rate s = -sigma + i w of a signal that is one damped sinusoid about a
+    constant, by Prony's method: such samples obey x_{k+2m} = a1 x_{k+m} + a2 x_k + b
+    exactly, a linear least-squares problem; the roots z of z^2 - a1 z - a2 are
+    exp(s m h). The stride m (about 0.8 rad of the oscillation) keeps the roots apart, so
+    that noise in the samples does not blow up in s (at m = 1, 30 samples a cycle, it is
+    amplified by 1/(2 (w h)^2) = 10). No starting values, no local minima."""
+    h = float(t[1] - t[0])
+    stride = max(1, int(round(0.8 / (omega_guess * h))))
+    rows = x.size - 2 * stride
+    design = np.stack([x[stride : stride + rows], x[:rows], np.ones(rows)], axis=1)
+    (a1, a2, _), *_ = np.linalg.lstsq(design, x[2 * stride :], rcond=None)
+    roots = np.roots([1.0, -a1, -a2])
+    root = roots[np.argmax(roots.imag)]
+    return complex(np.log(root) / (stride * h))
+
+
+def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> float:
+    """The centre c of x(t) for a known sigma and w (same model as the fit, linear)."""
+    thin = max(1, t.size // FIT_SAMPLES)
+    t0, x = t[::thin] - t[0], x[::thin]
+    decays = abs(sigma) * t0[-1] > 0.05  # as in _damped_sinusoid_fit
+    columns = [np.ones_like(t0)] + ([np.exp(-2 * sigma * t0)] if decays else [])
+    for n in (1, 2, 3):
+        envelope = np.exp(-n * sigma * t0)
+        columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
+    return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
+
+
+def _edit_compass(
+    spec: mujoco.MjSpec,
+    p: PendulousParams,
+    prefix: str = "",
+    gravity_fraction: float = 1.0,
+) -> None:
+    """Masses, moments and damping of the compass ``prefix`` through the spec.
+
+    ``gravity_fraction`` < 1 scales the gravity its moving bodies feel (MuJoCo's gravcomp,
+    a passive force at each body's centre of mass, evaluated at every RK4 stage), for
+    compasses that share one model's gravity but not its g (the scaled models)."""
+    spec.body(prefix + "rotor").inertia = [
+        p.rotor_transverse_inertia,
+        p.rotor_axial_inertia,
+        p.rotor_transverse_inertia,
+    ]
+    case = spec.body(prefix + "case")
+    case.mass = p.case_mass
+    case.ipos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
+    case.inertia = [p.case_inertia] * 3
+    spec.geom(prefix + "pendulum").pos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
+    spec.body(prefix + "gimbal").inertia = [p.gimbal_inertia] * 3
+    spec.joint(prefix + "tilt").damping = [p.tilt_damping, 0.0, 0.0]  # linear term only
+    for name in ("gimbal", "case", "rotor"):
+        spec.body(prefix + name).gravcomp = 1.0 - gravity_fraction
+
+
+def _write_mode(
+    data: mujoco.MjData,
+    p: PendulousParams,
+    mode: int,
+    amplitude: float,
+    prefix: str = "",
+) -> None:
+    """Start the compass ``prefix`` on its linear mode ``mode`` alone (0 slow, 1 nutation):
+    the rest plus the real part of the mode, scaled so that its azimuth (slow) or its tilt
+    (nutation) is ``amplitude``; the rotor's absolute spin is p.spin."""
+    compass = _compass(p)
+    _, vectors = compass.modes()
+    phi_e, theta_e = compass.equilibrium()
+    shape = np.real(vectors[:, mode] / vectors[mode, mode] * amplitude)
+    phi, theta, phi_rate, theta_rate = np.array([phi_e, theta_e, 0.0, 0.0]) + shape
+    omega = _earth_rate(p)
+    c, s = math.cos(p.latitude), math.sin(p.latitude)
+    data.joint(prefix + "earth_spin").qvel = omega
+    data.joint(prefix + "azimuth").qpos = phi
+    data.joint(prefix + "azimuth").qvel = phi_rate
+    data.joint(prefix + "tilt").qpos = theta
+    data.joint(prefix + "tilt").qvel = theta_rate
+    # absolute spin = relative spin + the case's absolute rate about the spin axis
+    along_axis = omega * c * math.cos(phi) * math.cos(theta) + (omega * s + phi_rate) * math.sin(
+        theta
+    )
+    data.joint(prefix + "spin").qvel = p.spin - along_axis
+
+
+class _PendulousBase(System):
+    view_plot = Plot("joint", ("azimuth", "tilt"), "azimuth and tilt of the case")
+    overlays = (
+        Vector(
+            "spin_axis",
+            at="rotor",
+            kind="angular_momentum",
+            body="rotor",
+            scale=lambda p: 0.35 / (p.rotor_axial_inertia * p.spin),
+            unit="kg m^2/s",
+            description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
+        ),
+    )
+    """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
+    in two cases of one batched rollout, each started on its own mode alone."""
+
+    section = "7.14"
+    model_file = "gyrocompass/pendulous.xml"
+    named_elements = (
+        "earth",
+        "earth_spin",
+        "station",
+        "gimbal",
+        "azimuth",
+        "case",
+        "tilt",
+        "rotor",
+        "spin",
+        "azimuth_rate",
+        "tilt_rate",
+        "earth_rate",
+        "rotor_rate",
+        "key",
+    )
+    #: the view holds the station fixed (2.8 km from the Earth's axis at the defaults)
+    view_frame = "station"
+
+    def check(self, p: PendulousParams) -> None:
+        _check_common(p)
+        depth = p.pendulous_moment / p.case_mass
+        if depth > 1.0:
+            raise InputError(
+                f"pendulous_moment / case_mass = {depth:g} m: the case's centre "
+                "would hang more than 1 m below the pivot"
+            )
+        compass = _compass(p)
+        try:
+            _, tilt = compass.equilibrium()
+        except ValueError:  # no sign change of dU0/dtheta: no rest near the meridian
+            raise InputError(
+                f"earth_rate_scale = {p.earth_rate_scale:g} turns the Earth too fast for this "
+                f"compass (spin = {p.spin:g} rad/s, pendulous_moment = "
+                f"{p.pendulous_moment:g} kg m): dU0/dtheta has no zero near the meridian, "
+                "where the centrifugal couple (J1 - J3) Omega^2 rivals the pendulum's m g l "
+                "and the gyro's H Omega, so there is no rest to settle on; lower "
+                "earth_rate_scale or raise spin or pendulous_moment"
+            ) from None
+        if abs(tilt) > MAX_REST_TILT:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too high for pendulous_moment = "
+                f"{p.pendulous_moment:g} kg m at this Earth rate: the pendulum holds the axis "
+                f"at a tilt of {math.degrees(tilt):.0f} deg (at most "
+                f"{math.degrees(MAX_REST_TILT):.0f}), H Omega sin(lambda)/(m g l) is not "
+                "small: raise pendulous_moment or lower spin or earth_rate_scale"
+            )
+        mass, gyro, stiffness = compass.linearized()
+        if np.any(np.linalg.eigvalsh(stiffness) <= 0):
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too low for earth_rate_scale = "
+                f"{p.earth_rate_scale:g} and pendulous_moment = {p.pendulous_moment:g} kg m: "
+                "the compass has no stable rest on the meridian"
+            )
+        _pendulous_modes(p)
+
+    def edit(self, spec: mujoco.MjSpec, p: PendulousParams) -> None:
+        _place_station(spec, p.latitude, _earth_rate(p), p.g)
+        _edit_compass(spec, p)
+
+    def timestep(self, p: PendulousParams) -> float:
+        slow, fast = _pendulous_modes(p)
+        return min(
+            2 * math.pi / abs(fast) / STEPS_PER_NUTATION, 2 * math.pi / abs(slow) / STEPS_PER_PERIOD
+        )
+
+    def duration(self, p: PendulousParams) -> float:
+        slow, _ = _pendulous_modes(p)
+        return p.periods * 2 * math.pi / slow.imag
+
+    def initial_states(self, data: mujoco.MjData, p: PendulousParams) -> Iterator[None]:
+        _write_mode(data, p, 0, p.amplitude)
+        yield
+        _write_mode(data, p, 1, NUTATION_AMPLITUDE)
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: PendulousParams) -> dict[str, float]:
+        slow, fast = trajectories
+        t = slow.time
+        azimuth = _damped_sinusoid_fit(t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"))
+        tilt_centre = _fit_centre(t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"])
+        # the nutation (tilt, second case) over its first NUTATION_WINDOW periods, or until
+        # it has decayed by exp(-NUTATION_DECAYS) (the tilt damping kills it fast); the
+        # window and Prony's stride are sized from the run itself: a first estimate of the
+        # rate from the tilt's crossings of its mean, a first Prony fit over three of those
+        # periods, then the fit over the window
+        tilt = fast.sensor("tilt")
+        first = _crossing_rate(fast.time, tilt)
+        early = fast.time <= fast.time[0] + 3 * 2 * math.pi / first
+        fast_mode = _prony_mode(fast.time[early], tilt[early], first)
+        nutation_period = 2 * math.pi / fast_mode.imag
+        span = max(
+            min(NUTATION_WINDOW * nutation_period, NUTATION_DECAYS / max(-fast_mode.real, 1e-300)),
+            3 * nutation_period,
+        )
+        window = fast.time <= fast.time[0] + span
+        nutation = _prony_mode(fast.time[window], tilt[window], fast_mode.imag)
+        spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
+        period = 2 * math.pi / azimuth["omega"]
+        return {
+            "period": period,
+            "period_over_book": period,  # presented as T / the book's period
+            "nutation_period": 2 * math.pi / nutation.imag,
+            "decay_rate": azimuth["sigma"],
+            "settled_azimuth": azimuth["centre"],
+            "settled_tilt": tilt_centre,
+            "spin_momentum_drift": measure.relative_drift(spin_momentum),
+        }
+
+    def predict(self, p: PendulousParams) -> dict[str, float]:
+        slow, fast = _pendulous_modes(p)
+        phi_e, theta_e = _compass(p).equilibrium()
+        period = 2 * math.pi / slow.imag * _slow_amplitude_shift(p)
+        return {
+            "period": period,
+            "period_over_book": period / _book_period(p),
+            "nutation_period": 2 * math.pi / fast.imag,
+            "decay_rate": -slow.real,
+            "settled_azimuth": phi_e,
+            "settled_tilt": theta_e,
+            "spin_momentum_drift": 0.0,
+        }
+
+
+def _decay_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
+    whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
+    much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
+    second (x SAFETY)."""
+    slow, _ = _pendulous_modes(p)
+    magnitude = abs(slow)
+    return SAFETY * (magnitude * dt) ** 6 / 144 / dt + magnitude * _pendulous_tolerance_slow(p, dt)
+
+
+def _settled_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
+    the fit's model error counts: the motion's second-order terms, at most the amplitude
+    squared times the size of the corrections to the gyroscopic limit (in which the mean
+    azimuth and the mean tilt are exactly the rest's), x10."""
+    return SAFETY * p.amplitude**2 * _correction_size(p) + FLOOR
+
+
+PENDULOUS_QUANTITIES = (
+    Quantity(
+        "period",
+        "s",
+        "period of the slow north-seeking swing (damped, if damped)",
+        "relative",
+        lambda p, dt: _pendulous_tolerance_slow(p, dt),
+        "RK4 phase error 5 (w h)^4/120 at the slow frequency, plus 10x the size of the "
+        "corrections times the amplitude shift phi0^2/16 the prediction applies",
+    ),
+    Quantity(
+        "period_over_book",
+        "1",
+        "T / 2 pi sqrt(H/(m g l Omega cos lambda))",
+        "relative",
+        lambda p, dt: _pendulous_tolerance_slow(p, dt),
+        "as the period: the book's period is a closed form",
+        presented=lambda p, period: period / _book_period(p),
+    ),
+    Quantity(
+        "nutation_period",
+        "s",
+        "period of the fast (nutation) mode, second case",
+        "relative",
+        lambda p, dt: _pendulous_tolerance_fast(p, dt),
+        "RK4 phase error 5 (w h)^4/120 at the nutation frequency",
+    ),
+    Quantity(
+        "decay_rate",
+        "1/s",
+        "sigma of the slow mode, amplitude ~ exp(-sigma t)",
+        "absolute",
+        lambda p, dt: _decay_tolerance(p, dt),
+        "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
+        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x SAFETY",
+    ),
+    Quantity(
+        "settled_azimuth",
+        "rad",
+        "azimuth the axis settles on (the fit's centre)",
+        "absolute",
+        lambda p, dt: _settled_tolerance(p, dt),
+        "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
+        "corrections to the gyroscopic limit",
+    ),
+    Quantity(
+        "settled_tilt",
+        "rad",
+        "tilt the axis settles on (the fit's centre)",
+        "absolute",
+        lambda p, dt: _settled_tolerance(p, dt),
+        "as the settled azimuth",
+    ),
+    Quantity(
+        "spin_momentum_drift",
+        "1",
+        "max |H - H0| / H0 from the rotor's gyro sensor",
+        "absolute",
+        lambda p, dt: (
+            SAFETY
+            * _earth_rate(p)
+            * p.amplitude
+            * _pendulous_tolerance_slow(p, dt)
+            * 2
+            * math.pi
+            * p.periods
+            / p.spin
+            + FLOOR
+        ),
+        "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
+        "C Omega sin(phi) dphi, x SAFETY",
+    ),
+)

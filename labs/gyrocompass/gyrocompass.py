@@ -1,0 +1,351 @@
+"""Gyrocompass: spin axis held horizontal, free in azimuth (Housner & Hudson 7.14): the
+declaration of ``gyrocompass``; the family's shared helpers are in
+``labs.gyrocompass.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import gyrocompass as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.gyrocompass.common import (
+    EARTH_INERTIA,
+    LATITUDE_LIMIT,
+    STEPS_PER_PERIOD,
+    _check_common,
+    _earth_rate,
+    _place_station,
+)
+
+
+@dataclass(frozen=True)
+class HorizontalParams:
+    spin: float = param(
+        50.0,
+        unit="rad/s",
+        min=1.0,
+        max=5000.0,
+        description="absolute spin w3 of the rotor about its axis at the start "
+        "(relative spin plus the Earth rate's component on the "
+        "axis); H = C w3 stays constant",
+    )
+    rotor_axial_inertia: float = param(
+        0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
+    )
+    rotor_transverse_inertia: float = param(
+        0.005, unit="kg m^2", min=5e-5, max=10.0, description="rotor's moment B about a diameter"
+    )
+    gimbal_inertia: float = param(
+        0.01,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the azimuth gimbal's moment about any axis through the pivot (isotropic)",
+    )
+    latitude: float = param(
+        math.radians(45.0),
+        unit="rad",
+        min=-LATITUDE_LIMIT,
+        max=LATITUDE_LIMIT,
+        description="latitude lambda of the station (+-85 deg; none at the poles)",
+    )
+    earth_rate_scale: float = param(
+        7000.0,
+        unit="1",
+        min=100.0,
+        max=20000.0,
+        description="Omega / 7.2921e-5 rad/s: how much faster the "
+        "model Earth turns than the real one",
+    )
+    amplitude: float = param(
+        0.5,
+        unit="rad",
+        min=0.001,
+        max=2.5,
+        description="initial azimuth phi0 of the spin axis from north, "
+        "released at rest relative to the Earth",
+    )
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated"
+    )
+
+
+def _horizontal_terms(p: HorizontalParams) -> tuple[float, float, float]:
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    return theory.horizontal_stiffnesses(
+        spin_momentum,
+        p.rotor_transverse_inertia,
+        (p.gimbal_inertia,) * 3,
+        _earth_rate(p),
+        p.latitude,
+    )
+
+
+def _jacobi_drift(p: HorizontalParams, phi: np.ndarray, rate: np.ndarray) -> float:
+    """max |E_J - E_J0| / (K0 (1 - cos phi0)) of the simulated swing (phi, phi'): the Jacobi
+    integral E_J = I_z phi'^2/2 - K0 cos(phi) - kappa sin^2(phi)/2 with the closed-form
+    terms, so it is evaluated at the comparison, outside the measurement."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    jacobi = theory.horizontal_jacobi(inertia, k0, kappa, phi, rate)
+    return float(np.max(np.abs(jacobi - jacobi[0])) / (k0 * (1 - math.cos(p.amplitude))))
+
+
+def _horizontal_book_period(p: HorizontalParams) -> float:
+    """The book's gyroscopic period 2 pi sqrt(I_z/(H Omega cos lambda)) [s]."""
+    inertia, _, _ = _horizontal_terms(p)
+    return theory.horizontal_period_gyroscopic(
+        p.rotor_axial_inertia * p.spin, inertia, _earth_rate(p), p.latitude
+    )
+
+
+def _horizontal_period(p: HorizontalParams) -> float:
+    return theory.horizontal_period(
+        p.rotor_axial_inertia * p.spin,
+        p.rotor_transverse_inertia,
+        (p.gimbal_inertia,) * 3,
+        _earth_rate(p),
+        p.latitude,
+        p.amplitude,
+    )
+
+
+def _horizontal_omega(p: HorizontalParams) -> float:
+    """The rate at which the swing's phase advances at its fastest (the bottom of the
+    swing): the linear frequency sqrt((K0 - kappa)/I_z) times max(1, 2 sin(phi0/2)), as for
+    a pendulum, whose angular speed at the bottom is 2 sin(phi0/2) sqrt(g/L)."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    return math.sqrt((k0 - kappa) / inertia) * max(1.0, 2 * math.sin(p.amplitude / 2))
+
+
+def _horizontal_nstep(p: HorizontalParams, dt: float) -> int:
+    return int(math.ceil(p.periods * _horizontal_period(p) / dt - 1e-9))
+
+
+def _horizontal_energy_tolerance(p: HorizontalParams, dt: float) -> float:
+    """SAFETY N (w h)^6 / 72: RK4's energy loss over the run (w from _horizontal_omega)."""
+    return SAFETY * rk4_energy_drift(_horizontal_omega(p), dt, _horizontal_nstep(p, dt))
+
+
+def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
+    """RK4's two effects on the measured period, relative (as for the simple pendulum):
+
+    * phase: SAFETY (w h)^4 / 120 at the swing's fastest phase rate;
+    * decay: the energy RK4 removes shrinks the amplitude by
+      d(phi0) = (1 - cos phi0)/sin phi0 dE/E, and the period follows, |d ln T/d phi0|
+      d(phi0): with dE/E the whole run's bound, already an upper estimate. It matters only
+      near phi0 = pi, where the period depends steeply on the amplitude.
+    """
+    phase = SAFETY * rk4_phase_error(_horizontal_omega(p), dt)
+    step = 1e-6
+    amplitudes = (p.amplitude - step, min(p.amplitude + step, math.pi - 1e-6))
+    periods = [
+        theory.horizontal_period(
+            p.rotor_axial_inertia * p.spin,
+            p.rotor_transverse_inertia,
+            (p.gimbal_inertia,) * 3,
+            _earth_rate(p),
+            p.latitude,
+            a,
+        )
+        for a in amplitudes
+    ]
+    slope = (math.log(periods[1]) - math.log(periods[0])) / (amplitudes[1] - amplitudes[0])
+    lost = (
+        (1 - math.cos(p.amplitude))
+        / math.sin(p.amplitude)
+        * _horizontal_energy_tolerance(p, dt)
+        / SAFETY
+    )
+    return phase + abs(slope) * lost + FLOOR
+
+
+def _earth_rate_change(p: Any, spin_momentum: float) -> float:
+    """Bound on the Earth's relative rate change from the gyro's reaction: the gyro's
+    angular momentum about the Earth's axis changes by at most 2 (H + I_gyro Omega)."""
+    return 2 * spin_momentum / (EARTH_INERTIA * _earth_rate(p))
+
+
+@register
+class HorizontalGyrocompass(System):
+    name = "gyrocompass"
+    view_plot = Plot("joint", ("azimuth",), "azimuth of the gimbal")
+    overlays = (
+        Vector(
+            "spin_axis",
+            at="rotor",
+            kind="angular_momentum",
+            body="rotor",
+            scale=lambda p: 0.35 / (p.rotor_axial_inertia * p.spin),
+            unit="kg m^2/s",
+            description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
+        ),
+    )
+    title = "Gyrocompass: spin axis held horizontal, free in azimuth"
+    section = "7.14"
+    tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
+    model_file = "gyrocompass/horizontal.xml"
+    Params = HorizontalParams
+    named_elements = (
+        "earth",
+        "earth_spin",
+        "station",
+        "gimbal",
+        "azimuth",
+        "rotor",
+        "spin",
+        "azimuth_rate",
+        "earth_rate",
+        "rotor_rate",
+        "key",
+    )
+    #: the 3-D view holds the station (east-north-up, turning with the Earth 27 m from its
+    #: axis) fixed: the compass swings about the local meridian instead of orbiting
+    view_frame = "station"
+    notes = (
+        "A rotor spinning about a horizontal axis that is free to turn about the vertical, on "
+        "an Earth turning at Omega: the axis swings about the meridian as a pendulum swings "
+        "about the vertical, I_z phi'' = -H Omega cos(lambda) sin(phi), "
+        "T = 2 pi sqrt(I_z/(H Omega cos(lambda))) (7.14). H is the ABSOLUTE spin momentum "
+        "C (sigma' + Omega cos(lambda) cos(phi)), which the frictionless spin bearing keeps; "
+        "the spin relative to the Earth changes as the axis swings. The Earth's rate also "
+        "turns the rotor and gimbal with it and adds -kappa sin(phi) cos(phi), "
+        "kappa = (Omega cos(lambda))^2 (A_t + B - A_s): with Omega exaggerated that is an "
+        "order Omega B/H correction to the period (here about 3e-3), included in the "
+        "prediction with the exact large-amplitude integral. Only the horizontal component "
+        "of the Earth's rate directs the axis: at the poles there is none and the gyro has "
+        "no preferred azimuth (its period grows as 1/sqrt(cos(lambda))); latitudes beyond "
+        "+-85 deg are refused. The Earth is a hinge with 1e16 kg m^2 started at Omega; the "
+        "gyro's reaction changes Omega by less than 1e-13. Convergence: the period error "
+        "falls as h^4 (RK4)."
+    )
+    quantities = (
+        Quantity(
+            "period",
+            "s",
+            "period of the azimuth swing about the meridian",
+            "relative",
+            lambda p, dt: _horizontal_period_tolerance(p, dt),
+            "RK4 frequency error 5 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "period shift of the amplitude RK4's energy loss removes",
+        ),
+        Quantity(
+            "period_over_book",
+            "1",
+            "T / (2 pi sqrt(I_z/(H Omega cos lambda))): amplitude and Omega^2 effects",
+            "relative",
+            lambda p, dt: _horizontal_period_tolerance(p, dt),
+            "as the period: the book's period is a closed form",
+            presented=lambda p, period: period / _horizontal_book_period(p),
+        ),
+        Quantity(
+            "jacobi_drift",
+            "1",
+            "max |E_J - E_J0| / (H Omega cos(lambda) (1 - cos phi0)), "
+            "E_J = I_z phi'^2/2 - K0 cos(phi) - kappa sin^2(phi)/2",
+            "absolute",
+            lambda p, dt: (
+                _horizontal_energy_tolerance(p, dt)
+                + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
+                + FLOOR
+            ),
+            "RK4 energy loss N (w h)^6/72 x SAFETY, plus the Earth's rate change 2 H/(I_E Omega)",
+            presented=lambda p, swing: _jacobi_drift(p, *swing),
+        ),
+        Quantity(
+            "spin_momentum_drift",
+            "1",
+            "max |H - H0| / H0, H = C w3 from the rotor's gyro sensor",
+            "absolute",
+            lambda p, dt: (
+                SAFETY
+                * p.rotor_axial_inertia
+                * _earth_rate(p)
+                * math.cos(p.latitude)
+                * p.amplitude
+                / (p.rotor_axial_inertia * p.spin)
+                * rk4_phase_error(_horizontal_omega(p), dt)
+                * 2
+                * math.pi
+                * p.periods
+                + FLOOR
+            ),
+            "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
+            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x SAFETY",
+        ),
+    )
+    convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
+
+    def check(self, p: HorizontalParams) -> None:
+        _check_common(p)
+        inertia, k0, kappa = _horizontal_terms(p)
+        if kappa >= k0 * (1 - math.sin(p.amplitude / 2) ** 2) or kappa >= k0:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too low for earth_rate_scale = "
+                f"{p.earth_rate_scale:g}: the Earth rate's couple on the turning rotor "
+                f"(kappa = {kappa:.3g} N m) exceeds the gyroscopic one (H Omega cos(lambda) = "
+                f"{k0:.3g} N m) and the axis does not seek north"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: HorizontalParams) -> None:
+        _place_station(spec, p.latitude, _earth_rate(p), p.g)
+        rotor = spec.body("rotor")
+        rotor.inertia = [
+            p.rotor_transverse_inertia,
+            p.rotor_axial_inertia,
+            p.rotor_transverse_inertia,
+        ]
+        spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
+        spec.body("earth").inertia = [EARTH_INERTIA] * 3
+
+    def timestep(self, p: HorizontalParams) -> float:
+        # 60 steps per radian-cycle of the fastest phase rate: 5 (2 pi/60)^4/120 = 5e-6
+        return 2 * math.pi / _horizontal_omega(p) / STEPS_PER_PERIOD
+
+    def duration(self, p: HorizontalParams) -> float:
+        return p.periods * _horizontal_period(p)
+
+    def initial_states(self, data: mujoco.MjData, p: HorizontalParams) -> Iterator[None]:
+        omega = _earth_rate(p)
+        data.joint("earth_spin").qvel = omega
+        data.joint("azimuth").qpos = p.amplitude
+        # absolute spin w3 = relative spin + the Earth rate's component on the axis
+        data.joint("spin").qvel = p.spin - omega * math.cos(p.latitude) * math.cos(p.amplitude)
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: HorizontalParams) -> dict[str, float]:
+        traj = trajectories[0]
+        phi, rate = traj.sensor("azimuth"), traj.sensor("azimuth_rate")
+        period = measure.period(measure.crossings(traj.time, phi, rate), per_crossing=0.5)
+        spin_momentum = p.rotor_axial_inertia * traj.sensor("rotor_rate")[:, 1]
+        return {
+            "period": period,
+            "period_over_book": period,  # presented as T / the book's period
+            "jacobi_drift": (phi, rate),  # presented as E_J's drift (its terms are closed forms)
+            "spin_momentum_drift": measure.relative_drift(spin_momentum),
+        }
+
+    def predict(self, p: HorizontalParams) -> dict[str, float]:
+        inertia, _, _ = _horizontal_terms(p)
+        period = _horizontal_period(p)
+        book = theory.horizontal_period_gyroscopic(
+            p.rotor_axial_inertia * p.spin, inertia, _earth_rate(p), p.latitude
+        )
+        return {
+            "period": period,
+            "period_over_book": period / book,
+            "jacobi_drift": 0.0,
+            "spin_momentum_drift": 0.0,
+        }

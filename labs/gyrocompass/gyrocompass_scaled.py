@@ -1,0 +1,372 @@
+"""Scaled models of a full-scale gyrocompass (theory of models) (Housner & Hudson 1.8, 7.14):
+the declaration of ``gyrocompass_scaled``; the family's shared helpers are in
+``labs.gyrocompass.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import gyrocompass as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.gyrocompass.common import (
+    LATITUDE_LIMIT,
+    PendulousParams,
+    _book_period,
+    _check_common,
+    _compass,
+    _damped_sinusoid_fit,
+    _earth_rate,
+    _edit_compass,
+    _pendulous_modes,
+    _pendulous_tolerance_slow,
+    _place_station_only,
+    _slow_amplitude_shift,
+    _write_mode,
+)
+
+#: the copies in models/gyrocompass/scaled.xml and their Earth-rate scales over the largest
+SCALED_COPIES = (("n1_", 1.0), ("n2_", 0.5), ("n4_", 0.25))
+
+
+#: the scaled models' step: nutation frequency times step = 1.5. The nutation is not
+#: excited (each copy starts on its slow mode) and RK4 damps it there (|R(1.5 i)| = 0.95
+#: per step; stable below 2.83); the slow mode's RK4 error at this step is below 1e-10.
+SCALED_NUTATION_STEP = 1.5
+
+
+@dataclass(frozen=True)
+class ScaledParams:
+    spin: float = param(
+        2000.0,
+        unit="rad/s",
+        min=100.0,
+        max=5000.0,
+        description="the prototype rotor's absolute spin w3; H = C w3",
+    )
+    rotor_axial_inertia: float = param(
+        0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
+    )
+    rotor_transverse_inertia: float = param(
+        0.005, unit="kg m^2", min=5e-5, max=10.0, description="rotor's moment B about a diameter"
+    )
+    case_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="case mass m")
+    pendulous_moment: float = param(
+        0.06, unit="kg m", min=1e-4, max=10.0, description="m l of the prototype (kg m)"
+    )
+    case_inertia: float = param(
+        0.005,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the case's moment about its centre of mass",
+    )
+    gimbal_inertia: float = param(
+        0.002,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="the azimuth gimbal's moment (isotropic)",
+    )
+    latitude: float = param(
+        math.radians(45.0),
+        unit="rad",
+        min=-LATITUDE_LIMIT,
+        max=LATITUDE_LIMIT,
+        description="latitude lambda (+-85 deg)",
+    )
+    g: float = param(
+        9.81, unit="m/s^2", min=0.1, max=100.0, description="the prototype's gravity g"
+    )
+    earth_rate_scale: float = param(
+        6400.0,
+        unit="1",
+        min=200.0,
+        max=20000.0,
+        description="n: the fastest model's Earth rate over the "
+        "real one (the others run at n/2 and n/4); "
+        "each model's gravity is g n_k",
+    )
+    amplitude: float = param(
+        0.01,
+        unit="rad",
+        min=1e-3,
+        max=0.05,
+        description="initial azimuth of each model's axis from its rest, on the slow mode alone",
+    )
+    periods: float = param(
+        1.2, unit="1", min=1.0, max=10.0, description="slow periods of the slowest model simulated"
+    )
+
+
+def _prototype(p: ScaledParams) -> PendulousParams:
+    """The full-scale compass: the real Earth rate, the prototype's g."""
+    return _copy(p, 1.0)
+
+
+def _copy(p: ScaledParams, scale: float) -> PendulousParams:
+    """A scaled model: Earth rate x scale, gravity x scale, rotor and case unchanged."""
+    return PendulousParams(
+        spin=p.spin,
+        rotor_axial_inertia=p.rotor_axial_inertia,
+        rotor_transverse_inertia=p.rotor_transverse_inertia,
+        case_mass=p.case_mass,
+        pendulous_moment=p.pendulous_moment,
+        case_inertia=p.case_inertia,
+        gimbal_inertia=p.gimbal_inertia,
+        latitude=p.latitude,
+        earth_rate_scale=scale,
+        amplitude=p.amplitude,
+        tilt_damping=0.0,
+        g=p.g * scale,
+        periods=p.periods,
+    )
+
+
+def _copies(p: ScaledParams) -> list[tuple[str, PendulousParams]]:
+    return [(prefix, _copy(p, p.earth_rate_scale * ratio)) for prefix, ratio in SCALED_COPIES]
+
+
+def _model_law(q: PendulousParams) -> float:
+    """sqrt(m g l Omega cos(lambda) / H) (1/s): Pi_T = T x this (1.8)."""
+    return math.sqrt(
+        q.pendulous_moment
+        * q.g
+        * _earth_rate(q)
+        * math.cos(q.latitude)
+        / (q.rotor_axial_inertia * q.spin)
+    )
+
+
+def _exact_period(q: PendulousParams) -> float:
+    """The exact linearized slow period with the pendulum-like amplitude shift."""
+    return _compass(q).slow_period() * _slow_amplitude_shift(q)
+
+
+def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
+    """The largest of the copies' slow-period tolerances (RK4 phase, amplitude term)."""
+    return max(_pendulous_tolerance_slow(q, dt) for _, q in _copies(p))
+
+
+def _raw_tolerance(p: ScaledParams, dt: float) -> float:
+    """The uncorrected model law carries the fastest model's distortion, which the
+    linearization gives: |T_n Pi-scaled / T_prototype - 1|; plus the period tolerance."""
+    _, top = _copies(p)[0]
+    implied = _exact_period(top) * _model_law(top) / _model_law(_prototype(p))
+    return abs(implied / _compass(_prototype(p)).slow_period() - 1) + _scaled_tolerance(p, dt)
+
+
+def _scaled_pi(p: ScaledParams, periods: list[float]) -> tuple[np.ndarray, np.ndarray]:
+    """(raw, corrected) Pi_T of the copies from their periods."""
+    prototype = _compass(_prototype(p))
+    f_prototype = theory.distortion_factor(prototype)
+    raw, corrected = [], []
+    for (_, q), period in zip(_copies(p), periods, strict=True):
+        pi = period * _model_law(q)
+        # the model's distortion, with the amplitude shift its period carries
+        f_model = _exact_period(q) / _book_period(q)
+        raw.append(pi)
+        corrected.append(pi * f_prototype / f_model)
+    return np.array(raw), np.array(corrected)
+
+
+def _scaled_readings(p: ScaledParams, periods: list[float]) -> dict[str, float]:
+    raw, corrected = _scaled_pi(p, periods)
+    law = _model_law(_prototype(p))
+    return {
+        "full_scale_period": float(np.mean(corrected)) / law,
+        "dimensionless_period": float(np.mean(corrected)),
+        "corrected_spread": float(np.ptp(corrected) / np.mean(corrected)),
+        "raw_spread": float(np.ptp(raw) / np.mean(raw)),
+        "raw_full_scale_period": float(raw[0]) / law,
+    }
+
+
+#: the scaled lab's quantities, each a reading of the copies' periods
+SCALED_QUANTITIES = (
+    "full_scale_period",
+    "dimensionless_period",
+    "corrected_spread",
+    "raw_spread",
+    "raw_full_scale_period",
+)
+
+
+def _scaled_reading(name: str) -> Callable[[Any, Any], float]:
+    """The quantity ``name`` read from the copies' measured periods (the model law and the
+    distortion corrections are closed forms, applied at the comparison)."""
+
+    def reading(p: ScaledParams, periods: list[float]) -> float:
+        return _scaled_readings(p, periods)[name]
+
+    return reading
+
+
+@register
+class ScaledGyrocompass(System):
+    name = "gyrocompass_scaled"
+    view_plot = Plot("joint", ("n1_azimuth",), "azimuth of the first compass's gimbal")
+    title = "Scaled models of a full-scale gyrocompass (theory of models)"
+    section = "1.8, 7.14"
+    tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")
+    model_file = "gyrocompass/scaled.xml"
+    Params = ScaledParams
+    named_elements = tuple(
+        prefix + name
+        for prefix, _ in SCALED_COPIES
+        for name in (
+            "earth",
+            "earth_spin",
+            "station",
+            "gimbal",
+            "azimuth",
+            "case",
+            "tilt",
+            "rotor",
+            "spin",
+            "azimuth_rate",
+            "pendulum",
+        )
+    ) + ("key",)
+    #: the view holds the fastest model's station fixed; the slower models' stations turn
+    #: with their own Earths, up to 8e5 m away, out of the picture
+    view_frame = SCALED_COPIES[0][0] + "station"
+    notes = (
+        "A full-scale pendulous compass (here H = 20 kg m^2/s, m l = 0.06 kg m: an 85-minute "
+        "period at 45 deg) cannot be simulated at the real Earth rate: its nutation is a "
+        "million times faster than its north-seeking swing. The theory of models (1.8) says "
+        "what a faster model must keep: the period group Pi_T = T sqrt(m g l Omega "
+        "cos(lambda)/H) is 2 pi for every compass whose other groups are small. Three models "
+        "run side by side with the Earth turning n, n/2 and n/4 times faster and gravity "
+        "scaled with it (a centrifuge model), so that Omega cos(lambda) H/(m g l) stays the "
+        "prototype's and T scales as 1/n. The groups that the scaling changes, the slow "
+        "motion's inertia M_phi m g l/H^2 and the Earth rate against the spin, Omega J/H, "
+        "both grow as n: the raw Pi_T of the models differs by 4 % between n/4 and n "
+        "(n = 6400). Corrected by the exact linearization (Pi_T x f_prototype/f_model, f the "
+        "period over the book's), the three agree to 1e-8 and give the full-scale period. "
+        "Read with the book's model law alone, the fastest model's period maps to a "
+        "full-scale period 5 % long; the convergence study halves n and shows that "
+        "error falling as n^1 (order 1): the distortion is first order in Omega/s."
+    )
+    quantities = (
+        Quantity(
+            "full_scale_period",
+            "s",
+            "the prototype's period from the models' corrected "
+            "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
+            "relative",
+            lambda p, dt: _scaled_tolerance(p, dt),
+            "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
+            presented=_scaled_reading("full_scale_period"),
+        ),
+        Quantity(
+            "dimensionless_period",
+            "1",
+            "mean corrected Pi_T of the models",
+            "relative",
+            lambda p, dt: _scaled_tolerance(p, dt),
+            "as the full-scale period",
+            presented=_scaled_reading("dimensionless_period"),
+        ),
+        Quantity(
+            "corrected_spread",
+            "1",
+            "(max - min)/mean of the corrected Pi_T",
+            "absolute",
+            lambda p, dt: 2 * _scaled_tolerance(p, dt),
+            "two periods' tolerances (the largest and the smallest may err oppositely)",
+            presented=_scaled_reading("corrected_spread"),
+        ),
+        Quantity(
+            "raw_spread",
+            "1",
+            "(max - min)/mean of the raw Pi_T: the distortion",
+            "absolute",
+            lambda p, dt: 2 * _scaled_tolerance(p, dt),
+            "two periods' tolerances",
+            presented=_scaled_reading("raw_spread"),
+        ),
+        Quantity(
+            "raw_full_scale_period",
+            "s",
+            "the full-scale period read from the fastest model with the book's model law alone",
+            "relative",
+            lambda p, dt: _raw_tolerance(p, dt),
+            "informational: the gap of the book's model law alone to the full scale (the "
+            "fastest model's distortion from the linearization, plus the period "
+            "tolerance, is the expected size); the corrected reading is graded, and this "
+            "gap's convergence (order 1 in the Earth-rate scale) is the graded check",
+            graded=False,
+            presented=_scaled_reading("raw_full_scale_period"),
+        ),
+    )
+    convergence = Convergence(
+        "raw_full_scale_period",
+        factors=(1.0, 0.5, 0.25),
+        expected_order=1.0,
+        parameter="earth_rate_scale",
+    )
+
+    def check(self, p: ScaledParams) -> None:
+        for _, q in _copies(p) + [("", _prototype(p))]:
+            _check_common(q)
+            _, _, stiffness = _compass(q).linearized()
+            if np.any(np.linalg.eigvalsh(stiffness) <= 0):
+                raise InputError(
+                    f"earth_rate_scale = {p.earth_rate_scale:g} is too large for spin = "
+                    f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian"
+                )
+
+    def edit(self, spec: mujoco.MjSpec, p: ScaledParams) -> None:
+        copies = _copies(p)
+        g_max = max(q.g for _, q in copies)
+        spec.option.gravity = [0.0, 0.0, -g_max * math.sin(p.latitude)]
+        for prefix, q in copies:
+            _place_station_only(spec, q.latitude, _earth_rate(q), q.g, prefix)
+            _edit_compass(spec, q, prefix, gravity_fraction=q.g / g_max)
+
+    def timestep(self, p: ScaledParams) -> float:
+        fastest = max(abs(_pendulous_modes(q)[1]) for _, q in _copies(p))
+        return SCALED_NUTATION_STEP / fastest
+
+    def duration(self, p: ScaledParams) -> float:
+        return p.periods * max(_compass(q).slow_period() for _, q in _copies(p))
+
+    def initial_states(self, data: mujoco.MjData, p: ScaledParams) -> Iterator[None]:
+        for prefix, q in _copies(p):
+            _write_mode(data, q, 0, p.amplitude, prefix)
+        yield
+
+    def _readings(self, p: ScaledParams, periods: list[float]) -> dict[str, float]:
+        return _scaled_readings(p, periods)
+
+    def measure(self, trajectories: list[Trajectory], p: ScaledParams) -> dict[str, float]:
+        traj = trajectories[0]
+        periods = []
+        for prefix, _ in SCALED_COPIES:
+            fit = _damped_sinusoid_fit(
+                traj.time, traj.sensor(prefix + "azimuth"), traj.sensor(prefix + "azimuth_rate")
+            )
+            periods.append(2 * math.pi / fit["omega"])
+        # the raw periods; each quantity presents its reading of them
+        return {name: periods for name in SCALED_QUANTITIES}
+
+    def predict(self, p: ScaledParams) -> dict[str, float]:
+        prototype = _compass(_prototype(p))
+        readings = self._readings(p, [_exact_period(q) for _, q in _copies(p)])
+        return {
+            **readings,
+            "full_scale_period": prototype.slow_period(),
+            "dimensionless_period": prototype.slow_period() * _model_law(_prototype(p)),
+            "corrected_spread": 0.0,
+            "raw_full_scale_period": prototype.slow_period(),
+        }
