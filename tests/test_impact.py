@@ -12,12 +12,13 @@ from scipy import integrate
 
 from analytic import impact as theory
 from analytic import pendulum as pendulum_theory
-from labs import impact as lab
 from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
 from labs.engine.simulate import STATE_SPEC
+from labs.impact.common import IMPEDANCE, START_OVERLAP, stiffness_damping
+from labs.impact.struck_rod import _rod_inertia, _rod_strikes
 
 
 def _spring_dashpot_ivp(
@@ -273,10 +274,10 @@ def test_contact_acceleration_at_touch_down_is_the_dashpots():
     data = mujoco.MjData(model)
     mujoco.mj_setState(model, data, state, STATE_SPEC)
     mujoco.mj_forward(model, data)
-    k, b = lab.stiffness_damping(p)
-    overlap = lab.START_OVERLAP
+    k, b = stiffness_damping(p)
+    overlap = START_OVERLAP
     # x'' = -(1 - d) g - b x' - k x  with x = -overlap, x' = -v0
-    expected = -(1 - lab.IMPEDANCE) * p.g + b * p.impact_speed + k * overlap
+    expected = -(1 - IMPEDANCE) * p.g + b * p.impact_speed + k * overlap
     assert data.qacc[2] == pytest.approx(expected, rel=1e-9)
 
 
@@ -364,8 +365,8 @@ def test_pivot_impulse_vanishes_only_at_the_center_of_percussion():
         ball = traj.sensor("ball_vel")[:, 0]
         pivot = np.trapezoid(traj.sensor("pivot_force")[:, 0], traj.time)
         traj_ratios.append(pivot / (0.02 * (ball[0] - ball[-1])))
-    strikes = lab._rod_strikes(system.params({}))
-    inertia = lab._rod_inertia()
+    strikes = _rod_strikes(system.params({}))
+    inertia = _rod_inertia()
     for strike, ratio in zip(strikes, traj_ratios, strict=True):
         expected = pendulum_theory.pivot_impulse_ratio(inertia, 1.0, 0.5, strike)
         assert ratio == pytest.approx(expected, abs=1e-4)

@@ -1,0 +1,352 @@
+"""Bouncing ball: MuJoCo's coefficient of restitution (Housner & Hudson 4.4): the declaration
+of ``bouncing_ball``; the family's shared helpers are in ``labs.impact.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import impact as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.impact.common import (
+    IMPEDANCE,
+    JUMP_FRACTION,
+    START_OVERLAP,
+    ContactParams,
+    _release_on_grid,
+    aligned_timestep,
+    check_contact,
+    check_depth,
+    kink_error,
+    rk4_contact_error,
+    set_contact,
+    stiffness_damping,
+)
+
+
+def onset_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
+    """Bound on the error of the separating speed, relative to the impact speed, when the
+    touch-down falls inside a step: the force jumps by (b v + d g) and RK4's stages miss
+    up to half the step: (b + g/v) h / 2 (module docstring)."""
+    _, b = stiffness_damping(p)
+    return (b + load / speed) * dt * JUMP_FRACTION
+
+
+@dataclass(frozen=True)
+class BallParams(ContactParams):
+    impact_speed: float = param(
+        2.0,
+        unit="m/s",
+        min=0.2,
+        max=10.0,
+        description="speed v0 at the first touch-down (a drop from h0 = v0^2 / (2 g))",
+    )
+    bounces: float = param(
+        4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed", integer=True
+    )
+    g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
+
+
+BALL_RADIUS = 0.05
+
+
+#: the second case's impact speed, as a fraction of the first's
+SLOW = 0.5
+
+
+#: the largest g / (sqrt(k) v) of a bounce the lab follows: beyond it gravity during the
+#: contact dominates and the ball soon stops bouncing (it rests in the soft floor)
+MAX_LOAD_RATIO = 0.25
+
+
+def _ball_sequence(p: BallParams, speed: float) -> theory.BounceSequence:
+    k, b = stiffness_damping(p)
+    return theory.bounce_sequence(speed, int(p.bounces), k, b, impedance=IMPEDANCE, g=p.g)
+
+
+def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(
+        speed, k, b, impedance=IMPEDANCE, load=p.g, start_depth=-START_OVERLAP
+    )
+
+
+def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
+    """RK4 over the contact, plus the kink term when the release is not on the grid."""
+    response = _ball_response(p, speed)
+    tolerance = rk4_contact_error(p, dt) / response.restitution
+    if not _release_on_grid(response, dt):
+        tolerance += kink_error(p, dt, speed, p.g)
+    return tolerance
+
+
+def _ball_sequence_tolerance(p: BallParams, dt: float) -> float:
+    """Relative error bound on the n-th apex height: twice the sum of every impact's
+    separating-speed bound (height ~ v^2): the first impact's, then for each later one
+    the touch-down (onset) and release (kink) terms, both inside a step."""
+    seq = _ball_sequence(p, p.impact_speed)
+    total = _ball_first_tolerance(p, dt, p.impact_speed)
+    for v, e in zip(seq.impact_speeds[1:], seq.restitutions[1:], strict=True):
+        total += (onset_error(p, dt, v, p.g) + rk4_contact_error(p, dt)) / e + kink_error(
+            p, dt, v, p.g
+        )
+    return 2 * total
+
+
+@register
+class BouncingBall(System):
+    name = "bouncing_ball"
+    title = "Bouncing ball: MuJoCo's coefficient of restitution"
+    section = "4.4"
+    tags = ("impact", "core", "contact")
+    model_file = "impact/ball.xml"
+    Params = BallParams
+    integrator = "RK4"
+    named_elements = ("ball", "floor", "ball_pos", "ball_vel")
+    overlays = (
+        Trail("ball", name="ball_path", role="ball", description="the ball's centre"),
+        Ghost(
+            "ideal_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.35,
+            description="the textbook's ball: instantaneous impacts with the asked e",
+        ),
+        Vector(
+            "velocity",
+            at="ball",
+            kind="sensor",
+            sensor="ball_vel",
+            scale=0.05,
+            unit="m/s",
+            description="the ball's velocity; 1 m/s draws 5 cm",
+        ),
+    )
+    notes = (
+        "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
+        "h_n = e^(2n) h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
+        "that cannot pull; its e depends on the damping ratio alone, "
+        "e = exp(-(zeta/sqrt(1-zeta^2)) (pi - 2 asin zeta)) (zeta < 1), so the lab asks for "
+        "e and solves for zeta (e = 0.7: zeta = 0.1222; the textbook spring-dashpot formula "
+        "exp(-zeta pi/sqrt(1-zeta^2)) would give 0.679). Where the soft contact parts from "
+        "the ideal: (1) gravity acts during the contact and the contact ends when the "
+        "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6930 at "
+        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than e^(2n); "
+        "(2) the contact lasts about t_c (10.07 ms at 2 m/s), added to every flight; (3) "
+        "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
+        "deep; the heights are measured from the touching position, where the contact "
+        "starts, so the sinking does not bias them. Bounces after the first touch down "
+        "between steps, which costs RK4 an O(h) error bounded in the tolerances."
+    )
+    quantities = (
+        Quantity(
+            "restitution",
+            "1",
+            "e of the first impact at v0 (exit / impact speed)",
+            "relative",
+            lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
+            "RK4 on the contact oscillator, 5 (w h)^4/120; release on a step boundary "
+            "(else + |df/dt| h^2/8 / v)",
+        ),
+        Quantity(
+            "restitution_slow",
+            "1",
+            "e of the first impact at v0/2",
+            "relative",
+            lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
+            "RK4 on the contact, plus the release kink inside a step, |df/dt| h^2/8 / v",
+        ),
+        Quantity(
+            "gravity_shift",
+            "1",
+            "e at v0 minus the e asked (gravity during the contact; 0 for the ideal impact)",
+            "absolute",
+            lambda p, dt: p.restitution * _ball_first_tolerance(p, dt, p.impact_speed),
+            "the restitution's tolerance, in absolute terms",
+        ),
+        Quantity(
+            "max_penetration",
+            "m",
+            "deepest overlap of the first impact",
+            "relative",
+            lambda p, dt: (
+                (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
+                + _ball_first_tolerance(p, dt, p.impact_speed)
+            ),
+            "the deepest sample misses the minimum by at most (w h)^2/8 (parabola "
+            "through the samples), plus RK4's error",
+        ),
+        Quantity(
+            "contact_duration",
+            "s",
+            "first contact, touch-down to lift-off",
+            "relative",
+            lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
+            "lift-off from the Hermite crossing (O(h^4)); the exit speed's error, x2",
+        ),
+        Quantity(
+            "height_ratio",
+            "1",
+            "apex after the last bounce over h0 = v0^2/(2g)",
+            "relative",
+            lambda p, dt: _ball_sequence_tolerance(p, dt),
+            "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
+            "(b + g/v) h/2 and release |df/dt| h^2/8 inside a step",
+        ),
+        Quantity(
+            "textbook_gap",
+            "1",
+            "height ratio / e^(2n) - 1: the distance to the ideal h_n = e^(2n) h0",
+            "absolute",
+            lambda p, dt: (
+                _ball_sequence_tolerance(p, dt)
+                * _ball_sequence(p, p.impact_speed).apex_heights[-1]
+                / theory.ideal_bounce_heights(1.0, p.restitution, int(p.bounces))[-1]
+                * p.g
+                * 2
+                / p.impact_speed**2
+            ),
+            "the height ratio's tolerance over e^(2n)",
+        ),
+        Quantity(
+            "bounce_interval",
+            "s",
+            "first to last touch-down",
+            "relative",
+            lambda p, dt: _ball_sequence_tolerance(p, dt) / 2 + 1e-9,
+            "flights go as the exit speeds: half the height tolerance",
+        ),
+    )
+    convergence = Convergence("restitution", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def check(self, p: BallParams) -> None:
+        check_contact(p)
+        for speed in (p.impact_speed, SLOW * p.impact_speed):
+            try:
+                _ball_sequence(p, speed)
+            except ValueError:
+                raise InputError(
+                    f"impact_speed = {p.impact_speed:g} m/s: the ball stops bouncing within "
+                    f"{int(p.bounces)} bounces (g (1 - d) / k and the release overlap are "
+                    "comparable to its flight); raise impact_speed or restitution"
+                ) from None
+        check_depth(
+            _ball_response(p, p.impact_speed).max_penetration, BALL_RADIUS / 2, "ball and floor"
+        )
+        k, _ = stiffness_damping(p)
+        last = _ball_sequence(p, SLOW * p.impact_speed).impact_speeds[-1]
+        load = p.g / (math.sqrt(k) * last)
+        if load > MAX_LOAD_RATIO:
+            raise InputError(
+                f"impact_speed / bounces: the last bounce lands at {last:.3g} m/s, where "
+                f"gravity during the contact, g / (sqrt(k) v) = {load:.2f}, exceeds "
+                f"{MAX_LOAD_RATIO:g}: the ball is nearly resting, not bouncing; fewer "
+                "bounces, a faster drop or a stiffer contact"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: BallParams) -> None:
+        spec.option.gravity = [0.0, 0.0, -p.g]
+        set_contact(spec, p, ("ball", "floor"))
+        floor = spec.geom("floor")
+        floor.condim = 1
+        floor.friction = [0.0, 0.0, 0.0]
+
+    def timestep(self, p: BallParams) -> float:
+        return aligned_timestep(p, _ball_response(p, p.impact_speed).force_time)
+
+    def duration(self, p: BallParams) -> float:
+        # up to the apex after the last bounce, for both cases
+        ends = []
+        for speed in (p.impact_speed, SLOW * p.impact_speed):
+            seq = _ball_sequence(p, speed)
+            last = theory.contact_response(
+                seq.impact_speeds[-1], *stiffness_damping(p), impedance=IMPEDANCE, load=p.g
+            )
+            ends.append(seq.touchdown_times[-1] + last.contact_time + 1.5 * last.exit_speed / p.g)
+        return max(ends)
+
+    def initial_states(self, data: mujoco.MjData, p: BallParams) -> Iterator[None]:
+        for speed in (p.impact_speed, SLOW * p.impact_speed):
+            data.joint("ball").qpos[2] = BALL_RADIUS - START_OVERLAP
+            data.joint("ball").qvel[2] = -speed
+            yield
+
+    def analytic_qpos(self, p: BallParams, t: np.ndarray) -> np.ndarray:
+        """The ideal ball of the first case (lands at t = 0 with v0, bounces with the asked
+        e, no contact time) as the free joint's qpos, (n, 7)."""
+        t = np.asarray(t, dtype=float)
+        qpos = np.zeros((t.size, 7))
+        qpos[:, 2] = BALL_RADIUS + theory.ideal_ball_height(t, p.impact_speed, p.restitution, p.g)
+        qpos[:, 3] = 1.0
+        return qpos
+
+    def _bounces(self, traj: Trajectory, p: BallParams) -> dict[str, np.ndarray]:
+        """Per bounce: impact and exit speeds from the flight invariant v^2 + 2 g z (exact
+        for RK4 on a parabola), touch-down and lift-off times (Hermite crossings)."""
+        z = traj.sensor("ball_pos")[:, 2] - BALL_RADIUS
+        vz = traj.sensor("ball_vel")[:, 2]
+        downs = np.concatenate([[0.0], measure.crossings(traj.time, z, vz, direction=-1)])
+        ups = measure.crossings(traj.time, z, vz, direction=+1)
+        n = int(p.bounces)
+        if ups.size < n or downs.size < n:
+            raise ValueError(f"saw {ups.size} lift-offs, {downs.size} touch-downs, want {n}")
+        flight = z > 0
+        impact, exit_ = [], []
+        for j in range(n):
+            if j == 0:
+                impact.append(-vz[0])
+            else:
+                k = np.flatnonzero(flight & (traj.time < downs[j]))[-1]
+                impact.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
+            k = np.flatnonzero(flight & (traj.time > ups[j]))[0]
+            exit_.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
+        first = traj.time <= ups[0]
+        return {
+            "impact": np.array(impact),
+            "exit": np.array(exit_),
+            "downs": downs[:n],
+            "ups": ups[:n],
+            "depth": float(-np.min(z[first])),
+        }
+
+    def measure(self, trajectories: list[Trajectory], p: BallParams) -> dict[str, float]:
+        fast = self._bounces(trajectories[0], p)
+        slow = self._bounces(trajectories[1], p)
+        e_fast = fast["exit"][0] / fast["impact"][0]
+        height_ratio = float(fast["exit"][-1] ** 2 / fast["impact"][0] ** 2)
+        ideal = p.restitution ** (2 * int(p.bounces))
+        return {
+            "restitution": e_fast,
+            "restitution_slow": slow["exit"][0] / slow["impact"][0],
+            "gravity_shift": e_fast - p.restitution,
+            "max_penetration": fast["depth"],
+            "contact_duration": float(fast["ups"][0]),
+            "height_ratio": height_ratio,
+            "textbook_gap": height_ratio / ideal - 1,
+            "bounce_interval": float(fast["downs"][-1] - fast["downs"][0]),
+        }
+
+    def predict(self, p: BallParams) -> dict[str, float]:
+        first = _ball_response(p, p.impact_speed)
+        slow = _ball_response(p, SLOW * p.impact_speed)
+        seq = _ball_sequence(p, p.impact_speed)
+        height_ratio = float(seq.apex_heights[-1] * 2 * p.g / p.impact_speed**2)
+        return {
+            "restitution": first.restitution,
+            "restitution_slow": slow.restitution,
+            "gravity_shift": first.restitution - p.restitution,
+            "max_penetration": first.max_penetration,
+            "contact_duration": first.contact_time,
+            "height_ratio": height_ratio,
+            "textbook_gap": height_ratio / p.restitution ** (2 * int(p.bounces)) - 1,
+            "bounce_interval": float(seq.touchdown_times[-1]),
+        }

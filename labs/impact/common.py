@@ -1,0 +1,141 @@
+"""What the impact labs share: the helpers, parameter bases and tolerances that more
+than one of the family's systems (or its tests) use."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+
+from analytic import impact as theory
+from labs.engine.errors import InputError
+from labs.engine.system import param
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+#: the contact's impedance d, constant (solimp = "d d width midpoint power")
+IMPEDANCE = 0.99
+
+
+SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
+
+
+#: each case's first contact starts this far inside (m): touch-down on the step grid
+START_OVERLAP = 1e-12
+
+
+#: the share of a step by which RK4's stages can mis-weigh a jump of the contact force
+#: (module docstring: 1/3 from the weights, up to 0.36 measured in MuJoCo)
+JUMP_FRACTION = 0.5
+
+
+#: the fewest steps per contact half period t_c = pi/sqrt(k) the labs accept (FIDELITY.md:
+#: at 3 steps a bounce gave 0.891 for 0.857; too stiff a contact injected energy)
+MIN_STEPS_PER_CONTACT = 30
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    restitution: float = param(
+        0.7,
+        unit="1",
+        min=0.05,
+        max=1.0,
+        description="coefficient of restitution e asked of the contact "
+        "(solref is computed from it)",
+    )
+    contact_time: float = param(
+        0.01,
+        unit="s",
+        min=1e-3,
+        max=0.05,
+        description="undamped half period t_c = pi/sqrt(k) of the contact spring (k per unit mass)",
+    )
+    steps_per_contact: float = param(
+        96.0,
+        unit="1",
+        min=1.0,
+        max=2000.0,
+        description="timesteps per t_c (at least 30: a shorter contact is not resolved)",
+    )
+
+
+def check_contact(p: ContactParams) -> None:
+    """Refuse a contact the timestep cannot resolve: pi/sqrt(k) >= 30 dt."""
+    if p.steps_per_contact < MIN_STEPS_PER_CONTACT:
+        raise InputError(
+            f"steps_per_contact = {p.steps_per_contact:g}: a contact of t_c = pi/sqrt(k) = "
+            f"{p.contact_time:g} s needs at least {MIN_STEPS_PER_CONTACT} timesteps "
+            f"(dt <= {p.contact_time / MIN_STEPS_PER_CONTACT:.3g} s); fewer and the contact "
+            "is unresolved: restitution errs by percents and a stiff contact gains energy"
+        )
+
+
+def check_depth(depth: float, limit: float, what: str) -> None:
+    """Refuse an impact whose overlap reaches ``limit``: the contact's distance is linear in
+    the motion only while the bodies' centres have not crossed, and an impact that deep is
+    no model of a brief collision; stiffen the contact (shorter contact_time) or slow it."""
+    if depth > limit:
+        raise InputError(
+            f"contact_time / speed: the {what} would overlap by {1000 * depth:.3g} mm, more "
+            f"than {1000 * limit:.3g} mm (half the radii it may use); lower contact_time "
+            "(a stiffer contact) or the impact speed"
+        )
+
+
+def solref(p: ContactParams) -> tuple[float, float]:
+    """MuJoCo's direct solref (-k, -b) for the asked restitution and contact time."""
+    return theory.solref_for_restitution(p.restitution, p.contact_time)
+
+
+def stiffness_damping(p: ContactParams) -> tuple[float, float]:
+    """(k [1/s^2], b [1/s]) of the contact."""
+    minus_k, minus_b = solref(p)
+    return -minus_k, -minus_b
+
+
+def set_contact(spec: mujoco.MjSpec, p: ContactParams, geoms: tuple[str, ...]) -> None:
+    """solref and solimp on every geom named (BOTH geoms of a contact: MuJoCo mixes them)."""
+    ref = list(solref(p))
+    for name in geoms:
+        geom = spec.geom(name)
+        geom.solref = ref
+        geom.solimp = list(SOLIMP)
+
+
+def aligned_timestep(p: ContactParams, force_time: float) -> float:
+    """h = force_time / M, M the multiple of 8 nearest steps_per_contact x force_time / t_c:
+    about steps_per_contact steps per t_c, with the release of the reference impact on a
+    step boundary for every factor (4, 2, 1, 1/2) of the convergence ladder."""
+    steps = max(8, 8 * round(p.steps_per_contact * force_time / p.contact_time / 8))
+    return force_time / steps
+
+
+def rk4_contact_error(p: ContactParams, dt: float) -> float:
+    """SAFETY x (w h)^4 / 120: RK4's error over one contact, relative to the impact speed
+    (the scale of the contact's velocities; over an exit speed e v divide by e)."""
+    k, _ = stiffness_damping(p)
+    return SAFETY * rk4_phase_error(math.sqrt(k), dt) + FLOOR
+
+
+def kink_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
+    """Bound on the relative error of the separating speed when the force's end falls
+    inside a step: |df/dt| h^2 / 8 over the separating speed (module docstring). When the
+    overlap ends while the contact still pushes (a light damper under a load), the force
+    jumps instead and the bound is the touch-down's, f h / 2, on or off the grid (RK4's
+    last stage may fall on either side)."""
+    k, b = stiffness_damping(p)
+    response = theory.contact_response(speed, k, b, impedance=IMPEDANCE, load=load)
+    if response.force_at_release > 0:
+        return response.force_at_release * dt * JUMP_FRACTION / response.exit_speed
+    return abs(response.force_rate_at_release) * dt**2 / 8 / response.exit_speed
+
+
+def _release_on_grid(response: theory.ContactResponse, dt: float) -> bool:
+    """The force's end falls on a step boundary (and is a kink, not a jump)."""
+    return response.force_at_release == 0 and _aligned(response.force_time, dt)
+
+
+def _aligned(force_time: float, dt: float) -> bool:
+    steps = force_time / dt
+    return abs(steps - round(steps)) < 1e-6 * steps

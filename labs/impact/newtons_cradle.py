@@ -1,0 +1,315 @@
+"""Newton's cradle: touching and gapped rows of balls (Housner & Hudson 4.4): the declaration
+of ``newtons_cradle``; the family's shared helpers are in ``labs.impact.common``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+
+from analytic import impact as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, roundoff_over_run
+from labs.impact.common import (
+    IMPEDANCE,
+    JUMP_FRACTION,
+    START_OVERLAP,
+    ContactParams,
+    aligned_timestep,
+    check_contact,
+    check_depth,
+    rk4_contact_error,
+    set_contact,
+    stiffness_damping,
+)
+
+
+@dataclass(frozen=True)
+class CradleParams(ContactParams):
+    restitution: float = param(
+        0.8,
+        unit="1",
+        min=0.3,
+        max=1.0,
+        description="coefficient of restitution e asked of each contact "
+        "(below 0.3 the gapped row collapses into endless "
+        "slow collisions)",
+    )
+    n_balls: float = param(
+        5.0,
+        unit="1",
+        min=3.0,
+        max=5.0,
+        description="number of balls in the row (3, 4 or 5)",
+        integer=True,
+    )
+    speed: float = param(
+        1.0,
+        unit="m/s",
+        min=0.05,
+        max=5.0,
+        description="speed v0 of the first ball as it touches the second",
+    )
+    gap: float = param(
+        0.03,
+        unit="m",
+        min=0.0,
+        max=0.2,
+        description="gap between resting neighbours in the gapped case",
+    )
+
+
+CRADLE_RADIUS = 0.025
+
+
+CRADLE_MASS = 0.1
+
+
+MAX_BALLS = 5
+
+
+def _cradle_n(p: CradleParams) -> int:
+    return int(p.n_balls)
+
+
+def _cradle_response(p: CradleParams) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(p.speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP)
+
+
+def _cradle_positions(p: CradleParams, gap: float) -> np.ndarray:
+    """Ball centres: ball 1 overlapping ball 2 by START_OVERLAP, the others ``gap`` apart."""
+    n = _cradle_n(p)
+    x = np.zeros(n)
+    x[1] = 2 * CRADLE_RADIUS - START_OVERLAP
+    for i in range(2, n):
+        x[i] = x[i - 1] + 2 * CRADLE_RADIUS + gap
+    return x
+
+
+def _cradle_duration(p: CradleParams) -> float:
+    """Time for the gapped row's collisions: n - 1 contacts and the gaps at the slowest
+    speed a struck ball carries, (1 + e) v0 / 2, plus the same again as margin."""
+    n = _cradle_n(p)
+    contact = _cradle_response(p).contact_time
+    return 2 * ((n - 1) * contact + (n - 2) * p.gap / ((1 + p.restitution) * p.speed / 2))
+
+
+@lru_cache(maxsize=64)
+def _cradle_touching_reference(p: CradleParams) -> np.ndarray:
+    k, b = stiffness_damping(p)
+    n = _cradle_n(p)
+    gaps = np.zeros(n - 1)
+    gaps[0] = -START_OVERLAP
+    velocities = np.zeros(n)
+    velocities[0] = p.speed
+    return theory.soft_chain_velocities(
+        np.full(n, CRADLE_MASS),
+        gaps,
+        velocities,
+        k,
+        b,
+        impedance=IMPEDANCE,
+        duration=_cradle_duration(p),
+    )
+
+
+def _cradle_ideal(p: CradleParams, gap: float) -> np.ndarray:
+    n = _cradle_n(p)
+    velocities = np.zeros(n)
+    velocities[0] = p.speed
+    return theory.binary_collision_chain(
+        np.full(n, CRADLE_MASS), _cradle_positions(p, gap), velocities, CRADLE_RADIUS, p.restitution
+    )
+
+
+def _cradle_touching_tolerance(p: CradleParams, dt: float) -> float:
+    """Relative to v0: each of the contacts (at most 2 (n - 1) engagements) ends with a
+    kink inside a step, |df/dt| h^2 / 8 <= k v0 h^2 / 8 over v0, i.e. (w h)^2 / 8 each,
+    plus RK4 over the contacts; the reference ODE is solved to 1e-9."""
+    k, _ = stiffness_damping(p)
+    engagements = 2 * (_cradle_n(p) - 1)
+    return engagements * (k * dt**2 / 8 + rk4_contact_error(p, dt)) + 1e-9
+
+
+def _coasting_speed(velocity: np.ndarray) -> float:
+    """A ball's speed while it coasts between its first and second impacts: the middle
+    of the first run of samples after it has moved where its velocity stops changing (no
+    contact force acts; the velocity is constant to the last bit), read from the run."""
+    change = np.abs(np.diff(velocity))
+    moving = np.abs(velocity[1:]) > 0.1 * np.max(np.abs(velocity))
+    coasting = np.flatnonzero((change <= 1e-12 * np.max(change)) & moving)
+    if coasting.size == 0:
+        raise ValueError("the second ball never coasts between impacts")
+    breaks = np.flatnonzero(np.diff(coasting) > 1)
+    first = coasting[: breaks[0] + 1] if breaks.size else coasting
+    return float(velocity[first[first.size // 2] + 1])
+
+
+def _cradle_gapped_tolerance(p: CradleParams, dt: float) -> float:
+    """Relative to v0: the first collision is on the step grid (RK4 only); each later one
+    touches down inside a step, (b h / 2) of the approach speed (<= v0), and releases
+    inside a step, (w h)^2 / 8; errors pass down the row undiminished (x the count)."""
+    k, b = stiffness_damping(p)
+    later = _cradle_n(p) - 2
+    per = b * dt * JUMP_FRACTION + k * dt**2 / 8 + rk4_contact_error(p, dt)
+    return rk4_contact_error(p, dt) + later * per * (later + 1) / 2 + 1e-12
+
+
+@register
+class NewtonsCradle(System):
+    name = "newtons_cradle"
+    #: every ball the model has (n_balls of them; the plot skips the names it lacks)
+    view_plot = Plot("speed", tuple(f"ball{k}" for k in range(1, 10)), "speeds of the balls")
+    title = "Newton's cradle: touching and gapped rows of balls"
+    section = "4.4"
+    tags = ("impact", "core", "contact")
+    model_file = "impact/cradle.xml"
+    Params = CradleParams
+    integrator = "RK4"
+    named_elements = tuple(f"ball{i}" for i in range(1, MAX_BALLS + 1))
+    notes = (
+        "Textbook: the impacts pass down the row one pair at a time, each an instantaneous "
+        "central impact; with e = 1 and equal balls the first stops and the last leaves "
+        "with v0, with e < 1 each pair passes on (1 + e)/2 of the speed and keeps (1 - e)/2 "
+        "(the later ball-ball collisions follow from the same law; analytic/impact.py "
+        "binary_collision_chain). MuJoCo, gapped row (neighbours 3 cm apart, more than "
+        "twice the distance a ball travels during a contact): the contacts never overlap in time, "
+        "so the simulation IS the textbook's sequence of binary impacts, to the integrator's "
+        "error. MuJoCo, touching row: every ball presses on its neighbours at once, and "
+        "the soft contacts form a chain of springs that spreads the pulse: several balls "
+        "leave moving and the first one bounces back (5 balls, e = 0.8: the last leaves at "
+        "0.371 v0 against the textbook's 0.656 v0, the first at -0.441 v0 where the "
+        "textbook's drifts slowly forward; 3 balls, e = 1: 0.672 v0 and -0.333 v0 against "
+        "1 and 0). The reference for it is the same soft-contact law solved by scipy "
+        "(soft_chain_velocities: MuJoCo's coupled soft-constraint problem, NNLS form). A "
+        "real cradle's steel balls are Hertzian (force ~ x^1.5), stiffer as they press, "
+        "and come nearer the ideal than linear springs. The strings are left out: in the "
+        "milliseconds of the impacts they exert nothing along the row."
+    )
+    quantities = (
+        Quantity(
+            "touching_last_speed",
+            "1",
+            "touching row: last ball's speed / v0",
+            "absolute",
+            lambda p, dt: _cradle_touching_tolerance(p, dt),
+            "each contact's release kink inside a step, (w h)^2/8, x 2(n-1) engagements, plus RK4",
+        ),
+        Quantity(
+            "touching_first_speed",
+            "1",
+            "touching row: first ball's speed / v0",
+            "absolute",
+            lambda p, dt: _cradle_touching_tolerance(p, dt),
+            "as touching_last_speed",
+        ),
+        Quantity(
+            "touching_textbook_gap",
+            "1",
+            "touching row: last ball's speed minus the textbook's (binary impacts), over v0",
+            "absolute",
+            lambda p, dt: _cradle_touching_tolerance(p, dt),
+            "as touching_last_speed (the textbook value is exact)",
+            presented=lambda p, last: last - float(_cradle_ideal(p, 0.0)[-1]) / p.speed,
+        ),
+        Quantity(
+            "momentum_change",
+            "1",
+            "touching row: |sum m v - m v0| / (m v0)",
+            "absolute",
+            lambda p, dt: roundoff_over_run(p, dt),
+            f"{BOUND} contact forces are internal: round-off, $4 \\epsilon N$ over the "
+            "$N$ steps (measured exact)",
+        ),
+        Quantity(
+            "gapped_last_speed",
+            "1",
+            "gapped row: last ball's speed / v0",
+            "absolute",
+            lambda p, dt: _cradle_gapped_tolerance(p, dt),
+            "first impact RK4 only; each later one touch-down b h/2 and release "
+            "(w h)^2/8 inside a step, accumulated down the row",
+        ),
+        Quantity(
+            "first_exchange",
+            "1",
+            "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
+            "relative",
+            lambda p, dt: rk4_contact_error(p, dt),
+            "one impact on the step grid: RK4 over the contact, 5 (w h)^4/120",
+        ),
+    )
+    #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term
+    #: competes until w h << zeta: at e = 0.9 (zeta = 0.034) the ladder shows 3.1-3.7, at
+    #: e = 0.8 (zeta = 0.071) 3.7-3.9, hence the default e = 0.8
+    convergence = Convergence("first_exchange", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def check(self, p: CradleParams) -> None:
+        check_contact(p)
+        if p.n_balls != round(p.n_balls):
+            raise InputError(f"n_balls = {p.n_balls:g} must be a whole number (3, 4 or 5)")
+        reach = p.speed * _cradle_response(p).contact_time
+        if p.gap < 2 * reach:
+            raise InputError(
+                f"gap = {p.gap:g} m: the gapped row's contacts would overlap in time (a ball "
+                f"moves {reach:.3g} m during one contact); use gap >= {2 * reach:.3g} m"
+            )
+        check_depth(_cradle_response(p).max_penetration, CRADLE_RADIUS, "balls")
+
+    def edit(self, spec: mujoco.MjSpec, p: CradleParams) -> None:
+        n = _cradle_n(p)
+        for i in range(n + 1, MAX_BALLS + 1):
+            spec.delete(spec.body(f"ball{i}"))
+        set_contact(spec, p, tuple(f"ball{i}" for i in range(1, n + 1)))
+
+    def timestep(self, p: CradleParams) -> float:
+        return aligned_timestep(p, _cradle_response(p).force_time)
+
+    def duration(self, p: CradleParams) -> float:
+        return _cradle_duration(p)
+
+    def initial_states(self, data: mujoco.MjData, p: CradleParams) -> Iterator[None]:
+        for gap in (0.0, p.gap):
+            for i, x in enumerate(_cradle_positions(p, gap)):
+                data.joint(f"ball{i + 1}").qpos[0] = x
+            data.joint("ball1").qvel[0] = p.speed
+            yield
+
+    def measure(self, trajectories: list[Trajectory], p: CradleParams) -> dict[str, float]:
+        n = _cradle_n(p)
+        touching, gapped = trajectories
+
+        def velocities(traj: Trajectory) -> np.ndarray:
+            return np.stack([traj.named.qvel[f"ball{i}"][:, 0] for i in range(1, n + 1)])
+
+        vt, vg = velocities(touching) / p.speed, velocities(gapped) / p.speed
+        return {
+            "touching_last_speed": float(vt[-1, -1]),
+            "touching_first_speed": float(vt[0, -1]),
+            # presented as the gap to the textbook's binary chain by the quantity
+            "touching_textbook_gap": float(vt[-1, -1]),
+            "momentum_change": float(abs(vt[:, -1].sum() - 1)),
+            "gapped_last_speed": float(vg[-1, -1]),
+            "first_exchange": _coasting_speed(vg[1]),
+        }
+
+    def predict(self, p: CradleParams) -> dict[str, float]:
+        soft = _cradle_touching_reference(p) / p.speed
+        ideal = _cradle_ideal(p, p.gap) / p.speed
+        textbook = _cradle_ideal(p, 0.0) / p.speed
+        return {
+            "touching_last_speed": float(soft[-1]),
+            "touching_first_speed": float(soft[0]),
+            "touching_textbook_gap": float(soft[-1] - textbook[-1]),
+            "momentum_change": 0.0,
+            "gapped_last_speed": float(ideal[-1]),
+            "first_exchange": (1 + p.restitution) / 2,
+        }

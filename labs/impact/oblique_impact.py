@@ -1,0 +1,243 @@
+"""Oblique impact of a sphere on a plane, smooth and rough (Housner & Hudson 4.4): the
+declaration of ``oblique_impact``; the family's shared helpers are in
+``labs.impact.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+
+from analytic import impact as theory
+from labs.engine.overlays import Plot, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, FLOOR, roundoff_over_run
+from labs.impact.common import (
+    IMPEDANCE,
+    START_OVERLAP,
+    ContactParams,
+    _release_on_grid,
+    aligned_timestep,
+    check_contact,
+    check_depth,
+    kink_error,
+    rk4_contact_error,
+    set_contact,
+    stiffness_damping,
+)
+
+
+@dataclass(frozen=True)
+class ObliqueParams(ContactParams):
+    normal_speed: float = param(
+        1.0,
+        unit="m/s",
+        min=0.05,
+        max=10.0,
+        description="approach speed v_n along the plane's normal",
+    )
+    tangential_speed: float = param(
+        2.0,
+        unit="m/s",
+        min=0.0,
+        max=20.0,
+        description="speed v_t along the plane (the second case runs at v_t / 4)",
+    )
+    friction: float = param(
+        0.2, unit="1", min=0.01, max=2.0, description="Coulomb coefficient mu of the rough ball"
+    )
+
+
+OBLIQUE_RADIUS = 0.05
+
+
+#: the second case's tangential speed, as a fraction of the first's
+SLOWER_SLIDE = 0.25
+
+
+def _oblique_response(p: ObliqueParams) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(
+        p.normal_speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
+
+
+def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
+    tolerance = rk4_contact_error(p, dt) / p.restitution
+    if not _release_on_grid(_oblique_response(p), dt):
+        tolerance += kink_error(p, dt, p.normal_speed)
+    return tolerance
+
+
+@register
+class ObliqueImpact(System):
+    name = "oblique_impact"
+    view_plot = Plot("speed", ("smooth", "rough"), "speeds of the balls")
+    title = "Oblique impact of a sphere on a plane, smooth and rough"
+    section = "4.4"
+    tags = ("impact", "core", "contact", "friction")
+    model_file = "impact/wall.xml"
+    Params = ObliqueParams
+    integrator = "RK4"
+    named_elements = ("smooth", "rough", "floor", "smooth_vel", "rough_vel", "rough_spin")
+    overlays = (
+        Trail("smooth", name="smooth_path", role="ball", description="the smooth ball"),
+        Trail("rough", name="rough_path", role="body_secondary", description="the rough ball"),
+        Vector(
+            "smooth_velocity",
+            at="smooth",
+            kind="sensor",
+            sensor="smooth_vel",
+            scale=0.05,
+            unit="m/s",
+            description="1 m/s draws 5 cm",
+        ),
+        Vector(
+            "rough_velocity",
+            at="rough",
+            kind="sensor",
+            sensor="rough_vel",
+            scale=0.05,
+            unit="m/s",
+            description="1 m/s draws 5 cm",
+        ),
+    )
+    notes = (
+        "Textbook, smooth plane: the tangential velocity is kept and the normal one reversed "
+        "and scaled by e; MuJoCo's frictionless contact (condim 1) does exactly that, the "
+        "tangential velocity to roundoff. Textbook, rough plane (Coulomb, instantaneous): "
+        "the tangential impulse is min(mu J_n, J_stick), J_n = (1 + e) v_n, J_stick = "
+        "2 v_t / 7 for a solid sphere, so the ball either slides throughout or leaves "
+        "rolling at 5/7 v_t. MuJoCo (condim 3, elliptic cone): the tangential impulse never "
+        "exceeds mu J_n (the quantity coulomb_excess), but it is much smaller than the "
+        "textbook's: its friction is soft too, a dashpot on the slip velocity with the "
+        "normal contact's rate b (1/s) that the cone caps at mu f_n. Inside the cone the "
+        "slip decays as exp(-b t), and an impact lasts t_f ~ t_c, so b t_f = 2 zeta "
+        "pi t_f / t_c (0.71 at e = 0.7) is too short to stop it. Measured at the defaults "
+        "(e = 0.7, mu = 0.2, v_n = 1 m/s): v_t = 2 m/s: J_t / J_n = 0.159 against the "
+        "textbook's mu = 0.2 (sliding; the cone binds only near the end, when f_n is "
+        "small); v_t = 0.5 m/s: J_t / J_n = 0.044 against 0.084, and the ball leaves "
+        "still slipping at 0.244 m/s instead of rolling (the textbook's 5/7 v_t = 0.357, "
+        "MuJoCo's 0.426). A slip dashpot f_t = m b u (2/7) capped at mu f_n, integrated "
+        "alongside the normal contact, gives 0.153 and 0.042 for these ratios: the "
+        "mechanism, within 4 %, but not MuJoCo's exact soft-cone solution, so the lab "
+        "reports these numbers rather than testing them. Friction also moves the normal "
+        "restitution: 0.7042 and 0.7007 for 0.7 (the elliptic cone couples the normal and "
+        "friction forces). impratio (1 to 100) and a pyramidal cone change these by less "
+        "than 1 %."
+    )
+    quantities = (
+        Quantity(
+            "smooth_restitution",
+            "1",
+            "smooth ball: normal exit / approach speed",
+            "relative",
+            lambda p, dt: _oblique_tolerance(p, dt),
+            "RK4 over the contact, 5 (w h)^4/120; release on the step grid",
+        ),
+        Quantity(
+            "smooth_tangential_change",
+            "m/s",
+            "smooth ball: change of v_t (ideal 0)",
+            "absolute",
+            lambda p, dt: roundoff_over_run(p, dt, 1 + p.tangential_speed),
+            f"{BOUND} a frictionless contact has no tangential force: round-off, "
+            "$4 \\epsilon N (1 + v_t)$ over the $N$ steps",
+        ),
+        Quantity(
+            "reflection_angle",
+            "rad",
+            "smooth ball: angle from the normal after the impact, atan(v_t / (e v_n))",
+            "absolute",
+            lambda p, dt: _oblique_tolerance(p, dt),
+            "d(angle) <= de/e: the restitution's bound",
+        ),
+        Quantity(
+            "coulomb_excess",
+            "1",
+            "rough ball, both cases: max(0, J_t / (mu J_n) - 1), "
+            "the tangential impulse beyond Coulomb's limit",
+            "absolute",
+            1e-9,
+            f"{BOUND} the cone |f_t| <= mu f_n holds at every step, so the impulses obey "
+            "it to the solver's tolerance, 1e-9 (measured exact)",
+        ),
+        Quantity(
+            "friction_lever_arm",
+            "m",
+            "rough ball: (2/5) r^2 w / J_t, the arm of the "
+            "friction impulse about the centre (textbook: r)",
+            "absolute",
+            lambda p, dt: _oblique_response(p).max_penetration / 4 + FLOOR,
+            "MuJoCo puts the contact point midway through the overlap, so the arm is "
+            "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
+            "tolerance half the range",
+        ),
+    )
+    convergence = Convergence(
+        "smooth_restitution", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
+    )
+
+    def check(self, p: ObliqueParams) -> None:
+        check_contact(p)
+        check_depth(_oblique_response(p).max_penetration, OBLIQUE_RADIUS / 2, "ball and plane")
+
+    def edit(self, spec: mujoco.MjSpec, p: ObliqueParams) -> None:
+        set_contact(spec, p, ("smooth", "rough", "floor"))
+        floor = spec.geom("floor")
+        floor.condim = 1
+        floor.friction = [0.0, 0.0, 0.0]
+        spec.geom("rough").friction = [p.friction, 0.0, 0.0]
+
+    def timestep(self, p: ObliqueParams) -> float:
+        return aligned_timestep(p, _oblique_response(p).force_time)
+
+    def duration(self, p: ObliqueParams) -> float:
+        return 1.5 * _oblique_response(p).contact_time
+
+    def initial_states(self, data: mujoco.MjData, p: ObliqueParams) -> Iterator[None]:
+        for fraction in (1.0, SLOWER_SLIDE):
+            for ball in ("smooth", "rough"):
+                joint = data.joint(ball)
+                joint.qpos[2] = OBLIQUE_RADIUS - START_OVERLAP
+                joint.qvel[0] = fraction * p.tangential_speed
+                joint.qvel[2] = -p.normal_speed
+            yield
+
+    def measure(self, trajectories: list[Trajectory], p: ObliqueParams) -> dict[str, float]:
+        first = trajectories[0]
+        smooth = first.sensor("smooth_vel")
+        excess, arm = 0.0, OBLIQUE_RADIUS
+        for traj in trajectories:
+            rough = traj.sensor("rough_vel")
+            if rough[-1, 2] <= 0 or traj.sensor("smooth_vel")[-1, 2] <= 0:
+                raise ValueError("a ball did not leave the plane")
+            normal = rough[-1, 2] - rough[0, 2]
+            tangential = rough[0, 0] - rough[-1, 0]
+            excess = max(excess, tangential / (p.friction * normal) - 1)
+            if tangential > 1e-9:
+                spin = traj.sensor("rough_spin")[-1, 1]
+                arm = 0.4 * OBLIQUE_RADIUS**2 * spin / tangential
+        return {
+            "smooth_restitution": float(smooth[-1, 2] / -smooth[0, 2]),
+            "smooth_tangential_change": float(abs(smooth[-1, 0] - smooth[0, 0])),
+            "reflection_angle": float(math.atan2(smooth[-1, 0], smooth[-1, 2])),
+            "coulomb_excess": float(max(excess, 0.0)),
+            "friction_lever_arm": float(arm),
+        }
+
+    def predict(self, p: ObliqueParams) -> dict[str, float]:
+        normal, tangential = theory.oblique_frictionless(
+            p.normal_speed, p.tangential_speed, p.restitution
+        )
+        return {
+            "smooth_restitution": p.restitution,
+            "smooth_tangential_change": 0.0,
+            "reflection_angle": math.atan2(tangential, normal),
+            "coulomb_excess": 0.0,
+            "friction_lever_arm": OBLIQUE_RADIUS - _oblique_response(p).max_penetration / 4,
+        }

@@ -1,0 +1,339 @@
+"""A hanging rod struck by a ball: the center of percussion (Housner & Hudson 7.10): the
+declaration of ``struck_rod``; the family's shared helpers are in ``labs.impact.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import impact as theory
+from analytic import pendulum as pendulum_theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Trail, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR
+from labs.impact.common import (
+    IMPEDANCE,
+    START_OVERLAP,
+    ContactParams,
+    aligned_timestep,
+    check_contact,
+    check_depth,
+    rk4_contact_error,
+    set_contact,
+    stiffness_damping,
+)
+
+
+@dataclass(frozen=True)
+class RodParams(ContactParams):
+    strike_distance: float = param(
+        0.5,
+        unit="m",
+        min=0.05,
+        max=0.97,
+        description="distance b from the pivot to the strike point "
+        "of the reported case, along the rod",
+    )
+    ball_mass: float = param(0.02, unit="kg", min=0.001, max=10.0, description="ball mass")
+    ball_speed: float = param(
+        1.0,
+        unit="m/s",
+        min=0.05,
+        max=10.0,
+        description="ball's speed along x as it touches the rod",
+    )
+
+
+ROD_LENGTH, ROD_WIDTH, ROD_MASS = 1.0, 0.002, 1.0
+
+
+ROD_CM = ROD_LENGTH / 2  # pivot to centre of mass
+
+
+STRIKE_BALL_RADIUS = 0.01
+
+
+#: the largest turn of the rod during the blow the lab accepts (rad): the arm and the
+#: directions move at first order in it
+MAX_ROD_TURN = 0.02
+
+
+#: strike points of the sweep across the rod (fractions of its length), beside the
+#: reported case and the center of percussion
+SWEEP = (0.3, 0.5, 0.85, 0.95)
+
+
+def _rod_inertia() -> float:
+    """I_O of the 2 cm square, 1 m box about the pivot: the thin rod's m l^2/12 + m d^2
+    (analytic.pendulum) plus the square section's m w^2/12."""
+    return (
+        pendulum_theory.rod_inertia_about_point(ROD_MASS, ROD_LENGTH, ROD_CM)
+        + ROD_MASS * ROD_WIDTH**2 / 12
+    )
+
+
+def _rod_percussion() -> float:
+    return pendulum_theory.center_of_percussion(_rod_inertia(), ROD_MASS, ROD_CM)
+
+
+def _rod_strikes(p: RodParams) -> tuple[float, ...]:
+    """The reported strike point, the center of percussion, then the sweep."""
+    return (p.strike_distance, _rod_percussion(), *(f * ROD_LENGTH for f in SWEEP))
+
+
+def _rod_scale(p: RodParams, strike: float) -> float:
+    """The factor on k and b of the ball-rod contact (:func:`theory.soft_contact_scale`):
+    exact inverse mass 1/m_ball + b^2/I_O, MuJoCo's approximation 1/m_ball + d^2/(3 I_O)
+    (the rod's centre moves along one of three directions; measured 0.99086 for 0.99 at
+    the defaults, which moves e by 1e-4)."""
+    inertia = _rod_inertia()
+    exact = 1 / p.ball_mass + strike**2 / inertia
+    approximate = 1 / p.ball_mass + ROD_CM**2 / (3 * inertia)
+    return theory.soft_contact_scale(IMPEDANCE, exact, approximate)
+
+
+def _rod_response(p: RodParams) -> theory.ContactResponse:
+    """The contact along its normal at the reported strike point."""
+    k, b = stiffness_damping(p)
+    s = _rod_scale(p, p.strike_distance)
+    return theory.contact_response(
+        p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
+
+
+def _rod_effective_mass(b: float) -> float:
+    """The rod's mass as the blow at distance b sees it: I_O / b^2 (7.10)."""
+    return _rod_inertia() / b**2
+
+
+def _rod_ratio_tolerance(p: RodParams, dt: float, strike: float) -> float:
+    """Error bound on R/P at strike distance b.
+
+    R(t) = (m d b / I_O - 1) F(t) at every instant (the rod at rest, frictionless blow),
+    and R is the trapezoid sum of the pivot sensor: its error is h^2/12 |F'(t_f) - F'(0)|
+    (smooth between the jump at touch-down and the release on a step boundary); per
+    unit impulse P = m_red (1 + e) v that is h^2/12 |k - b^2/(1 + e)|. P is the ball's
+    momentum change (RK4's error). The rod turns by theta ~ w t_f during the blow, which
+    moves the blow's arm by :func:`_rod_arm_shift`, and R/P by m d / I_O times that."""
+    k, b = stiffness_damping(p)
+    c = abs(ROD_MASS * ROD_CM * strike / _rod_inertia() - 1)
+    quadrature = c * dt**2 / 12 * abs(k - b * b / (1 + p.restitution))
+    return (
+        2 * quadrature
+        + (1 + c) * rk4_contact_error(p, dt)
+        + ROD_MASS * ROD_CM / _rod_inertia() * _rod_arm_shift(p, strike)
+        + FLOOR
+    )
+
+
+def _rod_turn(p: RodParams, strike: float) -> float:
+    """Bound on the rod's turn during the blow, w_after x contact time [rad]."""
+    m_eff = _rod_effective_mass(strike)
+    impulse = p.ball_mass * m_eff / (p.ball_mass + m_eff) * (1 + p.restitution) * p.ball_speed
+    return impulse * strike / _rod_inertia() * _rod_response(p).contact_time
+
+
+def _rod_arm_shift(p: RodParams, strike: float) -> float:
+    """Bound on the change of the blow's arm about the pivot while the rod turns [m]: the
+    blow's line passes through the ball's centre, (ball radius + w/2) off the rod's
+    axis, so the arm moves by that offset x theta, plus the second-order b theta^2 / 2."""
+    theta = _rod_turn(p, strike)
+    return (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * theta + strike * theta**2 / 2
+
+
+@register
+class StruckRod(System):
+    name = "struck_rod"
+    view_plot = Plot("joint", ("pivot",), "the rod's angle")
+    title = "A hanging rod struck by a ball: the center of percussion"
+    section = "7.10"
+    tags = ("impact", "core", "contact", "rigid body", "pendulum")
+    model_file = "impact/rod.xml"
+    Params = RodParams
+    integrator = "RK4"
+    named_elements = (
+        "rod",
+        "rod_face",
+        "pivot",
+        "rod_end",
+        "ball",
+        "pivot_force",
+        "rod_rate",
+        "ball_vel",
+    )
+    overlays = (
+        Trail("ball", name="ball_path", role="ball", description="the ball's centre"),
+        Trail("rod_end", name="rod_end_path", role="marker", description="the rod's end"),
+        Vector(
+            "ball_velocity",
+            at="ball",
+            kind="sensor",
+            sensor="ball_vel",
+            scale=0.05,
+            unit="m/s",
+            description="1 m/s draws 5 cm",
+        ),
+    )
+    notes = (
+        "Textbook (7.10): a blow P at distance b from the pivot of a body at rest gives the "
+        "pivot an impulse R = P (m d b / I_O - 1), zero at the center of percussion "
+        "q = I_O / (m d) (2/3 of a rod hung from its end); the blow is instantaneous. Here "
+        "the blow is an impact of a ball through MuJoCo's soft contact, lasting about t_c "
+        "(10 ms) instead of an instant; the rod turns by about 5e-4 rad meanwhile. The "
+        "pivot's force is R(t) = (m d b / I_O - 1) F(t) at every instant while the rod is "
+        "nearly at rest, so the ratio R/P is the textbook's for any blow's shape and "
+        "length: the soft contact changes the impulse P, not the ratio (gravity, which "
+        "would add O(t_c^2), is off: the pendulum lab's center_of_percussion studies "
+        "that). P itself is not the ideal one either: the ball and the rod's effective "
+        "mass I_O / b^2 exchange it with the contact's e, as two spheres would. The "
+        "pivot impulse is the trapezoid sum of the pivot's force sensor, whose h^2 "
+        "error the convergence study follows (order 2)."
+    )
+    quantities = (
+        Quantity(
+            "pivot_impulse_ratio",
+            "1",
+            "R/P at the reported strike point",
+            "absolute",
+            lambda p, dt: _rod_ratio_tolerance(p, dt, p.strike_distance),
+            "trapezoid h^2/12 |F'(t_f) - F'(0)| x |m d b/I - 1| (x2), RK4, and the arm's "
+            "shift (r + w/2) theta as the rod turns, x m d/I",
+        ),
+        Quantity(
+            "percussion_pivot_impulse",
+            "1",
+            "R/P when struck at the center of percussion",
+            "absolute",
+            lambda p, dt: _rod_ratio_tolerance(p, dt, _rod_percussion()),
+            "as pivot_impulse_ratio: the quadrature term vanishes with m d b/I - 1",
+        ),
+        Quantity(
+            "center_of_percussion",
+            "m",
+            "strike distance where the fitted R/P(b) line crosses zero, from all the strike points",
+            "relative",
+            lambda p, dt: (
+                max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
+                * _rod_inertia()
+                / (ROD_MASS * ROD_CM * _rod_percussion())
+                * 2
+                / (SWEEP[-1] - SWEEP[0])
+            ),
+            "the ratios' largest tolerance over the line's slope m d / I, over the "
+            "spread of the strike points",
+        ),
+        Quantity(
+            "ratio_slope",
+            "1/m",
+            "slope of R/P against b across the strike points (textbook m d / I_O)",
+            "relative",
+            lambda p, dt: (
+                max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
+                * 2
+                / (ROD_MASS * ROD_CM / _rod_inertia() * (SWEEP[-1] - SWEEP[0]))
+            ),
+            "the ratios' largest tolerance over the slope times the strike spread",
+        ),
+        Quantity(
+            "ball_rebound",
+            "m/s",
+            "ball's velocity after the blow at the reported point",
+            "absolute",
+            lambda p, dt: (
+                (
+                    rk4_contact_error(p, dt)
+                    + 2
+                    * (1 + p.restitution)
+                    * _rod_arm_shift(p, p.strike_distance)
+                    / p.strike_distance
+                )
+                * p.ball_speed
+            ),
+            "RK4 over the contact, and the rod's effective mass I_O/arm^2 changing as "
+            "the arm moves by (r + w/2) theta (x 2 (1 + e) v)",
+        ),
+    )
+    convergence = Convergence(
+        "pivot_impulse_ratio", factors=(4.0, 2.0, 1.0, 0.5), expected_order=2.0
+    )
+
+    def check(self, p: RodParams) -> None:
+        check_contact(p)
+        check_depth(
+            _rod_response(p).max_penetration,
+            (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) / 2,
+            "ball and rod",
+        )
+        turn = max(_rod_turn(p, b) for b in _rod_strikes(p))
+        if turn > MAX_ROD_TURN:
+            raise InputError(
+                f"ball_mass / ball_speed / contact_time: the rod would turn {turn:.3g} rad "
+                f"while the ball presses it (more than {MAX_ROD_TURN:g}); the textbook's "
+                "impulse analysis needs a blow that ends before the rod moves: a lighter or "
+                "slower ball, or a shorter contact_time"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: RodParams) -> None:
+        set_contact(spec, p, ("rod_face", "ball"))
+        spec.geom("ball").mass = p.ball_mass
+
+    def timestep(self, p: RodParams) -> float:
+        return aligned_timestep(p, _rod_response(p).force_time)
+
+    def duration(self, p: RodParams) -> float:
+        return 1.5 * _rod_response(p).contact_time
+
+    def initial_states(self, data: mujoco.MjData, p: RodParams) -> Iterator[None]:
+        ball = data.joint("ball")
+        for strike in _rod_strikes(p):
+            # the free joint's qpos is the world position: the body's pos is not added
+            ball.qpos[:3] = [-(ROD_WIDTH / 2 + STRIKE_BALL_RADIUS) + START_OVERLAP, 0.0, -strike]
+            ball.qvel[0] = p.ball_speed
+            yield
+
+    def measure(self, trajectories: list[Trajectory], p: RodParams) -> dict[str, float]:
+        ratios, finals = [], []
+        for traj in trajectories:
+            ball = traj.sensor("ball_vel")[:, 0]
+            blow = p.ball_mass * (ball[0] - ball[-1])
+            pivot = float(np.trapezoid(traj.sensor("pivot_force")[:, 0], traj.time))
+            ratios.append(pivot / blow)
+            finals.append(float(ball[-1]))
+        # the strike points as each run started (the ball's height: z = -b)
+        strikes = np.array(
+            [-tr.qpos[0, tr.model.joint("ball").qposadr[0] + 2] for tr in trajectories]
+        )
+        slope, intercept = np.polyfit(strikes, np.array(ratios), 1)
+        return {
+            "pivot_impulse_ratio": ratios[0],
+            "percussion_pivot_impulse": ratios[1],
+            "center_of_percussion": float(-intercept / slope),
+            "ratio_slope": float(slope),
+            "ball_rebound": finals[0],
+        }
+
+    def predict(self, p: RodParams) -> dict[str, float]:
+        inertia = _rod_inertia()
+        m_eff = _rod_effective_mass(p.strike_distance)
+        # the contact's own e at this strike point (k and b scaled by MuJoCo's regularizer)
+        zeta = theory.damping_for_restitution(p.restitution) * math.sqrt(
+            _rod_scale(p, p.strike_distance)
+        )
+        restitution = theory.restitution_of_damping(zeta)
+        rebound, _ = theory.central_impact(p.ball_mass, m_eff, p.ball_speed, 0.0, restitution)
+        return {
+            "pivot_impulse_ratio": pendulum_theory.pivot_impulse_ratio(
+                inertia, ROD_MASS, ROD_CM, p.strike_distance
+            ),
+            "percussion_pivot_impulse": 0.0,
+            "center_of_percussion": _rod_percussion(),
+            "ratio_slope": ROD_MASS * ROD_CM / inertia,
+            "ball_rebound": rebound,
+        }

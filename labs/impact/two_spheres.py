@@ -1,0 +1,233 @@
+"""Direct central impact of two spheres (Housner & Hudson 4.4): the declaration of
+``two_spheres``; the family's shared helpers are in ``labs.impact.common``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+
+from analytic import impact as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Vector
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, FLOOR, roundoff_over_run
+from labs.impact.common import (
+    IMPEDANCE,
+    START_OVERLAP,
+    ContactParams,
+    _release_on_grid,
+    aligned_timestep,
+    check_contact,
+    check_depth,
+    kink_error,
+    rk4_contact_error,
+    set_contact,
+    stiffness_damping,
+)
+
+
+@dataclass(frozen=True)
+class SpheresParams(ContactParams):
+    mass1: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m1 of sphere 1")
+    mass2: float = param(3.0, unit="kg", min=0.01, max=100.0, description="mass m2 of sphere 2")
+    velocity1: float = param(
+        2.0,
+        unit="m/s",
+        min=-10.0,
+        max=10.0,
+        description="velocity v1 of sphere 1 along x (it is on the left)",
+    )
+    velocity2: float = param(
+        -0.5, unit="m/s", min=-10.0, max=10.0, description="velocity v2 of sphere 2 along x"
+    )
+
+
+SPHERE_RADIUS = 0.05
+
+
+def _spheres_response(p: SpheresParams) -> theory.ContactResponse:
+    k, b = stiffness_damping(p)
+    return theory.contact_response(
+        p.velocity1 - p.velocity2, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
+
+
+def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
+    """Relative error of the separating speed: RK4 over the contact, plus the release kink
+    when it is not on the step grid (no touch-down error: it starts on the grid)."""
+    response = _spheres_response(p)
+    tolerance = rk4_contact_error(p, dt) / response.restitution
+    if not _release_on_grid(response, dt):
+        tolerance += kink_error(p, dt, p.velocity1 - p.velocity2)
+    return tolerance
+
+
+@register
+class TwoSpheres(System):
+    name = "two_spheres"
+    view_plot = Plot("speed", ("sphere1", "sphere2"), "speeds of the spheres")
+    title = "Direct central impact of two spheres"
+    section = "4.4"
+    tags = ("impact", "core", "contact")
+    model_file = "impact/spheres.xml"
+    Params = SpheresParams
+    integrator = "RK4"
+    named_elements = ("sphere1", "sphere2", "sphere1_vel", "sphere2_vel")
+    overlays = (
+        Vector(
+            "velocity1",
+            at="sphere1",
+            kind="sensor",
+            sensor="sphere1_vel",
+            scale=0.05,
+            unit="m/s",
+            role="ball",
+            description="sphere 1's velocity; 1 m/s draws 5 cm",
+        ),
+        Vector(
+            "velocity2",
+            at="sphere2",
+            kind="sensor",
+            sensor="sphere2_vel",
+            scale=0.05,
+            unit="m/s",
+            role="body_secondary",
+            description="sphere 2's velocity; 1 m/s draws 5 cm",
+        ),
+    )
+    notes = (
+        "Textbook: momentum m1 v1 + m2 v2 is kept, the separating speed is e times the "
+        "approach speed, and (1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) of kinetic energy "
+        "is lost, all at one instant. MuJoCo: the contact force is internal (equal and "
+        "opposite), so momentum is kept to roundoff, and it acts on the relative motion per "
+        "unit effective mass, so its restitution is the closed form of the damping ratio "
+        "for any masses: with gravity off the soft contact gives the textbook's final "
+        "velocities exactly. What differs is time and space: the impact lasts about t_c "
+        "(10.07 ms at the defaults, the ideal 0), the spheres overlap by up to "
+        "(v1 - v2) / sqrt(k) (8 mm), and the energy is lost gradually in the dashpot."
+    )
+    quantities = (
+        Quantity(
+            "velocity1_final",
+            "m/s",
+            "sphere 1 after the impact",
+            "absolute",
+            lambda p, dt: (
+                _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
+            ),
+            "the separating speed's relative bound (RK4 over the contact, release on "
+            "the step grid) times the separating speed e (v1 - v2)",
+        ),
+        Quantity(
+            "velocity2_final",
+            "m/s",
+            "sphere 2 after the impact",
+            "absolute",
+            lambda p, dt: (
+                _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
+            ),
+            "as velocity1_final",
+        ),
+        Quantity(
+            "restitution",
+            "1",
+            "separating over approach speed",
+            "relative",
+            lambda p, dt: _spheres_tolerance(p, dt),
+            "RK4 over the contact oscillator, 5 (w h)^4/120",
+        ),
+        Quantity(
+            "momentum_change",
+            "1",
+            "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
+            "absolute",
+            lambda p, dt: roundoff_over_run(p, dt),
+            f"{BOUND} internal forces: MuJoCo applies J^T f to both bodies, so momentum "
+            "is kept to round-off, $4 \\epsilon N$ over the $N$ steps",
+        ),
+        Quantity(
+            "energy_loss_fraction",
+            "1",
+            "kinetic energy lost over the initial",
+            "absolute",
+            lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
+            "(1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) / T0 moves by 2 e^2 de/e at "
+            "most (the relative-motion energy is at most T0)",
+        ),
+        Quantity(
+            "contact_duration",
+            "s",
+            "touching to parting (ideal: 0)",
+            "relative",
+            lambda p, dt: 2 * _spheres_tolerance(p, dt),
+            "parting from the Hermite crossing of the gap, O(h^4); the exit speed's error, x2",
+        ),
+    )
+    convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def check(self, p: SpheresParams) -> None:
+        check_contact(p)
+        if p.velocity1 - p.velocity2 < 0.05:
+            raise InputError(
+                f"velocity1 - velocity2 = {p.velocity1 - p.velocity2:g} m/s: sphere 1 (on the "
+                "left) must approach sphere 2 at 0.05 m/s or more"
+            )
+        check_depth(_spheres_response(p).max_penetration, SPHERE_RADIUS, "spheres")
+
+    def edit(self, spec: mujoco.MjSpec, p: SpheresParams) -> None:
+        set_contact(spec, p, ("sphere1", "sphere2"))
+        spec.geom("sphere1").mass = p.mass1
+        spec.geom("sphere2").mass = p.mass2
+
+    def timestep(self, p: SpheresParams) -> float:
+        return aligned_timestep(p, _spheres_response(p).force_time)
+
+    def duration(self, p: SpheresParams) -> float:
+        return 1.5 * _spheres_response(p).contact_time
+
+    def initial_states(self, data: mujoco.MjData, p: SpheresParams) -> Iterator[None]:
+        one, two = data.joint("sphere1"), data.joint("sphere2")
+        one.qpos[0] = two.qpos[0] - 2 * SPHERE_RADIUS + START_OVERLAP
+        one.qvel[0], two.qvel[0] = p.velocity1, p.velocity2
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: SpheresParams) -> dict[str, float]:
+        traj = trajectories[0]
+        v1 = traj.sensor("sphere1_vel")[:, 0]
+        v2 = traj.sensor("sphere2_vel")[:, 0]
+        x1 = traj.named.qpos["sphere1"][:, 0]
+        x2 = traj.named.qpos["sphere2"][:, 0]
+        gap = x2 - x1 - 2 * SPHERE_RADIUS
+        parting = measure.crossings(traj.time, gap, v2 - v1, direction=+1)
+        if parting.size == 0 or gap[-1] <= 0:
+            raise ValueError("the spheres did not part")
+        m1, m2 = p.mass1, p.mass2
+        before = m1 * v1[0] + m2 * v2[0]
+        after = m1 * v1[-1] + m2 * v2[-1]
+        energy = 0.5 * m1 * v1**2 + 0.5 * m2 * v2**2
+        return {
+            "velocity1_final": float(v1[-1]),
+            "velocity2_final": float(v2[-1]),
+            "restitution": float((v2[-1] - v1[-1]) / (v1[0] - v2[0])),
+            "momentum_change": float(abs(after - before) / (m1 * abs(v1[0]) + m2 * abs(v2[0]))),
+            "energy_loss_fraction": float((energy[0] - energy[-1]) / energy[0]),
+            "contact_duration": float(parting[0]),
+        }
+
+    def predict(self, p: SpheresParams) -> dict[str, float]:
+        m1, m2, v1, v2, e = p.mass1, p.mass2, p.velocity1, p.velocity2, p.restitution
+        w1, w2 = theory.central_impact(m1, m2, v1, v2, e)
+        initial = 0.5 * m1 * v1**2 + 0.5 * m2 * v2**2
+        return {
+            "velocity1_final": w1,
+            "velocity2_final": w2,
+            "restitution": e,
+            "momentum_change": 0.0,
+            "energy_loss_fraction": theory.impact_energy_loss(m1, m2, v1, v2, e) / initial,
+            "contact_duration": _spheres_response(p).contact_time,
+        }
