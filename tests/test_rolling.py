@@ -17,12 +17,12 @@ import pytest
 from scipy import integrate
 
 from analytic import rolling as theory
-from labs import rolling as lab
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
 from labs.engine.errors import InputError, MeasurementFailed
-
-SOLIMP = lab.SOLIMP
+from labs.rolling.common import SOLIMP, _disk_pose
+from labs.rolling.rolling_disk_stability import FALLEN_TILT, _fitted_lambda_squared, _sweep_spins
+from labs.rolling.struck_ball import _struck_rest_depth
 
 
 def system(name: str):
@@ -120,7 +120,7 @@ def test_steady_circle_satisfies_rolling_body_equations() -> None:
         radius, omega, spin3 = theory.disk_steady_circle_offset(
             m, axial, diametral, g, tilt, speed, rho, sigma
         )
-        _, rotation = lab._disk_pose(a, tilt, 0.0)
+        _, rotation = _disk_pose(a, tilt, 0.0)
         axis = rotation[:, 2]
         w = omega * np.array([0, 0, 1.0]) + (spin3 - omega * math.sin(tilt)) * axis
         rate = theory.rolling_ellipsoid_rhs(
@@ -225,7 +225,7 @@ def test_struck_ball_hops_where_refused() -> None:
     p = s.Params(v0=2.0, mu=0.2)  # bypasses check()
     model = build.build_model(s, p)
     data = __import__("mujoco").MjData(model)
-    data.joint("ball").qpos[2] = p.radius - lab._struck_rest_depth(p)
+    data.joint("ball").qpos[2] = p.radius - _struck_rest_depth(p)
     data.joint("ball").qvel[0] = p.v0
     __import__("mujoco").mj_forward(model, data)
     traj = simulate.simulate(model, build.state_of(model, data)[None], 400)[0]
@@ -299,14 +299,14 @@ def test_disk_threshold_from_the_simulated_wobble(values) -> None:
     found = s.threshold(p, result.trajectories)
     low, high = found.bracket
     assert low < found.value == q.simulated < high
-    spins = lab._sweep_spins(p)
+    spins = _sweep_spins(p)
     assert high - low == pytest.approx((spins[1] - spins[0]) / 64)
     # the sweep's fitted lambda^2 changes sign once, where the textbook says
     n = spins.size
     assert len(result.trajectories) == n + 1  # the threshold's runs and the wobble case
     for spin, run in zip(spins, result.trajectories[:n], strict=True):
         tilt = s._tilts([run])[0]
-        assert (lab._fitted_lambda_squared(run.time, tilt) > 0) == (spin > critical), spin
+        assert (_fitted_lambda_squared(run.time, tilt) > 0) == (spin > critical), spin
 
 
 def test_disk_threshold_of_a_soft_wide_disk_carries_the_contact_shift() -> None:
@@ -335,8 +335,8 @@ def test_stability_diagram(tmp_path) -> None:
     spins = np.array(summary["spins"])
     tilts = np.array(summary["max_tilts"])
     # every spin below the threshold fell, every one above stayed up
-    assert np.all(tilts[spins < critical] > lab.FALLEN_TILT)
-    assert np.all(tilts[spins > critical] < lab.FALLEN_TILT)
+    assert np.all(tilts[spins < critical] > FALLEN_TILT)
+    assert np.all(tilts[spins > critical] < FALLEN_TILT)
     # above it the tilt is the linear theory's theta'0 / lambda to 5% (nonlinearity)
     for spin, tilt, linear in zip(spins, tilts, summary["linear_max_tilt"], strict=True):
         if spin > 1.05 * critical:

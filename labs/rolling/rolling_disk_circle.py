@@ -1,0 +1,346 @@
+"""Rolling disk in steady circular motion (Housner & Hudson 7.15): the declaration of
+``rolling_disk_circle``; the family's shared helpers are in ``labs.rolling.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import rolling as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Trail
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY
+from labs.rolling.common import (
+    DAMPRATIO,
+    DISK_STEPS_PER_TIMECONST,
+    IMPRATIO,
+    MAX_PENETRATION_RATIO,
+    RIM_HALF_THICKNESS,
+    SOLIMP,
+    _check_step,
+    _disk_pose,
+    _edit_disk,
+    _quat,
+)
+
+NOTES_CIRCLE = (
+    "Textbook (7.15): a thin disk (sharp rim, rigid contact) rolling steadily at tilt "
+    "theta with its centre at speed V runs on a circle of radius R with precession rate "
+    "Omega = V/R, Omega^2 cos(theta) [R (C/a + m a) + A sin(theta)] = m g a sin(theta). "
+    "The model's rim is an ellipsoid (a, a, 2 mm), whose contact point sits b^2/a off the "
+    "sharp rim's: Omega is 4.2e-4 lower at the defaults (rigid contact). MuJoCo's rows "
+    "constrain J qacc, the contact material point's acceleration without the velocity-"
+    "product term, and in steady rolling that is not zero (the axis turns: w' = s Omega "
+    "cos(theta) y): the normal row sinks to 1.66e-4 m instead of the static 1.08e-4 m, "
+    "and the radial friction row creeps outward at 4.2e-4 m/s, dissipating 8.4e-4 W, so "
+    "the disk slowly loses speed (5.5e-4 /s at tc = 10 ms, proportional to tc) and "
+    "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
+    "and speed; the contact-aware closed form (depth, creep, power) matches the "
+    "simulation, and the soft contact's own gap to the rigid one (+2.9e-4 on Omega) "
+    "shrinks as tc^2."
+)
+
+
+@dataclass(frozen=True)
+class DiskCircleParams:
+    tilt: float = param(
+        0.3,
+        unit="rad",
+        min=0.05,
+        max=1.0,
+        description="tilt theta of the disk's plane from the vertical",
+    )
+    speed: float = param(
+        1.0, unit="m/s", min=0.2, max=5.0, description="speed V of the disk's centre"
+    )
+    radius: float = param(0.1, unit="m", min=0.02, max=0.5, description="disk radius a")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="disk mass m")
+    mu: float = param(1.0, unit="1", min=0.1, max=2.0, description="coefficient of friction")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
+    turns: float = param(
+        1.0, unit="1", min=0.25, max=10.0, description="precession turns simulated"
+    )
+
+
+def _circle_state(
+    p: DiskCircleParams, tilt: float, speed: float, *, soft: bool = True, rim: bool = True
+) -> dict[str, float]:
+    """Steady circle at this tilt and speed: soft contact on the ellipsoid rim (the
+    model), rigid contact on that rim, or (rim=False) the textbook's thin sharp disk."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    if not rim:
+        path_radius, omega = theory.disk_steady_circle(
+            p.radius, p.mass, axial, diametral, p.g, tilt, speed
+        )
+        return {"path_radius": path_radius, "precession_rate": omega, "spin": -speed / p.radius}
+    return theory.disk_soft_steady_circle(
+        p.mass,
+        axial,
+        diametral,
+        p.g,
+        tilt,
+        speed,
+        p.radius,
+        RIM_HALF_THICKNESS,
+        p.contact_timeconst,
+        DAMPRATIO,
+        *SOLIMP,
+        impratio=IMPRATIO,
+        soft=soft,
+    )
+
+
+@lru_cache(maxsize=64)
+def _circle_soft(p: DiskCircleParams) -> dict[str, float]:
+    return _circle_state(p, p.tilt, p.speed)
+
+
+def _circle_gap(p: DiskCircleParams, reference: dict[str, float]) -> float:
+    """Relative gap of the soft-contact precession rate to a reference's."""
+    return abs(_circle_soft(p)["precession_rate"] / reference["precession_rate"] - 1)
+
+
+def _circle_fit(x: np.ndarray, y: np.ndarray) -> float:
+    """Radius of the least-squares circle through the points (x, y) (Kasa's fit) [m]."""
+    design = np.stack([x, y, np.ones_like(x)], axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(design, x * x + y * y, rcond=None)
+    return float(math.sqrt(c + a * a / 4 + b * b / 4))
+
+
+def _disk_energy(traj: Trajectory, p: Any) -> np.ndarray:
+    """Kinetic plus potential energy of the disk from its sensors [J], with the mass and
+    the principal moments the compiled model carries (diametral, diametral, axial)."""
+    body = traj.model.body("disk")
+    diametral, axial = float(body.inertia[0]), float(body.inertia[2])
+    mass = float(body.mass[0])
+    vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
+    axis, height = traj.sensor("disk_axis"), traj.sensor("disk_pos")[:, 2]
+    on_axis = np.sum(angvel * axis, axis=1)
+    rotation = 0.5 * (axial * on_axis**2 + diametral * (np.sum(angvel**2, axis=1) - on_axis**2))
+    gravity = -float(traj.model.opt.gravity[2])
+    return 0.5 * mass * np.sum(vel**2, axis=1) + rotation + mass * gravity * height
+
+
+#: the steady relation is applied to the run's mean tilt and speed: the disk drifts
+#: slowly (it loses the power P), and means of a linear drift are the values at mid-run,
+#: where the relation holds to second order in the drift, (|P| T / E)^2; the nutation left
+#: by the start (its amplitude is set by the closed forms' own neglect, about tc/T of
+#: the soft corrections) averages out over the run to 1/(turns * nutations) of itself
+def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    soft = _circle_soft(p)
+    energy = 0.5 * p.mass * p.speed**2 * 1.75  # translation + spin + precession, thin disk
+    drift = abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
+    return SAFETY * drift**2 + FLOOR
+
+
+@register
+class RollingDiskCircle(System):
+    overlays = (
+        Trail("disk", name="disk_path", role="marker", description="the path of the disk's centre"),
+    )
+    name = "rolling_disk_circle"
+    view_plot = Plot("lean", ("disk",), "lean of the disk")
+    title = "Rolling disk in steady circular motion"
+    section = "7.15"
+    tags = ("rolling", "contact", "core", "rigid body", "gyroscopic")
+    model_file = "rolling/disk.xml"
+    Params = DiskCircleParams
+    integrator = "RK4"
+    named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
+    notes = NOTES_CIRCLE
+    quantities = (
+        Quantity(
+            "precession_rate",
+            "rad/s",
+            "rate of the heading (raw), against the soft-contact steady circle at the "
+            "run's mean tilt and speed (the prediction is evaluated at that measured state)",
+            "relative",
+            _circle_tolerance,
+            "second order in the slow drift, $(|P| T/E)^2$, x SAFETY",
+        ),
+        Quantity(
+            "path_radius",
+            "m",
+            "radius of the centre's path (least-squares circle, raw), "
+            "against the steady circle at the mean tilt and speed",
+            "relative",
+            _circle_tolerance,
+            "as the precession rate",
+        ),
+        Quantity(
+            "spin",
+            "rad/s",
+            "angular velocity on the disk's axis (raw mean), against the steady circle "
+            "at the mean tilt and speed",
+            "relative",
+            _circle_tolerance,
+            "as the precession rate",
+        ),
+        Quantity(
+            "depth",
+            "m",
+            "penetration: rim height over the floor minus the centre's",
+            "relative",
+            1e-3,
+            "the closed form with the normal row's a_n; the nutation left by the "
+            "start moves the depth by about 1e-4 of itself",
+        ),
+        Quantity(
+            "power",
+            "W",
+            "rate of change of the energy (the soft contact's creep dissipates it)",
+            "relative",
+            0.01,
+            "the creep's closed form neglects the nutation and the drift of the "
+            "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
+            "slope carries the nutation's exchange of energy with the contact: 1%",
+        ),
+        Quantity(
+            "precession_rigid_ratio",
+            "rad/s",
+            "the simulated Omega against the rigid contact's steady "
+            "circle (same rounded rim) at the mean tilt and speed: the error is the soft "
+            "contact's own gap (informational)",
+            "relative",
+            lambda p, dt: (
+                1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
+                + _circle_tolerance(p, dt)
+            ),
+            "informational: the gap to a rigid contact the model does not have; the "
+            "closed-form gap between soft and rigid contact, x1.2, for scale. Its "
+            "convergence as $t_c^2$ is the graded check",
+            graded=False,
+        ),
+        Quantity(
+            "precession_textbook_ratio",
+            "rad/s",
+            "the simulated Omega against the textbook's thin disk "
+            "(sharp rim, rigid contact) at the mean tilt and speed (informational)",
+            "relative",
+            lambda p, dt: (
+                1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, rim=False))
+                + _circle_tolerance(p, dt)
+            ),
+            "informational: the gap of rounded rim and soft contact to the textbook's "
+            "idealization; the closed-form gap, x1.2, for scale",
+            graded=False,
+        ),
+    )
+    convergence = Convergence(
+        "precession_rigid_ratio",
+        factors=(2.0, 1.0, 0.5),
+        expected_order=2.0,
+        parameter="contact_timeconst",
+    )
+
+    def check(self, p: DiskCircleParams) -> None:
+        soft = _circle_soft(p)
+        if soft["path_radius"] < 2 * p.radius:
+            raise InputError(
+                f"tilt = {p.tilt:g} rad at speed = {p.speed:g} m/s gives a circle of radius "
+                f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
+                "pivot rather than roll on a circle; raise the speed or lower the tilt"
+            )
+        if soft["depth"] > MAX_PENETRATION_RATIO * p.radius:
+            raise InputError(
+                f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
+                f"{p.radius:g} m: the disk would sink {soft['depth']:.3g} m"
+            )
+        friction = soft["precession_rate"] ** 2 * soft["path_radius"] / p.g
+        if friction > p.mu:
+            raise InputError(
+                f"mu = {p.mu:g} cannot hold the disk on its circle: the centripetal force "
+                f"needs mu >= Omega^2 R / g = {friction:.3g}"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: DiskCircleParams) -> None:
+        _edit_disk(spec, p)
+
+    def timestep(self, p: DiskCircleParams) -> float:
+        return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
+
+    def duration(self, p: DiskCircleParams) -> float:
+        return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
+
+    def initial_states(self, data: mujoco.MjData, p: DiskCircleParams) -> Iterator[None]:
+        soft = _circle_soft(p)
+        omega, spin3 = soft["precession_rate"], soft["spin"]
+        centre, rotation = _disk_pose(p.radius, p.tilt, soft["depth"], soft["path_radius"])
+        axis = rotation[:, 2]
+        angular = omega * np.array([0.0, 0.0, 1.0]) + (spin3 - omega * math.sin(p.tilt)) * axis
+        joint = data.joint("disk")
+        joint.qpos[:3] = centre
+        joint.qpos[3:] = _quat(rotation)
+        # the centre moves on the circle, and outward at the contact's radial creep
+        joint.qvel[:3] = [soft["creep"], p.speed, 0.0]
+        joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: DiskCircleParams) -> dict[str, float]:
+        from labs.engine import measure
+
+        traj = trajectories[0]
+        _check_step(traj.timestep, p.contact_timeconst)
+        pos, axis = traj.sensor("disk_pos"), traj.sensor("disk_axis")
+        vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
+        omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
+        rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
+        # the raw measured values; the closed forms are in predict (at the parameters)
+        return {
+            "precession_rate": omega,
+            "path_radius": _circle_fit(pos[:, 0], pos[:, 1]),
+            "spin": float(np.mean(np.sum(angvel * axis, axis=1))),
+            "depth": float(np.mean(rim - pos[:, 2])),
+            "power": float(np.polyfit(traj.time, _disk_energy(traj, p), 1)[0]),
+            "precession_rigid_ratio": omega,
+            "precession_textbook_ratio": omega,
+            "mean_tilt": float(np.mean(np.arcsin(axis[:, 2]))),
+            "mean_speed": float(np.mean(np.hypot(vel[:, 0], vel[:, 1]))),
+        }
+
+    def predict_measured(
+        self, p: DiskCircleParams, measured: Mapping[str, float]
+    ) -> dict[str, float]:
+        """The steady circle at the run's mean tilt and speed (the disk slowly loses speed,
+        8.6e-4 of it by mid-run at the defaults, so the parameters' circle is 1.2e-3 off in
+        Omega): the relation holds there to second order in the drift. Depth and power
+        are the closed forms at the parameters."""
+        tilt, speed = measured["mean_tilt"], measured["mean_speed"]
+        at_state = _circle_state(p, tilt, speed)
+        return self.predict(p) | {
+            "precession_rate": at_state["precession_rate"],
+            "path_radius": at_state["path_radius"],
+            "spin": at_state["spin"],
+            "precession_rigid_ratio": _circle_state(p, tilt, speed, soft=False)["precession_rate"],
+            "precession_textbook_ratio": _circle_state(p, tilt, speed, rim=False)[
+                "precession_rate"
+            ],
+        }
+
+    def predict(self, p: DiskCircleParams) -> dict[str, float]:
+        soft = _circle_soft(p)
+        return {
+            "precession_rate": soft["precession_rate"],
+            "path_radius": soft["path_radius"],
+            "spin": soft["spin"],
+            "depth": soft["depth"],
+            "power": soft["power"],
+            "precession_rigid_ratio": _circle_state(p, p.tilt, p.speed, soft=False)[
+                "precession_rate"
+            ],
+            "precession_textbook_ratio": _circle_state(p, p.tilt, p.speed, rim=False)[
+                "precession_rate"
+            ],
+        }

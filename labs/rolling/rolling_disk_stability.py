@@ -1,0 +1,483 @@
+"""Stability of the upright rolling disk (Housner & Hudson 7.16): the declaration of
+``rolling_disk_stability``; the family's shared helpers are in ``labs.rolling.common``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import rolling as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot, Trail
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.threshold import Threshold, refine_threshold
+from labs.rolling.common import (
+    DISK_STEPS_PER_TIMECONST,
+    MAX_PENETRATION_RATIO,
+    RIM_HALF_THICKNESS,
+    _check_step,
+    _disk_pose,
+    _edit_disk,
+    _penetration,
+    _quat,
+)
+
+
+def _disk_depth(p: Any) -> float:
+    return _penetration(p.g, p.contact_timeconst)
+
+
+#: a case of the diagram's sweep counts as fallen when its tilt passes this (rad). A
+#: stable case wobbles with the kick's linear amplitude theta'0/lambda (0.028 rad at 1.02
+#: critical for a kick of 0.05 rad/s); below critical the disk does not lie down but leans
+#: into a circle of tilt about 1.5 sqrt(1 - w/w_c) rad (measured: 0.22 at 0.98). The
+#: diagram shows it; the threshold itself is measured from the linear wobble (below)
+FALLEN_TILT = 0.1
+
+
+#: tilt rate (rad/s) of the threshold's cases: small enough that the motion stays linear
+#: (the largest tilt over 1.5 s is 0.04 rad at 0.9 critical, 1.5e-3 rad at critical), so
+#: the fitted lambda^2 is the linear theory's; at 1e-2 rad/s the fit at 0.9 critical
+#: already reads -6.5 instead of -14.8 (1/s^2): the nonlinear lean into a circle
+THRESHOLD_KICK = 1e-3
+
+
+#: the fit of lambda^2 uses the samples before the tilt first reaches this (rad): past it
+#: a falling disk is no longer linear
+LINEAR_TILT = 0.02
+
+
+#: the threshold's refinement: rounds of batched runs, each at this many spins evenly
+#: inside the bracket, which shrinks the bracket (REFINE_POINTS + 1)-fold a round
+REFINE_ROUNDS = 3
+
+
+REFINE_POINTS = 3
+
+
+def _fitted_lambda_squared(time: np.ndarray, tilt: np.ndarray) -> float:
+    """lambda^2 [1/s^2] of the linear wobble theta'' = -lambda^2 theta, fitted to a run.
+
+    A disk started upright at tilt 0 with a tilt rate and no heading rate obeys the
+    homogeneous equation of 7.16 (the heading rate it gains is proportional to the tilt);
+    lambda^2 > 0 wobbles, lambda^2 < 0 falls. theta'' is the central second difference of
+    the sampled tilt; the least-squares lambda^2 = -sum(theta theta'') / sum(theta^2) over
+    the samples before the tilt first reaches :data:`LINEAR_TILT`.
+    """
+    large = np.flatnonzero(np.abs(tilt) >= LINEAR_TILT)
+    end = int(large[0]) if large.size else tilt.size
+    if end < 20:
+        raise ValueError(f"the tilt reached {LINEAR_TILT} rad within {end} samples")
+    theta = tilt[:end]
+    h = float(time[1] - time[0])
+    second = (theta[2:] - 2 * theta[1:-1] + theta[:-2]) / h**2
+    middle = theta[1:-1]
+    return float(-np.sum(second * middle) / np.sum(middle * middle))
+
+
+NOTES_STABILITY = (
+    "Textbook (7.16): upright straight rolling of a thin disk is stable above the critical "
+    "spin w^2 = m g a A/(C (C + m a^2)) = g/(3a) (5.72 rad/s for a = 0.1 m); above it the "
+    "tilt wobbles at lambda^2 = [C (C + m a^2) w^2 - A m g a]/(A (A + m a^2)). The lab "
+    "measures the threshold from the simulated tilt alone: an upright disk kicked at a "
+    "small tilt rate (1e-3 rad/s, linear) at each spin of a sweep built from the "
+    "parameters (0.35 to 0.85 sqrt(g/a), 10 spins), the fit of theta'' = -lambda^2 theta "
+    "to each run, the sign change of lambda^2 bracketed, then 3 rounds of 3 batched runs "
+    "inside the bracket (64x narrower: 8.6e-3 rad/s) and a secant. At the defaults it "
+    "reads 5.71939 rad/s, 1.75e-4 above the textbook's 5.71839 (the rim and the soft "
+    "contact each shift it by about 2e-4, in opposite senses); kicked at 1e-2 rad/s the "
+    "fit would already be nonlinear (-6.5 instead of -14.8 s^-2 at 0.9 critical). A "
+    "sweep at `kick`, simulated by `dynlab diagram` only (below critical the disk does "
+    "not fall flat but leans over into a circle, tilt about 1.5 sqrt(1 - w/w_c) rad; "
+    "above it the tilt stays at the linear theta'0/lambda), draws the maximum tilt "
+    "against spin with the analytic and the simulated thresholds. The wobble frequency is "
+    "compared with the contact-aware value: the equations of a rolling ellipsoid (the "
+    "model's rim, a, a, 2 mm) integrated with scipy, with the soft contact point raised "
+    "by x/2. The rounded rim raises lambda by 9.7e-5, the soft contact lowers it by "
+    "1.03e-4 at tc = 10 ms (shrinking as tc^2): at the defaults they nearly cancel, the "
+    "contact-aware value sits 5.5e-6 and the simulation 7.7e-6 below the textbook's "
+    "12.7091 rad/s. A start state that "
+    "is not rolling (the kick without the centre's matching sideways velocity) costs a "
+    "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling."
+)
+
+
+@dataclass(frozen=True)
+class DiskStabilityParams:
+    spin: float = param(
+        10.0,
+        unit="rad/s",
+        min=1.0,
+        max=100.0,
+        description="spin w of the case whose wobble is measured",
+    )
+    kick: float = param(
+        0.1,
+        unit="rad/s",
+        min=1e-3,
+        max=0.5,
+        description="initial tilt rate theta'0 of the diagram's sweep (the threshold's "
+        "own runs are kicked at 1e-3 rad/s, linear)",
+    )
+    wobble_kick: float = param(
+        0.01,
+        unit="rad/s",
+        min=1e-4,
+        max=0.5,
+        description="initial tilt rate of the wobble case (small: linear)",
+    )
+    radius: float = param(0.1, unit="m", min=0.02, max=0.5, description="disk radius a")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="disk mass m")
+    mu: float = param(1.0, unit="1", min=0.1, max=2.0, description="coefficient of friction")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
+    sweep_low: float = param(
+        0.35,
+        unit="1",
+        min=0.05,
+        max=2.0,
+        description="lowest spin of the sweep, in units of the disk's own rate sqrt(g/a)",
+    )
+    sweep_high: float = param(
+        0.85,
+        unit="1",
+        min=0.1,
+        max=5.0,
+        description="highest spin of the sweep, in units of sqrt(g/a)",
+    )
+    sweep_points: float = param(
+        10, unit="1", min=3, max=200, description="number of spins in the sweep", integer=True
+    )
+    duration_s: float = param(
+        1.5, unit="s", min=0.5, max=30.0, description="time simulated (every case)"
+    )
+
+
+def _critical_spin(p: DiskStabilityParams) -> float:
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    return theory.disk_critical_spin(p.radius, p.mass, axial, diametral, p.g)
+
+
+def _sweep_spins(p: DiskStabilityParams) -> np.ndarray:
+    """The sweep's spins [rad/s]: from the parameters alone, in units of the disk's own
+    rate sqrt(g/a) (dimensional analysis; no closed form of the threshold)."""
+    return math.sqrt(p.g / p.radius) * np.linspace(p.sweep_low, p.sweep_high, int(p.sweep_points))
+
+
+def _refined_bracket_width(p: DiskStabilityParams) -> float:
+    """Width [rad/s] of the bracket the refinement leaves: one sweep step, shrunk
+    (REFINE_POINTS + 1)-fold by each of REFINE_ROUNDS rounds."""
+    spins = _sweep_spins(p)
+    return float(spins[1] - spins[0]) / (REFINE_POINTS + 1) ** REFINE_ROUNDS
+
+
+def _wobble(p: DiskStabilityParams, spin: float) -> float:
+    """The textbook's lambda (thin sharp disk, rigid contact); negative: growth rate."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    return theory.disk_wobble_frequency(p.radius, p.mass, axial, diametral, p.g, spin)
+
+
+def _wobble_rim(p: DiskStabilityParams, soft: bool) -> float:
+    """lambda of the model's ellipsoid rim, rigid or with the soft contact point's lift."""
+    lift = _disk_depth(p) / 2 if soft else 0.0
+    return _wobble_ellipsoid(p.mass, p.radius, p.g, p.spin, lift)
+
+
+@lru_cache(maxsize=64)
+def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: float) -> float:
+    axial, diametral = theory.thin_disk_inertia(mass, radius)
+    return theory.rolling_disk_wobble_numeric(
+        mass, axial, diametral, g, spin, radius, RIM_HALF_THICKNESS, lift
+    )
+
+
+def _rolling_start(data: mujoco.MjData, p: DiskStabilityParams, spin: float, kick: float) -> None:
+    """The disk upright, rolling toward +y on the radius r_c = a - x/2 at ``spin``, tilting
+    at the rate ``kick``: the contact point (r_c below the centre) at rest, v = -w x d
+    (without the kick's sideways share the start would cost a friction impulse)."""
+    depth = _disk_depth(p)
+    rolling_radius = theory.effective_radius(p.radius, depth)
+    centre, rotation = _disk_pose(p.radius, 0.0, depth)
+    axis, forward = rotation[:, 2], rotation[:, 0]
+    joint = data.joint("disk")
+    joint.qpos[:3] = centre
+    joint.qpos[3:] = _quat(rotation)
+    angular = -spin * axis + kick * forward
+    joint.qvel[:3] = -np.cross(angular, np.array([0.0, 0.0, -rolling_radius]))
+    joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
+
+
+#: the spin, over the textbook's threshold, at which the rim's and the soft contact's shifts
+#: of lambda are evaluated for the threshold's tolerance: near the threshold, where they
+#: act, and far enough above it for the numeric wobble to oscillate
+SHIFT_REFERENCE = 1.2
+
+
+def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
+    """Relative: the refined bracket's width (the simulated zero of lambda^2 lies in it),
+    plus the model's known shift of the threshold from the textbook's sharp rigid disk.
+
+    The rounded rim and the soft contact each shift lambda by a relative e at the spin
+    w = 1.2 w_c; with 7.16's lambda^2 = K (w^2 - w_c^2), d(lambda^2) = 2 e lambda^2 moves
+    w_c by e (w^2 - w_c^2)/w_c^2 relative. The two are bounded separately: at the defaults
+    they nearly cancel (2.0e-4 and 3.3e-4 of w_c, the measured threshold 1.75e-4 high); a
+    soft, wide disk (a = 0.39 m, tc = 36 ms) shifts it by 3.0e-3 (measured 3.3e-3)."""
+    critical = _critical_spin(p)
+    near = dataclasses.replace(p, spin=SHIFT_REFERENCE * critical)
+    textbook = _wobble(near, near.spin)
+    lever = SHIFT_REFERENCE**2 - 1
+    rim = abs(_wobble_rim(near, False) / textbook - 1)
+    soft = abs(_wobble_rim(near, True) / _wobble_rim(near, False) - 1)
+    return _refined_bracket_width(p) / critical + (rim + soft) * lever
+
+
+def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
+    """Relative: the wobble's nonlinearity, 10 (theta'0/lambda)^2, and the soft contact's
+    second order, 2 (x/a)^2 (the depth itself oscillates with the wobble: measured
+    2.2e-6 at the defaults, 1.1e-5 at tc = 20 ms), over the frequency fit's 1e-7."""
+    amplitude = p.wobble_kick / _wobble(p, p.spin)
+    return 10 * amplitude**2 + 2 * (_disk_depth(p) / p.radius) ** 2 + 1e-7
+
+
+@register
+class RollingDiskStability(System):
+    overlays = (
+        Trail("disk", name="disk_path", role="marker", description="the path of the disk's centre"),
+    )
+    view_plot = Plot("lean", ("disk",), "lean of the disk")
+    name = "rolling_disk_stability"
+    title = "Stability of the upright rolling disk"
+    section = "7.16"
+    tags = ("rolling", "contact", "core", "rigid body", "gyroscopic", "stability")
+    model_file = "rolling/disk.xml"
+    Params = DiskStabilityParams
+    integrator = "RK4"
+    named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
+    notes = NOTES_STABILITY
+    quantities = (
+        Quantity(
+            "critical_spin",
+            "rad/s",
+            "spin where the fitted lambda^2 of the simulated tilt (theta'' = -lambda^2 "
+            "theta, kicked at 1e-3 rad/s) changes sign: bracketed on the sweep (spins in "
+            "units of sqrt(g/a)), refined by 3 rounds of 3 batched runs, then a secant",
+            "relative",
+            _threshold_tolerance,
+            "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "
+            "and the soft contact's shifts of the threshold, each $e (w^2 - w_c^2)/w_c^2$ "
+            "from their relative shift $e$ of lambda at $w = 1.2 w_c$ (the prediction is "
+            "the textbook's sharp rigid disk, $\\sqrt{g/3a}$)",
+        ),
+        Quantity(
+            "wobble_frequency",
+            "rad/s",
+            "frequency of the tilt at `spin`, against the "
+            "rolling ellipsoid's with the soft contact point (scipy)",
+            "relative",
+            _wobble_tolerance,
+            "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order 2 (x/a)^2",
+        ),
+        Quantity(
+            "wobble_rigid_ratio",
+            "rad/s",
+            "the simulated lambda against the rigid contact's on the same rim: the error is "
+            "the soft contact's own gap (informational)",
+            "relative",
+            lambda p, dt: (
+                1.2 * abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
+                + _wobble_tolerance(p, dt)
+            ),
+            "informational: the gap to an idealization the model does not reach (a rigid "
+            "contact); the closed-form gap (contact point raised x/2), x1.2, is shown for "
+            "scale. Its convergence as $t_c^2$ is the graded check",
+            graded=False,
+        ),
+        Quantity(
+            "wobble_textbook_ratio",
+            "rad/s",
+            "the simulated lambda against the textbook's thin sharp disk (informational)",
+            "relative",
+            lambda p, dt: (
+                1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1) + _wobble_tolerance(p, dt)
+            ),
+            "informational: the gap of rounded rim and soft contact together to the "
+            "textbook's sharp rigid disk; x1.2 the closed-form gap for scale",
+            graded=False,
+        ),
+    )
+    convergence = Convergence(
+        "wobble_rigid_ratio",
+        factors=(2.0, 1.0, 0.5),
+        expected_order=2.0,
+        parameter="contact_timeconst",
+    )
+
+    def check(self, p: DiskStabilityParams) -> None:
+        critical = _critical_spin(p)
+        if p.spin <= 1.05 * critical:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s must exceed the critical spin {critical:.4g} rad/s "
+                "by 5% for a wobble to measure (below it the upright disk falls)"
+            )
+        if p.sweep_high <= p.sweep_low:
+            raise InputError(
+                f"sweep_high = {p.sweep_high:g} must exceed sweep_low = {p.sweep_low:g}"
+            )
+        if _disk_depth(p) > MAX_PENETRATION_RATIO * p.radius:
+            raise InputError(
+                f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
+                f"{p.radius:g} m"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: DiskStabilityParams) -> None:
+        _edit_disk(spec, p)
+
+    def timestep(self, p: DiskStabilityParams) -> float:
+        return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
+
+    def duration(self, p: DiskStabilityParams) -> float:
+        return p.duration_s
+
+    def initial_states(self, data: mujoco.MjData, p: DiskStabilityParams) -> Iterator[None]:
+        """The threshold's runs, one per spin of the sweep (kicked at
+        :data:`THRESHOLD_KICK`), then the wobble case at ``spin`` (``wobble_kick``)."""
+        for spin in _sweep_spins(p):
+            _rolling_start(data, p, float(spin), THRESHOLD_KICK)
+            yield
+        _rolling_start(data, p, p.spin, p.wobble_kick)
+        yield
+
+    @staticmethod
+    def _tilts(trajectories: list[Trajectory]) -> list[np.ndarray]:
+        return [np.arcsin(np.clip(tr.sensor("disk_axis")[:, 2], -1, 1)) for tr in trajectories]
+
+    def threshold(self, p: DiskStabilityParams, trajectories: list[Trajectory]) -> Threshold:
+        """The simulated threshold: where the fitted lambda^2 of the threshold's runs
+        (kicked at THRESHOLD_KICK) changes sign, bracketed on the sweep and refined by
+        REFINE_ROUNDS rounds of REFINE_POINTS batched runs (labs.engine.threshold)."""
+        n = int(p.sweep_points)
+
+        def growth(run: Trajectory) -> float:
+            return -_fitted_lambda_squared(run.time, self._tilts([run])[0])
+
+        return refine_threshold(
+            _sweep_spins(p),
+            trajectories[:n],
+            growth,
+            rounds=REFINE_ROUNDS,
+            points=REFINE_POINTS,
+            name="the spin",
+        )
+
+    def measure(self, trajectories: list[Trajectory], p: DiskStabilityParams) -> dict[str, float]:
+        from labs.engine import measure
+
+        _check_step(trajectories[0].timestep, p.contact_timeconst)
+        critical = self.threshold(p, trajectories).value
+        tilt = self._tilts(trajectories[-1:])[0]
+        wobble = float(measure.frequencies(trajectories[-1].time, tilt, 1)[0][0])
+        return {
+            "critical_spin": critical,
+            "wobble_frequency": wobble,
+            # the simulated lambda itself: the gaps are the errors against the references
+            "wobble_rigid_ratio": wobble,
+            "wobble_textbook_ratio": wobble,
+        }
+
+    def predict(self, p: DiskStabilityParams) -> dict[str, float]:
+        return {
+            "critical_spin": _critical_spin(p),
+            "wobble_frequency": _wobble_rim(p, True),
+            "wobble_rigid_ratio": _wobble_rim(p, False),
+            "wobble_textbook_ratio": _wobble(p, p.spin),
+        }
+
+    def _kicked_sweep(self, p: DiskStabilityParams, like: Trajectory) -> list[Trajectory]:
+        """The sweep's spins kicked at ``kick`` (the diagram's runs), in one rollout on the
+        model of ``like`` and as long as it."""
+        from labs.engine.simulate import simulate, state_of
+
+        model = like.model
+        data = mujoco.MjData(model)
+        rows = []
+        for spin in _sweep_spins(p):
+            mujoco.mj_resetData(model, data)
+            _rolling_start(data, p, float(spin), p.kick)
+            mujoco.mj_forward(model, data)
+            rows.append(state_of(model, data))
+        return simulate(model, np.array(rows), like.time.size - 1)
+
+    def diagram(self, path: str, *, progress: Callable[[str], None] | None = None) -> dict:
+        """The stability diagram: the sweep's maximum tilt against spin, one batched run
+        through the engine at the defaults, written as PNG or SVG by ``path``'s suffix.
+
+        Returns the spins [rad/s], the maximum tilts [rad], the analytic and simulated
+        thresholds [rad/s] and the linear theory's tilt theta'0/lambda above critical.
+        """
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from matplotlib import pyplot as plt
+
+        from labs.engine import compare
+
+        suffix = str(path).rsplit(".", 1)[-1].lower()
+        if suffix not in ("png", "svg"):
+            raise InputError(f"diagram file {path!r} must end in .png or .svg")
+        if progress:
+            progress(f"{self.name}: sweep")
+        result = compare.run(self)
+        p = self.params({k: v for k, v in result.parameters.items()})
+        spins = _sweep_spins(p)
+        if progress:
+            progress(f"{self.name}: the diagram's sweep at the kick")
+        tilts = self._tilts(self._kicked_sweep(p, result.trajectories[0]))
+        max_tilts = np.array([np.max(np.abs(t)) for t in tilts])
+        critical = _critical_spin(p)
+        simulated = next(q.simulated for q in result.quantities if q.name == "critical_spin")
+        dense = np.linspace(spins[0], spins[-1], 400)
+        linear = np.array([p.kick / _wobble(p, w) if _wobble(p, w) > 0 else np.nan for w in dense])
+        figure, axes = plt.subplots(figsize=(7, 4.5))
+        axes.semilogy(spins, max_tilts, "o", label="simulated: maximum tilt")
+        axes.semilogy(dense, linear, "-", lw=1, label="linear theory: theta'0 / lambda")
+        axes.axvline(
+            critical,
+            color="k",
+            ls="--",
+            label=f"analytic threshold sqrt(g/3a) = {critical:.3f} rad/s",
+        )
+        axes.axvline(
+            simulated, color="C3", ls=":", label=f"simulated threshold {simulated:.3f} rad/s"
+        )
+        axes.axhline(FALLEN_TILT, color="0.6", lw=0.8)
+        axes.set_xlabel("spin w (rad/s)")
+        axes.set_ylabel("maximum tilt (rad)")
+        axes.set_title("Upright rolling disk (Housner & Hudson 7.16)")
+        axes.legend(fontsize=8)
+        figure.tight_layout()
+        figure.savefig(path)
+        plt.close(figure)
+        return {
+            "system": self.name,
+            "spins": spins.tolist(),
+            "max_tilts": max_tilts.tolist(),
+            "fallen_tilt": FALLEN_TILT,
+            "analytic_threshold": critical,
+            "simulated_threshold": simulated,
+            "linear_max_tilt": [
+                None if math.isnan(v) else float(v)
+                for v in (p.kick / _wobble(p, w) if _wobble(p, w) > 0 else math.nan for w in spins)
+            ],
+            "path": str(path),
+        }

@@ -1,0 +1,329 @@
+"""A ball launched sliding: from sliding to rolling (Housner & Hudson 7.11): the declaration of
+``struck_ball``; the family's shared helpers are in ``labs.rolling.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+
+from analytic import rolling as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Plot
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR
+from labs.rolling.common import (
+    DAMPRATIO,
+    IMPRATIO,
+    MAX_PENETRATION_RATIO,
+    SOLIMP,
+    STEPS_PER_TIMECONST,
+    _check_step,
+    _penetration,
+    _set_contact,
+)
+
+#: the ball must keep at least this fraction of its rest penetration while it slides
+#: (the soft cone's push must not lift it): below it the contact flickers and hops
+MIN_SLIDING_DEPTH = 0.2
+
+
+#: the slide must last this many contact time constants, or the transition to rolling
+#: (which takes a few tc) blurs the roll-start time
+MIN_SLIDE_TIMECONSTS = 10.0
+
+
+@dataclass(frozen=True)
+class StruckParams:
+    v0: float = param(
+        0.1, unit="m/s", min=0.001, max=10.0, description="launch speed v0 of the centre (no spin)"
+    )
+    radius: float = param(0.1, unit="m", min=0.01, max=0.5, description="ball radius r")
+    mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="ball mass m")
+    mu: float = param(0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction mu")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    contact_timeconst: float = param(
+        0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
+    )
+
+
+#: the struck ball starts in its steady sliding state (depth included), so only the
+#: roll start's switch of cone zone leaves a transient, relaxing at d B ~ 1/tc: the fits
+#: keep 3 tc (a factor e^-5) away from it
+STRUCK_SETTLE_TIMECONSTS = 3.0
+
+
+def _struck_depth_of_slip(p: StruckParams):
+    """Depth x(slip, slip rate) while sliding, with the drift x' = dx/dv_s a_s that the
+    falling slip gives it (first order: the drift's own correction is tc/t* smaller)."""
+
+    def steady(slip: float, slip_rate: float, depth_rate: float = 0.0) -> float:
+        return theory.sliding_penetration(
+            slip,
+            slip_rate,
+            p.mu,
+            p.g,
+            p.contact_timeconst,
+            DAMPRATIO,
+            *SOLIMP,
+            impratio=IMPRATIO,
+            depth_rate=depth_rate,
+        )
+
+    def depth(slip: float, slip_rate: float) -> float:
+        step = 1e-4 * max(p.v0, 1e-3)
+        slope = (steady(slip + step, slip_rate) - steady(max(slip - step, 0.0), slip_rate)) / (
+            slip + step - max(slip - step, 0.0)
+        )
+        return steady(slip, slip_rate, slope * slip_rate)
+
+    return depth
+
+
+@lru_cache(maxsize=64)
+def _struck_depth_rate(p: StruckParams) -> float:
+    """x' at launch: how fast the ball sinks back as its slip falls [m/s]."""
+    depth = _struck_depth_of_slip(p)
+    step = 1e-4 * p.v0
+    rate = _struck_slip_rate(p)
+    return (depth(p.v0 + step, rate) - depth(p.v0 - step, rate)) / (2 * step) * rate
+
+
+def _struck_slip_rate(p: StruckParams) -> float:
+    """Rate of the slip while sliding: -mu g (1 + r^2/k^2) (7.11)."""
+    return -p.mu * p.g * (1 + 1 / theory.INERTIA_RATIO["sphere"])
+
+
+def _struck_rest_depth(p: StruckParams) -> float:
+    return _penetration(p.g, p.contact_timeconst)
+
+
+@lru_cache(maxsize=64)
+def _struck_soft(p: StruckParams) -> tuple[float, float]:
+    return theory.soft_roll_start(
+        p.v0, p.mu, p.g, p.radius, theory.INERTIA_RATIO["sphere"], _struck_depth_of_slip(p)
+    )
+
+
+def _struck_ideal_ratio_gap(p: StruckParams) -> float:
+    """Relative gap of the contact-aware rolling speed to the textbook's 5/7 v0."""
+    return abs(_struck_soft(p)[1] / theory.rolling_speed(p.v0) - 1)
+
+
+#: the contact-aware prediction carries the depth's drift to first order (the normal
+#: row's damping of it, B x'); what it leaves out happens on the contact's own time
+#: scale: the drift's start and the switch of cone zone at the roll start, each a few
+#: tc long, a fraction of about tc/t* of the soft contact's whole effect on the lever
+#: arm, x/(2r). Twice tc/t* times x/r bounds it
+def _struck_tolerance(p: StruckParams, _dt: float) -> float:
+    t_star = theory.roll_start_time(p.v0, p.mu, p.g)
+    return 2 * p.contact_timeconst / t_star * _struck_rest_depth(p) / p.radius + FLOOR
+
+
+def _slip_end(t: np.ndarray, v: np.ndarray, settle: float) -> float:
+    """When the ball stops sliding [s], read from its velocity alone.
+
+    While it slides the centre decelerates at a steady rate, once it rolls it keeps its
+    speed: the roll start is the first time after the start's settling that the
+    acceleration dv/dt (central differences) rises past the midpoint of its median over
+    the first and the last ``settle`` seconds of the run's settled part.
+    """
+    acceleration = np.gradient(v, t)
+    settled = t >= settle
+    early = acceleration[settled & (t <= 2 * settle)]
+    late = acceleration[t >= t[-1] - settle]
+    if early.size < 3 or late.size < 3:
+        raise ValueError("the run is too short to see both the slide and the roll")
+    midpoint = 0.5 * (float(np.median(early)) + float(np.median(late)))
+    rising = np.flatnonzero(settled & (acceleration > midpoint))
+    if rising.size == 0:
+        raise ValueError("the ball never stops sliding within the run")
+    return float(t[rising[0]])
+
+
+@register
+class StruckBall(System):
+    name = "struck_ball"
+    view_plot = Plot("speed", ("ball",), "speed of the ball")
+    title = "A ball launched sliding: from sliding to rolling"
+    section = "7.11"
+    tags = ("rolling", "contact", "friction", "rigid body")
+    model_file = "rolling/struck_ball.xml"
+    Params = StruckParams
+    integrator = "implicitfast"
+    named_elements = ("ball", "floor", "ball_pos", "ball_vel", "ball_angvel")
+    notes = (
+        "Textbook: Coulomb friction mu m g slows the centre (v = v0 - mu g t) and spins the "
+        "ball up until v = w r, at t = 2 v0/(7 mu g), with v = 5/7 v0 (angular momentum "
+        "about the contact line is kept). MuJoCo: on the elliptic cone's surface the "
+        "sliding force is exactly mu times the normal force, so the deceleration is the "
+        "textbook's; but the soft cone also pushes a sliding contact apart, by mu |B v_s| "
+        "(B = 2/(dmax tc), v_s the slip speed): the ball rides higher while it slides "
+        "(its depth is 1.08e-4 m at rest, 8.6e-5 m at the launch here) and spins up on "
+        "a longer lever arm r - x/2. Where mu v0 exceeds g (1-d)/d dmax tc/2 = 0.52 tc (SI "
+        "units) the ball leaves the plane and hops (2 m/s at mu = 0.2 and tc = 10 ms: 76 N "
+        "of normal force whenever it touches, airborne in between); the lab refuses from "
+        "0.41 tc (under 20% of the rest depth left). Since the slide must also last many "
+        "tc, t* = 2 v0/(7 mu g) >> tc, mu itself must be small: the default is a ball on "
+        "ice, mu = 0.01. The contact-aware prediction (the "
+        "textbook's equations with the slip-dependent depth, integrated) matches the "
+        "roll-start time to 4e-6 and the rolling speed to 2e-6; the gaps to the textbook "
+        "are +7.3e-4 (time) and -2.9e-4 (speed, about (2/7) x/r), shrinking as tc^2 "
+        "(with an order-1 part from the push that the ladder keeps small)."
+    )
+    quantities = (
+        Quantity(
+            "deceleration",
+            "m/s^2",
+            "slope of v(t) while the ball slides, against mu g",
+            "relative",
+            lambda p, dt: (
+                abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
+            ),
+            "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
+            "and the depth's drift x' changes by at most itself over the slide: "
+            "|x'|/(g t*)",
+        ),
+        Quantity(
+            "roll_start_time",
+            "s",
+            "when slip ends: the sliding line v0 - mu g t meets the rolling speed",
+            "relative",
+            _struck_tolerance,
+            "what the contact-aware model leaves out lasts a few tc (the drift's start, "
+            "the zone switch at the roll start): 2 tc/t* of x/r",
+        ),
+        Quantity(
+            "rolling_speed",
+            "m/s",
+            "speed of the centre once rolling",
+            "relative",
+            _struck_tolerance,
+            "as the roll-start time",
+        ),
+        Quantity(
+            "sliding_depth",
+            "m",
+            "penetration r - z 3 tc after launch, pushed up by the sliding cone",
+            "relative",
+            1e-4,
+            "the middle-zone closed form at the slip v0 + a_s t (the spin's share of "
+            "the slip, w x/2, is neglected: 1e-4 of the slip, times the push's 40% "
+            "share of the depth)",
+        ),
+        Quantity(
+            "speed_ratio",
+            "1",
+            "v / v0 once rolling, against the textbook's 5/7",
+            "relative",
+            lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + FLOOR,
+            "informational: the gap to the ideal is the soft contact's (lever arm "
+            "r - x/2; the rolling speed is graded against the contact-aware closed form); "
+            "the closed form's gap, x1.2, for scale. Its convergence as $t_c^2$ is the "
+            "graded check",
+            graded=False,
+        ),
+    )
+    convergence = Convergence(
+        "speed_ratio", factors=(2.0, 1.0, 0.5), expected_order=2.0, parameter="contact_timeconst"
+    )
+
+    def check(self, p: StruckParams) -> None:
+        rest = _struck_rest_depth(p)
+        launch = theory.sliding_penetration(
+            p.v0,
+            _struck_slip_rate(p),
+            p.mu,
+            p.g,
+            p.contact_timeconst,
+            DAMPRATIO,
+            *SOLIMP,
+            impratio=IMPRATIO,
+        )
+        if launch < MIN_SLIDING_DEPTH * rest:
+            raise InputError(
+                f"mu = {p.mu:g} and v0 = {p.v0:g} m/s are too much for the soft contact "
+                f"(contact_timeconst = {p.contact_timeconst:g} s): MuJoCo's cone pushes a "
+                f"sliding ball up by mu (2 v_slip/(dmax tc)), which leaves "
+                f"{max(launch, 0) / rest:.0%} of its rest depth (at least "
+                f"{MIN_SLIDING_DEPTH:.0%} needed); the ball would hop. Lower mu or v0, or "
+                "lengthen contact_timeconst"
+            )
+        slide = theory.roll_start_time(p.v0, p.mu, p.g)
+        if slide < MIN_SLIDE_TIMECONSTS * p.contact_timeconst:
+            raise InputError(
+                f"the slide lasts {slide:.3g} s, less than {MIN_SLIDE_TIMECONSTS:g} contact "
+                f"time constants ({p.contact_timeconst:g} s): the roll start would be "
+                "blurred by the contact's own response; raise v0 or lower mu"
+            )
+        if rest > MAX_PENETRATION_RATIO * p.radius:
+            raise InputError(
+                f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
+                f"{p.radius:g} m: the ball would sink {rest:.3g} m; shorten the time constant"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: StruckParams) -> None:
+        spec.option.gravity = [0.0, 0.0, -p.g]
+        _set_contact(spec, ("floor", "ball"), p.contact_timeconst, p.mu)
+        ball = spec.geom("ball")
+        ball.size = [p.radius, 0, 0]
+        ball.mass = p.mass
+
+    def timestep(self, p: StruckParams) -> float:
+        return p.contact_timeconst / STEPS_PER_TIMECONST
+
+    def duration(self, p: StruckParams) -> float:
+        return 2.0 * theory.roll_start_time(p.v0, p.mu, p.g) + 40 * p.contact_timeconst
+
+    def initial_states(self, data: mujoco.MjData, p: StruckParams) -> Iterator[None]:
+        depth = _struck_depth_of_slip(p)(p.v0, _struck_slip_rate(p))
+        joint = data.joint("ball")
+        joint.qpos[:3] = [0.0, 0.0, p.radius - depth]
+        # the steady slide's state: launched at v0, sinking back as the slip falls
+        joint.qvel[:3] = [p.v0, 0.0, -_struck_depth_rate(p)]
+        yield
+
+    @staticmethod
+    def _depth_time(p: StruckParams) -> float:
+        """The first sample at or after the settling time: where the depth is read."""
+        dt = p.contact_timeconst / STEPS_PER_TIMECONST
+        return math.ceil(STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst / dt - 1e-9) * dt
+
+    def measure(self, trajectories: list[Trajectory], p: StruckParams) -> dict[str, float]:
+        traj = trajectories[0]
+        _check_step(traj.timestep, p.contact_timeconst)
+        t = traj.time
+        v = traj.sensor("ball_vel")[:, 0]
+        settle = STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst
+        switch = _slip_end(t, v, settle)
+        sliding = (t >= settle) & (t <= switch - settle)
+        rolling = t >= switch + 2 * settle
+        if np.count_nonzero(sliding) < 10 or np.count_nonzero(rolling) < 10:
+            raise ValueError("too few samples in the sliding or rolling phase")
+        slope, intercept = np.polyfit(t[sliding], v[sliding], 1)
+        speed = float(np.mean(v[rolling]))
+        return {
+            "deceleration": float(-slope),
+            "roll_start_time": float((intercept - speed) / -slope),
+            "rolling_speed": speed,
+            "sliding_depth": float(p.radius - traj.sensor("ball_pos")[np.argmax(sliding), 2]),
+            "speed_ratio": speed / p.v0,
+        }
+
+    def predict(self, p: StruckParams) -> dict[str, float]:
+        t_star, speed = _struck_soft(p)
+        return {
+            "deceleration": p.mu * p.g,
+            "roll_start_time": t_star,
+            "rolling_speed": speed,
+            "sliding_depth": _struck_depth_of_slip(p)(
+                p.v0 + _struck_slip_rate(p) * self._depth_time(p), _struck_slip_rate(p)
+            ),
+            "speed_ratio": 5 / 7,
+        }
