@@ -13,10 +13,22 @@ import pytest
 from scipy import integrate, optimize
 
 from analytic import vibration as theory
-from labs import vibration as lab
 from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.errors import InputError
+from labs.engine.tolerance import FLOOR, SAFETY
+from labs.vibration.common import (
+    BASE_MASS_RATIO,
+    _forcing,
+    _lag,
+    _settle,
+    maxima,
+    phasor,
+    rk4_forced_error,
+    step_times,
+)
+from labs.vibration.forced_vibration import hold_error_forced
+from labs.vibration.free_vibration import rk4_effective
 
 W = 2 * math.pi  # the labs' default natural frequency (m = 1 kg, k = 4 pi^2 N/m)
 
@@ -193,7 +205,7 @@ def test_rk4_error_estimate_is_the_error():
     s = system("free_vibration")
     result = compare.run(s, {"damping_ratio": 0.1})
     q = {q.name: q for q in result.quantities}["response_error"]
-    estimate = (q.tolerance - lab.FLOOR) / lab.SAFETY
+    estimate = (q.tolerance - FLOOR) / SAFETY
     assert 0.9 < q.simulated / estimate < 1.1
 
 
@@ -261,7 +273,7 @@ def test_forced_long_run_phase_uses_step_times():
     result = compare.run(s, values)
     assert_within(result)
     traj = result.trajectories[0]
-    drift = np.max(np.abs(traj.time - lab.step_times(traj)))
+    drift = np.max(np.abs(traj.time - step_times(traj)))
     assert drift < 1e-7  # the engine's own stall check allows 1e-9 of the end time
 
 
@@ -273,9 +285,7 @@ def test_forced_error_is_the_hold_and_rk4():
     result = compare.run(s, {"damping_ratio": 0.1, "frequency_ratio": 0.7})
     dt = result.timestep
     omega = 0.7 * W
-    expected = (
-        lab.hold_error_forced(W, 0.1, omega, dt) + lab.rk4_forced_error(W, 0.1, omega, dt)
-    ).real
+    expected = (hold_error_forced(W, 0.1, omega, dt) + rk4_forced_error(W, 0.1, omega, dt)).real
     sim = result.quantities[0]
     assert (sim.simulated - sim.predicted) / sim.predicted == pytest.approx(expected, rel=0.02)
     assert expected == pytest.approx(-((omega * dt) ** 2) / 24, rel=0.01)
@@ -293,7 +303,7 @@ def test_forced_measured_after_the_transient():
     late = compare.run(s, {"damping_ratio": 0.02}, duration=s.duration(p) + 20.0)
     normal = compare.run(s, {"damping_ratio": 0.02})
     assert late.quantities[0].simulated == pytest.approx(normal.quantities[0].simulated, rel=1e-8)
-    early_length = lab._settle(p) / 4 + 4.0
+    early_length = _settle(p) / 4 + 4.0
     with pytest.raises(InputError, match="too short to measure"):
         compare.run(s, {"damping_ratio": 0.02}, duration=early_length)
     n = int(round(early_length / normal.timestep)) + 1
@@ -336,8 +346,8 @@ def test_isolation_points():
     # the base really performs the prescribed motion, to the base mass ratio
     traj = results[0].trajectories[0]
     p = s.params(points[0])
-    y = lab.phasor(traj.time[-2000:], traj.sensor("y")[-2000:], lab._forcing(p))
-    assert abs(y) == pytest.approx(p.base_amplitude, rel=3 / lab.BASE_MASS_RATIO)
+    y = phasor(traj.time[-2000:], traj.sensor("y")[-2000:], _forcing(p))
+    assert abs(y) == pytest.approx(p.base_amplitude, rel=3 / BASE_MASS_RATIO)
 
 
 def test_instruments_points():
@@ -430,7 +440,7 @@ def test_what_each_integrator_does_to_a_damping_ratio():
         for dt in (0.01, 0.005):
             r = compare.run(s, {"damping_ratio": 0.05}, integrator=integrator, timestep=dt)
             found[integrator, dt] = one_step_damping(r.trajectories[0])[0]
-    assert found["RK4", 0.01] == pytest.approx(lab.rk4_effective(W, 0.05, 0.01)[1], rel=1e-9)
+    assert found["RK4", 0.01] == pytest.approx(rk4_effective(W, 0.05, 0.01)[1], rel=1e-9)
     assert abs(found["RK4", 0.01] / 0.05 - 1) < 1e-6
     for integrator in ("Euler", "implicit", "implicitfast"):
         assert -3e-3 < found[integrator, 0.01] / 0.05 - 1 < -1e-3
@@ -448,13 +458,13 @@ def test_hermite_peaks_on_a_known_signal():
     x = np.exp(-s * t) * np.sin(w * t)
     v = np.exp(-s * t) * (w * np.cos(w * t) - s * np.sin(w * t))
     a = np.exp(-s * t) * ((s * s - w * w) * np.sin(w * t) - 2 * s * w * np.cos(w * t))
-    times, peaks = lab.maxima(t, x, v, a)
+    times, peaks = maxima(t, x, v, a)
     exact_t = (math.atan2(w, s) + 2 * math.pi * np.arange(times.size)) / w
     assert np.max(np.abs(times - exact_t)) < 1e-5
     assert np.max(np.abs(peaks - np.exp(-s * exact_t) * np.sin(w * exact_t))) < 1e-6
     omega = 3.0
     signal = 0.2 + 0.01 * t + 1.5 * np.sin(omega * t - 0.4)
-    assert lab.phasor(t, signal, omega) == pytest.approx(1.5 * np.exp(-0.4j), abs=1e-12)
+    assert phasor(t, signal, omega) == pytest.approx(1.5 * np.exp(-0.4j), abs=1e-12)
 
 
 def test_bad_parameters_refused():
@@ -481,7 +491,7 @@ def test_midpoint_hold_has_no_phase_error_and_an_endpoint_hold_lags_by_half_a_st
     p = s.params({"damping_ratio": 0.1, "frequency_ratio": 0.8})
     model = build_model(s, p)
     dt, nstep = model.opt.timestep, round(s.duration(p) / model.opt.timestep)
-    omega = lab._forcing(p)
+    omega = _forcing(p)
     lags = {}
     for name, offset in (("midpoint", 0.5), ("start", 0.0)):
         force = p.force_amplitude * np.sin(omega * (np.arange(nstep) + offset) * dt)
@@ -489,8 +499,8 @@ def test_midpoint_hold_has_no_phase_error_and_an_endpoint_hold_lags_by_half_a_st
             model, initial_states(s, model, p), nstep, controls=force.reshape(1, nstep, 1)
         )[0]
         window = traj.time >= traj.time[-1] - 4 * 2 * math.pi / omega
-        ratio = lab.phasor(traj.time[window], traj.sensor("x")[window], omega)
-        lags[name] = lab._lag(ratio) - theory.phase_angle(0.8, 0.1)
+        ratio = phasor(traj.time[window], traj.sensor("x")[window], omega)
+        lags[name] = _lag(ratio) - theory.phase_angle(0.8, 0.1)
     assert abs(lags["midpoint"]) < 1e-5
     assert lags["start"] == pytest.approx(omega * dt / 2, rel=1e-3)
 
@@ -536,8 +546,8 @@ def test_forced_whole_history_light_damping_at_resonance():
     values = {"damping_ratio": 0.01}
     p = s.params(values)
     traj = compare.run(s, values).trajectories[0]
-    exact = s.analytic_qpos(p, lab.step_times(traj))[:, 0]
-    omega_h = lab._forcing(p) * traj.timestep
+    exact = s.analytic_qpos(p, step_times(traj))[:, 0]
+    omega_h = _forcing(p) * traj.timestep
     sinc = math.sin(omega_h / 2) / (omega_h / 2)
     peak = np.max(np.abs(exact))
     error = np.max(np.abs(traj.sensor("x") - exact)) / peak

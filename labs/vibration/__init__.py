@@ -1,0 +1,42 @@
+"""Vibrating systems with one degree of freedom (Housner & Hudson, chapter 5).
+
+Free vibration and its damping regimes (5.4-5.5), forced vibration and resonance (5.6),
+vibration isolation (5.7), the seismometer and the accelerometer (5.8), and the step,
+impulse and rectangular-pulse responses with the shock spectrum (5.9). The models are a
+slide joint whose own stiffness and damping are the spring and the dashpot, driven by a
+motor actuator (a force) or through a heavy base (a prescribed base motion); each model
+file says which MuJoCo feature stands for which textbook element.
+
+How the tolerances are derived (RK4 at h = T/100 unless said otherwise):
+
+* RK4 on the linear system s' = A s advances by T4(hA) = 1 + hA + ... + (hA)^4/24 exactly,
+  so its oscillation has the exact rate lambda_h = ln(T4(h lambda))/h instead of lambda:
+  :func:`rk4_effective` gives the effective natural frequency and damping ratio, and
+  frequencies and decrements measured from the simulation differ from the textbook's by
+  that much (relative error about (w_n h)^4/120).
+* The error over time is, to leading order, e(t) = -(t h^4/120) A^5 e^{tA} s0
+  (T4(hA)^k = e^{khA}(1 - k (hA)^5/120 + ...)): :func:`rk4_response_error`.
+* Prescribed forces are controls, held constant over each step (zero-order hold); the
+  labs sample the force at each step's midpoint. The staircase's component at the
+  forcing frequency is then F0 sinc(Omega h/2) sin(Omega t): the same phase, an
+  amplitude short by (Omega h)^2/24. That is second order in h, and it is why the
+  forced-vibration study converges at order 2. The staircase's harmonics, sampled at
+  the steps, alias onto Omega as well; :func:`hold_error_forced` gives the whole effect
+  exactly (from the exact discretization of the held system). Under a held input RK4
+  adds its own O(h^4): :func:`rk4_forced_error`. A rectangular pulse whose ends fall on
+  steps is held exactly (no error). The base-excited labs cancel the sinc factor,
+  because the base and the mass respond to the same staircase and the ratio of the two
+  motions is measured; what is left is O((Omega h)^4) (:func:`hold_error_base`), so
+  they converge at RK4's order 4.
+* Measurements: crossings and peaks on cubic Hermite interpolants of the samples and
+  their derivatives, interpolation error at most h^4 max|x''''|/384; sinusoid fits
+  against the step times k h (:func:`step_times`), not MuJoCo's accumulated clock.
+* SAFETY (labs/engine/tolerance.py) over these estimates covers the next order in h.
+
+The integrator matters for damping. Measured from the one-step map of the simulated
+states at h = T/100 (tests/test_vibration.py): RK4 changes zeta = 0.05 by -3.8e-7
+relative, exactly as ln T4(h lambda)/h predicts; Euler, implicit and implicitfast (one
+map here) by -1.7e-3 (-9.4e-3 at zeta = 0.3), first order in h; `discrete` by +62 %
+(+9.3 % at 0.3): it adds about w_n h / 2 to zeta whatever zeta is, the numerical damping
+of a backward-Euler step, so it halves with h (FIDELITY.md said "doubles").
+"""

@@ -1,0 +1,408 @@
+"""What the vibration labs share: the helpers, parameter bases and tolerances that more
+than one of the family's systems (or its tests) use."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import vibration as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost
+from labs.engine.simulate import Trajectory
+from labs.engine.system import System, param
+from labs.engine.tolerance import FLOOR, SAFETY
+
+#: default steps per shortest period (natural or forcing): RK4 error (2 pi/100)^4/120 ~ 1e-7
+STEPS_PER_PERIOD = 100
+
+
+#: transient left at the start of the measured window, relative to the measured amplitude:
+#: below the smallest error of the convergence studies (1e-8 in the base-excited labs)
+RESIDUAL = 1e-9
+
+
+#: base mass over the mass, for the base-excited models (the base barely feels the mass)
+BASE_MASS_RATIO = 1e4
+
+
+#: relative interpolation error of a cubic Hermite interpolant of an oscillation,
+#: h^4 max|x''''| / 384 with max|x''''| = w^4 amplitude
+HERMITE = 1 / 384
+
+
+def rk4_response_error(
+    times: np.ndarray, x0: float, v0: float, natural: float, damping_ratio: float, timestep: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Leading-order RK4 error of free vibration from (x0, v0), displacement and velocity.
+
+    e(t) = -(t h^4 / 120) A^5 e^{tA} s0, A = [[0, 1], [-w^2, -2 zeta w]]; e^{tA} q is the
+    free response from q, so the error is the free response from A^5 s0 scaled by t.
+    """
+    w, z = natural, damping_ratio
+    a = np.array([[0.0, 1.0], [-w * w, -2 * z * w]])
+    q = np.linalg.matrix_power(a, 5) @ np.array([x0, v0])
+    ex, ev = theory.free_response(times, q[0], q[1], w, z)
+    scale = -np.asarray(times) * timestep**4 / 120
+    return scale * ex, scale * ev
+
+
+def _rk4_step_error(p: Any, dt: float, times: np.ndarray) -> np.ndarray:
+    """|e(t)| of the response to a force F0 switched on at t = 0: the free vibration
+    about x_st from (-x_st, 0) (RK4 holds the static deflection exactly: its fixed point
+    solves (1 - T4(hA)) s = h R4(hA) B u, and 1 - T4(z) = -z R4(z))."""
+    x_st = p.force_amplitude / p.stiffness
+    ex, _ = rk4_response_error(times, -x_st, 0.0, _wn(p), p.damping_ratio, dt)
+    return np.abs(ex)
+
+
+def step_times(traj: Trajectory) -> np.ndarray:
+    """t_k = t_0 + k h, the sample times as the controls were laid out (by step index).
+
+    MuJoCo advances ``data.time`` by adding h each step, and the rounding accumulates:
+    after 1.2e5 steps to t = 584 s it was 1.2e-9 s off k h (2.8e-9 s after 5e5 steps),
+    which shifts a fitted phase at 13 rad/s by 4e-8 rad, ten times a phase tolerance.
+    The dynamics are autonomous (the forces come by step index), so k h is the time."""
+    return traj.time[0] + traj.timestep * np.arange(traj.time.size)
+
+
+def hermite_value(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The cubic Hermite interpolant of samples x with slopes dxdt, evaluated at ``at``."""
+    at = np.atleast_1d(np.asarray(at, dtype=float))
+    k = np.clip(np.searchsorted(t, at, side="right") - 1, 0, t.size - 2)
+    h = t[k + 1] - t[k]
+    s = (at - t[k]) / h
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    return h00 * x[k] + h10 * h * dxdt[k] + h01 * x[k + 1] + h11 * h * dxdt[k + 1]
+
+
+def maxima(
+    t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Times and values of the maxima of x: downward zero crossings of the velocity v
+    (Hermite with the acceleration a as its slope, O(h^4)), x there by Hermite (x, v)."""
+    times = measure.crossings(t, v, a, direction=-1)
+    return times, hermite_value(t, x, v, times)
+
+
+def phasor(t: np.ndarray, signal: np.ndarray, omega: float) -> complex:
+    """P with signal ~ Im(P e^{i omega t}) + c0 + c1 (t - mean t): least squares.
+
+    |P| is the amplitude and arg P the phase of the part at omega; the offset and trend
+    columns keep a slow drift out of it."""
+    centred = t - t.mean()
+    basis = np.stack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t), centred], axis=1)
+    coeffs, *_ = np.linalg.lstsq(basis, signal, rcond=None)
+    return complex(coeffs[0], coeffs[1])
+
+
+def drive_frequency(traj: Trajectory) -> float:
+    """Omega [rad/s] of the sinusoidal drive a run applied, read from its recorded controls.
+
+    Held samples c_k = C sin(Omega t_k) on the step grid obey c_{k+1} + c_{k-1} =
+    2 cos(Omega h) c_k, so cos(Omega h) = sum (c_{k+1} + c_{k-1}) c_k / (2 sum c_k^2), exact
+    to rounding: the phasor fits use the frequency the run was driven at, no formula for it.
+    """
+    c = traj.ctrl[:-1, 0]  # the last row repeats the last control (see simulate)
+    if c.size < 3 or not np.any(c):
+        raise ValueError("the run carries no sinusoidal drive to read its frequency from")
+    cosine = float(np.sum((c[2:] + c[:-2]) * c[1:-1]) / (2 * np.sum(c[1:-1] ** 2)))
+    return math.acos(min(1.0, max(-1.0, cosine))) / traj.timestep
+
+
+def _lag(ratio: complex) -> float:
+    """The phase lag -arg(ratio) in [-pi/2, 3 pi/2): lags near pi do not wrap."""
+    lag = -math.atan2(ratio.imag, ratio.real)
+    return lag + 2 * math.pi if lag < -math.pi / 2 else lag
+
+
+def _mass(default: float = 1.0):
+    return param(default, unit="kg", min=0.01, max=100.0, description="mass m")
+
+
+def _stiffness(default: float = 4 * math.pi**2):
+    return param(
+        default,
+        unit="N/m",
+        min=0.1,
+        max=1e4,
+        description="spring stiffness k (default 4 pi^2: natural period 1 s at 1 kg)",
+    )
+
+
+def _wn(p: Any) -> float:
+    return theory.natural_frequency(p.stiffness, p.mass)
+
+
+def _period(p: Any) -> float:
+    return 2 * math.pi / _wn(p)
+
+
+def _set_oscillator(
+    spec: mujoco.MjSpec,
+    joint: str,
+    body: str,
+    mass: float,
+    stiffness: float,
+    damping_ratio: float,
+) -> None:
+    spec.body(body).mass = mass
+    j = spec.joint(joint)
+    j.stiffness = [stiffness, 0.0, 0.0]
+    j.damping = [theory.damping_coefficient(damping_ratio, stiffness, mass), 0.0, 0.0]
+
+
+def _forcing(p: Any) -> float:
+    return p.frequency_ratio * _wn(p)
+
+
+def _harmonic_timestep(p: Any) -> float:
+    """1/100 of the shorter of the natural and the forcing periods."""
+    return 2 * math.pi / max(_wn(p), _forcing(p)) / STEPS_PER_PERIOD
+
+
+def _transient_scale(p: Any) -> float:
+    """The transient's amplitude scale over the smallest amplitude measured.
+
+    Forced: the transient is bounded relative to the steady X itself (1). Base-excited:
+    the relative motion z obeys the forced equation with F0 = m Omega^2 Y, so its
+    transient is bounded relative to Z = r^2 A Y; the absolute motion x = y + z carries the
+    same transient but can be much smaller than Z above resonance, X/Z =
+    sqrt(1 + (2 zeta r)^2) / r^2."""
+    if not isinstance(p, BaseParams):
+        return 1.0
+    return max(1.0, _z_over_x(p))
+
+
+def _z_over_x(p: Any) -> float:
+    """Relative over absolute amplitude of the base-excited mass,
+    Z/X = r^2 / sqrt(1 + (2 zeta r)^2)."""
+    r, z = p.frequency_ratio, p.damping_ratio
+    return r * r / math.sqrt(1 + (2 * z * r) ** 2)
+
+
+def _settle(p: Any) -> float:
+    return theory.settling_time(
+        p.frequency_ratio, p.damping_ratio, _wn(p), RESIDUAL / _transient_scale(p)
+    )
+
+
+def _harmonic_duration(p: Any) -> float:
+    return _settle(p) + p.window_periods * 2 * math.pi / _forcing(p)
+
+
+#: the most steps a harmonic run may take (about 2 s of RK4 on these models)
+MAX_STEPS = 500_000
+
+
+def _check_harmonic(p: Any) -> None:
+    """Refuse a run whose transient would take more than MAX_STEPS to die out."""
+    steps = _harmonic_duration(p) / _harmonic_timestep(p)
+    if steps > MAX_STEPS:
+        raise InputError(
+            f"damping_ratio = {p.damping_ratio:g} at frequency_ratio = {p.frequency_ratio:g} "
+            f"needs {steps:.3g} steps for the transient to decay below {RESIDUAL:g} "
+            f"(limit {MAX_STEPS:g}); raise damping_ratio or lower frequency_ratio"
+        )
+
+
+def rk4_forced_error(
+    natural: float, damping_ratio: float, omega: float, timestep: float
+) -> complex:
+    """Leading-order relative error of the steady displacement phasor that RK4 computes
+    under a force held over each step, against the exact response to the held force.
+
+    RK4 with a held input u advances s -> T4(hA) s + h R4(hA) B u, where
+    T4 = e^{hA} - (hA)^5/120 + ... and h R4 = h phi1(hA) - h (hA)^4/120 + ... (phi1 the exact
+    hold's). The steady states at z = e^{i Omega h} then differ by
+    (z - e^{hA}) dS = -(h (hA)^4 / 120) (A S + B u) = -(h (hA)^4/120) i Omega S; the
+    result is dX / X, X the displacement's phasor (real part: relative amplitude,
+    minus the imaginary part: extra phase lag).
+    """
+    from scipy import linalg
+
+    w, z = natural, damping_ratio
+    a = np.array([[0.0, 1.0], [-w * w, -2 * z * w]])
+    b = np.array([0.0, 1.0])
+    steady = np.linalg.solve(1j * omega * np.eye(2) - a, b)
+    ha4 = np.linalg.matrix_power(timestep * a, 4)
+    rhs = -timestep * ha4 @ (1j * omega * steady) / 120
+    ds = np.linalg.solve(np.exp(1j * omega * timestep) * np.eye(2) - linalg.expm(timestep * a), rhs)
+    return complex(ds[0] / steady[0])
+
+
+def _held_oscillator(
+    natural: float, damping_ratio: float, omega: float, timestep: float
+) -> tuple[complex, complex]:
+    """Displacement phasors per unit input of the oscillator x'' + 2 zeta w x' + w^2 x = u:
+    sampled at the steps under u held over each step at its midpoint value (exact
+    discretization: e^{hA} and int_0^h e^{sA} ds B), and continuous."""
+    from scipy import linalg
+
+    w, z, h = natural, damping_ratio, timestep
+    a = np.array([[0.0, 1.0], [-w * w, -2 * z * w]])
+    b = np.array([0.0, 1.0])
+    augmented = np.zeros((3, 3))
+    augmented[:2, :2], augmented[:2, 2] = a, b
+    block = linalg.expm(h * augmented)  # [[e^{hA}, int_0^h e^{sA} ds B], [0, 1]]
+    shift = np.exp(1j * omega * h)
+    held = np.linalg.solve(shift * np.eye(2) - block[:2, :2], block[:2, 2])[0]
+    held *= np.exp(0.5j * omega * h)  # the input is sampled at the midpoints
+    continuous = np.linalg.solve(1j * omega * np.eye(2) - a, b)[0]
+    return complex(held), complex(continuous)
+
+
+def hold_error_base(natural: float, damping_ratio: float, omega: float, timestep: float) -> complex:
+    """d(Z/Y)/(Z/Y) that holding the base's acceleration over each step causes in the
+    ratio of the sampled relative and base motions, exactly: the base integrates the held
+    acceleration without error, y_k has the phasor h^2 (q + 1)/(2 (q - 1)^2) e^{i Omega h/2}
+    per unit acceleration (q = e^{i Omega h}), and z responds to minus it. Both carry the
+    staircase's sinc(Omega h/2), which cancels: what is left is of order (Omega h)^4."""
+    held, continuous = _held_oscillator(natural, damping_ratio, omega, timestep)
+    q = np.exp(1j * omega * timestep)
+    base_held = timestep**2 * (q + 1) / (2 * (q - 1) ** 2) * np.exp(0.5j * omega * timestep)
+    base_continuous = 1 / (1j * omega) ** 2
+    return (held / base_held) / (continuous / base_continuous) - 1
+
+
+def _rk4_relative(p: Any, dt: float) -> float:
+    """|dX/X| of :func:`rk4_forced_error` at the lab's frequencies."""
+    return abs(rk4_forced_error(_wn(p), p.damping_ratio, _forcing(p), dt))
+
+
+@dataclass(frozen=True)
+class BaseParams:
+    mass: float = _mass()
+    stiffness: float = _stiffness()
+    damping_ratio: float = param(
+        0.1,
+        unit="1",
+        min=0.005,
+        max=0.9,
+        description="damping ratio zeta (> 0: a steady state exists)",
+    )
+    frequency_ratio: float = param(
+        2.0, unit="1", min=0.05, max=10.0, description="base over natural frequency r = Omega/w_n"
+    )
+    base_amplitude: float = param(
+        0.05,
+        unit="m",
+        min=1e-4,
+        max=0.1,
+        description="amplitude Y of the base motion Y sin(Omega t)",
+    )
+    window_periods: float = param(
+        4.0, unit="1", min=1.0, max=50.0, description="forcing periods fitted after the transient"
+    )
+
+
+class _BaseExcited(System):
+    """Shared by the base-excited labs: the heavy base driven by a prescribed force."""
+
+    model_file = "vibration/base_excited.xml"
+    named_elements = (
+        "base",
+        "base_x",
+        "mass",
+        "z",
+        "center",
+        "base_drive",
+        "y",
+        "y_rate",
+        "z_rate",
+        "x",
+        "x_rate",
+        "spring",
+        "case",
+    )
+
+    def check(self, p: BaseParams) -> None:
+        _check_harmonic(p)
+
+    def edit(self, spec: mujoco.MjSpec, p: BaseParams) -> None:
+        _set_oscillator(spec, "z", "mass", p.mass, p.stiffness, p.damping_ratio)
+        spec.body("base").mass = BASE_MASS_RATIO * p.mass
+
+    def timestep(self, p: BaseParams) -> float:
+        return _harmonic_timestep(p)
+
+    def duration(self, p: BaseParams) -> float:
+        return _harmonic_duration(p)
+
+    def initial_states(self, data: mujoco.MjData, p: BaseParams) -> Iterator[None]:
+        # y = Y sin(Omega t) driven by a midpoint staircase of accelerations moves at
+        # v_k = Y Omega cos(Omega t_k) / sinc(Omega h/2) (sum of sin over midpoints): start
+        # there, so the base does not drift; the mass starts at rest relative to the base
+        half = 0.5 * _forcing(p) * data.model.opt.timestep
+        data.joint("base_x").qvel = p.base_amplitude * _forcing(p) * half / math.sin(half)
+        data.joint("z").qvel = 0.0
+        yield
+
+    def controls(self, model: mujoco.MjModel, p: BaseParams, nstep: int) -> np.ndarray:
+        """(M_b + m) y''(t) at each step's midpoint: the force that gives base and mass,
+        moving together, the acceleration of Y sin(Omega t)."""
+        midpoints = (np.arange(nstep) + 0.5) * model.opt.timestep
+        omega = _forcing(p)
+        total = (BASE_MASS_RATIO + 1) * p.mass
+        force = -total * p.base_amplitude * omega**2 * np.sin(omega * midpoints)
+        return force.reshape(1, nstep, 1)
+
+    overlays = (
+        Ghost(
+            "exact_ghost",
+            role="marker",
+            opacity=0.3,
+            description="the prescribed base motion and the closed-form relative "
+            "motion from rest (steady state plus transient)",
+        ),
+    )
+
+    def analytic_qpos(self, p: BaseParams, t: np.ndarray) -> np.ndarray:
+        """(y, z): Y sin(Omega t) and the relative motion from rest, whose equation is the
+        forced one with x_st = r^2 Y."""
+        relative = theory.harmonic_response_from_rest(
+            t, p.frequency_ratio**2 * p.base_amplitude, _wn(p), p.damping_ratio, p.frequency_ratio
+        )
+        return np.stack([p.base_amplitude * np.sin(_forcing(p) * t), relative], axis=1)
+
+    def phasors(self, traj: Trajectory, p: BaseParams) -> dict[str, complex]:
+        """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""
+        t = step_times(traj)
+        omega = drive_frequency(traj)
+        window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
+        return {
+            "y": phasor(t[window], traj.sensor("y")[window], omega),
+            "x": phasor(t[window], traj.sensor("x")[window, 0], omega),
+            "z": phasor(t[window], traj.sensor("z")[window], omega),
+        }
+
+
+def _base_tolerance(p: Any, dt: float, scale: float = 1.0) -> float:
+    """RK4's error of the relative motion z, |dZ/Z| of :func:`rk4_forced_error` (the
+    base's acceleration is the held input of z's equation, as M_b >> m), times ``scale``
+    (how large Z is against the quantity), plus the hold's effect on the ratio
+    (:func:`hold_error_base`, order (Omega h)^4: the staircase's sinc cancels between the
+    base's and the mass's motions), x2, plus twice the transient left."""
+    hold = abs(hold_error_base(_wn(p), p.damping_ratio, _forcing(p), dt))
+    return SAFETY * (_rk4_relative(p, dt) + hold) * scale + 2 * RESIDUAL + FLOOR
+
+
+def _pulse_steps(duration: float, period: float) -> tuple[int, float]:
+    """Steps in the pulse and the timestep: at most period/100, at least 4 steps a pulse,
+    the pulse an exact number of steps so that the held control switches off on time."""
+    steps = max(4, math.ceil(duration / (period / STEPS_PER_PERIOD) - 1e-9))
+    return steps, duration / steps
+
+
+def _pulse_controls(model: mujoco.MjModel, force: float, pulse: float, nstep: int) -> np.ndarray:
+    steps = round(pulse / model.opt.timestep)
+    u = np.zeros((1, nstep, 1))
+    u[0, :steps, 0] = force
+    return u

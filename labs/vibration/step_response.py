@@ -1,0 +1,170 @@
+"""Response to a suddenly applied constant force (Housner & Hudson 5.9): the declaration of
+``step_response``; the family's shared helpers are in ``labs.vibration.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from analytic import vibration as theory
+from labs.engine.overlays import Ghost
+from labs.engine.simulate import Trajectory
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY
+from labs.vibration.common import (
+    HERMITE,
+    STEPS_PER_PERIOD,
+    _mass,
+    _period,
+    _rk4_step_error,
+    _set_oscillator,
+    _stiffness,
+    _wn,
+    maxima,
+    rk4_response_error,
+    step_times,
+)
+
+
+def _step_response_gap(p: Any, t: np.ndarray, x: np.ndarray) -> float:
+    """max |x - x_exact(t)| / (F0/k): the sampled step response against the closed form."""
+    exact = theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)
+    return float(np.max(np.abs(x - exact))) / (p.force_amplitude / p.stiffness)
+
+
+@dataclass(frozen=True)
+class StepParams:
+    mass: float = _mass()
+    stiffness: float = _stiffness()
+    damping_ratio: float = param(
+        0.1,
+        unit="1",
+        min=0.0,
+        max=0.9,
+        description="damping ratio zeta (< 1: the response overshoots)",
+    )
+    force_amplitude: float = param(
+        4.0, unit="N", min=1e-3, max=1e3, description="the force F0 switched on at t = 0"
+    )
+
+
+def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
+    w = _wn(p)
+    x_st = p.force_amplitude / p.stiffness
+    peak_time = theory.step_peak_time(w, p.damping_ratio)
+    times = np.linspace(
+        0, peak_time + 2 * math.pi / theory.damped_frequency(w, p.damping_ratio), 4001
+    )
+    whole = float(np.max(_rk4_step_error(p, dt, times))) / x_st
+    ex, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
+    # the peak is stationary: to first order its value moves by the error there, e(t_p);
+    # x'' = -w^2 x_st overshoot there, so a velocity error dv moves it by dv/|x''|
+    curvature = w**2 * x_st * theory.step_overshoot(p.damping_ratio)
+    interp = 2 * HERMITE * (w * dt) ** 4
+    return {
+        "overshoot": SAFETY * float(abs(ex[0])) / x_st + interp + FLOOR,
+        "peak_time": SAFETY * float(abs(ev[0])) / curvature / peak_time + interp / math.pi + FLOOR,
+        "response_error": SAFETY * whole + FLOOR,
+    }
+
+
+@register
+class StepResponse(System):
+    name = "step_response"
+    title = "Response to a suddenly applied constant force"
+    section = "5.9"
+    tags = ("vibration", "course", "transient")
+    model_file = "vibration/oscillator.xml"
+    Params = StepParams
+    named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
+    notes = (
+        "A force F0 switched on at t = 0 (the motor actuator; a constant control is "
+        "held exactly) on a mass at rest: Duhamel's integral gives "
+        "x = (F0/k)(1 - e^{-zeta w t}(cos w_d t + zeta/sqrt(1 - zeta^2) sin w_d t)), "
+        "twice the static deflection at the first peak when undamped, overshoot "
+        "exp(-pi zeta/sqrt(1 - zeta^2)) at t = pi/w_d."
+    )
+    quantities = (
+        Quantity(
+            "overshoot",
+            "1",
+            "(x_max - F0/k) / (F0/k) at the first maximum",
+            "absolute",
+            lambda p, dt: _step_tolerances(p, dt)["overshoot"],
+            "RK4's leading-order error at the peak time, x2, plus the Hermite peak error",
+        ),
+        Quantity(
+            "peak_time",
+            "s",
+            "time of the first maximum",
+            "relative",
+            lambda p, dt: _step_tolerances(p, dt)["peak_time"],
+            "RK4's velocity error at the peak over the curvature there, x2, plus the "
+            "Hermite crossing error",
+        ),
+        Quantity(
+            "response_error",
+            "1",
+            "max |x - x_exact(t)| / (F0/k)",
+            "absolute",
+            lambda p, dt: _step_tolerances(p, dt)["response_error"],
+            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            presented=lambda p, curve: _step_response_gap(p, *curve),
+        ),
+    )
+    convergence = Convergence("overshoot", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    overlays = (
+        Ghost(
+            "exact_ghost", role="marker", opacity=0.3, description="the closed-form step response"
+        ),
+    )
+
+    def analytic_qpos(self, p: StepParams, t: np.ndarray) -> np.ndarray:
+        return theory.step_response(t, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio)[
+            :, None
+        ]
+
+    def edit(self, spec: mujoco.MjSpec, p: StepParams) -> None:
+        _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
+
+    def timestep(self, p: StepParams) -> float:
+        return _period(p) / STEPS_PER_PERIOD
+
+    def duration(self, p: StepParams) -> float:
+        wd = theory.damped_frequency(_wn(p), p.damping_ratio)
+        return theory.step_peak_time(_wn(p), p.damping_ratio) + 2 * math.pi / wd
+
+    def controls(self, model: mujoco.MjModel, p: StepParams, nstep: int) -> np.ndarray:
+        return np.full((1, nstep, 1), p.force_amplitude)
+
+    def measure(self, trajectories: list[Trajectory], p: StepParams) -> dict[str, float]:
+        traj = trajectories[0]
+        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+        times, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
+        x_st = p.force_amplitude / p.stiffness
+        return {
+            "overshoot": float(peaks[0]) / x_st - 1,
+            "peak_time": float(times[0]),
+            "response_error": (t, x),  # presented as the largest gap to the closed form
+        }
+
+    def predict(self, p: StepParams) -> dict[str, float]:
+        return {
+            "overshoot": theory.step_overshoot(p.damping_ratio),
+            "peak_time": theory.step_peak_time(_wn(p), p.damping_ratio),
+            "response_error": 0.0,
+        }
+
+    def time_history(self, trajectories: list[Trajectory], p: StepParams) -> dict:
+        traj = trajectories[0]
+        exact = theory.step_response(
+            step_times(traj), p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio
+        )
+        return {
+            "x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact, "unit": "m"}
+        }
