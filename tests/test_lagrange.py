@@ -19,11 +19,11 @@ from scipy import integrate
 
 from analytic import lagrange as theory
 from analytic import pendulum as pendulum_theory
-from labs import lagrange as labs_lagrange
 from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
+from labs.lagrange.phase_portrait import _enclosed_area
 
 G = 9.81
 
@@ -462,7 +462,7 @@ def test_enclosed_area_is_spectrally_exact_on_an_ellipse():
     q, p = 0.3 + 2.0 * np.cos(s + 0.4), -1.0 + 0.5 * np.sin(s) + 0.2 * np.cos(s)
     # |oint q dp| = 2 pi a (b cos(phi) + c sin(phi)) / 2 for q = a cos(s + phi),
     # p = b sin(s) + c cos(s): exact from 32 points (the polygon's shoelace is not)
-    area = labs_lagrange._enclosed_area(q, p)
+    area = _enclosed_area(q, p)
     analytic = abs(np.pi * 2.0 * (0.5 * math.cos(0.4) + 0.2 * math.sin(0.4)))
     assert area == pytest.approx(analytic, rel=1e-13)
     shoelace = 0.5 * abs(np.sum(q * np.roll(p, -1) - np.roll(q, -1) * p))

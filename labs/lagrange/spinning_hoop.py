@@ -1,0 +1,422 @@
+"""Bead on a spinning hoop: equilibria, bifurcation, small oscillations (Housner & Hudson
+9.1-9.3): the declaration of ``spinning_hoop``; the family's shared helpers are in
+``labs.lagrange.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import lagrange as theory
+from labs.engine.overlays import Ghost, Trail
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error
+from labs.lagrange.common import _cases, _frequency_from_crossings, _leading
+
+#: the spin joint's armature over m R^2: the bead's reaction changes the spin by at most
+#: the inverse (the hoop is "driven" at constant rate, FIDELITY "Rotating bases")
+HOOP_ARMATURE_RATIO = 1e9
+
+
+#: the bead's own inertia over m R^2 (a point mass; MuJoCo wants a positive inertia, at
+#: least mjMINVAL = 1e-15 kg m^2): it scales theta'' by 1 - (this), see _hoop_inertia_floor
+HOOP_INERTIA_FLOOR = 1e-12
+
+
+HOOP_MIN_INERTIA = 2e-15
+
+
+HOOP_STEPS_PER_PERIOD = 100
+
+
+HOOP_SEGMENTS = 36
+
+
+@dataclass(frozen=True)
+class HoopParams:
+    radius: float = param(0.2, unit="m", min=0.02, max=5.0, description="hoop radius R")
+    mass: float = param(0.01, unit="kg", min=1e-4, max=10.0, description="bead mass m")
+    g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
+    spin_ratio: float = param(
+        1.5,
+        unit="1",
+        min=1.05,
+        max=5.0,
+        description="fast spin w / sqrt(g/R), above the bifurcation: "
+        "the bead oscillates about the off-axis equilibrium",
+    )
+    slow_spin_ratio: float = param(
+        0.5,
+        unit="1",
+        min=0.0,
+        max=0.95,
+        description="slow spin w / sqrt(g/R), below the "
+        "bifurcation: the bead oscillates about the "
+        "bottom",
+    )
+    amplitude: float = param(
+        1e-6,
+        unit="rad",
+        min=1e-7,
+        max=0.2,
+        state=True,
+        description="release offset from each equilibrium",
+    )
+    periods: float = param(
+        6.0,
+        unit="1",
+        min=2.0,
+        max=50.0,
+        state=True,
+        description="periods of the slower oscillation simulated",
+    )
+
+
+def _hoop_bead_inertia(p: HoopParams) -> float:
+    return max(HOOP_INERTIA_FLOOR * p.mass * p.radius**2, HOOP_MIN_INERTIA)
+
+
+def _hoop_inertia_floor(p: HoopParams) -> float:
+    """The bead's inertia over m R^2: the relative change it makes to theta''."""
+    return _hoop_bead_inertia(p) / (p.mass * p.radius**2)
+
+
+def _hoop_spins(p: HoopParams) -> tuple[float, float]:
+    critical = theory.hoop_critical_spin(p.radius, p.g)
+    return p.spin_ratio * critical, p.slow_spin_ratio * critical
+
+
+def _hoop_frequencies(p: HoopParams) -> tuple[float, float]:
+    fast, slow = _hoop_spins(p)
+    return (
+        theory.hoop_off_axis_frequency(p.radius, p.g, fast),
+        theory.hoop_bottom_frequency(p.radius, p.g, slow),
+    )
+
+
+def _hoop_frequency_tolerance(p: HoopParams, dt: float, case: int) -> float:
+    """RK4 phase error x SAFETY + twice the Lindstedt shift at the release amplitude and
+    its a^4 terms (the book's frequency is the amplitude -> 0 limit) + the bead's inertia
+    floor."""
+    fast, slow = _hoop_spins(p)
+    omega = _hoop_frequencies(p)[case]
+    spin = (fast, slow)[case]
+    theta0 = theory.hoop_off_axis_angle(p.radius, p.g, fast) if case == 0 else 0.0
+    shift = (
+        abs(theory.hoop_amplitude_shift(p.radius, p.g, spin, theta0, p.amplitude))
+        + theory.hoop_fourth_order_bound(p.radius, p.g, spin, theta0, p.amplitude)
+    ) / omega
+    return SAFETY * rk4_phase_error(omega, dt) + 2 * shift + _hoop_inertia_floor(p) + FLOOR
+
+
+#: degree of the polynomial fitted to theta''(theta): its remainder goes as amplitude^8
+HOOP_FIT_DEGREE = 7
+
+
+def _hoop_fit_remainder(p: HoopParams, case: int) -> float:
+    """Bound on the fit's error in the root (rad) or the slope (relative): f's derivatives
+    are O(w^2), so the degree-7 remainder is about w^2 a^8 / 8!, and a root moves by that
+    over the slope Omega^2."""
+    spin = _hoop_spins(p)[case]
+    omega = _hoop_frequencies(p)[case]
+    return (max(spin, omega) / omega) ** 2 * p.amplitude**8 / math.factorial(8)
+
+
+def _equilibrium_from_accelerations(
+    theta: np.ndarray, theta_acc: np.ndarray
+) -> tuple[float, float]:
+    """The root of theta''(theta) and the slope there, from the simulated points.
+
+    With the spin steady, theta'' is a function of theta alone, so the points
+    (theta_k, theta''_k) of the run trace it: a Chebyshev series of degree 7 fitted
+    through them (on the swing's range) has its root at the equilibrium whatever the
+    integrator does, and its slope there is -Omega^2, MuJoCo's own linearization.
+    """
+    fit = np.polynomial.Chebyshev.fit(theta, theta_acc, HOOP_FIT_DEGREE)
+    roots = fit.roots()
+    real = roots[np.abs(roots.imag) < 1e-9].real
+    centre = float(np.mean(theta))
+    root = float(real[np.argmin(np.abs(real - centre))])
+    return root, float(fit.deriv()(root))
+
+
+#: the unstable bottom is read while |theta| is below this (rad), or 10 release offsets,
+#: before it runs away
+GROWTH_WINDOW = 1e-3
+
+
+#: degree of the series in theta^2 fitted to theta''/theta there
+GROWTH_FIT_DEGREE = 6
+
+
+def _growth_window(p: HoopParams) -> float:
+    return max(GROWTH_WINDOW, 10 * p.amplitude)
+
+
+def _growth_fit_remainder(p: HoopParams) -> float:
+    """Relative bound on the fitted slope: theta''/theta's series in theta^2 has
+    coefficients ~ w^2 / (2n + 1)!, so the degree-6 remainder over the window is about
+    w^2 window^14 / 15!, over lambda^2."""
+    fast, _ = _hoop_spins(p)
+    growth = theory.hoop_bottom_growth_rate(p.radius, p.g, fast)
+    return (fast / growth) ** 2 * _growth_window(p) ** 14 / math.factorial(15)
+
+
+def _growth_stiffness(theta: np.ndarray, theta_acc: np.ndarray, window: float) -> float:
+    """d theta''/d theta at the bottom (1/s^2), from the run's points while |theta| is
+    below ``window``: theta'' is odd in theta, so theta''/theta is a series in theta^2
+    whose value at 0 is the slope (a Chebyshev fit of degree 6 in theta^2)."""
+    early = _leading(np.abs(theta) <= window)
+    theta, theta_acc = theta[early], theta_acc[early]
+    fit = np.polynomial.Chebyshev.fit(
+        theta**2, theta_acc / theta, GROWTH_FIT_DEGREE, domain=[0.0, window**2]
+    )
+    return float(fit(0.0))
+
+
+@register
+class SpinningHoop(System):
+    name = "spinning_hoop"
+    title = "Bead on a spinning hoop: equilibria, bifurcation, small oscillations"
+    section = "9.1-9.3"
+    tags = ("lagrange", "small oscillations", "bifurcation", "conservative")
+    model_file = "lagrange/hoop.xml"
+    Params = HoopParams
+    named_elements = (
+        "hoop",
+        "spin",
+        "bead_arm",
+        "bead",
+        "axle",
+        "theta",
+        "theta_rate",
+        "spin_rate",
+        "bead_angacc",
+        "hoop_yaxis",
+        "bead_pos",
+    )
+    overlays = (
+        Trail(
+            site="bead",
+            name="bead_path",
+            role="bob",
+            description="the bead's path in space: a curve on the spinning hoop",
+        ),
+        Ghost(
+            "linear_ghost",
+            role="marker",
+            opacity=0.3,
+            description="steady spin and the linearized oscillation about theta0",
+        ),
+    )
+    notes = (
+        "A bead slides without friction on a hoop of radius R turning at a constant "
+        "rate w about its vertical diameter. Lagrange's equation "
+        "theta'' = sin(theta) (w^2 cos(theta) - g/R) has the equilibria theta = 0 and pi, "
+        "and cos(theta0) = g/(w^2 R) once w^2 > g/R: at w_c = sqrt(g/R) the bottom "
+        "loses its stability to the off-axis pair (a pitchfork bifurcation). Small "
+        "oscillations: Omega^2 = g/R - w^2 about the bottom, Omega = w sin(theta0) about "
+        "theta0; above w_c the bottom is unstable, theta ~ cosh(lambda t), "
+        "lambda^2 = w^2 - g/R. Three cases run in one rollout: a fast spin (spin_ratio) "
+        "with the bead released near theta0 (the case the 3-D view shows), a slow spin "
+        "(slow_spin_ratio) with it released near the bottom, and the fast spin with it "
+        "released near the bottom, from which it runs away to theta0. The hoop's "
+        "constant rate is a spin hinge with an armature of "
+        "1e9 m R^2 (the reaction changes w by < 1e-9), not a mocap body, which would "
+        "carry no velocity into the dynamics. The equilibrium is measured as the root of "
+        "MuJoCo's theta''(theta) along the run, which does not depend on the amplitude; "
+        "the frequencies from the period, at an amplitude (1e-6 rad) small enough that "
+        "the nonlinear shift (Lindstedt, ~amplitude^2) is below 1e-10. Near the "
+        "bifurcation Omega -> 0: the run, counted in periods, grows as 1/Omega."
+    )
+    quantities = (
+        Quantity(
+            "bottom_growth_rate",
+            "1/s",
+            "lambda = sqrt(w^2 - g/R): the bottom above "
+            "the bifurcation, theta ~ cosh(lambda t), from MuJoCo's linearization",
+            "relative",
+            lambda p, dt: (
+                SAFETY
+                * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _growth_fit_remainder(p))
+                + 1e-9
+            ),
+            f"{BOUND} independent of the integrator (theta'' at each state); the inertia "
+            "floor and the fit's remainder x SAFETY, and 1e-9 for the round-off of a slope "
+            "fitted over 1e-6 to 1e-3 rad, a few $\\epsilon/10^{-6}$ at worst (the fit "
+            "averages it: measured 3e-12 at the defaults)",
+        ),
+        Quantity(
+            "equilibrium_angle",
+            "rad",
+            "off-axis equilibrium theta0, root of theta''",
+            "absolute",
+            lambda p, dt: (
+                SAFETY
+                * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 0))
+                + FLOOR
+            ),
+            "independent of the integrator (theta'' is evaluated at each state); the "
+            "spin's change by the reaction, 2 cot(theta0) dw/w with dw/w < 1e-9, and "
+            "the degree-7 fit's remainder w^2 a^8/(8! Omega^2), x SAFETY",
+        ),
+        Quantity(
+            "off_axis_frequency",
+            "rad/s",
+            "Omega = w sin(theta0), from the period",
+            "relative",
+            lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
+            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift at the "
+            "release amplitude",
+        ),
+        Quantity(
+            "bottom_frequency",
+            "rad/s",
+            "Omega = sqrt(g/R - w^2) at the slow spin",
+            "relative",
+            lambda p, dt: _hoop_frequency_tolerance(p, dt, 1),
+            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift",
+        ),
+        Quantity(
+            "critical_spin",
+            "rad/s",
+            "w_c = sqrt(-dtheta''/dtheta at the bottom + "
+            "w_slow^2), from MuJoCo's linearization at the slow spin",
+            "relative",
+            lambda p, dt: (
+                SAFETY
+                * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 1))
+                + 1e-9
+            ),
+            f"{BOUND} independent of the integrator; the inertia floor and the fit's "
+            "remainder, x SAFETY, and 1e-9 for the round-off of a slope fitted over +-1e-6 "
+            "rad, a few $\\epsilon/10^{-6}$ at worst (the fit averages it: measured "
+            "2e-12 at the defaults)",
+        ),
+    )
+    convergence = Convergence(
+        "off_axis_frequency", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0
+    )
+
+    def edit(self, spec: mujoco.MjSpec, p: HoopParams) -> None:
+        spec.option.gravity = [0.0, 0.0, -p.g]
+        arm = spec.body("bead_arm")
+        arm.mass = p.mass
+        arm.ipos = [0, 0, -p.radius]
+        arm.inertia = [_hoop_bead_inertia(p)] * 3
+        spec.geom("bead").pos = [0, 0, -p.radius]
+        spec.geom("bead").size = [0.06 * p.radius, 0, 0]
+        spec.site("bead").pos = [0, 0, -p.radius]
+        spec.joint("spin").armature = HOOP_ARMATURE_RATIO * p.mass * p.radius**2
+        spec.geom("axle").fromto = [0, 0, -1.5 * p.radius, 0, 0, 1.5 * p.radius]
+        hoop = spec.body("hoop")
+        angles = np.linspace(0, 2 * np.pi, HOOP_SEGMENTS + 1)
+        for i in range(HOOP_SEGMENTS):
+            a, b = angles[i], angles[i + 1]
+            hoop.add_geom(
+                name=f"hoop_ring_{i:02d}",
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                fromto=[
+                    p.radius * math.sin(a),
+                    0,
+                    -p.radius * math.cos(a),
+                    p.radius * math.sin(b),
+                    0,
+                    -p.radius * math.cos(b),
+                ],
+                size=[0.015 * p.radius, 0, 0],
+                contype=0,
+                conaffinity=0,
+                mass=0,
+                material="rod",
+            )
+
+    def timestep(self, p: HoopParams) -> float:
+        # the faster of the two oscillations sets the step: RK4 phase error
+        # (2 pi/100)^4/120 = 1.3e-7
+        return 2 * math.pi / max(_hoop_frequencies(p)) / HOOP_STEPS_PER_PERIOD
+
+    def duration(self, p: HoopParams) -> float:
+        return p.periods * 2 * math.pi / min(_hoop_frequencies(p))
+
+    def initial_states(self, data: mujoco.MjData, p: HoopParams) -> Iterator[None]:
+        fast, slow = _hoop_spins(p)
+        data.joint("spin").qvel = fast
+        data.joint("bead").qpos = theory.hoop_off_axis_angle(p.radius, p.g, fast) + p.amplitude
+        yield
+        data.joint("spin").qvel = slow
+        data.joint("bead").qpos = p.amplitude
+        yield
+        data.joint("spin").qvel = fast  # the bottom above the bifurcation: unstable
+        data.joint("bead").qpos = p.amplitude
+        yield
+
+    def analytic_qpos(self, p: HoopParams, t: np.ndarray) -> np.ndarray:
+        """Case 0: phi = w t, theta = theta0 + offset cos(Omega t) (linearized)."""
+        fast, _ = _hoop_spins(p)
+        theta0 = theory.hoop_off_axis_angle(p.radius, p.g, fast)
+        omega = _hoop_frequencies(p)[0]
+        return np.stack([fast * t, theta0 + p.amplitude * np.cos(omega * t)], axis=1)
+
+    def time_history(self, trajectories: list, p: HoopParams) -> dict:
+        steady, _, unstable = trajectories[:3]
+        fast, _ = _hoop_spins(p)
+        early = _leading(np.abs(unstable.sensor("theta")) < _growth_window(p))
+        growth = theory.hoop_bottom_growth_rate(p.radius, p.g, fast)
+        return {
+            "theta_off_axis": {
+                "time": steady.time,
+                "simulated": steady.sensor("theta"),
+                "predicted": self.analytic_qpos(p, steady.time)[:, 1],
+                "unit": "rad",
+            },
+            "theta_unstable_bottom": {
+                "time": unstable.time[early],
+                "simulated": unstable.sensor("theta")[early],
+                "predicted": p.amplitude * np.cosh(growth * unstable.time[early]),
+                "unit": "rad",
+            },
+        }
+
+    def measure(self, trajectories: list, p: HoopParams) -> dict[str, float]:
+        results = []
+        trajectories = _cases(trajectories, 3)
+        for traj in trajectories[:2]:
+            theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
+            theta_acc = np.sum(traj.sensor("bead_angacc") * traj.sensor("hoop_yaxis"), axis=1)
+            equilibrium, slope = _equilibrium_from_accelerations(theta, theta_acc)
+            frequency = _frequency_from_crossings(traj.time, theta, rate, level=equilibrium)
+            results.append((equilibrium, slope, frequency))
+        # the slow case's spin as the run kept it (the hoop's joint rate, nearly constant
+        # under its armature)
+        slow = float(np.mean(trajectories[1].sensor("spin_rate")))
+        unstable = trajectories[2]
+        return {
+            "bottom_growth_rate": math.sqrt(
+                _growth_stiffness(
+                    unstable.sensor("theta"),
+                    np.sum(unstable.sensor("bead_angacc") * unstable.sensor("hoop_yaxis"), axis=1),
+                    _growth_window(p),
+                )
+            ),
+            "equilibrium_angle": results[0][0],
+            "off_axis_frequency": results[0][2],
+            "bottom_frequency": results[1][2],
+            "critical_spin": math.sqrt(-results[1][1] + slow**2),
+        }
+
+    def predict(self, p: HoopParams) -> dict[str, float]:
+        fast, _ = _hoop_spins(p)
+        off_axis, bottom = _hoop_frequencies(p)
+        return {
+            "bottom_growth_rate": theory.hoop_bottom_growth_rate(p.radius, p.g, fast),
+            "equilibrium_angle": theory.hoop_off_axis_angle(p.radius, p.g, fast),
+            "off_axis_frequency": off_axis,
+            "bottom_frequency": bottom,
+            "critical_spin": theory.hoop_critical_spin(p.radius, p.g),
+        }

@@ -1,0 +1,340 @@
+"""Undamped vibration absorber (Housner & Hudson 9.12): the declaration of
+``vibration_absorber``; the family's shared helpers are in ``labs.lagrange.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from analytic import lagrange as theory
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.lagrange.common import _cases, _fit_frequencies, _frequency_from_crossings
+
+#: the shaker's armature over m1 + m2: the springs' reaction moves it by ~ the inverse
+SHAKER_ARMATURE_RATIO = 1e12
+
+
+ABSORBER_STEPS_PER_PERIOD = 100
+
+
+#: the forcing may come no closer to a resonance than this (relative): the steady state
+#: is unbounded there
+RESONANCE_MARGIN = 0.02
+
+
+@dataclass(frozen=True)
+class AbsorberParams:
+    main_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="main mass m1")
+    main_stiffness: float = param(
+        100.0, unit="N/m", min=1.0, max=1e5, description="main spring k1 (to the ground)"
+    )
+    mass_ratio: float = param(
+        0.2, unit="1", min=0.01, max=2.0, description="absorber mass over main mass, m2/m1"
+    )
+    tuning: float = param(
+        1.0,
+        unit="1",
+        min=0.2,
+        max=5.0,
+        description="absorber frequency sqrt(k2/m2) over sqrt(k1/m1)",
+    )
+    forcing_ratio: float = param(
+        1.0,
+        unit="1",
+        min=0.05,
+        max=5.0,
+        description="forcing frequency W over sqrt(k2/m2) "
+        "(1: the absorber is tuned to the forcing)",
+    )
+    shaker_amplitude: float = param(
+        0.02,
+        unit="m",
+        min=1e-5,
+        max=0.05,
+        state=True,
+        description="shaker stroke Y; the force is F0 = k1 Y (a "
+        "linear system: it sets the picture's scale)",
+    )
+    periods: float = param(
+        20.0,
+        unit="1",
+        min=5.0,
+        max=200.0,
+        state=True,
+        description="periods of the slowest motion simulated",
+    )
+
+
+def _absorber_system(p: AbsorberParams) -> tuple[float, float, float, float, float]:
+    """m1, k1, m2, k2 and the forcing frequency W."""
+    m2 = p.mass_ratio * p.main_mass
+    absorber_omega = p.tuning * math.sqrt(p.main_stiffness / p.main_mass)
+    return (
+        p.main_mass,
+        p.main_stiffness,
+        m2,
+        m2 * absorber_omega**2,
+        p.forcing_ratio * absorber_omega,
+    )
+
+
+def _absorber_resonances(p: AbsorberParams) -> tuple[float, float]:
+    m1, k1, m2, k2, _ = _absorber_system(p)
+    return theory.absorber_natural_frequencies(m1, k1, m2, k2)
+
+
+def _absorber_steady(p: AbsorberParams) -> tuple[float, float]:
+    """Steady amplitudes X1, X2 in units of the static deflection F0/k1 = Y."""
+    m1, k1, m2, k2, omega = _absorber_system(p)
+    x1, x2 = theory.absorber_steady_state(m1, k1, m2, k2, k1 * p.shaker_amplitude, omega)
+    return x1 / p.shaker_amplitude, x2 / p.shaker_amplitude
+
+
+def _absorber_duration(p: AbsorberParams) -> float:
+    low, high = _absorber_resonances(p)
+    omega = _absorber_system(p)[4]
+    return max(p.periods * 2 * math.pi / min(low, omega), 8 * math.pi / (high - low))
+
+
+def _absorber_decay(p: AbsorberParams, dt: float) -> float:
+    """RK4's amplitude loss of the forced motion over the run, N (W h)^6 / 144."""
+    omega = _absorber_system(p)[4]
+    return rk4_energy_drift(omega, dt, round(_absorber_duration(p) / dt)) / 2
+
+
+def _absorber_amplitude_tolerance(p: AbsorberParams, dt: float, which: int) -> float:
+    """In units of Y, for X1 (which = 0) or X2 (1). The steady motion is an invariant
+    subspace of the linear system and RK4's step R(hA) keeps it: a start on it stays on
+    it, scaled by RK4's amplitude loss, so the error is that loss times the amplitude
+    itself (x SAFETY), plus the shaker's share of the springs' reaction, 1/armature ratio of
+    the largest amplitude (x SAFETY)."""
+    amplitudes = _absorber_steady(p)
+    largest = max(abs(amplitudes[0]), abs(amplitudes[1]), 1.0)
+    return (
+        SAFETY * (abs(amplitudes[which]) * _absorber_decay(p, dt) + largest / SHAKER_ARMATURE_RATIO)
+        + FLOOR
+    )
+
+
+@register
+class VibrationAbsorber(System):
+    name = "vibration_absorber"
+    title = "Undamped vibration absorber"
+    section = "9.12"
+    tags = ("lagrange", "forced vibration", "absorber", "modes")
+    model_file = "lagrange/absorber.xml"
+    Params = AbsorberParams
+    named_elements = (
+        "shaker",
+        "main",
+        "absorber",
+        "base_x",
+        "main_pos",
+        "absorber_pos",
+        "main_vel",
+        "main_spring_visual",
+        "absorber_spring_visual",
+    )
+    overlays = (
+        Trail(site="main", name="main_path", role="body"),
+        Trail(site="absorber", name="absorber_path", role="body_secondary"),
+        Ghost(
+            "steady_ghost",
+            role="marker",
+            opacity=0.3,
+            description="the steady state X1 sin(W t), X2 sin(W t)",
+        ),
+    )
+    notes = (
+        "A main mass m1 on a spring k1, driven by F0 sin(W t), carries an absorber m2 on "
+        "k2. In steady state X1 = F0 (k2 - m2 W^2)/D, X2 = F0 k2/D, "
+        "D = (k1 + k2 - m1 W^2)(k2 - m2 W^2) - k2^2: tuned, k2/m2 = W^2, the main mass "
+        "stands still and the absorber's spring pushes on it with -F0 sin(W t) "
+        "(X2 = -F0/k2). The absorber splits the main resonance into two, the roots of "
+        "D = 0, on either side of the tuning. The force comes through k1 from a shaker "
+        "moving as Y sin(W t) (k1 (y - x1) = k1 Y sin(W t) - k1 x1, the textbook's force "
+        "with F0 = k1 Y): a heavy oscillator (armature 1e12 (m1 + m2)) in its own "
+        "motion, so the model stays linear, autonomous and smooth; a force held per "
+        "step would cut RK4 to first order. Two cases: the steady state started "
+        "exactly (from the closed form; any error in it would show as free vibration "
+        "that never dies out, undamped) and a free vibration with the shaker at rest, "
+        "whose two-sinusoid fit gives the resonances. Undamped: from rest the "
+        "transient never decays, so the steady state is started, not waited for. "
+        "Forcing within 2 % of a resonance is refused (the steady state is unbounded)."
+    )
+    quantities = (
+        Quantity(
+            "main_amplitude",
+            "1",
+            "X1 / (F0/k1): the main mass's steady amplitude (signed, least squares at W)",
+            "absolute",
+            lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
+            "RK4 keeps the steady motion's subspace: its amplitude loss N (W h)^6/144 "
+            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY",
+        ),
+        Quantity(
+            "main_peak",
+            "1",
+            "max |x1| / (F0/k1) over the run",
+            "absolute",
+            lambda p, dt: (
+                _absorber_amplitude_tolerance(p, dt, 0)
+                + abs(_absorber_steady(p)[0]) * (1 - math.cos(_absorber_system(p)[4] * dt / 2))
+            ),
+            "as main_amplitude, plus the sampled peak's shortfall 1 - cos(W h/2)",
+        ),
+        Quantity(
+            "absorber_amplitude",
+            "1",
+            "X2 / (F0/k1) (signed, least squares at W)",
+            "relative",
+            lambda p, dt: _absorber_amplitude_tolerance(p, dt, 1) / abs(_absorber_steady(p)[1]),
+            "as main_amplitude, relative to X2",
+        ),
+        Quantity(
+            "resonance_low",
+            "rad/s",
+            "lower natural frequency, free vibration",
+            "relative",
+            lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[0], dt) + FLOOR,
+            "RK4 phase error (w h)^4/120, x SAFETY",
+        ),
+        Quantity(
+            "resonance_high",
+            "rad/s",
+            "upper natural frequency, free vibration",
+            "relative",
+            lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[1], dt) + FLOOR,
+            "RK4 phase error (w h)^4/120, x SAFETY",
+        ),
+    )
+    convergence = Convergence("resonance_high", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+
+    def check(self, p: AbsorberParams) -> None:
+        omega = _absorber_system(p)[4]
+        for name, resonance in zip(("lower", "upper"), _absorber_resonances(p), strict=True):
+            if abs(omega / resonance - 1) < RESONANCE_MARGIN:
+                raise InputError(
+                    f"forcing_ratio = {p.forcing_ratio:g} puts the forcing {omega:.4g} rad/s "
+                    f"within {RESONANCE_MARGIN:.0%} of the {name} resonance {resonance:.4g} "
+                    "rad/s, where the undamped steady state is unbounded"
+                )
+
+    def edit(self, spec: mujoco.MjSpec, p: AbsorberParams) -> None:
+        m1, k1, m2, k2, omega = _absorber_system(p)
+        spec.body("main").mass = m1
+        spec.body("absorber").mass = m2
+        spec.joint("main").stiffness = [k1, 0, 0]
+        spec.joint("absorber").stiffness = [k2, 0, 0]
+        shaker = spec.body("shaker")
+        shaker.mass = m1
+        armature = SHAKER_ARMATURE_RATIO * (m1 + m2)
+        spec.joint("shaker").armature = armature
+        # the shaker alone, (armature + its mass) y'' = -k y, oscillates at W
+        spec.joint("shaker").stiffness = [(armature + m1) * omega**2, 0, 0]
+
+    def timestep(self, p: AbsorberParams) -> float:
+        fastest = max(_absorber_system(p)[4], _absorber_resonances(p)[1])
+        return 2 * math.pi / fastest / ABSORBER_STEPS_PER_PERIOD
+
+    def duration(self, p: AbsorberParams) -> float:
+        return _absorber_duration(p)
+
+    def initial_states(self, data: mujoco.MjData, p: AbsorberParams) -> Iterator[None]:
+        omega = _absorber_system(p)[4]
+        x1, x2 = _absorber_steady(p)
+        y = p.shaker_amplitude
+        # steady state at t = 0: every displacement zero, velocities X W (relative joints)
+        data.joint("shaker").qvel = y * omega
+        data.joint("main").qvel = (x1 - 1.0) * y * omega
+        data.joint("absorber").qvel = (x2 - x1) * y * omega
+        yield
+        # free vibration, shaker at rest: main mass displaced by Y, absorber in place
+        data.joint("main").qpos = y
+        data.joint("absorber").qpos = -y
+        yield
+
+    def _steady_motion(self, p: AbsorberParams, t: np.ndarray) -> tuple[np.ndarray, ...]:
+        m1, k1, m2, k2, omega = _absorber_system(p)
+        return theory.absorber_steady_motion(m1, k1, m2, k2, p.shaker_amplitude, omega, t)
+
+    def analytic_qpos(self, p: AbsorberParams, t: np.ndarray) -> np.ndarray:
+        """Case 0 in the joints' relative coordinates: y, x1 - y, x2 - x1."""
+        y, x1, x2 = self._steady_motion(p, t)
+        return np.stack([y, x1 - y, x2 - x1], axis=1)
+
+    def time_history(self, trajectories: list, p: AbsorberParams) -> dict:
+        forced = trajectories[0]
+        _, x1, x2 = self._steady_motion(p, forced.time)
+        simulated = {
+            name: forced.sensor(f"{name}_pos")[:, 0] - forced.sensor(f"{name}_pos")[0, 0]
+            for name in ("main", "absorber")
+        }
+        return {
+            "x_main": {
+                "time": forced.time,
+                "simulated": simulated["main"],
+                "predicted": x1,
+                "unit": "m",
+            },
+            "x_absorber": {
+                "time": forced.time,
+                "simulated": simulated["absorber"],
+                "predicted": x2,
+                "unit": "m",
+            },
+        }
+
+    def measure(self, trajectories: list, p: AbsorberParams) -> dict[str, float]:
+        forced, free = _cases(trajectories, 2)
+        y = p.shaker_amplitude
+        rest_main = forced.sensor("main_pos")[0, 0]
+        rest_absorber = forced.sensor("absorber_pos")[0, 0]
+        x1 = forced.sensor("main_pos")[:, 0] - rest_main
+        x2 = forced.sensor("absorber_pos")[:, 0] - rest_absorber
+        # the forcing frequency as the shaker really ran it (its reaction and RK4's phase)
+        omega = _frequency_from_crossings(
+            forced.time,
+            forced.sensor("base_x"),
+            forced.qvel[:, forced.model.joint("shaker").dofadr[0]],
+        )
+        basis = np.stack(
+            [np.sin(omega * forced.time), np.cos(omega * forced.time), np.ones_like(forced.time)],
+            axis=1,
+        )
+        (a1, _, _), *_ = np.linalg.lstsq(basis, x1, rcond=None)
+        (a2, _, _), *_ = np.linalg.lstsq(basis, x2, rcond=None)
+        free_x = np.stack(
+            [
+                free.sensor("main_pos")[:, 0] - rest_main,
+                free.sensor("absorber_pos")[:, 0] - rest_absorber,
+            ],
+            axis=1,
+        )
+        resonances, _ = _fit_frequencies(free.time, free_x, 2, _absorber_resonances(p)[1])
+        return {
+            "main_amplitude": a1 / y,
+            "main_peak": float(np.max(np.abs(x1))) / y,
+            "absorber_amplitude": a2 / y,
+            "resonance_low": resonances[0],
+            "resonance_high": resonances[1],
+        }
+
+    def predict(self, p: AbsorberParams) -> dict[str, float]:
+        x1, x2 = _absorber_steady(p)
+        low, high = _absorber_resonances(p)
+        return {
+            "main_amplitude": x1,
+            "main_peak": abs(x1),
+            "absorber_amplitude": x2,
+            "resonance_low": low,
+            "resonance_high": high,
+        }
