@@ -3,9 +3,11 @@
 Systems are declared with ``@register`` in two places, and importing them all fills
 :data:`labs.engine.system.REGISTRY`:
 
-* a module directly under ``labs/`` (a family in one file, e.g. ``labs/pendulum.py``);
-* a family package under ``labs/`` (``labs/bicycle/``, one module per system beside the
-  family's shared helpers): every module in it, at any depth, is imported.
+* a family package under ``labs/`` (``labs/pendulum/``, one module per system, named by
+  the system, beside the family's shared helpers in ``common.py``): every module in it, at
+  any depth, is imported, except its drawings (``diagrams.py``: matplotlib code, imported
+  only when a diagram is drawn);
+* a module directly under ``labs/`` (a family in one file), still accepted.
 
 The tool's own modules and packages (the engine, the viewer, the report, the exercises,
 the command line) are not labs. Discovery means a new lab is a new file, with no list to
@@ -35,6 +37,8 @@ NOT_LABS = frozenset(
         "exercises",
     }
 )
+#: modules inside a family package that declare no systems and are imported on demand
+ON_DEMAND = frozenset({"diagrams"})
 _loaded = False
 
 
@@ -52,7 +56,8 @@ def lab_modules() -> list[str]:
                 pkgutil.walk_packages(package.__path__, prefix=f"{dotted}."),
                 key=lambda m: m.name,
             ):
-                names.append(inner.name)
+                if inner.name.rsplit(".", 1)[-1] not in ON_DEMAND:
+                    names.append(inner.name)
     return names
 
 
