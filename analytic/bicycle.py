@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize
 
 
 @dataclass(frozen=True)
@@ -196,11 +195,15 @@ def modes(speed: float, b: Benchmark = BENCHMARK) -> dict[str, float]:
 
 def weave_speed(b: Benchmark = BENCHMARK, bracket: tuple[float, float] = (2.0, 5.0)) -> float:
     """v_w (m/s): the speed where the weave's real part crosses zero (stable above it)."""
+    from scipy import optimize
+
     return float(optimize.brentq(lambda v: modes(v, b)["weave_real"], *bracket, xtol=1e-12))
 
 
 def capsize_speed(b: Benchmark = BENCHMARK, bracket: tuple[float, float] = (5.0, 8.0)) -> float:
     """v_c (m/s): the speed where the capsize root crosses zero (unstable above it)."""
+    from scipy import optimize
+
     return float(optimize.brentq(lambda v: modes(v, b)["capsize"], *bracket, xtol=1e-12))
 
 

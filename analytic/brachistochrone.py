@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import math
 
-from scipy import special
-
 
 def cycloid_length(a: float) -> float:
     """The cycloid's arc from the cusp to the bottom, 4 a (m)."""
@@ -62,5 +60,7 @@ def arc_length(a: float) -> float:
 def arc_time(a: float, g: float) -> float:
     """T = sqrt(R/g) K(sin^2(phi0/2)) (s): a quarter swing of the pendulum of length R
     released at phi0 (K the complete elliptic integral of the first kind)."""
+    from scipy import special
+
     k = math.sin(arc_start_angle(a) / 2.0)
     return math.sqrt(arc_radius(a) / g) * float(special.ellipk(k * k))

@@ -40,7 +40,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy import integrate, linalg, optimize, special
 
 #: the Earth's sidereal rotation rate (rad/s), 2 pi / 86164.0905 s
 EARTH_RATE = 7.2921159e-5
@@ -117,6 +116,8 @@ def horizontal_period(
 
     With kappa = 0 it is 4 sqrt(I_z/K0) K(k); at small amplitude 2 pi sqrt(I_z/(K0 - kappa)).
     """
+    from scipy import integrate
+
     inertia, k0, kappa = horizontal_stiffnesses(
         spin_momentum, rotor_transverse, gimbal_inertias, earth_rate, latitude
     )
@@ -269,6 +270,7 @@ class PendulousCompass:
         (J1 - J3) Omega^2 cos(theta - lambda) sin(lambda - theta) + H Omega sin(lambda - theta)
         = m g l sin(theta),  near the gyroscopic H Omega sin(lambda)/(m g l).
         """
+        from scipy import optimize
 
         def f(theta: float) -> float:
             return float(np.real(self.potential_gradient(0.0, theta)[1]))
@@ -312,6 +314,8 @@ class PendulousCompass:
         """Eigenvalues (s, 1/s) of the linearized motion, sorted by |Im| (slow first, one of
         each conjugate pair, Im > 0), and the matching state eigenvectors (phi, theta, phi',
         theta'). s = -sigma + i w_d: sigma the decay rate, w_d the damped frequency."""
+        from scipy import linalg
+
         mass, gyro, stiffness = self.linearized()
         inverse = np.linalg.inv(mass)
         system = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
@@ -375,5 +379,7 @@ def distortion_factor(compass: PendulousCompass) -> float:
 
 def elliptic_period(inertia: float, stiffness: float, amplitude: float) -> float:
     """4 sqrt(I/K) K(k), k = sin(phi0/2): the period of I phi'' + K sin(phi) = 0 [s]."""
+    from scipy import special
+
     k = math.sin(abs(amplitude) / 2)
     return float(4 * math.sqrt(inertia / stiffness) * special.ellipk(k * k))

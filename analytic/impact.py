@@ -27,7 +27,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy import integrate, optimize
 
 # ---- MuJoCo's force-limited spring-dashpot ------------------------------------------------
 
@@ -72,6 +71,8 @@ def damping_for_restitution(restitution: float) -> float:
     """The damping ratio zeta whose force-limited contact gives ``restitution`` (inverse of
     :func:`restitution_of_damping`, which falls monotonically from 1 at zeta = 0 to 0 as
     zeta -> inf), found with Brent's method to 1e-14. Dimensionless (4.4)."""
+    from scipy import optimize
+
     if not 0 < restitution <= 1:
         raise ValueError(f"restitution must be in (0, 1], got {restitution}")
     if restitution == 1:
@@ -98,6 +99,7 @@ def damping_for_restitution_under_load(
     load g_n [m/s^2] presses during the contact (a ball on a floor), k = ``stiffness``
     [1/s^2]: the root in zeta of :func:`contact_response`'s restitution (Brent). Under a
     load e falls with the speed, so this calibrates the contact for one speed (4.4)."""
+    from scipy import optimize
 
     def excess(zeta: float) -> float:
         damping = 2 * zeta * math.sqrt(stiffness)
@@ -229,6 +231,8 @@ def contact_response(
     x = x_r + v_r t - g_n t^2 / 2 reaches 0 with speed sqrt(v_r^2 + 2 g_n x_r).
     Section 4.4, for MuJoCo's contact.
     """
+    from scipy import optimize
+
     if impact_speed <= 0:
         raise ValueError(f"impact_speed must be > 0, got {impact_speed}")
     k, b, d, g = stiffness, damping, impedance, load
@@ -501,6 +505,8 @@ def soft_chain_velocities(
     that quadratic program. A single contact gives x'' = -b x' - k x exactly; when a
     ball touches two others the contacts couple through A.
     """
+    from scipy import integrate, optimize
+
     m = np.asarray(masses, float)
     gap0 = np.asarray(gaps, float)
     n = m.size

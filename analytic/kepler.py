@@ -13,7 +13,6 @@ both constant. Escape: E >= 0, i.e. v >= sqrt(2 mu/r) (e >= 1).
 from __future__ import annotations
 
 import numpy as np
-from scipy import integrate
 
 
 def period(mu: float, a: float) -> float:
@@ -111,6 +110,8 @@ def time_to_distance(mu: float, r_p: float, v_p: float, r: float) -> float:
     (ellipse, parabola or hyperbola alike): the integrand is smooth, and the integral is
     evaluated by adaptive Gauss-Kronrod quadrature to 1e-13 relative.
     """
+    from scipy import integrate
+
     e = hyperbola_eccentricity(mu, r_p, v_p)
     p = semi_latus_rectum(mu, r_p, v_p)
     h = r_p * v_p

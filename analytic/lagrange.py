@@ -9,7 +9,6 @@ form (9.16). numpy/scipy only. SI units; angles in radians.
 from __future__ import annotations
 
 import numpy as np
-from scipy import linalg, special
 
 from analytic import pendulum
 
@@ -225,6 +224,8 @@ def principal_modes(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Solutions of K phi = w^2 M phi (9.8): frequencies ascending (rad/s) and the mode
     shapes as columns, M-orthonormal (phi_i^T M phi_j = delta_ij, 9.10)."""
+    from scipy import linalg
+
     eigenvalues, vectors = linalg.eigh(stiffness_matrix, mass_matrix)
     return np.sqrt(eigenvalues), vectors
 
@@ -306,6 +307,8 @@ def orbit_period(energy: float, mass: float, length: float, g: float) -> float:
 
     w0 = sqrt(g/L), K the complete elliptic integral (scipy's parameter m = k^2).
     """
+    from scipy import special
+
     k2 = energy / separatrix_energy(mass, length, g)
     if k2 < 1:
         return pendulum.period(length, g, float(np.arccos(1 - energy / (mass * g * length))))

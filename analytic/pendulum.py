@@ -9,7 +9,6 @@ SI units, angles in radians measured from the downward vertical.
 from __future__ import annotations
 
 import numpy as np
-from scipy import special
 
 
 def small_angle_period(length: float, g: float) -> float:
@@ -23,6 +22,8 @@ def period(length: float, g: float, amplitude: float) -> float:
     T = 4 sqrt(L/g) K(k), k = sin(theta0/2), K the complete elliptic integral of the
     first kind. scipy's ``ellipk`` takes the parameter m = k^2.
     """
+    from scipy import special
+
     if not 0 <= amplitude < np.pi:
         raise ValueError(f"amplitude must be in [0, pi), got {amplitude}")
     k = np.sin(amplitude / 2)
@@ -31,6 +32,8 @@ def period(length: float, g: float, amplitude: float) -> float:
 
 def period_ratio(amplitude: float) -> float:
     """T / T0 = (2/pi) K(sin^2(theta0/2)): how much longer a large swing takes."""
+    from scipy import special
+
     k = np.sin(amplitude / 2)
     return float(2 / np.pi * special.ellipk(k * k))
 
@@ -63,6 +66,8 @@ def exact_angle(length: float, g: float, amplitude: float, t: np.ndarray) -> np.
     theta = theta0, and the motion repeats after 4K/w0, the exact period. scipy's
     ``ellipj`` and ``ellipk`` take the parameter m = k^2.
     """
+    from scipy import special
+
     if not 0 <= amplitude < np.pi:
         raise ValueError(f"amplitude must be in [0, pi), got {amplitude}")
     k = np.sin(amplitude / 2)

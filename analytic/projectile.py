@@ -13,7 +13,6 @@ nonzero root is ``kT = beta + W_0(-beta e^{-beta})`` (W_0 the principal Lambert 
 from __future__ import annotations
 
 import numpy as np
-from scipy import optimize, special
 
 
 def _components(speed: float, angle: float) -> tuple[float, float]:
@@ -65,6 +64,8 @@ def flight_time(speed: float, angle: float, g: float, drag: float, mass: float) 
     the equivalent eps (1 - e^{-u})/u = (e^{-u} - 1 + u)/u, u = kT, which keeps every digit
     and tends to the drag-free 2 v0 sin(alpha)/g as c -> 0.
     """
+    from scipy import optimize
+
     k = _rate(drag, mass)
     if k == 0:
         return flight_time_free(speed, angle, g)
@@ -86,6 +87,8 @@ def flight_time(speed: float, angle: float, g: float, drag: float, mass: float) 
 def flight_time_lambert(speed: float, angle: float, g: float, drag: float, mass: float) -> float:
     """The same time of flight from the Lambert-W form (beta + W_0(-beta e^{-beta}))/k  [s]:
     an independent check, accurate only where the drag is not weak (k T above about 0.1)."""
+    from scipy import special
+
     k = _rate(drag, mass)
     beta = 1 + k * speed * np.sin(angle) / g
     w = special.lambertw(-beta * np.exp(-beta), 0).real
@@ -151,6 +154,8 @@ def best_angle(speed: float, g: float, drag: float, mass: float) -> float:
     central difference dR/dalpha (step s = 1e-5 rad: its truncation, the third
     derivative times s^2/6, and roundoff shift the root by about 1e-10 rad).
     """
+    from scipy import optimize
+
     if drag == 0:
         return float(np.pi / 4)
 

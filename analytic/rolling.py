@@ -18,7 +18,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy import optimize
 
 # ---- rolling on an incline (7.11) --------------------------------------------------------
 
@@ -235,6 +234,8 @@ def contact_penetration(
 
     K d(x) x = (1 - d(x))/d(x) * load_per_mass  =>  x = (1-d) dmax^2 tc^2 zeta^2 f/(m d^2).
     """
+    from scipy import optimize
+
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
 
     def residual(x: float) -> float:
@@ -307,6 +308,8 @@ def sliding_penetration(
     first the ball leaves the plane and hops (the function returns a negative number,
     the depth the rest condition would need; there is then no steady sliding).
     """
+    from scipy import optimize
+
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
     damping = 2 / (dmax * timeconst)
     mu_r2 = mu * mu / impratio
@@ -414,6 +417,8 @@ def disk_steady_circle_offset(
     Solved for R with Omega = V/R. Returns (R [m], Omega [rad/s], w3 [rad/s]). With
     rho = a, sigma = lift = 0 it is :func:`disk_steady_circle`.
     """
+    from scipy import optimize
+
     c, A, m = axial_inertia, diametral_inertia, mass
     sin, cos = math.sin(tilt), math.cos(tilt)
     d_x = along_up * sin - along_axis * cos
@@ -476,6 +481,8 @@ def disk_soft_steady_circle(
     Returns R, Omega, w3 (as :func:`disk_steady_circle_offset`), the depth x [m], the
     radial creep speed [m/s] (outward positive) and the dissipated power [W] (negative).
     """
+    from scipy import optimize
+
     rho, sigma = ellipsoid_rim_contact(radius, half_thickness, tilt)
     sin, cos = math.sin(tilt), math.cos(tilt)
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)

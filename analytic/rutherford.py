@@ -17,7 +17,6 @@ out follows from the two symmetric points f = -+arccos((p/r0 + 1)/e).
 from __future__ import annotations
 
 import numpy as np
-from scipy import integrate
 
 
 def rutherford_angle(strength: float, mass: float, speed: float, impact: float) -> float:
@@ -77,6 +76,8 @@ def closest_approach(
 def transit_time(strength: float, mass: float, speed: float, impact: float, start: float) -> float:
     """The time from ``start`` in to ``start`` out, 2 (1/h) int_0^f r^2 df by the area law
     (adaptive Gauss-Kronrod to 1e-13)  [s]."""
+    from scipy import integrate
+
     mu, h, p, e = _elements(strength, mass, speed, impact, start)
     f = _anomaly_at(p, e, start)
     value, _ = integrate.quad(

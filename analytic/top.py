@@ -25,7 +25,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import integrate, special
 
 
 def pivot_inertia(inertia_transverse_cm: float, mass: float, arm: float) -> float:
@@ -171,6 +170,8 @@ def nutation(
     When theta0' = 0, u0 = cos(theta0) is a root: the cubic is deflated by it exactly.
     ``with_precession=False`` leaves mean_precession_rate nan (not needed by the caller).
     """
+    from scipy import special
+
     i1, i3 = inertia_transverse, inertia_axial
     u0 = math.cos(tilt)
     s2 = math.sin(tilt) ** 2
@@ -258,6 +259,8 @@ def _mean_precession(
     and each bracket is written with Pi(n | m) - K(m) = (n/3) R_J(0, 1 - m, 1, 1 - n) so
     that no O(1) terms cancel to the O(x) result (the partial fractions (b -+ a)/(1 -+ u)
     lose the ratio of the nutation's depth to 1 - u0 that way)."""
+    from scipy import special
+
     width = x1 - x2
     m = width / (x1 - x3)
     scale = 2 / math.sqrt(beta * (x1 - x3))
@@ -284,6 +287,8 @@ def mean_precession_quadrature(n: Nutation) -> float:
     """The mean precession rate (2/T) int phi'(u) du / sqrt(f) by quadrature after
     u = u1 + (u2 - u1) sin^2(chi) (du / sqrt(f) = 2 d chi / sqrt(beta (u3 - u))): an
     independent check of the elliptic form of :func:`nutation` (7.13) [rad/s]."""
+    from scipy import integrate
+
     u1, u2, u3 = n.roots
 
     def integrand(chi: float) -> float:
@@ -305,6 +310,8 @@ def tilt_history(n: Nutation, t: np.ndarray, since_least: float = 0.0) -> np.nda
     2K/lambda, that of :func:`nutation`. ``since_least`` = t0, the time since the axis
     was last at its least tilt theta_min (0 for a top released from rest, which starts
     there)."""
+    from scipy import special
+
     u1, u2, u3 = n.roots
     lam = math.sqrt(n.beta * (u3 - u1)) / 2
     m = (u2 - u1) / (u3 - u1)
@@ -329,6 +336,8 @@ def time_since_least_tilt(n: Nutation, tilt: float, tilt_rate: float) -> float:
 def nutation_period_quadrature(n: Nutation) -> float:
     """T = 2 int du / sqrt(f(u)) by quadrature (the same substitution as :func:`nutation`):
     an independent check of the elliptic-integral form (7.13) [s]."""
+    from scipy import integrate
+
     u1, u2, u3 = n.roots
     value, _ = integrate.quad(
         lambda chi: 2 / math.sqrt(n.beta * (u3 - u1 - (u2 - u1) * math.sin(chi) ** 2)),
@@ -345,6 +354,8 @@ def time_to_tilt(n: Nutation, tilt: float) -> float:
     t = int_{u}^{u2} du / sqrt(f(u)) = int_{chi}^{pi/2} 2 d chi / sqrt(beta (u3 - u)),
     with u = u1 + (u2 - u1) sin^2(chi); half the nutation period at ``tilt`` = theta_max,
     infinite beyond it (the axis never gets there)."""
+    from scipy import integrate
+
     u1, u2, u3 = n.roots
     u = math.cos(tilt)
     if u > u2:

@@ -14,7 +14,6 @@ magnitude M^2 = sum I_i^2 w_i^2 (the vector H is fixed in space).
 from __future__ import annotations
 
 import numpy as np
-from scipy import special
 
 # ---- symmetric body (I1 = I2) ------------------------------------------------------------
 
@@ -160,6 +159,8 @@ def flip_period(inertia: np.ndarray, omega0: np.ndarray) -> float:
     the perturbation -> 0 (m -> 1), so the flips come ever later. K from ``ellipk``
     (parameter m = k^2), as ``ellipkm1(1 - m)``: near the intermediate axis 1 - m ~ eps^2,
     which m itself would round away."""
+    from scipy import special
+
     c = elliptic_constants(inertia, omega0)
     return float(4 * special.ellipkm1(c["one_minus_m"]) / c["lambda"])
 
@@ -173,6 +174,8 @@ def angular_velocity(inertia: np.ndarray, omega0: np.ndarray, t: np.ndarray) -> 
     s2 = sign(I3 - I1) s1 s3 follows from w2' = (I3 - I1) w3 w1 / I2 (in the relabelled
     axes, where I3 - I1 may be negative); s1 = +1 fixes the phase.
     """
+    from scipy import special
+
     inertia = _check_ordered(inertia)
     omega0 = np.asarray(omega0, dtype=float)
     c = elliptic_constants(inertia, omega0)

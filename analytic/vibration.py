@@ -19,7 +19,6 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from scipy import integrate
 
 # ---- free vibration (5.4-5.5) ------------------------------------------------------------
 
@@ -354,6 +353,8 @@ def duhamel_integral(
     An independent check of the closed forms above: ``breakpoints`` name the force's
     discontinuities (the end of a pulse) so the quadrature splits there. zeta < 1.
     """
+    from scipy import integrate
+
     wd = damped_frequency(natural, damping_ratio)
     sigma = damping_ratio * natural
 

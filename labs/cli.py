@@ -304,6 +304,18 @@ def version_text() -> str:
     return f"dynlab {labs.__version__} ({stack}, Python {platform.python_version()})"
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: the text is read from the packages' metadata when asked for, not
+    each time the parser is built (importlib.metadata costs every other command ~35 ms)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any, **kwargs: Any) -> None:
+        print(version_text())
+        parser.exit()
+
+
 class _Formatter(argparse.HelpFormatter):
     """argparse's formatter, except that the exit-code table keeps its lines."""
 
@@ -353,7 +365,9 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_epilog(),
         formatter_class=_Formatter,
     )
-    parser.add_argument("--version", action="version", version=version_text())
+    parser.add_argument(
+        "--version", action=_VersionAction, help="show program's version number and exit"
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     def command(name: str, help_text: str) -> argparse.ArgumentParser:

@@ -72,7 +72,8 @@ def test_restitution_closed_form_matches_an_ode_solution(zeta):
 
 def test_restitution_matches_the_measured_values_in_fidelity():
     # FIDELITY.md: measured at 1 m/s, dt = 1e-4, from a drop: the touch-down fell inside a
-    # step, an O(h) error bounded by (b + g/v) h / 3 (labs/impact.py); 0.857 is 1.8e-3 low
+    # step, an O(h) error bounded by (b + g/v) h / 3 (labs/impact/bouncing_ball.py); 0.857
+    # is 1.8e-3 low
     for zeta, measured in [(0.05, 0.857), (0.1, 0.743), (0.3, 0.449), (0.5, 0.297), (1.0, 0.135)]:
         assert theory.restitution_of_damping(zeta) == pytest.approx(measured, abs=2e-3)
 

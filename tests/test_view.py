@@ -76,8 +76,8 @@ def browser():
 
 
 def families(registry) -> list:
-    """The first system of each family, as families appear: a module directly under labs/
-    (labs/pendulum.py) or a family package (labs/particles/, one module a system)."""
+    """The first system of each family, as families appear: a module directly under labs/ or a
+    package (labs/pendulum/, labs/particles/, one module a system)."""
     first = {}
     for system in registry:
         first.setdefault(type(system).__module__.split(".")[1], system)

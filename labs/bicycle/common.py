@@ -14,12 +14,16 @@ tc = 2, 1, 0.5, 0.25 ms at 5 m/s, set the tolerances (:data:`CONTACT_SLOPE`).
 
 from __future__ import annotations
 
-import mujoco
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy import optimize
 
 from labs.engine.overlays import Trail, Vector
-from labs.engine.simulate import Trajectory
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the geoms whose contact pairs carry the bicycle: both are given tc, so nothing is mixed
 CONTACT_GEOMS = ("rear_wheel", "front_wheel", "floor")
@@ -170,6 +174,8 @@ def lateral_eigenvalues(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarra
     creep relaxations (at about -3/tc); the four slowest are the bicycle's, sorted by
     real part, ascending.
     """
+    import mujoco
+
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     data.qvel[:] = qvel
@@ -256,6 +262,8 @@ def fit_modes(t: np.ndarray, lean: np.ndarray, steer: np.ndarray) -> dict[str, f
     every 4th sample), which needs no guess. Returns the exponents (1/s) and the fit's
     rms residual over the rms signal (``fit_residual``).
     """
+    from scipy import optimize
+
     t = t - t[0]
     signals = np.stack([lean, steer])
     scale = np.sqrt(np.mean(signals**2, axis=1, keepdims=True))

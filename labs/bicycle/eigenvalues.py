@@ -22,14 +22,18 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the fit starts after the start's contact transient (the wheels settle into the floor
 #: at 0.65/tc or faster: e^-32 by 0.1 s at tc = 2 ms, e^-16 at 4 ms); the castering

@@ -17,15 +17,19 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
 from labs.engine.errors import InputError
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: speeds (m/s) of :data:`SPECTRUM_SLOPE`: every 0.25 m/s, and every 0.01 m/s from 0.55
 #: to 0.8 m/s, around the double root at 0.6843 m/s where the weave is born

@@ -17,16 +17,19 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
-from scipy import optimize
 
 from analytic import bicycle as theory
 from labs.bicycle import common
 from labs.engine.errors import InputError
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the speed of the upright run whose settled state is linearized (m/s); any speed
 #: serves: the upright loads are static and every velocity scales with v
@@ -72,6 +75,8 @@ def stability_crossings(
 ) -> tuple[list[float], list[float]]:
     """Speeds (m/s) where the largest real part crosses zero downward (stability gained)
     and upward (lost), each bracketed by the scan ``speeds`` and refined by brentq."""
+    from scipy import optimize
+
     rates = [_growth_rate(model, qpos, qvel, v) for v in speeds]
     gained, lost = [], []
     for i in range(len(speeds) - 1):

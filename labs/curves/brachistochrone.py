@@ -20,15 +20,18 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-
-import mujoco
+from typing import TYPE_CHECKING
 
 from analytic import brachistochrone as theory
 from labs.engine import measure
 from labs.engine.overlays import Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps in the cycloid's descent time: RK4's phase error (pi/100)^4/120 = 8e-9 on the
 #: harmonic cycloid (w T = pi/2 at 50 steps)

@@ -275,7 +275,7 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     control = np.concatenate(controls) if controls else None
     if controls and len(controls) != len(points):
         raise ValueError(f"{system.name}: controls given for some points only")
-    spec = system.control_spec
+    spec = None if system.control_spec is None else system.control_components()
     with _applied_forces(system, points) as nthread:
         trajectories = simulate(
             models,
@@ -410,7 +410,7 @@ def _stage(error: BaseException) -> str:
     The innermost frame of the traceback in the measurement code (a lab under ``labs/``
     or the engine's measurement helpers) names the stage: ``measure.period`` -> "the
     period", a lab's ``_fit_decay`` -> "the decay"; the innermost frame in the lab itself
-    gives the line ("the period (labs/pendulum.py line 194)").
+    gives the line ("the period (labs/pendulum/simple_pendulum.py line 167)").
     """
     import os
     import traceback

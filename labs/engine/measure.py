@@ -15,7 +15,6 @@ Each is tested on signals with known answers in ``tests/test_measure.py``.
 from __future__ import annotations
 
 import numpy as np
-from scipy import optimize
 
 
 def _hermite_root(y0: float, y1: float, d0: float, d1: float, h: float) -> float:
@@ -134,6 +133,8 @@ def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndar
       of each column at each frequency, sign relative to the first column, so that
       ratios between columns are mode-shape ratios.
     """
+    from scipy import optimize
+
     t = np.asarray(t, dtype=float)
     y = np.asarray(signals, dtype=float)
     if y.ndim == 1:

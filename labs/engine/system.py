@@ -260,8 +260,16 @@ class System:
         """
         yield None
 
-    #: the mjtState components that :meth:`controls` returns (None: mjSTATE_CTRL)
-    control_spec: ClassVar[int | None] = None
+    #: the mjtState components that :meth:`controls` returns, by name (e.g.
+    #: ``"mjSTATE_XFRC_APPLIED"``; None: mjSTATE_CTRL). A name, so that declaring it
+    #: imports no MuJoCo (:meth:`control_components` gives the bits)
+    control_spec: ClassVar[str | None] = None
+
+    def control_components(self) -> int:
+        """The mjtState bits of :attr:`control_spec` (mjSTATE_CTRL when it is None)."""
+        import mujoco
+
+        return int(getattr(mujoco.mjtState, self.control_spec or "mjSTATE_CTRL"))
 
     def controls(self, model: mujoco.MjModel, p: Any, nstep: int) -> np.ndarray | None:
         """Open-loop inputs, (ncase or 1, nstep, size of ``control_spec``), or None."""

@@ -16,11 +16,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
-from labs.engine.simulate import Trajectory, simulate, state_of
+if TYPE_CHECKING:
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)
@@ -42,6 +43,10 @@ def runs_between(
     Each starts from the two runs' first states interpolated linearly in the parameter;
     their poses must agree (only velocities may depend on the parameter).
     """
+    import mujoco
+
+    from labs.engine.simulate import simulate, state_of
+
     (x0, a), (x1, b) = low, high
     if not np.array_equal(a.qpos[0], b.qpos[0]):
         raise ValueError("the bracketing runs start from different poses: cannot interpolate")

@@ -28,10 +28,10 @@ from typing import Any
 #: registry at the defaults, the error sits at 0.5 to 3.5 times its leading-order
 #: estimate: half of it on the simple pendulum (the swing spends little time at its
 #: fastest rate), 1.0 on the linear chains and absorbers (the estimate is exact there),
-#: 1.5 x 1.4 on the top's tilt (labs/top.py) and 3.5 on the damped gyrocompass's period;
+#: 1.5 x 1.4 on the top's tilt (labs/top/) and 3.5 on the damped gyrocompass's period;
 #: 5 covers the largest with room for the parameters' ranges. Where a lab measured a
 #: larger constant it carries it beside SAFETY and says so (the released slender top,
-#: labs/top.py RELEASED_TOP_FACTOR; a slender body's orientation, max(1, I1/I3))
+#: labs/top/heavy_top_nutation.py RELEASED_TOP_FACTOR; a slender body's orientation, max(1, I1/I3))
 SAFETY = 5.0
 #: what the measurements themselves resolve on smooth signals: Hermite-interpolated
 #: crossings and least-squares fits over a few thousand float64 samples, measured 1e-12

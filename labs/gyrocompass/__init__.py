@@ -13,6 +13,6 @@ with the Omega^2 terms already in the rigid-body kinetic energy.
 
 Tolerances. For an oscillation of angular frequency w, RK4's relative frequency error is
 (w h)^4 / 120 and its energy loss per step (w h)^6 / 72; SAFETY = 10 covers the higher
-harmonics of a large swing and the couplings, as in labs/pendulum.py. FLOOR is what the
+harmonics of a large swing and the couplings, as in labs/pendulum/. FLOOR is what the
 measurement itself resolves (Hermite crossings, float64 sums).
 """

@@ -6,18 +6,21 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Quantity, System, param
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the Earth's moment of inertia in the model (kg m^2), as in the model files. The compass
 #: sits R from the Earth's axis, so a pendulum swinging east-west trades momentum with the

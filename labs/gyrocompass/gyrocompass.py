@@ -8,16 +8,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.gyrocompass.common import (
@@ -28,6 +26,11 @@ from labs.gyrocompass.common import (
     _earth_rate,
     _place_station,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

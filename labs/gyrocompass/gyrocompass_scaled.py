@@ -8,15 +8,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import gyrocompass as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.gyrocompass.common import (
     LATITUDE_LIMIT,
@@ -33,6 +31,11 @@ from labs.gyrocompass.common import (
     _slow_amplitude_shift,
     _write_mode,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the copies in models/gyrocompass/scaled.xml and their Earth-rate scales over the largest
 SCALED_COPIES = (("n1_", 1.0), ("n2_", 0.5), ("n4_", 0.25))

@@ -7,15 +7,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import impact as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.impact.common import (
     IMPEDANCE,
@@ -31,6 +30,11 @@ from labs.impact.common import (
     set_contact,
     stiffness_damping,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def onset_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:

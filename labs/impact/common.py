@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import mujoco
+from typing import TYPE_CHECKING
 
 from analytic import impact as theory
 from labs.engine.errors import InputError
 from labs.engine.system import param
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
 
 #: the contact's impedance d, constant (solimp = "d d width midpoint power")
 IMPEDANCE = 0.99

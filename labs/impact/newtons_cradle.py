@@ -7,14 +7,13 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import impact as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, roundoff_over_run
 from labs.impact.common import (
@@ -29,6 +28,11 @@ from labs.impact.common import (
     set_contact,
     stiffness_damping,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

@@ -6,14 +6,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-
-import mujoco
+from typing import TYPE_CHECKING
 
 from analytic import impact as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, FLOOR, roundoff_over_run
 from labs.impact.common import (
@@ -29,6 +27,11 @@ from labs.impact.common import (
     set_contact,
     stiffness_damping,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

@@ -18,13 +18,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import inertia as theory
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: double precision's unit round-off
 EPS = float(np.finfo(float).eps)
@@ -216,6 +220,8 @@ def cone_vertices(facets: int) -> list[float]:
 def body_tensor(model: mujoco.MjModel, body: str) -> np.ndarray:
     """The compiled inertia tensor about the body's centre of mass, in the body's frame:
     R diag(body_inertia) R^T, R the rotation of ``body_iquat``."""
+    import mujoco
+
     b = model.body(body)
     rotation = np.empty(9)
     mujoco.mju_quat2Mat(rotation, b.iquat)
@@ -402,6 +408,8 @@ class Inertia(System):
         return 1e-3
 
     def measure(self, trajectories: list[Trajectory], p: InertiaParams) -> dict[str, float]:
+        import mujoco
+
         model = trajectories[0].model
         box, cylinder = body_tensor(model, "box"), body_tensor(model, "cylinder")
         composite = body_tensor(model, "composite")

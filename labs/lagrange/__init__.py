@@ -6,7 +6,7 @@ three masses and springs (K phi = w^2 M phi against the simulated spectrum, orth
 MuJoCo's own mass matrix), the undamped vibration absorber, and the pendulum's phase
 portrait in Hamilton's variables with Liouville's conserved area.
 
-Every model here is integrated with RK4. Tolerances follow labs/pendulum.py: for an
+Every model here is integrated with RK4. Tolerances follow labs/pendulum/: for an
 oscillator of angular frequency w the RK4 step has the relative frequency error
 (w h)^4 / 120 and loses (w h)^6 / 72 of the energy a step; the safety factor SAFETY = 5
 (labs/engine/tolerance.py) covers the measurement and the higher harmonics. Two facts of

@@ -7,8 +7,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import lagrange as theory
@@ -18,6 +18,9 @@ from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 from labs.lagrange.common import _cases, _frequency_from_crossings
+
+if TYPE_CHECKING:
+    import mujoco
 
 COUPLED_STEPS_PER_PERIOD = 100
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import lagrange as theory
@@ -20,6 +20,9 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.lagrange.common import _cases, _leading
 from labs.pendulum.common import edit_simple_pendulum
+
+if TYPE_CHECKING:
+    import mujoco
 
 #: the portrait's energy levels, in units of the separatrix energy 2 m g L
 PORTRAIT_LEVELS = (0.25, 0.5, 0.9, 1.0, 1.5, 2.0)

@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import lagrange as theory
@@ -17,6 +17,9 @@ from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error
 from labs.lagrange.common import _cases, _frequency_from_crossings, _leading
+
+if TYPE_CHECKING:
+    import mujoco
 
 #: the spin joint's armature over m R^2: the bead's reaction changes the spin by at most
 #: the inverse (the hoop is "driven" at constant rate, FIDELITY "Rotating bases")
@@ -304,6 +307,8 @@ class SpinningHoop(System):
     )
 
     def edit(self, spec: mujoco.MjSpec, p: HoopParams) -> None:
+        import mujoco
+
         spec.option.gravity = [0.0, 0.0, -p.g]
         arm = spec.body("bead_arm")
         arm.mass = p.mass

@@ -8,11 +8,9 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
-from scipy import linalg as scipy_linalg
 
 from analytic import lagrange as theory
 from labs.engine.errors import InputError
@@ -20,6 +18,9 @@ from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, EPS, FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.lagrange.common import _cases, _fit_frequencies
+
+if TYPE_CHECKING:
+    import mujoco
 
 
 def _chain_shape_gap(p: Any, simulated: np.ndarray) -> float:
@@ -329,6 +330,9 @@ class SpringChain(System):
         }
 
     def measure(self, trajectories: list, p: ChainParams) -> dict[str, float]:
+        import mujoco
+        from scipy import linalg as scipy_linalg
+
         (traj,) = _cases(trajectories, 1)
         model = traj.model
         # rest positions: the sensors of the compiled model at its rest pose (qpos0)

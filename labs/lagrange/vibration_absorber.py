@@ -7,8 +7,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import lagrange as theory
@@ -17,6 +17,9 @@ from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.lagrange.common import _cases, _fit_frequencies, _frequency_from_crossings
+
+if TYPE_CHECKING:
+    import mujoco
 
 #: the shaker's armature over m1 + m2: the springs' reaction moves it by ~ the inverse
 SHAKER_ARMATURE_RATIO = 1e12

@@ -20,18 +20,22 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import bead_on_rod as theory
 from labs.engine.errors import InputError
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.particles.common import set_gravity, set_mass
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per 1/w
 STEPS_PER_RADIAN = 40

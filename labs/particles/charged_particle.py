@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import charged_particle as theory
@@ -25,10 +25,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 from labs.particles.common import set_mass
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per cyclotron period
 STEPS_PER_PERIOD = 50

@@ -10,8 +10,10 @@ temporary array costs more than the arithmetic).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import mujoco
+if TYPE_CHECKING:
+    import mujoco
 
 
 def set_gravity(spec: mujoco.MjSpec, g: float) -> None:

@@ -17,18 +17,22 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import kepler as theory
 from labs.engine import measure
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR
 from labs.particles.common import add_inverse_square
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per pericentre time scale sqrt(r_p^3/mu)
 STEPS_PER_SCALE = 40

@@ -19,18 +19,22 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import fall as theory
 from labs.engine.errors import InputError
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.particles.common import add_linear_drag, add_quadratic_drag, set_gravity, set_mass
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the run lasts this many of the slower medium's time scales: both speeds are terminal
 #: to e^{-30} = 9e-14 (linear) and 2 e^{-60} (quadratic)

@@ -18,17 +18,21 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import foucault as theory
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.particles.common import set_gravity
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per swing period
 STEPS_PER_SWING = 100
@@ -196,6 +200,8 @@ class Foucault(System):
         yield
 
     def passive_force(self, model: mujoco.MjModel, data: mujoco.MjData, p: FoucaultParams) -> None:
+        import mujoco
+
         jac = np.empty((3, model.nv))
         mujoco.mj_jacSite(model, data, jac, None, 0)
         v = jac @ data.qvel

@@ -23,18 +23,22 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import kepler as theory
 from labs.engine import measure
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR
 from labs.particles.common import add_inverse_square
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per perihelion time scale sqrt(rp^3/mu)
 STEPS_PER_SCALE = 20

@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import projectile as theory
@@ -21,10 +21,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.particles.common import add_linear_drag, set_gravity, set_mass
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the strongest drag accepted: launch speed over terminal speed, k v0 / g
 MAX_DRAG_NUMBER = 20.0

@@ -20,8 +20,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import rutherford as theory
@@ -29,10 +29,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR
 from labs.particles.common import set_mass
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per time scale of the closest approach
 STEPS_PER_SCALE = 40

@@ -5,19 +5,23 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     FLOOR,
 )
 from labs.pendulum.common import BarParams, _bar_inertia_pivot, _check_bar, _edit_bar
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)
@@ -134,7 +138,7 @@ class CenterOfPercussion(System):
     def duration(self, p: StrikeParams) -> float:
         return p.blow_duration
 
-    control_spec = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+    control_spec = "mjSTATE_XFRC_APPLIED"
 
     def controls(self, model: mujoco.MjModel, p: StrikeParams, nstep: int) -> np.ndarray:
         """xfrc_applied per step: the blow F(t) along x at the strike point, as a force and

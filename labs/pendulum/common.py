@@ -5,8 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import mujoco
+from typing import TYPE_CHECKING
 
 from analytic import pendulum as theory
 from labs.engine.errors import InputError
@@ -15,6 +14,9 @@ from labs.engine.tolerance import (
     rk4_energy_drift,
     rk4_phase_error,
 )
+
+if TYPE_CHECKING:
+    import mujoco
 
 
 def _gravity(spec: mujoco.MjSpec, g: float) -> None:

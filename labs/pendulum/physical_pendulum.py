@@ -7,14 +7,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
@@ -31,6 +30,11 @@ from labs.pendulum.common import (
     _edit_bar,
     _simple_period_terms,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

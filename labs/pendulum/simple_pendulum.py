@@ -6,14 +6,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
@@ -27,6 +26,11 @@ from labs.pendulum.common import (
     _simple_period_terms,
     edit_simple_pendulum,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def _simple_energy_tolerance(p: SimpleParams, dt: float) -> float:

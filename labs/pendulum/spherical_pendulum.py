@@ -7,13 +7,12 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     FLOOR,
@@ -21,6 +20,11 @@ from labs.engine.tolerance import (
     rk4_phase_error,
 )
 from labs.pendulum.common import edit_simple_pendulum
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)
@@ -130,6 +134,8 @@ class SphericalPendulum(System):
         """Bob at azimuth +y tilted by alpha (a rotation about x); angular velocity Omega
         about the vertical, plus (second case) a polar rate kick * w about x. A ball joint's
         qvel is the angular velocity in the body's own frame: rotate the world vector."""
+        import mujoco
+
         rate = theory.conical_rate(p.length, p.g, p.cone_angle)
         quat = np.array([math.cos(p.cone_angle / 2), math.sin(p.cone_angle / 2), 0, 0])
         rotation = np.empty(9)

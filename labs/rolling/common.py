@@ -4,13 +4,15 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
+
+if TYPE_CHECKING:
+    import mujoco
 
 #: solimp written in the model files (MuJoCo's default), used by the closed forms
 SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
@@ -68,6 +70,8 @@ def _check_step(trajectory_timestep: float, timeconst: float) -> None:
 
 
 def _quat(rotation: np.ndarray) -> np.ndarray:
+    import mujoco
+
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, rotation.flatten())
     return quat

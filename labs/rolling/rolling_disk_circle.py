@@ -8,15 +8,13 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.rolling.common import (
@@ -31,6 +29,11 @@ from labs.rolling.common import (
     _edit_disk,
     _quat,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 NOTES_CIRCLE = (
     "Textbook (7.15): a thin disk (sharp rim, rigid contact) rolling steadily at tilt "

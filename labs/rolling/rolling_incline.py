@@ -7,14 +7,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, FLOOR, roundoff
 from labs.rolling.common import (
@@ -27,6 +26,11 @@ from labs.rolling.common import (
     _quat,
     _set_contact,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def _impedance(penetration: float) -> float:

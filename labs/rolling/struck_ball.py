@@ -8,14 +8,13 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR
 from labs.rolling.common import (
@@ -28,6 +27,11 @@ from labs.rolling.common import (
     _penetration,
     _set_contact,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the ball must keep at least this fraction of its rest penetration while it slides
 #: (the soft cone's push must not lift it): below it the contact flickers and hops

@@ -6,18 +6,21 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Quantity, param
 from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def state_param(default: float, **kwargs: object) -> object:

@@ -7,14 +7,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, register
 from labs.top.common import (
     _TOP_ELEMENTS,
@@ -33,6 +32,11 @@ from labs.top.common import (
     state_param,
     top_signals,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

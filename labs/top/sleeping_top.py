@@ -7,14 +7,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import top as theory
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, register
 from labs.engine.threshold import Threshold, refine_threshold
 from labs.top.common import (
@@ -33,6 +32,11 @@ from labs.top.common import (
     state_param,
     top_signals,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

@@ -4,13 +4,17 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from labs.engine import measure
-from labs.engine.simulate import Trajectory
 from labs.engine.system import param
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def state_param(default: float, **kwargs: object) -> object:

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import torque_free as theory
@@ -16,7 +16,6 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     FLOOR,
@@ -30,6 +29,11 @@ from labs.torque_free.common import (
     _momentum_world,
     state_param,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

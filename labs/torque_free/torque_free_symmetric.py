@@ -8,8 +8,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import top as top_theory
@@ -17,7 +17,6 @@ from analytic import torque_free as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     FLOOR,
@@ -33,6 +32,11 @@ from labs.torque_free.common import (
     _momentum_world,
     state_param,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def _ball_quaternion_about_y(angle: float) -> np.ndarray:
@@ -95,7 +99,7 @@ def _space_tolerance(p: SymmetricParams, dt: float) -> float:
     """SAFETY max(1, I1/I3) (W h)^4 / 120 at W = max(|H|/I1, lambda), the fastest rate:
     what is seen in space (the axis, H) carries the integrated orientation's error, which
     turns at the space-cone rate |H|/I1 as well as at the body's lambda, and which grows
-    with I1/I3 on a slender body, as on the top (labs/top.py, rk4_rate_tolerance: a given
+    with I1/I3 on a slender body, as on the top (labs/top/common.py, rk4_rate_tolerance: a given
     error of the spin's phase moves the slow transverse motion I1/I3 times as much;
     measured here 6.5x the I1/I3 = 1 estimate at I1/I3 = 25). At the defaults these
     quantities sit 300-800x under it."""

@@ -6,9 +6,9 @@ Hudson 5.8): the declaration of ``accelerometer``; the family's shared helpers a
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from analytic import vibration as theory
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, param, register
 from labs.vibration.common import (
     BaseParams,
@@ -18,6 +18,9 @@ from labs.vibration.common import (
     _lag,
     drive_frequency,
 )
+
+if TYPE_CHECKING:
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

@@ -6,18 +6,21 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost
-from labs.engine.simulate import Trajectory
 from labs.engine.system import System, param
 from labs.engine.tolerance import FLOOR, SAFETY
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: default steps per shortest period (natural or forcing): RK4 error (2 pi/100)^4/120 ~ 1e-7
 STEPS_PER_PERIOD = 100

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.vibration.common import (
@@ -32,6 +31,11 @@ from labs.vibration.common import (
     phasor,
     step_times,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

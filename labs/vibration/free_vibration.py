@@ -7,14 +7,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.vibration.common import (
@@ -29,6 +28,11 @@ from labs.vibration.common import (
     rk4_response_error,
     step_times,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def rk4_amplification(z: complex) -> complex:

@@ -6,14 +6,12 @@ declaration of ``rectangular_pulse``; the family's shared helpers are in
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.vibration.common import (
@@ -29,6 +27,11 @@ from labs.vibration.common import (
     maxima,
     step_times,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 def _pulse_response_gap(p: Any, t: np.ndarray, x: np.ndarray) -> float:

@@ -7,11 +7,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from analytic import vibration as theory
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, param, register
 from labs.vibration.common import BaseParams, _base_tolerance, _BaseExcited, _lag
+
+if TYPE_CHECKING:
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

@@ -5,10 +5,14 @@ declaration of ``vibration_isolation``; the family's shared helpers are in
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from analytic import vibration as theory
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, register
 from labs.vibration.common import BaseParams, _base_tolerance, _BaseExcited, _lag, _z_over_x
+
+if TYPE_CHECKING:
+    from labs.engine.simulate import Trajectory
 
 
 @register

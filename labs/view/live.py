@@ -84,9 +84,7 @@ class LiveSimulation:
             if controls is None
             else np.asarray(controls)[min(case, np.asarray(controls).shape[0] - 1)]
         )
-        self._control_spec = int(
-            system.control_spec if system.control_spec is not None else mujoco.mjtState.mjSTATE_CTRL
-        )
+        self._control_spec = system.control_components()
         self._step = 0
         self.system_path = system_path(system)
         #: the system's view frame body (0: the world): poses are drawn relative to it
