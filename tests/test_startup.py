@@ -82,21 +82,33 @@ def run(argv):
             return stop.code
 
 
+def heavy_loaded():
+    return {{m.split(".")[0] for m in sys.modules}} & set(HEAVY)
+
+
 codes = {{}}
-for argv in (["--help"], ["--version"], ["list"], ["list", "--json"], ["show", "--help"]):
+loaded = {{package: "import labs.cli" for package in heavy_loaded()}}  # -> what loaded it
+
+
+def step(argv):
     codes[" ".join(argv)] = run(argv)
+    for package in heavy_loaded() - set(loaded):
+        loaded[package] = " ".join(argv)
+
+
+for argv in (["--help"], ["--version"], ["list"], ["list", "--json"], ["show", "--help"]):
+    step(argv)
 names = registry().names()
 scipy_free = [n for n in names if n not in {needs_scipy!r}]
 for name in scipy_free:
-    codes["show " + name] = run(["show", name])
-codes["show --json " + scipy_free[0]] = run(["show", scipy_free[0], "--json"])
-clean = sorted(m for m in sys.modules if m.split(".")[0] in HEAVY)
+    step(["show", name])
+step(["show", scipy_free[0], "--json"])
 requested_by = {{}}
 for name in {needs_scipy!r}:
     requested.clear()
     codes["show " + name] = run(["show", name])
     requested_by[name] = sorted(requested & set(HEAVY))
-print(json.dumps({{"codes": codes, "loaded": clean, "requested_by": requested_by,
+print(json.dumps({{"codes": codes, "loaded": loaded, "requested_by": requested_by,
                   "systems": names}}))
 """
 
@@ -116,7 +128,9 @@ def test_list_show_help_and_version_import_no_heavy_module():
     failed = {command: code for command, code in found["codes"].items() if code not in (0, None)}
     assert not failed, f"commands that did not exit 0: {failed}"
     # every system was shown: the scipy-free ones first, with nothing heavy loaded
-    assert found["loaded"] == [], f"imported by list/show/--help/--version: {found['loaded']}"
+    assert found["loaded"] == {}, (
+        f"heavy packages and the first command that loaded each: {found['loaded']}"
+    )
     unknown = sorted(set(SHOW_NEEDS_SCIPY) - set(found["systems"]))
     assert not unknown, f"SHOW_NEEDS_SCIPY names no such system: {unknown}"
     for name, requested in found["requested_by"].items():
