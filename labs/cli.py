@@ -41,10 +41,21 @@ class Progress:
         self.enabled = enabled and terminal
         self.lines = not terminal
 
-    def step(self, label: str = "", line: str = "", began: float | None = None) -> None:
+    def step(
+        self,
+        label: str = "",
+        line: str = "",
+        began: float | None = None,
+        *,
+        seconds: float | None = None,
+    ) -> None:
+        """One step done: ``line`` printed with the seconds it took (``seconds``, or since
+        ``began``)."""
         self.done = min(self.total, self.done + 1)
+        if seconds is None and began is not None:
+            seconds = time.perf_counter() - began
         if self.lines and line:
-            took = f" ({time.perf_counter() - began:.1f} s)" if began is not None else ""
+            took = f" ({seconds:.1f} s)" if seconds is not None else ""
             sys.stderr.write(f"dynlab: [{self.done}/{self.total}] {line.strip()}{took}\n")
             sys.stderr.flush()
         self.show(label)
@@ -274,6 +285,8 @@ def _integrator(name: str | None) -> str | None:
 #: the exit codes, as every ``--help`` lists them
 #: the systems that declare a ``diagram`` (tests/test_cli.py checks this against the
 #: registry; spelled out here so that ``--help`` imports no system)
+#: the systems named in validate's "slowest" line and JSON field
+SLOWEST = 5
 DIAGRAM_SYSTEMS = ("bicycle_spectrum", "rolling_disk_stability")
 SYSTEM_HELP = "a system's name, as `dynlab list` shows them (e.g. simple_pendulum)"
 
@@ -501,6 +514,14 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="sliders per parameter that re-simulate, with a readout",
     )
+    p.add_argument(
+        "--case",
+        type=int,
+        metavar="N",
+        default=None,
+        help="show case N (1-based) of the run (default: the system's own; an offline "
+        "page of a system with several cases offers them all in a menu)",
+    )
     p.add_argument("--no-browser", action="store_true", help="print the URL only")
     return parser
 
@@ -514,6 +535,18 @@ def _registry():
     return registry()
 
 
+#: the book's topics no lab covers, with the reason: (sections, topic, why)
+OUT_OF_SCOPE = (
+    (
+        "8.4-8.8",
+        "fluid flow",
+        "MuJoCo simulates rigid bodies, joints and contacts, not fluids: its drag and "
+        "buoyancy models are forces on rigid bodies, with no flow field to compare with "
+        "the book's",
+    ),
+)
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     systems = list(_registry())
     if args.json:
@@ -522,12 +555,18 @@ def cmd_list(args: argparse.Namespace) -> int:
                 "systems": [
                     {"name": s.name, "title": s.title, "section": s.section, "tags": list(s.tags)}
                     for s in systems
-                ]
+                ],
+                "out_of_scope": [
+                    {"section": section, "topic": topic, "reason": why}
+                    for section, topic, why in OUT_OF_SCOPE
+                ],
             }
         )
         return 0
     rows = [[s.name, s.section, s.title, ", ".join(s.tags)] for s in systems]
     print(_table(rows, ["system", "section", "title", "tags"], wrap=(2, 3)))
+    for section, topic, why in OUT_OF_SCOPE:
+        print("\n" + _paragraph(f"not a lab: {topic} (book {section}): {why}"))
     return 0
 
 
@@ -562,6 +601,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         "model": system.model_file,
         "integrator": system.integrator,
         "notes": system.notes,
+        "related": list(system.related),
         "parameters": parameters,
         "quantities": quantities,
         "convergence": {
@@ -579,6 +619,10 @@ def cmd_show(args: argparse.Namespace) -> int:
     print(f"model: models/{system.model_file}   integrator: {system.integrator}")
     if system.notes:
         print(f"\n{_paragraph(_plain(system.notes))}")
+    if system.related:
+        registry = _registry()
+        also = "; ".join(f"{name} ({registry.get(name).title})" for name in system.related)
+        print(f"\n{_paragraph(f'see also: {also}')}")
     how = "its target" if cost["stated"] else "estimated at the default step"
     print(
         "\n"
@@ -699,29 +743,37 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
-    from labs.engine import compare
+    from labs.engine import validation
 
     progress = Progress(len(systems), enabled=not args.json)
     start = time.perf_counter()
-    results = []
+
+    def finished(_index: int, timed: Any) -> None:
+        name = timed.validation.run.system
+        verdict = "pass" if timed.validation.passed else "FAIL"
+        progress.step(name, f"validated {name}: {verdict} ", seconds=timed.seconds)
+
+    progress.show(systems[0].name if systems else "")
     try:
-        for system in systems:
-            progress.show(system.name)
-            began = time.perf_counter()
-            results.append(
-                compare.validate(
-                    system,
-                    progress=lambda label: progress.show(label),
-                    accuracy=_accuracy(args.accuracy),
-                )
-            )
-            verdict = "pass" if results[-1].passed else "FAIL"
-            progress.step(system.name, f"validated {system.name}: {verdict} ", began)
+        timings = validation.validate_all(
+            systems,
+            accuracy=_accuracy(args.accuracy),
+            finished=finished,
+            keep_trajectories=report is not None,
+        )
     finally:
         progress.close()
+    results = [t.validation for t in timings]
+    slowest = sorted(timings, key=lambda t: -t.seconds)[:SLOWEST]
     validated = time.perf_counter()
     passed = all(v.passed for v in results)
-    document = {"passed": passed, "systems": [v.to_json() for v in results]}
+    document = {
+        "passed": passed,
+        "systems": [v.to_json() for v in results],
+        "slowest": [
+            {"system": t.validation.run.system, "seconds": round(t.seconds, 3)} for t in slowest
+        ],
+    }
     if report is not None:
         from labs.report import write_report
 
@@ -780,6 +832,14 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
         print(
             f"{good}/{total} graded quantities within tolerance ({info} informational), "
             f"{orders}/{len(results)} convergence orders as expected, {timing}"
+        )
+        print(
+            textwrap.fill(
+                "slowest: "
+                + ", ".join(f"{t.validation.run.system} {t.seconds:.1f} s" for t in slowest),
+                _width(),
+                subsequent_indent="  ",
+            )
         )
         if report is not None:
             print(f"report written to {report / 'index.html'}")
@@ -918,12 +978,24 @@ def cmd_view(args: argparse.Namespace) -> int:
         raise DynlabError(f"the viewer is not available: {error}") from None
     if args.interactive and (args.live or args.html is not None):
         raise InputError("--interactive cannot be combined with --live or --html")
+    if args.interactive and args.case is not None:
+        raise InputError("--interactive shows the system's own case: drop --case")
     html_target = None
     if args.html is not None:
         from labs.output import file_target
 
         html_target = file_target(args.html, "--html")
     result = compare.run(system, values, **options)
+    case = None
+    if args.case is not None:
+        count = len(result.trajectories)
+        if not 1 <= args.case <= count:
+            labels = "".join(f"; {i + 1}: {label}" for i, label in enumerate(system.view_cases))
+            raise InputError(
+                f"--case {args.case}: {system.name}'s run has case"
+                f"{'s 1 to ' + str(count) if count > 1 else ' 1 only'}{labels}"
+            )
+        case = args.case - 1
     if args.interactive:
         from labs.view.interactive import serve_interactive
 
@@ -940,7 +1012,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     if html_target is not None:
         from labs.atomic import write_text_atomically
 
-        write_text_atomically(html_target, view.static_html(system, result))
+        write_text_atomically(html_target, view.static_html(system, result, case=case))
         if args.json:
             _print_json({"system": system.name, "html": args.html})
         else:
@@ -949,6 +1021,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     view.serve(
         system,
         result,
+        case=case,
         open_browser=not args.no_browser,
         live=args.live,
         announce=not args.json,

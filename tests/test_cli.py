@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import time
 
 import pytest
@@ -35,6 +36,17 @@ def test_list(dynlab):
     document = dynlab("list", "--json").json()
     entry = next(s for s in document["systems"] if s["name"] == "simple_pendulum")
     assert set(entry) >= {"name", "title", "section", "tags"}
+
+
+def test_list_says_fluid_flow_is_not_a_lab_and_why(dynlab):
+    text = dynlab("list").stdout
+    assert "not a lab: fluid flow (book 8.4-8.8)" in " ".join(text.split())
+    assert "not fluids" in " ".join(text.split())
+    (fluids,) = dynlab("list", "--json").json()["out_of_scope"]
+    assert fluids["section"] == "8.4-8.8" and "rigid bodies" in fluids["reason"]
+    assert not any(
+        s["section"].startswith("8.4") for s in dynlab("list", "--json").json()["systems"]
+    )
 
 
 def test_show(dynlab):
@@ -91,8 +103,14 @@ def test_validate_named_systems(dynlab):
         assert set(entry) >= RUN_FIELDS | {"convergence"}
         assert set(entry["convergence"]) >= CONVERGENCE_FIELDS
         assert len(entry["convergence"]["timesteps"]) == len(entry["convergence"]["errors"])
+    # the slowest systems (at most five), dearest first, with the seconds they took
+    slowest = document["slowest"]
+    assert {s["system"] for s in slowest} == {"simple_pendulum", "physical_pendulum"}
+    seconds = [s["seconds"] for s in slowest]
+    assert seconds == sorted(seconds, reverse=True) and all(s > 0 for s in seconds)
     text = dynlab("validate", "simple_pendulum")
     assert text.code == 0 and "summary" in text.stdout and "observed order" in text.stdout
+    assert re.search(r"^slowest: simple_pendulum \d+\.\d s$", text.stdout, re.M), text.stdout
 
 
 def test_sweep_table_json_and_plot(dynlab, tmp_path):
@@ -117,12 +135,17 @@ def test_sweep_table_json_and_plot(dynlab, tmp_path):
     assert text.code == 0 and "<svg" in svg.read_text()[:500]
 
 
-def test_bench_prints_ratios(dynlab):
+def test_bench_prints_ratios(dynlab, registry):
     result = dynlab("bench", "--repeat", "1")
     assert result.code == 0, result.stderr
     last = result.stdout.strip().splitlines()[-1]
     assert last.startswith("engine/rollout: ")
     assert float(last.split(":")[1]) > 0
+    # a run of one system of every family (its lab package), each with its own ratio
+    families = {type(s).__module__.removeprefix("labs.").split(".")[0] for s in registry}
+    runs = [line for line in result.stdout.splitlines() if line.startswith("run, ")]
+    assert {line.split("(")[1].split(")")[0] for line in runs} == families
+    assert all(float(line.split()[-1]) > 0 for line in runs)
 
 
 @pytest.mark.parametrize(
@@ -242,7 +265,9 @@ def test_list_and_every_show_fit_the_terminal(registry, capsys, monkeypatch, col
     monkeypatch.setenv("COLUMNS", str(columns))
     lines = _output_of(["list"], capsys)
     assert max(map(len, lines)) <= columns
-    names = {line.split()[0] for line in lines[2:] if line and not line.startswith(" ")}
+    # the table ends at the first blank line (the out-of-scope notes follow it)
+    table = lines[: lines.index("")] if "" in lines else lines
+    names = {line.split()[0] for line in table[2:] if not line.startswith(" ")}
     assert names == {s.name for s in registry}  # wrapping leaves one name per system
     for system in registry:
         lines = _output_of(["show", system.name], capsys)
@@ -257,9 +282,12 @@ def test_show_keeps_every_word_of_the_notes_and_meanings(capsys, monkeypatch):
     system = load().get("heavy_top_nutation")
     words = " ".join(_output_of(["show", system.name], capsys)).split()
     text = " ".join(words)
-    assert " ".join(system.notes.split()) in text
+    # the TeX of a description is shown with its dollars dropped (labs.cli._plain)
+    from labs.cli import _plain
+
+    assert " ".join(_plain(system.notes).split()) in text
     for p in system.parameters():
-        assert " ".join(p.description.split()) in text
+        assert " ".join(_plain(p.description).split()) in text
 
 
 def test_a_closed_pipe_ends_quietly():

@@ -53,6 +53,10 @@ SHOW_NEEDS_SCIPY: dict[str, str] = {
     "forced_vibration": "the tolerance's held-input error (scipy.linalg.expm)",
     "seismometer": "the tolerance's held-input error (scipy.linalg.expm)",
     "vibration_isolation": "the tolerance's held-input error (scipy.linalg.expm)",
+    "masses_on_spinning_rod": "check(): the innermost radius (a root)",
+    "thrown_pair": "the default step from the turning radius (a root)",
+    "hard_sphere_scattering": "the default step from the soft contact's duration (a root)",
+    "pendulum_similarity": "the duration from the exact periods (ellipk)",
 }
 
 PROBE = r"""

@@ -180,6 +180,9 @@ class System:
     named_elements: ClassVar[tuple[str, ...]] = ()
     #: notes shown by `dynlab show` and the report: idealizations, limits
     notes: ClassVar[str] = ""
+    #: other systems shown with this one as "see also" (`dynlab show`, the report): names
+    #: in the registry, another use of the same idea (two labs of similarity)
+    related: ClassVar[tuple[str, ...]] = ()
     #: the report's parameter sweep: (parameter name, start, stop, count), or None
     report_sweep: ClassVar[tuple[str, float, float, int] | None] = None
     #: what the 3-D view draws beside the bodies (labs.engine.overlays: Trail, Vector, Ghost)
@@ -196,6 +199,10 @@ class System:
     view_time_scale: ClassVar[float | None] = None
     #: the case (0-based, of those ``initial_states`` yields) the 3-D view shows by default
     view_case: ClassVar[int] = 0
+    #: the cases the offline 3-D view offers as a choice, one label per case in the order
+    #: ``initial_states`` yields them (the cradle's touching and gapped rows); empty: the
+    #: page shows ``view_case`` alone (``dynlab view --case N`` shows another)
+    view_cases: ClassVar[tuple[str, ...]] = ()
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

@@ -141,7 +141,7 @@ class PendulousParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda of the station (+-85 deg)",
+        description="latitude $\\lambda$ of the station (+-85 deg)",
     )
     earth_rate_scale: float = param(
         2750.0, unit="1", min=100.0, max=20000.0, description="Omega / 7.2921e-5 rad/s"
@@ -159,7 +159,7 @@ class PendulousParams:
         unit="N m s/rad",
         min=0.0,
         max=100.0,
-        description="viscous damping c of the tilt bearing, torque -c theta'",
+        description="viscous damping c of the tilt bearing, torque $-c \\theta'$",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(
@@ -450,6 +450,23 @@ def _write_mode(
     data.joint(prefix + "spin").qvel = p.spin - along_axis
 
 
+def _north(prefix: str = "") -> Vector:
+    """The view's meridian: an arrow along the station's north axis (a frameyaxis sensor,
+    a unit vector, drawn 0.6 m long) on the ground, the line the spin axis settles on."""
+    return Vector(
+        "north",
+        at=f"{prefix}meridian",
+        kind="sensor",
+        sensor=f"{prefix}north",
+        scale=0.6,
+        description="the local meridian on the ground, fixed to the Earth: the spin axis "
+        "swings about it and settles on it",
+    )
+
+
+NORTH = _north()
+
+
 class _PendulousBase(System):
     view_plot = Plot("joint", ("azimuth", "tilt"), "azimuth and tilt of the case")
     overlays = (
@@ -462,12 +479,15 @@ class _PendulousBase(System):
             unit="kg m^2/s",
             description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
         ),
+        NORTH,
     )
     """The pendulous compass: the slow north-seeking mode and the fast nutation, measured
     in two cases of one batched rollout, each started on its own mode alone."""
 
     section = "7.14"
     model_file = "gyrocompass/pendulous.xml"
+    #: the page offers both modes, each started alone
+    view_cases = ("the slow north-seeking swing alone", "the fast nutation alone")
     named_elements = (
         "earth",
         "earth_spin",
@@ -617,13 +637,13 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error 5 (w h)^4/120 at the slow frequency, plus 10x the size of the "
-        "corrections times the amplitude shift phi0^2/16 the prediction applies",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency, plus 10x the size of the "
+        "corrections times the amplitude shift $\\varphi_0^2/16$ the prediction applies",
     ),
     Quantity(
         "period_over_book",
         "1",
-        "T / 2 pi sqrt(H/(m g l Omega cos lambda))",
+        "$T / 2 \\pi \\sqrt{H/(m g l \\Omega \\cos\\lambda)}$",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
         "as the period: the book's period is a closed form",
@@ -635,16 +655,16 @@ PENDULOUS_QUANTITIES = (
         "period of the fast (nutation) mode, second case",
         "relative",
         lambda p, dt: _pendulous_tolerance_fast(p, dt),
-        "RK4 phase error 5 (w h)^4/120 at the nutation frequency",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the nutation frequency",
     ),
     Quantity(
         "decay_rate",
         "1/s",
-        "sigma of the slow mode, amplitude ~ exp(-sigma t)",
+        "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
-        "|s| times the period's relative tolerance (the eigenvalue s = -sigma + i w "
-        "moves as a whole), plus RK4's amplitude loss (w h)^6/144 per step x SAFETY",
+        "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
+        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY",
     ),
     Quantity(
         "settled_azimuth",
@@ -652,7 +672,7 @@ PENDULOUS_QUANTITIES = (
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
-        "fixed point exact under RK4; second-order terms of the swing, 10 phi0^2 x the "
+        "fixed point exact under RK4; second-order terms of the swing, $10 \\varphi_0^2$ x the "
         "corrections to the gyroscopic limit",
     ),
     Quantity(
@@ -680,6 +700,6 @@ PENDULOUS_QUANTITIES = (
             + FLOOR
         ),
         "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "C Omega sin(phi) dphi, x SAFETY",
+        "$C \\Omega \\sin\\varphi\\, d\\varphi$, x SAFETY",
     ),
 )

@@ -17,7 +17,7 @@ class DampedParams(PendulousParams):
         unit="N m s/rad",
         min=0.0,
         max=100.0,
-        description="viscous damping c of the tilt bearing, torque -c theta'",
+        description="viscous damping c of the tilt bearing, torque $-c \\theta'$",
     )
     amplitude: float = param(
         0.01,
@@ -41,7 +41,7 @@ class DampedGyrocompass(_PendulousBase):
     quantities = PENDULOUS_QUANTITIES
     convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     notes = (
-        "Viscous damping on the tilt bearing, torque -c theta', damps the north-seeking "
+        "Viscous damping on the tilt bearing, torque $-c \\theta'$, damps the north-seeking "
         "swing (gyroscopic limit: phi'' + (c Omega cos(lambda)/H) phi' + w^2 phi = 0) and "
         "the axis settles on the meridian, azimuth 0, at the tilt theta_e where the pendulum "
         "precesses it with the Earth's vertical rate. The settled azimuth and tilt are "

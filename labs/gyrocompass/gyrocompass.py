@@ -21,6 +21,7 @@ from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_err
 from labs.gyrocompass.common import (
     EARTH_INERTIA,
     LATITUDE_LIMIT,
+    NORTH,
     STEPS_PER_PERIOD,
     _check_common,
     _earth_rate,
@@ -62,7 +63,7 @@ class HorizontalParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda of the station (+-85 deg; none at the poles)",
+        description="latitude $\\lambda$ of the station (+-85 deg; none at the poles)",
     )
     earth_rate_scale: float = param(
         7000.0,
@@ -77,7 +78,7 @@ class HorizontalParams:
         unit="rad",
         min=0.001,
         max=2.5,
-        description="initial azimuth phi0 of the spin axis from north, "
+        description="initial azimuth $\\varphi_0$ of the spin axis from north, "
         "released at rest relative to the Earth",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
@@ -195,6 +196,7 @@ class HorizontalGyrocompass(System):
             unit="kg m^2/s",
             description="the rotor's angular momentum H, along its spin axis; I3 w draws 0.35 m",
         ),
+        NORTH,
     )
     title = "Gyrocompass: spin axis held horizontal, free in azimuth"
     section = "7.14"
@@ -241,13 +243,13 @@ class HorizontalGyrocompass(System):
             "period of the azimuth swing about the meridian",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
-            "RK4 frequency error 5 (w h)^4/120 at the swing's fastest phase rate, plus the "
+            "RK4 frequency error $5 (\\omega h)^4/120$ at the swing's fastest phase rate, plus the "
             "period shift of the amplitude RK4's energy loss removes",
         ),
         Quantity(
             "period_over_book",
             "1",
-            "T / (2 pi sqrt(I_z/(H Omega cos lambda))): amplitude and Omega^2 effects",
+            "$T / (2 \\pi \\sqrt{I_z/(H \\Omega \\cos\\lambda)})$: amplitude and Omega^2 effects",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
             "as the period: the book's period is a closed form",
@@ -264,7 +266,8 @@ class HorizontalGyrocompass(System):
                 + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
                 + FLOOR
             ),
-            "RK4 energy loss N (w h)^6/72 x SAFETY, plus the Earth's rate change 2 H/(I_E Omega)",
+            "RK4 energy loss $N (\\omega h)^6/72$ x SAFETY, plus the Earth's rate change "
+            "$2 H/(I_E \\Omega)$",
             presented=lambda p, swing: _jacobi_drift(p, *swing),
         ),
         Quantity(
@@ -285,8 +288,9 @@ class HorizontalGyrocompass(System):
                 * p.periods
                 + FLOOR
             ),
-            "H = C (sigma' + Omega c cos phi) is exact for the ODE; RK4's phase error "
-            "in phi, phi0 2 pi n (w h)^4/120, enters through C Omega c sin(phi) dphi, x SAFETY",
+            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4's phase error "
+            "in $\\varphi$, $\\varphi_0\\, 2 \\pi n\\, (\\omega h)^4/120$, enters through "
+            "$C \\Omega c \\sin\\varphi\\, d\\varphi$, x SAFETY",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)

@@ -25,6 +25,7 @@ from labs.gyrocompass.common import (
     _damped_sinusoid_fit,
     _earth_rate,
     _edit_compass,
+    _north,
     _pendulous_modes,
     _pendulous_tolerance_slow,
     _place_station_only,
@@ -85,7 +86,7 @@ class ScaledParams:
         unit="rad",
         min=-LATITUDE_LIMIT,
         max=LATITUDE_LIMIT,
-        description="latitude lambda (+-85 deg)",
+        description="latitude $\\lambda$ (+-85 deg)",
     )
     g: float = param(
         9.81, unit="m/s^2", min=0.1, max=100.0, description="the prototype's gravity g"
@@ -218,11 +219,14 @@ def _scaled_reading(name: str) -> Callable[[Any, Any], float]:
 class ScaledGyrocompass(System):
     name = "gyrocompass_scaled"
     view_plot = Plot("joint", ("n1_azimuth",), "azimuth of the first compass's gimbal")
+    overlays = (_north(SCALED_COPIES[0][0]),)
     title = "Scaled models of a full-scale gyrocompass (theory of models)"
     section = "1.8, 7.14"
     tags = ("gyroscope", "course", "dimensional analysis", "rotating frame")
     model_file = "gyrocompass/scaled.xml"
     Params = ScaledParams
+    #: the other lab of the theory of models: the pendulum's period group over scaled copies
+    related = ("pendulum_similarity",)
     named_elements = tuple(
         prefix + name
         for prefix, _ in SCALED_COPIES
@@ -265,7 +269,7 @@ class ScaledGyrocompass(System):
             "full_scale_period",
             "s",
             "the prototype's period from the models' corrected "
-            "Pi_T (mean of the three), T = Pi_T / sqrt(m g l Omega_E cos(lambda)/H)",
+            "Pi_T (mean of the three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
@@ -274,7 +278,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "dimensionless_period",
             "1",
-            "mean corrected Pi_T of the models",
+            "mean corrected $\\Pi_T$ of the models",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
             "as the full-scale period",
@@ -283,7 +287,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "corrected_spread",
             "1",
-            "(max - min)/mean of the corrected Pi_T",
+            "(max - min)/mean of the corrected $\\Pi_T$",
             "absolute",
             lambda p, dt: 2 * _scaled_tolerance(p, dt),
             "two periods' tolerances (the largest and the smallest may err oppositely)",

@@ -52,7 +52,7 @@ class BallParams(ContactParams):
         unit="m/s",
         min=0.2,
         max=10.0,
-        description="speed v0 at the first touch-down (a drop from h0 = v0^2 / (2 g))",
+        description="speed v0 at the first touch-down (a drop from $h_0 = v_0^2/(2 g)$)",
     )
     bounces: float = param(
         4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed", integer=True
@@ -137,14 +137,14 @@ class BouncingBall(System):
     )
     notes = (
         "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
-        "h_n = e^(2n) h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
+        "h_n = $e^{2n}$ h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
         "that cannot pull; its e depends on the damping ratio alone, "
         "e = exp(-(zeta/sqrt(1-zeta^2)) (pi - 2 asin zeta)) (zeta < 1), so the lab asks for "
         "e and solves for zeta (e = 0.7: zeta = 0.1222; the textbook spring-dashpot formula "
         "exp(-zeta pi/sqrt(1-zeta^2)) would give 0.679). Where the soft contact parts from "
         "the ideal: (1) gravity acts during the contact and the contact ends when the "
         "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6930 at "
-        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than e^(2n); "
+        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than $e^{2n}$; "
         "(2) the contact lasts about t_c (10.07 ms at 2 m/s), added to every flight; (3) "
         "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
         "deep; the heights are measured from the touching position, where the contact "
@@ -158,8 +158,8 @@ class BouncingBall(System):
             "e of the first impact at v0 (exit / impact speed)",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
-            "RK4 on the contact oscillator, 5 (w h)^4/120; release on a step boundary "
-            "(else + |df/dt| h^2/8 / v)",
+            "RK4 on the contact oscillator, $5 (\\omega h)^4/120$; release on a step boundary "
+            "(else + $|df/dt|\\, h^2/8v$)",
         ),
         Quantity(
             "restitution_slow",
@@ -167,7 +167,7 @@ class BouncingBall(System):
             "e of the first impact at v0/2",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
-            "RK4 on the contact, plus the release kink inside a step, |df/dt| h^2/8 / v",
+            "RK4 on the contact, plus the release kink inside a step, $|df/dt|\\, h^2/8v$",
         ),
         Quantity(
             "gravity_shift",
@@ -186,7 +186,7 @@ class BouncingBall(System):
                 (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
                 + _ball_first_tolerance(p, dt, p.impact_speed)
             ),
-            "the deepest sample misses the minimum by at most (w h)^2/8 (parabola "
+            "the deepest sample misses the minimum by at most $(\\omega h)^2/8$ (parabola "
             "through the samples), plus RK4's error",
         ),
         Quantity(
@@ -195,21 +195,21 @@ class BouncingBall(System):
             "first contact, touch-down to lift-off",
             "relative",
             lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
-            "lift-off from the Hermite crossing (O(h^4)); the exit speed's error, x2",
+            "lift-off from the Hermite crossing ($O(h^4)$); the exit speed's error, x2",
         ),
         Quantity(
             "height_ratio",
             "1",
-            "apex after the last bounce over h0 = v0^2/(2g)",
+            "apex after the last bounce over $h_0 = v_0^2/(2g)$",
             "relative",
             lambda p, dt: _ball_sequence_tolerance(p, dt),
             "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
-            "(b + g/v) h/2 and release |df/dt| h^2/8 inside a step",
+            "$(b + g/v)\\, h/2$ and release $|df/dt|\\, h^2/8$ inside a step",
         ),
         Quantity(
             "textbook_gap",
             "1",
-            "height ratio / e^(2n) - 1: the distance to the ideal h_n = e^(2n) h0",
+            "height ratio / $e^{2n}$ - 1: the distance to the ideal h_n = $e^{2n}$ h0",
             "absolute",
             lambda p, dt: (
                 _ball_sequence_tolerance(p, dt)
@@ -219,7 +219,7 @@ class BouncingBall(System):
                 * 2
                 / p.impact_speed**2
             ),
-            "the height ratio's tolerance over e^(2n)",
+            "the height ratio's tolerance over $e^{2n}$",
         ),
         Quantity(
             "bounce_interval",

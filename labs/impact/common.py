@@ -51,7 +51,9 @@ class ContactParams:
         unit="s",
         min=1e-3,
         max=0.05,
-        description="undamped half period t_c = pi/sqrt(k) of the contact spring (k per unit mass)",
+        description=(
+            "undamped half period $t_c = \\pi/\\sqrt{k}$ of the contact spring (k per unit mass)"
+        ),
     )
     steps_per_contact: float = param(
         96.0,
@@ -66,7 +68,7 @@ def check_contact(p: ContactParams) -> None:
     """Refuse a contact the timestep cannot resolve: pi/sqrt(k) >= 30 dt."""
     if p.steps_per_contact < MIN_STEPS_PER_CONTACT:
         raise InputError(
-            f"steps_per_contact = {p.steps_per_contact:g}: a contact of t_c = pi/sqrt(k) = "
+            f"steps_per_contact = {p.steps_per_contact:g}: a contact of $t_c = \\pi/\\sqrt{{k}}$ = "
             f"{p.contact_time:g} s needs at least {MIN_STEPS_PER_CONTACT} timesteps "
             f"(dt <= {p.contact_time / MIN_STEPS_PER_CONTACT:.3g} s); fewer and the contact "
             "is unresolved: restitution errs by percents and a stiff contact gains energy"

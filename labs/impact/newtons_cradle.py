@@ -172,6 +172,8 @@ class NewtonsCradle(System):
     name = "newtons_cradle"
     #: every ball the model has (n_balls of them; the plot skips the names it lacks)
     view_plot = Plot("speed", tuple(f"ball{k}" for k in range(1, 10)), "speeds of the balls")
+    #: the page offers both rows, in the order initial_states yields them
+    view_cases = ("touching row", "gapped row")
     title = "Newton's cradle: touching and gapped rows of balls"
     section = "4.4"
     tags = ("impact", "core", "contact")
@@ -205,7 +207,8 @@ class NewtonsCradle(System):
             "touching row: last ball's speed / v0",
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
-            "each contact's release kink inside a step, (w h)^2/8, x 2(n-1) engagements, plus RK4",
+            "each contact's release kink inside a step, $(\\omega h)^2/8$, x $2(n-1)$ engagements, "
+            "plus RK4",
         ),
         Quantity(
             "touching_first_speed",
@@ -239,8 +242,8 @@ class NewtonsCradle(System):
             "gapped row: last ball's speed / v0",
             "absolute",
             lambda p, dt: _cradle_gapped_tolerance(p, dt),
-            "first impact RK4 only; each later one touch-down b h/2 and release "
-            "(w h)^2/8 inside a step, accumulated down the row",
+            "first impact RK4 only; each later one touch-down $b h/2$ and release "
+            "$(\\omega h)^2/8$ inside a step, accumulated down the row",
         ),
         Quantity(
             "first_exchange",
@@ -248,7 +251,7 @@ class NewtonsCradle(System):
             "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
             "relative",
             lambda p, dt: rk4_contact_error(p, dt),
-            "one impact on the step grid: RK4 over the contact, 5 (w h)^4/120",
+            "one impact on the step grid: RK4 over the contact, $5 (\\omega h)^4/120$",
         ),
     )
     #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term

@@ -51,7 +51,7 @@ class ObliqueParams(ContactParams):
         description="speed v_t along the plane (the second case runs at v_t / 4)",
     )
     friction: float = param(
-        0.2, unit="1", min=0.01, max=2.0, description="Coulomb coefficient mu of the rough ball"
+        0.2, unit="1", min=0.01, max=2.0, description="Coulomb coefficient $\\mu$ of the rough ball"
     )
 
 
@@ -140,7 +140,7 @@ class ObliqueImpact(System):
             "smooth ball: normal exit / approach speed",
             "relative",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "RK4 over the contact, 5 (w h)^4/120; release on the step grid",
+            "RK4 over the contact, $5 (\\omega h)^4/120$; release on the step grid",
         ),
         Quantity(
             "smooth_tangential_change",
@@ -157,27 +157,28 @@ class ObliqueImpact(System):
             "smooth ball: angle from the normal after the impact, atan(v_t / (e v_n))",
             "absolute",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "d(angle) <= de/e: the restitution's bound",
+            "$d(\\mathrm{angle}) \\le de/e$: the restitution's bound",
         ),
         Quantity(
             "coulomb_excess",
             "1",
-            "rough ball, both cases: max(0, J_t / (mu J_n) - 1), "
+            "rough ball, both cases: $\\max(0, J_t/(\\mu J_n) - 1)$, "
             "the tangential impulse beyond Coulomb's limit",
             "absolute",
             1e-9,
-            f"{BOUND} the cone |f_t| <= mu f_n holds at every step, so the impulses obey "
+            f"{BOUND} the cone $|f_t| \\le \\mu f_n$ holds at every step, so the impulses obey "
             "it to the solver's tolerance, 1e-9 (measured exact)",
         ),
         Quantity(
             "friction_lever_arm",
             "m",
-            "rough ball: (2/5) r^2 w / J_t, the arm of the "
+            "rough ball: $(2/5) r^2 \\omega / J_t$, the arm of the "
             "friction impulse about the centre (textbook: r)",
             "absolute",
             lambda p, dt: _oblique_response(p).max_penetration / 4 + FLOOR,
             "MuJoCo puts the contact point midway through the overlap, so the arm is "
-            "r - depth/2, between r - max_depth/2 and r: predicted the middle, "
+            "$r - \\mathrm{depth}/2$, between $r - \\mathrm{depth}_{max}/2$ and $r$: predicted the "
+            "middle, "
             "tolerance half the range",
         ),
     )

@@ -207,8 +207,8 @@ class StruckRod(System):
             "R/P at the reported strike point",
             "absolute",
             lambda p, dt: _rod_ratio_tolerance(p, dt, p.strike_distance),
-            "trapezoid h^2/12 |F'(t_f) - F'(0)| x |m d b/I - 1| (x2), RK4, and the arm's "
-            "shift (r + w/2) theta as the rod turns, x m d/I",
+            "trapezoid $h^2/12\\, |F'(t_f) - F'(0)|$ x $|m d b/I - 1|$ (x2), RK4, and the arm's "
+            "shift $(r + w/2)\\,\\theta$ as the rod turns, x $m d/I$",
         ),
         Quantity(
             "percussion_pivot_impulse",
@@ -216,7 +216,7 @@ class StruckRod(System):
             "R/P when struck at the center of percussion",
             "absolute",
             lambda p, dt: _rod_ratio_tolerance(p, dt, _rod_percussion()),
-            "as pivot_impulse_ratio: the quadrature term vanishes with m d b/I - 1",
+            "as pivot_impulse_ratio: the quadrature term vanishes with $m d b/I - 1$",
         ),
         Quantity(
             "center_of_percussion",
@@ -230,7 +230,7 @@ class StruckRod(System):
                 * 2
                 / (SWEEP[-1] - SWEEP[0])
             ),
-            "the ratios' largest tolerance over the line's slope m d / I, over the "
+            "the ratios' largest tolerance over the line's slope $m d/I$, over the "
             "spread of the strike points",
         ),
         Quantity(
@@ -260,8 +260,8 @@ class StruckRod(System):
                 )
                 * p.ball_speed
             ),
-            "RK4 over the contact, and the rod's effective mass I_O/arm^2 changing as "
-            "the arm moves by (r + w/2) theta (x 2 (1 + e) v)",
+            "RK4 over the contact, and the rod's effective mass $I_O/\\mathrm{arm}^2$ changing as "
+            "the arm moves by $(r + w/2)\\,\\theta$ (x 2 (1 + e) v)",
         ),
     )
     convergence = Convergence(

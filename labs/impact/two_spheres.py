@@ -142,7 +142,7 @@ class TwoSpheres(System):
             "separating over approach speed",
             "relative",
             lambda p, dt: _spheres_tolerance(p, dt),
-            "RK4 over the contact oscillator, 5 (w h)^4/120",
+            "RK4 over the contact oscillator, $5 (\\omega h)^4/120$",
         ),
         Quantity(
             "momentum_change",
@@ -150,7 +150,7 @@ class TwoSpheres(System):
             "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt),
-            f"{BOUND} internal forces: MuJoCo applies J^T f to both bodies, so momentum "
+            f"{BOUND} internal forces: MuJoCo applies $J^T f$ to both bodies, so momentum "
             "is kept to round-off, $4 \\epsilon N$ over the $N$ steps",
         ),
         Quantity(
@@ -159,7 +159,7 @@ class TwoSpheres(System):
             "kinetic energy lost over the initial",
             "absolute",
             lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
-            "(1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) / T0 moves by 2 e^2 de/e at "
+            "$(1 - e^2) m_1 m_2 (v_1 - v_2)^2 / (2 (m_1 + m_2)) / T_0$ moves by $2 e^2\\, de/e$ at "
             "most (the relative-motion energy is at most T0)",
         ),
         Quantity(
@@ -168,7 +168,7 @@ class TwoSpheres(System):
             "touching to parting (ideal: 0)",
             "relative",
             lambda p, dt: 2 * _spheres_tolerance(p, dt),
-            "parting from the Hermite crossing of the gap, O(h^4); the exit speed's error, x2",
+            "parting from the Hermite crossing of the gap, $O(h^4)$; the exit speed's error, x2",
         ),
     )
     convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import inertia as theory
+from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 if TYPE_CHECKING:
@@ -259,49 +260,49 @@ class Inertia(System):
         _q(
             "solid_sphere_moment",
             "kg m^2",
-            "solid sphere about a diameter, (2/5) m r^2",
+            "solid sphere about a diameter, $(2/5) m r^2$",
             _primitive_tolerance,
             _PRIMITIVE_REASON,
         ),
         _q(
             "shell_sphere_moment",
             "kg m^2",
-            "thin shell about a diameter, (2/3) m r^2",
+            "thin shell about a diameter, $(2/3) m r^2$",
             _primitive_tolerance,
             _PRIMITIVE_REASON,
         ),
         _q(
             "box_moment_x",
             "kg m^2",
-            "box about its x axis, m (b^2 + c^2)/12",
+            "box about its x axis, $m (b^2 + c^2)/12$",
             _primitive_tolerance,
             _PRIMITIVE_REASON,
         ),
         _q(
             "box_moment_z",
             "kg m^2",
-            "box about its z axis, m (a^2 + b^2)/12",
+            "box about its z axis, $m (a^2 + b^2)/12$",
             _primitive_tolerance,
             _PRIMITIVE_REASON,
         ),
         _q(
             "cylinder_moment_axis",
             "kg m^2",
-            "cylinder about its axis, m r^2/2",
+            "cylinder about its axis, $m r^2/2$",
             _primitive_tolerance,
             _PRIMITIVE_REASON,
         ),
         _q(
             "cylinder_moment_diameter",
             "kg m^2",
-            "cylinder about a diameter through its centre, m (3 r^2 + L^2)/12",
+            "cylinder about a diameter through its centre, $m (3 r^2 + L^2)/12$",
             _primitive_tolerance,
             _PRIMITIVE_REASON,
         ),
         _q(
             "rod_thin_moment",
             "kg m^2",
-            "rod (a cylinder, r/L = 0.01) against the thin rod's m L^2/12",
+            "rod (a cylinder, r/L = 0.01) against the thin rod's $m L^2/12$",
             lambda p, dt: 3 * ROD_R**2 / ROD_L**2,
             "the cylinder's $m r^2/4$ beyond the thin rod: $3 r^2/L^2$",
             graded=False,
@@ -309,7 +310,7 @@ class Inertia(System):
         _q(
             "disk_thin_moment",
             "kg m^2",
-            "disk (a cylinder, t/r = 0.04) about a diameter against the thin disk's m r^2/4",
+            "disk (a cylinder, t/r = 0.04) about a diameter against the thin disk's $m r^2/4$",
             lambda p, dt: DISK_T**2 / (3 * DISK_R**2),
             "the cylinder's $m t^2/12$ beyond the thin disk: $t^2/(3 r^2)$",
             graded=False,
@@ -317,7 +318,7 @@ class Inertia(System):
         _q(
             "cone_mass",
             "kg",
-            "mesh cone's mass, rho pi r^2 h/3",
+            "mesh cone's mass, $\\rho \\pi r^2 h/3$",
             _cone_tolerance("cone_mass"),
             _CONE_REASON,
         ),
@@ -331,14 +332,15 @@ class Inertia(System):
         _q(
             "cone_moment_axis",
             "kg m^2",
-            "mesh cone about its axis, 3 m r^2/10",
+            "mesh cone about its axis, $3 m r^2/10$",
             _cone_tolerance("cone_moment_axis"),
             _CONE_REASON,
         ),
         _q(
             "cone_moment_transverse",
             "kg m^2",
-            "mesh cone about a transverse axis through its centre of mass, 3 m r^2/20 + 3 m h^2/80",
+            "mesh cone about a transverse axis through its centre of mass, "
+            "$3 m r^2/20 + 3 m h^2/80$",
             _cone_tolerance("cone_moment_transverse"),
             _CONE_REASON,
         ),
@@ -380,6 +382,17 @@ class Inertia(System):
             _angle_tolerance,
             _ANGLE_REASON,
             error_kind="absolute",
+        ),
+    )
+    #: the composite's ellipsoid of inertia (7.7) with its principal axes: the least
+    #: moment's axis, turned from x by composite_principal_angle, is its longest
+    overlays = (
+        InertiaEllipsoid(
+            "inertia_ellipsoid",
+            body="composite",
+            role="marker",
+            description="the composite's ellipsoid of inertia on its principal axes "
+            "(semi-axes in proportion to 1/sqrt(I))",
         ),
     )
     #: the mesh cone's gap to the smooth cone against the facets: order -2 (1/n^2)

@@ -162,7 +162,8 @@ class CoupledPendulums(System):
         "m g L + k a^2]]: the principal modes are in phase, w1 = sqrt(g/L) (the spring "
         "idle), and in opposition, w2 = sqrt(g/L + 2 k a^2/(m L^2)). Released with one "
         "pendulum displaced, each mode carries half the motion and the energy passes "
-        "to the other pendulum and back with the beat period 2 pi/(w2 - w1). Four "
+        "to the other pendulum and back with the beat period $2 \\pi/(\\omega_2 - \\omega_1)$. "
+        "Four "
         "cases run in one rollout: a beat at a visible amplitude (view_amplitude, "
         "0.15 rad) that the 3-D view shows and nothing measures (there the amplitude "
         "changes the beat period by about A^2/13, 2e-3 at 0.15 rad, measured, which would "
@@ -172,7 +173,7 @@ class CoupledPendulums(System):
         "measured w1 and w2: for the linear system W1 - W2 = A^2 w1 w2 cos((w2-w1) t) "
         "exactly (a pendulum's own energy would carry a ripple at 2 w). The spring "
         "is a MuJoCo spatial tendon with its rest length at qpos0; its geometry and "
-        "sin(theta) make the frequencies depend on amplitude as A^2/16 (Duffing), "
+        "sin(theta) make the frequencies depend on amplitude as $A^2/16$ (Duffing), "
         "hence the small default amplitude. Weak coupling (the hard case: nearly equal "
         "frequencies) lengthens the beat as 1/coupling; coupling k a^2/(m g L) below "
         "1e-3 is refused."
@@ -181,26 +182,26 @@ class CoupledPendulums(System):
         Quantity(
             "in_phase_frequency",
             "rad/s",
-            "w1 = sqrt(g/L), theta1 = theta2",
+            "$\\omega_1 = \\sqrt{g/L}$, $\\theta_1 = \\theta_2$",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 0),
-            "RK4 phase error 5 (w1 h)^4/120 plus twice the Duffing shift A^2/16",
+            "RK4 phase error $5 (\\omega_1 h)^4/120$ plus twice the Duffing shift $A^2/16$",
         ),
         Quantity(
             "anti_phase_frequency",
             "rad/s",
-            "w2 = sqrt(g/L + 2 k a^2/(m L^2)), theta1 = -theta2",
+            "$\\omega_2 = \\sqrt{g/L + 2 k a^2/(m L^2)}$, $\\theta_1 = -\\theta_2$",
             "relative",
             lambda p, dt: _mode_tolerance(p, dt, 1),
-            "RK4 phase error 5 (w2 h)^4/120 plus twice the Duffing shift",
+            "RK4 phase error $5 (\\omega_2 h)^4/120$ plus twice the Duffing shift",
         ),
         Quantity(
             "beat_period",
             "s",
-            "2 pi/(w2 - w1), from the energy exchange",
+            "$2 \\pi/(\\omega_2 - \\omega_1)$, from the energy exchange",
             "relative",
             lambda p, dt: _beat_tolerance(p, dt),
-            "RK4 moves w2 - w1 by 5 (w h)^4/120 of itself, x SAFETY; the amplitude shifts "
+            "RK4 moves w2 - w1 by $5 (\\omega h)^4/120$ of itself, x SAFETY; the amplitude shifts "
             "over w2 - w1, x2; the modes' cross-coupling through the spring in the beat, "
             "$c A^2/(8 \\omega_1 \\omega_2)$ with $c = k a^2/(m L^2)$, x2",
         ),

@@ -64,7 +64,9 @@ class PortraitParams:
         min=0.01,
         max=0.2,
         state=True,
-        description="radius of the circular patch in (q, p/(m L^2 w0)), w0 = sqrt(g/L)",
+        description=(
+            "radius of the circular patch in $(q, p/(m L^2 \\omega_0))$, $\\omega_0 = \\sqrt{g/L}$"
+        ),
     )
     periods: float = param(
         3.0,
@@ -179,7 +181,7 @@ class PortraitPendulum(System):
         "theorem keeps the patch's area while the flow shears it (the period grows "
         "with the energy). The area is taken spectrally along the patch's boundary. "
         "RK4 is not symplectic: it shrinks areas as it loses energy, by about "
-        "N (w h)^6/72 over N steps, far below the tolerances at 100 steps a period. "
+        "$N (\\omega h)^6/72$ over N steps, far below the tolerances at 100 steps a period. "
         "Reuses models/pendulum/simple.xml and analytic.pendulum.period."
     )
     quantities = (
@@ -189,24 +191,24 @@ class PortraitPendulum(System):
             "max |H(q, p) - H0| / (2 m g L) over the portrait's orbits",
             "absolute",
             lambda p, dt: _portrait_energy_tolerance(p, dt, max(PORTRAIT_LEVELS)),
-            "RK4 energy loss N (w0 h)^6/72 of the top orbit's energy, x SAFETY",
+            "RK4 energy loss $N (\\omega_0 h)^6/72$ of the top orbit's energy, x SAFETY",
             presented=lambda p, joules: joules / theory.separatrix_energy(p.mass, p.length, p.g),
         ),
         Quantity(
             "libration_period",
             "s",
-            "period at E = m g L (amplitude pi/2), 4 K(k^2)/w0",
+            "period at E = m g L (amplitude $\\pi/2$), $4 K(k^2)/\\omega_0$",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, LIBRATION_LEVEL),
-            "RK4 phase error 5 (w h)^4/120, plus |dlnT/dE| times the energy lost",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus $|d\\ln T/dE|$ times the energy lost",
         ),
         Quantity(
             "rotation_period",
             "s",
-            "time for q to advance 2 pi at E = 3 m g L, 2 K(1/k^2)/(k w0)",
+            "time for $q$ to advance $2 \\pi$ at $E = 3 m g L$, $2 K(1/k^2)/(k \\omega_0)$",
             "relative",
             lambda p, dt: _portrait_period_tolerance(p, dt, ROTATION_LEVEL),
-            "RK4 phase error 5 (w h)^4/120, plus |dlnT/dE| times the energy lost",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus $|d\\ln T/dE|$ times the energy lost",
         ),
         Quantity(
             "separatrix_time",
@@ -214,7 +216,7 @@ class PortraitPendulum(System):
             "time from the bottom to q = 3 rad on the separatrix, atanh(sin(q/2))/w0",
             "relative",
             lambda p, dt: _separatrix_tolerance(p, dt),
-            "RK4 phase error at 2 w0, x SAFETY, plus dt/dE times the energy lost",
+            "RK4 phase error at $2 \\omega_0$, x SAFETY, plus $dt/dE$ times the energy lost",
         ),
         Quantity(
             "patch_area_ratio",
@@ -222,7 +224,8 @@ class PortraitPendulum(System):
             "phase-space area of the patch at the end over its area at the start (Liouville: 1)",
             "relative",
             lambda p, dt: _portrait_energy_tolerance(p, dt, 1.0),
-            "RK4 shrinks a patch by |R(i w0 h)|^2 = 1 - (w0 h)^6/72 a step, N steps, x SAFETY",
+            "RK4 shrinks a patch by $|R(i \\omega_0 h)|^2$ = $1 - (\\omega_0 h)^6/72$ a step, N "
+            "steps, x SAFETY",
         ),
     )
     #: RK4 loses (w h)^6/72 of the area a step, T/h steps: order 5 in h. (The

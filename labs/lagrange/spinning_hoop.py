@@ -50,7 +50,7 @@ class HoopParams:
         unit="1",
         min=1.05,
         max=5.0,
-        description="fast spin w / sqrt(g/R), above the bifurcation: "
+        description="fast spin $\\omega / \\sqrt{g/R}$, above the bifurcation: "
         "the bead oscillates about the off-axis equilibrium",
     )
     slow_spin_ratio: float = param(
@@ -58,7 +58,7 @@ class HoopParams:
         unit="1",
         min=0.0,
         max=0.95,
-        description="slow spin w / sqrt(g/R), below the "
+        description="slow spin $\\omega / \\sqrt{g/R}$, below the "
         "bifurcation: the bead oscillates about the "
         "bottom",
     )
@@ -223,8 +223,9 @@ class SpinningHoop(System):
         "theta'' = sin(theta) (w^2 cos(theta) - g/R) has the equilibria theta = 0 and pi, "
         "and cos(theta0) = g/(w^2 R) once w^2 > g/R: at w_c = sqrt(g/R) the bottom "
         "loses its stability to the off-axis pair (a pitchfork bifurcation). Small "
-        "oscillations: Omega^2 = g/R - w^2 about the bottom, Omega = w sin(theta0) about "
-        "theta0; above w_c the bottom is unstable, theta ~ cosh(lambda t), "
+        "oscillations: Omega^2 = g/R - w^2 about the bottom, $\\Omega = \\omega \\sin\\theta_0$ "
+        "about "
+        "theta0; above w_c the bottom is unstable, $\\theta \\sim \\cosh \\lambda t$, "
         "lambda^2 = w^2 - g/R. Three cases run in one rollout: a fast spin (spin_ratio) "
         "with the bead released near theta0 (the case the 3-D view shows), a slow spin "
         "(slow_spin_ratio) with it released near the bottom, and the fast spin with it "
@@ -241,15 +242,15 @@ class SpinningHoop(System):
         Quantity(
             "bottom_growth_rate",
             "1/s",
-            "lambda = sqrt(w^2 - g/R): the bottom above "
-            "the bifurcation, theta ~ cosh(lambda t), from MuJoCo's linearization",
+            "$\\lambda = \\sqrt{\\omega^2 - g/R}$: the bottom above "
+            "the bifurcation, $\\theta \\sim \\cosh \\lambda t$, from MuJoCo's linearization",
             "relative",
             lambda p, dt: (
                 SAFETY
                 * (_hoop_inertia_floor(p) + 1 / HOOP_ARMATURE_RATIO + _growth_fit_remainder(p))
                 + 1e-9
             ),
-            f"{BOUND} independent of the integrator (theta'' at each state); the inertia "
+            f"{BOUND} independent of the integrator ($\\theta''$ at each state); the inertia "
             "floor and the fit's remainder x SAFETY, and 1e-9 for the round-off of a slope "
             "fitted over 1e-6 to 1e-3 rad, a few $\\epsilon/10^{-6}$ at worst (the fit "
             "averages it: measured 3e-12 at the defaults)",
@@ -257,33 +258,34 @@ class SpinningHoop(System):
         Quantity(
             "equilibrium_angle",
             "rad",
-            "off-axis equilibrium theta0, root of theta''",
+            "off-axis equilibrium $\\theta_0$, root of $\\theta''$",
             "absolute",
             lambda p, dt: (
                 SAFETY
                 * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 0))
                 + FLOOR
             ),
-            "independent of the integrator (theta'' is evaluated at each state); the "
-            "spin's change by the reaction, 2 cot(theta0) dw/w with dw/w < 1e-9, and "
-            "the degree-7 fit's remainder w^2 a^8/(8! Omega^2), x SAFETY",
+            "independent of the integrator ($\\theta''$ is evaluated at each state); the "
+            "spin's change by the reaction, $2 \\cot\\theta_0\\, d\\omega/\\omega$ with "
+            "$d\\omega/\\omega < 10^{-9}$, and "
+            "the degree-7 fit's remainder $\\omega^2 a^8/(8!\\, \\Omega^2)$, x SAFETY",
         ),
         Quantity(
             "off_axis_frequency",
             "rad/s",
-            "Omega = w sin(theta0), from the period",
+            "$\\Omega = \\omega \\sin\\theta_0$, from the period",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
-            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift at the "
+            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift at the "
             "release amplitude",
         ),
         Quantity(
             "bottom_frequency",
             "rad/s",
-            "Omega = sqrt(g/R - w^2) at the slow spin",
+            "$\\Omega = \\sqrt{g/R - \\omega^2}$ at the slow spin",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 1),
-            "RK4 phase error 5 (Omega h)^4/120, plus twice the Lindstedt shift",
+            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift",
         ),
         Quantity(
             "critical_spin",

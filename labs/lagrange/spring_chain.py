@@ -196,7 +196,7 @@ class SpringChain(System):
         "three-sinusoid least-squares fit of x1, x2, x3 gives the simulated spectrum "
         "and shapes. RK4's step is the polynomial R(hA) of the linear system's matrix, "
         "so it keeps the eigenvectors: the simulated shapes match to the fit's "
-        "precision while the frequencies carry RK4's (w h)^4/120. Orthogonality "
+        "precision while the frequencies carry RK4's $(\\omega h)^4/120$. Orthogonality "
         "phi_i^T M phi_j = phi_i^T K phi_j = 0 is checked on the simulated shapes with "
         "MuJoCo's M and K. Nearly equal frequencies need a run of 8 pi/gap; more than "
         "200000 steps is refused."
@@ -208,7 +208,7 @@ class SpringChain(System):
             "lowest principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][0], dt) + FLOOR,
-            "RK4 phase error (w1 h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega_1 h)^4/120$, x SAFETY",
         ),
         Quantity(
             "omega_2",
@@ -216,7 +216,7 @@ class SpringChain(System):
             "second principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][1], dt) + FLOOR,
-            "RK4 phase error (w2 h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega_2 h)^4/120$, x SAFETY",
         ),
         Quantity(
             "omega_3",
@@ -224,33 +224,34 @@ class SpringChain(System):
             "highest principal frequency",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][2], dt) + FLOOR,
-            "RK4 phase error (w3 h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega_3 h)^4/120$, x SAFETY",
         ),
         Quantity(
             "mode_shape_error",
             "1",
-            "max |phi_sim - phi| over modes, unit shapes in absolute displacements",
+            "$\\max |\\varphi_{sim} - \\varphi|$ over modes, unit shapes in absolute displacements",
             "absolute",
             lambda p, dt: _chain_shape_tolerance(p, dt),
-            "RK4 keeps the eigenvectors; the fit's own error: RK4's decay N (w3 h)^6/144 "
-            "leaking between modes through their overlap 2/(gap T), x SAFETY",
+            "RK4 keeps the eigenvectors; the fit's own error: RK4's decay $N (\\omega_3 h)^6/144$ "
+            "leaking between modes through their overlap $2/(\\mathrm{gap}\\, T)$, x SAFETY",
             presented=lambda p, shapes: _chain_shape_gap(p, shapes),
         ),
         Quantity(
             "orthogonality_mass",
             "1",
-            "max |phi_i^T M phi_j| / norms, simulated shapes, MuJoCo's M",
+            "$\\max |\\varphi_i^T M \\varphi_j| / \\mathrm{norms}$, simulated shapes, MuJoCo's M",
             "absolute",
             lambda p, dt: (
                 _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[0])
             ),
             "the shapes' tolerance carried through the normalized product to first "
-            "order (sqrt(3) ||T^-1|| (|M phi_i| + |M phi_j|) / norms)",
+            "order ($\\sqrt{3} \\|T^{-1}\\| (|M \\varphi_i| + |M \\varphi_j|)/\\mathrm{norms}$)",
         ),
         Quantity(
             "orthogonality_stiffness",
             "1",
-            "max |phi_i^T K phi_j| / norms, simulated shapes, MuJoCo's joint and tendon stiffness",
+            "$\\max |\\varphi_i^T K \\varphi_j| / \\mathrm{norms}$, simulated shapes, MuJoCo's "
+            "joint and tendon stiffness",
             "absolute",
             lambda p, dt: (
                 _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[1])

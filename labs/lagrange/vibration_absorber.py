@@ -47,14 +47,14 @@ class AbsorberParams:
         unit="1",
         min=0.2,
         max=5.0,
-        description="absorber frequency sqrt(k2/m2) over sqrt(k1/m1)",
+        description="absorber frequency $\\sqrt{k_2/m_2}$ over $\\sqrt{k_1/m_1}$",
     )
     forcing_ratio: float = param(
         1.0,
         unit="1",
         min=0.05,
         max=5.0,
-        description="forcing frequency W over sqrt(k2/m2) "
+        description="forcing frequency $W$ over $\\sqrt{k_2/m_2}$ "
         "(1: the absorber is tuned to the forcing)",
     )
     shaker_amplitude: float = param(
@@ -180,7 +180,7 @@ class VibrationAbsorber(System):
             "X1 / (F0/k1): the main mass's steady amplitude (signed, least squares at W)",
             "absolute",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
-            "RK4 keeps the steady motion's subspace: its amplitude loss N (W h)^6/144 "
+            "RK4 keeps the steady motion's subspace: its amplitude loss $N (W h)^6/144$ "
             "times |X1|, and the shaker's reaction share 1e-12, x SAFETY",
         ),
         Quantity(
@@ -192,7 +192,7 @@ class VibrationAbsorber(System):
                 _absorber_amplitude_tolerance(p, dt, 0)
                 + abs(_absorber_steady(p)[0]) * (1 - math.cos(_absorber_system(p)[4] * dt / 2))
             ),
-            "as main_amplitude, plus the sampled peak's shortfall 1 - cos(W h/2)",
+            "as main_amplitude, plus the sampled peak's shortfall $1 - \\cos(W h/2)$",
         ),
         Quantity(
             "absorber_amplitude",
@@ -208,7 +208,7 @@ class VibrationAbsorber(System):
             "lower natural frequency, free vibration",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[0], dt) + FLOOR,
-            "RK4 phase error (w h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
         ),
         Quantity(
             "resonance_high",
@@ -216,7 +216,7 @@ class VibrationAbsorber(System):
             "upper natural frequency, free vibration",
             "relative",
             lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[1], dt) + FLOOR,
-            "RK4 phase error (w h)^4/120, x SAFETY",
+            "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
         ),
     )
     convergence = Convergence("resonance_high", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)

@@ -117,7 +117,7 @@ class EscapeParams:
         unit="1",
         min=1.0,
         max=3.0,
-        description="launch speed over the escape speed sqrt(2 mu/r_p) (1: a parabola)",
+        description="launch speed over the escape speed $\\sqrt{2 \\mu/r_p}$ (1: a parabola)",
         state=True,
     )
     distance_ratio: float = param(
@@ -162,7 +162,7 @@ class Escape(System):
     Params = EscapeParams
     named_elements = ("probe", "x", "y", "sun", "position", "velocity", "acceleration")
     notes = (
-        "At the escape speed sqrt(2 mu/r_p) the energy v^2/2 - mu/r is zero and the path a "
+        "At the escape speed $\\sqrt{2 \\mu/r_p}$ the energy v^2/2 - mu/r is zero and the path a "
         "parabola (e = 1); above it the energy is positive, the path a hyperbola with "
         "e = r_p v_p^2/mu - 1 whose asymptote makes arccos(-1/e) with the pericentre "
         "direction, and the probe keeps v_inf = sqrt(v^2 - 2 mu/r) at any distance. The "
@@ -193,12 +193,16 @@ class Escape(System):
             "polar angle there, from the pericentre direction",
             "absolute",
             _tolerance("angle_at_distance"),
-            _REASON,
+            _REASON + "; the angle's error changes sign between 2 and 5 $r_p$ at 2.5-3 "
+            "escape speeds (measured +5.1e-9, +9.0e-10, +3.3e-9 rad at 2, 3, 5 $r_p$ and "
+            "2.5 escape speeds; -4.4e-9, -1.0e-9, +1.7e-9 at 3) and, at 3 escape speeds "
+            "and 2 $r_p$, between the step and its double (+1.7e-7 at 2h): near that zero "
+            "a bound on its size lies up to 60x above it",
         ),
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0| / (mu/r_p), E = v^2/2 - mu/r",
+            "$\\max |E - E_0| / (\\mu/r_p)$, $E = v^2/2 - \\mu/r$",
             "absolute",
             _tolerance("energy_drift"),
             _REASON,

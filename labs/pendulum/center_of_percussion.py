@@ -41,7 +41,11 @@ class StrikeParams(BarParams):
         description="impulse P of the blow (perpendicular to the bar)",
     )
     blow_duration: float = param(
-        0.002, unit="s", min=1e-4, max=0.05, description="duration tau of the half-sine force pulse"
+        0.002,
+        unit="s",
+        min=1e-4,
+        max=0.05,
+        description="duration $\\tau$ of the half-sine force pulse",
     )
 
 
@@ -84,7 +88,7 @@ class CenterOfPercussion(System):
             "pivot impulse / blow impulse, perpendicular to the bar",
             "absolute",
             lambda p, dt: 2 * _gravity_impulse_bound(p) + FLOOR,
-            "gravity's impulse during the blow, m g |1 - m d^2/I| b tau^2 / I, x2",
+            "gravity's impulse during the blow, $m g |1 - m d^2/I|\\, b \\tau^2/I$, x2",
         ),
         Quantity(
             "center_of_percussion",
@@ -96,7 +100,7 @@ class CenterOfPercussion(System):
                 * theory.center_of_percussion(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
                 / p.strike_distance
             ),
-            "the ratio's tolerance carried through q = b / (1 + R/P)",
+            "the ratio's tolerance carried through $q = b/(1 + R/P)$",
         ),
     )
     convergence = Convergence(

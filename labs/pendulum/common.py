@@ -43,7 +43,7 @@ class SimpleParams:
         unit="rad",
         min=0.001,
         max=3.1,
-        description="release angle theta0 from the downward vertical",
+        description="release angle $\\theta_0$ from the downward vertical",
         state=True,
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")

@@ -13,7 +13,7 @@ import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
-from labs.engine.overlays import Trail
+from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
@@ -46,6 +46,14 @@ class DoubleParams:
     )
     large_amplitude: float = param(
         2.0, unit="rad", min=0.1, max=3.0, description="release angle of both rods (energy case)"
+    )
+    mode_amplitude: float = param(
+        0.1,
+        unit="rad",
+        min=1e-3,
+        max=0.3,
+        description="upper rod's angle in the mode-shape releases (cases 3, 4: each mode alone)",
+        state=True,
     )
     slow_periods: float = param(
         20.0, unit="1", min=5.0, max=200.0, description="slow-mode periods simulated", state=True
@@ -96,6 +104,18 @@ class DoublePendulum(System):
     name = "double_pendulum"
     #: the view shows the large-amplitude release (case 2): the modes case moves 1e-4 rad
     view_case = 1
+    #: the page offers every case; cases 3 and 4 release each normal mode alone at a
+    #: visible small amplitude (0.1 rad: the period shifts by $A^2/16$ = 6e-4), so the
+    #: mode shapes can be watched: rods in step (slow), in opposition (fast)
+    #: both joints: in step (slow mode) or in opposition (fast mode), the elbow's angle
+    #: being the lower rod's relative to the upper
+    view_plot = Plot("joint", ("shoulder", "elbow"), "shoulder and elbow angles")
+    view_cases = (
+        "small release of the upper rod: both modes (1e-4 rad, measured)",
+        "large release of both rods: chaotic (energy measured)",
+        "slow mode alone: the rods swing in step",
+        "fast mode alone: the rods swing in opposition",
+    )
     overlays = (
         Trail("upper_bob", name="upper_path", role="bob", description="the upper bob's path"),
         Trail(
@@ -147,7 +167,7 @@ class DoublePendulum(System):
         Quantity(
             "slow_mode_shape",
             "1",
-            "theta2/theta1 in the first mode",
+            "$\\theta_2/\\theta_1$ in the first mode",
             "relative",
             lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
             "shapes come from the same fit: twice the frequencies' tolerance",
@@ -155,7 +175,7 @@ class DoublePendulum(System):
         Quantity(
             "fast_mode_shape",
             "1",
-            "theta2/theta1 in the second mode",
+            "$\\theta_2/\\theta_1$ in the second mode",
             "relative",
             lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
             "shapes come from the same fit: twice the frequencies' tolerance",
@@ -172,8 +192,8 @@ class DoublePendulum(System):
             f"{BOUND} RK4's local error $(W h)^5/120$ per step at W, an energy bound on "
             "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
             "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
-            "over the N steps (a chaotic motion has no oscillator's h^6); measured "
-            "1.3e-7 against 1.9e-4 at the defaults, and it falls as h^4.5. Not a bound "
+            "over the N steps (a chaotic motion has no oscillator's $h^6$); measured "
+            "1.3e-7 against 1.9e-4 at the defaults, and it falls as $h^{4.5}$. Not a bound "
             "everywhere: with a light upper bob (m1 = 0.01 kg) the drift is 20x over it",
         ),
     )
@@ -207,9 +227,16 @@ class DoublePendulum(System):
         # both rods at the same absolute angle: the elbow's relative angle is zero
         data.joint("shoulder").qpos = p.large_amplitude
         yield
+        # each mode alone, for the view: theta1 = A, theta2 = shape A (absolute angles), so
+        # the elbow's relative angle is (shape - 1) A
+        _, shapes = _modes(p)
+        for mode in (0, 1):
+            data.joint("shoulder").qpos = p.mode_amplitude
+            data.joint("elbow").qpos = (float(shapes[1, mode]) - 1.0) * p.mode_amplitude
+            yield
 
     def measure(self, trajectories: list[Trajectory], p: DoubleParams) -> dict[str, float]:
-        small, large = trajectories
+        small, large = trajectories[:2]  # cases 3 and 4 (the modes alone) are the view's
         theta1 = small.named.qpos["shoulder"]
         theta2 = theta1 + small.named.qpos["elbow"]
         omegas, amplitudes = measure.frequencies(small.time, np.stack([theta1, theta2], 1), 2)

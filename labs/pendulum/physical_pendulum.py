@@ -40,7 +40,7 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class PhysicalParams(BarParams):
     amplitude: float = param(
-        0.5, unit="rad", min=0.001, max=3.0, description="release angle theta0", state=True
+        0.5, unit="rad", min=0.001, max=3.0, description="release angle $\\theta_0$", state=True
     )
     periods: float = param(
         4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
@@ -83,22 +83,23 @@ class PhysicalPendulum(System):
             "period of the swing",
             "relative",
             _physical_period_tolerance,
-            "RK4 frequency error (w h)^4/120 at the equivalent pendulum's rate, x SAFETY (5), "
+            "RK4 frequency error $(\\omega h)^4/120$ at the equivalent pendulum's rate, x SAFETY "
+            "(5), "
             "plus the period shift of the amplitude RK4's energy loss removes, "
-            "|dlnT/dtheta0| dtheta0, as for the simple pendulum",
+            "$|d\\ln T/d\\theta_0|\\, d\\theta_0$, as for the simple pendulum",
         ),
         Quantity(
             "equivalent_length",
             "m",
-            "L_eq = g (T / 4K(k))^2 from the measured period",
+            "$L_{eq} = g (T / 4K(k))^2$ from the measured period",
             "relative",
             lambda p, dt: 2 * _physical_period_tolerance(p, dt),
-            "L_eq goes as T^2: twice the period's relative tolerance",
+            "$L_{eq}$ goes as $T^2$: twice the period's relative tolerance",
         ),
         Quantity(
             "inertia_about_pivot",
             "kg m^2",
-            "MuJoCo's compiled I_cm + m d^2",
+            "MuJoCo's compiled $I_{cm} + m d^2$",
             "relative",
             8 * EPS,
             f"{BOUND} compiler arithmetic on a box, a few float64 operations: "

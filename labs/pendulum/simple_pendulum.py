@@ -86,13 +86,13 @@ class SimplePendulum(System):
             "period of the swing",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
-            "RK4 phase error 5 (w h)^4/120, plus the period shift of the amplitude "
-            "RK4's energy loss removes, |dlnT/dtheta0| dtheta0",
+            "RK4 phase error $5 (\\omega h)^4/120$, plus the period shift of the amplitude "
+            "RK4's energy loss removes, $|d\\ln T/d\\theta_0|\\, d\\theta_0$",
         ),
         Quantity(
             "period_ratio",
             "1",
-            "T / T0, exact over small-angle period",
+            "$T / T_0$, exact over small-angle period",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
             "as the period: T0 is exact, so the ratio carries the period's error",
@@ -101,10 +101,11 @@ class SimplePendulum(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0| / (m g L (1 - cos theta0))",
+            "$\\max |E - E_0| / (m g L (1 - \\cos\\theta_0))$",
             "absolute",
             lambda p, dt: _simple_energy_tolerance(p, dt),
-            "RK4 energy loss N (w h)^6 / 72 after N steps, w = sqrt(g/L), x SAFETY (5)",
+            "RK4 energy loss $N (\\omega h)^6/72$ after N steps, $\\omega = \\sqrt{g/L}$, x SAFETY "
+            "(5)",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)

@@ -13,6 +13,7 @@ import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
+from labs.engine.overlays import Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     FLOOR,
@@ -35,7 +36,7 @@ class SphericalParams:
         unit="rad",
         min=0.05,
         max=1.4,
-        description="cone half-angle alpha from the downward vertical",
+        description="cone half-angle $\\alpha$ from the downward vertical",
     )
     kick: float = param(
         1e-5,
@@ -69,6 +70,8 @@ def _spherical_tolerance(p: SphericalParams, dt: float) -> float:
 @register
 class SphericalPendulum(System):
     name = "spherical_pendulum"
+    #: the cone's base circle (and the kicked case's precessing ellipse), traced by the bob
+    overlays = (Trail("bob", name="bob_path", role="bob", description="the path of the bob"),)
     title = "Spherical pendulum in conical motion"
     section = "7.10"
     tags = ("pendulum", "core", "conservative")
@@ -92,17 +95,17 @@ class SphericalPendulum(System):
             "relative",
             _spherical_tolerance,
             "RK4 phase error at the polar frequency, x SAFETY (at the defaults the cone "
-            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at L = 6.8 m, "
-            "alpha = 0.9 rad)",
+            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at $L$ = 6.8 m, "
+            "$\\alpha$ = 0.9 rad)",
         ),
         Quantity(
             "tilt_deviation",
             "rad",
-            "max |theta - alpha| on the cone",
+            "$\\max |\\theta - \\alpha|$ on the cone",
             "absolute",
             lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
             "the cone is an equilibrium in the rotating frame: RK4's local errors "
-            "excite a polar oscillation of relative size (w h)^4/120, x SAFETY",
+            "excite a polar oscillation of relative size $(\\omega h)^4/120$, x SAFETY",
         ),
         Quantity(
             "oscillation_frequency",
@@ -110,7 +113,8 @@ class SphericalPendulum(System):
             "polar oscillation about the cone",
             "relative",
             lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
-            "RK4 phase error x SAFETY, plus the kick's second-order shift, SAFETY kick^2",
+            "RK4 phase error x SAFETY, plus the kick's second-order shift, "
+            "$\\mathrm{SAFETY}\\, \\mathrm{kick}^2$",
         ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from analytic import rolling as theory
+from labs.engine import marks
 from labs.engine.errors import InputError
 
 if TYPE_CHECKING:
@@ -92,6 +93,7 @@ def _edit_disk(spec: mujoco.MjSpec, p: Any) -> None:
     spec.option.gravity = [0.0, 0.0, -p.g]
     _set_contact(spec, ("floor", "disk"), p.contact_timeconst, p.mu)
     spec.geom("disk").size = [p.radius, p.radius, RIM_HALF_THICKNESS]
+    marks.fit_spoke(spec, "disk_spoke", p.radius, RIM_HALF_THICKNESS)
     body = spec.body("disk")
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     body.mass = p.mass

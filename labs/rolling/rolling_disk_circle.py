@@ -35,6 +35,7 @@ if TYPE_CHECKING:
 
     from labs.engine.simulate import Trajectory
 
+
 NOTES_CIRCLE = (
     "Textbook (7.15): a thin disk (sharp rim, rigid contact) rolling steadily at tilt "
     "theta with its centre at speed V runs on a circle of radius R with precession rate "
@@ -60,7 +61,7 @@ class DiskCircleParams:
         unit="rad",
         min=0.05,
         max=1.0,
-        description="tilt theta of the disk's plane from the vertical",
+        description="tilt $\\theta$ of the disk's plane from the vertical",
     )
     speed: float = param(
         1.0, unit="m/s", min=0.2, max=5.0, description="speed V of the disk's centre"
@@ -207,7 +208,7 @@ class RollingDiskCircle(System):
             "relative",
             0.01,
             "the creep's closed form neglects the nutation and the drift of the "
-            "state over the run (|P| T/E = 3e-3 at the defaults), and the energy's "
+            "state over the run ($|P| T/E = 3 \\times 10^{-3}$ at the defaults), and the energy's "
             "slope carries the nutation's exchange of energy with the contact: 1%",
         ),
         Quantity(

@@ -128,7 +128,7 @@ class DiskStabilityParams:
         unit="rad/s",
         min=1e-3,
         max=0.5,
-        description="initial tilt rate theta'0 of the diagram's sweep (the threshold's "
+        description="initial tilt rate $\\theta'_0$ of the diagram's sweep (the threshold's "
         "own runs are kicked at 1e-3 rad/s, linear)",
     )
     wobble_kick: float = param(
@@ -150,14 +150,14 @@ class DiskStabilityParams:
         unit="1",
         min=0.05,
         max=2.0,
-        description="lowest spin of the sweep, in units of the disk's own rate sqrt(g/a)",
+        description="lowest spin of the sweep, in units of the disk's own rate $\\sqrt{g/a}$",
     )
     sweep_high: float = param(
         0.85,
         unit="1",
         min=0.1,
         max=5.0,
-        description="highest spin of the sweep, in units of sqrt(g/a)",
+        description="highest spin of the sweep, in units of $\\sqrt{g/a}$",
     )
     sweep_points: float = param(
         10, unit="1", min=3, max=200, description="number of spins in the sweep", integer=True
@@ -279,7 +279,7 @@ class RollingDiskStability(System):
             _threshold_tolerance,
             "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "
             "and the soft contact's shifts of the threshold, each $e (w^2 - w_c^2)/w_c^2$ "
-            "from their relative shift $e$ of lambda at $w = 1.2 w_c$ (the prediction is "
+            "from their relative shift $e$ of $\\lambda$ at $w = 1.2 w_c$ (the prediction is "
             "the textbook's sharp rigid disk, $\\sqrt{g/3a}$)",
         ),
         Quantity(
@@ -289,12 +289,13 @@ class RollingDiskStability(System):
             "rolling ellipsoid's with the soft contact point (scipy)",
             "relative",
             _wobble_tolerance,
-            "nonlinearity 10 (theta'0/lambda)^2 plus the soft contact's second order 2 (x/a)^2",
+            "nonlinearity $10 (\\theta'_0/\\lambda)^2$ plus the soft contact's second order "
+            "$2 (x/a)^2$",
         ),
         Quantity(
             "wobble_rigid_ratio",
             "rad/s",
-            "the simulated lambda against the rigid contact's on the same rim: the error is "
+            "the simulated $\\lambda$ against the rigid contact's on the same rim: the error is "
             "the soft contact's own gap (informational)",
             "relative",
             lambda p, dt: (
@@ -309,7 +310,7 @@ class RollingDiskStability(System):
         Quantity(
             "wobble_textbook_ratio",
             "rad/s",
-            "the simulated lambda against the textbook's thin sharp disk (informational)",
+            "the simulated $\\lambda$ against the textbook's thin sharp disk (informational)",
             "relative",
             lambda p, dt: (
                 1.2 * abs(_wobble_rim(p, True) / _wobble(p, p.spin) - 1) + _wobble_tolerance(p, dt)

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import rolling as theory
+from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -52,13 +53,13 @@ CONTACTS = {"sphere": 1, "cylinder": 2, "hoop": 2}
 
 @dataclass(frozen=True)
 class InclineParams:
-    alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle alpha")
+    alpha: float = param(0.3, unit="rad", min=0.02, max=1.2, description="incline angle $\\alpha$")
     radius: float = param(
         0.05, unit="m", min=0.01, max=0.5, description="rolling radius r of all three bodies"
     )
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m of each body")
     mu: float = param(
-        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction mu (all contacts)"
+        0.5, unit="1", min=0.0, max=2.0, description="coefficient of friction $\\mu$ (all contacts)"
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     contact_timeconst: float = param(
@@ -169,7 +170,7 @@ class RollingIncline(System):
             PENETRATION_FLOOR,
             "the closed form solves MuJoCo's steady normal row exactly (brentq to "
             "1e-14); round-off at the defaults (2e-14), but 4e-10 (sphere) and 7e-10 "
-            "(cylinder) at alpha = 0.81, tc = 1.2 ms, r = 0.26 m, from a source not yet "
+            "(cylinder) at $\\alpha$ = 0.81, $t_c$ = 1.2 ms, r = 0.26 m, from a source not yet "
             "found: 1e-7, MuJoCo's default solver tolerance of 1e-8 on the force, kept",
         ),
         Quantity(
@@ -187,7 +188,8 @@ class RollingIncline(System):
             "relative",
             1e-5,
             "the closed form is exact to first order in x/r (it neglects the contact "
-            "frame's tilt by the creep and terms of order (x/r)^2 ~ 4e-6): 1e-5",
+            "frame's tilt by the creep and terms of order $(x/r)^2 \\approx 4 \\times 10^{-6}$): "
+            "1e-5",
         ),
         Quantity(
             "max_slip_speed",
@@ -203,18 +205,18 @@ class RollingIncline(System):
             "hoop_friction_needed",
             "1",
             "hoop: friction over normal force, "
-            "(g sin(alpha) - a)/(g cos(alpha)) from its measured acceleration: the "
+            "$(g \\sin\\alpha - a)/(g \\cos\\alpha)$ from its measured acceleration: the "
             "least mu for rolling",
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
-            "the acceleration's tolerance carried through F = m (g sin(alpha) - a): "
-            f"times a/F = r_c^2/k^2 ({BOUND} the acceleration's round-off over the run, "
+            "the acceleration's tolerance carried through $F = m (g \\sin\\alpha - a)$: "
+            f"times $a/F = r_c^2/k^2$ ({BOUND} the acceleration's round-off over the run, "
             "carried through)",
         ),
         Quantity(
             "sphere_inertia_ratio",
             "1",
-            "sphere: k^2/r^2 = g sin(alpha)/a - 1 read "
+            "sphere: $k^2/r^2 = g \\sin\\alpha/a - 1$ read "
             "from the measured acceleration, against the textbook's 2/5",
             "relative",
             lambda p, dt: 1.2 * (_incline_soft_ratio(p, "sphere") / 0.4 - 1) + FLOOR,
@@ -262,6 +264,9 @@ class RollingIncline(System):
         cylinder.mass = m
         hoop_half_width = 0.4 * r
         spec.geom("hoop").size = [r, hoop_half_width, 0]
+        marks.fit_band(spec, "sphere_band", r)
+        marks.fit_spoke(spec, "cylinder_spoke", r, r)
+        marks.fit_spoke(spec, "hoop_spoke", r, hoop_half_width)
         body = spec.body("hoop")
         body.mass = m
         # thin cylindrical shell: m r^2 about its axis (body y), m r^2/2 + m w^2/3 about a

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import rolling as theory
+from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -33,6 +34,7 @@ if TYPE_CHECKING:
 
     from labs.engine.simulate import Trajectory
 
+
 #: the ball must keep at least this fraction of its rest penetration while it slides
 #: (the soft cone's push must not lift it): below it the contact flickers and hops
 MIN_SLIDING_DEPTH = 0.2
@@ -50,7 +52,9 @@ class StruckParams:
     )
     radius: float = param(0.1, unit="m", min=0.01, max=0.5, description="ball radius r")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="ball mass m")
-    mu: float = param(0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction mu")
+    mu: float = param(
+        0.01, unit="1", min=0.001, max=1.0, description="coefficient of friction $\\mu$"
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     contact_timeconst: float = param(
         0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
@@ -185,23 +189,23 @@ class StruckBall(System):
         Quantity(
             "deceleration",
             "m/s^2",
-            "slope of v(t) while the ball slides, against mu g",
+            "slope of v(t) while the ball slides, against $\\mu g$",
             "relative",
             lambda p, dt: (
                 abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
             ),
-            "Coulomb's mu f_n holds exactly on the cone's surface; f_n = m (g + x''), "
+            "Coulomb's $\\mu f_n$ holds exactly on the cone's surface; $f_n = m (g + x'')$, "
             "and the depth's drift x' changes by at most itself over the slide: "
-            "|x'|/(g t*)",
+            "$|x'|/(g t^*)$",
         ),
         Quantity(
             "roll_start_time",
             "s",
-            "when slip ends: the sliding line v0 - mu g t meets the rolling speed",
+            "when slip ends: the sliding line $v_0 - \\mu g t$ meets the rolling speed",
             "relative",
             _struck_tolerance,
             "what the contact-aware model leaves out lasts a few tc (the drift's start, "
-            "the zone switch at the roll start): 2 tc/t* of x/r",
+            "the zone switch at the roll start): $2 t_c/t^*$ of $x/r$",
         ),
         Quantity(
             "rolling_speed",
@@ -217,8 +221,8 @@ class StruckBall(System):
             "penetration r - z 3 tc after launch, pushed up by the sliding cone",
             "relative",
             1e-4,
-            "the middle-zone closed form at the slip v0 + a_s t (the spin's share of "
-            "the slip, w x/2, is neglected: 1e-4 of the slip, times the push's 40% "
+            "the middle-zone closed form at the slip $v_0 + a_s t$ (the spin's share of "
+            "the slip, $\\omega x/2$, is neglected: 1e-4 of the slip, times the push's 40% "
             "share of the depth)",
         ),
         Quantity(
@@ -278,6 +282,7 @@ class StruckBall(System):
         ball = spec.geom("ball")
         ball.size = [p.radius, 0, 0]
         ball.mass = p.mass
+        marks.fit_band(spec, "ball_band", p.radius)
 
     def timestep(self, p: StruckParams) -> float:
         return p.contact_timeconst / STEPS_PER_TIMECONST

@@ -167,7 +167,12 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
     )
     return (
         Quantity(
-            "energy_drift", "1", "max |E - E0| / (I3 w3^2 / 2)", "absolute", tolerance, reason
+            "energy_drift",
+            "1",
+            "$\\max |E - E_0| / (I_3 \\omega_3^2/2)$",
+            "absolute",
+            tolerance,
+            reason,
         ),
         Quantity(
             "vertical_momentum_drift",

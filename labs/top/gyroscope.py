@@ -194,7 +194,7 @@ class Gyroscope(System):
             "precession of the horizontal axle, against m g l/(I3 w3)",
             "relative",
             _gyro_tolerance,
-            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = spin + precession",
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = spin + precession",
         ),
         Quantity(
             "precession_elevated",

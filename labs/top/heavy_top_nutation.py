@@ -60,17 +60,17 @@ class NutationParams(TopBody):
         unit="rad",
         min=0.05,
         max=math.pi - 0.05,
-        description="theta0, the tilt at release",
+        description="$\\theta_0$, the tilt at release",
     )
     tilt_rate: float = state_param(
-        0.0, unit="rad/s", min=-50.0, max=50.0, description="theta0', the tilt rate at release"
+        0.0, unit="rad/s", min=-50.0, max=50.0, description="$\\theta'_0$, the tilt rate at release"
     )
     precession_rate: float = state_param(
         0.0,
         unit="rad/s",
         min=-100.0,
         max=100.0,
-        description="phi0', the precession rate at release",
+        description="$\\varphi'_0$, the precession rate at release",
     )
     nutations: float = state_param(
         10.0, unit="1", min=2.0, max=200.0, description="nutation periods simulated"
@@ -208,17 +208,17 @@ class HeavyTopNutation(System):
         Quantity(
             "nutation_period",
             "s",
-            "period of theta(t), upward crossings of its mid-level",
+            "period of $\\theta(t)$, upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4 rate error 2 x 5 max(1, I1/I3) (W h)^4/120 (2: the released top's "
-            "measured constant), W = |w3| + nutation frequency, "
-            "plus |d ln T/d theta0| times the bounds' tolerance",
+            "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
+            "measured constant), $W = |\\omega_3|$ + nutation frequency, "
+            "plus $|d\\ln T/d\\theta_0|$ times the bounds' tolerance",
         ),
         Quantity(
             "mean_precession_rate",
             "rad/s",
-            "phi advance over whole nutation periods",
+            "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
             "as the nutation period, with the mean rate's sensitivity to the bounds",

@@ -53,7 +53,7 @@ class SteadyParams(TopBody):
         unit="rad",
         min=0.05,
         max=math.pi - 0.05,
-        description="theta, the axis's tilt from the upward vertical",
+        description="$\\theta$, the axis's tilt from the upward vertical",
     )
     root: float = state_param(
         0.0,
@@ -99,24 +99,25 @@ class HeavyTopSteady(System):
         "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
         "(refused). Started exactly on a root the simulated top keeps its tilt and "
         "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
-        "falls as h^4 in the convergence study: about 0.7 (I1/I3) (W h)^4/120 on the "
+        "falls as h^4 in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
         "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
-        "10; it grows with I1/I3 (up to 1.4 (I1/I3) (W h)^4/120 measured)."
+        "10; it grows with I1/I3 (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
     )
     quantities = (
         Quantity(
             "precession_rate",
             "rad/s",
-            "mean phi' of the axis (framezaxis)",
+            "mean $\\varphi'$ of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error 5 max(1, I1/I3) (W h)^4/120, W = |w3| + |Omega| (the I1/I3 "
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\omega_3| + |\\Omega|$ (the "
+            "$I_1/I_3$ "
             "growth measured, see rk4_rate_tolerance)",
         ),
         Quantity(
             "tilt_deviation",
             "rad",
-            "max |theta - theta0| over the run",
+            "$\\max |\\theta - \\theta_0|$ over the run",
             "absolute",
             lambda p, dt: _steady_tolerance(p, dt),
             "the rate tolerance: a relative error of the balance of moments turns into "

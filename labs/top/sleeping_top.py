@@ -46,8 +46,8 @@ class SleepingParams(TopBody):
         unit="rad",
         min=1e-4,
         max=0.05,
-        description="theta0, the small tilt the upright tops of the two single cases are "
-        "released at (theta0' = phi0' = 0)",
+        description="$\\theta_0$, the small tilt the upright tops of the two single cases are "
+        "released at ($\\theta'_0 = \\varphi'_0 = 0$)",
     )
     sweep_low: float = state_param(
         2.0,
@@ -246,7 +246,7 @@ class SleepingTop(System):
             "largest tilt at the spin just above the threshold",
             "relative",
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
-            "rate tolerance times the sensitivity d ln(theta_max)/d ln(r^2) of the "
+            "rate tolerance times the sensitivity $d\\ln\\theta_{max}/d\\ln r^2$ of the "
             "exact turning point",
         ),
         Quantity(

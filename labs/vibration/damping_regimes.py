@@ -104,7 +104,7 @@ class DampingRegimes(System):
         "under-damped (oscillates in a decaying envelope), critically damped "
         "(c = 2 sqrt(k m), the quickest return without crossing for v0 = 0) and "
         "over-damped (creeps back). Each response is compared with its closed form "
-        "over the whole run; the error is RK4's, (t h^4/120) A^5 e^{tA} s0 to leading "
+        "over the whole run; the error is RK4's, $(t h^4/120) A^5 e^{tA} s_0$ to leading "
         "order. At critical damping the two real roots merge and the closed form "
         "changes shape (t e^{-w t}); the simulation has no such special case."
     )
@@ -115,7 +115,7 @@ class DampingRegimes(System):
             f"max |x - x_exact(t)| / max(|x0|, |v0|/w_n), {case}-damped",
             "absolute",
             _regime_tolerance(case),
-            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
             presented=_regime_gap(case),
         )
         for case in REGIMES

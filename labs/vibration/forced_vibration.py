@@ -103,7 +103,7 @@ class ForcedVibration(System):
         "the largest starting transient: at zeta = 0.05 and r = 1 that is 68 s (68 "
         "natural periods); at zeta = 0.01 it is 340 s. The force is held constant over each "
         "step at its midpoint value, so the mass feels F0 sinc(Omega h/2) at the "
-        "forcing frequency: the amplitude ratio is low by (Omega h)^2/24 (1.6e-4 at "
+        "forcing frequency: the amplitude ratio is low by $(\\Omega h)^2/24$ (1.6e-4 at "
         "100 steps a period) and converges at order 2, the phase at RK4's order. "
         "`dynlab sweep forced_vibration --vary frequency_ratio=0.1:3:59` draws the "
         "resonance curve."
@@ -115,8 +115,8 @@ class ForcedVibration(System):
             "X k / F0, steady-state magnification",
             "relative",
             _forced_amplitude_tolerance,
-            "zero-order hold (exactly; leading term (Omega h)^2/24) plus RK4's error "
-            "under a held force (h (hA)^4/120 through the steady state), x2, plus "
+            "zero-order hold (exactly; leading term $(\\Omega h)^2/24$) plus RK4's error "
+            "under a held force ($h (hA)^4/120$ through the steady state), x2, plus "
             "twice the transient left",
         ),
         Quantity(
@@ -125,7 +125,7 @@ class ForcedVibration(System):
             "lag phi of x behind the force",
             "absolute",
             _forced_phase_tolerance,
-            "RK4's error under a held force (h (hA)^4/120 through the steady state) "
+            "RK4's error under a held force ($h (hA)^4/120$ through the steady state) "
             "and the hold's aliased harmonics (the midpoint hold's fundamental adds "
             "no phase), x2, plus twice the transient left",
         ),

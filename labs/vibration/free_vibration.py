@@ -152,8 +152,9 @@ class FreeVibration(System):
             "w_d = 2 pi / T_d from the zero crossings",
             "relative",
             _free_tol("damped_frequency"),
-            "RK4's effective w_d (ln T4(h lambda)/h) against the exact one, x2, plus "
-            "the Hermite crossing error (w h)^4/(384 pi)",
+            "RK4's effective $\\omega_d$ ($\\ln T_4(h \\lambda)/h$) against the exact one, x2, "
+            "plus "
+            "the Hermite crossing error $(\\omega h)^4/(384 \\pi)$",
         ),
         Quantity(
             "natural_frequency",
@@ -161,7 +162,8 @@ class FreeVibration(System):
             "w_n = w_d sqrt(1 + (delta/2 pi)^2)",
             "relative",
             _free_tol("natural_frequency"),
-            "RK4's effective |lambda| against w_n, x2, plus the errors of w_d and delta",
+            "RK4's effective $|\\lambda|$ against $\\omega_n$, x2, plus the errors of $\\omega_d$ "
+            "and $\\delta$",
             presented=lambda p, raw: (
                 raw[0] / math.sqrt(1 - theory.damping_ratio_from_decrement(raw[1]) ** 2)
             ),
@@ -172,8 +174,8 @@ class FreeVibration(System):
             "delta = ln(x_n / x_n+1), least squares over the maxima",
             "absolute",
             _free_tol("log_decrement"),
-            "RK4's effective decrement against 2 pi zeta/sqrt(1 - zeta^2), x2, plus "
-            "twice the Hermite peak error (w h)^4/384",
+            "RK4's effective decrement against $2 \\pi \\zeta/\\sqrt{1 - \\zeta^2}$, x2, plus "
+            "twice the Hermite peak error $(\\omega h)^4/384$",
         ),
         Quantity(
             "damping_ratio",
@@ -181,7 +183,7 @@ class FreeVibration(System):
             "zeta = delta / sqrt(4 pi^2 + delta^2)",
             "absolute",
             _free_tol("damping_ratio"),
-            "the decrement's tolerance times d zeta / d delta",
+            "the decrement's tolerance times $d\\zeta/d\\delta$",
             presented=lambda p, decrement: theory.damping_ratio_from_decrement(decrement),
         ),
         Quantity(
@@ -190,7 +192,7 @@ class FreeVibration(System):
             "max |x - x_exact(t)| / initial amplitude, x_exact the closed form",
             "absolute",
             _free_tol("response_error"),
-            "RK4's leading-order error (t h^4/120) A^5 e^{tA} s0, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
             presented=lambda p, curve: _free_response_gap(p, *curve),
         ),
     )

@@ -6,12 +6,19 @@ system's ``controls`` for as long as the recorded run lasted); a background thre
 that model with ``mj_step`` at the run's integrator and timestep, keeping simulated time
 with the wall clock, and publishes the poses :data:`FRAME_RATE` times a second. Any MuJoCo
 warning stops it with a message (``error``), as in the engine.
+
+The page frames, explains and plots the live run as the offline page does: the clock's
+``view`` property is the recorded run's (framing points of the whole run, legend, plot),
+since the live simulation starts from the same state with the same model and step and so
+retraces it; the plot's cursor follows the live simulated time and stops at the recorded
+run's end, where the live run goes on alone.
 """
 
 from __future__ import annotations
 
 import collections
 import contextlib
+import json
 import math
 import threading
 import time
@@ -23,20 +30,21 @@ import numpy as np
 
 from labs.engine.build import build_model, initial_states
 from labs.engine.forces import has_passive_force, passive_forces
-from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.overlays import Ghost, InertiaEllipsoid, Trail, Vector
 from labs.engine.simulate import STATE_SPEC
 from labs.engine.system import System
-from labs.view import kinematics
+from labs.view import kinematics, presentation
 from labs.view.recording import (
     _bounds,
     _draw_arrow,
+    _draw_ellipsoid,
     _draw_trail,
     arrow_pose,
     body_name,
     caption_of,
     draw_bodies,
     focus_points,
-    role_rgba,
+    record_run,
     system_path,
     view_focus,
 )
@@ -111,10 +119,26 @@ class LiveSimulation:
             g for g in kinematics.moving_geoms(self.model, self._frame) if g in self._drawn
         ]
         self._moving_bodies = sorted({int(self.model.geom_bodyid[g]) for g in self._moving})
+        #: each overlay in the recorded page's colour (presentation.PALETTE, in order)
+        self._colours = {
+            o.name: presentation.rgba_of_hex(presentation.hex_colour(i))
+            for i, o in enumerate(system.overlays)
+        }
         self._trails = {
             o.name: collections.deque(maxlen=TRAIL_POINTS)
             for o in system.overlays
             if isinstance(o, Trail)
+        }
+        #: the page's framing, legend and plot: the recorded run's (the live simulation
+        #: starts from the same state and steps the same model, so it retraces that run
+        #: before going on), at true speed; drawn in the recorded page's overlay colours
+        recorded_view = record_run(system, result, SceneRecorder(), case=case, play=False).view
+        self.view = {
+            **recorded_view,
+            "time_scale": 1.0,
+            "speed_text": presentation.speed_text(1.0),
+            "fps": FRAME_RATE,
+            "live": True,
         }
         self._draw_scene()
 
@@ -157,24 +181,28 @@ class LiveSimulation:
         centre, radius = _bounds(points)
         for overlay in self.system.overlays:
             path = self._path("overlays", overlay.name)
+            rgba = self._colours[overlay.name]
             if isinstance(overlay, Vector):
-                _draw_arrow(recorder, path, role_rgba(model, overlay.role, np.ones(4)), radius)
+                _draw_arrow(recorder, path, rgba, radius)
             elif isinstance(overlay, Ghost):
                 draw_bodies(
                     recorder,
                     path,
                     model,
                     self._moving,
-                    lambda g, o=overlay: material(
-                        role_rgba(model, o.role, geom_rgba(model, g)), o.opacity
-                    ),
+                    lambda g, o=overlay, c=rgba: material(c, o.opacity),
                 )
+            elif isinstance(overlay, InertiaEllipsoid):
+                _, semi_axes = kinematics.inertia_ellipsoid(model, overlay.body)
+                _draw_ellipsoid(recorder, path, semi_axes, rgba, overlay.opacity)
         if not any(int(model.geom_type[g]) == 0 for g in self._drawn):
             low = min((float(pts[:, 2].min()) - r for pts, r in points), default=0.0)
             set_floor(recorder, self.system_path, model, low - 0.05 * radius, centre, radius)
         else:
             recorder["/Axes"].set_property("visible", False)
         set_camera(recorder, centre, radius)
+        clock = recorder[self._path("clock")]
+        clock.set_property("view", json.dumps(self.view, separators=(",", ":")))
         self._frame_messages()
 
     def _frame_messages(self) -> list[bytes]:
@@ -203,12 +231,7 @@ class LiveSimulation:
                 trail.append(self._seen(data.site(overlay.site).xpos))
                 if len(trail) >= 2 and self.frames % TRAIL_EVERY == 0:
                     messages.append(
-                        _draw_trail(
-                            recorder,
-                            path,
-                            np.array(trail),
-                            role_rgba(model, overlay.role, np.ones(4)),
-                        )
+                        _draw_trail(recorder, path, np.array(trail), self._colours[overlay.name])
                     )
             elif isinstance(overlay, Ghost):
                 qpos = getattr(self.system, overlay.qpos)(self.p, np.array([data.time]))
@@ -221,6 +244,17 @@ class LiveSimulation:
                             self._seen(ghost.xpos[0, body], ghost.xmat[0, body])
                         )
                     )
+            elif isinstance(overlay, InertiaEllipsoid):
+                local, _ = kinematics.inertia_ellipsoid(model, overlay.body)
+                body = model.body(overlay.body).id
+                rotation = data.xmat[body].reshape(3, 3)
+                messages.append(
+                    recorder[path].set_transform(
+                        self._seen(
+                            data.xpos[body] + rotation @ local[:3, 3], rotation @ local[:3, :3]
+                        )
+                    )
+                )
         messages.append(recorder[self._path("clock")].set_property("sim_time", float(data.time)))
         self.last_frame = (float(data.time), data.qpos.copy())
         return messages

@@ -13,6 +13,11 @@ of wall time at the default speed, and at least :data:`MIN_FRAMES` keyframes ove
 run (an impact shorter than a frame still animates); a long run is thinned further to at
 most :data:`MAX_FRAMES`.
 
+A spatial tendon that runs between sites (a spring from an anchor to a mass) is drawn
+as MuJoCo's viewer draws it, a rod of its width and colour from site to site, one
+animated segment per pair of sites (``<system>/tendons/<tendon>/<k>``); tendons that
+wrap geoms or joints are not drawn.
+
 Overlays are drawn in distinct colours (``presentation.PALETTE``, one per overlay, in
 declaration order) and the scene's clock node carries one JSON property, ``view``: the
 default speed, the framing points of the whole run (bodies, trails, arrows, ghosts), the
@@ -35,12 +40,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.overlays import Ghost, InertiaEllipsoid, Trail, Vector
 from labs.engine.system import System
-from labs.view import kinematics, presentation
+from labs.view import kinematics, polyline, presentation
 from labs.view._meshcat import Animation
 from labs.view._meshcat import geometry as mg
 from labs.view.scene import (
+    VISIBLE_GROUPS,
     Y_TO_Z,
     SceneRecorder,
     Shape,
@@ -66,6 +72,11 @@ MAX_TURN = 0.35
 MAX_FRAMES = 1500
 #: points of a trail, at most
 MAX_TRAIL_POINTS = 2000
+#: a trail is drawn through the fewest of its points that keep every sample within this
+#: fraction of the trail's extent of the line (labs.view.polyline): 5e-4 is a third of a
+#: pixel when the trail spans the canvas's 600 px; a trail of 41285 points over the
+#: registry became 9864 (the double pendulum's chaotic ones keep 1446 and 1541 of 1905)
+TRAIL_TOLERANCE = 5e-4
 #: samples examined when choosing the stride (a longer run is examined thinned)
 MAX_EXAMINED = 20000
 
@@ -131,6 +142,18 @@ def resolve_case(system: System, result: Any, case: int | None) -> int:
     if not 0 <= case < count:
         raise ValueError(f"{system.name}: case {case} does not exist; the run has {count}")
     return case
+
+
+def offered_cases(system: System, result: Any) -> list[str]:
+    """The labels of the cases the offline page offers (``system.view_cases``), or none
+    if the system declares none or the run has a single case; checked against the run."""
+    labels = list(system.view_cases)
+    count = len(result.trajectories)
+    if not labels or count < 2:
+        return []
+    if len(labels) != count:
+        raise ValueError(f"{system.name}.view_cases names {len(labels)} cases; the run has {count}")
+    return labels
 
 
 def choose_stride(
@@ -236,6 +259,23 @@ def record_run(
         if any(int(model.geom_bodyid[g]) == body for g in framed):
             recording.framed.append(path)
 
+    # ---- spatial tendons between sites (the springs), each segment a stretched cylinder
+    for tendon, segments in spatial_tendons(model):
+        rgba = tendon_rgba(model, tendon)
+        for k, (a, b) in enumerate(segments):
+            path = f"{root}/tendons/{tendon_name(model, tendon)}/{k}"
+            _draw_segment(recorder, path, rgba, float(model.tendon_width[tendon]))
+            starts, ends = frames.site_xpos[:, a], frames.site_xpos[:, b]
+            relative = path[len("/meshcat/") :]
+            for j in range(len(samples)):
+                matrix, length = arrow_pose(starts[j], ends[j] - starts[j])
+                frame = anim.at_frame(recorder, j)[relative]
+                frame.set_transform(matrix)
+                frame.set_property("scale", "vector3", [1.0, 1.0, length])
+            matrix, length = arrow_pose(starts[0], ends[0] - starts[0])
+            recorder[path].set_transform(matrix)
+            recorder[path].set_property("scale", [1.0, 1.0, length])
+
     # ---- overlays
     scale = _bounds(points)[1]
     for index, overlay in enumerate(system.overlays):
@@ -269,12 +309,11 @@ def record_run(
                 values = kinematics.vectors_in_frame(values, axes)
             _draw_arrow(recorder, path, rgba, scale)
             arrows = values * overlay.scale_at(p)
-            relative = path[len("/meshcat/") :]
+            clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
             for j in range(len(samples)):
                 matrix, length = arrow_pose(origins[j], arrows[j])
-                frame = anim.at_frame(recorder, j)[relative]
-                frame.set_transform(matrix)
-                frame.set_property("scale", "vector3", [1.0, 1.0, length])
+                _keyframe_pose(clip, j, matrix[:3, 3], matrix[:3, :3])
+                clip.set_property(j, "scale", "vector3", [1.0, 1.0, length])
             matrix, length = arrow_pose(origins[0], arrows[0])
             recorder[path].set_transform(matrix)
             recorder[path].set_property("scale", [1.0, 1.0, length])
@@ -317,6 +356,22 @@ def record_run(
                     ghost.geom_xmat[chosen],
                 )
             )
+        elif isinstance(overlay, InertiaEllipsoid):
+            body = model.body(overlay.body).id
+            local, semi_axes = kinematics.inertia_ellipsoid(model, overlay.body)
+            _draw_ellipsoid(recorder, path, semi_axes, rgba, overlay.opacity)
+            centres = frames.xpos[:, body] + np.einsum(
+                "nij,j->ni", frames.xmat[:, body], local[:3, 3]
+            )
+            turns = np.einsum("nij,jk->nik", frames.xmat[:, body], local[:3, :3])
+            recorder[path].set_transform(pose(centres[0], turns[0]))
+            if body in moving_bodies:
+                _animate(anim, recorder, path, centres, turns)
+            corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+            box = centres[:, None, :] + np.einsum("nij,cj->nci", turns, corners * semi_axes)
+            if in_view(body):
+                points.append((box.reshape(-1, 3), 0.0))
+                framing.append(box.reshape(-1, 3))
         else:
             raise TypeError(f"{system.name}: unknown overlay {overlay!r}")
         recording.overlays[overlay.name] = path
@@ -397,10 +452,26 @@ def draw_bodies(
 def _animate(
     anim: Animation, recorder: SceneRecorder, path: str, xpos: np.ndarray, xmat: np.ndarray
 ) -> None:
-    """Keyframe j of ``path`` (under /meshcat) at pose (xpos[j], xmat[j])."""
-    relative = path[len("/meshcat/") :]
+    """Keyframe j of ``path`` (under /meshcat) at pose (xpos[j], xmat[j]).
+
+    The keyframes go straight into meshcat's clip (position, then quaternion x, y, z, w,
+    as its ``set_transform`` writes them), with the quaternion from MuJoCo's
+    ``mju_mat2Quat``, w made >= 0 as meshcat's own ``quaternion_from_matrix`` gives it:
+    that one solves a 4x4 eigenproblem a frame (0.2 ms; a third of a slider move's new
+    view on the server was there)."""
+    clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
     for j in range(len(xpos)):
-        anim.at_frame(recorder, j)[relative].set_transform(pose(xpos[j], xmat[j]))
+        _keyframe_pose(clip, j, xpos[j], xmat[j])
+
+
+def _keyframe_pose(clip: Any, frame: int, position: np.ndarray, rotation: np.ndarray) -> None:
+    """meshcat's ``set_transform`` keyframe (position; quaternion x, y, z, w with w >= 0),
+    the quaternion by MuJoCo's mju_mat2Quat (see :func:`_animate`)."""
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
+    w, x, y, z = (float(v) for v in (quat if quat[0] >= 0 else -quat))
+    clip.set_property(frame, "position", "vector3", [float(v) for v in position])
+    clip.set_property(frame, "quaternion", "quaternion", [x, y, z, w])
 
 
 def arrow_pose(origin: np.ndarray, vector: np.ndarray) -> tuple[np.ndarray, float]:
@@ -423,8 +494,75 @@ def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: flo
     )
 
 
+def spatial_tendons(model: mujoco.MjModel) -> list[tuple[int, list[tuple[int, int]]]]:
+    """The drawn spatial tendons that run between sites only (a spring from an anchor to
+    a mass), each with its segments as (site, site) pairs; a tendon that wraps a geom or
+    a joint (a fixed tendon), or sits in a hidden group, is left out."""
+    out = []
+    for tendon in range(model.ntendon):
+        if int(model.tendon_group[tendon]) not in VISIBLE_GROUPS:
+            continue
+        adr, num = int(model.tendon_adr[tendon]), int(model.tendon_num[tendon])
+        kinds = model.wrap_type[adr : adr + num]
+        if num < 2 or np.any(kinds != int(mujoco.mjtWrap.mjWRAP_SITE)):
+            continue
+        sites = [int(x) for x in model.wrap_objid[adr : adr + num]]
+        out.append((tendon, list(zip(sites[:-1], sites[1:], strict=True))))
+    return out
+
+
+def tendon_name(model: mujoco.MjModel, tendon: int) -> str:
+    return model.tendon(tendon).name or f"tendon{tendon}"
+
+
+def tendon_rgba(model: mujoco.MjModel, tendon: int) -> np.ndarray:
+    """The tendon's colour: its material's, else its own rgba (MuJoCo's rule)."""
+    material_id = int(model.tendon_matid[tendon])
+    if material_id >= 0:
+        return np.array(model.mat_rgba[material_id])
+    return np.array(model.tendon_rgba[tendon])
+
+
+def _draw_segment(recorder: SceneRecorder, path: str, rgba: np.ndarray, radius: float) -> None:
+    """A unit cylinder along +z (0..1) of the tendon's radius; the group's z-scale sets
+    its length (MuJoCo draws a spatial tendon as capsules of its width)."""
+    shape = Y_TO_Z.copy()
+    shape[2, 3] = 0.5
+    recorder[f"{path}/shape"].set_object(
+        Shape(mg.Cylinder(1.0, max(radius, 1e-4)), material(rgba), shape)
+    )
+
+
+#: rotations taking three.js's cylinder axis (+y) onto x, y and z
+_Y_TO_AXIS = (
+    np.array([[0.0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
+    np.eye(4),
+    Y_TO_Z,
+)
+
+
+def _draw_ellipsoid(
+    recorder: SceneRecorder, path: str, semi_axes: np.ndarray, rgba: np.ndarray, opacity: float
+) -> None:
+    """A translucent ellipsoid with semi-axes ``semi_axes`` along its frame's x, y, z (a
+    unit sphere scaled, on a child path: the group's pose is the caller's) and its three
+    principal axes as thin opaque rods through the centre, each the ellipsoid's length."""
+    recorder[f"{path}/shell"].set_object(
+        Shape(mg.Sphere(1.0), material(rgba, opacity), np.diag([*semi_axes, 1.0]))
+    )
+    radius = 0.02 * float(np.max(semi_axes))
+    for i, length in enumerate(semi_axes):
+        recorder[f"{path}/axis_{i + 1}"].set_object(
+            Shape(mg.Cylinder(2 * float(length), radius), material(rgba), _Y_TO_AXIS[i])
+        )
+
+
 def _draw_trail(recorder: SceneRecorder, path: str, points: np.ndarray, rgba: np.ndarray) -> bytes:
     color, _ = color_of(rgba)
+    # the fewest points that keep the line within TRAIL_TOLERANCE of its extent
+    finite = points[np.all(np.isfinite(points), axis=1)]
+    extent = float(np.linalg.norm(np.ptp(finite, axis=0))) if len(finite) else 0.0
+    points = points[polyline.simplified(points, TRAIL_TOLERANCE * extent)]
     line = mg.Line(
         mg.PointsGeometry(np.ascontiguousarray(points.T, dtype=np.float32)),
         mg.LineBasicMaterial(color=color, linewidth=2),
