@@ -6,7 +6,8 @@ Systems are declared with ``@register`` in two places, and importing them all fi
 * a family package under ``labs/`` (``labs/pendulum/``, one module per system, named by
   the system, beside the family's shared helpers in ``common.py``): every module in it, at
   any depth, is imported, except its drawings (``diagrams.py``: matplotlib code, imported
-  only when a diagram is drawn);
+  only when a diagram is drawn), in the order of the package's ``SYSTEMS`` (module
+  names, the book's order) and then by name;
 * a module directly under ``labs/`` (a family in one file), still accepted.
 
 The tool's own modules and packages (the engine, the viewer, the report, the exercises,
@@ -52,9 +53,12 @@ def lab_modules() -> list[str]:
         names.append(dotted)
         if module.ispkg:
             package = importlib.import_module(dotted)
+            # the package's SYSTEMS (its modules in the book's order) first, then the
+            # rest by name
+            order = {f"{dotted}.{n}": i for i, n in enumerate(getattr(package, "SYSTEMS", ()))}
             for inner in sorted(
                 pkgutil.walk_packages(package.__path__, prefix=f"{dotted}."),
-                key=lambda m: m.name,
+                key=lambda m: (order.get(m.name, len(order)), m.name),
             ):
                 if inner.name.rsplit(".", 1)[-1] not in ON_DEMAND:
                     names.append(inner.name)

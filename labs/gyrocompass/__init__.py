@@ -16,3 +16,12 @@ Tolerances. For an oscillation of angular frequency w, RK4's relative frequency 
 harmonics of a large swing and the couplings, as in labs/pendulum/. FLOOR is what the
 measurement itself resolves (Hermite crossings, float64 sums).
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "gyrocompass",
+    "pendulous_gyrocompass",
+    "damped_gyrocompass",
+    "gyrocompass_scaled",
+)

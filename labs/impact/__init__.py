@@ -29,3 +29,13 @@ Numerics, measured and derived (RK4, the integrator of every lab here):
   release exactly on a step boundary (h = force time / M), so it costs nothing there
   and the convergence study sees RK4's fourth order.
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "bouncing_ball",
+    "two_spheres",
+    "oblique_impact",
+    "newtons_cradle",
+    "struck_rod",
+)

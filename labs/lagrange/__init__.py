@@ -16,3 +16,13 @@ keeps every eigenvector of A (the simulated mode shapes of the chain are exact, 
 frequencies move), and a start on an invariant subspace (the absorber's steady motion)
 stays on it.
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "spinning_hoop",
+    "coupled_pendulums",
+    "spring_chain",
+    "vibration_absorber",
+    "phase_portrait",
+)

@@ -9,3 +9,13 @@ the energy has drifted by about N (w h)^6 / 72 (relative). The safety factor SAF
 (labs/engine/tolerance.py) covers the nonlinear pendulum's higher harmonics and the
 measurement's own floor.
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "simple_pendulum",
+    "physical_pendulum",
+    "center_of_percussion",
+    "spherical_pendulum",
+    "double_pendulum",
+)

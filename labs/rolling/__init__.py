@@ -12,3 +12,12 @@ analytic/rolling.py) at a tight tolerance, and reports the gap to the ideal text
 value beside it as its own quantity; the convergence study shrinks the contact's time
 constant and shows that gap closing at the order the closed form gives (x ~ tc^2).
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "rolling_incline",
+    "struck_ball",
+    "rolling_disk_circle",
+    "rolling_disk_stability",
+)

@@ -22,3 +22,12 @@ motion (the spin for a fast top), times I1/I3 (measured: a slender top's error g
 see :func:`rk4_rate_tolerance`), times the safety factor SAFETY = 5; the measured errors and
 their h^4 convergence are in the notes of each system.
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "heavy_top_steady",
+    "heavy_top_nutation",
+    "sleeping_top",
+    "gyroscope",
+)

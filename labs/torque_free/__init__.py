@@ -20,3 +20,10 @@ What is seen in space (the axis, H) carries the orientation's error, which has n
 clean model: it is graded against the fastest rate max(|H|/I1, lambda), 300-800x above
 its error at the defaults, and past it on slender bodies over long runs.
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "torque_free_symmetric",
+    "torque_free_asymmetric",
+)

@@ -40,3 +40,17 @@ map here) by -1.7e-3 (-9.4e-3 at zeta = 0.3), first order in h; `discrete` by +6
 (+9.3 % at 0.3): it adds about w_n h / 2 to zeta whatever zeta is, the numerical damping
 of a backward-Euler step, so it halves with h (FIDELITY.md said "doubles").
 """
+
+#: the order `dynlab list` and the report give the family's systems in (the book's);
+#: discovery still finds a module not named here, after these
+SYSTEMS = (
+    "free_vibration",
+    "damping_regimes",
+    "forced_vibration",
+    "vibration_isolation",
+    "seismometer",
+    "accelerometer",
+    "step_response",
+    "rectangular_pulse",
+    "impulse_response",
+)
