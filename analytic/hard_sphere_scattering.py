@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import integrate, optimize
 
 
 def hard_sphere_deflection(impact: float, radius: float) -> float:
@@ -57,6 +56,8 @@ def _radial(impact: float, radius: float, speed: float, k: float):  # noqa: ANN2
 
 def soft_closest_approach(impact: float, radius: float, speed: float, contact_time: float) -> float:
     """r_min  [m]: the root of g in (b, R) (module docstring); R - v0/sqrt(k) head-on."""
+    from scipy import optimize
+
     k = stiffness(contact_time)
     if impact == 0:
         return float(radius - speed / math.sqrt(k))
@@ -69,6 +70,8 @@ def _inside(impact: float, radius: float, speed: float, contact_time: float, wei
     g(r) = g(r) - g(r_min) = (r - r_min) Q(r), Q = b^2 (r + r_min)/(r^2 r_min^2)
     + k (2 R - r - r_min)/v0^2, the integrand 2 sqrt(R - r_min) weight(r)/sqrt(Q(r)) is
     smooth on 0 <= s <= 1 (no inverse square root, no cancellation near r_min)."""
+    from scipy import integrate
+
     k = stiffness(contact_time)
     r_min = soft_closest_approach(impact, radius, speed, contact_time)
     span = radius - r_min

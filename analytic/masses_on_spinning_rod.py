@@ -14,7 +14,6 @@ radius is where the radial motion stops: E = H^2/(2 (I_rod + 2 m r^2)) + k (r - 
 from __future__ import annotations
 
 import numpy as np
-from scipy import optimize
 
 
 def moment_of_inertia(rod_inertia: float, mass: float, radius: float) -> float:
@@ -76,6 +75,8 @@ def innermost_radius(
 
     Raises ValueError when the beads would reach the axis (no root in (0, r0)).
     """
+    from scipy import optimize
+
     h = angular_momentum(rod_inertia, mass, start_radius, start_spin)
     e = energy(rod_inertia, mass, stiffness, rest_radius, start_radius, start_spin)
 

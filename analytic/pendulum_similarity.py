@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import math
 
-from scipy import special
-
 
 def period_group(amplitude: float) -> float:
     """Pi(theta0) = T sqrt(g/L) = 4 K(m), m = sin^2(theta0/2) (dimensionless, 1.7-1.8, 7.10).
@@ -26,6 +24,8 @@ def period_group(amplitude: float) -> float:
     ``amplitude`` theta0 (rad) in [0, pi): the release angle from the downward vertical,
     at rest. scipy's ``ellipk`` takes the parameter m = k^2.
     """
+    from scipy import special
+
     if not 0 <= amplitude < math.pi:
         raise ValueError(f"amplitude must be in [0, pi), got {amplitude}")
     return float(4 * special.ellipk(math.sin(amplitude / 2) ** 2))

@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import optimize
 
 
 def reduced_mass(m1: float, m2: float) -> float:
@@ -89,6 +88,8 @@ def turning_radius(
     """r_e (m): the separation at which the pair turns steadily with moment of momentum H
     (kg m^2/s) about its centre of mass, k (r - l0) = H^2/(mu r^3) (the spring holds the
     centrifugal pull mu w^2 r, w = H/(mu r^2)) (6.4 with 3.5's central-force motion)."""
+    from scipy import optimize
+
     mu = reduced_mass(m1, m2)
     if momentum == 0:
         return natural_length

@@ -111,7 +111,6 @@ def _bare_as_engine(system: Any, point: Any) -> None:
         controls = np.broadcast_to(u, (ncase, u.shape[1], u.shape[-1]))
         if controls.shape[1] == point.nstep:
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
-    spec = system.control_spec
     with compare._applied_forces(system, [point]) as nthread:
         threads = nthread or min(os.cpu_count() or 1, ncase)
         datas = [mujoco.MjData(point.model) for _ in range(threads)]
@@ -120,7 +119,7 @@ def _bare_as_engine(system: Any, point: Any) -> None:
             datas if threads > 1 else datas[0],
             point.states,
             controls,
-            control_spec=int(mujoco.mjtState.mjSTATE_CTRL if spec is None else spec),
+            control_spec=system.control_components(),
             nstep=nstep,
         )
 

@@ -17,7 +17,11 @@ every measured quantity where it was (``tests/test_view_marks.py``).
 
 from __future__ import annotations
 
-import mujoco
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import mujoco
+
 
 #: how far a mark stands proud of the surface it marks (m): seen, never z-fighting
 PROUD = 5e-4

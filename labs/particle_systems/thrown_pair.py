@@ -22,16 +22,20 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import thrown_pair as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_timestep, roundoff
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the height of the launch (m): the centre of mass starts 1 m above the ground
 LAUNCH_HEIGHT = 1.0

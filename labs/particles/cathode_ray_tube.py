@@ -38,8 +38,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import cathode_ray_tube as theory
@@ -47,9 +47,13 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Ghost, Plot, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, FLOOR, SAFETY, roundoff_over_run
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per fringe width: every fringe end on the step grid (w and l whole numbers of it)
 STEPS_PER_FRINGE = 16

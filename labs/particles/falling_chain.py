@@ -53,16 +53,20 @@ import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import falling_chain as theory
 from labs.engine.overlays import Ghost, Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, FLOOR, SAFETY, roundoff
 from labs.particles.common import set_gravity
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the table's time constant tau as a fraction of the shortest landing period
 CONTACT_FRACTION = 1 / 80
@@ -211,6 +215,8 @@ class FallingChain(System):
     view_plot = Plot("time_history", ("table force",), "the table's force against 3 rho g x")
 
     def edit(self, spec: mujoco.MjSpec, p: FallingChainParams) -> None:
+        import mujoco
+
         set_gravity(spec, p.g)
         n = _links(p)
         spacing = p.length / n

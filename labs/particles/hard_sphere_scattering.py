@@ -34,8 +34,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import hard_sphere_scattering as theory
@@ -43,9 +43,13 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Plot, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: about this many steps per contact time t_c (a multiple of 8 per time inside)
 STEPS_PER_CONTACT = 40

@@ -38,17 +38,21 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import rocket as theory
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Plot, Trail, Vector
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the burn in steps is a multiple of this (the convergence ladder's steps stay whole)
 STEP_MULTIPLE = 8

@@ -21,15 +21,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
-import mujoco
 import numpy as np
 
 from analytic import pendulum_similarity as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost, Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
@@ -39,6 +37,11 @@ from labs.engine.tolerance import (
     rk4_phase_error,
     rk4_timestep,
 )
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 
 @dataclass(frozen=True)

@@ -48,16 +48,20 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import bar_waves as theory
 from labs.engine import measure
 from labs.engine.overlays import Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the bar's cross-section (m^2); it cancels from every result (models/waves/README.md)
 AREA = 1e-4
@@ -256,6 +260,8 @@ class BarImpact(System):
     view_plot = Plot("time_history", ("wall force",), "the wall's force on the bar")
 
     def edit(self, spec: mujoco.MjSpec, p: BarImpactParams) -> None:
+        import mujoco
+
         k, m, n = _segment(p)
         dx = p.length / n
         plate = [0.15 * dx, 0.03, 0.03]

@@ -34,8 +34,8 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import bar_waves as theory
@@ -43,9 +43,13 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: the bar's cross-section (m^2); it cancels from every result (models/waves/README.md)
 AREA = 1e-4
@@ -264,6 +268,8 @@ class BarWaves(System):
             )
 
     def edit(self, spec: mujoco.MjSpec, p: BarWavesParams) -> None:
+        import mujoco
+
         n = _nodes(p)
         dx = _spacing(p)
         k = theory.lump_stiffness(p.youngs_modulus, AREA, p.length, n)

@@ -1,0 +1,362 @@
+"""Torque-free symmetric body: body cone and space cone (Housner & Hudson 7.12): the
+declaration of ``torque_free_symmetric``; the family's shared helpers are in
+``labs.torque_free.common``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from analytic import top as top_theory
+from analytic import torque_free as theory
+from labs.engine import measure
+from labs.engine.errors import InputError
+from labs.engine.overlays import Ghost, Trail, Vector
+from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import (
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_energy_drift,
+    rk4_phase_error,
+)
+from labs.torque_free.common import (
+    _angle_between,
+    _edit_inertia,
+    _invariant_drifts,
+    _momentum_world,
+    state_param,
+)
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
+
+
+def _ball_quaternion_about_y(angle: float) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a rotation by ``angle`` about y."""
+    return np.array([math.cos(angle / 2), 0.0, math.sin(angle / 2), 0.0])
+
+
+@dataclass(frozen=True)
+class SymmetricParams:
+    inertia_transverse: float = param(
+        1.0e-3,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="I1 = I2, about a transverse axis through the centre of mass",
+    )
+    inertia_axial: float = param(
+        1.6e-3,
+        unit="kg m^2",
+        min=1e-5,
+        max=20.0,
+        description="I3, about the symmetry axis (at most 2 I1)",
+    )
+    spin: float = state_param(
+        10.0,
+        unit="rad/s",
+        min=0.1,
+        max=500.0,
+        description="w3, the angular velocity component along the symmetry axis",
+    )
+    transverse_rate: float = state_param(
+        3.0, unit="rad/s", min=0.01, max=500.0, description="w_perp, the component across it"
+    )
+    periods: float = state_param(
+        3.0, unit="1", min=1.0, max=50.0, description="body-cone periods simulated"
+    )
+
+
+def _symmetric_fastest(p: SymmetricParams) -> float:
+    """The fastest rate of the motion: the space-cone rate |H|/I1 (for the default oblate
+    body, 1.6 |w|) or the body-cone rate; w itself turns at the body-cone rate."""
+    return max(
+        theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate),
+        abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin)),
+    )
+
+
+def _body_rate(p: SymmetricParams) -> float:
+    """|lambda| = |I3 - I1|/I1 |w3|: the rate at which w turns in the body, the rate of
+    the change RK4 integrates (the spin itself is exact, see the module docstring)."""
+    return abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin))
+
+
+def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY (lambda h)^4 / 120: RK4's phase error on w's turning in the body."""
+    return SAFETY * rk4_phase_error(_body_rate(p), dt) + FLOOR
+
+
+def _space_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY max(1, I1/I3) (W h)^4 / 120 at W = max(|H|/I1, lambda), the fastest rate:
+    what is seen in space (the axis, H) carries the integrated orientation's error, which
+    turns at the space-cone rate |H|/I1 as well as at the body's lambda, and which grows
+    with I1/I3 on a slender body, as on the top (labs/top/common.py, rk4_rate_tolerance: a given
+    error of the spin's phase moves the slow transverse motion I1/I3 times as much;
+    measured here 6.5x the I1/I3 = 1 estimate at I1/I3 = 25). At the defaults these
+    quantities sit 300-800x under it."""
+    ratio = max(1.0, p.inertia_transverse / p.inertia_axial)
+    return SAFETY * ratio * rk4_phase_error(_symmetric_fastest(p), dt) + FLOOR
+
+
+def _transverse_share(p: SymmetricParams) -> tuple[float, float]:
+    """The transverse part's share of the kinetic energy, I1 w_perp^2 / (2 T), and
+    sin(2 beta)/2 = w_perp w3 / |w|^2, beta the body-cone angle."""
+    perp, axial = p.inertia_transverse * p.transverse_rate**2, p.inertia_axial * p.spin**2
+    return perp / (perp + axial), p.transverse_rate * p.spin / (p.transverse_rate**2 + p.spin**2)
+
+
+def _symmetric_energy_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY N (lambda h)^6 / 72 of the transverse part's energy: w_perp turns in the body
+    like a 2-D oscillator at lambda, whose energy RK4 loses at (lambda h)^6/72 a step, and
+    only that part of T oscillates (the spin w3 stays constant, I1 = I2)."""
+    share, _ = _transverse_share(p)
+    return SAFETY * share * rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) + FLOOR
+
+
+def _body_angle_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY x the body-cone angle's change as w_perp shrinks by N (lambda h)^6/144
+    (RK4's amplitude loss): d beta = sin(2 beta)/2 dw_perp/w_perp, halved (the mean angle
+    over the run moves by half the last one's change)."""
+    _, half_sine = _transverse_share(p)
+    loss = rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) / 2
+    return SAFETY * half_sine * loss / 2 + FLOOR
+
+
+@register
+class TorqueFreeSymmetric(System):
+    name = "torque_free_symmetric"
+    title = "Torque-free symmetric body: body cone and space cone"
+    section = "7.12"
+    tags = ("rigid body", "core", "conservative", "rotation")
+    model_file = "torque_free/body.xml"
+    Params = SymmetricParams
+    named_elements = (
+        "body",
+        "ball",
+        "shape",
+        "axis_marker",
+        "center",
+        "axis_tip",
+        "omega_body",
+        "omega_world",
+        "axis1",
+        "axis2",
+        "axis3",
+    )
+    overlays = (
+        Trail(
+            "axis_tip",
+            name="axis_trail",
+            role="marker",
+            description="the symmetry axis's end: a circle about H (the space cone)",
+        ),
+        Vector(
+            "angular_momentum",
+            at="center",
+            kind="angular_momentum",
+            body="body",
+            scale=lambda p: (
+                0.1
+                / theory.angular_momentum(
+                    p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+                )
+            ),
+            unit="kg m^2/s",
+            description="H, fixed in space; |H| draws 0.1 m",
+        ),
+        Vector(
+            "angular_velocity",
+            at="center",
+            kind="angular_velocity",
+            body="body",
+            scale=lambda p: 0.1 / math.hypot(p.spin, p.transverse_rate),
+            unit="rad/s",
+            description="w, on the space cone about H; |w| draws 0.1 m",
+        ),
+        Ghost(
+            "exact_ghost",
+            qpos="analytic_qpos",
+            role="marker",
+            opacity=0.3,
+            description="the exact free motion: Euler angles about H, phi' = |H|/I1",
+        ),
+    )
+    notes = (
+        "A symmetric body (I1 = I2) under no moment: seen from the body, w turns about "
+        "the symmetry axis at (I3 - I1)/I1 w3 (the body cone); in space the symmetry "
+        "axis and w turn about the fixed H at |H|/I1 (the space cone). The body cone "
+        "half-angle is atan(w_perp/w3); the axis keeps the angle atan(I1 w_perp/(I3 "
+        "w3)) to H; the space cone's half-angle is the difference. The body starts "
+        "with H along +z. A near-spherical body (|I3 - I1| < 5 % of I1) is refused: its "
+        "body cone rate is too small to measure relative to the motion. Convergence: "
+        "RK4's rate errors fall as h^4 (observed in the study)."
+    )
+    quantities = (
+        Quantity(
+            "body_cone_rate",
+            "rad/s",
+            "rate of w about the symmetry axis, in the body (gyro sensor)",
+            "relative",
+            _symmetric_rate_tolerance,
+            "RK4 frequency error $5 (\\lambda h)^4/120$ at the body-cone rate "
+            "$\\lambda = (I_3 - I_1) \\omega_3/I_1$, the rate at which w changes in the "
+            "body (a spin alone is integrated exactly)",
+        ),
+        Quantity(
+            "space_cone_rate",
+            "rad/s",
+            "rate of the symmetry axis about H, in space (framezaxis sensor)",
+            "relative",
+            _space_tolerance,
+            "RK4 frequency error $5 \\max(1, I_1/I_3) (W h)^4/120$ at "
+            "$W = \\max(|H|/I_1, \\lambda)$: "
+            "the axis in space carries the integrated orientation's error",
+        ),
+        Quantity(
+            "body_cone_angle",
+            "rad",
+            "mean angle between w and the symmetry axis",
+            "absolute",
+            _body_angle_tolerance,
+            "RK4's amplitude loss $N (\\lambda h)^6/144$ of $\\omega_\\perp$ moves the "
+            "angle by $\\sin(2\\beta)/2$ of it, half of that on the mean, x SAFETY "
+            "(a phase error does not change the angle)",
+        ),
+        Quantity(
+            "space_cone_angle",
+            "rad",
+            "mean angle between w and H in space",
+            "absolute",
+            lambda p, dt: _space_tolerance(p, dt),
+            "RK4 frequency error $5 (W h)^4/120$ at the fastest rate "
+            "$W = \\max(|H|/I_1, \\lambda)$: H is computed from the integrated orientation",
+        ),
+        Quantity(
+            "nutation_angle",
+            "rad",
+            "mean angle between the symmetry axis (framezaxis) and H",
+            "absolute",
+            lambda p, dt: _space_tolerance(p, dt),
+            "as the space-cone angle",
+        ),
+        Quantity(
+            "energy_drift",
+            "1",
+            "max |T - T0| / T0",
+            "absolute",
+            _symmetric_energy_tolerance,
+            "RK4's energy loss $N (\\lambda h)^6/72$ on the transverse part "
+            "$I_1 \\omega_\\perp^2/2$ (w turns in the body like a 2-D oscillator at "
+            "$\\lambda$), over T0, x SAFETY",
+        ),
+        Quantity(
+            "momentum_drift",
+            "1",
+            "max |H - H0| / |H0|, H in space",
+            "absolute",
+            lambda p, dt: _space_tolerance(p, dt),
+            "H in space carries the integrated orientation's error: as the space-cone angle",
+        ),
+    )
+    convergence = Convergence("body_cone_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    #: the report's sweep: cone angles from a nearly pure spin to a wide wobble
+    report_sweep = ("transverse_rate", 0.5, 10.0, 8)
+
+    def check(self, p: SymmetricParams) -> None:
+        if p.inertia_axial > 2 * p.inertia_transverse:
+            raise InputError(
+                f"inertia_axial = {p.inertia_axial:g} kg m^2 exceeds 2 "
+                f"inertia_transverse = {2 * p.inertia_transverse:g}: no body has "
+                "I3 > I1 + I2 (the triangle inequality of principal moments)"
+            )
+        if abs(p.inertia_axial - p.inertia_transverse) < 0.05 * p.inertia_transverse:
+            raise InputError(
+                f"inertia_axial = {p.inertia_axial:g} is within 5 % of "
+                f"inertia_transverse = {p.inertia_transverse:g} kg m^2: a "
+                "near-spherical body's body-cone rate is too small to measure"
+            )
+
+    def edit(self, spec: mujoco.MjSpec, p: SymmetricParams) -> None:
+        _edit_inertia(spec, (p.inertia_transverse, p.inertia_transverse, p.inertia_axial))
+
+    def timestep(self, p: SymmetricParams) -> float:
+        # W h = 0.05: RK4 rate error 5 (0.05)^4/120 = 2.6e-7
+        return 0.05 / _symmetric_fastest(p)
+
+    def duration(self, p: SymmetricParams) -> float:
+        slowest = min(
+            abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin)),
+            theory.space_cone_rate(
+                p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+            ),
+        )
+        return p.periods * 2 * math.pi / slowest
+
+    def initial_states(self, data: mujoco.MjData, p: SymmetricParams) -> Iterator[None]:
+        # tilt the body about y by the nutation angle so that H points along +z
+        theta = theory.nutation_angle(
+            p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+        )
+        data.joint("ball").qpos = _ball_quaternion_about_y(-theta)
+        data.joint("ball").qvel = [p.transverse_rate, 0.0, p.spin]
+        yield
+
+    def measure(self, trajectories: list[Trajectory], p: SymmetricParams) -> dict[str, float]:
+        traj = trajectories[0]
+        inertia = np.array([p.inertia_transverse, p.inertia_transverse, p.inertia_axial])
+        w_body = traj.sensor("omega_body")
+        axis = traj.sensor("axis3")
+        momentum = _momentum_world(traj, inertia)[0]
+        energy_drift, momentum_drift = _invariant_drifts(traj, inertia)
+        # the axis turns about H: its azimuth about H's direction (+z at the start)
+        unit = momentum / np.linalg.norm(momentum)
+        ref = np.cross(unit, [1.0, 0.0, 0.0] if abs(unit[0]) < 0.9 else [0.0, 1.0, 0.0])
+        ref /= np.linalg.norm(ref)
+        other = np.cross(unit, ref)
+        return {
+            "body_cone_rate": measure.rate(traj.time, np.arctan2(w_body[:, 1], w_body[:, 0])),
+            "space_cone_rate": measure.rate(traj.time, np.arctan2(axis @ other, axis @ ref)),
+            "body_cone_angle": float(np.mean(_angle_between(w_body, np.array([0, 0, 1.0])))),
+            "space_cone_angle": float(
+                np.mean(_angle_between(traj.sensor("omega_world"), momentum))
+            ),
+            "nutation_angle": float(np.mean(_angle_between(axis, momentum))),
+            "energy_drift": energy_drift,
+            "momentum_drift": momentum_drift,
+        }
+
+    def analytic_qpos(self, p: SymmetricParams, t: np.ndarray) -> np.ndarray:
+        """The exact free motion as the ball joint's quaternion, (n, 4).
+
+        With H along z: z-x-z Euler angles theta = the nutation angle (constant),
+        phi = -pi/2 + (|H|/I1) t, psi = pi/2 + (w3 - phi' cos theta) t; at t = 0 this is
+        the start's rotation Ry(-theta), and its body-frame w is (w_perp, 0, w3).
+        """
+        i1, i3, w3, wp = p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+        theta = theory.nutation_angle(i1, i3, w3, wp)
+        rate = theory.space_cone_rate(i1, i3, w3, wp)
+        t = np.asarray(t, dtype=float)
+        return top_theory.euler_quaternion(
+            -math.pi / 2 + rate * t, theta, math.pi / 2 + (w3 - rate * math.cos(theta)) * t
+        )
+
+    def predict(self, p: SymmetricParams) -> dict[str, float]:
+        i1, i3, w3, wp = p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+        return {
+            "body_cone_rate": theory.body_cone_rate(i1, i3, w3),
+            "space_cone_rate": theory.space_cone_rate(i1, i3, w3, wp),
+            "body_cone_angle": theory.body_cone_angle(w3, wp),
+            "space_cone_angle": theory.space_cone_angle(i1, i3, w3, wp),
+            "nutation_angle": theory.nutation_angle(i1, i3, w3, wp),
+            "energy_drift": 0.0,
+            "momentum_drift": 0.0,
+        }
