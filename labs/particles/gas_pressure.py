@@ -53,16 +53,20 @@ import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 from analytic import gas_pressure as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
-from labs.engine.simulate import Trajectory
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, rk4_phase_error
+
+if TYPE_CHECKING:
+    import mujoco
+
+    from labs.engine.simulate import Trajectory
 
 #: steps per contact time t_c
 STEPS_PER_CONTACT = 40
@@ -295,6 +299,8 @@ class GasPressure(System):
             )
 
     def edit(self, spec: mujoco.MjSpec, p: GasPressureParams) -> None:
+        import mujoco
+
         side, k = p.side, _stiffness(p)
         thick = WALL * side
         for axis in range(3):
