@@ -83,3 +83,17 @@ def test_the_cli_shows_the_tex_without_dollars(registry):
     for name, where, text in _texts(registry):
         assert "$" not in plain(text), (name, where)
     assert plain("error $5 (\\omega h)^4/120$ x") == "error 5 (\\omega h)^4/120 x"
+
+
+def test_legends_are_plain_text(registry):
+    """A 3-D view's legend shows an overlay's description as written (no typesetting in the
+    page): math there is Unicode (θ₀, √, ω), never ``$...$`` TeX shown with its dollars."""
+    from labs.view.presentation import legend_text
+
+    shown = []
+    for system in registry:
+        for overlay in system.overlays:
+            _, text = legend_text(overlay, scale=1.0)
+            if "$" in text:
+                shown.append(f"{system.name}.{overlay.name}: {text!r}")
+    assert not shown, "TeX in legends:\n" + "\n".join(shown)

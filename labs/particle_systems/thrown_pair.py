@@ -308,7 +308,7 @@ class ThrownPair(System):
             "parabola",
             role="marker",
             opacity=0.3,
-            description="the centre of mass on the parabola $r_0 + v_0 t - g t^2/2$ "
+            description="the centre of mass on the parabola r₀ + v₀ t − g t²/2 "
             "(both masses drawn there)",
         ),
     )

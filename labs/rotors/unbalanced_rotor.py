@@ -255,8 +255,8 @@ class UnbalancedRotor(System):
             scale=lambda p: 0.15 / (p.axial_inertia * p.spin),
             unit="kg m^2/s",
             description="the dynamic rotor's moment of momentum: tilted off the shaft by "
-            "$J_{xz}/J_{zz}$, it turns with the rotor, and turning it takes the couple; "
-            "$J_{zz} \\omega_f$ drawn 0.15 m",
+            "J_xz/J_zz, it turns with the rotor, and turning it takes the couple; "
+            "J_zz ω_f drawn 0.15 m",
         ),
     )
     view_plot = Plot("joint", ("static_spin",), "the static rotor's angle")

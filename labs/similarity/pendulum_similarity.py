@@ -283,8 +283,8 @@ class PendulumSimilarity(System):
             "same_group",
             role="marker",
             opacity=0.3,
-            description="each copy at the closed form's angle, $\\theta_k(t)$ with period "
-            "$\\Pi(\\theta_0) \\sqrt{L_k/g_k}$",
+            description="each copy at the closed form's angle, θ_k(t) with period "
+            "Π(θ₀) √(L_k/g_k)",
         ),
     )
     view_plot = Plot(
