@@ -283,8 +283,7 @@ class PendulumSimilarity(System):
             "same_group",
             role="marker",
             opacity=0.3,
-            description="each copy at the closed form's angle, θ_k(t) with period "
-            "Π(θ₀) √(L_k/g_k)",
+            description="each copy at the closed form's angle, θ_k(t) with period Π(θ₀) √(L_k/g_k)",
         ),
     )
     view_plot = Plot(
