@@ -541,10 +541,20 @@ def _page(
     viewer_tag: str,
     start_script: str,
     extra_config: dict | None = None,
+    assets: dict[str, str] | None = None,
 ) -> str:
     """The one page template: the stage (meshcat's canvas and the arrow labels) beside a
     side panel (caption, playback bar, legend, plot, meshcat's folded controls), which
-    moves under the stage on a narrow screen; ``viewer_tag`` brings meshcat's script."""
+    moves under the stage on a narrow screen; ``viewer_tag`` brings meshcat's script.
+
+    The page's own style and script are inlined, or with ``assets`` (role -> escaped URL,
+    :data:`SHARED_ASSETS`' roles) linked from shared copies; the linked script runs where
+    the inline one stood: after the viewer is made, before ``start_script``."""
+    if assets:
+        style = f'<link rel="stylesheet" href="{assets["style"]}">'
+        own_script = f'</script>\n<script src="{assets["script"]}"></script>\n<script>'
+    else:
+        style, own_script = f"<style>{_STYLE}</style>", _VIEW_SCRIPT
     menu = ""
     cases = (extra_config or {}).get("cases")
     if cases:
@@ -563,7 +573,7 @@ def _page(
 <head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <title>{html.escape(caption.title)} - dynlab</title>
-<style>{_STYLE}</style></head>
+{style}</head>
 <body>
 <div id="dynlab-app">
 <div id="dynlab-stage"><div id="meshcat-pane"></div><div id="dynlab-labels"></div></div>
@@ -580,7 +590,7 @@ def _page(
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 window.viewer = viewer;
-{_VIEW_SCRIPT}
+{own_script}
 {start_script}
 </script>
 </body>
@@ -779,12 +789,5 @@ def shared_assets_page(
     window.dynlab_loaded = true;
   }});
 }})();"""
-    page = _page(caption, system_path, f'<script src="{links["viewer"]}"></script>', start)
-    inline_style, inline_script = f"<style>{_STYLE}</style>", f"{_VIEW_SCRIPT}\n"
-    if inline_style not in page or inline_script not in page:  # pragma: no cover
-        raise ValueError("the page template no longer inlines its style and script")
-    page = page.replace(inline_style, f'<link rel="stylesheet" href="{links["style"]}">', 1)
-    # the page's script runs where it stood: after the viewer is made, before the scene
-    return page.replace(
-        inline_script, f'</script>\n<script src="{links["script"]}"></script>\n<script>\n', 1
-    )
+    viewer_tag = f'<script src="{links["viewer"]}"></script>'
+    return _page(caption, system_path, viewer_tag, start, assets=links)
