@@ -478,7 +478,17 @@ def test_served_page(browser, runs, name):
             f" >= {1 if animated else 0}",
             timeout=20000,
         )
-        check_page(page, system, result, server.recording)
+        # the first shape can land before the last pose (a view with nothing animated has
+        # no last command to wait for): the same checks, retried until the scene is whole
+        deadline = time.monotonic() + 20.0
+        while True:
+            try:
+                check_page(page, system, result, server.recording)
+                break
+            except AssertionError:
+                if time.monotonic() > deadline:
+                    raise
+                page.wait_for_timeout(250)
         assert not errors, errors
     finally:
         page.close()
