@@ -15,8 +15,7 @@ import argparse
 import json
 import math
 import os
-import platform
-import shutil
+import re
 import sys
 import textwrap
 import time
@@ -24,7 +23,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from labs.engine.errors import EXIT_CODES, DynlabError, InputError
-from labs.engine.system import INTEGRATORS
+from labs.engine.integrators import INTEGRATORS
 from labs.math_text import plain
 
 # ---- output helpers ------------------------------------------------------------------------
@@ -136,6 +135,8 @@ def _table_with_text_below(rows: list[list[str]], header: list[str], wrap: Seque
 
 def _width() -> int:
     """The terminal's width in columns; 80 when stdout is not a terminal (or ``COLUMNS``)."""
+    import shutil  # argparse has imported it already (its formatter checks each option)
+
     return max(40, shutil.get_terminal_size((80, 24)).columns)
 
 
@@ -293,20 +294,52 @@ def _epilog() -> str:
     )
 
 
+def installed_version(name: str) -> str:
+    """The installed version of distribution ``name`` ("not installed" if none).
+
+    Read from the ``{name}-{version}.dist-info/METADATA`` that pip writes into a directory
+    of ``sys.path`` (the installed-project layout of the packaging specifications), the
+    first on the path, as an import would find it; a project installed any other way
+    (an ``.egg-info``, a zip) is left to ``importlib.metadata``, whose import alone costs
+    about 50 ms of CPU, more than the rest of ``--version``."""
+    wanted = re.sub(r"[-_.]+", "_", name).lower()
+    for directory in sys.path:
+        try:
+            entries = os.listdir(directory or ".")
+        except OSError:
+            continue
+        for entry in entries:
+            stem, dot, kind = entry.rpartition(".")
+            if kind != "dist-info" or not dot:
+                continue
+            project = stem.partition("-")[0]
+            if re.sub(r"[-_.]+", "_", project).lower() != wanted:
+                continue
+            try:
+                with open(os.path.join(directory or ".", entry, "METADATA"), encoding="utf-8") as f:
+                    for line in f:
+                        if line.startswith("Version:"):
+                            return line.partition(":")[2].strip()
+                        if not line.strip():  # the headers end at the first blank line
+                            break
+            except OSError:
+                pass
+    from importlib import metadata
+
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
 def version_text() -> str:
     """dynlab's version and those of the simulator stack, read from the installed
     packages' metadata (no import: ``--version`` answers at once)."""
-    from importlib import metadata
-
-    def installed(name: str) -> str:
-        try:
-            return metadata.version(name)
-        except metadata.PackageNotFoundError:
-            return "not installed"
+    import platform
 
     import labs
 
-    stack = ", ".join(f"{n} {installed(n)}" for n in ("mujoco", "dm-control", "meshcat"))
+    stack = ", ".join(f"{n} {installed_version(n)}" for n in ("mujoco", "dm-control", "meshcat"))
     return f"dynlab {labs.__version__} ({stack}, Python {platform.python_version()})"
 
 
@@ -541,14 +574,13 @@ OUT_OF_SCOPE = (
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    systems = list(_registry())
+    from labs.catalog import listing
+
+    systems = listing()
     if args.json:
         _print_json(
             {
-                "systems": [
-                    {"name": s.name, "title": s.title, "section": s.section, "tags": list(s.tags)}
-                    for s in systems
-                ],
+                "systems": systems,
                 "out_of_scope": [
                     {"section": section, "topic": topic, "reason": why}
                     for section, topic, why in OUT_OF_SCOPE
@@ -556,7 +588,7 @@ def cmd_list(args: argparse.Namespace) -> int:
             }
         )
         return 0
-    rows = [[s.name, s.section, s.title, ", ".join(s.tags)] for s in systems]
+    rows = [[s["name"], s["section"], s["title"], ", ".join(s["tags"])] for s in systems]
     print(_table(rows, ["system", "section", "title", "tags"], wrap=(2, 3)))
     for section, topic, why in OUT_OF_SCOPE:
         print("\n" + _paragraph(f"not a lab: {topic} (book {section}): {why}"))
@@ -564,64 +596,33 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
-    system = _registry().get(args.system)
-    parameters = [p.to_json() for p in system.parameters()]
-    quantities = [
-        {
-            "name": q.name,
-            "unit": q.unit,
-            "description": q.description,
-            "error_kind": q.error_kind,
-            "reason": q.reason,
-            "graded": q.graded,
-        }
-        for q in system.quantities
-    ]
-    study = system.convergence
-    defaults = system.params()
-    step = system.timestep(defaults)
-    cost = {
-        "target": system.default_accuracy(defaults),
-        "stated": system.accuracy is not None,
-        "timestep": step,
-        "steps": max(1, math.ceil(system.duration(defaults) / step - 1e-9)),
-    }
-    document = {
-        "name": system.name,
-        "title": system.title,
-        "section": system.section,
-        "tags": list(system.tags),
-        "model": system.model_file,
-        "integrator": system.integrator,
-        "notes": system.notes,
-        "related": list(system.related),
-        "parameters": parameters,
-        "quantities": quantities,
-        "convergence": {
-            "quantity": study.quantity,
-            "factors": list(study.factors),
-            "expected_order": study.expected_order,
-            "parameter": study.parameter,
-        },
-        "accuracy": cost,
-    }
+    # the documents come from the catalog (labs/catalog.py): computed from the
+    # declarations once per source tree, so that `show` imports no lab
+    from labs.catalog import description, listing
+
+    document = description(args.system)
     if args.json:
         _print_json(document)
         return 0
-    print(_paragraph(f"{system.name}: {system.title} (book section {system.section})"))
-    print(f"model: models/{system.model_file}   integrator: {system.integrator}")
-    if system.notes:
-        print(f"\n{_paragraph(plain(system.notes))}")
-    if system.related:
-        registry = _registry()
-        also = "; ".join(f"{name} ({registry.get(name).title})" for name in system.related)
+    study, cost = document["convergence"], document["accuracy"]
+    print(
+        _paragraph(f"{document['name']}: {document['title']} (book section {document['section']})")
+    )
+    print(f"model: models/{document['model']}   integrator: {document['integrator']}")
+    if document["notes"]:
+        print(f"\n{_paragraph(plain(document['notes']))}")
+    if document["related"]:
+        titles = {s["name"]: s["title"] for s in listing()}
+        also = "; ".join(
+            f"{name} ({titles.get(name, 'not a system')})" for name in document["related"]
+        )
         print(f"\n{_paragraph(f'see also: {also}')}")
     how = "its target" if cost["stated"] else "estimated at the default step"
     print(
         "\n"
         + _paragraph(
-            f"accuracy: {cost['target']:.3g} relative error of {study.quantity} ({how}), "
-            f"timestep {step:.4g} s, {cost['steps']} steps at the defaults"
+            f"accuracy: {cost['target']:.3g} relative error of {study['quantity']} ({how}), "
+            f"timestep {cost['timestep']:.4g} s, {cost['steps']} steps at the defaults"
         )
     )
     print("\nparameters:")
@@ -636,7 +637,7 @@ def cmd_show(args: argparse.Namespace) -> int:
                     + (" (whole number)" if p["integer"] else ""),
                     plain(p["description"]),
                 ]
-                for p in parameters
+                for p in document["parameters"]
             ],
             ["name", "unit", "default", "range", "meaning"],
             wrap=(4,),
@@ -653,7 +654,7 @@ def cmd_show(args: argparse.Namespace) -> int:
                     "graded" if q["graded"] else "info",
                     plain(q["description"]),
                 ]
-                for q in quantities
+                for q in document["quantities"]
             ],
             ["name", "unit", "error", "counts", "meaning"],
             wrap=(4,),
@@ -924,7 +925,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _machine() -> str:
-    import os
+    import platform
 
     import mujoco
 

@@ -1,23 +1,33 @@
-"""`dynlab list`, `show`, `--help` and `--version` start at once: they import no MuJoCo,
-scipy, matplotlib or meshcat.
+"""`dynlab list`, `show`, `--help` and `--version` start at once.
 
-A fresh interpreter builds the registry and runs the commands' own code (``labs.cli.main``),
-then reports what it imported: the heavy modules must be absent from ``sys.modules``. No
-timing here (the machine is shared); README's "Speed" section has the times.
+Two paths, each checked in a fresh interpreter that runs the commands' own code
+(``labs.cli.main``) and then reports what it imported. No timing here (the machine is
+shared); README's "Speed" section has the times.
 
-`show` prints each system's default timestep, duration and accuracy, and a few labs derive
-those from closed forms that need scipy (an elliptic integral, a root, a quadrature): those
-systems are listed below with what they need, and the test also fails when one of them no
-longer needs scipy (take it off the list). None of them may import MuJoCo or matplotlib.
+* From the declarations (no catalog yet, or the source changed): the registry is built and
+  the heavy modules must still be absent: no MuJoCo, scipy, matplotlib or meshcat.
+  `show` prints each system's default timestep, duration and accuracy, and a few labs
+  derive those from closed forms that need scipy (an elliptic integral, a root, a
+  quadrature): those systems are listed below with what they need, and the test also
+  fails when one of them no longer needs scipy (take it off the list). None of them may
+  import MuJoCo or matplotlib.
+* From the catalog (``labs/catalog.py``: the documents computed on the first path, stored
+  under a hash of the source): no declaration is imported, so neither numpy nor scipy,
+  and every output is byte for byte the first path's.
+
+The catalog is keyed by the source it was computed from: an edited lab or closed form
+gets new documents, and a corrupt or unwritable catalog changes nothing but the time.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
+import pytest
 from checkout import CHECKOUT
 
 HEAVY = ("scipy", "mujoco", "matplotlib", "meshcat", "playwright")
@@ -59,7 +69,10 @@ SHOW_NEEDS_SCIPY: dict[str, str] = {
     "pendulum_similarity": "the duration from the exact periods (ellipk)",
 }
 
-PROBE = r"""
+#: the commands both probes run, then `show` and `show --json` of every system
+COMMANDS = (["--help"], ["--version"], ["list"], ["list", "--json"], ["show", "--help"])
+
+PROBE_COMMON = r"""
 import builtins, contextlib, io, json, sys
 
 HEAVY = {heavy!r}
@@ -75,15 +88,19 @@ def spy(name, globals=None, locals=None, fromlist=(), level=0):
 
 builtins.__import__ = spy
 from labs import cli
-from labs.catalog import registry
+
+outputs = {{}}
 
 
 def run(argv):
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
         try:
-            return cli.main(argv)
+            code = cli.main(argv)
         except SystemExit as stop:  # argparse's --help and --version
-            return stop.code
+            code = stop.code
+    outputs[" ".join(argv)] = out.getvalue()
+    return code
 
 
 def heavy_loaded():
@@ -98,28 +115,51 @@ def step(argv):
     codes[" ".join(argv)] = run(argv)
     for package in heavy_loaded() - set(loaded):
         loaded[package] = " ".join(argv)
+"""
 
+#: the first path: every system's documents computed from the declarations
+PROBE_DECLARATIONS = (
+    PROBE_COMMON
+    + r"""
+from labs.catalog import registry
 
-for argv in (["--help"], ["--version"], ["list"], ["list", "--json"], ["show", "--help"]):
+for argv in {commands!r}:
     step(argv)
 names = registry().names()
 scipy_free = [n for n in names if n not in {needs_scipy!r}]
 for name in scipy_free:
     step(["show", name])
-step(["show", scipy_free[0], "--json"])
+    step(["show", name, "--json"])
 requested_by = {{}}
 for name in {needs_scipy!r}:
     requested.clear()
     codes["show " + name] = run(["show", name])
     requested_by[name] = sorted(requested & set(HEAVY))
+    codes["show " + name + " --json"] = run(["show", name, "--json"])
 print(json.dumps({{"codes": codes, "loaded": loaded, "requested_by": requested_by,
-                  "systems": names}}))
+                  "systems": names, "outputs": outputs}}))
 """
+)
+
+#: the second path: the same commands answered from the catalog the first one stored
+PROBE_CATALOG = (
+    PROBE_COMMON
+    + r"""
+for argv in {commands!r}:
+    step(argv)
+for name in {names!r}:
+    step(["show", name])
+    step(["show", name, "--json"])
+labs_imported = sorted(m for m in sys.modules if m.startswith("labs."))
+numpy = "numpy" in sys.modules
+print(json.dumps({{"codes": codes, "loaded": loaded, "outputs": outputs, "numpy": numpy,
+                  "labs_modules": labs_imported}}))
+"""
+)
 
 
-def _probe() -> dict:
-    code = PROBE.format(heavy=HEAVY, needs_scipy=sorted(SHOW_NEEDS_SCIPY))
-    env = {**os.environ, "PYTHONPATH": str(CHECKOUT)}
+def _python(code: str, cache: str, path: str = str(CHECKOUT)) -> dict:
+    env = {**os.environ, "PYTHONPATH": path, "DYNLAB_CACHE_DIR": cache}
     done = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600
     )
@@ -127,8 +167,18 @@ def _probe() -> dict:
     return json.loads(done.stdout.splitlines()[-1])
 
 
-def test_list_show_help_and_version_import_no_heavy_module():
-    found = _probe()
+@pytest.fixture(scope="module")
+def from_declarations(tmp_path_factory) -> tuple[dict, str]:
+    """The first path's findings, and the catalog directory it filled."""
+    cache = str(tmp_path_factory.mktemp("catalog"))
+    code = PROBE_DECLARATIONS.format(
+        heavy=HEAVY, commands=COMMANDS, needs_scipy=sorted(SHOW_NEEDS_SCIPY)
+    )
+    return _python(code, cache), cache
+
+
+def test_list_show_help_and_version_import_no_heavy_module(from_declarations):
+    found, _ = from_declarations
     failed = {command: code for command, code in found["codes"].items() if code not in (0, None)}
     assert not failed, f"commands that did not exit 0: {failed}"
     # every system was shown: the scipy-free ones first, with nothing heavy loaded
@@ -142,3 +192,99 @@ def test_list_show_help_and_version_import_no_heavy_module():
             f"show {name}: imports {requested}; expected scipy alone "
             f"({SHOW_NEEDS_SCIPY[name]}); take it off SHOW_NEEDS_SCIPY if it needs none"
         )
+
+
+def test_the_catalog_answers_without_importing_a_lab_or_numpy(from_declarations):
+    first, cache = from_declarations
+    code = PROBE_CATALOG.format(heavy=HEAVY, commands=COMMANDS, names=first["systems"])
+    found = _python(code, cache)
+    failed = {command: code for command, code in found["codes"].items() if code not in (0, None)}
+    assert not failed, f"commands that did not exit 0: {failed}"
+    assert found["loaded"] == {}, found["loaded"]
+    assert not found["numpy"], "numpy was imported on the catalog's path"
+    # the command line's own modules only: no family package, no declaration, no engine
+    # beyond its errors and the integrators' names
+    allowed = {
+        "labs.cli",
+        "labs.catalog",
+        "labs.math_text",
+        "labs.engine",
+        "labs.engine.errors",
+        "labs.engine.integrators",
+    }
+    assert set(found["labs_modules"]) <= allowed, sorted(set(found["labs_modules"]) - allowed)
+    # byte for byte what the declarations printed, for every command and system
+    assert set(found["outputs"]) == set(first["outputs"])
+    differ = [c for c in first["outputs"] if found["outputs"][c] != first["outputs"][c]]
+    assert not differ, f"outputs that differ from the declarations': {differ[:5]}"
+    assert len(first["outputs"]) == len(COMMANDS) + 2 * len(first["systems"])
+
+
+def _tool(args: list[str], cache: str, path: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": path, "DYNLAB_CACHE_DIR": cache}
+    return subprocess.run(
+        [sys.executable, "-m", "labs.cli", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        cwd=path,
+    )
+
+
+def _titles(args: list[str], cache: str, path: str) -> dict[str, str]:
+    done = _tool(args, cache, path)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    return {s["name"]: s["title"] for s in json.loads(done.stdout)["systems"]}
+
+
+def test_an_edited_source_gets_new_documents_and_a_broken_catalog_changes_nothing(tmp_path):
+    """A copy of the sources: list, edit a lab's title and a closed form's module, list
+    again; then a corrupt catalog, and a directory that cannot be a directory."""
+    tree = tmp_path / "tree"
+    for package in ("labs", "analytic"):
+        shutil.copytree(
+            CHECKOUT / package, tree / package, ignore=shutil.ignore_patterns("__pycache__")
+        )
+    cache = tmp_path / "cache"
+    before = _titles(["list", "--json"], str(cache), str(tree))
+    (first,) = list(cache.glob("catalog-*.json"))
+    assert json.loads(first.read_text())["systems"][0]["name"] == next(iter(before))
+
+    module = tree / "labs" / "pendulum" / "simple_pendulum.py"
+    source = module.read_text()
+    old = f'title = "{before["simple_pendulum"]}"'
+    assert old in source
+    module.write_text(source.replace(old, 'title = "An edited title"'))
+    after = _titles(["list", "--json"], str(cache), str(tree))
+    assert after["simple_pendulum"] == "An edited title"
+    assert {k: v for k, v in after.items() if k != "simple_pendulum"} == {
+        k: v for k, v in before.items() if k != "simple_pendulum"
+    }
+    assert len(list(cache.glob("catalog-*.json"))) == 2  # one per source tree
+
+    # a closed form's module is source the documents depend on: a comment added names
+    # another catalog
+    closed_form = tree / "analytic" / "pendulum.py"
+    closed_form.write_text(closed_form.read_text() + "\n# edited\n")
+    assert _titles(["list", "--json"], str(cache), str(tree)) == after
+    catalogs = sorted(cache.glob("catalog-*.json"), key=lambda p: p.stat().st_mtime_ns)
+    assert len(catalogs) == 3
+
+    # a corrupt catalog: the documents are computed again, and the file written whole
+    newest = catalogs[-1]
+    newest.write_text('{"format": 1, "key": "')
+    assert _titles(["list", "--json"], str(cache), str(tree)) == after
+    assert json.loads(newest.read_text())["systems"]
+
+    # a catalog "directory" that is a file: the output is the same, nothing on stderr
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    assert _titles(["list", "--json"], str(blocked), str(tree)) == after
+    shown = _tool(["show", "simple_pendulum"], str(blocked), str(tree))
+    assert shown.returncode == 0 and shown.stderr == ""
+    assert "An edited title" in shown.stdout
+
+    # an unknown system still names the valid ones (exit 2), from the catalog's path too
+    unknown = _tool(["show", "no_such_system"], str(cache), str(tree))
+    assert unknown.returncode == 2 and "simple_pendulum" in unknown.stderr

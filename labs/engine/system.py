@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from labs.engine.errors import InputError
+from labs.engine.integrators import INTEGRATORS as INTEGRATORS  # re-exported: its old home
 
 if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
     import mujoco
@@ -31,8 +32,6 @@ if TYPE_CHECKING:  # the engine's heavy imports stay out of `dynlab --help`
 
     from labs.engine.overlays import Overlay, Plot
     from labs.engine.simulate import Trajectory
-
-INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast", "discrete")
 
 
 def param(
