@@ -627,3 +627,31 @@ def test_stopping_the_command_leaves_no_process_and_no_open_port():
             process.kill()
             process.wait(10)
     assert wait_until(lambda: _refused(port), 5.0)
+
+
+def test_a_move_is_timed_on_both_sides_and_held_until_answered(page, pendulum):
+    """The page's marks for each new run (labs/view/benchmark.py reads them) are in order,
+    the server's stages are carried in the batch, no frame is drawn while the answer is
+    awaited (unless it took longer than the page's hold), and on this software
+    rasterizer (headless Chromium's SwiftShader) the page draws without multisampling and
+    still draws: the frame counter moves on after the new run."""
+    system, server = pendulum
+    software = page.evaluate("window.dynlab.software")
+    assert "swiftshader" in software["renderer"].lower(), software
+    assert software["multisampling"] is False
+    assert page.evaluate("viewer.renderer.getContext().getContextAttributes().antialias") is False
+    assert page.evaluate("document.querySelector('canvas') === viewer.renderer.domElement")
+    move(page, server, LENGTH, 1.25)
+    page.wait_for_function("window.dynlab.moves.length > 0 && window.dynlab.moves.at(-1).drawn")
+    mark = page.evaluate("window.dynlab.moves.at(-1)")
+    order = ["sent", "arrived", "handled", "applied", "shown", "frame", "drawn"]
+    times = [mark[name] for name in order]
+    assert times == sorted(times), dict(zip(order, times, strict=True))
+    assert set(mark["server_ms"]) == {"queued", "simulate", "record", "diff"}
+    assert all(v >= 0 for v in mark["server_ms"].values()) and mark["server_ms"]["simulate"] > 0
+    assert mark["update"]["messages"] > 0 and mark["update"]["bytes"] > 1000
+    if mark["arrived"] - mark["sent"] < page.evaluate("window.dynlab.maxHold"):
+        assert mark["frames_while_waiting"] == 0, mark
+    drawn = page.evaluate("viewer.renderer.info.render.frame")
+    page.wait_for_function(f"viewer.renderer.info.render.frame > {drawn}")
+    check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 1.25})

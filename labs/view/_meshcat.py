@@ -16,7 +16,7 @@ with warnings.catch_warnings():
     import meshcat
     import meshcat.geometry as geometry
     import umsgpack
-    from meshcat.animation import Animation
+    from meshcat.animation import Animation, AnimationTrack
     from meshcat.commands import Delete, SetAnimation, SetObject, SetProperty, SetTransform
     from meshcat.path import Path
 
@@ -25,6 +25,7 @@ VIEWER_SCRIPT = _FilePath(meshcat.__file__).parent / "viewer" / "dist" / "main.m
 
 __all__ = [
     "Animation",
+    "AnimationTrack",
     "Delete",
     "Path",
     "SetAnimation",

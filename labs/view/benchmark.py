@@ -103,6 +103,7 @@ def slider_latency(
                     latencies.append(float(out["ms"]))
                     wait_idle(server, timeout)
                     simulated.append(1e3 * float(server.last_result.wall_time))
+                breakdown = page.evaluate(f"window.dynlab.moves.slice(-{moves})")
             finally:
                 browser.close()
     finally:
@@ -116,7 +117,46 @@ def slider_latency(
         "latencies_ms": latencies,
         "simulation_median_ms": statistics.median(simulated),
         "target_ms": 250.0,
+        "stages_median_ms": stages(breakdown),
+        "update_median": {
+            key: statistics.median(m["update"][key] for m in breakdown)
+            for key in ("messages", "bytes")
+        },
     }
+
+
+#: a move's stages, in order: (name, what it is)
+STAGES = (
+    ("queued", "server: the message received, waiting for the worker"),
+    ("simulate", "server: compare.run at the new settings"),
+    ("record", "server: the run recorded into a scene (keyframes, overlays, plot)"),
+    ("diff", "server: what changed found and packed"),
+    ("transfer", "the request, the event loop and the batch on the socket"),
+    ("decode", "page: waiting for the main thread, and the batch's msgpack decoded"),
+    ("apply", "page: the changed commands applied (three.js objects, the animation)"),
+    ("readout", "page: the readout and sliders"),
+    ("next_frame", "page: until the next animation frame starts"),
+    ("frame", "page: that frame drawn (the new run's first)"),
+)
+
+
+def stages(moves: list[dict[str, Any]]) -> dict[str, float]:
+    """The median of each of :data:`STAGES` over ``moves`` (the page's marks and the
+    server's times each move's batch carried), in ms. The page's and the server's clocks
+    are not compared: ``transfer`` is the page's round trip (sent to arrived) less the
+    server's total."""
+    rows = []
+    for m in moves:
+        server = m["server_ms"]
+        row = dict(server)
+        row["transfer"] = (m["arrived"] - m["sent"]) - sum(server.values())
+        row["decode"] = m["handled"] - m["arrived"]
+        row["apply"] = m["applied"] - m["handled"]
+        row["readout"] = m["shown"] - m["applied"]
+        row["next_frame"] = m["frame"] - m["shown"]
+        row["frame"] = m["drawn"] - m["frame"]
+        rows.append(row)
+    return {name: statistics.median(r[name] for r in rows) for name, _ in STAGES}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -138,6 +178,11 @@ def main(argv: list[str] | None = None) -> int:
             f"{out['worst_ms']:.0f} ms (target {out['target_ms']:.0f} ms); the simulation "
             f"itself {out['simulation_median_ms']:.0f} ms median"
         )
+        print("where a move's time goes (median ms):")
+        for name, meaning in STAGES:
+            print(f"  {name:>10} {out['stages_median_ms'][name]:7.1f}  {meaning}")
+        update = out["update_median"]
+        print(f"  the update: {update['messages']:g} messages, {update['bytes']:g} bytes")
     return 0
 
 

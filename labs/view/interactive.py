@@ -280,16 +280,77 @@ INTERACTIVE_SCRIPT = r"""
   var folders = (viewer.gui && viewer.gui.__folders) || {};
   if (folders.Scene) { folders.Scene.close(); }  // the tree folded: the sliders fit above
   var pending = {};
+  var software = drawWithoutMultisampling();
   var dynlab = {state: null, received: 0, drawn: 0, drawnAt: 0, refused: "", sent: 0,
-                busy: false, refusals: []};
+                busy: false, refusals: [], moves: [], sentAt: 0, framesAtSend: 0};
+  // each new run's times on this page (performance.now(), ms), for the benchmark
+  // (labs/view/benchmark.py): the last message sent, the batch's arrival on the socket,
+  // the start and end of applying it, and the two animation frames after it
+  viewer.connection.addEventListener("message", function (event) {
+    var last = dynlab.moves[dynlab.moves.length - 1];
+    if (last && last.arrived === undefined) { last.arrived = event.timeStamp; }
+  });
   window.dynlab = dynlab;
+  dynlab.software = software;
+  // On a software rasterizer (SwiftShader, llvmpipe: a machine or a VM without a GPU
+  // driver, headless Chromium) every pixel of every frame is computed on the CPU, and
+  // meshcat's renderer multisamples (antialias: true), which multiplies that work: the
+  // pendulum's frame at 640x480 took 230-270 ms with it and 123 ms without (SwiftShader,
+  // load average 11), and a slider's new view waits for about two frames. There the page
+  // swaps in the same renderer without multisampling (the scene, camera and controls
+  // stay; three.js uploads the buffers again on the next frame); a GPU keeps meshcat's.
+  function drawWithoutMultisampling() {
+    var old = viewer.renderer, gl = old.getContext();
+    var info = gl.getExtension("WEBGL_debug_renderer_info");
+    var name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+    if (!/swiftshader|llvmpipe|softpipe|software/i.test(name) ||
+        !gl.getContextAttributes().antialias) {
+      return {renderer: name, multisampling: gl.getContextAttributes().antialias};
+    }
+    var renderer = new old.constructor({antialias: false, alpha: true});
+    renderer.shadowMap.enabled = old.shadowMap.enabled;
+    renderer.shadowMap.type = old.shadowMap.type;
+    renderer.setPixelRatio(old.getPixelRatio());
+    var size = {x: 0, y: 0, set: function (x, y) { this.x = x; this.y = y; return this; }};
+    old.getSize(size);
+    renderer.setSize(size.x, size.y);
+    old.domElement.replaceWith(renderer.domElement);
+    viewer.renderer = renderer;
+    old.dispose();
+    viewer.set_dirty();
+    return {renderer: name, multisampling: false};
+  }
   function send(message) {
     message.token = config.token;
     if (viewer.connection && viewer.connection.readyState === 1) {
       viewer.connection.send(JSON.stringify(message));
       dynlab.sent++;
+      dynlab.sentAt = performance.now();
+      dynlab.framesAtSend = viewer.renderer.info.render.frame;
+      dynlab.awaiting = dynlab.sentAt;
     }
   }
+  // From a control message sent until the server answers (a new run, a refusal, or
+  // MAX_HOLD ms at most), the page draws no frame: the run on screen is the old one, and
+  // a software rasterizer's frame (about 150 ms of CPU at load average 10) would both
+  // compete with the server's re-simulation for the cores and hold up the new run's
+  // batch behind it on the page's one thread. The animation's clock runs on; the first
+  // frame after the answer shows the new run, and is drawn even if the next message of
+  // a drag has gone out meanwhile (so a drag shows every run that arrives).
+  var MAX_HOLD = 1500;
+  dynlab.maxHold = MAX_HOLD;
+  dynlab.awaiting = 0;
+  dynlab.mustDraw = false;
+  var render = viewer.render.bind(viewer);
+  viewer.render = function () {
+    if (!dynlab.mustDraw && dynlab.awaiting &&
+        performance.now() - dynlab.awaiting < MAX_HOLD) { return; }
+    if (!dynlab.awaiting || performance.now() - dynlab.awaiting >= MAX_HOLD) {
+      dynlab.awaiting = 0;
+    }
+    dynlab.mustDraw = false;
+    render();
+  };
   // a drag fires on every mouse move: send at most one message per MIN_INTERVAL ms, the
   // first at once, the latest value of each slider always (the server's rate bound is
   // twice this page's rate, so a long drag is never refused)
@@ -381,7 +442,7 @@ INTERACTIVE_SCRIPT = r"""
     });
     if (revert) { pending = {}; }
   }
-  function applyState(state, drawn) {
+  function applyState(state, drawn, move) {
     dynlab.state = state;
     dynlab.busy = state.busy;
     if (state.refused) {
@@ -396,21 +457,35 @@ INTERACTIVE_SCRIPT = r"""
     showSliders(state, false);
     if (drawn) {
       dynlab.received = state.run;
+      if (move) { move.shown = performance.now(); }
       requestAnimationFrame(function () {
+        if (move) { move.frame = performance.now(); }
         requestAnimationFrame(function () {  // the frame with the new run has been painted
           dynlab.drawn = state.run;
           dynlab.drawnAt = performance.now();
+          if (move) { move.drawn = dynlab.drawnAt; }
         });
       });
     }
   }
   var handle = viewer.handle_command.bind(viewer);
   viewer.handle_command = function (cmd) {
+    if (cmd.type === "dynlab_batch" || cmd.type === "dynlab_refused" ||
+        (cmd.type === "dynlab_state" && !cmd.more)) {
+      dynlab.awaiting = 0;  // answered: draw again
+      dynlab.mustDraw = true;
+    }
     if (cmd.type === "dynlab_batch") {
+      var move = {run: cmd.state.run, sent: dynlab.sentAt, handled: performance.now(),
+                  server_ms: cmd.state.server_ms, update: cmd.state.update,
+                  frames_while_waiting: viewer.renderer.info.render.frame - dynlab.framesAtSend};
+      dynlab.moves.push(move);
+      if (dynlab.moves.length > 100) { dynlab.moves.shift(); }
       for (var i = 0; i < cmd.messages.length; i++) {
         viewer.handle_command_bytearray(cmd.messages[i]);
       }
-      applyState(cmd.state, true);
+      move.applied = performance.now();
+      applyState(cmd.state, true, move);
       viewer.set_dirty();
     } else if (cmd.type === "dynlab_state") {
       applyState(cmd, cmd.run > dynlab.received);
@@ -505,6 +580,7 @@ class InteractiveServer(ViewServer):
         # one bucket for the server (not per connection: 20 sockets were 20 buckets),
         # charged after the token check
         self._rate = RateLimit()
+        self._requested_at = time.perf_counter()
         recorder = _KeyedRecorder()
         recording = record_run(system, result, recorder)
         self.scene = InteractiveScene(
@@ -578,16 +654,20 @@ class InteractiveServer(ViewServer):
             return 400, refusal
         with self._lock:
             self.requested = apply_request(self.system, self.requested, request, self.defaults)
+            self._requested_at = time.perf_counter()
             self.worker.submit(self.requested)
         return 202, ""
 
     # ---- the worker thread
     def _simulate(self, settings: Settings) -> None:
+        marks = {"requested": self._requested_at, "started": time.perf_counter()}
         self.broadcast([_pack({"type": "dynlab_busy"})])
         try:
             result = run_settings(self.system, settings)
+            marks["simulated"] = time.perf_counter()
             recorder = _KeyedRecorder()
             recording = record_run(self.system, result, recorder)
+            marks["recorded"] = time.perf_counter()
         except (InputError, SimulationFailed, MeasurementFailed) as error:
             self._refuse(str(error))
             return
@@ -603,6 +683,9 @@ class InteractiveServer(ViewServer):
         messages = recorder.update_messages(self.scene.scene)
         self.scene.replace(recorder, packed_state)
         self.recording, self.caption = recording, recording.caption
+        marks["compared"] = time.perf_counter()
+        state["server_ms"] = server_times(marks)
+        state["update"] = {"messages": len(messages), "bytes": sum(map(len, messages))}
         self.broadcast([_pack({"type": "dynlab_batch", "messages": messages, "state": state})])
 
     def _refuse(self, reason: str) -> None:
@@ -641,6 +724,18 @@ class InteractiveServer(ViewServer):
             "parameter_text": caption_of(self.system, result.parameters).parameter_text(),
             "sliders": sliders,
         }
+
+
+def server_times(marks: dict[str, float]) -> dict[str, float]:
+    """A move's stages on the server in milliseconds (wall, ``time.perf_counter``): waiting
+    for the worker, simulating (``compare.run``), recording the scene, and finding what
+    changed and packing it."""
+    return {
+        "queued": 1e3 * (marks["started"] - marks["requested"]),
+        "simulate": 1e3 * (marks["simulated"] - marks["started"]),
+        "record": 1e3 * (marks["recorded"] - marks["simulated"]),
+        "diff": 1e3 * (marks["compared"] - marks["recorded"]),
+    }
 
 
 def run_settings(system: System, settings: Settings) -> Any:

@@ -192,10 +192,18 @@ def vector_value(model: mujoco.MjModel, data: mujoco.MjData, vector: Vector) -> 
     mass = float(model.body_subtreemass[body])
     if vector.kind == "angular_momentum":
         mujoco.mj_subtreeVel(model, data)
-        return data.subtree_angmom[body] + np.cross(arm, mass * data.subtree_linvel[body])
+        return data.subtree_angmom[body] + _cross(arm, mass * data.subtree_linvel[body])
     if vector.kind == "gravity_torque":
-        return np.cross(arm, mass * model.opt.gravity)
+        return _cross(arm, mass * model.opt.gravity)
     raise ValueError(f"vector {vector.name!r}: unknown kind {vector.kind!r}")
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors, written out: ``np.cross`` costs about 10 us a call in
+    moveaxis and broadcasting, a fifth of recording a pendulum's run with one a keyframe."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def vectors_over_time(

@@ -43,7 +43,7 @@ import numpy as np
 from labs.engine.overlays import Ghost, InertiaEllipsoid, Trail, Vector
 from labs.engine.system import System
 from labs.view import kinematics, polyline, presentation
-from labs.view._meshcat import Animation
+from labs.view._meshcat import Animation, AnimationTrack
 from labs.view._meshcat import geometry as mg
 from labs.view.scene import (
     VISIBLE_GROUPS,
@@ -214,14 +214,23 @@ def record_run(
     moving = [g for g in kinematics.moving_geoms(model, view_body) if g in drawn]
     moving_bodies = sorted({int(model.geom_bodyid[g]) for g in moving})
     examined = max(1, -(-nsample // MAX_EXAMINED))
-    sampled = kinematics.relative_poses(kinematics.poses(model, traj.qpos[::examined]), view_body)
+    every: dict[int, kinematics.Poses] = {}
+
+    def poses_every(step: int) -> kinematics.Poses:
+        """The world poses at every ``step``-th sample, computed once per step (the
+        examined samples, the keyframes and a trail are often all of them)."""
+        if step not in every:
+            every[step] = kinematics.poses(model, traj.qpos[::step])
+        return every[step]
+
+    sampled = kinematics.relative_poses(poses_every(examined), view_body)
     time_scale = presentation.default_time_scale(
         float(traj.time[-1] - traj.time[0]), system.view_time_scale
     )
     stride = choose_stride(dt, sampled.xmat[:, moving_bodies], examined, nsample, time_scale)
     samples = np.arange(0, nsample, stride)
     fps = 1.0 / (stride * dt)
-    world = kinematics.poses(model, traj.qpos[samples])
+    world = poses_every(stride)  # the rows of traj.qpos[samples]
     frames = kinematics.relative_poses(world, view_body)
     recording.sample_of_frame, recording.fps = samples, fps
     recording.duration = float(traj.time[samples[-1]] - traj.time[0])
@@ -266,12 +275,10 @@ def record_run(
             path = f"{root}/tendons/{tendon_name(model, tendon)}/{k}"
             _draw_segment(recorder, path, rgba, float(model.tendon_width[tendon]))
             starts, ends = frames.site_xpos[:, a], frames.site_xpos[:, b]
-            relative = path[len("/meshcat/") :]
-            for j in range(len(samples)):
-                matrix, length = arrow_pose(starts[j], ends[j] - starts[j])
-                frame = anim.at_frame(recorder, j)[relative]
-                frame.set_transform(matrix)
-                frame.set_property("scale", "vector3", [1.0, 1.0, length])
+            clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
+            matrices, lengths = arrow_poses(starts, ends - starts)
+            _keyframe_poses(clip, matrices[:, :3, 3], matrices[:, :3, :3])
+            _keyframe_scales(clip, lengths)
             matrix, length = arrow_pose(starts[0], ends[0] - starts[0])
             recorder[path].set_transform(matrix)
             recorder[path].set_property("scale", [1.0, 1.0, length])
@@ -285,9 +292,7 @@ def record_run(
         if isinstance(overlay, Trail):
             site = model.site(overlay.site).id
             step = max(1, -(-nsample // MAX_TRAIL_POINTS))
-            trail = kinematics.relative_poses(
-                kinematics.poses(model, traj.qpos[::step]), view_body
-            ).site_xpos[:, site]
+            trail = kinematics.relative_poses(poses_every(step), view_body).site_xpos[:, site]
             _draw_trail(recorder, path, trail, rgba)
             if in_view(int(model.site_bodyid[site])):
                 points.append((trail, 0.0))
@@ -310,10 +315,9 @@ def record_run(
             _draw_arrow(recorder, path, rgba, scale)
             arrows = values * overlay.scale_at(p)
             clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
-            for j in range(len(samples)):
-                matrix, length = arrow_pose(origins[j], arrows[j])
-                _keyframe_pose(clip, j, matrix[:3, 3], matrix[:3, :3])
-                clip.set_property(j, "scale", "vector3", [1.0, 1.0, length])
+            matrices, lengths = arrow_poses(origins, arrows)
+            _keyframe_poses(clip, matrices[:, :3, 3], matrices[:, :3, :3])
+            _keyframe_scales(clip, lengths)
             matrix, length = arrow_pose(origins[0], arrows[0])
             recorder[path].set_transform(matrix)
             recorder[path].set_property("scale", [1.0, 1.0, length])
@@ -460,24 +464,77 @@ def _animate(
     that one solves a 4x4 eigenproblem a frame (0.2 ms; a third of a slider move's new
     view on the server was there)."""
     clip = anim.at_frame(recorder, 0)[path[len("/meshcat/") :]].get_clip()
-    for j in range(len(xpos)):
-        _keyframe_pose(clip, j, xpos[j], xmat[j])
+    _keyframe_poses(clip, xpos, xmat)
 
 
-def _keyframe_pose(clip: Any, frame: int, position: np.ndarray, rotation: np.ndarray) -> None:
-    """meshcat's ``set_transform`` keyframe (position; quaternion x, y, z, w with w >= 0),
-    the quaternion by MuJoCo's mju_mat2Quat (see :func:`_animate`)."""
-    quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
-    w, x, y, z = (float(v) for v in (quat if quat[0] >= 0 else -quat))
-    clip.set_property(frame, "position", "vector3", [float(v) for v in position])
-    clip.set_property(frame, "quaternion", "quaternion", [x, y, z, w])
+def _keyframe_poses(clip: Any, positions: np.ndarray, rotations: np.ndarray) -> None:
+    """meshcat's ``set_transform`` keyframes 0, 1, ... (position; quaternion x, y, z, w with
+    w >= 0), the quaternions by MuJoCo's mju_mat2Quat (see :func:`_animate`).
+
+    Each track is handed to meshcat whole (its ``AnimationTrack`` of frames and values,
+    what ``set_property`` builds), not a keyframe at a time: ``set_property`` bisects and
+    inserts into two lists per call, and with the float conversions that was a third of
+    recording a pendulum's run (3 tracks of 276 frames). The keyframes are the same."""
+    count = len(positions)
+    flat = np.ascontiguousarray(rotations, dtype=float).reshape(count, 9)
+    quats = np.empty((count, 4))
+    for j in range(count):
+        mujoco.mju_mat2Quat(quats[j], flat[j])
+    quats[quats[:, 0] < 0] *= -1
+    _set_track(clip, "position", "vector3", np.asarray(positions, dtype=float).tolist())
+    _set_track(clip, "quaternion", "quaternion", quats[:, [1, 2, 3, 0]].tolist())
+
+
+def _keyframe_scales(clip: Any, lengths: np.ndarray) -> None:
+    """Keyframes 0, 1, ... of the z-scale ``lengths`` (an arrow's or a spring's length)."""
+    _set_track(clip, "scale", "vector3", [[1.0, 1.0, float(z)] for z in lengths])
+
+
+def _set_track(clip: Any, name: str, kind: str, values: list) -> None:
+    """Keyframe j of property ``name`` is ``values[j]``: a new track, or (on a clip that
+    has this track already) one keyframe at a time, as ``set_property`` merges them."""
+    if name in clip.tracks:
+        for frame, value in enumerate(values):
+            clip.set_property(frame, name, kind, value)
+        return
+    clip.tracks[name] = AnimationTrack(name, kind, list(range(len(values))), values)
 
 
 def arrow_pose(origin: np.ndarray, vector: np.ndarray) -> tuple[np.ndarray, float]:
     """The arrow group's pose (at ``origin``, +z along ``vector``) and its length (m)."""
     length = float(np.linalg.norm(vector))
     return pose(origin, kinematics.rotation_z_to(vector)), max(length, 1e-6)
+
+
+def arrow_poses(origins: np.ndarray, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`arrow_pose` of each row: poses (n, 4, 4) and lengths (n,), the rotation
+    taking +z to each vector by :func:`kinematics.rotation_z_to`'s formula (Rodrigues:
+    axis z x d, angle atan2(|z x d|, z . d); the identity at 0, a half turn about x
+    pointing down), for all rows at once."""
+    vectors = np.asarray(vectors, dtype=float)
+    count = len(vectors)
+    norms = np.linalg.norm(vectors, axis=1)
+    unit = vectors / np.where(norms > 0, norms, 1.0)[:, None]
+    axis = np.stack([-unit[:, 1], unit[:, 0], np.zeros(count)], axis=1)  # +z x unit
+    s, c = np.linalg.norm(axis, axis=1), unit[:, 2]
+    turned = (norms > 0) & (s >= 1e-12)
+    axis = axis / np.where(turned, s, 1.0)[:, None]
+    skew = np.zeros((count, 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2] = -axis[:, 2], axis[:, 1]
+    skew[:, 1, 0], skew[:, 1, 2] = axis[:, 2], -axis[:, 0]
+    skew[:, 2, 0], skew[:, 2, 1] = -axis[:, 1], axis[:, 0]
+    angle = np.arctan2(s, c)
+    rotations = (
+        np.eye(3)
+        + np.sin(angle)[:, None, None] * skew
+        + (1 - np.cos(angle))[:, None, None] * (skew @ skew)
+    )
+    rotations[~turned] = np.eye(3)
+    rotations[(norms > 0) & ~turned & (c <= 0)] = np.diag([1.0, -1.0, -1.0])
+    matrices = np.tile(np.eye(4), (count, 1, 1))
+    matrices[:, :3, :3] = rotations
+    matrices[:, :3, 3] = origins
+    return matrices, np.maximum(norms, 1e-6)
 
 
 def _draw_arrow(recorder: SceneRecorder, path: str, rgba: np.ndarray, scale: float) -> None:
