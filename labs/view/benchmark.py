@@ -8,14 +8,23 @@ and dispatch its ``change`` event, as a user's edit does. Each latency is measur
 page, from just before the move to the second animation frame after the new run's
 message was applied (the frame that shows it has been painted). A benchmark, not a test:
 the figure depends on the machine and its load. It needs Playwright and /usr/bin/chromium.
+
+Where the time goes (:data:`STAGES`): the server times its stages (waiting for the worker,
+simulating, recording, finding what changed) and sends them in the new run's batch; the
+page marks the message sent, the batch's arrival, its application and the two frames
+after it. Each side is timed on its own clock, and the median of each stage is reported,
+with the CPU time a move costs this process (the server) and the browser's processes, from
+/proc: that figure the machine's load does not scale.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
+import time
 from typing import Any
 
 CHROMIUM = "/usr/bin/chromium"
@@ -36,13 +45,14 @@ _MOVE = """async (args) => {
   const start = performance.now();
   input.value = String(args.value);
   input.dispatchEvent(new Event('change'));
+  // called back by the page when the new run's frame is painted: no polling, which
+  // would wake the page's thread every few milliseconds and compete with the drawing
   await new Promise((resolve, reject) => {
-    const until = start + args.timeout_ms;
-    (function poll() {
-      if (window.dynlab.drawn > before) { resolve(); }
-      else if (performance.now() > until) { reject(new Error('no new view drawn')); }
-      else { setTimeout(poll, 1); }
-    })();
+    const timer = setTimeout(() => reject(new Error('no new view drawn')), args.timeout_ms);
+    window.dynlab.whenDrawn = () => {
+      if (window.dynlab.drawn > before) { clearTimeout(timer); resolve(); return true; }
+      return false;
+    };
   });
   return {ms: window.dynlab.drawnAt - start, run: window.dynlab.drawn,
           refused: window.dynlab.refused};
@@ -89,6 +99,11 @@ def slider_latency(
                 page.wait_for_function(
                     "window.dynlab && window.dynlab.state !== null", timeout=timeout * 1000
                 )
+                # the browser's CPU while it only plays the animation, for comparison
+                playing = descendants_cpu()
+                page.wait_for_timeout(2000)
+                playing = (descendants_cpu() - playing) / 2.0
+                own, browser_cpu = time.process_time(), descendants_cpu()
                 for i in range(moves):
                     out = page.evaluate(
                         _MOVE,
@@ -103,6 +118,7 @@ def slider_latency(
                     latencies.append(float(out["ms"]))
                     wait_idle(server, timeout)
                     simulated.append(1e3 * float(server.last_result.wall_time))
+                own, browser_cpu = time.process_time() - own, descendants_cpu() - browser_cpu
                 breakdown = page.evaluate(f"window.dynlab.moves.slice(-{moves})")
             finally:
                 browser.close()
@@ -118,11 +134,46 @@ def slider_latency(
         "simulation_median_ms": statistics.median(simulated),
         "target_ms": 250.0,
         "stages_median_ms": stages(breakdown),
+        # CPU time per move, which the machine's load does not scale: this process (the
+        # server's threads, and Playwright's client) and the browser's processes (with
+        # Playwright's driver), over the moves and the waits between them
+        "cpu_per_move_ms": {"server": 1e3 * own / moves, "browser": 1e3 * browser_cpu / moves},
+        "browser_cpu_playing_ms_per_s": 1e3 * playing,
+        "load_average": os.getloadavg()[0],
         "update_median": {
             key: statistics.median(m["update"][key] for m in breakdown)
             for key in ("messages", "bytes")
         },
     }
+
+
+def descendants_cpu() -> float:
+    """CPU seconds (user + system) used so far by this process's descendants that are
+    still running (the browser's processes), from Linux's /proc; 0 elsewhere."""
+    if not os.path.isdir("/proc"):
+        return 0.0
+    parents: dict[int, int] = {}
+    times: dict[int, float] = {}
+    tick = os.sysconf("SC_CLK_TCK")
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as stream:
+                fields = stream.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        # after the command: state, ppid, ..., utime (14th field) and stime (15th)
+        parents[int(entry)] = int(fields[1])
+        times[int(entry)] = (int(fields[11]) + int(fields[12])) / tick
+    mine, found = {os.getpid()}, True
+    while found:
+        found = False
+        for pid, parent in parents.items():
+            if parent in mine and pid not in mine:
+                mine.add(pid)
+                found = True
+    return sum(times[pid] for pid in mine if pid != os.getpid())
 
 
 #: a move's stages, in order: (name, what it is)
@@ -181,6 +232,13 @@ def main(argv: list[str] | None = None) -> int:
         print("where a move's time goes (median ms):")
         for name, meaning in STAGES:
             print(f"  {name:>10} {out['stages_median_ms'][name]:7.1f}  {meaning}")
+        cpu = out["cpu_per_move_ms"]
+        print(
+            f"  CPU per move: {cpu['server']:.0f} ms this process (the server), "
+            f"{cpu['browser']:.0f} ms the browser (which, only playing, takes "
+            f"{out['browser_cpu_playing_ms_per_s']:.0f} ms a second); load average "
+            f"{out['load_average']:.1f}"
+        )
         update = out["update_median"]
         print(f"  the update: {update['messages']:g} messages, {update['bytes']:g} bytes")
     return 0

@@ -464,6 +464,8 @@ INTERACTIVE_SCRIPT = r"""
           dynlab.drawn = state.run;
           dynlab.drawnAt = performance.now();
           if (move) { move.drawn = dynlab.drawnAt; }
+          // a waiting caller (labs/view/benchmark.py), told once: it returns true when done
+          if (dynlab.whenDrawn && dynlab.whenDrawn()) { dynlab.whenDrawn = null; }
         });
       });
     }
