@@ -237,7 +237,12 @@ def cache_directory() -> str | None:
     base = os.environ.get("XDG_CACHE_HOME") or (
         os.environ.get("LOCALAPPDATA") if sys.platform == "win32" else None
     )
-    return os.path.join(base or os.path.join(os.path.expanduser("~"), ".cache"), "dynlab")
+    if not base:
+        home = os.path.expanduser("~")
+        if home == "~":  # no home directory to hold it: no catalog
+            return None
+        base = os.path.join(home, ".cache")
+    return os.path.join(base, "dynlab")
 
 
 class Catalog:
@@ -309,13 +314,18 @@ class Catalog:
             pass
 
     def _from_declarations(self, name: str | None) -> None:
-        """Compute the list (and ``name``'s show document) from the declarations."""
+        """Compute the list (and ``name``'s show document) from the declarations, and
+        store them if every system in the registry is a lab module's (a program that
+        registers a system of its own sees it, but the catalog, which stands for the lab
+        modules' source, never holds it)."""
         systems = registry()
         self.systems = [list_entry(s) for s in systems]
         if name is not None:
             # an unknown name raises the registry's InputError (valid names listed)
             self.shown[name] = json.loads(json.dumps(show_document(systems.get(name))))
-        self._write()
+        modules = set(lab_modules())
+        if all(type(s).__module__ in modules for s in systems):
+            self._write()
 
     def listing(self) -> list[dict[str, Any]]:
         if self.systems is None:

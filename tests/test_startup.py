@@ -288,3 +288,37 @@ def test_an_edited_source_gets_new_documents_and_a_broken_catalog_changes_nothin
     # an unknown system still names the valid ones (exit 2), from the catalog's path too
     unknown = _tool(["show", "no_such_system"], str(cache), str(tree))
     assert unknown.returncode == 2 and "simple_pendulum" in unknown.stderr
+
+
+def test_a_system_registered_by_a_program_is_listed_but_never_stored(tmp_path):
+    code = r"""
+import contextlib, io, json, os
+from labs import cli
+from labs.catalog import registry
+from labs.engine.system import System, register
+
+registry()
+
+
+@register
+class Extra(System):
+    name = "extra_system"
+    title = "A system of this program's own"
+    section = "0.0"
+
+
+out = io.StringIO()
+with contextlib.redirect_stdout(out):
+    code = cli.main(["list", "--json"])
+names = [s["name"] for s in json.loads(out.getvalue())["systems"]]
+print(json.dumps({"code": code, "listed": "extra_system" in names,
+                  "stored": os.listdir(os.environ["DYNLAB_CACHE_DIR"])}))
+"""
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    found = _python(code, str(cache))
+    assert found == {"code": 0, "listed": True, "stored": []}
+    # a clean process lists the lab modules' systems alone, and stores them
+    titles = _titles(["list", "--json"], str(cache), str(CHECKOUT))
+    assert "extra_system" not in titles and "simple_pendulum" in titles
+    assert len(list(cache.glob("catalog-*.json"))) == 1
