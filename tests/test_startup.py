@@ -322,3 +322,17 @@ print(json.dumps({"code": code, "listed": "extra_system" in names,
     titles = _titles(["list", "--json"], str(cache), str(CHECKOUT))
     assert "extra_system" not in titles and "simple_pendulum" in titles
     assert len(list(cache.glob("catalog-*.json"))) == 1
+
+
+def test_version_reads_what_importlib_metadata_reads():
+    """`--version` reads each package's dist-info METADATA itself (no importlib.metadata
+    import): the versions are the ones importlib.metadata gives, and a package that is
+    not installed says so."""
+    from importlib import metadata
+
+    from labs.cli import installed_version, version_text
+
+    for name in ("mujoco", "dm-control", "dm_control", "meshcat", "numpy", "msgpack"):
+        assert installed_version(name) == metadata.version(name), name
+    assert installed_version("no-such-distribution-here") == "not installed"
+    assert f"mujoco {metadata.version('mujoco')}" in version_text()
