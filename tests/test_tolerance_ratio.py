@@ -76,16 +76,10 @@ STILL_LOOSE = {
     "vibration_isolation.phase",
     # came with the families and measurements merged beside this test (particles, the
     # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
-    # open under issue 12. The bicycle's *_fell are yes-or-no outcomes (error 0 or 1).
-    "bead_on_rod.rate_drift",
-    "bicycle_free_runs.fast_fell",
+    # open under issue 12. The bicycle's fast growth rate: its contact error is not first
+    # order in tc (+2.7e-5, +2.1e-5, +1.0e-6 1/s at tc = 0.5, 1, 2 ms, 8 m/s): the default's
+    # small error is a cancellation, not a margin.
     "bicycle_free_runs.fast_growth_rate",
-    "bicycle_free_runs.slow_fell",
-    "bicycle_free_runs.stable_fell",
-    "brachistochrone.chute_time",
-    "fall.terminal_speed_linear",
-    "fall.terminal_speed_quadratic",
-    "inertia.composite_centre_x",
     "sleeping_top.max_tilt_above",
     "sleeping_top.max_tilt_below",
 }
@@ -120,11 +114,6 @@ def default_runs(registry):
     return {s.name: (s, compare.run(s)) for s in registry if s.name not in SKIPPED}
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 12 item 2 open: the median margin at the defaults is 19 (was 24, then "
-    "35 with the 38 systems of this branch), over the limit of 10 while STILL_LOOSE is not empty",
-)
 def test_median_margin_at_the_defaults(default_runs):
     ratios = [r for s, result in default_runs.values() for r in margins(s, result).values()]
     finite = [min(r, 1e12) for r in ratios]

@@ -23,6 +23,7 @@ import numpy as np
 from analytic import bicycle as theory
 from labs.bicycle import common
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND
 
 if TYPE_CHECKING:
     import mujoco
@@ -122,8 +123,10 @@ class BicycleFreeRuns(System):
                 "(predicted: the linear theory's lean response passes it within the run)",
                 "absolute",
                 0.5,
-                "an outcome, 0 or 1: any disagreement (fell against stayed up) fails; a 3 % "
-                "error has no meaning for a yes-or-no outcome",
+                f"an outcome, 0 or 1; {BOUND} a yes-or-no outcome's error is 0 (the run and "
+                "the linear theory agree) or 1 (fell against stayed up): the tolerance 0.5 "
+                "passes the first and fails the second, so its margin is infinite or 0.5 "
+                "by construction, and a 3 % error has no meaning here",
             )
             for case in CASES
         ),

@@ -26,7 +26,7 @@ from analytic import brachistochrone as theory
 from labs.engine import measure
 from labs.engine.overlays import Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff
 
 if TYPE_CHECKING:
     import mujoco
@@ -82,19 +82,26 @@ def _tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
     return tolerance
 
 
-#: double precision's unit round-off
-EPS = 2.220446049250313e-16
-
-
 def _chute_tolerance(p: BrachistochroneParams, dt: float) -> float:
-    # uniform acceleration: RK4 and the cubic Hermite crossing are exact on a quadratic,
-    # round-off is left (7 ulps measured at worst over 27 points); 8 ulps, x10
-    return SAFETY * 8 * EPS
+    """Round-off alone: under a uniform acceleration RK4 is exact (s and v are polynomials
+    of degree 2 and 1 in t) and so is the cubic Hermite crossing. Over the N steps to the
+    arrival each step rounds v by at most ULPS_PER_STEP ulps (v off by 4 eps N v at most)
+    and s by as many (4 eps N s), and s sums h times v's error (4 eps N s more, as
+    v N h = 2 s): 8 eps N s. The crossing moves by ds/v, and s = v T/2 at the end, so T is
+    off by 4 eps N relative; the slopes' error moves the root within one step by 4 eps N
+    h/T = 4 eps; the crossing's own arithmetic (t_k + s h) and the closed form
+    sqrt(pi^2 + 4) sqrt(a/g) add 4 ulps more."""
+    arrival = math.ceil(theory.chute_time(p.a, p.g) / dt)
+    return roundoff(arrival) + 2 * roundoff(1)
 
 
 _CHUTE_REASON = (
     "uniform acceleration: RK4 and the cubic Hermite end crossing are exact on "
-    "$s = g \\sin\\beta \\, t^2/2$; round-off, $8 \\epsilon$, x10"
+    f"$s = g \\sin\\beta \\, t^2/2$; {BOUND} round-off, each of the $N$ steps to the "
+    "arrival rounds $s$ and $v$ by at most 4 ulps: $s$ off by $8 \\epsilon N s$, the "
+    "arrival (at $s = v T/2$) by $4 \\epsilon N$ of $T$, plus $8 \\epsilon$ for the "
+    "slopes, the crossing's arithmetic and the closed form (a worst case: round-off adds "
+    "as a random walk)"
 )
 
 

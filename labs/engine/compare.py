@@ -213,16 +213,20 @@ def _prepare(
     else:
         if accuracy is not None:
             check_positive("accuracy", accuracy, "relative error")
-        dt = system.timestep_for(p, accuracy)
-        target = accuracy if accuracy is not None else system.default_accuracy(p)
+        with lab_hook(system, "timestep"):
+            dt = system.timestep_for(p, accuracy)
+            target = accuracy if accuracy is not None else system.default_accuracy(p)
     if duration is not None:
         length = check_positive("duration", duration)
         budget.check_duration(system, p, length)
     else:
-        length = system.duration(p)
+        with lab_hook(system, "duration"):
+            length = system.duration(p)
     steps = length / dt - 1e-9
-    model = cache.model(system, p, integrator, dt)
-    states = initial_states(system, model, p, cache.data(model))
+    with lab_hook(system, "edit"):
+        model = cache.model(system, p, integrator, dt)
+    with lab_hook(system, "initial_states"):
+        states = initial_states(system, model, p, cache.data(model))
     # the point alone against the budget, before any integer or array is made of its steps
     budget.check_budget(
         system,
@@ -234,6 +238,51 @@ def _prepare(
     )
     nstep = max(1, int(math.ceil(steps)))
     return _Prepared(p, model, states, nstep, nstep * dt, dt, target)
+
+
+@contextlib.contextmanager
+def lab_hook(system: System, hook: str) -> Iterator[None]:
+    """A failure of the lab's own ``hook`` (``edit``, ``check``, ...) inside the block,
+    reported as one line naming the system, the hook and where in the lab's code it
+    failed, exit 4 (:class:`MeasurementFailed`: the lab's code failed, not the input),
+    never a traceback. The tool's own errors (an :class:`InputError` a ``check()``
+    raises on purpose, MuJoCo's flags) pass through unchanged."""
+    try:
+        yield
+    except DynlabError:
+        raise
+    except Exception as error:
+        raise MeasurementFailed(
+            f"{system.name}: the lab's {hook}() hook failed{_where(error)} "
+            f"({type(error).__name__}: {_one_line(error)}); this is a fault in the lab's "
+            "code, not in the parameters given: report it with the command that ran"
+        ) from None
+
+
+def _one_line(error: BaseException, limit: int = 300) -> str:
+    """The error's text on one line (MuJoCo's bindings list their overloads on several),
+    cut at ``limit`` characters."""
+    text = " ".join(str(error).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _where(error: BaseException) -> str:
+    """' at <file> line N': the innermost frame of ``error``'s traceback outside the
+    engine (the lab's module, or the test defining a lab), or '' if there is none."""
+    import os
+    import traceback
+
+    where = ""
+    for frame in traceback.extract_tb(error.__traceback__):
+        path = frame.filename.replace(os.sep, "/")
+        if "/labs/engine/" in path or not path.endswith(".py"):
+            continue
+        for root in ("/labs/", "/tests/", "/analytic/"):
+            if root in path:
+                path = path[path.rindex(root) + 1 :]
+                break
+        where = f" at {path} line {frame.lineno}"
+    return where
 
 
 def _row_size(model: Any) -> int:
@@ -360,10 +409,11 @@ def run_many(
     whole batch is checked against the budget (labs/engine/budget.py)."""
     start = time.perf_counter()
     cache = _ModelCache()
-    prepared = [
-        _prepare(system, system.params(v), integrator, timestep, duration, cache, accuracy)
-        for v in points
-    ]
+    prepared = []
+    for v in points:
+        with lab_hook(system, "check"):
+            p = system.params(v)
+        prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
     check_points(system, prepared, {"timestep": timestep, "duration": duration})
     grouped = simulate_by_state_size(system, prepared)
     results = [
@@ -479,7 +529,8 @@ def convergence_ladder(
     system: System, values: Mapping[str, float] | None = None, *, integrator: str | None = None
 ) -> Ladder:
     """The rungs of the system's convergence study at ``values``."""
-    p = system.params(values)
+    with lab_hook(system, "check"):
+        p = system.params(values)
     study = system.convergence
     quantity = system.quantity(study.quantity)
     scales: list[float] = []
@@ -492,7 +543,8 @@ def convergence_ladder(
         else:
             value = getattr(p, study.parameter) * factor
             point = dataclasses.replace(p, **{study.parameter: value})
-            system.check(point)
+            with lab_hook(system, "check"):
+                system.check(point)
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
         pt = _prepare(system, point, integrator, dt, length, cache)
@@ -596,7 +648,9 @@ def run_error(result: RunResult, ladder: Ladder) -> float:
 
 def prepare_default(system: System, accuracy: float | None = None) -> _Prepared:
     """The run at the defaults, prepared and checked against the budget."""
-    point = _prepare(system, system.params(None), None, None, None, _ModelCache(), accuracy)
+    with lab_hook(system, "check"):
+        p = system.params(None)
+    point = _prepare(system, p, None, None, None, _ModelCache(), accuracy)
     check_points(system, [point], {"timestep": None, "duration": None})
     return point
 

@@ -25,6 +25,7 @@ import numpy as np
 from analytic import inertia as theory
 from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND
 
 if TYPE_CHECKING:
     import mujoco
@@ -191,6 +192,26 @@ _ANGLE_REASON = (
 )
 
 
+#: ulps of x_c = m_s d/(m_b + m_s) between MuJoCo's compiler and the closed form, at
+#: worst: each side rounds the sphere's mass rho (4/3) pi r^3 (five roundings, 2.5 eps),
+#: the box's rho (2a)(2b)(2c) (2 eps), their sum (3 eps with its parts') and the product
+#: and quotient (1 eps): 6.5 eps of x_c a side, 13 between the two (2.2 measured at worst
+#: over 300 random points)
+CENTRE_ULPS = 13
+
+
+def _centre_tolerance(p: InertiaParams, dt: float) -> float:
+    return CENTRE_ULPS * EPS * abs(float(_composite(p)[1][0]))
+
+
+_CENTRE_REASON = (
+    f"a mass-weighted mean of the two parts' centres, $m_s d/(m_b + m_s)$; {BOUND} each "
+    "side rounds the sphere's mass (five roundings, $2.5 \\epsilon$), the box's "
+    "($2 \\epsilon$), their sum and the quotient: $6.5 \\epsilon$ of $x_c$ a side at "
+    "worst, $13 \\epsilon |x_c|$ between MuJoCo's compiler and the closed form"
+)
+
+
 def _q(name: str, unit: str, description: str, tolerance, reason: str, **kw) -> Quantity:  # noqa: ANN001
     return Quantity(
         name, unit, description, kw.pop("error_kind", "relative"), tolerance, reason, **kw
@@ -348,8 +369,8 @@ class Inertia(System):
             "composite_centre_x",
             "m",
             "composite's centre of mass along x, m_s d/(m_b + m_s)",
-            lambda p, dt: 10 * EPS * 0.5,
-            "a mass-weighted mean of two positions: an ulp of the 0.5 m span, x10",
+            _centre_tolerance,
+            _CENTRE_REASON,
             error_kind="absolute",
         ),
         _q(

@@ -29,7 +29,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, default_steps, roundoff_over_run
 from labs.particles.common import set_gravity, set_mass
 
 if TYPE_CHECKING:
@@ -115,9 +115,21 @@ def _force_tolerance(p: BeadParams, dt: float) -> float:
     )
 
 
+def rate_drift_estimate(p: BeadParams, dt: float) -> float:
+    """The rod's relative slowing by the run's end: the hinge keeps (I + m r^2) w, so
+    w/w0 = (I + m r0^2)/(I + m r^2) and w falls by m (r^2 - r0^2)/I (I the armature, the
+    rod's own inertia 1e-12 of it), with r = r0 cosh(w T) at the run's last sample T
+    (r grows monotonically, so the largest drift is the last)."""
+    end = default_steps(p, dt) * dt
+    reach = float(theory.distance(p.start, p.rate, np.array([end]))[0])
+    return p.mass * (reach**2 - p.start**2) / ARMATURE
+
+
 def _rate_tolerance(p: BeadParams, dt: float) -> float:
-    """The armature keeps (I + m r^2) w: w falls by m r^2/I at most, r <= L."""
-    return 2 * p.mass * p.rod_length**2 / ARMATURE + FLOOR
+    """SAFETY x the armature's drift, plus the round-off bound on w: each step adds
+    h w' (w' ~ 1e-12 w) into w and rounds it, at most ULPS_PER_STEP ulps of w a step,
+    linear in the run's steps."""
+    return SAFETY * rate_drift_estimate(p, dt) + roundoff_over_run(p, dt)
 
 
 _RK4_REASON = (
@@ -188,7 +200,11 @@ class BeadOnRod(System):
             "max |w - w0|/w0 of the rod over the run",
             "absolute",
             _rate_tolerance,
-            "the armature I keeps $(I + m r^2) \\omega$: $2 m L^2/I$ at most",
+            "the armature $I$ keeps $(I + m r^2) \\omega$: $\\omega$ falls by "
+            "$m (r^2 - r_0^2)/I$ by the run's end, x5; "
+            f"{BOUND} round-off: each step adds $h \\dot\\omega$ into $\\omega$ and rounds it "
+            "by at most 4 ulps, $4 \\epsilon N$ over the run's $N$ steps (a worst case: "
+            "it adds as a random walk)",
         ),
     )
     convergence = Convergence("distance", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)

@@ -28,7 +28,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, default_steps, roundoff
 from labs.particles.common import add_linear_drag, add_quadratic_drag, set_gravity, set_mass
 
 if TYPE_CHECKING:
@@ -146,9 +146,51 @@ _QUADRATIC_REASON = (
     "$\\eta = g h/v_t$, E measured and bounded by an envelope 1.1-5.8x above it; plus "
     "the Hermite interpolation's $h^4/384$ between samples; x2 over the envelope"
 )
+
+
+def terminal_gap(law: str, p: FallParams, dt: float) -> tuple[float, float]:
+    """(the transient's relative gap to the terminal speed at the run's end, the
+    relaxation time of a deviation from it, s), for the default run at ``dt``.
+
+    The terminal speed is a fixed point of RK4 (every stage's force vanishes there), so
+    what stands between the last sample and v_t is the transient the run has not shed.
+    Linear drag: v_t - v = v_t e^{-T/tau}, which RK4 carries as R(-h/tau)^N with
+    R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24, larger than e^{-h/tau} by (h/tau)^5/120 a step:
+    e^{-T/tau} (1 + (T/tau)(h/tau)^4/120); a deviation relaxes in tau = m/c. Quadratic
+    drag: 1 - tanh(s) = 2 e^{-2s}/(1 + e^{-2s}) <= 2 e^{-2s}, s = g T/v_t; linearized about
+    w = 1, w' = 1 - w^2 gives d' = -2 d, so a deviation relaxes in v_t/(2 g), with the
+    same RK4 factor at that rate.
+    """
+    end = default_steps(p, dt) * dt
+    if law == "linear":
+        relax = _linear_scale(p)
+        transient = math.exp(-end / relax)
+    else:
+        relax = _quadratic_scale(p) / 2
+        transient = 2 * math.exp(-end / relax)
+    return transient * (1 + end / relax * (dt / relax) ** 4 / 120), relax
+
+
+def _terminal_tolerance(law: str):  # noqa: ANN202 - a tolerance function for Quantity
+    def tolerance(p: FallParams, dt: float) -> float:
+        """SAFETY x the transient's gap, plus the round-off bound at the fixed point: each
+        step rounds v by at most ULPS_PER_STEP ulps and a deviation shrinks by h/relax a
+        step, so the sum is at most ULPS_PER_STEP eps relax/h (the run's N steps if fewer);
+        plus 2 ulps for v_t's own closed form (m g/c, sqrt(m g/k))."""
+        transient, relax = terminal_gap(law, p, dt)
+        steps = min(default_steps(p, dt), math.ceil(relax / dt))
+        return SAFETY * transient + roundoff(steps) + roundoff(2) / 4
+
+    return tolerance
+
+
 _TERMINAL_REASON = (
-    "the terminal speed is a fixed point of RK4 (every stage's force vanishes there): "
-    "what is left is the transient after 30 time scales, $e^{-30}$ = 9e-14, and roundoff"
+    "the terminal speed is a fixed point of RK4 (every stage's force vanishes there): what "
+    "is left is the transient at the run's end $T$, $e^{-T/\\tau}$ (linear) or "
+    "$2 e^{-2 g T/v_t}$ (quadratic), times RK4's $1 + (T/\\tau)(h/\\tau)^4/120$, x5; "
+    f"{BOUND} round-off at a stable fixed point: each step rounds $v$ by at most 4 ulps "
+    "and a deviation decays by $h/\\tau_r$ a step ($\\tau_r = m/c$, or $v_t/2g$), so at "
+    "most $4 \\epsilon \\, \\tau_r/h$ (a worst case: it adds as a random walk)"
 )
 
 
@@ -220,7 +262,7 @@ class Fall(System):
             "m/s",
             "speed at the end of the run, linear drag",
             "relative",
-            FLOOR,
+            _terminal_tolerance("linear"),
             _TERMINAL_REASON,
         ),
         Quantity(
@@ -228,7 +270,7 @@ class Fall(System):
             "m/s",
             "speed at the end of the run, quadratic drag",
             "relative",
-            FLOOR,
+            _terminal_tolerance("quadratic"),
             _TERMINAL_REASON,
         ),
     )
