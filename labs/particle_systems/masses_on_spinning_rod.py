@@ -118,9 +118,12 @@ PERIOD_FACTOR = 2.0
 def _rk4_error(p: RodParams, dt: float) -> float:
     """RK4's error on this motion, relative, as an estimate: its frequency error
     $(\\omega h)^4/120$ at the largest spin $\\omega_{max}$, where the beads pass the
-    innermost point. The errors are bounded (an oscillation, not a drift: over 10 cycles
-    as over 3); measured at six points between 0.3 and 2.3 times this (H, the extrema)."""
-    return (_fastest_spin(p) * dt) ** 4 / 120
+    innermost point, or at the springs' own rate sqrt(k/m) where the beads' radial
+    oscillation is the faster motion (a stiff spring and a slow spin: the spin's estimate
+    alone then misses it, by 1e3 at seeded points): (h^2 (k/m + w_max^2))^2/120. The
+    errors are bounded (an oscillation, not a drift: over 10 cycles as over 3)."""
+    rate2 = p.stiffness / p.bead_mass + _fastest_spin(p) ** 2
+    return (rate2 * dt**2) ** 2 / 120
 
 
 def _tolerance(p: RodParams, dt: float) -> float:
@@ -169,8 +172,9 @@ class MassesOnSpinningRod(System):
             "largest $|H(t) - H(0)|/H(0)$ of MuJoCo's moment of momentum about the axis",
             "absolute",
             _tolerance,
-            "RK4's frequency error $(\\omega_{max} h)^4/120$ at the largest spin, where the "
-            "beads pass innermost, x5 (bounded: the same over 10 cycles as over 3)",
+            "RK4's frequency error $h^4 (k/m + \\omega_{max}^2)^2/120$ at the largest spin "
+            "and the springs' rate, where the beads pass innermost, x5 (bounded: the same "
+            "over 10 cycles as over 3)",
         ),
         Quantity(
             "moment_times_spin",
@@ -187,7 +191,8 @@ class MassesOnSpinningRod(System):
             "the rod's largest spin: $H/(I_{rod} + 2 m r_{min}^2)$",
             "relative",
             _tolerance,
-            "RK4's frequency error $(\\omega_{max} h)^4/120$ at the largest spin, x5 (the "
+            "RK4's frequency error $h^4 (k/m + \\omega_{max}^2)^2/120$ at the largest spin "
+            "and the springs' rate, x5 (the "
             "5-point read of the peak adds $0.012 (\\omega h)^5$, far less)",
         ),
         Quantity(
@@ -205,7 +210,7 @@ class MassesOnSpinningRod(System):
             "the beads' smallest radius, where $E = H^2/(2 I(r)) + k (r - r_s)^2$",
             "relative",
             _tolerance,
-            "as the fastest spin: $(\\omega_{max} h)^4/120$, x5",
+            "as the fastest spin: $h^4 (k/m + \\omega_{max}^2)^2/120$, x5",
         ),
         Quantity(
             "radial_period",
@@ -213,8 +218,8 @@ class MassesOnSpinningRod(System):
             "the beads' in-and-out period, $2\\int dr/\\dot r$ from $r_{min}$ to $r_0$",
             "relative",
             _period_tolerance,
-            "$(\\omega_{max} h)^4/120$ x5, x2: measured up to 4.1 times the estimate where "
-            "the radial motion outruns the spin",
+            "$h^4 (k/m + \\omega_{max}^2)^2/120$ x5, x2: measured up to 4.1 times the "
+            "estimate where the radial motion outruns the spin",
         ),
     )
     convergence = Convergence("fastest_spin", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
