@@ -12,6 +12,8 @@ from scipy import integrate
 
 from analytic import foucault as theory
 from labs.engine import compare
+from labs.engine.errors import InputError
+from labs.particles import foucault
 
 
 def test_paris_turns_once_in_31_8_hours():
@@ -63,7 +65,8 @@ POINTS = [
     {},
     {"amplitude": 0.2},
     {"earth_rate_scale": 3000.0, "latitude": 1.5708},
-    {"length": 100.0, "earth_rate_scale": 430.0},
+    # Omega/w0 = 0.0989, just inside the lab's limit of 0.1
+    {"length": 100.0, "earth_rate_scale": 425.0},
     {"amplitude": 0.01, "earth_rate_scale": 100.0, "latitude": 0.1},
 ]
 
@@ -73,6 +76,36 @@ def test_foucault_at_several_points(registry):
     for values, result in zip(POINTS, compare.run_many(system, POINTS), strict=True):
         failed = [(q.name, q.error, q.tolerance) for q in result.quantities if not q.passed]
         assert not failed, (values, failed)
+
+
+def test_a_model_earth_too_fast_against_the_swing_is_refused(registry):
+    """Omega/w0 above 0.1: at 0.3 to 0.4 the rate erred by 5.5e-4 to 6.3e-4, beyond the
+    measured (Omega/w0)^2 term; refused with the largest scale that is accepted."""
+    system = registry.get("foucault")
+    with pytest.raises(InputError, match=r"earth_rate_scale <= 429\.5"):
+        system.params({"length": 100.0, "earth_rate_scale": 430.0})
+    system.params({"length": 100.0, "earth_rate_scale": 429.0})
+
+
+def test_the_horizontal_earth_rate_is_inside_the_tolerance_at_a_low_latitude(registry):
+    """The point tests/test_ranges.py found failing: at latitude 0.102 rad, amplitude 0.149
+    rad and 87 swings the horizontal Earth rate shifts the measured rate by 2.4e-4 (the
+    closed form has the vertical part only); its measured bound is in the tolerance, and
+    the tolerance is still far below that shift's size without the term."""
+    system = registry.get("foucault")
+    values = {
+        "length": 9.135,
+        "g": 2.092,
+        "latitude": 0.102,
+        "earth_rate_scale": 100.5,
+        "amplitude": 0.1494,
+        "swings": 87.0,
+    }
+    q = {x.name: x for x in compare.run(system, values).quantities}["precession_rate"]
+    assert q.passed, (q.error, q.tolerance)
+    assert q.error > 1e-4  # the shift is real: the closed form alone misses it
+    p = system.params(values)
+    assert foucault.horizontal_rate_gap(p) > q.error  # the term is what covers it
 
 
 def test_the_rate_follows_sin_latitude_and_maps_back_to_the_earth(registry):

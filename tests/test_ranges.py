@@ -61,13 +61,6 @@ KNOWN_FAILING = {
         "error is 8.6e-10 against 1.4e-10 (FLOOR / e): suspected round-off of the depth, "
         "a difference of positions ~ v_t t_c far larger than the overlap; not derived"
     ),
-    ("foucault", "precession_rate"): (
-        "at a seeded random point (length 9.14 m, g 2.09, latitude 0.102 rad, Earth rate "
-        "x100.5, 87 swings) the rate errs by 2.4e-4 against 5.1e-5, close to (Omega/omega)^2 "
-        "= 2.35e-4: suspected the horizontal part of the Earth's rate, which the closed form "
-        "leaves out and which matters most at a low latitude; not derived (issue 16)"
-    ),
-    ("foucault", "earth_precession_period"): "as its precession rate, at the same point",
 }
 
 

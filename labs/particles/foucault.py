@@ -23,10 +23,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import foucault as theory
+from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift
 from labs.particles.common import set_gravity
 
 if TYPE_CHECKING:
@@ -81,19 +82,63 @@ def _omega(p: FoucaultParams) -> tuple[float, float, float]:
 
 
 #: measured constants of the next terms beyond the closed form with Airy's correction:
-#: c4 theta0^4 (0.073 from theta0 = 0.1 and 0.2) and c2 (Omega/w0)^2 (1.5e-3 from
-#: earth_rate_scale 300, 1000, 3000 at theta0 = 0.05), each rounded up
+#: c4 theta0^4 (0.073 from theta0 = 0.1 and 0.2) and c2 (Omega/w0)^2, each rounded up.
+#: c2 was 1.5e-3 when RK4's share was taken as (w0 h)^4/120: with its derived
+#: (w0 h)^4/24 (:func:`precession_rk4_error`) removed, at a quarter of the default step,
+#: |c2| is at most 4.1e-4 at theta0 = 0.05 and 6e-5 at 0.01 (Omega/w0 = 0.007 to 0.07,
+#: latitudes 0.85 and 1.5 rad): it grows with the amplitude, and a seeded point at
+#: theta0 = 0.07, Omega/w0 = 0.078 needs more than 5e-4; 2e-3 is kept, not derived
 AMPLITUDE_TERM = 0.1
 RATE_TERM = 2e-3
+#: the horizontal part of the Earth's rate, Omega cos(latitude), which the closed form
+#: leaves out: the bob, off the vertical by (x, y), sees the rate Omega . n along its rod
+#: n, Omega (sin(lat) (1 - rho^2/2L^2) - cos(lat) y/L), a vertical rate modulated by
+#: theta0 cot(lat) of itself over each swing. Its share of the measured rate, found by
+#: switching that part off in the model, goes as theta0^4 cot^2(lat) times h(Phi), a
+#: function of the angle Phi = Omega sin(lat) T the plane turns in the run (not of
+#: Omega/w0 at a fixed turn). Measured over latitudes 0.1 to 0.8 rad, amplitudes 0.05 to
+#: 0.2 rad, Omega/w0 0.007 to 0.07 and turns of 0.29 to 8.7 rad: h = 6.2e-3 to 8.7e-3
+#: Phi^2 up to Phi = 1.2 rad, at most 2.2e-2 beyond; bounded here by
+#: min(0.01 Phi^2, 0.03) (checked at seeded random points, tests/test_ranges.py)
+HORIZONTAL_TURN_TERM = 0.01
+HORIZONTAL_TERM = 0.03
+#: the largest Omega/w0 the lab accepts: the measured constants above and RATE_TERM were
+#: found up to 0.07; at 0.3 to 0.4 (inside the declared ranges) the rate errs by 5.5e-4
+#: to 6.3e-4, beyond the 2e-3 (Omega/w0)^2 once allowed: the model Earth then turns too
+#: fast against the swing for the rate to map back to the real Earth's
+MAX_RATE_RATIO = 0.1
+
+
+def horizontal_rate_gap(p: FoucaultParams) -> float:
+    """The bound on the horizontal Earth rate's share of the measured rate, relative:
+    min(0.01 Phi^2, 0.03) theta0^4 cot^2(latitude), Phi = Omega sin(latitude) T."""
+    turn = _model_rate(p) * math.sin(p.latitude) * _duration(p)
+    shape = min(HORIZONTAL_TURN_TERM * turn**2, HORIZONTAL_TERM)
+    return shape * p.amplitude**4 / math.tan(p.latitude) ** 2
+
+
+def precession_rk4_error(omega: float, timestep: float) -> float:
+    """RK4's relative error on the plane's rate, (w0 h)^4/24: five times its error on the
+    swing's own frequency.
+
+    In the horizontal plane z = x + i y obeys z'' + 2 i W z' + w0^2 z = 0 (W the vertical
+    Earth rate), whose two circular modes turn at -W + w' and -W - w' (w'^2 = w0^2 + W^2).
+    RK4 lowers each mode's rate s by s (s h)^4/120; the plane turns at the mean of the
+    two, so it is off by [(w' + W)^5 - (w' - W)^5] h^4/240 = W (w0 h)^4/24 to leading
+    order: relative to W, (w0 h)^4/24 (measured: -6.09e-7 between h and h/2 at 100 steps a
+    swing, against 15/16 of it, -6.088e-7, at Omega/w0 from 0.002 to 0.03)."""
+    return (omega * timestep) ** 4 / 24
 
 
 def _rate_tolerance(p: FoucaultParams, dt: float) -> float:
-    """The gap to the closed form's next terms, 0.1 theta0^4 + 2e-3 (Omega/w0)^2 (their
+    """The gap to the closed form's next terms, 0.1 theta0^4 + 2e-3 (Omega/w0)^2 and the
+    horizontal Earth rate's min(0.01 Phi^2, 0.03) theta0^4 cot^2(latitude) (their
     measured constants, rounded up; they are physics, not the integrator), plus RK4's
-    frequency error (w0 h)^4/120 x SAFETY and the measurement floor."""
+    error on the plane's rate (w0 h)^4/24 x SAFETY (:func:`precession_rk4_error`) and
+    the measurement floor."""
     ratio = _model_rate(p) / _swing_rate(p)
-    gap = AMPLITUDE_TERM * p.amplitude**4 + RATE_TERM * ratio**2
-    return gap + SAFETY * rk4_phase_error(_swing_rate(p), dt) + FLOOR
+    gap = AMPLITUDE_TERM * p.amplitude**4 + RATE_TERM * ratio**2 + horizontal_rate_gap(p)
+    return gap + SAFETY * precession_rk4_error(_swing_rate(p), dt) + FLOOR
 
 
 def _energy_tolerance(p: FoucaultParams, dt: float) -> float:
@@ -110,8 +155,11 @@ def _duration(p: FoucaultParams) -> float:
 
 _RATE_REASON = (
     "the closed form $\\Omega \\sin\\lambda (1 - 3\\theta_0^2/8)$ leaves "
-    "$0.1 \\theta_0^4 + 0.002 (\\Omega/\\omega_0)^2$ (measured constants, rounded up), "
-    "plus RK4's $10 (\\omega_0 h)^4/120$"
+    "$0.1 \\theta_0^4 + 0.002 (\\Omega/\\omega_0)^2$ and the horizontal Earth rate's "
+    "$\\min(0.01 \\Phi^2, 0.03) \\theta_0^4 \\cot^2\\lambda$, $\\Phi$ the plane's turn in "
+    "the run (measured constants, rounded up), "
+    "plus RK4's error on the plane's rate, the mean of its two circular modes' rates: "
+    "$(\\omega_0 h)^4/24$, x5"
 )
 
 
@@ -131,7 +179,13 @@ class Foucault(System):
         "in g, as on the Earth. The Earth's rate is scaled by earth_rate_scale (1000: the "
         "plane turns in 115 s instead of 31.8 h at Paris) and mapped back by dividing the "
         "measured rate by it; the scaled rate stays small against the swing "
-        "(Omega/w0 = 0.023), whose effect, 2e-3 (Omega/w0)^2, is part of the tolerance. "
+        "(Omega/w0 = 0.023), whose effect, 2e-3 (Omega/w0)^2 at most, is part of the "
+        "tolerance. "
+        "The closed form has the vertical part of the Earth's rate only: the horizontal "
+        "part, Omega cos(latitude), which the model keeps, changes the measured rate by up "
+        "to 0.03 theta0^4 cot^2(latitude) (measured, in the tolerance): 2.8e-4 at 0.1 rad "
+        "of latitude and 0.15 rad of amplitude over 87 swings, 1e-7 at Paris. A scaled "
+        f"Earth rate above {MAX_RATE_RATIO:g} of the swing's is refused. "
         "Released at rest relative to the Earth, the bob traces a thin ellipse whose own "
         "Airy precession slows the plane by (3/8) theta0^2 (9.4e-4 at 0.05 rad): the "
         "prediction includes it, and the measurement resolves it."
@@ -178,6 +232,18 @@ class Foucault(System):
     )
     #: the report's sweep: the plane's rate against the latitude, the sin(latitude) curve
     report_sweep = ("latitude", 0.1, 1.5708, 10)
+
+    def check(self, p: FoucaultParams) -> None:
+        ratio = _model_rate(p) / _swing_rate(p)
+        if ratio > MAX_RATE_RATIO:
+            most = MAX_RATE_RATIO / (theory.EARTH_RATE / _swing_rate(p))
+            raise InputError(
+                f"the model Earth turns too fast against the swing: earth_rate_scale = "
+                f"{p.earth_rate_scale:g} makes Omega/w0 = {ratio:.3g} (w0 = sqrt(g/L) = "
+                f"{_swing_rate(p):.4g} rad/s), above {MAX_RATE_RATIO:g}, where the rate no "
+                f"longer maps back to the real Earth's; give earth_rate_scale <= {most:.4g}, "
+                "a shorter length or a larger g"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: FoucaultParams) -> None:
         set_gravity(spec, p.g)
