@@ -36,10 +36,12 @@ if TYPE_CHECKING:
 EPS = float(np.finfo(float).eps)
 #: float32's: MuJoCo stores a mesh's vertices in single precision
 EPS32 = float(np.finfo(np.float32).eps)
-#: ulps allowed on a primitive's moment: a product of four or five rounded factors, each
-#: within half an ulp, so about 3 ulps (2.3 measured at worst over 180 parameter points),
-#: with the usual factor 10
-PRIMITIVE_ULPS = 10 * 3
+#: ulps between MuJoCo's and the closed form's moment of a primitive, at worst: each side
+#: is a product and quotient of at most six rounded factors (density, pi, powers of the
+#: sizes, the fraction), each rounding within half an ulp, 3 eps relative a side, 6
+#: between the two (2.3 measured at worst over 180 parameter points; 0 at many, where
+#: both round alike)
+PRIMITIVE_ULPS = 6
 #: the shell's wall thickness (m): its surface density is the density times this
 SHELL_WALL = 0.001
 
@@ -88,8 +90,10 @@ def _primitive_tolerance(p: InertiaParams, dt: float) -> float:
 
 
 _PRIMITIVE_REASON = (
-    "a closed form per primitive in double precision: four or five rounded factors, "
-    "$3 \\epsilon$ with $\\epsilon = 2.2 \\times 10^{-16}$, x10"
+    f"a closed form per primitive in double precision; {BOUND} each side is a product "
+    "and quotient of at most six rounded factors, each within half an ulp: "
+    "$3 \\epsilon$ a side, $6 \\epsilon$ between MuJoCo's compiler and the closed form, "
+    "$\\epsilon = 2.2 \\times 10^{-16}$ (often both round alike: error 0)"
 )
 
 
