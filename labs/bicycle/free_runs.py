@@ -22,6 +22,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
+from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND
 
@@ -83,7 +84,28 @@ def _fast_tolerance(p: FreeRunParams, dt: float) -> float:
 
 
 def _stable_tolerance(p: FreeRunParams, dt: float) -> float:
-    return common.CONTACT_MARGIN * DECAY_SLOPE * p.contact_timeconst
+    """The stable run's late decay is the capsize root's: its contact error, k t_c
+    (DECAY_SLOPE), and the capsize root's rim floor that does not shrink with t_c
+    (common.CONTACT_FLOOR: 0.88e-4 1/s at 5 m/s), times CONTACT_MARGIN."""
+    floor = common.CONTACT_FLOOR["capsize"]
+    return common.CONTACT_MARGIN * (DECAY_SLOPE * p.contact_timeconst + floor)
+
+
+#: the weave's share of the lean at the start of the stable run's window, e^{-K} with
+#: K = (capsize - weave real part) x duration/2 (the linear theory's eigenvalues): below
+#: this K the window's log-slope is not the capsize root's decay but its beat with a
+#: weave not yet died away, and the soft contact's slightly shifted weave moves it by
+#: 4.8e-3 to 1.3e-2 1/s (measured at K = 1.94 and 1.82, against tolerances of 1.3e-3 and
+#: 2.3e-3); at K = 2.54 and 2.71 the error is the contact's alone. The limit sits between
+#: the two (measured, not derived: checked at seeded random points)
+WEAVE_DECAYS = 2.2
+
+
+def weave_lead(speed: float, duration: float) -> float:
+    """K = (capsize root - weave's real part) x duration/2 at ``speed`` (m/s), from the
+    linear theory: how far the weave has died against the capsize mode by the window."""
+    modes = theory.modes(speed)
+    return (modes["capsize"] - modes["weave_real"]) * duration / 2
 
 
 @register
@@ -137,7 +159,8 @@ class BicycleFreeRuns(System):
             "absolute",
             _stable_tolerance,
             "first order in the contact time constant, $k\\,t_c$ with $k$ = 1.07 "
-            "measured at $t_c$ = 2 to 0.5 ms; tolerance $1.5\\,k\\,t_c$",
+            "measured at $t_c$ = 2 to 0.5 ms, and the capsize root's rim floor "
+            "$e_0 = 10^{-4}$/s; tolerance $1.5\\,(k\\,t_c + e_0)$",
         ),
         Quantity(
             "fast_growth_rate",
@@ -155,6 +178,20 @@ class BicycleFreeRuns(System):
         expected_order=1.0,
         parameter="contact_timeconst",
     )
+
+    def check(self, p: FreeRunParams) -> None:
+        lead = weave_lead(p.stable_speed, p.duration_s)
+        if lead < WEAVE_DECAYS:
+            modes = theory.modes(p.stable_speed)
+            gap = modes["capsize"] - modes["weave_real"]
+            raise InputError(
+                f"stable_speed = {p.stable_speed:g} m/s: the weave ({modes['weave_real']:.3g} "
+                f"1/s) dies barely faster than the capsize mode ({modes['capsize']:.3g} 1/s), "
+                f"so over the second half of duration_s = {p.duration_s:g} s it is still "
+                f"e^-{lead:.3g} of the lean and the late decay is not the capsize root's; "
+                f"needs duration_s >= {2 * WEAVE_DECAYS / gap:.3g} s at this speed, or a "
+                "higher stable_speed"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: FreeRunParams) -> None:
         common.set_contact(spec, p.contact_timeconst)
