@@ -26,7 +26,14 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_phase_error,
+    rk4_timestep,
+)
 from labs.particles.common import set_mass
 
 if TYPE_CHECKING:
@@ -34,8 +41,6 @@ if TYPE_CHECKING:
 
     from labs.engine.simulate import Trajectory
 
-#: steps per cyclotron period
-STEPS_PER_PERIOD = 50
 #: the launch speed must differ from the drift E/B by this fraction of the larger
 MIN_GYRATION = 0.05
 
@@ -113,7 +118,7 @@ class ChargedParticle(System):
             "cyclotron period, from crossings of v_y = 0",
             "relative",
             _phase_tolerance,
-            "RK4 turns the velocity at a rate off by $(\\omega h)^4/120$, $\\omega = q B/m$; x10",
+            "RK4 turns the velocity at a rate off by $(\\omega h)^4/120$, $\\omega = q B/m$; x5",
         ),
         Quantity(
             "radius",
@@ -123,7 +128,7 @@ class ChargedParticle(System):
             _radius_tolerance,
             "RK4 shrinks the gyration by $(\\omega h)^6/144$ a step; the width is read "
             "from the start to the first trough, half a turn: half of "
-            "$(T/2h)(\\omega h)^6/144$; x10",
+            "$(T/2h)(\\omega h)^6/144$; x5",
         ),
         Quantity(
             "drift_speed",
@@ -133,7 +138,7 @@ class ChargedParticle(System):
             _drift_tolerance,
             f"{BOUND} the drift is RK4's fixed point and the turns are counted where the "
             "gyration adds nothing to x: roundoff, $\\epsilon \\sqrt{N} \\max(v_0, E/B)$ "
-            "over N steps; x10. A worst case: launched far faster than the drift the "
+            "over N steps; x5. A worst case: launched far faster than the drift the "
             "error stays at 1e-15 m/s (5.2e-15 at $v_0$ = 100 m/s, 250 drift speeds, "
             "against 1.4e-12; 1.2e-15 over 20 turns against 3.5e-12), the same-phase "
             "crossings cancelling the gyration's round-off, so the bound is up to 3000x "
@@ -185,8 +190,12 @@ class ChargedParticle(System):
     def edit(self, spec: mujoco.MjSpec, p: ChargedParams) -> None:
         set_mass(spec, "particle", p.mass)
 
+    #: the default step's target: the period's estimated error, RK4's frequency error at
+    #: the cyclotron rate (90 steps a period; 50 gave 2.1e-6)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: ChargedParams) -> float:
-        return theory.cyclotron_period(p.charge, p.mass, p.field) / STEPS_PER_PERIOD
+        return rk4_timestep(_rate(p), DEFAULT_ACCURACY)
 
     def duration(self, p: ChargedParams) -> float:
         # past the last turn by a few steps, so that its extremum and crossing are inside
