@@ -61,13 +61,15 @@ KNOWN_FAILING = {
         "error is 8.6e-10 against 1.4e-10 (FLOOR / e): suspected round-off of the depth, "
         "a difference of positions ~ v_t t_c far larger than the overlap; not derived"
     ),
-    ("foucault", "precession_rate"): (
-        "at a seeded random point (length 9.14 m, g 2.09, latitude 0.102 rad, Earth rate "
-        "x100.5, 87 swings) the rate errs by 2.4e-4 against 5.1e-5, close to (Omega/omega)^2 "
-        "= 2.35e-4: suspected the horizontal part of the Earth's rate, which the closed form "
-        "leaves out and which matters most at a low latitude; not derived (issue 16)"
+    ("bicycle_free_runs", "fast_growth_rate"): (
+        "at the all-maximum corner (10 m/s, tc 4 ms, lean rate 0.05 rad/s, 30 s) and a "
+        "seeded point (7.23 m/s, lean rate 0.047, 29 s) the growth rate errs by 7.0e-4 and "
+        "3.1e-4 against 1.9e-4 and 1.5e-4: the capsize lean grows e^{0.1-0.16 t} past the "
+        "linear range within the run (0.32 and 0.09 rad by the linear theory). Measured, "
+        "the rate shifts by c phi_end^2: c = 0.006 at 8 and 10 m/s (lean 0.022-0.058 rad), "
+        "0.035 at 7.23 m/s, so no one largest lean separates them; to be refused with a "
+        "speed-dependent limit or measured on the run's linear part"
     ),
-    ("foucault", "earth_precession_period"): "as its precession rate, at the same point",
 }
 
 

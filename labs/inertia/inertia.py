@@ -25,6 +25,7 @@ import numpy as np
 from analytic import inertia as theory
 from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import BOUND
 
 if TYPE_CHECKING:
     import mujoco
@@ -35,10 +36,12 @@ if TYPE_CHECKING:
 EPS = float(np.finfo(float).eps)
 #: float32's: MuJoCo stores a mesh's vertices in single precision
 EPS32 = float(np.finfo(np.float32).eps)
-#: ulps allowed on a primitive's moment: a product of four or five rounded factors, each
-#: within half an ulp, so about 3 ulps (2.3 measured at worst over 180 parameter points),
-#: with the usual factor 10
-PRIMITIVE_ULPS = 10 * 3
+#: ulps between MuJoCo's and the closed form's moment of a primitive, at worst: each side
+#: is a product and quotient of at most six rounded factors (density, pi, powers of the
+#: sizes, the fraction), each rounding within half an ulp, 3 eps relative a side, 6
+#: between the two (2.3 measured at worst over 180 parameter points; 0 at many, where
+#: both round alike)
+PRIMITIVE_ULPS = 6
 #: the shell's wall thickness (m): its surface density is the density times this
 SHELL_WALL = 0.001
 
@@ -87,8 +90,10 @@ def _primitive_tolerance(p: InertiaParams, dt: float) -> float:
 
 
 _PRIMITIVE_REASON = (
-    "a closed form per primitive in double precision: four or five rounded factors, "
-    "$3 \\epsilon$ with $\\epsilon = 2.2 \\times 10^{-16}$, x10"
+    f"a closed form per primitive in double precision; {BOUND} each side is a product "
+    "and quotient of at most six rounded factors, each within half an ulp: "
+    "$3 \\epsilon$ a side, $6 \\epsilon$ between MuJoCo's compiler and the closed form, "
+    "$\\epsilon = 2.2 \\times 10^{-16}$ (often both round alike: error 0)"
 )
 
 
@@ -188,6 +193,26 @@ _EIGEN_REASON = (
 _ANGLE_REASON = (
     "an eigenvector turns by the tensor's round-off over the gap between its moment and "
     "the next: $2 \\epsilon \\lVert I \\rVert / (I_2 - I_1)$, x10"
+)
+
+
+#: ulps of x_c = m_s d/(m_b + m_s) between MuJoCo's compiler and the closed form, at
+#: worst: each side rounds the sphere's mass rho (4/3) pi r^3 (five roundings, 2.5 eps),
+#: the box's rho (2a)(2b)(2c) (2 eps), their sum (3 eps with its parts') and the product
+#: and quotient (1 eps): 6.5 eps of x_c a side, 13 between the two (2.2 measured at worst
+#: over 300 random points)
+CENTRE_ULPS = 13
+
+
+def _centre_tolerance(p: InertiaParams, dt: float) -> float:
+    return CENTRE_ULPS * EPS * abs(float(_composite(p)[1][0]))
+
+
+_CENTRE_REASON = (
+    f"a mass-weighted mean of the two parts' centres, $m_s d/(m_b + m_s)$; {BOUND} each "
+    "side rounds the sphere's mass (five roundings, $2.5 \\epsilon$), the box's "
+    "($2 \\epsilon$), their sum and the quotient: $6.5 \\epsilon$ of $x_c$ a side at "
+    "worst, $13 \\epsilon |x_c|$ between MuJoCo's compiler and the closed form"
 )
 
 
@@ -348,8 +373,8 @@ class Inertia(System):
             "composite_centre_x",
             "m",
             "composite's centre of mass along x, m_s d/(m_b + m_s)",
-            lambda p, dt: 10 * EPS * 0.5,
-            "a mass-weighted mean of two positions: an ulp of the 0.5 m span, x10",
+            _centre_tolerance,
+            _CENTRE_REASON,
             error_kind="absolute",
         ),
         _q(
