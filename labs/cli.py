@@ -3,7 +3,7 @@
 Exit codes (:data:`labs.engine.errors.EXIT_CODES`, also in every ``--help``): 0 success;
 1 a graded quantity outside its tolerance (run, validate); 2 bad input (the message names it
 and what is valid); 3 MuJoCo flagged a simulation; 4 a quantity could not be measured from the
-run. Informational quantities (``graded`` false) are shown with the result "info" and never
+run, or a lab's own hook failed. Informational quantities (``graded`` false) are shown with the result "info" and never
 change the exit code. With ``--json`` every command prints one JSON document and nothing else
 on stdout. Text output fits the terminal's width (80 columns when stdout is not a terminal);
 output cut short by a closed pipe (``dynlab list | head``) ends quietly.
@@ -848,7 +848,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     base = _parse_sets(args.set)
     if name in base:
         raise InputError(f"parameter {name!r} is both --set and --vary")
-    system.params({name: values[0]} | base)  # names the bad parameter before any work
+    with compare.lab_hook(system, "params"):  # names the bad parameter before any work
+        system.params({name: values[0]} | base)
     plot = None
     if args.plot is not None:
         from labs.output import file_target

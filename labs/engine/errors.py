@@ -5,7 +5,9 @@ parameter, a value out of range, an unknown integrator. ``SimulationFailed`` (ex
 MuJoCo flagged the run (a warning such as bad qacc), so its numbers are not results.
 ``MeasurementFailed`` (exit 4): the run finished but a quantity could not be read from
 its trajectory (no zero crossing within the simulated time, an empty window); the
-message names the system, what was being measured and the cause.
+message names the system, what was being measured and the cause. The same exit when a
+lab's own hook (``check``, ``edit``, ``timestep`` ...) fails with an error of its code: the
+message names the system, the hook and the line.
 """
 
 
@@ -28,7 +30,8 @@ class SimulationFailed(DynlabError, RuntimeError):
 
 
 class MeasurementFailed(DynlabError, RuntimeError):
-    """A quantity could not be measured from a finished run (too short, no event)."""
+    """A quantity could not be measured from a finished run (too short, no event), or a
+    lab's own hook failed (a fault in the lab's code, not in the input)."""
 
     exit_code = 4
 
@@ -39,5 +42,9 @@ EXIT_CODES = (
     (1, "a graded quantity or a convergence order outside its tolerance (run, validate)"),
     (2, "bad input: the message names what was wrong and what is valid"),
     (3, "MuJoCo flagged the simulation (a blown-up state); its numbers are not results"),
-    (4, "a quantity could not be measured from the run (e.g. no zero crossing)"),
+    (
+        4,
+        "a quantity could not be measured from the run (e.g. no zero crossing), or a "
+        "lab's own code failed (its check, edit ... hook)",
+    ),
 )
