@@ -1,12 +1,13 @@
 """`dynlab`: the command-line tool. Arguments in, formatted results out; no physics.
 
-Exit codes (:data:`labs.engine.errors.EXIT_CODES`, also in every ``--help``): 0 success;
-1 a graded quantity outside its tolerance (run, validate); 2 bad input (the message names it
-and what is valid); 3 MuJoCo flagged a simulation; 4 a quantity could not be measured from the
-run, or a lab's own hook failed. Informational quantities (``graded`` false) are shown with
-the result "info" and never change the exit code. With ``--json`` every command prints one JSON document and nothing else
-on stdout. Text output fits the terminal's width (80 columns when stdout is not a terminal);
-output cut short by a closed pipe (``dynlab list | head``) ends quietly.
+Exit codes (:data:`labs.engine.errors.EXIT_CODES`, also in every ``--help``): 0 success; 1 a
+graded quantity outside its tolerance (run, validate); 2 bad input (the message names it and
+what is valid); 3 MuJoCo flagged a simulation; 4 a quantity could not be measured from the run,
+or a lab's own hook failed. Informational quantities (``graded`` false) are shown with the
+result "info" and never change the exit code. With ``--json`` every command prints one JSON
+document and nothing else on stdout. Text output fits the terminal's width (80 columns when
+stdout is not a terminal); output cut short by a closed pipe (``dynlab list | head``) ends
+quietly.
 """
 
 from __future__ import annotations
