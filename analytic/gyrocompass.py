@@ -347,6 +347,61 @@ class PendulousCompass:
         phi_e, theta_e = self.equilibrium()
         return np.real(mode * azimuth_amplitude) + np.array([phi_e, theta_e, 0.0, 0.0])
 
+    def mean_shift(self, azimuth_amplitude: float) -> np.ndarray:
+        """The mean of (phi, theta) over the undamped slow swing of azimuth amplitude phi0,
+        less the rest (rad), to second order in phi0 (7.14; the mean of a weakly nonlinear
+        oscillation, as a pendulum's mean sits off its rest when its restoring couple is
+        not odd).
+
+        Averaged over a period, Lagrange's equations of R = q'^T M q'/2 + b.q' + U0 leave
+        <dR/dq> = 0 (the time derivatives average out). Expanded about the rest q_e with
+        q = q_e + dq + q1, q1 = Re(phi0 u e^{i w t}) the linear slow mode (u its shape,
+        azimuth 1) and dq the constant shift:
+
+        K dq = 1/2 U0_kij <q1_i q1_j> + b_j,ki <q1_i q1'_j> + 1/2 M_ij,k <q1'_i q1'_j>,
+
+        K = -d^2 U0/dq^2, <Re(a e^{iwt}) Re(c e^{iwt})> = Re(a conj(c))/2. The third
+        derivatives of U0 and the second of b are central differences (step 1e-4 rad) of
+        their complex-step Jacobians, exact to about 1e-9 relative. Undamped only: a damped
+        swing's shift decays with its amplitude squared.
+        """
+        if self.damping != 0:
+            raise ValueError("mean_shift is the undamped swing's; this compass is damped")
+        values, vectors = self.modes()
+        omega = float(values[0].imag)
+        shape = vectors[:2, 0] / vectors[0, 0] * azimuth_amplitude
+        rate = 1j * omega * shape
+        q = np.array(self.equilibrium())
+        step = 1e-4
+
+        def derivative(function: Callable[..., np.ndarray], k: int) -> np.ndarray:
+            offset = np.zeros(2)
+            offset[k] = step
+            plus = self._complex_step(function, q + offset)
+            minus = self._complex_step(function, q - offset)
+            return (plus - minus) / (2 * step)
+
+        def mean(a: np.ndarray, c: np.ndarray) -> np.ndarray:
+            return 0.5 * np.real(np.outer(a, np.conj(c)))  # [i, j] = <Re a_i.. Re c_j..>
+
+        positions, mixed, rates = mean(shape, shape), mean(shape, rate), mean(rate, rate)
+        theta = q[1]
+        J1, _, J3 = self.J
+        force = np.zeros(2)
+        for k in range(2):
+            hessian_k = derivative(self.potential_gradient, k)  # [j, i] = U0_{j i k}
+            db_k = derivative(self.gyroscopic_vector, k)  # [j, i] = b_{j, i k}
+            mass_k = np.zeros((2, 2))
+            if k == 1:
+                mass_k[0, 0] = 2 * (J1 - J3) * math.sin(theta) * math.cos(theta)
+            force[k] = (
+                0.5 * np.sum(hessian_k * positions)
+                + np.sum(db_k.T * mixed)
+                + 0.5 * np.sum(mass_k * rates)
+            )
+        _, _, stiffness = self.linearized()
+        return np.linalg.solve(stiffness, force)
+
 
 def dimensionless_period(
     period: float,

@@ -33,14 +33,8 @@ RATIO_LIMIT = 100.0
 #: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
-    "gyrocompass.spin_momentum_drift",
-    "pendulous_gyrocompass.decay_rate",
-    "pendulous_gyrocompass.settled_azimuth",
-    "pendulous_gyrocompass.settled_tilt",
-    "pendulous_gyrocompass.spin_momentum_drift",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
-    "damped_gyrocompass.spin_momentum_drift",
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
     "newtons_cradle.touching_last_speed",

@@ -15,7 +15,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Quantity, System, param
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 
 if TYPE_CHECKING:
     import mujoco
@@ -268,6 +268,18 @@ def _amplitude_term(p: PendulousParams) -> float:
     return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
 
 
+def _settled_shift(p: PendulousParams) -> tuple[float, float]:
+    """What the fit's centre reads beside the rest (rad): the undamped swing's mean sits
+    off the rest by the second-order shift (analytic: PendulousCompass.mean_shift; the
+    tilt's 1.385e-7 rad at the defaults, phi0 = 0.01 rad); a damped swing's shift decays
+    with its amplitude squared, as exp(-2 sigma t), which the fit's d term carries, so its
+    centre is the rest itself."""
+    if p.tilt_damping > 0:
+        return 0.0, 0.0
+    shift = _compass(p).mean_shift(p.amplitude)
+    return float(shift[0]), float(shift[1])
+
+
 def _position_roundoff(p: PendulousParams) -> float:
     """Relative: MuJoCo's positions carry eps R of roundoff at the station's distance R from
     the Earth's axis (8e5 m for the slowest scaled model), against a swing that moves the
@@ -275,6 +287,21 @@ def _position_roundoff(p: PendulousParams) -> float:
     radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
     depth = p.pendulous_moment / p.case_mass
     return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
+
+
+def _spin_roundoff_magnitude(p: PendulousParams) -> float:
+    """The size of one step's roundoff in H / H, in units of eps: max(1, R C Omega/(l H)).
+    The compass's positions sit R = g cos(lambda)/Omega^2 from the Earth's axis and carry
+    eps R of roundoff, an angle error eps R / l of the case (l its depth); an angle error
+    moves H = C w3 by C Omega per radian (the Earth rate's component on the axis turns).
+    Measured drift over eps sqrt(N): 0.53, 13, 91, 893 at R = 172 m, 1.3 km, 14.5 km,
+    130 km (the damped compass, Earth-rate scales 2750 to 100): in proportion to R."""
+    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    depth = p.pendulous_moment / p.case_mass
+    ratio = (
+        radius * p.rotor_axial_inertia * _earth_rate(p) / (depth * p.rotor_axial_inertia * p.spin)
+    )
+    return max(1.0, ratio)
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
@@ -299,7 +326,13 @@ FIT_SAMPLES = 1200
 
 
 def _damped_sinusoid_fit(
-    t: np.ndarray, x: np.ndarray, rate: np.ndarray, *, harmonics: int = 3, trend: int = 0
+    t: np.ndarray,
+    x: np.ndarray,
+    rate: np.ndarray,
+    *,
+    harmonics: int = 3,
+    trend: int = 0,
+    nutation: complex | None = None,
 ) -> dict[str, float]:
     """Fit x(t) = c + d exp(-2 sigma t) + sum_{n=1..3} exp(-n sigma t)(a_n cos(n w t)
     + b_n sin(n w t)) to the samples, by nonlinear least squares in (sigma, w), the rest
@@ -313,7 +346,11 @@ def _damped_sinusoid_fit(
     ``harmonics`` = 1 keeps the fundamental alone (and no d term), for a swing too small
     to have any (the 1e-5 rad nutation). ``trend`` > 0 adds the powers t, ..., t^trend:
     a slower motion riding under the fitted one over a short window (the slow mode under
-    the nutation).
+    the nutation). ``nutation``, a complex rate s = -sigma_n + i w_n measured from the run
+    (the second case), adds exp(-sigma_n t) (cos(w_n t), sin(w_n t)): the swing's quadratic
+    terms excite the nutation at second order (1.4e-8 rad at phi0 = 0.01 rad, the
+    defaults), and that fast ripple, left out, biased the undamped swing's fitted sigma by
+    5.6e-10 1/s and the mean tilt by as much as the shift the fit measures.
     Starting values from the data only: w from the spacing of the turning points (x' = 0),
     sigma from the decay of the swings between them.
     """
@@ -340,7 +377,7 @@ def _damped_sinusoid_fit(
         for n in range(1, harmonics + 1):
             envelope = np.exp(-n * s * t0)
             columns += [envelope * np.cos(n * w * t0), envelope * np.sin(n * w * t0)]
-        return np.stack(columns, axis=1)
+        return np.stack(columns + _nutation_columns(t0, nutation, s, w), axis=1)
 
     def residual(params: np.ndarray) -> np.ndarray:
         design = basis(params)
@@ -382,7 +419,23 @@ def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
     return complex(np.log(root) / (stride * h))
 
 
-def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> float:
+def _nutation_columns(
+    t0: np.ndarray, nutation: complex | None, sigma: float, omega: float
+) -> list[np.ndarray]:
+    """The fit's columns of a nutation of complex rate ``nutation`` (none for None) and
+    of its sidebands beside the swing (sigma, omega), the third-order products."""
+    if nutation is None:
+        return []
+    columns = []
+    for rate in (nutation, nutation + complex(-sigma, omega), nutation + complex(-sigma, -omega)):
+        envelope = np.exp(rate.real * t0)
+        columns += [envelope * np.cos(rate.imag * t0), envelope * np.sin(rate.imag * t0)]
+    return columns
+
+
+def _fit_centre(
+    t: np.ndarray, x: np.ndarray, sigma: float, omega: float, nutation: complex | None = None
+) -> float:
     """The centre c of x(t) for a known sigma and w (same model as the fit, linear)."""
     thin = max(1, t.size // FIT_SAMPLES)
     t0, x = t[::thin] - t[0], x[::thin]
@@ -391,6 +444,7 @@ def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> flo
     for n in (1, 2, 3):
         envelope = np.exp(-n * sigma * t0)
         columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
+    columns += _nutation_columns(t0, nutation, sigma, omega)
     return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
 
 
@@ -566,9 +620,6 @@ class _PendulousBase(System):
 
     def measure(self, trajectories: list[Trajectory], p: PendulousParams) -> dict[str, float]:
         slow, fast = trajectories
-        t = slow.time
-        azimuth = _damped_sinusoid_fit(t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"))
-        tilt_centre = _fit_centre(t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"])
         # the nutation (tilt, second case) over its first NUTATION_WINDOW periods, or until
         # it has decayed by exp(-NUTATION_DECAYS) (the tilt damping kills it fast); the
         # window and Prony's stride are sized from the run itself: a first estimate of the
@@ -585,6 +636,15 @@ class _PendulousBase(System):
         )
         window = fast.time <= fast.time[0] + span
         nutation = _prony_mode(fast.time[window], tilt[window], fast_mode.imag)
+        # the slow swing, with the nutation it excites at second order (its rate measured
+        # in the second case) in the fit's model
+        t = slow.time
+        azimuth = _damped_sinusoid_fit(
+            t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
+        )
+        tilt_centre = _fit_centre(
+            t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"], nutation
+        )
         spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
         period = 2 * math.pi / azimuth["omega"]
         return {
@@ -600,34 +660,95 @@ class _PendulousBase(System):
     def predict(self, p: PendulousParams) -> dict[str, float]:
         slow, fast = _pendulous_modes(p)
         phi_e, theta_e = _compass(p).equilibrium()
+        shift_phi, shift_theta = _settled_shift(p)
         period = 2 * math.pi / slow.imag * _slow_amplitude_shift(p)
         return {
             "period": period,
             "period_over_book": period / _book_period(p),
             "nutation_period": 2 * math.pi / fast.imag,
             "decay_rate": -slow.real,
-            "settled_azimuth": phi_e,
-            "settled_tilt": theta_e,
+            "settled_azimuth": phi_e + shift_phi,
+            "settled_tilt": theta_e + shift_theta,
             "spin_momentum_drift": 0.0,
         }
 
 
+#: the fit's leakage of the undamped swing's fourth-order terms (rad per rad^4 of
+#: amplitude): the fit models the swing through third order (harmonics, the nutation and
+#: its sidebands; adding 4th and 5th harmonics, or sidebands at 2 and 3 w, changed
+#: nothing), and what it leaves out biases its centre and rate. Measured as the mean
+#: azimuth's error (the mirror keeps the true mean on the rest) over phi0^4, at
+#: phi0 = 0.1 rad: 2.6e-6 (the defaults), 3.7e-6 (spin 1000, m l = 3, m = 10), 3.3e-6
+#: (spin 200, m l = 1), 4.1e-6 (case_inertia 0.05), 5.7e-8 (earth_rate_scale 500),
+#: 2.8e-8 (g 30, case_inertia 0.05); the decay error over |s| phi0^3 alike (1.6e-6 to
+#: 4.6e-6). The bound takes the largest, rounded up: its estimate is the same at
+#: every point, so where the leakage is small the margin is large
+FIT_LEAKAGE = 5e-6
+
+
+def _fit_noise(p: PendulousParams) -> float:
+    """The fit's resolution of the swing against its samples' roundoff, relative to the
+    swing: the positions' eps R / (l phi0) (:func:`_position_roundoff`, R the station's
+    distance from the Earth's axis). Not averaged down over the samples: that roundoff
+    follows the slow motion, correlated from sample to sample. Measured (undamped swing at
+    1e-3 to 1e-4 rad, where it dominates) at 1/300 (the defaults) to 1/7 (g = 30,
+    case_inertia = 0.05, whose azimuth reads 1.6e-13 rad whatever the amplitude, and
+    changes erratically with the Earth's inertia: roundoff) of this bound."""
+    return _position_roundoff(p)
+
+
+def _fourth_order(p: PendulousParams) -> float:
+    """|d theta| phi0^2 (rad): the size of the undamped swing's fourth-order terms, the
+    second-order mean shift d theta (:func:`_settled_shift`, prop. to phi0^2) times phi0^2,
+    the series' next term (measured 0.17 to 0.39 of it on the mean tilt at six points:
+    amplitudes 0.003 to 0.1 rad, latitudes -69 and 45 deg, Earth-rate scales 500 and 2750,
+    spin 60 and 200 rad/s, g 9.81 and 30)."""
+    return abs(_compass(p).mean_shift(p.amplitude)[1]) * p.amplitude**2
+
+
 def _decay_tolerance(p: PendulousParams, dt: float) -> float:
-    """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
-    whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
-    much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
-    second (x SAFETY)."""
+    """Absolute (1/s). Damped: RK4 and the swing's amplitude perturb the slow eigenvalue s
+    as a whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by
+    as much. Undamped, sigma is 0 for the ODE whatever the amplitude (a conservative
+    swing), so what is left is RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that
+    over h per second, and the fit's leakage of the fourth-order terms, FIT_LEAKAGE
+    phi0^3 of |s|, x SAFETY, and its roundoff floor (:func:`_fit_noise`) of |s|."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
-    return SAFETY * (magnitude * dt) ** 6 / 144 / dt + magnitude * _pendulous_tolerance_slow(p, dt)
+    amplitude_loss = (magnitude * dt) ** 6 / 144 / dt
+    if p.tilt_damping > 0:
+        return SAFETY * amplitude_loss + magnitude * _pendulous_tolerance_slow(p, dt)
+    leakage = FIT_LEAKAGE * p.amplitude**3
+    return SAFETY * (amplitude_loss + magnitude * leakage) + magnitude * _fit_noise(p)
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
-    """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
-    the fit's model error counts: the motion's second-order terms, at most the amplitude
-    squared times the size of the corrections to the gyroscopic limit (in which the mean
-    azimuth and the mean tilt are exactly the rest's), x10."""
+    """Absolute (rad), damped swing: the rest is a fixed point of the ODE and of every RK4
+    step, so only the fit's model error counts: the motion's second-order terms, at most
+    the amplitude squared times the size of the corrections to the gyroscopic limit (in
+    which the mean azimuth and the mean tilt are exactly the rest's), x SAFETY."""
     return SAFETY * p.amplitude**2 * _correction_size(p) + FLOOR
+
+
+def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (rad). Undamped: the prediction carries the swing's second-order mean shift;
+    what is left is the series' next term, :func:`_fourth_order`, and the fit's leakage,
+    FIT_LEAKAGE phi0^4, x SAFETY, and the fit's roundoff floor over the swing. Damped:
+    :func:`_settled_tolerance`."""
+    if p.tilt_damping > 0:
+        return _settled_tolerance(p, dt)
+    leakage = FIT_LEAKAGE * p.amplitude**4
+    return SAFETY * (_fourth_order(p) + leakage) + p.amplitude * _fit_noise(p)
+
+
+def _settled_azimuth_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (rad). Undamped: the east-west mirror (with time reversal) keeps the mean
+    azimuth of the swing on the rest (the second-order shift's azimuth is 0 to roundoff),
+    so what the fit reads beside it is its leakage, FIT_LEAKAGE phi0^4, x SAFETY, and its
+    roundoff floor over the swing. Damped: :func:`_settled_tolerance`."""
+    if p.tilt_damping > 0:
+        return _settled_tolerance(p, dt)
+    return SAFETY * FIT_LEAKAGE * p.amplitude**4 + p.amplitude * _fit_noise(p)
 
 
 PENDULOUS_QUANTITIES = (
@@ -663,43 +784,45 @@ PENDULOUS_QUANTITIES = (
         "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
-        "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
-        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY",
+        "damped: |s| times the period's relative tolerance (the eigenvalue "
+        "$s = -\\sigma + i \\omega$ moves as a whole); undamped ($\\sigma = 0$ exactly): the "
+        "fit's leakage of the fourth-order terms, $5 \\cdot 10^{-6} \\varphi_0^3$ of |s|; "
+        "both plus RK4's amplitude loss $(\\omega h)^6/144$ per step, "
+        "x SAFETY, and the fit's roundoff floor",
     ),
     Quantity(
         "settled_azimuth",
         "rad",
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
-        lambda p, dt: _settled_tolerance(p, dt),
-        "fixed point exact under RK4; second-order terms of the swing, $10 \\varphi_0^2$ x the "
-        "corrections to the gyroscopic limit",
+        lambda p, dt: _settled_azimuth_tolerance(p, dt),
+        "fixed point exact under RK4; undamped: the mirror keeps the mean azimuth at the "
+        "rest, the fit's leakage of the fourth-order terms "
+        "$5 \\cdot 10^{-6} \\varphi_0^4$ x SAFETY, and its roundoff floor $\\epsilon R/l$; damped: "
+        "second-order terms of the swing, $5 \\varphi_0^2$ x the corrections to the "
+        "gyroscopic limit",
     ),
     Quantity(
         "settled_tilt",
         "rad",
-        "tilt the axis settles on (the fit's centre)",
+        "tilt the axis settles on (the fit's centre); undamped, the swing's mean: the rest "
+        "plus its second-order shift",
         "absolute",
-        lambda p, dt: _settled_tolerance(p, dt),
-        "as the settled azimuth",
+        lambda p, dt: _settled_tilt_tolerance(p, dt),
+        "undamped: the prediction adds the mean's second-order shift $\\delta\\theta$; the "
+        "next term $|\\delta\\theta| \\varphi_0^2$ and the fit's leakage x SAFETY, and its "
+        "roundoff floor; damped: as the settled azimuth",
     ),
     Quantity(
         "spin_momentum_drift",
         "1",
         "max |H - H0| / H0 from the rotor's gyro sensor",
         "absolute",
-        lambda p, dt: (
-            SAFETY
-            * _earth_rate(p)
-            * p.amplitude
-            * _pendulous_tolerance_slow(p, dt)
-            * 2
-            * math.pi
-            * p.periods
-            / p.spin
-            + FLOOR
-        ),
-        "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "$C \\Omega \\sin\\varphi\\, d\\varphi$, x SAFETY",
+        lambda p, dt: roundoff_over_run(p, dt, _spin_roundoff_magnitude(p)),
+        f"{BOUND} H is exact for the ODE, and RK4's nearby invariant swings with the slow "
+        "axis by $(\\omega h)^4$ x its part of H (below 1e-18 at these steps, as measured on "
+        "the horizontal gyrocompass): round-off, $4 \\epsilon N$ over the $N$ steps, each "
+        "an angle error $\\epsilon R/l$ of the positions R from the Earth's axis moving H by "
+        "$C \\Omega/H$ of it (measured 7e-15 to 3e-11, whatever the step, in proportion to R)",
     ),
 )

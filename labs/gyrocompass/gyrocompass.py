@@ -17,7 +17,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error, roundoff
 from labs.gyrocompass.common import (
     EARTH_INERTIA,
     LATITUDE_LIMIT,
@@ -182,6 +182,39 @@ def _earth_rate_change(p: Any, spin_momentum: float) -> float:
     return 2 * spin_momentum / (EARTH_INERTIA * _earth_rate(p))
 
 
+def _spin_momentum_tolerance(p: HorizontalParams, dt: float) -> float:
+    """Bound on max |H - H0| / H0 under RK4 (H = C (sigma' + Omega c cos(phi)) is exact for
+    the ODE), from two effects of the scheme on the swing, at its linear rate w:
+
+    * RK4 conserves a nearby invariant H + O((w h)^4) x the swing's part of H, so H swings
+      with the axis (largest at the bottom, phi = 0): peak to peak 2 (w h)^4/120 of that
+      part, C Omega cos(lambda) (1 - cos phi0) / H;
+    * RK4 drains the swing's energy, N (w h)^6/72 of it after N steps (:func:`rk4_energy_drift`),
+      and an energy dE exchanged with the rotor changes its momentum by dE / w3: relative
+      C dE / H^2, with the swing's energy K0 (1 - cos phi0) = H Omega c (1 - cos phi0) the
+      same part of H again.
+
+    Measured at the defaults: 1.9e-9 against 8.8e-10 and 3.9e-9 for the two terms (the
+    bottom's peak is 2.1x the first; the drift 0.44x the second, the energy bound's
+    upper estimate); the first falls as h^4 (dt x 2 to x 1/4: 29, 15.5, 15.8 per halving), the
+    drift as h^5 per period; checked at phi0 = 0.05 and 2.0 rad and over 16 periods.
+    At large amplitude the swing's linear rate, not its fastest phase rate, is the one
+    that fits (2.1e-9 at phi0 = 2 rad, where the fastest rate would give 8x that)."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    linear_rate = math.sqrt((k0 - kappa) / inertia)
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    swing_part = (
+        p.rotor_axial_inertia
+        * _earth_rate(p)
+        * math.cos(p.latitude)
+        * (1 - math.cos(p.amplitude))
+        / spin_momentum
+    )
+    invariant = 2 * rk4_phase_error(linear_rate, dt)
+    drained = rk4_energy_drift(linear_rate, dt, _horizontal_nstep(p, dt))
+    return SAFETY * swing_part * (invariant + drained) + roundoff(_horizontal_nstep(p, dt))
+
+
 @register
 class HorizontalGyrocompass(System):
     name = "gyrocompass"
@@ -275,22 +308,12 @@ class HorizontalGyrocompass(System):
             "1",
             "max |H - H0| / H0, H = C w3 from the rotor's gyro sensor",
             "absolute",
-            lambda p, dt: (
-                SAFETY
-                * p.rotor_axial_inertia
-                * _earth_rate(p)
-                * math.cos(p.latitude)
-                * p.amplitude
-                / (p.rotor_axial_inertia * p.spin)
-                * rk4_phase_error(_horizontal_omega(p), dt)
-                * 2
-                * math.pi
-                * p.periods
-                + FLOOR
-            ),
-            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4's phase error "
-            "in $\\varphi$, $\\varphi_0\\, 2 \\pi n\\, (\\omega h)^4/120$, enters through "
-            "$C \\Omega c \\sin\\varphi\\, d\\varphi$, x SAFETY",
+            lambda p, dt: _spin_momentum_tolerance(p, dt),
+            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4 keeps a "
+            "nearby $H$ that swings with the axis, peak to peak $2 (\\omega h)^4/120$ of "
+            "$C \\Omega c (1 - \\cos\\varphi_0)/H$, and the swing energy it drains, "
+            "$N (\\omega h)^6/72$, moves $H$ by $\\delta E/\\omega_3$; x SAFETY, plus "
+            "round-off $4 \\epsilon N$",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
