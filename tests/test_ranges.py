@@ -31,12 +31,6 @@ SYSTEMS = [s.name for s in load_registry() if s.name not in SKIPPED]
 #: are listed (not hidden) in the failure message of any other problem, and the lead
 #: must not read the slow tests as "every point passes" while this is not empty
 KNOWN_FAILING = {
-    ("pendulous_gyrocompass", "decay_rate"): (
-        "at the all-minimum corner (g = 0.1, spin 1 rad/s, one period) the fitted decay "
-        "rate errs by 5.7e-10 1/s against 2.85e-10: the tolerance has no term for the fit's "
-        "own resolution over so short a run; not derived"
-    ),
-    ("damped_gyrocompass", "decay_rate"): "as the pendulous gyrocompass's, at the same corner",
     ("spherical_pendulum", "conical_rate"): (
         "at the all-maximum corner (L = 10 m, cone 1.4 rad, g = 100) the rate errs by 1e-5 "
         "against 6.5e-7 (1.3e-6 before this branch's SAFETY = 5): failing before it too"

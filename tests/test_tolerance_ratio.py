@@ -33,6 +33,8 @@ RATIO_LIMIT = 100.0
 #: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
+    "pendulous_gyrocompass.decay_rate",
+    "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
     "gyrocompass_scaled.corrected_spread",

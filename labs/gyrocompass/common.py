@@ -15,7 +15,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Quantity, System, param
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 
 if TYPE_CHECKING:
     import mujoco
@@ -176,10 +183,6 @@ MAX_REST_TILT = math.radians(30.0)
 NUTATION_AMPLITUDE = 2e-6
 
 
-#: steps per nutation period at the default timestep: 5 (2 pi/30)^4/120 = 8e-5
-STEPS_PER_NUTATION = 30
-
-
 #: nutation periods the second case's fit uses
 NUTATION_WINDOW = 20
 
@@ -209,6 +212,14 @@ def _compass(p: PendulousParams) -> theory.PendulousCompass:
 MAX_NUTATION_DAMPING = 0.4
 
 
+#: the least ratio of the nutation's frequency to the slow swing's the labs accept: the
+#: nutation case finds its rate from at least two oscillations in the first quarter of
+#: the run (at least one slow period), 2.5 at this ratio; and the book's compass is one
+#: whose two modes are well apart (at case_inertia = 10 kg m^2 the ratio was 3.8, and
+#: the measurement failed)
+MIN_MODE_RATIO = 10.0
+
+
 def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
     values, _ = _compass(p).modes()
     if values.size < 2:
@@ -222,7 +233,16 @@ def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
             f"{-fast.real / abs(fast):.2f} (at most {MAX_NUTATION_DAMPING}): it dies out "
             "before its period can be measured; lower it"
         )
-    return complex(values[0]), fast
+    slow = complex(values[0])
+    if abs(fast) < MIN_MODE_RATIO * abs(slow):
+        raise InputError(
+            f"spin = {p.spin:g} rad/s is too low for these inertias (case_inertia = "
+            f"{p.case_inertia:g}, gimbal_inertia = {p.gimbal_inertia:g} kg m^2): the nutation "
+            f"({abs(fast):.3g} rad/s) is only {abs(fast) / abs(slow):.1f} times faster than "
+            f"the north-seeking swing ({abs(slow):.3g} rad/s), at least {MIN_MODE_RATIO:g} "
+            "needed to tell them apart; raise spin or lower the inertias or pendulous_moment"
+        )
+    return slow, fast
 
 
 def _book_period(p: PendulousParams) -> float:
@@ -602,11 +622,17 @@ class _PendulousBase(System):
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
         _edit_compass(spec, p)
 
+    #: the nutation period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: PendulousParams) -> float:
+        # the nutation period's RK4 phase error (w h)^4/120 = DEFAULT_ACCURACY: 60 steps a
+        # nutation period (was 30: 1.6e-5 estimated, 1.58e-5 measured at the defaults),
+        # and no coarser than STEPS_PER_PERIOD a slow period (which the nutation's step
+        # always is at these ranges)
         slow, fast = _pendulous_modes(p)
-        return min(
-            2 * math.pi / abs(fast) / STEPS_PER_NUTATION, 2 * math.pi / abs(slow) / STEPS_PER_PERIOD
-        )
+        nutation_step = (120 * DEFAULT_ACCURACY) ** 0.25 / abs(fast)
+        return min(nutation_step, 2 * math.pi / abs(slow) / STEPS_PER_PERIOD)
 
     def duration(self, p: PendulousParams) -> float:
         slow, _ = _pendulous_modes(p)
@@ -673,19 +699,6 @@ class _PendulousBase(System):
         }
 
 
-#: the fit's leakage of the undamped swing's fourth-order terms (rad per rad^4 of
-#: amplitude): the fit models the swing through third order (harmonics, the nutation and
-#: its sidebands; adding 4th and 5th harmonics, or sidebands at 2 and 3 w, changed
-#: nothing), and what it leaves out biases its centre and rate. Measured as the mean
-#: azimuth's error (the mirror keeps the true mean on the rest) over phi0^4, at
-#: phi0 = 0.1 rad: 2.6e-6 (the defaults), 3.7e-6 (spin 1000, m l = 3, m = 10), 3.3e-6
-#: (spin 200, m l = 1), 4.1e-6 (case_inertia 0.05), 5.7e-8 (earth_rate_scale 500),
-#: 2.8e-8 (g 30, case_inertia 0.05); the decay error over |s| phi0^3 alike (1.6e-6 to
-#: 4.6e-6). The bound takes the largest, rounded up: its estimate is the same at
-#: every point, so where the leakage is small the margin is large
-FIT_LEAKAGE = 5e-6
-
-
 def _fit_noise(p: PendulousParams) -> float:
     """The fit's resolution of the swing against its samples' roundoff, relative to the
     swing: the positions' eps R / (l phi0) (:func:`_position_roundoff`, R the station's
@@ -707,48 +720,48 @@ def _fourth_order(p: PendulousParams) -> float:
 
 
 def _decay_tolerance(p: PendulousParams, dt: float) -> float:
-    """Absolute (1/s). Damped: RK4 and the swing's amplitude perturb the slow eigenvalue s
-    as a whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by
-    as much. Undamped, sigma is 0 for the ODE whatever the amplitude (a conservative
-    swing), so what is left is RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that
-    over h per second, and the fit's leakage of the fourth-order terms, FIT_LEAKAGE
-    phi0^3 of |s|, x SAFETY, and its roundoff floor (:func:`_fit_noise`) of |s|."""
+    """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
+    whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
+    much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
+    second (x SAFETY).
+
+    Undamped, sigma is 0 for the ODE at any amplitude, and what the fit reads beside it
+    is its leakage of the terms its model leaves out (fourth order: 9.3e-13 1/s at the
+    defaults, once the nutation is in the model); that leakage was measured over phi0^3
+    |s| from 3e-8 to 4e-4 over eight points (it grows steeply with the Earth rate) and
+    is not derived, so the bound stays the eigenvalue's (issue 12: still loose).
+
+    Plus the fit's own resolution, the positions' roundoff over the swing
+    (:func:`_fit_noise`) of |s|: at the all-minimum corner (g = 0.1, spin 1 rad/s,
+    phi0 = 1e-4 rad, one period) eps R/(l phi0) is 3.6e-8, and the fitted sigma erred by
+    5.7e-10 1/s against the eigenvalue's 2.85e-10."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
-    amplitude_loss = (magnitude * dt) ** 6 / 144 / dt
-    if p.tilt_damping > 0:
-        return SAFETY * amplitude_loss + magnitude * _pendulous_tolerance_slow(p, dt)
-    leakage = FIT_LEAKAGE * p.amplitude**3
-    return SAFETY * (amplitude_loss + magnitude * leakage) + magnitude * _fit_noise(p)
+    return (
+        SAFETY * (magnitude * dt) ** 6 / 144 / dt
+        + magnitude * _pendulous_tolerance_slow(p, dt)
+        + magnitude * _fit_noise(p)
+    )
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
-    """Absolute (rad), damped swing: the rest is a fixed point of the ODE and of every RK4
-    step, so only the fit's model error counts: the motion's second-order terms, at most
-    the amplitude squared times the size of the corrections to the gyroscopic limit (in
-    which the mean azimuth and the mean tilt are exactly the rest's), x SAFETY."""
+    """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
+    the fit's model error counts: the motion's second-order terms, at most the amplitude
+    squared times the size of the corrections to the gyroscopic limit (in which the mean
+    azimuth and the mean tilt are exactly the rest's), x SAFETY. For the undamped swing's
+    azimuth this is far above what the fit leaves (3.4e-14 rad at the defaults; the mirror,
+    with time reversal, keeps its mean on the rest), but that leakage is not derived (see
+    :func:`_decay_tolerance`)."""
     return SAFETY * p.amplitude**2 * _correction_size(p) + FLOOR
 
 
 def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (rad). Undamped: the prediction carries the swing's second-order mean shift;
-    what is left is the series' next term, :func:`_fourth_order`, and the fit's leakage,
-    FIT_LEAKAGE phi0^4, x SAFETY, and the fit's roundoff floor over the swing. Damped:
-    :func:`_settled_tolerance`."""
-    if p.tilt_damping > 0:
-        return _settled_tolerance(p, dt)
-    leakage = FIT_LEAKAGE * p.amplitude**4
-    return SAFETY * (_fourth_order(p) + leakage) + p.amplitude * _fit_noise(p)
-
-
-def _settled_azimuth_tolerance(p: PendulousParams, dt: float) -> float:
-    """Absolute (rad). Undamped: the east-west mirror (with time reversal) keeps the mean
-    azimuth of the swing on the rest (the second-order shift's azimuth is 0 to roundoff),
-    so what the fit reads beside it is its leakage, FIT_LEAKAGE phi0^4, x SAFETY, and its
+    what is left is the series' next term, :func:`_fourth_order`, x SAFETY, and the fit's
     roundoff floor over the swing. Damped: :func:`_settled_tolerance`."""
     if p.tilt_damping > 0:
         return _settled_tolerance(p, dt)
-    return SAFETY * FIT_LEAKAGE * p.amplitude**4 + p.amplitude * _fit_noise(p)
+    return SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p)
 
 
 PENDULOUS_QUANTITIES = (
@@ -784,23 +797,17 @@ PENDULOUS_QUANTITIES = (
         "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
-        "damped: |s| times the period's relative tolerance (the eigenvalue "
-        "$s = -\\sigma + i \\omega$ moves as a whole); undamped ($\\sigma = 0$ exactly): the "
-        "fit's leakage of the fourth-order terms, $5 \\cdot 10^{-6} \\varphi_0^3$ of |s|; "
-        "both plus RK4's amplitude loss $(\\omega h)^6/144$ per step, "
-        "x SAFETY, and the fit's roundoff floor",
+        "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
+        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY",
     ),
     Quantity(
         "settled_azimuth",
         "rad",
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
-        lambda p, dt: _settled_azimuth_tolerance(p, dt),
-        "fixed point exact under RK4; undamped: the mirror keeps the mean azimuth at the "
-        "rest, the fit's leakage of the fourth-order terms "
-        "$5 \\cdot 10^{-6} \\varphi_0^4$ x SAFETY, and its roundoff floor $\\epsilon R/l$; damped: "
-        "second-order terms of the swing, $5 \\varphi_0^2$ x the corrections to the "
-        "gyroscopic limit",
+        lambda p, dt: _settled_tolerance(p, dt),
+        "fixed point exact under RK4; second-order terms of the swing, $5 \\varphi_0^2$ x the "
+        "corrections to the gyroscopic limit",
     ),
     Quantity(
         "settled_tilt",
@@ -810,8 +817,8 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _settled_tilt_tolerance(p, dt),
         "undamped: the prediction adds the mean's second-order shift $\\delta\\theta$; the "
-        "next term $|\\delta\\theta| \\varphi_0^2$ and the fit's leakage x SAFETY, and its "
-        "roundoff floor; damped: as the settled azimuth",
+        "next term $|\\delta\\theta| \\varphi_0^2$ x SAFETY, and the fit's roundoff floor "
+        "$\\epsilon R/l$; damped: as the settled azimuth",
     ),
     Quantity(
         "spin_momentum_drift",

@@ -39,7 +39,9 @@ class DampedGyrocompass(_PendulousBase):
     tags = ("gyroscope", "core", "damped", "rigid body", "rotating frame")
     Params = DampedParams
     quantities = PENDULOUS_QUANTITIES
-    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    #: the ladder of steps 4, 2, 1, 1/2 x the 30-steps-a-nutation step it had before the
+    #: default came from the 1e-6 target (60 steps): the same runs, the same CPU time
+    convergence = Convergence("nutation_period", factors=(8.0, 4.0, 2.0, 1.0), expected_order=4.0)
     notes = (
         "Viscous damping on the tilt bearing, torque $-c \\theta'$, damps the north-seeking "
         "swing (gyroscopic limit: phi'' + (c Omega cos(lambda)/H) phi' + w^2 phi = 0) and "
@@ -54,9 +56,10 @@ class DampedGyrocompass(_PendulousBase):
         "the nutation, much faster (3.7/s against the swing's 0.017/s at the default "
         "c = 0.15 N m s/rad), so its period is measured (Prony's method) over its first "
         "6/decay seconds, and a nutation damped beyond a ratio of 0.4 is refused. "
-        "Convergence (order 4) uses steps from 4x to 1/2 of the default: for a damped mode "
+        "Convergence (order 4) uses steps from 8x to 1x the default (60 steps a nutation "
+        "period, for 1e-6 on its period): for a damped mode "
         "RK4's error has a (lambda h)^5 term beside the (lambda h)^4 one, which at "
-        "c = 0.3 lifted the fitted slope to 4.27; and below 1/4 of the default step the "
+        "c = 0.3 lifted the fitted slope to 4.27; and below 1/8 of the default step the "
         "nutation's 2e-6 rad amplitude meets the positions' roundoff (eps R/l, R = 173 m) "
         "at about 3e-8."
     )

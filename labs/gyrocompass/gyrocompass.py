@@ -17,12 +17,18 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error, roundoff
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+    roundoff,
+)
 from labs.gyrocompass.common import (
     EARTH_INERTIA,
     LATITUDE_LIMIT,
     NORTH,
-    STEPS_PER_PERIOD,
     _check_common,
     _earth_rate,
     _place_station,
@@ -143,16 +149,16 @@ def _horizontal_energy_tolerance(p: HorizontalParams, dt: float) -> float:
     return SAFETY * rk4_energy_drift(_horizontal_omega(p), dt, _horizontal_nstep(p, dt))
 
 
-def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
+def _horizontal_period_terms(p: HorizontalParams, dt: float) -> tuple[float, float]:
     """RK4's two effects on the measured period, relative (as for the simple pendulum):
 
-    * phase: SAFETY (w h)^4 / 120 at the swing's fastest phase rate;
+    * phase: (w h)^4 / 120 at the swing's fastest phase rate;
     * decay: the energy RK4 removes shrinks the amplitude by
       d(phi0) = (1 - cos phi0)/sin phi0 dE/E, and the period follows, |d ln T/d phi0|
       d(phi0): with dE/E the whole run's bound, already an upper estimate. It matters only
       near phi0 = pi, where the period depends steeply on the amplitude.
     """
-    phase = SAFETY * rk4_phase_error(_horizontal_omega(p), dt)
+    phase = rk4_phase_error(_horizontal_omega(p), dt)
     step = 1e-6
     amplitudes = (p.amplitude - step, min(p.amplitude + step, math.pi - 1e-6))
     periods = [
@@ -173,7 +179,32 @@ def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
         * _horizontal_energy_tolerance(p, dt)
         / SAFETY
     )
-    return phase + abs(slope) * lost + FLOOR
+    return phase, abs(slope) * lost
+
+
+def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
+    """SAFETY times the phase term, plus the decay term (already an upper estimate, so no
+    safety factor), plus the measurement floor: :func:`_horizontal_period_terms`."""
+    phase, decay = _horizontal_period_terms(p, dt)
+    return SAFETY * phase + decay + FLOOR
+
+
+def horizontal_timestep(p: HorizontalParams, accuracy: float) -> float:
+    """The step at which the estimated period error, phase + decay
+    (:func:`_horizontal_period_terms`), equals ``accuracy``: bisection in log h (the
+    estimate grows monotonically with h), at most 1/20 of a radian-cycle of the swing's
+    fastest phase rate."""
+    cycle = 2 * math.pi / _horizontal_omega(p)
+    low, high = math.log(cycle * 1e-7), math.log(cycle / 20)
+    if sum(_horizontal_period_terms(p, math.exp(high))) <= accuracy:
+        return math.exp(high)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        if sum(_horizontal_period_terms(p, math.exp(middle))) > accuracy:
+            high = middle
+        else:
+            low = middle
+    return math.exp(low)
 
 
 def _earth_rate_change(p: Any, spin_momentum: float) -> float:
@@ -340,9 +371,17 @@ class HorizontalGyrocompass(System):
         spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
         spec.body("earth").inertia = [EARTH_INERTIA] * 3
 
+    #: the period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: HorizontalParams) -> float:
-        # 60 steps per radian-cycle of the fastest phase rate: 5 (2 pi/60)^4/120 = 5e-6
-        return 2 * math.pi / _horizontal_omega(p) / STEPS_PER_PERIOD
+        # from the period's own error model (phase and decay, horizontal_timestep): was 60
+        # steps per radian-cycle of the fastest phase rate, (2 pi/60)^4/120 = 1.0e-6 of
+        # phase error whatever the amplitude; near phi0 = pi the decay term dominates
+        return horizontal_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: HorizontalParams, accuracy: float | None) -> float:
+        return horizontal_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: HorizontalParams) -> float:
         return p.periods * _horizontal_period(p)

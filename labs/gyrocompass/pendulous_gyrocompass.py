@@ -15,7 +15,9 @@ class PendulousGyrocompass(_PendulousBase):
     tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
     Params = PendulousParams
     quantities = PENDULOUS_QUANTITIES
-    convergence = Convergence("nutation_period", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    #: the ladder of steps 2, 1, 1/2, 1/4 x the 30-steps-a-nutation step it had before the
+    #: default came from the 1e-6 target (60 steps): the same runs, the same CPU time
+    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     notes = (
         "The spin axis is free in azimuth and tilt, the case hangs below the pivot. When the "
         "axis points east of north the Earth's turning raises its north end; the pendulum's "
@@ -30,7 +32,8 @@ class PendulousGyrocompass(_PendulousBase):
         "M_phi m g l / H^2 (T longer by half of it): at the default Earth rate (0.2 rad/s) "
         "the book's period is 2.8 % long, at 0.05 rad/s 0.5 % short (the inertia term "
         "wins), at 0.44 rad/s 8 % long. A second case starts on "
-        "the fast nutation mode, frequency about H/sqrt(J2 M_phi), which sets the timestep; "
+        "the fast nutation mode, frequency about H/sqrt(J2 M_phi), which sets the timestep "
+        "(60 steps a nutation period: its period's RK4 error (w h)^4/120 = 1e-6); "
         "the convergence study follows its period (order 4; the slow period's RK4 error is "
         "below 1e-10 at that step). At the poles the horizontal Earth rate vanishes and the "
         "compass has no north; the period grows as 1/sqrt(cos(lambda))."
