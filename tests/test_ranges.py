@@ -50,11 +50,6 @@ KNOWN_FAILING = {
         "(1.2e-2 before this branch): the energy bound on the fastest rate does not bound "
         "the error of a chaotic motion with a light upper bob; failing before it too"
     ),
-    ("oblique_impact", "smooth_restitution"): (
-        "at steps_per_contact ~ 1950 with normal_speed 0.09 and tangential_speed 3 m/s the "
-        "error is 8.6e-10 against 1.4e-10 (FLOOR / e): suspected round-off of the depth, "
-        "a difference of positions ~ v_t t_c far larger than the overlap; not derived"
-    ),
     ("foucault", "precession_rate"): (
         "at a seeded random point (length 9.14 m, g 2.09, latitude 0.102 rad, Earth rate "
         "x100.5, 87 swings) the rate errs by 2.4e-4 against 5.1e-5, close to (Omega/omega)^2 "

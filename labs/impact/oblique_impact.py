@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 from analytic import impact as theory
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, roundoff_over_run
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
@@ -23,7 +23,6 @@ from labs.impact.common import (
     check_contact,
     check_depth,
     kink_error,
-    rk4_contact_error,
     set_contact,
     stiffness_damping,
 )
@@ -70,10 +69,26 @@ def _oblique_response(p: ObliqueParams) -> theory.ContactResponse:
 
 
 def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
-    tolerance = rk4_contact_error(p, dt) / p.restitution
+    """Relative, on e: RK4 over the contact, SAFETY (w h)^4/120 of the impact speed (over e
+    v_n), the release's kink when it falls inside a step, and round-off over the run's
+    steps: the exit speed over the approach speed is a ratio of two sensor readings, each
+    carrying 4 eps per step (at 1950 steps a contact, where RK4 is below 1e-15, the error
+    is 6.6e-14 against 2.6e-12; FLOOR's 1e-10 was 2000x above it)."""
+    k, _ = stiffness_damping(p)
+    tolerance = (
+        SAFETY * rk4_phase_error(math.sqrt(k), dt) + roundoff_over_run(p, dt)
+    ) / p.restitution
     if not _release_on_grid(_oblique_response(p), dt):
         tolerance += kink_error(p, dt, p.normal_speed)
     return tolerance
+
+
+def _reflection_tolerance(p: ObliqueParams, dt: float) -> float:
+    """Absolute (rad): the angle atan(v_t / (e v_n)) moves by sin(2 alpha)/2 de/e when e
+    does (alpha the angle itself), so the restitution's bound (round-off included) times
+    that factor."""
+    alpha = math.atan2(p.tangential_speed, p.restitution * p.normal_speed)
+    return abs(math.sin(2 * alpha)) / 2 * _oblique_tolerance(p, dt)
 
 
 @register
@@ -140,7 +155,9 @@ class ObliqueImpact(System):
             "smooth ball: normal exit / approach speed",
             "relative",
             lambda p, dt: _oblique_tolerance(p, dt),
-            "RK4 over the contact, $5 (\\omega h)^4/120$; release on the step grid",
+            "RK4 over the contact, $5 (\\omega h)^4/120$; release on the step grid; "
+            "round-off $4 \\epsilon N$; the prediction is the contact's own e, with the "
+            "start's 1e-12 m overlap",
         ),
         Quantity(
             "smooth_tangential_change",
@@ -156,8 +173,8 @@ class ObliqueImpact(System):
             "rad",
             "smooth ball: angle from the normal after the impact, atan(v_t / (e v_n))",
             "absolute",
-            lambda p, dt: _oblique_tolerance(p, dt),
-            "$d(\\mathrm{angle}) \\le de/e$: the restitution's bound",
+            lambda p, dt: _reflection_tolerance(p, dt),
+            "$d\\alpha = \\sin(2 \\alpha)/2\\; de/e$: the restitution's bound times that",
         ),
         Quantity(
             "coulomb_excess",
@@ -235,11 +252,16 @@ class ObliqueImpact(System):
         }
 
     def predict(self, p: ObliqueParams) -> dict[str, float]:
+        # the contact's own e: the asked one, plus what the START_OVERLAP (1e-12 m) the
+        # run starts with adds, about w x overlap / v_n (6.0e-10 at v_n = 0.09 m/s,
+        # t_c = 0.01 s: the whole error the range test found at steps_per_contact 1950,
+        # proportional to the overlap when it was varied from 1e-13 to 1e-10 m)
+        restitution = _oblique_response(p).exit_speed / p.normal_speed
         normal, tangential = theory.oblique_frictionless(
-            p.normal_speed, p.tangential_speed, p.restitution
+            p.normal_speed, p.tangential_speed, restitution
         )
         return {
-            "smooth_restitution": p.restitution,
+            "smooth_restitution": restitution,
             "smooth_tangential_change": 0.0,
             "reflection_angle": math.atan2(tangential, normal),
             "coulomb_excess": 0.0,
