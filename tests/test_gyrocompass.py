@@ -403,3 +403,65 @@ def test_bad_combinations_are_refused():
         system("damped_gyrocompass").params({"tilt_damping": 1.0})
     with pytest.raises(InputError, match="tilt of"):
         system("pendulous_gyrocompass").params({"spin": 1000.0})
+
+
+def _reduced_rhs(compass: theory.PendulousCompass):
+    """The nonlinear reduced equations d/dt(M q' + b) - dR/dq = 0 as a first-order ODE,
+    from R's terms (U0's gradient, b, M) by complex-step derivatives: the averaging in
+    mean_shift is checked against them, not against itself."""
+    J1, _, J3 = compass.J
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        q, rate = y[:2], y[2:]
+        theta = q[1]
+        mass = compass.mass_matrix(theta)
+        d_mass = np.zeros((2, 2, 2))  # [k] = dM/dq_k
+        d_mass[1, 0, 0] = 2 * (J1 - J3) * math.sin(theta) * math.cos(theta)
+        db = compass._complex_step(compass.gyroscopic_vector, q)  # [i, j] = d b_i / d q_j
+        dr_dq = (
+            np.array([0.5 * rate @ d_mass[k] @ rate for k in range(2)])
+            + db.T @ rate
+            + np.real(compass.potential_gradient(*q))
+        )
+        m_dot = d_mass[1] * rate[1]
+        acceleration = np.linalg.solve(mass, dr_dq - m_dot @ rate - db @ rate)
+        return np.concatenate([rate, acceleration])
+
+    return rhs
+
+
+def test_mean_shift_is_the_mean_of_the_nonlinear_reduced_swing():
+    """The second-order mean tilt (analytic PendulousCompass.mean_shift) against the mean
+    of the reduced equations integrated over three slow periods from the slow mode at
+    phi0 = 0.01 rad: 1.385e-7 rad, within 1 %. (The window ends where the azimuth turns,
+    at the linear period, 6e-6 short of the swing's: the tilt, a quarter period behind,
+    crosses its mean there, so the mismatch enters the tilt's mean at second order; the
+    azimuth's mean it would move by 6e-8, so the azimuth is not compared.)"""
+    p = system("pendulous_gyrocompass").params({})
+    compass = lab._compass(p)
+    amplitude = 0.01
+    t = np.linspace(0, 3 * compass.slow_period(), 20001)
+    solution = integrate.solve_ivp(
+        _reduced_rhs(compass),
+        (0, t[-1]),
+        compass.slow_mode_state(amplitude),
+        t_eval=t,
+        rtol=1e-11,
+        atol=1e-14,
+    )
+    mean_tilt = integrate.trapezoid(solution.y[1], t) / t[-1]
+    shift = compass.mean_shift(amplitude)
+    rest_tilt = compass.equilibrium()[1]
+    assert 1e-7 < abs(shift[1]) < 2e-7
+    assert abs(mean_tilt - rest_tilt - shift[1]) < 0.01 * abs(shift[1]), (
+        mean_tilt - rest_tilt,
+        shift,
+    )
+    assert abs(shift[0]) < 1e-15
+    # twice the amplitude, four times the shift
+    assert compass.mean_shift(2 * amplitude)[1] == pytest.approx(4 * shift[1], rel=1e-6)
+
+
+def test_a_nutation_barely_faster_than_the_swing_is_refused():
+    with pytest.raises(InputError, match="nutation .* times faster"):
+        system("pendulous_gyrocompass").params({"case_inertia": 10.0})

@@ -43,7 +43,6 @@ STILL_LOOSE = {
     "newtons_cradle.touching_first_speed",
     "newtons_cradle.touching_textbook_gap",
     "struck_rod.center_of_percussion",
-    "struck_rod.ball_rebound",
     "double_pendulum.fast_mode_shape",
     "spinning_hoop.equilibrium_angle",
     "spring_chain.orthogonality_mass",

@@ -4,7 +4,6 @@ declaration of ``struck_rod``; the family's shared helpers are in ``labs.impact.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -152,6 +151,16 @@ def _rod_arm_shift(p: RodParams, strike: float) -> float:
     return (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * theta + strike * theta**2 / 2
 
 
+def _mass_ratio_factor(p: RodParams) -> float:
+    """m M / (m + M)^2 (at most 1/4), M = I_O / b^2 the rod's effective mass at the
+    reported strike: the ball's rebound v' = (m - e M)/(m + M) v moves by
+    (1 + e) m v dM / (m + M)^2 when M does, and dM/M = -2 d(arm)/b. (The bound without it,
+    2 (1 + e) d(arm)/b v, was 437x the error at the defaults, where the 20 g ball meets
+    M = 1.33 kg: m M/(m + M)^2 = 0.0146.)"""
+    m_eff = _rod_effective_mass(p.strike_distance)
+    return p.ball_mass * m_eff / (p.ball_mass + m_eff) ** 2
+
+
 @register
 class StruckRod(System):
     name = "struck_rod"
@@ -255,13 +264,15 @@ class StruckRod(System):
                     rk4_contact_error(p, dt)
                     + 2
                     * (1 + p.restitution)
+                    * _mass_ratio_factor(p)
                     * _rod_arm_shift(p, p.strike_distance)
                     / p.strike_distance
                 )
                 * p.ball_speed
             ),
-            "RK4 over the contact, and the rod's effective mass $I_O/\\mathrm{arm}^2$ changing as "
-            "the arm moves by $(r + w/2)\\,\\theta$ (x 2 (1 + e) v)",
+            "RK4 over the contact, and the rod's effective mass $M = I_O/\\mathrm{arm}^2$ "
+            "changing as the arm moves by $(r + w/2)\\,\\theta$: "
+            "$dv = 2 (1 + e)\\, m M/(m + M)^2\\, d\\mathrm{arm}/b\\; v$",
         ),
     )
     convergence = Convergence(
@@ -327,10 +338,9 @@ class StruckRod(System):
         inertia = _rod_inertia()
         m_eff = _rod_effective_mass(p.strike_distance)
         # the contact's own e at this strike point (k and b scaled by MuJoCo's regularizer)
-        zeta = theory.damping_for_restitution(p.restitution) * math.sqrt(
-            _rod_scale(p, p.strike_distance)
-        )
-        restitution = theory.restitution_of_damping(zeta)
+        # (with what the 1e-12 m the run starts inside adds: w x overlap / v, 6e-9 at
+        # 0.05 m/s, which a 2000-steps-a-contact run resolves)
+        restitution = _rod_response(p).exit_speed / p.ball_speed
         rebound, _ = theory.central_impact(p.ball_mass, m_eff, p.ball_speed, 0.0, restitution)
         return {
             "pivot_impulse_ratio": pendulum_theory.pivot_impulse_ratio(
