@@ -31,12 +31,6 @@ SYSTEMS = [s.name for s in load_registry() if s.name not in SKIPPED]
 #: are listed (not hidden) in the failure message of any other problem, and the lead
 #: must not read the slow tests as "every point passes" while this is not empty
 KNOWN_FAILING = {
-    ("pendulous_gyrocompass", "decay_rate"): (
-        "at the all-minimum corner (g = 0.1, spin 1 rad/s, one period) the fitted decay "
-        "rate errs by 5.7e-10 1/s against 2.85e-10: the tolerance has no term for the fit's "
-        "own resolution over so short a run; not derived"
-    ),
-    ("damped_gyrocompass", "decay_rate"): "as the pendulous gyrocompass's, at the same corner",
     ("spherical_pendulum", "conical_rate"): (
         "at the all-maximum corner (L = 10 m, cone 1.4 rad, g = 100) the rate errs by 1e-5 "
         "against 6.5e-7 (1.3e-6 before this branch's SAFETY = 5): failing before it too"
@@ -55,11 +49,6 @@ KNOWN_FAILING = {
         "upper_mass = 0.01 or lower_mass = 100: energy drift 0.023-0.025 against 1.2e-3 "
         "(1.2e-2 before this branch): the energy bound on the fastest rate does not bound "
         "the error of a chaotic motion with a light upper bob; failing before it too"
-    ),
-    ("oblique_impact", "smooth_restitution"): (
-        "at steps_per_contact ~ 1950 with normal_speed 0.09 and tangential_speed 3 m/s the "
-        "error is 8.6e-10 against 1.4e-10 (FLOOR / e): suspected round-off of the depth, "
-        "a difference of positions ~ v_t t_c far larger than the overlap; not derived"
     ),
     ("bicycle_free_runs", "fast_growth_rate"): (
         "at the all-maximum corner (10 m/s, tc 4 ms, lean rate 0.05 rad/s, 30 s) and a "

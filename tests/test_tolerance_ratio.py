@@ -33,21 +33,16 @@ RATIO_LIMIT = 100.0
 #: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
-    "gyrocompass.spin_momentum_drift",
     "pendulous_gyrocompass.decay_rate",
     "pendulous_gyrocompass.settled_azimuth",
-    "pendulous_gyrocompass.settled_tilt",
-    "pendulous_gyrocompass.spin_momentum_drift",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
-    "damped_gyrocompass.spin_momentum_drift",
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
     "newtons_cradle.touching_last_speed",
     "newtons_cradle.touching_first_speed",
     "newtons_cradle.touching_textbook_gap",
     "struck_rod.center_of_percussion",
-    "struck_rod.ball_rebound",
     "double_pendulum.fast_mode_shape",
     "spinning_hoop.equilibrium_angle",
     "spring_chain.orthogonality_mass",
@@ -115,6 +110,7 @@ def default_runs(registry):
 
 
 def test_median_margin_at_the_defaults(default_runs):
+    """9.66 over 290 graded quantities on the `compass` branch (was 10.04)."""
     ratios = [r for s, result in default_runs.values() for r in margins(s, result).values()]
     finite = [min(r, 1e12) for r in ratios]
     assert statistics.median(finite) <= MEDIAN_LIMIT, statistics.median(finite)

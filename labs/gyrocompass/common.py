@@ -15,7 +15,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Quantity, System, param
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 
 if TYPE_CHECKING:
     import mujoco
@@ -176,10 +183,6 @@ MAX_REST_TILT = math.radians(30.0)
 NUTATION_AMPLITUDE = 2e-6
 
 
-#: steps per nutation period at the default timestep: 5 (2 pi/30)^4/120 = 8e-5
-STEPS_PER_NUTATION = 30
-
-
 #: nutation periods the second case's fit uses
 NUTATION_WINDOW = 20
 
@@ -209,6 +212,14 @@ def _compass(p: PendulousParams) -> theory.PendulousCompass:
 MAX_NUTATION_DAMPING = 0.4
 
 
+#: the least ratio of the nutation's frequency to the slow swing's the labs accept: the
+#: nutation case finds its rate from at least two oscillations in the first quarter of
+#: the run (at least one slow period), 2.5 at this ratio; and the book's compass is one
+#: whose two modes are well apart (at case_inertia = 10 kg m^2 the ratio was 3.8, and
+#: the measurement failed)
+MIN_MODE_RATIO = 10.0
+
+
 def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
     values, _ = _compass(p).modes()
     if values.size < 2:
@@ -222,7 +233,16 @@ def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
             f"{-fast.real / abs(fast):.2f} (at most {MAX_NUTATION_DAMPING}): it dies out "
             "before its period can be measured; lower it"
         )
-    return complex(values[0]), fast
+    slow = complex(values[0])
+    if abs(fast) < MIN_MODE_RATIO * abs(slow):
+        raise InputError(
+            f"spin = {p.spin:g} rad/s is too low for these inertias (case_inertia = "
+            f"{p.case_inertia:g}, gimbal_inertia = {p.gimbal_inertia:g} kg m^2): the nutation "
+            f"({abs(fast):.3g} rad/s) is only {abs(fast) / abs(slow):.1f} times faster than "
+            f"the north-seeking swing ({abs(slow):.3g} rad/s), at least {MIN_MODE_RATIO:g} "
+            "needed to tell them apart; raise spin or lower the inertias or pendulous_moment"
+        )
+    return slow, fast
 
 
 def _book_period(p: PendulousParams) -> float:
@@ -268,6 +288,18 @@ def _amplitude_term(p: PendulousParams) -> float:
     return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
 
 
+def _settled_shift(p: PendulousParams) -> tuple[float, float]:
+    """What the fit's centre reads beside the rest (rad): the undamped swing's mean sits
+    off the rest by the second-order shift (analytic: PendulousCompass.mean_shift; the
+    tilt's 1.385e-7 rad at the defaults, phi0 = 0.01 rad); a damped swing's shift decays
+    with its amplitude squared, as exp(-2 sigma t), which the fit's d term carries, so its
+    centre is the rest itself."""
+    if p.tilt_damping > 0:
+        return 0.0, 0.0
+    shift = _compass(p).mean_shift(p.amplitude)
+    return float(shift[0]), float(shift[1])
+
+
 def _position_roundoff(p: PendulousParams) -> float:
     """Relative: MuJoCo's positions carry eps R of roundoff at the station's distance R from
     the Earth's axis (8e5 m for the slowest scaled model), against a swing that moves the
@@ -275,6 +307,21 @@ def _position_roundoff(p: PendulousParams) -> float:
     radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
     depth = p.pendulous_moment / p.case_mass
     return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
+
+
+def _spin_roundoff_magnitude(p: PendulousParams) -> float:
+    """The size of one step's roundoff in H / H, in units of eps: max(1, R C Omega/(l H)).
+    The compass's positions sit R = g cos(lambda)/Omega^2 from the Earth's axis and carry
+    eps R of roundoff, an angle error eps R / l of the case (l its depth); an angle error
+    moves H = C w3 by C Omega per radian (the Earth rate's component on the axis turns).
+    Measured drift over eps sqrt(N): 0.53, 13, 91, 893 at R = 172 m, 1.3 km, 14.5 km,
+    130 km (the damped compass, Earth-rate scales 2750 to 100): in proportion to R."""
+    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    depth = p.pendulous_moment / p.case_mass
+    ratio = (
+        radius * p.rotor_axial_inertia * _earth_rate(p) / (depth * p.rotor_axial_inertia * p.spin)
+    )
+    return max(1.0, ratio)
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
@@ -299,7 +346,13 @@ FIT_SAMPLES = 1200
 
 
 def _damped_sinusoid_fit(
-    t: np.ndarray, x: np.ndarray, rate: np.ndarray, *, harmonics: int = 3, trend: int = 0
+    t: np.ndarray,
+    x: np.ndarray,
+    rate: np.ndarray,
+    *,
+    harmonics: int = 3,
+    trend: int = 0,
+    nutation: complex | None = None,
 ) -> dict[str, float]:
     """Fit x(t) = c + d exp(-2 sigma t) + sum_{n=1..3} exp(-n sigma t)(a_n cos(n w t)
     + b_n sin(n w t)) to the samples, by nonlinear least squares in (sigma, w), the rest
@@ -313,7 +366,11 @@ def _damped_sinusoid_fit(
     ``harmonics`` = 1 keeps the fundamental alone (and no d term), for a swing too small
     to have any (the 1e-5 rad nutation). ``trend`` > 0 adds the powers t, ..., t^trend:
     a slower motion riding under the fitted one over a short window (the slow mode under
-    the nutation).
+    the nutation). ``nutation``, a complex rate s = -sigma_n + i w_n measured from the run
+    (the second case), adds exp(-sigma_n t) (cos(w_n t), sin(w_n t)): the swing's quadratic
+    terms excite the nutation at second order (1.4e-8 rad at phi0 = 0.01 rad, the
+    defaults), and that fast ripple, left out, biased the undamped swing's fitted sigma by
+    5.6e-10 1/s and the mean tilt by as much as the shift the fit measures.
     Starting values from the data only: w from the spacing of the turning points (x' = 0),
     sigma from the decay of the swings between them.
     """
@@ -340,7 +397,7 @@ def _damped_sinusoid_fit(
         for n in range(1, harmonics + 1):
             envelope = np.exp(-n * s * t0)
             columns += [envelope * np.cos(n * w * t0), envelope * np.sin(n * w * t0)]
-        return np.stack(columns, axis=1)
+        return np.stack(columns + _nutation_columns(t0, nutation, s, w), axis=1)
 
     def residual(params: np.ndarray) -> np.ndarray:
         design = basis(params)
@@ -382,7 +439,23 @@ def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
     return complex(np.log(root) / (stride * h))
 
 
-def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> float:
+def _nutation_columns(
+    t0: np.ndarray, nutation: complex | None, sigma: float, omega: float
+) -> list[np.ndarray]:
+    """The fit's columns of a nutation of complex rate ``nutation`` (none for None) and
+    of its sidebands beside the swing (sigma, omega), the third-order products."""
+    if nutation is None:
+        return []
+    columns = []
+    for rate in (nutation, nutation + complex(-sigma, omega), nutation + complex(-sigma, -omega)):
+        envelope = np.exp(rate.real * t0)
+        columns += [envelope * np.cos(rate.imag * t0), envelope * np.sin(rate.imag * t0)]
+    return columns
+
+
+def _fit_centre(
+    t: np.ndarray, x: np.ndarray, sigma: float, omega: float, nutation: complex | None = None
+) -> float:
     """The centre c of x(t) for a known sigma and w (same model as the fit, linear)."""
     thin = max(1, t.size // FIT_SAMPLES)
     t0, x = t[::thin] - t[0], x[::thin]
@@ -391,6 +464,7 @@ def _fit_centre(t: np.ndarray, x: np.ndarray, sigma: float, omega: float) -> flo
     for n in (1, 2, 3):
         envelope = np.exp(-n * sigma * t0)
         columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
+    columns += _nutation_columns(t0, nutation, sigma, omega)
     return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
 
 
@@ -548,11 +622,17 @@ class _PendulousBase(System):
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
         _edit_compass(spec, p)
 
+    #: the nutation period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: PendulousParams) -> float:
+        # the nutation period's RK4 phase error (w h)^4/120 = DEFAULT_ACCURACY: 60 steps a
+        # nutation period (was 30: 1.6e-5 estimated, 1.58e-5 measured at the defaults),
+        # and no coarser than STEPS_PER_PERIOD a slow period (which the nutation's step
+        # always is at these ranges)
         slow, fast = _pendulous_modes(p)
-        return min(
-            2 * math.pi / abs(fast) / STEPS_PER_NUTATION, 2 * math.pi / abs(slow) / STEPS_PER_PERIOD
-        )
+        nutation_step = (120 * DEFAULT_ACCURACY) ** 0.25 / abs(fast)
+        return min(nutation_step, 2 * math.pi / abs(slow) / STEPS_PER_PERIOD)
 
     def duration(self, p: PendulousParams) -> float:
         slow, _ = _pendulous_modes(p)
@@ -566,9 +646,6 @@ class _PendulousBase(System):
 
     def measure(self, trajectories: list[Trajectory], p: PendulousParams) -> dict[str, float]:
         slow, fast = trajectories
-        t = slow.time
-        azimuth = _damped_sinusoid_fit(t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"))
-        tilt_centre = _fit_centre(t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"])
         # the nutation (tilt, second case) over its first NUTATION_WINDOW periods, or until
         # it has decayed by exp(-NUTATION_DECAYS) (the tilt damping kills it fast); the
         # window and Prony's stride are sized from the run itself: a first estimate of the
@@ -585,6 +662,15 @@ class _PendulousBase(System):
         )
         window = fast.time <= fast.time[0] + span
         nutation = _prony_mode(fast.time[window], tilt[window], fast_mode.imag)
+        # the slow swing, with the nutation it excites at second order (its rate measured
+        # in the second case) in the fit's model
+        t = slow.time
+        azimuth = _damped_sinusoid_fit(
+            t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
+        )
+        tilt_centre = _fit_centre(
+            t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"], nutation
+        )
         spin_momentum = p.rotor_axial_inertia * slow.sensor("rotor_rate")[:, 1]
         period = 2 * math.pi / azimuth["omega"]
         return {
@@ -600,34 +686,82 @@ class _PendulousBase(System):
     def predict(self, p: PendulousParams) -> dict[str, float]:
         slow, fast = _pendulous_modes(p)
         phi_e, theta_e = _compass(p).equilibrium()
+        shift_phi, shift_theta = _settled_shift(p)
         period = 2 * math.pi / slow.imag * _slow_amplitude_shift(p)
         return {
             "period": period,
             "period_over_book": period / _book_period(p),
             "nutation_period": 2 * math.pi / fast.imag,
             "decay_rate": -slow.real,
-            "settled_azimuth": phi_e,
-            "settled_tilt": theta_e,
+            "settled_azimuth": phi_e + shift_phi,
+            "settled_tilt": theta_e + shift_theta,
             "spin_momentum_drift": 0.0,
         }
+
+
+def _fit_noise(p: PendulousParams) -> float:
+    """The fit's resolution of the swing against its samples' roundoff, relative to the
+    swing: the positions' eps R / (l phi0) (:func:`_position_roundoff`, R the station's
+    distance from the Earth's axis). Not averaged down over the samples: that roundoff
+    follows the slow motion, correlated from sample to sample. Measured (undamped swing at
+    1e-3 to 1e-4 rad, where it dominates) at 1/300 (the defaults) to 1/7 (g = 30,
+    case_inertia = 0.05, whose azimuth reads 1.6e-13 rad whatever the amplitude, and
+    changes erratically with the Earth's inertia: roundoff) of this bound."""
+    return _position_roundoff(p)
+
+
+def _fourth_order(p: PendulousParams) -> float:
+    """|d theta| phi0^2 (rad): the size of the undamped swing's fourth-order terms, the
+    second-order mean shift d theta (:func:`_settled_shift`, prop. to phi0^2) times phi0^2,
+    the series' next term (measured 0.17 to 0.39 of it on the mean tilt at six points:
+    amplitudes 0.003 to 0.1 rad, latitudes -69 and 45 deg, Earth-rate scales 500 and 2750,
+    spin 60 and 200 rad/s, g 9.81 and 30)."""
+    return abs(_compass(p).mean_shift(p.amplitude)[1]) * p.amplitude**2
 
 
 def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (1/s). RK4 and the swing's amplitude perturb the slow eigenvalue s as a
     whole, |ds| <= |s| x the period's relative tolerance, and its real part -sigma by as
     much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
-    second (x SAFETY)."""
+    second (x SAFETY).
+
+    Undamped, sigma is 0 for the ODE at any amplitude, and what the fit reads beside it
+    is its leakage of the terms its model leaves out (fourth order: 9.3e-13 1/s at the
+    defaults, once the nutation is in the model); that leakage was measured over phi0^3
+    |s| from 3e-8 to 4e-4 over eight points (it grows steeply with the Earth rate) and
+    is not derived, so the bound stays the eigenvalue's (issue 12: still loose).
+
+    Plus the fit's own resolution, the positions' roundoff over the swing
+    (:func:`_fit_noise`) of |s|: at the all-minimum corner (g = 0.1, spin 1 rad/s,
+    phi0 = 1e-4 rad, one period) eps R/(l phi0) is 3.6e-8, and the fitted sigma erred by
+    5.7e-10 1/s against the eigenvalue's 2.85e-10."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
-    return SAFETY * (magnitude * dt) ** 6 / 144 / dt + magnitude * _pendulous_tolerance_slow(p, dt)
+    return (
+        SAFETY * (magnitude * dt) ** 6 / 144 / dt
+        + magnitude * _pendulous_tolerance_slow(p, dt)
+        + magnitude * _fit_noise(p)
+    )
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
     the fit's model error counts: the motion's second-order terms, at most the amplitude
     squared times the size of the corrections to the gyroscopic limit (in which the mean
-    azimuth and the mean tilt are exactly the rest's), x10."""
+    azimuth and the mean tilt are exactly the rest's), x SAFETY. For the undamped swing's
+    azimuth this is far above what the fit leaves (3.4e-14 rad at the defaults; the mirror,
+    with time reversal, keeps its mean on the rest), but that leakage is not derived (see
+    :func:`_decay_tolerance`)."""
     return SAFETY * p.amplitude**2 * _correction_size(p) + FLOOR
+
+
+def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (rad). Undamped: the prediction carries the swing's second-order mean shift;
+    what is left is the series' next term, :func:`_fourth_order`, x SAFETY, and the fit's
+    roundoff floor over the swing. Damped: :func:`_settled_tolerance`."""
+    if p.tilt_damping > 0:
+        return _settled_tolerance(p, dt)
+    return SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p)
 
 
 PENDULOUS_QUANTITIES = (
@@ -672,34 +806,30 @@ PENDULOUS_QUANTITIES = (
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
-        "fixed point exact under RK4; second-order terms of the swing, $10 \\varphi_0^2$ x the "
+        "fixed point exact under RK4; second-order terms of the swing, $5 \\varphi_0^2$ x the "
         "corrections to the gyroscopic limit",
     ),
     Quantity(
         "settled_tilt",
         "rad",
-        "tilt the axis settles on (the fit's centre)",
+        "tilt the axis settles on (the fit's centre); undamped, the swing's mean: the rest "
+        "plus its second-order shift",
         "absolute",
-        lambda p, dt: _settled_tolerance(p, dt),
-        "as the settled azimuth",
+        lambda p, dt: _settled_tilt_tolerance(p, dt),
+        "undamped: the prediction adds the mean's second-order shift $\\delta\\theta$; the "
+        "next term $|\\delta\\theta| \\varphi_0^2$ x SAFETY, and the fit's roundoff floor "
+        "$\\epsilon R/l$; damped: as the settled azimuth",
     ),
     Quantity(
         "spin_momentum_drift",
         "1",
         "max |H - H0| / H0 from the rotor's gyro sensor",
         "absolute",
-        lambda p, dt: (
-            SAFETY
-            * _earth_rate(p)
-            * p.amplitude
-            * _pendulous_tolerance_slow(p, dt)
-            * 2
-            * math.pi
-            * p.periods
-            / p.spin
-            + FLOOR
-        ),
-        "H is exact for the ODE; RK4's phase error in the axis's motion enters through "
-        "$C \\Omega \\sin\\varphi\\, d\\varphi$, x SAFETY",
+        lambda p, dt: roundoff_over_run(p, dt, _spin_roundoff_magnitude(p)),
+        f"{BOUND} H is exact for the ODE, and RK4's nearby invariant swings with the slow "
+        "axis by $(\\omega h)^4$ x its part of H (below 1e-18 at these steps, as measured on "
+        "the horizontal gyrocompass): round-off, $4 \\epsilon N$ over the $N$ steps, each "
+        "an angle error $\\epsilon R/l$ of the positions R from the Earth's axis moving H by "
+        "$C \\Omega/H$ of it (measured 7e-15 to 3e-11, whatever the step, in proportion to R)",
     ),
 )

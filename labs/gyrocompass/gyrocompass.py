@@ -17,12 +17,18 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+    roundoff,
+)
 from labs.gyrocompass.common import (
     EARTH_INERTIA,
     LATITUDE_LIMIT,
     NORTH,
-    STEPS_PER_PERIOD,
     _check_common,
     _earth_rate,
     _place_station,
@@ -143,16 +149,16 @@ def _horizontal_energy_tolerance(p: HorizontalParams, dt: float) -> float:
     return SAFETY * rk4_energy_drift(_horizontal_omega(p), dt, _horizontal_nstep(p, dt))
 
 
-def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
+def _horizontal_period_terms(p: HorizontalParams, dt: float) -> tuple[float, float]:
     """RK4's two effects on the measured period, relative (as for the simple pendulum):
 
-    * phase: SAFETY (w h)^4 / 120 at the swing's fastest phase rate;
+    * phase: (w h)^4 / 120 at the swing's fastest phase rate;
     * decay: the energy RK4 removes shrinks the amplitude by
       d(phi0) = (1 - cos phi0)/sin phi0 dE/E, and the period follows, |d ln T/d phi0|
       d(phi0): with dE/E the whole run's bound, already an upper estimate. It matters only
       near phi0 = pi, where the period depends steeply on the amplitude.
     """
-    phase = SAFETY * rk4_phase_error(_horizontal_omega(p), dt)
+    phase = rk4_phase_error(_horizontal_omega(p), dt)
     step = 1e-6
     amplitudes = (p.amplitude - step, min(p.amplitude + step, math.pi - 1e-6))
     periods = [
@@ -173,13 +179,71 @@ def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
         * _horizontal_energy_tolerance(p, dt)
         / SAFETY
     )
-    return phase + abs(slope) * lost + FLOOR
+    return phase, abs(slope) * lost
+
+
+def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
+    """SAFETY times the phase term, plus the decay term (already an upper estimate, so no
+    safety factor), plus the measurement floor: :func:`_horizontal_period_terms`."""
+    phase, decay = _horizontal_period_terms(p, dt)
+    return SAFETY * phase + decay + FLOOR
+
+
+def horizontal_timestep(p: HorizontalParams, accuracy: float) -> float:
+    """The step at which the estimated period error, phase + decay
+    (:func:`_horizontal_period_terms`), equals ``accuracy``: bisection in log h (the
+    estimate grows monotonically with h), at most 1/20 of a radian-cycle of the swing's
+    fastest phase rate."""
+    cycle = 2 * math.pi / _horizontal_omega(p)
+    low, high = math.log(cycle * 1e-7), math.log(cycle / 20)
+    if sum(_horizontal_period_terms(p, math.exp(high))) <= accuracy:
+        return math.exp(high)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        if sum(_horizontal_period_terms(p, math.exp(middle))) > accuracy:
+            high = middle
+        else:
+            low = middle
+    return math.exp(low)
 
 
 def _earth_rate_change(p: Any, spin_momentum: float) -> float:
     """Bound on the Earth's relative rate change from the gyro's reaction: the gyro's
     angular momentum about the Earth's axis changes by at most 2 (H + I_gyro Omega)."""
     return 2 * spin_momentum / (EARTH_INERTIA * _earth_rate(p))
+
+
+def _spin_momentum_tolerance(p: HorizontalParams, dt: float) -> float:
+    """Bound on max |H - H0| / H0 under RK4 (H = C (sigma' + Omega c cos(phi)) is exact for
+    the ODE), from two effects of the scheme on the swing, at its linear rate w:
+
+    * RK4 conserves a nearby invariant H + O((w h)^4) x the swing's part of H, so H swings
+      with the axis (largest at the bottom, phi = 0): peak to peak 2 (w h)^4/120 of that
+      part, C Omega cos(lambda) (1 - cos phi0) / H;
+    * RK4 drains the swing's energy, N (w h)^6/72 of it after N steps (:func:`rk4_energy_drift`),
+      and an energy dE exchanged with the rotor changes its momentum by dE / w3: relative
+      C dE / H^2, with the swing's energy K0 (1 - cos phi0) = H Omega c (1 - cos phi0) the
+      same part of H again.
+
+    Measured at the defaults: 1.9e-9 against 8.8e-10 and 3.9e-9 for the two terms (the
+    bottom's peak is 2.1x the first; the drift 0.44x the second, the energy bound's
+    upper estimate); the first falls as h^4 (dt x 2 to x 1/4: 29, 15.5, 15.8 per halving), the
+    drift as h^5 per period; checked at phi0 = 0.05 and 2.0 rad and over 16 periods.
+    At large amplitude the swing's linear rate, not its fastest phase rate, is the one
+    that fits (2.1e-9 at phi0 = 2 rad, where the fastest rate would give 8x that)."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    linear_rate = math.sqrt((k0 - kappa) / inertia)
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    swing_part = (
+        p.rotor_axial_inertia
+        * _earth_rate(p)
+        * math.cos(p.latitude)
+        * (1 - math.cos(p.amplitude))
+        / spin_momentum
+    )
+    invariant = 2 * rk4_phase_error(linear_rate, dt)
+    drained = rk4_energy_drift(linear_rate, dt, _horizontal_nstep(p, dt))
+    return SAFETY * swing_part * (invariant + drained) + roundoff(_horizontal_nstep(p, dt))
 
 
 @register
@@ -275,22 +339,12 @@ class HorizontalGyrocompass(System):
             "1",
             "max |H - H0| / H0, H = C w3 from the rotor's gyro sensor",
             "absolute",
-            lambda p, dt: (
-                SAFETY
-                * p.rotor_axial_inertia
-                * _earth_rate(p)
-                * math.cos(p.latitude)
-                * p.amplitude
-                / (p.rotor_axial_inertia * p.spin)
-                * rk4_phase_error(_horizontal_omega(p), dt)
-                * 2
-                * math.pi
-                * p.periods
-                + FLOOR
-            ),
-            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4's phase error "
-            "in $\\varphi$, $\\varphi_0\\, 2 \\pi n\\, (\\omega h)^4/120$, enters through "
-            "$C \\Omega c \\sin\\varphi\\, d\\varphi$, x SAFETY",
+            lambda p, dt: _spin_momentum_tolerance(p, dt),
+            "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4 keeps a "
+            "nearby $H$ that swings with the axis, peak to peak $2 (\\omega h)^4/120$ of "
+            "$C \\Omega c (1 - \\cos\\varphi_0)/H$, and the swing energy it drains, "
+            "$N (\\omega h)^6/72$, moves $H$ by $\\delta E/\\omega_3$; x SAFETY, plus "
+            "round-off $4 \\epsilon N$",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
@@ -317,9 +371,17 @@ class HorizontalGyrocompass(System):
         spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
         spec.body("earth").inertia = [EARTH_INERTIA] * 3
 
+    #: the period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: HorizontalParams) -> float:
-        # 60 steps per radian-cycle of the fastest phase rate: 5 (2 pi/60)^4/120 = 5e-6
-        return 2 * math.pi / _horizontal_omega(p) / STEPS_PER_PERIOD
+        # from the period's own error model (phase and decay, horizontal_timestep): was 60
+        # steps per radian-cycle of the fastest phase rate, (2 pi/60)^4/120 = 1.0e-6 of
+        # phase error whatever the amplitude; near phi0 = pi the decay term dominates
+        return horizontal_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: HorizontalParams, accuracy: float | None) -> float:
+        return horizontal_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: HorizontalParams) -> float:
         return p.periods * _horizontal_period(p)
