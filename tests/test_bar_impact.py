@@ -3,7 +3,7 @@
 Tiers: analytic (the modal solution of the lumped impact against scipy's solve_ivp on the
 piecewise-linear equations; its approach to the continuum's 2L/c and v as the lumps
 multiply, and the wall's compliance lengthening the contact); instantaneous (MuJoCo's
-mass matrix and forces, the wall spring through mjcb_passive, against the lumped bar's);
+mass matrix and forces, the wall a dead-band tendon spring, against the lumped bar's);
 simulation (points within their derived tolerances, RK4's order); refusals.
 """
 
@@ -16,7 +16,7 @@ from scipy import integrate
 
 from analytic import bar_waves as theory
 from labs.catalog import registry
-from labs.engine import compare, forces
+from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
 
@@ -76,14 +76,18 @@ def test_mujoco_forces_are_the_lumped_bars_and_the_walls():
     k_matrix, m_matrix = theory.free_free_lumped_matrices(k, m, n, 0.5 * k)
     data.qpos[:] = np.random.default_rng(5).normal(scale=1e-6, size=n + 1)
     data.qpos[0] = -2e-6  # pressed into the wall: the wall spring acts
-    with forces.passive_forces({id(model): lambda mo, da: SYSTEM.passive_force(mo, da, p)}):
-        mujoco.mj_forward(model, data)
+    mujoco.mj_forward(model, data)
     full = np.zeros((n + 1, n + 1))
     mujoco.mj_fullM(model, data, full)
     np.testing.assert_allclose(full, m_matrix, rtol=1e-14, atol=0)
     np.testing.assert_allclose(
         data.qfrc_passive, -k_matrix @ data.qpos, rtol=0, atol=1e-9 * k * 1e-6
     )
+    # off the wall (u_0 > 0) the wall's spring is slack: the bar's own springs only
+    data.qpos[0] = 2e-6
+    mujoco.mj_forward(model, data)
+    free, _ = theory.free_free_lumped_matrices(k, m, n, 0.0)
+    np.testing.assert_allclose(data.qfrc_passive, -free @ data.qpos, rtol=0, atol=1e-9 * k * 1e-6)
 
 
 POINTS = [{}, {"lumps": 25, "wall_stiffness": 1.25}, {"lumps": 80, "wall_stiffness": 0.25}]

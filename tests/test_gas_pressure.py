@@ -72,7 +72,7 @@ def _one_bounce(steps_per_contact: int, phase: float) -> float:
     wall = f'contype="0" conaffinity="1" condim="1" solref="{-k} 0" solimp="0.99 0.99 0.001 0.5 2"'
     xml = f"""<mujoco><option timestep="{h}" integrator="RK4" gravity="0 0 0"
       tolerance="1e-15" iterations="50"/><worldbody>
-      <geom type="box" pos="1.025 0 0" size="0.025 1 1" {wall}/>
+      <geom type="plane" pos="1 0 0" zaxis="-1 0 0" size="1 1 0.1" {wall}/>
       <body><joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/>
         <joint type="slide" axis="0 0 1"/>
         <inertial pos="0 0 0" mass="1" diaginertia="1e-6 1e-6 1e-6"/>

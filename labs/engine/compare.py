@@ -167,16 +167,32 @@ class _Prepared:
 
 class _ModelCache:
     """Compiled models of one batch by the parameters that reach them, and one MjData
-    reused for every model of the same sizes (for writing initial states)."""
+    reused for every model of the same sizes (for writing initial states).
+
+    A model asked for at another timestep (a convergence study's rungs, a sweep of the
+    step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
+    set: the compiler uses no timestep (every system's ladder, copied against compiled,
+    gives byte-identical MJB files), and a copy costs a few microseconds where a compile
+    costs 1-5 ms."""
 
     def __init__(self) -> None:
         self._models: dict[tuple, Any] = {}
+        self._compiled: dict[tuple, Any] = {}
         self._data: Any = None
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
+        import copy
+
         key = (system.model_key(p), integrator, dt)
         if key not in self._models:
-            self._models[key] = build_model(system, p, integrator=integrator, timestep=dt)
+            compiled = self._compiled.get(key[:2])
+            if compiled is None:
+                model = build_model(system, p, integrator=integrator, timestep=dt)
+                self._compiled[key[:2]] = model
+            else:
+                model = copy.copy(compiled)
+                model.opt.timestep = check_positive("timestep", dt)
+            self._models[key] = model
         return self._models[key]
 
     def data(self, model: Any) -> Any:

@@ -253,10 +253,18 @@ class FallingChain(System):
     def passive_force(
         self, model: mujoco.MjModel, data: mujoco.MjData, p: FallingChainParams
     ) -> None:
-        # the table: m (w^2 p + 2 w p') on each link at depth p = -z > 0 (module docstring)
+        # the table: m (w^2 p + 2 w p') on each link at depth p = -z > 0 (module docstring).
+        # A loop over Python floats: four calls a step on 5-40 links, where numpy's
+        # per-call overhead made the callback cost 45 us a step of the 70 (20 links, CPU
+        # time), the loop 12 us; the same arithmetic link by link, so the same numbers
+        heights = data.qpos.tolist()
+        if min(heights) >= 0:
+            return
         stiffness, damping = _table_constants(p)
-        z = data.qpos
-        data.qfrc_passive -= np.where(z < 0, stiffness * z + damping * data.qvel, 0.0)
+        speeds, force = data.qvel, data.qfrc_passive
+        for k, z in enumerate(heights):
+            if z < 0:
+                force[k] -= stiffness * z + damping * speeds[k]
 
     def _table_force(self, traj: Trajectory, p: FallingChainParams) -> np.ndarray:
         """The table's force law at the samples, summed over the links (N)."""

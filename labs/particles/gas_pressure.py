@@ -44,7 +44,14 @@ error depends on w h (w = pi/t_c) and the touch-down's phase in the step alone: 
 oscillation's (w h)^5 pi/72 drain) and the contact lasts t_c (1 +- (w h)^4/120). The
 tolerances add those bounce by bounce over the run, a worst-case bound: at the defaults
 the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5; the pressure's order over
-2, 1, 1/2, 1/4 the step is 4.12 (the convergence study).
+2, 1, 1/2 the step is 4.17 (the convergence study; errors 1.10e-4, 6.51e-6, 3.40e-7; with
+1/4 as a fourth rung it was 4.12, at twice the study's cost: that rung alone, 213 k steps,
+took half of the whole validation's CPU time).
+
+Cost. The walls a particle feels are six planes (half-spaces whose normals point into
+the cube), the boxes drawn have no collisions: a sphere-plane test gives the same depth
+as the box's face, and the step costs 27.5 us instead of 42.3 us with box walls (12
+particles, CPU time; the pressure's error unchanged to its fourth digit).
 """
 
 from __future__ import annotations
@@ -83,6 +90,8 @@ SLOWEST = 0.25
 BOUNCE_ENERGY = 0.035
 #: the wall's thickness over L
 WALL = 0.05
+#: the geom group of the contact planes: not drawn (MuJoCo and the view draw groups 0-2)
+PLANE_GROUP = 3
 #: the deepest overlap accepted, over r: |v| t_c/pi at most this (the centre stays out)
 MAX_SINK = 0.5
 
@@ -272,8 +281,8 @@ class GasPressure(System):
             graded=False,
         ),
     )
-    #: RK4's bounce error is order 4 (measured 4.1 over 2, 1, 1/2, 1/4 the default step)
-    convergence = Convergence("wall_pressure", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    #: RK4's bounce error is order 4 (measured 4.17 over 2, 1, 1/2 the default step)
+    convergence = Convergence("wall_pressure", factors=(2.0, 1.0, 0.5), expected_order=4.0)
     overlays = (Trail("particle0", name="path", role="ball", description="one particle's path"),)
     view_plot = Plot("speed", ("particle0",), "speed of one particle")
 
@@ -304,23 +313,44 @@ class GasPressure(System):
         side, k = p.side, _stiffness(p)
         thick = WALL * side
         for axis in range(3):
-            for name, at in (("low", -thick / 2), ("high", side + thick / 2)):
+            for name, at, face in (("low", -thick / 2, 0.0), ("high", side + thick / 2, side)):
+                # the wall drawn: a thin box outside the cube, no collisions
                 pos = [side / 2] * 3
                 pos[axis] = at
                 size = [side / 2 + thick] * 3
                 size[axis] = thick / 2
-                geom = spec.worldbody.add_geom(
+                spec.worldbody.add_geom(
                     name=f"wall_{'xyz'[axis]}_{name}",
                     type=mujoco.mjtGeom.mjGEOM_BOX,
                     pos=pos,
                     size=size,
                     contype=0,
-                    conaffinity=1,
-                    condim=1,
+                    conaffinity=0,
                     rgba=[0.35, 0.35, 0.38, 0.12],
                 )
-                geom.solref = [-k, 0.0]
-                geom.solimp = list(SOLIMP)
+                # the wall felt: the half-space beyond the box's inner face, a plane whose
+                # normal (its local z) points into the cube (module docstring: a sphere-plane
+                # test costs a third of a sphere-box one, the same depth on a face)
+                pos = [side / 2] * 3
+                pos[axis] = face
+                normal = [0.0] * 3
+                normal[axis] = 1.0 if name == "low" else -1.0
+                plane = spec.worldbody.add_geom(
+                    name=f"face_{'xyz'[axis]}_{name}",
+                    type=mujoco.mjtGeom.mjGEOM_PLANE,
+                    pos=pos,
+                    size=[side / 2, side / 2, 0.1 * side],
+                    contype=0,
+                    conaffinity=1,
+                    condim=1,
+                    group=PLANE_GROUP,
+                    rgba=[0.0, 0.0, 0.0, 0.0],
+                )
+                quat = np.empty(4)
+                mujoco.mju_quatZ2Vec(quat, np.array(normal))
+                plane.quat = quat
+                plane.solref = [-k, 0.0]
+                plane.solimp = list(SOLIMP)
         for i in range(int(p.particles)):
             body = spec.worldbody.add_body(name=f"particle{i}")
             body.mass = p.mass

@@ -3,8 +3,11 @@
 Housner & Hudson 8.3. The continuous bar striking a rigid wall at speed v stays in contact
 for 2L/c and leaves at v. Here the bar is lumped into N segments (N + 1 nodes on slide
 joints, the end nodes with half a segment's mass, springs E A N/L between neighbours)
-and the wall is a one-sided linear spring k_w on the leading node, k_w max(0, -u_0),
-added through ``mjcb_passive`` at every RK4 stage. MuJoCo's own contact is a constraint
+and the wall is a one-sided linear spring k_w on the leading node, k_w max(0, -u_0): a
+fixed tendon of length u_0 whose spring has a dead band, spring length [0, mjMAXVAL], so
+MuJoCo's own passive force evaluates it at every RK4 stage (as ``mjcb_passive`` did, the
+same force; the Python callback cost three quarters of a step: 67 us a step against 15
+us without it, at the defaults). MuJoCo's own contact is a constraint
 whose force solves for the node's acceleration (f = d m (a_ref - a_0): it cancels a
 fraction d of the bar's own push on the node), so it is not a spring on the node with a
 closed form; the one-sided spring is.
@@ -45,6 +48,7 @@ estimate); its tolerance is RK4's phase error at the bound on the fastest rate
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -68,6 +72,8 @@ AREA = 1e-4
 #: the run: the continuum's contact time 2L/c, times this (the lumped contact lasts up to
 #: 9 % longer over the ranges, and the speed is read after it)
 RUN_CONTACTS = 1.3
+#: the fixed tendon that is the wall's one-sided spring
+WALL_SPRING = "wall_spring"
 
 
 @dataclass(frozen=True)
@@ -121,7 +127,11 @@ def fastest_rate(p: BarImpactParams) -> float:
     return math.sqrt((4.0 + 2.0 * p.wall_stiffness) * k / m)
 
 
+@functools.lru_cache(maxsize=64)
 def _prediction(p: BarImpactParams) -> tuple[float, float]:
+    """(contact time, exit speed) of the lumped bar's exact modal solution; cached: the
+    prediction and two tolerances ask for it at every run and rung (its root search on
+    the modes took 0.1 s of CPU time a call at the defaults)"""
     k, m, n = _segment(p)
     return theory.lumped_impact(k, m, n, p.wall_stiffness * k, p.impact_speed)
 
@@ -194,15 +204,16 @@ class BarImpact(System):
     name = "bar_impact"
     title = "A lumped elastic bar striking a wall: contact time 2L/c"
     section = "8.3"
-    tags = ("continuum", "waves", "impact", "lumped model", "applied force")
+    tags = ("continuum", "waves", "impact", "lumped model")
     model_file = "waves/bar_impact.xml"
     Params = BarImpactParams
-    named_elements = ("wall", "node_0", "u_0", "lead", "tail")
+    named_elements = ("wall", "node_0", "u_0", "lead", "tail", WALL_SPRING)
     notes = (
         "A free steel bar (c = 5064 m/s), lumped into N segments (N + 1 nodes, the ends "
         "with half a segment's mass), strikes a wall end-on at 1 m/s. The wall is a "
-        "one-sided linear spring kappa k on the leading node, added through mjcb_passive "
-        "(MuJoCo's contact is a constraint, not a spring with a closed form). Graded: the "
+        "one-sided linear spring kappa k on the leading node, a tendon spring with a dead "
+        "band at u_0 > 0 (MuJoCo's contact is a constraint, not a spring with a closed "
+        "form). Graded: the "
         "contact time and the speed after it, against the lumped bar's exact solution by "
         "modes. Shown: their gaps to the continuous bar's 2L/c and v. The wall's "
         "compliance (time Z/k_w = L/(kappa N c), Z = E A/c) delays the compression wave "
@@ -289,6 +300,10 @@ class BarImpact(System):
                 tendon.springlength = [0.0, 0.0]
                 tendon.wrap_joint(f"u_{i}", 1.0)
                 tendon.wrap_joint(f"u_{i - 1}", -1.0)
+        # the wall: k_w max(0, -u_0), a spring on the length u_0 that is slack on [0, max]
+        wall = spec.add_tendon(name=WALL_SPRING, stiffness=[p.wall_stiffness * k, 0.0, 0.0])
+        wall.springlength = [0.0, mujoco.mjMAXVAL]
+        wall.wrap_joint("u_0", 1.0)
 
     def timestep(self, p: BarImpactParams) -> float:
         return STEP_RATE / fastest_rate(p)
@@ -300,14 +315,6 @@ class BarImpact(System):
     def initial_states(self, data: mujoco.MjData, p: BarImpactParams) -> Iterator[None]:
         data.qvel[:] = -p.impact_speed
         yield
-
-    def passive_force(self, model: mujoco.MjModel, data: mujoco.MjData, p: BarImpactParams) -> None:
-        # the wall: a one-sided spring on the leading node, k_w max(0, -u_0)
-        penetration = -float(data.qpos[0])
-        if penetration > 0:
-            data.qfrc_passive[0] += (
-                p.wall_stiffness * float(model.tendon_stiffness[0]) * penetration
-            )
 
     def measure(self, trajectories: list[Trajectory], p: BarImpactParams) -> dict[str, float]:
         (traj,) = trajectories
@@ -335,7 +342,7 @@ class BarImpact(System):
         Z v (Z = E A/c, the bar's impedance) while the compression wave runs to the free
         end and back, 0 from 2L/c on."""
         (traj,) = trajectories
-        wall = p.wall_stiffness * float(traj.model.tendon_stiffness[0])
+        wall = float(traj.model.tendon(WALL_SPRING).stiffness[0])
         c = theory.wave_speed(p.youngs_modulus, p.density)
         plateau = p.youngs_modulus * AREA / c * p.impact_speed
         ends = theory.continuum_contact_time(p.length, c)
