@@ -1,6 +1,9 @@
-"""The engine's simulation: warnings become errors, sensors align with states."""
+"""The engine's simulation: warnings become errors, sensors align with states, long runs
+stream their records to disk with the same numbers."""
 
 from __future__ import annotations
+
+import mmap
 
 import mujoco
 import numpy as np
@@ -79,3 +82,64 @@ def test_a_malformed_or_missing_model_file_is_named(tmp_path):
 
     with pytest.raises(InputError, match=r"nowhere\.xml does not exist"):
         build_model(Missing(), Missing().params())
+
+
+FIELDS = ("time", "qpos", "qvel", "act", "ctrl", "sensordata")
+
+
+def _streamed(monkeypatch, system_name: str, steps_at_a_time: int):
+    from labs.catalog import registry
+    from labs.engine import compare
+
+    system = registry().get(system_name)
+    point = compare.prepare_default(system)
+    in_memory = compare.simulate_points(system, [point])[0]
+    monkeypatch.setattr(simulate, "STREAM_BYTES", 0)
+    monkeypatch.setattr(simulate, "STREAM_STEPS", steps_at_a_time)
+    return in_memory, compare.simulate_points(system, [point])[0]
+
+
+@pytest.mark.parametrize(
+    ("name", "steps"),
+    [
+        # contacts: the constraint solver's warm start carries across the stretches (given
+        # as rollout's zero default instead, bouncing_ball's states differed by 3e-20 and
+        # struck_ball's by 1e-11)
+        ("bouncing_ball", 500),
+        ("struck_ball", 97),
+        ("falling_chain", 1000),  # mjcb_passive
+        ("forced_vibration", 700),  # open-loop controls, recorded in ctrl
+        ("sleeping_top", 499),  # 14 cases, sensors
+    ],
+)
+def test_a_streamed_run_is_the_in_memory_run_number_for_number(monkeypatch, tmp_path, name, steps):
+    monkeypatch.setattr(simulate.tempfile, "tempdir", str(tmp_path))
+    in_memory, streamed = _streamed(monkeypatch, name, steps)
+    assert len(streamed) == len(in_memory)
+    for a, b in zip(in_memory, streamed, strict=True):
+        for name_ in FIELDS:
+            np.testing.assert_array_equal(getattr(a, name_), getattr(b, name_), err_msg=name_)
+        owner = b.qpos
+        while isinstance(owner, np.ndarray):
+            owner = owner.base
+        assert isinstance(owner.obj, mmap.mmap)  # a view of the record in its temporary file
+    assert list(tmp_path.iterdir()) == []  # the records' files are never linked
+
+
+def test_a_streamed_blow_up_is_named_as_in_memory(monkeypatch):
+    monkeypatch.setattr(simulate, "STREAM_BYTES", 0)
+    monkeypatch.setattr(simulate, "STREAM_STEPS", 3)
+    model = mujoco.MjModel.from_xml_string(STIFF)
+    with pytest.raises(SimulationFailed, match=r"mjWARN_BADQ(VEL|ACC).*Time = 0\.0100"):
+        simulate.simulate(model, initial(model, 0.5)[None], 50)
+
+
+def test_records_without_room_on_disk_are_refused_by_name(monkeypatch, tmp_path):
+    from labs.engine.errors import InputError
+
+    missing = tmp_path / "no such directory"
+    monkeypatch.setattr(simulate.tempfile, "tempdir", str(missing))
+    monkeypatch.setattr(simulate, "STREAM_BYTES", 0)
+    model = mujoco.MjModel.from_xml_string(STIFF.replace('stiffness="1e9"', 'stiffness="10"'))
+    with pytest.raises(InputError, match="temporary file in .*no such directory.*TMPDIR"):
+        simulate.simulate(model, initial(model, 0.2)[None], 100)

@@ -2,9 +2,13 @@
 a timestep or a duration the system's own time scales make meaningless.
 
 A run records every step of every case: the full physics state, the controls and the
-sensors, 8 bytes each (rollout's buffers, then the trajectories sliced from them). The
-budget is on that recorded size and on the steps themselves (the wall time: a top's step
-with its sensors costs about 30 us on one core, so 10 M case-steps are about 5 minutes).
+sensors, 8 bytes each. Up to ``labs.engine.simulate.STREAM_BYTES`` (256 MB) a batch's
+records are in memory (rollout's buffers, then the trajectories sliced from them); past
+it they are streamed into a temporary file and the process keeps one stretch of
+``STREAM_STEPS`` steps a case in memory. So the budget on the recorded size bounds the
+memory up to 256 MB and the temporary disk past it, and the budget on the steps bounds
+the time (a top's step with its sensors costs about 30 us on one core, so 10 M
+case-steps are about 5 minutes).
 run, sweep, validate, view and the interactive page all go through
 :func:`check_budget` (labs/engine/compare.py calls it for every batch it prepares).
 """
@@ -17,7 +21,8 @@ from typing import Any
 
 from labs.engine.errors import InputError
 
-#: recorded state the engine may allocate for one batch, bytes
+#: recorded state one batch may take, bytes: in memory up to simulate.STREAM_BYTES, in a
+#: temporary file (its room reserved before the run starts) past that
 BYTES_BUDGET = 2e9
 #: steps x cases one batch may take (about 5 minutes of the slowest lab on one core)
 STEPS_BUDGET = 10e6

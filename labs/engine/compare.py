@@ -163,6 +163,14 @@ class _Prepared:
     duration: float
     timestep: float
     accuracy: float | None = None
+    #: the target is the lab's own (``accuracy`` is then None until :func:`run_result`
+    #: asks the system): its estimate evaluates the lab's tolerance, a closed form that
+    #: can cost 0.1 s, which a validation's planning need not pay before its pool starts
+    own_target: bool = False
+
+    def target(self, system: System) -> float | None:
+        """The accuracy target the step was chosen for (None: ``--timestep`` set it)."""
+        return system.default_accuracy(self.p) if self.own_target else self.accuracy
 
 
 class _ModelCache:
@@ -230,7 +238,7 @@ def _prepare(
         if accuracy is not None:
             check_positive("accuracy", accuracy, "relative error")
         dt = system.timestep_for(p, accuracy)
-        target = accuracy if accuracy is not None else system.default_accuracy(p)
+        target = accuracy
     if duration is not None:
         length = check_positive("duration", duration)
         budget.check_duration(system, p, length)
@@ -249,7 +257,8 @@ def _prepare(
         {"timestep": timestep, "duration": duration},
     )
     nstep = max(1, int(math.ceil(steps)))
-    return _Prepared(p, model, states, nstep, nstep * dt, dt, target)
+    own = timestep is None and accuracy is None
+    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own)
 
 
 def _row_size(model: Any) -> int:
@@ -408,7 +417,7 @@ def run_result(
         ),
         trajectories=trajectories,
         section=system.section,
-        accuracy=pt.accuracy,
+        accuracy=pt.target(system),
         steps=pt.nstep,
     )
 

@@ -10,13 +10,26 @@ records every step is 1.2-1.9x slower (FIDELITY.md). Rollout does not raise on a
 run: MuJoCo resets the state and rollout repeats it. So the engine installs a warning
 handler for the call (restored afterwards) and also checks that every recorded time
 advanced by exactly one step: either sign of trouble raises :class:`SimulationFailed`.
+
+Bounded memory. A batch whose records (states, sensors, controls) would exceed
+:data:`STREAM_BYTES` is streamed: each case is rolled out :data:`STREAM_STEPS` steps at a
+time, each stretch continuing from the last one's state and solver warm start (rollout
+zeroes the warm start unless it is given, and that is all a FULLPHYSICS state leaves
+out), and its rows are written into arrays mapped from an unlinked temporary file (gone
+with the arrays, or with the process), whose pages are released from this process as
+each stretch is written. The trajectories are the in-memory path's, number for number
+(tests/test_simulate.py compares them, contact systems included); the process keeps one
+stretch in memory, the disk holds the rest, and a measurement reads the record back from
+the page cache, which the kernel can reclaim.
 """
 
 from __future__ import annotations
 
 import contextlib
+import mmap
 import os
 import re
+import tempfile
 import threading
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
@@ -26,9 +39,30 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from labs.engine.errors import SimulationFailed
+from labs.engine.errors import InputError, SimulationFailed
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+#: recorded bytes of one batch past which its records go to a temporary file (a top's
+#: run records about 400 bytes a step: 256 MB is some 600 k steps)
+STREAM_BYTES = 256e6
+#: steps a streamed case is rolled out at a time (its rows stay in memory meanwhile)
+STREAM_STEPS = 20_000
+#: rollout threads when the caller names none; None: one per CPU, at most one per case
+#: (:func:`threads_at_most` lowers it for a block: ``dynlab bench`` times on one thread)
+_THREADS: int | None = None
+
+
+@contextlib.contextmanager
+def threads_at_most(count: int) -> Iterator[None]:
+    """Rollouts inside the block that name no thread count use at most ``count``."""
+    global _THREADS
+    previous, _THREADS = _THREADS, count
+    try:
+        yield
+    finally:
+        _THREADS = previous
+
 
 _warning_lock = threading.Lock()
 
@@ -186,8 +220,6 @@ def simulate(
         raise ValueError(f"{len(model_list)} models for {nbatch} initial states")
     if nstep < 1:
         raise ValueError(f"nstep must be >= 1, got {nstep}")
-    nthread = nthread or min(os.cpu_count() or 1, nbatch)
-    datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
     nu = mujoco.mj_stateSize(model_list[0], int(control_spec))
     if controls is not None:
         controls = np.asarray(controls, dtype=float)
@@ -198,6 +230,11 @@ def simulate(
         if controls.shape[1] == nstep:
             # one more step than asked (see the module docstring): hold the last control
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
+    width = initial_states.shape[1] + model_list[0].nsensordata + nu
+    if recorded_bytes(nbatch, nstep, width) > STREAM_BYTES:
+        return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
+    nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
+    datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
     with mujoco_warnings_collected() as messages:
         states, sensordata = rollout.rollout(
             model_list if nbatch > 1 else model_list[0],
@@ -213,34 +250,138 @@ def simulate(
     for case in range(nbatch):
         model = model_list[case]
         rows = np.concatenate([initial_states[case : case + 1], states[case, :-1]], axis=0)
-        parts = _split_state(model, rows)
-        expected = parts["time"][0] + model.opt.timestep * np.arange(nstep + 1)
-        stalled = np.flatnonzero(
-            np.abs(parts["time"] - expected) > 1e-9 * max(1.0, float(expected[-1]))
-        )
-        if stalled.size or not np.all(np.isfinite(rows)):
-            at = expected[stalled[0]] if stalled.size else float("nan")
-            raise SimulationFailed(
-                f"simulation diverged (MuJoCo reset the state) near t = {at:.4f} s "
-                f"in case {case}; reduce the timestep or check the parameters"
-            )
+        _check_rows(model, rows, float(rows[0, 0]), 0, nstep, case)
         if controls is None:
             ctrl = np.zeros((nstep + 1, nu))
         else:
             own = controls[min(case, controls.shape[0] - 1)]
             ctrl = np.array(np.broadcast_to(own, (max(own.shape[0], nstep + 1), nu))[: nstep + 1])
-        trajectories.append(
-            Trajectory(
-                model=model,
-                time=parts["time"],
-                qpos=parts["qpos"],
-                qvel=parts["qvel"],
-                act=parts["act"],
-                ctrl=ctrl,
-                sensordata=sensordata[case],
-            )
-        )
+        trajectories.append(_trajectory(model, rows, ctrl, sensordata[case]))
     return trajectories
+
+
+def recorded_bytes(nbatch: int, nstep: int, width: int) -> float:
+    """Bytes the records of ``nbatch`` cases of ``nstep`` steps take: (nstep + 1) rows of
+    ``width`` float64 values (state, sensors, controls) per case."""
+    return 8.0 * nbatch * (nstep + 1) * width
+
+
+def _trajectory(
+    model: mujoco.MjModel, rows: np.ndarray, ctrl: np.ndarray, sensordata: np.ndarray
+) -> Trajectory:
+    parts = _split_state(model, rows)
+    return Trajectory(
+        model=model,
+        time=parts["time"],
+        qpos=parts["qpos"],
+        qvel=parts["qvel"],
+        act=parts["act"],
+        ctrl=ctrl,
+        sensordata=sensordata,
+    )
+
+
+def _check_rows(
+    model: mujoco.MjModel, rows: np.ndarray, start: float, first: int, nstep: int, case: int
+) -> None:
+    """Refuse rows (samples ``first``, ``first + 1``, ... of a run of ``nstep`` steps from
+    the time ``start``) whose time did not advance by one step a row, or not finite."""
+    expected = start + model.opt.timestep * np.arange(first, first + rows.shape[0])
+    last = start + model.opt.timestep * nstep
+    stalled = np.flatnonzero(np.abs(rows[:, 0] - expected) > 1e-9 * max(1.0, last))
+    if stalled.size or not np.all(np.isfinite(rows)):
+        at = expected[stalled[0]] if stalled.size else float("nan")
+        raise SimulationFailed(
+            f"simulation diverged (MuJoCo reset the state) near t = {at:.4f} s "
+            f"in case {case}; reduce the timestep or check the parameters"
+        )
+
+
+def _simulate_streamed(
+    model_list: list[mujoco.MjModel],
+    initial_states: np.ndarray,
+    nstep: int,
+    controls: np.ndarray | None,
+    control_spec: int,
+    nu: int,
+) -> list[Trajectory]:
+    """:func:`simulate` with the records in a temporary file, each case rolled out
+    :data:`STREAM_STEPS` steps at a time (the module docstring): the same numbers."""
+    nbatch, nstate = initial_states.shape
+    records = _Records()
+    states = records.array((nbatch, nstep + 1, nstate))
+    sensors = records.array((nbatch, nstep + 1, model_list[0].nsensordata))
+    ctrl = records.array((nbatch, nstep + 1, nu))
+    with mujoco_warnings_collected() as messages:
+        for case in range(nbatch):
+            model = model_list[case]
+            data = mujoco.MjData(model)
+            own = None if controls is None else controls[min(case, controls.shape[0] - 1)]
+            start = float(initial_states[case, 0])
+            _check_rows(model, initial_states[case : case + 1], start, 0, nstep, case)
+            states[case, 0] = initial_states[case]
+            state, warmstart, done = initial_states[case : case + 1], None, 0
+            while done < nstep + 1:  # one step more than asked, as in simulate
+                count = min(STREAM_STEPS, nstep + 1 - done)
+                if own is not None:
+                    held = own if own.shape[0] == 1 else own[done : done + count]
+                    ctrl[case, done : done + count] = held
+                stretch, stretch_sensors = rollout.rollout(
+                    model,
+                    data,
+                    state,
+                    None if own is None else held[None],
+                    control_spec=int(control_spec),
+                    nstep=count,
+                    initial_warmstart=warmstart,
+                )
+                if messages:
+                    raise SimulationFailed(f"MuJoCo warning: {_first_warning(messages)}")
+                # stretch row j is the state after step done + j + 1: sample done + j + 1
+                kept = min(count, nstep - done)
+                _check_rows(model, stretch[0, :kept], start, done + 1, nstep, case)
+                states[case, done + 1 : done + 1 + kept] = stretch[0, :kept]
+                sensors[case, done : done + count] = stretch_sensors[0]
+                state, warmstart = stretch[:, -1], data.qacc_warmstart[None].copy()
+                done += count
+                records.release()
+    return [
+        _trajectory(model_list[case], states[case], ctrl[case], sensors[case])
+        for case in range(nbatch)
+    ]
+
+
+class _Records:
+    """Arrays mapped from unlinked temporary files: the disk holds them, this process
+    keeps only the pages it touches, and :meth:`release` lets go of those."""
+
+    def __init__(self) -> None:
+        self._maps: list[mmap.mmap] = []
+
+    def array(self, shape: tuple[int, ...]) -> np.ndarray:
+        """A zeroed float64 array of ``shape`` in a new temporary file, its room reserved
+        (a full disk is refused here, not met as a SIGBUS while writing)."""
+        nbytes = 8 * int(np.prod(shape))
+        if nbytes == 0:
+            return np.zeros(shape)
+        try:
+            with tempfile.TemporaryFile(prefix="dynlab-record-") as handle:
+                os.posix_fallocate(handle.fileno(), 0, nbytes)
+                mapped = mmap.mmap(handle.fileno(), nbytes)
+        except OSError as error:
+            raise InputError(
+                f"cannot keep the run's records ({nbytes / 1e6:.4g} MB) in a temporary file "
+                f"in {tempfile.gettempdir()}: {error.strerror or error}; set TMPDIR to a "
+                "writable directory with room, or shorten the run"
+            ) from None
+        self._maps.append(mapped)
+        return np.frombuffer(mapped, dtype=np.float64).reshape(shape)
+
+    def release(self) -> None:
+        """Drop the pages written so far from this process (a shared file mapping keeps
+        them in the page cache, so nothing is lost; they are read back when touched)."""
+        for mapped in self._maps:
+            mapped.madvise(mmap.MADV_DONTNEED)
 
 
 _WARNING_NAMES = {

@@ -254,17 +254,19 @@ class FallingChain(System):
         self, model: mujoco.MjModel, data: mujoco.MjData, p: FallingChainParams
     ) -> None:
         # the table: m (w^2 p + 2 w p') on each link at depth p = -z > 0 (module docstring).
-        # A loop over Python floats: four calls a step on 5-40 links, where numpy's
-        # per-call overhead made the callback cost 45 us a step of the 70 (20 links, CPU
-        # time), the loop 12 us; the same arithmetic link by link, so the same numbers
+        # Python floats, not numpy: four calls a step on 5-40 links, where numpy's per-call
+        # overhead made the callback 49 us of a 73 us step (20 links, CPU time); in floats
+        # it is 33 us, with the same arithmetic link by link, so the same numbers
         heights = data.qpos.tolist()
         if min(heights) >= 0:
             return
         stiffness, damping = _table_constants(p)
-        speeds, force = data.qvel, data.qfrc_passive
+        speeds, force = data.qvel.tolist(), data.qfrc_passive
+        total = force.tolist()
         for k, z in enumerate(heights):
             if z < 0:
-                force[k] -= stiffness * z + damping * speeds[k]
+                total[k] -= stiffness * z + damping * speeds[k]
+        force[:] = total
 
     def _table_force(self, traj: Trajectory, p: FallingChainParams) -> np.ndarray:
         """The table's force law at the samples, summed over the links (N)."""
