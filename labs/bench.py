@@ -1,47 +1,67 @@
 """`dynlab bench`: the engine's cost against bare ``mujoco.rollout`` doing the same steps.
 
 Each case times the engine end to end (parameters -> models -> initial states -> rollout
--> measurement -> comparison) and then a bare ``rollout.rollout`` call over the very
-models and initial states the engine built, for the same number of steps, with the same
-threads. Both are best-of-N wall times measured in the same process, so the ratio is
-robust to a shared machine's load. Speed is reported as ratios, never asserted in tests.
+-> measurement -> comparison) and a bare ``rollout.rollout`` call over the very models and
+initial states the engine built, for the same number of steps, with the same controls and
+passive force; and, for a run, the engine's simulation alone (``compare.simulate_points``
+on the prepared point: rollout, the records, their checks and the trajectories), the part
+of the engine that wraps rollout, without the lab's own measurement and closed forms.
+
+How it is timed, so that a shared machine's load does not decide the ratio: CPU time of
+this process (``time.process_time``), not wall time, with every rollout on one thread
+(``simulate.threads_at_most(1)``: a thread pool's spinning and waiting would count as CPU
+time on one side only); the engine and the bare call alternate, turn by turn, ``repeat``
+times, and the ratio shown is the median of the turns' ratios, with their smallest and
+largest beside it (the spread). Speed is reported as ratios, never asserted in tests.
 """
 
 from __future__ import annotations
 
 import math
-import os
+import statistics
 import time
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import mujoco
 import numpy as np
 from mujoco import rollout
 
-from labs.engine import compare
+from labs.engine import compare, simulate
 from labs.engine.build import build_model, initial_states
 
 
-def _best_pair(engine: Any, bare: Any, repeat: int) -> tuple[float, float]:
-    """Best-of-``repeat`` wall times of ``engine`` and ``bare``, timed in turns (engine,
-    bare, engine, ...) so that a change of the machine's load falls on both alike."""
-    times = [math.inf, math.inf]
-    for _ in range(repeat):
-        for k, function in enumerate((engine, bare)):
-            start = time.perf_counter()
-            function()
-            times[k] = min(times[k], time.perf_counter() - start)
-    return times[0], times[1]
+def _turns(functions: tuple[Callable[[], Any], ...], repeat: int) -> tuple[list[float], ...]:
+    """CPU seconds of each of ``functions`` over ``repeat`` turns, called in turn (in
+    alternating order, so that a change of the machine's state falls on all alike)."""
+    times: tuple[list[float], ...] = tuple([] for _ in functions)
+    for turn in range(repeat):
+        order = range(len(functions)) if turn % 2 == 0 else reversed(range(len(functions)))
+        for k in order:
+            start = time.process_time()
+            functions[k]()
+            times[k].append(time.process_time() - start)
+    return times
+
+
+def _row(case: str, steps: int, engine: list[float], bare: list[float]) -> dict[str, Any]:
+    """A case's medians, its median ratio of the turns and their spread."""
+    ratios = [e / b for e, b in zip(engine, bare, strict=True) if b > 0]
+    return {
+        "case": case,
+        "steps": steps,
+        "rollout_s": statistics.median(bare),
+        "engine_s": statistics.median(engine),
+        "ratio": statistics.median(ratios) if ratios else math.inf,
+        "ratio_min": min(ratios, default=math.inf),
+        "ratio_max": max(ratios, default=math.inf),
+        "repeat": len(engine),
+    }
 
 
 def _bare(models: list[mujoco.MjModel], states: np.ndarray, nstep: int) -> None:
-    nthread = min(os.cpu_count() or 1, len(models))
-    datas = [mujoco.MjData(models[0]) for _ in range(nthread)]
     rollout.rollout(
-        models if len(models) > 1 else models[0],
-        datas if nthread > 1 else datas[0],
-        states,
-        nstep=nstep,
+        models if len(models) > 1 else models[0], mujoco.MjData(models[0]), states, nstep=nstep
     )
 
 
@@ -57,19 +77,15 @@ def bench_convergence(system: Any, repeat: int) -> dict[str, Any]:
     p = system.params()
     study = system.convergence
     runs = [_prepared(system, p, system.timestep(p) * f, system.duration(p)) for f in study.factors]
-    engine, bare = _best_pair(
-        lambda: compare.convergence(system),
-        lambda: [_bare([m] * s.shape[0], s, n) for m, s, n in runs],
+    engine, bare = _turns(
+        (
+            lambda: compare.convergence(system),
+            lambda: [_bare([m] * s.shape[0], s, n) for m, s, n in runs],
+        ),
         repeat,
     )
     steps = sum(n * s.shape[0] for _, s, n in runs)
-    return {
-        "case": f"convergence study, {system.name}",
-        "steps": steps,
-        "rollout_s": bare,
-        "engine_s": engine,
-        "ratio": engine / bare,
-    }
+    return _row(f"convergence study, {system.name}", steps, engine, bare)
 
 
 def bench_sweep(system: Any, parameter: str, count: int, repeat: int) -> dict[str, Any]:
@@ -88,21 +104,17 @@ def bench_sweep(system: Any, parameter: str, count: int, repeat: int) -> dict[st
     nstep = max(n for _, _, n in prepared)
     models = [m for m, s, _ in prepared for _ in range(s.shape[0])]
     states = np.concatenate([s for _, s, _ in prepared])
-    engine, bare = _best_pair(
-        lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep), repeat
+    engine, bare = _turns(
+        (lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep)), repeat
     )
-    return {
-        "case": f"{count}-point sweep of {parameter}, {system.name}",
-        "steps": nstep * len(models),
-        "rollout_s": bare,
-        "engine_s": engine,
-        "ratio": engine / bare,
-    }
+    return _row(
+        f"{count}-point sweep of {parameter}, {system.name}", nstep * len(models), engine, bare
+    )
 
 
 def _bare_as_engine(system: Any, point: Any) -> None:
     """The rollout the engine makes for ``point``, bare: the same models, states, steps
-    (one more than asked, as the engine records), controls, passive force and threads."""
+    (one more than asked, as the engine records), controls and passive force."""
     nstep = point.nstep + 1
     u = system.controls(point.model, point.p, point.nstep)
     ncase = point.states.shape[0]
@@ -111,12 +123,10 @@ def _bare_as_engine(system: Any, point: Any) -> None:
         controls = np.broadcast_to(u, (ncase, u.shape[1], u.shape[-1]))
         if controls.shape[1] == point.nstep:
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
-    with compare._applied_forces(system, [point]) as nthread:
-        threads = nthread or min(os.cpu_count() or 1, ncase)
-        datas = [mujoco.MjData(point.model) for _ in range(threads)]
+    with compare._applied_forces(system, [point]):
         rollout.rollout(
             [point.model] * ncase if ncase > 1 else point.model,
-            datas if threads > 1 else datas[0],
+            mujoco.MjData(point.model),
             point.states,
             controls,
             control_spec=system.control_components(),
@@ -130,30 +140,65 @@ def family_of(system: Any) -> str:
 
 
 def bench_run(system: Any, repeat: int) -> dict[str, Any]:
-    """One run at the defaults (``dynlab run``) against its rollout alone."""
+    """One run at the defaults (``dynlab run``) against its rollout alone, and the engine's
+    simulation of the prepared point against the same rollout."""
     point = compare.prepare_default(system)
-    engine, bare = _best_pair(
-        lambda: compare.run(system), lambda: _bare_as_engine(system, point), repeat
+    engine, bare, simulation = _turns(
+        (
+            lambda: compare.run(system),
+            lambda: _bare_as_engine(system, point),
+            lambda: compare.simulate_points(system, [point]),
+        ),
+        repeat,
     )
-    return {
-        "case": f"run, {system.name} ({family_of(system)})",
-        "steps": (point.nstep + 1) * point.states.shape[0],
-        "rollout_s": bare,
-        "engine_s": engine,
-        "ratio": engine / bare,
-    }
+    row = _row(
+        f"run, {system.name} ({family_of(system)})",
+        (point.nstep + 1) * point.states.shape[0],
+        engine,
+        bare,
+    )
+    ratios = [s / b for s, b in zip(simulation, bare, strict=True) if b > 0]
+    row["simulation_s"] = statistics.median(simulation)
+    row["simulation_ratio"] = statistics.median(ratios) if ratios else math.inf
+    row["simulation_ratio_min"] = min(ratios, default=math.inf)
+    row["simulation_ratio_max"] = max(ratios, default=math.inf)
+    return row
 
 
-def benchmark(registry: Any, *, repeat: int = 3) -> list[dict[str, Any]]:
-    """The benchmark cases: a run at the defaults of each family's first system (in
-    registry order: contacts, passive forces and controls included), then the simple
-    pendulum's convergence study and a 256-point amplitude sweep."""
-    first: dict[str, Any] = {}
+def representatives(registry: Any) -> list[Any]:
+    """Each family's system with the most steps at its defaults (duration over step: the
+    one whose cost matters most; registry order breaks a tie), in registry order."""
+    best: dict[str, tuple[int, Any]] = {}
     for system in registry:
-        first.setdefault(family_of(system), system)
+        p = system.params()
+        steps = math.ceil(system.duration(p) / system.timestep(p))
+        family = family_of(system)
+        if family not in best or steps > best[family][0]:
+            best[family] = (steps, system)
+    chosen = {id(system) for _, system in best.values()}
+    return [system for system in registry if id(system) in chosen]
+
+
+def benchmark(
+    registry: Any,
+    *,
+    repeat: int = 3,
+    families: Sequence[str] | None = None,
+    sweep_points: int = 256,
+) -> list[dict[str, Any]]:
+    """The benchmark cases, every rollout on one thread: a run at the defaults of each
+    family's representative (:func:`representatives`; contacts, passive forces and
+    controls included; only ``families`` if given), then the simple pendulum's
+    convergence study and a ``sweep_points``-point amplitude sweep."""
     pendulum = registry.get("simple_pendulum")
-    return [
-        *(bench_run(system, repeat) for system in first.values()),
-        bench_convergence(pendulum, repeat),
-        bench_sweep(pendulum, "amplitude", 256, repeat),
+    chosen = [
+        system
+        for system in representatives(registry)
+        if families is None or family_of(system) in families
     ]
+    with simulate.threads_at_most(1):
+        return [
+            *(bench_run(system, repeat) for system in chosen),
+            bench_convergence(pendulum, repeat),
+            bench_sweep(pendulum, "amplitude", sweep_points, repeat),
+        ]

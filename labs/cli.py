@@ -435,7 +435,22 @@ def build_parser() -> argparse.ArgumentParser:
     simulation_options(p)
 
     p = command("bench", "the engine's cost against bare mujoco.rollout, as ratios")
-    p.add_argument("--repeat", type=int, default=3, help="best of N timings (default 3)")
+    p.add_argument(
+        "--repeat", type=int, default=3, help="median of N interleaved turns (default 3)"
+    )
+    p.add_argument(
+        "--family",
+        action="append",
+        metavar="NAME",
+        help="time only this family's representative run (repeatable; default: every family)",
+    )
+    p.add_argument(
+        "--sweep-points",
+        type=int,
+        default=256,
+        metavar="N",
+        help="points of the amplitude sweep (1-4096, default 256)",
+    )
 
     p = command(
         "diagram",
@@ -889,11 +904,20 @@ def _plot_sweep(document: dict[str, Any], path: str) -> None:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from labs.bench import benchmark
+    from labs.bench import benchmark, family_of
 
     if args.repeat < 1:
         raise InputError(f"--repeat must be at least 1, got {args.repeat}")
-    rows = benchmark(_registry(), repeat=args.repeat)
+    if not 1 <= args.sweep_points <= 4096:
+        raise InputError(f"--sweep-points must be 1 to 4096, got {args.sweep_points}")
+    registry = _registry()
+    known = sorted({family_of(system) for system in registry})
+    unknown = [name for name in args.family or () if name not in known]
+    if unknown:
+        raise InputError(f"unknown family {unknown[0]!r}; valid: {', '.join(known)}")
+    rows = benchmark(
+        registry, repeat=args.repeat, families=args.family, sweep_points=args.sweep_points
+    )
     if args.json:
         total_engine = sum(r["engine_s"] for r in rows)
         total_bare = sum(r["rollout_s"] for r in rows)
@@ -903,6 +927,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return 0
     print(f"machine: {_machine()}")
     print(
+        textwrap.fill(
+            f"CPU ms of this process, every rollout on one thread, median of {args.repeat} "
+            "interleaved turns; ratio: engine/rollout, the median of the turns' ratios, "
+            "turns: their smallest and largest; sim: the engine's simulation alone (rollout, "
+            "records, checks; no measurement) over rollout",
+            _width(),
+        )
+    )
+    print(
         _table(
             [
                 [
@@ -911,10 +944,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     f"{r['rollout_s'] * 1e3:.1f}",
                     f"{r['engine_s'] * 1e3:.1f}",
                     f"{r['ratio']:.3f}",
+                    f"{r['ratio_min']:.2f}-{r['ratio_max']:.2f}",
+                    f"{r['simulation_ratio']:.3f}" if "simulation_ratio" in r else "",
                 ]
                 for r in rows
             ],
-            ["case", "steps", "rollout ms", "engine ms", "engine/rollout"],
+            ["case", "steps", "rollout", "engine", "ratio", "turns", "sim"],
+            wrap=[0],
         )
     )
     total_engine = sum(r["engine_s"] for r in rows)

@@ -136,16 +136,31 @@ def test_sweep_table_json_and_plot(dynlab, tmp_path):
 
 
 def test_bench_prints_ratios(dynlab, registry):
-    result = dynlab("bench", "--repeat", "1")
+    # two families' runs (a contact and a passive force), the study and a small sweep: the
+    # whole bench is a benchmark, minutes of CPU time, not a test
+    from labs.bench import family_of, representatives
+
+    chosen = representatives(registry)
+    assert {family_of(s) for s in chosen} == {family_of(s) for s in registry}
+    result = dynlab(
+        "bench", "--repeat", "2", "--family", "impact", "--family", "waves", "--sweep-points", "4"
+    )
     assert result.code == 0, result.stderr
     last = result.stdout.strip().splitlines()[-1]
     assert last.startswith("engine/rollout: ")
     assert float(last.split(":")[1]) > 0
-    # a run of one system of every family (its lab package), each with its own ratio
-    families = {type(s).__module__.removeprefix("labs.").split(".")[0] for s in registry}
-    runs = [line for line in result.stdout.splitlines() if line.startswith("run, ")]
-    assert {line.split("(")[1].split(")")[0] for line in runs} == families
-    assert all(float(line.split()[-1]) > 0 for line in runs)
+    lines = result.stdout.splitlines()
+    assert all(len(line) <= 80 for line in lines)
+    timed = [s for s in chosen if family_of(s) in ("impact", "waves")]
+    for system in timed:
+        (row,) = [line for line in lines if line.startswith(f"run, {system.name}")]
+        ratio, turns, simulation = row.split()[-3:]
+        low, high = (float(x) for x in turns.split("-"))
+        assert 0 < low <= float(ratio) <= high and float(simulation) > 0
+    assert sum(line.startswith("run, ") for line in lines) == len(timed) == 2
+    assert any(line.startswith("4-point sweep of amplitude") for line in lines)
+    refused = dynlab("bench", "--family", "no_such_family")
+    assert refused.code == 2 and "valid: accelerated_frames" in refused.stderr
 
 
 @pytest.mark.parametrize(

@@ -180,8 +180,8 @@ class _ModelCache:
     A model asked for at another timestep (a convergence study's rungs, a sweep of the
     step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
     set: the compiler uses no timestep (every system's ladder, copied against compiled,
-    gives byte-identical MJB files), and a copy costs a few microseconds where a compile
-    costs 1-5 ms."""
+    gives byte-identical MJB files), and a copy costs 0.4 ms of CPU where a compile costs
+    1.6 ms (the simple pendulum; more for larger models)."""
 
     def __init__(self) -> None:
         self._models: dict[tuple, Any] = {}
@@ -228,11 +228,19 @@ def _prepare(
     duration: float | None,
     cache: _ModelCache | None = None,
     accuracy: float | None = None,
+    own: bool = False,
 ) -> _Prepared:
+    """One point prepared: its step, length, model and initial states, against the budget.
+
+    ``own``: the step and the duration are the lab's own (a convergence rung: its step
+    times a declared factor, its duration), so the refusals of a step or a duration the
+    user set are not asked (each evaluates the lab's closed forms again, a third of
+    validate's planning)."""
     cache = cache or _ModelCache()
     if timestep is not None:
         dt = check_positive("timestep", timestep)
-        budget.check_timestep(system, p, dt)
+        if not own:
+            budget.check_timestep(system, p, dt)
         target = None
     else:
         if accuracy is not None:
@@ -241,7 +249,8 @@ def _prepare(
         target = accuracy
     if duration is not None:
         length = check_positive("duration", duration)
-        budget.check_duration(system, p, length)
+        if not own:
+            budget.check_duration(system, p, length)
     else:
         length = system.duration(p)
     steps = length / dt - 1e-9
@@ -510,9 +519,16 @@ def convergence_ladder(
     scales: list[float] = []
     cache = _ModelCache()
     rungs = []
+    if study.parameter is None:
+        if max(study.factors) > budget.COARSEST_FACTOR:
+            raise ValueError(
+                f"{system.name}: a convergence factor above {budget.COARSEST_FACTOR:.3g} "
+                "(RK4's error reaches the motion's size there)"
+            )
+        step, own_length = system.timestep(p), system.duration(p)
     for factor in study.factors:
         if study.parameter is None:
-            point, dt, length = p, system.timestep(p) * factor, system.duration(p)
+            point, dt, length = p, step * factor, own_length
             scales.append(dt)
         else:
             value = getattr(p, study.parameter) * factor
@@ -520,7 +536,7 @@ def convergence_ladder(
             system.check(point)
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
-        pt = _prepare(system, point, integrator, dt, length, cache)
+        pt = _prepare(system, point, integrator, dt, length, cache, own=True)
         check_points(system, [pt], {})
         rungs.append(pt)
     return Ladder(system, quantity, rungs, scales)
