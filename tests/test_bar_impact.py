@@ -114,3 +114,15 @@ def test_contact_time_converges_at_rk4_order():
 def test_refusals(values, match):
     with pytest.raises(InputError, match=match):
         SYSTEM.params(values)
+
+
+def test_the_wall_force_drawn_is_the_wall_springs():
+    # the view's plot and the report's curve: kappa k max(0, -u_0), read from the wall's
+    # own tendon, positive only while the leading node is in the wall
+    p = SYSTEM.params({"wall_stiffness": 0.5})
+    result = compare.run(SYSTEM, {"wall_stiffness": 0.5})
+    (traj,) = result.trajectories
+    force = SYSTEM.time_history(result.trajectories, p)["wall force"]["simulated"]
+    k = theory.lump_stiffness(p.youngs_modulus, 1e-4, p.length, int(p.lumps))
+    np.testing.assert_allclose(force, 0.5 * k * np.maximum(0.0, -traj.qpos[:, 0]), rtol=1e-15)
+    assert force.max() > 0 and force[-1] == 0

@@ -342,7 +342,8 @@ class BarImpact(System):
         Z v (Z = E A/c, the bar's impedance) while the compression wave runs to the free
         end and back, 0 from 2L/c on."""
         (traj,) = trajectories
-        wall = float(traj.model.tendon(WALL_SPRING).stiffness[0])
+        model = traj.model
+        wall = float(model.tendon_stiffness[model.tendon(WALL_SPRING).id])
         c = theory.wave_speed(p.youngs_modulus, p.density)
         plateau = p.youngs_modulus * AREA / c * p.impact_speed
         ends = theory.continuum_contact_time(p.length, c)
