@@ -46,7 +46,7 @@ tolerances add those bounce by bounce over the run, a worst-case bound: at the d
 the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5; the pressure's order over
 2, 1, 1/2 the step is 4.17 (the convergence study; errors 1.10e-4, 6.51e-6, 3.40e-7; with
 1/4 as a fourth rung it was 4.12, at twice the study's cost: that rung alone, 213 k steps,
-took half of the whole validation's CPU time).
+took 9.5 s of CPU, a fifth of the whole validation's 52.6 s).
 
 Cost. The walls a particle feels are six planes (half-spaces whose normals point into
 the cube), the boxes drawn have no collisions: a sphere-plane test gives the same depth

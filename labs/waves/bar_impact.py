@@ -6,11 +6,11 @@ joints, the end nodes with half a segment's mass, springs E A N/L between neighb
 and the wall is a one-sided linear spring k_w on the leading node, k_w max(0, -u_0): a
 fixed tendon of length u_0 whose spring has a dead band, spring length [0, mjMAXVAL], so
 MuJoCo's own passive force evaluates it at every RK4 stage (as ``mjcb_passive`` did, the
-same force; the Python callback cost three quarters of a step: 67 us a step against 15
-us without it, at the defaults). MuJoCo's own contact is a constraint
-whose force solves for the node's acceleration (f = d m (a_ref - a_0): it cancels a
-fraction d of the bar's own push on the node), so it is not a spring on the node with a
-closed form; the one-sided spring is.
+same force, the same trajectories; the Python callback cost 67 us a step at the defaults,
+CPU time, against 52 us without it, most of it the 51 bodies' kinematics). MuJoCo's own
+contact is a constraint whose force solves for the node's acceleration (f = d m (a_ref -
+a_0): it cancels a fraction d of the bar's own push on the node), so it is not a spring on
+the node with a closed form; the one-sided spring is.
 
 The bar starts touching the wall (u = 0) with every node at -v, so the contact begins on
 the step grid (t = 0). In contact the bar is a linear system whose exact solution by

@@ -5,8 +5,9 @@
      at x_i = i L/N (bodies node_0 .. node_N on slide joints u_i along x; the interior
      nodes carry rho A L/N, the two ends half of it) and the N springs between neighbours
      (fixed tendons spring_i, length u_i - u_(i-1), stiffness E A N/L). The wall's
-     contact is a one-sided linear spring on node_0, k_w max(0, -u_0), added by the lab
-     through mjcb_passive (models/waves/README.md says why not MuJoCo's contact). -->
+     contact is a one-sided linear spring on node_0, k_w max(0, -u_0), added by the lab as
+     the fixed tendon wall_spring on u_0 with a dead-band spring, slack for u_0 >= 0
+     (models/waves/README.md says why not MuJoCo's contact). -->
 <mujoco model="bar_impact">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="1e-6" integrator="RK4" gravity="0 0 0"/>
