@@ -154,8 +154,19 @@ def frequencies(t: np.ndarray, signals: np.ndarray, count: int) -> tuple[np.ndar
         return (basis @ coeffs - y).ravel()
 
     def refine(guesses: list[float]) -> np.ndarray:
+        # Levenberg-Marquardt (MINPACK): a handful of unknowns against thousands of
+        # residuals, no bounds; it reaches the trust-region default's optimum (the labs'
+        # measured frequencies identical, or within 2.3e-14 relative: bar_waves,
+        # vibration_absorber) at about half its CPU time (double_pendulum's 22 853
+        # samples: 0.19 s against 0.34 s)
         fit = optimize.least_squares(
-            residual, np.array(guesses), x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+            residual,
+            np.array(guesses),
+            method="lm",
+            x_scale="jac",
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
         )
         return fit.x
 
