@@ -163,20 +163,44 @@ class _Prepared:
     duration: float
     timestep: float
     accuracy: float | None = None
+    #: the target is the lab's own (``accuracy`` is then None until :func:`run_result`
+    #: asks the system): its estimate evaluates the lab's tolerance, a closed form that
+    #: can cost 0.1 s, which a validation's planning need not pay before its pool starts
+    own_target: bool = False
+
+    def target(self, system: System) -> float | None:
+        """The accuracy target the step was chosen for (None: ``--timestep`` set it)."""
+        return system.default_accuracy(self.p) if self.own_target else self.accuracy
 
 
 class _ModelCache:
     """Compiled models of one batch by the parameters that reach them, and one MjData
-    reused for every model of the same sizes (for writing initial states)."""
+    reused for every model of the same sizes (for writing initial states).
+
+    A model asked for at another timestep (a convergence study's rungs, a sweep of the
+    step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
+    set: the compiler uses no timestep (every system's ladder, copied against compiled,
+    gives byte-identical MJB files), and a copy costs 0.4 ms of CPU where a compile costs
+    1.6 ms (the simple pendulum; more for larger models)."""
 
     def __init__(self) -> None:
         self._models: dict[tuple, Any] = {}
+        self._compiled: dict[tuple, Any] = {}
         self._data: Any = None
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
+        import copy
+
         key = (system.model_key(p), integrator, dt)
         if key not in self._models:
-            self._models[key] = build_model(system, p, integrator=integrator, timestep=dt)
+            compiled = self._compiled.get(key[:2])
+            if compiled is None:
+                model = build_model(system, p, integrator=integrator, timestep=dt)
+                self._compiled[key[:2]] = model
+            else:
+                model = copy.copy(compiled)
+                model.opt.timestep = check_positive("timestep", dt)
+            self._models[key] = model
         return self._models[key]
 
     def data(self, model: Any) -> Any:
@@ -204,21 +228,30 @@ def _prepare(
     duration: float | None,
     cache: _ModelCache | None = None,
     accuracy: float | None = None,
+    own: bool = False,
 ) -> _Prepared:
+    """One point prepared: its step, length, model and initial states, against the budget.
+
+    ``own``: the step and the duration are the lab's own (a convergence rung: its step
+    times a declared factor, its duration), so the refusals of a step or a duration the
+    user set are not asked (each evaluates the lab's closed forms again, a third of
+    validate's planning)."""
     cache = cache or _ModelCache()
     if timestep is not None:
         dt = check_positive("timestep", timestep)
-        budget.check_timestep(system, p, dt)
+        if not own:
+            budget.check_timestep(system, p, dt)
         target = None
     else:
         if accuracy is not None:
             check_positive("accuracy", accuracy, "relative error")
         with lab_hook(system, "timestep"):
             dt = system.timestep_for(p, accuracy)
-            target = accuracy if accuracy is not None else system.default_accuracy(p)
+        target = accuracy
     if duration is not None:
         length = check_positive("duration", duration)
-        budget.check_duration(system, p, length)
+        if not own:
+            budget.check_duration(system, p, length)
     else:
         with lab_hook(system, "duration"):
             length = system.duration(p)
@@ -237,7 +270,8 @@ def _prepare(
         {"timestep": timestep, "duration": duration},
     )
     nstep = max(1, int(math.ceil(steps)))
-    return _Prepared(p, model, states, nstep, nstep * dt, dt, target)
+    own = timestep is None and accuracy is None
+    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own)
 
 
 @contextlib.contextmanager
@@ -442,7 +476,7 @@ def run_result(
         ),
         trajectories=trajectories,
         section=system.section,
-        accuracy=pt.accuracy,
+        accuracy=pt.target(system),
         steps=pt.nstep,
     )
 
@@ -536,9 +570,16 @@ def convergence_ladder(
     scales: list[float] = []
     cache = _ModelCache()
     rungs = []
+    if study.parameter is None:
+        if max(study.factors) > budget.COARSEST_FACTOR:
+            raise ValueError(
+                f"{system.name}: a convergence factor above {budget.COARSEST_FACTOR:.3g} "
+                "(RK4's error reaches the motion's size there)"
+            )
+        step, own_length = system.timestep(p), system.duration(p)
     for factor in study.factors:
         if study.parameter is None:
-            point, dt, length = p, system.timestep(p) * factor, system.duration(p)
+            point, dt, length = p, step * factor, own_length
             scales.append(dt)
         else:
             value = getattr(p, study.parameter) * factor
@@ -547,7 +588,7 @@ def convergence_ladder(
                 system.check(point)
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
-        pt = _prepare(system, point, integrator, dt, length, cache)
+        pt = _prepare(system, point, integrator, dt, length, cache, own=True)
         check_points(system, [pt], {})
         rungs.append(pt)
     return Ladder(system, quantity, rungs, scales)
