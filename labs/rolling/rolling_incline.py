@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -100,14 +100,62 @@ def _incline_roundoff(p: InclineParams, dt: float) -> float:
     return roundoff(round(p.duration_s / dt))
 
 
-#: the steady depths' tolerance (see their reason: not derived, kept from before)
-PENETRATION_FLOOR = 1e-7
-
-
 _INCLINE_ROUNDOFF_REASON = (
     f"{BOUND} constant forces are integrated exactly and the solver runs to 1e-12, so "
     "round-off is left: $4 \\epsilon N$ over the $N$ steps, linear in $N$ "
     "(a worst case; round-off usually adds up as $\\sqrt{N}$)"
+)
+
+
+def _incline_travel(p: InclineParams, dt: float) -> tuple[float, float]:
+    """The largest distance from the world's origin [m] and the largest speed [m/s] of
+    the three bodies over the run: each starts at most sqrt(r^2 + (6 r)^2) from it and
+    rolls, at most, at the sphere's g sin(alpha)/(1 + 2/5) for the run's length."""
+    length = max(p.duration_s, 2 * SETTLE_TIMECONSTS * p.contact_timeconst) + dt
+    fastest = theory.incline_acceleration(p.g, p.alpha, theory.INERTIA_RATIO["sphere"])
+    return math.hypot(p.radius, 6 * p.radius) + 0.5 * fastest * length**2, fastest * length
+
+
+def _penetration_tolerance(shape: str) -> Callable[[InclineParams, float], float]:
+    """The steady depth x is a difference r - n.(G - O): the centre's height over the
+    plane read from world coordinates as large as the distance L travelled, each
+    resolved to eps L, and MuJoCo's contact distance is formed the same way. The closed
+    form is exact (brentq to 1e-14 of MuJoCo's steady normal row; the solver runs to
+    1e-12): what is left is ULPS_PER_STEP eps L / x. Measured 2e-4 to 0.44 of
+    eps L / x over 13 points (1.8e-14 against 1.8e-12 at the defaults)."""
+
+    def tolerance(p: InclineParams, dt: float) -> float:
+        travel, _speed = _incline_travel(p, dt)
+        return roundoff(1, travel / _incline_penetration(p, shape))
+
+    return tolerance
+
+
+_PENETRATION_REASON = (
+    f"{BOUND} the closed form solves MuJoCo's steady normal row exactly, so the depth "
+    "$x = r - n \\cdot G$ is resolved only as well as the centre's coordinates, "
+    "$\\epsilon L$ with $L$ the distance from the origin: $4 \\epsilon L/x$ (measured "
+    "$2 \\times 10^{-4}$ to 0.44 of $\\epsilon L/x$: the worst case, where the rounding "
+    "of the coordinates does not average out)"
+)
+
+
+def _creep_tolerance(p: InclineParams, dt: float) -> float:
+    """The slip v - w r_c is a difference of two speeds as large as the body's V, and
+    r_c = r - x/2 is read from the centre's height (resolved to eps L, see
+    :func:`_penetration_tolerance`) times w = V/r: ULPS_PER_STEP eps (V + w L) over the
+    creep speed. Measured 0.3 to 23 of eps V/c over 13 points, within the bound's
+    4 eps V (1 + L/r)/c; neither the solver's tolerance (1e-10 to 1e-14) nor the step
+    (dt/2) moved it."""
+    travel, speed = _incline_travel(p, dt)
+    return roundoff(1, speed * (1 + travel / p.radius) / _incline_creep(p, "sphere"))
+
+
+_CREEP_REASON = (
+    f"{BOUND} the creep's closed form solves the friction row's steady state "
+    "$R_t f = B v$ exactly; the slip $v - \\omega r_c$ is a difference of speeds $V$ "
+    "and its arm $r_c$ is read to $\\epsilon L$ times $\\omega = V/r$: "
+    "$4 \\epsilon V (1 + L/r)/v_c$ (measured 0.3 to 23 of $\\epsilon V/v_c$)"
 )
 
 
@@ -167,29 +215,24 @@ class RollingIncline(System):
             "m",
             "sphere: r - height of the centre over the incline",
             "relative",
-            PENETRATION_FLOOR,
-            "the closed form solves MuJoCo's steady normal row exactly (brentq to "
-            "1e-14); round-off at the defaults (2e-14), but 4e-10 (sphere) and 7e-10 "
-            "(cylinder) at $\\alpha$ = 0.81, $t_c$ = 1.2 ms, r = 0.26 m, from a source not yet "
-            "found: 1e-7, MuJoCo's default solver tolerance of 1e-8 on the force, kept",
+            _penetration_tolerance("sphere"),
+            _PENETRATION_REASON,
         ),
         Quantity(
             "cylinder_penetration",
             "m",
             "cylinder: r - height of the axis over the incline (two contacts)",
             "relative",
-            PENETRATION_FLOOR,
-            "as for the sphere",
+            _penetration_tolerance("cylinder"),
+            _PENETRATION_REASON,
         ),
         Quantity(
             "sphere_creep",
             "m/s",
             "sphere: slip speed of the contact point (r - x/2 below the centre) down the slope",
             "relative",
-            1e-5,
-            "the closed form is exact to first order in x/r (it neglects the contact "
-            "frame's tilt by the creep and terms of order $(x/r)^2 \\approx 4 \\times 10^{-6}$): "
-            "1e-5",
+            _creep_tolerance,
+            _CREEP_REASON,
         ),
         Quantity(
             "max_slip_speed",

@@ -4,8 +4,7 @@
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
@@ -17,7 +16,7 @@ from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR
+from labs.engine.tolerance import FLOOR, SAFETY
 from labs.rolling.common import (
     DAMPRATIO,
     IMPRATIO,
@@ -104,8 +103,14 @@ def _struck_depth_rate(p: StruckParams) -> float:
 
 
 def _struck_slip_rate(p: StruckParams) -> float:
-    """Rate of the slip while sliding: -mu g (1 + r^2/k^2) (7.11)."""
-    return -p.mu * p.g * (1 + 1 / theory.INERTIA_RATIO["sphere"])
+    """Rate of the slip v - w r_c while sliding: -mu g (1 + r_c^2/k^2) (7.11), on the soft
+    contact's lever arm r_c = r - x/2 at the rest depth. With the rigid r instead, the
+    slip is off by mu g t (r^2 - r_c^2)/k^2 = w x/2, which grows over the slide: the depth
+    drifted 1e-5 of itself from its closed form by the roll start (tc 1.1 ms, r 13 mm)
+    and the deceleration, through f_n = m (g + x''), was 1.4e-10 high instead of the
+    x'' model's 4e-12 (measured)."""
+    arm = theory.effective_radius(p.radius, _struck_rest_depth(p)) / p.radius
+    return -p.mu * p.g * (1 + arm**2 / theory.INERTIA_RATIO["sphere"])
 
 
 def _struck_rest_depth(p: StruckParams) -> float:
@@ -132,6 +137,45 @@ def _struck_ideal_ratio_gap(p: StruckParams) -> float:
 def _struck_tolerance(p: StruckParams, _dt: float) -> float:
     t_star = theory.roll_start_time(p.v0, p.mu, p.g)
     return 2 * p.contact_timeconst / t_star * _struck_rest_depth(p) / p.radius + FLOOR
+
+
+def _deceleration_tolerance(p: StruckParams, _dt: float) -> float:
+    """Relative: SAFETY x the depth's mean acceleration over the fit, over g.
+
+    The normal force is m (g - x''), so the sliding deceleration is mu (g - x''); the
+    least-squares slope of v(t) over the fit's window [t1, t2] (3 tc after launch to
+    3 tc before the roll start) is a weighted mean of it, and with x'' slowly varying
+    its mean is that of two parts:
+
+    * along the slip's straight line v0 + a_s t the closed-form depth
+      (:func:`_struck_depth_of_slip`) curves: (x'(t2) - x'(t1))/(t2 - t1), derivatives by
+      central differences over 1e-3 of the slide;
+    * the lever arm r_c = r - x/2 follows the depth, so the slip v - w r_c bends:
+      s'' = 3/2 mu g r_c x'/k^2 (from w' = mu g r_c/k^2 and r_c' = -x'/2), which moves
+      the depth by (dx/ds) s'' (at the window's middle).
+
+    Measured at 0.99 of it at the defaults (1.55e-7 against 1.57e-7), at 0.9-1.04 at v0
+    0.3, mu 5e-3, tc 20 ms, at v0 1, mu 2e-3 and at r 13 mm, tc 1.1 ms, where the second
+    part is 85 % of the whole (1.41e-10)."""
+    depth = _struck_depth_of_slip(p)
+    rate = _struck_slip_rate(p)
+    t_star = theory.roll_start_time(p.v0, p.mu, p.g)
+    settle = STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst
+    start, end = settle, t_star - settle
+    step = 1e-3 * t_star
+
+    def depth_rate(t: float) -> float:
+        ahead = depth(p.v0 + rate * (t + step), rate)
+        behind = depth(p.v0 + rate * (t - step), rate)
+        return (ahead - behind) / (2 * step)
+
+    along_line = (depth_rate(end) - depth_rate(start)) / (end - start)
+    middle = 0.5 * (start + end)
+    slope = depth_rate(middle) / rate  # dx/ds
+    arm = theory.effective_radius(p.radius, _struck_rest_depth(p))
+    inertia = theory.INERTIA_RATIO["sphere"] * p.radius**2
+    bend = slope * 1.5 * p.mu * p.g * arm * depth_rate(middle) / inertia
+    return SAFETY * abs(along_line + bend) / p.g + FLOOR
 
 
 def _slip_end(t: np.ndarray, v: np.ndarray, settle: float) -> float:
@@ -191,12 +235,13 @@ class StruckBall(System):
             "m/s^2",
             "slope of v(t) while the ball slides, against $\\mu g$",
             "relative",
-            lambda p, dt: (
-                abs(_struck_depth_rate(p)) / (p.g * theory.roll_start_time(p.v0, p.mu, p.g)) + FLOOR
-            ),
-            "Coulomb's $\\mu f_n$ holds exactly on the cone's surface; $f_n = m (g + x'')$, "
-            "and the depth's drift x' changes by at most itself over the slide: "
-            "$|x'|/(g t^*)$",
+            _deceleration_tolerance,
+            "Coulomb's $\\mu f_n$ holds exactly on the cone's surface and "
+            "$f_n = m (g - x'')$: the fitted slope is $\\mu (g - \\langle x'' \\rangle)$, "
+            "$\\langle x'' \\rangle = (x'(t_2) - x'(t_1))/(t_2 - t_1) + (dx/ds)\\, s''$: the "
+            "closed-form depth along the slip's line over the fit's window, and the slip's "
+            "bend $s'' = \\tfrac{3}{2} \\mu g r_c x'/k^2$ as the lever arm $r - x/2$ "
+            "follows the depth; x SAFETY",
         ),
         Quantity(
             "roll_start_time",
@@ -212,8 +257,13 @@ class StruckBall(System):
             "m/s",
             "speed of the centre once rolling",
             "relative",
-            _struck_tolerance,
-            "as the roll-start time",
+            lambda p, dt: (
+                (1 - theory.rolling_speed(1.0))
+                / theory.rolling_speed(1.0)
+                * _struck_tolerance(p, dt)
+            ),
+            "the roll-start time's, carried through $v = v_0 - \\mu g t^*$: "
+            "$\\delta v/v = (v_0/v - 1)\\, \\delta t^*/t^* = \\tfrac{2}{5}\\, \\delta t^*/t^*$",
         ),
         Quantity(
             "sliding_depth",
@@ -300,9 +350,10 @@ class StruckBall(System):
 
     @staticmethod
     def _depth_time(p: StruckParams) -> float:
-        """The first sample at or after the settling time: where the depth is read."""
+        """The sample nearest the settling time at the default step: where the depth is
+        read (the run reads it at the sample nearest that time, :meth:`measure`)."""
         dt = p.contact_timeconst / STEPS_PER_TIMECONST
-        return math.ceil(STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst / dt - 1e-9) * dt
+        return round(STRUCK_SETTLE_TIMECONSTS * p.contact_timeconst / dt) * dt
 
     def measure(self, trajectories: list[Trajectory], p: StruckParams) -> dict[str, float]:
         traj = trajectories[0]
@@ -317,13 +368,26 @@ class StruckBall(System):
             raise ValueError("too few samples in the sliding or rolling phase")
         slope, intercept = np.polyfit(t[sliding], v[sliding], 1)
         speed = float(np.mean(v[rolling]))
+        # the sample nearest the settling time (the first one at or after it was off by
+        # a sample where the times' round-off put the settling sample just below it:
+        # x' dt, 2.6e-4 of the depth at tc 1.1 ms)
+        read = int(np.argmin(np.abs(t - settle)))
         return {
             "deceleration": float(-slope),
             "roll_start_time": float((intercept - speed) / -slope),
             "rolling_speed": speed,
-            "sliding_depth": float(p.radius - traj.sensor("ball_pos")[np.argmax(sliding), 2]),
+            "sliding_depth": float(p.radius - traj.sensor("ball_pos")[read, 2]),
             "speed_ratio": speed / p.v0,
+            # when the depth was read: its closed form is evaluated there (predict_measured)
+            "depth_time": float(t[read]),
         }
+
+    def predict_measured(self, p: StruckParams, measured: Mapping[str, float]) -> dict[str, float]:
+        """The sliding depth's closed form at the time the run read it (the sample
+        nearest 3 tc, which a --timestep other than the default moves)."""
+        rate = _struck_slip_rate(p)
+        depth = _struck_depth_of_slip(p)(p.v0 + rate * measured["depth_time"], rate)
+        return self.predict(p) | {"sliding_depth": depth}
 
     def predict(self, p: StruckParams) -> dict[str, float]:
         t_star, speed = _struck_soft(p)

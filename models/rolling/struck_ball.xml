@@ -10,11 +10,14 @@
      (analytic/rolling.py, sliding_penetration). Above mu v0 = 0.52 tc (SI) the ball
      leaves the plane and hops along (2 m/s at mu = 0.2 hops at once); the lab refuses
      from 0.41 tc. Keeping mu v0 small and the slide long against tc leaves
-     mu of order 0.01. -->
+     mu of order 0.01.
+     tolerance 1e-12: the solver runs to round-off. At MuJoCo's default 1e-8 the
+     all-minimum corner (v0 1 mm/s, mu 1e-3, g 0.1, tc 0.5 ms) stopped short by 1.6e-9 of
+     the roll-start time (2.2e-11 at 1e-10, 7.3e-12 at 1e-12, measured). -->
 <mujoco model="struck_ball">
   <compiler angle="radian"/>
   <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"
-          gravity="0 0 -9.81"/>
+          tolerance="1e-12" gravity="0 0 -9.81"/>
   <include file="../common/materials.xml"/>
   <default>
     <geom condim="3" friction="0.01 0 0" solref="0.01 1" solimp="0.9 0.95 0.001 0.5 2"/>
