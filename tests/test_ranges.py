@@ -21,11 +21,7 @@ from labs.catalog import registry as load_registry
 from labs.engine import compare
 from labs.engine.errors import InputError
 
-#: what the lead re-enables after the merge: its measurement is being rewritten on the
-#: `trust` branch (issue 12), and its failures at random points are that measurement's
-SKIPPED = {"rolling_disk_stability"}
-
-SYSTEMS = [s.name for s in load_registry() if s.name not in SKIPPED]
+SYSTEMS = [s.name for s in load_registry()]
 
 #: failures found by the slow points and not yet explained, by (system, quantity): they
 #: are listed (not hidden) in the failure message of any other problem, and the lead

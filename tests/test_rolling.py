@@ -19,7 +19,8 @@ from scipy import integrate
 from analytic import rolling as theory
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
-from labs.engine.errors import InputError, MeasurementFailed
+from labs.engine.errors import InputError
+from labs.rolling import rolling_disk_stability as stability
 from labs.rolling.common import SOLIMP, _disk_pose
 from labs.rolling.rolling_disk_stability import FALLEN_TILT, _fitted_lambda_squared, _sweep_spins
 from labs.rolling.struck_ball import _struck_rest_depth
@@ -313,16 +314,45 @@ def test_disk_threshold_of_a_soft_wide_disk_carries_the_contact_shift() -> None:
     """a = 0.39 m on a 36 ms contact: the soft contact shifts the simulated threshold by
     3.3e-3 above sqrt(g/3a) (3.0e-3 estimated at 1.2 w_c); the tolerance covers it and
     stays far below 3 %."""
-    values = {"spin": 42.4817, "radius": 0.3946, "mass": 91.4533, "mu": 1.4849, "g": 60.0685}
+    # spin 20 rad/s (was 42.5, where lambda tau = 2.2 is now refused: the contact lag)
+    values = {"spin": 20.0, "radius": 0.3946, "mass": 91.4533, "mu": 1.4849, "g": 60.0685}
     values |= {"contact_timeconst": 0.0357, "kick": 0.1626, "wobble_kick": 0.0852}
     result = compare.run(system("rolling_disk_stability"), values)
     q = next(q for q in result.quantities if q.name == "critical_spin")
     assert q.passed and 2e-3 < q.error < q.tolerance < 0.01
 
 
-def test_disk_sweep_that_misses_the_threshold_is_a_measurement_failure() -> None:
-    with pytest.raises(MeasurementFailed, match="does not bracket"):
-        compare.run(system("rolling_disk_stability"), {"sweep_low": 0.6, "sweep_high": 0.9})
+def test_disk_sweep_that_misses_the_threshold_is_refused() -> None:
+    """A sweep above sqrt(1/3) sqrt(g/a) (or one that ends within 1 % of it) cannot
+    bracket the threshold: refused before the run, naming the sweep's parameters."""
+    for values in ({"sweep_low": 0.6, "sweep_high": 0.9}, {"sweep_low": 0.2, "sweep_high": 0.58}):
+        with pytest.raises(InputError, match="sweep_low .* must straddle"):
+            system("rolling_disk_stability").params(values)
+
+
+def test_disk_wobble_carries_the_contact_lag() -> None:
+    """At spin 30 rad/s (lambda 45.6 rad/s, lambda tau 0.43 on the 10 ms contact) the
+    simulated wobble is 2.5e-5 faster than the quasi-static contact's closed form: the
+    contact's lag, C (lambda tau)^2; the tolerance carries it and would fail without it
+    (the nonlinearity alone is 2e-7)."""
+    s = system("rolling_disk_stability")
+    values = {"spin": 30.0, "sweep_points": 3.0}
+    result = compare.run(s, values)
+    assert_passes(result)
+    q = next(q for q in result.quantities if q.name == "wobble_frequency")
+    p = s.params(values)
+    lag = stability._contact_lag(p)
+    assert q.simulated > q.predicted
+    assert 0.3 * stability.CONTACT_LAG * lag**2 < q.error < q.tolerance
+    nonlinear = 10 * (p.wobble_kick / stability._wobble(p, p.spin)) ** 2
+    assert q.error > 10 * nonlinear
+
+
+def test_disk_wobble_too_fast_for_the_contact_is_refused() -> None:
+    """spin 100 rad/s on a 20 ms contact: lambda tau = 2.9, past the 2 where the gap stops
+    growing as (lambda tau)^2; refused, naming the spin and the time constant."""
+    with pytest.raises(InputError, match="spin = 100 .*contact_timeconst to at most"):
+        system("rolling_disk_stability").params({"spin": 100.0, "contact_timeconst": 0.02})
 
 
 def test_stability_diagram(tmp_path) -> None:

@@ -86,10 +86,6 @@ STILL_LOOSE = {
     "sleeping_top.max_tilt_below",
 }
 
-#: what the lead re-enables after the merge: its measurement is being rewritten on the
-#: `trust` branch (issue 12), and its margins follow that measurement
-SKIPPED = {"rolling_disk_stability"}
-
 
 def graded(system, result):
     quantities = {q.name: q for q in system.quantities}
@@ -113,7 +109,7 @@ def loose(system, result) -> list[str]:
 
 @pytest.fixture(scope="module")
 def default_runs(registry):
-    return {s.name: (s, compare.run(s)) for s in registry if s.name not in SKIPPED}
+    return {s.name: (s, compare.run(s)) for s in registry}
 
 
 @pytest.mark.xfail(
@@ -157,8 +153,6 @@ def test_margins_at_seeded_points(registry):
     point the lab refuses, InputError, is tests/test_ranges.py's concern)."""
     found, failed = [], []
     for system in registry:
-        if system.name in SKIPPED:
-            continue
         for values in random_points(system, 2, seed=12):
             try:
                 result = compare.run(system, values)

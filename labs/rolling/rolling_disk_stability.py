@@ -18,10 +18,12 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.threshold import Threshold, refine_threshold
+from labs.engine.tolerance import FLOOR, SAFETY
 from labs.rolling.common import (
     DISK_STEPS_PER_TIMECONST,
     MAX_PENETRATION_RATIO,
     RIM_HALF_THICKNESS,
+    SOLIMP,
     _check_step,
     _disk_pose,
     _edit_disk,
@@ -37,6 +39,13 @@ if TYPE_CHECKING:
 
 def _disk_depth(p: Any) -> float:
     return _penetration(p.g, p.contact_timeconst)
+
+
+#: how far (relative) the sweep's ends must lie beyond the textbook's threshold: 3x the
+#: largest shift of the simulated threshold from it measured (3.3e-3, the rounded rim and
+#: the soft contact of a soft wide disk, a = 0.39 m, tc = 36 ms), so the sweep brackets
+#: the simulated threshold (a sweep that misses it cannot measure it: refused in check)
+SWEEP_CLEARANCE = 0.01
 
 
 #: a case of the diagram's sweep counts as fallen when its tilt passes this (rad). A
@@ -110,7 +119,14 @@ NOTES_STABILITY = (
     "contact-aware value sits 5.5e-6 and the simulation 7.7e-6 below the textbook's "
     "12.7091 rad/s. A start state that "
     "is not rolling (the kick without the centre's matching sideways velocity) costs a "
-    "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling."
+    "friction impulse and shifted lambda by 1e-4: the lab starts exactly rolling. The "
+    "closed form takes the contact as following the motion at once; MuJoCo's relaxes "
+    "with its time constant tau = dmax tc, and at faster wobbles the simulated lambda "
+    "runs ahead of it by C (lambda tau)^2, C = 1.3e-4 (measured 0.6e-4 to 1.9e-4 over 14 "
+    "points): 2.2e-6 at the defaults (lambda tau = 0.12), 2.5e-5 at spin 30 rad/s, "
+    "2.5e-4 at 100 rad/s. Past lambda tau = 2 (the contact no longer settles within a "
+    "third of a wobble period; the gap stops growing as (lambda tau)^2) the lab refuses "
+    "the spin, as it refuses a sweep that does not straddle the threshold by 1 %."
 )
 
 
@@ -245,12 +261,34 @@ def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     return _refined_bracket_width(p) / critical + (rim + soft) * lever
 
 
+#: the soft contact's lag behind the wobble, measured: the simulated lambda sits above the
+#: contact-aware closed form (a contact that follows the motion at once) by
+#: C (lambda tau)^2, tau = dmax tc the contact's own time constant. Over 14 points (spin
+#: 10-100 rad/s, tc 5-30 ms, a 0.02-0.3 m, g 2-30, m 1-20 kg, mu 0.3-1; lambda tau
+#: 0.12-1.5) C was 0.6e-4 to 1.9e-4, always the same sign (faster), independent of the
+#: step (dt/4 moved it by 1e-3 of itself) and of m and mu; 1.3e-4 is its median
+CONTACT_LAG = 1.3e-4
+
+
+#: largest lambda tau the lab accepts: beyond it the contact no longer follows the wobble
+#: (it settles within a third of a wobble period only up to there), the measured gap
+#: stops growing as (lambda tau)^2 (0.55 of the model's at lambda tau = 2.9) and the
+#: closed form's quasi-static contact does not describe it
+MAX_WOBBLE_LAG = 2.0
+
+
+def _contact_lag(p: DiskStabilityParams) -> float:
+    """lambda tau: the wobble's rate (the textbook's) times the contact's time constant
+    dmax tc (MuJoCo's critically damped normal row relaxes at 1/(dmax tc)) [1]."""
+    return _wobble(p, p.spin) * SOLIMP[1] * p.contact_timeconst
+
+
 def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
-    """Relative: the wobble's nonlinearity, 10 (theta'0/lambda)^2, and the soft contact's
-    second order, 2 (x/a)^2 (the depth itself oscillates with the wobble: measured
-    2.2e-6 at the defaults, 1.1e-5 at tc = 20 ms), over the frequency fit's 1e-7."""
+    """Relative: the wobble's nonlinearity, 10 (theta'0/lambda)^2, and the contact's lag
+    behind the wobble, SAFETY C (lambda tau)^2 (:data:`CONTACT_LAG`; 2.2e-6 of 9.5e-6 at
+    the defaults, 2.5e-5 of 1.2e-4 at spin 30), plus FLOOR."""
     amplitude = p.wobble_kick / _wobble(p, p.spin)
-    return 10 * amplitude**2 + 2 * (_disk_depth(p) / p.radius) ** 2 + 1e-7
+    return 10 * amplitude**2 + SAFETY * CONTACT_LAG * _contact_lag(p) ** 2 + FLOOR
 
 
 @register
@@ -289,8 +327,10 @@ class RollingDiskStability(System):
             "rolling ellipsoid's with the soft contact point (scipy)",
             "relative",
             _wobble_tolerance,
-            "nonlinearity $10 (\\theta'_0/\\lambda)^2$ plus the soft contact's second order "
-            "$2 (x/a)^2$",
+            "nonlinearity $10 (\\theta'_0/\\lambda)^2$ plus the soft contact's lag behind the "
+            "wobble, SAFETY x $C (\\lambda \\tau)^2$ with $\\tau = d_{max} t_c$ and "
+            "$C = 1.3 \\times 10^{-4}$ (measured 0.6 to 1.9 $\\times 10^{-4}$ over 14 points: "
+            "spin, $t_c$, a, g, m, $\\mu$ varied)",
         ),
         Quantity(
             "wobble_rigid_ratio",
@@ -337,6 +377,27 @@ class RollingDiskStability(System):
         if p.sweep_high <= p.sweep_low:
             raise InputError(
                 f"sweep_high = {p.sweep_high:g} must exceed sweep_low = {p.sweep_low:g}"
+            )
+        rate = math.sqrt(p.g / p.radius)
+        textbook = critical / rate
+        low, high = textbook * (1 - SWEEP_CLEARANCE), textbook * (1 + SWEEP_CLEARANCE)
+        if not (p.sweep_low < low and p.sweep_high > high):
+            raise InputError(
+                f"the sweep sweep_low = {p.sweep_low:g} to sweep_high = {p.sweep_high:g} "
+                f"(in units of sqrt(g/a)) must straddle the disk's critical spin, "
+                f"{textbook:.4g} sqrt(g/a) = {critical:.4g} rad/s, with room for the model's "
+                f"shift of it: sweep_low below {low:.4g} and sweep_high above {high:.4g}"
+            )
+        lag = _contact_lag(p)
+        if lag > MAX_WOBBLE_LAG:
+            fastest = MAX_WOBBLE_LAG / (_wobble(p, p.spin) * SOLIMP[1])
+            raise InputError(
+                f"spin = {p.spin:g} rad/s wobbles too fast for the soft contact "
+                f"(contact_timeconst = {p.contact_timeconst:g} s): the tilt oscillates at "
+                f"lambda = {_wobble(p, p.spin):.4g} rad/s, and lambda x 0.95 tc = {lag:.3g} "
+                f"exceeds {MAX_WOBBLE_LAG:g}: the contact cannot follow the wobble and the "
+                "contact-aware closed form no longer applies; lower the spin or shorten "
+                f"contact_timeconst to at most {fastest:.3g} s"
             )
         if _disk_depth(p) > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
