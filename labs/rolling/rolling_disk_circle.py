@@ -28,6 +28,7 @@ from labs.rolling.common import (
     _disk_pose,
     _edit_disk,
     _quat,
+    contact_accuracy_note,
 )
 
 if TYPE_CHECKING:
@@ -137,16 +138,52 @@ def _disk_energy(traj: Trajectory, p: Any) -> np.ndarray:
     return 0.5 * mass * np.sum(vel**2, axis=1) + rotation + mass * gravity * height
 
 
-#: the steady relation is applied to the run's mean tilt and speed: the disk drifts
-#: slowly (it loses the power P), and means of a linear drift are the values at mid-run,
-#: where the relation holds to second order in the drift, (|P| T / E)^2; the nutation left
-#: by the start (its amplitude is set by the closed forms' own neglect, about tc/T of
-#: the soft corrections) averages out over the run to 1/(turns * nutations) of itself
-def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
+def _circle_drift(p: DiskCircleParams) -> float:
+    """|P| T / E: the energy the run loses over its length, relative (the closed-form
+    power; E = 1.75 m V^2/2, translation + spin + precession of a thin disk)."""
     soft = _circle_soft(p)
-    energy = 0.5 * p.mass * p.speed**2 * 1.75  # translation + spin + precession, thin disk
-    drift = abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
-    return SAFETY * drift**2 + FLOOR
+    energy = 0.5 * p.mass * p.speed**2 * 1.75
+    return abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
+
+
+def _tangential_creep(p: DiskCircleParams) -> float:
+    """The rolling's own creep, relative: the disk slows at V'/V = P/(2E), and the
+    tangential friction row that decelerates it creeps, as the radial one does, at its
+    acceleration over its damping B = 2/(dmax tc): v_t/V = (V'/V)/B [1]. The closed
+    form's rolling condition leaves it out; the spin about the axis is off by it."""
+    energy = 0.5 * p.mass * p.speed**2 * 1.75
+    damping = 2 / (SOLIMP[1] * p.contact_timeconst)
+    return abs(_circle_soft(p)["power"]) / (2 * energy) / damping
+
+
+#: the tangential creep's share of each quantity, measured over 11 points (tilt 0.1-0.6,
+#: speed 1-4.6 m/s, a 0.03-0.1 m, tc 2-20 ms, 0.25-10 turns): the spin 1.5-1.8 v_t/V,
+#: the precession rate 0.1-1.2 v_t/V, the path radius 0.3-1.1 (where the drift does not
+#: dominate); 2 covers them, SAFETY over it
+CREEP_SHARE = 2.0
+
+
+def _spin_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: SAFETY x CREEP_SHARE x the tangential creep (the spin, w3 = -V/r_c at a
+    fixed tilt, is linear in the speed: the mean of a linear drift is the mid-run value
+    exactly, so the drift adds nothing to first or second order)."""
+    return SAFETY * CREEP_SHARE * _tangential_creep(p) + FLOOR
+
+
+def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: the heading's fitted slope is a weighted mean of Omega over the run
+    (parabolic weights, <(t - t_m)^2> = T^2/20), Omega ~ 1/V (V^2 Omega''/Omega = 2), and
+    the speed drifts by half the energy's drift: (1/2)(2)(drift/2)^2/20 = drift^2/80
+    (measured 1.1e-5 against 1.14e-5 at 10 turns), plus the tangential creep's share;
+    x SAFETY."""
+    return SAFETY * (_circle_drift(p) ** 2 / 80 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
+
+
+def _radius_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: the circle fitted to the run's slowly inward spiral, second order in
+    the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
+    the tangential creep's share; x SAFETY."""
+    return SAFETY * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
 
 
 @register
@@ -163,7 +200,7 @@ class RollingDiskCircle(System):
     Params = DiskCircleParams
     integrator = "RK4"
     named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
-    notes = NOTES_CIRCLE
+    notes = NOTES_CIRCLE + contact_accuracy_note(DISK_STEPS_PER_TIMECONST)
     quantities = (
         Quantity(
             "precession_rate",
@@ -171,8 +208,11 @@ class RollingDiskCircle(System):
             "rate of the heading (raw), against the soft-contact steady circle at the "
             "run's mean tilt and speed (the prediction is evaluated at that measured state)",
             "relative",
-            _circle_tolerance,
-            "second order in the slow drift, $(|P| T/E)^2$, x SAFETY",
+            _rate_tolerance,
+            "the fitted slope is a weighted mean of $\\Omega \\propto 1/V$ over the slow "
+            "drift: second order, $(|P| T/E)^2/80$; plus the tangential creep the closed "
+            "form's rolling condition leaves out, $2 v_t/V$, $v_t/V = (V'/V)/B$, "
+            "$B = 2/(d_{max} t_c)$; x SAFETY",
         ),
         Quantity(
             "path_radius",
@@ -180,8 +220,9 @@ class RollingDiskCircle(System):
             "radius of the centre's path (least-squares circle, raw), "
             "against the steady circle at the mean tilt and speed",
             "relative",
-            _circle_tolerance,
-            "as the precession rate",
+            _radius_tolerance,
+            "the circle fitted to the slow spiral: second order in the drift, "
+            "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$; x SAFETY",
         ),
         Quantity(
             "spin",
@@ -189,8 +230,10 @@ class RollingDiskCircle(System):
             "angular velocity on the disk's axis (raw mean), against the steady circle "
             "at the mean tilt and speed",
             "relative",
-            _circle_tolerance,
-            "as the precession rate",
+            _spin_tolerance,
+            "the tangential creep the closed form's rolling condition leaves out: "
+            "$v_t/V = (V'/V)/B$ (measured 1.5 to 1.8 of it), x 2, x SAFETY; the spin is "
+            "linear in the speed, so the drift's mean is exact",
         ),
         Quantity(
             "depth",
@@ -220,7 +263,7 @@ class RollingDiskCircle(System):
             "relative",
             lambda p, dt: (
                 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
-                + _circle_tolerance(p, dt)
+                + _rate_tolerance(p, dt)
             ),
             "informational: the gap to a rigid contact the model does not have; the "
             "closed-form gap between soft and rigid contact, x1.2, for scale. Its "
@@ -235,7 +278,7 @@ class RollingDiskCircle(System):
             "relative",
             lambda p, dt: (
                 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, rim=False))
-                + _circle_tolerance(p, dt)
+                + _rate_tolerance(p, dt)
             ),
             "informational: the gap of rounded rim and soft contact to the textbook's "
             "idealization; the closed-form gap, x1.2, for scale",
@@ -274,6 +317,12 @@ class RollingDiskCircle(System):
 
     def timestep(self, p: DiskCircleParams) -> float:
         return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
+
+    def default_accuracy(self, p: DiskCircleParams) -> float:
+        """The soft contact's closed-form gap to the textbook's rigid contact for the
+        convergence quantity: what the contact time constant costs (the step does not
+        set it)."""
+        return _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
 
     def duration(self, p: DiskCircleParams) -> float:
         return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]

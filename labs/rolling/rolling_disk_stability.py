@@ -29,6 +29,7 @@ from labs.rolling.common import (
     _edit_disk,
     _penetration,
     _quat,
+    contact_accuracy_note,
 )
 
 if TYPE_CHECKING:
@@ -305,7 +306,7 @@ class RollingDiskStability(System):
     Params = DiskStabilityParams
     integrator = "RK4"
     named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
-    notes = NOTES_STABILITY
+    notes = NOTES_STABILITY + contact_accuracy_note(DISK_STEPS_PER_TIMECONST)
     quantities = (
         Quantity(
             "critical_spin",
@@ -410,6 +411,12 @@ class RollingDiskStability(System):
 
     def timestep(self, p: DiskStabilityParams) -> float:
         return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
+
+    def default_accuracy(self, p: DiskStabilityParams) -> float:
+        """The soft contact's closed-form gap to the textbook's rigid contact for the
+        convergence quantity: what the contact time constant costs (the step does not
+        set it)."""
+        return abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
 
     def duration(self, p: DiskStabilityParams) -> float:
         return p.duration_s

@@ -26,6 +26,7 @@ from labs.rolling.common import (
     _penetration,
     _quat,
     _set_contact,
+    contact_accuracy_note,
 )
 
 if TYPE_CHECKING:
@@ -197,7 +198,7 @@ class RollingIncline(System):
         "-5.2e-4 (hoop) at the defaults, "
         "shrinking as tc^2 (the convergence study). The centre's velocity, not its "
         "position, is fitted: the position carries the initial creep transient."
-    )
+    ) + contact_accuracy_note(STEPS_PER_TIMECONST)
     quantities = (
         *(
             Quantity(
@@ -319,6 +320,12 @@ class RollingIncline(System):
 
     def timestep(self, p: InclineParams) -> float:
         return p.contact_timeconst / STEPS_PER_TIMECONST
+
+    def default_accuracy(self, p: InclineParams) -> float:
+        """The soft contact's closed-form gap to the textbook's rigid contact for the
+        convergence quantity: what the contact time constant costs (the step does not
+        set it)."""
+        return abs(_incline_soft_ratio(p, "sphere") / theory.INERTIA_RATIO["sphere"] - 1)
 
     def duration(self, p: InclineParams) -> float:
         return max(p.duration_s, 2 * SETTLE_TIMECONSTS * p.contact_timeconst)

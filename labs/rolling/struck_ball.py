@@ -26,6 +26,7 @@ from labs.rolling.common import (
     _check_step,
     _penetration,
     _set_contact,
+    contact_accuracy_note,
 )
 
 if TYPE_CHECKING:
@@ -228,7 +229,7 @@ class StruckBall(System):
         "roll-start time to 4e-6 and the rolling speed to 2e-6; the gaps to the textbook "
         "are +7.3e-4 (time) and -2.9e-4 (speed, about (2/7) x/r), shrinking as tc^2 "
         "(with an order-1 part from the push that the ladder keeps small)."
-    )
+    ) + contact_accuracy_note(STEPS_PER_TIMECONST)
     quantities = (
         Quantity(
             "deceleration",
@@ -336,6 +337,12 @@ class StruckBall(System):
 
     def timestep(self, p: StruckParams) -> float:
         return p.contact_timeconst / STEPS_PER_TIMECONST
+
+    def default_accuracy(self, p: StruckParams) -> float:
+        """The soft contact's closed-form gap to the textbook's rigid contact for the
+        convergence quantity: what the contact time constant costs (the step does not
+        set it)."""
+        return _struck_ideal_ratio_gap(p)
 
     def duration(self, p: StruckParams) -> float:
         return 2.0 * theory.roll_start_time(p.v0, p.mu, p.g) + 40 * p.contact_timeconst
