@@ -20,6 +20,7 @@ from analytic import rolling as theory
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
 from labs.engine.errors import InputError
+from labs.rolling import rolling_disk_circle as circle
 from labs.rolling import rolling_disk_stability as stability
 from labs.rolling.common import SOLIMP, _disk_pose
 from labs.rolling.rolling_disk_stability import FALLEN_TILT, _fitted_lambda_squared, _sweep_spins
@@ -243,6 +244,25 @@ def test_disk_circle_other_point() -> None:
     assert_passes(
         compare.run(system("rolling_disk_circle"), {"tilt": 0.5, "speed": 1.5, "turns": 0.5})
     )
+
+
+def test_disk_circle_long_run_carries_the_drift_and_the_creep() -> None:
+    """Ten turns (the range's end): the disk loses 3 % of its energy. The depth at the
+    run's mean state passes (at the parameters it was 3e-3 off); the spin sits at 1.5 to
+    2 times the tangential creep v_t/V = (V'/V)/B that the rolling condition leaves out
+    (the closed form without it would be 3.9e-6 off against a tolerance of 1e-10 from
+    the drift, which the spin, linear in V, does not have)."""
+    s = system("rolling_disk_circle")
+    values = {"turns": 10.0}
+    result = compare.run(s, values)
+    assert_passes(result)
+    p = s.params(values)
+    spin = next(q for q in result.quantities if q.name == "spin")
+    creep = circle._tangential_creep(p)
+    assert 1.5 * creep < spin.error < 2.0 * creep
+    rate = next(q for q in result.quantities if q.name == "precession_rate")
+    # the rate's second order in the drift, drift^2/80, is what it measured
+    assert rate.error == pytest.approx(circle._circle_drift(p) ** 2 / 80, rel=0.3)
 
 
 def test_disk_circle_sinks_deeper_than_at_rest() -> None:

@@ -179,6 +179,19 @@ def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
     return SAFETY * (_circle_drift(p) ** 2 / 80 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
 
 
+def _depth_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: the depth (predicted at the run's mean tilt and speed) is
+    x0 + c V^2 (the normal row's a_n grows as V^2), so the mean of a linear drift differs
+    from the depth at the mean speed by its second order, (1/2)(2)(drift/2)^2/12 =
+    drift^2/48; and the closed form leaves out the soft contact's second order,
+    (x/a)^2: at a = 31 mm, tc 1.9 ms the simulated depth settles 1.2e-7 (1.25 (x/a)^2)
+    off it, steadily from the first tc on. x SAFETY. The nutation the start leaves moves
+    the depth by up to 2e-5 of itself at the defaults (1e-4 at tilt 0.6); its mean over
+    the run, 3.2e-6 at the defaults, is not modelled (within the two terms at 12 points)."""
+    depth = _circle_soft(p)["depth"]
+    return SAFETY * ((depth / p.radius) ** 2 + _circle_drift(p) ** 2 / 48) + FLOOR
+
+
 def _radius_tolerance(p: DiskCircleParams, _dt: float) -> float:
     """Relative: the circle fitted to the run's slowly inward spiral, second order in
     the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
@@ -238,11 +251,13 @@ class RollingDiskCircle(System):
         Quantity(
             "depth",
             "m",
-            "penetration: rim height over the floor minus the centre's",
+            "penetration: rim height over the floor minus the centre's (raw mean), against "
+            "the steady circle's at the mean tilt and speed",
             "relative",
-            1e-3,
-            "the closed form with the normal row's a_n; the nutation left by the "
-            "start moves the depth by about 1e-4 of itself",
+            _depth_tolerance,
+            "the closed form with the normal row's $a_n$ at the run's mean tilt and speed: "
+            "second order in the drift, $(|P| T/E)^2/48$, and in the soft contact, "
+            "$(x/a)^2$; x SAFETY",
         ),
         Quantity(
             "power",
@@ -368,14 +383,15 @@ class RollingDiskCircle(System):
     ) -> dict[str, float]:
         """The steady circle at the run's mean tilt and speed (the disk slowly loses speed,
         8.6e-4 of it by mid-run at the defaults, so the parameters' circle is 1.2e-3 off in
-        Omega): the relation holds there to second order in the drift. Depth and power
-        are the closed forms at the parameters."""
+        Omega): the relation holds there to second order in the drift; so does the depth. The
+        power is the closed form at the parameters."""
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
         at_state = _circle_state(p, tilt, speed)
         return self.predict(p) | {
             "precession_rate": at_state["precession_rate"],
             "path_radius": at_state["path_radius"],
             "spin": at_state["spin"],
+            "depth": at_state["depth"],
             "precession_rigid_ratio": _circle_state(p, tilt, speed, soft=False)["precession_rate"],
             "precession_textbook_ratio": _circle_state(p, tilt, speed, rim=False)[
                 "precession_rate"
