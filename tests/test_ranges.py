@@ -105,21 +105,8 @@ def test_a_seeded_random_point(registry, name):
     check(system, random_points(system, 1, seed=12), frozenset(KNOWN_FAILING))
 
 
-#: systems whose corners failed in the one slow run on this branch and were not analyzed
-#: before its deadline (the failure is expected and shown, not hidden: xfail, not skip)
-NOT_ANALYZED = {"struck_ball", "rolling_disk_circle"}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(reason="corners failed, not yet analyzed"))
-        if n in NOT_ANALYZED
-        else n
-        for n in SYSTEMS
-    ],
-)
+@pytest.mark.parametrize("name", SYSTEMS)
 def test_corners_and_extremes(registry, name):
     system = registry.get(name)
     check(system, corner_points(system) + one_at_a_time(system), frozenset(KNOWN_FAILING))
