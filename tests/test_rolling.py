@@ -195,6 +195,19 @@ def test_incline_steep_and_near_the_friction_limit() -> None:
     )
 
 
+def test_incline_creep_tolerance_reads_the_model_solver_tolerance() -> None:
+    """The creep's solver term uses the tolerance the model file asks for; at g = 0.1
+    (a creep of 0.45 um/s) that term dominates and the creep is within it."""
+    from labs.rolling import rolling_incline as incline
+
+    spec = build.load_spec("rolling/incline.xml")
+    assert spec.option.tolerance == incline.SOLVER_TOLERANCE
+    result = compare.run(system("rolling_incline"), {"g": 0.1})
+    assert_passes(result)
+    creep = next(q for q in result.quantities if q.name == "sphere_creep")
+    assert creep.error > 0.1 * creep.tolerance
+
+
 def test_incline_refuses_sliding() -> None:
     s = system("rolling_incline")
     needed = theory.friction_needed(0.5, 1.0)

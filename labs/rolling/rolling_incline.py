@@ -16,7 +16,7 @@ from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, roundoff
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, roundoff
 from labs.rolling.common import (
     IMPRATIO,
     MAX_PENETRATION_RATIO,
@@ -141,22 +141,43 @@ _PENETRATION_REASON = (
 )
 
 
+#: the solver's tolerance written in models/rolling/incline.xml (option tolerance)
+SOLVER_TOLERANCE = 1e-12
+
+
+#: the friction row's acceleration error the solver leaves, per unit of its tolerance
+#: [m/s^2]: the creep error was proportional to the tolerance from 1e-10 to 1e-14 where
+#: the creep is small (g = 0.1, alpha = 0.02), and that acceleration was 0.654-0.67 times
+#: the tolerance at 6 points (m 0.01-100 kg, r 0.05-0.3 m, tc 2-10 ms, alpha 0.02-0.3)
+SOLVER_ACCELERATION = 0.66
+
+
 def _creep_tolerance(p: InclineParams, dt: float) -> float:
-    """The slip v - w r_c is a difference of two speeds as large as the body's V, and
-    r_c = r - x/2 is read from the centre's height (resolved to eps L, see
-    :func:`_penetration_tolerance`) times w = V/r: ULPS_PER_STEP eps (V + w L) over the
-    creep speed. Measured 0.3 to 23 of eps V/c over 13 points, within the bound's
-    4 eps V (1 + L/r)/c; neither the solver's tolerance (1e-10 to 1e-14) nor the step
-    (dt/2) moved it."""
+    """Two parts, relative to the creep speed c:
+
+    * the slip v - w r_c is a difference of two speeds as large as the body's V, and
+      r_c = r - x/2 is read from the centre's height (resolved to eps L, see
+      :func:`_penetration_tolerance`) times w = V/r: ULPS_PER_STEP eps (V + w L)/c, a
+      bound (measured 0.3 to 23 of eps V/c over 13 points);
+    * the solver stops with the friction row's acceleration SOLVER_ACCELERATION x its
+      tolerance off, which the row's damping B = 2/(dmax tc) turns into a creep error
+      SAFETY x 0.66 tol/(B c) (6.9e-9 measured against 7e-9 at g = 0.1, where it
+      dominates; at the defaults both parts are far above the 4.9e-12 measured)."""
     travel, speed = _incline_travel(p, dt)
-    return roundoff(1, speed * (1 + travel / p.radius) / _incline_creep(p, "sphere"))
+    creep = _incline_creep(p, "sphere")
+    rounding = roundoff(1, speed * (1 + travel / p.radius) / creep)
+    damping = 2 / (SOLIMP[1] * p.contact_timeconst)
+    solver = SAFETY * SOLVER_ACCELERATION * SOLVER_TOLERANCE / (damping * creep)
+    return rounding + solver
 
 
 _CREEP_REASON = (
     f"{BOUND} the creep's closed form solves the friction row's steady state "
     "$R_t f = B v$ exactly; the slip $v - \\omega r_c$ is a difference of speeds $V$ "
     "and its arm $r_c$ is read to $\\epsilon L$ times $\\omega = V/r$: "
-    "$4 \\epsilon V (1 + L/r)/v_c$ (measured 0.3 to 23 of $\\epsilon V/v_c$)"
+    "$4 \\epsilon V (1 + L/r)/v_c$ (measured 0.3 to 23 of $\\epsilon V/v_c$); plus the "
+    "solver's residual, the row's acceleration $0.66\\,$tol off (measured at 6 points), "
+    "over its damping $B$: SAFETY $0.66\\,$tol$/(B v_c)$"
 )
 
 
