@@ -51,7 +51,13 @@ NOTES_CIRCLE = (
     "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
     "and speed; the contact-aware closed form (depth, creep, power) matches the "
     "simulation, and the soft contact's own gap to the rigid one (+2.9e-4 on Omega) "
-    "shrinks as tc^2."
+    "shrinks as tc^2. The tangential friction row that slows the disk creeps as well, "
+    "v_t/V = (V'/V)/B = 2.3e-6 at the defaults, which the closed form's rolling "
+    "condition leaves out: the spin is off by 1.5 to 1.8 of it (3.9e-6 here), the rate "
+    "and the path radius by less; the tolerances carry it. The depth is compared at the "
+    "run's mean state too (3.2e-6); a steady offset of 1.2e-7 to 3.7e-7 of it remains "
+    "unexplained. The power's tolerance, 1 %, is not derived (its error is 4.9e-4 at the "
+    "defaults, 7.7e-3 at 10 turns)."
 )
 
 

@@ -228,7 +228,10 @@ class StruckBall(System):
         "textbook's equations with the slip-dependent depth, integrated) matches the "
         "roll-start time to 4e-6 and the rolling speed to 2e-6; the gaps to the textbook "
         "are +7.3e-4 (time) and -2.9e-4 (speed, about (2/7) x/r), shrinking as tc^2 "
-        "(with an order-1 part from the push that the ladder keeps small)."
+        "(with an order-1 part from the push that the ladder keeps small). The sliding "
+        "depth's tolerance, 1e-4, is not derived: 3 tc after launch the depth carries a "
+        "start transient (7.9e-6 at the defaults, peaking at 4 tc and gone by 20 tc) whose "
+        "model is not found."
     ) + contact_accuracy_note(STEPS_PER_TIMECONST)
     quantities = (
         Quantity(
