@@ -232,6 +232,17 @@ def test_struck_ball_other_point() -> None:
     )
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="found on the rolling branch, not fixed: at mu = 0.02 (in range, not refused) "
+    "the sliding depth 3 tc after launch errs by 1.7e-4 against its underived 1e-4 (a "
+    "start transient: 7.9e-6 at mu 0.01, 3.5e-7 at 0.005, growing as mu^4.5 and as "
+    "tc^2 to tc^4; no model found)",
+)
+def test_struck_ball_sliding_depth_at_twice_the_default_friction() -> None:
+    assert_passes(compare.run(system("struck_ball"), {"mu": 0.02}))
+
+
 def test_struck_ball_hops_where_refused() -> None:
     """The refusal's reason is real: built without the check, the ball leaves the floor."""
     s = system("struck_ball")
