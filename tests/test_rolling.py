@@ -232,15 +232,18 @@ def test_struck_ball_other_point() -> None:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="found on the rolling branch, not fixed: at mu = 0.02 (in range, not refused) "
-    "the sliding depth 3 tc after launch errs by 1.7e-4 against its underived 1e-4 (a "
-    "start transient: 7.9e-6 at mu 0.01, 3.5e-7 at 0.005, growing as mu^4.5 and as "
-    "tc^2 to tc^4; no model found)",
-)
 def test_struck_ball_sliding_depth_at_twice_the_default_friction() -> None:
-    assert_passes(compare.run(system("struck_ball"), {"mu": 0.02}))
+    """mu = 0.02: the depth 3 tc after launch is 1.7e-4 off the quasi-static closed form
+    (the old literal 1e-4 failed it): the row's inertia and the drift's own correction,
+    5 tau^2 x''/(d^2 x), which grows as mu^4; within 2x of that model."""
+    from labs.rolling import struck_ball as ball
+
+    values = {"mu": 0.02}
+    result = compare.run(system("struck_ball"), values)
+    assert_passes(result)
+    q = next(q for q in result.quantities if q.name == "sliding_depth")
+    model = (ball._sliding_depth_tolerance(system("struck_ball").params(values), 0) - 1e-10) / 5
+    assert 0.5 * model < q.error < 2 * model
 
 
 def test_struck_ball_hops_where_refused() -> None:

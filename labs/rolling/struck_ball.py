@@ -16,7 +16,7 @@ from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import FLOOR, SAFETY, roundoff
 from labs.rolling.common import (
     DAMPRATIO,
     IMPRATIO,
@@ -179,6 +179,58 @@ def _deceleration_tolerance(p: StruckParams, _dt: float) -> float:
     return SAFETY * abs(along_line + bend) / p.g + FLOOR
 
 
+def _early_depth(p: StruckParams, time: float) -> float:
+    """The depth [m] a few tc after launch: the closed form at the slip v0 + a_s t, with the
+    slip's rate on the lever arm r - x/2 of the launch depth (the rest depth's arm, right
+    for the slide as a whole, made the slip off by mu g t (r_c0^2 - r_c^2)/k^2: a depth
+    error growing as t, 1.8e-7 at 3 tc for v0 = 1 m/s, mu = 2e-3)."""
+    depth = _struck_depth_of_slip(p)
+    launch = depth(p.v0, _struck_slip_rate(p))
+    arm = theory.effective_radius(p.radius, launch) / p.radius
+    rate = -p.mu * p.g * (1 + arm**2 / theory.INERTIA_RATIO["sphere"])
+    return depth(p.v0 + rate * time, rate)
+
+
+def _sliding_depth_tolerance(p: StruckParams, _dt: float) -> float:
+    """Relative: SAFETY x what the quasi-static depth leaves out, 5 tau^2 |x''|/(d^2 x).
+
+    The normal row obeys x''/d + B x' + K d x = (its load and the cone's push); the
+    closed form (:func:`_struck_depth_of_slip`) keeps B x' to first order: it neglects
+    the row's inertia x''/d and the drift's own correction, B (B/K') x'' = (4/d) x''
+    (B = 2/tau, K' = K d = d/tau^2, tau = dmax tc). Together 5 x''/d over the row's
+    stiffness K': 5 tau^2 x''/d^2 (x'' of the closed-form depth along the slip's line,
+    at the sample where it is read). Measured 0.53-1.2 of it over 11 points (tc 5-20 ms,
+    mu 0.005-0.02, v0 0.05-0.3, r 0.05-0.1, g 3-9.81): 7.9e-6 against 9.2e-6 at the
+    defaults, 1.7e-4 against 1.8e-4 at mu = 0.02, which the old literal 1e-4 failed.
+    Where the slide is long against tc that term is small and two more count: the slip's
+    bend as the arm follows the depth, (dx/ds) s'' t^2/2 at the read time, and the
+    resolution of r - z, a difference of heights near r (4 eps r/x: the all-minimum
+    corner's depth is 2.8 nm). Margins 2.3-32 over 8 points."""
+    depth = _struck_depth_of_slip(p)
+    rate = _struck_slip_rate(p)
+    t_star = theory.roll_start_time(p.v0, p.mu, p.g)
+    read = StruckBall._depth_time(p)
+    step = 0.02 * t_star
+
+    def at(t: float) -> float:
+        return depth(p.v0 + rate * t, rate)
+
+    centre = max(read, step)
+    curvature = abs(at(centre + step) - 2 * at(centre) + at(centre - step)) / step**2
+    x = at(read)
+    d = theory.impedance(x, *SOLIMP)
+    tau = SOLIMP[1] * p.contact_timeconst
+    inertia = 5 * tau**2 * curvature / (d * d * x)
+    # the slip bends as the lever arm follows the depth, s'' = 3/2 mu g r_c x'/k^2
+    # (see _deceleration_tolerance), (dx/ds) s'' t^2/2 by the read time
+    slope = (at(centre + step) - at(centre - step)) / (2 * step) / rate  # dx/ds
+    arm = theory.effective_radius(p.radius, x)
+    k2 = theory.INERTIA_RATIO["sphere"] * p.radius**2
+    bend = abs(slope * 1.5 * p.mu * p.g * arm * slope * rate / k2) * read**2 / 2 / x
+    # the depth r - z is a difference of heights near r: resolved to a few eps r
+    return SAFETY * (inertia + bend + roundoff(1, p.radius / x)) + FLOOR
+
+
 def _slip_end(t: np.ndarray, v: np.ndarray, settle: float) -> float:
     """When the ball stops sliding [s], read from its velocity alone.
 
@@ -228,10 +280,10 @@ class StruckBall(System):
         "textbook's equations with the slip-dependent depth, integrated) matches the "
         "roll-start time to 4e-6 and the rolling speed to 2e-6; the gaps to the textbook "
         "are +7.3e-4 (time) and -2.9e-4 (speed, about (2/7) x/r), shrinking as tc^2 "
-        "(with an order-1 part from the push that the ladder keeps small). The sliding "
-        "depth's tolerance, 1e-4, is not derived: 3 tc after launch the depth carries a "
-        "start transient (7.9e-6 at the defaults, peaking at 4 tc and gone by 20 tc) whose "
-        "model is not found."
+        "(with an order-1 part from the push that the ladder keeps small). 3 tc after "
+        "launch the depth sits 7.9e-6 off its quasi-static closed form: the normal row's "
+        "inertia and the drift's own correction, 5 tau^2 x''/d^2 (9.2e-6), which the "
+        "tolerance carries (it grows as mu^4: 1.7e-4 at mu = 0.02)."
     ) + contact_accuracy_note(STEPS_PER_TIMECONST)
     quantities = (
         Quantity(
@@ -274,10 +326,13 @@ class StruckBall(System):
             "m",
             "penetration r - z 3 tc after launch, pushed up by the sliding cone",
             "relative",
-            1e-4,
-            "the middle-zone closed form at the slip $v_0 + a_s t$ (the spin's share of "
-            "the slip, $\\omega x/2$, is neglected: 1e-4 of the slip, times the push's 40% "
-            "share of the depth)",
+            _sliding_depth_tolerance,
+            "the middle-zone closed form at the slip $v_0 + a_s t$ keeps the normal row's "
+            "damping of the drift, $B x'$, to first order: it leaves out the row's inertia "
+            "$x''/d$ and the drift's own correction $(B^2/K') x'' = (4/d) x''$, together "
+            "$5 \\tau^2 x''/(d^2 x)$ ($\\tau = d_{max} t_c$; measured 0.53 to 1.2 of it); "
+            "plus the slip's bend as the arm follows the depth, $(dx/ds)\\, s'' t^2/2$, and "
+            "the heights' round-off $4 \\epsilon r/x$; x SAFETY",
         ),
         Quantity(
             "speed_ratio",
@@ -395,9 +450,7 @@ class StruckBall(System):
     def predict_measured(self, p: StruckParams, measured: Mapping[str, float]) -> dict[str, float]:
         """The sliding depth's closed form at the time the run read it (the sample
         nearest 3 tc, which a --timestep other than the default moves)."""
-        rate = _struck_slip_rate(p)
-        depth = _struck_depth_of_slip(p)(p.v0 + rate * measured["depth_time"], rate)
-        return self.predict(p) | {"sliding_depth": depth}
+        return self.predict(p) | {"sliding_depth": _early_depth(p, measured["depth_time"])}
 
     def predict(self, p: StruckParams) -> dict[str, float]:
         t_star, speed = _struck_soft(p)
@@ -405,8 +458,6 @@ class StruckBall(System):
             "deceleration": p.mu * p.g,
             "roll_start_time": t_star,
             "rolling_speed": speed,
-            "sliding_depth": _struck_depth_of_slip(p)(
-                p.v0 + _struck_slip_rate(p) * self._depth_time(p), _struck_slip_rate(p)
-            ),
+            "sliding_depth": _early_depth(p, self._depth_time(p)),
             "speed_ratio": 5 / 7,
         }
