@@ -21,11 +21,7 @@ from labs.catalog import registry as load_registry
 from labs.engine import compare
 from labs.engine.errors import InputError
 
-#: what the lead re-enables after the merge: its measurement is being rewritten on the
-#: `trust` branch (issue 12), and its failures at random points are that measurement's
-SKIPPED = {"rolling_disk_stability"}
-
-SYSTEMS = [s.name for s in load_registry() if s.name not in SKIPPED]
+SYSTEMS = [s.name for s in load_registry()]
 
 #: failures found by the slow points and not yet explained, by (system, quantity): they
 #: are listed (not hidden) in the failure message of any other problem, and the lead
@@ -100,21 +96,8 @@ def test_a_seeded_random_point(registry, name):
     check(system, random_points(system, 1, seed=12), frozenset(KNOWN_FAILING))
 
 
-#: systems whose corners failed in the one slow run on this branch and were not analyzed
-#: before its deadline (the failure is expected and shown, not hidden: xfail, not skip)
-NOT_ANALYZED = {"struck_ball", "rolling_disk_circle"}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(n, marks=pytest.mark.xfail(reason="corners failed, not yet analyzed"))
-        if n in NOT_ANALYZED
-        else n
-        for n in SYSTEMS
-    ],
-)
+@pytest.mark.parametrize("name", SYSTEMS)
 def test_corners_and_extremes(registry, name):
     system = registry.get(name)
     check(system, corner_points(system) + one_at_a_time(system), frozenset(KNOWN_FAILING))

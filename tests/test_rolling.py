@@ -19,7 +19,9 @@ from scipy import integrate
 from analytic import rolling as theory
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
-from labs.engine.errors import InputError, MeasurementFailed
+from labs.engine.errors import InputError
+from labs.rolling import rolling_disk_circle as circle
+from labs.rolling import rolling_disk_stability as stability
 from labs.rolling.common import SOLIMP, _disk_pose
 from labs.rolling.rolling_disk_stability import FALLEN_TILT, _fitted_lambda_squared, _sweep_spins
 from labs.rolling.struck_ball import _struck_rest_depth
@@ -193,6 +195,19 @@ def test_incline_steep_and_near_the_friction_limit() -> None:
     )
 
 
+def test_incline_creep_tolerance_reads_the_model_solver_tolerance() -> None:
+    """The creep's solver term uses the tolerance the model file asks for; at g = 0.1
+    (a creep of 0.45 um/s) that term dominates and the creep is within it."""
+    from labs.rolling import rolling_incline as incline
+
+    spec = build.load_spec("rolling/incline.xml")
+    assert spec.option.tolerance == incline.SOLVER_TOLERANCE
+    result = compare.run(system("rolling_incline"), {"g": 0.1})
+    assert_passes(result)
+    creep = next(q for q in result.quantities if q.name == "sphere_creep")
+    assert creep.error > 0.1 * creep.tolerance
+
+
 def test_incline_refuses_sliding() -> None:
     s = system("rolling_incline")
     needed = theory.friction_needed(0.5, 1.0)
@@ -215,6 +230,20 @@ def test_struck_ball_other_point() -> None:
             {"v0": 0.3, "mu": 0.005, "radius": 0.05, "contact_timeconst": 0.02},
         )
     )
+
+
+def test_struck_ball_sliding_depth_at_twice_the_default_friction() -> None:
+    """mu = 0.02: the depth 3 tc after launch is 1.7e-4 off the quasi-static closed form
+    (the old literal 1e-4 failed it): the row's inertia and the drift's own correction,
+    5 tau^2 x''/(d^2 x), which grows as mu^4; within 2x of that model."""
+    from labs.rolling import struck_ball as ball
+
+    values = {"mu": 0.02}
+    result = compare.run(system("struck_ball"), values)
+    assert_passes(result)
+    q = next(q for q in result.quantities if q.name == "sliding_depth")
+    model = (ball._sliding_depth_tolerance(system("struck_ball").params(values), 0) - 1e-10) / 5
+    assert 0.5 * model < q.error < 2 * model
 
 
 def test_struck_ball_hops_where_refused() -> None:
@@ -242,6 +271,25 @@ def test_disk_circle_other_point() -> None:
     assert_passes(
         compare.run(system("rolling_disk_circle"), {"tilt": 0.5, "speed": 1.5, "turns": 0.5})
     )
+
+
+def test_disk_circle_long_run_carries_the_drift_and_the_creep() -> None:
+    """Ten turns (the range's end): the disk loses 3 % of its energy. The depth at the
+    run's mean state passes (at the parameters it was 3e-3 off); the spin sits at 1.5 to
+    2 times the tangential creep v_t/V = (V'/V)/B that the rolling condition leaves out
+    (the closed form without it would be 3.9e-6 off against a tolerance of 1e-10 from
+    the drift, which the spin, linear in V, does not have)."""
+    s = system("rolling_disk_circle")
+    values = {"turns": 10.0}
+    result = compare.run(s, values)
+    assert_passes(result)
+    p = s.params(values)
+    spin = next(q for q in result.quantities if q.name == "spin")
+    creep = circle._tangential_creep(p)
+    assert 1.5 * creep < spin.error < 2.0 * creep
+    rate = next(q for q in result.quantities if q.name == "precession_rate")
+    # the rate's second order in the drift, drift^2/80, is what it measured
+    assert rate.error == pytest.approx(circle._circle_drift(p) ** 2 / 80, rel=0.3)
 
 
 def test_disk_circle_sinks_deeper_than_at_rest() -> None:
@@ -313,16 +361,45 @@ def test_disk_threshold_of_a_soft_wide_disk_carries_the_contact_shift() -> None:
     """a = 0.39 m on a 36 ms contact: the soft contact shifts the simulated threshold by
     3.3e-3 above sqrt(g/3a) (3.0e-3 estimated at 1.2 w_c); the tolerance covers it and
     stays far below 3 %."""
-    values = {"spin": 42.4817, "radius": 0.3946, "mass": 91.4533, "mu": 1.4849, "g": 60.0685}
+    # spin 20 rad/s (was 42.5, where lambda tau = 2.2 is now refused: the contact lag)
+    values = {"spin": 20.0, "radius": 0.3946, "mass": 91.4533, "mu": 1.4849, "g": 60.0685}
     values |= {"contact_timeconst": 0.0357, "kick": 0.1626, "wobble_kick": 0.0852}
     result = compare.run(system("rolling_disk_stability"), values)
     q = next(q for q in result.quantities if q.name == "critical_spin")
     assert q.passed and 2e-3 < q.error < q.tolerance < 0.01
 
 
-def test_disk_sweep_that_misses_the_threshold_is_a_measurement_failure() -> None:
-    with pytest.raises(MeasurementFailed, match="does not bracket"):
-        compare.run(system("rolling_disk_stability"), {"sweep_low": 0.6, "sweep_high": 0.9})
+def test_disk_sweep_that_misses_the_threshold_is_refused() -> None:
+    """A sweep above sqrt(1/3) sqrt(g/a) (or one that ends within 1 % of it) cannot
+    bracket the threshold: refused before the run, naming the sweep's parameters."""
+    for values in ({"sweep_low": 0.6, "sweep_high": 0.9}, {"sweep_low": 0.2, "sweep_high": 0.58}):
+        with pytest.raises(InputError, match="sweep_low .* must straddle"):
+            system("rolling_disk_stability").params(values)
+
+
+def test_disk_wobble_carries_the_contact_lag() -> None:
+    """At spin 30 rad/s (lambda 45.6 rad/s, lambda tau 0.43 on the 10 ms contact) the
+    simulated wobble is 2.5e-5 faster than the quasi-static contact's closed form: the
+    contact's lag, C (lambda tau)^2; the tolerance carries it and would fail without it
+    (the nonlinearity alone is 2e-7)."""
+    s = system("rolling_disk_stability")
+    values = {"spin": 30.0, "sweep_points": 3.0}
+    result = compare.run(s, values)
+    assert_passes(result)
+    q = next(q for q in result.quantities if q.name == "wobble_frequency")
+    p = s.params(values)
+    lag = stability._contact_lag(p)
+    assert q.simulated > q.predicted
+    assert 0.3 * stability.CONTACT_LAG * lag**2 < q.error < q.tolerance
+    nonlinear = 10 * (p.wobble_kick / stability._wobble(p, p.spin)) ** 2
+    assert q.error > 10 * nonlinear
+
+
+def test_disk_wobble_too_fast_for_the_contact_is_refused() -> None:
+    """spin 100 rad/s on a 20 ms contact: lambda tau = 2.9, past the 2 where the gap stops
+    growing as (lambda tau)^2; refused, naming the spin and the time constant."""
+    with pytest.raises(InputError, match="spin = 100 .*contact_timeconst to at most"):
+        system("rolling_disk_stability").params({"spin": 100.0, "contact_timeconst": 0.02})
 
 
 def test_stability_diagram(tmp_path) -> None:

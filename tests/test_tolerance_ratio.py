@@ -47,12 +47,8 @@ STILL_LOOSE = {
     "spinning_hoop.equilibrium_angle",
     "spring_chain.orthogonality_mass",
     "spring_chain.orthogonality_stiffness",
-    "rolling_incline.sphere_creep",
-    "rolling_incline.sphere_penetration",
-    "rolling_incline.cylinder_penetration",
     "spherical_pendulum.conical_rate",
     "spherical_pendulum.tilt_deviation",
-    "struck_ball.deceleration",
     "heavy_top_steady.energy_drift",
     "heavy_top_nutation.theta_max",
     "heavy_top_nutation.nutation_period",
@@ -79,10 +75,6 @@ STILL_LOOSE = {
     "sleeping_top.max_tilt_below",
 }
 
-#: what the lead re-enables after the merge: its measurement is being rewritten on the
-#: `trust` branch (issue 12), and its margins follow that measurement
-SKIPPED = {"rolling_disk_stability"}
-
 
 def graded(system, result):
     quantities = {q.name: q for q in system.quantities}
@@ -106,7 +98,7 @@ def loose(system, result) -> list[str]:
 
 @pytest.fixture(scope="module")
 def default_runs(registry):
-    return {s.name: (s, compare.run(s)) for s in registry if s.name not in SKIPPED}
+    return {s.name: (s, compare.run(s)) for s in registry}
 
 
 def test_median_margin_at_the_defaults(default_runs):
@@ -146,8 +138,6 @@ def test_margins_at_seeded_points(registry):
     point the lab refuses, InputError, is tests/test_ranges.py's concern)."""
     found, failed = [], []
     for system in registry:
-        if system.name in SKIPPED:
-            continue
         for values in random_points(system, 2, seed=12):
             try:
                 result = compare.run(system, values)

@@ -16,7 +16,7 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import FLOOR, SAFETY, roundoff
 from labs.rolling.common import (
     DAMPRATIO,
     DISK_STEPS_PER_TIMECONST,
@@ -28,6 +28,7 @@ from labs.rolling.common import (
     _disk_pose,
     _edit_disk,
     _quat,
+    contact_accuracy_note,
 )
 
 if TYPE_CHECKING:
@@ -50,7 +51,13 @@ NOTES_CIRCLE = (
     "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
     "and speed; the contact-aware closed form (depth, creep, power) matches the "
     "simulation, and the soft contact's own gap to the rigid one (+2.9e-4 on Omega) "
-    "shrinks as tc^2."
+    "shrinks as tc^2. The tangential friction row that slows the disk creeps as well, "
+    "v_t/V = (V'/V)/B = 2.3e-6 at the defaults, which the closed form's rolling "
+    "condition leaves out: the spin is off by 1.5 to 1.8 of it (3.9e-6 here), the rate "
+    "and the path radius by less; the tolerances carry it. The depth is compared at the "
+    "run's mean state too (3.2e-6); a steady offset of 1.2e-7 to 3.7e-7 of it remains "
+    "unexplained. The power's tolerance, 1 %, is not derived (its error is 4.9e-4 at the "
+    "defaults, 7.7e-3 at 10 turns)."
 )
 
 
@@ -137,16 +144,78 @@ def _disk_energy(traj: Trajectory, p: Any) -> np.ndarray:
     return 0.5 * mass * np.sum(vel**2, axis=1) + rotation + mass * gravity * height
 
 
-#: the steady relation is applied to the run's mean tilt and speed: the disk drifts
-#: slowly (it loses the power P), and means of a linear drift are the values at mid-run,
-#: where the relation holds to second order in the drift, (|P| T / E)^2; the nutation left
-#: by the start (its amplitude is set by the closed forms' own neglect, about tc/T of
-#: the soft corrections) averages out over the run to 1/(turns * nutations) of itself
-def _circle_tolerance(p: DiskCircleParams, _dt: float) -> float:
+def _circle_drift(p: DiskCircleParams) -> float:
+    """|P| T / E: the energy the run loses over its length, relative (the closed-form
+    power; E = 1.75 m V^2/2, translation + spin + precession of a thin disk)."""
     soft = _circle_soft(p)
-    energy = 0.5 * p.mass * p.speed**2 * 1.75  # translation + spin + precession, thin disk
-    drift = abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
-    return SAFETY * drift**2 + FLOOR
+    energy = 0.5 * p.mass * p.speed**2 * 1.75
+    return abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
+
+
+def _tangential_creep(p: DiskCircleParams) -> float:
+    """The rolling's own creep, relative: the disk slows at V'/V = P/(2E), and the
+    tangential friction row that decelerates it creeps, as the radial one does, at its
+    acceleration over its damping B = 2/(dmax tc): v_t/V = (V'/V)/B [1]. The closed
+    form's rolling condition leaves it out; the spin about the axis is off by it."""
+    energy = 0.5 * p.mass * p.speed**2 * 1.75
+    damping = 2 / (SOLIMP[1] * p.contact_timeconst)
+    return abs(_circle_soft(p)["power"]) / (2 * energy) / damping
+
+
+#: the tangential creep's share of each quantity, measured over 11 points (tilt 0.1-0.6,
+#: speed 1-4.6 m/s, a 0.03-0.1 m, tc 2-20 ms, 0.25-10 turns): the spin 1.5-1.8 v_t/V,
+#: the precession rate 0.1-1.2 v_t/V, the path radius 0.3-1.1 (where the drift does not
+#: dominate); 2 covers them, SAFETY over it
+CREEP_SHARE = 2.0
+
+
+def _spin_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: SAFETY x CREEP_SHARE x the tangential creep (the spin, w3 = -V/r_c at a
+    fixed tilt, is linear in the speed: the mean of a linear drift is the mid-run value
+    exactly, so the drift adds nothing to first or second order)."""
+    return SAFETY * CREEP_SHARE * _tangential_creep(p) + FLOOR
+
+
+def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: the heading's fitted slope is a weighted mean of Omega over the run
+    (parabolic weights, <(t - t_m)^2> = T^2/20), Omega ~ 1/V (V^2 Omega''/Omega = 2), and
+    the speed drifts by half the energy's drift: (1/2)(2)(drift/2)^2/20 = drift^2/80
+    (measured 1.1e-5 against 1.14e-5 at 10 turns), plus the tangential creep's share;
+    x SAFETY."""
+    return SAFETY * (_circle_drift(p) ** 2 / 80 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
+
+
+#: a steady relative offset of the simulated depth from the closed form, not explained:
+#: 3.6e-7 at g = 0.1 and at g = 1, 3e-7 at tc = 0.5 ms, 1.2e-7 at a = 31 mm, tc 1.9 ms,
+#: settled from the first tc on and independent of g and x/a (x/a from 4e-6 to 3e-4);
+#: neither the solver's tolerance (1e-8 to 1e-12), the collision's (ccd_tolerance 1e-6 to
+#: 1e-10) nor the step moved it. The largest measured, taken as the error model's floor
+DEPTH_OFFSET = 3.7e-7
+
+
+def _depth_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: the depth (predicted at the run's mean tilt and speed) is
+    x0 + c V^2 (the normal row's a_n grows as V^2), so the mean of a linear drift differs
+    from the depth at the mean speed by its second order, (1/2)(2)(drift/2)^2/12 =
+    drift^2/48; and the closed form leaves out the soft contact's second order,
+    (x/a)^2: at a = 31 mm, tc 1.9 ms the simulated depth settles 1.2e-7 (1.25 (x/a)^2)
+    off it, steadily from the first tc on. x SAFETY. The nutation the start leaves moves
+    the depth by up to 2e-5 of itself at the defaults (1e-4 at tilt 0.6); its mean over
+    the run, 3.2e-6 at the defaults, is not modelled (within the two terms at 12 points).
+    Where the depth is a few nm (g 0.1, tc 0.5 ms: 2.5e-9 m) its resolution counts: it is
+    a difference of heights near a, resolved to a few eps a (ULPS_PER_STEP eps a/x; the
+    error there was 9.2e-9, about 4.7 eps a/x)."""
+    depth = _circle_soft(p)["depth"]
+    resolution = roundoff(1, p.radius / depth)
+    second_order = (depth / p.radius) ** 2 + _circle_drift(p) ** 2 / 48
+    return SAFETY * (second_order + resolution + DEPTH_OFFSET) + FLOOR
+
+
+def _radius_tolerance(p: DiskCircleParams, _dt: float) -> float:
+    """Relative: the circle fitted to the run's slowly inward spiral, second order in
+    the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
+    the tangential creep's share; x SAFETY."""
+    return SAFETY * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
 
 
 @register
@@ -163,7 +232,7 @@ class RollingDiskCircle(System):
     Params = DiskCircleParams
     integrator = "RK4"
     named_elements = ("disk", "floor", "disk_pos", "disk_vel", "disk_angvel", "disk_axis")
-    notes = NOTES_CIRCLE
+    notes = NOTES_CIRCLE + contact_accuracy_note(DISK_STEPS_PER_TIMECONST)
     quantities = (
         Quantity(
             "precession_rate",
@@ -171,8 +240,11 @@ class RollingDiskCircle(System):
             "rate of the heading (raw), against the soft-contact steady circle at the "
             "run's mean tilt and speed (the prediction is evaluated at that measured state)",
             "relative",
-            _circle_tolerance,
-            "second order in the slow drift, $(|P| T/E)^2$, x SAFETY",
+            _rate_tolerance,
+            "the fitted slope is a weighted mean of $\\Omega \\propto 1/V$ over the slow "
+            "drift: second order, $(|P| T/E)^2/80$; plus the tangential creep the closed "
+            "form's rolling condition leaves out, $2 v_t/V$, $v_t/V = (V'/V)/B$, "
+            "$B = 2/(d_{max} t_c)$; x SAFETY",
         ),
         Quantity(
             "path_radius",
@@ -180,8 +252,9 @@ class RollingDiskCircle(System):
             "radius of the centre's path (least-squares circle, raw), "
             "against the steady circle at the mean tilt and speed",
             "relative",
-            _circle_tolerance,
-            "as the precession rate",
+            _radius_tolerance,
+            "the circle fitted to the slow spiral: second order in the drift, "
+            "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$; x SAFETY",
         ),
         Quantity(
             "spin",
@@ -189,17 +262,23 @@ class RollingDiskCircle(System):
             "angular velocity on the disk's axis (raw mean), against the steady circle "
             "at the mean tilt and speed",
             "relative",
-            _circle_tolerance,
-            "as the precession rate",
+            _spin_tolerance,
+            "the tangential creep the closed form's rolling condition leaves out: "
+            "$v_t/V = (V'/V)/B$ (measured 1.5 to 1.8 of it), x 2, x SAFETY; the spin is "
+            "linear in the speed, so the drift's mean is exact",
         ),
         Quantity(
             "depth",
             "m",
-            "penetration: rim height over the floor minus the centre's",
+            "penetration: rim height over the floor minus the centre's (raw mean), against "
+            "the steady circle's at the mean tilt and speed",
             "relative",
-            1e-3,
-            "the closed form with the normal row's a_n; the nutation left by the "
-            "start moves the depth by about 1e-4 of itself",
+            _depth_tolerance,
+            "the closed form with the normal row's $a_n$ at the run's mean tilt and speed: "
+            "second order in the drift, $(|P| T/E)^2/48$, and in the soft contact, "
+            "$(x/a)^2$, the heights' round-off $4 \\epsilon a/x$ and a steady offset of "
+            "$3.7 \\times 10^{-7}$ whose source is not found (measured 1.2 to 3.7 "
+            "$\\times 10^{-7}$ at 4 points); x SAFETY",
         ),
         Quantity(
             "power",
@@ -220,7 +299,7 @@ class RollingDiskCircle(System):
             "relative",
             lambda p, dt: (
                 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
-                + _circle_tolerance(p, dt)
+                + _rate_tolerance(p, dt)
             ),
             "informational: the gap to a rigid contact the model does not have; the "
             "closed-form gap between soft and rigid contact, x1.2, for scale. Its "
@@ -235,7 +314,7 @@ class RollingDiskCircle(System):
             "relative",
             lambda p, dt: (
                 1.2 * _circle_gap(p, _circle_state(p, p.tilt, p.speed, rim=False))
-                + _circle_tolerance(p, dt)
+                + _rate_tolerance(p, dt)
             ),
             "informational: the gap of rounded rim and soft contact to the textbook's "
             "idealization; the closed-form gap, x1.2, for scale",
@@ -274,6 +353,12 @@ class RollingDiskCircle(System):
 
     def timestep(self, p: DiskCircleParams) -> float:
         return p.contact_timeconst / DISK_STEPS_PER_TIMECONST
+
+    def default_accuracy(self, p: DiskCircleParams) -> float:
+        """The soft contact's closed-form gap to the textbook's rigid contact for the
+        convergence quantity: what the contact time constant costs (the step does not
+        set it)."""
+        return _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
 
     def duration(self, p: DiskCircleParams) -> float:
         return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
@@ -319,14 +404,15 @@ class RollingDiskCircle(System):
     ) -> dict[str, float]:
         """The steady circle at the run's mean tilt and speed (the disk slowly loses speed,
         8.6e-4 of it by mid-run at the defaults, so the parameters' circle is 1.2e-3 off in
-        Omega): the relation holds there to second order in the drift. Depth and power
-        are the closed forms at the parameters."""
+        Omega): the relation holds there to second order in the drift; so does the depth. The
+        power is the closed form at the parameters."""
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
         at_state = _circle_state(p, tilt, speed)
         return self.predict(p) | {
             "precession_rate": at_state["precession_rate"],
             "path_radius": at_state["path_radius"],
             "spin": at_state["spin"],
+            "depth": at_state["depth"],
             "precession_rigid_ratio": _circle_state(p, tilt, speed, soft=False)["precession_rate"],
             "precession_textbook_ratio": _circle_state(p, tilt, speed, rim=False)[
                 "precession_rate"

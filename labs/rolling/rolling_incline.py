@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -16,7 +16,7 @@ from labs.engine import marks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, roundoff
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, roundoff
 from labs.rolling.common import (
     IMPRATIO,
     MAX_PENETRATION_RATIO,
@@ -26,6 +26,7 @@ from labs.rolling.common import (
     _penetration,
     _quat,
     _set_contact,
+    contact_accuracy_note,
 )
 
 if TYPE_CHECKING:
@@ -100,14 +101,83 @@ def _incline_roundoff(p: InclineParams, dt: float) -> float:
     return roundoff(round(p.duration_s / dt))
 
 
-#: the steady depths' tolerance (see their reason: not derived, kept from before)
-PENETRATION_FLOOR = 1e-7
-
-
 _INCLINE_ROUNDOFF_REASON = (
     f"{BOUND} constant forces are integrated exactly and the solver runs to 1e-12, so "
     "round-off is left: $4 \\epsilon N$ over the $N$ steps, linear in $N$ "
     "(a worst case; round-off usually adds up as $\\sqrt{N}$)"
+)
+
+
+def _incline_travel(p: InclineParams, dt: float) -> tuple[float, float]:
+    """The largest distance from the world's origin [m] and the largest speed [m/s] of
+    the three bodies over the run: each starts at most sqrt(r^2 + (6 r)^2) from it and
+    rolls, at most, at the sphere's g sin(alpha)/(1 + 2/5) for the run's length."""
+    length = max(p.duration_s, 2 * SETTLE_TIMECONSTS * p.contact_timeconst) + dt
+    fastest = theory.incline_acceleration(p.g, p.alpha, theory.INERTIA_RATIO["sphere"])
+    return math.hypot(p.radius, 6 * p.radius) + 0.5 * fastest * length**2, fastest * length
+
+
+def _penetration_tolerance(shape: str) -> Callable[[InclineParams, float], float]:
+    """The steady depth x is a difference r - n.(G - O): the centre's height over the
+    plane read from world coordinates as large as the distance L travelled, each
+    resolved to eps L, and MuJoCo's contact distance is formed the same way. The closed
+    form is exact (brentq to 1e-14 of MuJoCo's steady normal row; the solver runs to
+    1e-12): what is left is ULPS_PER_STEP eps L / x. Measured 2e-4 to 0.44 of
+    eps L / x over 13 points (1.8e-14 against 1.8e-12 at the defaults)."""
+
+    def tolerance(p: InclineParams, dt: float) -> float:
+        travel, _speed = _incline_travel(p, dt)
+        return roundoff(1, travel / _incline_penetration(p, shape))
+
+    return tolerance
+
+
+_PENETRATION_REASON = (
+    f"{BOUND} the closed form solves MuJoCo's steady normal row exactly, so the depth "
+    "$x = r - n \\cdot G$ is resolved only as well as the centre's coordinates, "
+    "$\\epsilon L$ with $L$ the distance from the origin: $4 \\epsilon L/x$ (measured "
+    "$2 \\times 10^{-4}$ to 0.44 of $\\epsilon L/x$: the worst case, where the rounding "
+    "of the coordinates does not average out)"
+)
+
+
+#: the solver's tolerance written in models/rolling/incline.xml (option tolerance)
+SOLVER_TOLERANCE = 1e-12
+
+
+#: the friction row's acceleration error the solver leaves, per unit of its tolerance
+#: [m/s^2]: the creep error was proportional to the tolerance from 1e-10 to 1e-14 where
+#: the creep is small (g = 0.1, alpha = 0.02), and that acceleration was 0.654-0.67 times
+#: the tolerance at 6 points (m 0.01-100 kg, r 0.05-0.3 m, tc 2-10 ms, alpha 0.02-0.3)
+SOLVER_ACCELERATION = 0.66
+
+
+def _creep_tolerance(p: InclineParams, dt: float) -> float:
+    """Two parts, relative to the creep speed c:
+
+    * the slip v - w r_c is a difference of two speeds as large as the body's V, and
+      r_c = r - x/2 is read from the centre's height (resolved to eps L, see
+      :func:`_penetration_tolerance`) times w = V/r: ULPS_PER_STEP eps (V + w L)/c, a
+      bound (measured 0.3 to 23 of eps V/c over 13 points);
+    * the solver stops with the friction row's acceleration SOLVER_ACCELERATION x its
+      tolerance off, which the row's damping B = 2/(dmax tc) turns into a creep error
+      SAFETY x 0.66 tol/(B c) (6.9e-9 measured against 7e-9 at g = 0.1, where it
+      dominates; at the defaults both parts are far above the 4.9e-12 measured)."""
+    travel, speed = _incline_travel(p, dt)
+    creep = _incline_creep(p, "sphere")
+    rounding = roundoff(1, speed * (1 + travel / p.radius) / creep)
+    damping = 2 / (SOLIMP[1] * p.contact_timeconst)
+    solver = SAFETY * SOLVER_ACCELERATION * SOLVER_TOLERANCE / (damping * creep)
+    return rounding + solver
+
+
+_CREEP_REASON = (
+    f"{BOUND} the creep's closed form solves the friction row's steady state "
+    "$R_t f = B v$ exactly; the slip $v - \\omega r_c$ is a difference of speeds $V$ "
+    "and its arm $r_c$ is read to $\\epsilon L$ times $\\omega = V/r$: "
+    "$4 \\epsilon V (1 + L/r)/v_c$ (measured 0.3 to 23 of $\\epsilon V/v_c$); plus the "
+    "solver's residual, the row's acceleration $0.66\\,$tol off (measured at 6 points), "
+    "over its damping $B$: SAFETY $0.66\\,$tol$/(B v_c)$"
 )
 
 
@@ -149,7 +219,7 @@ class RollingIncline(System):
         "-5.2e-4 (hoop) at the defaults, "
         "shrinking as tc^2 (the convergence study). The centre's velocity, not its "
         "position, is fitted: the position carries the initial creep transient."
-    )
+    ) + contact_accuracy_note(STEPS_PER_TIMECONST)
     quantities = (
         *(
             Quantity(
@@ -167,29 +237,24 @@ class RollingIncline(System):
             "m",
             "sphere: r - height of the centre over the incline",
             "relative",
-            PENETRATION_FLOOR,
-            "the closed form solves MuJoCo's steady normal row exactly (brentq to "
-            "1e-14); round-off at the defaults (2e-14), but 4e-10 (sphere) and 7e-10 "
-            "(cylinder) at $\\alpha$ = 0.81, $t_c$ = 1.2 ms, r = 0.26 m, from a source not yet "
-            "found: 1e-7, MuJoCo's default solver tolerance of 1e-8 on the force, kept",
+            _penetration_tolerance("sphere"),
+            _PENETRATION_REASON,
         ),
         Quantity(
             "cylinder_penetration",
             "m",
             "cylinder: r - height of the axis over the incline (two contacts)",
             "relative",
-            PENETRATION_FLOOR,
-            "as for the sphere",
+            _penetration_tolerance("cylinder"),
+            _PENETRATION_REASON,
         ),
         Quantity(
             "sphere_creep",
             "m/s",
             "sphere: slip speed of the contact point (r - x/2 below the centre) down the slope",
             "relative",
-            1e-5,
-            "the closed form is exact to first order in x/r (it neglects the contact "
-            "frame's tilt by the creep and terms of order $(x/r)^2 \\approx 4 \\times 10^{-6}$): "
-            "1e-5",
+            _creep_tolerance,
+            _CREEP_REASON,
         ),
         Quantity(
             "max_slip_speed",
@@ -276,6 +341,12 @@ class RollingIncline(System):
 
     def timestep(self, p: InclineParams) -> float:
         return p.contact_timeconst / STEPS_PER_TIMECONST
+
+    def default_accuracy(self, p: InclineParams) -> float:
+        """The soft contact's closed-form gap to the textbook's rigid contact for the
+        convergence quantity: what the contact time constant costs (the step does not
+        set it)."""
+        return abs(_incline_soft_ratio(p, "sphere") / theory.INERTIA_RATIO["sphere"] - 1)
 
     def duration(self, p: InclineParams) -> float:
         return max(p.duration_s, 2 * SETTLE_TIMECONSTS * p.contact_timeconst)
