@@ -37,15 +37,6 @@ KNOWN_FAILING = {
         "own resolution over so short a run; not derived"
     ),
     ("damped_gyrocompass", "decay_rate"): "as the pendulous gyrocompass's, at the same corner",
-    ("spherical_pendulum", "conical_rate"): (
-        "at the all-maximum corner (L = 10 m, cone 1.4 rad, g = 100) the rate errs by 1e-5 "
-        "against 6.5e-7 (1.3e-6 before this branch's SAFETY = 5): failing before it too"
-    ),
-    ("spherical_pendulum", "tilt_deviation"): "as its conical rate, at the same corner",
-    ("spherical_pendulum", "SimulationFailed"): (
-        "oscillations = 2 (in range) leaves one crossing to measure a period from: exit 3, "
-        "should be refused or measured; failing before this branch too"
-    ),
     ("phase_portrait", "patch_area_ratio"): (
         "at the all-maximum corner (patch_energy 0.8, patch_radius 0.2, 10 periods) the "
         "area ratio is off by 4.19 against 5e-6: the patch near the separatrix is drawn "

@@ -15,7 +15,14 @@ import numpy as np
 from analytic import lagrange as theory
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import (
+    BOUND,
+    EPS,
+    FLOOR,
+    SAFETY,
+    ULPS_PER_STEP,
+    rk4_phase_error,
+)
 from labs.lagrange.common import _cases, _frequency_from_crossings, _leading
 
 if TYPE_CHECKING:
@@ -128,6 +135,20 @@ def _hoop_fit_remainder(p: HoopParams, case: int) -> float:
     spin = _hoop_spins(p)[case]
     omega = _hoop_frequencies(p)[case]
     return (max(spin, omega) / omega) ** 2 * p.amplitude**8 / math.factorial(8)
+
+
+def _equilibrium_tolerance(p: HoopParams) -> float:
+    """The off-axis root's error, rad: SAFETY x (the spin's change over the swing, which
+    moves the root by 2 cot(theta0) dw/w, dw/w = 2 sin(theta0) cos(theta0) a m R^2 / J
+    with J the spin joint's armature; the fit's remainder) + the fit's round-off bound,
+    (degree + 1) ULPS_PER_STEP EPS (theta0 + w^2 / Omega^2): each coefficient carries the
+    ulps of theta''s terms (size w^2) over the slope Omega^2, and of theta0."""
+    fast, _ = _hoop_spins(p)
+    theta0 = theory.hoop_off_axis_angle(p.radius, p.g, fast)
+    omega = _hoop_frequencies(p)[0]
+    spin_change = 4 * math.cos(theta0) ** 2 * p.amplitude / HOOP_ARMATURE_RATIO
+    roundoff = (HOOP_FIT_DEGREE + 1) * ULPS_PER_STEP * EPS * (theta0 + (fast / omega) ** 2)
+    return SAFETY * (spin_change + _hoop_fit_remainder(p, 0)) + roundoff
 
 
 def _equilibrium_from_accelerations(
@@ -260,15 +281,17 @@ class SpinningHoop(System):
             "rad",
             "off-axis equilibrium $\\theta_0$, root of $\\theta''$",
             "absolute",
-            lambda p, dt: (
-                SAFETY
-                * (_hoop_inertia_floor(p) + 2 / HOOP_ARMATURE_RATIO + _hoop_fit_remainder(p, 0))
-                + FLOOR
-            ),
-            "independent of the integrator ($\\theta''$ is evaluated at each state); the "
-            "spin's change by the reaction, $2 \\cot\\theta_0\\, d\\omega/\\omega$ with "
-            "$d\\omega/\\omega < 10^{-9}$, and "
-            "the degree-7 fit's remainder $\\omega^2 a^8/(8!\\, \\Omega^2)$, x SAFETY",
+            lambda p, dt: _equilibrium_tolerance(p),
+            f"{BOUND} independent of the integrator ($\\theta''$ is evaluated at each state) "
+            "and of the bead's inertia floor (it scales $\\theta''$, not its root), so the "
+            "root is the closed form's to round-off (error 0 at the defaults): the "
+            "spin's change by the bead's reaction over the swing, "
+            "$2 \\cot\\theta_0\\, d\\omega/\\omega$ with "
+            "$d\\omega/\\omega = 2 \\sin\\theta_0 \\cos\\theta_0\\, a\\, m R^2/J$, and "
+            "the degree-7 fit's remainder $\\omega^2 a^8/(8!\\, \\Omega^2)$, x SAFETY; "
+            "plus the fit's round-off, 4 ulps of $\\theta''$'s terms of size $\\omega^2$ "
+            "over the slope $\\Omega^2$, and of $\\theta_0$ itself, in each of the fit's 8 "
+            "coefficients: $32 \\varepsilon (\\theta_0 + \\omega^2/\\Omega^2)$",
         ),
         Quantity(
             "off_axis_frequency",

@@ -16,9 +16,13 @@ from labs.engine import measure
 from labs.engine.overlays import Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
     FLOOR,
     SAFETY,
     rk4_phase_error,
+    rk4_timestep,
+    roundoff_over_run,
 )
 from labs.pendulum.common import edit_simple_pendulum
 
@@ -67,6 +71,27 @@ def _spherical_tolerance(p: SphericalParams, dt: float) -> float:
     return SAFETY * rk4_phase_error(_polar_frequency(p), dt) + FLOOR
 
 
+#: the bob's inertia about its centre, relative to m L^2: a point mass needs a positive
+#: inertia floor (MuJoCo refuses a zero one), and the floor must be relative. The ball
+#: joint's mass matrix has eigenvalues m L^2, m L^2 and the floor (the spin about the
+#: rod), so its condition number is m L^2 / floor; the model's fixed 1e-12 kg m^2 made it
+#: 1e16 at L = 10 m, m = 100 kg, where the round-off of the spin's acceleration, mixed
+#: back into the rod's direction by the quaternion update, grew as h^3 and moved the cone
+#: by 8.4e-6 rad (conical rate off by 1.0e-5, measured). The tilt's round-off grows as
+#: 1/ratio: at the all-maximum corner 1.1e-10 rad at 1e-12, 1.9e-12 at 1e-10, 2.3e-13 at
+#: 1e-9, 4.4e-14 at 1e-8 (measured), where it is down to the steps' own round-off. An
+#: isotropic inertia leaves the cone's rate unchanged (its angular momentum I Omega is
+#: vertical and constant, so the torque balance m g L = m L^2 Omega^2 cos(alpha) holds)
+#: and moves the polar frequency by about half the ratio (5e-9 measured at the defaults)
+BOB_INERTIA_RATIO = 1e-8
+
+
+def _cone_roundoff(p: SphericalParams, dt: float) -> float:
+    """The steady cone's round-off bound: ULPS_PER_STEP x EPS per step over the run
+    (:func:`roundoff_over_run`), the cone being integrated exactly (see the notes)."""
+    return roundoff_over_run(p, dt)
+
+
 @register
 class SphericalPendulum(System):
     name = "spherical_pendulum"
@@ -93,28 +118,32 @@ class SphericalPendulum(System):
             "rad/s",
             "azimuth rate on the cone (fit)",
             "relative",
-            _spherical_tolerance,
-            "RK4 phase error at the polar frequency, x SAFETY (at the defaults the cone "
-            "is reproduced to round-off, 8e-15, but not everywhere: 1.1e-7 at $L$ = 6.8 m, "
-            "$\\alpha$ = 0.9 rad)",
+            _cone_roundoff,
+            f"{BOUND} the steady cone is a uniform rotation, which the ball joint's "
+            "quaternion update integrates exactly at any step (zero body-frame "
+            "acceleration); what is left is round-off, bounded by 4 ulps a step, "
+            "$4 \\varepsilon N$, over the run's N steps (it adds as $\\sqrt N$: "
+            "measured 7e-15 at the defaults, 2.2e-14 at the all-maximum corner)",
         ),
         Quantity(
             "tilt_deviation",
             "rad",
             "$\\max |\\theta - \\alpha|$ on the cone",
             "absolute",
-            lambda p, dt: SAFETY * p.cone_angle * rk4_phase_error(_polar_frequency(p), dt) + FLOOR,
-            "the cone is an equilibrium in the rotating frame: RK4's local errors "
-            "excite a polar oscillation of relative size $(\\omega h)^4/120$, x SAFETY",
+            lambda p, dt: p.cone_angle * _cone_roundoff(p, dt),
+            f"{BOUND} the cone is integrated exactly (as the conical rate): the tilt "
+            "holds to round-off, $4 \\varepsilon N \\alpha$ over N steps (measured "
+            "4e-15 rad at the defaults, 4.4e-14 rad at the all-maximum corner)",
         ),
         Quantity(
             "oscillation_frequency",
             "rad/s",
             "polar oscillation about the cone",
             "relative",
-            lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2,
+            lambda p, dt: _spherical_tolerance(p, dt) + SAFETY * p.kick**2 + BOB_INERTIA_RATIO,
             "RK4 phase error x SAFETY, plus the kick's second-order shift, "
-            "$\\mathrm{SAFETY}\\, \\mathrm{kick}^2$",
+            "$\\mathrm{SAFETY}\\, \\mathrm{kick}^2$, plus the point mass's inertia "
+            "floor $10^{-8} m L^2$, which moves it by about half that",
         ),
     )
     # Not the conical rate: steady conical motion is a uniform rotation about the vertical,
@@ -126,13 +155,21 @@ class SphericalPendulum(System):
 
     def edit(self, spec: mujoco.MjSpec, p: SphericalParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
+        spec.body("pendulum").inertia = [BOB_INERTIA_RATIO * p.mass * p.length**2] * 3
+
+    #: the oscillation frequency's estimated error the default step is chosen for
+    accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: SphericalParams) -> float:
-        # 1/100 of the polar period: the fastest rate in the motion
-        return 2 * math.pi / _polar_frequency(p) / 100
+        # from the oscillation frequency's error model, SAFETY (w h)^4/120 = 1e-6 at the
+        # polar frequency, the fastest rate (1/90 of its period; was 1/100)
+        return rk4_timestep(_polar_frequency(p), DEFAULT_ACCURACY)
 
     def duration(self, p: SphericalParams) -> float:
-        return p.oscillations * 2 * math.pi / _polar_frequency(p)
+        # a quarter period past the last oscillation: the upward crossing that ends it is
+        # recorded (at exactly N periods it fell on or past the last sample, and at
+        # oscillations = 2 one crossing was left, no period to measure)
+        return (p.oscillations + 0.25) * 2 * math.pi / _polar_frequency(p)
 
     def initial_states(self, data: mujoco.MjData, p: SphericalParams) -> Iterator[None]:
         """Bob at azimuth +y tilted by alpha (a rotation about x); angular velocity Omega
@@ -152,7 +189,9 @@ class SphericalPendulum(System):
 
     def _angles(self, traj: Trajectory, p: SphericalParams):
         pos, vel = traj.sensor("bob_pos"), traj.sensor("bob_vel")
-        theta = np.arccos(np.clip(-pos[:, 2] / p.length, -1, 1))
+        # the tilt from atan2 of the horizontal and vertical offsets: arccos(-z/L) loses
+        # digits near the vertical (an ulp of z/L is eps/sin(theta) in theta)
+        theta = np.arctan2(np.hypot(pos[:, 0], pos[:, 1]), -pos[:, 2])
         theta_rate = vel[:, 2] / (p.length * np.sin(theta))
         return theta, theta_rate, np.arctan2(pos[:, 1], pos[:, 0])
 

@@ -1,6 +1,7 @@
 <!-- Spherical pendulum: a point mass on a massless rod on a ball joint at the origin.
      Conical motion at cone angle alpha, Omega = sqrt(g/(L cos alpha)). Canonical values
-     L = 1 m, m = 1 kg. The 1e-12 kg m^2 inertia floor makes the bob a point mass. -->
+     L = 1 m, m = 1 kg. The inertia floor, 1e-8 m L^2 (the lab keeps it relative to m L^2,
+     which keeps the ball joint's mass matrix well conditioned), makes the bob a point mass. -->
 <mujoco model="spherical_pendulum">
   <compiler angle="radian" inertiafromgeom="false"/>
   <option timestep="0.02" integrator="RK4" gravity="0 0 -9.81"/>
@@ -11,7 +12,7 @@
           contype="0" conaffinity="0"/>
     <body name="pendulum">
       <joint name="pivot" type="ball"/>
-      <inertial pos="0 0 -1" mass="1" diaginertia="1e-12 1e-12 1e-12"/>
+      <inertial pos="0 0 -1" mass="1" diaginertia="1e-8 1e-8 1e-8"/>
       <geom name="rod" type="capsule" fromto="0 0 0 0 0 -1" size="0.008" material="rod"
             contype="0" conaffinity="0" mass="0"/>
       <geom name="bob" type="sphere" pos="0 0 -1" size="0.05" material="bob"
