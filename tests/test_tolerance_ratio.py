@@ -70,7 +70,6 @@ STILL_LOOSE = {
     "torque_free_symmetric.momentum_drift",
     "torque_free_asymmetric.flip_period",
     "torque_free_asymmetric.energy_drift",
-    "vibration_isolation.phase",
     # came with the families and measurements merged beside this test (particles, the
     # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
     # open under issue 12. The bicycle's *_fell are yes-or-no outcomes (error 0 or 1).

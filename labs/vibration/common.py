@@ -397,6 +397,33 @@ def _base_tolerance(p: Any, dt: float, scale: float = 1.0) -> float:
     return SAFETY * (_rk4_relative(p, dt) + hold) * scale + 2 * RESIDUAL + FLOOR
 
 
+def _ratio_error(p: Any, dt: float) -> complex:
+    """The leading-order complex relative error of the steady ratio Z/Y that the run
+    computes: RK4's (:func:`rk4_forced_error`) plus the hold's (:func:`hold_error_base`),
+    summed as complex numbers (they partly cancel: 2.3e-8 and 1.8e-8 at the isolation
+    lab's defaults, 1.6e-8 together). Its real part is the relative amplitude error, minus
+    its imaginary part the extra phase lag."""
+    wn, forcing = _wn(p), _forcing(p)
+    return rk4_forced_error(wn, p.damping_ratio, forcing, dt) + hold_error_base(
+        wn, p.damping_ratio, forcing, dt
+    )
+
+
+def _isolation_error(p: Any, dt: float) -> complex:
+    """The complex relative error of the transmissibility ratio X/Y = 1 + Z/Y:
+    d(X/Y)/(X/Y) = (d(Z/Y)/(Z/Y)) (Z/X), Z/X = r^2 / (1 + 2 i zeta r) (:func:`_ratio_error`)."""
+    r, zeta = p.frequency_ratio, p.damping_ratio
+    return _ratio_error(p, dt) * r * r / complex(1.0, 2 * zeta * r)
+
+
+def _isolation_tolerance(p: Any, dt: float, part: str) -> float:
+    """SAFETY x the real (amplitude) or imaginary (phase) part of :func:`_isolation_error`,
+    plus twice the transient left and the floor."""
+    error = _isolation_error(p, dt)
+    size = abs(error.real) if part == "real" else abs(error.imag)
+    return SAFETY * size + 2 * RESIDUAL + FLOOR
+
+
 def _pulse_steps(duration: float, period: float) -> tuple[int, float]:
     """Steps in the pulse and the timestep: at most period/100, at least 4 steps a pulse,
     the pulse an exact number of steps so that the held control switches off on time."""

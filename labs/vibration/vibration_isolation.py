@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from analytic import vibration as theory
 from labs.engine.system import Convergence, Quantity, register
-from labs.vibration.common import BaseParams, _base_tolerance, _BaseExcited, _lag, _z_over_x
+from labs.vibration.common import BaseParams, _BaseExcited, _isolation_tolerance, _lag
 
 if TYPE_CHECKING:
     from labs.engine.simulate import Trajectory
@@ -40,18 +40,19 @@ class VibrationIsolation(_BaseExcited):
             "1",
             "X / Y, absolute motion of the mass over the base's",
             "relative",
-            lambda p, dt: _base_tolerance(p, dt, _z_over_x(p)),
-            "RK4's error of z under the held base acceleration and the hold's "
-            "aliasing, x2, plus twice the transient left",
+            lambda p, dt: _isolation_tolerance(p, dt, "real"),
+            "the real part of the ratio's complex error, RK4's and the hold's "
+            "(leading order, exact), carried to X/Y by $Z/X = r^2/(1 + 2 i \\zeta r)$, "
+            "x SAFETY, plus twice the transient left",
         ),
         Quantity(
             "phase",
             "rad",
             "lag of the mass's motion behind the base's",
             "absolute",
-            lambda p, dt: _base_tolerance(p, dt, _z_over_x(p)),
-            "RK4's error of z under the held base acceleration and the hold's "
-            "aliasing, x2, plus twice the transient left",
+            lambda p, dt: _isolation_tolerance(p, dt, "imag"),
+            "the imaginary part of the ratio's complex error (as the transmissibility's), "
+            "x SAFETY, plus twice the transient left",
         ),
     )
     convergence = Convergence("transmissibility", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
