@@ -332,7 +332,6 @@ class SpringChain(System):
 
     def measure(self, trajectories: list, p: ChainParams) -> dict[str, float]:
         import mujoco
-        from scipy import linalg as scipy_linalg
 
         (traj,) = _cases(trajectories, 1)
         model = traj.model
@@ -346,9 +345,8 @@ class SpringChain(System):
         stiffness_mujoco = np.diag(model.jnt_stiffness) + float(
             model.tendon_stiffness[model.tendon("end_spring").id]
         ) * np.ones((3, 3))
-        # the fit's stride from the model's own fastest mode (its M and K, no closed form)
-        fastest = math.sqrt(float(np.max(scipy_linalg.eigvalsh(stiffness_mujoco, mass_mujoco))))
-        omegas, amplitudes = _fit_frequencies(traj.time, positions, 3, fastest)
+        # the fit's stride from the recorded signals' own spectrum (_fit_frequencies)
+        omegas, amplitudes = _fit_frequencies(traj.time, positions, 3)
         simulated = amplitudes.T / np.linalg.norm(amplitudes, axis=1)  # columns: shapes
         # absolute displacements x = T q from the relative (joint) ones: T lower-triangular ones
         relative = np.linalg.solve(np.tril(np.ones((3, 3))), simulated)

@@ -322,7 +322,7 @@ class VibrationAbsorber(System):
             ],
             axis=1,
         )
-        resonances, _ = _fit_frequencies(free.time, free_x, 2, _absorber_resonances(p)[1])
+        resonances, _ = _fit_frequencies(free.time, free_x, 2)
         return {
             "main_amplitude": a1 / y,
             "main_peak": float(np.max(np.abs(x1))) / y,
