@@ -116,11 +116,6 @@ def default_runs(registry):
     return {s.name: (s, compare.run(s)) for s in registry if s.name not in SKIPPED}
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 12 item 2 open: the median margin at the defaults is 19 (was 24, then "
-    "35 with the 38 systems of this branch), over the limit of 10 while STILL_LOOSE is not empty",
-)
 def test_median_margin_at_the_defaults(default_runs):
     ratios = [r for s, result in default_runs.values() for r in margins(s, result).values()]
     finite = [min(r, 1e12) for r in ratios]

@@ -16,13 +16,11 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_phase_error, rk4_timestep
 from labs.lagrange.common import _cases, _frequency_from_crossings
 
 if TYPE_CHECKING:
     import mujoco
-
-COUPLED_STEPS_PER_PERIOD = 100
 
 
 #: the weakest coupling k a^2 / (m g L) accepted: the beat then lasts about 1000 swings
@@ -256,8 +254,13 @@ class CoupledPendulums(System):
         spec.geom("support").size = [0.5 * p.separation + 0.15, 0.03, 0.02]
         spec.tendon("spring").stiffness = [p.spring_stiffness, 0, 0]
 
+    #: the anti-phase frequency's estimated error the default step is chosen for
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: CoupledParams) -> float:
-        return 2 * math.pi / _coupled_omegas(p)[1] / COUPLED_STEPS_PER_PERIOD
+        # SAFETY (w2 h)^4/120 = 1e-6 at the anti-phase mode, the faster (1/90 of its
+        # period; was 1/100)
+        return rk4_timestep(_coupled_omegas(p)[1], DEFAULT_ACCURACY)
 
     def duration(self, p: CoupledParams) -> float:
         # strong coupling makes the beat shorter than a swing: keep 4 swings at least, so

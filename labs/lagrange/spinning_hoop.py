@@ -17,11 +17,13 @@ from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
+    DEFAULT_ACCURACY,
     EPS,
     FLOOR,
     SAFETY,
     ULPS_PER_STEP,
     rk4_phase_error,
+    rk4_timestep,
 )
 from labs.lagrange.common import _cases, _frequency_from_crossings, _leading
 
@@ -39,9 +41,6 @@ HOOP_INERTIA_FLOOR = 1e-12
 
 
 HOOP_MIN_INERTIA = 2e-15
-
-
-HOOP_STEPS_PER_PERIOD = 100
 
 
 HOOP_SEGMENTS = 36
@@ -366,10 +365,14 @@ class SpinningHoop(System):
                 material="rod",
             )
 
+    #: the off-axis frequency's estimated error (its RK4 phase part) the default step is
+    #: chosen for
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: HoopParams) -> float:
-        # the faster of the two oscillations sets the step: RK4 phase error
-        # (2 pi/100)^4/120 = 1.3e-7
-        return 2 * math.pi / max(_hoop_frequencies(p)) / HOOP_STEPS_PER_PERIOD
+        # the faster of the two oscillations sets the step: SAFETY (W h)^4/120 = 1e-6
+        # (1/90 of its period; was 1/100)
+        return rk4_timestep(max(_hoop_frequencies(p)), DEFAULT_ACCURACY)
 
     def duration(self, p: HoopParams) -> float:
         return p.periods * 2 * math.pi / min(_hoop_frequencies(p))

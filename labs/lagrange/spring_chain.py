@@ -16,7 +16,16 @@ from analytic import lagrange as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, EPS, FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    EPS,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+    rk4_timestep,
+)
 from labs.lagrange.common import _cases, _fit_frequencies
 
 if TYPE_CHECKING:
@@ -42,9 +51,6 @@ def _chain_mass_gap(p: Any, mass: np.ndarray) -> float:
     """max |M_mujoco - M| / max |M|: MuJoCo's mass matrix against the closed form."""
     analytic, _ = _chain_matrices(p)
     return float(np.max(np.abs(mass - analytic)) / np.max(np.abs(analytic)))
-
-
-CHAIN_STEPS_PER_PERIOD = 100
 
 
 CHAIN_MAX_STEPS = 200_000
@@ -288,8 +294,12 @@ class SpringChain(System):
         if p.k4 == 0:  # a free end: no spring to draw to the far wall
             spec.delete(spec.tendon("spring4_visual"))
 
+    #: omega_3's estimated error the default step is chosen for
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: ChainParams) -> float:
-        return 2 * math.pi / _chain_modes(p)[0][-1] / CHAIN_STEPS_PER_PERIOD
+        # SAFETY (w3 h)^4/120 = 1e-6 at the fastest mode (1/90 of its period; was 1/100)
+        return rk4_timestep(_chain_modes(p)[0][-1], DEFAULT_ACCURACY)
 
     def duration(self, p: ChainParams) -> float:
         return _chain_duration(p)

@@ -15,7 +15,14 @@ from analytic import lagrange as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+    rk4_timestep,
+)
 from labs.lagrange.common import _cases, _fit_frequencies, _frequency_from_crossings
 
 if TYPE_CHECKING:
@@ -23,9 +30,6 @@ if TYPE_CHECKING:
 
 #: the shaker's armature over m1 + m2: the springs' reaction moves it by ~ the inverse
 SHAKER_ARMATURE_RATIO = 1e12
-
-
-ABSORBER_STEPS_PER_PERIOD = 100
 
 
 #: the forcing may come no closer to a resonance than this (relative): the steady state
@@ -244,9 +248,14 @@ class VibrationAbsorber(System):
         # the shaker alone, (armature + its mass) y'' = -k y, oscillates at W
         spec.joint("shaker").stiffness = [(armature + m1) * omega**2, 0, 0]
 
+    #: the upper resonance's estimated error the default step is chosen for
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: AbsorberParams) -> float:
+        # SAFETY (W h)^4/120 = 1e-6 at the faster of the forcing and the upper resonance
+        # (1/90 of its period; was 1/100)
         fastest = max(_absorber_system(p)[4], _absorber_resonances(p)[1])
-        return 2 * math.pi / fastest / ABSORBER_STEPS_PER_PERIOD
+        return rk4_timestep(fastest, DEFAULT_ACCURACY)
 
     def duration(self, p: AbsorberParams) -> float:
         return _absorber_duration(p)
