@@ -180,6 +180,81 @@ def double_normal_modes(
     return np.sqrt(eigenvalues), vectors / vectors[0]
 
 
+#: points per phase of the torus average in :func:`double_amplitude_shifts`: the cubic
+#: terms are trigonometric polynomials of degree 4 in each phase (times cos phi_i), which a
+#: uniform grid of more than 5 points integrates exactly
+_TORUS_POINTS = 16
+
+
+def _double_cubic_terms(
+    m1: float,
+    m2: float,
+    l1: float,
+    l2: float,
+    g: float,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+) -> np.ndarray:
+    """The cubic part N3 of the double pendulum's equations of motion in absolute angles,
+    M0 q'' + K0 q + N3 = 0 (Lagrange, 9.4), with D = theta1 - theta2:
+
+    N3_1 = m2 l1 l2 (-(D^2/2) theta2'' + D theta2'^2) - (m1 + m2) g l1 theta1^3 / 6,
+    N3_2 = m2 l1 l2 (-(D^2/2) theta1'' - D theta1'^2) - m2 g l2 theta2^3 / 6,
+
+    from cos D = 1 - D^2/2, sin D = D, sin theta = theta - theta^3/6. Arrays (2, ...)."""
+    d = q[0] - q[1]
+    c = m2 * l1 * l2
+    first = c * (-0.5 * d**2 * qdd[1] + d * qd[1] ** 2) - (m1 + m2) * g * l1 * q[0] ** 3 / 6
+    second = c * (-0.5 * d**2 * qdd[0] - d * qd[0] ** 2) - m2 * g * l2 * q[1] ** 3 / 6
+    return np.stack([first, second])
+
+
+def double_amplitude_shifts(
+    m1: float, m2: float, l1: float, l2: float, g: float, theta1: float, theta2: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """First-order (amplitude^2) relative shifts of the double pendulum's two normal-mode
+    frequencies and mode shapes theta2/theta1 (ascending modes, dimensionless), for a
+    release at rest from the absolute angles (theta1, theta2) rad (9.4, with Lindstedt's
+    method of 7.10).
+
+    In mass-normalized modal coordinates q = V eta (V^T M0 V = I, V^T K0 V = diag w^2) the
+    equations are eta'' + w^2 eta + V^T N3 = 0 (:func:`_double_cubic_terms`). On the
+    linear motion eta_k = a_k cos(phi_k), a = V^T M0 q(0), the component of mode j's
+    cubic force at mode i's frequency is F_ji = 2 <f_j cos(phi_i)>, averaged over the
+    torus of the two phases (the frequencies are incommensurate). Then
+
+    dw_i / w_i = F_ii / (2 a_i w_i^2)      (the in-phase part shifts the frequency),
+    b_ji = -F_ji / (w_j^2 - w_i^2)         (mode j driven at w_i, j != i),
+
+    and the motion at w_i has the shape a_i V_i + b_ji V_j, so theta2/theta1 moves by
+    (a_i V_2i + b_ji V_2j) / (a_i V_1i + b_ji V_1j) / (V_2i / V_1i) - 1.
+    """
+    from scipy import linalg
+
+    mass, stiffness = double_mass_stiffness(m1, m2, l1, l2, g)
+    eigenvalues, vectors = linalg.eigh(stiffness, mass)
+    omega = np.sqrt(eigenvalues)
+    a = vectors.T @ mass @ np.array([theta1, theta2])
+    phases = 2 * np.pi * np.arange(_TORUS_POINTS) / _TORUS_POINTS
+    phi = np.stack(np.meshgrid(phases, phases, indexing="ij"))  # (2, n, n): phi_1, phi_2
+    eta = a[:, None, None] * np.cos(phi)
+    eta_rate = -(a * omega)[:, None, None] * np.sin(phi)
+    eta_acc = -(a * omega**2)[:, None, None] * np.cos(phi)
+    q, qd, qdd = (np.tensordot(vectors, x, axes=1) for x in (eta, eta_rate, eta_acc))
+    force = np.tensordot(vectors.T, _double_cubic_terms(m1, m2, l1, l2, g, q, qd, qdd), axes=1)
+    # F[j, i]: mode j's cubic force at mode i's frequency
+    component = 2 * np.einsum("jab,iab->ji", force, np.cos(phi)) / _TORUS_POINTS**2
+    frequency = np.array([component[i, i] / (2 * a[i] * omega[i] ** 2) for i in (0, 1)])
+    shape = np.empty(2)
+    for i, j in ((0, 1), (1, 0)):
+        driven = -component[j, i] / (omega[j] ** 2 - omega[i] ** 2)
+        top = a[i] * vectors[1, i] + driven * vectors[1, j]
+        bottom = a[i] * vectors[0, i] + driven * vectors[0, j]
+        shape[i] = (top / bottom) / (vectors[1, i] / vectors[0, i]) - 1
+    return frequency, shape
+
+
 def double_energy(
     m1: float,
     m2: float,

@@ -134,6 +134,67 @@ def test_double_pendulum_modes_solve_the_frequency_equation(m1, m2, l1, l2):
         np.testing.assert_allclose(stiffness @ shape, w**2 * mass @ shape, rtol=1e-12)
 
 
+def test_double_pendulum_amplitude_shift_tends_to_the_simple_pendulums():
+    # a vanishing lower bob leaves the upper rod a simple pendulum (the slow mode when
+    # l2 < l1): its frequency falls by A^2/16 at amplitude A (7.10), its shape unchanged
+    amplitude = 1e-3
+    frequency, _ = theory.double_amplitude_shifts(1.0, 1e-9, 1.0, 0.5, G, amplitude, amplitude)
+    assert frequency[0] == pytest.approx(-(amplitude**2) / 16, rel=1e-6)
+
+
+def _double_equations(m1, m2, l1, l2):
+    """The full equations of motion in absolute angles, M(q) q'' = f(q, q'), written
+    from the Lagrangian (not from the cubic expansion the closed form uses)."""
+
+    def rhs(t, y):
+        t1, t2, w1, w2 = y
+        d = t1 - t2
+        mass = np.array(
+            [
+                [(m1 + m2) * l1**2, m2 * l1 * l2 * math.cos(d)],
+                [m2 * l1 * l2 * math.cos(d), m2 * l2**2],
+            ]
+        )
+        force = np.array(
+            [
+                -m2 * l1 * l2 * math.sin(d) * w2**2 - (m1 + m2) * G * l1 * math.sin(t1),
+                m2 * l1 * l2 * math.sin(d) * w1**2 - m2 * G * l2 * math.sin(t2),
+            ]
+        )
+        return [w1, w2, *np.linalg.solve(mass, force)]
+
+    return rhs
+
+
+@pytest.mark.parametrize("m1,m2,l1,l2", [(1, 1, 1, 1), (1, 20, 0.7, 1.3), (20, 1, 1, 0.5)])
+def test_double_pendulum_amplitude_shift_against_an_integration(m1, m2, l1, l2):
+    # released at rest in the slow mode's shape at 0.02 rad: the period of the exact
+    # equations (DOP853 at rtol 1e-12, over 20 periods) against the Lindstedt shift
+    # (relative 1e-5 to 1e-4 here; its own remainder is of relative order A^2 = 4e-4)
+    omegas, shapes = theory.double_normal_modes(m1, m2, l1, l2, G)
+    amplitude = 0.02
+    start = (amplitude, amplitude * shapes[1, 0])
+    frequency, _ = theory.double_amplitude_shifts(m1, m2, l1, l2, G, *start)
+
+    def upward(t, y):
+        return y[0]
+
+    upward.direction = 1
+    period = 2 * math.pi / omegas[0]
+    solution = integrate.solve_ivp(
+        _double_equations(m1, m2, l1, l2),
+        (0, 20.2 * period),
+        [*start, 0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        events=upward,
+    )
+    crossings = solution.t_events[0]
+    measured = (crossings[-1] - crossings[0]) / (crossings.size - 1)
+    assert period / measured - 1 == pytest.approx(frequency[0], rel=2e-2)
+
+
 # ---- instantaneous tier ----------------------------------------------------------------------
 
 

@@ -22,7 +22,6 @@ from labs.engine.tolerance import (
     EPS,
     FLOOR,
     SAFETY,
-    rk4_energy_drift,
     rk4_phase_error,
     rk4_timestep,
 )
@@ -114,37 +113,57 @@ def _chain_duration(p: ChainParams) -> float:
     return max(p.periods * 2 * math.pi / omegas[0], 8 * math.pi / np.min(np.diff(omegas)))
 
 
-def _chain_shape_tolerance(p: ChainParams, dt: float) -> float:
-    """RK4 keeps the eigenvectors, so a shape error comes from the fit alone: each mode
-    decays by N (w h)^6/144 over the run (RK4's amplitude loss) while the fit holds its
-    amplitude constant, and the misfit leaks into the other modes through the overlap of
-    their sinusoids over the run, at most 2 / (gap T). Times SAFETY, plus the floor."""
-    omegas, _ = _chain_modes(p)
+def _chain_leaks(p: ChainParams, dt: float) -> np.ndarray:
+    """c[i, j]: how much of mode i's shape the fit puts into mode j's (relative to mode
+    j's amplitude). RK4 keeps a linear system's eigenvectors, so the run is an exact sum
+    of the model's modes, each decaying at RK4's rate sigma_i = (w_i h)^6 / (144 h); the
+    fit's constant amplitudes leave a_i sigma_i (t - T/2) cos(w_i t) unexplained, whose
+    projection on mode j's sinusoid over the run T is at most
+    a_i sigma_i (1/(2 D) + 2/(D^2 T)), D = |w_i - w_j|. So the leak lies along phi_i:
+    c[i, j] = |a_i / a_j| sigma_i (1/(2 D) + 2/(D^2 T)), a the pluck's modal amplitudes."""
+    omegas, shapes = _chain_modes(p)
     length = _chain_duration(p)
-    decay = rk4_energy_drift(omegas[-1], dt, round(length / dt)) / 2
-    return SAFETY * decay * 2 / (np.min(np.diff(omegas)) * length) + FLOOR
+    amplitudes = np.linalg.solve(shapes, SpringChain().initial_displacement(p))
+    decay = (omegas * dt) ** 6 / (144 * dt)
+    leaks = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            if i != j:
+                gap = abs(omegas[i] - omegas[j])
+                ratio = abs(amplitudes[i] / amplitudes[j])
+                leaks[i, j] = ratio * decay[i] * (1 / (2 * gap) + 2 / (gap**2 * length))
+    return leaks
 
 
-def _orthogonality_factor(p: ChainParams, matrix: np.ndarray) -> float:
-    """First-order bound on how much a shape error (the infinity norm of unit shapes in
-    absolute displacements, sqrt(3) of it in the 2-norm) can raise the normalized
-    off-diagonal |phi_i^T A phi_j| / sqrt(phi_i^T A phi_i phi_j^T A phi_j): in relative
-    coordinates the error is at most ||T^-1|| of it, and phi_i^T A d_j is at most
-    |A phi_i| |d_j| (Cauchy-Schwarz), so the factor is
-    sqrt(3) ||T^-1|| (|A phi_i| + |A phi_j|) / sqrt(phi_i^T A phi_i phi_j^T A phi_j),
-    the worst pair, with the predicted shapes."""
+def _chain_shape_tolerance(p: ChainParams, dt: float) -> float:
+    """SAFETY x the largest shape error the leaks make (:func:`_chain_leaks`):
+    max_j sum_i c[i, j] |phi_i|_inf, plus the floor. (It was 2 N (w3 h)^6 / 144 /
+    (gap T) for every pair, the fastest decay over the closest gap: 88x the error.)"""
     _, shapes = _chain_modes(p)
-    inverse = np.linalg.inv(theory.relative_to_absolute(3))
-    relative = inverse @ shapes
-    images = np.linalg.norm(matrix @ relative, axis=0)
+    leaks = _chain_leaks(p, dt)
+    largest = np.max(np.abs(shapes), axis=0)
+    worst = max(sum(leaks[i, j] * largest[i] for i in range(3) if i != j) for j in range(3))
+    return SAFETY * float(worst) + FLOOR
+
+
+def _orthogonality_tolerance(p: ChainParams, dt: float, matrix: np.ndarray) -> float:
+    """SAFETY x the largest normalized off-diagonal the leaks make, plus the floor: with
+    mode j's shape off by c[i, j] phi_i (:func:`_chain_leaks`), and phi_i^T A phi_j = 0,
+    phi_i^T A phi_j / norms becomes c[i, j] sqrt(E_i/E_j) + c[j, i] sqrt(E_j/E_i) to first
+    order, E_k = phi_k^T A phi_k in the relative (joint) coordinates. (It was a
+    Cauchy-Schwarz bound on an error of any direction: 556x and 182x the error.)"""
+    _, shapes = _chain_modes(p)
+    relative = np.linalg.solve(theory.relative_to_absolute(3), shapes)
     energies = np.einsum("ij,ik,kj->j", relative, matrix, relative)
+    leaks = _chain_leaks(p, dt)
     worst = max(
-        (images[i] + images[j]) / math.sqrt(energies[i] * energies[j])
+        leaks[i, j] * math.sqrt(energies[i] / energies[j])
+        + leaks[j, i] * math.sqrt(energies[j] / energies[i])
         for i in range(3)
         for j in range(3)
         if i != j
     )
-    return math.sqrt(3) * np.linalg.norm(inverse, 2) * worst
+    return SAFETY * float(worst) + FLOOR
 
 
 def _normalized_off_diagonal(shapes: np.ndarray, matrix: np.ndarray) -> float:
@@ -238,8 +257,11 @@ class SpringChain(System):
             "$\\max |\\varphi_{sim} - \\varphi|$ over modes, unit shapes in absolute displacements",
             "absolute",
             lambda p, dt: _chain_shape_tolerance(p, dt),
-            "RK4 keeps the eigenvectors; the fit's own error: RK4's decay $N (\\omega_3 h)^6/144$ "
-            "leaking between modes through their overlap $2/(\\mathrm{gap}\\, T)$, x SAFETY",
+            "RK4 keeps the eigenvectors; the fit's own error: each mode's RK4 decay, at "
+            "$\\sigma_i = (\\omega_i h)^6/(144 h)$, left by the fit's constant amplitudes "
+            "and projected on another mode's sinusoid, "
+            "$c_{ij} = |a_i/a_j| \\sigma_i (1/(2 D) + 2/(D^2 T))$, $D = |\\omega_i - \\omega_j|$, "
+            "along $\\varphi_i$, x SAFETY",
             presented=lambda p, shapes: _chain_shape_gap(p, shapes),
         ),
         Quantity(
@@ -247,11 +269,11 @@ class SpringChain(System):
             "1",
             "$\\max |\\varphi_i^T M \\varphi_j| / \\mathrm{norms}$, simulated shapes, MuJoCo's M",
             "absolute",
-            lambda p, dt: (
-                _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[0])
-            ),
-            "the shapes' tolerance carried through the normalized product to first "
-            "order ($\\sqrt{3} \\|T^{-1}\\| (|M \\varphi_i| + |M \\varphi_j|)/\\mathrm{norms}$)",
+            lambda p, dt: _orthogonality_tolerance(p, dt, _chain_matrices(p)[0]),
+            "the shapes' leaks $c_{ij} \\varphi_i$ (as mode_shape_error's) carried through the "
+            "normalized product to first order, "
+            "$c_{ij} \\sqrt{E_i/E_j} + c_{ji} \\sqrt{E_j/E_i}$, "
+            "$E_k = \\varphi_k^T M \\varphi_k$, x SAFETY",
         ),
         Quantity(
             "orthogonality_stiffness",
@@ -259,9 +281,7 @@ class SpringChain(System):
             "$\\max |\\varphi_i^T K \\varphi_j| / \\mathrm{norms}$, simulated shapes, MuJoCo's "
             "joint and tendon stiffness",
             "absolute",
-            lambda p, dt: (
-                _chain_shape_tolerance(p, dt) * _orthogonality_factor(p, _chain_matrices(p)[1])
-            ),
+            lambda p, dt: _orthogonality_tolerance(p, dt, _chain_matrices(p)[1]),
             "as orthogonality_mass, with K",
         ),
         Quantity(

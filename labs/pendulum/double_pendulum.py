@@ -88,15 +88,90 @@ def _double_fast_rate(p: DoubleParams) -> float:
     return max(fast, elbow)
 
 
-def _double_frequency_tolerance(p: DoubleParams, dt: float) -> float:
-    """SAFETY x (RK4 phase error at the fast mode + the amplitude's second-order shift).
+def _amplitude_shifts(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
+    """The modes case's first-order shifts of the two frequencies and mode shapes at its
+    release, theta1 = theta2 = amplitude (the elbow straight): Lindstedt's method on the
+    cubic terms (analytic.pendulum.double_amplitude_shifts)."""
+    return theory.double_amplitude_shifts(
+        p.upper_mass,
+        p.lower_mass,
+        p.upper_length,
+        p.lower_length,
+        p.g,
+        p.amplitude,
+        p.amplitude,
+    )
 
-    A pendulum's period grows by A^2/16 at amplitude A (7.10); here A is the largest rod
-    angle of the small motion, theta0 max(1, |theta2/theta1| of either mode) (the lower
-    rod swings up to 1.41 theta0 at the defaults), so the shift is at most A^2/16."""
-    omegas, shapes = _modes(p)
-    largest = p.amplitude * max(1.0, float(np.max(np.abs(shapes))))
-    return SAFETY * (rk4_phase_error(float(omegas[1]), dt) + largest**2 / 16) + FLOOR
+
+def _double_frequency_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
+    """SAFETY x (RK4 phase error at the mode's own frequency, the modes being decoupled in
+    the linear motion + the amplitude's first-order shift of that mode, Lindstedt).
+
+    The shift was bounded by A^2/16 with A the largest rod angle: 1.25e-9 at the defaults
+    against the slow mode's 6.05e-10 and the fast mode's 5.8e-11 (this model predicts the
+    measured 6.05e-8 and 5.5e-9 at A = 1e-3 to 1 % and 5 %)."""
+    omegas, _ = _modes(p)
+    frequency_shift, _ = _amplitude_shifts(p)
+    phase = rk4_phase_error(float(omegas[mode]), dt)
+    return SAFETY * (phase + abs(float(frequency_shift[mode]))) + FLOOR
+
+
+def _double_leak(p: DoubleParams, dt: float, mode: int) -> float:
+    """The relative shape error of ``mode`` from the other mode's RK4 decay, which the
+    fit's constant amplitudes leave as a residual a_j sigma_j (t - T/2) cos(w_j t); its
+    projection on this mode's sinusoid over the run T is at most
+    a_j sigma_j (1/(2 D) + 2/(D^2 T)), D = |w_j - w_i|, sigma_j = (w_j h)^6/(144 h) RK4's
+    amplitude decay rate; in the shape theta2/theta1 it weighs
+    |V_2j/V_2i - V_1j/V_1i| / a_i (the modes' shapes V, the release's modal amplitudes a)."""
+    mass, _ = theory.double_mass_stiffness(
+        p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
+    )
+    omegas, vectors = _mass_normalized_modes(p)
+    a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
+    i, j = mode, 1 - mode
+    gap = abs(omegas[j] - omegas[i])
+    decay = (omegas[j] * dt) ** 6 / (144 * dt)
+    projection = abs(a[j]) * decay * (1 / (2 * gap) + 2 / (gap**2 * DoublePendulum().duration(p)))
+    weight = abs(vectors[1, j] / vectors[1, i] - vectors[0, j] / vectors[0, i]) / abs(a[i])
+    return float(projection * weight)
+
+
+def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
+    """SAFETY x (the amplitude's first-order shift of the mode shape theta2/theta1 (the
+    other mode driven at this one's frequency by the cubic terms, Lindstedt) + the other
+    mode's RK4 decay leaking into the fit, :func:`_double_leak`), plus the floor. RK4
+    keeps a linear system's eigenvectors: at the defaults the shape errors are the
+    amplitude's (5.79e-10 and 1.04e-10 at h/2, h, 2h alike; predicted 5.66e-10 and
+    9.7e-11)."""
+    _, shape_shift = _amplitude_shifts(p)
+    return SAFETY * (abs(float(shape_shift[mode])) + _double_leak(p, dt, mode)) + _fit_floor(
+        p, mode
+    )
+
+
+def _fit_floor(p: DoubleParams, mode: int) -> float:
+    """The fit's floor on a shape: each column's amplitudes resolve to FLOOR of the
+    column's largest (the other mode's, where this one is small there), so the ratio
+    theta2/theta1 resolves to FLOOR x sum over the columns r of max_k |a_k V_rk| /
+    |a_i V_ri|."""
+    mass, _ = theory.double_mass_stiffness(
+        p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
+    )
+    _, vectors = _mass_normalized_modes(p)
+    a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
+    parts = np.abs(vectors * a)  # parts[r, k]: mode k's amplitude in column r
+    return float(FLOOR * sum(parts[r].max() / parts[r, mode] for r in (0, 1)))
+
+
+def _mass_normalized_modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
+    """Frequencies (rad/s) and mass-normalized mode vectors V (V^T M V = I) as columns."""
+    from scipy import linalg
+
+    mass, stiffness = theory.double_mass_stiffness(
+        p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
+    )
+    eigenvalues, vectors = linalg.eigh(stiffness, mass)
+    return np.sqrt(eigenvalues), vectors
 
 
 @register
@@ -151,34 +226,38 @@ class DoublePendulum(System):
             "rad/s",
             "first normal mode",
             "relative",
-            _double_frequency_tolerance,
-            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$ at the fast mode, plus the "
-            "amplitude's period shift $A^2/16$, A the largest rod angle)",
+            lambda p, dt: _double_frequency_tolerance(p, dt, 0),
+            "SAFETY x (RK4 phase error $(\\omega_1 h)^4/120$ at the mode's own frequency, "
+            "plus the release amplitude's first-order shift of it, Lindstedt's method on "
+            "the cubic terms of the equations of motion)",
         ),
         Quantity(
             "fast_mode_frequency",
             "rad/s",
             "second normal mode",
             "relative",
-            _double_frequency_tolerance,
-            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$ at the fast mode, plus the "
-            "amplitude's period shift $A^2/16$, A the largest rod angle)",
+            lambda p, dt: _double_frequency_tolerance(p, dt, 1),
+            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$, plus the release amplitude's "
+            "first-order shift of the fast mode, Lindstedt)",
         ),
         Quantity(
             "slow_mode_shape",
             "1",
             "$\\theta_2/\\theta_1$ in the first mode",
             "relative",
-            lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
-            "shapes come from the same fit: twice the frequencies' tolerance",
+            lambda p, dt: _double_shape_tolerance(p, dt, 0),
+            "SAFETY x the release amplitude's first-order shift of the shape: the cubic "
+            "terms drive the other mode at this one's frequency, "
+            "$b = -F/(\\omega_j^2 - \\omega_i^2)$ (Lindstedt); RK4 keeps the linear "
+            "eigenvectors",
         ),
         Quantity(
             "fast_mode_shape",
             "1",
             "$\\theta_2/\\theta_1$ in the second mode",
             "relative",
-            lambda p, dt: 2 * _double_frequency_tolerance(p, dt),
-            "shapes come from the same fit: twice the frequencies' tolerance",
+            lambda p, dt: _double_shape_tolerance(p, dt, 1),
+            "as the slow mode's shape: SAFETY x the amplitude's first-order shift of it",
         ),
         Quantity(
             "energy_drift",
@@ -219,7 +298,12 @@ class DoublePendulum(System):
         return 2 * math.pi / _double_fast_rate(p) / 100
 
     def duration(self, p: DoubleParams) -> float:
-        return p.slow_periods * 2 * math.pi / float(_modes(p)[0][0])
+        # and at least 4 beats of the two modes, 8 pi over their gap, so that the spectrum
+        # separates them before the fit refines them (as the spring chain's): with close
+        # modes (a light lower bob, l1 ~ l2) 5 slow periods held one beat, and the fit
+        # mixed the modes (slow shape off by 1.4e-2)
+        slow, fast = (float(w) for w in _modes(p)[0])
+        return max(p.slow_periods * 2 * math.pi / slow, 8 * math.pi / (fast - slow))
 
     def initial_states(self, data: mujoco.MjData, p: DoubleParams) -> Iterator[None]:
         data.joint("shoulder").qpos = p.amplitude
