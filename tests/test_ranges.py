@@ -37,11 +37,6 @@ KNOWN_FAILING = {
         "own resolution over so short a run; not derived"
     ),
     ("damped_gyrocompass", "decay_rate"): "as the pendulous gyrocompass's, at the same corner",
-    ("phase_portrait", "patch_area_ratio"): (
-        "at the all-maximum corner (patch_energy 0.8, patch_radius 0.2, 10 periods) the "
-        "area ratio is off by 4.19 against 5e-6: the patch near the separatrix is drawn "
-        "into filaments the area measurement cannot follow; to be refused or measured"
-    ),
     ("double_pendulum", "energy_drift"): (
         "upper_mass = 0.01 or lower_mass = 100: energy drift 0.023-0.025 against 1.2e-3 "
         "(1.2e-2 before this branch): the energy bound on the fastest rate does not bound "

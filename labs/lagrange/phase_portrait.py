@@ -15,6 +15,7 @@ import numpy as np
 from analytic import lagrange as theory
 from analytic import pendulum as pendulum_theory
 from labs.engine import measure
+from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
@@ -151,6 +152,32 @@ def _enclosed_area(q: np.ndarray, p: np.ndarray) -> float:
     return float(abs(np.sum(q * dp_ds) * 2 * np.pi / n))
 
 
+#: the largest drift apart (rad of orbit phase) of neighbouring boundary points by the
+#: run's end that the spectral area follows. The orbits' frequencies differ across the
+#: patch and the patch shears into a spiral arm; near the separatrix (the period grows
+#: without bound) its far edge sharpens faster than the 64 points resolve. Measured (area
+#: error against its RK4 tolerance, 1.5e-6 to 5e-6): 0.08 rad (the defaults) to 0.29 rad
+#: at 2e-7 to 6e-7, within it; 0.32 rad at 9.6e-6 (patch_energy 0.8, patch_radius 0.15,
+#: 4 periods), 0.40 rad at 9.1e-6 and 0.45-0.53 rad at 9e-5 to 1.6e-3 outside it, 1.49 rad
+#: (the all-maximum corner) at 4.2 (0.41 rad passed at patch_energy 0.5, far from the
+#: separatrix). The shear is a closed form of the initial patch, so it is checked before
+#: the run
+PATCH_MAX_DRIFT = 0.25
+
+
+def _patch_drift(p: PortraitParams) -> float:
+    """max_k |w(E_k+1) - w(E_k)| x the run's length: how far apart (rad of orbit phase)
+    neighbouring boundary points of the patch drift, w(E) = 2 pi / T(E) their orbits'
+    frequencies (:func:`analytic.lagrange.orbit_period`)."""
+    q, momentum = PortraitPendulum()._patch(p)
+    inertia = p.mass * p.length**2
+    energies = momentum**2 / (2 * inertia) + p.mass * p.g * p.length * (1 - np.cos(q))
+    rates = np.array(
+        [2 * math.pi / theory.orbit_period(e, p.mass, p.length, p.g) for e in energies]
+    )
+    return float(np.max(np.abs(np.diff(np.append(rates, rates[0])))) * _portrait_duration(p))
+
+
 @register
 class PortraitPendulum(System):
     name = "phase_portrait"
@@ -232,6 +259,16 @@ class PortraitPendulum(System):
     #: libration period at pi/2 mixes RK4's h^4 phase error with the h^5 period shift of
     #: its energy loss, which have opposite signs there: its ladder is not monotonic.)
     convergence = Convergence("patch_area_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=5.0)
+
+    def check(self, p: PortraitParams) -> None:
+        drift = _patch_drift(p)
+        if drift > PATCH_MAX_DRIFT:
+            raise InputError(
+                f"the patch near the separatrix shears too fast for its {PATCH_POINTS} "
+                f"boundary points: neighbours drift {drift:.3g} rad apart along their orbits "
+                f"by the end (at most {PATCH_MAX_DRIFT} keeps its area measurable); lower "
+                "patch_energy, patch_radius or periods"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: PortraitParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
