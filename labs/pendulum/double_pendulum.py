@@ -60,6 +60,23 @@ class DoubleParams:
     )
 
 
+#: each bob's inertia about its centre over m l^2: a point mass needs a positive inertia,
+#: and a fixed floor is not one. The model's 1e-12 kg m^2 is 4e-8 of m l^2 at l = 0.05 m,
+#: m = 0.01 kg, where it moved both shapes by 1.4e-8 at any step (measured at h and h/2),
+#: over their tolerances; relative, it moves the modes by at most half of it
+DOUBLE_INERTIA_RATIO = 1e-12
+
+
+#: MuJoCo's smallest inertia (mjMINVAL = 1e-15 kg m^2), with a margin
+DOUBLE_MIN_INERTIA = 2e-15
+
+
+def _bob_inertia(mass: float, length: float) -> float:
+    """The bob's inertia floor, kg m^2: DOUBLE_INERTIA_RATIO m l^2, at least
+    DOUBLE_MIN_INERTIA (8e-11 of m l^2 at the all-minimum corner)."""
+    return max(DOUBLE_INERTIA_RATIO * mass * length**2, DOUBLE_MIN_INERTIA)
+
+
 def _modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
     return theory.double_normal_modes(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
@@ -288,6 +305,7 @@ class DoublePendulum(System):
         for body, length, mass in (("upper", l1, p.upper_mass), ("lower", l2, p.lower_mass)):
             spec.body(body).ipos = [0, 0, -length]
             spec.body(body).mass = mass
+            spec.body(body).inertia = [_bob_inertia(mass, length)] * 3
             spec.geom(f"{body}_rod").fromto = [0, 0, 0, 0, 0, -length]
             spec.geom(f"{body}_bob").pos = [0, 0, -length]
             spec.site(f"{body}_bob").pos = [0, 0, -length]
