@@ -27,20 +27,6 @@ SYSTEMS = [s.name for s in load_registry()]
 #: are listed (not hidden) in the failure message of any other problem, and the lead
 #: must not read the slow tests as "every point passes" while this is not empty
 KNOWN_FAILING = {
-    ("spherical_pendulum", "conical_rate"): (
-        "at the all-maximum corner (L = 10 m, cone 1.4 rad, g = 100) the rate errs by 1e-5 "
-        "against 6.5e-7 (1.3e-6 before this branch's SAFETY = 5): failing before it too"
-    ),
-    ("spherical_pendulum", "tilt_deviation"): "as its conical rate, at the same corner",
-    ("spherical_pendulum", "SimulationFailed"): (
-        "oscillations = 2 (in range) leaves one crossing to measure a period from: exit 3, "
-        "should be refused or measured; failing before this branch too"
-    ),
-    ("phase_portrait", "patch_area_ratio"): (
-        "at the all-maximum corner (patch_energy 0.8, patch_radius 0.2, 10 periods) the "
-        "area ratio is off by 4.19 against 5e-6: the patch near the separatrix is drawn "
-        "into filaments the area measurement cannot follow; to be refused or measured"
-    ),
     ("double_pendulum", "energy_drift"): (
         "upper_mass = 0.01 or lower_mass = 100: energy drift 0.023-0.025 against 1.2e-3 "
         "(1.2e-2 before this branch): the energy bound on the fastest rate does not bound "

@@ -43,12 +43,6 @@ STILL_LOOSE = {
     "newtons_cradle.touching_first_speed",
     "newtons_cradle.touching_textbook_gap",
     "struck_rod.center_of_percussion",
-    "double_pendulum.fast_mode_shape",
-    "spinning_hoop.equilibrium_angle",
-    "spring_chain.orthogonality_mass",
-    "spring_chain.orthogonality_stiffness",
-    "spherical_pendulum.conical_rate",
-    "spherical_pendulum.tilt_deviation",
     "heavy_top_steady.energy_drift",
     "heavy_top_nutation.theta_max",
     "heavy_top_nutation.nutation_period",
@@ -64,7 +58,6 @@ STILL_LOOSE = {
     "torque_free_symmetric.momentum_drift",
     "torque_free_asymmetric.flip_period",
     "torque_free_asymmetric.energy_drift",
-    "vibration_isolation.phase",
     # came with the families and measurements merged beside this test (particles, the
     # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
     # open under issue 12. The bicycle's fast growth rate: its contact error is not first
