@@ -736,6 +736,16 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
+    if report is None:
+        return _validate_into(args, systems, None, None)
+    from labs.report.writer import staged_report
+
+    # the report's page parts are made by the validation's workers, right after each run
+    with staged_report(report) as staging:
+        return _validate_into(args, systems, report, staging)
+
+
+def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging: Any) -> int:
     from labs.engine import validation
 
     progress = Progress(len(systems), enabled=not args.json)
@@ -752,7 +762,8 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
             systems,
             accuracy=_accuracy(args.accuracy),
             finished=finished,
-            keep_trajectories=report is not None,
+            keep_trajectories=False,
+            follow_up=staging,
         )
     finally:
         progress.close()
@@ -767,21 +778,12 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
             {"system": t.validation.run.system, "seconds": round(t.seconds, 3)} for t in slowest
         ],
     }
-    if report is not None:
-        from labs.report import write_report
-
-        report_progress = Progress(len(results), enabled=not args.json)
-        try:
-            write_report(
-                results,
-                report,
-                wall_time=validated - start,
-                progress=lambda label: report_progress.step(
-                    label, label.replace("report: ", "report page ") + " written"
-                ),
-            )
-        finally:
-            report_progress.close()
+    if staging is not None:
+        staging.finish(
+            results,
+            [t.follow_up for t in timings],
+            wall_time=validated - start,
+        )
     wall = time.perf_counter() - start
     if args.json:
         _print_json(document)
@@ -817,8 +819,8 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
             )
         )
         timing = (
-            f"{wall:.1f} s (validation {validated - start:.1f} s, "
-            f"report {start + wall - validated:.1f} s)"
+            f"{wall:.1f} s (validation with the report's figures, sweeps and views "
+            f"{validated - start:.1f} s, pages {start + wall - validated:.1f} s)"
             if report is not None
             else f"{wall:.1f} s"
         )

@@ -431,29 +431,32 @@ def test_damping_and_contacts_are_not_counted_as_conserving():
 # ---- the tool ------------------------------------------------------------------------------
 
 
-def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_path):
+def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_path, report):
     out = tmp_path / "report"
     result = dynlab("validate", *SYSTEMS, "--json", "--report", str(out))
     assert result.code == 0, result.stderr
     stdout = result.json()
     written = json.loads((out / "results.json").read_text())
     assert written["systems"] == stdout["systems"] and written["passed"] == stdout["passed"]
-    # stderr is not a terminal here: a line per system as it is validated, then as its
-    # page is written (stdout stays the one JSON document parsed above)
+    # stderr is not a terminal here: a line per system as it is validated (its page's
+    # figures, sweep and view made with it); stdout stays the one JSON document above
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 2 * len(SYSTEMS), result.stderr
+    assert len(lines) == len(SYSTEMS), result.stderr
     # the systems are validated in parallel: a line as each one finishes, counted in order
     names = []
-    for k, line in enumerate(lines[: len(SYSTEMS)]):
+    for k, line in enumerate(lines):
         found = re.fullmatch(rf"dynlab: \[{k + 1}/2\] validated (\w+): pass \([0-9.]+ s\)", line)
         assert found, line
         names.append(found[1])
     assert sorted(names) == sorted(SYSTEMS), lines
-    # the pages are made in parallel: in the order they finish, counted in order
-    assert [line.split("] ")[0] for line in lines[2:]] == ["dynlab: [1/2", "dynlab: [2/2"]
-    assert {line.split("] ")[1] for line in lines[2:]} == {
-        f"report page {name} written" for name in SYSTEMS
+    # the parts made in the validation's workers (from their runs' trajectories) are the
+    # files write_report makes from the same validations, byte for byte
+    made = {k: v for k, v in _files(out / "systems").items() if k.endswith((".svg", "view.html"))}
+    expected = {
+        k: v for k, v in _files(report / "systems").items() if k.endswith((".svg", "view.html"))
     }
+    assert sorted(made) == sorted(expected)
+    assert [k for k in made if made[k] != expected[k]] == []
 
 
 # ---- a real browser ------------------------------------------------------------------------

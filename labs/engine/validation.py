@@ -15,6 +15,10 @@ and ``mjcb_passive`` are process-global (labs/engine/simulate.py and forces.py h
 lock over a rollout, so threads over systems would queue); and the measurements (fits,
 closed forms integrated by scipy) hold the GIL.
 
+A follow-up (``dynlab validate --report``'s page parts: :class:`FollowUp`) runs in the
+worker right after a system's run, on that run's trajectories, so that they are never
+simulated again nor cross a pipe: only its small result travels back.
+
 The results are the serial ones, number for number: every task runs the same code on
 the same inputs in a process of its own, and they are put back in registry order. A
 failure (bad input, a flagged simulation, a measurement that could not be made) is raised
@@ -29,6 +33,7 @@ import signal
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 from labs.engine import compare
 from labs.engine.errors import DynlabError
@@ -47,6 +52,18 @@ class _Plan:
     shared: int | None
 
 
+class FollowUp(Protocol):
+    """Work on a system's run done in the worker that ran it, right after it."""
+
+    def cost(self, system: System, steps: int) -> int:
+        """Its cost in steps of the run (``steps``: the run's steps times its cases)."""
+        ...
+
+    def part(self, system: System, run: compare.RunResult) -> Any:
+        """Its result (small: it is pickled back to the parent)."""
+        ...
+
+
 @dataclass
 class Timed:
     """A validation and the seconds its tasks took (simulation and measurement, summed
@@ -54,6 +71,9 @@ class Timed:
 
     validation: compare.ValidationResult
     seconds: float
+    #: the follow-up's result and the seconds it took (not counted in ``seconds``)
+    follow_up: Any = None
+    follow_up_seconds: float = 0.0
 
 
 @dataclass
@@ -63,6 +83,8 @@ class _Done:
     run: compare.RunResult | None = None
     errors: dict[int, float] = field(default_factory=dict)
     seconds: float = 0.0
+    follow_up: Any = None
+    follow_up_seconds: float = 0.0
     failure: DynlabError | None = None
     failed_at: int = 0
 
@@ -77,13 +99,16 @@ def _plan(system: System, accuracy: float | None) -> _Plan:
 # models, initial states) without pickling them.
 _PLANS: list[_Plan] | None = None
 _KEEP_TRAJECTORIES = True
+_FOLLOW_UP: FollowUp | None = None
 
 #: task (system index, step): step -1 is the run, k >= 0 the convergence ladder's rung k
 Task = tuple[int, int]
 
 
-def _execute(task: Task) -> tuple[Task, object, float]:
-    """Run one task; a DynlabError is returned (raised later, in registry order)."""
+def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
+    """Run one task; a DynlabError is returned (raised later, in registry order). The
+    run's task ends with the follow-up, if any: (task, value, seconds, follow-up's result,
+    its seconds)."""
     plans = _PLANS
     assert plans is not None
     index, step = task
@@ -93,16 +118,20 @@ def _execute(task: Task) -> tuple[Task, object, float]:
         if step < 0:
             trajectories = compare.simulate_points(plan.system, [plan.run])[0]
             value: object = compare.run_result(plan.system, plan.run, trajectories, None)
-            if not _KEEP_TRAJECTORIES:
-                value.trajectories = []  # type: ignore[attr-defined]
         else:
             value = compare.rung_error(plan.ladder, step)
     except DynlabError as error:
         value = error
     seconds = time.perf_counter() - began
+    extra, extra_seconds = None, 0.0
     if isinstance(value, compare.RunResult):
         value.wall_time = seconds
-    return task, value, seconds
+        if _FOLLOW_UP is not None:
+            extra = _FOLLOW_UP.part(plan.system, value)
+            extra_seconds = time.perf_counter() - began - seconds
+        if not _KEEP_TRAJECTORIES:
+            value.trajectories = []
+    return task, value, seconds, extra, extra_seconds
 
 
 def _ignore_interrupts() -> None:
@@ -114,7 +143,10 @@ def _ignore_interrupts() -> None:
 def _cost(plans: Sequence[_Plan], task: Task) -> int:
     index, step = task
     point = plans[index].run if step < 0 else plans[index].ladder.rungs[step]
-    return point.nstep * point.states.shape[0]
+    steps = point.nstep * point.states.shape[0]
+    if step < 0 and _FOLLOW_UP is not None:
+        steps += _FOLLOW_UP.cost(plans[index].system, steps)
+    return steps
 
 
 #: steps (times cases) below which the tasks run in this process: at 5-10 us a step they
@@ -161,6 +193,7 @@ def validate_all(
     finished: Callable[[int, Timed], None] | None = None,
     keep_trajectories: bool = True,
     processes: int | None = None,
+    follow_up: FollowUp | None = None,
 ) -> list[Timed]:
     """Every system validated as :func:`labs.engine.compare.validate` does, in parallel.
 
@@ -171,33 +204,42 @@ def validate_all(
       keep_trajectories: False drops the runs' trajectories in the workers (the JSON
         documents do not need them; a report does), so that only numbers cross the pipe.
       processes: worker processes (default: one per core; 1 runs every task here).
+      follow_up: run on each system's run by the worker that ran it, right after it
+        (its trajectories then stay in the worker, whatever ``keep_trajectories``);
+        its result is the system's :attr:`Timed.follow_up`.
 
     Raises:
       DynlabError: the first failure in registry order, after the tasks finish.
     """
-    global _KEEP_TRAJECTORIES
+    global _KEEP_TRAJECTORIES, _FOLLOW_UP
     plans = [_plan(system, accuracy) for system in systems]
+    _FOLLOW_UP = follow_up
     tasks: list[Task] = []
     remaining: list[int] = []
     for i, plan in enumerate(plans):
         own = [(i, -1)] + [(i, k) for k in range(len(plan.ladder.rungs)) if k != plan.shared]
         tasks += own
         remaining.append(len(own))
-    tasks.sort(key=lambda task: -_cost(plans, task))
-    done = [_Done() for _ in plans]
-    timed: list[Timed | None] = [None] * len(plans)
     try:
+        tasks.sort(key=lambda task: -_cost(plans, task))
         fork_supported = "fork" in multiprocessing.get_all_start_methods()
     except ValueError:  # pragma: no cover
         fork_supported = False
+    except BaseException:
+        _FOLLOW_UP = None
+        raise
+    done = [_Done() for _ in plans]
+    timed: list[Timed | None] = [None] * len(plans)
     count = processes or (workers(len(tasks)) if fork_supported else 1)
     if processes is None and sum(_cost(plans, task) for task in tasks) < POOL_STEPS:
         count = 1  # a pool's start (forks, an import of dm_control) would cost more
-    _KEEP_TRAJECTORIES = keep_trajectories
+    _KEEP_TRAJECTORIES = keep_trajectories and follow_up is None
     try:
-        for (index, step), value, seconds in _results(plans, tasks, count):
+        for (index, step), value, seconds, extra, extra_seconds in _results(plans, tasks, count):
             record = done[index]
             record.seconds += seconds
+            if step < 0:
+                record.follow_up, record.follow_up_seconds = extra, extra_seconds
             if isinstance(value, DynlabError):
                 if record.failure is None or step < record.failed_at:
                     record.failure, record.failed_at = value, step
@@ -214,11 +256,17 @@ def validate_all(
                 errors = [record.errors[k] for k in range(len(plan.ladder.rungs))]
                 study = compare.convergence_result(plan.ladder, errors)
                 assert record.run is not None
-                timed[index] = Timed(compare.ValidationResult(record.run, study), record.seconds)
+                timed[index] = Timed(
+                    compare.ValidationResult(record.run, study),
+                    record.seconds,
+                    record.follow_up,
+                    record.follow_up_seconds,
+                )
                 if finished:
                     finished(index, timed[index])
     finally:
         _KEEP_TRAJECTORIES = True
+        _FOLLOW_UP = None
     for record in done:
         if record.failure is not None:
             raise record.failure

@@ -74,15 +74,15 @@ def _samples(n: int) -> np.ndarray:
 
 
 @dataclass
-class _State:
-    """What the conservation tests need from one sampled state."""
+class _States:
+    """What the conservation tests need from the sampled states, one row a state."""
 
-    energy: float
-    kinetic: float
-    angmom_com: np.ndarray
-    com: np.ndarray
-    linmom: np.ndarray
-    nefc: int
+    energy: np.ndarray
+    kinetic: np.ndarray
+    angmom_com: np.ndarray  # (n, 3)
+    com: np.ndarray  # (n, 3)
+    linmom: np.ndarray  # (n, 3)
+    nefc: int  # the most constraint rows active at once
     nonconservative: float  # max |generalized force| that may do work
     world_joint_force: float  # max |force| on the dofs of joints to the world
 
@@ -110,51 +110,78 @@ def _dofs(model: mujoco.MjModel, joints: list[int]) -> list[int]:
     return dofs
 
 
-def _largest(*arrays: np.ndarray) -> float:
-    """max |x| over every element of ``arrays`` (0 for none): no concatenated copy."""
-    return max((float(np.max(np.abs(a))) for a in arrays if a.size), default=0.0)
-
-
-def _evaluate(model: mujoco.MjModel, data: mujoco.MjData, world_dofs: list[int]) -> _State:
-    mujoco.mj_forward(model, data)
-    mujoco.mj_energyPos(model, data)
-    mujoco.mj_energyVel(model, data)
-    mujoco.mj_subtreeVel(model, data)
-    passive, spring = data.qfrc_passive, data.qfrc_spring
+def _evaluate(
+    trajectory: Trajectory, index: np.ndarray, data: mujoco.MjData, world_dofs: list[int]
+) -> _States:
+    """MuJoCo's values at the sampled states: each state's arrays copied into rows, the
+    maxima taken over the rows afterwards (a numpy call per state and value made this
+    40 times as slow as MuJoCo's own work)."""
+    model = trajectory.model
+    n, nv = index.size, model.nv
+    energy, kinetic, nefc = np.empty(n), np.empty(n), np.empty(n, dtype=int)
+    angmom, com, linvel = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    nonconservative = np.empty((n, 3 * nv + 6 * model.nbody))
+    world = np.empty((n, 5 * nv))
+    hinges = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+    armature = model.dof_armature[model.jnt_dofadr[hinges]]
+    rotors = np.any(armature)
+    spin = np.zeros((n, 3))
+    dofs = np.asarray(world_dofs, dtype=int)
+    for row, k in enumerate(index):
+        data.time = trajectory.time[k]
+        data.qpos[:] = trajectory.qpos[k]
+        data.qvel[:] = trajectory.qvel[k]
+        if model.na:
+            data.act[:] = trajectory.act[k]
+        mujoco.mj_forward(model, data)
+        mujoco.mj_energyPos(model, data)
+        mujoco.mj_energyVel(model, data)
+        mujoco.mj_subtreeVel(model, data)
+        energy[row] = data.energy[0] + data.energy[1]
+        kinetic[row] = data.energy[1]
+        nefc[row] = data.nefc
+        angmom[row] = data.subtree_angmom[0]
+        com[row] = data.subtree_com[0]
+        linvel[row] = data.subtree_linvel[0]
+        if rotors:
+            spin[row] = _armature_momentum(model, data, hinges, armature)
+        line = nonconservative[row]
+        line[:nv] = data.qfrc_passive
+        line[:nv] -= data.qfrc_spring
+        line[nv : 2 * nv] = data.qfrc_actuator
+        line[2 * nv : 3 * nv] = data.qfrc_applied
+        line[3 * nv :] = data.xfrc_applied.ravel()
+        line = world[row]
+        line[:] = 0.0
+        m = dofs.size
+        line[:m] = data.qfrc_passive[dofs]
+        line[m : 2 * m] = data.qfrc_actuator[dofs]
+        line[2 * m : 3 * m] = data.qfrc_applied[dofs]
+        line[3 * nv : 4 * nv] = data.qfrc_fluid
+        line[4 * nv :] = data.qfrc_gravcomp
     mass = float(model.body_subtreemass[0])
-    return _State(
-        energy=float(data.energy[0] + data.energy[1]),
-        kinetic=float(data.energy[1]),
-        angmom_com=data.subtree_angmom[0] + _armature_momentum(model, data),
-        com=data.subtree_com[0].copy(),
-        linmom=mass * data.subtree_linvel[0].copy(),
-        nefc=int(data.nefc),
-        nonconservative=_largest(
-            passive - spring, data.qfrc_actuator, data.qfrc_applied, data.xfrc_applied
-        ),
-        world_joint_force=_largest(
-            passive[world_dofs],
-            data.qfrc_actuator[world_dofs],
-            data.qfrc_applied[world_dofs],
-            data.qfrc_fluid,
-            data.qfrc_gravcomp,
-        ),
+    return _States(
+        energy=energy,
+        kinetic=kinetic,
+        angmom_com=angmom + spin,
+        com=com,
+        linmom=mass * linvel,
+        nefc=int(nefc.max(initial=0)),
+        nonconservative=float(np.max(np.abs(nonconservative), initial=0.0)),
+        world_joint_force=float(np.max(np.abs(world), initial=0.0)),
     )
 
 
-def _armature_momentum(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+def _armature_momentum(
+    model: mujoco.MjModel, data: mujoco.MjData, hinges: np.ndarray, armature: np.ndarray
+) -> np.ndarray:
     """The angular momentum of the hinges' armatures, a qdot along each world axis (kg m^2/s).
 
     MuJoCo adds a dof's armature to the mass matrix (kinetic energy a qdot^2 / 2) but to no
     body, so ``subtree_angmom`` leaves it out: a rotor of inertia a turning at qdot about
     the hinge's axis (a spin hinge with a huge armature that holds a rate) carries it.
     """
-    hinges = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
-    dofs = model.jnt_dofadr[hinges]
-    armature = model.dof_armature[dofs]
-    if not np.any(armature):
-        return np.zeros(3)
-    return (armature * data.qvel[dofs]) @ data.xaxis[hinges]
+    return (armature * data.qvel[model.jnt_dofadr[hinges]]) @ data.xaxis[hinges]
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -267,17 +294,10 @@ def invariants(trajectory: Trajectory) -> Invariants:
     groups = _world_joints(model)
     world_dofs = _dofs(model, [j for joints in groups for j in joints])
     index = _samples(trajectory.time.size)
-    states = []
-    for k in index:
-        data.time = trajectory.time[k]
-        data.qpos[:] = trajectory.qpos[k]
-        data.qvel[:] = trajectory.qvel[k]
-        if model.na:
-            data.act[:] = trajectory.act[k]
-        states.append(_evaluate(model, data, world_dofs))
+    states = _evaluate(trajectory, index, data, world_dofs)
     time = trajectory.time[index]
     has_inputs = bool(np.any(trajectory.ctrl != 0))
-    active = max(s.nefc for s in states)
+    active = states.nefc
     conserved, not_conserved = [], []
     if not has_inputs and not active and not _replays(trajectory, data):
         # a force the compiled model does not hold (a passive-force callback installed for
@@ -299,13 +319,13 @@ def invariants(trajectory: Trajectory) -> Invariants:
             f"up to {active} constraint rows active (contacts, limits or "
             "equality constraints: soft, they exchange energy)"
         )
-    if max(s.nonconservative for s in states) > 0:
+    if states.nonconservative > 0:
         energy_reasons.append("damping, fluid, actuator or applied forces act")
     if energy_reasons:
         not_conserved.append("energy: " + "; ".join(energy_reasons))
     else:
-        kinetic = max(s.kinetic for s in states)
-        energy = np.array([s.energy for s in states])
+        kinetic = float(np.max(states.kinetic))
+        energy = states.energy
         scale, meaning = (
             (kinetic, "the largest kinetic energy")
             if kinetic > 0
@@ -335,14 +355,14 @@ def invariants(trajectory: Trajectory) -> Invariants:
         momentum_reasons.append("open-loop inputs act")
     if active:
         momentum_reasons.append("constraints are active (not derived)")
-    if max(s.world_joint_force for s in states) > 0:
+    if states.world_joint_force > 0:
         momentum_reasons.append("forces act on the joints to the world or the fluid")
     if not axes:
         momentum_reasons.append(why)
     if momentum_reasons:
         not_conserved.append("angular momentum: " + "; ".join(momentum_reasons))
     else:
-        vectors = np.array([s.angmom_com + np.cross(s.com - point, s.linmom) for s in states])
+        vectors = states.angmom_com + np.cross(states.com - point, states.linmom)
         magnitude = float(np.max(np.linalg.norm(vectors, axis=1)))
         where = "(" + ", ".join(f"{c:.3g}" for c in point) + ") m"
         for n in axes:

@@ -4,7 +4,7 @@ The report only reads what the engine produced (physics and presentation stay ap
 run's trajectories and their compiled models, the comparison and the convergence study.
 Two things are computed here, both generic: the conserved quantities recomputed by MuJoCo
 on the recorded states (:mod:`labs.report.invariants`) and, for a system that declares
-``report_sweep``, one batched :func:`labs.engine.compare.run_many` over that parameter.
+``report_sweep``, a run at each point of its grid (:mod:`labs.report.sweeps`).
 
 Layout of ``DIR``::
 
@@ -27,8 +27,10 @@ import os
 import platform
 import shutil
 import tempfile
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -42,7 +44,8 @@ from labs.engine.system import System
 from labs.output import directory_target, report_lock
 from labs.report import pages, plots
 from labs.report.invariants import invariants
-from labs.report.units import axis_label
+from labs.report.sweeps import report_sweep
+from labs.report.units import axis_label, unit_text
 
 Progress = Callable[[str], None] | None
 
@@ -59,6 +62,11 @@ def write_report(
 ) -> Path:
     """Write the validation report of ``validations`` to ``directory`` and return its path.
 
+    The pages' parts that read the runs' trajectories (figures, invariants, sweep, view:
+    :meth:`Staging.part`) are made here, one process per core; ``dynlab validate
+    --report`` instead makes them in the validation's own workers right after each run
+    (:func:`staged_report`), so the trajectories never cross a pipe.
+
     Args:
       validations: the results of :func:`labs.engine.compare.validate`, one per system,
         in the order the index lists them.
@@ -66,17 +74,33 @@ def write_report(
         refused if it holds anything else.
       wall_time: the total run time (s) shown in the summary.
       progress: called once per system with a short message (``report: <name>``) as its
-        page is finished (pages are made in parallel, one process per core).
+        page is written.
 
     Raises:
       InputError: ``directory`` exists and is not a report, cannot be written
         (:func:`labs.output.directory_target`), is being written by another run (its
         lock), or a system is given twice (nothing is written).
     """
-    names = [v.run.system for v in validations]
-    twice = sorted({n for n in names if names.count(n) > 1})
+    _check_once([v.run.system for v in validations])
+    with staged_report(directory) as staging:
+        parts = staging.parts(list(validations))
+        return staging.finish(validations, parts, wall_time=wall_time, progress=progress)
+
+
+def _check_once(names: Sequence[str]) -> None:
+    twice = sorted({n for n in names if list(names).count(n) > 1})
     if twice:
         raise InputError(f"the report lists each system once; given twice: {', '.join(twice)}")
+
+
+@contextmanager
+def staged_report(directory: str | os.PathLike) -> Iterator[Staging]:
+    """The report's folder checked and locked, and a staging folder beside it that
+    :meth:`Staging.finish` moves over it; removed if the block ends otherwise.
+
+    Raises:
+      InputError: as :func:`write_report`, before anything is simulated or written.
+    """
     # a link to a folder: the folder it points to is replaced, the link kept
     target = directory_target(os.fspath(directory), "report directory")
     with report_lock(target):  # the CLI holds it already, from before the validation
@@ -86,13 +110,72 @@ def write_report(
             tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
         )
         try:
-            _build(list(validations), staging, wall_time=wall_time, progress=progress)
-            _make_public(staging)
-            _replace(staging, target)
-        except BaseException:
-            shutil.rmtree(staging, ignore_errors=True)
-            raise
-    return target
+            (staging / "systems").mkdir()
+            (staging / pages.STYLESHEET).parent.mkdir(parents=True, exist_ok=True)
+            (staging / pages.STYLESHEET).write_text(pages.STYLE, encoding="utf-8")
+            yield Staging(target, staging, _shared_viewer_script(staging))
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)  # gone already once finished
+
+
+@dataclass
+class Part:
+    """What a system's page needs from its run's trajectories, made where the run was
+    (a pool worker): a few kB of rows and captions; its figures and view are files in
+    the staging folder already."""
+
+    figures: dict[str, list[pages.Figure]]
+    invariant_rows: list[tuple[str, str, float | None, str]]
+    not_conserved: list[str]
+    sweep_table: tuple[list[str], list[list[Any]]] | None
+    sweep_note: str
+    view_file: str | None
+    view_note: str
+    model_settings: list[tuple[str, str]]
+    contact_rows: list[list[str]]
+    joint_rows: list[list[str]]
+    problems: list[str]
+    #: CPU seconds of each part of the work (invariants, figures, sweep, view)
+    cpu: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class Staging:
+    """A report being built: its target, its staging folder and the views' shared files."""
+
+    target: Path
+    folder: Path
+    viewer_src: str | None
+
+    def cost(self, system: System, steps: int) -> int:
+        """The cost of :meth:`part` in steps of the run (``steps`` times its cases): one
+        pass for the invariants and the view, and the sweep's runs."""
+        sweep = report_sweep(system)
+        return steps * (1 + (sweep.points if sweep else 0))
+
+    def part(self, system: System, run: compare.RunResult) -> Part:
+        """The page's parts made from ``run``'s trajectories: safe in a forked worker
+        (every file it writes is in ``systems/<name>/``)."""
+        return _part(system, run, self.folder / "systems", self.viewer_src)
+
+    def parts(self, validations: list[compare.ValidationResult]) -> list[Part]:
+        """:meth:`part` of every validation, one process per core (the costliest first)."""
+        return _parts(self, validations)
+
+    def finish(
+        self,
+        validations: Sequence[compare.ValidationResult],
+        parts: Sequence[Part],
+        *,
+        wall_time: float,
+        progress: Progress = None,
+    ) -> Path:
+        """Write the pages, the index and results.json, and put the report in place."""
+        _check_once([v.run.system for v in validations])
+        _build(list(validations), list(parts), self.folder, wall_time=wall_time, progress=progress)
+        _make_public(self.folder)
+        _replace(self.folder, self.target)
+        return self.target
 
 
 # ---- the folder --------------------------------------------------------------------------
@@ -203,6 +286,7 @@ def _environment(wall_time: float) -> dict[str, Any]:
 
 def _build(
     validations: list[compare.ValidationResult],
+    parts: list[Part],
     folder: Path,
     *,
     wall_time: float,
@@ -211,15 +295,12 @@ def _build(
     documents = [v.to_json() for v in validations]
     passed = all(v.passed for v in validations)
     environment = _environment(wall_time)
-    (folder / "systems").mkdir()
-    (folder / pages.STYLESHEET).parent.mkdir(parents=True, exist_ok=True)
-    (folder / pages.STYLESHEET).write_text(pages.STYLE, encoding="utf-8")
-    viewer_src = _shared_viewer_script(folder)
-    found: dict[int, list[str]] = {}
-    for i, problems in _system_pages(validations, documents, folder / "systems", viewer_src):
-        _say(progress, f"report: {validations[i].run.system}")
-        found[i] = problems
-    problems = [p for i in sorted(found) for p in found[i]]
+    included = frozenset(v.run.system for v in validations)
+    problems = []
+    for validation, document, part in zip(validations, documents, parts, strict=True):
+        _system(validation, document, part, folder / "systems", included)
+        problems += part.problems
+        _say(progress, f"report: {validation.run.system}")
     environment["problems"] = problems
     document = {"passed": passed, "systems": documents, "report": environment}
     (folder / "results.json").write_text(
@@ -235,7 +316,7 @@ def _build(
             " informational)",
         ),
         ("systems passing", f"{sum(v.passed for v in validations)} of {len(validations)}"),
-        ("validation time", f"{wall_time:.3g} s"),
+        ("run time", f"{wall_time:.3g} s (validation, with the figures, sweeps and views)"),
         ("dynlab", environment["dynlab"]),
         ("MuJoCo", environment["mujoco"]),
         ("Python", environment["python"]),
@@ -272,15 +353,15 @@ def _shared_viewer_script(folder: Path) -> str | None:
     return f"../../{VIEW_ASSETS}"  # from systems/<name>/view.html
 
 
-# The pages are made in worker processes forked from this one: a fork inherits the
+# The parts are made in worker processes forked from this one: a fork inherits the
 # validations (trajectories and compiled models, tens of MB) without pickling them.
 _JOBS: tuple | None = None
 
 
-def _page_job(i: int) -> tuple[int, list[str]]:
-    validations, documents, folder, viewer_src = _JOBS  # type: ignore[misc]
-    names = frozenset(v.run.system for v in validations)
-    return i, _system(validations[i], documents[i], folder, viewer_src, names)
+def _part_job(i: int) -> tuple[int, Part]:
+    staging, validations = _JOBS  # type: ignore[misc]
+    run = validations[i].run
+    return i, staging.part(_registry_system(run.system), run)
 
 
 def _workers(count: int) -> int:
@@ -291,18 +372,10 @@ def _workers(count: int) -> int:
     return max(1, min(cores, count))
 
 
-def _system_pages(
-    validations: list[compare.ValidationResult],
-    documents: list[dict],
-    folder: Path,
-    viewer_src: str | None,
-) -> Iterator[tuple[int, list[str]]]:
-    """Make every system's page, yielding (index, problems) as each one is finished.
-
-    One process per core (a page's plots, invariants, sweep and view are independent of
-    every other page's); in this process when there is one core or one system, or when
-    the platform cannot fork.
-    """
+def _parts(staging: Staging, validations: list[compare.ValidationResult]) -> list[Part]:
+    """Every system's :class:`Part`, one process per core, the costliest first (so that
+    no long one starts last); in this process when there is one core or one system, or
+    when the platform cannot fork."""
     global _JOBS
     workers = _workers(len(validations))
     try:
@@ -310,31 +383,26 @@ def _system_pages(
     except ValueError:  # pragma: no cover - no fork on this platform
         workers = 1
     if workers == 1:
-        names = frozenset(v.run.system for v in validations)
-        for i in range(len(validations)):
-            yield i, _system(validations[i], documents[i], folder, viewer_src, names)
-        return
-    plots.warm_up()
-    _JOBS = (validations, documents, folder, viewer_src)
+        return [staging.part(_registry_system(v.run.system), v.run) for v in validations]
 
-    # the costliest pages first, so that no long page starts last: the cost is the run's
-    # sample count, once for the invariants and the view and once more for each run of
-    # the page's sweep (a sweep's batched rollout is most of a page's time: 8.6 of 93
-    # CPU seconds went to forced_vibration's 30 runs of 7227 steps)
     def cost(i: int) -> int:
-        sweep = _registry_system(validations[i].run.system).report_sweep
-        runs = 1 + (int(sweep[3]) if sweep else 0)
-        return runs * sum(t.time.size for t in validations[i].run.trajectories)
+        run = validations[i].run
+        steps = sum(t.time.size for t in run.trajectories)
+        return staging.cost(_registry_system(run.system), steps)
 
     order = sorted(range(len(validations)), key=lambda i: -cost(i))
+    _JOBS = (staging, validations)
+    found: dict[int, Part] = {}
     pool = context.Pool(workers)
     try:
-        yield from pool.imap_unordered(_page_job, order)
+        for i, part in pool.imap_unordered(_part_job, order):
+            found[i] = part
         pool.close()
     finally:
         pool.terminate()
         pool.join()
         _JOBS = None
+    return [found[i] for i in range(len(validations))]
 
 
 def _entry(document: dict) -> pages.SystemEntry:
@@ -350,47 +418,29 @@ def _safe_name(name: str) -> str:
     return name
 
 
-def _system(
-    validation: compare.ValidationResult,
-    document: dict,
-    folder: Path,
-    viewer_src: str | None = None,
-    included: frozenset[str] = frozenset(),
-) -> list[str]:
-    """Write the system's page and figures; return the problems met (sweep, view).
-
-    ``included``: the systems the report has pages for (a "see also" links only those)."""
-    run = validation.run
-    problems = []
+def _part(system: System, run: compare.RunResult, folder: Path, viewer_src: str | None) -> Part:
+    """The parts of ``system``'s page that read ``run``'s trajectories: its invariants and
+    their figures, its time history, its sweep and its 3-D view (files written to
+    ``folder/<name>/``), and the compiled model's settings."""
     name = _safe_name(run.system)
-    system = _registry_system(name)
     p = system.params(run.parameters)
     assets = folder / name
-    assets.mkdir()
+    assets.mkdir(exist_ok=True)
     figures: dict[str, list[pages.Figure]] = {}
+    cpu: dict[str, float] = {}
+    problems = []
 
     def figure(group: str, file: str, svg: str, caption: str) -> None:
         (assets / file).write_text(svg, encoding="utf-8")
         figures.setdefault(group, []).append(pages.Figure(file, caption))
 
-    conv = validation.convergence
-    figure(
-        "convergence",
-        "convergence.svg",
-        plots.convergence(
-            conv.parameter_values if conv.parameter else conv.timesteps,
-            conv.errors,
-            observed_order=conv.observed_order,
-            expected_order=conv.expected_order,
-            quantity=conv.quantity,
-            error_label=_error_label(system, conv.quantity),
-            axis_label=_parameter_label(system, conv.parameter)
-            if conv.parameter
-            else "timestep h (s)",
-        ),
-        f"error of {conv.quantity} against the "
-        f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected slope",
-    )
+    clock = time.process_time()
+
+    def lap(part: str) -> None:
+        nonlocal clock
+        now = time.process_time()
+        cpu[part] = cpu.get(part, 0.0) + now - clock
+        clock = now
 
     invariant_rows, reasons = [], {}
     families: dict[str, list] = {}  # energy; angular momentum: every case and component
@@ -405,6 +455,7 @@ def _system(
                 (invariant.name.split(" about ")[0] + label, invariant)
             )
             invariant_rows.append((invariant.name + label, invariant.why, invariant.max_drift, ""))
+    lap("invariants")
     for j, lines in enumerate(families.values()):
         first = lines[0][1]
         figure(
@@ -431,20 +482,83 @@ def _system(
             plots.time_history(label, curve),
             f"{label}: simulated and predicted against time, and their difference",
         )
+    lap("figures")
 
     sweep_table, sweep_note = None, ""
-    if system.report_sweep is not None:
+    if report_sweep(system) is not None:
         sweep_table, sweep_note, svg = _sweep(system, run.parameters)
         if svg:
             figure("sweep", "sweep.svg", svg, sweep_note)
         else:
             problems.append(f"{name}: {sweep_note}")
+    lap("sweep")
 
     view_file, view_note = _view(system, run, assets, viewer_src)
     if view_file is None:
         problems.append(f"{name}: {view_note}")
+    lap("view")
 
     model = run.trajectories[0].model if run.trajectories else None
+    return Part(
+        figures=figures,
+        invariant_rows=invariant_rows,
+        not_conserved=not_conserved,
+        sweep_table=sweep_table,
+        sweep_note=sweep_note,
+        view_file=view_file,
+        view_note=view_note,
+        model_settings=[*_model_settings(model, len(run.trajectories)), _accuracy_row(run)]
+        if model
+        else [],
+        contact_rows=_contact_rows(model) if model else [],
+        joint_rows=_joint_rows(model) if model else [],
+        problems=problems,
+        cpu=cpu,
+    )
+
+
+def _system(
+    validation: compare.ValidationResult,
+    document: dict,
+    part: Part,
+    folder: Path,
+    included: frozenset[str] = frozenset(),
+) -> None:
+    """Write the system's page and its convergence figure (the rest of its figures and
+    its view are ``part``'s, written already).
+
+    ``included``: the systems the report has pages for (a "see also" links only those)."""
+    run = validation.run
+    name = _safe_name(run.system)
+    system = _registry_system(name)
+    assets = folder / name
+    assets.mkdir(exist_ok=True)
+    conv = validation.convergence
+    (assets / "convergence.svg").write_text(
+        plots.convergence(
+            conv.parameter_values if conv.parameter else conv.timesteps,
+            conv.errors,
+            observed_order=conv.observed_order,
+            expected_order=conv.expected_order,
+            quantity=conv.quantity,
+            error_label=_error_label(system, conv.quantity),
+            axis_label=_parameter_label(system, conv.parameter)
+            if conv.parameter
+            else "timestep h (s)",
+        ),
+        encoding="utf-8",
+    )
+    figures = {
+        "convergence": [
+            pages.Figure(
+                "convergence.svg",
+                f"error of {conv.quantity} against the "
+                f"{conv.parameter or 'timestep'} (log-log), the fitted line and the expected "
+                "slope",
+            )
+        ],
+        **part.figures,
+    }
     page = pages.SystemPage(
         name=name,
         title=system.title,
@@ -456,22 +570,19 @@ def _system(
         passed=validation.passed,
         run=document,
         parameters=[{**q.to_json(), "value": run.parameters[q.name]} for q in system.parameters()],
-        model_settings=[*_model_settings(model, len(run.trajectories)), _accuracy_row(run)]
-        if model
-        else [],
-        contact_rows=_contact_rows(model) if model else [],
-        joint_rows=_joint_rows(model) if model else [],
-        invariants=invariant_rows,
-        not_conserved=not_conserved,
+        model_settings=part.model_settings,
+        contact_rows=part.contact_rows,
+        joint_rows=part.joint_rows,
+        invariants=part.invariant_rows,
+        not_conserved=part.not_conserved,
         figures=figures,
-        sweep_table=sweep_table,
-        sweep_note=sweep_note,
-        view_file=view_file,
-        view_note=view_note,
+        sweep_table=part.sweep_table,
+        sweep_note=part.sweep_note,
+        view_file=part.view_file,
+        view_note=part.view_note,
         wall_time=run.wall_time,
     )
     (folder / f"{name}.html").write_text(pages.system_page(page), encoding="utf-8")
-    return problems
 
 
 def _parameter_label(system: System, name: str) -> str:
@@ -522,13 +633,19 @@ def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None
 def _sweep(
     system: System, parameters: dict[str, float]
 ) -> tuple[tuple[list[str], list[list[Any]]] | None, str, str | None]:
-    """One batched run over the declared parameter; (table, caption, svg)."""
-    parameter, start, stop, count = system.report_sweep  # type: ignore[misc]
+    """The report's sweep (:func:`labs.report.sweeps.report_sweep`): (table, caption, svg).
+
+    Each point is its own run (:func:`labs.engine.compare.run_many` of one point): a
+    batch runs every point as long as its longest (forced_vibration's low frequencies
+    run 7.6 times as long as its high ones; one by one its sweep took 5.5 s of CPU where
+    the batch took 7.4 s), and the results are the same numbers, point by point."""
+    sweep = report_sweep(system)
+    assert sweep is not None
+    parameter, values = sweep.parameter, list(sweep.values)
+    start, stop = values[0], values[-1]
     unit = next(q.unit for q in system.parameters() if q.name == parameter)
-    values = [float(v) for v in np.linspace(start, stop, int(count))]
-    points = [{**parameters, parameter: v} for v in values]
     try:
-        results = compare.run_many(system, points)
+        results = [compare.run_many(system, [{**parameters, parameter: v}])[0] for v in values]
     except (InputError, SimulationFailed, MeasurementFailed) as error:
         return None, f"the sweep of {parameter} from {start:g} to {stop:g} failed: {error}", None
     quantities = []
@@ -570,8 +687,8 @@ def _sweep(
         table.append(row)
     failed = sum(not r.passed for r in results)
     caption = (
-        f"{len(values)} runs of {parameter} from {start:g} to {stop:g} {unit} (the other "
-        f"parameters as validated), in one batched rollout: "
+        f"{parameter} from {start:g} to {stop:g} {unit_text(unit)}".rstrip()
+        + f", {sweep.description()}, each its own run (the other parameters as validated): "
         f"{len(values) - failed} of {len(values)} within every tolerance"
     )
     svg = plots.sweep(parameter, unit, values, quantities)

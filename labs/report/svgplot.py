@@ -1,0 +1,490 @@
+"""A small SVG line-plot writer for the report's figures: panels in a grid, each with
+linear or logarithmic axes, ticks at nice numbers, a title, axis labels, lines, markers,
+horizontal reference lines and a legend.
+
+Why not matplotlib: its layout of text and ticks was most of a report's drawing time
+(31 CPU seconds for 53 systems' figures); here a figure is a few string joins, about a
+millisecond. The drawing is in CSS pixels (an ``<img>`` at the page's 1056 px column
+shows it at the size it was written); text is SVG text in the browser's sans-serif
+font, its width estimated at :data:`CHAR_WIDTH` em a character (DejaVu Sans and Arial
+average 0.55-0.6 em over the labels drawn here), which only places the legend's box
+and the left margin. The same numbers give the same bytes.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: a character's width in em, estimated (see the module's docstring)
+CHAR_WIDTH = 0.58
+GRID, FRAME, TEXT = "#e3e3e3", "#444", "#222"
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
+
+
+@dataclass
+class Series:
+    """One line and/or set of markers: ``x``, ``y`` in data units (non-finite values
+    break the line; on a log axis so do values <= 0)."""
+
+    x: Sequence[float] | np.ndarray
+    y: Sequence[float] | np.ndarray
+    color: str
+    label: str | None = None
+    width: float = 1.2  # px; 0 draws no line
+    dash: str | None = None  # SVG stroke-dasharray, e.g. "6 4"
+    marker: float = 0.0  # radius of a filled circle at each point (px); 0: none
+    opacity: float = 1.0
+
+
+@dataclass
+class Level:
+    """A horizontal line across the panel at ``y`` (zero, a tolerance of 1)."""
+
+    y: float
+    color: str
+    dash: str | None = None
+    width: float = 1.0
+    label: str | None = None
+
+
+@dataclass
+class Panel:
+    """One set of axes: what it draws and how it is labelled."""
+
+    series: list[Series]
+    xlabel: str
+    ylabel: str
+    title: str = ""
+    xlog: bool = False
+    ylog: bool = False
+    levels: list[Level] = field(default_factory=list)
+    legend: bool = True
+    #: shown in the middle when there is nothing to draw
+    empty_message: str = "no finite value to plot"
+    #: log x ticks at 1, 2 and 5 of each decade (a ladder spans about one decade)
+    x_subdecades: bool = False
+
+
+# ---- numbers -----------------------------------------------------------------------------
+
+
+def _nice_step(span: float, target: int) -> float:
+    """The step of 1, 2, 2.5 or 5 times a power of ten that cuts ``span`` into about
+    ``target`` parts."""
+    raw = span / max(target, 1)
+    power = 10.0 ** math.floor(math.log10(raw))
+    for factor in (1.0, 2.0, 2.5, 5.0, 10.0):
+        if factor * power >= raw * 0.999:
+            return factor * power
+    return 10.0 * power  # pragma: no cover - the loop always returns
+
+
+def linear_ticks(low: float, high: float, target: int = 5) -> tuple[float, float, list[float]]:
+    """(axis low, axis high, ticks): the data range widened to the nearest ticks at a
+    nice step. A range narrower than 1e-4 of its size is widened to that (its labels
+    would need more than six digits; a line that flat is drawn flat)."""
+    size = max(abs(low), abs(high))
+    if high - low < 1e-4 * size or high == low:
+        half = max(0.5e-4 * size, 0.5 if size == 0 else 0.0)
+        middle = (low + high) / 2
+        low, high = middle - half, middle + half
+    step = _nice_step(high - low, target)
+    first = math.floor(low / step + 1e-9)
+    last = math.ceil(high / step - 1e-9)
+    ticks = [k * step for k in range(first, last + 1)]
+    return ticks[0], ticks[-1], ticks
+
+
+def log_ticks(low: float, high: float, subdecades: bool = False) -> tuple[float, float, list]:
+    """(axis low, axis high, ticks) of a log axis: whole decades around the data; 1, 2
+    and 5 of each decade too when asked or when the data span under two decades."""
+    lo, hi = math.floor(math.log10(low) + 1e-9), math.ceil(math.log10(high) - 1e-9)
+    if hi == lo:
+        hi += 1
+    if hi - lo > 8:  # many decades: every second or third labelled
+        stride = math.ceil((hi - lo) / 8)
+        lo = stride * math.floor(lo / stride)
+        hi = stride * math.ceil(hi / stride)
+        return 10.0**lo, 10.0**hi, [10.0**k for k in range(lo, hi + 1, stride)]
+    ticks = [10.0**k for k in range(lo, hi + 1)]
+    if subdecades or hi - lo < 2:
+        ticks = [m * 10.0**k for k in range(lo, hi + 1) for m in (1, 2, 5) if k < hi or m == 1]
+        # the axis starts at the last tick below the data and ends at the first above
+        below = [t for t in ticks if t <= low * (1 + 1e-9)]
+        above = [t for t in ticks if t >= high * (1 - 1e-9)]
+        start, stop = below[-1], above[0]
+        ticks = [t for t in ticks if start <= t <= stop]
+        return start, stop, ticks
+    return 10.0**lo, 10.0**hi, ticks
+
+
+def power_of_ten(value: float) -> str:
+    """A log tick as text: ``10⁻³`` or ``2×10⁻³``."""
+    exponent = math.floor(math.log10(value) + 1e-9)
+    mantissa = value / 10.0**exponent
+    power = f"10{str(exponent).translate(_SUPERSCRIPT)}"
+    if abs(mantissa - 1) < 1e-6:
+        return power
+    return f"{mantissa:.2g}×{power}"
+
+
+def linear_labels(ticks: list[float]) -> tuple[list[str], str]:
+    """Tick labels and the shared factor written once at the axis's end ("×10⁻⁶", or "").
+
+    Ticks whose size is under 0.01 or at least 10⁴ are written as multiples of a power
+    of ten; the others with the decimals their step needs."""
+    step = ticks[1] - ticks[0] if len(ticks) > 1 else 1.0
+    size = max(abs(t) for t in ticks)
+    exponent = 0
+    if size and (size < 1e-2 or size >= 1e4):
+        exponent = math.floor(math.log10(size))
+    scale = 10.0**-exponent
+    decimals = max(0, -math.floor(math.log10(step * scale) + 1e-9))
+    if abs(round(step * scale * 10**decimals) - step * scale * 10**decimals) > 1e-6:
+        decimals += 1  # a step of 2.5
+    labels = []
+    for t in ticks:
+        v = t * scale
+        text = f"{v:.{decimals}f}"
+        if float(text) == 0:
+            text = "0"
+        labels.append(text.replace("-", "−"))
+    factor = f"×10{str(exponent).translate(_SUPERSCRIPT)}" if exponent else ""
+    return labels, factor
+
+
+# ---- drawing -----------------------------------------------------------------------------
+
+
+def _esc(text: str) -> str:
+    return html.escape(text, quote=True)
+
+
+def _n(value: float) -> str:
+    """A coordinate to 0.1 px, shortest form."""
+    text = f"{value:.1f}"
+    if text.endswith(".0"):
+        text = text[:-2]
+    if text == "-0":
+        return "0"
+    return text
+
+
+def _text_width(text: str, size: float) -> float:
+    return len(text) * CHAR_WIDTH * size
+
+
+class _Axis:
+    """A data-to-pixel map of one axis."""
+
+    def __init__(self, low: float, high: float, start: float, stop: float, log: bool) -> None:
+        self.log = log
+        self.low, self.high = (math.log10(low), math.log10(high)) if log else (low, high)
+        self.start, self.stop = start, stop
+
+    def __call__(self, values: np.ndarray) -> np.ndarray:
+        v = np.asarray(values, dtype=float)
+        if self.log:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                v = np.where(v > 0, np.log10(np.where(v > 0, v, 1.0)), np.nan)
+        span = self.high - self.low
+        return self.start + (v - self.low) / span * (self.stop - self.start)
+
+
+def _finite(values: np.ndarray, log: bool) -> np.ndarray:
+    ok = np.isfinite(values)
+    if log:
+        ok &= values > 0
+    return ok
+
+
+def _polyline(xs: np.ndarray, ys: np.ndarray) -> str:
+    """Path data through the finite points, broken where a point is not: the first point
+    of each run absolute, the rest as relative steps in tenths of a pixel (each step is
+    taken between rounded points, so rounding never accumulates; a zero step is left out)."""
+    ok = np.isfinite(xs) & np.isfinite(ys)
+    tx = np.round(np.where(ok, xs, 0) * 10).astype(np.int64).tolist()
+    ty = np.round(np.where(ok, ys, 0) * 10).astype(np.int64).tolist()
+    runs: list[str] = []
+    steps: list[str] = []
+    px = py = 0
+    inside = False
+    for k, good in enumerate(ok.tolist()):
+        if not good:
+            inside = False
+            continue
+        x, y = tx[k], ty[k]
+        if not inside:
+            if steps:
+                runs.append("l" + " ".join(steps))
+                steps = []
+            runs.append(f"M{_tenths(x)} {_tenths(y)}")
+            inside = True
+        elif x != px or y != py:
+            steps.append(f"{_tenths(x - px)} {_tenths(y - py)}")
+        px, py = x, y
+    if steps:
+        runs.append("l" + " ".join(steps))
+    return "".join(runs)
+
+
+def _tenths(tenths: int) -> str:
+    whole, tenth = divmod(abs(tenths), 10)
+    sign = "-" if tenths < 0 else ""
+    return f"{sign}{whole}" if not tenth else f"{sign}{whole}.{tenth}"
+
+
+def _fitting(text: str, size: float, room: float) -> float:
+    """``size``, or the smaller size (down to 7 px) at which ``text`` fits in ``room``."""
+    wide = _text_width(text, size)
+    if wide <= room:
+        return size
+    return round(max(7.0, size * room / wide), 1)
+
+
+def _along(px: np.ndarray, py: np.ndarray, parts: int = 8) -> np.ndarray:
+    """Points along a drawn line (each segment cut in ``parts``; NaN where it breaks): the
+    legend's box avoids the lines, not only their vertices."""
+    if px.size < 2:
+        return np.column_stack([px, py])
+    f = np.arange(parts) / parts
+    xs = (px[:-1, None] + np.diff(px)[:, None] * f).ravel()
+    ys = (py[:-1, None] + np.diff(py)[:, None] * f).ravel()
+    xs, ys = np.append(xs, px[-1]), np.append(ys, py[-1])
+    ok = np.isfinite(xs) & np.isfinite(ys)
+    return np.column_stack([xs[ok], ys[ok]])
+
+
+@dataclass
+class _Box:
+    left: float
+    top: float
+    width: float
+    height: float
+
+
+def _panel(panel: Panel, box: _Box, font: float, clip: str) -> list[str]:
+    """The SVG elements of one panel laid out in ``box`` (its whole cell)."""
+    out: list[str] = []
+    xs_all = [np.asarray(s.x, dtype=float) for s in panel.series]
+    ys_all = [np.asarray(s.y, dtype=float) for s in panel.series]
+    kept = [
+        _finite(x, panel.xlog) & _finite(y, panel.ylog) for x, y in zip(xs_all, ys_all, strict=True)
+    ]
+    xs_ok = [x[k] for x, k in zip(xs_all, kept, strict=True)]
+    ys_ok = [y[k] for y, k in zip(ys_all, kept, strict=True)]
+    xdata = np.concatenate(xs_ok) if xs_ok else np.zeros(0)
+    ydata = np.concatenate(ys_ok) if ys_ok else np.zeros(0)
+    levels = [v.y for v in panel.levels if math.isfinite(v.y) and (v.y > 0 or not panel.ylog)]
+    empty = xdata.size == 0
+    if empty:
+        xdata, ydata = np.array([0.0, 1.0]), np.array([0.0, 1.0])
+        if panel.xlog:
+            xdata = np.array([1.0, 10.0])
+        if panel.ylog:
+            ydata = np.array([1.0, 10.0])
+    yvalues = np.concatenate([ydata, np.asarray(levels, dtype=float)])
+    if panel.xlog:
+        x0, x1, xticks = log_ticks(float(xdata.min()), float(xdata.max()), panel.x_subdecades)
+        xlabels, xfactor = [power_of_ten(t) for t in xticks], ""
+    else:
+        x0, x1, xticks = linear_ticks(float(xdata.min()), float(xdata.max()), 6)
+        xlabels, xfactor = linear_labels(xticks)
+    if panel.ylog:
+        y0, y1, yticks = log_ticks(float(yvalues.min()), float(yvalues.max()))
+        ylabels, yfactor = [power_of_ten(t) for t in yticks], ""
+    else:
+        y0, y1, yticks = linear_ticks(float(yvalues.min()), float(yvalues.max()), 5)
+        ylabels, yfactor = linear_labels(yticks)
+
+    small = font * 0.92
+    tick_width = max(_text_width(t, small) for t in ylabels)
+    left = box.left + font * 1.6 + tick_width + 8
+    right = box.left + box.width - max(10.0, _text_width(xlabels[-1], small) / 2 + 2)
+    top = box.top + (font * 1.7 if panel.title else font * 0.8) + (font if yfactor else 0)
+    bottom = box.top + box.height - font * 2.9
+    width, height = right - left, bottom - top
+    xmap = _Axis(x0, x1, left, right, panel.xlog)
+    ymap = _Axis(y0, y1, bottom, top, panel.ylog)
+
+    # grid and ticks
+    grid, ticks_text = [], []
+    for t, label in zip(xticks, xlabels, strict=True):
+        x = float(xmap(np.array([t]))[0])
+        grid.append(f"M{_n(x)} {_n(top)}V{_n(bottom)}")
+        ticks_text.append(
+            f'<text x="{_n(x)}" y="{_n(bottom + small + 4)}" text-anchor="middle">'
+            f"{_esc(label)}</text>"
+        )
+    for t, label in zip(yticks, ylabels, strict=True):
+        y = float(ymap(np.array([t]))[0])
+        grid.append(f"M{_n(left)} {_n(y)}H{_n(right)}")
+        ticks_text.append(
+            f'<text x="{_n(left - 5)}" y="{_n(y + small * 0.35)}" text-anchor="end">'
+            f"{_esc(label)}</text>"
+        )
+    out.append(f'<path class="g" d="{"".join(grid)}"/>')
+    out.append(f'<g class="t" font-size="{small:g}">{"".join(ticks_text)}</g>')
+    if yfactor:
+        out.append(
+            f'<text x="{_n(left)}" y="{_n(top - 4)}" font-size="{small:g}">{_esc(yfactor)}</text>'
+        )
+    if xfactor:
+        out.append(
+            f'<text x="{_n(right)}" y="{_n(bottom + small * 2 + 6)}" text-anchor="end" '
+            f'font-size="{small:g}">{_esc(xfactor)}</text>'
+        )
+
+    # data, clipped to the axes
+    out.append(
+        f'<clipPath id="{clip}"><rect x="{_n(left)}" y="{_n(top)}" width="{_n(width)}" '
+        f'height="{_n(height)}"/></clipPath><g clip-path="url(#{clip})">'
+    )
+    for level in panel.levels:
+        if not math.isfinite(level.y) or (panel.ylog and level.y <= 0):
+            continue
+        y = float(ymap(np.array([level.y]))[0])
+        dash = f' stroke-dasharray="{level.dash}"' if level.dash else ""
+        out.append(
+            f'<path d="M{_n(left)} {_n(y)}H{_n(right)}" stroke="{level.color}" '
+            f'stroke-width="{level.width:g}"{dash} fill="none"/>'
+        )
+    points: list[np.ndarray] = []  # every marker and vertex, for the legend's place
+    for series, x, y in zip(panel.series, xs_all, ys_all, strict=True):
+        px, py = xmap(x), ymap(y)
+        keep = _finite(x, panel.xlog) & _finite(y, panel.ylog)
+        px, py = np.where(keep, px, np.nan), np.where(keep, py, np.nan)
+        points.append(_along(px, py) if series.width > 0 else np.column_stack([px, py])[keep])
+        opacity = f' stroke-opacity="{series.opacity:g}"' if series.opacity < 1 else ""
+        if series.width > 0:
+            dash = f' stroke-dasharray="{series.dash}"' if series.dash else ""
+            out.append(
+                f'<path d="{_polyline(px, py)}" stroke="{series.color}" '
+                f'stroke-width="{series.width:g}"{dash}{opacity} fill="none" '
+                'stroke-linejoin="round"/>'
+            )
+        if series.marker > 0:
+            dots = "".join(
+                f'<circle cx="{_n(a)}" cy="{_n(b)}" r="{series.marker:g}"/>'
+                for a, b in zip(px[keep], py[keep], strict=True)
+            )
+            out.append(f'<g fill="{series.color}">{dots}</g>')
+    out.append("</g>")
+    if empty:
+        out.append(
+            f'<text x="{_n(left + width / 2)}" y="{_n(top + height / 2)}" '
+            f'text-anchor="middle">{_esc(panel.empty_message)}</text>'
+        )
+    out.append(
+        f'<rect class="f" x="{_n(left)}" y="{_n(top)}" width="{_n(width)}" height="{_n(height)}"/>'
+    )
+    # labels, each in a size that fits its room (a long name in a narrow panel)
+    if panel.title:
+        size = _fitting(panel.title, font * 1.05, box.width - 8)
+        out.append(
+            f'<text x="{_n(box.left + box.width / 2)}" y="{_n(box.top + font * 1.05)}" '
+            f'text-anchor="middle" font-size="{size:g}">{_esc(panel.title)}</text>'
+        )
+    size = _fitting(panel.xlabel, font, width)
+    out.append(
+        f'<text x="{_n(left + width / 2)}" y="{_n(box.top + box.height - font * 0.45)}" '
+        f'text-anchor="middle" font-size="{size:g}">{_esc(panel.xlabel)}</text>'
+    )
+    cy = top + height / 2
+    size = _fitting(panel.ylabel, font, height + font * 2)
+    out.append(
+        f'<text transform="translate({_n(box.left + font * 0.95)} {_n(cy)}) rotate(-90)" '
+        f'text-anchor="middle" font-size="{size:g}">{_esc(panel.ylabel)}</text>'
+    )
+    if panel.legend:
+        out += _legend(panel, _Box(left, top, width, height), small, points)
+    return out
+
+
+def _legend(panel: Panel, axes: _Box, size: float, points: list[np.ndarray]) -> list[str]:
+    """The legend's box in the corner of the axes that covers fewest drawn points."""
+    entries = [s for s in panel.series if s.label] + [v for v in panel.levels if v.label]
+    if not entries:
+        return []
+    line = size * 1.35
+    sample = 22.0
+    box_w = sample + 14 + max(_text_width(e.label or "", size) for e in entries)
+    box_h = line * len(entries) + 6
+    box_w = min(box_w, axes.width - 8)
+    drawn = np.concatenate(points) if points else np.zeros((0, 2))
+    corners = [
+        (axes.left + axes.width - box_w - 6, axes.top + 6),  # upper right first
+        (axes.left + 6, axes.top + 6),
+        (axes.left + axes.width - box_w - 6, axes.top + axes.height - box_h - 6),
+        (axes.left + 6, axes.top + axes.height - box_h - 6),
+    ]
+
+    def covered(corner: tuple[float, float]) -> int:
+        x, y = corner
+        inside = (
+            (drawn[:, 0] >= x)
+            & (drawn[:, 0] <= x + box_w)
+            & (drawn[:, 1] >= y)
+            & (drawn[:, 1] <= y + box_h)
+        )
+        return int(np.count_nonzero(inside))
+
+    x, y = min(corners, key=covered)  # the first of the least covered
+    out = [
+        f'<rect x="{_n(x)}" y="{_n(y)}" width="{_n(box_w)}" height="{_n(box_h)}" '
+        'fill="#fff" fill-opacity="0.85" stroke="#ccc"/>'
+    ]
+    for k, entry in enumerate(entries):
+        cy = y + 3 + line * (k + 0.5)
+        width = entry.width if isinstance(entry, Level) else entry.width
+        dash = f' stroke-dasharray="{entry.dash}"' if entry.dash else ""
+        if width > 0:
+            out.append(
+                f'<path d="M{_n(x + 5)} {_n(cy)}h{_n(sample)}" stroke="{entry.color}" '
+                f'stroke-width="{max(width, 1.0):g}"{dash} fill="none"/>'
+            )
+        if isinstance(entry, Series) and entry.marker > 0:
+            out.append(
+                f'<circle cx="{_n(x + 5 + sample / 2)}" cy="{_n(cy)}" r="{entry.marker:g}" '
+                f'fill="{entry.color}"/>'
+            )
+        out.append(
+            f'<text x="{_n(x + sample + 10)}" y="{_n(cy + size * 0.35)}" '
+            f'font-size="{size:g}">{_esc(entry.label or "")}</text>'
+        )
+    return out
+
+
+def figure(
+    panels: Sequence[Panel],
+    *,
+    columns: int = 1,
+    width: float = 1056.0,
+    panel_height: float = 340.0,
+    font: float = 12.0,
+) -> str:
+    """The panels in a grid of ``columns``, row by row, as one standalone SVG document."""
+    rows = -(-len(panels) // columns)
+    cell = width / columns
+    height = rows * panel_height
+    body: list[str] = []
+    for k, panel in enumerate(panels):
+        row, col = divmod(k, columns)
+        box = _Box(col * cell + 4, row * panel_height + 2, cell - 12, panel_height - 4)
+        body += _panel(panel, box, font, f"c{k}")
+    style = (
+        f"text{{fill:{TEXT}}}.g{{stroke:{GRID};stroke-width:1;fill:none}}"
+        f".f{{fill:none;stroke:{FRAME};stroke-width:1}}.t{{fill:{TEXT}}}"
+    )
+    return (
+        '<?xml version="1.0" encoding="utf-8"?>\n'
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{_n(width)}" height="{_n(height)}" '
+        f'viewBox="0 0 {_n(width)} {_n(height)}" font-family="DejaVu Sans, Arial, sans-serif" '
+        f'font-size="{font:g}"><style>{style}</style>'
+        f'<rect width="100%" height="100%" fill="#fff"/>{"".join(body)}</svg>\n'
+    )
