@@ -114,13 +114,16 @@ class Dalembert(System):
         "specific_force",
     )
     notes = (
-        "The car (1e12 kg on a slide) is pushed by the constant force (M + m) a through "
-        "mjcb_passive: it really accelerates, and the bob's reaction changes that by "
-        "m/M = 1e-12. The pendulum is released at rest in the car, beyond the rest angle by "
-        "the amplitude; the rest angle is measured as the centre of the swing, (max + min)/2, "
+        "The car ($10^{12}$ kg on a slide) is pushed by the constant force $(M + m) a$ "
+        "through mjcb_passive: it really accelerates, and the bob's reaction changes that "
+        "by $m/M = 10^{-12}$. The pendulum is released at rest in the car, beyond the rest "
+        "angle by "
+        "the amplitude; the rest angle is measured as the centre of the swing, "
+        "(max + min)/2, "
         "which in the uniform effective gravity is the rest angle at any amplitude. The "
-        "book's small-oscillation period 2 pi sqrt(L/sqrt(g^2 + a^2)) is shown as a gap "
-        "($A^2/16$ at amplitude A); the graded period is the exact one in the effective gravity."
+        "book's small-oscillation period $2 \\pi \\sqrt{L/\\sqrt{g^2 + a^2}}$ is shown as a "
+        "gap ($A^2/16$ at amplitude $A$); the graded period is the exact one in the "
+        "effective gravity."
     )
     quantities = (
         Quantity(

@@ -115,11 +115,13 @@ class Brachistochrone(System):
     Params = BrachistochroneParams
     named_elements = BEADS
     notes = (
-        "Each bead is a slide joint in its curve's arc length s, driven by the force along "
-        "the curve m g d(depth)/ds through mjcb_passive: the curve's shape is not in the "
+        "Each bead is a slide joint in its curve's arc length $s$, driven by the force "
+        "along the curve $m g\\, d(\\mathrm{depth})/ds$ through mjcb_passive: the curve's "
+        "shape is not in the "
         "model, and the 3-D view shows s along four straight tracks (cycloid, cycloid from "
         "part way, chute, arc), not the curves. The descent ends at the slide's range, the "
-        "curve's length (4a on the cycloid). The cycloid is fastest (pi sqrt(a/g)), the arc "
+        "curve's length ($4a$ on the cycloid). The cycloid is fastest ($\\pi \\sqrt{a/g}$), "
+        "the arc "
         "1.2 % slower, the chute 18.5 %; from any start the cycloid bead arrives at the "
         "bottom in the same time."
     )

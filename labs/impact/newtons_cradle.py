@@ -183,8 +183,9 @@ class NewtonsCradle(System):
     named_elements = tuple(f"ball{i}" for i in range(1, MAX_BALLS + 1))
     notes = (
         "Textbook: the impacts pass down the row one pair at a time, each an instantaneous "
-        "central impact; with e = 1 and equal balls the first stops and the last leaves "
-        "with v0, with e < 1 each pair passes on (1 + e)/2 of the speed and keeps (1 - e)/2 "
+        "central impact; with $e = 1$ and equal balls the first stops and the last leaves "
+        "with $v_0$, with $e < 1$ each pair passes on $(1 + e)/2$ of the speed and keeps "
+        "$(1 - e)/2$ "
         "(the later ball-ball collisions follow from the same law; analytic/impact.py "
         "binary_collision_chain). MuJoCo, gapped row (neighbours 3 cm apart, more than "
         "twice the distance a ball travels during a contact): the contacts never overlap in time, "
@@ -196,7 +197,7 @@ class NewtonsCradle(System):
         "textbook's drifts slowly forward; 3 balls, e = 1: 0.672 v0 and -0.333 v0 against "
         "1 and 0). The reference for it is the same soft-contact law solved by scipy "
         "(soft_chain_velocities: MuJoCo's coupled soft-constraint problem, NNLS form). A "
-        "real cradle's steel balls are Hertzian (force ~ x^1.5), stiffer as they press, "
+        "real cradle's steel balls are Hertzian (force $\\propto x^{1.5}$), stiffer as they press, "
         "and come nearer the ideal than linear springs. The strings are left out: in the "
         "milliseconds of the impacts they exert nothing along the row."
     )

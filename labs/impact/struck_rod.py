@@ -186,18 +186,19 @@ class StruckRod(System):
         ),
     )
     notes = (
-        "Textbook (7.10): a blow P at distance b from the pivot of a body at rest gives the "
-        "pivot an impulse R = P (m d b / I_O - 1), zero at the center of percussion "
-        "q = I_O / (m d) (2/3 of a rod hung from its end); the blow is instantaneous. Here "
-        "the blow is an impact of a ball through MuJoCo's soft contact, lasting about t_c "
-        "(10 ms) instead of an instant; the rod turns by about 5e-4 rad meanwhile. The "
-        "pivot's force is R(t) = (m d b / I_O - 1) F(t) at every instant while the rod is "
-        "nearly at rest, so the ratio R/P is the textbook's for any blow's shape and "
+        "Textbook (7.10): a blow $P$ at distance $b$ from the pivot of a body at rest gives "
+        "the pivot an impulse $R = P (m d b / I_O - 1)$, zero at the center of percussion "
+        "$q = I_O / (m d)$ (2/3 of a rod hung from its end); the blow is instantaneous. "
+        "Here the blow is an impact of a ball through MuJoCo's soft contact, lasting about "
+        "$t_c$ (10 ms) instead of an instant; the rod turns by about $5 \\times 10^{-4}$ rad "
+        "meanwhile. The pivot's force is $R(t) = (m d b / I_O - 1) F(t)$ at every instant "
+        "while the rod is nearly at rest, so the ratio $R/P$ is the textbook's for any "
+        "blow's shape and "
         "length: the soft contact changes the impulse P, not the ratio (gravity, which "
-        "would add O(t_c^2), is off: the pendulum lab's center_of_percussion studies "
+        "would add $O(t_c^2)$, is off: the pendulum lab's center_of_percussion studies "
         "that). P itself is not the ideal one either: the ball and the rod's effective "
-        "mass I_O / b^2 exchange it with the contact's e, as two spheres would. The "
-        "pivot impulse is the trapezoid sum of the pivot's force sensor, whose h^2 "
+        "mass $I_O / b^2$ exchange it with the contact's e, as two spheres would. The "
+        "pivot impulse is the trapezoid sum of the pivot's force sensor, whose $h^2$ "
         "error the convergence study follows (order 2)."
     )
     quantities = (

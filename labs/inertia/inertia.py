@@ -247,12 +247,13 @@ class Inertia(System):
     notes = (
         "Nothing moves: every value is read from MuJoCo's compiled model (body_mass, "
         "body_ipos, body_inertia, body_iquat), which the compiler integrates from the geoms' "
-        "density. The rod and the disk are MuJoCo cylinders: the thin-rod m L^2/12 and "
-        "thin-disk m r^2/4 are their limits and are shown as gaps, not graded. The shell "
+        "density. The rod and the disk are MuJoCo cylinders: the thin-rod $m L^2/12$ and "
+        "thin-disk $m r^2/4$ are their limits and are shown as gaps, not graded. The shell "
         f"uses MuJoCo's shellinertia, whose density is per unit area: a {SHELL_WALL * 1000:g} "
         "mm wall of the solid's density. The cone is a mesh, a pyramid on a regular n-gon: "
-        "its moments approach the cone's as 1/n^2 (the convergence study doubles n), and "
-        "MuJoCo keeps its vertices in float32 (3e-8 gaps remain against the pyramid's exact "
+        "its moments approach the cone's as $1/n^2$ (the convergence study doubles $n$), "
+        "and MuJoCo keeps its vertices in float32 ($3 \\times 10^{-8}$ gaps remain against "
+        "the pyramid's exact "
         "moments). The composite (a box turned about z and a sphere along x, one body) "
         "shows the parallel-axis theorem, rotated axes and its principal axes."
     )

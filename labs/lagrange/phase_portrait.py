@@ -170,11 +170,12 @@ class PortraitPendulum(System):
         ),
     )
     notes = (
-        "The pendulum in Hamilton's variables q = theta, p = m L^2 theta': "
-        "H = p^2/(2 m L^2) + m g L (1 - cos q), q' = dH/dp, p' = -dH/dq. Orbits are the "
-        "contours H = E: librations below the separatrix E = 2 m g L, rotations above, "
-        "and the separatrix p = 2 m L^2 w0 cos(q/2) itself, on which the pendulum "
-        "takes forever to reach the top (sin(q/2) = tanh(w0 t)). One rollout carries "
+        "The pendulum in Hamilton's variables $q = \\theta$, $p = m L^2 \\dot\\theta$: "
+        "$H = p^2/(2 m L^2) + m g L (1 - \\cos q)$, $\\dot q = \\partial H/\\partial p$, "
+        "$\\dot p = -\\partial H/\\partial q$. Orbits are the contours $H = E$: librations "
+        "below the separatrix $E = 2 m g L$, rotations above, and the separatrix "
+        "$p = 2 m L^2 \\omega_0 \\cos(q/2)$ itself, on which the pendulum takes forever to "
+        "reach the top ($\\sin(q/2) = \\tanh(\\omega_0 t)$). One rollout carries "
         f"the portrait's orbits ({', '.join(f'{v:g}' for v in PORTRAIT_LEVELS)} "
         f"x 2 m g L, each started at the bottom) and a circular patch of "
         f"{PATCH_POINTS} states around an orbit of the libration region; Liouville's "

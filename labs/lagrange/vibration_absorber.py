@@ -157,14 +157,15 @@ class VibrationAbsorber(System):
         ),
     )
     notes = (
-        "A main mass m1 on a spring k1, driven by F0 sin(W t), carries an absorber m2 on "
-        "k2. In steady state X1 = F0 (k2 - m2 W^2)/D, X2 = F0 k2/D, "
-        "D = (k1 + k2 - m1 W^2)(k2 - m2 W^2) - k2^2: tuned, k2/m2 = W^2, the main mass "
-        "stands still and the absorber's spring pushes on it with -F0 sin(W t) "
-        "(X2 = -F0/k2). The absorber splits the main resonance into two, the roots of "
-        "D = 0, on either side of the tuning. The force comes through k1 from a shaker "
-        "moving as Y sin(W t) (k1 (y - x1) = k1 Y sin(W t) - k1 x1, the textbook's force "
-        "with F0 = k1 Y): a heavy oscillator (armature 1e12 (m1 + m2)) in its own "
+        "A main mass $m_1$ on a spring $k_1$, driven by $F_0 \\sin(W t)$, carries an "
+        "absorber $m_2$ on $k_2$. In steady state $X_1 = F_0 (k_2 - m_2 W^2)/D$, "
+        "$X_2 = F_0 k_2/D$, $D = (k_1 + k_2 - m_1 W^2)(k_2 - m_2 W^2) - k_2^2$: tuned, "
+        "$k_2/m_2 = W^2$, the main mass stands still and the absorber's spring pushes on it "
+        "with $-F_0 \\sin(W t)$ ($X_2 = -F_0/k_2$). The absorber splits the main resonance "
+        "into two, the roots of $D = 0$, on either side of the tuning. The force comes "
+        "through $k_1$ from a shaker moving as $Y \\sin(W t)$ "
+        "($k_1 (y - x_1) = k_1 Y \\sin(W t) - k_1 x_1$, the textbook's force with "
+        "$F_0 = k_1 Y$): a heavy oscillator (armature $10^{12} (m_1 + m_2)$) in its own "
         "motion, so the model stays linear, autonomous and smooth; a force held per "
         "step would cut RK4 to first order. Two cases: the steady state started "
         "exactly (from the closed form; any error in it would show as free vibration "

@@ -146,14 +146,17 @@ class BeadOnRod(System):
         "post",
     )
     notes = (
-        "Released at rest relative to the rod, the bead moves out as r0 cosh(w t): no force "
-        "acts along a frictionless rod, and in the rod's frame the centrifugal m w^2 r "
-        "pushes it out. The rod pushes it sideways with the Coriolis force 2 m w r' (the "
+        "Released at rest relative to the rod, the bead moves out as "
+        "$r_0 \\cosh(\\omega t)$: no force acts along a frictionless rod, and in the rod's "
+        "frame the centrifugal $m \\omega^2 r$ pushes it out. The rod pushes it sideways "
+        "with the Coriolis force $2 m \\omega \\dot r$ (the "
         "force sensor at the bead). The rate is held constant by a huge armature on the "
-        "rod's hinge (1e12 kg m^2) started at the rate: a body moved as a mocap body "
+        "rod's hinge ($10^{12}$ kg m²) started at the rate: a body moved as a mocap body "
         "carries no velocity into the dynamics, and a velocity actuator stiff enough to "
-        "hold w to 1e-12 would need a gain far beyond RK4's stability at this step. The "
-        "hinge keeps (I + m r^2) w, so w falls by at most m L^2/1e12. A time at which the "
+        "hold $\\omega$ to $10^{-12}$ would need a gain far beyond RK4's stability at this "
+        "step. The "
+        "hinge keeps $(I + m r^2) \\omega$, so $\\omega$ falls by at most "
+        "$m L^2/10^{12}$. A time at which the "
         "bead would be off the end of the rod is refused."
     )
     quantities = (

@@ -177,14 +177,15 @@ class CathodeRayTube(System):
         "acceleration",
     )
     notes = (
-        "The spot on the screen moves by D = l L V_d/(2 d V_a): linear in the plate voltage "
-        "(the report's sweep) and free of q/m, so the lab runs a scaled particle (q/m = 1 "
-        "C/kg, v0 = 44.7 m/s: an electron's 1.76e11 C/kg would accelerate at 1.8e15 m/s^2, "
-        "beyond MuJoCo's 1e10 check on accelerations). The field rises and falls over a "
-        "fringe of width l/n about each plate edge (n = 4: 5 mm, about the gap), with the "
-        "step 35 u^4 - 84 u^5 + 70 u^6 - 20 u^7; the slope and the spot are the sharp "
-        "plates' for any fringe (the field's integral and centroid are), the deflection at "
-        "the plates' end is the book's y1 = V_d l^2/(4 d V_a) plus V_d w^2/(288 d V_a) "
+        "The spot on the screen moves by $D = l L V_d/(2 d V_a)$: linear in the plate "
+        "voltage (the report's sweep) and free of $q/m$, so the lab runs a scaled particle "
+        "($q/m = 1$ C/kg, $v_0 = 44.7$ m/s: an electron's $1.76 \\times 10^{11}$ C/kg would "
+        "accelerate at $1.8 \\times 10^{15}$ m/s², beyond MuJoCo's $10^{10}$ check on "
+        "accelerations). The field rises and falls over a fringe of width $l/n$ about each "
+        "plate edge ($n = 4$: 5 mm, about the gap), with the step "
+        "$35 u^4 - 84 u^5 + 70 u^6 - 20 u^7$; the slope and the spot are the sharp plates' "
+        "for any fringe (the field's integral and centroid are), the deflection at the "
+        "plates' end is the book's $y_1 = V_d l^2/(4 d V_a)$ plus $V_d w^2/(288 d V_a)$ "
         "(informational; the convergence study follows it as n grows, order -2). The field "
         "is added by the mjcb_passive callback at every RK4 stage, on a step grid that "
         "holds the fringes' ends: RK4 is then exact to round-off. A plate voltage that "

@@ -98,13 +98,14 @@ class ChargedParticle(System):
     Params = ChargedParams
     named_elements = ("particle", "x", "y", "position", "velocity", "acceleration")
     notes = (
-        "Scaled units (q = 1 C, m = 1 kg, B = 1 T: one turn in 2 pi s). The cyclotron "
-        "period 2 pi m/(q B) does not depend on the speed; the radius m |v0 - E/B|/(q B) "
-        "does. Crossed with E, the guiding centre drifts along E x B at E/B whatever the "
+        "Scaled units ($q = 1$ C, $m = 1$ kg, $B = 1$ T: one turn in $2\\pi$ s). The "
+        "cyclotron period $2 \\pi m/(q B)$ does not depend on the speed; the radius "
+        "$m |v_0 - E/B|/(q B)$ does. Crossed with $E$, the guiding centre drifts along "
+        "$E \\times B$ at $E/B$ whatever the "
         "charge or mass. The Lorentz force is added into qfrc_passive by the mjcb_passive "
         "callback at every RK4 stage. A launch at the drift speed itself (within "
         f"{MIN_GYRATION:.0%}) goes straight, with no turn to measure, and is refused; "
-        "with E = 0 the drift is 0."
+        "with $E = 0$ the drift is 0."
     )
     quantities = (
         Quantity(

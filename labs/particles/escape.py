@@ -162,11 +162,12 @@ class Escape(System):
     Params = EscapeParams
     named_elements = ("probe", "x", "y", "sun", "position", "velocity", "acceleration")
     notes = (
-        "At the escape speed $\\sqrt{2 \\mu/r_p}$ the energy v^2/2 - mu/r is zero and the path a "
-        "parabola (e = 1); above it the energy is positive, the path a hyperbola with "
-        "e = r_p v_p^2/mu - 1 whose asymptote makes arccos(-1/e) with the pericentre "
-        "direction, and the probe keeps v_inf = sqrt(v^2 - 2 mu/r) at any distance. The "
-        "closed-form time is the area law dt = r^2 dtheta/h integrated over the conic, which "
+        "At the escape speed $\\sqrt{2 \\mu/r_p}$ the energy $v^2/2 - \\mu/r$ is zero and "
+        "the path a parabola ($e = 1$); above it the energy is positive, the path a "
+        "hyperbola with $e = r_p v_p^2/\\mu - 1$ whose asymptote makes $\\arccos(-1/e)$ with "
+        "the pericentre direction, and the probe keeps "
+        "$v_\\infty = \\sqrt{v^2 - 2 \\mu/r}$ at any distance. The closed-form time is the "
+        "area law $dt = r^2\\, d\\theta/h$ integrated over the conic, which "
         "holds for every eccentricity; the tests check it against Barker's equation (the "
         "parabola) and the hyperbolic Kepler equation. Scaled units, as the Kepler lab."
     )

@@ -173,12 +173,13 @@ class Fall(System):
         "quadratic_acc",
     )
     notes = (
-        "Two particles fall side by side from rest: linear drag, v = v_t (1 - e^{-ct/m}) "
-        "with v_t = m g/c; quadratic drag, v = v_t tanh(g t/v_t) with v_t = sqrt(m g/k). "
+        "Two particles fall side by side from rest: linear drag, "
+        "$v = v_t (1 - e^{-c t/m})$ with $v_t = m g/c$; quadratic drag, "
+        "$v = v_t \\tanh(g t/v_t)$ with $v_t = \\sqrt{m g/k}$. "
         "With the defaults both terminal speeds are about 9.8 m/s, and the quadratic one "
-        "gets there sooner: its drag is weak at low speed and grows as v^2. The drag is "
+        "gets there sooner: its drag is weak at low speed and grows as $v^2$. The drag is "
         "added into qfrc_passive by the mjcb_passive callback at every RK4 stage. The run "
-        "lasts 30 time scales of the slower medium (m/c or v_t/g), so the terminal speeds "
+        "lasts 30 time scales of the slower medium ($m/c$ or $v_t/g$), so the terminal speeds "
         "are the speeds at its end; the two scales may differ by at most "
         f"{MAX_SCALE_RATIO:g}x, and at_time must fall inside the run."
     )

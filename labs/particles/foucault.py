@@ -126,14 +126,17 @@ class Foucault(System):
     named_elements = ("pendulum", "pivot", "bob", "bob_pos", "bob_vel")
     notes = (
         "The lab runs in the Earth's frame: MuJoCo integrates the pendulum with the "
-        "Coriolis force -2 m Omega x v of that frame added by the mjcb_passive callback "
+        "Coriolis force $-2 m\\, \\Omega \\times v$ of that frame added by the mjcb_passive "
+        "callback "
         "(2.3's equation of relative motion); the centrifugal force is taken as absorbed "
         "in g, as on the Earth. The Earth's rate is scaled by earth_rate_scale (1000: the "
         "plane turns in 115 s instead of 31.8 h at Paris) and mapped back by dividing the "
         "measured rate by it; the scaled rate stays small against the swing "
-        "(Omega/w0 = 0.023), whose effect, 2e-3 (Omega/w0)^2, is part of the tolerance. "
+        "($\\Omega/\\omega_0 = 0.023$), whose effect, $2 \\times 10^{-3} (\\Omega/\\omega_0)^2$, "
+        "is part of the tolerance. "
         "Released at rest relative to the Earth, the bob traces a thin ellipse whose own "
-        "Airy precession slows the plane by (3/8) theta0^2 (9.4e-4 at 0.05 rad): the "
+        "Airy precession slows the plane by $(3/8) \\theta_0^2$ ($9.4 \\times 10^{-4}$ at "
+        "0.05 rad): the "
         "prediction includes it, and the measurement resolves it."
     )
     quantities = (

@@ -226,14 +226,16 @@ class GasPressure(System):
     notes = (
         "N spheres in a cube that do not collide with one another (an ideal gas: only "
         "sphere-wall contacts are on), each bouncing between the walls. The book's point "
-        "particles give p = N m <v^2>/(3 V). MuJoCo's wall is a spring: frictionless and "
-        "undamped here (solref -k 0, k = (pi/t_c)^2 per unit mass), it holds a particle "
-        "for t_c at every speed, so a particle's period between hits on one wall is "
-        "2 (L - 2 r)/|v_x| + 2 t_c: the lab grades the mean force on the wall x = L, over "
+        "particles give $p = N m \\langle v^2 \\rangle/(3 V)$. MuJoCo's wall is a spring: "
+        "frictionless and undamped here (solref $-k$ 0, $k = (\\pi/t_c)^2$ per unit mass), "
+        "it holds a particle for $t_c$ at every speed, so a particle's period between hits "
+        "on one wall is $2 (L - 2 r)/|v_x| + 2 t_c$: the lab grades the mean force on the "
+        "wall $x = L$, over "
         "whole periods per particle, against that soft wall's exact sum, and shows the gap "
-        "to the book (the spheres' size and the time in the walls, about (2 r - t_c |v_x|)/L "
+        "to the book (the spheres' size and the time in the walls, about "
+        "$(2 r - t_c |v_x|)/L$ "
         "a particle) as information. The initial velocities are a seeded draw, each "
-        "with its two cyclic permutations, so sum v_x^2 = sum v^2/3 exactly (N a "
+        "with its two cyclic permutations, so $\\sum v_x^2 = \\sum v^2/3$ exactly ($N$ a "
         "multiple of 3)."
     )
     quantities = (

@@ -150,14 +150,15 @@ class HardSphereScattering(System):
     Params = HardSphereParams
     named_elements = ("particle", "target", "x", "y", "z", "position", "velocity")
     notes = (
-        "The book's hard spheres turn the particle through 2 acos(b/R), R = R1 + R2, "
-        "so the cross-section R^2/4 is the same at every angle (the report's sweep over b "
-        "draws the curve). MuJoCo's contact is a spring: frictionless and undamped here "
-        "(solref -k 0, k = (pi/t_c)^2 per unit mass), it lets the particle sink in by about "
-        "v0 t_c/pi and turns it less, by v0 t_c b/R^2 to first order (it slides v0 t_c b/R "
+        "The book's hard spheres turn the particle through $2 \\arccos(b/R)$, "
+        "$R = R_1 + R_2$, so the cross-section $R^2/4$ is the same at every angle (the "
+        "report's sweep over $b$ draws the curve). MuJoCo's contact is a spring: "
+        "frictionless and undamped here (solref $-k$ 0, $k = (\\pi/t_c)^2$ per unit mass), "
+        "it lets the particle sink in by about $v_0 t_c/\\pi$ and turns it less, by "
+        "$v_0 t_c b/R^2$ to first order (it slides $v_0 t_c b/R$ "
         "along the surface while in contact); the lab grades the run against "
         "that soft sphere's closed form and shows the gap to the hard sphere, which closes "
-        "as t_c (the convergence study). The touch-down and the release are put on the "
+        "as $t_c$ (the convergence study). The touch-down and the release are put on the "
         f"step grid. Overlaps deeper than {MAX_SINK:g} R and b above {MAX_GRAZE:g} R are "
         "refused."
     )

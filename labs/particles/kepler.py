@@ -178,15 +178,18 @@ class Kepler(System):
     Params = KeplerParams
     named_elements = ("planet", "x", "y", "sun", "position", "velocity")
     notes = (
-        "Scaled units: mu = 1 m^3/s^2 and a = 1 m give T = 2 pi s; T = 2 pi sqrt(a^3/mu) holds "
-        "at any scale (the Earth: a = 1.496e11 m, mu = 1.327e20 m^3/s^2, 365.2 days). The "
-        "planet starts at the perihelion a (1 - e) with the vis-viva speed; the attraction "
-        "-mu m r/r^3 is added into qfrc_passive by the mjcb_passive callback at every RK4 "
+        "Scaled units: $\\mu = 1$ m³/s² and $a = 1$ m give $T = 2\\pi$ s; "
+        "$T = 2 \\pi \\sqrt{a^3/\\mu}$ holds at any scale (the Earth: "
+        "$a = 1.496 \\times 10^{11}$ m, $\\mu = 1.327 \\times 10^{20}$ m³/s², 365.2 days). "
+        "The planet starts at the perihelion $a (1 - e)$ with the vis-viva speed; the "
+        "attraction $-\\mu m\\, r/r^3$ is added into qfrc_passive by the mjcb_passive "
+        "callback at every RK4 "
         "stage (xfrc_applied, held over the step, drifted 12 % in energy over 10 orbits). "
-        "The step is 1/20 of the perihelion's time scale sqrt(rp^3/mu), so e = 0.9 takes "
+        "The step is 1/20 of the perihelion's time scale $\\sqrt{r_p^3/\\mu}$, so $e = 0.9$ "
+        "takes "
         "32x the steps of a circle. The tolerances rest on RK4 error constants measured at "
         "11 eccentricities; the period's order approaches 4 from above (4.49, 4.32, 4.19, "
-        "4.10 per halving of the step from tau_p/10), which is why the convergence study "
+        "4.10 per halving of the step from $\\tau_p/10$), which is why the convergence study "
         "follows the aphelion."
     )
     quantities = (

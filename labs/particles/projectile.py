@@ -130,12 +130,13 @@ class Projectile(System):
     Params = ProjectileParams
     named_elements = ("projectile", "x", "z", "ball", "ground", "position", "velocity")
     notes = (
-        "Drag -c v is added into qfrc_passive by the mjcb_passive callback at every RK4 "
+        "Drag $-c v$ is added into qfrc_passive by the mjcb_passive callback at every RK4 "
         "stage (xfrc_applied would be held over the step's four stages and cost RK4 its "
-        "order). The drag-free range v0^2 sin(2 alpha)/g bounds the range with drag; the "
+        "order). The drag-free range $v_0^2 \\sin(2 \\alpha)/g$ bounds the range with drag; "
+        "the "
         "best angle falls below 45 degrees as the drag grows (0.619 rad = 35.5 degrees at "
         "the defaults), which the report's sweep over the angle shows. The landing is the "
-        "crossing of z = 0, found on the cubic Hermite interpolant of the samples. "
+        "crossing of $z = 0$, found on the cubic Hermite interpolant of the samples. "
         f"Drag stronger than k v0/g = {MAX_DRAG_NUMBER:g} is refused."
     )
     quantities = (

@@ -156,12 +156,13 @@ class Rocket(System):
         "velocity",
     )
     notes = (
-        "Free of gravity the burnout speed is the rocket equation u ln(m0/m1) (2773 m/s at "
-        "the defaults) whatever the burn rate; under g the burn loses g t_b of it (736 m/s "
+        "Free of gravity the burnout speed is the rocket equation $u \\ln(m_0/m_1)$ (2773 "
+        "m/s at the defaults) whatever the burn rate; under $g$ the burn loses $g t_b$ of "
+        "it (736 m/s "
         "over the 75 s burn), so a faster burn climbs higher. A compiled MuJoCo body's mass "
-        "is a constant: the bodies keep the launch mass m0 and the mjcb_passive callback "
-        "applies m0 u mu/m(t) at every RK4 stage, the force that accelerates them as the "
-        "rocket of mass m(t) = m0 - mu t (writing model.body_mass during the run changes "
+        "is a constant: the bodies keep the launch mass $m_0$ and the mjcb_passive callback "
+        "applies $m_0 u \\mu/m(t)$ at every RK4 stage, the force that accelerates them as "
+        "the rocket of mass $m(t) = m_0 - \\mu t$ (writing model.body_mass during the run changes "
         "nothing; recompiling each step through MjSpec is first order and costs a compile "
         "a step). The burnout falls on the step grid, where the callback gives the thrust's "
         f"jump its mean. A liftoff thrust below {MIN_THRUST_RATIO:g} weights is refused."

@@ -119,10 +119,11 @@ class Rutherford(System):
     Params = RutherfordParams
     named_elements = ("particle", "x", "y", "nucleus", "position", "velocity", "acceleration")
     notes = (
-        "From infinity the deflection is tan(theta/2) = k/(m v0^2 b) (pi/2 at the "
-        "defaults), and Rutherford's cross-section (k/(2 m v0^2))^2/sin^4(theta/2) follows "
-        "from how theta falls with b: the report's sweep over b draws it. The lab starts "
-        "and ends at r0 = 20 m, where the turn is 0.050 rad short of Rutherford's angle at "
+        "From infinity the deflection is $\\tan(\\theta/2) = k/(m v_0^2 b)$ ($\\pi/2$ at the "
+        "defaults), and Rutherford's cross-section "
+        "$(k/(2 m v_0^2))^2/\\sin^4(\\theta/2)$ follows from how $\\theta$ falls with $b$: "
+        "the report's sweep over $b$ draws it. The lab starts and ends at $r_0 = 20$ m, "
+        "where the turn is 0.050 rad short of Rutherford's angle at "
         "the defaults; it compares with the exact hyperbola through its start. Scaled "
         "units. Hard-sphere scattering is not modelled here."
     )

@@ -76,10 +76,10 @@ class CenterOfPercussion(System):
     named_elements = ("bar", "pivot", "strike", "pivot_force", "theta")
     notes = (
         "A blow P at distance b from the pivot: the pivot's impulse is "
-        "P (1 - m d b / I_O), zero at the center of percussion b = I_O/(m d). The "
-        "textbook's blow is instantaneous; here it is a half-sine pulse of length tau, "
-        "and gravity adds O(tau^2) to the pivot impulse (the convergence study shrinks "
-        "tau and shows the order 2)."
+        "$P (1 - m d b / I_O)$, zero at the center of percussion $b = I_O/(m d)$. The "
+        "textbook's blow is instantaneous; here it is a half-sine pulse of length "
+        "$\\tau$, and gravity adds $O(\\tau^2)$ to the pivot impulse (the convergence "
+        "study shrinks $\\tau$ and shows the order 2)."
     )
     quantities = (
         Quantity(

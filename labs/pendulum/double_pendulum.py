@@ -142,7 +142,7 @@ class DoublePendulum(System):
     notes = (
         "Released from a small angle of the upper rod alone, the motion is a sum of "
         "the two normal modes; a two-frequency fit gives their frequencies and, from "
-        "each component's amplitudes, the mode shapes theta2/theta1. Released from a "
+        "each component's amplitudes, the mode shapes $\\theta_2/\\theta_1$. Released from a "
         "large angle the motion is chaotic; only the energy is predicted (constant)."
     )
     quantities = (

@@ -73,9 +73,10 @@ class SimplePendulum(System):
     Params = SimpleParams
     named_elements = ("pendulum", "pivot", "rod", "bob", "theta", "theta_rate", "bob_pos")
     notes = (
-        "The exact period 4 sqrt(L/g) K(k), k = sin(theta0/2), against the small-angle "
-        "2 pi sqrt(L/g): at 2.5 rad the swing takes 1.64x as long. Above about 2 rad "
-        "RK4's period error falls as h^5, not h^4: its energy loss (h^5 per unit time) "
+        "The exact period $4 \\sqrt{L/g}\\, K(k)$, $k = \\sin(\\theta_0/2)$, against the "
+        "small-angle $2 \\pi \\sqrt{L/g}$: at 2.5 rad the swing takes 1.64x as long. Above "
+        "about 2 rad RK4's period error falls as $h^5$, not $h^4$: its energy loss ($h^5$ "
+        "per unit time) "
         "shrinks the amplitude, and there the period depends steeply on it; the "
         "convergence study runs at the default 1 rad, where the order is 4."
     )

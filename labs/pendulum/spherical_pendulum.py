@@ -79,11 +79,12 @@ class SphericalPendulum(System):
     Params = SphericalParams
     named_elements = ("pendulum", "pivot", "rod", "bob", "bob_pos", "bob_vel")
     notes = (
-        "Started on the cone (theta = alpha, azimuth rate Omega = sqrt(g/(L cos alpha))) "
-        "the bob keeps its tilt; kicked radially by a small theta rate, the tilt "
-        "oscillates about alpha at Omega sqrt(1 + 3 cos^2 alpha) (2 sqrt(g/L) as alpha "
-        "-> 0: the ellipse of a 2-D oscillator). The kick's amplitude enters the "
-        "frequency at second order, kick^2. The steady cone itself is integrated "
+        "Started on the cone ($\\theta = \\alpha$, azimuth rate "
+        "$\\Omega = \\sqrt{g/(L \\cos\\alpha)}$) the bob keeps its tilt; kicked radially by "
+        "a small $\\theta$ rate, the tilt oscillates about $\\alpha$ at "
+        "$\\Omega \\sqrt{1 + 3 \\cos^2\\alpha}$ ($2 \\sqrt{g/L}$ as $\\alpha \\to 0$: the "
+        "ellipse of a 2-D oscillator). The kick's amplitude enters the frequency at "
+        "second order, $\\mathrm{kick}^2$. The steady cone itself is integrated "
         "exactly (to roundoff): it is a uniform rotation, which the ball joint's "
         "quaternion update reproduces at any step."
     )

@@ -203,33 +203,82 @@ def _finite(values: np.ndarray, log: bool) -> np.ndarray:
     return ok
 
 
+#: a vertex is left out where the line drawn without it strays less than this (px) from it
+SIMPLIFY = 0.25
+
+
+def _simplified(x: list[int], y: list[int], tolerance: float) -> list[int]:
+    """Indices of the vertices of the polyline (``x``, ``y`` in tenths of a pixel) that
+    keep every left-out vertex within ``tolerance`` tenths of the line drawn: one pass,
+    each segment grown from its anchor while every vertex passed lies within the
+    tolerance of the segment's direction and ahead of the anchor."""
+    n = len(x)
+    if n <= 2:
+        return list(range(n))
+    kept = [0]
+    anchor = 0
+    k = 1
+    while k < n:
+        ax, ay = x[anchor], y[anchor]
+        # the segment's direction: its farthest point so far
+        end = k
+        j = k + 1
+        while j < n:
+            dx, dy = x[j] - ax, y[j] - ay
+            length = math.hypot(dx, dy)
+            if length == 0:
+                j += 1
+                continue
+            ok = True
+            for m in range(anchor + 1, j):
+                px, py = x[m] - ax, y[m] - ay
+                along = (px * dx + py * dy) / length
+                if abs(px * dy - py * dx) / length > tolerance or along < -tolerance:
+                    ok = False
+                    break
+                if along > length + tolerance:
+                    ok = False
+                    break
+            if not ok:
+                break
+            end = j
+            j += 1
+            if j - anchor > 64:  # a long straight run: start a new segment
+                break
+        kept.append(end)
+        anchor = end
+        k = end + 1
+    return kept
+
+
 def _polyline(xs: np.ndarray, ys: np.ndarray) -> str:
-    """Path data through the finite points, broken where a point is not: the first point
-    of each run absolute, the rest as relative steps in tenths of a pixel (each step is
-    taken between rounded points, so rounding never accumulates; a zero step is left out)."""
+    """Path data through the finite points, broken where a point is not, each run
+    simplified (:data:`SIMPLIFY`): its first point absolute, the rest as relative steps
+    in tenths of a pixel (each step taken between rounded points, so rounding never
+    accumulates)."""
     ok = np.isfinite(xs) & np.isfinite(ys)
     tx = np.round(np.where(ok, xs, 0) * 10).astype(np.int64).tolist()
     ty = np.round(np.where(ok, ys, 0) * 10).astype(np.int64).tolist()
     runs: list[str] = []
-    steps: list[str] = []
-    px = py = 0
-    inside = False
-    for k, good in enumerate(ok.tolist()):
-        if not good:
-            inside = False
+    flags = ok.tolist()
+    k, n = 0, len(flags)
+    while k < n:
+        if not flags[k]:
+            k += 1
             continue
-        x, y = tx[k], ty[k]
-        if not inside:
-            if steps:
-                runs.append("l" + " ".join(steps))
-                steps = []
-            runs.append(f"M{_tenths(x)} {_tenths(y)}")
-            inside = True
-        elif x != px or y != py:
-            steps.append(f"{_tenths(x - px)} {_tenths(y - py)}")
-        px, py = x, y
-    if steps:
-        runs.append("l" + " ".join(steps))
+        stop = k
+        while stop < n and flags[stop]:
+            stop += 1
+        rx, ry = tx[k:stop], ty[k:stop]
+        index = _simplified(rx, ry, SIMPLIFY * 10)
+        runs.append(f"M{_tenths(rx[index[0]])} {_tenths(ry[index[0]])}")
+        steps = [
+            f"{_tenths(rx[b] - rx[a])} {_tenths(ry[b] - ry[a])}"
+            for a, b in zip(index, index[1:], strict=False)
+        ]
+        if steps:
+            runs.append("l" + " ".join(steps))
+        k = stop
     return "".join(runs)
 
 

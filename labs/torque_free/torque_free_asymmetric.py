@@ -147,11 +147,12 @@ class TorqueFreeAsymmetric(System):
         "Three bodies spun about each principal axis in turn, each slightly disturbed "
         "(one batched run). About the largest and the smallest axis the axis stays "
         "within a small angle of H: the exact largest angle (Jacobi dn's least value) "
-        "is compared; the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3 (axis 3) "
-        "agrees to O(eps^2) and grows without bound as the body nears symmetry about "
+        "is compared; the linearized bound "
+        "$\\epsilon \\sqrt{I_1 I_2 (I_3 - I_1)/(I_3 - I_2)}/I_3$ (axis 3) agrees to "
+        "$O(\\epsilon^2)$ and grows without bound as the body nears symmetry about "
         "that axis. About the intermediate axis the body flips over and back with the "
-        "period 4 K(m)/lambda of the exact solution, which grows as ln(1/eps). "
-        "Convergence: the flip period's error falls as h^4."
+        "period $4 K(m)/\\lambda$ of the exact solution, which grows as "
+        "$\\ln(1/\\epsilon)$. Convergence: the flip period's error falls as $h^4$."
     )
     quantities = (
         Quantity(

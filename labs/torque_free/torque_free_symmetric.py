@@ -191,14 +191,15 @@ class TorqueFreeSymmetric(System):
         ),
     )
     notes = (
-        "A symmetric body (I1 = I2) under no moment: seen from the body, w turns about "
-        "the symmetry axis at (I3 - I1)/I1 w3 (the body cone); in space the symmetry "
-        "axis and w turn about the fixed H at |H|/I1 (the space cone). The body cone "
-        "half-angle is atan(w_perp/w3); the axis keeps the angle atan(I1 w_perp/(I3 "
-        "w3)) to H; the space cone's half-angle is the difference. The body starts "
-        "with H along +z. A near-spherical body (|I3 - I1| < 5 % of I1) is refused: its "
+        "A symmetric body ($I_1 = I_2$) under no moment: seen from the body, $\\omega$ "
+        "turns about the symmetry axis at $(I_3 - I_1)\\, \\omega_3/I_1$ (the body cone); in "
+        "space the symmetry axis and $\\omega$ turn about the fixed $H$ at $|H|/I_1$ (the "
+        "space cone). The body cone half-angle is $\\arctan(\\omega_\\perp/\\omega_3)$; the "
+        "axis keeps the angle $\\arctan(I_1 \\omega_\\perp/(I_3 \\omega_3))$ to $H$; the "
+        "space cone's half-angle is the difference. The body starts with $H$ along $+z$. "
+        "A near-spherical body ($|I_3 - I_1| <$ 5 % of $I_1$) is refused: its "
         "body cone rate is too small to measure relative to the motion. Convergence: "
-        "RK4's rate errors fall as h^4 (observed in the study)."
+        "RK4's rate errors fall as $h^4$ (observed in the study)."
     )
     quantities = (
         Quantity(

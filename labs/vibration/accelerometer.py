@@ -47,10 +47,11 @@ class Accelerometer(_BaseExcited):
     report_sweep = ("frequency_ratio", 0.05, 1.0, 20)
     notes = (
         "A stiff-sprung mass in a case: well below its natural frequency the spring "
-        "force k z must accelerate the mass with the case, so -w_n^2 z reads the case's "
-        "acceleration. Amplitude error 1/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a "
-        "phase lag phi; near zeta = 0.7 the lag grows in proportion to the frequency "
-        "(a pure time delay of about 2 zeta / w_n), so a waveform of many frequencies "
+        "force $k z$ must accelerate the mass with the case, so $-\\omega_n^2 z$ reads the "
+        "case's acceleration. Amplitude error $1/\\sqrt{(1 - r^2)^2 + (2 \\zeta r)^2} - 1$ "
+        "and a phase lag $\\phi$; near $\\zeta = 0.7$ the lag grows in proportion to the "
+        "frequency (a pure time delay of about $2 \\zeta / \\omega_n$), so a waveform of "
+        "many frequencies "
         "is delayed but not distorted."
     )
     quantities = (

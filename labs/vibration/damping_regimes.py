@@ -102,11 +102,11 @@ class DampingRegimes(System):
     notes = (
         "Three equal masses on equal springs released together with three dashpots: "
         "under-damped (oscillates in a decaying envelope), critically damped "
-        "(c = 2 sqrt(k m), the quickest return without crossing for v0 = 0) and "
+        "($c = 2 \\sqrt{k m}$, the quickest return without crossing for $v_0 = 0$) and "
         "over-damped (creeps back). Each response is compared with its closed form "
         "over the whole run; the error is RK4's, $(t h^4/120) A^5 e^{tA} s_0$ to leading "
         "order. At critical damping the two real roots merge and the closed form "
-        "changes shape (t e^{-w t}); the simulation has no such special case."
+        "changes shape ($t e^{-\\omega t}$); the simulation has no such special case."
     )
     quantities = tuple(
         Quantity(

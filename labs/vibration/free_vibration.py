@@ -138,12 +138,12 @@ class FreeVibration(System):
     named_elements = ("mass", "x", "x_rate", "acceleration", "center", "spring", "force")
     notes = (
         "A mass on a spring (the slide joint's stiffness) and a viscous dashpot (its "
-        "damping) released from x0, v0. The damped frequency comes from the zero "
+        "damping) released from $x_0$, $v_0$. The damped frequency comes from the zero "
         "crossings, the logarithmic decrement from the maxima (velocity crossings), "
         "the natural frequency and damping ratio from the two. RK4 keeps a damping "
-        "ratio to about (w_n h)^4/120; the first-order integrators do not: at "
-        "h = T/100 Euler lowers zeta = 0.05 by 0.17 % and `discrete` adds about "
-        "w_n h/2 = 0.031 to it (+62 %), so the vibration labs use RK4."
+        "ratio to about $(\\omega_n h)^4/120$; the first-order integrators do not: at "
+        "$h = T/100$ Euler lowers $\\zeta = 0.05$ by 0.17 % and `discrete` adds about "
+        "$\\omega_n h/2 = 0.031$ to it (+62 %), so the vibration labs use RK4."
     )
     quantities = (
         Quantity(

@@ -88,12 +88,13 @@ class ImpulseResponse(System):
     Params = ImpulseParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
     notes = (
-        "A blow of impulse I on a mass at rest starts a free vibration with x'(0) = I/m: "
-        "x = (I/(m w_d)) e^{-zeta w t} sin(w_d t). The blow here is a rectangular force "
-        "I/tau for a short tau (the motor actuator, tau a whole number of steps); the "
-        "peak differs from the impulse's by a relative (w tau)^2/24 when undamped (the "
-        "pulse acts like the impulse delayed by tau/2, which moves the peak in time "
-        "but not in height), so the convergence study shrinks tau and shows order 2."
+        "A blow of impulse $I$ on a mass at rest starts a free vibration with "
+        "$\\dot x(0) = I/m$: $x = \\frac{I}{m \\omega_d} e^{-\\zeta \\omega t} "
+        "\\sin(\\omega_d t)$. The blow here is a rectangular force $I/\\tau$ for a short "
+        "$\\tau$ (the motor actuator, $\\tau$ a whole number of steps); the peak differs "
+        "from the impulse's by a relative $(\\omega \\tau)^2/24$ when undamped (the pulse "
+        "acts like the impulse delayed by $\\tau/2$, which moves the peak in time but not "
+        "in height), so the convergence study shrinks $\\tau$ and shows order 2."
     )
     quantities = (
         Quantity(

@@ -86,12 +86,12 @@ class RectangularPulse(System):
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
     report_sweep = ("pulse_ratio", 0.02, 2.0, 34)
     notes = (
-        "A force F0 for 0 < t < t1 (the motor actuator; the pulse spans a whole number "
+        "A force $F_0$ for $0 < t < t_1$ (the motor actuator; the pulse spans a whole number "
         "of steps, so the held control reproduces it exactly). By Duhamel's integral "
-        "the response is the step response minus the step response delayed by t1. The "
-        "largest displacement over F0/k against t1/T is the shock spectrum: "
-        "2 sin(pi t1/T) for short pulses (the peak comes after the pulse), 2 for "
-        "t1 >= T/2 when undamped. `dynlab sweep rectangular_pulse --vary "
+        "the response is the step response minus the step response delayed by $t_1$. "
+        "The largest displacement over $F_0/k$ against $t_1/T$ is the shock spectrum: "
+        "$2 \\sin(\\pi t_1/T)$ for short pulses (the peak comes after the pulse), 2 for "
+        "$t_1 \\ge T/2$ when undamped. `dynlab sweep rectangular_pulse --vary "
         "pulse_ratio=0.02:2:50` draws it."
     )
     quantities = (

@@ -42,9 +42,10 @@ class Seismometer(_BaseExcited):
     notes = (
         "A soft-sprung mass in a case fixed to the vibrating ground: well above its "
         "natural frequency the mass stays nearly still and the case moves past it, so "
-        "the reading -z = y - x reproduces the ground displacement. Amplitude error "
-        "r^2/sqrt((1 - r^2)^2 + (2 zeta r)^2) - 1 and a phase lead pi - phi that falls "
-        "as 2 zeta / r; zeta about 0.6-0.7 flattens the amplitude error closest to the "
+        "the reading $-z = y - x$ reproduces the ground displacement. Amplitude error "
+        "$r^2/\\sqrt{(1 - r^2)^2 + (2 \\zeta r)^2} - 1$ and a phase lead $\\pi - \\phi$ "
+        "that falls as $2 \\zeta / r$; $\\zeta$ about 0.6-0.7 flattens the amplitude error "
+        "closest to the "
         "resonance."
     )
     quantities = (

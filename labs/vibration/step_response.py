@@ -86,11 +86,12 @@ class StepResponse(System):
     Params = StepParams
     named_elements = ("mass", "x", "x_rate", "acceleration", "force", "spring")
     notes = (
-        "A force F0 switched on at t = 0 (the motor actuator; a constant control is "
+        "A force $F_0$ switched on at $t = 0$ (the motor actuator; a constant control is "
         "held exactly) on a mass at rest: Duhamel's integral gives "
-        "x = (F0/k)(1 - e^{-zeta w t}(cos w_d t + zeta/sqrt(1 - zeta^2) sin w_d t)), "
+        "$x = (F_0/k)\\left(1 - e^{-\\zeta \\omega t}\\left(\\cos \\omega_d t + "
+        "\\frac{\\zeta}{\\sqrt{1 - \\zeta^2}} \\sin \\omega_d t\\right)\\right)$, "
         "twice the static deflection at the first peak when undamped, overshoot "
-        "exp(-pi zeta/sqrt(1 - zeta^2)) at t = pi/w_d."
+        "$\\exp(-\\pi \\zeta/\\sqrt{1 - \\zeta^2})$ at $t = \\pi/\\omega_d$."
     )
     quantities = (
         Quantity(

@@ -24,13 +24,13 @@ class VibrationIsolation(_BaseExcited):
     Params = BaseParams
     report_sweep = ("frequency_ratio", 0.2, 4.0, 20)
     notes = (
-        "The base moves as Y sin(Omega t) (a heavy body driven by a prescribed force); "
+        "The base moves as $Y \\sin(\\Omega t)$ (a heavy body driven by a prescribed force); "
         "the mass rides on a spring and dashpot (the relative slide joint's own "
-        "stiffness and damping, acting on z = x - y). The transmissibility X/Y is 1 at "
-        "r = sqrt(2) for every damping ratio and below 1 (isolation) only above it, "
+        "stiffness and damping, acting on $z = x - y$). The transmissibility $X/Y$ is 1 "
+        "at $r = \\sqrt{2}$ for every damping ratio and below 1 (isolation) only above it, "
         "where more damping makes isolation worse. X and Y are both fitted from the "
         "simulation after the transient (as in forced_vibration), so the base's own "
-        "small deviations (1e-4 from the reaction, the hold's sinc factor) cancel. "
+        "small deviations ($10^{-4}$ from the reaction, the hold's sinc factor) cancel. "
         "`dynlab sweep vibration_isolation --vary frequency_ratio=0.1:4:79` draws the "
         "curve."
     )
