@@ -175,17 +175,18 @@ class Gyroscope(System):
     )
     notes = (
         "A spinning wheel on an axle whose end rests on a pivot precesses at "
-        "Omega = m g l/(I3 w3): the gravity moment m g l sin(theta) turning the spin "
-        "momentum I3 w3. Three cases in one batched run, each started on the exact slow "
+        "$\\Omega = m g l/(I_3 \\omega_3)$: the gravity moment $m g l \\sin\\theta$ turning "
+        "the spin momentum $I_3 \\omega_3$. Three cases in one batched run, each started on "
+        "the exact slow "
         "steady precession: the horizontal axle, where the approximation is exact "
-        "(cos theta = 0 removes the I1 Omega^2 cos theta term); the axle raised by the "
-        "elevation at the same spin, where the approximation is low by about "
-        "I1 m g l sin(e)/(I3 w3)^2 (5.5 % at 200 rad/s and 0.3 rad); and the raised axle "
-        "at a low spin, where the error grows (37 % at 100 rad/s) until, below "
-        "sqrt(4 I1 m g l sin e)/I3 (89 rad/s), no steady precession exists at "
+        "($\\cos\\theta = 0$ removes the $I_1 \\Omega^2 \\cos\\theta$ term); the axle raised "
+        "by the elevation at the same spin, where the approximation is low by about "
+        "$I_1 m g l \\sin e/(I_3 \\omega_3)^2$ (5.5 % at 200 rad/s and 0.3 rad); and the "
+        "raised axle at a low spin, where the error grows (37 % at 100 rad/s) until, "
+        "below $\\sqrt{4 I_1 m g l \\sin e}/I_3$ (89 rad/s), no steady precession exists at "
         "all (refused). The wheel's inertia is MuJoCo's, computed from the cylinder "
         "geom; the prediction uses the solid-cylinder formulas. Convergence: the raised "
-        "axle's precession rate converges as h^4."
+        "axle's precession rate converges as $h^4$."
     )
     quantities = (
         Quantity(

@@ -173,20 +173,22 @@ class HeavyTopNutation(System):
     named_elements = _TOP_ELEMENTS
     overlays = _top_overlays(ghost=False)
     notes = (
-        "Released at theta0 with theta0', phi0' and spin w3, the axis nods between the "
-        "roots u1 <= u2 of the cubic f(u) = (1-u^2)(alpha - beta u) - (b - a u)^2, "
-        "u = cos(theta), with period 4 K(m)/sqrt(beta (u3 - u1)), and drifts in azimuth "
-        "at a mean rate found by quadrature. The gyroscopic approximation m g l/(I3 w3) "
-        "is shown beside it: for the default top (w3 = 100 rad/s, released from rest "
-        "at 30 deg) the mean rate is 4.5 % above it, and the gap closes as 1/w3^2 "
-        "(I1 m g l/(I3 w3)^2 relative). A top below its sleeping spin released near the "
+        "Released at $\\theta_0$ with $\\dot\\theta_0$, $\\dot\\phi_0$ and spin $\\omega_3$, "
+        "the axis nods between the roots $u_1 \\le u_2$ of the cubic "
+        "$f(u) = (1 - u^2)(\\alpha - \\beta u) - (b - a u)^2$, $u = \\cos\\theta$, with "
+        "period $4 K(m)/\\sqrt{\\beta (u_3 - u_1)}$, and drifts in azimuth at a mean rate "
+        "found by quadrature. The gyroscopic approximation $m g l/(I_3 \\omega_3)$ is shown "
+        "beside it: for the default top ($\\omega_3 = 100$ rad/s, released from rest at "
+        "30 deg) the mean rate is 4.5 % above it, and the gap closes as $1/\\omega_3^2$ "
+        "($I_1 m g l/(I_3 \\omega_3)^2$ relative). A top below its sleeping spin released near the "
         "vertical lingers near the unstable upright position each cycle: its period "
         "and mean rate depend steeply on the nutation bound, which carries RK4's error "
-        "(25x the plain estimate at theta0 = 0.11 rad, I1/I3 = 11); their tolerances "
-        "include that slope, d ln T/d theta0 of the closed form. The mean rate is in "
+        "(25x the plain estimate at $\\theta_0 = 0.11$ rad, $I_1/I_3 = 11$); their "
+        "tolerances include that slope, $d \\ln T/d\\theta_0$ of the closed form. The mean "
+        "rate is in "
         "closed form too (complete elliptic integrals of the third kind). "
         "Convergence: the mean precession rate's error "
-        "falls as h^4 (the period's too, reaching it from h^4.5 at the largest step)."
+        "falls as $h^4$ (the period's too, reaching it from $h^{4.5}$ at the largest step)."
     )
     quantities = (
         Quantity(

@@ -94,14 +94,16 @@ class HeavyTopSteady(System):
     named_elements = _TOP_ELEMENTS
     overlays = _top_overlays(ghost=True)
     notes = (
-        "theta stays constant when I1 cos(theta) Omega^2 - I3 w3 Omega + m g l = 0 "
-        "(I1 about the tip): a slow root near the gyroscopic m g l/(I3 w3) and a fast "
-        "one near I3 w3/(I1 cos theta); none when (I3 w3)^2 < 4 I1 m g l cos(theta) "
+        "$\\theta$ stays constant when "
+        "$I_1 \\cos\\theta\\, \\Omega^2 - I_3 \\omega_3 \\Omega + m g l = 0$ ($I_1$ about the "
+        "tip): a slow root near the gyroscopic $m g l/(I_3 \\omega_3)$ and a fast one near "
+        "$I_3 \\omega_3/(I_1 \\cos\\theta)$; none when "
+        "$(I_3 \\omega_3)^2 < 4 I_1 m g l \\cos\\theta$ "
         "(refused). Started exactly on a root the simulated top keeps its tilt and "
         "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
-        "falls as h^4 in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
-        "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
-        "10; it grows with I1/I3 (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
+        "falls as $h^4$ in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
+        "slow root, $W = \\omega_3 + \\Omega$, the estimate the tolerance uses with a factor "
+        "of 10; it grows with $I_1/I_3$ (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
     )
     quantities = (
         Quantity(
