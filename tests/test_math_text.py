@@ -103,19 +103,14 @@ def test_legends_are_plain_text(registry):
 #: one is checked to still have one, so that a converted note leaves this list
 NOTES_NOT_TYPESET = frozenset(
     {
-        "bar_waves",
         "bouncing_ball",
-        "coupled_pendulums",
         "damped_gyrocompass",
         "gyrocompass",
         "gyrocompass_scaled",
-        "oblique_impact",
         "pendulous_gyrocompass",
         "rolling_disk_circle",
         "rolling_disk_stability",
         "rolling_incline",
-        "spinning_hoop",
-        "spring_chain",
         "struck_ball",
         "two_spheres",
     }

@@ -186,19 +186,21 @@ class SpringChain(System):
     )
     notes = (
         "Wall - k1 - m1 - k2 - m2 - k3 - m3 (- k4 - wall). MuJoCo's generalized "
-        "coordinates are the relative displacements q_i = x_i - x_(i-1) (each slide joint "
+        "coordinates are the relative displacements $q_i = x_i - x_{i-1}$ (each slide joint "
         "sits in the previous mass's body), in which each spring is the joint's own "
-        "stiffness and the mass matrix is full, M_ij = sum of m_k for k >= max(i, j); "
-        "MuJoCo's mj_fullM is checked against it. The eigenproblem K phi = w^2 M phi "
+        "stiffness and the mass matrix is full, $M_{ij} = \\sum_{k \\ge \\max(i, j)} m_k$; "
+        "MuJoCo's mj_fullM is checked against it. The eigenproblem "
+        "$K \\phi = \\omega^2 M \\phi$ "
         "gives the three frequencies and shapes; the run starts from rest with the "
         "three predicted shapes added at equal amplitude (any start excites the "
         "model's own modes; equal amplitudes keep each above the fit's floor) and a "
-        "three-sinusoid least-squares fit of x1, x2, x3 gives the simulated spectrum "
-        "and shapes. RK4's step is the polynomial R(hA) of the linear system's matrix, "
+        "three-sinusoid least-squares fit of $x_1$, $x_2$, $x_3$ gives the simulated spectrum "
+        "and shapes. RK4's step is the polynomial $R(hA)$ of the linear system's matrix, "
         "so it keeps the eigenvectors: the simulated shapes match to the fit's "
         "precision while the frequencies carry RK4's $(\\omega h)^4/120$. Orthogonality "
-        "phi_i^T M phi_j = phi_i^T K phi_j = 0 is checked on the simulated shapes with "
-        "MuJoCo's M and K. Nearly equal frequencies need a run of 8 pi/gap; more than "
+        "$\\phi_i^T M \\phi_j = \\phi_i^T K \\phi_j = 0$ is checked on the simulated shapes "
+        "with MuJoCo's $M$ and $K$. Nearly equal frequencies need a run of "
+        "$8 \\pi/\\mathrm{gap}$; more than "
         "200000 steps is refused."
     )
     quantities = (

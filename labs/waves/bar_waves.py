@@ -189,18 +189,21 @@ class BarWaves(System):
     Params = BarWavesParams
     named_elements = ("clamp", "node_1", "u_1", "station_near", "station_far", "tip", "near", "far")
     notes = (
-        "A steel bar (c = sqrt(E/rho) = 5064 m/s) clamped at x = 0 and free at x = L, "
-        "lumped into N segments: N nodes on slide joints (the free end's with half a "
-        "segment's mass) joined by springs E A N/L. Case 1, the pulse: a Gaussian bump "
-        "released from rest splits into two halves at +-c; the wave speed is the distance "
-        "between two stations (0.5 L and 0.8 L) over the time between the right half's "
-        "peaks there. The lumped bar is dispersive: the peak runs slow by dx^2/(8 sigma^2), "
+        "A steel bar ($c = \\sqrt{E/\\rho} = 5064$ m/s) clamped at $x = 0$ and free at "
+        "$x = L$, lumped into $N$ segments: $N$ nodes on slide joints (the free end's with "
+        "half a segment's mass) joined by springs $E A N/L$. Case 1, the pulse: a Gaussian "
+        "bump released from rest splits into two halves at $\\pm c$; the wave speed is the "
+        "distance "
+        "between two stations ($0.5 L$ and $0.8 L$) over the time between the right half's "
+        "peaks there. The lumped bar is dispersive: the peak runs slow by "
+        "$\\Delta x^2/(8 \\sigma^2)$, "
         "which the tolerance carries (the continuum has no such gap). Case 2, the modes: "
         "the three lowest clamped-free shapes, the lumped bar's own eigenvectors; their "
-        "frequencies against the chain's 2 sqrt(k/m) sin((2n - 1) pi/(4N)) (graded) and "
-        "the continuum's (2n - 1) pi c/(2L) (the lumping's gap, about phi^2/6, shown); "
-        "the convergence study doubles N and measures that gap's order, -2. The step is "
-        "dx/c (RK4 is stable only below w h = 2.83 on the chain's fastest mode, 2 sqrt(k/m))."
+        "frequencies against the chain's $2 \\sqrt{k/m} \\sin((2n - 1) \\pi/(4N))$ (graded) "
+        "and the continuum's $(2n - 1) \\pi c/(2L)$ (the lumping's gap, about $\\phi^2/6$, "
+        "shown); the convergence study doubles $N$ and measures that gap's order, -2. The "
+        "step is $\\Delta x/c$ (RK4 is stable only below $\\omega h = 2.83$ on the chain's "
+        "fastest mode, $2 \\sqrt{k/m}$)."
     )
     quantities = (
         Quantity(
