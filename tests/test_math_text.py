@@ -103,16 +103,12 @@ def test_legends_are_plain_text(registry):
 #: one is checked to still have one, so that a converted note leaves this list
 NOTES_NOT_TYPESET = frozenset(
     {
-        "bouncing_ball",
         "damped_gyrocompass",
         "gyrocompass",
         "gyrocompass_scaled",
         "pendulous_gyrocompass",
         "rolling_disk_circle",
         "rolling_disk_stability",
-        "rolling_incline",
-        "struck_ball",
-        "two_spheres",
     }
 )
 

@@ -136,20 +136,22 @@ class BouncingBall(System):
         ),
     )
     notes = (
-        "Textbook: an instantaneous impact with e = v_out / v_in, bounce heights "
-        "h_n = $e^{2n}$ h0, touch-downs 2 e^n v0 / g apart. MuJoCo: a spring-dashpot contact "
-        "that cannot pull; its e depends on the damping ratio alone, "
-        "e = exp(-(zeta/sqrt(1-zeta^2)) (pi - 2 asin zeta)) (zeta < 1), so the lab asks for "
-        "e and solves for zeta (e = 0.7: zeta = 0.1222; the textbook spring-dashpot formula "
-        "exp(-zeta pi/sqrt(1-zeta^2)) would give 0.679). Where the soft contact parts from "
+        "Textbook: an instantaneous impact with $e = v_{out} / v_{in}$, bounce heights "
+        "$h_n = e^{2n} h_0$, touch-downs $2 e^n v_0 / g$ apart. MuJoCo: a spring-dashpot "
+        "contact that cannot pull; its $e$ depends on the damping ratio alone, "
+        "$e = \\exp(-(\\zeta/\\sqrt{1 - \\zeta^2}) (\\pi - 2 \\arcsin\\zeta))$ ($\\zeta < 1$), "
+        "so the lab asks for $e$ and solves for $\\zeta$ ($e = 0.7$: $\\zeta = 0.1222$; the "
+        "textbook spring-dashpot formula $\\exp(-\\zeta \\pi/\\sqrt{1 - \\zeta^2})$ would "
+        "give 0.679). Where the soft contact parts from "
         "the ideal: (1) gravity acts during the contact and the contact ends when the "
-        "force reaches zero, so e is lower for slow impacts (0.6963 at 2 m/s and 0.6930 at "
-        "1 m/s for e = 0.7, t_c = 10 ms) and the heights fall a little faster than $e^{2n}$; "
-        "(2) the contact lasts about t_c (10.07 ms at 2 m/s), added to every flight; (3) "
-        "the ball sinks into the floor (5.3 mm at 2 m/s) and rests 1 - d = 1 % of g / k "
+        "force reaches zero, so $e$ is lower for slow impacts (0.6963 at 2 m/s and 0.6930 "
+        "at 1 m/s for $e = 0.7$, $t_c = 10$ ms) and the heights fall a little faster than "
+        "$e^{2n}$; "
+        "(2) the contact lasts about $t_c$ (10.07 ms at 2 m/s), added to every flight; (3) "
+        "the ball sinks into the floor (5.3 mm at 2 m/s) and rests $1 - d$ = 1 % of $g / k$ "
         "deep; the heights are measured from the touching position, where the contact "
         "starts, so the sinking does not bias them. Bounces after the first touch down "
-        "between steps, which costs RK4 an O(h) error bounded in the tolerances."
+        "between steps, which costs RK4 an $O(h)$ error bounded in the tolerances."
     )
     quantities = (
         Quantity(

@@ -104,15 +104,16 @@ class TwoSpheres(System):
         ),
     )
     notes = (
-        "Textbook: momentum m1 v1 + m2 v2 is kept, the separating speed is e times the "
-        "approach speed, and (1 - e^2) m1 m2 (v1 - v2)^2 / (2 (m1 + m2)) of kinetic energy "
+        "Textbook: momentum $m_1 v_1 + m_2 v_2$ is kept, the separating speed is $e$ times "
+        "the approach speed, and $(1 - e^2) m_1 m_2 (v_1 - v_2)^2 / (2 (m_1 + m_2))$ of "
+        "kinetic energy "
         "is lost, all at one instant. MuJoCo: the contact force is internal (equal and "
         "opposite), so momentum is kept to roundoff, and it acts on the relative motion per "
         "unit effective mass, so its restitution is the closed form of the damping ratio "
         "for any masses: with gravity off the soft contact gives the textbook's final "
-        "velocities exactly. What differs is time and space: the impact lasts about t_c "
+        "velocities exactly. What differs is time and space: the impact lasts about $t_c$ "
         "(10.07 ms at the defaults, the ideal 0), the spheres overlap by up to "
-        "(v1 - v2) / sqrt(k) (8 mm), and the energy is lost gradually in the dashpot."
+        "$(v_1 - v_2) / \\sqrt{k}$ (8 mm), and the energy is lost gradually in the dashpot."
     )
     quantities = (
         Quantity(

@@ -137,17 +137,20 @@ class RollingIncline(System):
         "hoop_angvel",
     )
     notes = (
-        "Textbook: a rigid body rolls without slip on a rigid incline, a = g sin(alpha)/"
-        "(1 + k^2/r^2) (k^2/r^2 = 2/5 sphere, 1/2 cylinder, 1 hoop), if mu >= tan(alpha)/"
-        "(1 + r^2/k^2); below that it slides (refused here: the textbook's rolling result "
+        "Textbook: a rigid body rolls without slip on a rigid incline, "
+        "$a = g \\sin\\alpha/(1 + k^2/r^2)$ ($k^2/r^2$ = 2/5 sphere, 1/2 cylinder, 1 "
+        "hoop), if $\\mu \\ge \\tan\\alpha/(1 + r^2/k^2)$; below that it slides (refused "
+        "here: the textbook's rolling result "
         "does not apply). MuJoCo: the contact is soft. Each body sinks by a steady "
-        "penetration x (1.03e-4 m for the sphere at the defaults, half that per contact for "
-        "the two-contact cylinder and hoop), rolls on the radius r - x/2, and creeps at a "
-        "steady slip speed of 2.5e-5 to 4.3e-5 m/s. The measured accelerations match the "
-        "contact-aware formula (k^2/(r - x/2)^2) to 1e-11; the gap to the textbook "
-        "value is x/r times k^2/r^2/(1 + k^2/r^2): -5.9e-4 (sphere), -3.5e-4 (cylinder), "
-        "-5.2e-4 (hoop) at the defaults, "
-        "shrinking as tc^2 (the convergence study). The centre's velocity, not its "
+        "penetration $x$ ($1.03 \\times 10^{-4}$ m for the sphere at the defaults, half that "
+        "per contact for "
+        "the two-contact cylinder and hoop), rolls on the radius $r - x/2$, and creeps at "
+        "a steady slip speed of $2.5 \\times 10^{-5}$ to $4.3 \\times 10^{-5}$ m/s. The "
+        "measured accelerations match the contact-aware formula ($k^2/(r - x/2)^2$) to "
+        "$10^{-11}$; the gap to the textbook value is $x/r$ times "
+        "$(k^2/r^2)/(1 + k^2/r^2)$: $-5.9 \\times 10^{-4}$ (sphere), $-3.5 \\times 10^{-4}$ "
+        "(cylinder), $-5.2 \\times 10^{-4}$ (hoop) at the defaults, shrinking as $t_c^2$ "
+        "(the convergence study). The centre's velocity, not its "
         "position, is fitted: the position carries the initial creep transient."
     )
     quantities = (
