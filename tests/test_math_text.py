@@ -107,8 +107,6 @@ NOTES_NOT_TYPESET = frozenset(
         "gyrocompass",
         "gyrocompass_scaled",
         "pendulous_gyrocompass",
-        "rolling_disk_circle",
-        "rolling_disk_stability",
     }
 )
 

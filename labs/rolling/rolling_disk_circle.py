@@ -38,19 +38,22 @@ if TYPE_CHECKING:
 
 NOTES_CIRCLE = (
     "Textbook (7.15): a thin disk (sharp rim, rigid contact) rolling steadily at tilt "
-    "theta with its centre at speed V runs on a circle of radius R with precession rate "
-    "Omega = V/R, Omega^2 cos(theta) [R (C/a + m a) + A sin(theta)] = m g a sin(theta). "
-    "The model's rim is an ellipsoid (a, a, 2 mm), whose contact point sits b^2/a off the "
-    "sharp rim's: Omega is 4.2e-4 lower at the defaults (rigid contact). MuJoCo's rows "
-    "constrain J qacc, the contact material point's acceleration without the velocity-"
-    "product term, and in steady rolling that is not zero (the axis turns: w' = s Omega "
-    "cos(theta) y): the normal row sinks to 1.66e-4 m instead of the static 1.08e-4 m, "
-    "and the radial friction row creeps outward at 4.2e-4 m/s, dissipating 8.4e-4 W, so "
-    "the disk slowly loses speed (5.5e-4 /s at tc = 10 ms, proportional to tc) and "
+    "$\\theta$ with its centre at speed $V$ runs on a circle of radius $R$ with precession "
+    "rate $\\Omega = V/R$, "
+    "$\\Omega^2 \\cos\\theta\\, [R (C/a + m a) + A \\sin\\theta] = m g a \\sin\\theta$. "
+    "The model's rim is an ellipsoid ($a$, $a$, 2 mm), whose contact point sits $b^2/a$ "
+    "off the sharp rim's: $\\Omega$ is $4.2 \\times 10^{-4}$ lower at the defaults (rigid "
+    "contact). MuJoCo's rows constrain $J \\ddot q$, the contact material point's "
+    "acceleration without the velocity-product term, and in steady rolling that is not "
+    "zero (the axis turns: $\\dot\\omega = s \\Omega \\cos\\theta\\, y$): the normal row "
+    "sinks to $1.66 \\times 10^{-4}$ m instead of the static $1.08 \\times 10^{-4}$ m, and "
+    "the radial friction row creeps outward at $4.2 \\times 10^{-4}$ m/s, dissipating "
+    "$8.4 \\times 10^{-4}$ W, so the disk slowly loses speed ($5.5 \\times 10^{-4}$ /s at "
+    "$t_c = 10$ ms, proportional to $t_c$) and "
     "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
     "and speed; the contact-aware closed form (depth, creep, power) matches the "
-    "simulation, and the soft contact's own gap to the rigid one (+2.9e-4 on Omega) "
-    "shrinks as tc^2."
+    "simulation, and the soft contact's own gap to the rigid one "
+    "($+2.9 \\times 10^{-4}$ on $\\Omega$) shrinks as $t_c^2$."
 )
 
 
