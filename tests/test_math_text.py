@@ -99,29 +99,14 @@ def test_legends_are_plain_text(registry):
     assert not shown, "TeX in legends:\n" + "\n".join(shown)
 
 
-#: systems whose notes still write formulas as plain text (to convert to $TeX$): each
-#: one is checked to still have one, so that a converted note leaves this list
-NOTES_NOT_TYPESET = frozenset(
-    {
-        "damped_gyrocompass",
-        "gyrocompass",
-        "gyrocompass_scaled",
-        "pendulous_gyrocompass",
-    }
-)
-
-
 def test_notes_write_their_formulas_as_tex(registry):
     """The report typesets a note's $TeX$ as MathML; a formula in plain text stays
     plain (``sqrt(g/L)``, ``theta0``, ``h^4``)."""
-    plain_ones, typeset = [], []
+    plain_ones = []
     for system in registry:
         found = PLAIN_FORMULA.search(MATH.sub(" ", system.notes or ""))
-        if found and system.name not in NOTES_NOT_TYPESET:
+        if found:
             plain_ones.append(f"{system.name}: {found.group(0)!r} in {system.notes!r}")
-        if not found and system.name in NOTES_NOT_TYPESET:
-            typeset.append(system.name)
     assert not plain_ones, "plain formulas in notes (write them as $TeX$):\n" + "\n".join(
         plain_ones
     )
-    assert not typeset, f"typeset now: remove from NOTES_NOT_TYPESET: {typeset}"
