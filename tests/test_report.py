@@ -860,3 +860,26 @@ def test_the_index_files_each_system_under_the_chapter_of_its_own_section():
     assert "bead_on_rod" in chapter2 and "foucault" in chapter2 and "projectile" not in chapter2
     chapter4 = next(s for s in sections if s.startswith("chapter-4-particles"))
     assert "projectile" in chapter4 and "bead_on_rod" not in chapter4
+
+
+def test_a_thinned_sweep_keeps_points_of_the_declared_grid_and_says_so(registry):
+    """The report's cheaper sweeps (labs/report/sweeps.py) run on points of the system's
+    declared grid, its ends and the named points among them, and their caption says how
+    many of how many; a system not named runs its whole grid."""
+    from labs.report.sweeps import STRIDES, report_sweep
+
+    for name, (stride, kept, reason) in STRIDES.items():
+        system = registry.get(name)
+        parameter, start, stop, count = system.report_sweep
+        grid = list(np.linspace(start, stop, int(count)))
+        sweep = report_sweep(system)
+        assert sweep.parameter == parameter and sweep.declared == count
+        assert all(min(abs(v - g) for g in grid) < 1e-12 for v in sweep.values), name
+        assert sweep.values[0] == grid[0] and sweep.values[-1] == grid[-1]
+        assert all(any(abs(v - k) < 1e-9 for v in sweep.values) for k in kept), name
+        assert set(grid[::stride]) <= set(sweep.values), name
+        assert 8 <= sweep.points < count and list(sweep.values) == sorted(sweep.values)
+        assert sweep.description().startswith(f"{sweep.points} of the declared {count} points")
+        assert reason in sweep.description()
+    whole = report_sweep(registry.get("simple_pendulum"))
+    assert whole.points == whole.declared and whole.description() == f"{whole.points} points"

@@ -32,8 +32,10 @@ import numpy as np
 
 from labs.engine.simulate import Trajectory
 
-#: states sampled along a trajectory for the invariants (the plots need no more)
-MAX_SAMPLES = 2000
+#: states sampled along a trajectory for the invariants: the figures draw a line through
+#: the smallest and largest of each of 500 buckets (labs/report/plots.py), so 1000
+#: samples draw the line that more would
+MAX_SAMPLES = 1000
 
 
 @dataclass

@@ -3,9 +3,9 @@ k-th point of it where the curve reads the same with fewer (declared here, one l
 sweep, and stated on the page). ``dynlab sweep`` takes its own grid from ``--vary``.
 
 Why thinned: a sweep point is a whole run, and the sweeps were the report's largest
-cost (38 of its 80 CPU seconds; forced_vibration's 30 runs alone 5.5 s). A stride keeps
-the declared grid's ends and every k-th point between them, so a resonance that the
-declared grid hits (r = 1 on 0.1, 0.2, ... 3.0) stays a point.
+cost (33 of its 86 CPU seconds; forced_vibration's 30 runs alone 5.5 s). A stride keeps
+the declared grid's ends and every k-th point between them, and a few named points of
+the grid besides (a resonance and its flanks), so no point is off the declared grid.
 """
 
 from __future__ import annotations
@@ -16,21 +16,31 @@ import numpy as np
 
 from labs.engine.system import System
 
-#: system -> (stride, why that many points draw the same curve)
-STRIDES: dict[str, tuple[int, str]] = {
+#: system -> (stride, points of the declared grid kept besides, why that many points
+#: draw the same curve)
+STRIDES: dict[str, tuple[int, tuple[float, ...], str]] = {
     "forced_vibration": (
         3,
-        "every 3rd of the declared 0.1-step grid keeps the resonance r = 1 a point; the "
-        "response is smooth between (a damping ratio of 0.1 makes the peak 0.5 wide in r)",
+        (0.9, 1.1),
+        "every 3rd of its 0.1-step grid, and 0.9 and 1.1: the resonance r = 1 and its "
+        "flanks stay points; at the default damping ratio 0.05 the peak is 0.1 wide in r",
     ),
     "vibration_isolation": (
         2,
-        "every 2nd of the declared 0.2-step grid keeps r = 1 a point; the transmissibility "
-        "is smooth between",
+        (0.8, 1.2),
+        "every 2nd of its 0.2-step grid, and 0.8 and 1.2: the resonance r = 1 and its "
+        "flanks stay points; at the default damping ratio 0.1 the peak is 0.2 wide",
+    ),
+    "seismometer": (
+        2,
+        (),
+        "every 2nd of its 0.5-step grid: at the damping ratio 0.6 the response has no peak to miss",
     ),
     "accelerometer": (
         2,
-        "below r = 1 the response is a smooth rise: 0.1 apart draws it as 0.05 apart did",
+        (),
+        "every 2nd of its 0.05-step grid: below r = 1 at the damping ratio 0.7 the "
+        "response is a smooth rise",
     ),
 }
 
@@ -63,8 +73,7 @@ def report_sweep(system: System) -> ReportSweep | None:
         return None
     parameter, start, stop, count = system.report_sweep
     grid = [float(v) for v in np.linspace(start, stop, int(count))]
-    stride, reason = STRIDES.get(system.name, (1, ""))
-    values = grid[::stride]
-    if values[-1] != grid[-1]:
-        values.append(grid[-1])
-    return ReportSweep(parameter, tuple(values), len(grid), reason)
+    stride, kept, reason = STRIDES.get(system.name, (1, (), ""))
+    chosen = set(range(0, len(grid), stride)) | {len(grid) - 1}
+    chosen |= {min(range(len(grid)), key=lambda k: abs(grid[k] - v)) for v in kept}
+    return ReportSweep(parameter, tuple(grid[k] for k in sorted(chosen)), len(grid), reason)
