@@ -763,10 +763,14 @@ def test_chromium_index_and_system_page_fit_the_width_with_mathml(
             images = page.eval_on_selector_all(
                 "figure img", "els => els.map(e => [e.complete, e.naturalWidth, e.width])"
             )
-            # figures fill the column (but never overflow it)
-            assert all(c and n > 0 and w <= width for c, n, w in images)
-            if device == "desktop":
-                assert min(w for _, _, w in images) > 900
+            figures = page.eval_on_selector_all(
+                "figure", "els => els.map(e => e.getBoundingClientRect().right)"
+            )
+            assert all(c and n > 0 for c, n, _ in images) and max(figures) <= width + 0.5
+            if device == "desktop":  # figures fill the column (but never overflow it)
+                assert all(900 < w <= width for _, _, w in images)
+            else:  # at the size they were drawn, their text legible, scrolled in their box
+                assert all(w == n for _, n, w in images)
         page.screenshot(path=str(tmp_path / f"{device}-{path.stem}.png"), full_page=True)
         page.close()
 

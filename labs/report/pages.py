@@ -47,8 +47,11 @@ table.nums td.t { text-align: left; }
 tr.failed td { background: #fdecee; }
 tr.informational td { color: #555; background: #f3f3f3; }
 .note { color: #555; font-size: 0.9rem; }
-figure { margin: 0.5rem 0 1.5rem; }
+figure { margin: 0.5rem 0 1.5rem; overflow-x: auto; }
 figure img { width: 100%; max-width: 66rem; height: auto; border: 1px solid #eee; }
+/* a phone: a figure at the size it was drawn (1056 px), scrolled inside its box, not
+   shrunk to a third with its text unreadable */
+@media (max-width: 44rem) { figure img { width: auto; max-width: none; } }
 iframe.view { width: 100%; height: 34rem; border: 1px solid #ccc; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
 div.wide { overflow-x: auto; }

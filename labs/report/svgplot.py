@@ -84,42 +84,53 @@ def _nice_step(span: float, target: int) -> float:
     return 10.0 * power  # pragma: no cover - the loop always returns
 
 
-def linear_ticks(low: float, high: float, target: int = 5) -> tuple[float, float, list[float]]:
-    """(axis low, axis high, ticks): the data range widened to the nearest ticks at a
-    nice step. A range narrower than 1e-4 of its size is widened to that (its labels
-    would need more than six digits; a line that flat is drawn flat)."""
+def linear_ticks(
+    low: float, high: float, target: int = 5, pad: float = 0.03
+) -> tuple[float, float, list[float]]:
+    """(axis low, axis high, ticks): the data range widened by ``pad`` of its span each
+    side (a marker at the end is not cut by the frame), ticks at a nice step inside it;
+    widened to the nearest ticks when fewer than three fall inside. A range narrower
+    than 1e-4 of its size is widened to that (its labels would need more than six
+    digits; a line that flat is drawn flat)."""
     size = max(abs(low), abs(high))
     if high - low < 1e-4 * size or high == low:
         half = max(0.5e-4 * size, 0.5 if size == 0 else 0.0)
         middle = (low + high) / 2
         low, high = middle - half, middle + half
+    span = high - low
+    low, high = low - pad * span, high + pad * span
     step = _nice_step(high - low, target)
-    first = math.floor(low / step + 1e-9)
-    last = math.ceil(high / step - 1e-9)
+    first = math.ceil(low / step - 1e-9)
+    last = math.floor(high / step + 1e-9)
+    if last - first < 2:
+        first, last = math.floor(low / step + 1e-9), math.ceil(high / step - 1e-9)
+        low, high = first * step, last * step
     ticks = [k * step for k in range(first, last + 1)]
-    return ticks[0], ticks[-1], ticks
+    return low, high, ticks
 
 
-def log_ticks(low: float, high: float, subdecades: bool = False) -> tuple[float, float, list]:
-    """(axis low, axis high, ticks) of a log axis: whole decades around the data; 1, 2
-    and 5 of each decade too when asked or when the data span under two decades."""
-    lo, hi = math.floor(math.log10(low) + 1e-9), math.ceil(math.log10(high) - 1e-9)
-    if hi == lo:
-        hi += 1
-    if hi - lo > 8:  # many decades: every second or third labelled
-        stride = math.ceil((hi - lo) / 8)
-        lo = stride * math.floor(lo / stride)
-        hi = stride * math.ceil(hi / stride)
-        return 10.0**lo, 10.0**hi, [10.0**k for k in range(lo, hi + 1, stride)]
-    ticks = [10.0**k for k in range(lo, hi + 1)]
+def log_ticks(
+    low: float, high: float, subdecades: bool = False, pad: float = 0.04
+) -> tuple[float, float, list[float]]:
+    """(axis low, axis high, ticks) of a log axis: the data range widened by ``pad`` of
+    its span in decades (at least 0.1 decade) each side; ticks at whole decades, and at
+    1, 2 and 5 of each decade too when asked or when the range spans under two decades;
+    every second or third decade over more than eight. Widened to whole decades when
+    fewer than two ticks fall inside."""
+    lo, hi = math.log10(low), math.log10(high)
+    margin = max(pad * (hi - lo), 0.1)
+    lo, hi = lo - margin, hi + margin
+    first, last = math.floor(lo), math.ceil(hi)
+    stride = max(1, math.ceil((last - first) / 8))
+    decades = [k for k in range(first, last + 1) if k % stride == 0]
     if subdecades or hi - lo < 2:
-        ticks = [m * 10.0**k for k in range(lo, hi + 1) for m in (1, 2, 5) if k < hi or m == 1]
-        # the axis starts at the last tick below the data and ends at the first above
-        below = [t for t in ticks if t <= low * (1 + 1e-9)]
-        above = [t for t in ticks if t >= high * (1 - 1e-9)]
-        start, stop = below[-1], above[0]
-        ticks = [t for t in ticks if start <= t <= stop]
-        return start, stop, ticks
+        candidates = [m * 10.0**k for k in decades for m in (1, 2, 5)]
+    else:
+        candidates = [10.0**k for k in decades]
+    ticks = [t for t in candidates if lo - 1e-9 <= math.log10(t) <= hi + 1e-9]
+    if len(ticks) < 2:
+        lo, hi = math.floor(lo), math.ceil(hi)
+        ticks = [t for t in candidates if lo - 1e-9 <= math.log10(t) <= hi + 1e-9]
     return 10.0**lo, 10.0**hi, ticks
 
 
@@ -317,9 +328,22 @@ class _Box:
     height: float
 
 
-def _panel(panel: Panel, box: _Box, font: float, clip: str) -> list[str]:
-    """The SVG elements of one panel laid out in ``box`` (its whole cell)."""
-    out: list[str] = []
+@dataclass
+class _Scales:
+    """A panel's data and its axes' ranges, ticks and labels."""
+
+    xs: list[np.ndarray]
+    ys: list[np.ndarray]
+    empty: bool
+    x: tuple[float, float, list[float], list[str], str]  # low, high, ticks, labels, factor
+    y: tuple[float, float, list[float], list[str], str]
+
+    def tick_width(self, font: float) -> float:
+        """The widest y tick label (px) at the panel's tick size."""
+        return max((_text_width(t, font * 0.92) for t in self.y[3]), default=0.0)
+
+
+def _scales(panel: Panel) -> _Scales:
     xs_all = [np.asarray(s.x, dtype=float) for s in panel.series]
     ys_all = [np.asarray(s.y, dtype=float) for s in panel.series]
     kept = [
@@ -350,9 +374,26 @@ def _panel(panel: Panel, box: _Box, font: float, clip: str) -> list[str]:
     else:
         y0, y1, yticks = linear_ticks(float(yvalues.min()), float(yvalues.max()), 5)
         ylabels, yfactor = linear_labels(yticks)
+    return _Scales(
+        xs_all,
+        ys_all,
+        empty,
+        (x0, x1, xticks, xlabels, xfactor),
+        (y0, y1, yticks, ylabels, yfactor),
+    )
 
+
+def _panel(
+    panel: Panel, scales: _Scales, box: _Box, font: float, clip: str, tick_width: float
+) -> list[str]:
+    """The SVG elements of one panel laid out in ``box`` (its whole cell); ``tick_width``:
+    the room for the y tick labels (the widest of its column, so that the axes of a
+    column line up)."""
+    out: list[str] = []
+    xs_all, ys_all, empty = scales.xs, scales.ys, scales.empty
+    x0, x1, xticks, xlabels, xfactor = scales.x
+    y0, y1, yticks, ylabels, yfactor = scales.y
     small = font * 0.92
-    tick_width = max(_text_width(t, small) for t in ylabels)
     left = box.left + font * 1.6 + tick_width + 8
     right = box.left + box.width - max(10.0, _text_width(xlabels[-1], small) / 2 + 2)
     top = box.top + (font * 1.7 if panel.title else font * 0.8) + (font if yfactor else 0)
@@ -394,16 +435,18 @@ def _panel(panel: Panel, box: _Box, font: float, clip: str) -> list[str]:
         f'<clipPath id="{clip}"><rect x="{_n(left)}" y="{_n(top)}" width="{_n(width)}" '
         f'height="{_n(height)}"/></clipPath><g clip-path="url(#{clip})">'
     )
+    points: list[np.ndarray] = []  # what is drawn, for the legend's place
     for level in panel.levels:
         if not math.isfinite(level.y) or (panel.ylog and level.y <= 0):
             continue
         y = float(ymap(np.array([level.y]))[0])
+        across = np.linspace(left, right, 64)
+        points.append(np.column_stack([across, np.full(across.size, y)]))
         dash = f' stroke-dasharray="{level.dash}"' if level.dash else ""
         out.append(
             f'<path d="M{_n(left)} {_n(y)}H{_n(right)}" stroke="{level.color}" '
             f'stroke-width="{level.width:g}"{dash} fill="none"/>'
         )
-    points: list[np.ndarray] = []  # every marker and vertex, for the legend's place
     for series, x, y in zip(panel.series, xs_all, ys_all, strict=True):
         px, py = xmap(x), ymap(y)
         keep = _finite(x, panel.xlog) & _finite(y, panel.ylog)
@@ -522,10 +565,15 @@ def figure(
     cell = width / columns
     height = rows * panel_height
     body: list[str] = []
+    scales = [_scales(panel) for panel in panels]
+    room = [
+        max(scales[k].tick_width(font) for k in range(col, len(panels), columns))
+        for col in range(columns)
+    ]
     for k, panel in enumerate(panels):
         row, col = divmod(k, columns)
         box = _Box(col * cell + 4, row * panel_height + 2, cell - 12, panel_height - 4)
-        body += _panel(panel, box, font, f"c{k}")
+        body += _panel(panel, scales[k], box, font, f"c{k}", room[col])
     style = (
         f"text{{fill:{TEXT}}}.g{{stroke:{GRID};stroke-width:1;fill:none}}"
         f".f{{fill:none;stroke:{FRAME};stroke-width:1}}.t{{fill:{TEXT}}}"

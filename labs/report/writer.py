@@ -661,7 +661,7 @@ def _sweep(
                 "tolerance": [r.tolerance for r in rows],
             }
         )
-    headers = [f"{parameter} ({unit})"]
+    headers = [f"{parameter} ({unit_text(unit)})" if unit_text(unit) else parameter]
     for q in system.quantities:
         headers += [
             f"{q.name} predicted",
@@ -786,7 +786,7 @@ def _model_settings(model: mujoco.MjModel, ncase: int) -> list[tuple[str, str]]:
     return [
         ("integrator", _enum_name(mujoco.mjtIntegrator, opt.integrator, "mjINT_")),
         ("timestep", f"{opt.timestep:.6g} s"),
-        ("gravity", f"{_vec(opt.gravity)} m/s^2"),
+        ("gravity", f"{_vec(opt.gravity)} m/s²"),
         ("friction cone", _enum_name(mujoco.mjtCone, opt.cone, "mjCONE_")),
         ("impratio", f"{opt.impratio:.6g}"),
         (
@@ -797,7 +797,7 @@ def _model_settings(model: mujoco.MjModel, ncase: int) -> list[tuple[str, str]]:
         ("noslip iterations", str(opt.noslip_iterations)),
         ("disabled", _flags(mujoco.mjtDisableBit, opt.disableflags, "mjDSBL_")),
         ("enabled", _flags(mujoco.mjtEnableBit, opt.enableflags, "mjENBL_")),
-        ("density, viscosity", f"{opt.density:.6g} kg/m^3, {opt.viscosity:.6g} Pa s"),
+        ("density, viscosity", f"{opt.density:.6g} kg/m³, {opt.viscosity:.6g} Pa s"),
         (
             "sizes",
             f"nq {model.nq}, nv {model.nv}, bodies {model.nbody}, geoms {model.ngeom}, "
