@@ -712,19 +712,28 @@ REPORT_KEYFRAMES = 120
 REPORT_PLOT_POINTS = 300
 
 
+#: samples of a run that a report view's recorder examines to choose its stride and
+#: framing, at most (labs.view's own budget is 20000): with at most 120 keyframes a
+#: keyframe spans 17 examined samples or more, and the camera's framing misses at most
+#: the motion over 1/2000 of the run. The examination (MuJoCo's kinematics at every
+#: examined sample) was the largest part of the views' 7 CPU seconds.
+REPORT_EXAMINED = 2000
+
+
 @contextmanager
 def _keyframe_budget(frames: int) -> Iterator[None]:
-    """labs.view.recording's MAX_FRAMES (and presentation's MAX_PLOT_POINTS) lowered to the
-    report's budgets for the block, and set back after it."""
+    """labs.view.recording's MAX_FRAMES and MAX_EXAMINED (and presentation's
+    MAX_PLOT_POINTS) lowered to the report's budgets for the block, and set back after."""
     from labs.view import presentation, recording
 
-    saved = recording.MAX_FRAMES, presentation.MAX_PLOT_POINTS
+    saved = recording.MAX_FRAMES, recording.MAX_EXAMINED, presentation.MAX_PLOT_POINTS
     recording.MAX_FRAMES = min(saved[0], frames)
-    presentation.MAX_PLOT_POINTS = min(saved[1], REPORT_PLOT_POINTS)
+    recording.MAX_EXAMINED = min(saved[1], REPORT_EXAMINED)
+    presentation.MAX_PLOT_POINTS = min(saved[2], REPORT_PLOT_POINTS)
     try:
         yield
     finally:
-        recording.MAX_FRAMES, presentation.MAX_PLOT_POINTS = saved
+        recording.MAX_FRAMES, recording.MAX_EXAMINED, presentation.MAX_PLOT_POINTS = saved
 
 
 def _view(
