@@ -75,3 +75,33 @@ def test_the_first_failure_in_registry_order_is_raised(registry):
         validation.validate_all(systems, processes=2)
     assert str(pooled.value) == str(serial.value)
     assert "failing_pendulum" in str(pooled.value)
+
+
+class _Samples:
+    """A follow-up that reports where it ran and what it read of the run."""
+
+    def cost(self, system, steps: int) -> int:
+        return steps
+
+    def part(self, system, run) -> tuple[int, str, int, float]:
+        import os
+
+        first = run.trajectories[0]
+        return os.getpid(), run.system, first.time.size, float(first.qpos[-1].sum())
+
+
+def test_a_follow_up_runs_in_the_worker_on_the_runs_trajectories(registry):
+    import os
+
+    systems = [registry.get(name) for name in SYSTEMS[:2]]
+    serial = [compare.validate(system) for system in systems]
+    pooled = validation.validate_all(systems, processes=2, follow_up=_Samples())
+    assert _documents(t.validation for t in pooled) == _documents(serial)
+    for timed, alone in zip(pooled, serial, strict=True):
+        pid, name, samples, last = timed.follow_up
+        assert pid != os.getpid() and name == alone.run.system  # made in a worker
+        # on the run's own trajectories, which stay there (only the result comes back)
+        assert samples == alone.run.trajectories[0].time.size
+        assert last == float(alone.run.trajectories[0].qpos[-1].sum())
+        assert timed.validation.run.trajectories == []
+        assert timed.follow_up_seconds > 0

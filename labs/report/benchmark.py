@@ -1,7 +1,9 @@
 """The report's size and time, measured: ``python -m labs.report.benchmark [SYSTEM ...]``.
 
-Validates every system (or those named), writes the report to a temporary folder, and
-prints the validation's and the report's wall times, the workers used, the machine's load
+Validates every system (or those named) and writes the report to a temporary folder as
+``dynlab validate --report`` does (each page's parts made by the validation's worker
+right after the system's run), and prints the wall time, the CPU time over all processes
+and the report's share of it by part (measured in the workers), the machine's load
 average (the machine may be shared: a loaded one is slower), and the report's size by
 kind of file. Targets (README): the whole report at most 5 MB, the report part at most
 15 s beside the validation, on a 2-core machine.
@@ -40,32 +42,44 @@ def _cpu() -> float:
 def main(argv: list[str]) -> int:
     from labs.catalog import registry
     from labs.engine.validation import validate_all
-    from labs.report import write_report
-    from labs.report.writer import _workers
+    from labs.report.writer import staged_report
 
     systems = [registry().get(n) for n in argv] if argv else list(registry())
     load_before = os.getloadavg()
     cpu_start = _cpu()
     start = time.perf_counter()
-    validations = [t.validation for t in validate_all(systems)]  # as `dynlab validate`
-    validated = time.perf_counter()
-    cpu_validated = _cpu()
+    parts: Counter[str] = Counter()
+    sizes: Counter[str] = Counter()
     with tempfile.TemporaryDirectory() as scratch:
-        out = write_report(validations, Path(scratch) / "report", wall_time=0.0)
+        # as `dynlab validate --report`: the pages' parts made by the validation's workers
+        with staged_report(Path(scratch) / "report") as staging:
+            timed = validate_all(systems, keep_trajectories=False, follow_up=staging)
+            validated = time.perf_counter()
+            pages_cpu = time.process_time()
+            out = staging.finish(
+                [t.validation for t in timed], [t.follow_up for t in timed], wall_time=0.0
+            )
+            pages_cpu = time.process_time() - pages_cpu
         written = time.perf_counter()
         cpu_written = _cpu()
-        sizes: Counter[str] = Counter()
+        for t in timed:
+            parts.update(t.follow_up.cpu)
         for path in out.rglob("*"):
             if path.is_file():
                 sizes[_kind(path)] += path.stat().st_size
     load_after = os.getloadavg()
     total = sum(sizes.values())
-    print(f"systems: {len(systems)}, report workers: {_workers(len(systems))}")
-    print(f"validation CPU time: {cpu_validated - cpu_start:.1f} s")
-    print(f"validation: {validated - start:.1f} s, report: {written - validated:.1f} s (wall)")
+    report_cpu = sum(parts.values()) + pages_cpu
+    print(f"systems: {len(systems)}")
     print(
-        f"report CPU time: {cpu_written - cpu_validated:.1f} s over all processes "
-        "(on an otherwise idle machine the wall time is about this over the workers)"
+        f"wall: {written - start:.1f} s (validation with the pages' parts "
+        f"{validated - start:.1f} s, pages {written - validated:.1f} s)"
+    )
+    print(
+        f"CPU: {cpu_written - cpu_start:.1f} s over all processes, of which the report's "
+        f"{report_cpu:.1f} s: "
+        + ", ".join(f"{kind} {seconds:.1f}" for kind, seconds in parts.most_common())
+        + f", pages {pages_cpu:.1f} (the rest is the validation's)"
     )
     print(
         "load average (1 min) before and after: "
