@@ -6,9 +6,9 @@ Why not matplotlib: its layout of text and ticks was most of a report's drawing 
 (31 CPU seconds for 53 systems' figures); here a figure is a few string joins, about a
 millisecond. The drawing is in CSS pixels (an ``<img>`` at the page's 1056 px column
 shows it at the size it was written); text is SVG text in the browser's sans-serif
-font, its width estimated at :data:`CHAR_WIDTH` em a character (DejaVu Sans and Arial
-average 0.55-0.6 em over the labels drawn here), which only places the legend's box
-and the left margin. The same numbers give the same bytes.
+font, its width estimated from its characters (:func:`_text_width`: narrow, wide and
+the rest at :data:`CHAR_WIDTH` em), which only sizes the legend's box, the left margin
+and a label too long for its room. The same numbers give the same bytes.
 """
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: a character's width in em, estimated (see the module's docstring)
-CHAR_WIDTH = 0.58
+#: a character's width in em, estimated (see the module's docstring): most lowercase
+#: letters and digits of DejaVu Sans are 0.55-0.64 em
+CHAR_WIDTH = 0.6
 GRID, FRAME, TEXT = "#e3e3e3", "#444", "#222"
 _SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 
@@ -186,8 +187,14 @@ def _n(value: float) -> str:
     return text
 
 
+#: widths (em) of DejaVu Sans's narrow and wide characters; the rest count CHAR_WIDTH
+_NARROW = dict.fromkeys("ijl|.,:;'!()[]{}ft/ ", 0.33)
+_WIDE = dict.fromkeys("mwMW", 0.86) | dict.fromkeys("ABCDEFGHKNOPQRSTUVXYZ", 0.7)
+
+
 def _text_width(text: str, size: float) -> float:
-    return len(text) * CHAR_WIDTH * size
+    """``text``'s width (px) at ``size``, estimated from its characters' classes."""
+    return size * sum(_NARROW.get(c) or _WIDE.get(c) or CHAR_WIDTH for c in text)
 
 
 class _Axis:
