@@ -722,9 +722,15 @@ def index_page(
                 + "</ul>"
             )
             parts.append(
-                f"<details open><summary>every quantity of these {len(docs)} "
-                f"{esc(_family_title(family))} system{'s' if len(docs) > 1 else ''}"
-                "</summary>" + _quantity_table(docs) + "</details>"
+                "<details open><summary>"
+                + (
+                    f"every quantity of these {len(docs)} {esc(_family_title(family))} systems"
+                    if len(docs) > 1
+                    else f"every quantity of this {esc(_family_title(family))} system"
+                )
+                + "</summary>"
+                + _quantity_table(docs)
+                + "</details>"
             )
     parts.append('<h2 id="convergence">Convergence</h2>')
     conv_rows, conv_classes = [], []
