@@ -887,3 +887,67 @@ def test_a_thinned_sweep_keeps_points_of_the_declared_grid_and_says_so(registry)
         assert reason in sweep.description()
     whole = report_sweep(registry.get("simple_pendulum"))
     assert whole.points == whole.declared and whole.description() == f"{whole.points} points"
+
+
+# ---- the report's SVG plot writer ----------------------------------------------------------
+
+
+def test_linear_ticks_are_nice_numbers_inside_the_padded_range():
+    from labs.report.svgplot import linear_labels, linear_ticks
+
+    low, high, ticks = linear_ticks(0.1, 72.26, 6)
+    assert low < 0.1 and 72.26 < high < 75  # padded, not widened to the next tick (80)
+    step = ticks[1] - ticks[0]
+    assert step in (10.0, 20.0) and all(low <= t <= high for t in ticks)
+    assert all(abs(t / step - round(t / step)) < 1e-9 for t in ticks)
+    labels, factor = linear_labels(linear_ticks(-4e-9, 4e-9)[2])
+    assert factor == "×10⁻⁹" and "0" in labels and "−4" in labels
+
+
+def test_log_ticks_label_decades_and_their_1_2_5_inside_the_range():
+    from labs.report.svgplot import log_ticks, power_of_ten
+
+    low, high, ticks = log_ticks(2.5e-3, 2e-2, subdecades=True)
+    assert low < 2.5e-3 and high > 2e-2
+    # 0.1 decade of room each side: 2.5e-3 less 0.1 decade is 1.99e-3, so 2e-3 is in
+    assert [power_of_ten(t) for t in ticks] == ["2×10⁻³", "5×10⁻³", "10⁻²", "2×10⁻²"]
+    low, high, ticks = log_ticks(1e-12, 1e-2)  # ten decades: every second one
+    assert len(ticks) <= 8 and all(low <= t <= high for t in ticks)
+
+
+def test_a_simplified_line_stays_within_a_quarter_pixel_of_every_sample():
+    from labs.report.svgplot import SIMPLIFY, _polyline
+
+    x = np.linspace(0.0, 1000.0, 5000)
+    y = 100 + 80 * np.sin(x / 37.0)
+    path = _polyline(x, y)
+    numbers = [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", path.replace("M", " "))]
+    points = np.cumsum(np.array(numbers).reshape(-1, 2), axis=0)  # first absolute, then steps
+    assert len(points) < 600  # thinned from 5000
+    # every sample lies within the tolerance (and the 0.05 px rounding of each end) of
+    # the segment drawn across it, measured perpendicular to the segment
+    k = np.clip(np.searchsorted(points[:, 0], x) - 1, 0, len(points) - 2)
+    a, b = points[k], points[k + 1]
+    d = b - a
+    cross = (x - a[:, 0]) * d[:, 1] - (y - a[:, 1]) * d[:, 0]
+    assert np.max(np.abs(cross) / np.hypot(d[:, 0], d[:, 1])) < SIMPLIFY + 0.1
+
+
+def test_every_panel_labels_its_axes_and_a_broken_line_breaks(registry):
+    from labs.report.svgplot import Panel, Series, figure
+
+    svg = figure(
+        [
+            Panel(
+                [Series([0, 1, 2, 3], [1.0, float("nan"), 2.0, 3.0], "#000", "a line")],
+                "time (s)",
+                "angle (rad)",
+                title="a title",
+            )
+        ]
+    )
+    assert svg.startswith('<?xml version="1.0" encoding="utf-8"?>\n<svg ')
+    for text in ("time (s)", "angle (rad)", "a title", "a line"):
+        assert f">{text}</text>" in svg
+    data = re.search(r'<path d="(M[^"]*)" stroke="#000"', svg).group(1)
+    assert data.count("M") == 2  # the NaN parts the line in two runs
