@@ -97,3 +97,16 @@ def test_legends_are_plain_text(registry):
             if "$" in text:
                 shown.append(f"{system.name}.{overlay.name}: {text!r}")
     assert not shown, "TeX in legends:\n" + "\n".join(shown)
+
+
+def test_notes_write_their_formulas_as_tex(registry):
+    """The report typesets a note's $TeX$ as MathML; a formula in plain text stays
+    plain (``sqrt(g/L)``, ``theta0``, ``h^4``)."""
+    plain_ones = []
+    for system in registry:
+        found = PLAIN_FORMULA.search(MATH.sub(" ", system.notes or ""))
+        if found:
+            plain_ones.append(f"{system.name}: {found.group(0)!r} in {system.notes!r}")
+    assert not plain_ones, "plain formulas in notes (write them as $TeX$):\n" + "\n".join(
+        plain_ones
+    )

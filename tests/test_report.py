@@ -431,29 +431,32 @@ def test_damping_and_contacts_are_not_counted_as_conserving():
 # ---- the tool ------------------------------------------------------------------------------
 
 
-def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_path):
+def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_path, report):
     out = tmp_path / "report"
     result = dynlab("validate", *SYSTEMS, "--json", "--report", str(out))
     assert result.code == 0, result.stderr
     stdout = result.json()
     written = json.loads((out / "results.json").read_text())
     assert written["systems"] == stdout["systems"] and written["passed"] == stdout["passed"]
-    # stderr is not a terminal here: a line per system as it is validated, then as its
-    # page is written (stdout stays the one JSON document parsed above)
+    # stderr is not a terminal here: a line per system as it is validated (its page's
+    # figures, sweep and view made with it); stdout stays the one JSON document above
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 2 * len(SYSTEMS), result.stderr
+    assert len(lines) == len(SYSTEMS), result.stderr
     # the systems are validated in parallel: a line as each one finishes, counted in order
     names = []
-    for k, line in enumerate(lines[: len(SYSTEMS)]):
+    for k, line in enumerate(lines):
         found = re.fullmatch(rf"dynlab: \[{k + 1}/2\] validated (\w+): pass \([0-9.]+ s\)", line)
         assert found, line
         names.append(found[1])
     assert sorted(names) == sorted(SYSTEMS), lines
-    # the pages are made in parallel: in the order they finish, counted in order
-    assert [line.split("] ")[0] for line in lines[2:]] == ["dynlab: [1/2", "dynlab: [2/2"]
-    assert {line.split("] ")[1] for line in lines[2:]} == {
-        f"report page {name} written" for name in SYSTEMS
+    # the parts made in the validation's workers (from their runs' trajectories) are the
+    # files write_report makes from the same validations, byte for byte
+    made = {k: v for k, v in _files(out / "systems").items() if k.endswith((".svg", "view.html"))}
+    expected = {
+        k: v for k, v in _files(report / "systems").items() if k.endswith((".svg", "view.html"))
     }
+    assert sorted(made) == sorted(expected)
+    assert [k for k in made if made[k] != expected[k]] == []
 
 
 # ---- a real browser ------------------------------------------------------------------------
@@ -760,10 +763,14 @@ def test_chromium_index_and_system_page_fit_the_width_with_mathml(
             images = page.eval_on_selector_all(
                 "figure img", "els => els.map(e => [e.complete, e.naturalWidth, e.width])"
             )
-            # figures fill the column (but never overflow it)
-            assert all(c and n > 0 and w <= width for c, n, w in images)
-            if device == "desktop":
-                assert min(w for _, _, w in images) > 900
+            figures = page.eval_on_selector_all(
+                "figure", "els => els.map(e => e.getBoundingClientRect().right)"
+            )
+            assert all(c and n > 0 for c, n, _ in images) and max(figures) <= width + 0.5
+            if device == "desktop":  # figures fill the column (but never overflow it)
+                assert all(900 < w <= width for _, _, w in images)
+            else:  # at the size they were drawn, their text legible, scrolled in their box
+                assert all(w == n for _, n, w in images)
         page.screenshot(path=str(tmp_path / f"{device}-{path.stem}.png"), full_page=True)
         page.close()
 
@@ -857,3 +864,90 @@ def test_the_index_files_each_system_under_the_chapter_of_its_own_section():
     assert "bead_on_rod" in chapter2 and "foucault" in chapter2 and "projectile" not in chapter2
     chapter4 = next(s for s in sections if s.startswith("chapter-4-particles"))
     assert "projectile" in chapter4 and "bead_on_rod" not in chapter4
+
+
+def test_a_thinned_sweep_keeps_points_of_the_declared_grid_and_says_so(registry):
+    """The report's cheaper sweeps (labs/report/sweeps.py) run on points of the system's
+    declared grid, its ends and the named points among them, and their caption says how
+    many of how many; a system not named runs its whole grid."""
+    from labs.report.sweeps import STRIDES, report_sweep
+
+    for name, (stride, kept, reason) in STRIDES.items():
+        system = registry.get(name)
+        parameter, start, stop, count = system.report_sweep
+        grid = list(np.linspace(start, stop, int(count)))
+        sweep = report_sweep(system)
+        assert sweep.parameter == parameter and sweep.declared == count
+        assert all(min(abs(v - g) for g in grid) < 1e-12 for v in sweep.values), name
+        assert sweep.values[0] == grid[0] and sweep.values[-1] == grid[-1]
+        assert all(any(abs(v - k) < 1e-9 for v in sweep.values) for k in kept), name
+        assert set(grid[::stride]) <= set(sweep.values), name
+        assert 8 <= sweep.points < count and list(sweep.values) == sorted(sweep.values)
+        assert sweep.description().startswith(f"{sweep.points} of the declared {count} points")
+        assert reason in sweep.description()
+    whole = report_sweep(registry.get("simple_pendulum"))
+    assert whole.points == whole.declared and whole.description() == f"{whole.points} points"
+
+
+# ---- the report's SVG plot writer ----------------------------------------------------------
+
+
+def test_linear_ticks_are_nice_numbers_inside_the_padded_range():
+    from labs.report.svgplot import linear_labels, linear_ticks
+
+    low, high, ticks = linear_ticks(0.1, 72.26, 6)
+    assert low < 0.1 and 72.26 < high < 75  # padded, not widened to the next tick (80)
+    step = ticks[1] - ticks[0]
+    assert step in (10.0, 20.0) and all(low <= t <= high for t in ticks)
+    assert all(abs(t / step - round(t / step)) < 1e-9 for t in ticks)
+    labels, factor = linear_labels(linear_ticks(-4e-9, 4e-9)[2])
+    assert factor == "×10⁻⁹" and "0" in labels and "−4" in labels
+
+
+def test_log_ticks_label_decades_and_their_1_2_5_inside_the_range():
+    from labs.report.svgplot import log_ticks, power_of_ten
+
+    low, high, ticks = log_ticks(2.5e-3, 2e-2, subdecades=True)
+    assert low < 2.5e-3 and high > 2e-2
+    # 0.1 decade of room each side: 2.5e-3 less 0.1 decade is 1.99e-3, so 2e-3 is in
+    assert [power_of_ten(t) for t in ticks] == ["2×10⁻³", "5×10⁻³", "10⁻²", "2×10⁻²"]
+    low, high, ticks = log_ticks(1e-12, 1e-2)  # ten decades: every second one
+    assert len(ticks) <= 8 and all(low <= t <= high for t in ticks)
+
+
+def test_a_simplified_line_stays_within_a_quarter_pixel_of_every_sample():
+    from labs.report.svgplot import SIMPLIFY, _polyline
+
+    x = np.linspace(0.0, 1000.0, 5000)
+    y = 100 + 80 * np.sin(x / 37.0)
+    path = _polyline(x, y)
+    numbers = [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", path.replace("M", " "))]
+    points = np.cumsum(np.array(numbers).reshape(-1, 2), axis=0)  # first absolute, then steps
+    assert len(points) < 600  # thinned from 5000
+    # every sample lies within the tolerance (and the 0.05 px rounding of each end) of
+    # the segment drawn across it, measured perpendicular to the segment
+    k = np.clip(np.searchsorted(points[:, 0], x) - 1, 0, len(points) - 2)
+    a, b = points[k], points[k + 1]
+    d = b - a
+    cross = (x - a[:, 0]) * d[:, 1] - (y - a[:, 1]) * d[:, 0]
+    assert np.max(np.abs(cross) / np.hypot(d[:, 0], d[:, 1])) < SIMPLIFY + 0.1
+
+
+def test_every_panel_labels_its_axes_and_a_broken_line_breaks(registry):
+    from labs.report.svgplot import Panel, Series, figure
+
+    svg = figure(
+        [
+            Panel(
+                [Series([0, 1, 2, 3], [1.0, float("nan"), 2.0, 3.0], "#000", "a line")],
+                "time (s)",
+                "angle (rad)",
+                title="a title",
+            )
+        ]
+    )
+    assert svg.startswith('<?xml version="1.0" encoding="utf-8"?>\n<svg ')
+    for text in ("time (s)", "angle (rad)", "a title", "a line"):
+        assert f">{text}</text>" in svg
+    data = re.search(r'<path d="(M[^"]*)" stroke="#000"', svg).group(1)
+    assert data.count("M") == 2  # the NaN parts the line in two runs
