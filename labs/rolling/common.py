@@ -42,12 +42,12 @@ MAX_STEP_FRACTION = 0.5
 def contact_accuracy_note(steps: int) -> str:
     """The sentence each rolling lab's notes end with: what sets its accuracy."""
     return (
-        " Contact accuracy: the step is tc/"
-        f"{steps} (at most tc/2 is accepted, beyond which MuJoCo replaces tc by 2 dt); the "
-        "lab's accuracy against the textbook is set by the contact time constant tc, not "
-        "by the step: `show` states the soft contact's closed-form gap to the rigid contact "
-        "at the defaults (it shrinks as tc^2, the convergence study), and --accuracy does "
-        "not apply."
+        " Contact accuracy: the step is $t_c/"
+        f"{steps}$ (at most $t_c/2$ is accepted, beyond which MuJoCo replaces $t_c$ by "
+        "$2\\,dt$); the lab's accuracy against the textbook is set by the contact time "
+        "constant $t_c$, not by the step: `show` states the soft contact's closed-form gap "
+        "to the rigid contact at the defaults (it shrinks as $t_c^2$, the convergence "
+        "study), and --accuracy does not apply."
     )
 
 
