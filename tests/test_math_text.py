@@ -74,15 +74,39 @@ def test_the_plain_formula_check_passes_tex_and_prose(text):
     assert not PLAIN_FORMULA.search(MATH.sub(" ", text))
 
 
-def test_the_cli_shows_the_tex_without_dollars(registry):
-    """The CLI's text (``labs.math_text.plain``, the one the report's pages use too)
-    keeps the TeX and drops the dollars of every reason."""
+def test_the_cli_shows_every_span_as_plain_text(registry):
+    """The CLI's text (``labs.math_text.plain``) shows every span of every reason, note
+    and description without TeX's markup: no dollar, backslash or brace left, so each
+    command the converter does not know fails here (it would print as its bare name)."""
     import labs.cli
+    from labs.math_text import COMMANDS
 
     assert labs.cli.plain is plain
     for name, where, text in _texts(registry):
-        assert "$" not in plain(text), (name, where)
-    assert plain("error $5 (\\omega h)^4/120$ x") == "error 5 (\\omega h)^4/120 x"
+        shown = plain(text)
+        for span in MATH.findall(text):
+            commands = set(re.findall(r"\\([A-Za-z]+)", span))
+            assert commands <= COMMANDS, (name, where, commands - COMMANDS)
+        assert "$" not in shown and "\\" not in shown, (name, where, shown)
+
+
+@pytest.mark.parametrize(
+    ("tex", "text"),
+    [
+        ("error $5 (\\omega h)^4/120$ x", "error 5 (ω h)⁴/120 x"),
+        ("$1.7 \\times 10^{-4}$", "1.7 × 10⁻⁴"),
+        ("$H/\\sqrt{J_2 M_\\phi}$", "H/√(J₂ M_φ)"),
+        ("$g \\frac{1 - d}{d} d_{max}$", "g (1 - d)/d d_max"),
+        ("$\\ddot\\theta = -\\lambda^2 \\theta$", "θ\u0308 = -λ² θ"),
+        ("$\\Omega^2 \\cos\\theta\\, [R]$", "Ω² cos θ [R]"),
+        ("$e^{-T/\\tau}$ and $\\frac{1}{2}$", "e^(-T/τ) and 1/2"),
+        ("$\\mathrm{arm}^2 \\ge 0$", "arm² ≥ 0"),
+        ("$K = \\begin{pmatrix} a & -b \\\\ -b & a \\end{pmatrix}$", "K = [a, -b; -b, a]"),
+        ("$\\lVert x \\rVert \\, \\tfrac{1}{2}$", "‖ x ‖ 1/2"),
+    ],
+)
+def test_a_span_as_plain_text(tex, text):
+    assert plain(tex) == text
 
 
 def test_legends_are_plain_text(registry):
