@@ -44,6 +44,9 @@ import numpy as np
 #: the Earth's sidereal rotation rate (rad/s), 2 pi / 86164.0905 s
 EARTH_RATE = 7.2921159e-5
 
+#: harmonics of the slow swing in :meth:`PendulousCompass.slow_period_at`
+SLOW_HARMONICS = 4
+
 
 def _check_latitude(latitude: float) -> None:
     if not abs(latitude) < math.pi / 2:
@@ -401,6 +404,102 @@ class PendulousCompass:
             )
         _, _, stiffness = self.linearized()
         return np.linalg.solve(stiffness, force)
+
+    def equation_residual(
+        self, q: np.ndarray, rate: np.ndarray, acceleration: np.ndarray
+    ) -> np.ndarray:
+        """Lagrange's equations of R at one state, d/dt(M q' + b) - dR/dq + (0, c theta')
+        (N m; zero on a motion): M q'' + M' q' - 1/2 q'^T M_q q' + (db/dq - db/dq^T) q'
+        - dU0/dq + (0, c theta'), q = (phi, theta)."""
+        theta = float(q[1])
+        J1, _, J3 = self.J
+        mass_slope = 2 * (J1 - J3) * math.sin(theta) * math.cos(theta)  # d M_phiphi / d theta
+        db = self._complex_step(self.gyroscopic_vector, np.asarray(q, dtype=float))
+        v = np.asarray(rate, dtype=float)
+        inertia = self.mass_matrix(theta) @ acceleration + np.array(
+            [mass_slope * v[1] * v[0], -0.5 * mass_slope * v[0] ** 2]
+        )
+        force = np.real(self.potential_gradient(q[0], q[1]))
+        return inertia + (db - db.T) @ v - force + np.array([0.0, self.damping * v[1]])
+
+    def slow_period_at(self, azimuth_amplitude: float, harmonics: int = SLOW_HARMONICS) -> float:
+        """Period [s] of the undamped slow swing at azimuth amplitude phi0, to all orders in
+        phi0 (:meth:`slow_orbit`)."""
+        return self.slow_orbit(azimuth_amplitude, harmonics)[0]
+
+    def slow_orbit(
+        self, azimuth_amplitude: float, harmonics: int = SLOW_HARMONICS
+    ) -> tuple[float, np.ndarray]:
+        """Period [s] of the undamped slow swing at azimuth amplitude phi0, to all orders in
+        phi0: the periodic orbit that continues the linear slow mode (Lyapunov's centre
+        theorem; the nutation is no multiple of it), by harmonic balance on the exact
+        reduced equations (:meth:`equation_residual`).
+
+        q(t) = c_0 + sum_{k=1..K} (a_k cos(k w t) + b_k sin(k w t)) for phi and theta; the
+        equations' Fourier components 0..K (Galerkin, on 4K + 4 points a period) vanish,
+        with the orbit started at a turning point of the azimuth, phi(0) = phi_e + phi0,
+        phi'(0) = 0 (as the labs start it); unknowns the c, a, b and w, solved by least
+        squares from the linear mode. The harmonics dropped beyond K change w by about the
+        square of the (K+1)-th one, phi0^(2K+2) relative (1e-10 at phi0 = 0.1, K = 4;
+        K = 3, 4 and 6 agreed to 6 digits there). In the gyroscopic limit it is the
+        pendulum's T_lin (1 + phi0^2/16 + ...) (7.10); away from it the Earth rate, the
+        tilt's inertia and the rest tilt change the phi0^2 coefficient: at spin 200 rad/s,
+        m l = 1 kg m it is 1.63/16.
+
+        Returns (T [s], the orbit's state (phi, theta, phi', theta') at t = 0).
+        """
+        from scipy import optimize
+
+        if self.damping != 0:
+            raise ValueError("slow_orbit is the undamped swing's; this compass is damped")
+        values, vectors = self.modes()
+        omega = float(values[0].imag)
+        shape = vectors[:2, 0] / vectors[0, 0]
+        rest = np.array(self.equilibrium())
+        count = 4 * harmonics + 4
+        tau = 2 * math.pi * np.arange(count) / count
+        k = np.arange(1, harmonics + 1)
+        cosines, sines = np.cos(np.outer(tau, k)), np.sin(np.outer(tau, k))
+
+        def equations(x: np.ndarray) -> np.ndarray:
+            w, c = x[-1], x[:-1].reshape(2, 2 * harmonics + 1)
+            a, b = c[:, 1 : harmonics + 1], c[:, harmonics + 1 :]
+            q = c[:, :1] + a @ cosines.T + b @ sines.T
+            rate = w * (-(a * k) @ sines.T + (b * k) @ cosines.T)
+            acceleration = -(w**2) * ((a * k**2) @ cosines.T + (b * k**2) @ sines.T)
+            residual = np.array(
+                [
+                    self.equation_residual(q[:, j], rate[:, j], acceleration[:, j])
+                    for j in range(count)
+                ]
+            ).T
+            components = np.concatenate(
+                [
+                    residual.mean(axis=1)[:, None],
+                    2 * residual @ cosines / count,
+                    2 * residual @ sines / count,
+                ],
+                axis=1,
+            )
+            start = [c[0, 0] + a[0].sum() - rest[0] - azimuth_amplitude, (b[0] * k).sum()]
+            return np.concatenate([components.ravel() / self.mgl, start])
+
+        guess = np.zeros((2, 2 * harmonics + 1))
+        guess[:, 0] = rest
+        guess[:, 1] = np.real(shape) * azimuth_amplitude
+        guess[:, harmonics + 1] = -np.imag(shape) * azimuth_amplitude
+        solution = optimize.least_squares(
+            equations,
+            np.concatenate([guess.ravel(), [omega]]),
+            x_scale="jac",
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
+        )
+        w, c = solution.x[-1], solution.x[:-1].reshape(2, 2 * harmonics + 1)
+        start = c[:, 0] + c[:, 1 : harmonics + 1].sum(axis=1)
+        start_rate = w * (c[:, harmonics + 1 :] * k).sum(axis=1)
+        return float(2 * math.pi / w), np.concatenate([start, start_rate])
 
 
 def dimensionless_period(

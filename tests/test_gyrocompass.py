@@ -333,6 +333,11 @@ def test_horizontal_gyro_at_several_latitudes_and_amplitudes():
         {"latitude": math.radians(80)},
         {"latitude": math.radians(-30)},
         {"earth_rate_scale": 686.0},  # Omega = 0.05 rad/s
+        # far from the gyroscopic limit the phi0^2 coefficient of the period is 1.63/16, not
+        # the pendulum's 1/16: the pendulum's law read 3.9e-6 (phi0 = 0.01) and 3.9e-4
+        # (phi0 = 0.1) against tolerances of 1.9e-6 and 1.9e-4
+        {"spin": 200.0, "pendulous_moment": 1.0},
+        {"spin": 200.0, "pendulous_moment": 1.0, "amplitude": 0.1},
     ],
 )
 def test_pendulous_compass_at_hard_points(values):

@@ -33,7 +33,10 @@ RATIO_LIMIT = 100.0
 #: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
-    "pendulous_gyrocompass.decay_rate",
+    # the period is the exact periodic orbit's (harmonic balance): 1e-13 off at the
+    # defaults, under FLOOR (1e-10), which is not yet replaced by the fit's own resolution
+    "pendulous_gyrocompass.period",
+    "pendulous_gyrocompass.period_over_book",
     "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",

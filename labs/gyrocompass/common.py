@@ -3,6 +3,8 @@ than one of the family's systems (or its tests) use."""
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -264,28 +266,58 @@ def _correction_size(p: PendulousParams) -> float:
 
 
 def _slow_amplitude_shift(p: PendulousParams) -> float:
-    """The slow period at amplitude phi0 over the linear one, gyroscopic limit: the axis
-    obeys the pendulum's phi'' = -w^2 sin(phi) (H theta' = H Omega cos(lambda) sin(phi),
-    H phi' = -m g l theta), so T/T_lin = 1 + phi0^2/16 + 11 phi0^4/3072 (7.10).
+    """The slow period at amplitude phi0 over the linear one. Undamped: the exact reduced
+    equations' periodic orbit at that amplitude, by harmonic balance
+    (:meth:`analytic.gyrocompass.PendulousCompass.slow_period_at`); in the gyroscopic limit
+    the pendulum's 1 + phi0^2/16 + 11 phi0^4/3072 (7.10), but away from it the phi0^2
+    coefficient moves by far more than the corrections' size eps_a + eps_p: 1.63/16 at
+    spin 200 rad/s, m l = 1 kg m (eps's 0.03: the pendulum's law read 3.93e-6 off at
+    phi0 = 0.01, 3.9e-4 at 0.1), 0.95/16 at the defaults, 0.79/16 at spin 200.
     Applied to an undamped swing only: a damped one's amplitude decays during the run."""
     if p.tilt_damping > 0:
         return 1.0
-    a = p.amplitude
-    return 1 + a**2 / 16 + 11 * a**4 / 3072
+    return _undamped_amplitude_shift(p)
+
+
+@functools.lru_cache(maxsize=256)
+def _undamped_orbit(p: PendulousParams) -> tuple[float, float]:
+    """(T(phi0)/T_lin - 1, alpha/phi0) of the same compass without tilt damping: the
+    periodic orbit's amplitude shift and how far the run's start (the linear slow mode,
+    :func:`_write_mode`) lies off that orbit along the slow mode's amplitude. The start's
+    difference from the orbit's state at t = 0 is split over the four real mode vectors
+    (slow and nutation, real and imaginary parts); alpha is its part along the slow mode's
+    real part (azimuth 1), the swing's amplitude change (the imaginary part only shifts its
+    phase, the nutation's part the fit carries). Cached: a harmonic balance costs ~0.1 s."""
+    compass = _compass(dataclasses.replace(p, tilt_damping=0.0))
+    period, orbit_start = compass.slow_orbit(p.amplitude)
+    _, vectors = compass.modes()
+    slow, fast = vectors[:, 0] / vectors[0, 0], vectors[:, 1] / vectors[1, 1]
+    basis = np.stack([slow.real, slow.imag, fast.real, fast.imag], axis=1)
+    parts = np.linalg.solve(basis, compass.slow_mode_state(p.amplitude) - orbit_start)
+    return period / compass.slow_period() - 1, float(parts[0]) / p.amplitude
+
+
+def _undamped_amplitude_shift(p: PendulousParams) -> float:
+    """T(phi0)/T_lin of the same compass without tilt damping."""
+    return 1 + _undamped_orbit(p)[0]
 
 
 def _amplitude_term(p: PendulousParams) -> float:
-    """The error left by the amplitude correction, relative. Undamped: the pendulum-like
-    shift phi0^2/16 holds in the gyroscopic limit only, and the corrections to that limit
-    (their size eps_a + eps_p, :func:`_correction_size`) change it in proportion, x10; plus
-    the next
-    term of the series, 173 phi0^6/737280. Damped (no shift applied): the amplitude decays
-    from phi0 during the run, so the shift lies between 0 and phi0^2/16 (of both the
-    frequency and the decay rate): 2 phi0^2/16."""
-    a = p.amplitude
+    """The error left by the amplitude correction, relative. Undamped: the periodic orbit's
+    period is exact to phi0^(2K+2) (K = theory.SLOW_HARMONICS harmonics), but the run
+    starts on the linear mode, off the orbit: its swing's amplitude is phi0 (1 + alpha/phi0)
+    (:func:`_undamped_orbit`), so its period is off by d ln T/d ln phi0 = 2 dT/T times
+    alpha/phi0, x SAFETY. That estimate against the error measured (MuJoCo, RK4, the fit):
+    8.73e-9 / 8.63e-9 at phi0 = 0.1 (defaults), 2.14e-7 / 2.38e-7 at phi0 = 0.1, spin
+    200 rad/s, m l = 1 kg m, 2.14e-11 / 2.9e-11 there at phi0 = 0.01, 2.36e-9 / 2.46e-9 at
+    spin 200, phi0 = 0.1 (alpha grows as phi0^3, the error as phi0^4).
+    Damped (no shift applied): the amplitude decays from phi0 during the run, so the shift
+    lies between 0 and the undamped swing's shift at phi0 (of both the frequency and the
+    decay rate): twice that."""
+    shift, offset = _undamped_orbit(p)
     if p.tilt_damping > 0:
-        return 2 * a**2 / 16
-    return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
+        return 2 * abs(shift)
+    return SAFETY * 2 * abs(shift * offset) + p.amplitude ** (2 * theory.SLOW_HARMONICS + 2)
 
 
 def _settled_shift(p: PendulousParams) -> tuple[float, float]:
@@ -771,8 +803,10 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency, plus 10x the size of the "
-        "corrections times the amplitude shift $\\varphi_0^2/16$ the prediction applies",
+        "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
+        "exact periodic orbit's period (harmonic balance), the run starts on the linear mode "
+        "off it by $\\alpha$ in amplitude: $5 \\cdot 2 |\\Delta T/T| \\alpha/\\varphi_0$; "
+        "damped, twice the undamped amplitude shift $\\Delta T/T$",
     ),
     Quantity(
         "period_over_book",
