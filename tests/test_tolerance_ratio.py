@@ -40,8 +40,6 @@ STILL_LOOSE = {
     "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
-    "gyrocompass_scaled.corrected_spread",
-    "gyrocompass_scaled.raw_spread",
     "newtons_cradle.touching_last_speed",
     "newtons_cradle.touching_first_speed",
     "newtons_cradle.touching_textbook_gap",
