@@ -23,6 +23,7 @@ numpy/scipy only. SI units throughout.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -543,3 +544,104 @@ def soft_chain_velocities(
         max_step=math.pi / math.sqrt(k) / 20,
     )
     return solution.y[n:, -1]
+
+
+def soft_chain_releases(
+    masses: np.ndarray,
+    gaps: np.ndarray,
+    velocities: np.ndarray,
+    stiffness: float,
+    damping: float,
+    *,
+    impedance: float = 1.0,
+    duration: float,
+    rtol: float = 1e-11,
+    samples_per_contact: int = 200,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`soft_chain_velocities`' motion and how its contacts end (4.4): (the
+    velocities after ``duration`` [m/s], the same integration; jumps [N]; slopes [N/s],
+    one entry per ending).
+
+    A contact's force ends in one of two ways. Its overlap reaches zero while the force
+    f = [(A + R)^-1 a_ref]_i is still positive: the force JUMPS to zero by that left
+    limit (with impedance d < 1, R couples the contacts, and a neighbour still pressed
+    pushes through it; undamped, a_ref_i = -(b x' + k x)/d is 0 there, so a lone contact's
+    force ends continuously but a coupled one's does not: 0.52 N = 1.7 % of the peak at
+    e = 1, 5 balls, t_c = 0.01 s, v0 = 1 m/s). Or the force reaches zero first (the
+    damper pulls, complementarity): a KINK, the force continuous, its slope |df/dt| just
+    before. Jumps are found by solve_ivp's events on each overlap (exact); slopes from the
+    dense output sampled ``samples_per_contact`` times per t_c = pi/sqrt(k) up to the last
+    overlap's end, the last two
+    positive samples' difference (relative error about one sample over the force's
+    curvature time, about 1e-2 at 200).
+    """
+    from scipy import integrate, optimize
+
+    m = np.asarray(masses, float)
+    gap0 = np.asarray(gaps, float)
+    n = m.size
+    jac = np.zeros((n - 1, n))
+    for i in range(n - 1):
+        jac[i, i], jac[i, i + 1] = -1.0, 1.0
+    inverse_mass = np.diag(1 / m)
+    a_full = jac @ inverse_mass @ jac.T
+    r_full = np.diag((1 - impedance) / impedance * np.diag(a_full))
+    k, b, d = stiffness, damping, impedance
+
+    def forces(y: np.ndarray, touching: np.ndarray | None = None) -> np.ndarray:
+        overlap = gap0 + jac @ y[:n]
+        rate = jac @ y[n:]
+        active = overlap < 0
+        if touching is not None:
+            active = active | touching
+        index = np.flatnonzero(active)
+        result = np.zeros(n - 1)
+        if index.size:
+            chol = np.linalg.cholesky((a_full + r_full)[np.ix_(index, index)])
+            aref = -(b * rate[index] + k * overlap[index]) / d
+            result[index] = optimize.nnls(chol.T, np.linalg.solve(chol, aref))[0]
+        return result
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        return np.concatenate([y[n:], inverse_mass @ jac.T @ forces(y)])
+
+    def opening(i: int) -> Callable[[float, np.ndarray], float]:
+        def event(_t: float, y: np.ndarray) -> float:
+            return float(gap0[i] + jac[i] @ y[:n])
+
+        event.direction = 1.0
+        return event
+
+    y0 = np.concatenate([np.zeros(n), np.asarray(velocities, float)])
+    contact_time = math.pi / math.sqrt(k)
+    solution = integrate.solve_ivp(
+        rhs,
+        (0.0, duration),
+        y0,
+        method="DOP853",
+        rtol=rtol,
+        atol=rtol * 1e-3,
+        max_step=contact_time / 20,
+        events=[opening(i) for i in range(n - 1)],
+        dense_output=True,
+    )
+    jumps = []
+    for i, states in enumerate(solution.y_events):
+        for state in states:
+            touching = np.zeros(n - 1, bool)
+            touching[i] = True
+            jumps.append(forces(state, touching)[i])
+    step = contact_time / samples_per_contact
+    # the forces end by the last overlap's end (no contact after it in a row that opens)
+    ends = [t for events in solution.t_events for t in events]
+    last = min(duration, max(ends, default=duration) + 2 * step)
+    times = np.arange(0.0, last, step)
+    sampled = np.array([forces(y) for y in solution.sol(times).T])
+    slopes = []
+    for i in range(n - 1):
+        f = sampled[:, i]
+        ends = np.flatnonzero((f[:-1] > 0) & (f[1:] == 0))
+        for j in ends:
+            if j >= 1 and f[j - 1] > f[j]:
+                slopes.append((f[j - 1] - f[j]) / step)
+    return solution.y[n:, -1], np.asarray(jumps), np.asarray(slopes)

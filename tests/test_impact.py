@@ -249,6 +249,26 @@ def test_soft_chain_of_two_balls_is_the_central_impact():
     np.testing.assert_allclose(final, theory.central_impact(1.0, 2.0, 1.0, 0.0, 0.6), atol=1e-8)
 
 
+def test_an_undamped_coupled_release_jumps_a_damped_one_kinks():
+    """Five touching balls: at e = 1 the first contact's force is still 1.7 % of its peak
+    (m v0 sqrt(k)) when its overlap ends, pushed through the impedance's coupling by the
+    contact still pressed behind it; at e = 0.8 the damper has ended every force first."""
+    masses, gaps, velocities = np.full(5, 0.1), np.zeros(4), np.array([1.0, 0, 0, 0, 0])
+    gaps[0] = -START_OVERLAP
+    for restitution, first_jump in ((1.0, 0.0166), (0.8, 0.0)):
+        k, b = (-x for x in theory.solref_for_restitution(restitution, 0.01))
+        final, jumps, slopes = theory.soft_chain_releases(
+            masses, gaps, velocities, k, b, impedance=IMPEDANCE, duration=0.05
+        )
+        reference = theory.soft_chain_velocities(
+            masses, gaps, velocities, k, b, impedance=IMPEDANCE, duration=0.05
+        )
+        np.testing.assert_allclose(final, reference, atol=1e-12)
+        assert jumps[0] / (0.1 * math.sqrt(k)) == pytest.approx(first_jump, abs=2e-4)
+        # the first contact's force falls at about 0.63 (e = 0.8) to 0.78 k m v0
+        assert 0.5 < slopes[0] / (0.1 * k) < 0.9
+
+
 def test_bounce_sequence_tends_to_the_ideal_as_the_contact_stiffens():
     e, v0, g = 0.7, 2.0, 9.81
     zeta = theory.damping_for_restitution(e)
@@ -303,6 +323,9 @@ HARD_POINTS = {
     "newtons_cradle": [
         {"n_balls": 3, "restitution": 1.0},
         {"n_balls": 4, "restitution": 0.5, "speed": 3.0, "gap": 0.08},
+        # undamped, the coupled contacts' forces jump to zero as their overlaps end (an
+        # error first order in h): 9.3e-6 against the kink-only bound's 4.2e-6 once
+        {"restitution": 1.0, "steps_per_contact": 1536},
     ],
     "struck_rod": [
         {"strike_distance": 0.6666673333},

@@ -106,23 +106,9 @@ def _cradle_duration(p: CradleParams) -> float:
     return 2 * ((n - 1) * contact + (n - 2) * p.gap / ((1 + p.restitution) * p.speed / 2))
 
 
-@lru_cache(maxsize=64)
 def _cradle_touching_reference(p: CradleParams) -> np.ndarray:
-    k, b = stiffness_damping(p)
-    n = _cradle_n(p)
-    gaps = np.zeros(n - 1)
-    gaps[0] = -START_OVERLAP
-    velocities = np.zeros(n)
-    velocities[0] = p.speed
-    return theory.soft_chain_velocities(
-        np.full(n, CRADLE_MASS),
-        gaps,
-        velocities,
-        k,
-        b,
-        impedance=IMPEDANCE,
-        duration=_cradle_duration(p),
-    )
+    """The touching row's final velocities under the soft-contact law (the reference)."""
+    return _cradle_touching_releases(p)[0]
 
 
 def _cradle_ideal(p: CradleParams, gap: float) -> np.ndarray:
@@ -134,13 +120,43 @@ def _cradle_ideal(p: CradleParams, gap: float) -> np.ndarray:
     )
 
 
+@lru_cache(maxsize=64)
+def _cradle_touching_releases(p: CradleParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The touching row's reference (theory.soft_chain_releases): its final velocities
+    (m/s), the force jumps at the overlaps' ends and the slopes at the force's kinks (N,
+    N/s)."""
+    k, b = stiffness_damping(p)
+    n = _cradle_n(p)
+    gaps = np.zeros(n - 1)
+    gaps[0] = -START_OVERLAP
+    velocities = np.zeros(n)
+    velocities[0] = p.speed
+    return theory.soft_chain_releases(
+        np.full(n, CRADLE_MASS),
+        gaps,
+        velocities,
+        k,
+        b,
+        impedance=IMPEDANCE,
+        duration=_cradle_duration(p),
+    )
+
+
 def _cradle_touching_tolerance(p: CradleParams, dt: float) -> float:
-    """Relative to v0: each of the contacts (at most 2 (n - 1) engagements) ends with a
-    kink inside a step, |df/dt| h^2 / 8 <= k v0 h^2 / 8 over v0, i.e. (w h)^2 / 8 each,
-    plus RK4 over the contacts; the reference ODE is solved to 1e-9."""
-    k, _ = stiffness_damping(p)
+    """Relative to v0, on any ball's final speed: each ending of a contact inside a step
+    (the reference's own, theory.soft_chain_releases) mis-weighs RK4's stages. A kink (the
+    force reaches zero with slope |df/dt|) costs |df/dt| h^2/8 of impulse; a jump (the
+    overlap ends while the coupled force f is still positive: undamped, the neighbours'
+    push leaks through the impedance's regularization, 1.7 % of the peak at e = 1) costs
+    f h JUMP_FRACTION, first order in h (at e = 1, 1536 steps a contact, 9.3e-6 measured
+    against the old kink-only bound of 4.2e-6: it did not fall as h^2). Each impulse
+    error moves a ball's speed by at most itself over m, so their sum over m v0 bounds
+    every ball's; plus RK4 over each of the 2 (n - 1) engagements; the reference ODE is
+    solved to 1e-9."""
+    _, jumps, slopes = _cradle_touching_releases(p)
+    impulse = float(np.sum(jumps)) * dt * JUMP_FRACTION + float(np.sum(slopes)) * dt**2 / 8
     engagements = 2 * (_cradle_n(p) - 1)
-    return engagements * (k * dt**2 / 8 + rk4_contact_error(p, dt)) + 1e-9
+    return impulse / (CRADLE_MASS * p.speed) + engagements * rk4_contact_error(p, dt) + 1e-9
 
 
 def _coasting_speed(velocity: np.ndarray) -> float:
@@ -207,8 +223,10 @@ class NewtonsCradle(System):
             "touching row: last ball's speed / v0",
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
-            "each contact's release kink inside a step, $(\\omega h)^2/8$, x $2(n-1)$ engagements, "
-            "plus RK4",
+            "each contact's ending inside a step, read from the reference: a kink of slope "
+            "$|\\dot f|$ costs $|\\dot f| h^2/8$ of impulse, a jump of $f$ (the overlap ends "
+            "while the coupled force pushes: undamped) $f h/2$; their sum over $m v_0$, plus "
+            "RK4 over the $2(n-1)$ engagements",
         ),
         Quantity(
             "touching_first_speed",
