@@ -13,8 +13,9 @@ import pytest
 from scipy import integrate
 
 from analytic import bicycle as theory
-from labs.bicycle import common, spectrum, stable_range
+from labs.bicycle import common, free_runs, spectrum, stable_range
 from labs.engine import compare
+from labs.engine.errors import InputError
 
 #: the stiffest contact the labs' ladders reach (s): 2 ms / 8
 STIFFEST = 0.00025
@@ -155,6 +156,22 @@ def test_free_runs_fall_recover_and_capsize(registry):
     assert measured["stable_fell"] == 0.0 and measured["stable_decay_rate"] < 0
     assert measured["fast_fell"] == 0.0 and measured["fast_growth_rate"] > 0
     assert result.passed
+
+
+def test_fast_growth_rate_is_read_in_the_linear_range_or_refused(registry):
+    """The capsize lean grows past the linear range within a long run: its rate is read
+    over the second half while |lean| < LINEAR_LEAN (here the run's end reached 0.033 rad
+    and the window ends near 12.9 s); where too little of the run stays linear (the
+    all-maximum corner: 0.32 rad by 30 s) the point is refused naming lean_rate."""
+    system = registry.get("bicycle_free_runs")
+    values = {"fast_speed": 10.0, "lean_rate": 0.05, "duration_s": 16.0}
+    result = compare.run(system, values)
+    fast = {q.name: q for q in result.quantities}["fast_growth_rate"]
+    assert fast.passed, (fast.error, fast.tolerance)
+    lean, _ = common.lean_and_steer(result.trajectories[2])
+    assert np.max(np.abs(lean)) > free_runs.LINEAR_LEAN  # the window was cut
+    with pytest.raises(InputError, match="lean_rate"):
+        compare.run(system, {**values, "duration_s": 30.0})
 
 
 BICYCLE_IMPORTS = """

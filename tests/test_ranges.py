@@ -50,15 +50,6 @@ KNOWN_FAILING = {
         "(1.2e-2 before this branch): the energy bound on the fastest rate does not bound "
         "the error of a chaotic motion with a light upper bob; failing before it too"
     ),
-    ("bicycle_free_runs", "fast_growth_rate"): (
-        "at the all-maximum corner (10 m/s, tc 4 ms, lean rate 0.05 rad/s, 30 s) and a "
-        "seeded point (7.23 m/s, lean rate 0.047, 29 s) the growth rate errs by 7.0e-4 and "
-        "3.1e-4 against 1.9e-4 and 1.5e-4: the capsize lean grows e^{0.1-0.16 t} past the "
-        "linear range within the run (0.32 and 0.09 rad by the linear theory). Measured, "
-        "the rate shifts by c phi_end^2: c = 0.006 at 8 and 10 m/s (lean 0.022-0.058 rad), "
-        "0.035 at 7.23 m/s, so no one largest lean separates them; to be refused with a "
-        "speed-dependent limit or measured on the run's linear part"
-    ),
 }
 
 

@@ -79,6 +79,39 @@ def _second_half(duration: float, t: np.ndarray) -> np.ndarray:
     return t >= duration / 2
 
 
+#: the largest lean (rad) the fast run's growth rate is read at: the capsize's rate
+#: shifts with the lean reached as c phi^2, c measured 0.006 (8 and 10 m/s) to 0.035
+#: (7.23 m/s), which at 0.02 rad is at most 1.4e-5 1/s, a tenth of the smallest tolerance
+#: (1.5e-4 1/s); beyond it, at the all-maximum corner (lean 0.32 rad by the run's end),
+#: the rate over the whole second half erred by 7.0e-4 against 1.9e-4
+LINEAR_LEAN = 0.02
+
+
+#: the fast run's linear part must reach past this share of the run (so that at least a
+#: quarter of it, the second half's first half, is read)
+LINEAR_SHARE = 0.75
+
+
+def linear_lean_time(speed: float, lean_rate: float, duration: float) -> float:
+    """The time (s) at which the linear theory's lean response at ``speed`` first reaches
+    LINEAR_LEAN (``duration`` if it does not within it): for the refusal only, the window
+    itself is read from the run's lean."""
+    t = np.linspace(0.0, duration, 4001)
+    lean = np.abs(theory.lean_response(speed, lean_rate, t))
+    past = np.flatnonzero(lean >= LINEAR_LEAN)
+    return float(t[past[0]]) if past.size else duration
+
+
+def _linear_part(t: np.ndarray, lean: np.ndarray, duration: float) -> np.ndarray:
+    """The second half of the run up to the first sample whose |lean| reaches
+    LINEAR_LEAN (the run's own lean sets the window's end)."""
+    late = _second_half(duration, t)
+    past = np.flatnonzero(late & (np.abs(lean) >= LINEAR_LEAN))
+    if past.size:
+        late &= np.arange(t.size) < past[0]
+    return late
+
+
 def _fast_tolerance(p: FreeRunParams, dt: float) -> float:
     return common.contact_tolerance("capsize", p.fast_speed, p.contact_timeconst)
 
@@ -165,7 +198,8 @@ class BicycleFreeRuns(System):
         Quantity(
             "fast_growth_rate",
             "1/s",
-            "fast run: slope of log|lean| over the second half (the capsize root)",
+            "fast run: slope of log|lean| over the second half while $|\\varphi|$ < "
+            f"{LINEAR_LEAN} rad, the linear range (the capsize root)",
             "absolute",
             _fast_tolerance,
             "the capsize root's contact error, $k(v)\\,t_c + e_0$ with its rim floor "
@@ -180,6 +214,16 @@ class BicycleFreeRuns(System):
     )
 
     def check(self, p: FreeRunParams) -> None:
+        reach = linear_lean_time(p.fast_speed, p.lean_rate, p.duration_s)
+        if reach < LINEAR_SHARE * p.duration_s:
+            raise InputError(
+                f"fast_speed = {p.fast_speed:g} m/s with lean_rate = {p.lean_rate:g} rad/s: "
+                f"the capsize lean grows past {LINEAR_LEAN} rad (the linear range its growth "
+                f"rate is read in) at {reach:.3g} s by the linear theory, before "
+                f"{LINEAR_SHARE:g} of duration_s = {p.duration_s:g} s, leaving too little of "
+                "the run's second half (where the weave has died) to read it; lower "
+                "lean_rate or duration_s"
+            )
         lead = weave_lead(p.stable_speed, p.duration_s)
         if lead < WEAVE_DECAYS:
             modes = theory.modes(p.stable_speed)
@@ -216,7 +260,8 @@ class BicycleFreeRuns(System):
             if case == "stable":
                 result["stable_decay_rate"] = common.log_slope(trajectory.time[late], lean[late])
             if case == "fast":
-                result["fast_growth_rate"] = common.log_slope(trajectory.time[late], lean[late])
+                linear = _linear_part(trajectory.time, lean, p.duration_s)
+                result["fast_growth_rate"] = common.log_slope(trajectory.time[linear], lean[linear])
         return result
 
     def predict(self, p: FreeRunParams) -> dict[str, float]:
