@@ -16,6 +16,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import SAFETY, rk4_phase_error, roundoff
 from labs.impact.common import (
     IMPEDANCE,
     JUMP_FRACTION,
@@ -85,9 +86,17 @@ def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
 
 
 def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
-    """RK4 over the contact, plus the kink term when the release is not on the grid."""
+    """RK4 over the contact, SAFETY (w h)^4/120 of the impact speed (over e v), and
+    round-off over the contact's N steps, 4 eps N (the exit speed is a sample of the
+    velocity N steps after the touch-down's, each step rounding it by up to 4 eps; at
+    1077 steps a contact RK4 is below 1e-15, the error was 1.8e-13 against FLOOR's 1e-10),
+    plus the kink term when the release is not on the grid."""
     response = _ball_response(p, speed)
-    tolerance = rk4_contact_error(p, dt) / response.restitution
+    k, _ = stiffness_damping(p)
+    steps = math.ceil(response.contact_time / dt)
+    tolerance = (SAFETY * rk4_phase_error(math.sqrt(k), dt) + roundoff(steps)) / (
+        response.restitution
+    )
     if not _release_on_grid(response, dt):
         tolerance += kink_error(p, dt, speed, p.g)
     return tolerance
