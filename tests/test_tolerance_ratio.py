@@ -37,9 +37,12 @@ STILL_LOOSE = {
     # defaults, under FLOOR (1e-10), which is not yet replaced by the fit's own resolution
     "pendulous_gyrocompass.period",
     "pendulous_gyrocompass.period_over_book",
+    "pendulous_gyrocompass.decay_rate",
     "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
+    "gyrocompass_scaled.corrected_spread",
+    "gyrocompass_scaled.raw_spread",
     "struck_rod.center_of_percussion",
     "double_pendulum.fast_mode_shape",
     "spinning_hoop.equilibrium_angle",

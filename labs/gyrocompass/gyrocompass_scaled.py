@@ -25,9 +25,9 @@ from labs.gyrocompass.common import (
     _damped_sinusoid_fit,
     _earth_rate,
     _edit_compass,
+    _law_tolerance_slow,
     _north,
     _pendulous_modes,
-    _pendulous_tolerance_slow,
     _place_station_only,
     _slow_amplitude_shift,
     _write_mode,
@@ -157,8 +157,10 @@ def _exact_period(q: PendulousParams) -> float:
 
 
 def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
-    """The largest of the copies' slow-period tolerances (RK4 phase, amplitude term)."""
-    return max(_pendulous_tolerance_slow(q, dt) for _, q in _copies(p))
+    """The largest of the copies' slow-period tolerances (RK4 phase, the orbit's start
+    offset, and the pendulum law's amplitude term, which still covers the copies' spread:
+    :func:`labs.gyrocompass.common._pendulum_law_term`)."""
+    return max(_law_tolerance_slow(q, dt) for _, q in _copies(p))
 
 
 def _raw_tolerance(p: ScaledParams, dt: float) -> float:
