@@ -315,6 +315,9 @@ HARD_POINTS = {
         {"restitution": 1.0},
         {"restitution": 0.05, "mass1": 100.0, "mass2": 0.01, "velocity1": 0.1, "velocity2": -3.0},
         {"restitution": 0.5, "contact_time": 0.001, "steps_per_contact": 30},
+        # a slow approach, a stiff contact, a fine step: the start overlap (1e-12 m) adds
+        # about w overlap / v_n = 6e-8 to e, which the prediction now carries
+        {"velocity1": 0.05, "velocity2": 0.0, "contact_time": 0.001, "steps_per_contact": 1500},
     ],
     "oblique_impact": [
         {"tangential_speed": 0.0},
