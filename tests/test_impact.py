@@ -329,6 +329,16 @@ HARD_POINTS = {
         # undamped, the coupled contacts' forces jump to zero as their overlaps end (an
         # error first order in h): 9.3e-6 against the kink-only bound's 4.2e-6 once
         {"restitution": 1.0, "steps_per_contact": 1536},
+        # a slow first impact started 1e-12 m inside: the contact's own e in (1 + e)/2
+        # (the asked e's was 6.4e-10 off against 1.1e-10)
+        {
+            "restitution": 0.6,
+            "contact_time": 0.0039,
+            "steps_per_contact": 839,
+            "n_balls": 3,
+            "speed": 0.17,
+            "gap": 0.005,
+        },
     ],
     "struck_rod": [
         {"strike_distance": 0.6666673333},
