@@ -408,7 +408,7 @@ class PendulousCompass:
     def equation_residual(
         self, q: np.ndarray, rate: np.ndarray, acceleration: np.ndarray
     ) -> np.ndarray:
-        """Lagrange's equations of R at one state, d/dt(M q' + b) - dR/dq + (0, c theta')
+        """Lagrange's equations of R at one state (7.14), d/dt(M q' + b) - dR/dq + (0, c theta')
         (N m; zero on a motion): M q'' + M' q' - 1/2 q'^T M_q q' + (db/dq - db/dq^T) q'
         - dU0/dq + (0, c theta'), q = (phi, theta)."""
         theta = float(q[1])

@@ -470,3 +470,28 @@ def test_mean_shift_is_the_mean_of_the_nonlinear_reduced_swing():
 def test_a_nutation_barely_faster_than_the_swing_is_refused():
     with pytest.raises(InputError, match="nutation .* times faster"):
         system("pendulous_gyrocompass").params({"case_inertia": 10.0})
+
+
+def test_slow_orbit_is_the_pendulum_in_the_gyroscopic_limit_and_not_beside_it():
+    """The harmonic balance's period shift: phi0^2/16 + 11 phi0^4/3072 (7.10) when the
+    corrections to the gyroscopic limit vanish (eps_a = Omega cos(lambda) H/(m g l) and
+    eps_p = M_phi m g l/H^2 about 1e-4 here), and far from it (spin 200 rad/s, m l = 1 kg m:
+    eps's 0.03) 1.63/16, the coefficient a solve_ivp of the reduced equations fitted as the
+    lab fits the run (1.018e-3 at phi0 = 0.1)."""
+    limit = theory.PendulousCompass(
+        spin_momentum=1.0,
+        case_inertias=(1e-4, 1e-4, 1e-4),
+        gimbal_inertias=(1e-5,) * 3,
+        pendulous_moment=0.1,
+        g=10.0,
+        earth_rate=1e-4,
+        latitude=math.radians(45),
+    )
+    a = 0.1
+    shift = limit.slow_period_at(a) / limit.slow_period() - 1
+    assert shift == pytest.approx(a**2 / 16 + 11 * a**4 / 3072, rel=2e-3)
+    params = system("pendulous_gyrocompass").Params(spin=200.0, pendulous_moment=1.0, amplitude=a)
+    far = lab._compass(params)
+    shift = far.slow_period_at(a) / far.slow_period() - 1
+    assert shift == pytest.approx(1.0178e-3, rel=1e-3)
+    assert shift / (a**2 / 16) > 1.6  # the pendulum's law misses it by 63 %
