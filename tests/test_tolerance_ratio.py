@@ -33,15 +33,16 @@ RATIO_LIMIT = 100.0
 #: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
+    # the period is the exact periodic orbit's (harmonic balance): 1e-13 off at the
+    # defaults, under FLOOR (1e-10), which is not yet replaced by the fit's own resolution
+    "pendulous_gyrocompass.period",
+    "pendulous_gyrocompass.period_over_book",
     "pendulous_gyrocompass.decay_rate",
     "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
-    "newtons_cradle.touching_last_speed",
-    "newtons_cradle.touching_first_speed",
-    "newtons_cradle.touching_textbook_gap",
     "struck_rod.center_of_percussion",
     "heavy_top_steady.energy_drift",
     "heavy_top_nutation.theta_max",
