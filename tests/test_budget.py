@@ -26,7 +26,7 @@ def refused(result) -> str:
 
 def test_a_run_over_the_budget_names_it_and_what_to_lower(dynlab):
     line = refused(dynlab("run", "heavy_top_steady", *HEAVY, "--set", "periods=20", "--json"))
-    assert "25.6 M steps x 1 case" in line
+    assert "30.8 M steps x 1 case" in line
     assert "the budget is 2 GB" in line
     # the parameters that lengthen the run are named from the lab's own time scales
     assert "lower" in line and "spin" in line and "periods" in line
@@ -80,7 +80,7 @@ def test_the_budget_is_checked_before_any_simulation(registry, monkeypatch):
     monkeypatch.setattr(compare, "simulate", no_simulation)
     with pytest.raises(InputError, match="budget"):
         compare.run(system, {"spin": 2000.0, "tilt": 3.0, "periods": 20.0})
-    # the largest in-range default run fits: 2.56 M steps of the top, under both budgets
+    # the largest in-range default run fits: 3.08 M steps of the top, under both budgets
     p = system.params({"spin": 2000.0, "tilt": 3.0})
     nstep = system.duration(p) / system.timestep(p)
     assert 2.5e6 < nstep < budget.STEPS_BUDGET

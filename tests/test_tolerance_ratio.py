@@ -58,21 +58,11 @@ STILL_LOOSE = {
     "spherical_pendulum.conical_rate",
     "spherical_pendulum.tilt_deviation",
     "struck_ball.deceleration",
-    "heavy_top_steady.energy_drift",
     "heavy_top_nutation.theta_max",
-    "heavy_top_nutation.nutation_period",
-    "heavy_top_nutation.energy_drift",
-    "heavy_top_nutation.vertical_momentum_drift",
-    "sleeping_top.energy_drift",
-    "sleeping_top.vertical_momentum_drift",
-    "gyroscope.approximation_error_low_spin",
-    "gyroscope.energy_drift",
     "torque_free_symmetric.space_cone_rate",
     "torque_free_symmetric.space_cone_angle",
     "torque_free_symmetric.nutation_angle",
     "torque_free_symmetric.momentum_drift",
-    "torque_free_asymmetric.flip_period",
-    "torque_free_asymmetric.energy_drift",
     "vibration_isolation.phase",
     # came with the families and measurements merged beside this test (particles, the
     # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
@@ -86,8 +76,6 @@ STILL_LOOSE = {
     "fall.terminal_speed_linear",
     "fall.terminal_speed_quadratic",
     "inertia.composite_centre_x",
-    "sleeping_top.max_tilt_above",
-    "sleeping_top.max_tilt_below",
 }
 
 #: what the lead re-enables after the merge: its measurement is being rewritten on the

@@ -15,7 +15,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Quantity, param
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
+from labs.engine.tolerance import (
+    BOUND,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 
 if TYPE_CHECKING:
     import mujoco
@@ -29,8 +36,25 @@ def state_param(default: float, **kwargs: object) -> object:
     return param(default, state=True, **kwargs)  # type: ignore[arg-type]
 
 
-#: W h at the default timestep: RK4 rate error 5 (0.1)^4/120 = 4.2e-6
+#: W h at the default timestep: RK4 rate error 5 (0.1)^4/120 = 4.2e-6 (the gyroscope's
+#: and the sleeping top's older steps; the tops now take theirs from DEFAULT_ACCURACY)
 DEFAULT_WH = 0.1
+
+
+def step_for_accuracy(estimate: Callable[[float], float], accuracy: float, upper: float) -> float:
+    """The step h <= ``upper`` [s] at which ``estimate(h)`` (a lab's estimated relative
+    error of its convergence quantity, no safety factor) equals ``accuracy``: bisection in
+    log h over 1e-6 upper .. upper (the estimates grow monotonically with h, as h^4)."""
+    if estimate(upper) <= accuracy:
+        return upper
+    low, high = math.log(upper * 1e-6), math.log(upper)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        if estimate(math.exp(middle)) > accuracy:
+            high = middle
+        else:
+            low = middle
+    return math.exp(low)
 
 
 def rk4_rate_tolerance(fastest: float, dt: float, inertia_ratio: float = 1.0) -> float:
@@ -160,27 +184,73 @@ def invariant_drifts(
     }
 
 
-def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantity, ...]:
-    reason = (
-        "RK4's relative error over the run is bounded by the rate tolerance "
-        "(measured drifts are 10-1000x smaller)"
-    )
+#: the energy drift's reason, shared by the four tops
+ENERGY_REASON = (
+    "RK4 on the transverse motion: the body-frame transverse $\\omega_\\perp$ turns in "
+    "the body at $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ like a 2-D oscillator, "
+    "whose energy RK4 loses at $(\\psi' h)^6/72$ a step (the spin about the axis is "
+    "integrated exactly by the rotation's exponential map); over $N$ steps "
+    "$5\\, (T_\\perp / (I_3 \\omega_3^2/2))\\, N (\\psi' h)^6/72$, plus round-off "
+    "$4 \\epsilon N$ (transverse_energy_drift: measured 0.3 to 1.0 of the estimate on 15 "
+    "steady tops, 0.15 to 0.9 on released ones)"
+)
+
+#: the vertical momentum drift's reason (the released and the sleeping top)
+VERTICAL_REASON = (
+    "the energy error moves the tilt: $\\delta(\\cos\\theta) = \\delta E/(m g l)$, so "
+    "$H_z \\approx I_3 \\omega_3 \\cos\\theta$ moves by $I_3 \\omega_3 \\delta E/(m g l)$: "
+    "the energy estimate times $(I_3 \\omega_3^2/2)\\, I_3 \\omega_3 / (m g l |H|)$, x SAFETY"
+)
+
+
+def transverse_energy_drift(
+    transverse_energy: float, spin_energy: float, body_rate: float, dt: float, nstep: int
+) -> float:
+    """RK4's relative energy error on a top, estimated (no safety factor) [1, of I3 w3^2/2].
+
+    The spin about the symmetry axis is integrated exactly (a rotation at a constant rate
+    is the exponential map MuJoCo's ball joint steps by), so what RK4 integrates with
+    error is the transverse w in the body frame, which turns there at the rate
+    ``body_rate`` = psi' = w3 - phi' cos(theta) like a 2-D oscillator: its energy, the
+    transverse kinetic energy T_perp = I1 (theta'^2 + phi'^2 sin^2 theta)/2, decays by
+    (psi' h)^6/72 a step (:func:`labs.engine.tolerance.rk4_energy_drift`), linearly over
+    the run: T_perp / (I3 w3^2/2) N (psi' h)^6/72 relative to the spin's energy.
+    Measured at the defaults and 14 seeded steady tops (either root, tilts 0.05 to 3.0,
+    I1/I3 from 2 to 1e4): 0.32 to 1.0 of it (the total falls as h^5, the estimate's
+    order); on released tops 0.15 to 0.9 with the mean T_perp over the nutation.
+    """
+    if spin_energy <= 0.0:
+        return 0.0
+    return transverse_energy / spin_energy * rk4_energy_drift(body_rate, dt, nstep)
+
+
+def energy_roundoff(p: Any, dt: float) -> float:
+    """Round-off on E over the default run: 4 eps N (E is summed from terms of its own
+    size, the spin's energy the largest)."""
+    return roundoff_over_run(p, dt)
+
+
+def _drift_quantities(
+    energy_tolerance: Callable[[Any, float], float],
+    vertical_tolerance: Callable[[Any, float], float],
+    vertical_reason: str = VERTICAL_REASON,
+) -> tuple[Quantity, ...]:
     return (
         Quantity(
             "energy_drift",
             "1",
             "$\\max |E - E_0| / (I_3 \\omega_3^2/2)$",
             "absolute",
-            tolerance,
-            reason,
+            energy_tolerance,
+            ENERGY_REASON,
         ),
         Quantity(
             "vertical_momentum_drift",
             "1",
             "max |H_z - H_z0| / |H|, momentum about the vertical",
             "absolute",
-            tolerance,
-            reason,
+            vertical_tolerance,
+            vertical_reason,
         ),
         Quantity(
             "axial_momentum_drift",
@@ -194,6 +264,15 @@ def _drift_quantities(tolerance: Callable[[Any, float], float]) -> tuple[Quantit
             "4e-15)",
         ),
     )
+
+
+def vertical_from_energy(
+    energy_estimate: float, spin_energy: float, axial_momentum: float, mgl: float, scale: float
+) -> float:
+    """The vertical momentum's drift [1, of |H|] that an energy error moves in: the energy
+    error dE = estimate x I3 w3^2/2 shifts cos(theta) by dE/(m g l) (it is absorbed by the
+    potential), and H_z ~ I3 w3 cos(theta) by I3 w3 dE/(m g l)."""
+    return energy_estimate * spin_energy * abs(axial_momentum) / (mgl * scale)
 
 
 def _axial_roundoff(p: Any, dt: float) -> float:

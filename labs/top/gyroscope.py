@@ -17,17 +17,18 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, EPS
+from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, EPS, SAFETY, default_steps
 from labs.top.common import (
-    DEFAULT_WH,
     _drift_quantities,
     _start,
+    energy_roundoff,
     initial_momentum,
     invariant_drifts,
     model_top,
     rk4_rate_tolerance,
     state_param,
     top_signals,
+    transverse_energy_drift,
 )
 
 if TYPE_CHECKING:
@@ -117,6 +118,45 @@ def _gyro_tolerance(p: GyroscopeParams, dt: float) -> float:
     return rk4_rate_tolerance(fastest, dt, i1 / i3)
 
 
+def _case_rate(p: GyroscopeParams, case: int) -> float:
+    """W of one case: its spin plus its precession (they add in the body's rotation)."""
+    return _gyro_cases(p)[case][1] + abs(_gyro_rates(p)[case])
+
+
+def _case_tolerance(p: GyroscopeParams, dt: float, case: int) -> float:
+    """The rate tolerance at the case's own W: the low spin's case turns half as fast as
+    the others, and its error is (1/2)^4 of theirs."""
+    i1, i3 = _gyro_inertias(p)
+    return rk4_rate_tolerance(_case_rate(p, case), dt, i1 / i3)
+
+
+def _gyro_timestep(p: GyroscopeParams, accuracy: float) -> float:
+    """The step whose estimated error of the raised axle's precession rate (the
+    convergence quantity), max(1, I1/I3) (W h)^4/120 at that case's W, equals
+    ``accuracy``."""
+    i1, i3 = _gyro_inertias(p)
+    return (120 * accuracy / max(1.0, i1 / i3)) ** 0.25 / _case_rate(p, 1)
+
+
+def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
+    """SAFETY x the largest :func:`transverse_energy_drift` of the three steady
+    precessions (w_perp = Omega sin(theta) turning in the body at w3 - Omega cos(theta)),
+    plus round-off."""
+    i1, i3 = _gyro_inertias(p)
+    steps = default_steps(p, dt)
+    estimates = [
+        transverse_energy_drift(
+            0.5 * i1 * (rate * math.sin(tilt)) ** 2,
+            0.5 * i3 * spin**2,
+            abs(spin - rate * math.cos(tilt)),
+            dt,
+            steps,
+        )
+        for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+    ]
+    return SAFETY * max(estimates) + energy_roundoff(p, dt)
+
+
 @register
 class Gyroscope(System):
     name = "gyroscope"
@@ -193,15 +233,15 @@ class Gyroscope(System):
             "rad/s",
             "precession of the horizontal axle, against m g l/(I3 w3)",
             "relative",
-            _gyro_tolerance,
-            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = spin + precession",
+            lambda p, dt: _case_tolerance(p, dt, 0),
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = the case's spin + precession",
         ),
         Quantity(
             "precession_elevated",
             "rad/s",
             "precession of the raised axle, against the exact slow root",
             "relative",
-            _gyro_tolerance,
+            lambda p, dt: _case_tolerance(p, dt, 1),
             "as above",
         ),
         Quantity(
@@ -209,7 +249,7 @@ class Gyroscope(System):
             "1",
             "measured precession / (m g l/(I3 w3)) - 1, raised axle",
             "absolute",
-            lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 1),
+            lambda p, dt: _case_tolerance(p, dt, 1) * _gyro_ratio(p, 1),
             "the rate's relative tolerance times the predicted ratio exact / "
             "approximation (up to 2, at the least spin)",
         ),
@@ -218,8 +258,9 @@ class Gyroscope(System):
             "1",
             "the same at the low spin",
             "absolute",
-            lambda p, dt: _gyro_tolerance(p, dt) * _gyro_ratio(p, 2),
-            "as above",
+            lambda p, dt: _case_tolerance(p, dt, 2) * _gyro_ratio(p, 2),
+            "as above, at the low spin's own W (its rate's error is $(W_{low}/W)^4$ of "
+            "the others')",
         ),
         Quantity(
             "axial_inertia",
@@ -230,7 +271,12 @@ class Gyroscope(System):
             f"{BOUND} compiler arithmetic on a cylinder, a few float64 operations: "
             "$8 \\epsilon$ (measured exact)",
         ),
-        *_drift_quantities(_gyro_tolerance),
+        *_drift_quantities(
+            _gyro_energy_tolerance,
+            _gyro_tolerance,
+            "the rate tolerance at the fastest case: a relative error of the balance of "
+            "moments moves the tilt and with it $H_z$ (measured 12x under it)",
+        ),
     )
     convergence = Convergence(
         "precession_elevated", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
@@ -273,11 +319,12 @@ class Gyroscope(System):
             p.arm + p.wheel_thickness / 2 + 0.0006,
         ]
 
+    #: the default step meets 1e-6 on the raised axle's precession rate (its estimate)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: GyroscopeParams) -> float:
-        fastest = max(
-            spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
-        )
-        return DEFAULT_WH / fastest
+        # was W h = 0.1: an estimated 7.1e-6 at the defaults (I1/I3 = 8.5; measured 6.6e-6)
+        return _gyro_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: GyroscopeParams) -> float:
         return p.periods * 2 * math.pi / min(abs(r) for r in _gyro_rates(p))

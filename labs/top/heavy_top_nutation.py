@@ -17,6 +17,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.system import Convergence, Quantity, System, register
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 from labs.top.common import (
     _TOP_ELEMENTS,
     DEFAULT_WH,
@@ -25,14 +33,18 @@ from labs.top.common import (
     _drift_quantities,
     _edit_top,
     _i1,
+    _momentum_scale,
     _start,
     _top_overlays,
+    energy_roundoff,
     initial_momentum,
     invariant_drifts,
     model_top,
     rk4_rate_tolerance,
     state_param,
     top_signals,
+    transverse_energy_drift,
+    vertical_from_energy,
 )
 
 if TYPE_CHECKING:
@@ -150,16 +162,71 @@ def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
     return period, rate
 
 
+def _body_rate(p: NutationParams) -> float:
+    """psi' = w3 - phi' cos(theta), the larger at the two bounds (phi' = (b - a u)/(1 - u^2)):
+    the rate at which the transverse w turns in the body [rad/s]."""
+    n = _nutation(p)
+    bounds = (math.cos(n.theta_min), math.cos(n.theta_max))
+    return max(abs(p.spin - (n.b - n.a * u) / (1 - u * u) * u) for u in bounds)
+
+
 def _period_tolerance(p: NutationParams, dt: float) -> float:
-    """The rate tolerance plus the period's sensitivity to the bounds times twice their
-    tolerance: the bounds' error is a mean over the run, and it grows linearly with time
-    (measured), so by the run's end it is up to twice that."""
-    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
+    """RK4's phase error on the transverse motion, SAFETY (psi' h)^4/120 at the body rate
+    psi' (the nutation is that motion's beat, its period carries the phase error), plus
+    the period's sensitivity to the bounds times twice their tolerance: the bounds' error
+    is a mean over the run, and it grows linearly with time (measured), so by the run's
+    end it is up to twice that. Measured 0.08 to 0.6 of the estimate at the defaults and
+    the five test points (a slender, a slow, a fast top; with tilt and precession rates)."""
+    phase = SAFETY * rk4_phase_error(_body_rate(p), dt) + FLOOR
+    return phase + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
 
 
 def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
     """As the period's, with the mean precession's sensitivity."""
     return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
+
+
+def _nutation_energy_estimate(p: NutationParams, dt: float) -> float:
+    """:func:`transverse_energy_drift` of the released top: T_perp is E - I3 w3^2/2 -
+    m g l cos(theta), from the start's values, averaged over the nutation as its mean at
+    the two bounds; the body rate psi' = w3 - phi' cos(theta) its larger at the bounds,
+    phi' = (b - a u)/(1 - u^2)."""
+    n = _nutation(p)
+    mgl = p.mass * p.g * p.arm
+    start = 0.5 * _i1(p) * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
+    start += mgl * math.cos(p.tilt)
+    bounds = (math.cos(n.theta_min), math.cos(n.theta_max))
+    transverse = max(0.0, start - mgl * 0.5 * sum(bounds))
+    return transverse_energy_drift(
+        transverse, 0.5 * p.inertia_axial * p.spin**2, _body_rate(p), dt, default_steps(p, dt)
+    )
+
+
+def _nutation_energy_tolerance(p: NutationParams, dt: float) -> float:
+    return SAFETY * _nutation_energy_estimate(p, dt) + energy_roundoff(p, dt)
+
+
+def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
+    """SAFETY x the vertical momentum the energy error moves in (vertical_from_energy),
+    plus round-off."""
+    scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    vertical = vertical_from_energy(
+        _nutation_energy_estimate(p, dt),
+        0.5 * p.inertia_axial * p.spin**2,
+        p.inertia_axial * p.spin,
+        p.mass * p.g * p.arm,
+        scale,
+    )
+    return SAFETY * vertical + roundoff_over_run(p, dt)
+
+
+def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
+    """The step whose estimated mean-precession error (its tolerance without SAFETY)
+    equals ``accuracy``: every term of that estimate goes as h^4, so one evaluation at
+    W h = 0.1 scales to it."""
+    reference = DEFAULT_WH / _nutation_fastest(p)
+    estimate = _mean_rate_tolerance(p, reference) / SAFETY
+    return reference * (accuracy / estimate) ** 0.25
 
 
 @register
@@ -211,9 +278,9 @@ class HeavyTopNutation(System):
             "period of $\\theta(t)$, upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
-            "measured constant), $W = |\\omega_3|$ + nutation frequency, "
-            "plus $|d\\ln T/d\\theta_0|$ times the bounds' tolerance",
+            "RK4's phase error on the transverse motion, $5 (\\psi' h)^4/120$ at the body "
+            "rate $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ (its larger at the bounds), "
+            "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance",
         ),
         Quantity(
             "mean_precession_rate",
@@ -221,7 +288,9 @@ class HeavyTopNutation(System):
             "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
-            "as the nutation period, with the mean rate's sensitivity to the bounds",
+            "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
+            "measured constant), $W = |\\omega_3|$ + nutation frequency, plus "
+            "$|d\\ln \\bar\\varphi'/d\\theta_0|$ times twice the bounds' tolerance",
         ),
         Quantity(
             "gyroscopic_error",
@@ -232,7 +301,7 @@ class HeavyTopNutation(System):
             "the mean rate's relative tolerance, times the predicted ratio mean / approximation",
             presented=lambda p, rate: rate / _gyroscopic_rate(p) - 1,
         ),
-        *_drift_quantities(_nutation_tolerance),
+        *_drift_quantities(_nutation_energy_tolerance, _nutation_vertical_tolerance),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic
     # at the largest step (h^4.5 there), the rate's ratios are 15.5, 15.8, 15.9
@@ -256,8 +325,12 @@ class HeavyTopNutation(System):
     def edit(self, spec: mujoco.MjSpec, p: NutationParams) -> None:
         _edit_top(spec, p)
 
+    #: the default step meets 1e-6 on the mean precession rate (its estimate)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: NutationParams) -> float:
-        return DEFAULT_WH / _nutation_fastest(p)
+        # was W h = 0.1: an estimated 4.2e-6 at the defaults (measured 4.3e-7)
+        return _nutation_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: NutationParams) -> float:
         return p.nutations * _nutation(p).period

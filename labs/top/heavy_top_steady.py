@@ -15,9 +15,9 @@ from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, register
+from labs.engine.tolerance import DEFAULT_ACCURACY, SAFETY, default_steps
 from labs.top.common import (
     _TOP_ELEMENTS,
-    DEFAULT_WH,
     TopBody,
     _check_body,
     _drift_quantities,
@@ -25,12 +25,14 @@ from labs.top.common import (
     _i1,
     _start,
     _top_overlays,
+    energy_roundoff,
     initial_momentum,
     invariant_drifts,
     model_top,
     rk4_rate_tolerance,
     state_param,
     top_signals,
+    transverse_energy_drift,
 )
 
 if TYPE_CHECKING:
@@ -83,6 +85,26 @@ def _steady_tolerance(p: SteadyParams, dt: float) -> float:
     return rk4_rate_tolerance(_steady_fastest(p), dt, _i1(p) / p.inertia_axial)
 
 
+def _steady_timestep(p: SteadyParams, accuracy: float) -> float:
+    """The step whose estimated precession-rate error, the rate tolerance without SAFETY,
+    max(1, I1/I3) (W h)^4/120, equals ``accuracy``: h = (120 acc / max(1, I1/I3))^(1/4) / W."""
+    ratio = max(1.0, _i1(p) / p.inertia_axial)
+    return (120 * accuracy / ratio) ** 0.25 / _steady_fastest(p)
+
+
+def _steady_energy_tolerance(p: SteadyParams, dt: float) -> float:
+    """SAFETY x :func:`transverse_energy_drift` of the steady precession, plus round-off:
+    w_perp = Omega sin(theta) (constant in the nodal frame) turns in the body at
+    psi' = w3 - Omega cos(theta)."""
+    rate = _steady_rate(p)
+    transverse = 0.5 * _i1(p) * (rate * math.sin(p.tilt)) ** 2
+    body_rate = abs(p.spin - rate * math.cos(p.tilt))
+    estimate = transverse_energy_drift(
+        transverse, 0.5 * p.inertia_axial * p.spin**2, body_rate, dt, default_steps(p, dt)
+    )
+    return SAFETY * estimate + energy_roundoff(p, dt)
+
+
 @register
 class HeavyTopSteady(System):
     name = "heavy_top_steady"
@@ -100,8 +122,9 @@ class HeavyTopSteady(System):
         "(refused). Started exactly on a root the simulated top keeps its tilt and "
         "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
         "falls as h^4 in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
-        "slow root, W = w3 + Omega, the estimate the tolerance uses with a factor of "
-        "10; it grows with I1/I3 (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
+        "slow root, W = w3 + Omega, the estimate the tolerance uses with SAFETY = 5 "
+        "and the default step meets at 1e-6; it grows with I1/I3 (up to "
+        "$1.4 (I_1/I_3) (W h)^4/120$ measured)."
     )
     quantities = (
         Quantity(
@@ -123,7 +146,13 @@ class HeavyTopSteady(System):
             "the rate tolerance: a relative error of the balance of moments turns into "
             "a nutation of at most that many radians",
         ),
-        *_drift_quantities(lambda p, dt: _steady_tolerance(p, dt)),
+        *_drift_quantities(
+            _steady_energy_tolerance,
+            lambda p, dt: _steady_tolerance(p, dt),
+            "the rate tolerance: a relative error of the balance of moments moves the tilt "
+            "and with it $H_z$ (measured 35x under it at the defaults; the energy's own "
+            "estimate times $(I_3 \\omega_3^2/2)/(m g l)$ misses some tops by up to 50x)",
+        ),
     )
     convergence = Convergence("precession_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
     #: the report's sweep: the slow root from a nearly upright to a hanging top
@@ -154,8 +183,13 @@ class HeavyTopSteady(System):
     def edit(self, spec: mujoco.MjSpec, p: SteadyParams) -> None:
         _edit_top(spec, p)
 
+    #: the default step meets 1e-6 on the precession rate (its estimate, no safety factor)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: SteadyParams) -> float:
-        return DEFAULT_WH / _steady_fastest(p)
+        # was W h = 0.1 whatever I1/I3: an estimated 2.1e-6 at the defaults (measured
+        # 1.4e-6), up to 2e-5 on a slender top
+        return _steady_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: SteadyParams) -> float:
         return p.periods * 2 * math.pi / abs(_steady_rate(p))

@@ -16,6 +16,13 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.system import Convergence, Quantity, System, register
 from labs.engine.threshold import Threshold, refine_threshold
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_phase_error,
+)
 from labs.top.common import (
     _TOP_ELEMENTS,
     DEFAULT_WH,
@@ -26,11 +33,13 @@ from labs.top.common import (
     _i1,
     _start,
     _top_overlays,
+    energy_roundoff,
     invariant_drifts,
     model_top,
     rk4_rate_tolerance,
     state_param,
     top_signals,
+    transverse_energy_drift,
 )
 
 if TYPE_CHECKING:
@@ -182,19 +191,102 @@ def _sleeping_tolerance(p: SleepingParams, dt: float) -> float:
     return rk4_rate_tolerance(_sleeping_fastest(p), dt, _i1(p) / p.inertia_axial)
 
 
-def _sleeping_tilt_tolerance(p: SleepingParams, dt: float, ratio: float) -> float:
-    """Relative tolerance of the largest tilt at spin ratio r = w3 / w3_c.
-
-    Near the threshold the turning point x_max = 1 - cos(theta_max) solves
-    x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0, so a relative error e in the effective r^2 (RK4's
-    rate error) moves ln(theta_max) by |d ln theta / d ln r^2| e = (r^2 / 2) |x_r2| / x.
-    That sensitivity (by finite differences of the closed form), times the rate tolerance.
-    """
+def _tilt_sensitivity(p: SleepingParams, ratio: float) -> float:
+    """|d ln theta_max / d ln r^2| at spin ratio r = w3 / w3_c, by central differences of
+    the closed form: near the threshold the turning point x_max = 1 - cos(theta_max)
+    solves x^2 + 2 (r^2 - 1) x - 2 r^2 x0 = 0, so a relative error e of the effective r^2
+    moves ln(theta_max) by (r^2 / 2) |x_r2| / x times e (12 at r = 1.02)."""
     spin = ratio * _sleeping_threshold(p)
     step = 1e-6
     up, down = (_sleeping_max_tilt(p, spin * math.sqrt(1 + s)) for s in (step, -step))
-    sensitivity = abs(math.log(up) - math.log(down)) / (2 * step)
-    return max(1.0, sensitivity) * _sleeping_tolerance(p, dt)
+    return abs(math.log(up) - math.log(down)) / (2 * step)
+
+
+def _sleeping_tilt_estimate(p: SleepingParams, dt: float, ratio: float) -> float:
+    """The largest tilt's relative error at spin ratio r, estimated (no safety factor):
+    max(1, sensitivity) x RK4's phase error (w h)^4/120 at that case's own spin w (the
+    transverse motion near the upright turns in the body at psi' = w - phi' cos(theta),
+    between w - I3 w/(2 I1) and w). Measured 0.24 to 1.2 of it at the defaults and 4
+    other points (r from 0.6 to 1.3, tilts 0.005 to 0.04)."""
+    spin = ratio * _sleeping_threshold(p)
+    return max(1.0, _tilt_sensitivity(p, ratio)) * rk4_phase_error(spin, dt)
+
+
+def _sleeping_tilt_tolerance(p: SleepingParams, dt: float, ratio: float) -> float:
+    return SAFETY * _sleeping_tilt_estimate(p, dt, ratio) + FLOOR
+
+
+def _run_length(p: SleepingParams) -> float:
+    """The default run [s]: 1.1 times the longest a case needs: a top of the sweep until
+    its tilt reaches LINEAR_TILT (the fit's window) or half a nutation period, whichever
+    is first; the two single cases until their largest tilt (half a nutation period),
+    found by quadrature of dt = du / sqrt(f(u))."""
+    needed = []
+    n = int(p.sweep_points)
+    for k, spin in enumerate(_sleeping_spins(p)):
+        tilt = THRESHOLD_TILT if k < n else p.tilt
+        nutation = theory.nutation(
+            _i1(p),
+            p.inertia_axial,
+            p.mass,
+            p.g,
+            p.arm,
+            float(spin),
+            tilt,
+            with_precession=False,
+        )
+        if k < n and nutation.theta_max > LINEAR_TILT:
+            needed.append(theory.time_to_tilt(nutation, LINEAR_TILT))
+        else:
+            needed.append(nutation.period / 2)
+    return 1.1 * max(needed)
+
+
+def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, float]]:
+    """(energy estimate, its vertical momentum) of each case [1, of I3 w^2/2 and I3 w]:
+    :func:`transverse_energy_drift` with the transverse energy a top released from rest at
+    theta0 has on the way to the largest tilt it reaches in the run (half of
+    m g l (cos theta0 - cos theta_reached), its mean), at the body rate w (psi' at the
+    release, the largest). The energy error moves cos(theta) by dE/(m g l), and H_z ~
+    I3 w cos(theta) with it: the vertical momentum's share is the energy's times
+    (I3 w^2/2)/(m g l)."""
+    n = int(p.sweep_points)
+    mgl = p.mass * p.g * p.arm
+    length = _run_length(p)
+    steps = default_steps(p, dt)
+    estimates = []
+    for k, spin in enumerate(_sleeping_spins(p)):
+        tilt = THRESHOLD_TILT if k < n else p.tilt
+        nutation = theory.nutation(
+            _i1(p), p.inertia_axial, p.mass, p.g, p.arm, float(spin), tilt, with_precession=False
+        )
+        reached = (
+            nutation.theta_max
+            if length >= nutation.period / 2
+            else float(theory.tilt_history(nutation, np.array([length]))[0])
+        )
+        transverse = 0.5 * mgl * (math.cos(tilt) - math.cos(reached))
+        spin_energy = 0.5 * p.inertia_axial * float(spin) ** 2
+        energy = transverse_energy_drift(transverse, spin_energy, float(spin), dt, steps)
+        estimates.append((energy, energy * spin_energy / mgl))
+    return estimates
+
+
+def _sleeping_energy_tolerance(p: SleepingParams, dt: float) -> float:
+    return SAFETY * max(e for e, _ in _case_energy_estimates(p, dt)) + energy_roundoff(p, dt)
+
+
+def _sleeping_vertical_tolerance(p: SleepingParams, dt: float) -> float:
+    return SAFETY * max(v for _, v in _case_energy_estimates(p, dt)) + energy_roundoff(p, dt)
+
+
+def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
+    """The step whose estimated error of the largest tilt just above the threshold (the
+    convergence quantity) equals ``accuracy``: it goes as h^4, so one evaluation at
+    W h = 0.1 (W the fastest spin plus its nutation) scales to it."""
+    reference = DEFAULT_WH / _sleeping_fastest(p)
+    estimate = _sleeping_tilt_estimate(p, reference, p.above_ratio)
+    return reference * (accuracy / estimate) ** 0.25
 
 
 @register
@@ -219,8 +311,8 @@ class SleepingTop(System):
         "the sign of its discriminant a^2 + 4 b says whether the top falls (> 0) or "
         "nutates (< 0). The sign change is bracketed on the sweep, refined by 4 rounds "
         "of 3 batched runs (the bracket 256x narrower, 0.015 rad/s) and closed by a "
-        "secant: 44.2915 rad/s at the defaults against the closed form's 44.2945 "
-        "(6.7e-5 below: the fit's finite-difference and nonlinear bias). Two single "
+        "secant: 44.2917 rad/s at the defaults against the closed form's 44.2945 "
+        "(6.3e-5 below: the fit's finite-difference and nonlinear bias). Two single "
         "tops just above and below the threshold (released at theta0) check the largest "
         "tilt against the exact turning point. Close to the threshold the largest tilt is "
         "sensitive to the spin (d ln theta_max / d ln r^2 = 12 at r = 1.02, going as "
@@ -246,8 +338,9 @@ class SleepingTop(System):
             "largest tilt at the spin just above the threshold",
             "relative",
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
-            "rate tolerance times the sensitivity $d\\ln\\theta_{max}/d\\ln r^2$ of the "
-            "exact turning point",
+            "RK4's phase error at the case's own spin, $5 \\max(1, S) (\\omega_3 h)^4/120$, "
+            "times the sensitivity $S = d\\ln\\theta_{max}/d\\ln r^2$ of the exact turning "
+            "point (measured 0.24 to 1.2 of the estimate over 5 points)",
         ),
         Quantity(
             "max_tilt_below",
@@ -255,9 +348,9 @@ class SleepingTop(System):
             "largest tilt at the spin just below the threshold",
             "relative",
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.below_ratio),
-            "as above",
+            "as above, at the spin just below",
         ),
-        *_drift_quantities(_sleeping_tolerance),
+        *_drift_quantities(_sleeping_energy_tolerance, _sleeping_vertical_tolerance),
     )
     convergence = Convergence("max_tilt_above", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
 
@@ -271,33 +364,17 @@ class SleepingTop(System):
     def edit(self, spec: mujoco.MjSpec, p: SleepingParams) -> None:
         _edit_top(spec, p)
 
+    #: the default step meets 1e-6 on the largest tilt just above the threshold
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: SleepingParams) -> float:
-        return DEFAULT_WH / _sleeping_fastest(p)
+        # was W h = 0.1 at the fastest spin of the sweep: an estimated 2.6e-5 on the tilt
+        # (the rate tolerance at the sweep's fastest spin and max(1, I1/I3), measured 5.5e-7)
+        return _sleeping_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: SleepingParams) -> float:
-        """1.1 times the longest a case needs: a top of the sweep until its tilt reaches
-        LINEAR_TILT (the fit's window) or half a nutation period, whichever is first; the
-        two single cases until their largest tilt (half a nutation period), found by
-        quadrature of dt = du / sqrt(f(u))."""
-        needed = []
-        n = int(p.sweep_points)
-        for k, spin in enumerate(_sleeping_spins(p)):
-            tilt = THRESHOLD_TILT if k < n else p.tilt
-            nutation = theory.nutation(
-                _i1(p),
-                p.inertia_axial,
-                p.mass,
-                p.g,
-                p.arm,
-                float(spin),
-                tilt,
-                with_precession=False,
-            )
-            if k < n and nutation.theta_max > LINEAR_TILT:
-                needed.append(theory.time_to_tilt(nutation, LINEAR_TILT))
-            else:
-                needed.append(nutation.period / 2)
-        return 1.1 * max(needed)
+        """:func:`_run_length`."""
+        return _run_length(p)
 
     def initial_states(self, data: mujoco.MjData, p: SleepingParams) -> Iterator[None]:
         n = int(p.sweep_points)

@@ -18,8 +18,11 @@ from labs.engine.extrema import extrema
 from labs.engine.overlays import Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
     FLOOR,
     SAFETY,
+    default_steps,
+    rk4_energy_drift,
     rk4_phase_error,
 )
 from labs.torque_free.common import (
@@ -97,6 +100,84 @@ def _asymmetric_tolerance(p: AsymmetricParams, dt: float) -> float:
     return SAFETY * rk4_phase_error(_asymmetric_fastest(p), dt) + FLOOR
 
 
+def _flip_rate(p: AsymmetricParams) -> float:
+    """lambda of the flip's exact solution, w2 = A2 sn(lambda t | m) [rad/s]: the rate
+    at which w changes in the body near the intermediate axis (the growth rate there)."""
+    flip = _asymmetric_cases(p)[0]
+    return float(theory.elliptic_constants(_asymmetric_inertia(p), flip)["lambda"])
+
+
+def _flip_tolerance(p: AsymmetricParams, dt: float) -> float:
+    """SAFETY (lambda h)^4/120 + FLOOR: RK4 integrates Euler's equations for w (no
+    orientation enters them), and w's flip runs at lambda, not at the spin: the spin
+    about a fixed axis is no change in the body at all. Measured 0.86 to 1.0 of
+    (lambda h)^4/120 at the defaults and 8 seeded points (I1/I3 from 0.06 to 0.8, eps
+    from 1.6e-4 to 0.09)."""
+    return SAFETY * rk4_phase_error(_flip_rate(p), dt) + FLOOR
+
+
+#: the energy error a flip leaves behind, per flip, over (lambda h)^5/120 (measured)
+ENERGY_PER_FLIP = 8.0
+
+
+def _flip_energy_estimate(p: AsymmetricParams, dt: float) -> float:
+    """The flipping body's energy error, estimated, over n flips: (1 + 8 n lambda h)
+    (lambda h)^4/120. It has a part made in each fast passage over the flip and undone
+    after it, (lambda h)^4/120, and a part each flip leaves behind, which grows one power
+    of h faster (the total falls as h^4.4 to h^4.8): ENERGY_PER_FLIP (lambda h)^5/120 a
+    flip. Fitted at the defaults with 1, 2, 4 and 8 flips at two steps (lambda h = 0.018
+    and 0.105: 0.6 + 0.13 n and 0.6 + 0.84 n times (lambda h)^4/120), then checked at 14
+    points (9 seeded, 20 flips, eps 1e-4 and 0.3) at the default step and 7 at a quarter
+    of it: 0.69 to 0.97 of the estimate."""
+    lh = _flip_rate(p) * dt
+    return (1 + ENERGY_PER_FLIP * p.flips * lh) * lh**4 / 120
+
+
+def _wobble_energy_estimate(p: AsymmetricParams, dt: float, axis: int, other: int) -> float:
+    """A stable spin's energy error, estimated: the wobble about ``axis`` (a) is a 2-D
+    oscillator at W (7.12) that moves the perturbation's energy between the components b
+    (``other``, started at eps s) and c; RK4 loses (W h)^6/72 a step of that part, whose
+    largest share of T is eps^2 I_b/I_a + eps^2 I_b (I_a - I_b)/(I_a (I_a - I_c)) (b's and
+    c's peaks) and whose mean over the wobble is half that. Measured 0.50 to 0.60 of the
+    share at the defaults, near-symmetric bodies and eps = 0.05, at two steps."""
+    inertia = _asymmetric_inertia(p)
+    a, b = inertia[axis - 1], inertia[other - 1]
+    (c,) = (inertia[k] for k in range(3) if k not in (axis - 1, other - 1))
+    share = p.perturbation**2 * (b / a + b * (a - b) / (a * (a - c)))
+    rate = abs(theory.linearized_frequency(inertia, axis, p.spin))
+    return share * rk4_energy_drift(rate, dt, default_steps(p, dt))
+
+
+def _energy_tolerance(p: AsymmetricParams, dt: float) -> float:
+    """SAFETY x the largest of the three bodies' estimates, + FLOOR: the flip's (usually
+    the largest) and the wobbles' about the largest and the smallest axis (which win when
+    the flip is slow: a body nearly symmetric about its intermediate axis)."""
+    estimates = (
+        _flip_energy_estimate(p, dt),
+        _wobble_energy_estimate(p, dt, 3, 1),
+        _wobble_energy_estimate(p, dt, 1, 3),
+    )
+    return SAFETY * max(estimates) + FLOOR
+
+
+#: the largest W h the default step may reach on the wobbles about the stable axes
+#: (their rates can exceed the flip's): RK4 stays in its asymptotic range there
+LARGEST_WH = 0.2
+
+
+def _wobble_rate(p: AsymmetricParams) -> float:
+    """The fastest rate at which w changes in the body in any case: the linearized
+    frequencies about the three axes (7.12)."""
+    inertia = _asymmetric_inertia(p)
+    return max(abs(theory.linearized_frequency(inertia, axis, p.spin)) for axis in (1, 2, 3))
+
+
+def _asymmetric_timestep(p: AsymmetricParams, accuracy: float) -> float:
+    """The step at which the flip period's estimated error (lambda h)^4/120 equals
+    ``accuracy``, at most LARGEST_WH over the fastest wobble."""
+    return min((120 * accuracy) ** 0.25 / _flip_rate(p), LARGEST_WH / _wobble_rate(p))
+
+
 @register
 class TorqueFreeAsymmetric(System):
     name = "torque_free_asymmetric"
@@ -159,8 +240,10 @@ class TorqueFreeAsymmetric(System):
             "s",
             "period of w2 (axis 2 over and back) near the intermediate axis",
             "relative",
-            _asymmetric_tolerance,
-            "RK4 frequency error $5 (W h)^4/120$, $W$ the fastest rate",
+            _flip_tolerance,
+            "RK4 frequency error $5 (\\lambda h)^4/120$ at the flip's rate $\\lambda$ "
+            "(w2 = A2 sn($\\lambda t$)): RK4 integrates w in the body, where a steady "
+            "spin is no change at all",
         ),
         Quantity(
             "max_deviation_largest",
@@ -203,8 +286,12 @@ class TorqueFreeAsymmetric(System):
             "1",
             "max |T - T0| / T0 over the three bodies",
             "absolute",
-            _asymmetric_tolerance,
-            "bounded by the rate tolerance",
+            _energy_tolerance,
+            "the largest body's: the flipping one's $5 (1 + 8 n \\lambda h) (\\lambda h)^4/120$ "
+            "over $n$ flips (the error of each fast passage over the flip, undone after it, "
+            "and the part each flip leaves, one power of $h$ faster); a stable one's "
+            "$5 s N (W h)^6/72$, RK4's loss on its wobble at $W$ with the wobble's share $s$ "
+            "of the energy (measured, see _energy_tolerance)",
         ),
         Quantity(
             "momentum_drift",
@@ -245,9 +332,12 @@ class TorqueFreeAsymmetric(System):
     def edit(self, spec: mujoco.MjSpec, p: AsymmetricParams) -> None:
         _edit_inertia(spec, (p.inertia_1, p.inertia_2, p.inertia_3))
 
+    #: the default step meets 1e-6 on the flip period (its estimate)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: AsymmetricParams) -> float:
-        # W h = 0.05: 5 (0.05)^4/120 = 2.6e-7
-        return 0.05 / _asymmetric_fastest(p)
+        # was W h = 0.05 at the fastest rate: 1e-9 on the flip period at the defaults
+        return _asymmetric_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: AsymmetricParams) -> float:
         inertia = _asymmetric_inertia(p)
