@@ -58,7 +58,6 @@ STILL_LOOSE = {
     "spherical_pendulum.conical_rate",
     "spherical_pendulum.tilt_deviation",
     "struck_ball.deceleration",
-    "heavy_top_nutation.theta_max",
     "torque_free_symmetric.space_cone_rate",
     "torque_free_symmetric.space_cone_angle",
     "torque_free_symmetric.nutation_angle",
@@ -108,12 +107,9 @@ def default_runs(registry):
     return {s.name: (s, compare.run(s)) for s in registry if s.name not in SKIPPED}
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 12 item 2 open: the median margin at the defaults is 19 (was 24, then "
-    "35 with the 38 systems of this branch), over the limit of 10 while STILL_LOOSE is not empty",
-)
 def test_median_margin_at_the_defaults(default_runs):
+    """Was a strict xfail (median 19, then 10.04) until the tops' and the torque-free
+    body's error models brought it under MEDIAN_LIMIT."""
     ratios = [r for s, result in default_runs.values() for r in margins(s, result).values()]
     finite = [min(r, 1e12) for r in ratios]
     assert statistics.median(finite) <= MEDIAN_LIMIT, statistics.median(finite)

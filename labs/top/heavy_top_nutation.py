@@ -220,6 +220,17 @@ def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
     return SAFETY * vertical + roundoff_over_run(p, dt)
 
 
+def _turning_point_tolerance(p: NutationParams, dt: float, tilt: float) -> float:
+    """SAFETY x the shift of a turning point at ``tilt`` that the energy error makes, +
+    FLOOR: absorbed by the potential, dE moves cos(theta) there by dE/(m g l), so theta by
+    dE/(m g l sin theta), dE = the energy estimate x I3 w3^2/2. It bounds: the vertical
+    momentum's drift moves the bounds back part of the way (measured 0.02 to 0.3 of the
+    estimate on theta_max, 0.08 to 0.22 on theta_min at the defaults and 8 other points)."""
+    mgl = p.mass * p.g * p.arm
+    energy = _nutation_energy_estimate(p, dt) * 0.5 * p.inertia_axial * p.spin**2
+    return SAFETY * energy / (mgl * math.sin(tilt)) + FLOOR
+
+
 def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
     """The step whose estimated mean-precession error (its tolerance without SAFETY)
     equals ``accuracy``: every term of that estimate goes as h^4, so one evaluation at
@@ -261,16 +272,18 @@ class HeavyTopNutation(System):
             "rad",
             "least tilt (peak-refined)",
             "absolute",
-            _bounds_tolerance,
-            "rate tolerance times the nutation width",
+            lambda p, dt: _turning_point_tolerance(p, dt, _nutation(p).theta_min),
+            "the energy error absorbed by the potential moves the turning point: "
+            "$5\\, \\delta E/(m g l \\sin\\theta_{min})$, $\\delta E$ the energy drift's "
+            "estimate (a bound: the vertical momentum's drift moves it back part of the way)",
         ),
         Quantity(
             "theta_max",
             "rad",
             "largest tilt (peak-refined)",
             "absolute",
-            _bounds_tolerance,
-            "rate tolerance times the nutation width",
+            lambda p, dt: _turning_point_tolerance(p, dt, _nutation(p).theta_max),
+            "as theta_min: $5\\, \\delta E/(m g l \\sin\\theta_{max})$",
         ),
         Quantity(
             "nutation_period",
