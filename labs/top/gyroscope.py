@@ -131,11 +131,13 @@ def _case_tolerance(p: GyroscopeParams, dt: float, case: int) -> float:
 
 
 def _gyro_timestep(p: GyroscopeParams, accuracy: float) -> float:
-    """The step whose estimated error of the raised axle's precession rate (the
-    convergence quantity), max(1, I1/I3) (W h)^4/120 at that case's W, equals
-    ``accuracy``."""
+    """The step whose estimated rate error, max(1, I1/I3) (W h)^4/120, equals ``accuracy``
+    in the fastest case (at the defaults the raised axle's, the convergence quantity; a
+    low spin's slow root can be the fastest: its precession m g l/(I3 w3) grows as the
+    spin falls)."""
     i1, i3 = _gyro_inertias(p)
-    return (120 * accuracy / max(1.0, i1 / i3)) ** 0.25 / _case_rate(p, 1)
+    fastest = max(_case_rate(p, case) for case in range(3))
+    return (120 * accuracy / max(1.0, i1 / i3)) ** 0.25 / fastest
 
 
 def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:

@@ -113,6 +113,10 @@ REFINE_ROUNDS = 4
 REFINE_POINTS = 3
 
 
+#: the largest W h the default step may reach at the fastest spin of the sweep
+LARGEST_WH = 0.2
+
+
 def _sleeping_threshold(p: TopBody) -> float:
     return theory.sleeping_threshold_spin(_i1(p), p.inertia_axial, p.mass, p.g, p.arm)
 
@@ -283,10 +287,12 @@ def _sleeping_vertical_tolerance(p: SleepingParams, dt: float) -> float:
 def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
     """The step whose estimated error of the largest tilt just above the threshold (the
     convergence quantity) equals ``accuracy``: it goes as h^4, so one evaluation at
-    W h = 0.1 (W the fastest spin plus its nutation) scales to it."""
+    W h = 0.1 (W the fastest spin plus its nutation) scales to it; at most LARGEST_WH
+    over W, so that a sweep reaching far above the threshold keeps its fastest tops in
+    RK4's asymptotic range (the fit's (W h)^2/6 bias stays small)."""
     reference = DEFAULT_WH / _sleeping_fastest(p)
     estimate = _sleeping_tilt_estimate(p, reference, p.above_ratio)
-    return reference * (accuracy / estimate) ** 0.25
+    return min(reference * (accuracy / estimate) ** 0.25, LARGEST_WH / _sleeping_fastest(p))
 
 
 @register
