@@ -208,14 +208,18 @@ def _nutation_energy_tolerance(p: NutationParams, dt: float) -> float:
 
 def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
     """SAFETY x the vertical momentum the energy error moves in (vertical_from_energy),
-    plus round-off."""
-    scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    plus round-off. H_z = I1 phi' sin^2(theta) + I3 w3 cos(theta) moves with the tilt
+    through both terms: the momentum that turns with it is the larger of I3 w3 and the
+    largest transverse momentum I1 w_perp (from T_perp at theta_max), which a slow top's
+    swing makes the larger (I1 = 10 kg m^2: 12x I3 w3, where I3 w3 alone erred 2.2x)."""
+    n = _nutation(p)
+    i1, mgl = _i1(p), p.mass * p.g * p.arm
+    scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    start = 0.5 * i1 * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
+    transverse = max(0.0, start + mgl * (math.cos(p.tilt) - math.cos(n.theta_max)))
+    turning = max(abs(p.inertia_axial * p.spin), math.sqrt(2 * i1 * transverse))
     vertical = vertical_from_energy(
-        _nutation_energy_estimate(p, dt),
-        0.5 * p.inertia_axial * p.spin**2,
-        p.inertia_axial * p.spin,
-        p.mass * p.g * p.arm,
-        scale,
+        _nutation_energy_estimate(p, dt), 0.5 * p.inertia_axial * p.spin**2, turning, mgl, scale
     )
     return SAFETY * vertical + roundoff_over_run(p, dt)
 
