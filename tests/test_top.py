@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 from analytic import top as theory
 from labs.engine import compare
-from labs.engine.errors import InputError, MeasurementFailed
+from labs.engine.errors import InputError
 
 # the canonical top of FIDELITY.md: m = 1, l = 0.1, I1_cm = 0.0025, I3 = 0.005
 M, G, L, I3 = 1.0, 9.81, 0.1, 0.005
@@ -349,9 +349,14 @@ def test_sleeping_top_threshold_whatever_the_sweep(registry):
         assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=1e-4), values
 
 
-def test_sleeping_top_sweep_that_misses_the_threshold_is_a_measurement_failure(registry):
-    with pytest.raises(MeasurementFailed, match="does not bracket"):
-        compare.run(registry.get("sleeping_top"), {"sweep_low": 4.0, "sweep_high": 6.0})
+def test_sleeping_top_sweep_that_misses_the_threshold_is_refused(registry):
+    # the threshold is 2 sqrt(I1/I3) = 3.16 in the sweep's units: 4 to 6 misses it (it
+    # was a measurement failure, exit 4, after the whole sweep ran; the all-minimum corner
+    # of the ranges, 0.1 to 0.2, too)
+    system = registry.get("sleeping_top")
+    with pytest.raises(InputError, match=r"sweep_low = 4 to sweep_high = 6 .*3\.162"):
+        system.params({"sweep_low": 4.0, "sweep_high": 6.0})
+    system.params({"sweep_low": 3.0, "sweep_high": 3.5})  # straddles it: accepted
 
 
 @pytest.mark.parametrize(

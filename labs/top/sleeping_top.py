@@ -113,6 +113,11 @@ REFINE_ROUNDS = 4
 REFINE_POINTS = 3
 
 
+#: how far inside the sweep the threshold must lie (a ratio): the fit's bias (6e-5) and
+#: a grid point next to it leave the sign change inside the sweep
+SWEEP_MARGIN = 1.01
+
+
 #: the largest W h the default step may reach at the fastest spin of the sweep
 LARGEST_WH = 0.2
 
@@ -365,6 +370,16 @@ class SleepingTop(System):
         if p.sweep_high <= p.sweep_low:
             raise InputError(
                 f"sweep_high = {p.sweep_high:g} must exceed sweep_low = {p.sweep_low:g}"
+            )
+        # in the sweep's units sqrt(m g l/I3) the threshold is 2 sqrt(I1/I3): a sweep that
+        # does not straddle it (with 1 % to spare: the fit's bias is 6e-5) cannot find it
+        threshold = 2 * math.sqrt(_i1(p) / p.inertia_axial)
+        if not (p.sweep_low * SWEEP_MARGIN <= threshold <= p.sweep_high / SWEEP_MARGIN):
+            raise InputError(
+                f"sweep_low = {p.sweep_low:g} to sweep_high = {p.sweep_high:g} (spins in units "
+                f"of sqrt(m g l/I3)) does not straddle the sleeping threshold, "
+                f"2 sqrt(I1/I3) = {threshold:.4g} in those units: the top falls at every "
+                "spin of the sweep or at none; widen the sweep to include it"
             )
 
     def edit(self, spec: mujoco.MjSpec, p: SleepingParams) -> None:
