@@ -156,6 +156,13 @@ def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
         )
         for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
     ]
+    # a slow wheel (spin 1 rad/s, g = 0.1, the smallest wheel: the all-minimum corner)
+    # erred 4e4x over it: the transverse-motion estimate holds for a gyroscope, not for a
+    # slow top whose precession outruns its spin; there the rate tolerance bounds it
+    if any(
+        abs(rate) > spin for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+    ):
+        return _gyro_tolerance(p, dt) * max(1.0, p.periods)
     return SAFETY * max(estimates) + energy_roundoff(p, dt)
 
 
@@ -275,9 +282,10 @@ class Gyroscope(System):
         ),
         *_drift_quantities(
             _gyro_energy_tolerance,
-            _gyro_tolerance,
-            "the rate tolerance at the fastest case: a relative error of the balance of "
-            "moments moves the tilt and with it $H_z$ (measured 12x under it)",
+            lambda p, dt: _gyro_tolerance(p, dt) * max(1.0, p.periods),
+            "the rate tolerance at the fastest case per precession period of the run: a "
+            "relative error of the balance of moments moves the tilt and with it $H_z$, "
+            "steadily (measured 19x under it at the defaults, 20x at 20 periods)",
         ),
     )
     convergence = Convergence(

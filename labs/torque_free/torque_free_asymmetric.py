@@ -160,6 +160,16 @@ def _energy_tolerance(p: AsymmetricParams, dt: float) -> float:
     return SAFETY * max(estimates) + FLOOR
 
 
+def _deviation_tolerance(p: AsymmetricParams, dt: float, axis: int) -> float:
+    """The rate tolerance plus SAFETY N (W h)^6/288: the wobble about ``axis`` at W loses
+    amplitude as RK4 loses its energy, N (W h)^6/72 over the run, the amplitude half of
+    that, and the measured largest deviation (a mean of the peaks) half again; a long
+    run (flips = 20) makes it the larger term."""
+    rate = abs(theory.linearized_frequency(_asymmetric_inertia(p), axis, p.spin))
+    decay = rk4_energy_drift(rate, dt, default_steps(p, dt)) / 4
+    return _asymmetric_tolerance(p, dt) + SAFETY * decay
+
+
 #: the largest W h the default step may reach on the wobbles about the stable axes
 #: (their rates can exceed the flip's): RK4 stays in its asymptotic range there
 LARGEST_WH = 0.2
@@ -250,15 +260,17 @@ class TorqueFreeAsymmetric(System):
             "rad",
             "largest angle between axis 3 and H, spin about the largest axis",
             "relative",
-            _asymmetric_tolerance,
-            "as the flip period: the wobble's amplitude carries RK4's relative error",
+            lambda p, dt: _deviation_tolerance(p, dt, 3),
+            "RK4 frequency error $5 (W h)^4/120$ at the fastest rate, plus the wobble's "
+            "amplitude loss $5 N (W h)^6/288$ (RK4's energy loss, halved twice: amplitude, "
+            "mean of the peaks)",
         ),
         Quantity(
             "max_deviation_smallest",
             "rad",
             "largest angle between axis 1 and H, spin about the smallest axis",
             "relative",
-            _asymmetric_tolerance,
+            lambda p, dt: _deviation_tolerance(p, dt, 1),
             "as the largest axis",
         ),
         Quantity(
@@ -267,7 +279,7 @@ class TorqueFreeAsymmetric(System):
             "largest deviation about axis 3 over "
             "the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3",
             "relative",
-            _asymmetric_tolerance,
+            lambda p, dt: _deviation_tolerance(p, dt, 3),
             "as the deviation (the bound is a number)",
             presented=lambda p, deviation: deviation / _linear_bounds(p)[0],
         ),
@@ -277,7 +289,7 @@ class TorqueFreeAsymmetric(System):
             "largest deviation about axis 1 over "
             "the linearized bound eps sqrt(I3 I2 (I3-I1)/(I2-I1))/I1",
             "relative",
-            _asymmetric_tolerance,
+            lambda p, dt: _deviation_tolerance(p, dt, 1),
             "as the deviation",
             presented=lambda p, deviation: deviation / _linear_bounds(p)[1],
         ),
