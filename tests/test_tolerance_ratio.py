@@ -44,29 +44,16 @@ STILL_LOOSE = {
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
     "struck_rod.center_of_percussion",
-    "heavy_top_steady.energy_drift",
-    "heavy_top_nutation.theta_max",
-    "heavy_top_nutation.nutation_period",
-    "heavy_top_nutation.energy_drift",
-    "heavy_top_nutation.vertical_momentum_drift",
-    "sleeping_top.energy_drift",
-    "sleeping_top.vertical_momentum_drift",
-    "gyroscope.approximation_error_low_spin",
-    "gyroscope.energy_drift",
     "torque_free_symmetric.space_cone_rate",
     "torque_free_symmetric.space_cone_angle",
     "torque_free_symmetric.nutation_angle",
     "torque_free_symmetric.momentum_drift",
-    "torque_free_asymmetric.flip_period",
-    "torque_free_asymmetric.energy_drift",
     # came with the families and measurements merged beside this test (particles, the
     # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
     # open under issue 12. The bicycle's fast growth rate: its contact error is not first
     # order in tc (+2.7e-5, +2.1e-5, +1.0e-6 1/s at tc = 0.5, 1, 2 ms, 8 m/s): the default's
     # small error is a cancellation, not a margin.
     "bicycle_free_runs.fast_growth_rate",
-    "sleeping_top.max_tilt_above",
-    "sleeping_top.max_tilt_below",
 }
 
 
@@ -96,7 +83,9 @@ def default_runs(registry):
 
 
 def test_median_margin_at_the_defaults(default_runs):
-    """9.66 over 290 graded quantities on the `compass` branch (was 10.04)."""
+    """Was a strict xfail (median 19, then 10.04) until this round's error models (the tops,
+    the torque-free body, the pendulums, Lagrange, vibration, compasses, impacts, rolling,
+    particles) brought it under MEDIAN_LIMIT."""
     ratios = [r for s, result in default_runs.values() for r in margins(s, result).values()]
     finite = [min(r, 1e12) for r in ratios]
     assert statistics.median(finite) <= MEDIAN_LIMIT, statistics.median(finite)
