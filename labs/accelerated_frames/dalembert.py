@@ -29,7 +29,7 @@ from analytic import dalembert as theory
 from labs.engine import measure
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
 if TYPE_CHECKING:
@@ -165,7 +165,7 @@ class Dalembert(System):
             "of its acceleration) oscillates and averages out of the slope",
         ),
     )
-    convergence = Convergence("period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    convergence = Convergence("period", factors=COARSE_LADDER, expected_order=4.0)
     overlays = (
         Trail("bob", name="swing", role="bob", description="the bob's path in the car"),
         Ghost(

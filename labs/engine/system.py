@@ -143,6 +143,17 @@ class Quantity:
         return abs(simulated - predicted)
 
 
+#: a convergence ladder at the default step and coarser ones only (8h, 4h, 2h, h): the
+#: default step's rung is the run itself, so the study costs 7/8 of the run instead of the
+#: 2 + 4 = 6 runs of rungs at h/2 and h/4 (validation's largest cost). For a lab whose
+#: default step meets 1e-6, 8h still sits in RK4's asymptotic range: measured over the
+#: registry, the fitted orders of the labs that use it are 3.92-4.14 (order 4), 4.93-4.97
+#: (order 5) and 2.11 (order 2), against 3.78-4.18, 4.80-5.00 and 2.00 on their earlier
+#: ladders down to h/4; the other labs keep finer ladders (on this one the simple
+#: pendulum read 3.48, Kepler 4.4, the asymmetric body 3.69, the cradle 3.61).
+COARSE_LADDER = (8.0, 4.0, 2.0, 1.0)
+
+
 @dataclass(frozen=True)
 class Convergence:
     """The convergence study of a system: ``quantity`` at ``timestep * factors``.

@@ -15,7 +15,7 @@ from analytic import lagrange as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_phase_error, rk4_timestep
 from labs.lagrange.common import _cases, _frequency_from_crossings
 
@@ -208,9 +208,7 @@ class CoupledPendulums(System):
             "$c A^2/(8 \\omega_1 \\omega_2)$ with $c = k a^2/(m L^2)$, x2",
         ),
     )
-    convergence = Convergence(
-        "anti_phase_frequency", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0
-    )
+    convergence = Convergence("anti_phase_frequency", factors=COARSE_LADDER, expected_order=4.0)
 
     def check(self, p: CoupledParams) -> None:
         swing = max(p.amplitude, p.view_amplitude)

@@ -17,7 +17,7 @@ from analytic import pendulum as pendulum_theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
 from labs.lagrange.common import _cases, _leading
 from labs.pendulum.common import edit_simple_pendulum
@@ -259,7 +259,7 @@ class PortraitPendulum(System):
     #: RK4 loses (w h)^6/72 of the area a step, T/h steps: order 5 in h. (The
     #: libration period at pi/2 mixes RK4's h^4 phase error with the h^5 period shift of
     #: its energy loss, which have opposite signs there: its ladder is not monotonic.)
-    convergence = Convergence("patch_area_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=5.0)
+    convergence = Convergence("patch_area_ratio", factors=COARSE_LADDER, expected_order=5.0)
 
     def check(self, p: PortraitParams) -> None:
         drift = _patch_drift(p)

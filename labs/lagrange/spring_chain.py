@@ -15,7 +15,7 @@ import numpy as np
 from analytic import lagrange as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
@@ -296,7 +296,7 @@ class SpringChain(System):
             presented=lambda p, mass: _chain_mass_gap(p, mass),
         ),
     )
-    convergence = Convergence("omega_3", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    convergence = Convergence("omega_3", factors=COARSE_LADDER, expected_order=4.0)
 
     def check(self, p: ChainParams) -> None:
         steps = _chain_duration(p) / self.timestep(p)

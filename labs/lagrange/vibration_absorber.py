@@ -14,7 +14,7 @@ import numpy as np
 from analytic import lagrange as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
     FLOOR,
@@ -224,7 +224,7 @@ class VibrationAbsorber(System):
             "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
         ),
     )
-    convergence = Convergence("resonance_high", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
+    convergence = Convergence("resonance_high", factors=COARSE_LADDER, expected_order=4.0)
 
     def check(self, p: AbsorberParams) -> None:
         omega = _absorber_system(p)[4]

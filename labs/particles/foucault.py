@@ -26,7 +26,7 @@ from analytic import foucault as theory
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Trail, Vector
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift
 from labs.particles.common import set_gravity
 
@@ -219,7 +219,7 @@ class Foucault(System):
             "RK4's energy loss $N (\\omega_0 h)^6/72$ over N steps, x10",
         ),
     )
-    convergence = Convergence("energy_drift", factors=(2.0, 1.0, 0.5, 0.25), expected_order=5.0)
+    convergence = Convergence("energy_drift", factors=COARSE_LADDER, expected_order=5.0)
     overlays = (
         Trail("bob", name="bob_path", role="bob", description="the rosette the bob traces"),
         Vector(

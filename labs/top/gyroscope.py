@@ -16,7 +16,7 @@ from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, EPS, SAFETY, default_steps
 from labs.top.common import (
     _drift_quantities,
@@ -289,9 +289,7 @@ class Gyroscope(System):
             "steadily (measured 19x under it at the defaults, 20x at 20 periods)",
         ),
     )
-    convergence = Convergence(
-        "precession_elevated", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0
-    )
+    convergence = Convergence("precession_elevated", factors=COARSE_LADDER, expected_order=4.0)
     #: the report's sweep: where the approximation fails, down to near the least spin
     report_sweep = ("low_spin", 95.0, 400.0, 8)
 

@@ -14,7 +14,7 @@ import numpy as np
 from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.system import Convergence, Quantity, System, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
 from labs.engine.tolerance import DEFAULT_ACCURACY, SAFETY, default_steps
 from labs.top.common import (
     _TOP_ELEMENTS,
@@ -156,7 +156,7 @@ class HeavyTopSteady(System):
             "estimate times $(I_3 \\omega_3^2/2)/(m g l)$ misses some tops by up to 50x)",
         ),
     )
-    convergence = Convergence("precession_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)
     #: the report's sweep: the slow root from a nearly upright to a hanging top
     report_sweep = ("tilt", 0.2, 2.8, 8)
 

@@ -14,7 +14,7 @@ import numpy as np
 from analytic import top as theory
 from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
-from labs.engine.system import Convergence, Quantity, System, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
 from labs.engine.threshold import Threshold, refine_threshold
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
@@ -366,7 +366,7 @@ class SleepingTop(System):
         ),
         *_drift_quantities(_sleeping_energy_tolerance, _sleeping_vertical_tolerance),
     )
-    convergence = Convergence("max_tilt_above", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    convergence = Convergence("max_tilt_above", factors=COARSE_LADDER, expected_order=4.0)
 
     def check(self, p: SleepingParams) -> None:
         _check_body(p)

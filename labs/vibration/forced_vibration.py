@@ -12,7 +12,7 @@ import numpy as np
 
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.vibration.common import (
     RESIDUAL,
@@ -132,7 +132,7 @@ class ForcedVibration(System):
             "no phase), x2, plus twice the transient left",
         ),
     )
-    convergence = Convergence("amplitude_ratio", factors=(2.0, 1.0, 0.5, 0.25), expected_order=2.0)
+    convergence = Convergence("amplitude_ratio", factors=COARSE_LADDER, expected_order=2.0)
     overlays = (
         Ghost(
             "exact_ghost",

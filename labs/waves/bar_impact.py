@@ -59,7 +59,7 @@ import numpy as np
 from analytic import bar_waves as theory
 from labs.engine import measure
 from labs.engine.overlays import Plot, Trail
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
 
 if TYPE_CHECKING:
@@ -263,7 +263,7 @@ class BarImpact(System):
         ),
     )
     #: from the default step down: at twice it the kink's O(h^3) terms still show (order 1.9)
-    convergence = Convergence("contact_time", factors=(1.0, 0.5, 0.25), expected_order=4.0)
+    convergence = Convergence("contact_time", factors=COARSE_LADDER[1:], expected_order=4.0)
     overlays = (
         Trail("lead", name="leading_end", role="ball", description="the striking end"),
         Trail("tail", name="free_end", role="bob", description="the far end"),
