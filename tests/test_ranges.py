@@ -26,13 +26,7 @@ SYSTEMS = [s.name for s in load_registry()]
 #: failures found by the slow points and not yet explained, by (system, quantity): they
 #: are listed (not hidden) in the failure message of any other problem, and the lead
 #: must not read the slow tests as "every point passes" while this is not empty
-KNOWN_FAILING = {
-    ("double_pendulum", "energy_drift"): (
-        "upper_mass = 0.01 or lower_mass = 100: energy drift 0.023-0.025 against 1.2e-3 "
-        "(1.2e-2 before this branch): the energy bound on the fastest rate does not bound "
-        "the error of a chaotic motion with a light upper bob; failing before it too"
-    ),
-}
+KNOWN_FAILING = {}
 
 
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:

@@ -13,6 +13,7 @@ import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
+from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
@@ -81,6 +82,16 @@ def _modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
     return theory.double_normal_modes(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
+
+
+#: lightest upper bob, as a fraction of the lower one, whose large release the energy
+#: drift's error model bounds. Measured at the defaults otherwise (large_amplitude 2 rad),
+#: the drift over its bound: 0.0007 at m1/m2 = 1, 0.16 at 0.1, 0.60 at 0.05, 1.95 at
+#: 0.03, 20.6 at 0.01; at 0.05 with a 3 rad release 0.78, with l1 = 0.5, l2 = 2 m 0.13,
+#: l1 = 2, l2 = 0.5 m 0.045, a 1 rad release 3e-7. The drift per step grows about as
+#: (m2/m1)^2.2: a light bob whipped on the tensioned rods (a bead on a string), faster
+#: than the energy bound on the rates follows.
+LIGHTEST_UPPER_RATIO = 0.05
 
 
 def _double_fast_rate(p: DoubleParams) -> float:
@@ -289,8 +300,9 @@ class DoublePendulum(System):
             "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "
             "so $(W/\\omega_2)^5$ = 2400x a typical step's), added without cancellation "
             "over the N steps (a chaotic motion has no oscillator's $h^6$); measured "
-            "1.3e-7 against 1.9e-4 at the defaults, and it falls as $h^{4.5}$. Not a bound "
-            "everywhere: with a light upper bob (m1 = 0.01 kg) the drift is 20x over it",
+            "1.3e-7 against 1.9e-4 at the defaults, and it falls as $h^{4.5}$. A light upper "
+            "bob breaks it (the drift 20x over it at $m_1/m_2 = 0.01$, 0.78 of it at 0.05 "
+            "and a 3 rad release): $m_1/m_2 < 0.05$ is refused",
         ),
     )
     # The fast mode: the energy drift of a chaotic motion has no clean power law, and the
@@ -298,6 +310,18 @@ class DoublePendulum(System):
     convergence = Convergence(
         "fast_mode_frequency", factors=(8.0, 4.0, 2.0, 1.0), expected_order=4.0
     )
+
+    def check(self, p: DoubleParams) -> None:
+        ratio = p.upper_mass / p.lower_mass
+        if ratio < LIGHTEST_UPPER_RATIO:
+            raise InputError(
+                f"double_pendulum: upper_mass / lower_mass = {ratio:.3g} is below "
+                f"{LIGHTEST_UPPER_RATIO:g}: so light an upper bob is whipped around by the "
+                "heavy one on the tensioned rods, and RK4's energy error in the large "
+                "release grows past what the lab can bound; raise upper_mass to at least "
+                f"{LIGHTEST_UPPER_RATIO * p.lower_mass:.3g} kg or lower lower_mass to at "
+                f"most {p.upper_mass / LIGHTEST_UPPER_RATIO:.3g} kg"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: DoubleParams) -> None:
         _gravity(spec, p.g)

@@ -80,8 +80,9 @@ def number(value: Any) -> str:
 
 def fitted(value: Any, resolution: float | None) -> str:
     """``value`` with the significant digits that resolve ``resolution`` (the absolute
-    tolerance it is judged by) and one more; a value below the resolution (a roundoff
-    drift, a zero) with 2 significant digits. Without a resolution: :func:`number`."""
+    tolerance it is judged by) and one more, at most 16 (a double's; a round-off bound of
+    1e-12 on a value of 3 needs 13); a value below the resolution (a roundoff drift, a zero)
+    with 2 significant digits. Without a resolution: :func:`number`."""
     if not isinstance(value, float) or isinstance(value, bool) or not math.isfinite(value):
         return number(value)
     if resolution is None or not (resolution > 0 and math.isfinite(resolution)):
@@ -91,7 +92,7 @@ def fitted(value: Any, resolution: float | None) -> str:
     if abs(value) < resolution:
         return f"{value:.2g}"
     digits = math.floor(math.log10(abs(value))) - math.floor(math.log10(resolution)) + 2
-    return f"{value:.{max(2, min(12, digits))}g}"
+    return f"{value:.{max(2, min(16, digits))}g}"
 
 
 def brief(value: Any) -> str:
