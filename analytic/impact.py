@@ -23,7 +23,7 @@ numpy/scipy only. SI units throughout.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -485,6 +485,25 @@ def binary_collision_chain(
     raise ValueError(f"more than {max_events} collisions")
 
 
+def _soft_chain_rows(
+    masses: Sequence[float], gaps: Sequence[float], impedance: float
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A row of balls' contact rows: masses m (kg), initial gaps (m), their count n, the
+    n-1 x n Jacobian of the gaps (-1 on ball i, +1 on ball i + 1), M^-1 (1/kg), the
+    inverse inertia in contact space A = J M^-1 J^T (1/kg) and MuJoCo's regularizer
+    R = (1 - d)/d diag(A)."""
+    m = np.asarray(masses, float)
+    gap0 = np.asarray(gaps, float)
+    n = m.size
+    jac = np.zeros((n - 1, n))
+    for i in range(n - 1):
+        jac[i, i], jac[i, i + 1] = -1.0, 1.0
+    inverse_mass = np.diag(1 / m)
+    a_full = jac @ inverse_mass @ jac.T
+    r_full = np.diag((1 - impedance) / impedance * np.diag(a_full))
+    return m, gap0, n, jac, inverse_mass, a_full, r_full
+
+
 def soft_chain_velocities(
     masses: np.ndarray,
     gaps: np.ndarray,
@@ -508,15 +527,7 @@ def soft_chain_velocities(
     """
     from scipy import integrate, optimize
 
-    m = np.asarray(masses, float)
-    gap0 = np.asarray(gaps, float)
-    n = m.size
-    jac = np.zeros((n - 1, n))
-    for i in range(n - 1):
-        jac[i, i], jac[i, i + 1] = -1.0, 1.0
-    inverse_mass = np.diag(1 / m)
-    a_full = jac @ inverse_mass @ jac.T
-    r_full = np.diag((1 - impedance) / impedance * np.diag(a_full))
+    m, gap0, n, jac, inverse_mass, a_full, r_full = _soft_chain_rows(masses, gaps, impedance)
     k, b, d = stiffness, damping, impedance
 
     def rhs(_t: float, y: np.ndarray) -> np.ndarray:
@@ -577,15 +588,7 @@ def soft_chain_releases(
     """
     from scipy import integrate, optimize
 
-    m = np.asarray(masses, float)
-    gap0 = np.asarray(gaps, float)
-    n = m.size
-    jac = np.zeros((n - 1, n))
-    for i in range(n - 1):
-        jac[i, i], jac[i, i + 1] = -1.0, 1.0
-    inverse_mass = np.diag(1 / m)
-    a_full = jac @ inverse_mass @ jac.T
-    r_full = np.diag((1 - impedance) / impedance * np.diag(a_full))
+    m, gap0, n, jac, inverse_mass, a_full, r_full = _soft_chain_rows(masses, gaps, impedance)
     k, b, d = stiffness, damping, impedance
 
     def forces(y: np.ndarray, touching: np.ndarray | None = None) -> np.ndarray:
