@@ -22,6 +22,7 @@ an accuracy target, which is how the smooth labs choose their default timestep.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 #: the one safety factor over the labs' leading-order error estimates. Measured over the
@@ -88,3 +89,19 @@ def rk4_timestep(omega: float, accuracy: float) -> float:
     if not (accuracy > 0 and math.isfinite(accuracy)):
         raise ValueError(f"accuracy must be positive, got {accuracy!r}")
     return (120 * accuracy / SAFETY) ** 0.25 / omega
+
+
+def step_meeting(estimate: Callable[[float], float], accuracy: float, longest: float) -> float:
+    """The timestep (s) at which ``estimate(h)``, an error model growing monotonically with
+    h, equals ``accuracy``: bisection in log h between 1e-7 x ``longest`` and ``longest``
+    (60 halvings), or ``longest`` itself when it already meets it."""
+    low, high = math.log(longest * 1e-7), math.log(longest)
+    if estimate(math.exp(high)) <= accuracy:
+        return math.exp(high)
+    for _ in range(60):
+        middle = 0.5 * (low + high)
+        if estimate(math.exp(middle)) > accuracy:
+            high = middle
+        else:
+            low = middle
+    return math.exp(low)

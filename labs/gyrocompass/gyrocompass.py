@@ -24,6 +24,7 @@ from labs.engine.tolerance import (
     rk4_energy_drift,
     rk4_phase_error,
     roundoff,
+    step_meeting,
 )
 from labs.gyrocompass.common import (
     EARTH_INERTIA,
@@ -195,16 +196,7 @@ def horizontal_timestep(p: HorizontalParams, accuracy: float) -> float:
     estimate grows monotonically with h), at most 1/20 of a radian-cycle of the swing's
     fastest phase rate."""
     cycle = 2 * math.pi / _horizontal_omega(p)
-    low, high = math.log(cycle * 1e-7), math.log(cycle / 20)
-    if sum(_horizontal_period_terms(p, math.exp(high))) <= accuracy:
-        return math.exp(high)
-    for _ in range(60):
-        middle = 0.5 * (low + high)
-        if sum(_horizontal_period_terms(p, math.exp(middle))) > accuracy:
-            high = middle
-        else:
-            low = middle
-    return math.exp(low)
+    return step_meeting(lambda h: sum(_horizontal_period_terms(p, h)), accuracy, cycle / 20)
 
 
 def _earth_rate_change(p: Any, spin_momentum: float) -> float:

@@ -19,6 +19,7 @@ from labs.engine.tolerance import (
     FLOOR,
     SAFETY,
     rk4_energy_drift,
+    step_meeting,
 )
 from labs.pendulum.common import (
     SimpleParams,
@@ -51,16 +52,7 @@ def simple_timestep(p: SimpleParams, accuracy: float) -> float:
     (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate
     grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period."""
     period = theory.small_angle_period(p.length, p.g)
-    low, high = math.log(period * 1e-7), math.log(period / 20)
-    if sum(_simple_period_terms(p, math.exp(high))) <= accuracy:
-        return math.exp(high)
-    for _ in range(60):
-        middle = 0.5 * (low + high)
-        if sum(_simple_period_terms(p, math.exp(middle))) > accuracy:
-            high = middle
-        else:
-            low = middle
-    return math.exp(low)
+    return step_meeting(lambda h: sum(_simple_period_terms(p, h)), accuracy, period / 20)
 
 
 @register
