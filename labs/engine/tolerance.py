@@ -91,11 +91,14 @@ def rk4_timestep(omega: float, accuracy: float) -> float:
     return (120 * accuracy / SAFETY) ** 0.25 / omega
 
 
-def step_meeting(estimate: Callable[[float], float], accuracy: float, longest: float) -> float:
+def step_meeting(
+    estimate: Callable[[float], float], accuracy: float, shortest: float, longest: float
+) -> float:
     """The timestep (s) at which ``estimate(h)``, an error model growing monotonically with
-    h, equals ``accuracy``: bisection in log h between 1e-7 x ``longest`` and ``longest``
-    (60 halvings), or ``longest`` itself when it already meets it."""
-    low, high = math.log(longest * 1e-7), math.log(longest)
+    h, equals ``accuracy``: bisection in log h between ``shortest`` and ``longest`` (60
+    halvings), or ``longest`` itself when it already meets it (``shortest`` when nothing
+    does: the budget then names the run's size)."""
+    low, high = math.log(shortest), math.log(longest)
     if estimate(math.exp(high)) <= accuracy:
         return math.exp(high)
     for _ in range(60):

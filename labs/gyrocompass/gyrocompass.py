@@ -196,7 +196,9 @@ def horizontal_timestep(p: HorizontalParams, accuracy: float) -> float:
     estimate grows monotonically with h), at most 1/20 of a radian-cycle of the swing's
     fastest phase rate."""
     cycle = 2 * math.pi / _horizontal_omega(p)
-    return step_meeting(lambda h: sum(_horizontal_period_terms(p, h)), accuracy, cycle / 20)
+    return step_meeting(
+        lambda h: sum(_horizontal_period_terms(p, h)), accuracy, cycle * 1e-7, cycle / 20
+    )
 
 
 def _earth_rate_change(p: Any, spin_momentum: float) -> float:

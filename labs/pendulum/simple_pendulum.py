@@ -52,7 +52,9 @@ def simple_timestep(p: SimpleParams, accuracy: float) -> float:
     (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate
     grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period."""
     period = theory.small_angle_period(p.length, p.g)
-    return step_meeting(lambda h: sum(_simple_period_terms(p, h)), accuracy, period / 20)
+    return step_meeting(
+        lambda h: sum(_simple_period_terms(p, h)), accuracy, period * 1e-7, period / 20
+    )
 
 
 @register
