@@ -28,8 +28,8 @@ RATIO_LIMIT = 100.0
 
 #: quantities still more than RATIO_LIMIT above their error at the defaults, with no reason
 #: saying why: issue 12's item 2 left open on this branch. Each is a tolerance whose
-#: error model is a bound on the wrong rate (the tops' and the torque-free body's drifts
-#: seen in space), a fixed idealization term far above the simulated error (the cradle's,
+#: error model is a bound on the wrong rate (the tops' drifts seen in space), a fixed
+#: idealization term far above the simulated error (the cradle's,
 #: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
@@ -44,10 +44,6 @@ STILL_LOOSE = {
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
     "struck_rod.center_of_percussion",
-    "torque_free_symmetric.space_cone_rate",
-    "torque_free_symmetric.space_cone_angle",
-    "torque_free_symmetric.nutation_angle",
-    "torque_free_symmetric.momentum_drift",
     # came with the families and measurements merged beside this test (particles, the
     # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
     # open under issue 12. The bicycle's fast growth rate: its contact error is not first

@@ -95,16 +95,104 @@ def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
     return SAFETY * rk4_phase_error(_body_rate(p), dt) + FLOOR
 
 
-def _space_tolerance(p: SymmetricParams, dt: float) -> float:
-    """SAFETY max(1, I1/I3) (W h)^4 / 120 at W = max(|H|/I1, lambda), the fastest rate:
-    what is seen in space (the axis, H) carries the integrated orientation's error, which
-    turns at the space-cone rate |H|/I1 as well as at the body's lambda, and which grows
-    with I1/I3 on a slender body, as on the top (labs/top/common.py, rk4_rate_tolerance: a given
-    error of the spin's phase moves the slow transverse motion I1/I3 times as much;
-    measured here 6.5x the I1/I3 = 1 estimate at I1/I3 = 25). At the defaults these
-    quantities sit 300-800x under it."""
-    ratio = max(1.0, p.inertia_transverse / p.inertia_axial)
-    return SAFETY * ratio * rk4_phase_error(_symmetric_fastest(p), dt) + FLOOR
+def _space_geometry(p: SymmetricParams) -> tuple[float, float, float, float]:
+    """(lambda, phi' = |H|/I1, sin theta, cos theta): the body-cone rate |lambda|, the
+    space-cone rate and the nutation angle theta between the axis and H
+    (cos theta = I3 w3/|H|, sin theta = I1 w_perp/|H|)."""
+    i1, i3, w3, wp = p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate
+    momentum = math.hypot(i1 * wp, i3 * w3)
+    return _body_rate(p), momentum / i1, i1 * wp / momentum, i3 * w3 / momentum
+
+
+def _orientation_error(p: SymmetricParams, dt: float) -> float:
+    """The orientation integrator's own error, as the tilt of H (rad) it causes twice over:
+    C lambda w_perp (|w| + lambda)^2 h^4, C = 1/200.
+
+    MuJoCo steps the ball joint's quaternion along the exponential of the body-frame
+    angular velocity; a steady spin is exact, so its error starts with w's derivative in
+    the body, |dw/dt| = lambda w_perp, times the rates it is composed with (|w|, lambda)
+    squared: a 4th-order term, h^4 per unit time; it does not accumulate in H: the error's
+    part across H turns about H with the body at phi', so H's measured direction wobbles
+    with an amplitude (the rate over phi'), and max |H - H0| is twice that. C: measured over
+    40 random points (I3/I1 0.05 to 1.98, w3 0.3 to 50, w_perp 0.1 to 50 rad/s), then
+    checked at 30 more (I3/I1 down to 1e-4), with :func:`_momentum_error`'s other term:
+    max |H - H0| at 0.16 to 2.1 of the sum (4th order in h: 16.2x per halving at the
+    defaults)."""
+    rate, _, _, _ = _space_geometry(p)
+    w = math.hypot(p.spin, p.transverse_rate)
+    return rate * p.transverse_rate * (w + rate) ** 2 * dt**4 / 200
+
+
+def _momentum_error(p: SymmetricParams, dt: float) -> float:
+    """max |H - H0| / |H|: 2 sin(theta) (lambda/phi') eps from the body cone's phase
+    error, eps = (lambda h)^4/120, plus the orientation's own error
+    (:func:`_orientation_error`).
+
+    RK4 turns w in the body at lambda (1 - eps) (the spin w3 is exact); the body carries
+    that phase error into space at phi', so H's transverse part (sin theta of |H|) is off
+    by lambda eps/phi' of it, and max |H - H0| of a wobble is twice that. (Reading the
+    phase error as a body with I1 off by eps |I3 - I1|/I3 overstates it on a slender body,
+    1/cos(theta) times: up to 1e4x at I3/I1 = 1e-4, where the orientation's error cancels
+    it.) Over 70 random points (I3/I1 1e-4 to 1.98, w3 0.3 to 50, w_perp 0.1 to 50 rad/s)
+    max |H - H0| sits at 0.16 to 2.1 of the sum. A third term matters at coarse steps:
+    RK4's amplitude loss N (lambda h)^6/144 of w_perp (as in the body-cone angle's
+    tolerance) shrinks H's transverse part, sin(theta) of |H|, by that by the run's end
+    (at I3/I1 = 2.4e-4 and lambda h = 0.1 it is 2/3 of the error)."""
+    _, _, sine, _ = _space_geometry(p)
+    return _tilt_error(p, dt) + sine * _amplitude_loss(p, dt)
+
+
+def _tilt_error(p: SymmetricParams, dt: float) -> float:
+    """The phase and orientation terms of :func:`_momentum_error` (twice H's tilt)."""
+    rate, phi, sine, _ = _space_geometry(p)
+    return 2 * sine * rate / phi * rk4_phase_error(rate, dt) + _orientation_error(p, dt)
+
+
+def _amplitude_loss(p: SymmetricParams, dt: float) -> float:
+    """RK4's relative loss of w_perp by the run's end, N (lambda h)^6/144."""
+    return rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) / 2
+
+
+def _space_rate_error(p: SymmetricParams, dt: float) -> float:
+    """The space-cone rate's relative error: cos(theta) (lambda/phi') eps from the body
+    cone's phase error, plus (lambda/phi')^2 of the orientation's own error.
+
+    With w3 and theta fixed, phi' = |H|/I1 = sqrt(w_perp^2 + (I3 w3/I1)^2) moves with
+    1/I1 as d phi' = cos(theta) d lambda (the modified body of :func:`_momentum_error`),
+    relative: cos(theta) lambda/phi' eps. The orientation's own error turns the axis's
+    azimuth about H by (lambda/phi')^2 of the tilt it gives H (0.46 to 0.76 of it over the
+    11 of 40 random points where it dominates)."""
+    rate, phi, _, cosine = _space_geometry(p)
+    eps = rk4_phase_error(rate, dt)
+    return cosine * rate / phi * eps + (rate / phi) ** 2 * _orientation_error(p, dt)
+
+
+def _space_rate_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY x :func:`_space_rate_error` + FLOOR."""
+    return SAFETY * _space_rate_error(p, dt) + FLOOR
+
+
+def _momentum_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY x :func:`_momentum_error` + FLOOR."""
+    return SAFETY * _momentum_error(p, dt) + FLOOR
+
+
+def _nutation_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY x (half :func:`_tilt_error`, H's tilt, + sin(theta) cos(theta) N
+    (lambda h)^6/288: tan(theta) = I1 w_perp/(I3 w3) moves by sin(theta) cos(theta) of
+    w_perp's loss, half of it on the mean over the run) + FLOOR."""
+    _, _, sine, cosine = _space_geometry(p)
+    return SAFETY * (_tilt_error(p, dt) + sine * cosine * _amplitude_loss(p, dt)) / 2 + FLOOR
+
+
+def _space_angle_tolerance(p: SymmetricParams, dt: float) -> float:
+    """SAFETY x (half :func:`_tilt_error` + |sin(theta) cos(theta) - sin(beta) cos(beta)|
+    N (lambda h)^6/288: the space-cone angle theta - beta moves by the nutation angle's
+    change less the body-cone angle's, half of it on the mean) + FLOOR."""
+    _, _, sine, cosine = _space_geometry(p)
+    _, half_sine = _transverse_share(p)
+    amplitude = abs(sine * cosine - half_sine) * _amplitude_loss(p, dt)
+    return SAFETY * (_tilt_error(p, dt) + amplitude) / 2 + FLOOR
 
 
 def _transverse_share(p: SymmetricParams) -> tuple[float, float]:
@@ -217,10 +305,12 @@ class TorqueFreeSymmetric(System):
             "rad/s",
             "rate of the symmetry axis about H, in space (framezaxis sensor)",
             "relative",
-            _space_tolerance,
-            "RK4 frequency error $5 \\max(1, I_1/I_3) (W h)^4/120$ at "
-            "$W = \\max(|H|/I_1, \\lambda)$: "
-            "the axis in space carries the integrated orientation's error",
+            _space_rate_tolerance,
+            "5 x ($\\cos\\theta\\, (\\lambda/\\dot\\phi)\\, (\\lambda h)^4/120$: "
+            "$\\dot\\phi = |H|/I_1$ moves with the body cone's phase error as "
+            "$\\cos\\theta\\, \\delta\\lambda$; plus $(\\lambda/\\dot\\phi)^2$ of "
+            "the orientation's own error $\\lambda \\omega_\\perp (|\\omega| + "
+            "\\lambda)^2 h^4/200$)",
         ),
         Quantity(
             "body_cone_angle",
@@ -237,17 +327,21 @@ class TorqueFreeSymmetric(System):
             "rad",
             "mean angle between w and H in space",
             "absolute",
-            lambda p, dt: _space_tolerance(p, dt),
-            "RK4 frequency error $5 (W h)^4/120$ at the fastest rate "
-            "$W = \\max(|H|/I_1, \\lambda)$: H is computed from the integrated orientation",
+            _space_angle_tolerance,
+            "5 x (the tilt of H, half the momentum drift's phase and orientation terms: a "
+            "mean angle to $H_0$ moves by it; + $|\\sin\\theta \\cos\\theta - "
+            "\\sin\\beta \\cos\\beta|\\, N (\\lambda h)^6/288$, the amplitude loss's "
+            "share)",
         ),
         Quantity(
             "nutation_angle",
             "rad",
             "mean angle between the symmetry axis (framezaxis) and H",
             "absolute",
-            lambda p, dt: _space_tolerance(p, dt),
-            "as the space-cone angle",
+            _nutation_tolerance,
+            "5 x (the tilt of H, half the momentum drift's phase and orientation terms, + "
+            "$\\sin\\theta \\cos\\theta\\, N (\\lambda h)^6/288$: RK4's amplitude loss "
+            "of $\\omega_\\perp$ moves $\\theta$, half of it on the mean)",
         ),
         Quantity(
             "energy_drift",
@@ -264,8 +358,13 @@ class TorqueFreeSymmetric(System):
             "1",
             "max |H - H0| / |H0|, H in space",
             "absolute",
-            lambda p, dt: _space_tolerance(p, dt),
-            "H in space carries the integrated orientation's error: as the space-cone angle",
+            _momentum_tolerance,
+            "5 x ($2 \\sin\\theta\\, (\\lambda/\\dot\\phi) (\\lambda h)^4/120$: "
+            "the body cone's phase error carried into space at $\\dot\\phi = |H|/I_1$ "
+            "wobbles H's transverse part; plus RK4's amplitude loss "
+            "$\\sin\\theta\\, N (\\lambda h)^6/144$ of it; plus the orientation's own error "
+            "$\\lambda \\omega_\\perp (|\\omega| + \\lambda)^2 h^4/200$, "
+            "4th order; measured 0.16 to 2.1 of the sum over 70 random points)",
         ),
     )
     convergence = Convergence("body_cone_rate", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
