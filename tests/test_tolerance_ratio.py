@@ -43,13 +43,13 @@ STILL_LOOSE = {
     "damped_gyrocompass.settled_tilt",
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
+    # the ratios' quadrature and RK4 errors are a common factor on every R/P, which moves
+    # no zero crossing: what moves it is the blow's arm shifting as the rod turns (the
+    # error at 0.42 to 0.59 of (r + w/2) x the force-weighted turn, theta/8 for a
+    # half-sine blow, over 8 points and 3 steps) and an h^2 part: the common factor varies
+    # across the strike points as 1 - 0.1 b^2 (90 g ball), which MuJoCo's regularizer
+    # (0.2 %) does not explain; not yet modelled
     "struck_rod.center_of_percussion",
-    # came with the families and measurements merged beside this test (particles, the
-    # bicycle, inertia, curves; the sleeping top's new threshold runs): the same work,
-    # open under issue 12. The bicycle's fast growth rate: its contact error is not first
-    # order in tc (+2.7e-5, +2.1e-5, +1.0e-6 1/s at tc = 0.5, 1, 2 ms, 8 m/s): the default's
-    # small error is a cancellation, not a margin.
-    "bicycle_free_runs.fast_growth_rate",
 }
 
 

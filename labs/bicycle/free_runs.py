@@ -112,8 +112,35 @@ def _linear_part(t: np.ndarray, lean: np.ndarray, duration: float) -> np.ndarray
     return late
 
 
+#: the fast run's growth-rate error e(v, tc) = e0 + a tc + c tc^2 (1/s; tc in s, the step
+#: tc/4 with it) at each of these speeds (m/s): the three terms solved from the runs at
+#: tc = 0.5, 1, 2, 4 ms (the all-default run otherwise). e0 does not shrink with tc (nor
+#: with the step): the model's departure from the benchmark's knife-edge wheels and point
+#: contacts; the contact's part is second order in tc, not first. The terms have opposite
+#: signs and cancel near tc = 2 ms (8 m/s: +2.72e-5, +2.11e-5, +1.0e-6, -7.09e-5 1/s at
+#: tc = 0.5, 1, 2, 4 ms), so the default's small error is a cancellation: the tolerance
+#: takes each term's size. The same at lean_rate 0.003 (+2.70e-5, +7.8e-7, -7.12e-5: the
+#: linear range) and at duration_s = 20; the linear theory's own lean read over the
+#: same window is off the capsize root by at most 4e-7 1/s (6.5 m/s, 12 s).
+FAST_ERROR_SPEEDS = (6.5, 7.25, 8.0, 9.0, 10.0)
+FAST_ERROR_E0 = (4.33e-5, 3.60e-5, 3.07e-5, 2.57e-5, 2.23e-5)
+FAST_ERROR_A = (-9.53e-3, -8.60e-3, -4.22e-3, 4.8e-4, 3.27e-3)
+FAST_ERROR_C = (-7.03, -6.02, -5.29, -4.59, -4.06)
+
+
+def fast_growth_error(speed: float, timeconst: float) -> float:
+    """|e0| + |a| tc + |c| tc^2 (1/s) at ``speed``: the fast run's growth-rate error terms'
+    sizes (:data:`FAST_ERROR_E0` etc., interpolated linearly in speed)."""
+    terms = (
+        np.interp(speed, FAST_ERROR_SPEEDS, np.abs(table)) * timeconst**power
+        for power, table in enumerate((FAST_ERROR_E0, FAST_ERROR_A, FAST_ERROR_C))
+    )
+    return float(sum(terms))
+
+
 def _fast_tolerance(p: FreeRunParams, dt: float) -> float:
-    return common.contact_tolerance("capsize", p.fast_speed, p.contact_timeconst)
+    """CONTACT_MARGIN x :func:`fast_growth_error`."""
+    return common.CONTACT_MARGIN * fast_growth_error(p.fast_speed, p.contact_timeconst)
 
 
 def _stable_tolerance(p: FreeRunParams, dt: float) -> float:
@@ -202,8 +229,10 @@ class BicycleFreeRuns(System):
             f"{LINEAR_LEAN} rad, the linear range (the capsize root)",
             "absolute",
             _fast_tolerance,
-            "the capsize root's contact error, $k(v)\\,t_c + e_0$ with its rim floor "
-            "$e_0 = 10^{-4}$/s; tolerance $1.5\\,(k(v)\\,t_c + e_0)$",
+            "the error measured as $e_0(v) + a(v)\\, t_c + c(v)\\, t_c^2$ at 6.5 to 10 m/s "
+            "($e_0$ = 3.1e-5/s, $c$ = -5.3/s$^3$ at 8 m/s: the model's wheels against the "
+            "benchmark's, and the contact's second-order part); its terms cancel near "
+            "$t_c$ = 2 ms, so the tolerance is $1.5\\,(|e_0| + |a|\\, t_c + |c|\\, t_c^2)$",
         ),
     )
     convergence = Convergence(
