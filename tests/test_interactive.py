@@ -24,6 +24,7 @@ import subprocess
 import sys
 import time
 
+import msgpack
 import mujoco
 import numpy as np
 import pytest
@@ -655,3 +656,40 @@ def test_a_move_is_timed_on_both_sides_and_held_until_answered(page, pendulum):
     drawn = page.evaluate("viewer.renderer.info.render.frame")
     page.wait_for_function(f"viewer.renderer.info.render.frame > {drawn}")
     check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 1.25})
+    check_lit_per_vertex_as_sent(page, server)
+
+
+_MATERIALS = """(paths) => paths.map(path => {
+  const node = viewer.scene_tree.find(path.split('/').filter(x => x.length));
+  let mesh = null;
+  node.object.traverse(o => { if (mesh === null && o.isMesh) { mesh = o; } });
+  const m = mesh.material;
+  return {type: m.type, color: m.color.getHex(), opacity: m.opacity,
+          transparent: m.transparent, side: m.side};
+})"""
+
+
+def check_lit_per_vertex_as_sent(page, server) -> None:
+    """On this software rasterizer every solid the current scene sent with a Phong material
+    (meshcat's) is drawn with a Lambert one (lit per vertex: a third of the frame's CPU),
+    with the colour, opacity, transparency and side the server sent."""
+    assert page.evaluate("window.dynlab.software.lighting").startswith("per vertex")
+    sent = {}
+    for message in server.scene.scene.messages():
+        command = msgpack.unpackb(message, raw=False, strict_map_key=False)
+        if command.get("type") != "set_object":
+            continue
+        for material in command["object"].get("materials", []):
+            if material["type"] == "MeshPhongMaterial":
+                sent[command["path"]] = material
+    assert len(sent) >= 10  # the pendulum's bodies, ghosts, arrow and floor
+    drawn = page.evaluate(_MATERIALS, list(sent))
+    for (path, material), shown in zip(sent.items(), drawn, strict=True):
+        assert shown["type"] == "MeshLambertMaterial", (path, shown)
+        expected = {
+            "color": material["color"],
+            "opacity": material.get("opacity", 1.0),
+            "transparent": bool(material.get("transparent", False)),
+            "side": material.get("side", 0),
+        }
+        assert {k: shown[k] for k in expected} == pytest.approx(expected), path

@@ -120,6 +120,7 @@ def slider_latency(
                     simulated.append(1e3 * float(server.last_result.wall_time))
                 own, browser_cpu = time.process_time() - own, descendants_cpu() - browser_cpu
                 breakdown = page.evaluate(f"window.dynlab.moves.slice(-{moves})")
+                frame = frame_cost(page)
             finally:
                 browser.close()
     finally:
@@ -134,6 +135,12 @@ def slider_latency(
         "simulation_median_ms": statistics.median(simulated),
         "target_ms": 250.0,
         "stages_median_ms": stages(breakdown),
+        # the worker thread's CPU time in each server stage (time.thread_time)
+        "server_cpu_median_ms": {
+            key: statistics.median(m["server_cpu_ms"][key] for m in breakdown)
+            for key in ("simulate", "record", "diff")
+        },
+        "frame_cost": frame,
         # CPU time per move, which the machine's load does not scale: this process (the
         # server's threads, and Playwright's client) and the browser's processes (with
         # Playwright's driver), over the moves and the waits between them
@@ -144,6 +151,41 @@ def slider_latency(
             key: statistics.median(m["update"][key] for m in breakdown)
             for key in ("messages", "bytes")
         },
+    }
+
+
+#: draws the page's scene ``n`` times, each finished (a one-pixel read waits for it)
+_FRAMES = """(n) => {
+  const renderer = viewer.renderer, gl = renderer.getContext(), pixel = new Uint8Array(4);
+  const draw = () => {
+    renderer.render(viewer.scene, viewer.camera);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+  };
+  draw();
+  const start = performance.now();
+  for (let i = 0; i < n; i++) { draw(); }
+  return (performance.now() - start) / n;
+}"""
+
+
+def frame_cost(page: Any, frames: int = 10) -> dict[str, Any]:
+    """What one frame of the page's scene costs to draw, apart from everything else a move
+    does: the wall time in the page and the browser's CPU time (from /proc) per frame over
+    ``frames`` frames drawn back to back, the animation paused; with the rasterizer's name
+    and the page's lighting (a GPU draws this scene in about a millisecond; a software
+    rasterizer computes every pixel on the CPU)."""
+    page.evaluate("viewer.animator.pause()")
+    cpu = descendants_cpu()
+    wall = page.evaluate(_FRAMES, frames)
+    cpu = descendants_cpu() - cpu
+    software = page.evaluate("window.dynlab.software")
+    size = page.evaluate("[viewer.renderer.domElement.width, viewer.renderer.domElement.height]")
+    return {
+        "wall_ms": wall,
+        "cpu_ms": 1e3 * cpu / (frames + 1),
+        "renderer": software["renderer"],
+        "lighting": software.get("lighting", ""),
+        "canvas": size,
     }
 
 
@@ -238,6 +280,17 @@ def main(argv: list[str] | None = None) -> int:
             f"{cpu['browser']:.0f} ms the browser (which, only playing, takes "
             f"{out['browser_cpu_playing_ms_per_s']:.0f} ms a second); load average "
             f"{out['load_average']:.1f}"
+        )
+        server = out["server_cpu_median_ms"]
+        print(
+            "  server CPU (the worker thread): simulate {simulate:.1f} ms, record "
+            "{record:.1f} ms, diff {diff:.1f} ms".format(**server)
+        )
+        frame = out["frame_cost"]
+        print(
+            f"  one frame alone ({frame['canvas'][0]}x{frame['canvas'][1]}, "
+            f"{frame['renderer']}, lighting {frame['lighting']}): {frame['wall_ms']:.0f} ms "
+            f"wall, {frame['cpu_ms']:.0f} ms of the browser's CPU"
         )
         update = out["update_median"]
         print(f"  the update: {update['messages']:g} messages, {update['bytes']:g} bytes")

@@ -303,9 +303,10 @@ INTERACTIVE_SCRIPT = r"""
     var old = viewer.renderer, gl = old.getContext();
     var info = gl.getExtension("WEBGL_debug_renderer_info");
     var name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
-    if (!/swiftshader|llvmpipe|softpipe|software/i.test(name) ||
-        !gl.getContextAttributes().antialias) {
-      return {renderer: name, multisampling: gl.getContextAttributes().antialias};
+    var soft = /swiftshader|llvmpipe|softpipe|software/i.test(name);
+    if (!soft || !gl.getContextAttributes().antialias) {
+      return {renderer: name, software: soft,
+              multisampling: gl.getContextAttributes().antialias};
     }
     var renderer = new old.constructor({antialias: false, alpha: true});
     renderer.shadowMap.enabled = old.shadowMap.enabled;
@@ -318,7 +319,32 @@ INTERACTIVE_SCRIPT = r"""
     viewer.renderer = renderer;
     old.dispose();
     viewer.set_dirty();
-    return {renderer: name, multisampling: false};
+    return {renderer: name, software: true, multisampling: false};
+  }
+  // The same machines light each pixel again for every light: meshcat draws every solid
+  // with MeshPhongMaterial (lit per pixel by its two point lights, its fill and ambient
+  // light), and the pendulum's frame (640x269 canvas, 16 meshes, the floor across most
+  // of it) cost 102-126 ms of the browser's CPU so, 37-53 ms with the same colours lit
+  // per vertex (MeshLambertMaterial, three.js r132: Gouraud), measured three times each
+  // in turn (SwiftShader, load average 20). The picture hardly changes: meshcat keeps
+  // three.js's default specular colour (0x111111, a highlight of 7% at most) and the
+  // spheres have 441 vertices; the floor's shading and the faint highlights go (a mean
+  // difference of 11/255 a channel in the pendulum's view). So on a software rasterizer
+  // only, every Phong material the scene receives is drawn as a Lambert copy (colour,
+  // opacity, side, emissive: Material.copy), found before the next frame; a GPU keeps
+  // meshcat's materials. No light casts a shadow in meshcat's scene (its spot light, the
+  // only one that could, is hidden), so there is no shadow pass to cut.
+  var perVertex = software.software && MeshCat.THREE && MeshCat.THREE.MeshLambertMaterial;
+  software.lighting = perVertex ? "per vertex (MeshLambertMaterial)" : "meshcat's";
+  dynlab.relight = Boolean(perVertex);
+  function lightPerVertex() {
+    dynlab.relight = false;
+    viewer.scene.traverse(function (object) {
+      var phong = object.material;
+      if (!object.isMesh || !phong || !phong.isMeshPhongMaterial) { return; }
+      object.material = new perVertex().copy(phong);
+      phong.dispose();
+    });
   }
   function send(message) {
     message.token = config.token;
@@ -349,6 +375,7 @@ INTERACTIVE_SCRIPT = r"""
       dynlab.awaiting = 0;
     }
     dynlab.mustDraw = false;
+    if (dynlab.relight) { lightPerVertex(); }
     render();
   };
   // a drag fires on every mouse move: send at most one message per MIN_INTERVAL ms, the
@@ -479,7 +506,8 @@ INTERACTIVE_SCRIPT = r"""
     }
     if (cmd.type === "dynlab_batch") {
       var move = {run: cmd.state.run, sent: dynlab.sentAt, handled: performance.now(),
-                  server_ms: cmd.state.server_ms, update: cmd.state.update,
+                  server_ms: cmd.state.server_ms, server_cpu_ms: cmd.state.server_cpu_ms,
+                  update: cmd.state.update,
                   frames_while_waiting: viewer.renderer.info.render.frame - dynlab.framesAtSend};
       dynlab.moves.push(move);
       if (dynlab.moves.length > 100) { dynlab.moves.shift(); }
@@ -500,6 +528,7 @@ INTERACTIVE_SCRIPT = r"""
       showStatus("refused: " + cmd.reason, true);
     } else {
       handle(cmd);
+      if (perVertex && cmd.type === "set_object") { dynlab.relight = true; }
     }
   };
 })();
@@ -663,13 +692,17 @@ class InteractiveServer(ViewServer):
     # ---- the worker thread
     def _simulate(self, settings: Settings) -> None:
         marks = {"requested": self._requested_at, "started": time.perf_counter()}
+        # and the worker thread's CPU time, which the machine's load does not scale
+        cpu = {"started": time.thread_time()}
         self.broadcast([_pack({"type": "dynlab_busy"})])
         try:
             result = run_settings(self.system, settings)
             marks["simulated"] = time.perf_counter()
+            cpu["simulated"] = time.thread_time()
             recorder = _KeyedRecorder()
             recording = record_run(self.system, result, recorder)
             marks["recorded"] = time.perf_counter()
+            cpu["recorded"] = time.thread_time()
         except (InputError, SimulationFailed, MeasurementFailed) as error:
             self._refuse(str(error))
             return
@@ -686,7 +719,16 @@ class InteractiveServer(ViewServer):
         self.scene.replace(recorder, packed_state)
         self.recording, self.caption = recording, recording.caption
         marks["compared"] = time.perf_counter()
+        cpu["compared"] = time.thread_time()
         state["server_ms"] = server_times(marks)
+        state["server_cpu_ms"] = {
+            stage: 1e3 * (cpu[end] - cpu[start])
+            for stage, start, end in (
+                ("simulate", "started", "simulated"),
+                ("record", "simulated", "recorded"),
+                ("diff", "recorded", "compared"),
+            )
+        }
         state["update"] = {"messages": len(messages), "bytes": sum(map(len, messages))}
         self.broadcast([_pack({"type": "dynlab_batch", "messages": messages, "state": state})])
 
