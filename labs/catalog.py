@@ -28,6 +28,18 @@ numpy or scipy, names another file, so a stored document is never shown for sour
 was not computed from; computing the key reads about 1.8 MB (about 6 ms of CPU). A
 missing, unreadable or corrupt file, or an unwritable directory, only means the documents
 are computed again from the declarations, as without the catalog.
+
+**The wheel's catalog.** The first call after an install has no file in the cache yet, and
+computing the documents costs 0.77 s of CPU for `list` and 1.1 s for `show
+simple_pendulum` (2-5 s wall at load 15-28 on 2 cores). So the wheel's build
+(``setup.py``) writes every system's documents into ``labs/catalog.json``
+(:func:`write_shipped`, :data:`SHIPPED`), keyed by the second hash of :func:`catalog_keys`:
+the same source, Python version and numpy/scipy version files, without what differs
+between the build's directory and the install's (the places, the files' times). When the
+cache has no file for this source, that one is read if its key is this install's: the
+first `list` then costs what a stored catalog does (0.11-0.12 s of CPU, as the cache's
+file). An edited install, or another numpy or scipy than the build's, has another key, and
+the documents are computed and stored as before.
 """
 
 from __future__ import annotations
@@ -77,6 +89,9 @@ KEPT_CATALOGS = 8
 SOURCE_PACKAGES = ("labs", "analytic")
 #: the libraries whose results the closed forms return (their versions enter the key)
 LIBRARIES = ("numpy", "scipy")
+#: the catalog a wheel carries, every system's documents computed when it was built
+#: (``setup.py``'s build step calls :func:`write_shipped`), beside this module
+SHIPPED = "catalog.json"
 
 
 def lab_modules() -> list[str]:
@@ -190,23 +205,36 @@ def _read_bytes(path: str) -> bytes:
         return stream.read()
 
 
-def catalog_key() -> str:
-    """A hash of everything the documents are computed from: the relative path and bytes
-    of every ``.py`` file of :data:`SOURCE_PACKAGES` (found where they are imported
-    from), the Python version, and for each of :data:`LIBRARIES` its ``version.py`` (and
-    the size and time of its ``__init__.py``, which a reinstall rewrites)."""
-    digest = hashlib.blake2b(digest_size=16)
+def catalog_keys() -> tuple[str, str]:
+    """Two hashes of everything the documents are computed from, in one reading of the
+    source: the relative path and bytes of every ``.py`` file of :data:`SOURCE_PACKAGES`
+    (found where they are imported from), the Python version and platform, and for each
+    of :data:`LIBRARIES` its ``version.py``.
 
-    def feed(*parts: str | bytes) -> None:
+    The first names the catalog in the user's cache and adds where each package is (a
+    checkout and an install keep separate files) and the size and time of each library's
+    ``__init__.py`` (which a reinstall rewrites). The second, :data:`SHIPPED`'s key, leaves
+    out what differs between the build's directory and the install's (the packages'
+    places, the files' times): it is the same wherever the same source runs with the same
+    Python, numpy and scipy."""
+    user = hashlib.blake2b(digest_size=16)
+    shipped = hashlib.blake2b(digest_size=16)
+
+    def feed(*parts: str | bytes, portable: bool = True) -> None:
         for part in parts:
             data = part.encode() if isinstance(part, str) else part
-            digest.update(b"%d:" % len(data) + data)
+            framed = b"%d:" % len(data) + data
+            user.update(framed)
+            if portable:
+                shipped.update(framed)
 
     feed(f"format {CATALOG_FORMAT}", sys.version, sys.platform)
     for package in SOURCE_PACKAGES:
         root = _package_directory(package)
-        feed(f"package {package}", str(root))
+        feed(f"package {package}")
+        feed(str(root), portable=False)
         if root is None:
+            feed("absent")
             continue
         for directory, subdirectories, files in os.walk(root):
             subdirectories[:] = sorted(d for d in subdirectories if d != "__pycache__")
@@ -217,14 +245,27 @@ def catalog_key() -> str:
                     feed(relative, _read_bytes(path))
     for library in LIBRARIES:
         root = _package_directory(library)
-        feed(f"library {library}", str(root))
+        feed(f"library {library}")
+        feed(str(root), portable=False)
         if root is None:
+            feed("absent")
             continue
         version = os.path.join(root, "version.py")
         feed(_read_bytes(version) if os.path.isfile(version) else b"")
         init = os.stat(os.path.join(root, "__init__.py"))
-        feed(f"{init.st_size} {init.st_mtime_ns}")
-    return digest.hexdigest()
+        feed(f"{init.st_size} {init.st_mtime_ns}", portable=False)
+    return user.hexdigest(), shipped.hexdigest()
+
+
+def catalog_key() -> str:
+    """The user's catalog's key (:func:`catalog_keys`' first)."""
+    return catalog_keys()[0]
+
+
+def shipped_path() -> str:
+    """Where :data:`SHIPPED` is: beside this module (an installed wheel carries it; a
+    checkout has none)."""
+    return os.path.join(labs.__path__[0], SHIPPED)
 
 
 def cache_directory() -> str | None:
@@ -250,12 +291,15 @@ class Catalog:
     far. ``listing`` and ``description`` compute what is missing from the declarations
     and store it (best effort: a directory that cannot be written is no error)."""
 
-    def __init__(self, directory: str | None) -> None:
+    def __init__(self, directory: str | None, shipped: str | None = None) -> None:
         self.directory = directory
-        self.key = catalog_key() if directory is not None else ""
+        self.key, self.shipped_key = catalog_keys() if directory is not None else ("", "")
         self.systems: list[dict[str, Any]] | None = None
         self.shown: dict[str, dict[str, Any]] = {}
+        self.source = "declarations"  # or "cache", or "shipped": where the documents came from
         self._read()
+        if self.systems is None and directory is not None:
+            self._read_shipped(shipped or shipped_path())
 
     @property
     def path(self) -> str | None:
@@ -264,25 +308,34 @@ class Catalog:
         return os.path.join(self.directory, f"catalog-{self.key}.json")
 
     def _read(self) -> None:
-        path = self.path
-        if path is None:
-            return
+        if self.path is not None and self._take(self.path, self.key):
+            self.source = "cache"
+
+    def _read_shipped(self, path: str) -> None:
+        """The wheel's catalog, if it was computed from this very source with this Python,
+        numpy and scipy (its key): every system's documents, so even the first `list` or
+        `show` after an install imports no declaration."""
+        if self._take(path, self.shipped_key):
+            self.source = "shipped"
+
+    def _take(self, path: str, key: str) -> bool:
+        """The documents of the catalog file ``path`` if it is whole and has ``key``."""
         try:
             with open(path, encoding="utf-8") as stream:
                 stored = json.load(stream)
         except (OSError, ValueError):
-            return
+            return False
         if (
             not isinstance(stored, dict)
             or stored.get("format") != CATALOG_FORMAT
-            or stored.get("key") != self.key
+            or stored.get("key") != key
         ):
-            return
+            return False
         systems, shown = stored.get("systems"), stored.get("show")
-        if isinstance(systems, list):
-            self.systems = systems
-        if isinstance(shown, dict):
-            self.shown = shown
+        if not isinstance(systems, list) or not isinstance(shown, dict):
+            return False
+        self.systems, self.shown = systems, shown
+        return True
 
     def _write(self) -> None:
         path = self.path
@@ -294,21 +347,9 @@ class Catalog:
             "systems": self.systems,
             "show": self.shown,
         }
-        # written whole to a name of this process's own, then renamed over the catalog: a
-        # reader sees the old file or the new one, never half of one
-        temporary = os.path.join(
-            self.directory, f".catalog-{os.getpid()}-{os.urandom(4).hex()}.tmp"
-        )
         try:
             os.makedirs(self.directory, exist_ok=True)
-            try:
-                with open(temporary, "x", encoding="utf-8") as stream:
-                    json.dump(document, stream, allow_nan=False)
-                os.replace(temporary, path)
-            except BaseException:
-                if os.path.exists(temporary):
-                    os.unlink(temporary)
-                raise
+            _write_whole(path, document)
             _prune(self.directory)
         except (OSError, ValueError):
             pass
@@ -336,6 +377,43 @@ class Catalog:
         if name not in self.shown:
             self._from_declarations(name)
         return self.shown[name]
+
+
+def _write_whole(path: str, document: dict[str, Any]) -> None:
+    """``document`` as JSON at ``path``, written whole to a name of this process's own and
+    renamed over it: a reader sees the old file or the new one, never half of one."""
+    directory = os.path.dirname(path)
+    temporary = os.path.join(directory, f".catalog-{os.getpid()}-{os.urandom(4).hex()}.tmp")
+    try:
+        with open(temporary, "x", encoding="utf-8") as stream:
+            json.dump(document, stream, allow_nan=False)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
+def write_shipped(path: str | None = None) -> str:
+    """Compute every system's documents from the declarations and write them, under the
+    shipped key (:func:`catalog_keys`), to ``path`` (default :func:`shipped_path`): the
+    wheel's build step, in a fresh interpreter that imports ``labs`` from the build's
+    copy of the source. Refuses (RuntimeError) a registry holding a system that no lab
+    module declares. Returns the path written."""
+    systems = registry()
+    modules = set(lab_modules())
+    foreign = [s.name for s in systems if type(s).__module__ not in modules]
+    if foreign:
+        raise RuntimeError(f"systems declared outside the lab modules: {foreign}")
+    document = {
+        "format": CATALOG_FORMAT,
+        "key": catalog_keys()[1],
+        "systems": [list_entry(s) for s in systems],
+        "show": {s.name: json.loads(json.dumps(show_document(s))) for s in systems},
+    }
+    path = path or shipped_path()
+    _write_whole(path, document)
+    return path
 
 
 def _prune(directory: str) -> None:

@@ -26,6 +26,8 @@ import os
 import shutil
 import subprocess
 import sys
+import zipfile
+from pathlib import Path
 
 import pytest
 from checkout import CHECKOUT
@@ -71,6 +73,17 @@ SHOW_NEEDS_SCIPY: dict[str, str] = {
 
 #: the commands both probes run, then `show` and `show --json` of every system
 COMMANDS = (["--help"], ["--version"], ["list"], ["list", "--json"], ["show", "--help"])
+
+#: the command line's own modules, all the catalog's path imports: no family package, no
+#: declaration, no engine beyond its errors and the integrators' names
+CATALOG_PATH_MODULES = {
+    "labs.cli",
+    "labs.catalog",
+    "labs.math_text",
+    "labs.engine",
+    "labs.engine.errors",
+    "labs.engine.integrators",
+}
 
 PROBE_COMMON = r"""
 import builtins, contextlib, io, json, sys
@@ -160,8 +173,9 @@ print(json.dumps({{"codes": codes, "loaded": loaded, "outputs": outputs, "numpy"
 
 def _python(code: str, cache: str, path: str = str(CHECKOUT)) -> dict:
     env = {**os.environ, "PYTHONPATH": path, "DYNLAB_CACHE_DIR": cache}
+    # run in ``path``: `python -c` puts its working directory first on sys.path
     done = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600, cwd=path
     )
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout.splitlines()[-1])
@@ -204,20 +218,67 @@ def test_the_catalog_answers_without_importing_a_lab_or_numpy(from_declarations)
     assert not found["numpy"], "numpy was imported on the catalog's path"
     # the command line's own modules only: no family package, no declaration, no engine
     # beyond its errors and the integrators' names
-    allowed = {
-        "labs.cli",
-        "labs.catalog",
-        "labs.math_text",
-        "labs.engine",
-        "labs.engine.errors",
-        "labs.engine.integrators",
-    }
+    allowed = CATALOG_PATH_MODULES
     assert set(found["labs_modules"]) <= allowed, sorted(set(found["labs_modules"]) - allowed)
     # byte for byte what the declarations printed, for every command and system
     assert set(found["outputs"]) == set(first["outputs"])
     differ = [c for c in first["outputs"] if found["outputs"][c] != first["outputs"][c]]
     assert not differ, f"outputs that differ from the declarations': {differ[:5]}"
     assert len(first["outputs"]) == len(COMMANDS) + 2 * len(first["systems"])
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> str:
+    """The wheel built from a copy of the checkout (offline, as tests/test_grading.py
+    builds it) and unpacked: a fresh install's ``site-packages``, with no user catalog."""
+    root = tmp_path_factory.mktemp("install")
+    source = root / "src"
+    shutil.copytree(
+        CHECKOUT,
+        source,
+        ignore=shutil.ignore_patterns(".git", "*.egg-info", "build", "__pycache__", ".venv"),
+    )
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q"]
+        + [str(source), "-w", str(root / "wheel")],
+        check=True,
+        capture_output=True,
+        timeout=600,
+    )
+    (wheel,) = (root / "wheel").glob("dynlab-*.whl")
+    site = root / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    return str(site)
+
+
+def test_a_fresh_install_answers_from_the_wheels_catalog(from_declarations, installed, tmp_path):
+    """The wheel carries every system's documents (setup.py's build step): the first
+    `list` and `show` after an install import no declaration and no numpy, print byte
+    for byte what the declarations print, and compute nothing (the user's catalog stays
+    empty). An installed lab edited afterwards is another source: its documents are
+    computed again, never the wheel's."""
+    first, _ = from_declarations
+    shipped = json.loads((Path(installed) / "labs" / "catalog.json").read_text())
+    assert [s["name"] for s in shipped["systems"]] == first["systems"]
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    code = PROBE_CATALOG.format(heavy=HEAVY, commands=COMMANDS, names=first["systems"])
+    found = _python(code, str(cache), installed)
+    failed = {command: code for command, code in found["codes"].items() if code not in (0, None)}
+    assert not failed, f"commands that did not exit 0: {failed}"
+    assert found["loaded"] == {} and not found["numpy"], found["loaded"]
+    extra = set(found["labs_modules"]) - CATALOG_PATH_MODULES
+    assert not extra, sorted(extra)
+    differ = [c for c in first["outputs"] if found["outputs"].get(c) != first["outputs"][c]]
+    assert not differ, f"outputs that differ from the declarations': {differ[:5]}"
+    assert list(cache.iterdir()) == [], "the first call computed what the wheel carries"
+
+    module = Path(installed) / "labs" / "pendulum" / "simple_pendulum.py"
+    title = next(s["title"] for s in shipped["systems"] if s["name"] == "simple_pendulum")
+    module.write_text(module.read_text().replace(f'title = "{title}"', 'title = "Edited"'))
+    titles = _titles(["list", "--json"], str(cache), installed)
+    assert titles["simple_pendulum"] == "Edited"
+    assert len(list(cache.glob("catalog-*.json"))) == 1  # computed and stored
 
 
 def _tool(args: list[str], cache: str, path: str) -> subprocess.CompletedProcess:
