@@ -152,6 +152,26 @@ def test_rate_limit_bounds_a_burst():
     assert 120 <= allowed < 180
 
 
+def test_the_server_runs_numpys_blas_on_one_thread_and_gives_the_threads_back(registry):
+    """OpenBLAS's threads only spun on a re-run's small arrays (recording 91 -> 70 ms of
+    CPU with one): the server limits them while it serves, and close() restores them."""
+    from threadpoolctl import threadpool_info
+
+    def blas_threads() -> list[int]:
+        return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+
+    system = registry.get("simple_pendulum")
+    result = compare.run(system)  # every BLAS a run loads (numpy's, scipy's) loaded
+    before = blas_threads()
+    assert before, "numpy's BLAS not found"
+    server = serve_interactive(system, result, open_browser=False, block=False, announce=False)
+    try:
+        assert blas_threads() == [1] * len(before)
+    finally:
+        server.close()
+    assert blas_threads() == before
+
+
 # ---- in the browser ------------------------------------------------------------------------
 
 

@@ -14,7 +14,11 @@ simulating, recording, finding what changed) and sends them in the new run's bat
 page marks the message sent, the batch's arrival, its application and the two frames
 after it. Each side is timed on its own clock, and the median of each stage is reported,
 with the CPU time a move costs this process (the server) and the browser's processes, from
-/proc: that figure the machine's load does not scale.
+/proc: that figure the machine's load does not scale. The server's stages also carry the
+worker thread's CPU time (``server_cpu_ms``), and after the moves one frame of the page is
+drawn alone, back to back and finished (:func:`frame_cost`: its wall and the browser's CPU
+time): the rendering's share, which on a GPU is about a millisecond and on a software
+rasterizer (headless Chromium's SwiftShader) is computed pixel by pixel on the CPU.
 """
 
 from __future__ import annotations
