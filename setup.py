@@ -32,7 +32,10 @@ class BuildWithCatalog(build_py):
         if self.dry_run:
             return
         build = os.path.abspath(self.build_lib)
-        env = {**os.environ, "PYTHONPATH": build, "PYTHONDONTWRITEBYTECODE": "1"}
+        # the build's copy first, then whatever the build's environment put on the path
+        # (pip's isolated build environment reaches its numpy and scipy through it)
+        path = os.pathsep.join(p for p in (build, os.environ.get("PYTHONPATH", "")) if p)
+        env = {**os.environ, "PYTHONPATH": path, "PYTHONDONTWRITEBYTECODE": "1"}
         done = subprocess.run(
             [sys.executable, "-c", _WRITE], cwd=build, env=env, capture_output=True, text=True
         )
