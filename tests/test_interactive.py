@@ -24,6 +24,7 @@ import subprocess
 import sys
 import time
 
+import msgpack
 import mujoco
 import numpy as np
 import pytest
@@ -149,6 +150,26 @@ def test_rate_limit_bounds_a_burst():
     allowed = sum(limit.allow() for _ in range(300))
     # 120 at once, plus what 60/s refills during the loop (well under a second)
     assert 120 <= allowed < 180
+
+
+def test_the_server_runs_numpys_blas_on_one_thread_and_gives_the_threads_back(registry):
+    """OpenBLAS's threads only spun on a re-run's small arrays (recording 91 -> 70 ms of
+    CPU with one): the server limits them while it serves, and close() restores them."""
+    from threadpoolctl import threadpool_info
+
+    def blas_threads() -> list[int]:
+        return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+
+    system = registry.get("simple_pendulum")
+    result = compare.run(system)  # every BLAS a run loads (numpy's, scipy's) loaded
+    before = blas_threads()
+    assert before, "numpy's BLAS not found"
+    server = serve_interactive(system, result, open_browser=False, block=False, announce=False)
+    try:
+        assert blas_threads() == [1] * len(before)
+    finally:
+        server.close()
+    assert blas_threads() == before
 
 
 # ---- in the browser ------------------------------------------------------------------------
@@ -655,3 +676,40 @@ def test_a_move_is_timed_on_both_sides_and_held_until_answered(page, pendulum):
     drawn = page.evaluate("viewer.renderer.info.render.frame")
     page.wait_for_function(f"viewer.renderer.info.render.frame > {drawn}")
     check_bob_against_fresh_run(page, system, {"periods": 2.0, "length": 1.25})
+    check_lit_per_vertex_as_sent(page, server)
+
+
+_MATERIALS = """(paths) => paths.map(path => {
+  const node = viewer.scene_tree.find(path.split('/').filter(x => x.length));
+  let mesh = null;
+  node.object.traverse(o => { if (mesh === null && o.isMesh) { mesh = o; } });
+  const m = mesh.material;
+  return {type: m.type, color: m.color.getHex(), opacity: m.opacity,
+          transparent: m.transparent, side: m.side};
+})"""
+
+
+def check_lit_per_vertex_as_sent(page, server) -> None:
+    """On this software rasterizer every solid the current scene sent with a Phong material
+    (meshcat's) is drawn with a Lambert one (lit per vertex: a third of the frame's CPU),
+    with the colour, opacity, transparency and side the server sent."""
+    assert page.evaluate("window.dynlab.software.lighting").startswith("per vertex")
+    sent = {}
+    for message in server.scene.scene.messages():
+        command = msgpack.unpackb(message, raw=False, strict_map_key=False)
+        if command.get("type") != "set_object":
+            continue
+        for material in command["object"].get("materials", []):
+            if material["type"] == "MeshPhongMaterial":
+                sent[command["path"]] = material
+    assert len(sent) >= 10  # the pendulum's bodies, ghosts, arrow and floor
+    drawn = page.evaluate(_MATERIALS, list(sent))
+    for (path, material), shown in zip(sent.items(), drawn, strict=True):
+        assert shown["type"] == "MeshLambertMaterial", (path, shown)
+        expected = {
+            "color": material["color"],
+            "opacity": material.get("opacity", 1.0),
+            "transparent": bool(material.get("transparent", False)),
+            "side": material.get("side", 0),
+        }
+        assert {k: shown[k] for k in expected} == pytest.approx(expected), path

@@ -303,9 +303,10 @@ INTERACTIVE_SCRIPT = r"""
     var old = viewer.renderer, gl = old.getContext();
     var info = gl.getExtension("WEBGL_debug_renderer_info");
     var name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
-    if (!/swiftshader|llvmpipe|softpipe|software/i.test(name) ||
-        !gl.getContextAttributes().antialias) {
-      return {renderer: name, multisampling: gl.getContextAttributes().antialias};
+    var soft = /swiftshader|llvmpipe|softpipe|software/i.test(name);
+    if (!soft || !gl.getContextAttributes().antialias) {
+      return {renderer: name, software: soft,
+              multisampling: gl.getContextAttributes().antialias};
     }
     var renderer = new old.constructor({antialias: false, alpha: true});
     renderer.shadowMap.enabled = old.shadowMap.enabled;
@@ -318,7 +319,32 @@ INTERACTIVE_SCRIPT = r"""
     viewer.renderer = renderer;
     old.dispose();
     viewer.set_dirty();
-    return {renderer: name, multisampling: false};
+    return {renderer: name, software: true, multisampling: false};
+  }
+  // The same machines light each pixel again for every light: meshcat draws every solid
+  // with MeshPhongMaterial (lit per pixel by its two point lights, its fill and ambient
+  // light), and the pendulum's frame (640x269 canvas, 16 meshes, the floor across most
+  // of it) cost 102-126 ms of the browser's CPU so, 37-53 ms with the same colours lit
+  // per vertex (MeshLambertMaterial, three.js r132: Gouraud), measured three times each
+  // in turn (SwiftShader, load average 20). The picture hardly changes: meshcat keeps
+  // three.js's default specular colour (0x111111, a highlight of 7% at most) and the
+  // spheres have 441 vertices; the floor's shading and the faint highlights go (a mean
+  // difference of 11/255 a channel in the pendulum's view). So on a software rasterizer
+  // only, every Phong material the scene receives is drawn as a Lambert copy (colour,
+  // opacity, side, emissive: Material.copy), found before the next frame; a GPU keeps
+  // meshcat's materials. No light casts a shadow in meshcat's scene (its spot light, the
+  // only one that could, is hidden), so there is no shadow pass to cut.
+  var perVertex = software.software && MeshCat.THREE && MeshCat.THREE.MeshLambertMaterial;
+  software.lighting = perVertex ? "per vertex (MeshLambertMaterial)" : "meshcat's";
+  dynlab.relight = Boolean(perVertex);
+  function lightPerVertex() {
+    dynlab.relight = false;
+    viewer.scene.traverse(function (object) {
+      var phong = object.material;
+      if (!object.isMesh || !phong || !phong.isMeshPhongMaterial) { return; }
+      object.material = new perVertex().copy(phong);
+      phong.dispose();
+    });
   }
   function send(message) {
     message.token = config.token;
@@ -349,6 +375,7 @@ INTERACTIVE_SCRIPT = r"""
       dynlab.awaiting = 0;
     }
     dynlab.mustDraw = false;
+    if (dynlab.relight) { lightPerVertex(); }
     render();
   };
   // a drag fires on every mouse move: send at most one message per MIN_INTERVAL ms, the
@@ -479,7 +506,8 @@ INTERACTIVE_SCRIPT = r"""
     }
     if (cmd.type === "dynlab_batch") {
       var move = {run: cmd.state.run, sent: dynlab.sentAt, handled: performance.now(),
-                  server_ms: cmd.state.server_ms, update: cmd.state.update,
+                  server_ms: cmd.state.server_ms, server_cpu_ms: cmd.state.server_cpu_ms,
+                  update: cmd.state.update,
                   frames_while_waiting: viewer.renderer.info.render.frame - dynlab.framesAtSend};
       dynlab.moves.push(move);
       if (dynlab.moves.length > 100) { dynlab.moves.shift(); }
@@ -500,6 +528,7 @@ INTERACTIVE_SCRIPT = r"""
       showStatus("refused: " + cmd.reason, true);
     } else {
       handle(cmd);
+      if (perVertex && cmd.type === "set_object") { dynlab.relight = true; }
     }
   };
 })();
@@ -602,15 +631,20 @@ class InteractiveServer(ViewServer):
 
     # ---- lifecycle
     def start(self, timeout: float = 10.0) -> InteractiveServer:
+        self._blas = one_blas_thread()
         super().start(timeout)
         self.worker.start()
         return self
 
     def close(self, timeout: float = 10.0) -> None:
         """Stop the worker (a run in progress gets a moment to finish; the thread is a
-        daemon, and a closed server broadcasts nothing), then the server."""
+        daemon, and a closed server broadcasts nothing), then the server; the BLAS
+        threads this process had are given back."""
         self.worker.stop(timeout=min(timeout, 2.0))
         super().close(timeout)
+        blas, self._blas = getattr(self, "_blas", None), None
+        if blas is not None:
+            blas.restore_original_limits()
 
     def page(self) -> str:
         return served_page(
@@ -663,13 +697,17 @@ class InteractiveServer(ViewServer):
     # ---- the worker thread
     def _simulate(self, settings: Settings) -> None:
         marks = {"requested": self._requested_at, "started": time.perf_counter()}
+        # and the worker thread's CPU time, which the machine's load does not scale
+        cpu = {"started": time.thread_time()}
         self.broadcast([_pack({"type": "dynlab_busy"})])
         try:
             result = run_settings(self.system, settings)
             marks["simulated"] = time.perf_counter()
+            cpu["simulated"] = time.thread_time()
             recorder = _KeyedRecorder()
             recording = record_run(self.system, result, recorder)
             marks["recorded"] = time.perf_counter()
+            cpu["recorded"] = time.thread_time()
         except (InputError, SimulationFailed, MeasurementFailed) as error:
             self._refuse(str(error))
             return
@@ -686,7 +724,16 @@ class InteractiveServer(ViewServer):
         self.scene.replace(recorder, packed_state)
         self.recording, self.caption = recording, recording.caption
         marks["compared"] = time.perf_counter()
+        cpu["compared"] = time.thread_time()
         state["server_ms"] = server_times(marks)
+        state["server_cpu_ms"] = {
+            stage: 1e3 * (cpu[end] - cpu[start])
+            for stage, start, end in (
+                ("simulate", "started", "simulated"),
+                ("record", "simulated", "recorded"),
+                ("diff", "recorded", "compared"),
+            )
+        }
         state["update"] = {"messages": len(messages), "bytes": sum(map(len, messages))}
         self.broadcast([_pack({"type": "dynlab_batch", "messages": messages, "state": state})])
 
@@ -726,6 +773,22 @@ class InteractiveServer(ViewServer):
             "parameter_text": caption_of(self.system, result.parameters).parameter_text(),
             "sliders": sliders,
         }
+
+
+def one_blas_thread() -> Any:
+    """Limit this process's BLAS (numpy's OpenBLAS) to one thread, and return the limit
+    (``restore_original_limits()`` undoes it).
+
+    A re-run is recorded from small arrays (the pendulum's 276 keyframes: projections of
+    4668 framing points on 102 directions, 3x3 products), where OpenBLAS's threads only
+    hand the work over and spin waiting: on this 2-core machine, shared, recording the
+    pendulum's run took 89-97 ms of CPU with them and 67-72 ms with one (three runs of
+    ten each, in turns, load average 40), and the wall time fell with it (574-907 ms
+    against 440-535 ms at that load). MuJoCo uses no BLAS; the interactive server's
+    process does nothing else."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def server_times(marks: dict[str, float]) -> dict[str, float]:
