@@ -111,10 +111,31 @@ def test_every_quantity_passes_at_the_defaults(default_runs):
     assert not failed
 
 
+def loose_at_both_steps(system, values: dict, result) -> list[str]:
+    """:func:`loose` at a point, each loose quantity checked again against its error at half
+    the step: a tolerance is loose when it is more than RATIO_LIMIT above the error at the
+    default step and at half of it. An error that vanishes at one step alone is a
+    cancellation of a step-dependent part against a step-free one (Foucault's plane at a
+    seeded point: RK4's (w0 h)^4/24 = -6.6e-7 against the physics gap's +6.2e-7 left 3.3e-8
+    at h and 5.8e-7 at h/2), not a loose tolerance; a tolerance far above both is."""
+    found = loose(system, result)
+    if not found:
+        return []
+    half = compare.run(system, values, timestep=0.5 * result.timestep)
+    errors = {q.name: q.error for q in half.quantities}
+    tolerances = {q.name: q.tolerance for q in result.quantities}
+    return [
+        name
+        for name in found
+        if tolerances[name.split(".", 1)[1]] > RATIO_LIMIT * errors[name.split(".", 1)[1]]
+    ]
+
+
 @pytest.mark.slow
 def test_margins_at_seeded_points(registry):
-    """Two seeded random in-range points per system: no loose margin, none failing (a
-    point the lab refuses, InputError, is tests/test_ranges.py's concern)."""
+    """Two seeded random in-range points per system: no loose margin (at the default step
+    and at half of it, :func:`loose_at_both_steps`), none failing (a point the lab refuses,
+    InputError, is tests/test_ranges.py's concern)."""
     found, failed = [], []
     for system in registry:
         for values in random_points(system, 2, seed=12):
@@ -122,7 +143,11 @@ def test_margins_at_seeded_points(registry):
                 result = compare.run(system, values)
             except InputError:
                 continue
-            found += [n for n in loose(system, result) if n not in STILL_LOOSE]
+            found += [
+                f"{n} at {values}"
+                for n in loose_at_both_steps(system, values, result)
+                if n not in STILL_LOOSE
+            ]
             failed += [
                 f"{system.name}.{q.name} at {values}"
                 for q in graded(system, result)
