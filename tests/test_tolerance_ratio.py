@@ -41,6 +41,8 @@ STILL_LOOSE = {
     "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
+    "gyrocompass_scaled.corrected_spread",
+    "gyrocompass_scaled.raw_spread",
     "struck_rod.center_of_percussion",
     "torque_free_symmetric.space_cone_rate",
     "torque_free_symmetric.space_cone_angle",

@@ -363,9 +363,8 @@ def _pendulum_law_term(p: PendulousParams) -> float:
     the period's error (the prediction is the orbit's); kept where it covered other
     errors not yet derived: the undamped swing's fitted sigma (its leakage of the terms
     the fit leaves out: 9.3e-10 1/s at earth_rate_scale = 20000 against 2.7e-10 from the
-    eigenvalue's bound alone; issue 12, still loose). The scaled copies no longer use it:
-    their spread is bounded by their periods' own round-off terms, and the region where
-    it had covered larger errors (a distortion eps_a + eps_p above 10) is refused.)"""
+    eigenvalue's bound alone) and the scaled copies' spread (9.2e-6 at spin 100 rad/s,
+    the mean's error 6.6e-8; issue 12, still loose)."""
     a = p.amplitude
     return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
 

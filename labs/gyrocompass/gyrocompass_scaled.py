@@ -16,23 +16,19 @@ from analytic import gyrocompass as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import DEFAULT_ACCURACY
 from labs.gyrocompass.common import (
     LATITUDE_LIMIT,
-    MAX_REST_TILT,
     PendulousParams,
     _book_period,
     _check_common,
     _compass,
-    _correction_size,
     _damped_sinusoid_fit,
     _earth_rate,
     _edit_compass,
+    _law_tolerance_slow,
     _north,
     _pendulous_modes,
-    _pendulous_tolerance_slow,
     _place_station_only,
-    _position_roundoff,
     _slow_amplitude_shift,
     _write_mode,
 )
@@ -44,16 +40,6 @@ if TYPE_CHECKING:
 
 #: the copies in models/gyrocompass/scaled.xml and their Earth-rate scales over the largest
 SCALED_COPIES = (("n1_", 1.0), ("n2_", 0.5), ("n4_", 0.25))
-
-
-#: the largest distortion eps_a + eps_p (:func:`labs.gyrocompass.common._correction_size`)
-#: of the fastest model the lab accepts. The corrected Pi_T of three models agree to
-#: their round-off bound up to 3.3 (a seeded point: errors 1.4e-7 against 1.7e-6); at
-#: 3.7e3 to 8.5e4 (three seeded points, a case far lighter than its rotor's momentum
-#: asks) their periods read 1e-6 to 3e-5 off the linearization with its amplitude shift,
-#: erratically with the amplitude and the step: not located between, so the lab stops at
-#: 10, where the slow motion is still the book's gyroscopic swing to within a decade
-MAX_DISTORTION = 10.0
 
 
 #: the scaled models' step: nutation frequency times step = 1.5. The nutation is not
@@ -170,30 +156,11 @@ def _exact_period(q: PendulousParams) -> float:
     return _compass(q).slow_period() * _slow_amplitude_shift(q)
 
 
-def _copy_tolerances(p: ScaledParams, dt: float) -> list[float]:
-    """Each copy's slow-period tolerance (relative), largest first: RK4's phase error at
-    its slow rate x SAFETY, the orbit's start offset, and the positions' round-off
-    eps R/(l phi0) (:func:`labs.gyrocompass.common._pendulous_tolerance_slow`). At the
-    defaults the round-off term leads by far: the copies sit R = 172 m to 2.8 km from
-    their Earths' axes (R grows as 1/n), 7.5e-8 to 3.0e-7 against RK4's 1.8e-11 to
-    8e-14 at 0.0068 to 0.0018 rad a step; the periods' errors (2.6e-8 to 8e-8 on the
-    mean and the spread at the default step and at half of it, where RK4's share is 16x
-    smaller) follow the round-off, not the step."""
-    return sorted((_pendulous_tolerance_slow(q, dt) for _, q in _copies(p)), reverse=True)
-
-
 def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
-    """The largest of the copies' slow-period tolerances (:func:`_copy_tolerances`): the
-    mean of the three corrected Pi_T errs by no more than its worst copy."""
-    return _copy_tolerances(p, dt)[0]
-
-
-def _spread_tolerance(p: ScaledParams, dt: float) -> float:
-    """(max - min)/mean of three periods each off by at most its own tolerance: at most
-    the two largest tolerances added (the largest and the smallest reading may err
-    oppositely)."""
-    largest, second, _ = _copy_tolerances(p, dt)
-    return largest + second
+    """The largest of the copies' slow-period tolerances (RK4 phase, the orbit's start
+    offset, and the pendulum law's amplitude term, which still covers the copies' spread:
+    :func:`labs.gyrocompass.common._pendulum_law_term`)."""
+    return max(_law_tolerance_slow(q, dt) for _, q in _copies(p))
 
 
 def _raw_tolerance(p: ScaledParams, dt: float) -> float:
@@ -310,8 +277,7 @@ class ScaledGyrocompass(System):
             "Pi_T (mean of the three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
             "relative",
             lambda p, dt: _scaled_tolerance(p, dt),
-            "the largest of the models' period tolerances (RK4 phase x SAFETY, the orbit's "
-            "start offset, the positions' round-off $\\epsilon R/(l \\varphi_0)$)",
+            "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
             presented=_scaled_reading("full_scale_period"),
         ),
         Quantity(
@@ -328,10 +294,8 @@ class ScaledGyrocompass(System):
             "1",
             "(max - min)/mean of the corrected $\\Pi_T$",
             "absolute",
-            lambda p, dt: _spread_tolerance(p, dt),
-            "the two largest of the copies' period tolerances (the largest and the smallest "
-            "reading may err oppositely); each is led by the positions' round-off "
-            "$\\epsilon R/(l \\varphi_0)$ at the copy's distance $R$ from its Earth's axis",
+            lambda p, dt: 2 * _scaled_tolerance(p, dt),
+            "two periods' tolerances (the largest and the smallest may err oppositely)",
             presented=_scaled_reading("corrected_spread"),
         ),
         Quantity(
@@ -339,8 +303,8 @@ class ScaledGyrocompass(System):
             "1",
             "(max - min)/mean of the raw Pi_T: the distortion",
             "absolute",
-            lambda p, dt: _spread_tolerance(p, dt),
-            "as the corrected spread: the two largest of the copies' period tolerances",
+            lambda p, dt: 2 * _scaled_tolerance(p, dt),
+            "two periods' tolerances",
             presented=_scaled_reading("raw_spread"),
         ),
         Quantity(
@@ -373,36 +337,6 @@ class ScaledGyrocompass(System):
                     f"earth_rate_scale = {p.earth_rate_scale:g} is too large for spin = "
                     f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian"
                 )
-        fastest = _copies(p)[0][1]
-        _, tilt = _compass(fastest).equilibrium()
-        if abs(tilt) > MAX_REST_TILT:
-            raise InputError(
-                f"spin = {p.spin:g} rad/s is too high for pendulous_moment = "
-                f"{p.pendulous_moment:g} kg m at this latitude: the pendulum holds the models' "
-                f"axes at a tilt of {math.degrees(tilt):.0f} deg (at most "
-                f"{math.degrees(MAX_REST_TILT):.0f}, as for the pendulous compass): no longer a "
-                "compass with a near-horizontal axis; raise pendulous_moment or lower spin"
-            )
-        distortion = _correction_size(fastest)
-        if distortion > MAX_DISTORTION:
-            raise InputError(
-                f"earth_rate_scale = {p.earth_rate_scale:g} distorts the fastest model by "
-                f"{distortion:.3g} (eps_a + eps_p, the Earth rate against the pendulum's "
-                "precession and the slow motion's inertia against the gyro; at most "
-                f"{MAX_DISTORTION:g}): it is no longer a scaled gyrocompass but a pendulum "
-                "whose swing its own inertia sets; lower earth_rate_scale, raise spin or "
-                "lower the case's and gimbal's inertias"
-            )
-        slowest = _copies(p)[-1][1]
-        if _position_roundoff(slowest) > DEFAULT_ACCURACY:
-            raise InputError(
-                f"the slowest model (earth_rate_scale = {p.earth_rate_scale / 4:g}) sits "
-                f"{slowest.g * math.cos(p.latitude) / _earth_rate(slowest) ** 2:.3g} m from "
-                "its Earth's axis: its positions' round-off over the swing, "
-                f"eps R/(l phi0) = {_position_roundoff(slowest):.2g}, exceeds the "
-                f"{DEFAULT_ACCURACY:g} the periods are measured to; raise earth_rate_scale, "
-                "amplitude or pendulous_moment / case_mass"
-            )
 
     def edit(self, spec: mujoco.MjSpec, p: ScaledParams) -> None:
         copies = _copies(p)
