@@ -408,6 +408,9 @@ def test_bad_combinations_are_refused():
         system("damped_gyrocompass").params({"tilt_damping": 1.0})
     with pytest.raises(InputError, match="tilt of"):
         system("pendulous_gyrocompass").params({"spin": 1000.0})
+    # the scaled models keep the prototype's rest tilt, 36 deg here: refused as above
+    with pytest.raises(InputError, match="tilt of 36"):
+        system("gyrocompass_scaled").params({"spin": 5000.0, "pendulous_moment": 1e-4})
 
 
 def _reduced_rhs(compass: theory.PendulousCompass):

@@ -18,6 +18,7 @@ from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.gyrocompass.common import (
     LATITUDE_LIMIT,
+    MAX_REST_TILT,
     PendulousParams,
     _book_period,
     _check_common,
@@ -337,6 +338,17 @@ class ScaledGyrocompass(System):
                     f"earth_rate_scale = {p.earth_rate_scale:g} is too large for spin = "
                     f"{p.spin:g} rad/s: a scaled model has no stable rest on the meridian"
                 )
+        # the models' rest tilt is the prototype's (H Omega sin(lambda)/(m g l) keeps its
+        # value under the scaling); beyond MAX_REST_TILT the pendulous labs refuse it too
+        _, tilt = _compass(_copies(p)[0][1]).equilibrium()
+        if abs(tilt) > MAX_REST_TILT:
+            raise InputError(
+                f"spin = {p.spin:g} rad/s is too high for pendulous_moment = "
+                f"{p.pendulous_moment:g} kg m at this latitude: the pendulum holds the models' "
+                f"axes at a tilt of {math.degrees(tilt):.0f} deg (at most "
+                f"{math.degrees(MAX_REST_TILT):.0f}, as for the pendulous compass): no longer a "
+                "compass with a near-horizontal axis; raise pendulous_moment or lower spin"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: ScaledParams) -> None:
         copies = _copies(p)
