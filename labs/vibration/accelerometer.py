@@ -61,19 +61,21 @@ class Accelerometer(_BaseExcited):
             "reading -w_n^2 z over the base acceleration amplitude, minus 1",
             "absolute",
             lambda p, dt: _base_tolerance(
-                p, dt, theory.accelerometer_ratio(p.frequency_ratio, p.damping_ratio)
+                p, dt, "real", theory.accelerometer_ratio(p.frequency_ratio, p.damping_ratio)
             ),
-            "RK4's error of z under the held base acceleration and the hold's "
-            "aliasing, x2, plus twice the transient left",
+            "$5 |Z/Y| \\,\\mathrm{Re}(\\delta R/R)$: RK4's error of z under the held base "
+            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
+            "transient left",
         ),
         Quantity(
             "phase_error",
             "rad",
             "lag of the reading behind the base acceleration",
             "absolute",
-            lambda p, dt: _base_tolerance(p, dt),
-            "RK4's error of z under the held base acceleration and the hold's "
-            "aliasing, x2, plus twice the transient left",
+            lambda p, dt: _base_tolerance(p, dt, "imag"),
+            "$5 \\,\\mathrm{Im}(\\delta R/R)$: RK4's error of z under the held base "
+            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
+            "transient left",
         ),
         Quantity(
             "time_delay",
@@ -81,7 +83,7 @@ class Accelerometer(_BaseExcited):
             "the lag as a time, phi / Omega",
             "relative",
             lambda p, dt: (
-                _base_tolerance(p, dt)
+                _base_tolerance(p, dt, "imag")
                 / theory.accelerometer_phase_lag(p.frequency_ratio, p.damping_ratio)
             ),
             "the phase's tolerance relative to the phase",

@@ -387,14 +387,17 @@ class _BaseExcited(System):
         }
 
 
-def _base_tolerance(p: Any, dt: float, scale: float = 1.0) -> float:
-    """RK4's error of the relative motion z, |dZ/Z| of :func:`rk4_forced_error` (the
-    base's acceleration is the held input of z's equation, as M_b >> m), times ``scale``
-    (how large Z is against the quantity), plus the hold's effect on the ratio
-    (:func:`hold_error_base`, order (Omega h)^4: the staircase's sinc cancels between the
-    base's and the mass's motions), x2, plus twice the transient left."""
-    hold = abs(hold_error_base(_wn(p), p.damping_ratio, _forcing(p), dt))
-    return SAFETY * (_rk4_relative(p, dt) + hold) * scale + 2 * RESIDUAL + FLOOR
+def _base_tolerance(p: Any, dt: float, part: str, scale: float = 1.0) -> float:
+    """SAFETY x the ``part`` ("real": the relative amplitude error, "imag": the phase
+    error in rad) of :func:`_ratio_error`, the leading-order complex error of Z/Y (RK4's
+    error of z under the held base acceleration plus the hold's, order (Omega h)^4: the
+    staircase's sinc cancels between the base's and the mass's motions), times ``scale``
+    (how large Z/Y is against the quantity), plus twice the transient left and the floor.
+    Taking the part, not the modulus: the phase of a ratio moves by Im(dR/R), its size by
+    |R| Re(dR/R); the modulus was 139x the seismometer's phase error at a seeded point."""
+    error = _ratio_error(p, dt)
+    size = abs(error.real) if part == "real" else abs(error.imag)
+    return SAFETY * size * scale + 2 * RESIDUAL + FLOOR
 
 
 def _ratio_error(p: Any, dt: float) -> complex:

@@ -20,11 +20,11 @@ from labs.vibration.common import (
     _period,
     _pulse_controls,
     _pulse_steps,
-    _rk4_step_error,
     _set_oscillator,
     _stiffness,
     _wn,
     maxima,
+    rk4_response_error,
     step_times,
 )
 
@@ -59,19 +59,51 @@ def _pulse_length(p: PulseParams) -> float:
     return p.pulse_ratio * _period(p)
 
 
-def _pulse_tolerances(p: PulseParams, dt: float) -> dict[str, float]:
-    """The pulse is a step at 0 minus a step at t1 (exact: t1 is a whole number of steps
-    and RK4 is linear), so RK4's error is bounded by |e_step(t)| + |e_step(t - t1)|."""
+def _pulse_rk4_error(p: PulseParams, dt: float, times: np.ndarray) -> np.ndarray:
+    """RK4's leading-order displacement error of the pulse response (m), signed: the pulse
+    is a step F0 at 0 minus a step F0 at t1, t1 a whole number of steps, and RK4 is linear,
+    so e(t) = e_step(t) - e_step(t - t1) for t > t1 (e_step of :func:`rk4_response_error`:
+    the free vibration about x_st from (-x_st, 0)). Short pulses cancel most of it:
+    adding the two as magnitudes was 276x the peak's error at t1/T = 0.023."""
     x_st = p.force_amplitude / p.stiffness
-    t1 = _pulse_length(p)
-    times = np.linspace(0, t1 + _period(p), 4001)
-    bound = _rk4_step_error(p, dt, times) + np.where(
-        times > t1, _rk4_step_error(p, dt, np.maximum(times - t1, 0)), 0.0
+    wn, t1 = _wn(p), _pulse_length(p)
+
+    def step(t: np.ndarray) -> np.ndarray:
+        return rk4_response_error(t, -x_st, 0.0, wn, p.damping_ratio, dt)[0]
+
+    return step(times) - np.where(times > t1, step(np.maximum(times - t1, 0.0)), 0.0)
+
+
+def _pulse_tolerances(p: PulseParams, dt: float) -> dict[str, float]:
+    """SAFETY x RK4's error (:func:`_pulse_rk4_error`) over F0/k: for the response, its
+    largest size over the run; for the peak, its size at the closed form's peaks (a peak's
+    value moves by the error there, to first order: dx/dt = 0), taken over every local
+    maximum within the response's error of the largest (the run may pick either), plus the
+    Hermite interpolant's error at the peak."""
+    x_st = p.force_amplitude / p.stiffness
+    times = np.linspace(0, _pulse_length(p) + _period(p), 8001)
+    exact = theory.rectangular_pulse_response(
+        times, p.force_amplitude, _pulse_length(p), p.stiffness, _wn(p), p.damping_ratio
     )
-    whole = float(np.max(bound)) / x_st
+    error = _pulse_rk4_error(p, dt, times)
+    whole = float(np.max(np.abs(error)))
+    inner = np.flatnonzero((exact[1:-1] >= exact[:-2]) & (exact[1:-1] >= exact[2:])) + 1
+    tops = np.append(inner, len(times) - 1)
+    near = tops[exact[tops] >= np.max(exact) - SAFETY * whole]
+    # the peak between grid points: the parabola through three samples (its time error
+    # (T/8000)^3 moves e by far less than e itself)
+    peak_error = 0.0
+    for k in near:
+        if 0 < k < len(times) - 1:
+            a, b, c = exact[k - 1], exact[k], exact[k + 1]
+            shift = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c != 0 else 0.0
+            at = np.array([times[k] + shift * (times[1] - times[0])])
+        else:
+            at = times[k : k + 1]
+        peak_error = max(peak_error, float(abs(_pulse_rk4_error(p, dt, at)[0])))
     return {
-        "peak_ratio": SAFETY * whole + 2 * HERMITE * (_wn(p) * dt) ** 4 + FLOOR,
-        "response_error": SAFETY * whole + FLOOR,
+        "peak_ratio": SAFETY * peak_error / x_st + 2 * HERMITE * (_wn(p) * dt) ** 4 + FLOOR,
+        "response_error": SAFETY * whole / x_st + FLOOR,
     }
 
 
@@ -101,7 +133,8 @@ class RectangularPulse(System):
             "max x / (F0/k): the shock spectrum at t1/T",
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["peak_ratio"],
-            "RK4's leading-order error of the two steps, x2, plus the Hermite peak error",
+            "$5 |e(t^*)|/x_{st}$, RK4's signed error of the two steps at the peaks $t^*$, "
+            "plus the Hermite interpolant's error at the peak",
         ),
         Quantity(
             "response_error",
@@ -109,7 +142,7 @@ class RectangularPulse(System):
             "max |x - x_Duhamel(t)| / (F0/k)",
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["response_error"],
-            "RK4's leading-order error of the two steps, x2",
+            "$5 \\max_t |e(t)|/x_{st}$, RK4's signed error of the two steps",
             presented=lambda p, curve: _pulse_response_gap(p, *curve),
         ),
     )

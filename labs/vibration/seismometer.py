@@ -55,19 +55,21 @@ class Seismometer(_BaseExcited):
             "Z/Y - 1: reading amplitude over the base's, minus 1",
             "absolute",
             lambda p, dt: _base_tolerance(
-                p, dt, theory.seismometer_ratio(p.frequency_ratio, p.damping_ratio)
+                p, dt, "real", theory.seismometer_ratio(p.frequency_ratio, p.damping_ratio)
             ),
-            "RK4's error of z under the held base acceleration and the hold's "
-            "aliasing, x2, plus twice the transient left",
+            "$5 |Z/Y| \\,\\mathrm{Re}(\\delta R/R)$: RK4's error of z under the held base "
+            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
+            "transient left",
         ),
         Quantity(
             "phase_error",
             "rad",
             "lead of the reading -z over the base displacement",
             "absolute",
-            lambda p, dt: _base_tolerance(p, dt),
-            "RK4's error of z under the held base acceleration and the hold's "
-            "aliasing, x2, plus twice the transient left",
+            lambda p, dt: _base_tolerance(p, dt, "imag"),
+            "$5 \\,\\mathrm{Im}(\\delta R/R)$: RK4's error of z under the held base "
+            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
+            "transient left",
         ),
     )
     convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
