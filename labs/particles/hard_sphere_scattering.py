@@ -44,7 +44,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
 
 if TYPE_CHECKING:
     import mujoco
@@ -59,11 +59,11 @@ SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)
 MAX_SINK = 0.05
 #: the largest b/R accepted: a grazing contact lasts too short to resolve
 MAX_GRAZE = 0.95
-#: measured C in |error| <= C (w h)^5 (absolute, rad, for the deflection; relative for
-#: r_min): the largest over b/R = 0, 0.1, 0.3, 0.5, 0.7, 0.9, 0.95, h = 1/2, 1 and 2 times
-#: the default step, at the defaults and at (v0, t_c, R1, R2) = (3 m/s, 3 ms, 0.5 m, 2 m)
-#: (the constants grow by at most 1.2x from h x2 to h x1/2)
-ERROR_CONSTANTS = {"deflection": 0.0102, "closest_approach": 3.5e-5}
+#: measured C in |error| <= C (w h)^5 (absolute, rad, for the deflection): the largest
+#: over b/R = 0, 0.1, 0.3, 0.5, 0.7, 0.9, 0.95, h = 1/2, 1 and 2 times the default step, at
+#: the defaults and at (v0, t_c, R1, R2) = (3 m/s, 3 ms, 0.5 m, 2 m) (the constants grow by
+#: at most 1.2x from h x2 to h x1/2)
+ERROR_CONSTANTS = {"deflection": 0.0102}
 
 
 @dataclass(frozen=True)
@@ -117,6 +117,25 @@ def _measured_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Q
         return SAFETY * ERROR_CONSTANTS[name] * (w * dt) ** 5 + FLOOR
 
     return tolerance
+
+
+def _approach_tolerance(p: HardSphereParams, dt: float) -> float:
+    """Relative. The deepest overlap is the amplitude A = v_n/w of the overlap's swing at
+    w = pi/t_c (v_n = v0 sqrt(1 - (b/R)^2), the normal speed): RK4 drains an oscillator's
+    energy by (w h)^6/72 a step, so the amplitude by (w h)^5/144 per radian of the swing,
+    and at the deepest point, a quarter swing (pi/2 rad) in, it is short by
+    A (pi/2) (w h)^5/144. The deepest point is a sample (the time inside is a multiple of 8
+    steps, touch-down on the grid), so no interpolation adds to it. Relative to r_min:
+    (A / r_min) (pi/2) (w h)^5/144 (was a constant 3.5e-5 (w h)^5 measured at the defaults,
+    which is this at A/R = 0.0032 and 133x the error at a seeded point with A/R = 1.4e-4;
+    this model is 1.00x the measured error there); x SAFETY, plus the positions' round-off
+    over the run, 4 eps N."""
+    w = math.pi / p.contact_time
+    radius = _radius(p)
+    normal = p.speed * math.sqrt(max(0.0, 1 - (p.impact_parameter / radius) ** 2))
+    amplitude = normal / w
+    drained = amplitude * (math.pi / 2) * (w * dt) ** 5 / 144
+    return SAFETY * drained / (radius - amplitude) + roundoff_over_run(p, dt)
 
 
 def _duration_tolerance(p: HardSphereParams, dt: float) -> float:
@@ -185,8 +204,11 @@ class HardSphereScattering(System):
             "m",
             "least distance r_min between the centres",
             "relative",
-            _measured_tolerance("closest_approach"),
-            _MEASURED_REASON,
+            _approach_tolerance,
+            "the deepest overlap is the amplitude $A = v_n t_c/\\pi$ of the overlap's swing, "
+            "which RK4 drains by $(\\pi/2)(\\omega h)^5/144$ by the quarter swing: "
+            "$5 (A/r_{min})(\\pi/2)(\\omega h)^5/144$, plus the positions' round-off "
+            "$4 \\epsilon N$",
         ),
         Quantity(
             "speed_kept",

@@ -22,7 +22,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import BOUND, SAFETY, roundoff_over_run
 from labs.particles.common import add_linear_drag, set_gravity, set_mass
 
 if TYPE_CHECKING:
@@ -108,7 +108,7 @@ def rk4_error_estimates(p: ProjectileParams, dt: float) -> dict[str, float]:
 
 def _tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
     def tolerance(p: ProjectileParams, dt: float) -> float:
-        return SAFETY * rk4_error_estimates(p, dt)[name] + FLOOR
+        return SAFETY * rk4_error_estimates(p, dt)[name] + roundoff_over_run(p, dt)
 
     return tolerance
 
@@ -116,7 +116,10 @@ def _tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
 _REASON = (
     "RK4 makes $e^{-kh}$ larger by $(k h)^5/120$ a step, k = c/m: each position is low by "
     "$A \\, t \\, e^{-kt} (k h)^4/120$, A the velocity's transient ($v_{x0}$; "
-    "$v_{z0} + g/k$), at the landing or the apex; x10. Exact (roundoff only) without drag"
+    "$v_{z0} + g/k$), at the landing or the apex; x5. Plus round-off, $4 \\epsilon N$ over "
+    f"the N steps: {BOUND} RK4 is exact on the drag-free parabola (a quadratic in t) and "
+    "the Hermite landing is exact on it, so what is left is each step's rounding, which "
+    "adds as $\\sqrt{N}$ but is bounded by N ulps"
 )
 
 
