@@ -29,7 +29,13 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, default_steps, roundoff_over_run
+from labs.engine.tolerance import (
+    BOUND,
+    SAFETY,
+    default_steps,
+    roundoff,
+    roundoff_over_run,
+)
 from labs.particles.common import set_gravity, set_mass
 
 if TYPE_CHECKING:
@@ -63,56 +69,125 @@ class BeadParams:
     )
 
 
-def _growth(p: BeadParams, dt: float) -> float:
-    """w t (w h)^4/120: RK4's relative error on either mode by ``at_time``."""
-    return p.rate * p.at_time * (p.rate * dt) ** 4 / 120
+def _node_errors(p: BeadParams, dt: float, k: np.ndarray) -> tuple[np.ndarray, ...]:
+    """RK4's leading-order errors of r, r' and r'' at samples k: RK4 lowers the growing
+    mode e^{wt} and raises the decaying one by f_k = k (w h)^5/120 after k steps, so
+    r = r0 (cosh w t - f_k sinh w t), r' = r0 w (sinh w t - f_k cosh w t) and
+    r'' = w^2 r (the errors: minus the f_k terms)."""
+    t = k * dt
+    f = k * (p.rate * dt) ** 5 / 120
+    dr = -p.start * f * np.sinh(p.rate * t)
+    dv = -p.start * p.rate * f * np.cosh(p.rate * t)
+    return dr, dv, p.rate**2 * dr
 
 
-def _on_grid(p: BeadParams, dt: float) -> bool:
-    steps = p.at_time / dt
-    return abs(steps - round(steps)) < 1e-9 * max(1.0, steps)
+def _interpolated_rk4_error(p: BeadParams, dt: float) -> dict[str, float]:
+    """RK4's errors of the three readings at ``at_time``, relative: the node errors of
+    :func:`_node_errors` carried through the very interpolation the measurement uses (the
+    cubic Hermite for r from (r, r'), for r' from (r', r''); the cubic through four
+    samples for the force 2 m w r'). In the continuous limit this is w t (w h)^4/120
+    times tanh(w t) (r) or coth(w t) (r', N); inside the first steps it is smaller (the
+    start is exact), where the continuous form was 181x the speed's error at a seeded
+    point 1.4e-4 of a step in."""
+    s = p.at_time / dt
+    k0 = min(int(math.floor(s)), default_steps(p, dt) - 1)
+    u = s - k0
+    nodes = np.array([k0, k0 + 1], dtype=float)
+    dr, dv, da = _node_errors(p, dt, nodes)
+    h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
+    h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
+    r_error = h00 * dr[0] + h01 * dr[1] + dt * (h10 * dv[0] + h11 * dv[1])
+    v_error = h00 * dv[0] + h01 * dv[1] + dt * (h10 * da[0] + h11 * da[1])
+    times = _sample_times(p, dt)
+    k = int(np.clip(np.searchsorted(times, p.at_time) - 2, 0, times.size - 4))
+    four = np.arange(k, k + 4, dtype=float)
+    weights = np.array(
+        [np.prod([(s - b) / (a - b) for b in four if b != a]) for a in four], dtype=float
+    )
+    force_error = float(weights @ _node_errors(p, dt, four)[1])  # N = 2 m w r': relative
+    t = np.array([p.at_time])
+    r = float(theory.distance(p.start, p.rate, t)[0])
+    v = float(theory.radial_speed(p.start, p.rate, t)[0])
+    return {
+        "distance": abs(float(r_error)) / r,
+        "radial_speed": abs(float(v_error)) / v,
+        "side_force": abs(force_error) / v,
+    }
 
 
-def _between_samples(p: BeadParams, dt: float, constant: float) -> float:
-    """An interpolation's error off the sample grid, constant (w h)^4 (the fourth
-    derivative of cosh or sinh over itself is w^4); none on a sample."""
-    return 0.0 if _on_grid(p, dt) else constant * (p.rate * dt) ** 4
+def _sample_times(p: BeadParams, dt: float) -> np.ndarray:
+    """The default run's sample times, k h for k = 0..N."""
+    return np.arange(default_steps(p, dt) + 1) * dt
+
+
+def _hermite_kernel(p: BeadParams, dt: float) -> float:
+    """(t - t_k)^2 (t_k+1 - t)^2 / (24 h^4) at t = at_time, t_k <= t < t_k+1: the cubic
+    Hermite interpolant of f from values and slopes at two samples errs by f^(4)(xi) times
+    this h^4 (at most 1/384, at mid-step; none on a sample; 1.4e-4 of a step in, at a
+    seeded point, the worst case 1/384 was 1e4x the error)."""
+    s = (p.at_time / dt) % 1.0
+    s = 0.0 if min(s, 1 - s) < 1e-9 else s
+    return s * s * (1 - s) ** 2 / 24
+
+
+def _four_point_kernel(p: BeadParams, dt: float) -> float:
+    """|prod_j (t - t_j)| / (24 h^4) at t = at_time over the four samples the side force's
+    cubic goes through (as :meth:`BeadOnRod.measure` picks them): the cubic through four
+    points errs by f^(4)(xi) times this h^4 (at most 9/384 between the middle two)."""
+    times = _sample_times(p, dt)
+    k = int(np.clip(np.searchsorted(times, p.at_time) - 2, 0, times.size - 4))
+    return float(abs(np.prod(p.at_time - times[k : k + 4]))) / (24 * dt**4)
+
+
+def _between_samples(p: BeadParams, dt: float, kernel: float) -> float:
+    """An interpolation's error off the sample grid, kernel (w h)^4 (the fourth derivative
+    of cosh or sinh over itself is w^4)."""
+    return kernel * (p.rate * dt) ** 4
+
+
+def _roundoff(p: BeadParams, dt: float) -> float:
+    """The run's round-off and the interpolation's few operations, 4 eps (N + 4)."""
+    return roundoff(default_steps(p, dt) + 4)
 
 
 def _distance_tolerance(p: BeadParams, dt: float) -> float:
     """r = r0 (e^{wt} + e^{-wt})/2: RK4 lowers the growing mode and raises the decaying
-    one by the same fraction, so r is off by that fraction times tanh(w t); the cubic
-    Hermite between samples adds (w h)^4/384; x SAFETY."""
-    wt = p.rate * p.at_time
-    return SAFETY * (_growth(p, dt) * math.tanh(wt) + _between_samples(p, dt, 1 / 384)) + FLOOR
+    one by the same fraction, so r is off by that fraction times tanh(w t), as the
+    samples carry it through the interpolation (:func:`_interpolated_rk4_error`); the cubic
+    Hermite between samples adds its kernel (:func:`_hermite_kernel`) (w h)^4; x SAFETY,
+    plus round-off."""
+    return SAFETY * (
+        _interpolated_rk4_error(p, dt)["distance"] + _between_samples(p, dt, _hermite_kernel(p, dt))
+    ) + _roundoff(p, dt)
 
 
 def _speed_tolerance(p: BeadParams, dt: float) -> float:
-    """r' = r0 w (e^{wt} - e^{-wt})/2: off by the same fraction times coth(w t); the cubic
-    Hermite between samples adds (w h)^4/384; x SAFETY."""
+    """r' = r0 w (e^{wt} - e^{-wt})/2: off by the same fraction times coth(w t), through the
+    interpolation (:func:`_interpolated_rk4_error`); the cubic
+    Hermite between samples adds its kernel (w h)^4; x SAFETY, plus round-off."""
     wt, wh = p.rate * p.at_time, p.rate * dt
     # the Hermite error takes the fourth derivative anywhere in the interval: up to one
     # step later, sinh(w (t + h))/sinh(w t) times its value at t
     spread = math.sinh(wt + wh) / math.sinh(wt)
-    return (
-        SAFETY * (_growth(p, dt) / math.tanh(wt) + spread * _between_samples(p, dt, 1 / 384))
-        + FLOOR
-    )
+    return SAFETY * (
+        _interpolated_rk4_error(p, dt)["radial_speed"]
+        + spread * _between_samples(p, dt, _hermite_kernel(p, dt))
+    ) + _roundoff(p, dt)
 
 
 def _force_tolerance(p: BeadParams, dt: float) -> float:
     """N = 2 m w r': the error of r', and between samples that of the cubic through the
-    four nearest, at most (9/16) h^4 max|N^(4)|/24 = (w h)^4 (9/384) max N over them;
-    x SAFETY."""
+    four nearest, its kernel (:func:`_four_point_kernel`) (w h)^4 max N over them (at most
+    9/384); x SAFETY, plus round-off."""
     wt, wh = p.rate * p.at_time, p.rate * dt
     # the four samples reach up to three steps past at_time (two past it, one before, in
     # the run's interior; three at its start), where N^(4) is sinh(w (t + 3h))/sinh(w t)
     # times its value at t
     spread = math.sinh(wt + 3 * wh) / math.sinh(wt)
-    return (
-        SAFETY * (_growth(p, dt) / math.tanh(wt) + spread * _between_samples(p, dt, 9 / 384))
-        + FLOOR
-    )
+    return SAFETY * (
+        _interpolated_rk4_error(p, dt)["side_force"]
+        + spread * _between_samples(p, dt, _four_point_kernel(p, dt))
+    ) + _roundoff(p, dt)
 
 
 def rate_drift_estimate(p: BeadParams, dt: float) -> float:
@@ -134,7 +209,10 @@ def _rate_tolerance(p: BeadParams, dt: float) -> float:
 
 _RK4_REASON = (
     "RK4 is short on the growing mode $e^{\\omega t}$ by $(\\omega h)^5/120$ a step: "
-    "$\\omega t (\\omega h)^4/120$ by then; x10"
+    "$\\omega t (\\omega h)^4/120$ by then; x5, plus the interpolation's kernel at the "
+    f"reading time and round-off, $4 \\epsilon (N + 4)$: {BOUND} read on a sample early "
+    "in a run, RK4's and the interpolation's errors vanish and the rounding, which adds "
+    "as $\\sqrt{N}$, is bounded by N ulps"
 )
 
 
@@ -195,7 +273,7 @@ class BeadOnRod(System):
             "relative",
             _force_tolerance,
             _RK4_REASON.replace("by then", "by then, times $\\coth \\omega t$")
-            + ", plus the cubic interpolation's $(\\omega h)^4 \\, 9/384$ between samples",
+            + "; the cubic through four samples errs by at most $(\\omega h)^4 \\, 9/384$",
         ),
         Quantity(
             "rate_drift",

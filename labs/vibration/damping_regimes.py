@@ -14,7 +14,7 @@ import numpy as np
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import BOUND, SAFETY, roundoff_over_run
 from labs.vibration.common import (
     STEPS_PER_PERIOD,
     _mass,
@@ -83,7 +83,10 @@ def _regime_tolerance(case: str):
         ex, _ = rk4_response_error(
             times, p.initial_displacement, p.initial_velocity, _wn(p), _regime_ratio(p, case), dt
         )
-        return SAFETY * float(np.max(np.abs(ex))) / _regime_scale(p) + FLOOR
+        # plus the state's round-off over the run, not FLOOR: the fast over-damped root
+        # sets one step for all three masses, so the other two are resolved far past
+        # 1e-10 (errors 1e-12 at an over-damped ratio of 11, 108x under FLOOR)
+        return SAFETY * float(np.max(np.abs(ex))) / _regime_scale(p) + roundoff_over_run(p, dt)
 
     return tolerance
 
@@ -115,7 +118,10 @@ class DampingRegimes(System):
             f"max |x - x_exact(t)| / max(|x0|, |v0|/w_n), {case}-damped",
             "absolute",
             _regime_tolerance(case),
-            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x5, plus "
+            f"the state's round-off $4 \\epsilon N$ over the N steps: {BOUND} where the "
+            "fast over-damped root sets a step far finer than this mass needs, RK4's error "
+            "falls under the rounding, which adds as $\\sqrt{N}$ but is bounded by N ulps",
             presented=_regime_gap(case),
         )
         for case in REGIMES
