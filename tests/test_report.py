@@ -889,6 +889,40 @@ def test_a_thinned_sweep_keeps_points_of_the_declared_grid_and_says_so(registry)
     assert whole.points == whole.declared and whole.description() == f"{whole.points} points"
 
 
+def test_the_sweep_point_at_the_validated_value_is_the_validated_run(registry):
+    """A sweep whose grid holds the default reuses the validated run for that point
+    (labs/report/writer.py _sweep): its row is the one a fresh run of that point gives,
+    number for number; a run at another step (``validate --accuracy``) is not reused."""
+    from labs.report import writer
+
+    system = registry.get("unbalanced_rotor")  # 115 steps a run; its grid holds spin 100
+    run = compare.validate(system).run
+    assert writer._reusable(system, run)
+    table, caption, _ = writer._sweep(system, run)
+    (row,) = [r for r in table[1] if r[0] == run.parameters["spin"]]
+    fresh = compare.run_many(system, [dict(run.parameters)])[0]
+    from labs.report import pages
+
+    expected = []
+    for q in fresh.quantities:
+        digits = pages.resolution(q.to_json())
+        expected += [
+            pages.esc(pages.fitted(q.predicted, digits)),
+            pages.esc(pages.fitted(q.simulated, digits)),
+        ]
+        expected += [pages.esc(pages.brief(q.error)), pages.esc(pages.brief(q.tolerance))]
+    assert [cell for cell, kind in row[1:] if kind == "num"] == expected
+    for q, f in zip(run.quantities, fresh.quantities, strict=True):
+        assert (q.predicted, q.simulated, q.error, q.tolerance) == (
+            f.predicted,
+            f.simulated,
+            f.error,
+            f.tolerance,
+        )
+    finer = compare.validate(system, accuracy=1e-9).run
+    assert finer.timestep < run.timestep and not writer._reusable(system, finer)
+
+
 # ---- the report's SVG plot writer ----------------------------------------------------------
 
 

@@ -486,7 +486,7 @@ def _part(system: System, run: compare.RunResult, folder: Path, viewer_src: str 
 
     sweep_table, sweep_note = None, ""
     if report_sweep(system) is not None:
-        sweep_table, sweep_note, svg = _sweep(system, run.parameters)
+        sweep_table, sweep_note, svg = _sweep(system, run)
         if svg:
             figure("sweep", "sweep.svg", svg, sweep_note)
         else:
@@ -631,21 +631,30 @@ def _time_history(system: System, run: compare.RunResult, p: Any) -> dict | None
 
 
 def _sweep(
-    system: System, parameters: dict[str, float]
+    system: System, run: compare.RunResult
 ) -> tuple[tuple[list[str], list[list[Any]]] | None, str, str | None]:
     """The report's sweep (:func:`labs.report.sweeps.report_sweep`): (table, caption, svg).
 
     Each point is its own run (:func:`labs.engine.compare.run_many` of one point): a
     batch runs every point as long as its longest (forced_vibration's low frequencies
     run 7.6 times as long as its high ones; one by one its sweep took 5.5 s of CPU where
-    the batch took 7.4 s), and the results are the same numbers, point by point."""
+    the batch took 7.4 s), and the results are the same numbers, point by point. The
+    point at the validated value is the validated ``run`` itself when that run is what
+    ``run_many`` would make of it (the lab's own step and duration): 9 of the 30 sweeps'
+    grids hold their default, and running it again gave the same numbers."""
     sweep = report_sweep(system)
     assert sweep is not None
     parameter, values = sweep.parameter, list(sweep.values)
     start, stop = values[0], values[-1]
     unit = next(q.unit for q in system.parameters() if q.name == parameter)
+    reused = _reusable(system, run)
     try:
-        results = [compare.run_many(system, [{**parameters, parameter: v}])[0] for v in values]
+        results = [
+            run
+            if reused and v == run.parameters[parameter]
+            else compare.run_many(system, [{**run.parameters, parameter: v}])[0]
+            for v in values
+        ]
     except (InputError, SimulationFailed, MeasurementFailed) as error:
         return None, f"the sweep of {parameter} from {start:g} to {stop:g} failed: {error}", None
     quantities = []
@@ -693,6 +702,19 @@ def _sweep(
     )
     svg = plots.sweep(parameter, unit, values, quantities)
     return (headers, table), caption, svg
+
+
+def _reusable(system: System, run: compare.RunResult) -> bool:
+    """Whether ``run`` is the run :func:`labs.engine.compare.run_many` makes of its
+    parameters: the lab's own integrator, step and duration (a ``validate --accuracy``
+    run is at another step)."""
+    p = system.params(run.parameters)
+    return (
+        run.integrator == system.integrator
+        and run.timestep == system.timestep(p)
+        and run.duration
+        == max(1, math.ceil(system.duration(p) / run.timestep - 1e-9)) * run.timestep
+    )
 
 
 #: keyframes of a report's 3-D view, at most (the standalone ``view --html`` page keeps
