@@ -59,6 +59,22 @@ def test_no_reason_writes_a_formula_in_plain_text(registry):
     )
 
 
+def test_no_description_writes_a_formula_in_plain_text(registry):
+    """The parameters' and quantities' descriptions (the report's tables, ``dynlab
+    describe``) write their formulas as TeX too: ``sqrt(g/L)``, ``zeta``, ``4 pi^2`` in
+    prose would print as plain text beside typeset reasons."""
+    plain_ones = []
+    for name, where, text in _texts(registry):
+        if not (where.endswith("description") or where.startswith("parameter ")):
+            continue
+        found = PLAIN_FORMULA.search(MATH.sub(" ", text))
+        if found:
+            plain_ones.append(f"{name} {where}: {found.group(0)!r} in {text!r}")
+    assert not plain_ones, "plain formulas in descriptions (write them as $TeX$):\n" + (
+        "\n".join(plain_ones)
+    )
+
+
 @pytest.mark.parametrize(
     "text",
     ["RK4 phase error 5 (w h)^4/120", "w = sqrt(g/L)", "drift over 2 pi n turns", "theta0"],

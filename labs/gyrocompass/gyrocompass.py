@@ -308,7 +308,8 @@ class HorizontalGyrocompass(System):
         Quantity(
             "period_over_book",
             "1",
-            "$T / (2 \\pi \\sqrt{I_z/(H \\Omega \\cos\\lambda)})$: amplitude and Omega^2 effects",
+            "$T / (2 \\pi \\sqrt{I_z/(H \\Omega \\cos\\lambda)})$: amplitude and "
+            "$\\Omega^2$ effects",
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
             "as the period: the book's period is a closed form",
@@ -317,8 +318,8 @@ class HorizontalGyrocompass(System):
         Quantity(
             "jacobi_drift",
             "1",
-            "max |E_J - E_J0| / (H Omega cos(lambda) (1 - cos phi0)), "
-            "E_J = I_z phi'^2/2 - K0 cos(phi) - kappa sin^2(phi)/2",
+            "$\\max |E_J - E_{J0}| / (H \\Omega \\cos\\lambda (1 - \\cos\\phi_0))$, "
+            "$E_J = I_z \\dot{\\phi}^2/2 - K_0 \\cos\\phi - \\kappa \\sin^2\\phi/2$",
             "absolute",
             lambda p, dt: (
                 _horizontal_energy_tolerance(p, dt)

@@ -314,8 +314,9 @@ class SpinningHoop(System):
         Quantity(
             "critical_spin",
             "rad/s",
-            "w_c = sqrt(-dtheta''/dtheta at the bottom + "
-            "w_slow^2), from MuJoCo's linearization at the slow spin",
+            "$\\omega_c = \\sqrt{-\\partial\\ddot{\\theta}/\\partial\\theta + "
+            "\\omega_\\mathrm{slow}^2}$, the derivative at the bottom, from MuJoCo's "
+            "linearization at the slow spin",
             "relative",
             lambda p, dt: (
                 SAFETY

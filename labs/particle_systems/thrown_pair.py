@@ -59,7 +59,7 @@ class ThrownPairParams:
         unit="rad",
         min=0.1,
         max=1.5,
-        description="launch angle alpha above the horizontal (pi/3 = 60 degrees)",
+        description="launch angle $\\alpha$ above the horizontal ($\\pi/3$ = 60 degrees)",
         state=True,
     )
     spin: float = param(

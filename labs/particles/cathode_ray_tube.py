@@ -69,7 +69,7 @@ class CathodeRayParams:
         unit="V",
         min=10.0,
         max=1e5,
-        description="accelerating voltage V_a of the gun (q V_a = m v0^2/2)",
+        description="accelerating voltage $V_a$ of the gun ($q V_a = m v_0^2/2$)",
         state=True,
     )
     plate_voltage: float = param(
@@ -221,7 +221,7 @@ class CathodeRayTube(System):
         Quantity(
             "exit_deflection_sharp",
             "m",
-            "the same deflection against the book's sharp-edged plates, y1 = V_d l^2/(4 d V_a)",
+            "the same deflection against the book's sharp-edged plates, $y_1 = V_d l^2/(4 d V_a)$",
             "relative",
             _sharp_gap_tolerance,
             "the fringes add $c w^2 V_d/(2 d V_a)$, $c = 1/144$, to the book's $y_1$: the "

@@ -115,7 +115,7 @@ class GasPressureParams:
         unit="m/s",
         min=0.1,
         max=10.0,
-        description="sigma, the spread of each velocity component",
+        description="$\\sigma$, the spread of each velocity component",
         state=True,
     )
     contact_time: float = param(
@@ -123,7 +123,7 @@ class GasPressureParams:
         unit="s",
         min=1e-3,
         max=0.1,
-        description="the wall contact's duration t_c = pi/sqrt(k) (smaller: harder walls)",
+        description="the wall contact's duration $t_c = \\pi/\\sqrt{k}$ (smaller: harder walls)",
     )
     seed: float = param(
         46,
@@ -251,7 +251,7 @@ class GasPressure(System):
         Quantity(
             "wall_pressure",
             "Pa",
-            "mean force on the wall x = L over L^2, whole periods per particle",
+            "mean force on the wall $x = L$ over $L^2$, whole periods per particle",
             "relative",
             _pressure_tolerance,
             "each bounce off a wall changes $v^2$ by at most $0.035 (\\omega h)^4$ "
@@ -263,7 +263,7 @@ class GasPressure(System):
         Quantity(
             "mean_square_speed",
             "m^2/s^2",
-            "<v^2> over the particles at the end of the run (free flight)",
+            "$\\langle v^2 \\rangle$ over the particles at the end of the run (free flight)",
             "relative",
             _speed_tolerance,
             "each bounce changes $v_j^2$ by at most $0.035 (\\omega h)^4$ of it (measured, "
@@ -273,7 +273,7 @@ class GasPressure(System):
         Quantity(
             "book_pressure",
             "Pa",
-            "the same pressure against the book's N m <v^2>/(3 V)",
+            "the same pressure against the book's $N m \\langle v^2 \\rangle/(3 V)$",
             "relative",
             _book_gap,
             "the soft wall's exact sum $\\sum m v_x^2/((L - 2 r) + t_c |v_x|)/L^2$ against "

@@ -85,7 +85,7 @@ class HardSphereParams:
         unit="s",
         min=1e-3,
         max=0.1,
-        description="the contact's half period t_c = pi/sqrt(k) (smaller: harder spheres)",
+        description="the contact's half period $t_c = \\pi/\\sqrt{k}$ (smaller: harder spheres)",
     )
 
 

@@ -71,7 +71,11 @@ class RocketParams:
         2000.0, unit="m/s", min=100.0, max=5000.0, description="exhaust speed u, relative"
     )
     burn_rate: float = param(
-        10.0, unit="kg/s", min=0.1, max=1000.0, description="burn rate mu (mass expelled a second)"
+        10.0,
+        unit="kg/s",
+        min=0.1,
+        max=1000.0,
+        description="burn rate $\\mu$ (mass expelled a second)",
     )
     launch_mass: float = param(1000.0, unit="kg", min=1.0, max=1e5, description="launch mass m0")
     mass_ratio: float = param(

@@ -318,9 +318,10 @@ class RollingDiskStability(System):
         Quantity(
             "critical_spin",
             "rad/s",
-            "spin where the fitted lambda^2 of the simulated tilt (theta'' = -lambda^2 "
-            "theta, kicked at 1e-3 rad/s) changes sign: bracketed on the sweep (spins in "
-            "units of sqrt(g/a)), refined by 3 rounds of 3 batched runs, then a secant",
+            "spin where the fitted $\\lambda^2$ of the simulated tilt "
+            "($\\ddot{\\theta} = -\\lambda^2 \\theta$, kicked at 1e-3 rad/s) changes sign: "
+            "bracketed on the sweep (spins in units of $\\sqrt{g/a}$), refined by 3 rounds "
+            "of 3 batched runs, then a secant",
             "relative",
             _threshold_tolerance,
             "the refined bracket's width (the sweep's step $/4^3$), plus the rounded rim's "

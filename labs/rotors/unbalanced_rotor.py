@@ -69,14 +69,14 @@ class RotorParams:
         100.0, unit="rad/s", min=1.0, max=1000.0, description="the motors' final rate w_f"
     )
     spin_up_time: float = param(
-        0.1, unit="s", min=0.01, max=10.0, description="the spin-up's time constant tau"
+        0.1, unit="s", min=0.01, max=10.0, description="the spin-up's time constant $\\tau$"
     )
     time_constants: float = param(
         8,
         unit="1",
         min=2,
         max=30,
-        description="the run's length in time constants tau",
+        description="the run's length in time constants $\\tau$",
         state=True,
         integer=True,
     )

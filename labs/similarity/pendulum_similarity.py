@@ -63,7 +63,7 @@ class SimilarityParams:
         unit="rad",
         min=0.01,
         max=2.0,
-        description="release angle theta0 of every copy, at rest",
+        description="release angle $\\theta_0$ of every copy, at rest",
         state=True,
     )
     periods: float = param(

@@ -307,8 +307,8 @@ class TopBody:
         unit="kg m^2",
         min=1e-6,
         max=10.0,
-        description="I1_cm about a transverse axis through "
-        "the centre of mass (I1 = I1_cm + m l^2 "
+        description="$I_{1,\\mathrm{cm}}$ about a transverse axis through "
+        "the centre of mass ($I_1 = I_{1,\\mathrm{cm}} + m l^2$ "
         "about the tip)",
     )
     inertia_axial: float = param(

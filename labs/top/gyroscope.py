@@ -52,7 +52,7 @@ class GyroscopeParams:
         unit="rad/s",
         min=1.0,
         max=3000.0,
-        description="w3, the wheel's spin component along the axle",
+        description="$\\omega_3$, the wheel's spin component along the axle",
     )
     elevation: float = state_param(
         0.3,
@@ -241,7 +241,7 @@ class Gyroscope(System):
         Quantity(
             "precession_horizontal",
             "rad/s",
-            "precession of the horizontal axle, against m g l/(I3 w3)",
+            "precession of the horizontal axle, against $m g l/(I_3 \\omega_3)$",
             "relative",
             lambda p, dt: _case_tolerance(p, dt, 0),
             "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = the case's spin + precession",
@@ -257,7 +257,7 @@ class Gyroscope(System):
         Quantity(
             "approximation_error",
             "1",
-            "measured precession / (m g l/(I3 w3)) - 1, raised axle",
+            "measured precession $/ (m g l/(I_3 \\omega_3)) - 1$, raised axle",
             "absolute",
             lambda p, dt: _case_tolerance(p, dt, 1) * _gyro_ratio(p, 1),
             "the rate's relative tolerance times the predicted ratio exact / "

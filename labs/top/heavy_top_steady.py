@@ -48,7 +48,7 @@ class SteadyParams(TopBody):
         unit="rad/s",
         min=1.0,
         max=2000.0,
-        description="w3, the spin component along the axis",
+        description="$\\omega_3$, the spin component along the axis",
     )
     tilt: float = state_param(
         math.radians(30),

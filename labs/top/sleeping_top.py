@@ -63,14 +63,14 @@ class SleepingParams(TopBody):
         unit="1",
         min=0.1,
         max=100.0,
-        description="lowest spin of the sweep, in units of the top's own rate sqrt(m g l/I3)",
+        description="lowest spin of the sweep, in units of the top's own rate $\\sqrt{m g l/I_3}$",
     )
     sweep_high: float = state_param(
         5.0,
         unit="1",
         min=0.2,
         max=200.0,
-        description="highest spin of the sweep, in units of sqrt(m g l/I3)",
+        description="highest spin of the sweep, in units of $\\sqrt{m g l/I_3}$",
     )
     sweep_points: float = state_param(
         12.0,

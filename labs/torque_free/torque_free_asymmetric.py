@@ -278,7 +278,7 @@ class TorqueFreeAsymmetric(System):
             "deviation_over_linear_largest",
             "1",
             "largest deviation about axis 3 over "
-            "the linearized bound eps sqrt(I1 I2 (I3-I1)/(I3-I2))/I3",
+            "the linearized bound $\\epsilon \\sqrt{I_1 I_2 (I_3 - I_1)/(I_3 - I_2)}/I_3$",
             "relative",
             lambda p, dt: _deviation_tolerance(p, dt, 3),
             "as the deviation (the bound is a number)",
@@ -288,7 +288,7 @@ class TorqueFreeAsymmetric(System):
             "deviation_over_linear_smallest",
             "1",
             "largest deviation about axis 1 over "
-            "the linearized bound eps sqrt(I3 I2 (I3-I1)/(I2-I1))/I1",
+            "the linearized bound $\\epsilon \\sqrt{I_3 I_2 (I_3 - I_1)/(I_2 - I_1)}/I_1$",
             "relative",
             lambda p, dt: _deviation_tolerance(p, dt, 1),
             "as the deviation",

@@ -65,7 +65,7 @@ class SymmetricParams:
         unit="rad/s",
         min=0.1,
         max=500.0,
-        description="w3, the angular velocity component along the symmetry axis",
+        description="$\\omega_3$, the angular velocity component along the symmetry axis",
     )
     transverse_rate: float = state_param(
         3.0, unit="rad/s", min=0.01, max=500.0, description="w_perp, the component across it"

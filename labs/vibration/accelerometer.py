@@ -26,14 +26,14 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class AccelerometerParams(BaseParams):
     damping_ratio: float = param(
-        0.7, unit="1", min=0.005, max=0.9, description="damping ratio zeta of the instrument"
+        0.7, unit="1", min=0.005, max=0.9, description="damping ratio $\\zeta$ of the instrument"
     )
     frequency_ratio: float = param(
         0.2,
         unit="1",
         min=0.05,
         max=10.0,
-        description="measured over natural frequency r = Omega/w_n",
+        description="measured over natural frequency $r = \\Omega/\\omega_n$",
     )
 
 
@@ -58,7 +58,7 @@ class Accelerometer(_BaseExcited):
         Quantity(
             "amplitude_error",
             "1",
-            "reading -w_n^2 z over the base acceleration amplitude, minus 1",
+            "reading $-\\omega_n^2 z$ over the base acceleration amplitude, minus 1",
             "absolute",
             lambda p, dt: _base_tolerance(
                 p, dt, theory.accelerometer_ratio(p.frequency_ratio, p.damping_ratio)
@@ -78,7 +78,7 @@ class Accelerometer(_BaseExcited):
         Quantity(
             "time_delay",
             "s",
-            "the lag as a time, phi / Omega",
+            "the lag as a time, $\\phi / \\Omega$",
             "relative",
             lambda p, dt: (
                 _base_tolerance(p, dt)

@@ -136,7 +136,7 @@ def _stiffness(default: float = 4 * math.pi**2):
         unit="N/m",
         min=0.1,
         max=1e4,
-        description="spring stiffness k (default 4 pi^2: natural period 1 s at 1 kg)",
+        description="spring stiffness $k$ (default $4 \\pi^2$: natural period 1 s at 1 kg)",
     )
 
 
@@ -289,10 +289,14 @@ class BaseParams:
         unit="1",
         min=0.005,
         max=0.9,
-        description="damping ratio zeta (> 0: a steady state exists)",
+        description="damping ratio $\\zeta$ (> 0: a steady state exists)",
     )
     frequency_ratio: float = param(
-        2.0, unit="1", min=0.05, max=10.0, description="base over natural frequency r = Omega/w_n"
+        2.0,
+        unit="1",
+        min=0.05,
+        max=10.0,
+        description="base over natural frequency $r = \\Omega/\\omega_n$",
     )
     base_amplitude: float = param(
         0.05,

@@ -47,14 +47,14 @@ class ForcedParams:
         unit="1",
         min=0.005,
         max=0.9,
-        description="damping ratio zeta (> 0: a steady state exists)",
+        description="damping ratio $\\zeta$ (> 0: a steady state exists)",
     )
     frequency_ratio: float = param(
         1.0,
         unit="1",
         min=0.05,
         max=10.0,
-        description="forcing over natural frequency r = Omega/w_n",
+        description="forcing over natural frequency $r = \\Omega/\\omega_n$",
     )
     force_amplitude: float = param(
         1.0, unit="N", min=1e-3, max=1e3, description="amplitude F0 of the force F0 sin(Omega t)"
@@ -124,7 +124,7 @@ class ForcedVibration(System):
         Quantity(
             "phase",
             "rad",
-            "lag phi of x behind the force",
+            "lag $\\phi$ of $x$ behind the force",
             "absolute",
             _forced_phase_tolerance,
             "RK4's error under a held force ($h (hA)^4/120$ through the steady state) "

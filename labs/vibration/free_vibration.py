@@ -56,7 +56,7 @@ class FreeParams:
     mass: float = _mass()
     stiffness: float = _stiffness()
     damping_ratio: float = param(
-        0.05, unit="1", min=0.0, max=0.5, description="damping ratio zeta = c / (2 sqrt(k m))"
+        0.05, unit="1", min=0.0, max=0.5, description="damping ratio $\\zeta = c / (2 \\sqrt{k m})$"
     )
     initial_displacement: float = param(
         0.1, unit="m", min=1e-4, max=1.0, description="x(0), from the spring's rest length"
@@ -149,7 +149,7 @@ class FreeVibration(System):
         Quantity(
             "damped_frequency",
             "rad/s",
-            "w_d = 2 pi / T_d from the zero crossings",
+            "$\\omega_d = 2 \\pi / T_d$ from the zero crossings",
             "relative",
             _free_tol("damped_frequency"),
             "RK4's effective $\\omega_d$ ($\\ln T_4(h \\lambda)/h$) against the exact one, x2, "
@@ -159,7 +159,7 @@ class FreeVibration(System):
         Quantity(
             "natural_frequency",
             "rad/s",
-            "w_n = w_d sqrt(1 + (delta/2 pi)^2)",
+            "$\\omega_n = \\omega_d \\sqrt{1 + (\\delta/2 \\pi)^2}$",
             "relative",
             _free_tol("natural_frequency"),
             "RK4's effective $|\\lambda|$ against $\\omega_n$, x2, plus the errors of $\\omega_d$ "
@@ -171,7 +171,7 @@ class FreeVibration(System):
         Quantity(
             "log_decrement",
             "1",
-            "delta = ln(x_n / x_n+1), least squares over the maxima",
+            "$\\delta = \\ln(x_n / x_{n+1})$, least squares over the maxima",
             "absolute",
             _free_tol("log_decrement"),
             "RK4's effective decrement against $2 \\pi \\zeta/\\sqrt{1 - \\zeta^2}$, x2, plus "
@@ -180,7 +180,7 @@ class FreeVibration(System):
         Quantity(
             "damping_ratio",
             "1",
-            "zeta = delta / sqrt(4 pi^2 + delta^2)",
+            "$\\zeta = \\delta / \\sqrt{4 \\pi^2 + \\delta^2}$",
             "absolute",
             _free_tol("damping_ratio"),
             "the decrement's tolerance times $d\\zeta/d\\delta$",

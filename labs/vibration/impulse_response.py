@@ -46,8 +46,8 @@ class ImpulseParams:
         unit="1",
         min=0.001,
         max=0.1,
-        description="the blow's length over the natural period, tau/T "
-        "(the textbook's impulse is the limit tau -> 0)",
+        description="the blow's length over the natural period, $\\tau/T$ "
+        "(the textbook's impulse is the limit $\\tau \\to 0$)",
     )
 
 

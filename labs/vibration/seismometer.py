@@ -20,14 +20,14 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class SeismometerParams(BaseParams):
     damping_ratio: float = param(
-        0.6, unit="1", min=0.005, max=0.9, description="damping ratio zeta of the instrument"
+        0.6, unit="1", min=0.005, max=0.9, description="damping ratio $\\zeta$ of the instrument"
     )
     frequency_ratio: float = param(
         4.0,
         unit="1",
         min=0.05,
         max=10.0,
-        description="measured over natural frequency r = Omega/w_n",
+        description="measured over natural frequency $r = \\Omega/\\omega_n$",
     )
 
 

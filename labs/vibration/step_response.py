@@ -49,7 +49,7 @@ class StepParams:
         unit="1",
         min=0.0,
         max=0.9,
-        description="damping ratio zeta (< 1: the response overshoots)",
+        description="damping ratio $\\zeta$ (< 1: the response overshoots)",
     )
     force_amplitude: float = param(
         4.0, unit="N", min=1e-3, max=1e3, description="the force F0 switched on at t = 0"

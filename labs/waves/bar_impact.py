@@ -83,7 +83,7 @@ class BarImpactParams:
         2.0e11, unit="Pa", min=1e6, max=5e11, description="Young's modulus E (steel: 2e11)"
     )
     density: float = param(
-        7800.0, unit="kg/m^3", min=500.0, max=25000.0, description="density rho (steel: 7800)"
+        7800.0, unit="kg/m^3", min=500.0, max=25000.0, description="density $\\rho$ (steel: 7800)"
     )
     lumps: float = param(
         50,

@@ -81,7 +81,7 @@ class BarWavesParams:
         2.0e11, unit="Pa", min=1e6, max=5e11, description="Young's modulus E (steel: 2e11)"
     )
     density: float = param(
-        7800.0, unit="kg/m^3", min=500.0, max=25000.0, description="density rho (steel: 7800)"
+        7800.0, unit="kg/m^3", min=500.0, max=25000.0, description="density $\\rho$ (steel: 7800)"
     )
     lumps: float = param(
         100,
@@ -96,7 +96,7 @@ class BarWavesParams:
         unit="1",
         min=0.03,
         max=0.06,
-        description="the pulse's Gaussian width sigma over the length L",
+        description="the pulse's Gaussian width $\\sigma$ over the length $L$",
         state=True,
     )
     pulse_amplitude: float = param(
@@ -209,7 +209,7 @@ class BarWaves(System):
         Quantity(
             "wave_speed",
             "m/s",
-            "the pulse's speed between the stations, c = sqrt(E/rho)",
+            "the pulse's speed between the stations, $c = \\sqrt{E/\\rho}$",
             "relative",
             wave_speed_tolerance,
             _SPEED_REASON,
@@ -218,7 +218,8 @@ class BarWaves(System):
             Quantity(
                 f"omega_{n}",
                 "rad/s",
-                f"natural frequency {n} of the lumped bar, 2 sqrt(k/m) sin({2 * n - 1} pi/(4N))",
+                f"natural frequency {n} of the lumped bar, "
+                f"$2 \\sqrt{{k/m}} \\sin({2 * n - 1} \\pi/(4N))$",
                 "relative",
                 _frequency_tolerance(n),
                 _FREQUENCY_REASON,
@@ -228,7 +229,7 @@ class BarWaves(System):
         Quantity(
             "omega_1_continuum",
             "rad/s",
-            "the lumped bar's fundamental against the continuous bar's pi c/(2L)",
+            "the lumped bar's fundamental against the continuous bar's $\\pi c/(2L)$",
             "relative",
             _continuum_gap(1),
             _CONTINUUM_REASON,
@@ -237,7 +238,7 @@ class BarWaves(System):
         Quantity(
             "omega_3_continuum",
             "rad/s",
-            "the lumped bar's third frequency against the continuous bar's 5 pi c/(2L)",
+            "the lumped bar's third frequency against the continuous bar's $5 \\pi c/(2L)$",
             "relative",
             _continuum_gap(3),
             _CONTINUUM_REASON,
