@@ -59,15 +59,20 @@ def test_no_reason_writes_a_formula_in_plain_text(registry):
     )
 
 
+#: a capital Greek letter's name as a word (``Omega t``): prose never writes these
+CAPITAL_GREEK = re.compile(r"\b(?:Gamma|Delta|Theta|Lambda|Xi|Pi|Sigma|Phi|Psi|Omega)(?:_?\d+)?\b")
+
+
 def test_no_description_writes_a_formula_in_plain_text(registry):
     """The parameters' and quantities' descriptions (the report's tables, ``dynlab
-    describe``) write their formulas as TeX too: ``sqrt(g/L)``, ``zeta``, ``4 pi^2`` in
-    prose would print as plain text beside typeset reasons."""
+    describe``) write their formulas as TeX too: ``sqrt(g/L)``, ``zeta``, ``4 pi^2``,
+    ``sin(Omega t)`` in prose would print as plain text beside typeset reasons."""
     plain_ones = []
     for name, where, text in _texts(registry):
         if not (where.endswith("description") or where.startswith("parameter ")):
             continue
-        found = PLAIN_FORMULA.search(MATH.sub(" ", text))
+        outside = MATH.sub(" ", text)
+        found = PLAIN_FORMULA.search(outside) or CAPITAL_GREEK.search(outside)
         if found:
             plain_ones.append(f"{name} {where}: {found.group(0)!r} in {text!r}")
     assert not plain_ones, "plain formulas in descriptions (write them as $TeX$):\n" + (

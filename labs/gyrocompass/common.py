@@ -153,7 +153,7 @@ class PendulousParams:
         description="latitude $\\lambda$ of the station (+-85 deg)",
     )
     earth_rate_scale: float = param(
-        2750.0, unit="1", min=100.0, max=20000.0, description="Omega / 7.2921e-5 rad/s"
+        2750.0, unit="1", min=100.0, max=20000.0, description="$\\Omega$ / 7.2921e-5 rad/s"
     )
     amplitude: float = param(
         0.01,

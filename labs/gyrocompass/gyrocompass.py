@@ -77,7 +77,7 @@ class HorizontalParams:
         unit="1",
         min=100.0,
         max=20000.0,
-        description="Omega / 7.2921e-5 rad/s: how much faster the "
+        description="$\\Omega$ / 7.2921e-5 rad/s: how much faster the "
         "model Earth turns than the real one",
     )
     amplitude: float = param(

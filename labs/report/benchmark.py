@@ -1,11 +1,13 @@
-"""The report's size and time, measured: ``python -m labs.report.benchmark [SYSTEM ...]``.
+"""The report's size and time, measured: ``python -m labs.report.benchmark [--keep DIR]
+[SYSTEM ...]``.
 
 Validates every system (or those named) and writes the report to a temporary folder as
 ``dynlab validate --report`` does (each page's parts made by the validation's worker
 right after the system's run), and prints the wall time, the CPU time over all processes
 and the report's share of it by part (measured in the workers), the machine's load
 average (the machine may be shared: a loaded one is slower), and the report's size by
-kind of file. Targets (README): the whole report at most 5 MB, the report part at most
+kind of file. ``--keep DIR`` writes the report to ``DIR`` (to look at it) instead of a
+temporary folder. Targets (README): the whole report at most 5 MB, the report part at most
 15 s beside the validation, on a 2-core machine.
 """
 
@@ -44,6 +46,9 @@ def main(argv: list[str]) -> int:
     from labs.engine.validation import validate_all
     from labs.report.writer import staged_report
 
+    keep = None
+    if argv[:1] == ["--keep"] and len(argv) > 1:
+        keep, argv = Path(argv[1]), argv[2:]
     systems = [registry().get(n) for n in argv] if argv else list(registry())
     load_before = os.getloadavg()
     cpu_start = _cpu()
@@ -52,12 +57,14 @@ def main(argv: list[str]) -> int:
     sizes: Counter[str] = Counter()
     with tempfile.TemporaryDirectory() as scratch:
         # as `dynlab validate --report`: the pages' parts made by the validation's workers
-        with staged_report(Path(scratch) / "report") as staging:
+        with staged_report(keep or Path(scratch) / "report") as staging:
             timed = validate_all(systems, keep_trajectories=False, follow_up=staging)
             validated = time.perf_counter()
             pages_cpu = time.process_time()
             out = staging.finish(
-                [t.validation for t in timed], [t.follow_up for t in timed], wall_time=0.0
+                [t.validation for t in timed],
+                [t.follow_up for t in timed],
+                wall_time=validated - start,
             )
             pages_cpu = time.process_time() - pages_cpu
         written = time.perf_counter()

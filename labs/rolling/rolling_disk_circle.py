@@ -298,7 +298,7 @@ class RollingDiskCircle(System):
         Quantity(
             "precession_rigid_ratio",
             "rad/s",
-            "the simulated Omega against the rigid contact's steady "
+            "the simulated $\\Omega$ against the rigid contact's steady "
             "circle (same rounded rim) at the mean tilt and speed: the error is the soft "
             "contact's own gap (informational)",
             "relative",
@@ -314,7 +314,7 @@ class RollingDiskCircle(System):
         Quantity(
             "precession_textbook_ratio",
             "rad/s",
-            "the simulated Omega against the textbook's thin disk "
+            "the simulated $\\Omega$ against the textbook's thin disk "
             "(sharp rim, rigid contact) at the mean tilt and speed (informational)",
             "relative",
             lambda p, dt: (

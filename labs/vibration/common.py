@@ -303,7 +303,7 @@ class BaseParams:
         unit="m",
         min=1e-4,
         max=0.1,
-        description="amplitude Y of the base motion Y sin(Omega t)",
+        description="amplitude $Y$ of the base motion $Y \\sin(\\Omega t)$",
     )
     window_periods: float = param(
         4.0, unit="1", min=1.0, max=50.0, description="forcing periods fitted after the transient"

@@ -57,7 +57,11 @@ class ForcedParams:
         description="forcing over natural frequency $r = \\Omega/\\omega_n$",
     )
     force_amplitude: float = param(
-        1.0, unit="N", min=1e-3, max=1e3, description="amplitude F0 of the force F0 sin(Omega t)"
+        1.0,
+        unit="N",
+        min=1e-3,
+        max=1e3,
+        description="amplitude $F_0$ of the force $F_0 \\sin(\\Omega t)$",
     )
     window_periods: float = param(
         4.0, unit="1", min=1.0, max=50.0, description="forcing periods fitted after the transient"
