@@ -18,7 +18,7 @@ from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
 from labs.engine.simulate import STATE_SPEC
 from labs.impact.common import IMPEDANCE, START_OVERLAP, stiffness_damping
-from labs.impact.struck_rod import _rod_inertia, _rod_strikes
+from labs.impact.struck_rod import _crossing_shift, _rod_inertia, _rod_strikes
 
 
 def _spring_dashpot_ivp(
@@ -409,6 +409,35 @@ def test_pivot_impulse_vanishes_only_at_the_center_of_percussion():
         assert ratio == pytest.approx(expected, abs=1e-4)
     assert abs(traj_ratios[1]) < 1e-5  # the COP
     assert min(abs(r) for i, r in enumerate(traj_ratios) if i != 1) > 0.1
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},  # the arm's shift dominates: +8.8e-7 m against the trapezoid's -2.8e-7 m
+        # a short contact of 46 steps: the trapezoid sums' part dominates, -1.9e-6 m
+        {
+            "restitution": 0.358,
+            "contact_time": 0.00166,
+            "steps_per_contact": 46.1,
+            "strike_distance": 0.31,
+            "ball_mass": 0.0904,
+            "ball_speed": 0.344,
+        },
+    ],
+)
+def test_struck_rod_percussion_error_is_the_arm_shift_and_the_trapezoid_sums(values):
+    """The fitted crossing's error has the sign and the size the error model gives it
+    (the arm shortening as the rod turns, and the trapezoid sums' kinks that end off the
+    step grid at the other strike points): measured 0.68 and 0.77 of the model's shift
+    here, 0.55 to 1.2 over seeded points and steps (the arm's part runs a quarter high)."""
+    system = registry().get("struck_rod")
+    p = system.params(values)
+    result = compare.run(system, values)
+    crossing = {q.name: q for q in result.quantities}["center_of_percussion"]
+    error = crossing.simulated - crossing.predicted
+    ratio = error / _crossing_shift(p, system.timestep(p))
+    assert 0.5 < ratio < 1.3, ratio
 
 
 def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook():

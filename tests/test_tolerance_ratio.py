@@ -30,7 +30,7 @@ RATIO_LIMIT = 100.0
 #: saying why: issue 12's item 2 left open on this branch. Each is a tolerance whose
 #: error model is a bound on the wrong rate (the tops' drifts seen in space), a fixed
 #: idealization term far above the simulated error (the cradle's,
-#: the struck rod's, the gyrocompasses' settled state), or an error model not yet found.
+#: the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
     # the period is the exact periodic orbit's (harmonic balance): 1e-13 off at the
@@ -43,13 +43,6 @@ STILL_LOOSE = {
     "damped_gyrocompass.settled_tilt",
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
-    # the ratios' quadrature and RK4 errors are a common factor on every R/P, which moves
-    # no zero crossing: what moves it is the blow's arm shifting as the rod turns (the
-    # error at 0.42 to 0.59 of (r + w/2) x the force-weighted turn, theta/8 for a
-    # half-sine blow, over 8 points and 3 steps) and an h^2 part: the common factor varies
-    # across the strike points as 1 - 0.1 b^2 (90 g ball), which MuJoCo's regularizer
-    # (0.2 %) does not explain; not yet modelled
-    "struck_rod.center_of_percussion",
 }
 
 

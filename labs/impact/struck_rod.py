@@ -15,7 +15,7 @@ from analytic import pendulum as pendulum_theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR
+from labs.engine.tolerance import FLOOR, SAFETY
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
@@ -151,6 +151,90 @@ def _rod_arm_shift(p: RodParams, strike: float) -> float:
     return (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * theta + strike * theta**2 / 2
 
 
+def _force_weighted_turn(p: RodParams, strike: float) -> float:
+    """The rod's turn during the blow averaged over the blow's force, <phi> = int F phi dt
+    / int F dt [rad]: with u(t) = J(t)/P the share of the impulse delivered by t and
+    phi(t) = (b P / I_O) int_0^t u, integrating by parts gives <phi> = w_f int_0^t_f
+    u (1 - u) dt, w_f = b P / I_O the rod's rate after the blow (at most w_f t_f / 4, as
+    u (1 - u) <= 1/4; w_f t_f / 8 for a half-sine blow). u from the contact's exact
+    response (:func:`theory.free_oscillator` with MuJoCo's scaled k and b)."""
+    k, b = stiffness_damping(p)
+    s = _rod_scale(p, strike)
+    response = theory.contact_response(
+        p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
+    t = np.linspace(0.0, response.force_time, 2001)
+    _, rate = theory.free_oscillator(-START_OVERLAP, -p.ball_speed, s * k, s * b, t)
+    change = response.release_speed + p.ball_speed
+    u = (rate + p.ball_speed) / change
+    reduced = 1 / (1 / p.ball_mass + strike**2 / _rod_inertia())
+    spin = strike * reduced * change / _rod_inertia()
+    return spin * float(np.trapezoid(u * (1 - u), t))
+
+
+def _trapezoid_error(p: RodParams, dt: float, strike: float) -> float:
+    """Relative error of the trapezoid sum of the blow's force, (sum - int F)/P.
+
+    Euler-Maclaurin over the smooth force, h^2/12 (F'(t_f) - F'(0)), plus the step in
+    which the force ends at a kink, a fraction phi into it (F linear to zero there):
+    the sum over that step is |F'| phi h^2 / 2 for |F'| (phi h)^2 / 2, so it adds
+    |F'| h^2 phi (1 - phi) / 2. The step is aligned so that the reported strike's force
+    ends on the grid (phi = 0); the other strikes' contacts are stiffer or softer by
+    MuJoCo's regularizer (:func:`_rod_scale`) and end a fraction phi into a step: an
+    error linear in h (phi ~ dt_f / h) which differs between strike points."""
+    k, b = stiffness_damping(p)
+    s = _rod_scale(p, strike)
+    response = theory.contact_response(
+        p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
+    )
+    v = p.ball_speed
+    rate_start = v * (s * k - (s * b) ** 2)  # F' at touch-down: x' = -v, x'' = s b v
+    rate_end = response.force_rate_at_release
+    steps = response.force_time / dt
+    phi = steps - np.floor(steps)
+    if abs(phi - round(phi)) < 1e-6 * steps:
+        phi = 0.0
+    error = dt**2 / 12 * (rate_end - rate_start) + abs(rate_end) * dt**2 * phi * (1 - phi) / 2
+    return error / (response.release_speed + v)
+
+
+def _crossing_shift(p: RodParams, dt: float, quadrature: bool = True, arm: bool = True) -> float:
+    """The fitted line's zero crossing minus I_O/(m d) as the error model predicts it [m]:
+    each R/P is c (1 + eps) - (m d / I_O)(r + w/2) <phi> (c = m d b / I_O - 1; eps the
+    trapezoid's error, :func:`_trapezoid_error`; the arm shortened by (r + w/2) phi as the
+    rod turns, :func:`_force_weighted_turn`), and the line fitted through them as
+    :meth:`StruckRod.measure` fits the measured ones."""
+    inertia = _rod_inertia()
+    slope = ROD_MASS * ROD_CM / inertia
+    strikes = np.array(_rod_strikes(p))
+    ratios = []
+    for b in strikes:
+        c = slope * b - 1
+        r = c
+        if quadrature:
+            r += c * _trapezoid_error(p, dt, b)
+        if arm:
+            r -= slope * (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * _force_weighted_turn(p, b)
+        ratios.append(r)
+    fit_slope, intercept = np.polyfit(strikes, np.array(ratios), 1)
+    return float(-intercept / fit_slope - inertia / (ROD_MASS * ROD_CM))
+
+
+def _percussion_tolerance(p: RodParams, dt: float) -> float:
+    """Relative tolerance on the center of percussion: SAFETY x the crossing's shift by
+    the arm (:func:`_force_weighted_turn`) plus that by the trapezoid sums
+    (:func:`_trapezoid_error`), each taken alone (they have opposite signs at the
+    defaults: +8.8e-7 m and -2.8e-7 m; summing their sizes keeps a cancellation from
+    setting the tolerance), over I_O/(m d). Measured: the crossing's error was 0.55 to
+    1.2 of the model's signed shift at the defaults and 7 seeded points, each at h/2, h
+    and 2h (margins 5 to 27, 12.6 at the defaults); where the arm's part dominates (a
+    heavy ball) the error ran 0.72 to 0.96 of it: the model over-predicts it by up to
+    40 %, which the second-order terms (b <phi^2>/2, about 1 % of it) do not explain."""
+    arm = abs(_crossing_shift(p, dt, quadrature=False))
+    quadrature = abs(_crossing_shift(p, dt, arm=False))
+    return SAFETY * (arm + quadrature) / _rod_percussion() + FLOOR
+
+
 def _mass_ratio_factor(p: RodParams) -> float:
     """m M / (m + M)^2 (at most 1/4), M = I_O / b^2 the rod's effective mass at the
     reported strike: the ball's rebound v' = (m - e M)/(m + M) v moves by
@@ -233,15 +317,13 @@ class StruckRod(System):
             "m",
             "strike distance where the fitted R/P(b) line crosses zero, from all the strike points",
             "relative",
-            lambda p, dt: (
-                max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
-                * _rod_inertia()
-                / (ROD_MASS * ROD_CM * _rod_percussion())
-                * 2
-                / (SWEEP[-1] - SWEEP[0])
-            ),
-            "the ratios' largest tolerance over the line's slope $m d/I$, over the "
-            "spread of the strike points",
+            lambda p, dt: _percussion_tolerance(p, dt),
+            "the fitted line's crossing moved by the blow's arm shortening by "
+            "$(r + w/2) \\langle\\phi\\rangle$ as the rod turns "
+            "($\\langle\\phi\\rangle = \\omega_f \\int u (1 - u)\\, dt$) and by the "
+            "trapezoid sum's error, which differs between strike points where the force "
+            "ends $\\varphi$ into a step ($|F'| h^2 \\varphi (1 - \\varphi)/2$): "
+            "each part's shift, x SAFETY",
         ),
         Quantity(
             "ratio_slope",
