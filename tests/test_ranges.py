@@ -28,6 +28,19 @@ SYSTEMS = [s.name for s in load_registry()]
 #: must not read the slow tests as "every point passes" while this is not empty
 KNOWN_FAILING = {}
 
+#: in-range points found failing by a wider search than the slow tests' seeds (random_points
+#: of 4 at seeds 0-399 for the gyrocompasses): (system, seed, index in random_points(system,
+#: 4, seed), the quantities that fail). Each runs as a strict xfail, so that it is listed
+#: until fixed and the list must shrink when one is. The damped compass's period: its
+#: tolerance takes the error as at most twice the undamped amplitude shift; at these points
+#: (heavy damping, 1-8 slow periods) it is 1 to 12x its tolerance (6.6e-8 against 5.3e-9
+#: at seed 325), cause not yet found.
+FOUND_FAILING = [
+    ("damped_gyrocompass", 70, 3, "period"),
+    ("damped_gyrocompass", 169, 2, "period"),
+    ("damped_gyrocompass", 325, 3, "period"),
+]
+
 
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:
     """'' if the point passes or is refused with a reason; else what went wrong."""
@@ -65,6 +78,14 @@ def check(system, points: list[dict[str, float]], known: frozenset = frozenset()
 def test_a_seeded_random_point(registry, name):
     system = registry.get(name)
     check(system, random_points(system, 1, seed=12), frozenset(KNOWN_FAILING))
+
+
+@pytest.mark.parametrize(("name", "seed", "index", "quantity"), FOUND_FAILING)
+@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
+def test_a_point_found_failing(registry, name, seed, index, quantity):
+    system = registry.get(name)
+    what = outcome(system, random_points(system, 4, seed=seed)[index])
+    assert quantity not in what, what
 
 
 @pytest.mark.slow
