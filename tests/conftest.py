@@ -19,6 +19,17 @@ def registry():
     return load()
 
 
+@pytest.fixture(scope="session")
+def default_validations(registry, tmp_path_factory):
+    """Each system's ``compare.validate`` at its defaults, made once for the whole run
+    (tests/default_runs.py): under pytest-xdist the folder is the one both workers share."""
+    from default_runs import DefaultValidations
+
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    return DefaultValidations(registry, shared / "default-validations")
+
+
 class ToolResult:
     def __init__(self, completed: subprocess.CompletedProcess) -> None:
         self.code = completed.returncode

@@ -162,11 +162,13 @@ def _independence_case(name: str) -> Any:
 
 
 @pytest.mark.parametrize("name", [_independence_case(n) for n in SYSTEMS])
-def test_measure_reads_the_trajectory_alone(name, registry):
+def test_measure_reads_the_trajectory_alone(name, registry, default_validations):
     system = registry.get(name)
     p = system.params()
     point = compare._prepare(system, p, None, None, None)
-    trajectories = compare.simulate_points(system, [point])[0]
+    # the default run's trajectories (simulated once a session: tests/default_runs.py),
+    # measured here twice, unperturbed and perturbed
+    trajectories = default_validations(name).run.trajectories
     exact = compare._measure(system, trajectories, point)
     with analytic_perturbed():
         perturbed = compare._measure(system, trajectories, point)

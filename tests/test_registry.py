@@ -110,8 +110,9 @@ def test_parameter_ranges_are_enforced(system):
         system.params({"no_such_parameter": 1.0})
 
 
-def test_runs_without_warnings_and_reruns_identically(system):
-    first = compare.run(system)
+def test_runs_without_warnings_and_reruns_identically(system, default_validations):
+    # the default run as validate made it (tests/default_runs.py), and a fresh compare.run
+    first = default_validations(system.name).run
     second = compare.run(system)
     assert len(first.trajectories) == len(second.trajectories)
     for a, b in zip(first.trajectories, second.trajectories, strict=True):
@@ -122,8 +123,8 @@ def test_runs_without_warnings_and_reruns_identically(system):
     assert [q.simulated for q in first.quantities] == [q.simulated for q in second.quantities]
 
 
-def test_validates_at_the_defaults(system):
-    result = compare.validate(system)
+def test_validates_at_the_defaults(system, default_validations):
+    result = default_validations(system.name)
     failed = [
         (q.name, q.simulated, q.predicted, q.error, q.tolerance)
         for q in result.run.graded

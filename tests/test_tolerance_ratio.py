@@ -78,8 +78,16 @@ def loose(system, result) -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def default_runs(registry):
-    return {s.name: (s, compare.run(s)) for s in registry}
+def default_runs(registry, default_validations):
+    """Every system's default run (its validation's run, made once a session and shared:
+    tests/default_runs.py), without its trajectories (only the quantities are read)."""
+    validations = default_validations.every(registry.names())
+    runs = {}
+    for s in registry:
+        run = validations[s.name].run
+        run.trajectories = []
+        runs[s.name] = (s, run)
+    return runs
 
 
 def test_median_margin_at_the_defaults(default_runs):

@@ -22,9 +22,10 @@ def _documents(validations) -> str:
     return json.dumps([v.to_json() for v in validations], sort_keys=True)
 
 
-def test_the_pool_gives_the_serial_numbers(registry):
+def test_the_pool_gives_the_serial_numbers(registry, default_validations):
     systems = [registry.get(name) for name in SYSTEMS]
-    serial = [compare.validate(system) for system in systems]
+    # compare.validate in one process, made once a session (tests/default_runs.py)
+    serial = [default_validations(name) for name in SYSTEMS]
     pooled = validation.validate_all(systems, processes=2)
     assert [t.validation.run.system for t in pooled] == list(SYSTEMS)
     assert _documents(t.validation for t in pooled) == _documents(serial)
@@ -47,11 +48,11 @@ def test_the_shared_rung_is_the_rung_simulated_again(registry):
         assert compare.validate(system).convergence == compare.convergence(system)
 
 
-def test_without_trajectories_only_numbers_come_back(registry):
+def test_without_trajectories_only_numbers_come_back(registry, default_validations):
     system = registry.get("simple_pendulum")
     (timed,) = validation.validate_all([system], keep_trajectories=False, processes=2)
     assert timed.validation.run.trajectories == []
-    assert _documents([timed.validation]) == _documents([compare.validate(system)])
+    assert _documents([timed.validation]) == _documents([default_validations(system.name)])
 
 
 def test_the_first_failure_in_registry_order_is_raised(registry):
@@ -90,11 +91,11 @@ class _Samples:
         return os.getpid(), run.system, first.time.size, float(first.qpos[-1].sum())
 
 
-def test_a_follow_up_runs_in_the_worker_on_the_runs_trajectories(registry):
+def test_a_follow_up_runs_in_the_worker_on_the_runs_trajectories(registry, default_validations):
     import os
 
     systems = [registry.get(name) for name in SYSTEMS[:2]]
-    serial = [compare.validate(system) for system in systems]
+    serial = [default_validations(name) for name in SYSTEMS[:2]]
     pooled = validation.validate_all(systems, processes=2, follow_up=_Samples())
     assert _documents(t.validation for t in pooled) == _documents(serial)
     for timed, alone in zip(pooled, serial, strict=True):

@@ -25,7 +25,6 @@ pytest.importorskip("playwright.sync_api")
 from playwright.sync_api import sync_playwright
 
 import labs.view as view
-from labs.engine import compare
 from labs.view.presentation import MIN_LOOP_WALL
 
 CHROMIUM = "/usr/bin/chromium"
@@ -60,7 +59,7 @@ def _names():
 
 
 @pytest.fixture(scope="module")
-def pages(registry, tmp_path_factory):
+def pages(registry, default_validations, tmp_path_factory):
     """The offline page of every system (written on first use) and its recording."""
     made = {}
     folder = tmp_path_factory.mktemp("teaching")
@@ -68,7 +67,8 @@ def pages(registry, tmp_path_factory):
     def get(name):
         if name not in made:
             system = registry.get(name)
-            result = compare.run(system)
+            # the default run, simulated once a session (tests/default_runs.py)
+            result = default_validations(name).run
             recorder, recording = view.record(system, result)
             from labs.view.page import offline_page
 
