@@ -99,11 +99,32 @@ ONE_WORKER_MODULES = (
 )
 
 
+#: modules whose tests cost the most CPU time in all (measured with ``--durations``; the
+#: dearest first), handed out first so that the last tests either worker takes are short
+#: ones and the two finish together (longest first). xdist's ``loadgroup`` hands out the
+#: groups of :data:`ONE_WORKER_MODULES` before any single test (it orders its units by
+#: their number of tests), then single tests in the order collected here
+DEAREST_MODULES = (
+    "test_exercises.py",
+    "test_view_teaching.py",
+    "test_ranges.py",
+    "test_registry.py",
+    "test_independence.py",
+)
+
+
+def _module(item) -> str:
+    return item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1]
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(items) -> None:
     """Group the tests of :data:`ONE_WORKER_MODULES` by module for pytest-xdist (before its
-    own hook reads the groups)."""
+    own hook reads the groups), and put the modules of :data:`DEAREST_MODULES` first, in
+    that order (the others, and the tests inside every module, keep their order)."""
+    rank = {module: k for k, module in enumerate(DEAREST_MODULES)}
+    items.sort(key=lambda item: rank.get(_module(item), len(rank)))
     for item in items:
-        module = item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1]
+        module = _module(item)
         if module in ONE_WORKER_MODULES:
             item.add_marker(pytest.mark.xdist_group(module.removesuffix(".py")))

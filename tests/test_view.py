@@ -85,8 +85,9 @@ def families(registry) -> list:
 
 
 @pytest.fixture(scope="module")
-def runs(registry):
-    return {s.name: (s, compare.run(s)) for s in families(registry)}
+def runs(registry, default_validations):
+    """Each family's first system's default run (made once a session: tests/default_runs.py)."""
+    return {s.name: (s, default_validations(s.name).run) for s in families(registry)}
 
 
 def _family_ids():
