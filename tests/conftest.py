@@ -105,10 +105,10 @@ ONE_WORKER_MODULES = (
 #: groups of :data:`ONE_WORKER_MODULES` before any single test (it orders its units by
 #: their number of tests), then single tests in the order collected here
 DEAREST_MODULES = (
-    "test_exercises.py",
-    "test_view_teaching.py",
-    "test_ranges.py",
-    "test_registry.py",
+    "test_view_teaching.py",  # one browser page a system: 40-130 s each at load ~35
+    "test_exercises.py",  # a Jupyter kernel and a worksheet's runs each: 5 s of CPU
+    "test_registry.py",  # a default run again and the validations (shared)
+    "test_ranges.py",  # a seeded random point a system
     "test_independence.py",
 )
 
