@@ -19,6 +19,17 @@ def registry():
     return load()
 
 
+@pytest.fixture(scope="session")
+def default_validations(registry, tmp_path_factory):
+    """Each system's ``compare.validate`` at its defaults, made once for the whole run
+    (tests/default_runs.py): under pytest-xdist the folder is the one both workers share."""
+    from default_runs import DefaultValidations
+
+    base = tmp_path_factory.getbasetemp()
+    shared = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+    return DefaultValidations(registry, shared / "default-validations")
+
+
 class ToolResult:
     def __init__(self, completed: subprocess.CompletedProcess) -> None:
         self.code = completed.returncode
@@ -88,11 +99,32 @@ ONE_WORKER_MODULES = (
 )
 
 
+#: modules whose tests cost the most CPU time in all (measured with ``--durations``; the
+#: dearest first), handed out first so that the last tests either worker takes are short
+#: ones and the two finish together (longest first). xdist's ``loadgroup`` hands out the
+#: groups of :data:`ONE_WORKER_MODULES` before any single test (it orders its units by
+#: their number of tests), then single tests in the order collected here
+DEAREST_MODULES = (
+    "test_view_teaching.py",  # one browser page a system: 40-130 s each at load ~35
+    "test_exercises.py",  # a Jupyter kernel and a worksheet's runs each: 5 s of CPU
+    "test_registry.py",  # a default run again and the validations (shared)
+    "test_ranges.py",  # a seeded random point a system
+    "test_independence.py",
+)
+
+
+def _module(item) -> str:
+    return item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1]
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(items) -> None:
     """Group the tests of :data:`ONE_WORKER_MODULES` by module for pytest-xdist (before its
-    own hook reads the groups)."""
+    own hook reads the groups), and put the modules of :data:`DEAREST_MODULES` first, in
+    that order (the others, and the tests inside every module, keep their order)."""
+    rank = {module: k for k, module in enumerate(DEAREST_MODULES)}
+    items.sort(key=lambda item: rank.get(_module(item), len(rank)))
     for item in items:
-        module = item.nodeid.split("::", 1)[0].rsplit("/", 1)[-1]
+        module = _module(item)
         if module in ONE_WORKER_MODULES:
             item.add_marker(pytest.mark.xdist_group(module.removesuffix(".py")))
