@@ -199,9 +199,12 @@ class FallingChain(System):
             graded=False,
         ),
     )
-    #: the lumped chain's gap to the book's 3, as N grows: order -4 (N^-4)
+    #: the lumped chain's gap to the book's 3, as N grows: order -4 (N^-4), observed -4.10
+    #: over N = 5, 10, 20 (gaps 7.39e-5, 3.68e-6, 2.51e-7 of 3). N = 40 as a fourth rung
+    #: moved the order to -4.0 and cost 3.2 s of CPU, 70 % of the lab's validation (its
+    #: 25.8 k steps at twice the links' callback cost a step): three rungs fit the order
     convergence = Convergence(
-        "force_ratio", factors=(0.25, 0.5, 1.0, 2.0), expected_order=-4.0, parameter="links"
+        "force_ratio", factors=(0.25, 0.5, 1.0), expected_order=-4.0, parameter="links"
     )
     overlays = (
         Trail("top", name="top_path", role="ball", description="the chain's top link"),
