@@ -69,15 +69,16 @@ def _one_bounce(steps_per_contact: int, phase: float) -> float:
     contact_time = 0.01
     k = (math.pi / contact_time) ** 2
     h = contact_time / steps_per_contact
-    wall = f'contype="0" conaffinity="1" condim="1" solref="{-k} 0" solimp="0.99 0.99 0.001 0.5 2"'
+    wall = (
+        f'limited="true" range="-1 0.95" solreflimit="{-k} 0" solimplimit="0.99 0.99 0.001 0.5 2"'
+    )
     xml = f"""<mujoco><option timestep="{h}" integrator="RK4" gravity="0 0 0"
-      tolerance="1e-15" iterations="50"/><worldbody>
-      <geom type="plane" pos="1 0 0" zaxis="-1 0 0" size="1 1 0.1" {wall}/>
-      <body><joint type="slide" axis="1 0 0"/><joint type="slide" axis="0 1 0"/>
+      tolerance="1e-15" iterations="50"><flag contact="disable"/></option><worldbody>
+      <body><joint type="slide" axis="1 0 0" {wall}/><joint type="slide" axis="0 1 0"/>
         <joint type="slide" axis="0 0 1"/>
         <inertial pos="0 0 0" mass="1" diaginertia="1e-6 1e-6 1e-6"/>
-        <geom type="sphere" size="0.05" contype="1" conaffinity="0" condim="1" mass="0"
-          solref="{-k} 0" solimp="0.99 0.99 0.001 0.5 2"/></body></worldbody></mujoco>"""
+        <geom type="sphere" size="0.05" contype="0" conaffinity="0" mass="0"/></body>
+      </worldbody></mujoco>"""
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     data.qpos[0] = 0.95 - (3 + phase) * h
@@ -124,13 +125,13 @@ def test_the_gas_is_ideal_and_the_wall_pushes_with_the_stiffness_asked_for(regis
         model, data, initial_states(system, model, p)[0], mujoco.mjtState.mjSTATE_FULLPHYSICS
     )
     # two particles at the same place, 1 mm into the wall x = L, the third 9 mm clear of
-    # it and overlapping them: no contact between particles, and the wall's push k times
-    # the overlap on each of the two
+    # it and overlapping them: no force between particles, and the wall's push (the x
+    # slides' limits, one constraint each) k times the overlap on each of the two
     inside = p.side - p.radius + 1e-3
     data.qpos[:] = [inside, 0.5, 0.5, inside, 0.5, 0.5, inside - 0.01, 0.5, 0.5]
     data.qvel[:] = 0
     mujoco.mj_forward(model, data)
-    assert data.ncon == 2
+    assert data.ncon == 0 and data.nefc == 2
     k = (math.pi / p.contact_time) ** 2
     expected = np.zeros(9)
     expected[[0, 3]] = -k * 1e-3

@@ -460,23 +460,51 @@ def run_many(
     return results
 
 
+@functools.cache
+def _blas_threads() -> Any:
+    """The process's BLAS thread pools, found once (threadpoolctl lists the loaded
+    libraries: about 50 ms; a limit set through it afterwards costs 0.1 ms)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """BLAS (numpy's and scipy's OpenBLAS) on one thread for the block: the measurements
+    and closed forms run there.
+
+    Their least-squares fits (``np.polyfit``, ``np.linalg.lstsq``, scipy's fits) are a few
+    columns against 10^3-10^5 samples, too small to split: on this 2-core machine (load
+    15-25) OpenBLAS's two threads spun and waited, and the same measurements took 2.2x
+    the CPU time (five labs' measure and compare: 3.58 s against 1.65 s; the pendulous
+    gyrocompass's 0.80 s against 0.16 s), with every number bit-identical (their JSON
+    documents compared). ``validate``'s two worker processes had each started two BLAS
+    threads on the two cores. The previous limits are restored on leaving the block."""
+    with _blas_threads().limit(limits=1, user_api="blas"):
+        yield
+
+
 def run_result(
     system: System, pt: _Prepared, trajectories: list[Trajectory], integrator: str | None
 ) -> RunResult:
     """The comparison of one prepared point's simulated ``trajectories``."""
-    measured = _measure(system, trajectories, pt)
+    with one_blas_thread():
+        measured = _measure(system, trajectories, pt)
+        quantities = _compare(
+            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+        )
+        accuracy = pt.target(system)
     return RunResult(
         system=system.name,
         parameters=_params_dict(pt.p),
         integrator=integrator or system.integrator,
         timestep=pt.timestep,
         duration=pt.duration,
-        quantities=_compare(
-            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
-        ),
+        quantities=quantities,
         trajectories=trajectories,
         section=system.section,
-        accuracy=pt.target(system),
+        accuracy=accuracy,
         steps=pt.nstep,
     )
 
@@ -597,8 +625,10 @@ def convergence_ladder(
 def rung_error(ladder: Ladder, index: int) -> float:
     """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there."""
     system, quantity, pt = ladder.system, ladder.quantity, ladder.rungs[index]
-    measured = _measure(system, simulate_points(system, [pt])[0], pt)
-    predicted = system.predict_measured(pt.p, measured)[quantity.name]
+    trajectories = simulate_points(system, [pt])[0]
+    with one_blas_thread():
+        measured = _measure(system, trajectories, pt)
+        predicted = system.predict_measured(pt.p, measured)[quantity.name]
     simulated = quantity.present(pt.p, measured[quantity.name])
     return quantity.error(simulated, float(predicted))
 

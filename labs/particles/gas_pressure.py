@@ -2,12 +2,15 @@
 
 Housner & Hudson 4.6. N spheres of mass m and radius r move in a cube of inner side L
 and bounce off its walls; they do not collide with one another (an ideal gas: the
-model's collision masks leave only sphere-wall contacts). The book's point particle of
-x-speed |v_x| gives the wall x = L an impulse 2 m |v_x| every 2 L/|v_x|, a mean force
-m v_x^2/L; with <v_x^2> = <v^2>/3, p = N m <v^2>/(3 V).
+model has no collisions at all, the walls are the slides' limits, below). The book's
+point particle of x-speed |v_x| gives the wall x = L an impulse 2 m |v_x| every
+2 L/|v_x|, a mean force m v_x^2/L; with <v_x^2> = <v^2>/3, p = N m <v^2>/(3 V).
 
-The soft wall. MuJoCo's contact here is frictionless and undamped, a linear spring
-k = (pi/t_c)^2 per unit mass along the wall's normal: a particle stays in the wall for
+The soft wall. Each particle is a point mass on three slides x, y, z, and each slide's
+limits [r, L - r] are the two walls across it: a MuJoCo joint limit, the same soft
+constraint as a contact (solref, solimp, the constraint solver), here undamped and
+frictionless by construction, a linear spring k = (pi/t_c)^2 per unit mass along the
+wall's normal: a particle stays in the wall for
 t_c = pi/sqrt(k) whatever its speed, and its centre travels L - 2 r between touches, so
 its period between hits on one wall is T = 2 (L - 2 r)/|v_x| + 2 t_c and its mean force
 2 m |v_x|/T (``analytic/gas_pressure.py``). The lab grades the run against the sum of
@@ -48,10 +51,16 @@ the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5; the pressure's ord
 1/4 as a fourth rung it was 4.12, at twice the study's cost: that rung alone, 213 k steps,
 took 9.5 s of CPU, a fifth of the whole validation's 52.6 s).
 
-Cost. The walls a particle feels are six planes (half-spaces whose normals point into
-the cube), the boxes drawn have no collisions: a sphere-plane test gives the same depth
-as the box's face, and the step costs 27.5 us instead of 42.3 us with box walls (12
-particles, CPU time; the pressure's error unchanged to its fourth digit).
+Cost. The walls a particle feels are its slides' limits; the boxes drawn have no
+collisions, and collisions are off (``<flag contact="disable"/>``). A slide's limit is
+the depth a sphere-plane contact on the wall's inner face gives (x - (L - r)), with the
+same solref and solimp, and a point mass on slides has the exact inverse mass 1/m on
+either, so the two are one spring: the run through the limits matched the one through
+six sphere-plane contacts to 1.1e-9 in every state over its 53 k steps (the pressure's
+error 6.511382849e-6 against 6.511382813e-6), the bounce constants below are the same
+to their third digit, and the step costs about 32 us instead of 46 us of CPU (12
+particles, load 15-25: the 72 sphere-plane tests a stage were a third of the step;
+box walls had cost 42.3 us against the planes' 27.5 us on a quieter machine).
 """
 
 from __future__ import annotations
@@ -77,7 +86,7 @@ if TYPE_CHECKING:
 
 #: steps per contact time t_c
 STEPS_PER_CONTACT = 40
-#: the contact's constant impedance (solimp = "d d width midpoint power")
+#: the walls' constant impedance (solimp = "d d width midpoint power")
 SOLIMP = (0.99, 0.99, 0.001, 0.5, 2.0)
 #: a particle whose |v_x| is below this fraction of sigma is drawn again
 SLOWEST = 0.25
@@ -90,8 +99,6 @@ SLOWEST = 0.25
 BOUNCE_ENERGY = 0.035
 #: the wall's thickness over L
 WALL = 0.05
-#: the geom group of the contact planes: not drawn (MuJoCo and the view draw groups 0-2)
-PLANE_GROUP = 3
 #: the deepest overlap accepted, over r: |v| t_c/pi at most this (the centre stays out)
 MAX_SINK = 0.5
 
@@ -233,9 +240,10 @@ class GasPressure(System):
     Params = GasPressureParams
     named_elements = ("wall_x_high",)
     notes = (
-        "N spheres in a cube that do not collide with one another (an ideal gas: only "
-        "sphere-wall contacts are on), each bouncing between the walls. The book's point "
-        "particles give $p = N m \\langle v^2 \\rangle/(3 V)$. MuJoCo's wall is a spring: "
+        "N spheres in a cube that do not collide with one another (an ideal gas: the "
+        "walls are each slide's limits, no collisions), each bouncing between the "
+        "walls. The book's point particles give $p = N m \\langle v^2 \\rangle/(3 V)$. "
+        "MuJoCo's wall is a spring: "
         "frictionless and undamped here (solref $-k$ 0, $k = (\\pi/t_c)^2$ per unit mass), "
         "it holds a particle for $t_c$ at every speed, so a particle's period between hits "
         "on one wall is $2 (L - 2 r)/|v_x| + 2 t_c$: the lab grades the mean force on the "
@@ -315,7 +323,7 @@ class GasPressure(System):
         side, k = p.side, _stiffness(p)
         thick = WALL * side
         for axis in range(3):
-            for name, at, face in (("low", -thick / 2, 0.0), ("high", side + thick / 2, side)):
+            for name, at in (("low", -thick / 2), ("high", side + thick / 2)):
                 # the wall drawn: a thin box outside the cube, no collisions
                 pos = [side / 2] * 3
                 pos[axis] = at
@@ -330,52 +338,33 @@ class GasPressure(System):
                     conaffinity=0,
                     rgba=[0.35, 0.35, 0.38, 0.12],
                 )
-                # the wall felt: the half-space beyond the box's inner face, a plane whose
-                # normal (its local z) points into the cube (module docstring: a sphere-plane
-                # test costs a third of a sphere-box one, the same depth on a face)
-                pos = [side / 2] * 3
-                pos[axis] = face
-                normal = [0.0] * 3
-                normal[axis] = 1.0 if name == "low" else -1.0
-                plane = spec.worldbody.add_geom(
-                    name=f"face_{'xyz'[axis]}_{name}",
-                    type=mujoco.mjtGeom.mjGEOM_PLANE,
-                    pos=pos,
-                    size=[side / 2, side / 2, 0.1 * side],
-                    contype=0,
-                    conaffinity=1,
-                    condim=1,
-                    group=PLANE_GROUP,
-                    rgba=[0.0, 0.0, 0.0, 0.0],
-                )
-                quat = np.empty(4)
-                mujoco.mju_quatZ2Vec(quat, np.array(normal))
-                plane.quat = quat
-                plane.solref = [-k, 0.0]
-                plane.solimp = list(SOLIMP)
         for i in range(int(p.particles)):
             body = spec.worldbody.add_body(name=f"particle{i}")
             body.mass = p.mass
             body.inertia = [1e-6, 1e-6, 1e-6]
             body.explicitinertial = True
             for axis in "xyz":
-                body.add_joint(
+                # the walls felt on this axis: the slide's limits, where the sphere's
+                # surface meets a wall's inner face (module docstring: the same spring as
+                # a sphere-plane contact, without the collision tests)
+                joint = body.add_joint(
                     name=f"{axis}{i}",
                     type=mujoco.mjtJoint.mjJNT_SLIDE,
                     axis=[float(axis == c) for c in "xyz"],
+                    limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                    range=[p.radius, side - p.radius],
                 )
-            geom = body.add_geom(
+                joint.solref_limit = [-k, 0.0]
+                joint.solimp_limit = list(SOLIMP)
+            body.add_geom(
                 name=f"particle{i}",
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
                 size=[p.radius, 0, 0],
                 material="ball" if i == 0 else "body",
-                contype=1,
+                contype=0,
                 conaffinity=0,
-                condim=1,
                 mass=0,
             )
-            geom.solref = [-k, 0.0]
-            geom.solimp = list(SOLIMP)
             body.add_site(name=f"particle{i}")
 
     def timestep(self, p: GasPressureParams) -> float:
