@@ -57,6 +57,25 @@ def test_batched_cases_match_single_runs():
         np.testing.assert_array_equal(batched[k].qpos, single.qpos)
 
 
+@pytest.mark.parametrize("cases", [1, 3])
+def test_the_samples_are_the_initial_state_and_rollouts_own_rows(monkeypatch, cases):
+    # rollout writes into the records (one case) or they are moved down a row in place
+    # in blocks (several; 7 rows a block here, so that blocks meet inside the run)
+    from mujoco import rollout
+
+    monkeypatch.setattr(simulate, "SHIFT_ROWS", 7)
+    model = mujoco.MjModel.from_xml_string(STIFF.replace('stiffness="1e9"', 'stiffness="10"'))
+    states = np.stack([initial(model, a) for a in (0.1, 0.2, 0.3)[:cases]])
+    own, _ = rollout.rollout(model, mujoco.MjData(model), states, nstep=51)
+    trajectories = simulate.simulate(model, states, 50)
+    for k, traj in enumerate(trajectories):
+        want = np.concatenate([states[k : k + 1], own[k, :-1]])
+        assert traj.time.shape == (51,)
+        np.testing.assert_array_equal(traj.time, want[:, 0])
+        np.testing.assert_array_equal(traj.qpos[:, 0], want[:, 1])
+        np.testing.assert_array_equal(traj.qvel[:, 0], want[:, 2])
+
+
 def test_bad_control_shapes_are_refused():
     model = mujoco.MjModel.from_xml_string(STIFF)
     with pytest.raises(ValueError, match="controls must be"):

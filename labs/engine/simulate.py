@@ -235,21 +235,26 @@ def simulate(
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
     datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    records, written = _state_records(initial_states, nstep)
     with mujoco_warnings_collected() as messages:
-        states, sensordata = rollout.rollout(
+        _, sensordata = rollout.rollout(
             model_list if nbatch > 1 else model_list[0],
             datas if nthread > 1 else datas[0],
             initial_states,
             controls,
             control_spec=int(control_spec),
             nstep=nstep + 1,
+            state=written,
         )
     if messages:
         raise SimulationFailed(f"MuJoCo warning: {_first_warning(messages)}")
     trajectories = []
     for case in range(nbatch):
         model = model_list[case]
-        rows = np.concatenate([initial_states[case : case + 1], states[case, :-1]], axis=0)
+        if nbatch > 1:
+            _shift_down(records[case])
+            records[case, 0] = initial_states[case]
+        rows = records[case, : nstep + 1]
         _check_rows(model, rows, float(rows[0, 0]), 0, nstep, case)
         if controls is None:
             ctrl = np.zeros((nstep + 1, nu))
@@ -258,6 +263,42 @@ def simulate(
             ctrl = np.array(np.broadcast_to(own, (max(own.shape[0], nstep + 1), nu))[: nstep + 1])
         trajectories.append(_trajectory(model, rows, ctrl, sensordata[case]))
     return trajectories
+
+
+#: rows moved at a time by :func:`_shift_down` (its one temporary: 4096 rows)
+SHIFT_ROWS = 4096
+
+
+def _state_records(initial_states: np.ndarray, nstep: int) -> tuple[np.ndarray, np.ndarray]:
+    """(records, written): the array each case's samples end up in, and the part of it
+    rollout writes its states into (rollout's output array, given to it: no copy).
+
+    Rollout's row j is the state after step j + 1; a case's samples are its initial state
+    and rows 0 .. nstep - 1 (the module docstring). One case: the records have a row
+    before rollout's, the initial state, so rollout writes straight into rows 1 ..
+    nstep + 1 and sample k is row k. Several: rollout's (nbatch, nstep + 1, nstate) output
+    must be contiguous, so each case's rows are moved down one in place afterwards
+    (:func:`_shift_down`) and the initial state put first. The samples are the same
+    numbers as rollout's (copies); the memory is one record, where concatenating the
+    initial state to rollout's rows had held two at the end of a run (a top's 75 k steps:
+    20.3 MB over the imports for its 13.2 MB record)."""
+    nbatch, nstate = initial_states.shape
+    if nbatch == 1:
+        records = np.empty((1, nstep + 2, nstate))
+        records[0, 0] = initial_states[0]
+        return records, records[:, 1:]
+    records = np.empty((nbatch, nstep + 1, nstate))
+    return records, records
+
+
+def _shift_down(rows: np.ndarray) -> None:
+    """``rows[1:] = rows[:-1]`` in place, :data:`SHIFT_ROWS` rows at a time from the end
+    (numpy copies an overlapping source first: this bounds that copy)."""
+    stop = rows.shape[0] - 1
+    while stop > 0:
+        start = max(0, stop - SHIFT_ROWS)
+        rows[start + 1 : stop + 1] = rows[start:stop]
+        stop = start
 
 
 def recorded_bytes(nbatch: int, nstep: int, width: int) -> float:

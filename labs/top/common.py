@@ -4,7 +4,7 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -168,6 +168,66 @@ def top_signals(
         vertical,
         inertia_axial * w[:, 2],
     )
+
+
+#: samples of a top's record read at a time by :func:`chunked_extremes` (its temporaries,
+#: the signals of one block, about 11 float64 values a sample: some 6 MB)
+READ_SAMPLES = 65_536
+
+
+def record_blocks(traj: Trajectory, samples: int | None = None) -> Iterator[Trajectory]:
+    """The trajectory in consecutive blocks of ``samples`` samples (views of its arrays,
+    no copy): a streamed record is read back a block at a time."""
+    samples = samples or READ_SAMPLES
+    for start in range(0, traj.time.size, samples):
+        rows = slice(start, start + samples)
+        yield type(traj)(
+            model=traj.model,
+            time=traj.time[rows],
+            qpos=traj.qpos[rows],
+            qvel=traj.qvel[rows],
+            act=traj.act[rows],
+            ctrl=traj.ctrl[rows],
+            sensordata=traj.sensordata[rows],
+        )
+
+
+def chunked_extremes(
+    traj: Trajectory,
+    body: tuple[float, float, float, float, float],
+    tilt: float,
+    scale_energy: float,
+    scale_momentum: float,
+) -> tuple[float, dict[str, float]]:
+    """(max |theta - tilt|, :func:`invariant_drifts`) read a block of the record at a
+    time (:func:`record_blocks`): the same numbers as from :func:`top_signals` over the
+    whole run (each sample's signals are the same arithmetic on the same values, and a
+    maximum of blocks' maxima is the maximum), in memory bounded by a block where the
+    whole run's signals took 14 float64 values a sample (112 B: 8.4 MB for the steady
+    top's 75 k steps at 20 periods)."""
+    deviation = 0.0
+    first: tuple[float, float, float] | None = None
+    largest = [0.0, 0.0, 0.0]
+    for block in record_blocks(traj):
+        s = top_signals(block, *body)
+        deviation = max(deviation, float(np.max(np.abs(s.tilt - tilt))))
+        series = (s.energy, s.vertical_momentum, s.axial_momentum)
+        if first is None:
+            first = (s.energy[0], s.vertical_momentum[0], s.axial_momentum[0])
+        for k, values in enumerate(series):
+            largest[k] = max(largest[k], np.max(np.abs(values - first[k])))
+    drifts = {
+        "energy_drift": float(largest[0] / abs(scale_energy)),
+        "vertical_momentum_drift": float(largest[1] / abs(scale_momentum)),
+        "axial_momentum_drift": float(largest[2] / abs(scale_momentum)),
+    }
+    return deviation, drifts
+
+
+def top_azimuth(traj: Trajectory) -> np.ndarray:
+    """phi = atan2(e3_y, e3_x), unwrapped, over the run (:func:`top_signals`' azimuth)."""
+    e3 = traj.sensor("axis3")
+    return np.unwrap(np.arctan2(e3[:, 1], e3[:, 0]))
 
 
 def invariant_drifts(

@@ -25,13 +25,13 @@ from labs.top.common import (
     _i1,
     _start,
     _top_overlays,
+    chunked_extremes,
     energy_roundoff,
     initial_momentum,
-    invariant_drifts,
     model_top,
     rk4_rate_tolerance,
     state_param,
-    top_signals,
+    top_azimuth,
     transverse_energy_drift,
 )
 
@@ -201,13 +201,20 @@ class HeavyTopSteady(System):
         yield
 
     def measure(self, trajectories: list[Trajectory], p: SteadyParams) -> dict[str, float]:
-        body = model_top(trajectories[0])
-        s = top_signals(trajectories[0], *body)
-        scale = initial_momentum(trajectories[0], body[0], body[1])
+        # the tilt's and the invariants' extremes read a block of the record at a time;
+        # the precession rate, a least-squares slope over every sample, reads the
+        # azimuth whole (8 B a sample, its fit 56 B): the same numbers as from the whole
+        # run's signals (tests/test_top.py)
+        traj = trajectories[0]
+        body = model_top(traj)
+        scale = initial_momentum(traj, body[0], body[1])
+        deviation, drifts = chunked_extremes(
+            traj, body, p.tilt, 0.5 * p.inertia_axial * p.spin**2, scale
+        )
         return {
-            "precession_rate": measure.rate(s.time, s.azimuth),
-            "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
-            **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+            "precession_rate": measure.rate(traj.time, top_azimuth(traj)),
+            "tilt_deviation": deviation,
+            **drifts,
         }
 
     def analytic_qpos(self, p: SteadyParams, t: np.ndarray) -> np.ndarray:
