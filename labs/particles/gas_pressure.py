@@ -49,7 +49,13 @@ tolerances add those bounce by bounce over the run, a worst-case bound: at the d
 the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5; the pressure's order over
 2, 1, 1/2 the step is 4.17 (the convergence study; errors 1.10e-4, 6.51e-6, 3.40e-7; with
 1/4 as a fourth rung it was 4.12, at twice the study's cost: that rung alone, 213 k steps,
-took 9.5 s of CPU, a fifth of the whole validation's 52.6 s).
+took 9.5 s of CPU, a fifth of the whole validation's 52.6 s). The error is a sum over a
+few dozen bounces of terms C(phase) (w h)^4 whose sign and size depend on where each
+touch-down falls inside its step, so it is not a smooth function of h: at 1.5 and sqrt 2
+times the step it was 3.24e-4 and 5.64e-4, above its 1.10e-4 at twice the step. The study
+keeps steps in ratios of 2 (its order from 4, 2, 1 was 4.27, the coarse pair's alone 4.45:
+at 4 times the step, w h = 0.31, the next term is not small), and its fitted order carries
+that scatter (measured on this one seeded draw).
 
 Cost. The walls a particle feels are its slides' limits; the boxes drawn have no
 collisions, and collisions are off (``<flag contact="disable"/>``). A slide's limit is
