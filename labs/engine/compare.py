@@ -588,15 +588,21 @@ class Ladder:
 
 
 def convergence_ladder(
-    system: System, values: Mapping[str, float] | None = None, *, integrator: str | None = None
+    system: System,
+    values: Mapping[str, float] | None = None,
+    *,
+    integrator: str | None = None,
+    cache: _ModelCache | None = None,
 ) -> Ladder:
-    """The rungs of the system's convergence study at ``values``."""
+    """The rungs of the system's convergence study at ``values``; ``cache``: the compiled
+    models to reuse (a validation's run's: its model is not compiled again for the
+    ladder)."""
     with lab_hook(system, "check"):
         p = system.params(values)
     study = system.convergence
     quantity = system.quantity(study.quantity)
     scales: list[float] = []
-    cache = _ModelCache()
+    cache = cache or _ModelCache()
     rungs = []
     if study.parameter is None:
         if max(study.factors) > budget.COARSEST_FACTOR:
@@ -717,11 +723,14 @@ def run_error(result: RunResult, ladder: Ladder) -> float:
     return next(q.error for q in result.quantities if q.name == ladder.quantity.name)
 
 
-def prepare_default(system: System, accuracy: float | None = None) -> _Prepared:
-    """The run at the defaults, prepared and checked against the budget."""
+def prepare_default(
+    system: System, accuracy: float | None = None, cache: _ModelCache | None = None
+) -> _Prepared:
+    """The run at the defaults, prepared and checked against the budget (its model kept
+    in ``cache``, if given, for the convergence ladder's rungs)."""
     with lab_hook(system, "check"):
         p = system.params(None)
-    point = _prepare(system, p, None, None, None, _ModelCache(), accuracy)
+    point = _prepare(system, p, None, None, None, cache or _ModelCache(), accuracy)
     check_points(system, [point], {"timestep": None, "duration": None})
     return point
 
@@ -737,10 +746,11 @@ def validate(
     if progress:
         progress(f"{system.name}: run")
     start = time.perf_counter()
-    point = prepare_default(system, accuracy)
+    cache = _ModelCache()
+    point = prepare_default(system, accuracy, cache)
     result = run_result(system, point, simulate_points(system, [point])[0], None)
     result.wall_time = time.perf_counter() - start
-    ladder = convergence_ladder(system)
+    ladder = convergence_ladder(system, cache=cache)
     shared = shared_rung(point, ladder)
     errors = []
     for k, rung in enumerate(ladder.rungs):
