@@ -460,23 +460,51 @@ def run_many(
     return results
 
 
+@functools.cache
+def _blas_threads() -> Any:
+    """The process's BLAS thread pools, found once (threadpoolctl lists the loaded
+    libraries: about 50 ms; a limit set through it afterwards costs 0.1 ms)."""
+    from threadpoolctl import ThreadpoolController
+
+    return ThreadpoolController()
+
+
+@contextlib.contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """BLAS (numpy's and scipy's OpenBLAS) on one thread for the block: the measurements
+    and closed forms run there.
+
+    Their least-squares fits (``np.polyfit``, ``np.linalg.lstsq``, scipy's fits) are a few
+    columns against 10^3-10^5 samples, too small to split: on this 2-core machine (load
+    15-25) OpenBLAS's two threads spun and waited, and the same measurements took 2.2x
+    the CPU time (five labs' measure and compare: 3.58 s against 1.65 s; the pendulous
+    gyrocompass's 0.80 s against 0.16 s), with every number bit-identical (their JSON
+    documents compared). ``validate``'s two worker processes had each started two BLAS
+    threads on the two cores. The previous limits are restored on leaving the block."""
+    with _blas_threads().limit(limits=1, user_api="blas"):
+        yield
+
+
 def run_result(
     system: System, pt: _Prepared, trajectories: list[Trajectory], integrator: str | None
 ) -> RunResult:
     """The comparison of one prepared point's simulated ``trajectories``."""
-    measured = _measure(system, trajectories, pt)
+    with one_blas_thread():
+        measured = _measure(system, trajectories, pt)
+        quantities = _compare(
+            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+        )
+        accuracy = pt.target(system)
     return RunResult(
         system=system.name,
         parameters=_params_dict(pt.p),
         integrator=integrator or system.integrator,
         timestep=pt.timestep,
         duration=pt.duration,
-        quantities=_compare(
-            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
-        ),
+        quantities=quantities,
         trajectories=trajectories,
         section=system.section,
-        accuracy=pt.target(system),
+        accuracy=accuracy,
         steps=pt.nstep,
     )
 
@@ -560,15 +588,21 @@ class Ladder:
 
 
 def convergence_ladder(
-    system: System, values: Mapping[str, float] | None = None, *, integrator: str | None = None
+    system: System,
+    values: Mapping[str, float] | None = None,
+    *,
+    integrator: str | None = None,
+    cache: _ModelCache | None = None,
 ) -> Ladder:
-    """The rungs of the system's convergence study at ``values``."""
+    """The rungs of the system's convergence study at ``values``; ``cache``: the compiled
+    models to reuse (a validation's run's: its model is not compiled again for the
+    ladder)."""
     with lab_hook(system, "check"):
         p = system.params(values)
     study = system.convergence
     quantity = system.quantity(study.quantity)
     scales: list[float] = []
-    cache = _ModelCache()
+    cache = cache or _ModelCache()
     rungs = []
     if study.parameter is None:
         if max(study.factors) > budget.COARSEST_FACTOR:
@@ -597,8 +631,10 @@ def convergence_ladder(
 def rung_error(ladder: Ladder, index: int) -> float:
     """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there."""
     system, quantity, pt = ladder.system, ladder.quantity, ladder.rungs[index]
-    measured = _measure(system, simulate_points(system, [pt])[0], pt)
-    predicted = system.predict_measured(pt.p, measured)[quantity.name]
+    trajectories = simulate_points(system, [pt])[0]
+    with one_blas_thread():
+        measured = _measure(system, trajectories, pt)
+        predicted = system.predict_measured(pt.p, measured)[quantity.name]
     simulated = quantity.present(pt.p, measured[quantity.name])
     return quantity.error(simulated, float(predicted))
 
@@ -687,11 +723,14 @@ def run_error(result: RunResult, ladder: Ladder) -> float:
     return next(q.error for q in result.quantities if q.name == ladder.quantity.name)
 
 
-def prepare_default(system: System, accuracy: float | None = None) -> _Prepared:
-    """The run at the defaults, prepared and checked against the budget."""
+def prepare_default(
+    system: System, accuracy: float | None = None, cache: _ModelCache | None = None
+) -> _Prepared:
+    """The run at the defaults, prepared and checked against the budget (its model kept
+    in ``cache``, if given, for the convergence ladder's rungs)."""
     with lab_hook(system, "check"):
         p = system.params(None)
-    point = _prepare(system, p, None, None, None, _ModelCache(), accuracy)
+    point = _prepare(system, p, None, None, None, cache or _ModelCache(), accuracy)
     check_points(system, [point], {"timestep": None, "duration": None})
     return point
 
@@ -707,10 +746,11 @@ def validate(
     if progress:
         progress(f"{system.name}: run")
     start = time.perf_counter()
-    point = prepare_default(system, accuracy)
+    cache = _ModelCache()
+    point = prepare_default(system, accuracy, cache)
     result = run_result(system, point, simulate_points(system, [point])[0], None)
     result.wall_time = time.perf_counter() - start
-    ladder = convergence_ladder(system)
+    ladder = convergence_ladder(system, cache=cache)
     shared = shared_rung(point, ladder)
     errors = []
     for k, rung in enumerate(ladder.rungs):
