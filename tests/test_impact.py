@@ -18,7 +18,14 @@ from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
 from labs.engine.simulate import STATE_SPEC
 from labs.impact.common import IMPEDANCE, START_OVERLAP, stiffness_damping
-from labs.impact.struck_rod import _crossing_shift, _rod_inertia, _rod_strikes
+from labs.impact.struck_rod import (
+    ROD_CM,
+    ROD_MASS,
+    _crossing_shift,
+    _rod_inertia,
+    _rod_strikes,
+    _slope_shift,
+)
 
 
 def _spring_dashpot_ivp(
@@ -438,6 +445,41 @@ def test_struck_rod_percussion_error_is_the_arm_shift_and_the_trapezoid_sums(val
     error = crossing.simulated - crossing.predicted
     ratio = error / _crossing_shift(p, system.timestep(p))
     assert 0.5 < ratio < 1.3, ratio
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {},  # the trapezoid sums' common part dominates: -8.6e-5 of the slope
+        # a heavy ball (2.26 kg) at 0.11 m: the rod turns 2e-3 rad; the trapezoid's
+        # -8.0e-6 and the arm's -6.6e-7 against the turn's second order +4.3e-6
+        {
+            "restitution": 0.763,
+            "contact_time": 0.0199,
+            "steps_per_contact": 264.0,
+            "strike_distance": 0.111,
+            "ball_mass": 2.26,
+            "ball_speed": 0.392,
+        },
+    ],
+)
+def test_struck_rod_slope_error_is_the_trapezoid_sums_and_the_turn(values):
+    """The fitted slope's relative error has the sign and the size of the error model's
+    parts summed with their signs (the trapezoid sums, the arm's first-order shortening,
+    the turn's second order b <phi^2>): measured 1.00 of it at both points (0.88 to 1.47
+    over 8 seeded points at 2h, h and h/2, but 0.50 for the heavy ball at h/2, where the
+    parts cancel to +1.3e-6; without the second-order part the heavy ball's error at h
+    was 0.50 of the model)."""
+    system = registry().get("struck_rod")
+    p = system.params(values)
+    dt = system.timestep(p)
+    result = compare.run(system, values)
+    slope = {q.name: q for q in result.quantities}["ratio_slope"]
+    error = (slope.simulated - slope.predicted) / slope.predicted
+    model = (_slope_shift(p, dt) + _slope_shift(p, dt, second=True)) / (
+        ROD_MASS * ROD_CM / _rod_inertia()
+    )
+    assert 0.9 < error / model < 1.1, error / model
 
 
 def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook():

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -151,13 +152,15 @@ def _rod_arm_shift(p: RodParams, strike: float) -> float:
     return (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * theta + strike * theta**2 / 2
 
 
-def _force_weighted_turn(p: RodParams, strike: float) -> float:
-    """The rod's turn during the blow averaged over the blow's force, <phi> = int F phi dt
-    / int F dt [rad]: with u(t) = J(t)/P the share of the impulse delivered by t and
-    phi(t) = (b P / I_O) int_0^t u, integrating by parts gives <phi> = w_f int_0^t_f
-    u (1 - u) dt, w_f = b P / I_O the rod's rate after the blow (at most w_f t_f / 4, as
-    u (1 - u) <= 1/4; w_f t_f / 8 for a half-sine blow). u from the contact's exact
-    response (:func:`theory.free_oscillator` with MuJoCo's scaled k and b)."""
+@lru_cache(maxsize=64)  # the slope's and the crossing's tolerances ask at every strike
+def _turn_moments(p: RodParams, strike: float) -> tuple[float, float]:
+    """The rod's turn during the blow averaged over the blow's force, (<phi>, <phi^2>) with
+    <g> = int F g dt / int F dt [rad, rad^2]: with u(t) = J(t)/P the share of the impulse
+    delivered by t and phi(t) = w_f int_0^t u, w_f = b P / I_O the rod's rate after the
+    blow, integrating by parts gives <phi> = w_f int_0^t_f u (1 - u) dt (at most
+    w_f t_f / 4, as u (1 - u) <= 1/4; w_f t_f / 8 for a half-sine blow) and <phi^2> =
+    2 w_f int_0^t_f u (1 - u) phi dt. u from the contact's exact response
+    (:func:`theory.free_oscillator` with MuJoCo's scaled k and b)."""
     k, b = stiffness_damping(p)
     s = _rod_scale(p, strike)
     response = theory.contact_response(
@@ -169,7 +172,17 @@ def _force_weighted_turn(p: RodParams, strike: float) -> float:
     u = (rate + p.ball_speed) / change
     reduced = 1 / (1 / p.ball_mass + strike**2 / _rod_inertia())
     spin = strike * reduced * change / _rod_inertia()
-    return spin * float(np.trapezoid(u * (1 - u), t))
+    phi = spin * np.concatenate(([0.0], np.cumsum((u[1:] + u[:-1]) / 2 * np.diff(t))))
+    weight = u * (1 - u)
+    return (
+        spin * float(np.trapezoid(weight, t)),
+        2 * spin * float(np.trapezoid(weight * phi, t)),
+    )
+
+
+def _force_weighted_turn(p: RodParams, strike: float) -> float:
+    """<phi> of :func:`_turn_moments` [rad]."""
+    return _turn_moments(p, strike)[0]
 
 
 def _trapezoid_error(p: RodParams, dt: float, strike: float) -> float:
@@ -198,17 +211,24 @@ def _trapezoid_error(p: RodParams, dt: float, strike: float) -> float:
     return error / (response.release_speed + v)
 
 
-def _crossing_shift(p: RodParams, dt: float, quadrature: bool = True, arm: bool = True) -> float:
-    """The fitted line's zero crossing minus I_O/(m d) as the error model predicts it [m]:
-    each R/P is c (1 + eps) - (m d / I_O)(r + w/2) <phi> (c = m d b / I_O - 1; eps the
+def _model_line(
+    p: RodParams, dt: float, quadrature: bool = True, arm: bool = True, second: bool = False
+) -> tuple[float, float]:
+    """(slope [1/m], intercept) of the line fitted through the R/P values the error model
+    predicts at the strike points, as :meth:`StruckRod.measure` fits the measured ones: each
+    R/P is c (1 + eps) - (m d / I_O)(r + w/2) <phi> (c = m d b / I_O - 1; eps the
     trapezoid's error, :func:`_trapezoid_error`; the arm shortened by (r + w/2) phi as the
-    rod turns, :func:`_force_weighted_turn`), and the line fitted through them as
-    :meth:`StruckRod.measure` fits the measured ones."""
-    inertia = _rod_inertia()
-    slope = ROD_MASS * ROD_CM / inertia
+    rod turns, :func:`_force_weighted_turn`). ``second``: the turn's second-order terms
+    alone, each R/P moved by (m d / I_O) b <phi^2> (:func:`_turn_moments`), the size of
+    their sum: the arm's -b phi^2/2 as the blow's line turns with the face, +b phi^2 as
+    the ball advances b phi with it, and the x parts of the force (cos phi) in R and P."""
+    slope = ROD_MASS * ROD_CM / _rod_inertia()
     strikes = np.array(_rod_strikes(p))
     ratios = []
     for b in strikes:
+        if second:
+            ratios.append(slope * b * _turn_moments(p, b)[1])
+            continue
         c = slope * b - 1
         r = c
         if quadrature:
@@ -217,7 +237,49 @@ def _crossing_shift(p: RodParams, dt: float, quadrature: bool = True, arm: bool 
             r -= slope * (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * _force_weighted_turn(p, b)
         ratios.append(r)
     fit_slope, intercept = np.polyfit(strikes, np.array(ratios), 1)
-    return float(-intercept / fit_slope - inertia / (ROD_MASS * ROD_CM))
+    return float(fit_slope), float(intercept)
+
+
+def _crossing_shift(p: RodParams, dt: float, quadrature: bool = True, arm: bool = True) -> float:
+    """The fitted line's zero crossing minus I_O/(m d) as the error model predicts it [m]:
+    the crossing of :func:`_model_line`."""
+    fit_slope, intercept = _model_line(p, dt, quadrature, arm)
+    return float(-intercept / fit_slope - _rod_inertia() / (ROD_MASS * ROD_CM))
+
+
+def _slope_shift(
+    p: RodParams, dt: float, quadrature: bool = True, arm: bool = True, second: bool = False
+) -> float:
+    """The fitted line's slope minus m d / I_O as the error model predicts it [1/m]: the
+    slope of :func:`_model_line`. The trapezoid's error enters both through its part
+    common to every R/P (which scales the slope and leaves the crossing) and through its
+    differences between strike points; the arm's through <phi> changing with b."""
+    fit_slope, _ = _model_line(p, dt, quadrature, arm, second)
+    if second:
+        return fit_slope
+    return fit_slope - ROD_MASS * ROD_CM / _rod_inertia()
+
+
+def _slope_tolerance(p: RodParams, dt: float) -> float:
+    """Relative tolerance on the fitted slope of R/P against b: SAFETY x the slope's shift
+    by the trapezoid sums (:func:`_trapezoid_error`: their part common to every R/P scales
+    the slope, their differences tilt it), by the arm's first-order shortening
+    (r + w/2) <phi>, and by the turn's second-order terms b <phi^2>, each taken alone (a
+    sum of sizes, so no cancellation sets it), over m d / I_O. RK4's error of the
+    trajectory is common to R and P (both integrate the same simulated force) and leaves
+    the ratio: without it the model's signed sum gave 1.00 of the measured slope error
+    at the defaults at 2h, h and h/2, and 0.88 to 1.47 at 8 seeded points (5.7 kg to 6 g
+    balls) at those steps (0.50 where the parts cancel: a 2.26 kg ball at h/2, the
+    trapezoid's -2.4e-6 and the arm's -6.6e-7 against the second order's +4.3e-6).
+    Margins (tolerance / error) 3.4 to 7.4 there, 15 and 56 at that heavy ball's h and
+    h/2 (the old bound, the ratios' largest tolerance over the strike spread, was 2.4
+    at the defaults and 167 to 1250 at the heavy balls)."""
+    parts = (
+        _slope_shift(p, dt, arm=False),
+        _slope_shift(p, dt, quadrature=False),
+        _slope_shift(p, dt, second=True),
+    )
+    return SAFETY * sum(abs(x) for x in parts) / (ROD_MASS * ROD_CM / _rod_inertia()) + FLOOR
 
 
 def _percussion_tolerance(p: RodParams, dt: float) -> float:
@@ -330,12 +392,13 @@ class StruckRod(System):
             "1/m",
             "slope of R/P against b across the strike points (textbook m d / I_O)",
             "relative",
-            lambda p, dt: (
-                max(_rod_ratio_tolerance(p, dt, b) for b in _rod_strikes(p))
-                * 2
-                / (ROD_MASS * ROD_CM / _rod_inertia() * (SWEEP[-1] - SWEEP[0]))
-            ),
-            "the ratios' largest tolerance over the slope times the strike spread",
+            lambda p, dt: _slope_tolerance(p, dt),
+            "the fitted line's slope moved by the trapezoid sums' errors (their common "
+            "part $h^2/12\\, (F'(t_f) - F'(0))/P$ scales it; where the force ends "
+            "$\\varphi$ into a step, $|F'| h^2 \\varphi (1 - \\varphi)/2$, they differ "
+            "between strike points), by the arm's shortening "
+            "$(r + w/2) \\langle\\phi\\rangle$ and by the turn's second order "
+            "$b \\langle\\phi^2\\rangle$: each part's shift, x SAFETY",
         ),
         Quantity(
             "ball_rebound",
