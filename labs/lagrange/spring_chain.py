@@ -135,6 +135,61 @@ def _chain_leaks(p: ChainParams, dt: float) -> np.ndarray:
     return leaks
 
 
+#: what the three-sinusoid fit resolves of a frequency once RK4's phase error and the
+#: other modes' decay (:func:`_chain_frequency_leaks`) are accounted for, relative. The
+#: registry's FLOOR (1e-10) is the resolution of fits over a few thousand samples of a
+#: few periods; this fit sees every mode over 8 periods at least and at most 200000
+#: steps, and resolved better: over 12 seeded in-range points (seeds 12, 3, 7, 5, 9 and
+#: the defaults) at the default step and twice it, the error left above
+#: phase + leak was at most 1.9e-13 (2.06e-13 measured against 5.3e-14 estimated,
+#: omega_1 of the seed-12 point with frequencies 0.53, 2.84, 32.8 rad/s), so 1e-12
+CHAIN_FIT_FLOOR = 1e-12
+
+
+FREQUENCY_REASON = (
+    "SAFETY x (RK4 phase error $(\\omega_{index} h)^4/120$, plus the other modes' RK4 decay "
+    "left by the fit's constant amplitudes and projected on this mode's frequency, "
+    "$\\delta\\omega_j = \\sum_i o_{{ij}} |a_i/a_j| \\sigma_i (6/(D T) + 24/(D T)^2)$, "
+    "$o_{{ij}}$ the shapes' overlap over the fitted columns), plus the fit's floor 1e-12"
+)
+
+
+def _chain_frequency_leaks(p: ChainParams, dt: float) -> np.ndarray:
+    """The relative error of each fitted frequency from the other modes' RK4 decay.
+
+    As in :func:`_chain_leaks`, mode i's decay at sigma_i = (w_i h)^6/(144 h) leaves the
+    residual r = a_i sigma_i (t - T/2) cos(w_i t) phi_i in the fitted columns. The fit
+    moves w_j by <r, b>/<b, b>, b = a_j (t - T/2) sin(w_j t) phi_j its frequency
+    derivative (orthogonal to the amplitudes): over the run T, <b, b> = a_j^2 |phi_j|^2
+    T^3/24 and |<r, b>| <= |a_i a_j| (phi_i . phi_j) sigma_i (T^2/(4 D) + T/D^2), D =
+    |w_i - w_j|, so delta w_j / w_j <= sum_i o_ij |a_i/a_j| sigma_i (6/(D T) +
+    24/(D T)^2) / w_j, o_ij = |phi_i . phi_j| / |phi_j|^2: modes that live on different
+    masses hardly disturb each other's frequency. (Checked at 12 points, two steps each:
+    the error over phase + leak 0.10 to 3.9.)"""
+    omegas, shapes = _chain_modes(p)
+    length = _chain_duration(p)
+    amplitudes = np.linalg.solve(shapes, SpringChain().initial_displacement(p))
+    decay = (omegas * dt) ** 6 / (144 * dt)
+    leaks = np.zeros(3)
+    for j in range(3):
+        for i in range(3):
+            if i != j:
+                gap = abs(omegas[i] - omegas[j]) * length  # D T
+                overlap = abs(shapes[:, i] @ shapes[:, j]) / (shapes[:, j] @ shapes[:, j])
+                ratio = abs(amplitudes[i] / amplitudes[j])
+                leaks[j] += overlap * ratio * decay[i] * (6 / gap + 24 / gap**2)
+        leaks[j] /= omegas[j]
+    return leaks
+
+
+def _chain_frequency_tolerance(p: ChainParams, dt: float, mode: int) -> float:
+    """SAFETY x (RK4's phase error at the mode's frequency + the other modes' decay
+    leaking into its fit, :func:`_chain_frequency_leaks`) + CHAIN_FIT_FLOOR."""
+    omega = float(_chain_modes(p)[0][mode])
+    leak = float(_chain_frequency_leaks(p, dt)[mode])
+    return SAFETY * (rk4_phase_error(omega, dt) + leak) + CHAIN_FIT_FLOOR
+
+
 def _chain_shape_tolerance(p: ChainParams, dt: float) -> float:
     """SAFETY x the largest shape error the leaks make (:func:`_chain_leaks`):
     max_j sum_i c[i, j] |phi_i|_inf, plus the floor. (It was 2 N (w3 h)^6 / 144 /
@@ -234,24 +289,24 @@ class SpringChain(System):
             "rad/s",
             "lowest principal frequency",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][0], dt) + FLOOR,
-            "RK4 phase error $(\\omega_1 h)^4/120$, x SAFETY",
+            lambda p, dt: _chain_frequency_tolerance(p, dt, 0),
+            FREQUENCY_REASON.format(index=1),
         ),
         Quantity(
             "omega_2",
             "rad/s",
             "second principal frequency",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][1], dt) + FLOOR,
-            "RK4 phase error $(\\omega_2 h)^4/120$, x SAFETY",
+            lambda p, dt: _chain_frequency_tolerance(p, dt, 1),
+            FREQUENCY_REASON.format(index=2),
         ),
         Quantity(
             "omega_3",
             "rad/s",
             "highest principal frequency",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_chain_modes(p)[0][2], dt) + FLOOR,
-            "RK4 phase error $(\\omega_3 h)^4/120$, x SAFETY",
+            lambda p, dt: _chain_frequency_tolerance(p, dt, 2),
+            FREQUENCY_REASON.format(index=3),
         ),
         Quantity(
             "mode_shape_error",
