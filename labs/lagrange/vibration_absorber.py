@@ -16,6 +16,7 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
+    BOUND,
     DEFAULT_ACCURACY,
     FLOOR,
     SAFETY,
@@ -131,6 +132,41 @@ def _absorber_amplitude_tolerance(p: AbsorberParams, dt: float, which: int) -> f
     )
 
 
+def _refined_peak(samples: np.ndarray) -> float:
+    """max |x| of a sampled smooth oscillation: at each interior sample larger than its
+    neighbours, the vertex of the parabola through the three, y0 + (y+ - y-)^2 /
+    (8 (2 y0 - y- - y+)). On A cos(W t) sampled at h, the vertex falls short of A by at
+    most 3 (W h)^4/128 of it (a sample half a step from the peak; never above it),
+    against (W h)^2/8 for the largest sample alone."""
+    y = np.abs(np.asarray(samples, dtype=float))
+    inner = np.flatnonzero((y[1:-1] >= y[:-2]) & (y[1:-1] > y[2:])) + 1
+    if inner.size == 0:
+        raise ValueError("the main mass's motion has no peak to refine")
+    below, peak, above = y[inner - 1], y[inner], y[inner + 1]
+    curvature = 2 * peak - below - above
+    vertex = peak + np.where(curvature > 0, (above - below) ** 2 / (8 * curvature), 0.0)
+    return float(np.max(vertex))
+
+
+def _absorber_peak_tolerance(p: AbsorberParams, dt: float) -> float:
+    """In units of Y, on max |x1| (:func:`_refined_peak`). The steady motion started
+    exactly only loses amplitude to RK4, so its largest peak lies between the first one,
+    a quarter period in, and |X1|: |X1| SAFETY (pi/(2 W h)) (W h)^6/144 (RK4's amplitude
+    loss to it), plus the parabola's worst shortfall 3 (W h)^4/128 |X1| (a bound over
+    the sample's phase), plus SAFETY x the shaker's reaction share and the floor."""
+    omega = _absorber_system(p)[4]
+    amplitude = abs(_absorber_steady(p)[0])
+    largest = max(amplitude, abs(_absorber_steady(p)[1]), 1.0)
+    turn = omega * dt
+    quarter_loss = (math.pi / (2 * turn)) * turn**6 / 144
+    shortfall = 3 * turn**4 / 128
+    return (
+        amplitude * (SAFETY * quarter_loss + shortfall)
+        + SAFETY * largest / SHAKER_ARMATURE_RATIO
+        + FLOOR
+    )
+
+
 @register
 class VibrationAbsorber(System):
     name = "vibration_absorber"
@@ -191,13 +227,15 @@ class VibrationAbsorber(System):
         Quantity(
             "main_peak",
             "1",
-            "max |x1| / (F0/k1) over the run",
+            "max |x1| / (F0/k1) over the run, each sampled peak refined by the parabola "
+            "through it and its neighbours",
             "absolute",
-            lambda p, dt: (
-                _absorber_amplitude_tolerance(p, dt, 0)
-                + abs(_absorber_steady(p)[0]) * (1 - math.cos(_absorber_system(p)[4] * dt / 2))
-            ),
-            "as main_amplitude, plus the sampled peak's shortfall $1 - \\cos(W h/2)$",
+            _absorber_peak_tolerance,
+            f"{BOUND} the largest refined peak lies between the first true peak less the "
+            "parabola's worst shortfall $3 (W h)^4/128$ (a sample half a step off the peak) "
+            "and the steady amplitude itself: $|X_1|$ times RK4's loss over the quarter "
+            "period to the first peak, $(\\pi/(2 W h)) (W h)^6/144$ (x SAFETY), plus that "
+            "shortfall, plus the shaker's reaction share 1e-12 (x SAFETY)",
         ),
         Quantity(
             "absorber_amplitude",
@@ -335,7 +373,7 @@ class VibrationAbsorber(System):
         resonances, _ = _fit_frequencies(free.time, free_x, 2)
         return {
             "main_amplitude": a1 / y,
-            "main_peak": float(np.max(np.abs(x1))) / y,
+            "main_peak": _refined_peak(x1) / y,
             "absorber_amplitude": a2 / y,
             "resonance_low": resonances[0],
             "resonance_high": resonances[1],
