@@ -18,7 +18,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, rk4_phase_error
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    rk4_phase_error,
+    step_meeting,
+)
 from labs.lagrange.common import _cases, _leading
 from labs.pendulum.common import edit_simple_pendulum
 
@@ -42,7 +49,15 @@ SEPARATRIX_ANGLE = 3.0
 PATCH_POINTS = 64
 
 
-PORTRAIT_STEPS_PER_PERIOD = 100
+#: the most the libration period's shortening by RK4's energy loss may be of its phase
+#: error (both as estimated): they have opposite signs (the numerical swing is slower;
+#: the energy it loses shortens the period) and the first grows with the run, so at
+#: some step they cancel and the period's error says nothing of its tolerance. At 1/100
+#: of the small-angle period they did at about 7 periods (measured: 974x, 196x, 200x,
+#: 191x margins at 7.7, 6.5, 6.3, 6.3 periods; 21x-27x at 3), where the estimates put
+#: the shortening at 1.3x the phase error (so the real shortening is about 0.8 of its
+#: estimate); at half of it the error stays about 0.6 of the phase error
+LIBRATION_DECAY_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -120,6 +135,42 @@ def _portrait_period_tolerance(p: PortraitParams, dt: float, level: float) -> fl
         p.mass, p.length, p.g
     )
     return SAFETY * rk4_phase_error(2 * math.pi / period, dt) + abs(slope) * lost + FLOOR
+
+
+def _libration_terms(p: PortraitParams, dt: float) -> tuple[float, float]:
+    """The libration period's two estimated errors, relative, without safety factor:
+    RK4's phase error (w h)^4/120 at w = 2 pi/T, and |dlnT/dE| times the energy RK4 loses
+    by mid-run, level x N (w0 h)^6/144 of 2 m g L (the crossings' slope weighs the run
+    evenly, so the mean loss, half the final)."""
+    energy = _level_energy(p, LIBRATION_LEVEL)
+    period = theory.orbit_period(energy, p.mass, p.length, p.g)
+    step = 1e-6 * energy
+    slope = (
+        math.log(theory.orbit_period(energy + step, p.mass, p.length, p.g))
+        - math.log(theory.orbit_period(energy - step, p.mass, p.length, p.g))
+    ) / (2 * step)
+    lost = energy * rk4_energy_drift(_omega0(p), dt, _portrait_nstep(p, dt)) / 2
+    return rk4_phase_error(2 * math.pi / period, dt), abs(slope) * lost
+
+
+def portrait_timestep(p: PortraitParams, accuracy: float) -> float:
+    """The shorter of the step at which the patch area's estimated error, RK4's loss
+    N (w0 h)^6/72 (the convergence quantity's), meets ``accuracy`` (bisection in log h,
+    at most 1/20 of the small-angle period) and the step at which the libration's
+    energy-loss shortening is LIBRATION_DECAY_SHARE of its phase error (their ratio
+    grows as h: N h^6 over h^4). At the defaults the second binds, 1/103 of the
+    small-angle period (1/100 before; the area alone would allow 1/79), at 10 periods
+    1/344; at 2 periods the first, 1/73."""
+    small = pendulum_theory.small_angle_period(p.length, p.g)
+    area = step_meeting(
+        lambda h: rk4_energy_drift(_omega0(p), h, _portrait_nstep(p, h)),
+        accuracy,
+        small * 1e-7,
+        small / 20,
+    )
+    reference = small / 100
+    phase, decay = _libration_terms(p, reference)
+    return min(area, reference * LIBRATION_DECAY_SHARE * phase / decay)
 
 
 def _separatrix_tolerance(p: PortraitParams, dt: float) -> float:
@@ -274,8 +325,14 @@ class PortraitPendulum(System):
     def edit(self, spec: mujoco.MjSpec, p: PortraitParams) -> None:
         edit_simple_pendulum(spec, p.length, p.mass, p.g)
 
+    #: the patch area's estimated error the default step meets (at most)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: PortraitParams) -> float:
-        return pendulum_theory.small_angle_period(p.length, p.g) / PORTRAIT_STEPS_PER_PERIOD
+        return portrait_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: PortraitParams, accuracy: float | None) -> float:
+        return portrait_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: PortraitParams) -> float:
         return _portrait_duration(p)

@@ -141,7 +141,7 @@ def _chain_leaks(p: ChainParams, dt: float) -> np.ndarray:
 #: few periods; this fit sees every mode over 8 periods at least and at most 200000
 #: steps, and resolved better: over 12 seeded in-range points (seeds 12, 3, 7, 5, 9 and
 #: the defaults) at the default step and twice it, the error left above
-#: phase + leak was at most 1.9e-13 (2.06e-13 measured against 5.3e-14 estimated,
+#: phase + leak was at most 2.0e-13 (2.56e-13 measured against 5.3e-14 estimated,
 #: omega_1 of the seed-12 point with frequencies 0.53, 2.84, 32.8 rad/s), so 1e-12
 CHAIN_FIT_FLOOR = 1e-12
 
