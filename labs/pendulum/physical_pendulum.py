@@ -17,10 +17,12 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
+    DEFAULT_ACCURACY,
     EPS,
     FLOOR,
     SAFETY,
     rk4_phase_error,
+    step_meeting,
 )
 from labs.pendulum.common import (
     BarParams,
@@ -57,10 +59,29 @@ def _physical_period_tolerance(p: PhysicalParams, dt: float) -> float:
     equivalent simple pendulum (the same equation, theta'' = -(g/L_eq) sin theta):
     the period shift of the amplitude RK4's energy loss removes, which dominates near pi
     (at 3 rad it was 3.75e-5 against a phase-only tolerance of 1.03e-5)."""
+    phase, decay = _physical_period_terms(p, dt)
+    return SAFETY * phase + decay + FLOOR
+
+
+def _physical_period_terms(p: PhysicalParams, dt: float) -> tuple[float, float]:
+    """The period's two estimated errors (relative, no safety factor): RK4's phase error
+    (w h)^4/120 at the swing's fastest rate, and the equivalent simple pendulum's decay
+    term (:func:`labs.pendulum.common._simple_period_terms`)."""
     length = theory.equivalent_length(_bar_inertia_pivot(p), p.mass, p.pivot_offset)
     equivalent = SimpleParams(length=length, amplitude=p.amplitude, g=p.g, periods=p.periods)
     _, decay = _simple_period_terms(equivalent, dt)
-    return SAFETY * rk4_phase_error(_physical_omega(p), dt) + decay + FLOOR
+    return rk4_phase_error(_physical_omega(p), dt), decay
+
+
+def physical_timestep(p: PhysicalParams, accuracy: float) -> float:
+    """The step at which the period's estimated error, phase + decay
+    (:func:`_physical_period_terms`), equals ``accuracy`` (bisection in log h), at most
+    1/20 of the small-angle period. At the defaults (0.5 rad) 1/60 of it (the phase
+    term alone: (2 pi/60)^4/120 = 1e-6), against 1/100 before."""
+    period = theory.physical_period(_bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g)
+    return step_meeting(
+        lambda h: sum(_physical_period_terms(p, h)), accuracy, period * 1e-7, period / 20
+    )
 
 
 @register
@@ -142,8 +163,17 @@ class PhysicalPendulum(System):
     def edit(self, spec: mujoco.MjSpec, p: PhysicalParams) -> None:
         _edit_bar(spec, p)
 
+    #: the period's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: PhysicalParams) -> float:
-        return theory.physical_period(_bar_inertia_pivot(p), p.mass, p.pivot_offset, p.g) / 100
+        # from the period's error model (phase at the swing's fastest rate + the
+        # equivalent pendulum's decay term), as the simple pendulum's: was 1/100 of the
+        # small-angle period whatever the amplitude
+        return physical_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: PhysicalParams, accuracy: float | None) -> float:
+        return physical_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: PhysicalParams) -> float:
         return p.periods * theory.physical_period(
