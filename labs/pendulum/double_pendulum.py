@@ -18,9 +18,11 @@ from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
+    DEFAULT_ACCURACY,
     FLOOR,
     SAFETY,
     rk4_phase_error,
+    rk4_timestep,
 )
 from labs.pendulum.common import _gravity
 
@@ -177,18 +179,30 @@ def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     )
 
 
+#: what the two-sinusoid fit resolves of a column's amplitude, relative to the column's
+#: largest, once the Lindstedt shift and the RK4 leak are accounted for. The registry's
+#: FLOOR (1e-10) stood here and dominated wherever one mode is weak in a column: the
+#: fast shape's tolerance was 545x and 4970x its error at two seeded in-range points.
+#: Measured over the defaults and six seeded points (seeds 12, 3, 7), the error left
+#: over shift + leak, divided by the columns' weight (the sum in :func:`_fit_floor`, 12
+#: to 6600), was 2e-14 to 3.5e-12 a column (the largest at the weight of 6600: a fast
+#: shape 2.3e-8 off against a shift + leak of 2.7e-10), so 1e-11. Not a model of the
+#: fit's resolution (its spread is 100x): at the point of 2e-14 the margin is still 500x
+DOUBLE_FIT_RESOLUTION = 1e-11
+
+
 def _fit_floor(p: DoubleParams, mode: int) -> float:
-    """The fit's floor on a shape: each column's amplitudes resolve to FLOOR of the
-    column's largest (the other mode's, where this one is small there), so the ratio
-    theta2/theta1 resolves to FLOOR x sum over the columns r of max_k |a_k V_rk| /
-    |a_i V_ri|."""
+    """The fit's floor on a shape: each column's amplitudes resolve to
+    DOUBLE_FIT_RESOLUTION of the column's largest (the other mode's, where this one is
+    small there), so the ratio theta2/theta1 resolves to DOUBLE_FIT_RESOLUTION x sum over
+    the columns r of max_k |a_k V_rk| / |a_i V_ri|."""
     mass, _ = theory.double_mass_stiffness(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
     _, vectors = _mass_normalized_modes(p)
     a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
     parts = np.abs(vectors * a)  # parts[r, k]: mode k's amplitude in column r
-    return float(FLOOR * sum(parts[r].max() / parts[r, mode] for r in (0, 1)))
+    return float(DOUBLE_FIT_RESOLUTION * sum(parts[r].max() / parts[r, mode] for r in (0, 1)))
 
 
 def _mass_normalized_modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
@@ -200,6 +214,27 @@ def _mass_normalized_modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
     )
     eigenvalues, vectors = linalg.eigh(stiffness, mass)
     return np.sqrt(eigenvalues), vectors
+
+
+#: steps per period of the large release's fastest rate (the energy bound on it,
+#: :func:`_double_fast_rate`): the energy case is chaotic and has no oscillator's error
+#: model to choose its step from, so its step stays what its drift bound was derived
+#: and measured at (1.3e-7 against the bound's 1.9e-4 at the defaults)
+LARGE_RELEASE_STEPS_PER_PERIOD = 100
+
+
+def double_timestep(p: DoubleParams, accuracy: float) -> float:
+    """The shorter of the step at which the fast mode's estimated frequency error SAFETY
+    (w2 h)^4/120 meets ``accuracy`` (:func:`labs.engine.tolerance.rk4_timestep`: the
+    convergence quantity's, and the slow mode's and the shapes' are smaller) and
+    1/LARGE_RELEASE_STEPS_PER_PERIOD of the large release's fastest period. That rate is
+    at least the fast mode's, so at accuracies above SAFETY (2 pi/100)^4/120 = 6.5e-7
+    the second always binds: at the defaults 2.29e-3 s against 1.21e-2 s (the modes'
+    error is 2e-10 there, over-resolved for the energy case's sake); a tighter
+    ``--accuracy`` shortens the step from the modes' error model."""
+    fast_mode = float(_modes(p)[0][1])
+    large = 2 * math.pi / _double_fast_rate(p) / LARGE_RELEASE_STEPS_PER_PERIOD
+    return min(rk4_timestep(fast_mode, accuracy), large)
 
 
 @register
@@ -335,9 +370,14 @@ class DoublePendulum(System):
             spec.site(f"{body}_bob").pos = [0, 0, -length]
         spec.body("lower").pos = [0, 0, -l1]
 
+    #: the fast mode's estimated frequency error the default step meets (at most)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: DoubleParams) -> float:
-        # 1/100 of the fastest rate's period
-        return 2 * math.pi / _double_fast_rate(p) / 100
+        return double_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: DoubleParams, accuracy: float | None) -> float:
+        return double_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: DoubleParams) -> float:
         # and at least 4 beats of the two modes, 8 pi over their gap, so that the spectrum
