@@ -137,20 +137,20 @@ def _chain_leaks(p: ChainParams, dt: float) -> np.ndarray:
 
 #: what the three-sinusoid fit resolves of a frequency once RK4's phase error and the
 #: other modes' decay (:func:`_chain_frequency_leaks`) are accounted for, relative. The
-#: registry's FLOOR (1e-10) is the resolution of fits over a few thousand samples of a
-#: few periods; this fit sees every mode over 8 periods at least and at most 200000
-#: steps, and resolved better: over 12 seeded in-range points (seeds 12, 3, 7, 5, 9 and
-#: the defaults) at the default step and twice it, the error left above
-#: phase + leak was at most 2.0e-13 (2.56e-13 measured against 5.3e-14 estimated,
-#: omega_1 of the seed-12 point with frequencies 0.53, 2.84, 32.8 rad/s), so 1e-12
-CHAIN_FIT_FLOOR = 1e-12
+#: registry's FLOOR (1e-10) stood here: 390x the slow mode's error at a seeded point
+#: (0.53, 2.84, 32.8 rad/s: 2.6e-13 off, phase + leak 5.3e-14). Over the defaults, 12
+#: seeded points at h and 2h, and the corners and one-at-a-time extremes, the error left
+#: above phase + leak was at most 1.4e-12 (k1 = 0.1: 1.38e-12 against 2.5e-15), so 1e-11
+#: (1e-12 failed there). The leak is a bound over the run's end phases: where modes
+#: hardly overlap (m2 = 0.01, k3 = 0.1) it sits hundreds of times above the error
+CHAIN_FIT_FLOOR = 1e-11
 
 
 FREQUENCY_REASON = (
     "SAFETY x (RK4 phase error $(\\omega_{index} h)^4/120$, plus the other modes' RK4 decay "
     "left by the fit's constant amplitudes and projected on this mode's frequency, "
     "$\\delta\\omega_j = \\sum_i o_{{ij}} |a_i/a_j| \\sigma_i (6/(D T) + 24/(D T)^2)$, "
-    "$o_{{ij}}$ the shapes' overlap over the fitted columns), plus the fit's floor 1e-12"
+    "$o_{{ij}}$ the shapes' overlap over the fitted columns), plus the fit's floor 1e-11"
 )
 
 
