@@ -18,6 +18,7 @@ from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, par
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     rk4_energy_drift,
@@ -126,10 +127,24 @@ def _absorber_amplitude_tolerance(p: AbsorberParams, dt: float, which: int) -> f
     the largest amplitude (x SAFETY)."""
     amplitudes = _absorber_steady(p)
     largest = max(abs(amplitudes[0]), abs(amplitudes[1]), 1.0)
-    return (
-        SAFETY * (abs(amplitudes[which]) * _absorber_decay(p, dt) + largest / SHAKER_ARMATURE_RATIO)
-        + FLOOR
-    )
+    return SAFETY * (
+        abs(amplitudes[which]) * _absorber_decay(p, dt) + largest / SHAKER_ARMATURE_RATIO
+    ) + _position_roundoff(p)
+
+
+#: the farthest body's rest position along the line, m: models/lagrange/absorber.xml puts
+#: the main mass 0.6 m from the shaker and the absorber 0.5 m beyond it
+ABSORBER_REST = 1.1
+
+
+def _position_roundoff(p: AbsorberParams) -> float:
+    """In units of Y: the displacement is a difference of two world positions, each
+    rounded to EPS of at most ABSORBER_REST (plus the stroke), so a sample is off by at
+    most 2 EPS ABSORBER_REST / Y, and a least-squares amplitude or a peak, a weighted mean
+    of samples, by no more. It stands where the registry's FLOOR (1e-10) stood: that
+    floor was 570x the amplitudes' error at a seeded point (forcing_ratio 0.075, Y =
+    9.1e-3 m: error 1.9e-13, RK4's and the shaker's terms 1.6e-12 estimated)."""
+    return 2 * EPS * (ABSORBER_REST + 2 * p.shaker_amplitude) / p.shaker_amplitude
 
 
 def _refined_peak(samples: np.ndarray) -> float:
@@ -153,7 +168,8 @@ def _absorber_peak_tolerance(p: AbsorberParams, dt: float) -> float:
     exactly only loses amplitude to RK4, so its largest peak lies between the first one,
     a quarter period in, and |X1|: |X1| SAFETY (pi/(2 W h)) (W h)^6/144 (RK4's amplitude
     loss to it), plus the parabola's worst shortfall 3 (W h)^4/128 |X1| (a bound over
-    the sample's phase), plus SAFETY x the shaker's reaction share and the floor."""
+    the sample's phase), plus SAFETY x the shaker's reaction share and the positions'
+    round-off (:func:`_position_roundoff`)."""
     omega = _absorber_system(p)[4]
     amplitude = abs(_absorber_steady(p)[0])
     largest = max(amplitude, abs(_absorber_steady(p)[1]), 1.0)
@@ -163,7 +179,7 @@ def _absorber_peak_tolerance(p: AbsorberParams, dt: float) -> float:
     return (
         amplitude * (SAFETY * quarter_loss + shortfall)
         + SAFETY * largest / SHAKER_ARMATURE_RATIO
-        + FLOOR
+        + _position_roundoff(p)
     )
 
 
@@ -222,7 +238,8 @@ class VibrationAbsorber(System):
             "absolute",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
             "RK4 keeps the steady motion's subspace: its amplitude loss $N (W h)^6/144$ "
-            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY",
+            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY, plus the "
+            "positions' round-off $2 \\epsilon\\, x_{rest}/Y$",
         ),
         Quantity(
             "main_peak",
@@ -235,7 +252,8 @@ class VibrationAbsorber(System):
             "parabola's worst shortfall $3 (W h)^4/128$ (a sample half a step off the peak) "
             "and the steady amplitude itself: $|X_1|$ times RK4's loss over the quarter "
             "period to the first peak, $(\\pi/(2 W h)) (W h)^6/144$ (x SAFETY), plus that "
-            "shortfall, plus the shaker's reaction share 1e-12 (x SAFETY)",
+            "shortfall, plus the shaker's reaction share 1e-12 (x SAFETY) and the "
+            "positions' round-off $2 \\epsilon\\, x_{rest}/Y$",
         ),
         Quantity(
             "absorber_amplitude",
