@@ -16,7 +16,9 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
+    BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     rk4_energy_drift,
@@ -125,9 +127,59 @@ def _absorber_amplitude_tolerance(p: AbsorberParams, dt: float, which: int) -> f
     the largest amplitude (x SAFETY)."""
     amplitudes = _absorber_steady(p)
     largest = max(abs(amplitudes[0]), abs(amplitudes[1]), 1.0)
+    return SAFETY * (
+        abs(amplitudes[which]) * _absorber_decay(p, dt) + largest / SHAKER_ARMATURE_RATIO
+    ) + _position_roundoff(p)
+
+
+#: the farthest body's rest position along the line, m: models/lagrange/absorber.xml puts
+#: the main mass 0.6 m from the shaker and the absorber 0.5 m beyond it
+ABSORBER_REST = 1.1
+
+
+def _position_roundoff(p: AbsorberParams) -> float:
+    """In units of Y: the displacement is a difference of two world positions, each
+    rounded to EPS of at most ABSORBER_REST (plus the stroke), so a sample is off by at
+    most 2 EPS ABSORBER_REST / Y, and a least-squares amplitude or a peak, a weighted mean
+    of samples, by no more. It stands where the registry's FLOOR (1e-10) stood: that
+    floor was 570x the amplitudes' error at a seeded point (forcing_ratio 0.075, Y =
+    9.1e-3 m: error 1.9e-13, RK4's and the shaker's terms 1.6e-12 estimated)."""
+    return 2 * EPS * (ABSORBER_REST + 2 * p.shaker_amplitude) / p.shaker_amplitude
+
+
+def _refined_peak(samples: np.ndarray) -> float:
+    """max |x| of a sampled smooth oscillation: at each interior sample larger than its
+    neighbours, the vertex of the parabola through the three, y0 + (y+ - y-)^2 /
+    (8 (2 y0 - y- - y+)). On A cos(W t) sampled at h, the vertex falls short of A by at
+    most 3 (W h)^4/128 of it (a sample half a step from the peak; never above it),
+    against (W h)^2/8 for the largest sample alone."""
+    y = np.abs(np.asarray(samples, dtype=float))
+    inner = np.flatnonzero((y[1:-1] >= y[:-2]) & (y[1:-1] > y[2:])) + 1
+    if inner.size == 0:
+        raise ValueError("the main mass's motion has no peak to refine")
+    below, peak, above = y[inner - 1], y[inner], y[inner + 1]
+    curvature = 2 * peak - below - above
+    vertex = peak + np.where(curvature > 0, (above - below) ** 2 / (8 * curvature), 0.0)
+    return float(np.max(vertex))
+
+
+def _absorber_peak_tolerance(p: AbsorberParams, dt: float) -> float:
+    """In units of Y, on max |x1| (:func:`_refined_peak`). The steady motion started
+    exactly only loses amplitude to RK4, so its largest peak lies between the first one,
+    a quarter period in, and |X1|: |X1| SAFETY (pi/(2 W h)) (W h)^6/144 (RK4's amplitude
+    loss to it), plus the parabola's worst shortfall 3 (W h)^4/128 |X1| (a bound over
+    the sample's phase), plus SAFETY x the shaker's reaction share and the positions'
+    round-off (:func:`_position_roundoff`)."""
+    omega = _absorber_system(p)[4]
+    amplitude = abs(_absorber_steady(p)[0])
+    largest = max(amplitude, abs(_absorber_steady(p)[1]), 1.0)
+    turn = omega * dt
+    quarter_loss = (math.pi / (2 * turn)) * turn**6 / 144
+    shortfall = 3 * turn**4 / 128
     return (
-        SAFETY * (abs(amplitudes[which]) * _absorber_decay(p, dt) + largest / SHAKER_ARMATURE_RATIO)
-        + FLOOR
+        amplitude * (SAFETY * quarter_loss + shortfall)
+        + SAFETY * largest / SHAKER_ARMATURE_RATIO
+        + _position_roundoff(p)
     )
 
 
@@ -186,18 +238,22 @@ class VibrationAbsorber(System):
             "absolute",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
             "RK4 keeps the steady motion's subspace: its amplitude loss $N (W h)^6/144$ "
-            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY",
+            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY, plus the "
+            "positions' round-off $2 \\epsilon\\, x_{rest}/Y$",
         ),
         Quantity(
             "main_peak",
             "1",
-            "max |x1| / (F0/k1) over the run",
+            "max |x1| / (F0/k1) over the run, each sampled peak refined by the parabola "
+            "through it and its neighbours",
             "absolute",
-            lambda p, dt: (
-                _absorber_amplitude_tolerance(p, dt, 0)
-                + abs(_absorber_steady(p)[0]) * (1 - math.cos(_absorber_system(p)[4] * dt / 2))
-            ),
-            "as main_amplitude, plus the sampled peak's shortfall $1 - \\cos(W h/2)$",
+            _absorber_peak_tolerance,
+            f"{BOUND} the largest refined peak lies between the first true peak less the "
+            "parabola's worst shortfall $3 (W h)^4/128$ (a sample half a step off the peak) "
+            "and the steady amplitude itself: $|X_1|$ times RK4's loss over the quarter "
+            "period to the first peak, $(\\pi/(2 W h)) (W h)^6/144$ (x SAFETY), plus that "
+            "shortfall, plus the shaker's reaction share 1e-12 (x SAFETY) and the "
+            "positions' round-off $2 \\epsilon\\, x_{rest}/Y$",
         ),
         Quantity(
             "absorber_amplitude",
@@ -335,7 +391,7 @@ class VibrationAbsorber(System):
         resonances, _ = _fit_frequencies(free.time, free_x, 2)
         return {
             "main_amplitude": a1 / y,
-            "main_peak": float(np.max(np.abs(x1))) / y,
+            "main_peak": _refined_peak(x1) / y,
             "absorber_amplitude": a2 / y,
             "resonance_low": resonances[0],
             "resonance_high": resonances[1],
