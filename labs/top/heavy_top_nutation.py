@@ -170,14 +170,27 @@ def _body_rate(p: NutationParams) -> float:
     return max(abs(p.spin - (n.b - n.a * u) / (1 - u * u) * u) for u in bounds)
 
 
+def _nutation_gain(p: NutationParams) -> float:
+    """psi' / (2 pi / T), at least 1: how much RK4's relative phase error on the fast body
+    rate psi' is magnified in the nutation's frequency [1].
+
+    The nutation is the beat of the transverse motion's forcing (the gravity moment
+    turning in the body at psi') against its torque-free rate lambda = (I1 - I3) w3 / I1:
+    for a fast top 2 pi/T = I3 w3/I1 ~ psi' - lambda, a small difference of two rates
+    that each carry RK4's (psi' h)^4/120, so its relative error is psi' T/(2 pi) ~ I1/I3
+    times that. Measured at W h from 0.04 to 0.13 on fast tops with I1/I3 = 2.5, 8, 22 and
+    62 (spin 100 to 600 rad/s): the period's error 0.15 to 1.0 of gain x (psi' h)^4/120,
+    converging as h^4 (x16.5 and x17 a doubling at I1/I3 = 22); without the gain the
+    slender tops failed (3.2 and 9.4 times the old tolerance at I1/I3 = 22 and 62)."""
+    return max(1.0, _body_rate(p) * _nutation(p).period / (2 * math.pi))
+
+
 def _period_tolerance(p: NutationParams, dt: float) -> float:
-    """RK4's phase error on the transverse motion, SAFETY (psi' h)^4/120 at the body rate
-    psi' (the nutation is that motion's beat, its period carries the phase error), plus
-    the period's sensitivity to the bounds times twice their tolerance: the bounds' error
-    is a mean over the run, and it grows linearly with time (measured), so by the run's
-    end it is up to twice that. Measured 0.08 to 0.6 of the estimate at the defaults and
-    the five test points (a slender, a slow, a fast top; with tilt and precession rates)."""
-    phase = SAFETY * rk4_phase_error(_body_rate(p), dt) + FLOOR
+    """RK4's phase error on the transverse motion, SAFETY x gain x (psi' h)^4/120 at the
+    body rate psi' (:func:`_nutation_gain`), plus the period's sensitivity to the bounds
+    times twice their tolerance: the bounds' error is a mean over the run, and it grows
+    linearly with time (measured), so by the run's end it is up to twice that."""
+    phase = SAFETY * _nutation_gain(p) * rk4_phase_error(_body_rate(p), dt) + FLOOR
     return phase + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
 
 
@@ -299,6 +312,8 @@ class HeavyTopNutation(System):
             _period_tolerance,
             "RK4's phase error on the transverse motion, $5 (\\psi' h)^4/120$ at the body "
             "rate $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ (its larger at the bounds), "
+            "times the gain $\\max(1, \\psi' T/2\\pi)$ ($\\approx I_1/I_3$ for a fast top: the "
+            "nutation is the beat of $\\psi'$ against the torque-free rate), "
             "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance",
         ),
         Quantity(
