@@ -234,6 +234,7 @@ def _drift_quantities(
     energy_tolerance: Callable[[Any, float], float],
     vertical_tolerance: Callable[[Any, float], float],
     vertical_reason: str = VERTICAL_REASON,
+    energy_reason: str = ENERGY_REASON,
 ) -> tuple[Quantity, ...]:
     return (
         Quantity(
@@ -242,7 +243,7 @@ def _drift_quantities(
             "$\\max |E - E_0| / (I_3 \\omega_3^2/2)$",
             "absolute",
             energy_tolerance,
-            ENERGY_REASON,
+            energy_reason,
         ),
         Quantity(
             "vertical_momentum_drift",

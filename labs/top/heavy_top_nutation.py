@@ -36,7 +36,6 @@ from labs.top.common import (
     _momentum_scale,
     _start,
     _top_overlays,
-    energy_roundoff,
     initial_momentum,
     invariant_drifts,
     model_top,
@@ -215,8 +214,79 @@ def _nutation_energy_estimate(p: NutationParams, dt: float) -> float:
     )
 
 
+def _transverse_rate(p: NutationParams) -> float:
+    """The rate at which the transverse w turns in the body [rad/s], the larger at the two
+    bounds (phi' = (b - a u)/(1 - u^2) there, theta' = 0).
+
+    Euler's equations in the body, w = w1 + i w2: I1 w' = -i (I1 - I3) w3 w + tau, the
+    gravity moment tau = m g l sin(theta) along the line of nodes; at a bound
+    w = i phi' sin(theta), so w turns at exactly lambda + m g l/(I1 phi'),
+    lambda = (I1 - I3) w3 / I1 the torque-free rate. In steady precession that equals
+    psi' = w3 - phi' cos(theta) (the precession's balance); where phi' -> 0 (released from
+    rest, at the release bound) w passes through zero and its direction's rate means
+    nothing: psi', the rate at which the gravity moment turns in the body, is the
+    forcing's there. So the smaller of the two at each bound. A top thrown hard
+    (I1 w_perp >> I3 w3) cones about H almost torque-free, w turning at lambda, while
+    psi' near the vertical is a coordinate rate (phi' large)."""
+    n = _nutation(p)
+    i1, mgl = _i1(p), p.mass * p.g * p.arm
+    torque_free = (i1 - p.inertia_axial) * p.spin / i1
+    rates = []
+    for u in (math.cos(n.theta_min), math.cos(n.theta_max)):
+        precession = (n.b - n.a * u) / (1 - u * u)
+        nodes = abs(p.spin - precession * u)
+        exact = abs(torque_free + mgl / (i1 * precession)) if precession != 0 else math.inf
+        rates.append(min(nodes, exact))
+    return max(rates)
+
+
+def _energy_drift_estimate(p: NutationParams, dt: float) -> float:
+    """The energy drift's estimate [1, of I3 w3^2/2], the larger of two terms.
+
+    * the transverse motion as a 2-D oscillator turning in the body at
+      :func:`_transverse_rate`: T_perp/(I3 w3^2/2) N (nu h)^6/72 (as
+      :func:`_nutation_energy_estimate`, whose rate psi' overstates a thrown top's by up
+      to 1e10): measured 0.92 to 1.0 of this on 6 seeded thrown tops (I1/I3 0.66 to 27,
+      W h up to 0.13), 0.25 on a seventh; the same at 16 times the step;
+    * where gravity drives the transverse motion (a slow spin: I3 w3^2/2 below m g l, or
+      lambda ~ 0 when I1 ~ I3), the energy it exchanges over the nutation,
+      m g l (u2 - u1), carries RK4's within-cycle error (|w| h)^4/120 at the body's largest
+      angular speed |w| at the bounds (bounded, not secular: the error fell as h^4 there,
+      h^5 on the oscillator term): measured 0.04 to 0.41 of it at 5 such points (so the
+      margin reaches 111 to 129 at three of them: loose, the constant not yet found).
+    """
+    n = _nutation(p)
+    mgl = p.mass * p.g * p.arm
+    i1 = _i1(p)
+    spin_energy = 0.5 * p.inertia_axial * p.spin**2
+    start = 0.5 * i1 * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
+    start += mgl * math.cos(p.tilt)
+    bounds = (math.cos(n.theta_min), math.cos(n.theta_max))
+    transverse = max(0.0, start - mgl * 0.5 * sum(bounds))
+    oscillator = transverse_energy_drift(
+        transverse, spin_energy, _transverse_rate(p), dt, default_steps(p, dt)
+    )
+    speed = max(
+        math.hypot((n.b - n.a * u) / (1 - u * u) * math.sqrt(1 - u * u), p.spin) for u in bounds
+    )
+    exchange = mgl * (bounds[0] - bounds[1]) * rk4_phase_error(speed, dt) / spin_energy
+    return max(oscillator, exchange)
+
+
+def _energy_magnitude(p: NutationParams) -> float:
+    """E's largest term over the spin's energy I3 w3^2/2 (the scale the drift is divided
+    by): the spin's, or the transverse kinetic energy at release plus the potential's
+    range 2 m g l [1]; a thrown top's can be 1e4 times its spin's."""
+    i1, mgl = _i1(p), p.mass * p.g * p.arm
+    spin_energy = 0.5 * p.inertia_axial * p.spin**2
+    transverse = 0.5 * i1 * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
+    return max(spin_energy, transverse + 2 * mgl) / spin_energy
+
+
 def _nutation_energy_tolerance(p: NutationParams, dt: float) -> float:
-    return SAFETY * _nutation_energy_estimate(p, dt) + energy_roundoff(p, dt)
+    """SAFETY x :func:`_energy_drift_estimate`, plus round-off 4 eps N on E's largest term
+    (:func:`_energy_magnitude`)."""
+    return SAFETY * _energy_drift_estimate(p, dt) + roundoff_over_run(p, dt, _energy_magnitude(p))
 
 
 def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
@@ -255,6 +325,18 @@ def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
     reference = DEFAULT_WH / _nutation_fastest(p)
     estimate = _mean_rate_tolerance(p, reference) / SAFETY
     return reference * (accuracy / estimate) ** 0.25
+
+
+#: the released top's energy drift reason (its estimate, :func:`_energy_drift_estimate`)
+NUTATION_ENERGY_REASON = (
+    "the larger of two: RK4 on the transverse motion, a 2-D oscillator turning in the body "
+    "at $\\nu$, the smaller at each bound of $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ "
+    "and Euler's exact $\\lambda + m g l/(I_1 \\varphi')$, $\\lambda = (I_1 - I_3) "
+    "\\omega_3/I_1$: $(T_\\perp / (I_3 \\omega_3^2/2))\\, N (\\nu h)^6/72$ (measured 0.92 to "
+    "1.0 of it on thrown tops); and the energy gravity exchanges, "
+    "$m g l (u_2 - u_1) (|\\omega| h)^4/120$ (a slow spin: 0.04 to 0.41 of it); x SAFETY, "
+    "plus round-off $4 \\epsilon N$ on E's largest term"
+)
 
 
 @register
@@ -335,7 +417,11 @@ class HeavyTopNutation(System):
             "the mean rate's relative tolerance, times the predicted ratio mean / approximation",
             presented=lambda p, rate: rate / _gyroscopic_rate(p) - 1,
         ),
-        *_drift_quantities(_nutation_energy_tolerance, _nutation_vertical_tolerance),
+        *_drift_quantities(
+            _nutation_energy_tolerance,
+            _nutation_vertical_tolerance,
+            energy_reason=NUTATION_ENERGY_REASON,
+        ),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic
     # at the largest step (h^4.5 there), the rate's ratios are 15.5, 15.8, 15.9
