@@ -376,7 +376,8 @@ class HeavyTopNutation(System):
             lambda p, dt: _turning_point_tolerance(p, dt, _nutation(p).theta_min),
             "the energy error absorbed by the potential moves the turning point: "
             "$5\\, \\delta E/(m g l \\sin\\theta_{min})$, $\\delta E$ the energy drift's "
-            "estimate (a bound: the vertical momentum's drift moves it back part of the way)",
+            "estimate (an upper estimate: the vertical momentum's drift moves it back part "
+            "of the way)",
         ),
         Quantity(
             "theta_max",
