@@ -16,7 +16,7 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import EPS, FLOOR, SAFETY, ULPS_PER_STEP, default_steps, roundoff
+from labs.engine.tolerance import FLOOR, SAFETY, roundoff
 from labs.rolling.common import (
     DAMPRATIO,
     DISK_STEPS_PER_TIMECONST,
@@ -241,7 +241,7 @@ def _contact_turn(p: DiskCircleParams) -> float:
     return abs(_circle_soft(p)["precession_rate"]) / damping
 
 
-def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
+def _power_tolerance(p: DiskCircleParams, _dt: float) -> float:
     """Relative: the power is the closed form at the run's mean tilt and speed, so the
     drift enters at second order, (|P| T/E)^2 (P ~ V^k, the fitted slope is the mid-run
     power exactly for a linear change); and the creep's closed form is the friction row's
@@ -255,12 +255,7 @@ def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
     a = 0.17 m, g 0.9, tc 6.3 ms) erred 3.2e-6, 12 times (Omega/B)^2 and 2.3 times this
     tolerance; there the fitted slope moves by 1e-5 with the window (the energy's
     oscillation the start leaves, its residual 1.2e-10 of E), which bounds it."""
-    drift = _circle_drift(p)
-    # the energy's round-off random walk over the run's N steps, 4 eps sqrt(N) of E,
-    # against the change the slope measures, |P| T/E: at the range's low corner (drift
-    # 9.5e-8 over 1.9e6 steps) it is the whole error (1.1e-6, estimate 1.3e-5)
-    walk = ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) / drift if drift > 0 else 0.0
-    return SAFETY * (_contact_turn(p) ** 2 + drift**2 + walk) + FLOOR
+    return SAFETY * (_contact_turn(p) ** 2 + _circle_drift(p) ** 2) + FLOOR
 
 
 @register
@@ -336,9 +331,7 @@ class RollingDiskCircle(System):
             "rate $B = 2/(d_{max} t_c)$ while the contact frame turns at $\\Omega$: "
             "$(\\Omega/B)^2$ (measured 0.12 to 3.1 of it at 8 points, step-independent; "
             "6e-4 on a slow wide disk, 12 on a slow upright one: see the notes), "
-            "plus the drift's second order $(|P| T/E)^2$ and the energy's round-off walk "
-            "$4 \\epsilon \\sqrt{N}/(|P| T/E)$ (the whole error where the disk barely "
-            "slows); x SAFETY",
+            "plus the drift's second order $(|P| T/E)^2$; x SAFETY",
         ),
         Quantity(
             "precession_rigid_ratio",
