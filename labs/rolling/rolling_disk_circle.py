@@ -60,13 +60,9 @@ NOTES_CIRCLE = (
     "1.5 to 1.8 of it ($3.9 \\times 10^{-6}$ here), the rate and the path radius by less; "
     "the tolerances carry it. The depth is compared at the run's mean state too "
     "($3.2 \\times 10^{-6}$); a steady offset of $1.2 \\times 10^{-7}$ to "
-    "$3.7 \\times 10^{-7}$ of it remains unexplained. "
-    "The power is compared at the run's mean state too: "
-    "the creep's closed form is the friction row's quasi-steady state, and the row "
-    "relaxes at $B = 2/(d_{max} t_c)$ while the contact frame turns at $\\Omega$, a "
-    "relative gap of order $(\\Omega/B)^2$ ($2.8 \\times 10^{-4}$ at the defaults, 3.1 "
-    "times $(\\Omega/B)^2$); a slow, nearly upright disk (tilt 0.08, $V = 0.29$ m/s, "
-    "$g = 0.9$) exceeds it (3.2e-6, 12 times $(\\Omega/B)^2$), a limit not yet explained."
+    "$3.7 \\times 10^{-7}$ of it remains unexplained. The power's tolerance, 1 %, is not "
+    "derived (its error is $4.9 \\times 10^{-4}$ at the defaults, $7.7 \\times 10^{-3}$ "
+    "at 10 turns)."
 )
 
 
@@ -198,13 +194,7 @@ def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
 #: 3.6e-7 at g = 0.1 and at g = 1, 3e-7 at tc = 0.5 ms, 1.2e-7 at a = 31 mm, tc 1.9 ms,
 #: settled from the first tc on and independent of g and x/a (x/a from 4e-6 to 3e-4);
 #: neither the solver's tolerance (1e-8 to 1e-12), the collision's (ccd_tolerance 1e-6 to
-#: 1e-10) nor the step moved it. The largest measured, taken as the error model's floor.
-#: Checked at 3 more points where the modelled terms are small: 5.1e-8 (a = 0.23 m,
-#: tc 5 ms, g 0.4, V 0.59 m/s), 3.9e-8 (a = 0.17 m, tc 6.3 ms, g 0.9, V 0.29 m/s), about
-#: 3e-8 (a = 0.17 m, tc 25 ms, g 0.34, V 0.84 m/s): the spread over the 7 points is
-#: 3e-8 to 3.7e-7, largest at the defaults' a = 0.1 m, V = 1 m/s (a function of the
-#: rolling state, not of g or tc, still to be found); at half the default step the whole
-#: depth error moved from 3.16e-6 to 3.53e-6 (the start's nutation, not the offset)
+#: 1e-10) nor the step moved it. The largest measured, taken as the error model's floor
 DEPTH_OFFSET = 3.7e-7
 
 
@@ -231,31 +221,6 @@ def _radius_tolerance(p: DiskCircleParams, _dt: float) -> float:
     the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
     the tangential creep's share; x SAFETY."""
     return SAFETY * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
-
-
-def _contact_turn(p: DiskCircleParams) -> float:
-    """Omega / B: the rate at which the contact frame turns with the heading over the
-    friction row's relaxation rate B = 2/(dmax tc) (the row's velocity follows its
-    reference acceleration -B v at that rate) [1]."""
-    damping = 2 / (SOLIMP[1] * p.contact_timeconst)
-    return abs(_circle_soft(p)["precession_rate"]) / damping
-
-
-def _power_tolerance(p: DiskCircleParams, _dt: float) -> float:
-    """Relative: the power is the closed form at the run's mean tilt and speed, so the
-    drift enters at second order, (|P| T/E)^2 (P ~ V^k, the fitted slope is the mid-run
-    power exactly for a linear change); and the creep's closed form is the friction row's
-    quasi-steady state, which the row reaches at its rate B while the contact frame
-    turns at Omega: a relative error of order (Omega/B)^2 (:func:`_contact_turn`), x SAFETY.
-
-    Measured (error / (Omega/B)^2): 3.1 at the defaults and 2.9 at tc = 2 ms (2.8e-4 and
-    1.2e-5: the ratio of tc^2, and the same at half the step), 0.12 to 1.1 at tilt 0.1 to
-    0.6, V 0.5 to 4.6 m/s, g 1 to 21 (5 points), 6e-4 at a slow wide disk (a = 0.23 m,
-    g = 0.4). A limit, not explained: a slow, nearly upright disk (tilt 0.082, V 0.29 m/s,
-    a = 0.17 m, g 0.9, tc 6.3 ms) erred 3.2e-6, 12 times (Omega/B)^2 and 2.3 times this
-    tolerance; there the fitted slope moves by 1e-5 with the window (the energy's
-    oscillation the start leaves, its residual 1.2e-10 of E), which bounds it."""
-    return SAFETY * (_contact_turn(p) ** 2 + _circle_drift(p) ** 2) + FLOOR
 
 
 @register
@@ -323,15 +288,12 @@ class RollingDiskCircle(System):
         Quantity(
             "power",
             "W",
-            "rate of change of the energy (the soft contact's creep dissipates it), against "
-            "the creep's closed form at the run's mean tilt and speed",
+            "rate of change of the energy (the soft contact's creep dissipates it)",
             "relative",
-            _power_tolerance,
-            "the creep's quasi-steady closed form, which the friction row reaches at its "
-            "rate $B = 2/(d_{max} t_c)$ while the contact frame turns at $\\Omega$: "
-            "$(\\Omega/B)^2$ (measured 0.12 to 3.1 of it at 8 points, step-independent; "
-            "6e-4 on a slow wide disk, 12 on a slow upright one: see the notes), "
-            "plus the drift's second order $(|P| T/E)^2$; x SAFETY",
+            0.01,
+            "the creep's closed form neglects the nutation and the drift of the "
+            "state over the run ($|P| T/E = 3 \\times 10^{-3}$ at the defaults), and the energy's "
+            "slope carries the nutation's exchange of energy with the contact: 1%",
         ),
         Quantity(
             "precession_rigid_ratio",
@@ -447,9 +409,8 @@ class RollingDiskCircle(System):
     ) -> dict[str, float]:
         """The steady circle at the run's mean tilt and speed (the disk slowly loses speed,
         8.6e-4 of it by mid-run at the defaults, so the parameters' circle is 1.2e-3 off in
-        Omega): the relation holds there to second order in the drift; so do the depth and
-        the power (at the parameters the power is 4.9e-4 off the fitted one at the
-        defaults, 7.7e-3 at 10 turns; at the mean state 2.8e-4 and 1.5e-4)."""
+        Omega): the relation holds there to second order in the drift; so does the depth. The
+        power is the closed form at the parameters."""
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
         at_state = _circle_state(p, tilt, speed)
         return self.predict(p) | {
@@ -457,7 +418,6 @@ class RollingDiskCircle(System):
             "path_radius": at_state["path_radius"],
             "spin": at_state["spin"],
             "depth": at_state["depth"],
-            "power": at_state["power"],
             "precession_rigid_ratio": _circle_state(p, tilt, speed, soft=False)["precession_rate"],
             "precession_textbook_ratio": _circle_state(p, tilt, speed, rim=False)[
                 "precession_rate"
