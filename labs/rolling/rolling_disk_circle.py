@@ -194,7 +194,13 @@ def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
 #: 3.6e-7 at g = 0.1 and at g = 1, 3e-7 at tc = 0.5 ms, 1.2e-7 at a = 31 mm, tc 1.9 ms,
 #: settled from the first tc on and independent of g and x/a (x/a from 4e-6 to 3e-4);
 #: neither the solver's tolerance (1e-8 to 1e-12), the collision's (ccd_tolerance 1e-6 to
-#: 1e-10) nor the step moved it. The largest measured, taken as the error model's floor
+#: 1e-10) nor the step moved it. The largest measured, taken as the error model's floor.
+#: Checked at 3 more points where the modelled terms are small: 5.1e-8 (a = 0.23 m,
+#: tc 5 ms, g 0.4, V 0.59 m/s), 3.9e-8 (a = 0.17 m, tc 6.3 ms, g 0.9, V 0.29 m/s), about
+#: 3e-8 (a = 0.17 m, tc 25 ms, g 0.34, V 0.84 m/s): the spread over the 7 points is
+#: 3e-8 to 3.7e-7, largest at the defaults' a = 0.1 m, V = 1 m/s (a function of the
+#: rolling state, not of g or tc, still to be found); at half the default step the whole
+#: depth error moved from 3.16e-6 to 3.53e-6 (the start's nutation, not the offset)
 DEPTH_OFFSET = 3.7e-7
 
 

@@ -148,7 +148,11 @@ SOLVER_TOLERANCE = 1e-12
 #: the friction row's acceleration error the solver leaves, per unit of its tolerance
 #: [m/s^2]: the creep error was proportional to the tolerance from 1e-10 to 1e-14 where
 #: the creep is small (g = 0.1, alpha = 0.02), and that acceleration was 0.654-0.67 times
-#: the tolerance at 6 points (m 0.01-100 kg, r 0.05-0.3 m, tc 2-10 ms, alpha 0.02-0.3)
+#: the tolerance at 6 points (m 0.01-100 kg, r 0.05-0.3 m, tc 2-10 ms, alpha 0.02-0.3).
+#: Checked again where it dominates (g 0.1-0.3, alpha 0.02-0.05; m 1 and 10 kg, r 0.05
+#: and 0.2 m, tc 3 and 10 ms): the creep error was 0.91 to 0.98 of this model at the
+#: default step, and 1.17 to 1.21 times that at half the step (0.77 to 0.80 tol: the
+#: solver's residual grows as the step shrinks; SAFETY covers it)
 SOLVER_ACCELERATION = 0.66
 
 
@@ -274,7 +278,7 @@ class RollingIncline(System):
             "1",
             "hoop: friction over normal force, "
             "$(g \\sin\\alpha - a)/(g \\cos\\alpha)$ from its measured acceleration: the "
-            "least $\\mu$ for rolling",
+            "least mu for rolling",
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
             "the acceleration's tolerance carried through $F = m (g \\sin\\alpha - a)$: "
