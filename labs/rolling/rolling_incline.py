@@ -278,7 +278,7 @@ class RollingIncline(System):
             "1",
             "hoop: friction over normal force, "
             "$(g \\sin\\alpha - a)/(g \\cos\\alpha)$ from its measured acceleration: the "
-            "least mu for rolling",
+            "least $\\mu$ for rolling",
             "relative",
             lambda p, dt: _incline_roundoff(p, dt) * _incline_soft_ratio(p, "hoop") ** -1,
             "the acceleration's tolerance carried through $F = m (g \\sin\\alpha - a)$: "
