@@ -121,16 +121,23 @@ def _portrait_energy_tolerance(p: PortraitParams, dt: float, level: float) -> fl
     return SAFETY * level * rk4_energy_drift(_omega0(p), dt, _portrait_nstep(p, dt)) + FLOOR
 
 
-def _portrait_period_tolerance(p: PortraitParams, dt: float, level: float) -> float:
-    """RK4 phase error 5 (w h)^4/120 with w = 2 pi / T of the orbit, and the period's
-    change with the energy RK4 loses over the run, |dlnT/dE| dE (a numerical slope)."""
-    energy = _level_energy(p, level)
+def _period_and_log_slope(p: PortraitParams, energy: float) -> tuple[float, float]:
+    """The orbit's period T at ``energy`` (s) and d ln T / dE (1/J), a central difference
+    over 1e-6 of the energy."""
     period = theory.orbit_period(energy, p.mass, p.length, p.g)
     step = 1e-6 * energy
     slope = (
         math.log(theory.orbit_period(energy + step, p.mass, p.length, p.g))
         - math.log(theory.orbit_period(energy - step, p.mass, p.length, p.g))
     ) / (2 * step)
+    return period, slope
+
+
+def _portrait_period_tolerance(p: PortraitParams, dt: float, level: float) -> float:
+    """RK4 phase error 5 (w h)^4/120 with w = 2 pi / T of the orbit, and the period's
+    change with the energy RK4 loses over the run, |dlnT/dE| dE (a numerical slope)."""
+    energy = _level_energy(p, level)
+    period, slope = _period_and_log_slope(p, energy)
     lost = _portrait_energy_tolerance(p, dt, level) * theory.separatrix_energy(
         p.mass, p.length, p.g
     )
@@ -143,12 +150,7 @@ def _libration_terms(p: PortraitParams, dt: float) -> tuple[float, float]:
     by mid-run, level x N (w0 h)^6/144 of 2 m g L (the crossings' slope weighs the run
     evenly, so the mean loss, half the final)."""
     energy = _level_energy(p, LIBRATION_LEVEL)
-    period = theory.orbit_period(energy, p.mass, p.length, p.g)
-    step = 1e-6 * energy
-    slope = (
-        math.log(theory.orbit_period(energy + step, p.mass, p.length, p.g))
-        - math.log(theory.orbit_period(energy - step, p.mass, p.length, p.g))
-    ) / (2 * step)
+    period, slope = _period_and_log_slope(p, energy)
     lost = energy * rk4_energy_drift(_omega0(p), dt, _portrait_nstep(p, dt)) / 2
     return rk4_phase_error(2 * math.pi / period, dt), abs(slope) * lost
 
