@@ -845,14 +845,11 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
             f"{good}/{total} graded quantities within tolerance ({info} informational), "
             f"{orders}/{len(results)} convergence orders as expected, {timing}"
         )
-        print(
-            textwrap.fill(
-                "slowest: "
-                + ", ".join(f"{t.validation.run.system} {t.seconds:.1f} s" for t in slowest),
-                _width(),
-                subsequent_indent="  ",
-            )
-        )
+        # each "name 1.2 s" kept whole: the line breaks between systems, never inside one
+        # (an 80-column terminal showed "2.1\n  s"); NUL stands for their spaces meanwhile
+        items = [f"{t.validation.run.system} {t.seconds:.1f} s" for t in slowest]
+        line = "slowest: " + ", ".join(item.replace(" ", "\0") for item in items)
+        print(textwrap.fill(line, _width(), subsequent_indent="  ").replace("\0", " "))
         if report is not None:
             print(f"report written to {report / 'index.html'}")
     return 0 if passed else 1
