@@ -504,6 +504,40 @@ def _soft_chain_rows(
     return m, gap0, n, jac, inverse_mass, a_full, r_full
 
 
+def _soft_chain_forces(
+    masses: Sequence[float],
+    gaps: Sequence[float],
+    stiffness: float,
+    damping: float,
+    impedance: float,
+) -> tuple[int, np.ndarray, np.ndarray, Callable[..., np.ndarray]]:
+    """The row's ball count n, gap Jacobian J, M^-1 (:func:`_soft_chain_rows`) and its
+    contact forces f(y, touching=None) [N] at the state y = (u, v): on the overlapping
+    pairs (or those ``touching`` marks too) the NNLS solution of MuJoCo's soft-constraint
+    problem (A + R) f = a_ref, f >= 0, a_ref = -(b x' + k x)/d, through the Cholesky
+    factor: min 1/2 f (A + R) f - f a_ref == min |L^T f - L^-1 a_ref|^2."""
+    from scipy import optimize
+
+    _, gap0, n, jac, inverse_mass, a_full, r_full = _soft_chain_rows(masses, gaps, impedance)
+    k, b, d = stiffness, damping, impedance
+
+    def forces(y: np.ndarray, touching: np.ndarray | None = None) -> np.ndarray:
+        overlap = gap0 + jac @ y[:n]
+        rate = jac @ y[n:]
+        active = overlap < 0
+        if touching is not None:
+            active = active | touching
+        index = np.flatnonzero(active)
+        result = np.zeros(n - 1)
+        if index.size:
+            chol = np.linalg.cholesky((a_full + r_full)[np.ix_(index, index)])
+            aref = -(b * rate[index] + k * overlap[index]) / d
+            result[index] = optimize.nnls(chol.T, np.linalg.solve(chol, aref))[0]
+        return result
+
+    return n, jac, inverse_mass, forces
+
+
 def soft_chain_velocities(
     masses: np.ndarray,
     gaps: np.ndarray,
@@ -525,24 +559,12 @@ def soft_chain_velocities(
     that quadratic program. A single contact gives x'' = -b x' - k x exactly; when a
     ball touches two others the contacts couple through A.
     """
-    from scipy import integrate, optimize
+    from scipy import integrate
 
-    m, gap0, n, jac, inverse_mass, a_full, r_full = _soft_chain_rows(masses, gaps, impedance)
-    k, b, d = stiffness, damping, impedance
+    n, jac, inverse_mass, forces = _soft_chain_forces(masses, gaps, stiffness, damping, impedance)
 
     def rhs(_t: float, y: np.ndarray) -> np.ndarray:
-        u, v = y[:n], y[n:]
-        overlap = gap0 + jac @ u
-        rate = jac @ v
-        active = np.flatnonzero(overlap < 0)
-        forces = np.zeros(n - 1)
-        if active.size:
-            matrix = (a_full + r_full)[np.ix_(active, active)]
-            aref = -(b * rate[active] + k * overlap[active]) / d
-            chol = np.linalg.cholesky(matrix)
-            # min 1/2 f M f - f aref, f >= 0  ==  min |L^T f - L^-1 aref|^2, f >= 0
-            forces[active] = optimize.nnls(chol.T, np.linalg.solve(chol, aref))[0]
-        return np.concatenate([v, inverse_mass @ jac.T @ forces])
+        return np.concatenate([y[n:], inverse_mass @ jac.T @ forces(y)])
 
     y0 = np.concatenate([np.zeros(n), np.asarray(velocities, float)])
     solution = integrate.solve_ivp(
@@ -552,7 +574,7 @@ def soft_chain_velocities(
         method="DOP853",
         rtol=rtol,
         atol=rtol * 1e-3,
-        max_step=math.pi / math.sqrt(k) / 20,
+        max_step=math.pi / math.sqrt(stiffness) / 20,
     )
     return solution.y[n:, -1]
 
@@ -586,24 +608,10 @@ def soft_chain_releases(
     positive samples' difference (relative error about one sample over the force's
     curvature time, about 1e-2 at 200).
     """
-    from scipy import integrate, optimize
+    from scipy import integrate
 
-    m, gap0, n, jac, inverse_mass, a_full, r_full = _soft_chain_rows(masses, gaps, impedance)
-    k, b, d = stiffness, damping, impedance
-
-    def forces(y: np.ndarray, touching: np.ndarray | None = None) -> np.ndarray:
-        overlap = gap0 + jac @ y[:n]
-        rate = jac @ y[n:]
-        active = overlap < 0
-        if touching is not None:
-            active = active | touching
-        index = np.flatnonzero(active)
-        result = np.zeros(n - 1)
-        if index.size:
-            chol = np.linalg.cholesky((a_full + r_full)[np.ix_(index, index)])
-            aref = -(b * rate[index] + k * overlap[index]) / d
-            result[index] = optimize.nnls(chol.T, np.linalg.solve(chol, aref))[0]
-        return result
+    n, jac, inverse_mass, forces = _soft_chain_forces(masses, gaps, stiffness, damping, impedance)
+    gap0 = np.asarray(gaps, float)
 
     def rhs(_t: float, y: np.ndarray) -> np.ndarray:
         return np.concatenate([y[n:], inverse_mass @ jac.T @ forces(y)])
@@ -616,7 +624,7 @@ def soft_chain_releases(
         return event
 
     y0 = np.concatenate([np.zeros(n), np.asarray(velocities, float)])
-    contact_time = math.pi / math.sqrt(k)
+    contact_time = math.pi / math.sqrt(stiffness)
     solution = integrate.solve_ivp(
         rhs,
         (0.0, duration),

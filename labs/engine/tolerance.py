@@ -98,9 +98,9 @@ def step_meeting(
     h, equals ``accuracy``: bisection in log h between ``shortest`` and ``longest`` (60
     halvings), or ``longest`` itself when it already meets it (``shortest`` when nothing
     does: the budget then names the run's size)."""
+    if estimate(longest) <= accuracy:
+        return longest
     low, high = math.log(shortest), math.log(longest)
-    if estimate(math.exp(high)) <= accuracy:
-        return math.exp(high)
     for _ in range(60):
         middle = 0.5 * (low + high)
         if estimate(math.exp(middle)) > accuracy:

@@ -22,6 +22,7 @@ from labs.engine.tolerance import (
     rk4_energy_drift,
     rk4_phase_error,
     roundoff_over_run,
+    step_meeting,
 )
 
 if TYPE_CHECKING:
@@ -43,18 +44,10 @@ DEFAULT_WH = 0.1
 
 def step_for_accuracy(estimate: Callable[[float], float], accuracy: float, upper: float) -> float:
     """The step h <= ``upper`` [s] at which ``estimate(h)`` (a lab's estimated relative
-    error of its convergence quantity, no safety factor) equals ``accuracy``: bisection in
-    log h over 1e-6 upper .. upper (the estimates grow monotonically with h, as h^4)."""
-    if estimate(upper) <= accuracy:
-        return upper
-    low, high = math.log(upper * 1e-6), math.log(upper)
-    for _ in range(60):
-        middle = 0.5 * (low + high)
-        if estimate(math.exp(middle)) > accuracy:
-            high = middle
-        else:
-            low = middle
-    return math.exp(low)
+    error of its convergence quantity, no safety factor) equals ``accuracy``: the engine's
+    bisection in log h (:func:`labs.engine.tolerance.step_meeting`) over 1e-6 upper ..
+    upper (the estimates grow monotonically with h, as h^4)."""
+    return step_meeting(estimate, accuracy, upper * 1e-6, upper)
 
 
 def rk4_rate_tolerance(fastest: float, dt: float, inertia_ratio: float = 1.0) -> float:
