@@ -270,29 +270,6 @@ def test_steady_precession_refuses_low_spin_and_bad_roots(registry):
         system.params({"inertia_axial": 0.006})
 
 
-def test_the_steady_top_read_in_blocks_gives_the_whole_runs_numbers(registry, monkeypatch):
-    # the tilt's and the invariants' extremes read 1000 samples at a time (7.5 blocks
-    # here), against the same quantities from the signals of the whole run: identical
-    from labs.engine import measure
-    from labs.top import common
-
-    system = registry.get("heavy_top_steady")
-    p = system.params()
-    point = compare._prepare(system, p, None, None, None)
-    (traj,) = compare.simulate_points(system, [point])[0]
-    monkeypatch.setattr(common, "READ_SAMPLES", 1000)
-    assert traj.time.size > 7 * common.READ_SAMPLES
-    body = common.model_top(traj)
-    s = common.top_signals(traj, *body)
-    scale = common.initial_momentum(traj, body[0], body[1])
-    whole = {
-        "precession_rate": measure.rate(s.time, s.azimuth),
-        "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
-        **common.invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
-    }
-    assert system.measure([traj], p) == whole
-
-
 def test_implicit_loses_the_precession_rate_where_rk4_keeps_it(registry):
     # FIDELITY.md: implicit -5.5 % at dt = 0.002, RK4 -0.002 %
     system = registry.get("heavy_top_steady")

@@ -4,7 +4,7 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -12,7 +12,9 @@ import numpy as np
 
 from analytic import top as theory
 from labs.engine import measure
+from labs.engine.blocks import Slope, Stitcher, Unwrapping, record_blocks
 from labs.engine.errors import InputError
+from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Quantity, param
 from labs.engine.tolerance import (
@@ -129,13 +131,15 @@ def top_signals(
     mass: float,
     g: float,
     arm: float,
+    unwrap: Callable[[np.ndarray], np.ndarray] = np.unwrap,
 ) -> TopSignals:
     """The angles and integrals of a top from its sensors.
 
     theta = atan2(|e3_xy|, e3_z), phi = atan2(e3_y, e3_x); e3' = w x e3 gives
     theta' = -e3_z' / sin theta and phi' = (e3_x e3_y' - e3_y e3_x') / |e3_xy|^2.
     E = (I1 (w1^2 + w2^2) + I3 w3^2)/2 + m g l e3_z (body-frame w, moments about the tip);
-    H_z = I1 (w1 e1_z + w2 e2_z) + I3 w3 e3_z; H_3 = I3 w3.
+    H_z = I1 (w1 e1_z + w2 e2_z) + I3 w3 e3_z; H_3 = I3 w3. ``unwrap`` unwraps the
+    azimuth (an :class:`labs.engine.blocks.Unwrapping` continues it across blocks).
     """
     e3 = traj.sensor("axis3")
     w_world = traj.sensor("omega_world")
@@ -143,7 +147,7 @@ def top_signals(
     e3_rate = np.cross(w_world, e3)
     horizontal = np.hypot(e3[:, 0], e3[:, 1])
     tilt = np.arctan2(horizontal, e3[:, 2])
-    azimuth = np.unwrap(np.arctan2(e3[:, 1], e3[:, 0]))
+    azimuth = unwrap(np.arctan2(e3[:, 1], e3[:, 0]))
     azimuth_rate = (e3[:, 0] * e3_rate[:, 1] - e3[:, 1] * e3_rate[:, 0]) / horizontal**2
     e1z, e2z = traj.sensor("axis1")[:, 2], traj.sensor("axis2")[:, 2]
     energy = (
@@ -163,26 +167,92 @@ def top_signals(
     )
 
 
-#: samples of a top's record read at a time by :func:`chunked_extremes` (its temporaries,
-#: the signals of one block, about 11 float64 values a sample: some 6 MB)
-READ_SAMPLES = 65_536
+@dataclass
+class TopScan:
+    """What one pass over a top's record, a block at a time (:func:`scan_top`), finds."""
+
+    first_tilt: float  # theta at the first sample, rad
+    tilt_deviation: float  # max |theta - the reference tilt| over the run, rad
+    drifts: dict[str, float]  # :func:`invariant_drifts`
+    highs: np.ndarray  # the peak-refined local maxima of theta, rad (turning_points)
+    lows: np.ndarray  # ... and minima
+    precession_rate: float  # the least-squares slope of phi(t), rad/s (rate)
 
 
-def record_blocks(traj: Trajectory, samples: int | None = None) -> Iterator[Trajectory]:
-    """The trajectory in consecutive blocks of ``samples`` samples (views of its arrays,
-    no copy): a streamed record is read back a block at a time."""
-    samples = samples or READ_SAMPLES
-    for start in range(0, traj.time.size, samples):
-        rows = slice(start, start + samples)
-        yield type(traj)(
-            model=traj.model,
-            time=traj.time[rows],
-            qpos=traj.qpos[rows],
-            qvel=traj.qvel[rows],
-            act=traj.act[rows],
-            ctrl=traj.ctrl[rows],
-            sensordata=traj.sensordata[rows],
-        )
+#: samples the peak refinement of :func:`labs.engine.extrema.extrema` looks at either
+#: side of a sample extremum (its default 5 points)
+_PEAK_HALF = 2
+
+
+def scan_top(
+    traj: Trajectory,
+    body: tuple[float, float, float, float, float],
+    scale_energy: float,
+    scale_momentum: float,
+    *,
+    tilt: float | None = None,
+    turning_points: bool = False,
+    rate: bool = False,
+) -> TopScan:
+    """A top's extremes, read a block of the record at a time
+    (:func:`labs.engine.blocks.record_blocks`): the same numbers as from
+    :func:`top_signals` over the whole run, in memory bounded by a block where the whole
+    run's signals took 14 float64 values a sample (112 B; 8.4 MB for the steady top's 75 k
+    steps at 20 periods).
+
+    * always :func:`invariant_drifts` (a maximum of blocks' maxima is the maximum; each
+      sample's signals are the same arithmetic on the same values);
+    * ``tilt``: max |theta - tilt|;
+    * ``turning_points``: the values of theta's local maxima and minima, each refined on
+      the 5 samples around it (:func:`labs.engine.extrema.extrema`): each block is read
+      with the 4 samples before it in front (:class:`labs.engine.blocks.Stitcher`), so
+      every sample extremum and its window lie in exactly one block;
+    * ``rate``: the least-squares slope of the azimuth (unwrapped across blocks, bit for
+      bit the whole run's) against time, its sums accumulated block by block
+      (:class:`labs.engine.blocks.Slope`): not ``np.polyfit``'s rounding, within 1e-15
+      relative of it (measured; tests/test_memory.py).
+    """
+    deviation = 0.0
+    first: tuple[float, float, float] | None = None
+    first_tilt = math.nan
+    largest = [0.0, 0.0, 0.0]
+    highs: list[np.ndarray] = []
+    lows: list[np.ndarray] = []
+    # the previous block's last 4 samples in front: every 5-sample window in one block
+    times, tilts = Stitcher(2 * _PEAK_HALF), Stitcher(2 * _PEAK_HALF)
+    unwrap, slope = Unwrapping(), Slope()
+    for block in record_blocks(traj):
+        s = top_signals(block, *body, unwrap=unwrap)
+        if first is None:
+            first = (s.energy[0], s.vertical_momentum[0], s.axial_momentum[0])
+            first_tilt = float(s.tilt[0])
+        if tilt is not None:
+            deviation = max(deviation, float(np.max(np.abs(s.tilt - tilt))))
+        for k, values in enumerate((s.energy, s.vertical_momentum, s.axial_momentum)):
+            largest[k] = max(largest[k], np.max(np.abs(values - first[k])))
+        if turning_points:
+            time, theta = times(s.time), tilts(s.tilt)
+            highs.append(extrema(time, theta, kind="max")[1])
+            lows.append(extrema(time, theta, kind="min")[1])
+            del time, theta
+        if rate:
+            slope.add(s.time, s.azimuth)
+        # let go of this block's signals before the next block's are made (else two
+        # blocks' are held at once: measured 2.1x one block's peak)
+        del s, values
+    drifts = {
+        "energy_drift": float(largest[0] / abs(scale_energy)),
+        "vertical_momentum_drift": float(largest[1] / abs(scale_momentum)),
+        "axial_momentum_drift": float(largest[2] / abs(scale_momentum)),
+    }
+    return TopScan(
+        first_tilt=first_tilt,
+        tilt_deviation=deviation,
+        drifts=drifts,
+        highs=np.concatenate(highs) if highs else np.array([]),
+        lows=np.concatenate(lows) if lows else np.array([]),
+        precession_rate=slope.slope if rate else math.nan,
+    )
 
 
 def chunked_extremes(
@@ -193,34 +263,38 @@ def chunked_extremes(
     scale_momentum: float,
 ) -> tuple[float, dict[str, float]]:
     """(max |theta - tilt|, :func:`invariant_drifts`) read a block of the record at a
-    time (:func:`record_blocks`): the same numbers as from :func:`top_signals` over the
-    whole run (each sample's signals are the same arithmetic on the same values, and a
-    maximum of blocks' maxima is the maximum), in memory bounded by a block where the
-    whole run's signals took 14 float64 values a sample (112 B: 8.4 MB for the steady
-    top's 75 k steps at 20 periods)."""
-    deviation = 0.0
-    first: tuple[float, float, float] | None = None
-    largest = [0.0, 0.0, 0.0]
+    time (:func:`scan_top`)."""
+    scan = scan_top(traj, body, scale_energy, scale_momentum, tilt=tilt)
+    return scan.tilt_deviation, scan.drifts
+
+
+def tilt_crossings(
+    traj: Trajectory, body: tuple[float, float, float, float, float], level: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(the upward crossings of theta = ``level``, phi at the first and the last), read a
+    block of the record at a time: the crossings on the cubic Hermite interpolant of
+    theta and theta' (:func:`labs.engine.measure.crossings`), phi there on that of phi
+    and phi' (:func:`labs.engine.extrema.hermite_at`), phi unwrapped across blocks. Each
+    block is read with the sample before it in front, so every sample pair lies in
+    exactly one block: the same numbers as from the whole run's signals."""
+    ups: list[np.ndarray] = []
+    ends: list[float] = []
+    names = ("time", "tilt", "tilt_rate", "azimuth", "azimuth_rate")
+    stitchers = [Stitcher(1) for _ in names]
+    unwrap = Unwrapping()
     for block in record_blocks(traj):
-        s = top_signals(block, *body)
-        deviation = max(deviation, float(np.max(np.abs(s.tilt - tilt))))
-        series = (s.energy, s.vertical_momentum, s.axial_momentum)
-        if first is None:
-            first = (s.energy[0], s.vertical_momentum[0], s.axial_momentum[0])
-        for k, values in enumerate(series):
-            largest[k] = max(largest[k], np.max(np.abs(values - first[k])))
-    drifts = {
-        "energy_drift": float(largest[0] / abs(scale_energy)),
-        "vertical_momentum_drift": float(largest[1] / abs(scale_momentum)),
-        "axial_momentum_drift": float(largest[2] / abs(scale_momentum)),
-    }
-    return deviation, drifts
-
-
-def top_azimuth(traj: Trajectory) -> np.ndarray:
-    """phi = atan2(e3_y, e3_x), unwrapped, over the run (:func:`top_signals`' azimuth)."""
-    e3 = traj.sensor("axis3")
-    return np.unwrap(np.arctan2(e3[:, 1], e3[:, 0]))
+        s = top_signals(block, *body, unwrap=unwrap)
+        t, theta, theta_rate, phi, phi_rate = (
+            stitch(getattr(s, n)) for stitch, n in zip(stitchers, names, strict=True)
+        )
+        found = measure.crossings(t, theta, theta_rate, level=level, direction=+1)
+        if found.size:
+            at = found[[-1]] if ends else found[[0, -1]]
+            values = hermite_at(t, phi, phi_rate, at)
+            ends = [ends[0], float(values[0])] if ends else [float(v) for v in values]
+            ups.append(found)
+        del s, t, theta, theta_rate, phi, phi_rate  # one block's signals held at a time
+    return (np.concatenate(ups) if ups else np.array([])), np.array(ends)
 
 
 def invariant_drifts(

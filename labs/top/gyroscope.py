@@ -13,7 +13,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import top as theory
-from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
@@ -23,11 +22,10 @@ from labs.top.common import (
     _start,
     energy_roundoff,
     initial_momentum,
-    invariant_drifts,
     model_top,
     rk4_rate_tolerance,
+    scan_top,
     state_param,
-    top_signals,
     transverse_energy_drift,
 )
 
@@ -346,12 +344,13 @@ class Gyroscope(System):
     def measure(self, trajectories: list[Trajectory], p: GyroscopeParams) -> dict[str, float]:
         rates, drifts = [], []
         for traj, (_, spin) in zip(trajectories, _gyro_cases(p), strict=True):
+            # read a block at a time (scan_top): the drifts the whole run's numbers, the
+            # rate the same least-squares slope within 1e-15 relative of np.polyfit's
             body = model_top(traj, "gyro")
-            s = top_signals(traj, *body)
-            rates.append(measure.rate(s.time, s.azimuth))
-            drifts.append(
-                invariant_drifts(s, 0.5 * body[1] * spin**2, initial_momentum(traj, *body[:2]))
-            )
+            scale = initial_momentum(traj, *body[:2])
+            scan = scan_top(traj, body, 0.5 * body[1] * spin**2, scale, rate=True)
+            rates.append(scan.precession_rate)
+            drifts.append(scan.drifts)
         model = trajectories[0].model
         return {
             "precession_horizontal": rates[0],

@@ -15,7 +15,6 @@ import numpy as np
 from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
-from labs.engine.extrema import extrema, hermite_at
 from labs.engine.system import Convergence, Quantity, System, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
@@ -37,10 +36,11 @@ from labs.top.common import (
     _start,
     _top_overlays,
     initial_momentum,
-    invariant_drifts,
     model_top,
     rk4_rate_tolerance,
+    scan_top,
     state_param,
+    tilt_crossings,
     top_signals,
     transverse_energy_drift,
     vertical_from_energy,
@@ -461,24 +461,31 @@ class HeavyTopNutation(System):
         yield
 
     def measure(self, trajectories: list[Trajectory], p: NutationParams) -> dict[str, float]:
+        # two passes over the record a block at a time (scan_top: the turning points and
+        # the invariants; tilt_crossings: the crossings of their mid-level and phi at the
+        # first and last), bit for bit the numbers of the whole run's signals
         body = model_top(trajectories[0])
-        s = top_signals(trajectories[0], *body)
-        _, highs = extrema(s.time, s.tilt, kind="max")
-        _, lows = extrema(s.time, s.tilt, kind="min")
-        if p.tilt_rate == 0.0 and p.precession_rate == 0.0:
-            lows = np.append(lows, s.tilt[0])  # released from rest at a turning point
-        mid = 0.5 * (np.mean(highs) + np.mean(lows))
-        ups = measure.crossings(s.time, s.tilt, s.tilt_rate, level=mid, direction=+1)
-        phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
-        mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
         scale = initial_momentum(trajectories[0], body[0], body[1])
+        scan = scan_top(
+            trajectories[0],
+            body,
+            0.5 * p.inertia_axial * p.spin**2,
+            scale,
+            turning_points=True,
+        )
+        highs, lows = scan.highs, scan.lows
+        if p.tilt_rate == 0.0 and p.precession_rate == 0.0:
+            lows = np.append(lows, scan.first_tilt)  # released from rest at a turning point
+        mid = 0.5 * (np.mean(highs) + np.mean(lows))
+        ups, phi = tilt_crossings(trajectories[0], body, mid)
+        mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
         return {
             "theta_min": float(np.mean(lows)),
             "theta_max": float(np.mean(highs)),
             "nutation_period": measure.period(ups),
             "mean_precession_rate": mean_rate,
             "gyroscopic_error": mean_rate,  # presented as mean / approximation - 1
-            **invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+            **scan.drifts,
         }
 
     def exact_tilt(self, p: NutationParams, t: np.ndarray) -> np.ndarray:

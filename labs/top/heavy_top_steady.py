@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import top as theory
-from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
 from labs.engine.tolerance import DEFAULT_ACCURACY, SAFETY, default_steps
@@ -25,13 +24,12 @@ from labs.top.common import (
     _i1,
     _start,
     _top_overlays,
-    chunked_extremes,
     energy_roundoff,
     initial_momentum,
     model_top,
     rk4_rate_tolerance,
+    scan_top,
     state_param,
-    top_azimuth,
     transverse_energy_drift,
 )
 
@@ -201,20 +199,20 @@ class HeavyTopSteady(System):
         yield
 
     def measure(self, trajectories: list[Trajectory], p: SteadyParams) -> dict[str, float]:
-        # the tilt's and the invariants' extremes read a block of the record at a time;
-        # the precession rate, a least-squares slope over every sample, reads the
-        # azimuth whole (8 B a sample, its fit 56 B): the same numbers as from the whole
-        # run's signals (tests/test_top.py)
+        # one pass over the record a block at a time (scan_top): the tilt's and the
+        # invariants' extremes the whole run's numbers, the precession rate the same
+        # least-squares slope accumulated block by block (within 1e-15 relative of
+        # np.polyfit's over every sample; tests/test_memory.py)
         traj = trajectories[0]
         body = model_top(traj)
         scale = initial_momentum(traj, body[0], body[1])
-        deviation, drifts = chunked_extremes(
-            traj, body, p.tilt, 0.5 * p.inertia_axial * p.spin**2, scale
+        scan = scan_top(
+            traj, body, 0.5 * p.inertia_axial * p.spin**2, scale, tilt=p.tilt, rate=True
         )
         return {
-            "precession_rate": measure.rate(traj.time, top_azimuth(traj)),
-            "tilt_deviation": deviation,
-            **drifts,
+            "precession_rate": scan.precession_rate,
+            "tilt_deviation": scan.tilt_deviation,
+            **scan.drifts,
         }
 
     def analytic_qpos(self, p: SteadyParams, t: np.ndarray) -> np.ndarray:

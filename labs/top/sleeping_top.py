@@ -13,7 +13,6 @@ import numpy as np
 
 from analytic import top as theory
 from labs.engine.errors import InputError
-from labs.engine.extrema import extrema
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
 from labs.engine.threshold import Threshold, refine_threshold
 from labs.engine.tolerance import (
@@ -34,11 +33,10 @@ from labs.top.common import (
     _start,
     _top_overlays,
     energy_roundoff,
-    invariant_drifts,
     model_top,
     rk4_rate_tolerance,
+    scan_top,
     state_param,
-    top_signals,
     transverse_energy_drift,
 )
 
@@ -420,12 +418,21 @@ class SleepingTop(System):
     def measure(self, trajectories: list[Trajectory], p: SleepingParams) -> dict[str, float]:
         spins = _sleeping_spins(p)
         n = int(p.sweep_points)
-        signals = [top_signals(tr, *model_top(tr)) for tr in trajectories]
-        peaks = [float(np.mean(extrema(s.time, s.tilt)[1])) for s in signals[n:]]
-        drifts = [
-            invariant_drifts(s, 0.5 * p.inertia_axial * w**2, p.inertia_axial * w)
-            for s, w in zip(signals, spins, strict=True)
+        # each case read a block at a time (scan_top), one case after another: the
+        # numbers of the whole runs' signals, in the memory of one block (all the cases'
+        # signals at once were 14 x 112 B a step)
+        scans = [
+            scan_top(
+                tr,
+                model_top(tr),
+                0.5 * p.inertia_axial * w**2,
+                p.inertia_axial * w,
+                turning_points=k >= n,
+            )
+            for k, (tr, w) in enumerate(zip(trajectories, spins, strict=True))
         ]
+        peaks = [float(np.mean(scan.highs)) for scan in scans[n:]]
+        drifts = [scan.drifts for scan in scans]
         return {
             "threshold_spin": self.threshold(p, trajectories).value,
             "max_tilt_above": peaks[0],

@@ -1,0 +1,223 @@
+"""Bounded memory: the tops read their records a block at a time (labs/engine/blocks.py,
+``scan_top`` and ``tilt_crossings`` in labs/top/common.py), to the numbers of the whole
+run's signals, and a run 10x longer does not hold 10x the measurement's memory.
+
+The reference measurements below are the tops' measurements as they were, over the whole
+run's signals at once (``top_signals`` of the whole trajectory): the blocked ones must give
+the same numbers bit for bit, except the precession rates, a least-squares slope whose
+sums are now accumulated block by block (not ``np.polyfit``'s LAPACK rounding).
+"""
+
+from __future__ import annotations
+
+import functools
+import tracemalloc
+
+import numpy as np
+import pytest
+
+from labs.engine import blocks, compare, measure
+from labs.engine.extrema import extrema, hermite_at
+from labs.top import common
+
+#: the blocked slope against np.polyfit's: both are the least-squares line, rounded
+#: differently; each is within a few eps x the condition of the centred problem (about
+#: 1 here: t and phi are centred on their means), so 1e-13 relative is 450 eps, and the
+#: measured gaps are 0 to 6e-16 (below)
+SLOPE_ROUNDING = 1e-13
+
+
+def _rng() -> np.random.Generator:
+    return np.random.default_rng(20)
+
+
+@pytest.mark.parametrize("size", [1, 7, 100, 1000, 1001])
+def test_unwrapping_continued_across_blocks_is_numpys_bit_for_bit(size):
+    # an angle wrapped into (-pi, pi] that turns many times either way, with steps up to
+    # 3 rad (near pi numpy's corrections pick the nearer way round), then differences of
+    # exactly +pi and -pi (numpy's boundary rule)
+    steps = _rng().uniform(-3.0, 3.0, 5000)
+    raw = np.concatenate(
+        [np.angle(np.exp(1j * np.cumsum(steps))), [0.0, np.pi, 0.0, -np.pi, 0.0, np.pi]]
+    )
+    unwrap = blocks.Unwrapping()
+    pieces = [unwrap(raw[k : k + size]) for k in range(0, raw.size, size)]
+    whole = np.unwrap(raw)
+    assert np.array_equal(np.concatenate(pieces), whole)
+    assert np.abs(whole).max() > 20 * np.pi  # ten turns and more corrected
+    assert np.any(np.abs(np.diff(raw)) == np.pi)
+
+
+def test_slope_accumulated_over_blocks_is_the_least_squares_line():
+    t = np.linspace(3.0, 40.0, 20_001)
+    y = 2.05 * t + 1e-6 * np.sin(70.0 * t) + 5.0
+    slope = blocks.Slope()
+    for k in range(0, t.size, 999):
+        slope.add(t[k : k + 999], y[k : k + 999])
+    reference = np.polyfit(t, y, 1)[0]
+    assert slope.count == t.size
+    assert slope.slope == pytest.approx(reference, rel=SLOPE_ROUNDING, abs=0)
+    # a wrong combination of the blocks (their slopes averaged) is off by far more
+    assert abs(np.mean(np.diff(y[::999]) / np.diff(t[::999])) / reference - 1) > 1e-9
+    with pytest.raises(ValueError, match="two distinct"):
+        blocks.Slope().slope  # noqa: B018
+
+
+def _whole_run(name: str, trajectories: list, p) -> dict[str, float]:
+    """The measurement of ``name`` from the whole run's signals (the code before blocks)."""
+    if name == "heavy_top_steady":
+        (traj,) = trajectories
+        body = common.model_top(traj)
+        s = common.top_signals(traj, *body)
+        scale = common.initial_momentum(traj, body[0], body[1])
+        return {
+            "precession_rate": measure.rate(s.time, s.azimuth),
+            "tilt_deviation": float(np.max(np.abs(s.tilt - p.tilt))),
+            **common.invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+        }
+    if name == "heavy_top_nutation":
+        (traj,) = trajectories
+        body = common.model_top(traj)
+        s = common.top_signals(traj, *body)
+        _, highs = extrema(s.time, s.tilt, kind="max")
+        _, lows = extrema(s.time, s.tilt, kind="min")
+        if p.tilt_rate == 0.0 and p.precession_rate == 0.0:
+            lows = np.append(lows, s.tilt[0])
+        mid = 0.5 * (np.mean(highs) + np.mean(lows))
+        ups = measure.crossings(s.time, s.tilt, s.tilt_rate, level=mid, direction=+1)
+        phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
+        mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
+        scale = common.initial_momentum(traj, body[0], body[1])
+        return {
+            "theta_min": float(np.mean(lows)),
+            "theta_max": float(np.mean(highs)),
+            "nutation_period": measure.period(ups),
+            "mean_precession_rate": mean_rate,
+            "gyroscopic_error": mean_rate,
+            **common.invariant_drifts(s, 0.5 * p.inertia_axial * p.spin**2, scale),
+        }
+    if name == "gyroscope":
+        from labs.top.gyroscope import _gyro_cases
+
+        rates, drifts = [], []
+        for traj, (_, spin) in zip(trajectories, _gyro_cases(p), strict=True):
+            body = common.model_top(traj, "gyro")
+            s = common.top_signals(traj, *body)
+            rates.append(measure.rate(s.time, s.azimuth))
+            scale = common.initial_momentum(traj, *body[:2])
+            drifts.append(common.invariant_drifts(s, 0.5 * body[1] * spin**2, scale))
+        return {"rates": rates, **{key: max(d[key] for d in drifts) for key in drifts[0]}}
+    if name == "sleeping_top":
+        from labs.top.sleeping_top import _sleeping_spins
+
+        n = int(p.sweep_points)
+        signals = [common.top_signals(tr, *common.model_top(tr)) for tr in trajectories]
+        peaks = [float(np.mean(extrema(s.time, s.tilt)[1])) for s in signals[n:]]
+        drifts = [
+            common.invariant_drifts(s, 0.5 * p.inertia_axial * w**2, p.inertia_axial * w)
+            for s, w in zip(signals, _sleeping_spins(p), strict=True)
+        ]
+        return {
+            "max_tilt_above": peaks[0],
+            "max_tilt_below": peaks[1],
+            **{key: max(d[key] for d in drifts) for key in drifts[0]},
+        }
+    raise KeyError(name)
+
+
+def _simulated(registry, name: str, values: dict | None = None):
+    system = registry.get(name)
+    p = system.params(values or {})
+    point = compare._prepare(system, p, None, None, None)
+    return system, p, compare.simulate_points(system, [point])[0]
+
+
+#: the rates each top measures by the blocked least-squares slope
+_RATES = {
+    "heavy_top_steady": ("precession_rate",),
+    "gyroscope": ("precession_horizontal", "precession_elevated"),
+}
+
+
+@pytest.mark.parametrize(
+    "name, values",
+    [
+        ("heavy_top_steady", {}),
+        ("heavy_top_nutation", {}),
+        # thrown: no turning point at the start; a wide nutation, the azimuth turning
+        ("heavy_top_nutation", {"spin": 60.0, "tilt": 1.0, "tilt_rate": 1.5}),
+        ("gyroscope", {}),
+        ("sleeping_top", {"sweep_points": 4.0}),
+    ],
+)
+def test_tops_read_in_blocks_give_the_whole_runs_numbers(registry, monkeypatch, name, values):
+    # 997 samples a block: every default run is several blocks (the sleeping top's 1.6 k
+    # samples two), and the blocks' edges fall at no round index
+    system, p, trajectories = _simulated(registry, name, values)
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    assert trajectories[0].time.size > 997
+    blocked = system.measure(trajectories, p)
+    whole = _whole_run(name, trajectories, p)
+    if name == "gyroscope":
+        rates = whole.pop("rates")
+        assert blocked["precession_horizontal"] == pytest.approx(rates[0], rel=SLOPE_ROUNDING)
+        assert blocked["precession_elevated"] == pytest.approx(rates[1], rel=SLOPE_ROUNDING)
+    for key in _RATES.get(name, ()):
+        if key in whole:
+            assert blocked[key] == pytest.approx(whole.pop(key), rel=SLOPE_ROUNDING, abs=0)
+    assert {key: blocked[key] for key in whole} == whole
+
+
+def _measurement_peak(measured) -> int:
+    """Python's peak allocation (tracemalloc: numpy's arrays included) while ``measured()``
+    runs, in bytes."""
+    tracemalloc.start()
+    try:
+        measured()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+@pytest.mark.parametrize(
+    "name, run_length",
+    [
+        ("heavy_top_steady", "periods"),
+        ("heavy_top_nutation", "nutations"),
+        ("gyroscope", "periods"),
+    ],
+)
+def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
+    registry, monkeypatch, name, run_length
+):
+    # the default run and one 10x longer, read 1500 samples a block (so that both are at
+    # least two whole blocks: 3.4 k to 7.5 k samples at the defaults; the blocks after
+    # the first are copied with the samples before them in front, see
+    # labs.engine.blocks.Stitcher): the measurement then holds one block's signals
+    # whatever the length, where the whole run's signals (the reference) grow with it.
+    # The criterion is the slope of the peak in bytes per sample: any signal the length
+    # of the run, held whole, adds at least 8 (one float64 a sample), where the
+    # interpreter's and numpy's free lists, filled by the run's later blocks, move the
+    # peak by tens of kB at most (0.5 kB a block measured, up to their bounds): 0.2 to
+    # 0.6 B a sample here (the peaks 1.08x to 1.13x at 10x the steps). Each reading is
+    # made once before its peak is taken (a model's first reading keeps 0.8 kB a block)
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 1500)
+    default = getattr(registry.get(name).params(), run_length)
+    peaks, samples = {}, {}
+    for factor in (1, 10):
+        system, p, trajectories = _simulated(registry, name, {run_length: factor * default})
+        samples[factor] = trajectories[0].time.size
+        assert samples[factor] > 2 * 1500
+        readings = (
+            functools.partial(system.measure, trajectories, p),
+            functools.partial(_whole_run, name, trajectories, p),
+        )
+        for measured in readings:
+            measured()
+        peaks[factor] = [_measurement_peak(measured) for measured in readings]
+    more = samples[10] - samples[1]
+    blocked, whole = ((peaks[10][k] - peaks[1][k]) / more for k in (0, 1))
+    # the blocked measurement holds nothing the length of the run
+    assert blocked < 8.0, peaks
+    # the criterion can fail: the whole run's signals held 12 to 18 float64 a sample
+    assert whole > 50.0, peaks
