@@ -469,10 +469,12 @@ def _blas_threads() -> Any:
     return ThreadpoolController()
 
 
-@contextlib.contextmanager
-def one_blas_thread() -> Iterator[None]:
-    """BLAS (numpy's and scipy's OpenBLAS) on one thread for the block: the measurements
-    and closed forms run there.
+def one_blas_thread() -> Any:
+    """BLAS (numpy's and scipy's OpenBLAS) on one thread, the one limit every part of
+    dynlab sets: a threadpoolctl limiter, used as a context (``with one_blas_thread():``,
+    the previous limits restored on leaving the block: the measurements and closed forms
+    run there) or held (the interactive server sets it when it starts and gives the
+    threads back with ``restore_original_limits()`` when it closes).
 
     Their least-squares fits (``np.polyfit``, ``np.linalg.lstsq``, scipy's fits) are a few
     columns against 10^3-10^5 samples, too small to split: on this 2-core machine (load
@@ -480,9 +482,12 @@ def one_blas_thread() -> Iterator[None]:
     the CPU time (five labs' measure and compare: 3.58 s against 1.65 s; the pendulous
     gyrocompass's 0.80 s against 0.16 s), with every number bit-identical (their JSON
     documents compared). ``validate``'s two worker processes had each started two BLAS
-    threads on the two cores. The previous limits are restored on leaving the block."""
-    with _blas_threads().limit(limits=1, user_api="blas"):
-        yield
+    threads on the two cores. An interactive re-run is recorded from small arrays (the
+    pendulum's 276 keyframes: 4668 framing points projected on 102 directions, 3x3
+    products): its recording took 89-97 ms of CPU with two threads and 67-72 ms with one
+    (three runs of ten each, in turns, load average 40), the wall time 574-907 ms
+    against 440-535 ms. MuJoCo uses no BLAS."""
+    return _blas_threads().limit(limits=1, user_api="blas")
 
 
 def run_result(

@@ -631,7 +631,9 @@ class InteractiveServer(ViewServer):
 
     # ---- lifecycle
     def start(self, timeout: float = 10.0) -> InteractiveServer:
-        self._blas = one_blas_thread()
+        # BLAS on one thread for the server's life (compare.one_blas_thread: a re-run's
+        # recording is small arrays, which two threads only hand over)
+        self._blas = compare.one_blas_thread()
         super().start(timeout)
         self.worker.start()
         return self
@@ -773,22 +775,6 @@ class InteractiveServer(ViewServer):
             "parameter_text": caption_of(self.system, result.parameters).parameter_text(),
             "sliders": sliders,
         }
-
-
-def one_blas_thread() -> Any:
-    """Limit this process's BLAS (numpy's OpenBLAS) to one thread, and return the limit
-    (``restore_original_limits()`` undoes it).
-
-    A re-run is recorded from small arrays (the pendulum's 276 keyframes: projections of
-    4668 framing points on 102 directions, 3x3 products), where OpenBLAS's threads only
-    hand the work over and spin waiting: on this 2-core machine, shared, recording the
-    pendulum's run took 89-97 ms of CPU with them and 67-72 ms with one (three runs of
-    ten each, in turns, load average 40), and the wall time fell with it (574-907 ms
-    against 440-535 ms at that load). MuJoCo uses no BLAS; the interactive server's
-    process does nothing else."""
-    from threadpoolctl import threadpool_limits
-
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def server_times(marks: dict[str, float]) -> dict[str, float]:
