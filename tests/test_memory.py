@@ -221,3 +221,39 @@ def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
     assert blocked < 8.0, peaks
     # the criterion can fail: the whole run's signals held 12 to 18 float64 a sample
     assert whole > 50.0, peaks
+
+
+def _mapped_kib() -> int:
+    """This process's resident pages of mapped files (a streamed record's), kB."""
+    with open("/proc/self/status") as status:
+        fields = dict(line.split(":", 1) for line in status)
+    return sum(int(fields[key].split()[0]) for key in ("RssFile", "RssShmem"))
+
+
+def test_a_streamed_record_read_in_blocks_holds_one_blocks_pages(registry, monkeypatch):
+    # the steady top at 20 periods (75 k samples, 184 B each: 13.8 MB) streamed into a
+    # temporary file (STREAM_BYTES 0) and measured 5000 samples a block (0.9 MB): the
+    # measurement lets go of each block's pages after it (record_blocks calls
+    # traj.release), where reading without it maps the whole record back
+    from labs.engine import simulate
+
+    monkeypatch.setattr(simulate, "STREAM_BYTES", 0)
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 5000)
+    system, p, (traj,) = _simulated(registry, "heavy_top_steady", {"periods": 20.0})
+    assert traj.release is not None
+    record_kib = 8 * traj.time.size * (traj.qpos.shape[1] + traj.qvel.shape[1] + 1) / 1024
+    record_kib += 8 * traj.sensordata.size / 1024
+    held = {}
+    for release in (traj.release, None):
+        traj.release()
+        before = _mapped_kib()
+        traj.release = release
+        measured = system.measure([traj], p)
+        held[release is not None] = _mapped_kib() - before
+    assert measured["precession_rate"] == pytest.approx(2.053, rel=1e-3)
+    # released: less than one block's pages (each is let go of after it is read; measured
+    # 140 kB, of other mapped files); without: the whole record (measured 13 488 kB of
+    # its 13 484)
+    block_kib = record_kib * 5000 / traj.time.size
+    assert held[True] < block_kib, (held, record_kib)
+    assert held[False] > 0.9 * record_kib, (held, record_kib)

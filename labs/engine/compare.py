@@ -526,6 +526,7 @@ def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> d
             act=tr.act[:n],
             ctrl=tr.ctrl[:n],
             sensordata=tr.sensordata[:n],
+            release=tr.release,
         )
         if tr.time.size > n
         else tr

@@ -20,7 +20,9 @@ with the arrays, or with the process), whose pages are released from this proces
 each stretch is written. The trajectories are the in-memory path's, number for number
 (tests/test_simulate.py compares them, contact systems included); the process keeps one
 stretch in memory, the disk holds the rest, and a measurement reads the record back from
-the page cache, which the kernel can reclaim.
+the page cache, which the kernel can reclaim. A trajectory of a streamed record carries
+``release``, which lets go of the pages read back (labs.engine.blocks.record_blocks calls
+it after each block), so that its reader holds one block of the record, not all it read.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ import os
 import re
 import tempfile
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -138,6 +140,10 @@ class Trajectory:
     ctrl: np.ndarray
     sensordata: np.ndarray
     extra: dict = field(default_factory=dict)
+    #: a streamed record's (arrays mapped from a temporary file): lets go of the pages of
+    #: the record this process has touched (they stay in the page cache, read back when
+    #: touched again), so a reader of blocks holds one block's pages; None in memory
+    release: Callable[[], None] | None = field(default=None, repr=False, compare=False)
 
     @property
     def timestep(self) -> float:
@@ -148,6 +154,7 @@ class Trajectory:
         # trajectory crosses from a worker process to the parent (labs/engine/validation.py)
         state = dict(self.__dict__)
         state.pop("named", None)
+        state["release"] = None  # the mapping's pages travel as a copy
         return state
 
     @cached_property
@@ -386,10 +393,13 @@ def _simulate_streamed(
                 state, warmstart = stretch[:, -1], data.qacc_warmstart[None].copy()
                 done += count
                 records.release()
-    return [
+    trajectories = [
         _trajectory(model_list[case], states[case], ctrl[case], sensors[case])
         for case in range(nbatch)
     ]
+    for trajectory in trajectories:
+        trajectory.release = records.release
+    return trajectories
 
 
 class _Records:
