@@ -34,9 +34,11 @@ import numpy as np
 if TYPE_CHECKING:
     from labs.engine.simulate import Trajectory
 
-#: samples read at a time: a top's signals of one block are about 15 float64 values a
-#: sample, some 8 MB, where its default runs are 3 k to 23 k samples (one block)
-READ_SAMPLES = 65_536
+#: samples read at a time: a top's signals of one block, with their temporaries, are
+#: about 20 float64 values a sample, some 1.3 MB; the tops' default runs are 1.6 k to
+#: 7.5 k samples (one block). Measuring the steady top's 75 k samples took the same CPU
+#: time in blocks of 4096, 8192 and 65 536 samples as whole (18-32 ms, load 20)
+READ_SAMPLES = 8192
 
 
 def record_blocks(traj: Trajectory, samples: int | None = None) -> Iterator[Trajectory]:

@@ -329,20 +329,30 @@ def _trajectory(
     )
 
 
+#: rows :func:`_check_rows` looks at a time (its temporaries: 4 float64 a row and a
+#: flag per value, 56 B a row of a top's record: 3.7 MB for 65 536 rows)
+CHECK_ROWS = 65_536
+
+
 def _check_rows(
     model: mujoco.MjModel, rows: np.ndarray, start: float, first: int, nstep: int, case: int
 ) -> None:
     """Refuse rows (samples ``first``, ``first + 1``, ... of a run of ``nstep`` steps from
-    the time ``start``) whose time did not advance by one step a row, or not finite."""
-    expected = start + model.opt.timestep * np.arange(first, first + rows.shape[0])
+    the time ``start``) whose time did not advance by one step a row, or not finite;
+    read :data:`CHECK_ROWS` rows at a time (the check's temporaries had been those of
+    every row at once: 56 B a step of a top's record, beside its 184)."""
     last = start + model.opt.timestep * nstep
-    stalled = np.flatnonzero(np.abs(rows[:, 0] - expected) > 1e-9 * max(1.0, last))
-    if stalled.size or not np.all(np.isfinite(rows)):
-        at = expected[stalled[0]] if stalled.size else float("nan")
-        raise SimulationFailed(
-            f"simulation diverged (MuJoCo reset the state) near t = {at:.4f} s "
-            f"in case {case}; reduce the timestep or check the parameters"
-        )
+    for offset in range(0, rows.shape[0], CHECK_ROWS):
+        block = rows[offset : offset + CHECK_ROWS]
+        at = first + offset
+        expected = start + model.opt.timestep * np.arange(at, at + block.shape[0])
+        stalled = np.flatnonzero(np.abs(block[:, 0] - expected) > 1e-9 * max(1.0, last))
+        if stalled.size or not np.all(np.isfinite(block)):
+            when = expected[stalled[0]] if stalled.size else float("nan")
+            raise SimulationFailed(
+                f"simulation diverged (MuJoCo reset the state) near t = {when:.4f} s "
+                f"in case {case}; reduce the timestep or check the parameters"
+            )
 
 
 def _simulate_streamed(
