@@ -1,14 +1,27 @@
 """The one budget every simulation is checked against before it starts, and the refusals of
 a timestep or a duration the system's own time scales make meaningless.
 
-A run records every step of every case: the full physics state, the controls and the
-sensors, 8 bytes each. Up to ``labs.engine.simulate.STREAM_BYTES`` (256 MB) a batch's
-records are in memory (rollout's buffers, then the trajectories sliced from them); past
-it they are streamed into a temporary file and the process keeps one stretch of
-``STREAM_STEPS`` steps a case in memory. So the budget on the recorded size bounds the
-memory up to 256 MB and the temporary disk past it, and the budget on the steps bounds
-the time (a top's step with its sensors costs about 30 us on one core, so 10 M
-case-steps are about 5 minutes).
+A run records every step of every case: the full physics state, the controls (the
+components of the system's control spec: actuators, or 6 per body for applied Cartesian
+forces) and the sensors, 8 bytes each: :func:`recorded_bytes`, the one count both this
+budget and ``labs.engine.simulate`` (which streams a batch by it) use. What the process
+really holds:
+
+* up to ``labs.engine.simulate.STREAM_BYTES`` (256 MB) of records, the records in memory
+  (rollout writes the states into them; its sensor array is the rest; a run without
+  controls records zeros that are never touched);
+* past it, the records are in a temporary file and the process holds one stretch of
+  ``STREAM_STEPS`` (20 000) steps of one case while simulating, and, while measuring,
+  the pages of the record it reads: one block for a lab that reads its record a block at
+  a time (``labs.engine.blocks``: the tops, which let go of each block's pages after it),
+  all of it for the others;
+* the measurement's signals: a block's (8192 samples, about 1.3 MB) for the tops; the
+  other labs still derive whole-run signals, 100 to 1800 B a case-step measured beside
+  the record (README, "Cost against length").
+
+So the budget on the recorded size bounds the record's memory up to 256 MB and the
+temporary disk past it, and the budget on the steps bounds the time (a top's step with
+its sensors costs about 30 us on one core, so 10 M case-steps are about 5 minutes).
 run, sweep, validate, view and the interactive page all go through
 :func:`check_budget` (labs/engine/compare.py calls it for every batch it prepares).
 """
@@ -53,7 +66,8 @@ def _steps(value: float) -> str:
 
 
 def recorded_bytes(nstep: float, ncase: int, row_size: int) -> float:
-    """Bytes of recorded state: (nstep + 1) rows of ``row_size`` float64 per case."""
+    """Bytes of recorded state: (nstep + 1) rows of ``row_size`` float64 per case (state,
+    controls, sensors: ``labs.engine.compare._row_size``)."""
     return (nstep + 1) * ncase * row_size * 8.0
 
 

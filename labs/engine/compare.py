@@ -266,7 +266,7 @@ def _prepare(
         [p],
         steps,
         states.shape[0],
-        _row_size(model),
+        _row_size(model, system),
         {"timestep": timestep, "duration": duration},
     )
     nstep = max(1, int(math.ceil(steps)))
@@ -319,13 +319,15 @@ def _where(error: BaseException) -> str:
     return where
 
 
-def _row_size(model: Any) -> int:
-    """float64 values a trajectory records per step: full physics state, controls, sensors."""
+def _row_size(model: Any, system: System) -> int:
+    """float64 values a trajectory records per step: full physics state, controls (the
+    components of the system's control spec: mjSTATE_CTRL's nu, or e.g. 6 per body for
+    applied Cartesian forces), sensors: the width ``simulate`` records and streams by."""
     import mujoco
 
     return (
         mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        + max(model.nu, 1)
+        + max(mujoco.mj_stateSize(model, system.control_components()), 1)
         + model.nsensordata
     )
 
@@ -335,7 +337,7 @@ def check_points(system: System, points: Sequence[_Prepared], options: Mapping) 
     nstep = max(pt.nstep for pt in points)
     ncase = sum(pt.states.shape[0] for pt in points)
     budget.check_budget(
-        system, [pt.p for pt in points], nstep, ncase, _row_size(points[0].model), options
+        system, [pt.p for pt in points], nstep, ncase, _row_size(points[0].model, system), options
     )
 
 

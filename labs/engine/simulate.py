@@ -41,6 +41,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from labs.engine.budget import recorded_bytes
 from labs.engine.errors import InputError, SimulationFailed
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -238,7 +239,7 @@ def simulate(
             # one more step than asked (see the module docstring): hold the last control
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
     width = initial_states.shape[1] + model_list[0].nsensordata + nu
-    if recorded_bytes(nbatch, nstep, width) > STREAM_BYTES:
+    if recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
     datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
@@ -306,12 +307,6 @@ def _shift_down(rows: np.ndarray) -> None:
         start = max(0, stop - SHIFT_ROWS)
         rows[start + 1 : stop + 1] = rows[start:stop]
         stop = start
-
-
-def recorded_bytes(nbatch: int, nstep: int, width: int) -> float:
-    """Bytes the records of ``nbatch`` cases of ``nstep`` steps take: (nstep + 1) rows of
-    ``width`` float64 values (state, sensors, controls) per case."""
-    return 8.0 * nbatch * (nstep + 1) * width
 
 
 def _trajectory(
