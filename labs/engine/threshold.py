@@ -35,8 +35,37 @@ class Threshold:
     measured: tuple[tuple[float, float], ...]
 
 
+@dataclass(frozen=True)
+class _Seed:
+    """What a run between two needs of a simulated run: its model, its first state and
+    its length (copies: a view of a run's first row keeps its whole record alive, and a
+    batch's runs share one record)."""
+
+    model: object
+    time: float
+    qpos: np.ndarray
+    qvel: np.ndarray
+    act: np.ndarray
+    samples: int
+
+
+def _seed(run: Trajectory | _Seed) -> _Seed:
+    if isinstance(run, _Seed):
+        return run
+    return _Seed(
+        run.model,
+        float(run.time[0]),
+        run.qpos[0].copy(),
+        run.qvel[0].copy(),
+        run.act[0].copy(),
+        int(run.time.size),
+    )
+
+
 def runs_between(
-    low: tuple[float, Trajectory], high: tuple[float, Trajectory], values: Sequence[float]
+    low: tuple[float, Trajectory | _Seed],
+    high: tuple[float, Trajectory | _Seed],
+    values: Sequence[float],
 ) -> list[Trajectory]:
     """Runs at ``values`` between two simulated runs, in one rollout, as long as they.
 
@@ -47,20 +76,20 @@ def runs_between(
 
     from labs.engine.simulate import simulate, state_of
 
-    (x0, a), (x1, b) = low, high
-    if not np.array_equal(a.qpos[0], b.qpos[0]):
+    (x0, a), (x1, b) = (low[0], _seed(low[1])), (high[0], _seed(high[1]))
+    if not np.array_equal(a.qpos, b.qpos):
         raise ValueError("the bracketing runs start from different poses: cannot interpolate")
     model = a.model
     data = mujoco.MjData(model)
     rows = []
     for x in values:
         f = (x - x0) / (x1 - x0)
-        data.time = a.time[0]
-        data.qpos[:] = a.qpos[0]
-        data.qvel[:] = (1 - f) * a.qvel[0] + f * b.qvel[0]
-        data.act[:] = a.act[0]
+        data.time = a.time
+        data.qpos[:] = a.qpos
+        data.qvel[:] = (1 - f) * a.qvel + f * b.qvel
+        data.act[:] = a.act
         rows.append(state_of(model, data))
-    return simulate(model, np.array(rows), a.time.size - 1)
+    return simulate(model, np.array(rows), a.samples - 1)
 
 
 def refine_threshold(
@@ -89,13 +118,20 @@ def refine_threshold(
             "widen the sweep"
         )
     k = int(changes[0])
-    low, high = (x[k], runs[k], g[k]), (x[k + 1], runs[k + 1], g[k + 1])
+    # the bracket keeps the runs' seeds (first states and lengths), not the runs: a
+    # round's new runs are let go of once measured, so the refinement holds one round's
+    # runs beside the grid's (the sleeping top at 10x its run: 35.7 MiB of Python's
+    # allocations over its 39.9 MiB of records while measuring, where it had held the
+    # earlier rounds' records too)
+    low, high = (x[k], _seed(runs[k]), g[k]), (x[k + 1], _seed(runs[k + 1]), g[k + 1])
     for _ in range(rounds):
         inner = np.linspace(low[0], high[0], points + 2)[1:-1].tolist()
         new = runs_between(low[:2], high[:2], inner)
         rates = [growth(r) for r in new]
+        seeds = [_seed(r) for r in new]
+        del new
         measured += list(zip(inner, rates, strict=True))
-        ladder = [low, *zip(inner, new, rates, strict=True), high]
+        ladder = [low, *zip(inner, seeds, rates, strict=True), high]
         j = next(i for i in range(len(ladder) - 1) if ladder[i][2] > 0 >= ladder[i + 1][2])
         low, high = ladder[j], ladder[j + 1]
     secant = low[0] - low[2] * (high[0] - low[0]) / (high[2] - low[2])
