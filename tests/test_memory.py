@@ -21,10 +21,11 @@ from labs.engine.extrema import extrema, hermite_at
 from labs.top import common
 
 #: the blocked slope against np.polyfit's: both are the least-squares line, rounded
-#: differently; each is within a few eps x the condition of the centred problem (about
-#: 1 here: t and phi are centred on their means), so 1e-13 relative is 450 eps, and the
-#: measured gaps are 0 to 6e-16 (below)
-SLOPE_ROUNDING = 1e-13
+#: differently, each within a few eps (the centred problem is well conditioned: t and phi
+#: centred on their means); the gaps measured on the tops' rates (997- and 8192-sample
+#: blocks, 1 and 10 default runs) and the synthetic line below were 0 to 4.4e-16 (2 eps):
+#: about 10x that, 18 eps
+SLOPE_ROUNDING = 4e-15
 
 
 def _rng() -> np.random.Generator:

@@ -18,8 +18,8 @@ signals, however long the run; these helpers keep the numbers those of the whole
 * :class:`Slope`: the least-squares slope of y against x, its centred sums accumulated
   block by block (Chan, Golub and LeVeque's pairwise update): the same fit as
   ``np.polyfit(x, y, 1)[0]`` but not the same rounding (polyfit solves by LAPACK's SVD
-  over every sample at once); measured within 1e-15 relative on the tops' precession
-  rates (tests/test_memory.py).
+  over every sample at once); measured 0 to 4.4e-16 relative apart (2 eps) on the tops'
+  precession rates, identical at their defaults (tests/test_memory.py).
 
 Each is tested against the whole-run arithmetic in ``tests/test_memory.py``.
 """

@@ -209,8 +209,8 @@ def scan_top(
       every sample extremum and its window lie in exactly one block;
     * ``rate``: the least-squares slope of the azimuth (unwrapped across blocks, bit for
       bit the whole run's) against time, its sums accumulated block by block
-      (:class:`labs.engine.blocks.Slope`): not ``np.polyfit``'s rounding, within 1e-15
-      relative of it (measured; tests/test_memory.py).
+      (:class:`labs.engine.blocks.Slope`): not ``np.polyfit``'s rounding, 0 to 4.4e-16
+      relative from it (measured; tests/test_memory.py).
     """
     deviation = 0.0
     first: tuple[float, float, float] | None = None

@@ -345,7 +345,7 @@ class Gyroscope(System):
         rates, drifts = [], []
         for traj, (_, spin) in zip(trajectories, _gyro_cases(p), strict=True):
             # read a block at a time (scan_top): the drifts the whole run's numbers, the
-            # rate the same least-squares slope within 1e-15 relative of np.polyfit's
+            # rate the same least-squares slope, 0 to 4.4e-16 relative from np.polyfit's
             body = model_top(traj, "gyro")
             scale = initial_momentum(traj, *body[:2])
             scan = scan_top(traj, body, 0.5 * body[1] * spin**2, scale, rate=True)

@@ -201,7 +201,7 @@ class HeavyTopSteady(System):
     def measure(self, trajectories: list[Trajectory], p: SteadyParams) -> dict[str, float]:
         # one pass over the record a block at a time (scan_top): the tilt's and the
         # invariants' extremes the whole run's numbers, the precession rate the same
-        # least-squares slope accumulated block by block (within 1e-15 relative of
+        # least-squares slope accumulated block by block (0 to 4.4e-16 relative from
         # np.polyfit's over every sample; tests/test_memory.py)
         traj = trajectories[0]
         body = model_top(traj)
