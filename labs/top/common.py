@@ -320,6 +320,22 @@ def _drift_quantities(
     )
 
 
+def transverse_momentum_drift(
+    transverse_momentum_z: float, scale: float, body_rate: float, dt: float, nstep: int
+) -> float:
+    """RK4's drift of H_z on a top, estimated (no safety factor) [1, of |H|].
+
+    The transverse w in the body, turning there at ``body_rate`` like a 2-D oscillator, has
+    its amplitude multiplied by |R| = 1 - (nu h)^6/144 a step (half the energy's
+    (nu h)^6/72, :func:`labs.engine.tolerance.rk4_energy_drift`): the transverse momentum
+    I1 w_perp shrinks by N (nu h)^6/144 over the run, and H_z by that fraction of its
+    vertical part ``transverse_momentum_z`` = (I1 w_perp)_z [kg m^2/s] (I1 Omega
+    sin^2(theta) in steady precession, where w_perp = Omega sin(theta) points along the
+    vertical's projection). Measured on steady tops (the defaults, either root, I1/I3 from
+    2.5 to 50, tilts 0.1 to 0.5): 0.7 to 1.03 of it."""
+    return abs(transverse_momentum_z) / scale * rk4_energy_drift(body_rate, dt, nstep) / 2
+
+
 def vertical_from_energy(
     energy_estimate: float, spin_energy: float, axial_momentum: float, mgl: float, scale: float
 ) -> float:

@@ -15,7 +15,7 @@ from analytic import top as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
-from labs.engine.tolerance import DEFAULT_ACCURACY, SAFETY, default_steps
+from labs.engine.tolerance import DEFAULT_ACCURACY, SAFETY, default_steps, roundoff_over_run
 from labs.top.common import (
     _TOP_ELEMENTS,
     TopBody,
@@ -23,6 +23,7 @@ from labs.top.common import (
     _drift_quantities,
     _edit_top,
     _i1,
+    _momentum_scale,
     _start,
     _top_overlays,
     chunked_extremes,
@@ -33,6 +34,7 @@ from labs.top.common import (
     state_param,
     top_azimuth,
     transverse_energy_drift,
+    transverse_momentum_drift,
 )
 
 if TYPE_CHECKING:
@@ -62,6 +64,7 @@ class SteadyParams(TopBody):
         unit="1",
         min=0.0,
         max=1.0,
+        integer=True,
         description="which steady precession: 0 the slow root, 1 the fast",
     )
     periods: float = state_param(
@@ -76,31 +79,87 @@ def _steady_rate(p: SteadyParams) -> float:
     return fast if p.root == 1.0 else slow
 
 
+def _body_rate(p: SteadyParams) -> float:
+    """psi' = w3 - Omega cos(theta) [rad/s]: the rate at which the transverse w (and the
+    gravity moment) turn in the body."""
+    return abs(p.spin - _steady_rate(p) * math.cos(p.tilt))
+
+
 def _steady_fastest(p: SteadyParams) -> float:
-    """W = |w3| + |Omega|: the spin and the precession add in the body's rotation."""
-    return abs(p.spin) + abs(_steady_rate(p))
+    """W = |psi'| [rad/s], the one rate RK4 sees in steady precession. The rotation itself
+    is stepped exactly (the exponential map at each stage's w), so what carries RK4's
+    error is the body-frame w and the gravity moment; in the nodal frame, which turns at
+    Omega, both are fixed, and the body turns against it at psi' = w3 - Omega cos(theta):
+    in the body they turn about the axis at psi' and nothing else. On the slow root psi'
+    is within 2 % of the old W = |w3| + |Omega| (the defaults); on the fast root it is
+    (I1 - I3) w3/I1 for a fast top, up to 3.3 times smaller: the old W made the precession
+    rate's margin 284 and 198 at two fast roots (I1/I3 = 3.1 and 0.5); with psi' the
+    error is 0.24 to 0.88 of the estimate on 6 fast roots, 0.65 to 0.95 on 4 slow ones."""
+    return _body_rate(p)
 
 
 def _steady_tolerance(p: SteadyParams, dt: float) -> float:
     return rk4_rate_tolerance(_steady_fastest(p), dt, _i1(p) / p.inertia_axial)
 
 
+#: the fast root's tilt deviation over its estimate (I1/I3)(psi' h)^4/(120 cos^2 theta):
+#: measured 0.3 to 1.9 at seven fast roots (tilts 0.1 to 1.45, I1/I3 from 0.5 to 50); over
+#: (I1/I3)(psi' h)^4/120 alone it grew from 1.7 to 22 as the tilt neared the horizontal
+FAST_ROOT_TILT_FACTOR = 2.0
+
+
+def _tilt_tolerance(p: SteadyParams, dt: float) -> float:
+    """The rate tolerance (slow root), or FAST_ROOT_TILT_FACTOR / cos^2(theta) times it (fast
+    root): a relative error of the balance of moments turns into a nutation of about
+    that many radians. On the fast root, which goes to infinity on the horizontal, the
+    deviation grows as the axis nears it: measured 0.3 to 1.9 times
+    (I1/I3)(psi' h)^4/(120 cos^2 theta) there (FAST_ROOT_TILT_FACTOR), 0.3 of the rate
+    estimate on the slow root (a bound the constant is measured for, not derived)."""
+    tolerance = _steady_tolerance(p, dt)
+    if p.root == 1.0:
+        tolerance *= FAST_ROOT_TILT_FACTOR / math.cos(p.tilt) ** 2
+    return tolerance
+
+
 def _steady_timestep(p: SteadyParams, accuracy: float) -> float:
     """The step whose estimated precession-rate error, the rate tolerance without SAFETY,
-    max(1, I1/I3) (W h)^4/120, equals ``accuracy``: h = (120 acc / max(1, I1/I3))^(1/4) / W."""
+    max(1, I1/I3) (W h)^4/120, equals ``accuracy``: h = (120 acc / max(1, I1/I3))^(1/4) / W,
+    W = |psi'|, and at most that at W = |Omega|."""
     ratio = max(1.0, _i1(p) / p.inertia_axial)
-    return (120 * accuracy / ratio) ** 0.25 / _steady_fastest(p)
+    # W h as at the rate psi' and at the precession Omega: where Omega >> psi' (a fast
+    # root near the horizontal, or with I1 ~ I3) the stages' body-frame w, averaged over a
+    # step in which the body turns by Omega h, no longer commute: at Omega h = 1 rad
+    # (tilt 1.55 on the fast root) the energy erred 13x its psi' estimate
+    rate = max(_steady_fastest(p), abs(_steady_rate(p)))
+    return (120 * accuracy / ratio) ** 0.25 / rate
 
 
 def _steady_energy_tolerance(p: SteadyParams, dt: float) -> float:
-    """SAFETY x :func:`transverse_energy_drift` of the steady precession, plus round-off:
+    """SAFETY x :func:`transverse_energy_drift` of the steady precession, plus round-off
+    4 eps N on E's largest term:
     w_perp = Omega sin(theta) (constant in the nodal frame) turns in the body at
     psi' = w3 - Omega cos(theta)."""
     rate = _steady_rate(p)
     transverse = 0.5 * _i1(p) * (rate * math.sin(p.tilt)) ** 2
-    body_rate = abs(p.spin - rate * math.cos(p.tilt))
+    spin_energy = 0.5 * p.inertia_axial * p.spin**2
     estimate = transverse_energy_drift(
-        transverse, 0.5 * p.inertia_axial * p.spin**2, body_rate, dt, default_steps(p, dt)
+        transverse, spin_energy, _body_rate(p), dt, default_steps(p, dt)
+    )
+    # round-off on E's largest term: the precession's T_perp can be 1e3 times the spin's
+    # energy (the fast root near the horizontal: measured 3.5e-11 of I3 w3^2/2 there)
+    largest = max(spin_energy, transverse + 2 * p.mass * p.g * p.arm) / spin_energy
+    return SAFETY * estimate + roundoff_over_run(p, dt, largest)
+
+
+def _steady_vertical_tolerance(p: SteadyParams, dt: float) -> float:
+    """SAFETY x :func:`transverse_momentum_drift` of the steady precession, plus round-off
+    4 eps N: the transverse momentum I1 Omega sin(theta) has the vertical part
+    I1 Omega sin^2(theta), and it shrinks at RK4's amplitude rate at psi'."""
+    rate = _steady_rate(p)
+    i1 = _i1(p)
+    scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, rate, 0.0)
+    estimate = transverse_momentum_drift(
+        i1 * rate * math.sin(p.tilt) ** 2, scale, _body_rate(p), dt, default_steps(p, dt)
     )
     return SAFETY * estimate + energy_roundoff(p, dt)
 
@@ -124,7 +183,8 @@ class HeavyTopSteady(System):
         "(refused). Started exactly on a root the simulated top keeps its tilt and "
         "precesses at that rate. Only RK4 is accurate here; the precession-rate error "
         "falls as $h^4$ in the convergence study: about $0.7 (I_1/I_3) (W h)^4/120$ on the "
-        "slow root, $W = \\omega_3 + \\Omega$, the estimate the tolerance uses with "
+        "slow root, $W = |\\psi'|$, $\\psi' = \\omega_3 - \\Omega \\cos\\theta$ "
+        "the rate at which $\\omega$ turns in the body, the estimate the tolerance uses with "
         "a safety factor of 5 and the default step meets at $10^{-6}$; it grows with "
         "$I_1/I_3$ (up to $1.4 (I_1/I_3) (W h)^4/120$ measured)."
     )
@@ -135,7 +195,8 @@ class HeavyTopSteady(System):
             "mean $\\varphi'$ of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\omega_3| + |\\Omega|$ (the "
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\psi'|$, "
+            "$\\psi' = \\omega_3 - \\Omega \\cos\\theta$ the body rate (the "
             "$I_1/I_3$ "
             "growth measured, see rk4_rate_tolerance)",
         ),
@@ -144,16 +205,18 @@ class HeavyTopSteady(System):
             "rad",
             "$\\max |\\theta - \\theta_0|$ over the run",
             "absolute",
-            lambda p, dt: _steady_tolerance(p, dt),
+            _tilt_tolerance,
             "the rate tolerance: a relative error of the balance of moments turns into "
-            "a nutation of at most that many radians",
+            "a nutation of about that many radians; on the fast root $2/\\cos^2\\theta$ "
+            "times it (the root's measured constant, 0.3 to 1.9)",
         ),
         *_drift_quantities(
             _steady_energy_tolerance,
-            lambda p, dt: _steady_tolerance(p, dt),
-            "the rate tolerance: a relative error of the balance of moments moves the tilt "
-            "and with it $H_z$ (measured 35x under it at the defaults; the energy's own "
-            "estimate times $(I_3 \\omega_3^2/2)/(m g l)$ misses some tops by up to 50x)",
+            _steady_vertical_tolerance,
+            "RK4 shrinks the transverse $\\omega_\\perp = \\Omega \\sin\\theta$, turning in "
+            "the body at $\\psi'$, by $(\\psi' h)^6/144$ a step: $H_z$ loses "
+            "$5\\, I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ of its $|H|$, plus "
+            "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate)",
         ),
     )
     convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)
