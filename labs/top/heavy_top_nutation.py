@@ -43,6 +43,7 @@ from labs.top.common import (
     state_param,
     top_signals,
     transverse_energy_drift,
+    transverse_momentum_drift,
     vertical_from_energy,
 )
 
@@ -190,12 +191,16 @@ def _period_tolerance(p: NutationParams, dt: float) -> float:
     times twice their tolerance: the bounds' error is a mean over the run, and it grows
     linearly with time (measured), so by the run's end it is up to twice that."""
     phase = SAFETY * _nutation_gain(p) * rk4_phase_error(_body_rate(p), dt) + FLOOR
-    return phase + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
+    moves = SAFETY * (_drift_moves(p, dt)[2] + _crossing_shift(p, dt)[0])
+    return phase + moves + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
 
 
 def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
     """As the period's, with the mean precession's sensitivity."""
-    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
+    moves = SAFETY * (_drift_moves(p, dt)[3] + _crossing_shift(p, dt)[1])
+    return (
+        _nutation_tolerance(p, dt) + moves + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
+    )
 
 
 def _nutation_energy_estimate(p: NutationParams, dt: float) -> float:
@@ -318,6 +323,94 @@ def _turning_point_tolerance(p: NutationParams, dt: float, tilt: float) -> float
     return SAFETY * energy / (mgl * math.sin(tilt)) + FLOOR
 
 
+def _integral_sensitivities(p: NutationParams) -> tuple[np.ndarray, np.ndarray]:
+    """d(theta_min, theta_max, ln T, ln mean phi')/d(dE/(I3 w3^2/2)) at fixed H_z and
+    d(...)/d(dH_z/|H|) at fixed E [rad or 1 per unit], by one-sided differences of the
+    closed form over a change of 1e-7 in each.
+
+    RK4 moves the run off its integrals (E and H_z drift; H_3 is exact): the bounds, the
+    period and the mean rate of the simulated top are the closed form's at the drifted
+    integrals. E is changed at fixed H_z through theta0' (H_z holds no theta'), H_z at
+    fixed E through phi0' with theta0' taking up the energy (or giving it, whichever keeps
+    theta0'^2 >= 0)."""
+    i1 = _i1(p)
+    spin_energy = 0.5 * p.inertia_axial * p.spin**2
+    scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    base = _nutation(p)
+
+    def values(n: theory.Nutation) -> np.ndarray:
+        return np.array(
+            [n.theta_min, n.theta_max, math.log(n.period), math.log(abs(n.mean_precession_rate))]
+        )
+
+    def released(tilt_rate: float, precession_rate: float) -> theory.Nutation:
+        return theory.nutation(
+            i1, p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt, tilt_rate, precession_rate
+        )
+
+    sign = math.copysign(1.0, p.tilt_rate) if p.tilt_rate else 1.0
+    step = 1e-7
+    energy = step * spin_energy
+    more = released(sign * math.sqrt(p.tilt_rate**2 + 2 * energy / i1), p.precession_rate)
+    by_energy = (values(more) - values(base)) / step
+    s2 = math.sin(p.tilt) ** 2
+    for direction in (1.0, -1.0):
+        change = direction * step * scale / (i1 * s2)
+        taken = s2 * (p.precession_rate * change + 0.5 * change * change)
+        if p.tilt_rate**2 - 2 * taken >= 0.0:
+            break
+    turned = released(
+        sign * math.sqrt(max(0.0, p.tilt_rate**2 - 2 * taken)), p.precession_rate + change
+    )
+    by_momentum = (values(turned) - values(base)) / (direction * step)
+    return np.abs(by_energy), np.abs(by_momentum)
+
+
+def _vertical_estimate(p: NutationParams, dt: float) -> float:
+    """H_z's drift [1, of |H|], estimated (no safety factor): RK4's amplitude decay of the
+    transverse w, turning in the body at :func:`_transverse_rate`, by
+    :func:`transverse_momentum_drift` on the vertical part of the transverse momentum,
+    (I1 w_perp)_z = H_z - I3 w3 cos(theta), the larger at the two bounds."""
+    n = _nutation(p)
+    i1 = _i1(p)
+    scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    vertical = i1 * n.b
+    part = max(abs(vertical - i1 * n.a * u) for u in (n.roots[0], n.roots[1]))
+    return transverse_momentum_drift(part, scale, _transverse_rate(p), dt, default_steps(p, dt))
+
+
+def _drift_moves(p: NutationParams, dt: float) -> np.ndarray:
+    """How far the integrals' estimated drifts move (theta_min, theta_max, ln T,
+    ln mean phi') by the run's end [rad, 1]: the sensitivities
+    (:func:`_integral_sensitivities`) times the drifts of E (:func:`_energy_drift_estimate`)
+    and H_z (:func:`_vertical_estimate`)."""
+    by_energy, by_momentum = _integral_sensitivities(p)
+    return by_energy * _energy_drift_estimate(p, dt) + by_momentum * _vertical_estimate(p, dt)
+
+
+def _crossing_shift(p: NutationParams, dt: float) -> tuple[float, float]:
+    """The relative errors of the period and of the mean rate [1] that the bounds' drift
+    makes in the measurement: the mid-level is the run's mean, so where the nutation's
+    centre has moved by dc (the bounds' mean move, :func:`_drift_moves`) the first and
+    last crossings fall dc/theta' apart in phase; the period errs by that over the run's
+    length D, and phi, read at them, by phi' dc/theta' (theta', phi' at the mid-level),
+    over the advance mean phi' D. Where the mean precession is a small remainder of the
+    axis's loops (a thrown top coning about a tilted H) this is the largest term: 2.3e-4
+    at a seeded point where the rest of the estimate was 1e-6."""
+    n = _nutation(p)
+    moves = _drift_moves(p, dt)
+    centre = 0.5 * (moves[0] + moves[1])
+    u = math.cos(0.5 * (n.theta_min + n.theta_max))
+    f = (1 - u * u) * (n.alpha - n.beta * u) - (n.b - n.a * u) ** 2
+    tilt_rate = math.sqrt(max(f, 0.0)) / math.sqrt(1 - u * u)
+    if tilt_rate == 0.0:
+        return 0.0, 0.0
+    precession = abs((n.b - n.a * u) / (1 - u * u))
+    length = p.nutations * n.period
+    lag = centre / tilt_rate
+    return lag / length, precession * lag / (abs(n.mean_precession_rate) * length)
+
+
 def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
     """The step whose estimated mean-precession error (its tolerance without SAFETY)
     equals ``accuracy``: every term of that estimate goes as h^4, so one evaluation at
@@ -397,7 +490,9 @@ class HeavyTopNutation(System):
             "rate $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ (its larger at the bounds), "
             "times the gain $\\max(1, \\psi' T/2\\pi)$ ($\\approx I_1/I_3$ for a fast top: the "
             "nutation is the beat of $\\psi'$ against the torque-free rate), "
-            "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance",
+            "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance, plus 5x the "
+            "closed form's change at the drifted integrals $E$, $H_z$ and the crossings' "
+            "lag $\\delta c/(\\theta' D)$ that the nutation centre's drift $\\delta c$ makes",
         ),
         Quantity(
             "mean_precession_rate",
@@ -407,7 +502,10 @@ class HeavyTopNutation(System):
             _mean_rate_tolerance,
             "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
             "measured constant), $W = |\\omega_3|$ + nutation frequency, plus "
-            "$|d\\ln \\bar\\varphi'/d\\theta_0|$ times twice the bounds' tolerance",
+            "$|d\\ln \\bar\\varphi'/d\\theta_0|$ times twice the bounds' tolerance, plus 5x "
+            "the closed form's change at the drifted integrals and the azimuth read at "
+            "lagged crossings, $\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown "
+            "top's mean is a small remainder of its loops: 2.3e-4 at a seeded point)",
         ),
         Quantity(
             "gyroscopic_error",
