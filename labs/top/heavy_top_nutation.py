@@ -203,22 +203,6 @@ def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
     )
 
 
-def _nutation_energy_estimate(p: NutationParams, dt: float) -> float:
-    """:func:`transverse_energy_drift` of the released top: T_perp is E - I3 w3^2/2 -
-    m g l cos(theta), from the start's values, averaged over the nutation as its mean at
-    the two bounds; the body rate psi' = w3 - phi' cos(theta) its larger at the bounds,
-    phi' = (b - a u)/(1 - u^2)."""
-    n = _nutation(p)
-    mgl = p.mass * p.g * p.arm
-    start = 0.5 * _i1(p) * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
-    start += mgl * math.cos(p.tilt)
-    bounds = (math.cos(n.theta_min), math.cos(n.theta_max))
-    transverse = max(0.0, start - mgl * 0.5 * sum(bounds))
-    return transverse_energy_drift(
-        transverse, 0.5 * p.inertia_axial * p.spin**2, _body_rate(p), dt, default_steps(p, dt)
-    )
-
-
 def _transverse_rate(p: NutationParams) -> float:
     """The rate at which the transverse w turns in the body [rad/s], the larger at the two
     bounds (phi' = (b - a u)/(1 - u^2) there, theta' = 0).
@@ -249,10 +233,11 @@ def _energy_drift_estimate(p: NutationParams, dt: float) -> float:
     """The energy drift's estimate [1, of I3 w3^2/2], the larger of two terms.
 
     * the transverse motion as a 2-D oscillator turning in the body at
-      :func:`_transverse_rate`: T_perp/(I3 w3^2/2) N (nu h)^6/72 (as
-      :func:`_nutation_energy_estimate`, whose rate psi' overstates a thrown top's by up
-      to 1e10): measured 0.92 to 1.0 of this on 6 seeded thrown tops (I1/I3 0.66 to 27,
-      W h up to 0.13), 0.25 on a seventh; the same at 16 times the step;
+      :func:`_transverse_rate`: T_perp/(I3 w3^2/2) N (nu h)^6/72 (the body rate
+      psi' = w3 - phi' cos(theta) in its place overstates a thrown top's by up to 1e10,
+      which made the bounds' and H_z's tolerances, built on it, 1e5 to 1e14 times their
+      errors at seeded points): measured 0.92 to 1.0 of this on 6 seeded thrown tops
+      (I1/I3 0.66 to 27, W h up to 0.13), 0.25 on a seventh; the same at 16 times the step;
     * where gravity drives the transverse motion (a slow spin: I3 w3^2/2 below m g l, or
       lambda ~ 0 when I1 ~ I3), the energy it exchanges over the nutation,
       m g l (u2 - u1), carries RK4's within-cycle error (|w| h)^4/120 at the body's largest
@@ -295,7 +280,8 @@ def _nutation_energy_tolerance(p: NutationParams, dt: float) -> float:
 
 
 def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
-    """SAFETY x the vertical momentum the energy error moves in (vertical_from_energy),
+    """SAFETY x the vertical momentum the energy error (:func:`_energy_drift_estimate`)
+    moves in (vertical_from_energy),
     plus round-off. H_z = I1 phi' sin^2(theta) + I3 w3 cos(theta) moves with the tilt
     through both terms: the momentum that turns with it is the larger of I3 w3 and the
     largest transverse momentum I1 w_perp (from T_perp at theta_max), which a slow top's
@@ -307,7 +293,7 @@ def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
     transverse = max(0.0, start + mgl * (math.cos(p.tilt) - math.cos(n.theta_max)))
     turning = max(abs(p.inertia_axial * p.spin), math.sqrt(2 * i1 * transverse))
     vertical = vertical_from_energy(
-        _nutation_energy_estimate(p, dt), 0.5 * p.inertia_axial * p.spin**2, turning, mgl, scale
+        _energy_drift_estimate(p, dt), 0.5 * p.inertia_axial * p.spin**2, turning, mgl, scale
     )
     return SAFETY * vertical + roundoff_over_run(p, dt)
 
@@ -315,11 +301,12 @@ def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
 def _turning_point_tolerance(p: NutationParams, dt: float, tilt: float) -> float:
     """SAFETY x the shift of a turning point at ``tilt`` that the energy error makes, +
     FLOOR: absorbed by the potential, dE moves cos(theta) there by dE/(m g l), so theta by
-    dE/(m g l sin theta), dE = the energy estimate x I3 w3^2/2. It bounds: the vertical
-    momentum's drift moves the bounds back part of the way (measured 0.02 to 0.3 of the
-    estimate on theta_max, 0.08 to 0.22 on theta_min at the defaults and 8 other points)."""
+    dE/(m g l sin theta), dE = the energy estimate (:func:`_energy_drift_estimate`) x
+    I3 w3^2/2. It bounds: the vertical momentum's drift moves the bounds back part of the
+    way (margins 12 to 88 at the defaults and four seeded points; up to 1e5 on thrown tops,
+    where the energy error stays in the transverse motion and not in the potential)."""
     mgl = p.mass * p.g * p.arm
-    energy = _nutation_energy_estimate(p, dt) * 0.5 * p.inertia_axial * p.spin**2
+    energy = _energy_drift_estimate(p, dt) * 0.5 * p.inertia_axial * p.spin**2
     return SAFETY * energy / (mgl * math.sin(tilt)) + FLOOR
 
 
