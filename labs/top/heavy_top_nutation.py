@@ -298,16 +298,33 @@ def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
     return SAFETY * vertical + roundoff_over_run(p, dt)
 
 
+#: the quartic through five samples read at the vertex of a hyperbola, worst case over
+#: where the vertex falls between samples: 0.21 d (phi' h)^6 (0.208 at phi' h = 0.1,
+#: 0.179 at 0.2; numerically, for theta = sqrt(d^2 + (d phi' t)^2))
+PEAK_REFINEMENT = 0.21
+
+
 def _turning_point_tolerance(p: NutationParams, dt: float, tilt: float) -> float:
-    """SAFETY x the shift of a turning point at ``tilt`` that the energy error makes, +
-    FLOOR: absorbed by the potential, dE moves cos(theta) there by dE/(m g l), so theta by
-    dE/(m g l sin theta), dE = the energy estimate (:func:`_energy_drift_estimate`) x
-    I3 w3^2/2. It bounds: the vertical momentum's drift moves the bounds back part of the
-    way (margins 12 to 88 at the defaults and four seeded points; up to 1e5 on thrown tops,
-    where the energy error stays in the transverse motion and not in the potential)."""
+    """SAFETY x the shift of a turning point at ``tilt``, + FLOOR, of two parts.
+
+    * the energy error, absorbed by the potential, moves cos(theta) there by
+      dE/(m g l), so theta by dE/(m g l sin theta), dE = the energy estimate
+      (:func:`_energy_drift_estimate`) x I3 w3^2/2. It bounds: the vertical momentum's
+      drift moves the bounds back part of the way (margins 12 to 88 at the defaults and
+      four seeded points; up to 1e5 on thrown tops, where the energy error stays in the
+      transverse motion and not in the potential);
+    * the bound's reading: near the vertical the axis passes at d = sin(theta) from it,
+      sweeping round at phi' (:func:`_swept_rate`), so theta(t) is the hyperbola
+      sqrt(d^2 + (d phi' t)^2) about the bound, on which the quartic refinement errs by
+      up to PEAK_REFINEMENT d (phi' h)^6 (measured 0.39 and 0.41 of it at a slow top's
+      bound 0.044 rad from the downward vertical, phi' h = 0.1 and 0.05)."""
+    n = _nutation(p)
     mgl = p.mass * p.g * p.arm
     energy = _energy_drift_estimate(p, dt) * 0.5 * p.inertia_axial * p.spin**2
-    return SAFETY * energy / (mgl * math.sin(tilt)) + FLOOR
+    u = math.cos(tilt)
+    swept = abs((n.b - n.a * u) / (1 - u * u))
+    reading = PEAK_REFINEMENT * math.sin(tilt) * (swept * dt) ** 6
+    return SAFETY * (energy / (mgl * math.sin(tilt)) + reading) + FLOOR
 
 
 def _integral_sensitivities(p: NutationParams) -> tuple[np.ndarray, np.ndarray]:
@@ -401,10 +418,24 @@ def _crossing_shift(p: NutationParams, dt: float) -> tuple[float, float]:
 def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
     """The step whose estimated mean-precession error (its tolerance without SAFETY)
     equals ``accuracy``: every term of that estimate goes as h^4, so one evaluation at
-    W h = 0.1 scales to it."""
+    W h = 0.1 scales to it; at most 0.1 / (:func:`_swept_rate`)."""
     reference = DEFAULT_WH / _nutation_fastest(p)
     estimate = _mean_rate_tolerance(p, reference) / SAFETY
-    return reference * (accuracy / estimate) ** 0.25
+    return min(reference * (accuracy / estimate) ** 0.25, DEFAULT_WH / _swept_rate(p))
+
+
+def _swept_rate(p: NutationParams) -> float:
+    """|phi'| at the bounds, the larger, phi' = (b - a u)/(1 - u^2) [rad/s]: near the
+    vertical the axis sweeps round it at this coordinate rate, within a few steps, and
+    the measurement samples theta(t) and phi(t) there (the bound's quartic through five
+    samples, the crossings' Hermite interpolation). The step is held to phi' h <= 0.1
+    (DEFAULT_WH): a slow top (spin 1 rad/s) released from rest at 30 deg falls to
+    0.044 rad of the downward vertical, where phi' = 392 rad/s; at the accuracy's step
+    phi' h was 1.7 rad and theta_max was read 1.3e-3 rad off (converging as h^3); at
+    phi' h = 0.05, 7.6e-12. At the defaults and 10 seeded points phi' h was already
+    0.002 to 0.09 (no change)."""
+    n = _nutation(p)
+    return max(abs((n.b - n.a * u) / (1 - u * u)) for u in (n.roots[0], n.roots[1]))
 
 
 #: the released top's energy drift reason (its estimate, :func:`_energy_drift_estimate`)
@@ -457,7 +488,8 @@ class HeavyTopNutation(System):
             "the energy error absorbed by the potential moves the turning point: "
             "$5\\, \\delta E/(m g l \\sin\\theta_{min})$, $\\delta E$ the energy drift's "
             "estimate (an upper estimate: the vertical momentum's drift moves it back part "
-            "of the way)",
+            "of the way), plus 5x the peak's reading on the hyperbola the axis traces "
+            "past the vertical, $0.21 \\sin\\theta\\, (\\varphi' h)^6$",
         ),
         Quantity(
             "theta_max",
@@ -465,7 +497,8 @@ class HeavyTopNutation(System):
             "largest tilt (peak-refined)",
             "absolute",
             lambda p, dt: _turning_point_tolerance(p, dt, _nutation(p).theta_max),
-            "as theta_min: $5\\, \\delta E/(m g l \\sin\\theta_{max})$",
+            "as theta_min: $5\\, \\delta E/(m g l \\sin\\theta_{max})$ plus the peak's "
+            "reading $5 \\cdot 0.21 \\sin\\theta_{max} (\\varphi' h)^6$",
         ),
         Quantity(
             "nutation_period",
