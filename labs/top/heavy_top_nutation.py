@@ -43,6 +43,7 @@ from labs.top.common import (
     tilt_crossings,
     top_signals,
     transverse_energy_drift,
+    transverse_momentum_drift,
     vertical_from_energy,
 )
 
@@ -190,27 +191,15 @@ def _period_tolerance(p: NutationParams, dt: float) -> float:
     times twice their tolerance: the bounds' error is a mean over the run, and it grows
     linearly with time (measured), so by the run's end it is up to twice that."""
     phase = SAFETY * _nutation_gain(p) * rk4_phase_error(_body_rate(p), dt) + FLOOR
-    return phase + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
+    moves = SAFETY * (_drift_moves(p, dt)[2] + _crossing_shift(p, dt)[0])
+    return phase + moves + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
 
 
 def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
     """As the period's, with the mean precession's sensitivity."""
-    return _nutation_tolerance(p, dt) + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
-
-
-def _nutation_energy_estimate(p: NutationParams, dt: float) -> float:
-    """:func:`transverse_energy_drift` of the released top: T_perp is E - I3 w3^2/2 -
-    m g l cos(theta), from the start's values, averaged over the nutation as its mean at
-    the two bounds; the body rate psi' = w3 - phi' cos(theta) its larger at the bounds,
-    phi' = (b - a u)/(1 - u^2)."""
-    n = _nutation(p)
-    mgl = p.mass * p.g * p.arm
-    start = 0.5 * _i1(p) * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
-    start += mgl * math.cos(p.tilt)
-    bounds = (math.cos(n.theta_min), math.cos(n.theta_max))
-    transverse = max(0.0, start - mgl * 0.5 * sum(bounds))
-    return transverse_energy_drift(
-        transverse, 0.5 * p.inertia_axial * p.spin**2, _body_rate(p), dt, default_steps(p, dt)
+    moves = SAFETY * (_drift_moves(p, dt)[3] + _crossing_shift(p, dt)[1])
+    return (
+        _nutation_tolerance(p, dt) + moves + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
     )
 
 
@@ -244,10 +233,11 @@ def _energy_drift_estimate(p: NutationParams, dt: float) -> float:
     """The energy drift's estimate [1, of I3 w3^2/2], the larger of two terms.
 
     * the transverse motion as a 2-D oscillator turning in the body at
-      :func:`_transverse_rate`: T_perp/(I3 w3^2/2) N (nu h)^6/72 (as
-      :func:`_nutation_energy_estimate`, whose rate psi' overstates a thrown top's by up
-      to 1e10): measured 0.92 to 1.0 of this on 6 seeded thrown tops (I1/I3 0.66 to 27,
-      W h up to 0.13), 0.25 on a seventh; the same at 16 times the step;
+      :func:`_transverse_rate`: T_perp/(I3 w3^2/2) N (nu h)^6/72 (the body rate
+      psi' = w3 - phi' cos(theta) in its place overstates a thrown top's by up to 1e10,
+      which made the bounds' and H_z's tolerances, built on it, 1e5 to 1e14 times their
+      errors at seeded points): measured 0.92 to 1.0 of this on 6 seeded thrown tops
+      (I1/I3 0.66 to 27, W h up to 0.13), 0.25 on a seventh; the same at 16 times the step;
     * where gravity drives the transverse motion (a slow spin: I3 w3^2/2 below m g l, or
       lambda ~ 0 when I1 ~ I3), the energy it exchanges over the nutation,
       m g l (u2 - u1), carries RK4's within-cycle error (|w| h)^4/120 at the body's largest
@@ -290,7 +280,8 @@ def _nutation_energy_tolerance(p: NutationParams, dt: float) -> float:
 
 
 def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
-    """SAFETY x the vertical momentum the energy error moves in (vertical_from_energy),
+    """SAFETY x the vertical momentum the energy error (:func:`_energy_drift_estimate`)
+    moves in (vertical_from_energy),
     plus round-off. H_z = I1 phi' sin^2(theta) + I3 w3 cos(theta) moves with the tilt
     through both terms: the momentum that turns with it is the larger of I3 w3 and the
     largest transverse momentum I1 w_perp (from T_perp at theta_max), which a slow top's
@@ -302,29 +293,149 @@ def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
     transverse = max(0.0, start + mgl * (math.cos(p.tilt) - math.cos(n.theta_max)))
     turning = max(abs(p.inertia_axial * p.spin), math.sqrt(2 * i1 * transverse))
     vertical = vertical_from_energy(
-        _nutation_energy_estimate(p, dt), 0.5 * p.inertia_axial * p.spin**2, turning, mgl, scale
+        _energy_drift_estimate(p, dt), 0.5 * p.inertia_axial * p.spin**2, turning, mgl, scale
     )
     return SAFETY * vertical + roundoff_over_run(p, dt)
 
 
+#: the quartic through five samples read at the vertex of a hyperbola, worst case over
+#: where the vertex falls between samples: 0.21 d (phi' h)^6 (0.208 at phi' h = 0.1,
+#: 0.179 at 0.2; numerically, for theta = sqrt(d^2 + (d phi' t)^2))
+PEAK_REFINEMENT = 0.21
+
+
 def _turning_point_tolerance(p: NutationParams, dt: float, tilt: float) -> float:
-    """SAFETY x the shift of a turning point at ``tilt`` that the energy error makes, +
-    FLOOR: absorbed by the potential, dE moves cos(theta) there by dE/(m g l), so theta by
-    dE/(m g l sin theta), dE = the energy estimate x I3 w3^2/2. It bounds: the vertical
-    momentum's drift moves the bounds back part of the way (measured 0.02 to 0.3 of the
-    estimate on theta_max, 0.08 to 0.22 on theta_min at the defaults and 8 other points)."""
+    """SAFETY x the shift of a turning point at ``tilt``, + FLOOR, of two parts.
+
+    * the energy error, absorbed by the potential, moves cos(theta) there by
+      dE/(m g l), so theta by dE/(m g l sin theta), dE = the energy estimate
+      (:func:`_energy_drift_estimate`) x I3 w3^2/2. It bounds: the vertical momentum's
+      drift moves the bounds back part of the way (margins 12 to 88 at the defaults and
+      four seeded points; up to 1e5 on thrown tops, where the energy error stays in the
+      transverse motion and not in the potential);
+    * the bound's reading: near the vertical the axis passes at d = sin(theta) from it,
+      sweeping round at phi' (:func:`_swept_rate`), so theta(t) is the hyperbola
+      sqrt(d^2 + (d phi' t)^2) about the bound, on which the quartic refinement errs by
+      up to PEAK_REFINEMENT d (phi' h)^6 (measured 0.39 and 0.41 of it at a slow top's
+      bound 0.044 rad from the downward vertical, phi' h = 0.1 and 0.05)."""
+    n = _nutation(p)
     mgl = p.mass * p.g * p.arm
-    energy = _nutation_energy_estimate(p, dt) * 0.5 * p.inertia_axial * p.spin**2
-    return SAFETY * energy / (mgl * math.sin(tilt)) + FLOOR
+    energy = _energy_drift_estimate(p, dt) * 0.5 * p.inertia_axial * p.spin**2
+    u = math.cos(tilt)
+    swept = abs((n.b - n.a * u) / (1 - u * u))
+    reading = PEAK_REFINEMENT * math.sin(tilt) * (swept * dt) ** 6
+    return SAFETY * (energy / (mgl * math.sin(tilt)) + reading) + FLOOR
+
+
+def _integral_sensitivities(p: NutationParams) -> tuple[np.ndarray, np.ndarray]:
+    """d(theta_min, theta_max, ln T, ln mean phi')/d(dE/(I3 w3^2/2)) at fixed H_z and
+    d(...)/d(dH_z/|H|) at fixed E [rad or 1 per unit], by one-sided differences of the
+    closed form over a change of 1e-7 in each.
+
+    RK4 moves the run off its integrals (E and H_z drift; H_3 is exact): the bounds, the
+    period and the mean rate of the simulated top are the closed form's at the drifted
+    integrals. E is changed at fixed H_z through theta0' (H_z holds no theta'), H_z at
+    fixed E through phi0' with theta0' taking up the energy (or giving it, whichever keeps
+    theta0'^2 >= 0)."""
+    i1 = _i1(p)
+    spin_energy = 0.5 * p.inertia_axial * p.spin**2
+    scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    base = _nutation(p)
+
+    def values(n: theory.Nutation) -> np.ndarray:
+        return np.array(
+            [n.theta_min, n.theta_max, math.log(n.period), math.log(abs(n.mean_precession_rate))]
+        )
+
+    def released(tilt_rate: float, precession_rate: float) -> theory.Nutation:
+        return theory.nutation(
+            i1, p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt, tilt_rate, precession_rate
+        )
+
+    sign = math.copysign(1.0, p.tilt_rate) if p.tilt_rate else 1.0
+    step = 1e-7
+    energy = step * spin_energy
+    more = released(sign * math.sqrt(p.tilt_rate**2 + 2 * energy / i1), p.precession_rate)
+    by_energy = (values(more) - values(base)) / step
+    s2 = math.sin(p.tilt) ** 2
+    for direction in (1.0, -1.0):
+        change = direction * step * scale / (i1 * s2)
+        taken = s2 * (p.precession_rate * change + 0.5 * change * change)
+        if p.tilt_rate**2 - 2 * taken >= 0.0:
+            break
+    turned = released(
+        sign * math.sqrt(max(0.0, p.tilt_rate**2 - 2 * taken)), p.precession_rate + change
+    )
+    by_momentum = (values(turned) - values(base)) / (direction * step)
+    return np.abs(by_energy), np.abs(by_momentum)
+
+
+def _vertical_estimate(p: NutationParams, dt: float) -> float:
+    """H_z's drift [1, of |H|], estimated (no safety factor): RK4's amplitude decay of the
+    transverse w, turning in the body at :func:`_transverse_rate`, by
+    :func:`transverse_momentum_drift` on the vertical part of the transverse momentum,
+    (I1 w_perp)_z = H_z - I3 w3 cos(theta), the larger at the two bounds."""
+    n = _nutation(p)
+    i1 = _i1(p)
+    scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    vertical = i1 * n.b
+    part = max(abs(vertical - i1 * n.a * u) for u in (n.roots[0], n.roots[1]))
+    return transverse_momentum_drift(part, scale, _transverse_rate(p), dt, default_steps(p, dt))
+
+
+def _drift_moves(p: NutationParams, dt: float) -> np.ndarray:
+    """How far the integrals' estimated drifts move (theta_min, theta_max, ln T,
+    ln mean phi') by the run's end [rad, 1]: the sensitivities
+    (:func:`_integral_sensitivities`) times the drifts of E (:func:`_energy_drift_estimate`)
+    and H_z (:func:`_vertical_estimate`)."""
+    by_energy, by_momentum = _integral_sensitivities(p)
+    return by_energy * _energy_drift_estimate(p, dt) + by_momentum * _vertical_estimate(p, dt)
+
+
+def _crossing_shift(p: NutationParams, dt: float) -> tuple[float, float]:
+    """The relative errors of the period and of the mean rate [1] that the bounds' drift
+    makes in the measurement: the mid-level is the run's mean, so where the nutation's
+    centre has moved by dc (the bounds' mean move, :func:`_drift_moves`) the first and
+    last crossings fall dc/theta' apart in phase; the period errs by that over the run's
+    length D, and phi, read at them, by phi' dc/theta' (theta', phi' at the mid-level),
+    over the advance mean phi' D. Where the mean precession is a small remainder of the
+    axis's loops (a thrown top coning about a tilted H) this is the largest term: 2.3e-4
+    at a seeded point where the rest of the estimate was 1e-6."""
+    n = _nutation(p)
+    moves = _drift_moves(p, dt)
+    centre = 0.5 * (moves[0] + moves[1])
+    u = math.cos(0.5 * (n.theta_min + n.theta_max))
+    f = (1 - u * u) * (n.alpha - n.beta * u) - (n.b - n.a * u) ** 2
+    tilt_rate = math.sqrt(max(f, 0.0)) / math.sqrt(1 - u * u)
+    if tilt_rate == 0.0:
+        return 0.0, 0.0
+    precession = abs((n.b - n.a * u) / (1 - u * u))
+    length = p.nutations * n.period
+    lag = centre / tilt_rate
+    return lag / length, precession * lag / (abs(n.mean_precession_rate) * length)
 
 
 def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
     """The step whose estimated mean-precession error (its tolerance without SAFETY)
     equals ``accuracy``: every term of that estimate goes as h^4, so one evaluation at
-    W h = 0.1 scales to it."""
+    W h = 0.1 scales to it; at most 0.1 / (:func:`_swept_rate`)."""
     reference = DEFAULT_WH / _nutation_fastest(p)
     estimate = _mean_rate_tolerance(p, reference) / SAFETY
-    return reference * (accuracy / estimate) ** 0.25
+    return min(reference * (accuracy / estimate) ** 0.25, DEFAULT_WH / _swept_rate(p))
+
+
+def _swept_rate(p: NutationParams) -> float:
+    """|phi'| at the bounds, the larger, phi' = (b - a u)/(1 - u^2) [rad/s]: near the
+    vertical the axis sweeps round it at this coordinate rate, within a few steps, and
+    the measurement samples theta(t) and phi(t) there (the bound's quartic through five
+    samples, the crossings' Hermite interpolation). The step is held to phi' h <= 0.1
+    (DEFAULT_WH): a slow top (spin 1 rad/s) released from rest at 30 deg falls to
+    0.044 rad of the downward vertical, where phi' = 392 rad/s; at the accuracy's step
+    phi' h was 1.7 rad and theta_max was read 1.3e-3 rad off (converging as h^3); at
+    phi' h = 0.05, 7.6e-12. At the defaults and 10 seeded points phi' h was already
+    0.002 to 0.09 (no change)."""
+    n = _nutation(p)
+    return max(abs((n.b - n.a * u) / (1 - u * u)) for u in (n.roots[0], n.roots[1]))
 
 
 #: the released top's energy drift reason (its estimate, :func:`_energy_drift_estimate`)
@@ -377,7 +488,8 @@ class HeavyTopNutation(System):
             "the energy error absorbed by the potential moves the turning point: "
             "$5\\, \\delta E/(m g l \\sin\\theta_{min})$, $\\delta E$ the energy drift's "
             "estimate (an upper estimate: the vertical momentum's drift moves it back part "
-            "of the way)",
+            "of the way), plus 5x the peak's reading on the hyperbola the axis traces "
+            "past the vertical, $0.21 \\sin\\theta\\, (\\varphi' h)^6$",
         ),
         Quantity(
             "theta_max",
@@ -385,7 +497,8 @@ class HeavyTopNutation(System):
             "largest tilt (peak-refined)",
             "absolute",
             lambda p, dt: _turning_point_tolerance(p, dt, _nutation(p).theta_max),
-            "as theta_min: $5\\, \\delta E/(m g l \\sin\\theta_{max})$",
+            "as theta_min: $5\\, \\delta E/(m g l \\sin\\theta_{max})$ plus the peak's "
+            "reading $5 \\cdot 0.21 \\sin\\theta_{max} (\\varphi' h)^6$",
         ),
         Quantity(
             "nutation_period",
@@ -397,7 +510,9 @@ class HeavyTopNutation(System):
             "rate $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ (its larger at the bounds), "
             "times the gain $\\max(1, \\psi' T/2\\pi)$ ($\\approx I_1/I_3$ for a fast top: the "
             "nutation is the beat of $\\psi'$ against the torque-free rate), "
-            "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance",
+            "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance, plus 5x the "
+            "closed form's change at the drifted integrals $E$, $H_z$ and the crossings' "
+            "lag $\\delta c/(\\theta' D)$ that the nutation centre's drift $\\delta c$ makes",
         ),
         Quantity(
             "mean_precession_rate",
@@ -407,7 +522,10 @@ class HeavyTopNutation(System):
             _mean_rate_tolerance,
             "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
             "measured constant), $W = |\\omega_3|$ + nutation frequency, plus "
-            "$|d\\ln \\bar\\varphi'/d\\theta_0|$ times twice the bounds' tolerance",
+            "$|d\\ln \\bar\\varphi'/d\\theta_0|$ times twice the bounds' tolerance, plus 5x "
+            "the closed form's change at the drifted integrals and the azimuth read at "
+            "lagged crossings, $\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown "
+            "top's mean is a small remainder of its loops: 2.3e-4 at a seeded point)",
         ),
         Quantity(
             "gyroscopic_error",
