@@ -28,7 +28,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 
 if TYPE_CHECKING:
     import mujoco
@@ -163,9 +163,13 @@ class BicycleEigenvalues(System):
             for name in MODES
         ),
     )
+    #: tc = 16, 8, 4, 2 ms (the last rung is the run): order 1.025, local slopes 1.04, 1.02,
+    #: 1.01 (errors 0.12 to 0.014 of the weave's real part; 1.010 to 1.023 at three seeded
+    #: in-range points), as over 2 to 0.25 ms (1.015), at 1/16 of the steps: its rungs
+    #: below 2 ms had taken 10 k, 20 k and 40 k steps a case, the run 5 k
     convergence = Convergence(
         "weave_real",
-        factors=(1.0, 0.5, 0.25, 0.125),
+        factors=COARSE_LADDER,
         expected_order=1.0,
         parameter="contact_timeconst",
     )

@@ -7,7 +7,11 @@ checked against the budget, in registry order, so that bad input is refused befo
 simulation, as in the serial :func:`labs.engine.compare.validate`), then simulated and
 measured by worker processes forked from this one: a fork inherits the compiled models,
 so nothing is compiled twice and nothing but results crosses a pipe. The tasks start in
-order of their cost (steps times cases), dearest first, so that no long task starts last.
+order of their cost, dearest first, so that no long task starts last: steps times cases
+times the model's own cost of a step, measured at planning (:func:`_step_seconds`: the
+best of a few short bursts of steps from the run's initial state), since a step's cost
+spans 6 to 140 us over the registry (a particle, a 100-mass bar, a Python force), and
+steps times cases alone had put 0.8 s tasks in the last second.
 
 Why processes and not rollout's threads: one validation is mostly one rollout of one case
 at a time (a run, then each rung), which rollout cannot split; MuJoCo's warning handler
@@ -27,6 +31,7 @@ as the serial loop would meet it: the first in registry order.
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 import signal
@@ -50,6 +55,9 @@ class _Plan:
     ladder: compare.Ladder
     #: the rung that is the run itself (its error is the run's), or None
     shared: int | None
+    #: seconds of a step of the run's model and of each rung's (:func:`_step_seconds`),
+    #: measured only when a pool is to be ordered by them (empty otherwise)
+    step_seconds: dict[str, float] = field(default_factory=dict)
 
 
 class FollowUp(Protocol):
@@ -98,6 +106,54 @@ def _plan(system: System, accuracy: float | None) -> _Plan:
     return _Plan(system, point, ladder, compare.shared_rung(point, ladder))
 
 
+#: steps a burst of :func:`_step_seconds` takes, and the bursts (the fastest counts: a
+#: burst the scheduler interrupted is slower, never faster)
+PROBE_STEPS = 8
+PROBE_BURSTS = 3
+
+
+def _size(model: Any) -> tuple[int, ...]:
+    """What a step's cost depends on, of a model: its sizes (a rung at another step or
+    contact stiffness steps at the run's cost; one at another count of lumps does not)."""
+    return (model.nq, model.nv, model.nbody, model.ngeom, model.njnt, model.nsensor)
+
+
+def _step_seconds(system: System, point: compare._Prepared) -> float:
+    """Seconds of one step of ``point``'s model from its first initial state, as the run
+    steps it (its passive force installed): the best of :data:`PROBE_BURSTS` bursts of
+    :data:`PROBE_STEPS` ``mj_step`` calls on a scratch ``MjData`` (about 0.1 to 3 ms a
+    model). The state the bursts reach is thrown away; a warning they raise is ignored
+    (the run itself is checked)."""
+    import mujoco
+
+    from labs.engine.simulate import STATE_SPEC, mujoco_warnings_collected
+
+    model = point.model
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, point.states[0], STATE_SPEC)
+    best = math.inf
+    with compare._applied_forces(system, [point]), mujoco_warnings_collected():
+        for _ in range(PROBE_BURSTS):
+            began = time.perf_counter()
+            for _ in range(PROBE_STEPS):
+                mujoco.mj_step(model, data)
+            best = min(best, time.perf_counter() - began)
+    return best / PROBE_STEPS
+
+
+def _measure_step_costs(plan: _Plan) -> None:
+    """:attr:`_Plan.step_seconds` of the run's model and of each rung's, one probe per
+    model size."""
+    by_size: dict[tuple[int, ...], float] = {}
+    for key, point in [("run", plan.run)] + [
+        (str(k), rung) for k, rung in enumerate(plan.ladder.rungs)
+    ]:
+        size = _size(point.model)
+        if size not in by_size:
+            by_size[size] = _step_seconds(plan.system, point)
+        plan.step_seconds[key] = by_size[size]
+
+
 # The tasks run in processes forked from this one: a fork inherits the plans (compiled
 # models, initial states) without pickling them.
 _PLANS: list[_Plan] | None = None
@@ -143,13 +199,22 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _cost(plans: Sequence[_Plan], task: Task) -> int:
+def _steps(plans: Sequence[_Plan], task: Task) -> int:
+    """The task's steps times its cases, and its follow-up's cost in such steps."""
     index, step = task
     point = plans[index].run if step < 0 else plans[index].ladder.rungs[step]
     steps = point.nstep * point.states.shape[0]
     if step < 0 and _FOLLOW_UP is not None:
         steps += _FOLLOW_UP.cost(plans[index].system, steps)
     return steps
+
+
+def _cost(plans: Sequence[_Plan], task: Task) -> float:
+    """The task's estimated seconds: its steps (:func:`_steps`) at its model's measured
+    cost of a step (its steps alone when that was not measured)."""
+    index, step = task
+    per_step = plans[index].step_seconds.get("run" if step < 0 else str(step), 1.0)
+    return _steps(plans, task) * per_step
 
 
 #: steps (times cases) below which the tasks run in this process: at 5-10 us a step they
@@ -224,18 +289,23 @@ def validate_all(
         tasks += own
         remaining.append(len(own))
     try:
-        tasks.sort(key=lambda task: -_cost(plans, task))
         fork_supported = "fork" in multiprocessing.get_all_start_methods()
     except ValueError:  # pragma: no cover
         fork_supported = False
+    count = processes or (workers(len(tasks)) if fork_supported else 1)
+    try:
+        if processes is None and sum(_steps(plans, task) for task in tasks) < POOL_STEPS:
+            count = 1  # a pool's start (forks, an import of dm_control) would cost more
+        if count > 1:
+            # the order matters only to a pool: one process runs every task anyway
+            for plan in plans:
+                _measure_step_costs(plan)
+            tasks.sort(key=lambda task: -_cost(plans, task))
     except BaseException:
         _FOLLOW_UP = None
         raise
     done = [_Done() for _ in plans]
     timed: list[Timed | None] = [None] * len(plans)
-    count = processes or (workers(len(tasks)) if fork_supported else 1)
-    if processes is None and sum(_cost(plans, task) for task in tasks) < POOL_STEPS:
-        count = 1  # a pool's start (forks, an import of dm_control) would cost more
     _KEEP_TRAJECTORIES = keep_trajectories and follow_up is None
     try:
         for (index, step), value, seconds, extra, extra_seconds in _results(plans, tasks, count):

@@ -241,7 +241,10 @@ class BouncingBall(System):
             "flights go as the exit speeds: half the height tolerance",
         ),
     )
-    convergence = Convergence("restitution", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    #: 4, 2, 1 times the default step (the last rung is the run): order 3.902, local slopes
+    #: 3.87, 3.94 (errors 3.1e-6, 2.2e-7, 1.4e-8). A fourth rung at 1/2 (3.927 with it)
+    #: took twice the run's steps; one at 8 leaves the asymptotic range (slope 3.67 there)
+    convergence = Convergence("restitution", factors=(4.0, 2.0, 1.0), expected_order=4.0)
 
     def check(self, p: BallParams) -> None:
         check_contact(p)

@@ -14,7 +14,7 @@ import numpy as np
 
 from analytic import lagrange as theory
 from labs.engine.overlays import Ghost, Trail
-from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
@@ -329,9 +329,10 @@ class SpinningHoop(System):
             "2e-12 at the defaults)",
         ),
     )
-    convergence = Convergence(
-        "off_axis_frequency", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0
-    )
+    #: 8, 4, 2, 1 times the default step (the last rung is the run): order 3.947, local
+    #: slopes 3.87, 3.97, 3.99 (errors 7.3e-4 to 2.0e-7); over 2, 1, 1/2, 1/4 it was 3.997,
+    #: at 3.5 times the steps
+    convergence = Convergence("off_axis_frequency", factors=COARSE_LADDER, expected_order=4.0)
 
     def edit(self, spec: mujoco.MjSpec, p: HoopParams) -> None:
         import mujoco

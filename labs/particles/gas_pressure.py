@@ -46,16 +46,19 @@ error depends on w h (w = pi/t_c) and the touch-down's phase in the step alone: 
 (mean -0.0155 (w h)^4: RK4 keeps its order 4 through these kinks, above the smooth
 oscillation's (w h)^5 pi/72 drain) and the contact lasts t_c (1 +- (w h)^4/120). The
 tolerances add those bounce by bounce over the run, a worst-case bound: at the defaults
-the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5; the pressure's order over
-2, 1, 1/2 the step is 4.17 (the convergence study; errors 1.10e-4, 6.51e-6, 3.40e-7; with
-1/4 as a fourth rung it was 4.12, at twice the study's cost: that rung alone, 213 k steps,
-took 9.5 s of CPU, a fifth of the whole validation's 52.6 s). The error is a sum over a
+the pressure is 6.5e-6 off at 2.8e-5, <v^2> 1.4e-5 at 2.8e-5. The error is a sum over a
 few dozen bounces of terms C(phase) (w h)^4 whose sign and size depend on where each
 touch-down falls inside its step, so it is not a smooth function of h: at 1.5 and sqrt 2
 times the step it was 3.24e-4 and 5.64e-4, above its 1.10e-4 at twice the step. The study
-keeps steps in ratios of 2 (its order from 4, 2, 1 was 4.27, the coarse pair's alone 4.45:
-at 4 times the step, w h = 0.31, the next term is not small), and its fitted order carries
-that scatter (measured on this one seeded draw).
+keeps steps in ratios of 2 and runs at 4, 2 and 1 times the default step (the last rung
+is the run itself): its order is 4.27 (errors 2.41e-3, 1.10e-4, 6.51e-6; the coarse
+pair's alone 4.45, at w h = 0.31 the next term is not small, the fine pair's 4.08), and
+4.14 and 4.16 at two seeded in-range points (3 particles, L = 0.31 and 5.1 m). It had
+run at 2, 1 and 1/2 the step: 4.17 at the defaults (errors 1.10e-4, 6.51e-6, 3.40e-7),
+but 4.38 at the second seeded point (the touch-down phases' scatter, which the finer
+pair's smaller errors do not outgrow), and its finest rung, 107 k steps and 3.1 s of
+CPU, was the longest single task of a whole validation (with 1/4 as a fourth rung, 213 k
+steps, 9.5 s). Its two rungs besides the run now take 13 k and 27 k steps (the run 53 k).
 
 Cost. The walls a particle feels are its slides' limits; the boxes drawn have no
 collisions, and collisions are off (``<flag contact="disable"/>``). A slide's limit is
@@ -297,8 +300,8 @@ class GasPressure(System):
             graded=False,
         ),
     )
-    #: RK4's bounce error is order 4 (measured 4.17 over 2, 1, 1/2 the default step)
-    convergence = Convergence("wall_pressure", factors=(2.0, 1.0, 0.5), expected_order=4.0)
+    #: RK4's bounce error is order 4 (measured 4.27 over 4, 2, 1 times the default step)
+    convergence = Convergence("wall_pressure", factors=(4.0, 2.0, 1.0), expected_order=4.0)
     overlays = (Trail("particle0", name="path", role="ball", description="one particle's path"),)
     view_plot = Plot("speed", ("particle0",), "speed of one particle")
 
