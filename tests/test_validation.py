@@ -106,3 +106,20 @@ def test_a_follow_up_runs_in_the_worker_on_the_runs_trajectories(registry, defau
         assert last == float(alone.run.trajectories[0].qpos[-1].sum())
         assert timed.validation.run.trajectories == []
         assert timed.follow_up_seconds > 0
+
+
+def test_the_tasks_are_ordered_by_each_models_measured_cost_of_a_step(registry):
+    # a 100-mass bar's step costs about 11 times a pendulum's (105 against 9 us, measured
+    # at planning): steps times cases alone would rank the bar's 3 200-step rung (0.8 s)
+    # with a pendulum's 3 200 steps (30 ms)
+    pendulum, bar = (
+        validation._plan(registry.get(name), None) for name in ("simple_pendulum", "bar_waves")
+    )
+    for plan in (pendulum, bar):
+        validation._measure_step_costs(plan)
+        assert set(plan.step_seconds) == {"run"} | {str(k) for k in range(len(plan.ladder.rungs))}
+    assert bar.step_seconds["run"] > 3 * pendulum.step_seconds["run"]
+    plans = [pendulum, bar]
+    same_steps = (0, -1), (1, -1)
+    costs = [validation._cost(plans, task) / validation._steps(plans, task) for task in same_steps]
+    assert costs == [pendulum.step_seconds["run"], bar.step_seconds["run"]]

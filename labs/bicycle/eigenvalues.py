@@ -28,7 +28,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
-from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
+from labs.engine.system import Convergence, Quantity, System, param, register
 
 if TYPE_CHECKING:
     import mujoco
@@ -163,13 +163,14 @@ class BicycleEigenvalues(System):
             for name in MODES
         ),
     )
-    #: tc = 16, 8, 4, 2 ms (the last rung is the run): order 1.025, local slopes 1.04, 1.02,
-    #: 1.01 (errors 0.12 to 0.014 of the weave's real part; 1.010 to 1.023 at three seeded
-    #: in-range points), as over 2 to 0.25 ms (1.015), at 1/16 of the steps: its rungs
-    #: below 2 ms had taken 10 k, 20 k and 40 k steps a case, the run 5 k
+    #: tc = 4 (the range's top), 2 (the run) and 1 ms: order 1.012, local slopes 1.01, 1.01
+    #: (errors 0.0286, 0.0142, 0.0070 of the weave's real part; 1.01 at a seeded in-range
+    #: point), as over 2 to 0.25 ms (1.015) at a fifth of the steps: the rungs at 0.5 and
+    #: 0.25 ms took 20 k and 40 k steps a case, the run 5 k. Coarser still stays linear
+    #: (1.04 from 16 to 8 ms) but leaves the declared range of tc
     convergence = Convergence(
         "weave_real",
-        factors=COARSE_LADDER,
+        factors=(2.0, 1.0, 0.5),
         expected_order=1.0,
         parameter="contact_timeconst",
     )

@@ -235,9 +235,13 @@ class BicycleFreeRuns(System):
             "$t_c$ = 2 ms, so the tolerance is $1.5\\,(|e_0| + |a|\\, t_c + |c|\\, t_c^2)$",
         ),
     )
+    #: tc at 2, sqrt 2 and 1 times its default (the last rung is the run): order 1.022,
+    #: local slopes 1.04, 1.00 (errors 4.19e-3, 2.92e-3, 2.06e-3). Over 2, 1, 1/2 it was
+    #: 0.989, but the 1/2 rung took 48 k steps a case, twice the run; at 4 the slope to 2
+    #: is 1.21, past the linear range
     convergence = Convergence(
         "stable_decay_rate",
-        factors=(2.0, 1.0, 0.5),
+        factors=(2.0, 2.0**0.5, 1.0),
         expected_order=1.0,
         parameter="contact_timeconst",
     )

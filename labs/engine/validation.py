@@ -9,9 +9,13 @@ measured by worker processes forked from this one: a fork inherits the compiled 
 so nothing is compiled twice and nothing but results crosses a pipe. The tasks start in
 order of their cost, dearest first, so that no long task starts last: steps times cases
 times the model's own cost of a step, measured at planning (:func:`_step_seconds`: the
-best of a few short bursts of steps from the run's initial state), since a step's cost
-spans 6 to 140 us over the registry (a particle, a 100-mass bar, a Python force), and
-steps times cases alone had put 0.8 s tasks in the last second.
+best of two short bursts of steps from the run's initial state), since a step's cost
+spans 6 to 140 us over the registry (a particle, a 100-mass bar, a Python force), so
+that steps times cases alone ranks a 100-mass bar's 3 200 steps (0.8 s) with a
+pendulum's. Replayed from a validation's measured task times over two workers, both
+orders end within 0.01 s of half the total today: the 87 tasks (of 248) under 20 ms at the
+end fill any gap. What neither estimate sees is a measurement's own cost (a closed form
+integrated per rung: 0.4 s on struck_ball's 1 400 steps).
 
 Why processes and not rollout's threads: one validation is mostly one rollout of one case
 at a time (a run, then each rung), which rollout cannot split; MuJoCo's warning handler
@@ -58,6 +62,8 @@ class _Plan:
     #: seconds of a step of the run's model and of each rung's (:func:`_step_seconds`),
     #: measured only when a pool is to be ordered by them (empty otherwise)
     step_seconds: dict[str, float] = field(default_factory=dict)
+    #: the planning's models and its scratch ``MjData`` (the probes step on it)
+    cache: compare._ModelCache | None = field(default=None, repr=False)
 
 
 class FollowUp(Protocol):
@@ -103,13 +109,13 @@ def _plan(system: System, accuracy: float | None) -> _Plan:
     cache = compare._ModelCache()
     point = compare.prepare_default(system, accuracy, cache)
     ladder = compare.convergence_ladder(system, cache=cache)
-    return _Plan(system, point, ladder, compare.shared_rung(point, ladder))
+    return _Plan(system, point, ladder, compare.shared_rung(point, ladder), cache=cache)
 
 
 #: steps a burst of :func:`_step_seconds` takes, and the bursts (the fastest counts: a
 #: burst the scheduler interrupted is slower, never faster)
-PROBE_STEPS = 8
-PROBE_BURSTS = 3
+PROBE_STEPS = 4
+PROBE_BURSTS = 2
 
 
 def _size(model: Any) -> tuple[int, ...]:
@@ -118,18 +124,19 @@ def _size(model: Any) -> tuple[int, ...]:
     return (model.nq, model.nv, model.nbody, model.ngeom, model.njnt, model.nsensor)
 
 
-def _step_seconds(system: System, point: compare._Prepared) -> float:
+def _step_seconds(system: System, point: compare._Prepared, data: Any) -> float:
     """Seconds of one step of ``point``'s model from its first initial state, as the run
     steps it (its passive force installed): the best of :data:`PROBE_BURSTS` bursts of
-    :data:`PROBE_STEPS` ``mj_step`` calls on a scratch ``MjData`` (about 0.1 to 3 ms a
-    model). The state the bursts reach is thrown away; a warning they raise is ignored
-    (the run itself is checked)."""
+    :data:`PROBE_STEPS` ``mj_step`` calls on ``data``, a scratch ``MjData`` of the
+    model's sizes (0.03 s of CPU over the registry's 64 runs and their rungs of other
+    sizes, where allocating an ``MjData`` for each had added 0.06 s).
+    The state the bursts reach is thrown away; a warning they raise is ignored (the
+    run itself is checked)."""
     import mujoco
 
     from labs.engine.simulate import STATE_SPEC, mujoco_warnings_collected
 
     model = point.model
-    data = mujoco.MjData(model)
     mujoco.mj_setState(model, data, point.states[0], STATE_SPEC)
     best = math.inf
     with compare._applied_forces(system, [point]), mujoco_warnings_collected():
@@ -145,12 +152,13 @@ def _measure_step_costs(plan: _Plan) -> None:
     """:attr:`_Plan.step_seconds` of the run's model and of each rung's, one probe per
     model size."""
     by_size: dict[tuple[int, ...], float] = {}
+    cache = plan.cache or compare._ModelCache()
     for key, point in [("run", plan.run)] + [
         (str(k), rung) for k, rung in enumerate(plan.ladder.rungs)
     ]:
         size = _size(point.model)
         if size not in by_size:
-            by_size[size] = _step_seconds(plan.system, point)
+            by_size[size] = _step_seconds(plan.system, point, cache.data(point.model))
         plan.step_seconds[key] = by_size[size]
 
 
