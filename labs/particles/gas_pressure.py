@@ -53,12 +53,14 @@ times the step it was 3.24e-4 and 5.64e-4, above its 1.10e-4 at twice the step. 
 keeps steps in ratios of 2 and runs at 4, 2 and 1 times the default step (the last rung
 is the run itself): its order is 4.27 (errors 2.41e-3, 1.10e-4, 6.51e-6; the coarse
 pair's alone 4.45, at w h = 0.31 the next term is not small, the fine pair's 4.08), and
-4.14 and 4.16 at two seeded in-range points (3 particles, L = 0.31 and 5.1 m). It had
-run at 2, 1 and 1/2 the step: 4.17 at the defaults (errors 1.10e-4, 6.51e-6, 3.40e-7),
-but 4.38 at the second seeded point (the touch-down phases' scatter, which the finer
-pair's smaller errors do not outgrow), and its finest rung, 107 k steps and 3.1 s of
-CPU, was the longest single task of a whole validation (with 1/4 as a fourth rung, 213 k
-steps, 9.5 s). Its two rungs besides the run now take 13 k and 27 k steps (the run 53 k).
+4.14, 4.16, 4.29 and 4.20 at four seeded in-range points (3 particles each). The
+touch-down phases' scatter moves the order by some 0.2 either way on any ladder (the
+fine pair's slopes 3.51 to 4.20 over those points; at 4.29 the pairs read 4.61 and
+3.98). It had run at 2, 1 and 1/2 the step: 4.17 at the defaults (errors 1.10e-4,
+6.51e-6, 3.40e-7), but 4.12, 4.38, 4.34 and 3.92 at the same four points (two outside
+0.3), and its finest rung, 107 k steps and 3.1 s of CPU, was the longest single task of
+a whole validation (with 1/4 as a fourth rung, 213 k steps, 9.5 s). Its two rungs
+besides the run now take 13 k and 27 k steps (the run 53 k).
 
 Cost. The walls a particle feels are its slides' limits; the boxes drawn have no
 collisions, and collisions are off (``<flag contact="disable"/>``). A slide's limit is
