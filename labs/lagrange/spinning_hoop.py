@@ -331,7 +331,9 @@ class SpinningHoop(System):
     )
     #: 8, 4, 2, 1 times the default step (the last rung is the run): order 3.947, local
     #: slopes 3.87, 3.97, 3.99 (errors 7.3e-4 to 2.0e-7); over 2, 1, 1/2, 1/4 it was 3.997,
-    #: at 3.5 times the steps
+    #: at 3.5 times the steps. At two of three seeded in-range points the error stops at a
+    #: floor that is not the integrator's (6.6e-6 and 6.7e-7 at every fine step): 2.28 and
+    #: 3.29 there on this ladder, 0.17 and 0.79 on the old one (not investigated further)
     convergence = Convergence("off_axis_frequency", factors=COARSE_LADDER, expected_order=4.0)
 
     def edit(self, spec: mujoco.MjSpec, p: HoopParams) -> None:
