@@ -163,9 +163,14 @@ class BicycleEigenvalues(System):
             for name in MODES
         ),
     )
+    #: tc = 4 (the range's top), 2 (the run) and 1 ms: order 1.012, local slopes 1.01, 1.01
+    #: (errors 0.0286, 0.0142, 0.0070 of the weave's real part; 1.01 at a seeded in-range
+    #: point), as over 2 to 0.25 ms (1.015) at a fifth of the steps: the rungs at 0.5 and
+    #: 0.25 ms took 20 k and 40 k steps a case, the run 5 k. Coarser still stays linear
+    #: (1.04 from 16 to 8 ms) but leaves the declared range of tc
     convergence = Convergence(
         "weave_real",
-        factors=(1.0, 0.5, 0.25, 0.125),
+        factors=(2.0, 1.0, 0.5),
         expected_order=1.0,
         parameter="contact_timeconst",
     )
