@@ -41,8 +41,6 @@ STILL_LOOSE = {
     "pendulous_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_azimuth",
     "damped_gyrocompass.settled_tilt",
-    "gyrocompass_scaled.corrected_spread",
-    "gyrocompass_scaled.raw_spread",
 }
 
 

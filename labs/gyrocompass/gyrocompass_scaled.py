@@ -16,17 +16,18 @@ from analytic import gyrocompass as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
+from labs.engine.tolerance import EPS, FLOOR, SAFETY, default_steps, rk4_phase_error
 from labs.gyrocompass.common import (
     LATITUDE_LIMIT,
     MAX_REST_TILT,
     PendulousParams,
+    _amplitude_term,
     _book_period,
     _check_common,
     _compass,
     _damped_sinusoid_fit,
     _earth_rate,
     _edit_compass,
-    _law_tolerance_slow,
     _north,
     _pendulous_modes,
     _place_station_only,
@@ -157,11 +158,70 @@ def _exact_period(q: PendulousParams) -> float:
     return _compass(q).slow_period() * _slow_amplitude_shift(q)
 
 
+#: the gimbal's and the rotor's masses (kg), 1 each in models/gyrocompass/pendulous.xml
+#: (the rotor's sits on the pivot): they weigh on the pivot beside the case's m
+PIVOT_MASSES = 2.0
+
+
+def _roundoff_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
+    """The scale of a copy's period error from round-off (relative): a random walk.
+
+    The copy's bodies sit R = g_k cos(lambda)/Omega_k^2 from its Earth's axis (2e5 m for
+    the fastest model at the defaults, 8e5 m for the slowest), so their positions, and the
+    lever arms MuJoCo takes between them, carry eps R of round-off, changing from step to
+    step (the station moves Omega R h, 90 m, each step): a torque error eps R W_k on the
+    gimbal and case at each step, W_k = (m + PIVOT_MASSES) g_k the weight they hang by
+    (the same for the three copies: R_k g_k does not depend on n_k). Each step it turns the
+    axis by eps R W_k h/H, a random walk of sqrt(N) such steps over the run's N, which the
+    fit reads as a phase error over the run's length N h: the period is off by
+    eps R W_k / (H w_k phi0 sqrt(N)) (w_k the copy's slow rate). Separated by
+    experiment: the reduced equations integrated by solve_ivp (rtol 1e-12) and fitted as
+    the run is give the prediction to 1e-11; MuJoCo's trajectory walks away from them as
+    sqrt(t) (1.6e-6 phi0 after 4268 steps at the defaults); its period errors change sign
+    and size at random when the step is halved (not RK4's h^4), grow as 1/phi0 (5e-9,
+    5e-8, 3e-7 at phi0 = 0.05, 0.01, 0.002, not the nonlinear phi0^2) and as 1/H.
+    Measured |error|/this over 19 points (each parameter at low and high, the defaults) at
+    the default step, h/2 and h/4, 171 copies: 0.00 to 1.16, median 0.3."""
+    radius = q.g * math.cos(q.latitude) / _earth_rate(q) ** 2
+    weight = (q.case_mass + PIVOT_MASSES) * q.g
+    rate = 2 * math.pi / _exact_period(q)
+    steps = default_steps(p, dt)
+    spin_momentum = q.rotor_axial_inertia * q.spin
+    return EPS * radius * weight / (spin_momentum * rate * q.amplitude * math.sqrt(steps))
+
+
+def _systematic(q: PendulousParams, dt: float) -> float:
+    """A copy's period error that does not average (relative): RK4's phase error at the
+    slow rate x SAFETY, the start's offset from the periodic orbit
+    (:func:`labs.gyrocompass.common._amplitude_term`) and the floor."""
+    slow, _ = _pendulous_modes(q)
+    return SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(q) + FLOOR
+
+
+def _mean_tolerance(p: ScaledParams, dt: float) -> float:
+    """The mean of the copies' period errors (relative): their systematic parts' mean, and
+    SAFETY x their independent random walks added in quadrature over 3
+    (:func:`_roundoff_walk`)."""
+    copies = [q for _, q in _copies(p)]
+    walks = [_roundoff_walk(p, q, dt) for q in copies]
+    systematic = sum(_systematic(q, dt) for q in copies) / len(copies)
+    return systematic + SAFETY * math.sqrt(sum(w * w for w in walks)) / len(copies)
+
+
+def _spread_tolerance(p: ScaledParams, dt: float) -> float:
+    """The spread of the copies' period errors (absolute): the largest and the smallest may
+    err oppositely, so the two largest systematic parts added, and SAFETY x the two
+    largest random walks in quadrature (the copies' round-off is independent)."""
+    copies = [q for _, q in _copies(p)]
+    walks = sorted(_roundoff_walk(p, q, dt) for q in copies)[-2:]
+    systematic = sorted(_systematic(q, dt) for q in copies)[-2:]
+    return sum(systematic) + SAFETY * math.sqrt(sum(w * w for w in walks))
+
+
 def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
-    """The largest of the copies' slow-period tolerances (RK4 phase, the orbit's start
-    offset, and the pendulum law's amplitude term, which still covers the copies' spread:
-    :func:`labs.gyrocompass.common._pendulum_law_term`)."""
-    return max(_law_tolerance_slow(q, dt) for _, q in _copies(p))
+    """The largest of the copies' period tolerances, systematic and random (informational
+    quantities' scale)."""
+    return max(_systematic(q, dt) + SAFETY * _roundoff_walk(p, q, dt) for _, q in _copies(p))
 
 
 def _raw_tolerance(p: ScaledParams, dt: float) -> float:
@@ -197,6 +257,15 @@ def _scaled_readings(p: ScaledParams, periods: list[float]) -> dict[str, float]:
         "raw_full_scale_period": float(raw[0]) / law,
     }
 
+
+_MEAN_REASON = (
+    "each model's period error: RK4's phase error $5 (\\omega h)^4/120$ at the slow rate, "
+    "the start's offset from the periodic orbit, and round-off, a random walk: the bodies "
+    "sit $R$ from their Earth's axis, so each step's torque errs by $\\epsilon R W$ ($W$ "
+    "the weight on the pivot), the period by $\\epsilon R W/(H \\omega \\varphi_0 "
+    "\\sqrt{N})$ over $N$ steps (measured 0 to 1.2 of it, 171 copies), x5; the three "
+    "models' walks in quadrature over 3"
+)
 
 #: the scaled lab's quantities, each a reading of the copies' periods
 SCALED_QUANTITIES = (
@@ -277,8 +346,8 @@ class ScaledGyrocompass(System):
             "the prototype's period from the models' corrected "
             "Pi_T (mean of the three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
             "relative",
-            lambda p, dt: _scaled_tolerance(p, dt),
-            "the largest of the models' period tolerances (RK4 phase x SAFETY, amplitude)",
+            lambda p, dt: _mean_tolerance(p, dt),
+            _MEAN_REASON,
             presented=_scaled_reading("full_scale_period"),
         ),
         Quantity(
@@ -286,8 +355,8 @@ class ScaledGyrocompass(System):
             "1",
             "mean corrected $\\Pi_T$ of the models",
             "relative",
-            lambda p, dt: _scaled_tolerance(p, dt),
-            "as the full-scale period",
+            lambda p, dt: _mean_tolerance(p, dt),
+            "as the full-scale period: " + _MEAN_REASON,
             presented=_scaled_reading("dimensionless_period"),
         ),
         Quantity(
@@ -295,8 +364,10 @@ class ScaledGyrocompass(System):
             "1",
             "(max - min)/mean of the corrected $\\Pi_T$",
             "absolute",
-            lambda p, dt: 2 * _scaled_tolerance(p, dt),
-            "two periods' tolerances (the largest and the smallest may err oppositely)",
+            lambda p, dt: _spread_tolerance(p, dt),
+            "the largest and the smallest period may err oppositely: the two largest "
+            "systematic parts added, and $5 \\times$ the two largest round-off walks "
+            "$\\epsilon R W/(H \\omega \\varphi_0 \\sqrt{N})$ in quadrature (independent)",
             presented=_scaled_reading("corrected_spread"),
         ),
         Quantity(
@@ -304,8 +375,13 @@ class ScaledGyrocompass(System):
             "1",
             "(max - min)/mean of the raw Pi_T: the distortion",
             "absolute",
-            lambda p, dt: 2 * _scaled_tolerance(p, dt),
-            "two periods' tolerances",
+            lambda p, dt: _spread_tolerance(p, dt),
+            "informational: the distortion, the raw $\\Pi_T$'s gap to exact similarity; its "
+            "error against the linearization is the fastest and the slowest model's period "
+            "errors' difference, the same two round-off walks the corrected spread grades "
+            "(at the defaults they nearly cancel: 7e-9 against their scale 2e-7); the "
+            "tolerance is the corrected spread's",
+            graded=False,
             presented=_scaled_reading("raw_spread"),
         ),
         Quantity(
