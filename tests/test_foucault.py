@@ -25,7 +25,9 @@ def test_paris_turns_once_in_31_8_hours():
     )
 
 
-def _plane_rate_by_integration(amplitude, rate, latitude, length=1.0, g=9.81, swings=12):
+def _plane_rate_by_integration(
+    amplitude, rate, latitude, length=1.0, g=9.81, swings=12, samples_per_swing=200
+):
     """The plane's clockwise rate from DOP853 on the bob's Cartesian equations with the rod
     as a constraint force (Lagrange multiplier), Coriolis -2 Omega x v, rtol 1e-10."""
     omega = np.array([0.0, rate * math.cos(latitude), rate * math.sin(latitude)])
@@ -39,7 +41,7 @@ def _plane_rate_by_integration(amplitude, rate, latitude, length=1.0, g=9.81, sw
 
     start = [length * math.sin(amplitude), 0.0, -length * math.cos(amplitude), 0, 0, 0]
     period = 2 * math.pi * math.sqrt(length / g)
-    times = np.linspace(0, swings * period, swings * 200 + 1)
+    times = np.linspace(0, swings * period, swings * samples_per_swing + 1)
     solution = integrate.solve_ivp(
         rhs, (0, times[-1]), start, method="DOP853", rtol=1e-10, atol=1e-12, t_eval=times
     )
@@ -59,6 +61,29 @@ def test_the_airy_corrected_rate_matches_an_integration():
         # the Airy term is resolved: the corrected form is nearer by far
         assert abs(integrated - corrected) < 0.1 * abs(integrated - plain)
         assert integrated == pytest.approx(corrected, rel=2e-4)
+
+
+def test_the_exact_vertical_rate_matches_an_integration_beyond_airy():
+    """analytic.foucault.coriolis_pendulum_rate (the apsidal precession in axes turning at
+    W, by quadrature) against DOP853 on the Cartesian equations at the pole, where the
+    Earth rate is vertical: at 0.15 rad the closed form misses 4e-5 (about 0.08 theta0^4),
+    the exact rate a tenth of that at most (the integration's peaks, sampled 4000 times
+    a swing, resolve the plane to about 3e-6 of the rate). Its first-order terms,
+    -(W/w0)^2 theta0^2/8 and the sin^2 of Airy's, at a small amplitude (1e-3 rad, where
+    theta0^4 is 1e-12)."""
+    rate, latitude, w0 = 0.0729, math.pi / 2, math.sqrt(9.81)
+    amplitude = 0.15
+    integrated = _plane_rate_by_integration(
+        amplitude, rate, latitude, swings=12, samples_per_swing=4000
+    )
+    exact = theory.coriolis_pendulum_rate(rate, latitude, amplitude, w0)
+    closed = theory.airy_corrected_rate(rate, latitude, amplitude)
+    assert 3e-5 < exact / closed - 1 < 5e-5
+    assert abs(integrated / exact - 1) < 0.1 * abs(exact / closed - 1)
+    small, fast = 1e-3, 0.3
+    series = fast * (1 - 3 / 8 * math.sin(small) ** 2 - (fast / w0) ** 2 * small**2 / 8)
+    exact = theory.coriolis_pendulum_rate(fast, latitude, small, w0)
+    assert exact / series - 1 == pytest.approx(0.0, abs=0.02 * (fast / w0) ** 2 * small**2 / 8)
 
 
 POINTS = [

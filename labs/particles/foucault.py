@@ -81,14 +81,17 @@ def _omega(p: FoucaultParams) -> tuple[float, float, float]:
     return (0.0, rate * math.cos(p.latitude), rate * math.sin(p.latitude))
 
 
-#: measured constants of the next terms beyond the closed form with Airy's correction:
-#: c4 theta0^4 (0.073 from theta0 = 0.1 and 0.2) and c2 (Omega/w0)^2, each rounded up.
-#: c2 was 1.5e-3 when RK4's share was taken as (w0 h)^4/120: with its derived
-#: (w0 h)^4/24 (:func:`precession_rk4_error`) removed, at a quarter of the default step,
-#: |c2| is at most 4.1e-4 at theta0 = 0.05 and 6e-5 at 0.01 (Omega/w0 = 0.007 to 0.07,
-#: latitudes 0.85 and 1.5 rad): it grows with the amplitude, and a seeded point at
-#: theta0 = 0.07, Omega/w0 = 0.078 needs more than 5e-4; 2e-3 is kept, not derived
-AMPLITUDE_TERM = 0.1
+#: the vertical Earth rate's terms beyond the closed form are derived
+#: (:func:`analytic.foucault.coriolis_pendulum_rate`, exact for the Coriolis force of
+#: Omega sin(latitude) alone: to first order -(W/w0)^2 theta0^2/8, W = Omega sin(latitude),
+#: and about 0.075 to 0.09 theta0^4 at theta0 = 0.05 to 0.2, where 0.1 theta0^4 was
+#: measured); runs with the horizontal part switched off match it to 1.1e-9 at h/2 (the
+#: defaults, earth_rate_scale 2000, latitude 0.4, theta0 0.02 and 0.1). What is left is the
+#: horizontal Earth rate's, which those runs isolate: -1.1e-6 at the defaults, -4.9e-7 at
+#: theta0 = 0.02, -2.9e-6 at 0.1 (about linear in theta0, not theta0^4 as
+#: HORIZONTAL_TERM assumes), -4.2e-7 at latitude 0.4 and +1.7e-8 at earth_rate_scale
+#: 2000 (it depends on the plane's turn in the run): not derived. RATE_TERM
+#: (Omega/w0)^2, measured, covers it (1.07e-6 at the defaults) and is kept for it
 RATE_TERM = 2e-3
 #: the horizontal part of the Earth's rate, Omega cos(latitude), which the closed form
 #: leaves out: the bob, off the vertical by (x, y), sees the rate Omega . n along its rod
@@ -130,14 +133,21 @@ def precession_rk4_error(omega: float, timestep: float) -> float:
     return (omega * timestep) ** 4 / 24
 
 
+def vertical_rate_gap(p: FoucaultParams) -> float:
+    """The closed form's gap to the exact rate under the vertical Earth rate (relative):
+    |coriolis_pendulum_rate / airy_corrected_rate - 1|, derived (analytic.foucault)."""
+    exact = theory.coriolis_pendulum_rate(_model_rate(p), p.latitude, p.amplitude, _swing_rate(p))
+    closed = theory.airy_corrected_rate(_model_rate(p), p.latitude, p.amplitude)
+    return abs(exact / closed - 1)
+
+
 def _rate_tolerance(p: FoucaultParams, dt: float) -> float:
-    """The gap to the closed form's next terms, 0.1 theta0^4 + 2e-3 (Omega/w0)^2 and the
-    horizontal Earth rate's min(0.01 Phi^2, 0.03) theta0^4 cot^2(latitude) (their
-    measured constants, rounded up; they are physics, not the integrator), plus RK4's
-    error on the plane's rate (w0 h)^4/24 x SAFETY (:func:`precession_rk4_error`) and
-    the measurement floor."""
+    """The gap to the closed form: the vertical Earth rate's, derived
+    (:func:`vertical_rate_gap`), and the horizontal rate's, measured: 2e-3 (Omega/w0)^2
+    (RATE_TERM) and min(0.01 Phi^2, 0.03) theta0^4 cot^2(latitude); plus RK4's error on
+    the plane's rate (w0 h)^4/24 x SAFETY (:func:`precession_rk4_error`) and the floor."""
     ratio = _model_rate(p) / _swing_rate(p)
-    gap = AMPLITUDE_TERM * p.amplitude**4 + RATE_TERM * ratio**2 + horizontal_rate_gap(p)
+    gap = vertical_rate_gap(p) + RATE_TERM * ratio**2 + horizontal_rate_gap(p)
     return gap + SAFETY * precession_rk4_error(_swing_rate(p), dt) + FLOOR
 
 
@@ -154,10 +164,13 @@ def _duration(p: FoucaultParams) -> float:
 
 
 _RATE_REASON = (
-    "the closed form $\\Omega \\sin\\lambda (1 - 3\\theta_0^2/8)$ leaves "
-    "$0.1 \\theta_0^4 + 0.002 (\\Omega/\\omega_0)^2$ and the horizontal Earth rate's "
+    "the closed form $\\Omega \\sin\\lambda (1 - 3\\theta_0^2/8)$ leaves, of the "
+    "vertical rate $W$, its gap to the exact rate (derived: the spherical pendulum's "
+    "apsidal precession in axes turning at $W$, by quadrature; "
+    "$-(W/\\omega_0)^2 \\theta_0^2/8$ and about $0.08 \\theta_0^4$), and of the horizontal "
+    "rate $0.002 (\\Omega/\\omega_0)^2$ and "
     "$\\min(0.01 \\Phi^2, 0.03) \\theta_0^4 \\cot^2\\lambda$, $\\Phi$ the plane's turn in "
-    "the run (measured constants, rounded up), "
+    "the run (measured, not derived), "
     "plus RK4's error on the plane's rate, the mean of its two circular modes' rates: "
     "$(\\omega_0 h)^4/24$, x5"
 )
@@ -180,13 +193,20 @@ class Foucault(System):
         "in g, as on the Earth. The Earth's rate is scaled by earth_rate_scale (1000: the "
         "plane turns in 115 s instead of 31.8 h at Paris) and mapped back by dividing the "
         "measured rate by it; the scaled rate stays small against the swing "
-        "($\\Omega/\\omega_0 = 0.023$), whose effect, $2 \\times 10^{-3} (\\Omega/\\omega_0)^2$ "
-        "at most, is part of the tolerance. "
+        "($\\Omega/\\omega_0 = 0.023$). Under the vertical rate $W = \\Omega \\sin\\lambda$ "
+        "alone the pendulum's rate is derived exactly (in axes turning at $W$ the "
+        "Coriolis force becomes a potential $m W^2 \\rho^2/2$, and the plane's rate is $W$ "
+        "less the apsidal precession, by quadrature): the closed form misses "
+        "$-(W/\\omega_0)^2 \\theta_0^2/8$ and about $0.08\\, \\theta_0^4$ ($4.7 \\times "
+        "10^{-7}$ at the defaults), and runs with the horizontal part switched off match "
+        "the exact rate to $10^{-9}$. "
         "The closed form has the vertical part of the Earth's rate only: the horizontal "
         "part, $\\Omega \\cos\\lambda$ ($\\lambda$ the latitude), which the model keeps, "
-        "changes the measured rate by up to $0.03\\, \\theta_0^4 \\cot^2 \\lambda$ (measured, "
-        "in the tolerance): $2.8 \\times 10^{-4}$ at 0.1 rad of latitude and 0.15 rad of "
-        "amplitude over 87 swings, $10^{-7}$ at Paris. A scaled "
+        "changes the measured rate by $-1.1 \\times 10^{-6}$ at the defaults (about linear "
+        "in $\\theta_0$) and by up to $0.03\\, \\theta_0^4 \\cot^2 \\lambda$ at low latitude "
+        "($2.8 \\times 10^{-4}$ at 0.1 rad of latitude and 0.15 rad of amplitude over 87 "
+        "swings): measured, not derived, and in the tolerance as "
+        "$2 \\times 10^{-3} (\\Omega/\\omega_0)^2$ and that term. A scaled "
         f"Earth rate above {MAX_RATE_RATIO:g} of the swing's is refused. "
         "Released at rest relative to the Earth, the bob traces a thin ellipse whose own "
         "Airy precession slows the plane by $(3/8) \\theta_0^2$ ($9.4 \\times 10^{-4}$ at "
