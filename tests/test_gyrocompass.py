@@ -375,6 +375,28 @@ def test_scaled_models_give_one_dimensionless_period_and_the_full_scale_period()
     assert q["full_scale_period"] / 60 == pytest.approx(84.9, abs=0.1)  # minutes
 
 
+def test_scaled_models_blurred_by_round_off_are_refused():
+    """A seeded point (g = 94 m/s^2, earth_rate_scale 320, a 0.09 mm deep pendulum) put the
+    slowest model's station 2.1e8 m from its Earth's axis: round-off read its period 1 %
+    off. Refused, naming round-off; the defaults' blur is 4.7e-5 of the distortion."""
+    values = {
+        "spin": 2923.4521,
+        "rotor_axial_inertia": 0.0018,
+        "rotor_transverse_inertia": 0.0027,
+        "case_mass": 27.6841,
+        "pendulous_moment": 0.0025,
+        "case_inertia": 2.9327,
+        "gimbal_inertia": 0.0001,
+        "latitude": 0.2366,
+        "g": 93.7976,
+        "earth_rate_scale": 320.0317,
+        "amplitude": 0.0112,
+    }
+    with pytest.raises(InputError, match="round-off blurs the models' periods"):
+        system("gyrocompass_scaled").params(values)
+    system("gyrocompass_scaled").params({**values, "g": 9.81})  # R ten times nearer
+
+
 def test_mocap_like_earth_without_rate_does_not_seek_north():
     """With the Earth's hinge at rest (what a mocap Earth amounts to) the axis stays put."""
     sys_ = system("gyrocompass")

@@ -218,6 +218,15 @@ def _spread_tolerance(p: ScaledParams, dt: float) -> float:
     return sum(systematic) + SAFETY * math.sqrt(sum(w * w for w in walks))
 
 
+#: the largest spread of the corrected periods (its tolerance, from round-off) the lab
+#: accepts, against the raw spread the correction removes: beyond it the corrected
+#: readings cannot show that the correction works (at the defaults 4.7e-5 of it; one
+#: seeded point, g = 94 m/s^2 at earth_rate_scale 320 with a 0.09 mm deep pendulum, read
+#: its period 1 % off from round-off over 4.5 periods, a spread tolerance 0.68 of the
+#: distortion)
+MAX_BLUR = 0.1
+
+
 def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
     """The largest of the copies' period tolerances, systematic and random (informational
     quantities' scale)."""
@@ -424,6 +433,23 @@ class ScaledGyrocompass(System):
                 f"axes at a tilt of {math.degrees(tilt):.0f} deg (at most "
                 f"{math.degrees(MAX_REST_TILT):.0f}, as for the pendulous compass): no longer a "
                 "compass with a near-horizontal axis; raise pendulous_moment or lower spin"
+            )
+        # round-off must not blur the models' periods as much as the distortion the
+        # correction removes (the raw spread): a corrected spread that could be a tenth of
+        # it shows nothing
+        blur = _spread_tolerance(p, self.timestep(p))
+        distortion = self.predict(p)["raw_spread"]
+        if blur > MAX_BLUR * distortion:
+            _, slowest = _copies(p)[-1]
+            radius = slowest.g * math.cos(p.latitude) / _earth_rate(slowest) ** 2
+            raise InputError(
+                f"round-off blurs the models' periods: their stations sit up to {radius:.2g} m "
+                f"from their Earth's axis (R = g cos(lambda)/(n Omega^2)), and positions "
+                f"there carry {EPS * radius:.2g} m of round-off against the pendulum's depth "
+                f"{p.pendulous_moment / p.case_mass:.2g} m, so the corrected periods' spread "
+                f"may reach {blur:.2g}, more than {MAX_BLUR:g} of the distortion "
+                f"{distortion:.2g} the correction removes; raise earth_rate_scale, amplitude "
+                "or pendulous_moment / case_mass, or lower g"
             )
 
     def edit(self, spec: mujoco.MjSpec, p: ScaledParams) -> None:
