@@ -27,7 +27,13 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    rk4_energy_drift,
+    step_meeting,
+)
 from labs.particles.common import set_gravity
 
 if TYPE_CHECKING:
@@ -35,7 +41,7 @@ if TYPE_CHECKING:
 
     from labs.engine.simulate import Trajectory
 
-#: steps per swing period
+#: the fewest steps per swing period the default step takes (foucault_timestep)
 STEPS_PER_SWING = 100
 
 
@@ -159,6 +165,18 @@ def _energy_tolerance(p: FoucaultParams, dt: float) -> float:
     return SAFETY * rk4_energy_drift(_swing_rate(p), dt, steps) + FLOOR
 
 
+def foucault_timestep(p: FoucaultParams, accuracy: float) -> float:
+    """The step (s) at which RK4's estimated energy loss over the run, N (w0 h)^6/72 (no
+    safety factor; it grows as h^5), equals ``accuracy``: bisection in log h, at most
+    1/STEPS_PER_SWING of the swing's period (the step the lab had before)."""
+    period = 2 * math.pi / _swing_rate(p)
+
+    def estimate(h: float) -> float:
+        return rk4_energy_drift(_swing_rate(p), h, math.ceil(_duration(p) / h - 1e-9))
+
+    return step_meeting(estimate, accuracy, period * 1e-6, period / STEPS_PER_SWING)
+
+
 def _duration(p: FoucaultParams) -> float:
     return p.swings * 2 * math.pi / _swing_rate(p)
 
@@ -236,7 +254,7 @@ class Foucault(System):
             "$\\max |E - E_0| / (m g L (1 - \\cos\\theta_0))$: the Coriolis force does no work",
             "absolute",
             _energy_tolerance,
-            "RK4's energy loss $N (\\omega_0 h)^6/72$ over N steps, x10",
+            "RK4's energy loss $N (\\omega_0 h)^6/72$ over N steps, x5",
         ),
     )
     convergence = Convergence("energy_drift", factors=COARSE_LADDER, expected_order=5.0)
@@ -276,8 +294,17 @@ class Foucault(System):
         spec.site("bob").pos = [0, 0, -p.length]
         spec.geom("ground").pos = [0, 0, -1.1 * p.length]
 
+    #: the energy drift's estimated error the default step is chosen for (relative)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: FoucaultParams) -> float:
-        return 2 * math.pi / _swing_rate(p) / STEPS_PER_SWING
+        # from the convergence quantity's own error model, RK4's energy loss over the run
+        # (foucault_timestep): was STEPS_PER_SWING (100) a swing whatever the run's length,
+        # 1.7e-6 estimated (1.71e-6 measured) at the defaults' 20 swings, 8.5e-6 at 100
+        return foucault_timestep(p, DEFAULT_ACCURACY)
+
+    def timestep_for(self, p: FoucaultParams, accuracy: float | None) -> float:
+        return foucault_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: FoucaultParams) -> float:
         return _duration(p)
