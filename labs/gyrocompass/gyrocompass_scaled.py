@@ -180,8 +180,12 @@ def _roundoff_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
     sqrt(t) (1.6e-6 phi0 after 4268 steps at the defaults); its period errors change sign
     and size at random when the step is halved (not RK4's h^4), grow as 1/phi0 (5e-9,
     5e-8, 3e-7 at phi0 = 0.05, 0.01, 0.002, not the nonlinear phi0^2) and as 1/H.
-    Measured |error|/this over 19 points (each parameter at low and high, the defaults) at
-    the default step, h/2 and h/4, 171 copies: 0.00 to 1.16, median 0.3."""
+    Measured |error|/this over 18 points (the defaults, each parameter low and high) at
+    the default step, h/2 and h/4, 159 copies: 0.00 to 1.16, median 0.30, 90 % below
+    0.81, and one at 4.0 (pendulous_moment = 1 kg m at the default step, a run of 235
+    steps: the sqrt(N) walk is a statistic of many steps); at a seeded point far from the
+    book's rotor (B = 8.1 kg m^2 against C = 8e-4, H = 0.17 kg m^2/s) 0.01 to 0.05: the
+    estimate over-covers there, not derived why (the corrected spread's margin 1400)."""
     radius = q.g * math.cos(q.latitude) / _earth_rate(q) ** 2
     weight = (q.case_mass + PIVOT_MASSES) * q.g
     rate = 2 * math.pi / _exact_period(q)
@@ -272,7 +276,8 @@ _MEAN_REASON = (
     "the start's offset from the periodic orbit, and round-off, a random walk: the bodies "
     "sit $R$ from their Earth's axis, so each step's torque errs by $\\epsilon R W$ ($W$ "
     "the weight on the pivot), the period by $\\epsilon R W/(H \\omega \\varphi_0 "
-    "\\sqrt{N})$ over $N$ steps (measured 0 to 1.2 of it, 171 copies), x5; the three "
+    "\\sqrt{N})$ over $N$ steps (measured 0 to 1.2 of it, median 0.3, 159 copies at 18 "
+    "points and 3 steps; 4.0 once, a run of 235 steps), x5; the three "
     "models' walks in quadrature over 3"
 )
 
