@@ -405,6 +405,99 @@ class PendulousCompass:
         _, _, stiffness = self.linearized()
         return np.linalg.solve(stiffness, force)
 
+    def state_rate(self, x: np.ndarray) -> np.ndarray:
+        """x' = f(x) of the reduced equations (7.14) in the state x = (phi - phi_e,
+        theta - theta_e, phi', theta') about the rest (rad, rad/s): the rates and the
+        accelerations q'' = -M(theta)^-1 r, r = :meth:`equation_residual` at q'' = 0."""
+        rest = np.array(self.equilibrium())
+        q, rate = rest + x[:2], x[2:]
+        force = self.equation_residual(q, rate, np.zeros(2))
+        return np.concatenate([rate, np.linalg.solve(self.mass_matrix(q[1]), -force)])
+
+    def slow_cubic_coefficient(
+        self, step: float = 1e-3
+    ) -> tuple[complex, complex, np.ndarray, np.ndarray]:
+        """(s, kappa, kappa_seen, h11) of the slow mode's weakly nonlinear motion, damped or not
+        (7.14; the normal form of a weakly nonlinear oscillation, as the pendulum's
+        1 + phi0^2/16 is its undamped case (7.10)).
+
+        On the slow mode's invariant surface the state is x = z v + z* v* + (h20 z^2 +
+        2 h11 |z|^2 + h02 z*^2)/2 + (h21 z^2 z* + c.c.)/2 + ..., v the slow eigenvector
+        with azimuth 1/2 (so that phi = Re z: |z| is the azimuth amplitude, rad), and the
+        complex amplitude obeys z' = s z + kappa z |z|^2 + O(|z|^5): the amplitude rho
+        decays at sigma - Re(kappa) rho^2 and the phase turns at w + Im(kappa) rho^2 (1/s,
+        kappa in 1/(s rad^2)). With f(x) = L x + B(x, x)/2 + C(x, x, x)/6,
+
+        (2 s - L) h20 = B(v, v),  (s + s* - L) h11 = B(v, v*),
+        kappa = u^T G / 2,  G = C(v, v, v*) + B(v*, h20) + 2 B(v, h11),
+
+        u the left eigenvector (u^T L = s u^T, u^T v = 1). The azimuth itself carries
+        h21's share, phi = Re(z (1 + h21_phi |z|^2)) at that order, with h21/2 = (2 s + s*
+        - L)^-1 (G/2 - v kappa) off the slow mode: while |z|^2 decays as exp(2 Re(s) t),
+        each coordinate's own complex rate moves by kappa_seen_i = kappa + 2 Re(s) h21_i /
+        u_i per rad^2 (u = 2 v the mode's shape; the same as kappa undamped): kappa_seen is
+        (azimuth, tilt). h11 (azimuth, tilt; rad per rad^2) is the swing's second-order
+        mean, h11 |z|^2 (undamped: :meth:`mean_shift`). B and C are central differences of
+        :meth:`state_rate` along unit directions (``step``; their error is step^2
+        relative, 1e-6, and the undamped -Im(kappa) phi0^2/w agreed with
+        :meth:`slow_period_at`'s shift to 1e-5 relative at phi0 = 0.01 rad)."""
+        origin = np.zeros(4)
+        f0 = self.state_rate(origin)
+
+        def along(direction: np.ndarray, order: int) -> np.ndarray:
+            size = float(np.linalg.norm(direction))
+            if size == 0:
+                return np.zeros(4)
+            u = direction / size * step
+            if order == 2:
+                value = self.state_rate(u) - 2 * f0 + self.state_rate(-u)
+            else:
+                value = (
+                    self.state_rate(2 * u)
+                    - 2 * self.state_rate(u)
+                    + 2 * self.state_rate(-u)
+                    - self.state_rate(-2 * u)
+                ) / 2
+            return value * (size / step) ** order
+
+        def real_b(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            return (along(a + b, 2) - along(a - b, 2)) / 4
+
+        def quadratic(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            return (
+                real_b(a.real, b.real)
+                - real_b(a.imag, b.imag)
+                + 1j * (real_b(a.real, b.imag) + real_b(a.imag, b.real))
+            )
+
+        def cubic_aab(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            return (along(a + b, 3) - along(a - b, 3) - 2 * along(b, 3)) / 6
+
+        mass, gyro, stiffness = self.linearized()
+        inverse = np.linalg.inv(mass)
+        linear = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
+        values, vectors = np.linalg.eig(linear)
+        slow = int(np.argmin(np.abs(values - self.modes()[0][0])))
+        s = complex(values[slow])
+        v = vectors[:, slow] / vectors[0, slow] / 2
+        rows = np.linalg.inv(vectors)  # the left eigenvectors, rows[j] @ vectors[:, j] = 1
+        left = rows[slow] / (rows[slow] @ v)
+        r, m = v.real, v.imag
+        # C(v, v, v*) of v = r + i m, by the trilinear form's symmetry
+        cubic = along(r, 3) + cubic_aab(m, r) + 1j * (cubic_aab(r, m) + along(m, 3))
+        h20 = np.linalg.solve(2 * s * np.eye(4) - linear, quadratic(v, v))
+        h11 = np.linalg.solve(2 * s.real * np.eye(4) - linear, quadratic(v, v.conj()))
+        g = cubic + quadratic(v.conj(), h20) + 2 * quadratic(v, h11)
+        kappa = complex(left @ g) / 2
+        parts = rows @ (g / 2 - v * kappa)
+        parts[slow] = 0
+        denominator = 2 * s + s.conjugate() - values
+        denominator[slow] = 1.0  # its part is 0: undamped, 2 s + s* = s exactly
+        h21 = 2 * vectors @ (parts / denominator)
+        shape = 2 * v[:2]
+        seen = kappa + 2 * s.real * h21[:2] / shape
+        return s, kappa, seen, h11[:2]
+
     def equation_residual(
         self, q: np.ndarray, rate: np.ndarray, acceleration: np.ndarray
     ) -> np.ndarray:
@@ -497,9 +590,23 @@ class PendulousCompass:
             gtol=1e-15,
         )
         w, c = solution.x[-1], solution.x[:-1].reshape(2, 2 * harmonics + 1)
+        self._series = (float(azimuth_amplitude), harmonics, float(w), c)
         start = c[:, 0] + c[:, 1 : harmonics + 1].sum(axis=1)
         start_rate = w * (c[:, harmonics + 1 :] * k).sum(axis=1)
         return float(2 * math.pi / w), np.concatenate([start, start_rate])
+
+    def slow_orbit_series(
+        self, azimuth_amplitude: float, harmonics: int = SLOW_HARMONICS
+    ) -> tuple[float, np.ndarray]:
+        """(w [rad/s], c) of :meth:`slow_orbit`'s periodic orbit (7.14): c[i] = (c_0, a_1..a_K,
+        b_1..b_K) of q_i(t) = c_0 + sum_k a_k cos(k w t) + b_k sin(k w t), rad, i = 0 the
+        azimuth, 1 the tilt, t = 0 at the azimuth's turning point phi_e + phi0. The k-th
+        harmonic's amplitude grows as phi0^k (the quadratic couplings' k-fold products)."""
+        cached = getattr(self, "_series", None)
+        if cached is None or cached[:2] != (float(azimuth_amplitude), harmonics):
+            self.slow_orbit(azimuth_amplitude, harmonics)
+        _, _, w, c = self._series
+        return w, c.copy()
 
 
 def dimensionless_period(

@@ -14,6 +14,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from sampling import random_points
 from scipy import integrate, linalg, special
 
 from analytic import gyrocompass as theory
@@ -498,3 +499,74 @@ def test_slow_orbit_is_the_pendulum_in_the_gyroscopic_limit_and_not_beside_it():
     shift = far.slow_period_at(a) / far.slow_period() - 1
     assert shift == pytest.approx(1.0178e-3, rel=1e-3)
     assert shift / (a**2 / 16) > 1.6  # the pendulum's law misses it by 63 %
+
+
+@pytest.mark.parametrize("values", [{}, {"spin": 200.0, "pendulous_moment": 1.0, "amplitude": 0.1}])
+def test_slow_cubic_coefficient_is_the_orbit_shift_and_mean_without_damping(values):
+    """The normal form (PendulousCompass.slow_cubic_coefficient, central differences of the
+    reduced equations) against the harmonic balance and the second-order mean, two
+    independent routes: undamped, -Im(kappa) phi0^2/w is the orbit's period shift (to
+    phi0^2 relative: 7.6e-6 at the defaults, 1.9e-4 at phi0 = 0.1), Re(kappa) vanishes,
+    the seen coefficient is kappa itself and h11 phi0^2 is mean_shift."""
+    p = system("pendulous_gyrocompass").params(values)
+    compass = lab._compass(p)
+    s, kappa, seen, h11 = compass.slow_cubic_coefficient()
+    a = p.amplitude
+    shift = compass.slow_period_at(a) / compass.slow_period() - 1
+    assert -kappa.imag * a**2 / s.imag == pytest.approx(shift, rel=3 * a**2)
+    assert abs(kappa.real) < 1e-9 * abs(kappa)
+    assert seen == pytest.approx(np.array([kappa, kappa]), rel=1e-9)
+    mean = compass.mean_shift(a)
+    assert h11[1].real * a**2 == pytest.approx(mean[1], rel=1e-6)
+
+
+#: the damped compass's period failed at these in-range points (random_points(damped, 4,
+#: seed)[index] at (70, 3), (169, 2), (325, 3): heavy damping, 1-8 slow periods, 1-12x its
+#: tolerance, error independent of the step)
+_FORMER_FAILURES = [
+    random_points(system("damped_gyrocompass"), 4, seed=seed)[index]
+    for seed, index in ((70, 3), (169, 2), (325, 3))
+]
+
+
+def test_tilt_damping_moves_the_cubic_coefficient_far_more_than_the_eigenvalue():
+    """At tilt_damping 31.7 N m s/rad (zeta 0.04) the damped swing's frequency shift at its
+    start is 22x the undamped orbit's: the old tolerance (twice the undamped shift) failed
+    there at 2.6x."""
+    p = system("damped_gyrocompass").params(_FORMER_FAILURES[1])
+    s, _, seen, _ = lab._compass(p).slow_cubic_coefficient()
+    damped = abs(seen[0].imag) * p.amplitude**2 / s.imag
+    assert damped > 3 * lab._undamped_orbit(p)[0]
+
+
+@pytest.mark.parametrize("values", _FORMER_FAILURES)
+def test_heavily_damped_points_pass(values):
+    result = compare.run(system("damped_gyrocompass"), values)
+    _assert_passed(result)
+
+
+@pytest.mark.parametrize(
+    "values", [{}, {"periods": 1.0}, {"tilt_damping": 0.5}, {"amplitude": 0.1}, _FORMER_FAILURES[2]]
+)
+def test_fit_bias_is_what_the_damped_fit_reads_beside_the_linear_values(values):
+    """The fit's error on a damped swing is its least-squares response to the terms its
+    model leaves out (lab._fit_bias: the nonlinear drift of the swing's complex rate, the
+    second-order mean where it has no d term), to first order in them: measured over
+    modelled 0.55 to 1.18 at 13 points (the decay rate and the frequency 1.00), so a
+    wrong cubic coefficient or a wrong fit model fails here."""
+    damped = system("damped_gyrocompass")
+    p = damped.params(values)
+    result = compare.run(damped, values)
+    q = {x.name: x for x in result.quantities}
+    predicted = damped.predict(p)
+    d_sigma, d_omega, d_azimuth, d_tilt = lab._fit_bias(p, result.timestep)
+    omega = 2 * math.pi / q["period"].simulated - 2 * math.pi / predicted["period"]
+    assert omega == pytest.approx(d_omega, rel=0.05)
+    sigma = q["decay_rate"].simulated - predicted["decay_rate"]
+    assert sigma == pytest.approx(d_sigma, rel=0.05)
+    # the centres: where the drift's share is small (one period: 3e-11 rad of tilt), the
+    # orbit's 4th harmonic, left out of the model, is as large as it
+    tilt = q["settled_tilt"].simulated - predicted["settled_tilt"]
+    assert 0.5 < tilt / d_tilt < 2, (tilt, d_tilt)
+    azimuth = q["settled_azimuth"].simulated - predicted["settled_azimuth"]
+    assert 0.5 < azimuth / d_azimuth < 2, (azimuth, d_azimuth)

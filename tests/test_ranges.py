@@ -31,15 +31,13 @@ KNOWN_FAILING = {}
 #: in-range points found failing by a wider search than the slow tests' seeds (random_points
 #: of 4 at seeds 0-399 for the gyrocompasses): (system, seed, index in random_points(system,
 #: 4, seed), the quantities that fail). Each runs as a strict xfail, so that it is listed
-#: until fixed and the list must shrink when one is. The damped compass's period: its
-#: tolerance takes the error as at most twice the undamped amplitude shift; at these points
-#: (heavy damping, 1-8 slow periods) it is 1 to 12x its tolerance (6.6e-8 against 5.3e-9
-#: at seed 325), cause not yet found.
-FOUND_FAILING = [
-    ("damped_gyrocompass", 70, 3, "period"),
-    ("damped_gyrocompass", 169, 2, "period"),
-    ("damped_gyrocompass", 325, 3, "period"),
-]
+#: until fixed and the list must shrink when one is. Empty: the damped compass's period
+#: at seeds 70, 169 and 325 (heavy damping, 1-8 slow periods, 1-12x its tolerance) was the
+#: fit leaving out its d term on a one-period run (an error of order phi0) and the damped
+#: swing's nonlinear shift, which the tilt damping makes 22x the undamped one; both are
+#: now measured or modelled (labs/gyrocompass/common.py: _fit_bias), and the three
+#: points are kept in tests/test_gyrocompass.py.
+FOUND_FAILING: list[tuple[str, int, int, str]] = []
 
 
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:

@@ -39,8 +39,6 @@ STILL_LOOSE = {
     "pendulous_gyrocompass.period_over_book",
     "pendulous_gyrocompass.decay_rate",
     "pendulous_gyrocompass.settled_azimuth",
-    "damped_gyrocompass.settled_azimuth",
-    "damped_gyrocompass.settled_tilt",
     "gyrocompass_scaled.corrected_spread",
     "gyrocompass_scaled.raw_spread",
 }

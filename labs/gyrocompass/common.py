@@ -302,7 +302,7 @@ def _undamped_amplitude_shift(p: PendulousParams) -> float:
     return 1 + _undamped_orbit(p)[0]
 
 
-def _amplitude_term(p: PendulousParams) -> float:
+def _amplitude_term(p: PendulousParams, dt: float) -> float:
     """The error left by the amplitude correction, relative. Undamped: the periodic orbit's
     period is exact to phi0^(2K+2) (K = theory.SLOW_HARMONICS harmonics), but the run
     starts on the linear mode, off the orbit: its swing's amplitude is phi0 (1 + alpha/phi0)
@@ -311,13 +311,104 @@ def _amplitude_term(p: PendulousParams) -> float:
     8.73e-9 / 8.63e-9 at phi0 = 0.1 (defaults), 2.14e-7 / 2.38e-7 at phi0 = 0.1, spin
     200 rad/s, m l = 1 kg m, 2.14e-11 / 2.9e-11 there at phi0 = 0.01, 2.36e-9 / 2.46e-9 at
     spin 200, phi0 = 0.1 (alpha grows as phi0^3, the error as phi0^4).
-    Damped (no shift applied): the amplitude decays from phi0 during the run, so the shift
-    lies between 0 and the undamped swing's shift at phi0 (of both the frequency and the
-    decay rate): twice that."""
-    shift, offset = _undamped_orbit(p)
+    Damped (no shift applied): what the fit reads of the decaying swing's nonlinear
+    frequency shift (:func:`_fit_bias`), x SAFETY; it was taken as twice the undamped
+    orbit's shift, but the tilt damping moves the cubic coefficient far more than the
+    eigenvalue (at tilt_damping = 31.7 N m s/rad, zeta 0.04, -Im(kappa) phi0^2/w was 22
+    times the undamped shift, and the period failed at 2.6x that tolerance)."""
     if p.tilt_damping > 0:
-        return 2 * abs(shift)
+        slow, _ = _pendulous_modes(p)
+        return SAFETY * abs(_fit_bias(p, dt)[1]) / slow.imag
+    shift, offset = _undamped_orbit(p)
     return SAFETY * 2 * abs(shift * offset) + p.amplitude ** (2 * theory.SLOW_HARMONICS + 2)
+
+
+@functools.lru_cache(maxsize=256)
+def _slow_cubic(p: PendulousParams) -> tuple[complex, complex, np.ndarray, np.ndarray]:
+    """(s, kappa, kappa_seen, h11) of the slow mode
+    (:meth:`analytic.gyrocompass.PendulousCompass.slow_cubic_coefficient`): its complex
+    rate s, how it moves with the amplitude squared, and the swing's second-order mean.
+    Cached (about 100 evaluations of the reduced equations)."""
+    return _compass(p).slow_cubic_coefficient()
+
+
+@functools.lru_cache(maxsize=256)
+def _omitted_harmonic(p: PendulousParams) -> np.ndarray:
+    """(a_4, b_4) of the azimuth and the tilt (rad, shape (2, 2)): the 4th harmonic of the
+    same compass's undamped periodic orbit
+    (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit_series`), the first one the
+    fit leaves out (it carries harmonics 1 to 3); on a damped swing it decays as
+    exp(-4 sigma t). Cached: a harmonic balance costs about 0.1 s."""
+    compass = _compass(dataclasses.replace(p, tilt_damping=0.0))
+    _, series = compass.slow_orbit_series(p.amplitude)
+    k = theory.SLOW_HARMONICS
+    return np.stack([series[:, 4], series[:, k + 4]], axis=1)
+
+
+def _fit_design(
+    t0: np.ndarray, sigma: float, omega: float, decays: bool, nutation: complex
+) -> np.ndarray:
+    """The columns of :func:`_damped_sinusoid_fit`'s linear part (three harmonics)."""
+    columns = [np.ones_like(t0)] + ([np.exp(-2 * sigma * t0)] if decays else [])
+    for n in (1, 2, 3):
+        envelope = np.exp(-n * sigma * t0)
+        columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
+    return np.stack(columns + _nutation_columns(t0, nutation, sigma, omega), axis=1)
+
+
+@functools.lru_cache(maxsize=256)
+def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float]:
+    """(d sigma [1/s], d omega [rad/s], d c_azimuth, d c_tilt [rad]): what the lab's fit
+    reads beside the swing's linear values (the eigenvalue s = -sigma + i omega and the
+    rest) from the terms its model leaves out, to first order in them: the least-squares
+    response (J^T J)^-1 J^T r of its design J (the fit's columns on the run's thinned
+    samples, and the fundamental's derivatives in sigma and omega) to the omitted signal r:
+
+    * the orbit's 4th harmonic (:func:`_omitted_harmonic`), x exp(-4 sigma t) (at
+      tilt_damping 31.7 N m s/rad, phi0 = 0.03 rad, 4/5 of the azimuth centre's error);
+    * damped: the swing's amplitude moving its own complex rate (:func:`_slow_cubic`):
+      Re(phi0 u_i e^(s t) kappa_seen_i phi0^2 G(t)), G = (e^(2 Re(s) t) - 1)/(2 Re(s)),
+      u the mode's shape (undamped this is the constant frequency shift, which the
+      prediction carries);
+    * the second-order mean h11 phi0^2 e^(-2 sigma t) less the constant c, where the fit
+      has no d term (sigma t < 0.05).
+
+    The tilt's centre is fitted with the azimuth's (sigma, omega), so their biases move its
+    fundamental's columns: its residual adds -(d sigma d/d sigma + d omega d/d omega) of
+    the tilt's fundamental."""
+    slow, fast = _pendulous_modes(p)
+    sigma, omega = -slow.real, slow.imag
+    nstep = max(1, math.ceil(p.periods * 2 * math.pi / omega / dt - 1e-9))
+    t = np.arange(nstep + 1) * dt
+    t0 = t[:: max(1, t.size // FIT_SAMPLES)]
+    decays = sigma * t0[-1] > 0.05
+    _, vectors = _compass(p).modes()
+    shape = vectors[:2, 0] / vectors[0, 0]
+    a = p.amplitude
+    harmonic = _omitted_harmonic(p)
+    _, _, seen, h11 = _slow_cubic(p)
+    growth = (
+        (np.expm1(2 * slow.real * t0) / (2 * slow.real))
+        if p.tilt_damping > 0
+        else np.zeros_like(t0)
+    )
+    omitted = []
+    for i in (0, 1):
+        fourth = np.exp(-4 * sigma * t0) * (
+            harmonic[i, 0] * np.cos(4 * omega * t0) + harmonic[i, 1] * np.sin(4 * omega * t0)
+        )
+        chirp = np.real(a * shape[i] * np.exp(slow * t0) * seen[i] * a**2 * growth)
+        mean = 0.0 if decays else np.real(h11[i]) * a**2 * np.expm1(-2 * sigma * t0)
+        omitted.append(fourth + chirp + mean)
+    design = _fit_design(t0, sigma, omega, decays, fast)
+    fundamental = [a * shape[i] * np.exp(slow * t0) for i in (0, 1)]
+    slopes = [np.real(-t0 * fundamental[0]), np.real(1j * t0 * fundamental[0])]
+    full = np.column_stack([design, *slopes])
+    response, *_ = np.linalg.lstsq(full, omitted[0], rcond=None)
+    d_sigma, d_omega, d_centre = response[-2], response[-1], response[0]
+    moved = d_sigma * np.real(-t0 * fundamental[1]) + d_omega * np.real(1j * t0 * fundamental[1])
+    tilt, *_ = np.linalg.lstsq(design, omitted[1] - moved, rcond=None)
+    return float(d_sigma), float(d_omega), float(d_centre), float(tilt[0])
 
 
 def _settled_shift(p: PendulousParams) -> tuple[float, float]:
@@ -379,7 +470,10 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     :func:`_position_roundoff`."""
     slow, _ = _pendulous_modes(p)
     return (
-        SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(p) + _position_roundoff(p) + FLOOR
+        SAFETY * rk4_phase_error(abs(slow), dt)
+        + _amplitude_term(p, dt)
+        + _position_roundoff(p)
+        + FLOOR
     )
 
 
@@ -457,6 +551,16 @@ def _damped_sinusoid_fit(
     fit = optimize.least_squares(
         residual, np.array([sigma, omega]), x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
     )
+    if not decays and harmonics > 1 and abs(fit.x[0]) * t0[-1] > 0.05:
+        # a run of about one period has fewer than two swings to guess sigma from (the
+        # guess is 0), so the d term was left out of a swing that does decay: its second-
+        # order mean, d exp(-2 sigma t), then leaked into the fit (an error of order phi0 on
+        # the period: 6.6e-8 at tilt_damping 96 N m s/rad, phi0 = 0.004 rad, one period;
+        # 9.8e-9 with the term, the swing's phi0^2 shift). Fit again with it
+        decays = True
+        fit = optimize.least_squares(
+            residual, fit.x, x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+        )
     coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
 
@@ -787,6 +891,8 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     5.7e-10 1/s against the eigenvalue's 2.85e-10."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
+    if p.tilt_damping > 0:
+        return _damped_decay_tolerance(p, dt)
     return (
         SAFETY * (magnitude * dt) ** 6 / 144 / dt
         + magnitude * _law_tolerance_slow(p, dt)
@@ -794,7 +900,40 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     )
 
 
+def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
+    """Absolute (1/s), a damped swing: RK4 moves the eigenvalue s by |s| (|s| h)^4/120 and
+    drains (|s| h)^6/144 per step, x SAFETY; what the fit reads of the swing's nonlinear
+    decay and of the terms it leaves out (:func:`_fit_bias`), x SAFETY; plus the fit's
+    resolution against the positions' roundoff (:func:`_fit_noise`) and FLOOR, of |s|."""
+    slow, _ = _pendulous_modes(p)
+    magnitude = abs(slow)
+    return (
+        SAFETY * (magnitude * dt) ** 6 / 144 / dt
+        + SAFETY * magnitude * rk4_phase_error(magnitude, dt)
+        + SAFETY * abs(_fit_bias(p, dt)[0])
+        + magnitude * (_fit_noise(p) + FLOOR)
+    )
+
+
+def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
+    """Absolute (rad), the centre of the swing's fit (0 azimuth, 1 tilt): the rest is a
+    fixed point of the ODE and of every RK4 step, so what is left is the fit's bias from
+    the terms its model leaves out (:func:`_fit_bias`), x SAFETY, and its resolution
+    against the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the
+    mode's shape)."""
+    _, vectors = _compass(p).modes()
+    shape = abs(vectors[component, 0] / vectors[0, 0])
+    bias = _fit_bias(p, dt)[2 + component]
+    return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p)
+
+
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
+    if p.tilt_damping > 0:
+        return _centre_tolerance(p, dt, 0)
+    return _undamped_settled_tolerance(p, dt)
+
+
+def _undamped_settled_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
     the fit's model error counts: the motion's second-order terms, at most the amplitude
     squared times the size of the corrections to the gyroscopic limit (in which the mean
@@ -810,7 +949,7 @@ def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
     what is left is the series' next term, :func:`_fourth_order`, x SAFETY, and the fit's
     roundoff floor over the swing. Damped: :func:`_settled_tolerance`."""
     if p.tilt_damping > 0:
-        return _settled_tolerance(p, dt)
+        return _centre_tolerance(p, dt, 1)
     return SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p)
 
 
@@ -824,7 +963,8 @@ PENDULOUS_QUANTITIES = (
         "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
         "exact periodic orbit's period (harmonic balance), the run starts on the linear mode "
         "off it by $\\alpha$ in amplitude: $5 \\cdot 2 |\\Delta T/T| \\alpha/\\varphi_0$; "
-        "damped, twice the undamped amplitude shift $\\Delta T/T$",
+        "damped, 5 x the fit's least-squares response to the swing's nonlinear drift of "
+        "its complex rate ($\\kappa \\varphi_0^2$, normal form) and the 4th harmonic",
     ),
     Quantity(
         "period_over_book",
@@ -850,7 +990,9 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
-        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY",
+        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
+        "damped: 5 x the fit's response to the swing's nonlinear drift "
+        "($\\kappa \\varphi_0^2$) and 4th harmonic, RK4's $(\\omega h)^4/120$ of |s|",
     ),
     Quantity(
         "settled_azimuth",
@@ -859,7 +1001,9 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
         "fixed point exact under RK4; second-order terms of the swing, $5 \\varphi_0^2$ x the "
-        "corrections to the gyroscopic limit",
+        "corrections to the gyroscopic limit; damped: 5 x the fit's least-squares response "
+        "to what its model leaves out ($\\kappa \\varphi_0^2$ drift, 4th harmonic), plus "
+        "$\\epsilon R/l$",
     ),
     Quantity(
         "settled_tilt",
@@ -870,7 +1014,7 @@ PENDULOUS_QUANTITIES = (
         lambda p, dt: _settled_tilt_tolerance(p, dt),
         "undamped: the prediction adds the mean's second-order shift $\\delta\\theta$; the "
         "next term $|\\delta\\theta| \\varphi_0^2$ x SAFETY, and the fit's roundoff floor "
-        "$\\epsilon R/l$; damped: as the settled azimuth",
+        "$\\epsilon R/l$; damped: as the settled azimuth, with the tilt's share",
     ),
     Quantity(
         "spin_momentum_drift",
