@@ -473,6 +473,22 @@ class PendulousCompass:
         def cubic_aab(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             return (along(a + b, 3) - along(a - b, 3) - 2 * along(b, 3)) / 6
 
+        def real_c(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+            return (
+                along(a + b + c, 3)
+                - along(a + b - c, 3)
+                - along(a - b + c, 3)
+                + along(a - b - c, 3)
+            ) / 24
+
+        def trilinear(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+            total = np.zeros(4, dtype=complex)
+            for pa, fa in ((a.real, 1), (a.imag, 1j)):
+                for pb, fb in ((b.real, 1), (b.imag, 1j)):
+                    for pc, fc in ((c.real, 1), (c.imag, 1j)):
+                        total += fa * fb * fc * real_c(pa, pb, pc)
+            return total
+
         mass, gyro, stiffness = self.linearized()
         inverse = np.linalg.inv(mass)
         linear = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
@@ -496,7 +512,59 @@ class PendulousCompass:
         h21 = 2 * vectors @ (parts / denominator)
         shape = 2 * v[:2]
         seen = kappa + 2 * s.real * h21[:2] / shape
+        self._normal_form = {
+            "step": step,
+            "trilinear": trilinear,
+            "quadratic": quadratic,
+            "linear": linear,
+            "values": values,
+            "vectors": vectors,
+            "rows": rows,
+            "slow": slow,
+            "v": v,
+            "h20": h20,
+            "h11": h11,
+        }
         return s, kappa, seen, h11[:2]
+
+    def start_nutation(
+        self, azimuth_amplitude: float, step: float = 1e-3
+    ) -> tuple[complex, complex, np.ndarray]:
+        """(s_n, kappa_n, y) of the nutation that a start on the linear slow mode excites
+        (7.14; the normal form of :meth:`slow_cubic_coefficient` with the nutation beside
+        the slow mode): the start x0 = Re(phi0 u) lacks the slow surface's second-order
+        terms (Re(h20) + h11) phi0^2, whose nutation part is y0 = r_n . x0's lack, r_n the
+        nutation's left eigenvector; the nutation's complex rate is then s_n + kappa_n
+        |z|^2 while the swing lasts, with
+
+        kappa_n = r_n^T [C(v, v*, v_n) + B(v_n, h11) + B(v, h_zn*) + B(v*, h_zn)],
+        (s + s_n - L) h_zn = B(v, v_n),  (s* + s_n - L) h_zn* = B(v*, v_n)
+
+        (1/(s rad^2)); y (complex, shape (2,), rad) is the azimuth's and the tilt's
+        nutation, Re(y e^(s_n t)) at its linear rate."""
+        if getattr(self, "_normal_form", None) is None or self._normal_form["step"] != step:
+            self.slow_cubic_coefficient(step)
+        form = self._normal_form
+        values, vectors, rows, slow = form["values"], form["vectors"], form["rows"], form["slow"]
+        v, h20, h11 = form["v"], form["h20"], form["h11"]
+        fast = int(np.argmax(values.imag))
+        s, s_n = values[slow], values[fast]
+        v_n = vectors[:, fast]
+        left = rows[fast]
+        eye = np.eye(4)
+        quadratic, trilinear, linear = form["quadratic"], form["trilinear"], form["linear"]
+        h_zn = np.linalg.solve((s + s_n) * eye - linear, quadratic(v, v_n))
+        h_zbn = np.linalg.solve((s.conjugate() + s_n) * eye - linear, quadratic(v.conj(), v_n))
+        g = (
+            trilinear(v, v.conj(), v_n)
+            + quadratic(v_n, h11)
+            + quadratic(v, h_zbn)
+            + quadratic(v.conj(), h_zn)
+        )
+        kappa_n = complex(left @ g / (left @ v_n))
+        lack = -(h20.real + h11.real) * azimuth_amplitude**2
+        y0 = complex(left @ lack / (left @ v_n))
+        return complex(s_n), kappa_n, 2 * y0 * v_n[:2]
 
     def equation_residual(
         self, q: np.ndarray, rate: np.ndarray, acceleration: np.ndarray

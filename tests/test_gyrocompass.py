@@ -570,3 +570,37 @@ def test_fit_bias_is_what_the_damped_fit_reads_beside_the_linear_values(values):
     assert 0.5 < tilt / d_tilt < 2, (tilt, d_tilt)
     azimuth = q["settled_azimuth"].simulated - predicted["settled_azimuth"]
     assert 0.5 < azimuth / d_azimuth < 2, (azimuth, d_azimuth)
+
+
+def test_the_swing_moves_the_nutation_it_excites_by_the_cross_coefficient():
+    """PendulousCompass.start_nutation: the start on the linear slow mode excites the
+    nutation at second order (1.38e-6 rad of azimuth at phi0 = 0.1 rad) and the swing moves
+    its rate by Im(kappa_n) phi0^2 (-2.46e-4 relative). Measured on the MuJoCo run by the
+    lab's fit with the nutation's rate set free: -2.52e-4 (RK4's own nutation phase error
+    is 4e-6 relative there); the lab's fit, holding the second case's rate, leaves that
+    drift out, and lab._fit_bias carries it."""
+    from scipy import optimize
+
+    values = {"amplitude": 0.1}
+    p = system("pendulous_gyrocompass").params(values)
+    s_n, kappa_n, nutation = lab._compass(p).start_nutation(p.amplitude)
+    assert abs(nutation[0]) == pytest.approx(1.379e-6, rel=1e-3)
+    result = compare.run(system("pendulous_gyrocompass"), values)
+    slow = result.trajectories[0]
+    thin = max(1, slow.time.size // lab.FIT_SAMPLES)
+    t, x = slow.time[::thin], slow.sensor("azimuth")[::thin]
+
+    def residual(rates: np.ndarray) -> np.ndarray:
+        sigma, omega, nutation_rate = rates
+        columns = [np.ones_like(t)]
+        for n in (1, 2, 3):
+            envelope = np.exp(-n * sigma * t)
+            columns += [envelope * np.cos(n * omega * t), envelope * np.sin(n * omega * t)]
+        columns += lab._nutation_columns(t, complex(0.0, nutation_rate), sigma, omega)
+        design = np.stack(columns, axis=1)
+        return design @ np.linalg.lstsq(design, x, rcond=None)[0] - x
+
+    start = [0.0, 2 * math.pi / lab._compass(p).slow_period(), s_n.imag]
+    fit = optimize.least_squares(residual, start, x_scale="jac", xtol=1e-15, ftol=1e-15)
+    measured = fit.x[2] / s_n.imag - 1
+    assert measured == pytest.approx(kappa_n.imag * p.amplitude**2 / s_n.imag, rel=0.05)

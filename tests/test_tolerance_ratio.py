@@ -34,9 +34,14 @@ RATIO_LIMIT = 100.0
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
     # the period is the exact periodic orbit's (harmonic balance): 1e-13 off at the
-    # defaults, under FLOOR (1e-10), which is not yet replaced by the fit's own resolution
+    # defaults (roundoff: it changes with the step, 4e-13 at h/2, and grows as R/phi0),
+    # under FLOOR (1e-10) and the positions' worst-case roundoff eps R/(l phi0) (3.8e-11),
+    # which it sits 1/100 to 1/25 below at small amplitudes
     "pendulous_gyrocompass.period",
     "pendulous_gyrocompass.period_over_book",
+    # the undamped swing's fitted sigma and centre: 0 for the ODE; the fit's leakage of
+    # what it leaves out, mostly the start's nutation at a rate the swing shifts (see
+    # labs/gyrocompass/common.py _decay_tolerance), not yet modelled everywhere
     "pendulous_gyrocompass.decay_rate",
     "pendulous_gyrocompass.settled_azimuth",
     "gyrocompass_scaled.corrected_spread",

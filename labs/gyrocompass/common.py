@@ -345,6 +345,15 @@ def _omitted_harmonic(p: PendulousParams) -> np.ndarray:
     return np.stack([series[:, 4], series[:, k + 4]], axis=1)
 
 
+@functools.lru_cache(maxsize=256)
+def _start_nutation(p: PendulousParams) -> tuple[complex, complex, np.ndarray]:
+    """(s_n, kappa_n, y): the nutation the slow case's start excites and how the swing moves
+    its rate (:meth:`analytic.gyrocompass.PendulousCompass.start_nutation`; y 1.38e-8 rad
+    of azimuth at the defaults, its rate shifted by -2.46e-6 relative, measured -2.54e-6
+    by a fit with the nutation's rate free, -2.28e-5 / -2.21e-5 at phi0 = 0.03 rad)."""
+    return _compass(p).start_nutation(p.amplitude)
+
+
 def _fit_design(
     t0: np.ndarray, sigma: float, omega: float, decays: bool, nutation: complex
 ) -> np.ndarray:
@@ -371,7 +380,11 @@ def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float
       u the mode's shape (undamped this is the constant frequency shift, which the
       prediction carries);
     * the second-order mean h11 phi0^2 e^(-2 sigma t) less the constant c, where the fit
-      has no d term (sigma t < 0.05).
+      has no d term (sigma t < 0.05);
+    * the nutation the start excites at second order (:func:`_start_nutation`), whose rate
+      the swing moves by kappa_n |z|^2: Re(y_i e^(s_n t) kappa_n phi0^2 G(t)), G = t
+      undamped; the fit's nutation columns run at the second case's rate, the nutation's
+      alone.
 
     The tilt's centre is fitted with the azimuth's (sigma, omega), so their biases move its
     fundamental's columns: its residual adds -(d sigma d/d sigma + d omega d/d omega) of
@@ -392,6 +405,8 @@ def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float
         if p.tilt_damping > 0
         else np.zeros_like(t0)
     )
+    spread = growth if p.tilt_damping > 0 else t0
+    fast_rate, cross, nutation = _start_nutation(p)
     omitted = []
     for i in (0, 1):
         fourth = np.exp(-4 * sigma * t0) * (
@@ -399,7 +414,10 @@ def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float
         )
         chirp = np.real(a * shape[i] * np.exp(slow * t0) * seen[i] * a**2 * growth)
         mean = 0.0 if decays else np.real(h11[i]) * a**2 * np.expm1(-2 * sigma * t0)
-        omitted.append(fourth + chirp + mean)
+        # the nutation the start excites runs at s_n + kappa_n |z|^2 beside the swing, the
+        # fit's columns at the second case's s_n alone
+        drift = np.real(nutation[i] * np.exp(fast_rate * t0) * np.expm1(cross * a**2 * spread))
+        omitted.append(fourth + chirp + mean + drift)
     design = _fit_design(t0, sigma, omega, decays, fast)
     fundamental = [a * shape[i] * np.exp(slow * t0) for i in (0, 1)]
     slopes = [np.real(-t0 * fundamental[0]), np.real(1j * t0 * fundamental[0])]
@@ -882,8 +900,14 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     Undamped, sigma is 0 for the ODE at any amplitude, and what the fit reads beside it
     is its leakage of the terms its model leaves out (fourth order: 9.3e-13 1/s at the
     defaults, once the nutation is in the model); that leakage was measured over phi0^3
-    |s| from 3e-8 to 4e-4 over eight points (it grows steeply with the Earth rate) and
-    is not derived, so the bound stays the eigenvalue's (issue 12: still loose).
+    |s| from 3e-8 to 4e-4 over eight points (it grows steeply with the Earth rate). Most
+    of it at the defaults is the nutation the start excites running at a rate the swing
+    shifts (-2.46e-6 relative at phi0 = 0.01 rad, :func:`_start_nutation`), which the fit
+    holds at the second case's: :func:`_fit_bias` reads 0.84, 1.04 and 1.5 of the error
+    at phi0 = 0.01, 0.03 and 0.1, but -4.1 (opposite sign) at earth_rate_scale 700 and
+    -0.02 at spin 200 rad/s, m l = 1 kg m (the nutation's phase drifts 0.86 rad there,
+    beyond a first-order response), so a fourth-order part is still unmodelled and the
+    bound stays the eigenvalue's (issue 12: still loose).
 
     Plus the fit's own resolution, the positions' roundoff over the swing
     (:func:`_fit_noise`) of |s|: at the all-minimum corner (g = 0.1, spin 1 rad/s,
