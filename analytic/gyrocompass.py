@@ -405,6 +405,167 @@ class PendulousCompass:
         _, _, stiffness = self.linearized()
         return np.linalg.solve(stiffness, force)
 
+    def state_rate(self, x: np.ndarray) -> np.ndarray:
+        """x' = f(x) of the reduced equations (7.14) in the state x = (phi - phi_e,
+        theta - theta_e, phi', theta') about the rest (rad, rad/s): the rates and the
+        accelerations q'' = -M(theta)^-1 r, r = :meth:`equation_residual` at q'' = 0."""
+        rest = np.array(self.equilibrium())
+        q, rate = rest + x[:2], x[2:]
+        force = self.equation_residual(q, rate, np.zeros(2))
+        return np.concatenate([rate, np.linalg.solve(self.mass_matrix(q[1]), -force)])
+
+    def slow_cubic_coefficient(
+        self, step: float = 1e-3
+    ) -> tuple[complex, complex, np.ndarray, np.ndarray]:
+        """(s, kappa, kappa_seen, h11) of the slow mode's weakly nonlinear motion, damped or not
+        (7.14; the normal form of a weakly nonlinear oscillation, as the pendulum's
+        1 + phi0^2/16 is its undamped case (7.10)).
+
+        On the slow mode's invariant surface the state is x = z v + z* v* + (h20 z^2 +
+        2 h11 |z|^2 + h02 z*^2)/2 + (h21 z^2 z* + c.c.)/2 + ..., v the slow eigenvector
+        with azimuth 1/2 (so that phi = Re z: |z| is the azimuth amplitude, rad), and the
+        complex amplitude obeys z' = s z + kappa z |z|^2 + O(|z|^5): the amplitude rho
+        decays at sigma - Re(kappa) rho^2 and the phase turns at w + Im(kappa) rho^2 (1/s,
+        kappa in 1/(s rad^2)). With f(x) = L x + B(x, x)/2 + C(x, x, x)/6,
+
+        (2 s - L) h20 = B(v, v),  (s + s* - L) h11 = B(v, v*),
+        kappa = u^T G / 2,  G = C(v, v, v*) + B(v*, h20) + 2 B(v, h11),
+
+        u the left eigenvector (u^T L = s u^T, u^T v = 1). The azimuth itself carries
+        h21's share, phi = Re(z (1 + h21_phi |z|^2)) at that order, with h21/2 = (2 s + s*
+        - L)^-1 (G/2 - v kappa) off the slow mode: while |z|^2 decays as exp(2 Re(s) t),
+        each coordinate's own complex rate moves by kappa_seen_i = kappa + 2 Re(s) h21_i /
+        u_i per rad^2 (u = 2 v the mode's shape; the same as kappa undamped): kappa_seen is
+        (azimuth, tilt). h11 (azimuth, tilt; rad per rad^2) is the swing's second-order
+        mean, h11 |z|^2 (undamped: :meth:`mean_shift`). B and C are central differences of
+        :meth:`state_rate` along unit directions (``step``; their error is step^2
+        relative, 1e-6, and the undamped -Im(kappa) phi0^2/w agreed with
+        :meth:`slow_period_at`'s shift to 1e-5 relative at phi0 = 0.01 rad)."""
+        origin = np.zeros(4)
+        f0 = self.state_rate(origin)
+
+        def along(direction: np.ndarray, order: int) -> np.ndarray:
+            size = float(np.linalg.norm(direction))
+            if size == 0:
+                return np.zeros(4)
+            u = direction / size * step
+            if order == 2:
+                value = self.state_rate(u) - 2 * f0 + self.state_rate(-u)
+            else:
+                value = (
+                    self.state_rate(2 * u)
+                    - 2 * self.state_rate(u)
+                    + 2 * self.state_rate(-u)
+                    - self.state_rate(-2 * u)
+                ) / 2
+            return value * (size / step) ** order
+
+        def real_b(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            return (along(a + b, 2) - along(a - b, 2)) / 4
+
+        def quadratic(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            return (
+                real_b(a.real, b.real)
+                - real_b(a.imag, b.imag)
+                + 1j * (real_b(a.real, b.imag) + real_b(a.imag, b.real))
+            )
+
+        def cubic_aab(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            return (along(a + b, 3) - along(a - b, 3) - 2 * along(b, 3)) / 6
+
+        def real_c(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+            return (
+                along(a + b + c, 3)
+                - along(a + b - c, 3)
+                - along(a - b + c, 3)
+                + along(a - b - c, 3)
+            ) / 24
+
+        def trilinear(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+            total = np.zeros(4, dtype=complex)
+            for pa, fa in ((a.real, 1), (a.imag, 1j)):
+                for pb, fb in ((b.real, 1), (b.imag, 1j)):
+                    for pc, fc in ((c.real, 1), (c.imag, 1j)):
+                        total += fa * fb * fc * real_c(pa, pb, pc)
+            return total
+
+        mass, gyro, stiffness = self.linearized()
+        inverse = np.linalg.inv(mass)
+        linear = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
+        values, vectors = np.linalg.eig(linear)
+        slow = int(np.argmin(np.abs(values - self.modes()[0][0])))
+        s = complex(values[slow])
+        v = vectors[:, slow] / vectors[0, slow] / 2
+        rows = np.linalg.inv(vectors)  # the left eigenvectors, rows[j] @ vectors[:, j] = 1
+        left = rows[slow] / (rows[slow] @ v)
+        r, m = v.real, v.imag
+        # C(v, v, v*) of v = r + i m, by the trilinear form's symmetry
+        cubic = along(r, 3) + cubic_aab(m, r) + 1j * (cubic_aab(r, m) + along(m, 3))
+        h20 = np.linalg.solve(2 * s * np.eye(4) - linear, quadratic(v, v))
+        h11 = np.linalg.solve(2 * s.real * np.eye(4) - linear, quadratic(v, v.conj()))
+        g = cubic + quadratic(v.conj(), h20) + 2 * quadratic(v, h11)
+        kappa = complex(left @ g) / 2
+        parts = rows @ (g / 2 - v * kappa)
+        parts[slow] = 0
+        denominator = 2 * s + s.conjugate() - values
+        denominator[slow] = 1.0  # its part is 0: undamped, 2 s + s* = s exactly
+        h21 = 2 * vectors @ (parts / denominator)
+        shape = 2 * v[:2]
+        seen = kappa + 2 * s.real * h21[:2] / shape
+        self._normal_form = {
+            "step": step,
+            "trilinear": trilinear,
+            "quadratic": quadratic,
+            "linear": linear,
+            "values": values,
+            "vectors": vectors,
+            "rows": rows,
+            "slow": slow,
+            "v": v,
+            "h20": h20,
+            "h11": h11,
+        }
+        return s, kappa, seen, h11[:2]
+
+    def start_nutation(
+        self, azimuth_amplitude: float, step: float = 1e-3
+    ) -> tuple[complex, complex, np.ndarray]:
+        """(s_n, kappa_n, y) of the nutation that a start on the linear slow mode excites
+        (7.14; the normal form of :meth:`slow_cubic_coefficient` with the nutation beside
+        the slow mode): the start x0 = Re(phi0 u) lacks the slow surface's second-order
+        terms (Re(h20) + h11) phi0^2, whose nutation part is y0 = r_n . x0's lack, r_n the
+        nutation's left eigenvector; the nutation's complex rate is then s_n + kappa_n
+        |z|^2 while the swing lasts, with
+
+        kappa_n = r_n^T [C(v, v*, v_n) + B(v_n, h11) + B(v, h_zn*) + B(v*, h_zn)],
+        (s + s_n - L) h_zn = B(v, v_n),  (s* + s_n - L) h_zn* = B(v*, v_n)
+
+        (1/(s rad^2)); y (complex, shape (2,), rad) is the azimuth's and the tilt's
+        nutation, Re(y e^(s_n t)) at its linear rate."""
+        if getattr(self, "_normal_form", None) is None or self._normal_form["step"] != step:
+            self.slow_cubic_coefficient(step)
+        form = self._normal_form
+        values, vectors, rows, slow = form["values"], form["vectors"], form["rows"], form["slow"]
+        v, h20, h11 = form["v"], form["h20"], form["h11"]
+        fast = int(np.argmax(values.imag))
+        s, s_n = values[slow], values[fast]
+        v_n = vectors[:, fast]
+        left = rows[fast]
+        eye = np.eye(4)
+        quadratic, trilinear, linear = form["quadratic"], form["trilinear"], form["linear"]
+        h_zn = np.linalg.solve((s + s_n) * eye - linear, quadratic(v, v_n))
+        h_zbn = np.linalg.solve((s.conjugate() + s_n) * eye - linear, quadratic(v.conj(), v_n))
+        g = (
+            trilinear(v, v.conj(), v_n)
+            + quadratic(v_n, h11)
+            + quadratic(v, h_zbn)
+            + quadratic(v.conj(), h_zn)
+        )
+        kappa_n = complex(left @ g / (left @ v_n))
+        lack = -(h20.real + h11.real) * azimuth_amplitude**2
+        y0 = complex(left @ lack / (left @ v_n))
+        return complex(s_n), kappa_n, 2 * y0 * v_n[:2]
+
     def equation_residual(
         self, q: np.ndarray, rate: np.ndarray, acceleration: np.ndarray
     ) -> np.ndarray:
@@ -497,9 +658,23 @@ class PendulousCompass:
             gtol=1e-15,
         )
         w, c = solution.x[-1], solution.x[:-1].reshape(2, 2 * harmonics + 1)
+        self._series = (float(azimuth_amplitude), harmonics, float(w), c)
         start = c[:, 0] + c[:, 1 : harmonics + 1].sum(axis=1)
         start_rate = w * (c[:, harmonics + 1 :] * k).sum(axis=1)
         return float(2 * math.pi / w), np.concatenate([start, start_rate])
+
+    def slow_orbit_series(
+        self, azimuth_amplitude: float, harmonics: int = SLOW_HARMONICS
+    ) -> tuple[float, np.ndarray]:
+        """(w [rad/s], c) of :meth:`slow_orbit`'s periodic orbit (7.14): c[i] = (c_0, a_1..a_K,
+        b_1..b_K) of q_i(t) = c_0 + sum_k a_k cos(k w t) + b_k sin(k w t), rad, i = 0 the
+        azimuth, 1 the tilt, t = 0 at the azimuth's turning point phi_e + phi0. The k-th
+        harmonic's amplitude grows as phi0^k (the quadratic couplings' k-fold products)."""
+        cached = getattr(self, "_series", None)
+        if cached is None or cached[:2] != (float(azimuth_amplitude), harmonics):
+            self.slow_orbit(azimuth_amplitude, harmonics)
+        _, _, w, c = self._series
+        return w, c.copy()
 
 
 def dimensionless_period(
