@@ -985,3 +985,39 @@ def test_every_panel_labels_its_axes_and_a_broken_line_breaks(registry):
         assert f">{text}</text>" in svg
     data = re.search(r'<path d="(M[^"]*)" stroke="#000"', svg).group(1)
     assert data.count("M") == 2  # the NaN parts the line in two runs
+
+
+def test_a_coarser_sweep_passes_every_point_and_draws_the_curve_of_the_lab_s_own_step(registry):
+    """A sweep in labs/report/sweeps.py's COARSER runs at the step for SWEEP_ACCURACY
+    (the lab's own error model) and says so; at that step every point is within its
+    tolerance, and the convergence quantity's simulated curve lies within 1e-3 of its
+    panel's range of the one the lab's own step draws (the claim that a coarser step
+    draws the same curve). Measured on the cheapest two of the list; the CI's report
+    runs them all."""
+    from labs.report import writer
+    from labs.report.sweeps import COARSER, SWEEP_ACCURACY, report_sweep
+
+    assert "bead_on_rod" not in COARSER  # its side force cannot be read at 1e-4
+    for name in ("simple_pendulum", "heavy_top_nutation"):
+        assert name in COARSER
+        system = registry.get(name)
+        sweep = report_sweep(system)
+        assert sweep.accuracy == SWEEP_ACCURACY
+        run = compare.validate(system).run
+        table, caption, svg = writer._sweep(system, run)
+        assert f"accuracy {SWEEP_ACCURACY:g}" in caption and svg
+        points = len(sweep.values)
+        assert caption.endswith(f"{points} of {points} within every tolerance"), caption
+        quantity = system.convergence.quantity
+        coarse, own = [], []
+        for v in sweep.values:
+            values = {**run.parameters, sweep.parameter: v}
+            (fast,) = compare.run_many(system, [values], accuracy=SWEEP_ACCURACY)
+            (fine,) = compare.run_many(system, [values])
+            assert fast.timestep > 2 * fine.timestep and fast.passed, (name, v)
+            coarse.append(next(q.simulated for q in fast.quantities if q.name == quantity))
+            own.append(next(q.simulated for q in fine.quantities if q.name == quantity))
+        span = max(own) - min(own)
+        assert (
+            span > 0 and max(abs(a - b) for a, b in zip(coarse, own, strict=True)) < 1e-3 * span
+        ), name

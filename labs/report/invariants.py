@@ -115,59 +115,85 @@ def _dofs(model: mujoco.MjModel, joints: list[int]) -> list[int]:
 def _evaluate(
     trajectory: Trajectory, index: np.ndarray, data: mujoco.MjData, world_dofs: list[int]
 ) -> _States:
-    """MuJoCo's values at the sampled states: each state's arrays copied into rows, the
-    maxima taken over the rows afterwards (a numpy call per state and value made this
-    40 times as slow as MuJoCo's own work)."""
+    """MuJoCo's values at the sampled states: each state's arrays copied into one row
+    (one ``np.concatenate`` of views of ``data`` taken once), the sums and maxima taken
+    over the rows afterwards. A numpy call per state and value made this 40 times as
+    slow as MuJoCo's own work; a copy per value (20 a state) still 4 times."""
     model = trajectory.model
-    n, nv = index.size, model.nv
-    energy, kinetic, nefc = np.empty(n), np.empty(n), np.empty(n, dtype=int)
-    angmom, com, linvel = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
-    nonconservative = np.empty((n, 3 * nv + 6 * model.nbody))
-    world = np.empty((n, 5 * nv))
+    n = index.size
     hinges = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
     armature = model.dof_armature[model.jnt_dofadr[hinges]]
     rotors = np.any(armature)
     spin = np.zeros((n, 3))
     dofs = np.asarray(world_dofs, dtype=int)
-    for row, k in enumerate(index):
-        data.time = trajectory.time[k]
-        data.qpos[:] = trajectory.qpos[k]
-        data.qvel[:] = trajectory.qvel[k]
+    # views into data's own arrays (the bindings' arrays alias MjData's memory): each
+    # state's values are read through them without a lookup per value
+    columns = {
+        "energy": data.energy,
+        "angmom": data.subtree_angmom[0],
+        "com": data.subtree_com[0],
+        "linvel": data.subtree_linvel[0],
+        "passive": data.qfrc_passive,
+        "spring": data.qfrc_spring,
+        "actuator": data.qfrc_actuator,
+        "applied": data.qfrc_applied,
+        "xapplied": data.xfrc_applied.reshape(-1),
+        "fluid": data.qfrc_fluid,
+        "gravcomp": data.qfrc_gravcomp,
+    }
+    views = list(columns.values())
+    where, at = {}, 0
+    for key, view in columns.items():
+        where[key] = slice(at, at + view.size)
+        at += view.size
+    rows = np.empty((n, at))
+    nefc = np.empty(n, dtype=int)
+    qpos, qvel, act = data.qpos, data.qvel, data.act
+    times, qpos_rec, qvel_rec, act_rec = (
+        trajectory.time,
+        trajectory.qpos,
+        trajectory.qvel,
+        trajectory.act,
+    )
+    for row, k in enumerate(index.tolist()):
+        data.time = times[k]
+        qpos[:] = qpos_rec[k]
+        qvel[:] = qvel_rec[k]
         if model.na:
-            data.act[:] = trajectory.act[k]
+            act[:] = act_rec[k]
         mujoco.mj_forward(model, data)
         mujoco.mj_energyPos(model, data)
         mujoco.mj_energyVel(model, data)
         mujoco.mj_subtreeVel(model, data)
-        energy[row] = data.energy[0] + data.energy[1]
-        kinetic[row] = data.energy[1]
+        np.concatenate(views, out=rows[row])
         nefc[row] = data.nefc
-        angmom[row] = data.subtree_angmom[0]
-        com[row] = data.subtree_com[0]
-        linvel[row] = data.subtree_linvel[0]
         if rotors:
             spin[row] = _armature_momentum(model, data, hinges, armature)
-        line = nonconservative[row]
-        line[:nv] = data.qfrc_passive
-        line[:nv] -= data.qfrc_spring
-        line[nv : 2 * nv] = data.qfrc_actuator
-        line[2 * nv : 3 * nv] = data.qfrc_applied
-        line[3 * nv :] = data.xfrc_applied.ravel()
-        line = world[row]
-        line[:] = 0.0
-        m = dofs.size
-        line[:m] = data.qfrc_passive[dofs]
-        line[m : 2 * m] = data.qfrc_actuator[dofs]
-        line[2 * m : 3 * m] = data.qfrc_applied[dofs]
-        line[3 * nv : 4 * nv] = data.qfrc_fluid
-        line[4 * nv :] = data.qfrc_gravcomp
+
+    def part(key: str) -> np.ndarray:
+        return rows[:, where[key]]
+
+    energy = part("energy")
+    passive = part("passive")
+    nonconservative = np.hstack(
+        [passive - part("spring"), part("actuator"), part("applied"), part("xapplied")]
+    )
+    world = np.hstack(
+        [
+            passive[:, dofs],
+            part("actuator")[:, dofs],
+            part("applied")[:, dofs],
+            part("fluid"),
+            part("gravcomp"),
+        ]
+    )
     mass = float(model.body_subtreemass[0])
     return _States(
-        energy=energy,
-        kinetic=kinetic,
-        angmom_com=angmom + spin,
-        com=com,
-        linmom=mass * linvel,
+        energy=energy[:, 0] + energy[:, 1],
+        kinetic=energy[:, 1].copy(),
+        angmom_com=part("angmom") + spin,
+        com=part("com").copy(),
+        linmom=mass * part("linvel"),
         nefc=int(nefc.max(initial=0)),
         nonconservative=float(np.max(np.abs(nonconservative), initial=0.0)),
         world_joint_force=float(np.max(np.abs(world), initial=0.0)),

@@ -127,10 +127,14 @@ def _envelope(x: np.ndarray, y: np.ndarray, buckets: int = 500) -> tuple[np.ndar
         return x, y
     edges = np.linspace(0, n, buckets + 1).astype(int)
     finite = np.where(np.isfinite(y), y, 0.0)
+    starts = edges[:-1]  # every bucket holds at least 2 samples (n > 2 buckets)
+    # each bucket's first smallest and first largest sample (as argmin and argmax pick),
+    # for all buckets at once: a numpy call per bucket was a quarter of the figures' time
+    bucket = np.repeat(np.arange(buckets), np.diff(edges))
     keep = [np.array([0, n - 1])]
-    for low, high in zip(edges[:-1], edges[1:], strict=True):
-        part = finite[low:high]
-        keep.append(np.array([low + int(np.argmin(part)), low + int(np.argmax(part))]))
+    for extreme in (np.minimum, np.maximum):
+        at = np.flatnonzero(finite == extreme.reduceat(finite, starts)[bucket])
+        keep.append(at[np.unique(bucket[at], return_index=True)[1]])
     index = np.unique(np.concatenate(keep))
     return x[index], y[index]
 

@@ -151,7 +151,15 @@ class Staging:
         """The cost of :meth:`part` in steps of the run (``steps`` times its cases): one
         pass for the invariants and the view, and the sweep's runs."""
         sweep = report_sweep(system)
-        return steps * (1 + (sweep.points if sweep else 0))
+        if sweep is None:
+            return steps
+        # a sweep at a coarser accuracy target runs fewer steps: h scales as
+        # (target / estimate)^(1/order) (System.timestep_for)
+        fewer = 1.0
+        if sweep.accuracy is not None:
+            own = system.default_accuracy(system.params({}))
+            fewer = (own / sweep.accuracy) ** (1 / system.convergence.expected_order)
+        return steps + int(steps * sweep.points * fewer)
 
     def part(self, system: System, run: compare.RunResult) -> Part:
         """The page's parts made from ``run``'s trajectories: safe in a forked worker
@@ -647,12 +655,14 @@ def _sweep(
     parameter, values = sweep.parameter, list(sweep.values)
     start, stop = values[0], values[-1]
     unit = next(q.unit for q in system.parameters() if q.name == parameter)
-    reused = _reusable(system, run)
+    reused = sweep.accuracy is None and _reusable(system, run)
     try:
         results = [
             run
             if reused and v == run.parameters[parameter]
-            else compare.run_many(system, [{**run.parameters, parameter: v}])[0]
+            else compare.run_many(
+                system, [{**run.parameters, parameter: v}], accuracy=sweep.accuracy
+            )[0]
             for v in values
         ]
     except (InputError, SimulationFailed, MeasurementFailed) as error:
@@ -697,7 +707,9 @@ def _sweep(
     failed = sum(not r.passed for r in results)
     caption = (
         f"{parameter} from {start:g} to {stop:g} {unit_text(unit)}".rstrip()
-        + f", {sweep.description()}, each its own run (the other parameters as validated): "
+        + f", {sweep.description()}, each its own run (the other parameters as validated"
+        + (f"; {sweep.step_description()}" if sweep.accuracy is not None else "")
+        + "): "
         f"{len(values) - failed} of {len(values)} within every tolerance"
     )
     svg = plots.sweep(parameter, unit, values, quantities)
