@@ -672,10 +672,13 @@ def math_report(validations, tmp_path_factory) -> Path:
 def test_the_views_share_one_copy_of_the_viewer_script(report):
     if not _view_available():
         raise AssertionError("no view to check")
+    from labs.report.packed_script import payload
     from labs.view.page import viewer_script
 
     shared = report / "assets" / "meshcat-viewer.min.js"
-    assert shared.read_bytes() == viewer_script()
+    # packed: meshcat's very bytes, deflated behind the inflater, a third of their size
+    assert payload(shared.read_text(encoding="utf-8")) == viewer_script()
+    assert shared.stat().st_size < 0.4 * len(viewer_script())
     for name in SYSTEMS:
         view = (report / "systems" / name / "view.html").read_text()
         assert '<script src="../../assets/meshcat-viewer.min.js"></script>' in view
@@ -1021,3 +1024,24 @@ def test_a_coarser_sweep_passes_every_point_and_draws_the_curve_of_the_lab_s_own
         assert (
             span > 0 and max(abs(a - b) for a, b in zip(coarse, own, strict=True)) < 1e-3 * span
         ), name
+
+
+def test_chromium_inflates_a_packed_script_to_its_very_text(browser):
+    """labs/report/packed_script.py's inflater, in Chromium, on each kind of DEFLATE
+    block: stored (zlib level 0), fixed Huffman (a short text at level 9) and dynamic
+    Huffman with long repeats (a long text); and the packed viewer makes MeshCat."""
+    from labs.report.packed_script import packed_script
+    from labs.view.page import viewer_script
+
+    words = " ".join(f"x{k * k % 997}é" for k in range(20000))  # UTF-8, repeats far back
+    cases = [("short, fixed codes", "a = 1;", 9), ("stored", words[:70000], 0)]
+    cases.append(("long, dynamic codes", words, 9))
+    page = browser.new_page()
+    page.set_content("<!DOCTYPE html><html><head></head><body></body></html>")
+    for label, text, level in cases:
+        source = f"window.inflated = {json.dumps(text)};".encode()
+        page.add_script_tag(content=packed_script(source, level))
+        assert page.evaluate("() => window.inflated") == text, label
+    page.add_script_tag(content=packed_script(viewer_script()))
+    assert page.evaluate("() => typeof MeshCat.Viewer") == "function"
+    page.close()

@@ -350,14 +350,22 @@ VIEWER_SCRIPT = "assets/meshcat-viewer.min.js"
 
 
 def _shared_viewer_script(folder: Path) -> str | None:
-    """Write the views' shared files once into the report (meshcat's script, 0.85 MB, and
-    the page's own script and style, 22 kB, which every view would otherwise inline);
-    their folder's URL from a system's view page, or None if labs.view is unavailable."""
+    """Write the views' shared files once into the report (meshcat's script, and the
+    page's own script and style, 22 kB, which every view would otherwise inline); their
+    folder's URL from a system's view page, or None if labs.view is unavailable.
+
+    meshcat's script (0.85 MB, the report's largest file) is written packed
+    (:mod:`labs.report.packed_script`: deflated, 0.28 MB with its inflater), under its
+    own name, so every view's ``<script src>`` loads it as it is."""
     try:
-        from labs.view.page import write_shared_assets
+        from labs.view.page import SHARED_ASSETS, viewer_script, write_shared_assets
     except ImportError:
         return None
-    write_shared_assets(folder / VIEW_ASSETS)
+    from labs.report.packed_script import packed_script
+
+    assets = folder / VIEW_ASSETS
+    write_shared_assets(assets)
+    (assets / SHARED_ASSETS["viewer"]).write_text(packed_script(viewer_script()), "utf-8")
     return f"../../{VIEW_ASSETS}"  # from systems/<name>/view.html
 
 
