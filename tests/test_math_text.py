@@ -59,6 +59,75 @@ def test_no_reason_writes_a_formula_in_plain_text(registry):
     )
 
 
+#: a subscripted name written plainly: one or two letters and a number (``l1``, ``m2``,
+#: ``H_30``, ``I3``), not ``RK4`` (the integrator's name) nor ``x5`` after a space (this
+#: project's prose for "times 5"; ``|x1|`` is a name); and a primed name (``phi'``,
+#: ``r'``, ``x''``), not a plural's possessive (``the bodies' ``: a longer word)
+SUBSCRIPTED = re.compile(r"(?<![\w.$\\'])(?:(?!RK\d)(?!x\d)[A-Za-z]{1,2}_?\d+|(?<=[|/])x\d+)\b")
+PRIMED = re.compile(
+    r"(?<![\w'])(?:[A-Za-z]|" + "|".join(_GREEK.split()) + r")(?:_?\d+)?'+(?![A-Za-z])"
+)
+
+#: systems whose lab files other engineers rewrite this round (the gyrocompasses, the tops'
+#: common reasons, the torque-free bodies, the vibration labs, the spring chain and the
+#: double pendulum) and the projectile's notes (an f-string), with their plain names left:
+#: the list may only shrink (a system here with none left fails, so it is taken off)
+KNOWN_PLAIN = {
+    "damped_gyrocompass": 4,
+    "gyrocompass": 5,
+    "gyrocompass_scaled": 2,
+    "pendulous_gyrocompass": 4,
+    "spring_chain": 7,
+    "vibration_absorber": 17,
+    "projectile": 1,
+    "double_pendulum": 6,
+    "gyroscope": 4,
+    "heavy_top_nutation": 7,
+    "heavy_top_steady": 5,
+    "sleeping_top": 5,
+    "torque_free_asymmetric": 12,
+    "torque_free_symmetric": 9,
+    "damping_regimes": 7,
+    "forced_vibration": 1,
+    "free_vibration": 1,
+    "rectangular_pulse": 5,
+    "step_response": 4,
+}
+
+
+def test_no_text_writes_a_subscripted_or_primed_name_in_plain_text(registry):
+    """Reasons, descriptions, notes and parameters write ``$l_1$``, ``$m_2$``,
+    ``$H = C \\omega_3$``, ``$\\dot\\phi$`` as TeX: ``l1`` or ``phi'`` in prose print as
+    plain text beside typeset formulas."""
+    found: dict[str, list[str]] = {}
+    for name, where, text in _texts(registry):
+        outside = MATH.sub(" ", text)
+        for pattern in (SUBSCRIPTED, PRIMED):
+            for match in pattern.finditer(outside):
+                found.setdefault(name, []).append(f"{where}: {match.group(0)!r}")
+    new = {n: v for n, v in found.items() if len(v) > KNOWN_PLAIN.get(n, 0)}
+    assert not new, "plain subscripted or primed names (write them as $TeX$):\n" + "\n".join(
+        f"{n}: {v}" for n, v in new.items()
+    )
+    fixed = sorted(n for n in KNOWN_PLAIN if len(found.get(n, [])) < KNOWN_PLAIN[n])
+    assert not fixed, f"fewer plain names left: lower or remove KNOWN_PLAIN's entries {fixed}"
+
+
+@pytest.mark.parametrize(
+    "text", ["length l1", "mass m2", "H = C w3", "H_30", "mean phi' over", "r' along", "|x1|"]
+)
+def test_the_subscript_check_catches_plain_names(text):
+    assert SUBSCRIPTED.search(text) or PRIMED.search(text)
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["RK4's phase", "x SAFETY, x5, plus", "a bound, x1.2 for scale", "the bodies' axes", "1e-9"],
+)
+def test_the_subscript_check_passes_prose(text):
+    assert not (SUBSCRIPTED.search(text) or PRIMED.search(text))
+
+
 #: a capital Greek letter's name as a word (``Omega t``): prose never writes these
 CAPITAL_GREEK = re.compile(r"\b(?:Gamma|Delta|Theta|Lambda|Xi|Pi|Sigma|Phi|Psi|Omega)(?:_?\d+)?\b")
 

@@ -53,7 +53,7 @@ class BallParams(ContactParams):
         unit="m/s",
         min=0.2,
         max=10.0,
-        description="speed v0 at the first touch-down (a drop from $h_0 = v_0^2/(2 g)$)",
+        description="speed $v_0$ at the first touch-down (a drop from $h_0 = v_0^2/(2 g)$)",
     )
     bounces: float = param(
         4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed", integer=True
@@ -166,7 +166,7 @@ class BouncingBall(System):
         Quantity(
             "restitution",
             "1",
-            "e of the first impact at v0 (exit / impact speed)",
+            "e of the first impact at $v_0$ (exit / impact speed)",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, p.impact_speed),
             "RK4 on the contact oscillator, $5 (\\omega h)^4/120$; release on a step boundary "
@@ -175,7 +175,7 @@ class BouncingBall(System):
         Quantity(
             "restitution_slow",
             "1",
-            "e of the first impact at v0/2",
+            "e of the first impact at $v_0/2$",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
             "RK4 on the contact, plus the release kink inside a step, $|df/dt|\\, h^2/8v$",
@@ -183,7 +183,7 @@ class BouncingBall(System):
         Quantity(
             "gravity_shift",
             "1",
-            "e at v0 minus the e asked (gravity during the contact; 0 for the ideal impact)",
+            "e at $v_0$ minus the e asked (gravity during the contact; 0 for the ideal impact)",
             "absolute",
             lambda p, dt: p.restitution * _ball_first_tolerance(p, dt, p.impact_speed),
             "the restitution's tolerance, in absolute terms",
@@ -220,7 +220,7 @@ class BouncingBall(System):
         Quantity(
             "textbook_gap",
             "1",
-            "height ratio / $e^{2n}$ - 1: the distance to the ideal h_n = $e^{2n}$ h0",
+            "height ratio / $e^{2n}$ - 1: the distance to the ideal $h_n = e^{2n} h_0$",
             "absolute",
             lambda p, dt: (
                 _ball_sequence_tolerance(p, dt)

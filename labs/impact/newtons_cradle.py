@@ -59,7 +59,7 @@ class CradleParams(ContactParams):
         unit="m/s",
         min=0.05,
         max=5.0,
-        description="speed v0 of the first ball as it touches the second",
+        description="speed $v_0$ of the first ball as it touches the second",
     )
     gap: float = param(
         0.03,
@@ -209,8 +209,8 @@ class NewtonsCradle(System):
         "error. MuJoCo, touching row: every ball presses on its neighbours at once, and "
         "the soft contacts form a chain of springs that spreads the pulse: several balls "
         "leave moving and the first one bounces back (5 balls, e = 0.8: the last leaves at "
-        "0.371 v0 against the textbook's 0.656 v0, the first at -0.441 v0 where the "
-        "textbook's drifts slowly forward; 3 balls, e = 1: 0.672 v0 and -0.333 v0 against "
+        "$0.371 v_0$ against the textbook's $0.656 v_0$, the first at $-0.441 v_0$ where the "
+        "textbook's drifts slowly forward; 3 balls, e = 1: $0.672 v_0$ and $-0.333 v_0$ against "
         "1 and 0). The reference for it is the same soft-contact law solved by scipy "
         "(soft_chain_velocities: MuJoCo's coupled soft-constraint problem, NNLS form). A "
         "real cradle's steel balls are Hertzian (force $\\propto x^{1.5}$), stiffer as they press, "
@@ -221,7 +221,7 @@ class NewtonsCradle(System):
         Quantity(
             "touching_last_speed",
             "1",
-            "touching row: last ball's speed / v0",
+            "touching row: last ball's speed / $v_0$",
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
             "each contact's ending inside a step, read from the reference: a kink of slope "
@@ -232,7 +232,7 @@ class NewtonsCradle(System):
         Quantity(
             "touching_first_speed",
             "1",
-            "touching row: first ball's speed / v0",
+            "touching row: first ball's speed / $v_0$",
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
             "as touching_last_speed",
@@ -240,7 +240,7 @@ class NewtonsCradle(System):
         Quantity(
             "touching_textbook_gap",
             "1",
-            "touching row: last ball's speed minus the textbook's (binary impacts), over v0",
+            "touching row: last ball's speed minus the textbook's (binary impacts), over $v_0$",
             "absolute",
             lambda p, dt: _cradle_touching_tolerance(p, dt),
             "as touching_last_speed (the textbook value is exact)",
@@ -249,7 +249,7 @@ class NewtonsCradle(System):
         Quantity(
             "momentum_change",
             "1",
-            "touching row: |sum m v - m v0| / (m v0)",
+            "touching row: $|\\sum m v - m v_0| / (m v_0)$",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt),
             f"{BOUND} contact forces are internal: round-off, $4 \\epsilon N$ over the "
@@ -258,7 +258,7 @@ class NewtonsCradle(System):
         Quantity(
             "gapped_last_speed",
             "1",
-            "gapped row: last ball's speed / v0",
+            "gapped row: last ball's speed / $v_0$",
             "absolute",
             lambda p, dt: _cradle_gapped_tolerance(p, dt),
             "first impact RK4 only; each later one touch-down $b h/2$ and release "
@@ -267,7 +267,7 @@ class NewtonsCradle(System):
         Quantity(
             "first_exchange",
             "1",
-            "gapped row: second ball's speed / v0 right after the first impact, (1 + e)/2",
+            "gapped row: second ball's speed / $v_0$ right after the first impact, (1 + e)/2",
             "relative",
             lambda p, dt: rk4_contact_error(p, dt),
             "one impact on the step grid: RK4 over the contact, $5 (\\omega h)^4/120$",

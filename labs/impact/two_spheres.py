@@ -36,17 +36,17 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class SpheresParams(ContactParams):
-    mass1: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass m1 of sphere 1")
-    mass2: float = param(3.0, unit="kg", min=0.01, max=100.0, description="mass m2 of sphere 2")
+    mass1: float = param(1.0, unit="kg", min=0.01, max=100.0, description="mass $m_1$ of sphere 1")
+    mass2: float = param(3.0, unit="kg", min=0.01, max=100.0, description="mass $m_2$ of sphere 2")
     velocity1: float = param(
         2.0,
         unit="m/s",
         min=-10.0,
         max=10.0,
-        description="velocity v1 of sphere 1 along x (it is on the left)",
+        description="velocity $v_1$ of sphere 1 along x (it is on the left)",
     )
     velocity2: float = param(
-        -0.5, unit="m/s", min=-10.0, max=10.0, description="velocity v2 of sphere 2 along x"
+        -0.5, unit="m/s", min=-10.0, max=10.0, description="velocity $v_2$ of sphere 2 along x"
     )
 
 
@@ -125,7 +125,7 @@ class TwoSpheres(System):
                 _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
             ),
             "the separating speed's relative bound (RK4 over the contact, release on "
-            "the step grid) times the separating speed e (v1 - v2)",
+            "the step grid) times the separating speed $e (v_1 - v_2)$",
         ),
         Quantity(
             "velocity2_final",
@@ -148,7 +148,7 @@ class TwoSpheres(System):
         Quantity(
             "momentum_change",
             "1",
-            "|p_after - p_before| / (m1 |v1| + m2 |v2|)",
+            "$|p_{after} - p_{before}| / (m_1 |v_1| + m_2 |v_2|)$",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt),
             f"{BOUND} internal forces: MuJoCo applies $J^T f$ to both bodies, so momentum "
@@ -161,7 +161,7 @@ class TwoSpheres(System):
             "absolute",
             lambda p, dt: 2 * p.restitution**2 * _spheres_tolerance(p, dt) + FLOOR,
             "$(1 - e^2) m_1 m_2 (v_1 - v_2)^2 / (2 (m_1 + m_2)) / T_0$ moves by $2 e^2\\, de/e$ at "
-            "most (the relative-motion energy is at most T0)",
+            "most (the relative-motion energy is at most $T_0$)",
         ),
         Quantity(
             "contact_duration",

@@ -203,8 +203,9 @@ class CoupledPendulums(System):
             "$2 \\pi/(\\omega_2 - \\omega_1)$, from the energy exchange",
             "relative",
             lambda p, dt: _beat_tolerance(p, dt),
-            "RK4 moves w2 - w1 by $5 (\\omega h)^4/120$ of itself, x SAFETY; the amplitude shifts "
-            "over w2 - w1, x2; the modes' cross-coupling through the spring in the beat, "
+            "RK4 moves $\\omega_2 - \\omega_1$ by $5 (\\omega h)^4/120$ of itself, x SAFETY; "
+            "the amplitude shifts over $\\omega_2 - \\omega_1$, x2; the modes' cross-coupling "
+            "through the spring in the beat, "
             "$c A^2/(8 \\omega_1 \\omega_2)$ with $c = k a^2/(m L^2)$, x2",
         ),
     )

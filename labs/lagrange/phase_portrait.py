@@ -269,7 +269,7 @@ class PortraitPendulum(System):
         Quantity(
             "contour_deviation",
             "1",
-            "max |H(q, p) - H0| / (2 m g L) over the portrait's orbits",
+            "$\\max |H(q, p) - H_0| / (2 m g L)$ over the portrait's orbits",
             "absolute",
             lambda p, dt: _portrait_energy_tolerance(p, dt, max(PORTRAIT_LEVELS)),
             "RK4 energy loss $N (\\omega_0 h)^6/72$ of the top orbit's energy, x SAFETY",
@@ -294,7 +294,8 @@ class PortraitPendulum(System):
         Quantity(
             "separatrix_time",
             "s",
-            "time from the bottom to q = 3 rad on the separatrix, atanh(sin(q/2))/w0",
+            "time from the bottom to q = 3 rad on the separatrix, "
+            "$\\operatorname{atanh}(\\sin(q/2))/\\omega_0$",
             "relative",
             lambda p, dt: _separatrix_tolerance(p, dt),
             "RK4 phase error at $2 \\omega_0$, x SAFETY, plus $dt/dE$ times the energy lost",

@@ -56,7 +56,7 @@ class RodParams:
         unit="m",
         min=0.05,
         max=ROD_HALF_LENGTH,
-        description="the beads' release radius r0, at rest on the rod",
+        description="the beads' release radius $r_0$, at rest on the rod",
         state=True,
     )
     spin: float = param(
@@ -64,7 +64,7 @@ class RodParams:
         unit="rad/s",
         min=0.1,
         max=20.0,
-        description="the rod's spin w0 at release",
+        description="the rod's spin $\\omega_0$ at release",
         state=True,
     )
     cycles: float = param(

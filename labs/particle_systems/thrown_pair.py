@@ -43,16 +43,16 @@ LAUNCH_HEIGHT = 1.0
 
 @dataclass(frozen=True)
 class ThrownPairParams:
-    mass1: float = param(1.0, unit="kg", min=0.1, max=10.0, description="first mass m1")
-    mass2: float = param(2.0, unit="kg", min=0.1, max=10.0, description="second mass m2")
+    mass1: float = param(1.0, unit="kg", min=0.1, max=10.0, description="first mass $m_1$")
+    mass2: float = param(2.0, unit="kg", min=0.1, max=10.0, description="second mass $m_2$")
     stiffness: float = param(
         200.0, unit="N/m", min=10.0, max=2000.0, description="spring stiffness k"
     )
     natural_length: float = param(
-        0.5, unit="m", min=0.1, max=2.0, description="spring's natural length l0"
+        0.5, unit="m", min=0.1, max=2.0, description="spring's natural length $l_0$"
     )
     speed: float = param(
-        8.0, unit="m/s", min=1.0, max=30.0, description="centre of mass's launch speed v0"
+        8.0, unit="m/s", min=1.0, max=30.0, description="centre of mass's launch speed $v_0$"
     )
     angle: float = param(
         1.0471975511965976,
@@ -67,7 +67,7 @@ class ThrownPairParams:
         unit="rad/s",
         min=0.0,
         max=20.0,
-        description="the pair's initial rate of turning w0 about the centre of mass "
+        description="the pair's initial rate of turning $\\omega_0$ about the centre of mass "
         "(about y: it tumbles in the plane of the throw)",
         state=True,
     )
@@ -76,7 +76,7 @@ class ThrownPairParams:
         unit="m",
         min=0.0,
         max=0.3,
-        description="initial stretch s0 beyond the natural length (the vibration)",
+        description="initial stretch $s_0$ beyond the natural length (the vibration)",
         state=True,
     )
     g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")

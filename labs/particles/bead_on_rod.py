@@ -53,7 +53,7 @@ ARMATURE = 1e12
 class BeadParams:
     rate: float = param(1.0, unit="rad/s", min=0.1, max=100.0, description="rod's rate w")
     start: float = param(
-        0.1, unit="m", min=0.01, max=1.0, description="release distance r0 along the rod"
+        0.1, unit="m", min=0.01, max=1.0, description="release distance $r_0$ along the rod"
     )
     rod_length: float = param(
         2.0, unit="m", min=0.1, max=10.0, description="rod length L (the bead must stay on)"
@@ -64,7 +64,7 @@ class BeadParams:
         unit="s",
         min=0.001,
         max=100.0,
-        description="time after release at which r, r' and the side force are read",
+        description="time after release at which r, $r'$ and the side force are read",
         state=True,
     )
 
@@ -261,7 +261,7 @@ class BeadOnRod(System):
         Quantity(
             "radial_speed",
             "m/s",
-            "r' along the rod at at_time",
+            "$r'$ along the rod at at_time",
             "relative",
             _speed_tolerance,
             _RK4_REASON.replace("by then", "by then, times $\\coth \\omega t$"),
@@ -278,7 +278,7 @@ class BeadOnRod(System):
         Quantity(
             "rate_drift",
             "1",
-            "max |w - w0|/w0 of the rod over the run",
+            "$\\max |\\omega - \\omega_0|/\\omega_0$ of the rod over the run",
             "absolute",
             _rate_tolerance,
             "the armature $I$ keeps $(I + m r^2) \\omega$: $\\omega$ falls by "

@@ -56,7 +56,7 @@ class ChargedParams:
         0.4, unit="V/m", min=0.0, max=100.0, description="electric field E, along y (0: none)"
     )
     speed: float = param(
-        1.0, unit="m/s", min=0.01, max=100.0, description="launch speed v0, along x"
+        1.0, unit="m/s", min=0.01, max=100.0, description="launch speed $v_0$, along x"
     )
     periods: float = param(
         3.0, unit="1", min=1.0, max=50.0, description="cyclotron periods simulated", state=True

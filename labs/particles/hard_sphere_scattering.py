@@ -72,13 +72,13 @@ class HardSphereParams:
         0.5, unit="m", min=0.0, max=2.0, description="impact parameter b", state=True
     )
     particle_radius: float = param(
-        0.1, unit="m", min=0.01, max=1.0, description="radius R1 of the moving particle"
+        0.1, unit="m", min=0.01, max=1.0, description="radius $R_1$ of the moving particle"
     )
     target_radius: float = param(
-        0.9, unit="m", min=0.1, max=10.0, description="radius R2 of the fixed sphere"
+        0.9, unit="m", min=0.1, max=10.0, description="radius $R_2$ of the fixed sphere"
     )
     speed: float = param(
-        1.0, unit="m/s", min=0.1, max=10.0, description="arrival speed v0", state=True
+        1.0, unit="m/s", min=0.1, max=10.0, description="arrival speed $v_0$", state=True
     )
     contact_time: float = param(
         0.01,
@@ -213,7 +213,7 @@ class HardSphereScattering(System):
         Quantity(
             "speed_kept",
             "1",
-            "speed after the contact over v0 (an undamped contact keeps it)",
+            "speed after the contact over $v_0$ (an undamped contact keeps it)",
             "absolute",
             _speed_tolerance,
             "RK4 drains the contact's oscillation by $(\\omega h)^6/72$ of its energy a "

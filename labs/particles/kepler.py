@@ -229,7 +229,7 @@ class Kepler(System):
         Quantity(
             "angular_momentum_drift",
             "1",
-            "max |h - h0|/h0, h = x v_y - y v_x",
+            "$\\max |h - h_0|/h_0$, $h = x v_y - y v_x$",
             "absolute",
             _tolerance("angular_momentum_drift"),
             _REASON,

@@ -38,7 +38,7 @@ STEPS_PER_SCALE = 40
 
 @dataclass(frozen=True)
 class ProjectileParams:
-    speed: float = param(20.0, unit="m/s", min=0.1, max=100.0, description="launch speed v0")
+    speed: float = param(20.0, unit="m/s", min=0.1, max=100.0, description="launch speed $v_0$")
     angle: float = param(
         0.7853981633974483,
         unit="rad",

@@ -77,9 +77,9 @@ class RocketParams:
         max=1000.0,
         description="burn rate $\\mu$ (mass expelled a second)",
     )
-    launch_mass: float = param(1000.0, unit="kg", min=1.0, max=1e5, description="launch mass m0")
+    launch_mass: float = param(1000.0, unit="kg", min=1.0, max=1e5, description="launch mass $m_0$")
     mass_ratio: float = param(
-        4.0, unit="1", min=1.1, max=20.0, description="mass ratio m0/m1 at burnout"
+        4.0, unit="1", min=1.1, max=20.0, description="mass ratio $m_0/m_1$ at burnout"
     )
     g: float = param(9.81, unit="m/s^2", min=0.5, max=30.0, description="gravity g (second rocket)")
 

@@ -62,12 +62,12 @@ class RutherfordParams:
         1.0, unit="N m^2", min=0.1, max=10.0, description="repulsion k (force $k/r^2$)"
     )
     mass: float = param(1.0, unit="kg", min=0.1, max=10.0, description="particle mass m")
-    speed: float = param(1.0, unit="m/s", min=0.3, max=3.0, description="arrival speed v0")
+    speed: float = param(1.0, unit="m/s", min=0.3, max=3.0, description="arrival speed $v_0$")
     impact_parameter: float = param(
         1.0, unit="m", min=0.1, max=10.0, description="impact parameter b", state=True
     )
     start: float = param(
-        20.0, unit="m", min=20.0, max=100.0, description="start (and end) distance r0"
+        20.0, unit="m", min=20.0, max=100.0, description="start (and end) distance $r_0$"
     )
 
 
@@ -131,7 +131,7 @@ class Rutherford(System):
         Quantity(
             "deflection",
             "rad",
-            "angle the velocity turned through, from r0 in to r0 out",
+            "angle the velocity turned through, from $r_0$ in to $r_0$ out",
             "absolute",
             _tolerance("deflection"),
             _REASON,
@@ -139,7 +139,7 @@ class Rutherford(System):
         Quantity(
             "transit_time",
             "s",
-            "time from r0 in to r0 out",
+            "time from $r_0$ in to $r_0$ out",
             "relative",
             _tolerance("transit_time"),
             _REASON,

@@ -90,7 +90,7 @@ class SimplePendulum(System):
             "$T / T_0$, exact over small-angle period",
             "relative",
             lambda p, dt: _simple_period_tolerance(p, dt),
-            "as the period: T0 is exact, so the ratio carries the period's error",
+            "as the period: $T_0$ is exact, so the ratio carries the period's error",
             presented=lambda p, period: period / theory.small_angle_period(p.length, p.g),
         ),
         Quantity(

@@ -48,7 +48,11 @@ MIN_SLIDE_TIMECONSTS = 10.0
 @dataclass(frozen=True)
 class StruckParams:
     v0: float = param(
-        0.1, unit="m/s", min=0.001, max=10.0, description="launch speed v0 of the centre (no spin)"
+        0.1,
+        unit="m/s",
+        min=0.001,
+        max=10.0,
+        description="launch speed $v_0$ of the centre (no spin)",
     )
     radius: float = param(0.1, unit="m", min=0.01, max=0.5, description="ball radius r")
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="ball mass m")
@@ -342,7 +346,7 @@ class StruckBall(System):
         Quantity(
             "speed_ratio",
             "1",
-            "v / v0 once rolling, against the textbook's 5/7",
+            "$v / v_0$ once rolling, against the textbook's 5/7",
             "relative",
             lambda p, dt: 1.2 * _struck_ideal_ratio_gap(p) + FLOOR,
             "informational: the gap to the ideal is the soft contact's (lever arm "

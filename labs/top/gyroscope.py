@@ -275,7 +275,7 @@ class Gyroscope(System):
         Quantity(
             "axial_inertia",
             "kg m^2",
-            "MuJoCo's compiled I3 of the wheel",
+            "MuJoCo's compiled $I_3$ of the wheel",
             "relative",
             8 * EPS,
             f"{BOUND} compiler arithmetic on a cylinder, a few float64 operations: "

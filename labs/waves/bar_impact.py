@@ -212,7 +212,7 @@ class BarImpact(System):
         "A free steel bar (c = 5064 m/s), lumped into N segments (N + 1 nodes, the ends "
         "with half a segment's mass), strikes a wall end-on at 1 m/s. The wall is a "
         "one-sided linear spring kappa k on the leading node, a tendon spring with a dead "
-        "band at u_0 > 0 (MuJoCo's contact is a constraint, not a spring with a closed "
+        "band at $u_0$ > 0 (MuJoCo's contact is a constraint, not a spring with a closed "
         "form). Graded: the "
         "contact time and the speed after it, against the lumped bar's exact solution by "
         "modes. Shown: their gaps to the continuous bar's 2L/c and v. The wall's "
