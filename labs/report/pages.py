@@ -13,6 +13,7 @@ browser lays MathML out). Numbers are shown with the digits their tolerance reso
 
 from __future__ import annotations
 
+import functools
 import html
 import math
 import re
@@ -145,9 +146,12 @@ _TAG = re.compile(r"</?([A-Za-z][\w-]*)")
 _BARE_AMP = re.compile(r"&(?!#x[0-9A-Fa-f]+;|#\d+;|[A-Za-z]+;)")
 
 
+@functools.cache
 def _mathml(tex: str) -> str | None:
     """``tex`` as inline MathML, or None if latex2mathml fails or emits anything but
-    MathML elements (its output is checked, never trusted as HTML)."""
+    MathML elements (its output is checked, never trusted as HTML). Cached: the 64
+    systems' texts hold 1860 spans, 1057 of them different, at 0.34 ms a conversion
+    (the parent writes the pages alone, after the pool)."""
     try:
         from latex2mathml.converter import convert
 

@@ -210,7 +210,7 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
             title="every quantity: error / tolerance (≤ 1 passes)",
             ylog=True,
             levels=[Level(1.0, TOLERANCE, dash="5 3", label="tolerance")],
-            legend=len(quantities) <= 6,
+            legend=len(quantities) <= 8,
             empty_message="every error is 0",
         )
     )
