@@ -148,7 +148,7 @@ class TwoSpheres(System):
         Quantity(
             "momentum_change",
             "1",
-            "$|p_{after} - p_{before}| / (m_1 |v_1| + m_2 |v_2|)$",
+            "$|\\Delta p| / (m_1 |v_1| + m_2 |v_2|)$: the change of the total momentum p",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt),
             f"{BOUND} internal forces: MuJoCo applies $J^T f$ to both bodies, so momentum "
