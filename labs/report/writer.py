@@ -355,7 +355,7 @@ def _shared_viewer_script(folder: Path) -> str | None:
     folder's URL from a system's view page, or None if labs.view is unavailable.
 
     meshcat's script (0.85 MB, the report's largest file) is written packed
-    (:mod:`labs.report.packed_script`: deflated, 0.28 MB with its inflater), under its
+    (:mod:`labs.report.packed_script`: deflated, 0.29 MB with its inflater), under its
     own name, so every view's ``<script src>`` loads it as it is."""
     try:
         from labs.view.page import SHARED_ASSETS, viewer_script, write_shared_assets
