@@ -9,8 +9,9 @@ inline ``<script>`` inserted where the loader runs: a script element inserted by
 runs at once, in the global scope, as the ``<script src>`` it replaces would have. The
 inflating is synchronous (the browser's ``DecompressionStream`` is not), so a page that
 makes ``new MeshCat.Viewer`` in its next script needs no change, and the file opens from
-``file://`` (no fetch). Measured in Chromium: the 0.85 MB viewer inflates in tens of
-milliseconds.
+``file://`` (no fetch). Measured in Chromium at load average 20 (2 shared cores): the
+base64 and the inflating of the 0.85 MB viewer took 0.5-0.85 s beside the script's own
+1.2-2.2 s of parsing and running.
 """
 
 from __future__ import annotations
@@ -53,10 +54,17 @@ _LOADER = r"""/* meshcat's viewer script, deflated (RFC 1951) and base64: inflat
     return { counts: counts, symbols: symbols };
   }
   function decode(h) {
-    var value = 0, first = 0, index = 0;
+    var value = 0, first = 0, index = 0, counts = h.counts;
     for (var len = 1; len < 16; len++) {
-      value |= bits(1);
-      var n = h.counts[len];
+      if (count === 0) {  // the next byte (bits(1) inline: a call a bit was most of the time)
+        if (at >= src.length) { throw new Error("packed script: the data ends early"); }
+        buffer = src[at++];
+        count = 8;
+      }
+      value |= buffer & 1;
+      buffer >>>= 1;
+      count--;
+      var n = counts[len];
       if (value - first < n) { return h.symbols[index + value - first]; }
       index += n;
       first = (first + n) << 1;
