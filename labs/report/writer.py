@@ -151,7 +151,15 @@ class Staging:
         """The cost of :meth:`part` in steps of the run (``steps`` times its cases): one
         pass for the invariants and the view, and the sweep's runs."""
         sweep = report_sweep(system)
-        return steps * (1 + (sweep.points if sweep else 0))
+        if sweep is None:
+            return steps
+        # a sweep at a coarser accuracy target runs fewer steps: h scales as
+        # (target / estimate)^(1/order) (System.timestep_for)
+        fewer = 1.0
+        if sweep.accuracy is not None:
+            own = system.default_accuracy(system.params({}))
+            fewer = (own / sweep.accuracy) ** (1 / system.convergence.expected_order)
+        return steps + int(steps * sweep.points * fewer)
 
     def part(self, system: System, run: compare.RunResult) -> Part:
         """The page's parts made from ``run``'s trajectories: safe in a forked worker
@@ -342,14 +350,22 @@ VIEWER_SCRIPT = "assets/meshcat-viewer.min.js"
 
 
 def _shared_viewer_script(folder: Path) -> str | None:
-    """Write the views' shared files once into the report (meshcat's script, 0.85 MB, and
-    the page's own script and style, 22 kB, which every view would otherwise inline);
-    their folder's URL from a system's view page, or None if labs.view is unavailable."""
+    """Write the views' shared files once into the report (meshcat's script, and the
+    page's own script and style, 22 kB, which every view would otherwise inline); their
+    folder's URL from a system's view page, or None if labs.view is unavailable.
+
+    meshcat's script (0.85 MB, the report's largest file) is written packed
+    (:mod:`labs.report.packed_script`: deflated, 0.29 MB with its inflater), under its
+    own name, so every view's ``<script src>`` loads it as it is."""
     try:
-        from labs.view.page import write_shared_assets
+        from labs.view.page import SHARED_ASSETS, viewer_script, write_shared_assets
     except ImportError:
         return None
-    write_shared_assets(folder / VIEW_ASSETS)
+    from labs.report.packed_script import packed_script
+
+    assets = folder / VIEW_ASSETS
+    write_shared_assets(assets)
+    (assets / SHARED_ASSETS["viewer"]).write_text(packed_script(viewer_script()), "utf-8")
     return f"../../{VIEW_ASSETS}"  # from systems/<name>/view.html
 
 
@@ -647,12 +663,14 @@ def _sweep(
     parameter, values = sweep.parameter, list(sweep.values)
     start, stop = values[0], values[-1]
     unit = next(q.unit for q in system.parameters() if q.name == parameter)
-    reused = _reusable(system, run)
+    reused = sweep.accuracy is None and _reusable(system, run)
     try:
         results = [
             run
             if reused and v == run.parameters[parameter]
-            else compare.run_many(system, [{**run.parameters, parameter: v}])[0]
+            else compare.run_many(
+                system, [{**run.parameters, parameter: v}], accuracy=sweep.accuracy
+            )[0]
             for v in values
         ]
     except (InputError, SimulationFailed, MeasurementFailed) as error:
@@ -697,7 +715,9 @@ def _sweep(
     failed = sum(not r.passed for r in results)
     caption = (
         f"{parameter} from {start:g} to {stop:g} {unit_text(unit)}".rstrip()
-        + f", {sweep.description()}, each its own run (the other parameters as validated): "
+        + f", {sweep.description()}, each its own run (the other parameters as validated"
+        + (f"; {sweep.step_description()}" if sweep.accuracy is not None else "")
+        + "): "
         f"{len(values) - failed} of {len(values)} within every tolerance"
     )
     svg = plots.sweep(parameter, unit, values, quantities)
