@@ -18,6 +18,7 @@ from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     default_steps,
@@ -37,7 +38,6 @@ from labs.top.common import (
     _top_overlays,
     initial_momentum,
     model_top,
-    rk4_rate_tolerance,
     scan_top,
     state_param,
     tilt_crossings,
@@ -110,12 +110,6 @@ def _nutation_fastest(p: NutationParams) -> float:
 RELEASED_TOP_FACTOR = 2.0
 
 
-def _nutation_tolerance(p: NutationParams, dt: float) -> float:
-    return RELEASED_TOP_FACTOR * rk4_rate_tolerance(
-        _nutation_fastest(p), dt, _i1(p) / p.inertia_axial
-    )
-
-
 def _nutation_ratio(p: NutationParams) -> float:
     """Predicted mean precession over the gyroscopic approximation: carries the mean
     rate's relative error into the approximation's error."""
@@ -123,13 +117,6 @@ def _nutation_ratio(p: NutationParams) -> float:
         _nutation(p).mean_precession_rate
         / theory.gyroscopic_precession(p.inertia_axial, p.mass, p.g, p.arm, p.spin)
     )
-
-
-def _bounds_tolerance(p: NutationParams, dt: float) -> float:
-    """The rate tolerance times the nutation's width theta_max - theta_min (its relative
-    error), plus the floor."""
-    n = _nutation(p)
-    return _nutation_tolerance(p, dt) * max(n.theta_max - n.theta_min, 1e-3)
 
 
 def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
@@ -141,6 +128,8 @@ def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
     fast top they are small; for a top below the sleeping spin released near the vertical
     they are large (the top lingers near the unstable upright position for a time that
     goes as ln(1/theta_min)): measured 25x the plain rate estimate at theta0 = 0.11 rad.
+    Only the step's estimate (:func:`_step_estimate`) uses it now: the tolerances take the
+    bounds' move from the drifted integrals (:func:`_drift_moves`).
     """
     step = 1e-6
     up, down = (
@@ -162,45 +151,104 @@ def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
     return period, rate
 
 
-def _body_rate(p: NutationParams) -> float:
-    """psi' = w3 - phi' cos(theta), the larger at the two bounds (phi' = (b - a u)/(1 - u^2)):
-    the rate at which the transverse w turns in the body [rad/s]."""
+def _gravity_sensitivity(p: NutationParams) -> tuple[float, float]:
+    """|d ln T / d ln g| and |d ln (mean phi') / d ln g| [1], by central differences of
+    the closed form over a relative change of 1e-6 in g: how strongly the period and the
+    mean precession answer a small error in the gravity moment's effect, the part of the
+    motion gravity drives (its within-cycle exchange, whose RK4 error goes as the body's
+    largest angular speed, :func:`_largest_speed`)."""
+    step = 1e-6
+    up, down = (
+        theory.nutation(
+            _i1(p),
+            p.inertia_axial,
+            p.mass,
+            p.g * (1 + s),
+            p.arm,
+            p.spin,
+            p.tilt,
+            p.tilt_rate,
+            p.precession_rate,
+        )
+        for s in (step, -step)
+    )
+    period = abs(math.log(up.period / down.period)) / (2 * step)
+    rate = abs(math.log(abs(up.mean_precession_rate / down.mean_precession_rate))) / (2 * step)
+    return period, rate
+
+
+def _largest_speed(p: NutationParams) -> float:
+    """|w| at the bounds, the larger, hypot(phi' sin(theta), w3) [rad/s] (theta' = 0
+    there)."""
     n = _nutation(p)
     bounds = (math.cos(n.theta_min), math.cos(n.theta_max))
-    return max(abs(p.spin - (n.b - n.a * u) / (1 - u * u) * u) for u in bounds)
+    return max(
+        math.hypot((n.b - n.a * u) / (1 - u * u) * math.sqrt(1 - u * u), p.spin) for u in bounds
+    )
 
 
-def _nutation_gain(p: NutationParams) -> float:
-    """psi' / (2 pi / T), at least 1: how much RK4's relative phase error on the fast body
-    rate psi' is magnified in the nutation's frequency [1].
+def _transverse_gain(p: NutationParams) -> float:
+    """nu T / (2 pi), at least 1, nu the transverse w's rate in the body
+    (:func:`_transverse_rate`): the nutation is the beat of the transverse motion against
+    the gravity moment turning in the body, so RK4's relative phase error at nu is
+    magnified by nu over the nutation frequency [1] (the body rate psi' in place of nu
+    overstates a thrown top's, whose psi' near the vertical is a coordinate rate:
+    1.1e3 rad/s against nu = 18 at a seeded point, the period's tolerance 6.9e6 times
+    its error there)."""
+    return max(1.0, _transverse_rate(p) * _nutation(p).period / (2 * math.pi))
 
-    The nutation is the beat of the transverse motion's forcing (the gravity moment
-    turning in the body at psi') against its torque-free rate lambda = (I1 - I3) w3 / I1:
-    for a fast top 2 pi/T = I3 w3/I1 ~ psi' - lambda, a small difference of two rates
-    that each carry RK4's (psi' h)^4/120, so its relative error is psi' T/(2 pi) ~ I1/I3
-    times that. Measured at W h from 0.04 to 0.13 on fast tops with I1/I3 = 2.5, 8, 22 and
-    62 (spin 100 to 600 rad/s): the period's error 0.15 to 1.0 of gain x (psi' h)^4/120,
-    converging as h^4 (x16.5 and x17 a doubling at I1/I3 = 22); without the gain the
-    slender tops failed (3.2 and 9.4 times the old tolerance at I1/I3 = 22 and 62)."""
-    return max(1.0, _body_rate(p) * _nutation(p).period / (2 * math.pi))
+
+def _phase_estimate(p: NutationParams, dt: float, index: int) -> float:
+    """RK4's relative error of the period (``index`` 0) or of the mean precession (1),
+    estimated (no safety factor): the transverse motion's phase error, gain (nu h)^4/120
+    (:func:`_transverse_gain`), plus the gravity-driven exchange's, |d ln Q/d ln g|
+    (|w| h)^4/120 (:func:`_gravity_sensitivity`, :func:`_largest_speed`)."""
+    transverse = _transverse_gain(p) * rk4_phase_error(_transverse_rate(p), dt)
+    gravity = _gravity_sensitivity(p)[index] * rk4_phase_error(_largest_speed(p), dt)
+    return transverse + gravity
+
+
+def _rate_estimate(p: NutationParams, dt: float, index: int) -> float:
+    """The period's (0) or mean rate's (1) relative error, estimated (no safety factor):
+    :func:`_phase_estimate`, plus the closed form's change at the drifted integrals and
+    the crossings' lag (:func:`_drift_moves`, :func:`_crossing_shift`). The bounds are
+    the closed form's at the run's integrals, so their drift is in the second term; the
+    theta0 slope times the rate error x width that stood for it once (the lingering top's
+    25x) counted it twice and made the period's tolerance 173 times its error at a seeded
+    point (7.3 with the term, 2.3 without, of the estimate x SAFETY)."""
+    moves = _drift_moves(p, dt)[2 + index] + _crossing_shift(p, dt)[index]
+    return _phase_estimate(p, dt, index) + moves
 
 
 def _period_tolerance(p: NutationParams, dt: float) -> float:
-    """RK4's phase error on the transverse motion, SAFETY x gain x (psi' h)^4/120 at the
-    body rate psi' (:func:`_nutation_gain`), plus the period's sensitivity to the bounds
-    times twice their tolerance: the bounds' error is a mean over the run, and it grows
-    linearly with time (measured), so by the run's end it is up to twice that."""
-    phase = SAFETY * _nutation_gain(p) * rk4_phase_error(_body_rate(p), dt) + FLOOR
-    moves = SAFETY * (_drift_moves(p, dt)[2] + _crossing_shift(p, dt)[0])
-    return phase + moves + 2 * _tilt_sensitivity(p)[0] * _bounds_tolerance(p, dt)
+    """SAFETY x the period's estimate (:func:`_rate_estimate`), plus round-off 4 eps N
+    (the period is read from the crossings of a run of N steps, each step's rounding
+    shifting the phase by a few ulps: a worst case, as N; measured 4e-12 to 6e-12 at
+    seeded points of 3e5 and 5e5 steps where the estimate is 1e-14)."""
+    return SAFETY * _rate_estimate(p, dt, 0) + roundoff_over_run(p, dt)
 
 
 def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
-    """As the period's, with the mean precession's sensitivity."""
-    moves = SAFETY * (_drift_moves(p, dt)[3] + _crossing_shift(p, dt)[1])
-    return (
-        _nutation_tolerance(p, dt) + moves + 2 * _tilt_sensitivity(p)[1] * _bounds_tolerance(p, dt)
+    """As the period's (:func:`_period_tolerance`), with the mean rate's estimate."""
+    return SAFETY * _rate_estimate(p, dt, 1) + roundoff_over_run(p, dt)
+
+
+def _step_estimate(p: NutationParams, dt: float) -> float:
+    """The previous mean-rate estimate, which only sets the step (no safety factor): RK4's
+    2 max(1, I1/I3) (W h)^4/120 plus the drifted integrals' moves plus the theta0
+    sensitivity times twice that rate error times the width. It overstates the error
+    (by 1e6 at thrown and slender seeded points), so the step is shorter than the
+    tolerances' model (:func:`_rate_estimate`) needs; at the model's own step (7.1e-4 at
+    the defaults, against 5.1e-4) theta_max's E- and H_z-driven shifts nearly cancel
+    (4.6e-10 against 1.2e-9), past the bounds' model, which adds their sizes."""
+    n = _nutation(p)
+    inertia_ratio = max(1.0, _i1(p) / p.inertia_axial)
+    rate = RELEASED_TOP_FACTOR * (
+        SAFETY * inertia_ratio * rk4_phase_error(_nutation_fastest(p), dt) + FLOOR
     )
+    moves = SAFETY * (_drift_moves(p, dt)[3] + _crossing_shift(p, dt)[1])
+    width = max(n.theta_max - n.theta_min, 1e-3)
+    return (rate + moves + 2 * _tilt_sensitivity(p)[1] * rate * width) / SAFETY
 
 
 def _transverse_rate(p: NutationParams) -> float:
@@ -273,10 +321,19 @@ def _energy_magnitude(p: NutationParams) -> float:
     return max(spin_energy, transverse + 2 * mgl) / spin_energy
 
 
+def _energy_rounding(p: NutationParams, dt: float) -> float:
+    """E's round-off over the run, estimated as a random walk [1, of I3 w3^2/2]:
+    eps sqrt(N) times E's largest term (:func:`_energy_magnitude`): each step rounds the
+    state, and E, a sum of terms that size, by about an ulp of it, with no preferred
+    sign. Measured 0.54 to 0.84 of it at the five seeded and built points where it
+    dominates (N from 3.2e3 to 5.2e5, the magnitude from 1 to 3.9e7); the bound
+    4 eps N (which grows as N) stood 850 to 5300 times above the error there."""
+    return EPS * math.sqrt(default_steps(p, dt)) * _energy_magnitude(p)
+
+
 def _nutation_energy_tolerance(p: NutationParams, dt: float) -> float:
-    """SAFETY x :func:`_energy_drift_estimate`, plus round-off 4 eps N on E's largest term
-    (:func:`_energy_magnitude`)."""
-    return SAFETY * _energy_drift_estimate(p, dt) + roundoff_over_run(p, dt, _energy_magnitude(p))
+    """SAFETY x (:func:`_energy_drift_estimate` + :func:`_energy_rounding`)."""
+    return SAFETY * (_energy_drift_estimate(p, dt) + _energy_rounding(p, dt))
 
 
 def _nutation_vertical_tolerance(p: NutationParams, dt: float) -> float:
@@ -420,7 +477,7 @@ def _nutation_timestep(p: NutationParams, accuracy: float) -> float:
     equals ``accuracy``: every term of that estimate goes as h^4, so one evaluation at
     W h = 0.1 scales to it; at most 0.1 / (:func:`_swept_rate`)."""
     reference = DEFAULT_WH / _nutation_fastest(p)
-    estimate = _mean_rate_tolerance(p, reference) / SAFETY
+    estimate = _step_estimate(p, reference)
     return min(reference * (accuracy / estimate) ** 0.25, DEFAULT_WH / _swept_rate(p))
 
 
@@ -445,8 +502,9 @@ NUTATION_ENERGY_REASON = (
     "and Euler's exact $\\lambda + m g l/(I_1 \\varphi')$, $\\lambda = (I_1 - I_3) "
     "\\omega_3/I_1$: $(T_\\perp / (I_3 \\omega_3^2/2))\\, N (\\nu h)^6/72$ (measured 0.92 to "
     "1.0 of it on thrown tops); and the energy gravity exchanges, "
-    "$m g l (u_2 - u_1) (|\\omega| h)^4/120$ (a slow spin: 0.04 to 0.41 of it); x SAFETY, "
-    "plus round-off $4 \\epsilon N$ on E's largest term"
+    "$m g l (u_2 - u_1) (|\\omega| h)^4/120$ (a slow spin: 0.04 to 0.41 of it); plus "
+    "round-off as a random walk, $\\epsilon \\sqrt{N}$ times E's largest term (measured "
+    "0.54 to 0.84 of it where it dominates); x SAFETY"
 )
 
 
@@ -472,7 +530,8 @@ class HeavyTopNutation(System):
         "vertical lingers near the unstable upright position each cycle: its period "
         "and mean rate depend steeply on the nutation bound, which carries RK4's error "
         "(25x the plain estimate at $\\theta_0 = 0.11$ rad, $I_1/I_3 = 11$); their "
-        "tolerances include that slope, $d \\ln T/d\\theta_0$ of the closed form. The mean "
+        "tolerances carry the closed form's change at the run's drifted integrals $E$ and "
+        "$H_z$, which set the bound. The mean "
         "rate is in "
         "closed form too (complete elliptic integrals of the third kind). "
         "Convergence: the mean precession rate's error "
@@ -506,13 +565,15 @@ class HeavyTopNutation(System):
             "period of $\\theta(t)$, upward crossings of its mid-level",
             "relative",
             _period_tolerance,
-            "RK4's phase error on the transverse motion, $5 (\\psi' h)^4/120$ at the body "
-            "rate $\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ (its larger at the bounds), "
-            "times the gain $\\max(1, \\psi' T/2\\pi)$ ($\\approx I_1/I_3$ for a fast top: the "
-            "nutation is the beat of $\\psi'$ against the torque-free rate), "
-            "plus $|d\\ln T/d\\theta_0|$ times twice the bounds' tolerance, plus 5x the "
-            "closed form's change at the drifted integrals $E$, $H_z$ and the crossings' "
-            "lag $\\delta c/(\\theta' D)$ that the nutation centre's drift $\\delta c$ makes",
+            "RK4's phase error on the transverse motion, $5\\, G (\\nu h)^4/120$ at the rate "
+            "$\\nu$ the transverse $\\omega$ turns in the body (the smaller at each bound of "
+            "$\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ and Euler's exact "
+            "$\\lambda + m g l/(I_1 \\varphi')$), times the gain $G = \\max(1, \\nu T/2\\pi)$ "
+            "(the nutation is the beat of $\\nu$ against the gravity moment's turning), plus "
+            "the gravity-driven exchange's $5 |d\\ln T/d\\ln g|\\, (|\\omega| h)^4/120$ "
+            "($|\\omega|$ the largest at the bounds), plus 5x the closed form's change at the "
+            "drifted integrals $E$, $H_z$ and the crossings' lag $\\delta c/(\\theta' D)$ that "
+            "the nutation centre's drift $\\delta c$ makes, plus round-off $4 \\epsilon N$",
         ),
         Quantity(
             "mean_precession_rate",
@@ -520,12 +581,12 @@ class HeavyTopNutation(System):
             "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
-            "RK4 rate error $2 \\cdot 5 \\max(1, I_1/I_3) (W h)^4/120$ (2: the released top's "
-            "measured constant), $W = |\\omega_3|$ + nutation frequency, plus "
-            "$|d\\ln \\bar\\varphi'/d\\theta_0|$ times twice the bounds' tolerance, plus 5x "
-            "the closed form's change at the drifted integrals and the azimuth read at "
-            "lagged crossings, $\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown "
-            "top's mean is a small remainder of its loops: 2.3e-4 at a seeded point)",
+            "as the period's: $5\\, G (\\nu h)^4/120$ plus "
+            "$5 |d\\ln \\bar\\varphi'/d\\ln g|\\, (|\\omega| h)^4/120$, plus 5x the closed "
+            "form's change at the drifted integrals and the azimuth read at lagged crossings, "
+            "$\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown top's mean is a "
+            "small remainder of its loops: 2.3e-4 at a seeded point), plus round-off "
+            "$4 \\epsilon N$",
         ),
         Quantity(
             "gyroscopic_error",
