@@ -570,7 +570,7 @@ class HeavyTopNutation(System):
             "$\\psi' = \\omega_3 - \\varphi' \\cos\\theta$ and Euler's exact "
             "$\\lambda + m g l/(I_1 \\varphi')$), times the gain $G = \\max(1, \\nu T/2\\pi)$ "
             "(the nutation is the beat of $\\nu$ against the gravity moment's turning), plus "
-            "the gravity-driven exchange's $5 |d\\ln T/d\\ln g|\\, (|\\omega| h)^4/120$ "
+            "the gravity-driven exchange's $5 |d \\ln T/d \\ln g|\\, (|\\omega| h)^4/120$ "
             "($|\\omega|$ the largest at the bounds), plus 5x the closed form's change at the "
             "drifted integrals $E$, $H_z$ and the crossings' lag $\\delta c/(\\theta' D)$ that "
             "the nutation centre's drift $\\delta c$ makes, plus round-off $4 \\epsilon N$",
@@ -582,7 +582,7 @@ class HeavyTopNutation(System):
             "relative",
             _mean_rate_tolerance,
             "as the period's: $5\\, G (\\nu h)^4/120$ plus "
-            "$5 |d\\ln \\bar\\varphi'/d\\ln g|\\, (|\\omega| h)^4/120$, plus 5x the closed "
+            "$5 |d \\ln \\bar\\varphi'/d \\ln g|\\, (|\\omega| h)^4/120$, plus 5x the closed "
             "form's change at the drifted integrals and the azimuth read at lagged crossings, "
             "$\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown top's mean is a "
             "small remainder of its loops: 2.3e-4 at a seeded point), plus round-off "
