@@ -13,6 +13,8 @@ radius is where the radial motion stops: E = H^2/(2 (I_rod + 2 m r^2)) + k (r - 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 
@@ -80,7 +82,7 @@ def innermost_radius(
     h = angular_momentum(rod_inertia, mass, start_radius, start_spin)
     e = energy(rod_inertia, mass, stiffness, rest_radius, start_radius, start_spin)
 
-    def radial_energy(r: float) -> float:
+    def radial_energy(r: Any) -> Any:
         return (
             e
             - h**2 / (2 * moment_of_inertia(rod_inertia, mass, r))
@@ -88,7 +90,7 @@ def innermost_radius(
         )
 
     grid = np.linspace(start_radius, 0.0, 4001)[1:]
-    values = np.array([radial_energy(r) for r in grid])
+    values = radial_energy(grid)  # the grid at once: the same arithmetic, element by element
     below = np.nonzero(values < 0)[0]
     if below.size == 0:
         raise ValueError("the beads reach the axis: no turning point inside r0")

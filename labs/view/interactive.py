@@ -184,6 +184,10 @@ class _KeyedRecorder(SceneRecorder):
         message = super().record(key, command)
         if key[0] == "animation":
             self.entries.pop(key, None)  # last, as in SceneRecorder
+            # always sent (update_messages): never compared, so not signed (the largest
+            # message, its keyframes, was most of the uuid search's 3 ms a move)
+            self.entries[key] = (str(key[1]), b"", message)
+            return message
         self.entries[key] = (str(key[1]), _signature(message), message)
         return message
 
