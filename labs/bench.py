@@ -11,8 +11,15 @@ How it is timed, so that a shared machine's load does not decide the ratio: CPU 
 this process (``time.process_time``), not wall time, with every rollout on one thread
 (``simulate.threads_at_most(1)``: a thread pool's spinning and waiting would count as CPU
 time on one side only); the engine and the bare call alternate, turn by turn, ``repeat``
-times, and the ratio shown is the median of the turns' ratios, with their smallest and
-largest beside it (the spread). Speed is reported as ratios, never asserted in tests.
+times at least and more for a short case (until each side has been timed for
+:data:`MIN_SECONDS`), and the ratio shown is the median of the turns' ratios, with their
+smallest and largest beside it (the spread), and the engine's own CPU time beside the
+rollout's (``overhead_s``, the median of engine minus rollout). Speed is reported as
+ratios, never asserted in tests.
+
+That the two sides do the same physics is checked for every run (``same_physics``, by
+:func:`same_physics`: every recorded sample equal, number for number), so that a ratio
+below 1 cannot come from a bare call doing more than the engine.
 """
 
 from __future__ import annotations
@@ -30,17 +37,30 @@ from mujoco import rollout
 from labs.engine import compare, simulate
 from labs.engine.build import build_model, initial_states
 
+#: CPU seconds each side of a case is timed for at least (more turns than ``repeat`` for a
+#: short case): a 3 ms run's three turns spread by 0.2-0.7 in their ratio at load 25-35,
+#: more than the engine's overhead they were to show, and the bouncing ball's three turns
+#: of 0.2 s read 0.82 at load 16 where twelve read 1.05 (the same physics on both sides)
+MIN_SECONDS = 1.5
+#: the most turns a case is given to reach MIN_SECONDS
+MAX_TURNS = 200
 
-def _turns(functions: tuple[Callable[[], Any], ...], repeat: int) -> tuple[list[float], ...]:
-    """CPU seconds of each of ``functions`` over ``repeat`` turns, called in turn (in
-    alternating order, so that a change of the machine's state falls on all alike)."""
+
+def _turns(
+    functions: tuple[Callable[[], Any], ...], repeat: int, min_seconds: float = MIN_SECONDS
+) -> tuple[list[float], ...]:
+    """CPU seconds of each of ``functions`` over at least ``repeat`` turns, called in turn
+    (in alternating order, so that a change of the machine's state falls on all alike),
+    and more turns (up to :data:`MAX_TURNS`) until each has been timed for ``min_seconds``."""
     times: tuple[list[float], ...] = tuple([] for _ in functions)
-    for turn in range(repeat):
+    turn = 0
+    while turn < repeat or (turn < MAX_TURNS and min(sum(t) for t in times) < min_seconds):
         order = range(len(functions)) if turn % 2 == 0 else reversed(range(len(functions)))
         for k in order:
             start = time.process_time()
             functions[k]()
             times[k].append(time.process_time() - start)
+        turn += 1
     return times
 
 
@@ -56,6 +76,10 @@ def _row(case: str, steps: int, engine: list[float], bare: list[float]) -> dict[
         "ratio_min": min(ratios, default=math.inf),
         "ratio_max": max(ratios, default=math.inf),
         "repeat": len(engine),
+        # the engine's own work beside the rollout, in CPU seconds (median over the turns
+        # of engine minus rollout): a run's fixed costs (a compile, the initial states, the
+        # measurement, the closed forms) that no ratio of a short run can hide
+        "overhead_s": statistics.median(e - b for e, b in zip(engine, bare, strict=True)),
     }
 
 
@@ -73,7 +97,7 @@ def _prepared(
     return model, states, int(math.ceil(duration / timestep - 1e-9)) + 1
 
 
-def bench_convergence(system: Any, repeat: int) -> dict[str, Any]:
+def bench_convergence(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dict[str, Any]:
     p = system.params()
     study = system.convergence
     runs = [_prepared(system, p, system.timestep(p) * f, system.duration(p)) for f in study.factors]
@@ -83,12 +107,15 @@ def bench_convergence(system: Any, repeat: int) -> dict[str, Any]:
             lambda: [_bare([m] * s.shape[0], s, n) for m, s, n in runs],
         ),
         repeat,
+        min_seconds,
     )
     steps = sum(n * s.shape[0] for _, s, n in runs)
     return _row(f"convergence study, {system.name}", steps, engine, bare)
 
 
-def bench_sweep(system: Any, parameter: str, count: int, repeat: int) -> dict[str, Any]:
+def bench_sweep(
+    system: Any, parameter: str, count: int, repeat: int, min_seconds: float = MIN_SECONDS
+) -> dict[str, Any]:
     spec = next(q for q in system.parameters() if q.name == parameter)
     values = np.linspace(spec.min, spec.max, count)
     points = [{parameter: float(v)} for v in values]
@@ -105,16 +132,19 @@ def bench_sweep(system: Any, parameter: str, count: int, repeat: int) -> dict[st
     models = [m for m, s, _ in prepared for _ in range(s.shape[0])]
     states = np.concatenate([s for _, s, _ in prepared])
     engine, bare = _turns(
-        (lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep)), repeat
+        (lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep)),
+        repeat,
+        min_seconds,
     )
     return _row(
         f"{count}-point sweep of {parameter}, {system.name}", nstep * len(models), engine, bare
     )
 
 
-def _bare_as_engine(system: Any, point: Any) -> None:
+def _bare_as_engine(system: Any, point: Any) -> tuple[np.ndarray, np.ndarray]:
     """The rollout the engine makes for ``point``, bare: the same models, states, steps
-    (one more than asked, as the engine records), controls and passive force."""
+    (one more than asked, as the engine records), controls and passive force; returns
+    rollout's (states, sensordata)."""
     nstep = point.nstep + 1
     u = system.controls(point.model, point.p, point.nstep)
     ncase = point.states.shape[0]
@@ -124,7 +154,7 @@ def _bare_as_engine(system: Any, point: Any) -> None:
         if controls.shape[1] == point.nstep:
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
     with compare._applied_forces(system, [point]):
-        rollout.rollout(
+        return rollout.rollout(
             [point.model] * ncase if ncase > 1 else point.model,
             mujoco.MjData(point.model),
             point.states,
@@ -134,12 +164,30 @@ def _bare_as_engine(system: Any, point: Any) -> None:
         )
 
 
+def same_physics(system: Any, point: Any) -> bool:
+    """Whether the bare rollout (:func:`_bare_as_engine`) and the engine's simulation of
+    ``point`` are the same physics: every recorded sample of every case, its time, qpos,
+    qvel and act and its sensor values, equal number for number. The engine's sample k
+    (k >= 1) is the state after step k, rollout's row k - 1 (labs/engine/simulate.py);
+    a ratio below 1 could otherwise mean the engine had done less."""
+    states, sensors = _bare_as_engine(system, point)
+    trajectories = compare.simulate_points(system, [point])[0]
+    n = point.nstep
+    for case, traj in enumerate(trajectories):
+        engine = np.column_stack([traj.time, traj.qpos, traj.qvel, traj.act])[1 : n + 1]
+        if not np.array_equal(engine, states[case, :n, : engine.shape[1]]):
+            return False
+        if not np.array_equal(traj.sensordata[: n + 1], sensors[case, : n + 1]):
+            return False
+    return len(trajectories) == states.shape[0]
+
+
 def family_of(system: Any) -> str:
     """The lab package (or old module) a system is declared in: its family."""
     return type(system).__module__.removeprefix("labs.").split(".")[0]
 
 
-def bench_run(system: Any, repeat: int) -> dict[str, Any]:
+def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dict[str, Any]:
     """One run at the defaults (``dynlab run``) against its rollout alone, and the engine's
     simulation of the prepared point against the same rollout."""
     point = compare.prepare_default(system)
@@ -150,6 +198,7 @@ def bench_run(system: Any, repeat: int) -> dict[str, Any]:
             lambda: compare.simulate_points(system, [point]),
         ),
         repeat,
+        min_seconds,
     )
     row = _row(
         f"run, {system.name} ({family_of(system)})",
@@ -158,6 +207,7 @@ def bench_run(system: Any, repeat: int) -> dict[str, Any]:
         bare,
     )
     ratios = [s / b for s, b in zip(simulation, bare, strict=True) if b > 0]
+    row["same_physics"] = same_physics(system, point)
     row["simulation_s"] = statistics.median(simulation)
     row["simulation_ratio"] = statistics.median(ratios) if ratios else math.inf
     row["simulation_ratio_min"] = min(ratios, default=math.inf)
@@ -185,6 +235,7 @@ def benchmark(
     repeat: int = 3,
     families: Sequence[str] | None = None,
     sweep_points: int = 256,
+    min_seconds: float = MIN_SECONDS,
 ) -> list[dict[str, Any]]:
     """The benchmark cases, every rollout on one thread: a run at the defaults of each
     family's representative (:func:`representatives`; contacts, passive forces and
@@ -198,7 +249,7 @@ def benchmark(
     ]
     with simulate.threads_at_most(1):
         return [
-            *(bench_run(system, repeat) for system in chosen),
-            bench_convergence(pendulum, repeat),
-            bench_sweep(pendulum, "amplitude", sweep_points, repeat),
+            *(bench_run(system, repeat, min_seconds) for system in chosen),
+            bench_convergence(pendulum, repeat, min_seconds),
+            bench_sweep(pendulum, "amplitude", sweep_points, repeat, min_seconds),
         ]

@@ -470,7 +470,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("bench", "the engine's cost against bare mujoco.rollout, as ratios")
     p.add_argument(
-        "--repeat", type=int, default=3, help="median of N interleaved turns (default 3)"
+        "--repeat",
+        type=int,
+        default=3,
+        help="median of at least N interleaved turns (default 3; a short case gets more)",
+    )
+    p.add_argument(
+        "--min-seconds",
+        type=float,
+        default=1.5,
+        metavar="S",
+        help="CPU seconds each side of a case is timed for at least, in more turns "
+        "(0-60, default 1.5)",
     )
     p.add_argument(
         "--family",
@@ -912,28 +923,47 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise InputError(f"--repeat must be at least 1, got {args.repeat}")
     if not 1 <= args.sweep_points <= 4096:
         raise InputError(f"--sweep-points must be 1 to 4096, got {args.sweep_points}")
+    if not 0 <= args.min_seconds <= 60:
+        raise InputError(f"--min-seconds must be 0 to 60, got {args.min_seconds:g}")
     registry = _registry()
     known = sorted({family_of(system) for system in registry})
     unknown = [name for name in args.family or () if name not in known]
     if unknown:
         raise InputError(f"unknown family {unknown[0]!r}; valid: {', '.join(known)}")
+    load_before = os.getloadavg()
     rows = benchmark(
-        registry, repeat=args.repeat, families=args.family, sweep_points=args.sweep_points
+        registry,
+        repeat=args.repeat,
+        families=args.family,
+        sweep_points=args.sweep_points,
+        min_seconds=args.min_seconds,
     )
+    load = {"before": list(load_before), "after": list(os.getloadavg())}
     if args.json:
         total_engine = sum(r["engine_s"] for r in rows)
         total_bare = sum(r["rollout_s"] for r in rows)
         _print_json(
-            {"machine": _machine(), "cases": rows, "engine_over_rollout": total_engine / total_bare}
+            {
+                "machine": _machine(),
+                "load_average": load,
+                "cases": rows,
+                "engine_over_rollout": total_engine / total_bare,
+            }
         )
         return 0
     print(f"machine: {_machine()}")
     print(
+        "load average (1, 5, 15 min): "
+        + " before, ".join(", ".join(f"{x:.1f}" for x in load[k]) for k in ("before", "after"))
+        + " after"
+    )
+    print(
         textwrap.fill(
-            f"CPU ms of this process, every rollout on one thread, median of {args.repeat} "
-            "interleaved turns; ratio: engine/rollout, the median of the turns' ratios, "
-            "turns: their smallest and largest; sim: the engine's simulation alone (rollout, "
-            "records, checks; no measurement) over rollout",
+            f"CPU ms of this process, every rollout on one thread, median of at least "
+            f"{args.repeat} interleaved turns (more for a short case, {args.min_seconds:g} s "
+            "of CPU a side); own: engine minus rollout; ratio: engine/rollout, the median of "
+            "the turns' ratios, turns: their smallest and largest; sim: the engine's "
+            "simulation alone (rollout, records, checks; no measurement) over rollout",
             _width(),
         )
     )
@@ -945,16 +975,23 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     str(r["steps"]),
                     f"{r['rollout_s'] * 1e3:.1f}",
                     f"{r['engine_s'] * 1e3:.1f}",
+                    f"{r['overhead_s'] * 1e3:.1f}",
                     f"{r['ratio']:.3f}",
                     f"{r['ratio_min']:.2f}-{r['ratio_max']:.2f}",
                     f"{r['simulation_ratio']:.3f}" if "simulation_ratio" in r else "",
                 ]
                 for r in rows
             ],
-            ["case", "steps", "rollout", "engine", "ratio", "turns", "sim"],
+            ["case", "steps", "rollout", "engine", "own", "ratio", "turns", "sim"],
             wrap=[0],
         )
     )
+    differ = [r["case"] for r in rows if r.get("same_physics") is False]
+    if differ:
+        print(
+            "NOT the same physics on both sides (the ratio compares different runs): "
+            + "; ".join(differ)
+        )
     total_engine = sum(r["engine_s"] for r in rows)
     total_bare = sum(r["rollout_s"] for r in rows)
     print(f"engine/rollout: {total_engine / total_bare:.3f}")

@@ -158,7 +158,7 @@ def test_bench_prints_ratios(dynlab, registry):
         low, high = (float(x) for x in turns.split("-"))
         assert 0 < low <= float(ratio) <= high and float(simulation) > 0
     assert sum(line.startswith("run, ") for line in lines) == len(timed) == 2
-    assert any(line.startswith("4-point sweep of amplitude") for line in lines)
+    assert any(line.startswith("4-point sweep of") for line in lines)  # the name may wrap
     refused = dynlab("bench", "--family", "no_such_family")
     assert refused.code == 2 and "valid: accelerated_frames" in refused.stderr
 

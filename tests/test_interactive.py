@@ -713,3 +713,36 @@ def check_lit_per_vertex_as_sent(page, server) -> None:
             "side": material.get("side", 0),
         }
         assert {k: shown[k] for k in expected} == pytest.approx(expected), path
+
+
+_READOUT_FIT = """() => {
+  const box = document.getElementById('dynlab-readout');
+  const outer = box.getBoundingClientRect();
+  const rows = Array.from(document.querySelectorAll('#dynlab-quantities tr.dynlab-values'));
+  return {scroll: box.scrollWidth, client: box.clientWidth, left: outer.left,
+          right: outer.right, rows: rows.length,
+          cells: rows.map(r => Array.from(r.children).map(c => {
+            const b = c.getBoundingClientRect(); return [b.left, b.right, c.textContent]; }))};
+}"""
+
+
+@pytest.mark.parametrize("size", [(1280, 800), (390, 844)])
+def test_the_readout_fits_its_panel_tolerance_column_included(browser, pendulum, size):
+    """The readout's table (quantity, simulated, predicted, error, tolerance, verdict) is no
+    wider than its box in the side panel (330 px wide at 1280x800; the page's width on a
+    phone), so the last column is on screen without scrolling: every number cell of every
+    quantity lies inside the box (its border is 1 px: a cell may touch it)."""
+    system, _ = pendulum
+    page = browser.new_page(viewport={"width": size[0], "height": size[1]})
+    try:
+        page.goto(pendulum[1].url)
+        page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
+        fit = page.evaluate(_READOUT_FIT)
+    finally:
+        page.close()
+    assert fit["rows"] == len(system.quantities)
+    assert fit["scroll"] <= fit["client"], fit
+    for row in fit["cells"]:
+        assert len(row) == 4  # simulated, predicted, error, tolerance
+        for left, right, text in row:
+            assert fit["left"] <= left and right <= fit["right"], (text, fit)

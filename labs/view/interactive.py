@@ -254,8 +254,16 @@ INTERACTIVE_SCRIPT = r"""
   style.textContent = "#dynlab-readout { margin: 6px 0; padding: 6px 8px; " +
     "background: #fff; border: 1px solid #ccd; border-radius: 4px; " +
     "color: #222; font: 12px/1.35 system-ui, sans-serif; overflow-x: auto; } " +
-    "#dynlab-readout td, #dynlab-readout th { padding: 0 6px; text-align: right; } " +
-    "#dynlab-readout td:first-child, #dynlab-readout th:first-child { text-align: left; } " +
+    // the table fits the side panel (330 px at 1280x800; the page's width on a phone):
+    // each quantity takes two rows, its name and verdict over its four numbers, under
+    // abbreviated headers (spelled out in their titles); a name wraps rather than widen
+    // the table, and a table still too wide scrolls inside the readout's box
+    "#dynlab-quantities { width: 100%; border-collapse: collapse; } " +
+    "#dynlab-readout td, #dynlab-readout th { padding: 0 3px; text-align: right; " +
+    "white-space: nowrap; } " +
+    "#dynlab-readout td.dynlab-name { text-align: left; white-space: normal; " +
+    "overflow-wrap: anywhere; padding-top: 3px; } " +
+    "#dynlab-readout tr.dynlab-values td { border-bottom: 1px solid #eef; } " +
     "#dynlab-status.dynlab-refused, #dynlab-readout .dynlab-fail { color: #b00; } " +
     "#dynlab-readout .dynlab-pass { color: #070; } " +
     "#dynlab-readout .dynlab-info { color: #666; font-style: italic; }";
@@ -439,19 +447,25 @@ INTERACTIVE_SCRIPT = r"""
       (1000 * state.wall_time).toFixed(0) + " ms";
     while (table.firstChild) { table.removeChild(table.firstChild); }
     var head = document.createElement("tr");
-    cells(head, ["quantity", "simulated", "predicted", "error", "tolerance", ""], "th");
+    cells(head, ["sim.", "pred.", "error", "tol."], "th");
+    ["simulated", "predicted", "error (rel: relative)", "tolerance"].forEach(
+      function (title, i) { head.children[i].title = title; });
     table.appendChild(head);
     state.quantities.forEach(function (q) {
-      var row = document.createElement("tr");
+      var named = document.createElement("tr");
       var unit = q.unit && q.unit !== "1" ? " [" + q.unit + "]" : "";
-      cells(row, [q.name + unit, number(q.simulated), number(q.predicted),
+      var verdict = q.graded === false ? "info" : (q.passed ? "pass" : "FAIL");
+      cells(named, [q.name + unit, verdict], "td", ["dynlab-name", q.graded === false ?
+            "dynlab-info" : (q.passed ? "dynlab-pass" : "dynlab-fail")]);
+      named.firstChild.colSpan = 3;  // the verdict above the tolerance it was judged by
+      named.setAttribute("data-quantity", q.name);
+      table.appendChild(named);
+      var row = document.createElement("tr");
+      row.className = "dynlab-values";
+      cells(row, [number(q.simulated), number(q.predicted),
                   (q.error === null ? "-" : q.error.toExponential(2)) +
                   (q.error_kind === "relative" ? " rel" : ""),
-                  q.tolerance === null ? "-" : q.tolerance.toExponential(2),
-                  q.graded === false ? "info" : (q.passed ? "pass" : "FAIL")], "td",
-            [null, null, null, null, null, q.graded === false ? "dynlab-info" :
-             (q.passed ? "dynlab-pass" : "dynlab-fail")]);
-      row.setAttribute("data-quantity", q.name);
+                  q.tolerance === null ? "-" : q.tolerance.toExponential(2)], "td");
       table.appendChild(row);
     });
     var caption = document.getElementById("dynlab-parameters") ||

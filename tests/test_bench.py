@@ -1,0 +1,55 @@
+"""``dynlab bench``'s two sides do the same physics, and short cases get more turns.
+
+The bench's ratio compares the engine with a bare ``mujoco.rollout`` call over the very
+models and initial states the engine built (labs/bench.py); a ratio below 1 could mean
+the engine did less. :func:`labs.bench.same_physics` compares every recorded sample of
+both sides, number for number (MuJoCo is deterministic: the same inputs give the same
+bits), so these checks are exact; it is checked here on a contact system with two cases
+(the bouncing ball), an open-loop control (the unbalanced rotor), a Python passive force
+(d'Alembert's frame), and refused when the bare side is given another step.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import time
+
+import pytest
+
+from labs.bench import _turns, same_physics
+from labs.engine import compare, simulate
+
+
+@pytest.mark.parametrize("name", ["bouncing_ball", "unbalanced_rotor", "dalembert"])
+def test_the_bare_rollout_is_the_engines_physics(registry, name):
+    system = registry.get(name)
+    with simulate.threads_at_most(1):
+        point = compare.prepare_default(system)
+        assert same_physics(system, point)
+
+
+def test_another_step_on_the_bare_side_is_not_the_same_physics(registry, monkeypatch):
+    """The engine's real record of the default point, against a bare rollout of the same
+    point at half the step: the check must tell them apart."""
+    system = registry.get("unbalanced_rotor")
+    with simulate.threads_at_most(1):
+        point = compare.prepare_default(system)
+        engine = compare.simulate_points(system, [point])
+        model = copy.copy(point.model)
+        model.opt.timestep = point.timestep * 0.5
+        halved = dataclasses.replace(point, model=model)
+        monkeypatch.setattr(compare, "simulate_points", lambda _system, _points: engine)
+        assert not same_physics(system, halved)
+
+
+def test_a_short_case_is_timed_in_more_turns():
+    def busy() -> None:
+        start = time.process_time()
+        while time.process_time() - start < 0.002:
+            pass
+
+    (times,) = _turns((busy,), 3, min_seconds=0.05)
+    assert len(times) > 3 and sum(times) >= 0.05
+    (times,) = _turns((busy,), 3, min_seconds=0.0)
+    assert len(times) == 3
