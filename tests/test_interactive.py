@@ -746,3 +746,23 @@ def test_the_readout_fits_its_panel_tolerance_column_included(browser, pendulum,
         assert len(row) == 4  # simulated, predicted, error, tolerance
         for left, right, text in row:
             assert fit["left"] <= left and right <= fit["right"], (text, fit)
+
+
+def test_an_update_leaves_the_camera_where_the_user_put_it(registry):
+    """What a move sends (the update from one run's scene to the next) holds no command on
+    the camera's paths: the page keeps the user's direction of view and frames the new
+    run along it. The two runs differ (another length), so the scene's other commands are
+    there to be sent."""
+    from labs.view.interactive import _KeyedRecorder
+
+    system = registry.get("simple_pendulum")
+    shown, new = _KeyedRecorder(), _KeyedRecorder()
+    record_run(system, compare.run(system, {"periods": 1.0}), shown)
+    record_run(system, compare.run(system, {"periods": 1.0, "length": 1.2}), new)
+    paths = [
+        msgpack.unpackb(m, raw=False, strict_map_key=False).get("path", "")
+        for m in new.update_messages(shown)
+    ]
+    assert any(path.endswith("/floor") for path in paths) and len(paths) > 10
+    assert any(path.startswith("/Cameras") for path, _, _ in new.entries.values())
+    assert not [path for path in paths if "Cameras" in path], paths

@@ -65,8 +65,11 @@ from labs.view.server import ViewServer, host_allowed
 
 #: the most steps one re-simulation may take (a few seconds of RK4 on the dearest model)
 MAX_STEPS = 2_000_000
-#: what the camera's paths start with: not re-sent on an update (the user's view stays)
-CAMERA_PREFIX = "/meshcat/Cameras"
+#: what the camera's paths start with: not re-sent on an update (the user's view stays).
+#: meshcat's camera is at the scene's root, ``/Cameras/default`` (labs/view/scene.py's
+#: set_camera); "/meshcat/Cameras" alone matched none of them, and every move sent the
+#: camera back to its default direction before the page framed the new run
+CAMERA_PREFIXES = ("/Cameras", "/meshcat/Cameras")
 
 
 @dataclass(frozen=True)
@@ -210,7 +213,7 @@ class _KeyedRecorder(SceneRecorder):
         )
         messages = [_pack({"type": "delete", "path": path}) for path in gone]
         for key, (path, signature, message) in self.entries.items():
-            if path.startswith(CAMERA_PREFIX):
+            if path.startswith(CAMERA_PREFIXES):
                 continue
             if key[0] != "animation" and key in before and before[key][1] == signature:
                 continue

@@ -1,9 +1,11 @@
 """Poses and overlay vectors from recorded states, through MuJoCo's own kinematics.
 
 Nothing here steps the physics: each recorded state (qpos, qvel, act, time) is written
-into an ``MjData`` and evaluated with ``mj_kinematics`` (poses) or ``mj_forward`` plus
-``mj_subtreeVel`` (velocities and momenta for vectors), so the view shows exactly the
-frames MuJoCo computed (``geom_xpos``, ``geom_xmat``, ``site_xpos``).
+into an ``MjData`` and evaluated with ``mj_kinematics`` (poses), or for vectors with the
+stages of ``mj_forward`` they read (``mj_kinematics``, ``mj_comPos``, ``mj_comVel``) plus
+``mj_subtreeVel`` (velocities and momenta; :func:`vector_value` after a whole
+``mj_forward`` for one state), so the view shows exactly the frames MuJoCo computed
+(``geom_xpos``, ``geom_xmat``, ``site_xpos``).
 """
 
 from __future__ import annotations
