@@ -4,6 +4,7 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -69,6 +70,16 @@ def _simple_period_terms(p: SimpleParams, dt: float) -> tuple[float, float]:
       a lasting loss). This term dominates above about 2 rad, which is why the period
       error there falls as h^5 in the convergence study.
     """
+    return _simple_period_model(p)(dt)
+
+
+def _simple_period_model(p: SimpleParams) -> Callable[[float], tuple[float, float]]:
+    """:func:`_simple_period_terms` as a function of the step alone, for ``p``: what does
+    not depend on the step (the rate, the period's slope against the amplitude, the
+    period, the swing's factor) evaluated once. A search for the step evaluates the terms
+    60 times (``step_meeting``), each time three closed-form periods so: about 3 ms a
+    parameter point, most of what a 256-point sweep spends beside its rollout. The same
+    numbers: the same operations in the same order."""
     omega = math.sqrt(p.g / p.length)
     step = 1e-6
     upper = min(p.amplitude + step, math.pi - 1e-9)
@@ -76,9 +87,14 @@ def _simple_period_terms(p: SimpleParams, dt: float) -> tuple[float, float]:
         math.log(theory.period(p.length, p.g, upper))
         - math.log(theory.period(p.length, p.g, p.amplitude - step))
     ) / (upper - p.amplitude + step)
-    energy_lost = rk4_energy_drift(omega, dt, _simple_nstep(p, dt))
-    lost = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude) * energy_lost
-    return rk4_phase_error(omega, dt), abs(slope) * lost
+    period = theory.period(p.length, p.g, p.amplitude)
+    swing = (1 - math.cos(p.amplitude)) / math.sin(p.amplitude)
+
+    def terms(dt: float) -> tuple[float, float]:
+        energy_lost = rk4_energy_drift(omega, dt, round(p.periods * period / dt))
+        return rk4_phase_error(omega, dt), abs(slope) * (swing * energy_lost)
+
+    return terms
 
 
 @dataclass(frozen=True)

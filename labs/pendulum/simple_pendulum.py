@@ -24,6 +24,7 @@ from labs.engine.tolerance import (
 from labs.pendulum.common import (
     SimpleParams,
     _simple_nstep,
+    _simple_period_model,
     _simple_period_terms,
     edit_simple_pendulum,
 )
@@ -52,9 +53,8 @@ def simple_timestep(p: SimpleParams, accuracy: float) -> float:
     (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate
     grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period."""
     period = theory.small_angle_period(p.length, p.g)
-    return step_meeting(
-        lambda h: sum(_simple_period_terms(p, h)), accuracy, period * 1e-7, period / 20
-    )
+    terms = _simple_period_model(p)  # the step-free parts once, not at each of 60 halvings
+    return step_meeting(lambda h: sum(terms(h)), accuracy, period * 1e-7, period / 20)
 
 
 @register
