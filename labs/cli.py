@@ -930,7 +930,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     unknown = [name for name in args.family or () if name not in known]
     if unknown:
         raise InputError(f"unknown family {unknown[0]!r}; valid: {', '.join(known)}")
-    load_before = os.getloadavg()
+    load_before = _load_average()
     rows = benchmark(
         registry,
         repeat=args.repeat,
@@ -938,7 +938,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         sweep_points=args.sweep_points,
         min_seconds=args.min_seconds,
     )
-    load = {"before": list(load_before), "after": list(os.getloadavg())}
+    load = {"before": load_before, "after": _load_average()}
     if args.json:
         total_engine = sum(r["engine_s"] for r in rows)
         total_bare = sum(r["rollout_s"] for r in rows)
@@ -952,11 +952,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         )
         return 0
     print(f"machine: {_machine()}")
-    print(
-        "load average (1, 5, 15 min): "
-        + " before, ".join(", ".join(f"{x:.1f}" for x in load[k]) for k in ("before", "after"))
-        + " after"
-    )
+    if load["before"] and load["after"]:
+        print(
+            "load average (1, 5, 15 min): "
+            + " before, ".join(", ".join(f"{x:.1f}" for x in load[k]) for k in ("before", "after"))
+            + " after"
+        )
     print(
         textwrap.fill(
             f"CPU ms of this process, every rollout on one thread, median of at least "
@@ -996,6 +997,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     total_bare = sum(r["rollout_s"] for r in rows)
     print(f"engine/rollout: {total_engine / total_bare:.3f}")
     return 0
+
+
+def _load_average() -> list[float]:
+    """The machine's load average over 1, 5 and 15 minutes ([] where the OS has none)."""
+    try:
+        return [float(x) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return []
 
 
 def _machine() -> str:
