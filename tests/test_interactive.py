@@ -713,3 +713,56 @@ def check_lit_per_vertex_as_sent(page, server) -> None:
             "side": material.get("side", 0),
         }
         assert {k: shown[k] for k in expected} == pytest.approx(expected), path
+
+
+_READOUT_FIT = """() => {
+  const box = document.getElementById('dynlab-readout');
+  const outer = box.getBoundingClientRect();
+  const rows = Array.from(document.querySelectorAll('#dynlab-quantities tr.dynlab-values'));
+  return {scroll: box.scrollWidth, client: box.clientWidth, left: outer.left,
+          right: outer.right, rows: rows.length,
+          cells: rows.map(r => Array.from(r.children).map(c => {
+            const b = c.getBoundingClientRect(); return [b.left, b.right, c.textContent]; }))};
+}"""
+
+
+@pytest.mark.parametrize("size", [(1280, 800), (390, 844)])
+def test_the_readout_fits_its_panel_tolerance_column_included(browser, pendulum, size):
+    """The readout's table (quantity, simulated, predicted, error, tolerance, verdict) is no
+    wider than its box in the side panel (330 px wide at 1280x800; the page's width on a
+    phone), so the last column is on screen without scrolling: every number cell of every
+    quantity lies inside the box (its border is 1 px: a cell may touch it)."""
+    system, _ = pendulum
+    page = browser.new_page(viewport={"width": size[0], "height": size[1]})
+    try:
+        page.goto(pendulum[1].url)
+        page.wait_for_function("window.dynlab && window.dynlab.drawn >= 1", timeout=20000)
+        fit = page.evaluate(_READOUT_FIT)
+    finally:
+        page.close()
+    assert fit["rows"] == len(system.quantities)
+    assert fit["scroll"] <= fit["client"], fit
+    for row in fit["cells"]:
+        assert len(row) == 4  # simulated, predicted, error, tolerance
+        for left, right, text in row:
+            assert fit["left"] <= left and right <= fit["right"], (text, fit)
+
+
+def test_an_update_leaves_the_camera_where_the_user_put_it(registry):
+    """What a move sends (the update from one run's scene to the next) holds no command on
+    the camera's paths: the page keeps the user's direction of view and frames the new
+    run along it. The two runs differ (another length), so the scene's other commands are
+    there to be sent."""
+    from labs.view.interactive import _KeyedRecorder
+
+    system = registry.get("simple_pendulum")
+    shown, new = _KeyedRecorder(), _KeyedRecorder()
+    record_run(system, compare.run(system, {"periods": 1.0}), shown)
+    record_run(system, compare.run(system, {"periods": 1.0, "length": 1.2}), new)
+    paths = [
+        msgpack.unpackb(m, raw=False, strict_map_key=False).get("path", "")
+        for m in new.update_messages(shown)
+    ]
+    assert any(path.endswith("/floor") for path in paths) and len(paths) > 10
+    assert any(path.startswith("/Cameras") for path, _, _ in new.entries.values())
+    assert not [path for path in paths if "Cameras" in path], paths

@@ -65,8 +65,11 @@ from labs.view.server import ViewServer, host_allowed
 
 #: the most steps one re-simulation may take (a few seconds of RK4 on the dearest model)
 MAX_STEPS = 2_000_000
-#: what the camera's paths start with: not re-sent on an update (the user's view stays)
-CAMERA_PREFIX = "/meshcat/Cameras"
+#: what the camera's paths start with: not re-sent on an update (the user's view stays).
+#: meshcat's camera is at the scene's root, ``/Cameras/default`` (labs/view/scene.py's
+#: set_camera); "/meshcat/Cameras" alone matched none of them, and every move sent the
+#: camera back to its default direction before the page framed the new run
+CAMERA_PREFIXES = ("/Cameras", "/meshcat/Cameras")
 
 
 @dataclass(frozen=True)
@@ -184,6 +187,10 @@ class _KeyedRecorder(SceneRecorder):
         message = super().record(key, command)
         if key[0] == "animation":
             self.entries.pop(key, None)  # last, as in SceneRecorder
+            # always sent (update_messages): never compared, so not signed (the largest
+            # message, its keyframes, was most of the uuid search's 3 ms a move)
+            self.entries[key] = (str(key[1]), b"", message)
+            return message
         self.entries[key] = (str(key[1]), _signature(message), message)
         return message
 
@@ -206,7 +213,7 @@ class _KeyedRecorder(SceneRecorder):
         )
         messages = [_pack({"type": "delete", "path": path}) for path in gone]
         for key, (path, signature, message) in self.entries.items():
-            if path.startswith(CAMERA_PREFIX):
+            if path.startswith(CAMERA_PREFIXES):
                 continue
             if key[0] != "animation" and key in before and before[key][1] == signature:
                 continue
@@ -250,8 +257,16 @@ INTERACTIVE_SCRIPT = r"""
   style.textContent = "#dynlab-readout { margin: 6px 0; padding: 6px 8px; " +
     "background: #fff; border: 1px solid #ccd; border-radius: 4px; " +
     "color: #222; font: 12px/1.35 system-ui, sans-serif; overflow-x: auto; } " +
-    "#dynlab-readout td, #dynlab-readout th { padding: 0 6px; text-align: right; } " +
-    "#dynlab-readout td:first-child, #dynlab-readout th:first-child { text-align: left; } " +
+    // the table fits the side panel (330 px at 1280x800; the page's width on a phone):
+    // each quantity takes two rows, its name and verdict over its four numbers, under
+    // abbreviated headers (spelled out in their titles); a name wraps rather than widen
+    // the table, and a table still too wide scrolls inside the readout's box
+    "#dynlab-quantities { width: 100%; border-collapse: collapse; } " +
+    "#dynlab-readout td, #dynlab-readout th { padding: 0 3px; text-align: right; " +
+    "white-space: nowrap; } " +
+    "#dynlab-readout td.dynlab-name { text-align: left; white-space: normal; " +
+    "overflow-wrap: anywhere; padding-top: 3px; } " +
+    "#dynlab-readout tr.dynlab-values td { border-bottom: 1px solid #eef; } " +
     "#dynlab-status.dynlab-refused, #dynlab-readout .dynlab-fail { color: #b00; } " +
     "#dynlab-readout .dynlab-pass { color: #070; } " +
     "#dynlab-readout .dynlab-info { color: #666; font-style: italic; }";
@@ -435,19 +450,25 @@ INTERACTIVE_SCRIPT = r"""
       (1000 * state.wall_time).toFixed(0) + " ms";
     while (table.firstChild) { table.removeChild(table.firstChild); }
     var head = document.createElement("tr");
-    cells(head, ["quantity", "simulated", "predicted", "error", "tolerance", ""], "th");
+    cells(head, ["sim.", "pred.", "error", "tol."], "th");
+    ["simulated", "predicted", "error (rel: relative)", "tolerance"].forEach(
+      function (title, i) { head.children[i].title = title; });
     table.appendChild(head);
     state.quantities.forEach(function (q) {
-      var row = document.createElement("tr");
+      var named = document.createElement("tr");
       var unit = q.unit && q.unit !== "1" ? " [" + q.unit + "]" : "";
-      cells(row, [q.name + unit, number(q.simulated), number(q.predicted),
+      var verdict = q.graded === false ? "info" : (q.passed ? "pass" : "FAIL");
+      cells(named, [q.name + unit, verdict], "td", ["dynlab-name", q.graded === false ?
+            "dynlab-info" : (q.passed ? "dynlab-pass" : "dynlab-fail")]);
+      named.firstChild.colSpan = 3;  // the verdict above the tolerance it was judged by
+      named.setAttribute("data-quantity", q.name);
+      table.appendChild(named);
+      var row = document.createElement("tr");
+      row.className = "dynlab-values";
+      cells(row, [number(q.simulated), number(q.predicted),
                   (q.error === null ? "-" : q.error.toExponential(2)) +
                   (q.error_kind === "relative" ? " rel" : ""),
-                  q.tolerance === null ? "-" : q.tolerance.toExponential(2),
-                  q.graded === false ? "info" : (q.passed ? "pass" : "FAIL")], "td",
-            [null, null, null, null, null, q.graded === false ? "dynlab-info" :
-             (q.passed ? "dynlab-pass" : "dynlab-fail")]);
-      row.setAttribute("data-quantity", q.name);
+                  q.tolerance === null ? "-" : q.tolerance.toExponential(2)], "td");
       table.appendChild(row);
     });
     var caption = document.getElementById("dynlab-parameters") ||
