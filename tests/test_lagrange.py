@@ -411,6 +411,25 @@ def test_chain_points_including_a_near_degenerate_pair():
     assert omegas[2] / omegas[1] - 1 < 0.011
 
 
+def test_chain_light_mass_frequency_tolerance_follows_the_fits_response():
+    """With one mass light (m1 or m2 = 0.01) the fast mode (142 rad/s) decays under RK4 and
+    its residual moves the slow mode's fitted frequency: the fit's linearized response
+    (_chain_frequency_leaks) is what it moved, so the tolerance is within 20x of the
+    error (the end-phase bound it replaced sat 499x and 2363x above it); at m1 = 0.01 the
+    leak term is needed: the phase error alone, x SAFETY, would not cover the error."""
+    from labs.engine.tolerance import SAFETY, rk4_phase_error
+    from labs.lagrange.spring_chain import _chain_modes
+
+    s = system("spring_chain")
+    for values in ({"m2": 0.01}, {"m1": 0.01}):
+        result = compare.run(s, values)
+        slow = next(q for q in result.quantities if q.name == "omega_1")
+        assert slow.passed and slow.tolerance < 20 * slow.error, (values, slow)
+        phase = rk4_phase_error(float(_chain_modes(s.params(values))[0][0]), result.timestep)
+        if "m1" in values:
+            assert SAFETY * phase < slow.error, values
+
+
 def test_absorber_points_detuned_and_small_mass_ratio():
     results = compare.run_many(
         system("vibration_absorber"),

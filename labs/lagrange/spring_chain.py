@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -25,7 +26,7 @@ from labs.engine.tolerance import (
     rk4_phase_error,
     rk4_timestep,
 )
-from labs.lagrange.common import _cases, _fit_frequencies
+from labs.lagrange.common import FIT_SAMPLES, SAMPLES_PER_PERIOD, _cases, _fit_frequencies
 
 if TYPE_CHECKING:
     import mujoco
@@ -136,55 +137,70 @@ def _chain_leaks(p: ChainParams, dt: float) -> np.ndarray:
 
 
 #: what the three-sinusoid fit resolves of a frequency once RK4's phase error and the
-#: other modes' decay (:func:`_chain_frequency_leaks`) are accounted for, relative. The
+#: modes' decay (:func:`_chain_frequency_leaks`) are accounted for, relative. The
 #: registry's FLOOR (1e-10) stood here: 390x the slow mode's error at a seeded point
 #: (0.53, 2.84, 32.8 rad/s: 2.6e-13 off, phase + leak 5.3e-14). Over the defaults, 12
 #: seeded points at h and 2h, and the corners and one-at-a-time extremes, the error left
 #: above phase + leak was at most 1.4e-12 (k1 = 0.1: 1.38e-12 against 2.5e-15), so 1e-11
-#: (1e-12 failed there). The leak is a bound over the run's end phases: where modes
-#: hardly overlap (m2 = 0.01, k3 = 0.1) it sits hundreds of times above the error
+#: (1e-12 failed there). Where the leak is small (k3 = 0.1: 3.5e-14 at h, 1.8e-12 at h/2;
+#: k4 = 1e5: 8.7e-14 at h, 2.8e-13 at h/2) this floor is what is left, 126 to 293 times
+#: the error at the default step and 6 to 36 at half of it
 CHAIN_FIT_FLOOR = 1e-11
 
 
 FREQUENCY_REASON = (
-    "SAFETY x (RK4 phase error $(\\omega_{index} h)^4/120$, plus the other modes' RK4 decay "
-    "left by the fit's constant amplitudes and projected on this mode's frequency, "
-    "$\\delta\\omega_j = \\sum_i o_{{ij}} |a_i/a_j| \\sigma_i (6/(D T) + 24/(D T)^2)$, "
-    "$o_{{ij}}$ the shapes' overlap over the fitted columns), plus the fit's floor 1e-11"
+    "SAFETY x (RK4 phase error $(\\omega_{index} h)^4/120$, plus the modes' RK4 decay "
+    "$\\sigma_i = (\\omega_i h)^6/(144 h)$ left by the fit's constant amplitudes, carried "
+    "through the fit linearized at the run's modes and sample times, "
+    "$\\delta\\theta = (J^T J)^{{-1}} J^T r$, $r = -\\sum_i a_i \\sigma_i t "
+    "\\cos(\\omega_i t) \\varphi_i$: first order in $\\sigma T$), plus the fit's floor 1e-11"
 )
 
 
+@lru_cache(maxsize=64)
 def _chain_frequency_leaks(p: ChainParams, dt: float) -> np.ndarray:
-    """The relative error of each fitted frequency from the other modes' RK4 decay.
+    """The relative error of each fitted frequency from the modes' RK4 decay, to first
+    order: the fit's own response to it, not a bound over the run's end phases.
 
-    As in :func:`_chain_leaks`, mode i's decay at sigma_i = (w_i h)^6/(144 h) leaves the
-    residual r = a_i sigma_i (t - T/2) cos(w_i t) phi_i in the fitted columns. The fit
-    moves w_j by <r, b>/<b, b>, b = a_j (t - T/2) sin(w_j t) phi_j its frequency
-    derivative (orthogonal to the amplitudes): over the run T, <b, b> = a_j^2 |phi_j|^2
-    T^3/24 and |<r, b>| <= |a_i a_j| (phi_i . phi_j) sigma_i (T^2/(4 D) + T/D^2), D =
-    |w_i - w_j|, so delta w_j / w_j <= sum_i o_ij |a_i/a_j| sigma_i (6/(D T) +
-    24/(D T)^2) / w_j, o_ij = |phi_i . phi_j| / |phi_j|^2: modes that live on different
-    masses hardly disturb each other's frequency. (Checked at 12 points, two steps each:
-    the error over phase + leak 0.10 to 3.9.)"""
+    RK4 keeps a linear system's eigenvectors, so the run from rest is
+    x(t) = sum_i a_i phi_i |R_i|^n cos(w_i t): each mode decays at RK4's rate
+    sigma_i = (w_i h)^6 / (144 h), which the fit's constant amplitudes leave as the residual
+    r = -sum_i a_i sigma_i t cos(w_i t) phi_i. The fit (:func:`labs.engine.measure.frequencies`
+    on the samples :func:`labs.lagrange.common._fit_frequencies` keeps: every k-th step) is
+    least squares in the offsets and cos/sin amplitudes of each signal and the three shared
+    frequencies; linearized at the run's modes its parameters move by (J^T J)^-1 J^T r,
+    J's frequency columns -t a_j phi_j sin(w_j t). That is exact to first order in sigma T
+    for these sample times and phases. The worst case over the end phases (the bound
+    this replaced, o_ij |a_i/a_j| sigma_i (6/(D T) + 24/(D T)^2) / w_j) sat 2000x above the
+    error where one mass is light (m2 = 0.01: mode 3 at 142 rad/s, its decay projected on
+    mode 1 at 5.4 rad/s over a run whose end phases nearly cancel it)."""
     omegas, shapes = _chain_modes(p)
-    length = _chain_duration(p)
     amplitudes = np.linalg.solve(shapes, SpringChain().initial_displacement(p))
+    steps = math.ceil(_chain_duration(p) / dt - 1e-9)
+    per_period = 2 * math.pi / (omegas[-1] * dt)
+    stride = max(1, min(math.ceil((steps + 1) / FIT_SAMPLES), int(per_period / SAMPLES_PER_PERIOD)))
+    t = dt * np.arange(0, steps + 1, stride)
     decay = (omegas * dt) ** 6 / (144 * dt)
-    leaks = np.zeros(3)
-    for j in range(3):
-        for i in range(3):
-            if i != j:
-                gap = abs(omegas[i] - omegas[j]) * length  # D T
-                overlap = abs(shapes[:, i] @ shapes[:, j]) / (shapes[:, j] @ shapes[:, j])
-                ratio = abs(amplitudes[i] / amplitudes[j])
-                leaks[j] += overlap * ratio * decay[i] * (6 / gap + 24 / gap**2)
-        leaks[j] /= omegas[j]
-    return leaks
+    n = t.size
+    cosines, sines = np.cos(np.outer(t, omegas)), np.sin(np.outer(t, omegas))
+    residual = -(cosines * (amplitudes * decay) * t[:, None]) @ shapes.T  # (n, 3 signals)
+    columns = []
+    for k in range(3):  # per signal: its offset and the cos/sin amplitudes of each mode
+        for basis in (np.ones((n, 1)), cosines, sines):
+            for column in basis.T:
+                block = np.zeros((n, 3))
+                block[:, k] = column
+                columns.append(block.ravel())
+    for j in range(3):  # the shared frequencies
+        columns.append(np.outer(-t * sines[:, j], amplitudes[j] * shapes[:, j]).ravel())
+    jacobian = np.stack(columns, axis=1)
+    shift, *_ = np.linalg.lstsq(jacobian, residual.ravel(), rcond=None)
+    return np.abs(shift[-3:]) / omegas
 
 
 def _chain_frequency_tolerance(p: ChainParams, dt: float, mode: int) -> float:
-    """SAFETY x (RK4's phase error at the mode's frequency + the other modes' decay
-    leaking into its fit, :func:`_chain_frequency_leaks`) + CHAIN_FIT_FLOOR."""
+    """SAFETY x (RK4's phase error at the mode's frequency + the modes' decay moving its
+    fit, :func:`_chain_frequency_leaks`) + CHAIN_FIT_FLOOR."""
     omega = float(_chain_modes(p)[0][mode])
     leak = float(_chain_frequency_leaks(p, dt)[mode])
     return SAFETY * (rk4_phase_error(omega, dt) + leak) + CHAIN_FIT_FLOOR
