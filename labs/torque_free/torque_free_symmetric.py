@@ -19,6 +19,7 @@ from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
     FLOOR,
     SAFETY,
     default_steps,
@@ -82,6 +83,18 @@ def _symmetric_fastest(p: SymmetricParams) -> float:
         theory.space_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin, p.transverse_rate),
         abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin)),
     )
+
+
+#: the largest W h the default step may reach at the fastest rate (the space-cone rate
+#: |H|/I1 or the body-cone rate): RK4 stays in its asymptotic range there, where the
+#: orientation's and the momentum's h^4 error models were measured (W h up to 0.2)
+LARGEST_WH = 0.2
+
+
+def _symmetric_timestep(p: SymmetricParams, accuracy: float) -> float:
+    """The step at which the body-cone rate's estimated error (lambda h)^4/120 equals
+    ``accuracy``, at most LARGEST_WH over the fastest rate (:func:`_symmetric_fastest`)."""
+    return min((120 * accuracy) ** 0.25 / _body_rate(p), LARGEST_WH / _symmetric_fastest(p))
 
 
 def _body_rate(p: SymmetricParams) -> float:
@@ -388,9 +401,12 @@ class TorqueFreeSymmetric(System):
     def edit(self, spec: mujoco.MjSpec, p: SymmetricParams) -> None:
         _edit_inertia(spec, (p.inertia_transverse, p.inertia_transverse, p.inertia_axial))
 
+    #: the default step meets 1e-6 on the body-cone rate (its estimate)
+    accuracy = DEFAULT_ACCURACY
+
     def timestep(self, p: SymmetricParams) -> float:
-        # W h = 0.05: RK4 rate error 5 (0.05)^4/120 = 2.6e-7
-        return 0.05 / _symmetric_fastest(p)
+        # was W h = 0.05 at the fastest rate: 9.6e-10 on the body-cone rate at the defaults
+        return _symmetric_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: SymmetricParams) -> float:
         slowest = min(
