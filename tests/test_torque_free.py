@@ -338,3 +338,22 @@ def test_angular_acceleration_at_an_instant_is_eulers(registry):
         np.testing.assert_allclose(
             data.joint("ball").qacc, expected, rtol=1e-10, atol=1e-12 * np.abs(expected).max()
         )
+
+
+def test_symmetric_default_step_meets_its_accuracy_target(registry):
+    """The symmetric body's default step meets 1e-6 on the body-cone rate's estimate
+    (lambda h)^4/120, where W h stays at most 0.2: at the defaults the estimate sets it
+    and the rate is 2.5e-7 off (0.25 of the target); a fast slender body (spin 300 rad/s,
+    I3 = 0.2 I1) is held by W h = 0.2 instead, below the target."""
+    from labs.torque_free.torque_free_symmetric import LARGEST_WH, _symmetric_fastest
+
+    system = registry.get("torque_free_symmetric")
+    for values in ({}, {"spin": 300.0, "inertia_axial": 2e-4}):
+        result = compare.run(system, values)
+        rate = next(q for q in result.quantities if q.name == "body_cone_rate")
+        assert rate.passed and rate.error <= 1e-6, (values, rate.error)
+        fastest = _symmetric_fastest(system.params(values))
+        assert result.timestep * fastest <= LARGEST_WH * (1 + 1e-12)
+    default = compare.run(system)
+    rate = next(q for q in default.quantities if q.name == "body_cone_rate")
+    assert 0.1e-6 < rate.error
