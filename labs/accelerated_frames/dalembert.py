@@ -30,7 +30,7 @@ from labs.engine import measure
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error, run_duration
 
 if TYPE_CHECKING:
     import mujoco
@@ -90,7 +90,7 @@ def _car_tolerance(p: DalembertParams, dt: float) -> float:
     # 0.8 sqrt(N) eps g_eff, at 50 periods; 2.7e-14 m/s^2 at the defaults).
     # The bob's reaction, (m/M) L w^2 A <= 1e-11 m/s^2 at its peak, oscillates and averages
     # out of the slope below that
-    nstep = (p.periods + 0.25) * _period(p) / dt
+    nstep = run_duration(p) / dt
     return SAFETY * 2 * math.sqrt(nstep) * EPS * theory.effective_gravity(p.g, p.acceleration)
 
 

@@ -183,6 +183,8 @@ class BicycleFreeRuns(System):
         "fast run, above v_c: the slow capsize",
     )
     integrator = "implicitfast"
+    #: its windows (the second half) and check() read duration_s: --duration is refused
+    length_parameter = "duration_s"
     overlays = common.OVERLAYS
     named_elements = ("rear_frame", "steer", "rear_contact", "front_contact", "handlebar_tip")
     notes = (

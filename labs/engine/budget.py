@@ -125,10 +125,30 @@ def check_timestep(system: Any, p: Any, timestep: float) -> None:
         )
 
 
+def check_length_parameter(system: Any, p: Any, duration: float, own: float) -> None:
+    """Refuse a ``duration`` other than ``own`` (the lab's) on a lab that declares its run
+    length as a parameter (``System.length_parameter``): its measurement windows and its
+    refusals are read over that parameter, so a run lengthened past it is not measured
+    over its length; the message names the parameter and its range."""
+    name = getattr(system, "length_parameter", None)
+    if name is None or abs(duration - own) <= 1e-9 * own:
+        return
+    spec = next(f for f in dataclasses.fields(p) if f.name == name)
+    raise InputError(
+        f"--duration {duration:g} s does not apply to {system.name}: its run lasts its "
+        f"parameter {name} ({spec.metadata['min']:g} to {spec.metadata['max']:g} s, "
+        f"now {own:g} s), over which it reads its windows and checks its parameters; "
+        f"use --set {name}=S instead"
+    )
+
+
 def check_duration(system: Any, p: Any, duration: float) -> None:
     """Refuse a duration shorter than the shortest run the lab's own ranges allow: its
-    default duration with every run-length (``state``) parameter at its minimum."""
+    default duration with every run-length (``state``) parameter at its minimum; and any
+    other than the lab's own on a lab whose run length is a parameter it reads its
+    windows over (``System.length_parameter``)."""
     shortest = system.duration(p)
+    check_length_parameter(system, p, duration, shortest)
     changes = {
         f.name: f.metadata["min"]
         for f in dataclasses.fields(p)

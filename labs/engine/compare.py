@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from labs.engine import budget
+from labs.engine import budget, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
@@ -167,6 +167,10 @@ class _Prepared:
     #: asks the system): its estimate evaluates the lab's tolerance, a closed form that
     #: can cost 0.1 s, which a validation's planning need not pay before its pool starts
     own_target: bool = False
+    #: the run's length the user set (``--duration``), or None: the lab's own. The step's
+    #: choice, the prediction and the tolerances are evaluated over it
+    #: (:func:`labs.engine.tolerance.run_length`)
+    asked_duration: float | None = None
 
     def target(self, system: System) -> float | None:
         """The accuracy target the step was chosen for (None: ``--timestep`` set it)."""
@@ -237,6 +241,15 @@ def _prepare(
     user set are not asked (each evaluates the lab's closed forms again, a third of
     validate's planning)."""
     cache = cache or _ModelCache()
+    asked = None
+    if duration is not None:
+        length = check_positive("duration", duration)
+        if not own:
+            budget.check_duration(system, p, length)
+            asked = length
+    else:
+        with lab_hook(system, "duration"):
+            length = system.duration(p)
     if timestep is not None:
         dt = check_positive("timestep", timestep)
         if not own:
@@ -245,16 +258,10 @@ def _prepare(
     else:
         if accuracy is not None:
             check_positive("accuracy", accuracy, "relative error")
-        with lab_hook(system, "timestep"):
+        # a step chosen for an error that grows with the run is chosen for this run's length
+        with lab_hook(system, "timestep"), tolerance.run_length(asked):
             dt = system.timestep_for(p, accuracy)
         target = accuracy
-    if duration is not None:
-        length = check_positive("duration", duration)
-        if not own:
-            budget.check_duration(system, p, length)
-    else:
-        with lab_hook(system, "duration"):
-            length = system.duration(p)
     steps = length / dt - 1e-9
     with lab_hook(system, "edit"):
         model = cache.model(system, p, integrator, dt)
@@ -271,7 +278,7 @@ def _prepare(
     )
     nstep = max(1, int(math.ceil(steps)))
     own = timestep is None and accuracy is None
-    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own)
+    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own, asked)
 
 
 @contextlib.contextmanager
@@ -491,10 +498,11 @@ def run_result(
     """The comparison of one prepared point's simulated ``trajectories``."""
     with one_blas_thread():
         measured = _measure(system, trajectories, pt)
-        quantities = _compare(
-            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
-        )
-        accuracy = pt.target(system)
+        with tolerance.run_length(pt.asked_duration):
+            quantities = _compare(
+                system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+            )
+            accuracy = pt.target(system)
     return RunResult(
         system=system.name,
         parameters=_params_dict(pt.p),

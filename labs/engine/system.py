@@ -213,6 +213,11 @@ class System:
     #: ``initial_states`` yields them (the cradle's touching and gapped rows); empty: the
     #: page shows ``view_case`` alone (``dynlab view --case N`` shows another)
     view_cases: ClassVar[tuple[str, ...]] = ()
+    #: the parameter that is the run's length in seconds, over which the lab reads its
+    #: measurement windows and its refusals (the bicycle's free runs: ``duration_s``), or
+    #: None. Such a lab refuses a ``--duration`` other than that parameter's value, naming
+    #: it and its range: a longer run would be measured over the default's windows
+    length_parameter: ClassVar[str | None] = None
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

@@ -21,8 +21,10 @@ an accuracy target, which is how the smooth labs choose their default timestep.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 #: the one safety factor over the labs' leading-order error estimates. Measured over the
@@ -63,16 +65,59 @@ def roundoff(nstep: int, magnitude: float = 1.0) -> float:
     return ULPS_PER_STEP * EPS * max(1, nstep) * magnitude
 
 
-def default_steps(p: Any, timestep: float) -> int:
-    """The steps of the default run of the system whose ``Params`` ``p`` is, at ``timestep``."""
+#: the length (s) of the run whose tolerances are being evaluated, when the user set it
+#: (``--duration``); None: the run is the lab's own, ``system.duration(p)``.
+#: labs/engine/compare.py sets it around the step's choice, the prediction and the
+#: tolerances of one prepared point (:func:`run_length`), so that a drift's tolerance
+#: counts the steps the run really takes, not the default run's
+_RUN_LENGTH: contextvars.ContextVar[float | None] = contextvars.ContextVar(
+    "run_length", default=None
+)
+
+
+@contextlib.contextmanager
+def run_length(duration: float | None) -> Iterator[None]:
+    """Within the block, :func:`run_duration`, :func:`default_steps` and
+    :func:`roundoff_over_run` see a run of ``duration`` seconds (None: the lab's own)."""
+    token = _RUN_LENGTH.set(duration)
+    try:
+        yield
+    finally:
+        _RUN_LENGTH.reset(token)
+
+
+def _system_of(p: Any) -> Any:
     from labs.engine.system import REGISTRY
 
     (system,) = (s for s in REGISTRY if s.Params is type(p))
-    return max(1, math.ceil(system.duration(p) / timestep - 1e-9))
+    return system
+
+
+def run_duration(p: Any) -> float:
+    """The simulated time (s) of the run being judged: the ``--duration`` the user set
+    (:func:`run_length`), else the default ``system.duration(p)`` of the system whose
+    ``Params`` ``p`` is. Tolerance code whose error grows with the run's length calls it
+    in place of ``system.duration(p)``."""
+    asked = _RUN_LENGTH.get()
+    return _system_of(p).duration(p) if asked is None else asked
+
+
+def run_scale(p: Any) -> float:
+    """The run's length over the default run's, :func:`run_duration` / ``duration(p)``:
+    exactly 1.0 unless ``--duration`` set it. Tolerance code that counts the run in the
+    lab's own run-length parameter (orbits, turns) multiplies it by this."""
+    asked = _RUN_LENGTH.get()
+    return 1.0 if asked is None else asked / _system_of(p).duration(p)
+
+
+def default_steps(p: Any, timestep: float) -> int:
+    """The steps of the run being judged (:func:`run_duration`: the default run's unless
+    ``--duration`` set it) of the system whose ``Params`` ``p`` is, at ``timestep``."""
+    return max(1, math.ceil(run_duration(p) / timestep - 1e-9))
 
 
 def roundoff_over_run(p: Any, timestep: float, magnitude: float = 1.0) -> float:
-    """:func:`roundoff` over the default run's steps (:func:`default_steps`)."""
+    """:func:`roundoff` over the run's steps (:func:`default_steps`)."""
     return roundoff(default_steps(p, timestep), magnitude)
 
 

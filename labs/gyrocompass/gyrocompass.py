@@ -21,6 +21,7 @@ from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
     FLOOR,
     SAFETY,
+    default_steps,
     rk4_energy_drift,
     rk4_phase_error,
     roundoff,
@@ -142,7 +143,7 @@ def _horizontal_omega(p: HorizontalParams) -> float:
 
 
 def _horizontal_nstep(p: HorizontalParams, dt: float) -> int:
-    return int(math.ceil(p.periods * _horizontal_period(p) / dt - 1e-9))
+    return default_steps(p, dt)
 
 
 def _horizontal_energy_tolerance(p: HorizontalParams, dt: float) -> float:

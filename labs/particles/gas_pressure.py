@@ -83,7 +83,7 @@ from analytic import gas_pressure as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, rk4_phase_error
+from labs.engine.tolerance import FLOOR, rk4_phase_error, run_duration
 
 if TYPE_CHECKING:
     import mujoco
@@ -197,11 +197,11 @@ def _per_bounce(p: GasPressureParams, dt: float) -> float:
 
 
 def _bounces(p: GasPressureParams) -> np.ndarray:
-    """(N, 3): at most this many bounces per particle and axis over the run, one every
-    (L - 2 r)/|v| + t_c."""
+    """(N, 3): at most this many bounces per particle and axis over the run (its real
+    length, :func:`run_duration`: a --duration's), one every (L - 2 r)/|v| + t_c."""
     _, v = _draw(p)
     gap = (p.side - 2 * p.radius) / np.abs(v) + p.contact_time
-    return np.floor(_duration(p) / gap) + 1
+    return np.floor(run_duration(p) / gap) + 1
 
 
 def _duration(p: GasPressureParams) -> float:

@@ -35,7 +35,7 @@ from labs.engine import measure
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR
+from labs.engine.tolerance import FLOOR, run_scale
 from labs.particles.common import add_inverse_square
 
 if TYPE_CHECKING:
@@ -150,9 +150,9 @@ def _tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
     def tolerance(p: KeplerParams, dt: float) -> float:
         constant = error_constant(name, p.eccentricity)
         if name == "perihelion":
-            constant += _growth_constant(p.eccentricity) * (p.orbits - 1)
+            constant += _growth_constant(p.eccentricity) * (p.orbits * run_scale(p) - 1)
         elif name not in NOT_GROWING:
-            constant *= p.orbits
+            constant *= p.orbits * run_scale(p)
         return MARGIN * constant * _scaled_step(p, dt) ** 4 + FLOOR
 
     return tolerance

@@ -15,6 +15,7 @@ from labs.engine.overlays import Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     FLOOR,
+    run_duration,
 )
 from labs.pendulum.common import BarParams, _bar_inertia_pivot, _check_bar, _edit_bar
 
@@ -58,11 +59,14 @@ def _gravity_impulse_bound(p: StrikeParams) -> float:
 
     In the bar's frame, F_pivot,x = F (m d b / I - 1) + m g sin(theta) (1 - m d^2 / I):
     the first term is the textbook's; the second integrates to at most
-    m g |1 - m d^2/I| theta_max tau with theta_max <= w_max tau = P b tau / I.
+    m g |1 - m d^2/I| theta_max tau with theta_max <= w_max tau = P b tau / I. The run
+    is the blow (tau) unless --duration sets another length T (:func:`run_duration`):
+    the impulse is then summed over T, and theta <= w_max t still (gravity only slows the
+    swing), so the bound is the same with T for tau.
     """
     inertia = _bar_inertia_pivot(p)
     factor = abs(1 - p.mass * p.pivot_offset**2 / inertia)
-    return p.mass * p.g * factor * p.strike_distance * p.blow_duration**2 / inertia
+    return p.mass * p.g * factor * p.strike_distance * run_duration(p) ** 2 / inertia
 
 
 @register

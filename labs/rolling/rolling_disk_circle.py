@@ -16,7 +16,7 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, roundoff
+from labs.engine.tolerance import FLOOR, SAFETY, roundoff, run_scale
 from labs.rolling.common import (
     DAMPRATIO,
     DISK_STEPS_PER_TIMECONST,
@@ -154,7 +154,9 @@ def _circle_drift(p: DiskCircleParams) -> float:
     power; E = 1.75 m V^2/2, translation + spin + precession of a thin disk)."""
     soft = _circle_soft(p)
     energy = 0.5 * p.mass * p.speed**2 * 1.75
-    return abs(soft["power"]) * p.turns * 2 * math.pi / soft["precession_rate"] / energy
+    return (
+        abs(soft["power"]) * p.turns * run_scale(p) * 2 * math.pi / soft["precession_rate"] / energy
+    )
 
 
 def _tangential_creep(p: DiskCircleParams) -> float:
