@@ -81,6 +81,36 @@ def test_a_lab_reading_its_windows_over_a_length_parameter_refuses_duration(dynl
     assert dynlab("run", "bicycle_free_runs", "--duration", "12", "--json").code == 0
 
 
+#: the labs that refuse --duration, and the parameter their message names instead (None:
+#: the run's length is the lab's own physics, which the message names)
+REFUSING = {
+    "bicycle_free_runs": "duration_s",
+    "rolling_incline": "duration_s",
+    "phase_portrait": "periods",
+    "pendulum_similarity": "periods",
+    "thrown_pair": None,
+}
+
+
+@pytest.mark.parametrize("name", sorted(REFUSING))
+def test_a_lab_judged_over_its_own_length_refuses_another(registry, name):
+    system = registry.get(name)
+    own = system.duration(system.params(None))
+    for factor in (10.0, 0.999):
+        with pytest.raises(InputError) as refused:
+            compare.run(system, duration=factor * own)
+        message = str(refused.value)
+        assert "\n" not in message and message.startswith(f"--duration {factor * own:g} s")
+        parameter = REFUSING[name]
+        assert (f"--set {parameter}=" in message) if parameter else "its run is" in message
+    assert compare.run(system, duration=own).passed
+
+
+def test_only_the_labs_that_say_so_refuse_a_duration(registry):
+    declared = {s.name for s in registry if s.length_parameter is not None or s.duration_fixed_by}
+    assert declared == set(REFUSING)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", SYSTEMS)
 def test_three_times_the_default_duration_passes_or_is_refused(registry, name):

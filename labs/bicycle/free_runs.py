@@ -184,6 +184,8 @@ class BicycleFreeRuns(System):
     )
     integrator = "implicitfast"
     #: its windows (the second half) and check() read duration_s: --duration is refused
+    #: (at 10x the default the stable run's window was 6-120 s against the prediction's
+    #: 6-12 s: 0.108 1/s off against 3.4e-3; the fast run fell)
     length_parameter = "duration_s"
     overlays = common.OVERLAYS
     named_elements = ("rear_frame", "steer", "rear_contact", "front_contact", "handlebar_tip")

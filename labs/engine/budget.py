@@ -131,14 +131,19 @@ def check_length_parameter(system: Any, p: Any, duration: float, own: float) -> 
     refusals are read over that parameter, so a run lengthened past it is not measured
     over its length; the message names the parameter and its range."""
     name = getattr(system, "length_parameter", None)
-    if name is None or abs(duration - own) <= 1e-9 * own:
+    fixed = getattr(system, "duration_fixed_by", "")
+    if (name is None and not fixed) or abs(duration - own) <= 1e-9 * own:
         return
+    asked = f"--duration {duration:g} s does not apply to {system.name}"
+    if name is None:
+        raise InputError(f"{asked}: its run is {fixed} ({own:.4g} s here)")
     spec = next(f for f in dataclasses.fields(p) if f.name == name)
+    unit = "" if spec.metadata["unit"] == "1" else f" {spec.metadata['unit']}"
     raise InputError(
-        f"--duration {duration:g} s does not apply to {system.name}: its run lasts its "
-        f"parameter {name} ({spec.metadata['min']:g} to {spec.metadata['max']:g} s, "
-        f"now {own:g} s), over which it reads its windows and checks its parameters; "
-        f"use --set {name}=S instead"
+        f"{asked}: its run's length is set by its parameter {name} "
+        f"({spec.metadata['min']:g} to {spec.metadata['max']:g}{unit}, now "
+        f"{getattr(p, name):g}{unit}: {own:.4g} s), over which it reads its windows, "
+        f"tolerances and refusals; use --set {name}=VALUE instead"
     )
 
 

@@ -167,9 +167,10 @@ class _Prepared:
     #: asks the system): its estimate evaluates the lab's tolerance, a closed form that
     #: can cost 0.1 s, which a validation's planning need not pay before its pool starts
     own_target: bool = False
-    #: the run's length the user set (``--duration``), or None: the lab's own. The step's
-    #: choice, the prediction and the tolerances are evaluated over it
-    #: (:func:`labs.engine.tolerance.run_length`)
+    #: the run's length the user set (``--duration``), or None: the lab's own. The
+    #: prediction and the tolerances are evaluated over it
+    #: (:func:`labs.engine.tolerance.run_length`); the step stays the one chosen for the
+    #: lab's own run, and ``accuracy`` the target it was chosen for
     asked_duration: float | None = None
 
     def target(self, system: System) -> float | None:
@@ -258,8 +259,9 @@ def _prepare(
     else:
         if accuracy is not None:
             check_positive("accuracy", accuracy, "relative error")
-        # a step chosen for an error that grows with the run is chosen for this run's length
-        with lab_hook(system, "timestep"), tolerance.run_length(asked):
+        # the step is the one chosen for the lab's own run (its estimate over the default
+        # length: a --duration of 1e308 s is the budget's to refuse, not a step's to meet)
+        with lab_hook(system, "timestep"):
             dt = system.timestep_for(p, accuracy)
         target = accuracy
     steps = length / dt - 1e-9
@@ -502,7 +504,7 @@ def run_result(
             quantities = _compare(
                 system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
             )
-            accuracy = pt.target(system)
+        accuracy = pt.target(system)
     return RunResult(
         system=system.name,
         parameters=_params_dict(pt.p),

@@ -213,11 +213,15 @@ class System:
     #: ``initial_states`` yields them (the cradle's touching and gapped rows); empty: the
     #: page shows ``view_case`` alone (``dynlab view --case N`` shows another)
     view_cases: ClassVar[tuple[str, ...]] = ()
-    #: the parameter that is the run's length in seconds, over which the lab reads its
-    #: measurement windows and its refusals (the bicycle's free runs: ``duration_s``), or
-    #: None. Such a lab refuses a ``--duration`` other than that parameter's value, naming
-    #: it and its range: a longer run would be measured over the default's windows
+    #: the parameter that sets the run's length (in seconds, or a count of periods) and
+    #: over which the lab reads its measurement windows, its tolerances or its refusals
+    #: (the bicycle's free runs: ``duration_s``; the phase portrait's shear check:
+    #: ``periods``), or None. Such a lab refuses a ``--duration`` other than its own run's,
+    #: naming the parameter and its range: a longer run would be judged over the default's
     length_parameter: ClassVar[str | None] = None
+    #: why the run's length is the lab's own when no parameter sets it (the thrown pair's
+    #: run is its flight), or "": such a lab refuses any other ``--duration`` with it
+    duration_fixed_by: ClassVar[str] = ""
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

@@ -67,9 +67,9 @@ def roundoff(nstep: int, magnitude: float = 1.0) -> float:
 
 #: the length (s) of the run whose tolerances are being evaluated, when the user set it
 #: (``--duration``); None: the run is the lab's own, ``system.duration(p)``.
-#: labs/engine/compare.py sets it around the step's choice, the prediction and the
-#: tolerances of one prepared point (:func:`run_length`), so that a drift's tolerance
-#: counts the steps the run really takes, not the default run's
+#: labs/engine/compare.py sets it around the prediction and the tolerances of one
+#: prepared point (:func:`run_length`), so that a drift's tolerance counts the steps the
+#: run really takes, not the default run's
 _RUN_LENGTH: contextvars.ContextVar[float | None] = contextvars.ContextVar(
     "run_length", default=None
 )

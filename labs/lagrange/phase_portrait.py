@@ -24,6 +24,7 @@ from labs.engine.tolerance import (
     SAFETY,
     rk4_energy_drift,
     rk4_phase_error,
+    run_duration,
     step_meeting,
 )
 from labs.lagrange.common import _cases, _leading
@@ -110,7 +111,7 @@ def _portrait_duration(p: PortraitParams) -> float:
 
 
 def _portrait_nstep(p: PortraitParams, dt: float) -> int:
-    return round(_portrait_duration(p) / dt)
+    return round(run_duration(p) / dt)
 
 
 def _portrait_energy_tolerance(p: PortraitParams, dt: float, level: float) -> float:
@@ -237,6 +238,10 @@ class PortraitPendulum(System):
     title = "Hamilton's equations: the pendulum's phase portrait and Liouville's area"
     section = "9.16"
     tags = ("lagrange", "hamilton", "phase space", "conservative", "pendulum")
+    #: check() refuses a patch sheared too far by the end of ``periods`` periods, and the
+    #: area is resolved along the boundary only up to that shear: --duration is refused
+    #: (at 10x the default the area ratio read 1.8e-3 off against 2.3e-10)
+    length_parameter = "periods"
     model_file = "pendulum/simple.xml"
     Params = PortraitParams
     named_elements = ("pendulum", "pivot", "rod", "bob", "theta", "theta_rate", "bob_pos")

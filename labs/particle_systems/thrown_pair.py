@@ -30,7 +30,15 @@ from analytic import thrown_pair as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_timestep, roundoff
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_timestep,
+    roundoff,
+)
 
 if TYPE_CHECKING:
     import mujoco
@@ -121,7 +129,7 @@ def _fastest_rate(p: ThrownPairParams) -> float:
 
 
 def _nstep(p: ThrownPairParams, dt: float) -> int:
-    return max(1, math.ceil(theory.flight_time(p.speed, p.angle, p.g) / dt - 1e-9))
+    return default_steps(p, dt)
 
 
 def _reach(p: ThrownPairParams) -> float:
@@ -221,6 +229,12 @@ class ThrownPair(System):
     title = "A thrown pair on a spring: the centre of mass flies the parabola"
     section = "6.1-6.4"
     tags = ("system of particles", "centre of mass", "course", "conservative")
+    #: the run is the flight, whose reach bounds the round-off of the path's tolerance (at
+    #: 10x the flight the centre of mass path read 6.4e-11 against 3.7e-11)
+    duration_fixed_by = (
+        "the flight, from the launch to the return to the launch height (its tolerances "
+        "bound the round-off by the flight's reach)"
+    )
     model_file = "particle_systems/thrown_pair.xml"
     Params = ThrownPairParams
     named_elements = (

@@ -33,6 +33,7 @@ from labs.engine.tolerance import (
     SAFETY,
     rk4_phase_error,
     rk4_timestep,
+    run_scale,
 )
 from labs.particles.common import set_mass
 
@@ -68,7 +69,7 @@ def _rate(p: ChargedParams) -> float:
 
 
 def _steps(p: ChargedParams, dt: float) -> int:
-    return round(p.periods * theory.cyclotron_period(p.charge, p.mass, p.field) / dt)
+    return round(p.periods * run_scale(p) * theory.cyclotron_period(p.charge, p.mass, p.field) / dt)
 
 
 def _phase_tolerance(p: ChargedParams, dt: float) -> float:

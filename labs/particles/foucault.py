@@ -27,7 +27,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema, hermite_at
 from labs.engine.overlays import Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_energy_drift, run_duration
 from labs.particles.common import set_gravity
 
 if TYPE_CHECKING:
@@ -145,7 +145,7 @@ def _energy_tolerance(p: FoucaultParams, dt: float) -> float:
     """RK4's energy loss N (w0 h)^6/72 over the run's N steps, x SAFETY (the Coriolis force
     is at right angles to v and adds nothing; measured 1.71e-6 at the defaults, the
     estimate's 1.7e-6)."""
-    steps = round(_duration(p) / dt)
+    steps = round(run_duration(p) / dt)
     return SAFETY * rk4_energy_drift(_swing_rate(p), dt, steps) + FLOOR
 
 

@@ -10,10 +10,7 @@ from typing import TYPE_CHECKING
 from analytic import pendulum as theory
 from labs.engine.errors import InputError
 from labs.engine.system import param
-from labs.engine.tolerance import (
-    rk4_energy_drift,
-    rk4_phase_error,
-)
+from labs.engine.tolerance import rk4_energy_drift, rk4_phase_error, run_scale
 
 if TYPE_CHECKING:
     import mujoco
@@ -54,7 +51,7 @@ class SimpleParams:
 
 
 def _simple_nstep(p: SimpleParams, dt: float) -> int:
-    return round(p.periods * theory.period(p.length, p.g, p.amplitude) / dt)
+    return round(p.periods * run_scale(p) * theory.period(p.length, p.g, p.amplitude) / dt)
 
 
 def _simple_period_terms(p: SimpleParams, dt: float) -> tuple[float, float]:

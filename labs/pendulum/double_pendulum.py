@@ -23,6 +23,7 @@ from labs.engine.tolerance import (
     SAFETY,
     rk4_phase_error,
     rk4_timestep,
+    run_duration,
 )
 from labs.pendulum.common import _gravity
 
@@ -161,7 +162,7 @@ def _double_leak(p: DoubleParams, dt: float, mode: int) -> float:
     i, j = mode, 1 - mode
     gap = abs(omegas[j] - omegas[i])
     decay = (omegas[j] * dt) ** 6 / (144 * dt)
-    projection = abs(a[j]) * decay * (1 / (2 * gap) + 2 / (gap**2 * DoublePendulum().duration(p)))
+    projection = abs(a[j]) * decay * (1 / (2 * gap) + 2 / (gap**2 * run_duration(p)))
     weight = abs(vectors[1, j] / vectors[1, i] - vectors[0, j] / vectors[0, i]) / abs(a[i])
     return float(projection * weight)
 
@@ -328,8 +329,7 @@ class DoublePendulum(System):
             "max |E - E0| / |E0 - E_rest| at large amplitude",
             "absolute",
             lambda p, dt: (
-                round(DoublePendulum().duration(p) / dt) * (_double_fast_rate(p) * dt) ** 5 / 120
-                + FLOOR
+                round(run_duration(p) / dt) * (_double_fast_rate(p) * dt) ** 5 / 120 + FLOOR
             ),
             f"{BOUND} RK4's local error $(W h)^5/120$ per step at W, an energy bound on "
             "the fastest rate (27 rad/s at the defaults against a fast mode of 5.8 rad/s, "

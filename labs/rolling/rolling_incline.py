@@ -192,6 +192,10 @@ class RollingIncline(System):
     title = "Rolling down an incline: sphere, cylinder, hoop"
     section = "7.11"
     tags = ("rolling", "contact", "rigid body")
+    #: its tolerances bound the travel over duration_s (the depth resolved to eps L over
+    #: the distance L rolled): --duration is refused (at 10x the sphere's depth read
+    #: 1.3e-11 against 5.8e-12)
+    length_parameter = "duration_s"
     model_file = "rolling/incline.xml"
     Params = InclineParams
     integrator = "implicitfast"

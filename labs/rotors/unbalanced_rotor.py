@@ -27,7 +27,14 @@ from analytic import unbalanced_rotor as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_timestep
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_timestep,
+    run_scale,
+)
 
 if TYPE_CHECKING:
     import mujoco
@@ -88,7 +95,7 @@ def _static_axis_inertia(p: RotorParams) -> float:
 
 
 def _nstep(p: RotorParams, dt: float) -> int:
-    return max(1, math.ceil(p.time_constants * p.spin_up_time / dt - 1e-9))
+    return default_steps(p, dt)
 
 
 def _rk4_transient(p: RotorParams, dt: float) -> float:
@@ -109,7 +116,7 @@ def _curve_tolerance(p: RotorParams, dt: float) -> float:
 def _end_tolerance(p: RotorParams, dt: float) -> float:
     """At the end, T = n tau, the rate's error has decayed to n e^-n (h/tau)^4/120 of w_f:
     twice that on w^2, x SAFETY, plus the floor."""
-    n = p.time_constants
+    n = p.time_constants * run_scale(p)
     return SAFETY * 2 * n * math.exp(-n) * (dt / p.spin_up_time) ** 4 / 120 + FLOOR
 
 

@@ -203,6 +203,9 @@ class PendulumSimilarity(System):
     title = "Theory of models: the pendulum's period group over scaled copies"
     section = "1.7-1.8"
     tags = ("dimensional analysis", "pendulum", "course")
+    #: each copy's period is read over its first ``periods`` swings (measure), so a run
+    #: lengthened with --duration would add nothing to it: --duration is refused
+    length_parameter = "periods"
     model_file = "similarity/pendulum_similarity.xml"
     Params = SimilarityParams
     related = ("gyrocompass_scaled",)

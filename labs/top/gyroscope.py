@@ -17,7 +17,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, EPS, SAFETY, default_steps
+from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, EPS, SAFETY, default_steps, run_scale
 from labs.top.common import (
     _drift_quantities,
     _start,
@@ -162,7 +162,7 @@ def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     if any(
         abs(rate) > spin for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
     ):
-        return _gyro_tolerance(p, dt) * max(1.0, p.periods)
+        return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p))
     return SAFETY * max(estimates) + energy_roundoff(p, dt)
 
 
@@ -283,7 +283,7 @@ class Gyroscope(System):
         ),
         *_drift_quantities(
             _gyro_energy_tolerance,
-            lambda p, dt: _gyro_tolerance(p, dt) * max(1.0, p.periods),
+            lambda p, dt: _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p)),
             "the rate tolerance at the fastest case per precession period of the run: a "
             "relative error of the balance of moments moves the tilt and with it $H_z$, "
             "steadily (measured 19x under it at the defaults, 20x at 20 periods)",

@@ -24,6 +24,7 @@ from labs.engine.tolerance import (
     default_steps,
     rk4_energy_drift,
     rk4_phase_error,
+    run_scale,
 )
 from labs.torque_free.common import (
     _angle_between,
@@ -130,7 +131,7 @@ def _flip_energy_estimate(p: AsymmetricParams, dt: float) -> float:
     points (9 seeded, 20 flips, eps 1e-4 and 0.3) at the default step and 7 at a quarter
     of it: 0.69 to 0.97 of the estimate."""
     lh = _flip_rate(p) * dt
-    return (1 + ENERGY_PER_FLIP * p.flips * lh) * lh**4 / 120
+    return (1 + ENERGY_PER_FLIP * p.flips * run_scale(p) * lh) * lh**4 / 120
 
 
 def _wobble_energy_estimate(p: AsymmetricParams, dt: float, axis: int, other: int) -> float:

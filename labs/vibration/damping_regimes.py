@@ -14,7 +14,7 @@ import numpy as np
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, SAFETY, roundoff_over_run
+from labs.engine.tolerance import BOUND, SAFETY, roundoff_over_run, run_duration
 from labs.vibration.common import (
     STEPS_PER_PERIOD,
     _mass,
@@ -79,7 +79,7 @@ def _regime_gap(case: str) -> Callable[[Any, Any], float]:
 
 def _regime_tolerance(case: str):
     def tolerance(p: RegimeParams, dt: float) -> float:
-        times = np.linspace(0, p.periods * _period(p), 4001)
+        times = np.linspace(0, run_duration(p), 4001)
         ex, _ = rk4_response_error(
             times, p.initial_displacement, p.initial_velocity, _wn(p), _regime_ratio(p, case), dt
         )

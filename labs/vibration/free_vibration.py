@@ -15,7 +15,7 @@ from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import FLOOR, SAFETY, run_scale
 from labs.vibration.common import (
     HERMITE,
     STEPS_PER_PERIOD,
@@ -106,7 +106,7 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     decrement = SAFETY * _free_decrement_error(p, dt) + 2 * interp + FLOOR
     delta = theory.log_decrement(p.damping_ratio)
     zeta_per_delta = 4 * math.pi**2 / (4 * math.pi**2 + delta**2) ** 1.5
-    times = np.linspace(0, p.periods * 2 * math.pi / wd, 4001)
+    times = np.linspace(0, p.periods * run_scale(p) * 2 * math.pi / wd, 4001)
     ex, _ = rk4_response_error(
         times, p.initial_displacement, p.initial_velocity, w, p.damping_ratio, dt
     )
