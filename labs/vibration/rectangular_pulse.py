@@ -13,7 +13,7 @@ import numpy as np
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import FLOOR, SAFETY, run_duration
 from labs.vibration.common import (
     HERMITE,
     _mass,
@@ -81,7 +81,7 @@ def _pulse_tolerances(p: PulseParams, dt: float) -> dict[str, float]:
     maximum within the response's error of the largest (the run may pick either), plus the
     Hermite interpolant's error at the peak."""
     x_st = p.force_amplitude / p.stiffness
-    times = np.linspace(0, _pulse_length(p) + _period(p), 8001)
+    times = np.linspace(0, run_duration(p), 8001)  # the run's length, a --duration's
     exact = theory.rectangular_pulse_response(
         times, p.force_amplitude, _pulse_length(p), p.stiffness, _wn(p), p.damping_ratio
     )
