@@ -139,10 +139,35 @@ def check_timestep(system: Any, p: Any, timestep: float) -> None:
         )
 
 
+def check_length_parameter(system: Any, p: Any, duration: float, own: float) -> None:
+    """Refuse a ``duration`` other than ``own`` (the lab's) on a lab that declares its run
+    length as a parameter (``System.length_parameter``): its measurement windows and its
+    refusals are read over that parameter, so a run lengthened past it is not measured
+    over its length; the message names the parameter and its range."""
+    name = getattr(system, "length_parameter", None)
+    fixed = getattr(system, "duration_fixed_by", "")
+    if (name is None and not fixed) or abs(duration - own) <= 1e-9 * own:
+        return
+    asked = f"--duration {duration:g} s does not apply to {system.name}"
+    if name is None:
+        raise InputError(f"{asked}: its run is {fixed} ({own:.4g} s here)")
+    spec = next(f for f in dataclasses.fields(p) if f.name == name)
+    unit = "" if spec.metadata["unit"] == "1" else f" {spec.metadata['unit']}"
+    raise InputError(
+        f"{asked}: its run's length is set by its parameter {name} "
+        f"({spec.metadata['min']:g} to {spec.metadata['max']:g}{unit}, now "
+        f"{getattr(p, name):g}{unit}: {own:.4g} s), over which it reads its windows, "
+        f"tolerances and refusals; use --set {name}=VALUE instead"
+    )
+
+
 def check_duration(system: Any, p: Any, duration: float) -> None:
     """Refuse a duration shorter than the shortest run the lab's own ranges allow: its
-    default duration with every run-length (``state``) parameter at its minimum."""
+    default duration with every run-length (``state``) parameter at its minimum; and any
+    other than the lab's own on a lab whose run length is a parameter it reads its
+    windows over (``System.length_parameter``)."""
     shortest = system.duration(p)
+    check_length_parameter(system, p, duration, shortest)
     changes = {
         f.name: f.metadata["min"]
         for f in dataclasses.fields(p)

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from labs.engine import budget
+from labs.engine import budget, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
@@ -167,6 +167,11 @@ class _Prepared:
     #: asks the system): its estimate evaluates the lab's tolerance, a closed form that
     #: can cost 0.1 s, which a validation's planning need not pay before its pool starts
     own_target: bool = False
+    #: the run's length the user set (``--duration``), or None: the lab's own. The
+    #: prediction and the tolerances are evaluated over it
+    #: (:func:`labs.engine.tolerance.run_length`); the step stays the one chosen for the
+    #: lab's own run, and ``accuracy`` the target it was chosen for
+    asked_duration: float | None = None
 
     def target(self, system: System) -> float | None:
         """The accuracy target the step was chosen for (None: ``--timestep`` set it)."""
@@ -237,6 +242,15 @@ def _prepare(
     user set are not asked (each evaluates the lab's closed forms again, a third of
     validate's planning)."""
     cache = cache or _ModelCache()
+    asked = None
+    if duration is not None:
+        length = check_positive("duration", duration)
+        if not own:
+            budget.check_duration(system, p, length)
+            asked = length
+    else:
+        with lab_hook(system, "duration"):
+            length = system.duration(p)
     if timestep is not None:
         dt = check_positive("timestep", timestep)
         if not own:
@@ -245,16 +259,11 @@ def _prepare(
     else:
         if accuracy is not None:
             check_positive("accuracy", accuracy, "relative error")
+        # the step is the one chosen for the lab's own run (its estimate over the default
+        # length: a --duration of 1e308 s is the budget's to refuse, not a step's to meet)
         with lab_hook(system, "timestep"):
             dt = system.timestep_for(p, accuracy)
         target = accuracy
-    if duration is not None:
-        length = check_positive("duration", duration)
-        if not own:
-            budget.check_duration(system, p, length)
-    else:
-        with lab_hook(system, "duration"):
-            length = system.duration(p)
     steps = length / dt - 1e-9
     with lab_hook(system, "edit"):
         model = cache.model(system, p, integrator, dt)
@@ -271,7 +280,7 @@ def _prepare(
     )
     nstep = max(1, int(math.ceil(steps)))
     own = timestep is None and accuracy is None
-    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own)
+    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own, asked)
 
 
 @contextlib.contextmanager
@@ -498,9 +507,10 @@ def run_result(
     """The comparison of one prepared point's simulated ``trajectories``."""
     with one_blas_thread():
         measured = _measure(system, trajectories, pt)
-        quantities = _compare(
-            system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
-        )
+        with tolerance.run_length(pt.asked_duration):
+            quantities = _compare(
+                system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+            )
         accuracy = pt.target(system)
     return RunResult(
         system=system.name,
