@@ -36,7 +36,10 @@ STILL_LOOSE = {
     # the period is the exact periodic orbit's (harmonic balance): 1e-13 off at the
     # defaults (roundoff: it changes with the step, 4e-13 at h/2, and grows as R/phi0),
     # under FLOOR (1e-10) and the positions' worst-case roundoff eps R/(l phi0) (3.8e-11),
-    # which it sits 1/100 to 1/25 below at small amplitudes
+    # which it sits 1/100 to 1/25 below at small amplitudes. The positions' round-off walk
+    # (labs/gyrocompass/common.py _swing_roundoff_walk) and the fit's response do not
+    # replace FLOOR yet: near the poles an error neither explains reaches 15x the walk
+    # (see _pendulous_tolerance_slow)
     "pendulous_gyrocompass.period",
     "pendulous_gyrocompass.period_over_book",
     # the undamped swing's fitted sigma and centre: 0 for the ODE; the fit's leakage of

@@ -20,6 +20,7 @@ from labs.engine.system import Quantity, System, param
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     rk4_phase_error,
@@ -483,9 +484,78 @@ def _law_tolerance_slow(p: PendulousParams, dt: float) -> float:
     return _pendulous_tolerance_slow(p, dt) + _pendulum_law_term(p)
 
 
+#: the gimbal's and the rotor's masses (kg), 1 each in models/gyrocompass/pendulous.xml
+#: (the rotor's sits on the pivot): they weigh on the pivot beside the case's m
+PIVOT_MASSES = 2.0
+
+
+def _swing_roundoff_walk(p: PendulousParams, steps: int) -> float:
+    """The scale of the slow swing's period error from round-off (relative): a random walk.
+
+    The compass's bodies sit R = g cos(lambda)/Omega^2 from its Earth's axis (172 m at
+    the pendulous compass's defaults, 2e5 to 8e5 m for the scaled models), so their
+    positions, and the lever arms MuJoCo takes between them, carry eps R of round-off,
+    changing from step to step (the station moves Omega R h each step): a torque error
+    eps R W on the gimbal and case at each step, W = (m + PIVOT_MASSES) g the weight they
+    hang by. Each step it turns the axis by eps R W h/H, a random walk of sqrt(N) such
+    steps over the run's N, which the fit reads as a phase error over the run's length
+    N h: the period is off by eps R W / (H w phi0 sqrt(N)) (w the slow rate). Separated
+    by experiment on the scaled models: the reduced equations integrated by solve_ivp
+    (rtol 1e-12) and fitted as the run is give the prediction to 1e-11; MuJoCo's
+    trajectory walks away from them as sqrt(t) (1.6e-6 phi0 after 4268 steps at the
+    scaled defaults); its period errors change sign and size at random when the step is
+    halved (not RK4's h^4), grow as 1/phi0 (5e-9, 5e-8, 3e-7 at phi0 = 0.05, 0.01, 0.002,
+    not the nonlinear phi0^2) and as 1/H.
+    Measured |error|/this on the scaled models over 18 points (the defaults, each
+    parameter low and high) at the default step, h/2 and h/4, 159 copies: 0.00 to 1.16,
+    median 0.30, 90 % below 0.81, and one at 4.0 (pendulous_moment = 1 kg m at the
+    default step, a run of 235 steps: the sqrt(N) walk is a statistic of many steps); at
+    a seeded point far from the book's rotor (B = 8.1 kg m^2 against C = 8e-4,
+    H = 0.17 kg m^2/s) 0.01 to 0.05: the estimate over-covers there, not derived why.
+    On the pendulous compass (R = 41 m to 14.5 km), at 12 points where the walk
+    dominates (amplitudes 1e-4 to 3e-3 rad, Earth-rate scales 300 and 700, spin 30,
+    m l = 0.03, case mass 10 kg, g = 30, 5 periods) at h and h/2: 0.00 to 0.41, median
+    0.07."""
+    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    weight = (p.case_mass + PIVOT_MASSES) * p.g
+    rate = 2 * math.pi / (_compass(p).slow_period() * _slow_amplitude_shift(p))
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    return EPS * radius * weight / (spin_momentum * rate * p.amplitude * math.sqrt(steps))
+
+
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term` and
-    :func:`_position_roundoff`."""
+    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term`,
+    :func:`_position_roundoff` and FLOOR.
+
+    Undamped, at the defaults, this is 1.38e3 x the error (1e-13; 4.2e-13 at h/2), and
+    FLOOR is most of it. Replacing FLOOR and the worst-case eps R/(l phi0) by the
+    positions' round-off walk (:func:`_swing_roundoff_walk`, x SAFETY) and the fit's
+    least-squares response to what it leaves out (:func:`_fit_bias`'s d omega/omega,
+    x SAFETY) was tried over 21 points at h and h/2: the walk reads 0.00 to 0.41 (median
+    0.07) of the error where it dominates (amplitudes 1e-4 to 3e-3 rad, Earth-rate scales
+    300 and 700, spin 30, m l = 0.03, case mass 10 kg, g = 30, 5 periods); the fit's
+    response is the error at spin 200 rad/s (-9.1e-12 at h, -1.17e-11 at h/2, read
+    -1.1e-11; the walk there 9.6e-13) and at earth_rate_scale 8000 (-5.4e-12, read
+    -8.3e-12). But near the poles an error neither explains remains: step-independent
+    (-6.42e-12, -6.29e-12, -4.95e-12 at h, h/2, h/4 at latitude 1.48 rad), growing as
+    1/phi0 (-6.3e-11 at phi0 = 1e-3) and as 1/l (-2.3e-11 at m l = 0.3), roughly as
+    1/cos(lambda) (e cos(lambda) about 4e-12 at phi0 = 1e-3 from 45 to 85 deg) and
+    not with R (-1.8e-11 at g = 30, R = 68 m; -6.6e-11 at earth_rate_scale 1000,
+    R = 167 m, against -6.3e-11 at R = 22 m), its sign flipping with the spin (+6.1e-11
+    at spin 120), and with the run's length (-9.8e-11 over 1 slow period, -6.3e-11 over
+    1.5, +6e-13 over 3: the fit's leakage of a signal of fixed size, about 6e-14 rad, that
+    its model leaves out): 1.2 to 15 x the walk, beyond SAFETY x walk at h/2 (margin 0.95
+    at latitude 1.48 rad, phi0 = 0.01; 0.66 at spin 200 rad/s without the fit's term). So
+    The fit's residual there (latitude 1.48 rad, phi0 = 1e-3, its own sigma and omega) is
+    2.4e-14 rad rms, 1.1e-13 at most (the first seconds), eps R/l = 4.9e-14: it carries
+    the Earth rate's sidebands of the swing, 2.4e-14 rad at Omega - omega (0.029 rad/s,
+    a slow trend over the 55 s run) and 1.5e-14 at Omega + omega, 2.4e-15 at Omega
+    itself: the swing modulated at the Earth's rate by about 2e-11 of itself, which
+    leaks into the fit the more as the slow rate nears the Earth's (omega = 0.17 against
+    Omega = 0.20 rad/s at 85 deg; 0.49 at 45 deg), the likely source, not yet derived.
+    FLOOR stays until that term is derived (the default margin then was 315 at h, 62 at
+    h/2: the error there is a cancellation of the orbit offset's +8.6e-13 against the
+    fit's -1.13e-12 plus a walk draw at 0.02 of its scale)."""
     slow, _ = _pendulous_modes(p)
     return (
         SAFETY * rk4_phase_error(abs(slow), dt)

@@ -32,6 +32,7 @@ from labs.gyrocompass.common import (
     _pendulous_modes,
     _place_station_only,
     _slow_amplitude_shift,
+    _swing_roundoff_walk,
     _write_mode,
 )
 
@@ -158,40 +159,14 @@ def _exact_period(q: PendulousParams) -> float:
     return _compass(q).slow_period() * _slow_amplitude_shift(q)
 
 
-#: the gimbal's and the rotor's masses (kg), 1 each in models/gyrocompass/pendulous.xml
-#: (the rotor's sits on the pivot): they weigh on the pivot beside the case's m
-PIVOT_MASSES = 2.0
-
-
 def _roundoff_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
-    """The scale of a copy's period error from round-off (relative): a random walk.
-
-    The copy's bodies sit R = g_k cos(lambda)/Omega_k^2 from its Earth's axis (2e5 m for
-    the fastest model at the defaults, 8e5 m for the slowest), so their positions, and the
-    lever arms MuJoCo takes between them, carry eps R of round-off, changing from step to
-    step (the station moves Omega R h, 90 m, each step): a torque error eps R W_k on the
-    gimbal and case at each step, W_k = (m + PIVOT_MASSES) g_k the weight they hang by
-    (the same for the three copies: R_k g_k does not depend on n_k). Each step it turns the
-    axis by eps R W_k h/H, a random walk of sqrt(N) such steps over the run's N, which the
-    fit reads as a phase error over the run's length N h: the period is off by
-    eps R W_k / (H w_k phi0 sqrt(N)) (w_k the copy's slow rate). Separated by
-    experiment: the reduced equations integrated by solve_ivp (rtol 1e-12) and fitted as
-    the run is give the prediction to 1e-11; MuJoCo's trajectory walks away from them as
-    sqrt(t) (1.6e-6 phi0 after 4268 steps at the defaults); its period errors change sign
-    and size at random when the step is halved (not RK4's h^4), grow as 1/phi0 (5e-9,
-    5e-8, 3e-7 at phi0 = 0.05, 0.01, 0.002, not the nonlinear phi0^2) and as 1/H.
-    Measured |error|/this over 18 points (the defaults, each parameter low and high) at
-    the default step, h/2 and h/4, 159 copies: 0.00 to 1.16, median 0.30, 90 % below
-    0.81, and one at 4.0 (pendulous_moment = 1 kg m at the default step, a run of 235
-    steps: the sqrt(N) walk is a statistic of many steps); at a seeded point far from the
-    book's rotor (B = 8.1 kg m^2 against C = 8e-4, H = 0.17 kg m^2/s) 0.01 to 0.05: the
-    estimate over-covers there, not derived why (the corrected spread's margin 1400)."""
-    radius = q.g * math.cos(q.latitude) / _earth_rate(q) ** 2
-    weight = (q.case_mass + PIVOT_MASSES) * q.g
-    rate = 2 * math.pi / _exact_period(q)
-    steps = default_steps(p, dt)
-    spin_momentum = q.rotor_axial_inertia * q.spin
-    return EPS * radius * weight / (spin_momentum * rate * q.amplitude * math.sqrt(steps))
+    """The scale of a copy's period error from round-off (relative): a random walk over the
+    run's steps (labs.gyrocompass.common._swing_roundoff_walk, where it is derived and its
+    measurements given). The three copies' R_k W_k, R_k = g_k cos(lambda)/Omega_k^2 from
+    their Earth's axis (2e5 m for the fastest model at the defaults, 8e5 m for the
+    slowest) and W_k = (m + PIVOT_MASSES) g_k, are the same: R_k g_k does not depend on
+    n_k."""
+    return _swing_roundoff_walk(q, default_steps(p, dt))
 
 
 def _systematic(q: PendulousParams, dt: float) -> float:
