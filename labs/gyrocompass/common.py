@@ -552,7 +552,10 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     a slow trend over the 55 s run) and 1.5e-14 at Omega + omega, 2.4e-15 at Omega
     itself: the swing modulated at the Earth's rate by about 2e-11 of itself, which
     leaks into the fit the more as the slow rate nears the Earth's (omega = 0.17 against
-    Omega = 0.20 rad/s at 85 deg; 0.49 at 45 deg), the likely source, not yet derived.
+    Omega = 0.20 rad/s at 85 deg; 0.49 at 45 deg): a candidate source, not confirmed:
+    free columns at Omega -+ omega in the fit did not remove the error (-8.2e-11 at
+    phi0 = 1e-3, +2.1e-12 at 0.01) and cost 6.4e-10 at the defaults (over 1.5 periods
+    they are nearly collinear with the swing's and the constant).
     FLOOR stays until that term is derived (the default margin then was 315 at h, 62 at
     h/2: the error there is a cancellation of the orbit offset's +8.6e-13 against the
     fit's -1.13e-12 plus a walk draw at 0.02 of its scale)."""
