@@ -68,30 +68,13 @@ PRIMED = re.compile(
     r"(?<![\w'])(?:[A-Za-z]|" + "|".join(_GREEK.split()) + r")(?:_?\d+)?'+(?![A-Za-z])"
 )
 
-#: systems whose lab files other engineers rewrite this round (the gyrocompasses, the tops'
-#: common reasons, the torque-free bodies, the vibration labs, the spring chain and the
-#: double pendulum) and the projectile's notes (an f-string), with their plain names left:
-#: the list may only shrink (a system here with none left fails, so it is taken off)
+#: systems whose plain names live in a file other engineers rewrite this round: the
+#: pendulous and damped gyrocompasses' shared spin parameter and spin-momentum description
+#: in labs/gyrocompass/common.py (``w3``, ``H0``), with their plain names left: the list
+#: may only shrink (a system here with none left fails, so it is taken off)
 KNOWN_PLAIN = {
     "damped_gyrocompass": 4,
-    "gyrocompass": 5,
-    "gyrocompass_scaled": 2,
     "pendulous_gyrocompass": 4,
-    "spring_chain": 7,
-    "vibration_absorber": 17,
-    "projectile": 1,
-    "double_pendulum": 6,
-    "gyroscope": 4,
-    "heavy_top_nutation": 7,
-    "heavy_top_steady": 5,
-    "sleeping_top": 5,
-    "torque_free_asymmetric": 12,
-    "torque_free_symmetric": 9,
-    "damping_regimes": 7,
-    "forced_vibration": 1,
-    "free_vibration": 1,
-    "rectangular_pulse": 5,
-    "step_response": 4,
 }
 
 

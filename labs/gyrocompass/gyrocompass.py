@@ -49,9 +49,9 @@ class HorizontalParams:
         unit="rad/s",
         min=1.0,
         max=5000.0,
-        description="absolute spin w3 of the rotor about its axis at the start "
+        description="absolute spin $\\omega_3$ of the rotor about its axis at the start "
         "(relative spin plus the Earth rate's component on the "
-        "axis); H = C w3 stays constant",
+        "axis); $H = C \\omega_3$ stays constant",
     )
     rotor_axial_inertia: float = param(
         0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
@@ -334,7 +334,7 @@ class HorizontalGyrocompass(System):
         Quantity(
             "spin_momentum_drift",
             "1",
-            "max |H - H0| / H0, H = C w3 from the rotor's gyro sensor",
+            "$\\max |H - H_0| / H_0$, $H = C \\omega_3$ from the rotor's gyro sensor",
             "absolute",
             lambda p, dt: _spin_momentum_tolerance(p, dt),
             "$H = C (\\sigma' + \\Omega c \\cos\\varphi)$ is exact for the ODE; RK4 keeps a "

@@ -57,7 +57,7 @@ class ScaledParams:
         unit="rad/s",
         min=100.0,
         max=5000.0,
-        description="the prototype rotor's absolute spin w3; H = C w3",
+        description="the prototype rotor's absolute spin $\\omega_3$; $H = C \\omega_3$",
     )
     rotor_axial_inertia: float = param(
         0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"

@@ -281,7 +281,7 @@ class SpringChain(System):
         ),
     )
     notes = (
-        "Wall - k1 - m1 - k2 - m2 - k3 - m3 (- k4 - wall). MuJoCo's generalized "
+        "Wall $- k_1 - m_1 - k_2 - m_2 - k_3 - m_3$ ($- k_4 -$ wall). MuJoCo's generalized "
         "coordinates are the relative displacements $q_i = x_i - x_{i-1}$ (each slide joint "
         "sits in the previous mass's body), in which each spring is the joint's own "
         "stiffness and the mass matrix is full, $M_{ij} = \\sum_{k \\ge \\max(i, j)} m_k$; "

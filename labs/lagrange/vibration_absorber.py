@@ -41,12 +41,12 @@ RESONANCE_MARGIN = 0.02
 
 @dataclass(frozen=True)
 class AbsorberParams:
-    main_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="main mass m1")
+    main_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="main mass $m_1$")
     main_stiffness: float = param(
-        100.0, unit="N/m", min=1.0, max=1e5, description="main spring k1 (to the ground)"
+        100.0, unit="N/m", min=1.0, max=1e5, description="main spring $k_1$ (to the ground)"
     )
     mass_ratio: float = param(
-        0.2, unit="1", min=0.01, max=2.0, description="absorber mass over main mass, m2/m1"
+        0.2, unit="1", min=0.01, max=2.0, description="absorber mass over main mass, $m_2/m_1$"
     )
     tuning: float = param(
         1.0,
@@ -69,7 +69,7 @@ class AbsorberParams:
         min=1e-5,
         max=0.05,
         state=True,
-        description="shaker stroke Y; the force is F0 = k1 Y (a "
+        description="shaker stroke $Y$; the force is $F_0 = k_1 Y$ (a "
         "linear system: it sets the picture's scale)",
     )
     periods: float = param(
@@ -234,17 +234,17 @@ class VibrationAbsorber(System):
         Quantity(
             "main_amplitude",
             "1",
-            "X1 / (F0/k1): the main mass's steady amplitude (signed, least squares at W)",
+            "$X_1/(F_0/k_1)$: the main mass's steady amplitude (signed, least squares at $W$)",
             "absolute",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 0),
             "RK4 keeps the steady motion's subspace: its amplitude loss $N (W h)^6/144$ "
-            "times |X1|, and the shaker's reaction share 1e-12, x SAFETY, plus the "
+            "times $|X_1|$, and the shaker's reaction share 1e-12, x SAFETY, plus the "
             "positions' round-off $2 \\epsilon\\, x_{rest}/Y$",
         ),
         Quantity(
             "main_peak",
             "1",
-            "max |x1| / (F0/k1) over the run, each sampled peak refined by the parabola "
+            "$\\max |x_1|/(F_0/k_1)$ over the run, each sampled peak refined by the parabola "
             "through it and its neighbours",
             "absolute",
             _absorber_peak_tolerance,
@@ -258,10 +258,10 @@ class VibrationAbsorber(System):
         Quantity(
             "absorber_amplitude",
             "1",
-            "X2 / (F0/k1) (signed, least squares at W)",
+            "$X_2/(F_0/k_1)$ (signed, least squares at $W$)",
             "relative",
             lambda p, dt: _absorber_amplitude_tolerance(p, dt, 1) / abs(_absorber_steady(p)[1]),
-            "as main_amplitude, relative to X2",
+            "as main_amplitude, relative to $X_2$",
         ),
         Quantity(
             "resonance_low",

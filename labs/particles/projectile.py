@@ -140,7 +140,7 @@ class Projectile(System):
         "best angle falls below 45 degrees as the drag grows (0.619 rad = 35.5 degrees at "
         "the defaults), which the report's sweep over the angle shows. The landing is the "
         "crossing of $z = 0$, found on the cubic Hermite interpolant of the samples. "
-        f"Drag stronger than k v0/g = {MAX_DRAG_NUMBER:g} is refused."
+        f"Drag stronger than $k v_0/g = {MAX_DRAG_NUMBER:g}$ is refused."
     )
     quantities = (
         Quantity(

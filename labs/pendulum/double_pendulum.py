@@ -35,10 +35,18 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class DoubleParams:
-    upper_length: float = param(1.0, unit="m", min=0.05, max=10.0, description="l1")
-    lower_length: float = param(1.0, unit="m", min=0.05, max=10.0, description="l2")
-    upper_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="m1")
-    lower_mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="m2")
+    upper_length: float = param(
+        1.0, unit="m", min=0.05, max=10.0, description="length $l_1$ of the upper rod"
+    )
+    lower_length: float = param(
+        1.0, unit="m", min=0.05, max=10.0, description="length $l_2$ of the lower rod"
+    )
+    upper_mass: float = param(
+        1.0, unit="kg", min=0.01, max=100.0, description="mass $m_1$ of the upper bob"
+    )
+    lower_mass: float = param(
+        1.0, unit="kg", min=0.01, max=100.0, description="mass $m_2$ of the lower bob"
+    )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     amplitude: float = param(
         1e-4,
@@ -326,7 +334,7 @@ class DoublePendulum(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |E - E0| / |E0 - E_rest| at large amplitude",
+            "$\\max |E - E_0| / |E_0 - E_{rest}|$ at large amplitude",
             "absolute",
             lambda p, dt: (
                 round(run_duration(p) / dt) * (_double_fast_rate(p) * dt) ** 5 / 120 + FLOOR

@@ -383,10 +383,10 @@ def _drift_quantities(
         Quantity(
             "axial_momentum_drift",
             "1",
-            "max |H_3 - H_30| / |H|, momentum about the symmetry axis",
+            "$\\max |H_3 - H_{30}| / |H|$, momentum about the symmetry axis",
             "absolute",
             _axial_roundoff,
-            f"{BOUND} every RK4 stage's axial acceleration is exactly zero (I1 = I2, the "
+            f"{BOUND} every RK4 stage's axial acceleration is exactly zero ($I_1 = I_2$, the "
             "gravity moment is perpendicular to the axis), so only round-off is left: "
             "$4 \\epsilon N$ over the $N$ steps (linear in $N$, a worst case; measured "
             "4e-15)",
@@ -460,7 +460,7 @@ class TopBody:
         unit="kg m^2",
         min=1e-6,
         max=20.0,
-        description="I3 about the symmetry axis (at most 2 I1_cm)",
+        description="$I_3$ about the symmetry axis (at most $2 I_{1,\\mathrm{cm}}$)",
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
 

@@ -591,7 +591,7 @@ class HeavyTopNutation(System):
         Quantity(
             "gyroscopic_error",
             "1",
-            "mean precession / (m g l/(I3 w3)) - 1",
+            "mean precession over $m g l/(I_3 \\omega_3)$, minus 1",
             "absolute",
             lambda p, dt: _mean_rate_tolerance(p, dt) * _nutation_ratio(p),
             "the mean rate's relative tolerance, times the predicted ratio mean / approximation",

@@ -43,13 +43,21 @@ if TYPE_CHECKING:
 @dataclass(frozen=True)
 class AsymmetricParams:
     inertia_1: float = param(
-        1.0e-3, unit="kg m^2", min=1e-5, max=10.0, description="I1, the smallest principal moment"
+        1.0e-3,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="$I_1$, the smallest principal moment",
     )
     inertia_2: float = param(
-        1.5e-3, unit="kg m^2", min=1e-5, max=10.0, description="I2, the intermediate one"
+        1.5e-3, unit="kg m^2", min=1e-5, max=10.0, description="$I_2$, the intermediate one"
     )
     inertia_3: float = param(
-        2.0e-3, unit="kg m^2", min=1e-5, max=10.0, description="I3, the largest (at most I1 + I2)"
+        2.0e-3,
+        unit="kg m^2",
+        min=1e-5,
+        max=10.0,
+        description="$I_3$, the largest (at most $I_1 + I_2$)",
     )
     spin: float = state_param(
         10.0, unit="rad/s", min=0.1, max=500.0, description="s, the spin about each axis in turn"
@@ -250,12 +258,12 @@ class TorqueFreeAsymmetric(System):
         Quantity(
             "flip_period",
             "s",
-            "period of w2 (axis 2 over and back) near the intermediate axis",
+            "period of $\\omega_2$ (axis 2 over and back) near the intermediate axis",
             "relative",
             _flip_tolerance,
             "RK4 frequency error $5 (\\lambda h)^4/120$ at the flip's rate $\\lambda$ "
-            "(w2 = A2 sn($\\lambda t$)): RK4 integrates w in the body, where a steady "
-            "spin is no change at all",
+            "($\\omega_2 = A_2 \\, \\mathrm{sn}(\\lambda t)$): RK4 integrates $\\omega$ in the "
+            "body, where a steady spin is no change at all",
         ),
         Quantity(
             "max_deviation_largest",
@@ -298,7 +306,7 @@ class TorqueFreeAsymmetric(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |T - T0| / T0 over the three bodies",
+            "$\\max |T - T_0| / T_0$ over the three bodies",
             "absolute",
             _energy_tolerance,
             "the largest body's: the flipping one's $5 (1 + 8 n \\lambda h) (\\lambda h)^4/120$ "
@@ -310,7 +318,7 @@ class TorqueFreeAsymmetric(System):
         Quantity(
             "momentum_drift",
             "1",
-            "max |H - H0| / |H0| over the three bodies",
+            "$\\max |H - H_0| / |H_0|$ over the three bodies",
             "absolute",
             _asymmetric_tolerance,
             "bounded by the rate tolerance",

@@ -52,14 +52,14 @@ class SymmetricParams:
         unit="kg m^2",
         min=1e-5,
         max=10.0,
-        description="I1 = I2, about a transverse axis through the centre of mass",
+        description="$I_1 = I_2$, about a transverse axis through the centre of mass",
     )
     inertia_axial: float = param(
         1.6e-3,
         unit="kg m^2",
         min=1e-5,
         max=20.0,
-        description="I3, about the symmetry axis (at most 2 I1)",
+        description="$I_3$, about the symmetry axis (at most $2 I_1$)",
     )
     spin: float = state_param(
         10.0,
@@ -359,17 +359,17 @@ class TorqueFreeSymmetric(System):
         Quantity(
             "energy_drift",
             "1",
-            "max |T - T0| / T0",
+            "$\\max |T - T_0| / T_0$",
             "absolute",
             _symmetric_energy_tolerance,
             "RK4's energy loss $N (\\lambda h)^6/72$ on the transverse part "
-            "$I_1 \\omega_\\perp^2/2$ (w turns in the body like a 2-D oscillator at "
-            "$\\lambda$), over T0, x SAFETY",
+            "$I_1 \\omega_\\perp^2/2$ ($\\omega$ turns in the body like a 2-D oscillator at "
+            "$\\lambda$), over $T_0$, x SAFETY",
         ),
         Quantity(
             "momentum_drift",
             "1",
-            "max |H - H0| / |H0|, H in space",
+            "$\\max |H - H_0| / |H_0|$, $H$ in space",
             "absolute",
             _momentum_tolerance,
             "5 x ($2 \\sin\\theta\\, (\\lambda/\\dot\\phi) (\\lambda h)^4/120$: "

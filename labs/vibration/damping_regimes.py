@@ -45,10 +45,10 @@ class RegimeParams:
         2.0, unit="1", min=1.05, max=20.0, description="damping ratio of the over-damped mass"
     )
     initial_displacement: float = param(
-        0.1, unit="m", min=1e-4, max=1.0, description="x(0) of all three masses"
+        0.1, unit="m", min=1e-4, max=1.0, description="$x(0)$ of all three masses"
     )
     initial_velocity: float = param(
-        0.0, unit="m/s", min=-10.0, max=10.0, description="x'(0) of all three masses"
+        0.0, unit="m/s", min=-10.0, max=10.0, description="$\\dot x(0)$ of all three masses"
     )
     periods: float = param(
         3.0, unit="1", min=0.5, max=20.0, description="undamped natural periods simulated"
@@ -115,7 +115,7 @@ class DampingRegimes(System):
         Quantity(
             f"response_error_{case}",
             "1",
-            f"max |x - x_exact(t)| / max(|x0|, |v0|/w_n), {case}-damped",
+            f"$\\max |x - x_{{exact}}(t)| / \\max(|x_0|, |v_0|/\\omega_n)$, {case}-damped",
             "absolute",
             _regime_tolerance(case),
             "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x5, plus "

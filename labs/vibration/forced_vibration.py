@@ -118,7 +118,7 @@ class ForcedVibration(System):
         Quantity(
             "amplitude_ratio",
             "1",
-            "X k / F0, steady-state magnification",
+            "$X k / F_0$, steady-state magnification",
             "relative",
             _forced_amplitude_tolerance,
             "zero-order hold (exactly; leading term $(\\Omega h)^2/24$) plus RK4's error "

@@ -58,9 +58,11 @@ class FreeParams:
         0.05, unit="1", min=0.0, max=0.5, description="damping ratio $\\zeta = c / (2 \\sqrt{k m})$"
     )
     initial_displacement: float = param(
-        0.1, unit="m", min=1e-4, max=1.0, description="x(0), from the spring's rest length"
+        0.1, unit="m", min=1e-4, max=1.0, description="$x(0)$, from the spring's rest length"
     )
-    initial_velocity: float = param(0.0, unit="m/s", min=-10.0, max=10.0, description="x'(0)")
+    initial_velocity: float = param(
+        0.0, unit="m/s", min=-10.0, max=10.0, description="$\\dot x(0)$"
+    )
     periods: float = param(6.0, unit="1", min=2.0, max=50.0, description="damped periods simulated")
 
 

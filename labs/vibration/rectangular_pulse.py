@@ -48,10 +48,14 @@ class PulseParams:
     stiffness: float = _stiffness()
     damping_ratio: float = param(0.0, unit="1", min=0.0, max=0.5, description="damping ratio")
     force_amplitude: float = param(
-        4.0, unit="N", min=1e-3, max=1e3, description="the pulse's force F0"
+        4.0, unit="N", min=1e-3, max=1e3, description="the pulse's force $F_0$"
     )
     pulse_ratio: float = param(
-        0.3, unit="1", min=0.02, max=3.0, description="pulse length over the natural period, t1/T"
+        0.3,
+        unit="1",
+        min=0.02,
+        max=3.0,
+        description="pulse length over the natural period, $t_1/T$",
     )
 
 
@@ -130,7 +134,7 @@ class RectangularPulse(System):
         Quantity(
             "peak_ratio",
             "1",
-            "max x / (F0/k): the shock spectrum at t1/T",
+            "$\\max x / (F_0/k)$: the shock spectrum at $t_1/T$",
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["peak_ratio"],
             "$5 |e(t^*)|/x_{st}$, RK4's signed error of the two steps at the peaks $t^*$, "
@@ -139,7 +143,7 @@ class RectangularPulse(System):
         Quantity(
             "response_error",
             "1",
-            "max |x - x_Duhamel(t)| / (F0/k)",
+            "$\\max |x - x_{Duhamel}(t)| / (F_0/k)$",
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["response_error"],
             "$5 \\max_t |e(t)|/x_{st}$, RK4's signed error of the two steps",

@@ -52,7 +52,7 @@ class StepParams:
         description="damping ratio $\\zeta$ (< 1: the response overshoots)",
     )
     force_amplitude: float = param(
-        4.0, unit="N", min=1e-3, max=1e3, description="the force F0 switched on at t = 0"
+        4.0, unit="N", min=1e-3, max=1e3, description="the force $F_0$ switched on at $t = 0$"
     )
 
 
@@ -97,7 +97,7 @@ class StepResponse(System):
         Quantity(
             "overshoot",
             "1",
-            "(x_max - F0/k) / (F0/k) at the first maximum",
+            "$(x_{max} - F_0/k) / (F_0/k)$ at the first maximum",
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["overshoot"],
             "RK4's leading-order error at the peak time, x2, plus the Hermite peak error",
@@ -114,7 +114,7 @@ class StepResponse(System):
         Quantity(
             "response_error",
             "1",
-            "max |x - x_exact(t)| / (F0/k)",
+            "$\\max |x - x_{exact}(t)| / (F_0/k)$",
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["response_error"],
             "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
