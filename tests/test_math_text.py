@@ -68,14 +68,9 @@ PRIMED = re.compile(
     r"(?<![\w'])(?:[A-Za-z]|" + "|".join(_GREEK.split()) + r")(?:_?\d+)?'+(?![A-Za-z])"
 )
 
-#: systems whose plain names live in a file other engineers rewrite this round: the
-#: pendulous and damped gyrocompasses' shared spin parameter and spin-momentum description
-#: in labs/gyrocompass/common.py (``w3``, ``H0``), with their plain names left: the list
-#: may only shrink (a system here with none left fails, so it is taken off)
-KNOWN_PLAIN = {
-    "damped_gyrocompass": 4,
-    "pendulous_gyrocompass": 4,
-}
+#: systems allowed plain names, with their counts: none left (the list may only shrink;
+#: a system here with fewer fails, so it is taken off)
+KNOWN_PLAIN: dict[str, int] = {}
 
 
 def test_no_text_writes_a_subscripted_or_primed_name_in_plain_text(registry):

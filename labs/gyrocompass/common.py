@@ -110,7 +110,7 @@ class PendulousParams:
         unit="rad/s",
         min=1.0,
         max=1000.0,
-        description="absolute spin w3 of the rotor at the start; H = C w3",
+        description="absolute spin $\\omega_3$ of the rotor at the start; $H = C \\omega_3$",
     )
     rotor_axial_inertia: float = param(
         0.01, unit="kg m^2", min=1e-4, max=10.0, description="rotor's moment C about its spin axis"
@@ -1116,7 +1116,7 @@ PENDULOUS_QUANTITIES = (
     Quantity(
         "spin_momentum_drift",
         "1",
-        "max |H - H0| / H0 from the rotor's gyro sensor",
+        "$\\max |H - H_0| / H_0$ from the rotor's gyro sensor",
         "absolute",
         lambda p, dt: roundoff_over_run(p, dt, _spin_roundoff_magnitude(p)),
         f"{BOUND} H is exact for the ODE, and RK4's nearby invariant swings with the slow "
