@@ -486,6 +486,7 @@ def disk_soft_steady_circle(
     rho, sigma = ellipsoid_rim_contact(radius, half_thickness, tilt)
     sin, cos = math.sin(tilt), math.cos(tilt)
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
+    damping = 2 / (dmax * timeconst)
     depth = 0.0
     for _ in range(8 if soft else 1):
         path_radius, omega, spin3 = disk_steady_circle_offset(
@@ -495,6 +496,7 @@ def disk_soft_steady_circle(
             break
         s = spin3 - omega * sin
         d_x = rho * sin - sigma * cos
+        d_z = -rho * cos - sigma * sin + depth / 2
         normal_accel = -s * omega * cos * d_x
 
         def residual(x: float, normal_accel: float = normal_accel) -> float:
@@ -514,67 +516,12 @@ def disk_soft_steady_circle(
         "power": 0.0,
     }
     if soft:
-        creep, dissipated = disk_creep_power(
-            mass,
-            omega * omega * path_radius,
-            omega,
-            spin3,
-            tilt,
-            depth,
-            radius,
-            half_thickness,
-            timeconst,
-            dmin,
-            dmax,
-            width,
-            midpoint,
-            power,
-            impratio,
-        )
-        result.update(creep=creep, power=dissipated)
+        d = impedance(depth, dmin, dmax, width, midpoint, power)
+        radial_force = -omega * omega * path_radius  # per unit mass
+        radial_accel = radial_force + s * omega * cos * d_z
+        creep = -((1 - d) / d / impratio * radial_force + radial_accel) / damping
+        result.update(creep=creep, power=mass * radial_force * creep)
     return result
-
-
-def disk_creep_power(
-    mass: float,
-    centripetal: float,
-    precession_rate: float,
-    spin: float,
-    tilt: float,
-    depth: float,
-    radius: float,
-    half_thickness: float,
-    timeconst: float,
-    dmin: float,
-    dmax: float,
-    width: float,
-    midpoint: float = 0.5,
-    power: float = 2.0,
-    impratio: float = 1.0,
-) -> tuple[float, float]:
-    """The radial friction row's creep [m/s] (outward positive) and the power it
-    dissipates [W] (negative) for a disk rolling on a circle (7.15) on MuJoCo's soft
-    contact, from the rolling state: the centre's centripetal acceleration
-    ``centripetal`` = Omega^2 R = Omega V [m/s^2], the precession rate Omega [rad/s], the
-    spin w3 on the axis [rad/s], the tilt [rad] and the depth x [m].
-
-    The row carries f_x = -m Omega^2 R and its material point accelerates at
-    a_x = -Omega^2 R + s Omega cos(theta) d_z (s = w3 - Omega sin(theta), d_z the contact
-    point's height below the centre, lifted by x/2; see :func:`disk_soft_steady_circle`);
-    its reference acceleration -B v supplies the difference between R f and a_x, so it
-    creeps at v_c = -((1-d)/d/impratio f_x + a_x)/B, B = 2/(dmax tc), d the impedance at
-    the depth, and dissipates P = m f_x v_c.
-    """
-    rho, sigma = ellipsoid_rim_contact(radius, half_thickness, tilt)
-    sin, cos = math.sin(tilt), math.cos(tilt)
-    s = spin - precession_rate * sin
-    d_z = -rho * cos - sigma * sin + depth / 2
-    d = impedance(depth, dmin, dmax, width, midpoint, power)
-    damping = 2 / (dmax * timeconst)
-    radial_force = -centripetal  # per unit mass
-    radial_accel = radial_force + s * precession_rate * cos * d_z
-    creep = -((1 - d) / d / impratio * radial_force + radial_accel) / damping
-    return creep, mass * radial_force * creep
 
 
 def _skew(v: np.ndarray) -> np.ndarray:

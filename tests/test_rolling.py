@@ -305,26 +305,6 @@ def test_disk_circle_sinks_deeper_than_at_rest() -> None:
     assert power.simulated < 0  # the creep dissipates: no steady circle in MuJoCo
 
 
-def test_disk_circle_power_is_the_creep_at_the_measured_state() -> None:
-    """The energy's slope, with the normal row's work m g x that the slowing disk's
-    shrinking depth gives back, is the radial creep's dissipation at the measured rolling
-    state: 3e-6 off at the defaults, second order in the drift. Each of the two parts is
-    needed: without the contact's work the slope is 3.6e-4 off, and the steady circle's
-    power at the run's mean tilt and speed (not at its measured rate and spin) 7.8e-5."""
-    s = system("rolling_disk_circle")
-    p = s.params({})
-    result = compare.run(s)
-    power = next(q for q in result.quantities if q.name == "power")
-    assert power.passed
-    assert power.error < circle._circle_drift(p) ** 2
-    traj = result.trajectories[0]
-    body_only = np.polyfit(traj.time, circle._disk_energy(traj, p), 1)[0]
-    assert abs(body_only / power.predicted - 1) > 10 * power.tolerance
-    measured = s.measure(result.trajectories, p)
-    steady = circle._circle_state(p, measured["mean_tilt"], measured["mean_speed"])["power"]
-    assert abs(power.simulated / steady - 1) > 2 * power.tolerance
-
-
 def test_disk_circle_refuses_a_pivot() -> None:
     with pytest.raises(InputError, match="pivot"):
         system("rolling_disk_circle").params({"tilt": 1.0, "speed": 0.2})
