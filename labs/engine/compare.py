@@ -254,7 +254,7 @@ def _prepare(
             budget.check_duration(system, p, length)
     else:
         with lab_hook(system, "duration"):
-            length = system.duration(p)
+            length = system.duration_for(p, dt)
     steps = length / dt - 1e-9
     with lab_hook(system, "edit"):
         model = cache.model(system, p, integrator, dt)

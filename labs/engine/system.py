@@ -260,7 +260,42 @@ class System:
                 "--accuracy does not apply"
             )
         estimate = self.default_accuracy(p)
-        return default * (accuracy / estimate) ** (1 / study.expected_order)
+        order = study.expected_order
+        step = default * (accuracy / estimate) ** (1 / order)
+        shortest, longest = self.error_model_steps(p)
+        # the accuracies the error model holds for: the estimate at the step range's ends
+        # (it scales as h^order), with a relative slack of 1e-9 for the round trip
+        finest = estimate * (shortest / default) ** order
+        coarsest = estimate * (longest / default) ** order
+        if not shortest * (1 - 1e-9) <= step <= longest * (1 + 1e-9):
+            asked = "coarser" if step > longest else "finer"
+            raise InputError(
+                f"{self.name}: --accuracy {accuracy:.3g} asks a step of {step:.4g} s, "
+                f"{asked} than its error model holds for ({self.error_model_reason}); "
+                f"here ask --accuracy between {finest:.3g} and {coarsest:.3g}"
+                if shortest > 0
+                else f"{self.name}: --accuracy {accuracy:.3g} asks a step of {step:.4g} s, "
+                f"{asked} than its error model holds for ({self.error_model_reason}); "
+                f"here ask --accuracy <= {coarsest:.3g}"
+            )
+        return step
+
+    #: why the lab's error model holds only between the steps of :meth:`error_model_steps`
+    #: (where its constants were measured, what a finer step stops resolving), for the
+    #: refusal of an ``--accuracy`` outside them
+    error_model_reason: ClassVar[str] = ""
+
+    def error_model_steps(self, p: Any) -> tuple[float, float]:
+        """The shortest and the longest step (s) for which the lab's error model holds at
+        ``p`` (default: any step): ``--accuracy`` asking a step outside them is refused
+        (exit 2) with :attr:`error_model_reason` and the accuracies that are valid."""
+        return 0.0, math.inf
+
+    def duration_for(self, p: Any, dt: float) -> float:
+        """The default simulated time (s) at the step ``dt``: :meth:`duration`, unless the
+        lab's run must reach some steps past an event (a reading's samples, a crossing's
+        bracket), which an ``--accuracy`` coarser than the default moves."""
+        return self.duration(p)
 
     def duration(self, p: Any) -> float:
         """The default simulated time (s), computed from the analytic time scale."""

@@ -194,8 +194,11 @@ def rate_drift_estimate(p: BeadParams, dt: float) -> float:
     """The rod's relative slowing by the run's end: the hinge keeps (I + m r^2) w, so
     w/w0 = (I + m r0^2)/(I + m r^2) and w falls by m (r^2 - r0^2)/I (I the armature, the
     rod's own inertia 1e-12 of it), with r = r0 cosh(w T) at the run's last sample T
-    (r grows monotonically, so the largest drift is the last)."""
-    end = default_steps(p, dt) * dt
+    (r grows monotonically, so the largest drift is the last). T is the later of the
+    default run's end and the end of a run at the step's own duration (an --accuracy
+    run's, two of its steps past at_time): the bound covers either run."""
+    own = BeadOnRod().duration_for(p, dt)
+    end = max(default_steps(p, dt), math.ceil(own / dt - 1e-9)) * dt
     reach = float(theory.distance(p.start, p.rate, np.array([end]))[0])
     return p.mass * (reach**2 - p.start**2) / ARMATURE
 
@@ -334,8 +337,12 @@ class BeadOnRod(System):
         return 1 / (p.rate * STEPS_PER_RADIAN)
 
     def duration(self, p: BeadParams) -> float:
-        # two steps past at_time, so that the four samples around it are in the run
-        return p.at_time + 2 * self.timestep(p)
+        return self.duration_for(p, self.timestep(p))
+
+    def duration_for(self, p: BeadParams, dt: float) -> float:
+        # two steps past at_time at the run's own step (an --accuracy coarser than the
+        # default moves it), so that the four samples around it are in the run
+        return p.at_time + 2 * dt
 
     def initial_states(self, data: mujoco.MjData, p: BeadParams) -> Iterator[None]:
         data.joint("spin").qvel = p.rate

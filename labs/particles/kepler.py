@@ -265,8 +265,21 @@ class Kepler(System):
         return _perihelion_scale(p) / STEPS_PER_SCALE
 
     def duration(self, p: KeplerParams) -> float:
-        # past the last perihelion by a few steps, so that its extremum is inside the run
-        return p.orbits * _period(p) + 4 * self.timestep(p)
+        return self.duration_for(p, self.timestep(p))
+
+    def duration_for(self, p: KeplerParams, dt: float) -> float:
+        # past the last perihelion by a few of the run's steps, so that its extremum is
+        # inside the run
+        return p.orbits * _period(p) + 4 * dt
+
+    error_model_reason = (
+        "its RK4 error constants were measured at steps of tau_p/10 to tau_p/40 of the "
+        "perihelion's time scale tau_p = sqrt(rp^3/mu); at tau_p/4 the perihelion's error "
+        "is 3.2x the h^4 term's and the drifts' 1.1-1.5x"
+    )
+
+    def error_model_steps(self, p: KeplerParams) -> tuple[float, float]:
+        return 0.0, _perihelion_scale(p) / 10
 
     def initial_states(self, data: mujoco.MjData, p: KeplerParams) -> Iterator[None]:
         data.joint("x").qpos = theory.perihelion(p.semi_major_axis, p.eccentricity)

@@ -215,8 +215,22 @@ class Projectile(System):
         return scale / STEPS_PER_SCALE
 
     def duration(self, p: ProjectileParams) -> float:
-        # past the landing by a few steps, so that the crossing is bracketed
-        return _flight_time(p) + 3 * self.timestep(p)
+        return self.duration_for(p, self.timestep(p))
+
+    def duration_for(self, p: ProjectileParams, dt: float) -> float:
+        # past the landing by a few of the run's steps, so that the crossing is bracketed
+        return _flight_time(p) + 3 * dt
+
+    error_model_reason = (
+        "the greatest height is refined on the quartic through the five samples around it, "
+        "half the flight from either end: the half flight must hold at least three steps, "
+        "and with drag the step at most a sixth of the drag's time scale m/c"
+    )
+
+    def error_model_steps(self, p: ProjectileParams) -> tuple[float, float]:
+        flight = _flight_time(p)
+        scale = flight if p.drag == 0 else min(flight, 1 / _rate(p))
+        return 0.0, scale / 6
 
     def initial_states(self, data: mujoco.MjData, p: ProjectileParams) -> Iterator[None]:
         data.joint("x").qvel = p.speed * math.cos(p.angle)

@@ -65,6 +65,16 @@ MIN_THRUST_RATIO = 1.1
 MAX_STEPS = 20000
 
 
+def _burn_step(p: RocketParams, safety: float, accuracy: float) -> float:
+    """The burn in a multiple of 8 steps, N of them enough that ``safety`` x the speed's
+    estimated error $((r - 1)/N)^4 \\ln r/480$ relative per u meets ``accuracy``."""
+    m0, m1 = _masses(p)
+    per_step = (m0 - m1) / m1  # mu t_b/m1: the burn's steps scale as this
+    steps = per_step * (safety / (480 * math.log(p.mass_ratio) * accuracy)) ** 0.25
+    multiple = max(1, math.ceil(steps / STEP_MULTIPLE))
+    return _burnout(p) / (STEP_MULTIPLE * multiple)
+
+
 @dataclass(frozen=True)
 class RocketParams:
     exhaust_speed: float = param(
@@ -283,15 +293,24 @@ class Rocket(System):
     def timestep(self, p: RocketParams) -> float:
         # the burn in a multiple of 8 steps, enough that SAFETY x the speed's error meets
         # ACCURACY: (h^4/480) u mu^4 m1^-4 ~ ((r - 1)/N)^4/480 relative per u
-        m0, m1 = _masses(p)
-        per_step = (m0 - m1) / m1  # mu t_b/m1: the burn's steps scale as this
-        steps = per_step * (SAFETY / (480 * math.log(p.mass_ratio) * ACCURACY)) ** 0.25
-        multiple = max(1, math.ceil(steps / STEP_MULTIPLE))
-        return _burnout(p) / (STEP_MULTIPLE * multiple)
+        return _burn_step(p, SAFETY, ACCURACY)
+
+    def timestep_for(self, p: RocketParams, accuracy: float | None) -> float:
+        """The step whose estimated speed error $((r - 1)/N)^4 \\ln r / 480$ meets
+        ``accuracy``, the burn still in a multiple of 8 steps (burnout on a sample: the
+        readings there need it; a step from the engine's $h^4$ scaling alone would put
+        burnout between samples, an O(h) error)."""
+        if accuracy is None:
+            return self.timestep(p)
+        return _burn_step(p, 1.0, accuracy)
 
     def duration(self, p: RocketParams) -> float:
+        return self.duration_for(p, self.timestep(p))
+
+    def duration_for(self, p: RocketParams, dt: float) -> float:
+        # past the apex by a few of the run's steps
         coast = theory.burnout_speed(*_args(p), p.g) / p.g
-        return _burnout(p) + coast + 6 * self.timestep(p)
+        return _burnout(p) + coast + 6 * dt
 
     def initial_states(self, data: mujoco.MjData, p: RocketParams) -> Iterator[None]:
         yield

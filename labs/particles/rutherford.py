@@ -202,7 +202,21 @@ class Rutherford(System):
         return _scale(p) / STEPS_PER_SCALE
 
     def duration(self, p: RutherfordParams) -> float:
-        return theory.transit_time(*_args(p)) + 4 * self.timestep(p)
+        return self.duration_for(p, self.timestep(p))
+
+    def duration_for(self, p: RutherfordParams, dt: float) -> float:
+        # past the return to r0 by a few of the run's steps, so that the crossing is
+        # bracketed
+        return theory.transit_time(*_args(p)) + 4 * dt
+
+    error_model_reason = (
+        "its RK4 error constants were measured at steps of tau/20 to tau/80 of the closest "
+        "passage's time scale tau; coarser, the closest approach's error outgrows the h^4 "
+        "term (3.3x at tau/12)"
+    )
+
+    def error_model_steps(self, p: RutherfordParams) -> tuple[float, float]:
+        return 0.0, _scale(p) / 20
 
     def initial_states(self, data: mujoco.MjData, p: RutherfordParams) -> Iterator[None]:
         data.joint("x").qpos = -math.sqrt(p.start**2 - p.impact_parameter**2)
