@@ -278,7 +278,19 @@ class System:
                 f"{asked} than its error model holds for ({self.error_model_reason}); "
                 f"here ask --accuracy <= {coarsest:.3g}"
             )
-        return step
+        grid = self.step_grid(p)
+        if grid is None:
+            return step
+        # finer, never coarser: the whole number of grid cells at least as fine as the step
+        event, multiple = grid
+        return event / (multiple * max(1, math.ceil(event / (multiple * step) - 1e-9)))
+
+    def step_grid(self, p: Any) -> tuple[float, int] | None:
+        """(T, m): a time T (s) the lab's readings need on a step boundary (a pulse's end,
+        a contact's duration) in a multiple of m steps, as its default step has it; a step
+        chosen for ``--accuracy`` is then the next finer T/(m M), M whole. None: any step
+        (default)."""
+        return None
 
     #: why the lab's error model holds only between the steps of :meth:`error_model_steps`
     #: (where its constants were measured, what a finer step stops resolving), for the

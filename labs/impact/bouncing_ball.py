@@ -281,6 +281,11 @@ class BouncingBall(System):
     def timestep(self, p: BallParams) -> float:
         return aligned_timestep(p, _ball_response(p, p.impact_speed).force_time)
 
+    def step_grid(self, p: BallParams) -> tuple[float, int]:
+        # an --accuracy step keeps the reference impact's release on a step boundary, in
+        # a multiple of 8 steps, as the default's does (aligned_timestep)
+        return _ball_response(p, p.impact_speed).force_time, 8
+
     def duration(self, p: BallParams) -> float:
         # up to the apex after the last bounce, for both cases
         ends = []

@@ -299,6 +299,11 @@ class NewtonsCradle(System):
     def timestep(self, p: CradleParams) -> float:
         return aligned_timestep(p, _cradle_response(p).force_time)
 
+    def step_grid(self, p: CradleParams) -> tuple[float, int]:
+        # an --accuracy step keeps the reference impact's release on a step boundary, in
+        # a multiple of 8 steps, as the default's does (aligned_timestep)
+        return _cradle_response(p).force_time, 8
+
     def duration(self, p: CradleParams) -> float:
         return _cradle_duration(p)
 

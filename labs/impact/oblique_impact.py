@@ -219,6 +219,11 @@ class ObliqueImpact(System):
     def timestep(self, p: ObliqueParams) -> float:
         return aligned_timestep(p, _oblique_response(p).force_time)
 
+    def step_grid(self, p: ObliqueParams) -> tuple[float, int]:
+        # an --accuracy step keeps the reference impact's release on a step boundary, in
+        # a multiple of 8 steps, as the default's does (aligned_timestep)
+        return _oblique_response(p).force_time, 8
+
     def duration(self, p: ObliqueParams) -> float:
         return 1.5 * _oblique_response(p).contact_time
 

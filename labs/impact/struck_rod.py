@@ -448,6 +448,11 @@ class StruckRod(System):
     def timestep(self, p: RodParams) -> float:
         return aligned_timestep(p, _rod_response(p).force_time)
 
+    def step_grid(self, p: RodParams) -> tuple[float, int]:
+        # an --accuracy step keeps the reference impact's release on a step boundary, in
+        # a multiple of 8 steps, as the default's does (aligned_timestep)
+        return _rod_response(p).force_time, 8
+
     def duration(self, p: RodParams) -> float:
         return 1.5 * _rod_response(p).contact_time
 

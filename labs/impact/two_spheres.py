@@ -191,6 +191,11 @@ class TwoSpheres(System):
     def timestep(self, p: SpheresParams) -> float:
         return aligned_timestep(p, _spheres_response(p).force_time)
 
+    def step_grid(self, p: SpheresParams) -> tuple[float, int]:
+        # an --accuracy step keeps the reference impact's release on a step boundary, in
+        # a multiple of 8 steps, as the default's does (aligned_timestep)
+        return _spheres_response(p).force_time, 8
+
     def duration(self, p: SpheresParams) -> float:
         return 1.5 * _spheres_response(p).contact_time
 

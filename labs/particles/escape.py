@@ -229,10 +229,23 @@ class Escape(System):
         return _scale(p) / STEPS_PER_SCALE
 
     def duration(self, p: EscapeParams) -> float:
+        return self.duration_for(p, self.timestep(p))
+
+    def duration_for(self, p: EscapeParams, dt: float) -> float:
+        # past the arrival by a few of the run's steps, so that the crossing is bracketed
         arrival = theory.time_to_distance(
             p.mu, p.pericentre, _launch_speed(p), p.distance_ratio * p.pericentre
         )
-        return arrival + 4 * self.timestep(p)
+        return arrival + 4 * dt
+
+    error_model_reason = (
+        "its RK4 error constants were measured at steps of tau_p/20 to tau_p/80 of the "
+        "pericentre's time scale tau_p; past them the h^4 term no longer bounds the "
+        "error (the angle's error 2x its tolerance at tau_p/4.4, speed_ratio 3)"
+    )
+
+    def error_model_steps(self, p: EscapeParams) -> tuple[float, float]:
+        return 0.0, _scale(p) / 20
 
     def initial_states(self, data: mujoco.MjData, p: EscapeParams) -> Iterator[None]:
         data.joint("x").qpos = p.pericentre

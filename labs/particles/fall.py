@@ -339,6 +339,21 @@ class Fall(System):
         steps = 8 * math.ceil(STEPS_PER_SCALE * p.at_time / fast / 8)
         return p.at_time / steps
 
+    def step_grid(self, p: FallParams) -> tuple[float, int]:
+        # an --accuracy step keeps at_time on a sample, in a multiple of 8 steps, as the
+        # default's does (the readings then need no interpolation between samples)
+        return p.at_time, 8
+
+    error_model_reason = (
+        "the quadratic drag's error envelopes were measured, with ENVELOPE_MARGIN = 2 "
+        "for the next order in g h/v_t, up to 4x the default step (the convergence "
+        "ladder's coarsest rung); past it the speed's error outgrows them (1.1x its "
+        "tolerance at 25x the default step, at_time = 5 s; 6.5x off the sample grid)"
+    )
+
+    def error_model_steps(self, p: FallParams) -> tuple[float, float]:
+        return 0.0, 4 * self.timestep(p)
+
     def duration(self, p: FallParams) -> float:
         return SCALES_RUN * max(_linear_scale(p), _quadratic_scale(p))
 

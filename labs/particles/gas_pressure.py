@@ -381,6 +381,20 @@ class GasPressure(System):
     def timestep(self, p: GasPressureParams) -> float:
         return p.contact_time / STEPS_PER_CONTACT
 
+    def step_grid(self, p: GasPressureParams) -> tuple[float, int]:
+        # BOUNCE_ENERGY holds for a whole number of steps per contact (measured at t_c/20,
+        # /40, /80); at t_c/41.7 and t_c/38.5 the pressure's error is 8-34x its bound at
+        # t_c/40 (the kinks at touch-down and release no longer fall at one phase)
+        return p.contact_time, 1
+
+    error_model_reason = (
+        "its bounce's energy error 0.035 (w h)^4 was measured at t_c/20 to t_c/80 of the "
+        "contact time t_c"
+    )
+
+    def error_model_steps(self, p: GasPressureParams) -> tuple[float, float]:
+        return 0.0, p.contact_time / 20
+
     def duration(self, p: GasPressureParams) -> float:
         return _duration(p)
 

@@ -274,8 +274,9 @@ class Kepler(System):
 
     error_model_reason = (
         "its RK4 error constants were measured at steps of tau_p/10 to tau_p/40 of the "
-        "perihelion's time scale tau_p = sqrt(rp^3/mu); at tau_p/4 the perihelion's error "
-        "is 3.2x the h^4 term's and the drifts' 1.1-1.5x"
+        "perihelion's time scale tau_p = sqrt(rp^3/mu); past them the h^4 term "
+        "no longer bounds the error: at tau_p/3.9 the perihelion's error is 3.2x it (1.08x "
+        "its tolerance), at tau_p/2.2 the drifts' 1.1-1.5x their tolerances"
     )
 
     def error_model_steps(self, p: KeplerParams) -> tuple[float, float]:

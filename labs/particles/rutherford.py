@@ -211,8 +211,8 @@ class Rutherford(System):
 
     error_model_reason = (
         "its RK4 error constants were measured at steps of tau/20 to tau/80 of the closest "
-        "passage's time scale tau; coarser, the closest approach's error outgrows the h^4 "
-        "term (3.3x at tau/12)"
+        "passage's time scale tau; past them the closest approach's error outgrows the "
+        "h^4 term: 1.3x its tolerance at tau/1.9, 3.3x at tau/3.4"
     )
 
     def error_model_steps(self, p: RutherfordParams) -> tuple[float, float]:

@@ -166,6 +166,15 @@ class SphericalPendulum(System):
         # polar frequency, the fastest rate (1/90 of its period; was 1/100)
         return rk4_timestep(_polar_frequency(p), DEFAULT_ACCURACY)
 
+    error_model_reason = (
+        "the steady cone's tilt holds to round-off only up to about 2x the default step: "
+        "measured at L = 10 m, m = 100 kg, alpha = 1.4, the tilt's error is 1/3.6 of its "
+        "round-off bound at 2x, 2.3x past it at 4x and 85x at 8x (it grows as h^4 there)"
+    )
+
+    def error_model_steps(self, p: SphericalParams) -> tuple[float, float]:
+        return 0.0, 2 * self.timestep(p)
+
     def duration(self, p: SphericalParams) -> float:
         # a quarter period past the last oscillation: the upward crossing that ends it is
         # recorded (at exactly N periods it fell on or past the last sample, and at

@@ -165,6 +165,9 @@ class RectangularPulse(System):
     def timestep(self, p: PulseParams) -> float:
         return _pulse_steps(_pulse_length(p), _period(p))[1]
 
+    def step_grid(self, p: PulseParams) -> tuple[float, int]:
+        return _pulse_length(p), 1  # the pulse in whole steps, as _pulse_steps makes it
+
     def duration(self, p: PulseParams) -> float:
         return _pulse_length(p) + _period(p)
 
