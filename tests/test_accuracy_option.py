@@ -100,13 +100,21 @@ def test_bead_on_rod_reads_past_its_time_at_a_coarse_step() -> None:
 def test_aligned_steps_stay_on_their_grid() -> None:
     """A step chosen for --accuracy keeps the lab's event on a step boundary: the gas's
     contact time, the pulse's length, the impact's release in a multiple of 8 steps."""
-    for name in ("gas_pressure", "rectangular_pulse", "struck_rod", "newtons_cradle"):
+    for name in ("gas_pressure", "rectangular_pulse", "struck_rod", "newtons_cradle", "fall"):
         system = registry().get(name)
         p = system.params({})
         event, multiple = system.step_grid(p)
-        step = system.timestep_for(p, 1e-5)
-        cells = event / (multiple * step)
-        assert abs(cells - round(cells)) < 1e-9 * cells, (name, cells)
+        default = system.timestep(p)
+        # a target off the default's grid both ways: 3x finer and (where the error model
+        # allows it) about 1.7x coarser
+        for estimate in (system.default_accuracy(p) / 3**4, system.default_accuracy(p) * 8):
+            try:
+                step = system.timestep_for(p, estimate)
+            except InputError:
+                continue
+            cells = event / (multiple * step)
+            assert abs(cells - round(cells)) < 1e-9 * cells, (name, cells)
+            assert step != default
 
 
 def test_default_step_is_untouched() -> None:

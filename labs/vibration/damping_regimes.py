@@ -150,6 +150,14 @@ class DampingRegimes(System):
         fast = _wn(p) * (p.overdamped_ratio + math.sqrt(p.overdamped_ratio**2 - 1))
         return min(_period(p), 2 * math.pi / fast) / STEPS_PER_PERIOD
 
+    error_model_reason = (
+        "RK4 on the over-damped fast root s: tolerance/error 3.2-3.3 at 8x the default "
+        "step (|s| h = 0.5, 13 points measured); RK4 is unstable past |s| h = 2.785"
+    )
+
+    def error_model_steps(self, p: RegimeParams) -> tuple[float, float]:
+        return 0.0, 8 * self.timestep(p)
+
     def duration(self, p: RegimeParams) -> float:
         return p.periods * _period(p)
 

@@ -168,6 +168,14 @@ class RectangularPulse(System):
     def step_grid(self, p: PulseParams) -> tuple[float, int]:
         return _pulse_length(p), 1  # the pulse in whole steps, as _pulse_steps makes it
 
+    error_model_reason = (
+        "the peak's error model is verified at the default step and finer: at 1.5-2x "
+        "its tolerance/error falls to 1-2.4 and at 4.5x to 0.6-0.85 (pulse_ratio 0.5-2)"
+    )
+
+    def error_model_steps(self, p: PulseParams) -> tuple[float, float]:
+        return 0.0, self.timestep(p)
+
     def duration(self, p: PulseParams) -> float:
         return _pulse_length(p) + _period(p)
 
