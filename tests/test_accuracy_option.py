@@ -26,7 +26,7 @@ from labs.engine.errors import DynlabError, InputError
 TARGET = 1e-4
 
 
-def _outcome(name: str, values: dict[str, float], accuracy: float) -> tuple[int, str]:
+def _outcome(name: str, values: dict[str, float], accuracy: float | None) -> tuple[int, str]:
     """(exit code, what failed): 0 passed, 1 a graded quantity failed, else the error's."""
     system = registry().get(name)
     try:
@@ -127,7 +127,9 @@ def test_default_step_is_untouched() -> None:
 
 @pytest.mark.slow
 def test_every_point_passes_or_refuses_at_1e4() -> None:
-    """Seeded in-range points and the report sweep's grid of every system at 1e-4."""
+    """Seeded in-range points and the report sweep's grid of every system at 1e-4. A point
+    that fails at the lab's own step too is tests/test_ranges.py's (the parameters', not
+    the target's): it is left out here, so that this test is about --accuracy alone."""
     import numpy as np
 
     bad = {}
@@ -138,6 +140,6 @@ def test_every_point_passes_or_refuses_at_1e4() -> None:
             points += [{parameter: float(v)} for v in np.linspace(start, stop, int(count))]
         for values in points:
             code, what = _outcome(system.name, values, TARGET)
-            if code not in (0, 2):
+            if code not in (0, 2) and _outcome(system.name, values, None)[0] in (0, 2):
                 bad.setdefault(system.name, []).append((values, code, what))
     assert not bad, bad
