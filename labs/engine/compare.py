@@ -243,14 +243,6 @@ def _prepare(
     validate's planning)."""
     cache = cache or _ModelCache()
     asked = None
-    if duration is not None:
-        length = check_positive("duration", duration)
-        if not own:
-            budget.check_duration(system, p, length)
-            asked = length
-    else:
-        with lab_hook(system, "duration"):
-            length = system.duration(p)
     if timestep is not None:
         dt = check_positive("timestep", timestep)
         if not own:
@@ -264,6 +256,14 @@ def _prepare(
         with lab_hook(system, "timestep"):
             dt = system.timestep_for(p, accuracy)
         target = accuracy
+    if duration is not None:
+        length = check_positive("duration", duration)
+        if not own:
+            budget.check_duration(system, p, length)
+            asked = length
+    else:
+        with lab_hook(system, "duration"):
+            length = system.duration_for(p, dt)
     steps = length / dt - 1e-9
     with lab_hook(system, "edit"):
         model = cache.model(system, p, integrator, dt)
