@@ -143,3 +143,16 @@ def test_every_point_passes_or_refuses_at_1e4() -> None:
             if code not in (0, 2) and _outcome(system.name, values, None)[0] in (0, 2):
                 bad.setdefault(system.name, []).append((values, code, what))
     assert not bad, bad
+
+
+def test_a_timestep_past_the_error_models_steps_is_refused_as_an_accuracy_is() -> None:
+    """--timestep meets the same step range as --accuracy: the spherical pendulum's tilt
+    holds to round-off only up to 2x its default step (85x its bound at 8x), so 4x is
+    refused naming the longest step, and that step passes."""
+    system = registry().get("spherical_pendulum")
+    default = compare.run(system, {}).timestep
+    with pytest.raises(InputError, match="error model holds for") as refusal:
+        compare.run(system, {}, timestep=4 * default)
+    longest = float(re.search(r"use at most ([0-9.e+-]+) s", str(refusal.value)).group(1))
+    assert 1.9 * default < longest <= 2.0 * default * (1 + 1e-9)
+    assert compare.run(system, {}, timestep=longest).passed

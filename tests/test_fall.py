@@ -157,12 +157,19 @@ def test_fall_at_several_points(registry):
         assert not failed, (values, failed)
 
 
-def test_a_timestep_off_the_reading_time_is_interpolated_within_tolerance(registry):
+def test_a_timestep_off_the_reading_time_is_refused_naming_one_on_it(registry):
+    """The reading at ``at_time`` needs a sample there (off it, the interpolation's error
+    reached 6.5x the tolerance at at_time 4.1-5 s): a --timestep that does not put it on a
+    step boundary is refused with the nearest finer step that does, and that one passes."""
     system = registry.get("fall")
     for at_time in (0.13, 1.0, 2.7):
-        result = compare.run(system, {"at_time": at_time}, timestep=0.023)
+        with pytest.raises(InputError, match="nearest finer step that does is") as refusal:
+            compare.run(system, {"at_time": at_time}, timestep=0.023)
+        finer = float(str(refusal.value).rsplit(" is ", 1)[1].split()[0])
+        assert finer < 0.023
+        result = compare.run(system, {"at_time": at_time}, timestep=finer)
         failed = [(q.name, q.error, q.tolerance) for q in result.quantities if not q.passed]
-        assert not failed, (at_time, failed)
+        assert not failed, (at_time, finer, failed)
 
 
 def test_quadratic_drag_gets_nearer_its_terminal_speed_first(registry):

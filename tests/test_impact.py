@@ -367,14 +367,17 @@ def test_simulation_matches_the_contact_closed_form(name, values):
     assert not failed, failed
 
 
-def test_an_unaligned_step_pays_the_release_kink_and_stays_within_its_bound():
+def test_an_unaligned_step_is_refused_naming_the_nearest_aligned_one():
+    """The release's kink is read on a step boundary (off it, struck_rod and the cradle
+    erred up to 28x their tolerance): a --timestep that moves the release inside a step is
+    refused with the nearest finer step that keeps it on the grid, and that one passes."""
     system = registry().get("two_spheres")
     aligned = compare.run(system, {})
-    shifted = compare.run(system, {}, timestep=aligned.timestep * 1.037)
-    error = {q.name: q for q in aligned.quantities}["restitution"].error
-    off = {q.name: q for q in shifted.quantities}["restitution"]
-    assert off.passed
-    assert off.error > 3 * error
+    with pytest.raises(InputError, match="nearest finer step that does is") as refusal:
+        compare.run(system, {}, timestep=aligned.timestep * 1.037)
+    finer = float(str(refusal.value).rsplit(" is ", 1)[1].split()[0])
+    assert finer < aligned.timestep * 1.037
+    assert compare.run(system, {}, timestep=finer).passed
 
 
 def test_later_bounces_carry_the_touch_down_error_first_ones_do_not():

@@ -137,6 +137,29 @@ def check_timestep(system: Any, p: Any, timestep: float) -> None:
             f"that (here {timestep / default:.3g}x) RK4's error, growing as h^4, reaches "
             f"the size of the motion; use at most {COARSEST_FACTOR * default:.4g} s"
         )
+    shortest, longest = system.error_model_steps(p)
+    if not shortest * (1 - 1e-9) <= timestep <= longest * (1 + 1e-9):
+        side = "coarser" if timestep > longest else "finer"
+        bound = f"at most {longest:.10g} s" if timestep > longest else f"at least {shortest:.10g} s"
+        raise InputError(
+            f"timestep {timestep:g} s is {side} than {system.name}'s error model holds for "
+            f"({system.error_model_reason}); use {bound}"
+        )
+    grid = system.step_grid(p)
+    if grid is not None:
+        # the lab reads an event (a pulse's end, a contact's duration) on a step boundary,
+        # in a multiple of m steps: a step that does not divide it moves the event inside
+        # a step, which the lab's error model does not cover
+        event, multiple = grid
+        cells = event / (multiple * timestep)
+        if abs(cells - round(cells)) > 1e-6 * cells or round(cells) < 1:
+            finer = event / (multiple * max(1, math.ceil(cells - 1e-9)))
+            cells_text = "" if multiple == 1 else f" in a multiple of {multiple} steps"
+            raise InputError(
+                f"timestep {timestep:g} s does not put {system.name}'s event at {event:.6g} s "
+                f"on a step boundary{cells_text}, which its error model needs; the nearest "
+                f"finer step that does is {finer:.10g} s"
+            )
 
 
 def check_length_parameter(system: Any, p: Any, duration: float, own: float) -> None:
