@@ -23,6 +23,7 @@ from labs.engine.tolerance import (
     EPS,
     FLOOR,
     SAFETY,
+    default_steps,
     rk4_phase_error,
     roundoff_over_run,
 )
@@ -366,8 +367,14 @@ def _fit_design(
     return np.stack(columns + _nutation_columns(t0, nutation, sigma, omega), axis=1)
 
 
-@functools.lru_cache(maxsize=256)
 def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float]:
+    """:func:`_fit_bias_over` the run being judged (its steps: the default run's, or the
+    length ``--duration`` asked for)."""
+    return _fit_bias_over(p, dt, default_steps(p, dt))
+
+
+@functools.lru_cache(maxsize=256)
+def _fit_bias_over(p: PendulousParams, dt: float, nstep: int) -> tuple[float, float, float, float]:
     """(d sigma [1/s], d omega [rad/s], d c_azimuth, d c_tilt [rad]): what the lab's fit
     reads beside the swing's linear values (the eigenvalue s = -sigma + i omega and the
     rest) from the terms its model leaves out, to first order in them: the least-squares
@@ -392,7 +399,6 @@ def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float
     the tilt's fundamental."""
     slow, fast = _pendulous_modes(p)
     sigma, omega = -slow.real, slow.imag
-    nstep = max(1, math.ceil(p.periods * 2 * math.pi / omega / dt - 1e-9))
     t = np.arange(nstep + 1) * dt
     t0 = t[:: max(1, t.size // FIT_SAMPLES)]
     decays = sigma * t0[-1] > 0.05
