@@ -213,10 +213,16 @@ def _sleeping_tilt_estimate(p: SleepingParams, dt: float, ratio: float) -> float
     """The largest tilt's relative error at spin ratio r, estimated (no safety factor):
     max(1, sensitivity) x RK4's phase error (w h)^4/120 at that case's own spin w (the
     transverse motion near the upright turns in the body at psi' = w - phi' cos(theta),
-    between w - I3 w/(2 I1) and w). Measured 0.24 to 1.2 of it at the defaults and 4
-    other points (r from 0.6 to 1.3, tilts 0.005 to 0.04)."""
+    between w - I3 w/(2 I1) and w), times the gain max(1, I1/I3): the phase error of
+    that turning accumulates over the swing to the largest tilt, whose nutation period
+    2 pi I1/(I3 w) holds psi' T/(2 pi) ~ I1/I3 turns (as the nutating top's period model).
+    Without the gain the error was 1.2x the estimate at the defaults (I1/I3 = 2.5) and
+    38x at a slender top (I1/I3 = 29.8, random_points(sleeping_top, 3, seed=7)[2]:
+    max_tilt_above 3.9e-5 against a tolerance of 5e-6, converging as h^4); with it, 0.48
+    and 1.3."""
     spin = ratio * _sleeping_threshold(p)
-    return max(1.0, _tilt_sensitivity(p, ratio)) * rk4_phase_error(spin, dt)
+    gain = max(1.0, _i1(p) / p.inertia_axial)
+    return gain * max(1.0, _tilt_sensitivity(p, ratio)) * rk4_phase_error(spin, dt)
 
 
 def _sleeping_tilt_tolerance(p: SleepingParams, dt: float, ratio: float) -> float:
@@ -350,9 +356,12 @@ class SleepingTop(System):
             "largest tilt at the spin just above the threshold",
             "relative",
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.above_ratio),
-            "RK4's phase error at the case's own spin, $5 \\max(1, S) (\\omega_3 h)^4/120$, "
-            "times the sensitivity $S = d\\ln\\theta_{max}/d\\ln r^2$ of the exact turning "
-            "point (measured 0.24 to 1.2 of the estimate over 5 points)",
+            "RK4's phase error at the case's own spin, "
+            "$5 \\max(1, I_1/I_3) \\max(1, S) (\\omega_3 h)^4/120$, with the sensitivity "
+            "$S = d\\ln\\theta_{max}/d\\ln r^2$ of the exact turning point and the turns "
+            "$\\dot\\psi T/(2\\pi) \\approx I_1/I_3$ the transverse rate makes in the body "
+            "over a nutation (measured 0.48 and 1.3 of the estimate at $I_1/I_3$ = 2.5 "
+            "and 29.8)",
         ),
         Quantity(
             "max_tilt_below",
