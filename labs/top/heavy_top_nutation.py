@@ -5,6 +5,7 @@ declaration of ``heavy_top_nutation``; the family's shared helpers are in
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -132,23 +133,9 @@ def _tilt_sensitivity(p: NutationParams) -> tuple[float, float]:
     bounds' move from the drifted integrals (:func:`_drift_moves`).
     """
     step = 1e-6
-    up, down = (
-        theory.nutation(
-            _i1(p),
-            p.inertia_axial,
-            p.mass,
-            p.g,
-            p.arm,
-            p.spin,
-            p.tilt + s,
-            p.tilt_rate,
-            p.precession_rate,
-        )
-        for s in (step, -step)
+    return _log_slopes(
+        dataclasses.replace(p, tilt=p.tilt + step), dataclasses.replace(p, tilt=p.tilt - step), step
     )
-    period = abs(math.log(up.period / down.period)) / (2 * step)
-    rate = abs(math.log(abs(up.mean_precession_rate / down.mean_precession_rate))) / (2 * step)
-    return period, rate
 
 
 def _gravity_sensitivity(p: NutationParams) -> tuple[float, float]:
@@ -158,23 +145,18 @@ def _gravity_sensitivity(p: NutationParams) -> tuple[float, float]:
     motion gravity drives (its within-cycle exchange, whose RK4 error goes as the body's
     largest angular speed, :func:`_largest_speed`)."""
     step = 1e-6
-    up, down = (
-        theory.nutation(
-            _i1(p),
-            p.inertia_axial,
-            p.mass,
-            p.g * (1 + s),
-            p.arm,
-            p.spin,
-            p.tilt,
-            p.tilt_rate,
-            p.precession_rate,
-        )
-        for s in (step, -step)
+    return _log_slopes(
+        dataclasses.replace(p, g=p.g * (1 + step)), dataclasses.replace(p, g=p.g * (1 - step)), step
     )
-    period = abs(math.log(up.period / down.period)) / (2 * step)
-    rate = abs(math.log(abs(up.mean_precession_rate / down.mean_precession_rate))) / (2 * step)
-    return period, rate
+
+
+def _log_slopes(up: NutationParams, down: NutationParams, step: float) -> tuple[float, float]:
+    """|d ln T| and |d ln (mean phi')| over the change 2 ``step`` from ``down`` to ``up``,
+    central differences of the closed form :func:`analytic.top.nutation`."""
+    up_top, down_top = _nutation(up), _nutation(down)
+    period = abs(math.log(up_top.period / down_top.period)) / (2 * step)
+    ratio = up_top.mean_precession_rate / down_top.mean_precession_rate
+    return period, abs(math.log(abs(ratio))) / (2 * step)
 
 
 def _largest_speed(p: NutationParams) -> float:
