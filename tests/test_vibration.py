@@ -553,18 +553,3 @@ def test_forced_whole_history_light_damping_at_resonance():
     error = np.max(np.abs(traj.sensor("x") - exact)) / peak
     assert 0.5 * (1 - sinc) < error < 2 * (1 - sinc)
     assert np.max(np.abs(traj.sensor("x") - sinc * exact)) / peak < 0.5 * (1 - sinc)
-
-
-@pytest.mark.parametrize(
-    "values", [{}, {"damping_ratio": 0.0}, {"damping_ratio": 0.5, "stiffness": 1e3}]
-)
-def test_free_vibration_default_step_meets_its_accuracy_target(values):
-    """The default step is chosen so that the damped frequency's estimated error meets
-    1e-6: the measured error lands at 0.5 to 1 of it (9.1e-7 at the defaults), neither
-    over nor under the target, and --accuracy 1e-8 moves it to 1e-8 (order 4)."""
-    s = system("free_vibration")
-    for accuracy in (None, 1e-8):
-        result = compare.run(s, values, accuracy=accuracy)
-        frequency = next(q for q in result.quantities if q.name == "damped_frequency")
-        target = 1e-6 if accuracy is None else accuracy
-        assert 0.5 * target < frequency.error <= target, (values, accuracy, frequency.error)

@@ -15,9 +15,10 @@ from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, run_scale, step_meeting
+from labs.engine.tolerance import FLOOR, SAFETY, run_scale
 from labs.vibration.common import (
     HERMITE,
+    STEPS_PER_PERIOD,
     _mass,
     _period,
     _set_oscillator,
@@ -124,26 +125,6 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     }
 
 
-def _free_frequency_estimate(p: FreeParams, dt: float) -> float:
-    """The damped frequency's estimated error, relative: RK4's effective w_d against the
-    exact one plus the Hermite crossings' (w h)^4/(384 pi) (the tolerance without its
-    SAFETY and floor)."""
-    w_h, z_h = rk4_effective(_wn(p), p.damping_ratio, dt)
-    wd = _free_wd(p)
-    # undamped, RK4's effective ratio is round-off about 0 (-1e-13 at short steps)
-    z_h = max(z_h, 0.0)
-    return abs(theory.damped_frequency(w_h, z_h) - wd) / wd + _free_interp(p, dt) / math.pi
-
-
-def free_timestep(p: FreeParams, accuracy: float) -> float:
-    """The step at which :func:`_free_frequency_estimate` meets ``accuracy``: bisection in
-    log h between 1e-7 and 1/20 of the natural period (tolerance.step_meeting)."""
-    period = _period(p)
-    return step_meeting(
-        lambda h: _free_frequency_estimate(p, h), accuracy, period * 1e-7, period / 20
-    )
-
-
 def _free_tol(name: str):
     return lambda p, dt: _free_tolerances(p, dt)[name]
 
@@ -236,15 +217,8 @@ class FreeVibration(System):
     def edit(self, spec: mujoco.MjSpec, p: FreeParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
-    #: the damped frequency's estimated error the default step is chosen for
-    accuracy = DEFAULT_ACCURACY
-
     def timestep(self, p: FreeParams) -> float:
-        # was T/100 (1.3e-7 on the damped frequency at the defaults)
-        return free_timestep(p, DEFAULT_ACCURACY)
-
-    def timestep_for(self, p: FreeParams, accuracy: float | None) -> float:
-        return free_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
+        return _period(p) / STEPS_PER_PERIOD
 
     def duration(self, p: FreeParams) -> float:
         return p.periods * 2 * math.pi / _free_wd(p)
