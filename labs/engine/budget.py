@@ -153,7 +153,7 @@ def check_timestep(system: Any, p: Any, timestep: float) -> None:
         event, multiple = grid
         cells = event / (multiple * timestep)
         if abs(cells - round(cells)) > 1e-6 * cells or round(cells) < 1:
-            finer = event / (multiple * max(1, math.ceil(cells - 1e-9)))
+            finer = system.step_on_grid(p, timestep)
             cells_text = "" if multiple == 1 else f" in a multiple of {multiple} steps"
             raise InputError(
                 f"timestep {timestep:g} s does not put {system.name}'s event at {event:.6g} s "

@@ -287,10 +287,14 @@ class System:
                 f"{asked} than its error model holds for ({self.error_model_reason}); "
                 f"here ask --accuracy <= {coarsest:.3g}"
             )
+        return self.step_on_grid(p, step)
+
+    def step_on_grid(self, p: Any, step: float) -> float:
+        """``step`` (s) moved to the next finer step of :meth:`step_grid` (T/(m M), M whole),
+        never coarser; ``step`` itself where the lab has no grid."""
         grid = self.step_grid(p)
         if grid is None:
             return step
-        # finer, never coarser: the whole number of grid cells at least as fine as the step
         event, multiple = grid
         return event / (multiple * max(1, math.ceil(event / (multiple * step) - 1e-9)))
 
