@@ -83,10 +83,10 @@ def _row(case: str, steps: int, engine: list[float], bare: list[float]) -> dict[
     }
 
 
-def _bare(models: list[mujoco.MjModel], states: np.ndarray, nstep: int) -> None:
-    rollout.rollout(
-        models if len(models) > 1 else models[0], mujoco.MjData(models[0]), states, nstep=nstep
-    )
+def _bare(
+    models: list[mujoco.MjModel], states: np.ndarray, nstep: int, data: mujoco.MjData
+) -> None:
+    rollout.rollout(models if len(models) > 1 else models[0], data, states, nstep=nstep)
 
 
 def _prepared(
@@ -101,10 +101,14 @@ def bench_convergence(system: Any, repeat: int, min_seconds: float = MIN_SECONDS
     p = system.params()
     study = system.convergence
     runs = [_prepared(system, p, system.timestep(p) * f, system.duration(p)) for f in study.factors]
+    datas = [mujoco.MjData(m) for m, _, _ in runs]
     engine, bare = _turns(
         (
             lambda: compare.convergence(system),
-            lambda: [_bare([m] * s.shape[0], s, n) for m, s, n in runs],
+            lambda: [
+                _bare([m] * s.shape[0], s, n, data)
+                for (m, s, n), data in zip(runs, datas, strict=True)
+            ],
         ),
         repeat,
         min_seconds,
@@ -131,8 +135,9 @@ def bench_sweep(
     nstep = max(n for _, _, n in prepared)
     models = [m for m, s, _ in prepared for _ in range(s.shape[0])]
     states = np.concatenate([s for _, s, _ in prepared])
+    data = mujoco.MjData(models[0])
     engine, bare = _turns(
-        (lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep)),
+        (lambda: compare.run_many(system, points), lambda: _bare(models, states, nstep, data)),
         repeat,
         min_seconds,
     )
@@ -141,10 +146,14 @@ def bench_sweep(
     )
 
 
-def _bare_as_engine(system: Any, point: Any) -> tuple[np.ndarray, np.ndarray]:
+def _bare_as_engine(
+    system: Any, point: Any, data: mujoco.MjData | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The rollout the engine makes for ``point``, bare: the same models, states, steps
     (one more than asked, as the engine records), controls and passive force; returns
-    rollout's (states, sensordata)."""
+    rollout's (states, sensordata). ``data``: the ``MjData`` to roll out on, allocated
+    once before the turns (the timed bare call is rollout alone, as the engine's is on
+    its kept one, labs/engine/kept.py); None: a fresh one."""
     nstep = point.nstep + 1
     u = system.controls(point.model, point.p, point.nstep)
     ncase = point.states.shape[0]
@@ -156,7 +165,7 @@ def _bare_as_engine(system: Any, point: Any) -> tuple[np.ndarray, np.ndarray]:
     with compare._applied_forces(system, [point]):
         return rollout.rollout(
             [point.model] * ncase if ncase > 1 else point.model,
-            mujoco.MjData(point.model),
+            mujoco.MjData(point.model) if data is None else data,
             point.states,
             controls,
             control_spec=system.control_components(),
@@ -191,10 +200,11 @@ def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dic
     """One run at the defaults (``dynlab run``) against its rollout alone, and the engine's
     simulation of the prepared point against the same rollout."""
     point = compare.prepare_default(system)
+    data = mujoco.MjData(point.model)
     engine, bare, simulation = _turns(
         (
             lambda: compare.run(system),
-            lambda: _bare_as_engine(system, point),
+            lambda: _bare_as_engine(system, point, data),
             lambda: compare.simulate_points(system, [point]),
         ),
         repeat,

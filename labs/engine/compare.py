@@ -151,7 +151,8 @@ def _compare(
 
 
 def _params_dict(p: Any) -> dict[str, float]:
-    return {k: float(v) for k, v in asdict(p).items()}
+    # the fields' values directly: ``asdict`` deep-copies each float first
+    return {f.name: float(getattr(p, f.name)) for f in dataclasses.fields(p)}
 
 
 @dataclass
@@ -185,23 +186,34 @@ class _ModelCache:
     A model asked for at another timestep (a convergence study's rungs, a sweep of the
     step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
     set: the compiler uses no timestep (every system's ladder, copied against compiled,
-    gives byte-identical MJB files), and a copy costs 0.4 ms of CPU where a compile costs
-    1.6 ms (the simple pendulum; more for larger models)."""
+    gives byte-identical MJB files), and a copy costs 0.3 ms of CPU where a compile costs
+    0.6 ms (a small model; 5.5 ms for the inertia lab's). The compiled models and the
+    scratch ``MjData`` are the process's (labs/engine/kept.py): a run after the first at
+    the same point compiles nothing and allocates no ``MjData``."""
 
     def __init__(self) -> None:
         self._models: dict[tuple, Any] = {}
         self._compiled: dict[tuple, Any] = {}
-        self._data: Any = None
+        self._file: str = ""
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
         import copy
 
+        from labs.engine import kept
+
         key = (system.model_key(p), integrator, dt)
+        self._file = system.model_file
         if key not in self._models:
             compiled = self._compiled.get(key[:2])
             if compiled is None:
-                model = build_model(system, p, integrator=integrator, timestep=dt)
-                self._compiled[key[:2]] = model
+                # the kept compile's timestep is the first asked of it: another is a copy
+                compiled = kept.compiled(
+                    (type(system), system.model_file, key[0], integrator or system.integrator),
+                    lambda: build_model(system, p, integrator=integrator, timestep=dt),
+                )
+                self._compiled[key[:2]] = compiled
+            if compiled.opt.timestep == dt:
+                model = compiled
             else:
                 model = copy.copy(compiled)
                 model.opt.timestep = check_positive("timestep", dt)
@@ -209,20 +221,9 @@ class _ModelCache:
         return self._models[key]
 
     def data(self, model: Any) -> Any:
-        import mujoco
+        from labs.engine import kept
 
-        sizes = ("nq", "nv", "na", "nu", "nbody", "ngeom", "nsensordata", "narena", "nmocap")
-        if self._data is None or any(
-            getattr(self._data.model, n) != getattr(model, n) for n in sizes
-        ):
-            self._data = _DataFor(mujoco.MjData(model), model)
-        return self._data.data
-
-
-@dataclass
-class _DataFor:
-    data: Any
-    model: Any
+        return kept.scratch(model, self._file)[0]
 
 
 def _prepare(
@@ -377,6 +378,7 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
             nstep,
             controls=control,
             nthread=nthread,
+            scratch=system.model_file,
             **({} if spec is None else {"control_spec": spec}),
         )
     grouped: list[list[Trajectory]] = [[] for _ in points]

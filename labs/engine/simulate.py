@@ -202,6 +202,7 @@ def simulate(
     controls: np.ndarray | None = None,
     control_spec: int = mujoco.mjtState.mjSTATE_CTRL,
     nthread: int | None = None,
+    scratch: str | None = None,
 ) -> list[Trajectory]:
     """Simulate ``nbatch`` cases for ``nstep`` steps each and return their trajectories.
 
@@ -216,6 +217,8 @@ def simulate(
         by default, or e.g. mjSTATE_XFRC_APPLIED for Cartesian forces on bodies, which
         the force sensors then see as external (an actuator's force is not).
       nthread: threads for rollout (default: one per CPU, at most one per case).
+      scratch: the model file, to roll out on this thread's kept ``MjData`` of the models'
+        sizes (labs/engine/kept.py: 0.5 ms an ``MjData`` saved); None: fresh ones.
 
     Raises:
       SimulationFailed: MuJoCo warned during the run, or a recorded time did not advance
@@ -242,7 +245,12 @@ def simulate(
     if recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
-    datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    if scratch is None:
+        datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    else:
+        from labs.engine import kept
+
+        datas = kept.scratch(model_list[0], scratch, nthread)
     records, written = _state_records(initial_states, nstep)
     with mujoco_warnings_collected() as messages:
         _, sensordata = rollout.rollout(

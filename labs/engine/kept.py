@@ -1,0 +1,91 @@
+"""What the engine keeps between runs in one process: compiled models and scratch ``MjData``.
+
+A run's fixed costs beside a short rollout are MuJoCo's: compiling the model (0.6 ms for a
+small model, 5.5 ms for the inertia lab's meshes; CPU, load 7) and allocating an
+``MjData`` (0.5 ms: MuJoCo's default arena of 13.6 MB), twice a run (one to write the
+initial states, one for rollout). A process that runs the same system again (a
+validation's run and its ladder, a sweep, an interactive re-run, ``dynlab bench``'s turns)
+finds them here:
+
+* :func:`compiled`: the model compiled from a system's spec with the parameters that reach
+  it (:meth:`~labs.engine.system.System.model_key`) and an integrator, kept for the last
+  :data:`MODELS` such keys (least recently used dropped). The compiler is deterministic,
+  so a kept model is the one a compile would give; nothing in dynlab writes into a
+  compiled model (a model at another timestep is a copy, labs/engine/compare.py).
+* :func:`scratch`: ``MjData`` of a model's sizes, per thread, reused for every model of
+  the same file and sizes (the names a hook looks up through ``data.joint(...)`` are the
+  file's). Every use starts from a state written into it: ``mj_resetData`` before the
+  initial states, and rollout sets each case's full physics state, zeroes the warm start
+  and the user inputs it is not given (the engine's records of a run on a used
+  ``MjData`` equal a fresh one's number for number: tests/test_kept.py).
+"""
+
+from __future__ import annotations
+
+import operator
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
+from typing import Any
+
+#: compiled models kept (distinct systems x parameter points x integrators): a registry's
+#: validation plans 64 systems, a sweep of a model parameter compiles one per point
+MODELS = 64
+#: model files x sizes a thread keeps scratch ``MjData`` for (each holds MuJoCo's arena,
+#: 13.6 MB by default, of which a short run touches a few pages)
+DATAS = 4
+
+_models: OrderedDict[Hashable, Any] = OrderedDict()
+_models_lock = threading.Lock()
+_local = threading.local()
+_sizes_of: Callable[[Any], tuple[int, ...]] | None = None
+
+
+def compiled(key: Hashable, build: Callable[[], Any]) -> Any:
+    """The model kept under ``key``, or ``build()``'s, then kept (a failed build is not)."""
+    with _models_lock:
+        model = _models.get(key)
+        if model is not None:
+            _models.move_to_end(key)
+            return model
+    model = build()
+    with _models_lock:
+        _models[key] = model
+        while len(_models) > MODELS:
+            _models.popitem(last=False)
+    return model
+
+
+def sizes(model: Any) -> tuple[int, ...]:
+    """Every size of ``model`` (its integer ``n...`` fields: an ``MjData`` of these sizes
+    serves it)."""
+    global _sizes_of
+    if _sizes_of is None:
+        names = [a for a in dir(model) if a.startswith("n") and isinstance(getattr(model, a), int)]
+        _sizes_of = operator.attrgetter(*names)  # one C call for the 99 sizes: 3 us
+    return _sizes_of(model)
+
+
+def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
+    """``count`` ``MjData`` of ``model``'s sizes for this thread, kept under ``tag`` (the
+    model file) and the sizes; the same objects on the next call with the same key."""
+    import mujoco
+
+    kept = getattr(_local, "datas", None)
+    if kept is None:
+        kept = _local.datas = OrderedDict()
+    key = (tag, sizes(model))
+    datas = kept.setdefault(key, [])
+    kept.move_to_end(key)
+    while len(kept) > DATAS:
+        kept.popitem(last=False)
+    while len(datas) < count:
+        datas.append(mujoco.MjData(model))
+    return datas[:count]
+
+
+def clear() -> None:
+    """Forget every kept model and this thread's scratch data (a cold start)."""
+    with _models_lock:
+        _models.clear()
+    _local.datas = OrderedDict()

@@ -1,0 +1,83 @@
+"""What the engine keeps between runs (labs/engine/kept.py) changes no number.
+
+A run after the first at the same point takes its compiled model from the process's
+cache and rolls out on a used ``MjData``. Real runs, compared number for number with a
+cold one (nothing kept): a contact system with two cases (the bouncing ball: solver warm
+start, contacts) and an open-loop control (the unbalanced rotor), with the kept scratch
+data written over with junk in between (state, controls, applied forces, warm start).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from labs.engine import compare, kept, simulate
+from labs.engine.build import build_model
+
+
+def _records(result: compare.RunResult) -> list[np.ndarray]:
+    return [
+        np.column_stack([t.time, t.qpos, t.qvel, t.act, t.ctrl, t.sensordata])
+        for t in result.trajectories
+    ]
+
+
+def _dirty(data: mujoco.MjData) -> None:
+    rng = np.random.default_rng(7)
+    for name in ("qpos", "qvel", "act", "ctrl", "qfrc_applied", "xfrc_applied", "qacc_warmstart"):
+        array = getattr(data, name)
+        array[...] = rng.normal(size=array.shape)
+    data.time = 123.0
+
+
+@pytest.mark.parametrize("name", ["bouncing_ball", "unbalanced_rotor"])
+def test_a_run_on_kept_models_and_used_data_is_a_cold_runs(registry, name):
+    system = registry.get(name)
+    with simulate.threads_at_most(1):
+        kept.clear()
+        cold = compare.run(system)
+        model = cold.trajectories[0].model
+        for data in kept.scratch(model, system.model_file, 2):
+            _dirty(data)
+        warm = compare.run(system)
+    assert warm.trajectories[0].model is model  # kept, not compiled again
+    assert warm.to_json() == cold.to_json()
+    for a, b in zip(_records(cold), _records(warm), strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_a_kept_model_is_the_compilers(registry):
+    """The kept model is byte for byte a fresh compile of the same point."""
+    system = registry.get("unbalanced_rotor")
+    kept.clear()
+    point = compare.prepare_default(system)
+    fresh = build_model(system, point.p, timestep=point.timestep)
+
+    def saved(model: mujoco.MjModel) -> bytes:
+        buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+        mujoco.mj_saveModel(model, None, buffer)
+        return buffer.tobytes()
+
+    assert compare.prepare_default(system).model is point.model
+    assert saved(point.model) == saved(fresh)
+
+
+def test_scratch_data_is_kept_per_file_and_sizes(registry):
+    model = compare.prepare_default(registry.get("unbalanced_rotor")).model
+    first = kept.scratch(model, "a.xml")[0]
+    assert kept.scratch(model, "a.xml")[0] is first
+    assert kept.scratch(model, "b.xml")[0] is not first
+    other = compare.prepare_default(registry.get("bouncing_ball")).model
+    assert kept.scratch(other, "a.xml")[0] is not first
+
+
+def test_the_kept_models_are_bounded(monkeypatch):
+    monkeypatch.setattr(kept, "MODELS", 2)
+    kept.clear()
+    for key in range(3):
+        kept.compiled(("test", key), lambda k=key: f"model {k}")
+    assert kept.compiled(("test", 0), lambda: "compiled again") == "compiled again"
+    assert kept.compiled(("test", 2), lambda: "never") == "model 2"
+    kept.clear()
