@@ -40,28 +40,41 @@ def extrema(
     half = points // 2
     interior = np.arange(half, y.size - half)
     is_peak = (y[interior] >= y[interior - 1]) & (y[interior] > y[interior + 1])
-    times, values = [], []
-    for k in interior[is_peak]:
-        window = slice(k - half, k + half + 1)
-        h = t[k + 1] - t[k]
-        s = (t[window] - t[k]) / h  # local coordinate: samples at about -half..half
-        coefficients = np.polyfit(s, y[window], points - 1)
-        d1, d2 = np.polyder(coefficients), np.polyder(coefficients, 2)
-        root = 0.0
-        for _ in range(30):
-            slope, curvature = np.polyval(d1, root), np.polyval(d2, root)
-            if curvature == 0:
-                break
-            step = slope / curvature
-            root -= step
-            if abs(step) < 1e-14:
-                break
-        if not -1.0 <= root <= 1.0:  # a flat top: fall back on the sample
-            root = 0.0
-        times.append(t[k] + root * h)
-        values.append(np.polyval(coefficients, root))
+    peaks = interior[is_peak]
+    # every peak at once (a Python loop of np.polyfit and np.polyval had cost about 75 us
+    # a peak: 1.1 ms of the spinning rod's 14 peaks a run): the interpolating polynomial
+    # of each window solves its (points x points) Vandermonde system, highest power first
+    window = peaks[:, None] + np.arange(-half, half + 1)
+    h = t[peaks + 1] - t[peaks]
+    s = (t[window] - t[peaks, None]) / h[:, None]  # local coordinate: about -half..half
+    powers = np.arange(points - 1, -1, -1)
+    vandermonde = s[..., None] ** powers
+    coefficients = np.linalg.solve(vandermonde, y[window][..., None])[..., 0]
+    d1 = coefficients[:, :-1] * powers[:-1]
+    d2 = d1[:, :-1] * powers[1:-1]
+    # Newton's method from each sample peak, each peak stopping on its own
+    root = np.zeros(peaks.size)
+    active = np.ones(peaks.size, dtype=bool)
+    for _ in range(30):
+        if not active.any():
+            break
+        slope, curvature = _horner(d1, root), _horner(d2, root)
+        moving = active & (curvature != 0)
+        step = np.zeros(peaks.size)
+        step[moving] = slope[moving] / curvature[moving]
+        root = root - step
+        active = moving & ~(np.abs(step) < 1e-14)
+    root[~((root >= -1.0) & (root <= 1.0))] = 0.0  # a flat top: fall back on the sample
     sign = 1.0 if kind == "max" else -1.0
-    return np.array(times), sign * np.array(values)
+    return t[peaks] + root * h, sign * _horner(coefficients, root)
+
+
+def _horner(coefficients: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """Each row's polynomial (highest power first, as np.polyval) at its own point."""
+    value = np.zeros(at.shape)
+    for column in coefficients.T:
+        value = value * at + column
+    return value
 
 
 def hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
