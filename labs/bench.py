@@ -20,10 +20,25 @@ ratios, never asserted in tests.
 That the two sides do the same physics is checked for every run (``same_physics``, by
 :func:`same_physics`: every recorded sample equal, number for number), so that a ratio
 below 1 cannot come from a bare call doing more than the engine.
+
+The engine keeps its compiled models and scratch ``MjData`` between runs of a process
+(labs/engine/kept.py), so its turns after the first compile nothing, as a validation's
+ladder, a sweep or an interactive re-run at the same point does; the bare side rolls out
+on an ``MjData`` allocated before the turns. What a process's first run pays is shown
+beside them, not hidden: ``cold_s`` (and ``cold_ratio`` over the bare side), the median
+of :data:`COLD_TURNS` runs each after everything kept was forgotten.
+
+A lab whose measured values are MuJoCo's compiler's output, not the rollout's
+(:data:`COMPILER_MEASURED`: the inertia lab reads the mass properties the compiler
+integrates from its solids, and rolls out one step only to keep the engine's run
+uniform) is timed as it works: its bare side is the compile of the edited spec and the
+rollout (``bare`` in the JSON says which), and the engine compiles on every turn (no
+model kept); both models are checked to be byte for byte the same.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import statistics
 import time
@@ -34,8 +49,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from labs.engine import compare, simulate
-from labs.engine.build import build_model, initial_states
+from labs.engine import compare, kept, simulate
+from labs.engine.build import build_model, edited_spec, initial_states
 
 #: CPU seconds each side of a case is timed for at least (more turns than ``repeat`` for a
 #: short case): a 3 ms run's three turns spread by 0.2-0.7 in their ratio at load 25-35,
@@ -44,19 +59,33 @@ from labs.engine.build import build_model, initial_states
 MIN_SECONDS = 1.5
 #: the most turns a case is given to reach MIN_SECONDS
 MAX_TURNS = 200
+#: runs timed after forgetting everything kept (a process's first run): ``cold_s``
+COLD_TURNS = 3
+#: systems whose measured values come from MuJoCo's compiler, not from the rollout, and
+#: why: their bare side compiles the edited spec before its rollout
+COMPILER_MEASURED = {
+    "inertia": "its 17 quantities are the mass properties MuJoCo's compiler integrates "
+    "from the solids (body_inertia, body_iquat, body_ipos); its run is one step",
+}
 
 
 def _turns(
-    functions: tuple[Callable[[], Any], ...], repeat: int, min_seconds: float = MIN_SECONDS
+    functions: tuple[Callable[[], Any], ...],
+    repeat: int,
+    min_seconds: float = MIN_SECONDS,
+    setup: tuple[Callable[[], Any] | None, ...] = (),
 ) -> tuple[list[float], ...]:
     """CPU seconds of each of ``functions`` over at least ``repeat`` turns, called in turn
     (in alternating order, so that a change of the machine's state falls on all alike),
-    and more turns (up to :data:`MAX_TURNS`) until each has been timed for ``min_seconds``."""
+    and more turns (up to :data:`MAX_TURNS`) until each has been timed for ``min_seconds``.
+    ``setup[k]``, if given, is called before each call of ``functions[k]``, untimed."""
     times: tuple[list[float], ...] = tuple([] for _ in functions)
     turn = 0
     while turn < repeat or (turn < MAX_TURNS and min(sum(t) for t in times) < min_seconds):
         order = range(len(functions)) if turn % 2 == 0 else reversed(range(len(functions)))
         for k in order:
+            if k < len(setup) and setup[k] is not None:
+                setup[k]()
             start = time.process_time()
             functions[k]()
             times[k].append(time.process_time() - start)
@@ -147,13 +176,19 @@ def bench_sweep(
 
 
 def _bare_as_engine(
-    system: Any, point: Any, data: mujoco.MjData | None = None
+    system: Any,
+    point: Any,
+    data: mujoco.MjData | None = None,
+    spec: mujoco.MjSpec | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The rollout the engine makes for ``point``, bare: the same models, states, steps
     (one more than asked, as the engine records), controls and passive force; returns
     rollout's (states, sensordata). ``data``: the ``MjData`` to roll out on, allocated
     once before the turns (the timed bare call is rollout alone, as the engine's is on
-    its kept one, labs/engine/kept.py); None: a fresh one."""
+    its kept one, labs/engine/kept.py); None: a fresh one. ``spec``: the edited spec to
+    compile first (:data:`COMPILER_MEASURED`), rolled out instead of ``point.model``."""
+    if spec is not None:
+        point = dataclasses.replace(point, model=spec.compile())
     nstep = point.nstep + 1
     u = system.controls(point.model, point.p, point.nstep)
     ncase = point.states.shape[0]
@@ -196,19 +231,35 @@ def family_of(system: Any) -> str:
     return type(system).__module__.removeprefix("labs.").split(".")[0]
 
 
+def _saved(model: mujoco.MjModel) -> bytes:
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return buffer.tobytes()
+
+
 def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dict[str, Any]:
-    """One run at the defaults (``dynlab run``) against its rollout alone, and the engine's
-    simulation of the prepared point against the same rollout."""
+    """One run at the defaults (``dynlab run``) against its rollout alone (for a lab of
+    :data:`COMPILER_MEASURED`, its compile and rollout), the engine's simulation of the
+    prepared point against the same, and the run of a process that kept nothing."""
     point = compare.prepare_default(system)
     data = mujoco.MjData(point.model)
-    engine, bare, simulation = _turns(
+    compiled = system.name in COMPILER_MEASURED
+    spec = edited_spec(system, point.p, timestep=point.timestep) if compiled else None
+    forget = (lambda: kept.clear(data=False)) if compiled else None
+
+    def simulation() -> Any:
+        pt = dataclasses.replace(point, model=spec.compile()) if spec is not None else point
+        return compare.simulate_points(system, [pt])
+
+    engine, bare, simulated = _turns(
         (
             lambda: compare.run(system),
-            lambda: _bare_as_engine(system, point, data),
-            lambda: compare.simulate_points(system, [point]),
+            lambda: _bare_as_engine(system, point, data, spec),
+            simulation,
         ),
         repeat,
         min_seconds,
+        setup=(forget, None, None),
     )
     row = _row(
         f"run, {system.name} ({family_of(system)})",
@@ -216,12 +267,26 @@ def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dic
         engine,
         bare,
     )
-    ratios = [s / b for s, b in zip(simulation, bare, strict=True) if b > 0]
-    row["same_physics"] = same_physics(system, point)
-    row["simulation_s"] = statistics.median(simulation)
+    cold = []
+    for _ in range(COLD_TURNS):
+        kept.clear()
+        start = time.process_time()
+        compare.run(system)
+        cold.append(time.process_time() - start)
+    ratios = [s / b for s, b in zip(simulated, bare, strict=True) if b > 0]
+    same = same_physics(system, point)
+    if spec is not None:
+        same = same and _saved(spec.compile()) == _saved(point.model)
+    row["same_physics"] = same
+    row["simulation_s"] = statistics.median(simulated)
     row["simulation_ratio"] = statistics.median(ratios) if ratios else math.inf
     row["simulation_ratio_min"] = min(ratios, default=math.inf)
     row["simulation_ratio_max"] = max(ratios, default=math.inf)
+    row["cold_s"] = statistics.median(cold)
+    row["cold_ratio"] = row["cold_s"] / row["rollout_s"] if row["rollout_s"] > 0 else math.inf
+    row["bare"] = "compile + rollout" if compiled else "rollout"
+    if compiled:
+        row["bare_reason"] = COMPILER_MEASURED[system.name]
     return row
 
 

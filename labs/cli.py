@@ -964,7 +964,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
             f"{args.repeat} interleaved turns (more for a short case, {args.min_seconds:g} s "
             "of CPU a side); own: engine minus rollout; ratio: engine/rollout, the median of "
             "the turns' ratios, turns: their smallest and largest; sim: the engine's "
-            "simulation alone (rollout, records, checks; no measurement) over rollout",
+            "simulation alone (rollout, records, checks; no measurement) over rollout; "
+            "the engine keeps compiled models and scratch MjData between runs: cold: a "
+            "run after forgetting them (a process's first run) over rollout",
             _width(),
         )
     )
@@ -980,13 +982,23 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     f"{r['ratio']:.3f}",
                     f"{r['ratio_min']:.2f}-{r['ratio_max']:.2f}",
                     f"{r['simulation_ratio']:.3f}" if "simulation_ratio" in r else "",
+                    f"{r['cold_ratio']:.3f}" if "cold_ratio" in r else "",
                 ]
                 for r in rows
             ],
-            ["case", "steps", "rollout", "engine", "own", "ratio", "turns", "sim"],
+            ["case", "steps", "rollout", "engine", "own", "ratio", "turns", "sim", "cold"],
             wrap=[0],
         )
     )
+    for r in rows:
+        if r.get("bare", "rollout") != "rollout":
+            print(
+                textwrap.fill(
+                    f"{r['case']}: the bare side is {r['bare']} (the engine compiles on "
+                    f"every turn): {r['bare_reason']}",
+                    _width(),
+                )
+            )
     differ = [r["case"] for r in rows if r.get("same_physics") is False]
     if differ:
         print(

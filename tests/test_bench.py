@@ -17,7 +17,7 @@ import time
 
 import pytest
 
-from labs.bench import _turns, same_physics
+from labs.bench import _turns, bench_run, same_physics
 from labs.engine import compare, simulate
 
 
@@ -53,3 +53,25 @@ def test_a_short_case_is_timed_in_more_turns():
     assert len(times) > 3 and sum(times) >= 0.05
     (times,) = _turns((busy,), 3, min_seconds=0.0)
     assert len(times) == 3
+
+
+def test_a_setup_runs_before_each_timed_call_untimed():
+    calls = []
+    (times,) = _turns(
+        (lambda: calls.append("run"),), 3, 0.0, setup=(lambda: calls.append("setup"),)
+    )
+    assert calls == ["setup", "run"] * 3 and len(times) == 3
+
+
+def test_a_compiler_measured_lab_compiles_on_both_sides(registry):
+    """The inertia lab's values are the compiler's: its bare side compiles the edited spec
+    (byte for byte the engine's model) before its rollout; another lab's is rollout alone.
+    Each row carries the run of a process that kept nothing (``cold_s``)."""
+    with simulate.threads_at_most(1):
+        inertia = bench_run(registry.get("inertia"), 1, 0.0)
+        rotor = bench_run(registry.get("unbalanced_rotor"), 1, 0.0)
+    assert inertia["bare"] == "compile + rollout" and inertia["bare_reason"]
+    assert rotor["bare"] == "rollout" and "bare_reason" not in rotor
+    for row in (inertia, rotor):
+        assert row["same_physics"]
+        assert row["cold_s"] > 0 and row["cold_ratio"] == row["cold_s"] / row["rollout_s"]

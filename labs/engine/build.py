@@ -60,14 +60,22 @@ def check_positive(name: str, value: float, unit: str = "s") -> float:
     return float(value)
 
 
-def build_model(
+def edited_spec(
     system: System, p: Any, *, integrator: str | None = None, timestep: float | None = None
-) -> mujoco.MjModel:
-    """Compile the system's model with parameters ``p``, integrator and timestep applied."""
+) -> mujoco.MjSpec:
+    """The system's spec with parameters ``p``, integrator and timestep applied, to compile."""
     spec = load_spec(system.model_file)
     system.edit(spec, p)
     spec.option.integrator = _INTEGRATOR_ENUM[check_integrator(integrator or system.integrator)]
     spec.option.timestep = check_positive("timestep", timestep or system.timestep(p))
+    return spec
+
+
+def build_model(
+    system: System, p: Any, *, integrator: str | None = None, timestep: float | None = None
+) -> mujoco.MjModel:
+    """Compile the system's model with parameters ``p``, integrator and timestep applied."""
+    spec = edited_spec(system, p, integrator=integrator, timestep=timestep)
     try:
         return spec.compile()
     except Exception as error:

@@ -84,8 +84,10 @@ def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
     return datas[:count]
 
 
-def clear() -> None:
-    """Forget every kept model and this thread's scratch data (a cold start)."""
+def clear(*, data: bool = True) -> None:
+    """Forget every kept model and (unless ``data`` is False) this thread's scratch data:
+    the process's state before its first run."""
     with _models_lock:
         _models.clear()
-    _local.datas = OrderedDict()
+    if data:
+        _local.datas = OrderedDict()
