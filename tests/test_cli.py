@@ -154,9 +154,9 @@ def test_bench_prints_ratios(dynlab, registry):
     timed = [s for s in chosen if family_of(s) in ("impact", "waves")]
     for system in timed:
         (row,) = [line for line in lines if line.startswith(f"run, {system.name}")]
-        ratio, turns, simulation = row.split()[-3:]
+        ratio, turns, simulation, cold = row.split()[-4:]
         low, high = (float(x) for x in turns.split("-"))
-        assert 0 < low <= float(ratio) <= high and float(simulation) > 0
+        assert 0 < low <= float(ratio) <= high and float(simulation) > 0 and float(cold) > 0
     assert sum(line.startswith("run, ") for line in lines) == len(timed) == 2
     assert any(line.startswith("4-point sweep of") for line in lines)  # the name may wrap
     refused = dynlab("bench", "--family", "no_such_family")
