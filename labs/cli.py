@@ -811,8 +811,14 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
             results,
             [t.follow_up for t in timings],
             wall_time=validated - start,
+            timed=True,
         )
     wall = time.perf_counter() - start
+    # the figures the index shows (measured as it was written; the rename after it is
+    # milliseconds), so that the printed time and the report's are the same numbers
+    pages = staging.pages_time if staging is not None else None
+    if pages is not None:
+        wall = validated - start + pages
     if args.json:
         _print_json(document)
     else:
@@ -848,7 +854,7 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
         )
         timing = (
             f"{wall:.1f} s (validation with the report's figures, sweeps and views "
-            f"{validated - start:.1f} s, pages {start + wall - validated:.1f} s)"
+            f"{validated - start:.1f} s, pages {wall - (validated - start):.1f} s)"
             if report is not None
             else f"{wall:.1f} s"
         )

@@ -65,6 +65,7 @@ def main(argv: list[str]) -> int:
                 [t.validation for t in timed],
                 [t.follow_up for t in timed],
                 wall_time=validated - start,
+                timed=True,
             )
             pages_cpu = time.process_time() - pages_cpu
         written = time.perf_counter()

@@ -200,6 +200,8 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
                 q["name"],
                 width=1.0,
                 marker=2.2,
+                # past the palette's ten colours the lines are dashed: no two look alike
+                dash=None if k < len(PALETTE) else "5 2",
             )
         )
     panels.append(
@@ -210,7 +212,7 @@ def sweep(parameter: str, unit: str, values: Sequence[float], quantities: Sequen
             title="every quantity: error / tolerance (≤ 1 passes)",
             ylog=True,
             levels=[Level(1.0, TOLERANCE, dash="5 3", label="tolerance")],
-            legend=len(quantities) <= 8,
+            legend=True,  # in a corner if one is free, else in the key below the grid
             empty_message="every error is 0",
         )
     )

@@ -392,10 +392,11 @@ def _scales(panel: Panel) -> _Scales:
 
 def _panel(
     panel: Panel, scales: _Scales, box: _Box, font: float, clip: str, tick_width: float
-) -> list[str]:
-    """The SVG elements of one panel laid out in ``box`` (its whole cell); ``tick_width``:
-    the room for the y tick labels (the widest of its column, so that the axes of a
-    column line up)."""
+) -> tuple[list[str], list[Series | Level]]:
+    """The SVG elements of one panel laid out in ``box`` (its whole cell), and the legend
+    entries that did not fit inside it (for the figure's key); ``tick_width``: the room
+    for the y tick labels (the widest of its column, so that the axes of a column line
+    up)."""
     out: list[str] = []
     xs_all, ys_all, empty = scales.xs, scales.ys, scales.empty
     x0, x1, xticks, xlabels, xfactor = scales.x
@@ -501,20 +502,30 @@ def _panel(
         f'text-anchor="middle" font-size="{size:g}">{_esc(panel.ylabel)}</text>'
     )
     if panel.legend:
-        out += _legend(panel, _Box(left, top, width, height), small, points)
-    return out
+        inside = _legend(panel, _Box(left, top, width, height), small, points)
+        if inside is None:
+            return out, _entries(panel)
+        out += inside
+    return out, []
 
 
-def _legend(panel: Panel, axes: _Box, size: float, points: list[np.ndarray]) -> list[str]:
-    """The legend's box in the corner of the axes that covers fewest drawn points."""
-    entries = [s for s in panel.series if s.label] + [v for v in panel.levels if v.label]
+def _entries(panel: Panel) -> list[Series | Level]:
+    return [s for s in panel.series if s.label] + [v for v in panel.levels if v.label]
+
+
+def _legend(panel: Panel, axes: _Box, size: float, points: list[np.ndarray]) -> list[str] | None:
+    """The legend's box in the corner of the axes that covers no drawn point (lines,
+    markers, reference lines); None when every corner would cover some, or the box does
+    not fit the axes: then :func:`figure` draws the entries in its key below the grid."""
+    entries = _entries(panel)
     if not entries:
         return []
     line = size * 1.35
     sample = 22.0
     box_w = sample + 14 + max(_text_width(e.label or "", size) for e in entries)
     box_h = line * len(entries) + 6
-    box_w = min(box_w, axes.width - 8)
+    if box_w > axes.width - 12 or box_h > axes.height - 12:
+        return None
     drawn = np.concatenate(points) if points else np.zeros((0, 2))
     corners = [
         (axes.left + axes.width - box_w - 6, axes.top + 6),  # upper right first
@@ -534,29 +545,60 @@ def _legend(panel: Panel, axes: _Box, size: float, points: list[np.ndarray]) -> 
         return int(np.count_nonzero(inside))
 
     x, y = min(corners, key=covered)  # the first of the least covered
+    if covered((x, y)):
+        return None
     out = [
         f'<rect x="{_n(x)}" y="{_n(y)}" width="{_n(box_w)}" height="{_n(box_h)}" '
         'fill="#fff" fill-opacity="0.85" stroke="#ccc"/>'
     ]
     for k, entry in enumerate(entries):
-        cy = y + 3 + line * (k + 0.5)
-        width = entry.width if isinstance(entry, Level) else entry.width
-        dash = f' stroke-dasharray="{entry.dash}"' if entry.dash else ""
-        if width > 0:
-            out.append(
-                f'<path d="M{_n(x + 5)} {_n(cy)}h{_n(sample)}" stroke="{entry.color}" '
-                f'stroke-width="{max(width, 1.0):g}"{dash} fill="none"/>'
-            )
-        if isinstance(entry, Series) and entry.marker > 0:
-            out.append(
-                f'<circle cx="{_n(x + 5 + sample / 2)}" cy="{_n(cy)}" r="{entry.marker:g}" '
-                f'fill="{entry.color}"/>'
-            )
-        out.append(
-            f'<text x="{_n(x + sample + 10)}" y="{_n(cy + size * 0.35)}" '
-            f'font-size="{size:g}">{_esc(entry.label or "")}</text>'
-        )
+        out += _entry(entry, x, y + 3 + line * (k + 0.5), size, sample)
     return out
+
+
+def _entry(entry: Series | Level, x: float, cy: float, size: float, sample: float) -> list[str]:
+    """A legend's line: the sample of the line or marker at ``x`` and its label."""
+    out = []
+    dash = f' stroke-dasharray="{entry.dash}"' if entry.dash else ""
+    if entry.width > 0:
+        out.append(
+            f'<path d="M{_n(x + 5)} {_n(cy)}h{_n(sample)}" stroke="{entry.color}" '
+            f'stroke-width="{max(entry.width, 1.0):g}"{dash} fill="none"/>'
+        )
+    if isinstance(entry, Series) and entry.marker > 0:
+        out.append(
+            f'<circle cx="{_n(x + 5 + sample / 2)}" cy="{_n(cy)}" r="{entry.marker:g}" '
+            f'fill="{entry.color}"/>'
+        )
+    out.append(
+        f'<text x="{_n(x + sample + 10)}" y="{_n(cy + size * 0.35)}" '
+        f'font-size="{size:g}">{_esc(entry.label or "")}</text>'
+    )
+    return out
+
+
+def _key(
+    keyed: list[tuple[str, list[Series | Level]]], top: float, width: float, font: float
+) -> tuple[list[str], float]:
+    """The legends that did not fit their panels, below the grid: each under its panel's
+    title, its entries in as many columns as the width holds. Returns the elements and
+    their height (px)."""
+    size, sample = font * 0.92, 22.0
+    line = size * 1.45
+    out: list[str] = []
+    y = top + 4
+    for title, entries in keyed:
+        if title:
+            out.append(f'<text x="8" y="{_n(y + font)}" font-size="{font:g}">{_esc(title)}</text>')
+            y += font * 1.5
+        column = sample + 24 + max(_text_width(e.label or "", size) for e in entries)
+        columns = max(1, min(len(entries), int((width - 16) // column)))
+        rows = -(-len(entries) // columns)
+        for k, entry in enumerate(entries):
+            col, row = divmod(k, rows)  # down each column, as a reader reads a list
+            out += _entry(entry, 8 + col * column, y + line * (row + 0.5), size, sample)
+        y += line * rows + 8
+    return out, y - top
 
 
 def figure(
@@ -567,7 +609,9 @@ def figure(
     panel_height: float = 340.0,
     font: float = 12.0,
 ) -> str:
-    """The panels in a grid of ``columns``, row by row, as one standalone SVG document."""
+    """The panels in a grid of ``columns``, row by row, as one standalone SVG document;
+    a legend that fits no corner of its panel without covering what is drawn goes to a
+    key below the grid."""
     rows = -(-len(panels) // columns)
     cell = width / columns
     height = rows * panel_height
@@ -577,10 +621,18 @@ def figure(
         max(scales[k].tick_width(font) for k in range(col, len(panels), columns))
         for col in range(columns)
     ]
+    keyed: list[tuple[str, list[Series | Level]]] = []
     for k, panel in enumerate(panels):
         row, col = divmod(k, columns)
         box = _Box(col * cell + 4, row * panel_height + 2, cell - 12, panel_height - 4)
-        body += _panel(panel, scales[k], box, font, f"c{k}", room[col])
+        drawn, outside = _panel(panel, scales[k], box, font, f"c{k}", room[col])
+        body += drawn
+        if outside:
+            keyed.append((f"key: {panel.title}" if len(panels) > 1 else "", outside))
+    if keyed:
+        key, key_height = _key(keyed, height, width, font)
+        body += key
+        height += key_height
     style = (
         f"text{{fill:{TEXT}}}.g{{stroke:{GRID};stroke-width:1;fill:none}}"
         f".f{{fill:none;stroke:{FRAME};stroke-width:1}}.t{{fill:{TEXT}}}"

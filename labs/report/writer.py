@@ -146,6 +146,9 @@ class Staging:
     target: Path
     folder: Path
     viewer_src: str | None
+    #: the wall time (s) :meth:`finish` spent on the pages before writing the index (a
+    #: timed finish), else None
+    pages_time: float | None = None
 
     def cost(self, system: System, steps: int) -> int:
         """The cost of :meth:`part` in steps of the run (``steps`` times its cases): one
@@ -177,10 +180,25 @@ class Staging:
         *,
         wall_time: float,
         progress: Progress = None,
+        timed: bool = False,
     ) -> Path:
-        """Write the pages, the index and results.json, and put the report in place."""
+        """Write the pages, the index and results.json, and put the report in place.
+
+        ``wall_time``: the validation's wall time (s), with the parts made in its workers.
+        ``timed``: measure the pages' own time here too (:attr:`pages_time`), so that the
+        index's run time and results.json cover the whole command as its printed time
+        does; without it (``write_report``) the index shows ``wall_time`` alone and the
+        same inputs give the same bytes."""
         _check_once([v.run.system for v in validations])
-        _build(list(validations), list(parts), self.folder, wall_time=wall_time, progress=progress)
+        clock = time.perf_counter() if timed else None
+        self.pages_time = _build(
+            list(validations),
+            list(parts),
+            self.folder,
+            wall_time=wall_time,
+            progress=progress,
+            clock=clock,
+        )
         _make_public(self.folder)
         _replace(self.folder, self.target)
         return self.target
@@ -299,7 +317,10 @@ def _build(
     *,
     wall_time: float,
     progress: Progress,
-) -> None:
+    clock: float | None = None,
+) -> float | None:
+    """Write the system pages, then results.json and the index; returns the pages' wall
+    time when ``clock`` (the perf_counter at which the pages began) is given."""
     documents = [v.to_json() for v in validations]
     passed = all(v.passed for v in validations)
     environment = _environment(wall_time)
@@ -310,11 +331,6 @@ def _build(
         problems += part.problems
         _say(progress, f"report: {validation.run.system}")
     environment["problems"] = problems
-    document = {"passed": passed, "systems": documents, "report": environment}
-    (folder / "results.json").write_text(
-        json.dumps(_jsonable(document), separators=(",", ":"), allow_nan=False) + "\n",
-        encoding="utf-8",
-    )
     summary = [
         (
             "graded quantities passing",
@@ -324,21 +340,43 @@ def _build(
             " informational)",
         ),
         ("systems passing", f"{sum(v.passed for v in validations)} of {len(validations)}"),
-        ("run time", f"{wall_time:.3g} s (validation, with the figures, sweeps and views)"),
+        ("run time", _RUN_TIME),
         ("dynlab", environment["dynlab"]),
         ("MuJoCo", environment["mujoco"]),
         ("Python", environment["python"]),
         ("machine", environment["machine"]),
     ]
-    (folder / "index.html").write_text(
-        pages.index_page(
-            documents,
-            summary=summary,
-            passed=passed,
-            problems=problems,
-            entries={d["system"]: _entry(d) for d in documents},
-        ),
+    index = pages.index_page(
+        documents,
+        summary=summary,
+        passed=passed,
+        problems=problems,
+        entries={d["system"]: _entry(d) for d in documents},
+    )
+    # the pages' time to here: what is left (two files written, a rename) takes ms
+    pages_time = None if clock is None else time.perf_counter() - clock
+    environment["pages_time"] = pages_time
+    document = {"passed": passed, "systems": documents, "report": environment}
+    (folder / "results.json").write_text(
+        json.dumps(_jsonable(document), separators=(",", ":"), allow_nan=False) + "\n",
         encoding="utf-8",
+    )
+    index = index.replace(pages.esc(_RUN_TIME), pages.esc(_run_time(wall_time, pages_time)), 1)
+    (folder / "index.html").write_text(index, encoding="utf-8")
+    return pages_time
+
+
+#: the index's run time until it is known (the pages' time includes the index's making)
+_RUN_TIME = "@@dynlab: the run time@@"
+
+
+def _run_time(wall_time: float, pages_time: float | None) -> str:
+    """The index's run time: the whole command, as ``dynlab validate --report`` prints it."""
+    if pages_time is None:
+        return f"{wall_time:.3g} s (validation, with the figures, sweeps and views)"
+    return (
+        f"{wall_time + pages_time:.1f} s (validation with the figures, sweeps and views "
+        f"{wall_time:.1f} s, pages {pages_time:.1f} s)"
     )
 
 
