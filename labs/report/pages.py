@@ -29,15 +29,17 @@ body { font-family: system-ui, sans-serif; margin: 1.5rem auto; max-width: 75rem
        color: #222; line-height: 1.4; padding: 0 1rem; overflow-wrap: anywhere; }
 div.scroll { overflow-x: auto; max-width: 100%; margin: 0.5rem 0 1.2rem; }
 div.scroll > table { margin: 0; }
-table { border-collapse: collapse; margin: 0.5rem 0 1.2rem; font-size: 0.9rem; }
+table { border-collapse: collapse; margin: 0.5rem 0 1.2rem; font-size: 0.85rem; }
 td, th { overflow-wrap: normal; }
+td.unit { white-space: nowrap; }
+td.prose { font-size: 0.8rem; min-width: 7rem; }
 math { font-size: 1.05em; }
 ul.contents { columns: 2 18rem; }
 ul.summary { list-style: none; padding-left: 0; }
 ul.summary li { margin: 0.2rem 0; }
 .info { color: #555; font-style: italic; }
 h2 { margin-top: 2rem; border-bottom: 1px solid #ddd; }
-th, td { border: 1px solid #ccc; padding: 0.25rem 0.5rem; text-align: left;
+th, td { border: 1px solid #ccc; padding: 0.25rem 0.35rem; text-align: left;
          vertical-align: top; }
 th { background: #f0f2f5; }
 td.num, table.nums td { text-align: right; font-variant-numeric: tabular-nums;
@@ -56,6 +58,10 @@ figure img { width: 100%; max-width: 66rem; height: auto; border: 1px solid #eee
 iframe.view { width: 100%; height: 34rem; border: 1px solid #ccc; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
 div.wide { overflow-x: auto; }
+div.sweep-grid { display: flex; flex-wrap: wrap; gap: 0 1.5rem; }
+div.sweep-quantity { max-width: 100%; }
+div.sweep-quantity h3 { font-size: 1rem; margin: 0.8rem 0 0; }
+details > summary { cursor: pointer; }
 """
 
 
@@ -240,7 +246,20 @@ def math_text(value: Any) -> tuple[str, str]:
 
 
 def unit(value: Any) -> tuple[str, str]:
-    return esc(unit_text(str(value)) or "\u2013"), ""
+    """A unit, kept on one line ("kg m²" broke between its factors)."""
+    return esc(unit_text(str(value)) or "\u2013"), "unit"
+
+
+def ident(value: Any) -> tuple[str, str]:
+    """An identifier (a quantity's or parameter's name) that may break after each
+    underscore in a narrow column (``composite_moment_greatest``), copied whole."""
+    return esc(value).replace("_", "_<wbr>"), ""
+
+
+def prose(value: Any) -> tuple[str, str]:
+    """A description or reason (text and MathML) in a comparison table, a size smaller
+    than its numbers, so that the table fits a desktop's width."""
+    return rich(value), "prose"
 
 
 #: the report's one style sheet, relative to its folder (every page links it)
@@ -300,8 +319,8 @@ def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
         shown = resolution(q)
         rows.append(
             [
-                text(q["name"]),
-                math_text(q.get("description", "")),
+                ident(q["name"]),
+                prose(q.get("description", "")),
                 (esc(fitted(q["predicted"], shown)), "num"),
                 (esc(fitted(q["simulated"], shown)), "num"),
                 unit(q["unit"]),
@@ -309,7 +328,7 @@ def _quantity_rows(quantities: list[dict]) -> tuple[list, list[str]]:
                 text(q["error_kind"]),
                 (esc(brief(q["tolerance"])), "num"),
                 (quantity_verdict(q), ""),
-                math_text(q.get("reason", "")),
+                prose(q.get("reason", "")),
             ]
         )
         classes.append(quantity_class(q))
@@ -357,7 +376,7 @@ def system_page(page: SystemPage) -> str:
             ["parameter", "value", "unit", "default", "min", "max", "meaning"],
             [
                 [
-                    text(p["name"]),
+                    ident(p["name"]),
                     num(p["value"]),
                     unit(p["unit"]),
                     num(p["default"]),
@@ -479,16 +498,7 @@ def system_page(page: SystemPage) -> str:
             parts.append(f'<p class="note">{esc(page.sweep_note)}</p>')
         parts.append(_figures(page.figures.get("sweep", []), folder))
         if page.sweep_table:
-            headers, sweep_rows = page.sweep_table
-            parts.append(
-                '<div class="wide">'
-                + table(
-                    headers,
-                    [[c if isinstance(c, tuple) else num(c) for c in row] for row in sweep_rows],
-                    numeric=True,
-                )
-                + "</div>"
-            )
+            parts.append(_sweep_tables(*page.sweep_table))
 
     parts.append("<h2>3-D view</h2>")
     if page.view_file:
@@ -499,6 +509,35 @@ def system_page(page: SystemPage) -> str:
     if page.view_note:
         parts.append(f'<p class="note">{esc(page.view_note)}</p>')
     return document(f"{page.title}: dynlab validation", "\n".join(parts), root="../")
+
+
+#: the columns of a quantity in a sweep's table (labs/report/writer.py _sweep)
+SWEEP_COLUMNS = ("predicted", "simulated", "error", "tolerance", "result")
+
+
+def _sweep_tables(headers: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """A sweep's numbers, one small table per quantity (the parameter, then its predicted,
+    simulated, error, tolerance and result) side by side as the width allows: one table
+    of all of them was 5 columns a quantity, up to 16 000 px wide (inertia's 17)."""
+    width = len(SWEEP_COLUMNS)
+    blocks = []
+    for start in range(1, len(headers), width):
+        name = headers[start].removesuffix(" " + SWEEP_COLUMNS[0])
+        body = table(
+            [headers[0], *SWEEP_COLUMNS],
+            [
+                [row[0] if isinstance(row[0], tuple) else num(row[0])]
+                + [c if isinstance(c, tuple) else num(c) for c in row[start : start + width]]
+                for row in rows
+            ],
+            numeric=True,
+        )
+        blocks.append(f'<div class="sweep-quantity"><h3>{esc(name)}</h3>{body}</div>')
+    return (
+        f'<details class="sweep-tables"><summary>the sweep\'s numbers: {len(rows)} points, '
+        f"{len(blocks)} quantities</summary>"
+        f'<div class="sweep-grid">{"".join(blocks)}</div></details>'
+    )
 
 
 _KNOWN_RUN_FIELDS = frozenset(
@@ -632,7 +671,7 @@ def _quantity_table(documents: list[dict]) -> str:
                 [
                     (link, ""),
                     text(d.get("section", "")),
-                    text(q["name"]),
+                    ident(q["name"]),
                     (esc(fitted(q["predicted"], shown)), "num"),
                     (esc(fitted(q["simulated"], shown)), "num"),
                     unit(q["unit"]),
