@@ -9,9 +9,13 @@ inline ``<script>`` inserted where the loader runs: a script element inserted by
 runs at once, in the global scope, as the ``<script src>`` it replaces would have. The
 inflating is synchronous (the browser's ``DecompressionStream`` is not), so a page that
 makes ``new MeshCat.Viewer`` in its next script needs no change, and the file opens from
-``file://`` (no fetch). Measured in Chromium at load average 20 (2 shared cores): the
-base64 and the inflating of the 0.85 MB viewer took 0.5-0.85 s beside the script's own
-1.2-2.2 s of parsing and running.
+``file://`` (no fetch). Measured in Chromium, each part timed inside the loader (five
+fresh pages, load average 19 on 2 shared cores): base64 6-12 ms, inflating 37-64 ms,
+UTF-8 1-12 ms, beside 310-760 ms for meshcat's script itself (parsed and run, the same
+packed or not, load 16-20). A table-driven decoder (one lookup a symbol, tables of up to
+2^15 entries per block) measured slower, 56-212 ms: its tables cost more than it saves;
+the browser's DecompressionStream would save some 50 ms but is asynchronous, which the
+view page's synchronous ``new MeshCat.Viewer`` does not allow.
 """
 
 from __future__ import annotations
