@@ -228,3 +228,46 @@ def test_two_concurrent_runs_one_is_refused_and_the_other_writes(tmp_path):
     assert second.returncode == 2 and "another dynlab run" in second.stderr, second.stderr
     assert (target / "index.html").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
+
+
+@pytest.mark.parametrize("command", list(_writers("x")))
+@pytest.mark.parametrize("device", ["/dev/full", "/dev/null"])
+def test_a_device_is_never_replaced_even_through_a_link(dynlab, tmp_path, command, device):
+    """Every writer, aimed at a device through a link that carries the suffix it wants
+    (``--plot`` and ``--out`` refuse ``/dev/full`` itself for its missing suffix), is
+    refused naming the device's kind; the device is still a device."""
+    link = Path(_suffixed(command, tmp_path, "device"))
+    link.symlink_to(device)
+    why = "not a folder" if command == "validate --report" else "never replaces"
+    _refused(dynlab(*_writers(str(link))[command]), "character device", why)
+    assert stat.S_ISCHR(os.stat(device).st_mode) and link.is_symlink()
+    if command in ("view --html", "validate --report"):  # the device named directly
+        _refused(dynlab(*_writers(device)[command]), "character device")
+        assert stat.S_ISCHR(os.stat(device).st_mode)
+
+
+@pytest.mark.parametrize("command", ["view --html", "diagram --out"])
+def test_every_file_writer_writes_through_a_symlinked_file(dynlab, tmp_path, command):
+    """As ``sweep --plot`` above: the file the link points to is replaced, the link kept,
+    and the tool says it wrote through the link."""
+    real = Path(_suffixed(command, tmp_path / "pages", "real"))
+    real.parent.mkdir()
+    real.write_text("old")
+    link = Path(_suffixed(command, tmp_path, "link"))
+    link.symlink_to(real)
+    result = dynlab(*_writers(str(link))[command])
+    assert result.code == 0, result.stderr
+    assert link.is_symlink() and link.resolve() == real.resolve()
+    assert real.read_text() != "old" and ("<svg" in real.read_text() or "<html" in real.read_text())
+    assert f"through the symbolic link, to {real}" in result.stdout
+    assert sorted(p.name for p in real.parent.iterdir()) == [real.name]  # no temporary
+
+
+def test_a_report_folder_that_is_a_link_to_a_file_or_to_nothing_is_refused(dynlab, tmp_path):
+    (tmp_path / "notes.txt").write_text("keep")
+    to_file, dangling = tmp_path / "to-file", tmp_path / "dangling"
+    to_file.symlink_to(tmp_path / "notes.txt")
+    dangling.symlink_to(tmp_path / "nowhere" / "report")
+    _refused(dynlab(*_writers(str(to_file))["validate --report"]), "is a file, not a folder")
+    _refused(dynlab(*_writers(str(dangling))["validate --report"]), "dangling link")
+    assert (tmp_path / "notes.txt").read_text() == "keep" and not (tmp_path / "nowhere").exists()

@@ -113,6 +113,7 @@ def test_results_json_is_the_validate_json_document(report, validations):
     assert set(document) - set(expected) == {"report"}
     assert document["report"]["mujoco"] == mujoco.__version__
     assert document["report"]["wall_time"] == WALL
+    assert document["report"]["pages_time"] is None  # write_report measures no time
     if _view_available():
         assert document["report"]["problems"] == []
 
@@ -457,6 +458,30 @@ def test_the_cli_report_holds_the_same_document_as_validate_json(dynlab, tmp_pat
     }
     assert sorted(made) == sorted(expected)
     assert [k for k in made if made[k] != expected[k]] == []
+
+
+def test_the_index_run_time_is_the_printed_time_pages_included(dynlab, tmp_path):
+    """The printed time covers the validation and the pages; the index's run time row and
+    results.json (report.wall_time and report.pages_time) carry the same figures."""
+    out = tmp_path / "report"
+    result = dynlab("validate", SYSTEMS[0], "--report", str(out))
+    assert result.code == 0, result.stderr
+    printed = re.search(
+        r", ([0-9.]+) s \(validation with the report's figures, sweeps and views ([0-9.]+) s, "
+        r"pages ([0-9.]+) s\)",
+        result.stdout,
+    )
+    assert printed, result.stdout
+    total, validation, pages_time = (float(v) for v in printed.groups())
+    assert abs(total - validation - pages_time) <= 0.1 + 1e-9 and pages_time > 0
+    row = {r[0]: r[1] for r in Page(out / "index.html").rows if len(r) == 2}["run time"]
+    assert row == (
+        f"{total:.1f} s (validation with the figures, sweeps and views {validation:.1f} s, "
+        f"pages {pages_time:.1f} s)"
+    )
+    report = json.loads((out / "results.json").read_text())["report"]
+    assert f"{report['wall_time']:.1f}" == f"{validation:.1f}"
+    assert f"{report['pages_time']:.1f}" == f"{pages_time:.1f}"
 
 
 # ---- a real browser ------------------------------------------------------------------------

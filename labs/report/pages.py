@@ -250,10 +250,15 @@ def unit(value: Any) -> tuple[str, str]:
     return esc(unit_text(str(value)) or "\u2013"), "unit"
 
 
+#: an identifier longer than this may break after its underscores (:func:`ident`)
+LONG_NAME = 14
+
+
 def ident(value: Any) -> tuple[str, str]:
-    """An identifier (a quantity's or parameter's name) that may break after each
-    underscore in a narrow column (``composite_moment_greatest``), copied whole."""
-    return esc(value).replace("_", "_<wbr>"), ""
+    """An identifier (a quantity's or parameter's name); a long one may break after each
+    underscore in a narrow column (``composite_moment_greatest``), and is copied whole."""
+    shown = esc(value)
+    return (shown.replace("_", "_<wbr>") if len(str(value)) > LONG_NAME else shown), ""
 
 
 def prose(value: Any) -> tuple[str, str]:
