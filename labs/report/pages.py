@@ -33,6 +33,7 @@ table { border-collapse: collapse; margin: 0.5rem 0 1.2rem; font-size: 0.85rem; 
 td, th { overflow-wrap: normal; }
 td.unit { white-space: nowrap; }
 td.prose { font-size: 0.8rem; min-width: 7rem; }
+td.prose math { font-size: 0.95em; }
 math { font-size: 1.05em; }
 ul.contents { columns: 2 18rem; }
 ul.summary { list-style: none; padding-left: 0; }
@@ -54,7 +55,9 @@ figure { margin: 0.5rem 0 1.5rem; overflow-x: auto; }
 figure img { width: 100%; max-width: 66rem; height: auto; border: 1px solid #eee; }
 /* a phone: a figure at the size it was drawn (1056 px), scrolled inside its box, not
    shrunk to a third with its text unreadable */
-@media (max-width: 44rem) { figure img { width: auto; max-width: none; } }
+@media (max-width: 44rem) { figure img { width: auto; max-width: none; }
+  /* and a description or reason a readable column, not a word a line beside numbers */
+  td.prose { min-width: 15rem; } }
 iframe.view { width: 100%; height: 34rem; border: 1px solid #ccc; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
 div.wide { overflow-x: auto; }
@@ -387,7 +390,7 @@ def system_page(page: SystemPage) -> str:
                     num(p["default"]),
                     num(p["min"]),
                     num(p["max"]),
-                    math_text(p["description"]),
+                    prose(p["description"]),
                 ]
                 for p in page.parameters
             ],
