@@ -31,7 +31,7 @@ div.scroll { overflow-x: auto; max-width: 100%; margin: 0.5rem 0 1.2rem; }
 div.scroll > table { margin: 0; }
 table { border-collapse: collapse; margin: 0.5rem 0 1.2rem; font-size: 0.85rem; }
 td, th { overflow-wrap: normal; }
-td.unit { white-space: nowrap; }
+td.unit { white-space: nowrap; }  /* a unit, a geom's vector: one line */
 td.prose { font-size: 0.8rem; min-width: 7rem; }
 td.prose math { font-size: 0.95em; }
 math { font-size: 1.05em; }
@@ -404,7 +404,7 @@ def system_page(page: SystemPage) -> str:
         parts.append(
             table(
                 ["geom", "type", "condim", "friction", "solref", "solimp", "margin", "priority"],
-                [[text(c) for c in row] for row in page.contact_rows],
+                [[(esc(c), "unit") for c in row] for row in page.contact_rows],
             )
         )
     else:
@@ -417,7 +417,7 @@ def system_page(page: SystemPage) -> str:
         parts.append(
             table(
                 ["joint", "type", "damping", "stiffness", "armature", "frictionloss", "range"],
-                [[text(c) for c in row] for row in page.joint_rows],
+                [[(esc(c), "unit") for c in row] for row in page.joint_rows],
             )
         )
 
