@@ -779,6 +779,12 @@ def test_chromium_index_and_system_page_fit_the_width_with_mathml(
             "div.scroll", "els => els.map(e => e.getBoundingClientRect().right)"
         )
         assert boxes and max(boxes) <= width + 0.5
+        if device == "desktop":  # at 1280 px no table needs its box's scroll bar
+            over = page.eval_on_selector_all(
+                "div.scroll",
+                "els => els.map(e => e.querySelector('table').scrollWidth - e.clientWidth)",
+            )
+            assert max(over) <= 0, (path.name, over)
         if path.name != "index.html":
             # Chromium lays MathML out: a fraction's denominator sits under its
             # numerator (as unknown inline elements they would sit side by side)
