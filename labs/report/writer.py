@@ -867,7 +867,8 @@ def _vec(values: Any) -> str:
 def _accuracy_row(run: Any) -> tuple[str, str]:
     """The accuracy target the default step was chosen for, and the steps it cost."""
     target = "set by --timestep" if run.accuracy is None else f"{run.accuracy:.3g} relative"
-    return ("accuracy target", f"{target}: {run.steps} steps per case")
+    steps = f"{run.steps} step{'' if run.steps == 1 else 's'} per case"
+    return ("accuracy target", f"{target}: {steps}")
 
 
 def _model_settings(model: mujoco.MjModel, ncase: int) -> list[tuple[str, str]]:
