@@ -1,4 +1,14 @@
-"""A run lengthened with --duration passes or is refused (issue 12).
+"""A run lengthened or shortened with --duration passes or is refused (issue 12).
+
+A run shorter than the lab can be measured over is refused before it is simulated
+(exit 2), naming the shortest run and why (labs/engine/budget.py ``shortest_duration``):
+a lab whose readings follow its run declares the parameter that counts it
+(``param(..., run_length=True)``: periods, orbits) and may be shortened to that
+parameter's minimum; any other is measured over its own run alone (``System.run_covers``
+says what it covers). Before, the shortest run was taken over every ``state`` parameter
+at its minimum, initial conditions included, so a shorter launch angle's flight let
+projectile run 1.3 s of its 2.56 s flight and fail to find the landing (exit 4), as did
+bead_on_rod, escape and gas_pressure, and sleeping_top at 0.8x its run read a NaN tilt.
 
 The drift tolerances count the run's steps (labs/engine/tolerance.py: ``run_duration``,
 ``default_steps``, ``roundoff_over_run``, ``run_scale``). They were counted over the
@@ -21,6 +31,7 @@ import pytest
 
 from labs.catalog import registry as load_registry
 from labs.engine import compare
+from labs.engine.budget import rounded_up, shortest_duration
 from labs.engine.errors import InputError
 from labs.engine.tolerance import default_steps, run_duration, run_length, run_scale
 
@@ -123,3 +134,86 @@ def test_three_times_the_default_duration_passes_or_is_refused(registry, name):
         return
     failing = [f"{q.name} {q.error:.3g} > {q.tolerance:.3g}" for q in result.graded if not q.passed]
     assert not failing, failing
+
+
+def refused_or_passed(system, duration: float) -> str:
+    """'refused: <message>' or 'passed'; a failing, unmeasurable or NaN run fails the test."""
+    try:
+        result = compare.run(system, duration=duration)
+    except InputError as error:
+        return f"refused: {error}"
+    failing = [f"{q.name} {q.error:.3g} > {q.tolerance:.3g}" for q in result.graded if not q.passed]
+    assert not failing, failing
+    unread = [q.name for q in result.quantities if not math.isfinite(q.simulated)]
+    assert not unread, f"{system.name} at --duration {duration:g} s read NaN: {unread}"
+    return "passed"
+
+
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_a_shorter_duration_is_refused_naming_the_shortest_run_or_passes(registry, name):
+    """Just below the shortest run and at 0.5, 0.1 and 0.01 of the default: refused before
+    the run, in one line naming the shortest run, or passes (about 2.5 s of CPU for all)."""
+    system = registry.get(name)
+    p = system.params(None)
+    own = system.duration(p)
+    shortest, _ = shortest_duration(system, p)
+    assert shortest <= own
+    below = refused_or_passed(system, 0.999 * shortest)
+    assert below.startswith("refused: "), f"{name} ran below its shortest run {shortest:g} s"
+    for factor in (0.5, 0.1, 0.01):
+        outcome = refused_or_passed(system, factor * own)
+        assert outcome == "passed" or factor * own < shortest * (1 - 1e-9), outcome
+        if outcome != "passed":
+            message = outcome.removeprefix("refused: ")
+            assert "\n" not in message
+            if system.length_parameter is None and not system.duration_fixed_by:
+                assert f"too short to measure {name}" in message, message
+                least = rounded_up(shortest)
+                assert f"at least {least} s" in message, message
+                assert f"--duration {least} or longer" in message, message
+                assert float(least) >= shortest
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_the_shortest_run_passes(registry, name):
+    """At the shortest run the refusal names, every system passes (about 9 s of CPU)."""
+    system = registry.get(name)
+    assert refused_or_passed(system, shortest_duration(system, system.params(None))[0]) == (
+        "passed"
+    )
+
+
+@pytest.mark.parametrize(
+    ("name", "factor"),
+    [
+        ("bead_on_rod", 0.5),
+        ("escape", 0.5),
+        ("gas_pressure", 0.9),
+        ("projectile", 0.5),
+        ("sleeping_top", 0.8),
+    ],
+)
+def test_the_runs_that_failed_to_measure_are_refused_before_running(registry, dynlab, name, factor):
+    """Were exit 4 (bead_on_rod, escape, gas_pressure, projectile) or a NaN tilt
+    (sleeping_top): now exit 2 saying what the run must cover and its length."""
+    system = registry.get(name)
+    own = system.duration(system.params(None))
+    result = dynlab("run", name, "--duration", f"{factor * own:.6g}", "--json")
+    assert result.code == 2 and result.stdout == "", (result.code, result.stderr)
+    message = result.stderr.strip()
+    assert "\n" not in message and "Traceback" not in message
+    assert f"the run must last at least {rounded_up(own)} s at these parameters: " in message
+    assert system.run_covers in message
+
+
+def test_a_run_length_parameter_names_its_minimum(dynlab):
+    result = dynlab("run", "simple_pendulum", "--duration", "1")
+    assert result.code == 2
+    message = result.stderr.strip()
+    assert "the run must last at least 2.14 s, periods = 1 (number of periods simulated)" in (
+        message
+    )
+    assert "--duration 2.14 or longer" in message
+    # the limit as printed is measured: one period (2.1395 s) at the default amplitude
+    assert dynlab("run", "simple_pendulum", "--duration", "2.14").code == 0

@@ -64,7 +64,14 @@ class DalembertParams:
         state=True,
     )
     periods: float = param(
-        10, unit="1", min=2, max=50, description="swings simulated", state=True, integer=True
+        10,
+        unit="1",
+        min=2,
+        max=50,
+        description="swings simulated",
+        state=True,
+        integer=True,
+        run_length=True,
     )
 
 

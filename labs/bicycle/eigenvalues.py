@@ -79,7 +79,7 @@ class EigenvalueParams:
         state=True,
     )
     duration_s: float = param(
-        2.5, unit="s", min=1.5, max=20.0, description="time simulated", state=True
+        2.5, unit="s", min=1.5, max=20.0, description="time simulated", state=True, run_length=True
     )
 
 

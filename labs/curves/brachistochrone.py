@@ -117,6 +117,7 @@ class Brachistochrone(System):
     name = "brachistochrone"
     title = "Brachistochrone and tautochrone: descent along curves"
     section = "9.13-9.14"
+    run_covers = "the slowest bead's descent, the straight chute's, to the bottom"
     tags = ("Lagrange", "constraint", "applied force")
     model_file = "curves/brachistochrone.xml"
     Params = BrachistochroneParams

@@ -184,28 +184,65 @@ def check_length_parameter(system: Any, p: Any, duration: float, own: float) -> 
     )
 
 
-def check_duration(system: Any, p: Any, duration: float) -> None:
-    """Refuse a duration shorter than the shortest run the lab's own ranges allow: its
-    default duration with every run-length (``state``) parameter at its minimum; and any
-    other than the lab's own on a lab whose run length is a parameter it reads its
-    windows over (``System.length_parameter``)."""
-    shortest = system.duration(p)
-    check_length_parameter(system, p, duration, shortest)
-    changes = {
-        f.name: f.metadata["min"]
-        for f in dataclasses.fields(p)
-        if f.metadata.get("state") and f.metadata["min"] < getattr(p, f.name)
-    }
-    for name, value in changes.items():
+def shortest_duration(system: Any, p: Any) -> tuple[float, Any]:
+    """The shortest run (s) the lab can be measured over at ``p``, and the run-length
+    parameter that sets it (its ``dataclasses.Field``), or None.
+
+    A lab whose readings follow the run it is given declares the parameter that counts its
+    run (``param(..., run_length=True)``: periods, orbits, a time simulated): its shortest
+    run is :meth:`System.duration` with that parameter at its minimum (the shortest of
+    several such, each alone; a combination the lab's ``check`` refuses sets no limit).
+    Any other lab is measured over its own run alone (a flight to its landing, a probe to
+    the distance it is read at, a sweep's slowest case): its shortest run is
+    ``duration(p)``.
+    """
+    shortest, limiting = system.duration(p), None
+    for f in dataclasses.fields(p):
+        if not f.metadata.get("run_length") or not f.metadata["min"] < getattr(p, f.name):
+            continue
         try:
-            point = dataclasses.replace(p, **{name: value})
+            point = dataclasses.replace(p, **{f.name: f.metadata["min"]})
             system.check(point)
-            shortest = min(shortest, system.duration(point))
+            length = system.duration(point)
         except Exception:  # a combination the lab refuses sets no limit
             continue
-    if duration < shortest * (1 - 1e-9):
+        if length < shortest:
+            shortest, limiting = length, f
+    return shortest, limiting
+
+
+def rounded_up(value: float, digits: int = 4) -> str:
+    """``value`` printed to ``digits`` significant digits, rounded up: a limit the user may
+    type back (2.13947 s prints 2.14, not 2.139, which would be refused again)."""
+    shown = float(f"{value:.{digits}g}")
+    if shown < value:
+        shown += 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return f"{shown:.{digits}g}"
+
+
+def check_duration(system: Any, p: Any, duration: float) -> None:
+    """Refuse a duration shorter than the shortest run the lab can be measured over
+    (:func:`shortest_duration`), naming it and why, before any simulation: a run that
+    stops before the lab's readings would otherwise fail to measure (exit 4) or read an
+    empty window (NaN). And any other than the lab's own on a lab whose run length is a
+    parameter it reads its windows over (``System.length_parameter``)."""
+    check_length_parameter(system, p, duration, system.duration(p))
+    shortest, limiting = shortest_duration(system, p)
+    if duration >= shortest * (1 - 1e-9):
+        return
+    least = rounded_up(shortest)
+    asked = (
+        f"duration {duration:g} s is too short to measure {system.name}: the run must "
+        f"last at least {least} s"
+    )
+    if limiting is not None:
+        meta = limiting.metadata
+        unit = "" if meta["unit"] == "1" else f" {meta['unit']}"
         raise InputError(
-            f"duration {duration:g} s is too short to measure {system.name}: it needs at "
-            f"least {shortest:.4g} s (the default run with its run-length parameters at "
-            "their minimum)"
+            f"{asked}, {limiting.name} = {meta['min']:g}{unit} ({meta['description']}), "
+            f"the fewest it measures over; ask --duration {least} or longer"
         )
+    covers = system.run_covers or "the run its readings are made over"
+    raise InputError(
+        f"{asked} at these parameters: {covers}; ask --duration {least} or longer, or leave it out"
+    )

@@ -43,6 +43,7 @@ def param(
     description: str,
     state: bool = False,
     integer: bool = False,
+    run_length: bool = False,
 ) -> Any:
     """A parameter field of a system's ``Params`` dataclass.
 
@@ -54,6 +55,11 @@ def param(
     compiled model, so a 256-point amplitude sweep compiles once. Leave it False for
     anything :meth:`System.edit` reads (the timestep is part of the
     cache's key anyway).
+    ``run_length=True`` declares that the parameter counts the run's length (periods,
+    orbits, a time simulated) and that the lab's readings follow the run it is given:
+    ``--duration`` may then shorten the run down to :meth:`System.duration` with this
+    parameter at its minimum, and no further (labs/engine/budget.py ``check_duration``).
+    A lab without one refuses any ``--duration`` shorter than its own run.
     """
     if not (min <= default <= max):
         raise ValueError(f"default {default} outside [{min}, {max}]")
@@ -68,6 +74,7 @@ def param(
             "description": description,
             "state": bool(state),
             "integer": bool(integer),
+            "run_length": bool(run_length),
         },
     )
 
@@ -222,6 +229,10 @@ class System:
     #: why the run's length is the lab's own when no parameter sets it (the thrown pair's
     #: run is its flight), or "": such a lab refuses any other ``--duration`` with it
     duration_fixed_by: ClassVar[str] = ""
+    #: what the lab's own run must cover at its parameters, in words a student reads in
+    #: the refusal of a shorter ``--duration`` ("the flight, to its landing at z = 0"), on a
+    #: lab without a ``run_length`` parameter; "": a generic phrase
+    run_covers: ClassVar[str] = ""
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:

@@ -58,7 +58,13 @@ class CoupledParams:
         description="release angle A of the first pendulum",
     )
     beats: float = param(
-        2.0, unit="1", min=1.5, max=20.0, state=True, description="beat periods simulated"
+        2.0,
+        unit="1",
+        min=1.5,
+        max=20.0,
+        state=True,
+        description="beat periods simulated",
+        run_length=True,
     )
     view_amplitude: float = param(
         0.15,

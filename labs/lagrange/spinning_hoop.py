@@ -83,6 +83,7 @@ class HoopParams:
         max=50.0,
         state=True,
         description="periods of the slower oscillation simulated",
+        run_length=True,
     )
 
 

@@ -90,6 +90,7 @@ class ChainParams:
         max=200.0,
         state=True,
         description="periods of the slowest mode simulated",
+        run_length=True,
     )
 
 

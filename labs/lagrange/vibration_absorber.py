@@ -79,6 +79,7 @@ class AbsorberParams:
         max=200.0,
         state=True,
         description="periods of the slowest motion simulated",
+        run_length=True,
     )
 
 

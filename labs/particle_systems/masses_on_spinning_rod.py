@@ -76,6 +76,7 @@ class RodParams:
         description="in-and-out cycles of the beads simulated",
         state=True,
         integer=True,
+        run_length=True,
     )
 
 

@@ -224,6 +224,7 @@ class BeadOnRod(System):
     name = "bead_on_rod"
     title = "Bead on a uniformly rotating frictionless rod"
     section = "2.3"
+    run_covers = "up to at_time, where r, r' and the side force are read, and two steps past it"
     tags = ("particles", "rotating frame", "Coriolis")
     model_file = "particles/bead_on_rod.xml"
     Params = BeadParams

@@ -162,6 +162,7 @@ class CathodeRayTube(System):
     name = "cathode_ray_tube"
     title = "Cathode-ray tube: deflection by the plates' field and the drift to the screen"
     section = "4.9"
+    run_covers = "the electron's flight to the screen, where the deflection is read"
     tags = ("particles", "electric field", "applied force")
     model_file = "particles/cathode_ray_tube.xml"
     Params = CathodeRayParams

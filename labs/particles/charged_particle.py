@@ -60,7 +60,13 @@ class ChargedParams:
         1.0, unit="m/s", min=0.01, max=100.0, description="launch speed $v_0$, along x"
     )
     periods: float = param(
-        3.0, unit="1", min=1.0, max=50.0, description="cyclotron periods simulated", state=True
+        3.0,
+        unit="1",
+        min=1.0,
+        max=50.0,
+        description="cyclotron periods simulated",
+        state=True,
+        run_length=True,
     )
 
 

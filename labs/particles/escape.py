@@ -157,6 +157,7 @@ class Escape(System):
     name = "escape"
     title = "Escape: parabolic and hyperbolic departures"
     section = "4.3"
+    run_covers = "the climb to distance_ratio pericentre distances, where the speed is read"
     tags = ("particles", "central force", "applied force", "conservative")
     model_file = "particles/escape.xml"
     Params = EscapeParams

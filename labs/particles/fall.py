@@ -199,6 +199,7 @@ class Fall(System):
     name = "fall"
     title = "Fall through a resisting medium: linear and quadratic drag"
     section = "4.1"
+    run_covers = "the fall until both bodies are near their terminal speeds"
     tags = ("particles", "drag", "applied force")
     model_file = "particles/fall.xml"
     Params = FallParams

@@ -153,6 +153,7 @@ class FallingChain(System):
     name = "falling_chain"
     title = "Falling chain: the table's force is 3 rho g x"
     section = "4.8"
+    run_covers = "the chain's fall until its last link reaches the table"
     tags = ("particles", "variable mass", "impact")
     model_file = "particles/falling_chain.xml"
     Params = FallingChainParams

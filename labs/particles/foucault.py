@@ -71,7 +71,13 @@ class FoucaultParams:
     #: at least 20 swings: over fewer turning points the thin ellipse's wobble biases the
     #: fitted rate (1.1e-4 over 5 swings at L = 100 m, against 4e-6 over 20)
     swings: float = param(
-        20.0, unit="1", min=20.0, max=100.0, description="swing periods simulated", state=True
+        20.0,
+        unit="1",
+        min=20.0,
+        max=100.0,
+        description="swing periods simulated",
+        state=True,
+        run_length=True,
     )
 
 

@@ -246,6 +246,9 @@ class GasPressure(System):
     name = "gas_pressure"
     title = "Gas pressure: N particles' impacts on a wall"
     section = "4.6"
+    run_covers = (
+        "two periods of the slowest particle between the walls, over which the pressure is averaged"
+    )
     tags = ("particles", "kinetic theory", "contact")
     model_file = "particles/gas_pressure.xml"
     Params = GasPressureParams

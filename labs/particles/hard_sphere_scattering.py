@@ -164,6 +164,7 @@ class HardSphereScattering(System):
     name = "hard_sphere_scattering"
     title = "Hard-sphere scattering through a soft contact"
     section = "4.5"
+    run_covers = "the approach, the contact and the way out again, where the deflection is read"
     tags = ("particles", "scattering", "contact")
     model_file = "particles/hard_sphere_scattering.xml"
     Params = HardSphereParams

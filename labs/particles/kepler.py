@@ -59,7 +59,13 @@ class KeplerParams:
         0.5, unit="1", min=0.0, max=0.9, description="eccentricity e (0: a circle)", state=True
     )
     orbits: float = param(
-        3.0, unit="1", min=1.0, max=20.0, description="number of orbits simulated", state=True
+        3.0,
+        unit="1",
+        min=1.0,
+        max=20.0,
+        description="number of orbits simulated",
+        state=True,
+        run_length=True,
     )
 
 

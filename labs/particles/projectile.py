@@ -128,6 +128,9 @@ class Projectile(System):
     name = "projectile"
     title = "Projectile with linear drag"
     section = "4.2"
+    run_covers = (
+        "the flight to its landing at z = 0, where the range and the time of flight are read"
+    )
     tags = ("particles", "drag", "applied force")
     model_file = "particles/projectile.xml"
     Params = ProjectileParams

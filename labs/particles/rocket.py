@@ -156,6 +156,7 @@ class Rocket(System):
     name = "rocket"
     title = "Rocket: dv = u ln(m0/m1), free of gravity and under g"
     section = "4.7"
+    run_covers = "the burn and the coast to the apex, where the height is read"
     tags = ("particles", "variable mass", "applied force")
     model_file = "particles/rocket.xml"
     Params = RocketParams

@@ -114,6 +114,10 @@ class Rutherford(System):
     name = "rutherford"
     title = "Rutherford scattering by an inverse-square repulsion"
     section = "4.5"
+    run_covers = (
+        "the pass around the nucleus and back out to the starting distance, where the "
+        "deflection is read"
+    )
     tags = ("particles", "central force", "applied force", "conservative")
     model_file = "particles/rutherford.xml"
     Params = RutherfordParams

@@ -47,7 +47,13 @@ class SimpleParams:
     mass: float = param(1.0, unit="kg", min=0.01, max=100.0, description="bob mass m")
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(
-        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
+        4.0,
+        unit="1",
+        min=1.0,
+        max=50.0,
+        description="number of periods simulated",
+        state=True,
+        run_length=True,
     )
 
 

@@ -68,7 +68,13 @@ class DoubleParams:
         state=True,
     )
     slow_periods: float = param(
-        20.0, unit="1", min=5.0, max=200.0, description="slow-mode periods simulated", state=True
+        20.0,
+        unit="1",
+        min=5.0,
+        max=200.0,
+        description="slow-mode periods simulated",
+        state=True,
+        run_length=True,
     )
 
 

@@ -45,7 +45,13 @@ class PhysicalParams(BarParams):
         0.5, unit="rad", min=0.001, max=3.0, description="release angle $\\theta_0$", state=True
     )
     periods: float = param(
-        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated", state=True
+        4.0,
+        unit="1",
+        min=1.0,
+        max=50.0,
+        description="number of periods simulated",
+        state=True,
+        run_length=True,
     )
 
 

@@ -59,6 +59,7 @@ class SphericalParams:
         max=50.0,
         description="polar oscillation periods simulated",
         state=True,
+        run_length=True,
     )
 
 

@@ -86,6 +86,7 @@ class RotorParams:
         description="the run's length in time constants $\\tau$",
         state=True,
         integer=True,
+        run_length=True,
     )
 
 

@@ -73,6 +73,7 @@ class GyroscopeParams:
         min=0.5,
         max=20.0,
         description="precession periods simulated (of the slowest case)",
+        run_length=True,
     )
 
 

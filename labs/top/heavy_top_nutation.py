@@ -86,7 +86,12 @@ class NutationParams(TopBody):
         description="$\\varphi'_0$, the precession rate at release",
     )
     nutations: float = state_param(
-        10.0, unit="1", min=2.0, max=200.0, description="nutation periods simulated"
+        10.0,
+        unit="1",
+        min=2.0,
+        max=200.0,
+        description="nutation periods simulated",
+        run_length=True,
     )
 
 

@@ -66,7 +66,12 @@ class SteadyParams(TopBody):
         description="which steady precession: 0 the slow root, 1 the fast",
     )
     periods: float = state_param(
-        2.0, unit="1", min=0.5, max=20.0, description="precession periods simulated"
+        2.0,
+        unit="1",
+        min=0.5,
+        max=20.0,
+        description="precession periods simulated",
+        run_length=True,
     )
 
 

@@ -309,6 +309,10 @@ class SleepingTop(System):
     name = "sleeping_top"
     title = "Sleeping top: the stability threshold (I3 w3)^2 = 4 I1 m g l"
     section = "7.13"
+    run_covers = (
+        "the time for every top of the sweep to tilt to the fit's window (or half a "
+        "nutation) and for each single top to reach its largest tilt"
+    )
     tags = ("rigid body", "core", "conservative", "top", "stability", "sweep")
     model_file = "top/top.xml"
     Params = SleepingParams

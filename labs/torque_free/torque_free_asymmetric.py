@@ -72,7 +72,7 @@ class AsymmetricParams:
         "s (1, 0, eps) for the largest and smallest",
     )
     flips: float = state_param(
-        2.0, unit="1", min=1.0, max=20.0, description="flip periods simulated"
+        2.0, unit="1", min=1.0, max=20.0, description="flip periods simulated", run_length=True
     )
 
 

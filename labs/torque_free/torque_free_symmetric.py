@@ -72,7 +72,7 @@ class SymmetricParams:
         3.0, unit="rad/s", min=0.01, max=500.0, description="w_perp, the component across it"
     )
     periods: float = state_param(
-        3.0, unit="1", min=1.0, max=50.0, description="body-cone periods simulated"
+        3.0, unit="1", min=1.0, max=50.0, description="body-cone periods simulated", run_length=True
     )
 
 

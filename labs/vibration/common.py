@@ -313,6 +313,11 @@ class BaseParams:
 class _BaseExcited(System):
     """Shared by the base-excited labs: the heavy base driven by a prescribed force."""
 
+    run_covers = (
+        "the transient's decay and then window_periods forcing periods, over which the "
+        "steady amplitude and phase are fitted"
+    )
+
     model_file = "vibration/base_excited.xml"
     named_elements = (
         "base",

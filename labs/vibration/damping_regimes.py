@@ -96,6 +96,7 @@ class DampingRegimes(System):
     name = "damping_regimes"
     title = "Under-, critically and over-damped free vibration"
     section = "5.5"
+    run_covers = "periods natural periods, over which each regime's response is compared"
     tags = ("vibration", "course", "damping")
     model_file = "vibration/regimes.xml"
     Params = RegimeParams

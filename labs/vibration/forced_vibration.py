@@ -93,6 +93,10 @@ class ForcedVibration(System):
     name = "forced_vibration"
     title = "Forced vibration: resonance curve and phase"
     section = "5.6"
+    run_covers = (
+        "the transient's decay and then window_periods forcing periods, over which the "
+        "steady amplitude and phase are fitted"
+    )
     tags = ("vibration", "course", "resonance", "sweep")
     model_file = "vibration/oscillator.xml"
     Params = ForcedParams

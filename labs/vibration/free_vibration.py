@@ -134,6 +134,7 @@ class FreeVibration(System):
     name = "free_vibration"
     title = "Free vibration of a damped mass and spring"
     section = "5.4-5.5"
+    run_covers = "periods damped periods, over which the decrement and the frequency are fitted"
     tags = ("vibration", "course", "damping")
     model_file = "vibration/oscillator.xml"
     Params = FreeParams

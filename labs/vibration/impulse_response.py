@@ -83,6 +83,7 @@ class ImpulseResponse(System):
     name = "impulse_response"
     title = "Response to an impulse (a short blow)"
     section = "5.9"
+    run_covers = "the pulse, the response's peak and a quarter period after it"
     tags = ("vibration", "course", "transient", "impulse")
     model_file = "vibration/oscillator.xml"
     Params = ImpulseParams

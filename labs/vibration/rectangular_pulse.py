@@ -116,6 +116,7 @@ class RectangularPulse(System):
     name = "rectangular_pulse"
     title = "Rectangular pulse and the shock spectrum (Duhamel's integral)"
     section = "5.9"
+    run_covers = "the pulse and one natural period after it"
     tags = ("vibration", "course", "transient", "shock", "sweep")
     model_file = "vibration/oscillator.xml"
     Params = PulseParams

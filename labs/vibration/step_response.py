@@ -81,6 +81,7 @@ class StepResponse(System):
     name = "step_response"
     title = "Response to a suddenly applied constant force"
     section = "5.9"
+    run_covers = "the response's first peak and a damped period after it"
     tags = ("vibration", "course", "transient")
     model_file = "vibration/oscillator.xml"
     Params = StepParams
