@@ -560,3 +560,26 @@ def test_typical_mistakes_of_inertia_waves_and_curves_get_their_hint(name, task,
     (report,) = check_namespace(only, namespace)
     assert report.status in ("wrong", "error"), report.message
     assert hint in report.hint, (report.message, report.hint)
+
+
+def test_the_vibration_checks_take_the_labs_tolerance_at_its_point(registry, monkeypatch):
+    """The worksheet's simulation checks were the lab's tolerances at its old step written
+    as literals (3e-7, 1.1e-6): a lab whose default step moved (free_vibration at T/61)
+    failed its own reference solutions. Now each check is the lab's tolerance at the
+    point, at the step it takes there, plus the task's share; and it follows the step."""
+    from labs.engine import compare
+    from labs.exercises.vibration import EXERCISE, TASK_SHARE
+
+    checks = [t.simulation for t in EXERCISE.tasks if t.simulation is not None]
+    assert checks and all(c.lab_tolerance for c in checks)
+    natural = next(t for t in EXERCISE.tasks if t.function == "natural_frequency").simulation
+    measure, point = natural.measure, natural.points[0]
+    system = registry.get(measure.system)
+    lab = compare.run(system, dict(measure.convert(point)))
+    q = next(q for q in lab.quantities if q.name == "natural_frequency")
+    assert natural.measured(point) == (q.simulated, q.tolerance + TASK_SHARE)
+    # twice the step: RK4's h^4 error model gives 16 times the lab's share
+    step = system.timestep
+    monkeypatch.setattr(system, "timestep", lambda p: 2 * step(p))
+    coarse = natural.measured(point)[1] - TASK_SHARE
+    assert coarse == pytest.approx(16 * q.tolerance, rel=0.05)

@@ -487,7 +487,7 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
     }
     if task.simulation:
         for point, values in zip(task.simulation.points, at_simulation, strict=True):
-            simulated = _simulated(task, point)
+            simulated, tolerance = _simulated(task, point)
             error = relative_difference((values[0],), (simulated,))
             report.simulation.append(
                 {
@@ -495,8 +495,8 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
                     "student": values[0],
                     "simulated": simulated,
                     "relative_error": _finite(error),
-                    "tolerance": task.simulation.tolerance,
-                    "passed": error <= task.simulation.tolerance,
+                    "tolerance": tolerance,
+                    "passed": error <= tolerance,
                 }
             )
     right = errors[worst] <= task.tolerance and all(s["passed"] for s in report.simulation)
@@ -534,15 +534,16 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
     return report
 
 
-#: simulated values by (task function, point): a simulation is deterministic, so a class
-#: graded in one process runs each lab once, not once per student
-_SIMULATED: dict[tuple[int, tuple[tuple[str, float], ...]], float] = {}
+#: (simulated value, the check's tolerance) by (task function, point): a simulation is
+#: deterministic, so a class graded in one process runs each lab once, not once per student
+_SIMULATED: dict[tuple[int, tuple[tuple[str, float], ...]], tuple[float, float]] = {}
 
 
-def _simulated(task: Task, point: Mapping[str, float]) -> float:
+def _simulated(task: Task, point: Mapping[str, float]) -> tuple[float, float]:
     key = (id(task.simulation), tuple(sorted(point.items())))
     if key not in _SIMULATED:
-        _SIMULATED[key] = float(task.simulation.measure(point))
+        value, tolerance = task.simulation.measured(point)
+        _SIMULATED[key] = (float(value), float(tolerance))
     return _SIMULATED[key]
 
 

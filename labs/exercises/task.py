@@ -33,30 +33,52 @@ class Hypothesis:
 class SimulationCheck:
     """The lab measures the task's quantity: ``measure(point)`` runs the engine and returns
     the simulated value; the student's answer must agree within ``tolerance`` (relative),
-    which is the lab's own tolerance plus the task's."""
+    which is the lab's own tolerance plus the task's.
+
+    With ``lab_tolerance=True`` the lab's share is not a literal: ``measure`` is a
+    :class:`LabMeasurement`, which reports the lab's tolerance at the point (at the step
+    the lab takes there, so a lab whose default step moves keeps its worksheet honest),
+    and ``tolerance`` is the task's own share, added to it (:meth:`measured`)."""
 
     measure: Callable[[Point], float]
     points: tuple[dict[str, float], ...]
     tolerance: float
     reason: str
+    lab_tolerance: bool = False
+
+    def measured(self, point: Point) -> tuple[float, float]:
+        """(simulated value, relative tolerance of the check) at ``point``."""
+        if not self.lab_tolerance:
+            return float(self.measure(point)), self.tolerance
+        if not isinstance(self.measure, LabMeasurement):
+            raise TypeError("lab_tolerance=True needs a LabMeasurement as the measure")
+        value, lab = self.measure.measured(point)
+        return value, lab + self.tolerance
 
 
-def lab_measurement(system: str, quantity: str, **fixed: float) -> Callable[[Point], float]:
-    """A :class:`SimulationCheck` measure: the lab ``system``'s simulated ``quantity`` at a
-    task's point (those of its arguments that are the system's parameters), with the
-    ``fixed`` parameters over them. The engine runs only when the checker calls it."""
+@dataclass(frozen=True)
+class LabMeasurement:
+    """A :class:`SimulationCheck` measure that also knows the lab's tolerance: the lab
+    ``system``'s simulated ``quantity`` at the lab parameters ``convert(point)`` (the
+    task's arguments in the lab's own terms), run at the lab's default step there."""
 
-    def measure(point: Point) -> float:
+    system: str
+    quantity: str
+    convert: Callable[[Point], Mapping[str, float]]
+
+    def measured(self, point: Point) -> tuple[float, float]:
+        """(simulated value, the lab's tolerance on it, relative): an absolute tolerance
+        (a decrement's) is divided by the simulated value's size."""
         from labs.catalog import registry
         from labs.engine import compare
 
-        lab = registry().get(system)
-        names = {p.name for p in lab.parameters()}
-        values = {k: v for k, v in point.items() if k in names} | fixed
-        result = compare.run(lab, values)
-        return next(q.simulated for q in result.quantities if q.name == quantity)
+        result = compare.run(registry().get(self.system), dict(self.convert(point)))
+        q = next(q for q in result.quantities if q.name == self.quantity)
+        relative = q.tolerance if q.error_kind == "relative" else q.tolerance / abs(q.simulated)
+        return q.simulated, relative
 
-    return measure
+    def __call__(self, point: Point) -> float:
+        return self.measured(point)[0]
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,14 @@ import math
 from collections.abc import Callable
 
 from analytic import vibration as theory
-from labs.exercises.task import Exercise, Hypothesis, Point, SimulationCheck, Task
+from labs.exercises.task import (
+    Exercise,
+    Hypothesis,
+    LabMeasurement,
+    Point,
+    SimulationCheck,
+    Task,
+)
 
 TWO_PI = 2 * math.pi
 #: the lab's default spring: natural period 1 s at 1 kg
@@ -20,18 +27,15 @@ def _damped(stiffness: float, mass: float, damping_constant: float) -> float:
     return theory.damped_frequency(theory.natural_frequency(stiffness, mass), zeta)
 
 
-def _measure(system: str, quantity: str, convert: Callable[[Point], dict]) -> Callable:
+def _measure(system: str, quantity: str, convert: Callable[[Point], dict]) -> LabMeasurement:
     """A simulation measure of ``quantity`` of the lab ``system`` at the lab parameters
-    ``convert(point)`` (the task's arguments in the lab's own terms)."""
+    ``convert(point)`` (the task's arguments in the lab's own terms), with the lab's own
+    tolerance there: the checks below add the task's share, :data:`TASK_SHARE`, to it."""
+    return LabMeasurement(system, quantity, convert)
 
-    def measure(point: Point) -> float:
-        from labs.catalog import registry
-        from labs.engine import compare
 
-        result = compare.run(registry().get(system), convert(point))
-        return next(q.simulated for q in result.quantities if q.name == quantity)
-
-    return measure
+#: the task's share of a simulation check's tolerance: its own, a closed form's round-off
+TASK_SHARE = 1e-9
 
 
 def _as_ratio(point: Point) -> dict:
@@ -111,10 +115,11 @@ EXERCISE = Exercise(
                     lambda p: {**p, "damping_ratio": 0.05},
                 ),
                 points=({"stiffness": K_LAB, "mass": 1.0},),
-                tolerance=3e-7,
-                reason="the lab's tolerance on $\\omega_n$ at its default step (2.7e-7: RK4's "
-                "$(\\omega h)^4/120$ per period and the crossing interpolation) plus the task's; "
-                "measured 1.3e-7",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance on $\\omega_n$ at the point, at the step it takes "
+                "there (RK4's $(\\omega h)^4/120$ per period and the crossing interpolation), "
+                "plus the task's",
             ),
         ),
         Task(
@@ -166,9 +171,11 @@ EXERCISE = Exercise(
             simulation=SimulationCheck(
                 measure=_measure("free_vibration", "damped_frequency", _as_ratio),
                 points=({"stiffness": K_LAB, "mass": 1.0, "damping_constant": 0.2 * math.pi},),
-                tolerance=3e-7,
-                reason="the lab's tolerance on $\\omega_d$ at $\\zeta = 0.05$ (2.7e-7) plus the "
-                "task's; measured 1.3e-7",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance on $\\omega_d$ at $\\zeta = 0.05$, at the step "
+                "it takes there (RK4's effective $\\omega_d$ and the crossing interpolation), "
+                "plus the task's",
             ),
         ),
         Task(
@@ -207,9 +214,10 @@ EXERCISE = Exercise(
                     lambda p: {"damping_ratio": p["damping_ratio"]},
                 ),
                 points=({"damping_ratio": 0.05},),
-                tolerance=1.1e-6,
-                reason="the lab's absolute tolerance on $\\delta$ (3.2e-7 at $\\zeta = 0.05$, "
-                "$\\delta = 0.31$: 1.0e-6 relative) plus the task's; measured 3.7e-7",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own absolute tolerance on $\\delta$ at the point, over "
+                "$\\delta$ (RK4's effective damping ratio), plus the task's",
             ),
         ),
         Task(
@@ -267,10 +275,11 @@ EXERCISE = Exercise(
                     {"frequency_ratio": 1.0, "damping_ratio": 0.1},
                     {"frequency_ratio": 2.0, "damping_ratio": 0.1},
                 ),
-                tolerance=5e-4,
-                reason="the lab holds the force over each step at its midpoint value: the "
-                "ratio is low by $(\\Omega h)^2/24$, 1.6e-4 at 100 steps a forcing period "
-                "(the lab's tolerance 3.3e-4), plus the task's; measured 1.64e-4",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance at the point, at the step it takes there: it "
+                "holds the force over each step at its midpoint value, so the ratio is low by "
+                "$(\\Omega h)^2/24$, plus the task's",
             ),
         ),
         Task(
@@ -323,9 +332,10 @@ EXERCISE = Exercise(
                     },
                 ),
                 points=({"frequency_ratio": 2.0, "damping_ratio": 0.1},),
-                tolerance=3.1e-7,
-                reason="the lab's tolerance at $r = 2$ (3.1e-7: X and Y are fitted from the "
-                "same run, so the hold's factor cancels) plus the task's; measured 1.5e-8",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance at $r = 2$, at the step it takes there (X and Y "
+                "are fitted from the same run, so the hold's factor cancels), plus the task's",
             ),
         ),
     ),
