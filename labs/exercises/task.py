@@ -81,6 +81,24 @@ class LabMeasurement:
         return self.measured(point)[0]
 
 
+def lab_measurement(system: str, quantity: str, **fixed: float) -> Callable[[Point], float]:
+    """A :class:`SimulationCheck` measure: the lab ``system``'s simulated ``quantity`` at a
+    task's point (those of its arguments that are the system's parameters), with the
+    ``fixed`` parameters over them. The engine runs only when the checker calls it."""
+
+    def measure(point: Point) -> float:
+        from labs.catalog import registry
+        from labs.engine import compare
+
+        lab = registry().get(system)
+        names = {p.name for p in lab.parameters()}
+        values = {k: v for k, v in point.items() if k in names} | fixed
+        result = compare.run(lab, values)
+        return next(q.simulated for q in result.quantities if q.name == quantity)
+
+    return measure
+
+
 @dataclass(frozen=True)
 class Task:
     function: str
