@@ -45,3 +45,33 @@ def test_show_and_run_state_the_target_and_its_steps(dynlab):
     assert ran["accuracy"] == 1e-7 and ran["steps"] > shown["steps"]
     both = dynlab("run", "simple_pendulum", "--accuracy", "1e-7", "--timestep", "0.01")
     assert both.code == 2 and "one of --accuracy, --timestep" in both.stderr
+
+
+#: the vibration labs whose error is RK4's alone: their default step solves their
+#: convergence quantity's estimate for the target (labs/vibration/common.py accuracy_step)
+VIBRATION_AT_TARGET = (
+    "free_vibration",
+    "damping_regimes",
+    "vibration_isolation",
+    "seismometer",
+    "accelerometer",
+    "step_response",
+)
+
+
+@pytest.mark.parametrize("name", VIBRATION_AT_TARGET)
+def test_the_vibration_labs_default_step_meets_one_in_a_million(registry, name):
+    """At T/100 their errors were 5e-9 to 1.3e-7, finer than the target asks (free_vibration
+    601 steps, now 362); at the target's step each reads 5e-7 to 1.1e-6, and its study
+    still shows RK4's order."""
+    from labs.engine.tolerance import FLOOR, SAFETY
+
+    system = registry.get(name)
+    p = system.params(None)
+    quantity = system.quantity(system.convergence.quantity)
+    estimate = (quantity.tolerance_at(p, system.timestep(p)) - FLOOR) / SAFETY
+    assert system.accuracy == 1e-6 and estimate == pytest.approx(1e-6, rel=2e-3)
+    validation = compare.validate(system)
+    assert validation.passed and validation.run.accuracy == 1e-6
+    error = next(q.error for q in validation.run.quantities if q.name == quantity.name)
+    assert 3e-7 < error < 1.5e-6

@@ -7,7 +7,11 @@ slide joint whose own stiffness and damping are the spring and the dashpot, driv
 motor actuator (a force) or through a heavy base (a prescribed base motion); each model
 file says which MuJoCo feature stands for which textbook element.
 
-How the tolerances are derived (RK4 at h = T/100 unless said otherwise):
+How the tolerances are derived (RK4 at h = T/100 unless said otherwise; the labs whose
+error is RK4's alone then take the step at which their convergence quantity's estimate
+meets the 1e-6 accuracy target, common.accuracy_step: T/61 for free_vibration at its
+defaults; forced_vibration's held force (order 2, 1.6e-4 at T/100: 1e-6 would cost 13x
+the steps) and the pulses, whose ends sit on steps, keep T/100 or their pulse's grid):
 
 * RK4 on the linear system s' = A s advances by T4(hA) = 1 + hA + ... + (hA)^4/24 exactly,
   so its oscillation has the exact rate lambda_h = ln(T4(h lambda))/h instead of lambda:

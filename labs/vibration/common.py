@@ -3,6 +3,7 @@ than one of the family's systems (or its tests) use."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -15,15 +16,68 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost
 from labs.engine.system import System, param
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, run_length
 
 if TYPE_CHECKING:
     import mujoco
 
     from labs.engine.simulate import Trajectory
 
-#: default steps per shortest period (natural or forcing): RK4 error (2 pi/100)^4/120 ~ 1e-7
+#: the reference steps per shortest period (natural or forcing): RK4 error (2 pi/100)^4/120
+#: ~ 1e-7. The labs whose error model is RK4's choose their default step from it for the
+#: accuracy target (:func:`accuracy_step`); the forced vibration (its held force's
+#: (Omega h)^2/24) and the pulses (a pulse on whole steps) keep it
 STEPS_PER_PERIOD = 100
+#: the coarsest step :func:`accuracy_step` looks at, in reference steps: T/12.5, w h = 0.5,
+#: where the leading-order RK4 estimates were checked (damping_regimes' fast root at 8x)
+COARSEST_REFERENCE = 8.0
+
+
+#: the relative miss at which :func:`accuracy_step`'s iteration stops
+STEP_MISS = 1e-3
+
+
+@functools.lru_cache(maxsize=1024)
+def accuracy_step(system: System, p: Any, reference: float, accuracy: float) -> float:
+    """The step (s) at which the lab's own estimate of its convergence quantity's error
+    meets ``accuracy``: that quantity's tolerance without its safety factor and floor,
+    e(h) = (tol(p, h) - FLOOR) / SAFETY (RK4's error model of the lab, its oscillator's
+    (w h)^4/120 or (t h^4/120) A^5 e^{tA} s0, plus the Hermite readings).
+
+    e grows as h^q, q the study's expected order, so from the ``reference`` step (the
+    lab's T/100) h <- h (accuracy / e(h))^(1/q) until e(h) is within :data:`STEP_MISS` of
+    the target (two or three evaluations: a base-excited lab's held-input error takes a
+    matrix exponential each), at most :data:`COARSEST_REFERENCE` x ``reference``. The
+    estimate is the lab's own run's (a ``--duration`` does not move the step). Cached:
+    the engine asks a point's step many times."""
+    quantity = system.quantity(system.convergence.quantity)
+    order = system.convergence.expected_order
+    step = reference
+    for _ in range(8):
+        with run_length(None):
+            estimate = (quantity.tolerance_at(p, step) - FLOOR) / SAFETY
+        if estimate <= 0:
+            return COARSEST_REFERENCE * reference
+        if abs(estimate / accuracy - 1) <= STEP_MISS:
+            break
+        step = min(step * (accuracy / estimate) ** (1 / order), COARSEST_REFERENCE * reference)
+    return step
+
+
+class AccuracyStep:
+    """A lab whose default step meets :data:`DEFAULT_ACCURACY` on its convergence
+    quantity's estimated error (:func:`accuracy_step`), from its T/100 reference step
+    :meth:`reference_step`; ``--accuracy`` scales it by the study's order
+    (System.timestep_for)."""
+
+    #: the convergence quantity's estimated error the default step is chosen for
+    accuracy = DEFAULT_ACCURACY
+
+    def reference_step(self, p: Any) -> float:
+        raise NotImplementedError
+
+    def timestep(self, p: Any) -> float:
+        return accuracy_step(self, p, self.reference_step(p), DEFAULT_ACCURACY)
 
 
 #: transient left at the start of the measured window, relative to the measured amplitude:
@@ -310,7 +364,7 @@ class BaseParams:
     )
 
 
-class _BaseExcited(System):
+class _BaseExcited(AccuracyStep, System):
     """Shared by the base-excited labs: the heavy base driven by a prescribed force."""
 
     run_covers = (
@@ -342,7 +396,9 @@ class _BaseExcited(System):
         _set_oscillator(spec, "z", "mass", p.mass, p.stiffness, p.damping_ratio)
         spec.body("base").mass = BASE_MASS_RATIO * p.mass
 
-    def timestep(self, p: BaseParams) -> float:
+    def reference_step(self, p: BaseParams) -> float:
+        # T/100 of the shorter period; the default step is where the convergence
+        # quantity's estimate meets 1e-6
         return _harmonic_timestep(p)
 
     def duration(self, p: BaseParams) -> float:

@@ -17,6 +17,7 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, SAFETY, roundoff_over_run, run_duration
 from labs.vibration.common import (
     STEPS_PER_PERIOD,
+    AccuracyStep,
     _mass,
     _period,
     _set_oscillator,
@@ -92,7 +93,7 @@ def _regime_tolerance(case: str):
 
 
 @register
-class DampingRegimes(System):
+class DampingRegimes(AccuracyStep, System):
     name = "damping_regimes"
     title = "Under-, critically and over-damped free vibration"
     section = "5.5"
@@ -145,19 +146,19 @@ class DampingRegimes(System):
                 spec, f"x_{case}", f"mass_{case}", p.mass, p.stiffness, _regime_ratio(p, case)
             )
 
-    def timestep(self, p: RegimeParams) -> float:
+    def reference_step(self, p: RegimeParams) -> float:
         # the over-damped mass's fast root -w_n (zeta + sqrt(zeta^2 - 1)) sets the step:
         # RK4's error goes as (|s| h)^4 with the largest |s|
         fast = _wn(p) * (p.overdamped_ratio + math.sqrt(p.overdamped_ratio**2 - 1))
         return min(_period(p), 2 * math.pi / fast) / STEPS_PER_PERIOD
 
     error_model_reason = (
-        "RK4 on the over-damped fast root s: tolerance/error 3.2-3.3 at 8x the default "
+        "RK4 on the over-damped fast root s: tolerance/error 3.2-3.3 at 8x its T/100 "
         "step (|s| h = 0.5, 13 points measured); RK4 is unstable past |s| h = 2.785"
     )
 
     def error_model_steps(self, p: RegimeParams) -> tuple[float, float]:
-        return 0.0, 8 * self.timestep(p)
+        return 0.0, 8 * self.reference_step(p)
 
     def duration(self, p: RegimeParams) -> float:
         return p.periods * _period(p)

@@ -19,6 +19,7 @@ from labs.engine.tolerance import FLOOR, SAFETY, run_scale
 from labs.vibration.common import (
     HERMITE,
     STEPS_PER_PERIOD,
+    AccuracyStep,
     _mass,
     _period,
     _set_oscillator,
@@ -130,7 +131,7 @@ def _free_tol(name: str):
 
 
 @register
-class FreeVibration(System):
+class FreeVibration(AccuracyStep, System):
     name = "free_vibration"
     title = "Free vibration of a damped mass and spring"
     section = "5.4-5.5"
@@ -218,7 +219,8 @@ class FreeVibration(System):
     def edit(self, spec: mujoco.MjSpec, p: FreeParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
-    def timestep(self, p: FreeParams) -> float:
+    def reference_step(self, p: FreeParams) -> float:
+        # T/100; the default step is where the damped frequency's estimate meets 1e-6
         return _period(p) / STEPS_PER_PERIOD
 
     def duration(self, p: FreeParams) -> float:

@@ -17,6 +17,7 @@ from labs.engine.tolerance import FLOOR, SAFETY
 from labs.vibration.common import (
     HERMITE,
     STEPS_PER_PERIOD,
+    AccuracyStep,
     _mass,
     _period,
     _rk4_step_error,
@@ -77,7 +78,7 @@ def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
 
 
 @register
-class StepResponse(System):
+class StepResponse(AccuracyStep, System):
     name = "step_response"
     title = "Response to a suddenly applied constant force"
     section = "5.9"
@@ -137,7 +138,8 @@ class StepResponse(System):
     def edit(self, spec: mujoco.MjSpec, p: StepParams) -> None:
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
-    def timestep(self, p: StepParams) -> float:
+    def reference_step(self, p: StepParams) -> float:
+        # T/100; the default step is where the overshoot's estimate meets 1e-6
         return _period(p) / STEPS_PER_PERIOD
 
     def duration(self, p: StepParams) -> float:

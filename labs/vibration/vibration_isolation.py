@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from analytic import vibration as theory
-from labs.engine.system import COARSE_LADDER, Convergence, Quantity, register
+from labs.engine.system import Convergence, Quantity, register
 from labs.vibration.common import BaseParams, _BaseExcited, _isolation_tolerance, _lag
 
 if TYPE_CHECKING:
@@ -55,7 +55,7 @@ class VibrationIsolation(_BaseExcited):
             "x SAFETY, plus twice the transient left",
         ),
     )
-    convergence = Convergence("transmissibility", factors=COARSE_LADDER, expected_order=4.0)
+    convergence = Convergence("transmissibility", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
 
     def measure(self, trajectories: list[Trajectory], p: BaseParams) -> dict[str, float]:
         ph = self.phasors(trajectories[0], p)
