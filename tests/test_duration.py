@@ -217,3 +217,18 @@ def test_a_run_length_parameter_names_its_minimum(dynlab):
     assert "--duration 2.14 or longer" in message
     # the limit as printed is measured: one period (2.1395 s) at the default amplitude
     assert dynlab("run", "simple_pendulum", "--duration", "2.14").code == 0
+
+
+def test_the_shortest_run_is_counted_at_the_runs_own_step(registry):
+    """A lab that pads its run by steps past its reading (bead_on_rod: at_time + 2 dt)
+    needs a longer run at a coarser --accuracy: its default 2.05 s left the four samples
+    around at_time outside the run (exit 4); now refused naming the run at that step."""
+    system = registry.get("bead_on_rod")
+    p = system.params(None)
+    dt = system.timestep_for(p, 1e-4)
+    assert dt > system.timestep(p)
+    needed = shortest_duration(system, p, dt)[0]
+    assert needed == pytest.approx(p.at_time + 2 * dt)
+    with pytest.raises(InputError, match=f"at least {rounded_up(needed)} s"):
+        compare.run(system, duration=system.duration(p), accuracy=1e-4)
+    assert compare.run(system, duration=float(rounded_up(needed)), accuracy=1e-4).passed

@@ -184,7 +184,7 @@ def check_length_parameter(system: Any, p: Any, duration: float, own: float) -> 
     )
 
 
-def shortest_duration(system: Any, p: Any) -> tuple[float, Any]:
+def shortest_duration(system: Any, p: Any, dt: float | None = None) -> tuple[float, Any]:
     """The shortest run (s) the lab can be measured over at ``p``, and the run-length
     parameter that sets it (its ``dataclasses.Field``), or None.
 
@@ -194,20 +194,26 @@ def shortest_duration(system: Any, p: Any) -> tuple[float, Any]:
     several such, each alone; a combination the lab's ``check`` refuses sets no limit).
     Any other lab is measured over its own run alone (a flight to its landing, a probe to
     the distance it is read at, a sweep's slowest case): its shortest run is
-    ``duration(p)``.
+    ``duration(p)``. Both at the run's step ``dt`` (None: the default step) where the lab
+    pads its run by some steps past its reading (:meth:`System.duration_for`: a coarser
+    ``--accuracy`` moves it).
     """
-    shortest, limiting = system.duration(p), None
+
+    def length(point: Any) -> float:
+        return system.duration(point) if dt is None else system.duration_for(point, dt)
+
+    shortest, limiting = length(p), None
     for f in dataclasses.fields(p):
         if not f.metadata.get("run_length") or not f.metadata["min"] < getattr(p, f.name):
             continue
         try:
             point = dataclasses.replace(p, **{f.name: f.metadata["min"]})
             system.check(point)
-            length = system.duration(point)
+            least = length(point)
         except Exception:  # a combination the lab refuses sets no limit
             continue
-        if length < shortest:
-            shortest, limiting = length, f
+        if least < shortest:
+            shortest, limiting = least, f
     return shortest, limiting
 
 
@@ -220,14 +226,14 @@ def rounded_up(value: float, digits: int = 4) -> str:
     return f"{shown:.{digits}g}"
 
 
-def check_duration(system: Any, p: Any, duration: float) -> None:
+def check_duration(system: Any, p: Any, duration: float, dt: float | None = None) -> None:
     """Refuse a duration shorter than the shortest run the lab can be measured over
     (:func:`shortest_duration`), naming it and why, before any simulation: a run that
     stops before the lab's readings would otherwise fail to measure (exit 4) or read an
-    empty window (NaN). And any other than the lab's own on a lab whose run length is a
-    parameter it reads its windows over (``System.length_parameter``)."""
+    empty window (NaN); ``dt`` the run's step. And any other than the lab's own on a lab
+    whose run length is a parameter it reads its windows over (``System.length_parameter``)."""
     check_length_parameter(system, p, duration, system.duration(p))
-    shortest, limiting = shortest_duration(system, p)
+    shortest, limiting = shortest_duration(system, p, dt)
     if duration >= shortest * (1 - 1e-9):
         return
     least = rounded_up(shortest)

@@ -259,7 +259,7 @@ def _prepare(
     if duration is not None:
         length = check_positive("duration", duration)
         if not own:
-            budget.check_duration(system, p, length)
+            budget.check_duration(system, p, length, dt)
             asked = length
     else:
         with lab_hook(system, "duration"):
