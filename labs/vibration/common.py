@@ -28,9 +28,12 @@ if TYPE_CHECKING:
 #: accuracy target (:func:`accuracy_step`); the forced vibration (its held force's
 #: (Omega h)^2/24) and the pulses (a pulse on whole steps) keep it
 STEPS_PER_PERIOD = 100
-#: the coarsest step :func:`accuracy_step` looks at, in reference steps: T/12.5, w h = 0.5,
-#: where the leading-order RK4 estimates were checked (damping_regimes' fast root at 8x)
-COARSEST_REFERENCE = 8.0
+#: the coarsest step :func:`accuracy_step` takes, in reference steps: T/25, w h = 0.25,
+#: where the leading-order RK4 estimates of every quantity still hold. At 7.5x (w h =
+#: 0.47, a seismometer far below its range, seeded point) the phase's read 1.2x its
+#: tolerance while the amplitude met the target; damping_regimes, checked at 8x its fast
+#: root's T/100, takes its own (AccuracyStep.coarsest_reference)
+COARSEST_REFERENCE = 4.0
 
 
 #: the relative miss at which :func:`accuracy_step`'s iteration stops
@@ -38,7 +41,9 @@ STEP_MISS = 1e-3
 
 
 @functools.lru_cache(maxsize=1024)
-def accuracy_step(system: System, p: Any, reference: float, accuracy: float) -> float:
+def accuracy_step(
+    system: System, p: Any, reference: float, accuracy: float, coarsest: float
+) -> float:
     """The step (s) at which the lab's own estimate of its convergence quantity's error
     meets ``accuracy``: that quantity's tolerance without its safety factor and floor,
     e(h) = (tol(p, h) - FLOOR) / SAFETY (RK4's error model of the lab, its oscillator's
@@ -47,7 +52,7 @@ def accuracy_step(system: System, p: Any, reference: float, accuracy: float) -> 
     e grows as h^q, q the study's expected order, so from the ``reference`` step (the
     lab's T/100) h <- h (accuracy / e(h))^(1/q) until e(h) is within :data:`STEP_MISS` of
     the target (two or three evaluations: a base-excited lab's held-input error takes a
-    matrix exponential each), at most :data:`COARSEST_REFERENCE` x ``reference``. The
+    matrix exponential each), at most ``coarsest`` x ``reference``. The
     estimate is the lab's own run's (a ``--duration`` does not move the step). Cached:
     the engine asks a point's step many times."""
     quantity = system.quantity(system.convergence.quantity)
@@ -57,10 +62,10 @@ def accuracy_step(system: System, p: Any, reference: float, accuracy: float) -> 
         with run_length(None):
             estimate = (quantity.tolerance_at(p, step) - FLOOR) / SAFETY
         if estimate <= 0:
-            return COARSEST_REFERENCE * reference
+            return coarsest * reference
         if abs(estimate / accuracy - 1) <= STEP_MISS:
             break
-        step = min(step * (accuracy / estimate) ** (1 / order), COARSEST_REFERENCE * reference)
+        step = min(step * (accuracy / estimate) ** (1 / order), coarsest * reference)
     return step
 
 
@@ -72,12 +77,16 @@ class AccuracyStep:
 
     #: the convergence quantity's estimated error the default step is chosen for
     accuracy = DEFAULT_ACCURACY
+    #: the coarsest default step, in reference steps (:data:`COARSEST_REFERENCE`)
+    coarsest_reference = COARSEST_REFERENCE
 
     def reference_step(self, p: Any) -> float:
         raise NotImplementedError
 
     def timestep(self, p: Any) -> float:
-        return accuracy_step(self, p, self.reference_step(p), DEFAULT_ACCURACY)
+        return accuracy_step(
+            self, p, self.reference_step(p), DEFAULT_ACCURACY, self.coarsest_reference
+        )
 
 
 #: transient left at the start of the measured window, relative to the measured amplitude:

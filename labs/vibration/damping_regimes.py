@@ -160,6 +160,9 @@ class DampingRegimes(AccuracyStep, System):
     def error_model_steps(self, p: RegimeParams) -> tuple[float, float]:
         return 0.0, 8 * self.reference_step(p)
 
+    #: its default step may be as coarse as the 8x its error model was checked at
+    coarsest_reference = 8.0
+
     def duration(self, p: RegimeParams) -> float:
         return p.periods * _period(p)
 
