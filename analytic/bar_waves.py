@@ -151,6 +151,17 @@ def lumped_impact(
     stiffness: float, mass: float, lumps: int, wall_stiffness: float, speed: float
 ) -> tuple[float, float]:
     """(contact time (s), speed after it (m/s)) of the free-free lumped bar striking a
+    wall at ``speed`` (m/s), the wall a one-sided linear spring k_w on the leading node:
+    the first two of :func:`lumped_impact_end`."""
+    end, exit_speed, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
+    return end, exit_speed
+
+
+def lumped_impact_end(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float, speed: float
+) -> tuple[float, float, float, float]:
+    """(contact time (s), speed after it (m/s), the leading node's velocity u_0' (m/s) and
+    acceleration u_0'' (m/s^2) at the contact's end) of the free-free lumped bar striking a
     wall at ``speed`` (m/s), the wall a one-sided linear spring k_w on the leading node.
 
     In contact the bar is linear, M u'' = -K u (``free_free_lumped_matrices``), from u = 0
@@ -159,7 +170,9 @@ def lumped_impact(
     where the leading node's penetration -u_0 returns to zero (the wall spring's force
     with it); found on a grid of 40 points a period of the fastest mode and refined by
     Brent's method. The speed after it is the centre of mass's, (sum m_i u_i')/M, which
-    no force changes once the bar has left the wall.
+    no force changes once the bar has left the wall. The leading node's u_0' and u_0''
+    there are the wall force's slope and curvature at its end over -k_w (the kink a
+    time-stepper steps across).
     """
     from scipy import linalg, optimize
 
@@ -183,7 +196,13 @@ def lumped_impact(
         raise ValueError("the bar does not leave the wall within three times 2L/c")
     end = optimize.brentq(lead, grid[rising[0]], grid[rising[0] + 1], xtol=1e-16, rtol=1e-15)
     velocities = modes @ (amplitudes * np.cos(omegas * end))
-    return float(end), float(np.sum(masses * velocities) / np.sum(masses))
+    lead_acceleration = -float(modes[0] @ (amplitudes * omegas * np.sin(omegas * end)))
+    return (
+        float(end),
+        float(np.sum(masses * velocities) / np.sum(masses)),
+        float(velocities[0]),
+        lead_acceleration,
+    )
 
 
 def continuum_contact_time(length: float, speed: float) -> float:

@@ -39,11 +39,11 @@ Tolerances. The contact ends where the wall's force k_w (-u_0) reaches zero with
 non-zero slope: a kink in the force's derivative that RK4 steps across and the cubic
 Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
 step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
-error at the bound on the fastest rate (``rk4_tolerance``). The exit speed's
-error does not fall as h^4 below the default step (no clean order: the impulse of the step
-across the kink, and a soft wall on a coarse bar errs by more than the wall rate's
-estimate); its tolerance is RK4's phase error at the bound on the fastest rate
-(``exit_speed_tolerance``), 19 times its error at the defaults.
+error at the bound on the fastest rate (``rk4_tolerance``). The exit speed is the
+momentum over the mass, and only the wall moves the momentum: its error is RK4's
+quadrature of the wall's impulse on the step across the kink, at most k_w |u_0'| h^2/24
+over where in the step the contact ends (``exit_speed_tolerance``); it has no clean order
+in h (its sign changes with that phase).
 """
 
 from __future__ import annotations
@@ -161,22 +161,52 @@ _RK4_REASON = (
 )
 
 
+@functools.lru_cache(maxsize=64)
+def _lead_at_end(p: BarImpactParams) -> tuple[float, float]:
+    """(u_0', u_0''): the leading node's velocity (m/s) and acceleration (m/s^2) at the
+    contact's end, from the exact modal solution (cached as :func:`_prediction`)."""
+    k, m, n = _segment(p)
+    _, _, velocity, acceleration = theory.lumped_impact_end(
+        k, m, n, p.wall_stiffness * k, p.impact_speed
+    )
+    return velocity, acceleration
+
+
+#: the largest |error| of RK4's weights (1, 2, 2, 1)/6 at 0, h/2, h/2, h on one step
+#: integrating f = max(0, t_e - t) (a unit slope ending inside the step), over a step
+#: h^2: the error is h^2 (theta/6 - theta^2/2) for the end at theta h, theta < 1/2, and
+#: h^2 ((5 theta - 2)/6 - theta^2/2) above; between -1/24 (theta = 1/2) and +1/72
+KINK_QUADRATURE = 1.0 / 24.0
+
+
 def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
-    """RK4's phase error (w h)^4/120 at the bound on the fastest rate (``fastest_rate``), x
-    SAFETY, plus the floor. The exit speed follows no clean error model: it has no order
-    below the default step (the impulse of the step across the kink), and against a soft
-    wall on a coarse bar (kappa = 0.25, N = 25) it errs by 2.4 times the wall rate's
-    estimate. The bound on the fastest rate covers it everywhere measured, at 19 to 3100
-    times its error (19 at the defaults; loosest at soft walls on fine bars: kappa = 0.25,
-    N = 400), so it guards the exit speed weakly there."""
-    return SAFETY * rk4_phase_error(fastest_rate(p), dt) + FLOOR
+    """Relative: SAFETY x the impulse RK4 misses on the step across the contact's end, over
+    the bar's momentum M v, plus the floor.
+
+    The bar's springs are internal (equal and opposite at every stage), so the momentum,
+    and the exit speed with it, changes only by RK4's quadrature of the wall's force
+    f = k_w max(0, -u_0). Where f is smooth that quadrature is RK4's own, O(h^4) over the
+    run on the slow modes that carry the impulse; on the step across the end f has a kink,
+    f = k_w u_0' (t_e - t) before it, and the weights (1, 2, 2, 1)/6 miss
+    k_w |u_0'| h^2 g(theta), |g| <= 1/24 (:data:`KINK_QUADRATURE`), theta where in the
+    step the end falls. The mid stages' positions are predicted from the first stage's
+    velocity, (h/2)^2 u_0''/2 off: k_w |u_0''| h^3/24 more on the clipped stages. u_0' and
+    u_0'' at the end are the exact modal solution's. A bound over theta (the error changes
+    sign with it, so it has no order in h): measured at 0.28 to 0.84 of it at the defaults,
+    the corners and seeded random points at h, 0.03 to 0.7 at h/2."""
+    k, m, n = _segment(p)
+    velocity, acceleration = _lead_at_end(p)
+    wall = p.wall_stiffness * k
+    kink = wall * (abs(velocity) * dt**2 + abs(acceleration) * dt**3) * KINK_QUADRATURE
+    return SAFETY * kink / (m * n * p.impact_speed) + FLOOR
 
 
 _SPEED_REASON = (
-    "RK4's phase error $(\\omega h)^4/120$ at the bound on the fastest rate, "
-    "$\\omega^2 = (4 + 2\\kappa) k/m$, x5, plus the floor: the exit speed has no clean "
-    "order below the default step (the impulse of the step across the wall force's kink); "
-    "measured 0.0003 (soft wall, 400 lumps) to 0.05 of it"
+    "RK4's quadrature of the wall's impulse on the step across the contact's end, where "
+    "the force $k_w \\max(0, -u_0)$ has a kink: at most $k_w (|u_0'| h^2 + |u_0''| h^3)/24$ "
+    "over where in the step the end falls ($u_0'$, $u_0''$ the leading node's at the end, "
+    "exact modal solution), over the momentum $M v$; the springs are internal, so nothing "
+    "else moves the momentum at RK4's leading order; x5, plus the floor"
 )
 
 
