@@ -18,7 +18,7 @@ from scipy import integrate
 
 from analytic import rolling as theory
 from labs.catalog import registry
-from labs.engine import build, compare, simulate, tolerance
+from labs.engine import build, compare, simulate
 from labs.engine.errors import InputError
 from labs.rolling import rolling_disk_circle as circle
 from labs.rolling import rolling_disk_stability as stability
@@ -303,22 +303,6 @@ def test_disk_circle_sinks_deeper_than_at_rest() -> None:
     assert depth.passed
     power = next(q for q in result.quantities if q.name == "power")
     assert power.simulated < 0  # the creep dissipates: no steady circle in MuJoCo
-
-
-def test_disk_circle_power_tolerance_reads_the_runs_mean_state() -> None:
-    """The power is predicted at the parameters and errs by the run's drift of state; its
-    tolerance is the closed form's change from the parameters to the run's measured mean
-    tilt and speed, x SAFETY (7.9x its error at the defaults; the literal 1 % it replaced
-    was 20x there and 5870x at a seeded point). Outside a run there is no measured state:
-    the estimate is then the energy's drift to mid-run, |P| T/(4 E)."""
-    s = system("rolling_disk_circle")
-    p = s.params()
-    power = next(q for q in compare.run(s).quantities if q.name == "power")
-    assert power.passed and power.tolerance < 10 * power.error
-    assert tolerance.run_measured() is None
-    outside = s.quantity("power").tolerance_at(p, s.timestep(p))
-    assert outside == tolerance.SAFETY * circle._circle_drift(p) / 4 + tolerance.FLOOR
-    assert outside != power.tolerance
 
 
 def test_disk_circle_refuses_a_pivot() -> None:

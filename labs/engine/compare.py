@@ -507,7 +507,7 @@ def run_result(
     """The comparison of one prepared point's simulated ``trajectories``."""
     with one_blas_thread():
         measured = _measure(system, trajectories, pt)
-        with tolerance.run_length(pt.asked_duration), tolerance.measured_state(measured):
+        with tolerance.run_length(pt.asked_duration):
             quantities = _compare(
                 system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
             )

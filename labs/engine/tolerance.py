@@ -24,7 +24,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import math
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from typing import Any
 
 #: the one safety factor over the labs' leading-order error estimates. Measured over the
@@ -119,36 +119,6 @@ def default_steps(p: Any, timestep: float) -> int:
 def roundoff_over_run(p: Any, timestep: float, magnitude: float = 1.0) -> float:
     """:func:`roundoff` over the run's steps (:func:`default_steps`)."""
     return roundoff(default_steps(p, timestep), magnitude)
-
-
-#: what :meth:`System.measure` returned for the run whose tolerances are being evaluated
-#: (its quantities and the state it reports beside them, e.g. ``mean_speed``); None
-#: outside a run's comparison. labs/engine/compare.py sets it around one point's
-#: tolerances (:func:`measured_state`)
-_MEASURED: contextvars.ContextVar[Mapping[str, float] | None] = contextvars.ContextVar(
-    "measured", default=None
-)
-
-
-@contextlib.contextmanager
-def measured_state(measured: Mapping[str, float] | None) -> Iterator[None]:
-    """Within the block, :func:`run_measured` returns ``measured``."""
-    token = _MEASURED.set(measured)
-    try:
-        yield
-    finally:
-        _MEASURED.reset(token)
-
-
-def run_measured() -> Mapping[str, float] | None:
-    """The measured values of the run being judged, or None when a tolerance is asked for
-    outside a run (``show``, the tests' checks at the parameters alone).
-
-    A tolerance may read a measured property of the run to set an error model's scale:
-    the state a slow drift reached, an amplitude the start left. The measurement itself
-    never reads a closed form; only the tolerance reads the measurement, and a tolerance
-    that does must give its parameters-only estimate when this is None."""
-    return _MEASURED.get()
 
 
 #: the default accuracy target of the smooth labs: 1e-6 relative on their frequencies

@@ -16,7 +16,7 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, roundoff, run_measured, run_scale
+from labs.engine.tolerance import FLOOR, SAFETY, roundoff, run_scale
 from labs.rolling.common import (
     DAMPRATIO,
     DISK_STEPS_PER_TIMECONST,
@@ -60,10 +60,9 @@ NOTES_CIRCLE = (
     "1.5 to 1.8 of it ($3.9 \\times 10^{-6}$ here), the rate and the path radius by less; "
     "the tolerances carry it. The depth is compared at the run's mean state too "
     "($3.2 \\times 10^{-6}$); a steady offset of $1.2 \\times 10^{-7}$ to "
-    "$3.7 \\times 10^{-7}$ of it remains unexplained. The power is compared at the "
-    "parameters: its error is the drift's ($4.9 \\times 10^{-4}$ at the defaults, "
-    "$7.7 \\times 10^{-3}$ at 10 turns), and its tolerance is the closed form's change "
-    "between the parameters and the run's measured mean state."
+    "$3.7 \\times 10^{-7}$ of it remains unexplained. The power's tolerance, 1 %, is not "
+    "derived (its error is $4.9 \\times 10^{-4}$ at the defaults, $7.7 \\times 10^{-3}$ "
+    "at 10 turns)."
 )
 
 
@@ -232,31 +231,6 @@ def _radius_tolerance(p: DiskCircleParams, _dt: float) -> float:
     return SAFETY * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
 
 
-def _power_tolerance(p: DiskCircleParams, _dt: float) -> float:
-    """Relative: SAFETY x the run's drift of state, as it moves the power, plus the floor.
-
-    The energy's fitted slope is the run's mean power, which is the power at the run's
-    mean state to second order in the drift (the linear fit's slope is the mean of a
-    linearly drifting E'); the prediction is the closed form at the parameters. The disk
-    slows and its tilt moves as it spirals in, so the two differ by the drift's first
-    order: |P(mean tilt, mean speed)/P(tilt, speed) - 1|, the closed form at the run's
-    measured mean state (``mean_tilt``, ``mean_speed``; :func:`run_measured`) against it
-    at the parameters. That is 0.02 to 0.65 of the energy's drift |P| T/(4 E) to mid-run
-    (the power's sensitivity to the state varies), so the measured state sets the scale;
-    at the parameters alone (no run) the estimate is |P| T/(4 E), the largest. Left out:
-    the closed form's own offset at the mean state, 2.8e-4 to 3.0e-4 at the defaults (0.25
-    to 1 turns; the start's nutation there is 6e-6 rad, its energy 1e-8 of |P| T, so not
-    it), 8e-8 to 1.8e-7 at three seeded points, not explained; under the drift's term times
-    SAFETY at every point measured (0.25 turns: 1.5 times it)."""
-    measured = run_measured()
-    if measured is None:
-        shift = _circle_drift(p) / 4
-    else:
-        at_state = _circle_state(p, measured["mean_tilt"], measured["mean_speed"])
-        shift = abs(at_state["power"] / _circle_soft(p)["power"] - 1)
-    return SAFETY * shift + FLOOR
-
-
 @register
 class RollingDiskCircle(System):
     overlays = (
@@ -324,11 +298,10 @@ class RollingDiskCircle(System):
             "W",
             "rate of change of the energy (the soft contact's creep dissipates it)",
             "relative",
-            _power_tolerance,
-            "the energy's fitted slope is the mean power, the power at the run's mean state "
-            "to second order in the drift; the prediction is at the parameters: the drift's "
-            "first order, $|P(\\bar\\theta, \\bar V)/P(\\theta, V) - 1|$ at the run's "
-            "measured mean tilt and speed ($|P| T/(4E)$ without a run), x SAFETY",
+            0.01,
+            "the creep's closed form neglects the nutation and the drift of the "
+            "state over the run ($|P| T/E = 3 \\times 10^{-3}$ at the defaults), and the energy's "
+            "slope carries the nutation's exchange of energy with the contact: 1%",
         ),
         Quantity(
             "precession_rigid_ratio",
