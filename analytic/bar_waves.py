@@ -19,6 +19,7 @@ compression wave runs to the free end and back, and the bar leaves at v (8.3).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -158,7 +159,12 @@ def lumped_impact(
 
 
 def lumped_impact_end(
-    stiffness: float, mass: float, lumps: int, wall_stiffness: float, speed: float
+    stiffness: float,
+    mass: float,
+    lumps: int,
+    wall_stiffness: float,
+    speed: float,
+    frequency_error: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[float, float, float, float]:
     """(contact time (s), speed after it (m/s), the leading node's velocity u_0' (m/s) and
     acceleration u_0'' (m/s^2) at the contact's end) of the free-free lumped bar striking a
@@ -173,6 +179,11 @@ def lumped_impact_end(
     no force changes once the bar has left the wall. The leading node's u_0' and u_0''
     there are the wall force's slope and curvature at its end over -k_w (the kink a
     time-stepper steps across).
+
+    ``frequency_error`` e(w) (relative, 1): the solution with every mode running at
+    w_j (1 - e(w_j)), its amplitudes kept (u_j = a_j sin(w_j (1 - e) t)/w_j): what a
+    time-stepper whose only error on a linear system is a phase error per mode computes
+    (RK4: e = (w h)^4/120), to estimate its effect on the contact.
     """
     from scipy import linalg, optimize
 
@@ -181,22 +192,32 @@ def lumped_impact_end(
     omegas = np.sqrt(np.maximum(squares, 0.0))
     masses = np.diag(m_matrix)
     amplitudes = modes.T @ (masses * -speed)  # phi_j^T M u'(0)
+    phases = omegas if frequency_error is None else omegas * (1 - frequency_error(omegas))
 
     def lead(t: float) -> float:
         with np.errstate(invalid="ignore", divide="ignore"):
-            terms = np.where(omegas > 0, np.sin(omegas * t) / omegas, t)
+            terms = np.where(omegas > 0, np.sin(phases * t) / omegas, t)
         return float(np.sum(modes[0] * amplitudes * terms))
 
     # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that
     horizon = 6.0 * lumps / math.sqrt(stiffness / mass)
     grid = np.linspace(0.0, horizon, int(40 * horizon * omegas[-1] / (2 * math.pi)) + 2)[1:]
-    values = np.array([lead(t) for t in grid])
+    weights = modes[0] * amplitudes / np.where(omegas > 0, omegas, 1.0)
+    if np.all(omegas > 0):  # in chunks of the grid: sum_j weights_j sin(phases_j t)
+        values = np.concatenate(
+            [
+                np.sin(np.outer(part, phases)) @ weights
+                for part in np.array_split(grid, 1 + grid.size // 2048)
+            ]
+        )
+    else:
+        values = np.array([lead(t) for t in grid])
     rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))
     if rising.size == 0:
         raise ValueError("the bar does not leave the wall within three times 2L/c")
     end = optimize.brentq(lead, grid[rising[0]], grid[rising[0] + 1], xtol=1e-16, rtol=1e-15)
-    velocities = modes @ (amplitudes * np.cos(omegas * end))
-    lead_acceleration = -float(modes[0] @ (amplitudes * omegas * np.sin(omegas * end)))
+    velocities = modes @ (amplitudes * np.cos(phases * end))
+    lead_acceleration = -float(modes[0] @ (amplitudes * phases * np.sin(phases * end)))
     return (
         float(end),
         float(np.sum(masses * velocities) / np.sum(masses)),

@@ -40,10 +40,11 @@ non-zero slope: a kink in the force's derivative that RK4 steps across and the c
 Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
 step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
 error at the bound on the fastest rate (``rk4_tolerance``). The exit speed is the
-momentum over the mass, and only the wall moves the momentum: its error is RK4's
+momentum over the mass, and only the wall moves the momentum: its error is RK4's phase
+error on the bar's modes in contact (the modal solution detuned by it) plus RK4's
 quadrature of the wall's impulse on the step across the kink, at most k_w |u_0'| h^2/24
-over where in the step the contact ends (``exit_speed_tolerance``); it has no clean order
-in h (its sign changes with that phase).
+over where in the step the contact ends (``exit_speed_tolerance``); that part has no clean
+order in h (its sign changes with the phase).
 """
 
 from __future__ import annotations
@@ -179,34 +180,54 @@ def _lead_at_end(p: BarImpactParams) -> tuple[float, float]:
 KINK_QUADRATURE = 1.0 / 24.0
 
 
+@functools.lru_cache(maxsize=64)
+def _phase_share(p: BarImpactParams, dt: float) -> float:
+    """The exit speed's relative change (1) when every mode of the bar in contact runs at
+    RK4's frequency, w_j (1 - (w_j h)^4/120), its amplitude kept: RK4's error on the
+    smooth part of the contact (the bar is linear there, and RK4 on a linear system is
+    exact in each mode but for that phase and a (w h)^6 decay), from the exact modal
+    solution (cached: a tolerance asked at every run and rung)."""
+    k, m, n = _segment(p)
+    _, detuned, _, _ = theory.lumped_impact_end(
+        k,
+        m,
+        n,
+        p.wall_stiffness * k,
+        p.impact_speed,
+        frequency_error=lambda omegas: (omegas * dt) ** 4 / 120,
+    )
+    return abs(detuned / _prediction(p)[1] - 1)
+
+
 def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
-    """Relative: SAFETY x the impulse RK4 misses on the step across the contact's end, over
-    the bar's momentum M v, plus the floor.
+    """Relative: SAFETY x (RK4's phase error on the bar's modes, as it moves the exit
+    speed, + the impulse RK4 misses on the step across the contact's end), plus the floor.
 
     The bar's springs are internal (equal and opposite at every stage), so the momentum,
-    and the exit speed with it, changes only by RK4's quadrature of the wall's force
-    f = k_w max(0, -u_0). Where f is smooth that quadrature is RK4's own, O(h^4) over the
-    run on the slow modes that carry the impulse; on the step across the end f has a kink,
-    f = k_w u_0' (t_e - t) before it, and the weights (1, 2, 2, 1)/6 miss
-    k_w |u_0'| h^2 g(theta), |g| <= 1/24 (:data:`KINK_QUADRATURE`), theta where in the
-    step the end falls. The mid stages' positions are predicted from the first stage's
-    velocity, (h/2)^2 u_0''/2 off: k_w |u_0''| h^3/24 more on the clipped stages. u_0' and
-    u_0'' at the end are the exact modal solution's. A bound over theta (the error changes
-    sign with it, so it has no order in h): measured at 0.28 to 0.84 of it at the defaults,
-    the corners and seeded random points at h, 0.03 to 0.7 at h/2."""
+    and the exit speed with it, changes only by the wall's force f = k_w max(0, -u_0).
+    In contact the bar is linear and RK4 runs each mode at w_j (1 - (w_j h)^4/120): the
+    exit speed of the modal solution so detuned (:func:`_phase_share`). On the step across
+    the end f has a kink, f = k_w u_0' (t_e - t) before it, and RK4's weights
+    (1, 2, 2, 1)/6 miss k_w |u_0'| h^2 g(theta), |g| <= 1/24 (:data:`KINK_QUADRATURE`),
+    theta where in the step the end falls; the mid stages' positions are predicted from
+    the first stage's velocity, (h/2)^2 u_0''/2 off: k_w |u_0''| h^3/24 more. u_0', u_0''
+    at the end are the exact modal solution's. The kink's part is a bound over theta (it
+    changes sign with it: no order in h); the phase part an estimate (3.3e-7 against a
+    measured 3.1e-7 at 400 lumps, where it dominates, and 2.0e-8 against 2.0e-8 at h/2)."""
     k, m, n = _segment(p)
     velocity, acceleration = _lead_at_end(p)
     wall = p.wall_stiffness * k
     kink = wall * (abs(velocity) * dt**2 + abs(acceleration) * dt**3) * KINK_QUADRATURE
-    return SAFETY * kink / (m * n * p.impact_speed) + FLOOR
+    return SAFETY * (kink / (m * n * p.impact_speed) + _phase_share(p, dt)) + FLOOR
 
 
 _SPEED_REASON = (
-    "RK4's quadrature of the wall's impulse on the step across the contact's end, where "
-    "the force $k_w \\max(0, -u_0)$ has a kink: at most $k_w (|u_0'| h^2 + |u_0''| h^3)/24$ "
-    "over where in the step the end falls ($u_0'$, $u_0''$ the leading node's at the end, "
-    "exact modal solution), over the momentum $M v$; the springs are internal, so nothing "
-    "else moves the momentum at RK4's leading order; x5, plus the floor"
+    "only the wall moves the momentum (the springs are internal): RK4's phase error on the "
+    "bar's modes in contact, $\\omega_j (\\omega_j h)^4/120$, as it moves the exact modal "
+    "solution's exit speed, plus the impulse RK4's quadrature misses on the step across the "
+    "contact's end, where the force $k_w \\max(0, -u_0)$ has a kink: at most "
+    "$k_w (|u_0'| h^2 + |u_0''| h^3)/24$ over where in the step the end falls, over $M v$; "
+    "x5, plus the floor"
 )
 
 
