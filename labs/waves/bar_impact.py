@@ -42,9 +42,9 @@ step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4'
 error at the bound on the fastest rate (``rk4_tolerance``). The exit speed is the
 momentum over the mass, and only the wall moves the momentum: its error is RK4's phase
 error on the bar's modes in contact (the modal solution detuned by it) plus RK4's
-quadrature of the wall's impulse on the step across the kink, at most k_w |u_0'| h^2/24
-over where in the step the contact ends (``exit_speed_tolerance``); that part has no clean
-order in h (its sign changes with the phase).
+quadrature of the wall's impulse on the step across the kink, k_w |u_0'| h^2 g(theta)
+with the end at theta h in its step (``exit_speed_tolerance``); that part has no clean
+order in h (its sign changes with theta).
 """
 
 from __future__ import annotations
@@ -173,11 +173,15 @@ def _lead_at_end(p: BarImpactParams) -> tuple[float, float]:
     return velocity, acceleration
 
 
-#: the largest |error| of RK4's weights (1, 2, 2, 1)/6 at 0, h/2, h/2, h on one step
-#: integrating f = max(0, t_e - t) (a unit slope ending inside the step), over a step
-#: h^2: the error is h^2 (theta/6 - theta^2/2) for the end at theta h, theta < 1/2, and
-#: h^2 ((5 theta - 2)/6 - theta^2/2) above; between -1/24 (theta = 1/2) and +1/72
-KINK_QUADRATURE = 1.0 / 24.0
+def kink_quadrature(theta: float) -> float:
+    """RK4's weights (1, 2, 2, 1)/6 at 0, h/2, h/2, h on one step integrating
+    f = max(0, t_e - t), a unit slope ending at theta h inside the step, minus the exact
+    (theta h)^2/2, over h^2 (1): theta/6 - theta^2/2 for theta < 1/2 (the end before the
+    mid stages), (5 theta - 2)/6 - theta^2/2 after; between -1/24 (theta = 1/2) and
+    +1/72, zero at theta = 0, 1/3 and 1."""
+    if theta < 0.5:
+        return theta / 6 - theta**2 / 2
+    return (5 * theta - 2) / 6 - theta**2 / 2
 
 
 @functools.lru_cache(maxsize=64)
@@ -208,16 +212,21 @@ def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
     In contact the bar is linear and RK4 runs each mode at w_j (1 - (w_j h)^4/120): the
     exit speed of the modal solution so detuned (:func:`_phase_share`). On the step across
     the end f has a kink, f = k_w u_0' (t_e - t) before it, and RK4's weights
-    (1, 2, 2, 1)/6 miss k_w |u_0'| h^2 g(theta), |g| <= 1/24 (:data:`KINK_QUADRATURE`),
-    theta where in the step the end falls; the mid stages' positions are predicted from
-    the first stage's velocity, (h/2)^2 u_0''/2 off: k_w |u_0''| h^3/24 more. u_0', u_0''
-    at the end are the exact modal solution's. The kink's part is a bound over theta (it
-    changes sign with it: no order in h); the phase part an estimate (3.3e-7 against a
-    measured 3.1e-7 at 400 lumps, where it dominates, and 2.0e-8 against 2.0e-8 at h/2)."""
+    (1, 2, 2, 1)/6 miss k_w |u_0'| h^2 g(theta) (:func:`kink_quadrature`), theta where in
+    the step the exact end falls (the contact starts at t = 0, on the grid); the mid
+    stages' positions are predicted from the first stage's velocity, (h/2)^2 u_0''/2 off:
+    at most k_w |u_0''| h^3/24 more. u_0', u_0'' at the end are the exact modal
+    solution's. Each part was measured where it dominates: the kink's +2.99e-7 and
+    -1.69e-7 against the error's +2.97e-7 and -1.70e-7 at 25 lumps, kappa 0.25 (h, h/2);
+    the phase's 3.3e-7 and 2.0e-8 against 3.1e-7 and 2.0e-8 at 400 lumps. Their sum
+    covers the error at 0.45 to 1.0 of it at six points (h, h/2), except where the two
+    cancel at one step (0.05 at 86 lumps, 0.72 there at h/2). The kink's part changes
+    sign with theta, so the error has no order in h."""
     k, m, n = _segment(p)
     velocity, acceleration = _lead_at_end(p)
     wall = p.wall_stiffness * k
-    kink = wall * (abs(velocity) * dt**2 + abs(acceleration) * dt**3) * KINK_QUADRATURE
+    theta = math.fmod(_prediction(p)[0] / dt, 1.0)  # the contact starts at t = 0, a step
+    kink = wall * (abs(velocity * kink_quadrature(theta)) * dt**2 + abs(acceleration) * dt**3 / 24)
     return SAFETY * (kink / (m * n * p.impact_speed) + _phase_share(p, dt)) + FLOOR
 
 
@@ -225,9 +234,10 @@ _SPEED_REASON = (
     "only the wall moves the momentum (the springs are internal): RK4's phase error on the "
     "bar's modes in contact, $\\omega_j (\\omega_j h)^4/120$, as it moves the exact modal "
     "solution's exit speed, plus the impulse RK4's quadrature misses on the step across the "
-    "contact's end, where the force $k_w \\max(0, -u_0)$ has a kink: at most "
-    "$k_w (|u_0'| h^2 + |u_0''| h^3)/24$ over where in the step the end falls, over $M v$; "
-    "x5, plus the floor"
+    "contact's end, where the force $k_w \\max(0, -u_0)$ has a kink: "
+    "$k_w (|u_0' g(\\vartheta)| h^2 + |u_0''| h^3/24)$, $g = \\vartheta/6 - \\vartheta^2/2$ "
+    "($\\vartheta < 1/2$, else $(5\\vartheta - 2)/6 - \\vartheta^2/2$) with the end at "
+    "$\\vartheta h$ in its step, over $M v$; x5, plus the floor"
 )
 
 
