@@ -39,11 +39,12 @@ Tolerances. The contact ends where the wall's force k_w (-u_0) reaches zero with
 non-zero slope: a kink in the force's derivative that RK4 steps across and the cubic
 Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
 step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
-error at the bound on the fastest rate (``rk4_tolerance``). The exit speed's
-error does not fall as h^4 below the default step (no clean order: the impulse of the step
-across the kink, and a soft wall on a coarse bar errs by more than the wall rate's
-estimate); its tolerance is RK4's phase error at the bound on the fastest rate
-(``exit_speed_tolerance``), 19 times its error at the defaults.
+error at the bound on the fastest rate (``rk4_tolerance``). The exit speed is the
+momentum over the mass, and only the wall moves the momentum: its error is RK4's phase
+error on the bar's modes in contact (the modal solution detuned by it) plus RK4's
+quadrature of the wall's impulse on the step across the kink, k_w |u_0'| h^2 g(theta)
+with the end at theta h in its step (``exit_speed_tolerance``); that part has no clean
+order in h (its sign changes with theta).
 """
 
 from __future__ import annotations
@@ -161,22 +162,82 @@ _RK4_REASON = (
 )
 
 
+@functools.lru_cache(maxsize=64)
+def _lead_at_end(p: BarImpactParams) -> tuple[float, float]:
+    """(u_0', u_0''): the leading node's velocity (m/s) and acceleration (m/s^2) at the
+    contact's end, from the exact modal solution (cached as :func:`_prediction`)."""
+    k, m, n = _segment(p)
+    _, _, velocity, acceleration = theory.lumped_impact_end(
+        k, m, n, p.wall_stiffness * k, p.impact_speed
+    )
+    return velocity, acceleration
+
+
+def kink_quadrature(theta: float) -> float:
+    """RK4's weights (1, 2, 2, 1)/6 at 0, h/2, h/2, h on one step integrating
+    f = max(0, t_e - t), a unit slope ending at theta h inside the step, minus the exact
+    (theta h)^2/2, over h^2 (1): theta/6 - theta^2/2 for theta < 1/2 (the end before the
+    mid stages), (5 theta - 2)/6 - theta^2/2 after; between -1/24 (theta = 1/2) and
+    +1/72, zero at theta = 0, 1/3 and 1."""
+    if theta < 0.5:
+        return theta / 6 - theta**2 / 2
+    return (5 * theta - 2) / 6 - theta**2 / 2
+
+
+@functools.lru_cache(maxsize=64)
+def _phase_share(p: BarImpactParams, dt: float) -> float:
+    """The exit speed's relative change (1) when every mode of the bar in contact runs at
+    RK4's frequency, w_j (1 - (w_j h)^4/120), its amplitude kept: RK4's error on the
+    smooth part of the contact (the bar is linear there, and RK4 on a linear system is
+    exact in each mode but for that phase and a (w h)^6 decay), from the exact modal
+    solution (cached: a tolerance asked at every run and rung)."""
+    k, m, n = _segment(p)
+    _, detuned, _, _ = theory.lumped_impact_end(
+        k,
+        m,
+        n,
+        p.wall_stiffness * k,
+        p.impact_speed,
+        frequency_error=lambda omegas: (omegas * dt) ** 4 / 120,
+    )
+    return abs(detuned / _prediction(p)[1] - 1)
+
+
 def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
-    """RK4's phase error (w h)^4/120 at the bound on the fastest rate (``fastest_rate``), x
-    SAFETY, plus the floor. The exit speed follows no clean error model: it has no order
-    below the default step (the impulse of the step across the kink), and against a soft
-    wall on a coarse bar (kappa = 0.25, N = 25) it errs by 2.4 times the wall rate's
-    estimate. The bound on the fastest rate covers it everywhere measured, at 19 to 3100
-    times its error (19 at the defaults; loosest at soft walls on fine bars: kappa = 0.25,
-    N = 400), so it guards the exit speed weakly there."""
-    return SAFETY * rk4_phase_error(fastest_rate(p), dt) + FLOOR
+    """Relative: SAFETY x (RK4's phase error on the bar's modes, as it moves the exit
+    speed, + the impulse RK4 misses on the step across the contact's end), plus the floor.
+
+    The bar's springs are internal (equal and opposite at every stage), so the momentum,
+    and the exit speed with it, changes only by the wall's force f = k_w max(0, -u_0).
+    In contact the bar is linear and RK4 runs each mode at w_j (1 - (w_j h)^4/120): the
+    exit speed of the modal solution so detuned (:func:`_phase_share`). On the step across
+    the end f has a kink, f = k_w u_0' (t_e - t) before it, and RK4's weights
+    (1, 2, 2, 1)/6 miss k_w |u_0'| h^2 g(theta) (:func:`kink_quadrature`), theta where in
+    the step the exact end falls (the contact starts at t = 0, on the grid); the mid
+    stages' positions are predicted from the first stage's velocity, (h/2)^2 u_0''/2 off:
+    at most k_w |u_0''| h^3/24 more. u_0', u_0'' at the end are the exact modal
+    solution's. Each part was measured where it dominates: the kink's +2.99e-7 and
+    -1.69e-7 against the error's +2.97e-7 and -1.70e-7 at 25 lumps, kappa 0.25 (h, h/2);
+    the phase's 3.3e-7 and 2.0e-8 against 3.1e-7 and 2.0e-8 at 400 lumps. Their sum
+    covers the error at 0.45 to 1.0 of it at six points (h, h/2), except where the two
+    cancel at one step (0.05 at 86 lumps, 0.72 there at h/2). The kink's part changes
+    sign with theta, so the error has no order in h."""
+    k, m, n = _segment(p)
+    velocity, acceleration = _lead_at_end(p)
+    wall = p.wall_stiffness * k
+    theta = math.fmod(_prediction(p)[0] / dt, 1.0)  # the contact starts at t = 0, a step
+    kink = wall * (abs(velocity * kink_quadrature(theta)) * dt**2 + abs(acceleration) * dt**3 / 24)
+    return SAFETY * (kink / (m * n * p.impact_speed) + _phase_share(p, dt)) + FLOOR
 
 
 _SPEED_REASON = (
-    "RK4's phase error $(\\omega h)^4/120$ at the bound on the fastest rate, "
-    "$\\omega^2 = (4 + 2\\kappa) k/m$, x5, plus the floor: the exit speed has no clean "
-    "order below the default step (the impulse of the step across the wall force's kink); "
-    "measured 0.0003 (soft wall, 400 lumps) to 0.05 of it"
+    "only the wall moves the momentum (the springs are internal): RK4's phase error on the "
+    "bar's modes in contact, $\\omega_j (\\omega_j h)^4/120$, as it moves the exact modal "
+    "solution's exit speed, plus the impulse RK4's quadrature misses on the step across the "
+    "contact's end, where the force $k_w \\max(0, -u_0)$ has a kink: "
+    "$k_w (|u_0' g(\\vartheta)| h^2 + |u_0''| h^3/24)$, $g = \\vartheta/6 - \\vartheta^2/2$ "
+    "($\\vartheta < 1/2$, else $(5\\vartheta - 2)/6 - \\vartheta^2/2$) with the end at "
+    "$\\vartheta h$ in its step, over $M v$; x5, plus the floor"
 )
 
 
