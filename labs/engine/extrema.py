@@ -18,6 +18,15 @@ from __future__ import annotations
 import numpy as np
 
 
+def _horner(coefficients: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Each row's polynomial (highest power first, as ``np.polyval``) at its own s: the
+    same Horner sums, term by term, as ``np.polyval`` row by row."""
+    value = np.zeros_like(s)
+    for column in coefficients.T:
+        value = value * s + column
+    return value
+
+
 def extrema(
     t: np.ndarray, x: np.ndarray, *, kind: str = "max", points: int = 5
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -28,6 +37,11 @@ def extrema(
     stationary point nearest t[k], found by Newton's method from t[k]. Extrema within
     ``points // 2`` samples of either end are skipped.
 
+    Every extremum at once: the interpolating polynomials are one batched solve of their
+    Vandermonde systems (in the local coordinate s = (t - t[k])/h, |s| <= points // 2, a
+    condition number of a few hundred: round-off only), and Newton's iterations run on
+    all of them together, each stopping as it would alone.
+
     Returns:
       (times, values), each (m,), in increasing time.
     """
@@ -36,32 +50,33 @@ def extrema(
     if points < 3 or points % 2 == 0:
         raise ValueError(f"points must be odd and >= 3, got {points}")
     t = np.asarray(t, dtype=float)
-    y = np.asarray(x, dtype=float) * (1.0 if kind == "max" else -1.0)
+    sign = 1.0 if kind == "max" else -1.0
+    y = np.asarray(x, dtype=float) * sign
     half = points // 2
     interior = np.arange(half, y.size - half)
     is_peak = (y[interior] >= y[interior - 1]) & (y[interior] > y[interior + 1])
-    times, values = [], []
-    for k in interior[is_peak]:
-        window = slice(k - half, k + half + 1)
-        h = t[k + 1] - t[k]
-        s = (t[window] - t[k]) / h  # local coordinate: samples at about -half..half
-        coefficients = np.polyfit(s, y[window], points - 1)
-        d1, d2 = np.polyder(coefficients), np.polyder(coefficients, 2)
-        root = 0.0
-        for _ in range(30):
-            slope, curvature = np.polyval(d1, root), np.polyval(d2, root)
-            if curvature == 0:
-                break
-            step = slope / curvature
-            root -= step
-            if abs(step) < 1e-14:
-                break
-        if not -1.0 <= root <= 1.0:  # a flat top: fall back on the sample
-            root = 0.0
-        times.append(t[k] + root * h)
-        values.append(np.polyval(coefficients, root))
-    sign = 1.0 if kind == "max" else -1.0
-    return np.array(times), sign * np.array(values)
+    peaks = interior[is_peak]
+    if peaks.size == 0:
+        return np.array([]), np.array([])
+    windows = peaks[:, None] + np.arange(-half, half + 1)
+    h = t[peaks + 1] - t[peaks]
+    s = (t[windows] - t[peaks, None]) / h[:, None]  # local coordinate: about -half..half
+    vandermonde = s[:, :, None] ** np.arange(points - 1, -1, -1)
+    coefficients = np.linalg.solve(vandermonde, y[windows][:, :, None])[:, :, 0]
+    d1 = coefficients[:, :-1] * np.arange(points - 1, 0, -1)  # as np.polyder
+    d2 = d1[:, :-1] * np.arange(points - 2, 0, -1)
+    root = np.zeros(peaks.size)
+    active = np.ones(peaks.size, dtype=bool)
+    for _ in range(30):
+        slope, curvature = _horner(d1, root), _horner(d2, root)
+        active &= curvature != 0
+        step = np.divide(slope, curvature, out=np.zeros_like(root), where=active)
+        root = root - step
+        active &= ~(np.abs(step) < 1e-14)
+        if not active.any():
+            break
+    root[~((root >= -1.0) & (root <= 1.0))] = 0.0  # a flat top: fall back on the sample
+    return t[peaks] + root * h, sign * _horner(coefficients, root)
 
 
 def hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
