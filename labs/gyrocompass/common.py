@@ -224,8 +224,29 @@ MAX_NUTATION_DAMPING = 0.4
 MIN_MODE_RATIO = 10.0
 
 
+@functools.lru_cache(maxsize=256)
+def _modes(p: PendulousParams) -> tuple[np.ndarray, np.ndarray]:
+    """The compass's linear modes (:meth:`analytic.gyrocompass.PendulousCompass.modes`:
+    eigenvalues and state eigenvectors), kept per parameter point: a run asked for them
+    21 times (its step, length, initial states, tolerances and prediction), each an
+    equilibrium by root-finding and an eigenproblem, 3 ms of a damped run's CPU time.
+    Read only (never written into)."""
+    return _compass(p).modes()
+
+
+@functools.lru_cache(maxsize=256)
+def _equilibrium(p: PendulousParams) -> tuple[float, float]:
+    """(phi_e, theta_e), the compass at rest on the meridian
+    (:meth:`analytic.gyrocompass.PendulousCompass.equilibrium`), kept per parameter point
+    as :func:`_modes`."""
+    return _compass(p).equilibrium()
+
+
+@functools.lru_cache(maxsize=256)
 def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
-    values, _ = _compass(p).modes()
+    """(slow, fast): the slow north-seeking mode's and the nutation's complex rates, or the
+    refusal of parameters whose modes the labs cannot measure (not kept: raised again)."""
+    values, _ = _modes(p)
     if values.size < 2:
         raise InputError(
             f"tilt_damping = {p.tilt_damping:g} N m s/rad overdamps the nutation: lower it"
@@ -402,7 +423,7 @@ def _fit_bias_over(p: PendulousParams, dt: float, nstep: int) -> tuple[float, fl
     t = np.arange(nstep + 1) * dt
     t0 = t[:: max(1, t.size // FIT_SAMPLES)]
     decays = sigma * t0[-1] > 0.05
-    _, vectors = _compass(p).modes()
+    _, vectors = _modes(p)
     shape = vectors[:2, 0] / vectors[0, 0]
     a = p.amplitude
     harmonic = _omitted_harmonic(p)
@@ -756,9 +777,8 @@ def _write_mode(
     """Start the compass ``prefix`` on its linear mode ``mode`` alone (0 slow, 1 nutation):
     the rest plus the real part of the mode, scaled so that its azimuth (slow) or its tilt
     (nutation) is ``amplitude``; the rotor's absolute spin is p.spin."""
-    compass = _compass(p)
-    _, vectors = compass.modes()
-    phi_e, theta_e = compass.equilibrium()
+    _, vectors = _modes(p)
+    phi_e, theta_e = _equilibrium(p)
     shape = np.real(vectors[:, mode] / vectors[mode, mode] * amplitude)
     phi, theta, phi_rate, theta_rate = np.array([phi_e, theta_e, 0.0, 0.0]) + shape
     omega = _earth_rate(p)
@@ -936,7 +956,7 @@ class _PendulousBase(System):
 
     def predict(self, p: PendulousParams) -> dict[str, float]:
         slow, fast = _pendulous_modes(p)
-        phi_e, theta_e = _compass(p).equilibrium()
+        phi_e, theta_e = _equilibrium(p)
         shift_phi, shift_theta = _settled_shift(p)
         period = 2 * math.pi / slow.imag * _slow_amplitude_shift(p)
         return {
@@ -1024,7 +1044,7 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     the terms its model leaves out (:func:`_fit_bias`), x SAFETY, and its resolution
     against the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the
     mode's shape)."""
-    _, vectors = _compass(p).modes()
+    _, vectors = _modes(p)
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
     return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p)
