@@ -5,6 +5,7 @@ declaration of ``torque_free_asymmetric``; the family's shared helpers are in
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -109,9 +110,21 @@ def _asymmetric_tolerance(p: AsymmetricParams, dt: float) -> float:
     return SAFETY * rk4_phase_error(_asymmetric_fastest(p), dt) + FLOOR
 
 
+@functools.lru_cache(maxsize=256)
+def _flip_periods(p: AsymmetricParams) -> tuple[float, float, float]:
+    """The exact periods 4 K(m)/lambda [s] of the three cases (intermediate, largest,
+    smallest axis), kept per parameter point: the run's length sets every drift's
+    tolerance (tolerance.default_steps), and a run asked for them 7 times."""
+    inertia = _asymmetric_inertia(p)
+    first, second, third = (theory.flip_period(inertia, w) for w in _asymmetric_cases(p))
+    return first, second, third
+
+
+@functools.lru_cache(maxsize=256)
 def _flip_rate(p: AsymmetricParams) -> float:
     """lambda of the flip's exact solution, w2 = A2 sn(lambda t | m) [rad/s]: the rate
-    at which w changes in the body near the intermediate axis (the growth rate there)."""
+    at which w changes in the body near the intermediate axis (the growth rate there);
+    kept per parameter point (the step and four tolerances ask for it)."""
     flip = _asymmetric_cases(p)[0]
     return float(theory.elliptic_constants(_asymmetric_inertia(p), flip)["lambda"])
 
@@ -362,8 +375,7 @@ class TorqueFreeAsymmetric(System):
         return _asymmetric_timestep(p, DEFAULT_ACCURACY)
 
     def duration(self, p: AsymmetricParams) -> float:
-        inertia = _asymmetric_inertia(p)
-        periods = [theory.flip_period(inertia, w) for w in _asymmetric_cases(p)]
+        periods = _flip_periods(p)
         return max(p.flips * periods[0], 2 * max(periods[1:]))
 
     def initial_states(self, data: mujoco.MjData, p: AsymmetricParams) -> Iterator[None]:
@@ -404,7 +416,7 @@ class TorqueFreeAsymmetric(System):
         )
         bounds = _linear_bounds(p)
         return {
-            "flip_period": theory.flip_period(inertia, flip),
+            "flip_period": _flip_periods(p)[0],
             "max_deviation_largest": exact[0],
             "max_deviation_smallest": exact[1],
             "deviation_over_linear_largest": exact[0] / bounds[0],
