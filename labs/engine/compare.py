@@ -472,9 +472,16 @@ def run_many(
 
 
 @functools.cache
-def _blas_threads() -> Any:
-    """The process's BLAS thread pools, found once (threadpoolctl lists the loaded
-    libraries: about 50 ms; a limit set through it afterwards costs 0.1 ms)."""
+def _blas_threads(scipy_loaded: bool) -> Any:
+    """The process's BLAS thread pools, found once per state of ``scipy_loaded``
+    (threadpoolctl lists the loaded libraries: 5-50 ms; a limit set through it afterwards
+    costs 0.1 ms). scipy bundles an OpenBLAS of its own, loaded with ``scipy.linalg``
+    (lazily: half the systems' runs never import it), which a controller found before
+    that import does not see: its two threads were never limited. A lab whose tolerances
+    import scipy.linalg (``vibration_isolation``'s matrix exponentials) then spent 44 ms
+    of CPU a run in them at load 10, against 1 ms with one thread, and `dynlab bench
+    --family vibration` read 1.65. So the pools are listed again once scipy's is loaded
+    (the run that loads it inside the limit is the one not limited)."""
     from threadpoolctl import ThreadpoolController
 
     return ThreadpoolController()
@@ -498,7 +505,9 @@ def one_blas_thread() -> Any:
     products): its recording took 89-97 ms of CPU with two threads and 67-72 ms with one
     (three runs of ten each, in turns, load average 40), the wall time 574-907 ms
     against 440-535 ms. MuJoCo uses no BLAS."""
-    return _blas_threads().limit(limits=1, user_api="blas")
+    import sys
+
+    return _blas_threads("scipy.linalg" in sys.modules).limit(limits=1, user_api="blas")
 
 
 def run_result(
