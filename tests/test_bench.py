@@ -13,6 +13,10 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import json
+import os
+import subprocess
+import sys
 import time
 
 import pytest
@@ -53,3 +57,36 @@ def test_a_short_case_is_timed_in_more_turns():
     assert len(times) > 3 and sum(times) >= 0.05
     (times,) = _turns((busy,), 3, min_seconds=0.0)
     assert len(times) == 3
+
+
+#: a fresh process: the limit made before scipy.linalg is loaded, then scipy.linalg loaded
+#: (as a lab's tolerance imports it, inside the limit), then the limit asked for again
+_LATE_SCIPY = """
+import json
+from threadpoolctl import threadpool_info
+from labs.engine import compare
+import sys
+assert "scipy.linalg" not in sys.modules
+with compare.one_blas_thread():
+    import scipy.linalg  # noqa: F401
+with compare.one_blas_thread():
+    inside = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+print(json.dumps({"inside": inside, "libraries": len(inside)}))
+"""
+
+
+def test_the_blas_limit_reaches_scipys_blas_loaded_after_it():
+    """scipy's own OpenBLAS, loaded with scipy.linalg after the first limit was set, is
+    limited too from the next limit on (it had kept its two threads: labs/engine/compare.py
+    _blas_threads): every BLAS library of the process on one thread."""
+    done = subprocess.run(
+        [sys.executable, "-c", _LATE_SCIPY],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ),
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    found = json.loads(done.stdout)
+    assert found["libraries"] >= 1
+    assert found["inside"] == [1] * found["libraries"]
