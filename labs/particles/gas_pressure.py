@@ -241,6 +241,26 @@ def _book_gap(p: GasPressureParams, dt: float) -> float:
     return 2 * abs(_soft_pressure(p) / _book_pressure(p) - 1)
 
 
+#: samples :func:`_last_inside` looks at a time, from the end (a contact lasts about
+#: contact_time, tens of steps)
+TAIL_SAMPLES = 1024
+
+
+def _last_inside(x: np.ndarray, low: float, high: float) -> int:
+    """The index of the last sample with low <= x <= high, looked for from the end,
+    :data:`TAIL_SAMPLES` at a time (the whole record had been read for it, 53 k samples,
+    for each of the 36 coordinates: 14 ms of a run's CPU time)."""
+    stop = x.size
+    while stop > 0:
+        start = max(0, stop - TAIL_SAMPLES)
+        block = x[start:stop]
+        inside = np.flatnonzero((block >= low) & (block <= high))
+        if inside.size:
+            return start + int(inside[-1])
+        stop = start
+    raise ValueError("a coordinate never left the walls")
+
+
 @register
 class GasPressure(System):
     name = "gas_pressure"
@@ -410,8 +430,12 @@ class GasPressure(System):
         n = int(p.particles)
         touch = p.side - p.radius
         forces = np.empty(n)
+        # the particles' x and x' as rows of their own (a record's row holds every
+        # coordinate: a column read alone strides over all of them, sample by sample)
+        xs = np.ascontiguousarray(traj.qpos[:, 0 : 3 * n : 3].T)
+        vs = np.ascontiguousarray(traj.qvel[:, 0 : 3 * n : 3].T)
         for i in range(n):
-            x, v = traj.qpos[:, 3 * i], traj.qvel[:, 3 * i]
+            x, v = xs[i], vs[i]
             free = x <= touch
             starts = np.nonzero(free[:-1] & ~free[1:])[0]  # last free sample before a touch
             ends = np.nonzero(~free[:-1] & free[1:])[0] + 1  # first free sample after
@@ -426,11 +450,12 @@ class GasPressure(System):
         return forces
 
     def _mean_square_measured(self, traj: Trajectory, p: GasPressureParams) -> float:
+        """<v^2> over the particles from each coordinate's velocity at its last sample
+        clear of both walls (a wall's contact changes it), m^2/s^2."""
         total = 0.0
         for j in range(traj.qpos.shape[1]):
-            x = traj.qpos[:, j]
-            free = np.nonzero((x >= p.radius) & (x <= p.side - p.radius))[0]
-            total += float(traj.qvel[free[-1], j]) ** 2
+            last = _last_inside(traj.qpos[:, j], p.radius, p.side - p.radius)
+            total += float(traj.qvel[last, j]) ** 2
         return total / int(p.particles)
 
     def measure(self, trajectories: list[Trajectory], p: GasPressureParams) -> dict[str, float]:
