@@ -162,3 +162,26 @@ def test_records_without_room_on_disk_are_refused_by_name(monkeypatch, tmp_path)
     model = mujoco.MjModel.from_xml_string(STIFF.replace('stiffness="1e9"', 'stiffness="10"'))
     with pytest.raises(InputError, match="temporary file in .*no such directory.*TMPDIR"):
         simulate.simulate(model, initial(model, 0.2)[None], 100)
+
+
+@pytest.mark.parametrize("name", ["bouncing_ball", "newtons_cradle", "rolling_disk_circle"])
+def test_a_reused_mjdata_gives_the_same_records_as_a_fresh_one(registry, name):
+    """``simulate(..., data=)`` rolls out on an MjData used before (a run's initial states
+    are written with it): every recorded number equals a fresh MjData's, even after that
+    MjData was stepped elsewhere (contacts, warm-started constraint forces left in it)."""
+    from labs.engine import compare
+
+    system = registry.get(name)
+    with simulate.threads_at_most(1):
+        point = compare.prepare_default(system)
+        nstep = min(point.nstep, 2000)
+        fresh = simulate.simulate(point.model, point.states, nstep)
+        used = mujoco.MjData(point.model)
+        mujoco.mj_setState(point.model, used, point.states[-1] * 1.01, simulate.STATE_SPEC)
+        for _ in range(50):
+            mujoco.mj_step(point.model, used)
+        assert np.any(used.qacc_warmstart != 0)
+        again = simulate.simulate(point.model, point.states, nstep, data=used)
+    for a, b in zip(fresh, again, strict=True):
+        assert np.array_equal(a.time, b.time) and np.array_equal(a.qpos, b.qpos)
+        assert np.array_equal(a.qvel, b.qvel) and np.array_equal(a.sensordata, b.sensordata)

@@ -350,11 +350,14 @@ def check_points(system: System, points: Sequence[_Prepared], options: Mapping) 
     )
 
 
-def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
+def simulate_points(
+    system: System, points: Sequence[_Prepared], cache: _ModelCache | None = None
+) -> list[list[Trajectory]]:
     """Simulate several prepared parameter points in one batched rollout.
 
     All cases of all points share one nstep (the largest): a point asked for less simply
-    runs longer, which its measurement may use or ignore.
+    runs longer, which its measurement may use or ignore. ``cache``: the batch's, whose
+    MjData (the initial states were written with it) rollout reuses.
     """
     nstep = max(pt.nstep for pt in points)
     models, states, controls, owners = [], [], [], []
@@ -377,6 +380,7 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
             nstep,
             controls=control,
             nthread=nthread,
+            data=None if cache is None else cache.data(points[0].model),
             **({} if spec is None else {"control_spec": spec}),
         )
     grouped: list[list[Trajectory]] = [[] for _ in points]
@@ -385,7 +389,9 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     return grouped
 
 
-def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
+def simulate_by_state_size(
+    system: System, points: Sequence[_Prepared], cache: _ModelCache | None = None
+) -> list[list[Trajectory]]:
     """:func:`simulate_points` for points whose models may differ in size (a bar lumped
     into 50 and into 200 masses): one batched rollout per state size, in the points'
     order (rollout takes models of one state size only)."""
@@ -395,7 +401,7 @@ def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[
     grouped: list[list[Trajectory]] = [[] for _ in points]
     for indices in sizes.values():
         for i, trajectories in zip(
-            indices, simulate_points(system, [points[i] for i in indices]), strict=True
+            indices, simulate_points(system, [points[i] for i in indices], cache), strict=True
         ):
             grouped[i] = trajectories
     return grouped
@@ -460,7 +466,7 @@ def run_many(
             p = system.params(v)
         prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
     check_points(system, prepared, {"timestep": timestep, "duration": duration})
-    grouped = simulate_by_state_size(system, prepared)
+    grouped = simulate_by_state_size(system, prepared, cache)
     results = [
         run_result(system, pt, trajectories, integrator)
         for pt, trajectories in zip(prepared, grouped, strict=True)
@@ -612,6 +618,9 @@ class Ladder:
     quantity: Any
     rungs: list[_Prepared]
     scales: list[float]
+    #: the rungs' models and the MjData their initial states were written with, which
+    #: each rung's rollout reuses
+    cache: _ModelCache | None = field(default=None, repr=False)
 
 
 def convergence_ladder(
@@ -652,13 +661,13 @@ def convergence_ladder(
         pt = _prepare(system, point, integrator, dt, length, cache, own=True)
         check_points(system, [pt], {})
         rungs.append(pt)
-    return Ladder(system, quantity, rungs, scales)
+    return Ladder(system, quantity, rungs, scales, cache)
 
 
 def rung_error(ladder: Ladder, index: int) -> float:
     """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there."""
     system, quantity, pt = ladder.system, ladder.quantity, ladder.rungs[index]
-    trajectories = simulate_points(system, [pt])[0]
+    trajectories = simulate_points(system, [pt], ladder.cache)[0]
     with one_blas_thread():
         measured = _measure(system, trajectories, pt)
         predicted = system.predict_measured(pt.p, measured)[quantity.name]
@@ -775,7 +784,7 @@ def validate(
     start = time.perf_counter()
     cache = _ModelCache()
     point = prepare_default(system, accuracy, cache)
-    result = run_result(system, point, simulate_points(system, [point])[0], None)
+    result = run_result(system, point, simulate_points(system, [point], cache)[0], None)
     result.wall_time = time.perf_counter() - start
     ladder = convergence_ladder(system, cache=cache)
     shared = shared_rung(point, ladder)

@@ -202,6 +202,7 @@ def simulate(
     controls: np.ndarray | None = None,
     control_spec: int = mujoco.mjtState.mjSTATE_CTRL,
     nthread: int | None = None,
+    data: mujoco.MjData | None = None,
 ) -> list[Trajectory]:
     """Simulate ``nbatch`` cases for ``nstep`` steps each and return their trajectories.
 
@@ -216,6 +217,9 @@ def simulate(
         by default, or e.g. mjSTATE_XFRC_APPLIED for Cartesian forces on bodies, which
         the force sensors then see as external (an actuator's force is not).
       nthread: threads for rollout (default: one per CPU, at most one per case).
+      data: an MjData of the models' sizes for rollout's first thread (its contents are
+        overwritten), e.g. the one the initial states were written with; None: one is
+        made. An MjData costs 0.4-0.5 ms of CPU (its 13.6 MB arena), a short run's 2-4 %.
 
     Raises:
       SimulationFailed: MuJoCo warned during the run, or a recorded time did not advance
@@ -242,7 +246,10 @@ def simulate(
     if recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
-    datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    datas = [
+        data if k == 0 and data is not None else mujoco.MjData(model_list[0])
+        for k in range(nthread)
+    ]
     records, written = _state_records(initial_states, nstep)
     with mujoco_warnings_collected() as messages:
         _, sensordata = rollout.rollout(

@@ -183,7 +183,7 @@ def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
     began = time.perf_counter()
     try:
         if step < 0:
-            trajectories = compare.simulate_points(plan.system, [plan.run])[0]
+            trajectories = compare.simulate_points(plan.system, [plan.run], plan.cache)[0]
             value: object = compare.run_result(plan.system, plan.run, trajectories, None)
         else:
             value = compare.rung_error(plan.ladder, step)
