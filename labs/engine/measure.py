@@ -17,25 +17,29 @@ from __future__ import annotations
 import numpy as np
 
 
-def _hermite_root(y0: float, y1: float, d0: float, d1: float, h: float) -> float:
-    """The root in [0, 1] of the cubic Hermite interpolant (values y, slopes d, step h)."""
+def _hermite_root(
+    y0: np.ndarray, y1: np.ndarray, d0: np.ndarray, d1: np.ndarray, h: np.ndarray
+) -> np.ndarray:
+    """The roots in [0, 1] of cubic Hermite interpolants (values y, slopes d, steps h),
+    one per element: Newton's method from the linear guess, safeguarded by the bracket,
+    run on every element at once, each stopping as it would alone."""
     # p(s) = h00 y0 + h10 h d0 + h01 y1 + h11 h d1, s in [0, 1]
     a = 2 * y0 - 2 * y1 + h * d0 + h * d1
     b = -3 * y0 + 3 * y1 - 2 * h * d0 - h * d1
     c = h * d0
     d = y0
     s = y0 / (y0 - y1)  # linear guess, inside the bracket
-    for _ in range(20):  # Newton, safeguarded by the bracket
+    active = np.ones(s.shape, dtype=bool)
+    for _ in range(20):
         value = ((a * s + b) * s + c) * s + d
         slope = (3 * a * s + 2 * b) * s + c
-        if slope == 0:
-            break
-        step = value / slope
+        active &= slope != 0
+        step = np.divide(value, slope, out=np.zeros_like(s), where=active)
         s_new = s - step
-        if not 0.0 <= s_new <= 1.0:
-            break
-        s = s_new
-        if abs(step) < 1e-15:
+        active &= (s_new >= 0.0) & (s_new <= 1.0)
+        s = np.where(active, s_new, s)
+        active &= ~(np.abs(step) < 1e-15)
+        if not active.any():
             break
     return s
 
@@ -74,15 +78,14 @@ def crossings(
         mask = down
     else:
         mask = up | down
-    result = []
-    for k in np.flatnonzero(mask):
-        h = t[k + 1] - t[k]
-        if dxdt is None:
-            s = y[k] / (y[k] - y[k + 1])
-        else:
-            s = _hermite_root(y[k], y[k + 1], dxdt[k], dxdt[k + 1], h)
-        result.append(t[k] + s * h)
-    return np.array(result)
+    k = np.flatnonzero(mask)
+    h = t[k + 1] - t[k]
+    if dxdt is None:
+        s = y[k] / (y[k] - y[k + 1])
+    else:
+        rate = np.asarray(dxdt, dtype=float)
+        s = _hermite_root(y[k], y[k + 1], rate[k], rate[k + 1], h)
+    return t[k] + s * h
 
 
 def period(crossing_times: np.ndarray, *, per_crossing: float = 1.0) -> float:
