@@ -13,6 +13,10 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import json
+import os
+import subprocess
+import sys
 import time
 
 import pytest
@@ -75,3 +79,36 @@ def test_a_compiler_measured_lab_compiles_on_both_sides(registry):
     for row in (inertia, rotor):
         assert row["same_physics"]
         assert row["cold_s"] > 0 and row["cold_ratio"] == row["cold_s"] / row["rollout_s"]
+
+
+#: a fresh process: the limit made before scipy.linalg is loaded, then scipy.linalg loaded
+#: (as a lab's tolerance imports it, inside the limit), then the limit asked for again
+_LATE_SCIPY = """
+import json
+from threadpoolctl import threadpool_info
+from labs.engine import compare
+import sys
+assert "scipy.linalg" not in sys.modules
+with compare.one_blas_thread():
+    import scipy.linalg  # noqa: F401
+with compare.one_blas_thread():
+    inside = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+print(json.dumps({"inside": inside, "libraries": len(inside)}))
+"""
+
+
+def test_the_blas_limit_reaches_scipys_blas_loaded_after_it():
+    """scipy's own OpenBLAS, loaded with scipy.linalg after the first limit was set, is
+    limited too from the next limit on (it had kept its two threads: labs/engine/compare.py
+    _blas_threads): every BLAS library of the process on one thread."""
+    done = subprocess.run(
+        [sys.executable, "-c", _LATE_SCIPY],
+        capture_output=True,
+        text=True,
+        env=dict(os.environ),
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    found = json.loads(done.stdout)
+    assert found["libraries"] >= 1
+    assert found["inside"] == [1] * found["libraries"]
