@@ -14,6 +14,7 @@ import pytest
 
 from labs.engine import compare, validation
 from labs.engine.errors import MeasurementFailed
+from labs.engine.system import System
 
 SYSTEMS = ("simple_pendulum", "charged_particle", "struck_rod", "rolling_disk_circle")
 
@@ -41,7 +42,9 @@ def test_the_pool_gives_the_serial_numbers(registry, default_validations):
 def test_the_shared_rung_is_the_rung_simulated_again(registry):
     # validate takes the default step's rung from the run; a study that simulates every
     # rung must find the same error there, and the same order
-    for name in ("simple_pendulum", "rolling_disk_circle"):
+    # (rolling_disk_stability's rungs are narrowed to its wobble case: the run's error
+    # there must be the narrowed rung's, simulated again)
+    for name in ("simple_pendulum", "rolling_disk_circle", "rolling_disk_stability"):
         system = registry.get(name)
         ladder = compare.convergence_ladder(system)
         assert compare.shared_rung(compare.prepare_default(system), ladder) is not None
@@ -123,3 +126,40 @@ def test_the_tasks_are_ordered_by_each_models_measured_cost_of_a_step(registry):
     same_steps = (0, -1), (1, -1)
     costs = [validation._cost(plans, task) / validation._steps(plans, task) for task in same_steps]
     assert costs == [pendulum.step_seconds["run"], bar.step_seconds["run"]]
+
+
+#: the hooks that narrow a convergence rung to the study's quantity (labs/engine/system.py)
+STUDY_HOOKS = ("study_cases", "measure_study", "predict_study")
+
+#: labs whose other quantities cost far more than the study's one (a threshold refined by
+#: more runs, a soft contact's closed form integrated per rung): they narrow their rungs
+NARROWED = {"rolling_disk_stability", "struck_ball", "newtons_cradle"}
+
+
+def _narrows(system) -> bool:
+    return any(getattr(type(system), hook) is not getattr(System, hook) for hook in STUDY_HOOKS)
+
+
+def test_a_narrowed_rung_reads_the_runs_own_numbers(registry, default_validations):
+    # a rung measures and predicts the convergence quantity alone: from the run's
+    # trajectories (the cases the rung keeps), both must be the full run's, bit for bit,
+    # or the shared rung (the run) and the other rungs would be different measurements
+    narrowed = [system for system in registry if _narrows(system)]
+    assert {system.name for system in narrowed} == NARROWED
+    for system in narrowed:
+        point = compare.prepare_default(system)
+        run = default_validations(system.name).run
+        quantity = system.convergence.quantity
+        full = compare._measure(system, run.trajectories, point)
+        cases = system.study_cases(point.p)
+        kept = run.trajectories if cases is None else run.trajectories[cases]
+        study = compare._measure(system, kept, point, study=True)
+        assert study[quantity] == full[quantity], system.name
+        predicted = system.predict_measured(point.p, full)[quantity]
+        assert system.predict_study(point.p, study) == predicted, system.name
+        ladder = compare.convergence_ladder(system)
+        shared = compare.shared_rung(point, ladder)
+        assert shared is not None, system.name
+        if cases is not None:  # the rungs simulate those cases only
+            assert all(r.states.shape[0] == len(kept) < len(run.trajectories) for r in ladder.rungs)
+            assert (ladder.rungs[shared].states == point.states[cases]).all()

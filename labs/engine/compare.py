@@ -526,7 +526,11 @@ def run_result(
     )
 
 
-def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> dict[str, float]:
+def _measure(
+    system: System, trajectories: list[Trajectory], pt: _Prepared, study: bool = False
+) -> dict[str, float]:
+    """The point's measurement (``study``: the convergence quantity's alone, from the cases
+    a rung simulates: :meth:`System.measure_study`), a measurement error reported."""
     # a point run longer than asked (shared nstep of a batch) is measured on its own length
     n = pt.nstep + 1
     trimmed = [
@@ -545,6 +549,8 @@ def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> d
         for tr in trajectories
     ]
     try:
+        if study:
+            return system.measure_study(trimmed, pt.p)
         return system.measure(trimmed, pt.p)
     except DynlabError:
         raise
@@ -641,18 +647,25 @@ def convergence_ladder(
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
         pt = _prepare(system, point, integrator, dt, length, cache, own=True)
+        cases = system.study_cases(point)
+        if cases is not None:
+            # the cases the study's quantity is read from, alone (each case is simulated
+            # on its own: the same numbers as in the whole batch)
+            pt = dataclasses.replace(pt, states=pt.states[cases])
         check_points(system, [pt], {})
         rungs.append(pt)
     return Ladder(system, quantity, rungs, scales)
 
 
 def rung_error(ladder: Ladder, index: int) -> float:
-    """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there."""
+    """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there (its
+    measurement and prediction alone: :meth:`System.measure_study`,
+    :meth:`System.predict_study`)."""
     system, quantity, pt = ladder.system, ladder.quantity, ladder.rungs[index]
     trajectories = simulate_points(system, [pt])[0]
     with one_blas_thread():
-        measured = _measure(system, trajectories, pt)
-        predicted = system.predict_measured(pt.p, measured)[quantity.name]
+        measured = _measure(system, trajectories, pt, study=True)
+        predicted = system.predict_study(pt.p, measured)
     simulated = quantity.present(pt.p, measured[quantity.name])
     return quantity.error(simulated, float(predicted))
 
@@ -724,13 +737,16 @@ class ValidationResult:
 def shared_rung(point: _Prepared, ladder: Ladder) -> int | None:
     """The rung of ``ladder`` that is the run ``point`` itself (the same parameters, step,
     length and initial states: the default step's rung at factor 1), or None. Its error is
-    the run's own error of the convergence quantity, so it is not simulated twice."""
+    the run's own error of the convergence quantity, so it is not simulated twice (a rung
+    narrowed to :meth:`System.study_cases` matches the run's cases it keeps)."""
+    cases = ladder.system.study_cases(point.p)
+    states = point.states if cases is None else point.states[cases]
     for k, rung in enumerate(ladder.rungs):
         if (
             rung.p == point.p
             and rung.timestep == point.timestep
             and rung.nstep == point.nstep
-            and np.array_equal(rung.states, point.states)
+            and np.array_equal(rung.states, states)
         ):
             return k
     return None

@@ -378,6 +378,29 @@ class System:
         """
         return self.predict(p)
 
+    # ---- a convergence rung: the study's quantity alone -----------------------------------
+    # A rung is simulated for one number, the convergence quantity's error. A lab whose
+    # other quantities cost far more than that one (a threshold refined by more runs, a
+    # closed form integrated per contact stiffness) narrows a rung to it with these three
+    # hooks; tests/test_validation.py checks, for every system, that at its defaults the
+    # narrowed rung's measurement and prediction are the full run's, bit for bit.
+
+    def study_cases(self, p: Any) -> slice | None:
+        """The cases (in :meth:`initial_states`' order) the convergence quantity is read
+        from, or None: every case. A convergence rung simulates only these."""
+        return None
+
+    def measure_study(self, trajectories: list[Trajectory], p: Any) -> dict[str, float]:
+        """The convergence quantity's raw measurement, under its name, from the
+        trajectories of :meth:`study_cases` (every case when that is None):
+        :meth:`measure` unless overridden."""
+        return self.measure(trajectories, p)
+
+    def predict_study(self, p: Any, measured: Mapping[str, float]) -> float:
+        """The convergence quantity's prediction, as :meth:`predict_measured` gives it
+        (which it is unless overridden), from :meth:`measure_study`'s ``measured``."""
+        return self.predict_measured(p, measured)[self.convergence.quantity]
+
     def time_history(self, trajectories: list[Trajectory], p: Any) -> dict | None:
         """Simulated against predicted over time, for the report, or None (no such prediction).
 

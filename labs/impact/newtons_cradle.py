@@ -4,7 +4,7 @@ of ``newtons_cradle``; the family's shared helpers are in ``labs.impact.common``
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
@@ -86,6 +86,12 @@ def _cradle_n(p: CradleParams) -> int:
 def _cradle_response(p: CradleParams) -> theory.ContactResponse:
     k, b = stiffness_damping(p)
     return theory.contact_response(p.speed, k, b, impedance=IMPEDANCE, start_depth=-START_OVERLAP)
+
+
+def _first_exchange(p: CradleParams) -> float:
+    """The gapped row's first exchange, (1 + e)/2 of the contact's own e (the struck ball's
+    share of the speed, a binary collision of equal masses; section 4.4)."""
+    return (1 + _cradle_response(p).exit_speed / p.speed) / 2
 
 
 def _cradle_positions(p: CradleParams, gap: float) -> np.ndarray:
@@ -346,5 +352,11 @@ class NewtonsCradle(System):
             # first impact starts with adds, about w overlap / v0 (as in oblique_impact):
             # at v0 = 0.169 m/s, t_c = 3.9 ms, 839 steps a contact the asked e's (1 + e)/2
             # was 6.5e-10 off the run against a tolerance of 1.1e-10
-            "first_exchange": (1 + _cradle_response(p).exit_speed / p.speed) / 2,
+            "first_exchange": _first_exchange(p),
         }
+
+    def predict_study(self, p: CradleParams, measured: Mapping[str, float]) -> float:
+        """The study's first exchange alone: a rung (its own step) does not integrate the
+        touching row's soft chain (0.36 s of CPU), which only the run's other quantities
+        need."""
+        return _first_exchange(p)

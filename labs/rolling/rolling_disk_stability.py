@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
@@ -461,12 +461,9 @@ class RollingDiskStability(System):
         )
 
     def measure(self, trajectories: list[Trajectory], p: DiskStabilityParams) -> dict[str, float]:
-        from labs.engine import measure
-
         _check_step(trajectories[0].timestep, p.contact_timeconst)
         critical = self.threshold(p, trajectories).value
-        tilt = self._tilts(trajectories[-1:])[0]
-        wobble = float(measure.frequencies(trajectories[-1].time, tilt, 1)[0][0])
+        wobble = self._wobble_measured(trajectories[-1])
         return {
             "critical_spin": critical,
             "wobble_frequency": wobble,
@@ -474,6 +471,27 @@ class RollingDiskStability(System):
             "wobble_rigid_ratio": wobble,
             "wobble_textbook_ratio": wobble,
         }
+
+    def _wobble_measured(self, wobble_case: Trajectory) -> float:
+        """The wobble case's lambda [rad/s]: the tilt's fitted frequency."""
+        from labs.engine import measure
+
+        tilt = self._tilts([wobble_case])[0]
+        return float(measure.frequencies(wobble_case.time, tilt, 1)[0][0])
+
+    def study_cases(self, p: DiskStabilityParams) -> slice:
+        """The wobble case (the last): a rung of the study (its contact time constant
+        scaled) reads the wobble alone, not the threshold's sweep and refinement runs
+        (10 of its 11 cases and 3 rounds of runs more: 1.8 of its 2.7 s of CPU)."""
+        return slice(-1, None)
+
+    def measure_study(self, trajectories: list[Trajectory], p: DiskStabilityParams) -> dict:
+        (wobble_case,) = trajectories
+        _check_step(wobble_case.timestep, p.contact_timeconst)
+        return {"wobble_rigid_ratio": self._wobble_measured(wobble_case)}
+
+    def predict_study(self, p: DiskStabilityParams, measured: Mapping[str, float]) -> float:
+        return _wobble_rim(p, False)
 
     def predict(self, p: DiskStabilityParams) -> dict[str, float]:
         return {

@@ -40,6 +40,11 @@ if TYPE_CHECKING:
 MIN_SLIDING_DEPTH = 0.2
 
 
+#: v/v0 once a ball struck without spin rolls (rigid contact: the friction's impulse
+#: m (v0 - v) = I w / r = (2/5) m v, so v = 5/7 v0; section 7.11)
+RIGID_SPEED_RATIO = 5 / 7
+
+
 #: the slide must last this many contact time constants, or the transition to rolling
 #: (which takes a few tc) blurs the roll-start time
 MIN_SLIDE_TIMECONSTS = 10.0
@@ -468,5 +473,11 @@ class StruckBall(System):
             "roll_start_time": t_star,
             "rolling_speed": speed,
             "sliding_depth": _early_depth(p, self._depth_time(p)),
-            "speed_ratio": 5 / 7,
+            "speed_ratio": RIGID_SPEED_RATIO,
         }
+
+    def predict_study(self, p: StruckParams, measured: Mapping[str, float]) -> float:
+        """The study's speed ratio alone: a rung (its own contact time constant) does not
+        integrate the soft contact's sliding phase (_struck_soft, 0.2-0.3 s of CPU a rung),
+        which only the run's other quantities need."""
+        return RIGID_SPEED_RATIO
