@@ -133,7 +133,7 @@ STUDY_HOOKS = ("study_cases", "measure_study", "predict_study")
 
 #: labs whose other quantities cost far more than the study's one (a threshold refined by
 #: more runs, a soft contact's closed form integrated per rung): they narrow their rungs
-NARROWED = {"rolling_disk_stability", "struck_ball", "newtons_cradle"}
+NARROWED = {"rolling_disk_stability", "struck_ball", "newtons_cradle", "sleeping_top"}
 
 
 def _narrows(system) -> bool:

@@ -449,6 +449,25 @@ class SleepingTop(System):
             **{key: max(d[key] for d in drifts) for key in drifts[0]},
         }
 
+    def study_cases(self, p: SleepingParams) -> slice:
+        """The case just above the threshold (after the sweep's): a rung of the study
+        reads its tilt's peaks alone, not the sweep's runs, their threshold refinement
+        (more runs) and every case's drifts."""
+        n = int(p.sweep_points)
+        return slice(n, n + 1)
+
+    def measure_study(self, trajectories: list[Trajectory], p: SleepingParams) -> dict:
+        (above,) = trajectories
+        spin = float(_sleeping_spins(p)[int(p.sweep_points)])
+        scan = scan_top(
+            above,
+            model_top(above),
+            0.5 * p.inertia_axial * spin**2,
+            p.inertia_axial * spin,
+            turning_points=True,
+        )
+        return {"max_tilt_above": float(np.mean(scan.highs))}
+
     def predict(self, p: SleepingParams) -> dict[str, float]:
         threshold = _sleeping_threshold(p)
         return {
