@@ -389,9 +389,13 @@ class ScaledGyrocompass(System):
             presented=_scaled_reading("raw_full_scale_period"),
         ),
     )
+    #: the Earth-rate scale at 2, 1, 1/2 x the default: observed order 0.97 (local slopes
+    #: 0.96, 0.98), 0.93 at a seeded in-range point, where 1, 1/2, 1/4 read 0.99 and 0.96
+    #: at 2.3 times the rungs' steps (a model's run lengthens as its scale falls: the 1/4 rung
+    #: was 16 238 steps)
     convergence = Convergence(
         "raw_full_scale_period",
-        factors=(1.0, 0.5, 0.25),
+        factors=(2.0, 1.0, 0.5),
         expected_order=1.0,
         parameter="earth_rate_scale",
     )

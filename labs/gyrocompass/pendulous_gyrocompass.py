@@ -15,9 +15,12 @@ class PendulousGyrocompass(_PendulousBase):
     tags = ("gyroscope", "core", "conservative", "rigid body", "rotating frame")
     Params = PendulousParams
     quantities = PENDULOUS_QUANTITIES
-    #: the ladder of steps 2, 1, 1/2, 1/4 x the 30-steps-a-nutation step it had before the
-    #: default came from the 1e-6 target (60 steps): the same runs, the same CPU time
-    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    #: steps 4, 2, 1 x the default (60 steps a nutation, from the 1e-6 target): observed
+    #: order 3.96 at the defaults and 3.89-3.96 at each parameter's low and high (local
+    #: slopes 3.92-3.99), where 4, 2, 1, 1/2 read 3.96-4.03 (3.58 at earth_rate_scale
+    #: 20000, whose h/2 rung met round-off) at 3.7 times the rungs' steps (the h/2 rung,
+    #: 28 528 steps, was the study's dearest)
+    convergence = Convergence("nutation_period", factors=(4.0, 2.0, 1.0), expected_order=4.0)
     notes = (
         "The spin axis is free in azimuth and tilt, the case hangs below the pivot. When the "
         "axis points east of north the Earth's turning raises its north end; the pendulum's "
