@@ -17,16 +17,18 @@ import json
 import time
 
 from labs.catalog import registry
-from labs.engine import compare
+from labs.engine import compare, validation
 from labs.engine.simulate import dm_control_indexing
 
 
 def profile(system: object) -> dict:
     """The CPU seconds of one system's validation, by part, and its steps."""
     began = time.process_time()
-    point = compare.prepare_default(system)
-    ladder = compare.convergence_ladder(system)
-    shared = compare.shared_rung(point, ladder)
+    # planned as validate plans it: one model cache for the run and its ladder (with a
+    # cache each, three vibration labs' initial states differed in the last bits and
+    # their default step's rung was simulated again)
+    planned = validation._plan(system, None)
+    point, ladder, shared = planned.run, planned.ladder, planned.shared
     plan = time.process_time() - began
     began = time.process_time()
     compare.run_result(system, point, compare.simulate_points(system, [point])[0], None)

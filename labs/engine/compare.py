@@ -180,7 +180,7 @@ class _Prepared:
 
 class _ModelCache:
     """Compiled models of one batch by the parameters that reach them, and one MjData
-    reused for every model of the same sizes (for writing initial states).
+    reused for every model of the same sizes and timestep (for writing initial states).
 
     A model asked for at another timestep (a convergence study's rungs, a sweep of the
     step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
@@ -212,8 +212,14 @@ class _ModelCache:
         import mujoco
 
         sizes = ("nq", "nv", "na", "nu", "nbody", "ngeom", "nsensordata", "narena", "nmocap")
-        if self._data is None or any(
-            getattr(self._data.model, n) != getattr(model, n) for n in sizes
+        # and the same step: a lab's initial state may read it from ``data.model`` (the
+        # model the MjData was made for), as the base-driven vibration labs' start and the
+        # hard-sphere approach do; a convergence rung at another step had been started
+        # with the run's step
+        if (
+            self._data is None
+            or any(getattr(self._data.model, n) != getattr(model, n) for n in sizes)
+            or self._data.model.opt.timestep != model.opt.timestep
         ):
             self._data = _DataFor(mujoco.MjData(model), model)
         return self._data.data

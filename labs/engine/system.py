@@ -333,7 +333,9 @@ class System:
         ``data`` to the model's defaults for the next case.
 
         Most systems have one case; a system that needs several runs of the same model
-        (two normal modes, two strike points) yields several times.
+        (two normal modes, two strike points) yields several times. ``data.model`` has
+        the run's sizes and timestep, but may be another point's model of a batch (one
+        MjData serves them all): read every other property from ``p``.
         """
         yield None
 
