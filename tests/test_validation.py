@@ -163,3 +163,20 @@ def test_a_narrowed_rung_reads_the_runs_own_numbers(registry, default_validation
         if cases is not None:  # the rungs simulate those cases only
             assert all(r.states.shape[0] == len(kept) < len(run.trajectories) for r in ladder.rungs)
             assert (ladder.rungs[shared].states == point.states[cases]).all()
+
+
+def test_each_rung_starts_from_its_own_step(registry):
+    # the base-driven start and the hard-sphere approach read the step from data.model:
+    # a rung's initial states are those a fresh MjData of its own model gives (the
+    # planning's reused one had carried the run's step into every rung)
+    from labs.engine.build import initial_states
+
+    for name in ("vibration_isolation", "hard_sphere_scattering"):
+        system = registry.get(name)
+        plan = validation._plan(system, None)
+        steps = {rung.timestep for rung in plan.ladder.rungs}
+        assert len(steps) > 1, name
+        for rung in [plan.run, *plan.ladder.rungs]:
+            fresh = initial_states(system, rung.model, rung.p)
+            assert (rung.states == fresh).all(), (name, rung.timestep)
+        assert plan.shared is not None

@@ -180,7 +180,7 @@ class _Prepared:
 
 class _ModelCache:
     """Compiled models of one batch by the parameters that reach them, and one MjData
-    reused for every model of the same sizes and timestep (for writing initial states).
+    reused for every model of the same sizes (for writing initial states).
 
     A model asked for at another timestep (a convergence study's rungs, a sweep of the
     step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
@@ -209,25 +209,29 @@ class _ModelCache:
         return self._models[key]
 
     def data(self, model: Any) -> Any:
+        """An MjData for ``model``'s initial states, reused for every model of its sizes.
+        Its ``data.model`` is a private copy of the first such model with ``model``'s
+        step set: a lab's ``initial_states`` may read the step there (the base-driven
+        vibration labs' start velocity, the hard-sphere approach), and a convergence rung
+        at another step had been started with the run's step."""
+        import copy
+
         import mujoco
 
         sizes = ("nq", "nv", "na", "nu", "nbody", "ngeom", "nsensordata", "narena", "nmocap")
-        # and the same step: a lab's initial state may read it from ``data.model`` (the
-        # model the MjData was made for), as the base-driven vibration labs' start and the
-        # hard-sphere approach do; a convergence rung at another step had been started
-        # with the run's step
-        if (
-            self._data is None
-            or any(getattr(self._data.model, n) != getattr(model, n) for n in sizes)
-            or self._data.model.opt.timestep != model.opt.timestep
+        if self._data is None or any(
+            getattr(self._data.model, n) != getattr(model, n) for n in sizes
         ):
-            self._data = _DataFor(mujoco.MjData(model), model)
+            scratch = copy.copy(model)
+            self._data = _DataFor(mujoco.MjData(scratch), scratch)
+        self._data.model.opt.timestep = model.opt.timestep
         return self._data.data
 
 
 @dataclass
 class _DataFor:
     data: Any
+    #: the model ``data`` was made for: the cache's own copy, never a point's
     model: Any
 
 
