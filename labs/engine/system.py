@@ -389,7 +389,8 @@ class System:
 
     def study_cases(self, p: Any) -> slice | None:
         """The cases (in :meth:`initial_states`' order) the convergence quantity is read
-        from, or None: every case. A convergence rung simulates only these."""
+        from, or None: every case. A convergence rung simulates only these (a lab whose
+        :meth:`controls` differ by case keeps None: its rows would no longer match)."""
         return None
 
     def measure_study(self, trajectories: list[Trajectory], p: Any) -> dict[str, float]:
