@@ -180,3 +180,17 @@ def test_each_rung_starts_from_its_own_step(registry):
             fresh = initial_states(system, rung.model, rung.p)
             assert (rung.states == fresh).all(), (name, rung.timestep)
         assert plan.shared is not None
+
+
+def test_a_run_after_another_labs_controls_on_the_same_model_file(registry):
+    # step_response drives the oscillator through ctrl; free_vibration, on the same model
+    # file and sizes, gives none: on the worker's kept MjData its run had kept the last
+    # step force of step_response's finest rung (no crossings: exit 4 in a pooled
+    # validate where one ran after the other)
+    free, driven = registry.get("free_vibration"), registry.get("step_response")
+    assert free.model_file == driven.model_file
+    plan_free, plan_driven = validation._plan(free, None), validation._plan(driven, None)
+    before = compare.run(free).to_json()
+    compare.rung_error(plan_driven.ladder, len(plan_driven.ladder.rungs) - 1)
+    after = compare.simulate_points(free, [plan_free.run])[0]
+    assert compare.run_result(free, plan_free.run, after, None).to_json() == before

@@ -251,6 +251,11 @@ def simulate(
         from labs.engine import kept
 
         datas = kept.scratch(model_list[0], scratch, nthread)
+        # rollout sets each case's physics state and the inputs it is given, no others: a
+        # kept MjData still held the last run's (step_response's step force in ctrl drove
+        # free_vibration's oscillator off its rest: no crossings, exit 4 in validate)
+        for data in datas:
+            mujoco.mj_resetData(model_list[0], data)
     records, written = _state_records(initial_states, nstep)
     with mujoco_warnings_collected() as messages:
         _, sensordata = rollout.rollout(
