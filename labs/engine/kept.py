@@ -15,9 +15,11 @@ finds them here:
 * :func:`scratch`: ``MjData`` of a model's sizes, per thread, reused for every model of
   the same file and sizes (the names a hook looks up through ``data.joint(...)`` are the
   file's). Every use starts from a state written into it: ``mj_resetData`` before the
-  initial states, and rollout sets each case's full physics state, zeroes the warm start
-  and the user inputs it is not given (the engine's records of a run on a used
-  ``MjData`` equal a fresh one's number for number: tests/test_kept.py).
+  initial states and before each rollout (labs/engine/simulate.py: rollout sets each
+  case's full physics state and the inputs it is given, not the others, so a ``ctrl``
+  another lab's run left had driven the next run), so that the engine's records of a run
+  on a used ``MjData`` equal a fresh one's number for number (tests/test_kept.py,
+  tests/test_validation.py).
 """
 
 from __future__ import annotations
