@@ -15,9 +15,11 @@ finds them here:
 * :func:`scratch`: ``MjData`` of a model's sizes, per thread, reused for every model of
   the same file and sizes (the names a hook looks up through ``data.joint(...)`` are the
   file's). Every use starts from a state written into it: ``mj_resetData`` before the
-  initial states, and rollout sets each case's full physics state, zeroes the warm start
-  and the user inputs it is not given (the engine's records of a run on a used
-  ``MjData`` equal a fresh one's number for number: tests/test_kept.py).
+  initial states and before each rollout (labs/engine/simulate.py: rollout sets each
+  case's full physics state and the inputs it is given, not the others, so a ``ctrl``
+  another lab's run left had driven the next run), so that the engine's records of a run
+  on a used ``MjData`` equal a fresh one's number for number (tests/test_kept.py,
+  tests/test_validation.py).
 """
 
 from __future__ import annotations
@@ -68,7 +70,10 @@ def sizes(model: Any) -> tuple[int, ...]:
 
 def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
     """``count`` ``MjData`` of ``model``'s sizes for this thread, kept under ``tag`` (the
-    model file) and the sizes; the same objects on the next call with the same key."""
+    model file) and the sizes; the same objects on the next call with the same key. Each
+    one's ``data.model`` is its own copy of the first model it was made for."""
+    import copy
+
     import mujoco
 
     kept = getattr(_local, "datas", None)
@@ -80,7 +85,10 @@ def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
     while len(kept) > DATAS:
         kept.popitem(last=False)
     while len(datas) < count:
-        datas.append(mujoco.MjData(model))
+        # made for a private copy of the model (0.3 ms, once): a user may set its step
+        # (labs/engine/compare.py: a lab's initial state reads it from ``data.model``)
+        # without touching a model in use
+        datas.append(mujoco.MjData(copy.copy(model)))
     return datas[:count]
 
 
