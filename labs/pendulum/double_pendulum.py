@@ -13,6 +13,7 @@ import numpy as np
 
 from analytic import pendulum as theory
 from labs.engine import measure
+from labs.engine.blocks import record_blocks
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -246,6 +247,72 @@ def double_timestep(p: DoubleParams, accuracy: float) -> float:
     return min(rk4_timestep(fast_mode, accuracy), large)
 
 
+#: the fit's stride at most: every FIT_STRIDE-th sample of the modes case. The lab's step
+#: puts at least LARGE_RELEASE_STEPS_PER_PERIOD steps in the fastest period of either
+#: case (at any --accuracy), so the fit sees 6 samples or more a fast period (Nyquist:
+#: 2). Measured at the defaults (22 853 samples), the four fitted numbers moved from
+#: those of every sample by at most 3.9e-3 of their tolerances at stride 16 (1.7e-2 at
+#: 64)
+FIT_STRIDE = 16
+#: the fewest samples the fit keeps in the shortest turning period either rod shows
+#: (:func:`_fit_stride`): binds only at a step coarser than the lab's (``--timestep``)
+FIT_SAMPLES_PER_TURN = 16
+
+
+def _fit_stride(traj: Trajectory) -> int:
+    """FIT_STRIDE, or less where the record's own motion is faster: the shortest turning
+    period of the two rods (their rates' sign changes, two a period, counted over the
+    run a block at a time) over FIT_SAMPLES_PER_TURN samples. From the trajectory alone."""
+    model = traj.model
+    columns = [int(model.jnt_dofadr[model.joint(j).id]) for j in ("shoulder", "elbow")]
+    changes = np.zeros(2)
+    last = None
+    for block in record_blocks(traj):
+        signs = np.signbit(block.qvel[:, columns])
+        if last is not None:
+            signs = np.vstack([last, signs])
+        changes += np.count_nonzero(np.diff(signs, axis=0), axis=0)
+        last = signs[-1:].copy()
+    periods = max(float(changes.max()) / 2, 1.0)
+    return int(max(1, min(FIT_STRIDE, traj.time.size / periods // FIT_SAMPLES_PER_TURN)))
+
+
+def _fit_samples(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """Every :func:`_fit_stride`-th sample of the modes case (from the first), read a
+    block at a time: their times (s) and the rods' absolute angles theta1 (the shoulder)
+    and theta2 = theta1 + elbow, (n/stride, 2) rad."""
+    stride = _fit_stride(traj)
+    shoulder, elbow = (
+        int(traj.model.jnt_qposadr[traj.model.joint(j).id]) for j in ("shoulder", "elbow")
+    )
+    times, angles = [], []
+    start = 0
+    for block in record_blocks(traj):
+        rows = slice((-start) % stride, None, stride)
+        start += block.time.size
+        theta1 = block.qpos[rows, shoulder]
+        times.append(np.array(block.time[rows]))
+        angles.append(np.stack([theta1, theta1 + block.qpos[rows, elbow]], axis=1))
+    return np.concatenate(times), np.concatenate(angles)
+
+
+def _energy_drift(traj: Trajectory, p: DoubleParams) -> tuple[float, float]:
+    """The large release's first energy E_0 and max |E - E_0| (J), E = sum_i m_i
+    (|v_i|^2/2 + g z_i) of the two bobs from their site sensors, read a block at a time."""
+    first, drift = None, 0.0
+    for block in record_blocks(traj):
+        energy = np.zeros(block.time.size)
+        for body, mass in (("upper", p.upper_mass), ("lower", p.lower_mass)):
+            pos, vel = block.sensor(f"{body}_pos"), block.sensor(f"{body}_vel")
+            energy += 0.5 * mass * np.sum(vel**2, axis=1) + mass * p.g * pos[:, 2]
+        if first is None:
+            first = float(energy[0])
+        drift = max(drift, float(np.max(np.abs(energy - first))))
+    if first is None:
+        raise ValueError("the large release's record holds no sample")
+    return first, drift
+
+
 @register
 class DoublePendulum(System):
     name = "double_pendulum"
@@ -411,29 +478,21 @@ class DoublePendulum(System):
 
     def measure(self, trajectories: list[Trajectory], p: DoubleParams) -> dict[str, float]:
         small, large = trajectories[:2]  # cases 3 and 4 (the modes alone) are the view's
-        theta1 = small.named.qpos["shoulder"]
-        theta2 = theta1 + small.named.qpos["elbow"]
-        omegas, amplitudes = measure.frequencies(small.time, np.stack([theta1, theta2], 1), 2)
-        energy = self._energy(large, p)
+        # both read a block at a time: the fit holds every _fit_stride-th sample of the
+        # modes case, the energy one block's values
+        time, angles = _fit_samples(small)
+        omegas, amplitudes = measure.frequencies(time, angles, 2)
         rest = -(p.upper_mass + p.lower_mass) * p.g * p.upper_length - p.lower_mass * p.g * (
             p.upper_length + p.lower_length
         )
+        start, drift = _energy_drift(large, p)
         return {
             "slow_mode_frequency": float(omegas[0]),
             "fast_mode_frequency": float(omegas[1]),
             "slow_mode_shape": float(amplitudes[0, 1] / amplitudes[0, 0]),
             "fast_mode_shape": float(amplitudes[1, 1] / amplitudes[1, 0]),
-            "energy_drift": float(np.max(np.abs(energy - energy[0])) / abs(energy[0] - rest)),
+            "energy_drift": drift / abs(start - rest),
         }
-
-    @staticmethod
-    def _energy(traj: Trajectory, p: DoubleParams) -> np.ndarray:
-        """Kinetic plus potential energy of the two bobs from their site sensors."""
-        energy = np.zeros(traj.time.size)
-        for body, mass in (("upper", p.upper_mass), ("lower", p.lower_mass)):
-            pos, vel = traj.sensor(f"{body}_pos"), traj.sensor(f"{body}_vel")
-            energy += 0.5 * mass * np.sum(vel**2, axis=1) + mass * p.g * pos[:, 2]
-        return energy
 
     def predict(self, p: DoubleParams) -> dict[str, float]:
         omegas, shapes = _modes(p)
