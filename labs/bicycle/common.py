@@ -143,13 +143,17 @@ def lean_and_steer(trajectory: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     through its heading; steer is the steer hinge's angle with its sign flipped (the
     hinge's axis points up, the paper's down).
     """
+    return lean(trajectory), -trajectory.sensor("steer_angle")
+
+
+def lean(trajectory: Trajectory) -> np.ndarray:
+    """Lean phi (rad) over time, positive to the right: the rear frame's roll, the angle
+    of its up axis from the vertical plane through its heading (:func:`lean_and_steer`)."""
     forward = trajectory.sensor("rear_frame_forward")
     up = trajectory.sensor("rear_frame_up")
     heading = forward[:, :2] / np.linalg.norm(forward[:, :2], axis=1, keepdims=True)
     left = np.stack([-heading[:, 1], heading[:, 0]], axis=1)
-    lean = -np.arcsin(np.clip(np.sum(up[:, :2] * left, axis=1), -1.0, 1.0))
-    steer = -trajectory.sensor("steer_angle")
-    return lean, steer
+    return -np.arcsin(np.clip(np.sum(up[:, :2] * left, axis=1), -1.0, 1.0))
 
 
 def settled_index(trajectory: Trajectory, timeconst: float) -> int:

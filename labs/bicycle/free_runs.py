@@ -22,6 +22,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
+from labs.engine.blocks import Slope, record_blocks
 from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND
@@ -168,6 +169,41 @@ def weave_lead(speed: float, duration: float) -> float:
     return (modes["capsize"] - modes["weave_real"]) * duration / 2
 
 
+@dataclass
+class _Scan:
+    """What a run's lean gives, read a block at a time (:func:`_scan`)."""
+
+    #: whether |lean| passed FALLEN_LEAN
+    fell: bool
+    #: log|lean| against t over the second half (:func:`_second_half`)
+    late: Slope
+    #: the same while |lean| < LINEAR_LEAN (:func:`_linear_part`)
+    linear: Slope
+
+
+def _scan(trajectory: Trajectory, duration: float) -> _Scan:
+    """A run's lean phi (common.lean, rad) read a block at a time
+    (labs.engine.blocks.record_blocks): whether it fell, and the least-squares slopes
+    (1/s) of log|phi| against t over the second half and over its linear part, their
+    sums accumulated block by block (labs.engine.blocks.Slope: the line ``np.polyfit``
+    fits, rounded differently, a few eps apart), so that nothing the length of the run
+    is held."""
+    scan = _Scan(False, Slope(), Slope())
+    crossed = False
+    for block in record_blocks(trajectory):
+        t = block.time
+        lean = common.lean(block)
+        scan.fell |= bool(np.any(np.abs(lean) > FALLEN_LEAN))
+        late = _second_half(duration, t)
+        log_lean = np.log(np.abs(lean[late]))
+        scan.late.add(t[late], log_lean)
+        if not crossed:
+            linear = _linear_part(t, lean, duration)
+            crossed = bool(np.any(late & ~linear))
+            scan.linear.add(t[linear], np.log(np.abs(lean[linear])))
+    return scan
+
+
 @register
 class BicycleFreeRuns(System):
     name = "bicycle_free_runs"
@@ -291,14 +327,12 @@ class BicycleFreeRuns(System):
     def measure(self, trajectories: list[Trajectory], p: FreeRunParams) -> dict[str, float]:
         result = {}
         for case, trajectory in zip(CASES, trajectories, strict=True):
-            lean, _ = common.lean_and_steer(trajectory)
-            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
-            late = _second_half(p.duration_s, trajectory.time)
+            scan = _scan(trajectory, p.duration_s)
+            result[f"{case}_fell"] = float(scan.fell)
             if case == "stable":
-                result["stable_decay_rate"] = common.log_slope(trajectory.time[late], lean[late])
+                result["stable_decay_rate"] = scan.late.slope
             if case == "fast":
-                linear = _linear_part(trajectory.time, lean, p.duration_s)
-                result["fast_growth_rate"] = common.log_slope(trajectory.time[linear], lean[linear])
+                result["fast_growth_rate"] = scan.linear.slope
         return result
 
     def predict(self, p: FreeRunParams) -> dict[str, float]:
