@@ -247,22 +247,27 @@ def double_timestep(p: DoubleParams, accuracy: float) -> float:
     return min(rk4_timestep(fast_mode, accuracy), large)
 
 
-#: the fit's stride at most: every FIT_STRIDE-th sample of the modes case. The lab's step
-#: puts at least LARGE_RELEASE_STEPS_PER_PERIOD steps in the fastest period of either
+#: the fit's stride: every FIT_STRIDE-th sample of the modes case at least. The lab's
+#: step puts LARGE_RELEASE_STEPS_PER_PERIOD steps or more in the fastest period of either
 #: case (at any --accuracy), so the fit sees 6 samples or more a fast period (Nyquist:
 #: 2). Measured at the defaults (22 853 samples), the four fitted numbers moved from
 #: those of every sample by at most 3.9e-3 of their tolerances at stride 16 (1.7e-2 at
-#: 64)
+#: 64), the fit's CPU time 87 ms -> 10 ms
 FIT_STRIDE = 16
+#: past this many samples the stride grows so that the fit holds no more (a run 10x the
+#: default: 228 515 samples), down to FIT_SAMPLES_PER_TURN a turning period
+FIT_SAMPLES = 2048
 #: the fewest samples the fit keeps in the shortest turning period either rod shows
-#: (:func:`_fit_stride`): binds only at a step coarser than the lab's (``--timestep``)
-FIT_SAMPLES_PER_TURN = 16
+#: (:func:`_fit_stride`): 8, four times Nyquist's 2; it binds at a step coarser than the
+#: lab's (``--timestep``, the convergence study's 8h rung) and in a run 10x the default
+FIT_SAMPLES_PER_TURN = 8
 
 
 def _fit_stride(traj: Trajectory) -> int:
-    """FIT_STRIDE, or less where the record's own motion is faster: the shortest turning
-    period of the two rods (their rates' sign changes, two a period, counted over the
-    run a block at a time) over FIT_SAMPLES_PER_TURN samples. From the trajectory alone."""
+    """The larger of FIT_STRIDE and the stride that keeps FIT_SAMPLES samples, but at
+    most the shortest turning period of the two rods (their rates' sign changes, two a
+    period, counted over the run a block at a time) over FIT_SAMPLES_PER_TURN samples.
+    From the trajectory alone."""
     model = traj.model
     columns = [int(model.jnt_dofadr[model.joint(j).id]) for j in ("shoulder", "elbow")]
     changes = np.zeros(2)
@@ -273,8 +278,10 @@ def _fit_stride(traj: Trajectory) -> int:
             signs = np.vstack([last, signs])
         changes += np.count_nonzero(np.diff(signs, axis=0), axis=0)
         last = signs[-1:].copy()
+    n = traj.time.size
     periods = max(float(changes.max()) / 2, 1.0)
-    return int(max(1, min(FIT_STRIDE, traj.time.size / periods // FIT_SAMPLES_PER_TURN)))
+    wanted = max(FIT_STRIDE, math.ceil(n / FIT_SAMPLES))
+    return int(max(1, min(wanted, n / periods // FIT_SAMPLES_PER_TURN)))
 
 
 def _fit_samples(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
