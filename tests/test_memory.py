@@ -10,6 +10,7 @@ sums are now accumulated block by block (not ``np.polyfit``'s LAPACK rounding).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import tracemalloc
 
@@ -123,12 +124,49 @@ def _whole_run(name: str, trajectories: list, p) -> dict[str, float]:
             "max_tilt_below": peaks[1],
             **{key: max(d[key] for d in drifts) for key in drifts[0]},
         }
+    if name == "double_pendulum":
+        small, large = trajectories[:2]
+        theta1 = small.named.qpos["shoulder"]
+        omegas, amplitudes = measure.frequencies(
+            small.time, np.stack([theta1, theta1 + small.named.qpos["elbow"]], 1), 2
+        )
+        energy = np.zeros(large.time.size)
+        for body, mass in (("upper", p.upper_mass), ("lower", p.lower_mass)):
+            pos, vel = large.sensor(f"{body}_pos"), large.sensor(f"{body}_vel")
+            energy += 0.5 * mass * np.sum(vel**2, axis=1) + mass * p.g * pos[:, 2]
+        rest = -(p.upper_mass + p.lower_mass) * p.g * p.upper_length - p.lower_mass * p.g * (
+            p.upper_length + p.lower_length
+        )
+        return {
+            "slow_mode_frequency": float(omegas[0]),
+            "fast_mode_frequency": float(omegas[1]),
+            "slow_mode_shape": float(amplitudes[0, 1] / amplitudes[0, 0]),
+            "fast_mode_shape": float(amplitudes[1, 1] / amplitudes[1, 0]),
+            "energy_drift": float(np.max(np.abs(energy - energy[0])) / abs(energy[0] - rest)),
+        }
+    if name == "bicycle_free_runs":
+        from labs.bicycle import common as bicycle
+        from labs.bicycle.free_runs import CASES, FALLEN_LEAN, _linear_part, _second_half
+
+        result = {}
+        for case, traj in zip(CASES, trajectories, strict=True):
+            lean, _ = bicycle.lean_and_steer(traj)
+            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
+            late = _second_half(p.duration_s, traj.time)
+            if case == "stable":
+                result["stable_decay_rate"] = bicycle.log_slope(traj.time[late], lean[late])
+            if case == "fast":
+                linear = _linear_part(traj.time, lean, p.duration_s)
+                result["fast_growth_rate"] = bicycle.log_slope(traj.time[linear], lean[linear])
+        return result
     raise KeyError(name)
 
 
-def _simulated(registry, name: str, values: dict | None = None):
+def _simulated(registry, name: str, values: dict | None = None, longer: dict | None = None):
+    """The point's trajectories; ``longer`` sets parameters past their declared ranges
+    (a run 10x the bicycle's longest), as the lab's own code would read them."""
     system = registry.get(name)
-    p = system.params(values or {})
+    p = dataclasses.replace(system.params(values or {}), **(longer or {}))
     point = compare._prepare(system, p, None, None, None)
     return system, p, compare.simulate_points(system, [point])[0]
 
@@ -169,6 +207,46 @@ def test_tops_read_in_blocks_give_the_whole_runs_numbers(registry, monkeypatch, 
     assert {key: blocked[key] for key in whole} == whole
 
 
+#: the double pendulum's modes fit reads every 16th sample (labs.pendulum.double_pendulum
+#: FIT_STRIDE): its numbers moved from the fit of every sample by at most 3.9e-3 of their
+#: tolerances at the defaults (the fast mode's shape), 8.8e-2 at the convergence study's
+#: 8h rung; a tenth of the tolerance bounds the change
+DECIMATION_SHARE = 0.1
+
+
+def test_double_pendulum_read_in_blocks_gives_the_whole_runs_numbers(registry, monkeypatch):
+    system, p, trajectories = _simulated(registry, "double_pendulum")
+    whole = _whole_run("double_pendulum", trajectories, p)
+    default = system.measure(trajectories, p)
+    # 997 samples a block: the stride's rows continue across the blocks' edges, so the
+    # fit is given the same samples, and the energy the same values, as in 8192's
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    assert trajectories[0].time.size > 20 * 997
+    assert system.measure(trajectories, p) == default
+    assert default["energy_drift"] == whole.pop("energy_drift")
+    tolerances = {q.name: q.tolerance(p, trajectories[0].timestep) for q in system.quantities}
+    changes = {key: abs(default[key] / value - 1) / tolerances[key] for key, value in whole.items()}
+    assert max(changes.values()) < DECIMATION_SHARE, changes
+    # and the decimation is not nothing: the fit of every sample differs
+    assert max(changes.values()) > 0.0
+
+
+def test_bicycle_free_runs_read_in_blocks_give_the_whole_runs_numbers(registry, monkeypatch):
+    # 997 samples a block: each run of 24 k samples is 25 blocks, the second half's start
+    # and the fast run's linear window's end inside blocks
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    system, p, trajectories = _simulated(registry, "bicycle_free_runs")
+    blocked = system.measure(trajectories, p)
+    whole = _whole_run("bicycle_free_runs", trajectories, p)
+    for key in ("stable_decay_rate", "fast_growth_rate"):
+        # the slope of log|lean| (about -6 to -3) over a window of 3 to 6 s: the blocked
+        # sums' rounding is a few eps of max|log lean| / window (measured 1.7e-16 and
+        # 3.9e-15 relative, 5.6e-16 1/s at most); SLOPE_ROUNDING (18 eps) of 6 / 3 s
+        assert blocked[key] == pytest.approx(whole.pop(key), rel=0, abs=SLOPE_ROUNDING * 2.0)
+    assert blocked == {**blocked, **whole}
+    assert whole == {"slow_fell": 1.0, "stable_fell": 0.0, "fast_fell": 0.0}
+
+
 def _measurement_peak(measured) -> int:
     """Python's peak allocation (tracemalloc: numpy's arrays included) while ``measured()``
     runs, in bytes."""
@@ -181,15 +259,25 @@ def _measurement_peak(measured) -> int:
 
 
 @pytest.mark.parametrize(
-    "name, run_length",
+    "name, run_length, values",
     [
-        ("heavy_top_steady", "periods"),
-        ("heavy_top_nutation", "nutations"),
-        ("gyroscope", "periods"),
+        ("heavy_top_steady", "periods", {}),
+        ("heavy_top_nutation", "nutations", {}),
+        ("gyroscope", "periods", {}),
+        # the modes fit holds at most FIT_SAMPLES (2048) samples of the small release,
+        # more only to keep 8 a turning period: 1428 at the defaults, 3873 at 10x (the
+        # 1/59 of the run's samples that the fit and its spectrum then hold: 4.2 B a
+        # sample of the run measured); the energy a block's
+        ("double_pendulum", "slow_periods", {}),
+        # 120 s, four times its range's longest (30 s): there the default's fast run
+        # (capsize root 0.143 1/s) leans past the linear range before the second half,
+        # which leaves its growth rate nothing to be read on; just above v_c (6.1 m/s:
+        # 0.012 1/s, below the range's 6.5) with half the lean rate it stays in it
+        ("bicycle_free_runs", "duration_s", {"fast_speed": 6.1, "lean_rate": 0.005}),
     ],
 )
 def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
-    registry, monkeypatch, name, run_length
+    registry, monkeypatch, name, run_length, values
 ):
     # the default run and one 10x longer, read 1500 samples a block (so that both are at
     # least two whole blocks: 3.4 k to 7.5 k samples at the defaults; the blocks after
@@ -206,7 +294,9 @@ def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
     default = getattr(registry.get(name).params(), run_length)
     peaks, samples = {}, {}
     for factor in (1, 10):
-        system, p, trajectories = _simulated(registry, name, {run_length: factor * default})
+        system, p, trajectories = _simulated(
+            registry, name, longer={**values, run_length: factor * default}
+        )
         samples[factor] = trajectories[0].time.size
         assert samples[factor] > 2 * 1500
         readings = (
