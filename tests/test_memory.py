@@ -162,12 +162,20 @@ def _whole_run(name: str, trajectories: list, p) -> dict[str, float]:
     raise KeyError(name)
 
 
-def _simulated(registry, name: str, values: dict | None = None, longer: dict | None = None):
+def _simulated(
+    registry,
+    name: str,
+    values: dict | None = None,
+    longer: dict | None = None,
+    lengthened: float = 1.0,
+):
     """The point's trajectories; ``longer`` sets parameters past their declared ranges
-    (a run 10x the bicycle's longest), as the lab's own code would read them."""
+    (a run 10x the bicycle's longest), as the lab's own code would read them;
+    ``lengthened`` multiplies the run's default duration."""
     system = registry.get(name)
     p = dataclasses.replace(system.params(values or {}), **(longer or {}))
-    point = compare._prepare(system, p, None, None, None)
+    duration = None if lengthened == 1.0 else lengthened * system.duration(p)
+    point = compare._prepare(system, p, None, None, duration, own=True)
     return system, p, compare.simulate_points(system, [point])[0]
 
 
@@ -264,6 +272,11 @@ def _measurement_peak(measured) -> int:
         ("heavy_top_steady", "periods", {}),
         ("heavy_top_nutation", "nutations", {}),
         ("gyroscope", "periods", {}),
+        # its duration (no parameter sets it): the sweep's fits (blocked QR least
+        # squares) and the threshold refinement's 12 runs, made inside the measurement
+        # and streamed (labs.engine.threshold, stream=True), read a block at a time; its
+        # 2041 samples a case read 800 at a time, streamed 800 steps at a time
+        ("sleeping_top", None, {}),
         # the modes fit holds at most FIT_SAMPLES (2048) samples of the small release,
         # more only to keep 8 a turning period: 1428 at the defaults, 3873 at 10x (the
         # 1/59 of the run's samples that the fit and its spectrum then hold: 4.2 B a
@@ -290,15 +303,21 @@ def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
     # peak by tens of kB at most (0.5 kB a block measured, up to their bounds): 0.2 to
     # 0.6 B a sample here (the peaks 1.08x to 1.13x at 10x the steps). Each reading is
     # made once before its peak is taken (a model's first reading keeps 0.8 kB a block)
-    monkeypatch.setattr(blocks, "READ_SAMPLES", 1500)
-    default = getattr(registry.get(name).params(), run_length)
+    from labs.engine import simulate
+
+    block = 1500 if run_length else 800
+    monkeypatch.setattr(blocks, "READ_SAMPLES", block)
+    monkeypatch.setattr(simulate, "STREAM_STEPS", block)
     peaks, samples = {}, {}
     for factor in (1, 10):
-        system, p, trajectories = _simulated(
-            registry, name, longer={**values, run_length: factor * default}
-        )
+        if run_length is None:
+            system, p, trajectories = _simulated(registry, name, values, lengthened=factor)
+        else:
+            default = getattr(registry.get(name).params(), run_length)
+            longer = {**values, run_length: factor * default}
+            system, p, trajectories = _simulated(registry, name, longer=longer)
         samples[factor] = trajectories[0].time.size
-        assert samples[factor] > 2 * 1500
+        assert samples[factor] > 2 * block
         readings = (
             functools.partial(system.measure, trajectories, p),
             functools.partial(_whole_run, name, trajectories, p),

@@ -202,6 +202,7 @@ def simulate(
     controls: np.ndarray | None = None,
     control_spec: int = mujoco.mjtState.mjSTATE_CTRL,
     nthread: int | None = None,
+    stream: bool = False,
 ) -> list[Trajectory]:
     """Simulate ``nbatch`` cases for ``nstep`` steps each and return their trajectories.
 
@@ -216,6 +217,9 @@ def simulate(
         by default, or e.g. mjSTATE_XFRC_APPLIED for Cartesian forces on bodies, which
         the force sensors then see as external (an actuator's force is not).
       nthread: threads for rollout (default: one per CPU, at most one per case).
+      stream: the records streamed to a temporary file whatever their size (past
+        :data:`STREAM_BYTES` they always are): for runs made inside a measurement and
+        read a block at a time, whose memory must not grow with their length.
 
     Raises:
       SimulationFailed: MuJoCo warned during the run, or a recorded time did not advance
@@ -239,7 +243,7 @@ def simulate(
             # one more step than asked (see the module docstring): hold the last control
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
     width = initial_states.shape[1] + model_list[0].nsensordata + nu
-    if recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
+    if stream or recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
     datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]

@@ -66,11 +66,15 @@ def runs_between(
     low: tuple[float, Trajectory | _Seed],
     high: tuple[float, Trajectory | _Seed],
     values: Sequence[float],
+    *,
+    stream: bool = False,
 ) -> list[Trajectory]:
     """Runs at ``values`` between two simulated runs, in one rollout, as long as they.
 
     Each starts from the two runs' first states interpolated linearly in the parameter;
-    their poses must agree (only velocities may depend on the parameter).
+    their poses must agree (only velocities may depend on the parameter). ``stream``: their
+    records go to a temporary file (labs.engine.simulate.simulate), for a ``growth`` that
+    reads them a block at a time.
     """
     import mujoco
 
@@ -89,7 +93,7 @@ def runs_between(
         data.qvel[:] = (1 - f) * a.qvel + f * b.qvel
         data.act[:] = a.act
         rows.append(state_of(model, data))
-    return simulate(model, np.array(rows), a.samples - 1)
+    return simulate(model, np.array(rows), a.samples - 1, stream=stream)
 
 
 def refine_threshold(
@@ -100,11 +104,14 @@ def refine_threshold(
     rounds: int,
     points: int,
     name: str = "the parameter",
+    stream: bool = False,
 ) -> Threshold:
     """Where ``growth`` (positive below the threshold, negative above) changes sign.
 
     ``values`` ascending, one run each. Raises ValueError (the engine reports it as a
     measurement failure) unless the grid shows exactly one change from growing to bounded.
+    ``stream``: the refinement's runs are streamed (:func:`runs_between`), for a
+    ``growth`` that reads its run a block at a time.
     """
     x = [float(v) for v in values]
     g = [growth(r) for r in runs]
@@ -126,7 +133,7 @@ def refine_threshold(
     low, high = (x[k], _seed(runs[k]), g[k]), (x[k + 1], _seed(runs[k + 1]), g[k + 1])
     for _ in range(rounds):
         inner = np.linspace(low[0], high[0], points + 2)[1:-1].tolist()
-        new = runs_between(low[:2], high[:2], inner)
+        new = runs_between(low[:2], high[:2], inner, stream=stream)
         rates = [growth(r) for r in new]
         seeds = [_seed(r) for r in new]
         del new

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import top as theory
+from labs.engine.blocks import Stitcher, record_blocks
 from labs.engine.errors import InputError
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
 from labs.engine.threshold import Threshold, refine_threshold
@@ -152,19 +153,42 @@ def _fitted_discriminant(traj: Trajectory) -> float:
     nutates, bounded) when it is negative. xi' is exact (e3' = w x e3 from the sensors),
     xi'' its central difference; the complex least squares runs over the samples before
     the tilt first reaches :data:`LINEAR_TILT`. Nothing but the trajectory enters.
+
+    Read a block at a time (labs.engine.blocks.record_blocks), each block with the two
+    samples before it in front (blocks.Stitcher: every central difference inside one),
+    the least squares accumulated as the triangular factor R of the rows [xi', xi | xi'']
+    so far (QR of R stacked on the next block's rows: a streamed Householder least
+    squares, backward stable as lstsq's SVD, rounded differently), so that the fit holds
+    one block's signals.
     """
-    e3 = traj.sensor("axis3")
-    rate = np.cross(traj.sensor("omega_world"), e3)
-    xi = e3[:, 0] + 1j * e3[:, 1]
-    xi_rate = rate[:, 0] + 1j * rate[:, 1]
-    large = np.flatnonzero(np.abs(xi) >= LINEAR_TILT)
-    end = int(large[0]) if large.size else xi.size
+    h = traj.timestep
+    stitch = Stitcher(2)
+    factor = np.zeros((0, 3), dtype=complex)
+    first = 0  # the global index of the first sample of the stitched block
+    end = None  # the first sample whose tilt reaches LINEAR_TILT
+    for block in record_blocks(traj):
+        e3 = block.sensor("axis3")
+        rate = np.cross(block.sensor("omega_world"), e3)
+        xi = e3[:, 0] + 1j * e3[:, 1]
+        signals = stitch(np.stack([xi, rate[:, 0] + 1j * rate[:, 1]], axis=1))
+        start = first + signals.shape[0] - xi.size  # the block's own first sample
+        large = np.flatnonzero(np.abs(xi) >= LINEAR_TILT)
+        if large.size:
+            end = start + int(large[0])
+        # central samples k (global) with k - 1 and k + 1 in the stitched block, k <= end - 2
+        last = signals.shape[0] - 2 if end is None else min(signals.shape[0] - 2, end - 2 - first)
+        if last >= 1:
+            s_xi, s_rate = signals[:, 0], signals[:, 1]
+            second = (s_rate[2 : last + 2] - s_rate[:last]) / (2 * h)
+            rows = np.stack([s_rate[1 : last + 1], s_xi[1 : last + 1], second], axis=1)
+            factor = np.linalg.qr(np.vstack([factor, rows]), mode="r")
+        first = start + xi.size - min(2, start + xi.size)
+        if end is not None:
+            break
+    end = traj.time.size if end is None else end
     if end < 20:
         raise ValueError(f"the tilt reached {LINEAR_TILT} rad within {end} samples")
-    h = traj.timestep
-    second = (xi_rate[2:end] - xi_rate[: end - 2]) / (2 * h)
-    design = np.stack([xi_rate[1 : end - 1], xi[1 : end - 1]], axis=1)
-    (a, b), *_ = np.linalg.lstsq(design, second, rcond=None)
+    a, b = np.linalg.solve(np.triu(factor[:2, :2]), factor[:2, 2])
     return float((a * a + 4 * b).real)
 
 
@@ -422,6 +446,8 @@ class SleepingTop(System):
             rounds=REFINE_ROUNDS,
             points=REFINE_POINTS,
             name="the spin",
+            # the refinement's runs streamed, each read a block at a time by the fit
+            stream=True,
         )
 
     def measure(self, trajectories: list[Trajectory], p: SleepingParams) -> dict[str, float]:
