@@ -255,6 +255,48 @@ def test_bicycle_free_runs_read_in_blocks_give_the_whole_runs_numbers(registry, 
     assert whole == {"slow_fell": 1.0, "stable_fell": 0.0, "fast_fell": 0.0}
 
 
+def _discriminant_whole(traj) -> float:
+    """sleeping_top's fitted discriminant as it was: the whole run's signals, lstsq."""
+    from labs.top.sleeping_top import LINEAR_TILT
+
+    e3 = traj.sensor("axis3")
+    rate = np.cross(traj.sensor("omega_world"), e3)
+    xi = e3[:, 0] + 1j * e3[:, 1]
+    xi_rate = rate[:, 0] + 1j * rate[:, 1]
+    large = np.flatnonzero(np.abs(xi) >= LINEAR_TILT)
+    end = int(large[0]) if large.size else xi.size
+    second = (xi_rate[2:end] - xi_rate[: end - 2]) / (2 * traj.timestep)
+    design = np.stack([xi_rate[1 : end - 1], xi[1 : end - 1]], axis=1)
+    (a, b), *_ = np.linalg.lstsq(design, second, rcond=None)
+    return float((a * a + 4 * b).real)
+
+
+#: the streamed QR least squares against lstsq's SVD: both backward stable, so the
+#: discriminant a^2 + 4 b (1/s^2) is rounded at a few eps of its terms' scale, the spin
+#: squared (a ~ I3 w3/I1; near the threshold a^2 and 4 b cancel, the discriminant's own
+#: cancellation); measured 2.6e-17 to 4.4e-16 of w3^2 over the sweep's 12 runs (997
+#: samples a block): about 10x that, 4e-15
+DISCRIMINANT_ROUNDING = 4e-15
+
+
+def test_sleeping_tops_fit_read_in_blocks_is_the_whole_runs_least_squares(registry, monkeypatch):
+    from labs.top.sleeping_top import _fitted_discriminant
+
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    system, p, trajectories = _simulated(registry, "sleeping_top")
+    sweep = trajectories[: int(p.sweep_points)]
+    gaps, signs = [], []
+    for traj in sweep:
+        whole = _discriminant_whole(traj)
+        blocked = _fitted_discriminant(traj)
+        omega = traj.sensor("omega_world")[0, 2]  # the spin: a ~ I3 w3/I1 scales with it
+        gaps.append(abs(blocked - whole) / omega**2)
+        signs.append((blocked > 0, whole > 0))
+    assert max(gaps) < DISCRIMINANT_ROUNDING, gaps
+    # falls below the threshold, nutates above: both readings see the same sign change
+    assert all(a == b for a, b in signs) and len({a for a, _ in signs}) == 2
+
+
 def _measurement_peak(measured) -> int:
     """Python's peak allocation (tracemalloc: numpy's arrays included) while ``measured()``
     runs, in bytes."""
