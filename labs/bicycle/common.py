@@ -151,9 +151,11 @@ def lean(trajectory: Trajectory) -> np.ndarray:
     of its up axis from the vertical plane through its heading (:func:`lean_and_steer`)."""
     forward = trajectory.sensor("rear_frame_forward")
     up = trajectory.sensor("rear_frame_up")
-    heading = forward[:, :2] / np.linalg.norm(forward[:, :2], axis=1, keepdims=True)
-    left = np.stack([-heading[:, 1], heading[:, 0]], axis=1)
-    return -np.arcsin(np.clip(np.sum(up[:, :2] * left, axis=1), -1.0, 1.0))
+    # the up axis on the heading's left (-f_y, f_x)/|f_xy|, as two columns' products
+    # (np.hypot for the norm: one rounding, where the stacked arrays had made 5 temporaries)
+    fx, fy = forward[:, 0], forward[:, 1]
+    left = (up[:, 1] * fx - up[:, 0] * fy) / np.hypot(fx, fy)
+    return -np.arcsin(np.clip(left, -1.0, 1.0))
 
 
 def settled_index(trajectory: Trajectory, timeconst: float) -> int:

@@ -181,26 +181,27 @@ class _Scan:
     linear: Slope
 
 
-def _scan(trajectory: Trajectory, duration: float) -> _Scan:
+def _scan(trajectory: Trajectory, duration: float, case: str) -> _Scan:
     """A run's lean phi (common.lean, rad) read a block at a time
-    (labs.engine.blocks.record_blocks): whether it fell, and the least-squares slopes
-    (1/s) of log|phi| against t over the second half and over its linear part, their
-    sums accumulated block by block (labs.engine.blocks.Slope: the line ``np.polyfit``
-    fits, rounded differently, a few eps apart), so that nothing the length of the run
-    is held."""
+    (labs.engine.blocks.record_blocks): whether it fell, and the least-squares slope
+    (1/s) of log|phi| against t the ``case`` reads: the stable run's over the second half,
+    the fast run's over its linear part; their sums accumulated block by block
+    (labs.engine.blocks.Slope: the line ``np.polyfit`` fits, rounded differently, a few
+    eps apart), so that nothing the length of the run is held."""
     scan = _Scan(False, Slope(), Slope())
-    crossed = False
+    crossed = case != "fast"
     for block in record_blocks(trajectory):
         t = block.time
         lean = common.lean(block)
-        scan.fell |= bool(np.any(np.abs(lean) > FALLEN_LEAN))
-        late = _second_half(duration, t)
-        log_lean = np.log(np.abs(lean[late]))
-        scan.late.add(t[late], log_lean)
+        magnitude = np.abs(lean)
+        scan.fell |= bool(np.any(magnitude > FALLEN_LEAN))
+        if case == "stable":
+            late = _second_half(duration, t)
+            scan.late.add(t[late], np.log(magnitude[late]))
         if not crossed:
             linear = _linear_part(t, lean, duration)
-            crossed = bool(np.any(late & ~linear))
-            scan.linear.add(t[linear], np.log(np.abs(lean[linear])))
+            crossed = bool(np.any(_second_half(duration, t) & ~linear))
+            scan.linear.add(t[linear], np.log(magnitude[linear]))
     return scan
 
 
@@ -327,7 +328,7 @@ class BicycleFreeRuns(System):
     def measure(self, trajectories: list[Trajectory], p: FreeRunParams) -> dict[str, float]:
         result = {}
         for case, trajectory in zip(CASES, trajectories, strict=True):
-            scan = _scan(trajectory, p.duration_s)
+            scan = _scan(trajectory, p.duration_s, case)
             result[f"{case}_fell"] = float(scan.fell)
             if case == "stable":
                 result["stable_decay_rate"] = scan.late.slope
