@@ -339,11 +339,12 @@ class BicycleFreeRuns(System):
     def predict(self, p: FreeRunParams) -> dict[str, float]:
         t = np.linspace(0.0, p.duration_s, 4001)
         late = _second_half(p.duration_s, t)
-        result = {}
+        result, leans = {}, {}
         for case, speed in _speeds(p).items():
-            lean = theory.lean_response(speed, p.lean_rate, t)
-            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
-        stable = theory.lean_response(p.stable_speed, p.lean_rate, t[late])
+            leans[case] = theory.lean_response(speed, p.lean_rate, t)
+            result[f"{case}_fell"] = float(np.any(np.abs(leans[case]) > FALLEN_LEAN))
+        # the stable run's response over the second half: its samples of the whole run's
+        stable = leans["stable"][late]
         result["stable_decay_rate"] = common.log_slope(t[late], stable)
         result["fast_growth_rate"] = theory.max_growth_rate(p.fast_speed)
         return result
