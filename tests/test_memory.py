@@ -6,6 +6,11 @@ The reference measurements below are the tops' measurements as they were, over t
 run's signals at once (``top_signals`` of the whole trajectory): the blocked ones must give
 the same numbers bit for bit, except the precession rates, a least-squares slope whose
 sums are now accumulated block by block (not ``np.polyfit``'s LAPACK rounding).
+
+The long-record labs likewise: ``double_pendulum`` (its energy bit for bit, its modes fit
+on a stride of the record, within a tenth of its tolerances), ``bicycle_free_runs`` (its
+outcomes bit for bit, its log-slopes in round-off) and ``sleeping_top`` (its fit a
+streamed QR least squares, in round-off; its threshold refinement's runs streamed).
 """
 
 from __future__ import annotations
