@@ -456,7 +456,7 @@ def run_many(
     cache = _ModelCache()
     prepared = []
     for v in points:
-        with lab_hook(system, "check"):
+        with lab_hook(system, "check"), one_blas_thread():
             p = system.params(v)
         prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
     check_points(system, prepared, {"timestep": timestep, "duration": duration})
@@ -485,7 +485,10 @@ def one_blas_thread() -> Any:
     dynlab sets: a threadpoolctl limiter, used as a context (``with one_blas_thread():``,
     the previous limits restored on leaving the block: the measurements and closed forms
     run there) or held (the interactive server sets it when it starts and gives the
-    threads back with ``restore_original_limits()`` when it closes).
+    threads back with ``restore_original_limits()`` when it closes). The labs' ``check``
+    hooks run under it too (``params``): bicycle_free_runs' check evaluates the linear
+    theory's lean at 4001 times, 7.7 ms of CPU with two threads against 1.7 ms with one
+    (load 20).
 
     Their least-squares fits (``np.polyfit``, ``np.linalg.lstsq``, scipy's fits) are a few
     columns against 10^3-10^5 samples, too small to split: on this 2-core machine (load
@@ -615,7 +618,7 @@ def convergence_ladder(
     """The rungs of the system's convergence study at ``values``; ``cache``: the compiled
     models to reuse (a validation's run's: its model is not compiled again for the
     ladder)."""
-    with lab_hook(system, "check"):
+    with lab_hook(system, "check"), one_blas_thread():
         p = system.params(values)
     study = system.convergence
     quantity = system.quantity(study.quantity)
@@ -636,7 +639,7 @@ def convergence_ladder(
         else:
             value = getattr(p, study.parameter) * factor
             point = dataclasses.replace(p, **{study.parameter: value})
-            with lab_hook(system, "check"):
+            with lab_hook(system, "check"), one_blas_thread():
                 system.check(point)
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
@@ -746,7 +749,7 @@ def prepare_default(
 ) -> _Prepared:
     """The run at the defaults, prepared and checked against the budget (its model kept
     in ``cache``, if given, for the convergence ladder's rungs)."""
-    with lab_hook(system, "check"):
+    with lab_hook(system, "check"), one_blas_thread():
         p = system.params(None)
     point = _prepare(system, p, None, None, None, cache or _ModelCache(), accuracy)
     check_points(system, [point], {"timestep": None, "duration": None})
