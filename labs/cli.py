@@ -811,8 +811,14 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
             results,
             [t.follow_up for t in timings],
             wall_time=validated - start,
+            timed=True,
         )
     wall = time.perf_counter() - start
+    # the figures the index shows (measured as it was written; the rename after it is
+    # milliseconds), so that the printed time and the report's are the same numbers
+    pages = staging.pages_time if staging is not None else None
+    if pages is not None:
+        wall = validated - start + pages
     if args.json:
         _print_json(document)
     else:
@@ -848,7 +854,7 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
         )
         timing = (
             f"{wall:.1f} s (validation with the report's figures, sweeps and views "
-            f"{validated - start:.1f} s, pages {start + wall - validated:.1f} s)"
+            f"{validated - start:.1f} s, pages {wall - (validated - start):.1f} s)"
             if report is not None
             else f"{wall:.1f} s"
         )
@@ -964,7 +970,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
             f"{args.repeat} interleaved turns (more for a short case, {args.min_seconds:g} s "
             "of CPU a side); own: engine minus rollout; ratio: engine/rollout, the median of "
             "the turns' ratios, turns: their smallest and largest; sim: the engine's "
-            "simulation alone (rollout, records, checks; no measurement) over rollout",
+            "simulation alone (rollout, records, checks; no measurement) over rollout; "
+            "the engine keeps compiled models and scratch MjData between runs: cold: a "
+            "run after forgetting them (a process's first run) over rollout",
             _width(),
         )
     )
@@ -980,13 +988,23 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     f"{r['ratio']:.3f}",
                     f"{r['ratio_min']:.2f}-{r['ratio_max']:.2f}",
                     f"{r['simulation_ratio']:.3f}" if "simulation_ratio" in r else "",
+                    f"{r['cold_ratio']:.3f}" if "cold_ratio" in r else "",
                 ]
                 for r in rows
             ],
-            ["case", "steps", "rollout", "engine", "own", "ratio", "turns", "sim"],
+            ["case", "steps", "rollout", "engine", "own", "ratio", "turns", "sim", "cold"],
             wrap=[0],
         )
     )
+    for r in rows:
+        if r.get("bare", "rollout") != "rollout":
+            print(
+                textwrap.fill(
+                    f"{r['case']}: the bare side is {r['bare']} (the engine compiles on "
+                    f"every turn): {r['bare_reason']}",
+                    _width(),
+                )
+            )
     differ = [r["case"] for r in rows if r.get("same_physics") is False]
     if differ:
         print(

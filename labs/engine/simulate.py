@@ -203,6 +203,7 @@ def simulate(
     control_spec: int = mujoco.mjtState.mjSTATE_CTRL,
     nthread: int | None = None,
     stream: bool = False,
+    scratch: str | None = None,
 ) -> list[Trajectory]:
     """Simulate ``nbatch`` cases for ``nstep`` steps each and return their trajectories.
 
@@ -220,6 +221,8 @@ def simulate(
       stream: the records streamed to a temporary file whatever their size (past
         :data:`STREAM_BYTES` they always are): for runs made inside a measurement and
         read a block at a time, whose memory must not grow with their length.
+      scratch: the model file, to roll out on this thread's kept ``MjData`` of the models'
+        sizes (labs/engine/kept.py: 0.5 ms an ``MjData`` saved); None: fresh ones.
 
     Raises:
       SimulationFailed: MuJoCo warned during the run, or a recorded time did not advance
@@ -246,7 +249,12 @@ def simulate(
     if stream or recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
-    datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    if scratch is None:
+        datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
+    else:
+        from labs.engine import kept
+
+        datas = kept.scratch(model_list[0], scratch, nthread)
     records, written = _state_records(initial_states, nstep)
     with mujoco_warnings_collected() as messages:
         _, sensordata = rollout.rollout(
