@@ -6,10 +6,16 @@ The reference measurements below are the tops' measurements as they were, over t
 run's signals at once (``top_signals`` of the whole trajectory): the blocked ones must give
 the same numbers bit for bit, except the precession rates, a least-squares slope whose
 sums are now accumulated block by block (not ``np.polyfit``'s LAPACK rounding).
+
+The long-record labs likewise: ``double_pendulum`` (its energy bit for bit, its modes fit
+on a stride of the record, within a tenth of its tolerances), ``bicycle_free_runs`` (its
+outcomes bit for bit, its log-slopes in round-off) and ``sleeping_top`` (its fit a
+streamed QR least squares, in round-off; its threshold refinement's runs streamed).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import tracemalloc
 
@@ -123,13 +129,58 @@ def _whole_run(name: str, trajectories: list, p) -> dict[str, float]:
             "max_tilt_below": peaks[1],
             **{key: max(d[key] for d in drifts) for key in drifts[0]},
         }
+    if name == "double_pendulum":
+        small, large = trajectories[:2]
+        theta1 = small.named.qpos["shoulder"]
+        omegas, amplitudes = measure.frequencies(
+            small.time, np.stack([theta1, theta1 + small.named.qpos["elbow"]], 1), 2
+        )
+        energy = np.zeros(large.time.size)
+        for body, mass in (("upper", p.upper_mass), ("lower", p.lower_mass)):
+            pos, vel = large.sensor(f"{body}_pos"), large.sensor(f"{body}_vel")
+            energy += 0.5 * mass * np.sum(vel**2, axis=1) + mass * p.g * pos[:, 2]
+        rest = -(p.upper_mass + p.lower_mass) * p.g * p.upper_length - p.lower_mass * p.g * (
+            p.upper_length + p.lower_length
+        )
+        return {
+            "slow_mode_frequency": float(omegas[0]),
+            "fast_mode_frequency": float(omegas[1]),
+            "slow_mode_shape": float(amplitudes[0, 1] / amplitudes[0, 0]),
+            "fast_mode_shape": float(amplitudes[1, 1] / amplitudes[1, 0]),
+            "energy_drift": float(np.max(np.abs(energy - energy[0])) / abs(energy[0] - rest)),
+        }
+    if name == "bicycle_free_runs":
+        from labs.bicycle import common as bicycle
+        from labs.bicycle.free_runs import CASES, FALLEN_LEAN, _linear_part, _second_half
+
+        result = {}
+        for case, traj in zip(CASES, trajectories, strict=True):
+            lean, _ = bicycle.lean_and_steer(traj)
+            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
+            late = _second_half(p.duration_s, traj.time)
+            if case == "stable":
+                result["stable_decay_rate"] = bicycle.log_slope(traj.time[late], lean[late])
+            if case == "fast":
+                linear = _linear_part(traj.time, lean, p.duration_s)
+                result["fast_growth_rate"] = bicycle.log_slope(traj.time[linear], lean[linear])
+        return result
     raise KeyError(name)
 
 
-def _simulated(registry, name: str, values: dict | None = None):
+def _simulated(
+    registry,
+    name: str,
+    values: dict | None = None,
+    longer: dict | None = None,
+    lengthened: float = 1.0,
+):
+    """The point's trajectories; ``longer`` sets parameters past their declared ranges
+    (a run 10x the bicycle's longest), as the lab's own code would read them;
+    ``lengthened`` multiplies the run's default duration."""
     system = registry.get(name)
-    p = system.params(values or {})
-    point = compare._prepare(system, p, None, None, None)
+    p = dataclasses.replace(system.params(values or {}), **(longer or {}))
+    duration = None if lengthened == 1.0 else lengthened * system.duration(p)
+    point = compare._prepare(system, p, None, None, duration, own=True)
     return system, p, compare.simulate_points(system, [point])[0]
 
 
@@ -169,6 +220,88 @@ def test_tops_read_in_blocks_give_the_whole_runs_numbers(registry, monkeypatch, 
     assert {key: blocked[key] for key in whole} == whole
 
 
+#: the double pendulum's modes fit reads every 16th sample (labs.pendulum.double_pendulum
+#: FIT_STRIDE): its numbers moved from the fit of every sample by at most 3.9e-3 of their
+#: tolerances at the defaults (the fast mode's shape), 8.8e-2 at the convergence study's
+#: 8h rung; a tenth of the tolerance bounds the change
+DECIMATION_SHARE = 0.1
+
+
+def test_double_pendulum_read_in_blocks_gives_the_whole_runs_numbers(registry, monkeypatch):
+    system, p, trajectories = _simulated(registry, "double_pendulum")
+    whole = _whole_run("double_pendulum", trajectories, p)
+    default = system.measure(trajectories, p)
+    # 997 samples a block: the stride's rows continue across the blocks' edges, so the
+    # fit is given the same samples, and the energy the same values, as in 8192's
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    assert trajectories[0].time.size > 20 * 997
+    assert system.measure(trajectories, p) == default
+    assert default["energy_drift"] == whole.pop("energy_drift")
+    tolerances = {q.name: q.tolerance(p, trajectories[0].timestep) for q in system.quantities}
+    changes = {key: abs(default[key] / value - 1) / tolerances[key] for key, value in whole.items()}
+    assert max(changes.values()) < DECIMATION_SHARE, changes
+    # and the decimation is not nothing: the fit of every sample differs
+    assert max(changes.values()) > 0.0
+
+
+def test_bicycle_free_runs_read_in_blocks_give_the_whole_runs_numbers(registry, monkeypatch):
+    # 997 samples a block: each run of 24 k samples is 25 blocks, the second half's start
+    # and the fast run's linear window's end inside blocks
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    system, p, trajectories = _simulated(registry, "bicycle_free_runs")
+    blocked = system.measure(trajectories, p)
+    whole = _whole_run("bicycle_free_runs", trajectories, p)
+    for key in ("stable_decay_rate", "fast_growth_rate"):
+        # the slope of log|lean| (about -6 to -3) over a window of 3 to 6 s: the blocked
+        # sums' rounding is a few eps of max|log lean| / window (measured 1.7e-16 and
+        # 3.9e-15 relative, 5.6e-16 1/s at most); SLOPE_ROUNDING (18 eps) of 6 / 3 s
+        assert blocked[key] == pytest.approx(whole.pop(key), rel=0, abs=SLOPE_ROUNDING * 2.0)
+    assert blocked == {**blocked, **whole}
+    assert whole == {"slow_fell": 1.0, "stable_fell": 0.0, "fast_fell": 0.0}
+
+
+def _discriminant_whole(traj) -> float:
+    """sleeping_top's fitted discriminant as it was: the whole run's signals, lstsq."""
+    from labs.top.sleeping_top import LINEAR_TILT
+
+    e3 = traj.sensor("axis3")
+    rate = np.cross(traj.sensor("omega_world"), e3)
+    xi = e3[:, 0] + 1j * e3[:, 1]
+    xi_rate = rate[:, 0] + 1j * rate[:, 1]
+    large = np.flatnonzero(np.abs(xi) >= LINEAR_TILT)
+    end = int(large[0]) if large.size else xi.size
+    second = (xi_rate[2:end] - xi_rate[: end - 2]) / (2 * traj.timestep)
+    design = np.stack([xi_rate[1 : end - 1], xi[1 : end - 1]], axis=1)
+    (a, b), *_ = np.linalg.lstsq(design, second, rcond=None)
+    return float((a * a + 4 * b).real)
+
+
+#: the streamed QR least squares against lstsq's SVD: both backward stable, so the
+#: discriminant a^2 + 4 b (1/s^2) is rounded at a few eps of its terms' scale, the spin
+#: squared (a ~ I3 w3/I1; near the threshold a^2 and 4 b cancel, the discriminant's own
+#: cancellation); measured 2.6e-17 to 4.4e-16 of w3^2 over the sweep's 12 runs (997
+#: samples a block): about 10x that, 4e-15
+DISCRIMINANT_ROUNDING = 4e-15
+
+
+def test_sleeping_tops_fit_read_in_blocks_is_the_whole_runs_least_squares(registry, monkeypatch):
+    from labs.top.sleeping_top import _fitted_discriminant
+
+    monkeypatch.setattr(blocks, "READ_SAMPLES", 997)
+    system, p, trajectories = _simulated(registry, "sleeping_top")
+    sweep = trajectories[: int(p.sweep_points)]
+    gaps, signs = [], []
+    for traj in sweep:
+        whole = _discriminant_whole(traj)
+        blocked = _fitted_discriminant(traj)
+        omega = traj.sensor("omega_world")[0, 2]  # the spin: a ~ I3 w3/I1 scales with it
+        gaps.append(abs(blocked - whole) / omega**2)
+        signs.append((blocked > 0, whole > 0))
+    assert max(gaps) < DISCRIMINANT_ROUNDING, gaps
+    # falls below the threshold, nutates above: both readings see the same sign change
+    assert all(a == b for a, b in signs) and len({a for a, _ in signs}) == 2
+
+
 def _measurement_peak(measured) -> int:
     """Python's peak allocation (tracemalloc: numpy's arrays included) while ``measured()``
     runs, in bytes."""
@@ -181,15 +314,30 @@ def _measurement_peak(measured) -> int:
 
 
 @pytest.mark.parametrize(
-    "name, run_length",
+    "name, run_length, values",
     [
-        ("heavy_top_steady", "periods"),
-        ("heavy_top_nutation", "nutations"),
-        ("gyroscope", "periods"),
+        ("heavy_top_steady", "periods", {}),
+        ("heavy_top_nutation", "nutations", {}),
+        ("gyroscope", "periods", {}),
+        # its duration (no parameter sets it): the sweep's fits (blocked QR least
+        # squares) and the threshold refinement's 12 runs, made inside the measurement
+        # and streamed (labs.engine.threshold, stream=True), read a block at a time; its
+        # 2041 samples a case read 800 at a time, streamed 800 steps at a time
+        ("sleeping_top", None, {}),
+        # the modes fit holds at most FIT_SAMPLES (2048) samples of the small release,
+        # more only to keep 8 a turning period: 1428 at the defaults, 3873 at 10x (the
+        # 1/59 of the run's samples that the fit and its spectrum then hold: 4.2 B a
+        # sample of the run measured); the energy a block's
+        ("double_pendulum", "slow_periods", {}),
+        # 120 s, four times its range's longest (30 s): there the default's fast run
+        # (capsize root 0.143 1/s) leans past the linear range before the second half,
+        # which leaves its growth rate nothing to be read on; just above v_c (6.1 m/s:
+        # 0.012 1/s, below the range's 6.5) with half the lean rate it stays in it
+        ("bicycle_free_runs", "duration_s", {"fast_speed": 6.1, "lean_rate": 0.005}),
     ],
 )
 def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
-    registry, monkeypatch, name, run_length
+    registry, monkeypatch, name, run_length, values
 ):
     # the default run and one 10x longer, read 1500 samples a block (so that both are at
     # least two whole blocks: 3.4 k to 7.5 k samples at the defaults; the blocks after
@@ -202,13 +350,21 @@ def test_a_run_ten_times_longer_does_not_hold_ten_times_the_memory(
     # peak by tens of kB at most (0.5 kB a block measured, up to their bounds): 0.2 to
     # 0.6 B a sample here (the peaks 1.08x to 1.13x at 10x the steps). Each reading is
     # made once before its peak is taken (a model's first reading keeps 0.8 kB a block)
-    monkeypatch.setattr(blocks, "READ_SAMPLES", 1500)
-    default = getattr(registry.get(name).params(), run_length)
+    from labs.engine import simulate
+
+    block = 1500 if run_length else 800
+    monkeypatch.setattr(blocks, "READ_SAMPLES", block)
+    monkeypatch.setattr(simulate, "STREAM_STEPS", block)
     peaks, samples = {}, {}
     for factor in (1, 10):
-        system, p, trajectories = _simulated(registry, name, {run_length: factor * default})
+        if run_length is None:
+            system, p, trajectories = _simulated(registry, name, values, lengthened=factor)
+        else:
+            default = getattr(registry.get(name).params(), run_length)
+            longer = {**values, run_length: factor * default}
+            system, p, trajectories = _simulated(registry, name, longer=longer)
         samples[factor] = trajectories[0].time.size
-        assert samples[factor] > 2 * 1500
+        assert samples[factor] > 2 * block
         readings = (
             functools.partial(system.measure, trajectories, p),
             functools.partial(_whole_run, name, trajectories, p),

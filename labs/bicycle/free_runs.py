@@ -22,6 +22,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
+from labs.engine.blocks import Slope, record_blocks
 from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND
@@ -168,6 +169,42 @@ def weave_lead(speed: float, duration: float) -> float:
     return (modes["capsize"] - modes["weave_real"]) * duration / 2
 
 
+@dataclass
+class _Scan:
+    """What a run's lean gives, read a block at a time (:func:`_scan`)."""
+
+    #: whether |lean| passed FALLEN_LEAN
+    fell: bool
+    #: log|lean| against t over the second half (:func:`_second_half`)
+    late: Slope
+    #: the same while |lean| < LINEAR_LEAN (:func:`_linear_part`)
+    linear: Slope
+
+
+def _scan(trajectory: Trajectory, duration: float, case: str) -> _Scan:
+    """A run's lean phi (common.lean, rad) read a block at a time
+    (labs.engine.blocks.record_blocks): whether it fell, and the least-squares slope
+    (1/s) of log|phi| against t the ``case`` reads: the stable run's over the second half,
+    the fast run's over its linear part; their sums accumulated block by block
+    (labs.engine.blocks.Slope: the line ``np.polyfit`` fits, rounded differently, a few
+    eps apart), so that nothing the length of the run is held."""
+    scan = _Scan(False, Slope(), Slope())
+    crossed = case != "fast"
+    for block in record_blocks(trajectory):
+        t = block.time
+        lean = common.lean(block)
+        magnitude = np.abs(lean)
+        scan.fell |= bool(np.any(magnitude > FALLEN_LEAN))
+        if case == "stable":
+            late = _second_half(duration, t)
+            scan.late.add(t[late], np.log(magnitude[late]))
+        if not crossed:
+            linear = _linear_part(t, lean, duration)
+            crossed = bool(np.any(_second_half(duration, t) & ~linear))
+            scan.linear.add(t[linear], np.log(magnitude[linear]))
+    return scan
+
+
 @register
 class BicycleFreeRuns(System):
     name = "bicycle_free_runs"
@@ -291,24 +328,23 @@ class BicycleFreeRuns(System):
     def measure(self, trajectories: list[Trajectory], p: FreeRunParams) -> dict[str, float]:
         result = {}
         for case, trajectory in zip(CASES, trajectories, strict=True):
-            lean, _ = common.lean_and_steer(trajectory)
-            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
-            late = _second_half(p.duration_s, trajectory.time)
+            scan = _scan(trajectory, p.duration_s, case)
+            result[f"{case}_fell"] = float(scan.fell)
             if case == "stable":
-                result["stable_decay_rate"] = common.log_slope(trajectory.time[late], lean[late])
+                result["stable_decay_rate"] = scan.late.slope
             if case == "fast":
-                linear = _linear_part(trajectory.time, lean, p.duration_s)
-                result["fast_growth_rate"] = common.log_slope(trajectory.time[linear], lean[linear])
+                result["fast_growth_rate"] = scan.linear.slope
         return result
 
     def predict(self, p: FreeRunParams) -> dict[str, float]:
         t = np.linspace(0.0, p.duration_s, 4001)
         late = _second_half(p.duration_s, t)
-        result = {}
+        result, leans = {}, {}
         for case, speed in _speeds(p).items():
-            lean = theory.lean_response(speed, p.lean_rate, t)
-            result[f"{case}_fell"] = float(np.any(np.abs(lean) > FALLEN_LEAN))
-        stable = theory.lean_response(p.stable_speed, p.lean_rate, t[late])
+            leans[case] = theory.lean_response(speed, p.lean_rate, t)
+            result[f"{case}_fell"] = float(np.any(np.abs(leans[case]) > FALLEN_LEAN))
+        # the stable run's response over the second half: its samples of the whole run's
+        stable = leans["stable"][late]
         result["stable_decay_rate"] = common.log_slope(t[late], stable)
         result["fast_growth_rate"] = theory.max_growth_rate(p.fast_speed)
         return result
