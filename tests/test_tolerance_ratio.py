@@ -33,20 +33,14 @@ RATIO_LIMIT = 100.0
 #: the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
 STILL_LOOSE = {
-    # the period is the exact periodic orbit's (harmonic balance): 1e-13 off at the
-    # defaults (roundoff: it changes with the step, 4e-13 at h/2, and grows as R/phi0),
-    # under FLOOR (1e-10) and the positions' worst-case roundoff eps R/(l phi0) (3.8e-11),
-    # which it sits 1/100 to 1/25 below at small amplitudes. The positions' round-off walk
-    # (labs/gyrocompass/common.py _swing_roundoff_walk) and the fit's response do not
-    # replace FLOOR yet: near the poles an error neither explains reaches 15x the walk
-    # (see _pendulous_tolerance_slow)
+    # the period is the exact periodic orbit's (harmonic balance): 1.3e-13 off at the
+    # defaults (round-off, it changes with the step), under FLOOR (1e-10) and the
+    # positions' worst-case round-off eps R/(l phi0) (3.8e-11). Near the poles MuJoCo
+    # alone (an exact solve of the reduced equations fitted the lab's way reads 2e-14
+    # there) adds a step-independent term of fixed size in the swing, growing as 1/phi0,
+    # which FLOOR + eps R/(l phi0) hold by only 2.2x at latitude 85 deg, phi0 = 1e-4: not
+    # derived yet (labs/gyrocompass/common.py _pendulous_tolerance_slow)
     "pendulous_gyrocompass.period",
-    "pendulous_gyrocompass.period_over_book",
-    # the undamped swing's fitted sigma and centre: 0 for the ODE; the fit's leakage of
-    # what it leaves out, mostly the start's nutation at a rate the swing shifts (see
-    # labs/gyrocompass/common.py _decay_tolerance), not yet modelled everywhere
-    "pendulous_gyrocompass.decay_rate",
-    "pendulous_gyrocompass.settled_azimuth",
 }
 
 

@@ -255,18 +255,6 @@ def _book_period(p: PendulousParams) -> float:
     )
 
 
-def _correction_size(p: PendulousParams) -> float:
-    """eps_a + eps_p: the sizes of the two corrections to the gyroscopic limit, the Earth
-    rate against the pendulum's precession rate, Omega cos(lambda) H/(m g l), and the slow
-    motion's inertia, M_phi m g l/H^2. Their effects on the period partly cancel (T/T_book
-    = 1 - eps_a/2 + eps_p/2), so the net distortion is no measure of how far the motion
-    is from the limit (at 80 deg it is 4e-4 while the groups are 0.02 and 0.03)."""
-    compass = _compass(p)
-    mass, _, _ = compass.linearized()
-    horizontal_rate = compass.Omega * math.cos(compass.latitude)
-    return abs(horizontal_rate * compass.H / compass.mgl) + mass[0, 0] * compass.mgl / compass.H**2
-
-
 def _slow_amplitude_shift(p: PendulousParams) -> float:
     """The slow period at amplitude phi0 over the linear one. Undamped: the exact reduced
     equations' periodic orbit at that amplitude, by harmonic balance
@@ -472,24 +460,6 @@ def _spin_roundoff_magnitude(p: PendulousParams) -> float:
     return max(1.0, ratio)
 
 
-def _pendulum_law_term(p: PendulousParams) -> float:
-    """The amplitude term of the error model before the periodic orbit's (relative): the
-    pendulum's shift phi0^2/16 changed by 10 x the corrections' size eps_a + eps_p
-    (:func:`_correction_size`), plus the series' next term 173 phi0^6/737280. No longer
-    the period's error (the prediction is the orbit's); kept where it covered other
-    errors not yet derived: the undamped swing's fitted sigma (its leakage of the terms
-    the fit leaves out: 9.3e-10 1/s at earth_rate_scale = 20000 against 2.7e-10 from the
-    eigenvalue's bound alone) and the scaled copies' spread (9.2e-6 at spin 100 rad/s,
-    the mean's error 6.6e-8; issue 12, still loose)."""
-    a = p.amplitude
-    return SAFETY * _correction_size(p) * (a**2 / 16 + 11 * a**4 / 3072) + 173 / 737280 * a**6
-
-
-def _law_tolerance_slow(p: PendulousParams, dt: float) -> float:
-    """:func:`_pendulous_tolerance_slow` with :func:`_pendulum_law_term` beside it."""
-    return _pendulous_tolerance_slow(p, dt) + _pendulum_law_term(p)
-
-
 #: the gimbal's and the rotor's masses (kg), 1 each in models/gyrocompass/pendulous.xml
 #: (the rotor's sits on the pivot): they weigh on the pivot beside the case's m
 PIVOT_MASSES = 2.0
@@ -562,9 +532,21 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     free columns at Omega -+ omega in the fit did not remove the error (-8.2e-11 at
     phi0 = 1e-3, +2.1e-12 at 0.01) and cost 6.4e-10 at the defaults (over 1.5 periods
     they are nearly collinear with the swing's and the constant).
-    FLOOR stays until that term is derived (the default margin then was 315 at h, 62 at
-    h/2: the error there is a cancellation of the orbit offset's +8.6e-13 against the
-    fit's -1.13e-12 plus a walk draw at 0.02 of its scale)."""
+    The term is MuJoCo's: an exact solve of the reduced equations from the same start
+    (solve_ivp DOP853, rtol 1e-13) fitted as the run is reads -2.3e-13 at latitude
+    1.48 rad (phi0 = 0.01) and +2.0e-14 at phi0 = 1e-3, where MuJoCo reads -6.42e-12 and
+    -6.33e-11; the two trajectories differ by a swing at the slow rate that grows
+    linearly in time (6e-13 rad after 55 s at phi0 = 1e-3), as under a forcing near
+    resonance. Not the Earth's recoil (the same with its inertia at 1e20 kg m^2); its
+    sign changes between latitude 1.48 and 1.4835 rad (+2.4e-11 at 85 deg, phi0 = 1e-3;
+    +2.0e-10 and +2.6e-10 at +-85 deg, phi0 = 1e-4). A forcing at the Earth's rate in the
+    station's frame (something fixed in MuJoCo's inertial frame, where the only candidate
+    found is the round-off of the rotating world coordinates) fits the residual's
+    sidebands at Omega -+ omega, the growth as the slow rate nears the Earth's and the
+    independence of the step; not derived. FLOOR + eps R/(l phi0) hold it with margins
+    2.2 to 2.8 at +-85 deg, phi0 = 1e-3 and 1e-4 (the worst points found), and stay
+    1.1e3 x the error at the defaults (1.3e-13), where the term is small (issue 12,
+    still loose: tests/test_tolerance_ratio.py STILL_LOOSE)."""
     slow, _ = _pendulous_modes(p)
     return (
         SAFETY * rk4_phase_error(abs(slow), dt)
@@ -694,11 +676,23 @@ def _nutation_columns(
     t0: np.ndarray, nutation: complex | None, sigma: float, omega: float
 ) -> list[np.ndarray]:
     """The fit's columns of a nutation of complex rate ``nutation`` (none for None) and
-    of its sidebands beside the swing (sigma, omega), the third-order products."""
+    of its sidebands beside the swing (sigma, omega): the third-order products at
+    s_n +- s, and the fourth-order ones at s_n +- 2 s (the nutation times the swing's
+    second harmonic). Without the latter the undamped swing's fitted sigma and centre at
+    earth_rate_scale 20000 read -9.35e-10 1/s and -4.24e-12 rad on an exact solution of
+    the reduced equations (solve_ivp, rtol 1e-13; MuJoCo's -9.32e-10, -4.22e-12); with
+    them -1.8e-10 and -8.2e-13."""
     if nutation is None:
         return []
     columns = []
-    for rate in (nutation, nutation + complex(-sigma, omega), nutation + complex(-sigma, -omega)):
+    swing, mirror = complex(-sigma, omega), complex(-sigma, -omega)
+    for rate in (
+        nutation,
+        nutation + swing,
+        nutation + mirror,
+        nutation + 2 * swing,
+        nutation + 2 * mirror,
+    ):
         envelope = np.exp(rate.real * t0)
         columns += [envelope * np.cos(rate.imag * t0), envelope * np.sin(rate.imag * t0)]
     return columns
@@ -976,17 +970,16 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     much; plus RK4's own amplitude loss, (|s| h)^6/144 per step, i.e. that over h per
     second (x SAFETY).
 
-    Undamped, sigma is 0 for the ODE at any amplitude, and what the fit reads beside it
-    is its leakage of the terms its model leaves out (fourth order: 9.3e-13 1/s at the
-    defaults, once the nutation is in the model); that leakage was measured over phi0^3
-    |s| from 3e-8 to 4e-4 over eight points (it grows steeply with the Earth rate). Most
-    of it at the defaults is the nutation the start excites running at a rate the swing
-    shifts (-2.46e-6 relative at phi0 = 0.01 rad, :func:`_start_nutation`), which the fit
-    holds at the second case's: :func:`_fit_bias` reads 0.84, 1.04 and 1.5 of the error
-    at phi0 = 0.01, 0.03 and 0.1, but -4.1 (opposite sign) at earth_rate_scale 700 and
-    -0.02 at spin 200 rad/s, m l = 1 kg m (the nutation's phase drifts 0.86 rad there,
-    beyond a first-order response), so a fourth-order part is still unmodelled and the
-    bound stays the eigenvalue's (issue 12: still loose).
+    Undamped, sigma is 0 for the ODE at any amplitude; what the fit reads beside it is
+    split by an exact solve of the reduced equations (solve_ivp, rtol 1e-13) fitted as
+    the run is. (1) The fit's leakage of the ODE's own motion: :func:`_fit_bias`, x SAFETY
+    (at earth_rate_scale 20000 the exact solve reads -9.35e-10 1/s, MuJoCo -9.32e-10:
+    the nutation's sidebands at s_n +- 2 s, now in the fit's model). (2) MuJoCo's alone,
+    step-independent: at latitude 84.8 deg, phi0 = 1e-3 rad the exact solve reads
+    -7e-16, MuJoCo 1.26e-11 (at earth_rate_scale 700, -2.8e-15 against 4.15e-12): the
+    same unexplained term as the period's (see :func:`_pendulous_tolerance_slow`), which
+    moves sigma by 1.0 to 1.7 times what it moves omega, so |s| x the period's tolerance
+    covers it as the period's covers it (margins 1.5 to 3 near the poles).
 
     Plus the fit's own resolution, the positions' roundoff over the swing
     (:func:`_fit_noise`) of |s|: at the all-minimum corner (g = 0.1, spin 1 rad/s,
@@ -998,7 +991,8 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
         return _damped_decay_tolerance(p, dt)
     return (
         SAFETY * (magnitude * dt) ** 6 / 144 / dt
-        + magnitude * _law_tolerance_slow(p, dt)
+        + magnitude * _pendulous_tolerance_slow(p, dt)
+        + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * _fit_noise(p)
     )
 
@@ -1018,33 +1012,43 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     )
 
 
+#: MuJoCo's rest sits off the reduced equations' by RESTING_ULPS eps m g l/(H Omega) in
+#: azimuth (:func:`_rest_roundoff`): the constant measured where that offset dominates
+RESTING_ULPS = 8.0
+
+
+def _rest_roundoff(p: PendulousParams) -> float:
+    """Absolute (rad): how far MuJoCo's rest lies off the meridian the reduced equations
+    give, RESTING_ULPS eps m g l/(H Omega): a couple of a few ulps of the pendulum's m g l,
+    against the gyro's H Omega that holds the axis on the meridian. MuJoCo's alone: an
+    exact solve of the reduced equations (solve_ivp, rtol 1e-13) fitted as the run is
+    reads 5e-18 to 6e-16 rad where MuJoCo's run reads 1e-14 to 6e-14 (latitude 84.8 deg at
+    phi0 = 0.01 and 0.001 rad, earth_rate_scale 700). The offset over eps m g l/(H Omega)
+    measured 1.1 to 12.5 over nine points (latitudes 45 to 85 deg, Earth-rate scales 700
+    and 2750, m l 0.1 to 1 kg m, spin 1 to 200 rad/s), median 7; the same with the
+    Earth's inertia at 1e20 kg m^2 (1.2e-14 against 1.0e-14 rad at 84.8 deg): not the
+    Earth's recoil. Not derived further."""
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    return RESTING_ULPS * EPS * p.pendulous_moment * p.g / (spin_momentum * _earth_rate(p))
+
+
 def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     """Absolute (rad), the centre of the swing's fit (0 azimuth, 1 tilt): the rest is a
     fixed point of the ODE and of every RK4 step, so what is left is the fit's bias from
-    the terms its model leaves out (:func:`_fit_bias`), x SAFETY, and its resolution
-    against the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the
-    mode's shape)."""
+    the terms its model leaves out (:func:`_fit_bias`), x SAFETY, its resolution against
+    the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the mode's
+    shape), and for the azimuth MuJoCo's own rest offset (:func:`_rest_roundoff`),
+    x SAFETY. Undamped as damped: the mean azimuth of the undamped swing is the rest's
+    (the mirror with time reversal), so the fit's bias is the only model term."""
     _, vectors = _compass(p).modes()
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
-    return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p)
+    rest = SAFETY * _rest_roundoff(p) if component == 0 else 0.0
+    return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
-    if p.tilt_damping > 0:
-        return _centre_tolerance(p, dt, 0)
-    return _undamped_settled_tolerance(p, dt)
-
-
-def _undamped_settled_tolerance(p: PendulousParams, dt: float) -> float:
-    """Absolute (rad): the rest is a fixed point of the ODE and of every RK4 step, so only
-    the fit's model error counts: the motion's second-order terms, at most the amplitude
-    squared times the size of the corrections to the gyroscopic limit (in which the mean
-    azimuth and the mean tilt are exactly the rest's), x SAFETY. For the undamped swing's
-    azimuth this is far above what the fit leaves (3.4e-14 rad at the defaults; the mirror,
-    with time reversal, keeps its mean on the rest), but that leakage is not derived (see
-    :func:`_decay_tolerance`)."""
-    return SAFETY * p.amplitude**2 * _correction_size(p) + FLOOR
+    return _centre_tolerance(p, dt, 0)
 
 
 def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
@@ -1075,7 +1079,12 @@ PENDULOUS_QUANTITIES = (
         "$T / 2 \\pi \\sqrt{H/(m g l \\Omega \\cos\\lambda)}$",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "as the period: the book's period is a closed form",
+        "informational: the measured period over the book's gyroscopic-limit period (7.14), "
+        "whose gap from 1 is the Earth-rate and slow-inertia corrections the book leaves out "
+        "($-\\epsilon_a/2 + \\epsilon_p/2$); its error against the exact ratio is the "
+        "period's relative error itself (one measured period over one closed form), which "
+        "the period grades; the tolerance shown is the period's",
+        graded=False,
         presented=lambda p, period: period / _book_period(p),
     ),
     Quantity(
@@ -1093,8 +1102,11 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
-        "moves as a whole), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
-        "damped: 5 x the fit's response to the swing's nonlinear drift "
+        "moves as a whole, and MuJoCo's unexplained term near the poles moves $\\sigma$ as "
+        "it moves $\\omega$), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
+        "undamped, $\\sigma = 0$ for the ODE: 5 x the fit's least-squares response to what "
+        "its model leaves out (4th harmonic, the start's nutation at a rate the swing "
+        "shifts); damped: 5 x the fit's response to the swing's nonlinear drift "
         "($\\kappa \\varphi_0^2$) and 4th harmonic, RK4's $(\\omega h)^4/120$ of |s|",
     ),
     Quantity(
@@ -1103,10 +1115,12 @@ PENDULOUS_QUANTITIES = (
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
-        "fixed point exact under RK4; second-order terms of the swing, $5 \\varphi_0^2$ x the "
-        "corrections to the gyroscopic limit; damped: 5 x the fit's least-squares response "
-        "to what its model leaves out ($\\kappa \\varphi_0^2$ drift, 4th harmonic), plus "
-        "$\\epsilon R/l$",
+        "fixed point exact under RK4 (undamped, the swing's mean azimuth is the rest's): "
+        "5 x the fit's least-squares response to what its model leaves out (4th harmonic, "
+        "the start's nutation at a rate the swing shifts; damped, the $\\kappa \\varphi_0^2$ "
+        "drift), plus $\\epsilon R/l$ of the positions, plus MuJoCo's own rest offset "
+        "$5 \\cdot 8 \\epsilon\\, m g l/(H \\Omega)$ (measured 1.1 to 12.5 "
+        "$\\epsilon\\, m g l/(H \\Omega)$)",
     ),
     Quantity(
         "settled_tilt",
