@@ -352,7 +352,7 @@ def _fit_design(
     for n in (1, 2, 3):
         envelope = np.exp(-n * sigma * t0)
         columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
-    return np.stack(columns + _nutation_columns(t0, nutation, sigma, omega), axis=1)
+    return np.stack(columns + _nutation_columns(t0, nutation, sigma, omega, not decays), axis=1)
 
 
 def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float]:
@@ -620,7 +620,7 @@ def _damped_sinusoid_fit(
         for n in range(1, harmonics + 1):
             envelope = np.exp(-n * s * t0)
             columns += [envelope * np.cos(n * w * t0), envelope * np.sin(n * w * t0)]
-        return np.stack(columns + _nutation_columns(t0, nutation, s, w), axis=1)
+        return np.stack(columns + _nutation_columns(t0, nutation, s, w, not decays), axis=1)
 
     def residual(params: np.ndarray) -> np.ndarray:
         design = basis(params)
@@ -673,26 +673,27 @@ def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
 
 
 def _nutation_columns(
-    t0: np.ndarray, nutation: complex | None, sigma: float, omega: float
+    t0: np.ndarray, nutation: complex | None, sigma: float, omega: float, fourth: bool = True
 ) -> list[np.ndarray]:
     """The fit's columns of a nutation of complex rate ``nutation`` (none for None) and
     of its sidebands beside the swing (sigma, omega): the third-order products at
-    s_n +- s, and the fourth-order ones at s_n +- 2 s (the nutation times the swing's
+    s_n +- s and, with ``fourth`` (a swing that does not decay in the run, the fit's d
+    term absent), the fourth-order ones at s_n +- 2 s (the nutation times the swing's
     second harmonic). Without the latter the undamped swing's fitted sigma and centre at
     earth_rate_scale 20000 read -9.35e-10 1/s and -4.24e-12 rad on an exact solution of
     the reduced equations (solve_ivp, rtol 1e-13; MuJoCo's -9.32e-10, -4.22e-12); with
-    them -1.8e-10 and -8.2e-13."""
+    them -1.8e-10 and -8.2e-13. On a decaying swing they are left out: there they decay
+    as exp(-2 sigma t), nearly collinear with the d term and the harmonics (at
+    tilt_damping 31.7 N m s/rad, tests/test_gyrocompass.py's second former failure, they
+    moved the fit's modelled leakage of the azimuth's centre from 6.7e-10 to 2.2e-11 rad,
+    under its error, 1.25e-10)."""
     if nutation is None:
         return []
     columns = []
     swing, mirror = complex(-sigma, omega), complex(-sigma, -omega)
-    for rate in (
-        nutation,
-        nutation + swing,
-        nutation + mirror,
-        nutation + 2 * swing,
-        nutation + 2 * mirror,
-    ):
+    rates = [nutation, nutation + swing, nutation + mirror]
+    rates += [nutation + 2 * swing, nutation + 2 * mirror] if fourth else []
+    for rate in rates:
         envelope = np.exp(rate.real * t0)
         columns += [envelope * np.cos(rate.imag * t0), envelope * np.sin(rate.imag * t0)]
     return columns
@@ -709,7 +710,7 @@ def _fit_centre(
     for n in (1, 2, 3):
         envelope = np.exp(-n * sigma * t0)
         columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
-    columns += _nutation_columns(t0, nutation, sigma, omega)
+    columns += _nutation_columns(t0, nutation, sigma, omega, not decays)
     return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
 
 
