@@ -309,8 +309,16 @@ def _amplitude_term(p: PendulousParams, dt: float) -> float:
     if p.tilt_damping > 0:
         slow, _ = _pendulous_modes(p)
         return SAFETY * abs(_fit_bias(p, dt)[1]) / slow.imag
+    # undamped, the fit's leakage as damped (at spin 649 rad/s, earth_rate_scale 10839,
+    # m l = 0.027 kg m, phi0 = 0.02 rad: -2.26e-9 read against the error, 2.27e-9, which
+    # FLOOR alone failed at 21x)
     shift, offset = _undamped_orbit(p)
-    return SAFETY * 2 * abs(shift * offset) + p.amplitude ** (2 * theory.SLOW_HARMONICS + 2)
+    slow, _ = _pendulous_modes(p)
+    return (
+        SAFETY * 2 * abs(shift * offset)
+        + p.amplitude ** (2 * theory.SLOW_HARMONICS + 2)
+        + SAFETY * abs(_fit_bias(p, dt)[1]) / slow.imag
+    )
 
 
 @functools.lru_cache(maxsize=256)
@@ -982,8 +990,11 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     moves sigma by 1.0 to 1.7 times what it moves omega, so |s| x the period's tolerance
     covers it as the period's covers it (margins 1.5 to 3 near the poles).
 
-    Plus the fit's own resolution, the positions' roundoff over the swing
-    (:func:`_fit_noise`) of |s|: at the all-minimum corner (g = 0.1, spin 1 rad/s,
+    Plus the positions' round-off walk (:func:`_swing_roundoff_walk`) of |s|, x SAFETY:
+    over a long run far from the Earth's axis (8.7 slow periods, R = 40 km, phi0 =
+    0.037 rad, spin 11.8 rad/s) sigma erred by 2.1e-10 1/s, 1.2 x |s| x the walk and
+    2.5 x |s| eps R/(l phi0). Plus the fit's own resolution, the positions' roundoff over
+    the swing (:func:`_fit_noise`) of |s|: at the all-minimum corner (g = 0.1, spin 1 rad/s,
     phi0 = 1e-4 rad, one period) eps R/(l phi0) is 3.6e-8, and the fitted sigma erred by
     5.7e-10 1/s against the eigenvalue's 2.85e-10."""
     slow, _ = _pendulous_modes(p)
@@ -995,6 +1006,7 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
         + magnitude * _pendulous_tolerance_slow(p, dt)
         + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * _fit_noise(p)
+        + SAFETY * magnitude * _swing_roundoff_walk(p, default_steps(p, dt))
     )
 
 
@@ -1071,8 +1083,10 @@ PENDULOUS_QUANTITIES = (
         "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
         "exact periodic orbit's period (harmonic balance), the run starts on the linear mode "
         "off it by $\\alpha$ in amplitude: $5 \\cdot 2 |\\Delta T/T| \\alpha/\\varphi_0$; "
-        "damped, 5 x the fit's least-squares response to the swing's nonlinear drift of "
-        "its complex rate ($\\kappa \\varphi_0^2$, normal form) and the 4th harmonic",
+        "5 x the fit's least-squares response to what its model leaves out (the 4th "
+        "harmonic, the start's nutation at a rate the swing shifts; damped, the swing's "
+        "nonlinear drift of its complex rate, $\\kappa \\varphi_0^2$, normal form); plus the "
+        "positions' round-off $\\epsilon R/(l \\varphi_0)$ and FLOOR",
     ),
     Quantity(
         "period_over_book",
