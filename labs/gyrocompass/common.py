@@ -1051,13 +1051,21 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     the terms its model leaves out (:func:`_fit_bias`), x SAFETY, its resolution against
     the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the mode's
     shape), and for the azimuth MuJoCo's own rest offset (:func:`_rest_roundoff`),
-    x SAFETY. Undamped as damped: the mean azimuth of the undamped swing is the rest's
-    (the mirror with time reversal), so the fit's bias is the only model term."""
+    x SAFETY. Plus the positions' round-off walk (:func:`_swing_roundoff_walk`, relative
+    w, x SAFETY): it turns the axis by A = w phi0 omega T over the run of length T, a
+    drift of the swing's complex amplitude, which leaks into the fit's constant as into
+    its phase, A/(omega T) = phi0 w (|u| phi0 w for the tilt): over 8.7 slow periods at
+    R = 40 km (spin 11.8 rad/s, phi0 = 0.037 rad) MuJoCo's trajectory walked 4.8e-9 rad
+    off an exact solve of the reduced equations and the centre erred by 8.46e-11 rad,
+    phi0 w = 8.5e-11 (the exact solve's centre 1.2e-14). Undamped as damped: the mean
+    azimuth of the undamped swing is the rest's (the mirror with time reversal), so the
+    fit's bias is the only model term."""
     _, vectors = _compass(p).modes()
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
     rest = SAFETY * _rest_roundoff(p) if component == 0 else 0.0
-    return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest
+    walk = SAFETY * p.amplitude * shape * _swing_roundoff_walk(p, default_steps(p, dt))
+    return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest + walk
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
