@@ -151,7 +151,8 @@ def _compare(
 
 
 def _params_dict(p: Any) -> dict[str, float]:
-    return {k: float(v) for k, v in asdict(p).items()}
+    # the fields' values directly: ``asdict`` deep-copies each float first
+    return {f.name: float(getattr(p, f.name)) for f in dataclasses.fields(p)}
 
 
 @dataclass
@@ -179,29 +180,40 @@ class _Prepared:
 
 
 class _ModelCache:
-    """Compiled models of one batch by the parameters that reach them, and one MjData
-    reused for every model of the same sizes (for writing initial states).
+    """Compiled models of one batch by the parameters that reach them, and a scratch
+    MjData for every model of the same sizes (for writing initial states).
 
     A model asked for at another timestep (a convergence study's rungs, a sweep of the
     step) is a copy of the one compiled with the same parameters, its ``opt.timestep``
     set: the compiler uses no timestep (every system's ladder, copied against compiled,
-    gives byte-identical MJB files), and a copy costs 0.4 ms of CPU where a compile costs
-    1.6 ms (the simple pendulum; more for larger models)."""
+    gives byte-identical MJB files), and a copy costs 0.3 ms of CPU where a compile costs
+    0.6 ms (a small model; 5.5 ms for the inertia lab's). The compiled models and the
+    scratch ``MjData`` are the process's (labs/engine/kept.py): a run after the first at
+    the same point compiles nothing and allocates no ``MjData``."""
 
     def __init__(self) -> None:
         self._models: dict[tuple, Any] = {}
         self._compiled: dict[tuple, Any] = {}
-        self._data: Any = None
+        self._file: str = ""
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
         import copy
 
+        from labs.engine import kept
+
         key = (system.model_key(p), integrator, dt)
+        self._file = system.model_file
         if key not in self._models:
             compiled = self._compiled.get(key[:2])
             if compiled is None:
-                model = build_model(system, p, integrator=integrator, timestep=dt)
-                self._compiled[key[:2]] = model
+                # the kept compile's timestep is the first asked of it: another is a copy
+                compiled = kept.compiled(
+                    (type(system), system.model_file, key[0], integrator or system.integrator),
+                    lambda: build_model(system, p, integrator=integrator, timestep=dt),
+                )
+                self._compiled[key[:2]] = compiled
+            if compiled.opt.timestep == dt:
+                model = compiled
             else:
                 model = copy.copy(compiled)
                 model.opt.timestep = check_positive("timestep", dt)
@@ -209,20 +221,16 @@ class _ModelCache:
         return self._models[key]
 
     def data(self, model: Any) -> Any:
-        import mujoco
+        """The thread's scratch MjData for ``model``'s sizes (labs/engine/kept.py), its
+        ``data.model`` (kept.py's private copy of a model of those sizes) at ``model``'s
+        step: a lab's ``initial_states`` may read the step there (the base-driven
+        vibration labs' start velocity, the hard-sphere approach); a convergence rung at
+        another step had been started with the step of the model the MjData was made for."""
+        from labs.engine import kept
 
-        sizes = ("nq", "nv", "na", "nu", "nbody", "ngeom", "nsensordata", "narena", "nmocap")
-        if self._data is None or any(
-            getattr(self._data.model, n) != getattr(model, n) for n in sizes
-        ):
-            self._data = _DataFor(mujoco.MjData(model), model)
-        return self._data.data
-
-
-@dataclass
-class _DataFor:
-    data: Any
-    model: Any
+        data = kept.scratch(model, self._file)[0]
+        data.model.opt.timestep = model.opt.timestep
+        return data
 
 
 def _prepare(
@@ -259,7 +267,7 @@ def _prepare(
     if duration is not None:
         length = check_positive("duration", duration)
         if not own:
-            budget.check_duration(system, p, length)
+            budget.check_duration(system, p, length, dt)
             asked = length
     else:
         with lab_hook(system, "duration"):
@@ -377,6 +385,7 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
             nstep,
             controls=control,
             nthread=nthread,
+            scratch=system.model_file,
             **({} if spec is None else {"control_spec": spec}),
         )
     grouped: list[list[Trajectory]] = [[] for _ in points]
@@ -472,9 +481,16 @@ def run_many(
 
 
 @functools.cache
-def _blas_threads() -> Any:
-    """The process's BLAS thread pools, found once (threadpoolctl lists the loaded
-    libraries: about 50 ms; a limit set through it afterwards costs 0.1 ms)."""
+def _blas_threads(scipy_loaded: bool) -> Any:
+    """The process's BLAS thread pools, found once per state of ``scipy_loaded``
+    (threadpoolctl lists the loaded libraries: 5-50 ms; a limit set through it afterwards
+    costs 0.1 ms). scipy bundles an OpenBLAS of its own, loaded with ``scipy.linalg``
+    (lazily: half the systems' runs never import it), which a controller found before
+    that import does not see: its two threads were never limited. A lab whose tolerances
+    import scipy.linalg (``vibration_isolation``'s matrix exponentials) then spent 44 ms
+    of CPU a run in them at load 10, against 1 ms with one thread, and `dynlab bench
+    --family vibration` read 1.65. So the pools are listed again once scipy's is loaded
+    (the run that loads it inside the limit is the one not limited)."""
     from threadpoolctl import ThreadpoolController
 
     return ThreadpoolController()
@@ -498,7 +514,9 @@ def one_blas_thread() -> Any:
     products): its recording took 89-97 ms of CPU with two threads and 67-72 ms with one
     (three runs of ten each, in turns, load average 40), the wall time 574-907 ms
     against 440-535 ms. MuJoCo uses no BLAS."""
-    return _blas_threads().limit(limits=1, user_api="blas")
+    import sys
+
+    return _blas_threads("scipy.linalg" in sys.modules).limit(limits=1, user_api="blas")
 
 
 def run_result(
@@ -526,7 +544,11 @@ def run_result(
     )
 
 
-def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> dict[str, float]:
+def _measure(
+    system: System, trajectories: list[Trajectory], pt: _Prepared, study: bool = False
+) -> dict[str, float]:
+    """The point's measurement (``study``: the convergence quantity's alone, from the cases
+    a rung simulates: :meth:`System.measure_study`), a measurement error reported."""
     # a point run longer than asked (shared nstep of a batch) is measured on its own length
     n = pt.nstep + 1
     trimmed = [
@@ -545,6 +567,8 @@ def _measure(system: System, trajectories: list[Trajectory], pt: _Prepared) -> d
         for tr in trajectories
     ]
     try:
+        if study:
+            return system.measure_study(trimmed, pt.p)
         return system.measure(trimmed, pt.p)
     except DynlabError:
         raise
@@ -641,18 +665,25 @@ def convergence_ladder(
             dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
         pt = _prepare(system, point, integrator, dt, length, cache, own=True)
+        cases = system.study_cases(point)
+        if cases is not None:
+            # the cases the study's quantity is read from, alone (each case is simulated
+            # on its own: the same numbers as in the whole batch)
+            pt = dataclasses.replace(pt, states=pt.states[cases])
         check_points(system, [pt], {})
         rungs.append(pt)
     return Ladder(system, quantity, rungs, scales)
 
 
 def rung_error(ladder: Ladder, index: int) -> float:
-    """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there."""
+    """Simulate rung ``index`` of ``ladder``: the convergence quantity's error there (its
+    measurement and prediction alone: :meth:`System.measure_study`,
+    :meth:`System.predict_study`)."""
     system, quantity, pt = ladder.system, ladder.quantity, ladder.rungs[index]
     trajectories = simulate_points(system, [pt])[0]
     with one_blas_thread():
-        measured = _measure(system, trajectories, pt)
-        predicted = system.predict_measured(pt.p, measured)[quantity.name]
+        measured = _measure(system, trajectories, pt, study=True)
+        predicted = system.predict_study(pt.p, measured)
     simulated = quantity.present(pt.p, measured[quantity.name])
     return quantity.error(simulated, float(predicted))
 
@@ -724,13 +755,16 @@ class ValidationResult:
 def shared_rung(point: _Prepared, ladder: Ladder) -> int | None:
     """The rung of ``ladder`` that is the run ``point`` itself (the same parameters, step,
     length and initial states: the default step's rung at factor 1), or None. Its error is
-    the run's own error of the convergence quantity, so it is not simulated twice."""
+    the run's own error of the convergence quantity, so it is not simulated twice (a rung
+    narrowed to :meth:`System.study_cases` matches the run's cases it keeps)."""
+    cases = ladder.system.study_cases(point.p)
+    states = point.states if cases is None else point.states[cases]
     for k, rung in enumerate(ladder.rungs):
         if (
             rung.p == point.p
             and rung.timestep == point.timestep
             and rung.nstep == point.nstep
-            and np.array_equal(rung.states, point.states)
+            and np.array_equal(rung.states, states)
         ):
             return k
     return None

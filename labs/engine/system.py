@@ -43,6 +43,7 @@ def param(
     description: str,
     state: bool = False,
     integer: bool = False,
+    run_length: bool = False,
 ) -> Any:
     """A parameter field of a system's ``Params`` dataclass.
 
@@ -54,6 +55,11 @@ def param(
     compiled model, so a 256-point amplitude sweep compiles once. Leave it False for
     anything :meth:`System.edit` reads (the timestep is part of the
     cache's key anyway).
+    ``run_length=True`` declares that the parameter counts the run's length (periods,
+    orbits, a time simulated) and that the lab's readings follow the run it is given:
+    ``--duration`` may then shorten the run down to :meth:`System.duration` with this
+    parameter at its minimum, and no further (labs/engine/budget.py ``check_duration``).
+    A lab without one refuses any ``--duration`` shorter than its own run.
     """
     if not (min <= default <= max):
         raise ValueError(f"default {default} outside [{min}, {max}]")
@@ -68,6 +74,7 @@ def param(
             "description": description,
             "state": bool(state),
             "integer": bool(integer),
+            "run_length": bool(run_length),
         },
     )
 
@@ -222,6 +229,10 @@ class System:
     #: why the run's length is the lab's own when no parameter sets it (the thrown pair's
     #: run is its flight), or "": such a lab refuses any other ``--duration`` with it
     duration_fixed_by: ClassVar[str] = ""
+    #: what the lab's own run must cover at its parameters, in words a student reads in
+    #: the refusal of a shorter ``--duration`` ("the flight, to its landing at z = 0"), on a
+    #: lab without a ``run_length`` parameter; "": a generic phrase
+    run_covers: ClassVar[str] = ""
 
     # ---- hooks -------------------------------------------------------------------------
     def check(self, p: Any) -> None:
@@ -333,7 +344,9 @@ class System:
         ``data`` to the model's defaults for the next case.
 
         Most systems have one case; a system that needs several runs of the same model
-        (two normal modes, two strike points) yields several times.
+        (two normal modes, two strike points) yields several times. ``data.model`` has
+        the run's sizes and timestep, but may be another point's model of a batch (one
+        MjData serves them all): read every other property from ``p``.
         """
         yield None
 
@@ -377,6 +390,30 @@ class System:
         form stays here, out of :meth:`measure`, which reads the trajectory only.
         """
         return self.predict(p)
+
+    # ---- a convergence rung: the study's quantity alone -----------------------------------
+    # A rung is simulated for one number, the convergence quantity's error. A lab whose
+    # other quantities cost far more than that one (a threshold refined by more runs, a
+    # closed form integrated per contact stiffness) narrows a rung to it with these three
+    # hooks; tests/test_validation.py checks, for every system, that at its defaults the
+    # narrowed rung's measurement and prediction are the full run's, bit for bit.
+
+    def study_cases(self, p: Any) -> slice | None:
+        """The cases (in :meth:`initial_states`' order) the convergence quantity is read
+        from, or None: every case. A convergence rung simulates only these (a lab whose
+        :meth:`controls` differ by case keeps None: its rows would no longer match)."""
+        return None
+
+    def measure_study(self, trajectories: list[Trajectory], p: Any) -> dict[str, float]:
+        """The convergence quantity's raw measurement, under its name, from the
+        trajectories of :meth:`study_cases` (every case when that is None):
+        :meth:`measure` unless overridden."""
+        return self.measure(trajectories, p)
+
+    def predict_study(self, p: Any, measured: Mapping[str, float]) -> float:
+        """The convergence quantity's prediction, as :meth:`predict_measured` gives it
+        (which it is unless overridden), from :meth:`measure_study`'s ``measured``."""
+        return self.predict_measured(p, measured)[self.convergence.quantity]
 
     def time_history(self, trajectories: list[Trajectory], p: Any) -> dict | None:
         """Simulated against predicted over time, for the report, or None (no such prediction).

@@ -309,6 +309,10 @@ class SleepingTop(System):
     name = "sleeping_top"
     title = "Sleeping top: the stability threshold (I3 w3)^2 = 4 I1 m g l"
     section = "7.13"
+    run_covers = (
+        "the time for every top of the sweep to tilt to the fit's window (or half a "
+        "nutation) and for each single top to reach its largest tilt"
+    )
     tags = ("rigid body", "core", "conservative", "top", "stability", "sweep")
     model_file = "top/top.xml"
     Params = SleepingParams
@@ -448,6 +452,25 @@ class SleepingTop(System):
             "max_tilt_below": peaks[1],
             **{key: max(d[key] for d in drifts) for key in drifts[0]},
         }
+
+    def study_cases(self, p: SleepingParams) -> slice:
+        """The case just above the threshold (after the sweep's): a rung of the study
+        reads its tilt's peaks alone, not the sweep's runs, their threshold refinement
+        (more runs) and every case's drifts."""
+        n = int(p.sweep_points)
+        return slice(n, n + 1)
+
+    def measure_study(self, trajectories: list[Trajectory], p: SleepingParams) -> dict:
+        (above,) = trajectories
+        spin = float(_sleeping_spins(p)[int(p.sweep_points)])
+        scan = scan_top(
+            above,
+            model_top(above),
+            0.5 * p.inertia_axial * spin**2,
+            p.inertia_axial * spin,
+            turning_points=True,
+        )
+        return {"max_tilt_above": float(np.mean(scan.highs))}
 
     def predict(self, p: SleepingParams) -> dict[str, float]:
         threshold = _sleeping_threshold(p)
