@@ -22,6 +22,7 @@ from labs.vibration.common import (
     _forcing,
     _lag,
     _settle,
+    drive_frequency,
     maxima,
     phasor,
     rk4_forced_error,
@@ -556,3 +557,30 @@ def test_forced_whole_history_light_damping_at_resonance():
     error = np.max(np.abs(traj.sensor("x") - exact)) / peak
     assert 0.5 * (1 - sinc) < error < 2 * (1 - sinc)
     assert np.max(np.abs(traj.sensor("x") - sinc * exact)) / peak < 0.5 * (1 - sinc)
+
+
+def test_forced_phase_at_a_fine_accuracy_is_read_against_the_drive():
+    """issue 12: at --accuracy 1e-6 (h = T/1293, 9.3e4 steps) the drive frequency read
+    from the controls is off by about 1e-11 of itself (acos near 1 amplifies the sums'
+    rounding by 1/(Omega h)^2), and a phase fitted against t = 0 moves by dOmega t_mean
+    (t_mean = 70 s): 3.9e-9 rad against a 2.6e-9 tolerance. Read as the lag behind the
+    drive's own phasor, fitted at the same frequency over the same samples, the shift
+    cancels and what is left is the transient's (measured 5.9e-11 rad, bound 2e-9)."""
+    s = system("forced_vibration")
+    p = s.params({})
+    result = compare.run(s, {}, accuracy=1e-6)
+    assert_within(result)
+    phase = result.quantities[1]
+    assert phase.name == "phase"
+    assert abs(phase.error) < 2e-10
+    # the mechanism: the read frequency's error, and the phase it gives against t = 0
+    traj = result.trajectories[0]
+    t = step_times(traj)
+    omega = drive_frequency(traj)
+    shift = omega - _forcing(p)
+    assert 1e-12 < abs(shift / omega) < 1e-10
+    window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
+    response = phasor(t[window], traj.sensor("x")[window], omega)
+    against_zero = _lag(response / p.force_amplitude)
+    assert against_zero - phase.simulated == pytest.approx(shift * t[window].mean(), rel=0.05)
+    assert abs(against_zero - phase.predicted) > phase.tolerance

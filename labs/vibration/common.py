@@ -183,6 +183,24 @@ def drive_frequency(traj: Trajectory) -> float:
     return math.acos(min(1.0, max(-1.0, cosine))) / traj.timestep
 
 
+def drive_phasor(traj: Trajectory, window: np.ndarray, omega: float) -> complex:
+    """The phasor of the drive a run applied (:func:`phasor` of its recorded controls),
+    fitted at ``omega`` over the same samples ``window`` as the response, each control
+    placed at the midpoint t_k + h/2 of the step it was held over (row k is applied from
+    t_k to t_{k+1}; the last row repeats the last control and is left out).
+
+    A phase read as arg(response) - arg(drive) at the same ``omega`` over the same samples
+    is free of an error dOmega in ``omega`` to first order: each fit of a sinusoid at the
+    wrong frequency moves its phase by dOmega (t_mean - 0), the same for both. Read against
+    t = 0 instead, :func:`drive_frequency`'s rounding (dOmega/Omega = 9e-12 at h =
+    T/1300, 1.9e-11 at T/13000: cos(Omega h) is within (Omega h)^2/2 of 1, where acos
+    amplifies rounding by 1/(Omega h)^2) moved the phase at t = 72 s by 3.9e-9 and 8.5e-9
+    rad, past the phase tolerance of 2.6e-9 and 2.1e-9 at --accuracy 1e-6 and 1e-8."""
+    t = step_times(traj)[:-1] + 0.5 * traj.timestep
+    inside = window[:-1]
+    return phasor(t[inside], traj.ctrl[:-1, 0][inside], omega)
+
+
 def _lag(ratio: complex) -> float:
     """The phase lag -arg(ratio) in [-pi/2, 3 pi/2): lags near pi do not wrap."""
     lag = -math.atan2(ratio.imag, ratio.real)

@@ -28,6 +28,7 @@ from labs.vibration.common import (
     _stiffness,
     _wn,
     drive_frequency,
+    drive_phasor,
     phasor,
     step_times,
 )
@@ -181,7 +182,10 @@ class ForcedVibration(System):
         window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
         response = phasor(t[window], traj.sensor("x")[window], omega)
         ratio = response / p.force_amplitude
-        return {"amplitude_ratio": abs(ratio) * p.stiffness, "phase": _lag(ratio)}
+        # the lag behind the force as applied, fitted over the same samples at the same
+        # frequency: an error in the frequency read from the controls cancels (drive_phasor)
+        lag = _lag(response / drive_phasor(traj, window, omega))
+        return {"amplitude_ratio": abs(ratio) * p.stiffness, "phase": lag}
 
     def predict(self, p: ForcedParams) -> dict[str, float]:
         return {
