@@ -16,7 +16,7 @@ import math
 import re
 
 import pytest
-from sampling import random_points
+from sampling import corner_points, random_points
 
 from labs.catalog import registry
 from labs.engine import compare
@@ -156,3 +156,23 @@ def test_a_timestep_past_the_error_models_steps_is_refused_as_an_accuracy_is() -
     longest = float(re.search(r"use at most ([0-9.e+-]+) s", str(refusal.value)).group(1))
     assert 1.9 * default < longest <= 2.0 * default * (1 + 1e-9)
     assert compare.run(system, {}, timestep=longest).passed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("accuracy", [1e-4, 1e-6, 1e-8])
+def test_forced_vibration_passes_or_refuses_down_to_1e8(accuracy: float) -> None:
+    """issue 12: forced_vibration's phase failed at 1e-6 and finer (a drive frequency read
+    to 1e-11 moved a phase fitted against t = 0 by 4e-9 to 9e-9 rad). Its defaults, both
+    corners and seeded in-range points now pass or are refused at 1e-4, 1e-6 and 1e-8
+    (the seeded points at 1e-8 cost minutes of CPU: the lightly damped ones take 9 M steps,
+    so only the corners go that far)."""
+    system = registry().get("forced_vibration")
+    points = [{}, *corner_points(system)]
+    if accuracy > 1e-8:
+        points += random_points(system, 3, seed=12)
+    bad = []
+    for values in points:
+        code, what = _outcome(system.name, values, accuracy)
+        if code not in (0, 2):
+            bad.append((values, code, what))
+    assert not bad, bad
