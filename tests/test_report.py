@@ -473,7 +473,8 @@ def test_the_index_run_time_is_the_printed_time_pages_included(dynlab, tmp_path)
     )
     assert printed, result.stdout
     total, validation, pages_time = (float(v) for v in printed.groups())
-    assert abs(total - validation - pages_time) <= 0.1 + 1e-9 and pages_time > 0
+    # each printed to 0.1 s: their sum within two roundings of the total
+    assert abs(total - validation - pages_time) <= 0.1 + 1e-9
     row = {r[0]: r[1] for r in Page(out / "index.html").rows if len(r) == 2}["run time"]
     assert row == (
         f"{total:.1f} s (validation with the figures, sweeps and views {validation:.1f} s, "
@@ -482,6 +483,8 @@ def test_the_index_run_time_is_the_printed_time_pages_included(dynlab, tmp_path)
     report = json.loads((out / "results.json").read_text())["report"]
     assert f"{report['wall_time']:.1f}" == f"{validation:.1f}"
     assert f"{report['pages_time']:.1f}" == f"{pages_time:.1f}"
+    # the pages are timed, not left out (one system's pages can print as 0.0 s)
+    assert report["pages_time"] > 0
 
 
 # ---- a real browser ------------------------------------------------------------------------
