@@ -40,6 +40,25 @@ KNOWN_FAILING = {}
 FOUND_FAILING: list[tuple[str, int, int, str]] = []
 
 
+#: in-range points of the undamped pendulous compass found failing: random_points draws
+#: tilt_damping over (0, 100] N m s/rad, never its default 0, so no seeded point above is an
+#: undamped one (all 164 of seeds 0-40 are refused or damped). These are random_points of 4
+#: at the seed, at the index, with tilt_damping set to 0: (seed, index, a quantity that
+#: fails). Strict xfails, so each is listed until fixed and the list must shrink when one
+#: is. (6, 2) at spin 719: the fit locks on another motion (period 0.51 off); (9, 2) and
+#: (11, 0): the nutation period 6.6e-6 against 5e-6; the rest: the period 2x-25x over its
+#: tolerance, not yet explained (labs/gyrocompass/common.py: near the poles an independent
+#: solve of the equations, fitted the lab's way, put a like error on MuJoCo's run).
+UNDAMPED_COMPASS_FAILING: list[tuple[int, int, str]] = [
+    (6, 2, "period"),
+    (9, 2, "nutation_period"),
+    (11, 0, "nutation_period"),
+    (17, 0, "period"),
+    (20, 1, "period"),
+    (22, 3, "period"),
+]
+
+
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:
     """'' if the point passes or is refused with a reason; else what went wrong."""
     try:
@@ -84,6 +103,15 @@ def test_a_point_found_failing(registry, name, seed, index, quantity):
     system = registry.get(name)
     what = outcome(system, random_points(system, 4, seed=seed)[index])
     assert quantity not in what, what
+
+
+@pytest.mark.parametrize(("seed", "index", "quantity"), UNDAMPED_COMPASS_FAILING)
+@pytest.mark.xfail(strict=True, reason="an undamped compass's in-range failure, not yet fixed")
+def test_an_undamped_compass_point_found_failing(registry, seed, index, quantity):
+    system = registry.get("pendulous_gyrocompass")
+    values = {**random_points(system, 4, seed=seed)[index], "tilt_damping": 0.0}
+    what = outcome(system, values)
+    assert f"{quantity} error" not in what, what
 
 
 @pytest.mark.slow
