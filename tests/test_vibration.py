@@ -200,6 +200,19 @@ def test_free_vibration_points():
         assert_within(result)
 
 
+def test_free_vibration_follows_a_shorter_or_longer_duration():
+    """`periods` counts the run (run_length=True): --duration may shorten the run to two
+    damped periods, the fewest it fits over, and the tolerances follow the run's length
+    (run_scale); shorter is refused naming the parameter. It was refused below the default
+    six periods ("the run must last at least 6.008 s")."""
+    s = system("free_vibration")
+    period = s.duration(s.params(None)) / 6
+    for periods in (2.0, 3.5, 12.0):
+        assert_within(compare.run(s, duration=periods * period))
+    with pytest.raises(InputError, match="periods = 2"):
+        compare.run(s, duration=1.9 * period)
+
+
 def test_rk4_error_estimate_is_the_error():
     """The leading-order estimate (t h^4/120) A^5 e^{tA} s0 is the error itself (within
     10 %), not just a bound: the tolerance, which is twice it, is tight by design."""

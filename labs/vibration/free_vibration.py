@@ -65,7 +65,15 @@ class FreeParams:
     initial_velocity: float = param(
         0.0, unit="m/s", min=-10.0, max=10.0, description="$\\dot x(0)$"
     )
-    periods: float = param(6.0, unit="1", min=2.0, max=50.0, description="damped periods simulated")
+    periods: float = param(
+        6.0,
+        unit="1",
+        min=2.0,
+        max=50.0,
+        description="damped periods simulated",
+        state=True,
+        run_length=True,
+    )
 
 
 def _free_wd(p: FreeParams) -> float:
