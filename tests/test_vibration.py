@@ -5,11 +5,13 @@ resonance among them), what each integrator does to a damping ratio, and bad inp
 
 from __future__ import annotations
 
+import cmath
 import dataclasses
 import math
 
 import numpy as np
 import pytest
+from sampling import corner_points, random_points
 from scipy import integrate, optimize
 
 from analytic import vibration as theory
@@ -21,6 +23,7 @@ from labs.vibration.common import (
     BASE_MASS_RATIO,
     _forcing,
     _lag,
+    _lagged_angle,
     _settle,
     drive_frequency,
     maxima,
@@ -28,7 +31,7 @@ from labs.vibration.common import (
     rk4_forced_error,
     step_times,
 )
-from labs.vibration.forced_vibration import hold_error_forced
+from labs.vibration.forced_vibration import forced_error, hold_error_forced
 from labs.vibration.free_vibration import rk4_effective
 
 W = 2 * math.pi  # the labs' default natural frequency (m = 1 kg, k = 4 pi^2 N/m)
@@ -574,26 +577,71 @@ def test_forced_whole_history_light_damping_at_resonance():
 
 def test_forced_phase_at_a_fine_accuracy_is_read_against_the_drive():
     """issue 12: at --accuracy 1e-6 (h = T/1293, 9.3e4 steps) the drive frequency read
-    from the controls is off by about 1e-11 of itself (acos near 1 amplifies the sums'
-    rounding by 1/(Omega h)^2), and a phase fitted against t = 0 moves by dOmega t_mean
-    (t_mean = 70 s): 3.9e-9 rad against a 2.6e-9 tolerance. Read as the lag behind the
-    drive's own phasor, fitted at the same frequency over the same samples, the shift
-    cancels and what is left is the transient's (measured 5.9e-11 rad, bound 2e-9)."""
+    from the controls at lag 1 is off by about 1e-11 of itself (acos near 1 amplifies the
+    sums' rounding by 1/(Omega h)^2), and a phase fitted against t = 0 moves by dOmega
+    t_mean (t_mean = 70 s): 3.9e-9 rad against a 2.6e-9 tolerance. Read at a lag of a
+    quarter period the frequency is exact to 1e-14, and the phase, read as the lag behind
+    the drive's own phasor, is its error model (RK4's steady state and the transient's
+    part) to 1e-12 rad."""
     s = system("forced_vibration")
     p = s.params({})
     result = compare.run(s, {}, accuracy=1e-6)
     assert_within(result)
     phase = result.quantities[1]
     assert phase.name == "phase"
-    assert abs(phase.error) < 2e-10
-    # the mechanism: the read frequency's error, and the phase it gives against t = 0
+    model = -cmath.phase(1 + forced_error(p, result.timestep))
+    assert phase.simulated - phase.predicted == pytest.approx(model, abs=1e-12)
+    # the mechanism: the lag-1 reading's error, and the phase it gives against t = 0
     traj = result.trajectories[0]
     t = step_times(traj)
     omega = drive_frequency(traj)
-    shift = omega - _forcing(p)
+    assert abs(omega / _forcing(p) - 1) < 1e-14
+    lag_one = _lagged_angle(traj.ctrl[:-1, 0], 1) / traj.timestep
+    shift = lag_one - _forcing(p)
     assert 1e-12 < abs(shift / omega) < 1e-10
-    window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
-    response = phasor(t[window], traj.sensor("x")[window], omega)
+    window = t >= t[-1] - p.window_periods * 2 * math.pi / lag_one - 1e-9
+    response = phasor(t[window], traj.sensor("x")[window], lag_one)
     against_zero = _lag(response / p.force_amplitude)
     assert against_zero - phase.simulated == pytest.approx(shift * t[window].mean(), rel=0.05)
     assert abs(against_zero - phase.predicted) > phase.tolerance
+
+
+#: points of forced_vibration whose margins are checked at a fine accuracy: the defaults,
+#: r at its minimum, both corners, and three seeded in-range points
+def _forced_points():
+    s = system("forced_vibration")
+    return [{}, {"frequency_ratio": 0.05}, *corner_points(s), *random_points(s, 3, seed=12)]
+
+
+def _forced_margins(accuracy: float, points) -> list[str]:
+    """tolerance / error of both quantities at each point, those over 10 or failing."""
+    s = system("forced_vibration")
+    bad = []
+    for values in points:
+        result = compare.run(s, values, accuracy=accuracy)
+        for q in result.quantities:
+            margin = q.tolerance / q.error if q.error > 0 else math.inf
+            if not (q.passed and margin <= 10):
+                bad.append(f"{q.name} at {values}: {q.error:.3g} against {q.tolerance:.3g}")
+    return bad
+
+
+def test_forced_margins_at_a_fine_accuracy():
+    """issue 12: at --accuracy 1e-6 the phase's tolerance was 2e-9 of a transient bound
+    (the largest starting transient, 1e-9 at the window's start, x2) over errors of 1e-12
+    to 1e-10 rad: margins 44 at the defaults, 332 at r = 0.05, 1691 at the largest corner,
+    and 213 at a seeded point at 1e-4 (RK4's |dX/X| in place of its phase part). Now
+    each quantity's tolerance is SAFETY x its error model (RK4's steady state solved
+    exactly, the transient's actual part in the fit) plus what the fit resolves: every
+    margin within 5 to 10 at 1e-4 and 1e-6 (about 7 s of CPU)."""
+    points = _forced_points()
+    assert not _forced_margins(1e-4, points) + _forced_margins(1e-6, points)
+
+
+@pytest.mark.slow
+def test_forced_margins_at_1e8():
+    """The same at --accuracy 1e-8, at the points that cost under 1.5 M steps (the lightly
+    damped seeded point takes 3.1 M: left out; about 25 s of CPU)."""
+    s = system("forced_vibration")
+    points = [{}, {"frequency_ratio": 0.05}, *corner_points(s), *random_points(s, 2, seed=12)]
+    assert not _forced_margins(1e-8, points)

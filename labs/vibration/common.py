@@ -172,15 +172,29 @@ def phasor(t: np.ndarray, signal: np.ndarray, omega: float) -> complex:
 def drive_frequency(traj: Trajectory) -> float:
     """Omega [rad/s] of the sinusoidal drive a run applied, read from its recorded controls.
 
-    Held samples c_k = C sin(Omega t_k) on the step grid obey c_{k+1} + c_{k-1} =
-    2 cos(Omega h) c_k, so cos(Omega h) = sum (c_{k+1} + c_{k-1}) c_k / (2 sum c_k^2), exact
-    to rounding: the phasor fits use the frequency the run was driven at, no formula for it.
-    """
+    Samples c_k = C sin(Omega t_k + a) on the step grid obey c_{k+m} + c_{k-m} =
+    2 cos(m Omega h) c_k for any lag m, so cos(m Omega h) = sum (c_{k+m} + c_{k-m}) c_k /
+    (2 sum c_k^2), exact to rounding: the phasor fits use the frequency the run was driven
+    at, no formula for it. At lag 1, cos(Omega h) is within (Omega h)^2/2 of 1, where acos
+    amplifies the sums' rounding by 1/(Omega h)^2: Omega was off by 1e-11 of itself at
+    --accuracy 1e-6 and 5e-10 at 1e-8 (forced_vibration's largest corner, 1.2 M steps),
+    which moved its fitted phase by 5e-11 rad, half its tolerance, though the phase is read
+    against the drive's own phasor (:func:`drive_phasor`, free of it to first order only).
+    So lag 1 gives a first reading and the lag m nearest a quarter period (m Omega h near
+    pi/2, where acos does not amplify) the reading itself: to about 1e-14 of Omega."""
     c = traj.ctrl[:-1, 0]  # the last row repeats the last control (see simulate)
     if c.size < 3 or not np.any(c):
         raise ValueError("the run carries no sinusoidal drive to read its frequency from")
-    cosine = float(np.sum((c[2:] + c[:-2]) * c[1:-1]) / (2 * np.sum(c[1:-1] ** 2)))
-    return math.acos(min(1.0, max(-1.0, cosine))) / traj.timestep
+    first = _lagged_angle(c, 1)
+    lag = max(1, min(round(0.5 * math.pi / first) if first > 0 else 1, (c.size - 1) // 2))
+    return _lagged_angle(c, lag) / (lag * traj.timestep)
+
+
+def _lagged_angle(c: np.ndarray, lag: int) -> float:
+    """m Omega h in [0, pi] from cos(m Omega h) = sum (c_{k+m} + c_{k-m}) c_k / (2 sum c_k^2)."""
+    middle = c[lag:-lag]
+    cosine = float(np.sum((c[2 * lag :] + c[: -2 * lag]) * middle) / (2 * np.sum(middle**2)))
+    return math.acos(min(1.0, max(-1.0, cosine)))
 
 
 def drive_phasor(traj: Trajectory, window: np.ndarray, omega: float) -> complex:
