@@ -442,7 +442,8 @@ def build_parser() -> argparse.ArgumentParser:
             type=float,
             metavar="TOL",
             help="estimated relative error the default step is chosen for "
-            "(default: each system's own target, 1e-6 on the smooth systems)",
+            "(default: each system's own target, 1e-6 on the smooth systems); it moves the "
+            "run's step only: validate's convergence study stays on the default step's ladder",
         )
 
     p = command("run", "simulate a system; print measured against predicted")

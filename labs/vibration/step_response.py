@@ -123,6 +123,20 @@ class StepResponse(AccuracyStep, System):
             presented=lambda p, curve: _step_response_gap(p, *curve),
         ),
     )
+    # The overshoot's observed order is 3.81 at the defaults, 4.40 undamped and 4.70 at
+    # zeta = 0.7 (this ladder, each at its own default step). Not the step's
+    # discontinuity: the force switches on at t = 0, on a step boundary, and a constant
+    # control is held exactly; the runs equal RK4's linear map T4(hA) iterated in numpy
+    # to 1e-15. It is the quantity's own order: the peak is stationary, so its value
+    # carries RK4's displacement error there, e(t_p) = -(t h^4/120) [e^{tA} A^5 s0]_x,
+    # which vanishes undamped (A^5 s0 is a pure velocity, whose free response is
+    # sin(w t_p) = 0) and is small at zeta = 0.7 (1.3e-6 at the coarsest rung against an
+    # error of 1.1e-5), so RK4's next term (order 5) competes; and the Hermite reading of
+    # the peak adds (w h)^4/384 times a factor that jumps with where the peak falls between
+    # two samples (-3.1e-6, -6.7e-7, -1.1e-7, -8.9e-9 undamped down the ladder, against
+    # errors of 1.2e-4, 4.3e-6, 2.3e-7, 1.2e-8). A quintic reading (x, v, a at both
+    # samples) would leave RK4's own terms (order 5 undamped), but its tolerance's reading
+    # term sets the default step (AccuracyStep), so it would move the defaults: left open.
     convergence = Convergence("overshoot", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
     overlays = (
         Ghost(
