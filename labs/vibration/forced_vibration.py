@@ -110,7 +110,9 @@ def rk4_held_error(natural: float, damping_ratio: float, omega: float, timestep:
 
 #: the most samples :func:`transient_left` fits: the window's own samples, every m-th
 #: (at least 80 a forcing period over the longest window, 50 periods): a least-squares
-#: projection of a smooth signal, which the thinning moves by well under 1 %
+#: projection of a smooth signal, which the thinning moved by 0.03 % to 1.4 % against all
+#: 0.7 M to 5 M samples of 20- and 50-period windows at --accuracy 1e-8 (by 8e-15 where
+#: the part itself is 1e-14, at r = 0.05: far under PHASE_FLOOR)
 TRANSIENT_SAMPLES = 4096
 
 
