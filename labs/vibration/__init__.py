@@ -30,11 +30,11 @@ the steps) and the pulses, whose ends sit on steps, keep T/100 or their pulse's 
   adds its own O(h^4): :func:`rk4_forced_error`. forced_vibration's tolerances take both
   at once and exactly (RK4 under a held input is a linear map:
   forced_vibration.rk4_held_error) with the transient's actual part in the fitted window
-  (forced_vibration.transient_left); the runs meet that model to 2e-13. A rectangular
+  (forced_vibration.transient_left); the runs meet that model to 3e-12. A rectangular
   pulse whose ends fall on steps is held exactly (no error). The base-excited labs cancel
   the sinc factor, because the base and the mass respond to the same staircase and the
-  ratio of the two motions is measured; what is left is O((Omega h)^4) (:func:`hold_error_base`), so
-  they converge at RK4's order 4.
+  ratio of the two motions is measured; what is left is O((Omega h)^4)
+  (:func:`hold_error_base`), so they converge at RK4's order 4.
 * Measurements: crossings and peaks on cubic Hermite interpolants of the samples and
   their derivatives, interpolation error at most h^4 max|x''''|/384; sinusoid fits
   against the step times k h (:func:`step_times`), not MuJoCo's accumulated clock.

@@ -91,8 +91,8 @@ def rk4_held_error(natural: float, damping_ratio: float, omega: float, timestep:
     u_k = Im(e^{i Omega (k + 1/2) h}) its steady state is s_k = Im(S q^k), q = e^{i Omega h},
     (q - T4(hA)) S = h R4(hA) B e^{i Omega h/2}; the continuous one (i Omega - A) S = B.
     The result is S_x / X - 1: 1 + it has the amplitude ratio as its modulus and minus
-    the extra phase lag as its argument (with :func:`transient_left`, the run's own errors
-    to 1e-13 at 21 points and accuracies 1e-4 to 1e-6)."""
+    the extra phase lag as its argument (with :func:`transient_left`, the runs' own errors
+    to 3e-12 at 7 points, each at its default step and at --accuracy 1e-4, 1e-6, 1e-8)."""
     w, z, h = natural, damping_ratio, timestep
     a = np.array([[0.0, 1.0], [-w * w, -2 * z * w]])
     b = np.array([0.0, 1.0])
