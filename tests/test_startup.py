@@ -62,7 +62,6 @@ SHOW_NEEDS_SCIPY: dict[str, str] = {
     "sleeping_top": "the duration from the nutation (a root)",
     "torque_free_asymmetric": "the duration from the flip period (ellipk)",
     "accelerometer": "the tolerance's held-input error (scipy.linalg.expm)",
-    "forced_vibration": "the tolerance's held-input error (scipy.linalg.expm)",
     "seismometer": "the tolerance's held-input error (scipy.linalg.expm)",
     "vibration_isolation": "the tolerance's held-input error (scipy.linalg.expm)",
     "masses_on_spinning_rod": "check(): the innermost radius (a root)",
