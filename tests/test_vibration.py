@@ -31,7 +31,7 @@ from labs.vibration.common import (
     rk4_forced_error,
     step_times,
 )
-from labs.vibration.forced_vibration import forced_error, hold_error_forced
+from labs.vibration.forced_vibration import forced_error, hold_error_forced, rk4_held_error
 from labs.vibration.free_vibration import rk4_effective
 
 W = 2 * math.pi  # the labs' default natural frequency (m = 1 kg, k = 4 pi^2 N/m)
@@ -307,6 +307,23 @@ def test_forced_error_is_the_hold_and_rk4():
     assert (sim.simulated - sim.predicted) / sim.predicted == pytest.approx(expected, rel=0.02)
     assert expected == pytest.approx(-((omega * dt) ** 2) / 24, rel=0.01)
     assert p.frequency_ratio == 0.7
+
+
+@pytest.mark.parametrize(("zeta", "r"), [(0.05, 1.0), (0.1, 0.7), (0.9, 10.0), (0.005, 0.05)])
+def test_forced_exact_model_is_the_hold_and_rk4_to_leading_order(zeta, r):
+    """RK4's steady state under the held force solved exactly (rk4_held_error, the
+    tolerances' model) against its two parts derived apart: the hold's exact error
+    (the exact discretization, scipy's expm) plus RK4's leading-order error under it.
+    They agree to the next order: the gap falls as h^5 (measured 32x with h halved at each
+    point, 2.8e-8 of 1.6e-4 at the defaults' T/100), more than 2^4 here."""
+    omega = r * W
+    gaps = []
+    for h in (2 * math.pi / max(W, omega) / 100, 2 * math.pi / max(W, omega) / 200):
+        exact = rk4_held_error(W, zeta, omega, h)
+        parts = hold_error_forced(W, zeta, omega, h) + rk4_forced_error(W, zeta, omega, h)
+        gaps.append(abs(exact - parts))
+        assert gaps[-1] < 0.05 * abs(exact)
+    assert gaps[1] < gaps[0] / 16
 
 
 def test_forced_measured_after_the_transient():

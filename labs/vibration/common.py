@@ -370,11 +370,6 @@ def hold_error_base(natural: float, damping_ratio: float, omega: float, timestep
     return (held / base_held) / (continuous / base_continuous) - 1
 
 
-def _rk4_relative(p: Any, dt: float) -> float:
-    """|dX/X| of :func:`rk4_forced_error` at the lab's frequencies."""
-    return abs(rk4_forced_error(_wn(p), p.damping_ratio, _forcing(p), dt))
-
-
 @dataclass(frozen=True)
 class BaseParams:
     mass: float = _mass()
