@@ -8,6 +8,7 @@ import re
 
 import pytest
 
+from labs.catalog import registry as load_registry
 from labs.math_text import MATH, plain
 from labs.report.pages import _mathml
 
@@ -202,3 +203,72 @@ def test_notes_write_their_formulas_as_tex(registry):
     assert not plain_ones, "plain formulas in notes (write them as $TeX$):\n" + "\n".join(
         plain_ones
     )
+
+
+def _shown_texts(system) -> list[tuple[str, str]]:
+    """(where, text) of every string of a system's declaration that ``show``, ``run``,
+    the report or a 3-D page shows a user: title, notes, each quantity's description and
+    reason, each parameter's description (the pages' sliders), the refusals' phrases
+    (``run_covers``, ``duration_fixed_by``, ``error_model_reason``), the cases' labels,
+    the overlays' legends and the plot's label."""
+    out = [
+        ("title", system.title),
+        ("notes", system.notes or ""),
+        ("run_covers", system.run_covers),
+        ("duration_fixed_by", system.duration_fixed_by),
+        ("error_model_reason", system.error_model_reason),
+    ]
+    out += [(f"case {label!r}", label) for label in system.view_cases]
+    for q in system.quantities:
+        out += [(f"{q.name} description", q.description), (f"{q.name} reason", q.reason)]
+    out += [(f"parameter {p.name}", p.description) for p in system.parameters()]
+    out += [(f"overlay {o.name}", o.description or "") for o in system.overlays]
+    if system.view_plot is not None:
+        out.append(("view_plot", system.view_plot.label))
+    return out
+
+
+#: labs whose text another branch owns, with a backtick still in their notes: the fix is
+#: listed for the lead (a strict xfail: once fixed, the name must leave this set)
+BACKTICKS_PENDING = frozenset(
+    {"free_vibration", "forced_vibration", "rectangular_pulse", "vibration_isolation"}
+)
+
+
+def _raw(text: str) -> bool:
+    """Whether ``text`` holds markup no renderer of ours shows: a backtick, an odd $."""
+    return "`" in text or text.count("$") % 2 == 1
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            n,
+            marks=pytest.mark.xfail(strict=True, reason="owned elsewhere: fix listed")
+            if n in BACKTICKS_PENDING
+            else (),
+        )
+        for n in load_registry().names()
+    ],
+)
+def test_no_shown_text_carries_a_backtick_or_an_unpaired_dollar(registry, name):
+    """The report typesets $TeX$ and shows the rest as words: a Markdown backtick
+    (`show`, `kick`) would print as itself in the terminal, the report and the pages,
+    and an odd dollar would swallow the text up to the next span's."""
+    bad = [f"{where}: {text!r}" for where, text in _shown_texts(registry.get(name)) if _raw(text)]
+    assert not bad, "backticks or unpaired $ in shown text:\n" + "\n".join(bad)
+
+
+@pytest.mark.parametrize(
+    ("text", "raw"),
+    [
+        ("see `show`", True),
+        ("one $x$ and $y", True),
+        ("`dynlab diagram` draws it", True),
+        ("dynlab show states $t_c^2$ and $\\omega$", False),
+        ("plain words, 5 % of it", False),
+    ],
+)
+def test_the_shown_text_check(text, raw):
+    assert _raw(text) is raw

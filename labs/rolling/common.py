@@ -45,7 +45,7 @@ def contact_accuracy_note(steps: int) -> str:
         " Contact accuracy: the step is $t_c/"
         f"{steps}$ (at most $t_c/2$ is accepted, beyond which MuJoCo replaces $t_c$ by "
         "$2\\,dt$); the lab's accuracy against the textbook is set by the contact time "
-        "constant $t_c$, not by the step: `show` states the soft contact's closed-form gap "
+        "constant $t_c$, not by the step: dynlab show states the soft contact's closed-form gap "
         "to the rigid contact at the defaults (it shrinks as $t_c^2$, the convergence "
         "study), and --accuracy does not apply."
     )

@@ -111,9 +111,8 @@ NOTES_STABILITY = (
     "reads 5.71939 rad/s, 1.75e-4 above the textbook's 5.71839 (the rim and the soft "
     "contact each shift it by about $2 \\times 10^{-4}$, in opposite senses); kicked at "
     "$10^{-2}$ rad/s the fit would already be nonlinear (-6.5 instead of -14.8 s⁻² at 0.9 "
-    "critical). A "
-    "sweep at `kick`, simulated by `dynlab diagram` only (below critical the disk does "
-    "not fall flat but leans over into a circle, tilt about "
+    "critical). A sweep kicked at the parameter kick, simulated by dynlab diagram only "
+    "(below critical the disk does not fall flat but leans over into a circle, tilt about "
     "$1.5 \\sqrt{1 - \\omega/\\omega_c}$ rad; above it the tilt stays at the linear "
     "$\\dot\\theta_0/\\lambda$), draws the maximum tilt "
     "against spin with the analytic and the simulated thresholds. The wobble frequency is "
@@ -332,7 +331,7 @@ class RollingDiskStability(System):
         Quantity(
             "wobble_frequency",
             "rad/s",
-            "frequency of the tilt at `spin`, against the "
+            "frequency of the tilt at the parameter spin, against the "
             "rolling ellipsoid's with the soft contact point (scipy)",
             "relative",
             _wobble_tolerance,

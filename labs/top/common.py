@@ -375,7 +375,7 @@ def _drift_quantities(
         Quantity(
             "vertical_momentum_drift",
             "1",
-            "max |H_z - H_z0| / |H|, momentum about the vertical",
+            "$\\max |H_z - H_{z0}| / |H|$, momentum about the vertical",
             "absolute",
             vertical_tolerance,
             vertical_reason,
