@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 import pytest
 
+import labs
 from labs.engine import compare
 from labs.engine.errors import InputError
 from labs.engine.simulate import simulate, state_of
@@ -112,6 +113,9 @@ def test_results_json_is_the_validate_json_document(report, validations):
     # only added fields beside it
     assert set(document) - set(expected) == {"report"}
     assert document["report"]["mujoco"] == mujoco.__version__
+    # the version of the code that ran, as `dynlab --version` prints it (a checkout too,
+    # which importlib.metadata knows nothing of)
+    assert document["report"]["dynlab"] == labs.__version__ != "unknown"
     assert document["report"]["wall_time"] == WALL
     assert document["report"]["pages_time"] is None  # write_report measures no time
     if _view_available():

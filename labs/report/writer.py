@@ -31,7 +31,6 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -296,12 +295,14 @@ def _jsonable(value: Any) -> Any:
 
 
 def _environment(wall_time: float) -> dict[str, Any]:
-    try:
-        project = metadata.version("dynlab")
-    except metadata.PackageNotFoundError:
-        project = "unknown"
+    """The run's software and machine. dynlab's version is ``labs.__version__``, the one
+    that ``--version`` prints and pyproject.toml's dynamic version reads: the code that
+    ran, installed or a checkout (importlib.metadata has none for a checkout, and would
+    name an older install's version when a checkout is imported over it)."""
+    import labs
+
     return {
-        "dynlab": project,
+        "dynlab": labs.__version__,
         "mujoco": mujoco.__version__,
         "python": platform.python_version(),
         "machine": f"{platform.system()} {platform.release()} {platform.machine()}, "
