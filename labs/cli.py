@@ -1195,10 +1195,12 @@ def cmd_check(args: argparse.Namespace) -> int:
     from labs.atomic import write_text_atomically
     from labs.exercises.checker import check_file
     from labs.exercises.grading import check_writable_file, gradescope, resolve
+    from labs.output import refuse_stream
 
     exercise = exercises.get(args.exercise)
     time_limit = _checked_time_limit(args.time_limit)
     if args.gradescope:
+        refuse_stream(args.gradescope, "--gradescope", "results.json")
         check_writable_file(Path(args.gradescope))
     progress = Progress(len(exercise.tasks), enabled=not args.json)
     start = time.monotonic()
@@ -1275,6 +1277,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
     import labs.exercises as exercises
     from labs.exercises import grading
+    from labs.output import refuse_stream
 
     exercise = exercises.get(args.exercise)
     time_limit = _checked_time_limit(args.time_limit)
@@ -1282,6 +1285,8 @@ def cmd_grade(args: argparse.Namespace) -> int:
     if jobs < 1:
         raise InputError(f"--jobs must be a whole number of at least 1, got {jobs}")
     submissions = grading.find_submissions(args.directory)
+    if args.out is not None:
+        refuse_stream(args.out, "--out", "grades", wanted="folder")
     out = Path(args.out if args.out is not None else f"grades-{exercise.name}")
     grading.check_writable(out)
     progress = Progress(len(submissions), enabled=not args.json)

@@ -6,6 +6,11 @@ Every file the CLI writes (``validate --report DIR``, ``view --html FILE``,
 in milliseconds, not a traceback after a minute of validation. The rules:
 
 * an empty path is refused (it names no file; ``view --html ""`` used to start a server);
+* a stream is refused, named as such: ``-``, ``/dev/stdout`` (``stdin``, ``stderr``),
+  ``/dev/fd/N``, ``/proc/<pid>/fd/N``, or a link to one. Through such a path a
+  redirected stdout's file was replaced behind the shell's back (and the "written"
+  message, printed to the replaced file, was lost) and a pipe was refused naming
+  ``/proc/<pid>/fd``; every file is named, so the message can say where it went;
 * the parent must be an existing folder (not missing, not a file) in which a file can be
   created: a probe file is made and removed, which catches a read-only folder or file
   system, ``/proc`` and ``/sys``, and a folder without write permission for the user;
@@ -27,6 +32,7 @@ from __future__ import annotations
 import errno
 import fcntl
 import os
+import re
 import stat
 import tempfile
 from collections.abc import Iterator, Sequence
@@ -55,6 +61,50 @@ def _refuse(option: str, path: str, why: str) -> InputError:
 
 def _why(error: OSError) -> str:
     return os.strerror(error.errno) if error.errno else str(error)
+
+
+#: a path that names one of the process's open files rather than a file of its own
+_STREAM = re.compile(
+    r"/dev/(?:(stdin|stdout|stderr)|fd/(\d+))|/proc/(?:self|thread-self|\d+)"
+    r"(?:/task/\d+)?/fd/(\d+)"
+)
+_STANDARD = {"0": "standard input", "1": "standard output", "2": "standard error"}
+
+
+def _stream(path: str) -> str | None:
+    """What ``path`` names if it is a stream of the process (``"standard output"``,
+    ``"file descriptor 5"``), itself or through any link of its chain; else None."""
+    if path == "-":
+        return "standard output"
+    current = os.path.normpath(os.path.abspath(path))
+    for _ in range(40):  # the kernel's own limit on a chain of links
+        found = _STREAM.fullmatch(current)
+        if found:
+            name, fd, proc_fd = found.groups()
+            if name:
+                return "standard " + {"stdin": "input", "stdout": "output", "stderr": "error"}[name]
+            number = fd or proc_fd
+            return _STANDARD.get(number, f"file descriptor {number}")
+        try:
+            link = os.readlink(current)
+        except OSError:  # not a link (or missing): the chain ends here
+            return None
+        current = os.path.normpath(os.path.join(os.path.dirname(current), link))
+    return None
+
+
+def refuse_stream(path: str, option: str, example: str, *, wanted: str = "file") -> None:
+    """InputError (exit 2) if ``path``, given as ``option``, names a stream of the process
+    (:func:`_stream`), with ``example`` (a name to give instead) in the message. Every
+    writer calls it: these, and ``record --out``, ``check --gradescope``, ``grade --out``."""
+    stream = _stream(path)
+    if stream is not None:
+        raise _refuse(
+            option,
+            path,
+            f"names {stream}, not a {wanted}; dynlab writes to a {wanted} it names "
+            f"(e.g. {option} {example})",
+        )
 
 
 def _check_parent(option: str, shown: str, parent: Path) -> None:
@@ -105,6 +155,7 @@ def file_target(path: str, option: str, *, suffixes: Sequence[str] = ()) -> Path
     """
     if not path or not path.strip():
         raise InputError(f"{option} needs a file name; an empty path names no file")
+    refuse_stream(path, option, "out" + (suffixes[0] if suffixes else ".html"))
     if suffixes and not path.lower().endswith(tuple(suffixes)):
         raise InputError(f"{option} must end in {' or '.join(suffixes)}, got {path!r}")
     target = Path(path).absolute()
@@ -140,6 +191,7 @@ def directory_target(path: str, option: str) -> Path:
     """
     if not path or not path.strip():
         raise InputError(f"{option} needs a folder name; an empty path names no folder")
+    refuse_stream(path, option, "report", wanted="folder")
     target = Path(path).absolute()
     if target.is_symlink():
         target = _resolved_link(option, path, target)

@@ -271,3 +271,74 @@ def test_a_report_folder_that_is_a_link_to_a_file_or_to_nothing_is_refused(dynla
     _refused(dynlab(*_writers(str(to_file))["validate --report"]), "is a file, not a folder")
     _refused(dynlab(*_writers(str(dangling))["validate --report"]), "dangling link")
     assert (tmp_path / "notes.txt").read_text() == "keep" and not (tmp_path / "nowhere").exists()
+
+
+#: paths that name a stream of the process rather than a file, and the stream
+STREAMS = {
+    "/dev/stdout": "standard output",
+    "/dev/fd/1": "standard output",
+    "/proc/self/fd/1": "standard output",
+    "-": "standard output",
+    "/dev/stderr": "standard error",
+}
+
+
+@pytest.mark.parametrize(
+    ("command", "path"),
+    [(command, "/dev/stdout") for command in _writers("x")]
+    + [("view --html", path) for path in STREAMS if path != "/dev/stdout"],
+)
+def test_a_stream_is_refused_naming_it(dynlab, command, path):
+    """``/dev/stdout`` into a pipe (the fixture's stdout) was refused naming
+    ``/proc/<pid>/fd``; now every writer says which stream the path names (the suffix a
+    writer wants is not asked first), whichever way the stream is spelled."""
+    _refused(dynlab(*_writers(path)[command]), repr(path), f"names {STREAMS[path]}, not a")
+
+
+@pytest.mark.parametrize("command", list(_writers("x")))
+def test_stdout_redirected_to_a_file_is_not_replaced(tmp_path, command):
+    """With stdout redirected to a file, ``--html /dev/stdout`` wrote the page through the
+    link over that file (renamed over it, so the "written" line went to the replaced
+    file and was lost); now it is refused and the file is as the shell left it."""
+    redirected = tmp_path / "out.txt"
+    redirected.write_text("kept\n")
+    with redirected.open("a") as stdout:
+        completed = subprocess.run(
+            [sys.executable, "-m", "labs.cli", *_writers("/dev/stdout")[command]],
+            stdout=stdout,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=300,
+            cwd=tmp_path,
+            env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+        )
+    assert completed.returncode == 2, completed.stderr
+    assert "'/dev/stdout': names standard output" in completed.stderr
+    assert redirected.read_text() == "kept\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+
+
+@pytest.mark.parametrize("command", list(_writers("x")))
+def test_a_link_to_a_stream_is_refused(dynlab, tmp_path, command):
+    link = Path(_suffixed(command, tmp_path, "stream"))
+    link.symlink_to("/dev/stdout")
+    _refused(dynlab(*_writers(str(link))[command]), "names standard output")
+    assert link.is_symlink() and os.readlink(link) == "/dev/stdout"
+
+
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [
+        (["record", "simple_pendulum", "--out", "/dev/stdout"], "--out"),
+        (["check", "projectile", "{tmp}", "--gradescope", "/dev/stdout"], "--gradescope"),
+        (["grade", "projectile", "{tmp}", "--out", "/dev/stdout"], "--out"),
+    ],
+)
+def test_the_other_writers_refuse_a_stream(dynlab, tmp_path, args, option):
+    """``record``, ``check --gradescope`` and ``grade --out`` refuse a stream the same way."""
+    (tmp_path / "student.py").write_text("x = 1\n")
+    result = dynlab(*[a.replace("{tmp}", str(tmp_path)) for a in args])
+    assert result.code == 2, (result.stdout, result.stderr)
+    assert f"{option} '/dev/stdout': names standard output" in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["student.py"]

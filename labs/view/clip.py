@@ -75,6 +75,9 @@ def check_output(path: str) -> Path:
     """The output path, refused (``InputError``, exit 2) before any rendering when its
     extension is not one of :data:`FORMATS` or its folder does not exist or is not
     writable, or it names a folder."""
+    from labs.output import refuse_stream
+
+    refuse_stream(path, "--out", "clip.mp4")
     out = Path(path)
     suffix = out.suffix.lower()
     if suffix not in FORMATS:
