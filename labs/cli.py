@@ -1107,7 +1107,11 @@ def cmd_view(args: argparse.Namespace) -> int:
     if html_target is not None:
         from labs.atomic import write_text_atomically
 
-        write_text_atomically(html_target, view.static_html(system, result, case=case))
+        # BLAS on one thread (as in the measurements): the recording's small products
+        # spun two threads, 1.22 s of CPU over 6 pages against 0.79 s, bytes identical
+        with compare.one_blas_thread():
+            page = view.static_html(system, result, case=case)
+        write_text_atomically(html_target, page)
         if args.json:
             _print_json({"system": system.name, "html": args.html})
         else:

@@ -165,8 +165,13 @@ class Staging:
 
     def part(self, system: System, run: compare.RunResult) -> Part:
         """The page's parts made from ``run``'s trajectories: safe in a forked worker
-        (every file it writes is in ``systems/<name>/``)."""
-        return _part(system, run, self.folder / "systems", self.viewer_src)
+        (every file it writes is in ``systems/<name>/``). BLAS on one thread
+        (compare.one_blas_thread): the time histories, the invariants and the view's
+        recording are small products that two threads per worker only spin on; measured
+        over 8 systems (load 13-15) 3.24 s of CPU against 3.43 s, bicycle_free_runs' page
+        198 ms against 308 ms."""
+        with compare.one_blas_thread():
+            return _part(system, run, self.folder / "systems", self.viewer_src)
 
     def parts(self, validations: list[compare.ValidationResult]) -> list[Part]:
         """:meth:`part` of every validation, one process per core (the costliest first)."""
