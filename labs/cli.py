@@ -1117,15 +1117,16 @@ def cmd_view(args: argparse.Namespace) -> int:
         else:
             print(f"view written to {_written(args.html, html_target)}")
         return 0
-    view.serve(
-        system,
-        result,
-        case=case,
-        open_browser=not args.no_browser,
-        live=args.live,
-        announce=not args.json,
-        on_ready=_announce_json(args, system.name, "live" if args.live else "recording"),
-    )
+    with compare.one_blas_thread():  # for the server's life, as the interactive one
+        view.serve(
+            system,
+            result,
+            case=case,
+            open_browser=not args.no_browser,
+            live=args.live,
+            announce=not args.json,
+            on_ready=_announce_json(args, system.name, "live" if args.live else "recording"),
+        )
     return 0
 
 
