@@ -125,7 +125,7 @@ class BicycleStableRange(System):
         Quantity(
             "weave_speed",
             "m/s",
-            "v_w: the lowest speed of self-stability (the weave's real part crosses zero)",
+            "$v_w$: the lowest speed of self-stability (the weave's real part crosses zero)",
             "relative",
             _speed_tolerance("weave_speed"),
             "the weave root's contact error (first order in $t_c$) moves the crossing: "
@@ -134,7 +134,7 @@ class BicycleStableRange(System):
         Quantity(
             "capsize_speed",
             "m/s",
-            "v_c: the highest speed of self-stability (the capsize root crosses zero)",
+            "$v_c$: the highest speed of self-stability (the capsize root crosses zero)",
             "relative",
             _speed_tolerance("capsize_speed"),
             "the capsize root's contact error $k\\,t_c + e_0$ (its floor $e_0$ the "

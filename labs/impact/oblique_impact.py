@@ -164,7 +164,7 @@ class ObliqueImpact(System):
         Quantity(
             "smooth_tangential_change",
             "m/s",
-            "smooth ball: change of v_t (ideal 0)",
+            "smooth ball: change of $v_t$ (ideal 0)",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt, 1 + p.tangential_speed),
             f"{BOUND} a frictionless contact has no tangential force: round-off, "
@@ -173,7 +173,7 @@ class ObliqueImpact(System):
         Quantity(
             "reflection_angle",
             "rad",
-            "smooth ball: angle from the normal after the impact, atan(v_t / (e v_n))",
+            "smooth ball: angle from the normal after the impact, $\\arctan(v_t / (e v_n))$",
             "absolute",
             lambda p, dt: _reflection_tolerance(p, dt),
             "$d\\alpha = \\sin(2 \\alpha)/2\\; de/e$: the restitution's bound times that",

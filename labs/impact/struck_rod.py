@@ -390,7 +390,7 @@ class StruckRod(System):
         Quantity(
             "ratio_slope",
             "1/m",
-            "slope of R/P against b across the strike points (textbook m d / I_O)",
+            "slope of R/P against b across the strike points (textbook $m d / I_O$)",
             "relative",
             lambda p, dt: _slope_tolerance(p, dt),
             "the fitted line's slope moved by the trapezoid sums' errors (their common "

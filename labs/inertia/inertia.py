@@ -373,7 +373,7 @@ class Inertia(System):
         _q(
             "composite_centre_x",
             "m",
-            "composite's centre of mass along x, m_s d/(m_b + m_s)",
+            "composite's centre of mass along x, $m_s d/(m_b + m_s)$",
             _centre_tolerance,
             _CENTRE_REASON,
             error_kind="absolute",
@@ -381,7 +381,7 @@ class Inertia(System):
         _q(
             "composite_product_xy",
             "kg m^2",
-            "composite's product of inertia P_xy = sum of x y dm about its centre of mass "
+            "composite's product of inertia $P_{xy} = \\sum x y\\, dm$ about its centre of mass "
             "(rotated box plus the parallel-axis shift of both parts)",
             _tensor_tolerance,
             _TENSOR_REASON,

@@ -361,7 +361,7 @@ class SpringChain(System):
         Quantity(
             "mass_matrix_error",
             "1",
-            "max |M_mujoco - M| / max |M| (mj_fullM at rest)",
+            "$\\max |M_{mujoco} - M| / \\max |M|$ (mj_fullM at rest)",
             "absolute",
             8 * EPS,
             f"{BOUND} float64 sums of three masses: $8 \\epsilon$ (measured exact)",

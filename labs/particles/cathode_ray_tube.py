@@ -204,7 +204,7 @@ class CathodeRayTube(System):
         Quantity(
             "exit_angle",
             "rad",
-            "angle of the path after the field, atan(v_y/v_x) at the screen",
+            "angle of the path after the field, $\\arctan(v_y/v_x)$ at the screen",
             "relative",
             _roundoff_tolerance,
             _ROUNDOFF_REASON,

@@ -123,7 +123,7 @@ class ChargedParticle(System):
         Quantity(
             "period",
             "s",
-            "cyclotron period, from crossings of v_y = 0",
+            "cyclotron period, from crossings of $v_y = 0$",
             "relative",
             _phase_tolerance,
             "RK4 turns the velocity at a rate off by $(\\omega h)^4/120$, $\\omega = q B/m$; x5",

@@ -203,7 +203,7 @@ class HardSphereScattering(System):
         Quantity(
             "closest_approach",
             "m",
-            "least distance r_min between the centres",
+            "least distance $r_{min}$ between the centres",
             "relative",
             _approach_tolerance,
             "the deepest overlap is the amplitude $A = v_n t_c/\\pi$ of the overlap's swing, "
