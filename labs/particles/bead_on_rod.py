@@ -310,7 +310,7 @@ class BeadOnRod(System):
             scale=lambda p: 0.25 * p.rod_length / (p.rate**2 * p.rod_length),
             unit="m/s^2",
             description="the bead's acceleration (the rod's push over m, with g's offset "
-            "upward); w^2 L draws L/4",
+            "upward); ω² L draws L/4",
         ),
     )
     #: the report's sweep: the distance against the reading time, the cosh curve

@@ -290,8 +290,8 @@ class Fall(System):
             qpos="analytic_qpos",
             role="marker",
             opacity=0.3,
-            description="both closed forms, x = v_t t - v_t tau (1 - e^{-t/tau}) and "
-            "(v_t^2/g) ln cosh(g t/v_t)",
+            description="both closed forms, x = v_t t - v_t τ (1 - e^(-t/τ)) and "
+            "(v_t²/g) ln cosh(g t/v_t)",
         ),
         Vector(
             "linear_drag_per_mass",
