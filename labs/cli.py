@@ -1108,21 +1108,26 @@ def cmd_view(args: argparse.Namespace) -> int:
     if html_target is not None:
         from labs.atomic import write_text_atomically
 
-        write_text_atomically(html_target, view.static_html(system, result, case=case))
+        # BLAS on one thread (as in the measurements): the recording's small products
+        # spun two threads, 1.22 s of CPU over 6 pages against 0.79 s, bytes identical
+        with compare.one_blas_thread():
+            page = view.static_html(system, result, case=case)
+        write_text_atomically(html_target, page)
         if args.json:
             _print_json({"system": system.name, "html": args.html})
         else:
             print(f"view written to {_written(args.html, html_target)}")
         return 0
-    view.serve(
-        system,
-        result,
-        case=case,
-        open_browser=not args.no_browser,
-        live=args.live,
-        announce=not args.json,
-        on_ready=_announce_json(args, system.name, "live" if args.live else "recording"),
-    )
+    with compare.one_blas_thread():  # for the server's life, as the interactive one
+        view.serve(
+            system,
+            result,
+            case=case,
+            open_browser=not args.no_browser,
+            live=args.live,
+            announce=not args.json,
+            on_ready=_announce_json(args, system.name, "live" if args.live else "recording"),
+        )
     return 0
 
 
@@ -1196,10 +1201,12 @@ def cmd_check(args: argparse.Namespace) -> int:
     from labs.atomic import write_text_atomically
     from labs.exercises.checker import check_file
     from labs.exercises.grading import check_writable_file, gradescope, resolve
+    from labs.output import refuse_stream
 
     exercise = exercises.get(args.exercise)
     time_limit = _checked_time_limit(args.time_limit)
     if args.gradescope:
+        refuse_stream(args.gradescope, "--gradescope", "results.json")
         check_writable_file(Path(args.gradescope))
     progress = Progress(len(exercise.tasks), enabled=not args.json)
     start = time.monotonic()
@@ -1276,6 +1283,7 @@ def cmd_grade(args: argparse.Namespace) -> int:
 
     import labs.exercises as exercises
     from labs.exercises import grading
+    from labs.output import refuse_stream
 
     exercise = exercises.get(args.exercise)
     time_limit = _checked_time_limit(args.time_limit)
@@ -1283,6 +1291,8 @@ def cmd_grade(args: argparse.Namespace) -> int:
     if jobs < 1:
         raise InputError(f"--jobs must be a whole number of at least 1, got {jobs}")
     submissions = grading.find_submissions(args.directory)
+    if args.out is not None:
+        refuse_stream(args.out, "--out", "grades", wanted="folder")
     out = Path(args.out if args.out is not None else f"grades-{exercise.name}")
     grading.check_writable(out)
     progress = Progress(len(submissions), enabled=not args.json)

@@ -31,7 +31,6 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -166,8 +165,13 @@ class Staging:
 
     def part(self, system: System, run: compare.RunResult) -> Part:
         """The page's parts made from ``run``'s trajectories: safe in a forked worker
-        (every file it writes is in ``systems/<name>/``)."""
-        return _part(system, run, self.folder / "systems", self.viewer_src)
+        (every file it writes is in ``systems/<name>/``). BLAS on one thread
+        (compare.one_blas_thread): the time histories, the invariants and the view's
+        recording are small products that two threads per worker only spin on; measured
+        over 8 systems (load 13-15) 3.24 s of CPU against 3.43 s, bicycle_free_runs' page
+        198 ms against 308 ms."""
+        with compare.one_blas_thread():
+            return _part(system, run, self.folder / "systems", self.viewer_src)
 
     def parts(self, validations: list[compare.ValidationResult]) -> list[Part]:
         """:meth:`part` of every validation, one process per core (the costliest first)."""
@@ -296,12 +300,14 @@ def _jsonable(value: Any) -> Any:
 
 
 def _environment(wall_time: float) -> dict[str, Any]:
-    try:
-        project = metadata.version("dynlab")
-    except metadata.PackageNotFoundError:
-        project = "unknown"
+    """The run's software and machine. dynlab's version is ``labs.__version__``, the one
+    that ``--version`` prints and pyproject.toml's dynamic version reads: the code that
+    ran, installed or a checkout (importlib.metadata has none for a checkout, and would
+    name an older install's version when a checkout is imported over it)."""
+    import labs
+
     return {
-        "dynlab": project,
+        "dynlab": labs.__version__,
         "mujoco": mujoco.__version__,
         "python": platform.python_version(),
         "machine": f"{platform.system()} {platform.release()} {platform.machine()}, "
