@@ -230,9 +230,7 @@ def _shown_texts(system) -> list[tuple[str, str]]:
 
 #: labs whose text another branch owns, with a backtick still in their notes: the fix is
 #: listed for the lead (a strict xfail: once fixed, the name must leave this set)
-BACKTICKS_PENDING = frozenset(
-    {"free_vibration", "forced_vibration", "rectangular_pulse", "vibration_isolation"}
-)
+BACKTICKS_PENDING: frozenset[str] = frozenset()
 
 
 def _raw(text: str) -> bool:

@@ -212,7 +212,7 @@ class ForcedVibration(System):
         "forcing frequency: the amplitude ratio is low by $(\\Omega h)^2/24$ "
         "($1.6 \\times 10^{-4}$ at "
         "100 steps a period) and converges at order 2, the phase at RK4's order. "
-        "`dynlab sweep forced_vibration --vary frequency_ratio=0.1:3:59` draws the "
+        "The command dynlab sweep forced_vibration --vary frequency_ratio=0.1:3:59 draws the "
         "resonance curve."
     )
     quantities = (

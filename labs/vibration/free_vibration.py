@@ -154,7 +154,7 @@ class FreeVibration(AccuracyStep, System):
         "crossings, the logarithmic decrement from the maxima (velocity crossings), "
         "the natural frequency and damping ratio from the two. RK4 keeps a damping "
         "ratio to about $(\\omega_n h)^4/120$; the first-order integrators do not: at "
-        "$h = T/100$ Euler lowers $\\zeta = 0.05$ by 0.17 % and `discrete` adds about "
+        "$h = T/100$ Euler lowers $\\zeta = 0.05$ by 0.17 % and the discrete integrator adds about "
         "$\\omega_n h/2 = 0.031$ to it (+62 %), so the vibration labs use RK4."
     )
     quantities = (
@@ -201,7 +201,7 @@ class FreeVibration(AccuracyStep, System):
         Quantity(
             "response_error",
             "1",
-            "max |x - x_exact(t)| / initial amplitude, x_exact the closed form",
+            "$\\max |x - x_{exact}(t)|$ / initial amplitude, $x_{exact}$ the closed form",
             "absolute",
             _free_tol("response_error"),
             "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",

@@ -101,7 +101,7 @@ class ImpulseResponse(System):
         Quantity(
             "peak_ratio",
             "1",
-            "x_max m w_n / I",
+            "$x_{max} m \\omega_n / I$",
             "relative",
             _impulse_tolerance,
             "the finite blow's effect from the closed-form pulse response, plus RK4's "
@@ -117,7 +117,7 @@ class ImpulseResponse(System):
             "impulse_ghost",
             role="marker",
             opacity=0.3,
-            description="the ideal impulse's response (I/(m w_d)) e^{-zeta w t} sin(w_d t)",
+            description="the ideal impulse's response (I/(m ω_d)) e^(−ζ ω t) sin(ω_d t)",
         ),
     )
 

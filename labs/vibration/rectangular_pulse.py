@@ -128,8 +128,8 @@ class RectangularPulse(System):
         "the response is the step response minus the step response delayed by $t_1$. "
         "The largest displacement over $F_0/k$ against $t_1/T$ is the shock spectrum: "
         "$2 \\sin(\\pi t_1/T)$ for short pulses (the peak comes after the pulse), 2 for "
-        "$t_1 \\ge T/2$ when undamped. `dynlab sweep rectangular_pulse --vary "
-        "pulse_ratio=0.02:2:50` draws it."
+        "$t_1 \\ge T/2$ when undamped. The command dynlab sweep rectangular_pulse "
+        "--vary pulse_ratio=0.02:2:50 draws it."
     )
     quantities = (
         Quantity(

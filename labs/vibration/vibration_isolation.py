@@ -31,7 +31,7 @@ class VibrationIsolation(_BaseExcited):
         "where more damping makes isolation worse. X and Y are both fitted from the "
         "simulation after the transient (as in forced_vibration), so the base's own "
         "small deviations ($10^{-4}$ from the reaction, the hold's sinc factor) cancel. "
-        "`dynlab sweep vibration_isolation --vary frequency_ratio=0.1:4:79` draws the "
+        "The command dynlab sweep vibration_isolation --vary frequency_ratio=0.1:4:79 draws the "
         "curve."
     )
     quantities = (
