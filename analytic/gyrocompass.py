@@ -272,7 +272,17 @@ class PendulousCompass:
         phi_e = 0 (the mirror symmetry east-west); theta_e solves d U0/d theta = 0:
         (J1 - J3) Omega^2 cos(theta - lambda) sin(lambda - theta) + H Omega sin(lambda - theta)
         = m g l sin(theta),  near the gyroscopic H Omega sin(lambda)/(m g l).
+
+        Solved once per compass and kept (:meth:`state_rate` reads it at every state: the
+        normal form's ~400 evaluations had solved it each time).
         """
+        rest = self.__dict__.get("_rest")
+        if rest is None:
+            rest = self._rest = self._solve_equilibrium()
+        return rest
+
+    def _solve_equilibrium(self) -> tuple[float, float]:
+        """:meth:`equilibrium`, solved (Brent's method on d U0/d theta)."""
         from scipy import optimize
 
         def f(theta: float) -> float:
@@ -583,6 +593,35 @@ class PendulousCompass:
         force = np.real(self.potential_gradient(q[0], q[1]))
         return inertia + (db - db.T) @ v - force + np.array([0.0, self.damping * v[1]])
 
+    def equation_residuals(
+        self, q: np.ndarray, rate: np.ndarray, acceleration: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`equation_residual` at n states at once (N m, shape (2, n)): the columns of
+        q = (phi, theta), q' and q'' (each shape (2, n)) are the states, the same formula
+        term by term on arrays (M is diagonal; db/dq by the complex step, the gyroscopic
+        term (db/dq - db/dq^T) q' is ((b_phi,theta - b_theta,phi) theta',
+        -(b_phi,theta - b_theta,phi) phi')). The harmonic balance's residual over its
+        4K + 4 points a period in one pass (a Python loop over them had cost 20x)."""
+        phi, theta = (np.asarray(row, dtype=float) for row in q)
+        v = np.asarray(rate, dtype=float)
+        a = np.asarray(acceleration, dtype=float)
+        J1, J2, J3 = self.J
+        sin, cos = np.sin(theta), np.cos(theta)
+        mass_slope = 2 * (J1 - J3) * sin * cos  # d M_phiphi / d theta
+        h = 1e-30
+        b_phi_theta = np.imag(self.gyroscopic_vector(phi.astype(complex), theta + 1j * h)[0]) / h
+        b_theta_phi = np.imag(self.gyroscopic_vector(phi + 1j * h, theta.astype(complex))[1]) / h
+        curl = b_phi_theta - b_theta_phi
+        force = np.real(self.potential_gradient(phi, theta))
+        inertia = np.array(
+            [
+                (J1 * sin**2 + J3 * cos**2 + self.A[2]) * a[0] + mass_slope * v[1] * v[0],
+                J2 * a[1] - 0.5 * mass_slope * v[0] ** 2,
+            ]
+        )
+        gyroscopic = np.array([curl * v[1], -curl * v[0]])
+        return inertia + gyroscopic - force + np.array([np.zeros_like(theta), self.damping * v[1]])
+
     def slow_period_at(self, azimuth_amplitude: float, harmonics: int = SLOW_HARMONICS) -> float:
         """Period [s] of the undamped slow swing at azimuth amplitude phi0, to all orders in
         phi0 (:meth:`slow_orbit`)."""
@@ -628,12 +667,7 @@ class PendulousCompass:
             q = c[:, :1] + a @ cosines.T + b @ sines.T
             rate = w * (-(a * k) @ sines.T + (b * k) @ cosines.T)
             acceleration = -(w**2) * ((a * k**2) @ cosines.T + (b * k**2) @ sines.T)
-            residual = np.array(
-                [
-                    self.equation_residual(q[:, j], rate[:, j], acceleration[:, j])
-                    for j in range(count)
-                ]
-            ).T
+            residual = self.equation_residuals(q, rate, acceleration)
             components = np.concatenate(
                 [
                     residual.mean(axis=1)[:, None],

@@ -9,6 +9,7 @@ slow Earth rate, a large swing), invariants, and refused parameters.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -521,6 +522,31 @@ def test_slow_orbit_is_the_pendulum_in_the_gyroscopic_limit_and_not_beside_it():
     shift = far.slow_period_at(a) / far.slow_period() - 1
     assert shift == pytest.approx(1.0178e-3, rel=1e-3)
     assert shift / (a**2 / 16) > 1.6  # the pendulum's law misses it by 63 %
+
+
+@pytest.mark.parametrize("tilt_damping", [0.0, 31.7])
+def test_the_residual_over_many_states_is_the_residual_at_each(tilt_damping):
+    """equation_residuals (the harmonic balance's residual at its 4K + 4 points in one pass)
+    is equation_residual state by state, to round-off (the same formula on arrays: numpy's
+    sine against math's, the 2x2 products written out), at states far from the rest."""
+    params = system("pendulous_gyrocompass").Params(spin=200.0, pendulous_moment=1.0)
+    compass = lab._compass(dataclasses.replace(params, tilt_damping=tilt_damping))
+    rng = np.random.default_rng(7)
+    q, rate, acceleration = (rng.normal(size=(2, 20)) for _ in range(3))
+    each = [compass.equation_residual(q[:, j], rate[:, j], acceleration[:, j]) for j in range(20)]
+    many = compass.equation_residuals(q, rate, acceleration)
+    scale = np.abs(np.array(each)).max()
+    assert np.abs(many - np.array(each).T).max() <= 8 * np.finfo(float).eps * scale
+
+
+def test_the_undamped_orbit_is_solved_once_per_point():
+    """_undamped_orbit and _omitted_harmonic read one solve of the periodic orbit, which a
+    damped point shares with its undamped twin."""
+    params = system("pendulous_gyrocompass").Params(amplitude=0.07)
+    damped = dataclasses.replace(params, tilt_damping=0.5)
+    lab._solved_orbit.cache_clear()
+    lab._undamped_orbit(params), lab._omitted_harmonic(params), lab._omitted_harmonic(damped)
+    assert lab._solved_orbit.cache_info().misses == 1
 
 
 @pytest.mark.parametrize("values", [{}, {"spin": 200.0, "pendulous_moment": 1.0, "amplitude": 0.1}])

@@ -291,6 +291,24 @@ def _slow_amplitude_shift(p: PendulousParams) -> float:
 
 
 @functools.lru_cache(maxsize=256)
+def _solved_orbit(p: PendulousParams) -> tuple[theory.PendulousCompass, float, np.ndarray]:
+    """(the compass, T(phi0) [s], the orbit's state at t = 0) of ``p``'s undamped periodic
+    orbit (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit`), solved once per point
+    of undamped parameters: :func:`_undamped_orbit` and :func:`_omitted_harmonic` both read
+    it (the compass keeps the orbit's series), and a damped point shares its undamped
+    twin's (each had solved its own: gyrocompass_scaled's five checks solved ten orbits for
+    five points)."""
+    compass = _compass(p)
+    period, orbit_start = compass.slow_orbit(p.amplitude)
+    return compass, period, orbit_start
+
+
+def _undamped_solution(p: PendulousParams) -> tuple[theory.PendulousCompass, float, np.ndarray]:
+    """:func:`_solved_orbit` of the same compass without tilt damping."""
+    return _solved_orbit(dataclasses.replace(p, tilt_damping=0.0))
+
+
+@functools.lru_cache(maxsize=256)
 def _undamped_orbit(p: PendulousParams) -> tuple[float, float]:
     """(T(phi0)/T_lin - 1, alpha/phi0) of the same compass without tilt damping: the
     periodic orbit's amplitude shift and how far the run's start (the linear slow mode,
@@ -298,9 +316,9 @@ def _undamped_orbit(p: PendulousParams) -> tuple[float, float]:
     difference from the orbit's state at t = 0 is split over the four real mode vectors
     (slow and nutation, real and imaginary parts); alpha is its part along the slow mode's
     real part (azimuth 1), the swing's amplitude change (the imaginary part only shifts its
-    phase, the nutation's part the fit carries). Cached: a harmonic balance costs ~0.1 s."""
-    compass = _compass(dataclasses.replace(p, tilt_damping=0.0))
-    period, orbit_start = compass.slow_orbit(p.amplitude)
+    phase, the nutation's part the fit carries). Cached, the orbit solved once
+    (:func:`_solved_orbit`)."""
+    compass, period, orbit_start = _undamped_solution(p)
     _, vectors = compass.modes()
     slow, fast = vectors[:, 0] / vectors[0, 0], vectors[:, 1] / vectors[1, 1]
     basis = np.stack([slow.real, slow.imag, fast.real, fast.imag], axis=1)
@@ -357,8 +375,8 @@ def _omitted_harmonic(p: PendulousParams) -> np.ndarray:
     same compass's undamped periodic orbit
     (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit_series`), the first one the
     fit leaves out (it carries harmonics 1 to 3); on a damped swing it decays as
-    exp(-4 sigma t). Cached: a harmonic balance costs about 0.1 s."""
-    compass = _compass(dataclasses.replace(p, tilt_damping=0.0))
+    exp(-4 sigma t). The orbit :func:`_undamped_orbit` solved (:func:`_solved_orbit`)."""
+    compass, _, _ = _undamped_solution(p)
     _, series = compass.slow_orbit_series(p.amplitude)
     k = theory.SLOW_HARMONICS
     return np.stack([series[:, 4], series[:, k + 4]], axis=1)
