@@ -104,11 +104,17 @@ class _Done:
 
 
 def _plan(system: System, accuracy: float | None) -> _Plan:
+    """The system's run and ladder prepared, on one BLAS thread throughout
+    (:func:`labs.engine.compare.one_blas_thread`): a step or a duration is solved from the
+    lab's closed forms there too, not only its ``check`` (the vibration labs' error models
+    take matrix exponentials: scipy's ``expm`` of a 3x3 cost 7-8 ms of CPU with OpenBLAS's
+    two threads spinning against 0.04 ms with one, load 10; 20 of them in a planning)."""
     # one model cache for the run and its ladder: the run's model is not compiled twice
     # (64 of the 169 compiles of a validation's planning, 0.17 s of its 1.7 s of CPU)
     cache = compare._ModelCache()
-    point = compare.prepare_default(system, accuracy, cache)
-    ladder = compare.convergence_ladder(system, cache=cache)
+    with compare.one_blas_thread():
+        point = compare.prepare_default(system, accuracy, cache)
+        ladder = compare.convergence_ladder(system, cache=cache)
     return _Plan(system, point, ladder, compare.shared_rung(point, ladder), cache=cache)
 
 
