@@ -365,8 +365,19 @@ def _slow_cubic(p: PendulousParams) -> tuple[complex, complex, np.ndarray, np.nd
     """(s, kappa, kappa_seen, h11) of the slow mode
     (:meth:`analytic.gyrocompass.PendulousCompass.slow_cubic_coefficient`): its complex
     rate s, how it moves with the amplitude squared, and the swing's second-order mean.
-    Cached (about 100 evaluations of the reduced equations)."""
-    return _compass(p).slow_cubic_coefficient()
+    Cached (about 100 evaluations of the reduced equations), with the compass it was
+    solved on (:func:`_normal_form`)."""
+    return _normal_form(p)[1]
+
+
+@functools.lru_cache(maxsize=256)
+def _normal_form(p: PendulousParams) -> tuple[theory.PendulousCompass, tuple]:
+    """(the compass, its :meth:`~analytic.gyrocompass.PendulousCompass.slow_cubic_coefficient`):
+    the compass keeps the normal form, which :func:`_start_nutation` extends (each had made
+    a compass of its own and solved it again: some 400 evaluations of the reduced
+    equations a point)."""
+    compass = _compass(p)
+    return compass, compass.slow_cubic_coefficient()
 
 
 @functools.lru_cache(maxsize=256)
@@ -387,8 +398,9 @@ def _start_nutation(p: PendulousParams) -> tuple[complex, complex, np.ndarray]:
     """(s_n, kappa_n, y): the nutation the slow case's start excites and how the swing moves
     its rate (:meth:`analytic.gyrocompass.PendulousCompass.start_nutation`; y 1.38e-8 rad
     of azimuth at the defaults, its rate shifted by -2.46e-6 relative, measured -2.54e-6
-    by a fit with the nutation's rate free, -2.28e-5 / -2.21e-5 at phi0 = 0.03 rad)."""
-    return _compass(p).start_nutation(p.amplitude)
+    by a fit with the nutation's rate free, -2.28e-5 / -2.21e-5 at phi0 = 0.03 rad). On the
+    compass :func:`_slow_cubic` solved (its normal form kept)."""
+    return _normal_form(p)[0].start_nutation(p.amplitude)
 
 
 def _fit_design(
