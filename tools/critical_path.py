@@ -21,16 +21,21 @@ import time
 from labs import cli
 from labs.engine import validation
 
+_EXECUTE = validation._execute
+
+
+def _timed_execute(task: validation.Task) -> tuple:
+    """A task as validate runs it, with its CPU seconds in the worker (module level: the
+    pool sends the function to its workers by name)."""
+    cpu = time.process_time()
+    out = _EXECUTE(task)
+    return (*out, time.process_time() - cpu)
+
 
 def main() -> None:
     began = time.perf_counter()
     execute, results = validation._execute, validation._results
     marks: dict = {"tasks": []}
-
-    def timed_execute(task: validation.Task) -> tuple:
-        cpu = time.process_time()
-        out = execute(task)
-        return (*out, time.process_time() - cpu)
 
     def timed_results(plans: list, tasks: list, processes: int):  # type: ignore[no-untyped-def]
         marks["head"] = time.process_time()
@@ -40,7 +45,7 @@ def main() -> None:
             marks["tasks"].append((out[0], cpu))
             yield tuple(out)
 
-    validation._execute, validation._results = timed_execute, timed_results  # type: ignore[assignment]
+    validation._execute, validation._results = _timed_execute, timed_results  # type: ignore[assignment]
     try:
         with contextlib.redirect_stdout(io.StringIO()):
             code = cli.main(["validate", *sys.argv[1:]])
