@@ -751,6 +751,10 @@ def _print_informational(result: Any) -> None:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    # nothing here renders through MuJoCo (the report's views are meshcat's): without a
+    # GL backend asked for, its import skips glfw's (cffi, pycparser: 0.03 s of the serial
+    # planning), as the engine's dm_control import already asks
+    os.environ.setdefault("MUJOCO_GL", "disable")
     registry = _registry()
     systems = [registry.get(n) for n in args.systems] if args.systems else list(registry)
     if args.report is None:
