@@ -460,6 +460,7 @@ def disk_soft_steady_circle(
     power: float = 2.0,
     impratio: float = 1.0,
     soft: bool = True,
+    sink_rate: float = 0.0,
 ) -> dict[str, float]:
     """Steady circular rolling (7.15) of an ellipsoid-rimmed disk on MuJoCo's soft contact.
 
@@ -476,6 +477,10 @@ def disk_soft_steady_circle(
     (B = 2/(dmax tc)), which dissipates the power P = f_x v_c: the disk slowly loses speed.
     The depth x enters the geometry through the contact point (midway between the surfaces,
     lift x/2) and is iterated to a fixed point with :func:`disk_steady_circle_offset`.
+
+    A disk whose depth drifts slowly (it loses speed) sinks at ``sink_rate`` x' [m/s]: the
+    normal row's reference acceleration then carries its damping, aref = B x' + K d x, and
+    the depth solves K d(x) x = (1 - d)/d g + a_n - B x' (0: the steady circle).
 
     ``soft=False`` gives the rigid contact on the same rounded rim (x = 0, no creep).
     Returns R, Omega, w3 (as :func:`disk_steady_circle_offset`), the depth x [m], the
@@ -497,7 +502,7 @@ def disk_soft_steady_circle(
         s = spin3 - omega * sin
         d_x = rho * sin - sigma * cos
         d_z = -rho * cos - sigma * sin + depth / 2
-        normal_accel = -s * omega * cos * d_x
+        normal_accel = -s * omega * cos * d_x - damping * sink_rate
 
         def residual(x: float, normal_accel: float = normal_accel) -> float:
             d = impedance(x, dmin, dmax, width, midpoint, power)

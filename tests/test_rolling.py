@@ -288,8 +288,11 @@ def test_disk_circle_long_run_carries_the_drift_and_the_creep() -> None:
     creep = circle._tangential_creep(p)
     assert 1.5 * creep < spin.error < 2.0 * creep
     rate = next(q for q in result.quantities if q.name == "precession_rate")
-    # the rate's second order in the drift, drift^2/80, is what it measured
-    assert rate.error == pytest.approx(circle._circle_drift(p) ** 2 / 80, rel=0.3)
+    # predicted at the state weighted as the heading's slope weighs the rate, what is left
+    # is second order in the drift: drift^2/80 from the speed, 1.75 of it measured (the
+    # tilt's own drift adds to it; at the uniform mean state the first order of the
+    # trend's curvature had cancelled part of it, 0.96 of it read there)
+    assert 1.0 < rate.error / (circle._circle_drift(p) ** 2 / 80) < 2.5
 
 
 def test_disk_circle_sinks_deeper_than_at_rest() -> None:
@@ -303,6 +306,23 @@ def test_disk_circle_sinks_deeper_than_at_rest() -> None:
     assert depth.passed
     power = next(q for q in result.quantities if q.name == "power")
     assert power.simulated < 0  # the creep dissipates: no steady circle in MuJoCo
+
+
+def test_disk_circle_power_is_the_rows_work() -> None:
+    """The energy's slope is the contact rows' power: the radial creep's f_x v_c at the
+    run's mean state plus the normal row's work as the disk sinks, -m g x' (3.6e-4 of it
+    at the defaults, which the creep alone misses); what is left is the rows' turning
+    with the heading, (Omega/B)^2 (0.85 of it at the defaults, 0.86 at tc = 20 ms)."""
+    s = system("rolling_disk_circle")
+    for values in ({}, {"contact_timeconst": 0.02}):
+        result = compare.run(s, values)
+        p = s.params(values)
+        power = next(q for q in result.quantities if q.name == "power")
+        assert power.passed
+        assert 0.6 < power.error / circle._turning_rows(p) < 1.2
+        measured = s.measure(result.trajectories, p)
+        creep = circle._circle_state(p, measured["mean_tilt"], measured["mean_speed"])["power"]
+        assert abs(power.simulated / creep - 1) > 2 * power.error
 
 
 def test_disk_circle_refuses_a_pivot() -> None:

@@ -16,7 +16,16 @@ from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, roundoff, run_scale
+from labs.engine.tolerance import (
+    EPS,
+    FLOOR,
+    SAFETY,
+    ULPS_PER_STEP,
+    default_steps,
+    rk4_phase_error,
+    roundoff,
+    run_scale,
+)
 from labs.rolling.common import (
     DAMPRATIO,
     DISK_STEPS_PER_TIMECONST,
@@ -58,11 +67,14 @@ NOTES_CIRCLE = (
     "that slows the disk creeps as well, $v_t/V = (V'/V)/B = 2.3 \\times 10^{-6}$ at the "
     "defaults, which the closed form's rolling condition leaves out: the spin is off by "
     "1.5 to 1.8 of it ($3.9 \\times 10^{-6}$ here), the rate and the path radius by less; "
-    "the tolerances carry it. The depth is compared at the run's mean state too "
-    "($3.2 \\times 10^{-6}$); a steady offset of $1.2 \\times 10^{-7}$ to "
-    "$3.7 \\times 10^{-7}$ of it remains unexplained. The power's tolerance, 1 %, is not "
-    "derived (its error is $4.9 \\times 10^{-4}$ at the defaults, $7.7 \\times 10^{-3}$ "
-    "at 10 turns)."
+    "the tolerances carry it. The depth is compared at the run's mean state too, with "
+    "the normal row's damping $B x'$ while the disk sinks at $x'$ (the depth follows the "
+    "slowing state): $3.2 \\times 10^{-6}$ off without it at the defaults, "
+    "$5.7 \\times 10^{-7}$ with it. The energy's slope is the rows' power: the radial "
+    "creep's $f_x v_c$ plus the normal row's work as the disk sinks, $-m g x'$ "
+    "($3.6 \\times 10^{-4}$ of the power at the defaults); the creep's closed form has "
+    "steady rows, while their slip velocity turns with the heading, which lowers the "
+    "power by $(\\Omega/B)^2$ ($7.7 \\times 10^{-5}$ at the defaults, as $t_c^2$)."
 )
 
 
@@ -86,15 +98,28 @@ class DiskCircleParams:
         0.01, unit="s", min=5e-4, max=0.05, description="contact time constant tc (solref[0])"
     )
     turns: float = param(
-        1.0, unit="1", min=0.25, max=10.0, description="precession turns simulated"
+        1.0,
+        unit="1",
+        min=0.25,
+        max=10.0,
+        description="precession turns simulated",
+        state=True,
+        run_length=True,
     )
 
 
 def _circle_state(
-    p: DiskCircleParams, tilt: float, speed: float, *, soft: bool = True, rim: bool = True
+    p: DiskCircleParams,
+    tilt: float,
+    speed: float,
+    *,
+    soft: bool = True,
+    rim: bool = True,
+    sink_rate: float = 0.0,
 ) -> dict[str, float]:
     """Steady circle at this tilt and speed: soft contact on the ellipsoid rim (the
-    model), rigid contact on that rim, or (rim=False) the textbook's thin sharp disk."""
+    model), rigid contact on that rim, or (rim=False) the textbook's thin sharp disk;
+    ``sink_rate`` [m/s], the rate the depth drifts at (the normal row's damping)."""
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     if not rim:
         path_radius, omega = theory.disk_steady_circle(
@@ -115,6 +140,7 @@ def _circle_state(
         *SOLIMP,
         impratio=IMPRATIO,
         soft=soft,
+        sink_rate=sink_rate,
     )
 
 
@@ -183,13 +209,35 @@ def _spin_tolerance(p: DiskCircleParams, _dt: float) -> float:
     return SAFETY * CREEP_SHARE * _tangential_creep(p) + FLOOR
 
 
-def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
+def _stepped_rotation(p: DiskCircleParams, dt: float) -> float:
+    """RK4's relative rate error (w h)^4/120 at the fastest rate it steps, the spin
+    |w3| = V/r_c about the axis: the body-frame angular velocity and the contact force turn
+    at it in the body (labs/engine/tolerance.py rk4_phase_error). It is what moves the rate
+    and the circle with the step: 0.13 to 0.15 of it at two seeded points (w h = 0.028 and
+    0.055; 9.7e-9 at h, 5.7e-10 at h/2 on the rate at a = 0.33 m, tc 45 ms), far under the
+    contact's terms elsewhere (8e-11 at the defaults)."""
+    return rk4_phase_error(_circle_soft(p)["spin"], dt)
+
+
+def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the heading's fitted slope is a weighted mean of Omega over the run
     (parabolic weights, <(t - t_m)^2> = T^2/20), Omega ~ 1/V (V^2 Omega''/Omega = 2), and
-    the speed drifts by half the energy's drift: (1/2)(2)(drift/2)^2/20 = drift^2/80
-    (measured 1.1e-5 against 1.14e-5 at 10 turns), plus the tangential creep's share;
+    the speed drifts by half the energy's drift: (1/2)(2)(drift/2)^2/20 = drift^2/80.
+    The prediction is at the state weighted the same way (predict_measured), so the first
+    order of a curved trend drops out (at a = 0.42 m, V = 0.72 m/s, 9 turns, the uniform
+    mean state left 5.9e-8, growing with the run, the weighted one 7e-10); measured 2.0e-5
+    against 1.14e-5 at 10 turns (the tilt's drift adds to the speed's). Plus the
+    tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`);
     x SAFETY."""
-    return SAFETY * (_circle_drift(p) ** 2 / 80 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
+    return (
+        SAFETY
+        * (
+            _circle_drift(p) ** 2 / 80
+            + CREEP_SHARE * _tangential_creep(p)
+            + _stepped_rotation(p, dt)
+        )
+        + FLOOR
+    )
 
 
 #: a steady relative offset of the simulated depth from the closed form, not explained:
@@ -201,8 +249,13 @@ def _rate_tolerance(p: DiskCircleParams, _dt: float) -> float:
 #: tc 5 ms, g 0.4, V 0.59 m/s), 3.9e-8 (a = 0.17 m, tc 6.3 ms, g 0.9, V 0.29 m/s), about
 #: 3e-8 (a = 0.17 m, tc 25 ms, g 0.34, V 0.84 m/s): the spread over the 7 points is
 #: 3e-8 to 3.7e-7, largest at the defaults' a = 0.1 m, V = 1 m/s (a function of the
-#: rolling state, not of g or tc, still to be found); at half the default step the whole
-#: depth error moved from 3.16e-6 to 3.53e-6 (the start's nutation, not the offset)
+#: rolling state, not of g or tc, still to be found). Since the prediction carries the
+#: normal row's damping while the disk sinks (predict_measured's sink rate), the defaults'
+#: depth error is 5.7e-7 at h and 1.9e-7 at h/2 (it was 3.2e-6 without it, which had been
+#: read as the start's nutation); 3.6e-7 at g = 0.1 (defaults otherwise). At the seeded
+#: points (tests/sampling.py random_points, seed 12) the error moves with the step as
+#: h^4: 1.2e-7 at h, 7.7e-9 at h/2 at a = 31 mm, tc 1.9 ms (13 to 19x at five points),
+#: not a fixed offset there
 DEPTH_OFFSET = 3.7e-7
 
 
@@ -212,9 +265,10 @@ def _depth_tolerance(p: DiskCircleParams, _dt: float) -> float:
     from the depth at the mean speed by its second order, (1/2)(2)(drift/2)^2/12 =
     drift^2/48; and the closed form leaves out the soft contact's second order,
     (x/a)^2: at a = 31 mm, tc 1.9 ms the simulated depth settles 1.2e-7 (1.25 (x/a)^2)
-    off it, steadily from the first tc on. x SAFETY. The nutation the start leaves moves
-    the depth by up to 2e-5 of itself at the defaults (1e-4 at tilt 0.6); its mean over
-    the run, 3.2e-6 at the defaults, is not modelled (within the two terms at 12 points).
+    off it (but that error moves with the step: 7.7e-9 at h/2; DEPTH_OFFSET's note). x
+    SAFETY. The nutation the start leaves moves the depth by up to 2e-5 of itself at the
+    defaults (1e-4 at tilt 0.6); the mean offset of 3.2e-6 once ascribed to it was the
+    normal row's damping as the disk sinks, now in the prediction.
     Where the depth is a few nm (g 0.1, tc 0.5 ms: 2.5e-9 m) its resolution counts: it is
     a difference of heights near a, resolved to a few eps a (ULPS_PER_STEP eps a/x; the
     error there was 9.2e-9, about 4.7 eps a/x)."""
@@ -224,11 +278,50 @@ def _depth_tolerance(p: DiskCircleParams, _dt: float) -> float:
     return SAFETY * (second_order + resolution + DEPTH_OFFSET) + FLOOR
 
 
-def _radius_tolerance(p: DiskCircleParams, _dt: float) -> float:
+def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the circle fitted to the run's slowly inward spiral, second order in
     the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
-    the tangential creep's share; x SAFETY."""
-    return SAFETY * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p)) + FLOOR
+    the tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`);
+    x SAFETY."""
+    return (
+        SAFETY
+        * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p) + _stepped_rotation(p, dt))
+        + FLOOR
+    )
+
+
+def _turning_rows(p: DiskCircleParams) -> float:
+    """(Omega/B)^2, B = 2/(dmax tc) [1]: the friction rows' slip velocity turns with the
+    heading at Omega, so each row's acceleration carries Omega x v of the other's, which
+    the closed form's steady rows leave out; the radial creep is then v_c/(1 + (Omega/B)^2)
+    and the power |P| lower by (Omega/B)^2 (measured 0.83 to 1.46 of it at 7 points,
+    tc 5 to 20 ms at the defaults and 3 seeded points, as tc^2)."""
+    rate = _circle_soft(p)["precession_rate"]
+    return (rate * SOLIMP[1] * p.contact_timeconst / 2) ** 2
+
+
+#: the largest measured share of (Omega/B)^2 in the power's error (1.46 at a = 0.42 m,
+#: V = 0.72 m/s, tc 5.7 ms; 0.83 to 0.94 at the defaults' tilt and tc 5 to 20 ms)
+TURNING_SHARE = 1.5
+
+#: the power's step-dependent part in units of RK4's (w3 h)^4/120 on the spin: 5.9 at
+#: a = 0.33 m, tc 45 ms (w3 h = 0.055: 4.4e-7 at h, 2.1e-8 at h/2) and 6.6 at a = 31 mm,
+#: tc 1.9 ms (w3 h = 0.028), as (w3 h)^4 between the two; elsewhere under 1e-8. The
+#: power is a small difference of the rows' balance, which carries the spin's error
+#: amplified; 8 covers the two
+STEP_SHARE = 8.0
+
+
+def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
+    """Relative: the rows' turning, TURNING_SHARE (Omega/B)^2 (:func:`_turning_rows`);
+    RK4's error on the spin, STEP_SHARE (w3 h)^4/120 (:func:`_stepped_rotation`); the
+    energy's round-off against the energy the run loses: the state's round-off adds up
+    as a random walk, ULPS_PER_STEP eps sqrt(N) of E, over |P| T/E (at the all-minimum
+    corner, 1.9e6 steps and 9.5e-8 of E lost, that is 1.3e-5: the error there was 1.1e-6,
+    where the other two terms are under 1e-10); x SAFETY."""
+    walk = ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) / _circle_drift(p)
+    terms = TURNING_SHARE * _turning_rows(p) + STEP_SHARE * _stepped_rotation(p, dt) + walk
+    return SAFETY * terms + FLOOR
 
 
 @register
@@ -257,7 +350,7 @@ class RollingDiskCircle(System):
             "the fitted slope is a weighted mean of $\\Omega \\propto 1/V$ over the slow "
             "drift: second order, $(|P| T/E)^2/80$; plus the tangential creep the closed "
             "form's rolling condition leaves out, $2 v_t/V$, $v_t/V = (V'/V)/B$, "
-            "$B = 2/(d_{max} t_c)$; x SAFETY",
+            "$B = 2/(d_{max} t_c)$; plus RK4's $(w_3 h)^4/120$ on the spin; x SAFETY",
         ),
         Quantity(
             "path_radius",
@@ -267,7 +360,8 @@ class RollingDiskCircle(System):
             "relative",
             _radius_tolerance,
             "the circle fitted to the slow spiral: second order in the drift, "
-            "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$; x SAFETY",
+            "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$ and RK4's "
+            "$(w_3 h)^4/120$ on the spin; x SAFETY",
         ),
         Quantity(
             "spin",
@@ -296,12 +390,16 @@ class RollingDiskCircle(System):
         Quantity(
             "power",
             "W",
-            "rate of change of the energy (the soft contact's creep dissipates it)",
+            "rate of change of the energy (the soft contact's creep dissipates it), against "
+            "the radial creep's power at the mean tilt and speed plus the normal row's work "
+            "as the disk sinks, $-m g x'$",
             "relative",
-            0.01,
-            "the creep's closed form neglects the nutation and the drift of the "
-            "state over the run ($|P| T/E = 3 \\times 10^{-3}$ at the defaults), and the energy's "
-            "slope carries the nutation's exchange of energy with the contact: 1%",
+            _power_tolerance,
+            "the radial creep's closed form has steady rows; their slip velocity turns with "
+            "the heading, which lowers the creep by $(\\Omega/B)^2$, $B = 2/(d_{max} t_c)$ "
+            "(measured 0.83 to 1.46 of it): 1.5 of it; RK4's error on the spin, 8 "
+            "$(w_3 h)^4/120$ (measured 5.9 and 6.6 of it); the energy's round-off as a "
+            "random walk, $4 \\epsilon \\sqrt{N}$ over the energy lost, $|P| T/E$; x SAFETY",
         ),
         Quantity(
             "precession_rigid_ratio",
@@ -399,6 +497,10 @@ class RollingDiskCircle(System):
         vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
         omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
+        tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
+        # a least-squares slope of the heading is a mean of its rate with parabolic weights
+        centred = traj.time - 0.5 * (traj.time[0] + traj.time[-1])
+        slope_weights = centred[-1] ** 2 - centred**2 + (traj.time[1] - traj.time[0]) ** 2
         # the raw measured values; the closed forms are in predict (at the parameters)
         return {
             "precession_rate": omega,
@@ -408,8 +510,15 @@ class RollingDiskCircle(System):
             "power": float(np.polyfit(traj.time, _disk_energy(traj, p), 1)[0]),
             "precession_rigid_ratio": omega,
             "precession_textbook_ratio": omega,
-            "mean_tilt": float(np.mean(np.arcsin(axis[:, 2]))),
-            "mean_speed": float(np.mean(np.hypot(vel[:, 0], vel[:, 1]))),
+            "mean_tilt": float(np.mean(tilt)),
+            "mean_speed": float(np.mean(speed)),
+            # their trends over the run (least-squares slopes) and its length
+            "tilt_rate": float(np.polyfit(traj.time, tilt, 1)[0]),
+            "speed_rate": float(np.polyfit(traj.time, speed, 1)[0]),
+            "run_time": float(traj.time[-1] - traj.time[0]),
+            # the state weighted as the heading's fitted slope weighs the rate
+            "rate_tilt": float(np.average(tilt, weights=slope_weights)),
+            "rate_speed": float(np.average(speed, weights=slope_weights)),
         }
 
     def predict_measured(
@@ -417,19 +526,34 @@ class RollingDiskCircle(System):
     ) -> dict[str, float]:
         """The steady circle at the run's mean tilt and speed (the disk slowly loses speed,
         8.6e-4 of it by mid-run at the defaults, so the parameters' circle is 1.2e-3 off in
-        Omega): the relation holds there to second order in the drift; so does the depth. The
-        power is the closed form at the parameters."""
+        Omega): the relation holds there to second order in the drift. The depth drifts with
+        the state: x' from the closed-form depth at the run's fitted first and last states
+        (mean -+ slope x T/2), and the normal row's damping B x' moves the mean depth
+        (:func:`analytic.rolling.disk_soft_steady_circle`, ``sink_rate``). The energy's slope
+        is the contact rows' power: the radial creep's f_x v_c at the mean state, plus the
+        normal row's work as the disk sinks, -m g x' (the normal force m g at the normal
+        velocity -x') [W]."""
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
-        at_state = _circle_state(p, tilt, speed)
+        half = 0.5 * measured["run_time"]
+        first = _circle_state(
+            p, tilt - half * measured["tilt_rate"], speed - half * measured["speed_rate"]
+        )
+        last = _circle_state(
+            p, tilt + half * measured["tilt_rate"], speed + half * measured["speed_rate"]
+        )
+        sink = (last["depth"] - first["depth"]) / measured["run_time"]
+        at_state = _circle_state(p, tilt, speed, sink_rate=sink)
+        # the heading's slope weighs the rate parabolically over the run: its state
+        weighted = measured["rate_tilt"], measured["rate_speed"]
+        rate = _circle_state(p, *weighted, sink_rate=sink)["precession_rate"]
         return self.predict(p) | {
-            "precession_rate": at_state["precession_rate"],
+            "precession_rate": rate,
             "path_radius": at_state["path_radius"],
             "spin": at_state["spin"],
             "depth": at_state["depth"],
-            "precession_rigid_ratio": _circle_state(p, tilt, speed, soft=False)["precession_rate"],
-            "precession_textbook_ratio": _circle_state(p, tilt, speed, rim=False)[
-                "precession_rate"
-            ],
+            "power": at_state["power"] - p.mass * p.g * sink,
+            "precession_rigid_ratio": _circle_state(p, *weighted, soft=False)["precession_rate"],
+            "precession_textbook_ratio": _circle_state(p, *weighted, rim=False)["precession_rate"],
         }
 
     def predict(self, p: DiskCircleParams) -> dict[str, float]:
