@@ -304,6 +304,14 @@ def _turning_rows(p: DiskCircleParams) -> float:
 #: V = 0.72 m/s, tc 5.7 ms; 0.83 to 0.94 at the defaults' tilt and tc 5 to 20 ms)
 TURNING_SHARE = 1.5
 
+#: the energy's least-squares slope is a parabolically weighted mean of the power, which
+#: curves in time over a long run: slope = P(mid) + P'' T^2/20, second order in the drift,
+#: beyond the state's trend that the mean state carries. Per quarter of a 10-turn run the
+#: error is the rows' turning alone (8.6e-5 to 9.0e-5, (Omega/B)^2 = 9.05e-5), over the
+#: whole run 1.4e-4 more: 0.16 (|P| T/E)^2 at 5 and at 10 turns (3.5e-5, 1.4e-4); 0.25
+#: covers it
+DRIFT_SHARE = 0.25
+
 #: the power's step-dependent part in units of RK4's (w3 h)^4/120 on the spin: 5.9 at
 #: a = 0.33 m, tc 45 ms (w3 h = 0.055: 4.4e-7 at h, 2.1e-8 at h/2) and 6.6 at a = 31 mm,
 #: tc 1.9 ms (w3 h = 0.028), as (w3 h)^4 between the two; elsewhere under 1e-8. The
@@ -318,10 +326,12 @@ def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
     energy's round-off against the energy the run loses: the state's round-off adds up
     as a random walk, ULPS_PER_STEP eps sqrt(N) of E, over |P| T/E (at the all-minimum
     corner, 1.9e6 steps and 9.5e-8 of E lost, that is 1.3e-5: the error there was 1.1e-6,
-    where the other two terms are under 1e-10); x SAFETY."""
-    walk = ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) / _circle_drift(p)
+    and 2.6e-5 at h/2 against 1.8e-5, where the other terms are under 1e-10); and the
+    power's own curvature over the run, DRIFT_SHARE (|P| T/E)^2; x SAFETY."""
+    drift = _circle_drift(p)
+    walk = ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) / drift
     terms = TURNING_SHARE * _turning_rows(p) + STEP_SHARE * _stepped_rotation(p, dt) + walk
-    return SAFETY * terms + FLOOR
+    return SAFETY * (terms + DRIFT_SHARE * drift**2) + FLOOR
 
 
 @register
@@ -399,7 +409,8 @@ class RollingDiskCircle(System):
             "the heading, which lowers the creep by $(\\Omega/B)^2$, $B = 2/(d_{max} t_c)$ "
             "(measured 0.83 to 1.46 of it): 1.5 of it; RK4's error on the spin, 8 "
             "$(w_3 h)^4/120$ (measured 5.9 and 6.6 of it); the energy's round-off as a "
-            "random walk, $4 \\epsilon \\sqrt{N}$ over the energy lost, $|P| T/E$; x SAFETY",
+            "random walk, $4 \\epsilon \\sqrt{N}$ over the energy lost, $|P| T/E$; the "
+            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it); x SAFETY",
         ),
         Quantity(
             "precession_rigid_ratio",
