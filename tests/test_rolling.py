@@ -275,18 +275,18 @@ def test_disk_circle_other_point() -> None:
 
 def test_disk_circle_long_run_carries_the_drift_and_the_creep() -> None:
     """Ten turns (the range's end): the disk loses 3 % of its energy. The depth at the
-    run's mean state passes (at the parameters it was 3e-3 off); the spin sits at 1.5 to
-    2 times the tangential creep v_t/V = (V'/V)/B that the rolling condition leaves out
-    (the closed form without it would be 3.9e-6 off against a tolerance of 1e-10 from
-    the drift, which the spin, linear in V, does not have)."""
+    run's mean state passes (at the parameters it was 3e-3 off); the spin is off by the
+    tangential slip (Omega/B) v_c/V of the friction rows turning with the heading, which
+    the rolling condition leaves out (3.9e-6, against a tolerance of 1e-10 from the drift,
+    which the spin, linear in V, does not have)."""
     s = system("rolling_disk_circle")
     values = {"turns": 10.0}
     result = compare.run(s, values)
     assert_passes(result)
     p = s.params(values)
     spin = next(q for q in result.quantities if q.name == "spin")
-    creep = circle._tangential_creep(p)
-    assert 1.5 * creep < spin.error < 2.0 * creep
+    slip = circle._turning_slip(p)
+    assert 0.9 * slip < spin.error < 1.1 * slip
     rate = next(q for q in result.quantities if q.name == "precession_rate")
     # predicted at the state weighted as the heading's slope weighs the rate, what is left
     # is second order in the drift: drift^2/80 from the speed, 1.75 of it measured (the

@@ -63,13 +63,14 @@ NOTES_CIRCLE = (
     "spirals in. The lab therefore applies the steady relation to the run's mean tilt "
     "and speed; the contact-aware closed form (depth, creep, power) matches the "
     "simulation, and the soft contact's own gap to the rigid one "
-    "($+2.9 \\times 10^{-4}$ on $\\Omega$) shrinks as $t_c^2$. The tangential friction row "
-    "that slows the disk creeps as well, $v_t/V = (V'/V)/B = 2.3 \\times 10^{-6}$ at the "
-    "defaults, which the closed form's rolling condition leaves out: the spin is off by "
-    "1.5 to 1.8 of it ($3.9 \\times 10^{-6}$ here), the rate and the path radius by less; "
-    "the tolerances carry it. The depth is compared at the run's mean state too, with "
-    "the normal row's damping $B x'$ while the disk sinks at $x'$ (the depth follows the "
-    "slowing state): $3.2 \\times 10^{-6}$ off without it at the defaults, "
+    "($+2.9 \\times 10^{-4}$ on $\\Omega$) shrinks as $t_c^2$. The friction rows' slip "
+    "turns with the heading, so the tangential row slips as well, at "
+    "$(\\Omega/B) v_c = 4.0 \\times 10^{-6} V$ at the defaults, which the closed form's "
+    "rolling condition leaves out: the spin is off by it ($3.9 \\times 10^{-6}$ here), "
+    "the rate and the path radius by less; the tolerances carry it. The depth is "
+    "compared at the run's mean state too, with the normal row's damping $B x'$ while "
+    "the disk sinks at $x'$ (the depth follows the slowing state): "
+    "$3.2 \\times 10^{-6}$ off without it at the defaults, "
     "$5.7 \\times 10^{-7}$ with it. The energy's slope is the rows' power: the radial "
     "creep's $f_x v_c$ plus the normal row's work as the disk sinks, $-m g x'$ "
     "($3.6 \\times 10^{-4}$ of the power at the defaults); the creep's closed form has "
@@ -189,7 +190,8 @@ def _tangential_creep(p: DiskCircleParams) -> float:
     """The rolling's own creep, relative: the disk slows at V'/V = P/(2E), and the
     tangential friction row that decelerates it creeps, as the radial one does, at its
     acceleration over its damping B = 2/(dmax tc): v_t/V = (V'/V)/B [1]. The closed
-    form's rolling condition leaves it out; the spin about the axis is off by it."""
+    form's rolling condition leaves it out; the rate's and the circle's tolerances carry
+    it (the spin's error is the rows' turning slip, :func:`_turning_slip`)."""
     energy = 0.5 * p.mass * p.speed**2 * 1.75
     damping = 2 / (SOLIMP[1] * p.contact_timeconst)
     return abs(_circle_soft(p)["power"]) / (2 * energy) / damping
@@ -202,11 +204,28 @@ def _tangential_creep(p: DiskCircleParams) -> float:
 CREEP_SHARE = 2.0
 
 
+def _turning_slip(p: DiskCircleParams) -> float:
+    """(Omega/B) v_c/V [1]: the tangential slip the friction rows' turning with the heading
+    gives (:func:`_turning_rows`): the tangential row's acceleration carries Omega v_c of
+    the radial one's creep, so it slips at v_y = -(Omega/B) v_c, which the closed form's
+    rolling condition leaves out. It is the spin's error: 0.95 to 1.02 of it at nine points
+    (the defaults, tc 20 ms, g 0.1, 10 turns, five seeded points and the all-minimum
+    corner, 2e-13 to 1.4e-5), 1.2 at one seeded point at h (1.0 at h/2). The deceleration's
+    own creep v_t/V = (V'/V)/B (:func:`_tangential_creep`) is proportional to it (the spin
+    read 1.66 to 2.1 of that), not its cause."""
+    return math.sqrt(_turning_rows(p)) * abs(_circle_soft(p)["creep"]) / p.speed
+
+
+#: the largest share of :func:`_turning_slip` the spin's error was measured at (1.2)
+SLIP_SHARE = 1.25
+
+
 def _spin_tolerance(p: DiskCircleParams, _dt: float) -> float:
-    """Relative: SAFETY x CREEP_SHARE x the tangential creep (the spin, w3 = -V/r_c at a
-    fixed tilt, is linear in the speed: the mean of a linear drift is the mid-run value
-    exactly, so the drift adds nothing to first or second order)."""
-    return SAFETY * CREEP_SHARE * _tangential_creep(p) + FLOOR
+    """Relative: SAFETY x SLIP_SHARE x the rows' tangential slip (:func:`_turning_slip`;
+    the spin, w3 = -V/r_c at a fixed tilt, is linear in the speed: the mean of a linear
+    drift is the mid-run value exactly, so the drift adds nothing to first or second
+    order)."""
+    return SAFETY * SLIP_SHARE * _turning_slip(p) + FLOOR
 
 
 def _stepped_rotation(p: DiskCircleParams, dt: float) -> float:
@@ -380,9 +399,10 @@ class RollingDiskCircle(System):
             "at the mean tilt and speed",
             "relative",
             _spin_tolerance,
-            "the tangential creep the closed form's rolling condition leaves out: "
-            "$v_t/V = (V'/V)/B$ (measured 1.5 to 1.8 of it), x 2, x SAFETY; the spin is "
-            "linear in the speed, so the drift's mean is exact",
+            "the tangential slip the closed form's rolling condition leaves out: the "
+            "friction rows turn with the heading, so the tangential row slips at "
+            "$(\\Omega/B) v_c$, $B = 2/(d_{max} t_c)$ (measured 0.95 to 1.2 of it), x 1.25, "
+            "x SAFETY; the spin is linear in the speed, so the drift's mean is exact",
         ),
         Quantity(
             "depth",
