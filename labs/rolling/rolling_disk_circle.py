@@ -345,7 +345,9 @@ def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
     energy's round-off against the energy the run loses: the state's round-off adds up
     as a random walk, ULPS_PER_STEP eps sqrt(N) of E, over |P| T/E (at the all-minimum
     corner, 1.9e6 steps and 9.5e-8 of E lost, that is 1.3e-5: the error there was 1.1e-6,
-    and 2.6e-5 at h/2 against 1.8e-5, where the other terms are under 1e-10); and the
+    and 2.6e-5 at h/2 against 1.8e-5, where the other terms are under 1e-10; at a seeded
+    point with 1.8e6 steps and 2.3e-5 lost, 6.3e-8 and -2.0e-7 at h/2 against 5.3e-8
+    and 7.5e-8: up to 2.6 of the walk, its sign changing with the step); and the
     power's own curvature over the run, DRIFT_SHARE (|P| T/E)^2; x SAFETY."""
     drift = _circle_drift(p)
     walk = ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) / drift
