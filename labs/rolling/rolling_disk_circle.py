@@ -271,7 +271,8 @@ def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
 #: rolling state, not of g or tc, still to be found). Since the prediction carries the
 #: normal row's damping while the disk sinks (predict_measured's sink rate), the defaults'
 #: depth error is 5.7e-7 at h and 1.9e-7 at h/2 (it was 3.2e-6 without it, which had been
-#: read as the start's nutation); 3.6e-7 at g = 0.1 (defaults otherwise). At the seeded
+#: read as the start's nutation); 3.6e-7 at g = 0.1 (defaults otherwise), 2.6e-8 there at
+#: h/2, so that offset too moves with the step (a rate not yet found). At the seeded
 #: points (tests/sampling.py random_points, seed 12) the error moves with the step as
 #: h^4: 1.2e-7 at h, 7.7e-9 at h/2 at a = 31 mm, tc 1.9 ms (13 to 19x at five points),
 #: not a fixed offset there
