@@ -646,6 +646,8 @@ def cmd_show(args: argparse.Namespace) -> int:
         )
         print(f"\n{_paragraph(f'see also: {also}')}")
     how = "its target" if cost["stated"] else "estimated at the default step"
+    if study["parameter"] is not None:
+        how += f"; set by {study['parameter']}, so --accuracy does not apply"
     print(
         "\n"
         + _paragraph(
@@ -708,6 +710,16 @@ def _run_options(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+def _accuracy_words(system: Any, result: Any, asked: float | None) -> str:
+    """The run's accuracy as `show` states it: a target (the lab's or ``--accuracy``'s),
+    an estimate at the lab's own step (a lab without a target), or nothing (--timestep)."""
+    if result.accuracy is None:
+        return ""
+    if asked is None and system.accuracy is None:
+        return f" (estimated accuracy {result.accuracy:.3g})"
+    return f" (accuracy target {result.accuracy:.3g})"
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from labs.engine import compare
 
@@ -728,7 +740,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         _paragraph(
             f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
             f"duration {result.duration:.4g} s, {result.steps} steps"
-            + ("" if result.accuracy is None else f" (accuracy target {result.accuracy:.3g})")
+            + _accuracy_words(system, result, options["accuracy"])
         )
     )
     print(_table(_quantity_rows(result), QUANTITY_HEADER))

@@ -251,9 +251,14 @@ class System:
     accuracy: ClassVar[float | None] = None
 
     def default_accuracy(self, p: Any) -> float:
-        """The estimated error of the convergence quantity at the default step: the lab's
-        stated target, or its tolerance there over SAFETY (the integrator's error model
-        without the safety factor)."""
+        """The accuracy (relative error of the convergence quantity) of the default step:
+        the lab's :attr:`accuracy` where its :meth:`timestep` is chosen to meet a target
+        (``dynlab show`` says "its target"), else the estimate there, the quantity's
+        tolerance over SAFETY (the error model without the safety factor; ``show`` says
+        "estimated"; for a step set as a fixed fraction of a period or a contact time).
+        A lab that chooses its step for a target must declare it: :meth:`timestep_for`
+        scales the step from this value, so the lab's own accuracy gives back its default
+        step (tests/test_default_accuracy.py)."""
         from labs.engine.tolerance import SAFETY
 
         if self.accuracy is not None:

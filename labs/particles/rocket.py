@@ -267,6 +267,7 @@ class Rocket(System):
     view_plot = Plot("speed", ("free_rocket", "rocket"), "speeds of the two rockets")
     #: the report's sweep: the burnout speeds against the mass ratio (u ln r)
     report_sweep = ("mass_ratio", 1.5, 20.0, 12)
+    accuracy = ACCURACY / SAFETY  # the default step meets SAFETY x its estimate <= ACCURACY
 
     def check(self, p: RocketParams) -> None:
         thrust_ratio = p.exhaust_speed * p.burn_rate / (p.launch_mass * p.g)
