@@ -12,13 +12,14 @@ Initial states are written through MuJoCo's own named accessors
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
 
 import models
-from labs.engine.errors import InputError
+from labs.engine.errors import InputError, MeasurementFailed
 from labs.engine.simulate import state_of
 from labs.engine.system import INTEGRATORS, System
 
@@ -60,12 +61,73 @@ def check_positive(name: str, value: float, unit: str = "s") -> float:
     return float(value)
 
 
+#: the spec's element lists whose orientation is a ``quat`` or an alternative (MjSpec's
+#: ``alt``: euler, axisangle, xyaxes, zaxis), and each one's name in the model file
+_ORIENTED = (
+    ("bodies", "body"),
+    ("geoms", "geom"),
+    ("sites", "site"),
+    ("cameras", "camera"),
+    ("frames", "frame"),
+)
+_ALT_NAMES = {
+    mujoco.mjtOrientation.mjORIENTATION_AXISANGLE: "axisangle",
+    mujoco.mjtOrientation.mjORIENTATION_XYAXES: "xyaxes",
+    mujoco.mjtOrientation.mjORIENTATION_ZAXIS: "zaxis",
+    mujoco.mjtOrientation.mjORIENTATION_EULER: "euler",
+}
+
+
+@lru_cache(maxsize=64)
+def _alternative_slots(model_file: str) -> tuple[tuple[str, int], ...]:
+    """(list, index) of every element of the parsed model oriented by an alternative to
+    its quat: MuJoCo's compiler orients such an element by the alternative, so a quat
+    set on it is ignored. Most models have none: their builds check nothing."""
+    spec = _parsed_spec(model_file)
+    return tuple(
+        (kind, index)
+        for kind, _ in _ORIENTED
+        for index, element in enumerate(getattr(spec, kind))
+        if element.alt.type in _ALT_NAMES
+    )
+
+
+def _apply_edit(system: System, spec: mujoco.MjSpec, p: Any) -> None:
+    """``system.edit(spec, p)``, refusing a quat it sets that the compiler would ignore.
+
+    An element whose model file writes its orientation as euler, axisangle, xyaxes or
+    zaxis keeps it in MjSpec's ``alt``, and compiling applies ``alt`` in place of ``quat``:
+    a quat that edit() writes there changes nothing, silently (a new lab's incline stayed
+    at its model's 0.5 rad whatever was asked). Raised as :class:`MeasurementFailed`
+    (exit 4, a fault in the lab), naming the model file, the element and the fix."""
+    slots = _alternative_slots(system.model_file)
+    before = [(kind, index, tuple(getattr(spec, kind)[index].quat)) for kind, index in slots]
+    system.edit(spec, p)
+    singular = dict(_ORIENTED)
+    for kind, index, quat in before:
+        element = getattr(spec, kind)[index]
+        written = _ALT_NAMES.get(element.alt.type)
+        if written is None or tuple(element.quat) == quat:
+            continue
+        name = f"{singular[kind]} {element.name!r}" if element.name else f"{kind}[{index}]"
+        where = Path(system.model_file)
+        where = where if where.is_absolute() else Path("models") / where
+        raise MeasurementFailed(
+            f"{system.name}: edit() sets the quat of {name}, but {where.as_posix()} "
+            f"orients it by {written}=, which MuJoCo's compiler "
+            f"applies in place of the quat (the edit is silently lost): write that "
+            f'element\'s orientation as quat="w x y z" in the model file'
+        )
+
+
 def edited_spec(
     system: System, p: Any, *, integrator: str | None = None, timestep: float | None = None
 ) -> mujoco.MjSpec:
-    """The system's spec with parameters ``p``, integrator and timestep applied, to compile."""
+    """The system's spec with parameters ``p``, integrator and timestep applied, to compile
+    (an edited quat the model's euler/axisangle/xyaxes/zaxis would override is refused:
+    :func:`_apply_edit`)."""
     spec = load_spec(system.model_file)
-    system.edit(spec, p)
+    _apply_edit(system, spec, p)
     spec.option.integrator = _INTEGRATOR_ENUM[check_integrator(integrator or system.integrator)]
     spec.option.timestep = check_positive("timestep", timestep or system.timestep(p))
     return spec
