@@ -74,3 +74,16 @@ def test_show_says_which_accuracy_is_a_target_and_which_an_estimate(registry, dy
     )
     kepler = dynlab("show", "kepler")
     assert kepler.code == 0 and "(estimated at the default step)" in " ".join(kepler.stdout.split())
+
+
+def test_the_report_says_an_estimate_as_show_does(registry):
+    from labs.engine import compare
+    from labs.report.writer import _accuracy_row
+
+    kepler, pendulum = registry.get("kepler"), registry.get("simple_pendulum")
+    label, text = _accuracy_row(compare.run(kepler), kepler)
+    assert label == "accuracy" and "estimated at the default step" in text
+    label, text = _accuracy_row(compare.run(kepler, accuracy=1e-7), kepler)
+    assert label == "accuracy target" and text.startswith("1e-07 relative")
+    label, text = _accuracy_row(compare.run(pendulum), pendulum)
+    assert label == "accuracy target" and text.startswith("1e-06 relative")

@@ -567,7 +567,7 @@ def _part(system: System, run: compare.RunResult, folder: Path, viewer_src: str 
         sweep_note=sweep_note,
         view_file=view_file,
         view_note=view_note,
-        model_settings=[*_model_settings(model, len(run.trajectories)), _accuracy_row(run)]
+        model_settings=[*_model_settings(model, len(run.trajectories)), _accuracy_row(run, system)]
         if model
         else [],
         contact_rows=_contact_rows(model) if model else [],
@@ -870,10 +870,18 @@ def _vec(values: Any) -> str:
     return " ".join(f"{float(v):.6g}" for v in np.ravel(values))
 
 
-def _accuracy_row(run: Any) -> tuple[str, str]:
-    """The accuracy target the default step was chosen for, and the steps it cost."""
+def _accuracy_row(run: Any, system: System) -> tuple[str, str]:
+    """The accuracy target the step was chosen for, and the steps it cost; as `dynlab show`
+    says it, an estimate where the lab's own step meets no stated target (a fixed
+    fraction of a period or of a contact time)."""
     target = "set by --timestep" if run.accuracy is None else f"{run.accuracy:.3g} relative"
     steps = f"{run.steps} step{'' if run.steps == 1 else 's'} per case"
+    if (
+        run.accuracy is not None
+        and system.accuracy is None
+        and run.timestep == system.timestep(system.params(run.parameters))
+    ):
+        return ("accuracy", f"{target}, estimated at the default step: {steps}")
     return ("accuracy target", f"{target}: {steps}")
 
 
