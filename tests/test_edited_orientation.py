@@ -62,7 +62,7 @@ def _model(tmp_path, orientation, site="", edit=_tilt):
 )
 def test_an_edited_quat_the_model_overrides_is_refused(tmp_path, written):
     with pytest.raises(MeasurementFailed) as refused:
-        _model(tmp_path, f'{written.split("=")[0]}="{written.split(chr(34))[1]}"')
+        _model(tmp_path, written)
     message = str(refused.value)
     kind = written.split("=")[0]
     assert "scratch_incline" in message and "body 'incline'" in message
