@@ -174,7 +174,12 @@ class PendulousParams:
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(
-        1.5, unit="1", min=1.0, max=20.0, description="number of slow periods simulated"
+        1.5,
+        unit="1",
+        min=1.0,
+        max=20.0,
+        description="number of slow periods simulated",
+        run_length=True,
     )
 
 

@@ -28,7 +28,12 @@ class DampedParams(PendulousParams):
         "started on the slow mode alone",
     )
     periods: float = param(
-        1.5, unit="1", min=1.0, max=20.0, description="number of slow periods simulated"
+        1.5,
+        unit="1",
+        min=1.0,
+        max=20.0,
+        description="number of slow periods simulated",
+        run_length=True,
     )
 
 
