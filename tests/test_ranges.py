@@ -40,22 +40,27 @@ KNOWN_FAILING = {}
 FOUND_FAILING: list[tuple[str, int, int, str]] = []
 
 
-#: in-range points of the undamped pendulous compass found failing: random_points draws
-#: tilt_damping over (0, 100] N m s/rad, never its default 0, so no seeded point above is an
-#: undamped one (all 164 of seeds 0-40 are refused or damped). These are random_points of 4
-#: at the seed, at the index, with tilt_damping set to 0: (seed, index, a quantity that
-#: fails). Strict xfails, so each is listed until fixed and the list must shrink when one
-#: is. (6, 2) at spin 719: the fit locks on another motion (period 0.51 off); (9, 2) and
-#: (11, 0): the nutation period 6.6e-6 against 5e-6; the rest: the period 2x-25x over its
-#: tolerance, not yet explained (labs/gyrocompass/common.py: near the poles an independent
-#: solve of the equations, fitted the lab's way, put a like error on MuJoCo's run).
-UNDAMPED_COMPASS_FAILING: list[tuple[int, int, str]] = [
-    (6, 2, "period"),
-    (9, 2, "nutation_period"),
-    (11, 0, "nutation_period"),
-    (17, 0, "period"),
-    (20, 1, "period"),
-    (22, 3, "period"),
+#: in-range points of the undamped pendulous compass found failing on main c654d45, when
+#: random_points drew tilt_damping over (0, 100] N m s/rad and never its default 0 (it is 0
+#: at every second point now): random_points of 4 at the seed, at the index, with
+#: tilt_damping set to 0: (seed, index). Each passes now, each at its cause
+#: (labs/gyrocompass/common.py): (17, 0), (20, 1), (22, 3), the slow period 2x-25x over its
+#: tolerance (and at 17, 0 the spin momentum's drift): MuJoCo's round-off on a rotor whose
+#: transverse moment is 14 to 1e4 times its axial one (the case carries it now,
+#: _edit_compass; the spin momentum's bound counts the rotor's couple, eps w3 h a step);
+#: (9, 2) and (11, 0), the nutation period 6.6e-6 against 5e-6: the positions' round-off
+#: against a 2e-6 rad nutation (now 2e-5 rad, fitted over the whole run with the slow
+#: swing in the model); (6, 2) at spin 719 rad/s, the slow fit locked on the nutation's
+#: ripple of the azimuth rate (its start is now read from the rate averaged over one
+#: measured nutation period). (6, 2) takes 2.9 M steps (a nutation 14 000 times faster
+#: than the swing): about a minute of CPU, so it runs with ``-m slow``.
+UNDAMPED_COMPASS_POINTS = [
+    pytest.param(6, 2, marks=pytest.mark.slow, id="6-2"),
+    pytest.param(9, 2, id="9-2"),
+    pytest.param(11, 0, id="11-0"),
+    pytest.param(17, 0, id="17-0"),
+    pytest.param(20, 1, id="20-1"),
+    pytest.param(22, 3, id="22-3"),
 ]
 
 
@@ -105,13 +110,11 @@ def test_a_point_found_failing(registry, name, seed, index, quantity):
     assert quantity not in what, what
 
 
-@pytest.mark.parametrize(("seed", "index", "quantity"), UNDAMPED_COMPASS_FAILING)
-@pytest.mark.xfail(strict=True, reason="an undamped compass's in-range failure, not yet fixed")
-def test_an_undamped_compass_point_found_failing(registry, seed, index, quantity):
+@pytest.mark.parametrize(("seed", "index"), UNDAMPED_COMPASS_POINTS)
+def test_an_undamped_compass_point(registry, seed, index):
     system = registry.get("pendulous_gyrocompass")
     values = {**random_points(system, 4, seed=seed)[index], "tilt_damping": 0.0}
-    what = outcome(system, values)
-    assert f"{quantity} error" not in what, what
+    check(system, [values])
 
 
 @pytest.mark.slow

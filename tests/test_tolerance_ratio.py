@@ -32,16 +32,11 @@ RATIO_LIMIT = 100.0
 #: idealization term far above the simulated error (the cradle's,
 #: the gyrocompasses' settled state), or an error model not yet found.
 #: The test fails when one is fixed (remove it here) or when another joins.
-STILL_LOOSE = {
-    # the period is the exact periodic orbit's (harmonic balance): 1.3e-13 off at the
-    # defaults (round-off, it changes with the step), under FLOOR (1e-10) and the
-    # positions' worst-case round-off eps R/(l phi0) (3.8e-11). Near the poles MuJoCo
-    # alone (an exact solve of the reduced equations fitted the lab's way reads 2e-14
-    # there) adds a step-independent term of fixed size in the swing, growing as 1/phi0,
-    # which FLOOR + eps R/(l phi0) hold by only 2.2x at latitude 85 deg, phi0 = 1e-4: not
-    # derived yet (labs/gyrocompass/common.py _pendulous_tolerance_slow)
-    "pendulous_gyrocompass.period",
-}
+STILL_LOOSE: set[str] = set()
+#: (empty: the last, pendulous_gyrocompass.period, 1.16e3x at the defaults under FLOOR, is
+#: now the round-off worst cases alone, 448x, with a bound: reason; the step-independent
+#: term near the poles that FLOOR held by 2.2x is the rotor's couple's round-off,
+#: labs/gyrocompass/common.py _rotor_couple_roundoff)
 
 
 def graded(system, result):

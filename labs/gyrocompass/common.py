@@ -188,8 +188,19 @@ class PendulousParams:
 MAX_REST_TILT = math.radians(30.0)
 
 
-#: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone
-NUTATION_AMPLITUDE = 2e-6
+#: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone.
+#: Against the positions' round-off eps R/l (R the station's distance from the Earth's
+#: axis, l the pendulum's depth; 5e-9 to 8e-9 rad at seeded points with R = 2e4 to 1.2e5 m),
+#: which the fit reads as a phase error (:func:`_nutation_noise`): at 2e-6 rad it cost the
+#: period 5e-6 to 9e-6 there (over its 5e-6 tolerance); at 2e-5 rad at most 4e-8. Its own
+#: nonlinear shift, kappa_n A^2, is then below 3e-10 (kappa_n measured 0.05 to 0.70 per
+#: rad^2 at six points, from the shift at 2e-4 and 2e-3 rad at a quarter of the step)
+NUTATION_AMPLITUDE = 2e-5
+
+
+#: the nutation's nonlinear frequency shift over A^2 (1/rad^2) the tolerance allows: the
+#: largest of the six measured (0.70, the defaults), rounded up
+NUTATION_NONLINEAR = 1.0
 
 
 #: nutation periods the second case's fit uses
@@ -479,19 +490,24 @@ def _position_roundoff(p: PendulousParams) -> float:
     return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
 
 
-def _spin_roundoff_magnitude(p: PendulousParams) -> float:
-    """The size of one step's roundoff in H / H, in units of eps: max(1, R C Omega/(l H)).
-    The compass's positions sit R = g cos(lambda)/Omega^2 from the Earth's axis and carry
-    eps R of roundoff, an angle error eps R / l of the case (l its depth); an angle error
-    moves H = C w3 by C Omega per radian (the Earth rate's component on the axis turns).
-    Measured drift over eps sqrt(N): 0.53, 13, 91, 893 at R = 172 m, 1.3 km, 14.5 km,
-    130 km (the damped compass, Earth-rate scales 2750 to 100): in proportion to R."""
+def _spin_roundoff_magnitude(p: PendulousParams, dt: float) -> float:
+    """The size of one step's roundoff in H / H, in units of eps: max(1, R C Omega/(l H),
+    w3 h). The compass's positions sit R = g cos(lambda)/Omega^2 from the Earth's axis and
+    carry eps R of roundoff, an angle error eps R / l of the case (l its depth); an angle
+    error moves H = C w3 by C Omega per radian (the Earth rate's component on the axis
+    turns). Measured drift over eps sqrt(N): 0.53, 13, 91, 893 at R = 172 m, 1.3 km,
+    14.5 km, 130 km (the damped compass, Earth-rate scales 2750 to 100): in proportion to
+    R. And the rotor's gyroscopic couple w x (I w), the cross product of two vectors along
+    the spin axis of sizes w3 and C w3 whose exact value has no axial part: its terms of
+    size C w3^2 cancel, leaving eps C w3^2 of round-off along the axis, which moves H by
+    eps w3 h a step. Measured at spin 667 rad/s (w3 h = 24.7, 12.3, 6.2 rad at h, h/2,
+    h/4): 19, 2.8 and 1.1 ulps a step."""
     radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
     depth = p.pendulous_moment / p.case_mass
     ratio = (
         radius * p.rotor_axial_inertia * _earth_rate(p) / (depth * p.rotor_axial_inertia * p.spin)
     )
-    return max(1.0, ratio)
+    return max(1.0, ratio, p.spin * dt)
 
 
 #: the gimbal's and the rotor's masses (kg), 1 each in models/gyrocompass/pendulous.xml
@@ -533,68 +549,139 @@ def _swing_roundoff_walk(p: PendulousParams, steps: int) -> float:
     return EPS * radius * weight / (spin_momentum * rate * p.amplitude * math.sqrt(steps))
 
 
-def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term`,
-    :func:`_position_roundoff` and FLOOR.
+def _rotor_couple_roundoff(p: PendulousParams) -> float:
+    """Relative: the slow period's error from MuJoCo's round-off of the rotor's couple
+    w x (I w), eps w3 / (Omega cos(lambda) phi0), a worst case.
 
-    Undamped, at the defaults, this is 1.38e3 x the error (1e-13; 4.2e-13 at h/2), and
-    FLOOR is most of it. Replacing FLOOR and the worst-case eps R/(l phi0) by the
-    positions' round-off walk (:func:`_swing_roundoff_walk`, x SAFETY) and the fit's
-    least-squares response to what it leaves out (:func:`_fit_bias`'s d omega/omega,
-    x SAFETY) was tried over 21 points at h and h/2: the walk reads 0.00 to 0.41 (median
-    0.07) of the error where it dominates (amplitudes 1e-4 to 3e-3 rad, Earth-rate scales
-    300 and 700, spin 30, m l = 0.03, case mass 10 kg, g = 30, 5 periods); the fit's
-    response is the error at spin 200 rad/s (-9.1e-12 at h, -1.17e-11 at h/2, read
-    -1.1e-11; the walk there 9.6e-13) and at earth_rate_scale 8000 (-5.4e-12, read
-    -8.3e-12). But near the poles an error neither explains remains: step-independent
-    (-6.42e-12, -6.29e-12, -4.95e-12 at h, h/2, h/4 at latitude 1.48 rad), growing as
-    1/phi0 (-6.3e-11 at phi0 = 1e-3) and as 1/l (-2.3e-11 at m l = 0.3), roughly as
-    1/cos(lambda) (e cos(lambda) about 4e-12 at phi0 = 1e-3 from 45 to 85 deg) and
-    not with R (-1.8e-11 at g = 30, R = 68 m; -6.6e-11 at earth_rate_scale 1000,
-    R = 167 m, against -6.3e-11 at R = 22 m), its sign flipping with the spin (+6.1e-11
-    at spin 120), and with the run's length (-9.8e-11 over 1 slow period, -6.3e-11 over
-    1.5, +6e-13 over 3: the fit's leakage of a signal of fixed size, about 6e-14 rad, that
-    its model leaves out): 1.2 to 15 x the walk, beyond SAFETY x walk at h/2 (margin 0.95
-    at latitude 1.48 rad, phi0 = 0.01; 0.66 at spin 200 rad/s without the fit's term). So
-    The fit's residual there (latitude 1.48 rad, phi0 = 1e-3, its own sigma and omega) is
-    2.4e-14 rad rms, 1.1e-13 at most (the first seconds), eps R/l = 4.9e-14: it carries
-    the Earth rate's sidebands of the swing, 2.4e-14 rad at Omega - omega (0.029 rad/s,
-    a slow trend over the 55 s run) and 1.5e-14 at Omega + omega, 2.4e-15 at Omega
-    itself: the swing modulated at the Earth's rate by about 2e-11 of itself, which
-    leaks into the fit the more as the slow rate nears the Earth's (omega = 0.17 against
-    Omega = 0.20 rad/s at 85 deg; 0.49 at 45 deg): a candidate source, not confirmed:
-    free columns at Omega -+ omega in the fit did not remove the error (-8.2e-11 at
-    phi0 = 1e-3, +2.1e-12 at 0.01) and cost 6.4e-10 at the defaults (over 1.5 periods
-    they are nearly collinear with the swing's and the constant).
-    The term is MuJoCo's: an exact solve of the reduced equations from the same start
-    (solve_ivp DOP853, rtol 1e-13) fitted as the run is reads -2.3e-13 at latitude
-    1.48 rad (phi0 = 0.01) and +2.0e-14 at phi0 = 1e-3, where MuJoCo reads -6.42e-12 and
-    -6.33e-11; the two trajectories differ by a swing at the slow rate that grows
-    linearly in time (6e-13 rad after 55 s at phi0 = 1e-3), as under a forcing near
-    resonance. Not the Earth's recoil (the same with its inertia at 1e20 kg m^2); its
-    sign changes between latitude 1.48 and 1.4835 rad (+2.4e-11 at 85 deg, phi0 = 1e-3;
-    +2.0e-10 and +2.6e-10 at +-85 deg, phi0 = 1e-4). A forcing at the Earth's rate in the
-    station's frame (something fixed in MuJoCo's inertial frame, where the only candidate
-    found is the round-off of the rotating world coordinates) fits the residual's
-    sidebands at Omega -+ omega, the growth as the slow rate nears the Earth's and the
-    independence of the step; not derived. FLOOR + eps R/(l phi0) hold it with margins
-    2.2 to 2.8 at +-85 deg, phi0 = 1e-3 and 1e-4 (the worst points found), and stay
-    1.1e3 x the error at the defaults (1.3e-13), where the term is small (issue 12,
-    still loose: tests/test_tolerance_ratio.py STILL_LOOSE)."""
+    That cross product is of two vectors nearly along the spin axis, of sizes w3 and
+    C w3 (the rotor's own moments C/2, C, C/2: :func:`_edit_compass`), whose terms of size
+    C w3^2 cancel: eps C w3^2 of round-off is left, in the world's axes, so its pattern
+    turns with the Earth, a couple at the Earth's rate in the station's frame (the
+    residual's sidebands at Omega -+ w), against the swing's stiffness H Omega cos(lambda)
+    per radian of azimuth: eps w3/(Omega cos(lambda)) rad, of fixed size, which the fit
+    reads as a period error over phi0 (growing as 1/phi0, not with the step). Measured
+    (an exact solve of the reduced equations fitted as the run is reads 2e-14 to 2e-13):
+    at latitude 1.48 rad, phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15, 60, 240 rad/s
+    (C = 0.04, 0.01, 0.0025 kg m^2): -1.27e-11, -5.30e-11, -2.14e-10 at h (-1.30e-11,
+    -5.46e-11, -2.09e-10 at h/2), in proportion to w3 at a fixed H; 0.07 to 0.09 of this
+    there, 0.03 at +-85 deg, phi0 = 1e-4 (+2.0e-10, +2.6e-10), 0.06 at 45 deg, 0.014 at
+    the defaults (1.3e-13). Before the case carried the rotor's transverse moment B the
+    same cancellation left eps B w3^2 (the periods 20x-25x over their tolerance at B/C =
+    330 and 1e4)."""
+    return EPS * p.spin / (_earth_rate(p) * math.cos(p.latitude) * p.amplitude)
+
+
+def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
+    """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term`
+    (the start off the periodic orbit and the fit's modelled leakage), and the two
+    worst-case round-off terms: the positions' eps R/(l phi0) (:func:`_position_roundoff`)
+    and the rotor's couple (:func:`_rotor_couple_roundoff`); damped, plus FLOOR, what the
+    fit of a decaying swing resolves.
+
+    Undamped, without FLOOR: the error is round-off at the defaults (1.3e-13, changing with
+    the step: 4.2e-13 at h/2), where the positions' bound (3.8e-11) and the fit's modelled
+    leakage x SAFETY (1e-11) make the tolerance (about 5.8e-11, 450x: a worst-case bound).
+    Near the poles the rotor's couple is the error (latitude 1.48 rad, phi0 = 1e-3: -5.3e-11
+    against 7.3e-10); with FLOOR and the positions' bound alone it failed at w3 = 240 rad/s
+    there (-2.14e-10 against 1.49e-10). Replacing the positions' bound by their round-off
+    walk (:func:`_swing_roundoff_walk`, x SAFETY) was tried (it reads 0.00 to 0.41, median
+    0.07, of the error where it dominates), but its 1/sqrt(N) is a statistic of many
+    steps (4.0 at a 235-step run)."""
     slow, _ = _pendulous_modes(p)
     return (
         SAFETY * rk4_phase_error(abs(slow), dt)
         + _amplitude_term(p, dt)
         + _position_roundoff(p)
-        + FLOOR
+        + _rotor_couple_roundoff(p)
+        + (FLOOR if p.tilt_damping > 0 else 0.0)
     )
 
 
 def _pendulous_tolerance_fast(p: PendulousParams, dt: float) -> float:
-    """RK4's phase error at the nutation frequency (x SAFETY); the nutation's amplitude (1e-5 rad)
-    shifts its period by O(1e-10)."""
+    """RK4's phase error at the nutation frequency (x SAFETY), the positions' round-off
+    read as a phase error over the fit's span (:func:`_nutation_noise`, x SAFETY), the
+    nutation's own nonlinear shift NUTATION_NONLINEAR A^2 (A = NUTATION_AMPLITUDE) and
+    FLOOR."""
     _, fast = _pendulous_modes(p)
-    return SAFETY * rk4_phase_error(abs(fast), dt) + FLOOR
+    return (
+        SAFETY * rk4_phase_error(abs(fast), dt)
+        + SAFETY * _nutation_noise(p, dt)
+        + NUTATION_NONLINEAR * NUTATION_AMPLITUDE**2
+        + FLOOR
+    )
+
+
+def _nutation_lasts(decay: float, length: float) -> bool:
+    """Whether a nutation decaying at ``decay`` (1/s) lasts a run of ``length`` (s): it
+    decays by less than 5 % over it (undamped), and its fit may use the whole run."""
+    return abs(decay) * length < 0.05
+
+
+def _nutation_span(p: PendulousParams, dt: float) -> float:
+    """The span (s) the nutation's period is fitted over: the whole run where the nutation
+    lasts it (:func:`_nutation_lasts`), else NUTATION_WINDOW periods or NUTATION_DECAYS
+    decay times, whichever is shorter, and at least 3 periods (as measure() sizes it)."""
+    _, fast = _pendulous_modes(p)
+    length = default_steps(p, dt) * dt
+    if _nutation_lasts(-fast.real, length):
+        return length
+    period = 2 * math.pi / fast.imag
+    decays = NUTATION_DECAYS / max(-fast.real, 1e-300)
+    return max(min(NUTATION_WINDOW * period, decays), 3 * period)
+
+
+def _nutation_noise(p: PendulousParams, dt: float) -> float:
+    """Relative: the positions' round-off eps R/l (:func:`_position_roundoff`'s, R the
+    station's distance from the Earth's axis) against the nutation's amplitude A, read by
+    the fit as a phase error of that size over its span T: (eps R/(l A))/(w_n T).
+    Measured (A = 2e-6 rad, where it dominates, seeded points at R = 2e4 and 1.2e5 m) at
+    0.16 to 0.93 of this over the whole run (100 and 220 nutation periods), 0.2 to 0.4
+    over 20 periods; at A = 2e-5 rad 0.05 and below."""
+    _, fast = _pendulous_modes(p)
+    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    depth = p.pendulous_moment / p.case_mass
+    ratio = EPS * radius / (depth * NUTATION_AMPLITUDE)
+    return ratio / (fast.imag * _nutation_span(p, dt))
+
+
+def _nutation_fit(t: np.ndarray, x: np.ndarray, guess: complex, swing: complex) -> complex:
+    """The complex rate s = -sigma + i w of the nutation in x(t) (the second case's tilt),
+    by nonlinear least squares in (sigma, w) from ``guess`` (Prony's,
+    :func:`_prony_mode`), the rest linear: x = c + e^(-sigma t) (a cos(w t) + b sin(w t))
+    + Re(z e^(s_s t)), ``swing`` s_s the slow mode's rate (measured on the first case).
+    The start on the linear nutation mode excites the slow swing at second order (A^2):
+    left out, it biased Prony's period by about 3e-3 A (relative, at the defaults), and
+    Prony's linear prediction takes the positions' round-off into its rate as a bias
+    (at A = 2e-4 rad, the defaults: -6e-7 against 2.4e-8 here, the nutation's own
+    nonlinear shift)."""
+    from scipy import optimize
+
+    t0 = t - t[0]
+    slow = [
+        np.exp(swing.real * t0) * np.cos(swing.imag * t0),
+        np.exp(swing.real * t0) * np.sin(swing.imag * t0),
+    ]
+
+    def basis(params: np.ndarray) -> np.ndarray:
+        sigma, omega = params
+        envelope = np.exp(-sigma * t0)
+        columns = [np.ones_like(t0), envelope * np.cos(omega * t0), envelope * np.sin(omega * t0)]
+        return np.stack(columns + slow, axis=1)
+
+    def residual(params: np.ndarray) -> np.ndarray:
+        design = basis(params)
+        coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
+        return design @ coefficients - x
+
+    fit = optimize.least_squares(
+        residual,
+        np.array([-guess.real, guess.imag]),
+        x_scale="jac",
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+    )
+    return complex(-fit.x[0], fit.x[1])
 
 
 #: at most this many samples enter a fit (every k-th sample): the fit's model is exact to
@@ -634,8 +721,12 @@ def _damped_sinusoid_fit(
     from scipy import optimize
 
     # the turning points (x' = 0, linear interpolation: a guess only) are half a period
-    # apart whatever the centre; successive swings between them shrink as exp(-sigma T/2)
-    turns = measure.crossings(t, rate)
+    # apart whatever the centre; successive swings between them shrink as exp(-sigma T/2).
+    # The rate is read averaged over one period of the measured nutation: its ripple on
+    # the rate is w_n/w times its share of the azimuth, and where it outgrows the swing's
+    # rate near a turning point it crossed zero there three times (spin 719 rad/s,
+    # w_n/w = 1.4e4: the guess read half the period and the fit locked on twice the rate)
+    turns = measure.crossings(*_averaged(t, rate, nutation))
     omega = math.pi / measure.period(turns, per_crossing=1.0)
     swings = np.abs(np.diff(np.interp(turns, t, x)))
     middles = 0.5 * (turns[1:] + turns[:-1])
@@ -676,6 +767,22 @@ def _damped_sinusoid_fit(
         )
     coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
+
+
+def _averaged(
+    t: np.ndarray, x: np.ndarray, nutation: complex | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(t, x) averaged over one period of ``nutation`` (a running mean of that many
+    samples, at their middle times), which removes a ripple at that rate; unchanged for
+    None or a period under two samples."""
+    if nutation is None or t.size < 2:
+        return t, x
+    width = int(round(2 * math.pi / abs(nutation.imag) / float(t[1] - t[0])))
+    if width < 2 or width >= t.size:
+        return t, x
+    sums = np.concatenate([[0.0], np.cumsum(x)])
+    mean = (sums[width:] - sums[:-width]) / width
+    return 0.5 * (t[: t.size - width + 1] + t[width - 1 :]), mean
 
 
 def _crossing_rate(t: np.ndarray, x: np.ndarray) -> float:
@@ -756,18 +863,29 @@ def _edit_compass(
 ) -> None:
     """Masses, moments and damping of the compass ``prefix`` through the spec.
 
+    The rotor's transverse moment B is carried by the case, but for the C/2 a rigid body
+    needs beside its axial C (the rotor becomes a lamina, C/2, C, C/2): a symmetric rotor
+    turning about its axis keeps its inertia tensor, so its transverse moment adds to the
+    case's about the same axes whichever body carries it (the same equations of motion).
+    On the spinning rotor it costs digits: MuJoCo's couple w x (I w) on the rotor is the
+    cross product of two vectors nearly along the spin axis, whose terms of size B w3^2
+    cancel, leaving eps B w3^2 of round-off on the slow motion, with a mean. At spin
+    667 rad/s, B = 0.088 against C = 2.7e-4 kg m^2, it moved the slow period by 7.0e-9
+    (0.0088, 0.88 kg m^2: 5.8e-10, 2.0e-7; an exact solve of the reduced equations fitted
+    as the run is read 2e-12), 3.8e-11 carried by the case; 3.0e-7 against 3.3e-9 at
+    spin 216 rad/s, B = 1.5, C = 1.5e-4 kg m^2. At the defaults (B = C/2) nothing moves.
+
     ``gravity_fraction`` < 1 scales the gravity its moving bodies feel (MuJoCo's gravcomp,
     a passive force at each body's centre of mass, evaluated at every RK4 stage), for
     compasses that share one model's gravity but not its g (the scaled models)."""
-    spec.body(prefix + "rotor").inertia = [
-        p.rotor_transverse_inertia,
-        p.rotor_axial_inertia,
-        p.rotor_transverse_inertia,
-    ]
+    # the rotor's transverse moment on the case, but for the C/2 a rigid body needs
+    carried = max(0.0, p.rotor_transverse_inertia - p.rotor_axial_inertia / 2)
+    own = p.rotor_axial_inertia / 2 if carried else p.rotor_transverse_inertia
+    spec.body(prefix + "rotor").inertia = [own, p.rotor_axial_inertia, own]
     case = spec.body(prefix + "case")
     case.mass = p.case_mass
     case.ipos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
-    case.inertia = [p.case_inertia] * 3
+    case.inertia = [p.case_inertia + carried, p.case_inertia, p.case_inertia + carried]
     spec.geom(prefix + "pendulum").pos = [0.0, 0.0, -p.pendulous_moment / p.case_mass]
     spec.body(prefix + "gimbal").inertia = [p.gimbal_inertia] * 3
     spec.joint(prefix + "tilt").damping = [p.tilt_damping, 0.0, 0.0]  # linear term only
@@ -947,6 +1065,13 @@ class _PendulousBase(System):
         azimuth = _damped_sinusoid_fit(
             t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
         )
+        # the nutation's period by least squares, with the slow swing its start excites at
+        # second order (at the rate just measured) in the model, over the whole run where
+        # the nutation lasts it (:func:`_nutation_span`)
+        whole = _nutation_lasts(-nutation.real, fast.time[-1] - fast.time[0])
+        window = slice(None) if whole else window
+        swing = complex(-azimuth["sigma"], azimuth["omega"])
+        nutation_rate = _nutation_fit(fast.time[window], tilt[window], nutation, swing)
         tilt_centre = _fit_centre(
             t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"], nutation
         )
@@ -955,7 +1080,7 @@ class _PendulousBase(System):
         return {
             "period": period,
             "period_over_book": period,  # presented as T / the book's period
-            "nutation_period": 2 * math.pi / nutation.imag,
+            "nutation_period": 2 * math.pi / nutation_rate.imag,
             "decay_rate": azimuth["sigma"],
             "settled_azimuth": azimuth["centre"],
             "settled_tilt": tilt_centre,
@@ -1113,13 +1238,18 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        "RK4 phase error $5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
+        f"{BOUND} undamped, the error is round-off, held by two worst cases: the positions' "
+        "$\\epsilon R/(l \\varphi_0)$ (R from the Earth's axis) and the rotor's couple "
+        "$\\omega \\times I \\omega$, whose terms of size $C \\omega_3^2$ cancel, leaving "
+        "$\\epsilon \\omega_3/(\\Omega \\cos\\lambda\\, \\varphi_0)$ (measured 0.01 to 0.09 of "
+        "it, the error near the poles); plus RK4 phase error $5 (\\omega h)^4/120$ at the slow "
+        "frequency; the prediction is the "
         "exact periodic orbit's period (harmonic balance), the run starts on the linear mode "
         "off it by $\\alpha$ in amplitude: $5 \\cdot 2 |\\Delta T/T| \\alpha/\\varphi_0$; "
         "5 x the fit's least-squares response to what its model leaves out (the 4th "
         "harmonic, the start's nutation at a rate the swing shifts; damped, the swing's "
-        "nonlinear drift of its complex rate, $\\kappa \\varphi_0^2$, normal form); plus the "
-        "positions' round-off $\\epsilon R/(l \\varphi_0)$ and FLOOR",
+        "nonlinear drift of its complex rate, $\\kappa \\varphi_0^2$, normal form); damped, "
+        "plus FLOOR",
     ),
     Quantity(
         "period_over_book",
@@ -1186,11 +1316,14 @@ PENDULOUS_QUANTITIES = (
         "1",
         "$\\max |H - H_0| / H_0$ from the rotor's gyro sensor",
         "absolute",
-        lambda p, dt: roundoff_over_run(p, dt, _spin_roundoff_magnitude(p)),
+        lambda p, dt: roundoff_over_run(p, dt, _spin_roundoff_magnitude(p, dt)),
         f"{BOUND} H is exact for the ODE, and RK4's nearby invariant swings with the slow "
         "axis by $(\\omega h)^4$ x its part of H (below 1e-18 at these steps, as measured on "
         "the horizontal gyrocompass): round-off, $4 \\epsilon N$ over the $N$ steps, each "
         "an angle error $\\epsilon R/l$ of the positions R from the Earth's axis moving H by "
-        "$C \\Omega/H$ of it (measured 7e-15 to 3e-11, whatever the step, in proportion to R)",
+        "$C \\Omega/H$ of it (measured 7e-15 to 3e-11, whatever the step, in proportion to R), "
+        "or the rotor's couple $\\omega \\times I \\omega$ cancelling terms of size "
+        "$C \\omega_3^2$, $\\epsilon\\, \\omega_3 h$ of H a step (19 ulps a step measured at "
+        "$\\omega_3 h = 24.7$ rad)",
     ),
 )
