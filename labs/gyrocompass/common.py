@@ -551,38 +551,40 @@ def _swing_roundoff_walk(p: PendulousParams, steps: int) -> float:
 
 def _rotor_couple_roundoff(p: PendulousParams) -> float:
     """Relative: the slow period's error from MuJoCo's round-off of the rotor's couple
-    w x (I w), eps w3 / (Omega cos(lambda) phi0), a worst case.
+    w x (I w), eps C w3^2 / (m g l cos(lambda) phi0).
 
     That cross product is of two vectors nearly along the spin axis, of sizes w3 and
     C w3 (the rotor's own moments C/2, C, C/2: :func:`_edit_compass`), whose terms of size
-    C w3^2 cancel: eps C w3^2 of round-off is left, in the world's axes, so its pattern
-    turns with the Earth, a couple at the Earth's rate in the station's frame (the
-    residual's sidebands at Omega -+ w), against the swing's stiffness H Omega cos(lambda)
-    per radian of azimuth: eps w3/(Omega cos(lambda)) rad, of fixed size, which the fit
-    reads as a period error over phi0 (growing as 1/phi0, not with the step). Measured
-    (an exact solve of the reduced equations fitted as the run is reads 2e-14 to 2e-13):
-    at latitude 1.48 rad, phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15, 60, 240 rad/s
-    (C = 0.04, 0.01, 0.0025 kg m^2): -1.27e-11, -5.30e-11, -2.14e-10 at h (-1.30e-11,
-    -5.46e-11, -2.09e-10 at h/2), in proportion to w3 at a fixed H; 0.07 to 0.09 of this
-    there, 0.03 at +-85 deg, phi0 = 1e-4 (+2.0e-10, +2.6e-10), 0.06 at 45 deg, 0.014 at
-    the defaults (1.3e-13). Before the case carried the rotor's transverse moment B the
-    same cancellation left eps B w3^2 (the periods 20x-25x over their tolerance at B/C =
-    330 and 1e4)."""
-    return EPS * p.spin / (_earth_rate(p) * math.cos(p.latitude) * p.amplitude)
+    C w3^2 cancel: eps C w3^2 of round-off is left on the case, against the pendulum's
+    couple m g l and the horizontal Earth rate's share cos(lambda), a fixed-size
+    disturbance that the fit reads as a period error over phi0 (the form from the couple's
+    size; the dependence on m g l cos(lambda) measured, not derived). Measured (an exact
+    solve of the reduced equations fitted as the run is reads 2e-14 to 2e-13), not with
+    the step: at latitude 1.48 rad, phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15, 60,
+    240 rad/s (C = 0.04, 0.01, 0.0025 kg m^2): -1.27e-11, -5.30e-11, -2.14e-10 at h
+    (-1.30e-11, -5.46e-11, -2.09e-10 at h/2), in proportion to w3 at a fixed H, 0.57 to
+    0.60 of this; at w3 = 60 rad/s: 0.71 and 0.77 at m l = 0.1 and 0.3 kg m (-6.3e-11,
+    -2.3e-11), 0.22 and 0.28 at +-85 deg, phi0 = 1e-4 (+2.0e-10, +2.6e-10), 0.5 at 45 deg,
+    phi0 = 1e-3, 0.11 at the defaults (1.3e-13). Before the case carried the rotor's
+    transverse moment B the same cancellation left eps B w3^2 (the periods 20x-25x over
+    their tolerance at B/C = 330 and 1e4)."""
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    couple = EPS * spin_momentum * p.spin
+    return couple / (p.pendulous_moment * p.g * math.cos(p.latitude) * p.amplitude)
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term`
     (the start off the periodic orbit and the fit's modelled leakage), and the two
     worst-case round-off terms: the positions' eps R/(l phi0) (:func:`_position_roundoff`)
-    and the rotor's couple (:func:`_rotor_couple_roundoff`); damped, plus FLOOR, what the
+    and the rotor's couple (:func:`_rotor_couple_roundoff`, x SAFETY); damped, plus FLOOR, what the
     fit of a decaying swing resolves.
 
     Undamped, without FLOOR: the error is round-off at the defaults (1.3e-13, changing with
     the step: 4.2e-13 at h/2), where the positions' bound (3.8e-11) and the fit's modelled
     leakage x SAFETY (1e-11) make the tolerance (about 5.8e-11, 450x: a worst-case bound).
     Near the poles the rotor's couple is the error (latitude 1.48 rad, phi0 = 1e-3: -5.3e-11
-    against 7.3e-10); with FLOOR and the positions' bound alone it failed at w3 = 240 rad/s
+    against 5 x 7.5e-11); with FLOOR and the positions' bound alone it failed at w3 = 240 rad/s
     there (-2.14e-10 against 1.49e-10). Replacing the positions' bound by their round-off
     walk (:func:`_swing_roundoff_walk`, x SAFETY) was tried (it reads 0.00 to 0.41, median
     0.07, of the error where it dominates), but its 1/sqrt(N) is a statistic of many
@@ -592,7 +594,7 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
         SAFETY * rk4_phase_error(abs(slow), dt)
         + _amplitude_term(p, dt)
         + _position_roundoff(p)
-        + _rotor_couple_roundoff(p)
+        + SAFETY * _rotor_couple_roundoff(p)
         + (FLOOR if p.tilt_damping > 0 else 0.0)
     )
 
@@ -1241,9 +1243,9 @@ PENDULOUS_QUANTITIES = (
         f"{BOUND} undamped, the error is round-off, held by two worst cases: the positions' "
         "$\\epsilon R/(l \\varphi_0)$ (R from the Earth's axis) and the rotor's couple "
         "$\\omega \\times I \\omega$, whose terms of size $C \\omega_3^2$ cancel, leaving "
-        "$\\epsilon \\omega_3/(\\Omega \\cos\\lambda\\, \\varphi_0)$ (measured 0.01 to 0.09 of "
-        "it, the error near the poles); plus RK4 phase error $5 (\\omega h)^4/120$ at the slow "
-        "frequency; the prediction is the "
+        "$5 \\epsilon C \\omega_3^2/(m g l \\cos\\lambda\\, \\varphi_0)$ (measured 0.1 to "
+        "0.8 of it without the 5, the error near the poles); plus RK4 phase error "
+        "$5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
         "exact periodic orbit's period (harmonic balance), the run starts on the linear mode "
         "off it by $\\alpha$ in amplitude: $5 \\cdot 2 |\\Delta T/T| \\alpha/\\varphi_0$; "
         "5 x the fit's least-squares response to what its model leaves out (the 4th "
