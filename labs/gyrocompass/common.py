@@ -724,11 +724,17 @@ def _damped_sinusoid_fit(
 
     # the turning points (x' = 0, linear interpolation: a guess only) are half a period
     # apart whatever the centre; successive swings between them shrink as exp(-sigma T/2).
-    # The rate is read averaged over one period of the measured nutation: its ripple on
-    # the rate is w_n/w times its share of the azimuth, and where it outgrows the swing's
-    # rate near a turning point it crossed zero there three times (spin 719 rad/s,
-    # w_n/w = 1.4e4: the guess read half the period and the fit locked on twice the rate)
-    turns = measure.crossings(*_averaged(t, rate, nutation))
+    # Where the nutation's ripple on the rate (w_n/w times its share of the azimuth)
+    # outgrows the swing's rate near a turning point, the rate crosses zero there three
+    # times (spin 719 rad/s, w_n/w = 1.4e4: the guess read half the period and the fit
+    # locked on twice the rate): the rate averaged over one period of the measured
+    # nutation is read instead, when it crosses fewer times than the raw rate less the two
+    # crossings at the run's ends the average cuts off (one period's run starts and ends
+    # at a turning point)
+    turns = measure.crossings(t, rate)
+    smooth = measure.crossings(*_averaged(t, rate, nutation))
+    if smooth.size >= 2 and turns.size > smooth.size + 2:
+        turns = smooth
     omega = math.pi / measure.period(turns, per_crossing=1.0)
     swings = np.abs(np.diff(np.interp(turns, t, x)))
     middles = 0.5 * (turns[1:] + turns[:-1])
