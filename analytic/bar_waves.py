@@ -19,7 +19,6 @@ compression wave runs to the free end and back, and the bar leaves at v (8.3).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
@@ -158,13 +157,40 @@ def lumped_impact(
     return end, exit_speed
 
 
+def lumped_impact_modes(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(w_j (rad/s), phi_j at the leading node (kg^-1/2), phi_j^T M 1 (kg^1/2)) of the
+    free-free lumped bar pressed on the wall (``free_free_lumped_matrices``), by mode j in
+    ascending frequency, phi^T M phi = 1.
+
+    M is diagonal, so K phi = w^2 M phi is the symmetric tridiagonal problem
+    A psi = w^2 psi, A = M^-1/2 K M^-1/2 (A_ii = K_ii/m_i, A_i,i+1 = -k/sqrt(m_i m_i+1)),
+    phi = M^-1/2 psi: solved as such (scipy's eigh_tridiagonal), O(N^2) for the
+    eigenvectors against the dense generalized problem's O(N^3)."""
+    from scipy import linalg
+
+    n = lumps + 1
+    masses = np.full(n, float(mass))
+    masses[0] = masses[-1] = mass / 2
+    main = np.full(n, 2.0 * stiffness)
+    main[0] = main[-1] = stiffness
+    main[0] += wall_stiffness
+    root = np.sqrt(masses)
+    squares, vectors = linalg.eigh_tridiagonal(main / masses, -stiffness / (root[:-1] * root[1:]))
+    omegas = np.sqrt(np.maximum(squares, 0.0))
+    lead = vectors[0] / root[0]
+    participation = root @ vectors  # phi_j^T M 1 = sum_i sqrt(m_i) psi_ij
+    return omegas, lead, participation
+
+
 def lumped_impact_end(
     stiffness: float,
     mass: float,
     lumps: int,
     wall_stiffness: float,
     speed: float,
-    frequency_error: Callable[[np.ndarray], np.ndarray] | None = None,
+    rk4_step: float | None = None,
 ) -> tuple[float, float, float, float]:
     """(contact time (s), speed after it (m/s), the leading node's velocity u_0' (m/s) and
     acceleration u_0'' (m/s^2) at the contact's end) of the free-free lumped bar striking a
@@ -180,49 +206,61 @@ def lumped_impact_end(
     there are the wall force's slope and curvature at its end over -k_w (the kink a
     time-stepper steps across).
 
-    ``frequency_error`` e(w) (relative, 1): the solution with every mode running at
-    w_j (1 - e(w_j)), its amplitudes kept (u_j = a_j sin(w_j (1 - e) t)/w_j): what a
-    time-stepper whose only error on a linear system is a phase error per mode computes
-    (RK4: e = (w h)^4/120), to estimate its effect on the contact.
+    ``rk4_step`` h (s): the solution RK4 computes at that step while the bar is in
+    contact (linear there), on the step grid and between it. On x'' = -w^2 x RK4
+    multiplies z = x' + i w x by R(i w h) = 1 + z + z^2/2 + z^3/6 + z^4/24 (z = i w h) a
+    step, so each mode runs at arg R/h = w (1 - (w h)^4/120 + ...) and decays at
+    -ln|R|/h = w (w h)^5/144 + ... (1/s): u_j = a_j e^(-l_j t) sin(w_j' t)/w_j,
+    u_j' = a_j e^(-l_j t) cos(w_j' t). Its contact time and exit speed less the exact
+    ones are RK4's error on the smooth part of the contact (the step across its end,
+    where the wall's force has a kink, is not in it).
     """
-    from scipy import linalg, optimize
+    from scipy import optimize
 
-    k_matrix, m_matrix = free_free_lumped_matrices(stiffness, mass, lumps, wall_stiffness)
-    squares, modes = linalg.eigh(k_matrix, m_matrix)
-    omegas = np.sqrt(np.maximum(squares, 0.0))
-    masses = np.diag(m_matrix)
-    amplitudes = modes.T @ (masses * -speed)  # phi_j^T M u'(0)
-    phases = omegas if frequency_error is None else omegas * (1 - frequency_error(omegas))
+    omegas, lead_shape, participation = lumped_impact_modes(stiffness, mass, lumps, wall_stiffness)
+    amplitudes = participation * -speed  # phi_j^T M u'(0), u'(0) = -v at every node
+    phases, decays = omegas, np.zeros_like(omegas)
+    if rk4_step is not None:
+        z = 1j * omegas * rk4_step
+        growth = 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+        phases, decays = np.angle(growth) / rk4_step, -np.log(np.abs(growth)) / rk4_step
+    moving = omegas > 0
+    weights = np.where(moving, lead_shape * amplitudes / np.where(moving, omegas, 1.0), 0.0)
+    drift = float(np.sum(np.where(moving, 0.0, lead_shape * amplitudes)))  # a rigid mode's t
 
     def lead(t: float) -> float:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            terms = np.where(omegas > 0, np.sin(phases * t) / omegas, t)
-        return float(np.sum(modes[0] * amplitudes * terms))
+        return float((np.exp(-decays * t) * np.sin(phases * t)) @ weights + drift * t)
 
-    # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that
+    # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that, on a grid of 40
+    # points a period of the fastest mode, a chunk at a time up to the first rising zero
     horizon = 6.0 * lumps / math.sqrt(stiffness / mass)
     grid = np.linspace(0.0, horizon, int(40 * horizon * omegas[-1] / (2 * math.pi)) + 2)[1:]
-    weights = modes[0] * amplitudes / np.where(omegas > 0, omegas, 1.0)
-    if np.all(omegas > 0):  # in chunks of the grid: sum_j weights_j sin(phases_j t)
-        values = np.concatenate(
-            [
-                np.sin(np.outer(part, phases)) @ weights
-                for part in np.array_split(grid, 1 + grid.size // 2048)
-            ]
-        )
+    previous, offset = None, 0
+    for part in np.array_split(grid, 1 + grid.size // 2048):
+        waves = np.sin(np.outer(part, phases))
+        if rk4_step is not None:
+            waves *= np.exp(-np.outer(part, decays))
+        values = waves @ weights + drift * part
+        if previous is not None:
+            values = np.concatenate(([previous], values))
+        rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))
+        if rising.size:
+            first = offset + int(rising[0]) - (previous is not None)
+            break
+        previous, offset = float(values[-1]), offset + part.size
     else:
-        values = np.array([lead(t) for t in grid])
-    rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))
-    if rising.size == 0:
         raise ValueError("the bar does not leave the wall within three times 2L/c")
-    end = optimize.brentq(lead, grid[rising[0]], grid[rising[0] + 1], xtol=1e-16, rtol=1e-15)
-    velocities = modes @ (amplitudes * np.cos(phases * end))
-    lead_acceleration = -float(modes[0] @ (amplitudes * phases * np.sin(phases * end)))
+    end = optimize.brentq(
+        lead, grid[first], grid[first + 1], xtol=1e-300, rtol=4 * np.finfo(float).eps
+    )
+    fading = amplitudes * np.exp(-decays * end)
+    velocities = fading * np.cos(phases * end)  # by mode
+    total_mass = mass * lumps  # N - 1 interior nodes of m, two ends of m/2
     return (
         float(end),
-        float(np.sum(masses * velocities) / np.sum(masses)),
-        float(velocities[0]),
-        lead_acceleration,
+        float(participation @ velocities / total_mass),
+        float(lead_shape @ velocities),
+        -float(lead_shape @ (fading * phases * np.sin(phases * end))),
     )
 
 

@@ -61,7 +61,7 @@ from analytic import bar_waves as theory
 from labs.engine import measure
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.engine.tolerance import FLOOR, SAFETY
 
 if TYPE_CHECKING:
     import mujoco
@@ -129,12 +129,28 @@ def fastest_rate(p: BarImpactParams) -> float:
 
 
 @functools.lru_cache(maxsize=64)
-def _prediction(p: BarImpactParams) -> tuple[float, float]:
-    """(contact time, exit speed) of the lumped bar's exact modal solution; cached: the
-    prediction and two tolerances ask for it at every run and rung (its root search on
-    the modes took 0.1 s of CPU time a call at the defaults)"""
+def _exact(p: BarImpactParams) -> tuple[float, float, float, float]:
+    """(contact time (s), exit speed (m/s), the leading node's u_0' (m/s) and u_0''
+    (m/s^2) at the contact's end) of the lumped bar's exact modal solution
+    (``analytic.bar_waves.lumped_impact_end``); cached per parameter point: the
+    prediction and the four tolerances ask for it at every run and rung."""
     k, m, n = _segment(p)
-    return theory.lumped_impact(k, m, n, p.wall_stiffness * k, p.impact_speed)
+    return theory.lumped_impact_end(k, m, n, p.wall_stiffness * k, p.impact_speed)
+
+
+@functools.lru_cache(maxsize=64)
+def _rk4(p: BarImpactParams, dt: float) -> tuple[float, float, float, float]:
+    """:func:`_exact` for the modal solution RK4 computes at step ``dt`` on the bar in
+    contact, each mode's phase and amplitude advanced by R(i w dt) a step (cached per
+    point and step: two tolerances ask for it)."""
+    k, m, n = _segment(p)
+    return theory.lumped_impact_end(k, m, n, p.wall_stiffness * k, p.impact_speed, rk4_step=dt)
+
+
+def _prediction(p: BarImpactParams) -> tuple[float, float]:
+    """(contact time (s), exit speed (m/s)) of the exact modal solution."""
+    contact, speed, _, _ = _exact(p)
+    return contact, speed
 
 
 #: the step over 1/(the fastest rate): RK4's error on the striking end's ringing and on
@@ -144,33 +160,60 @@ def _prediction(p: BarImpactParams) -> tuple[float, float]:
 STEP_RATE = 0.125
 
 
-def rk4_tolerance(p: BarImpactParams, dt: float) -> float:
-    """RK4's phase error (w h)^4/120 at the bound on the fastest rate (``fastest_rate``), x
-    SAFETY, plus the crossing's floor: the modes near the fastest, which the striking end's
-    ringing excites, carry the run's largest phase error, and the contact's end is read
-    from that node. Measured over kappa = 0.25..1.25 and N = 25..400 (seeded random points
-    too), the contact time's error is 0.001 to 0.1 of it: a bound, loosest on a soft wall
-    (the striking end's own rate there is well below the bound; an estimate at that rate
-    alone, sqrt(k_w/(m/2)), was exceeded 2x at kappa 0.5-0.6, N 300)."""
-    return SAFETY * rk4_phase_error(fastest_rate(p), dt) + FLOOR
+def crossing_kink(theta: float) -> float:
+    """The contact's end read by a cubic Hermite crossing on RK4's steps: its error from
+    the kink in the wall's force alone, over -(k_w/m_0) h^3 (1), the end at theta h in
+    its step (0 <= theta < 1).
+
+    The force on the leading node (mass m_0 = m/2) is k_w max(0, -u_0): near the end
+    -u_0 = u_0' (t_e - t), so u_0''' jumps by J = k_w u_0'/m_0 there, and u_0 is a smooth
+    function plus (J/6) max(0, t - t_e)^3. On the step across the end (s = t - t_n, the
+    kinked part of the acceleration J max(0, theta h - s), RK4's stages at s = 0, h/2,
+    h/2, h) RK4 misses J h^2 g(theta) of the velocity (:func:`kink_quadrature`) and
+    J h^3 X(theta) of the position, X = (theta + 2 max(0, theta - 1/2))/6 - theta^2/2 +
+    theta^3/6 (its update h^2 (a_1 + a_2 + a_3)/6 against the exact
+    J h^3 (theta^2/2 - theta^3/6)). The Hermite cubic through the step's two ends
+    (weights h01 = 3 theta^2 - 2 theta^3 on the end value, h h11 = h (theta^3 - theta^2)
+    on its slope) misses the kinked cubic by -J h^3 theta^3 (1 - theta)^3/3 at t_e and
+    carries the step's errors; the root moves by minus the sum over u_0', so the contact
+    time is off by -(k_w/m_0) h^3 C(theta), C = -theta^3 (1 - theta)^3/3 + X h01 +
+    g h11: 0 at theta = 0 (the end on the grid)."""
+    g = kink_quadrature(theta)
+    position = (theta + 2 * max(0.0, theta - 0.5)) / 6 - theta**2 / 2 + theta**3 / 6
+    h01 = 3 * theta**2 - 2 * theta**3
+    h11 = theta**3 - theta**2
+    return -(theta**3) * (1 - theta) ** 3 / 3 + position * h01 + g * h11
 
 
-_RK4_REASON = (
-    "RK4's phase error $(\\omega h)^4/120$ at the bound on the fastest rate, "
-    "$\\omega^2 = (4 + 2\\kappa) k/m$ (the striking end's ringing), x5, plus the "
-    "Hermite crossing's floor $10^{-10}$; measured 0.001 (soft wall) to 0.1 of it"
+def contact_time_tolerance(p: BarImpactParams, dt: float) -> float:
+    """Relative: SAFETY x (RK4's error on the bar in contact, as it moves the contact's
+    end, + the crossing's error from the kink at the end), plus the floor.
+
+    In contact the bar is linear, and RK4 runs each mode at arg R(i w_j h)/h and decays
+    it at -ln|R|/h (:func:`_rk4`: a phase error (w h)^4/120 and a decay (w h)^6/144 a
+    step, the decay's share of order h^5 over the run): that modal solution's contact
+    time less the exact one. The step across the end adds (k_w/m_0) h^3 |C(theta)|
+    (:func:`crossing_kink`), theta where in its step the exact end falls (the contact
+    starts at t = 0, on the grid). Their signed sum matched the error to 1.2 % at six
+    steps from h to 0.3 h at 25 lumps, kappa 1.25 (at the default step 2.06e-7: the
+    modes 1.49e-7, the kink 5.7e-8); the phase alone (the decay left out) made 0.03-0.4
+    of it there."""
+    k, m, _ = _segment(p)
+    exact = _exact(p)[0]
+    smooth = abs(_rk4(p, dt)[0] / exact - 1)
+    theta = math.fmod(exact / dt, 1.0)  # the contact starts at t = 0, a step
+    kink = p.wall_stiffness * k / (m / 2) * dt**3 * abs(crossing_kink(theta)) / exact
+    return SAFETY * (smooth + kink) + FLOOR
+
+
+_CONTACT_REASON = (
+    "RK4 on the bar in contact (linear there): the modal solution with each mode's phase "
+    "and amplitude advanced by $R(i\\omega_j h)$ a step (phase error "
+    "$(\\omega h)^4/120$, decay $(\\omega h)^6/144$), its contact time less the exact "
+    "one, plus the crossing's error from the kink in the wall's force at the end, "
+    "$(k_w/m_0) h^3 |C(\\vartheta)|$ (RK4's step and the Hermite cubic across it, the "
+    "end at $\\vartheta h$ in its step), over the contact time; x5, plus the floor"
 )
-
-
-@functools.lru_cache(maxsize=64)
-def _lead_at_end(p: BarImpactParams) -> tuple[float, float]:
-    """(u_0', u_0''): the leading node's velocity (m/s) and acceleration (m/s^2) at the
-    contact's end, from the exact modal solution (cached as :func:`_prediction`)."""
-    k, m, n = _segment(p)
-    _, _, velocity, acceleration = theory.lumped_impact_end(
-        k, m, n, p.wall_stiffness * k, p.impact_speed
-    )
-    return velocity, acceleration
 
 
 def kink_quadrature(theta: float) -> float:
@@ -184,23 +227,11 @@ def kink_quadrature(theta: float) -> float:
     return (5 * theta - 2) / 6 - theta**2 / 2
 
 
-@functools.lru_cache(maxsize=64)
 def _phase_share(p: BarImpactParams, dt: float) -> float:
-    """The exit speed's relative change (1) when every mode of the bar in contact runs at
-    RK4's frequency, w_j (1 - (w_j h)^4/120), its amplitude kept: RK4's error on the
-    smooth part of the contact (the bar is linear there, and RK4 on a linear system is
-    exact in each mode but for that phase and a (w h)^6 decay), from the exact modal
-    solution (cached: a tolerance asked at every run and rung)."""
-    k, m, n = _segment(p)
-    _, detuned, _, _ = theory.lumped_impact_end(
-        k,
-        m,
-        n,
-        p.wall_stiffness * k,
-        p.impact_speed,
-        frequency_error=lambda omegas: (omegas * dt) ** 4 / 120,
-    )
-    return abs(detuned / _prediction(p)[1] - 1)
+    """The exit speed's relative change (1) in the modal solution RK4 computes on the bar
+    in contact (:func:`_rk4`: each mode's phase and amplitude advanced by R(i w_j h) a
+    step, the bar linear there): RK4's error on the smooth part of the contact."""
+    return abs(_rk4(p, dt)[1] / _exact(p)[1] - 1)
 
 
 def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
@@ -223,7 +254,7 @@ def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
     cancel at one step (0.05 at 86 lumps, 0.72 there at h/2). The kink's part changes
     sign with theta, so the error has no order in h."""
     k, m, n = _segment(p)
-    velocity, acceleration = _lead_at_end(p)
+    _, _, velocity, acceleration = _exact(p)
     wall = p.wall_stiffness * k
     theta = math.fmod(_prediction(p)[0] / dt, 1.0)  # the contact starts at t = 0, a step
     kink = wall * (abs(velocity * kink_quadrature(theta)) * dt**2 + abs(acceleration) * dt**3 / 24)
@@ -247,16 +278,16 @@ def _continuum_gap(name: str):  # noqa: ANN202 - a tolerance function for Quanti
         c = theory.wave_speed(p.youngs_modulus, p.density)
         if name == "contact_time_continuum":
             gap = abs(contact / theory.continuum_contact_time(p.length, c) - 1)
-        else:
-            gap = abs(speed / p.impact_speed - 1)
-        return gap + rk4_tolerance(p, dt)
+            return gap + contact_time_tolerance(p, dt)
+        return abs(speed / p.impact_speed - 1) + exit_speed_tolerance(p, dt)
 
     return tolerance
 
 
 _GAP_REASON = (
     "the lumped bar's own gap to the continuum, from its exact modal solution (the wall's "
-    "compliance time $Z/k_w$ and the lumps' dispersed front), plus RK4's share"
+    "compliance time $Z/k_w$ and the lumps' dispersed front), plus the graded "
+    "quantity's tolerance (RK4's share)"
 )
 
 
@@ -292,8 +323,8 @@ class BarImpact(System):
             "s",
             "contact time of the lumped bar on the wall spring (its exact modal solution)",
             "relative",
-            rk4_tolerance,
-            _RK4_REASON,
+            contact_time_tolerance,
+            _CONTACT_REASON,
         ),
         Quantity(
             "exit_speed",
