@@ -184,6 +184,58 @@ def lumped_impact_modes(
     return omegas, lead, participation
 
 
+class _Contact:
+    """The lumped bar in contact with the wall, by modes (:func:`lumped_impact_end`)."""
+
+    def __init__(
+        self,
+        stiffness: float,
+        mass: float,
+        lumps: int,
+        wall_stiffness: float,
+        speed: float,
+        rk4_step: float | None,
+    ) -> None:
+        omegas, self.lead, self.participation = lumped_impact_modes(
+            stiffness, mass, lumps, wall_stiffness
+        )
+        self.omegas, self.rk4 = omegas, rk4_step is not None
+        self.amplitudes = self.participation * -speed  # phi_j^T M u'(0), u'(0) = -v
+        self.phases, self.decays = omegas, np.zeros_like(omegas)
+        if rk4_step is not None:
+            z = 1j * omegas * rk4_step
+            growth = 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+            self.phases = np.angle(growth) / rk4_step
+            self.decays = -np.log(np.abs(growth)) / rk4_step
+        moving = omegas > 0
+        shares = self.lead * self.amplitudes
+        self.weights = np.where(moving, shares / np.where(moving, omegas, 1.0), 0.0)
+        self.drift = float(np.sum(np.where(moving, 0.0, shares)))  # a rigid mode's a t
+
+    def lead_at(self, times: np.ndarray) -> np.ndarray:
+        """u_0 (m) at ``times`` (s): sum_j phi_j0 a_j e^(-l_j t) sin(w_j' t)/w_j."""
+        waves = np.sin(np.outer(times, self.phases))
+        if self.rk4:
+            waves *= np.exp(-np.outer(times, self.decays))
+        return waves @ self.weights + self.drift * times
+
+
+def lumped_impact_lead(
+    stiffness: float,
+    mass: float,
+    lumps: int,
+    wall_stiffness: float,
+    speed: float,
+    times: np.ndarray,
+    rk4_step: float | None = None,
+) -> np.ndarray:
+    """u_0(t) (m) at ``times`` (s): the leading node's position while the bar stays on the
+    wall's spring (the linear contact of :func:`lumped_impact_end`, which it follows to
+    the contact's end; ``rk4_step`` as there)."""
+    contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, rk4_step)
+    return contact.lead_at(np.asarray(times, dtype=float))
+
+
 def lumped_impact_end(
     stiffness: float,
     mass: float,
@@ -217,19 +269,12 @@ def lumped_impact_end(
     """
     from scipy import optimize
 
-    omegas, lead_shape, participation = lumped_impact_modes(stiffness, mass, lumps, wall_stiffness)
-    amplitudes = participation * -speed  # phi_j^T M u'(0), u'(0) = -v at every node
-    phases, decays = omegas, np.zeros_like(omegas)
-    if rk4_step is not None:
-        z = 1j * omegas * rk4_step
-        growth = 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
-        phases, decays = np.angle(growth) / rk4_step, -np.log(np.abs(growth)) / rk4_step
-    moving = omegas > 0
-    weights = np.where(moving, lead_shape * amplitudes / np.where(moving, omegas, 1.0), 0.0)
-    drift = float(np.sum(np.where(moving, 0.0, lead_shape * amplitudes)))  # a rigid mode's t
+    contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, rk4_step)
+    omegas, phases, decays = contact.omegas, contact.phases, contact.decays
+    lead_shape, participation, amplitudes = contact.lead, contact.participation, contact.amplitudes
 
     def lead(t: float) -> float:
-        return float((np.exp(-decays * t) * np.sin(phases * t)) @ weights + drift * t)
+        return float(contact.lead_at(np.array([t]))[0])
 
     # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that, on a grid of 40
     # points a period of the fastest mode, a chunk at a time up to the first rising zero
@@ -237,10 +282,7 @@ def lumped_impact_end(
     grid = np.linspace(0.0, horizon, int(40 * horizon * omegas[-1] / (2 * math.pi)) + 2)[1:]
     previous, offset = None, 0
     for part in np.array_split(grid, 1 + grid.size // 2048):
-        waves = np.sin(np.outer(part, phases))
-        if rk4_step is not None:
-            waves *= np.exp(-np.outer(part, decays))
-        values = waves @ weights + drift * part
+        values = contact.lead_at(part)
         if previous is not None:
             values = np.concatenate(([previous], values))
         rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))

@@ -1,10 +1,13 @@
 """A lumped bar striking a wall (8.3): contact time and rebound.
 
 Tiers: analytic (the modal solution of the lumped impact against scipy's solve_ivp on the
-piecewise-linear equations; its approach to the continuum's 2L/c and v as the lumps
-multiply, and the wall's compliance lengthening the contact); instantaneous (MuJoCo's
-mass matrix and forces, the wall a dead-band tendon spring, against the lumped bar's);
-simulation (points within their derived tolerances, RK4's order); refusals.
+piecewise-linear equations, its tridiagonal modes against the dense generalized
+eigenproblem; its approach to the continuum's 2L/c and v as the lumps multiply, and the
+wall's compliance lengthening the contact; the contact time's error model: RK4's modal
+solution against RK4 itself, the kink's crossing term against RK4 on one node);
+instantaneous (MuJoCo's mass matrix and forces, the wall a dead-band tendon spring,
+against the lumped bar's); simulation (points within their derived tolerances and within
+10x of them, the error model against MuJoCo's error, RK4's order); refusals.
 """
 
 from __future__ import annotations
@@ -12,13 +15,15 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from sampling import random_points
 from scipy import integrate
 
 from analytic import bar_waves as theory
 from labs.catalog import registry
-from labs.engine import compare
+from labs.engine import compare, measure
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
+from labs.waves import bar_impact
 
 SYSTEM = registry().get("bar_impact")
 
@@ -47,6 +52,83 @@ def test_modal_solution_against_direct_integration():
     contact, exit_speed = theory.lumped_impact(k, m, n, kappa * k, v)
     assert contact == pytest.approx(end, rel=1e-9)
     assert exit_speed == pytest.approx(speed, rel=1e-9)
+
+
+def test_the_tridiagonal_modes_are_the_dense_eigenproblems():
+    # the chain's modes from the symmetric tridiagonal M^-1/2 K M^-1/2 against scipy's
+    # dense generalized K phi = w^2 M phi (the sign of each mode is free: compare the
+    # products that enter the solution)
+    from scipy import linalg
+
+    n, k, m, kappa = 40, 3.0e8, 0.02, 0.7
+    omegas, lead, participation = theory.lumped_impact_modes(k, m, n, kappa * k)
+    k_matrix, m_matrix = theory.free_free_lumped_matrices(k, m, n, kappa * k)
+    squares, modes = linalg.eigh(k_matrix, m_matrix)
+    np.testing.assert_allclose(omegas, np.sqrt(squares), rtol=1e-12)
+    dense = modes[0] * (modes.T @ np.diag(m_matrix))
+    np.testing.assert_allclose(
+        lead * participation, dense, rtol=0, atol=1e-12 * np.abs(dense).max()
+    )
+
+
+def _rk4_steps(accelerate, u, w, h, steps):
+    """Classical RK4 on u'' = accelerate(u), a record of (u, u') at every step."""
+    record = [(u.copy(), w.copy())]
+    for _ in range(steps):
+        a1 = accelerate(u)
+        a2 = accelerate(u + h / 2 * w)
+        a3 = accelerate(u + h / 2 * w + h * h / 4 * a1)
+        a4 = accelerate(u + h * w + h * h / 2 * a2)
+        u = u + h * w + h * h / 6 * (a1 + a2 + a3)
+        w = w + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        record.append((u.copy(), w.copy()))
+    return record
+
+
+def test_the_rk4_modal_solution_is_rk4_on_the_bar_in_contact():
+    # RK4 on M u'' = -K u (the wall's spring held on: the linear contact) at a coarse step
+    # against the modal solution that advances each mode by R(i w h) a step: the same
+    # leading node on the grid to round-off, and the RK4 bar leaves in the step where
+    # the modal solution's contact time falls (the exact one does not, at this step)
+    n, k, m, kappa, v = 12, 400.0, 0.1, 1.25, 1.0
+    k_matrix, m_matrix = theory.free_free_lumped_matrices(k, m, n, kappa * k)
+    masses = np.diag(m_matrix)
+    h = 0.5 / np.sqrt((4 + 2 * kappa) * k / m)  # w h = 0.5 at the bound on the fastest
+    end, _, _, _ = theory.lumped_impact_end(k, m, n, kappa * k, v, rk4_step=h)
+    steps = int(end / h)
+    record = _rk4_steps(
+        lambda u: -(k_matrix @ u) / masses, np.zeros(n + 1), -v * np.ones(n + 1), h, steps + 1
+    )
+    lead = np.array([u[0] for u, _ in record])
+    modal = theory.lumped_impact_lead(k, m, n, kappa * k, v, h * np.arange(steps + 2), rk4_step=h)
+    np.testing.assert_allclose(modal, lead, rtol=0, atol=1e-12 * np.abs(lead).max())  # 4.5e-14
+    exact = theory.lumped_impact_lead(k, m, n, kappa * k, v, h * np.arange(steps + 2))
+    assert np.abs(exact - lead).max() > 1e-4 * np.abs(lead).max()  # RK4's error is there
+    assert lead[steps] < 0 <= lead[steps + 1]
+
+
+@pytest.mark.parametrize("start", [0.31, 0.47, 0.62, 0.88])
+def test_the_kink_crossing_term_against_rk4_on_one_node(start):
+    # one node on the wall's spring, u'' = b max(0, -u), from u = -A, u' = V: in contact
+    # u = -A cos(w t) + (V/w) sin(w t), w = sqrt(b), leaving at t_e = atan(A w/V)/w; RK4
+    # runs it at w' = arg R(i w h)/h, leaving at t_e w/w' (1 % of the shift here), and
+    # the kink adds -(k_w/m_0) h^3 C(theta) (the force, and so u'', is zero at the end)
+    b, h, speed = 1.0e4, 1.0e-4, 1.0  # w = 100 rad/s
+    omega = np.sqrt(b)
+    amplitude = speed / omega * np.tan(omega * (120 + start) * h)  # t_e = (120 + start) h
+    end = np.arctan(amplitude * omega / speed) / omega
+    record = _rk4_steps(
+        lambda u: b * np.maximum(0.0, -u), np.array([-amplitude]), np.array([speed]), h, 200
+    )
+    t = h * np.arange(201)
+    u = np.array([x[0] for x, _ in record])
+    w = np.array([y[0] for _, y in record])
+    (measured,) = measure.crossings(t, u, w, level=0.0, direction=1)
+    theta = np.fmod(end / h, 1.0)
+    z = 1j * omega * h
+    rk4_rate = np.angle(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24) / h
+    predicted = end * (omega / rk4_rate - 1) - b * h**3 * bar_impact.crossing_kink(theta)
+    assert measured - end == pytest.approx(predicted, rel=1e-3)  # measured 2e-5 to 1.6e-4
 
 
 def test_the_lumped_impact_approaches_the_continuum():
@@ -90,7 +172,13 @@ def test_mujoco_forces_are_the_lumped_bars_and_the_walls():
     np.testing.assert_allclose(data.qfrc_passive, -free @ data.qpos, rtol=0, atol=1e-9 * k * 1e-6)
 
 
-POINTS = [{}, {"lumps": 25, "wall_stiffness": 1.25}, {"lumps": 80, "wall_stiffness": 0.25}]
+POINTS = [
+    {},
+    {"lumps": 25, "wall_stiffness": 1.25},
+    {"lumps": 80, "wall_stiffness": 0.25},
+    # the third of random_points of 4 at seed 12: the contact time's margin was 101
+    random_points(SYSTEM, 4, seed=12)[2],
+]
 
 
 @pytest.mark.parametrize(
@@ -100,9 +188,30 @@ def test_simulation_within_the_derived_tolerances(values):
     result = compare.run(SYSTEM, values)
     failed = [(q.name, q.error, q.tolerance) for q in result.graded if not q.passed]
     assert not failed
+    # the contact time's tolerance is its error model x SAFETY (5): within 10x of the error
+    contact = next(q for q in result.graded if q.name == "contact_time")
+    assert contact.tolerance < 10 * contact.error
     shown = {q.name: q for q in result.quantities if not q.graded}
     assert shown["contact_time_continuum"].simulated > shown["contact_time_continuum"].predicted
     assert 0.98 < shown["restitution"].simulated < 1
+
+
+@pytest.mark.parametrize("factor", [1.0, 0.7, 0.5])
+def test_the_contact_times_error_is_its_model(factor):
+    # 25 lumps on the stiffest wall, where RK4's decay of the modes (order h^5) and the
+    # kink at the end are both a large share: the simulated error against the signed
+    # sum of the RK4 modal solution's shift and the kink's crossing term
+    values = {"lumps": 25, "wall_stiffness": 1.25}
+    p = SYSTEM.params(values)
+    h = factor * SYSTEM.timestep(p)
+    k = theory.lump_stiffness(p.youngs_modulus, 1e-4, p.length, 25)
+    m = theory.lump_mass(p.density, 1e-4, p.length, 25)
+    exact, _, _, _ = theory.lumped_impact_end(k, m, 25, 1.25 * k, p.impact_speed)
+    rk4, _, _, _ = theory.lumped_impact_end(k, m, 25, 1.25 * k, p.impact_speed, rk4_step=h)
+    kink = -1.25 * k / (m / 2) * h**3 * bar_impact.crossing_kink(np.fmod(exact / h, 1.0))
+    result = compare.run(SYSTEM, values, timestep=h)
+    simulated = next(q.simulated for q in result.quantities if q.name == "contact_time")
+    assert simulated - exact == pytest.approx(rk4 - exact + kink, rel=2e-3)  # 2e-5 to 6e-5
 
 
 def test_contact_time_converges_at_rk4_order():
