@@ -35,16 +35,19 @@ off, strikes the wall again within the run, and at 1.5 for N = 64, 105, 150; non
 0.25 to 1.25 over N = 25..400, by the exact solution). The lab keeps kappa in
 [0.25, 1.25].
 
-Tolerances. The contact ends where the wall's force k_w (-u_0) reaches zero with a
-non-zero slope: a kink in the force's derivative that RK4 steps across and the cubic
-Hermite crossing interpolates across, an O(h^3) term beside RK4's O(h^4). The default
-step (``STEP_RATE``) puts both in RK4's order-4 range, and the tolerance is RK4's phase
-error at the bound on the fastest rate (``rk4_tolerance``). The exit speed is the
-momentum over the mass, and only the wall moves the momentum: its error is RK4's phase
-error on the bar's modes in contact (the modal solution detuned by it) plus RK4's
-quadrature of the wall's impulse on the step across the kink, k_w |u_0'| h^2 g(theta)
-with the end at theta h in its step (``exit_speed_tolerance``); that part has no clean
-order in h (its sign changes with theta).
+Tolerances. In contact the bar is linear, and RK4 on a linear system is exact in each
+mode but for a phase error (w h)^4/120 and a decay (w h)^6/144 a step: the modal
+solution so advanced (``analytic.bar_waves.lumped_impact_end`` with ``rk4_step``) is
+RK4's solution on the step grid, to round-off. The contact ends where the wall's force
+k_w (-u_0) reaches zero with a non-zero slope: a kink in the force's derivative that RK4
+steps across and the cubic Hermite crossing interpolates across, an O(h^3) term beside
+the modes' O(h^4) (``crossing_kink``); its sign and size change with where in its step
+the end falls, so it has no clean order in h. The default step (``STEP_RATE``) keeps the
+kink's share small. The contact time's tolerance is the two together
+(``contact_time_tolerance``). The exit speed is the momentum over the mass, and only the
+wall moves the momentum: its error is the same modal solution's plus RK4's quadrature of
+the wall's impulse on the step across the kink, k_w |u_0'| h^2 g(theta) with the end at
+theta h in its step (``exit_speed_tolerance``).
 """
 
 from __future__ import annotations
@@ -235,14 +238,15 @@ def _phase_share(p: BarImpactParams, dt: float) -> float:
 
 
 def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
-    """Relative: SAFETY x (RK4's phase error on the bar's modes, as it moves the exit
-    speed, + the impulse RK4 misses on the step across the contact's end), plus the floor.
+    """Relative: SAFETY x (RK4's error on the bar's modes, as it moves the exit speed,
+    + the impulse RK4 misses on the step across the contact's end), plus the floor.
 
     The bar's springs are internal (equal and opposite at every stage), so the momentum,
     and the exit speed with it, changes only by the wall's force f = k_w max(0, -u_0).
-    In contact the bar is linear and RK4 runs each mode at w_j (1 - (w_j h)^4/120): the
-    exit speed of the modal solution so detuned (:func:`_phase_share`). On the step across
-    the end f has a kink, f = k_w u_0' (t_e - t) before it, and RK4's weights
+    In contact the bar is linear and RK4 runs each mode at w_j (1 - (w_j h)^4/120) and
+    decays it by (w_j h)^6/144 a step: the exit speed of the modal solution so advanced
+    (:func:`_phase_share`; the decay moved its margins by up to 20 %, both ways). On the
+    step across the end f has a kink, f = k_w u_0' (t_e - t) before it, and RK4's weights
     (1, 2, 2, 1)/6 miss k_w |u_0'| h^2 g(theta) (:func:`kink_quadrature`), theta where in
     the step the exact end falls (the contact starts at t = 0, on the grid); the mid
     stages' positions are predicted from the first stage's velocity, (h/2)^2 u_0''/2 off:
@@ -252,7 +256,10 @@ def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
     the phase's 3.3e-7 and 2.0e-8 against 3.1e-7 and 2.0e-8 at 400 lumps. Their sum
     covers the error at 0.45 to 1.0 of it at six points (h, h/2), except where the two
     cancel at one step (0.05 at 86 lumps, 0.72 there at h/2). The kink's part changes
-    sign with theta, so the error has no order in h."""
+    sign with theta, so the error has no order in h. Signed, the two parts' sum matched the
+    error to 1-3 % at seven points (h, h/2; 50 % at 400 lumps, kappa 1.25, the parts
+    8e-8 each and opposite), so where they cancel the margin reaches 50-260 (three of 12
+    seeded points); a signed sum would need a bound on what is left, not yet found."""
     k, m, n = _segment(p)
     _, _, velocity, acceleration = _exact(p)
     wall = p.wall_stiffness * k
@@ -263,7 +270,8 @@ def exit_speed_tolerance(p: BarImpactParams, dt: float) -> float:
 
 _SPEED_REASON = (
     "only the wall moves the momentum (the springs are internal): RK4's phase error on the "
-    "bar's modes in contact, $\\omega_j (\\omega_j h)^4/120$, as it moves the exact modal "
+    "bar's modes in contact, $\\omega_j (\\omega_j h)^4/120$ and their decay "
+    "$(\\omega_j h)^6/144$ a step, as they move the exact modal "
     "solution's exit speed, plus the impulse RK4's quadrature misses on the step across the "
     "contact's end, where the force $k_w \\max(0, -u_0)$ has a kink: "
     "$k_w (|u_0' g(\\vartheta)| h^2 + |u_0''| h^3/24)$, $g = \\vartheta/6 - \\vartheta^2/2$ "
