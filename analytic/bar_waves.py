@@ -219,6 +219,67 @@ class _Contact:
             waves *= np.exp(-np.outer(times, self.decays))
         return waves @ self.weights + self.drift * times
 
+    def slope_at(self, times: np.ndarray) -> np.ndarray:
+        """u_0' (m/s) at ``times`` (s), the derivative of :meth:`lead_at`."""
+        angles = np.outer(times, self.phases)
+        waves = np.cos(angles) * self.phases - np.sin(angles) * self.decays
+        if self.rk4:
+            waves *= np.exp(-np.outer(times, self.decays))
+        return waves @ self.weights + self.drift
+
+    def first_zero(self, start: float, stop: float, rising: bool) -> float | None:
+        """The first time in (start, stop] (s) where u_0 crosses zero upward (``rising``,
+        the node leaving the wall) or downward (back into it), None if none does.
+
+        Sampled at 40 points a period of the fastest mode, a chunk at a time; a crossing
+        and its return inside one interval (an excursion shorter than a sample, as at
+        175 lumps, kappa 1.25, where the node leaves for 0.8 of one) show as a turning
+        point of u_0 near zero: each such one is refined (Brent's method on u_0') and
+        its extreme value read. Refined by Brent's method to the last bit."""
+        from scipy import optimize
+
+        sign = 1.0 if rising else -1.0
+
+        def value(t: float) -> float:
+            return sign * float(self.lead_at(np.array([t]))[0])
+
+        def slope(t: float) -> float:
+            return float(self.slope_at(np.array([t]))[0])
+
+        fastest = float(self.omegas[-1])
+        grid = np.linspace(start, stop, int(40 * (stop - start) * fastest / (2 * math.pi)) + 2)
+        previous = np.empty(0)
+        for part in np.array_split(grid, 1 + grid.size // 2048):
+            part = np.concatenate((previous, part))
+            values = sign * self.lead_at(part)
+            below = values[:-1] < 0
+            found = [(i, None) for i in np.flatnonzero(below & (values[1:] >= 0))]
+            # a maximum of sign * u_0 between samples that may reach zero: a sample above
+            # both neighbours, below zero, whose slope s could close the gap within a
+            # sample's interval dt (the peak lies below u + |s| dt; taken twice, the
+            # slope not quite linear over 1/40 of the fastest period)
+            peaks = 1 + np.flatnonzero(
+                (values[1:-1] >= values[:-2]) & (values[1:-1] >= values[2:]) & (values[1:-1] < 0)
+            )
+            if peaks.size:
+                slopes = sign * self.slope_at(part[peaks])
+                gap = part[1] - part[0]
+                near = values[peaks] + 2 * np.abs(slopes) * gap >= 0
+                for j, s in zip(peaks[near], slopes[near], strict=True):
+                    found.append((int(j) if s > 0 else int(j) - 1, True))
+            for i, turning in sorted(found):
+                a, b = float(part[i]), float(part[i + 1])
+                if turning:
+                    if not sign * slope(a) > 0 >= sign * slope(b):
+                        continue
+                    peak = optimize.brentq(slope, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+                    if value(peak) < 0:
+                        continue
+                    b = peak
+                return optimize.brentq(value, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+            previous = part[-2:]
+        return None
+
 
 def lumped_impact_lead(
     stiffness: float,
@@ -267,34 +328,14 @@ def lumped_impact_end(
     ones are RK4's error on the smooth part of the contact (the step across its end,
     where the wall's force has a kink, is not in it).
     """
-    from scipy import optimize
-
     contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, rk4_step)
-    omegas, phases, decays = contact.omegas, contact.phases, contact.decays
+    phases, decays = contact.phases, contact.decays
     lead_shape, participation, amplitudes = contact.lead, contact.participation, contact.amplitudes
-
-    def lead(t: float) -> float:
-        return float(contact.lead_at(np.array([t]))[0])
-
-    # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that, on a grid of 40
-    # points a period of the fastest mode, a chunk at a time up to the first rising zero
+    # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that
     horizon = 6.0 * lumps / math.sqrt(stiffness / mass)
-    grid = np.linspace(0.0, horizon, int(40 * horizon * omegas[-1] / (2 * math.pi)) + 2)[1:]
-    previous, offset = None, 0
-    for part in np.array_split(grid, 1 + grid.size // 2048):
-        values = contact.lead_at(part)
-        if previous is not None:
-            values = np.concatenate(([previous], values))
-        rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))
-        if rising.size:
-            first = offset + int(rising[0]) - (previous is not None)
-            break
-        previous, offset = float(values[-1]), offset + part.size
-    else:
+    end = contact.first_zero(0.0, horizon, rising=True)
+    if end is None:
         raise ValueError("the bar does not leave the wall within three times 2L/c")
-    end = optimize.brentq(
-        lead, grid[first], grid[first + 1], xtol=1e-300, rtol=4 * np.finfo(float).eps
-    )
     fading = amplitudes * np.exp(-decays * end)
     velocities = fading * np.cos(phases * end)  # by mode
     total_mass = mass * lumps  # N - 1 interior nodes of m, two ends of m/2
@@ -304,6 +345,26 @@ def lumped_impact_end(
         float(lead_shape @ velocities),
         -float(lead_shape @ (fading * phases * np.sin(phases * end))),
     )
+
+
+def lumped_impact_return(
+    stiffness: float,
+    mass: float,
+    lumps: int,
+    wall_stiffness: float,
+    speed: float,
+    within: float,
+) -> float | None:
+    """The time (s) after the contact's end (:func:`lumped_impact_end`) at which the
+    leading node of the linear contact solution is back in the wall, if that is within
+    ``within`` (s); else None. A return soon after the end, while the node is still
+    within a hair of the wall (the wall's spring, which the linear solution keeps, pulls
+    on it only by k_w u_0), is the bar behind it pushing it back: the lumped bar
+    chatters on the wall, and its contact time is not one number."""
+    contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, None)
+    end, _, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
+    back = contact.first_zero(end * (1 + 1e-12), end + within, rising=False)
+    return None if back is None else back - end
 
 
 def continuum_contact_time(length: float, speed: float) -> float:

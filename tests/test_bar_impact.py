@@ -131,6 +131,22 @@ def test_the_kink_crossing_term_against_rk4_on_one_node(start):
     assert measured - end == pytest.approx(predicted, rel=1e-3)  # measured 2e-5 to 1.6e-4
 
 
+def test_the_contact_ends_at_the_first_separation_however_brief():
+    # at 175 lumps, kappa 1.25 the leading node leaves the wall for 1.4e-4 of the contact,
+    # 0.8 of one of the search's samples: the end is that first separation (sampled 20x
+    # finer, the node is in the wall at every time before it), and it returns soon after
+    n, kappa = 175, 1.25
+    k, m = 1e9 * n / 50, 0.0156 * 50 / n
+    end, _, _, _ = theory.lumped_impact_end(k, m, n, kappa * k, 1.0)
+    fastest = np.sqrt((4 + 2 * kappa) * k / m)
+    before = np.linspace(0.9 * end, end, int(0.1 * end * fastest / (2 * np.pi) * 800))[:-1]
+    assert theory.lumped_impact_lead(k, m, n, kappa * k, 1.0, before).max() < 0
+    back = theory.lumped_impact_return(k, m, n, kappa * k, 1.0, 0.02 * end)
+    assert back is not None and back < 1e-3 * end
+    # at the defaults the bar leaves for good: no return within the run
+    assert theory.lumped_impact_return(1e9, 0.0156, 50, 1e9, 1.0, 0.3 * end) is None
+
+
 def test_the_lumped_impact_approaches_the_continuum():
     length, c = 1.0, 5000.0
     gaps, losses = [], []
@@ -219,7 +235,14 @@ def test_contact_time_converges_at_rk4_order():
     assert study.observed_order == pytest.approx(4.0, abs=0.3)
 
 
-@pytest.mark.parametrize(("values", "match"), [({"wall_stiffness": 1.5}, "wall_stiffness")])
+@pytest.mark.parametrize(
+    ("values", "match"),
+    [
+        ({"wall_stiffness": 1.5}, "wall_stiffness"),
+        # in range, the leading node grazes off the wall and is pushed back: it chatters
+        ({"lumps": 175, "wall_stiffness": 1.25}, "wall_stiffness = 1.25 at lumps = 175"),
+    ],
+)
 def test_refusals(values, match):
     with pytest.raises(InputError, match=match):
         SYSTEM.params(values)

@@ -31,9 +31,15 @@ A stiff wall does not approach the rigid one on a lumped bar: at kappa above abo
 leading node (mass m/2) bounces off the wall spring before the bar behind it has been
 stopped, and chatters (measured with the exact solution: at kappa = 5 the first
 separation comes after 1 % of 2L/c; at kappa = 1.42 and N = 50, 105 or 400 the bar, once
-off, strikes the wall again within the run, and at 1.5 for N = 64, 105, 150; none from
-0.25 to 1.25 over N = 25..400, by the exact solution). The lab keeps kappa in
-[0.25, 1.25].
+off, strikes the wall again within the run, and at 1.5 for N = 64, 105, 150). The lab
+keeps kappa in [0.25, 1.25]. Inside it the leading node can still graze the wall at the
+contact's end: at N = 175, kappa = 1.25 it leaves at 0.996 of the contact, for 1.4e-4
+of it, and the bar behind pushes it back in (MuJoCo's run strikes again, 1.2e-7 m deep,
+at every step tried); the exact solution's search had stepped over that excursion (0.8
+of one sample). Such a point is refused with its reason (``check``:
+``analytic.bar_waves.lumped_impact_return`` within ``CHATTER`` of the contact); its
+closest neighbours found pass (at N = 105, kappa = 1.05 the node comes within 0.75 % of
+the penetration's scale).
 
 Tolerances. In contact the bar is linear, and RK4 on a linear system is exact in each
 mode but for a phase error (w h)^4/120 and a decay (w h)^6/144 a step: the modal
@@ -62,6 +68,7 @@ import numpy as np
 
 from analytic import bar_waves as theory
 from labs.engine import measure
+from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
@@ -78,6 +85,10 @@ AREA = 1e-4
 RUN_CONTACTS = 1.3
 #: the fixed tendon that is the wall's one-sided spring
 WALL_SPRING = "wall_spring"
+#: a return of the leading node into the wall within this fraction of the contact after
+#: it left is the bar behind pushing it back (the node a hair off the wall, where the
+#: linear solution's wall spring pulls by only k_w u_0): the lab refuses the point
+CHATTER = 0.02
 
 
 @dataclass(frozen=True)
@@ -148,6 +159,15 @@ def _rk4(p: BarImpactParams, dt: float) -> tuple[float, float, float, float]:
     point and step: two tolerances ask for it)."""
     k, m, n = _segment(p)
     return theory.lumped_impact_end(k, m, n, p.wall_stiffness * k, p.impact_speed, rk4_step=dt)
+
+
+@functools.lru_cache(maxsize=64)
+def _chatter(p: BarImpactParams) -> float | None:
+    """How long (s) after the contact's end the leading node is back in the wall, if
+    within ``CHATTER`` of the contact (``analytic.bar_waves.lumped_impact_return``)."""
+    k, m, n = _segment(p)
+    within = CHATTER * _exact(p)[0]
+    return theory.lumped_impact_return(k, m, n, p.wall_stiffness * k, p.impact_speed, within)
 
 
 def _prediction(p: BarImpactParams) -> tuple[float, float]:
@@ -369,6 +389,20 @@ class BarImpact(System):
         Trail("tail", name="free_end", role="bob", description="the far end"),
     )
     view_plot = Plot("time_history", ("wall force",), "the wall's force on the bar")
+
+    def check(self, p: BarImpactParams) -> None:
+        back = _chatter(p)
+        if back is not None:
+            contact = _exact(p)[0]
+            c = theory.wave_speed(p.youngs_modulus, p.density)
+            raise InputError(
+                f"wall_stiffness = {p.wall_stiffness:g} at lumps = {int(p.lumps)}: the "
+                "leading node leaves the wall at "
+                f"{contact / theory.continuum_contact_time(p.length, c):.4f} x 2L/c and "
+                f"the bar behind pushes it back in {back / contact:.2g} of the contact "
+                "later (it chatters: the contact time is not one number); lower "
+                "wall_stiffness or change lumps"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: BarImpactParams) -> None:
         import mujoco
