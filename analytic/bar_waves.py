@@ -18,7 +18,9 @@ compression wave runs to the free end and back, and the bar leaves at v (8.3).
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -157,6 +159,30 @@ def lumped_impact(
     return end, exit_speed
 
 
+@functools.lru_cache(maxsize=16)
+def _chain_modes(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(w_j, phi (node i, mode j), the node masses) of :func:`lumped_impact_modes`, the
+    arrays read-only (kept per argument set: 60 ms of CPU at 400 lumps)."""
+    n = lumps + 1
+    masses = np.full(n, float(mass))
+    masses[0] = masses[-1] = mass / 2
+    main = np.full(n, 2.0 * stiffness)
+    main[0] = main[-1] = stiffness
+    main[0] += wall_stiffness
+    root = np.sqrt(masses)
+    coupling = -stiffness / (root[:-1] * root[1:])
+    squares, vectors = np.linalg.eigh(
+        np.diag(main / masses) + np.diag(coupling, 1) + np.diag(coupling, -1)
+    )
+    omegas = np.sqrt(np.maximum(squares, 0.0))
+    modes = vectors / root[:, None]  # phi = M^-1/2 psi
+    for array in (omegas, modes, masses):
+        array.setflags(write=False)
+    return omegas, modes, masses
+
+
 def lumped_impact_modes(
     stiffness: float, mass: float, lumps: int, wall_stiffness: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -166,22 +192,26 @@ def lumped_impact_modes(
 
     M is diagonal, so K phi = w^2 M phi is the symmetric tridiagonal problem
     A psi = w^2 psi, A = M^-1/2 K M^-1/2 (A_ii = K_ii/m_i, A_i,i+1 = -k/sqrt(m_i m_i+1)),
-    phi = M^-1/2 psi: solved as such (scipy's eigh_tridiagonal), O(N^2) for the
-    eigenvectors against the dense generalized problem's O(N^3)."""
-    from scipy import linalg
+    phi = M^-1/2 psi: solved as such (numpy's symmetric eigh; numpy alone, so that
+    ``dynlab show``, which states the accuracy a lab's default step gives, imports no
+    scipy), kept per argument set (the exact solution, RK4's and the return share it)."""
+    omegas, modes, masses = _chain_modes(stiffness, mass, lumps, wall_stiffness)
+    return omegas, modes[0], masses @ modes
 
-    n = lumps + 1
-    masses = np.full(n, float(mass))
-    masses[0] = masses[-1] = mass / 2
-    main = np.full(n, 2.0 * stiffness)
-    main[0] = main[-1] = stiffness
-    main[0] += wall_stiffness
-    root = np.sqrt(masses)
-    squares, vectors = linalg.eigh_tridiagonal(main / masses, -stiffness / (root[:-1] * root[1:]))
-    omegas = np.sqrt(np.maximum(squares, 0.0))
-    lead = vectors[0] / root[0]
-    participation = root @ vectors  # phi_j^T M 1 = sum_i sqrt(m_i) psi_ij
-    return omegas, lead, participation
+
+def _bisect(f: Callable[[float], float], a: float, b: float) -> float:
+    """The root of f in [a, b] (f(a) < 0 <= f(b)) to the last bit, by bisection: the
+    closer end once the two are adjacent floats."""
+    fa, fb = f(a), f(b)
+    while True:
+        middle = 0.5 * (a + b)
+        if not a < middle < b:
+            return a if abs(fa) < abs(fb) else b
+        value = f(middle)
+        if value < 0:
+            a, fa = middle, value
+        else:
+            b, fb = middle, value
 
 
 class _Contact:
@@ -236,8 +266,6 @@ class _Contact:
         175 lumps, kappa 1.25, where the node leaves for 0.8 of one) show as a turning
         point of u_0 near zero: each such one is refined (Brent's method on u_0') and
         its extreme value read. Refined by Brent's method to the last bit."""
-        from scipy import optimize
-
         sign = 1.0 if rising else -1.0
 
         def value(t: float) -> float:
@@ -272,13 +300,58 @@ class _Contact:
                 if turning:
                     if not sign * slope(a) > 0 >= sign * slope(b):
                         continue
-                    peak = optimize.brentq(slope, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+                    peak = _bisect(lambda t: -slope(t), a, b)
                     if value(peak) < 0:
                         continue
                     b = peak
-                return optimize.brentq(value, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+                return _bisect(value, a, b)
             previous = part[-2:]
         return None
+
+
+class _Free:
+    """The lumped bar off the wall from the exact contact's state at its end: free-free
+    modes (k_w = 0, one rigid), u_0(s) = sum_j phi_j0 (q_j cos(w_j s) + q_j' sin(w_j s)/w_j)
+    (+ phi_00 (q_0 + q_0' s) for the rigid one), s the time since the end."""
+
+    def __init__(
+        self,
+        stiffness: float,
+        mass: float,
+        lumps: int,
+        wall_stiffness: float,
+        speed: float,
+        end: float,
+    ) -> None:
+        omegas, modes, masses = _chain_modes(stiffness, mass, lumps, wall_stiffness)
+        amplitudes = (masses @ modes) * -speed
+        position = modes @ (amplitudes * np.sin(omegas * end) / omegas)
+        velocity = modes @ (amplitudes * np.cos(omegas * end))
+        free, free_modes, _ = _chain_modes(stiffness, mass, lumps, 0.0)
+        self.omegas = free
+        rigid = free < 1e-9 * free[-1]
+        rate = np.where(rigid, 1.0, free)
+        q, dq = free_modes.T @ (masses * position), free_modes.T @ (masses * velocity)
+        lead = free_modes[0]
+        self.cosines = np.where(rigid, 0.0, lead * q)
+        self.sines = np.where(rigid, 0.0, lead * dq / rate)
+        self.rates = rate
+        self.offset = float(np.sum(np.where(rigid, lead * q, 0.0)))
+        self.drift = float(np.sum(np.where(rigid, lead * dq, 0.0)))
+
+    def lead_at(self, times: np.ndarray) -> np.ndarray:
+        angles = np.outer(times, self.rates)
+        waves = np.cos(angles) @ self.cosines + np.sin(angles) @ self.sines
+        return waves + self.offset + self.drift * times
+
+    def slope_at(self, times: np.ndarray) -> np.ndarray:
+        angles = np.outer(times, self.rates)
+        waves = np.cos(angles) @ (self.sines * self.rates) - np.sin(angles) @ (
+            self.cosines * self.rates
+        )
+        return waves + self.drift
+
+    first_zero = _Contact.first_zero
 
 
 def lumped_impact_lead(
@@ -354,17 +427,17 @@ def lumped_impact_return(
     wall_stiffness: float,
     speed: float,
     within: float,
+    end: float | None = None,
 ) -> float | None:
     """The time (s) after the contact's end (:func:`lumped_impact_end`) at which the
-    leading node of the linear contact solution is back in the wall, if that is within
-    ``within`` (s); else None. A return soon after the end, while the node is still
-    within a hair of the wall (the wall's spring, which the linear solution keeps, pulls
-    on it only by k_w u_0), is the bar behind it pushing it back: the lumped bar
-    chatters on the wall, and its contact time is not one number."""
-    contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, None)
-    end, _, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
-    back = contact.first_zero(end * (1 + 1e-12), end + within, rising=False)
-    return None if back is None else back - end
+    leading node, the bar off the wall (free-free, from the contact's state at its end),
+    is back at the wall, if that is within ``within`` (s); else None: the bar strikes
+    again (the lumped bar chatters on the wall, and its contact time is not one number).
+    ``end``: the contact's end if known (s), else found again."""
+    if end is None:
+        end, _, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
+    free = _Free(stiffness, mass, lumps, wall_stiffness, speed, end)
+    return free.first_zero(1e-9 * end, within, rising=False)
 
 
 def continuum_contact_time(length: float, speed: float) -> float:

@@ -134,7 +134,8 @@ def test_the_kink_crossing_term_against_rk4_on_one_node(start):
 def test_the_contact_ends_at_the_first_separation_however_brief():
     # at 175 lumps, kappa 1.25 the leading node leaves the wall for 1.4e-4 of the contact,
     # 0.8 of one of the search's samples: the end is that first separation (sampled 20x
-    # finer, the node is in the wall at every time before it), and it returns soon after
+    # finer, the node is in the wall at every time before it), and the free bar's node
+    # is back at the wall 1.4e-4 of the contact later
     n, kappa = 175, 1.25
     k, m = 1e9 * n / 50, 0.0156 * 50 / n
     end, _, _, _ = theory.lumped_impact_end(k, m, n, kappa * k, 1.0)
@@ -192,6 +193,9 @@ POINTS = [
     {},
     {"lumps": 25, "wall_stiffness": 1.25},
     {"lumps": 80, "wall_stiffness": 0.25},
+    # the linear contact solution (its wall spring in tension) returns into the wall;
+    # the free bar, and MuJoCo's run, do not: not refused
+    {"lumps": 100, "wall_stiffness": 1.1},
     # the third of random_points of 4 at seed 12: the contact time's margin was 101
     random_points(SYSTEM, 4, seed=12)[2],
 ]
@@ -241,6 +245,8 @@ def test_contact_time_converges_at_rk4_order():
         ({"wall_stiffness": 1.5}, "wall_stiffness"),
         # in range, the leading node grazes off the wall and is pushed back: it chatters
         ({"lumps": 175, "wall_stiffness": 1.25}, "wall_stiffness = 1.25 at lumps = 175"),
+        # the free bar's leading node comes back 4e-3 of the contact after it left
+        ({"lumps": 70, "wall_stiffness": 1.15}, "wall_stiffness = 1.15 at lumps = 70"),
     ],
 )
 def test_refusals(values, match):

@@ -32,14 +32,16 @@ leading node (mass m/2) bounces off the wall spring before the bar behind it has
 stopped, and chatters (measured with the exact solution: at kappa = 5 the first
 separation comes after 1 % of 2L/c; at kappa = 1.42 and N = 50, 105 or 400 the bar, once
 off, strikes the wall again within the run, and at 1.5 for N = 64, 105, 150). The lab
-keeps kappa in [0.25, 1.25]. Inside it the leading node can still graze the wall at the
-contact's end: at N = 175, kappa = 1.25 it leaves at 0.996 of the contact, for 1.4e-4
-of it, and the bar behind pushes it back in (MuJoCo's run strikes again, 1.2e-7 m deep,
-at every step tried); the exact solution's search had stepped over that excursion (0.8
-of one sample). Such a point is refused with its reason (``check``:
-``analytic.bar_waves.lumped_impact_return`` within ``CHATTER`` of the contact); its
-closest neighbours found pass (at N = 105, kappa = 1.05 the node comes within 0.75 % of
-the penetration's scale).
+keeps kappa in [0.25, 1.25]. Inside it the bar can still strike again within the run:
+at N = 175, kappa = 1.25 the leading node leaves at 0.996 of the contact, for 1.4e-4 of
+it, and the bar behind pushes it back in (MuJoCo's run strikes again, 1.2e-7 m deep, at
+h and h/2; the exact solution's search had stepped over that excursion, 0.8 of one
+sample); at N = 70, kappa 1.15 and N = 265, kappa 1.2 the free bar's leading node comes
+back 4e-3 and 6e-4 of the contact after it left. Such a point is refused with its reason
+(``check``: the free bar from the exact contact's state at its end,
+``analytic.bar_waves.lumped_impact_return``, back at the wall within the run: what
+``measure`` would find); at N = 100, kappa = 1.1, flagged by the linear contact solution
+(whose wall spring pulls in tension), neither it nor MuJoCo's run strikes again.
 
 Tolerances. In contact the bar is linear, and RK4 on a linear system is exact in each
 mode but for a phase error (w h)^4/120 and a decay (w h)^6/144 a step: the modal
@@ -85,10 +87,6 @@ AREA = 1e-4
 RUN_CONTACTS = 1.3
 #: the fixed tendon that is the wall's one-sided spring
 WALL_SPRING = "wall_spring"
-#: a return of the leading node into the wall within this fraction of the contact after
-#: it left is the bar behind pushing it back (the node a hair off the wall, where the
-#: linear solution's wall spring pulls by only k_w u_0): the lab refuses the point
-CHATTER = 0.02
 
 
 @dataclass(frozen=True)
@@ -163,11 +161,16 @@ def _rk4(p: BarImpactParams, dt: float) -> tuple[float, float, float, float]:
 
 @functools.lru_cache(maxsize=64)
 def _chatter(p: BarImpactParams) -> float | None:
-    """How long (s) after the contact's end the leading node is back in the wall, if
-    within ``CHATTER`` of the contact (``analytic.bar_waves.lumped_impact_return``)."""
+    """How long (s) after the contact's end the leading node of the free bar is back at
+    the wall, if within the run (``analytic.bar_waves.lumped_impact_return``: what
+    ``measure`` would find as a second strike), else None."""
     k, m, n = _segment(p)
-    within = CHATTER * _exact(p)[0]
-    return theory.lumped_impact_return(k, m, n, p.wall_stiffness * k, p.impact_speed, within)
+    end = _exact(p)[0]
+    c = theory.wave_speed(p.youngs_modulus, p.density)
+    within = RUN_CONTACTS * theory.continuum_contact_time(p.length, c) - end  # the run's rest
+    return theory.lumped_impact_return(
+        k, m, n, p.wall_stiffness * k, p.impact_speed, within, end=end
+    )
 
 
 def _prediction(p: BarImpactParams) -> tuple[float, float]:
@@ -400,8 +403,8 @@ class BarImpact(System):
                 "leading node leaves the wall at "
                 f"{contact / theory.continuum_contact_time(p.length, c):.4f} x 2L/c and "
                 f"the bar behind pushes it back in {back / contact:.2g} of the contact "
-                "later (it chatters: the contact time is not one number); lower "
-                "wall_stiffness or change lumps"
+                "later, within the run (it chatters: the contact time is not one "
+                "number); lower wall_stiffness or change lumps"
             )
 
     def edit(self, spec: mujoco.MjSpec, p: BarImpactParams) -> None:
