@@ -41,7 +41,9 @@ back 4e-3 and 6e-4 of the contact after it left. Such a point is refused with it
 (``check``: the free bar from the exact contact's state at its end,
 ``analytic.bar_waves.lumped_impact_return``, back at the wall within the run: what
 ``measure`` would find); at N = 100, kappa = 1.1, flagged by the linear contact solution
-(whose wall spring pulls in tension), neither it nor MuJoCo's run strikes again.
+(whose wall spring pulls in tension), neither it nor MuJoCo's run strikes again. Over
+N = 25..400 by 15 at nine kappa from 0.25 to 1.25, 14 of the 234 are refused, all at
+kappa >= 1.1.
 
 Tolerances. In contact the bar is linear, and RK4 on a linear system is exact in each
 mode but for a phase error (w h)^4/120 and a decay (w h)^6/144 a step: the modal
