@@ -348,7 +348,8 @@ class BarImpact(System):
         "than 2L/c and the bar leaves at 0.991 v. A stiffer wall does not reach the rigid "
         "limit on a lumped bar: above kappa of about 2 the light leading node bounces off "
         "the wall spring before the bar behind it stops, and chatters (from kappa 1.4 the "
-        "bar may strike again after leaving); kappa is kept in [0.25, 1.25]."
+        "bar may strike again after leaving); kappa is kept in [0.25, 1.25], and a point "
+        "where the bar strikes again within the run (some at kappa >= 1.1) is refused."
     )
     quantities = (
         Quantity(
