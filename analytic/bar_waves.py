@@ -264,8 +264,8 @@ class _Contact:
         Sampled at 40 points a period of the fastest mode, a chunk at a time; a crossing
         and its return inside one interval (an excursion shorter than a sample, as at
         175 lumps, kappa 1.25, where the node leaves for 0.8 of one) show as a turning
-        point of u_0 near zero: each such one is refined (Brent's method on u_0') and
-        its extreme value read. Refined by Brent's method to the last bit."""
+        point of u_0 near zero: each such one is refined (bisection on u_0') and
+        its extreme value read. Each crossing is bisected to the last bit."""
         sign = 1.0 if rising else -1.0
 
         def value(t: float) -> float:
@@ -386,9 +386,10 @@ def lumped_impact_end(
     and u' = -v (every node): by its modes phi_j (phi^T M phi = 1, frequencies w_j),
     u(t) = sum_j phi_j (phi_j^T M u'(0)) sin(w_j t)/w_j. Contact ends at the first t > 0
     where the leading node's penetration -u_0 returns to zero (the wall spring's force
-    with it); found on a grid of 40 points a period of the fastest mode and refined by
-    Brent's method. The speed after it is the centre of mass's, (sum m_i u_i')/M, which
-    no force changes once the bar has left the wall. The leading node's u_0' and u_0''
+    with it), however brief the node's excursion off the wall: found on a grid of 40
+    points a period of the fastest mode, turning points near zero refined, and bisected
+    to the last bit (:meth:`_Contact.first_zero`). The speed after it is the centre of
+    mass's, (sum m_i u_i')/M, which no force changes once the bar has left the wall. The leading node's u_0' and u_0''
     there are the wall force's slope and curvature at its end over -k_w (the kink a
     time-stepper steps across).
 
