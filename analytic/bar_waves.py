@@ -389,9 +389,9 @@ def lumped_impact_end(
     with it), however brief the node's excursion off the wall: found on a grid of 40
     points a period of the fastest mode, turning points near zero refined, and bisected
     to the last bit (:meth:`_Contact.first_zero`). The speed after it is the centre of
-    mass's, (sum m_i u_i')/M, which no force changes once the bar has left the wall. The leading node's u_0' and u_0''
-    there are the wall force's slope and curvature at its end over -k_w (the kink a
-    time-stepper steps across).
+    mass's, (sum m_i u_i')/M, which no force changes once the bar has left the wall. The
+    leading node's u_0' and u_0'' there are the wall force's slope and curvature at its
+    end over -k_w (the kink a time-stepper steps across).
 
     ``rk4_step`` h (s): the solution RK4 computes at that step while the bar is in
     contact (linear there), on the step grid and between it. On x'' = -w^2 x RK4
