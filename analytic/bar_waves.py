@@ -18,6 +18,7 @@ compression wave runs to the free end and back, and the bar leaves at v (8.3).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -158,13 +159,224 @@ def lumped_impact(
     return end, exit_speed
 
 
+@functools.lru_cache(maxsize=16)
+def _chain_modes(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(w_j, phi (node i, mode j), the node masses) of :func:`lumped_impact_modes`, the
+    arrays read-only (kept per argument set: 60 ms of CPU at 400 lumps)."""
+    n = lumps + 1
+    masses = np.full(n, float(mass))
+    masses[0] = masses[-1] = mass / 2
+    main = np.full(n, 2.0 * stiffness)
+    main[0] = main[-1] = stiffness
+    main[0] += wall_stiffness
+    root = np.sqrt(masses)
+    coupling = -stiffness / (root[:-1] * root[1:])
+    squares, vectors = np.linalg.eigh(
+        np.diag(main / masses) + np.diag(coupling, 1) + np.diag(coupling, -1)
+    )
+    omegas = np.sqrt(np.maximum(squares, 0.0))
+    modes = vectors / root[:, None]  # phi = M^-1/2 psi
+    for array in (omegas, modes, masses):
+        array.setflags(write=False)
+    return omegas, modes, masses
+
+
+def lumped_impact_modes(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(w_j (rad/s), phi_j at the leading node (kg^-1/2), phi_j^T M 1 (kg^1/2)) of the
+    free-free lumped bar pressed on the wall (``free_free_lumped_matrices``), by mode j in
+    ascending frequency, phi^T M phi = 1.
+
+    M is diagonal, so K phi = w^2 M phi is the symmetric tridiagonal problem
+    A psi = w^2 psi, A = M^-1/2 K M^-1/2 (A_ii = K_ii/m_i, A_i,i+1 = -k/sqrt(m_i m_i+1)),
+    phi = M^-1/2 psi: solved as such (numpy's symmetric eigh; numpy alone, so that
+    ``dynlab show``, which states the accuracy a lab's default step gives, imports no
+    scipy), kept per argument set (the exact solution, RK4's and the return share it)."""
+    omegas, modes, masses = _chain_modes(stiffness, mass, lumps, wall_stiffness)
+    return omegas, modes[0], masses @ modes
+
+
+def _bisect(f: Callable[[float], float], a: float, b: float) -> float:
+    """The root of f in [a, b] (f(a) < 0 <= f(b)) to the last bit, by bisection: the
+    closer end once the two are adjacent floats."""
+    fa, fb = f(a), f(b)
+    while True:
+        middle = 0.5 * (a + b)
+        if not a < middle < b:
+            return a if abs(fa) < abs(fb) else b
+        value = f(middle)
+        if value < 0:
+            a, fa = middle, value
+        else:
+            b, fb = middle, value
+
+
+class _Contact:
+    """The lumped bar in contact with the wall, by modes (:func:`lumped_impact_end`)."""
+
+    def __init__(
+        self,
+        stiffness: float,
+        mass: float,
+        lumps: int,
+        wall_stiffness: float,
+        speed: float,
+        rk4_step: float | None,
+    ) -> None:
+        omegas, self.lead, self.participation = lumped_impact_modes(
+            stiffness, mass, lumps, wall_stiffness
+        )
+        self.omegas, self.rk4 = omegas, rk4_step is not None
+        self.amplitudes = self.participation * -speed  # phi_j^T M u'(0), u'(0) = -v
+        self.phases, self.decays = omegas, np.zeros_like(omegas)
+        if rk4_step is not None:
+            z = 1j * omegas * rk4_step
+            growth = 1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+            self.phases = np.angle(growth) / rk4_step
+            self.decays = -np.log(np.abs(growth)) / rk4_step
+        moving = omegas > 0
+        shares = self.lead * self.amplitudes
+        self.weights = np.where(moving, shares / np.where(moving, omegas, 1.0), 0.0)
+        self.drift = float(np.sum(np.where(moving, 0.0, shares)))  # a rigid mode's a t
+
+    def lead_at(self, times: np.ndarray) -> np.ndarray:
+        """u_0 (m) at ``times`` (s): sum_j phi_j0 a_j e^(-l_j t) sin(w_j' t)/w_j."""
+        waves = np.sin(np.outer(times, self.phases))
+        if self.rk4:
+            waves *= np.exp(-np.outer(times, self.decays))
+        return waves @ self.weights + self.drift * times
+
+    def slope_at(self, times: np.ndarray) -> np.ndarray:
+        """u_0' (m/s) at ``times`` (s), the derivative of :meth:`lead_at`."""
+        angles = np.outer(times, self.phases)
+        waves = np.cos(angles) * self.phases - np.sin(angles) * self.decays
+        if self.rk4:
+            waves *= np.exp(-np.outer(times, self.decays))
+        return waves @ self.weights + self.drift
+
+    def first_zero(self, start: float, stop: float, rising: bool) -> float | None:
+        """The first time in (start, stop] (s) where u_0 crosses zero upward (``rising``,
+        the node leaving the wall) or downward (back into it), None if none does.
+
+        Sampled at 40 points a period of the fastest mode, a chunk at a time; a crossing
+        and its return inside one interval (an excursion shorter than a sample, as at
+        175 lumps, kappa 1.25, where the node leaves for 0.8 of one) show as a turning
+        point of u_0 near zero: each such one is refined (bisection on u_0') and
+        its extreme value read. Each crossing is bisected to the last bit."""
+        sign = 1.0 if rising else -1.0
+
+        def value(t: float) -> float:
+            return sign * float(self.lead_at(np.array([t]))[0])
+
+        def slope(t: float) -> float:
+            return float(self.slope_at(np.array([t]))[0])
+
+        fastest = float(self.omegas[-1])
+        grid = np.linspace(start, stop, int(40 * (stop - start) * fastest / (2 * math.pi)) + 2)
+        previous = np.empty(0)
+        for part in np.array_split(grid, 1 + grid.size // 2048):
+            part = np.concatenate((previous, part))
+            values = sign * self.lead_at(part)
+            below = values[:-1] < 0
+            found = [(i, None) for i in np.flatnonzero(below & (values[1:] >= 0))]
+            # a maximum of sign * u_0 between samples that may reach zero: a sample above
+            # both neighbours, below zero, whose slope s could close the gap within a
+            # sample's interval dt (the peak lies below u + |s| dt; taken twice, the
+            # slope not quite linear over 1/40 of the fastest period)
+            peaks = 1 + np.flatnonzero(
+                (values[1:-1] >= values[:-2]) & (values[1:-1] >= values[2:]) & (values[1:-1] < 0)
+            )
+            if peaks.size:
+                slopes = sign * self.slope_at(part[peaks])
+                gap = part[1] - part[0]
+                near = values[peaks] + 2 * np.abs(slopes) * gap >= 0
+                for j, s in zip(peaks[near], slopes[near], strict=True):
+                    found.append((int(j) if s > 0 else int(j) - 1, True))
+            for i, turning in sorted(found):
+                a, b = float(part[i]), float(part[i + 1])
+                if turning:
+                    if not sign * slope(a) > 0 >= sign * slope(b):
+                        continue
+                    peak = _bisect(lambda t: -slope(t), a, b)
+                    if value(peak) < 0:
+                        continue
+                    b = peak
+                return _bisect(value, a, b)
+            previous = part[-2:]
+        return None
+
+
+class _Free:
+    """The lumped bar off the wall from the exact contact's state at its end: free-free
+    modes (k_w = 0, one rigid), u_0(s) = sum_j phi_j0 (q_j cos(w_j s) + q_j' sin(w_j s)/w_j)
+    (+ phi_00 (q_0 + q_0' s) for the rigid one), s the time since the end."""
+
+    def __init__(
+        self,
+        stiffness: float,
+        mass: float,
+        lumps: int,
+        wall_stiffness: float,
+        speed: float,
+        end: float,
+    ) -> None:
+        omegas, modes, masses = _chain_modes(stiffness, mass, lumps, wall_stiffness)
+        amplitudes = (masses @ modes) * -speed
+        position = modes @ (amplitudes * np.sin(omegas * end) / omegas)
+        velocity = modes @ (amplitudes * np.cos(omegas * end))
+        free, free_modes, _ = _chain_modes(stiffness, mass, lumps, 0.0)
+        self.omegas = free
+        rigid = free < 1e-9 * free[-1]
+        rate = np.where(rigid, 1.0, free)
+        q, dq = free_modes.T @ (masses * position), free_modes.T @ (masses * velocity)
+        lead = free_modes[0]
+        self.cosines = np.where(rigid, 0.0, lead * q)
+        self.sines = np.where(rigid, 0.0, lead * dq / rate)
+        self.rates = rate
+        self.offset = float(np.sum(np.where(rigid, lead * q, 0.0)))
+        self.drift = float(np.sum(np.where(rigid, lead * dq, 0.0)))
+
+    def lead_at(self, times: np.ndarray) -> np.ndarray:
+        angles = np.outer(times, self.rates)
+        waves = np.cos(angles) @ self.cosines + np.sin(angles) @ self.sines
+        return waves + self.offset + self.drift * times
+
+    def slope_at(self, times: np.ndarray) -> np.ndarray:
+        angles = np.outer(times, self.rates)
+        waves = np.cos(angles) @ (self.sines * self.rates) - np.sin(angles) @ (
+            self.cosines * self.rates
+        )
+        return waves + self.drift
+
+    first_zero = _Contact.first_zero
+
+
+def lumped_impact_lead(
+    stiffness: float,
+    mass: float,
+    lumps: int,
+    wall_stiffness: float,
+    speed: float,
+    times: np.ndarray,
+    rk4_step: float | None = None,
+) -> np.ndarray:
+    """u_0(t) (m) at ``times`` (s): the leading node's position while the bar stays on the
+    wall's spring (the linear contact of :func:`lumped_impact_end`, which it follows to
+    the contact's end; ``rk4_step`` as there)."""
+    contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, rk4_step)
+    return contact.lead_at(np.asarray(times, dtype=float))
+
+
 def lumped_impact_end(
     stiffness: float,
     mass: float,
     lumps: int,
     wall_stiffness: float,
     speed: float,
-    frequency_error: Callable[[np.ndarray], np.ndarray] | None = None,
+    rk4_step: float | None = None,
 ) -> tuple[float, float, float, float]:
     """(contact time (s), speed after it (m/s), the leading node's velocity u_0' (m/s) and
     acceleration u_0'' (m/s^2) at the contact's end) of the free-free lumped bar striking a
@@ -174,56 +386,59 @@ def lumped_impact_end(
     and u' = -v (every node): by its modes phi_j (phi^T M phi = 1, frequencies w_j),
     u(t) = sum_j phi_j (phi_j^T M u'(0)) sin(w_j t)/w_j. Contact ends at the first t > 0
     where the leading node's penetration -u_0 returns to zero (the wall spring's force
-    with it); found on a grid of 40 points a period of the fastest mode and refined by
-    Brent's method. The speed after it is the centre of mass's, (sum m_i u_i')/M, which
-    no force changes once the bar has left the wall. The leading node's u_0' and u_0''
-    there are the wall force's slope and curvature at its end over -k_w (the kink a
-    time-stepper steps across).
+    with it), however brief the node's excursion off the wall: found on a grid of 40
+    points a period of the fastest mode, turning points near zero refined, and bisected
+    to the last bit (:meth:`_Contact.first_zero`). The speed after it is the centre of
+    mass's, (sum m_i u_i')/M, which no force changes once the bar has left the wall. The
+    leading node's u_0' and u_0'' there are the wall force's slope and curvature at its
+    end over -k_w (the kink a time-stepper steps across).
 
-    ``frequency_error`` e(w) (relative, 1): the solution with every mode running at
-    w_j (1 - e(w_j)), its amplitudes kept (u_j = a_j sin(w_j (1 - e) t)/w_j): what a
-    time-stepper whose only error on a linear system is a phase error per mode computes
-    (RK4: e = (w h)^4/120), to estimate its effect on the contact.
+    ``rk4_step`` h (s): the solution RK4 computes at that step while the bar is in
+    contact (linear there), on the step grid and between it. On x'' = -w^2 x RK4
+    multiplies z = x' + i w x by R(i w h) = 1 + z + z^2/2 + z^3/6 + z^4/24 (z = i w h) a
+    step, so each mode runs at arg R/h = w (1 - (w h)^4/120 + ...) and decays at
+    -ln|R|/h = w (w h)^5/144 + ... (1/s): u_j = a_j e^(-l_j t) sin(w_j' t)/w_j,
+    u_j' = a_j e^(-l_j t) cos(w_j' t). Its contact time and exit speed less the exact
+    ones are RK4's error on the smooth part of the contact (the step across its end,
+    where the wall's force has a kink, is not in it).
     """
-    from scipy import linalg, optimize
-
-    k_matrix, m_matrix = free_free_lumped_matrices(stiffness, mass, lumps, wall_stiffness)
-    squares, modes = linalg.eigh(k_matrix, m_matrix)
-    omegas = np.sqrt(np.maximum(squares, 0.0))
-    masses = np.diag(m_matrix)
-    amplitudes = modes.T @ (masses * -speed)  # phi_j^T M u'(0)
-    phases = omegas if frequency_error is None else omegas * (1 - frequency_error(omegas))
-
-    def lead(t: float) -> float:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            terms = np.where(omegas > 0, np.sin(phases * t) / omegas, t)
-        return float(np.sum(modes[0] * amplitudes * terms))
-
+    contact = _Contact(stiffness, mass, lumps, wall_stiffness, speed, rk4_step)
+    phases, decays = contact.phases, contact.decays
+    lead_shape, participation, amplitudes = contact.lead, contact.participation, contact.amplitudes
     # the continuum's 2L/c is 2 N/sqrt(k/m); look up to three times that
     horizon = 6.0 * lumps / math.sqrt(stiffness / mass)
-    grid = np.linspace(0.0, horizon, int(40 * horizon * omegas[-1] / (2 * math.pi)) + 2)[1:]
-    weights = modes[0] * amplitudes / np.where(omegas > 0, omegas, 1.0)
-    if np.all(omegas > 0):  # in chunks of the grid: sum_j weights_j sin(phases_j t)
-        values = np.concatenate(
-            [
-                np.sin(np.outer(part, phases)) @ weights
-                for part in np.array_split(grid, 1 + grid.size // 2048)
-            ]
-        )
-    else:
-        values = np.array([lead(t) for t in grid])
-    rising = np.flatnonzero((values[:-1] < 0) & (values[1:] >= 0))
-    if rising.size == 0:
+    end = contact.first_zero(0.0, horizon, rising=True)
+    if end is None:
         raise ValueError("the bar does not leave the wall within three times 2L/c")
-    end = optimize.brentq(lead, grid[rising[0]], grid[rising[0] + 1], xtol=1e-16, rtol=1e-15)
-    velocities = modes @ (amplitudes * np.cos(phases * end))
-    lead_acceleration = -float(modes[0] @ (amplitudes * phases * np.sin(phases * end)))
+    fading = amplitudes * np.exp(-decays * end)
+    velocities = fading * np.cos(phases * end)  # by mode
+    total_mass = mass * lumps  # N - 1 interior nodes of m, two ends of m/2
     return (
         float(end),
-        float(np.sum(masses * velocities) / np.sum(masses)),
-        float(velocities[0]),
-        lead_acceleration,
+        float(participation @ velocities / total_mass),
+        float(lead_shape @ velocities),
+        -float(lead_shape @ (fading * phases * np.sin(phases * end))),
     )
+
+
+def lumped_impact_return(
+    stiffness: float,
+    mass: float,
+    lumps: int,
+    wall_stiffness: float,
+    speed: float,
+    within: float,
+    end: float | None = None,
+) -> float | None:
+    """The time (s) after the contact's end (:func:`lumped_impact_end`) at which the
+    leading node, the bar off the wall (free-free, from the contact's state at its end),
+    is back at the wall, if that is within ``within`` (s); else None: the bar strikes
+    again (the lumped bar chatters on the wall, and its contact time is not one number).
+    ``end``: the contact's end if known (s), else found again."""
+    if end is None:
+        end, _, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
+    free = _Free(stiffness, mass, lumps, wall_stiffness, speed, end)
+    return free.first_zero(1e-9 * end, within, rising=False)
 
 
 def continuum_contact_time(length: float, speed: float) -> float:
