@@ -91,7 +91,12 @@ class HorizontalParams:
     )
     g: float = param(9.81, unit="m/s^2", min=0.1, max=100.0, description="gravity g")
     periods: float = param(
-        4.0, unit="1", min=1.0, max=50.0, description="number of periods simulated"
+        4.0,
+        unit="1",
+        min=1.0,
+        max=50.0,
+        description="number of periods simulated",
+        run_length=True,
     )
 
 
