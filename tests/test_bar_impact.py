@@ -22,7 +22,7 @@ from analytic import bar_waves as theory
 from labs.catalog import registry
 from labs.engine import compare, measure
 from labs.engine.build import build_model
-from labs.engine.errors import InputError
+from labs.engine.errors import InputError, MeasurementFailed
 from labs.waves import bar_impact
 
 SYSTEM = registry().get("bar_impact")
@@ -264,3 +264,12 @@ def test_the_wall_force_drawn_is_the_wall_springs():
     k = theory.lump_stiffness(p.youngs_modulus, 1e-4, p.length, int(p.lumps))
     np.testing.assert_allclose(force, 0.5 * k * np.maximum(0.0, -traj.qpos[:, 0]), rtol=1e-15)
     assert force.max() > 0 and force[-1] == 0
+
+
+def test_a_coarse_step_that_makes_the_bar_strike_again_says_so():
+    # 400 lumps at 4x the default step: the exact bar's end comes within 1e-8 m of the
+    # wall again just before the contact ends, and RK4's error at that step crosses it;
+    # the failure names the second strike and the step, not a generic "lengthen --duration"
+    p = SYSTEM.params({"lumps": 400})
+    with pytest.raises(MeasurementFailed, match=r"struck it again .* x the default"):
+        compare.run(SYSTEM, {"lumps": 400}, timestep=4 * SYSTEM.timestep(p))

@@ -72,7 +72,7 @@ import numpy as np
 
 from analytic import bar_waves as theory
 from labs.engine import measure
-from labs.engine.errors import InputError
+from labs.engine.errors import InputError, MeasurementFailed
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
@@ -466,7 +466,21 @@ class BarImpact(System):
         end = float(leaving[0])
         after = traj.time > end
         if np.any(lead[after] < 0):
-            raise ValueError("the bar struck the wall again after leaving it")
+            again = float(traj.time[after][np.argmax(lead[after] < 0)])
+            step, default = float(model.opt.timestep), self.timestep(p)
+            coarse = (
+                f"the run's step {step:.4g} s is {step / default:.3g} x the default "
+                f"{default:.4g} s: "
+                if step > 1.001 * default
+                else ""
+            )
+            raise MeasurementFailed(
+                f"{self.name}: the simulated bar left the wall at {end:.6g} s and struck it "
+                f"again at {again:.6g} s, so it has no one contact to measure; {coarse}"
+                "near such points (lumps and wall_stiffness set them) the exact bar's end "
+                "comes within a hair of the wall again, and a coarse step's error crosses "
+                "it: ask a finer --timestep or --accuracy, or move lumps or wall_stiffness"
+            )
         masses = np.asarray(model.body_mass[1:], dtype=float)
         momentum = float(masses @ traj.qvel[-1])
         speed = momentum / float(masses.sum())
