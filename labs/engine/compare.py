@@ -23,7 +23,7 @@ from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
 from labs.engine.simulate import Trajectory, simulate
-from labs.engine.system import System
+from labs.engine.system import Convergence, System
 
 Progress = Callable[[str], None] | None
 
@@ -630,6 +630,8 @@ class Ladder:
     quantity: Any
     rungs: list[_Prepared]
     scales: list[float]
+    #: the study at the ladder's point (:meth:`System.convergence_at`); None: the system's
+    study: Convergence | None = None
 
 
 def convergence_ladder(
@@ -644,7 +646,7 @@ def convergence_ladder(
     ladder)."""
     with lab_hook(system, "check"), one_blas_thread():
         p = system.params(values)
-    study = system.convergence
+        study = system.convergence_at(p)
     quantity = system.quantity(study.quantity)
     scales: list[float] = []
     cache = cache or _ModelCache()
@@ -675,7 +677,7 @@ def convergence_ladder(
             pt = dataclasses.replace(pt, states=pt.states[cases])
         check_points(system, [pt], {})
         rungs.append(pt)
-    return Ladder(system, quantity, rungs, scales)
+    return Ladder(system, quantity, rungs, scales, study)
 
 
 def rung_error(ladder: Ladder, index: int) -> float:
@@ -693,7 +695,7 @@ def rung_error(ladder: Ladder, index: int) -> float:
 
 def convergence_result(ladder: Ladder, errors: Sequence[float]) -> ConvergenceResult:
     """The study's observed log-log order from the errors of every rung."""
-    study = ladder.system.convergence
+    study = ladder.study or ladder.system.convergence
     order = observed_order(ladder.scales, errors)
     return ConvergenceResult(
         quantity=ladder.quantity.name,

@@ -391,6 +391,16 @@ class System:
         """
         return self.predict(p)
 
+    def convergence_at(self, p: Any) -> Convergence:
+        """The convergence study at parameters ``p``: :attr:`convergence` unless overridden.
+
+        A lab whose ladder must move with its parameters (every rung's error above the
+        round-off floor and in the asymptotic range, where the log-log slope is the order)
+        returns that ladder here, from its error model; one whose study cannot show its
+        order at ``p`` raises :class:`InputError` saying why (the run is not refused). The
+        quantity and the parameter it scales stay those of :attr:`convergence`."""
+        return self.convergence
+
     # ---- a convergence rung: the study's quantity alone -----------------------------------
     # A rung is simulated for one number, the convergence quantity's error. A lab whose
     # other quantities cost far more than that one (a threshold refined by more runs, a

@@ -5,6 +5,7 @@ the declaration of ``gyrocompass_scaled``; the family's shared helpers are in
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -212,12 +213,37 @@ def _scaled_tolerance(p: ScaledParams, dt: float) -> float:
     return max(_systematic(q, dt) + SAFETY * _roundoff_walk(p, q, dt) for _, q in _copies(p))
 
 
+def _raw_ideal(p: ScaledParams) -> float:
+    """The full-scale period at the run's amplitude phi0 (s): the prototype's linear period
+    times the fastest model's amplitude shift T(phi0)/T_lin (harmonic balance). The
+    models' swing carries that shift (1 + phi0^2/16 in the gyroscopic limit) whatever n:
+    measured against the linear period alone, the raw reading's gap kept it as a floor
+    that does not fall with n (phi0 = 0.029 rad, n = 10 670: 1.46e-5 beside a distortion
+    of 1.77e-5, and the study read order 0.55). The prototype's own shift differs from
+    the model's by the distortion's share, first order in n like the rest of the gap."""
+    _, top = _copies(p)[0]
+    return _compass(_prototype(p)).slow_period() * _slow_amplitude_shift(top)
+
+
+def _linear_distortion(p: ScaledParams) -> float:
+    """The fastest model's distortion from the linearization, |T_n Pi-scaled / T_prototype
+    - 1| on linear periods (the amplitude shift is the ideal's too: :func:`_raw_ideal`)."""
+    _, top = _copies(p)[0]
+    implied = _compass(top).slow_period() * _model_law(top) / _model_law(_prototype(p))
+    return abs(implied / _compass(_prototype(p)).slow_period() - 1)
+
+
 def _raw_tolerance(p: ScaledParams, dt: float) -> float:
     """The uncorrected model law carries the fastest model's distortion, which the
-    linearization gives: |T_n Pi-scaled / T_prototype - 1|; plus the period tolerance."""
-    _, top = _copies(p)[0]
-    implied = _exact_period(top) * _model_law(top) / _model_law(_prototype(p))
-    return abs(implied / _compass(_prototype(p)).slow_period() - 1) + _scaled_tolerance(p, dt)
+    linearization gives (:func:`_linear_distortion`); plus the period tolerance."""
+    return _linear_distortion(p) + _scaled_tolerance(p, dt)
+
+
+#: the share of the convergence study's slack on the order (ORDER_SLACK = 0.3,
+#: labs/engine/compare.py) that the distortion's own departure from n^1 over the ladder may
+#: take; the rest is the measurement's (the periods' errors, 1e-8 to 1e-6 of a distortion
+#: of 1e-5 to 1 at the seeded points)
+DISTORTION_ORDER_SHARE = 0.5
 
 
 def _scaled_pi(p: ScaledParams, periods: list[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -381,8 +407,9 @@ class ScaledGyrocompass(System):
             "the full-scale period read from the fastest model with the book's model law alone",
             "relative",
             lambda p, dt: _raw_tolerance(p, dt),
-            "informational: the gap of the book's model law alone to the full scale (the "
-            "fastest model's distortion from the linearization, plus the period "
+            "informational: the gap of the book's model law alone to the full scale at "
+            "the run's amplitude (the prototype's linear period times the fastest model's "
+            "amplitude shift; the fastest model's distortion from the linearization, plus the period "
             "tolerance, is the expected size); the corrected reading is graded, and this "
             "gap's convergence (order 1 in the Earth-rate scale) is the graded check",
             graded=False,
@@ -392,7 +419,8 @@ class ScaledGyrocompass(System):
     #: the Earth-rate scale at 2, 1, 1/2 x the default: observed order 0.97 (local slopes
     #: 0.96, 0.98), 0.93 at a seeded in-range point, where 1, 1/2, 1/4 read 0.99 and 0.96
     #: at 2.3 times the rungs' steps (a model's run lengthens as its scale falls: the 1/4 rung
-    #: was 16 238 steps)
+    #: was 16 238 steps). Refused where the distortion is not first order in n
+    #: (:meth:`convergence_at`)
     convergence = Convergence(
         "raw_full_scale_period",
         factors=(2.0, 1.0, 0.5),
@@ -480,5 +508,42 @@ class ScaledGyrocompass(System):
             "full_scale_period": prototype.slow_period(),
             "dimensionless_period": prototype.slow_period() * _model_law(_prototype(p)),
             "corrected_spread": 0.0,
-            "raw_full_scale_period": prototype.slow_period(),
+            "raw_full_scale_period": _raw_ideal(p),
         }
+
+    def convergence_at(self, p: ScaledParams) -> Convergence:
+        """The study halves n: its gap falls as n^1 while the distortion is first order in
+        the groups the scaling changes, M m g l/H^2 and Omega J/H (both grow as n). Where
+        they are not small, the fastest model's swing is no longer the gyroscopic one (its
+        period tends to a pendulum's, as 1/sqrt(g n), and the gap grows as n^0.5): at n =
+        9947, latitude 1.42 the model law read 90x the full-scale period and every ladder
+        0.51. Refused there, from the linearized distortion's slope over the ladder's rungs
+        (each rung also checked as a run of its own)."""
+        from labs.engine.compare import ORDER_SLACK
+
+        study = self.convergence
+        distortions = []
+        for factor in study.factors:
+            rung = dataclasses.replace(p, earth_rate_scale=p.earth_rate_scale * factor)
+            try:
+                self.check(rung)
+            except InputError as error:
+                raise InputError(
+                    f"the convergence study's rung at earth_rate_scale = "
+                    f"{rung.earth_rate_scale:g} ({factor:g} x the point's) is refused: {error}"
+                ) from None
+            distortions.append(_linear_distortion(rung))
+        scales = [p.earth_rate_scale * factor for factor in study.factors]
+        slope = float(np.polyfit(np.log(scales), np.log(distortions), 1)[0])
+        if abs(slope - study.expected_order) > DISTORTION_ORDER_SHARE * ORDER_SLACK:
+            middle = _linear_distortion(p)
+            raise InputError(
+                f"earth_rate_scale = {p.earth_rate_scale:g} is beyond the first-order theory "
+                f"of models for these inertias and spin = {p.spin:g} rad/s: the fastest "
+                f"model's period read with the book's model law is {1 + middle:.3g} times the "
+                f"full scale's, and that gap grows as n^{slope:.2f} over the study's rungs "
+                f"(n^1 needs small distortion groups M m g l/H^2 and Omega J/H); the "
+                "convergence study cannot show its order here: lower earth_rate_scale, or raise "
+                "spin or rotor_axial_inertia (H)"
+            )
+        return study
