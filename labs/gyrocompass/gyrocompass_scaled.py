@@ -409,9 +409,9 @@ class ScaledGyrocompass(System):
             lambda p, dt: _raw_tolerance(p, dt),
             "informational: the gap of the book's model law alone to the full scale at "
             "the run's amplitude (the prototype's linear period times the fastest model's "
-            "amplitude shift; the fastest model's distortion from the linearization, plus the period "
-            "tolerance, is the expected size); the corrected reading is graded, and this "
-            "gap's convergence (order 1 in the Earth-rate scale) is the graded check",
+            "amplitude shift; the fastest model's distortion from the linearization, plus "
+            "the period tolerance, is the expected size); the corrected reading is graded, "
+            "and this gap's convergence (order 1 in the Earth-rate scale) is the graded check",
             graded=False,
             presented=_scaled_reading("raw_full_scale_period"),
         ),
