@@ -4,6 +4,8 @@ of ``newtons_cradle``; the family's shared helpers are in ``labs.impact.common``
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -15,7 +17,7 @@ from analytic import impact as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, roundoff_over_run
+from labs.engine.tolerance import BOUND, EPS, roundoff_over_run
 from labs.impact.common import (
     IMPEDANCE,
     JUMP_FRACTION,
@@ -189,6 +191,50 @@ def _cradle_gapped_tolerance(p: CradleParams, dt: float) -> float:
     return rk4_contact_error(p, dt) + later * per * (later + 1) / 2 + 1e-12
 
 
+#: the first exchange's error from RK4 over the first impact (the study's quantity),
+#: relative: A zeta (w h)^4 - B (w h)^5, w = sqrt(k). The h^4 term is RK4's amplitude error
+#: Re(-z^5/120) per step, z = lambda h, lambda = w i e^{i psi} (sin psi = zeta), over the
+#: contact's pi/(w h) steps: pi zeta (w h)^4/24 on the exit speed, e/(1 + e) of it on
+#: (1 + e)/2 (A zeta: derived 4.1e-3 at e = 0.8, fitted 3.9e-3). The h^5 term, of the
+#: other sign, is the undamped contact's: at e = 1 the errors fall as h^5 with B = pi/360
+#: (8.73e-3 at 24 to 192 steps per t_c), so at small damping the two compete (e = 0.9:
+#: orders 3.1-3.7 on the default ladder)
+STUDY_H5 = math.pi / 360
+
+
+def _study_h4(p: CradleParams) -> float:
+    """A zeta of the first exchange's error model (:data:`STUDY_H5`)."""
+    k, b = stiffness_damping(p)
+    zeta = b / (2 * math.sqrt(k))
+    return p.restitution / (1 + p.restitution) * math.pi * zeta / 24
+
+
+#: the largest share of the first exchange's error the other term of its error model may
+#: hold on any rung: the fitted slope moves by about r/(1 - r) at the rung where the share
+#: is r and by half of that over a halving ladder, 0.15 at r = 0.3 (the default ladder at
+#: the defaults: r = 0.28 on its coarsest rung, order 3.85), half of ORDER_SLACK
+STUDY_SHARE = 0.3
+
+
+#: how far above its round-off floor the finest rung's error must sit: the floor, a random
+#: walk of EPS sqrt(N) over the contact's N steps (1.1e-14 measured at 4000 steps per t_c
+#: against 1.4e-14), then moves the slope by at most log(1.1)/log(2) = 0.14 at one end,
+#: 0.05 over a ladder of four; at steps_per_contact 2000 the default ladder's finest
+#: rung was at the floor and read order 3.40
+STUDY_FLOOR_MARGIN = 10.0
+
+
+#: the ladders the study may take: 2^s x (4, 2, 1, 1/2), then three rungs, the coarsest at
+#: most 8 x the default step (the release stays on the step grid: the default's steps per
+#: force time are a multiple of 8) and the finest 1/8 of it
+STUDY_LADDERS = tuple(
+    tuple(2.0**k for k in range(top, top - rungs, -1))
+    for rungs in (4, 3)
+    for top in (2, 1, 3, 0, -1)
+    if top - rungs + 1 >= -3
+)
+
+
 @register
 class NewtonsCradle(System):
     name = "newtons_cradle"
@@ -281,8 +327,43 @@ class NewtonsCradle(System):
     )
     #: at small damping RK4's h^4 error term is proportional to zeta and an h^5 term
     #: competes until w h << zeta: at e = 0.9 (zeta = 0.034) the ladder shows 3.1-3.7, at
-    #: e = 0.8 (zeta = 0.071) 3.7-3.9, hence the default e = 0.8
+    #: e = 0.8 (zeta = 0.071) 3.7-3.9, hence the default e = 0.8. The ladder at other
+    #: points moves with the error model (:meth:`convergence_at`): at steps_per_contact
+    #: 2000 the finest rung of this one sat at round-off (1.1e-14) and read order 3.40,
+    #: at e = 1 the order is 5
     convergence = Convergence("first_exchange", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def convergence_at(self, p: CradleParams) -> Convergence:
+        """The ladder nearest the default one, (4, 2, 1, 1/2) x h, on which one term of the
+        first exchange's error model dominates on every rung (the other's share at most
+        :data:`STUDY_SHARE`) and the finest rung's error stays :data:`STUDY_FLOOR_MARGIN`
+        above round-off: order 4 where A zeta h^4 dominates (rungs fine enough against
+        the h^5 term, coarse enough against the floor), order 5 where the contact is
+        (nearly) undamped. Refused where no ladder has either."""
+        a4, w0 = _study_h4(p), math.sqrt(stiffness_damping(p)[0]) * self.timestep(p)
+        force_time = _cradle_response(p).force_time
+        default = self.timestep(p)
+        for factors in STUDY_LADDERS:
+            coarse, fine = w0 * max(factors), w0 * min(factors)
+            floor = EPS * math.sqrt(force_time / (default * min(factors)))
+            for order, share, error in (
+                (4.0, STUDY_H5 * coarse / a4 if a4 else math.inf, a4 * fine**4),
+                (5.0, a4 / (STUDY_H5 * fine), STUDY_H5 * fine**5),
+            ):
+                if share <= STUDY_SHARE and error >= STUDY_FLOOR_MARGIN * floor:
+                    return dataclasses.replace(
+                        self.convergence, factors=factors, expected_order=order
+                    )
+        raise InputError(
+            f"restitution = {p.restitution:g}, steps_per_contact = {p.steps_per_contact:g}: "
+            "the convergence study cannot show an order here. RK4's error on the first "
+            f"exchange is A zeta (w h)^4 (the contact's damping: A zeta = {a4:.3g}) against "
+            f"B (w h)^5 (B = pi/360, undamped), and on no ladder within 8x to 1/8 of the step "
+            f"does one term dominate on every rung (the other at most {STUDY_SHARE:g} of it) "
+            f"with each rung's error {STUDY_FLOOR_MARGIN:g}x above round-off: the order would "
+            "read between 4 and 5, or at the floor. Lower restitution (or set it to 1), or "
+            "lower steps_per_contact"
+        )
 
     def check(self, p: CradleParams) -> None:
         check_contact(p)
