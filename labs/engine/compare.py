@@ -20,7 +20,7 @@ import numpy as np
 
 from labs.engine import budget, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
-from labs.engine.errors import DynlabError, MeasurementFailed
+from labs.engine.errors import DynlabError, InputError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
 from labs.engine.simulate import Trajectory, simulate
 from labs.engine.system import Convergence, System
@@ -657,17 +657,19 @@ def convergence_ladder(
                 f"{system.name}: a convergence factor above {budget.COARSEST_FACTOR:.3g} "
                 "(RK4's error reaches the motion's size there)"
             )
-        step, own_length = system.timestep(p), system.duration(p)
+        with lab_hook(system, "timestep"):
+            step, own_length = system.timestep(p), system.duration(p)
     for factor in study.factors:
         if study.parameter is None:
             point, dt, length = p, step * factor, own_length
             scales.append(dt)
         else:
-            value = getattr(p, study.parameter) * factor
+            value = _rung_value(system, study.parameter, getattr(p, study.parameter) * factor)
             point = dataclasses.replace(p, **{study.parameter: value})
             with lab_hook(system, "check"), one_blas_thread():
                 system.check(point)
-            dt, length = system.timestep(point), system.duration(point)
+            with lab_hook(system, "timestep"):
+                dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
         pt = _prepare(system, point, integrator, dt, length, cache, own=True)
         cases = system.study_cases(point)
@@ -678,6 +680,21 @@ def convergence_ladder(
         check_points(system, [pt], {})
         rungs.append(pt)
     return Ladder(system, quantity, rungs, scales, study)
+
+
+def _rung_value(system: System, name: str, value: float) -> float:
+    """A rung's value of the parameter the study scales; a count (``integer=True``) must
+    be a whole number there (to 1e-9 of itself, rounded to it): a lab reading int() of
+    1.25 links would run another rung than the one the fit is told of."""
+    parameter = next(q for q in system.parameters() if q.name == name)
+    if not getattr(parameter, "integer", False):
+        return value
+    if abs(value - round(value)) > 1e-9 * abs(value):
+        raise InputError(
+            f"{system.name}: the convergence study's rung at {name} = {value:g} is not a "
+            f"whole number; choose {name} so that every rung of the study is one"
+        )
+    return float(round(value))
 
 
 def rung_error(ladder: Ladder, index: int) -> float:

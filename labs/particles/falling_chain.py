@@ -49,6 +49,7 @@ mean is +11 % off at N = 5 and -3.2 %, -2.5 % at N = 10, 20, which is why it is 
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Iterator
@@ -244,6 +245,16 @@ class FallingChain(System):
                 body.add_site(name="top")
         spec.geom("table").size = [0.3 * p.length, 0.3 * p.length, 0.01 * p.length]
         spec.geom("table").pos = [0, 0, -0.02 * p.length - 0.4 * spacing]
+
+    def convergence_at(self, p: FallingChainParams) -> Convergence:
+        """Rungs at whole counts m, 2m, 4m, m = max(5, floor(N/4)) (5 the range's least):
+        N/4, N/2, N at the default 20, but a count such as 23 would put the rungs at 5.75
+        and 11.5 links, which the model builds as int() of them, 5 and 11, while the fit
+        was told 5.75 and 11.5 (a seeded point read order -4.43), and N = 5 at 1.25 links
+        (one link: its shortest landing period had no two landings, a traceback)."""
+        m = max(5, int(p.links) // 4)
+        factors = tuple(k * m / p.links for k in (1, 2, 4))
+        return dataclasses.replace(self.convergence, factors=factors)
 
     def timestep(self, p: FallingChainParams) -> float:
         return CONTACT_FRACTION * _shortest_period(p) / STEPS_PER_TAU
