@@ -16,6 +16,7 @@ pyramid_moments``), and whose vertices MuJoCo stores in float32.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -430,6 +431,14 @@ class Inertia(System):
     )
     #: the report's sweep: the composite's principal angle and moments against the box's turn
     report_sweep = ("box_angle", -0.6, 0.6, 13)
+
+    def convergence_at(self, p: InertiaParams) -> Convergence:
+        """Rungs at whole counts m, 2m, 4m, 8m, m = max(16, floor(n/16)) (16 to 128 at the
+        default 256): n/16 of a seeded 725 facets is 45.3 (the mesh built int() of it while
+        the fit was told 45.3) and of 21 facets 1.3, a mesh that does not compile."""
+        m = max(16, int(p.cone_facets) // 16)
+        factors = tuple(k * m / p.cone_facets for k in (1, 2, 4, 8))
+        return dataclasses.replace(self.convergence, factors=factors)
 
     def edit(self, spec: mujoco.MjSpec, p: InertiaParams) -> None:
         for name in SOLIDS:
