@@ -35,6 +35,7 @@ centroid are the sharp plates'.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -302,6 +303,14 @@ class CathodeRayTube(System):
             plate.pos = [half, side * (p.plate_gap / 2 + thickness), 0.0]
         screen = spec.geom("screen")
         screen.pos = [_screen(p) + screen.size[0], 0.0, 0.0]
+
+    def convergence_at(self, p: CathodeRayParams) -> Convergence:
+        """Rungs at whole ratios m, 2m, 4m, 8m, m = max(2, floor(n/2)) (2 to 16 at the
+        default 4): half of a seeded 7 is 3.5, whose fringes' ends fall off the step grid
+        (the ratio must be whole)."""
+        m = max(2, int(p.fringe_ratio) // 2)
+        factors = tuple(k * m / p.fringe_ratio for k in (1, 2, 4, 8))
+        return dataclasses.replace(self.convergence, factors=factors)
 
     def timestep(self, p: CathodeRayParams) -> float:
         return _fringe(p) / (STEPS_PER_FRINGE * _speed(p))

@@ -31,6 +31,7 @@ w_n h = 2 sin((2n - 1) pi/(4N)).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -324,6 +325,14 @@ class BarWaves(System):
                 objtype=mujoco.mjtObj.mjOBJ_JOINT,
                 objname=f"u_{joint}",
             )
+
+    def convergence_at(self, p: BarWavesParams) -> Convergence:
+        """Rungs at whole counts m, 2m, 4m, m = floor(N/2) (N/2, N, 2N at an even N): half
+        of a seeded 255 lumps is 127.5, which the model built as 127 while the fit was told
+        127.5 (orders -3.41 and -3.60 against -2 at two seeded points)."""
+        m = int(p.lumps) // 2
+        factors = tuple(k * m / p.lumps for k in (1, 2, 4))
+        return dataclasses.replace(self.convergence, factors=factors)
 
     def timestep(self, p: BarWavesParams) -> float:
         return 1.0 / _rates(p)[0]
