@@ -658,10 +658,14 @@ def convergence_ladder(
                 "(RK4's error reaches the motion's size there)"
             )
         with lab_hook(system, "timestep"):
-            step, own_length = system.timestep(p), system.duration(p)
+            step = system.timestep(p)
     for factor in study.factors:
         if study.parameter is None:
-            point, dt, length = p, step * factor, own_length
+            # each rung pads its run at its own step (System.duration_for), as a run
+            # asked at that step would: a reading a few steps past an event needs them
+            point, dt = p, step * factor
+            with lab_hook(system, "duration"):
+                length = system.duration_for(p, dt)
             scales.append(dt)
         else:
             value = _rung_value(system, study.parameter, getattr(p, study.parameter) * factor)
