@@ -2,16 +2,17 @@
 
 ``dynlab validate`` runs each study at the defaults only. Here each system's study runs at
 the first two seeded random points (tests/sampling.py: random_points of 4 at seeds 0, 1,
-...) that its run accepts, and its observed order must be the expected one within the
-study's own slack (labs/engine/compare.py: ORDER_SLACK), or the study is refused at that
-point (InputError, exit 2) with a reason naming a parameter
-(:meth:`labs.engine.system.System.convergence_at`). A point the run refuses is skipped
-over, not counted: the range tests (tests/test_ranges.py) judge those.
+...) that its run accepts and its lab does not refuse the study at
+(:meth:`labs.engine.system.System.convergence_at`); its observed order must be the
+expected one within the study's own slack (labs/engine/compare.py: ORDER_SLACK), or the
+ladder is refused (InputError, exit 2: the budget, a rung's check) with a reason naming a
+parameter. A point the run refuses is skipped over, not counted: the range tests
+(tests/test_ranges.py) judge those.
 
-The registry-wide cases are ``slow`` (about 10 minutes of CPU here): run them with
+The registry-wide cases are ``slow`` (21 min with ``-n 2`` at load 11-16): run them with
 ``pytest -m slow tests/test_convergence_points.py``. The failures they found and that are
 not yet fixed are strict xfails (STUDY_FAILING), each with what was measured, so that the
-list must shrink when one is fixed. The fast tests pin the two studies fixed here.
+list must shrink when one is fixed. The fast tests pin the studies fixed here.
 """
 
 from __future__ import annotations
@@ -79,13 +80,15 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
 
 @functools.cache
 def study_points(name: str) -> tuple[tuple[tuple[str, float], ...], ...]:
-    """The first POINTS seeded random points of ``name`` that its run accepts."""
+    """The first POINTS seeded random points of ``name`` that its run accepts and whose
+    study the lab does not refuse (:meth:`System.convergence_at`: gyrocompass_scaled's
+    first two accepted points are beyond its first-order distortion)."""
     system = load_registry().get(name)
     found = []
     for seed in range(SEEDS):
         for values in random_points(system, 4, seed=seed):
             try:
-                system.params(values)
+                system.convergence_at(system.params(values))
             except InputError:
                 continue
             found.append(tuple(values.items()))
