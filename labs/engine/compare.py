@@ -20,10 +20,10 @@ import numpy as np
 
 from labs.engine import budget, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
-from labs.engine.errors import DynlabError, MeasurementFailed
+from labs.engine.errors import DynlabError, InputError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
 from labs.engine.simulate import Trajectory, simulate
-from labs.engine.system import System
+from labs.engine.system import Convergence, System
 
 Progress = Callable[[str], None] | None
 
@@ -630,6 +630,8 @@ class Ladder:
     quantity: Any
     rungs: list[_Prepared]
     scales: list[float]
+    #: the study at the ladder's point (:meth:`System.convergence_at`); None: the system's
+    study: Convergence | None = None
 
 
 def convergence_ladder(
@@ -644,7 +646,7 @@ def convergence_ladder(
     ladder)."""
     with lab_hook(system, "check"), one_blas_thread():
         p = system.params(values)
-    study = system.convergence
+        study = system.convergence_at(p)
     quantity = system.quantity(study.quantity)
     scales: list[float] = []
     cache = cache or _ModelCache()
@@ -655,17 +657,23 @@ def convergence_ladder(
                 f"{system.name}: a convergence factor above {budget.COARSEST_FACTOR:.3g} "
                 "(RK4's error reaches the motion's size there)"
             )
-        step, own_length = system.timestep(p), system.duration(p)
+        with lab_hook(system, "timestep"):
+            step = system.timestep(p)
     for factor in study.factors:
         if study.parameter is None:
-            point, dt, length = p, step * factor, own_length
+            # each rung pads its run at its own step (System.duration_for), as a run
+            # asked at that step would: a reading a few steps past an event needs them
+            point, dt = p, step * factor
+            with lab_hook(system, "duration"):
+                length = system.duration_for(p, dt)
             scales.append(dt)
         else:
-            value = getattr(p, study.parameter) * factor
+            value = _rung_value(system, study.parameter, getattr(p, study.parameter) * factor)
             point = dataclasses.replace(p, **{study.parameter: value})
             with lab_hook(system, "check"), one_blas_thread():
                 system.check(point)
-            dt, length = system.timestep(point), system.duration(point)
+            with lab_hook(system, "timestep"):
+                dt, length = system.timestep(point), system.duration(point)
             scales.append(value)
         pt = _prepare(system, point, integrator, dt, length, cache, own=True)
         cases = system.study_cases(point)
@@ -675,7 +683,22 @@ def convergence_ladder(
             pt = dataclasses.replace(pt, states=pt.states[cases])
         check_points(system, [pt], {})
         rungs.append(pt)
-    return Ladder(system, quantity, rungs, scales)
+    return Ladder(system, quantity, rungs, scales, study)
+
+
+def _rung_value(system: System, name: str, value: float) -> float:
+    """A rung's value of the parameter the study scales; a count (``integer=True``) must
+    be a whole number there (to 1e-9 of itself, rounded to it): a lab reading int() of
+    1.25 links would run another rung than the one the fit is told of."""
+    parameter = next(q for q in system.parameters() if q.name == name)
+    if not getattr(parameter, "integer", False):
+        return value
+    if abs(value - round(value)) > 1e-9 * abs(value):
+        raise InputError(
+            f"{system.name}: the convergence study's rung at {name} = {value:g} is not a "
+            f"whole number; choose {name} so that every rung of the study is one"
+        )
+    return float(round(value))
 
 
 def rung_error(ladder: Ladder, index: int) -> float:
@@ -693,7 +716,7 @@ def rung_error(ladder: Ladder, index: int) -> float:
 
 def convergence_result(ladder: Ladder, errors: Sequence[float]) -> ConvergenceResult:
     """The study's observed log-log order from the errors of every rung."""
-    study = ladder.system.convergence
+    study = ladder.study or ladder.system.convergence
     order = observed_order(ladder.scales, errors)
     return ConvergenceResult(
         quantity=ladder.quantity.name,
