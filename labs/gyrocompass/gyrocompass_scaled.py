@@ -360,8 +360,8 @@ class ScaledGyrocompass(System):
         Quantity(
             "full_scale_period",
             "s",
-            "the prototype's period from the models' corrected "
-            "Pi_T (mean of the three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
+            "the prototype's period from the models' corrected $\\Pi_T$ (mean of the "
+            "three), $T = \\Pi_T / \\sqrt{m g l \\Omega_E \\cos\\lambda / H}$",
             "relative",
             lambda p, dt: _mean_tolerance(p, dt),
             _MEAN_REASON,
@@ -390,7 +390,7 @@ class ScaledGyrocompass(System):
         Quantity(
             "raw_spread",
             "1",
-            "(max - min)/mean of the raw Pi_T: the distortion",
+            "(max - min)/mean of the raw $\\Pi_T$: the distortion",
             "absolute",
             lambda p, dt: _spread_tolerance(p, dt),
             "informational: the distortion, the raw $\\Pi_T$'s gap to exact similarity; its "
