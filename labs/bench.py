@@ -277,6 +277,8 @@ def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dic
     same = same_physics(system, point)
     if spec is not None:
         same = same and _saved(spec.compile()) == _saved(point.model)
+    row["system"] = system.name
+    row["family"] = family_of(system)
     row["same_physics"] = same
     row["simulation_s"] = statistics.median(simulated)
     row["simulation_ratio"] = statistics.median(ratios) if ratios else math.inf

@@ -90,15 +90,23 @@ def _count(value: float) -> str:
     return str(int(value))
 
 
-def _table(rows: list[list[str]], header: list[str], *, wrap: Sequence[int] = ()) -> str:
+def _table(
+    rows: list[list[str]],
+    header: list[str],
+    *,
+    wrap: Sequence[int] = (),
+    whole_words: bool = False,
+) -> str:
     """Columns padded to their widest cell. ``wrap``: the indices of free-text columns whose
     cells are wrapped so that the table fits :func:`_width` where it can. When the last
     column is wrapped and would be left under :data:`NARROWEST` characters, its text goes
-    on indented lines under each row instead."""
+    on indented lines under each row instead. ``whole_words``: a wrapped cell is broken
+    between words only (a name such as ``masses_on_spinning_rod`` stays whole, and the
+    column is as wide as its longest word if the room is narrower)."""
     last = len(header) - 1
     if last in wrap and _room(rows, header, wrap)[last] < NARROWEST:
         return _table_with_text_below(rows, header, [i for i in wrap if i != last])
-    groups = _wrapped_rows(rows, header, wrap) if wrap else [[r] for r in rows]
+    groups = _wrapped_rows(rows, header, wrap, whole_words) if wrap else [[r] for r in rows]
     return "\n".join(line for group in _table_lines(groups, header) for line in group)
 
 
@@ -152,14 +160,16 @@ def _room(rows: list[list[str]], header: list[str], columns: Sequence[int]) -> d
 
 
 def _wrapped_rows(
-    rows: list[list[str]], header: list[str], columns: Sequence[int]
+    rows: list[list[str]], header: list[str], columns: Sequence[int], whole_words: bool = False
 ) -> list[list[list[str]]]:
     """Each row with the cells of ``columns`` wrapped, each to its :func:`_room` (at least 12
-    characters), as a group: the row, then continuation rows with the other cells blank."""
+    characters), as a group: the row, then continuation rows with the other cells blank.
+    ``whole_words``: broken between words only (:func:`_table`)."""
     limit = {i: max(12, len(header[i]), r) for i, r in _room(rows, header, columns).items()}
+    breaks = {"break_long_words": False, "break_on_hyphens": False} if whole_words else {}
     groups: list[list[list[str]]] = []
     for row in rows:
-        pieces = {i: textwrap.wrap(str(row[i]), limit[i]) or [""] for i in columns}
+        pieces = {i: textwrap.wrap(str(row[i]), limit[i], **breaks) or [""] for i in columns}
         groups.append(
             [
                 [
@@ -968,7 +978,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         textwrap.fill(
             f"CPU ms of this process, every rollout on one thread, median of at least "
             f"{args.repeat} interleaved turns (more for a short case, {args.min_seconds:g} s "
-            "of CPU a side); own: engine minus rollout; ratio: engine/rollout, the median of "
+            "of CPU a side); own: the engine's CPU minus rollout's; ratio: engine/rollout, the median of "
             "the turns' ratios, turns: their smallest and largest; sim: the engine's "
             "simulation alone (rollout, records, checks; no measurement) over rollout; "
             "the engine keeps compiled models and scratch MjData between runs: cold: a "
@@ -983,7 +993,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     r["case"],
                     str(r["steps"]),
                     f"{r['rollout_s'] * 1e3:.1f}",
-                    f"{r['engine_s'] * 1e3:.1f}",
                     f"{r['overhead_s'] * 1e3:.1f}",
                     f"{r['ratio']:.3f}",
                     f"{r['ratio_min']:.2f}-{r['ratio_max']:.2f}",
@@ -992,8 +1001,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 ]
                 for r in rows
             ],
-            ["case", "steps", "rollout", "engine", "own", "ratio", "turns", "sim", "cold"],
+            # the engine's ms (rollout + own; --json: engine_s) is left out, so that the
+            # case's words fit 80 columns unbroken
+            ["case", "steps", "rollout", "own", "ratio", "turns", "sim", "cold"],
             wrap=[0],
+            whole_words=True,
         )
     )
     for r in rows:

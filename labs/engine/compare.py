@@ -519,7 +519,43 @@ def one_blas_thread() -> Any:
     against 440-535 ms. MuJoCo uses no BLAS."""
     import sys
 
-    return _blas_threads("scipy.linalg" in sys.modules).limit(limits=1, user_api="blas")
+    return _BlasLimit(_blas_libraries("scipy.linalg" in sys.modules))
+
+
+@functools.cache
+def _blas_libraries(scipy_loaded: bool) -> tuple[Any, ...]:
+    """The BLAS libraries' controllers of :func:`_blas_threads` (user_api "blas")."""
+    return tuple(
+        lib for lib in _blas_threads(scipy_loaded).lib_controllers if lib.user_api == "blas"
+    )
+
+
+class _BlasLimit:
+    """Every BLAS library on one thread from construction until :meth:`restore_original_limits`
+    (or the end of a ``with`` block): threadpoolctl's own per-library calls (2-3 us each),
+    without its limiter's bookkeeping, which cost 54 us a block (two blocks a run: a tenth
+    of a 116-step run's rollout)."""
+
+    def __init__(self, libraries: tuple[Any, ...]) -> None:
+        self._original = []
+        for lib in libraries:
+            threads = lib.get_num_threads()
+            if threads != 1:
+                lib.set_num_threads(1)
+                if threads is not None:  # None: the library cannot say (nothing to restore)
+                    self._original.append((lib, threads))
+
+    def __enter__(self) -> _BlasLimit:
+        return self
+
+    def __exit__(self, *_: Any) -> None:
+        self.restore_original_limits()
+
+    def restore_original_limits(self) -> None:
+        """The thread counts each library had before the limit."""
+        original, self._original = self._original, []
+        for lib, threads in reversed(original):
+            lib.set_num_threads(threads)
 
 
 def run_result(

@@ -41,6 +41,7 @@ _models: OrderedDict[Hashable, Any] = OrderedDict()
 _models_lock = threading.Lock()
 _local = threading.local()
 _sizes_of: Callable[[Any], tuple[int, ...]] | None = None
+_sizes_by_model: dict[int, tuple[Any, tuple[int, ...]]] = {}
 
 
 def compiled(key: Hashable, build: Callable[[], Any]) -> Any:
@@ -60,12 +61,20 @@ def compiled(key: Hashable, build: Callable[[], Any]) -> Any:
 
 def sizes(model: Any) -> tuple[int, ...]:
     """Every size of ``model`` (its integer ``n...`` fields: an ``MjData`` of these sizes
-    serves it)."""
+    serves it), read once a model object (11 us; a model's sizes never change), for the
+    last :data:`MODELS` models asked (each held, so that its ``id`` is not reused)."""
     global _sizes_of
+    held = _sizes_by_model.get(id(model))
+    if held is not None and held[0] is model:
+        return held[1]
     if _sizes_of is None:
         names = [a for a in dir(model) if a.startswith("n") and isinstance(getattr(model, a), int)]
-        _sizes_of = operator.attrgetter(*names)  # one C call for the 99 sizes: 3 us
-    return _sizes_of(model)
+        _sizes_of = operator.attrgetter(*names)  # one call for the 99 sizes
+    found = _sizes_of(model)
+    if len(_sizes_by_model) >= MODELS:
+        _sizes_by_model.clear()
+    _sizes_by_model[id(model)] = (model, found)
+    return found
 
 
 def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
@@ -97,5 +106,6 @@ def clear(*, data: bool = True) -> None:
     the process's state before its first run."""
     with _models_lock:
         _models.clear()
+    _sizes_by_model.clear()
     if data:
         _local.datas = OrderedDict()

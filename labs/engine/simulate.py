@@ -28,6 +28,7 @@ it after each block), so that its reader holds one block of the record, not all 
 from __future__ import annotations
 
 import contextlib
+import math
 import mmap
 import os
 import re
@@ -353,12 +354,20 @@ def _check_rows(
     the time ``start``) whose time did not advance by one step a row, or not finite;
     read :data:`CHECK_ROWS` rows at a time (the check's temporaries had been those of
     every row at once: 56 B a step of a top's record, beside its 184)."""
-    last = start + model.opt.timestep * nstep
+    timestep = model.opt.timestep
+    last = start + timestep * nstep
+    slack = 1e-9 * max(1.0, last)
     for offset in range(0, rows.shape[0], CHECK_ROWS):
         block = rows[offset : offset + CHECK_ROWS]
         at = first + offset
-        expected = start + model.opt.timestep * np.arange(at, at + block.shape[0])
-        stalled = np.flatnonzero(np.abs(block[:, 0] - expected) > 1e-9 * max(1.0, last))
+        expected = start + timestep * np.arange(at, at + block.shape[0])
+        gap = np.abs(block[:, 0] - expected)
+        # the sum of the block is finite exactly when every value is (a NaN or an infinity
+        # carries into it; finite values could overflow it only past 1e300, no physics'
+        # state): one pass and no temporaries, where isfinite made a flag per value
+        if gap.max() <= slack and math.isfinite(block.sum()):
+            continue
+        stalled = np.flatnonzero(~(gap <= slack))
         if stalled.size or not np.all(np.isfinite(block)):
             when = expected[stalled[0]] if stalled.size else float("nan")
             raise SimulationFailed(

@@ -18,11 +18,14 @@ writes into an ``MjData``: ``data.joint('pivot').qpos = ...``), :meth:`System.co
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import operator
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
+from labs.engine import tolerance as _tolerance
 from labs.engine.errors import InputError
 from labs.engine.integrators import INTEGRATORS as INTEGRATORS  # re-exported: its old home
 
@@ -138,9 +141,23 @@ class Quantity:
         return float(raw) if self.presented is None else float(self.presented(params, raw))
 
     def tolerance_at(self, params: Any, timestep: float) -> float:
-        if callable(self.tolerance):
-            return float(self.tolerance(params, timestep))
-        return float(self.tolerance)
+        """The tolerance at ``params`` and ``timestep`` over the run being judged
+        (:func:`labs.engine.tolerance.run_length`). A tolerance function is a closed form
+        of those alone, so its value is kept per point (:data:`TOLERANCES` kept): a run
+        asks it for the comparison and for its accuracy target, a validation again for
+        its planning and its ladder, and some cost (the inertia lab's composite body's
+        closed form, evaluated for three of its tolerances: 0.22 ms a run)."""
+        if not callable(self.tolerance):
+            return float(self.tolerance)
+        key = (id(self), params, timestep, _tolerance.current_run_length())
+        kept = _TOLERANCES.get(key)
+        if kept is not None and kept[0] is self:
+            return kept[1]
+        value = float(self.tolerance(params, timestep))
+        if len(_TOLERANCES) >= TOLERANCES:
+            _TOLERANCES.clear()
+        _TOLERANCES[key] = (self, value)
+        return value
 
     def error(self, simulated: float, predicted: float) -> float:
         if self.error_kind == "relative":
@@ -434,23 +451,18 @@ class System:
     # ---- parameters ----------------------------------------------------------------------
     @classmethod
     def parameters(cls) -> tuple[Parameter, ...]:
-        return tuple(
-            Parameter(
-                name=f.name,
-                unit=f.metadata["unit"],
-                default=f.default,
-                min=f.metadata["min"],
-                max=f.metadata["max"],
-                description=f.metadata["description"],
-                integer=bool(f.metadata.get("integer", False)),
-            )
-            for f in dataclasses.fields(cls.Params)
-        )
+        return _parameters(cls.Params)
 
     def params(self, values: Mapping[str, float] | None = None) -> Any:
-        """The ``Params`` with ``values`` over the defaults, each checked against its range."""
+        """The ``Params`` with ``values`` over the defaults, each checked against its range.
+
+        :meth:`check` is a function of the frozen ``Params`` alone: a point it accepted is
+        not checked again in this process (:data:`CHECKED` points a system; a validation
+        checks its default point for the run and for the ladder, ``dynlab bench`` on every
+        turn; ``bicycle_free_runs``' check evaluates the lean at 4001 times). A refusal is
+        never kept: it is raised again each time."""
         values = dict(values or {})
-        declared = {p.name: p for p in self.parameters()}
+        declared = {p.name: p for p in self.parameters()} if values else {}
         for name, value in values.items():
             if name not in declared:
                 raise InputError(
@@ -468,20 +480,57 @@ class System:
             if spec.integer and not float(value).is_integer():
                 raise InputError(f"{name} must be a whole number, got {value:g}")
         p = self.Params(**{k: float(v) for k, v in values.items()})
-        self.check(p)
+        checked = self.__dict__.setdefault("_checked", {})
+        if p not in checked:
+            self.check(p)
+            checked[p] = None
+            if len(checked) > CHECKED:
+                checked.clear()
         return p
 
     def model_key(self, p: Any) -> tuple[float, ...]:
         """The values of the parameters that reach the model (not declared ``state``)."""
-        return tuple(
-            getattr(p, f.name) for f in dataclasses.fields(p) if not f.metadata.get("state", False)
-        )
+        return _model_fields(type(p))(p)
 
     def quantity(self, name: str) -> Quantity:
         for q in self.quantities:
             if q.name == name:
                 return q
         raise KeyError(name)
+
+
+#: parameter points a system keeps as checked (:meth:`System.params`)
+CHECKED = 256
+#: tolerances kept, by quantity, point, step and run length (:meth:`Quantity.tolerance_at`)
+TOLERANCES = 4096
+_TOLERANCES: dict[tuple, tuple[Quantity, float]] = {}
+
+
+@functools.cache
+def _parameters(params: type) -> tuple[Parameter, ...]:
+    """The declared parameters of a ``Params`` dataclass (made once a class: 37 us)."""
+    return tuple(
+        Parameter(
+            name=f.name,
+            unit=f.metadata["unit"],
+            default=f.default,
+            min=f.metadata["min"],
+            max=f.metadata["max"],
+            description=f.metadata["description"],
+            integer=bool(f.metadata.get("integer", False)),
+        )
+        for f in dataclasses.fields(params)
+    )
+
+
+@functools.cache
+def _model_fields(params: type) -> Callable[[Any], tuple[float, ...]]:
+    """A getter of the values of ``params``' fields that reach the model, as a tuple."""
+    names = [f.name for f in dataclasses.fields(params) if not f.metadata.get("state", False)]
+    if not names:
+        return lambda _p: ()
+    getter = operator.attrgetter(*names)
+    return (lambda p: (getter(p),)) if len(names) == 1 else getter
 
 
 class Registry:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import functools
 import math
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -86,10 +87,21 @@ def run_length(duration: float | None) -> Iterator[None]:
         _RUN_LENGTH.reset(token)
 
 
+def current_run_length() -> float | None:
+    """The run length :func:`run_length` set (s), or None: the lab's own."""
+    return _RUN_LENGTH.get()
+
+
 def _system_of(p: Any) -> Any:
+    return _system_of_params(type(p))
+
+
+@functools.cache
+def _system_of_params(params: type) -> Any:
+    """The registered system whose ``Params`` is ``params`` (found once a class)."""
     from labs.engine.system import REGISTRY
 
-    (system,) = (s for s in REGISTRY if s.Params is type(p))
+    (system,) = (s for s in REGISTRY if s.Params is params)
     return system
 
 
