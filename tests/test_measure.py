@@ -43,6 +43,30 @@ def test_hermite_crossings_are_fourth_order_and_linear_second_order():
     assert errors_h[-1] < 1e-6
 
 
+def test_a_few_roots_found_one_at_a_time_are_the_vectorized_loops_bits(monkeypatch):
+    """The scalar path of the crossings' Newton loop (measure.SCALAR_ROOTS roots or fewer)
+    does the vectorized loop's operations in its order: the same bits, on brackets of
+    every scale, up and down, and with flat slopes (where Newton stops at once)."""
+    rng = np.random.default_rng(1)
+    for trial in range(2000):
+        n = int(rng.integers(1, measure.SCALAR_ROOTS + 1))
+        y0 = -rng.random(n) * 10 ** rng.uniform(-12, 1, n)
+        y1 = rng.random(n) * 10 ** rng.uniform(-12, 1, n)
+        if trial % 2:
+            y0, y1 = -y0, -y1
+        d0 = rng.normal(size=n) * 10 ** rng.uniform(-3, 3, n)
+        d1 = rng.normal(size=n) * 10 ** rng.uniform(-3, 3, n)
+        if trial % 7 == 0:
+            d0[:], d1[:] = 0.0, 0.0
+        h = np.full(n, 10 ** rng.uniform(-5, -1))
+        scalar = measure._hermite_root(y0, y1, d0, d1, h)
+        monkeypatch.setattr(measure, "SCALAR_ROOTS", -1)
+        vectorized = measure._hermite_root(y0, y1, d0, d1, h)
+        monkeypatch.undo()
+        assert np.array_equal(scalar, vectorized), trial
+        assert np.all((scalar >= 0) & (scalar <= 1))
+
+
 def test_crossing_directions():
     t, x, v = sampled(1.0, 0.01, 30.0, phase=0.0)
     up = measure.crossings(t, x, v, direction=+1)

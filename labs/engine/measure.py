@@ -22,7 +22,17 @@ def _hermite_root(
 ) -> np.ndarray:
     """The roots in [0, 1] of cubic Hermite interpolants (values y, slopes d, steps h),
     one per element: Newton's method from the linear guess, safeguarded by the bracket,
-    run on every element at once, each stopping as it would alone."""
+    run on every element at once, each stopping as it would alone. A few elements (up to
+    :data:`SCALAR_ROOTS`: an arrival, a handful of crossings) go through
+    :func:`_hermite_root_scalar`, the same operations on Python floats, the same bits."""
+    if y0.size <= SCALAR_ROOTS:
+        return np.array(
+            [
+                _hermite_root_scalar(*args)
+                for args in zip(y0.tolist(), y1.tolist(), d0.tolist(), d1.tolist(), h.tolist())
+            ],
+            dtype=float,
+        )
     # p(s) = h00 y0 + h10 h d0 + h01 y1 + h11 h d1, s in [0, 1]
     a = 2 * y0 - 2 * y1 + h * d0 + h * d1
     b = -3 * y0 + 3 * y1 - 2 * h * d0 - h * d1
@@ -40,6 +50,36 @@ def _hermite_root(
         s = np.where(active, s_new, s)
         active &= ~(np.abs(step) < 1e-15)
         if not active.any():
+            break
+    return s
+
+
+#: roots :func:`_hermite_root` finds one at a time in Python floats: each array operation
+#: of its vectorized loop costs about 1 us however few the elements, some 80 a root, where
+#: the scalar loop costs 3-5 us a root
+SCALAR_ROOTS = 16
+
+
+def _hermite_root_scalar(y0: float, y1: float, d0: float, d1: float, h: float) -> float:
+    """:func:`_hermite_root` of one element: its operations, in its order, on floats
+    (IEEE double either way, so the same bits), the loop left where the element's own
+    ``active`` flag would drop."""
+    a = 2 * y0 - 2 * y1 + h * d0 + h * d1
+    b = -3 * y0 + 3 * y1 - 2 * h * d0 - h * d1
+    c = h * d0
+    d = y0
+    s = y0 / (y0 - y1)
+    for _ in range(20):
+        value = ((a * s + b) * s + c) * s + d
+        slope = (3 * a * s + 2 * b) * s + c
+        if not slope != 0:
+            break
+        step = value / slope
+        s_new = s - step
+        if not (s_new >= 0.0 and s_new <= 1.0):
+            break
+        s = s_new
+        if abs(step) < 1e-15:
             break
     return s
 
