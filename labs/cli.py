@@ -978,8 +978,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         textwrap.fill(
             f"CPU ms of this process, every rollout on one thread, median of at least "
             f"{args.repeat} interleaved turns (more for a short case, {args.min_seconds:g} s "
-            "of CPU a side); own: the engine's CPU minus rollout's; ratio: engine/rollout, the median of "
-            "the turns' ratios, turns: their smallest and largest; sim: the engine's "
+            "of CPU a side); own: the engine's CPU minus rollout's; ratio: engine/rollout, "
+            "the median of the turns' ratios, turns: their smallest and largest; sim: the engine's "
             "simulation alone (rollout, records, checks; no measurement) over rollout; "
             "the engine keeps compiled models and scratch MjData between runs: cold: a "
             "run after forgetting them (a process's first run) over rollout",

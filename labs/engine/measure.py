@@ -29,7 +29,9 @@ def _hermite_root(
         return np.array(
             [
                 _hermite_root_scalar(*args)
-                for args in zip(y0.tolist(), y1.tolist(), d0.tolist(), d1.tolist(), h.tolist())
+                for args in zip(
+                    y0.tolist(), y1.tolist(), d0.tolist(), d1.tolist(), h.tolist(), strict=True
+                )
             ],
             dtype=float,
         )

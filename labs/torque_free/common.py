@@ -39,10 +39,11 @@ def _edit_inertia(spec: mujoco.MjSpec, inertia: tuple[float, float, float]) -> N
     spec.geom("shape").size = _ellipsoid_semi_axes(inertia, float(body.mass))
 
 
-def _momentum_world(traj: Trajectory, inertia: np.ndarray) -> np.ndarray:
-    """H in space (n, 3): sum_i I_i w_i e_i, e_i the body axes from the axis sensors."""
-    w = traj.sensor("omega_body")
-    axes = [traj.sensor(f"axis{i}") for i in (1, 2, 3)]
+def _momentum_world(traj: Trajectory, inertia: np.ndarray, rows: int | None = None) -> np.ndarray:
+    """H in space (n, 3): sum_i I_i w_i e_i, e_i the body axes from the axis sensors;
+    ``rows``: of the first samples only (each row the same numbers as in the whole)."""
+    w = traj.sensor("omega_body")[:rows]
+    axes = [traj.sensor(f"axis{i}")[:rows] for i in (1, 2, 3)]
     return sum(inertia[i] * w[:, i : i + 1] * axes[i] for i in range(3))
 
 

@@ -392,7 +392,7 @@ class TorqueFreeAsymmetric(System):
         period = measure.period(measure.crossings(flip.time, w[:, 1], w2_rate), per_crossing=0.5)
         deviations = []
         for traj, axis in ((largest, "axis3"), (smallest, "axis1")):
-            momentum = _momentum_world(traj, inertia)[0]
+            momentum = _momentum_world(traj, inertia, rows=1)[0]
             _, peaks = extrema(traj.time, _angle_between(traj.sensor(axis), momentum))
             deviations.append(float(np.mean(peaks)))
         drifts = np.array([_invariant_drifts(tr, inertia) for tr in trajectories])

@@ -431,7 +431,7 @@ class TorqueFreeSymmetric(System):
         inertia = np.array([p.inertia_transverse, p.inertia_transverse, p.inertia_axial])
         w_body = traj.sensor("omega_body")
         axis = traj.sensor("axis3")
-        momentum = _momentum_world(traj, inertia)[0]
+        momentum = _momentum_world(traj, inertia, rows=1)[0]
         energy_drift, momentum_drift = _invariant_drifts(traj, inertia)
         # the axis turns about H: its azimuth about H's direction (+z at the start)
         unit = momentum / np.linalg.norm(momentum)
