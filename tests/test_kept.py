@@ -81,3 +81,26 @@ def test_the_kept_models_are_bounded(monkeypatch):
     assert kept.compiled(("test", 0), lambda: "compiled again") == "compiled again"
     assert kept.compiled(("test", 2), lambda: "never") == "model 2"
     kept.clear()
+
+
+def test_a_copy_at_another_step_is_kept_and_bounded(registry, monkeypatch):
+    """A kept model's copy at another step (a sweep's point, a ladder's rung) is made once
+    and given again; the copies are bounded by their bytes, the oldest dropped."""
+    model = build_model(registry.get("simple_pendulum"), registry.get("simple_pendulum").params())
+    made = []
+
+    def copy_at(dt: float):
+        copied = mujoco.MjModel.__copy__(model)
+        copied.opt.timestep = dt
+        made.append(dt)
+        return copied
+
+    kept.clear()
+    first = kept.at_step(model, 1e-3, lambda: copy_at(1e-3))
+    assert kept.at_step(model, 1e-3, lambda: copy_at(1e-3)) is first
+    assert first is not model and first.opt.timestep == 1e-3 and made == [1e-3]
+    monkeypatch.setattr(kept, "COPY_BYTES", 1.5 * mujoco.mj_sizeModel(model))
+    kept.at_step(model, 2e-3, lambda: copy_at(2e-3))  # the first copy is dropped for it
+    assert kept.at_step(model, 1e-3, lambda: copy_at(1e-3)) is not first
+    assert made == [1e-3, 2e-3, 1e-3]
+    kept.clear()

@@ -179,6 +179,15 @@ class _Prepared:
         return system.default_accuracy(self.p) if self.own_target else self.accuracy
 
 
+def _copy_at(model: Any, dt: float) -> Any:
+    """A copy of ``model`` with its step set to ``dt`` (s)."""
+    import copy
+
+    copied = copy.copy(model)
+    copied.opt.timestep = check_positive("timestep", dt)
+    return copied
+
+
 class _ModelCache:
     """Compiled models of one batch by the parameters that reach them, and a scratch
     MjData for every model of the same sizes (for writing initial states).
@@ -197,8 +206,6 @@ class _ModelCache:
         self._file: str = ""
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
-        import copy
-
         from labs.engine import kept
 
         key = (system.model_key(p), integrator, dt)
@@ -215,8 +222,7 @@ class _ModelCache:
             if compiled.opt.timestep == dt:
                 model = compiled
             else:
-                model = copy.copy(compiled)
-                model.opt.timestep = check_positive("timestep", dt)
+                model = kept.at_step(compiled, dt, lambda: _copy_at(compiled, dt))
             self._models[key] = model
         return self._models[key]
 

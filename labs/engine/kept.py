@@ -42,6 +42,11 @@ _models_lock = threading.Lock()
 _local = threading.local()
 _sizes_of: Callable[[Any], tuple[int, ...]] | None = None
 _sizes_by_model: dict[int, tuple[Any, tuple[int, ...]]] = {}
+#: bytes of model copies at other steps kept (:func:`at_step`: a pendulum's is 0.2 MB, a
+#: 256-point amplitude sweep's 52 MB)
+COPY_BYTES = 64e6
+_copies: OrderedDict[tuple[int, float], tuple[Any, Any, int]] = OrderedDict()
+_copy_bytes = 0
 
 
 def compiled(key: Hashable, build: Callable[[], Any]) -> Any:
@@ -57,6 +62,32 @@ def compiled(key: Hashable, build: Callable[[], Any]) -> Any:
         while len(_models) > MODELS:
             _models.popitem(last=False)
     return model
+
+
+def at_step(model: Any, timestep: float, make: Callable[[], Any]) -> Any:
+    """The copy of the kept ``model`` at ``timestep``: ``make()``'s (a copy with its
+    ``opt.timestep`` set: 0.3-1.2 ms for the pendulum), then kept, the last
+    :data:`COPY_BYTES` of such copies (least recently used dropped). A sweep of the
+    amplitude gives each point its own step, and so its own copy; a convergence ladder its
+    rungs'. Nothing writes into a kept copy, as into a kept compile."""
+    import mujoco
+
+    global _copy_bytes
+    key = (id(model), timestep)
+    with _models_lock:
+        held = _copies.get(key)
+        if held is not None and held[0] is model:
+            _copies.move_to_end(key)
+            return held[1]
+    made = make()
+    size = int(mujoco.mj_sizeModel(made))
+    with _models_lock:
+        if key not in _copies:
+            _copies[key] = (model, made, size)
+            _copy_bytes += size
+        while _copy_bytes > COPY_BYTES and _copies:
+            _copy_bytes -= _copies.popitem(last=False)[1][2]
+    return made
 
 
 def sizes(model: Any) -> tuple[int, ...]:
@@ -104,8 +135,11 @@ def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
 def clear(*, data: bool = True) -> None:
     """Forget every kept model and (unless ``data`` is False) this thread's scratch data:
     the process's state before its first run."""
+    global _copy_bytes
     with _models_lock:
         _models.clear()
+        _copies.clear()
+        _copy_bytes = 0
     _sizes_by_model.clear()
     if data:
         _local.datas = OrderedDict()

@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
@@ -48,10 +49,12 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
     return SAFETY * phase + decay + FLOOR
 
 
+@functools.lru_cache(maxsize=4096)
 def simple_timestep(p: SimpleParams, accuracy: float) -> float:
     """The step at which the estimated period error, phase + decay
     (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate
-    grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period."""
+    grows monotonically with h, as h^4 or h^5), at most 1/20 of the small-angle period.
+    A closed form of the point alone, kept per point (a search is 61 evaluations)."""
     period = theory.small_angle_period(p.length, p.g)
     terms = _simple_period_model(p)  # the step-free parts once, not at each of 60 halvings
     return step_meeting(lambda h: sum(terms(h)), accuracy, period * 1e-7, period / 20)
