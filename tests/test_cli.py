@@ -159,6 +159,8 @@ def test_bench_prints_ratios(dynlab, registry):
         assert 0 < low <= float(ratio) <= high and float(simulation) > 0 and float(cold) > 0
     assert sum(line.startswith("run, ") for line in lines) == len(timed) == 2
     assert any(line.startswith("4-point sweep of") for line in lines)  # the name may wrap
+    # ... between words only: a system's name stays whole
+    assert any("simple_pendulum" in line for line in lines)
     refused = dynlab("bench", "--family", "no_such_family")
     assert refused.code == 2 and "valid: accelerated_frames" in refused.stderr
 
