@@ -179,6 +179,15 @@ class _Prepared:
         return system.default_accuracy(self.p) if self.own_target else self.accuracy
 
 
+def _copy_at(model: Any, dt: float) -> Any:
+    """A copy of ``model`` with its step set to ``dt`` (s)."""
+    import copy
+
+    copied = copy.copy(model)
+    copied.opt.timestep = check_positive("timestep", dt)
+    return copied
+
+
 class _ModelCache:
     """Compiled models of one batch by the parameters that reach them, and a scratch
     MjData for every model of the same sizes (for writing initial states).
@@ -197,8 +206,6 @@ class _ModelCache:
         self._file: str = ""
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
-        import copy
-
         from labs.engine import kept
 
         key = (system.model_key(p), integrator, dt)
@@ -215,8 +222,7 @@ class _ModelCache:
             if compiled.opt.timestep == dt:
                 model = compiled
             else:
-                model = copy.copy(compiled)
-                model.opt.timestep = check_positive("timestep", dt)
+                model = kept.at_step(compiled, dt, lambda: _copy_at(compiled, dt))
             self._models[key] = model
         return self._models[key]
 
@@ -519,7 +525,43 @@ def one_blas_thread() -> Any:
     against 440-535 ms. MuJoCo uses no BLAS."""
     import sys
 
-    return _blas_threads("scipy.linalg" in sys.modules).limit(limits=1, user_api="blas")
+    return _BlasLimit(_blas_libraries("scipy.linalg" in sys.modules))
+
+
+@functools.cache
+def _blas_libraries(scipy_loaded: bool) -> tuple[Any, ...]:
+    """The BLAS libraries' controllers of :func:`_blas_threads` (user_api "blas")."""
+    return tuple(
+        lib for lib in _blas_threads(scipy_loaded).lib_controllers if lib.user_api == "blas"
+    )
+
+
+class _BlasLimit:
+    """Every BLAS library on one thread from construction until :meth:`restore_original_limits`
+    (or the end of a ``with`` block): threadpoolctl's own per-library calls (2-3 us each),
+    without its limiter's bookkeeping, which cost 54 us a block (two blocks a run: a tenth
+    of a 116-step run's rollout)."""
+
+    def __init__(self, libraries: tuple[Any, ...]) -> None:
+        self._original = []
+        for lib in libraries:
+            threads = lib.get_num_threads()
+            if threads != 1:
+                lib.set_num_threads(1)
+                if threads is not None:  # None: the library cannot say (nothing to restore)
+                    self._original.append((lib, threads))
+
+    def __enter__(self) -> _BlasLimit:
+        return self
+
+    def __exit__(self, *_: Any) -> None:
+        self.restore_original_limits()
+
+    def restore_original_limits(self) -> None:
+        """The thread counts each library had before the limit."""
+        original, self._original = self._original, []
+        for lib, threads in reversed(original):
+            lib.set_num_threads(threads)
 
 
 def run_result(
