@@ -255,6 +255,50 @@ def double_amplitude_shifts(
     return frequency, shape
 
 
+#: the combination tones (n1, n2) of the cubic terms off the two modes' own frequencies:
+#: each at n1 w1 + n2 w2, |n1| + |n2| = 3
+_DOUBLE_TONES = ((3, 0), (0, 3), (2, 1), (2, -1), (1, 2), (-1, 2))
+
+
+def double_combination_tones(
+    m1: float, m2: float, l1: float, l2: float, g: float, theta1: float, theta2: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The forced response of the double pendulum at the cubic terms' combination tones
+    off the modes' own frequencies, for a release at rest from (theta1, theta2) rad
+    (9.4, the harmonics of 7.10's Lindstedt method): frequencies W = |n1 w1 + n2 w2|
+    (rad/s, |n1| + |n2| = 3, six tones) and each tone's amplitude in theta1 and theta2
+    (rad, (6, 2), each tone as c cos(W t) from the release).
+
+    With the cubic force's component at the tone G_k = 2 <f_k cos(n1 phi1 + n2 phi2)> over
+    the torus (as :func:`double_amplitude_shifts`), mode k answers
+    eta_k = -G_k / (w_k^2 - W^2) cos(W t), and the angles are q = V eta. Near an internal
+    resonance (3 w1 = w2: the slow mode's third harmonic at the fast mode) the
+    denominator is small and the tone large: this is first-order, not valid at it."""
+    from scipy import linalg
+
+    mass, stiffness = double_mass_stiffness(m1, m2, l1, l2, g)
+    eigenvalues, vectors = linalg.eigh(stiffness, mass)
+    omega = np.sqrt(eigenvalues)
+    a = vectors.T @ mass @ np.array([theta1, theta2])
+    phases = 2 * np.pi * np.arange(_TORUS_POINTS) / _TORUS_POINTS
+    phi = np.stack(np.meshgrid(phases, phases, indexing="ij"))
+    eta = a[:, None, None] * np.cos(phi)
+    eta_rate = -(a * omega)[:, None, None] * np.sin(phi)
+    eta_acc = -(a * omega**2)[:, None, None] * np.cos(phi)
+    q, qd, qdd = (np.tensordot(vectors, x, axes=1) for x in (eta, eta_rate, eta_acc))
+    force = np.tensordot(vectors.T, _double_cubic_terms(m1, m2, l1, l2, g, q, qd, qdd), axes=1)
+    frequencies = np.empty(len(_DOUBLE_TONES))
+    columns = np.empty((len(_DOUBLE_TONES), 2))
+    for index, (n1, n2) in enumerate(_DOUBLE_TONES):
+        tone = n1 * omega[0] + n2 * omega[1]
+        component = (
+            2 * np.einsum("kab,ab->k", force, np.cos(n1 * phi[0] + n2 * phi[1])) / _TORUS_POINTS**2
+        )
+        frequencies[index] = abs(tone)
+        columns[index] = vectors @ (-component / (omega**2 - tone**2))
+    return frequencies, columns
+
+
 def double_energy(
     m1: float,
     m2: float,

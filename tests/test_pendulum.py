@@ -299,6 +299,70 @@ def test_double_pendulum_at_several_points(registry, values):
     assert_within_tolerance(compare.run(registry.get("double_pendulum"), values))
 
 
+#: random_points(double_pendulum, 4, seed=0)[1] (tests/sampling.py), at full precision:
+#: 3 w1 = 1.016 w2, the slow mode's third harmonic within a beat of the fast mode over
+#: the run (|3 w1 - w2| T = 3.7 rad). It failed the fast shape at 5.87e-6 against
+#: 2.05e-6, the tolerance counting the Lindstedt shift (4.1e-7) only
+NEAR_THIRD_HARMONIC = {
+    "upper_length": 2.3731071094168255,
+    "lower_length": 0.4183588774450918,
+    "upper_mass": 2.6516462970659638,
+    "lower_mass": 1.0073565464410625,
+    "g": 0.135694153739871,
+    "amplitude": 0.008818255637303828,
+    "large_amplitude": 1.2475885943012595,
+    "mode_amplitude": 0.01972100352830327,
+    "slow_periods": 12.209517338198784,
+}
+
+
+def test_double_pendulum_near_a_third_harmonic_resonance(registry):
+    # the point passes, and its shapes' errors are the amplitude's: they fall 4x when the
+    # release amplitude halves (5.874e-6 -> 1.477e-6) and the tolerances stay within
+    # SAFETY of them at both (the model predicts -5.80e-6 against -5.87e-6 measured)
+    system = registry.get("double_pendulum")
+    errors = []
+    for scale in (1.0, 0.5):
+        values = {**NEAR_THIRD_HARMONIC, "amplitude": scale * NEAR_THIRD_HARMONIC["amplitude"]}
+        result = compare.run(system, values)
+        assert_within_tolerance(result)
+        shapes = {q.name: q for q in result.quantities if q.name.endswith("_shape")}
+        for q in shapes.values():
+            assert q.tolerance < 10 * q.error, (q.name, q.error, q.tolerance)
+        errors.append(shapes["fast_mode_shape"].error)
+    assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.05)
+
+
+def test_double_pendulum_third_harmonic_against_an_integration():
+    # released at rest in the slow mode's shape at 0.02 rad (m1 = m2, l1 = l2): the exact
+    # equations' (DOP853, rtol 1e-12) component at three times the slow frequency, fitted
+    # over 40 periods with the slow and fast modes, against the closed-form tone in both
+    # angles: they agree to 2.2e-4 (its own remainder is of relative order A^2 = 4e-4)
+    m1, m2, l1, l2 = 1.0, 1.0, 1.0, 1.0
+    omegas, shapes = theory.double_normal_modes(m1, m2, l1, l2, G)
+    amplitude = 0.02
+    start = (amplitude, amplitude * shapes[1, 0])
+    frequencies, tones = theory.double_combination_tones(m1, m2, l1, l2, G, *start)
+    frequency, _ = theory.double_amplitude_shifts(m1, m2, l1, l2, G, *start)
+    slow = omegas[0] * (1 + frequency[0])
+    t = np.linspace(0, 40 * 2 * math.pi / omegas[0], 20001)
+    solution = integrate.solve_ivp(
+        _double_equations(m1, m2, l1, l2),
+        (0, t[-1]),
+        [*start, 0.0, 0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        t_eval=t,
+    )
+    basis = np.stack(
+        [f(w * t) for w in (slow, 3 * slow, omegas[1]) for f in (np.cos, np.sin)], axis=1
+    )
+    coeffs, *_ = np.linalg.lstsq(basis, solution.y[:2].T, rcond=None)
+    third = int(np.argmin(np.abs(frequencies - 3 * omegas[0])))
+    np.testing.assert_allclose(coeffs[2], tones[third], rtol=2e-3)
+
+
 # ---- invariants and orderings ------------------------------------------------------------
 
 

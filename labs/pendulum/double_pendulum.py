@@ -182,17 +182,81 @@ def _double_leak(p: DoubleParams, dt: float, mode: int) -> float:
     return float(projection * weight)
 
 
-def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
-    """SAFETY x (the amplitude's first-order shift of the mode shape theta2/theta1 (the
-    other mode driven at this one's frequency by the cubic terms, Lindstedt) + the other
-    mode's RK4 decay leaking into the fit, :func:`_double_leak`), plus the floor. RK4
-    keeps a linear system's eigenvectors: at the defaults the shape errors are the
-    amplitude's (5.79e-10 and 1.04e-10 at h/2, h, 2h alike; predicted 5.66e-10 and
-    9.7e-11)."""
-    _, shape_shift = _amplitude_shifts(p)
-    return SAFETY * (abs(float(shape_shift[mode])) + _double_leak(p, dt, mode)) + _fit_floor(
-        p, mode
+#: samples a tone's period in :func:`_double_tone_shift`'s grid (at least
+#: TONE_GRID_SAMPLES over the run): the projections are sums over a smooth integrand
+TONE_SAMPLES_PER_PERIOD = 16
+TONE_GRID_SAMPLES = 2048
+
+
+def _double_tone_shift(p: DoubleParams, mode: int) -> float:
+    """The relative shift (signed) of ``mode``'s fitted shape theta2/theta1 that the cubic
+    terms' combination tones (:func:`analytic.pendulum.double_combination_tones`,
+    c_r cos(W t) in column r) make in the two-sinusoid fit, summed over the six tones.
+
+    A tone within a beat of a mode over the run T (|W - w_i| T of a few rad) is not told
+    apart from it: the fit (two shared frequencies, each column's cos, sin and constant)
+    takes part of it as the mode. To first order the fit's parameters move by the least
+    squares solution J dx = c cos(W t) of its Jacobian J at the linear motion (columns
+    A_rk cos, sin of w_k t and -A_rk t sin(w_k t) for the shared w_k, A_rk = a_k V_rk),
+    and the shape by da_2i/A_2i - da_1i/A_1i. At the 1:3 near-resonance of
+    random_points(seed 0)[1] (3 w1 = 1.016 w2, |3 w1 - w2| T = 3.7 rad) the slow mode's
+    third harmonic is 8e-4 of the fast mode in each column and moves its shape by -7.3e-6
+    (the (2, -1) tone +1.1e-6), 18x the Lindstedt shift: with it, -5.80e-6 predicted
+    against -5.87e-6 measured (the slow shape -9.3e-8 against -1.11e-7)."""
+    from scipy import linalg
+
+    frequencies, tones = theory.double_combination_tones(
+        p.upper_mass,
+        p.lower_mass,
+        p.upper_length,
+        p.lower_length,
+        p.g,
+        p.amplitude,
+        p.amplitude,
     )
+    mass, _ = theory.double_mass_stiffness(
+        p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
+    )
+    omegas, vectors = _mass_normalized_modes(p)
+    parts = vectors * (vectors.T @ mass @ np.array([p.amplitude, p.amplitude]))  # A_rk
+    duration = run_duration(p)
+    n = max(
+        TONE_GRID_SAMPLES,
+        math.ceil(TONE_SAMPLES_PER_PERIOD * float(frequencies.max()) * duration / (2 * math.pi)),
+    )
+    t = np.linspace(0.0, duration, n)
+    # unknowns: per column r (0, 1) the constant and cos, sin of each mode; then w_1, w_2
+    jacobian = np.zeros((2 * n, 12))
+    for r in (0, 1):
+        rows = slice(r * n, (r + 1) * n)
+        columns = [np.ones(n)]
+        for w in omegas:
+            columns += [np.cos(w * t), np.sin(w * t)]
+        jacobian[rows, 5 * r : 5 * r + 5] = np.stack(columns, axis=1)
+        for k in (0, 1):
+            jacobian[rows, 10 + k] = -parts[r, k] * t * np.sin(omegas[k] * t)
+    total = 0.0
+    for frequency, tone in zip(frequencies, tones, strict=True):
+        signal = np.concatenate([tone[0] * np.cos(frequency * t), tone[1] * np.cos(frequency * t)])
+        move, *_ = linalg.lstsq(jacobian, signal)
+        cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
+        total += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
+    return float(total)
+
+
+def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
+    """SAFETY x (|the amplitude's first-order shift of the mode shape theta2/theta1 (the
+    other mode driven at this one's frequency by the cubic terms, Lindstedt) + the cubic
+    terms' combination tones read by the fit as the mode, :func:`_double_tone_shift`| +
+    the other mode's RK4 decay leaking into the fit, :func:`_double_leak`), plus the
+    floor. RK4 keeps a linear system's eigenvectors: at the defaults the shape errors are
+    the amplitude's (5.79e-10 and 1.04e-10 at h/2, h, 2h alike; predicted 5.76e-10 and
+    1.03e-10 with the tones, 5.66e-10 and 9.7e-11 without). Both terms scale as
+    amplitude^2 (measured at seed 0's point 1: the fast shape's error 5.874e-6,
+    1.477e-6, 3.698e-7 at amplitudes 8.8e-3, 4.4e-3, 2.2e-3, the same at h/2)."""
+    _, shape_shift = _amplitude_shifts(p)
+    nonlinear = abs(float(shape_shift[mode]) + _double_tone_shift(p, mode))
+    return SAFETY * (nonlinear + _double_leak(p, dt, mode)) + _fit_floor(p, mode)
 
 
 #: what the two-sinusoid fit resolves of a column's amplitude, relative to the column's
@@ -400,8 +464,10 @@ class DoublePendulum(System):
             lambda p, dt: _double_shape_tolerance(p, dt, 0),
             "SAFETY x the release amplitude's first-order shift of the shape: the cubic "
             "terms drive the other mode at this one's frequency, "
-            "$b = -F/(\\omega_j^2 - \\omega_i^2)$ (Lindstedt); RK4 keeps the linear "
-            "eigenvectors",
+            "$b = -F/(\\omega_j^2 - \\omega_i^2)$ (Lindstedt), and their combination "
+            "tones ($3\\omega_1$, $2\\omega_1 - \\omega_2$, ...) within a beat of a mode "
+            "over the run, which the two-sinusoid fit reads as part of it; RK4 keeps the "
+            "linear eigenvectors",
         ),
         Quantity(
             "fast_mode_shape",
@@ -409,7 +475,9 @@ class DoublePendulum(System):
             "$\\theta_2/\\theta_1$ in the second mode",
             "relative",
             lambda p, dt: _double_shape_tolerance(p, dt, 1),
-            "as the slow mode's shape: SAFETY x the amplitude's first-order shift of it",
+            "as the slow mode's shape: SAFETY x the amplitude's first-order shift of it "
+            "and the combination tones the fit reads as the mode (the slow mode's third "
+            "harmonic, near $\\omega_2$ where $3\\omega_1 \\approx \\omega_2$)",
         ),
         Quantity(
             "energy_drift",
