@@ -64,6 +64,14 @@ UNDAMPED_COMPASS_POINTS = [
 ]
 
 
+#: an in-range point of the undamped pendulous compass found failing on this tree: the
+#: (20, 1) point above with its amplitude at 4e-4 rad (it passes at its own 2e-4 by 1.13x
+#: and at 1e-4): the slow period 3.4e-9 off against a tolerance of 1.95e-9 at the default
+#: step. Its error is about 0.9 of the positions' round-off bound eps R/(l phi0) and does
+#: not follow it in phi0; the cause is not found. A strict xfail: it must pass when fixed.
+UNDAMPED_COMPASS_FOUND_FAILING = [pytest.param(20, 1, 4e-4, id="20-1-amplitude-4e-4")]
+
+
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:
     """'' if the point passes or is refused with a reason; else what went wrong."""
     try:
@@ -114,6 +122,18 @@ def test_a_point_found_failing(registry, name, seed, index, quantity):
 def test_an_undamped_compass_point(registry, seed, index):
     system = registry.get("pendulous_gyrocompass")
     values = {**random_points(system, 4, seed=seed)[index], "tilt_damping": 0.0}
+    check(system, [values])
+
+
+@pytest.mark.parametrize(("seed", "index", "amplitude"), UNDAMPED_COMPASS_FOUND_FAILING)
+@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
+def test_an_undamped_compass_point_found_failing(registry, seed, index, amplitude):
+    system = registry.get("pendulous_gyrocompass")
+    values = {
+        **random_points(system, 4, seed=seed)[index],
+        "tilt_damping": 0.0,
+        "amplitude": amplitude,
+    }
     check(system, [values])
 
 
