@@ -13,7 +13,6 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from sampling import random_points
 from scipy import integrate, special
 
 from analytic import pendulum as theory
@@ -362,18 +361,6 @@ def test_double_pendulum_third_harmonic_against_an_integration():
     coeffs, *_ = np.linalg.lstsq(basis, solution.y[:2].T, rcond=None)
     third = int(np.argmin(np.abs(frequencies - 3 * omegas[0])))
     np.testing.assert_allclose(coeffs[2], tones[third], rtol=2e-3)
-
-
-def test_double_pendulum_study_has_no_amplitude_floor(registry):
-    # random_points(seed 0)[0] (amplitude 6.5e-3): against the linear w2 the study's
-    # errors fell to the amplitude's shift, 4.95e-4, 4.3e-5, 1.25e-5, 1.06e-5 (order
-    # 1.84); against w2 with the Lindstedt shift and the tones' pull on the fit
-    # (-1.0445e-5) they fall as h^4 (4.85e-4 to 1.30e-7, order 3.96)
-    system = registry.get("double_pendulum")
-    result = compare.convergence(system, random_points(system, 4, seed=0)[0])
-    assert result.passed, result
-    assert abs(result.observed_order - 4) < 0.1, result
-    assert result.errors[-1] < 0.05 * 1.0445e-5, result
 
 
 # ---- invariants and orderings ------------------------------------------------------------

@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -188,9 +188,8 @@ TONE_SAMPLES_PER_PERIOD = 16
 TONE_GRID_SAMPLES = 2048
 
 
-def _double_tone_moves(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
-    """The relative shifts (signed) of the two modes' fitted frequencies and shapes
-    theta2/theta1 that the cubic
+def _double_tone_shift(p: DoubleParams, mode: int) -> float:
+    """The relative shift (signed) of ``mode``'s fitted shape theta2/theta1 that the cubic
     terms' combination tones (:func:`analytic.pendulum.double_combination_tones`,
     c_r cos(W t) in column r) make in the two-sinusoid fit, summed over the six tones.
 
@@ -199,7 +198,7 @@ def _double_tone_moves(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
     takes part of it as the mode. To first order the fit's parameters move by the least
     squares solution J dx = c cos(W t) of its Jacobian J at the linear motion (columns
     A_rk cos, sin of w_k t and -A_rk t sin(w_k t) for the shared w_k, A_rk = a_k V_rk),
-    the frequency by dw_i/w_i and the shape by da_2i/A_2i - da_1i/A_1i. At the 1:3 near-resonance of
+    and the shape by da_2i/A_2i - da_1i/A_1i. At the 1:3 near-resonance of
     random_points(seed 0)[1] (3 w1 = 1.016 w2, |3 w1 - w2| T = 3.7 rad) the slow mode's
     third harmonic is 8e-4 of the fast mode in each column and moves its shape by -7.3e-6
     (the (2, -1) tone +1.1e-6), 18x the Lindstedt shift: with it, -5.80e-6 predicted
@@ -236,20 +235,13 @@ def _double_tone_moves(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
         jacobian[rows, 5 * r : 5 * r + 5] = np.stack(columns, axis=1)
         for k in (0, 1):
             jacobian[rows, 10 + k] = -parts[r, k] * t * np.sin(omegas[k] * t)
-    frequency_moves, shape_moves = np.zeros(2), np.zeros(2)
+    total = 0.0
     for frequency, tone in zip(frequencies, tones, strict=True):
         signal = np.concatenate([tone[0] * np.cos(frequency * t), tone[1] * np.cos(frequency * t)])
         move, *_ = linalg.lstsq(jacobian, signal)
-        frequency_moves += move[10:] / omegas
-        for mode in (0, 1):
-            cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
-            shape_moves[mode] += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
-    return frequency_moves, shape_moves
-
-
-def _double_tone_shift(p: DoubleParams, mode: int) -> float:
-    """The tones' relative shift of ``mode``'s fitted shape (:func:`_double_tone_moves`)."""
-    return float(_double_tone_moves(p)[1][mode])
+        cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
+        total += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
+    return float(total)
 
 
 def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
@@ -582,17 +574,6 @@ class DoublePendulum(System):
             "fast_mode_shape": float(amplitudes[1, 1] / amplitudes[1, 0]),
             "energy_drift": drift / abs(start - rest),
         }
-
-    def predict_study(self, p: DoubleParams, measured: Mapping[str, float]) -> float:
-        """The fast mode's frequency as the fit reads it at the release amplitude, rad/s:
-        the linear w2 (1 + the Lindstedt shift + the combination tones' pull on the fit,
-        :func:`_double_tone_moves`), so that the study's rungs fall to RK4's error and not
-        to the amplitude's (a floor of 1.06e-5 at random_points(seed 0)[0], predicted
-        -1.0445e-5; at [1] 6.730e-6 predicted against 6.742e-6 measured)."""
-        omegas, _ = _modes(p)
-        shift, _ = _amplitude_shifts(p)
-        tones, _ = _double_tone_moves(p)
-        return float(omegas[1]) * (1 + float(shift[1]) + float(tones[1]))
 
     def predict(self, p: DoubleParams) -> dict[str, float]:
         omegas, shapes = _modes(p)
