@@ -27,14 +27,6 @@ class DampedParams(PendulousParams):
         description="initial azimuth of the spin axis from its rest, "
         "started on the slow mode alone",
     )
-    periods: float = param(
-        1.5,
-        unit="1",
-        min=1.0,
-        max=20.0,
-        description="number of slow periods simulated",
-        run_length=True,
-    )
 
 
 @register
