@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -138,7 +139,13 @@ def _amplitude_shifts(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
     """The modes case's first-order shifts of the two frequencies and mode shapes at its
     release, theta1 = theta2 = amplitude (the elbow straight): Lindstedt's method on the
     cubic terms (analytic.pendulum.double_amplitude_shifts)."""
-    return theory.double_amplitude_shifts(
+    return theory.double_amplitude_shifts(*_release(p))
+
+
+def _release(p: DoubleParams) -> tuple[float, ...]:
+    """The modes case's system and release (masses, lengths, g, theta1, theta2), as the
+    analytic module's cubic-term solutions take them."""
+    return (
         p.upper_mass,
         p.lower_mass,
         p.upper_length,
@@ -182,14 +189,15 @@ def _double_leak(p: DoubleParams, dt: float, mode: int) -> float:
     return float(projection * weight)
 
 
-#: samples a tone's period in :func:`_double_tone_shift`'s grid (at least
+#: samples a tone's period in :func:`_double_tone_shifts`'s grid (at least
 #: TONE_GRID_SAMPLES over the run): the projections are sums over a smooth integrand
 TONE_SAMPLES_PER_PERIOD = 16
 TONE_GRID_SAMPLES = 2048
 
 
-def _double_tone_shift(p: DoubleParams, mode: int) -> float:
-    """The relative shift (signed) of ``mode``'s fitted shape theta2/theta1 that the cubic
+@functools.lru_cache(maxsize=64)
+def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
+    """The relative shifts (signed) of the two modes' fitted shapes theta2/theta1 that the cubic
     terms' combination tones (:func:`analytic.pendulum.double_combination_tones`,
     c_r cos(W t) in column r) make in the two-sinusoid fit, summed over the six tones.
 
@@ -205,15 +213,7 @@ def _double_tone_shift(p: DoubleParams, mode: int) -> float:
     against -5.87e-6 measured (the slow shape -9.3e-8 against -1.11e-7)."""
     from scipy import linalg
 
-    frequencies, tones = theory.double_combination_tones(
-        p.upper_mass,
-        p.lower_mass,
-        p.upper_length,
-        p.lower_length,
-        p.g,
-        p.amplitude,
-        p.amplitude,
-    )
+    frequencies, tones = theory.double_combination_tones(*_release(p))
     mass, _ = theory.double_mass_stiffness(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
@@ -235,19 +235,20 @@ def _double_tone_shift(p: DoubleParams, mode: int) -> float:
         jacobian[rows, 5 * r : 5 * r + 5] = np.stack(columns, axis=1)
         for k in (0, 1):
             jacobian[rows, 10 + k] = -parts[r, k] * t * np.sin(omegas[k] * t)
-    total = 0.0
+    totals = [0.0, 0.0]
     for frequency, tone in zip(frequencies, tones, strict=True):
         signal = np.concatenate([tone[0] * np.cos(frequency * t), tone[1] * np.cos(frequency * t)])
         move, *_ = linalg.lstsq(jacobian, signal)
-        cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
-        total += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
-    return float(total)
+        for mode in (0, 1):  # one solve serves both modes' shapes
+            cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
+            totals[mode] += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
+    return float(totals[0]), float(totals[1])
 
 
 def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     """SAFETY x (|the amplitude's first-order shift of the mode shape theta2/theta1 (the
     other mode driven at this one's frequency by the cubic terms, Lindstedt) + the cubic
-    terms' combination tones read by the fit as the mode, :func:`_double_tone_shift`| +
+    terms' combination tones read by the fit as the mode, :func:`_double_tone_shifts`| +
     the other mode's RK4 decay leaking into the fit, :func:`_double_leak`), plus the
     floor. RK4 keeps a linear system's eigenvectors: at the defaults the shape errors are
     the amplitude's (5.79e-10 and 1.04e-10 at h/2, h, 2h alike; predicted 5.76e-10 and
@@ -255,7 +256,7 @@ def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     amplitude^2 (measured at seed 0's point 1: the fast shape's error 5.874e-6,
     1.477e-6, 3.698e-7 at amplitudes 8.8e-3, 4.4e-3, 2.2e-3, the same at h/2)."""
     _, shape_shift = _amplitude_shifts(p)
-    nonlinear = abs(float(shape_shift[mode]) + _double_tone_shift(p, mode))
+    nonlinear = abs(float(shape_shift[mode]) + _double_tone_shifts(p)[mode])
     return SAFETY * (nonlinear + _double_leak(p, dt, mode)) + _fit_floor(p, mode)
 
 
