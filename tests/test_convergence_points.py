@@ -59,10 +59,6 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     "(0.0412 s): the rungs take 1 to 8 steps to the reading",
     ("bead_on_rod", 1): "order 2.77 of 4: the step 0.0168 s against at_time 0.005 s",
     ("rutherford", 1): "order 4.47 of 4: errors 7.0e-10 to 5.4e-14",
-    ("double_pendulum", 0): "order 1.84 of 4: errors 4.95e-4, 4.3e-5, 1.25e-5, 1.06e-5, a "
-    "floor about 1e-5: the mode frequency's closed form at the mode amplitude 0.081 rad",
-    ("double_pendulum", 1): "order -0.01 of 4: errors 6.6e-6, 6.7e-6, 6.7e-6, 6.7e-6, the "
-    "closed form's floor (the amplitude's nonlinear shift, about amplitude^2/16)",
     ("rolling_disk_stability", 0): "order -0.07 of 2: errors 7.0e-4, 7.6e-4, 7.7e-4, a floor",
     ("heavy_top_nutation", 0): "order 0.15 of 4: errors 9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11, "
     "at round-off on every rung",

@@ -158,15 +158,71 @@ def _release(p: DoubleParams) -> tuple[float, ...]:
 
 def _double_frequency_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     """SAFETY x (RK4 phase error at the mode's own frequency, the modes being decoupled in
-    the linear motion + the amplitude's first-order shift of that mode, Lindstedt).
+    the linear motion, + the next order in amplitude that the prediction leaves out,
+    :func:`_double_frequency_truncation`) + FLOOR, the fit's resolution.
 
-    The shift was bounded by A^2/16 with A the largest rod angle: 1.25e-9 at the defaults
-    against the slow mode's 6.05e-10 and the fast mode's 5.8e-11 (this model predicts the
-    measured 6.05e-8 and 5.5e-9 at A = 1e-3 to 1 % and 5 %)."""
+    The prediction (:func:`_predicted_frequencies`) carries the amplitude's first-order
+    shift and the fit's reading of the combination tones, so neither stands here: the old
+    A^2/16 term (1.25e-9 at the defaults, 160x the slow mode's own shift) is gone."""
     omegas, _ = _modes(p)
-    frequency_shift, _ = _amplitude_shifts(p)
     phase = rk4_phase_error(float(omegas[mode]), dt)
-    return SAFETY * (phase + abs(float(frequency_shift[mode]))) + FLOOR
+    return SAFETY * (phase + _double_frequency_truncation(p, mode)) + FLOOR
+
+
+def _double_frequency_truncation(p: DoubleParams, mode: int) -> float:
+    """The relative size of the amplitude^4 terms of mode ``mode``'s frequency, which the
+    first-order (Lindstedt) prediction leaves out: sigma (sigma + rho_i), with sigma the
+    larger |dw_k / w_k| of the two first-order shifts (the cubic terms' strength at the
+    release) and rho_i the largest combination tone in mode i's own coordinate over its
+    amplitude a_i (:func:`analytic.pendulum.double_combination_tones`).
+
+    At second order (7.10's Lindstedt method carried one step on) the frequency gains
+    (a) the cubic terms acting on the first-order motion's corrections, the tones of
+    relative size rho_i: about sigma rho_i, and (b) the square of the first shift and the
+    quintic terms of the equations (sin theta's theta^5/120, cos D's D^4/24): about
+    sigma^2. For the simple pendulum sigma = A^2/16 and the two parts of (b) and (a) are
+    A^4/384 and -7 A^4/3072, within 1.5x of sigma^2 = A^4/256 (their sum, A^4/3072, is the
+    period series' own). Against DOP853 solves (rtol 1e-12) fitted as the run fits, less
+    the first-order prediction: slow, fast 8.6e-12, 2.0e-10 at the defaults with A = 1e-2
+    (this estimate 5.1e-11, 3.8e-10); 1.4e-10, 4.0e-10 at random_points(seed 0)[0] (1.6e-10,
+    3.2e-10); 6.2e-11, 1.26e-8 at seed 0's point 1 with slow_periods doubled (3 w1 = 1.016
+    w2: 8.7e-11, 7.2e-9). Within SAFETY of it everywhere."""
+    from scipy import linalg
+
+    shift, _ = _amplitude_shifts(p)
+    sigma = float(np.max(np.abs(shift)))
+    _, tones = theory.double_combination_tones(*_release(p))
+    mass, _ = theory.double_mass_stiffness(
+        p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
+    )
+    _, vectors = _mass_normalized_modes(p)
+    a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
+    modal = linalg.solve(vectors, tones.T)  # (2, 6): each tone in the modal coordinates
+    rho = float(np.max(np.abs(modal[mode])) / abs(a[mode]))
+    return sigma * (sigma + rho)
+
+
+def _predicted_frequencies(p: DoubleParams) -> np.ndarray:
+    """The two mode frequencies the run's fit reads, rad/s: the linear ones (9.4) times
+    1 + the amplitude's first-order shift (:func:`analytic.pendulum.double_amplitude_shifts`:
+    Lindstedt on the cubic terms, each mode's self- and cross-terms at the release
+    theta1 = theta2 = amplitude) + the fit's reading of the cubic terms' combination tones
+    over the run (:func:`_double_tone_moves`: the least-squares move of the two fitted
+    frequencies, to first order). At seed 0's point 1 with slow_periods doubled the
+    second is -1.82e-6 of the fast mode against its shift 9.0e-6 (a DOP853 solve fitted
+    so: -1.83e-6); at the defaults 2.4e-13."""
+    omegas, _ = _modes(p)
+    shift, _ = _amplitude_shifts(p)
+    moves = _double_tone_moves(p, run_duration(p))[1]
+    return omegas * (1 + shift + np.array(moves))
+
+
+def _linear_gap_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
+    """The informational linear frequency's expected gap: |the shifted prediction / the
+    linear one - 1| + the graded frequency's tolerance."""
+    omegas, _ = _modes(p)
+    gap = abs(float(_predicted_frequencies(p)[mode] / omegas[mode]) - 1)
+    return gap + _double_frequency_tolerance(p, dt, mode)
 
 
 def _double_leak(p: DoubleParams, dt: float, mode: int) -> float:
@@ -195,9 +251,18 @@ TONE_SAMPLES_PER_PERIOD = 16
 TONE_GRID_SAMPLES = 2048
 
 
-@functools.lru_cache(maxsize=64)
 def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
-    """The relative shifts (signed) of the two modes' fitted shapes theta2/theta1 that the cubic
+    """The relative shifts of the two fitted shapes over the run being judged
+    (:func:`_double_tone_moves`' first part)."""
+    return _double_tone_moves(p, run_duration(p))[0]
+
+
+@functools.lru_cache(maxsize=64)
+def _double_tone_moves(
+    p: DoubleParams, duration: float
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The relative shifts (signed) of the two modes' fitted shapes theta2/theta1 and of
+    their fitted frequencies dw_i/w_i, over a run of ``duration`` s, that the cubic
     terms' combination tones (:func:`analytic.pendulum.double_combination_tones`,
     c_r cos(W t) in column r) make in the two-sinusoid fit, summed over the six tones.
 
@@ -206,7 +271,7 @@ def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
     takes part of it as the mode. To first order the fit's parameters move by the least
     squares solution J dx = c cos(W t) of its Jacobian J at the linear motion (columns
     A_rk cos, sin of w_k t and -A_rk t sin(w_k t) for the shared w_k, A_rk = a_k V_rk),
-    and the shape by da_2i/A_2i - da_1i/A_1i. At the 1:3 near-resonance of
+    the shape by da_2i/A_2i - da_1i/A_1i and the frequency by dw_i. At the 1:3 near-resonance of
     random_points(seed 0)[1] (3 w1 = 1.016 w2, |3 w1 - w2| T = 3.7 rad) the slow mode's
     third harmonic is 8e-4 of the fast mode in each column and moves its shape by -7.3e-6
     (the (2, -1) tone +1.1e-6), 18x the Lindstedt shift: with it, -5.80e-6 predicted
@@ -219,7 +284,6 @@ def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
     )
     omegas, vectors = _mass_normalized_modes(p)
     parts = vectors * (vectors.T @ mass @ np.array([p.amplitude, p.amplitude]))  # A_rk
-    duration = run_duration(p)
     n = max(
         TONE_GRID_SAMPLES,
         math.ceil(TONE_SAMPLES_PER_PERIOD * float(frequencies.max()) * duration / (2 * math.pi)),
@@ -236,13 +300,19 @@ def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
         for k in (0, 1):
             jacobian[rows, 10 + k] = -parts[r, k] * t * np.sin(omegas[k] * t)
     totals = [0.0, 0.0]
-    for frequency, tone in zip(frequencies, tones, strict=True):
-        signal = np.concatenate([tone[0] * np.cos(frequency * t), tone[1] * np.cos(frequency * t)])
-        move, *_ = linalg.lstsq(jacobian, signal)
-        for mode in (0, 1):  # one solve serves both modes' shapes
+    frequency_moves = [0.0, 0.0]
+    waves = np.cos(np.outer(t, frequencies))  # (n, 6): each tone's cos(W t)
+    signals = np.concatenate([waves * tones[:, 0], waves * tones[:, 1]])  # (2n, 6)
+    moves, *_ = linalg.lstsq(jacobian, signals)  # one solve serves every tone and both modes
+    for move in moves.T:
+        for mode in (0, 1):
             cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
             totals[mode] += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
-    return float(totals[0]), float(totals[1])
+            frequency_moves[mode] += move[10 + mode] / omegas[mode]
+    return (float(totals[0]), float(totals[1])), (
+        float(frequency_moves[0]),
+        float(frequency_moves[1]),
+    )
 
 
 def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
@@ -391,6 +461,55 @@ def _energy_drift(traj: Trajectory, p: DoubleParams) -> tuple[float, float]:
     return first, drift
 
 
+def _double_duration(p: DoubleParams) -> float:
+    """The run's default length, s: slow_periods slow periods, and at least 4 beats of the
+    two modes, 8 pi over their gap, so that the spectrum separates them before the fit
+    refines them (as the spring chain's): with close modes (a light lower bob, l1 ~ l2) 5
+    slow periods held one beat, and the fit mixed the modes (slow shape off by 1.4e-2)."""
+    slow, fast = (float(w) for w in _modes(p)[0])
+    return max(p.slow_periods * 2 * math.pi / slow, 8 * math.pi / (fast - slow))
+
+
+#: the fewest radians |3 w1 - w2| T the slow mode's third harmonic and the fast mode drift
+#: apart over the run T: one beat, 2 pi. A record of length T resolves two frequencies
+#: 2 pi / T apart (the spectral peak's half-width, Rayleigh's criterion); closer, the fit
+#: (which starts from the spectrum's peaks) sees one peak, and at 3 w1 = w2 exactly the
+#: cubic terms' tone grows without bound (its first-order amplitude has w2^2 - 9 w1^2 in
+#: its denominator). Measured at random_points(seed 0)[1] (3 w1 = 1.016 w2): at 3.66 rad
+#: the fit read the fast mode 2.3e-6 off its shifted frequency (a quarter of the shift)
+#: and its shape 5.9e-6; at 7.3, 14.7, 58.6 rad (slow_periods 2x, 4x, 16x) the frequency's
+#: reading fell to 1.8e-6, 1.5e-7, 1.2e-8
+THIRD_HARMONIC_BEAT = 2 * math.pi
+
+
+def _check_third_harmonic(p: DoubleParams) -> None:
+    """Refuse a run too short to tell the fast mode from the slow mode's third harmonic:
+    |3 w1 - w2| T < THIRD_HARMONIC_BEAT (T the default run, :func:`_double_duration`)."""
+    slow, fast = (float(w) for w in _modes(p)[0])
+    detuning = abs(3 * slow - fast)
+    duration = _double_duration(p)
+    if detuning * duration >= THIRD_HARMONIC_BEAT:
+        return
+    ceiling = next(q.max for q in DoublePendulum.parameters() if q.name == "slow_periods")
+    needed = slow / detuning if detuning > 0 else math.inf
+    longer = (
+        f"raise slow_periods to at least {math.ceil(needed * 10) / 10:g} (a longer run tells "
+        "them apart), or "
+        if needed <= ceiling
+        else f"a run long enough to tell them apart needs slow_periods {needed:.3g}, over its "
+        f"maximum {ceiling:g}: "
+    )
+    raise InputError(
+        f"double_pendulum: the fast mode is nearly three times the slow one "
+        f"(w2/w1 = {fast / slow:.4f}, w2 = {fast:.4g} rad/s, 3 w1 = {3 * slow:.4g} rad/s): "
+        f"over the run's {duration:.3g} s they drift only |3 w1 - w2| T = "
+        f"{detuning * duration:.3g} rad apart, less than one beat (2 pi), so the fit cannot "
+        "tell the fast mode from the slow mode's third harmonic, whose amplitude grows "
+        f"without bound as w2/w1 reaches 3; {longer}change the lengths or masses so that "
+        "w2/w1 moves away from 3"
+    )
+
+
 @register
 class DoublePendulum(System):
     name = "double_pendulum"
@@ -445,8 +564,12 @@ class DoublePendulum(System):
             "relative",
             lambda p, dt: _double_frequency_tolerance(p, dt, 0),
             "SAFETY x (RK4 phase error $(\\omega_1 h)^4/120$ at the mode's own frequency, "
-            "plus the release amplitude's first-order shift of it, Lindstedt's method on "
-            "the cubic terms of the equations of motion)",
+            "plus the amplitude$^4$ terms the prediction leaves out, $\\sigma(\\sigma + "
+            "\\rho_1)$: $\\sigma$ the larger first-order shift, $\\rho_1$ the largest "
+            "combination tone in the mode over its amplitude) + the fit's floor; the "
+            "prediction is the linear frequency shifted by the release amplitude "
+            "(Lindstedt's method on the cubic terms, both modes' self- and cross-terms) "
+            "and by the fit's reading of the combination tones",
         ),
         Quantity(
             "fast_mode_frequency",
@@ -454,8 +577,9 @@ class DoublePendulum(System):
             "second normal mode",
             "relative",
             lambda p, dt: _double_frequency_tolerance(p, dt, 1),
-            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$, plus the release amplitude's "
-            "first-order shift of the fast mode, Lindstedt)",
+            "SAFETY x (RK4 phase error $(\\omega_2 h)^4/120$, plus the amplitude$^4$ terms "
+            "the shifted prediction leaves out, $\\sigma(\\sigma + \\rho_2)$, as the slow "
+            "mode's) + the fit's floor",
         ),
         Quantity(
             "slow_mode_shape",
@@ -496,6 +620,28 @@ class DoublePendulum(System):
             "bob breaks it (the drift 20x over it at $m_1/m_2 = 0.01$, 0.78 of it at 0.05 "
             "and a 3 rad release): $m_1/m_2 < 0.05$ is refused",
         ),
+        Quantity(
+            "slow_linear_frequency",
+            "rad/s",
+            "first normal mode against the linear closed form (9.4)",
+            "relative",
+            lambda p, dt: _linear_gap_tolerance(p, dt, 0),
+            "informational: the fitted slow frequency against the linear modes' "
+            "$\\omega_1$ (9.4); the gap is the release amplitude's shift and the fit's "
+            "reading of the combination tones, which the graded frequency predicts; the "
+            "tolerance is that gap plus the graded one",
+            graded=False,
+        ),
+        Quantity(
+            "fast_linear_frequency",
+            "rad/s",
+            "second normal mode against the linear closed form (9.4)",
+            "relative",
+            lambda p, dt: _linear_gap_tolerance(p, dt, 1),
+            "informational: the fitted fast frequency against the linear $\\omega_2$ "
+            "(9.4), as the slow mode's",
+            graded=False,
+        ),
     )
     # The fast mode: the energy drift of a chaotic motion has no clean power law, and the
     # slow mode's error sits near the fit's floor sooner.
@@ -504,6 +650,7 @@ class DoublePendulum(System):
     )
 
     def check(self, p: DoubleParams) -> None:
+        _check_third_harmonic(p)
         ratio = p.upper_mass / p.lower_mass
         if ratio < LIGHTEST_UPPER_RATIO:
             raise InputError(
@@ -537,12 +684,7 @@ class DoublePendulum(System):
         return double_timestep(p, DEFAULT_ACCURACY if accuracy is None else accuracy)
 
     def duration(self, p: DoubleParams) -> float:
-        # and at least 4 beats of the two modes, 8 pi over their gap, so that the spectrum
-        # separates them before the fit refines them (as the spring chain's): with close
-        # modes (a light lower bob, l1 ~ l2) 5 slow periods held one beat, and the fit
-        # mixed the modes (slow shape off by 1.4e-2)
-        slow, fast = (float(w) for w in _modes(p)[0])
-        return max(p.slow_periods * 2 * math.pi / slow, 8 * math.pi / (fast - slow))
+        return _double_duration(p)
 
     def initial_states(self, data: mujoco.MjData, p: DoubleParams) -> Iterator[None]:
         data.joint("shoulder").qpos = p.amplitude
@@ -574,14 +716,19 @@ class DoublePendulum(System):
             "slow_mode_shape": float(amplitudes[0, 1] / amplitudes[0, 0]),
             "fast_mode_shape": float(amplitudes[1, 1] / amplitudes[1, 0]),
             "energy_drift": drift / abs(start - rest),
+            "slow_linear_frequency": float(omegas[0]),
+            "fast_linear_frequency": float(omegas[1]),
         }
 
     def predict(self, p: DoubleParams) -> dict[str, float]:
         omegas, shapes = _modes(p)
+        shifted = _predicted_frequencies(p)
         return {
-            "slow_mode_frequency": float(omegas[0]),
-            "fast_mode_frequency": float(omegas[1]),
+            "slow_mode_frequency": float(shifted[0]),
+            "fast_mode_frequency": float(shifted[1]),
             "slow_mode_shape": float(shapes[1, 0]),
             "fast_mode_shape": float(shapes[1, 1]),
             "energy_drift": 0.0,
+            "slow_linear_frequency": float(omegas[0]),
+            "fast_linear_frequency": float(omegas[1]),
         }
