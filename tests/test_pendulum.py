@@ -8,6 +8,7 @@ the extremes: 3.0 rad, a 1:20 mass ratio); invariants and orderings.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -302,7 +303,8 @@ def test_double_pendulum_at_several_points(registry, values):
 #: random_points(double_pendulum, 4, seed=0)[1] (tests/sampling.py), at full precision:
 #: 3 w1 = 1.016 w2, the slow mode's third harmonic within a beat of the fast mode over
 #: the run (|3 w1 - w2| T = 3.7 rad). It failed the fast shape at 5.87e-6 against
-#: 2.05e-6, the tolerance counting the Lindstedt shift (4.1e-7) only
+#: 2.05e-6, the tolerance counting the Lindstedt shift (4.1e-7) only; the fit read its fast
+#: frequency 2.3e-6 off the shifted one. Refused now: one beat is the fit's resolution
 NEAR_THIRD_HARMONIC = {
     "upper_length": 2.3731071094168255,
     "lower_length": 0.4183588774450918,
@@ -316,21 +318,144 @@ NEAR_THIRD_HARMONIC = {
 }
 
 
-def test_double_pendulum_near_a_third_harmonic_resonance(registry):
-    # the point passes, and its shapes' errors are the amplitude's: they fall 4x when the
-    # release amplitude halves (5.874e-6 -> 1.477e-6) and the tolerances stay within
-    # SAFETY of them at both (the model predicts -5.80e-6 against -5.87e-6 measured)
+def test_double_pendulum_within_a_beat_of_the_third_harmonic_is_refused(registry):
+    # |3 w1 - w2| T = 3.66 rad < 2 pi: refused, naming the ratio and what to change; the
+    # slow_periods it names (|3 w1 - w2| T = 2 pi) is accepted
     system = registry.get("double_pendulum")
+    with pytest.raises(
+        InputError, match=r"w2/w1 = 2\.9522.*3\.66 rad.*slow_periods to at least 21"
+    ):
+        system.params(NEAR_THIRD_HARMONIC)
+    system.params({**NEAR_THIRD_HARMONIC, "slow_periods": 21.0})
+    # at the exact resonance no run length resolves it: the lengths or masses must change.
+    # Equal rods: w^2 = (g/l)(1 + mu)(1 -/+ s), s = sqrt(mu/(1 + mu)), mu = m2/m1, so
+    # w2/w1 = 3 where (1 + s)/(1 - s) = 9: s = 0.8, mu = 16/9
+    exact = {"upper_mass": 1.0, "lower_mass": 16 / 9, "upper_length": 1.0, "lower_length": 1.0}
+    omegas, _ = theory.double_normal_modes(1.0, 16 / 9, 1.0, 1.0, G)
+    assert omegas[1] / omegas[0] == pytest.approx(3.0, rel=1e-12)
+    with pytest.raises(InputError, match="w2/w1 = 3.0000.*change the lengths or masses"):
+        system.params(exact)
+
+
+def test_double_pendulum_two_beats_from_the_third_harmonic(registry):
+    # slow_periods doubled: |3 w1 - w2| T = 7.3 rad. The point passes; the fast frequency
+    # is read 1.8e-6 off its Lindstedt frequency (the fit's reading of the third harmonic,
+    # predicted) and within 3x of its tolerance; the shapes' errors are the amplitude's:
+    # they fall 4x when the release amplitude halves and stay within SAFETY of their
+    # tolerances
+    system = registry.get("double_pendulum")
+    base = {**NEAR_THIRD_HARMONIC, "slow_periods": 2 * NEAR_THIRD_HARMONIC["slow_periods"]}
     errors = []
     for scale in (1.0, 0.5):
-        values = {**NEAR_THIRD_HARMONIC, "amplitude": scale * NEAR_THIRD_HARMONIC["amplitude"]}
+        values = {**base, "amplitude": scale * base["amplitude"]}
         result = compare.run(system, values)
         assert_within_tolerance(result)
-        shapes = {q.name: q for q in result.quantities if q.name.endswith("_shape")}
-        for q in shapes.values():
-            assert q.tolerance < 10 * q.error, (q.name, q.error, q.tolerance)
-        errors.append(shapes["fast_mode_shape"].error)
+        quantities = {q.name: q for q in result.quantities}
+        for name in ("slow_mode_shape", "fast_mode_shape", "fast_mode_frequency"):
+            q = quantities[name]
+            assert q.tolerance < 10 * q.error, (name, q.error, q.tolerance)
+        errors.append(quantities["fast_mode_shape"].error)
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.05)
+
+
+#: random_points(double_pendulum, 4, seed=0)[0]: the seeded convergence study's first point
+#: (tests/test_convergence_points.py), at full precision: a heavy upper bob on two short
+#: rods, released at 6.5e-3 rad, where the modes shift by 4.3e-6 and 1.0e-5
+SEEDED_STUDY_POINT = {
+    "upper_length": 0.16145795862438292,
+    "lower_length": 0.16243474114287315,
+    "upper_mass": 19.161886114365654,
+    "lower_mass": 3.1056898260156838,
+    "g": 0.9070763048104629,
+    "amplitude": 0.0064852442064836915,
+    "large_amplitude": 0.13737010781904255,
+    "mode_amplitude": 0.0807038089157059,
+    "slow_periods": 33.3966229247802,
+}
+
+
+def test_double_pendulum_predicts_its_frequencies_at_the_release_amplitude(registry):
+    # the graded frequencies are the shifted ones: each passes at the integrator's error
+    # (within SAFETY of its tolerance), while its gap to the linear closed form, kept as an
+    # informational quantity, is over 10x that tolerance: the linear prediction would fail
+    system = registry.get("double_pendulum")
+    result = compare.run(system, SEEDED_STUDY_POINT)
+    assert_within_tolerance(result)
+    quantities = {q.name: q for q in result.quantities}
+    for mode in ("slow", "fast"):
+        graded, linear = (
+            quantities[f"{mode}_mode_frequency"],
+            quantities[f"{mode}_linear_frequency"],
+        )
+        assert graded.graded and not linear.graded
+        assert linear.simulated == graded.simulated
+        assert graded.tolerance < 10 * graded.error, (mode, graded.error, graded.tolerance)
+        assert linear.error > 10 * graded.tolerance, (mode, linear.error, graded.tolerance)
+
+
+#: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive
+_TONES = ((3, 0), (0, 3), (2, 1), (2, -1), (1, 2), (-1, 2))
+
+
+def _fitted_mode_frequencies(t, angles, guess):
+    """The two mode frequencies of a record fitted with each angle's constant and cos, sin
+    at w1, w2 and at the six combination tones n1 w1 + n2 w2 (so that the tones, fitted,
+    do not move the modes), by nonlinear least squares on (w1, w2)."""
+    from scipy import optimize
+
+    def basis(w):
+        rates = [w[0], w[1], *(abs(n1 * w[0] + n2 * w[1]) for n1, n2 in _TONES)]
+        return np.stack([np.ones_like(t)] + [f(r * t) for r in rates for f in (np.cos, np.sin)], 1)
+
+    def residual(w):
+        b = basis(w)
+        coefficients, *_ = np.linalg.lstsq(b, angles, rcond=None)
+        return (b @ coefficients - angles).ravel()
+
+    fit = optimize.least_squares(
+        residual, guess, method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+    )
+    return fit.x
+
+
+@pytest.mark.parametrize("m1,m2,l1,l2", [(1, 1, 1, 1), (20, 1, 1, 0.5), (1, 20, 0.7, 1.3)])
+def test_double_pendulum_both_modes_shift_against_an_integration(registry, m1, m2, l1, l2):
+    # released at rest with theta1 = theta2 = A (both modes, as the run's release): the
+    # exact equations (DOP853 at rtol 1e-12, 20 slow periods) fitted with the combination
+    # tones against the Lindstedt frequencies w_i (1 + dw_i/w_i), self- and cross-terms.
+    # The remainder is the amplitude^4 term: it falls 16x (15 to 17) from A = 0.02 to 0.01,
+    # is under 3e-3 of the shift, and within SAFETY of the lab's estimate of it (measured
+    # 1/45 to 4.2x of it: 5.1e-11 and 1.9e-10, 5.8e-10 and 2.3e-8, 4.4e-11 and 1.0e-8)
+    from labs.engine.tolerance import SAFETY
+    from labs.pendulum import double_pendulum as lab
+
+    omegas, _ = theory.double_normal_modes(m1, m2, l1, l2, G)
+    system = registry.get("double_pendulum")
+    base = system.params(
+        {"upper_mass": m1, "lower_mass": m2, "upper_length": l1, "lower_length": l2, "g": G}
+    )
+    remainders = []
+    for amplitude in (0.02, 0.01):
+        shift, _ = theory.double_amplitude_shifts(m1, m2, l1, l2, G, amplitude, amplitude)
+        t = np.linspace(0, 20 * 2 * math.pi / omegas[0], 4001)
+        solution = integrate.solve_ivp(
+            _double_equations(m1, m2, l1, l2),
+            (0, t[-1]),
+            [amplitude, amplitude, 0.0, 0.0],
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-14,
+            t_eval=t,
+        )
+        fitted = _fitted_mode_frequencies(t, solution.y[:2].T, omegas * (1 + shift))
+        remainder = fitted / omegas - 1 - shift
+        np.testing.assert_array_less(np.abs(remainder), 3e-3 * np.abs(shift))
+        # the lab's estimate, at the release (the parameter's range stops at 1e-2 rad)
+        p = dataclasses.replace(base, amplitude=amplitude)
+        estimate = [lab._double_frequency_truncation(p, mode) for mode in (0, 1)]
+        np.testing.assert_array_less(np.abs(remainder), SAFETY * np.array(estimate))
+        remainders.append(remainder)
+    np.testing.assert_allclose(remainders[0] / remainders[1], 16.0, rtol=0.1)
 
 
 def test_double_pendulum_third_harmonic_against_an_integration():
