@@ -553,7 +553,11 @@ class DoublePendulum(System):
     notes = (
         "Released from a small angle of the upper rod alone, the motion is a sum of "
         "the two normal modes; a two-frequency fit gives their frequencies and, from "
-        "each component's amplitudes, the mode shapes $\\theta_2/\\theta_1$. Released from a "
+        "each component's amplitudes, the mode shapes $\\theta_2/\\theta_1$. The "
+        "frequencies are predicted at the release amplitude (the linear modes' shifted "
+        "by the cubic terms, Lindstedt's method); the linear ones are shown beside them. "
+        "Refused where the fast mode is within a beat of three times the slow one over "
+        "the run. Released from a "
         "large angle the motion is chaotic; only the energy is predicted (constant)."
     )
     quantities = (
