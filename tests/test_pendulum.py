@@ -393,6 +393,13 @@ def test_double_pendulum_predicts_its_frequencies_at_the_release_amplitude(regis
         assert linear.error > 10 * graded.tolerance, (mode, linear.error, graded.tolerance)
 
 
+def test_double_pendulum_study_at_the_seeded_point_reads_order_four(registry):
+    # against the linear frequency the study read 1.84 here (errors 4.95e-4 to 1.06e-5 on
+    # the amplitude's floor); against the shifted one, 3.956 (4.85e-4 to 1.30e-7)
+    result = compare.convergence(registry.get("double_pendulum"), SEEDED_STUDY_POINT)
+    assert result.passed and abs(result.observed_order - 4) < 0.1, result
+
+
 #: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive
 _TONES = ((3, 0), (0, 3), (2, 1), (2, -1), (1, 2), (-1, 2))
 
