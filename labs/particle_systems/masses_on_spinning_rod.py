@@ -108,14 +108,6 @@ def _radial_period(p: RodParams) -> float:
     return theory.radial_period(*_args(p))
 
 
-def _fastest_rate(p: RodParams) -> float:
-    """The fastest rate of the motion (rad/s): the spin at the innermost radius, or the
-    beads' radial motion there (its rate sqrt(k/m + 3 w^2) at the largest spin, the
-    centrifugal barrier's stiffness)."""
-    spin = _fastest_spin(p)
-    return math.sqrt(p.stiffness / p.bead_mass + 3 * spin**2)
-
-
 #: the in-and-out period errs by up to 4.1 times the spin's estimate (measured at the
 #: points tried: rest_radius 0.2 m, spin 3 rad/s, where the spin-up is only 2.3 and the
 #: radial motion, at sqrt(k/m + 3 w^2), is faster than the spin): carried beside SAFETY
@@ -298,7 +290,10 @@ class MassesOnSpinningRod(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: RodParams) -> float:
-        return rk4_timestep(_fastest_rate(p), DEFAULT_ACCURACY)
+        # the lab's own estimate (_rk4_error) meets the target: RK4's frequency error at
+        # its rate sqrt(k/m + w_max^2)
+        rate = math.sqrt(p.stiffness / p.bead_mass + _fastest_spin(p) ** 2)
+        return rk4_timestep(rate, DEFAULT_ACCURACY)
 
     def duration(self, p: RodParams) -> float:
         # a quarter cycle more, so that the last innermost point is bracketed
