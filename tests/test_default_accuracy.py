@@ -2,19 +2,23 @@
 
 A lab whose default step is chosen to meet a target declares it (``System.accuracy``):
 ``default_accuracy`` is then that target, and the convergence quantity's estimate at the
-default step (its tolerance over SAFETY) meets it. A lab without one states an estimate,
+default step (the step-bought part of its tolerance, over SAFETY) is it: not above it, and
+not SAFETY^(1/4) finer than it needs (one meaning of "target 1e-6": the estimate meets it,
+the tolerance is SAFETY x it), unless the lab is listed with the requirement that binds. A lab without one states an estimate,
 and `show` says so. Everywhere ``--accuracy`` applies, asking for the lab's own accuracy
 gives back its default step: the error model that scales the step is the one that set it.
 """
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from sampling import random_points
 
 from labs.catalog import show_document
 from labs.engine.errors import InputError
-from labs.engine.tolerance import FLOOR, SAFETY
+from labs.engine.tolerance import SAFETY
 
 #: seeded in-range points per system, beside its defaults (no run: steps only)
 POINTS = 3
@@ -34,20 +38,70 @@ def _points(system):
         yield values, p
 
 
-def test_a_stated_target_is_what_the_default_step_meets(registry):
+#: the labs whose default step meets the target on another estimate than their
+#: convergence quantity's, or is capped by a requirement with no error model: the
+#: convergence quantity's estimate there reads below LOWEST of the target
+SET_ELSEWHERE = {
+    "double_pendulum": "1/100 of the large release's fastest period binds (the chaotic "
+    "energy case has no error model to choose a step from); the modes read 3e-4 of it",
+    "thrown_pair": "the step meets it on the fastest rate's phase, which the relative "
+    "energy's trade term carries; spin_momentum_drift, H's order-5 loss, reads 4e-3 of it",
+    "pendulum_similarity": "the step meets it on the fastest copy's period (prototype_period "
+    "and group_spread read it); period_group, the mean of five copies, reads 0.24 of it",
+    "phase_portrait": "the libration's energy-loss share (LIBRATION_DECAY_SHARE) binds",
+    "heavy_top_nutation": "the step is set on the older mean-rate estimate, which "
+    "overstates the error (labs/top/heavy_top_nutation.py _step_estimate)",
+    "torque_free_symmetric": "LARGEST_WH over the fastest rate binds",
+}
+#: the least share of the target a lab's own estimate may read at its default step: a
+#: term the lab carries without SAFETY (already an upper estimate: the pendulums' decay
+#: term) counts 1/SAFETY of itself in tolerance/SAFETY, and a step rounded to whole steps
+#: of an event (the rocket's burn in multiples of 8) sits finer; measured 0.72 (rocket),
+#: 0.81 (simple_pendulum), 0.95 (gyrocompass, physical_pendulum), 1.0 elsewhere. The
+#: old meaning of rk4_timestep, SAFETY x estimate = target, read 0.2
+LOWEST = 0.7
+#: the step-free terms of a tolerance (an amplitude's shift, a floor) are read at this
+#: fraction of the default step, where RK4's h^4 terms are 1e-8 of themselves
+STEP_FREE = 1e-2
+
+
+def _step_estimate(system, p) -> float:
+    """The convergence quantity's estimated error at the default step that the step buys:
+    its tolerance less the step-free terms (read at STEP_FREE of the step), over SAFETY."""
+    quantity = system.quantity(system.convergence.quantity)
+    step = system.timestep(p)
+    bought = quantity.tolerance_at(p, step) - quantity.tolerance_at(p, STEP_FREE * step)
+    return bought / SAFETY
+
+
+def test_a_stated_target_is_the_estimate_at_the_default_step(registry):
     stated = [s for s in registry if s.accuracy is not None]
     assert len(stated) >= 30, [s.name for s in stated]
+    assert set(SET_ELSEWHERE) <= {s.name for s in stated}
     for system in stated:
         for values, p in _points(system):
             assert system.default_accuracy(p) == system.accuracy, (system.name, values)
         p = system.params({})
-        # at the defaults the convergence quantity's own estimate (its tolerance over
-        # SAFETY, the measurement's FLOOR aside) meets the target; at other points a term
-        # the step cannot buy (an amplitude's shift of a frequency) may add to it
-        quantity = system.quantity(system.convergence.quantity)
-        tolerance = quantity.tolerance_at(p, system.timestep(p))
-        bound = (SAFETY * system.accuracy + FLOOR) * (1 + MISS)
-        assert tolerance <= bound, (system.name, tolerance / SAFETY)
+        share = _step_estimate(system, p) / system.accuracy
+        if system.name in SET_ELSEWHERE:
+            # listed only while its own estimate really reads below the target
+            assert share < LOWEST, (system.name, share, SET_ELSEWHERE[system.name])
+        else:
+            # the estimate meets the target: not above it, and not over-resolved
+            assert LOWEST <= share <= 1 + MISS, (system.name, share)
+
+
+def test_the_target_costs_the_steps_show_states(registry):
+    """`show` states the default step and the steps it costs, as the run takes them; a
+    target moved from SAFETY x estimate to the estimate takes SAFETY^(1/4) = 1.50 times
+    fewer steps (charged_particle: 185 for its cyclotron period's 1e-6, was 274)."""
+    for system in registry:
+        p = system.params({})
+        shown = show_document(system)["accuracy"]
+        assert shown["timestep"] == system.timestep(p), system.name
+        assert shown["steps"] == math.ceil(system.duration(p) / shown["timestep"] - 1e-9)
+    charged = show_document(registry.get("charged_particle"))["accuracy"]
+    assert charged["steps"] == 185 and charged["target"] == 1e-6
 
 
 def test_the_default_step_is_the_step_for_its_own_accuracy(registry):

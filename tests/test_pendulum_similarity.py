@@ -117,6 +117,21 @@ def test_period_group_converges_at_rk4_order():
     assert study.observed_order == pytest.approx(4.0, abs=0.3)
 
 
+def test_the_ladder_starts_where_the_decay_stays_under_the_phase():
+    """The study's coarsest rung is the coarsest power of 2 of the default step at which
+    every copy's decay term (order 5, of the opposite sign) stays under its phase term
+    (order 4): at the next power of 2 one copy's decay passes it and the two cancel."""
+    from labs.similarity.pendulum_similarity import _copy_period_terms
+
+    p = SYSTEM.params({})
+    coarsest = max(SYSTEM.convergence.factors) * SYSTEM.timestep(p)
+
+    def worst(dt):
+        return max(d / ph for ph, d in (_copy_period_terms(p, c, dt) for c in copies(p)))
+
+    assert worst(coarsest) < 1 < worst(2 * coarsest)
+
+
 def test_show_names_the_related_lab_both_ways(dynlab):
     shown = dynlab("show", "pendulum_similarity", "--json")
     assert shown.code == 0

@@ -15,8 +15,10 @@ steps. That is a worst-case bound (round-off usually adds up as a random walk, s
 so its reason carries the marker :data:`BOUND`, which tests/test_tolerance_ratio.py reads
 as "this tolerance is a worst-case bound, far above the typical error on purpose".
 
-:func:`rk4_timestep` inverts the phase error: the step at which the estimated error meets
-an accuracy target, which is how the smooth labs choose their default timestep.
+:func:`rk4_timestep` inverts the phase error and :func:`step_meeting` any error model: the
+step at which the estimated error (the model, no SAFETY) equals an accuracy target, which
+is how the smooth labs choose their default timestep; the tolerance is then SAFETY x the
+target. One meaning for every lab: ``--accuracy 1e-6`` asks an estimated error of 1e-6.
 """
 
 from __future__ import annotations
@@ -138,23 +140,25 @@ DEFAULT_ACCURACY = 1e-6
 
 
 def rk4_timestep(omega: float, accuracy: float) -> float:
-    """The step h at which SAFETY (w h)^4 / 120 equals ``accuracy``: (120 acc / SAFETY)^(1/4) / w.
+    """The step h (s) at which RK4's estimated relative frequency error (w h)^4 / 120
+    equals ``accuracy``: (120 acc)^(1/4) / w, omega in rad/s.
 
-    The estimate with its safety factor meets the target, so the error itself sits
-    below it by the factor the estimate over-covers (1 to 10 over the registry).
+    The estimate itself meets the target, as :func:`step_meeting` has it; the tolerance
+    stays SAFETY x that estimate. At 1e-6 that is w h = 0.105, 60 steps a period.
     """
     if not (accuracy > 0 and math.isfinite(accuracy)):
         raise ValueError(f"accuracy must be positive, got {accuracy!r}")
-    return (120 * accuracy / SAFETY) ** 0.25 / omega
+    return (120 * accuracy) ** 0.25 / omega
 
 
 def step_meeting(
     estimate: Callable[[float], float], accuracy: float, shortest: float, longest: float
 ) -> float:
     """The timestep (s) at which ``estimate(h)``, an error model growing monotonically with
-    h, equals ``accuracy``: bisection in log h between ``shortest`` and ``longest`` (60
-    halvings), or ``longest`` itself when it already meets it (``shortest`` when nothing
-    does: the budget then names the run's size)."""
+    h (the estimate without SAFETY, as :func:`rk4_timestep`'s), equals ``accuracy``:
+    bisection in log h between ``shortest`` and ``longest`` (60 halvings), or ``longest``
+    itself when it already meets it (``shortest`` when nothing does: the budget then names
+    the run's size)."""
     if estimate(longest) <= accuracy:
         return longest
     low, high = math.log(shortest), math.log(longest)

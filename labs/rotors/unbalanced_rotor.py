@@ -321,7 +321,11 @@ class UnbalancedRotor(System):
                 spec.geom(f"{rotor}_bearing_{part}").pos = [x, 0.0, sign * p.bearing_spacing / 2]
 
     def timestep(self, p: RotorParams) -> float:
-        return rk4_timestep(1 / p.spin_up_time, DEFAULT_ACCURACY)
+        # the convergence quantity's own estimate, e^-1 (h/tau)^4/120 (2 + 1/(w_f tau))
+        # (_curve_tolerance without SAFETY), meets the target: rk4_timestep at the rate
+        # 1/tau scaled by that estimate's constant
+        constant = math.exp(-1) * (2 + 1 / (p.spin * p.spin_up_time))
+        return rk4_timestep(1 / p.spin_up_time, DEFAULT_ACCURACY / constant)
 
     def duration(self, p: RotorParams) -> float:
         return p.time_constants * p.spin_up_time

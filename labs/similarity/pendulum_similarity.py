@@ -271,7 +271,11 @@ class PendulumSimilarity(System):
             presented=_mean_group,
         ),
     )
-    convergence = Convergence("period_group", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+    #: a 2x ladder from the coarsest power of 2 at which every copy's decay term (order 5,
+    #: of the opposite sign: the period shortens as the swing decays) stays under its
+    #: phase term (order 4), _copy_period_terms: 0.68 of it at 2 default steps, 1.37 at 4,
+    #: where the two cancel and the fitted slope read 3.49 (tests/test_pendulum_similarity.py)
+    convergence = Convergence("period_group", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
     overlays = (
         Trail(
             "prototype_bob", name="prototype_path", role="bob", description="the prototype's bob"
