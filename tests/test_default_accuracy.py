@@ -4,9 +4,10 @@ A lab whose default step is chosen to meet a target declares it (``System.accura
 ``default_accuracy`` is then that target, and the convergence quantity's estimate at the
 default step (the step-bought part of its tolerance, over SAFETY) is it: not above it, and
 not SAFETY^(1/4) finer than it needs (one meaning of "target 1e-6": the estimate meets it,
-the tolerance is SAFETY x it), unless the lab is listed with the requirement that binds. A lab without one states an estimate,
-and `show` says so. Everywhere ``--accuracy`` applies, asking for the lab's own accuracy
-gives back its default step: the error model that scales the step is the one that set it.
+the tolerance is SAFETY x it), unless the lab is listed with the requirement that binds.
+A lab without one states an estimate, and `show` says so. Everywhere ``--accuracy``
+applies, asking for the lab's own accuracy gives back its default step: the error model
+that scales the step is the one that set it.
 """
 
 from __future__ import annotations

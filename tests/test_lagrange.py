@@ -23,6 +23,7 @@ from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
+from labs.engine.tolerance import SAFETY
 from labs.lagrange.phase_portrait import _enclosed_area
 
 G = 9.81
@@ -369,8 +370,11 @@ def test_hoop_unstable_bottom_runs_away_as_cosh():
     theta = traj.sensor("theta")
     early = np.abs(theta) < 1e-4  # linear regime: the cubic term is 1e-8 of the linear one
     expected = p.amplitude * np.cosh(rate * traj.time[early])
-    # RK4's relative error on an exponential: (lambda h)^5/120 a step, times lambda t steps
-    assert np.max(np.abs(theta[early] / expected - 1)) < 1e-6
+    # RK4's relative error on an exponential: (lambda h)^5/120 a step, over the t/h steps
+    # of the linear regime, lambda t (lambda h)^4/120; x SAFETY
+    h = result.timestep
+    bound = SAFETY * rate * traj.time[early][-1] * (rate * h) ** 4 / 120
+    assert np.max(np.abs(theta[early] / expected - 1)) < bound
     assert np.max(np.abs(theta)) > 1.0  # and then it leaves for the off-axis equilibrium
     assert rate == pytest.approx(math.sqrt(spin**2 - p.g / p.radius))
     with pytest.raises(ValueError):

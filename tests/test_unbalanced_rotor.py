@@ -109,7 +109,10 @@ def test_simulation_within_the_derived_tolerances(values):
 
 
 def test_the_reactions_grow_as_the_square_of_the_rate():
-    results = compare.run_many(SYSTEM, [{"spin": 50.0}, {"spin": 200.0}])
+    # one step for both (the default step follows the rate through its estimate's
+    # 1/(w tau) term): the runs end at the same time, the spin-up's same fraction
+    step = SYSTEM.timestep(SYSTEM.params({"spin": 200.0}))
+    results = compare.run_many(SYSTEM, [{"spin": 50.0}, {"spin": 200.0}], timestep=step)
     forces = [next(q.simulated for q in r.quantities if q.name == "steady_force") for r in results]
     assert forces[1] / forces[0] == pytest.approx(16.0, rel=1e-6)
 

@@ -8,7 +8,15 @@ from __future__ import annotations
 import math
 
 from analytic import charged_particle as theory
-from labs.exercises.task import Exercise, Hypothesis, SimulationCheck, Task, lab_measurement
+from labs.exercises.task import (
+    TASK_SHARE,
+    Exercise,
+    Hypothesis,
+    LabMeasurement,
+    SimulationCheck,
+    Task,
+    lab_measurement,
+)
 
 TWO_PI = 2 * math.pi
 #: the lab's defaults: q = 1 C, m = 1 kg, B = 1 T, v0 = 1 m/s along x, E = 0.4 V/m along y
@@ -93,12 +101,23 @@ EXERCISE = Exercise(
                 ),
             ),
             simulation=SimulationCheck(
-                measure=lab_measurement("charged_particle", "radius", electric=0.0),
+                measure=LabMeasurement(
+                    "charged_particle",
+                    "radius",
+                    lambda p: {
+                        "charge": p["charge"],
+                        "mass": p["mass"],
+                        "field": p["field"],
+                        "speed": p["speed"],
+                        "electric": 0.0,
+                    },
+                ),
                 points=({**LAB, "speed": 1.0, "angle_to_field": math.pi / 2},),
-                tolerance=1.8e-6,
-                reason="the lab launches square to B; its tolerance on the radius at its "
-                "step T/50 (1.7e-6: half of $(T/2h)(\\omega h)^6/144$, x10) plus the "
-                "task's; measured 3.4e-7",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab launches square to B; its own tolerance on the radius at the "
+                "point, at the step it takes there (RK4's $(\\omega h)^6/144$ shrinkage "
+                "over half a turn's steps, x5), plus the task's; measured 1.4e-7 at 6.9e-7",
             ),
         ),
         Task(
@@ -131,11 +150,13 @@ EXERCISE = Exercise(
                 ),
             ),
             simulation=SimulationCheck(
-                measure=lab_measurement("charged_particle", "period"),
+                measure=LabMeasurement("charged_particle", "period", dict),
                 points=(LAB,),
-                tolerance=1.05e-5,
-                reason="the lab's tolerance on the period at its step T/50 (1.04e-5: RK4's "
-                "rate off by $(\\omega h)^4/120$, x10) plus the task's; measured 2.1e-6",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance on the period at the point, at the step it "
+                "takes there (RK4's rate off by $(\\omega h)^4/120$, x5), plus the task's; "
+                "measured 1.0e-6 at 5.0e-6",
             ),
         ),
         Task(

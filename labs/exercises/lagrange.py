@@ -5,10 +5,17 @@ pendulums (normal modes and the beat), with the typical mistakes of the topic.""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 from analytic import lagrange as theory
-from labs.exercises.task import Exercise, Hypothesis, Point, SimulationCheck, Task
+from labs.exercises.task import (
+    TASK_SHARE,
+    Exercise,
+    Hypothesis,
+    LabMeasurement,
+    Point,
+    SimulationCheck,
+    Task,
+)
 
 G = 9.81
 
@@ -49,25 +56,14 @@ def _hoop_lab(point: Point) -> dict:
     return {"radius": point["radius"], "g": point["g"], **case}
 
 
-def _hoop_measure(above: str, below: str) -> Callable[[Point], float]:
-    def measure(point: Point) -> float:
-        from labs.catalog import registry
-        from labs.engine import compare
+def _hoop_measure(above: str, below: str) -> LabMeasurement:
+    """The spinning hoop's quantity ``above`` the critical rate or ``below`` it (by the
+    task's spin), with the lab's own tolerance there."""
 
-        values = _hoop_lab(point)
-        quantity = above if "spin_ratio" in values else below
-        result = compare.run(registry().get("spinning_hoop"), values)
-        return next(q.simulated for q in result.quantities if q.name == quantity)
+    def quantity(point: Point) -> str:
+        return above if "spin_ratio" in _hoop_lab(point) else below
 
-    return measure
-
-
-def _beat_measure(point: Point) -> float:
-    from labs.catalog import registry
-    from labs.engine import compare
-
-    result = compare.run(registry().get("coupled_pendulums"), dict(point))
-    return next(q.simulated for q in result.quantities if q.name == "beat_period")
+    return LabMeasurement("spinning_hoop", quantity, _hoop_lab)
 
 
 HOOP_POINTS = tuple(
@@ -123,10 +119,11 @@ EXERCISE = Exercise(
             simulation=SimulationCheck(
                 measure=_hoop_measure("equilibrium_angle", "equilibrium_angle"),
                 points=({"radius": 0.2, "g": G, "spin": 1.5 * math.sqrt(G / 0.2)},),
-                tolerance=3e-8,
-                reason="the lab's absolute tolerance on $\\theta_0$ (2e-8 rad at 1.11 rad: the "
-                "root of MuJoCo's $\\ddot\\theta(\\theta)$ and roundoff) plus the task's; "
-                "measured below 1e-15",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance on $\\theta_0$ at the point (absolute, over "
+                "the angle: the root of MuJoCo's $\\ddot\\theta(\\theta)$ and round-off), "
+                "plus the task's; measured 2e-16 at 1e-9 (the lab's share is far under the task's)",
             ),
         ),
         Task(
@@ -171,10 +168,12 @@ EXERCISE = Exercise(
                     {"radius": 0.2, "g": G, "spin": 1.5 * math.sqrt(G / 0.2)},
                     {"radius": 0.2, "g": G, "spin": 0.5 * math.sqrt(G / 0.2)},
                 ),
-                tolerance=1.5e-6,
-                reason="the lab's tolerances on the two frequencies (1.3e-6 off axis, 2.2e-7 "
-                "at the bottom: RK4's $(\\Omega h)^4/120$ per period and the crossing "
-                "interpolation) plus the task's; measured 1.3e-7 and 2.2e-8",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance on the frequency at each point, at the step "
+                "it takes there (RK4's $(\\Omega h)^4/120$ per period, x5, and the crossing "
+                "interpolation), plus the task's; measured 1.0e-6 at 5.0e-6 off axis, 1.7e-7 at "
+                "8.6e-7 at the bottom",
             ),
         ),
         Task(
@@ -264,12 +263,14 @@ EXERCISE = Exercise(
                 ),
             ),
             simulation=SimulationCheck(
-                measure=_beat_measure,
+                measure=LabMeasurement("coupled_pendulums", "beat_period", dict),
                 points=(dict(COUPLED_POINTS[0]),),
-                tolerance=6.5e-6,
-                reason="the lab's tolerance on the beat period (6.5e-6: RK4 on the two "
-                "mode frequencies, amplified by $\\omega/(\\omega_2 - \\omega_1) = 20$ in their "
-                "difference) plus the task's; measured 5.9e-7",
+                tolerance=TASK_SHARE,
+                lab_tolerance=True,
+                reason="the lab's own tolerance on the beat period at the point, at the step "
+                "it takes there (RK4 on the two mode frequencies, x5, amplified by "
+                "$\\omega/(\\omega_2 - \\omega_1)$ in their difference), plus the task's; "
+                "measured 4.6e-6 at 2.5e-5",
             ),
         ),
     ),

@@ -17,6 +17,10 @@ from typing import Any
 
 Point = Mapping[str, float]
 
+#: the task's share of a simulation check's tolerance (``lab_tolerance=True``): its own, a
+#: closed form's round-off
+TASK_SHARE = 1e-9
+
 
 @dataclass(frozen=True)
 class Hypothesis:
@@ -60,10 +64,12 @@ class SimulationCheck:
 class LabMeasurement:
     """A :class:`SimulationCheck` measure that also knows the lab's tolerance: the lab
     ``system``'s simulated ``quantity`` at the lab parameters ``convert(point)`` (the
-    task's arguments in the lab's own terms), run at the lab's default step there."""
+    task's arguments in the lab's own terms), run at the lab's default step there.
+    ``quantity`` may be a function of the point naming it (the hoop's bottom or off-axis
+    frequency, by the spin)."""
 
     system: str
-    quantity: str
+    quantity: str | Callable[[Point], str]
     convert: Callable[[Point], Mapping[str, float]]
 
     def measured(self, point: Point) -> tuple[float, float]:
@@ -72,8 +78,9 @@ class LabMeasurement:
         from labs.catalog import registry
         from labs.engine import compare
 
+        name = self.quantity(point) if callable(self.quantity) else self.quantity
         result = compare.run(registry().get(self.system), dict(self.convert(point)))
-        q = next(q for q in result.quantities if q.name == self.quantity)
+        q = next(q for q in result.quantities if q.name == name)
         relative = q.tolerance if q.error_kind == "relative" else q.tolerance / abs(q.simulated)
         return q.simulated, relative
 

@@ -9,6 +9,7 @@ from collections.abc import Callable
 
 from analytic import vibration as theory
 from labs.exercises.task import (
+    TASK_SHARE,
     Exercise,
     Hypothesis,
     LabMeasurement,
@@ -32,10 +33,6 @@ def _measure(system: str, quantity: str, convert: Callable[[Point], dict]) -> La
     ``convert(point)`` (the task's arguments in the lab's own terms), with the lab's own
     tolerance there: the checks below add the task's share, :data:`TASK_SHARE`, to it."""
     return LabMeasurement(system, quantity, convert)
-
-
-#: the task's share of a simulation check's tolerance: its own, a closed form's round-off
-TASK_SHARE = 1e-9
 
 
 def _as_ratio(point: Point) -> dict:
