@@ -434,6 +434,27 @@ def test_chain_light_mass_frequency_tolerance_follows_the_fits_response():
             assert SAFETY * phase < slow.error, values
 
 
+def test_chain_ladder_stays_in_rk4s_range():
+    """The study's coarsest rung is 4x the default step (the fastest mode's w h = 0.42,
+    4 (120e-6)^(1/4)): at the seeded point (tests/test_convergence_points.py) where the
+    8x rung (w h = 0.84) read 0.40 against RK4's (w h)^4/120 = 4e-3, the order is 4."""
+    s = system("spring_chain")
+    seeded = {
+        "m1": 0.010731365843523704,
+        "m2": 0.16722815024153315,
+        "m3": 1.5162523752981998,
+        "k1": 140.4823253368227,
+        "k2": 20.22701525388717,
+        "k3": 790.7055439261145,
+        "k4": 0.0,
+        "amplitude": 3.3335229609803676e-05,
+        "periods": 30.16850694891206,
+    }
+    assert max(s.convergence.factors) == 4.0
+    study = compare.convergence(s, seeded)
+    assert study.passed and study.observed_order == pytest.approx(4.0, abs=0.1), study
+
+
 def test_absorber_points_detuned_and_small_mass_ratio():
     results = compare.run_many(
         system("vibration_absorber"),

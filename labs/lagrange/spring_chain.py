@@ -16,7 +16,7 @@ import numpy as np
 from analytic import lagrange as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
-from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
+from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
@@ -368,7 +368,10 @@ class SpringChain(System):
             presented=lambda p, mass: _chain_mass_gap(p, mass),
         ),
     )
-    convergence = Convergence("omega_3", factors=COARSE_LADDER, expected_order=4.0)
+    #: a 2x ladder ending at the default step (the run itself), its coarsest rung where the
+    #: fastest mode's w h stays <= 0.42, 4x the step meeting 1e-6: at 8x (COARSE_LADDER,
+    #: w h = 0.84) a seeded point read 0.40 against RK4's (w h)^4/120 = 4e-3
+    convergence = Convergence("omega_3", factors=(4.0, 2.0, 1.0), expected_order=4.0)
 
     def check(self, p: ChainParams) -> None:
         steps = _chain_duration(p) / self.timestep(p)
