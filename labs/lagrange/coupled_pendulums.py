@@ -267,8 +267,8 @@ class CoupledPendulums(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: CoupledParams) -> float:
-        # SAFETY (w2 h)^4/120 = 1e-6 at the anti-phase mode, the faster (1/90 of its
-        # period; was 1/100)
+        # (w2 h)^4/120 = 1e-6 at the anti-phase mode, the faster (1/60 of its period;
+        # was 1/90, 1/100)
         return rk4_timestep(_coupled_omegas(p)[1], DEFAULT_ACCURACY)
 
     def duration(self, p: CoupledParams) -> float:

@@ -395,7 +395,7 @@ class SpringChain(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: ChainParams) -> float:
-        # SAFETY (w3 h)^4/120 = 1e-6 at the fastest mode (1/90 of its period; was 1/100)
+        # (w3 h)^4/120 = 1e-6 at the fastest mode (1/60 of its period; was 1/90, 1/100)
         return rk4_timestep(_chain_modes(p)[0][-1], DEFAULT_ACCURACY)
 
     def duration(self, p: ChainParams) -> float:

@@ -310,8 +310,8 @@ class VibrationAbsorber(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: AbsorberParams) -> float:
-        # SAFETY (W h)^4/120 = 1e-6 at the faster of the forcing and the upper resonance
-        # (1/90 of its period; was 1/100)
+        # (W h)^4/120 = 1e-6 at the faster of the forcing and the upper resonance
+        # (1/60 of its period; was 1/90, 1/100)
         fastest = max(_absorber_system(p)[4], _absorber_resonances(p)[1])
         return rk4_timestep(fastest, DEFAULT_ACCURACY)
 

@@ -353,7 +353,8 @@ class ThrownPair(System):
         spring.stiffness = [p.stiffness, 0.0, 0.0]  # linear term only
         spring.springlength = [p.natural_length, p.natural_length]
 
-    #: the default step's target: RK4's relative frequency error on the fastest rate
+    #: the default step's target: RK4's relative frequency error on the fastest rate (the
+    #: energy's trade term carries it; H, the convergence quantity, drifts 4e-3 of it)
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: ThrownPairParams) -> float:

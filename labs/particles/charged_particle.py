@@ -199,7 +199,7 @@ class ChargedParticle(System):
         set_mass(spec, "particle", p.mass)
 
     #: the default step's target: the period's estimated error, RK4's frequency error at
-    #: the cyclotron rate (90 steps a period; 50 gave 2.1e-6)
+    #: the cyclotron rate (60 steps a period; 90 when SAFETY x it met 1e-6, 50 gave 2.1e-6)
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: ChargedParams) -> float:

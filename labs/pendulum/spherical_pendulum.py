@@ -163,8 +163,8 @@ class SphericalPendulum(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: SphericalParams) -> float:
-        # from the oscillation frequency's error model, SAFETY (w h)^4/120 = 1e-6 at the
-        # polar frequency, the fastest rate (1/90 of its period; was 1/100)
+        # from the oscillation frequency's error model, (w h)^4/120 = 1e-6 at the polar
+        # frequency, the fastest rate (1/60 of its period; was 1/90, 1/100)
         return rk4_timestep(_polar_frequency(p), DEFAULT_ACCURACY)
 
     error_model_reason = (
