@@ -305,14 +305,14 @@ LARGE_RELEASE_STEPS_PER_PERIOD = 100
 
 
 def double_timestep(p: DoubleParams, accuracy: float) -> float:
-    """The shorter of the step at which the fast mode's estimated frequency error SAFETY
+    """The shorter of the step at which the fast mode's estimated frequency error
     (w2 h)^4/120 meets ``accuracy`` (:func:`labs.engine.tolerance.rk4_timestep`: the
     convergence quantity's, and the slow mode's and the shapes' are smaller) and
     1/LARGE_RELEASE_STEPS_PER_PERIOD of the large release's fastest period. That rate is
-    at least the fast mode's, so at accuracies above SAFETY (2 pi/100)^4/120 = 6.5e-7
-    the second always binds: at the defaults 2.29e-3 s against 1.21e-2 s (the modes'
-    error is 2e-10 there, over-resolved for the energy case's sake); a tighter
-    ``--accuracy`` shortens the step from the modes' error model."""
+    at least the fast mode's, so at accuracies above (2 pi/100)^4/120 = 1.3e-7 the
+    second always binds: at the defaults 2.29e-3 s against 1.81e-2 s (the modes' error
+    is 2e-10 there, over-resolved for the energy case's sake); a tighter ``--accuracy``
+    shortens the step from the modes' error model."""
     fast_mode = float(_modes(p)[0][1])
     large = 2 * math.pi / _double_fast_rate(p) / LARGE_RELEASE_STEPS_PER_PERIOD
     return min(rk4_timestep(fast_mode, accuracy), large)
