@@ -377,8 +377,8 @@ class SpinningHoop(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: HoopParams) -> float:
-        # the faster of the two oscillations sets the step: SAFETY (W h)^4/120 = 1e-6
-        # (1/90 of its period; was 1/100)
+        # the faster of the two oscillations sets the step: (W h)^4/120 = 1e-6 (1/60 of
+        # its period; was 1/90, 1/100)
         return rk4_timestep(max(_hoop_frequencies(p)), DEFAULT_ACCURACY)
 
     def duration(self, p: HoopParams) -> float:
