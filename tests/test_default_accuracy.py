@@ -57,7 +57,7 @@ SET_ELSEWHERE = {
 #: the least share of the target a lab's own estimate may read at its default step: a
 #: term the lab carries without SAFETY (already an upper estimate: the pendulums' decay
 #: term) counts 1/SAFETY of itself in tolerance/SAFETY, and a step rounded to whole steps
-#: of an event (the rocket's burn in multiples of 8) sits finer; measured 0.72 (rocket),
+#: of an event (the rocket's burn in multiples of 8) sits finer; measured 0.71 (rocket),
 #: 0.81 (simple_pendulum), 0.95 (gyrocompass, physical_pendulum), 1.0 elsewhere. The
 #: old meaning of rk4_timestep, SAFETY x estimate = target, read 0.2
 LOWEST = 0.7
