@@ -23,6 +23,7 @@ from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
+from labs.engine.tolerance import SAFETY
 from labs.lagrange.phase_portrait import _enclosed_area
 
 G = 9.81
@@ -369,8 +370,11 @@ def test_hoop_unstable_bottom_runs_away_as_cosh():
     theta = traj.sensor("theta")
     early = np.abs(theta) < 1e-4  # linear regime: the cubic term is 1e-8 of the linear one
     expected = p.amplitude * np.cosh(rate * traj.time[early])
-    # RK4's relative error on an exponential: (lambda h)^5/120 a step, times lambda t steps
-    assert np.max(np.abs(theta[early] / expected - 1)) < 1e-6
+    # RK4's relative error on an exponential: (lambda h)^5/120 a step, over the t/h steps
+    # of the linear regime, lambda t (lambda h)^4/120; x SAFETY
+    h = result.timestep
+    bound = SAFETY * rate * traj.time[early][-1] * (rate * h) ** 4 / 120
+    assert np.max(np.abs(theta[early] / expected - 1)) < bound
     assert np.max(np.abs(theta)) > 1.0  # and then it leaves for the off-axis equilibrium
     assert rate == pytest.approx(math.sqrt(spin**2 - p.g / p.radius))
     with pytest.raises(ValueError):
@@ -428,6 +432,27 @@ def test_chain_light_mass_frequency_tolerance_follows_the_fits_response():
         phase = rk4_phase_error(float(_chain_modes(s.params(values))[0][0]), result.timestep)
         if "m1" in values:
             assert SAFETY * phase < slow.error, values
+
+
+def test_chain_ladder_stays_in_rk4s_range():
+    """The study's coarsest rung is 4x the default step (the fastest mode's w h = 0.42,
+    4 (120e-6)^(1/4)): at the seeded point (tests/test_convergence_points.py) where the
+    8x rung (w h = 0.84) read 0.40 against RK4's (w h)^4/120 = 4e-3, the order is 4."""
+    s = system("spring_chain")
+    seeded = {
+        "m1": 0.010731365843523704,
+        "m2": 0.16722815024153315,
+        "m3": 1.5162523752981998,
+        "k1": 140.4823253368227,
+        "k2": 20.22701525388717,
+        "k3": 790.7055439261145,
+        "k4": 0.0,
+        "amplitude": 3.3335229609803676e-05,
+        "periods": 30.16850694891206,
+    }
+    assert max(s.convergence.factors) == 4.0
+    study = compare.convergence(s, seeded)
+    assert study.passed and study.observed_order == pytest.approx(4.0, abs=0.1), study
 
 
 def test_absorber_points_detuned_and_small_mass_ratio():

@@ -95,7 +95,10 @@ def test_the_measured_periods_differ_and_their_groups_do_not():
     assert periods["model"] / periods["prototype"] == pytest.approx(0.25, rel=1e-6)
     assert periods["length"] / periods["prototype"] == pytest.approx(0.5, rel=1e-6)
     groups = [t * math.sqrt(by_name[n].g / by_name[n].length) for n, t in periods.items()]
-    assert max(groups) - min(groups) < 2e-7 * min(groups)
+    # within the lab's derived spread tolerance at its step (the largest plus the smallest
+    # copy's period tolerance: 5.4e-6 at the defaults, measured 5.6e-7)
+    spread = SYSTEM.quantity("group_spread").tolerance_at(p, SYSTEM.timestep(p))
+    assert max(groups) - min(groups) < spread * min(groups)
     # the mass copy runs the same swing: its period is the prototype's to round-off
     assert periods["mass"] == pytest.approx(periods["prototype"], rel=1e-12)
     # the length and gravity copies share sqrt(g/L) = 2 sqrt(g0/L0): in dimensionless time
@@ -115,6 +118,21 @@ def test_each_copy_feels_its_own_gravity():
 def test_period_group_converges_at_rk4_order():
     study = compare.convergence(SYSTEM)
     assert study.observed_order == pytest.approx(4.0, abs=0.3)
+
+
+def test_the_ladder_starts_where_the_decay_stays_under_the_phase():
+    """The study's coarsest rung is the coarsest power of 2 of the default step at which
+    every copy's decay term (order 5, of the opposite sign) stays under its phase term
+    (order 4): at the next power of 2 one copy's decay passes it and the two cancel."""
+    from labs.similarity.pendulum_similarity import _copy_period_terms
+
+    p = SYSTEM.params({})
+    coarsest = max(SYSTEM.convergence.factors) * SYSTEM.timestep(p)
+
+    def worst(dt):
+        return max(d / ph for ph, d in (_copy_period_terms(p, c, dt) for c in copies(p)))
+
+    assert worst(coarsest) < 1 < worst(2 * coarsest)
 
 
 def test_show_names_the_related_lab_both_ways(dynlab):
