@@ -37,9 +37,11 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import time
+import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -101,6 +103,8 @@ class _Done:
     follow_up_seconds: float = 0.0
     failure: DynlabError | None = None
     failed_at: int = 0
+    #: the rung the run stands for (its plan's :attr:`_Plan.shared`)
+    shared: int | None = None
 
 
 def _plan(system: System, accuracy: float | None) -> _Plan:
@@ -168,9 +172,12 @@ def _measure_step_costs(plan: _Plan) -> None:
         plan.step_seconds[key] = by_size[size]
 
 
-# The tasks run in processes forked from this one: a fork inherits the plans (compiled
-# models, initial states) without pickling them.
-_PLANS: list[_Plan] | None = None
+# The workers are forked from this process: a fork inherits the systems, the settings and
+# the plans made here (compiled models, initial states) without pickling them. A plan a
+# worker makes stays in that worker: only its summary and its tasks' costs come back.
+_SYSTEMS: Sequence[System] = ()
+_ACCURACY: float | None = None
+_PLANS: list[_Plan | None] = []
 _KEEP_TRAJECTORIES = True
 _FOLLOW_UP: FollowUp | None = None
 
@@ -178,14 +185,80 @@ _FOLLOW_UP: FollowUp | None = None
 Task = tuple[int, int]
 
 
+@dataclass
+class _Rung:
+    """A rung as the parent needs it to put a study together: its step alone."""
+
+    timestep: float
+
+
+@dataclass
+class _Summary:
+    """What the parent needs of a plan made in a worker: the study's ladder without its
+    models and states (:func:`labs.engine.compare.convergence_result` reads its steps,
+    scales and study), the rung the run stands for, and each task's estimated seconds."""
+
+    study: Any
+    scales: list[float]
+    timesteps: list[float]
+    shared: int | None
+    costs: dict[Task, float]
+
+    def ladder(self, system: System) -> compare.Ladder:
+        quantity = system.quantity(self.study.quantity)
+        rungs: list[Any] = [_Rung(dt) for dt in self.timesteps]
+        return compare.Ladder(system, quantity, rungs, self.scales, self.study)
+
+
+def _planned(index: int) -> _Plan:
+    """System ``index``'s plan, made in this process if it holds none (a worker given a
+    task of a system another worker planned: the same code on the same inputs in a process
+    of its own gives the same plan, as every worker's plans are the serial ones)."""
+    plan = _PLANS[index]
+    if plan is None:
+        plan = _PLANS[index] = _plan(_SYSTEMS[index], _ACCURACY)
+    return plan
+
+
+def _tasks_of(index: int, plan: _Plan) -> list[Task]:
+    """The system's tasks: its run and every rung of its ladder but the run's own."""
+    rungs = range(len(plan.ladder.rungs))
+    return [(index, -1)] + [(index, k) for k in rungs if k != plan.shared]
+
+
+def _summary(index: int, plan: _Plan) -> _Summary:
+    """The plan's :class:`_Summary` (its tasks' costs: :func:`_cost`)."""
+    ladder = plan.ladder
+    return _Summary(
+        ladder.study or plan.system.convergence,
+        list(ladder.scales),
+        [rung.timestep for rung in ladder.rungs],
+        plan.shared,
+        {task: _cost(_PLANS, task) for task in _tasks_of(index, plan)},  # type: ignore[arg-type]
+    )
+
+
+def _plan_here(index: int) -> tuple[int, _Summary | DynlabError, float]:
+    """Plan system ``index`` in this worker and probe its models' cost of a step:
+    (index, the plan's summary or the error its planning raised, the planning's
+    seconds)."""
+    began = time.perf_counter()
+    try:
+        plan = _planned(index)
+        _measure_step_costs(plan)
+        summary: _Summary | DynlabError = _summary(index, plan)
+    except DynlabError as error:
+        summary = error
+    return index, summary, time.perf_counter() - began
+
+
 def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
     """Run one task; a DynlabError is returned (raised later, in registry order). The
     run's task ends with the follow-up, if any: (task, value, seconds, follow-up's result,
-    its seconds)."""
-    plans = _PLANS
-    assert plans is not None
+    its seconds). The seconds are the simulation's and the measurement's (a plan made here
+    for the task is not counted)."""
     index, step = task
-    plan = plans[index]
+    plan = _planned(index)
     began = time.perf_counter()
     try:
         if step < 0:
@@ -208,26 +281,30 @@ def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
 
 
 def _ignore_interrupts() -> None:
-    """In a worker: Ctrl-C is the parent's to handle (it stops the pool; a worker's own
+    """In a worker: Ctrl-C is the parent's to handle (it stops the workers; a worker's own
     KeyboardInterrupt would print a traceback per worker)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _steps(plans: Sequence[_Plan], task: Task) -> int:
+def _steps(plans: Sequence[_Plan | None], task: Task) -> int:
     """The task's steps times its cases, and its follow-up's cost in such steps."""
     index, step = task
-    point = plans[index].run if step < 0 else plans[index].ladder.rungs[step]
+    plan = plans[index]
+    assert plan is not None
+    point = plan.run if step < 0 else plan.ladder.rungs[step]
     steps = point.nstep * point.states.shape[0]
     if step < 0 and _FOLLOW_UP is not None:
-        steps += _FOLLOW_UP.cost(plans[index].system, steps)
+        steps += _FOLLOW_UP.cost(plan.system, steps)
     return steps
 
 
-def _cost(plans: Sequence[_Plan], task: Task) -> float:
+def _cost(plans: Sequence[_Plan | None], task: Task) -> float:
     """The task's estimated seconds: its steps (:func:`_steps`) at its model's measured
     cost of a step (its steps alone when that was not measured)."""
     index, step = task
-    per_step = plans[index].step_seconds.get("run" if step < 0 else str(step), 1.0)
+    plan = plans[index]
+    assert plan is not None
+    per_step = plan.step_seconds.get("run" if step < 0 else str(step), 1.0)
     return _steps(plans, task) * per_step
 
 
@@ -245,27 +322,190 @@ def workers(count: int) -> int:
     return max(1, min(cores, count))
 
 
-def _results(plans: list[_Plan], tasks: list[Task], processes: int) -> Iterator[tuple]:
-    """Each task's (task, value, seconds), in the order they finish."""
-    global _PLANS
-    _PLANS = plans
-    try:
-        if processes == 1:
-            for task in tasks:
-                yield _execute(task)
-            return
-        # imported once here rather than in every worker (the measurements' named views)
-        dm_control_indexing()
-        context = multiprocessing.get_context("fork")
-        pool = context.Pool(processes, initializer=_ignore_interrupts)
+class _Schedule:
+    """Which task a worker takes next, dearest first: the dearest of the systems it holds a
+    plan of; else (its own all taken) the dearest-ending of the others', planned first,
+    when that ends sooner than leaving it to them.
+
+    Taking task ``t`` of cost ``c`` whose system costs ``q`` to plan, from the others'
+    ``S`` seconds left over ``n`` of them, ends at ``max(q + c, (S - c) / n)`` from now
+    against ``S / n`` untaken; the task minimizing that is taken when it ends sooner.
+    At the end of a validation the others' tasks are the small ones (each worker's go
+    dearest first), so that a worker that ran out takes a few of them rather than idle.
+    """
+
+    def __init__(
+        self,
+        costs: dict[Task, float],
+        holders: dict[int, set[int]],
+        plan_seconds: dict[int, float],
+        count: int,
+    ) -> None:
+        self.costs = costs
+        self.holders = holders
+        self.plan_seconds = plan_seconds
+        self.count = count
+        self.left = sorted(costs, key=lambda task: -costs[task])
+
+    def next(self, worker: int) -> Task | None:
+        own = next((t for t in self.left if worker in self.holders[t[0]]), None)
+        if own is None and self.left:
+            others = max(1, self.count - 1)
+            untaken = sum(self.costs[t] for t in self.left) / others
+
+            def ends(task: Task) -> float:
+                cost = self.costs[task]
+                return max(self.plan_seconds.get(task[0], 0.0) + cost, untaken - cost / others)
+
+            best = min(self.left, key=ends)
+            if ends(best) < untaken:
+                own = best
+                self.holders[best[0]].add(worker)  # it plans the system, then holds it
+        if own is not None:
+            self.left.remove(own)
+        return own
+
+
+class _Crash(Exception):
+    """A worker's unexpected exception (a fault, not a refusal), with its traceback there."""
+
+
+def _serve(connection: Any) -> None:
+    """A worker: ("plan", index) or ("task", task) from the parent, one at a time, each
+    answered with its result (:func:`_plan_here`, :func:`_execute`); None ends it. An
+    unexpected exception goes back as ("crash", (exception, traceback)) for the parent
+    to raise."""
+    _ignore_interrupts()
+    while True:
         try:
-            yield from pool.imap_unordered(_execute, tasks)
-            pool.close()
-        finally:
-            pool.terminate()
-            pool.join()
+            message = connection.recv()
+        except EOFError:  # the parent has gone
+            return
+        if message is None:
+            return
+        kind, work = message
+        try:
+            reply: tuple = (kind, _plan_here(work) if kind == "plan" else _execute(work))
+            connection.send(reply)
+        except Exception as error:
+            text = "".join(traceback.format_exception(error))
+            try:
+                connection.send(("crash", (error, text)))
+            except Exception:  # the exception itself does not pickle
+                connection.send(("crash", (RuntimeError(str(error)), text)))
+
+
+class _Workers:
+    """Worker processes forked from this one (:func:`_serve`), each on a pipe of its own,
+    so that the parent chooses which worker takes which work."""
+
+    def __init__(self, count: int) -> None:
+        context = multiprocessing.get_context("fork")
+        self.connections: list[Any] = []
+        self.processes: list[Any] = []
+        for _ in range(count):
+            ours, theirs = context.Pipe()
+            process = context.Process(target=_serve, args=(theirs,), daemon=True)
+            process.start()
+            theirs.close()
+            self.connections.append(ours)
+            self.processes.append(process)
+
+    def drive(self, choose: Callable[[int], tuple | None]) -> Iterator[tuple[int, Any]]:
+        """Give each idle worker ``choose(worker)``'s work (None: nothing for it) until no
+        worker is busy; (worker, reply) as the replies come."""
+        busy: set[int] = set()
+        while True:
+            for worker, connection in enumerate(self.connections):
+                if worker not in busy:
+                    work = choose(worker)
+                    if work is not None:
+                        connection.send(work)
+                        busy.add(worker)
+            if not busy:
+                return
+            ready = multiprocessing.connection.wait([self.connections[w] for w in busy])
+            for worker in sorted(busy):
+                if self.connections[worker] not in ready:
+                    continue
+                busy.discard(worker)
+                try:
+                    kind, reply = self.connections[worker].recv()
+                except EOFError:
+                    code = self.processes[worker].exitcode
+                    raise RuntimeError(f"a validation worker ended (exit code {code})") from None
+                if kind == "crash":
+                    error, text = reply
+                    raise error from _Crash(text)
+                yield worker, reply
+
+    def close(self) -> None:
+        for connection in self.connections:
+            connection.send(None)
+        for process in self.processes:
+            process.join()
+
+    def terminate(self) -> None:
+        for process in self.processes:
+            if process.is_alive():
+                process.terminate()
+        for process in self.processes:
+            process.join()
+
+
+def _preload() -> None:
+    """What every worker would import for itself, imported here once before the fork:
+    dm_control's named views (the measurements'), the four scipy packages the closed forms
+    use, and the BLAS limiter's view of scipy's OpenBLAS (:func:`compare.one_blas_thread`
+    lists the libraries once per process)."""
+    dm_control_indexing()
+    import scipy.integrate  # noqa: F401
+    import scipy.linalg  # noqa: F401
+    import scipy.optimize  # noqa: F401
+    import scipy.special  # noqa: F401
+
+    with compare.one_blas_thread():
+        pass
+
+
+def _pooled(count: int, known: dict[int, _Summary]) -> Iterator[tuple]:
+    """Plan the systems this process has not in ``count`` workers, then run every task
+    there; each task's (task, value, seconds, ...) in the order they finish. ``known``:
+    the summaries of the plans made here (every worker holds those), filled in with the
+    workers' own. A planning's failure is raised before any task runs: the first in
+    registry order."""
+    _preload()
+    pool = _Workers(count)
+    try:
+        unplanned = [i for i, plan in enumerate(_PLANS) if plan is None]
+        everyone = set(range(count))
+        holders = {i: set(everyone) for i in known}
+        plan_seconds: dict[int, float] = {}
+        failures: dict[int, DynlabError] = {}
+
+        def to_plan(_worker: int) -> tuple | None:
+            return ("plan", unplanned.pop(0)) if unplanned else None
+
+        for worker, (index, summary, seconds) in pool.drive(to_plan):
+            if isinstance(summary, DynlabError):
+                failures[index] = summary
+            else:
+                known[index], holders[index] = summary, {worker}
+                plan_seconds[index] = seconds
+        if failures:
+            raise failures[min(failures)]
+        costs = {task: cost for summary in known.values() for task, cost in summary.costs.items()}
+        schedule = _Schedule(costs, holders, plan_seconds, count)
+
+        def to_run(worker: int) -> tuple | None:
+            task = schedule.next(worker)
+            return None if task is None else ("task", task)
+
+        for _worker, result in pool.drive(to_run):
+            yield result
+        pool.close()
     finally:
-        _PLANS = None
+        pool.terminate()
 
 
 def validate_all(
@@ -285,75 +525,105 @@ def validate_all(
       finished: called as each system's last task finishes, with its index and result.
       keep_trajectories: False drops the runs' trajectories in the workers (the JSON
         documents do not need them; a report does), so that only numbers cross the pipe.
-      processes: worker processes (default: one per core; 1 runs every task here).
+      processes: worker processes (default: one per core, once the planned tasks reach
+        :data:`POOL_STEPS`; 1 runs every task here). Given, every system is planned in
+        the workers.
       follow_up: run on each system's run by the worker that ran it, right after it
         (its trajectories then stay in the worker, whatever ``keep_trajectories``);
         its result is the system's :attr:`Timed.follow_up`.
 
     Raises:
-      DynlabError: the first failure in registry order, after the tasks finish.
+      DynlabError: the first failure in registry order: a planning's before any task
+        runs, a task's after the tasks finish.
     """
-    global _KEEP_TRAJECTORIES, _FOLLOW_UP
-    plans = [_plan(system, accuracy) for system in systems]
-    _FOLLOW_UP = follow_up
-    tasks: list[Task] = []
-    remaining: list[int] = []
-    for i, plan in enumerate(plans):
-        own = [(i, -1)] + [(i, k) for k in range(len(plan.ladder.rungs)) if k != plan.shared]
-        tasks += own
-        remaining.append(len(own))
+    global _SYSTEMS, _ACCURACY, _PLANS, _KEEP_TRAJECTORIES, _FOLLOW_UP
+    _SYSTEMS, _ACCURACY, _FOLLOW_UP = systems, accuracy, follow_up
+    _PLANS = [None] * len(systems)
+    _KEEP_TRAJECTORIES = keep_trajectories and follow_up is None
+    try:
+        return _validate_all(systems, accuracy, finished, processes)
+    finally:
+        _SYSTEMS, _ACCURACY, _PLANS, _KEEP_TRAJECTORIES, _FOLLOW_UP = (), None, [], True, None
+
+
+def _validate_all(
+    systems: Sequence[System],
+    accuracy: float | None,
+    finished: Callable[[int, Timed], None] | None,
+    processes: int | None,
+) -> list[Timed]:
     try:
         fork_supported = "fork" in multiprocessing.get_all_start_methods()
     except ValueError:  # pragma: no cover
         fork_supported = False
-    count = processes or (workers(len(tasks)) if fork_supported else 1)
-    try:
-        if processes is None and sum(_steps(plans, task) for task in tasks) < POOL_STEPS:
-            count = 1  # a pool's start (forks, an import of dm_control) would cost more
-        if count > 1:
-            # the order matters only to a pool: one process runs every task anyway
-            for plan in plans:
-                _measure_step_costs(plan)
-            tasks.sort(key=lambda task: -_cost(plans, task))
-    except BaseException:
-        _FOLLOW_UP = None
-        raise
-    done = [_Done() for _ in plans]
-    timed: list[Timed | None] = [None] * len(plans)
-    _KEEP_TRAJECTORIES = keep_trajectories and follow_up is None
-    try:
-        for (index, step), value, seconds, extra, extra_seconds in _results(plans, tasks, count):
-            record = done[index]
-            record.seconds += seconds
-            if step < 0:
-                record.follow_up, record.follow_up_seconds = extra, extra_seconds
-            if isinstance(value, DynlabError):
-                if record.failure is None or step < record.failed_at:
-                    record.failure, record.failed_at = value, step
-            elif step < 0:
-                record.run = value  # type: ignore[assignment]
-                if plans[index].shared is not None:
-                    shared_error = compare.run_error(record.run, plans[index].ladder)
-                    record.errors[plans[index].shared] = shared_error
+    # (a system has two tasks at least: its run and a rung of its study)
+    count = processes or (workers(2 * len(systems)) if fork_supported else 1)
+    # planned here in registry order (a refusal raised before anything else runs): every
+    # system for one process; for a pool, none when the processes are given, else until the
+    # planned tasks reach POOL_STEPS (a pool's start would cost more than fewer steps)
+    planned_steps = 0
+    for i, system in enumerate(systems):
+        if count > 1 and (processes is not None or planned_steps >= POOL_STEPS):
+            break
+        plan = _PLANS[i] = _plan(system, accuracy)
+        planned_steps += sum(_steps(_PLANS, task) for task in _tasks_of(i, plan))
+    if processes is None and _PLANS and _PLANS[-1] is not None and planned_steps < POOL_STEPS:
+        count = 1
+    known: dict[int, _Summary] = {}
+    if count == 1:
+        results: Iterator[tuple] = (
+            _execute(task)
+            for i, plan in enumerate(_PLANS)
+            for task in _tasks_of(i, plan)  # type: ignore[arg-type]
+        )
+    else:
+        for i, plan in enumerate(_PLANS):
+            if plan is not None:
+                _measure_step_costs(plan)  # the order matters only to a pool
+                known[i] = _summary(i, plan)
+        results = _pooled(count, known)
+    done = [_Done() for _ in systems]
+    remaining: dict[int, int] = {}
+    ladders: dict[int, compare.Ladder] = {}
+    timed: list[Timed | None] = [None] * len(systems)
+    for (index, step), value, seconds, extra, extra_seconds in results:
+        record = done[index]
+        if index not in ladders:  # its first task's result: its plan is known by now
+            plan = _PLANS[index]
+            if plan is not None:
+                ladders[index], shared = plan.ladder, plan.shared
+                remaining[index] = len(_tasks_of(index, plan))
             else:
-                record.errors[step] = value  # type: ignore[assignment]
-            remaining[index] -= 1
-            if remaining[index] == 0 and record.failure is None:
-                plan = plans[index]
-                errors = [record.errors[k] for k in range(len(plan.ladder.rungs))]
-                study = compare.convergence_result(plan.ladder, errors)
-                assert record.run is not None
-                timed[index] = Timed(
-                    compare.ValidationResult(record.run, study),
-                    record.seconds,
-                    record.follow_up,
-                    record.follow_up_seconds,
-                )
-                if finished:
-                    finished(index, timed[index])
-    finally:
-        _KEEP_TRAJECTORIES = True
-        _FOLLOW_UP = None
+                ladders[index], shared = known[index].ladder(systems[index]), known[index].shared
+                remaining[index] = len(known[index].costs)
+            record.shared = shared
+        record.seconds += seconds
+        if step < 0:
+            record.follow_up, record.follow_up_seconds = extra, extra_seconds
+        if isinstance(value, DynlabError):
+            if record.failure is None or step < record.failed_at:
+                record.failure, record.failed_at = value, step
+        elif step < 0:
+            record.run = value  # type: ignore[assignment]
+            if record.shared is not None:
+                shared_error = compare.run_error(record.run, ladders[index])
+                record.errors[record.shared] = shared_error
+        else:
+            record.errors[step] = value  # type: ignore[assignment]
+        remaining[index] -= 1
+        if remaining[index] == 0 and record.failure is None:
+            ladder = ladders[index]
+            errors = [record.errors[k] for k in range(len(ladder.rungs))]
+            study = compare.convergence_result(ladder, errors)
+            assert record.run is not None
+            timed[index] = Timed(
+                compare.ValidationResult(record.run, study),
+                record.seconds,
+                record.follow_up,
+                record.follow_up_seconds,
+            )
+            if finished:
+                finished(index, timed[index])
     for record in done:
         if record.failure is not None:
             raise record.failure
