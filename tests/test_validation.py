@@ -194,3 +194,85 @@ def test_a_run_after_another_labs_controls_on_the_same_model_file(registry):
     compare.rung_error(plan_driven.ladder, len(plan_driven.ladder.rungs) - 1)
     after = compare.simulate_points(free, [plan_free.run])[0]
     assert compare.run_result(free, plan_free.run, after, None).to_json() == before
+
+
+def _failing_plan(registry, name: str):
+    """The pendulum, its run's length refused by its own hook (a planning failure)."""
+    pendulum = registry.get("simple_pendulum")
+
+    class FailsToPlan(type(pendulum)):
+        def duration_for(self, p, dt):
+            raise ValueError(f"{self.name} has no length")
+
+    FailsToPlan.name = name
+    return FailsToPlan()
+
+
+def test_a_planning_in_a_worker_fails_before_any_task_as_the_serial_loop(registry):
+    # processes given: every system is planned in the workers; the first refusal in
+    # registry order is raised after the planning, before any system is simulated
+    first, second = _failing_plan(registry, "unplanned_a"), _failing_plan(registry, "unplanned_b")
+    systems = [registry.get("physical_pendulum"), first, registry.get("struck_rod"), second]
+    with pytest.raises(MeasurementFailed) as serial:
+        compare.validate(first)
+    done: list[int] = []
+    with pytest.raises(MeasurementFailed) as pooled:
+        validation.validate_all(systems, processes=2, finished=lambda i, _: done.append(i))
+    assert str(pooled.value) == str(serial.value)
+    assert "unplanned_a" in str(pooled.value) and done == []
+
+
+class _EveryoneElsewhere(validation._Schedule):
+    """Every system given to a worker that holds no plan of it (it plans it again)."""
+
+    def _assign(self) -> dict[int, int]:
+        return {i: (min(self.holders[i]) + 1) % self.count for i in self.tasks}
+
+
+def test_a_task_on_a_worker_without_its_plan_gives_the_serial_numbers(
+    registry, default_validations, monkeypatch
+):
+    # a system moves to the worker that did not plan it (the schedule balances the loads
+    # so): that worker plans it again and its numbers are the serial ones
+    monkeypatch.setattr(validation, "_Schedule", _EveryoneElsewhere)
+    systems = [registry.get(name) for name in SYSTEMS]
+    serial = [default_validations(name) for name in SYSTEMS]
+    pooled = validation.validate_all(systems, processes=2, keep_trajectories=False)
+    assert _documents(t.validation for t in pooled) == _documents(serial)
+
+
+def _schedule(totals_by_worker: list[list[float]], plan_seconds: float) -> validation._Schedule:
+    """A schedule of systems of one task each, planned by the workers as listed."""
+    costs, holders, index = {}, {}, 0
+    for worker, totals in enumerate(totals_by_worker):
+        for total in totals:
+            costs[(index, -1)], holders[index] = total, {worker}
+            index += 1
+    seconds = dict.fromkeys(holders, plan_seconds)
+    return validation._Schedule(costs, holders, seconds, len(totals_by_worker))
+
+
+def test_the_schedule_moves_systems_only_where_the_longest_load_shortens():
+    # planned 5, 1, 1, 1 s by worker 0 and 1 s by worker 1: the 5 s system moves to
+    # worker 1, then worker 1's own 1 s system to worker 0: loads 4 and 5 s (and a
+    # planning each)
+    schedule = _schedule([[5, 1, 1, 1], [1]], plan_seconds=0.01)
+    assert schedule.owner == {0: 1, 1: 0, 2: 0, 3: 0, 4: 0}
+    # planning a system again dearer than what moving it saves: nothing moves
+    assert _schedule([[5, 1], [1]], plan_seconds=10).owner == {0: 0, 1: 0, 2: 1}
+
+
+def test_a_worker_out_of_tasks_takes_over_a_system_only_if_that_ends_sooner():
+    schedule = _schedule([[3, 3], [0.5]], plan_seconds=0.1)
+    # one 3 s system moves to worker 1: loads 3 and 3.6 s
+    assert schedule.owner == {0: 1, 1: 0, 2: 1}
+    assert [schedule.next(1, now=0), schedule.next(1, now=0)] == [(0, -1), (2, -1)]
+    assert schedule.next(0, now=0) == (1, -1)
+    assert schedule.next(0, now=1) is None and schedule.next(1, now=1) is None
+    # worker 1 done early while worker 0 runs its 1 s system, 0.4 s queued behind it:
+    # planning it (0.1 s) and running it ends sooner than leaving it; not once worker 0's
+    # task is (by its estimate) over: it takes its own system at once
+    for now, taken in ((0.1, (1, -1)), (5.0, None)):
+        schedule = _schedule([[1.0, 0.4], [1.4]], plan_seconds=0.1)
+        assert [schedule.next(0, now=0), schedule.next(1, now=0)] == [(0, -1), (2, -1)]
+        assert schedule.next(1, now=now) == taken

@@ -1,7 +1,12 @@
 """The critical path of ``dynlab validate``, in CPU seconds: the serial head (this
-process's CPU until the pool of workers starts: imports, planning, the probes of each
-model's cost of a step), each task's CPU in the worker that ran it, and the estimate
-head + max(longest task, half the tasks' total) of the wall time on two free cores.
+process's CPU until the workers fork: imports, the planning done here, the probes of its
+plans' cost of a step), the planning in the workers (each system's CPU there, up to the
+barrier after which the tasks start), each task's CPU in the worker that ran it, and the
+estimate
+
+    head + max(longest plan, plans / 2) + max(longest task, tasks / 2)
+
+of the wall time on two free cores.
 
     PYTHONPATH=. python tools/critical_path.py [NAME ...]
 
@@ -17,53 +22,96 @@ import io
 import os
 import sys
 import time
+from typing import Any
 
 from labs import cli
 from labs.engine import validation
 
-_EXECUTE = validation._execute
+_PLAN_HERE, _EXECUTE, _WORKERS = validation._plan_here, validation._execute, validation._Workers
+
+
+def _timed_plan(index: int) -> tuple:
+    """A planning in a worker, with its CPU seconds there (module level, as the worker
+    looks the function up by name)."""
+    cpu = time.process_time()
+    index, summary, seconds = _PLAN_HERE(index)
+    if isinstance(summary, validation._Summary):
+        summary.costs = {
+            task: (cost, time.process_time() - cpu) for task, cost in summary.costs.items()
+        }
+    return index, summary, seconds
 
 
 def _timed_execute(task: validation.Task) -> tuple:
-    """A task as validate runs it, with its CPU seconds in the worker (module level: the
-    pool sends the function to its workers by name)."""
+    """A task as validate runs it, with its CPU seconds in the worker (a plan it had to
+    make first included) and whether it had to."""
+    replanned = validation._PLANS[task[0]] is None
     cpu = time.process_time()
-    out = _EXECUTE(task)
-    return (*out, time.process_time() - cpu)
+    task, value, seconds, extra, extra_seconds = _EXECUTE(task)
+    return task, (value, time.process_time() - cpu, replanned), seconds, extra, extra_seconds
 
 
 def main() -> None:
     began = time.perf_counter()
-    execute, results = validation._execute, validation._results
-    marks: dict = {"tasks": []}
+    marks: dict = {"tasks": [], "plans": {}}
 
-    def timed_results(plans: list, tasks: list, processes: int):  # type: ignore[no-untyped-def]
-        marks["head"] = time.process_time()
-        marks["head_wall"] = time.perf_counter() - began
-        marks["names"] = [plan.system.name for plan in plans]
-        for *out, cpu in results(plans, tasks, processes):
-            marks["tasks"].append((out[0], cpu))
-            yield tuple(out)
+    class Workers(_WORKERS):  # type: ignore[misc, valid-type]
+        def __init__(self, count: int) -> None:
+            marks["head"] = time.process_time()
+            marks["head_wall"] = time.perf_counter() - began
+            marks["names"] = [system.name for system in validation._SYSTEMS]
+            # the workers' functions timed in the workers alone (the fork inherits them)
+            validation._plan_here, validation._execute = _timed_plan, _timed_execute
+            try:
+                super().__init__(count)
+            finally:
+                validation._plan_here, validation._execute = _PLAN_HERE, _EXECUTE
 
-    validation._execute, validation._results = _timed_execute, timed_results  # type: ignore[assignment]
+        def drive(self, choose: Any) -> Any:
+            for worker, reply in super().drive(choose):
+                if len(reply) == 3:  # a planning: its costs carry its CPU
+                    index, summary, seconds = reply
+                    if isinstance(summary, validation._Summary):
+                        cpu = next(iter(summary.costs.values()))[1]
+                        marks["plans"][index] = cpu
+                        summary.costs = {t: c for t, (c, _) in summary.costs.items()}
+                else:
+                    task, (value, cpu, replanned), *rest = reply
+                    marks["tasks"].append((task, cpu, replanned))
+                    reply = (task, value, *rest)
+                if "tasks_start" not in marks and len(reply) != 3:
+                    marks["tasks_start"] = time.perf_counter() - began
+                yield worker, reply
+
+    validation._Workers = Workers  # type: ignore[misc]
     try:
         with contextlib.redirect_stdout(io.StringIO()):
             code = cli.main(["validate", *sys.argv[1:]])
     finally:
-        validation._execute, validation._results = execute, results
-    names, tasks = marks["names"], marks["tasks"]
-    total = sum(cpu for _, cpu in tasks)
-    (index, step), longest = max(tasks, key=lambda item: item[1])
+        validation._Workers = _WORKERS  # type: ignore[misc]
+    if "head" not in marks:
+        print(f"exit {code}: no pool (the tasks ran in this process)")
+        return
+    names, tasks, plans = marks["names"], marks["tasks"], marks["plans"]
+    total = sum(cpu for _, cpu, _ in tasks)
+    (index, step), longest, _ = max(tasks, key=lambda item: item[1])
+    planning = sum(plans.values())
+    longest_plan = max(plans.values(), default=0.0)
     head = marks["head"]
     by_system: dict[str, float] = {}
-    for (i, _), cpu in tasks:
+    for (i, _), cpu, _ in tasks:
         by_system[names[i]] = by_system.get(names[i], 0.0) + cpu
     slowest = sorted(by_system.items(), key=lambda item: -item[1])[:5]
+    replanned = sum(again for *_, again in tasks)
+    path = head + max(longest_plan, planning / 2) + max(longest, total / 2)
     print(
         f"exit {code}, load average {os.getloadavg()[0]:.1f}: serial head {head:.2f} s CPU "
-        f"({marks['head_wall']:.1f} s wall); {len(tasks)} tasks {total:.2f} s CPU, the longest "
-        f"{names[index]} {'run' if step < 0 else f'rung {step}'} {longest:.2f} s; critical path "
-        f"{head + max(longest, total / 2):.2f} s; wall {time.perf_counter() - began:.1f} s"
+        f"({marks['head_wall']:.1f} s wall); {len(plans)} plans in the workers {planning:.2f} s "
+        f"CPU (the longest {longest_plan:.2f} s; tasks from {marks.get('tasks_start', 0):.1f} s "
+        f"wall); {len(tasks)} tasks {total:.2f} s CPU ({replanned} on a worker that planned "
+        f"their system again), the longest {names[index]} "
+        f"{'run' if step < 0 else f'rung {step}'} {longest:.2f} s; critical path {path:.2f} s; "
+        f"wall {time.perf_counter() - began:.1f} s"
     )
     print("slowest (CPU): " + ", ".join(f"{name} {cpu:.2f} s" for name, cpu in slowest))
 

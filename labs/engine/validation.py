@@ -1,21 +1,31 @@
 """Validating many systems at once: every run and every convergence rung one task on a
-pool of processes, one per core.
+pool of processes, one per core, which plan the systems too.
 
 Each system's validation is its run at the defaults and the rungs of its convergence
-study (3-4 runs at other steps), all independent. They are prepared here (compiled and
-checked against the budget, in registry order, so that bad input is refused before any
-simulation, as in the serial :func:`labs.engine.compare.validate`), then simulated and
-measured by worker processes forked from this one: a fork inherits the compiled models,
-so nothing is compiled twice and nothing but results crosses a pipe. The tasks start in
-order of their cost, dearest first, so that no long task starts last: steps times cases
-times the model's own cost of a step, measured at planning (:func:`_step_seconds`: the
-best of two short bursts of steps from the run's initial state), since a step's cost
-spans 6 to 140 us over the registry (a particle, a 100-mass bar, a Python force), so
-that steps times cases alone ranks a 100-mass bar's 3 200 steps (0.8 s) with a
-pendulum's. Replayed from a validation's measured task times over two workers, both
-orders end within 0.01 s of half the total today: the 87 tasks (of 248) under 20 ms at the
-end fill any gap. What neither estimate sees is a measurement's own cost (a closed form
-integrated per rung: 0.4 s on struck_ball's 1 400 steps).
+study (3-4 runs at other steps), all independent. Planning a system (its step, length and
+initial states from its closed forms, its models compiled, every point checked against
+the budget) is a worker's job too: the workers are forked once the parent has imported
+what they all need (numpy, MuJoCo, scipy, dm_control: :func:`_preload`), both plan the
+systems, one at a time as each is free, and the tasks start once every system is planned,
+so that bad input is still refused before any simulation (the first refusal in registry
+order, as in the serial :func:`labs.engine.compare.validate`). A plan stays in the worker
+that made it: its compiled models are not pickled; only a summary of its ladder and each
+task's estimated cost come back (:class:`_Summary`). The parent plans alone only a
+validation too small for a pool (:data:`POOL_STEPS`), the first systems until its tasks
+reach that (the workers inherit those plans). Planning in the parent before forking had
+been its serial head: 2.4-2.7 s of CPU at load 15-17, of which the 64 plans 1.1 s.
+
+Which worker runs which task is the parent's choice (:class:`_Schedule`): each system's
+tasks go to the worker that planned it, systems moved between the workers where that
+shortens the longest load (the worker it goes to plans it again, its own plan the same
+numbers), dearest first, and a worker out of tasks takes over a system of another's when
+that ends sooner. The cost of a task is its steps times cases times the model's own cost
+of a step, measured at planning (:func:`_step_seconds`: the best of two short bursts of
+steps from the run's initial state), since a step's cost spans 6 to 140 us over the
+registry (a particle, a 100-mass bar, a Python force), so that steps times cases alone
+ranks a 100-mass bar's 3 200 steps (0.8 s) with a pendulum's. What the estimate does not
+see is a measurement's own cost (a closed form integrated per rung: 0.4 s on struck_ball's
+1 400 steps): the take-overs at the end absorb it.
 
 Why processes and not rollout's threads: one validation is mostly one rollout of one case
 at a time (a run, then each rung), which rollout cannot split; MuJoCo's warning handler
@@ -241,15 +251,15 @@ def _summary(index: int, plan: _Plan) -> _Summary:
 def _plan_here(index: int) -> tuple[int, _Summary | DynlabError, float]:
     """Plan system ``index`` in this worker and probe its models' cost of a step:
     (index, the plan's summary or the error its planning raised, the planning's
-    seconds)."""
-    began = time.perf_counter()
+    seconds of CPU: the schedule's cost of planning it again elsewhere)."""
+    began = time.process_time()
     try:
         plan = _planned(index)
         _measure_step_costs(plan)
         summary: _Summary | DynlabError = _summary(index, plan)
     except DynlabError as error:
         summary = error
-    return index, summary, time.perf_counter() - began
+    return index, summary, time.process_time() - began
 
 
 def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
@@ -323,16 +333,21 @@ def workers(count: int) -> int:
 
 
 class _Schedule:
-    """Which task a worker takes next, dearest first: the dearest of the systems it holds a
-    plan of; else (its own all taken) the dearest-ending of the others', planned first,
-    when that ends sooner than leaving it to them.
+    """Which task a worker takes next: the systems are what moves between workers (a
+    worker that takes a task of a system it holds no plan of plans it first).
 
-    Taking task ``t`` of cost ``c`` whose system costs ``q`` to plan, from the others'
-    ``S`` seconds left over ``n`` of them, ends at ``max(q + c, (S - c) / n)`` from now
-    against ``S / n`` untaken; the task minimizing that is taken when it ends sooner.
-    At the end of a validation the others' tasks are the small ones (each worker's go
-    dearest first), so that a worker that ran out takes a few of them rather than idle.
-    """
+    Each system is given to one worker first (:meth:`_assign`): one planned in a worker to
+    that worker, those planned in the parent (every worker holds them) dearest first to the
+    least loaded; then, while it shortens the longest load, the system whose move from the
+    most loaded worker to the least loaded ends soonest (the one it goes to planning it
+    first: its ``q`` seconds of planning added to that load). A worker runs its systems
+    dearest first, each system's tasks dearest first. With none left, it takes over the
+    system of another's that ends soonest, if that ends sooner than leaving it: the
+    system's ``R`` seconds of tasks left (``q``: 0 if the worker holds its plan), from the
+    others' ``S`` seconds left (their queues and what their running tasks have left) over
+    ``n`` of them, end at ``max(q + R, (S - R) / n)`` from now against ``S / n``. The
+    costs are estimates (:func:`_cost` leaves out a measurement's own cost); this takes
+    up what they missed at the end, where the systems left are the small ones."""
 
     def __init__(
         self,
@@ -345,25 +360,80 @@ class _Schedule:
         self.holders = holders
         self.plan_seconds = plan_seconds
         self.count = count
-        self.left = sorted(costs, key=lambda task: -costs[task])
+        self.tasks: dict[int, list[Task]] = {}
+        for task in sorted(costs, key=lambda task: -costs[task]):
+            self.tasks.setdefault(task[0], []).append(task)
+        self.totals = {index: sum(costs[t] for t in tasks) for index, tasks in self.tasks.items()}
+        self.order = sorted(self.tasks, key=lambda index: -self.totals[index])
+        self.owner = self._assign()
+        #: each busy worker's task and when it began
+        self.running: dict[int, tuple[Task, float]] = {}
 
-    def next(self, worker: int) -> Task | None:
-        own = next((t for t in self.left if worker in self.holders[t[0]]), None)
-        if own is None and self.left:
+    def _replan(self, index: int, worker: int) -> float:
+        """Seconds ``worker`` spends planning system ``index`` before its first task."""
+        return 0.0 if worker in self.holders[index] else self.plan_seconds.get(index, 0.0)
+
+    def _assign(self) -> dict[int, int]:
+        totals = self.totals
+        load = [0.0] * self.count
+        owner: dict[int, int] = {}
+
+        def give(index: int, worker: int) -> None:
+            owner[index] = worker
+            load[worker] += totals[index] + self._replan(index, worker)
+
+        shared = [index for index in self.order if len(self.holders[index]) > 1]
+        for index in self.order:
+            if index not in shared:
+                give(index, min(self.holders[index]))
+        for index in shared:
+            give(index, min(self.holders[index], key=load.__getitem__))
+        # each move lowers the sorted loads (a function of the assignment): it ends
+        for _ in range(len(totals)):
+            high = max(range(self.count), key=load.__getitem__)
+            low = min(range(self.count), key=load.__getitem__)
+
+            def ends(index: int, high: int = high, low: int = low) -> float:
+                moved = load[low] + totals[index] + self._replan(index, low)
+                return max(load[high] - totals[index] - self._replan(index, high), moved)
+
+            movable = [index for index in self.order if owner[index] == high]
+            best = min(movable, key=ends, default=None)
+            if best is None or ends(best) >= load[high]:
+                break
+            load[high] -= totals[best] + self._replan(best, high)
+            give(best, low)
+        return owner
+
+    def next(self, worker: int, now: float | None = None) -> Task | None:
+        """The task ``worker`` takes next, at ``now`` (s, ``time.perf_counter``'s: a task
+        another worker began at ``t`` is left its cost less ``now - t``); None: none for it."""
+        now = time.perf_counter() if now is None else now
+        self.running.pop(worker, None)
+        left = [index for index in self.order if self.tasks[index]]
+        mine = next((index for index in left if self.owner[index] == worker), None)
+        if mine is None and left:
             others = max(1, self.count - 1)
-            untaken = sum(self.costs[t] for t in self.left) / others
+            remaining = {index: sum(self.costs[t] for t in self.tasks[index]) for index in left}
+            busy = sum(
+                max(0.0, self.costs[t] - (now - began)) for t, began in self.running.values()
+            )
+            untaken = (busy + sum(remaining.values())) / others
 
-            def ends(task: Task) -> float:
-                cost = self.costs[task]
-                return max(self.plan_seconds.get(task[0], 0.0) + cost, untaken - cost / others)
+            def ends(index: int) -> float:
+                cost = remaining[index]
+                return max(self._replan(index, worker) + cost, untaken - cost / others)
 
-            best = min(self.left, key=ends)
+            best = min(left, key=ends)
             if ends(best) < untaken:
-                own = best
-                self.holders[best[0]].add(worker)  # it plans the system, then holds it
-        if own is not None:
-            self.left.remove(own)
-        return own
+                mine = best
+                self.owner[mine] = worker
+        if mine is None:
+            return None
+        self.holders[mine].add(worker)  # it plans the system if it has not
+        task = self.tasks[mine].pop(0)
+        self.running[worker] = (task, now)
+        return task
 
 
 class _Crash(Exception):
