@@ -6,8 +6,9 @@ the run stands for skipped as ``dynlab validate`` skips it.
 
 CPU time (``time.process_time``), not wall time: six sessions share this machine's two
 cores, and the CPU seconds are what a pool of workers divides between the cores. The
-sum is the validation's CPU time; its wall time on two free cores is at best half that,
-plus the planning that runs before the pool starts (the ``plan`` column).
+sum is the validation's CPU time; its wall time on two free cores is at best half that
+(the planning, the ``plan`` column, is the workers' too), plus the imports before the
+workers fork.
 """
 
 from __future__ import annotations
