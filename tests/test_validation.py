@@ -276,3 +276,20 @@ def test_a_worker_out_of_tasks_takes_over_a_system_only_if_that_ends_sooner():
         schedule = _schedule([[1.0, 0.4], [1.4]], plan_seconds=0.1)
         assert [schedule.next(0, now=0), schedule.next(1, now=0)] == [(0, -1), (2, -1)]
         assert schedule.next(1, now=now) == taken
+
+
+def test_a_fault_in_a_worker_is_raised_in_the_parent_with_its_traceback(registry):
+    # not a refusal: an exception the engine does not turn into a DynlabError (a lab's
+    # controls hook is called bare) comes back as itself, its worker's traceback its cause
+    pendulum = registry.get("simple_pendulum")
+
+    class FaultyControls(type(pendulum)):
+        name = "faulty_controls"
+
+        def controls(self, model, p, nstep):
+            raise RuntimeError("no controls here")
+
+    with pytest.raises(RuntimeError, match="no controls here") as raised:
+        validation.validate_all([FaultyControls()], processes=2)
+    assert isinstance(raised.value.__cause__, validation._Crash)
+    assert ", in controls" in str(raised.value.__cause__)  # the frame that raised, there
