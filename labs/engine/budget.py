@@ -231,10 +231,13 @@ def check_duration(system: Any, p: Any, duration: float, dt: float | None = None
     (:func:`shortest_duration`), naming it and why, before any simulation: a run that
     stops before the lab's readings would otherwise fail to measure (exit 4) or read an
     empty window (NaN); ``dt`` the run's step. And any other than the lab's own on a lab
-    whose run length is a parameter it reads its windows over (``System.length_parameter``)."""
+    whose run length is a parameter it reads its windows over (``System.length_parameter``).
+    A long enough run is the lab's to refuse still (``System.check_length``: an event it
+    reaches that the lab's own run does not)."""
     check_length_parameter(system, p, duration, system.duration(p))
     shortest, limiting = shortest_duration(system, p, dt)
     if duration >= shortest * (1 - 1e-9):
+        system.check_length(p, duration, dt)
         return
     least = rounded_up(shortest)
     asked = (

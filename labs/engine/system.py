@@ -255,6 +255,12 @@ class System:
     def check(self, p: Any) -> None:
         """Refuse parameter combinations the lab cannot honour (raise :class:`InputError`)."""
 
+    def check_length(self, p: Any, duration: float, dt: float | None) -> None:
+        """Refuse a run of ``duration`` s (asked with ``--duration``) at the step ``dt``
+        that the lab cannot measure though its own run measures (raise
+        :class:`InputError`): an event the longer run reaches (the lumped bar striking
+        the wall again). :meth:`check` covers the lab's own run."""
+
     def edit(self, spec: mujoco.MjSpec, p: Any) -> None:
         """Apply the parameters to the model spec (mass and inertia go through here)."""
 
