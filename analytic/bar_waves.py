@@ -329,7 +329,10 @@ class _Free:
         velocity = modes @ (amplitudes * np.cos(omegas * end))
         free, free_modes, _ = _chain_modes(stiffness, mass, lumps, 0.0)
         self.omegas = free
-        rigid = free < 1e-9 * free[-1]
+        # the free-free chain's one rigid mode is its lowest (eigh sorts ascending); its
+        # computed rate is round-off, sqrt(eps) x the fastest (1.2e-3 rad/s at 50 lumps),
+        # which a threshold relative to the fastest would take for a vibration
+        rigid = np.arange(free.size) == 0
         rate = np.where(rigid, 1.0, free)
         q, dq = free_modes.T @ (masses * position), free_modes.T @ (masses * velocity)
         lead = free_modes[0]
@@ -350,6 +353,17 @@ class _Free:
             self.cosines * self.rates
         )
         return waves + self.drift
+
+    def latest_return(self) -> float:
+        """The time (s) after the end past which the leading node cannot be back at the
+        wall: u_0(s) >= offset + drift s - A, A = sum_j (|q_j| + |q_j'|/w_j) |phi_j0| the
+        vibration's largest reach, and the rigid drift (the exit speed, > 0) carries the
+        bar away, so u_0 < 0 needs s < (A - offset)/drift (0 if that is negative; infinite
+        for a bar that does not leave)."""
+        reach = float(np.sum(np.abs(self.cosines)) + np.sum(np.abs(self.sines)))
+        if self.drift <= 0:
+            return math.inf
+        return max(0.0, (reach - self.offset) / self.drift)
 
     first_zero = _Contact.first_zero
 
@@ -434,11 +448,28 @@ def lumped_impact_return(
     leading node, the bar off the wall (free-free, from the contact's state at its end),
     is back at the wall, if that is within ``within`` (s); else None: the bar strikes
     again (the lumped bar chatters on the wall, and its contact time is not one number).
-    ``end``: the contact's end if known (s), else found again."""
+    ``end``: the contact's end if known (s), else found again.
+
+    The search stops at :meth:`_Free.latest_return`, past which the free bar's drift has
+    carried it out of its vibration's reach (1.4 % of 2L/c after the end at most, over
+    N = 25..400 by 15 and nine kappa from 0.25 to 1.25): a ``within`` of any length costs
+    no more than that."""
     if end is None:
         end, _, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
     free = _Free(stiffness, mass, lumps, wall_stiffness, speed, end)
-    return free.first_zero(1e-9 * end, within, rising=False)
+    stop = min(within, free.latest_return())
+    if stop <= 1e-9 * end:
+        return None
+    return free.first_zero(1e-9 * end, stop, rising=False)
+
+
+def lumped_impact_latest_return(
+    stiffness: float, mass: float, lumps: int, wall_stiffness: float, speed: float, end: float
+) -> float:
+    """The time (s) after the contact's end past which the free bar cannot be back at the
+    wall (:meth:`_Free.latest_return`): offset + drift s minus the vibration's largest
+    reach is positive from then on."""
+    return _Free(stiffness, mass, lumps, wall_stiffness, speed, end).latest_return()
 
 
 def continuum_contact_time(length: float, speed: float) -> float:

@@ -273,3 +273,42 @@ def test_a_coarse_step_that_makes_the_bar_strike_again_says_so():
     p = SYSTEM.params({"lumps": 400})
     with pytest.raises(MeasurementFailed, match=r"struck it again .* x the default"):
         compare.run(SYSTEM, {"lumps": 400}, timestep=4 * SYSTEM.timestep(p))
+
+
+def test_the_free_bar_cannot_come_back_past_its_latest_return():
+    # the bound the second-strike search stops at: past it the drift keeps the leading
+    # node off the wall, and the free bar's own u_0 (sampled finely beyond it) says so;
+    # at 190 lumps, kappa 1.25 the node is back 0.0026 of 2L/c after the end, before it
+    p = SYSTEM.Params(lumps=190, wall_stiffness=1.25)
+    k, m, n = bar_impact._segment(p)
+    end = bar_impact._exact(p)[0]
+    latest = theory.lumped_impact_latest_return(k, m, n, 1.25 * k, 1.0, end)
+    free = theory._Free(k, m, n, 1.25 * k, 1.0, end)
+    assert 0 < bar_impact._chatter(p, 10 * end) - end < latest < 0.05 * end
+    beyond = np.linspace(latest, 20 * latest, 20001)
+    assert free.lead_at(beyond).min() > 0
+    # just before it the reach is used: the bound is not loose by orders
+    assert free.lead_at(np.linspace(0, latest, 20001)).min() < 0
+
+
+def test_a_longer_run_that_strikes_again_is_refused_and_a_shorter_one_passes(monkeypatch):
+    # at 190 lumps, kappa 1.25 the free bar's leading node is back at the wall 20 steps
+    # after it left (1.0082 x 2L/c), inside the lab's own run (1.3 x 2L/c): refused as
+    # such. Over the ranges no point strikes after the own run (the search's bound, 0.056
+    # of 2L/c at most, against 0.167 left), so to follow a --duration across a second
+    # strike the lab's own run is cut to 1.003 x 2L/c here: a --duration past the strike
+    # is refused, naming its time and the longest run; that run itself measures and passes
+    values = {"lumps": 190, "wall_stiffness": 1.25}
+    with pytest.raises(InputError, match="within the run"):
+        SYSTEM.params(values)
+    monkeypatch.setattr(bar_impact, "RUN_CONTACTS", 1.003)
+    monkeypatch.setattr(SYSTEM, "_checked", {}, raising=False)  # points checked under it
+    p = SYSTEM.params(values)  # the own run now ends before the strike
+    strike = bar_impact._chatter(p, 10 * SYSTEM.duration(p))
+    with pytest.raises(InputError, match=r"--duration .* pushes it back in at ") as refusal:
+        compare.run(SYSTEM, values, duration=strike + 3 * SYSTEM.timestep(p))
+    message = str(refusal.value)
+    assert f"{strike:.6g} s" in message
+    longest = float(message.split("ask --duration ")[1].split(" s")[0])
+    assert SYSTEM.duration(p) < longest < strike
+    assert compare.run(SYSTEM, values, duration=longest).passed

@@ -162,17 +162,29 @@ def _rk4(p: BarImpactParams, dt: float) -> tuple[float, float, float, float]:
 
 
 @functools.lru_cache(maxsize=64)
-def _chatter(p: BarImpactParams) -> float | None:
-    """How long (s) after the contact's end the leading node of the free bar is back at
-    the wall, if within the run (``analytic.bar_waves.lumped_impact_return``: what
-    ``measure`` would find as a second strike), else None."""
+def _chatter(p: BarImpactParams, length: float) -> float | None:
+    """When (s, from the strike) the leading node of the free bar is back at the wall, if
+    within a run of ``length`` s (``analytic.bar_waves.lumped_impact_return``: what
+    ``measure`` would find as a second strike), else None. The search ends where the
+    free bar's drift has carried it out of its vibration's reach (``latest_return``): at
+    most 0.056 of 2L/c after the end (N = 25, kappa = 0.25) over N = 25..400 by 15 and
+    nine kappa from 0.25 to 1.25, where the default run has 0.167 of it left at least,
+    so a longer ``--duration`` finds no strike the default run does not."""
     k, m, n = _segment(p)
     end = _exact(p)[0]
-    c = theory.wave_speed(p.youngs_modulus, p.density)
-    within = RUN_CONTACTS * theory.continuum_contact_time(p.length, c) - end  # the run's rest
-    return theory.lumped_impact_return(
-        k, m, n, p.wall_stiffness * k, p.impact_speed, within, end=end
+    back = theory.lumped_impact_return(
+        k, m, n, p.wall_stiffness * k, p.impact_speed, length - end, end=end
     )
+    return None if back is None else end + back
+
+
+def _rounded_down(value: float, digits: int = 6) -> str:
+    """``value`` (> 0) to ``digits`` significant digits, rounded down: a limit the user may
+    type back."""
+    shown = float(f"{value:.{digits}g}")
+    if shown > value:
+        shown -= 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return f"{shown:.{digits}g}"
 
 
 def _prediction(p: BarImpactParams) -> tuple[float, float]:
@@ -397,18 +409,38 @@ class BarImpact(System):
     view_plot = Plot("time_history", ("wall force",), "the wall's force on the bar")
 
     def check(self, p: BarImpactParams) -> None:
-        back = _chatter(p)
-        if back is not None:
-            contact = _exact(p)[0]
-            c = theory.wave_speed(p.youngs_modulus, p.density)
+        self.check_length(p, self.duration(p), None)
+
+    def check_length(self, p: BarImpactParams, duration: float, dt: float | None) -> None:
+        """Refuse a run of ``duration`` s in which the free bar strikes the wall again
+        (:func:`_chatter`), naming when, and the longest run that stops before it."""
+        strike = _chatter(p, duration)
+        if strike is None:
+            return
+        contact = _exact(p)[0]
+        c = theory.wave_speed(p.youngs_modulus, p.density)
+        own = self.duration(p)
+        where = (
+            f"wall_stiffness = {p.wall_stiffness:g} at lumps = {int(p.lumps)}: the "
+            "leading node leaves the wall at "
+            f"{contact / theory.continuum_contact_time(p.length, c):.4f} x 2L/c "
+            f"({contact:.6g} s) and the bar behind pushes it back in at {strike:.6g} s, "
+            f"{(strike - contact) / contact:.2g} of the contact later"
+        )
+        if strike <= own:
             raise InputError(
-                f"wall_stiffness = {p.wall_stiffness:g} at lumps = {int(p.lumps)}: the "
-                "leading node leaves the wall at "
-                f"{contact / theory.continuum_contact_time(p.length, c):.4f} x 2L/c and "
-                f"the bar behind pushes it back in {back / contact:.2g} of the contact "
-                "later, within the run (it chatters: the contact time is not one "
+                f"{where}, within the run (it chatters: the contact time is not one "
                 "number); lower wall_stiffness or change lumps"
             )
+        # a run measures its samples up to its last step, ceil(duration/h) h: the longest
+        # that stops a step before the strike
+        step = self.timestep(p) if dt is None else dt
+        longest = max(own, (math.floor(strike / step) - 1) * step)
+        raise InputError(
+            f"--duration {duration:g} s: {where}, within that run (it chatters: the "
+            f"contact time is not one number); ask --duration {_rounded_down(longest)} s "
+            "or shorter, or leave it out"
+        )
 
     def edit(self, spec: mujoco.MjSpec, p: BarImpactParams) -> None:
         import mujoco
