@@ -516,3 +516,26 @@ def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook(
 def test_unresolvable_or_meaningless_parameters_are_refused(name, values, match):
     with pytest.raises(InputError, match=match):
         registry().get(name).params(values)
+
+
+@pytest.mark.parametrize("steps", [96.0, 192.0, 384.0])
+def test_each_later_bounce_errs_by_rk4s_touch_down_inside_a_step(steps):
+    # the exit speed of every bounce after the first against the contact's closed form at
+    # the simulated impact speed: off by -(b + d g/v) h w(theta), theta where in its step
+    # the simulated touch-down falls (labs/impact/bouncing_ball.py, touchdown_weight);
+    # matched to 0.3-7 % (errors 2e-4 to 1.8e-3), an O(h) error, not the contact's physics
+    from labs.impact import bouncing_ball
+
+    system = registry().get("bouncing_ball")
+    values = {"steps_per_contact": steps}
+    p = system.params(values)
+    result = compare.run(system, values)
+    bounces = system._bounces(result.trajectories[0], p)
+    k, b = stiffness_damping(p)
+    h = result.timestep
+    for j in range(1, int(p.bounces)):
+        v = bounces["impact"][j]
+        exact = theory.contact_response(v, k, b, impedance=IMPEDANCE, load=p.g).exit_speed
+        theta = np.fmod(bounces["downs"][j] / h, 1.0)
+        model = -(b + IMPEDANCE * p.g / v) * h * bouncing_ball.touchdown_weight(theta)
+        assert bounces["exit"][j] / exact - 1 == pytest.approx(model, rel=0.1, abs=2e-5)

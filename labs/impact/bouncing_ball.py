@@ -16,10 +16,9 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import SAFETY, rk4_phase_error, roundoff
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error, roundoff
 from labs.impact.common import (
     IMPEDANCE,
-    JUMP_FRACTION,
     START_OVERLAP,
     ContactParams,
     _release_on_grid,
@@ -27,7 +26,6 @@ from labs.impact.common import (
     check_contact,
     check_depth,
     kink_error,
-    rk4_contact_error,
     set_contact,
     stiffness_damping,
 )
@@ -36,14 +34,6 @@ if TYPE_CHECKING:
     import mujoco
 
     from labs.engine.simulate import Trajectory
-
-
-def onset_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> float:
-    """Bound on the error of the separating speed, relative to the impact speed, when the
-    touch-down falls inside a step: the force jumps by (b v + d g) and RK4's stages miss
-    up to half the step: (b + g/v) h / 2 (module docstring)."""
-    _, b = stiffness_damping(p)
-    return (b + load / speed) * dt * JUMP_FRACTION
 
 
 @dataclass(frozen=True)
@@ -59,6 +49,16 @@ class BallParams(ContactParams):
         4.0, unit="1", min=2.0, max=8.0, description="number of bounces followed", integer=True
     )
     g: float = param(9.81, unit="m/s^2", min=1.0, max=30.0, description="gravity g")
+    #: twice the family's 96: every touch-down after the first falls inside a step, an
+    #: O(h) error on each exit speed ((b + d g/v) h/6 RMS, :func:`_rk4_bounces`): at 96 the
+    #: last apex's tolerance (SAFETY x that error model) was 3.2 %, at 192 it is 1.5 %
+    steps_per_contact: float = param(
+        192.0,
+        unit="1",
+        min=1.0,
+        max=2000.0,
+        description="timesteps per t_c (at least 30: a shorter contact is not resolved)",
+    )
 
 
 BALL_RADIUS = 0.05
@@ -102,17 +102,94 @@ def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
     return tolerance
 
 
-def _ball_sequence_tolerance(p: BallParams, dt: float) -> float:
-    """Relative error bound on the n-th apex height: twice the sum of every impact's
-    separating-speed bound (height ~ v^2): the first impact's, then for each later one
-    the touch-down (onset) and release (kink) terms, both inside a step."""
+def touchdown_weight(theta: float) -> float:
+    """RK4's excess of a force switched on at theta h inside its step (0 <= theta < 1),
+    over F h (1): its stages at 0, h/2, h/2, h, weights (1, 2, 2, 1)/6, see the force at
+    the stages after the touch-down, (4/6 if theta < 1/2) + 1/6, against the exact
+    1 - theta: theta - 1/6 before the mid stages, theta - 5/6 after; between -1/3 and
+    +1/3."""
+    return theta - 1 / 6 if theta < 0.5 else theta - 5 / 6
+
+
+@dataclass(frozen=True)
+class Rk4Bounces:
+    """RK4's error on the bounces after the first (:func:`_rk4_bounces`)."""
+
+    height: float  #: on the last apex height, relative (1)
+    interval: float  #: on the last touch-down time (s)
+
+
+def _rk4_bounces(p: BallParams, dt: float) -> Rk4Bounces:
+    """RK4's error on the bounces after the first, from the touch-downs inside a step.
+
+    Every touch-down after the first (which is on the grid) falls inside a step, where
+    the contact force per unit mass switches on at F = b v + d g: RK4's stages take
+    F h w(theta) more impulse than the exact (:func:`touchdown_weight`, the touch-down at
+    theta h in its step), so the ball leaves (b + d g/v) h w(theta) slower, relative
+    (with the simulation's own theta this matched MuJoCo's per-bounce exit speed to
+    0.3-7 % at h, h/2, h/4 of the defaults, errors 2e-4 to 1.8e-3). The thetas cannot be
+    predicted: each follows the flights before it, and a 3e-5 error in one exit speed
+    (1.5 % of its shift) moves the next touch-down by 0.05 h, across theta = 0 where w
+    jumps by 1/3 (the defaults' third touch-down). Taken as independent and uniform over
+    the step, w has mean 0 and RMS 1/6 (uniform over [-1/6, 1/3] and [-1/3, 1/6]), so
+    each bounce's shift s_j has RMS sigma_j = (b + d g/v_j) h/6, and the shifts add (a
+    relative shift of one exit carries into every later one): the last exit's RMS is
+    sqrt(sum sigma_j^2), the last apex's twice it. A shift at bounce j moves every later
+    flight 2 v/g up to the last touch-down by its share: sigma_j times their sum L_j.
+    SAFETY x the root sum of squares covers even every theta at its worst (|w| = 1/3 =
+    2 sigma_j's share each: 2 m sigma against SAFETY sqrt(m) sigma) for up to
+    SAFETY^2/4 = 6.25 equal bounces; the shifts shrink less than the speeds (b h is the
+    larger part), and the lab follows at most 7.
+
+    Left out, per bounce, relative to v: the force's ramp k v (t - t_d) after the
+    touch-down, a kink RK4 misses by at most (w h)^2/24 (the quadrature of a unit slope
+    ending in a step: -1/24 at worst), and the step's position error, w h of the
+    velocity's share (x k/w), w h (F h/3)/v: added in full."""
+    k, b = stiffness_damping(p)
+    wh = math.sqrt(k) * dt
+    n = int(p.bounces)
     seq = _ball_sequence(p, p.impact_speed)
-    total = _ball_first_tolerance(p, dt, p.impact_speed)
-    for v, e in zip(seq.impact_speeds[1:], seq.restitutions[1:], strict=True):
-        total += (onset_error(p, dt, v, p.g) + rk4_contact_error(p, dt)) / e + kink_error(
-            p, dt, v, p.g
-        )
-    return 2 * total
+    speeds = seq.impact_speeds  # the impact at j is the exit of j - 1
+    flights = [2 * float(v) / p.g for v in speeds[1:]]  # after impacts 0 .. n - 2
+    variance = left = time_variance = time_left = 0.0
+    for j in range(1, n):
+        jump = (b + IMPEDANCE * p.g / float(speeds[j])) * dt
+        sigma, residual = jump / 6, wh * jump / 3 + wh**2 / 24
+        variance += sigma**2
+        left += residual
+        later = sum(flights[j : n - 1])  # the flights after bounce j, to the last touch-down
+        time_variance += (sigma * later) ** 2
+        time_left += residual * later
+    return Rk4Bounces(
+        height=2 * (math.sqrt(variance) + left),
+        interval=math.sqrt(time_variance) + time_left,
+    )
+
+
+def _ball_sequence_tolerance(p: BallParams, dt: float) -> float:
+    """Relative, on the last apex height: SAFETY x (RK4's signed shift of it from the
+    touch-downs inside a step, :func:`_rk4_bounces`, + what that model leaves out), plus
+    twice the first impact's tolerance (height ~ v^2) and each later release's kink."""
+    rk4 = _rk4_bounces(p, dt)
+    seq = _ball_sequence(p, p.impact_speed)
+    kinks = sum(kink_error(p, dt, v, p.g) for v in seq.impact_speeds[1:])
+    first = _ball_first_tolerance(p, dt, p.impact_speed)
+    return SAFETY * rk4.height + 2 * (first + kinks)
+
+
+def _interval_tolerance(p: BallParams, dt: float) -> float:
+    """Relative, on the first-to-last touch-down time: SAFETY x (RK4's shift of the last
+    touch-down from the touch-downs inside a step, :func:`_rk4_bounces`, + what that
+    model leaves out), plus each exit's own tolerance (the first impact's, each later
+    release's kink) carried by every later flight 2 v/g, over the interval; plus the
+    floor."""
+    seq = _ball_sequence(p, p.impact_speed)
+    flights = [2 * float(v) / p.g for v in seq.impact_speeds[1:]]  # after impacts 0 .. n - 2
+    shares = _ball_first_tolerance(p, dt, p.impact_speed) * sum(flights)
+    for j, v in enumerate(seq.impact_speeds[1:-1], start=1):
+        shares += kink_error(p, dt, float(v), p.g) * sum(flights[j:])
+    interval = float(seq.touchdown_times[-1])
+    return (SAFETY * _rk4_bounces(p, dt).interval + shares) / interval + FLOOR
 
 
 @register
@@ -214,8 +291,13 @@ class BouncingBall(System):
             "apex after the last bounce over $h_0 = v_0^2/(2g)$",
             "relative",
             lambda p, dt: _ball_sequence_tolerance(p, dt),
-            "2 x the sum over the bounces of the exit-speed bounds: RK4, touch-down "
-            "$(b + g/v)\\, h/2$ and release $|df/dt|\\, h^2/8$ inside a step",
+            "RK4 at each touch-down inside a step (the force jumps on by $F = b v + d g$: "
+            "its stages take $F h\\, w(\\vartheta)$ more impulse, $w$ between $-1/3$ and "
+            "$1/3$, RMS $1/6$ over the step's $\\vartheta$): the exits' shifts added in "
+            "quadrature, x2 on the apex, plus the kink RK4 misses on the force's ramp "
+            "$(\\omega h)^2/24$ and the step's position error $\\omega h$ of the shift; "
+            "x5, plus 2 x (the first impact's tolerance and each release's kink "
+            "$|df/dt|\\, h^2/8$)",
         ),
         Quantity(
             "textbook_gap",
@@ -230,15 +312,19 @@ class BouncingBall(System):
                 * 2
                 / p.impact_speed**2
             ),
-            "the height ratio's tolerance over $e^{2n}$",
+            "the soft contact's gap to the rigid ideal (the height ratio's own "
+            "measurement over $e^{2n}$): the height ratio's tolerance over $e^{2n}$",
+            graded=False,
         ),
         Quantity(
             "bounce_interval",
             "s",
             "first to last touch-down",
             "relative",
-            lambda p, dt: _ball_sequence_tolerance(p, dt) / 2 + 1e-9,
-            "flights go as the exit speeds: half the height tolerance",
+            _interval_tolerance,
+            "each exit's shift from RK4's touch-down inside a step (RMS $(b + d g/v) h/6$) "
+            "moves every later flight $2 v/g$ to the last touch-down: added in quadrature, "
+            "plus the terms it leaves out in full; x5 over the interval, plus the floor",
         ),
     )
     #: 4, 2, 1 times the default step (the last rung is the run): order 3.902, local slopes
