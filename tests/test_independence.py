@@ -182,9 +182,7 @@ def _three_percent_is_physics(reason: str) -> bool:
 
 #: graded quantities whose tolerance at the defaults is over 3 %: the tolerances
 #: themselves are the `tolerances` branch's to derive again (strict xfails, as above)
-LENIENT_TOLERANCES = {
-    "bouncing_ball": "height_ratio 4.1 % and textbook_gap 3.8 %",
-}
+LENIENT_TOLERANCES: dict[str, str] = {}
 
 
 def _lenient_case(name: str) -> Any:
