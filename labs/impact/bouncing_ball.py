@@ -111,6 +111,24 @@ def touchdown_weight(theta: float) -> float:
     return theta - 1 / 6 if theta < 0.5 else theta - 5 / 6
 
 
+def touchdown_crossing(theta: float) -> float:
+    """The Hermite crossing's error at a touch-down at theta h inside its step, over
+    F h^2 (1), F the force per unit mass that switches on there (:func:`touchdown_weight`).
+
+    The step starts on the free parabola and ends with RK4's update: the force's share of
+    the position h^2 (a_1 + a_2 + a_3)/6 = F h^2/3 and of the velocity F h 5/6 before the
+    mid stages (theta < 1/2), 0 and F h/6 after. The cubic Hermite through the step's ends
+    (weights h01 = 3 theta^2 - 2 theta^3 on the end value, h h11 = h (theta^3 - theta^2)
+    on its slope) is off the parabola at theta h by h01 x the first plus h11 x the second:
+    the crossing moves by that over the impact speed."""
+    position, velocity = (1 / 3, 5 / 6) if theta < 0.5 else (0.0, 1 / 6)
+    return (3 * theta**2 - 2 * theta**3) * position + (theta**3 - theta**2) * velocity
+
+
+#: the largest |touchdown_crossing| over the step: 1/16, just before theta = 1/2
+CROSSING_MAX = max(abs(touchdown_crossing(i / 4096)) for i in range(4096))
+
+
 @dataclass(frozen=True)
 class Rk4Bounces:
     """RK4's error on the bounces after the first (:func:`_rk4_bounces`)."""
@@ -181,15 +199,21 @@ def _interval_tolerance(p: BallParams, dt: float) -> float:
     """Relative, on the first-to-last touch-down time: SAFETY x (RK4's shift of the last
     touch-down from the touch-downs inside a step, :func:`_rk4_bounces`, + what that
     model leaves out), plus each exit's own tolerance (the first impact's, each later
-    release's kink) carried by every later flight 2 v/g, over the interval; plus the
-    floor."""
+    release's kink) carried by every later flight 2 v/g, and the last touch-down's
+    Hermite crossing across the step it falls in, (b + d g/v) h^2 max|C|
+    (:data:`CROSSING_MAX`, a bound; at 2 bounces, where it is the whole error: 3.9e-9 s,
+    1.39e-8 of the interval, against the bound's 1.5e-8 s), over the interval; plus the floor."""
     seq = _ball_sequence(p, p.impact_speed)
     flights = [2 * float(v) / p.g for v in seq.impact_speeds[1:]]  # after impacts 0 .. n - 2
     shares = _ball_first_tolerance(p, dt, p.impact_speed) * sum(flights)
     for j, v in enumerate(seq.impact_speeds[1:-1], start=1):
         shares += kink_error(p, dt, float(v), p.g) * sum(flights[j:])
+    # the last touch-down is read by a Hermite crossing across the step it falls in
+    _, b = stiffness_damping(p)
+    last = float(seq.impact_speeds[-1])
+    crossing = (b + IMPEDANCE * p.g / last) * dt**2 * CROSSING_MAX
     interval = float(seq.touchdown_times[-1])
-    return (SAFETY * _rk4_bounces(p, dt).interval + shares) / interval + FLOOR
+    return (SAFETY * _rk4_bounces(p, dt).interval + shares + crossing) / interval + FLOOR
 
 
 @register
@@ -324,12 +348,14 @@ class BouncingBall(System):
             _interval_tolerance,
             "each exit's shift from RK4's touch-down inside a step (RMS $(b + d g/v) h/6$) "
             "moves every later flight $2 v/g$ to the last touch-down: added in quadrature, "
-            "plus the terms it leaves out in full; x5 over the interval, plus the floor",
+            "plus the terms it leaves out in full, x5; plus the exits' own tolerances carried "
+            "by the later flights and the last touch-down's Hermite crossing across its "
+            "step, $(b + d g/v) h^2/16$; over the interval, plus the floor",
         ),
     )
-    #: 4, 2, 1 times the default step (the last rung is the run): order 3.902, local slopes
-    #: 3.87, 3.94 (errors 3.1e-6, 2.2e-7, 1.4e-8). A fourth rung at 1/2 (3.927 with it)
-    #: took twice the run's steps; one at 8 leaves the asymptotic range (slope 3.67 there)
+    #: 4, 2, 1 times the default step (the last rung is the run): order 3.95 at 192 steps
+    #: per t_c (at 96: 3.902, local slopes 3.87, 3.94, errors 3.1e-6, 2.2e-7, 1.4e-8; a
+    #: rung at 8 x the old step left the asymptotic range, slope 3.67 there)
     convergence = Convergence("restitution", factors=(4.0, 2.0, 1.0), expected_order=4.0)
 
     def check(self, p: BallParams) -> None:
