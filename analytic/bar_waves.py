@@ -451,9 +451,9 @@ def lumped_impact_return(
     ``end``: the contact's end if known (s), else found again.
 
     The search stops at :meth:`_Free.latest_return`, past which the free bar's drift has
-    carried it out of its vibration's reach (1.4 % of 2L/c after the end at most, over
-    N = 25..400 by 15 and nine kappa from 0.25 to 1.25): a ``within`` of any length costs
-    no more than that."""
+    carried it out of its vibration's reach (5.6 % of 2L/c after the end at most, at
+    N = 25, kappa = 0.25, over N = 25..400 by 15 and nine kappa from 0.25 to 1.25): a
+    ``within`` of any length costs no more than that."""
     if end is None:
         end, _, _, _ = lumped_impact_end(stiffness, mass, lumps, wall_stiffness, speed)
     free = _Free(stiffness, mass, lumps, wall_stiffness, speed, end)
