@@ -196,16 +196,44 @@ def test_incline_steep_and_near_the_friction_limit() -> None:
 
 
 def test_incline_creep_tolerance_reads_the_model_solver_tolerance() -> None:
-    """The creep's solver term uses the tolerance the model file asks for; at g = 0.1
-    (a creep of 0.45 um/s) that term dominates and the creep is within it."""
+    """The creep's solver term uses the tolerance the run's model asks for: the model
+    file's SOLVER_TOLERANCE at the defaults, scaled with the drive g sin(alpha) below
+    them (at g = 0.1, 1/98 of it); the creep (0.45 um/s there) passes."""
     from labs.rolling import rolling_incline as incline
 
+    s = system("rolling_incline")
     spec = build.load_spec("rolling/incline.xml")
     assert spec.option.tolerance == incline.SOLVER_TOLERANCE
-    result = compare.run(system("rolling_incline"), {"g": 0.1})
+    s.edit(spec, s.params({}))
+    assert spec.option.tolerance == incline.SOLVER_TOLERANCE
+    slow = s.params({"g": 0.1})
+    s.edit(spec, slow)
+    assert spec.option.tolerance == pytest.approx(incline.SOLVER_TOLERANCE * 0.1 / 9.81)
+    assert_passes(compare.run(s, {"g": 0.1}))
+
+
+#: rolling_incline at seed 902, index 1 of the lead's hunt (random_points of 2): a drive
+#: g sin(alpha) of 3.9e-3 m/s^2; at the model's solver tolerance 1e-12 the hoop's
+#: acceleration was 1.69e-12 off against its round-off tolerance 5.0e-13
+INCLINE_WEAK_DRIVE = {
+    "alpha": 0.023461003616577995,
+    "radius": 0.057030078109190696,
+    "mass": 0.01777969515585058,
+    "mu": 0.08486459535279844,
+    "g": 0.16835883794793177,
+    "contact_timeconst": 0.025515008769678785,
+    "duration_s": 0.7192322437886239,
+}
+
+
+def test_incline_weak_drive_reaches_round_off() -> None:
+    """Where g sin(alpha) is 1/740 of the default's, the solver (stopping on an absolute
+    residual in m/s^2) runs to a tolerance scaled down with it: every shape's acceleration
+    passes, the hoop's at round-off (4.6e-15 measured)."""
+    result = compare.run(system("rolling_incline"), INCLINE_WEAK_DRIVE)
     assert_passes(result)
-    creep = next(q for q in result.quantities if q.name == "sphere_creep")
-    assert creep.error > 0.1 * creep.tolerance
+    hoop = next(q for q in result.quantities if q.name == "hoop_acceleration")
+    assert hoop.error < 0.1 * hoop.tolerance
 
 
 def test_incline_refuses_sliding() -> None:

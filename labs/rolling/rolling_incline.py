@@ -95,14 +95,17 @@ SETTLE_TIMECONSTS = 20.0
 #: integrator reproduces exactly, and the contact's steady rows are solved to the
 #: solver's tolerance. The model asks for 1e-12 (models/rolling/incline.xml): at MuJoCo's
 #: default 1e-8 the hoop's two elliptic-cone contacts stop short and its acceleration
-#: was off by 1.75e-11 (2.2e-13 at 1e-10, round-off at 1e-12, measured); what is left is
-#: round-off over the run's steps
+#: was off by 1.75e-11 (2.2e-13 at 1e-10, round-off at 1e-12, measured;
+#: below the defaults' drive g sin(alpha) it is scaled down, _solver_tolerance); what is
+#: left is round-off over the run's steps
 def _incline_roundoff(p: InclineParams, dt: float) -> float:
     return roundoff(round(p.duration_s / dt))
 
 
 _INCLINE_ROUNDOFF_REASON = (
-    f"{BOUND} constant forces are integrated exactly and the solver runs to 1e-12, so "
+    f"{BOUND} constant forces are integrated exactly and the solver runs to 1e-12 "
+    "(scaled with $g \\sin\\alpha$ below the defaults' drive: it stops on an absolute "
+    "residual), so "
     "round-off is left: $4 \\epsilon N$ over the $N$ steps, linear in $N$ "
     "(a worst case; round-off usually adds up as $\\sqrt{N}$)"
 )
@@ -144,6 +147,22 @@ _PENETRATION_REASON = (
 #: the solver's tolerance written in models/rolling/incline.xml (option tolerance)
 SOLVER_TOLERANCE = 1e-12
 
+#: the drive g sin(alpha) [m/s^2] at the defaults (g 9.81, alpha 0.3): the solver's
+#: tolerance is SOLVER_TOLERANCE there and above
+DEFAULT_DRIVE = 9.81 * math.sin(0.3)
+
+
+def _solver_tolerance(p: InclineParams) -> float:
+    """The solver's tolerance at this point: SOLVER_TOLERANCE x min(1, g sin(alpha) /
+    DEFAULT_DRIVE). MuJoCo's Newton solver stops on an absolute residual (its gradient
+    scaled by the mean inertia, in m/s^2 per dof), so it leaves an acceleration error of
+    a fixed size in m/s^2, and a relative one that grows as the drive g sin(alpha)/(1 +
+    k^2/r^2) falls: at g 0.168, alpha 0.0235 (drive 3.9e-3, 1/740 of the default's) the
+    hoop's acceleration was 1.69e-12 off at 1e-12 against 5.0e-13 of round-off over its
+    564 steps, 2.1e-14 at 1e-15 (measured). Scaled so, the solver leaves the same
+    relative error as at the defaults, where the accelerations are at round-off."""
+    return SOLVER_TOLERANCE * min(1.0, p.g * math.sin(p.alpha) / DEFAULT_DRIVE)
+
 
 #: the friction row's acceleration error the solver leaves, per unit of its tolerance
 #: [m/s^2]: the creep error was proportional to the tolerance from 1e-10 to 1e-14 where
@@ -171,7 +190,7 @@ def _creep_tolerance(p: InclineParams, dt: float) -> float:
     creep = _incline_creep(p, "sphere")
     rounding = roundoff(1, speed * (1 + travel / p.radius) / creep)
     damping = 2 / (SOLIMP[1] * p.contact_timeconst)
-    solver = SAFETY * SOLVER_ACCELERATION * SOLVER_TOLERANCE / (damping * creep)
+    solver = SAFETY * SOLVER_ACCELERATION * _solver_tolerance(p) / (damping * creep)
     return rounding + solver
 
 
@@ -330,6 +349,7 @@ class RollingIncline(System):
 
     def edit(self, spec: mujoco.MjSpec, p: InclineParams) -> None:
         spec.option.gravity = [0.0, 0.0, -p.g]
+        spec.option.tolerance = _solver_tolerance(p)
         spec.body("incline").quat = _quat(_rotation_y(p.alpha))
         _set_contact(spec, ("incline", *SHAPES), p.contact_timeconst, p.mu)
         r, m = p.radius, p.mass
