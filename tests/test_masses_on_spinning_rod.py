@@ -89,6 +89,43 @@ POINTS = [
     {"bead_mass": 2.0, "stiffness": 100.0, "spin": 3.0, "rod_inertia": 0.2},
 ]
 
+#: the lead's hunt (random_points of 2, seeds 901 and 902), where the innermost radius
+#: failed: the beads within 0.023 r0 of the axis (the energy's leverage on the turning
+#: point 11.1; 2.20e-7 against 1.24e-7), and a slow spin on a soft spring over 21 cycles
+#: (RK4's loss of the springs' energy: 7.14e-7 against 5.69e-7)
+NEAR_AXIS = {
+    "rod_inertia": 0.0025427265659065013,
+    "bead_mass": 0.25359723769558884,
+    "stiffness": 28.689663529910167,
+    "rest_radius": 0.24412115919486654,
+    "start_radius": 0.5779668875023816,
+    "spin": 0.5491627970546369,
+    "cycles": 29.0,
+}
+SOFT_SLOW = {
+    "rod_inertia": 0.06058248659528803,
+    "bead_mass": 0.5004093563499435,
+    "stiffness": 0.8651300677069249,
+    "rest_radius": 0.31909514515254883,
+    "start_radius": 0.5696838164144136,
+    "spin": 0.1038203421410792,
+    "cycles": 21.0,
+}
+POINTS += [NEAR_AXIS, SOFT_SLOW]
+
+
+def _innermost_error(values: dict[str, float]) -> float:
+    result = compare.run(SYSTEM, values)
+    return next(q.error for q in result.quantities if q.name == "innermost_radius")
+
+
+def test_the_innermost_radius_drifts_with_the_run_on_a_soft_spring():
+    """RK4 takes (w h)^6/72 of an oscillation's energy a step: on the soft spring of
+    SOFT_SLOW the innermost radius's error grows with the cycles run (4.2x over 21
+    cycles against 5, measured); near the axis it is bounded (3.7e-7 at 5 cycles, 2.2e-7
+    at 29)."""
+    assert _innermost_error(SOFT_SLOW) > 3 * _innermost_error({**SOFT_SLOW, "cycles": 5})
+
 
 @pytest.mark.parametrize(
     "values", POINTS, ids=lambda v: ",".join(f"{k}={x:g}" for k, x in v.items()) or "defaults"

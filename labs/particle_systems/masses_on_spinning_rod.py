@@ -29,7 +29,7 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, rk4_timestep
+from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, default_steps, rk4_timestep
 
 if TYPE_CHECKING:
     import mujoco
@@ -137,6 +137,42 @@ def _tolerance(p: RodParams, dt: float) -> float:
     return SAFETY * _rk4_error(p, dt) + FLOOR
 
 
+def _energy_leverage(p: RodParams) -> float:
+    """How far an error in the energy moves the innermost radius, relative:
+    $E/(r_{min} |F_r|)$, from $E = H^2/(2 I(r)) + k (r - r_s)^2$ solved at $r_{min}$,
+    $F_r = dE/dr = -2 m r H^2/I^2 + 2 k (r - r_s)$ there (a relative error e in E moves
+    $r_{min}$ by $e E/F_r$). 1.45 at the defaults; 11.1 where the beads come within
+    0.023 r0 of the axis (seed 901 of the hunt), where the barrier's slope $F_r$ is small
+    against E. H's own leverage, $(H^2/I)/(r |F_r|)$, is left out: RK4's errors in E
+    and H are tied (a phase error of the bead's orbit moves both), and measured they
+    cancel in part: at seed 901 H's error alone (2.25 x the estimate) would move
+    $r_{min}$ 3x as far as measured."""
+    r = _innermost(p)
+    inertia = theory.moment_of_inertia(p.rod_inertia, p.bead_mass, r)
+    h = theory.angular_momentum(p.rod_inertia, p.bead_mass, p.start_radius, p.spin)
+    slope = -2 * p.bead_mass * r * h**2 / inertia**2 + 2 * p.stiffness * (r - p.rest_radius)
+    return theory.energy(*_args(p)) / (r * abs(slope))
+
+
+def _rk4_spring_drift(p: RodParams, dt: float) -> float:
+    """RK4's loss of the springs' oscillation energy over the run, relative: RK4's
+    amplification on an oscillation at rate w is $1 - (w h)^6/144$ a step, so the energy
+    falls $(w h)^6/72$ a step; at the springs' rate $w^2 = k/m$ (the radial motion the
+    whole cycle, where the spin is slow) over the run's N steps: $N (k h^2/m)^3/72$. It
+    grows with the run: at seed 902 of the hunt (k/m 1.73, spin 0.1 rad/s, 21 cycles,
+    2357 steps) the innermost radius was off 0.74 of it at h and h/2 and at 5 cycles
+    (an h^5 drift, 4.2x over 4.2x the cycles); at the defaults 1/200 of the bounded
+    error."""
+    return default_steps(p, dt) * (p.stiffness / p.bead_mass * dt**2) ** 3 / 72
+
+
+def _innermost_tolerance(p: RodParams, dt: float) -> float:
+    return (
+        SAFETY * (max(1.0, _energy_leverage(p)) * _rk4_error(p, dt) + _rk4_spring_drift(p, dt))
+        + FLOOR
+    )
+
+
 def _period_tolerance(p: RodParams, dt: float) -> float:
     return PERIOD_FACTOR * SAFETY * _rk4_error(p, dt) + FLOOR
 
@@ -216,8 +252,12 @@ class MassesOnSpinningRod(System):
             "m",
             "the beads' smallest radius, where $E = H^2/(2 I(r)) + k (r - r_s)^2$",
             "relative",
-            _tolerance,
-            "as the fastest spin: $h^4 (k/m + \\omega_{max}^2)^2/120$, x5",
+            _innermost_tolerance,
+            "as the fastest spin, $h^4 (k/m + \\omega_{max}^2)^2/120$, times the energy's "
+            "leverage on the turning point $E/(r_{min} |F_r|)$ (at least 1; 1.45 at the "
+            "defaults, 11 near the axis), plus RK4's loss of the springs' energy "
+            "$N (k h^2/m)^3/72$ over the N steps (it grows with the run: a slow spin, a "
+            "soft spring, many cycles), x5",
         ),
         Quantity(
             "radial_period",
