@@ -298,6 +298,31 @@ def test_nutation_measured(registry, values):
     _assert_within(compare.run(registry.get("heavy_top_nutation"), values))
 
 
+#: the lead's hunt, seed 904 index 0 (random_points of 2): a thrown oblate top (I3 6.29 >
+#: I1 3.66 kg m^2, spin 390 rad/s) whose mean precession, 1.2e-4 rad/s, is the remainder
+#: of loops at 34-37 rad/s: the mean rate was 6.29e-3 off against 2.89e-4 at accuracy
+#: 1e-4, 7.73e-5 against 9.45e-7 at the default 1e-6 (the loop gain, 4.8e4, missing)
+THROWN_OBLATE = {
+    "mass": 48.46603855541011,
+    "arm": 0.016187152532984743,
+    "inertia_transverse_cm": 3.649464424564548,
+    "inertia_axial": 6.2903273694420765,
+    "g": 0.37787705687040196,
+    "spin": 389.6087855630732,
+    "tilt": 2.5015559823753666,
+    "tilt_rate": 20.575550997722345,
+    "precession_rate": -5.035621359877894,
+    "nutations": 8.920750939366261,
+}
+
+
+@pytest.mark.parametrize("accuracy", [1e-4, None, 1e-8])
+def test_nutation_mean_precession_a_remainder_of_loops(registry, accuracy):
+    _assert_within(
+        compare.run(registry.get("heavy_top_nutation"), THROWN_OBLATE, accuracy=accuracy)
+    )
+
+
 def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):
     system = registry.get("heavy_top_nutation")
     results = compare.run_many(system, [{"spin": 100.0}, {"spin": 200.0}])

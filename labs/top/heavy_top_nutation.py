@@ -185,12 +185,30 @@ def _transverse_gain(p: NutationParams) -> float:
     return max(1.0, _transverse_rate(p) * _nutation(p).period / (2 * math.pi))
 
 
+def _loop_gain(p: NutationParams) -> float:
+    """|phi'| at the bounds, the larger, over 2 pi |mean phi'| [1]: where the mean
+    precession is a small remainder of the axis's loops, RK4's relative phase error at
+    the transverse rate nu moves each loop's azimuth, of size phi'/(2 pi/T) a nutation,
+    by that fraction, against the mean's advance of mean phi' T. At a thrown oblate top
+    (seed 904 of the hunt: I3 6.29 > I1 3.66, spin 390 rad/s, phi' 34-37 rad/s at the
+    bounds, its mean 1.2e-4) the gain is 4.8e4 and the mean rate's error was 0.68, 0.84
+    and 1.1 of its estimate at accuracies 1e-4, 1e-6, 1e-8 (alternating in sign, falling
+    as h^4); 0.30 at the defaults, below the transverse gain 2.74 it replaces."""
+    n = _nutation(p)
+    swept = max(
+        abs((n.b - n.a * u) / (1 - u * u)) for u in (math.cos(n.theta_min), math.cos(n.theta_max))
+    )
+    return swept / (2 * math.pi * abs(n.mean_precession_rate))
+
+
 def _phase_estimate(p: NutationParams, dt: float, index: int) -> float:
     """RK4's relative error of the period (``index`` 0) or of the mean precession (1),
     estimated (no safety factor): the transverse motion's phase error, gain (nu h)^4/120
-    (:func:`_transverse_gain`), plus the gravity-driven exchange's, |d ln Q/d ln g|
-    (|w| h)^4/120 (:func:`_gravity_sensitivity`, :func:`_largest_speed`)."""
-    transverse = _transverse_gain(p) * rk4_phase_error(_transverse_rate(p), dt)
+    (:func:`_transverse_gain`; for the mean the larger of it and :func:`_loop_gain`),
+    plus the gravity-driven exchange's, |d ln Q/d ln g| (|w| h)^4/120
+    (:func:`_gravity_sensitivity`, :func:`_largest_speed`)."""
+    gain = _transverse_gain(p) if index == 0 else max(_transverse_gain(p), _loop_gain(p))
+    transverse = gain * rk4_phase_error(_transverse_rate(p), dt)
     gravity = _gravity_sensitivity(p)[index] * rk4_phase_error(_largest_speed(p), dt)
     return transverse + gravity
 
@@ -568,7 +586,9 @@ class HeavyTopNutation(System):
             "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
-            "as the period's: $5\\, G (\\nu h)^4/120$ plus "
+            "as the period's: $5\\, \\max(G, L) (\\nu h)^4/120$, $L = \\max|\\varphi'|/"
+            "(2\\pi |\\bar\\varphi'|)$ at the bounds where the mean is a remainder of the "
+            "axis's loops, plus "
             "$5 |d \\ln \\bar\\varphi'/d \\ln g|\\, (|\\omega| h)^4/120$, plus 5x the closed "
             "form's change at the drifted integrals and the azimuth read at lagged crossings, "
             "$\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown top's mean is a "
