@@ -413,6 +413,20 @@ def test_sleeping_top_refuses_a_fractional_sweep(registry):
         {"elevation": 0.0},  # horizontal everywhere: the approximation exact
         {"elevation": -0.5, "low_spin": 20.0},  # below the horizontal: roots for any spin
         {"elevation": 0.8, "spin": 400.0, "low_spin": 150.0},  # low spin 8 % above the least
+        # the hunt's seed 906 index 1: a slow wheel (spin 1.25 rad/s, g 0.106) precessing
+        # at 401 rad/s with its axle horizontal; its energy drift, round-off on the
+        # precession's energy (1.8e8 times the spin's), was 5.86e-6 against 5.0e-6
+        {
+            "wheel_mass": 1.1645163418795674,
+            "wheel_radius": 0.012492385914899201,
+            "wheel_thickness": 0.02124096884734416,
+            "arm": 0.3673400039989388,
+            "spin": 1.2482141310266257,
+            "elevation": -0.12306264645647791,
+            "low_spin": 3.5148325625041617,
+            "g": 0.10640563401329742,
+            "periods": 0.5363423224615413,
+        },
     ],
 )
 def test_gyroscope_measured(registry, values):

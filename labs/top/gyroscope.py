@@ -16,8 +16,17 @@ from analytic import top as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, DEFAULT_ACCURACY, EPS, SAFETY, default_steps, run_scale
+from labs.engine.tolerance import (
+    BOUND,
+    DEFAULT_ACCURACY,
+    EPS,
+    SAFETY,
+    ULPS_PER_STEP,
+    default_steps,
+    run_scale,
+)
 from labs.top.common import (
+    ENERGY_REASON,
     _drift_quantities,
     _start,
     energy_roundoff,
@@ -139,6 +148,30 @@ def _gyro_timestep(p: GyroscopeParams, accuracy: float) -> float:
     return (120 * accuracy / max(1.0, i1 / i3)) ** 0.25 / fastest
 
 
+def _slow_wheel_walk(p: GyroscopeParams, steps: int) -> float:
+    """Round-off on E of a wheel whose precession outruns its spin, relative to the spin's
+    energy I3 w3^2/2 the drift is divided by: E is summed from terms as large as the
+    precession's I1 (Omega sin(theta))^2/2 (1.8e8 times the spin's at a slow wheel,
+    spin 1.25 rad/s, g 0.106, Omega 401 rad/s: seed 906 of the hunt), each step's
+    rounding of it a random walk: ULPS_PER_STEP eps sqrt(N) (T + I3 w3^2/2 + |m g l
+    cos(theta)|)/(I3 w3^2/2), the largest of the three cases. There the drift, 5.9e-6,
+    did not fall with the step (4.3e-6 at h/2, 1.35e-5 at h/4) and grew as sqrt(N)
+    (1.13e-5 over 3.7x the steps): 0.33 to 0.73 of eps sqrt(N) times that ratio at five
+    runs of 5e4 to 4e5 steps."""
+    i1, i3 = _gyro_inertias(p)
+    ratios = [
+        (
+            0.5 * i1 * (rate * math.sin(tilt)) ** 2
+            + 0.5 * i3 * spin**2
+            + abs(p.wheel_mass * p.g * p.arm * math.cos(tilt))
+        )
+        / (0.5 * i3 * spin**2)
+        for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+        if spin != 0.0
+    ]
+    return ULPS_PER_STEP * EPS * math.sqrt(steps) * max(ratios, default=0.0)
+
+
 def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     """SAFETY x the largest :func:`transverse_energy_drift` of the three steady
     precessions (w_perp = Omega sin(theta) turning in the body at w3 - Omega cos(theta)),
@@ -157,11 +190,14 @@ def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     ]
     # a slow wheel (spin 1 rad/s, g = 0.1, the smallest wheel: the all-minimum corner)
     # erred 4e4x over it: the transverse-motion estimate holds for a gyroscope, not for a
-    # slow top whose precession outruns its spin; there the rate tolerance bounds it
+    # slow top whose precession outruns its spin; there the rate tolerance bounds it,
+    # with the round-off on the precession's energy (:func:`_slow_wheel_walk`)
     if any(
         abs(rate) > spin for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
     ):
-        return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p))
+        return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p)) + _slow_wheel_walk(
+            p, steps
+        )
     return SAFETY * max(estimates) + energy_roundoff(p, dt)
 
 
@@ -286,6 +322,11 @@ class Gyroscope(System):
             "the rate tolerance at the fastest case per precession period of the run: a "
             "relative error of the balance of moments moves the tilt and with it $H_z$, "
             "steadily (measured 19x under it at the defaults, 20x at 20 periods)",
+            energy_reason=ENERGY_REASON
+            + "; a wheel whose precession outruns its spin: the rate tolerance per "
+            "period, plus round-off on E's largest term, the precession's energy, a random "
+            "walk $4 \\epsilon \\sqrt{N}\\, E_{max}/(I_3 \\omega_3^2/2)$ (measured 0.33 "
+            "to 0.73 of $\\epsilon \\sqrt{N}$ of it)",
         ),
     )
     convergence = Convergence("precession_elevated", factors=COARSE_LADDER, expected_order=4.0)
