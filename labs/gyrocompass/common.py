@@ -785,13 +785,41 @@ def _damped_sinusoid_fit(
             columns += [envelope * np.cos(n * w * t0), envelope * np.sin(n * w * t0)]
         return np.stack(columns + _nutation_columns(t0, nutation, s, w, not decays), axis=1)
 
+    last: dict[str, Any] = {}
+
     def residual(params: np.ndarray) -> np.ndarray:
         design = basis(params)
         coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
-        return design @ coefficients - x
+        r = design @ coefficients - x
+        last.update(params=params.copy(), design=design, coefficients=coefficients, r=r)
+        return r
+
+    def jacobian(params: np.ndarray) -> np.ndarray:
+        if "params" not in last or not np.array_equal(last["params"], params):
+            residual(params)
+        return _projected_jacobian(
+            t0, last["design"], last["coefficients"], last["r"], *_column_rates(decays)
+        )
+
+    def _column_rates(decays: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # each column's envelope exp(-a sigma t) and frequency b w (basis's order)
+        a, b = [0.0] + ([2.0] if decays else []) + [0.0] * trend, [0.0] * (1 + decays + trend)
+        for n in range(1, harmonics + 1):
+            a, b = a + [n, n], b + [n, n]
+        if nutation is not None:
+            pairs = [(0, 0), (1, 1), (1, -1)] + ([(2, 2), (2, -2)] if not decays else [])
+            for m, k in pairs:
+                a, b = a + [m, m], b + [k, k]
+        return _rate_derivatives(np.array(a, dtype=float), np.array(b, dtype=float), len(a))
 
     fit = optimize.least_squares(
-        residual, np.array([sigma, omega]), x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+        residual,
+        np.array([sigma, omega]),
+        jac=jacobian,
+        x_scale="jac",
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
     )
     if not decays and harmonics > 1 and abs(fit.x[0]) * t0[-1] > 0.05:
         # a run of about one period has fewer than two swings to guess sigma from (the
@@ -800,11 +828,63 @@ def _damped_sinusoid_fit(
         # the period: 6.6e-8 at tilt_damping 96 N m s/rad, phi0 = 0.004 rad, one period;
         # 9.8e-9 with the term, the swing's phi0^2 shift). Fit again with it
         decays = True
+        last.clear()
         fit = optimize.least_squares(
-            residual, fit.x, x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
+            residual, fit.x, jac=jacobian, x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
         )
     coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
+
+
+def _rate_derivatives(
+    a: np.ndarray, b: np.ndarray, count: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(-a, w factor, partner) of :func:`_projected_jacobian` for columns whose envelope is
+    exp(-a sigma t) and whose oscillation is at b w, in (cos, sin) pairs wherever b != 0
+    (a column without oscillation at even index stands alone): d/dw of e cos(b w t) is
+    -b t e sin(b w t), of e sin(b w t) b t e cos(b w t)."""
+    partner = np.arange(count)
+    factor = np.zeros(count)
+    j = 0
+    while j < count:
+        if b[j] != 0:
+            partner[j], partner[j + 1] = j + 1, j
+            factor[j], factor[j + 1] = -b[j], b[j]
+            j += 2
+        else:
+            j += 1
+    return -a, factor, partner
+
+
+def _projected_jacobian(
+    t0: np.ndarray,
+    design: np.ndarray,
+    coefficients: np.ndarray,
+    r: np.ndarray,
+    sigma_factor: np.ndarray,
+    omega_factor: np.ndarray,
+    partner: np.ndarray,
+) -> np.ndarray:
+    """The exact Jacobian of the variable-projection residual r(sigma, w) = A c - x,
+    c = A+ x (Golub and Pereyra 1973): dr/dp = P dA c - (A+)^T dA^T r, P = I - A A+ the
+    projection off A's columns, for the columns' derivatives dA/dsigma = -a t A and
+    dA/dw = t (+-b) A[:, partner] (:func:`_rate_derivatives`). A+ from A's thin SVD with
+    lstsq's cut-off (eps max(M, N) s_max), as the residual's own lstsq."""
+    u, s, vt = np.linalg.svd(design, full_matrices=False)
+    keep = s > np.finfo(float).eps * max(design.shape) * s[0]
+    u, s, vt = u[:, keep], s[keep], vt[keep]
+    tr = t0 * r
+    columns = []
+    for dc, dtr in (
+        (t0 * (design @ (sigma_factor * coefficients)), sigma_factor * (design.T @ tr)),
+        (
+            t0 * (design[:, partner] @ (omega_factor * coefficients)),
+            omega_factor * (design[:, partner].T @ tr),
+        ),
+    ):
+        projected = dc - u @ (u.T @ dc)
+        columns.append(projected - u @ ((vt @ dtr) / s))
+    return np.stack(columns, axis=1)
 
 
 def _averaged(
