@@ -165,10 +165,30 @@ class Trajectory:
 
     def sensor(self, name: str) -> np.ndarray:
         """Sensor ``name`` over time: (n,) for scalar sensors, else (n, dim)."""
-        sensor = self.model.sensor(name)
-        adr, dim = int(sensor.adr[0]), int(sensor.dim[0])
+        adr, dim = _sensor_columns(self.model, name)
         values = self.sensordata[:, adr : adr + dim]
         return values[:, 0] if dim == 1 else values
+
+
+#: (model id, sensor name) -> (model, adr, dim): a model's sensor columns, read once (the
+#: binding's ``model.sensor(name)`` view is 4-8 us a call, and a measurement reads a
+#: trajectory's sensors 10-30 times a run); each model held, so that its id is not reused
+_SENSOR_COLUMNS: dict[tuple[int, str], tuple[mujoco.MjModel, int, int]] = {}
+#: entries kept before the table is started again
+SENSOR_COLUMNS = 4096
+
+
+def _sensor_columns(model: mujoco.MjModel, name: str) -> tuple[int, int]:
+    """(adr, dim) of sensor ``name`` of ``model`` (a model's sensors never change)."""
+    held = _SENSOR_COLUMNS.get((id(model), name))
+    if held is not None and held[0] is model:
+        return held[1], held[2]
+    sensor = model.sensor(name)
+    adr, dim = int(sensor.adr[0]), int(sensor.dim[0])
+    if len(_SENSOR_COLUMNS) >= SENSOR_COLUMNS:
+        _SENSOR_COLUMNS.clear()
+    _SENSOR_COLUMNS[(id(model), name)] = (model, adr, dim)
+    return adr, dim
 
 
 def state_of(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
