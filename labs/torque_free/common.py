@@ -47,11 +47,15 @@ def _momentum_world(traj: Trajectory, inertia: np.ndarray, rows: int | None = No
     return sum(inertia[i] * w[:, i : i + 1] * axes[i] for i in range(3))
 
 
-def _invariant_drifts(traj: Trajectory, inertia: np.ndarray) -> tuple[float, float]:
-    """(max |T - T0| / T0, max |H - H0| / |H0|): energy and momentum-vector drift."""
+def _invariant_drifts(
+    traj: Trajectory, inertia: np.ndarray, momentum: np.ndarray | None = None
+) -> tuple[float, float]:
+    """(max |T - T0| / T0, max |H - H0| / |H0|): energy and momentum-vector drift;
+    ``momentum``: the trajectory's :func:`_momentum_world`, if already made."""
     w = traj.sensor("omega_body")
     energy = 0.5 * np.sum(inertia * w**2, axis=1)  # T = (I1 w1^2 + I2 w2^2 + I3 w3^2)/2
-    momentum = _momentum_world(traj, inertia)
+    if momentum is None:
+        momentum = _momentum_world(traj, inertia)
     return (
         measure.relative_drift(energy),
         float(np.max(np.linalg.norm(momentum - momentum[0], axis=1)) / np.linalg.norm(momentum[0])),

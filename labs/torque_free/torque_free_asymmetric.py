@@ -390,12 +390,19 @@ class TorqueFreeAsymmetric(System):
         w = flip.sensor("omega_body")
         w2_rate = (inertia[2] - inertia[0]) * w[:, 2] * w[:, 0] / inertia[1]  # Euler
         period = measure.period(measure.crossings(flip.time, w[:, 1], w2_rate), per_crossing=0.5)
+        # each case's momentum in space, made once: its first row (the same numbers as
+        # _momentum_world's of the first row alone) is the direction the deviation is from
+        momenta = [_momentum_world(tr, inertia) for tr in trajectories]
         deviations = []
-        for traj, axis in ((largest, "axis3"), (smallest, "axis1")):
-            momentum = _momentum_world(traj, inertia, rows=1)[0]
-            _, peaks = extrema(traj.time, _angle_between(traj.sensor(axis), momentum))
+        for traj, momentum, axis in (
+            (largest, momenta[1], "axis3"),
+            (smallest, momenta[2], "axis1"),
+        ):
+            _, peaks = extrema(traj.time, _angle_between(traj.sensor(axis), momentum[0]))
             deviations.append(float(np.mean(peaks)))
-        drifts = np.array([_invariant_drifts(tr, inertia) for tr in trajectories])
+        drifts = np.array(
+            [_invariant_drifts(tr, inertia, h) for tr, h in zip(trajectories, momenta, strict=True)]
+        )
         return {
             "flip_period": period,
             "max_deviation_largest": deviations[0],
