@@ -12,9 +12,11 @@ this process (``time.process_time``), not wall time, with every rollout on one t
 (``simulate.threads_at_most(1)``: a thread pool's spinning and waiting would count as CPU
 time on one side only); the engine and the bare call alternate, turn by turn, ``repeat``
 times at least and more for a short case (until each side has been timed for
-:data:`MIN_SECONDS`), and the ratio shown is the median of the turns' ratios, with their
-smallest and largest beside it (the spread), and the engine's own CPU time beside the
-rollout's (``overhead_s``, the median of engine minus rollout). Speed is reported as
+:data:`MIN_SECONDS`, then on while the 95 % interval of the median ratio is wider than
+:data:`SPREAD`, up to :data:`MAX_FACTOR` times that CPU), and the ratio shown is the
+median of the turns' ratios, with that interval (``ratio_low``, ``ratio_high``,
+``spread_met``) and their smallest and largest beside it, and the engine's own CPU time
+beside the rollout's (``overhead_s``, the median of engine minus rollout). Speed is reported as
 ratios, never asserted in tests.
 
 That the two sides do the same physics is checked for every run (``same_physics``, by
@@ -57,8 +59,18 @@ from labs.engine.build import build_model, edited_spec, initial_states
 #: more than the engine's overhead they were to show, and the bouncing ball's three turns
 #: of 0.2 s read 0.82 at load 16 where twelve read 1.05 (the same physics on both sides)
 MIN_SECONDS = 1.5
-#: the most turns a case is given to reach MIN_SECONDS
-MAX_TURNS = 200
+#: the width of the median ratio's 95 % interval (:func:`median_interval`) a case is timed
+#: down to, in more turns: at load 1-2 a short case's turns spread 0.6-2.2 and its median
+#: over 1.5 s moved by 0.1 between two runs of the bench
+SPREAD = 0.02
+#: a case is given more turns toward :data:`SPREAD` until each side has been timed for
+#: this many times ``min_seconds`` (6 s at the default), so that a long case (the sweep's
+#: 8 s turns) stops at its ``repeat`` turns, and the whole bench at some 4 min of CPU
+MAX_FACTOR = 4.0
+#: the interval is looked at every this many turns (it sorts the ratios)
+CHECK_TURNS = 16
+#: the most turns a case is given
+MAX_TURNS = 20_000
 #: runs timed after forgetting everything kept (a process's first run): ``cold_s``
 COLD_TURNS = 3
 #: systems whose measured values come from MuJoCo's compiler, not from the rollout, and
@@ -69,19 +81,53 @@ COMPILER_MEASURED = {
 }
 
 
+def median_interval(ratios: Sequence[float]) -> tuple[float, float]:
+    """The distribution-free 95 % interval of the median of ``ratios``: the order
+    statistics n/2 -+ 0.98 sqrt(n) (the binomial(n, 1/2) count of samples under the median,
+    +-1.96 standard deviations), clipped to the samples; (-inf, inf) for none."""
+    if not ratios:
+        return -math.inf, math.inf
+    ordered = sorted(ratios)
+    n = len(ordered)
+    half = 0.98 * math.sqrt(n)
+    low = max(0, math.floor(n / 2 - half))
+    high = min(n - 1, math.ceil(n / 2 + half) - 1)
+    return ordered[low], ordered[max(low, high)]
+
+
 def _turns(
     functions: tuple[Callable[[], Any], ...],
     repeat: int,
     min_seconds: float = MIN_SECONDS,
     setup: tuple[Callable[[], Any] | None, ...] = (),
+    spread: float = SPREAD,
 ) -> tuple[list[float], ...]:
     """CPU seconds of each of ``functions`` over at least ``repeat`` turns, called in turn
     (in alternating order, so that a change of the machine's state falls on all alike),
-    and more turns (up to :data:`MAX_TURNS`) until each has been timed for ``min_seconds``.
-    ``setup[k]``, if given, is called before each call of ``functions[k]``, untimed."""
+    and more turns until each has been timed for ``min_seconds``; then more again while
+    the 95 % interval of the median ratio of the first two (:func:`median_interval`) is
+    wider than ``spread``, until each has been timed for :data:`MAX_FACTOR` x
+    ``min_seconds`` (at most :data:`MAX_TURNS` turns in all). ``setup[k]``, if given, is
+    called before each call of ``functions[k]``, untimed."""
     times: tuple[list[float], ...] = tuple([] for _ in functions)
     turn = 0
-    while turn < repeat or (turn < MAX_TURNS and min(sum(t) for t in times) < min_seconds):
+
+    def enough() -> bool:
+        timed = min(sum(t) for t in times)
+        if turn < repeat or timed < min_seconds:
+            return False
+        if len(functions) < 2 or timed >= MAX_FACTOR * min_seconds:
+            return True
+        if turn % CHECK_TURNS:
+            return False
+        low, high = median_interval(
+            [e / b for e, b in zip(times[0], times[1], strict=True) if b > 0]
+        )
+        return high - low <= spread
+
+    while turn < MAX_TURNS:
+        if enough():
+            break
         order = range(len(functions)) if turn % 2 == 0 else reversed(range(len(functions)))
         for k in order:
             if k < len(setup) and setup[k] is not None:
@@ -96,6 +142,7 @@ def _turns(
 def _row(case: str, steps: int, engine: list[float], bare: list[float]) -> dict[str, Any]:
     """A case's medians, its median ratio of the turns and their spread."""
     ratios = [e / b for e, b in zip(engine, bare, strict=True) if b > 0]
+    low, high = median_interval(ratios)
     return {
         "case": case,
         "steps": steps,
@@ -105,6 +152,11 @@ def _row(case: str, steps: int, engine: list[float], bare: list[float]) -> dict[
         "ratio_min": min(ratios, default=math.inf),
         "ratio_max": max(ratios, default=math.inf),
         "repeat": len(engine),
+        # the 95 % interval of the median ratio (:func:`median_interval`), and whether it
+        # came within SPREAD before the case's turns ran out (MAX_FACTOR x min_seconds)
+        "ratio_low": low,
+        "ratio_high": high,
+        "spread_met": high - low <= SPREAD,
         # the engine's own work beside the rollout, in CPU seconds (median over the turns
         # of engine minus rollout): a run's fixed costs (a compile, the initial states, the
         # measurement, the closed forms) that no ratio of a short run can hide

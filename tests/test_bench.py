@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import math
 import os
 import subprocess
 import sys
@@ -21,7 +22,7 @@ import time
 
 import pytest
 
-from labs.bench import _turns, bench_run, same_physics
+from labs.bench import MAX_FACTOR, _turns, bench_run, median_interval, same_physics
 from labs.engine import compare, simulate
 
 
@@ -57,6 +58,29 @@ def test_a_short_case_is_timed_in_more_turns():
     assert len(times) > 3 and sum(times) >= 0.05
     (times,) = _turns((busy,), 3, min_seconds=0.0)
     assert len(times) == 3
+
+
+def test_the_medians_interval_is_its_order_statistics():
+    """n = 100: the order statistics 50 -+ 9.8, samples 40 and 59 (0-based) of 0..99."""
+    assert median_interval([float(v) for v in reversed(range(100))]) == (40.0, 59.0)
+    assert median_interval([1.0]) == (1.0, 1.0)
+    assert median_interval([]) == (-math.inf, math.inf)
+
+
+def _busy(seconds: float) -> None:
+    start = time.process_time()
+    while time.process_time() - start < seconds:
+        pass
+
+
+def test_a_wide_median_interval_gets_more_turns_up_to_the_cap():
+    """Two sides of 2 ms and 1 ms: timed down to an interval they cannot meet (0), they
+    run until each has had MAX_FACTOR x min_seconds; to one any interval meets, they stop
+    at the first look after min_seconds."""
+    engine, bare = _turns((lambda: _busy(0.002), lambda: _busy(0.001)), 3, 0.02, spread=0.0)
+    assert min(sum(engine), sum(bare)) >= MAX_FACTOR * 0.02
+    engine, bare = _turns((lambda: _busy(0.002), lambda: _busy(0.001)), 3, 0.02, spread=1e9)
+    assert 0.02 <= sum(bare) < MAX_FACTOR * 0.02 and len(bare) < 50
 
 
 def test_a_setup_runs_before_each_timed_call_untimed():
