@@ -18,6 +18,7 @@ gyrocompass (``gyrocompass_scaled``) scales its models' gravity the same way.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -90,8 +91,10 @@ class Copy(NamedTuple):
 COPY_NAMES = ("prototype", "length", "gravity", "mass", "model")
 
 
+@functools.lru_cache(maxsize=256)
 def copies(p: SimilarityParams) -> tuple[Copy, ...]:
-    """The prototype and its four scaled copies (each scale alone, then all three)."""
+    """The prototype and its four scaled copies (each scale alone, then all three); made
+    once a point (a run asks for them 8 times: its groups, spread and full scale)."""
     sl, sg, sm = p.length_scale, p.gravity_scale, p.mass_scale
     factors = ((1, 1, 1), (sl, 1, 1), (1, sg, 1), (1, 1, sm), (sl, sg, sm))
     return tuple(
