@@ -104,3 +104,25 @@ def test_a_copy_at_another_step_is_kept_and_bounded(registry, monkeypatch):
     assert kept.at_step(model, 1e-3, lambda: copy_at(1e-3)) is not first
     assert made == [1e-3, 2e-3, 1e-3]
     kept.clear()
+
+
+@pytest.mark.parametrize("name", ["bouncing_ball", "pendulum_similarity"])
+def test_kept_initial_states_are_a_fresh_start_read_only(registry, name):
+    """A point's initial states are written once a model (kept.states): the second
+    preparation gives the same read-only array, equal to the hook's own on a fresh MjData,
+    and a model at another step gets its own."""
+    from labs.engine.build import initial_states
+
+    system = registry.get(name)
+    kept.clear()
+    first = compare.prepare_default(system)
+    second = compare.prepare_default(system)
+    assert second.states is first.states and not first.states.flags.writeable
+    fresh = initial_states(system, first.model, first.p)
+    assert np.array_equal(fresh, first.states)
+    with pytest.raises(ValueError):
+        first.states[0, 0] = 1.0
+    halved = compare._prepare(system, first.p, None, first.timestep / 2, None)
+    assert halved.states is not first.states
+    kept.clear()
+    assert compare.prepare_default(system).states is not first.states

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from labs.engine import budget, tolerance
+from labs.engine import budget, kept, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, InputError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
@@ -206,8 +206,6 @@ class _ModelCache:
         self._file: str = ""
 
     def model(self, system: System, p: Any, integrator: str | None, dt: float) -> Any:
-        from labs.engine import kept
-
         key = (system.model_key(p), integrator, dt)
         self._file = system.model_file
         if key not in self._models:
@@ -232,8 +230,6 @@ class _ModelCache:
         step: a lab's ``initial_states`` may read the step there (the base-driven
         vibration labs' start velocity, the hard-sphere approach); a convergence rung at
         another step had been started with the step of the model the MjData was made for."""
-        from labs.engine import kept
-
         data = kept.scratch(model, self._file)[0]
         data.model.opt.timestep = model.opt.timestep
         return data
@@ -282,7 +278,9 @@ def _prepare(
     with lab_hook(system, "edit"):
         model = cache.model(system, p, integrator, dt)
     with lab_hook(system, "initial_states"):
-        states = initial_states(system, model, p, cache.data(model))
+        states = kept.states(
+            model, (type(system), p), lambda: initial_states(system, model, p, cache.data(model))
+        )
     # the point alone against the budget, before any integer or array is made of its steps
     budget.check_budget(
         system,

@@ -12,6 +12,7 @@ finds them here:
   :data:`MODELS` such keys (least recently used dropped). The compiler is deterministic,
   so a kept model is the one a compile would give; nothing in dynlab writes into a
   compiled model (a model at another timestep is a copy, labs/engine/compare.py).
+* :func:`states`: a point's initial states on a kept model (read-only).
 * :func:`scratch`: ``MjData`` of a model's sizes, per thread, reused for every model of
   the same file and sizes (the names a hook looks up through ``data.joint(...)`` are the
   file's). Every use starts from a state written into it: ``mj_resetData`` before the
@@ -90,6 +91,33 @@ def at_step(model: Any, timestep: float, make: Callable[[], Any]) -> Any:
     return made
 
 
+#: initial states kept (:func:`states`): points x models, as :data:`MODELS`
+STATES = 256
+_states: OrderedDict[Hashable, tuple[Any, Any]] = OrderedDict()
+
+
+def states(model: Any, key: Hashable, make: Callable[[], Any]) -> Any:
+    """The initial states of a point on ``model`` (its ``key``: the system's class and
+    the parameters), ``make()``'s the first time, then kept, read-only, for the last
+    :data:`STATES` points: a lab's start is a function of its model and parameters alone
+    (its hook writes them into a reset ``MjData``, ``mj_forward`` completes them:
+    labs/engine/build.py), so a run after the first at the same point and step need not
+    write them again (40-200 us a run: a reset, the hook, a forward per case)."""
+    full = (id(model), key)
+    with _models_lock:
+        held = _states.get(full)
+        if held is not None and held[0] is model:
+            _states.move_to_end(full)
+            return held[1]
+    made = make()
+    made.flags.writeable = False
+    with _models_lock:
+        _states[full] = (model, made)
+        while len(_states) > STATES:
+            _states.popitem(last=False)
+    return made
+
+
 def sizes(model: Any) -> tuple[int, ...]:
     """Every size of ``model`` (its integer ``n...`` fields: an ``MjData`` of these sizes
     serves it), read once a model object (11 us; a model's sizes never change), for the
@@ -139,6 +167,7 @@ def clear(*, data: bool = True) -> None:
     with _models_lock:
         _models.clear()
         _copies.clear()
+        _states.clear()
         _copy_bytes = 0
     _sizes_by_model.clear()
     if data:
