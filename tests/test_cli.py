@@ -142,8 +142,20 @@ def test_bench_prints_ratios(dynlab, registry):
 
     chosen = representatives(registry)
     assert {family_of(s) for s in chosen} == {family_of(s) for s in registry}
+    # --min-seconds 0.3: a case's extra turns toward the median's interval stop at 4 x 0.3 s
+    # a side (the default's 6 s a side timed out at load 20)
     result = dynlab(
-        "bench", "--repeat", "2", "--family", "impact", "--family", "waves", "--sweep-points", "4"
+        "bench",
+        "--repeat",
+        "2",
+        "--min-seconds",
+        "0.3",
+        "--family",
+        "impact",
+        "--family",
+        "waves",
+        "--sweep-points",
+        "4",
     )
     assert result.code == 0, result.stderr
     last = result.stdout.strip().splitlines()[-1]
