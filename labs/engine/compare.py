@@ -107,6 +107,12 @@ class ConvergenceResult:
     #: the parameter the ladder scales when it is not the timestep, and its values
     parameter: str | None = None
     parameter_values: list[float] | None = None
+    #: each rung's tolerance of the convergence quantity (its own step and parameters)
+    tolerances: list[float] | None = None
+    #: how the study passed: "order" (within ORDER_SLACK of the expected order),
+    #: "within tolerance" (above it, every rung's error under its own tolerance:
+    #: :func:`convergence_result`), or "" (it failed)
+    passed_by: str = ""
 
     def to_json(self) -> dict[str, Any]:
         return {k: _finite_or_none(v) for k, v in asdict(self).items()}
@@ -756,10 +762,47 @@ def rung_error(ladder: Ladder, index: int) -> float:
     return quantity.error(simulated, float(predicted))
 
 
+def rung_tolerances(ladder: Ladder) -> list[float]:
+    """The convergence quantity's tolerance at each rung (its parameters and step, over
+    the lab's own run, as the rung runs it)."""
+    with tolerance.run_length(None), one_blas_thread():
+        return [ladder.quantity.tolerance_at(pt.p, pt.timestep) for pt in ladder.rungs]
+
+
+def order_verdict(
+    order: float, expected: float, errors: Sequence[float], tolerances: Sequence[float]
+) -> str:
+    """How a study with these errors passes, or "" if it fails.
+
+    "order": the observed order is the expected one within :data:`ORDER_SLACK`.
+    "within tolerance": it is higher, and every rung's error is under that rung's own
+    tolerance (SAFETY x the lab's error model at the rung): the errors fall faster than
+    the model's leading term because that term is small at the point (free_vibration's
+    RK4 damped frequency, whose h^4 coefficient changes sign at zeta about 0.33; the
+    amplitude-like extremes of the spinning rod and the sleeping top, where RK4's h^4
+    error is a phase and the amplitude's is h^5), so the model over-covers them and no
+    physics is hidden. A lower order is never passed this way: a floor under the errors
+    (a closed form off by 1e-4, a first-order integrator) flattens the slope.
+    """
+    if not math.isfinite(order):
+        return ""
+    if abs(order - expected) <= ORDER_SLACK:
+        return "order"
+    within = len(errors) == len(tolerances) and all(
+        math.isfinite(e) and e <= t for e, t in zip(errors, tolerances, strict=True)
+    )
+    if order > expected + ORDER_SLACK and within:
+        return "within tolerance"
+    return ""
+
+
 def convergence_result(ladder: Ladder, errors: Sequence[float]) -> ConvergenceResult:
-    """The study's observed log-log order from the errors of every rung."""
+    """The study's observed log-log order from the errors of every rung, and its verdict
+    (:func:`order_verdict`)."""
     study = ladder.study or ladder.system.convergence
     order = observed_order(ladder.scales, errors)
+    tolerances = rung_tolerances(ladder)
+    verdict = order_verdict(order, study.expected_order, errors, tolerances)
     return ConvergenceResult(
         quantity=ladder.quantity.name,
         timesteps=[pt.timestep for pt in ladder.rungs],
@@ -768,7 +811,9 @@ def convergence_result(ladder: Ladder, errors: Sequence[float]) -> ConvergenceRe
         expected_order=study.expected_order,
         parameter=study.parameter,
         parameter_values=list(ladder.scales) if study.parameter else None,
-        passed=bool(math.isfinite(order) and abs(order - study.expected_order) <= ORDER_SLACK),
+        passed=bool(verdict),
+        tolerances=tolerances,
+        passed_by=verdict,
     )
 
 
@@ -791,7 +836,10 @@ def convergence(
 
 #: how far the observed order may sit from the expected one. A study's errors follow
 #: C dt^p (1 + O(dt)); over a ladder of 2x steps starting in the asymptotic range the
-#: fitted slope moves by a few tenths at most, so 0.3 separates order 4 from order 3.
+#: fitted slope moves by a few tenths at most, so 0.3 separates order 4 from order 3
+#: (the ladder is moved into that range from the lab's error model:
+#: labs/engine/asymptotic.py). A higher order passes only with every rung within its
+#: tolerance (:func:`order_verdict`).
 ORDER_SLACK = 0.3
 
 

@@ -420,8 +420,16 @@ class System:
         round-off floor and in the asymptotic range, where the log-log slope is the order)
         returns that ladder here, from its error model; one whose study cannot show its
         order at ``p`` raises :class:`InputError` saying why (the run is not refused). The
-        quantity and the parameter it scales stay those of :attr:`convergence`."""
-        return self.convergence
+        quantity and the parameter it scales stay those of :attr:`convergence`.
+
+        By default a timestep ladder is moved finer (its factors halved) until it is in the
+        asymptotic range of the lab's own error model at ``p``: its coarsest rung within
+        :meth:`error_model_steps`, the model's log-log slope over the rungs the expected
+        order (:func:`labs.engine.asymptotic.asymptotic_study`); at the defaults no lab's
+        ladder moves."""
+        from labs.engine.asymptotic import asymptotic_study
+
+        return asymptotic_study(self, p, self.convergence)
 
     # ---- a convergence rung: the study's quantity alone -----------------------------------
     # A rung is simulated for one number, the convergence quantity's error. A lab whose

@@ -45,6 +45,18 @@ if TYPE_CHECKING:
 
 #: steps per 1/w
 STEPS_PER_RADIAN = 40
+#: the fewest steps the default run takes to at_time: 16 on the convergence study's
+#: coarsest rung (4x the step), where RK4's node error k (w h)^5/120 is its asymptotic
+#: w t (w h)^4/120. At 1 to 8 steps (a seeded point's step was twice at_time) the study
+#: read order 5.90 and 2.77: the start is exact and the reading fell between samples
+STEPS_TO_READING = 64
+#: the default run's steps to at_time are a multiple of this: at_time is then a sample on
+#: every rung of the study ((4, 2, 1, 1/2) x the step), read with no interpolation
+#: kernel, whose (w h)^4 factor jumps with where at_time falls between two samples
+READING_ON_RUNGS = 8
+#: the study is refused where its finest rung's estimated error is under this many times
+#: the run's round-off (the cradle's rule: every rung 10x above it)
+ABOVE_ROUNDOFF = 10
 #: the hinge's armature (kg m^2) that holds the rate: (I + m r^2) w is kept
 ARMATURE = 1e12
 
@@ -335,7 +347,34 @@ class BeadOnRod(System):
         spec.geom("rod").fromto = [0, 0, 0, p.rod_length, 0, 0]
 
     def timestep(self, p: BeadParams) -> float:
-        return 1 / (p.rate * STEPS_PER_RADIAN)
+        """at_time / N: N steps to the reading, at least :data:`STEPS_TO_READING` and
+        1/(w h) >= :data:`STEPS_PER_RADIAN`, a multiple of :data:`READING_ON_RUNGS` (at
+        the defaults N = 80, h = 1/40 s, as 1/(40 w))."""
+        steps = max(
+            STEPS_TO_READING,
+            READING_ON_RUNGS
+            * math.ceil(p.at_time * p.rate * STEPS_PER_RADIAN / READING_ON_RUNGS - 1e-9),
+        )
+        return p.at_time / steps
+
+    def convergence_at(self, p: BeadParams) -> Convergence:
+        """The default ladder, refused where its finest rung's RK4 error of the distance
+        (at_time a sample: the node error, w t (w h)^4/120 tanh(w t) relative) is under
+        :data:`ABOVE_ROUNDOFF` x the run's round-off: a reading so early or a rate so slow
+        that the rungs' errors are round-off (a seeded point: w t = 0.0126, 1e-13)."""
+        study = super().convergence_at(p)
+        finest = self.timestep(p) * min(study.factors)
+        error = _interpolated_rk4_error(p, finest)["distance"]
+        floor = ABOVE_ROUNDOFF * _roundoff(p, finest)
+        if not error >= floor:
+            raise InputError(
+                f"bead_on_rod: at rate = {p.rate:g} rad/s and at_time = {p.at_time:g} s "
+                f"(w t = {p.rate * p.at_time:.3g}) RK4's error of the distance on the "
+                f"convergence study's finest rung, {error:.2g}, is under {ABOVE_ROUNDOFF}x "
+                f"the run's round-off ({floor:.2g}): the study cannot show its order; "
+                "choose a later at_time or a faster rate"
+            )
+        return study
 
     def duration(self, p: BeadParams) -> float:
         return self.duration_for(p, self.timestep(p))
