@@ -800,6 +800,16 @@ def _validate(args: argparse.Namespace, systems: list, report: Any) -> int:
         return _validate_into(args, systems, report, staging)
 
 
+def _order_verdict(c: Any) -> str:
+    """'pass', 'FAIL', or 'pass: above the expected order, every rung within its
+    tolerance' (compare.order_verdict)."""
+    if not c.passed:
+        return "FAIL"
+    if c.passed_by == "within tolerance":
+        return "pass: above the expected order, every rung within its tolerance"
+    return "pass"
+
+
 def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging: Any) -> int:
     from labs.engine import validation
 
@@ -857,7 +867,7 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
             print(
                 f"convergence of {c.quantity}: errors {errors}; observed order "
                 f"{c.observed_order:.2f}, expected {c.expected_order:g} "
-                f"({'pass' if c.passed else 'FAIL'})"
+                f"({_order_verdict(c)})"
             )
         total = sum(len(v.run.graded) for v in results)
         good = sum(q.passed for v in results for q in v.run.graded)
