@@ -39,26 +39,19 @@ SEEDS = 100
 #: (system, point): the study's failure at that point, as measured (errors from the
 #: coarsest rung to the finest), not yet fixed. Most are a floor under the rungs' errors
 #: that is not the integrator's (a closed form's own approximation, a fit, round-off), or
-#: an error term that vanishes at the point so the next order shows
+#: a reading whose error jumps from rung to rung. (A ladder outside the integrator's
+#: asymptotic range is moved into it, and an order above the expected one with every
+#: rung under its tolerance passes: tests/test_study_orders.py.)
 STUDY_FAILING: dict[tuple[str, int], str] = {
     ("bicycle_free_runs", 0): "order 0.34 of 1: errors 1.55e-4, 1.37e-4, 1.23e-4, a floor "
     "about 1e-4 that does not fall with contact_timeconst",
     ("bicycle_free_runs", 1): "order 0.45 of 1: errors 2.22e-4, 1.88e-4, 1.62e-4 (a floor)",
-    ("damped_gyrocompass", 0): "order 5.85 of 4: errors 3.0e-3 to 1.5e-8, the last rung "
-    "falling 118x (heavy case, case_mass 89 kg)",
     ("two_spheres", 1): "order 0.91 of 4: errors 2.6e-13, 2.0e-14, 3.6e-15, 5.7e-14 at 732 "
     "steps per contact: the finer rungs at round-off (the cradle's ladder rule would apply)",
     ("struck_rod", 0): "order 1.10 of 2: errors 6.0e-5, 1.9e-5, 8.7e-6, 6.1e-6, a floor "
     "about 5e-6 (restitution 0.058)",
     ("spinning_hoop", 0): "order 3.07 of 4: errors 7.3e-4 to 1.39e-6, the finest rung on "
     "a floor about 1e-6",
-    ("masses_on_spinning_rod", 0): "order 4.91 of 4: errors 1.3e-5 to 4.8e-10 (the h^4 "
-    "term vanishing at the point?)",
-    ("masses_on_spinning_rod", 1): "order 5.17 of 4: errors 3.6e-5 to 7.8e-10",
-    ("bead_on_rod", 0): "order 5.90 of 4: the default step (0.0816 s) is twice at_time "
-    "(0.0412 s): the rungs take 1 to 8 steps to the reading",
-    ("bead_on_rod", 1): "order 2.77 of 4: the step 0.0168 s against at_time 0.005 s",
-    ("rutherford", 1): "order 4.47 of 4: errors 7.0e-10 to 5.4e-14",
     ("double_pendulum", 0): "order 1.84 of 4: errors 4.95e-4, 4.3e-5, 1.25e-5, 1.06e-5, a "
     "floor about 1e-5: the mode frequency's closed form at the mode amplitude 0.081 rad",
     ("double_pendulum", 1): "order -0.01 of 4: errors 6.6e-6, 6.7e-6, 6.7e-6, 6.7e-6, the "
@@ -67,14 +60,13 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     ("heavy_top_nutation", 0): "order 0.15 of 4: errors 9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11, "
     "at round-off on every rung",
     ("heavy_top_nutation", 1): "order 4.72 of 4: errors 5.4e-5 to 3.0e-9",
-    ("sleeping_top", 0): "order 6.01 of 4: errors 4.1e-4 to 1.4e-9",
-    ("sleeping_top", 1): "order 4.72 of 4: errors 3.0e-3 to 2.0e-7",
-    ("free_vibration", 0): "order 2.69 of 4: errors 1.23e-6, 8.8e-7, 7.8e-8, 5.5e-9 (the "
-    "coarsest rung at a step of 1.15 s)",
-    ("free_vibration", 1): "order 4.35 of 4: errors 2.1e-5 to 2.5e-9",
-    ("step_response", 1): "order 3.64 of 4: errors 6.7e-6 to 3.2e-9",
-    ("rectangular_pulse", 0): "order 3.25 of 4: errors 2.1e-7, 1.4e-8, 3.3e-9, 1.9e-10",
-    ("bar_impact", 1): "order 3.33 of 4: errors 1.09e-5, 1.0e-6, 1.1e-7",
+    ("step_response", 1): "order 3.64 of 4: errors 6.7e-6, 5.0e-7, 5.0e-8, 3.2e-9 at w h "
+    "0.21 to 0.026 (inside RK4's asymptotic range): the cubic Hermite reading of the peak, "
+    "-1.8e-6, -2.1e-7, -1.5e-10, -3.5e-11 read from the exact response's samples, jumps "
+    "with where the peak falls between two samples (a quintic reading would remove it)",
+    ("rectangular_pulse", 0): "order 3.25 of 4: errors 2.1e-7, 1.4e-8, 3.3e-9, 1.9e-10 at "
+    "w h 0.12 to 0.016: the cubic Hermite reading of the peak, -2.6e-7, -3.3e-8, -2.2e-10, "
+    "-4.4e-11 from the exact response's samples, is most of the two coarse rungs' errors",
 }
 
 
