@@ -59,7 +59,6 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     ("rolling_disk_stability", 0): "order -0.07 of 2: errors 7.0e-4, 7.6e-4, 7.7e-4, a floor",
     ("heavy_top_nutation", 0): "order 0.15 of 4: errors 9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11, "
     "at round-off on every rung",
-    ("heavy_top_nutation", 1): "order 4.72 of 4: errors 5.4e-5 to 3.0e-9",
     ("step_response", 1): "order 3.64 of 4: errors 6.7e-6, 5.0e-7, 5.0e-8, 3.2e-9 at w h "
     "0.21 to 0.026 (inside RK4's asymptotic range): the cubic Hermite reading of the peak, "
     "-1.8e-6, -2.1e-7, -1.5e-10, -3.5e-11 read from the exact response's samples, jumps "
