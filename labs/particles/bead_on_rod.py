@@ -12,7 +12,8 @@ t/h steps the growing mode is low by w t (w h)^4/120 (relative), which is the re
 of r and r' once the decaying mode has faded. The side force is read between samples by
 the cubic through the four nearest samples (it is sampled, with no derivative recorded):
 its error is at most (9/16) h^4 |N^(4)|/24 = (w h)^4 (9/384) N for N ~ sinh(w t), and
-nothing when ``at_time`` is a sample (the defaults' step divides it).
+nothing when ``at_time`` is a sample: the default step divides it into a multiple of 8
+steps, at least 64, so it is one on every rung of the convergence study.
 """
 
 from __future__ import annotations
