@@ -25,6 +25,7 @@ from labs.impact.struck_rod import (
     _rod_inertia,
     _rod_strikes,
     _slope_shift,
+    _turn_shift,
 )
 
 
@@ -516,3 +517,24 @@ def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook(
 def test_unresolvable_or_meaningless_parameters_are_refused(name, values, match):
     with pytest.raises(InputError, match=match):
         registry().get(name).params(values)
+
+
+def test_struck_rod_study_reads_order_two_where_the_rod_turns():
+    """At a seeded point (a 2.56 kg ball at b = 0.164 m: the rod turns 0.012 rad during
+    the blow) the study against the textbook's R/P read order 1.10 of 2 on a floor of
+    -5.2e-6 (errors 6.0e-5 .. 6.1e-6): the rod's turn during the blow, -5.34e-6 by its
+    model (the arm's first order and the turn's second), which the prediction now holds."""
+    system = registry().get("struck_rod")
+    values = {
+        "restitution": 0.0575,
+        "contact_time": 0.00708,
+        "steps_per_contact": 1411.0,
+        "strike_distance": 0.1641,
+        "ball_mass": 2.558,
+        "ball_speed": 0.968,
+    }
+    p = system.params(values)
+    assert _turn_shift(p, p.strike_distance) == pytest.approx(-5.34e-6, rel=0.02)
+    result = compare.convergence(system, values)
+    assert abs(result.observed_order - 2) < 0.1, result
+    assert result.errors[-1] < 1e-6  # was 6.1e-6: the floor is gone

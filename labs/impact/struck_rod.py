@@ -125,16 +125,32 @@ def _rod_ratio_tolerance(p: RodParams, dt: float, strike: float) -> float:
     (smooth between the jump at touch-down and the release on a step boundary); per
     unit impulse P = m_red (1 + e) v that is h^2/12 |k - b^2/(1 + e)|. P is the ball's
     momentum change (RK4's error). The rod turns by theta ~ w t_f during the blow, which
-    moves the blow's arm by :func:`_rod_arm_shift`, and R/P by m d / I_O times that."""
+    moves R/P by :func:`_turn_shift`: the prediction holds that shift, and the tolerance
+    its terms' sizes (the model's share of them measured 0.88 to 1.47 on the slope, 0.72
+    to 0.96 on the crossing: :func:`_slope_tolerance`, :func:`_percussion_tolerance`)."""
     k, b = stiffness_damping(p)
     c = abs(ROD_MASS * ROD_CM * strike / _rod_inertia() - 1)
     quadrature = c * dt**2 / 12 * abs(k - b * b / (1 + p.restitution))
-    return (
-        2 * quadrature
-        + (1 + c) * rk4_contact_error(p, dt)
-        + ROD_MASS * ROD_CM / _rod_inertia() * _rod_arm_shift(p, strike)
-        + FLOOR
-    )
+    first, second = _turn_terms(p, strike)
+    return 2 * quadrature + (1 + c) * rk4_contact_error(p, dt) + abs(first) + abs(second) + FLOOR
+
+
+def _turn_terms(p: RodParams, strike: float) -> tuple[float, float]:
+    """The two parts of R/P's shift as the rod turns during the blow at ``strike`` = b:
+    the arm's first-order shortening, -(m d / I_O)(r + w/2) <phi>, and the turn's second
+    order, +(m d / I_O) b <phi^2> (:func:`_turn_moments`; :func:`_model_line` sums them
+    the same way across the strike points)."""
+    slope = ROD_MASS * ROD_CM / _rod_inertia()
+    phi, phi2 = _turn_moments(p, strike)
+    return -slope * (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * phi, slope * strike * phi2
+
+
+def _turn_shift(p: RodParams, strike: float) -> float:
+    """R/P's shift by the rod's turn during the blow (1): the sum of :func:`_turn_terms`.
+    Measured at a seeded point (a 2.56 kg ball at b = 0.164 m, the rod turning 0.012 rad):
+    the study's errors against the textbook's R/P sat on a floor of -5.2e-6 (order 1.10 of
+    2 over 4h .. h/2), this shift -5.34e-6; against R/P plus it the errors fall as h^2."""
+    return sum(_turn_terms(p, strike))
 
 
 def _rod_turn(p: RodParams, strike: float) -> float:
@@ -360,16 +376,20 @@ class StruckRod(System):
         Quantity(
             "pivot_impulse_ratio",
             "1",
-            "R/P at the reported strike point",
+            "R/P at the reported strike point (predicted: the textbook's $m d b/I_O - 1$ "
+            "shifted by the rod's turn during the blow)",
             "absolute",
             lambda p, dt: _rod_ratio_tolerance(p, dt, p.strike_distance),
-            "trapezoid $h^2/12\\, |F'(t_f) - F'(0)|$ x $|m d b/I - 1|$ (x2), RK4, and the arm's "
-            "shift $(r + w/2)\\,\\theta$ as the rod turns, x $m d/I$",
+            "trapezoid $h^2/12\\, |F'(t_f) - F'(0)|$ x $|m d b/I - 1|$ (x2), RK4, and the "
+            "sizes of the rod's turn terms the prediction holds (the arm's "
+            "$-(m d/I)(r + w/2)\\langle\\phi\\rangle$, the second order "
+            "$(m d/I)\\, b \\langle\\phi^2\\rangle$)",
         ),
         Quantity(
             "percussion_pivot_impulse",
             "1",
-            "R/P when struck at the center of percussion",
+            "R/P when struck at the center of percussion (predicted: 0, the textbook's, "
+            "shifted by the rod's turn during the blow)",
             "absolute",
             lambda p, dt: _rod_ratio_tolerance(p, dt, _rod_percussion()),
             "as pivot_impulse_ratio: the quadrature term vanishes with $m d b/I - 1$",
@@ -493,11 +513,13 @@ class StruckRod(System):
         # 0.05 m/s, which a 2000-steps-a-contact run resolves)
         restitution = _rod_response(p).exit_speed / p.ball_speed
         rebound, _ = theory.central_impact(p.ball_mass, m_eff, p.ball_speed, 0.0, restitution)
+        # R/P: the textbook's, shifted by the rod's turn during the blow (_turn_shift)
         return {
             "pivot_impulse_ratio": pendulum_theory.pivot_impulse_ratio(
                 inertia, ROD_MASS, ROD_CM, p.strike_distance
-            ),
-            "percussion_pivot_impulse": 0.0,
+            )
+            + _turn_shift(p, p.strike_distance),
+            "percussion_pivot_impulse": _turn_shift(p, _rod_percussion()),
             "center_of_percussion": _rod_percussion(),
             "ratio_slope": ROD_MASS * ROD_CM / inertia,
             "ball_rebound": rebound,
