@@ -97,8 +97,9 @@ def hoop_off_axis_frequency(radius: float, g: float, spin: float) -> float:
     return float(spin * np.sin(hoop_off_axis_angle(radius, g, spin)))
 
 
-def _hoop_taylor(radius: float, g: float, spin: float, theta0: float) -> list[float]:
-    """f(theta0) and its first five derivatives, f = (w^2/2) sin 2 theta - (g/R) sin theta."""
+def hoop_taylor(radius: float, g: float, spin: float, theta0: float) -> list[float]:
+    """f(theta0) and its first five derivatives (1/s^2 per rad^k), f = (w^2/2) sin 2 theta
+    - (g/R) sin theta, theta'' of the bead on the hoop (9.2)."""
     s2, c2 = np.sin(2 * theta0), np.cos(2 * theta0)
     s, c = np.sin(theta0), np.cos(theta0)
     w2, q = spin**2, g / radius
@@ -118,7 +119,7 @@ def hoop_amplitude_shift(
     """Frequency shift (rad/s) of oscillations of amplitude a about the equilibrium theta0,
     from :func:`amplitude_frequency_shift` with the Taylor coefficients of
     f(theta) = (w^2/2) sin 2 theta - (g/R) sin theta at theta0: a2 = f''/2, a3 = f'''/6."""
-    d = _hoop_taylor(radius, g, spin, theta0)
+    d = hoop_taylor(radius, g, spin, theta0)
     return amplitude_frequency_shift(float(np.sqrt(-d[1])), d[2] / 2, d[3] / 6, amplitude)
 
 
@@ -130,7 +131,7 @@ def hoop_fourth_order_bound(
     quartic through the quadratic by about a2 a4 a^4 / Omega^3, and the square of the
     second-order coefficient c2 = shift / (Omega a^2) by c2^2 a^4 Omega. Needed where the
     second-order term vanishes: at the bottom with w^2 = g/(4R), a3 = 0."""
-    d = _hoop_taylor(radius, g, spin, theta0)
+    d = hoop_taylor(radius, g, spin, theta0)
     omega = float(np.sqrt(-d[1]))
     a2, a4, a5 = d[2] / 2, d[4] / 24, d[5] / 120
     c2 = abs(hoop_amplitude_shift(radius, g, spin, theta0, 1.0)) / omega

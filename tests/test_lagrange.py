@@ -561,7 +561,10 @@ def test_hoop_finite_amplitude_matches_lindstedt():
         shift = theory.hoop_amplitude_shift(p.radius, p.g, spin, 0.0, 0.05)
         fourth = theory.hoop_fourth_order_bound(p.radius, p.g, spin, 0.0, 0.05)
         rk4 = 10 * (bottom.predicted * result.timestep) ** 4 / 120 * bottom.predicted
-        assert abs(bottom.simulated - (bottom.predicted + shift)) <= fourth + rk4
+        # the prediction is the small-oscillation frequency plus the shift
+        linear = theory.hoop_bottom_frequency(p.radius, p.g, spin)
+        assert bottom.predicted == linear + shift
+        assert abs(bottom.simulated - bottom.predicted) <= fourth + rk4
         assert bottom.passed
 
 
@@ -574,3 +577,24 @@ def test_extreme_parameter_points_pass():
     for name, points in cases.items():
         s = system(name)
         assert_all_pass([compare.run(s, point) for point in points])
+
+
+def test_hoop_study_at_a_finite_amplitude_has_no_floor():
+    """At a seeded point (release offset 2.2e-3 rad, spin_ratio 4.93) the off-axis
+    frequency's study against the small-oscillation Omega stopped on a floor of -1.39e-6
+    (order 3.07 of 4): the Lindstedt shift, -1.19e-6 of Omega, now in the prediction; the
+    rungs then read the RK4 errors alone (order 3.95, as at a point where the shift is
+    1.7e-9)."""
+    s = system("spinning_hoop")
+    values = {
+        "radius": 0.2183,
+        "mass": 3.865,
+        "g": 1.568,
+        "spin_ratio": 4.934,
+        "slow_spin_ratio": 0.4426,
+        "amplitude": 0.002177,
+        "periods": 5.26,
+    }
+    result = compare.convergence(s, values)
+    assert abs(result.observed_order - 4) < 0.1, result
+    assert result.errors[-1] < 3e-7  # was 1.39e-6

@@ -109,19 +109,60 @@ def _hoop_frequencies(p: HoopParams) -> tuple[float, float]:
     )
 
 
-def _hoop_frequency_tolerance(p: HoopParams, dt: float, case: int) -> float:
-    """RK4 phase error x SAFETY + twice the Lindstedt shift at the release amplitude and
-    its a^4 terms (the book's frequency is the amplitude -> 0 limit) + the bead's inertia
-    floor."""
+def _hoop_swing(p: HoopParams, case: int) -> tuple[float, float]:
+    """(spin, equilibrium) of case 0 (the fast spin about theta0) or 1 (the slow spin
+    about the bottom), rad/s and rad."""
     fast, slow = _hoop_spins(p)
+    if case == 0:
+        return fast, theory.hoop_off_axis_angle(p.radius, p.g, fast)
+    return slow, 0.0
+
+
+def _hoop_harmonic_amplitude(p: HoopParams, case: int) -> float:
+    """The swing's first-harmonic amplitude A (rad), the one the Lindstedt series is in,
+    from the release offset r: with theta'' = -Omega^2 x + a2 x^2 + ... about the
+    equilibrium the swing is x = A cos(tau) + (a2 A^2 / 2 Omega^2)(1 - cos(2 tau)/3) + ...,
+    so r = A + a2 A^2 / (3 Omega^2) (a2 = 0 about the bottom). Against r itself the shift
+    missed a term third order in it: at spin_ratio 1.5 the frequency's residual read
+    -6.3e-7, -3.7e-6, -2.9e-5, -2.5e-4, -2.3e-3 at r = 0.0125 .. 0.2 rad (x2 steps);
+    against A, -2.0e-7 (the RK4 error), -2.6e-7, -1.2e-6, -1.8e-5, -3.5e-4: fourth order."""
+    spin, theta0 = _hoop_swing(p, case)
+    derivatives = theory.hoop_taylor(p.radius, p.g, spin, theta0)
+    c = derivatives[2] / 2 / (3 * -derivatives[1])  # a2 / (3 Omega^2), 1/rad
+    r = p.amplitude
+    if abs(c * r) < 1e-12:
+        return r
+    return (math.sqrt(1 + 4 * c * r) - 1) / (2 * c)
+
+
+def _hoop_shifted_frequencies(p: HoopParams) -> tuple[float, float]:
+    """The two oscillations' frequencies (rad/s) at the release: the book's
+    small-oscillation Omega (9.3, the amplitude -> 0 limit) plus the Lindstedt shift,
+    second order in the swing's amplitude (:func:`theory.hoop_amplitude_shift` at
+    :func:`_hoop_harmonic_amplitude`). Measured at a seeded point (r = 2.2e-3 rad,
+    spin_ratio 4.93): the off-axis frequency's study against Omega alone sat on a floor of
+    -1.39e-6 (order 3.07 of 4 over 8h .. h); the shift is -1.19e-6 of Omega, and against
+    Omega plus it the rungs read -7.29e-4 .. -2.0e-7, the RK4 errors of a point at a shift
+    of 1.7e-9 (order 3.95)."""
+    return tuple(
+        omega
+        + theory.hoop_amplitude_shift(
+            p.radius, p.g, *_hoop_swing(p, case), _hoop_harmonic_amplitude(p, case)
+        )
+        for case, omega in enumerate(_hoop_frequencies(p))
+    )
+
+
+def _hoop_frequency_tolerance(p: HoopParams, dt: float, case: int) -> float:
+    """RK4 phase error x SAFETY + twice the Lindstedt series' a^4 terms (the prediction
+    holds its a^2 shift: :func:`_hoop_shifted_frequencies`) + the bead's inertia floor."""
     omega = _hoop_frequencies(p)[case]
-    spin = (fast, slow)[case]
-    theta0 = theory.hoop_off_axis_angle(p.radius, p.g, fast) if case == 0 else 0.0
-    shift = (
-        abs(theory.hoop_amplitude_shift(p.radius, p.g, spin, theta0, p.amplitude))
-        + theory.hoop_fourth_order_bound(p.radius, p.g, spin, theta0, p.amplitude)
-    ) / omega
-    return SAFETY * rk4_phase_error(omega, dt) + 2 * shift + _hoop_inertia_floor(p) + FLOOR
+    spin, theta0 = _hoop_swing(p, case)
+    amplitude = _hoop_harmonic_amplitude(p, case)
+    remainder = theory.hoop_fourth_order_bound(p.radius, p.g, spin, theta0, amplitude)
+    return (
+        SAFETY * rk4_phase_error(omega, dt) + 2 * remainder / omega + _hoop_inertia_floor(p) + FLOOR
+    )
 
 
 #: degree of the polynomial fitted to theta''(theta): its remainder goes as amplitude^8
@@ -298,19 +339,22 @@ class SpinningHoop(System):
         Quantity(
             "off_axis_frequency",
             "rad/s",
-            "$\\Omega = \\omega \\sin\\theta_0$, from the period",
+            "$\\Omega = \\omega \\sin\\theta_0$, from the period (predicted with the "
+            "Lindstedt shift at the release amplitude)",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 0),
-            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift at the "
-            "release amplitude",
+            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt series' "
+            "$a^4$ terms (the prediction holds its $a^2$ shift at the release amplitude)",
         ),
         Quantity(
             "bottom_frequency",
             "rad/s",
-            "$\\Omega = \\sqrt{g/R - \\omega^2}$ at the slow spin",
+            "$\\Omega = \\sqrt{g/R - \\omega^2}$ at the slow spin (predicted with the "
+            "Lindstedt shift at the release amplitude)",
             "relative",
             lambda p, dt: _hoop_frequency_tolerance(p, dt, 1),
-            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt shift",
+            "RK4 phase error $5 (\\Omega h)^4/120$, plus twice the Lindstedt series' "
+            "$a^4$ terms (the prediction holds its $a^2$ shift)",
         ),
         Quantity(
             "critical_spin",
@@ -334,7 +378,8 @@ class SpinningHoop(System):
     #: slopes 3.87, 3.97, 3.99 (errors 7.3e-4 to 2.0e-7); over 2, 1, 1/2, 1/4 it was 3.997,
     #: at 3.5 times the steps. At two of three seeded in-range points the error stops at a
     #: floor that is not the integrator's (6.6e-6 and 6.7e-7 at every fine step): 2.28 and
-    #: 3.29 there on this ladder, 0.17 and 0.79 on the old one (not investigated further)
+    #: 3.29 there on this ladder, 0.17 and 0.79 on the old one: the amplitude's Lindstedt
+    #: shift, now in the prediction (:func:`_hoop_shifted_frequencies`)
     convergence = Convergence("off_axis_frequency", factors=COARSE_LADDER, expected_order=4.0)
 
     def edit(self, spec: mujoco.MjSpec, p: HoopParams) -> None:
@@ -452,7 +497,7 @@ class SpinningHoop(System):
 
     def predict(self, p: HoopParams) -> dict[str, float]:
         fast, _ = _hoop_spins(p)
-        off_axis, bottom = _hoop_frequencies(p)
+        off_axis, bottom = _hoop_shifted_frequencies(p)
         return {
             "bottom_growth_rate": theory.hoop_bottom_growth_rate(p.radius, p.g, fast),
             "equilibrium_angle": theory.hoop_off_axis_angle(p.radius, p.g, fast),
