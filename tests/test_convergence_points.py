@@ -48,10 +48,6 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     "falling 118x (heavy case, case_mass 89 kg)",
     ("two_spheres", 1): "order 0.91 of 4: errors 2.6e-13, 2.0e-14, 3.6e-15, 5.7e-14 at 732 "
     "steps per contact: the finer rungs at round-off (the cradle's ladder rule would apply)",
-    ("struck_rod", 0): "order 1.10 of 2: errors 6.0e-5, 1.9e-5, 8.7e-6, 6.1e-6, a floor "
-    "about 5e-6 (restitution 0.058)",
-    ("spinning_hoop", 0): "order 3.07 of 4: errors 7.3e-4 to 1.39e-6, the finest rung on "
-    "a floor about 1e-6",
     ("masses_on_spinning_rod", 0): "order 4.91 of 4: errors 1.3e-5 to 4.8e-10 (the h^4 "
     "term vanishing at the point?)",
     ("masses_on_spinning_rod", 1): "order 5.17 of 4: errors 3.6e-5 to 7.8e-10",
