@@ -634,12 +634,15 @@ def rolling_disk_wobble_numeric(
     half_thickness: float,
     lift: float = 0.0,
     periods: int = 3,
+    kick: float = 1e-7,
 ) -> float:
     """Wobble frequency [rad/s] of an upright ellipsoid-rimmed disk rolling straight at
     spin w (7.16), from :func:`rolling_ellipsoid_rhs` integrated with scipy (DOP853,
-    rtol 1e-9) after a tilt-rate kick of 1e-7 rad/s (linear: amplitude ~1e-8 rad): the
-    mean spacing of the tilt's upward zero crossings. For a sharp rim (half_thickness -> 0)
-    and lift 0 it is :func:`disk_wobble_frequency`.
+    rtol 1e-9) after a tilt-rate kick (rad/s; 1e-7 by default, linear: amplitude ~1e-8
+    rad): the mean spacing of the tilt's upward zero crossings. For a sharp rim
+    (half_thickness -> 0), lift 0 and a small kick it is :func:`disk_wobble_frequency`; a
+    larger kick gives the finite wobble's frequency, raised about as (kick/lambda)^2
+    (measured +7.8e-4 at an amplitude of 0.027 rad).
     """
     from scipy import integrate
 
@@ -647,7 +650,7 @@ def rolling_disk_wobble_numeric(
     inertia = np.array([diametral_inertia, diametral_inertia, axial_inertia])
     # upright, axis along x, rolling toward +y: body axes (forward y, up z, axis x)
     rotation = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-    omega = np.array([-spin, 1e-7, 0.0])
+    omega = np.array([-spin, kick, 0.0])
     guess = max(
         disk_wobble_frequency(radius, mass, axial_inertia, diametral_inertia, g, spin), 1e-3
     )

@@ -59,7 +59,6 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     "floor about 1e-5: the mode frequency's closed form at the mode amplitude 0.081 rad",
     ("double_pendulum", 1): "order -0.01 of 4: errors 6.6e-6, 6.7e-6, 6.7e-6, 6.7e-6, the "
     "closed form's floor (the amplitude's nonlinear shift, about amplitude^2/16)",
-    ("rolling_disk_stability", 0): "order -0.07 of 2: errors 7.0e-4, 7.6e-4, 7.7e-4, a floor",
     ("heavy_top_nutation", 0): "order 0.15 of 4: errors 9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11, "
     "at round-off on every rung",
     ("heavy_top_nutation", 1): "order 4.72 of 4: errors 5.4e-5 to 3.0e-9",

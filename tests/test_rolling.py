@@ -440,3 +440,29 @@ def test_stability_diagram(tmp_path) -> None:
             assert tilt == pytest.approx(linear, rel=0.05)
     with pytest.raises(InputError, match=".png or .svg"):
         s.diagram(str(tmp_path / "stability.pdf"))
+
+
+def test_disk_study_of_a_finite_wobble_has_no_floor() -> None:
+    """At a seeded point (wobble_kick 0.118 rad/s: amplitude 0.027 rad) the study against
+    the rigid rim's linear wobble sat on a floor of +7.77e-4 (errors 7.0e-4, 7.6e-4,
+    7.7e-4: order -0.07 of 2), 7.8e-6 at a tenth of the kick: the finite wobble's own
+    shift. Against the rim kicked as the run (7.769e-4 above the linear) the soft
+    contact's gap falls as tc^2."""
+    s = registry().get("rolling_disk_stability")
+    values = {
+        "spin": 3.851,
+        "kick": 0.0793,
+        "wobble_kick": 0.118,
+        "radius": 0.2302,
+        "mass": 0.0352,
+        "mu": 0.2206,
+        "g": 4.561,
+        "contact_timeconst": 0.006266,
+        "sweep_low": 0.3209,
+        "sweep_high": 0.8877,
+        "sweep_points": 6.0,
+        "duration_s": 11.88,
+    }
+    result = compare.convergence(s, values)
+    assert abs(result.observed_order - 2) < 0.1, result
+    assert result.errors[-1] < 1e-5  # was 7.7e-4

@@ -117,7 +117,8 @@ NOTES_STABILITY = (
     "$\\dot\\theta_0/\\lambda$), draws the maximum tilt "
     "against spin with the analytic and the simulated thresholds. The wobble frequency is "
     "compared with the contact-aware value: the equations of a rolling ellipsoid (the "
-    "model's rim, $a$, $a$, 2 mm) integrated with scipy, with the soft contact point "
+    "model's rim, $a$, $a$, 2 mm) integrated with scipy from the run's kick (its finite "
+    "wobble), with the soft contact point "
     "raised by $x/2$. The rounded rim raises $\\lambda$ by $9.7 \\times 10^{-5}$, the soft "
     "contact lowers it by $1.03 \\times 10^{-4}$ at $t_c = 10$ ms (shrinking as $t_c^2$): "
     "at the defaults they nearly cancel, the contact-aware value sits "
@@ -214,17 +215,31 @@ def _wobble(p: DiskStabilityParams, spin: float) -> float:
     return theory.disk_wobble_frequency(p.radius, p.mass, axial, diametral, p.g, spin)
 
 
-def _wobble_rim(p: DiskStabilityParams, soft: bool) -> float:
-    """lambda of the model's ellipsoid rim, rigid or with the soft contact point's lift."""
+def _wobble_rim(p: DiskStabilityParams, soft: bool, kicked: bool = True) -> float:
+    """lambda of the model's ellipsoid rim, rigid or with the soft contact point's lift,
+    kicked as the wobble case is (``wobble_kick``: the finite wobble's frequency) or, not
+    ``kicked``, the linear one.
+
+    The wobble's own amplitude theta'0/lambda raises lambda at second order: at a seeded
+    point (wobble_kick 0.118 rad/s, amplitude 0.027 rad) the study against the linear
+    rigid lambda sat on a floor of +7.77e-4 (order -0.07 of 2), 7.8e-6 at a tenth of the
+    kick; the rigid rim kicked at 0.118 rad/s reads 7.769e-4 above its linear lambda."""
     lift = _disk_depth(p) / 2 if soft else 0.0
-    return _wobble_ellipsoid(p.mass, p.radius, p.g, p.spin, lift)
+    kick = p.wobble_kick if kicked else LINEAR_KICK
+    return _wobble_ellipsoid(p.mass, p.radius, p.g, p.spin, lift, kick)
+
+
+#: the kick (rad/s) of the linear wobble (amplitude about 1e-8 rad)
+LINEAR_KICK = 1e-7
 
 
 @lru_cache(maxsize=64)
-def _wobble_ellipsoid(mass: float, radius: float, g: float, spin: float, lift: float) -> float:
+def _wobble_ellipsoid(
+    mass: float, radius: float, g: float, spin: float, lift: float, kick: float
+) -> float:
     axial, diametral = theory.thin_disk_inertia(mass, radius)
     return theory.rolling_disk_wobble_numeric(
-        mass, axial, diametral, g, spin, radius, RIM_HALF_THICKNESS, lift
+        mass, axial, diametral, g, spin, radius, RIM_HALF_THICKNESS, lift, kick=kick
     )
 
 
@@ -263,8 +278,8 @@ def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     near = dataclasses.replace(p, spin=SHIFT_REFERENCE * critical)
     textbook = _wobble(near, near.spin)
     lever = SHIFT_REFERENCE**2 - 1
-    rim = abs(_wobble_rim(near, False) / textbook - 1)
-    soft = abs(_wobble_rim(near, True) / _wobble_rim(near, False) - 1)
+    rim = abs(_wobble_rim(near, False, kicked=False) / textbook - 1)
+    soft = abs(_wobble_rim(near, True, kicked=False) / _wobble_rim(near, False, kicked=False) - 1)
     return _refined_bracket_width(p) / critical + (rim + soft) * lever
 
 
@@ -290,12 +305,22 @@ def _contact_lag(p: DiskStabilityParams) -> float:
     return _wobble(p, p.spin) * SOLIMP[1] * p.contact_timeconst
 
 
+#: what the prediction's finite wobble (the rim kicked at wobble_kick: its frequency
+#: rises about as 1.1 (theta'0/lambda)^2) leaves out, over (lambda tau) (theta'0/lambda)^2:
+#: the soft contact's share of the amplitude's shift. Measured as the error at kick 0.5
+#: rad/s less that at a linear kick: 0.092 at the defaults (lambda tau 0.12), 0.057 at a
+#: seeded point (0.027), 0.072 at spin 30 (0.43), 0.17 at spin 60 with tc 20 ms (1.76)
+NONLINEAR_LAG = 0.17
+
+
 def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
-    """Relative: the wobble's nonlinearity, 10 (theta'0/lambda)^2, and the contact's lag
-    behind the wobble, SAFETY C (lambda tau)^2 (:data:`CONTACT_LAG`; 2.2e-6 of 9.5e-6 at
-    the defaults, 2.5e-5 of 1.2e-4 at spin 30), plus FLOOR."""
+    """Relative: the part of the wobble's nonlinearity the finite-kick prediction leaves
+    out, SAFETY K (lambda tau) (theta'0/lambda)^2 (:data:`NONLINEAR_LAG`), and the
+    contact's lag behind the wobble, SAFETY C (lambda tau)^2 (:data:`CONTACT_LAG`; 2.2e-6
+    of 9.5e-6 at the defaults, 2.5e-5 of 1.2e-4 at spin 30), plus FLOOR."""
     amplitude = p.wobble_kick / _wobble(p, p.spin)
-    return 10 * amplitude**2 + SAFETY * CONTACT_LAG * _contact_lag(p) ** 2 + FLOOR
+    lag = _contact_lag(p)
+    return SAFETY * (NONLINEAR_LAG * lag * amplitude**2 + CONTACT_LAG * lag**2) + FLOOR
 
 
 @register
@@ -332,13 +357,15 @@ class RollingDiskStability(System):
             "wobble_frequency",
             "rad/s",
             "frequency of the tilt at the parameter spin, against the "
-            "rolling ellipsoid's with the soft contact point (scipy)",
+            "rolling ellipsoid's with the soft contact point, kicked as the run (scipy)",
             "relative",
             _wobble_tolerance,
-            "nonlinearity $10 (\\theta'_0/\\lambda)^2$ plus the soft contact's lag behind the "
-            "wobble, SAFETY x $C (\\lambda \\tau)^2$ with $\\tau = d_{max} t_c$ and "
+            "the soft contact's share of the wobble's amplitude shift, which the finite-kick "
+            "prediction leaves out, $K (\\lambda \\tau) (\\theta'_0/\\lambda)^2$ with $K$ = "
+            "0.17 (measured 0.057 to 0.17 at 4 points), plus the soft contact's lag behind "
+            "the wobble, $C (\\lambda \\tau)^2$ with $\\tau = d_{max} t_c$ and "
             "$C = 1.3 \\times 10^{-4}$ (measured 0.6 to 1.9 $\\times 10^{-4}$ over 14 points: "
-            "spin, $t_c$, a, g, m, $\\mu$ varied)",
+            "spin, $t_c$, a, g, m, $\\mu$ varied), both x SAFETY",
         ),
         Quantity(
             "wobble_rigid_ratio",
@@ -423,7 +450,7 @@ class RollingDiskStability(System):
         """The soft contact's closed-form gap to the textbook's rigid contact for the
         convergence quantity: what the contact time constant costs (the step does not
         set it)."""
-        return abs(_wobble_rim(p, True) / _wobble_rim(p, False) - 1)
+        return abs(_wobble_rim(p, True, kicked=False) / _wobble_rim(p, False, kicked=False) - 1)
 
     def duration(self, p: DiskStabilityParams) -> float:
         return p.duration_s
