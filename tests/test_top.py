@@ -516,3 +516,30 @@ def test_angular_acceleration_at_an_instant_is_eulers(registry, name, joint, bod
         np.testing.assert_allclose(
             data.joint(joint).qacc, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max()
         )
+
+
+def test_thrown_top_study_ladder_moves_above_round_off(registry):
+    """A thrown top (I3 w3 = 3.2e-5 against I1 w_perp of 6.9 kg m^2/s, a seeded point):
+    its step, from the overstating step bound, put every rung of the default ladder at
+    round-off (9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11: order 0.15). The ladder moves to
+    (30, 15, 7.5) x h, the first whose finest rung's estimated error is 3x the round-off
+    bound; there the errors fall from 7.8e-8 to 1.5e-10 (order 4.51, a higher order than
+    RK4's 4 showing: see STUDY_FAILING). The defaults keep their ladder."""
+    system = registry.get("heavy_top_nutation")
+    values = {
+        "mass": 0.121,
+        "arm": 0.3579,
+        "inertia_transverse_cm": 0.1266,
+        "inertia_axial": 1.782e-6,
+        "g": 0.1879,
+        "spin": 18.08,
+        "tilt": 0.1738,
+        "tilt_rate": 38.42,
+        "precession_rate": 48.17,
+        "nutations": 118.0,
+    }
+    study = system.convergence_at(system.params(values))
+    assert study.factors == (30.0, 15.0, 7.5)
+    result = compare.convergence(system, values)
+    assert min(result.errors) > 5e-11 and result.observed_order > 4.0, result
+    assert system.convergence_at(system.params()) == system.convergence

@@ -95,6 +95,23 @@ class NutationParams(TopBody):
     )
 
 
+#: the convergence study's ladders, nearest the default first (factors of the step, within
+#: budget.COARSEST_FACTOR): where the step is far finer than the error model needs (a
+#: thrown top, I3 w3 / (I1 w_perp) ~ 1e-5, whose step the overstating bound of
+#: :func:`_step_estimate` sets) the default ladder's rungs all read round-off (9.8e-12,
+#: 3.0e-12, 8.5e-13, 1.05e-11 at a seeded point of 3e5 steps), and the ladder moves up
+STUDY_LADDERS = (
+    (4.0, 2.0, 1.0, 0.5),
+    (8.0, 4.0, 2.0, 1.0),
+    (16.0, 8.0, 4.0, 2.0),
+    (30.0, 15.0, 7.5),
+)
+#: the finest rung's estimated error over the round-off bound 4 eps N (a worst case: the
+#: round-off measured there was 1e-11 against a bound of 2.7e-10 at 3e5 steps) the study
+#: needs: 3 keeps the error 50x or more above the round-off measured
+STUDY_FLOOR_MARGIN = 3.0
+
+
 def _nutation(p: NutationParams) -> theory.Nutation:
     return theory.nutation(
         _i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt, p.tilt_rate, p.precession_rate
@@ -597,6 +614,26 @@ class HeavyTopNutation(System):
     )
     #: the report's sweep: the gyroscopic approximation's error closing as 1/w3^2
     report_sweep = ("spin", 50.0, 400.0, 8)
+
+    def convergence_at(self, p: NutationParams) -> Convergence:
+        """The first ladder of :data:`STUDY_LADDERS` whose finest rung's estimated error
+        (the mean rate's, :func:`_rate_estimate`) stays :data:`STUDY_FLOOR_MARGIN` times
+        above the round-off bound 4 eps N over that rung's N steps; refused where none
+        does (the step, set by the overstating :func:`_step_estimate`, is so fine against
+        the error model that even 30x it is at round-off)."""
+        step = self.timestep(p)
+        for factors in STUDY_LADDERS:
+            finest = step * min(factors)
+            if _rate_estimate(p, finest, 1) >= STUDY_FLOOR_MARGIN * roundoff_over_run(p, finest):
+                return dataclasses.replace(self.convergence, factors=factors)
+        raise InputError(
+            f"spin = {p.spin:g} rad/s, nutations = {p.nutations:g}: the mean precession "
+            f"rate's RK4 error is estimated at {_rate_estimate(p, step, 1):.3g} at the "
+            f"default step ({step:.3g} s, chosen by a bound that overstates it), and stays "
+            f"within {STUDY_FLOOR_MARGIN:g}x the run's round-off on every rung up to "
+            f"{max(STUDY_LADDERS[-1]):g}x it: the convergence study would read round-off; "
+            "lower nutations (fewer steps) or choose another point"
+        )
 
     def check(self, p: NutationParams) -> None:
         _check_body(p)
