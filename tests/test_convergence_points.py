@@ -59,8 +59,10 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     "floor about 1e-5: the mode frequency's closed form at the mode amplitude 0.081 rad",
     ("double_pendulum", 1): "order -0.01 of 4: errors 6.6e-6, 6.7e-6, 6.7e-6, 6.7e-6, the "
     "closed form's floor (the amplitude's nonlinear shift, about amplitude^2/16)",
-    ("heavy_top_nutation", 0): "order 0.15 of 4: errors 9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11, "
-    "at round-off on every rung",
+    ("heavy_top_nutation", 0): "order 4.51 of 4 on the ladder above round-off (30, 15, "
+    "7.5) x h (its convergence_at; the default ladder read round-off, 0.15): errors 7.8e-8, "
+    "3.2e-9, 1.5e-10, a higher order showing as at point 1 (the engine's rule for such "
+    "orders, branch orders)",
     ("heavy_top_nutation", 1): "order 4.72 of 4: errors 5.4e-5 to 3.0e-9",
     ("sleeping_top", 0): "order 6.01 of 4: errors 4.1e-4 to 1.4e-9",
     ("sleeping_top", 1): "order 4.72 of 4: errors 3.0e-3 to 2.0e-7",
