@@ -538,3 +538,26 @@ def test_struck_rod_study_reads_order_two_where_the_rod_turns():
     result = compare.convergence(system, values)
     assert abs(result.observed_order - 2) < 0.1, result
     assert result.errors[-1] < 1e-6  # was 6.1e-6: the floor is gone
+
+
+def test_two_spheres_study_is_refused_where_sphere_two_barely_moves():
+    """At a seeded point (m1/(m1 + m2) = 4.9e-4, 732 steps per contact) the default
+    ladder read 2.6e-13, 2.0e-14, 3.6e-15, 5.7e-14 (order 0.91 of 4): sphere 2's velocity
+    takes 4.9e-4 of the exchange, and its RK4 error sits at round-off from the second
+    rung. No ladder up to 8x the step keeps its finest rung 10x above round-off: refused,
+    naming the masses; the run is not. The defaults keep the default ladder."""
+    system = registry().get("two_spheres")
+    values = {
+        "restitution": 0.7056,
+        "contact_time": 0.009958,
+        "steps_per_contact": 732.2,
+        "mass1": 0.01121,
+        "mass2": 23.05,
+        "velocity1": 4.869,
+        "velocity2": 4.077,
+    }
+    p = system.params(values)
+    with pytest.raises(InputError, match="mass1 = 0.01121 kg, mass2 = 23.05 kg.*round-off"):
+        system.convergence_at(p)
+    assert compare.run(system, values).passed
+    assert system.convergence_at(system.params()) == system.convergence

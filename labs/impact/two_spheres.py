@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -13,7 +15,7 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, roundoff_over_run
+from labs.engine.tolerance import BOUND, EPS, FLOOR, rk4_phase_error, roundoff_over_run
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
@@ -68,6 +70,34 @@ def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
     if not _release_on_grid(response, dt):
         tolerance += kink_error(p, dt, p.velocity1 - p.velocity2)
     return tolerance
+
+
+#: the convergence study's ladders, nearest the default first: the coarsest rung at most 8x
+#: the default step (the release stays on the step grid: the default's steps per force
+#: time are a multiple of 8)
+STUDY_LADDERS = ((4.0, 2.0, 1.0, 0.5), (8.0, 4.0, 2.0, 1.0), (8.0, 4.0, 2.0))
+
+
+#: how far above its round-off floor each rung's estimated error must sit
+#: (:meth:`TwoSpheres.convergence_at`): 10x, over the estimate's constant, which the error
+#: was measured at 0.37 (e = 0.21) to 0.92 (e = 0.71) of
+STUDY_FLOOR_MARGIN = 10.0 / 0.37
+
+
+def _study_error(p: SpheresParams, dt: float) -> float:
+    """Estimated RK4 error of velocity2_final (m/s) at step ``dt``: (w h)^4/120 of the
+    approach speed over the contact, of which sphere 2 takes m1/(m1 + m2)."""
+    k, _ = stiffness_damping(p)
+    exchange = (p.velocity1 - p.velocity2) * p.mass1 / (p.mass1 + p.mass2)
+    return rk4_phase_error(math.sqrt(k), dt) * exchange
+
+
+def _study_floor(p: SpheresParams, dt: float) -> float:
+    """velocity2_final's round-off over the contact (m/s): a random walk of EPS sqrt(N) of
+    its size over the contact's N steps (the cradle's floor)."""
+    final = theory.central_impact(p.mass1, p.mass2, p.velocity1, p.velocity2, p.restitution)[1]
+    size = max(abs(final), abs(p.velocity2))
+    return EPS * size * math.sqrt(_spheres_response(p).force_time / dt)
 
 
 @register
@@ -173,6 +203,29 @@ class TwoSpheres(System):
         ),
     )
     convergence = Convergence("velocity2_final", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
+
+    def convergence_at(self, p: SpheresParams) -> Convergence:
+        """The first ladder of :data:`STUDY_LADDERS` on whose finest rung velocity2_final's
+        estimated error (:func:`_study_error`) is :data:`STUDY_FLOOR_MARGIN` times its
+        round-off (:func:`_study_floor`); refused where none is. A light sphere 1 against
+        a heavy sphere 2 changes v2 by m1/(m1 + m2) of the exchange only: at a seeded point
+        (m1/(m1 + m2) = 4.9e-4, 732 steps per contact) the default ladder read 2.6e-13,
+        2.0e-14, 3.6e-15, 5.7e-14 (order 0.91 of 4), round-off from its second rung."""
+        step = self.timestep(p)
+        for factors in STUDY_LADDERS:
+            finest = step * min(factors)
+            if _study_error(p, finest) >= STUDY_FLOOR_MARGIN * _study_floor(p, finest):
+                return dataclasses.replace(self.convergence, factors=factors)
+        finest = step * min(STUDY_LADDERS[-1])
+        raise InputError(
+            f"mass1 = {p.mass1:g} kg, mass2 = {p.mass2:g} kg, steps_per_contact = "
+            f"{p.steps_per_contact:g}: sphere 2's velocity changes by m1/(m1 + m2) = "
+            f"{p.mass1 / (p.mass1 + p.mass2):.3g} of the exchange, so its RK4 error "
+            f"({_study_error(p, finest):.3g} m/s at {min(STUDY_LADDERS[-1]):g}x the "
+            f"step) stays within {STUDY_FLOOR_MARGIN:.3g}x its round-off "
+            f"({_study_floor(p, finest):.3g} m/s) on every ladder up to 8x the step: the "
+            "convergence study would read round-off; lower steps_per_contact or mass2 / mass1"
+        )
 
     def check(self, p: SpheresParams) -> None:
         check_contact(p)
