@@ -46,8 +46,6 @@ STUDY_FAILING: dict[tuple[str, int], str] = {
     ("bicycle_free_runs", 1): "order 0.45 of 1: errors 2.22e-4, 1.88e-4, 1.62e-4 (a floor)",
     ("damped_gyrocompass", 0): "order 5.85 of 4: errors 3.0e-3 to 1.5e-8, the last rung "
     "falling 118x (heavy case, case_mass 89 kg)",
-    ("two_spheres", 1): "order 0.91 of 4: errors 2.6e-13, 2.0e-14, 3.6e-15, 5.7e-14 at 732 "
-    "steps per contact: the finer rungs at round-off (the cradle's ladder rule would apply)",
     ("masses_on_spinning_rod", 0): "order 4.91 of 4: errors 1.3e-5 to 4.8e-10 (the h^4 "
     "term vanishing at the point?)",
     ("masses_on_spinning_rod", 1): "order 5.17 of 4: errors 3.6e-5 to 7.8e-10",
