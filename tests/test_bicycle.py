@@ -261,3 +261,45 @@ def test_figure_3_diagram(dynlab, tmp_path):
     assert document["weave_speed"] == pytest.approx(theory.PUBLISHED["weave_speed"], rel=1e-10)
     bad = dynlab("diagram", "bicycle_spectrum", "--out", str(tmp_path / "figure3.txt"))
     assert bad.code == 2 and ".png or .svg" in bad.stderr
+
+
+def test_free_runs_study_is_refused_where_the_rim_floor_hides_its_order(registry):
+    """At a seeded point (5.39 m/s, tc 0.56 ms) the stable decay rate's errors over the
+    ladder were 1.55e-4, 1.37e-4, 1.23e-4 (order 0.34 of 1): the rims' floor, about 1e-4
+    1/s, against a contact part that falls steeply with the speed. The study is refused
+    there naming both parameters (the run is not); at 5 m/s and the default tc it runs."""
+    system = registry.get("bicycle_free_runs")
+    values = {"stable_speed": 5.39, "contact_timeconst": 5.6e-4, "duration_s": 14.2}
+    p = system.params(values)
+    system.check(p)
+    with pytest.raises(InputError, match="stable_speed = 5.39.*contact_timeconst >= "):
+        system.convergence_at(p)
+    assert system.convergence_at(system.params()) == system.convergence
+    # a longer run at 5 m/s: the weave has died (its remnant carried most of k), k t_c 2e-4
+    # against the floor, measured order 0.67 (errors 5.53e-4, 4.40e-4, 3.47e-4)
+    longer = system.params({"stable_speed": 5.01, "contact_timeconst": 1.69e-3, "duration_s": 19.7})
+    with pytest.raises(InputError, match="duration_s = 19.7"):
+        system.convergence_at(longer)
+    # past 2 ms the ladder leaves the first-order range (order 0.45 at 2.9 ms)
+    with pytest.raises(InputError, match="contact_timeconst = 0.0029 s"):
+        system.convergence_at(system.params({"contact_timeconst": 2.9e-3}))
+
+
+def test_free_runs_study_where_its_rule_accepts_reads_order_one(registry):
+    """A seeded point the rule accepts (4.99 m/s, t_c 0.9 ms, 10.2 s: the weave's remnant
+    carries k, 5x the floor): order 1.05. One it refuses (4.91 m/s, 1.6 ms, 19.9 s: the
+    weave's part 3.6x the floor) read 0.41."""
+    system = registry.get("bicycle_free_runs")
+    values = {
+        "slow_speed": 2.19,
+        "stable_speed": 4.988,
+        "fast_speed": 6.83,
+        "lean_rate": 0.00127,
+        "contact_timeconst": 9.05e-4,
+        "duration_s": 10.19,
+    }
+    result = compare.convergence(system, values)
+    assert result.passed and abs(result.observed_order - 1) < 0.1, result
+    refused = {"stable_speed": 4.906, "contact_timeconst": 1.6e-3, "duration_s": 19.88}
+    with pytest.raises(InputError, match="stable_speed = 4.906"):
+        system.convergence_at(system.params(refused))

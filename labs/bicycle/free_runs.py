@@ -14,6 +14,7 @@ second half, against the same rate read off the linearized bicycle's lean respon
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -70,6 +71,35 @@ class FreeRunParams:
     duration_s: float = param(
         12.0, unit="s", min=8.0, max=30.0, description="time simulated", state=True
     )
+
+
+#: the stable decay rate's error is e0 + k t_c: the wheels' rim floor e0 that t_c does not
+#: shrink (halving the rim's half-width from 1 to 0.5 mm lowered the error by 5.4e-5 at
+#: 5 m/s and 4.7e-5 at 5.4 m/s, at t_c = 1 and 0.5 ms alike), and the contact's part k t_c.
+#: The floor measured 0.9e-4 to 1.4e-4 1/s over 5 to 5.4 m/s and 12 to 30 s runs
+STUDY_FLOOR = 1.4e-4
+#: the contact's part over the floor, k t_c / e0, below which the contact_timeconst study
+#: is refused (BicycleFreeRuns.convergence_at), k taken as the weave's remnant alone
+#: (:func:`study_contact_slope`): over the ladder (2, sqrt 2, 1) x t_c errors e0 + k t_c f
+#: read an order of at least 0.85 at 4 (log(2.25/1.25)/log 2), inside ORDER_SLACK of 1.
+#: k measured over ladders up to 2 t_c: 1.05 (5 m/s, 12 s), 0.78 (4.87 m/s, 22.6 s), 0.2
+#: (5 m/s, 30 s), 0.12 to 0.15 (5 m/s, 17 to 20 s), 0.04 to 0.07 (5.4 m/s). Over a short
+#: run most of it is the weave's remnant: the weave's contact slope (common.CONTACT_SLOPE,
+#: 7.1 at 5 m/s, 28x the capsize root's) times its share e^-K of the window (K:
+#: weave_lead); where the weave has died the capsize root's part is 0.26 to 1.15 of its
+#: table's, so it is not counted. At 13 studied points the weave's part over STUDY_FLOOR
+#: reads 4.97 to 9.69 at the 6 that read order 1 (1.02 to 1.22), 3.63 at one that read
+#: 0.99 (refused), 0.04 to 3.55 at the 6 that failed (0.34 to 0.71: the two seeded points
+#: at 5.38 and 5.39 m/s, t_c 0.56 and 0.77 ms, errors 1.55e-4, 1.37e-4, 1.23e-4 and 2.22e-4,
+#: 1.88e-4, 1.62e-4, read 0.34 and 0.45; 4.91 m/s, 1.6 ms, 19.9 s read 0.41)
+STUDY_FLOOR_SHARE = 4.0
+#: the largest contact time constant (s) whose study's ladder, up to twice it, stays where
+#: the decay rate's error is first order in t_c: the tables of labs/bicycle/common.py are
+#: measured over 0.25 to 2 ms, and the default's ladder (4 to 2 ms) reads 1.022. Past it
+#: the error bends: at two seeded points (5.17 m/s, t_c 2.9 ms, 21 s; 4.97 m/s, 3.7 ms,
+#: 29 s) the rungs up to 5.8 and 7.4 ms read 5.29e-4, 4.67e-4, 3.87e-4 (order 0.45) and
+#: 1.26e-3, 1.03e-3, 8.15e-4 (0.63)
+STUDY_MAX_TIMECONST = 2e-3
 
 
 def _speeds(p: FreeRunParams) -> dict[str, float]:
@@ -167,6 +197,14 @@ def weave_lead(speed: float, duration: float) -> float:
     linear theory: how far the weave has died against the capsize mode by the window."""
     modes = theory.modes(speed)
     return (modes["capsize"] - modes["weave_real"]) * duration / 2
+
+
+def study_contact_slope(speed: float, duration: float) -> float:
+    """k (1/s per s), the stable decay rate's error per unit contact time constant, as the
+    weave's remnant gives it: the weave's slope (common.CONTACT_SLOPE at ``speed``) times
+    e^-K (K = :func:`weave_lead`), its share of the lean at the window's start."""
+    weave = float(np.interp(speed, common.TABLE_SPEEDS, common.CONTACT_SLOPE["weave_real"]))
+    return weave * math.exp(-weave_lead(speed, duration))
 
 
 @dataclass
@@ -286,6 +324,35 @@ class BicycleFreeRuns(System):
         expected_order=1.0,
         parameter="contact_timeconst",
     )
+
+    def convergence_at(self, p: FreeRunParams) -> Convergence:
+        """The study, or a refusal where the rim's floor hides its order: refused where
+        t_c exceeds STUDY_MAX_TIMECONST (the ladder beyond the error's first-order range)
+        and where the contact's part k t_c, k from :func:`study_contact_slope`, is under
+        STUDY_FLOOR_SHARE x the floor STUDY_FLOOR."""
+        if p.contact_timeconst > STUDY_MAX_TIMECONST:
+            raise InputError(
+                f"contact_timeconst = {p.contact_timeconst:g} s: the convergence study's "
+                f"rungs, up to twice it, leave the range where the stable decay rate's "
+                f"error is first order in it (measured up to {STUDY_MAX_TIMECONST:g} s, "
+                "twice that on the coarsest rung); study at contact_timeconst <= "
+                f"{STUDY_MAX_TIMECONST:g} s"
+            )
+        slope = study_contact_slope(p.stable_speed, p.duration_s)
+        if slope * p.contact_timeconst < STUDY_FLOOR_SHARE * STUDY_FLOOR:
+            needed = STUDY_FLOOR_SHARE * STUDY_FLOOR / slope
+            raise InputError(
+                f"stable_speed = {p.stable_speed:g} m/s, duration_s = {p.duration_s:g} s, "
+                f"contact_timeconst = {p.contact_timeconst:g} s: the stable run's decay "
+                f"rate errs by the wheels' rim floor, up to {STUDY_FLOOR:.2g} 1/s, which the "
+                "contact_timeconst study does not shrink, plus the contact's part, "
+                f"about {slope:.3g} x tc = {slope * p.contact_timeconst:.3g} 1/s here (the "
+                "weave's remnant, dying over the run); order 1 shows only "
+                f"where that part is {STUDY_FLOOR_SHARE:g}x the floor: contact_timeconst >= "
+                f"{needed:.3g} s (at most {STUDY_MAX_TIMECONST:g} s), a lower stable_speed "
+                "or a shorter duration_s"
+            )
+        return self.convergence
 
     def check(self, p: FreeRunParams) -> None:
         reach = linear_lean_time(p.fast_speed, p.lean_rate, p.duration_s)
