@@ -41,9 +41,6 @@ SEEDS = 100
 #: that is not the integrator's (a closed form's own approximation, a fit, round-off), or
 #: an error term that vanishes at the point so the next order shows
 STUDY_FAILING: dict[tuple[str, int], str] = {
-    ("bicycle_free_runs", 0): "order 0.34 of 1: errors 1.55e-4, 1.37e-4, 1.23e-4, a floor "
-    "about 1e-4 that does not fall with contact_timeconst",
-    ("bicycle_free_runs", 1): "order 0.45 of 1: errors 2.22e-4, 1.88e-4, 1.62e-4 (a floor)",
     ("damped_gyrocompass", 0): "order 5.85 of 4: errors 3.0e-3 to 1.5e-8, the last rung "
     "falling 118x (heavy case, case_mass 89 kg)",
     ("masses_on_spinning_rod", 0): "order 4.91 of 4: errors 1.3e-5 to 4.8e-10 (the h^4 "
