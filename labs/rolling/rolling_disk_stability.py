@@ -313,14 +313,25 @@ def _contact_lag(p: DiskStabilityParams) -> float:
 NONLINEAR_LAG = 0.17
 
 
+#: a part of the wobble's error first order in lambda tau, seen at stiff contacts once the
+#: finite-kick prediction took out the amplitude's shift (the 10 (theta'0/lambda)^2 bound
+#: had covered it): |error| - C (lambda tau)^2 over lambda tau, independent of the kick
+#: (1e-3 to 3e-2 rad/s) and of the step (h/2 moved it by 5 %): 7.1e-6 at tc = 0.5 ms,
+#: 4.4e-6 at 1 ms, 2.3e-6 at g = 30, -3.5e-7 at a = 0.3 m, 7.1e-6 at the defaults (lambda
+#: tau 0.006 to 0.12); its cause is not derived: the largest measured is taken
+CONTACT_LAG_LINEAR = 7.1e-6
+
+
 def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     """Relative: the part of the wobble's nonlinearity the finite-kick prediction leaves
     out, SAFETY K (lambda tau) (theta'0/lambda)^2 (:data:`NONLINEAR_LAG`), and the
     contact's lag behind the wobble, SAFETY C (lambda tau)^2 (:data:`CONTACT_LAG`; 2.2e-6
-    of 9.5e-6 at the defaults, 2.5e-5 of 1.2e-4 at spin 30), plus FLOOR."""
+    of 9.5e-6 at the defaults, 2.5e-5 of 1.2e-4 at spin 30) and its first-order part
+    C1 lambda tau (:data:`CONTACT_LAG_LINEAR`), plus FLOOR."""
     amplitude = p.wobble_kick / _wobble(p, p.spin)
     lag = _contact_lag(p)
-    return SAFETY * (NONLINEAR_LAG * lag * amplitude**2 + CONTACT_LAG * lag**2) + FLOOR
+    contact = CONTACT_LAG_LINEAR * lag + CONTACT_LAG * lag**2
+    return SAFETY * (NONLINEAR_LAG * lag * amplitude**2 + contact) + FLOOR
 
 
 @register
@@ -363,9 +374,11 @@ class RollingDiskStability(System):
             "the soft contact's share of the wobble's amplitude shift, which the finite-kick "
             "prediction leaves out, $K (\\lambda \\tau) (\\theta'_0/\\lambda)^2$ with $K$ = "
             "0.17 (measured 0.057 to 0.17 at 4 points), plus the soft contact's lag behind "
-            "the wobble, $C (\\lambda \\tau)^2$ with $\\tau = d_{max} t_c$ and "
-            "$C = 1.3 \\times 10^{-4}$ (measured 0.6 to 1.9 $\\times 10^{-4}$ over 14 points: "
-            "spin, $t_c$, a, g, m, $\\mu$ varied), both x SAFETY",
+            "the wobble, $C_1 \\lambda \\tau + C (\\lambda \\tau)^2$ with "
+            "$\\tau = d_{max} t_c$, $C_1 = 7.1 \\times 10^{-6}$ (the largest of 5 points, "
+            "cause not derived) and $C = 1.3 \\times 10^{-4}$ (measured 0.6 to 1.9 "
+            "$\\times 10^{-4}$ over 14 points: spin, $t_c$, a, g, m, $\\mu$ varied), all x "
+            "SAFETY",
         ),
         Quantity(
             "wobble_rigid_ratio",
