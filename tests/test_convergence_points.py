@@ -43,18 +43,6 @@ SEEDS = 100
 #: asymptotic range is moved into it, and an order above the expected one with every
 #: rung under its tolerance passes: tests/test_study_orders.py.)
 STUDY_FAILING: dict[tuple[str, int], str] = {
-    ("bicycle_free_runs", 0): "order 0.34 of 1: errors 1.55e-4, 1.37e-4, 1.23e-4, a floor "
-    "about 1e-4 that does not fall with contact_timeconst",
-    ("bicycle_free_runs", 1): "order 0.45 of 1: errors 2.22e-4, 1.88e-4, 1.62e-4 (a floor)",
-    ("two_spheres", 1): "order 0.91 of 4: errors 2.6e-13, 2.0e-14, 3.6e-15, 5.7e-14 at 732 "
-    "steps per contact: the finer rungs at round-off (the cradle's ladder rule would apply)",
-    ("struck_rod", 0): "order 1.10 of 2: errors 6.0e-5, 1.9e-5, 8.7e-6, 6.1e-6, a floor "
-    "about 5e-6 (restitution 0.058)",
-    ("spinning_hoop", 0): "order 3.07 of 4: errors 7.3e-4 to 1.39e-6, the finest rung on "
-    "a floor about 1e-6",
-    ("rolling_disk_stability", 0): "order -0.07 of 2: errors 7.0e-4, 7.6e-4, 7.7e-4, a floor",
-    ("heavy_top_nutation", 0): "order 0.15 of 4: errors 9.8e-12, 3.0e-12, 8.5e-13, 1.05e-11, "
-    "at round-off on every rung",
     ("step_response", 1): "order 3.64 of 4: errors 6.7e-6, 5.0e-7, 5.0e-8, 3.2e-9 at w h "
     "0.21 to 0.026 (inside RK4's asymptotic range): the cubic Hermite reading of the peak, "
     "-1.8e-6, -2.1e-7, -1.5e-10, -3.5e-11 read from the exact response's samples, jumps "

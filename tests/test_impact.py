@@ -25,6 +25,7 @@ from labs.impact.struck_rod import (
     _rod_inertia,
     _rod_strikes,
     _slope_shift,
+    _turn_shift,
 )
 
 
@@ -539,3 +540,47 @@ def test_each_later_bounce_errs_by_rk4s_touch_down_inside_a_step(steps):
         theta = np.fmod(bounces["downs"][j] / h, 1.0)
         model = -(b + IMPEDANCE * p.g / v) * h * bouncing_ball.touchdown_weight(theta)
         assert bounces["exit"][j] / exact - 1 == pytest.approx(model, rel=0.1, abs=2e-5)
+
+
+def test_struck_rod_study_reads_order_two_where_the_rod_turns():
+    """At a seeded point (a 2.56 kg ball at b = 0.164 m: the rod turns 0.012 rad during
+    the blow) the study against the textbook's R/P read order 1.10 of 2 on a floor of
+    -5.2e-6 (errors 6.0e-5 .. 6.1e-6): the rod's turn during the blow, -5.34e-6 by its
+    model (the arm's first order and the turn's second), which the prediction now holds."""
+    system = registry().get("struck_rod")
+    values = {
+        "restitution": 0.0575,
+        "contact_time": 0.00708,
+        "steps_per_contact": 1411.0,
+        "strike_distance": 0.1641,
+        "ball_mass": 2.558,
+        "ball_speed": 0.968,
+    }
+    p = system.params(values)
+    assert _turn_shift(p, p.strike_distance) == pytest.approx(-5.34e-6, rel=0.02)
+    result = compare.convergence(system, values)
+    assert abs(result.observed_order - 2) < 0.1, result
+    assert result.errors[-1] < 1e-6  # was 6.1e-6: the floor is gone
+
+
+def test_two_spheres_study_is_refused_where_sphere_two_barely_moves():
+    """At a seeded point (m1/(m1 + m2) = 4.9e-4, 732 steps per contact) the default
+    ladder read 2.6e-13, 2.0e-14, 3.6e-15, 5.7e-14 (order 0.91 of 4): sphere 2's velocity
+    takes 4.9e-4 of the exchange, and its RK4 error sits at round-off from the second
+    rung. No ladder up to 8x the step keeps its finest rung 10x above round-off: refused,
+    naming the masses; the run is not. The defaults keep the default ladder."""
+    system = registry().get("two_spheres")
+    values = {
+        "restitution": 0.7056,
+        "contact_time": 0.009958,
+        "steps_per_contact": 732.2,
+        "mass1": 0.01121,
+        "mass2": 23.05,
+        "velocity1": 4.869,
+        "velocity2": 4.077,
+    }
+    p = system.params(values)
+    with pytest.raises(InputError, match="mass1 = 0.01121 kg, mass2 = 23.05 kg.*round-off"):
+        system.convergence_at(p)
+    assert compare.run(system, values).passed
+    assert system.convergence_at(system.params()) == system.convergence
