@@ -95,6 +95,61 @@ def _place_station_only(
     return radius
 
 
+def _place_on_axis(spec: mujoco.MjSpec, latitude: float, g: float) -> None:
+    """The station at the Earth's centre, on its axis, axes east-north-up; gravity
+    (0, 0, -g sin(lambda)), the local vertical's part along the axis. Its horizontal part,
+    g cos(lambda) away from the axis, which :func:`_place_station_only` gets from a station
+    R = g cos(lambda)/Omega^2 out, is then a force in the station's frame
+    (:func:`_local_vertical_force`). Not yet the labs' model (see below).
+
+    The same dynamics: in a frame turning uniformly at Omega about an axis through A the
+    centrifugal force on a mass at the station plus d is m Omega^2 (R + d_perp), the
+    uniform m Omega^2 R (fixed in the Earth's frame) plus the field of a turning about an
+    axis through the station; the Coriolis force does not depend on A. But MuJoCo's
+    positions sit within l of the origin, not R out, and their round-off eps R against
+    the pendulum's l phi0 is the slow period's error where it dominates (tests/
+    test_ranges.py's undamped point found failing, R = 36 m, l = 0.0103 m: 0.6e-9 to
+    2.2e-8 at phi0 = 1e-3 to 1e-4 rad, steps 2h to h/4, 0.3 to 3.1 times eps R/(l phi0),
+    its sign and size at random with the step; on the axis 0.3e-12 to 4.4e-12; at seed
+    0, index 1, phi0 = 1e-4, R = 40 km: 2.44e-7 there, 6.2e-10 on the axis). The labs
+    keep the station R out until their round-off floors, which the eps R terms now
+    cover, are derived for this model: at four seeded points an error under them is
+    over the terms left (tests/test_ranges.py)."""
+    c, s = math.cos(latitude), math.sin(latitude)
+    spec.option.gravity = [0.0, 0.0, -g * s]
+    station = spec.body("station")
+    station.pos = [0.0, 0.0, 0.0]
+    # x = east (0, 1, 0), y = north (-s, 0, c) in the Earth's frame; up = (c, 0, s)
+    station.alt.xyaxes = [0.0, 1.0, 0.0, -s, 0.0, c]
+    spec.body("earth").ipos = [0.0, 0.0, 0.0]
+    spec.body("earth").inertia = [EARTH_INERTIA] * 3
+    spec.light("key").pos = [0.0, -3.0, 3.0]
+
+
+def _local_vertical_force(spec: mujoco.MjSpec, p: Any) -> None:
+    """The horizontal part of the local vertical on the case of :func:`_place_on_axis`'s
+    model, m g cos(lambda) away from the Earth's axis: a constant force at the case's
+    centre of mass in the station's frame (a site actuator with the station as its
+    reference site, its gear the force, a constant bias: evaluated at every RK4 stage),
+    (0, m g c s, -m g c^2) in the station's east-north-up axes, so that with the model's
+    gravity -g s along the axis, (0, -g s c, -g s^2) there, the case weighs m g down. The
+    gimbal's and the rotor's centres of mass sit on the pivot, on every hinge's axis: a
+    force there moves nothing."""
+    import mujoco
+
+    c, s = math.cos(p.latitude), math.sin(p.latitude)
+    depth = p.pendulous_moment / p.case_mass
+    spec.body("case").add_site(name="case_centre", pos=[0.0, 0.0, -depth])
+    force = p.case_mass * p.g * c
+    actuator = spec.add_actuator(name="local_vertical", target="case_centre", refsite="station")
+    actuator.trntype = mujoco.mjtTrn.mjTRN_SITE
+    actuator.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    actuator.gainprm[0] = 0.0
+    actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    actuator.biasprm[:3] = [1.0, 0.0, 0.0]
+    actuator.gear = [0.0, force * s, -force * c, 0.0, 0.0, 0.0]
+
+
 def _check_common(p: Any) -> None:
     if p.rotor_transverse_inertia * 2 < p.rotor_axial_inertia - 1e-15:
         raise InputError(
@@ -514,7 +569,13 @@ def _settled_shift(p: PendulousParams) -> tuple[float, float]:
 def _position_roundoff(p: PendulousParams) -> float:
     """Relative: MuJoCo's positions carry eps R of roundoff at the station's distance R from
     the Earth's axis (8e5 m for the slowest scaled model), against a swing that moves the
-    pendulum by l phi0. Measured: 4e-7 at R = 8e5 m, l phi0 = 1.2e-4 m (bound 7e-7)."""
+    pendulum by l phi0. Measured: 4e-7 at R = 8e5 m, l phi0 = 1.2e-4 m (bound 7e-7).
+    Not a bound on the slow period: at tests/test_ranges.py's undamped point found failing
+    (R = 36 m) its error read 0.3 to 3.1 times this over phi0 = 1e-4, 4e-4, 1e-3 rad and
+    steps 2h, h, h/2, h/4 (its sign and size at random with the step; 1/phi0 in the
+    mean), and the same run with the Earth's axis through the pivot
+    (:func:`_place_on_axis`) read 0.3e-12 to 4.4e-12: the positions' round-off, summed
+    over the run's steps, not yet derived as such."""
     radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
     depth = p.pendulous_moment / p.case_mass
     return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
