@@ -24,6 +24,7 @@ from labs.engine import compare
 from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
 from labs.gyrocompass import common as lab
+from labs.gyrocompass.pendulous_gyrocompass import PendulousGyrocompass
 
 LAT45 = math.radians(45.0)
 
@@ -652,3 +653,61 @@ def test_the_swing_moves_the_nutation_it_excites_by_the_cross_coefficient():
     fit = optimize.least_squares(residual, start, x_scale="jac", xtol=1e-15, ftol=1e-15)
     measured = fit.x[2] / s_n.imag - 1
     assert measured == pytest.approx(kappa_n.imag * p.amplitude**2 / s_n.imag, rel=0.05)
+
+
+# ---- the positions' round-off: the Earth's axis through the pivot ------------------------
+
+
+class _OnAxis(PendulousGyrocompass):
+    """The pendulous compass with the Earth's axis through its pivot and the local
+    vertical's horizontal part applied as a force in the station's frame
+    (labs/gyrocompass/common.py: _place_on_axis, _local_vertical_force)."""
+
+    def edit(self, spec, p):
+        lab._place_on_axis(spec, p.latitude, p.g)
+        lab._edit_compass(spec, p)
+        lab._local_vertical_force(spec, p)
+
+
+@pytest.mark.parametrize("lat, phi, theta", [(LAT45, 0.3, 0.2), (math.radians(-35), 1.2, -0.3)])
+def test_the_earth_axis_through_the_pivot_gives_the_same_accelerations(lat, phi, theta):
+    """The same dynamics as the station R out (a uniform field in the Earth's frame plus a
+    turning about the station): at a state moving relative to the Earth (gyroscopic and
+    Coriolis terms in), both models' accelerations agree to the far model's round-off,
+    eps R/l of its lever arms, a few roundings deep: 10 eps R/l of the largest (measured
+    0.9 and 3.8 eps R/l at R = 173 m and 201 m, l = 0.1 m)."""
+    far = system("pendulous_gyrocompass")
+    values = {"latitude": lat}
+    accelerations = []
+    for sys_ in (far, _OnAxis()):
+        p = sys_.params(values)
+        model = build_model(sys_, p)
+        data = mujoco.MjData(model)
+        data.joint("earth_spin").qvel = lab._earth_rate(p)
+        data.joint("azimuth").qpos, data.joint("tilt").qpos = phi, theta
+        data.joint("azimuth").qvel, data.joint("tilt").qvel = 0.03, -0.02
+        data.joint("spin").qvel = p.spin
+        mujoco.mj_forward(model, data)
+        accelerations.append([data.joint(j).qacc[0] for j in ("azimuth", "tilt", "spin")])
+    far_, near = np.array(accelerations)
+    p = far.params(values)
+    radius = p.g * math.cos(lat) / lab._earth_rate(p) ** 2
+    roundoff = 10 * np.finfo(float).eps * radius / (p.pendulous_moment / p.case_mass)
+    assert np.abs(near - far_).max() <= roundoff * np.abs(far_).max()
+
+
+def test_the_undamped_point_found_failing_is_the_positions_round_off():
+    """tests/test_ranges.py's strict xfail (seed 20, index 1, phi0 = 4e-4 rad): the slow
+    period's error is the positions' round-off eps R/(l phi0) (R = 36 m from the Earth's
+    axis, l = 0.0103 m: 1.9e-9), measured 1.74 of it at the default step (0.3 to 3.1 over
+    phi0 1e-4 to 1e-3 and steps 2h to h/4); with the Earth's axis through the pivot the
+    same run's error is 8.9e-13 (0.3e-12 to 4.4e-12 over those), under 1/100 of it."""
+    far = system("pendulous_gyrocompass")
+    values = {**random_points(far, 4, seed=20)[1], "tilt_damping": 0.0, "amplitude": 4e-4}
+    bound = lab._position_roundoff(far.params(values))
+
+    def error(result):
+        return next(q.error for q in result.quantities if q.name == "period")
+
+    assert error(compare.run(far, values)) > 0.3 * bound
+    assert error(compare.run(_OnAxis(), values)) < bound / 100
