@@ -64,12 +64,29 @@ UNDAMPED_COMPASS_POINTS = [
 ]
 
 
-#: an in-range point of the undamped pendulous compass found failing on this tree: the
-#: (20, 1) point above with its amplitude at 4e-4 rad (it passes at its own 2e-4 by 1.13x
-#: and at 1e-4): the slow period 3.4e-9 off against a tolerance of 1.95e-9 at the default
-#: step. Its error is about 0.9 of the positions' round-off bound eps R/(l phi0) and does
-#: not follow it in phi0; the cause is not found. A strict xfail: it must pass when fixed.
-UNDAMPED_COMPASS_FOUND_FAILING = [pytest.param(20, 1, 4e-4, id="20-1-amplitude-4e-4")]
+#: in-range points of the undamped pendulous compass found failing on this tree, strict
+#: xfails (each must pass when fixed): (seed, index, amplitude).
+#: (20, 1) at 4e-4 rad (it passes at its own 2e-4 and at 1e-4): the slow period 3.4e-9 off
+#: against 1.95e-9 at the default step. Cause found: the positions' round-off, eps R/(l phi0)
+#: (R = 36 m from the Earth's axis, l = 0.0103 m: 1.9e-9), whose "worst case" it is not:
+#: 0.3 to 3.1 of it over phi0 = 1e-4, 4e-4, 1e-3 rad at steps 2h, h, h/2, h/4, in sign and
+#: size at random with the step (the "doubling at h/2" was one draw of it: 4.2e-9, -8.4e-9
+#: at 1e-4; h/4 -2.7e-9). With the Earth's axis through the pivot, the same dynamics
+#: (labs/gyrocompass/common.py _place_on_axis), 0.3e-12 to 4.4e-12
+#: (tests/test_gyrocompass.py). Not yet the labs' model: with its round-off floors
+#: (eps R) gone the terms left did not cover four seeded points (among them 22-3 above,
+#: settled_azimuth 1.67e-13 against 9.71e-14; seed 0, index 1 at 1e-4, period 6.2e-10
+#: against 1.2e-11, the same at h/2, 2.44e-7 with the station R = 40 km out).
+#: (3, 3) at 0.1 rad, the range's maximum (found by the wider search, seeds 0-39 at
+#: amplitudes 1e-4, 3e-3 and 0.1): the period 2.87e-9 against 1.08e-10 and
+#: settled_azimuth 1.21e-11 against 3.42e-12, the same at h/2, growing as phi0^4 (2.29e-11,
+#: 1.79e-10, 2.87e-9 at 0.03, 0.05, 0.1 rad); R = 0.64 m, not round-off: an amplitude
+#: term the tolerance leaves out (the start is on the orbit, alpha/phi0 = -1.1e-12), not
+#: found (gimbal_inertia 7.1 kg m^2 against a case of 7e-4).
+UNDAMPED_COMPASS_FOUND_FAILING = [
+    pytest.param(20, 1, 4e-4, id="20-1-amplitude-4e-4"),
+    pytest.param(3, 3, 0.1, id="3-3-amplitude-0.1"),
+]
 
 
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:
