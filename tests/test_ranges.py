@@ -78,7 +78,7 @@ UNDAMPED_COMPASS_POINTS = [
 #: settled_azimuth 1.67e-13 against 9.71e-14; seed 0, index 1 at 1e-4, period 6.2e-10
 #: against 1.2e-11, the same at h/2, 2.44e-7 with the station R = 40 km out).
 #: (3, 3) at 0.1 rad, the range's maximum (found by a wider search, every index of seeds
-#: 0-5 at amplitudes 1e-4, 3e-3 and 0.1: 12 runs, the other 11 pass, 66 refused; seed 6's
+#: 0-5 at amplitudes 1e-4, 3e-3 and 0.1: 12 runs, the other 11 pass, 60 refused; seed 6's
 #: 2.9 M-step point unfinished): the period 2.87e-9 against 1.08e-10 and
 #: settled_azimuth 1.21e-11 against 3.42e-12, the same at h/2, growing as phi0^4 (2.29e-11,
 #: 1.79e-10, 2.87e-9 at 0.03, 0.05, 0.1 rad); R = 0.64 m, not round-off: an amplitude
