@@ -711,3 +711,18 @@ def test_the_undamped_point_found_failing_is_the_positions_round_off():
 
     assert error(compare.run(far, values)) > 0.3 * bound
     assert error(compare.run(_OnAxis(), values)) < bound / 100
+
+
+def test_the_first_nutation_rate_reads_the_first_crossings_only():
+    """A nutation gone within the first second of a long run (tilt_damping 52.9 at a seeded
+    point): the crossings of the mean later on are the slow swing's, seconds apart. The
+    mean spacing over the quarter read 5.9 rad/s for a 105.6 rad/s nutation there (and
+    Prony's stride, set from it, aliased the rate at one step of the study's ladder); the
+    first crossings' median spacing reads the nutation."""
+    from labs.gyrocompass.common import _crossing_rate
+
+    t = np.arange(0.0, 550.0, 0.002)
+    nutation = 2e-5 * np.exp(-3.0 * t) * np.cos(105.6 * t)
+    swing = 1e-6 * np.sin(2 * np.pi * t / 45.8)
+    rate = _crossing_rate(t, nutation + swing)
+    assert rate == pytest.approx(105.6, rel=0.01)

@@ -964,15 +964,25 @@ def _averaged(
     return 0.5 * (t[: t.size - width + 1] + t[width - 1 :]), mean
 
 
+#: how many of the first upward crossings set the first estimate of the nutation's rate
+EARLY_CROSSINGS = 6
+
+
 def _crossing_rate(t: np.ndarray, x: np.ndarray) -> float:
     """A first estimate of an oscillation's rate [rad/s] from the run alone: 2 pi over the
-    mean spacing of the upward crossings of its mean over the first quarter of the run."""
+    median spacing of the first EARLY_CROSSINGS upward crossings of its mean over the first
+    quarter of the run. Only the first ones: a heavily damped nutation is gone long before
+    the quarter ends, and the later crossings are the slow swing's and round-off's (at
+    tilt_damping 52.9 N m s/rad, a seeded point of tests/test_convergence_points.py, 87
+    crossings spaced 0.0595 s at first and seconds apart later: the mean read 5.9 rad/s
+    for a 105.6 rad/s nutation, and Prony's stride, set from it, aliased the rate at one
+    step of the study's ladder, whose nutation period then read 3x its own)."""
     quarter = t <= t[0] + (t[-1] - t[0]) / 4
     centred = x[quarter] - np.mean(x[quarter])
-    ups = np.flatnonzero((centred[:-1] < 0) & (centred[1:] >= 0))
+    ups = np.flatnonzero((centred[:-1] < 0) & (centred[1:] >= 0))[:EARLY_CROSSINGS]
     if ups.size < 2:
         raise ValueError("the nutation shows fewer than two oscillations in the run")
-    return 2 * math.pi / float(np.mean(np.diff(t[quarter][ups])))
+    return 2 * math.pi / float(np.median(np.diff(t[quarter][ups])))
 
 
 def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
