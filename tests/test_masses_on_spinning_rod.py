@@ -9,6 +9,8 @@ order on the fastest spin); refusals.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
@@ -19,6 +21,8 @@ from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
+from labs.engine.tolerance import rk4_timestep
+from labs.particle_systems import masses_on_spinning_rod as lab
 
 SYSTEM = registry().get("masses_on_spinning_rod")
 DEFAULTS = (0.02, 0.5, 20.0, 0.05, 0.5, 2.0)
@@ -114,17 +118,35 @@ SOFT_SLOW = {
 POINTS += [NEAR_AXIS, SOFT_SLOW]
 
 
-def _innermost_error(values: dict[str, float]) -> float:
-    result = compare.run(SYSTEM, values)
-    return next(q.error for q in result.quantities if q.name == "innermost_radius")
+def _error(values: dict[str, float], name: str, timestep: float) -> float:
+    result = compare.run(SYSTEM, values, timestep=timestep)
+    return next(q.error for q in result.quantities if q.name == name)
 
 
 def test_the_innermost_radius_drifts_with_the_run_on_a_soft_spring():
     """RK4 takes (w h)^6/72 of an oscillation's energy a step: on the soft spring of
     SOFT_SLOW the innermost radius's error grows with the cycles run (4.2x over 21
-    cycles against 5, measured); near the axis it is bounded (3.7e-7 at 5 cycles, 2.2e-7
-    at 29)."""
-    assert _innermost_error(SOFT_SLOW) > 3 * _innermost_error({**SOFT_SLOW, "cycles": 5})
+    cycles against 5 at one step, measured); near the axis it is bounded (3.7e-7 at 5
+    cycles, 2.2e-7 at 29). One step for both: the default step shortens with the run."""
+    step = SYSTEM.timestep(SYSTEM.params(SOFT_SLOW))
+    long, short = (
+        _error(v, "innermost_radius", step) for v in (SOFT_SLOW, {**SOFT_SLOW, "cycles": 5})
+    )
+    assert long > 3 * short
+
+
+def test_the_momentum_gains_at_every_pass_near_the_axis():
+    """H's error has a part that returns each cycle and one RK4 leaves at every innermost
+    pass, order 5 ((w h)^5/72 a pass, _rk4_pass_drift): near the axis (NEAR_AXIS) it
+    rises 1.96e-7 a pass at the frequency error's step, so 29 cycles carry 2.8x the
+    error of 5 (measured), at one step."""
+    p = SYSTEM.params(NEAR_AXIS)
+    rate = math.sqrt(p.stiffness / p.bead_mass + lab._fastest_spin(p) ** 2)
+    step = rk4_timestep(rate, 1e-6)  # the frequency error's step alone: 1.46x the default
+    long, short = (
+        _error(v, "momentum_drift", step) for v in (NEAR_AXIS, {**NEAR_AXIS, "cycles": 5})
+    )
+    assert long > 2 * short
 
 
 @pytest.mark.parametrize(

@@ -29,7 +29,15 @@ from labs.engine.errors import InputError
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, default_steps, rk4_timestep
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_timestep,
+    run_duration,
+    step_meeting,
+)
 
 if TYPE_CHECKING:
     import mujoco
@@ -119,14 +127,43 @@ def _rk4_error(p: RodParams, dt: float) -> float:
     $(\\omega h)^4/120$ at the largest spin $\\omega_{max}$, where the beads pass the
     innermost point, or at the springs' own rate sqrt(k/m) where the beads' radial
     oscillation is the faster motion (a stiff spring and a slow spin: the spin's estimate
-    alone then misses it, by 1e3 at seeded points): (h^2 (k/m + w_max^2))^2/120. The
-    errors are bounded (an oscillation, not a drift: over 10 cycles as over 3)."""
+    alone then misses it, by 1e3 at seeded points): (h^2 (k/m + w_max^2))^2/120. This
+    part is bounded (it returns each cycle: at the defaults the same over 30 cycles as
+    over 3); the order-5 part that stays at each innermost pass is
+    :func:`_rk4_pass_drift`."""
     rate2 = p.stiffness / p.bead_mass + _fastest_spin(p) ** 2
     return (rate2 * dt**2) ** 2 / 120
 
 
+def _passes(p: RodParams) -> float:
+    """The beads' passes of the innermost point in the run: its length over the in-and-out
+    period (3.25 at the defaults)."""
+    return run_duration(p) / _radial_period(p)
+
+
+def _rk4_pass_drift(p: RodParams, dt: float) -> float:
+    r"""RK4's secular loss at the innermost passes, relative, as an estimate: its energy
+    loss on an oscillation at rate w is $(w h)^6/72$ a step; the beads turn at the
+    innermost point in about $1/w$ at the fast rate $w^2 = k/m + \omega_{max}^2$, so each
+    pass leaves $(w h)^5/72$ (order 5: H and the spin peaks gain it pass after pass while
+    the $h^4$ part returns each cycle), times the passes: $n (w h)^5/72$. Measured
+    (the rise of H(t) at the outermost points, pass after pass, an $h^5$ term at h and
+    h/2): 1.12 of it at seed 901 of the hunt (29 cycles, the beads within 0.023 r0 of the
+    axis, 1.96e-7 a pass), 0.80 at seed 902 (21 cycles), 0.44-0.65 at three of the
+    lab's test points and 0.012-0.08 at the defaults and two others, where the bounded
+    part is the larger."""
+    rate = math.sqrt(p.stiffness / p.bead_mass + _fastest_spin(p) ** 2)
+    return _passes(p) * (rate * dt) ** 5 / 72
+
+
+def _estimate(p: RodParams, dt: float) -> float:
+    """The H and spin estimate: the bounded part (:func:`_rk4_error`) and the passes'
+    drift (:func:`_rk4_pass_drift`); the default step meets the target on it."""
+    return _rk4_error(p, dt) + _rk4_pass_drift(p, dt)
+
+
 def _tolerance(p: RodParams, dt: float) -> float:
-    return SAFETY * _rk4_error(p, dt) + FLOOR
+    return SAFETY * _estimate(p, dt) + FLOOR
 
 
 def _energy_leverage(p: RodParams) -> float:
@@ -208,8 +245,10 @@ class MassesOnSpinningRod(System):
             "absolute",
             _tolerance,
             "RK4's frequency error $h^4 (k/m + \\omega_{max}^2)^2/120$ at the largest spin "
-            "and the springs' rate, where the beads pass innermost, x5 (bounded: the same "
-            "over 10 cycles as over 3)",
+            "and the springs' rate, where the beads pass innermost (bounded: it returns "
+            "each cycle), plus RK4's energy loss $(w h)^5/72$ left at each of the n passes "
+            "of the innermost point ($w^2 = k/m + \\omega_{max}^2$: a drift, 1.96e-7 a pass "
+            "near the axis), x5",
         ),
         Quantity(
             "moment_times_spin",
@@ -227,8 +266,8 @@ class MassesOnSpinningRod(System):
             "relative",
             _tolerance,
             "RK4's frequency error $h^4 (k/m + \\omega_{max}^2)^2/120$ at the largest spin "
-            "and the springs' rate, x5 (the "
-            "5-point read of the peak adds $0.012 (\\omega h)^5$, far less)",
+            "and the springs' rate, plus the passes' drift $n (w h)^5/72$, as the momentum, "
+            "x5 (the 5-point read of the peak adds $0.012 (\\omega h)^5$, far less)",
         ),
         Quantity(
             "spin_up",
@@ -330,10 +369,12 @@ class MassesOnSpinningRod(System):
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: RodParams) -> float:
-        # the lab's own estimate (_rk4_error) meets the target: RK4's frequency error at
-        # its rate sqrt(k/m + w_max^2)
+        # the lab's own estimate (_estimate: RK4's frequency error at its rate
+        # sqrt(k/m + w_max^2) and the passes' drift) meets the target; the frequency
+        # error's step alone is the longest (the drift only shortens it)
         rate = math.sqrt(p.stiffness / p.bead_mass + _fastest_spin(p) ** 2)
-        return rk4_timestep(rate, DEFAULT_ACCURACY)
+        longest = rk4_timestep(rate, DEFAULT_ACCURACY)
+        return step_meeting(lambda h: _estimate(p, h), DEFAULT_ACCURACY, longest * 1e-3, longest)
 
     def duration(self, p: RodParams) -> float:
         # a quarter cycle more, so that the last innermost point is bracketed
