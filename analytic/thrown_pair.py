@@ -15,6 +15,7 @@ and the spring's force is central.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -112,3 +113,40 @@ def radial_frequency(
     mu = reduced_mass(m1, m2)
     turning = momentum / (mu * radius**2)
     return math.sqrt(stiffness / mu + 3 * turning**2)
+
+
+def closest_approach(
+    m1: float, m2: float, stiffness: float, natural_length: float, separation: float, spin: float
+) -> float:
+    """r_c (m): the pair's smallest separation, the inner turning point of the relative
+    motion released at separation d (m), turning at w (rad/s), with no stretching rate:
+    the root of E_rel = H^2/(2 mu r^2) + k (r - l0)^2/2 (energy and H kept, 6.3-6.4, the
+    effective potential of 3.5's central-force motion) below d, or d itself when d is the
+    inner turning point. Without spin (H = 0) the spring's own turning point,
+    l0 - |d - l0| (0 when the swing reaches the centre)."""
+    from scipy import optimize
+
+    mu = reduced_mass(m1, m2)
+    momentum = spin_momentum(m1, m2, separation, spin)
+    energy = relative_energy(m1, m2, stiffness, natural_length, separation, spin)
+    if momentum == 0:
+        return max(natural_length - abs(separation - natural_length), 0.0)
+
+    def radial(r: Any) -> Any:
+        # 2 x the radial kinetic energy's sign: positive between the turning points
+        return energy - momentum**2 / (2 * mu * r**2) - 0.5 * stiffness * (r - natural_length) ** 2
+
+    # d is a turning point; the motion lies inward of it when the effective force there
+    # points in (the spring beats the centrifugal pull)
+    if stiffness * (separation - natural_length) * mu * separation**3 <= momentum**2:
+        return separation
+    # the barrier alone reaches E at tiny, below r_c: the first grid point inward of d
+    # where the radial energy is positive brackets the inner turning point
+    tiny = momentum / math.sqrt(2 * mu * energy)
+    grid = np.geomspace(tiny, separation, 4001)[:-1]
+    inside = np.flatnonzero(radial(grid) > 0)
+    if inside.size == 0:
+        return separation
+    first = int(inside[0])
+    low = grid[first - 1] if first > 0 else tiny
+    return float(optimize.brentq(radial, low, grid[first], xtol=1e-15, rtol=1e-14))

@@ -56,6 +56,35 @@ def test_radial_frequency_against_the_equation_of_the_separation():
     assert 2 * math.pi / period == pytest.approx(omega, rel=1e-8)
 
 
+#: the lead's hunt point (903, 1): a swing of 1.12 r_e that passes the centre at 0.021 m
+CLOSE_PASS = (0.22318890031879196, 5.132753896517266, 318.76167425420897, 0.20828447889064497)
+
+
+@pytest.mark.parametrize(
+    ("args", "d0", "spin"),
+    [((1.0, 2.0, 200.0, 0.5), 0.55, 6.0), (CLOSE_PASS, 0.44465460070212626, 0.5885554186347286)],
+    ids=["defaults", "close_pass"],
+)
+def test_closest_approach_against_the_equation_of_the_separation(args, d0, spin):
+    # mu r'' = H^2/(mu r^3) - k (r - l0) from d0 at rest radially: the inner turning point
+    m1, m2, k, l0 = args
+    mu = theory.reduced_mass(m1, m2)
+    h = theory.spin_momentum(m1, m2, d0, spin)
+
+    def rhs(t, y):
+        return [y[1], (h**2 / (mu * y[0] ** 3) - k * (y[0] - l0)) / mu]
+
+    def turning(t, y):
+        return y[1]
+
+    turning.direction = 1  # inward to outward: the closest approach
+    solution = integrate.solve_ivp(
+        rhs, (0, 1), [d0, 0.0], method="DOP853", rtol=1e-12, atol=1e-15, events=turning
+    )
+    inner = solution.y_events[0][0, 0]
+    assert theory.closest_approach(m1, m2, k, l0, d0, spin) == pytest.approx(inner, rel=1e-8)
+
+
 def test_parabola_and_flight_time():
     t = np.array([0.0, theory.flight_time(8.0, math.pi / 3, 9.81)])
     r = theory.centre_of_mass(np.array([0.0, 0.0, 1.0]), 8.0, math.pi / 3, 9.81, t)
