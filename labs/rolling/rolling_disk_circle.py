@@ -220,12 +220,27 @@ def _turning_slip(p: DiskCircleParams) -> float:
 SLIP_SHARE = 1.25
 
 
-def _spin_tolerance(p: DiskCircleParams, _dt: float) -> float:
+def _settled_roundoff(p: DiskCircleParams, dt: float) -> float:
+    """Relative: the round-off a steadily rolling state keeps, ULPS_PER_STEP eps n with
+    n = tc/h the steps of one contact time constant (labs/engine/tolerance.py roundoff).
+    A step's rounding that moves the disk along the family of steady circles (its speed,
+    its tilt) is carried into the prediction, which is evaluated at the run's measured
+    state; one that moves it off the steady relation is damped by the contact rows at
+    B = 2/(dmax tc) (the no-slip rows tie the spin and the path to the speed), so
+    round-off adds up over about tc/h steps, not over the run's N (at the all-minimum
+    corner, N = 1.9e6: the spin and the circle read 1.02 and 1.2 of their slip and
+    creep terms, no trace of a sqrt(N) eps = 3e-13 walk, let alone N eps)."""
+    return roundoff(math.ceil(p.contact_timeconst / dt - 1e-9))
+
+
+def _spin_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: SAFETY x SLIP_SHARE x the rows' tangential slip (:func:`_turning_slip`;
     the spin, w3 = -V/r_c at a fixed tilt, is linear in the speed: the mean of a linear
     drift is the mid-run value exactly, so the drift adds nothing to first or second
-    order)."""
-    return SAFETY * SLIP_SHARE * _turning_slip(p) + FLOOR
+    order); plus the state's round-off (:func:`_settled_roundoff`). At the all-minimum
+    corner the slip is 2.08e-13 and the error 2.12e-13 (it had sat 478x under the fixed
+    1e-10 FLOOR this round-off replaces)."""
+    return SAFETY * (SLIP_SHARE * _turning_slip(p) + _settled_roundoff(p, dt))
 
 
 def _stepped_rotation(p: DiskCircleParams, dt: float) -> float:
@@ -259,54 +274,98 @@ def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     )
 
 
-#: a steady relative offset of the simulated depth from the closed form, not explained:
-#: 3.6e-7 at g = 0.1 and at g = 1, 3e-7 at tc = 0.5 ms, 1.2e-7 at a = 31 mm, tc 1.9 ms,
-#: settled from the first tc on and independent of g and x/a (x/a from 4e-6 to 3e-4);
-#: neither the solver's tolerance (1e-8 to 1e-12), the collision's (ccd_tolerance 1e-6 to
-#: 1e-10) nor the step moved it. The largest measured, taken as the error model's floor.
-#: Checked at 3 more points where the modelled terms are small: 5.1e-8 (a = 0.23 m,
-#: tc 5 ms, g 0.4, V 0.59 m/s), 3.9e-8 (a = 0.17 m, tc 6.3 ms, g 0.9, V 0.29 m/s), about
-#: 3e-8 (a = 0.17 m, tc 25 ms, g 0.34, V 0.84 m/s): the spread over the 7 points is
-#: 3e-8 to 3.7e-7, largest at the defaults' a = 0.1 m, V = 1 m/s (a function of the
-#: rolling state, not of g or tc, still to be found). Since the prediction carries the
-#: normal row's damping while the disk sinks (predict_measured's sink rate), the defaults'
-#: depth error is 5.7e-7 at h and 1.9e-7 at h/2 (it was 3.2e-6 without it, which had been
-#: read as the start's nutation); 3.6e-7 at g = 0.1 (defaults otherwise), 2.6e-8 there at
-#: h/2, so that offset too moves with the step (a rate not yet found). At the seeded
-#: points (tests/sampling.py random_points, seed 12) the error moves with the step as
-#: h^4: 1.2e-7 at h, 7.7e-9 at h/2 at a = 31 mm, tc 1.9 ms (13 to 19x at five points),
-#: not a fixed offset there
+#: the start's nutation's share of the mean depth, relative: measured, not derived. The
+#: depth's error has two parts. One moves with the step as h^4 and is RK4's on the normal
+#: row (:func:`_depth_step`, 0.99 to 1.05 of it at seven points). The other, what is left
+#: as h -> 0 (h/4, h/8), is not a steady offset: at the defaults it is -1.9e-6 at 0.25
+#: turns, +1.7e-7 at 1, +1.3e-6 at 4 (-1.1e-6 and -2.0e-6 at 0.25 turns with tc 5 and
+#: 20 ms). The start leaves a nutation of the depth (2.9e-5 of it at 13.4 rad/s at the
+#: defaults, 1.5e-5 at tc 5 ms, 4.5e-5 at tc 20 ms, 7.3e-4 at tilt 0.6), and the run's
+#: mean takes a part cycle of it; a fitted sinusoid at the run's own frequency, removed,
+#: leaves a mean offset of 0.04 to 0.07 of the amplitude (1.1e-6 to 2.5e-6 at the
+#: defaults' run lengths, 4.5e-5 at tilt 0.6). Its source: the start puts the centre's
+#: radial velocity at the closed-form creep, but the run settles to a slowly inward
+#: spiral whose centre moves out at 0.982 of it (-7.5e-6 m/s at the defaults: the speed's
+#: loss alone would give dR/dt = -4.8e-4 m/s, the tilt's rise, 2.7e-4 rad/s, cancels
+#: most); a start at 0.98 of the creep cuts the nutation 8x, at 1 and 0 of it 9x and
+#: 430x larger. Without the slow spiral's closed form the amplitude is not predicted: the
+#: (x/a)^2 term of _depth_tolerance (2.7e-6 at the defaults) and this literal (the h -> 0
+#: value at the defaults' 1 turn, 1.7e-7, and at g = 0.1, 3.6e-7) carry it, which leaves
+#: the margin 20-300x where the nutation is small (tilt 0.05 to 0.14)
 DEPTH_OFFSET = 3.7e-7
 
 
-def _depth_tolerance(p: DiskCircleParams, _dt: float) -> float:
+def _normal_row_stiffening(p: DiskCircleParams) -> float:
+    """kappa [1]: the normal row's stiffness at the steady depth over K d, K = 1/(dmax tc
+    zeta)^2. Its balance K d(x) x = (1 - d)/d g + a_n has the slope K (d + x d') +
+    g d'/d^2 in x; with g = K d^2 x (1 - s)/(1 - d) (s the dynamic share,
+    :func:`_dynamic_share`) that is K d [1 + x d'/d + (1 - s) x d'/(d (1 - d))]. d' is
+    solimp's impedance slope (a central difference of
+    :func:`analytic.rolling.impedance`): 1.0 at the impedance's foot (x << width),
+    1.05 at x/width = 0.17 (the defaults), 1.57 at 0.53 (tc 20 ms)."""
+    depth = _circle_soft(p)["depth"]
+    d = theory.impedance(depth, *SOLIMP)
+    delta = 1e-6 * depth
+    slope = (
+        theory.impedance(depth + delta, *SOLIMP) - theory.impedance(depth - delta, *SOLIMP)
+    ) / (2 * delta)
+    share = _dynamic_share(p)
+    return 1 + depth * slope / d + (1 - share) * depth * slope / (d * (1 - d))
+
+
+def _dynamic_share(p: DiskCircleParams) -> float:
+    """s = 1 - x_static/x [1]: the share of the steady depth x the rolling's normal
+    acceleration a_n carries (x_static: the resting disk's,
+    :func:`analytic.rolling.contact_penetration`); 0.35 at the defaults, 0.11 at a
+    seeded point (tilt 0.14)."""
+    static = theory.contact_penetration(p.g, p.contact_timeconst, DAMPRATIO, *SOLIMP)
+    return max(0.0, 1 - static / _circle_soft(p)["depth"])
+
+
+def _depth_step(p: DiskCircleParams, dt: float) -> float:
+    """Relative: RK4's error on the depth, s kappa^2 (h/(dmax tc))^4/120: the phase error
+    (w h)^4/120 (labs/engine/tolerance.py rk4_phase_error) at the normal row's rate
+    w = sqrt(kappa)/(dmax tc) (:func:`_normal_row_stiffening`), on the dynamic share s of
+    the depth (:func:`_dynamic_share`; the static part, gravity's, is a fixed point the
+    step does not move). Measured (the error's change from h to h/2, x 16/15) 1.02 of it
+    at the impedance's foot (g 1, tc 5 ms, a seeded point), 1.02 to 1.05 at the defaults,
+    V 2 m/s and a 0.2 m, 1.05 at tc 20 ms: it moves as h^4 (16x from h to h/2)."""
+    share = _dynamic_share(p)
+    kappa = _normal_row_stiffening(p)
+    return share * kappa**2 * rk4_phase_error(1 / (SOLIMP[1] * p.contact_timeconst), dt)
+
+
+def _depth_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the depth (predicted at the run's mean tilt and speed) is
     x0 + c V^2 (the normal row's a_n grows as V^2), so the mean of a linear drift differs
     from the depth at the mean speed by its second order, (1/2)(2)(drift/2)^2/12 =
-    drift^2/48; and the closed form leaves out the soft contact's second order,
-    (x/a)^2: at a = 31 mm, tc 1.9 ms the simulated depth settles 1.2e-7 (1.25 (x/a)^2)
-    off it (but that error moves with the step: 7.7e-9 at h/2; DEPTH_OFFSET's note). x
-    SAFETY. The nutation the start leaves moves the depth by up to 2e-5 of itself at the
-    defaults (1e-4 at tilt 0.6); the mean offset of 3.2e-6 once ascribed to it was the
-    normal row's damping as the disk sinks, now in the prediction.
+    drift^2/48; RK4's error on the normal row, :func:`_depth_step` (the 1.2e-7 at
+    a = 31 mm, tc 1.9 ms once read as 1.25 (x/a)^2 is it: 7.7e-9 at h/2); and the part
+    cycle of the start's nutation the mean takes, with the offset it leaves, carried by
+    (x/a)^2 and DEPTH_OFFSET (measured, not derived: DEPTH_OFFSET's note). x SAFETY.
+    The mean offset of 3.2e-6 once ascribed to the nutation was the normal row's damping
+    as the disk sinks, now in the prediction.
     Where the depth is a few nm (g 0.1, tc 0.5 ms: 2.5e-9 m) its resolution counts: it is
     a difference of heights near a, resolved to a few eps a (ULPS_PER_STEP eps a/x; the
     error there was 9.2e-9, about 4.7 eps a/x)."""
     depth = _circle_soft(p)["depth"]
     resolution = roundoff(1, p.radius / depth)
     second_order = (depth / p.radius) ** 2 + _circle_drift(p) ** 2 / 48
-    return SAFETY * (second_order + resolution + DEPTH_OFFSET) + FLOOR
+    return SAFETY * (second_order + resolution + DEPTH_OFFSET + _depth_step(p, dt)) + FLOOR
 
 
 def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the circle fitted to the run's slowly inward spiral, second order in
     the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
-    the tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`);
-    x SAFETY."""
-    return (
-        SAFETY
-        * (_circle_drift(p) ** 2 + CREEP_SHARE * _tangential_creep(p) + _stepped_rotation(p, dt))
-        + FLOOR
+    the tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`),
+    and the state's round-off (:func:`_settled_roundoff`); x SAFETY. At the all-minimum
+    corner the creep's share is 2.4e-13 and the fit's error 2.8e-13 (358x under the fixed
+    1e-10 FLOOR this round-off replaces)."""
+    return SAFETY * (
+        _circle_drift(p) ** 2
+        + CREEP_SHARE * _tangential_creep(p)
+        + _stepped_rotation(p, dt)
+        + _settled_roundoff(p, dt)
     )
 
 
@@ -393,7 +452,8 @@ class RollingDiskCircle(System):
             _radius_tolerance,
             "the circle fitted to the slow spiral: second order in the drift, "
             "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$ and RK4's "
-            "$(w_3 h)^4/120$ on the spin; x SAFETY",
+            "$(w_3 h)^4/120$ on the spin and the settled state's round-off, "
+            "$4 \\epsilon\\, t_c/h$; x SAFETY",
         ),
         Quantity(
             "spin",
@@ -405,7 +465,9 @@ class RollingDiskCircle(System):
             "the tangential slip the closed form's rolling condition leaves out: the "
             "friction rows turn with the heading, so the tangential row slips at "
             "$(\\Omega/B) v_c$, $B = 2/(d_{max} t_c)$ (measured 0.95 to 1.2 of it), x 1.25, "
-            "x SAFETY; the spin is linear in the speed, so the drift's mean is exact",
+            "x SAFETY; the spin is linear in the speed, so the drift's mean is exact; plus "
+            "the round-off a settled state keeps, $4 \\epsilon\\, t_c/h$ (the rows damp a "
+            "step's rounding within $t_c$)",
         ),
         Quantity(
             "depth",
@@ -415,10 +477,13 @@ class RollingDiskCircle(System):
             "relative",
             _depth_tolerance,
             "the closed form with the normal row's $a_n$ at the run's mean tilt and speed: "
-            "second order in the drift, $(|P| T/E)^2/48$, and in the soft contact, "
-            "$(x/a)^2$, the heights' round-off $4 \\epsilon a/x$ and a steady offset of "
-            "$3.7 \\times 10^{-7}$ whose source is not found (measured 1.2 to 3.7 "
-            "$\\times 10^{-7}$ at 4 points); x SAFETY",
+            "second order in the drift, $(|P| T/E)^2/48$; RK4 on the normal row, "
+            "$s \\kappa^2 (h/(d_{max} t_c))^4/120$ ($s$ the rolling's share of the depth, "
+            "$\\kappa$ the row's stiffening by the impedance's slope; measured 0.99 to 1.05 "
+            "of it at 7 points); the heights' round-off $4 \\epsilon a/x$; and the part cycle "
+            "of the start's nutation the mean takes, with the offset it leaves (measured up to "
+            "$2.5 \\times 10^{-6}$ at the defaults, not derived), carried by $(x/a)^2$ and "
+            "$3.7 \\times 10^{-7}$; x SAFETY",
         ),
         Quantity(
             "power",
