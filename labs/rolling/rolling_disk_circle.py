@@ -328,8 +328,8 @@ def _depth_step(p: DiskCircleParams, dt: float) -> float:
     w = sqrt(kappa)/(dmax tc) (:func:`_normal_row_stiffening`), on the dynamic share s of
     the depth (:func:`_dynamic_share`; the static part, gravity's, is a fixed point the
     step does not move). Measured (the error's change from h to h/2, x 16/15) 1.02 of it
-    at the impedance's foot (g 1, tc 5 ms, a seeded point), 1.02 to 1.05 at the defaults,
-    V 2 m/s and a 0.2 m, 1.05 at tc 20 ms: it moves as h^4 (16x from h to h/2)."""
+    at the impedance's foot (g 1, tc 5 ms, a seeded point), 0.99 to 1.05 at the defaults,
+    V 2 m/s and a 0.2 m, 1.04 at tc 20 ms: it moves as h^4 (16x from h to h/2)."""
     share = _dynamic_share(p)
     kappa = _normal_row_stiffening(p)
     return share * kappa**2 * rk4_phase_error(1 / (SOLIMP[1] * p.contact_timeconst), dt)
