@@ -353,6 +353,47 @@ def test_disk_circle_power_is_the_rows_work() -> None:
         assert abs(power.simulated / creep - 1) > 2 * power.error
 
 
+def test_disk_circle_depth_moves_with_the_step_as_its_rk4_term() -> None:
+    """The depth's step-dependent part is RK4's on the normal row, s kappa^2 (h/(dmax
+    tc))^4/120 (circle._depth_step): the error's change from h to h/2, x 16/15, is 1.02
+    of it at the defaults and 1.04 at tc = 20 ms, where the impedance's slope stiffens the
+    row (kappa = 1.57); a term in h^2 or a wrong rate would miss by 4x or more."""
+    s = system("rolling_disk_circle")
+    for values in ({}, {"contact_timeconst": 0.02}):
+        p = s.params(values)
+        h = s.timestep(p)
+        signed = []
+        for dt in (h, 0.5 * h):
+            depth = next(
+                q for q in compare.run(s, values, timestep=dt).quantities if q.name == "depth"
+            )
+            assert depth.passed
+            signed.append(depth.simulated / depth.predicted - 1)
+        step_part = (signed[0] - signed[1]) * 16 / 15
+        assert 0.9 < step_part / circle._depth_step(p, h) < 1.15
+
+
+@pytest.mark.slow
+def test_disk_circle_corner_spin_and_circle_are_their_slip_and_creep() -> None:
+    """At the all-minimum corner (1.9e6 steps) the spin's error is the rows' turning slip
+    (1.02 of it, 2.1e-13) and the circle's the tangential creep's share (2.8e-13), not
+    round-off: their floor is the settled state's round-off, 4 eps tc/h (8.9e-15), and
+    their tolerances sit within 10x of the errors (they were 478x and 358x under the 1e-10
+    FLOOR)."""
+    from sampling import corner_points
+
+    s = system("rolling_disk_circle")
+    values = corner_points(s)[0]
+    result = compare.run(s, values)
+    p = s.params(values)
+    found = {q.name: q for q in result.quantities}
+    spin, radius = found["spin"], found["path_radius"]
+    assert spin.passed and radius.passed
+    assert 0.9 < spin.error / circle._turning_slip(p) < 1.1
+    assert spin.tolerance < 10 * spin.error
+    assert radius.tolerance < 10 * radius.error
+
+
 def test_disk_circle_refuses_a_pivot() -> None:
     with pytest.raises(InputError, match="pivot"):
         system("rolling_disk_circle").params({"tilt": 1.0, "speed": 0.2})
