@@ -376,10 +376,10 @@ def test_disk_circle_depth_moves_with_the_step_as_its_rk4_term() -> None:
 @pytest.mark.slow
 def test_disk_circle_corner_spin_and_circle_are_their_slip_and_creep() -> None:
     """At the all-minimum corner (1.9e6 steps) the spin's error is the rows' turning slip
-    (1.02 of it, 2.1e-13) and the circle's the tangential creep's share (2.8e-13), not
-    round-off: their floor is the settled state's round-off, 4 eps tc/h (8.9e-15), and
-    their tolerances sit within 10x of the errors (they were 478x and 358x under the 1e-10
-    FLOOR)."""
+    (1.02 of it, 2.1e-13), not round-off: its floor is the settled state's round-off,
+    4 eps tc/h (8.9e-15), and its tolerance sits within 10x of the error (478x under the
+    1e-10 FLOOR before). The circle's error (2.8e-13) carries the positions' round-off
+    walk, 4 eps sqrt(N) = 1.2e-12 (1.04e-12 read at h/2): 26x at h (358x before)."""
     from sampling import corner_points
 
     s = system("rolling_disk_circle")
@@ -391,7 +391,7 @@ def test_disk_circle_corner_spin_and_circle_are_their_slip_and_creep() -> None:
     assert spin.passed and radius.passed
     assert 0.9 < spin.error / circle._turning_slip(p) < 1.1
     assert spin.tolerance < 10 * spin.error
-    assert radius.tolerance < 10 * radius.error
+    assert radius.tolerance < 30 * radius.error
 
 
 def test_disk_circle_refuses_a_pivot() -> None:

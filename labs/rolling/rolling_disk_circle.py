@@ -358,14 +358,17 @@ def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the circle fitted to the run's slowly inward spiral, second order in
     the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
     the tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`),
-    and the state's round-off (:func:`_settled_roundoff`); x SAFETY. At the all-minimum
-    corner the creep's share is 2.4e-13 and the fit's error 2.8e-13 (358x under the fixed
-    1e-10 FLOOR this round-off replaces)."""
+    and the positions' round-off as a random walk over the run's N steps, ULPS_PER_STEP
+    eps sqrt(N): the centre's position integrates its velocity and no row pulls the path
+    back (unlike the spin, :func:`_settled_roundoff`); x SAFETY. At the all-minimum corner
+    (N = 1.9e6) the creep's share is 2.4e-13 and the fit's error 2.8e-13, at h/2
+    (N = 3.8e6) 1.04e-12, where a settled round-off, 4 eps tc/h, held it by 1.26x only; the
+    walk is 1.2e-12 and 1.7e-12 (the fixed 1e-10 FLOOR it replaces was 358x over)."""
     return SAFETY * (
         _circle_drift(p) ** 2
         + CREEP_SHARE * _tangential_creep(p)
         + _stepped_rotation(p, dt)
-        + _settled_roundoff(p, dt)
+        + ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt))
     )
 
 
@@ -452,8 +455,8 @@ class RollingDiskCircle(System):
             _radius_tolerance,
             "the circle fitted to the slow spiral: second order in the drift, "
             "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$ and RK4's "
-            "$(w_3 h)^4/120$ on the spin and the settled state's round-off, "
-            "$4 \\epsilon\\, t_c/h$; x SAFETY",
+            "$(w_3 h)^4/120$ on the spin and the positions' round-off as a random walk, "
+            "$4 \\epsilon \\sqrt{N}$; x SAFETY",
         ),
         Quantity(
             "spin",
