@@ -177,3 +177,27 @@ def test_corners_and_extremes(registry, name):
 def test_more_random_points(registry, name):
     system = registry.get(name)
     check(system, random_points(system, 3, seed=1), frozenset(KNOWN_FAILING))
+
+
+#: an in-range point found failing by a grid over tilt and speed (branch diskfloor and the
+#: lead): a slow, nearly upright steady circle next to the pivoting limit is unstable; the
+#: disk falls within the run. Its run now exits 4 naming the fall (the tilt's range read from
+#: the run) instead of a traceback from the steady circle's closed form at a negative tilt;
+#: a refusal before the run needs the tilted circle's stability criterion (not derived)
+DISK_CIRCLE_FOUND_FAILING = [
+    pytest.param({"tilt": 0.1, "speed": 0.5}, id="tilt-0.1-speed-0.5"),
+    pytest.param({"tilt": 0.05, "speed": 0.35}, id="tilt-0.05-speed-0.35"),
+]
+
+
+@pytest.mark.parametrize("values", DISK_CIRCLE_FOUND_FAILING)
+@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
+def test_a_falling_disk_point_found_failing(registry, values):
+    check(registry.get("rolling_disk_circle"), [values])
+
+
+def test_a_falling_disk_is_named_not_a_traceback(registry):
+    from labs.engine.errors import MeasurementFailed
+
+    with pytest.raises(MeasurementFailed, match="did not keep its steady circle"):
+        compare.run(registry.get("rolling_disk_circle"), {"tilt": 0.1, "speed": 0.5})

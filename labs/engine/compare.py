@@ -576,7 +576,7 @@ def run_result(
         measured = _measure(system, trajectories, pt)
         with tolerance.run_length(pt.asked_duration):
             quantities = _compare(
-                system, pt.p, pt.timestep, measured, system.predict_measured(pt.p, measured)
+                system, pt.p, pt.timestep, measured, _predict_measured(system, pt, measured)
             )
         accuracy = pt.target(system)
     return RunResult(
@@ -591,6 +591,22 @@ def run_result(
         accuracy=accuracy,
         steps=pt.nstep,
     )
+
+
+def _predict_measured(system: System, pt: _Prepared, measured: dict[str, float]) -> dict:
+    """The lab's prediction at the run's measured state, a closed form refusing that state
+    reported (exit 4, naming it) rather than a traceback: the run left the regime the lab's
+    closed forms describe (a disk that fell handed its steady circle a negative tilt)."""
+    try:
+        return system.predict_measured(pt.p, measured)
+    except DynlabError:
+        raise
+    except MEASUREMENT_ERRORS as error:
+        raise MeasurementFailed(
+            f"{system.name}: the closed form cannot be evaluated at the run's measured state "
+            f"({type(error).__name__}: {error}): the simulated motion left the regime the lab "
+            "compares; move the parameters back toward their defaults"
+        ) from None
 
 
 def _measure(

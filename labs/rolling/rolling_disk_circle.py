@@ -418,6 +418,32 @@ def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
     return SAFETY * (terms + DRIFT_SHARE * drift**2) + FLOOR
 
 
+#: how far the tilt may wander from its start, as a share of it, while the disk keeps its
+#: steady circle: on a held circle it drifts by the slow spiral alone (a few 1e-4 of it
+#: over the longest runs); a disk that falls leaves by more than this within the run
+HELD_TILT_SHARE = 0.5
+
+
+def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
+    """Refuse to compare a run whose disk did not keep its steady circle (read from the
+    run's tilt alone): slow, nearly upright circles next to the pivoting limit are
+    unstable (at tilt 0.1 rad, speed 0.5 m/s the tilt ran from 0.1 to -0.40 rad: the disk
+    fell and rolled back up on its other face), and no steady-circle closed form applies
+    to what it then does."""
+    from labs.engine.errors import MeasurementFailed
+
+    wander = float(np.max(np.abs(tilt - p.tilt)))
+    if wander <= HELD_TILT_SHARE * p.tilt:
+        return
+    low, high = float(np.min(tilt)), float(np.max(tilt))
+    raise MeasurementFailed(
+        f"rolling_disk_circle: the disk did not keep its steady circle: its tilt ran from "
+        f"{p.tilt:g} rad over [{low:.3g}, {high:.3g}] rad within the run (it fell): the "
+        f"steady circle at speed = {p.speed:g} m/s and tilt = {p.tilt:g} rad is unstable; "
+        "a faster disk holds it (raise the speed)"
+    )
+
+
 @register
 class RollingDiskCircle(System):
     overlays = (
@@ -600,6 +626,7 @@ class RollingDiskCircle(System):
         omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
+        _check_held(tilt, p)
         # a least-squares slope of the heading is a mean of its rate with parabolic weights
         centred = traj.time - 0.5 * (traj.time[0] + traj.time[-1])
         slope_weights = centred[-1] ** 2 - centred**2 + (traj.time[1] - traj.time[0]) ** 2
