@@ -197,9 +197,11 @@ Task = tuple[int, int]
 
 @dataclass
 class _Rung:
-    """A rung as the parent needs it to put a study together: its step alone."""
+    """A rung as the parent needs it to put a study together: its step and parameters
+    (:func:`labs.engine.compare.rung_tolerances` reads the tolerance at each rung)."""
 
     timestep: float
+    p: Any
 
 
 @dataclass
@@ -213,10 +215,12 @@ class _Summary:
     timesteps: list[float]
     shared: int | None
     costs: dict[Task, float]
+    #: each rung's parameters (a study over a parameter changes them rung by rung)
+    points: list[Any]
 
     def ladder(self, system: System) -> compare.Ladder:
         quantity = system.quantity(self.study.quantity)
-        rungs: list[Any] = [_Rung(dt) for dt in self.timesteps]
+        rungs: list[Any] = [_Rung(dt, p) for dt, p in zip(self.timesteps, self.points, strict=True)]
         return compare.Ladder(system, quantity, rungs, self.scales, self.study)
 
 
@@ -245,6 +249,7 @@ def _summary(index: int, plan: _Plan) -> _Summary:
         [rung.timestep for rung in ladder.rungs],
         plan.shared,
         {task: _cost(_PLANS, task) for task in _tasks_of(index, plan)},  # type: ignore[arg-type]
+        [rung.p for rung in ladder.rungs],
     )
 
 
