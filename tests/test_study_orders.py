@@ -93,11 +93,14 @@ def test_free_vibration_ladder_moves_into_rk4s_asymptotic_range(registry):
 
 
 def test_no_ladder_moves_at_the_defaults(registry):
-    """The rule moves no lab's ladder at its defaults (validate's studies unchanged)."""
+    """The rule moves no lab's ladder at its defaults (validate's studies unchanged): the
+    study each lab runs there (its ``convergence_at``, the rule by default; the spinning
+    rod keeps its declared ladder, its error model being of mixed order) is the declared
+    one."""
     moved = []
     for system in registry:
         p = system.params(None)
-        if asymptotic.asymptotic_study(system, p, system.convergence) != system.convergence:
+        if system.convergence_at(p) != system.convergence:
             moved.append(system.name)
     assert not moved, moved
 

@@ -368,6 +368,16 @@ class MassesOnSpinningRod(System):
     #: the default step's target: RK4's frequency error at the fastest rate
     accuracy = DEFAULT_ACCURACY
 
+    def convergence_at(self, p: RodParams) -> Convergence:
+        """The declared ladder, not moved by the error model's slope: the model is of mixed
+        order (H's bounded h^4 part and the h^5 drift left at each innermost pass), so its
+        slope over the rungs sits between 4 and 5 wherever the drift counts, and the
+        engine's rule would halve the ladder until the estimate fell under the floor and
+        refuse the study. The fastest spin, an extreme of the swing, errs as h^5 (orders
+        4.9-5.4 at every spin tried): it passes by the rule for an order above the expected
+        with every rung within its tolerance (tests/test_study_orders.py)."""
+        return self.convergence
+
     def timestep(self, p: RodParams) -> float:
         # the lab's own estimate (_estimate: RK4's frequency error at its rate
         # sqrt(k/m + w_max^2) and the passes' drift) meets the target; the frequency
