@@ -677,7 +677,10 @@ class PendulousCompass:
                 axis=1,
             )
             start = [c[0, 0] + a[0].sum() - rest[0] - azimuth_amplitude, (b[0] * k).sum()]
-            return np.concatenate([components.ravel() / self.mgl, start])
+            # in units of phi0: least_squares' gtol is absolute, and a residual of size
+            # phi0 met it at the linear guess (phi0 = 1e-4, 1.25e-4 rad at a seeded point:
+            # the shift 0 returned for 6.2e-10, 9.7e-10 relative, the lab's period off by it)
+            return np.concatenate([components.ravel() / self.mgl, start]) / azimuth_amplitude
 
         guess = np.zeros((2, 2 * harmonics + 1))
         guess[:, 0] = rest
