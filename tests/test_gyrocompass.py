@@ -285,8 +285,9 @@ def test_pendulous_accelerations_match_the_reduced_equations(lat, phi, theta):
 
 
 def test_gravity_turned_with_the_earth_points_down_the_station_axis():
-    """Model gravity plus the centrifugal field at the station is -g along the station's up."""
-    sys_ = system("pendulous_gyrocompass")
+    """Model gravity plus the centrifugal field at the station is -g along the station's up
+    (the station R out: tests' _Far model, the horizontal gyro's)."""
+    sys_ = _Far()
     for lat in (LAT45, math.radians(80), math.radians(-60)):
         p = sys_.params({"latitude": lat})
         model = build_model(sys_, p)
@@ -299,6 +300,26 @@ def test_gravity_turned_with_the_earth_points_down_the_station_axis():
         apparent = model.opt.gravity + centrifugal
         up = station.xmat.reshape(3, 3)[:, 2]
         assert apparent == pytest.approx(-p.g * up, abs=1e-12 * p.g)
+
+
+def test_the_local_vertical_on_the_axis_points_down_the_station_axis():
+    """The pivot on the Earth's axis: model gravity plus the case's local-vertical force per
+    unit mass (its site actuator's gear, in the station's frame as MuJoCo turns it) is -g
+    along the station's up, at every latitude sign, with the Earth turned."""
+    sys_ = system("pendulous_gyrocompass")
+    for lat in (LAT45, math.radians(80), math.radians(-60)):
+        p = sys_.params({"latitude": lat})
+        model = build_model(sys_, p)
+        data = mujoco.MjData(model)
+        data.joint("earth_spin").qpos = 0.7
+        data.joint("earth_spin").qvel = lab._earth_rate(p)
+        mujoco.mj_forward(model, data)
+        station = data.body("station")
+        assert np.abs(station.xpos).max() == 0.0
+        frame = station.xmat.reshape(3, 3)
+        force = frame @ model.actuator("local_vertical").gear[:3] * data.actuator_force[0]
+        apparent = model.opt.gravity + force / p.case_mass
+        assert apparent == pytest.approx(-p.g * frame[:, 2], abs=1e-12 * p.g)
 
 
 # ---- trajectories: simulation against prediction ------------------------------------------
@@ -658,15 +679,15 @@ def test_the_swing_moves_the_nutation_it_excites_by_the_cross_coefficient():
 # ---- the positions' round-off: the Earth's axis through the pivot ------------------------
 
 
-class _OnAxis(PendulousGyrocompass):
-    """The pendulous compass with the Earth's axis through its pivot and the local
-    vertical's horizontal part applied as a force in the station's frame
-    (labs/gyrocompass/common.py: _place_on_axis, _local_vertical_force)."""
+class _Far(PendulousGyrocompass):
+    """The pendulous compass as it was built before its pivot was put on the Earth's axis
+    (labs/gyrocompass/common.py: _place_on_axis, _local_vertical_force): the station
+    R = g cos(lambda)/Omega^2 from the axis, the local vertical from the centrifugal field
+    there."""
 
     def edit(self, spec, p):
-        lab._place_on_axis(spec, p.latitude, p.g)
+        lab._place_station(spec, p.latitude, lab._earth_rate(p), p.g)
         lab._edit_compass(spec, p)
-        lab._local_vertical_force(spec, p)
 
 
 @pytest.mark.parametrize("lat, phi, theta", [(LAT45, 0.3, 0.2), (math.radians(-35), 1.2, -0.3)])
@@ -676,10 +697,10 @@ def test_the_earth_axis_through_the_pivot_gives_the_same_accelerations(lat, phi,
     Coriolis terms in), both models' accelerations agree to the far model's round-off,
     eps R/l of its lever arms, a few roundings deep: 10 eps R/l of the largest (measured
     0.9 and 3.8 eps R/l at R = 173 m and 201 m, l = 0.1 m)."""
-    far = system("pendulous_gyrocompass")
+    far = _Far()
     values = {"latitude": lat}
     accelerations = []
-    for sys_ in (far, _OnAxis()):
+    for sys_ in (far, system("pendulous_gyrocompass")):
         p = sys_.params(values)
         model = build_model(sys_, p)
         data = mujoco.MjData(model)
@@ -696,21 +717,23 @@ def test_the_earth_axis_through_the_pivot_gives_the_same_accelerations(lat, phi,
     assert np.abs(near - far_).max() <= roundoff * np.abs(far_).max()
 
 
-def test_the_undamped_point_found_failing_is_the_positions_round_off():
-    """tests/test_ranges.py's strict xfail (seed 20, index 1, phi0 = 4e-4 rad): the slow
-    period's error is the positions' round-off eps R/(l phi0) (R = 36 m from the Earth's
+def test_the_undamped_point_found_failing_was_the_positions_round_off():
+    """tests/test_ranges.py's point (seed 20, index 1, phi0 = 4e-4 rad), a strict xfail
+    with the station R out: the slow period's error there is the positions' round-off
+    eps R/(l phi0) (R = 36 m from the Earth's
     axis, l = 0.0103 m: 1.9e-9), measured 1.74 of it at the default step (0.3 to 3.1 over
     phi0 1e-4 to 1e-3 and steps 2h to h/4); with the Earth's axis through the pivot the
     same run's error is 8.9e-13 (0.3e-12 to 4.4e-12 over those), under 1/100 of it."""
-    far = system("pendulous_gyrocompass")
+    far = _Far()
     values = {**random_points(far, 4, seed=20)[1], "tilt_damping": 0.0, "amplitude": 4e-4}
-    bound = lab._position_roundoff(far.params(values))
+    p = far.params(values)
+    bound = lab._position_roundoff(p) * lab._station_radius(p) / lab._positions_radius(p)
 
     def error(result):
         return next(q.error for q in result.quantities if q.name == "period")
 
     assert error(compare.run(far, values)) > 0.3 * bound
-    assert error(compare.run(_OnAxis(), values)) < bound / 100
+    assert error(compare.run(system("pendulous_gyrocompass"), values)) < bound / 100
 
 
 def test_the_first_nutation_rate_reads_the_first_crossings_only():

@@ -73,20 +73,24 @@ UNDAMPED_COMPASS_POINTS = [
     pytest.param(22, 3, id="22-3"),
 ]
 
+#: in-range points of the undamped compass at another amplitude: (seed, index, amplitude).
+#: (20, 1) at 4e-4 rad, the slow period 3.4e-9 against 1.95e-9 with the station R = 36 m
+#: from the Earth's axis: the positions' round-off eps R/(l phi0), 0.3 to 3.1 of it at
+#: random with the step; with the pivot on the Earth's axis (labs/gyrocompass/common.py
+#: _place_on_axis) 9.2e-13 against 5 eps/phi0. (0, 1) at 1e-4: the orbit's shift returned
+#: as 0 (least_squares' absolute gtol met at the linear guess; analytic/gyrocompass.py
+#: slow_orbit now solves in units of phi0), the period 6.2e-10 off, 2.7e-12 now. (2, 3) at
+#: 1e-4: the fitted centres 3 to 5 eps rad, against 5 eps (labs/gyrocompass/common.py
+#: _fit_noise).
+UNDAMPED_COMPASS_AMPLITUDE_POINTS = [
+    pytest.param(20, 1, 4e-4, id="20-1-amplitude-4e-4"),
+    pytest.param(0, 1, 1e-4, id="0-1-amplitude-1e-4"),
+    pytest.param(2, 3, 1e-4, id="2-3-amplitude-1e-4"),
+]
+
 
 #: in-range points of the undamped pendulous compass found failing on this tree, strict
 #: xfails (each must pass when fixed): (seed, index, amplitude).
-#: (20, 1) at 4e-4 rad (it passes at its own 2e-4 and at 1e-4): the slow period 3.4e-9 off
-#: against 1.95e-9 at the default step. Cause found: the positions' round-off, eps R/(l phi0)
-#: (R = 36 m from the Earth's axis, l = 0.0103 m: 1.9e-9), whose "worst case" it is not:
-#: 0.3 to 3.1 of it over phi0 = 1e-4, 4e-4, 1e-3 rad at steps 2h, h, h/2, h/4, in sign and
-#: size at random with the step (the "doubling at h/2" was one draw of it: 4.2e-9, -8.4e-9
-#: at 1e-4; h/4 -2.7e-9). With the Earth's axis through the pivot, the same dynamics
-#: (labs/gyrocompass/common.py _place_on_axis), 0.3e-12 to 4.4e-12
-#: (tests/test_gyrocompass.py). Not yet the labs' model: with its round-off floors
-#: (eps R) gone the terms left did not cover four seeded points (among them 22-3 above,
-#: settled_azimuth 1.67e-13 against 9.71e-14; seed 0, index 1 at 1e-4, period 6.2e-10
-#: against 1.2e-11, the same at h/2, 2.44e-7 with the station R = 40 km out).
 #: (3, 3) at 0.1 rad, the range's maximum (found by a wider search, every index of seeds
 #: 0-5 at amplitudes 1e-4, 3e-3 and 0.1: 12 runs, the other 11 pass, 60 refused; seed 6's
 #: 2.9 M-step point unfinished): the period 2.87e-9 against 1.08e-10 and
@@ -95,7 +99,6 @@ UNDAMPED_COMPASS_POINTS = [
 #: term the tolerance leaves out (the start is on the orbit, alpha/phi0 = -1.1e-12), not
 #: found (gimbal_inertia 7.1 kg m^2 against a case of 7e-4).
 UNDAMPED_COMPASS_FOUND_FAILING = [
-    pytest.param(20, 1, 4e-4, id="20-1-amplitude-4e-4"),
     pytest.param(3, 3, 0.1, id="3-3-amplitude-0.1"),
 ]
 
@@ -150,6 +153,17 @@ def test_a_point_found_failing(registry, name, seed, index, quantity):
 def test_an_undamped_compass_point(registry, seed, index):
     system = registry.get("pendulous_gyrocompass")
     values = {**random_points(system, 4, seed=seed)[index], "tilt_damping": 0.0}
+    check(system, [values])
+
+
+@pytest.mark.parametrize(("seed", "index", "amplitude"), UNDAMPED_COMPASS_AMPLITUDE_POINTS)
+def test_an_undamped_compass_point_at_an_amplitude(registry, seed, index, amplitude):
+    system = registry.get("pendulous_gyrocompass")
+    values = {
+        **random_points(system, 4, seed=seed)[index],
+        "tilt_damping": 0.0,
+        "amplitude": amplitude,
+    }
     check(system, [values])
 
 

@@ -95,26 +95,28 @@ def _place_station_only(
     return radius
 
 
+def _station_radius(p: Any) -> float:
+    """R = g cos(lambda)/Omega^2 (m): where a station must sit from the Earth's axis for the
+    centrifugal field there to be the horizontal part of the local vertical."""
+    return p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+
+
 def _place_on_axis(spec: mujoco.MjSpec, latitude: float, g: float) -> None:
     """The station at the Earth's centre, on its axis, axes east-north-up; gravity
     (0, 0, -g sin(lambda)), the local vertical's part along the axis. Its horizontal part,
     g cos(lambda) away from the axis, which :func:`_place_station_only` gets from a station
-    R = g cos(lambda)/Omega^2 out, is then a force in the station's frame
-    (:func:`_local_vertical_force`). Not yet the labs' model (see below).
+    R = g cos(lambda)/Omega^2 out, is a force in the station's frame
+    (:func:`_local_vertical_force`).
 
     The same dynamics: in a frame turning uniformly at Omega about an axis through A the
     centrifugal force on a mass at the station plus d is m Omega^2 (R + d_perp), the
     uniform m Omega^2 R (fixed in the Earth's frame) plus the field of a turning about an
     axis through the station; the Coriolis force does not depend on A. But MuJoCo's
-    positions sit within l of the origin, not R out, and their round-off eps R against
-    the pendulum's l phi0 is the slow period's error where it dominates (tests/
-    test_ranges.py's undamped point found failing, R = 36 m, l = 0.0103 m: 0.6e-9 to
-    2.2e-8 at phi0 = 1e-3 to 1e-4 rad, steps 2h to h/4, 0.3 to 3.1 times eps R/(l phi0),
-    its sign and size at random with the step; on the axis 0.3e-12 to 4.4e-12; at seed
-    0, index 1, phi0 = 1e-4, R = 40 km: 2.44e-7 there, 6.2e-10 on the axis). The labs
-    keep the station R out until their round-off floors, which the eps R terms now
-    cover, are derived for this model: at four seeded points an error under them is
-    over the terms left (tests/test_ranges.py)."""
+    positions then sit near the origin, not R out: their round-off eps R (R = 36 m to
+    1.2e5 m in the ranges) against the pendulum's l phi0 was the slow period's error
+    (at R = 36 m, l = 0.0103 m: 0.6e-9 to 2.2e-8 at phi0 = 1e-3 to 1e-4 rad, steps 2h to
+    h/4, 0.3 to 3 times eps R/(l phi0), in sign and size at random with the step; on the
+    axis 0.8e-12 to 4.4e-12)."""
     c, s = math.cos(latitude), math.sin(latitude)
     spec.option.gravity = [0.0, 0.0, -g * s]
     station = spec.body("station")
@@ -127,14 +129,13 @@ def _place_on_axis(spec: mujoco.MjSpec, latitude: float, g: float) -> None:
 
 
 def _local_vertical_force(spec: mujoco.MjSpec, p: Any) -> None:
-    """The horizontal part of the local vertical on the case of :func:`_place_on_axis`'s
-    model, m g cos(lambda) away from the Earth's axis: a constant force at the case's
-    centre of mass in the station's frame (a site actuator with the station as its
-    reference site, its gear the force, a constant bias: evaluated at every RK4 stage),
-    (0, m g c s, -m g c^2) in the station's east-north-up axes, so that with the model's
-    gravity -g s along the axis, (0, -g s c, -g s^2) there, the case weighs m g down. The
-    gimbal's and the rotor's centres of mass sit on the pivot, on every hinge's axis: a
-    force there moves nothing."""
+    """The horizontal part of the local vertical on the case, m g cos(lambda) away from the
+    Earth's axis: a constant force at its centre of mass in the station's frame (a site
+    actuator with the station as its reference site, its gear the force, a constant bias,
+    evaluated at every RK4 stage), (0, m g c s, -m g c^2) in the station's east-north-up
+    axes, so that with the model's gravity -g s along the axis, (0, -g s c, -g s^2) there,
+    the case weighs -m g along up. The gimbal's and the rotor's centres of mass sit on the
+    pivot, on every hinge's axis: a force there moves nothing."""
     import mujoco
 
     c, s = math.cos(p.latitude), math.sin(p.latitude)
@@ -148,6 +149,13 @@ def _local_vertical_force(spec: mujoco.MjSpec, p: Any) -> None:
     actuator.biastype = mujoco.mjtBias.mjBIAS_AFFINE
     actuator.biasprm[:3] = [1.0, 0.0, 0.0]
     actuator.gear = [0.0, force * s, -force * c, 0.0, 0.0, 0.0]
+
+
+def _positions_radius(p: Any) -> float:
+    """The largest distance (m) of the pendulous labs' masses from the model's origin, the
+    pivot on the Earth's axis (:func:`_place_on_axis`): the case's centre of mass, l down.
+    MuJoCo's positions carry eps of it in round-off."""
+    return p.pendulous_moment / p.case_mass
 
 
 def _check_common(p: Any) -> None:
@@ -245,7 +253,8 @@ MAX_REST_TILT = math.radians(30.0)
 
 #: tilt amplitude (rad) of the second case, started on the fast (nutation) mode alone.
 #: Against the positions' round-off eps R/l (R the station's distance from the Earth's
-#: axis, l the pendulum's depth; 5e-9 to 8e-9 rad at seeded points with R = 2e4 to 1.2e5 m),
+#: axis when the labs put it R out, l the pendulum's depth; 5e-9 to 8e-9 rad at seeded
+#: points with R = 2e4 to 1.2e5 m; eps with the pivot on the axis, as now),
 #: which the fit reads as a phase error (:func:`_nutation_noise`): at 2e-6 rad it cost the
 #: period 5e-6 to 9e-6 there (over its 5e-6 tolerance); at 2e-5 rad at most 4e-8. Its own
 #: nonlinear shift, kappa_n A^2, is then below 3e-10 (kappa_n measured 0.05 to 0.70 per
@@ -567,16 +576,12 @@ def _settled_shift(p: PendulousParams) -> tuple[float, float]:
 
 
 def _position_roundoff(p: PendulousParams) -> float:
-    """Relative: MuJoCo's positions carry eps R of roundoff at the station's distance R from
-    the Earth's axis (8e5 m for the slowest scaled model), against a swing that moves the
-    pendulum by l phi0. Measured: 4e-7 at R = 8e5 m, l phi0 = 1.2e-4 m (bound 7e-7).
-    Not a bound on the slow period: at tests/test_ranges.py's undamped point found failing
-    (R = 36 m) its error read 0.3 to 3.1 times this over phi0 = 1e-4, 4e-4, 1e-3 rad and
-    steps 2h, h, h/2, h/4 (its sign and size at random with the step; 1/phi0 in the
-    mean), and the same run with the Earth's axis through the pivot
-    (:func:`_place_on_axis`) read 0.3e-12 to 4.4e-12: the positions' round-off, summed
-    over the run's steps, not yet derived as such."""
-    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    """Relative: MuJoCo's positions carry eps R of roundoff at their distance R from the
+    model's origin (:func:`_positions_radius`, l: the pivot is on the Earth's axis), against
+    a swing that moves the pendulum by l phi0: eps/phi0. With the station R = g cos(lambda)/
+    Omega^2 out (the scaled models) it was eps R/(l phi0), measured 4e-7 at R = 8e5 m,
+    l phi0 = 1.2e-4 m (bound 7e-7)."""
+    radius = _positions_radius(p)
     depth = p.pendulous_moment / p.case_mass
     return float(np.finfo(float).eps) * radius / (depth * p.amplitude)
 
@@ -592,8 +597,10 @@ def _spin_roundoff_magnitude(p: PendulousParams, dt: float) -> float:
     the spin axis of sizes w3 and C w3 whose exact value has no axial part: its terms of
     size C w3^2 cancel, leaving eps C w3^2 of round-off along the axis, which moves H by
     eps w3 h a step. Measured at spin 667 rad/s (w3 h = 24.7, 12.3, 6.2 rad at h, h/2,
-    h/4): 19, 2.8 and 1.1 ulps a step."""
-    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    h/4): 19, 2.8 and 1.1 ulps a step. R is the positions' distance from the model's
+    origin (:func:`_positions_radius`: l, the pivot on the Earth's axis), so the first ratio
+    is C Omega/H, under 1."""
+    radius = _positions_radius(p)
     depth = p.pendulous_moment / p.case_mass
     ratio = (
         radius * p.rotor_axial_inertia * _earth_rate(p) / (depth * p.rotor_axial_inertia * p.spin)
@@ -606,7 +613,9 @@ def _spin_roundoff_magnitude(p: PendulousParams, dt: float) -> float:
 PIVOT_MASSES = 2.0
 
 
-def _swing_roundoff_walk(p: PendulousParams, steps: int) -> float:
+def _swing_roundoff_walk(
+    p: PendulousParams, steps: int, radius: float | None = None, weight: float | None = None
+) -> float:
     """The scale of the slow swing's period error from round-off (relative): a random walk.
 
     The compass's bodies sit R = g cos(lambda)/Omega^2 from its Earth's axis (172 m at
@@ -632,12 +641,23 @@ def _swing_roundoff_walk(p: PendulousParams, steps: int) -> float:
     On the pendulous compass (R = 41 m to 14.5 km), at 12 points where the walk
     dominates (amplitudes 1e-4 to 3e-3 rad, Earth-rate scales 300 and 700, spin 30,
     m l = 0.03, case mass 10 kg, g = 30, 5 periods) at h and h/2: 0.00 to 0.41, median
-    0.07."""
-    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
-    weight = (p.case_mass + PIVOT_MASSES) * p.g
+    0.07. ``radius`` and ``weight`` (default R and (m + PIVOT_MASSES) g, a station R out):
+    the pendulous labs' positions sit within l of the origin, on the Earth's axis
+    (:func:`_positions_radius`), where the pivot's masses are on every hinge's axis and
+    only the case's m g has a lever."""
+    radius = _station_radius(p) if radius is None else radius
+    weight = (p.case_mass + PIVOT_MASSES) * p.g if weight is None else weight
     rate = 2 * math.pi / (_compass(p).slow_period() * _slow_amplitude_shift(p))
     spin_momentum = p.rotor_axial_inertia * p.spin
     return EPS * radius * weight / (spin_momentum * rate * p.amplitude * math.sqrt(steps))
+
+
+def _pendulous_walk(p: PendulousParams, dt: float) -> float:
+    """:func:`_swing_roundoff_walk` of the pendulous labs' model, over the run's steps: its
+    positions within l of the origin (:func:`_positions_radius`), the case's weight m g."""
+    return _swing_roundoff_walk(
+        p, default_steps(p, dt), radius=_positions_radius(p), weight=p.case_mass * p.g
+    )
 
 
 def _rotor_couple_roundoff(p: PendulousParams) -> float:
@@ -667,13 +687,16 @@ def _rotor_couple_roundoff(p: PendulousParams) -> float:
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     """RK4's phase error at the slow frequency (x SAFETY), plus :func:`_amplitude_term`
     (the start off the periodic orbit and the fit's modelled leakage), and the two
-    worst-case round-off terms: the positions' eps R/(l phi0) (:func:`_position_roundoff`)
-    and the rotor's couple (:func:`_rotor_couple_roundoff`, x SAFETY); damped, plus FLOOR, what the
-    fit of a decaying swing resolves.
+    round-off terms, x SAFETY: the positions' eps R/(l phi0) (:func:`_position_roundoff`;
+    R = l, the pivot on the Earth's axis: eps/phi0) and the rotor's couple
+    (:func:`_rotor_couple_roundoff`); damped, plus FLOOR, what the fit of a decaying swing
+    resolves. The positions' term is an estimate, not a bound: with the station R out the
+    error read 0.3 to 3.1 of it at random with the step; on the axis 1.65 of it at seed 20,
+    index 1, phi0 = 4e-4 rad (9.2e-13).
 
-    Undamped, without FLOOR: the error is round-off at the defaults (1.3e-13, changing with
-    the step: 4.2e-13 at h/2), where the positions' bound (3.8e-11) and the fit's modelled
-    leakage x SAFETY (1e-11) make the tolerance (about 5.8e-11, 450x: a worst-case bound).
+    Undamped, without FLOOR, the station R out: the error was round-off at the defaults
+    (1.3e-13, changing with the step: 4.2e-13 at h/2), where the positions' bound (3.8e-11)
+    and the fit's modelled leakage x SAFETY (1e-11) made the tolerance (about 5.8e-11).
     Near the poles the rotor's couple is the error (latitude 1.48 rad, phi0 = 1e-3: -5.3e-11
     against 5 x 7.5e-11); with FLOOR and the positions' bound alone it failed at w3 = 240 rad/s
     there (-2.14e-10 against 1.49e-10). Replacing the positions' bound by their round-off
@@ -684,7 +707,7 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     return (
         SAFETY * rk4_phase_error(abs(slow), dt)
         + _amplitude_term(p, dt)
-        + _position_roundoff(p)
+        + SAFETY * _position_roundoff(p)
         + SAFETY * _rotor_couple_roundoff(p)
         + (FLOOR if p.tilt_damping > 0 else 0.0)
     )
@@ -724,14 +747,15 @@ def _nutation_span(p: PendulousParams, dt: float) -> float:
 
 
 def _nutation_noise(p: PendulousParams, dt: float) -> float:
-    """Relative: the positions' round-off eps R/l (:func:`_position_roundoff`'s, R the
-    station's distance from the Earth's axis) against the nutation's amplitude A, read by
-    the fit as a phase error of that size over its span T: (eps R/(l A))/(w_n T).
-    Measured (A = 2e-6 rad, where it dominates, seeded points at R = 2e4 and 1.2e5 m) at
+    """Relative: the positions' round-off eps R/l (:func:`_position_roundoff`'s, R their
+    distance from the model's origin: l, the pivot on the Earth's axis) against the
+    nutation's amplitude A, read by the fit as a phase error of that size over its span
+    T: (eps R/(l A))/(w_n T). Measured with the station R out (A = 2e-6 rad, where it
+    dominated, seeded points at R = 2e4 and 1.2e5 m) at
     0.16 to 0.93 of this over the whole run (100 and 220 nutation periods), 0.2 to 0.4
     over 20 periods; at A = 2e-5 rad 0.05 and below."""
     _, fast = _pendulous_modes(p)
-    radius = p.g * math.cos(p.latitude) / _earth_rate(p) ** 2
+    radius = _positions_radius(p)
     depth = p.pendulous_moment / p.case_mass
     ratio = EPS * radius / (depth * NUTATION_AMPLITUDE)
     return ratio / (fast.imag * _nutation_span(p, dt))
@@ -1164,7 +1188,7 @@ class _PendulousBase(System):
         "rotor_rate",
         "key",
     )
-    #: the view holds the station fixed (2.8 km from the Earth's axis at the defaults)
+    #: the view holds the station fixed (on the Earth's axis, it turns with the Earth)
     view_frame = "station"
 
     def check(self, p: PendulousParams) -> None:
@@ -1205,8 +1229,9 @@ class _PendulousBase(System):
         _pendulous_modes(p)
 
     def edit(self, spec: mujoco.MjSpec, p: PendulousParams) -> None:
-        _place_station(spec, p.latitude, _earth_rate(p), p.g)
+        _place_on_axis(spec, p.latitude, p.g)
         _edit_compass(spec, p)
+        _local_vertical_force(spec, p)
 
     #: the nutation period's estimated error the default step is chosen for (relative)
     accuracy = DEFAULT_ACCURACY
@@ -1299,8 +1324,11 @@ def _fit_noise(p: PendulousParams) -> float:
     follows the slow motion, correlated from sample to sample. Measured (undamped swing at
     1e-3 to 1e-4 rad, where it dominates) at 1/300 (the defaults) to 1/7 (g = 30,
     case_inertia = 0.05, whose azimuth reads 1.6e-13 rad whatever the amplitude, and
-    changes erratically with the Earth's inertia: roundoff) of this bound."""
-    return _position_roundoff(p)
+    changes erratically with the Earth's inertia: roundoff) of this bound, with the station
+    R out. With the pivot on the Earth's axis (R = l, eps/phi0) it is an estimate, not a
+    bound: the fitted centres read 3.0 to 5.1 eps rad (seed 2, index 3, phi0 = 1e-4, at h
+    and h/2; the tilt's at its rest 0.436 rad), against eps of this; x SAFETY."""
+    return SAFETY * _position_roundoff(p)
 
 
 def _fourth_order(p: PendulousParams) -> float:
@@ -1345,7 +1373,7 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
         + magnitude * _pendulous_tolerance_slow(p, dt)
         + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * _fit_noise(p)
-        + SAFETY * magnitude * _swing_roundoff_walk(p, default_steps(p, dt))
+        + SAFETY * magnitude * _pendulous_walk(p, dt)
     )
 
 
@@ -1364,24 +1392,31 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     )
 
 
-#: MuJoCo's rest sits off the reduced equations' by RESTING_ULPS eps m g l/(H Omega) in
-#: azimuth (:func:`_rest_roundoff`): the constant measured where that offset dominates
+#: MuJoCo's rest sits off the reduced equations' by RESTING_ULPS eps m g l/(H Omega cos
+#: lambda) in azimuth (:func:`_rest_roundoff`): the constant measured where that offset
+#: dominates
 RESTING_ULPS = 8.0
 
 
 def _rest_roundoff(p: PendulousParams) -> float:
     """Absolute (rad): how far MuJoCo's rest lies off the meridian the reduced equations
-    give, RESTING_ULPS eps m g l/(H Omega): a couple of a few ulps of the pendulum's m g l,
-    against the gyro's H Omega that holds the axis on the meridian. MuJoCo's alone: an
-    exact solve of the reduced equations (solve_ivp, rtol 1e-13) fitted as the run is
-    reads 5e-18 to 6e-16 rad where MuJoCo's run reads 1e-14 to 6e-14 (latitude 84.8 deg at
-    phi0 = 0.01 and 0.001 rad, earth_rate_scale 700). The offset over eps m g l/(H Omega)
-    measured 1.1 to 12.5 over nine points (latitudes 45 to 85 deg, Earth-rate scales 700
-    and 2750, m l 0.1 to 1 kg m, spin 1 to 200 rad/s), median 7; the same with the
-    Earth's inertia at 1e20 kg m^2 (1.2e-14 against 1.0e-14 rad at 84.8 deg): not the
-    Earth's recoil. Not derived further."""
+    give, RESTING_ULPS eps m g l/(H Omega cos(lambda)): a couple of a few ulps of the
+    pendulum's m g l, against the directive couple H Omega cos(lambda) phi that holds the
+    axis on the meridian (the horizontal Earth rate's). It was eps m g l/(H Omega), which
+    at seed 22, index 3 (latitude -69.6 deg, m g l/(H Omega) = 10.7, the pivot on the
+    Earth's axis) the centre's 1.67e-13 and 9.8e-14 rad at h and h/2 exceeded (5 x 1.9e-14);
+    they are 3.1 and 1.8 of RESTING_ULPS eps m g l/(H Omega cos(lambda)).
+    MuJoCo's alone: an exact solve of the reduced equations (solve_ivp, rtol 1e-13)
+    fitted as the run is reads 5e-18 to 6e-16 rad where MuJoCo's run (the station R out)
+    read 1e-14 to 6e-14 (latitude 84.8 deg at phi0 = 0.01 and 0.001 rad, earth_rate_scale
+    700). The offset over eps m g l/(H Omega), the station R out, measured 1.1 to 12.5
+    over nine points (latitudes 45 to 85 deg, Earth-rate scales 700 and 2750, m l 0.1 to
+    1 kg m, spin 1 to 200 rad/s), median 7; the same with the Earth's inertia at 1e20
+    kg m^2 (1.2e-14 against 1.0e-14 rad at 84.8 deg): not the Earth's recoil. Not derived
+    further."""
     spin_momentum = p.rotor_axial_inertia * p.spin
-    return RESTING_ULPS * EPS * p.pendulous_moment * p.g / (spin_momentum * _earth_rate(p))
+    directive = spin_momentum * _earth_rate(p) * math.cos(p.latitude)
+    return RESTING_ULPS * EPS * p.pendulous_moment * p.g / directive
 
 
 def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
@@ -1403,7 +1438,7 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
     rest = SAFETY * _rest_roundoff(p) if component == 0 else 0.0
-    walk = SAFETY * p.amplitude * shape * _swing_roundoff_walk(p, default_steps(p, dt))
+    walk = SAFETY * p.amplitude * shape * _pendulous_walk(p, dt)
     return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest + walk
 
 
