@@ -1419,6 +1419,20 @@ def _rest_roundoff(p: PendulousParams) -> float:
     return RESTING_ULPS * EPS * p.pendulous_moment * p.g / directive
 
 
+def _tilt_rest_roundoff(p: PendulousParams) -> float:
+    """Absolute (rad): a bound on how far MuJoCo's rest tilt lies off the reduced
+    equations', eps C w3^2/(m g l): the rotor's couple w x (I w) leaves eps C w3^2 of
+    round-off on the case (:func:`_rotor_couple_roundoff`), which held steady along the
+    tilt's axis moves the rest by that over the pendulum's stiffness m g l. Measured with
+    the pivot on the Earth's axis, a fixed offset (the same at phi0 = 1e-4, 3e-4, 1e-3 rad
+    and at h/2, 2h): at the defaults, H = 0.6 kg m^2/s held, w3 = 30, 60, 120, 240 rad/s:
+    0.14, 0.22, 0.22, 0.22 of this (5.7e-16 to 7.1e-15 rad, over the fit's 5 eps floor at
+    60 rad/s and above); 0.017 at latitude 11.5 deg, 2e-4 at seed 2, index 3. Not
+    derived further (its share of the couple's round-off that stays steady)."""
+    spin_momentum = p.rotor_axial_inertia * p.spin
+    return EPS * spin_momentum * p.spin / (p.pendulous_moment * p.g)
+
+
 def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     """Absolute (rad), the centre of the swing's fit (0 azimuth, 1 tilt): the rest is a
     fixed point of the ODE and of every RK4 step, so what is left is the fit's bias from
@@ -1437,7 +1451,7 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     _, vectors = _modes(p)
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
-    rest = SAFETY * _rest_roundoff(p) if component == 0 else 0.0
+    rest = SAFETY * _rest_roundoff(p) if component == 0 else _tilt_rest_roundoff(p)
     walk = SAFETY * p.amplitude * shape * _pendulous_walk(p, dt)
     return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest + walk
 
@@ -1448,11 +1462,12 @@ def _settled_tolerance(p: PendulousParams, dt: float) -> float:
 
 def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (rad). Undamped: the prediction carries the swing's second-order mean shift;
-    what is left is the series' next term, :func:`_fourth_order`, x SAFETY, and the fit's
-    roundoff floor over the swing. Damped: :func:`_settled_tolerance`."""
+    what is left is the series' next term, :func:`_fourth_order`, x SAFETY, the fit's
+    roundoff floor over the swing and the rest's offset by the rotor's couple
+    (:func:`_tilt_rest_roundoff`, a bound). Damped: :func:`_centre_tolerance`."""
     if p.tilt_damping > 0:
         return _centre_tolerance(p, dt, 1)
-    return SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p)
+    return SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p) + _tilt_rest_roundoff(p)
 
 
 PENDULOUS_QUANTITIES = (
@@ -1462,8 +1477,9 @@ PENDULOUS_QUANTITIES = (
         "period of the slow north-seeking swing (damped, if damped)",
         "relative",
         lambda p, dt: _pendulous_tolerance_slow(p, dt),
-        f"{BOUND} undamped, the error is round-off, held by two worst cases: the positions' "
-        "$\\epsilon R/(l \\varphi_0)$ (R from the Earth's axis) and the rotor's couple "
+        f"{BOUND} undamped, the error is round-off, held by two estimates x 5: the "
+        "positions' $\\epsilon/\\varphi_0$ (the pivot on the Earth's axis; 1.65 of it "
+        "measured) and the rotor's couple "
         "$\\omega \\times I \\omega$, whose terms of size $C \\omega_3^2$ cancel, leaving "
         "$5 \\epsilon C \\omega_3^2/(m g l \\cos\\lambda\\, \\varphi_0)$ (measured 0.1 to "
         "0.8 of it without the 5, the error near the poles); plus RK4 phase error "
@@ -1520,9 +1536,10 @@ PENDULOUS_QUANTITIES = (
         "fixed point exact under RK4 (undamped, the swing's mean azimuth is the rest's): "
         "5 x the fit's least-squares response to what its model leaves out (4th harmonic, "
         "the start's nutation at a rate the swing shifts; damped, the $\\kappa \\varphi_0^2$ "
-        "drift), plus $\\epsilon R/l$ of the positions, plus MuJoCo's own rest offset "
-        "$5 \\cdot 8 \\epsilon\\, m g l/(H \\Omega)$ (measured 1.1 to 12.5 "
-        "$\\epsilon\\, m g l/(H \\Omega)$)",
+        "drift), plus $5 \\epsilon$ rad of the positions (the pivot on the Earth's axis; "
+        "3 to 5 $\\epsilon$ measured), plus MuJoCo's own rest offset "
+        "$5 \\cdot 8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$ against the "
+        "directive couple (measured up to 3.1 of $8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$)",
     ),
     Quantity(
         "settled_tilt",
@@ -1532,8 +1549,10 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _settled_tilt_tolerance(p, dt),
         "undamped: the prediction adds the mean's second-order shift $\\delta\\theta$; the "
-        "next term $|\\delta\\theta| \\varphi_0^2$ x SAFETY, and the fit's roundoff floor "
-        "$\\epsilon R/l$; damped: as the settled azimuth, with the tilt's share",
+        "next term $|\\delta\\theta| \\varphi_0^2$ x SAFETY, the fit's roundoff floor "
+        "$5 \\epsilon$ rad and the rest's offset by the rotor's couple, at most "
+        "$\\epsilon C \\omega_3^2/(m g l)$ (measured up to 0.22 of it); damped: as the "
+        "settled azimuth, with the tilt's share",
     ),
     Quantity(
         "spin_momentum_drift",
@@ -1544,8 +1563,9 @@ PENDULOUS_QUANTITIES = (
         f"{BOUND} H is exact for the ODE, and RK4's nearby invariant swings with the slow "
         "axis by $(\\omega h)^4$ x its part of H (below 1e-18 at these steps, as measured on "
         "the horizontal gyrocompass): round-off, $4 \\epsilon N$ over the $N$ steps, each "
-        "an angle error $\\epsilon R/l$ of the positions R from the Earth's axis moving H by "
-        "$C \\Omega/H$ of it (measured 7e-15 to 3e-11, whatever the step, in proportion to R), "
+        "an angle error $\\epsilon R/l$ of the positions R from the origin (l: the pivot on "
+        "the Earth's axis) moving H by $C \\Omega/H$ of it (measured 7e-15 to 3e-11 with "
+        "the station R out, whatever the step, in proportion to R), "
         "or the rotor's couple $\\omega \\times I \\omega$ cancelling terms of size "
         "$C \\omega_3^2$, $\\epsilon\\, \\omega_3 h$ of H a step (19 ulps a step measured at "
         "$\\omega_3 h = 24.7$ rad)",
