@@ -1548,10 +1548,12 @@ PENDULOUS_QUANTITIES = (
         "plus its second-order shift",
         "absolute",
         lambda p, dt: _settled_tilt_tolerance(p, dt),
-        "undamped: the prediction adds the mean's second-order shift $\\delta\\theta$; the "
+        f"{BOUND} undamped: the prediction adds the mean's second-order shift "
+        "$\\delta\\theta$; the "
         "next term $|\\delta\\theta| \\varphi_0^2$ x SAFETY, the fit's roundoff floor "
         "$5 \\epsilon$ rad and the rest's offset by the rotor's couple, at most "
-        "$\\epsilon C \\omega_3^2/(m g l)$ (measured up to 0.22 of it); damped: as the "
+        "$\\epsilon C \\omega_3^2/(m g l)$ (a worst case: measured 0.22 of it at the "
+        "defaults, 2e-4 of it at a seeded point with $\\omega_3 = 649$ rad/s); damped: as the "
         "settled azimuth, with the tilt's share",
     ),
     Quantity(
