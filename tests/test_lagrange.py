@@ -608,8 +608,12 @@ def test_hoop_study_at_a_finite_amplitude_has_no_floor():
     """At a seeded point (release offset 2.2e-3 rad, spin_ratio 4.93) the off-axis
     frequency's study against the small-oscillation Omega stopped on a floor of -1.39e-6
     (order 3.07 of 4): the Lindstedt shift, -1.19e-6 of Omega, now in the prediction; the
-    rungs then read the RK4 errors alone (order 3.95, as at a point where the shift is
-    1.7e-9)."""
+    rungs then read the RK4 errors alone, those of the same point at a negligible release
+    (amplitude 1e-5 rad: order 3.877 on both at the default step's ladder, its coarsest pair
+    3.70 from RK4's next term). The finest rung's error, where a floor shows, is within 4e-9
+    of that release's: 10x the prediction's fourth-order remainder, 3.5e-4 of the shift
+    (4e-10); the shift left out would differ by 1.19e-6. (The coarse rungs' RK4 errors
+    themselves move with the amplitude, 2e-4 of themselves.)"""
     s = system("spinning_hoop")
     values = {
         "radius": 0.2183,
@@ -621,5 +625,9 @@ def test_hoop_study_at_a_finite_amplitude_has_no_floor():
         "periods": 5.26,
     }
     result = compare.convergence(s, values)
-    assert abs(result.observed_order - 4) < 0.1, result
-    assert result.errors[-1] < 3e-7  # was 1.39e-6
+    negligible = compare.convergence(s, {**values, "amplitude": 1e-5})
+    assert result.passed, result
+    assert abs(result.errors[-1] - negligible.errors[-1]) < 4e-9, (
+        result.errors,
+        negligible.errors,
+    )
