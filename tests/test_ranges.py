@@ -156,27 +156,26 @@ def test_an_undamped_compass_point(registry, seed, index):
     check(system, [values])
 
 
-@pytest.mark.parametrize(("seed", "index", "amplitude"), UNDAMPED_COMPASS_AMPLITUDE_POINTS)
-def test_an_undamped_compass_point_at_an_amplitude(registry, seed, index, amplitude):
-    system = registry.get("pendulous_gyrocompass")
-    values = {
+def undamped_compass_point(system, seed: int, index: int, amplitude: float) -> dict:
+    """random_points(system, 4, seed)[index] with tilt_damping 0 and the given amplitude."""
+    return {
         **random_points(system, 4, seed=seed)[index],
         "tilt_damping": 0.0,
         "amplitude": amplitude,
     }
-    check(system, [values])
+
+
+@pytest.mark.parametrize(("seed", "index", "amplitude"), UNDAMPED_COMPASS_AMPLITUDE_POINTS)
+def test_an_undamped_compass_point_at_an_amplitude(registry, seed, index, amplitude):
+    system = registry.get("pendulous_gyrocompass")
+    check(system, [undamped_compass_point(system, seed, index, amplitude)])
 
 
 @pytest.mark.parametrize(("seed", "index", "amplitude"), UNDAMPED_COMPASS_FOUND_FAILING)
 @pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
 def test_an_undamped_compass_point_found_failing(registry, seed, index, amplitude):
     system = registry.get("pendulous_gyrocompass")
-    values = {
-        **random_points(system, 4, seed=seed)[index],
-        "tilt_damping": 0.0,
-        "amplitude": amplitude,
-    }
-    check(system, [values])
+    check(system, [undamped_compass_point(system, seed, index, amplitude)])
 
 
 @pytest.mark.slow
