@@ -216,6 +216,37 @@ QUANTITY_HEADER = [
     "result",
 ]
 
+#: where a row of the quantity table is wider than the terminal, each quantity takes two
+#: lines: these columns of QUANTITY_HEADER go on the second, under the column named
+UNDER = {"unit": "quantity", "predicted": "simulated", "kind": "error"}
+
+
+def _quantity_table(rows: list[list[str]], header: list[str]) -> str:
+    """The quantities, a row each; where such a row is wider than :func:`_width`, two lines
+    each (:data:`UNDER`): the unit in brackets under the name, the predicted value under
+    the simulated one (their digits aligned, so the agreement reads down the column) and
+    the error's kind under the error: ``bouncing_ball``'s 91 columns become 66, the widest
+    of the registry's (torque_free_asymmetric, 88) 76. ``header`` is QUANTITY_HEADER, or it
+    with columns before it (``sweep``'s swept value)."""
+    one_row = _table(rows, header)
+    if max(map(len, one_row.splitlines())) <= _width():
+        return one_row
+    kept = [i for i, name in enumerate(header) if name not in UNDER]
+    slot = {header.index(below): header.index(above) for below, above in UNDER.items()}
+
+    unit = header.index("unit")
+
+    def split(row: list[str]) -> list[list[str]]:
+        first = [row[i] for i in kept]
+        second = [""] * len(kept)
+        for below, above in slot.items():
+            second[kept.index(above)] = f"  [{row[below]}]" if below == unit else row[below]
+        return [first, second]
+
+    (title, *second), *groups = [split(header), *(split(r) for r in rows)]
+    (line, rule), under, *body = _table_lines([[second[0]], *groups], title)
+    return "\n".join([line, *under, rule] + [text for group in body for text in group])
+
 
 # ---- argument parsing ------------------------------------------------------------------------
 
@@ -740,7 +771,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(result.to_json())
         return code
-    print(f"{system.name}: {system.title} (book section {system.section})")
+    print_run(system, result, options["accuracy"])
+    return code
+
+
+def print_run(system: Any, result: Any, asked: float | None) -> None:
+    """``dynlab run``'s text: the system, its parameters, the run, the quantities' table
+    (:func:`_quantity_table`) and the informational quantities' meanings, each line within
+    the terminal's width (80 columns off a terminal)."""
+    print(_paragraph(f"{system.name}: {system.title} (book section {system.section})"))
     print(
         _paragraph(
             "parameters: " + ", ".join(f"{k}={_fmt(v)}" for k, v in result.parameters.items())
@@ -750,12 +789,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         _paragraph(
             f"integrator {result.integrator}, timestep {result.timestep:.4g} s, "
             f"duration {result.duration:.4g} s, {result.steps} steps"
-            + _accuracy_words(system, result, options["accuracy"])
+            + _accuracy_words(system, result, asked)
         )
     )
-    print(_table(_quantity_rows(result), QUANTITY_HEADER))
+    print(_quantity_table(_quantity_rows(result), QUANTITY_HEADER))
     _print_informational(result)
-    return code
 
 
 def _print_informational(result: Any) -> None:
@@ -862,13 +900,15 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
         for v in results:
             c = v.convergence
             print(f"\n{v.run.system} ({'pass' if v.passed else 'FAIL'})")
-            print(_table(_quantity_rows(v.run), QUANTITY_HEADER))
+            print(_quantity_table(_quantity_rows(v.run), QUANTITY_HEADER))
             errors = ", ".join(f"{e:.2e}" for e in c.errors)
-            print(
-                f"convergence of {c.quantity}: errors {errors}; observed order "
-                f"{c.observed_order:.2f}, expected {c.expected_order:g} "
+            # the verdict kept whole: a line breaks before "observed order", never in it
+            verdict = (
+                f"observed order {c.observed_order:.2f}, expected {c.expected_order:g} "
                 f"({_order_verdict(c)})"
             )
+            line = f"convergence of {c.quantity}: errors {errors}; " + verdict.replace(" ", "\0")
+            print(textwrap.fill(line, _width(), subsequent_indent="  ").replace("\0", " "))
         total = sum(len(v.run.graded) for v in results)
         good = sum(q.passed for v in results for q in v.run.graded)
         info = sum(len(v.run.quantities) - len(v.run.graded) for v in results)
@@ -895,10 +935,14 @@ def _validate_into(args: argparse.Namespace, systems: list, report: Any, staging
             if report is not None
             else f"{wall:.1f} s"
         )
-        print(
-            f"{good}/{total} graded quantities within tolerance ({info} informational), "
-            f"{orders}/{len(results)} convergence orders as expected, {timing}"
-        )
+        # broken between its clauses only (and inside the timing, never in "1.2 s")
+        clauses = [
+            f"{good}/{total} graded quantities within tolerance ({info} informational),",
+            f"{orders}/{len(results)} convergence orders as expected,",
+        ]
+        line = " ".join(c.replace(" ", "\0") for c in clauses) + " "
+        line += re.sub(r"(\d) s\b", "\\1\0s", timing)
+        print(textwrap.fill(line, _width(), subsequent_indent="  ").replace("\0", " "))
         # each "name 1.2 s" kept whole: the line breaks between systems, never inside one
         # (an 80-column terminal showed "2.1\n  s"); NUL stands for their spaces meanwhile
         items = [f"{t.validation.run.system} {t.seconds:.1f} s" for t in slowest]
@@ -950,7 +994,7 @@ def _sweep_table(name: str, values: list[float], results: list[Any]) -> str:
         for v, r in zip(values, results, strict=True)
         for k, row in enumerate(_quantity_rows(r))
     ]
-    return _table(rows, [name, *QUANTITY_HEADER])
+    return _quantity_table(rows, [name, *QUANTITY_HEADER])
 
 
 def _plot_sweep(document: dict[str, Any], path: str) -> None:
@@ -1394,13 +1438,38 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()  # a closed pipe shows here, inside the handler below
         return code
     except DynlabError as error:
-        sys.stderr.write(f"dynlab: {error}\n")
+        sys.stderr.write(_error_text(f"dynlab: {error}", sys.stderr))
         return error.exit_code
     except KeyboardInterrupt:
         sys.stderr.write("dynlab: interrupted\n")
         return 130
     except BrokenPipeError:
         return _closed_pipe()
+
+
+def _error_text(message: str, stream: Any) -> str:
+    """``message`` as printed on ``stream``: on a terminal each of its lines wrapped to the
+    terminal's width, under a two-space indent (a refusal reads in an 80-column window);
+    anywhere else (a pipe, a log, a test) as it is, one line, for scripts that match it."""
+    if not stream.isatty():
+        return message + "\n"
+    width = _terminal_columns(stream)
+    return "".join(
+        textwrap.fill(line, width, subsequent_indent="  ", break_on_hyphens=False) + "\n"
+        for line in message.splitlines() or [""]
+    )
+
+
+def _terminal_columns(stream: Any) -> int:
+    """``stream``'s terminal width (``COLUMNS`` first, as :func:`_width`), at least 40."""
+    import shutil
+
+    if os.environ.get("COLUMNS", "").isdigit():
+        return max(40, int(os.environ["COLUMNS"]))
+    try:
+        return max(40, os.get_terminal_size(stream.fileno()).columns)
+    except OSError:
+        return max(40, shutil.get_terminal_size((80, 24)).columns)
 
 
 def _closed_pipe() -> int:

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import re
+import subprocess
+import sys
 import time
 
 import pytest
@@ -369,7 +372,8 @@ def test_a_refused_value_is_printed_with_all_its_digits(dynlab):
     assert "3.1000000001 is out of range [0.001, 3.1] rad" in result.stderr
 
 
-def test_sweep_table_has_tolerance_and_result(dynlab):
+def test_sweep_table_has_tolerance_and_result(dynlab, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "120")  # a row a quantity; at 80 columns two (below)
     result = dynlab("sweep", "simple_pendulum", "--vary", "amplitude=0.5:1:2")
     assert result.code == 0, result.stderr
     lines = result.stdout.splitlines()
@@ -388,6 +392,17 @@ def test_sweep_table_has_tolerance_and_result(dynlab):
     assert [r[0] for r in rows if r[1] == "period"] == ["0.5", "1"]
     assert all(r[-1] == "pass" for r in rows)
     assert len(rows) == 2 * 3  # every quantity at every value
+    monkeypatch.setenv("COLUMNS", "80")
+    narrow = dynlab("sweep", "simple_pendulum", "--vary", "amplitude=0.5:1:2").stdout.splitlines()
+    assert max(map(len, narrow)) <= 80
+    assert narrow[0].split() == ["amplitude", "quantity", "simulated", "error", "tolerance"] + [
+        "result"
+    ]
+    assert narrow[1].split() == ["[unit]", "predicted", "kind"]
+    pairs = [line.split() for line in narrow[3:]]
+    assert [r[0] for r in pairs[0::2] if r[1] == "period"] == ["0.5", "1"]
+    assert [r[0] for r in pairs[1::2]] == ["[s]", "[1]", "[1]"] * 2  # period's unit, ...
+    assert all(r[-1] == "pass" for r in pairs[0::2]) and len(pairs) == 2 * 2 * 3
 
 
 # ---- view --json in server mode ------------------------------------------------------------------
@@ -422,3 +437,78 @@ def test_view_json_serving_prints_one_document_with_url_and_pid():
         process.send_signal(signal.SIGTERM)
         process.wait(timeout=30)
     assert process.stdout.read() == ""  # nothing after the document
+
+
+@pytest.mark.parametrize("columns", [80, 120])
+def test_every_run_text_fits_the_terminal(
+    registry, default_validations, capsys, monkeypatch, columns
+):
+    """``dynlab run``'s text at every system's defaults (the session's cached default runs)
+    within the width, each quantity's simulated and predicted value on the page: on one row
+    where it fits, else the predicted value under the simulated one."""
+    from labs.cli import print_run
+
+    monkeypatch.setenv("COLUMNS", str(columns))
+    for system in registry:
+        result = default_validations(system.name).run
+        print_run(system, result, None)
+        lines = capsys.readouterr().out.splitlines()
+        assert max(map(len, lines)) <= columns, (system.name, max(lines, key=len))
+        text = "\n".join(lines)
+        for q in result.quantities:
+            assert q.name in text, (system.name, q.name)
+            for value in (q.simulated, q.predicted):
+                assert f"{value:.10g}" in text, (system.name, q.name, value)
+
+
+def test_a_wide_quantity_table_puts_the_predicted_value_under_the_simulated(monkeypatch):
+    from labs.cli import QUANTITY_HEADER, _quantity_table
+
+    row = ["a_long_quantity_name", "m", "-0.003681586907", "-0.003681587529"]
+    row += ["6.22e-10", "abs", "3.27e-09", "pass"]
+    monkeypatch.setenv("COLUMNS", "120")
+    assert len(_quantity_table([row], QUANTITY_HEADER).splitlines()) == 3  # header, rule, row
+    monkeypatch.setenv("COLUMNS", "80")
+    title, second, rule, first, under = _quantity_table([row], QUANTITY_HEADER).splitlines()
+    column = title.index("simulated")
+    assert second.split() == ["[unit]", "predicted", "kind"]
+    assert second.index("predicted") == column
+    assert first.index("-0.003681586907") == column == under.index("-0.003681587529")
+    assert under.split() == ["[m]", "-0.003681587529", "abs"]
+    assert under.index("abs") == first.index("6.22e-10") == title.index("error")
+    assert first.split() == ["a_long_quantity_name", "-0.003681586907", "6.22e-10"] + [
+        "3.27e-09",
+        "pass",
+    ]
+
+
+def test_an_error_on_a_terminal_is_wrapped_and_in_a_pipe_one_line():
+    """The refusal's text itself is one line (scripts and tests match it); on a terminal
+    dynlab wraps it to the terminal's width."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    argv = [sys.executable, "-m", "labs.cli", "run", "heavy_top_steady", "--duration", "1e9"]
+    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
+    env["PYTHONPATH"] = os.pathsep.join(sys.path)
+    piped = subprocess.run(argv, capture_output=True, text=True, env=env, cwd="/tmp")
+    assert piped.returncode == 2 and piped.stderr.count("\n") == 1
+    assert len(piped.stderr) > 100  # long enough to need wrapping at 80 columns
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 60, 0, 0))
+    on_tty = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=follower, env=env, cwd="/tmp")
+    os.close(follower)
+    shown = b""
+    try:
+        while chunk := os.read(leader, 4096):
+            shown += chunk
+    except OSError:  # the terminal's far side closed
+        pass
+    os.close(leader)
+    lines = shown.decode().replace("\r", "").splitlines()
+    assert on_tty.returncode == 2
+    assert len(lines) > 1 and max(map(len, lines)) <= 60
+    assert all(line.startswith("  ") for line in lines[1:])
+    assert " ".join(line.strip() for line in lines) == piped.stderr.strip()
