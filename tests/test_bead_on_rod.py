@@ -100,3 +100,34 @@ def test_leaving_the_rod_is_refused(registry):
         system.params({"at_time": 3.7})
     with pytest.raises(InputError, match="start"):
         system.params({"start": 1.0, "rod_length": 0.5})
+
+
+#: a heavy bead read early (the hunt's point, random_points(system, 2, seed=913)[0], and
+#: the heavy corner): the rest of the run's errors are round-off, so the side force's
+#: error is the armature's shortfall m r^2/I alone (2.2e-11, 1.0e-10), which its tolerance
+#: left out (6.2e-14) until it counted it
+HEAVY_EARLY_POINTS = [
+    {
+        "rate": 13.95019926892741,
+        "start": 0.8424929005992764,
+        "rod_length": 3.3008872746247144,
+        "mass": 31.301297995879523,
+        "at_time": 0.0012102984094646645,
+    },
+    {"mass": 100.0, "start": 1.0, "rod_length": 10.0, "rate": 0.1, "at_time": 0.01},
+]
+
+
+@pytest.mark.parametrize("values", HEAVY_EARLY_POINTS)
+def test_the_side_force_is_short_by_the_armatures_give(registry, values):
+    """MuJoCo's rod slows as the bead moves out ((I + m r^2) w is kept): the push falls
+    short of 2 m w r' by m r^2/I (+ the rate's own fall), measured within 1 % here."""
+    from labs.particles.bead_on_rod import armature_push_deficit
+
+    system = registry.get("bead_on_rod")
+    result = compare.run(system, values)
+    assert result.passed, [(q.name, q.error, q.tolerance) for q in result.quantities]
+    force = next(q for q in result.quantities if q.name == "side_force")
+    shortfall = (force.predicted - force.simulated) / force.predicted
+    p = system.params(values)
+    assert shortfall == pytest.approx(armature_push_deficit(p), rel=0.01)

@@ -188,10 +188,24 @@ def _speed_tolerance(p: BeadParams, dt: float) -> float:
     ) + _roundoff(p, dt)
 
 
+def armature_push_deficit(p: BeadParams) -> float:
+    """The side force's relative shortfall on a rod whose rate the armature I holds (the
+    textbook's rod turns at exactly w): the hinge keeps (I + m r^2) w, so the rod slows
+    at w' = -2 m r r' w/(I + m r^2) and the bead's acceleration across the rod,
+    2 r' w + r w', is 2 r' w I/(I + m r^2), short by m r^2/I; w itself has fallen by
+    m (r^2 - r0^2)/I. Together m (2 r^2 - r0^2)/I, with r at at_time. 2.2e-11 at a seeded
+    point (m = 31 kg, r = 0.84 m), measured 2.2232e-11 against 2.2217e-11 of m r^2/I;
+    1.0e-10 at m = 100 kg, r0 = 1 m, both read early (r ~ r0), where the run's other
+    errors are round-off; 1.4e-13 at the defaults."""
+    r = float(theory.distance(p.start, p.rate, np.array([p.at_time]))[0])
+    return p.mass * (2 * r * r - p.start**2) / ARMATURE
+
+
 def _force_tolerance(p: BeadParams, dt: float) -> float:
     """N = 2 m w r': the error of r', and between samples that of the cubic through the
     four nearest, its kernel (:func:`_four_point_kernel`) (w h)^4 max N over them (at most
-    9/384); x SAFETY, plus round-off."""
+    9/384), and the armature's shortfall (:func:`armature_push_deficit`); x SAFETY, plus
+    round-off."""
     wt, wh = p.rate * p.at_time, p.rate * dt
     # the four samples reach up to three steps past at_time (two past it, one before, in
     # the run's interior; three at its start), where N^(4) is sinh(w (t + 3h))/sinh(w t)
@@ -200,6 +214,7 @@ def _force_tolerance(p: BeadParams, dt: float) -> float:
     return SAFETY * (
         _interpolated_rk4_error(p, dt)["side_force"]
         + spread * _between_samples(p, dt, _four_point_kernel(p, dt))
+        + armature_push_deficit(p)
     ) + _roundoff(p, dt)
 
 
@@ -290,7 +305,9 @@ class BeadOnRod(System):
             "relative",
             _force_tolerance,
             _RK4_REASON.replace("by then", "by then, times $\\coth \\omega t$")
-            + "; the cubic through four samples errs by at most $(\\omega h)^4 \\, 9/384$",
+            + "; the cubic through four samples errs by at most $(\\omega h)^4 \\, 9/384$; "
+            "the armature $I$ that holds the rate lets the rod slow as the bead moves out, "
+            "so the push is short by $m (2 r^2 - r_0^2)/I$",
         ),
         Quantity(
             "rate_drift",
