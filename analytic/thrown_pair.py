@@ -15,6 +15,7 @@ and the spring's force is central.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -150,3 +151,47 @@ def closest_approach(
     first = int(inside[0])
     low = grid[first - 1] if first > 0 else tiny
     return float(optimize.brentq(radial, low, grid[first], xtol=1e-15, rtol=1e-14))
+
+
+def relative_acceleration(
+    m1: float, m2: float, stiffness: float, natural_length: float, state: np.ndarray
+) -> np.ndarray:
+    """y' = (d', d'') for the relative motion d = r1 - r2 in the plane of the turning, state
+    y = (x, z, x', z') (m, m/s), (4,) or (4, n): mu d'' = -k (|d| - l0) d/|d|, the spring's
+    central pull on the reduced mass mu (kg), k (N/m), l0 (m); gravity does not reach it
+    (6.3-6.4)."""
+    x, z, vx, vz = state
+    r = np.hypot(x, z)
+    pull = -stiffness * (r - natural_length) / (reduced_mass(m1, m2) * r)
+    return np.array([vx, vz, pull * x, pull * z])
+
+
+def relative_orbit(
+    m1: float,
+    m2: float,
+    stiffness: float,
+    natural_length: float,
+    separation: float,
+    spin: float,
+    end: float,
+) -> Callable[[np.ndarray], np.ndarray]:
+    """The relative motion's state y(t) = (x, z, x', z') (m, m/s) over 0 <= t <= end (s), as a
+    function of the times t (s), returning (4, n): the pair released at separation d (m)
+    along x, turning at w (rad/s) about y (d' = (0, -w d): the first mass relative to the
+    second) with no stretching rate, under :func:`relative_acceleration` (6.3-6.4). Its
+    energy and H are kept (3.5's central-force orbit, whose quadrature in r has no
+    elementary inverse): integrated by DOP853 at rtol 1e-12, atol 1e-14 d (m and m/s), its
+    dense output read at t, which holds E_rel and H to about 1e-11."""
+    from scipy import integrate
+
+    y0 = [separation, 0.0, 0.0, -spin * separation]
+    solution = integrate.solve_ivp(
+        lambda _, y: relative_acceleration(m1, m2, stiffness, natural_length, y),
+        (0.0, float(end)),
+        y0,
+        method="DOP853",
+        dense_output=True,
+        rtol=1e-12,
+        atol=1e-14 * separation,
+    )
+    return solution.sol

@@ -14,11 +14,14 @@ distribution); each mass is a particle on three slide joints; the spring is a sp
 tendon. What the scheme keeps: the centre of mass obeys a closed linear equation,
 r_cm'' = g, whose solution is a quadratic in t, which RK4 integrates exactly; only
 round-off is left. The relative motion is nonlinear (a spinning spring), and RK4 loses
-its energy and its moment of momentum as it does an oscillator's amplitude.
+its energy and its moment of momentum step by step: their tolerances sum RK4's local
+changes of each along the exact orbit (a wide swing passes the centrifugal barrier in a
+few steps, where an oscillator's error model does not hold).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -38,6 +41,7 @@ from labs.engine.tolerance import (
     default_steps,
     rk4_timestep,
     roundoff,
+    run_duration,
 )
 
 if TYPE_CHECKING:
@@ -99,13 +103,12 @@ def _separation(p: ThrownPairParams) -> float:
 
 
 class RelativeMotion:
-    """The relative motion's scales from the throw (closed forms, for the step and the
-    tolerances): the moment of momentum H, the steady turning radius r_e, the radial
-    vibration's rate w_r and amplitude a = |d0 - r_e|, the fastest turning rate."""
+    """The relative motion's scales from the throw (closed forms, for the default step): the
+    moment of momentum H, the steady turning radius r_e, the radial vibration's rate w_r
+    about it and its amplitude a = |d0 - r_e|."""
 
     def __init__(self, p: ThrownPairParams) -> None:
         d0 = _separation(p)
-        mu = theory.reduced_mass(p.mass1, p.mass2)
         self.momentum = theory.spin_momentum(p.mass1, p.mass2, d0, p.spin)
         self.radius = theory.turning_radius(
             p.mass1, p.mass2, p.stiffness, p.natural_length, self.momentum
@@ -114,13 +117,6 @@ class RelativeMotion:
             p.mass1, p.mass2, p.stiffness, self.radius, self.momentum
         )
         self.amplitude = abs(d0 - self.radius)
-        self.turning_rate = self.momentum / (mu * self.radius**2)
-        # the closest approach of the linear vibration, where the turning is fastest
-        closest = max(self.radius - self.amplitude, 0.5 * self.radius)
-        self.fastest_turning = self.momentum / (mu * closest**2)
-        energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
-        vibration = 0.5 * mu * self.radial_rate**2 * self.amplitude**2
-        self.vibration_share = min(1.0, vibration / energy)
 
 
 def _fastest_rate(p: ThrownPairParams) -> float:
@@ -155,57 +151,97 @@ def _split_tolerance(p: ThrownPairParams, dt: float) -> float:
     return 2 * roundoff(_nstep(p, dt), 1.0) + FLOOR
 
 
-def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
-    r"""RK4's error on the relative energy, three terms, x SAFETY, plus the floor:
+def _rk4_step(p: ThrownPairParams, y: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of h (s) of the relative motion from each column of y, (4, n)
+    (the scheme MuJoCo's RK4 applies to the two masses: RK4 commutes with the linear map
+    to the centre of mass and the separation, and gravity moves only the former)."""
 
-    * the turning and the vibration trade energy through the centrifugal potential
-      $H^2/(2\mu r^2)$, which the vibration of relative amplitude a/r_e moves by
-      $2 a/r_e$ of the turning's share; RK4 misses the vibration's phase by
-      $(\omega_r h)^4/120$, so the energy by that much of the trade (bounded, order 4);
-    * the vibration's own secular loss, $N (\omega_r h)^6/72$ of its share;
-    * the turning's, $N (\omega h)^6/72$ at its fastest rate.
+    def f(state: np.ndarray) -> np.ndarray:
+        return theory.relative_acceleration(p.mass1, p.mass2, p.stiffness, p.natural_length, state)
 
-    Measured at the defaults: 1.04e-8 against 6.0e-9 for the sum without SAFETY; 1.2e-9
-    when the pair starts at r_e (a = 0), the trade gone.
-    """
-    motion = RelativeMotion(p)
-    n = _nstep(p, dt)
-    radial = motion.radial_rate * dt
-    trade = (1 - motion.vibration_share) * 2 * motion.amplitude / motion.radius
-    estimate = (
-        trade * radial**4 / 120
-        + motion.vibration_share * n * radial**6 / 72
-        + n * (motion.fastest_turning * dt) ** 6 / 72
+    k1 = f(y)
+    k2 = f(y + 0.5 * h * k1)
+    k3 = f(y + 0.5 * h * k2)
+    k4 = f(y + h * k3)
+    return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def _invariants(p: ThrownPairParams, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """E_rel = mu |d'|^2/2 + k (|d| - l0)^2/2 (J) and H = mu (x z' - z x') (kg m^2/s) of
+    each column of the relative state y (6.3-6.4)."""
+    mu = theory.reduced_mass(p.mass1, p.mass2)
+    x, z, vx, vz = y
+    energy = (
+        0.5 * mu * (vx * vx + vz * vz)
+        + 0.5 * p.stiffness * (np.hypot(x, z) - p.natural_length) ** 2
     )
-    return SAFETY * estimate + FLOOR
+    return energy, mu * (x * vz - z * vx)
+
+
+@functools.lru_cache(maxsize=8)
+def _orbit(p: ThrownPairParams, end: float):
+    """The exact relative orbit over the run's length ``end`` (s) (analytic relative_orbit),
+    solved once a point and a run length: every step and rung reads it."""
+    return theory.relative_orbit(
+        p.mass1, p.mass2, p.stiffness, p.natural_length, _separation(p), p.spin, end
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float, float]:
+    r"""RK4's drift of E_rel and of H over the run, relative to their values at the release:
+    the largest |sum of the steps' local changes| (no SAFETY).
+
+    E and H are invariants of the exact flow $\varphi_h$, so after n steps of RK4's map
+    $\Psi_h$ the drift telescopes exactly into the steps' own changes,
+    $E(y_n) - E(y_0) = \sum_{m<n} [E(\Psi_h(y_m)) - E(y_m)]$, each the local error
+    $\Psi_h - \varphi_h$ seen by E (order $h^5$, peaking where the motion's fifth
+    derivative does: the closest approach). Each is taken here from the exact orbit's
+    state at $t_m = m h$ (analytic relative_orbit) instead of the simulated one, which
+    leaves out the global error times the local error's gradient (second order), and with
+    RK4's whole step, every order in h: a brief pass at the centrifugal barrier takes one
+    to five steps, where the asymptotic density $C h^5 |d^5 x/dt^5|$ has no meaning
+    ($\omega h$ reaches 0.7 at 264 rad/s). On the linear vibration the sum is the
+    textbook's: $-(\omega h)^6/72$ of the energy a step, a phase error that E does not
+    see to order 5.
+    """
+    # the steps start at t_m = m h < the run's length (nstep = ceil(length/h)): one orbit a run
+    start = _orbit(p, run_duration(p))(dt * np.arange(nstep))
+    energy, momentum = _invariants(p, start)
+    energy_after, momentum_after = _invariants(p, _rk4_step(p, start, dt))
+    e0, h0 = energy[0], abs(momentum[0])
+    energy_drift = float(np.max(np.abs(np.cumsum(energy_after - energy)))) / e0
+    momentum_drift = float(np.max(np.abs(np.cumsum(momentum_after - momentum)))) / h0 if h0 else 0.0
+    return energy_drift, momentum_drift
+
+
+def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
+    r"""RK4's drift of the relative energy over the run (:func:`_drift_estimates`: the
+    steps' local energy errors along the exact orbit, summed), x SAFETY, plus the floor.
+
+    Measured (the simulated drift against the estimate): 5.39e-8 against 5.39e-8 at the
+    defaults; 1.97e-4 against 1.97e-4 at the close pass (the seeded point whose swing of
+    1.12 r_e passes the centrifugal barrier at 0.021 m, turning at 264 rad/s: its
+    estimate from the linear vibration was 7.5x under) and 2.84e-7 against 2.84e-7 there
+    at accuracy 1e-9; 2.71e-5 against 2.71e-5 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
+    """
+    return SAFETY * _drift_estimates(p, dt, _nstep(p, dt))[0] + FLOOR
 
 
 def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
-    r"""RK4's loss of H over the flight, x SAFETY, plus the floor.
+    r"""RK4's drift of H over the run (:func:`_drift_estimates`: the steps' local changes
+    of H along the exact orbit, summed), x SAFETY, plus the floor.
 
-    In the plane of the motion z = x + i y, the pair turning at $\omega_e$ on the radius
-    $r_e$ while it vibrates (amplitude a, rate $\omega_r$, and the turning rate modulated
-    by $-2 (a/r_e) \omega_e$ to keep H) is three circles: $r_e$ at $\omega_e$,
-    $a (1/2 - \beta)$ at $\omega_e + \omega_r$ and $a (1/2 + \beta)$ at
-    $\omega_e - \omega_r$, $\beta = \omega_e/\omega_r$. Each carries
-    $\mu A^2 \nu$ of H, and RK4 shrinks each radius by $(\nu h)^6/144$ a step: H loses
-    $\mu \sum A^2 \nu (\nu h)^6/72$ a step. Measured: 4.4e-10 at the defaults against
-    7.3e-10 of this estimate; 1.6e-8 against 5.9e-8 with m1 = 0.1 kg, m2 = 10 kg,
-    k = 2000 N/m (the fast vibration's sidebands).
+    On a turning at w of radius A RK4 shrinks the radius by $(\nu h)^6/144$ a step, so H
+    by $(\nu h)^6/72$; the pair's motion is three such circles (the turning and the
+    vibration's two sidebands) until the swing is wide, where the pass at the barrier
+    takes over. Measured: 3.31e-9 against 3.31e-9 at the defaults, 6.90e-5 against
+    6.91e-5 at the close pass, 1.22e-7 against 1.22e-7 with m1 = 0.1 kg, m2 = 10 kg,
+    k = 2000 N/m.
     """
-    motion = RelativeMotion(p)
-    if motion.momentum == 0:
+    if p.spin == 0:
         return FLOOR
-    w, wr, a = motion.turning_rate, motion.radial_rate, motion.amplitude
-    beta = w / wr
-    circles = (
-        (motion.radius, w),
-        (a * abs(0.5 - beta), w + wr),
-        (a * (0.5 + beta), w - wr),
-    )
-    per_step = sum(size**2 * rate * abs(rate * dt) ** 6 / 72 for size, rate in circles)
-    relative = abs(per_step) / (motion.radius**2 * w)
-    return SAFETY * _nstep(p, dt) * relative + FLOOR
+    return SAFETY * _drift_estimates(p, dt, _nstep(p, dt))[1] + FLOOR
 
 
 def _path_gap(p: ThrownPairParams, curve: tuple[np.ndarray, np.ndarray]) -> float:
@@ -290,10 +326,10 @@ class ThrownPair(System):
             "$E_{rel} = KE_{rel} + k (d - l_0)^2/2$: kept, gravity does not reach it",
             "absolute",
             _energy_tolerance,
-            "RK4 misses the radial vibration's phase by $(\\omega_r h)^4/120$, "
-            "$\\omega_r = \\sqrt{k/\\mu + 3\\omega_e^2}$, on the energy the vibration of "
-            "amplitude $a$ trades with the turning ($2 a/r_e$ of its share), plus the "
-            "secular losses $N (\\omega h)^6/72$ of vibration and turning, x5",
+            "RK4's local energy errors, summed over the run's steps along the exact orbit "
+            "(E is kept by the flow, so the drift is the sum of the steps' own changes; "
+            "each step is RK4's whole step, every order in h: a pass at the centrifugal "
+            "barrier lasts a few steps), x5",
         ),
         Quantity(
             "spin_momentum_drift",
@@ -301,10 +337,10 @@ class ThrownPair(System):
             "largest $|H(t) - H(0)|/H(0)$ of the moment of momentum about the centre of mass",
             "absolute",
             _momentum_tolerance,
-            "the motion is three circles (the turning at $\\omega_e$, the vibration's "
-            "sidebands at $\\omega_e \\pm \\omega_r$); RK4 shrinks each radius by "
-            "$(\\nu h)^6/144$ a step, so H by $\\sum A^2 \\nu (\\nu h)^6/72$ of "
-            "$\\mu$, over N steps, x5",
+            "RK4's local changes of H, summed over the run's steps along the exact orbit "
+            "(H is kept by the central force; on a turning of rate $\\nu$ RK4 shrinks the "
+            "radius by $(\\nu h)^6/144$ a step, and a wide swing's pass at the barrier "
+            "adds its own), x5",
         ),
     )
     convergence = Convergence(
@@ -353,8 +389,8 @@ class ThrownPair(System):
         spring.stiffness = [p.stiffness, 0.0, 0.0]  # linear term only
         spring.springlength = [p.natural_length, p.natural_length]
 
-    #: the default step's target: RK4's relative frequency error on the fastest rate (the
-    #: energy's trade term carries it; H, the convergence quantity, drifts 4e-3 of it)
+    #: the default step's target: RK4's relative frequency error (w_r h)^4/120 on the radial
+    #: vibration's rate (H, the convergence quantity, drifts 3.3e-3 of it at the defaults)
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: ThrownPairParams) -> float:
