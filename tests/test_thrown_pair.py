@@ -5,7 +5,8 @@ radial frequency against the linearized equation, the parabola, the energy and m
 momentum of the throw); instantaneous (the written state: centre of mass, its velocity,
 the relative energy and H read back from MuJoCo's sensors); simulation (several points
 within their derived tolerances, the momentum's RK4 order, a spring attached off the
-centre of mass would move it off the parabola); refusals.
+centre of mass would move it off the parabola; the close pass at the centrifugal barrier
+and the drifts' estimates against the simulated drifts); refusals.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
+from labs.engine.tolerance import FLOOR, SAFETY
 
 SYSTEM = registry().get("thrown_pair")
 
@@ -131,6 +133,56 @@ def test_simulation_within_the_derived_tolerances(values):
     result = compare.run(SYSTEM, values)
     failed = [(q.name, q.error, q.tolerance) for q in result.graded if not q.passed]
     assert not failed
+
+
+#: the lead's hunt point, random_points(thrown_pair, 4, seed=903)[1] (was a strict xfail in
+#: tests/test_ranges.py): d0 = 0.445 m against r_e = 0.21 m, a swing of 1.12 r_e through
+#: the centrifugal barrier at 0.021 m, turning there at 264 rad/s (w h = 0.71 at the
+#: default step: the pass takes one to five steps); the energy read 7.5x and H 1.4x over
+#: the tolerances from the linear vibration's RK4 error
+CLOSE_PASS_POINT = {
+    "mass1": 0.22318890031879196,
+    "mass2": 5.132753896517266,
+    "stiffness": 318.76167425420897,
+    "natural_length": 0.20828447889064497,
+    "speed": 3.028898864453416,
+    "angle": 1.0450208959187304,
+    "spin": 0.5885554186347286,
+    "stretch": 0.23637012181148132,
+    "g": 6.737710236424623,
+}
+#: the drift estimates leave out the global error times the local error's gradient (the
+#: steps taken from the exact orbit's states, not the simulated ones): a relative share of
+#: the order of the drift itself and of the phase it lost, measured 0.1 % to 1 % (the
+#: close pass's H at accuracy 1e-5, drift 6e-4); 5 % holds it and still fails a drift
+#: that the estimate misreads by one part in twenty
+ESTIMATE_MISS = 0.05
+DRIFTS = ("relative_energy_drift", "spin_momentum_drift")
+
+
+@pytest.mark.parametrize("accuracy", [1e-5, None, 1e-8], ids=["1e-5", "default", "1e-8"])
+def test_the_close_pass_within_its_tolerances(accuracy):
+    result = compare.run(SYSTEM, CLOSE_PASS_POINT, accuracy=accuracy)
+    failed = [(q.name, q.error, q.tolerance) for q in result.graded if not q.passed]
+    assert not failed
+    # and tight: SAFETY x an estimate that reads the drift, so within 2 SAFETY of it
+    ratios = {q.name: q.tolerance / q.error for q in result.quantities if q.name in DRIFTS}
+    assert all(ratio <= 2 * SAFETY for ratio in ratios.values()), ratios
+
+
+@pytest.mark.parametrize(
+    "values",
+    [{}, CLOSE_PASS_POINT, {"stiffness": 2000.0, "mass1": 0.1, "mass2": 10.0}, {"stretch": 0.0}],
+    ids=["defaults", "close_pass", "stiff", "at_rest_radially"],
+)
+def test_the_drift_estimates_read_the_simulated_drifts(values):
+    # the tolerance over SAFETY, less the floor, is RK4's local changes summed along the
+    # exact orbit: the simulated drift itself, to ESTIMATE_MISS
+    result = compare.run(SYSTEM, values)
+    for q in result.quantities:
+        if q.name in DRIFTS:
+            estimate = (q.tolerance - FLOOR) / SAFETY
+            assert q.error == pytest.approx(estimate, rel=ESTIMATE_MISS), (q.name, q.error)
 
 
 def test_the_pair_really_vibrates_and_spins_while_the_centre_flies_straight():
