@@ -37,17 +37,12 @@ KNOWN_FAILING = {}
 #: swing's nonlinear shift, which the tilt damping makes 22x the undamped one; both are
 #: now measured or modelled (labs/gyrocompass/common.py: _fit_bias), and the three
 #: points are kept in tests/test_gyrocompass.py.
-#: thrown_pair at (903, 1) (the lead's hunt, found at accuracy 1e-8, failing at the
-#: default 1e-6 too): the spring's swing, amplitude |d0 - r_e| = 1.12 r_e, is not the
-#: linear vibration the estimates assume; the pair passes its centrifugal barrier at
-#: 0.021 m (energy and H solved), turning there at 264 rad/s, where the estimate's
-#: closest approach (clamped at r_e/2) gives 10.7 rad/s. The energy's drift is 6.9x to
-#: 12.6x its tolerance at every accuracy from 1e-6 to 1e-9 (2.43e-5 to 4.58e-8: it falls
-#: as h^4.5, not to a floor) and H's 1.5x; neither (w_max h)^4/120 (17x over at 1e-6)
-#: nor N (w_max h)^6/72 (3e3x) at the barrier's rate models it: the passage is brief.
-FOUND_FAILING: list[tuple[str, int, int, str]] = [
-    ("thrown_pair", 903, 1, "relative_energy_drift"),
-]
+#: thrown_pair at (903, 1) (the lead's hunt, a swing of 1.12 r_e past the centrifugal
+#: barrier at 0.021 m, turning at 264 rad/s: the energy 6.9x-12.6x and H 1.4x-1.55x over
+#: their linear-vibration estimates) passes now: its tolerances sum RK4's local changes of
+#: E and H along the exact orbit (labs/particle_systems/thrown_pair.py _drift_estimates),
+#: and the point is kept in tests/test_thrown_pair.py.
+FOUND_FAILING: list[tuple[str, int, int, str]] = []
 
 
 #: in-range points of the undamped pendulous compass found failing on main c654d45, when
