@@ -15,7 +15,6 @@ and the spring's force is central.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -173,25 +172,33 @@ def relative_orbit(
     natural_length: float,
     separation: float,
     spin: float,
-    end: float,
-) -> Callable[[np.ndarray], np.ndarray]:
-    """The relative motion's state y(t) = (x, z, x', z') (m, m/s) over 0 <= t <= end (s), as a
-    function of the times t (s), returning (4, n): the pair released at separation d (m)
-    along x, turning at w (rad/s) about y (d' = (0, -w d): the first mass relative to the
-    second) with no stretching rate, under :func:`relative_acceleration` (6.3-6.4). Its
-    energy and H are kept (3.5's central-force orbit, whose quadrature in r has no
-    elementary inverse): integrated by DOP853 at rtol 1e-12, atol 1e-14 d (m and m/s), its
-    dense output read at t, which holds E_rel and H to about 1e-11."""
+    t: np.ndarray,
+) -> np.ndarray:
+    """The relative motion's state (x, z, x', z') (m, m/s), (4, n), at the times t (s), t[0]
+    = 0 and increasing: the pair released at separation d (m) along x, turning at w (rad/s)
+    about y (d' = (0, -w d): the first mass relative to the second) with no stretching
+    rate, under :func:`relative_acceleration` (6.3-6.4). Its energy and H are kept (3.5's
+    central-force orbit, whose quadrature in r has no elementary inverse): integrated by
+    LSODA (odeint) at rtol 1e-10, atol 1e-12 d; against DOP853 at rtol 1e-12 the states
+    agree to 2.8e-7 (m, m/s) at a pass 0.021 m from the centre at 9 m/s, 2e-9 at the
+    defaults."""
     from scipy import integrate
 
+    mu = reduced_mass(m1, m2)
+
+    def rates(y: list[float], _: float) -> list[float]:
+        x, z, vx, vz = y
+        r = math.hypot(x, z)
+        pull = -stiffness * (r - natural_length) / (mu * r)
+        return [vx, vz, pull * x, pull * z]
+
     y0 = [separation, 0.0, 0.0, -spin * separation]
-    solution = integrate.solve_ivp(
-        lambda _, y: relative_acceleration(m1, m2, stiffness, natural_length, y),
-        (0.0, float(end)),
+    states = integrate.odeint(
+        rates,
         y0,
-        method="DOP853",
-        dense_output=True,
-        rtol=1e-12,
-        atol=1e-14 * separation,
+        np.asarray(t, dtype=float),
+        rtol=1e-10,
+        atol=1e-12 * separation,
+        mxstep=100_000,
     )
-    return solution.sol
+    return states.T

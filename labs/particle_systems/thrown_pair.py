@@ -41,7 +41,6 @@ from labs.engine.tolerance import (
     default_steps,
     rk4_timestep,
     roundoff,
-    run_duration,
 )
 
 if TYPE_CHECKING:
@@ -178,15 +177,6 @@ def _invariants(p: ThrownPairParams, y: np.ndarray) -> tuple[np.ndarray, np.ndar
     return energy, mu * (x * vz - z * vx)
 
 
-@functools.lru_cache(maxsize=8)
-def _orbit(p: ThrownPairParams, end: float):
-    """The exact relative orbit over the run's length ``end`` (s) (analytic relative_orbit),
-    solved once a point and a run length: every step and rung reads it."""
-    return theory.relative_orbit(
-        p.mass1, p.mass2, p.stiffness, p.natural_length, _separation(p), p.spin, end
-    )
-
-
 @functools.lru_cache(maxsize=16)
 def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float, float]:
     r"""RK4's drift of E_rel and of H over the run, relative to their values at the release:
@@ -205,8 +195,15 @@ def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float,
     textbook's: $-(\omega h)^6/72$ of the energy a step, a phase error that E does not
     see to order 5.
     """
-    # the steps start at t_m = m h < the run's length (nstep = ceil(length/h)): one orbit a run
-    start = _orbit(p, run_duration(p))(dt * np.arange(nstep))
+    start = theory.relative_orbit(
+        p.mass1,
+        p.mass2,
+        p.stiffness,
+        p.natural_length,
+        _separation(p),
+        p.spin,
+        dt * np.arange(nstep),
+    )
     energy, momentum = _invariants(p, start)
     energy_after, momentum_after = _invariants(p, _rk4_step(p, start, dt))
     e0, h0 = energy[0], abs(momentum[0])
