@@ -137,9 +137,11 @@ def test_simulation_within_the_derived_tolerances(values):
 
 #: the lead's hunt point, random_points(thrown_pair, 4, seed=903)[1] (was a strict xfail in
 #: tests/test_ranges.py): d0 = 0.445 m against r_e = 0.21 m, a swing of 1.12 r_e through
-#: the centrifugal barrier at 0.021 m, turning there at 264 rad/s (w h = 0.71 at the
-#: default step: the pass takes one to five steps); the energy read 7.5x and H 1.4x over
-#: the tolerances from the linear vibration's RK4 error
+#: the centrifugal barrier at 0.021 m, turning there at 266 rad/s. At the step chosen on
+#: the radial vibration alone (0.00269 s, w h = 0.71 at the barrier: the pass took one to
+#: five steps) the energy read 7.5x and H 1.4x over the tolerances from the linear
+#: vibration's RK4 error; the default step now meets the target on the turning at the
+#: barrier (w h = 0.105, 1980 steps)
 CLOSE_PASS_POINT = {
     "mass1": 0.22318890031879196,
     "mass2": 5.132753896517266,
@@ -160,9 +162,17 @@ ESTIMATE_MISS = 0.05
 DRIFTS = ("relative_energy_drift", "spin_momentum_drift")
 
 
-@pytest.mark.parametrize("accuracy", [1e-5, None, 1e-8], ids=["1e-5", "default", "1e-8"])
-def test_the_close_pass_within_its_tolerances(accuracy):
-    result = compare.run(SYSTEM, CLOSE_PASS_POINT, accuracy=accuracy)
+#: the step chosen on the radial vibration alone at the close pass (its default before)
+VIBRATION_STEP = 0.002692102586285231
+
+
+@pytest.mark.parametrize(
+    "how",
+    [{"accuracy": 1e-5}, {}, {"accuracy": 1e-8}, {"timestep": VIBRATION_STEP}],
+    ids=["accuracy-1e-5", "default", "accuracy-1e-8", "vibration-step"],
+)
+def test_the_close_pass_within_its_tolerances(how):
+    result = compare.run(SYSTEM, CLOSE_PASS_POINT, **how)
     failed = [(q.name, q.error, q.tolerance) for q in result.graded if not q.passed]
     assert not failed
     # and tight: SAFETY x an estimate that reads the drift, so within 2 SAFETY of it
@@ -224,6 +234,7 @@ def test_an_external_force_on_one_mass_moves_the_centre_off_the_parabola():
     ("values", "match"),
     [
         ({"spin": 0.0, "stretch": 0.0}, "no motion relative"),
+        ({"spin": 0.0, "stretch": 0.3, "natural_length": 0.1}, "zero length"),
         ({"spin": 20.0, "stiffness": 10.0}, "half the vibration"),
         ({"angle": 1.6}, "angle"),
     ],

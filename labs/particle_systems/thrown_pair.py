@@ -36,8 +36,10 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
+    ULPS_PER_STEP,
     default_steps,
     rk4_timestep,
     roundoff,
@@ -119,8 +121,19 @@ class RelativeMotion:
 
 
 def _fastest_rate(p: ThrownPairParams) -> float:
-    """The fastest rate in the relative motion (rad/s): the radial vibration's."""
-    return RelativeMotion(p).radial_rate
+    """The fastest rate in the relative motion (rad/s): the radial vibration's about r_e,
+    w_r, or the turning's at the closest approach r_c, H/(mu r_c^2) (energy and H kept:
+    analytic closest_approach), whichever is faster. A swing wider than r_e passes the
+    centrifugal barrier fast: at the seeded point (903, 1) r_c = 0.021 m and the turning
+    there 266 rad/s, against w_r = 38.9 rad/s."""
+    motion = RelativeMotion(p)
+    if motion.momentum == 0:
+        return motion.radial_rate
+    closest = theory.closest_approach(
+        p.mass1, p.mass2, p.stiffness, p.natural_length, _separation(p), p.spin
+    )
+    turning = motion.momentum / (theory.reduced_mass(p.mass1, p.mass2) * closest**2)
+    return max(motion.radial_rate, turning)
 
 
 def _nstep(p: ThrownPairParams, dt: float) -> int:
@@ -177,6 +190,11 @@ def _invariants(p: ThrownPairParams, y: np.ndarray) -> tuple[np.ndarray, np.ndar
     return energy, mu * (x * vz - z * vx)
 
 
+#: the steps whose RK4 changes are evaluated at once (the drift estimates' memory: about
+#: 40 floats a step, 20 MB a chunk)
+CHUNK = 1 << 16
+
+
 @functools.lru_cache(maxsize=16)
 def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float, float]:
     r"""RK4's drift of E_rel and of H over the run, relative to their values at the release:
@@ -204,11 +222,21 @@ def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float,
         p.spin,
         dt * np.arange(nstep),
     )
-    energy, momentum = _invariants(p, start)
-    energy_after, momentum_after = _invariants(p, _rk4_step(p, start, dt))
-    e0, h0 = energy[0], abs(momentum[0])
-    energy_drift = float(np.max(np.abs(np.cumsum(energy_after - energy)))) / e0
-    momentum_drift = float(np.max(np.abs(np.cumsum(momentum_after - momentum)))) / h0 if h0 else 0.0
+    # the steps' changes in chunks (RK4's stages hold ten copies of the states), their
+    # running sums carried over
+    energy_sum = momentum_sum = energy_drift = momentum_drift = 0.0
+    for first in range(0, nstep, CHUNK):
+        y = start[:, first : first + CHUNK]
+        energy, momentum = _invariants(p, y)
+        energy_after, momentum_after = _invariants(p, _rk4_step(p, y, dt))
+        energy_run = energy_sum + np.cumsum(energy_after - energy)
+        momentum_run = momentum_sum + np.cumsum(momentum_after - momentum)
+        energy_sum, momentum_sum = float(energy_run[-1]), float(momentum_run[-1])
+        energy_drift = max(energy_drift, float(np.max(np.abs(energy_run))))
+        momentum_drift = max(momentum_drift, float(np.max(np.abs(momentum_run))))
+    e0, h0 = _invariants(p, start[:, :1])
+    energy_drift /= float(e0[0])
+    momentum_drift = momentum_drift / abs(float(h0[0])) if h0[0] else 0.0
     return energy_drift, momentum_drift
 
 
@@ -238,7 +266,26 @@ def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
     """
     if p.spin == 0:
         return FLOOR
-    return SAFETY * _drift_estimates(p, dt, _nstep(p, dt))[1] + FLOOR
+    n = _nstep(p, dt)
+    # H's round-off: ULPS_PER_STEP ulps a step of its largest terms, a random walk
+    walk = ULPS_PER_STEP * EPS * math.sqrt(n) * _momentum_leverage(p)
+    return SAFETY * (_drift_estimates(p, dt, n)[1] + walk) + FLOOR
+
+
+def _momentum_leverage(p: ThrownPairParams) -> float:
+    """How much larger H's terms x z' and z x' can be than H: mu d_max v_max/|H|, with
+    d_max = l0 + sqrt(2 E/k) (the spring holds at most E) and v_max = sqrt(2 E/mu) (the
+    motion holds at most E) (6.3-6.4). A slow spin (H small against the swing's own
+    momentum) reads H's round-off with it, which adds up as a random walk, ulps x sqrt(N):
+    8.9e-9 of H over 2.0 M steps at spin 0.001 rad/s, stretch 0.3 m, l0 = 0.1 m (leverage
+    1.3e4), against 1.6e-8 of the walk; 3.1e-11 at spin 0.05 rad/s (leverage 260, 4.1e4
+    steps) against 2.3e-10 of it and 3.1e-11 of RK4's."""
+    mu = theory.reduced_mass(p.mass1, p.mass2)
+    d0 = _separation(p)
+    energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
+    reach = p.natural_length + math.sqrt(2 * energy / p.stiffness)
+    momentum = theory.spin_momentum(p.mass1, p.mass2, d0, p.spin)
+    return mu * reach * math.sqrt(2 * energy / mu) / momentum
 
 
 def _path_gap(p: ThrownPairParams, curve: tuple[np.ndarray, np.ndarray]) -> float:
@@ -369,6 +416,13 @@ class ThrownPair(System):
                 f"{vibration:.4g} rad/s: the spring would stretch far (by 1/3 of its length "
                 f"at half); give spin <= {0.5 * vibration:.4g} rad/s or a stiffer spring"
             )
+        if p.spin == 0 and p.stretch >= p.natural_length:
+            raise InputError(
+                f"spin = 0 and stretch = {p.stretch:g} m >= natural_length = "
+                f"{p.natural_length:g} m: the spring's swing would reach zero length, where "
+                "the two masses meet and its pull has no direction; give a stretch below "
+                "the natural length or a spin above 0"
+            )
         if p.spin == 0 and p.stretch == 0:
             raise InputError(
                 "spin = 0 and stretch = 0: the pair has no motion relative to its centre "
@@ -386,8 +440,9 @@ class ThrownPair(System):
         spring.stiffness = [p.stiffness, 0.0, 0.0]  # linear term only
         spring.springlength = [p.natural_length, p.natural_length]
 
-    #: the default step's target: RK4's relative frequency error (w_r h)^4/120 on the radial
-    #: vibration's rate (H, the convergence quantity, drifts 3.3e-3 of it at the defaults)
+    #: the default step's target: RK4's relative frequency error (w h)^4/120 on the fastest
+    #: rate (:func:`_fastest_rate`; H, the convergence quantity, drifts 3.3e-3 of it at the
+    #: defaults)
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: ThrownPairParams) -> float:
