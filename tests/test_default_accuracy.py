@@ -45,8 +45,8 @@ def _points(system):
 SET_ELSEWHERE = {
     "double_pendulum": "1/100 of the large release's fastest period binds (the chaotic "
     "energy case has no error model to choose a step from); the modes read 3e-4 of it",
-    "thrown_pair": "the step meets it on the fastest rate's phase, which the relative "
-    "energy's trade term carries; spin_momentum_drift, H's order-5 loss, reads 4e-3 of it",
+    "thrown_pair": "the step meets it on the fastest rate's phase (the radial vibration's, "
+    "or the turning's at the closest approach); spin_momentum_drift, H's drift, reads 3.3e-3",
     "pendulum_similarity": "the step meets it on the fastest copy's period (prototype_period "
     "and group_spread read it); period_group, the mean of five copies, reads 0.24 of it",
     "phase_portrait": "the libration's energy-loss share (LIBRATION_DECAY_SHARE) binds",
