@@ -207,11 +207,11 @@ def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float,
     derivative does: the closest approach). Each is taken here from the exact orbit's
     state at $t_m = m h$ (analytic relative_orbit) instead of the simulated one, which
     leaves out the global error times the local error's gradient (second order), and with
-    RK4's whole step, every order in h: a brief pass at the centrifugal barrier takes one
-    to five steps, where the asymptotic density $C h^5 |d^5 x/dt^5|$ has no meaning
-    ($\omega h$ reaches 0.7 at 264 rad/s). On the linear vibration the sum is the
-    textbook's: $-(\omega h)^6/72$ of the energy a step, a phase error that E does not
-    see to order 5.
+    RK4's whole step, every order in h: at a step chosen on the radial vibration alone a
+    brief pass at the centrifugal barrier takes one to five steps, where the asymptotic
+    density $C h^5 |d^5 x/dt^5|$ has no meaning ($\omega h$ = 0.71 at 266 rad/s). On the
+    linear vibration the sum is the textbook's: $-(\omega h)^6/72$ of the energy a step,
+    a phase error that E does not see to order 5.
     """
     start = theory.relative_orbit(
         p.mass1,
@@ -245,24 +245,26 @@ def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
     steps' local energy errors along the exact orbit, summed), x SAFETY, plus the floor.
 
     Measured (the simulated drift against the estimate): 5.39e-8 against 5.39e-8 at the
-    defaults; 1.97e-4 against 1.97e-4 at the close pass (the seeded point whose swing of
-    1.12 r_e passes the centrifugal barrier at 0.021 m, turning at 264 rad/s: its
-    estimate from the linear vibration was 7.5x under) and 2.84e-7 against 2.84e-7 there
-    at accuracy 1e-9; 2.71e-5 against 2.71e-5 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
+    defaults; at the close pass (the seeded point whose swing of 1.12 r_e passes the
+    centrifugal barrier at 0.021 m, turning at 266 rad/s) 2.44e-8 against 2.44e-8 at its
+    default step and 1.97e-4 against 1.97e-4 at the step of the radial vibration alone
+    (0.00269 s, where the linear vibration's estimate was 7.5x under); 2.71e-5 against
+    2.71e-5 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
     """
     return SAFETY * _drift_estimates(p, dt, _nstep(p, dt))[0] + FLOOR
 
 
 def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
     r"""RK4's drift of H over the run (:func:`_drift_estimates`: the steps' local changes
-    of H along the exact orbit, summed), x SAFETY, plus the floor.
+    of H along the exact orbit, summed, and H's round-off, :func:`_momentum_leverage`),
+    x SAFETY, plus the floor.
 
-    On a turning at w of radius A RK4 shrinks the radius by $(\nu h)^6/144$ a step, so H
+    On a turning at the rate $\nu$ RK4 shrinks the radius by $(\nu h)^6/144$ a step, so H
     by $(\nu h)^6/72$; the pair's motion is three such circles (the turning and the
     vibration's two sidebands) until the swing is wide, where the pass at the barrier
-    takes over. Measured: 3.31e-9 against 3.31e-9 at the defaults, 6.90e-5 against
-    6.91e-5 at the close pass, 1.22e-7 against 1.22e-7 with m1 = 0.1 kg, m2 = 10 kg,
-    k = 2000 N/m.
+    takes over. Measured: 3.31e-9 against 3.31e-9 at the defaults; 5.0e-9 against 5.0e-9
+    at the close pass (6.90e-5 against 6.91e-5 at the radial vibration's step); 1.22e-7
+    against 1.22e-7 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
     """
     if p.spin == 0:
         return FLOOR
@@ -384,7 +386,8 @@ class ThrownPair(System):
             "RK4's local changes of H, summed over the run's steps along the exact orbit "
             "(H is kept by the central force; on a turning of rate $\\nu$ RK4 shrinks the "
             "radius by $(\\nu h)^6/144$ a step, and a wide swing's pass at the barrier "
-            "adds its own), x5",
+            "adds its own), plus H's round-off (ulps of its largest terms, a random walk "
+            "over the steps), x5",
         ),
     )
     convergence = Convergence(
