@@ -208,8 +208,9 @@ def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float,
     state at $t_m = m h$ (analytic relative_orbit) instead of the simulated one, which
     leaves out the global error times the local error's gradient (second order), and with
     RK4's whole step, every order in h: at a step chosen on the radial vibration alone a
-    brief pass at the centrifugal barrier takes one to five steps, where the asymptotic
-    density $C h^5 |d^5 x/dt^5|$ has no meaning ($\omega h$ = 0.71 at 266 rad/s). On the
+    brief pass at the centrifugal barrier takes one to five steps ($\omega h$ = 0.71 at
+    266 rad/s), where the local errors' $h^5$ term alone (each step's change at h/32 and
+    at h/64, scaled by $32^5$ and $64^5$: both 8.0e-5) reads 0.41 of the drift. On the
     linear vibration the sum is the textbook's: $-(\omega h)^6/72$ of the energy a step,
     a phase error that E does not see to order 5.
     """
