@@ -282,7 +282,9 @@ def _momentum_leverage(p: ThrownPairParams) -> float:
     momentum) reads H's round-off with it, which adds up as a random walk, ulps x sqrt(N):
     8.9e-9 of H over 2.0 M steps at spin 0.001 rad/s, stretch 0.3 m, l0 = 0.1 m (leverage
     1.3e4), against 1.6e-8 of the walk; 3.1e-11 at spin 0.05 rad/s (leverage 260, 4.1e4
-    steps) against 2.3e-10 of it and 3.1e-11 of RK4's."""
+    steps) against 2.3e-10 of it and 3.1e-11 of RK4's. Not always a walk: 3.45e-12 at a
+    seeded point (seed 777, index 4 of 12) over 99 k steps at accuracy 1e-13, 5.7x the
+    walk (0.018 of the worst case, ulps x N), which FLOOR holds."""
     mu = theory.reduced_mass(p.mass1, p.mass2)
     d0 = _separation(p)
     energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
