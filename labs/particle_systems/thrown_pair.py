@@ -14,11 +14,14 @@ distribution); each mass is a particle on three slide joints; the spring is a sp
 tendon. What the scheme keeps: the centre of mass obeys a closed linear equation,
 r_cm'' = g, whose solution is a quadratic in t, which RK4 integrates exactly; only
 round-off is left. The relative motion is nonlinear (a spinning spring), and RK4 loses
-its energy and its moment of momentum as it does an oscillator's amplitude.
+its energy and its moment of momentum step by step: their tolerances sum RK4's local
+changes of each along the exact orbit (a wide swing passes the centrifugal barrier in a
+few steps, where an oscillator's error model does not hold).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -33,8 +36,10 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
+    ULPS_PER_STEP,
     default_steps,
     rk4_timestep,
     roundoff,
@@ -99,13 +104,12 @@ def _separation(p: ThrownPairParams) -> float:
 
 
 class RelativeMotion:
-    """The relative motion's scales from the throw (closed forms, for the step and the
-    tolerances): the moment of momentum H, the steady turning radius r_e, the radial
-    vibration's rate w_r and amplitude a = |d0 - r_e|, the fastest turning rate."""
+    """The relative motion's scales from the throw (closed forms, for the default step): the
+    moment of momentum H, the steady turning radius r_e, the radial vibration's rate w_r
+    about it and its amplitude a = |d0 - r_e|."""
 
     def __init__(self, p: ThrownPairParams) -> None:
         d0 = _separation(p)
-        mu = theory.reduced_mass(p.mass1, p.mass2)
         self.momentum = theory.spin_momentum(p.mass1, p.mass2, d0, p.spin)
         self.radius = theory.turning_radius(
             p.mass1, p.mass2, p.stiffness, p.natural_length, self.momentum
@@ -114,18 +118,22 @@ class RelativeMotion:
             p.mass1, p.mass2, p.stiffness, self.radius, self.momentum
         )
         self.amplitude = abs(d0 - self.radius)
-        self.turning_rate = self.momentum / (mu * self.radius**2)
-        # the closest approach of the linear vibration, where the turning is fastest
-        closest = max(self.radius - self.amplitude, 0.5 * self.radius)
-        self.fastest_turning = self.momentum / (mu * closest**2)
-        energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
-        vibration = 0.5 * mu * self.radial_rate**2 * self.amplitude**2
-        self.vibration_share = min(1.0, vibration / energy)
 
 
 def _fastest_rate(p: ThrownPairParams) -> float:
-    """The fastest rate in the relative motion (rad/s): the radial vibration's."""
-    return RelativeMotion(p).radial_rate
+    """The fastest rate in the relative motion (rad/s): the radial vibration's about r_e,
+    w_r, or the turning's at the closest approach r_c, H/(mu r_c^2) (energy and H kept:
+    analytic closest_approach), whichever is faster. A swing wider than r_e passes the
+    centrifugal barrier fast: at the seeded point (903, 1) r_c = 0.021 m and the turning
+    there 266 rad/s, against w_r = 38.9 rad/s."""
+    motion = RelativeMotion(p)
+    if motion.momentum == 0:
+        return motion.radial_rate
+    closest = theory.closest_approach(
+        p.mass1, p.mass2, p.stiffness, p.natural_length, _separation(p), p.spin
+    )
+    turning = motion.momentum / (theory.reduced_mass(p.mass1, p.mass2) * closest**2)
+    return max(motion.radial_rate, turning)
 
 
 def _nstep(p: ThrownPairParams, dt: float) -> int:
@@ -155,57 +163,134 @@ def _split_tolerance(p: ThrownPairParams, dt: float) -> float:
     return 2 * roundoff(_nstep(p, dt), 1.0) + FLOOR
 
 
-def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
-    r"""RK4's error on the relative energy, three terms, x SAFETY, plus the floor:
+def _rk4_step(p: ThrownPairParams, y: np.ndarray, h: float) -> np.ndarray:
+    """One classical RK4 step of h (s) of the relative motion from each column of y, (4, n)
+    (the scheme MuJoCo's RK4 applies to the two masses: RK4 commutes with the linear map
+    to the centre of mass and the separation, and gravity moves only the former)."""
 
-    * the turning and the vibration trade energy through the centrifugal potential
-      $H^2/(2\mu r^2)$, which the vibration of relative amplitude a/r_e moves by
-      $2 a/r_e$ of the turning's share; RK4 misses the vibration's phase by
-      $(\omega_r h)^4/120$, so the energy by that much of the trade (bounded, order 4);
-    * the vibration's own secular loss, $N (\omega_r h)^6/72$ of its share;
-    * the turning's, $N (\omega h)^6/72$ at its fastest rate.
+    def f(state: np.ndarray) -> np.ndarray:
+        return theory.relative_acceleration(p.mass1, p.mass2, p.stiffness, p.natural_length, state)
 
-    Measured at the defaults: 1.04e-8 against 6.0e-9 for the sum without SAFETY; 1.2e-9
-    when the pair starts at r_e (a = 0), the trade gone.
-    """
-    motion = RelativeMotion(p)
-    n = _nstep(p, dt)
-    radial = motion.radial_rate * dt
-    trade = (1 - motion.vibration_share) * 2 * motion.amplitude / motion.radius
-    estimate = (
-        trade * radial**4 / 120
-        + motion.vibration_share * n * radial**6 / 72
-        + n * (motion.fastest_turning * dt) ** 6 / 72
+    k1 = f(y)
+    k2 = f(y + 0.5 * h * k1)
+    k3 = f(y + 0.5 * h * k2)
+    k4 = f(y + h * k3)
+    return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def _invariants(p: ThrownPairParams, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """E_rel = mu |d'|^2/2 + k (|d| - l0)^2/2 (J) and H = mu (x z' - z x') (kg m^2/s) of
+    each column of the relative state y (6.3-6.4)."""
+    mu = theory.reduced_mass(p.mass1, p.mass2)
+    x, z, vx, vz = y
+    energy = (
+        0.5 * mu * (vx * vx + vz * vz)
+        + 0.5 * p.stiffness * (np.hypot(x, z) - p.natural_length) ** 2
     )
-    return SAFETY * estimate + FLOOR
+    return energy, mu * (x * vz - z * vx)
+
+
+#: the steps whose RK4 changes are evaluated at once (the drift estimates' memory: about
+#: 40 floats a step, 20 MB a chunk)
+CHUNK = 1 << 16
+
+
+@functools.lru_cache(maxsize=16)
+def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float, float]:
+    r"""RK4's drift of E_rel and of H over the run, relative to their values at the release:
+    the largest |sum of the steps' local changes| (no SAFETY).
+
+    E and H are invariants of the exact flow $\varphi_h$, so after n steps of RK4's map
+    $\Psi_h$ the drift telescopes exactly into the steps' own changes,
+    $E(y_n) - E(y_0) = \sum_{m<n} [E(\Psi_h(y_m)) - E(y_m)]$, each the local error
+    $\Psi_h - \varphi_h$ seen by E (order $h^5$, peaking where the motion's fifth
+    derivative does: the closest approach). Each is taken here from the exact orbit's
+    state at $t_m = m h$ (analytic relative_orbit) instead of the simulated one, which
+    leaves out the global error times the local error's gradient (second order), and with
+    RK4's whole step, every order in h: at a step chosen on the radial vibration alone a
+    brief pass at the centrifugal barrier takes one to five steps ($\omega h$ = 0.71 at
+    266 rad/s), where the local errors' $h^5$ term alone (each step's change at h/32 and
+    at h/64, scaled by $32^5$ and $64^5$: both 8.0e-5) reads 0.41 of the drift. On the
+    linear vibration the sum is the textbook's: $-(\omega h)^6/72$ of the energy a step,
+    a phase error that E does not see to order 5.
+    """
+    start = theory.relative_orbit(
+        p.mass1,
+        p.mass2,
+        p.stiffness,
+        p.natural_length,
+        _separation(p),
+        p.spin,
+        dt * np.arange(nstep),
+    )
+    # the steps' changes in chunks (RK4's stages hold ten copies of the states), their
+    # running sums carried over
+    energy_sum = momentum_sum = energy_drift = momentum_drift = 0.0
+    for first in range(0, nstep, CHUNK):
+        y = start[:, first : first + CHUNK]
+        energy, momentum = _invariants(p, y)
+        energy_after, momentum_after = _invariants(p, _rk4_step(p, y, dt))
+        energy_run = energy_sum + np.cumsum(energy_after - energy)
+        momentum_run = momentum_sum + np.cumsum(momentum_after - momentum)
+        energy_sum, momentum_sum = float(energy_run[-1]), float(momentum_run[-1])
+        energy_drift = max(energy_drift, float(np.max(np.abs(energy_run))))
+        momentum_drift = max(momentum_drift, float(np.max(np.abs(momentum_run))))
+    e0, h0 = _invariants(p, start[:, :1])
+    energy_drift /= float(e0[0])
+    momentum_drift = momentum_drift / abs(float(h0[0])) if h0[0] else 0.0
+    return energy_drift, momentum_drift
+
+
+def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
+    r"""RK4's drift of the relative energy over the run (:func:`_drift_estimates`: the
+    steps' local energy errors along the exact orbit, summed), x SAFETY, plus the floor.
+
+    Measured (the simulated drift against the estimate): 5.39e-8 against 5.39e-8 at the
+    defaults; at the close pass (the seeded point whose swing of 1.12 r_e passes the
+    centrifugal barrier at 0.021 m, turning at 266 rad/s) 2.44e-8 against 2.44e-8 at its
+    default step and 1.97e-4 against 1.97e-4 at the step of the radial vibration alone
+    (0.00269 s, where the linear vibration's estimate was 7.5x under); 2.71e-5 against
+    2.71e-5 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
+    """
+    return SAFETY * _drift_estimates(p, dt, _nstep(p, dt))[0] + FLOOR
 
 
 def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
-    r"""RK4's loss of H over the flight, x SAFETY, plus the floor.
+    r"""RK4's drift of H over the run (:func:`_drift_estimates`: the steps' local changes
+    of H along the exact orbit, summed, and H's round-off, :func:`_momentum_leverage`),
+    x SAFETY, plus the floor.
 
-    In the plane of the motion z = x + i y, the pair turning at $\omega_e$ on the radius
-    $r_e$ while it vibrates (amplitude a, rate $\omega_r$, and the turning rate modulated
-    by $-2 (a/r_e) \omega_e$ to keep H) is three circles: $r_e$ at $\omega_e$,
-    $a (1/2 - \beta)$ at $\omega_e + \omega_r$ and $a (1/2 + \beta)$ at
-    $\omega_e - \omega_r$, $\beta = \omega_e/\omega_r$. Each carries
-    $\mu A^2 \nu$ of H, and RK4 shrinks each radius by $(\nu h)^6/144$ a step: H loses
-    $\mu \sum A^2 \nu (\nu h)^6/72$ a step. Measured: 4.4e-10 at the defaults against
-    7.3e-10 of this estimate; 1.6e-8 against 5.9e-8 with m1 = 0.1 kg, m2 = 10 kg,
-    k = 2000 N/m (the fast vibration's sidebands).
+    On a turning at the rate $\nu$ RK4 shrinks the radius by $(\nu h)^6/144$ a step, so H
+    by $(\nu h)^6/72$; the pair's motion is three such circles (the turning and the
+    vibration's two sidebands) until the swing is wide, where the pass at the barrier
+    takes over. Measured: 3.31e-9 against 3.31e-9 at the defaults; 5.0e-9 against 5.0e-9
+    at the close pass (6.90e-5 against 6.91e-5 at the radial vibration's step); 1.22e-7
+    against 1.22e-7 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
     """
-    motion = RelativeMotion(p)
-    if motion.momentum == 0:
+    if p.spin == 0:
         return FLOOR
-    w, wr, a = motion.turning_rate, motion.radial_rate, motion.amplitude
-    beta = w / wr
-    circles = (
-        (motion.radius, w),
-        (a * abs(0.5 - beta), w + wr),
-        (a * (0.5 + beta), w - wr),
-    )
-    per_step = sum(size**2 * rate * abs(rate * dt) ** 6 / 72 for size, rate in circles)
-    relative = abs(per_step) / (motion.radius**2 * w)
-    return SAFETY * _nstep(p, dt) * relative + FLOOR
+    n = _nstep(p, dt)
+    # H's round-off: ULPS_PER_STEP ulps a step of its largest terms, a random walk
+    walk = ULPS_PER_STEP * EPS * math.sqrt(n) * _momentum_leverage(p)
+    return SAFETY * (_drift_estimates(p, dt, n)[1] + walk) + FLOOR
+
+
+def _momentum_leverage(p: ThrownPairParams) -> float:
+    """How much larger H's terms x z' and z x' can be than H: mu d_max v_max/|H|, with
+    d_max = l0 + sqrt(2 E/k) (the spring holds at most E) and v_max = sqrt(2 E/mu) (the
+    motion holds at most E) (6.3-6.4). A slow spin (H small against the swing's own
+    momentum) reads H's round-off with it, which adds up as a random walk, ulps x sqrt(N):
+    8.9e-9 of H over 2.0 M steps at spin 0.001 rad/s, stretch 0.3 m, l0 = 0.1 m (leverage
+    1.3e4), against 1.6e-8 of the walk; 3.1e-11 at spin 0.05 rad/s (leverage 260, 4.1e4
+    steps) against 2.3e-10 of it and 3.1e-11 of RK4's. Not always a walk: 3.45e-12 at a
+    seeded point (seed 777, index 4 of 12) over 99 k steps at accuracy 1e-13, 5.7x the
+    walk (0.018 of the worst case, ulps x N), which FLOOR holds."""
+    mu = theory.reduced_mass(p.mass1, p.mass2)
+    d0 = _separation(p)
+    energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
+    reach = p.natural_length + math.sqrt(2 * energy / p.stiffness)
+    momentum = theory.spin_momentum(p.mass1, p.mass2, d0, p.spin)
+    return mu * reach * math.sqrt(2 * energy / mu) / momentum
 
 
 def _path_gap(p: ThrownPairParams, curve: tuple[np.ndarray, np.ndarray]) -> float:
@@ -290,10 +375,10 @@ class ThrownPair(System):
             "$E_{rel} = KE_{rel} + k (d - l_0)^2/2$: kept, gravity does not reach it",
             "absolute",
             _energy_tolerance,
-            "RK4 misses the radial vibration's phase by $(\\omega_r h)^4/120$, "
-            "$\\omega_r = \\sqrt{k/\\mu + 3\\omega_e^2}$, on the energy the vibration of "
-            "amplitude $a$ trades with the turning ($2 a/r_e$ of its share), plus the "
-            "secular losses $N (\\omega h)^6/72$ of vibration and turning, x5",
+            "RK4's local energy errors, summed over the run's steps along the exact orbit "
+            "(E is kept by the flow, so the drift is the sum of the steps' own changes; "
+            "each step is RK4's whole step, every order in h: a pass at the centrifugal "
+            "barrier lasts a few steps), x5",
         ),
         Quantity(
             "spin_momentum_drift",
@@ -301,10 +386,11 @@ class ThrownPair(System):
             "largest $|H(t) - H(0)|/H(0)$ of the moment of momentum about the centre of mass",
             "absolute",
             _momentum_tolerance,
-            "the motion is three circles (the turning at $\\omega_e$, the vibration's "
-            "sidebands at $\\omega_e \\pm \\omega_r$); RK4 shrinks each radius by "
-            "$(\\nu h)^6/144$ a step, so H by $\\sum A^2 \\nu (\\nu h)^6/72$ of "
-            "$\\mu$, over N steps, x5",
+            "RK4's local changes of H, summed over the run's steps along the exact orbit "
+            "(H is kept by the central force; on a turning of rate $\\nu$ RK4 shrinks the "
+            "radius by $(\\nu h)^6/144$ a step, and a wide swing's pass at the barrier "
+            "adds its own), plus H's round-off (ulps of its largest terms, a random walk "
+            "over the steps), x5",
         ),
     )
     convergence = Convergence(
@@ -336,6 +422,13 @@ class ThrownPair(System):
                 f"{vibration:.4g} rad/s: the spring would stretch far (by 1/3 of its length "
                 f"at half); give spin <= {0.5 * vibration:.4g} rad/s or a stiffer spring"
             )
+        if p.spin == 0 and p.stretch >= p.natural_length:
+            raise InputError(
+                f"spin = 0 and stretch = {p.stretch:g} m >= natural_length = "
+                f"{p.natural_length:g} m: the spring's swing would reach zero length, where "
+                "the two masses meet and its pull has no direction; give a stretch below "
+                "the natural length or a spin above 0"
+            )
         if p.spin == 0 and p.stretch == 0:
             raise InputError(
                 "spin = 0 and stretch = 0: the pair has no motion relative to its centre "
@@ -353,8 +446,9 @@ class ThrownPair(System):
         spring.stiffness = [p.stiffness, 0.0, 0.0]  # linear term only
         spring.springlength = [p.natural_length, p.natural_length]
 
-    #: the default step's target: RK4's relative frequency error on the fastest rate (the
-    #: energy's trade term carries it; H, the convergence quantity, drifts 4e-3 of it)
+    #: the default step's target: RK4's relative frequency error (w h)^4/120 on the fastest
+    #: rate (:func:`_fastest_rate`; H, the convergence quantity, drifts 3.3e-3 of it at the
+    #: defaults)
     accuracy = DEFAULT_ACCURACY
 
     def timestep(self, p: ThrownPairParams) -> float:
