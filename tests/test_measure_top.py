@@ -1,9 +1,10 @@
-"""labs.engine.extrema on signals with known answers: peak refinement and Hermite values."""
+"""labs.engine.extrema on signals with known answers: peak refinement, cubic and quintic
+Hermite values and peaks."""
 
 import numpy as np
 import pytest
 
-from labs.engine.extrema import extrema, hermite_at
+from labs.engine.extrema import QUINTIC, extrema, hermite_at, quintic_at, quintic_stationary
 
 
 def test_extrema_of_a_sinusoid_beat_the_sample_maximum():
@@ -64,3 +65,59 @@ def test_hermite_is_exact_on_cubics_and_fourth_order_on_smooth_signals():
     assert 12 < errors[0] / errors[1] < 20  # O(dt^4): 16x per halving
     with pytest.raises(ValueError, match="outside"):
         hermite_at(t, np.sin(t), np.cos(t), [2.5])
+
+
+def test_quintic_is_exact_on_quintics_and_sixth_order_within_its_bound():
+    t = np.linspace(0, 2, 21)
+    x = t**5 - 2 * t**4 + 0.5 * t**2 - 1
+    v = 5 * t**4 - 8 * t**3 + t
+    a = 20 * t**3 - 24 * t**2 + 1
+    at = np.array([0.0, 0.013, 0.77, 1.999, 2.0])
+    exact = at**5 - 2 * at**4 + 0.5 * at**2 - 1
+    np.testing.assert_allclose(quintic_at(t, x, v, a, at), exact, atol=1e-13)
+    errors = []
+    for n in (21, 41):
+        t = np.linspace(0, 2, n)
+        at = np.linspace(0.01, 1.99, 197)
+        s, c = np.sin(3 * t), np.cos(3 * t)
+        error = np.max(np.abs(quintic_at(t, s, 3 * c, -9 * s, at) - np.sin(3 * at)))
+        # within the bound h^6 max|x^(6)|/46080 = h^6 3^6/46080, and near it
+        h = t[1] - t[0]
+        assert 0.3 < error / (QUINTIC * h**6 * 3**6) <= 1
+        errors.append(error)
+    assert 50 < errors[0] / errors[1] < 80  # O(dt^6): 64x per halving
+    with pytest.raises(ValueError, match="outside"):
+        quintic_at(t, s, c, -s, [2.5])
+
+
+def test_quintic_takes_an_interval_own_second_derivative_where_it_jumps():
+    """x = t^2/2 up to t = 1 and 1/2 + (t - 1) after (x'' jumps from 1 to 0 at a sample):
+    with each interval's own x'' at its end, both pieces are reproduced exactly; with the
+    sample's (the right limit) the interval before the jump is off."""
+    t = np.linspace(0, 2, 11)
+    x = np.where(t < 1, 0.5 * t**2, 0.5 + (t - 1))
+    v = np.where(t < 1, t, 1.0)
+    a = np.where(t < 1, 1.0, 0.0)  # at t = 1 the right limit, as a run records it
+    end = a[1:].copy()
+    end[4] = 1.0  # the interval [0.8, 1] ends under x'' = 1
+    at = np.array([0.85, 0.9, 0.95, 1.3])
+    exact = np.where(at < 1, 0.5 * at**2, 0.5 + (at - 1))
+    np.testing.assert_allclose(quintic_at(t, x, v, a, at, d2xdt2_end=end), exact, atol=1e-15)
+    assert np.max(np.abs(quintic_at(t, x, v, a, at) - exact)) > 1e-5
+
+
+def test_quintic_peaks_of_a_damped_sinusoid():
+    w, zeta, dt = 2.0, 0.1, 0.05
+    t = np.arange(0, 12, dt)
+    lam = complex(-zeta * w, w * np.sqrt(1 - zeta**2))
+    z = np.exp(lam * t)
+    x, v, a = z.imag, (lam * z).imag, (lam * lam * z).imag
+    up = np.flatnonzero((v[:-1] > 0) & (v[1:] <= 0))
+    near = t[up] + dt * v[up] / (v[up] - v[up + 1])  # linear guesses, off by O(dt^2)
+    times, values = quintic_stationary(t, x, v, a, near)
+    phase = np.angle(lam)  # v = |lam| e^(Re lam t) sin(wd t + phase) = 0
+    exact_t = (np.pi - phase + 2 * np.pi * np.arange(times.size)) / lam.imag
+    exact = np.exp(lam * exact_t).imag
+    np.testing.assert_allclose(times, exact_t, atol=1e-9)
+    # the value's error is the interpolant's, under h^6 w^6 |x|/46080 = 9e-12 |x|
+    assert np.max(np.abs(values - exact) / exact) < QUINTIC * (w * dt) ** 6

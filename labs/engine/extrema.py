@@ -9,8 +9,12 @@ Companions of :mod:`labs.engine.measure` (kept in their own module):
 * :func:`hermite_at`: a signal's value at arbitrary times from the cubic Hermite
   interpolant of its samples and their derivatives (O(dt^4)), e.g. an angle at the
   crossing times of another signal.
+* :func:`quintic_at` and :func:`quintic_stationary`: the quintic Hermite interpolant of
+  samples and their first and second derivatives (a position, velocity and acceleration
+  recorded at each step), its values and its stationary points (a peak's time and value):
+  an O(dt^6) interpolation error, below RK4's O(dt^4).
 
-Both are tested on signals with known answers in ``tests/test_measure_top.py``.
+All are tested on signals with known answers in ``tests/test_measure_top.py``.
 """
 
 from __future__ import annotations
@@ -94,3 +98,103 @@ def hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -
     h01 = -2 * s**3 + 3 * s**2
     h11 = s**3 - s**2
     return h00 * x[k] + h10 * h * dxdt[k] + h01 * x[k + 1] + h11 * h * dxdt[k + 1]
+
+
+#: the quintic Hermite interpolant's error bound: f - p = f^(6)(xi) s^3 (s - 1)^3 h^6/6!,
+#: |s^3 (1 - s)^3| <= 1/64 at s = 1/2, so |f - p| <= h^6 max|f^(6)| / 46080
+QUINTIC = 1 / 46080
+
+
+def _quintic_coefficients(
+    t: np.ndarray,
+    x: np.ndarray,
+    dxdt: np.ndarray,
+    d2xdt2: np.ndarray,
+    k: np.ndarray,
+    d2xdt2_end: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(coefficients, h): the quintic Hermite polynomial of each interval k in s = (t -
+    t_k)/h, lowest power first, (m, 6): p(0) = x_k, p'(0) = h x'_k, p''(0) = h^2 x''_k and
+    the same at s = 1 from sample k + 1 (its second derivative ``d2xdt2_end[k]`` if
+    given: the interval's own limit where x'' jumps at the sample)."""
+    h = t[k + 1] - t[k]
+    x0, x1 = x[k], x[k + 1]
+    d0, d1 = h * dxdt[k], h * dxdt[k + 1]
+    end = d2xdt2[k + 1] if d2xdt2_end is None else d2xdt2_end[k]
+    c0, c1 = h * h * d2xdt2[k], h * h * end
+    dx = x1 - x0
+    a3 = 10 * dx - 6 * d0 - 4 * d1 - 1.5 * c0 + 0.5 * c1
+    a4 = -15 * dx + 8 * d0 + 7 * d1 + 1.5 * c0 - c1
+    a5 = 6 * dx - 3 * d0 - 3 * d1 - 0.5 * c0 + 0.5 * c1
+    return np.stack([x0, d0, 0.5 * c0, a3, a4, a5], axis=-1), h
+
+
+def _interval(t: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The sample interval k (t_k <= at < t_k+1, the last one at the end) of each time."""
+    if np.any(at < t[0]) or np.any(at > t[-1]):
+        raise ValueError("a requested time lies outside the samples")
+    return np.clip(np.searchsorted(t, at, side="right") - 1, 0, t.size - 2)
+
+
+def quintic_at(
+    t: np.ndarray,
+    x: np.ndarray,
+    dxdt: np.ndarray,
+    d2xdt2: np.ndarray,
+    at: np.ndarray,
+    *,
+    d2xdt2_end: np.ndarray | None = None,
+) -> np.ndarray:
+    """x at the times ``at`` (inside [t[0], t[-1]]) from the quintic Hermite interpolant
+    of the samples x, x' and x'' (each (n,)): an error of at most h^6 max|x^(6)|/46080
+    (:data:`QUINTIC`). ``d2xdt2_end`` ((n - 1,)): x'' at the end of each interval as that
+    interval sees it, where x'' jumps at a sample (a force switched on a step boundary);
+    by default x'' at the sample."""
+    t = np.asarray(t, dtype=float)
+    at = np.atleast_1d(np.asarray(at, dtype=float))
+    k = _interval(t, at)
+    coefficients, h = _quintic_coefficients(
+        t, np.asarray(x, float), np.asarray(dxdt, float), np.asarray(d2xdt2, float), k, d2xdt2_end
+    )
+    return _horner(coefficients[:, ::-1], (at - t[k]) / h)
+
+
+def quintic_stationary(
+    t: np.ndarray,
+    x: np.ndarray,
+    dxdt: np.ndarray,
+    d2xdt2: np.ndarray,
+    near: np.ndarray,
+    *,
+    d2xdt2_end: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Times and values of the stationary points of the quintic Hermite interpolant
+    (:func:`quintic_at`), each found by Newton's method on p'(s) = 0 in the interval of
+    its starting time ``near`` (e.g. where the velocity samples cross zero). A peak's
+    value is then off by the interpolant's error there, at most h^6 max|x^(6)|/46080 (a
+    cubic Hermite reading of x and x' alone: h^4 max|x^(4)|/384). A root that leaves the
+    interval by more than half of it (no stationary point there) falls back on ``near``."""
+    t = np.asarray(t, dtype=float)
+    near = np.atleast_1d(np.asarray(near, dtype=float))
+    k = _interval(t, near)
+    coefficients, h = _quintic_coefficients(
+        t, np.asarray(x, float), np.asarray(dxdt, float), np.asarray(d2xdt2, float), k, d2xdt2_end
+    )
+    high_first = coefficients[:, ::-1]
+    d1 = high_first[:, :-1] * np.arange(5, 0, -1)
+    d2 = d1[:, :-1] * np.arange(4, 0, -1)
+    start = (near - t[k]) / h
+    root = start.copy()
+    active = np.ones(root.size, dtype=bool)
+    for _ in range(30):
+        if not active.any():
+            break
+        slope, curvature = _horner(d1, root), _horner(d2, root)
+        moving = active & (curvature != 0)
+        step = np.zeros(root.size)
+        step[moving] = slope[moving] / curvature[moving]
+        root = root - step
+        active = moving & ~(np.abs(step) < 1e-14)
+    lost = ~((root >= -0.5) & (root <= 1.5))
+    root[lost] = start[lost]
+    return t[k] + root * h, _horner(high_first, root)
