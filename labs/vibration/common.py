@@ -3,6 +3,7 @@ than one of the family's systems (or its tests) use."""
 
 from __future__ import annotations
 
+import cmath
 import functools
 import math
 from collections.abc import Iterator
@@ -14,6 +15,7 @@ import numpy as np
 from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
+from labs.engine.extrema import QUINTIC, quintic_stationary
 from labs.engine.overlays import Ghost
 from labs.engine.system import System, param
 from labs.engine.tolerance import DEFAULT_ACCURACY, FLOOR, SAFETY, run_length
@@ -89,6 +91,32 @@ class AccuracyStep:
         )
 
 
+class PeakStudy:
+    """A lab whose convergence quantity is a transient's peak (step_response,
+    rectangular_pulse): its ladder is moved into the asymptotic range only where its
+    error model's slope there is under the expected order.
+
+    RK4's h^4 error at a peak is small at some parameters (it vanishes at an undamped
+    step's peak, and is 1.3e-6 of an error of 1.1e-5 at zeta 0.7), where the h^5 term
+    competes and the slope of the exact error model (:func:`rk4_free_error`) sits above 4
+    down many halvings (at zeta 0.7, four halvings brought it closer each time and left
+    the finest rung at 2e-13, refused). An order above the expected one is judged by every
+    rung's error against its tolerance (compare.order_verdict's "within tolerance"), so
+    that ladder stays; one under it (a coarse ladder whose h^5 term flattens the errors,
+    rectangular_pulse at a seeded point: model slope 3.67) moves finer."""
+
+    def convergence_at(self, p: Any) -> Any:
+        from labs.engine.asymptotic import MODEL_SLACK, estimates, slope
+
+        study = self.convergence
+        step = self.timestep(p)
+        steps = [step * f for f in study.factors]
+        order = slope(steps, estimates(self, p, study.quantity, steps))
+        if order > study.expected_order + MODEL_SLACK:
+            return study
+        return super().convergence_at(p)
+
+
 #: transient left at the start of the measured window, relative to the measured amplitude:
 #: below the smallest error of the convergence studies (1e-8 in the base-excited labs)
 RESIDUAL = 1e-9
@@ -150,12 +178,102 @@ def hermite_value(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray
 
 
 def maxima(
-    t: np.ndarray, x: np.ndarray, v: np.ndarray, a: np.ndarray
+    t: np.ndarray,
+    x: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    a_end: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Times and values of the maxima of x: downward zero crossings of the velocity v
-    (Hermite with the acceleration a as its slope, O(h^4)), x there by Hermite (x, v)."""
+    """Times and values of the maxima of x: the times where the velocity v crosses zero
+    downward (Hermite with the acceleration a as its slope, O(h^4)); the values the
+    maxima of the quintic Hermite interpolant of x, v and a (:func:`quintic_stationary`:
+    its error h^6 max|x^(6)|/46080, where a cubic reading of x and v alone had h^4
+    max|x^(4)|/384, which jumped with where the peak fell between two samples: -1.8e-6
+    to -3.5e-11 down a step_response ladder). ``a_end``: each interval's acceleration at
+    its end sample (:func:`interval_accelerations`), where a force switches there."""
     times = measure.crossings(t, v, a, direction=-1)
-    return times, hermite_value(t, x, v, times)
+    if times.size == 0:
+        return times, times.copy()
+    _, values = quintic_stationary(t, x, v, a, times, d2xdt2_end=a_end)
+    return times, values
+
+
+def interval_accelerations(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(a, a_end): the oscillator's recorded acceleration at each sample (the model's
+    equation at the recorded state under the control held from that sample on), and each
+    step's acceleration at its end under its own control, a_{k+1} + (f_k - f_{k+1})/m
+    (f the recorded actuator force on the slide, m the model's mass): where a pulse
+    switches off on a step boundary, x'' jumps there by F0/m, and the interval before it
+    ends with the force still on."""
+    a = traj.sensor("acceleration")[:, 0]
+    force = traj.sensor("applied_force") * float(traj.model.actuator("force").gear[0])
+    mass = float(traj.model.body("mass").mass[0])
+    return a, a[1:] + (force[:-1] - force[1:]) / mass
+
+
+def rk4_free_error(
+    times: np.ndarray, x0: float, v0: float, natural: float, damping_ratio: float, timestep: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """RK4's error of free vibration from (x0, v0), displacement and velocity, to every
+    order in h (the leading order is :func:`rk4_response_error`).
+
+    RK4's samples are s_n = T4(hA)^n s0, T4(z) = 1 + z + z^2/2 + z^3/6 + z^4/24: they lie
+    on e^{t A_h} s0, A_h = ln T4(hA)/h, which has A's eigenvectors (1, lambda) and the
+    eigenvalues mu = ln T4(h lambda)/h. With s0 = sum c (1, lambda), the error is
+    sum c e^{lambda t} (e^{(mu - lambda) t} - 1) (1, lambda), its real part (zeta != 1).
+    At a step_response peak (w h = 0.21, zeta 0.1): 8.49e-6 where the leading order says
+    1.41e-5; the run's quintic-read peak is off by 8.42e-6 (RK4's h^5 term, which the
+    leading order leaves out, is 40 % of the error there)."""
+    w, z = natural, damping_ratio
+    if abs(z - 1) < 1e-9:
+        raise ValueError("rk4_free_error: a critically damped oscillator has one eigenvector")
+    root = cmath.sqrt(complex(z * z - 1))
+    lams = (w * (-z + root), w * (-z - root))
+    t = np.asarray(times, dtype=float)
+    ex = np.zeros(t.shape, dtype=complex)
+    ev = np.zeros(t.shape, dtype=complex)
+    for lam, other in (lams, lams[::-1]):
+        c = (v0 - other * x0) / (lam - other)
+        zh = timestep * lam
+        mu = cmath.log(1 + zh + zh * zh / 2 + zh**3 / 6 + zh**4 / 24) / timestep
+        d = c * np.exp(lam * t) * np.expm1((mu - lam) * t)
+        ex += d
+        ev += lam * d
+    return ex.real, ev.real
+
+
+#: max |s - H5(s)| over a step (H5 = 10 s^3 - 15 s^4 + 6 s^5, the quintic Hermite basis
+#: function of the end value): the reading's weight on a velocity offset common to both
+#: samples, at s = 0.24 and 0.76
+VELOCITY_WEIGHT = 0.1467
+#: max s^2 (1 - s)^2 / 2 over a step: its weight on a common acceleration offset, at s = 1/2
+ACCELERATION_WEIGHT = 1 / 32
+
+
+def peak_reading_error(natural: float, damping_ratio: float, timestep: float) -> float:
+    """The quintic peak reading's error (:func:`maxima`) on RK4's samples, relative to the
+    peak's distance D from the equilibrium it oscillates about.
+
+    The samples lie on RK4's own solution e^{t A_h} s0 (A_h = A - h^4 A^5/120 + ...:
+    :func:`rk4_free_error`), whose peak the reading should find, but the recorded
+    velocity and acceleration are the model's, (A s)_x and (A^2 s)_x, not that solution's
+    derivatives: at the peak's state q = (D, 0) they are off by dv = h^4 (A^5 q)_x/120
+    and da = h^4 (A^6 q)_x/60 (dv vanishes undamped), which the interpolant carries as
+    h dv (s - H5(s)) and h^2 da s^2 (1 - s)^2/2 (at most :data:`VELOCITY_WEIGHT` and
+    :data:`ACCELERATION_WEIGHT` of them), beside its own error h^6 max|x^(6)|/46080
+    (extrema.QUINTIC; |x^(6)| <= w^6 D/sqrt(1 - zeta^2), the free motion's amplitude
+    through a peak). At a step_response peak (zeta 0.1, w h = 0.21): 1.7e-7 of D, where
+    the run read 6.4e-8 off RK4's peak (0.75 % of its error); the interpolant's own part,
+    read from the exact response's samples, 4.2e-10 (the cubic reading's: 1.8e-6)."""
+    w, z, h = natural, damping_ratio, timestep
+    a = np.array([[0.0, 1.0], [-1.0, -2 * z]])  # A / w
+    fifth = np.linalg.matrix_power(a, 5)[0, 0]
+    sixth = np.linalg.matrix_power(a, 6)[0, 0]
+    wh = w * h
+    velocity = VELOCITY_WEIGHT * abs(fifth) * wh**5 / 120
+    acceleration = ACCELERATION_WEIGHT * abs(sixth) * wh**6 / 60
+    own = QUINTIC * wh**6 / math.sqrt(1 - z * z)
+    return float(velocity + acceleration + own)
 
 
 def phasor(t: np.ndarray, signal: np.ndarray, omega: float) -> complex:
@@ -528,10 +646,12 @@ def _isolation_tolerance(p: Any, dt: float, part: str) -> float:
     return SAFETY * size + 2 * RESIDUAL + FLOOR
 
 
-def _pulse_steps(duration: float, period: float) -> tuple[int, float]:
+def _pulse_steps(duration: float, period: float, multiple: int = 1) -> tuple[int, float]:
     """Steps in the pulse and the timestep: at most period/100, at least 4 steps a pulse,
-    the pulse an exact number of steps so that the held control switches off on time."""
+    the pulse an exact number of steps so that the held control switches off on time, in
+    a multiple of ``multiple`` steps (2: a convergence ladder's 2x rung keeps it whole)."""
     steps = max(4, math.ceil(duration / (period / STEPS_PER_PERIOD) - 1e-9))
+    steps = multiple * math.ceil(steps / multiple)
     return steps, duration / steps
 
 

@@ -25,7 +25,9 @@ from labs.vibration.common import (
     _set_oscillator,
     _stiffness,
     _wn,
+    interval_accelerations,
     maxima,
+    peak_reading_error,
     rk4_response_error,
     step_times,
 )
@@ -110,11 +112,12 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     w_h, z_h = rk4_effective(w, p.damping_ratio, dt)
     wd, wd_h = _free_wd(p), theory.damped_frequency(w_h, z_h)
     interp = _free_interp(p, dt)
-    # crossing times carry the interpolant's error over the slope w A: (w h)^4/384 / w,
-    # relative to a half period pi / w_d; peaks carry it relative to their amplitude,
-    # twice in a log ratio
+    # crossing times carry the cubic interpolant's error over the slope w A: (w h)^4/384
+    # / w, relative to a half period pi / w_d; peaks carry the quintic reading's error
+    # relative to their amplitude, twice in a log ratio
     crossing = interp / math.pi
-    decrement = SAFETY * _free_decrement_error(p, dt) + 2 * interp + FLOOR
+    reading = peak_reading_error(w, p.damping_ratio, dt)
+    decrement = SAFETY * (_free_decrement_error(p, dt) + 2 * reading) + FLOOR
     delta = theory.log_decrement(p.damping_ratio)
     zeta_per_delta = 4 * math.pi**2 / (4 * math.pi**2 + delta**2) ** 1.5
     times = np.linspace(0, p.periods * run_scale(p) * 2 * math.pi / wd, 4001)
@@ -186,8 +189,8 @@ class FreeVibration(AccuracyStep, System):
             "$\\delta = \\ln(x_n / x_{n+1})$, least squares over the maxima",
             "absolute",
             _free_tol("log_decrement"),
-            "RK4's effective decrement against $2 \\pi \\zeta/\\sqrt{1 - \\zeta^2}$, x2, plus "
-            "twice the Hermite peak error $(\\omega h)^4/384$",
+            "RK4's effective decrement against $2 \\pi \\zeta/\\sqrt{1 - \\zeta^2}$ plus "
+            "twice the quintic peak reading's error, x5",
         ),
         Quantity(
             "damping_ratio",
@@ -242,10 +245,10 @@ class FreeVibration(AccuracyStep, System):
     def measure(self, trajectories: list[Trajectory], p: FreeParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
-        a = traj.sensor("acceleration")[:, 0]
+        a, a_end = interval_accelerations(traj)
         period = measure.period(measure.crossings(t, x, v), per_crossing=0.5)
         wd = 2 * math.pi / period
-        _, peaks = maxima(t, x, v, a)
+        _, peaks = maxima(t, x, v, a, a_end)
         if peaks.size < 2:
             raise ValueError("fewer than two maxima: simulate more periods")
         decrement = -float(np.polyfit(np.arange(peaks.size), np.log(peaks), 1)[0])

@@ -14,7 +14,6 @@ from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.vibration.common import (
-    HERMITE,
     _mass,
     _period,
     _pulse_controls,
@@ -22,7 +21,9 @@ from labs.vibration.common import (
     _set_oscillator,
     _stiffness,
     _wn,
+    interval_accelerations,
     maxima,
+    peak_reading_error,
     rk4_response_error,
     step_times,
 )
@@ -66,16 +67,17 @@ def _impulse_peak_exact(p: ImpulseParams) -> float:
 
 
 def _impulse_tolerance(p: ImpulseParams, dt: float) -> float:
-    """The finite blow (the closed-form pulse peak against the impulse's, x2; it goes as
+    """The finite blow (the closed-form pulse peak against the impulse's; it goes as
     tau^2: the response to a pulse is the impulse response delayed by tau/2 to first
     order, and a delay leaves the peak unchanged) plus RK4's error of the free motion
-    after it, x2, and the Hermite peak error."""
+    after it and the quintic peak reading's, x5."""
     _, peak = theory.impulse_peak(p.impulse, p.mass, _wn(p), p.damping_ratio)
     blow = abs(_impulse_peak_exact(p) - peak) / peak
     times = np.linspace(0, 2 * _period(p), 2001)
     ex, _ = rk4_response_error(times, 0.0, p.impulse / p.mass, _wn(p), p.damping_ratio, dt)
     rk4 = float(np.max(np.abs(ex))) / peak
-    return SAFETY * (blow + rk4) + 2 * HERMITE * (_wn(p) * dt) ** 4 + FLOOR
+    reading = peak_reading_error(_wn(p), p.damping_ratio, dt)
+    return SAFETY * (blow + rk4 + reading) + FLOOR
 
 
 @register
@@ -105,7 +107,7 @@ class ImpulseResponse(System):
             "relative",
             _impulse_tolerance,
             "the finite blow's effect from the closed-form pulse response, plus RK4's "
-            "error of the free motion, x2, plus the Hermite peak error",
+            "error of the free motion, plus the quintic peak reading's, x5",
             presented=lambda p, peak: peak * p.mass * _wn(p) / p.impulse,
         ),
     )
@@ -141,7 +143,7 @@ class ImpulseResponse(System):
     def measure(self, trajectories: list[Trajectory], p: ImpulseParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
-        _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
+        _, peaks = maxima(t, x, v, *interval_accelerations(traj))
         return {"peak_ratio": float(peaks[0])}  # x_max [m], presented as x_max m w_n / I
 
     def predict(self, p: ImpulseParams) -> dict[str, float]:

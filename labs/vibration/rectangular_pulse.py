@@ -15,7 +15,7 @@ from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, run_duration
 from labs.vibration.common import (
-    HERMITE,
+    PeakStudy,
     _mass,
     _period,
     _pulse_controls,
@@ -23,7 +23,10 @@ from labs.vibration.common import (
     _set_oscillator,
     _stiffness,
     _wn,
+    interval_accelerations,
     maxima,
+    peak_reading_error,
+    rk4_free_error,
     rk4_response_error,
     step_times,
 )
@@ -63,37 +66,45 @@ def _pulse_length(p: PulseParams) -> float:
     return p.pulse_ratio * _period(p)
 
 
-def _pulse_rk4_error(p: PulseParams, dt: float, times: np.ndarray) -> np.ndarray:
-    """RK4's leading-order displacement error of the pulse response (m), signed: the pulse
-    is a step F0 at 0 minus a step F0 at t1, t1 a whole number of steps, and RK4 is linear,
-    so e(t) = e_step(t) - e_step(t - t1) for t > t1 (e_step of :func:`rk4_response_error`:
-    the free vibration about x_st from (-x_st, 0)). Short pulses cancel most of it:
-    adding the two as magnitudes was 276x the peak's error at t1/T = 0.023."""
+def _pulse_rk4_error(
+    p: PulseParams, dt: float, times: np.ndarray, exact: bool = False
+) -> np.ndarray:
+    """RK4's displacement error of the pulse response (m), signed: the pulse is a step F0
+    at 0 minus a step F0 at t1, t1 a whole number of steps, and RK4 is linear, so e(t) =
+    e_step(t) - e_step(t - t1) for t > t1 (e_step the free vibration about x_st from
+    (-x_st, 0): to leading order, :func:`rk4_response_error`, or with ``exact`` to every
+    order in h, :func:`rk4_free_error`). Short pulses cancel most of it: adding the two as
+    magnitudes was 276x the peak's error at t1/T = 0.023."""
     x_st = p.force_amplitude / p.stiffness
     wn, t1 = _wn(p), _pulse_length(p)
+    error_of = rk4_free_error if exact else rk4_response_error
 
     def step(t: np.ndarray) -> np.ndarray:
-        return rk4_response_error(t, -x_st, 0.0, wn, p.damping_ratio, dt)[0]
+        return error_of(t, -x_st, 0.0, wn, p.damping_ratio, dt)[0]
 
     return step(times) - np.where(times > t1, step(np.maximum(times - t1, 0.0)), 0.0)
 
 
 def _pulse_tolerances(p: PulseParams, dt: float) -> dict[str, float]:
-    """SAFETY x RK4's error (:func:`_pulse_rk4_error`) over F0/k: for the response, its
-    largest size over the run; for the peak, its size at the closed form's peaks (a peak's
-    value moves by the error there, to first order: dx/dt = 0), taken over every local
-    maximum within the response's error of the largest (the run may pick either), plus the
-    Hermite interpolant's error at the peak."""
+    """SAFETY x RK4's error over F0/k: for the response, its largest size over the run
+    (leading order, :func:`_pulse_rk4_error`); for the peak, its size at the closed form's
+    peaks to every order in h (a peak's value moves by the error there, to first order:
+    dx/dt = 0; undamped, a peak inside the pulse has no h^4 error, and its h^5 error was
+    2e-6 where the leading order said 2e-10), taken over every local maximum within the
+    response's error of the largest (the run may pick either), plus the quintic reading's
+    error of the peak's distance D from its equilibrium (x_st inside the pulse, 0 after)."""
     x_st = p.force_amplitude / p.stiffness
+    t1 = _pulse_length(p)
     times = np.linspace(0, run_duration(p), 8001)  # the run's length, a --duration's
     exact = theory.rectangular_pulse_response(
-        times, p.force_amplitude, _pulse_length(p), p.stiffness, _wn(p), p.damping_ratio
+        times, p.force_amplitude, t1, p.stiffness, _wn(p), p.damping_ratio
     )
     error = _pulse_rk4_error(p, dt, times)
     whole = float(np.max(np.abs(error)))
     inner = np.flatnonzero((exact[1:-1] >= exact[:-2]) & (exact[1:-1] >= exact[2:])) + 1
     tops = np.append(inner, len(times) - 1)
     near = tops[exact[tops] >= np.max(exact) - SAFETY * whole]
+    reading = peak_reading_error(_wn(p), p.damping_ratio, dt)
     # the peak between grid points: the parabola through three samples (its time error
     # (T/8000)^3 moves e by far less than e itself)
     peak_error = 0.0
@@ -104,15 +115,17 @@ def _pulse_tolerances(p: PulseParams, dt: float) -> dict[str, float]:
             at = np.array([times[k] + shift * (times[1] - times[0])])
         else:
             at = times[k : k + 1]
-        peak_error = max(peak_error, float(abs(_pulse_rk4_error(p, dt, at)[0])))
+        distance = abs(exact[k] - (x_st if at[0] < t1 else 0.0))
+        rk4 = float(abs(_pulse_rk4_error(p, dt, at, exact=True)[0]))
+        peak_error = max(peak_error, rk4 + reading * distance)
     return {
-        "peak_ratio": SAFETY * peak_error / x_st + 2 * HERMITE * (_wn(p) * dt) ** 4 + FLOOR,
+        "peak_ratio": SAFETY * peak_error / x_st + FLOOR,
         "response_error": SAFETY * whole / x_st + FLOOR,
     }
 
 
 @register
-class RectangularPulse(System):
+class RectangularPulse(PeakStudy, System):
     name = "rectangular_pulse"
     title = "Rectangular pulse and the shock spectrum (Duhamel's integral)"
     section = "5.9"
@@ -138,8 +151,8 @@ class RectangularPulse(System):
             "$\\max x / (F_0/k)$: the shock spectrum at $t_1/T$",
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["peak_ratio"],
-            "$5 |e(t^*)|/x_{st}$, RK4's signed error of the two steps at the peaks $t^*$, "
-            "plus the Hermite interpolant's error at the peak",
+            "$5 |e(t^*)|/x_{st}$, RK4's signed error of the two steps at the peaks $t^*$ "
+            "(its map T4(hA)^n, every order in h), plus the quintic peak reading's, x5",
         ),
         Quantity(
             "response_error",
@@ -168,10 +181,14 @@ class RectangularPulse(System):
         _set_oscillator(spec, "x", "mass", p.mass, p.stiffness, p.damping_ratio)
 
     def timestep(self, p: PulseParams) -> float:
-        return _pulse_steps(_pulse_length(p), _period(p))[1]
+        # the pulse in an even number of steps: the study's 2x rung (its step twice this)
+        # must end the pulse on a step boundary too; with an odd number (t1/T = 0.107 and
+        # 0.25 at zeta 0.2, 11 and 25 steps) that rung ended it half a step off and read
+        # 0.05 and 0.034 off the shock spectrum
+        return _pulse_steps(_pulse_length(p), _period(p), multiple=2)[1]
 
     def step_grid(self, p: PulseParams) -> tuple[float, int]:
-        return _pulse_length(p), 1  # the pulse in whole steps, as _pulse_steps makes it
+        return _pulse_length(p), 1  # a run needs the pulse in whole steps only
 
     error_model_reason = (
         "the peak's error model is verified at the default step and finer: at 1.5-2x "
@@ -195,7 +212,7 @@ class RectangularPulse(System):
     def measure(self, trajectories: list[Trajectory], p: PulseParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
-        _, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
+        _, peaks = maxima(t, x, v, *interval_accelerations(traj))
         x_st = p.force_amplitude / p.stiffness
         return {
             "peak_ratio": float(np.max(peaks)) / x_st,

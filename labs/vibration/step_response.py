@@ -18,13 +18,17 @@ from labs.vibration.common import (
     HERMITE,
     STEPS_PER_PERIOD,
     AccuracyStep,
+    PeakStudy,
     _mass,
     _period,
     _rk4_step_error,
     _set_oscillator,
     _stiffness,
     _wn,
+    interval_accelerations,
     maxima,
+    peak_reading_error,
+    rk4_free_error,
     rk4_response_error,
     step_times,
 )
@@ -65,20 +69,28 @@ def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
         0, peak_time + 2 * math.pi / theory.damped_frequency(w, p.damping_ratio), 4001
     )
     whole = float(np.max(_rk4_step_error(p, dt, times))) / x_st
-    ex, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
-    # the peak is stationary: to first order its value moves by the error there, e(t_p);
-    # x'' = -w^2 x_st overshoot there, so a velocity error dv moves it by dv/|x''|
-    curvature = w**2 * x_st * theory.step_overshoot(p.damping_ratio)
-    interp = 2 * HERMITE * (w * dt) ** 4
+    _, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
+    # the peak is stationary: to first order its value moves by RK4's error there, e(t_p)
+    # (to every order in h: the undamped peak's leading-order error vanishes, and at
+    # w h = 0.2 the h^5 term is 40 % of it), plus the quintic reading's of the peak's
+    # distance from x_st, the overshoot; x'' = -w^2 x_st overshoot there, so a velocity
+    # error dv moves its time by dv/|x''|, and the cubic crossing of v reads it
+    ex, _ = rk4_free_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
+    overshoot = theory.step_overshoot(p.damping_ratio)
+    reading = peak_reading_error(w, p.damping_ratio, dt) * overshoot
+    curvature = w**2 * x_st * overshoot
+    crossing = 2 * HERMITE * (w * dt) ** 4
     return {
-        "overshoot": SAFETY * float(abs(ex[0])) / x_st + interp + FLOOR,
-        "peak_time": SAFETY * float(abs(ev[0])) / curvature / peak_time + interp / math.pi + FLOOR,
+        "overshoot": SAFETY * (float(abs(ex[0])) / x_st + reading) + FLOOR,
+        "peak_time": SAFETY * float(abs(ev[0])) / curvature / peak_time
+        + crossing / math.pi
+        + FLOOR,
         "response_error": SAFETY * whole + FLOOR,
     }
 
 
 @register
-class StepResponse(AccuracyStep, System):
+class StepResponse(PeakStudy, AccuracyStep, System):
     name = "step_response"
     title = "Response to a suddenly applied constant force"
     section = "5.9"
@@ -102,7 +114,8 @@ class StepResponse(AccuracyStep, System):
             "$(x_{max} - F_0/k) / (F_0/k)$ at the first maximum",
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["overshoot"],
-            "RK4's leading-order error at the peak time, x2, plus the Hermite peak error",
+            "RK4's error at the peak time (its map T4(hA)^n, every order in h) plus the "
+            "quintic peak reading's, x5",
         ),
         Quantity(
             "peak_time",
@@ -110,7 +123,7 @@ class StepResponse(AccuracyStep, System):
             "time of the first maximum",
             "relative",
             lambda p, dt: _step_tolerances(p, dt)["peak_time"],
-            "RK4's velocity error at the peak over the curvature there, x2, plus the "
+            "RK4's velocity error at the peak over the curvature there, x5, plus the "
             "Hermite crossing error",
         ),
         Quantity(
@@ -166,7 +179,7 @@ class StepResponse(AccuracyStep, System):
     def measure(self, trajectories: list[Trajectory], p: StepParams) -> dict[str, float]:
         traj = trajectories[0]
         t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
-        times, peaks = maxima(t, x, v, traj.sensor("acceleration")[:, 0])
+        times, peaks = maxima(t, x, v, *interval_accelerations(traj))
         x_st = p.force_amplitude / p.stiffness
         return {
             "overshoot": float(peaks[0]) / x_st - 1,
