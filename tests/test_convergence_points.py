@@ -42,15 +42,7 @@ SEEDS = 100
 #: a reading whose error jumps from rung to rung. (A ladder outside the integrator's
 #: asymptotic range is moved into it, and an order above the expected one with every
 #: rung under its tolerance passes: tests/test_study_orders.py.)
-STUDY_FAILING: dict[tuple[str, int], str] = {
-    ("step_response", 1): "order 3.64 of 4: errors 6.7e-6, 5.0e-7, 5.0e-8, 3.2e-9 at w h "
-    "0.21 to 0.026 (inside RK4's asymptotic range): the cubic Hermite reading of the peak, "
-    "-1.8e-6, -2.1e-7, -1.5e-10, -3.5e-11 read from the exact response's samples, jumps "
-    "with where the peak falls between two samples (a quintic reading would remove it)",
-    ("rectangular_pulse", 0): "order 3.25 of 4: errors 2.1e-7, 1.4e-8, 3.3e-9, 1.9e-10 at "
-    "w h 0.12 to 0.016: the cubic Hermite reading of the peak, -2.6e-7, -3.3e-8, -2.2e-10, "
-    "-4.4e-11 from the exact response's samples, is most of the two coarse rungs' errors",
-}
+STUDY_FAILING: dict[tuple[str, int], str] = {}
 
 
 @functools.cache
