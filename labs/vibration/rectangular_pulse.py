@@ -15,6 +15,8 @@ from labs.engine.overlays import Ghost
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY, run_duration
 from labs.vibration.common import (
+    COARSEST_REFERENCE,
+    STEPS_PER_PERIOD,
     PeakStudy,
     _mass,
     _period,
@@ -191,12 +193,13 @@ class RectangularPulse(PeakStudy, System):
         return _pulse_length(p), 1  # a run needs the pulse in whole steps only
 
     error_model_reason = (
-        "the peak's error model is verified at the default step and finer: at 1.5-2x "
-        "its tolerance/error falls to 1-2.4 and at 4.5x to 0.6-0.85 (pulse_ratio 0.5-2)"
+        "the peak's error model, RK4's map to every order in h, is checked up to T/25 "
+        "(w h = 0.25): tolerance/error 5.0-5.7 at 2x and 4x the default step (pulse_ratio "
+        "0.02-2, zeta 0-0.5; the leading order it replaced had fallen to 0.6-0.85 at 4.5x)"
     )
 
     def error_model_steps(self, p: PulseParams) -> tuple[float, float]:
-        return 0.0, self.timestep(p)
+        return 0.0, COARSEST_REFERENCE * _period(p) / STEPS_PER_PERIOD
 
     def duration(self, p: PulseParams) -> float:
         return _pulse_length(p) + _period(p)

@@ -29,7 +29,6 @@ from labs.vibration.common import (
     maxima,
     peak_reading_error,
     rk4_free_error,
-    rk4_response_error,
     step_times,
 )
 
@@ -69,13 +68,12 @@ def _step_tolerances(p: StepParams, dt: float) -> dict[str, float]:
         0, peak_time + 2 * math.pi / theory.damped_frequency(w, p.damping_ratio), 4001
     )
     whole = float(np.max(_rk4_step_error(p, dt, times))) / x_st
-    _, ev = rk4_response_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
     # the peak is stationary: to first order its value moves by RK4's error there, e(t_p)
     # (to every order in h: the undamped peak's leading-order error vanishes, and at
     # w h = 0.2 the h^5 term is 40 % of it), plus the quintic reading's of the peak's
     # distance from x_st, the overshoot; x'' = -w^2 x_st overshoot there, so a velocity
     # error dv moves its time by dv/|x''|, and the cubic crossing of v reads it
-    ex, _ = rk4_free_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
+    ex, ev = rk4_free_error(np.array([peak_time]), -x_st, 0.0, w, p.damping_ratio, dt)
     overshoot = theory.step_overshoot(p.damping_ratio)
     reading = peak_reading_error(w, p.damping_ratio, dt) * overshoot
     curvature = w**2 * x_st * overshoot
@@ -123,8 +121,8 @@ class StepResponse(PeakStudy, AccuracyStep, System):
             "time of the first maximum",
             "relative",
             lambda p, dt: _step_tolerances(p, dt)["peak_time"],
-            "RK4's velocity error at the peak over the curvature there, x5, plus the "
-            "Hermite crossing error",
+            "RK4's velocity error at the peak (every order in h) over the curvature there, "
+            "x5, plus the Hermite crossing error",
         ),
         Quantity(
             "response_error",
@@ -136,20 +134,24 @@ class StepResponse(PeakStudy, AccuracyStep, System):
             presented=lambda p, curve: _step_response_gap(p, *curve),
         ),
     )
-    # The overshoot's observed order is 3.81 at the defaults, 4.40 undamped and 4.70 at
-    # zeta = 0.7 (this ladder, each at its own default step). Not the step's
-    # discontinuity: the force switches on at t = 0, on a step boundary, and a constant
-    # control is held exactly; the runs equal RK4's linear map T4(hA) iterated in numpy
-    # to 1e-15. It is the quantity's own order: the peak is stationary, so its value
-    # carries RK4's displacement error there, e(t_p) = -(t h^4/120) [e^{tA} A^5 s0]_x,
-    # which vanishes undamped (A^5 s0 is a pure velocity, whose free response is
-    # sin(w t_p) = 0) and is small at zeta = 0.7 (1.3e-6 at the coarsest rung against an
-    # error of 1.1e-5), so RK4's next term (order 5) competes; and the Hermite reading of
-    # the peak adds (w h)^4/384 times a factor that jumps with where the peak falls between
-    # two samples (-3.1e-6, -6.7e-7, -1.1e-7, -8.9e-9 undamped down the ladder, against
-    # errors of 1.2e-4, 4.3e-6, 2.3e-7, 1.2e-8). A quintic reading (x, v, a at both
-    # samples) would leave RK4's own terms (order 5 undamped), but its tolerance's reading
-    # term sets the default step (AccuracyStep), so it would move the defaults: left open.
+    # The overshoot's observed order is 3.75 at the defaults, 4.99 undamped and 4.78 at
+    # zeta = 0.7 (this ladder, each at its own default step; "within tolerance" above
+    # 4.3). Not the step's discontinuity: the force switches on at t = 0, on a step
+    # boundary, and a constant control is held exactly; the runs equal RK4's linear map
+    # T4(hA) iterated in numpy to 1e-15. It is the quantity's own order: the peak is
+    # stationary, so its value carries RK4's displacement error there, whose leading
+    # term -(t h^4/120) [e^{tA} A^5 s0]_x vanishes undamped (A^5 s0 is a pure velocity,
+    # whose free response is sin(w t_p) = 0) and is small at zeta = 0.7, so RK4's next
+    # term (order 5) competes: the tolerance takes the map's error to every order
+    # (rk4_free_error), which the runs' errors follow to 1 % (margins 5.00-5.15 at the
+    # defaults, corners, ends and 16 seeded points). The peak is read on the quintic
+    # Hermite interpolant of x, v and a: the cubic reading of x and v had added (w h)^4/384
+    # times a factor that jumped with where the peak fell between two samples (-3.1e-6,
+    # -6.7e-7, -1.1e-7, -8.9e-9 undamped down the ladder, against errors of 1.2e-4,
+    # 4.3e-6, 2.3e-7, 1.2e-8; a seeded point read 3.64); the quintic's, 4.2e-10 at w h 0.21
+    # from the exact response's samples, and its share of RK4's error (peak_reading_error)
+    # are in the tolerance. Without the cubic's term the estimate meets 1e-6 at a coarser
+    # default step: 84 steps, was 92.
     convergence = Convergence("overshoot", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
     overlays = (
         Ghost(
