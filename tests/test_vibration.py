@@ -25,10 +25,13 @@ from labs.vibration.common import (
     _lag,
     _lagged_angle,
     _settle,
+    _wn,
     drive_frequency,
     maxima,
+    peak_reading_error,
     phasor,
     rk4_forced_error,
+    rk4_free_error,
     step_times,
 )
 from labs.vibration.forced_vibration import forced_error, hold_error_forced, rk4_held_error
@@ -498,7 +501,8 @@ def test_hermite_peaks_on_a_known_signal():
     times, peaks = maxima(t, x, v, a)
     exact_t = (math.atan2(w, s) + 2 * math.pi * np.arange(times.size)) / w
     assert np.max(np.abs(times - exact_t)) < 1e-5
-    assert np.max(np.abs(peaks - np.exp(-s * exact_t) * np.sin(w * exact_t))) < 1e-6
+    # the quintic reading: under h^6 |lambda|^6/46080 = 2.2e-11 (the cubic's was 1e-6)
+    assert np.max(np.abs(peaks - np.exp(-s * exact_t) * np.sin(w * exact_t))) < 3e-11
     omega = 3.0
     signal = 0.2 + 0.01 * t + 1.5 * np.sin(omega * t - 0.4)
     assert phasor(t, signal, omega) == pytest.approx(1.5 * np.exp(-0.4j), abs=1e-12)
@@ -662,3 +666,120 @@ def test_forced_margins_at_1e8():
     s = system("forced_vibration")
     points = [{}, {"frequency_ratio": 0.05}, *corner_points(s), *random_points(s, 2, seed=12)]
     assert not _forced_margins(1e-8, points)
+
+
+# ---- the transients' peaks: the quintic reading and RK4's error to every order -------------
+
+#: step_response's second seeded study point (tests/test_convergence_points.py), which read
+#: order 3.64 with the cubic Hermite reading of the peak
+STEP_POINT = {
+    "mass": 5.2518,
+    "stiffness": 7.6702,
+    "damping_ratio": 0.1025,
+    "force_amplitude": 0.0046,
+}
+
+
+def test_rk4_free_error_is_the_map_iterated():
+    """RK4's samples of a free vibration are T4(hA)^n s0; rk4_free_error is their error to
+    rounding (the leading order is 1.7x it at w h = 0.5)."""
+    w, zeta, h = 2.0, 0.1, 0.25
+    a = np.array([[0.0, 1.0], [-w * w, -2 * zeta * w]])
+    ha = h * a
+    t4 = np.eye(2) + ha + ha @ ha / 2 + ha @ ha @ ha / 6 + ha @ ha @ ha @ ha / 24
+    s = np.array([0.3, -0.2])
+    times, states = [0.0], [s]
+    for _ in range(40):
+        s = t4 @ s
+        states.append(s)
+        times.append(times[-1] + h)
+    states = np.array(states)
+    exact_x, exact_v = theory.free_response(np.array(times), 0.3, -0.2, w, zeta)
+    ex, ev = rk4_free_error(np.array(times), 0.3, -0.2, w, zeta, h)
+    np.testing.assert_allclose(ex, states[:, 0] - exact_x, atol=1e-15)
+    np.testing.assert_allclose(ev, states[:, 1] - exact_v, atol=1e-15)
+
+
+def test_step_peak_error_is_rk4s_to_every_order():
+    """Down the study's ladder at the seeded point, the overshoot's error is RK4's at the
+    peak time to 1 % (8.42e-6, 7.10e-7, 4.98e-8, 3.28e-9 against rk4_free_error's 8.49e-6,
+    7.10e-7, 4.97e-8, 3.27e-9; the leading order said 1.41e-5 on the coarsest rung), and
+    the study reads order 3.76 (3.64 with the cubic reading)."""
+    s = system("step_response")
+    result = compare.convergence(s, STEP_POINT)
+    assert result.passed and result.passed_by == "order"
+    assert abs(result.observed_order - 3.76) < 0.02, result.observed_order
+    p = s.params(STEP_POINT)
+    x_st = p.force_amplitude / p.stiffness
+    t_p = np.array([theory.step_peak_time(_wn(p), p.damping_ratio)])
+    for error, dt in zip(result.errors, result.timesteps, strict=True):
+        model = rk4_free_error(t_p, -x_st, 0.0, _wn(p), p.damping_ratio, dt)[0][0] / x_st
+        reading = peak_reading_error(_wn(p), p.damping_ratio, dt) * theory.step_overshoot(
+            p.damping_ratio
+        )
+        assert abs(error - abs(model)) <= reading + 1e-3 * abs(model), (dt, error, model)
+
+
+def test_quintic_reading_of_the_exact_step_response():
+    """The reading's own error, from the exact response's samples at the study's coarsest
+    rung: 4.2e-10 of x_st, where the cubic reading of x and v had read -1.8e-6 (the
+    quintic's bound, its own part of peak_reading_error, 1.2e-9)."""
+    s = system("step_response")
+    p = s.params(STEP_POINT)
+    w, zeta = _wn(p), p.damping_ratio
+    x_st = p.force_amplitude / p.stiffness
+    h = 2 * s.timestep(p)
+    t = np.arange(0, s.duration(p), h)
+    dx, v = theory.free_response(t, -x_st, 0.0, w, zeta)
+    a = -2 * zeta * w * v - w * w * dx
+    _, peaks = maxima(t, x_st + dx, v, a)
+    error = abs(peaks[0] / x_st - 1 - theory.step_overshoot(zeta))
+    own = 1 / 46080 * (w * h) ** 6 / math.sqrt(1 - zeta**2) * theory.step_overshoot(zeta)
+    assert 1e-11 < error < own
+
+
+def test_pulse_study_refused_where_rk4s_next_term_flattens_its_ladder():
+    """rectangular_pulse's first seeded point (t1/T 1.11, zeta 0.048: the peak inside the
+    pulse, where RK4's h^4 error is small) read 3.25 with the cubic reading; its errors
+    without it, 4.76e-7, 4.74e-8, 3.51e-9, 2.36e-10, are RK4's own (the model's slope over
+    the ladder 3.67), and the ladder moved into the model's asymptotic range would read
+    estimates under the measurement floor: the study is refused, naming the timestep."""
+    s = system("rectangular_pulse")
+    values = {
+        "mass": 0.021088,
+        "stiffness": 611.9602,
+        "damping_ratio": 0.047701,
+        "force_amplitude": 7.8209,
+        "pulse_ratio": 1.1111,
+    }
+    with pytest.raises(InputError, match="cannot show its order.*timestep of"):
+        s.convergence_at(s.params(values))
+    assert compare.run(s, values).passed
+
+
+def test_pulse_study_keeps_an_odd_pulse_whole_on_its_coarsest_rung():
+    """The pulse in an even number of steps: at t1/T = 0.25 (25 steps at T/100) the 2x
+    rung had ended it half a step off and read 0.034 off the shock spectrum."""
+    s = system("rectangular_pulse")
+    values = {"pulse_ratio": 0.25, "damping_ratio": 0.2}
+    p = s.params(values)
+    steps = p.pulse_ratio * 2 * math.pi / _wn(p) / s.timestep(p)
+    assert abs(steps - 26) < 1e-9
+    result = compare.convergence(s, values)
+    assert result.passed and max(result.errors) < 1e-6, result
+
+
+def test_undamped_peaks_pass_within_tolerance():
+    """Undamped, RK4's h^4 error at a peak vanishes and the studies read order 5.0: every
+    rung's error under its tolerance (RK4's to every order: the leading order said 2e-10
+    at a peak inside the pulse whose error is 6.7e-7)."""
+    for name, values in (
+        ("step_response", {"damping_ratio": 0.0}),
+        ("rectangular_pulse", {"pulse_ratio": 1.0}),
+    ):
+        result = compare.convergence(system(name), values)
+        assert result.passed_by == "within tolerance", (name, result)
+        assert abs(result.observed_order - 5) < 0.05
+        # the tolerances less the floor are SAFETY x the model, which the errors meet to 1 %
+        margins = [(t - FLOOR) / e for t, e in zip(result.tolerances, result.errors, strict=True)]
+        assert all(0.98 * SAFETY < m < 1.05 * SAFETY for m in margins), (name, margins)
