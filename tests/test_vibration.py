@@ -27,6 +27,7 @@ from labs.vibration.common import (
     _settle,
     _wn,
     drive_frequency,
+    interval_accelerations,
     maxima,
     peak_reading_error,
     phasor,
@@ -783,3 +784,23 @@ def test_undamped_peaks_pass_within_tolerance():
         # the tolerances less the floor are SAFETY x the model, which the errors meet to 1 %
         margins = [(t - FLOOR) / e for t, e in zip(result.tolerances, result.errors, strict=True)]
         assert all(0.98 * SAFETY < m < 1.05 * SAFETY for m in margins), (name, margins)
+
+
+def test_pulse_peak_read_with_the_acceleration_the_step_ends_with():
+    """At t1/T = 0.515 (zeta 0.2) the peak falls in the pulse's last step, whose end sample
+    records x'' with the force off: read with that step's own x'' at its end
+    (interval_accelerations) the peak is off by 1.5e-7 (tolerance 7.5e-7); with the
+    recorded one, 5.9e-5."""
+    s = system("rectangular_pulse")
+    values = {"pulse_ratio": 0.515, "damping_ratio": 0.2}
+    result = compare.run(s, values)
+    assert result.passed
+    traj, p = result.trajectories[0], s.params(values)
+    t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+    a, a_end = interval_accelerations(traj)
+    peak = {q.name: q for q in result.quantities}["peak_ratio"]
+    x_st = p.force_amplitude / p.stiffness
+    _, own = maxima(t, x, v, a, a_end)
+    _, recorded = maxima(t, x, v, a)
+    assert abs(own.max() / x_st - peak.predicted) < peak.tolerance
+    assert abs(recorded.max() / x_st - peak.predicted) > 10 * peak.tolerance
