@@ -166,17 +166,6 @@ def step_times(traj: Trajectory) -> np.ndarray:
     return traj.time[0] + traj.timestep * np.arange(traj.time.size)
 
 
-def hermite_value(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
-    """The cubic Hermite interpolant of samples x with slopes dxdt, evaluated at ``at``."""
-    at = np.atleast_1d(np.asarray(at, dtype=float))
-    k = np.clip(np.searchsorted(t, at, side="right") - 1, 0, t.size - 2)
-    h = t[k + 1] - t[k]
-    s = (at - t[k]) / h
-    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-    return h00 * x[k] + h10 * h * dxdt[k] + h01 * x[k + 1] + h11 * h * dxdt[k + 1]
-
-
 def maxima(
     t: np.ndarray,
     x: np.ndarray,
