@@ -147,6 +147,143 @@ def disk_steady_circle(
     return path_radius, speed / path_radius
 
 
+def disk_circle_wobble_squared(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+    speed: float,
+) -> float:
+    """lambda^2 of the tilt's small oscillation about a disk's steady circle (7.15-7.16)
+    [rad^2/s^2]: positive, the circle is stable and the tilt wobbles at lambda; negative,
+    it is unstable and a disturbance grows as exp(sqrt(-lambda^2) t) (the disk falls).
+
+    The rigid thin disk rolling without slip, in Euler angles: heading psi, tilt theta of
+    its plane from the vertical, axial spin component w3 = psi' sin(theta) + phi'. Newton-
+    Euler about the centre with the contact force eliminated (V = -a w3 rolling):
+
+    (A + m a^2) theta'' = (C + m a^2) psi' cos(theta) w3 - A psi'^2 sin(theta) cos(theta)
+                          + m g a sin(theta),
+    A psi'' cos(theta) = (2 A psi' sin(theta) - C w3) theta',
+    (C + m a^2) w3' = -m a^2 psi' cos(theta) theta'.
+
+    The steady circle (theta0, psi' = Omega, w3 = -Omega R/a) is
+    :func:`disk_steady_circle`. Linearized, the last two integrate to d psi' = k1 d theta,
+    d w3 = k2 d theta, and (A + m a^2) d theta'' = -K d theta; the characteristic
+    polynomial is s^2 (s^2 + lambda^2), lambda^2 = K/(A + m a^2) (the double zero: the
+    neighbouring steady circles). With x = R/a, A = alpha m a^2, C = gamma m a^2 and
+    Omega^2 from the steady relation,
+
+    K = m g a P(x) / (cos(theta) ((gamma + 1) x + alpha sin(theta))),
+
+    P the quadratic of :func:`disk_circle_stability_polynomial`. Upright (theta -> 0,
+    w3 = w) it is :func:`disk_wobble_frequency`'s C (C + m a^2) w^2 > A m g a.
+    """
+    a, c, A = radius, axial_inertia, diametral_inertia
+    path_radius, _ = disk_steady_circle(a, mass, c, A, g, tilt, speed)
+    alpha, gamma = A / (mass * a * a), c / (mass * a * a)
+    sin, cos = math.sin(tilt), math.cos(tilt)
+    x = path_radius / a
+    lever = (gamma + 1) * x + alpha * sin
+    stiffness = mass * g * a * disk_circle_stability_polynomial(alpha, gamma, tilt, x)
+    return stiffness / (cos * lever) / (A + mass * a * a)
+
+
+def disk_circle_stability_polynomial(alpha: float, gamma: float, tilt: float, x: float) -> float:
+    """P(x) [1], the sign of a steady circle's stability (:func:`disk_circle_wobble_squared`,
+    K = m g a P / (c ((gamma + 1) x + alpha s))), a quadratic in x = R/a:
+
+    P(x) = s gamma (gamma + 1)/alpha x^2 + ((3 gamma + 1) s^2 - (gamma + 1) c^2) x
+           + s (3 alpha s^2 + c^2),
+
+    s = sin(theta), c = cos(theta), A = alpha m a^2, C = gamma m a^2 (thin disk: 1/4,
+    1/2: 3 s x^2 + (5 s^2/2 - 3 c^2/2) x + s (3 s^2/4 + c^2)). The circle is stable where
+    P > 0. Independent of g and of the scale: stability is set by the tilt and R/a alone.
+    """
+    sin, cos = math.sin(tilt), math.cos(tilt)
+    quadratic = sin * gamma * (gamma + 1) / alpha
+    linear = (3 * gamma + 1) * sin**2 - (gamma + 1) * cos**2
+    return (quadratic * x + linear) * x + sin * (3 * alpha * sin**2 + cos**2)
+
+
+def disk_circle_unstable_speeds(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+) -> tuple[float, float] | None:
+    """The band of centre speeds (V_low, V_high) [m/s] over which the thin disk's steady
+    circle at this tilt is unstable (7.15-7.16), or None where every circle is stable.
+
+    The roots x1 < x2 of :func:`disk_circle_stability_polynomial` (positive when its linear
+    coefficient is negative and its discriminant positive: below tan^2(theta) =
+    (gamma + 1)/(3 gamma + 1), 0.6 for the thin disk, theta < 0.659 rad) are the path
+    radii R = a x bounding the band; V^2 = Omega^2 R^2 = m g a s R^2 / (c (R (C/a + m a)
+    + A s)) grows with R, so they map to speeds. Upright (theta -> 0) x2 -> 1/(2 s) for
+    the thin disk and V_high^2 -> g a/3, the upright disk's w^2 > g/(3a); V_low -> 0.
+    """
+    if not 0 < tilt < math.pi / 2:
+        raise ValueError(f"tilt must be in (0, pi/2), got {tilt}")
+    a, c, A = radius, axial_inertia, diametral_inertia
+    alpha, gamma = A / (mass * a * a), c / (mass * a * a)
+    sin, cos = math.sin(tilt), math.cos(tilt)
+    quadratic = sin * gamma * (gamma + 1) / alpha
+    linear = (3 * gamma + 1) * sin**2 - (gamma + 1) * cos**2
+    constant = sin * (3 * alpha * sin**2 + cos**2)
+    discriminant = linear * linear - 4 * quadratic * constant
+    if linear >= 0 or discriminant <= 0:
+        return None
+    root = math.sqrt(discriminant)
+    # the smaller root without cancellation: x1 x2 = constant/quadratic
+    high = (-linear + root) / (2 * quadratic)
+    low = constant / (quadratic * high)
+
+    def speed(x: float) -> float:
+        path_radius = a * x
+        return path_radius * math.sqrt(
+            mass * g * a * sin / (cos * (path_radius * (c / a + mass * a) + A * sin))
+        )
+
+    return speed(low), speed(high)
+
+
+def disk_circle_tilt_drift(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    tilt: float,
+    speed: float,
+    precession_rate: float,
+    creep: float,
+) -> float:
+    """Rate theta' [rad/s] at which a steady circle's tilt drifts when the contact point
+    creeps outward at ``creep`` v_c [m/s] (a soft contact, :func:`disk_soft_steady_circle`).
+
+    The creep u = v_c r_hat is fixed in the frame turning at Omega, so the centre's
+    acceleration gains Omega z x u = Omega v_c along the travel; in the equations of
+    :func:`disk_circle_wobble_squared` it enters the axial one only,
+    (C + m a^2) w3' = -m a^2 psi' cos(theta) theta' + m a Omega v_c: the integral
+    w3 - k2 theta drifts at b = m a Omega v_c / (C + m a^2) (the disk slows). The tilt
+    follows it quasi-statically (slowly against the wobble), K d theta = (C + m a^2)
+    Omega cos(theta) b t:
+
+    theta' = m a Omega^2 cos(theta) v_c / ((A + m a^2) lambda^2),
+
+    large near the stability bound (lambda^2 -> 0), where the circle is soft in tilt.
+    """
+    wobble = disk_circle_wobble_squared(
+        radius, mass, axial_inertia, diametral_inertia, g, tilt, speed
+    )
+    arm = diametral_inertia + mass * radius**2
+    return mass * radius * precession_rate**2 * math.cos(tilt) * creep / (arm * wobble)
+
+
 # ---- stability of the upright rolling disk (7.16) ----------------------------------------
 
 

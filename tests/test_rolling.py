@@ -156,6 +156,129 @@ def test_steady_circle_thin_disk_limits() -> None:
     assert speed**2 == pytest.approx(2 / 3 * g * radius * math.tan(tilt), rel=1e-3)
 
 
+def _circle_on_rolling_body(tilt: float, speed: float, kick: float, duration: float):
+    """The thin disk (sharp rim) started on its steady circle with a tilt-rate kick
+    [rad/s], integrated on Newton-Euler for a rolling body (theory.rolling_ellipsoid_rhs,
+    DOP853): the sampled times and the tilt's departure from its start [s, rad]."""
+    a, m, g = 0.1, 1.0, 9.81
+    axial, diametral = theory.thin_disk_inertia(m, a)
+    radius, omega = theory.disk_steady_circle(a, m, axial, diametral, g, tilt, speed)
+    _, rotation = _disk_pose(a, tilt, 0.0)
+    axis = rotation[:, 2]
+    w = omega * np.array([0, 0, 1.0]) + (-speed / a - omega * math.sin(tilt)) * axis
+    w = w + kick * np.cross(axis, [0.0, 0.0, 1.0])
+    solution = integrate.solve_ivp(
+        lambda _t, y: theory.rolling_ellipsoid_rhs(
+            y, m, np.array([diametral, diametral, axial]), np.array([a, a, 0.0]), 0.0, g
+        ),
+        (0.0, duration),
+        np.concatenate([rotation.ravel(), w]),
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-14,
+        dense_output=True,
+    )
+    t = np.linspace(0.0, duration, 3001)
+    return t, np.arcsin(solution.sol(t)[8]) - tilt
+
+
+def test_circle_stability_against_rolling_body_equations() -> None:
+    """lambda^2 of the steady circle (linearized Euler-angle equations) against the
+    rigid rolling body's equations in 3D, integrated: a stable circle's tilt wobbles at
+    sqrt(lambda^2) (read from its zero crossings), an unstable one's departure grows as
+    exp(sqrt(-lambda^2) t) (its log-slope between 1e-7 and 1e-4 rad). The point (0.1,
+    0.5) is one the lab used to run and watch fall."""
+    a, m, g = 0.1, 1.0, 9.81
+    axial, diametral = theory.thin_disk_inertia(m, a)
+    for tilt, speed in ((0.1, 0.7), (0.3, 0.5), (0.6, 0.5)):
+        square = theory.disk_circle_wobble_squared(a, m, axial, diametral, g, tilt, speed)
+        rate = math.sqrt(square)
+        t, d = _circle_on_rolling_body(tilt, speed, 1e-6, 6 * 2 * math.pi / rate)
+        up = np.flatnonzero(np.diff(np.sign(d - d.mean())) > 0)
+        period = np.polyfit(np.arange(up.size), t[up], 1)[0]
+        assert 2 * math.pi / period == pytest.approx(rate, rel=1e-3)  # 3000 samples
+    for tilt, speed in ((0.1, 0.5), (0.05, 0.35), (0.3, 0.35)):
+        square = theory.disk_circle_wobble_squared(a, m, axial, diametral, g, tilt, speed)
+        growth = math.sqrt(-square)
+        t, d = _circle_on_rolling_body(tilt, speed, 1e-9, 18 / growth)
+        first, last = np.argmax(np.abs(d) > 1e-7), np.argmax(np.abs(d) > 1e-4)
+        slope = np.polyfit(t[first:last], np.log(np.abs(d[first:last])), 1)[0]
+        assert slope == pytest.approx(growth, rel=1e-3)
+
+
+def test_circle_stability_is_the_linearized_euler_angle_equations() -> None:
+    """The closed-form lambda^2 against the eigenvalues of an exact (central-difference)
+    Jacobian of the reduced equations in (theta, theta', psi', w3), written here from
+    Newton-Euler: the characteristic polynomial is s^2 (s^2 + lambda^2)."""
+    a, m, g = 0.1, 1.0, 9.81
+    axial, diametral = theory.thin_disk_inertia(m, a)
+    c_m, a_m = axial + m * a * a, diametral + m * a * a
+
+    def rhs(y: np.ndarray) -> np.ndarray:
+        theta, rate, psi_rate, w3 = y
+        sin, cos = math.sin(theta), math.cos(theta)
+        accel = (c_m * psi_rate * cos * w3 - diametral * psi_rate**2 * sin * cos) / a_m
+        return np.array(
+            [
+                rate,
+                accel + m * g * a * sin / a_m,
+                (2 * diametral * psi_rate * sin - axial * w3) * rate / (diametral * cos),
+                -m * a * a * psi_rate * cos * rate / c_m,
+            ]
+        )
+
+    for tilt, speed in ((0.1, 0.5), (0.1, 0.7), (0.3, 1.0), (0.9, 2.0)):
+        radius, omega = theory.disk_steady_circle(a, m, axial, diametral, g, tilt, speed)
+        state = np.array([tilt, 0.0, omega, -speed / a])
+        assert np.max(np.abs(rhs(state))) < 1e-12  # the steady circle
+        step = 1e-6
+        jacobian = np.stack(
+            [(rhs(state + step * e) - rhs(state - step * e)) / (2 * step) for e in np.eye(4)],
+            axis=1,
+        )
+        roots = np.linalg.eigvals(jacobian)
+        square = theory.disk_circle_wobble_squared(a, m, axial, diametral, g, tilt, speed)
+        largest = roots[np.argmax(np.abs(roots))]
+        assert (largest**2).real == pytest.approx(-square, rel=1e-7)
+        assert np.sort(np.abs(roots))[:2] == pytest.approx(
+            [0, 0], abs=1e-6 * math.sqrt(abs(square))
+        )
+
+
+def test_circle_stability_band_upright_limit() -> None:
+    """As the tilt -> 0 the band's upper edge is the upright disk's critical speed:
+    V^2 = g a/3 for the thin disk (w^2 > g/(3a)), and for any inertia
+    C (C + m a^2) (V/a)^2 = A m g a (here a thick disk and a ring's moments); the band
+    closes above tan^2(theta) = (gamma + 1)/(3 gamma + 1) (0.6 for the thin disk); its
+    edges are the zeros of lambda^2."""
+    a, m, g = 0.1, 1.0, 9.81
+    for axial, diametral in (
+        theory.thin_disk_inertia(m, a),
+        (0.5 * m * a * a, 0.4 * m * a * a),
+        (m * a * a, 0.5 * m * a * a),
+    ):
+        critical = a * theory.disk_critical_spin(a, m, axial, diametral, g)
+        low, high = theory.disk_circle_unstable_speeds(a, m, axial, diametral, g, 1e-6)
+        assert high == pytest.approx(critical, rel=1e-10)
+        assert low < 1e-5
+        gamma = axial / (m * a * a)
+        closing = math.atan(math.sqrt((gamma + 1) / (3 * gamma + 1)))
+        assert theory.disk_circle_unstable_speeds(a, m, axial, diametral, g, closing) is None
+        for tilt in (0.05, 0.1, 0.2):
+            edges = theory.disk_circle_unstable_speeds(a, m, axial, diametral, g, tilt)
+            for speed in edges:
+                square = theory.disk_circle_wobble_squared(a, m, axial, diametral, g, tilt, speed)
+                assert abs(square) < 1e-9 * g / a
+            middle = theory.disk_circle_wobble_squared(
+                a, m, axial, diametral, g, tilt, sum(edges) / 2
+            )
+            assert middle < 0
+    axial, diametral = theory.thin_disk_inertia(m, a)
+    assert theory.disk_circle_unstable_speeds(a, m, axial, diametral, g, 1e-6)[1] == pytest.approx(
+        math.sqrt(g * a / 3), rel=1e-10
+    )
+
+
 def test_impedance_and_penetration_closed_forms() -> None:
     dmin, dmax, width = SOLIMP[:3]
     assert theory.impedance(0.0, *SOLIMP) == dmin
@@ -392,6 +515,77 @@ def test_disk_circle_corner_spin_and_circle_are_their_slip_and_creep() -> None:
     assert 0.9 < spin.error / circle._turning_slip(p) < 1.1
     assert spin.tolerance < 10 * spin.error
     assert radius.tolerance < 30 * radius.error
+
+
+def _disk_circle_tilt(values: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """A MuJoCo run of the circle at ``values``, past the lab's refusals (Params bypasses
+    check()): its times and its tilt [s, rad]."""
+    s = system("rolling_disk_circle")
+    p = s.Params(**values)
+    point = compare._prepare(s, p, None, None, None)
+    trajectory = compare.simulate_points(s, [point])[0][0]
+    return trajectory, np.arcsin(trajectory.sensor("disk_axis")[:, 2])
+
+
+def test_disk_circle_falls_below_the_rigid_bound_and_holds_above() -> None:
+    """MuJoCo's soft disk keeps the rigid thin disk's stability bound (tilt 0.1 rad:
+    V_high = 0.5606 m/s) to 1e-3 over ten turns (54 s, where the bound's growth rate at
+    0.999 V_high, 0.18 /s, takes the start's offset to a fall): at 0.999 V_high it falls and
+    the lab names the fall (the run's own tilt), at 1.001 V_high its tilt stays within 2 %."""
+    from labs.engine.errors import MeasurementFailed
+
+    s = system("rolling_disk_circle")
+    axial, diametral = theory.thin_disk_inertia(1.0, 0.1)
+    high = theory.disk_circle_unstable_speeds(0.1, 1.0, axial, diametral, 9.81, 0.1)[1]
+    assert high == pytest.approx(0.5606, abs=1e-4)
+    fallen, tilt = _disk_circle_tilt({"tilt": 0.1, "speed": 0.999 * high, "turns": 10.0})
+    assert np.min(tilt) < 0  # over onto its other face
+    with pytest.raises(MeasurementFailed, match="did not keep its steady circle"):
+        s.measure([fallen], s.Params(tilt=0.1, speed=0.999 * high, turns=10.0))
+    _, tilt = _disk_circle_tilt({"tilt": 0.1, "speed": 1.001 * high, "turns": 10.0})
+    assert np.max(np.abs(tilt / 0.1 - 1)) < 0.02
+
+
+def test_disk_circle_tilt_drifts_as_the_creep_makes_it() -> None:
+    """The soft contact's radial creep drifts the tilt at m a Omega^2 cos(theta) v_c /
+    ((A + m a^2) lambda^2) (analytic.rolling.disk_circle_tilt_drift): the run's fitted tilt
+    rate is 0.90 to 1.03 of it at five points (it rises at the defaults; at tilt 0.1 on a
+    soft contact it falls at 1.1 V_high and rises at 1.5 V_high, where the creep v_c turns
+    inward)."""
+    for values in (
+        {},
+        {"tilt": 0.5},
+        {"tilt": 0.1, "speed": 0.6167, "contact_timeconst": 0.05},
+        {"tilt": 0.1, "speed": 0.8409, "contact_timeconst": 0.05},
+        {"tilt": 0.5, "speed": 3.0, "contact_timeconst": 0.02},
+    ):
+        p = system("rolling_disk_circle").Params(**values)
+        trajectory, tilt = _disk_circle_tilt(values)
+        rate = np.polyfit(trajectory.time, tilt, 1)[0]
+        assert 0.85 < rate / circle._tilt_drift(p) < 1.08
+
+
+@pytest.mark.parametrize(
+    ("values", "match"),
+    [
+        (
+            {"tilt": 0.1, "speed": 0.5},
+            "unstable: at tilt = 0.1 rad the rolling disk needs speed >= 0.5606",
+        ),
+        (
+            {"tilt": 0.05, "speed": 0.35},
+            "unstable: at tilt = 0.05 rad the rolling disk needs speed >= 0.5691",
+        ),
+        ({"tilt": 0.1, "speed": 0.565}, "too close to its stability bound"),
+        (
+            {"tilt": 0.2, "speed": 0.5545, "turns": 10.0, "contact_timeconst": 0.025},
+            "drifts this circle's tilt",
+        ),
+    ],
+)
+def test_disk_circle_refuses_an_unstable_or_soft_circle(values, match) -> None:
+    with pytest.raises(InputError, match=match):
+        system("rolling_disk_circle").params(values)
 
 
 def test_disk_circle_refuses_a_pivot() -> None:

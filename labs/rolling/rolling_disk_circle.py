@@ -75,7 +75,17 @@ NOTES_CIRCLE = (
     "creep's $f_x v_c$ plus the normal row's work as the disk sinks, $-m g x'$ "
     "($3.6 \\times 10^{-4}$ of the power at the defaults); the creep's closed form has "
     "steady rows, while their slip velocity turns with the heading, which lowers the "
-    "power by $(\\Omega/B)^2$ ($7.7 \\times 10^{-5}$ at the defaults, as $t_c^2$)."
+    "power by $(\\Omega/B)^2$ ($7.7 \\times 10^{-5}$ at the defaults, as $t_c^2$). "
+    "Stability (7.16 for the circle): linearized about the steady circle, the thin disk's "
+    "tilt obeys $\\ddot{\\delta\\theta} = -\\lambda^2 \\delta\\theta$, and "
+    "$\\lambda^2$ has the sign of $P(x) = 3 s x^2 + (5 s^2/2 - 3 c^2/2) x + s (3 s^2/4 + "
+    "c^2)$, $x = R/a$: slow, nearly upright circles are unstable (at tilt 0.1 below "
+    "0.561 m/s; $\\sqrt{g a/3}$ upright) and are refused, as are circles just above the "
+    "bound, soft in tilt ($\\lambda^2 < 0.05\\, g/a$). MuJoCo's soft disk keeps the rigid "
+    "bound to $10^{-3}$ (it fell at 0.999 and held at 1.001 of it over ten turns at tilt "
+    "0.1). The creep drifts the tilt at $m a \\Omega^2 \\cos\\theta\\, v_c/((A + m a^2) "
+    "\\lambda^2)$ (0.90 to 1.03 of the run's rate at five points); the run starts with "
+    "it, which cuts the start's nutation 85 to 275x."
 )
 
 
@@ -429,7 +439,8 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
     run's tilt alone): slow, nearly upright circles next to the pivoting limit are
     unstable (at tilt 0.1 rad, speed 0.5 m/s the tilt ran from 0.1 to -0.40 rad: the disk
     fell and rolled back up on its other face), and no steady-circle closed form applies
-    to what it then does."""
+    to what it then does. check() refuses those before the run (:func:`_check_stable`);
+    this stays for a run whose step or duration the user set."""
     from labs.engine.errors import MeasurementFailed
 
     wander = float(np.max(np.abs(tilt - p.tilt)))
@@ -441,6 +452,113 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
         f"{p.tilt:g} rad over [{low:.3g}, {high:.3g}] rad within the run (it fell): the "
         f"steady circle at speed = {p.speed:g} m/s and tilt = {p.tilt:g} rad is unstable; "
         "a faster disk holds it (raise the speed)"
+    )
+
+
+def _duration(p: DiskCircleParams) -> float:
+    """The run's length [s]: its turns of the soft circle's precession."""
+    return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
+
+
+def _tilt_drift(p: DiskCircleParams) -> float:
+    """theta' [rad/s]: the rate the soft contact's radial creep drifts the tilt at
+    (:func:`analytic.rolling.disk_circle_tilt_drift`, the rigid thin disk's stiffness in
+    tilt with the soft circle's Omega and creep)."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    soft = _circle_soft(p)
+    return theory.disk_circle_tilt_drift(
+        p.radius,
+        p.mass,
+        axial,
+        diametral,
+        p.g,
+        p.tilt,
+        p.speed,
+        soft["precession_rate"],
+        soft["creep"],
+    )
+
+
+#: the least stiffness in tilt, lambda^2 over g/a, at which the lab compares a circle:
+#: measured, not derived. Near the stability bound the steady circle is soft in tilt
+#: (:func:`analytic.rolling.disk_circle_wobble_squared`), and whatever moves the tilt
+#: (the start's small offset from MuJoCo's own circle, the creep's drift,
+#: :func:`analytic.rolling.disk_circle_tilt_drift`) is amplified as g/(a lambda^2). Over
+#: tilts 0.05-0.2 at 1.01-1.4 V_high (1 and 10 turns, tc 10 and 25 ms): at 0.012-0.048 the
+#: comparisons failed (path radius and depth 2-117x their tolerances, one fall over ten
+#: turns), at 0.076 and above every point passed (the worst at 0.79 of its tolerance)
+MIN_TILT_STIFFNESS = 0.05
+
+
+#: the largest drift of the tilt over the run, |theta'| T/theta (the creep's,
+#: :func:`_tilt_drift`), at which the lab compares a circle: measured, not derived. The
+#: tolerances carry the state's drift to second order through the energy's, |P| T/E;
+#: near the stability bound, over long runs on a soft contact, the tilt drifts further
+#: than that (tilt 0.2 over ten turns at tc 25 ms: 0.42 of it at 1.06 V_high, the depth
+#: 1.9x its tolerance; 0.20 at 1.1 V_high, passing at 0.65; a fall at 1.03 V_high)
+MAX_TILT_DRIFT = 0.2
+
+
+def _tilt_stiffness(p: DiskCircleParams, speed: float) -> float:
+    """lambda^2 a/g [1] of the rigid thin disk's circle at this tilt and ``speed``."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    square = theory.disk_circle_wobble_squared(
+        p.radius, p.mass, axial, diametral, p.g, p.tilt, speed
+    )
+    return square * p.radius / p.g
+
+
+def _check_stable(p: DiskCircleParams) -> None:
+    """Refuse a steady circle the rigid thin disk cannot keep: inside the band of speeds
+    :func:`analytic.rolling.disk_circle_unstable_speeds` (7.15-7.16, the linearized
+    Euler-angle equations about the circle) its tilt's small oscillation grows as
+    exp(sqrt(-lambda^2) t) and the disk falls. The band's lower edge always lies inside
+    the pivoting refusal (R < 2a; R/a = 0.069 at tilt 0.1), so only its upper edge
+    V_high bounds what the lab accepts (0.561 m/s at tilt 0.1, the upright disk's
+    sqrt(g a/3) = 0.572 as the tilt -> 0; above tilt 0.21 the whole band is a pivot).
+    MuJoCo's soft disk keeps the same bound: at tilt 0.1 over ten turns it fell at
+    0.999 V_high and held at 1.001 V_high. Just above the bound the circle is stable
+    but soft in tilt: refused below MIN_TILT_STIFFNESS, with the speed that reaches it."""
+    from scipy import optimize
+
+    stiffness = _tilt_stiffness(p, p.speed)
+    if stiffness >= MIN_TILT_STIFFNESS:
+        drift = abs(_tilt_drift(p)) * _duration(p) / p.tilt
+        if drift > MAX_TILT_DRIFT:
+            raise InputError(
+                f"the soft contact's creep drifts this circle's tilt by {drift:.3g} of "
+                f"itself over the run (tilt = {p.tilt:g} rad, speed = {p.speed:g} m/s, "
+                f"turns = {p.turns:g}): more than {MAX_TILT_DRIFT:g}, beyond what its steady "
+                "closed forms follow; lower the turns or the contact_timeconst, or raise "
+                "the speed"
+            )
+        return
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    band = theory.disk_circle_unstable_speeds(p.radius, p.mass, axial, diametral, p.g, p.tilt)
+    low = max(p.speed, band[1] if band else 0.0)
+    high = 2 * low
+    while _tilt_stiffness(p, high) < MIN_TILT_STIFFNESS:
+        high *= 2
+    needed = optimize.brentq(
+        lambda v: _tilt_stiffness(p, v) - MIN_TILT_STIFFNESS, low, high, rtol=1e-10
+    )
+    if stiffness < 0:
+        why = (
+            f"this steady circle is unstable: at tilt = {p.tilt:g} rad the rolling disk "
+            f"needs speed >= {band[1]:.4g} m/s to keep it (at speed = {p.speed:g} m/s its "
+            f"tilt's small oscillation grows at {math.sqrt(-stiffness * p.g / p.radius):.3g} "
+            "/s and the disk falls)"
+        )
+    else:
+        why = (
+            f"this steady circle is too close to its stability bound (speed >= "
+            f"{band[1]:.4g} m/s at tilt = {p.tilt:g} rad): its tilt wobbles at "
+            f"{math.sqrt(stiffness * p.g / p.radius):.3g} rad/s, stiffness lambda^2 a/g = "
+            f"{stiffness:.3g} under {MIN_TILT_STIFFNESS:g}, and the soft contact's creep "
+            "moves its tilt too far to compare"
+        )
+    raise InputError(
+        f"{why}; the lab compares it from speed >= {needed:.4g} m/s: raise the speed or the tilt"
     )
 
 
@@ -575,6 +693,7 @@ class RollingDiskCircle(System):
                 f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
                 "pivot rather than roll on a circle; raise the speed or lower the tilt"
             )
+        _check_stable(p)
         if soft["depth"] > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
@@ -600,7 +719,7 @@ class RollingDiskCircle(System):
         return _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
 
     def duration(self, p: DiskCircleParams) -> float:
-        return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
+        return _duration(p)
 
     def initial_states(self, data: mujoco.MjData, p: DiskCircleParams) -> Iterator[None]:
         soft = _circle_soft(p)
@@ -608,11 +727,17 @@ class RollingDiskCircle(System):
         centre, rotation = _disk_pose(p.radius, p.tilt, soft["depth"], soft["path_radius"])
         axis = rotation[:, 2]
         angular = omega * np.array([0.0, 0.0, 1.0]) + (spin3 - omega * math.sin(p.tilt)) * axis
+        # the tilt already drifting as the creep makes it (the slow spiral's own rate):
+        # about n x z / cos(theta), and the centre rolls with it, -w' x d
+        tilting = _tilt_drift(p) * np.cross(axis, [0.0, 0.0, 1.0]) / math.cos(p.tilt)
+        rho, sigma = theory.ellipsoid_rim_contact(p.radius, RIM_HALF_THICKNESS, p.tilt)
+        to_contact = -rho * rotation[:, 1] - sigma * axis + [0.0, 0.0, soft["depth"] / 2]
         joint = data.joint("disk")
         joint.qpos[:3] = centre
         joint.qpos[3:] = _quat(rotation)
         # the centre moves on the circle, and outward at the contact's radial creep
-        joint.qvel[:3] = [soft["creep"], p.speed, 0.0]
+        joint.qvel[:3] = np.array([soft["creep"], p.speed, 0.0]) - np.cross(tilting, to_contact)
+        angular = angular + tilting
         joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
         yield
 
