@@ -192,25 +192,25 @@ def test_more_random_points(registry, name):
     check(system, random_points(system, 3, seed=1), frozenset(KNOWN_FAILING))
 
 
-#: an in-range point found failing by a grid over tilt and speed (branch diskfloor and the
-#: lead): a slow, nearly upright steady circle next to the pivoting limit is unstable; the
-#: disk falls within the run. Its run now exits 4 naming the fall (the tilt's range read from
-#: the run) instead of a traceback from the steady circle's closed form at a negative tilt;
-#: a refusal before the run needs the tilted circle's stability criterion (not derived)
+#: in-range points found failing by a grid over tilt and speed (branch diskfloor and the
+#: lead): slow, nearly upright steady circles next to the pivoting limit are unstable, and
+#: the disk fell within the run (exit 4). The rigid thin disk's linear stability of its
+#: steady circle (analytic.rolling.disk_circle_unstable_speeds) now refuses them before the
+#: run, naming the speed they need; the last two sit just above the bound, stable but soft
+#: in tilt (refused) and far enough above it (passing)
 DISK_CIRCLE_FOUND_FAILING = [
     pytest.param({"tilt": 0.1, "speed": 0.5}, id="tilt-0.1-speed-0.5"),
     pytest.param({"tilt": 0.05, "speed": 0.35}, id="tilt-0.05-speed-0.35"),
+    pytest.param({"tilt": 0.1, "speed": 0.565}, id="tilt-0.1-speed-0.565"),
+    pytest.param({"tilt": 0.1, "speed": 0.6}, id="tilt-0.1-speed-0.6"),
 ]
 
 
 @pytest.mark.parametrize("values", DISK_CIRCLE_FOUND_FAILING)
-@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
 def test_a_falling_disk_point_found_failing(registry, values):
     check(registry.get("rolling_disk_circle"), [values])
 
 
-def test_a_falling_disk_is_named_not_a_traceback(registry):
-    from labs.engine.errors import MeasurementFailed
-
-    with pytest.raises(MeasurementFailed, match="did not keep its steady circle"):
+def test_a_falling_disk_is_refused_before_the_run(registry):
+    with pytest.raises(InputError, match="this steady circle is unstable.*speed >= 0.5606"):
         compare.run(registry.get("rolling_disk_circle"), {"tilt": 0.1, "speed": 0.5})
