@@ -519,8 +519,6 @@ def _check_stable(p: DiskCircleParams) -> None:
     MuJoCo's soft disk keeps the same bound: at tilt 0.1 over ten turns it fell at
     0.999 V_high and held at 1.001 V_high. Just above the bound the circle is stable
     but soft in tilt: refused below MIN_TILT_STIFFNESS, with the speed that reaches it."""
-    from scipy import optimize
-
     stiffness = _tilt_stiffness(p, p.speed)
     if stiffness >= MIN_TILT_STIFFNESS:
         drift = abs(_tilt_drift(p)) * _duration(p) / p.tilt
@@ -533,6 +531,8 @@ def _check_stable(p: DiskCircleParams) -> None:
                 "the speed"
             )
         return
+    from scipy import optimize
+
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     band = theory.disk_circle_unstable_speeds(p.radius, p.mass, axial, diametral, p.g, p.tilt)
     low = max(p.speed, band[1] if band else 0.0)
