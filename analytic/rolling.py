@@ -631,6 +631,7 @@ def disk_soft_steady_circle(
     damping = 2 / (dmax * timeconst)
     depth = 0.0
     for _ in range(8 if soft else 1):
+        previous = depth
         path_radius, omega, spin3 = disk_steady_circle_offset(
             mass, axial_inertia, diametral_inertia, g, tilt, speed, rho, sigma, depth / 2
         )
@@ -649,6 +650,11 @@ def disk_soft_steady_circle(
         while residual(upper) < 0:
             upper *= 2
         depth = float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+        # the depth moves the circle by x/(2a) only: the fixed point gains three digits or
+        # more an iteration, and once it stands still (within brentq's own rtol) the
+        # remaining iterations would move nothing beyond 1e-14
+        if abs(depth - previous) <= 1e-14 * depth:
+            break
     result = {
         "path_radius": path_radius,
         "precession_rate": omega,

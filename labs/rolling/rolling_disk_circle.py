@@ -160,6 +160,18 @@ def _circle_soft(p: DiskCircleParams) -> dict[str, float]:
     return _circle_state(p, p.tilt, p.speed)
 
 
+@lru_cache(maxsize=64)
+def _circle_ideal(p: DiskCircleParams) -> dict[str, float]:
+    """Omega of the rigid contact on the rounded rim and of the textbook's sharp disk at
+    the parameters (predict's two informational references, solved once a point)."""
+    return {
+        "precession_rigid_ratio": _circle_state(p, p.tilt, p.speed, soft=False)["precession_rate"],
+        "precession_textbook_ratio": _circle_state(p, p.tilt, p.speed, rim=False)[
+            "precession_rate"
+        ],
+    }
+
+
 def _circle_gap(p: DiskCircleParams, reference: dict[str, float]) -> float:
     """Relative gap of the soft-contact precession rate to a reference's."""
     return abs(_circle_soft(p)["precession_rate"] / reference["precession_rate"] - 1)
@@ -263,6 +275,16 @@ def _stepped_rotation(p: DiskCircleParams, dt: float) -> float:
     return rk4_phase_error(_circle_soft(p)["spin"], dt)
 
 
+#: the rate's step-dependent part in units of RK4's (w3 h)^4/120 on the spin
+#: (:func:`_stepped_rotation`): 0.13 to 0.15 of it at two seeded points; 0.2 covers them
+RATE_STEP_SHARE = 0.2
+
+#: the fitted circle's error in units of the drift's second order, (|P| T/E)^2: 0.14 of it
+#: at 10 turns (before) and at 4 turns at the defaults (2.08e-5 against 1.46e-4); 0.25
+#: covers it (the tilt's drift where larger, :func:`_radius_tolerance`)
+RADIUS_DRIFT_SHARE = 0.25
+
+
 def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the heading's fitted slope is a weighted mean of Omega over the run
     (parabolic weights, <(t - t_m)^2> = T^2/20), Omega ~ 1/V (V^2 Omega''/Omega = 2), and
@@ -271,38 +293,19 @@ def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     order of a curved trend drops out (at a = 0.42 m, V = 0.72 m/s, 9 turns, the uniform
     mean state left 5.9e-8, growing with the run, the weighted one 7e-10); measured 2.0e-5
     against 1.14e-5 at 10 turns (the tilt's drift adds to the speed's). Plus the
-    tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`);
-    x SAFETY."""
+    tangential creep's share and RK4's error on the spin, RATE_STEP_SHARE of
+    :func:`_stepped_rotation`; x SAFETY. The creep's share is measured (0.1 to 1.2 of
+    v_t/V, no closed form), so where it is small the margin is wide: 89x at a seeded
+    point (a = 31 mm, tc 1.9 ms) where the error is the step's."""
     return (
         SAFETY
         * (
             _circle_drift(p) ** 2 / 80
             + CREEP_SHARE * _tangential_creep(p)
-            + _stepped_rotation(p, dt)
+            + RATE_STEP_SHARE * _stepped_rotation(p, dt)
         )
         + FLOOR
     )
-
-
-#: the start's nutation's share of the mean depth, relative: measured, not derived. The
-#: depth's error has two parts. One moves with the step as h^4 and is RK4's on the normal
-#: row (:func:`_depth_step`, 0.99 to 1.05 of it at seven points). The other, what is left
-#: as h -> 0 (h/4, h/8), is not a steady offset: at the defaults it is -1.9e-6 at 0.25
-#: turns, +1.7e-7 at 1, +1.3e-6 at 4 (-1.1e-6 and -2.0e-6 at 0.25 turns with tc 5 and
-#: 20 ms). The start leaves a nutation of the depth (2.9e-5 of it at 13.4 rad/s at the
-#: defaults, 1.5e-5 at tc 5 ms, 4.5e-5 at tc 20 ms, 7.3e-4 at tilt 0.6), and the run's
-#: mean takes a part cycle of it; a fitted sinusoid at the run's own frequency, removed,
-#: leaves a mean offset of 0.04 to 0.07 of the amplitude (1.1e-6 to 2.5e-6 at the
-#: defaults' run lengths, 4.5e-5 at tilt 0.6). Its source: the start puts the centre's
-#: radial velocity at the closed-form creep, but the run settles to a slowly inward
-#: spiral whose centre moves out at 0.982 of it (-7.5e-6 m/s at the defaults: the speed's
-#: loss alone would give dR/dt = -4.8e-4 m/s, the tilt's rise, 2.7e-4 rad/s, cancels
-#: most); a start at 0.98 of the creep cuts the nutation 8x, at 1 and 0 of it 9x and
-#: 430x larger. Without the slow spiral's closed form the amplitude is not predicted: the
-#: (x/a)^2 term of _depth_tolerance (2.7e-6 at the defaults) and this literal (the h -> 0
-#: value at the defaults' 1 turn, 1.7e-7, and at g = 0.1, 3.6e-7) carry it, which leaves
-#: the margin 20-300x where the nutation is small (tilt 0.05 to 0.14)
-DEPTH_OFFSET = 3.7e-7
 
 
 def _normal_row_stiffening(p: DiskCircleParams) -> float:
@@ -350,9 +353,13 @@ def _depth_tolerance(p: DiskCircleParams, dt: float) -> float:
     x0 + c V^2 (the normal row's a_n grows as V^2), so the mean of a linear drift differs
     from the depth at the mean speed by its second order, (1/2)(2)(drift/2)^2/12 =
     drift^2/48; RK4's error on the normal row, :func:`_depth_step` (the 1.2e-7 at
-    a = 31 mm, tc 1.9 ms once read as 1.25 (x/a)^2 is it: 7.7e-9 at h/2); and the part
-    cycle of the start's nutation the mean takes, with the offset it leaves, carried by
-    (x/a)^2 and DEPTH_OFFSET (measured, not derived: DEPTH_OFFSET's note). x SAFETY.
+    a = 31 mm, tc 1.9 ms once read as 1.25 (x/a)^2 is it: 7.7e-9 at h/2); and a step-free
+    offset, carried by (x/a)^2 (measured, not derived: 8.3e-7 at the defaults at 0.25, 1
+    and 4 turns alike, 0.30 of (x/a)^2; 1.2 of it at tc 5 ms, 0.095 at tc 20 ms; 2.4e-5 at
+    tilt 0.6, 1.0 of (x/a)^2 + drift^2/48). x SAFETY. The run starts with the creep's tilt
+    drift (initial_states): the start's nutation that the mean took a part cycle of
+    (-1.9e-6 to +1.3e-6 at the defaults' run lengths, carried by a literal 3.7e-7 that
+    left the margin 20-300x where it was small) is gone, 85 to 275x smaller.
     The mean offset of 3.2e-6 once ascribed to the nutation was the normal row's damping
     as the disk sinks, now in the prediction.
     Where the depth is a few nm (g 0.1, tc 0.5 ms: 2.5e-9 m) its resolution counts: it is
@@ -361,12 +368,15 @@ def _depth_tolerance(p: DiskCircleParams, dt: float) -> float:
     depth = _circle_soft(p)["depth"]
     resolution = roundoff(1, p.radius / depth)
     second_order = (depth / p.radius) ** 2 + _circle_drift(p) ** 2 / 48
-    return SAFETY * (second_order + resolution + DEPTH_OFFSET + _depth_step(p, dt)) + FLOOR
+    return SAFETY * (second_order + resolution + _depth_step(p, dt)) + FLOOR
 
 
 def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the circle fitted to the run's slowly inward spiral, second order in
-    the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
+    the state's drift, RADIUS_DRIFT_SHARE (|P| T/E)^2 (the fit is not a mean), or of the
+    tilt's drift |theta'| T/theta where that is larger (near the stability bound, where
+    the circle is soft in tilt: at tilt 0.05 and 0.15 over ten turns, 1.06 V_high, the
+    energy's drift alone left the fit 2.6-2.8x over 0.25 of it), plus
     the tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`),
     and the positions' round-off as a random walk over the run's N steps, ULPS_PER_STEP
     eps sqrt(N): the centre's position integrates its velocity and no row pulls the path
@@ -374,8 +384,9 @@ def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     (N = 1.9e6) the creep's share is 2.4e-13 and the fit's error 2.8e-13, at h/2
     (N = 3.8e6) 1.04e-12, where a settled round-off, 4 eps tc/h, held it by 1.26x only; the
     walk is 1.2e-12 and 1.7e-12 (the fixed 1e-10 FLOOR it replaces was 358x over)."""
+    drift = max(_circle_drift(p), abs(_tilt_drift(p)) * _duration(p) / p.tilt)
     return SAFETY * (
-        _circle_drift(p) ** 2
+        RADIUS_DRIFT_SHARE * drift**2
         + CREEP_SHARE * _tangential_creep(p)
         + _stepped_rotation(p, dt)
         + ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt))
@@ -588,7 +599,10 @@ class RollingDiskCircle(System):
             "the fitted slope is a weighted mean of $\\Omega \\propto 1/V$ over the slow "
             "drift: second order, $(|P| T/E)^2/80$; plus the tangential creep the closed "
             "form's rolling condition leaves out, $2 v_t/V$, $v_t/V = (V'/V)/B$, "
-            "$B = 2/(d_{max} t_c)$; plus RK4's $(w_3 h)^4/120$ on the spin; x SAFETY",
+            "$B = 2/(d_{max} t_c)$; plus RK4's $(w_3 h)^4/120$ on the spin, 0.2 of it "
+            "(measured 0.13-0.15); x SAFETY. bound: the creep's share is measured (0.1 to "
+            "1.2 of $v_t/V$), not derived, and taken at its largest: where it is small the "
+            "margin is wide (89x at a seeded point, a = 31 mm, tc 1.9 ms)",
         ),
         Quantity(
             "path_radius",
@@ -598,7 +612,9 @@ class RollingDiskCircle(System):
             "relative",
             _radius_tolerance,
             "the circle fitted to the slow spiral: second order in the drift, "
-            "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$ and RK4's "
+            "$0.25 (|P| T/E)^2$ (measured 0.14 of it; the tilt's drift "
+            "$|\\dot\\theta| T/\\theta$ where larger), plus the tangential creep's "
+            "$2 v_t/V$ and RK4's "
             "$(w_3 h)^4/120$ on the spin and the positions' round-off as a random walk, "
             "$4 \\epsilon \\sqrt{N}$; x SAFETY",
         ),
@@ -627,10 +643,10 @@ class RollingDiskCircle(System):
             "second order in the drift, $(|P| T/E)^2/48$; RK4 on the normal row, "
             "$s \\kappa^2 (h/(d_{max} t_c))^4/120$ ($s$ the rolling's share of the depth, "
             "$\\kappa$ the row's stiffening by the impedance's slope; measured 0.99 to 1.05 "
-            "of it at 7 points); the heights' round-off $4 \\epsilon a/x$; and the part cycle "
-            "of the start's nutation the mean takes, with the offset it leaves (measured up to "
-            "$2.5 \\times 10^{-6}$ at the defaults, not derived), carried by $(x/a)^2$ and "
-            "$3.7 \\times 10^{-7}$; x SAFETY",
+            "of it at 7 points); the heights' round-off $4 \\epsilon a/x$; and a step-free "
+            "offset (measured 0.1 to 1.2 of $(x/a)^2$, not derived), carried by $(x/a)^2$; "
+            "x SAFETY (the run starts with the creep's tilt drift, so no nutation is left "
+            "for the mean to take a part cycle of)",
         ),
         Quantity(
             "power",
@@ -645,7 +661,9 @@ class RollingDiskCircle(System):
             "(measured 0.83 to 1.46 of it): 1.5 of it; RK4's error on the spin, 8 "
             "$(w_3 h)^4/120$ (measured 5.9 and 6.6 of it); the energy's round-off as a "
             "random walk, $4 \\epsilon \\sqrt{N}$ over the energy lost, $|P| T/E$; the "
-            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it); x SAFETY",
+            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it); x SAFETY. "
+            "bound: the round-off walk is an estimate of a random sum (read 0.08 and 1.4 of "
+            "it at h and h/2 at the all-minimum corner, where it dominates)",
         ),
         Quantity(
             "precession_rigid_ratio",
@@ -818,10 +836,5 @@ class RollingDiskCircle(System):
             "spin": soft["spin"],
             "depth": soft["depth"],
             "power": soft["power"],
-            "precession_rigid_ratio": _circle_state(p, p.tilt, p.speed, soft=False)[
-                "precession_rate"
-            ],
-            "precession_textbook_ratio": _circle_state(p, p.tilt, p.speed, rim=False)[
-                "precession_rate"
-            ],
+            **_circle_ideal(p),
         }
