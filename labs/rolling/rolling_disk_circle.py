@@ -495,9 +495,10 @@ def _tilt_drift(p: DiskCircleParams) -> float:
 #: (:func:`analytic.rolling.disk_circle_wobble_squared`), and whatever moves the tilt
 #: (the start's small offset from MuJoCo's own circle, the creep's drift,
 #: :func:`analytic.rolling.disk_circle_tilt_drift`) is amplified as g/(a lambda^2). Over
-#: tilts 0.05-0.2 at 1.01-1.4 V_high (1 and 10 turns, tc 10 and 25 ms): at 0.012-0.048 the
-#: comparisons failed (path radius and depth 2-117x their tolerances, one fall over ten
-#: turns), at 0.076 and above every point passed (the worst at 0.79 of its tolerance)
+#: tilts 0.05-0.2 at 1.01-1.4 V_high (1 and 10 turns, tc 10 and 25 ms): of 17 points
+#: under 0.05, 12 failed (path radius and depth 1.9-117x their tolerances) or fell, 5
+#: passed; from 0.076 up every point passed (the worst at 0.79 of its tolerance) but one
+#: whose tilt drifted by 0.42 of itself over the run (MAX_TILT_DRIFT refuses it)
 MIN_TILT_STIFFNESS = 0.05
 
 
