@@ -549,7 +549,7 @@ def test_disk_circle_falls_below_the_rigid_bound_and_holds_above() -> None:
 def test_disk_circle_tilt_drifts_as_the_creep_makes_it() -> None:
     """The soft contact's radial creep drifts the tilt at m a Omega^2 cos(theta) v_c /
     ((A + m a^2) lambda^2) (analytic.rolling.disk_circle_tilt_drift): the run's fitted tilt
-    rate is 0.90 to 1.03 of it at five points (it rises at the defaults; at tilt 0.1 on a
+    rate is 0.92 to 1.01 of it at five points (it rises at the defaults; at tilt 0.1 on a
     soft contact it falls at 1.1 V_high and rises at 1.5 V_high, where the creep v_c turns
     inward)."""
     for values in (

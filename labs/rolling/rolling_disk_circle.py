@@ -84,7 +84,7 @@ NOTES_CIRCLE = (
     "bound, soft in tilt ($\\lambda^2 < 0.05\\, g/a$). MuJoCo's soft disk keeps the rigid "
     "bound to $10^{-3}$ (it fell at 0.999 and held at 1.001 of it over ten turns at tilt "
     "0.1). The creep drifts the tilt at $m a \\Omega^2 \\cos\\theta\\, v_c/((A + m a^2) "
-    "\\lambda^2)$ (0.90 to 1.03 of the run's rate at five points); the run starts with "
+    "\\lambda^2)$ (0.92 to 1.01 of the run's rate at five points); the run starts with "
     "it, which cuts the start's nutation 85 to 275x."
 )
 
