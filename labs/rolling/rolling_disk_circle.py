@@ -75,7 +75,17 @@ NOTES_CIRCLE = (
     "creep's $f_x v_c$ plus the normal row's work as the disk sinks, $-m g x'$ "
     "($3.6 \\times 10^{-4}$ of the power at the defaults); the creep's closed form has "
     "steady rows, while their slip velocity turns with the heading, which lowers the "
-    "power by $(\\Omega/B)^2$ ($7.7 \\times 10^{-5}$ at the defaults, as $t_c^2$)."
+    "power by $(\\Omega/B)^2$ ($7.7 \\times 10^{-5}$ at the defaults, as $t_c^2$). "
+    "Stability (7.16 for the circle): linearized about the steady circle, the thin disk's "
+    "tilt obeys $\\ddot{\\delta\\theta} = -\\lambda^2 \\delta\\theta$, and "
+    "$\\lambda^2$ has the sign of $P(x) = 3 s x^2 + (5 s^2/2 - 3 c^2/2) x + s (3 s^2/4 + "
+    "c^2)$, $x = R/a$: slow, nearly upright circles are unstable (at tilt 0.1 below "
+    "0.561 m/s; $\\sqrt{g a/3}$ upright) and are refused, as are circles just above the "
+    "bound, soft in tilt ($\\lambda^2 < 0.05\\, g/a$). MuJoCo's soft disk keeps the rigid "
+    "bound to $10^{-3}$ (it fell at 0.999 and held at 1.001 of it over ten turns at tilt "
+    "0.1). The creep drifts the tilt at $m a \\Omega^2 \\cos\\theta\\, v_c/((A + m a^2) "
+    "\\lambda^2)$ (0.92 to 1.01 of the run's rate at five points); the run starts with "
+    "it, which cuts the start's nutation 85 to 275x."
 )
 
 
@@ -148,6 +158,18 @@ def _circle_state(
 @lru_cache(maxsize=64)
 def _circle_soft(p: DiskCircleParams) -> dict[str, float]:
     return _circle_state(p, p.tilt, p.speed)
+
+
+@lru_cache(maxsize=64)
+def _circle_ideal(p: DiskCircleParams) -> dict[str, float]:
+    """Omega of the rigid contact on the rounded rim and of the textbook's sharp disk at
+    the parameters (predict's two informational references, solved once a point)."""
+    return {
+        "precession_rigid_ratio": _circle_state(p, p.tilt, p.speed, soft=False)["precession_rate"],
+        "precession_textbook_ratio": _circle_state(p, p.tilt, p.speed, rim=False)[
+            "precession_rate"
+        ],
+    }
 
 
 def _circle_gap(p: DiskCircleParams, reference: dict[str, float]) -> float:
@@ -253,6 +275,16 @@ def _stepped_rotation(p: DiskCircleParams, dt: float) -> float:
     return rk4_phase_error(_circle_soft(p)["spin"], dt)
 
 
+#: the rate's step-dependent part in units of RK4's (w3 h)^4/120 on the spin
+#: (:func:`_stepped_rotation`): 0.13 to 0.15 of it at two seeded points; 0.2 covers them
+RATE_STEP_SHARE = 0.2
+
+#: the fitted circle's error in units of the drift's second order, (|P| T/E)^2: 0.14 of it
+#: at 10 turns (before) and at 4 turns at the defaults (2.08e-5 against 1.46e-4); 0.25
+#: covers it (the tilt's drift where larger, :func:`_radius_tolerance`)
+RADIUS_DRIFT_SHARE = 0.25
+
+
 def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the heading's fitted slope is a weighted mean of Omega over the run
     (parabolic weights, <(t - t_m)^2> = T^2/20), Omega ~ 1/V (V^2 Omega''/Omega = 2), and
@@ -261,38 +293,19 @@ def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     order of a curved trend drops out (at a = 0.42 m, V = 0.72 m/s, 9 turns, the uniform
     mean state left 5.9e-8, growing with the run, the weighted one 7e-10); measured 2.0e-5
     against 1.14e-5 at 10 turns (the tilt's drift adds to the speed's). Plus the
-    tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`);
-    x SAFETY."""
+    tangential creep's share and RK4's error on the spin, RATE_STEP_SHARE of
+    :func:`_stepped_rotation`; x SAFETY. The creep's share is measured (0.1 to 1.2 of
+    v_t/V, no closed form), so where it is small the margin is wide: 89x at a seeded
+    point (a = 31 mm, tc 1.9 ms) where the error is the step's."""
     return (
         SAFETY
         * (
             _circle_drift(p) ** 2 / 80
             + CREEP_SHARE * _tangential_creep(p)
-            + _stepped_rotation(p, dt)
+            + RATE_STEP_SHARE * _stepped_rotation(p, dt)
         )
         + FLOOR
     )
-
-
-#: the start's nutation's share of the mean depth, relative: measured, not derived. The
-#: depth's error has two parts. One moves with the step as h^4 and is RK4's on the normal
-#: row (:func:`_depth_step`, 0.99 to 1.05 of it at seven points). The other, what is left
-#: as h -> 0 (h/4, h/8), is not a steady offset: at the defaults it is -1.9e-6 at 0.25
-#: turns, +1.7e-7 at 1, +1.3e-6 at 4 (-1.1e-6 and -2.0e-6 at 0.25 turns with tc 5 and
-#: 20 ms). The start leaves a nutation of the depth (2.9e-5 of it at 13.4 rad/s at the
-#: defaults, 1.5e-5 at tc 5 ms, 4.5e-5 at tc 20 ms, 7.3e-4 at tilt 0.6), and the run's
-#: mean takes a part cycle of it; a fitted sinusoid at the run's own frequency, removed,
-#: leaves a mean offset of 0.04 to 0.07 of the amplitude (1.1e-6 to 2.5e-6 at the
-#: defaults' run lengths, 4.5e-5 at tilt 0.6). Its source: the start puts the centre's
-#: radial velocity at the closed-form creep, but the run settles to a slowly inward
-#: spiral whose centre moves out at 0.982 of it (-7.5e-6 m/s at the defaults: the speed's
-#: loss alone would give dR/dt = -4.8e-4 m/s, the tilt's rise, 2.7e-4 rad/s, cancels
-#: most); a start at 0.98 of the creep cuts the nutation 8x, at 1 and 0 of it 9x and
-#: 430x larger. Without the slow spiral's closed form the amplitude is not predicted: the
-#: (x/a)^2 term of _depth_tolerance (2.7e-6 at the defaults) and this literal (the h -> 0
-#: value at the defaults' 1 turn, 1.7e-7, and at g = 0.1, 3.6e-7) carry it, which leaves
-#: the margin 20-300x where the nutation is small (tilt 0.05 to 0.14)
-DEPTH_OFFSET = 3.7e-7
 
 
 def _normal_row_stiffening(p: DiskCircleParams) -> float:
@@ -340,9 +353,13 @@ def _depth_tolerance(p: DiskCircleParams, dt: float) -> float:
     x0 + c V^2 (the normal row's a_n grows as V^2), so the mean of a linear drift differs
     from the depth at the mean speed by its second order, (1/2)(2)(drift/2)^2/12 =
     drift^2/48; RK4's error on the normal row, :func:`_depth_step` (the 1.2e-7 at
-    a = 31 mm, tc 1.9 ms once read as 1.25 (x/a)^2 is it: 7.7e-9 at h/2); and the part
-    cycle of the start's nutation the mean takes, with the offset it leaves, carried by
-    (x/a)^2 and DEPTH_OFFSET (measured, not derived: DEPTH_OFFSET's note). x SAFETY.
+    a = 31 mm, tc 1.9 ms once read as 1.25 (x/a)^2 is it: 7.7e-9 at h/2); and a step-free
+    offset, carried by (x/a)^2 (measured, not derived: 8.3e-7 at the defaults at 0.25, 1
+    and 4 turns alike, 0.30 of (x/a)^2; 1.2 of it at tc 5 ms, 0.095 at tc 20 ms; 2.4e-5 at
+    tilt 0.6, 1.0 of (x/a)^2 + drift^2/48). x SAFETY. The run starts with the creep's tilt
+    drift (initial_states): the start's nutation that the mean took a part cycle of
+    (-1.9e-6 to +1.3e-6 at the defaults' run lengths, carried by a literal 3.7e-7 that
+    left the margin 20-300x where it was small) is gone, 85 to 275x smaller.
     The mean offset of 3.2e-6 once ascribed to the nutation was the normal row's damping
     as the disk sinks, now in the prediction.
     Where the depth is a few nm (g 0.1, tc 0.5 ms: 2.5e-9 m) its resolution counts: it is
@@ -351,12 +368,15 @@ def _depth_tolerance(p: DiskCircleParams, dt: float) -> float:
     depth = _circle_soft(p)["depth"]
     resolution = roundoff(1, p.radius / depth)
     second_order = (depth / p.radius) ** 2 + _circle_drift(p) ** 2 / 48
-    return SAFETY * (second_order + resolution + DEPTH_OFFSET + _depth_step(p, dt)) + FLOOR
+    return SAFETY * (second_order + resolution + _depth_step(p, dt)) + FLOOR
 
 
 def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the circle fitted to the run's slowly inward spiral, second order in
-    the drift, (|P| T/E)^2 (the fit is not a mean: measured 0.14 of it at 10 turns), plus
+    the state's drift, RADIUS_DRIFT_SHARE (|P| T/E)^2 (the fit is not a mean), or of the
+    tilt's drift |theta'| T/theta where that is larger (near the stability bound, where
+    the circle is soft in tilt: at tilt 0.05 and 0.15 over ten turns, 1.06 V_high, the
+    energy's drift alone left the fit 2.6-2.8x over 0.25 of it), plus
     the tangential creep's share and RK4's error on the spin (:func:`_stepped_rotation`),
     and the positions' round-off as a random walk over the run's N steps, ULPS_PER_STEP
     eps sqrt(N): the centre's position integrates its velocity and no row pulls the path
@@ -364,8 +384,9 @@ def _radius_tolerance(p: DiskCircleParams, dt: float) -> float:
     (N = 1.9e6) the creep's share is 2.4e-13 and the fit's error 2.8e-13, at h/2
     (N = 3.8e6) 1.04e-12, where a settled round-off, 4 eps tc/h, held it by 1.26x only; the
     walk is 1.2e-12 and 1.7e-12 (the fixed 1e-10 FLOOR it replaces was 358x over)."""
+    drift = max(_circle_drift(p), abs(_tilt_drift(p)) * _duration(p) / p.tilt)
     return SAFETY * (
-        _circle_drift(p) ** 2
+        RADIUS_DRIFT_SHARE * drift**2
         + CREEP_SHARE * _tangential_creep(p)
         + _stepped_rotation(p, dt)
         + ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt))
@@ -429,7 +450,8 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
     run's tilt alone): slow, nearly upright circles next to the pivoting limit are
     unstable (at tilt 0.1 rad, speed 0.5 m/s the tilt ran from 0.1 to -0.40 rad: the disk
     fell and rolled back up on its other face), and no steady-circle closed form applies
-    to what it then does."""
+    to what it then does. check() refuses those before the run (:func:`_check_stable`);
+    this stays for a run whose step or duration the user set."""
     from labs.engine.errors import MeasurementFailed
 
     wander = float(np.max(np.abs(tilt - p.tilt)))
@@ -441,6 +463,114 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
         f"{p.tilt:g} rad over [{low:.3g}, {high:.3g}] rad within the run (it fell): the "
         f"steady circle at speed = {p.speed:g} m/s and tilt = {p.tilt:g} rad is unstable; "
         "a faster disk holds it (raise the speed)"
+    )
+
+
+def _duration(p: DiskCircleParams) -> float:
+    """The run's length [s]: its turns of the soft circle's precession."""
+    return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
+
+
+def _tilt_drift(p: DiskCircleParams) -> float:
+    """theta' [rad/s]: the rate the soft contact's radial creep drifts the tilt at
+    (:func:`analytic.rolling.disk_circle_tilt_drift`, the rigid thin disk's stiffness in
+    tilt with the soft circle's Omega and creep)."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    soft = _circle_soft(p)
+    return theory.disk_circle_tilt_drift(
+        p.radius,
+        p.mass,
+        axial,
+        diametral,
+        p.g,
+        p.tilt,
+        p.speed,
+        soft["precession_rate"],
+        soft["creep"],
+    )
+
+
+#: the least stiffness in tilt, lambda^2 over g/a, at which the lab compares a circle:
+#: measured, not derived. Near the stability bound the steady circle is soft in tilt
+#: (:func:`analytic.rolling.disk_circle_wobble_squared`), and whatever moves the tilt
+#: (the start's small offset from MuJoCo's own circle, the creep's drift,
+#: :func:`analytic.rolling.disk_circle_tilt_drift`) is amplified as g/(a lambda^2). Over
+#: tilts 0.05-0.2 at 1.01-1.4 V_high (1 and 10 turns, tc 10 and 25 ms): of 17 points
+#: under 0.05, 12 failed (path radius and depth 1.9-117x their tolerances) or fell, 5
+#: passed; from 0.076 up every point passed (the worst at 0.79 of its tolerance) but one
+#: whose tilt drifted by 0.42 of itself over the run (MAX_TILT_DRIFT refuses it)
+MIN_TILT_STIFFNESS = 0.05
+
+
+#: the largest drift of the tilt over the run, |theta'| T/theta (the creep's,
+#: :func:`_tilt_drift`), at which the lab compares a circle: measured, not derived. The
+#: tolerances carry the state's drift to second order through the energy's, |P| T/E;
+#: near the stability bound, over long runs on a soft contact, the tilt drifts further
+#: than that (tilt 0.2 over ten turns at tc 25 ms: 0.42 of it at 1.06 V_high, the depth
+#: 1.9x its tolerance; 0.20 at 1.1 V_high, passing at 0.65; a fall at 1.03 V_high)
+MAX_TILT_DRIFT = 0.2
+
+
+def _tilt_stiffness(p: DiskCircleParams, speed: float) -> float:
+    """lambda^2 a/g [1] of the rigid thin disk's circle at this tilt and ``speed``."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    square = theory.disk_circle_wobble_squared(
+        p.radius, p.mass, axial, diametral, p.g, p.tilt, speed
+    )
+    return square * p.radius / p.g
+
+
+def _check_stable(p: DiskCircleParams) -> None:
+    """Refuse a steady circle the rigid thin disk cannot keep: inside the band of speeds
+    :func:`analytic.rolling.disk_circle_unstable_speeds` (7.15-7.16, the linearized
+    Euler-angle equations about the circle) its tilt's small oscillation grows as
+    exp(sqrt(-lambda^2) t) and the disk falls. The band's lower edge always lies inside
+    the pivoting refusal (R < 2a; R/a = 0.069 at tilt 0.1), so only its upper edge
+    V_high bounds what the lab accepts (0.561 m/s at tilt 0.1, the upright disk's
+    sqrt(g a/3) = 0.572 as the tilt -> 0; above tilt 0.21 the whole band is a pivot).
+    MuJoCo's soft disk keeps the same bound: at tilt 0.1 over ten turns it fell at
+    0.999 V_high and held at 1.001 V_high. Just above the bound the circle is stable
+    but soft in tilt: refused below MIN_TILT_STIFFNESS, with the speed that reaches it."""
+    stiffness = _tilt_stiffness(p, p.speed)
+    if stiffness >= MIN_TILT_STIFFNESS:
+        drift = abs(_tilt_drift(p)) * _duration(p) / p.tilt
+        if drift > MAX_TILT_DRIFT:
+            raise InputError(
+                f"the soft contact's creep drifts this circle's tilt by {drift:.3g} of "
+                f"itself over the run (tilt = {p.tilt:g} rad, speed = {p.speed:g} m/s, "
+                f"turns = {p.turns:g}): more than {MAX_TILT_DRIFT:g}, beyond what its steady "
+                "closed forms follow; lower the turns or the contact_timeconst, or raise "
+                "the speed"
+            )
+        return
+    from scipy import optimize
+
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    band = theory.disk_circle_unstable_speeds(p.radius, p.mass, axial, diametral, p.g, p.tilt)
+    low = max(p.speed, band[1] if band else 0.0)
+    high = 2 * low
+    while _tilt_stiffness(p, high) < MIN_TILT_STIFFNESS:
+        high *= 2
+    needed = optimize.brentq(
+        lambda v: _tilt_stiffness(p, v) - MIN_TILT_STIFFNESS, low, high, rtol=1e-10
+    )
+    if stiffness < 0:
+        why = (
+            f"this steady circle is unstable: at tilt = {p.tilt:g} rad the rolling disk "
+            f"needs speed >= {band[1]:.4g} m/s to keep it (at speed = {p.speed:g} m/s its "
+            f"tilt's small oscillation grows at {math.sqrt(-stiffness * p.g / p.radius):.3g} "
+            "/s and the disk falls)"
+        )
+    else:
+        why = (
+            f"this steady circle is too close to its stability bound (speed >= "
+            f"{band[1]:.4g} m/s at tilt = {p.tilt:g} rad): its tilt wobbles at "
+            f"{math.sqrt(stiffness * p.g / p.radius):.3g} rad/s, stiffness lambda^2 a/g = "
+            f"{stiffness:.3g} under {MIN_TILT_STIFFNESS:g}, and the soft contact's creep "
+            "moves its tilt too far to compare"
+        )
+    raise InputError(
+        f"{why}; the lab compares it from speed >= {needed:.4g} m/s: raise the speed or the tilt"
     )
 
 
@@ -470,7 +600,10 @@ class RollingDiskCircle(System):
             "the fitted slope is a weighted mean of $\\Omega \\propto 1/V$ over the slow "
             "drift: second order, $(|P| T/E)^2/80$; plus the tangential creep the closed "
             "form's rolling condition leaves out, $2 v_t/V$, $v_t/V = (V'/V)/B$, "
-            "$B = 2/(d_{max} t_c)$; plus RK4's $(w_3 h)^4/120$ on the spin; x SAFETY",
+            "$B = 2/(d_{max} t_c)$; plus RK4's $(w_3 h)^4/120$ on the spin, 0.2 of it "
+            "(measured 0.13-0.15); x SAFETY. bound: the creep's share is measured (0.1 to "
+            "1.2 of $v_t/V$), not derived, and taken at its largest: where it is small the "
+            "margin is wide (89x at a seeded point, a = 31 mm, tc 1.9 ms)",
         ),
         Quantity(
             "path_radius",
@@ -480,7 +613,9 @@ class RollingDiskCircle(System):
             "relative",
             _radius_tolerance,
             "the circle fitted to the slow spiral: second order in the drift, "
-            "$(|P| T/E)^2$, plus the tangential creep's $2 v_t/V$ and RK4's "
+            "$0.25 (|P| T/E)^2$ (measured 0.14 of it; the tilt's drift "
+            "$|\\dot\\theta| T/\\theta$ where larger), plus the tangential creep's "
+            "$2 v_t/V$ and RK4's "
             "$(w_3 h)^4/120$ on the spin and the positions' round-off as a random walk, "
             "$4 \\epsilon \\sqrt{N}$; x SAFETY",
         ),
@@ -509,10 +644,10 @@ class RollingDiskCircle(System):
             "second order in the drift, $(|P| T/E)^2/48$; RK4 on the normal row, "
             "$s \\kappa^2 (h/(d_{max} t_c))^4/120$ ($s$ the rolling's share of the depth, "
             "$\\kappa$ the row's stiffening by the impedance's slope; measured 0.99 to 1.05 "
-            "of it at 7 points); the heights' round-off $4 \\epsilon a/x$; and the part cycle "
-            "of the start's nutation the mean takes, with the offset it leaves (measured up to "
-            "$2.5 \\times 10^{-6}$ at the defaults, not derived), carried by $(x/a)^2$ and "
-            "$3.7 \\times 10^{-7}$; x SAFETY",
+            "of it at 7 points); the heights' round-off $4 \\epsilon a/x$; and a step-free "
+            "offset (measured 0.1 to 1.2 of $(x/a)^2$, not derived), carried by $(x/a)^2$; "
+            "x SAFETY (the run starts with the creep's tilt drift, so no nutation is left "
+            "for the mean to take a part cycle of)",
         ),
         Quantity(
             "power",
@@ -527,7 +662,9 @@ class RollingDiskCircle(System):
             "(measured 0.83 to 1.46 of it): 1.5 of it; RK4's error on the spin, 8 "
             "$(w_3 h)^4/120$ (measured 5.9 and 6.6 of it); the energy's round-off as a "
             "random walk, $4 \\epsilon \\sqrt{N}$ over the energy lost, $|P| T/E$; the "
-            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it); x SAFETY",
+            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it); x SAFETY. "
+            "bound: the round-off walk is an estimate of a random sum (read 0.08 and 1.4 of "
+            "it at h and h/2 at the all-minimum corner, where it dominates)",
         ),
         Quantity(
             "precession_rigid_ratio",
@@ -575,6 +712,7 @@ class RollingDiskCircle(System):
                 f"{soft['path_radius']:.3g} m, under twice the disk's radius: the disk would "
                 "pivot rather than roll on a circle; raise the speed or lower the tilt"
             )
+        _check_stable(p)
         if soft["depth"] > MAX_PENETRATION_RATIO * p.radius:
             raise InputError(
                 f"contact_timeconst = {p.contact_timeconst:g} s is too soft for radius = "
@@ -600,7 +738,7 @@ class RollingDiskCircle(System):
         return _circle_gap(p, _circle_state(p, p.tilt, p.speed, soft=False))
 
     def duration(self, p: DiskCircleParams) -> float:
-        return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
+        return _duration(p)
 
     def initial_states(self, data: mujoco.MjData, p: DiskCircleParams) -> Iterator[None]:
         soft = _circle_soft(p)
@@ -608,11 +746,17 @@ class RollingDiskCircle(System):
         centre, rotation = _disk_pose(p.radius, p.tilt, soft["depth"], soft["path_radius"])
         axis = rotation[:, 2]
         angular = omega * np.array([0.0, 0.0, 1.0]) + (spin3 - omega * math.sin(p.tilt)) * axis
+        # the tilt already drifting as the creep makes it (the slow spiral's own rate):
+        # about n x z / cos(theta), and the centre rolls with it, -w' x d
+        tilting = _tilt_drift(p) * np.cross(axis, [0.0, 0.0, 1.0]) / math.cos(p.tilt)
+        rho, sigma = theory.ellipsoid_rim_contact(p.radius, RIM_HALF_THICKNESS, p.tilt)
+        to_contact = -rho * rotation[:, 1] - sigma * axis + [0.0, 0.0, soft["depth"] / 2]
         joint = data.joint("disk")
         joint.qpos[:3] = centre
         joint.qpos[3:] = _quat(rotation)
         # the centre moves on the circle, and outward at the contact's radial creep
-        joint.qvel[:3] = [soft["creep"], p.speed, 0.0]
+        joint.qvel[:3] = np.array([soft["creep"], p.speed, 0.0]) - np.cross(tilting, to_contact)
+        angular = angular + tilting
         joint.qvel[3:] = rotation.T @ angular  # a free joint's angular velocity is local
         yield
 
@@ -693,10 +837,5 @@ class RollingDiskCircle(System):
             "spin": soft["spin"],
             "depth": soft["depth"],
             "power": soft["power"],
-            "precession_rigid_ratio": _circle_state(p, p.tilt, p.speed, soft=False)[
-                "precession_rate"
-            ],
-            "precession_textbook_ratio": _circle_state(p, p.tilt, p.speed, rim=False)[
-                "precession_rate"
-            ],
+            **_circle_ideal(p),
         }
