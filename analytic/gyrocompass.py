@@ -44,8 +44,12 @@ import numpy as np
 #: the Earth's sidereal rotation rate (rad/s), 2 pi / 86164.0905 s
 EARTH_RATE = 7.2921159e-5
 
-#: harmonics of the slow swing in :meth:`PendulousCompass.slow_period_at`
-SLOW_HARMONICS = 4
+#: harmonics of the slow swing in :meth:`PendulousCompass.slow_period_at`: 6, so that the
+#: orbit carries the 5th and 6th harmonics beyond the lab fit's three (the 5th of the
+#: azimuth, 1.17e-9 rad at phi0 = 0.1 at a point of 7.1 kg m^2 gimbal, moved that fit's
+#: period by -7.0e-11 and its centre by -1.27e-11 rad); at 4 the period agreed with 6 and 8
+#: to 3.7e-12 relative there, 6 with 8 to 7e-17
+SLOW_HARMONICS = 6
 
 
 def _check_latitude(latitude: float) -> None:
@@ -640,11 +644,11 @@ class PendulousCompass:
         with the orbit started at a turning point of the azimuth, phi(0) = phi_e + phi0,
         phi'(0) = 0 (as the labs start it); unknowns the c, a, b and w, solved by least
         squares from the linear mode. The harmonics dropped beyond K change w by about the
-        square of the (K+1)-th one, phi0^(2K+2) relative (1e-10 at phi0 = 0.1, K = 4;
-        K = 3, 4 and 6 agreed to 6 digits there). In the gyroscopic limit it is the
-        pendulum's T_lin (1 + phi0^2/16 + ...) (7.10); away from it the Earth rate, the
-        tilt's inertia and the rest tilt change the phi0^2 coefficient: at spin 200 rad/s,
-        m l = 1 kg m it is 1.63/16.
+        square of the (K+1)-th one, phi0^(2K+2) relative (1e-14 at phi0 = 0.1, K = 6;
+        K = 4, 6 and 8 agreed to 3.7e-12 at a seeded point there, 6 and 8 to 7e-17). In
+        the gyroscopic limit it is the pendulum's T_lin (1 + phi0^2/16 + ...) (7.10); away
+        from it the Earth rate, the tilt's inertia and the rest tilt change the phi0^2
+        coefficient: at spin 200 rad/s, m l = 1 kg m it is 1.63/16.
 
         Returns (T [s], the orbit's state (phi, theta, phi', theta') at t = 0).
         """

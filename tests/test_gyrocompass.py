@@ -562,12 +562,12 @@ def test_the_residual_over_many_states_is_the_residual_at_each(tilt_damping):
 
 
 def test_the_undamped_orbit_is_solved_once_per_point():
-    """_undamped_orbit and _omitted_harmonic read one solve of the periodic orbit, which a
+    """_undamped_orbit and _omitted_harmonics read one solve of the periodic orbit, which a
     damped point shares with its undamped twin."""
     params = system("pendulous_gyrocompass").Params(amplitude=0.07)
     damped = dataclasses.replace(params, tilt_damping=0.5)
     lab._solved_orbit.cache_clear()
-    lab._undamped_orbit(params), lab._omitted_harmonic(params), lab._omitted_harmonic(damped)
+    lab._undamped_orbit(params), lab._omitted_harmonics(params), lab._omitted_harmonics(damped)
     assert lab._solved_orbit.cache_info().misses == 1
 
 
@@ -642,20 +642,32 @@ def test_fit_bias_is_what_the_damped_fit_reads_beside_the_linear_values(values):
     assert 0.5 < azimuth / d_azimuth < 2, (azimuth, d_azimuth)
 
 
+class _LinearStart(PendulousGyrocompass):
+    """The pendulous compass started on its linear slow mode, as it was before it started
+    on the periodic orbit (labs/gyrocompass/common.py: _write_orbit); gyrocompass_scaled's
+    copies still start so."""
+
+    def initial_states(self, data, p):
+        lab._write_mode(data, p, 0, p.amplitude)
+        yield
+        lab._write_mode(data, p, 1, lab.NUTATION_AMPLITUDE)
+        yield
+
+
 def test_the_swing_moves_the_nutation_it_excites_by_the_cross_coefficient():
     """PendulousCompass.start_nutation: the start on the linear slow mode excites the
     nutation at second order (1.38e-6 rad of azimuth at phi0 = 0.1 rad) and the swing moves
     its rate by Im(kappa_n) phi0^2 (-2.46e-4 relative). Measured on the MuJoCo run by the
     lab's fit with the nutation's rate set free: -2.52e-4 (RK4's own nutation phase error
     is 4e-6 relative there); the lab's fit, holding the second case's rate, leaves that
-    drift out, and lab._fit_bias carries it."""
+    drift out, and lab._fit_bias carries it for a linear start (the scaled models')."""
     from scipy import optimize
 
     values = {"amplitude": 0.1}
     p = system("pendulous_gyrocompass").params(values)
     s_n, kappa_n, nutation = lab._compass(p).start_nutation(p.amplitude)
     assert abs(nutation[0]) == pytest.approx(1.379e-6, rel=1e-3)
-    result = compare.run(system("pendulous_gyrocompass"), values)
+    result = compare.run(_LinearStart(), values)
     slow = result.trajectories[0]
     thin = max(1, slow.time.size // lab.FIT_SAMPLES)
     t, x = slow.time[::thin], slow.sensor("azimuth")[::thin]
@@ -749,3 +761,67 @@ def test_the_first_nutation_rate_reads_the_first_crossings_only():
     swing = 1e-6 * np.sin(2 * np.pi * t / 45.8)
     rate = _crossing_rate(t, nutation + swing)
     assert rate == pytest.approx(105.6, rel=0.01)
+
+
+# ---- the undamped compass's finite swing: the start on its orbit, the run's own clock ------
+
+#: random_points(pendulous_gyrocompass, 4, seed=3)[3] at tilt_damping 0, phi0 = 0.1 rad (a
+#: strict xfail of tests/test_ranges.py until the start moved onto the orbit)
+_AT_AMPLITUDE = {
+    **random_points(system("pendulous_gyrocompass"), 4, seed=3)[3],
+    "tilt_damping": 0.0,
+    "amplitude": 0.1,
+}
+
+
+def test_a_linear_start_excites_a_nutation_that_moves_the_swing():
+    """At (3, 3) with phi0 = 0.1 rad (gimbal_inertia 7.1 kg m^2) the linear mode lacks the
+    orbit's second-order tilt, 2.04e-4 rad (its swing's own tilt 4.2e-5): a nutation of
+    that size, which moves the swing's rate by a cross coefficient times its square. The
+    run started so reads the period 2.87e-9 over the orbit's (26x its tolerance; 2.871e-9
+    on an exact solve of the reduced equations, DOP853 at rtol 1e-13, fitted as the run
+    is); started on the orbit, 6.96e-11, 0.2 of its tolerance, the 5th harmonic's leakage
+    into the fit (lab._omitted_harmonics: -6.97e-11 modelled)."""
+    p = system("pendulous_gyrocompass").params(_AT_AMPLITUDE)
+    compass, _, orbit = lab._solved_orbit(p)
+    lack = compass.slow_mode_state(p.amplitude) - orbit
+    assert abs(lack[1]) == pytest.approx(2.04e-4, rel=0.01)
+
+    def period(result):
+        return next(q for q in result.quantities if q.name == "period")
+
+    linear = period(compare.run(_LinearStart(), _AT_AMPLITUDE))
+    on_orbit = compare.run(system("pendulous_gyrocompass"), _AT_AMPLITUDE)
+    _assert_passed(on_orbit)
+    assert linear.error == pytest.approx(2.87e-9, rel=0.05)
+    assert period(on_orbit).error < linear.error / 20
+    d_omega = lab._fit_bias(p, on_orbit.timestep)[1]
+    modelled = -d_omega / (2 * math.pi / period(on_orbit).predicted)
+    measured = period(on_orbit).simulated / period(on_orbit).predicted - 1
+    assert measured == pytest.approx(modelled, rel=0.2)
+
+
+#: random_points(pendulous_gyrocompass, 2, seed=910)[1] (the lead's hunt): spin 2.58 rad/s,
+#: case_inertia 4.4 kg m^2, 12.7 slow periods, 192 580 steps
+_LONG_RUN = random_points(system("pendulous_gyrocompass"), 2, seed=910)[1]
+
+
+def test_a_long_run_is_timed_by_its_steps_not_by_the_running_sum():
+    """MuJoCo's recorded time is t += h rounded at every step; over 192 580 steps it drifts
+    from k h by about 1e-12 relative, which the slow fit read as the period's error
+    (1.49e-12 against 8.9e-14 at the default step, +8.8e-12 at h/2). On the run's own clock
+    k h (lab._step_times) the point passes; the same fit on the recorded times would not."""
+    pendulous = system("pendulous_gyrocompass")
+    assert _LONG_RUN["tilt_damping"] == 0.0
+    result = compare.run(pendulous, _LONG_RUN)
+    _assert_passed(result)
+    slow = result.trajectories[0]
+    steps = lab._step_times(slow)
+    assert np.abs(slow.time - steps).max() / steps[-1] > 1e-13
+    q = {x.name: x for x in result.quantities}
+    period = q["period"]
+    nutation = complex(0.0, 2 * math.pi / q["nutation_period"].simulated)
+    raw = lab._damped_sinusoid_fit(
+        slow.time, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
+    )
+    assert abs(2 * math.pi / raw["omega"] / period.predicted - 1) > period.tolerance

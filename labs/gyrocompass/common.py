@@ -226,7 +226,7 @@ class PendulousParams:
         min=1e-4,
         max=0.1,
         description="initial azimuth of the spin axis from its rest, "
-        "started on the slow (north-seeking) mode alone",
+        "started on the slow (north-seeking) mode alone: undamped, on its periodic orbit",
     )
     tilt_damping: float = param(
         0.0,
@@ -374,10 +374,10 @@ def _slow_amplitude_shift(p: PendulousParams) -> float:
 def _solved_orbit(p: PendulousParams) -> tuple[theory.PendulousCompass, float, np.ndarray]:
     """(the compass, T(phi0) [s], the orbit's state at t = 0) of ``p``'s undamped periodic
     orbit (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit`), solved once per point
-    of undamped parameters: :func:`_undamped_orbit` and :func:`_omitted_harmonic` both read
-    it (the compass keeps the orbit's series), and a damped point shares its undamped
-    twin's (each had solved its own: gyrocompass_scaled's five checks solved ten orbits for
-    five points)."""
+    of undamped parameters: :func:`_undamped_orbit`, :func:`_omitted_harmonics` and
+    :func:`_write_orbit` read it (the compass keeps the orbit's series), and a damped
+    point shares its undamped twin's (each had solved its own: gyrocompass_scaled's five
+    checks solved ten orbits for five points)."""
     compass = _compass(p)
     period, orbit_start = compass.slow_orbit(p.amplitude)
     return compass, period, orbit_start
@@ -411,12 +411,15 @@ def _undamped_amplitude_shift(p: PendulousParams) -> float:
     return 1 + _undamped_orbit(p)[0]
 
 
-def _amplitude_term(p: PendulousParams, dt: float) -> float:
+def _amplitude_term(p: PendulousParams, dt: float, on_orbit: bool = True) -> float:
     """The error left by the amplitude correction, relative. Undamped: the periodic orbit's
-    period is exact to phi0^(2K+2) (K = theory.SLOW_HARMONICS harmonics), but the run
-    starts on the linear mode, off the orbit: its swing's amplitude is phi0 (1 + alpha/phi0)
-    (:func:`_undamped_orbit`), so its period is off by d ln T/d ln phi0 = 2 dT/T times
-    alpha/phi0, x SAFETY. That estimate against the error measured (MuJoCo, RK4, the fit):
+    period is exact to phi0^(2K+2) (K = theory.SLOW_HARMONICS harmonics). The pendulous
+    lab starts on that orbit (``on_orbit``, :func:`_write_orbit`); a run started on the
+    linear mode (the scaled models', ``on_orbit`` False) is off the orbit: its swing's
+    amplitude is phi0 (1 + alpha/phi0) (:func:`_undamped_orbit`), so its period is off by
+    d ln T/d ln phi0 = 2 dT/T times alpha/phi0, x SAFETY (and the nutation the start excites
+    moves the swing's rate by its square, which this leaves out: see :func:`_write_orbit`).
+    That estimate against the error measured (MuJoCo, RK4, the fit), the linear start:
     8.73e-9 / 8.63e-9 at phi0 = 0.1 (defaults), 2.14e-7 / 2.38e-7 at phi0 = 0.1, spin
     200 rad/s, m l = 1 kg m, 2.14e-11 / 2.9e-11 there at phi0 = 0.01, 2.36e-9 / 2.46e-9 at
     spin 200, phi0 = 0.1 (alpha grows as phi0^3, the error as phi0^4).
@@ -427,16 +430,16 @@ def _amplitude_term(p: PendulousParams, dt: float) -> float:
     times the undamped shift, and the period failed at 2.6x that tolerance)."""
     if p.tilt_damping > 0:
         slow, _ = _pendulous_modes(p)
-        return SAFETY * abs(_fit_bias(p, dt)[1]) / slow.imag
+        return SAFETY * abs(_fit_bias(p, dt, on_orbit)[1]) / slow.imag
     # undamped, the fit's leakage as damped (at spin 649 rad/s, earth_rate_scale 10839,
     # m l = 0.027 kg m, phi0 = 0.02 rad: -2.26e-9 read against the error, 2.27e-9, which
     # FLOOR alone failed at 21x)
     shift, offset = _undamped_orbit(p)
     slow, _ = _pendulous_modes(p)
     return (
-        SAFETY * 2 * abs(shift * offset)
+        (0.0 if on_orbit else SAFETY * 2 * abs(shift * offset))
         + p.amplitude ** (2 * theory.SLOW_HARMONICS + 2)
-        + SAFETY * abs(_fit_bias(p, dt)[1]) / slow.imag
+        + SAFETY * abs(_fit_bias(p, dt, on_orbit)[1]) / slow.imag
     )
 
 
@@ -460,17 +463,28 @@ def _normal_form(p: PendulousParams) -> tuple[theory.PendulousCompass, tuple]:
     return compass, compass.slow_cubic_coefficient()
 
 
+#: harmonics of the slow swing in the lab's fit (:func:`_damped_sinusoid_fit`,
+#: :func:`_fit_design`)
+FIT_HARMONICS = 3
+
+
 @functools.lru_cache(maxsize=256)
-def _omitted_harmonic(p: PendulousParams) -> np.ndarray:
-    """(a_4, b_4) of the azimuth and the tilt (rad, shape (2, 2)): the 4th harmonic of the
-    same compass's undamped periodic orbit
-    (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit_series`), the first one the
-    fit leaves out (it carries harmonics 1 to 3); on a damped swing it decays as
-    exp(-4 sigma t). The orbit :func:`_undamped_orbit` solved (:func:`_solved_orbit`)."""
+def _omitted_harmonics(p: PendulousParams) -> np.ndarray:
+    """(a_n, b_n) of the azimuth and the tilt for n = 4 .. K (rad, shape (2, K - 3, 2)):
+    the harmonics of the same compass's undamped periodic orbit
+    (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit_series`, K =
+    theory.SLOW_HARMONICS) that the fit leaves out (it carries harmonics 1 to 3); on a
+    damped swing the n-th decays as exp(-n sigma t). The 4th alone had been modelled: at
+    seed 3, index 3, phi0 = 0.1 rad (gimbal_inertia 7.1 kg m^2) the azimuth is nearly odd,
+    its 4th harmonic 1.7e-13 rad and its 5th 1.17e-9, which moved the fit's period by
+    -6.97e-11 and its centre by -1.271e-11 rad (an exact solve of the reduced equations
+    from the orbit, fitted as the run is: -7.33e-11, -1.271e-11). The orbit
+    :func:`_undamped_orbit` solved (:func:`_solved_orbit`)."""
     compass, _, _ = _undamped_solution(p)
     _, series = compass.slow_orbit_series(p.amplitude)
     k = theory.SLOW_HARMONICS
-    return np.stack([series[:, 4], series[:, k + 4]], axis=1)
+    orders = range(FIT_HARMONICS + 1, k + 1)
+    return np.stack([np.stack([series[:, n], series[:, k + n]], axis=1) for n in orders], axis=1)
 
 
 @functools.lru_cache(maxsize=256)
@@ -486,30 +500,35 @@ def _start_nutation(p: PendulousParams) -> tuple[complex, complex, np.ndarray]:
 def _fit_design(
     t0: np.ndarray, sigma: float, omega: float, decays: bool, nutation: complex
 ) -> np.ndarray:
-    """The columns of :func:`_damped_sinusoid_fit`'s linear part (three harmonics)."""
+    """The columns of :func:`_damped_sinusoid_fit`'s linear part (FIT_HARMONICS harmonics)."""
     columns = [np.ones_like(t0)] + ([np.exp(-2 * sigma * t0)] if decays else [])
-    for n in (1, 2, 3):
+    for n in range(1, FIT_HARMONICS + 1):
         envelope = np.exp(-n * sigma * t0)
         columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
     return np.stack(columns + _nutation_columns(t0, nutation, sigma, omega, not decays), axis=1)
 
 
-def _fit_bias(p: PendulousParams, dt: float) -> tuple[float, float, float, float]:
+def _fit_bias(
+    p: PendulousParams, dt: float, on_orbit: bool = True
+) -> tuple[float, float, float, float]:
     """:func:`_fit_bias_over` the run being judged (its steps: the default run's, or the
     length ``--duration`` asked for)."""
-    return _fit_bias_over(p, dt, default_steps(p, dt))
+    return _fit_bias_over(p, dt, default_steps(p, dt), on_orbit)
 
 
 @functools.lru_cache(maxsize=256)
-def _fit_bias_over(p: PendulousParams, dt: float, nstep: int) -> tuple[float, float, float, float]:
+def _fit_bias_over(
+    p: PendulousParams, dt: float, nstep: int, on_orbit: bool = True
+) -> tuple[float, float, float, float]:
     """(d sigma [1/s], d omega [rad/s], d c_azimuth, d c_tilt [rad]): what the lab's fit
     reads beside the swing's linear values (the eigenvalue s = -sigma + i omega and the
     rest) from the terms its model leaves out, to first order in them: the least-squares
     response (J^T J)^-1 J^T r of its design J (the fit's columns on the run's thinned
     samples, and the fundamental's derivatives in sigma and omega) to the omitted signal r:
 
-    * the orbit's 4th harmonic (:func:`_omitted_harmonic`), x exp(-4 sigma t) (at
-      tilt_damping 31.7 N m s/rad, phi0 = 0.03 rad, 4/5 of the azimuth centre's error);
+    * the orbit's harmonics 4 to K (:func:`_omitted_harmonics`), the n-th x exp(-n sigma t)
+      (at tilt_damping 31.7 N m s/rad, phi0 = 0.03 rad, the 4th 4/5 of the azimuth
+      centre's error);
     * damped: the swing's amplitude moving its own complex rate (:func:`_slow_cubic`):
       Re(phi0 u_i e^(s t) kappa_seen_i phi0^2 G(t)), G = (e^(2 Re(s) t) - 1)/(2 Re(s)),
       u the mode's shape (undamped this is the constant frequency shift, which the
@@ -519,7 +538,8 @@ def _fit_bias_over(p: PendulousParams, dt: float, nstep: int) -> tuple[float, fl
     * the nutation the start excites at second order (:func:`_start_nutation`), whose rate
       the swing moves by kappa_n |z|^2: Re(y_i e^(s_n t) kappa_n phi0^2 G(t)), G = t
       undamped; the fit's nutation columns run at the second case's rate, the nutation's
-      alone.
+      alone. None where the undamped swing starts on its orbit (``on_orbit``,
+      :func:`_write_orbit`).
 
     The tilt's centre is fitted with the azimuth's (sigma, omega), so their biases move its
     fundamental's columns: its residual adds -(d sigma d/d sigma + d omega d/d omega) of
@@ -532,7 +552,8 @@ def _fit_bias_over(p: PendulousParams, dt: float, nstep: int) -> tuple[float, fl
     _, vectors = _modes(p)
     shape = vectors[:2, 0] / vectors[0, 0]
     a = p.amplitude
-    harmonic = _omitted_harmonic(p)
+    harmonics = _omitted_harmonics(p)
+    orders = np.arange(FIT_HARMONICS + 1, FIT_HARMONICS + 1 + harmonics.shape[1])
     _, _, seen, h11 = _slow_cubic(p)
     growth = (
         (np.expm1(2 * slow.real * t0) / (2 * slow.real))
@@ -541,17 +562,21 @@ def _fit_bias_over(p: PendulousParams, dt: float, nstep: int) -> tuple[float, fl
     )
     spread = growth if p.tilt_damping > 0 else t0
     fast_rate, cross, nutation = _start_nutation(p)
+    if on_orbit and p.tilt_damping == 0:
+        nutation = np.zeros_like(nutation)  # the orbit's start excites none
     omitted = []
     for i in (0, 1):
-        fourth = np.exp(-4 * sigma * t0) * (
-            harmonic[i, 0] * np.cos(4 * omega * t0) + harmonic[i, 1] * np.sin(4 * omega * t0)
-        )
+        phases = np.outer(t0, orders) * omega
+        higher = (
+            np.exp(-np.outer(t0, orders) * sigma)
+            * (harmonics[i, :, 0] * np.cos(phases) + harmonics[i, :, 1] * np.sin(phases))
+        ).sum(axis=1)
         chirp = np.real(a * shape[i] * np.exp(slow * t0) * seen[i] * a**2 * growth)
         mean = 0.0 if decays else np.real(h11[i]) * a**2 * np.expm1(-2 * sigma * t0)
         # the nutation the start excites runs at s_n + kappa_n |z|^2 beside the swing, the
         # fit's columns at the second case's s_n alone
         drift = np.real(nutation[i] * np.exp(fast_rate * t0) * np.expm1(cross * a**2 * spread))
-        omitted.append(fourth + chirp + mean + drift)
+        omitted.append(higher + chirp + mean + drift)
     design = _fit_design(t0, sigma, omega, decays, fast)
     fundamental = [a * shape[i] * np.exp(slow * t0) for i in (0, 1)]
     slopes = [np.real(-t0 * fundamental[0]), np.real(1j * t0 * fundamental[0])]
@@ -1119,7 +1144,33 @@ def _write_mode(
     _, vectors = _modes(p)
     phi_e, theta_e = _equilibrium(p)
     shape = np.real(vectors[:, mode] / vectors[mode, mode] * amplitude)
-    phi, theta, phi_rate, theta_rate = np.array([phi_e, theta_e, 0.0, 0.0]) + shape
+    _write_state(data, p, np.array([phi_e, theta_e, 0.0, 0.0]) + shape, prefix)
+
+
+def _write_orbit(data: mujoco.MjData, p: PendulousParams, prefix: str = "") -> None:
+    """Start the undamped compass ``prefix`` on its slow periodic orbit of azimuth amplitude
+    p.amplitude, at the azimuth's turning point (the slow mode alone at finite amplitude:
+    :meth:`analytic.gyrocompass.PendulousCompass.slow_orbit`, :func:`_solved_orbit`).
+
+    On the linear mode instead (:func:`_write_mode`) the start lacks the orbit's
+    second-order terms, the tilt's mean shift and second harmonic, (Re h20 + h11) phi0^2:
+    2.04e-4 rad of tilt at seed 3, index 3, phi0 = 0.1 rad (tests/test_ranges.py), the
+    tilt's own swing there 4.2e-5 rad. That lack is a nutation of its size, and a nutation
+    beside the swing moves the swing's rate by a cross coefficient times its amplitude
+    squared (the reciprocal of the swing moving the nutation's, :func:`_start_nutation`),
+    phi0^4 in all: the period read 2.87e-9 over the orbit's (2.29e-11, 1.79e-10 at 0.03,
+    0.05 rad), an exact solve of the reduced equations (DOP853, rtol 1e-13) fitted as the
+    run is 2.871e-9 from the linear start and 2.866e-9 from the orbit plus that nutation,
+    -7.3e-11 from the orbit alone (the 5th harmonic's leakage, :func:`_omitted_harmonics`)."""
+    _write_state(data, p, _undamped_solution(p)[2], prefix)
+
+
+def _write_state(
+    data: mujoco.MjData, p: PendulousParams, state: np.ndarray, prefix: str = ""
+) -> None:
+    """Write (phi, theta, phi', theta') of the compass ``prefix``; the Earth turning at its
+    rate, the rotor's absolute spin p.spin."""
+    phi, theta, phi_rate, theta_rate = state
     omega = _earth_rate(p)
     c, s = math.cos(p.latitude), math.sin(p.latitude)
     data.joint(prefix + "earth_spin").qvel = omega
@@ -1132,6 +1183,18 @@ def _write_mode(
         theta
     )
     data.joint(prefix + "spin").qvel = p.spin - along_axis
+
+
+def _step_times(trajectory: Trajectory) -> np.ndarray:
+    """The samples' times t_0 + k h (s), sample k after k steps of h: the run's own clock.
+    MuJoCo's recorded time is a running sum, t += h rounded at each step, whose round-off
+    drifts with the run (at random_points(pendulous_gyrocompass, 2, seed=910)[1], 192 580
+    steps, 1e-12 relative over the run: -3.7e-13 at its end); the dynamics does not read
+    the time, so each sample lies exactly k steps on. The slow fit read that drift as a
+    period error, -1.42e-12, -1.49e-12, +8.79e-12 at 2h, h, h/2 (against 8.9e-14), and
+    3.8e-14, 2.1e-14, -5.4e-15 on the step times. (The engine checks that each row is one
+    step on, labs/engine/simulate.py.)"""
+    return trajectory.time[0] + trajectory.timestep * np.arange(trajectory.time.size)
 
 
 def _north(prefix: str = "") -> Vector:
@@ -1250,7 +1313,10 @@ class _PendulousBase(System):
         return p.periods * 2 * math.pi / slow.imag
 
     def initial_states(self, data: mujoco.MjData, p: PendulousParams) -> Iterator[None]:
-        _write_mode(data, p, 0, p.amplitude)
+        if p.tilt_damping == 0:
+            _write_orbit(data, p)
+        else:
+            _write_mode(data, p, 0, p.amplitude)
         yield
         _write_mode(data, p, 1, NUTATION_AMPLITUDE)
         yield
@@ -1263,29 +1329,30 @@ class _PendulousBase(System):
         # rate from the tilt's crossings of its mean, a first Prony fit over three of those
         # periods, then the fit over the window
         tilt = fast.sensor("tilt")
-        first = _crossing_rate(fast.time, tilt)
-        early = fast.time <= fast.time[0] + 3 * 2 * math.pi / first
-        fast_mode = _prony_mode(fast.time[early], tilt[early], first)
+        fast_time = _step_times(fast)
+        first = _crossing_rate(fast_time, tilt)
+        early = fast_time <= fast_time[0] + 3 * 2 * math.pi / first
+        fast_mode = _prony_mode(fast_time[early], tilt[early], first)
         nutation_period = 2 * math.pi / fast_mode.imag
         span = max(
             min(NUTATION_WINDOW * nutation_period, NUTATION_DECAYS / max(-fast_mode.real, 1e-300)),
             3 * nutation_period,
         )
-        window = fast.time <= fast.time[0] + span
-        nutation = _prony_mode(fast.time[window], tilt[window], fast_mode.imag)
+        window = fast_time <= fast_time[0] + span
+        nutation = _prony_mode(fast_time[window], tilt[window], fast_mode.imag)
         # the slow swing, with the nutation it excites at second order (its rate measured
         # in the second case) in the fit's model
-        t = slow.time
+        t = _step_times(slow)
         azimuth = _damped_sinusoid_fit(
             t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
         )
         # the nutation's period by least squares, with the slow swing its start excites at
         # second order (at the rate just measured) in the model, over the whole run where
         # the nutation lasts it (:func:`_nutation_span`)
-        whole = _nutation_lasts(-nutation.real, fast.time[-1] - fast.time[0])
+        whole = _nutation_lasts(-nutation.real, fast_time[-1] - fast_time[0])
         window = slice(None) if whole else window
         swing = complex(-azimuth["sigma"], azimuth["omega"])
-        nutation_rate = _nutation_fit(fast.time[window], tilt[window], nutation, swing)
+        nutation_rate = _nutation_fit(fast_time[window], tilt[window], nutation, swing)
         tilt_centre = _fit_centre(
             t, slow.sensor("tilt"), azimuth["sigma"], azimuth["omega"], nutation
         )
@@ -1484,10 +1551,12 @@ PENDULOUS_QUANTITIES = (
         "$5 \\epsilon C \\omega_3^2/(m g l \\cos\\lambda\\, \\varphi_0)$ (measured 0.1 to "
         "0.8 of it without the 5, the error near the poles); plus RK4 phase error "
         "$5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
-        "exact periodic orbit's period (harmonic balance), the run starts on the linear mode "
-        "off it by $\\alpha$ in amplitude: $5 \\cdot 2 |\\Delta T/T| \\alpha/\\varphi_0$; "
-        "5 x the fit's least-squares response to what its model leaves out (the 4th "
-        "harmonic, the start's nutation at a rate the swing shifts; damped, the swing's "
+        "exact periodic orbit's period (harmonic balance), and the undamped run starts on "
+        "that orbit (on the linear mode, the orbit's second-order tilt is a nutation whose "
+        "square moves the swing's rate: 2.87e-9 at $\\varphi_0 = 0.1$ at a seeded point); "
+        "5 x the fit's least-squares response to what its model leaves out (the orbit's "
+        "4th to 6th harmonics; damped, the start's nutation at a rate the swing shifts and "
+        "the swing's "
         "nonlinear drift of its complex rate, $\\kappa \\varphi_0^2$, normal form); damped, "
         "plus FLOOR",
     ),
@@ -1523,9 +1592,10 @@ PENDULOUS_QUANTITIES = (
         "moves as a whole, and MuJoCo's unexplained term near the poles moves $\\sigma$ as "
         "it moves $\\omega$), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
         "undamped, $\\sigma = 0$ for the ODE: 5 x the fit's least-squares response to what "
-        "its model leaves out (4th harmonic, the start's nutation at a rate the swing "
-        "shifts); damped: 5 x the fit's response to the swing's nonlinear drift "
-        "($\\kappa \\varphi_0^2$) and 4th harmonic, RK4's $(\\omega h)^4/120$ of |s|",
+        "its model leaves out (the orbit's 4th to 6th harmonics); damped: 5 x the fit's "
+        "response to the swing's nonlinear drift "
+        "($\\kappa \\varphi_0^2$), the start's nutation and the harmonics, RK4's "
+        "$(\\omega h)^4/120$ of |s|",
     ),
     Quantity(
         "settled_azimuth",
@@ -1534,9 +1604,10 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
         "fixed point exact under RK4 (undamped, the swing's mean azimuth is the rest's): "
-        "5 x the fit's least-squares response to what its model leaves out (4th harmonic, "
-        "the start's nutation at a rate the swing shifts; damped, the $\\kappa \\varphi_0^2$ "
-        "drift), plus $5 \\epsilon$ rad of the positions (the pivot on the Earth's axis; "
+        "5 x the fit's least-squares response to what its model leaves out (the orbit's 4th "
+        "to 6th harmonics; damped, the start's nutation at a rate the swing shifts and the "
+        "$\\kappa \\varphi_0^2$ drift), plus $5 \\epsilon$ rad of the positions (the pivot "
+        "on the Earth's axis; "
         "3 to 5 $\\epsilon$ measured), plus MuJoCo's own rest offset "
         "$5 \\cdot 8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$ against the "
         "directive couple (measured up to 3.1 of $8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$)",

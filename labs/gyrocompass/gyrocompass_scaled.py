@@ -175,7 +175,7 @@ def _systematic(q: PendulousParams, dt: float) -> float:
     slow rate x SAFETY, the start's offset from the periodic orbit
     (:func:`labs.gyrocompass.common._amplitude_term`) and the floor."""
     slow, _ = _pendulous_modes(q)
-    return SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(q, dt) + FLOOR
+    return SAFETY * rk4_phase_error(abs(slow), dt) + _amplitude_term(q, dt, on_orbit=False) + FLOOR
 
 
 def _mean_tolerance(p: ScaledParams, dt: float) -> float:
