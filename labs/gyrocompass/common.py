@@ -1486,6 +1486,20 @@ def _rest_roundoff(p: PendulousParams) -> float:
     return RESTING_ULPS * EPS * p.pendulous_moment * p.g / directive
 
 
+def _azimuth_rest_roundoff(p: PendulousParams) -> float:
+    """Absolute (rad): a bound on how far the rotor's couple moves MuJoCo's rest azimuth,
+    eps C w3^2/(H Omega cos(lambda)) = eps w3/(Omega cos(lambda)): the eps C w3^2 of
+    round-off that w x (I w) leaves on the case (:func:`_rotor_couple_roundoff`), held
+    steady about the vertical, against the directive stiffness H Omega cos(lambda) that
+    holds the axis on the meridian (the tilt's twin: :func:`_tilt_rest_roundoff`).
+    Measured, a fixed offset (the same at h/2): at seed 1012, index 1, phi0 = 1e-3 rad
+    (B/C = 137, w3 = 577 rad/s, the settled azimuth -1.19e-12 rad against a tolerance of
+    3.96e-13 before this term) -1.19e-12, -5.95e-13, -2.82e-13 rad at w3, w3/2, w3/4 with
+    H held, in proportion to w3: 0.087 of this. Not derived further (its share of the
+    couple's round-off that stays steady)."""
+    return EPS * p.spin / (_earth_rate(p) * math.cos(p.latitude))
+
+
 def _tilt_rest_roundoff(p: PendulousParams) -> float:
     """Absolute (rad): a bound on how far MuJoCo's rest tilt lies off the reduced
     equations', eps C w3^2/(m g l): the rotor's couple w x (I w) leaves eps C w3^2 of
@@ -1506,9 +1520,10 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     the terms its model leaves out (:func:`_fit_bias`), x SAFETY, its resolution against
     the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the mode's
     shape), and for the azimuth MuJoCo's own rest offset (:func:`_rest_roundoff`),
-    x SAFETY. Plus the positions' round-off walk (:func:`_swing_roundoff_walk`, relative
-    w, x SAFETY): it turns the axis by A = w phi0 omega T over the run of length T, a
-    drift of the swing's complex amplitude, which leaks into the fit's constant as into
+    x SAFETY, and the rotor couple's (:func:`_azimuth_rest_roundoff`, a bound). Plus the
+    positions' round-off walk (:func:`_swing_roundoff_walk`, relative w, x SAFETY): it
+    turns the axis by A = w phi0 omega T over the run of length T, a drift of the swing's
+    complex amplitude, which leaks into the fit's constant as into
     its phase, A/(omega T) = phi0 w (|u| phi0 w for the tilt): over 8.7 slow periods at
     R = 40 km (spin 11.8 rad/s, phi0 = 0.037 rad) MuJoCo's trajectory walked 4.8e-9 rad
     off an exact solve of the reduced equations and the centre erred by 8.46e-11 rad,
@@ -1518,7 +1533,11 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     _, vectors = _modes(p)
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
-    rest = SAFETY * _rest_roundoff(p) if component == 0 else _tilt_rest_roundoff(p)
+    rest = (
+        SAFETY * _rest_roundoff(p) + _azimuth_rest_roundoff(p)
+        if component == 0
+        else _tilt_rest_roundoff(p)
+    )
     walk = SAFETY * p.amplitude * shape * _pendulous_walk(p, dt)
     return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest + walk
 
@@ -1603,6 +1622,8 @@ PENDULOUS_QUANTITIES = (
         "azimuth the axis settles on (the fit's centre)",
         "absolute",
         lambda p, dt: _settled_tolerance(p, dt),
+        f"{BOUND} the rotor couple's rest offset below is a worst case, its share that stays "
+        "steady not derived; "
         "fixed point exact under RK4 (undamped, the swing's mean azimuth is the rest's): "
         "5 x the fit's least-squares response to what its model leaves out (the orbit's 4th "
         "to 6th harmonics; damped, the start's nutation at a rate the swing shifts and the "
@@ -1610,7 +1631,11 @@ PENDULOUS_QUANTITIES = (
         "on the Earth's axis; "
         "3 to 5 $\\epsilon$ measured), plus MuJoCo's own rest offset "
         "$5 \\cdot 8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$ against the "
-        "directive couple (measured up to 3.1 of $8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$)",
+        "directive couple (measured up to 3.1 of "
+        "$8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$), plus the rotor's couple's "
+        "round-off $\\epsilon C \\omega_3^2$ held about the vertical against it, at most "
+        "$\\epsilon \\omega_3/(\\Omega \\cos\\lambda)$ (0.087 of it measured at a seeded "
+        "point, in proportion to $\\omega_3$)",
     ),
     Quantity(
         "settled_tilt",
