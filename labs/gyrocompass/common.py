@@ -727,13 +727,19 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     there (-2.14e-10 against 1.49e-10). Replacing the positions' bound by their round-off
     walk (:func:`_swing_roundoff_walk`, x SAFETY) was tried (it reads 0.00 to 0.41, median
     0.07, of the error where it dominates), but its 1/sqrt(N) is a statistic of many
-    steps (4.0 at a 235-step run)."""
+    steps (4.0 at a 235-step run). It is added to them (:func:`_pendulous_walk`, the case's
+    weight m g at its depth l, x SAFETY): where m g l dwarfs the swing's own couple
+    H w phi0 the walk is the error (seed 1009, index 0, phi0 = 1e-4 rad, H w phi0 =
+    3.7e-8 N m against m g l = 1.5 N m: +6.6e-11, +5.2e-11, -4.2e-11 at h, h/2, 2h, 0.2 to
+    1.1 of the walk at B/C 44 to 4400, against a tolerance of 4.3e-11 without it); it adds
+    4e-15 at the defaults."""
     slow, _ = _pendulous_modes(p)
     return (
         SAFETY * rk4_phase_error(abs(slow), dt)
         + _amplitude_term(p, dt)
         + SAFETY * _position_roundoff(p)
         + SAFETY * _rotor_couple_roundoff(p)
+        + SAFETY * _pendulous_walk(p, dt)
         + (FLOOR if p.tilt_damping > 0 else 0.0)
     )
 
@@ -1424,7 +1430,8 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     moves sigma by 1.0 to 1.7 times what it moves omega, so |s| x the period's tolerance
     covers it as the period's covers it (margins 1.5 to 3 near the poles).
 
-    Plus the positions' round-off walk (:func:`_swing_roundoff_walk`) of |s|, x SAFETY:
+    The positions' round-off walk (:func:`_swing_roundoff_walk`) of |s|, x SAFETY, comes
+    with the period's tolerance (:func:`_pendulous_tolerance_slow`):
     over a long run far from the Earth's axis (8.7 slow periods, R = 40 km, phi0 =
     0.037 rad, spin 11.8 rad/s) sigma erred by 2.1e-10 1/s, 1.2 x |s| x the walk and
     2.5 x |s| eps R/(l phi0). Plus the fit's own resolution, the positions' roundoff over
@@ -1440,7 +1447,6 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
         + magnitude * _pendulous_tolerance_slow(p, dt)
         + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * _fit_noise(p)
-        + SAFETY * magnitude * _pendulous_walk(p, dt)
     )
 
 
@@ -1568,7 +1574,9 @@ PENDULOUS_QUANTITIES = (
         "measured) and the rotor's couple "
         "$\\omega \\times I \\omega$, whose terms of size $C \\omega_3^2$ cancel, leaving "
         "$5 \\epsilon C \\omega_3^2/(m g l \\cos\\lambda\\, \\varphi_0)$ (measured 0.1 to "
-        "0.8 of it without the 5, the error near the poles); plus RK4 phase error "
+        "0.8 of it without the 5, the error near the poles); plus 5 x their random walk "
+        "$\\epsilon\\, m g l/(H \\omega \\varphi_0 \\sqrt{N})$ over the run's N steps (the "
+        "error where the weight's couple dwarfs the swing's); plus RK4 phase error "
         "$5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
         "exact periodic orbit's period (harmonic balance), and the undamped run starts on "
         "that orbit (on the linear mode, the orbit's second-order tilt is a nutation whose "
