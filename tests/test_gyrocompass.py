@@ -809,8 +809,9 @@ _LONG_RUN = random_points(system("pendulous_gyrocompass"), 2, seed=910)[1]
 def test_a_long_run_is_timed_by_its_steps_not_by_the_running_sum():
     """MuJoCo's recorded time is t += h rounded at every step; over 192 580 steps it drifts
     from k h by about 1e-12 relative, which the slow fit read as the period's error
-    (1.49e-12 against 8.9e-14 at the default step, +8.8e-12 at h/2). On the run's own clock
-    k h (lab._step_times) the point passes; the same fit on the recorded times would not."""
+    (1.49e-12 against a tolerance of 8.9e-14 then, at the default step; +8.8e-12 at h/2).
+    On the run's own clock k h (lab._step_times) the point passes and reads 5.4e-14; the
+    same fit on the recorded times reads the drift again."""
     pendulous = system("pendulous_gyrocompass")
     assert _LONG_RUN["tilt_damping"] == 0.0
     result = compare.run(pendulous, _LONG_RUN)
@@ -824,4 +825,6 @@ def test_a_long_run_is_timed_by_its_steps_not_by_the_running_sum():
     raw = lab._damped_sinusoid_fit(
         slow.time, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
     )
-    assert abs(2 * math.pi / raw["omega"] / period.predicted - 1) > period.tolerance
+    raw_error = abs(2 * math.pi / raw["omega"] / period.predicted - 1)
+    assert raw_error > 1e-12
+    assert period.error < raw_error / 10

@@ -732,7 +732,9 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     H w phi0 the walk is the error (seed 1009, index 0, phi0 = 1e-4 rad, H w phi0 =
     3.7e-8 N m against m g l = 1.5 N m: +6.6e-11, +5.2e-11, -4.2e-11 at h, h/2, 2h, 0.2 to
     1.1 of the walk at B/C 44 to 4400, against a tolerance of 4.3e-11 without it); it adds
-    4e-15 at the defaults."""
+    4e-15 at the defaults. Elsewhere it over-covers, as on the scaled models (at
+    random_points(2, seed=910)[1], 192 580 steps, the error 5.4e-14 is 0.01 of it; why the
+    couple's round-off is smaller there is not derived)."""
     slow, _ = _pendulous_modes(p)
     return (
         SAFETY * rk4_phase_error(abs(slow), dt)
