@@ -81,26 +81,37 @@ UNDAMPED_COMPASS_POINTS = [
 #: as 0 (least_squares' absolute gtol met at the linear guess; analytic/gyrocompass.py
 #: slow_orbit now solves in units of phi0), the period 6.2e-10 off, 2.7e-12 now. (2, 3) at
 #: 1e-4: the fitted centres 3 to 5 eps rad, against 5 eps (labs/gyrocompass/common.py
-#: _fit_noise).
+#: _fit_noise). (3, 3) at 0.1 rad, the range's maximum (found by a wider search, every
+#: index of seeds 0-5 at amplitudes 1e-4, 3e-3 and 0.1), a strict xfail until fixed: the
+#: period 2.87e-9 against 1.08e-10 and settled_azimuth 1.21e-11 against 3.42e-12, growing
+#: as phi0^4, the same on an exact solve of the reduced equations fitted as the run is.
+#: The linear start lacked the orbit's second-order tilt (2.04e-4 rad), a nutation of that
+#: size, whose square moved the swing's rate; the lab starts on the periodic orbit now
+#: (labs/gyrocompass/common.py _write_orbit) and its fit's bias counts the orbit's 5th
+#: harmonic (_omitted_harmonics: -6.97e-11 of period, -1.27e-11 rad of centre modelled;
+#: 6.96e-11 against 3.5e-10 and 1.27e-11 against 6.5e-11 now). Found by sampling seeds
+#: 1001-1060 (amplitudes 1e-4 to 0.1 in turn; 240 points: 201 refused, one of 2.3 M steps
+#: not run, 38 run, 35 passed) and fixed: (1012, 1) at 1e-3 and (1031, 2) at 1e-4, the settled
+#: azimuth -1.19e-12 against 3.96e-13 and 1.21e-14 against 1.24e-15, the rotor couple's
+#: round-off held about the vertical (in proportion to w3 at a fixed H; now bounded,
+#: _azimuth_rest_roundoff); (1009, 0) at 1e-4, the period 6.6e-11 against 4.3e-11, random
+#: in sign with the step: the round-off walk of the case's weight couple m g l against
+#: the swing's H w phi0 (now in the period's tolerance, 5.7e-10).
 UNDAMPED_COMPASS_AMPLITUDE_POINTS = [
     pytest.param(20, 1, 4e-4, id="20-1-amplitude-4e-4"),
     pytest.param(0, 1, 1e-4, id="0-1-amplitude-1e-4"),
     pytest.param(2, 3, 1e-4, id="2-3-amplitude-1e-4"),
+    pytest.param(3, 3, 0.1, id="3-3-amplitude-0.1"),
+    pytest.param(1009, 0, 1e-4, id="1009-0-amplitude-1e-4"),
+    pytest.param(1012, 1, 1e-3, id="1012-1-amplitude-1e-3"),
+    pytest.param(1031, 2, 1e-4, id="1031-2-amplitude-1e-4"),
 ]
 
 
 #: in-range points of the undamped pendulous compass found failing on this tree, strict
-#: xfails (each must pass when fixed): (seed, index, amplitude).
-#: (3, 3) at 0.1 rad, the range's maximum (found by a wider search, every index of seeds
-#: 0-5 at amplitudes 1e-4, 3e-3 and 0.1: 12 runs, the other 11 pass, 60 refused; seed 6's
-#: 2.9 M-step point unfinished): the period 2.87e-9 against 1.08e-10 and
-#: settled_azimuth 1.21e-11 against 3.42e-12, the same at h/2, growing as phi0^4 (2.29e-11,
-#: 1.79e-10, 2.87e-9 at 0.03, 0.05, 0.1 rad); R = 0.64 m, not round-off: an amplitude
-#: term the tolerance leaves out (the start is on the orbit, alpha/phi0 = -1.1e-12), not
-#: found (gimbal_inertia 7.1 kg m^2 against a case of 7e-4).
-UNDAMPED_COMPASS_FOUND_FAILING = [
-    pytest.param(3, 3, 0.1, id="3-3-amplitude-0.1"),
-]
+#: xfails (each must pass when fixed): (seed, index, amplitude). Empty: (3, 3) at 0.1 rad
+#: passes now (UNDAMPED_COMPASS_AMPLITUDE_POINTS).
+UNDAMPED_COMPASS_FOUND_FAILING: list = []
 
 
 def outcome(system, values: dict[str, float], known: frozenset = frozenset()) -> str:
