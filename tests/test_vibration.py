@@ -222,7 +222,7 @@ def test_free_vibration_follows_a_shorter_or_longer_duration():
 
 def test_rk4_error_estimate_is_the_error():
     """The leading-order estimate (t h^4/120) A^5 e^{tA} s0 is the error itself (within
-    10 %), not just a bound: the tolerance, which is twice it, is tight by design."""
+    10 %), not just a bound: the tolerance, SAFETY (5) times it, is tight by design."""
     s = system("free_vibration")
     result = compare.run(s, {"damping_ratio": 0.1})
     q = {q.name: q for q in result.quantities}["response_error"]

@@ -98,6 +98,42 @@ def _free_response_gap(p: FreeParams, t: np.ndarray, x: np.ndarray) -> float:
     return float(np.max(np.abs(x - exact))) / _free_amplitude(p)
 
 
+def rk4_natural_error(natural: float, damping_ratio: float, timestep: float) -> tuple[float, float]:
+    """RK4's signed relative error of w_n as the lab measures it, through order h^5, and the
+    size of the order-h^6 term it leaves out: (e4 + e5, |e6|), dimensionless.
+
+    The lab reads w_n = w_d sqrt(1 + (delta/2 pi)^2) (5.4-5.5) from the fitted w_d and the
+    log decrement delta = 2 pi sigma/w_d, so d ln w_n = d ln w_d + delta/(4 pi^2 +
+    delta^2) d delta = (w_d dw_d + sigma dsigma)/w_n^2 = Re(e conj(lambda))/|lambda|^2,
+    with e = lambda_h - lambda RK4's shift of the root lambda = w_n e^{i theta}, theta =
+    acos(-zeta). From ln T4(z) = z - z^5/120 + z^6/144 - z^7/336 + ... (z = h lambda):
+    e4 = -(w h)^4 cos(4 theta)/120, e5 = (w h)^5 cos(5 theta)/144, e6 = -(w h)^6
+    cos(6 theta)/336. The w_d and delta terms cancel in e4 at zeta = cos(3 pi/8) = 0.383
+    (seeded points at zeta 0.41 read 3e-8 against 5e-6, a tolerance from the terms'
+    magnitudes); there e5 is the error (3.1e-7 of a measured 3.2e-7 at w h = 0.137), and
+    where e4 + e5 cancel (zeta 0.4035 at its step, w h = 0.126) |e6| = 9.5e-9 keeps the
+    estimate from collapsing below the error (1.4e-8 there, tolerance 1.4e-7)."""
+    theta = math.acos(-damping_ratio)
+    wh = natural * timestep
+    e4 = -(wh**4) * math.cos(4 * theta) / 120
+    e5 = wh**5 * math.cos(5 * theta) / 144
+    e6 = -(wh**6) * math.cos(6 * theta) / 336
+    return e4 + e5, abs(e6)
+
+
+def fit_weight(crossings: int) -> float:
+    """The most a least-squares slope of t_k against k moves per unit bound E on each
+    t_k's error: sum |k - kbar| / sum (k - kbar)^2 <= 3 n/(n^2 - 1) over n points
+    (3/n when n is odd), so a fitted half period is off by at most that times E."""
+    n = max(2, crossings)
+    return 3 * n / (n * n - 1)
+
+
+def _free_crossings(p: FreeParams) -> int:
+    """The fewest zero crossings in the run: one every half damped period."""
+    return math.floor(2 * p.periods * run_scale(p) + 1e-9)
+
+
 def _free_decrement_error(p: FreeParams, dt: float) -> float:
     w_h, z_h = rk4_effective(_wn(p), p.damping_ratio, dt)
     return abs(theory.log_decrement(z_h) - theory.log_decrement(p.damping_ratio))
@@ -120,17 +156,21 @@ def _free_tolerances(p: FreeParams, dt: float) -> dict[str, float]:
     decrement = SAFETY * (_free_decrement_error(p, dt) + 2 * reading) + FLOOR
     delta = theory.log_decrement(p.damping_ratio)
     zeta_per_delta = 4 * math.pi**2 / (4 * math.pi**2 + delta**2) ** 1.5
+    combined, next_order = rk4_natural_error(w, p.damping_ratio, dt)
     times = np.linspace(0, p.periods * run_scale(p) * 2 * math.pi / wd, 4001)
     ex, _ = rk4_response_error(
         times, p.initial_displacement, p.initial_velocity, w, p.damping_ratio, dt
     )
     return {
         "damped_frequency": SAFETY * abs(wd_h - wd) / wd + crossing + FLOOR,
-        # w_n = w_d sqrt(1 + (delta/2 pi)^2): d ln w_n = d ln w_d + delta/(4 pi^2 + delta^2) d delta
-        "natural_frequency": SAFETY * abs(w_h - w) / w
-        + crossing
-        + FLOOR
-        + delta / (4 * math.pi**2 + delta**2) * decrement,
+        # w_n = w_d sqrt(1 + (delta/2 pi)^2): RK4's signed errors of w_d and delta
+        # combined (they cancel in part), the crossings' reading through the fit over the
+        # run's crossings (damped_frequency keeps one crossing's: it sets the default
+        # step) and the peaks' (through d ln w_n / d delta = delta/(4 pi^2 + delta^2))
+        "natural_frequency": SAFETY * (abs(combined) + next_order)
+        + crossing * fit_weight(_free_crossings(p))
+        + delta / (4 * math.pi**2 + delta**2) * SAFETY * 2 * reading
+        + FLOOR,
         "log_decrement": decrement,
         "damping_ratio": zeta_per_delta * decrement,
         "response_error": SAFETY * float(np.max(np.abs(ex))) / _free_amplitude(p) + FLOOR,
@@ -167,7 +207,7 @@ class FreeVibration(AccuracyStep, System):
             "$\\omega_d = 2 \\pi / T_d$ from the zero crossings",
             "relative",
             _free_tol("damped_frequency"),
-            "RK4's effective $\\omega_d$ ($\\ln T_4(h \\lambda)/h$) against the exact one, x2, "
+            "RK4's effective $\\omega_d$ ($\\ln T_4(h \\lambda)/h$) against the exact one, x5, "
             "plus "
             "the Hermite crossing error $(\\omega h)^4/(384 \\pi)$",
         ),
@@ -177,8 +217,13 @@ class FreeVibration(AccuracyStep, System):
             "$\\omega_n = \\omega_d \\sqrt{1 + (\\delta/2 \\pi)^2}$",
             "relative",
             _free_tol("natural_frequency"),
-            "RK4's effective $|\\lambda|$ against $\\omega_n$, x2, plus the errors of $\\omega_d$ "
-            "and $\\delta$",
+            "RK4's signed errors of $\\omega_d$ and $\\delta$ combined through "
+            "$d \\ln \\omega_n = d \\ln \\omega_d + \\delta/(4 \\pi^2 + \\delta^2) d \\delta$ "
+            "(they cancel in part: $-(\\omega h)^4 \\cos 4\\theta/120 + (\\omega h)^5 "
+            "\\cos 5\\theta/144$, $\\theta = \\arccos(-\\zeta)$) plus the size of the next "
+            "term $(\\omega h)^6 \\cos 6\\theta/336$, x5, plus the Hermite crossing error "
+            "$(\\omega h)^4/(384 \\pi)$ through the least-squares fit over the run's $n$ "
+            "crossings ($3 n/(n^2 - 1)$ of it) and the peak reading's through $\\delta$",
             presented=lambda p, raw: (
                 raw[0] / math.sqrt(1 - theory.damping_ratio_from_decrement(raw[1]) ** 2)
             ),
@@ -207,7 +252,7 @@ class FreeVibration(AccuracyStep, System):
             "$\\max |x - x_{exact}(t)|$ / initial amplitude, $x_{exact}$ the closed form",
             "absolute",
             _free_tol("response_error"),
-            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x5",
             presented=lambda p, curve: _free_response_gap(p, *curve),
         ),
     )
