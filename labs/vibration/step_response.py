@@ -130,7 +130,7 @@ class StepResponse(PeakStudy, AccuracyStep, System):
             "$\\max |x - x_{exact}(t)| / (F_0/k)$",
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["response_error"],
-            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x2",
+            "RK4's leading-order error $(t h^4/120) A^5 e^{tA} s_0$, its maximum, x5",
             presented=lambda p, curve: _step_response_gap(p, *curve),
         ),
     )
