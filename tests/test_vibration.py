@@ -36,7 +36,7 @@ from labs.vibration.common import (
     step_times,
 )
 from labs.vibration.forced_vibration import forced_error, hold_error_forced, rk4_held_error
-from labs.vibration.free_vibration import rk4_effective
+from labs.vibration.free_vibration import fit_weight, rk4_effective, rk4_natural_error
 
 W = 2 * math.pi  # the labs' default natural frequency (m = 1 kg, k = 4 pi^2 N/m)
 
@@ -228,6 +228,45 @@ def test_rk4_error_estimate_is_the_error():
     q = {q.name: q for q in result.quantities}["response_error"]
     estimate = (q.tolerance - FLOOR) / SAFETY
     assert 0.9 < q.simulated / estimate < 1.1
+
+
+def test_natural_frequency_error_model_is_rk4s_own():
+    """The combined estimate e4 + e5 of d ln w_n (:func:`rk4_natural_error`) is RK4's
+    exact |lambda_h| error (ln T4(h lambda)/h) to within its next-order size |e6| plus
+    twice the bound (w h)^7/1152 of the term after it (z^8/1152 in ln T4), across the
+    damping range and at steps from T/60 to T/15 (e6 itself vanishes near zeta 0.25)."""
+    for zeta in np.linspace(0.0, 0.5, 11).tolist() + [math.cos(3 * math.pi / 8), 0.4035]:
+        for wh in (0.105, 0.2, 0.4):
+            exact = rk4_effective(1.0, zeta, wh)[0] - 1.0
+            combined, next_order = rk4_natural_error(1.0, zeta, wh)
+            bound = next_order + 2 * wh**7 / 1152
+            assert abs(exact - combined) <= bound, (zeta, wh, exact, combined)
+    # the least-squares slope's weight: 2 (n = 2), 0.8 (n = 4), 3/n for odd n
+    assert fit_weight(2) == 2.0 and fit_weight(4) == 0.8 and fit_weight(5) == 0.625
+
+
+def test_natural_frequency_where_rk4s_terms_cancel():
+    """issue 12: at zeta 0.41 (seeded points) the tolerance on w_n was 139x and 178x the
+    error: the w_d and delta errors cancel there, and their magnitudes were summed. Now
+    the signed combination (and |e6| where it cancels too) sets it: within 20x of the
+    error at the seeded points, at zeta = cos(3 pi/8) where the leading order cancels,
+    at 0.4035 where e4 + e5 cancel at the lab's step, and passing at each."""
+    points = [
+        {"damping_ratio": math.cos(3 * math.pi / 8)},
+        {"damping_ratio": 0.4035},
+        {"damping_ratio": 0.409, "periods": 2.0},
+        {  # seeded point (seed 1) that read 178x
+            "mass": 8.495532936342515,
+            "stiffness": 602.6933176451616,
+            "damping_ratio": 0.4075561764764399,
+            "initial_displacement": 0.00022768260678110777,
+            "initial_velocity": -3.85213886357501,
+            "periods": 15.218064324186733,
+        },
+    ]
+    for result in compare.run_many(system("free_vibration"), points):
+        q = {q.name: q for q in result.quantities}["natural_frequency"]
+        assert q.passed and q.tolerance <= 20 * q.error, (result.parameters, q)
 
 
 def test_damping_regimes_points():
