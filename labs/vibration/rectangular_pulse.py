@@ -154,7 +154,7 @@ class RectangularPulse(PeakStudy, System):
             "absolute",
             lambda p, dt: _pulse_tolerances(p, dt)["peak_ratio"],
             "$5 |e(t^*)|/x_{st}$, RK4's signed error of the two steps at the peaks $t^*$ "
-            "(its map T4(hA)^n, every order in h), plus the quintic peak reading's, x5",
+            "(its map $T_4(h A)^n$, every order in h), plus the quintic peak reading's, x5",
         ),
         Quantity(
             "response_error",

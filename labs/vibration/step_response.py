@@ -112,7 +112,7 @@ class StepResponse(PeakStudy, AccuracyStep, System):
             "$(x_{max} - F_0/k) / (F_0/k)$ at the first maximum",
             "absolute",
             lambda p, dt: _step_tolerances(p, dt)["overshoot"],
-            "RK4's error at the peak time (its map T4(hA)^n, every order in h) plus the "
+            "RK4's error at the peak time (its map $T_4(h A)^n$, every order in h) plus the "
             "quintic peak reading's, x5",
         ),
         Quantity(
