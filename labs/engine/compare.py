@@ -11,6 +11,8 @@ import contextlib
 import dataclasses
 import functools
 import math
+import sys
+import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
@@ -134,10 +136,9 @@ def _compare(
     predicted: Mapping[str, float],
 ) -> list[QuantityResult]:
     results = []
-    for q in system.quantities:
+    for q, allowed in zip(system.quantities, _tolerances(system, p, timestep), strict=True):
         sim, pred = q.present(p, measured[q.name]), float(predicted[q.name])
         error = q.error(sim, pred)
-        tolerance = q.tolerance_at(p, timestep)
         results.append(
             QuantityResult(
                 name=q.name,
@@ -146,8 +147,8 @@ def _compare(
                 predicted=pred,
                 error=error,
                 error_kind=q.error_kind,
-                tolerance=tolerance,
-                passed=bool(math.isfinite(error) and error <= tolerance),
+                tolerance=allowed,
+                passed=bool(math.isfinite(error) and error <= allowed),
                 reason=q.reason,
                 description=q.description,
                 graded=q.graded,
@@ -156,12 +157,48 @@ def _compare(
     return results
 
 
+def _tolerances(system: System, p: Any, timestep: float) -> tuple[float, ...]:
+    """Every quantity's tolerance at ``p`` and ``timestep`` over the run being judged
+    (:meth:`Quantity.tolerance_at`, in the order of ``system.quantities``), kept per point
+    (:data:`TOLERANCE_SETS`): one look-up a run where each quantity's own was one (a hash
+    of the point) a quantity."""
+    key = (id(system), kept.exact(p), timestep, tolerance.current_run_length())
+    held = _TOLERANCE_SETS.get(key)
+    if held is not None and held[0] is system:
+        return held[1]
+    values = tuple(q.tolerance_at(p, timestep) for q in system.quantities)
+    if len(_TOLERANCE_SETS) >= TOLERANCE_SETS:
+        _TOLERANCE_SETS.clear()
+    _TOLERANCE_SETS[key] = (system, values)
+    return values
+
+
+#: points whose tolerances are kept (:func:`_tolerances`)
+TOLERANCE_SETS = 1024
+_TOLERANCE_SETS: dict[Any, tuple[System, tuple[float, ...]]] = {}
+
+
 def _params_dict(p: Any) -> dict[str, float]:
-    # the fields' values directly: ``asdict`` deep-copies each float first
-    return {f.name: float(getattr(p, f.name)) for f in dataclasses.fields(p)}
+    """The point's parameters by name, a new dict (the result's own); the names and values
+    made once a point (:data:`PARAMS_DICTS` kept): ``{name: float(value)}`` over the
+    fields, 11-15 us a run."""
+    key = kept.exact(p)
+    held = _PARAMS_DICTS.get(key)
+    if held is None:
+        # the fields' values directly: ``asdict`` deep-copies each float first
+        held = {f.name: float(getattr(p, f.name)) for f in dataclasses.fields(p)}
+        if len(_PARAMS_DICTS) >= PARAMS_DICTS:
+            _PARAMS_DICTS.clear()
+        _PARAMS_DICTS[key] = held
+    return dict(held)
 
 
-@dataclass
+#: points whose parameter dicts are kept (:func:`_params_dict`)
+PARAMS_DICTS = 256
+_PARAMS_DICTS: dict[Any, dict[str, float]] = {}
+
+
+@dataclass(frozen=True)
 class _Prepared:
     p: Any
     model: Any
@@ -179,6 +216,8 @@ class _Prepared:
     #: (:func:`labs.engine.tolerance.run_length`); the step stays the one chosen for the
     #: lab's own run, and ``accuracy`` the target it was chosen for
     asked_duration: float | None = None
+    #: float64 values a trajectory records per step (:func:`_row_size`), read once a point
+    row_size: int = 0
 
     def target(self, system: System) -> float | None:
         """The accuracy target the step was chosen for (None: ``--timestep`` set it)."""
@@ -256,7 +295,37 @@ def _prepare(
     ``own``: the step and the duration are the lab's own (a convergence rung: its step
     times a declared factor, its duration), so the refusals of a step or a duration the
     user set are not asked (each evaluates the lab's closed forms again, a third of
-    validate's planning)."""
+    validate's planning).
+
+    A point prepared is kept (:func:`labs.engine.kept.prepared`, read-only: the dataclass
+    is frozen, its states not writeable), keyed by the system and every input bit for bit
+    (:func:`labs.engine.kept.exact`): its step, length, model, states and budget are
+    functions of those alone (the lab's hooks are closed forms of the frozen ``Params``;
+    the compiler is deterministic), so a run after the first at the same point asks none
+    of them again (50-220 us a run); a refusal is never kept, it is raised again. The key
+    holds the identities of what the system instance holds of its own too (a hook a test
+    replaced on it, the checked points it was given afresh), so such a system is
+    prepared anew."""
+    own_state = tuple(map(id, vars(system).values()))
+    key = (kept.exact(p), integrator, timestep, duration, accuracy, own, own_state)
+    return kept.prepared(
+        system,
+        key,
+        lambda: _prepare_point(system, p, integrator, timestep, duration, cache, accuracy, own),
+    )
+
+
+def _prepare_point(
+    system: System,
+    p: Any,
+    integrator: str | None,
+    timestep: float | None,
+    duration: float | None,
+    cache: _ModelCache | None,
+    accuracy: float | None,
+    own: bool,
+) -> _Prepared:
+    """:func:`_prepare` of a point not kept."""
     cache = cache or _ModelCache()
     asked = None
     if timestep is not None:
@@ -288,17 +357,18 @@ def _prepare(
             model, (type(system), p), lambda: initial_states(system, model, p, cache.data(model))
         )
     # the point alone against the budget, before any integer or array is made of its steps
+    row_size = _row_size(model, system)
     budget.check_budget(
         system,
         [p],
         steps,
         states.shape[0],
-        _row_size(model, system),
+        row_size,
         {"timestep": timestep, "duration": duration},
     )
     nstep = max(1, int(math.ceil(steps)))
     own = timestep is None and accuracy is None
-    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own, asked)
+    return _Prepared(p, model, states, nstep, nstep * dt, dt, target, own, asked, row_size)
 
 
 @contextlib.contextmanager
@@ -363,9 +433,8 @@ def check_points(system: System, points: Sequence[_Prepared], options: Mapping) 
     """The budget over one batch: all its cases run the batch's largest nstep."""
     nstep = max(pt.nstep for pt in points)
     ncase = sum(pt.states.shape[0] for pt in points)
-    budget.check_budget(
-        system, [pt.p for pt in points], nstep, ncase, _row_size(points[0].model, system), options
-    )
+    row_size = points[0].row_size or _row_size(points[0].model, system)
+    budget.check_budget(system, [pt.p for pt in points], nstep, ncase, row_size, options)
 
 
 def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
@@ -474,16 +543,19 @@ def run_many(
     start = time.perf_counter()
     cache = _ModelCache()
     prepared = []
-    for v in points:
-        with lab_hook(system, "check"), one_blas_thread():
-            p = system.params(v)
-        prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
-    check_points(system, prepared, {"timestep": timestep, "duration": duration})
-    grouped = simulate_by_state_size(system, prepared)
-    results = [
-        run_result(system, pt, trajectories, integrator)
-        for pt, trajectories in zip(prepared, grouped, strict=True)
-    ]
+    # one BLAS limit for the whole batch (the checks, the preparation's closed forms, the
+    # measurements and comparisons; MuJoCo uses no BLAS): the blocks inside are no-ops
+    with one_blas_thread():
+        for v in points:
+            with lab_hook(system, "check"):
+                p = system.params(v)
+            prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
+        check_points(system, prepared, {"timestep": timestep, "duration": duration})
+        grouped = simulate_by_state_size(system, prepared)
+        results = [
+            run_result(system, pt, trajectories, integrator)
+            for pt, trajectories in zip(prepared, grouped, strict=True)
+        ]
     elapsed = time.perf_counter() - start
     for r in results:
         r.wall_time = elapsed / len(results)
@@ -526,10 +598,16 @@ def one_blas_thread() -> Any:
     pendulum's 276 keyframes: 4668 framing points projected on 102 directions, 3x3
     products): its recording took 89-97 ms of CPU with two threads and 67-72 ms with one
     (three runs of ten each, in turns, load average 40), the wall time 574-907 ms
-    against 440-535 ms. MuJoCo uses no BLAS."""
-    import sys
+    against 440-535 ms. MuJoCo uses no BLAS.
 
-    return _BlasLimit(_blas_libraries("scipy.linalg" in sys.modules))
+    Inside a block already limited (a run's measurement inside ``run_many``'s block, or
+    the server's held limit) it is a no-op (the libraries' threads are already one: the
+    limit's six ctypes calls were 19 us of a run), unless scipy's OpenBLAS was loaded
+    since every limit in force was set: that one is then limited too."""
+    scipy = "scipy.linalg" in sys.modules
+    if _LIMITS[0] and (_LIMITS[1] or not scipy):
+        return _NESTED
+    return _BlasLimit(_blas_libraries(scipy), scipy)
 
 
 @functools.cache
@@ -546,7 +624,7 @@ class _BlasLimit:
     without its limiter's bookkeeping, which cost 54 us a block (two blocks a run: a tenth
     of a 116-step run's rollout)."""
 
-    def __init__(self, libraries: tuple[Any, ...]) -> None:
+    def __init__(self, libraries: tuple[Any, ...], scipy: bool) -> None:
         self._original = []
         for lib in libraries:
             threads = lib.get_num_threads()
@@ -554,6 +632,11 @@ class _BlasLimit:
                 lib.set_num_threads(1)
                 if threads is not None:  # None: the library cannot say (nothing to restore)
                     self._original.append((lib, threads))
+        self._scipy = scipy
+        self._held = True
+        with _LIMITS_LOCK:
+            _LIMITS[0] += 1
+            _LIMITS[1] += scipy
 
     def __enter__(self) -> _BlasLimit:
         return self
@@ -566,6 +649,31 @@ class _BlasLimit:
         original, self._original = self._original, []
         for lib, threads in reversed(original):
             lib.set_num_threads(threads)
+        if self._held:
+            self._held = False
+            with _LIMITS_LOCK:
+                _LIMITS[0] -= 1
+                _LIMITS[1] -= self._scipy
+
+
+class _NestedLimit:
+    """:func:`one_blas_thread` inside a limit already in force: nothing to set or restore."""
+
+    def __enter__(self) -> _NestedLimit:
+        return self
+
+    def __exit__(self, *_: Any) -> None:
+        pass
+
+    def restore_original_limits(self) -> None:
+        pass
+
+
+_NESTED = _NestedLimit()
+#: the limits in force in this process (:class:`_BlasLimit` not yet restored): how many,
+#: and how many of them were set with scipy's OpenBLAS loaded (and so limit it too)
+_LIMITS = [0, 0]
+_LIMITS_LOCK = threading.Lock()
 
 
 def run_result(

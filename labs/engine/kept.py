@@ -13,6 +13,7 @@ finds them here:
   so a kept model is the one a compile would give; nothing in dynlab writes into a
   compiled model (a model at another timestep is a copy, labs/engine/compare.py).
 * :func:`states`: a point's initial states on a kept model (read-only).
+* :func:`prepared`: a point prepared (step, length, model, states, budget), read-only.
 * :func:`scratch`: ``MjData`` of a model's sizes, per thread, reused for every model of
   the same file and sizes (the names a hook looks up through ``data.joint(...)`` are the
   file's). Every use starts from a state written into it: ``mj_resetData`` before the
@@ -25,6 +26,7 @@ finds them here:
 
 from __future__ import annotations
 
+import math
 import operator
 import threading
 from collections import OrderedDict
@@ -118,6 +120,58 @@ def states(model: Any, key: Hashable, make: Callable[[], Any]) -> Any:
     return made
 
 
+#: prepared points kept (:func:`prepared`): as :data:`STATES`
+PREPARED = 256
+_prepared: OrderedDict[Hashable, tuple[Any, Any]] = OrderedDict()
+
+
+def prepared(system: Any, key: Hashable, make: Callable[[], Any]) -> Any:
+    """A point prepared for ``system`` (labs/engine/compare.py ``_prepare``: its step,
+    length, model, initial states and budget), ``make()``'s the first time, then kept for
+    the last :data:`PREPARED` keys (``key``: every input of the preparation, exactly:
+    :func:`exact`); a failed ``make()`` (a refusal) is not kept."""
+    full = (id(system), key)
+    with _models_lock:
+        held = _prepared.get(full)
+        if held is not None and held[0] is system:
+            _prepared.move_to_end(full)
+            return held[1]
+    made = make()
+    with _models_lock:
+        _prepared[full] = (system, made)
+        while len(_prepared) > PREPARED:
+            _prepared.popitem(last=False)
+    return made
+
+
+_fields_of: dict[type, Callable[[Any], tuple]] = {}
+
+
+def exact(p: Any) -> Hashable:
+    """A key equal for two frozen ``Params`` exactly when their values are the same bits:
+    the class and the values, and where a value is zero its sign (0.0 == -0.0, and the two
+    can give other numbers: atan2, copysign). NaN, never equal to itself, never finds a
+    kept entry (none is in range)."""
+    cls = type(p)
+    getter = _fields_of.get(cls)
+    if getter is None:
+        import dataclasses
+
+        names = [f.name for f in dataclasses.fields(p)]
+        if len(names) > 1:
+            getter = operator.attrgetter(*names)
+        elif names:
+            single = operator.attrgetter(names[0])
+            getter = lambda q: (single(q),)  # noqa: E731
+        else:
+            getter = lambda q: ()  # noqa: E731
+        _fields_of[cls] = getter
+    values = getter(p)
+    if 0.0 in values:
+        return cls, values, tuple(math.copysign(1.0, v) if v == 0 else 0.0 for v in values)
+    return cls, values
+
+
 def sizes(model: Any) -> tuple[int, ...]:
     """Every size of ``model`` (its integer ``n...`` fields: an ``MjData`` of these sizes
     serves it), read once a model object (11 us; a model's sizes never change), for the
@@ -168,6 +222,7 @@ def clear(*, data: bool = True) -> None:
         _models.clear()
         _copies.clear()
         _states.clear()
+        _prepared.clear()
         _copy_bytes = 0
     _sizes_by_model.clear()
     if data:

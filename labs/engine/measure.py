@@ -111,15 +111,14 @@ def crossings(
     y = np.asarray(x, dtype=float) - level
     below = y[:-1] < 0
     above_next = y[1:] >= 0
-    up = below & above_next
-    down = (~below) & (~above_next)
-    down &= y[:-1] > 0  # a sample exactly on the level starts no downward crossing
+    # only the masks the direction asks are made (a short run's fixed cost: 4 array
+    # operations of the 15 a crossing search makes)
     if direction > 0:
-        mask = up
-    elif direction < 0:
-        mask = down
+        mask = below & above_next
     else:
-        mask = up | down
+        down = (~below) & (~above_next)
+        down &= y[:-1] > 0  # a sample exactly on the level starts no downward crossing
+        mask = down if direction < 0 else (below & above_next) | down
     k = np.flatnonzero(mask)
     h = t[k + 1] - t[k]
     if dxdt is None:

@@ -200,19 +200,36 @@ def state_of(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
 
 def _split_state(model: mujoco.MjModel, states: np.ndarray) -> dict[str, np.ndarray]:
     """Slice (n, nstate) FULLPHYSICS rows into time, qpos, qvel and act."""
-    parts = {}
-    offset = 0
-    for name, flag in (
-        ("time", mujoco.mjtState.mjSTATE_TIME),
-        ("qpos", mujoco.mjtState.mjSTATE_QPOS),
-        ("qvel", mujoco.mjtState.mjSTATE_QVEL),
-        ("act", mujoco.mjtState.mjSTATE_ACT),
-    ):
-        size = mujoco.mj_stateSize(model, flag)
-        parts[name] = states[:, offset : offset + size]
-        offset += size
+    parts = {name: states[:, start:stop] for name, start, stop in _state_slices(model)}
     parts["time"] = parts["time"][:, 0]
     return parts
+
+
+_STATE_PARTS = (
+    ("time", mujoco.mjtState.mjSTATE_TIME),
+    ("qpos", mujoco.mjtState.mjSTATE_QPOS),
+    ("qvel", mujoco.mjtState.mjSTATE_QVEL),
+    ("act", mujoco.mjtState.mjSTATE_ACT),
+)
+#: model id -> (model, ((name, start, stop), ...)): a model's state layout, read once (its
+#: sizes never change; each model held, so that its id is not reused)
+_SLICES: dict[int, tuple[mujoco.MjModel, tuple[tuple[str, int, int], ...]]] = {}
+
+
+def _state_slices(model: mujoco.MjModel) -> tuple[tuple[str, int, int], ...]:
+    """(name, start, stop) of time, qpos, qvel and act in a FULLPHYSICS row of ``model``."""
+    held = _SLICES.get(id(model))
+    if held is not None and held[0] is model:
+        return held[1]
+    slices, offset = [], 0
+    for name, flag in _STATE_PARTS:
+        size = mujoco.mj_stateSize(model, flag)
+        slices.append((name, offset, offset + size))
+        offset += size
+    if len(_SLICES) >= SENSOR_COLUMNS:
+        _SLICES.clear()
+    _SLICES[id(model)] = (model, tuple(slices))
+    return _SLICES[id(model)][1]
 
 
 def simulate(
@@ -282,15 +299,10 @@ def simulate(
         for data in datas:
             mujoco.mj_resetData(model_list[0], data)
     records, written = _state_records(initial_states, nstep)
+    sensordata = np.empty((nbatch, nstep + 1, model_list[0].nsensordata))
     with mujoco_warnings_collected() as messages:
-        _, sensordata = rollout.rollout(
-            model_list if nbatch > 1 else model_list[0],
-            datas if nthread > 1 else datas[0],
-            initial_states,
-            controls,
-            control_spec=int(control_spec),
-            nstep=nstep + 1,
-            state=written,
+        _rollout(
+            model_list, datas, initial_states, controls, int(control_spec), written, sensordata
         )
     if messages:
         raise SimulationFailed(f"MuJoCo warning: {_first_warning(messages)}")
@@ -309,6 +321,74 @@ def simulate(
             ctrl = np.array(np.broadcast_to(own, (max(own.shape[0], nstep + 1), nu))[: nstep + 1])
         trajectories.append(_trajectory(model, rows, ctrl, sensordata[case]))
     return trajectories
+
+
+#: the rollout runner of one thread, kept (``mujoco.rollout.rollout`` makes and closes one
+#: a call); one a thread, since a runner holds its own state
+_runners = threading.local()
+
+
+def _rollout(
+    models: list[mujoco.MjModel],
+    datas: list[mujoco.MjData],
+    initial_states: np.ndarray,
+    controls: np.ndarray | None,
+    control_spec: int,
+    state: np.ndarray,
+    sensordata: np.ndarray,
+) -> None:
+    """``rollout`` of ``models`` (one a case) from ``initial_states`` (nbatch, nstate) for
+    ``state.shape[1]`` steps into ``state`` and ``sensordata``, the outputs given, with
+    its Python wrapper's shape checks and copies skipped (``skip_checks``: 50-60 us a
+    call, where the wrapper also tiled every input into a copy): the shapes and the
+    memory layout it would have checked are asserted here instead, so the C++ rollout
+    reads and writes exactly what the checked call would (the same numbers:
+    tests/test_bench.py compares every sample with a checked call's)."""
+    nbatch, nstate = initial_states.shape
+    nstep = state.shape[1]
+    nu = mujoco.mj_stateSize(models[0], control_spec)
+    initial_states = np.ascontiguousarray(initial_states, dtype=np.float64)
+    if controls is not None:
+        controls = np.ascontiguousarray(
+            np.broadcast_to(controls, (nbatch, nstep, nu)), dtype=np.float64
+        )
+    if not (
+        len(models) == nbatch
+        and state.shape == (nbatch, nstep, nstate)
+        and sensordata.shape == (nbatch, nstep, models[0].nsensordata)
+        and state.dtype == sensordata.dtype == np.float64
+        and state.flags.c_contiguous
+        and sensordata.flags.c_contiguous
+        and state.flags.writeable
+        and sensordata.flags.writeable
+        and nstate == mujoco.mj_stateSize(models[0], STATE_SPEC)
+    ):
+        raise ValueError("rollout's inputs or outputs do not have the run's shapes")
+    first = models[0]
+    for m in models[1:]:
+        if m is not first and (
+            mujoco.mj_stateSize(m, STATE_SPEC) != nstate
+            or mujoco.mj_stateSize(m, control_spec) != nu
+            or m.nv != first.nv
+            or m.nsensordata != first.nsensordata
+        ):
+            raise ValueError("models are not compatible")
+    if len(datas) == 1:
+        runner = getattr(_runners, "runner", None)
+        if runner is None:
+            runner = _runners.runner = rollout.Rollout(nthread=0)
+        runner.rollout(
+            models, datas, initial_states, controls,
+            control_spec=control_spec, skip_checks=True, nstep=nstep,
+            state=state, sensordata=sensordata,
+        )  # fmt: skip
+        return
+    with rollout.Rollout(nthread=len(datas)) as runner:
+        runner.rollout(
+            models, datas, initial_states, controls,
+            control_spec=control_spec, skip_checks=True, nstep=nstep,
+            state=state, sensordata=sensordata,
+        )  # fmt: skip
 
 
 #: rows moved at a time by :func:`_shift_down` (its one temporary: 4096 rows)
@@ -380,7 +460,7 @@ def _check_rows(
     for offset in range(0, rows.shape[0], CHECK_ROWS):
         block = rows[offset : offset + CHECK_ROWS]
         at = first + offset
-        expected = start + timestep * np.arange(at, at + block.shape[0])
+        expected = start + _step_times(timestep, at, block.shape[0])
         gap = np.abs(block[:, 0] - expected)
         # the sum of the block is finite exactly when every value is (a NaN or an infinity
         # carries into it; finite values could overflow it only past 1e300, no physics'
@@ -394,6 +474,33 @@ def _check_rows(
                 f"simulation diverged (MuJoCo reset the state) near t = {when:.4f} s "
                 f"in case {case}; reduce the timestep or check the parameters"
             )
+
+
+_STEP_TIMES: dict[tuple[float, int, int], np.ndarray] = {}
+
+
+def _step_times(timestep: float, first: int, count: int) -> np.ndarray:
+    """``timestep * np.arange(first, first + count)`` (s), read-only; for a short run (at
+    most :data:`STEP_TIMES_ROWS` rows) kept, the last :data:`STEP_TIMES` (step, first,
+    count) asked (the same product, the same bits: a short run's fixed cost asks its own
+    every run; a long run's is nothing beside its rollout)."""
+    if count > STEP_TIMES_ROWS:
+        return timestep * np.arange(first, first + count)
+    key = (timestep, first, count)
+    held = _STEP_TIMES.get(key)
+    if held is None:
+        held = timestep * np.arange(first, first + count)
+        held.flags.writeable = False
+        if len(_STEP_TIMES) >= STEP_TIMES:
+            _STEP_TIMES.clear()
+        _STEP_TIMES[key] = held
+    return held
+
+
+#: the longest run whose step times :func:`_step_times` keeps, and how many it keeps (at
+#: most 8 MB)
+STEP_TIMES_ROWS = 4096
+STEP_TIMES = 256
 
 
 def _simulate_streamed(

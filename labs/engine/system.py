@@ -282,10 +282,10 @@ class System:
         A lab that chooses its step for a target must declare it: :meth:`timestep_for`
         scales the step from this value, so the lab's own accuracy gives back its default
         step (tests/test_default_accuracy.py)."""
-        from labs.engine.tolerance import SAFETY
-
         if self.accuracy is not None:
             return self.accuracy
+        from labs.engine.tolerance import SAFETY
+
         tolerance = self.quantity(self.convergence.quantity).tolerance_at(p, self.timestep(p))
         return tolerance / SAFETY
 
