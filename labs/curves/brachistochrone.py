@@ -39,6 +39,21 @@ STEPS_PER_DESCENT = 50
 BEADS = ("cycloid", "cycloid_late", "chute", "arc")
 
 
+def _curve_ends(model: mujoco.MjModel) -> tuple[float, ...]:
+    """Each bead's end of descent (m of arc), its slide's upper range in ``model``, in the
+    order of :data:`BEADS`: read once a model (a model's ranges never change; the binding's
+    ``model.joint(name)`` is 4-8 us a call), the last model asked kept."""
+    if _ENDS and _ENDS[0] is model:
+        return _ENDS[1]
+    ends = tuple(float(model.joint(bead).range[1]) for bead in BEADS)
+    _ENDS[:] = [model, ends]
+    return ends
+
+
+#: the last model of :func:`_curve_ends` and its ends
+_ENDS: list = []
+
+
 @dataclass(frozen=True)
 class BrachistochroneParams:
     a: float = param(
@@ -211,10 +226,8 @@ class Brachistochrone(System):
 
     def measure(self, trajectories: list[Trajectory], p: BrachistochroneParams) -> dict[str, float]:
         traj = trajectories[0]
-        model = traj.model
         times = {}
-        for i, bead in enumerate(BEADS):
-            end = float(model.joint(bead).range[1])
+        for i, (bead, end) in enumerate(zip(BEADS, _curve_ends(traj.model), strict=True)):
             arrivals = measure.crossings(
                 traj.time, traj.qpos[:, i], traj.qvel[:, i], level=end, direction=1
             )

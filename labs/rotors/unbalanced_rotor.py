@@ -121,20 +121,38 @@ def _end_tolerance(p: RotorParams, dt: float) -> float:
     return SAFETY * 2 * n * math.exp(-n) * (dt / p.spin_up_time) ** 4 / 120 + FLOOR
 
 
-def _force_gap(p: RotorParams, curve: tuple) -> float:
-    t, force = curve
+def _closed_form_curves(p: RotorParams, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The shaft's force on the static rotor, m e (-w^2, alpha) (N), and its moment on the
+    dynamic one (N m), (n, 2) each, at the sampled times ``t`` (s) of the spin-up
+    w(t) = w_f (1 - exp(-t/tau)) (7.10): the closed forms both curves' gaps compare with,
+    evaluated once for the two (the last point and times kept: a run asks them twice)."""
+    key = (p, t.tobytes())
+    if _CURVES and _CURVES[0] == key:
+        return _CURVES[1]
     rate = theory.spin(p.spin, p.spin_up_time, t)
     acceleration = theory.angular_acceleration(p.spin, p.spin_up_time, t)
-    exact = theory.static_force(p.mass, p.offset, rate, acceleration)
+    curves = (
+        theory.static_force(p.mass, p.offset, rate, acceleration),
+        theory.dynamic_moment(-p.product_of_inertia, 0.0, rate, acceleration),
+    )
+    _CURVES[:] = [key, curves]
+    return curves
+
+
+#: the last (point, times) of :func:`_closed_form_curves` and its curves
+_CURVES: list = []
+
+
+def _force_gap(p: RotorParams, curve: tuple) -> float:
+    t, force = curve
+    exact = _closed_form_curves(p, t)[0]
     scale = theory.steady_force(p.mass, p.offset, p.spin)
     return float(np.max(np.linalg.norm(force - exact, axis=1)) / scale)
 
 
 def _moment_gap(p: RotorParams, curve: tuple) -> float:
     t, moment = curve
-    rate = theory.spin(p.spin, p.spin_up_time, t)
-    acceleration = theory.angular_acceleration(p.spin, p.spin_up_time, t)
-    exact = theory.dynamic_moment(-p.product_of_inertia, 0.0, rate, acceleration)
+    exact = _closed_form_curves(p, t)[1]
     scale = theory.steady_couple(-p.product_of_inertia, 0.0, p.spin)
     return float(np.max(np.linalg.norm(moment - exact, axis=1)) / scale)
 
