@@ -53,20 +53,60 @@ def extrema(
     d1 = coefficients[:, :-1] * powers[:-1]
     d2 = d1[:, :-1] * powers[1:-1]
     # Newton's method from each sample peak, each peak stopping on its own
-    root = np.zeros(peaks.size)
-    active = np.ones(peaks.size, dtype=bool)
+    if peaks.size <= SCALAR_PEAKS:
+        root = np.array(
+            [_newton_scalar(a, b) for a, b in zip(d1.tolist(), d2.tolist(), strict=True)],
+            dtype=float,
+        ).reshape(peaks.size)
+    else:
+        root = _newton(d1, d2, peaks.size)
+    root[~((root >= -1.0) & (root <= 1.0))] = 0.0  # a flat top: fall back on the sample
+    sign = 1.0 if kind == "max" else -1.0
+    return t[peaks] + root * h, sign * _horner(coefficients, root)
+
+
+#: peaks :func:`extrema` refines one at a time in Python floats (:func:`_newton_scalar`):
+#: each array operation of the vectorized loop costs about 1 us however few the peaks,
+#: some 12 an iteration, where a peak's scalar iteration costs 1-2 us
+SCALAR_PEAKS = 16
+
+
+def _newton(d1: np.ndarray, d2: np.ndarray, count: int) -> np.ndarray:
+    """The stationary points of the rows' polynomials (first and second derivatives'
+    coefficients ``d1``, ``d2``, highest power first), by Newton's method from 0, every
+    row at once, each stopping on its own."""
+    root = np.zeros(count)
+    active = np.ones(count, dtype=bool)
     for _ in range(30):
         if not active.any():
             break
         slope, curvature = _horner(d1, root), _horner(d2, root)
         moving = active & (curvature != 0)
-        step = np.zeros(peaks.size)
+        step = np.zeros(count)
         step[moving] = slope[moving] / curvature[moving]
         root = root - step
         active = moving & ~(np.abs(step) < 1e-14)
-    root[~((root >= -1.0) & (root <= 1.0))] = 0.0  # a flat top: fall back on the sample
-    sign = 1.0 if kind == "max" else -1.0
-    return t[peaks] + root * h, sign * _horner(coefficients, root)
+    return root
+
+
+def _newton_scalar(d1: list[float], d2: list[float]) -> float:
+    """:func:`_newton` of one row: its operations, in its order, on floats (IEEE double
+    either way, so the same bits), the loop left where the row's own ``active`` flag
+    would drop (a zero curvature leaves the root where it is)."""
+    root = 0.0
+    for _ in range(30):
+        slope = curvature = 0.0
+        for column in d1:
+            slope = slope * root + column
+        for column in d2:
+            curvature = curvature * root + column
+        if not curvature != 0:
+            break
+        step = slope / curvature
+        root = root - step
+        if abs(step) < 1e-14:
+            break
+    return root
 
 
 def _horner(coefficients: np.ndarray, at: np.ndarray) -> np.ndarray:
