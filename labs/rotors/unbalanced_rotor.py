@@ -158,10 +158,21 @@ def _moment_gap(p: RotorParams, curve: tuple) -> float:
 
 
 def _end_state(p: RotorParams, end_time: float) -> tuple[float, float]:
-    return (
+    """(w, alpha) (rad/s, rad/s^2) of the spin-up at ``end_time`` (s) (7.10); the last point
+    and time kept (a run's prediction asks the same every run)."""
+    key = (p, end_time)
+    if _END and _END[0] == key:
+        return _END[1]
+    state = (
         float(theory.spin(p.spin, p.spin_up_time, np.array([end_time]))[0]),
         float(theory.angular_acceleration(p.spin, p.spin_up_time, np.array([end_time]))[0]),
     )
+    _END[:] = [key, state]
+    return state
+
+
+#: the last (point, time) of :func:`_end_state` and its state
+_END: list = []
 
 
 @register
