@@ -126,3 +126,29 @@ def test_kept_initial_states_are_a_fresh_start_read_only(registry, name):
     assert halved.states is not first.states
     kept.clear()
     assert compare.prepare_default(system).states is not first.states
+
+
+def test_a_kept_preparation_is_keyed_exactly_and_read_only(registry, monkeypatch):
+    """A point prepared is kept (the same object again, frozen, its states read-only);
+    points equal as floats but not as bits (0.0 and -0.0) are two keys; a system whose
+    hook was replaced on it is prepared anew (the replaced step reaches the run)."""
+    import dataclasses
+
+    system = registry.get("brachistochrone")
+    kept.clear()
+    first = compare.prepare_default(system)
+    assert compare.prepare_default(system) is first
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        first.nstep = 1
+    zero = system.params({"late_start": 0.0})
+    negative = dataclasses.replace(zero, late_start=-0.0)
+    assert zero == negative and kept.exact(zero) != kept.exact(negative)
+    assert kept.exact(zero) == kept.exact(system.params({"late_start": 0.0}))
+    step = system.timestep
+    monkeypatch.setattr(system, "timestep", lambda p: step(p) / 2)
+    halved = compare.prepare_default(system)
+    assert halved is not first and halved.timestep == first.timestep / 2
+    monkeypatch.undo()
+    assert compare.prepare_default(system) is first
+    kept.clear()
+    assert compare.prepare_default(system) is not first
