@@ -120,16 +120,24 @@ def states(model: Any, key: Hashable, make: Callable[[], Any]) -> Any:
     return made
 
 
-#: prepared points kept (:func:`prepared`): as :data:`STATES`
+#: prepared points kept (:func:`prepared`): as :data:`STATES`, and the bytes of their models
+#: and states at most (each point's counted whole, a model shared by several counted in
+#: each: a sweep of a model parameter holds a compile a point, which the prepared points
+#: would otherwise keep past :data:`MODELS` and :data:`COPY_BYTES`)
 PREPARED = 256
-_prepared: OrderedDict[Hashable, tuple[Any, Any]] = OrderedDict()
+PREPARED_BYTES = 64e6
+_prepared: OrderedDict[Hashable, tuple[Any, Any, int]] = OrderedDict()
+_prepared_bytes = 0
 
 
 def prepared(system: Any, key: Hashable, make: Callable[[], Any]) -> Any:
     """A point prepared for ``system`` (labs/engine/compare.py ``_prepare``: its step,
     length, model, initial states and budget), ``make()``'s the first time, then kept for
-    the last :data:`PREPARED` keys (``key``: every input of the preparation, exactly:
-    :func:`exact`); a failed ``make()`` (a refusal) is not kept."""
+    the last :data:`PREPARED` keys within :data:`PREPARED_BYTES` (``key``: every input of
+    the preparation, exactly: :func:`exact`); a failed ``make()`` (a refusal) is not kept."""
+    import mujoco
+
+    global _prepared_bytes
     full = (id(system), key)
     with _models_lock:
         held = _prepared.get(full)
@@ -137,10 +145,13 @@ def prepared(system: Any, key: Hashable, make: Callable[[], Any]) -> Any:
             _prepared.move_to_end(full)
             return held[1]
     made = make()
+    size = int(mujoco.mj_sizeModel(made.model)) + int(made.states.nbytes)
     with _models_lock:
-        _prepared[full] = (system, made)
-        while len(_prepared) > PREPARED:
-            _prepared.popitem(last=False)
+        if full not in _prepared:
+            _prepared[full] = (system, made, size)
+            _prepared_bytes += size
+        while _prepared and (len(_prepared) > PREPARED or _prepared_bytes > PREPARED_BYTES):
+            _prepared_bytes -= _prepared.popitem(last=False)[1][2]
     return made
 
 
@@ -217,13 +228,13 @@ def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
 def clear(*, data: bool = True) -> None:
     """Forget every kept model and (unless ``data`` is False) this thread's scratch data:
     the process's state before its first run."""
-    global _copy_bytes
+    global _copy_bytes, _prepared_bytes
     with _models_lock:
         _models.clear()
         _copies.clear()
         _states.clear()
         _prepared.clear()
-        _copy_bytes = 0
+        _copy_bytes = _prepared_bytes = 0
     _sizes_by_model.clear()
     if data:
         _local.datas = OrderedDict()
