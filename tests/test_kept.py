@@ -152,3 +152,15 @@ def test_a_kept_preparation_is_keyed_exactly_and_read_only(registry, monkeypatch
     assert compare.prepare_default(system) is first
     kept.clear()
     assert compare.prepare_default(system) is not first
+
+
+def test_kept_preparations_are_bounded_in_bytes(registry, monkeypatch):
+    """Past PREPARED_BYTES the least recently used preparation is let go of."""
+    system = registry.get("brachistochrone")
+    kept.clear()
+    first = compare.prepare_default(system)
+    monkeypatch.setattr(kept, "PREPARED_BYTES", 1.5 * mujoco.mj_sizeModel(first.model))
+    other = compare._prepare(system, system.params({"late_start": 0.25}), None, None, None)
+    assert compare._prepare(system, other.p, None, None, None) is other
+    assert compare.prepare_default(system) is not first
+    kept.clear()
