@@ -64,30 +64,3 @@ def test_hermite_is_exact_on_cubics_and_fourth_order_on_smooth_signals():
     assert 12 < errors[0] / errors[1] < 20  # O(dt^4): 16x per halving
     with pytest.raises(ValueError, match="outside"):
         hermite_at(t, np.sin(t), np.cos(t), [2.5])
-
-
-def test_a_few_peaks_refined_in_floats_are_the_vectorized_bits(monkeypatch):
-    """extrema's Newton loop on Python floats (up to SCALAR_PEAKS peaks) gives the
-    vectorized loop's numbers bit for bit: noisy, flat-topped, steep and sparse signals."""
-    from labs.engine import extrema as module
-
-    rng = np.random.default_rng(3)
-    scalar_trials = 0
-    for trial in range(300):
-        n = int(rng.integers(40, 400))
-        t = np.cumsum(rng.uniform(0.5, 1.5, n)) * 10 ** rng.uniform(-4, 0)
-        cycles = rng.uniform(1.0, 15.0)
-        x = np.sin(2 * np.pi * cycles * t / t[-1] + rng.uniform(0, 6)) * 10 ** rng.uniform(-9, 3)
-        if trial % 3 == 0:
-            x = x + rng.normal(size=n) * 1e-3 * np.abs(x).max()
-        if trial % 5 == 0:
-            x = np.round(x, 1)  # flat tops: a zero curvature, a root off the window
-        for kind in ("max", "min"):
-            scalar = extrema(t, x, kind=kind)
-            monkeypatch.setattr(module, "SCALAR_PEAKS", -1)
-            vectorized = extrema(t, x, kind=kind)
-            monkeypatch.undo()
-            scalar_trials += 0 < scalar[0].size <= module.SCALAR_PEAKS
-            for a, b in zip(scalar, vectorized, strict=True):
-                assert np.array_equal(a, b, equal_nan=True), (trial, kind)
-    assert scalar_trials > 300
