@@ -13,6 +13,7 @@ finds them here:
   so a kept model is the one a compile would give; nothing in dynlab writes into a
   compiled model (a model at another timestep is a copy, labs/engine/compare.py).
 * :func:`states`: a point's initial states on a kept model (read-only).
+* :func:`prepared`: a point prepared (step, length, model, states, budget), read-only.
 * :func:`scratch`: ``MjData`` of a model's sizes, per thread, reused for every model of
   the same file and sizes (the names a hook looks up through ``data.joint(...)`` are the
   file's). Every use starts from a state written into it: ``mj_resetData`` before the
@@ -25,6 +26,7 @@ finds them here:
 
 from __future__ import annotations
 
+import math
 import operator
 import threading
 from collections import OrderedDict
@@ -118,6 +120,69 @@ def states(model: Any, key: Hashable, make: Callable[[], Any]) -> Any:
     return made
 
 
+#: prepared points kept (:func:`prepared`): as :data:`STATES`, and the bytes of their models
+#: and states at most (each point's counted whole, a model shared by several counted in
+#: each: a sweep of a model parameter holds a compile a point, which the prepared points
+#: would otherwise keep past :data:`MODELS` and :data:`COPY_BYTES`)
+PREPARED = 256
+PREPARED_BYTES = 64e6
+_prepared: OrderedDict[Hashable, tuple[Any, Any, int]] = OrderedDict()
+_prepared_bytes = 0
+
+
+def prepared(system: Any, key: Hashable, make: Callable[[], Any]) -> Any:
+    """A point prepared for ``system`` (labs/engine/compare.py ``_prepare``: its step,
+    length, model, initial states and budget), ``make()``'s the first time, then kept for
+    the last :data:`PREPARED` keys within :data:`PREPARED_BYTES` (``key``: every input of
+    the preparation, exactly: :func:`exact`); a failed ``make()`` (a refusal) is not kept."""
+    import mujoco
+
+    global _prepared_bytes
+    full = (id(system), key)
+    with _models_lock:
+        held = _prepared.get(full)
+        if held is not None and held[0] is system:
+            _prepared.move_to_end(full)
+            return held[1]
+    made = make()
+    size = int(mujoco.mj_sizeModel(made.model)) + int(made.states.nbytes)
+    with _models_lock:
+        if full not in _prepared:
+            _prepared[full] = (system, made, size)
+            _prepared_bytes += size
+        while _prepared and (len(_prepared) > PREPARED or _prepared_bytes > PREPARED_BYTES):
+            _prepared_bytes -= _prepared.popitem(last=False)[1][2]
+    return made
+
+
+_fields_of: dict[type, Callable[[Any], tuple]] = {}
+
+
+def exact(p: Any) -> Hashable:
+    """A key equal for two frozen ``Params`` exactly when their values are the same bits:
+    the class and the values, and where a value is zero its sign (0.0 == -0.0, and the two
+    can give other numbers: atan2, copysign). NaN, never equal to itself, never finds a
+    kept entry (none is in range)."""
+    cls = type(p)
+    getter = _fields_of.get(cls)
+    if getter is None:
+        import dataclasses
+
+        names = [f.name for f in dataclasses.fields(p)]
+        if len(names) > 1:
+            getter = operator.attrgetter(*names)
+        elif names:
+            single = operator.attrgetter(names[0])
+            getter = lambda q: (single(q),)  # noqa: E731
+        else:
+            getter = lambda q: ()  # noqa: E731
+        _fields_of[cls] = getter
+    values = getter(p)
+    if 0.0 in values:
+        return cls, values, tuple(math.copysign(1.0, v) if v == 0 else 0.0 for v in values)
+    return cls, values
+
+
 def sizes(model: Any) -> tuple[int, ...]:
     """Every size of ``model`` (its integer ``n...`` fields: an ``MjData`` of these sizes
     serves it), read once a model object (11 us; a model's sizes never change), for the
@@ -163,12 +228,13 @@ def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
 def clear(*, data: bool = True) -> None:
     """Forget every kept model and (unless ``data`` is False) this thread's scratch data:
     the process's state before its first run."""
-    global _copy_bytes
+    global _copy_bytes, _prepared_bytes
     with _models_lock:
         _models.clear()
         _copies.clear()
         _states.clear()
-        _copy_bytes = 0
+        _prepared.clear()
+        _copy_bytes = _prepared_bytes = 0
     _sizes_by_model.clear()
     if data:
         _local.datas = OrderedDict()
