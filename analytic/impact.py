@@ -334,6 +334,7 @@ def bounce_sequence(
     *,
     impedance: float = 1.0,
     g: float = 9.81,
+    start_depth: float = 0.0,
 ) -> BounceSequence:
     """A ball's bounces on MuJoCo's contact, starting at the first touch-down [m/s].
 
@@ -341,11 +342,24 @@ def bounce_sequence(
     flight a parabola: apex h = v_out^2 / (2 g), next touch-down after t_contact +
     2 v_out / g with impact speed v_out. (The ideal textbook ball: h_n = e^(2n) h_0 and
     touch-downs 2 e^n v_0 / g apart, no contact time; 4.4.)
+
+    ``start_depth`` (<= 0, m) is the first impact's overlap at t = 0 (the later ones start
+    at 0): a ball started that deep at v_0 has skipped the contact's first
+    -start_depth / v_0 seconds, in which it would have slowed at b v_0 - (1 - d) g, and
+    leaves faster by about (b - (1 - d) g / v_0) (-start_depth) / v_0, relative (1.43e-9 at
+    1e-12 m, 0.514 m/s and b = 736 1/s: 8.7e-10 s on the next 0.61 s flight).
     """
     speeds, restitutions, heights, times = [], [], [], []
     v, t = impact_speed, 0.0
-    for _ in range(bounces):
-        response = contact_response(v, stiffness, damping, impedance=impedance, load=g)
+    for j in range(bounces):
+        response = contact_response(
+            v,
+            stiffness,
+            damping,
+            impedance=impedance,
+            load=g,
+            start_depth=start_depth if j == 0 else 0.0,
+        )
         speeds.append(v)
         restitutions.append(response.restitution)
         heights.append(response.exit_speed**2 / (2 * g))

@@ -292,6 +292,27 @@ def test_bounce_sequence_tends_to_the_ideal_as_the_contact_stiffens():
     assert gaps[0] > 5 * gaps[1] > 25 * gaps[2]  # first order in the contact time
 
 
+def test_bounce_sequence_starts_at_the_runs_start_overlap():
+    """A ball started START_OVERLAP deep skips START_OVERLAP / v of the contact's
+    deceleration b v - (1 - d) g: its exit is faster by (b - (1 - d) g/v) overlap / v
+    (the rest, 3e-4 of it, is e's dependence on the speed) and the next touch-down later
+    by the flight's share of that; the later impacts start at zero overlap."""
+    e, v0, g, contact_time = 0.67, 0.514, 1.126, 0.00119
+    k = theory.stiffness_of_contact_time(contact_time)
+    b = 2 * theory.damping_for_restitution(e) * math.sqrt(k)
+    args = (v0, 2, k, b)
+    plain = theory.bounce_sequence(*args, impedance=IMPEDANCE, g=g)
+    deep = theory.bounce_sequence(*args, impedance=IMPEDANCE, g=g, start_depth=-START_OVERLAP)
+    shift = (b - (1 - IMPEDANCE) * g / v0) * START_OVERLAP / v0
+    assert shift > 1e-9
+    exits = deep.impact_speeds[1] / plain.impact_speeds[1] - 1
+    assert exits == pytest.approx(shift, rel=1e-2)
+    flight = 2 * plain.impact_speeds[1] / g
+    delay = deep.touchdown_times[1] - plain.touchdown_times[1]
+    # the contact itself is START_OVERLAP / v0 shorter (2e-12 s), the flight longer
+    assert delay == pytest.approx(flight * shift - START_OVERLAP / v0, rel=1e-2)
+
+
 # ---- simulation: instantaneous tier -------------------------------------------------------
 
 
@@ -318,6 +339,18 @@ HARD_POINTS = {
         # over-damped (zeta 1.15), stiff
         {"restitution": 0.1, "impact_speed": 10.0, "bounces": 2, "contact_time": 0.002},
         {"restitution": 0.5, "steps_per_contact": 30, "g": 25.0, "impact_speed": 3.0, "bounces": 3},
+        # the lead's hunt (random_points(system, 2, seed=910)[0]): a stiff, heavily damped
+        # contact (b = 736 1/s), a slow impact, low g: the run's start 1e-12 m inside
+        # leaves 1.43e-9 faster, which the prediction left out (bounce_interval 1.33e-9
+        # against 3.92e-10; 9.1e-11 once the sequence starts there too)
+        {
+            "restitution": 0.6693958392619674,
+            "contact_time": 0.001185805222662777,
+            "steps_per_contact": 644.4336386455129,
+            "impact_speed": 0.5140793606073638,
+            "bounces": 2.0,
+            "g": 1.1257433027988515,
+        },
     ],
     "two_spheres": [
         {"restitution": 1.0},

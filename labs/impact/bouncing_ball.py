@@ -74,8 +74,15 @@ MAX_LOAD_RATIO = 0.25
 
 
 def _ball_sequence(p: BallParams, speed: float) -> theory.BounceSequence:
+    """The case's bounces as simulated: the first impact starts START_OVERLAP deep at
+    t = 0 (:meth:`BouncingBall.initial_states`), and the prediction starts there too: the
+    ball skips START_OVERLAP / v of the contact and leaves faster by about
+    (b - (1 - d) g/v) START_OVERLAP / v, relative (1.43e-9 at e 0.669, t_c 1.19 ms,
+    v 0.514 m/s, g 1.13: left out, the bounce interval erred 1.33e-9 against 3.92e-10)."""
     k, b = stiffness_damping(p)
-    return theory.bounce_sequence(speed, int(p.bounces), k, b, impedance=IMPEDANCE, g=p.g)
+    return theory.bounce_sequence(
+        speed, int(p.bounces), k, b, impedance=IMPEDANCE, g=p.g, start_depth=-START_OVERLAP
+    )
 
 
 def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
