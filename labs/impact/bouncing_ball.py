@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import impact as theory
-from labs.engine import measure
+from labs.engine import extrema, measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -107,6 +107,24 @@ def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
     if not _release_on_grid(response, dt):
         tolerance += kink_error(p, dt, speed, p.g)
     return tolerance
+
+
+#: the quartic through five samples at s = -2 .. 2 (in steps) misses a function between
+#: the middle ones by at most max|prod (s - s_i)| / 5! = 1.40625/120 of h^5 |x^(5)|
+QUARTIC_REMAINDER = 1.40625 / 120
+
+
+def _depth_tolerance(p: BallParams, dt: float) -> float:
+    """Relative, on the first impact's deepest overlap, read on the quartic through the
+    five samples about the deepest one: RK4's error over the contact (the first impact's
+    tolerance) plus SAFETY x the quartic's remainder, QUARTIC_REMAINDER (r h)^5 of the
+    depth, r = max(sqrt(k), b) the contact's fastest rate (the oscillator's |lambda| =
+    sqrt(k) under-damped; its fast root, below b, over-damped)."""
+    k, b = stiffness_damping(p)
+    rate = max(math.sqrt(k), b)
+    return (
+        _ball_first_tolerance(p, dt, p.impact_speed) + SAFETY * QUARTIC_REMAINDER * (rate * dt) ** 5
+    )
 
 
 def touchdown_weight(theta: float) -> float:
@@ -301,12 +319,10 @@ class BouncingBall(System):
             "m",
             "deepest overlap of the first impact",
             "relative",
-            lambda p, dt: (
-                (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
-                + _ball_first_tolerance(p, dt, p.impact_speed)
-            ),
-            "the deepest sample misses the minimum by at most $(\\omega h)^2/8$ (parabola "
-            "through the samples), plus RK4's error",
+            _depth_tolerance,
+            "RK4's error over the contact (the restitution's tolerance), plus 5 x the "
+            "remainder of the quartic through the five samples about the deepest, "
+            "$(1.41/120) (r h)^5$, $r = \\max(\\sqrt{k}, b)$",
         ),
         Quantity(
             "contact_duration",
@@ -451,13 +467,19 @@ class BouncingBall(System):
                 impact.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
             k = np.flatnonzero(flight & (traj.time > ups[j]))[0]
             exit_.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
-        first = traj.time <= ups[0]
+        # the deepest overlap on the quartic through the five samples about the deepest
+        # one (the deepest sample alone misses it by up to (w h)^2/8: 2.4e-5 of it at
+        # the defaults, 1.6e-5 measured, 7e-9 where the minimum fell on a sample)
+        first = np.flatnonzero(traj.time <= ups[0])
+        _, lowest = extrema.extrema(traj.time[first], z[first], kind="min")
+        if lowest.size == 0:
+            raise ValueError("the first contact has no interior deepest point")
         return {
             "impact": np.array(impact),
             "exit": np.array(exit_),
             "downs": downs[:n],
             "ups": ups[:n],
-            "depth": float(-np.min(z[first])),
+            "depth": float(-np.min(lowest)),
         }
 
     def measure(self, trajectories: list[Trajectory], p: BallParams) -> dict[str, float]:
