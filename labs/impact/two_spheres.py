@@ -15,7 +15,14 @@ from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, EPS, FLOOR, rk4_phase_error, roundoff_over_run
+from labs.engine.tolerance import (
+    BOUND,
+    EPS,
+    FLOOR,
+    SAFETY,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
@@ -70,6 +77,23 @@ def _spheres_tolerance(p: SpheresParams, dt: float) -> float:
     if not _release_on_grid(response, dt):
         tolerance += kink_error(p, dt, p.velocity1 - p.velocity2)
     return tolerance
+
+
+def _velocity_tolerance(p: SpheresParams, dt: float, sphere: int) -> float:
+    """Absolute (m/s), on sphere ``sphere``'s final velocity. The contact force is internal,
+    so the momentum M V = m1 v1 + m2 v2 is kept (to round-off) and only the separating
+    speed s = e (v1 - v2) carries RK4's error: v1' = V - (m2/M) s, v2' = V + (m1/M) s, so
+    sphere 1 takes m2/M of the separating speed's error and sphere 2 m1/M
+    (:func:`_spheres_tolerance`, relative, times s). Plus each velocity's round-off over
+    the contact's N steps, a random walk of EPS sqrt(N) of its size, x SAFETY (its RK4
+    share vanishes with its mass fraction: m1/M = 4.9e-4 at a seeded point)."""
+    m1, m2 = p.mass1, p.mass2
+    share = (m2 if sphere == 1 else m1) / (m1 + m2)
+    separating = _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
+    before = p.velocity1 if sphere == 1 else p.velocity2
+    after = theory.central_impact(m1, m2, p.velocity1, p.velocity2, p.restitution)[sphere - 1]
+    steps = math.ceil(_spheres_response(p).force_time / dt)
+    return share * separating + SAFETY * EPS * math.sqrt(steps) * max(abs(before), abs(after))
 
 
 #: the convergence study's ladders, nearest the default first: the coarsest rung at most 8x
@@ -151,21 +175,20 @@ class TwoSpheres(System):
             "m/s",
             "sphere 1 after the impact",
             "absolute",
-            lambda p, dt: (
-                _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
-            ),
-            "the separating speed's relative bound (RK4 over the contact, release on "
-            "the step grid) times the separating speed $e (v_1 - v_2)$",
+            lambda p, dt: _velocity_tolerance(p, dt, 1),
+            "momentum is kept, so sphere 1 takes $m_2/(m_1 + m_2)$ of the separating "
+            "speed's error: that share of its relative bound (RK4 over the contact, "
+            "release on the step grid) times $e (v_1 - v_2)$; plus $5 \\epsilon \\sqrt{N}"
+            " |v_1|$, the velocity's round-off over the contact's $N$ steps",
         ),
         Quantity(
             "velocity2_final",
             "m/s",
             "sphere 2 after the impact",
             "absolute",
-            lambda p, dt: (
-                _spheres_tolerance(p, dt) * p.restitution * abs(p.velocity1 - p.velocity2)
-            ),
-            "as velocity1_final",
+            lambda p, dt: _velocity_tolerance(p, dt, 2),
+            "as velocity1_final, with sphere 2's share $m_1/(m_1 + m_2)$ of the "
+            "separating speed's error",
         ),
         Quantity(
             "restitution",
