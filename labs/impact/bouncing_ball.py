@@ -21,6 +21,7 @@ from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
     ContactParams,
+    _aligned,
     _release_on_grid,
     aligned_timestep,
     check_contact,
@@ -92,20 +93,67 @@ def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
     )
 
 
-def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
+def _ball_first_tolerance(p: BallParams, dt: float, speed: float, release: bool = True) -> float:
     """RK4 over the contact, SAFETY (w h)^4/120 of the impact speed (over e v), and
     round-off over the contact's N steps, 4 eps N (the exit speed is a sample of the
     velocity N steps after the touch-down's, each step rounding it by up to 4 eps; at
     1077 steps a contact RK4 is below 1e-15, the error was 1.8e-13 against FLOOR's 1e-10),
-    plus the kink term when the release is not on the grid."""
+    plus (``release``) the kink term when the release is not on the grid: left out of what
+    is read before the release (the deepest overlap) or at it (the lift-off time)."""
     response = _ball_response(p, speed)
     k, _ = stiffness_damping(p)
     steps = math.ceil(response.contact_time / dt)
     tolerance = (SAFETY * rk4_phase_error(math.sqrt(k), dt) + roundoff(steps)) / (
         response.restitution
     )
-    if not _release_on_grid(response, dt):
-        tolerance += kink_error(p, dt, speed, p.g)
+    if release and not _release_on_grid(response, dt):
+        if response.force_at_release > 0:
+            tolerance += kink_error(p, dt, speed, p.g)
+        else:
+            tolerance += _release_kink(p, dt, response)
+    return tolerance
+
+
+def release_kink_weight(theta: float) -> float:
+    """RK4's excess impulse from a force that ramps to zero at theta h inside its step
+    (0 <= theta < 1), over |df/dt| h^2 (1): the force |r| (theta h - t) before, 0 after,
+    has the exact impulse |r| h^2 theta^2/2; RK4's stages at 0, h/2, h/2, h (weights
+    (1, 2, 2, 1)/6) give |r| h^2 theta/6 before the mid stages, |r| h^2 (5 theta/6 - 1/3)
+    after: theta/6 - theta^2/2 or 5 theta/6 - 1/3 - theta^2/2, between -1/24 (theta 1/2)
+    and 1/72, zero on the grid and at theta 1/3 and 2/3. The exit is slower by it (the
+    force pushes the ball out): matched to MuJoCo's slow-case exit within 1.4 % at three
+    points (theta 0.356, 0.678, 0.370; errors 1.1e-6 to 2.5e-5)."""
+    if theta < 0.5:
+        return theta / 6 - theta**2 / 2
+    return 5 * theta / 6 - 1 / 3 - theta**2 / 2
+
+
+def _release_kink(p: BallParams, dt: float, response: theory.ContactResponse) -> float:
+    """Relative, on the exit speed of an impact that starts on the step grid (each case's
+    first) and whose force ends with a kink inside a step: SAFETY x (|release_kink_weight|
+    at the release's own theta, known from the start, + w h/24, the next order the
+    stages' own positions add, 0.4-1.4 % of the weight measured) x |df/dt| h^2 / v_out.
+    Later releases' thetas follow the flights: they keep the bound, kink_error."""
+    k, _ = stiffness_damping(p)
+    theta = math.fmod(response.force_time / dt, 1.0)
+    weight = abs(release_kink_weight(theta)) + math.sqrt(k) * dt / 24
+    return SAFETY * weight * abs(response.force_rate_at_release) * dt**2 / response.exit_speed
+
+
+def _duration_tolerance(p: BallParams, dt: float) -> float:
+    """Relative, on the first contact's duration (touch-down to the Hermite lift-off): the
+    exit state's RK4 error, twice the first impact's tolerance without its release term
+    (the release on the grid costs nothing; a jump of the force f as the overlap ends, a
+    light damper under a load, moves the lift-off only through the position of the
+    step's end sample, h^2 (a_1 + a_2 + a_3)/6: exact when the jump is on a step boundary,
+    as the default step puts it, and off by at most f h^2/2 inside a step, which over the
+    exit speed and the duration is added then)."""
+    response = _ball_response(p, p.impact_speed)
+    tolerance = 2 * _ball_first_tolerance(p, dt, p.impact_speed, release=False)
+    if response.force_at_release > 0 and not _aligned(response.force_time, dt):
+        tolerance += (
+            response.force_at_release * dt**2 / 2 / response.exit_speed / response.contact_time
+        )
     return tolerance
 
 
@@ -119,12 +167,12 @@ def _depth_tolerance(p: BallParams, dt: float) -> float:
     five samples about the deepest one: RK4's error over the contact (the first impact's
     tolerance) plus SAFETY x the quartic's remainder, QUARTIC_REMAINDER (r h)^5 of the
     depth, r = max(sqrt(k), b) the contact's fastest rate (the oscillator's |lambda| =
-    sqrt(k) under-damped; its fast root, below b, over-damped)."""
+    sqrt(k) under-damped; its fast root, below b, over-damped). The release comes after
+    the deepest point: its kink or jump is not in this."""
     k, b = stiffness_damping(p)
     rate = max(math.sqrt(k), b)
-    return (
-        _ball_first_tolerance(p, dt, p.impact_speed) + SAFETY * QUARTIC_REMAINDER * (rate * dt) ** 5
-    )
+    first = _ball_first_tolerance(p, dt, p.impact_speed, release=False)
+    return first + SAFETY * QUARTIC_REMAINDER * (rate * dt) ** 5
 
 
 def touchdown_weight(theta: float) -> float:
@@ -304,7 +352,9 @@ class BouncingBall(System):
             "e of the first impact at $v_0/2$",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
-            "RK4 on the contact, plus the release kink inside a step, $|df/dt|\\, h^2/8v$",
+            "RK4 on the contact, plus 5 x the release kink inside a step at its own "
+            "$\\vartheta$ (known: the case starts on the grid), "
+            "$(|K(\\vartheta)| + \\omega h/24) |df/dt|\\, h^2/v$, $|K| \\le 1/24$",
         ),
         Quantity(
             "gravity_shift",
@@ -329,8 +379,9 @@ class BouncingBall(System):
             "s",
             "first contact, touch-down to lift-off",
             "relative",
-            lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
-            "lift-off from the Hermite crossing ($O(h^4)$); the exit speed's error, x2",
+            _duration_tolerance,
+            "lift-off from the Hermite crossing ($O(h^4)$); the exit state's RK4 error, x2 "
+            "(a force jump at the lift-off moves it by at most $f h^2/2$ of position)",
         ),
         Quantity(
             "height_ratio",
