@@ -617,3 +617,38 @@ def test_two_spheres_study_is_refused_where_sphere_two_barely_moves():
         system.convergence_at(p)
     assert compare.run(system, values).passed
     assert system.convergence_at(system.params()) == system.convergence
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {"steps_per_contact": 60, "restitution": 0.95, "impact_speed": 3.0, "bounces": 8},
+        {"steps_per_contact": 96, "restitution": 0.8, "impact_speed": 3.0, "bounces": 8},
+    ],
+)
+def test_a_touch_down_inside_a_step_stays_within_the_derived_jump_bound(values):
+    """JUMP_FRACTION is the derived 1/3 (RK4's weights on a force switched on inside a
+    step): with the step's position share (1 + w h) and the force's ramp (w h)^2/24 it
+    bounds every later bounce's exit error (the largest of 128 measured touch-downs sat
+    at 0.91 of it); the weights alone do not: |w| reached 0.358 at the first point."""
+    from labs.impact.common import JUMP_FRACTION, jump_error
+
+    assert JUMP_FRACTION == pytest.approx(1 / 3)
+    system = registry().get("bouncing_ball")
+    p = system.params(values)
+    result = compare.run(system, values)
+    bounces = system._bounces(result.trajectories[0], p)
+    k, b = stiffness_damping(p)
+    h, wh = result.timestep, math.sqrt(k) * result.timestep
+    ratios, weights = [], []
+    for j in range(1, int(p.bounces)):
+        v = bounces["impact"][j]
+        exact = theory.contact_response(v, k, b, impedance=IMPEDANCE, load=p.g).exit_speed
+        error = abs(bounces["exit"][j] / exact - 1)
+        jump = b + IMPEDANCE * p.g / v  # the force per unit mass switched on, over v
+        ratios.append(error / (jump_error(jump, math.sqrt(k), h) + wh**2 / 24))
+        weights.append(error / (jump * h))
+    assert max(ratios) < 1, ratios
+    assert max(ratios) > 0.5  # the bound is within 2x of the worst bounce here
+    if values["restitution"] == 0.95:
+        assert max(weights) > 1 / 3  # the weights alone would not bound it

@@ -17,10 +17,12 @@ Numerics, measured and derived (RK4, the integrator of every lab here):
   contacts at its stages, so a touch-down inside a step gives an O(h) error: the stages
   after the jump carry weights 5/6 or 1/6 instead of 1 - s, off by at most 1/3 of the
   step (a plain RK4 on the same law: 0.24 at most over 41 step sizes; MuJoCo measured
-  up to 0.36, its stages straddling the jump at their own positions), bounded here by
-  1/2: the separating speed errs by up to (b + g/v) h / 2 of the impact speed: the
-  bounces after the first one carry this. A force that ends with a jump (a light
-  damper under a load leaves the overlap still pushing) costs the same, f h / 2. The
+  up to 0.36, its stages straddling the jump at their own positions: the step's
+  position error adds w h of it, the force's ramp k v t a kink, (w h)^2/24; with both,
+  128 touch-downs measured sat within 0.91 of the bound): the separating speed errs by
+  up to (b + g/v) h (1 + w h)/3 of the impact speed: the bounces after the first one
+  carry this. A force that ends with a jump (a light damper under a load leaves the
+  overlap still pushing) costs the same, f h (1 + w h)/3, plus its slope's kink. The
   first impact of each case starts at touch-down on the step grid (overlap 1e-12 m, in
   the closed form too), so it does not.
 * The force ends with a kink (it reaches zero and stays there). A kink inside a step

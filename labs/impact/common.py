@@ -27,8 +27,27 @@ START_OVERLAP = 1e-12
 
 
 #: the share of a step by which RK4's stages can mis-weigh a jump of the contact force
-#: (module docstring: 1/3 from the weights, up to 0.36 measured in MuJoCo)
-JUMP_FRACTION = 0.5
+#: (module docstring): a force F switched on (or off) at theta h inside a step gets
+#: RK4's impulse F h (1/6 + 4/6 [theta < 1/2]) for the exact F h (1 - theta) (on), the
+#: complement (off): off by theta - 1/6 or theta - 5/6, within +-1/3. MuJoCo's stages
+#: carry a further w h of it in the position (:func:`jump_error`): with that and the
+#: force's ramp (w h)^2/24 every one of 128 touch-downs measured (30 to 96 steps per t_c,
+#: e 0.05 to 0.95) was within 0.91 of the bound; 1/3 alone, 1.07 (|w| up to 0.358)
+JUMP_FRACTION = 1 / 3
+
+
+#: the largest quadrature error of RK4's stages on a force whose slope ends inside a step
+#: (a ramp reaching zero at theta h: theta/6 - theta^2/2, or 5 theta/6 - 1/3 - theta^2/2
+#: after the mid stages), over |df/dt| h^2: 1/24, at theta = 1/2
+KINK_FRACTION = 1 / 24
+
+
+def jump_error(jump: float, omega: float, dt: float) -> float:
+    """Bound on the impulse error (per unit mass, m/s) of a force jump ``jump`` (m/s^2)
+    inside a step: JUMP_FRACTION x jump x h from RK4's weights, times (1 + w h), the
+    share the step's position error adds (the stages' positions move by F h^2/3, a
+    force k x of it: w h of the jump's impulse at the contact's rate w)."""
+    return JUMP_FRACTION * jump * dt * (1 + omega * dt)
 
 
 #: the fewest steps per contact half period t_c = pi/sqrt(k) the labs accept (FIDELITY.md:
@@ -126,12 +145,17 @@ def kink_error(p: ContactParams, dt: float, speed: float, load: float = 0.0) -> 
     """Bound on the relative error of the separating speed when the force's end falls
     inside a step: |df/dt| h^2 / 8 over the separating speed (module docstring). When the
     overlap ends while the contact still pushes (a light damper under a load), the force
-    jumps instead and the bound is the touch-down's, f h / 2, on or off the grid (RK4's
-    last stage may fall on either side)."""
+    jumps instead and the bound is the touch-down's, :func:`jump_error` (f h/3 (1 + w h)),
+    on or off the grid (RK4's last stage may fall on either side), plus the kink of the
+    force's slope that ends with it, KINK_FRACTION |df/dt| h^2, df/dt = -b x'' - k x' at
+    the release (x'' = f - g per unit mass)."""
     k, b = stiffness_damping(p)
     response = theory.contact_response(speed, k, b, impedance=IMPEDANCE, load=load)
     if response.force_at_release > 0:
-        return response.force_at_release * dt * JUMP_FRACTION / response.exit_speed
+        jump = response.force_at_release
+        slope = -b * (jump - load) - k * response.release_speed
+        impulse = jump_error(jump, math.sqrt(k), dt) + KINK_FRACTION * abs(slope) * dt**2
+        return impulse / response.exit_speed
     return abs(response.force_rate_at_release) * dt**2 / 8 / response.exit_speed
 
 

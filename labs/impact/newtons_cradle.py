@@ -20,12 +20,12 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, EPS, roundoff_over_run
 from labs.impact.common import (
     IMPEDANCE,
-    JUMP_FRACTION,
     START_OVERLAP,
     ContactParams,
     aligned_timestep,
     check_contact,
     check_depth,
+    jump_error,
     rk4_contact_error,
     set_contact,
     stiffness_damping,
@@ -156,13 +156,15 @@ def _cradle_touching_tolerance(p: CradleParams, dt: float) -> float:
     force reaches zero with slope |df/dt|) costs |df/dt| h^2/8 of impulse; a jump (the
     overlap ends while the coupled force f is still positive: undamped, the neighbours'
     push leaks through the impedance's regularization, 1.7 % of the peak at e = 1) costs
-    f h JUMP_FRACTION, first order in h (at e = 1, 1536 steps a contact, 9.3e-6 measured
-    against the old kink-only bound of 4.2e-6: it did not fall as h^2). Each impulse
+    f h (1 + w h)/3 (common.jump_error), first order in h (at e = 1, 1536 steps a
+    contact, 9.3e-6 measured against the old kink-only bound of 4.2e-6: it did not fall
+    as h^2). Each impulse
     error moves a ball's speed by at most itself over m, so their sum over m v0 bounds
     every ball's; plus RK4 over each of the 2 (n - 1) engagements; the reference ODE is
     solved to 1e-9."""
+    k, _ = stiffness_damping(p)
     _, jumps, slopes = _cradle_touching_releases(p)
-    impulse = float(np.sum(jumps)) * dt * JUMP_FRACTION + float(np.sum(slopes)) * dt**2 / 8
+    impulse = jump_error(float(np.sum(jumps)), math.sqrt(k), dt) + float(np.sum(slopes)) * dt**2 / 8
     engagements = 2 * (_cradle_n(p) - 1)
     return impulse / (CRADLE_MASS * p.speed) + engagements * rk4_contact_error(p, dt) + 1e-9
 
@@ -183,11 +185,12 @@ def _coasting_speed(velocity: np.ndarray) -> float:
 
 def _cradle_gapped_tolerance(p: CradleParams, dt: float) -> float:
     """Relative to v0: the first collision is on the step grid (RK4 only); each later one
-    touches down inside a step, (b h / 2) of the approach speed (<= v0), and releases
-    inside a step, (w h)^2 / 8; errors pass down the row undiminished (x the count)."""
+    touches down inside a step, b h (1 + w h)/3 of the approach speed (<= v0,
+    common.jump_error), and releases inside a step, (w h)^2 / 8; errors pass down the row
+    undiminished (x the count)."""
     k, b = stiffness_damping(p)
     later = _cradle_n(p) - 2
-    per = b * dt * JUMP_FRACTION + k * dt**2 / 8 + rk4_contact_error(p, dt)
+    per = jump_error(b, math.sqrt(k), dt) + k * dt**2 / 8 + rk4_contact_error(p, dt)
     return rk4_contact_error(p, dt) + later * per * (later + 1) / 2 + 1e-12
 
 
