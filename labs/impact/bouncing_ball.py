@@ -16,7 +16,7 @@ from labs.engine import extrema, measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error, roundoff
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
@@ -107,10 +107,13 @@ def _ball_first_tolerance(p: BallParams, dt: float, speed: float, release: bool 
         response.restitution
     )
     if release and not _release_on_grid(response, dt):
-        if response.force_at_release > 0:
+        if response.force_at_release == 0:
+            tolerance += _release_kink(p, dt, response)
+        elif _aligned(response.force_time, dt):
+            # a jump on a step boundary: RK4's last stage may see it on or off
             tolerance += kink_error(p, dt, speed, p.g)
         else:
-            tolerance += _release_kink(p, dt, response)
+            tolerance += _release_jump(p, dt, response)
     return tolerance
 
 
@@ -138,6 +141,32 @@ def _release_kink(p: BallParams, dt: float, response: theory.ContactResponse) ->
     theta = math.fmod(response.force_time / dt, 1.0)
     weight = abs(release_kink_weight(theta)) + math.sqrt(k) * dt / 24
     return SAFETY * weight * abs(response.force_rate_at_release) * dt**2 / response.exit_speed
+
+
+def release_jump_weight(theta: float) -> float:
+    """RK4's excess impulse from a force that drops to zero at theta h inside its step
+    (0 < theta < 1), over F h: the stages at 0, h/2, h/2, h see it (1, 2, 2, 1)/6 until
+    theta, 1/6 + 4/6 [theta > 1/2] for the exact theta: 1/6 - theta, or 5/6 - theta after
+    the mid stages; within +-1/3 (common.JUMP_FRACTION), zero at 1/6 and 5/6."""
+    return 1 / 6 - theta if theta < 0.5 else 5 / 6 - theta
+
+
+def _release_jump(p: BallParams, dt: float, response: theory.ContactResponse) -> float:
+    """Relative, on the exit speed of an impact that starts on the step grid and whose
+    overlap ends inside a step while the force f still pushes (a light damper under a
+    load: the slow case at e 0.90, t_c 37 ms, g 6.1 erred 3.62e-4 against the model's
+    3.42e-4 at theta 0.486): SAFETY x ((|release_jump_weight| + w h/3) f h, the jump at
+    its own theta with the step's position share, + (|release_kink_weight| + w h/24)
+    |df/dt| h^2, the slope that ends with it, df/dt = -b (f - g) - k v) / v_out."""
+    k, b = stiffness_damping(p)
+    wh = math.sqrt(k) * dt
+    theta = math.fmod(response.force_time / dt, 1.0)
+    jump = response.force_at_release
+    slope = -b * (jump - p.g) - k * response.release_speed
+    impulse = (abs(release_jump_weight(theta)) + wh / 3) * jump * dt + (
+        abs(release_kink_weight(theta)) + wh / 24
+    ) * abs(slope) * dt**2
+    return SAFETY * impulse / response.exit_speed
 
 
 def _duration_tolerance(p: BallParams, dt: float) -> float:
@@ -395,7 +424,11 @@ class BouncingBall(System):
             "quadrature, x2 on the apex, plus the kink RK4 misses on the force's ramp "
             "$(\\omega h)^2/24$ and the step's position error $\\omega h$ of the shift; "
             "x5, plus 2 x (the first impact's tolerance and each release's kink "
-            "$|df/dt|\\, h^2/8$)",
+            "$|df/dt|\\, h^2/8$). "
+            f"{BOUND} where each later touch-down falls in its step follows the flights "
+            "before it and cannot be predicted: x5 the RMS covers every phase at its worst "
+            "(up to 6 bounces), so a run whose touch-downs fall near $w = 0$ errs 100x or "
+            "more below it (313x at a seeded point; 2.3-25x at 30 others)",
         ),
         Quantity(
             "textbook_gap",
@@ -424,7 +457,11 @@ class BouncingBall(System):
             "moves every later flight $2 v/g$ to the last touch-down: added in quadrature, "
             "plus the terms it leaves out in full, x5; plus the exits' own tolerances carried "
             "by the later flights and the last touch-down's Hermite crossing across its "
-            "step, $(b + d g/v) h^2/16$; over the interval, plus the floor",
+            "step, $(b + d g/v) h^2/16$; over the interval, plus the floor. "
+            f"{BOUND} the touch-downs' phases in their steps are not predicted: the RMS x5 "
+            "and the crossing's largest $|C| = 1/16$ cover every phase at its worst, so a "
+            "run whose touch-downs fall near $w = 0$, $C = 0$ errs 100x or more below it "
+            "(208x and 964x at two seeded points; 2.6-21x at 29 others)",
         ),
     )
     #: 4, 2, 1 times the default step (the last rung is the run): order 3.95 at 192 steps
