@@ -428,7 +428,7 @@ class BouncingBall(System):
             f"{BOUND} where each later touch-down falls in its step follows the flights "
             "before it and cannot be predicted: x5 the RMS covers every phase at its worst "
             "(up to 6 bounces), so a run whose touch-downs fall near $w = 0$ errs 100x or "
-            "more below it (313x at a seeded point; 2.3-25x at 30 others)",
+            "more below it (313x at one of 34 seeded points, 2.3-25x at the others)",
         ),
         Quantity(
             "textbook_gap",
@@ -461,7 +461,7 @@ class BouncingBall(System):
             f"{BOUND} the touch-downs' phases in their steps are not predicted: the RMS x5 "
             "and the crossing's largest $|C| = 1/16$ cover every phase at its worst, so a "
             "run whose touch-downs fall near $w = 0$, $C = 0$ errs 100x or more below it "
-            "(208x and 964x at two seeded points; 2.6-21x at 29 others)",
+            "(112x, 208x, 964x at three of 34 seeded points, 2.6-36x at the others)",
         ),
     )
     #: 4, 2, 1 times the default step (the last rung is the run): order 3.95 at 192 steps
