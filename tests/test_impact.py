@@ -292,6 +292,27 @@ def test_bounce_sequence_tends_to_the_ideal_as_the_contact_stiffens():
     assert gaps[0] > 5 * gaps[1] > 25 * gaps[2]  # first order in the contact time
 
 
+def test_bounce_sequence_starts_at_the_runs_start_overlap():
+    """A ball started START_OVERLAP deep skips START_OVERLAP / v of the contact's
+    deceleration b v - (1 - d) g: its exit is faster by (b - (1 - d) g/v) overlap / v
+    (the rest, 3e-4 of it, is e's dependence on the speed) and the next touch-down later
+    by the flight's share of that; the later impacts start at zero overlap."""
+    e, v0, g, contact_time = 0.67, 0.514, 1.126, 0.00119
+    k = theory.stiffness_of_contact_time(contact_time)
+    b = 2 * theory.damping_for_restitution(e) * math.sqrt(k)
+    args = (v0, 2, k, b)
+    plain = theory.bounce_sequence(*args, impedance=IMPEDANCE, g=g)
+    deep = theory.bounce_sequence(*args, impedance=IMPEDANCE, g=g, start_depth=-START_OVERLAP)
+    shift = (b - (1 - IMPEDANCE) * g / v0) * START_OVERLAP / v0
+    assert shift > 1e-9
+    exits = deep.impact_speeds[1] / plain.impact_speeds[1] - 1
+    assert exits == pytest.approx(shift, rel=1e-2)
+    flight = 2 * plain.impact_speeds[1] / g
+    delay = deep.touchdown_times[1] - plain.touchdown_times[1]
+    # the contact itself is START_OVERLAP / v0 shorter (2e-12 s), the flight longer
+    assert delay == pytest.approx(flight * shift - START_OVERLAP / v0, rel=1e-2)
+
+
 # ---- simulation: instantaneous tier -------------------------------------------------------
 
 
@@ -318,6 +339,18 @@ HARD_POINTS = {
         # over-damped (zeta 1.15), stiff
         {"restitution": 0.1, "impact_speed": 10.0, "bounces": 2, "contact_time": 0.002},
         {"restitution": 0.5, "steps_per_contact": 30, "g": 25.0, "impact_speed": 3.0, "bounces": 3},
+        # the lead's hunt (random_points(system, 2, seed=910)[0]): a stiff, heavily damped
+        # contact (b = 736 1/s), a slow impact, low g: the run's start 1e-12 m inside
+        # leaves 1.43e-9 faster, which the prediction left out (bounce_interval 1.33e-9
+        # against 3.92e-10; 9.1e-11 once the sequence starts there too)
+        {
+            "restitution": 0.6693958392619674,
+            "contact_time": 0.001185805222662777,
+            "steps_per_contact": 644.4336386455129,
+            "impact_speed": 0.5140793606073638,
+            "bounces": 2.0,
+            "g": 1.1257433027988515,
+        },
     ],
     "two_spheres": [
         {"restitution": 1.0},
@@ -584,3 +617,38 @@ def test_two_spheres_study_is_refused_where_sphere_two_barely_moves():
         system.convergence_at(p)
     assert compare.run(system, values).passed
     assert system.convergence_at(system.params()) == system.convergence
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        {"steps_per_contact": 60, "restitution": 0.95, "impact_speed": 3.0, "bounces": 8},
+        {"steps_per_contact": 96, "restitution": 0.8, "impact_speed": 3.0, "bounces": 8},
+    ],
+)
+def test_a_touch_down_inside_a_step_stays_within_the_derived_jump_bound(values):
+    """JUMP_FRACTION is the derived 1/3 (RK4's weights on a force switched on inside a
+    step): with the step's position share (1 + w h) and the force's ramp (w h)^2/24 it
+    bounds every later bounce's exit error (the largest of 128 measured touch-downs sat
+    at 0.91 of it); the weights alone do not: |w| reached 0.358 at the first point."""
+    from labs.impact.common import JUMP_FRACTION, jump_error
+
+    assert JUMP_FRACTION == pytest.approx(1 / 3)
+    system = registry().get("bouncing_ball")
+    p = system.params(values)
+    result = compare.run(system, values)
+    bounces = system._bounces(result.trajectories[0], p)
+    k, b = stiffness_damping(p)
+    h, wh = result.timestep, math.sqrt(k) * result.timestep
+    ratios, weights = [], []
+    for j in range(1, int(p.bounces)):
+        v = bounces["impact"][j]
+        exact = theory.contact_response(v, k, b, impedance=IMPEDANCE, load=p.g).exit_speed
+        error = abs(bounces["exit"][j] / exact - 1)
+        jump = b + IMPEDANCE * p.g / v  # the force per unit mass switched on, over v
+        ratios.append(error / (jump_error(jump, math.sqrt(k), h) + wh**2 / 24))
+        weights.append(error / (jump * h))
+    assert max(ratios) < 1, ratios
+    assert max(ratios) > 0.5  # the bound is within 2x of the worst bounce here
+    if values["restitution"] == 0.95:
+        assert max(weights) > 1 / 3  # the weights alone would not bound it

@@ -12,15 +12,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import impact as theory
-from labs.engine import measure
+from labs.engine import extrema, measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error, roundoff
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
     ContactParams,
+    _aligned,
     _release_on_grid,
     aligned_timestep,
     check_contact,
@@ -74,8 +75,15 @@ MAX_LOAD_RATIO = 0.25
 
 
 def _ball_sequence(p: BallParams, speed: float) -> theory.BounceSequence:
+    """The case's bounces as simulated: the first impact starts START_OVERLAP deep at
+    t = 0 (:meth:`BouncingBall.initial_states`), and the prediction starts there too: the
+    ball skips START_OVERLAP / v of the contact and leaves faster by about
+    (b - (1 - d) g/v) START_OVERLAP / v, relative (1.43e-9 at e 0.669, t_c 1.19 ms,
+    v 0.514 m/s, g 1.13: left out, the bounce interval erred 1.33e-9 against 3.92e-10)."""
     k, b = stiffness_damping(p)
-    return theory.bounce_sequence(speed, int(p.bounces), k, b, impedance=IMPEDANCE, g=p.g)
+    return theory.bounce_sequence(
+        speed, int(p.bounces), k, b, impedance=IMPEDANCE, g=p.g, start_depth=-START_OVERLAP
+    )
 
 
 def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
@@ -85,21 +93,115 @@ def _ball_response(p: BallParams, speed: float) -> theory.ContactResponse:
     )
 
 
-def _ball_first_tolerance(p: BallParams, dt: float, speed: float) -> float:
+def _ball_first_tolerance(p: BallParams, dt: float, speed: float, release: bool = True) -> float:
     """RK4 over the contact, SAFETY (w h)^4/120 of the impact speed (over e v), and
     round-off over the contact's N steps, 4 eps N (the exit speed is a sample of the
     velocity N steps after the touch-down's, each step rounding it by up to 4 eps; at
     1077 steps a contact RK4 is below 1e-15, the error was 1.8e-13 against FLOOR's 1e-10),
-    plus the kink term when the release is not on the grid."""
+    plus (``release``) the kink term when the release is not on the grid: left out of what
+    is read before the release (the deepest overlap) or at it (the lift-off time)."""
     response = _ball_response(p, speed)
     k, _ = stiffness_damping(p)
     steps = math.ceil(response.contact_time / dt)
     tolerance = (SAFETY * rk4_phase_error(math.sqrt(k), dt) + roundoff(steps)) / (
         response.restitution
     )
-    if not _release_on_grid(response, dt):
-        tolerance += kink_error(p, dt, speed, p.g)
+    if release and not _release_on_grid(response, dt):
+        if response.force_at_release == 0:
+            tolerance += _release_kink(p, dt, response)
+        elif _aligned(response.force_time, dt):
+            # a jump on a step boundary: RK4's last stage may see it on or off
+            tolerance += kink_error(p, dt, speed, p.g)
+        else:
+            tolerance += _release_jump(p, dt, response)
     return tolerance
+
+
+def release_kink_weight(theta: float) -> float:
+    """RK4's excess impulse from a force that ramps to zero at theta h inside its step
+    (0 <= theta < 1), over |df/dt| h^2 (1): the force |r| (theta h - t) before, 0 after,
+    has the exact impulse |r| h^2 theta^2/2; RK4's stages at 0, h/2, h/2, h (weights
+    (1, 2, 2, 1)/6) give |r| h^2 theta/6 before the mid stages, |r| h^2 (5 theta/6 - 1/3)
+    after: theta/6 - theta^2/2 or 5 theta/6 - 1/3 - theta^2/2, between -1/24 (theta 1/2)
+    and 1/72, zero on the grid and at theta 1/3 and 2/3. The exit is slower by it (the
+    force pushes the ball out): matched to MuJoCo's slow-case exit within 1.4 % at three
+    points (theta 0.356, 0.678, 0.370; errors 1.1e-6 to 2.5e-5)."""
+    if theta < 0.5:
+        return theta / 6 - theta**2 / 2
+    return 5 * theta / 6 - 1 / 3 - theta**2 / 2
+
+
+def _release_kink(p: BallParams, dt: float, response: theory.ContactResponse) -> float:
+    """Relative, on the exit speed of an impact that starts on the step grid (each case's
+    first) and whose force ends with a kink inside a step: SAFETY x (|release_kink_weight|
+    at the release's own theta, known from the start, + w h/24, the next order the
+    stages' own positions add, 0.4-1.4 % of the weight measured) x |df/dt| h^2 / v_out.
+    Later releases' thetas follow the flights: they keep the bound, kink_error."""
+    k, _ = stiffness_damping(p)
+    theta = math.fmod(response.force_time / dt, 1.0)
+    weight = abs(release_kink_weight(theta)) + math.sqrt(k) * dt / 24
+    return SAFETY * weight * abs(response.force_rate_at_release) * dt**2 / response.exit_speed
+
+
+def release_jump_weight(theta: float) -> float:
+    """RK4's excess impulse from a force that drops to zero at theta h inside its step
+    (0 < theta < 1), over F h: the stages at 0, h/2, h/2, h see it (1, 2, 2, 1)/6 until
+    theta, 1/6 + 4/6 [theta > 1/2] for the exact theta: 1/6 - theta, or 5/6 - theta after
+    the mid stages; within +-1/3 (common.JUMP_FRACTION), zero at 1/6 and 5/6."""
+    return 1 / 6 - theta if theta < 0.5 else 5 / 6 - theta
+
+
+def _release_jump(p: BallParams, dt: float, response: theory.ContactResponse) -> float:
+    """Relative, on the exit speed of an impact that starts on the step grid and whose
+    overlap ends inside a step while the force f still pushes (a light damper under a
+    load: the slow case at e 0.90, t_c 37 ms, g 6.1 erred 3.62e-4 against the model's
+    3.42e-4 at theta 0.486): SAFETY x ((|release_jump_weight| + w h/3) f h, the jump at
+    its own theta with the step's position share, + (|release_kink_weight| + w h/24)
+    |df/dt| h^2, the slope that ends with it, df/dt = -b (f - g) - k v) / v_out."""
+    k, b = stiffness_damping(p)
+    wh = math.sqrt(k) * dt
+    theta = math.fmod(response.force_time / dt, 1.0)
+    jump = response.force_at_release
+    slope = -b * (jump - p.g) - k * response.release_speed
+    impulse = (abs(release_jump_weight(theta)) + wh / 3) * jump * dt + (
+        abs(release_kink_weight(theta)) + wh / 24
+    ) * abs(slope) * dt**2
+    return SAFETY * impulse / response.exit_speed
+
+
+def _duration_tolerance(p: BallParams, dt: float) -> float:
+    """Relative, on the first contact's duration (touch-down to the Hermite lift-off): the
+    exit state's RK4 error, twice the first impact's tolerance without its release term
+    (the release on the grid costs nothing; a jump of the force f as the overlap ends, a
+    light damper under a load, moves the lift-off only through the position of the
+    step's end sample, h^2 (a_1 + a_2 + a_3)/6: exact when the jump is on a step boundary,
+    as the default step puts it, and off by at most f h^2/2 inside a step, which over the
+    exit speed and the duration is added then)."""
+    response = _ball_response(p, p.impact_speed)
+    tolerance = 2 * _ball_first_tolerance(p, dt, p.impact_speed, release=False)
+    if response.force_at_release > 0 and not _aligned(response.force_time, dt):
+        tolerance += (
+            response.force_at_release * dt**2 / 2 / response.exit_speed / response.contact_time
+        )
+    return tolerance
+
+
+#: the quartic through five samples at s = -2 .. 2 (in steps) misses a function between
+#: the middle ones by at most max|prod (s - s_i)| / 5! = 1.40625/120 of h^5 |x^(5)|
+QUARTIC_REMAINDER = 1.40625 / 120
+
+
+def _depth_tolerance(p: BallParams, dt: float) -> float:
+    """Relative, on the first impact's deepest overlap, read on the quartic through the
+    five samples about the deepest one: RK4's error over the contact (the first impact's
+    tolerance) plus SAFETY x the quartic's remainder, QUARTIC_REMAINDER (r h)^5 of the
+    depth, r = max(sqrt(k), b) the contact's fastest rate (the oscillator's |lambda| =
+    sqrt(k) under-damped; its fast root, below b, over-damped). The release comes after
+    the deepest point: its kink or jump is not in this."""
+    k, b = stiffness_damping(p)
+    rate = max(math.sqrt(k), b)
+    first = _ball_first_tolerance(p, dt, p.impact_speed, release=False)
+    return first + SAFETY * QUARTIC_REMAINDER * (rate * dt) ** 5
 
 
 def touchdown_weight(theta: float) -> float:
@@ -279,7 +381,9 @@ class BouncingBall(System):
             "e of the first impact at $v_0/2$",
             "relative",
             lambda p, dt: _ball_first_tolerance(p, dt, SLOW * p.impact_speed),
-            "RK4 on the contact, plus the release kink inside a step, $|df/dt|\\, h^2/8v$",
+            "RK4 on the contact, plus 5 x the release kink inside a step at its own "
+            "$\\vartheta$ (known: the case starts on the grid), "
+            "$(|K(\\vartheta)| + \\omega h/24) |df/dt|\\, h^2/v$, $|K| \\le 1/24$",
         ),
         Quantity(
             "gravity_shift",
@@ -294,20 +398,19 @@ class BouncingBall(System):
             "m",
             "deepest overlap of the first impact",
             "relative",
-            lambda p, dt: (
-                (math.sqrt(stiffness_damping(p)[0]) * dt) ** 2 / 8
-                + _ball_first_tolerance(p, dt, p.impact_speed)
-            ),
-            "the deepest sample misses the minimum by at most $(\\omega h)^2/8$ (parabola "
-            "through the samples), plus RK4's error",
+            _depth_tolerance,
+            "RK4's error over the contact (the restitution's tolerance), plus 5 x the "
+            "remainder of the quartic through the five samples about the deepest, "
+            "$(1.41/120) (r h)^5$, $r = \\max(\\sqrt{k}, b)$",
         ),
         Quantity(
             "contact_duration",
             "s",
             "first contact, touch-down to lift-off",
             "relative",
-            lambda p, dt: 2 * _ball_first_tolerance(p, dt, p.impact_speed),
-            "lift-off from the Hermite crossing ($O(h^4)$); the exit speed's error, x2",
+            _duration_tolerance,
+            "lift-off from the Hermite crossing ($O(h^4)$); the exit state's RK4 error, x2 "
+            "(a force jump at the lift-off moves it by at most $f h^2/2$ of position)",
         ),
         Quantity(
             "height_ratio",
@@ -321,7 +424,11 @@ class BouncingBall(System):
             "quadrature, x2 on the apex, plus the kink RK4 misses on the force's ramp "
             "$(\\omega h)^2/24$ and the step's position error $\\omega h$ of the shift; "
             "x5, plus 2 x (the first impact's tolerance and each release's kink "
-            "$|df/dt|\\, h^2/8$)",
+            "$|df/dt|\\, h^2/8$). "
+            f"{BOUND} where each later touch-down falls in its step follows the flights "
+            "before it and cannot be predicted: x5 the RMS covers every phase at its worst "
+            "(up to 6 bounces), so a run whose touch-downs fall near $w = 0$ errs 100x or "
+            "more below it (313x at one of 34 seeded points, 2.3-25x at the others)",
         ),
         Quantity(
             "textbook_gap",
@@ -350,7 +457,11 @@ class BouncingBall(System):
             "moves every later flight $2 v/g$ to the last touch-down: added in quadrature, "
             "plus the terms it leaves out in full, x5; plus the exits' own tolerances carried "
             "by the later flights and the last touch-down's Hermite crossing across its "
-            "step, $(b + d g/v) h^2/16$; over the interval, plus the floor",
+            "step, $(b + d g/v) h^2/16$; over the interval, plus the floor. "
+            f"{BOUND} the touch-downs' phases in their steps are not predicted: the RMS x5 "
+            "and the crossing's largest $|C| = 1/16$ cover every phase at its worst, so a "
+            "run whose touch-downs fall near $w = 0$, $C = 0$ errs 100x or more below it "
+            "(112x, 208x, 964x at three of 34 seeded points, 2.6-36x at the others)",
         ),
     )
     #: 4, 2, 1 times the default step (the last rung is the run): order 3.95 at 192 steps
@@ -444,13 +555,19 @@ class BouncingBall(System):
                 impact.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
             k = np.flatnonzero(flight & (traj.time > ups[j]))[0]
             exit_.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
-        first = traj.time <= ups[0]
+        # the deepest overlap on the quartic through the five samples about the deepest
+        # one (the deepest sample alone misses it by up to (w h)^2/8: 2.4e-5 of it at
+        # the defaults, 1.6e-5 measured, 7e-9 where the minimum fell on a sample)
+        first = np.flatnonzero(traj.time <= ups[0])
+        _, lowest = extrema.extrema(traj.time[first], z[first], kind="min")
+        if lowest.size == 0:
+            raise ValueError("the first contact has no interior deepest point")
         return {
             "impact": np.array(impact),
             "exit": np.array(exit_),
             "downs": downs[:n],
             "ups": ups[:n],
-            "depth": float(-np.min(z[first])),
+            "depth": float(-np.min(lowest)),
         }
 
     def measure(self, trajectories: list[Trajectory], p: BallParams) -> dict[str, float]:
