@@ -182,6 +182,42 @@ def disk_wobble_frequency(
     return math.copysign(math.sqrt(abs(square)), square)
 
 
+def disk_wobble_friction_needed(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    spin: float,
+    kick: float,
+) -> float:
+    """Friction coefficient [1] the linear wobble of 7.16 needs to keep rolling: the peak
+    side force over the normal force, for a disk started upright at the tilt rate
+    theta'0 = ``kick`` (amplitude theta0 = theta'0/lambda, :func:`disk_wobble_frequency`).
+
+    The side force on the rim is what moves the centre sideways, F = m (a theta'' + v psi')
+    with v = a w; the heading turns as psi' = (C w/A) theta (the vertical angular momentum
+    about the centre, A psi' - C w theta, stays 0 to first order) and theta'' =
+    -lambda^2 theta, so
+
+    F = m a theta (C w^2/A - lambda^2) = m a theta [C (A - C) w^2 + A m g a] / (A (A + m a^2)),
+
+    mu_needed = a theta0 |C (A - C) w^2 + A m g a| / (g A (A + m a^2));
+    thin uniform disk: (2/5) theta0 |a w^2/g - 2|.
+
+    The normal force is m g to first order; the centre's vertical acceleration
+    a lambda^2 theta0^2 (second order) raises it at the peak tilt, where F peaks. Above
+    the critical spin only (lambda real).
+    """
+    a, c, A = radius, axial_inertia, diametral_inertia
+    wobble = disk_wobble_frequency(a, mass, c, A, g, spin)
+    if wobble <= 0:
+        raise ValueError(f"spin {spin:g} rad/s is not above the critical spin: no wobble")
+    amplitude = kick / wobble
+    side = c * (A - c) * spin**2 + A * mass * g * a
+    return a * amplitude * abs(side) / (g * A * (A + mass * a * a))
+
+
 def thin_disk_inertia(mass: float, radius: float) -> tuple[float, float]:
     """Axial and diametral moments of a thin uniform disk: C = m a^2/2, A = m a^2/4 (7.4)."""
     return mass * radius**2 / 2, mass * radius**2 / 4
