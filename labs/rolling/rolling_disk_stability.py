@@ -134,7 +134,11 @@ NOTES_STABILITY = (
     "at spin 30 rad/s, $2.5 \\times 10^{-4}$ at 100 rad/s. Past $\\lambda \\tau = 2$ (the "
     "contact no longer settles within a third of a wobble period; the gap stops growing as "
     "$(\\lambda \\tau)^2$) the lab refuses the spin, as it refuses a sweep that does not "
-    "straddle the threshold by 1 %."
+    "straddle the threshold by 1 %. The wobble rolls only while friction holds its side "
+    "force, $F = m a \\theta (C \\omega^2/A - \\lambda^2)$: the lab refuses a wobble_kick "
+    "whose linear wobble needs more than 0.9 $\\mu m g$, "
+    "$\\frac{2}{5} \\theta_0 |a \\omega^2/g - 2| > 0.9 \\mu$ (past the cone the disk "
+    "slips and hops: at 3.6x it the wobble read 1 % fast)."
 )
 
 
@@ -299,6 +303,28 @@ CONTACT_LAG = 1.3e-4
 MAX_WOBBLE_LAG = 2.0
 
 
+#: the largest share of the friction cone the wobble case's linear side force may use
+#: (:func:`_friction_needed`). The disk slips past the cone: at the hunt's point (spin 75
+#: rad/s, a = 0.35 m, g = 0.357, mu = 0.79, wobble_kick 0.15 rad/s: 3.6x the cone) the
+#: friction saturated on 21 % of the steps, the slip reached 3 cm/s, MuJoCo's convex
+#: contact turned it into hops (no contact on 14 % of the steps) and the wobble read
+#: 1.07e-2 fast. Scanning the kick, the error stayed 4.7e-7 up to 1.00 of the cone and
+#: rose to 1.7e-6, 1.0e-5, 5.3e-5 at 1.01, 1.02, 1.05 (7e-6 tolerance); at a = 0.02 m,
+#: spin 30, g 0.5, mu 0.1 it left 7e-6 between 1.00 and 1.02. The onset sits 1-2 % past the
+#: linear closed form, which leaves out the normal force's second-order rise at the peak
+#: tilt (a lambda^2 theta0^2/g, 2.2 % at the hunt's point): 0.9 keeps 5x that
+FRICTION_SHARE = 0.9
+
+
+def _friction_needed(p: DiskStabilityParams) -> float:
+    """The friction coefficient the wobble case's linear wobble needs to roll (7.16): the
+    peak side force over m g, (2/5) (theta'0/lambda) |a w^2/g - 2| for the thin disk."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    return theory.disk_wobble_friction_needed(
+        p.radius, p.mass, axial, diametral, p.g, p.spin, p.wobble_kick
+    )
+
+
 def _contact_lag(p: DiskStabilityParams) -> float:
     """lambda tau: the wobble's rate (the textbook's) times the contact's time constant
     dmax tc (MuJoCo's critically damped normal row relaxes at 1/(dmax tc)) [1]."""
@@ -421,6 +447,17 @@ class RollingDiskStability(System):
             raise InputError(
                 f"spin = {p.spin:g} rad/s must exceed the critical spin {critical:.4g} rad/s "
                 "by 5% for a wobble to measure (below it the upright disk falls)"
+            )
+        needed = _friction_needed(p)
+        if needed > FRICTION_SHARE * p.mu:
+            largest = p.wobble_kick * FRICTION_SHARE * p.mu / needed
+            raise InputError(
+                f"wobble_kick = {p.wobble_kick:g} rad/s wobbles the disk too hard for its "
+                f"friction: rolling through the wobble needs a side force of {needed:.3g} "
+                f"m g at the peak tilt (the linear theory of 7.16), more than "
+                f"{FRICTION_SHARE:g} mu m g = {FRICTION_SHARE * p.mu:.3g} m g (mu = {p.mu:g}): the "
+                f"disk would slip sideways and no longer roll; lower wobble_kick to at most "
+                f"{largest:.3g} rad/s or raise mu"
             )
         if p.sweep_high <= p.sweep_low:
             raise InputError(

@@ -1,0 +1,144 @@
+"""The upright rolling disk's wobble and the friction it needs (Housner & Hudson 7.16).
+
+The wobble case of ``rolling_disk_stability`` rolls only while the friction cone holds
+the side force of its wobble; past it the disk slips sideways (and MuJoCo's convex
+contact turns the slip into hops), and the rolling closed forms no longer describe it.
+The closed form of the needed friction against the rolling body's Newton-Euler equations
+integrated with scipy; the lab's refusal at the point the lead's hunt found failing; the
+slip itself, simulated, when the refusal is lifted.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sampling import random_points
+from scipy import integrate
+
+from analytic import rolling as theory
+from labs.catalog import registry
+from labs.engine import compare
+from labs.engine.errors import InputError
+from labs.rolling import rolling_disk_stability as stability
+
+
+def system():
+    return registry().get("rolling_disk_stability")
+
+
+def _peak_side_force_ratio(
+    mass: float, axial: float, diametral: float, radius: float, g: float, spin: float, kick: float
+) -> float:
+    """max |F_horizontal| / F_z over one wobble of a near-sharp rim (b = 1e-6 a) rolling
+    without slip, from :func:`analytic.rolling.rolling_ellipsoid_rhs` (the nonlinear
+    Newton-Euler equations): the contact force is m (a_G + g z), a_G = -w' x d - w x d'."""
+    semi_axes = np.array([radius, radius, 1e-6 * radius])
+    inertia = np.array([diametral, diametral, axial])
+    rotation = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    start = np.concatenate([rotation.ravel(), [-spin, kick, 0.0]])
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        return theory.rolling_ellipsoid_rhs(y, mass, inertia, semi_axes, 0.0, g)
+
+    def contact(y: np.ndarray) -> np.ndarray:  # d: from the centre to the contact point
+        z_b = y[:9].reshape(3, 3).T @ np.array([0.0, 0.0, 1.0])
+        squares = semi_axes**2
+        return y[:9].reshape(3, 3) @ (-squares * z_b / math.sqrt(np.sum(squares * z_b**2)))
+
+    period = 2 * math.pi / theory.disk_wobble_frequency(radius, mass, axial, diametral, g, spin)
+    solution = integrate.solve_ivp(
+        rhs, (0.0, period), start, method="DOP853", rtol=1e-11, atol=1e-15, dense_output=True
+    )
+    ratios = []
+    for t in np.linspace(0.0, period, 4001):
+        y = solution.sol(t)
+        omega, omega_rate = y[9:], rhs(t, y)[9:]
+        step = 1e-6 * period
+        contact_rate = (contact(solution.sol(t + step)) - contact(solution.sol(t - step))) / (
+            2 * step
+        )
+        accel = -np.cross(omega_rate, contact(y)) - np.cross(omega, contact_rate)
+        force = mass * (accel + np.array([0.0, 0.0, g]))
+        ratios.append(math.hypot(force[0], force[1]) / force[2])
+    return max(ratios)
+
+
+@pytest.mark.parametrize(
+    ("radius", "g", "spin", "shape"),
+    [
+        (0.1, 9.81, 8.0, "thin"),  # a w^2/g = 0.65: the side force's sign of slow spins
+        (0.1, 9.81, 30.0, "thin"),  # 9.2
+        (0.3515, 0.3573, 75.19, "thin"),  # the hunt's disk: 5563
+        (0.2, 3.0, 12.0, "thick"),  # C = 0.6 m a^2, A = 0.35 m a^2: the general form
+    ],
+)
+def test_friction_needed_against_rolling_body_equations(radius, g, spin, shape) -> None:
+    """(2/5) theta0 |a w^2/g - 2| (thin disk; the general a theta0 |C (A - C) w^2 +
+    A m g a| / (g A (A + m a^2))) against the peak side force over the normal force of the
+    nonlinear rolling body at an amplitude of 1e-4 rad, with the normal force's
+    second-order rise at the peak tilt (a lambda^2 theta0^2/g) the closed form leaves out."""
+    mass = 1.3
+    if shape == "thin":
+        axial, diametral = theory.thin_disk_inertia(mass, radius)
+    else:
+        axial, diametral = 0.6 * mass * radius**2, 0.35 * mass * radius**2
+    kick = 1e-4 * theory.disk_wobble_frequency(radius, mass, axial, diametral, g, spin)
+    closed = theory.disk_wobble_friction_needed(radius, mass, axial, diametral, g, spin, kick)
+    if shape == "thin":
+        assert closed == pytest.approx(0.4 * 1e-4 * abs(radius * spin**2 / g - 2), rel=1e-12)
+    numeric = _peak_side_force_ratio(mass, axial, diametral, radius, g, spin, kick)
+    # the normal force at the peak tilt, m g (1 + a lambda^2 theta0^2/g): its rise is
+    # 1.3e-4 on the hunt's disk (lambda 116 rad/s, g 0.357), 4e-9 to 1e-7 on the others;
+    # the sampled peak of a sinusoid, 4000 samples a period, is low by at most 3e-7
+    rise = radius * kick**2 / g
+    assert numeric == pytest.approx(closed / (1 + rise), rel=1e-5)
+    assert numeric < closed
+
+
+def test_friction_needed_refuses_a_falling_disk() -> None:
+    axial, diametral = theory.thin_disk_inertia(1.0, 0.1)
+    with pytest.raises(ValueError, match="critical spin"):
+        theory.disk_wobble_friction_needed(0.1, 1.0, axial, diametral, 9.81, 5.0, 0.01)
+
+
+#: the point of the lead's hunt (default accuracy): random_points(system, 2, seed=911)[1]:
+#: spin 75 rad/s (75 sqrt(g/a)), wobble_kick 0.15 rad/s, a = 0.35 m, m = 13 g, g = 0.357,
+#: mu = 0.79, tc = 0.7 ms, 0.71 s. Its wobble_frequency read 1.07e-2 fast (tolerance
+#: 7.0e-6): the wobble needs 2.87 m g of side force, 3.6x the cone
+HUNT_SEED, HUNT_INDEX = 911, 1
+
+
+def test_the_hunts_slipping_disk_is_refused_naming_the_kick() -> None:
+    values = random_points(system(), 2, seed=HUNT_SEED)[HUNT_INDEX]
+    assert values["wobble_kick"] == pytest.approx(0.15010962979293158, rel=1e-15)
+    with pytest.raises(InputError, match=r"wobble_kick = 0.15.* 2\.87 m g .*at most 0\.0371"):
+        system().params(values)
+
+
+def _hunt_point(share: float) -> dict[str, float]:
+    """The hunt's disk with the kick that needs ``share`` of the friction cone (a short
+    sweep: the threshold is not what is tested here)."""
+    values = random_points(system(), 2, seed=HUNT_SEED)[HUNT_INDEX]
+    values |= {"sweep_points": 3.0, "sweep_low": 0.3, "sweep_high": 0.9}
+    per_kick = stability._friction_needed(system().params({**values, "wobble_kick": 1e-4})) / 1e-4
+    return values | {"wobble_kick": share * values["mu"] / per_kick}
+
+
+def test_the_hunts_disk_passes_at_the_largest_kick_accepted() -> None:
+    """At 0.9 of the cone (the largest kick the lab accepts, 0.0371 rad/s) the same disk
+    rolls and its wobble passes (measured 4.7e-7 against 6.9e-6)."""
+    result = compare.run(system(), _hunt_point(stability.FRICTION_SHARE))
+    q = next(q for q in result.quantities if q.name == "wobble_frequency")
+    assert q.passed and q.error < q.tolerance / 3, q
+
+
+def test_past_the_cone_the_disk_slips(monkeypatch) -> None:
+    """With the refusal lifted, the hunt's disk at 1.05 of the cone slips: the wobble
+    reads 5.3e-5 fast (7x its tolerance), and 1.07e-2 at the hunt's own kick (3.6x)."""
+    monkeypatch.setattr(stability, "FRICTION_SHARE", 10.0)
+    result = compare.run(system(), _hunt_point(1.05))
+    q = next(q for q in result.quantities if q.name == "wobble_frequency")
+    assert q.simulated > q.predicted
+    assert q.error > 3 * q.tolerance, q
