@@ -20,6 +20,7 @@ from analytic import rolling as theory
 from labs.catalog import registry
 from labs.engine import build, compare, simulate
 from labs.engine.errors import InputError
+from labs.engine.tolerance import SAFETY
 from labs.rolling import rolling_disk_circle as circle
 from labs.rolling import rolling_disk_stability as stability
 from labs.rolling.common import SOLIMP, _disk_pose
@@ -466,22 +467,25 @@ def test_disk_sweep_that_misses_the_threshold_is_refused() -> None:
             system("rolling_disk_stability").params(values)
 
 
-def test_disk_wobble_carries_the_contact_lag() -> None:
-    """At spin 30 rad/s (lambda 45.6 rad/s, lambda tau 0.43 on the 10 ms contact) the
-    simulated wobble is 2.5e-5 faster than the quasi-static contact's closed form: the
-    contact's lag, C (lambda tau)^2; the tolerance carries it and would fail without it
-    (the nonlinearity alone is 2e-7)."""
+@pytest.mark.parametrize("spin", [10.0, 30.0])
+def test_disk_wobble_carries_the_contact_creep(spin: float) -> None:
+    """The simulated wobble sits off the quasi-static contact's closed form by
+    -K tau^2 (C w^2/A - lambda^2), the side force per tilt times tau^2: slower at spin 10
+    rad/s (a w^2/g = 1.02, measured -3.8e-6), faster at 30 (9.2, +2.7e-5); the tolerance
+    carries it and would fail without it."""
     s = system("rolling_disk_stability")
-    values = {"spin": 30.0, "sweep_points": 3.0}
+    values = {"spin": spin, "sweep_points": 3.0}
     result = compare.run(s, values)
     assert_passes(result)
     q = next(q for q in result.quantities if q.name == "wobble_frequency")
     p = s.params(values)
-    lag = stability._contact_lag(p)
-    assert q.simulated > q.predicted
-    assert 0.3 * stability.CONTACT_LAG * lag**2 < q.error < q.tolerance
-    nonlinear = 10 * (p.wobble_kick / stability._wobble(p, p.spin)) ** 2
-    assert q.error > 10 * nonlinear
+    side = stability._side_force_rate(p)
+    assert (side < 0) == (spin > math.sqrt(2 * p.g / p.radius))
+    assert (q.simulated > q.predicted) == (side < 0)
+    tau = SOLIMP[1] * p.contact_timeconst
+    assert 0.8 < q.error / (stability.CONTACT_CREEP * tau**2 * abs(side)) < 1.25
+    creep = SAFETY * stability.CONTACT_CREEP * tau**2 * abs(side)
+    assert q.tolerance - creep < q.error < q.tolerance
 
 
 def test_disk_wobble_too_fast_for_the_contact_is_refused() -> None:

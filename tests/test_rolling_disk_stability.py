@@ -142,3 +142,25 @@ def test_past_the_cone_the_disk_slips(monkeypatch) -> None:
     q = next(q for q in result.quantities if q.name == "wobble_frequency")
     assert q.simulated > q.predicted
     assert q.error > 3 * q.tolerance, q
+
+
+@pytest.mark.parametrize(
+    ("values", "measured"),
+    [
+        # 1.14 critical, 1.1 wobble periods in the default 1.5 s: the constant-amplitude
+        # fit read +8.6e-5 (against 3.1e-6), +5.3e-5 over 3 s, +1.4e-5 over 7.5 s
+        ({"spin": 6.5}, -6.0e-6),
+        # kicked at 0.3 rad/s (a 1.08 % finite-amplitude shift) over 9 s: the contact grows
+        # the amplitude and so drifts the frequency, -7.1e-5 (-6.1e-6 at a linear kick)
+        ({"spin": 6.5, "wobble_kick": 0.3, "duration_s": 9.0}, -7.1e-5),
+    ],
+)
+def test_a_growing_wobble_near_the_critical_spin(values, measured) -> None:
+    """Near the critical spin the soft contact grows the wobble (at 2.2e-3 tau (C w^2/A -
+    lambda^2)); fitted with its growth the frequency is the same for any run length, and
+    the tolerance carries the drift of a finite wobble's frequency with its amplitude."""
+    values = {**values, "sweep_points": 3.0}
+    result = compare.run(system(), values)
+    q = next(q for q in result.quantities if q.name == "wobble_frequency")
+    assert q.passed, q
+    assert q.simulated / q.predicted - 1 == pytest.approx(measured, rel=0.1)

@@ -97,6 +97,44 @@ def _fitted_lambda_squared(time: np.ndarray, tilt: np.ndarray) -> float:
     return float(-np.sum(second * middle) / np.sum(middle * middle))
 
 
+def _fitted_wobble(time: np.ndarray, tilt: np.ndarray, guess: float) -> tuple[float, float]:
+    """lambda [rad/s] and growth rate s [1/s] of the wobble, the least-squares fit of
+    theta = c + e^(s t) (p cos(lambda t) + q sin(lambda t)) to the sampled tilt (started
+    at ``guess``, the frequency of the undamped fit).
+
+    The soft contact pumps the wobble (measured s = 5.3e-4 lambda (lambda tau) at the
+    defaults, 3.2e-5 lambda at tc = 5 ms): a sinusoid of constant amplitude fitted to it
+    reads a frequency biased by the growth, a bias that moves with the run's length
+    (+5.0e-8 over 1.5 s, +7.1e-8 over 6 s at tc = 0.5 ms, where this fit reads -7.5e-9 and
+    -9.9e-9 of the prediction); over the stiff contacts it looked like an error first
+    order in lambda tau (7.1e-6 lambda tau at tc = 0.5 ms, 4.4e-6 at 1 ms: 5e-8 over a
+    small lambda tau). The fit with the growth is the same for either length (1.548e-7
+    below the prediction at tc = 2 ms over 1.5 s and over 6 s).
+    """
+    from scipy import optimize
+
+    t0 = time - time[0]
+    ones = np.ones_like(t0)
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        rate, growth = x
+        envelope = np.exp(growth * t0)
+        basis = np.stack([ones, envelope * np.cos(rate * t0), envelope * np.sin(rate * t0)], 1)
+        coeffs, *_ = np.linalg.lstsq(basis, tilt, rcond=None)
+        return basis @ coeffs - tilt
+
+    fit = optimize.least_squares(
+        residual,
+        np.array([guess, 0.0]),
+        method="lm",
+        x_scale="jac",
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+    )
+    return float(fit.x[0]), float(fit.x[1])
+
+
 NOTES_STABILITY = (
     "Textbook (7.16): upright straight rolling of a thin disk is stable above the critical "
     "spin $\\omega^2 = m g a A/(C (C + m a^2)) = g/(3a)$ (5.72 rad/s for $a = 0.1$ m); "
@@ -126,11 +164,17 @@ NOTES_STABILITY = (
     "12.7091 rad/s. A start state that "
     "is not rolling (the kick without the centre's matching sideways velocity) costs a "
     "friction impulse and shifted $\\lambda$ by $10^{-4}$: the lab starts exactly rolling. "
-    "The closed form takes the contact as following the motion at once; MuJoCo's relaxes "
-    "with its time constant $\\tau = d_{max} t_c$, and at faster wobbles the simulated "
-    "$\\lambda$ runs ahead of it by $C (\\lambda \\tau)^2$, $C = 1.3 \\times 10^{-4}$ "
-    "(measured $0.6 \\times 10^{-4}$ to $1.9 \\times 10^{-4}$ over 14 points): "
-    "$2.2 \\times 10^{-6}$ at the defaults ($\\lambda \\tau = 0.12$), $2.5 \\times 10^{-5}$ "
+    "The closed form takes the contact as following the motion at once; MuJoCo's lets the "
+    "rim creep sideways under the side force $m a \\theta (C \\omega^2/A - \\lambda^2)$, "
+    "and the simulated $\\lambda$ sits off it by $-K \\tau^2 (C \\omega^2/A - \\lambda^2)$, "
+    "$\\tau = d_{max} t_c$, $K = 1.1 \\times 10^{-3}$ (measured 0.98 to 1.13 "
+    "$\\times 10^{-3}$ at 11 points), slower below $a \\omega^2/g = 2$ and faster above, "
+    "while the wobble grows (below) or decays (above) at "
+    "$2 K \\tau (C \\omega^2/A - \\lambda^2)$: a side force acting $\\tau$ late. The "
+    "frequency is fitted with the growth (a sinusoid of constant amplitude read a bias of "
+    "up to $10^{-4}$ near the critical spin, changing with the run's length): "
+    "$-2.8 \\times 10^{-6}$ at the defaults ($-3.8 \\times 10^{-6}$ kicked at $10^{-3}$ "
+    "rad/s), $2.7 \\times 10^{-5}$ "
     "at spin 30 rad/s, $2.5 \\times 10^{-4}$ at 100 rad/s. Past $\\lambda \\tau = 2$ (the "
     "contact no longer settles within a third of a wobble period; the gap stops growing as "
     "$(\\lambda \\tau)^2$) the lab refuses the spin, as it refuses a sweep that does not "
@@ -287,13 +331,40 @@ def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     return _refined_bracket_width(p) / critical + (rim + soft) * lever
 
 
-#: the soft contact's lag behind the wobble, measured: the simulated lambda sits above the
+#: the soft contact's shift of the wobble, over -tau^2 (C w^2/A - lambda^2), tau = dmax tc:
+#: the simulated lambda (its growth fitted with it, :func:`_fitted_wobble`) sits off the
 #: contact-aware closed form (a contact that follows the motion at once) by
-#: C (lambda tau)^2, tau = dmax tc the contact's own time constant. Over 14 points (spin
-#: 10-100 rad/s, tc 5-30 ms, a 0.02-0.3 m, g 2-30, m 1-20 kg, mu 0.3-1; lambda tau
-#: 0.12-1.5) C was 0.6e-4 to 1.9e-4, always the same sign (faster), independent of the
-#: step (dt/4 moved it by 1e-3 of itself) and of m and mu; 1.3e-4 is its median
-CONTACT_LAG = 1.3e-4
+#: -K tau^2 (C w^2/A - lambda^2), tau^2 times the side force on the rim per m a theta
+#: (:func:`_side_force_rate`). So it changes sign where the side force does (a w^2/g = 2
+#: for the thin disk: slower below, faster above; 1.8e-9 there, the fit's floor) and grows
+#: near the critical spin, where lambda^2 is small against C w^2/A. Measured at a linear
+#: kick (1e-3 rad/s) at 11 points (spin 3.9-100 rad/s, 1.14 critical to a w^2/g = 102,
+#: tc 1-20 ms, a 0.02-0.3 m, g 2-30, m 0.035-20 kg, mu 0.22-1; lambda tau 0.026-0.73): K =
+#: 0.98e-3 to 1.13e-3, the step (h/2) and the run's length (4x) moving it by < 1 %; 0.53e-3
+#: to 0.61e-3 at lambda tau 0.85-1.76, where the contact no longer keeps up. Always half
+#: the growth rate's :data:`CONTACT_GROWTH`: the side force acting a time tau late on a
+#: share 2 G = 4.4e-3 of it (a delay's phase gives the growth, its square the shift); the
+#: share is not derived (the friction rows' compliance (1 - d)/(d impratio) is 5.3e-3 at
+#: d = dmax). The median is taken; SAFETY covers the largest 4.4x over. The former
+#: C (lambda tau)^2, "always faster", was this term at points above a w^2/g = 2, and its
+#: first-order part 7.1e-6 lambda tau the constant-amplitude fit's bias from the growth
+CONTACT_CREEP = 1.1e-3
+
+
+#: the wobble's growth rate over tau (C w^2/A - lambda^2) [1]: the fitted s of
+#: :func:`_fitted_wobble` at the same 11 points, 1.95e-3 to 2.26e-3 (median 2.2e-3); the
+#: wobble grows below a w^2/g = 2 and decays above. A finite wobble's frequency moves
+#: with its amplitude (the finite-kick prediction's shift from the linear lambda), so the
+#: amplitude's growth drifts it over the run: at spin 6.5 rad/s (1.14 critical) kicked at
+#: 0.3 rad/s (a 1.08 % shift) the error fell from -6.1e-6 (linear) to -3.4e-5 over 4.5 s
+#: and -7.1e-5 over 9 s, 0.45 and 0.52 of shift x s T
+CONTACT_GROWTH = 2.2e-3
+
+
+#: the fit's and the prediction's floor (relative): 1.8e-9 measured where the contact's
+#: term vanishes (a w^2/g = 2, linear kick); the prediction's DOP853 (rtol 1e-9) moved by
+#: 9e-10 between 3 and 12 periods
+WOBBLE_FLOOR = 2e-9
 
 
 #: largest lambda tau the lab accepts: beyond it the contact no longer follows the wobble
@@ -333,31 +404,38 @@ def _contact_lag(p: DiskStabilityParams) -> float:
 
 #: what the prediction's finite wobble (the rim kicked at wobble_kick: its frequency
 #: rises about as 1.1 (theta'0/lambda)^2) leaves out, over (lambda tau) (theta'0/lambda)^2:
-#: the soft contact's share of the amplitude's shift. Measured as the error at kick 0.5
-#: rad/s less that at a linear kick: 0.092 at the defaults (lambda tau 0.12), 0.057 at a
-#: seeded point (0.027), 0.072 at spin 30 (0.43), 0.17 at spin 60 with tc 20 ms (1.76)
+#: the soft contact's share of the amplitude's shift. Measured as the error at a large kick
+#: less that at a linear kick (the growth fitted): 0.083 at the defaults (kick 0.5 rad/s,
+#: lambda tau 0.12), 0.047 at a seeded point (0.118 rad/s, 0.026), 0.077 at spin 30 (0.43),
+#: 0.066 at a w^2/g = 2 (0.3 rad/s, 0.19), 0.17 at spin 60 with tc 20 ms (1.76)
 NONLINEAR_LAG = 0.17
 
 
-#: a part of the wobble's error first order in lambda tau, seen at stiff contacts once the
-#: finite-kick prediction took out the amplitude's shift (the 10 (theta'0/lambda)^2 bound
-#: had covered it): |error| - C (lambda tau)^2 over lambda tau, independent of the kick
-#: (1e-3 to 3e-2 rad/s) and of the step (h/2 moved it by 5 %): 7.1e-6 at tc = 0.5 ms,
-#: 4.4e-6 at 1 ms, 2.3e-6 at g = 30, -3.5e-7 at a = 0.3 m, 7.1e-6 at the defaults (lambda
-#: tau 0.006 to 0.12); its cause is not derived: the largest measured is taken
-CONTACT_LAG_LINEAR = 7.1e-6
+def _side_force_rate(p: DiskStabilityParams) -> float:
+    """C w^2/A - lambda^2 [1/s^2] of the textbook's disk: the side force on the rim per
+    m a theta (7.16, :func:`analytic.rolling.disk_wobble_friction_needed`); (4 g/a -
+    2 w^2)/5 for the thin disk."""
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    return axial * p.spin**2 / diametral - _wobble(p, p.spin) ** 2
 
 
 def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     """Relative: the part of the wobble's nonlinearity the finite-kick prediction leaves
-    out, SAFETY K (lambda tau) (theta'0/lambda)^2 (:data:`NONLINEAR_LAG`), and the
-    contact's lag behind the wobble, SAFETY C (lambda tau)^2 (:data:`CONTACT_LAG`; 2.2e-6
-    of 9.5e-6 at the defaults, 2.5e-5 of 1.2e-4 at spin 30) and its first-order part
-    C1 lambda tau (:data:`CONTACT_LAG_LINEAR`), plus FLOOR."""
+    out, K_nl (lambda tau) (theta'0/lambda)^2 (:data:`NONLINEAR_LAG`); the soft contact's
+    shift, K tau^2 |C w^2/A - lambda^2| (:data:`CONTACT_CREEP`; 3.8e-6 at the defaults,
+    2.7e-5 at spin 30); the finite wobble's drift as the contact grows or damps its
+    amplitude, |shift| G tau |C w^2/A - lambda^2| T (:data:`CONTACT_GROWTH`, shift the
+    prediction's finite-kick shift from the linear lambda, T the run); and the fit's floor
+    (:data:`WOBBLE_FLOOR`); all x SAFETY, plus FLOOR."""
     amplitude = p.wobble_kick / _wobble(p, p.spin)
     lag = _contact_lag(p)
-    contact = CONTACT_LAG_LINEAR * lag + CONTACT_LAG * lag**2
-    return SAFETY * (NONLINEAR_LAG * lag * amplitude**2 + contact) + FLOOR
+    tau = SOLIMP[1] * p.contact_timeconst
+    side = abs(_side_force_rate(p))
+    creep = CONTACT_CREEP * tau**2 * side
+    shift = abs(_wobble_rim(p, True) / _wobble_rim(p, True, kicked=False) - 1)
+    drift = shift * CONTACT_GROWTH * tau * side * p.duration_s
+    nonlinear = NONLINEAR_LAG * lag * amplitude**2
+    return SAFETY * (nonlinear + creep + drift + WOBBLE_FLOOR) + FLOOR
 
 
 @register
@@ -398,12 +476,15 @@ class RollingDiskStability(System):
             "relative",
             _wobble_tolerance,
             "the soft contact's share of the wobble's amplitude shift, which the finite-kick "
-            "prediction leaves out, $K (\\lambda \\tau) (\\theta'_0/\\lambda)^2$ with $K$ = "
-            "0.17 (measured 0.057 to 0.17 at 4 points), plus the soft contact's lag behind "
-            "the wobble, $C_1 \\lambda \\tau + C (\\lambda \\tau)^2$ with "
-            "$\\tau = d_{max} t_c$, $C_1 = 7.1 \\times 10^{-6}$ (the largest of 5 points, "
-            "cause not derived) and $C = 1.3 \\times 10^{-4}$ (measured 0.6 to 1.9 "
-            "$\\times 10^{-4}$ over 14 points: spin, $t_c$, a, g, m, $\\mu$ varied), all x "
+            "prediction leaves out, $K_{nl} (\\lambda \\tau) (\\theta'_0/\\lambda)^2$ with "
+            "$K_{nl}$ = 0.17 (measured 0.047 to 0.17 at 5 points); the soft contact's shift "
+            "of the wobble, $K \\tau^2 |C \\omega^2/A - \\lambda^2|$ (the side force per tilt: "
+            "$(4 g/a - 2 \\omega^2)/5$ for the thin disk), $\\tau = d_{max} t_c$, "
+            "$K = 1.1 \\times 10^{-3}$ (measured 0.98 to 1.13 $\\times 10^{-3}$ at 11 points: "
+            "spin, $t_c$, a, g, m, $\\mu$ varied); the finite wobble's drift as the contact "
+            "grows its amplitude at $G \\tau (C \\omega^2/A - \\lambda^2)$, "
+            "$G = 2.2 \\times 10^{-3}$: the prediction's finite-kick shift x $G \\tau |C "
+            "\\omega^2/A - \\lambda^2|$ x the run; the fit's floor $2 \\times 10^{-9}$; all x "
             "SAFETY",
         ),
         Quantity(
@@ -549,11 +630,13 @@ class RollingDiskStability(System):
         }
 
     def _wobble_measured(self, wobble_case: Trajectory) -> float:
-        """The wobble case's lambda [rad/s]: the tilt's fitted frequency."""
+        """The wobble case's lambda [rad/s]: the tilt's fitted frequency, its growth fitted
+        with it (:func:`_fitted_wobble`)."""
         from labs.engine import measure
 
         tilt = self._tilts([wobble_case])[0]
-        return float(measure.frequencies(wobble_case.time, tilt, 1)[0][0])
+        guess = float(measure.frequencies(wobble_case.time, tilt, 1)[0][0])
+        return _fitted_wobble(wobble_case.time, tilt, guess)[0]
 
     def study_cases(self, p: DiskStabilityParams) -> slice:
         """The wobble case (the last): a rung of the study (its contact time constant
