@@ -164,3 +164,19 @@ def test_a_growing_wobble_near_the_critical_spin(values, measured) -> None:
     q = next(q for q in result.quantities if q.name == "wobble_frequency")
     assert q.passed, q
     assert q.simulated / q.predicted - 1 == pytest.approx(measured, rel=0.1)
+
+
+def test_a_run_shorter_than_two_wobble_periods_is_refused() -> None:
+    """Spin 6.06 rad/s (1.06 critical, lambda 3.1 rad/s): the default 1.5 s holds 0.74
+    periods (the fit read 1.29e-5 against the contact's -6.3e-6; 0.25 periods 5.9e-5,
+    over its tolerance): refused, naming duration_s and the length that would do; at
+    4.4 s (2.2 periods) the wobble passes at the contact's shift."""
+    with pytest.raises(InputError, match=r"duration_s = 1.5 s holds 0.74 .*at least 4.04 s"):
+        system().params({"spin": 6.06})
+    values = {"spin": 6.06, "duration_s": 4.4, "sweep_points": 3.0}
+    result = compare.run(system(), values)
+    q = next(q for q in result.quantities if q.name == "wobble_frequency")
+    assert q.passed, q
+    p = system().params(values)
+    creep = stability.CONTACT_CREEP * (0.95 * p.contact_timeconst) ** 2
+    assert q.error == pytest.approx(creep * stability._side_force_rate(p), rel=0.2)

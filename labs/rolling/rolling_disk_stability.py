@@ -387,6 +387,20 @@ MAX_WOBBLE_LAG = 2.0
 FRICTION_SHARE = 0.9
 
 
+#: the fewest wobble periods (the textbook's lambda over 2 pi, times the run) the wobble
+#: case must hold for its fit: at 1.06 critical (spin 6.06 rad/s, lambda 2.9 rad/s) 0.25
+#: periods read 5.9e-5 (tolerance 3.2e-5; 3.3e-2 kicked at 0.3 rad/s) and 0.74 periods
+#: 1.29e-5 against the contact's -6.3e-6; at 1.14 critical 1.1 to 5.7 periods read
+#: -6.1e-6 (linear kick), while a finite wobble (0.06 rad) read +9.6e-5 at 1.2 periods and
+#: -3.4e-5 at 3.5 (the drift's -3.9e-5): its harmonics over a part period
+MIN_WOBBLE_PERIODS = 2.0
+
+
+def _wobble_periods(p: DiskStabilityParams) -> float:
+    """Wobble periods in the run: lambda T / (2 pi), lambda the textbook's (7.16)."""
+    return _wobble(p, p.spin) * p.duration_s / (2 * math.pi)
+
+
 def _friction_needed(p: DiskStabilityParams) -> float:
     """The friction coefficient the wobble case's linear wobble needs to roll (7.16): the
     peak side force over m g, (2/5) (theta'0/lambda) |a w^2/g - 2| for the thin disk."""
@@ -528,6 +542,15 @@ class RollingDiskStability(System):
             raise InputError(
                 f"spin = {p.spin:g} rad/s must exceed the critical spin {critical:.4g} rad/s "
                 "by 5% for a wobble to measure (below it the upright disk falls)"
+            )
+        periods = _wobble_periods(p)
+        if periods < MIN_WOBBLE_PERIODS:
+            shortest = MIN_WOBBLE_PERIODS * p.duration_s / periods
+            raise InputError(
+                f"duration_s = {p.duration_s:g} s holds {periods:.2g} wobble periods at spin = "
+                f"{p.spin:g} rad/s (lambda = {_wobble(p, p.spin):.4g} rad/s), needs >= "
+                f"{MIN_WOBBLE_PERIODS:g} for the fit: raise duration_s to at least "
+                f"{shortest:.3g} s or the spin"
             )
         needed = _friction_needed(p)
         if needed > FRICTION_SHARE * p.mu:
