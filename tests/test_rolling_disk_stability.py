@@ -147,9 +147,10 @@ def test_past_the_cone_the_disk_slips(monkeypatch) -> None:
 @pytest.mark.parametrize(
     ("values", "measured"),
     [
-        # 1.14 critical, 1.1 wobble periods in the default 1.5 s: the constant-amplitude
-        # fit read +8.6e-5 (against 3.1e-6), +5.3e-5 over 3 s, +1.4e-5 over 7.5 s
-        ({"spin": 6.5}, -6.0e-6),
+        # 1.14 critical: the constant-amplitude fit read +8.6e-5 over the default 1.5 s
+        # (against 3.1e-6; 1.1 periods, now refused), +5.3e-5 over 3 s, +1.4e-5 over 7.5 s;
+        # fitted with the growth, -6.0e-6 over each
+        ({"spin": 6.5, "duration_s": 3.0}, -6.0e-6),
         # kicked at 0.3 rad/s (a 1.08 % finite-amplitude shift) over 9 s: the contact grows
         # the amplitude and so drifts the frequency, -7.1e-5 (-6.1e-6 at a linear kick)
         ({"spin": 6.5, "wobble_kick": 0.3, "duration_s": 9.0}, -7.1e-5),
