@@ -1,6 +1,7 @@
 """Torque-free bodies (7.12): the closed forms against independent checks, and the
 simulation against them at several parameter points, near-symmetric bodies included."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -357,3 +358,54 @@ def test_symmetric_default_step_meets_its_accuracy_target(registry):
     default = compare.run(system)
     rate = next(q for q in default.quantities if q.name == "body_cone_rate")
     assert 0.1e-6 < rate.error
+
+
+#: the lead's hunt point (random_points(torque_free_symmetric, 2, seed=917)[1]): a slender
+#: body (I3/I1 = 5.4e-4) spinning at 0.158 rad/s about its axis while tumbling at 346 rad/s;
+#: the body-cone rate was 3.65e-9 off against a tolerance collapsed to FLOOR (1e-10)
+SLENDER_TUMBLE = {
+    "inertia_transverse": 1.3789610018420217,
+    "inertia_axial": 0.000748055531999069,
+    "spin": 0.1579329932803413,
+    "transverse_rate": 346.20743831527886,
+    "periods": 6.827216715402404,
+}
+
+
+@pytest.mark.slow
+def test_slender_tumbling_body_passes_with_the_axial_walk(registry):
+    """The hunt point itself (470 k steps, 4.7 s of CPU): every quantity passes; the
+    body-cone rate's tolerance is now the walk's (9e-8), not FLOOR."""
+    result = compare.run(registry.get("torque_free_symmetric"), SLENDER_TUMBLE)
+    _assert_within(result)
+    rate = next(q for q in result.quantities if q.name == "body_cone_rate")
+    assert rate.error > 1e-9 and rate.tolerance < 1e-6
+
+
+def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry):
+    """One body-cone period of the hunt point (69 k steps): started 1-ulp apart in w
+    (w1, w3), the runs' body-cone rates spread by w3's round-off walk, 1e-9 to 6e-9; every
+    one passes, and the tolerance is within 20x of the spread's rms (the error is a random
+    walk: a single run may land near 0, the rms over starts may not)."""
+    system = registry.get("torque_free_symmetric")
+    p = system.params({**SLENDER_TUMBLE, "periods": 1.0})
+    point = compare._prepare(system, p, None, None, None)
+    nq = point.model.nq
+    points = []
+    for k in range(4):
+        states = point.states.copy()
+        for j in range(k):
+            states[0, 1 + nq + 2 * (j % 2)] = np.nextafter(states[0, 1 + nq + 2 * (j % 2)], 1e9)
+        points.append(dataclasses.replace(point, states=states))
+    errors = []
+    for trajectories in compare.simulate_points(system, points):
+        measured, predicted = system.measure(trajectories, p), system.predict(p)
+        (rate,) = (
+            q
+            for q in compare._compare(system, p, point.timestep, measured, predicted)
+            if q.name == "body_cone_rate"
+        )
+        assert rate.passed, (rate.error, rate.tolerance)
+        errors.append(rate.error)
+    rms = math.sqrt(sum(e * e for e in errors) / len(errors))
+    assert rate.tolerance < 20 * rms, (rate.tolerance, errors)

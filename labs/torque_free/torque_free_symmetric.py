@@ -20,6 +20,7 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     default_steps,
@@ -103,9 +104,34 @@ def _body_rate(p: SymmetricParams) -> float:
     return abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin))
 
 
+#: the axial walk's constant: the rms body-cone rate error over :func:`_axial_walk`'s
+#: estimate, measured over 1-ulp-perturbed starts (6 each) at I3/I1 = 5.4e-4 and 5.4e-3,
+#: w3/|w| = 4.6e-4 and 4.6e-3, 6.9 k to 470 k steps: 0.13 to 0.48
+AXIAL_WALK = 0.3
+
+
+def _axial_walk(p: SymmetricParams, dt: float) -> float:
+    """The round-off walk of w3 (relative), AXIAL_WALK eps (|w| h / cos theta) sqrt(N/3).
+
+    w3 is constant in exact arithmetic and RK4 keeps it so, but MuJoCo forms the ball
+    joint's acceleration from world-frame terms of size |w| |H| (the gyroscopic torque)
+    and divides the axial part by I3: every step rounds w3 by about eps |w| |H| h / I3,
+    relative to w3 eps |w| h |H|/(I3 w3) = eps |w| h / cos(theta). Those roundings add up
+    as a random walk, and the rate lambda = (I3 - I1) w3/I1 follows w3, so the fitted rate
+    is off by the walk's mean over the run, sqrt(N/3) of a step's. It matters only where
+    cos(theta) = I3 w3/|H| is tiny (a slender body spinning slowly about its axis while
+    tumbling fast: 1.8e-10 a step at I3/I1 = 5.4e-4, w3/|w| = 4.6e-4, where 470 k steps
+    put 1e-8 on the rate); at the defaults it is 1e-15."""
+    _, _, _, cosine = _space_geometry(p)
+    w = math.hypot(p.spin, p.transverse_rate)
+    steps = default_steps(p, dt)
+    return AXIAL_WALK * EPS * w * dt / cosine * math.sqrt(steps / 3)
+
+
 def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
-    """SAFETY (lambda h)^4 / 120: RK4's phase error on w's turning in the body."""
-    return SAFETY * rk4_phase_error(_body_rate(p), dt) + FLOOR
+    """SAFETY x ((lambda h)^4 / 120, RK4's phase error on w's turning in the body, + the
+    round-off walk of w3 (:func:`_axial_walk`)) + FLOOR."""
+    return SAFETY * (rk4_phase_error(_body_rate(p), dt) + _axial_walk(p, dt)) + FLOOR
 
 
 def _space_geometry(p: SymmetricParams) -> tuple[float, float, float, float]:
@@ -311,7 +337,10 @@ class TorqueFreeSymmetric(System):
             _symmetric_rate_tolerance,
             "RK4 frequency error $5 (\\lambda h)^4/120$ at the body-cone rate "
             "$\\lambda = (I_3 - I_1) \\omega_3/I_1$, the rate at which w changes in the "
-            "body (a spin alone is integrated exactly)",
+            "body (a spin alone is integrated exactly); plus 5 x the round-off walk of "
+            "$\\omega_3$, $0.3\\, \\epsilon |\\omega| h/\\cos\\theta\\, \\sqrt{N/3}$ "
+            "(each step rounds $\\omega_3$ at $\\epsilon |\\omega| |H| h/I_3$; "
+            "it matters only for a slender body tumbling fast about a slow spin)",
         ),
         Quantity(
             "space_cone_rate",
