@@ -409,3 +409,36 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
         errors.append(rate.error)
     rms = math.sqrt(sum(e * e for e in errors) / len(errors))
     assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
+
+
+#: in-range points of torque_free_asymmetric found failing by sampling (seeds 3001-3400 of
+#: random_points, the three moments sorted, 9 of 400 draws a body): both near-symmetric
+#: about I2 = I3. 3020: the momentum drift is RK4's (16.1x per halving, 2.2e-5) but 7.4x
+#: its estimate (the tolerance is 5x); 3076: the flip period is off by round-off (8.7e-9,
+#: 3.2e-10, 1.9e-8, 4.9e-9 at h, 0.7 h, 0.5 h, 0.25 h: not h^4), against 5.4e-9
+ASYMMETRIC_FOUND_FAILING = {
+    "momentum_drift": {
+        "inertia_1": 0.0009595151586060996,
+        "inertia_2": 0.008255049647404552,
+        "inertia_3": 0.008931888026950933,
+        "spin": 4.234265836981305,
+        "perturbation": 0.0067457495729860385,
+        "flips": 19.22200533354935,
+    },
+    "flip_period": {
+        "inertia_1": 0.001131258870002232,
+        "inertia_2": 0.002616078906915388,
+        "inertia_3": 0.0026218090740480083,
+        "spin": 124.90929327963221,
+        "perturbation": 0.00019056743587219158,
+        "flips": 10.199735290514797,
+    },
+}
+
+
+@pytest.mark.xfail(strict=True, reason="found by sampling, not yet derived (see the dict)")
+@pytest.mark.parametrize("name", sorted(ASYMMETRIC_FOUND_FAILING))
+def test_asymmetric_found_failing_points(registry, name):
+    result = compare.run(registry.get("torque_free_asymmetric"), ASYMMETRIC_FOUND_FAILING[name])
+    (quantity,) = (q for q in result.quantities if q.name == name)
+    assert quantity.passed, (quantity.error, quantity.tolerance)
