@@ -106,7 +106,9 @@ def _body_rate(p: SymmetricParams) -> float:
 
 #: the axial walk's constant: the rms body-cone rate error over :func:`_axial_walk`'s
 #: estimate, measured over 1-ulp-perturbed starts (6 each) at I3/I1 = 5.4e-4 and 5.4e-3,
-#: w3/|w| = 4.6e-4 and 4.6e-3, 6.9 k to 470 k steps: 0.13 to 0.48
+#: w3/|w| = 4.6e-4 and 4.6e-3, 6.9 k to 470 k steps: 0.13 to 0.48 (0.15 at the 470 k-step
+#: point, 0.10 at half its step: the walk's sqrt(h) over a fixed time); 0.3 x SAFETY
+#: covers 3x the largest rms
 AXIAL_WALK = 0.3
 
 
