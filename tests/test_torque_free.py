@@ -1,6 +1,7 @@
 """Torque-free bodies (7.12): the closed forms against independent checks, and the
 simulation against them at several parameter points, near-symmetric bodies included."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -357,3 +358,87 @@ def test_symmetric_default_step_meets_its_accuracy_target(registry):
     default = compare.run(system)
     rate = next(q for q in default.quantities if q.name == "body_cone_rate")
     assert 0.1e-6 < rate.error
+
+
+#: the lead's hunt point (random_points(torque_free_symmetric, 2, seed=917)[1]): a slender
+#: body (I3/I1 = 5.4e-4) spinning at 0.158 rad/s about its axis while tumbling at 346 rad/s;
+#: the body-cone rate was 3.65e-9 off against a tolerance collapsed to FLOOR (1e-10)
+SLENDER_TUMBLE = {
+    "inertia_transverse": 1.3789610018420217,
+    "inertia_axial": 0.000748055531999069,
+    "spin": 0.1579329932803413,
+    "transverse_rate": 346.20743831527886,
+    "periods": 6.827216715402404,
+}
+
+
+@pytest.mark.slow
+def test_slender_tumbling_body_passes_with_the_axial_walk(registry):
+    """The hunt point itself (470 k steps, 4.7 s of CPU): every quantity passes; the
+    body-cone rate's tolerance is now the walk's (9e-8), not FLOOR."""
+    result = compare.run(registry.get("torque_free_symmetric"), SLENDER_TUMBLE)
+    _assert_within(result)
+    rate = next(q for q in result.quantities if q.name == "body_cone_rate")
+    assert rate.error > 1e-9 and rate.tolerance < 1e-6
+
+
+def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry):
+    """One body-cone period of the hunt point (69 k steps): started 1-ulp apart in w
+    (w1, w3), the runs' body-cone rates spread by w3's round-off walk, 1e-9 to 6e-9; every
+    one passes, and the tolerance is within 20x of the spread's rms (the error is a random
+    walk: a single run may land near 0, the rms over starts may not)."""
+    system = registry.get("torque_free_symmetric")
+    p = system.params({**SLENDER_TUMBLE, "periods": 1.0})
+    point = compare._prepare(system, p, None, None, None)
+    nq = point.model.nq
+    points = []
+    for k in range(4):
+        states = point.states.copy()
+        for j in range(k):
+            states[0, 1 + nq + 2 * (j % 2)] = np.nextafter(states[0, 1 + nq + 2 * (j % 2)], 1e9)
+        points.append(dataclasses.replace(point, states=states))
+    errors = []
+    for trajectories in compare.simulate_points(system, points):
+        measured, predicted = system.measure(trajectories, p), system.predict(p)
+        (rate,) = (
+            q
+            for q in compare._compare(system, p, point.timestep, measured, predicted)
+            if q.name == "body_cone_rate"
+        )
+        assert rate.passed, (rate.error, rate.tolerance)
+        errors.append(rate.error)
+    rms = math.sqrt(sum(e * e for e in errors) / len(errors))
+    assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
+
+
+#: in-range points of torque_free_asymmetric found failing by sampling (seeds 3001-3400 of
+#: random_points, the three moments sorted, 9 of 400 draws a body): both near-symmetric
+#: about I2 = I3. 3020: the momentum drift is RK4's (16.1x per halving, 2.2e-5) but 7.4x
+#: its estimate (the tolerance is 5x); 3076: the flip period is off by round-off (8.7e-9,
+#: 3.2e-10, 1.9e-8, 4.9e-9 at h, 0.7 h, 0.5 h, 0.25 h: not h^4), against 5.4e-9
+ASYMMETRIC_FOUND_FAILING = {
+    "momentum_drift": {
+        "inertia_1": 0.0009595151586060996,
+        "inertia_2": 0.008255049647404552,
+        "inertia_3": 0.008931888026950933,
+        "spin": 4.234265836981305,
+        "perturbation": 0.0067457495729860385,
+        "flips": 19.22200533354935,
+    },
+    "flip_period": {
+        "inertia_1": 0.001131258870002232,
+        "inertia_2": 0.002616078906915388,
+        "inertia_3": 0.0026218090740480083,
+        "spin": 124.90929327963221,
+        "perturbation": 0.00019056743587219158,
+        "flips": 10.199735290514797,
+    },
+}
+
+
+@pytest.mark.xfail(strict=True, reason="found by sampling, not yet derived (see the dict)")
+@pytest.mark.parametrize("name", sorted(ASYMMETRIC_FOUND_FAILING))
+def test_asymmetric_found_failing_points(registry, name):
+    result = compare.run(registry.get("torque_free_asymmetric"), ASYMMETRIC_FOUND_FAILING[name])
+    (quantity,) = (q for q in result.quantities if q.name == name)
+    assert quantity.passed, (quantity.error, quantity.tolerance)
