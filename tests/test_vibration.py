@@ -24,8 +24,12 @@ from labs.vibration.common import (
     _forcing,
     _lag,
     _lagged_angle,
+    _ratio_error,
     _settle,
+    _wn,
     drive_frequency,
+    held_base_ratio,
+    hold_error_base,
     maxima,
     phasor,
     rk4_forced_error,
@@ -415,6 +419,85 @@ def test_instruments_points():
     assert abs(high.quantities[0].simulated) < 0.01
     low = compare.run(acc, {"frequency_ratio": 0.05})
     assert abs(low.quantities[0].simulated) < 1e-3
+
+
+#: the lead's hunt at the default accuracy (issue 12): random_points(seismometer, 2,
+#: seed=912)[1]. Its phase error, -8.26e-7 rad, was 1.18x a tolerance built on the leading
+#: (Omega h)^4 part of Z/Y's error alone
+SEISMOMETER_HUNT = {
+    "mass": 0.03371648427711305,
+    "stiffness": 10.94696640433637,
+    "damping_ratio": 0.08192242898858497,
+    "frequency_ratio": 0.3248500505630284,
+    "base_amplitude": 0.0002454320744281424,
+    "window_periods": 47.567684155347045,
+}
+
+
+def test_seismometer_phase_where_its_leading_error_has_no_imaginary_part():
+    """At zeta = 0.082, r = 0.325, w h = 0.243 the leading part of Z/Y's complex error,
+    8.46e-6 - 1.38e-7 i, is nearly real (light damping), so the phase error is the next
+    order's: the exact map of base and mass under the held force (held_base_ratio) is the
+    run's amplitude error to 1e-14 and its phase error to 2e-13 rad (round-off, the same
+    at h, h/2 and h/4) where the phase error is -8.21e-7, 2.31e-8, 3.74e-9: its gap to the
+    leading part falls as h^5 (32.6x from h to h/2), and SAFETY x the leading imaginary
+    part alone (6.9e-7) would not cover the phase at h."""
+    s = system("seismometer")
+    p = s.params(SEISMOMETER_HUNT)
+    h = s.timestep(p)
+    w, zeta, omega = _wn(p), p.damping_ratio, _forcing(p)
+    ratio = theory.seismometer_ratio(p.frequency_ratio, zeta)
+    gaps = []
+    for step in (h, h / 2):
+        result = compare.run(s, SEISMOMETER_HUNT, timestep=step)
+        assert_within(result)
+        amplitude, phase = result.quantities
+        exact = _ratio_error(p, step)
+        leading = rk4_forced_error(w, zeta, omega, step) + hold_error_base(w, zeta, omega, step)
+        gaps.append(abs(exact - leading))
+        assert amplitude.simulated - amplitude.predicted == pytest.approx(
+            ratio * (abs(1 + exact) - 1), abs=5e-14
+        )
+        assert phase.simulated - phase.predicted == pytest.approx(cmath.phase(1 + exact), abs=1e-12)
+        if step == h:
+            assert abs(phase.simulated - phase.predicted) > SAFETY * abs(leading.imag)
+    assert 2**4.5 < gaps[0] / gaps[1] < 2**5.5
+
+
+@pytest.mark.parametrize(("zeta", "r"), [(0.6, 4.0), (0.7, 0.2), (0.0819, 0.3249), (0.005, 1.0)])
+def test_base_exact_model_is_the_hold_and_rk4_to_leading_order(zeta, r):
+    """The sampled steady Z/Y of RK4's map of base and mass under the held force, solved
+    exactly (held_base_ratio, the base-excited tolerances' model), against its two parts
+    derived apart: the hold's exact error on an infinitely heavy base (hold_error_base,
+    scipy's expm) plus RK4's leading-order error under it (rk4_forced_error). They agree
+    to the next order: the gap falls as h^5 (31.2x to 34x with h halved, T/100 to T/400,
+    at these points), 0.04 % to 1.6 % of the error at T/100 (10 % at r = 2, zeta = 0.1,
+    16 % at r = 0.05, where the leading imaginary part nearly vanishes)."""
+    omega = r * W
+    gaps = []
+    for h in (2 * math.pi / max(W, omega) / 100, 2 * math.pi / max(W, omega) / 200):
+        held, continuous = held_base_ratio(W, zeta, omega, h)
+        exact = held / continuous - 1
+        parts = rk4_forced_error(W, zeta, omega, h) + hold_error_base(W, zeta, omega, h)
+        gaps.append(abs(exact - parts))
+        assert gaps[-1] < 0.05 * abs(exact)
+    assert 2**4.5 < gaps[0] / gaps[1] < 2**5.5
+
+
+def test_base_exact_model_takes_the_base_reaction():
+    """The base's 1e-4 reaction (BASE_MASS_RATIO) moves the sampled Z/Y: at the
+    seismometer's hunt point its error differs from an infinitely heavy base's
+    (base_mass_ratio 1e12) by 1.5e-10 rad in phase, which the run reads (to 2e-13 rad:
+    test above); both tend to the same continuous ratio."""
+    s = system("seismometer")
+    p = s.params(SEISMOMETER_HUNT)
+    h = s.timestep(p)
+    args = (_wn(p), p.damping_ratio, _forcing(p), h)
+    held, continuous = held_base_ratio(*args)
+    heavy, heavy_continuous = held_base_ratio(*args, base_mass_ratio=1e12)
+    assert heavy_continuous == continuous
+    shift = cmath.phase(held / heavy)
+    assert 1e-10 < abs(shift) < 2e-10
 
 
 def test_transients_points():

@@ -63,9 +63,10 @@ class Accelerometer(_BaseExcited):
             lambda p, dt: _base_tolerance(
                 p, dt, "real", theory.accelerometer_ratio(p.frequency_ratio, p.damping_ratio)
             ),
-            "$5 |Z/Y| \\,\\mathrm{Re}(\\delta R/R)$: RK4's error of z under the held base "
-            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
-            "transient left",
+            "$5 |Z/Y| \\,(|1 + e| - 1)$, $e = R_h/R - 1$ the relative error of the sampled "
+            "steady ratio: RK4's map of base and mass under the held base force, solved "
+            "exactly (the hold's aliasing and every order in $h$), plus twice the transient "
+            "left",
         ),
         Quantity(
             "phase_error",
@@ -73,9 +74,8 @@ class Accelerometer(_BaseExcited):
             "lag of the reading behind the base acceleration",
             "absolute",
             lambda p, dt: _base_tolerance(p, dt, "imag"),
-            "$5 \\,\\mathrm{Im}(\\delta R/R)$: RK4's error of z under the held base "
-            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
-            "transient left",
+            "$5 \\,|\\arg(1 + e)|$, $e$ as the amplitude's (RK4's map under the held base "
+            "force, solved exactly), plus twice the transient left",
         ),
         Quantity(
             "time_delay",

@@ -3,6 +3,7 @@ than one of the family's systems (or its tests) use."""
 
 from __future__ import annotations
 
+import cmath
 import functools
 import math
 from collections.abc import Iterator
@@ -488,43 +489,92 @@ class _BaseExcited(AccuracyStep, System):
         }
 
 
+def held_base_ratio(
+    natural: float,
+    damping_ratio: float,
+    omega: float,
+    timestep: float,
+    base_mass_ratio: float = BASE_MASS_RATIO,
+) -> tuple[complex, complex]:
+    """The steady ratio Z/Y of the relative and base motions that RK4 samples under the
+    base force held over each step, exactly, and the continuous one (Housner & Hudson 5.7).
+
+    Per unit mass, with mu = 1/``base_mass_ratio`` (the mass over the base's), q = (y, z):
+    M q'' + C q' + K q = (u, 0), M = [[1/mu + 1, 1], [1, 1]], K = diag(0, w^2),
+    C = diag(0, 2 zeta w): the base and the mass, coupled by the spring's reaction, as
+    the model is. On s = (q, q'), s' = A s + B u, RK4 with u held is the linear map
+    s_{k+1} = T4(hA) s_k + h R4(hA) B u_k, T4(z) = 1 + z + z^2/2 + z^3/6 + z^4/24,
+    R4(z) = 1 + z/2 + z^2/6 + z^3/24. Under u_k = Im(e^{i Omega (k + 1/2) h}) its steady
+    state is s_k = Im(S q^k), q = e^{i Omega h}, (q - T4(hA)) S = h R4(hA) B (the base's
+    rigid mode, T4's eigenvalue 1, is solved with it while Omega h > 0; its drift is the
+    fits' trend). The sampled ratio is S_z / S_y; the continuous one
+    r^2 / (1 - r^2 + 2 i zeta r) (5.7, z'' + 2 zeta w z' + w^2 z = -y'', whatever the base
+    mass: the ratio of the two simulated motions does not feel the reaction). No expansion
+    in h: the hold's aliasing, RK4's (w h)^4 terms and every higher one, and the base's
+    1e-4 reaction (1.5e-10 rad of the phase at the seismometer's seed-912 point) are in it.
+    Against 40-digit arithmetic its relative round-off was 2e-11 to 1e-8 at the three
+    labs' defaults and corners (of an error near 1e-6)."""
+    w, z, h = natural, damping_ratio, timestep
+    mu = 1 / base_mass_ratio
+    inverse_mass = np.linalg.inv(np.array([[1 / mu + 1, 1.0], [1.0, 1.0]]))
+    a = np.zeros((4, 4))
+    a[:2, 2:] = np.eye(2)
+    a[2:, 1] = -inverse_mass[:, 1] * w * w
+    a[2:, 3] = -inverse_mass[:, 1] * 2 * z * w
+    b = np.concatenate([np.zeros(2), inverse_mass[:, 0]])
+    ha = h * a
+    one = np.eye(4)
+    ha2 = ha @ ha
+    ha3 = ha2 @ ha
+    t4 = one + ha + ha2 / 2 + ha3 / 6 + ha3 @ ha / 24
+    r4 = h * (one + ha / 2 + ha2 / 6 + ha3 / 24) @ b
+    steady = np.linalg.solve(np.exp(1j * omega * h) * one - t4, r4)
+    r = omega / w
+    return complex(steady[1] / steady[0]), complex(r * r / complex(1 - r * r, 2 * z * r))
+
+
 def _base_tolerance(p: Any, dt: float, part: str, scale: float = 1.0) -> float:
-    """SAFETY x the ``part`` ("real": the relative amplitude error, "imag": the phase
-    error in rad) of :func:`_ratio_error`, the leading-order complex error of Z/Y (RK4's
-    error of z under the held base acceleration plus the hold's, order (Omega h)^4: the
-    staircase's sinc cancels between the base's and the mass's motions), times ``scale``
+    """SAFETY x the ``part`` ("real": the relative amplitude error |1 + e| - 1, "imag":
+    the phase error arg(1 + e) in rad) of e = :func:`_ratio_error`, the complex relative
+    error of the sampled steady Z/Y (exact: RK4 and the hold together), times ``scale``
     (how large Z/Y is against the quantity), plus twice the transient left and the floor.
-    Taking the part, not the modulus: the phase of a ratio moves by Im(dR/R), its size by
-    |R| Re(dR/R); the modulus was 139x the seismometer's phase error at a seeded point."""
+    Taking the part, not the modulus: the phase of a ratio moves by arg(1 + e), its size
+    by |R| (|1 + e| - 1); the modulus was 139x the seismometer's phase error at a seeded
+    point. Exact, not leading order: at the seismometer's seed-912 point (zeta = 0.082,
+    w h = 0.243) the leading (Omega h)^4 part's imaginary part was -1.40e-7, 1/60 of its
+    real part, and the next order's -6.9e-7 (32x smaller at h/2) made the phase error
+    -8.26e-7, past SAFETY x the leading part; the exact part is the run's phase error to
+    2e-13 rad there (and its amplitude error to 6e-15)."""
     error = _ratio_error(p, dt)
-    size = abs(error.real) if part == "real" else abs(error.imag)
+    size = abs(abs(1 + error) - 1) if part == "real" else abs(cmath.phase(1 + error))
     return SAFETY * size * scale + 2 * RESIDUAL + FLOOR
 
 
 def _ratio_error(p: Any, dt: float) -> complex:
-    """The leading-order complex relative error of the steady ratio Z/Y that the run
-    computes: RK4's (:func:`rk4_forced_error`) plus the hold's (:func:`hold_error_base`),
-    summed as complex numbers (they partly cancel: 2.3e-8 and 1.8e-8 at the isolation
-    lab's defaults, 1.6e-8 together). Its real part is the relative amplitude error, minus
-    its imaginary part the extra phase lag."""
-    wn, forcing = _wn(p), _forcing(p)
-    return rk4_forced_error(wn, p.damping_ratio, forcing, dt) + hold_error_base(
-        wn, p.damping_ratio, forcing, dt
-    )
+    """The complex relative error e = R_h/R - 1 of the steady ratio R = Z/Y that the run
+    samples, exactly (:func:`held_base_ratio`): RK4's and the hold's errors together. To
+    leading order it is RK4's (:func:`rk4_forced_error`) plus the hold's
+    (:func:`hold_error_base`), order (Omega h)^4 (they partly cancel: 2.3e-8 and 1.8e-8 at
+    the isolation lab's defaults, 1.6e-8 together); the gap to them is of order h^5.
+    |1 + e| - 1 is the relative amplitude error, arg(1 + e) minus the extra phase lag."""
+    held, continuous = held_base_ratio(_wn(p), p.damping_ratio, _forcing(p), dt)
+    return held / continuous - 1
 
 
 def _isolation_error(p: Any, dt: float) -> complex:
-    """The complex relative error of the transmissibility ratio X/Y = 1 + Z/Y:
-    d(X/Y)/(X/Y) = (d(Z/Y)/(Z/Y)) (Z/X), Z/X = r^2 / (1 + 2 i zeta r) (:func:`_ratio_error`)."""
-    r, zeta = p.frequency_ratio, p.damping_ratio
-    return _ratio_error(p, dt) * r * r / complex(1.0, 2 * zeta * r)
+    """The complex relative error of the transmissibility ratio X/Y = 1 + Z/Y (x = y + z,
+    5.7), exactly: (1 + R_h)/(1 + R) - 1, R_h and R the sampled and continuous Z/Y
+    (:func:`held_base_ratio`); to first order (d(Z/Y)/(Z/Y)) (Z/X),
+    Z/X = r^2 / (1 + 2 i zeta r)."""
+    held, continuous = held_base_ratio(_wn(p), p.damping_ratio, _forcing(p), dt)
+    return (1 + held) / (1 + continuous) - 1
 
 
 def _isolation_tolerance(p: Any, dt: float, part: str) -> float:
-    """SAFETY x the real (amplitude) or imaginary (phase) part of :func:`_isolation_error`,
-    plus twice the transient left and the floor."""
+    """SAFETY x the amplitude (|1 + e| - 1, relative) or phase (arg(1 + e), rad) part of
+    e = :func:`_isolation_error`, plus twice the transient left and the floor."""
     error = _isolation_error(p, dt)
-    size = abs(error.real) if part == "real" else abs(error.imag)
+    size = abs(abs(1 + error) - 1) if part == "real" else abs(cmath.phase(1 + error))
     return SAFETY * size + 2 * RESIDUAL + FLOOR
 
 

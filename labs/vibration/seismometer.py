@@ -57,9 +57,10 @@ class Seismometer(_BaseExcited):
             lambda p, dt: _base_tolerance(
                 p, dt, "real", theory.seismometer_ratio(p.frequency_ratio, p.damping_ratio)
             ),
-            "$5 |Z/Y| \\,\\mathrm{Re}(\\delta R/R)$: RK4's error of z under the held base "
-            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
-            "transient left",
+            "$5 |Z/Y| \\,(|1 + e| - 1)$, $e = R_h/R - 1$ the relative error of the sampled "
+            "steady ratio: RK4's map of base and mass under the held base force, solved "
+            "exactly (the hold's aliasing and every order in $h$), plus twice the transient "
+            "left",
         ),
         Quantity(
             "phase_error",
@@ -67,9 +68,8 @@ class Seismometer(_BaseExcited):
             "lead of the reading -z over the base displacement",
             "absolute",
             lambda p, dt: _base_tolerance(p, dt, "imag"),
-            "$5 \\,\\mathrm{Im}(\\delta R/R)$: RK4's error of z under the held base "
-            "acceleration and the hold's aliasing (order $(\\Omega h)^4$), plus twice the "
-            "transient left",
+            "$5 \\,|\\arg(1 + e)|$, $e$ as the amplitude's (RK4's map under the held base "
+            "force, solved exactly), plus twice the transient left",
         ),
     )
     convergence = Convergence("amplitude_error", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)

@@ -41,9 +41,10 @@ class VibrationIsolation(_BaseExcited):
             "X / Y, absolute motion of the mass over the base's",
             "relative",
             lambda p, dt: _isolation_tolerance(p, dt, "real"),
-            "the real part of the ratio's complex error, RK4's and the hold's "
-            "(leading order, exact), carried to X/Y by $Z/X = r^2/(1 + 2 i \\zeta r)$, "
-            "x SAFETY, plus twice the transient left",
+            "$5 \\,(|1 + e| - 1)$, $e = (1 + R_h)/(1 + R) - 1$ the relative error of the "
+            "sampled $X/Y = 1 + Z/Y$: RK4's map of base and mass under the held base force, "
+            "solved exactly (the hold's aliasing and every order in $h$), plus twice the "
+            "transient left",
         ),
         Quantity(
             "phase",
@@ -51,8 +52,8 @@ class VibrationIsolation(_BaseExcited):
             "lag of the mass's motion behind the base's",
             "absolute",
             lambda p, dt: _isolation_tolerance(p, dt, "imag"),
-            "the imaginary part of the ratio's complex error (as the transmissibility's), "
-            "x SAFETY, plus twice the transient left",
+            "$5 \\,|\\arg(1 + e)|$, $e$ as the transmissibility's (RK4's map under the "
+            "held base force, solved exactly), plus twice the transient left",
         ),
     )
     convergence = Convergence("transmissibility", factors=(2.0, 1.0, 0.5, 0.25), expected_order=4.0)
