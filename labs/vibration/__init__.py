@@ -34,7 +34,10 @@ the steps) and the pulses, whose ends sit on steps, keep T/100 or their pulse's 
   pulse whose ends fall on steps is held exactly (no error). The base-excited labs cancel
   the sinc factor, because the base and the mass respond to the same staircase and the
   ratio of the two motions is measured; what is left is O((Omega h)^4)
-  (:func:`hold_error_base`), so they converge at RK4's order 4.
+  (:func:`hold_error_base`), so they converge at RK4's order 4. Their tolerances take
+  RK4's map of base and mass under the held force solved exactly
+  (:func:`held_base_ratio`): at light damping the leading part is nearly real and the
+  phase error is the next order's.
 * Measurements: crossings and peaks on cubic Hermite interpolants of the samples and
   their derivatives, interpolation error at most h^4 max|x''''|/384; sinusoid fits
   against the step times k h (:func:`step_times`), not MuJoCo's accumulated clock.
