@@ -464,6 +464,26 @@ def test_seismometer_phase_where_its_leading_error_has_no_imaginary_part():
     assert 2**4.5 < gaps[0] / gaps[1] < 2**5.5
 
 
+def test_seismometer_amplitude_far_below_its_range_at_a_fine_accuracy():
+    """random_points(seismometer, 2, seed=900)[0], r = 0.072, where |Z/Y| = 0.0052: at
+    --accuracy 1e-8 the amplitude error (absolute, of |Z/Y| - 1) is 2.3e-11, and the
+    transient's part of its tolerance is RESIDUAL of Z, so it scales with |Z/Y| (it was 2e-9
+    unscaled: 96x the error; 9.8x now, the floor most of it)."""
+    s = system("seismometer")
+    values = {
+        "mass": 2.7817216631064285,
+        "stiffness": 3.404172519850378,
+        "damping_ratio": 0.04601003668016974,
+        "frequency_ratio": 0.0723638071659892,
+        "base_amplitude": 0.0001687283626172743,
+        "window_periods": 48.40088051899384,
+    }
+    result = compare.run(s, values, accuracy=1e-8)
+    assert_within(result)
+    amplitude = result.quantities[0]
+    assert amplitude.tolerance < 20 * amplitude.error
+
+
 @pytest.mark.parametrize(("zeta", "r"), [(0.6, 4.0), (0.7, 0.2), (0.0819, 0.3249), (0.005, 1.0)])
 def test_base_exact_model_is_the_hold_and_rk4_to_leading_order(zeta, r):
     """The sampled steady Z/Y of RK4's map of base and mass under the held force, solved

@@ -537,7 +537,10 @@ def _base_tolerance(p: Any, dt: float, part: str, scale: float = 1.0) -> float:
     """SAFETY x the ``part`` ("real": the relative amplitude error |1 + e| - 1, "imag":
     the phase error arg(1 + e) in rad) of e = :func:`_ratio_error`, the complex relative
     error of the sampled steady Z/Y (exact: RK4 and the hold together), times ``scale``
-    (how large Z/Y is against the quantity), plus twice the transient left and the floor.
+    (how large Z/Y is against the quantity, which scales the transient's part too: the
+    transient left is RESIDUAL of Z, not of the quantity; 96x the seismometer's amplitude
+    error at r = 0.072, --accuracy 1e-8, where |Z/Y| = 0.005, while it was not), plus
+    twice the transient left and the floor.
     Taking the part, not the modulus: the phase of a ratio moves by arg(1 + e), its size
     by |R| (|1 + e| - 1); the modulus was 139x the seismometer's phase error at a seeded
     point. Exact, not leading order: at the seismometer's seed-912 point (zeta = 0.082,
@@ -547,7 +550,7 @@ def _base_tolerance(p: Any, dt: float, part: str, scale: float = 1.0) -> float:
     2e-13 rad there (and its amplitude error to 6e-15)."""
     error = _ratio_error(p, dt)
     size = abs(abs(1 + error) - 1) if part == "real" else abs(cmath.phase(1 + error))
-    return SAFETY * size * scale + 2 * RESIDUAL + FLOOR
+    return (SAFETY * size + 2 * RESIDUAL) * scale + FLOOR
 
 
 def _ratio_error(p: Any, dt: float) -> complex:
