@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sampling import random_points
 from scipy import integrate
 
 from analytic import bicycle as theory
-from labs.bicycle import common, free_runs, spectrum, stable_range
+from labs.bicycle import common, eigenvalues, free_runs, spectrum, stable_range
 from labs.engine import compare
 from labs.engine.errors import InputError
 
@@ -303,3 +304,63 @@ def test_free_runs_study_where_its_rule_accepts_reads_order_one(registry):
     refused = {"stable_speed": 4.906, "contact_timeconst": 1.6e-3, "duration_s": 19.88}
     with pytest.raises(InputError, match="stable_speed = 4.906"):
         system.convergence_at(system.params(refused))
+
+
+#: the lead's hunt, random_points(bicycle_eigenvalues, 2, seed=910)[1]: fit_capsize
+#: 9.362e-4 against 9.305e-4. The fit kept the lean amplitude's a^2 bias (6.2e-4 1/s of
+#: the capsize root at 0.043 rad/s, 1.66 s), 57x the fit gap its tolerance allowed
+HUNT_910 = {
+    "speed": 5.257142647150294,
+    "contact_timeconst": 0.0032634409464280304,
+    "lean_rate": 0.04277716403549236,
+    "duration_s": 1.6643724521692038,
+}
+
+
+def _fit_gaps(result) -> dict[str, float]:
+    q = {x.name: x.simulated for x in result.quantities}
+    return {m: abs(q[f"fit_{m}"] - q[m]) for m in eigenvalues.MODES}
+
+
+def test_the_hunts_point_passes_with_the_fit_at_zero_amplitude(registry):
+    """At the hunt's point every quantity passes, and the fit carried to zero amplitude
+    agrees with the linearization to 2e-6 (capsize; 6.2e-4 from the run at 0.043 rad/s
+    alone, the a^2 bias)."""
+    result = compare.run(registry.get("bicycle_eigenvalues"), HUNT_910)
+    assert result.passed, [q for q in result.quantities if not q.passed]
+    assert _fit_gaps(result)["capsize"] < 2e-6
+
+
+def test_the_fits_amplitude_bias_is_even_and_quadratic():
+    """The extrapolation's premise, on the lab's own fits of runs at a, a/2, a/4 (4.5 m/s,
+    a = 0.05 rad/s, 1.5 s, where the a^4 term peaks): each halving of the rate divides
+    the extrapolated gap by 16 +- 40 % (a^4 left, the a^2 part removed)."""
+    system = eigenvalues.BicycleEigenvalues()
+    gaps = [
+        _fit_gaps(compare.run(system, {"speed": 4.5, "lean_rate": rate, "duration_s": 1.5}))
+        for rate in (0.05, 0.025, 0.0125)
+    ]
+    for coarse, fine in zip(gaps, gaps[1:], strict=False):
+        assert 16 / 1.4 < coarse["capsize"] / fine["capsize"] < 16 * 1.4, gaps
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+def test_seeded_points_pass(registry, seed):
+    """random_points(bicycle_eigenvalues, 4, seed) for seeds 0-3: 16 points, each passing."""
+    system = registry.get("bicycle_eigenvalues")
+    for values in random_points(system, 4, seed=seed):
+        result = compare.run(system, values)
+        assert result.passed, (values, [q for q in result.quantities if not q.passed])
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="below v_w the weave grows (+0.41 1/s at 4 m/s): a 6 s "
+    "run leaves the linear range and the fit reads capsize 4.5e-3 off the "
+    "linearization (at 0.05 rad/s it finds no weave); the fit's window does "
+    "not yet end where the run stays linear",
+)
+def test_a_long_run_below_the_weave_speed(registry):
+    result = compare.run(registry.get("bicycle_eigenvalues"), {"speed": 4.0, "duration_s": 6.0})
+    assert result.passed

@@ -7,13 +7,16 @@ rolling disk (Housner & Hudson 7.15-7.16).
 * The linearization: MuJoCo's finite-difference transition matrix (mjd_transitionFD)
   about steady upright rolling (an upright run's state once the contact has settled),
   its eigenvalues log(mu)/dt, the lateral block's four slowest (labs.bicycle.common).
-* The time-domain fit: a second run, started leaning at a small rate; its lean and
-  steer after the start, fitted together to a damped cosine and two exponentials.
+* The time-domain fit: two more runs, started leaning at the lean rate a and at a/2;
+  the lean and steer of each after the start fitted together to a damped cosine and two
+  exponentials, and the two fits carried to zero amplitude (the nonlinear terms bias a
+  fitted exponent by c2 a^2 + c4 a^4: 6.2e-4 1/s of the capsize root at 0.043 rad/s).
 
 Both measure the same soft-contact bicycle: at 5 m/s they agree with each other to
-2e-5 of the weave's real part and 1e-4 of the castering root (which has decayed by
-e^-1.4 at the fit's start), less closely at 4 m/s, where the weave grows and the run
-leaves the linear range (:data:`FIT_GAP`), and both differ
+5.4e-7 of the capsize root and 3e-7 of the weave's real part at the default lean rate
+(:data:`FIT_GAP`); at the range's largest lean rate the extrapolation leaves an a^4 term,
+largest near 4.5 m/s (:data:`FIT_QUARTIC`). Below v_w (4.29 m/s) the weave grows and a
+long run leaves the linear range (at 4 m/s, 6 s the capsize fit is 4.5e-3 off). Both differ
 from the rigid-contact benchmark by the tyre-like compliance of the soft contact, an
 error proportional to its time constant tc (the convergence study, order 1).
 """
@@ -42,17 +45,36 @@ FIT_START = 0.1
 #: the fit's samples are this far apart (s): 500 per second resolve the 14/s castering
 FIT_SPACING = 0.002
 #: |fit - linearization| (1/s) of each eigenvalue at the speeds of
-#: common.TABLE_SPEEDS, the larger at tc = 2 and 0.5 ms (it does not depend on tc):
-#: the fit's own error. It is largest at 4 m/s, where the weave grows (+0.41 1/s) and
-#: the run leaves the linear range most; the castering root is fitted over its last
-#: 1.4 decay times. The fit's tolerance adds 3x this to the contact model's error
+#: common.TABLE_SPEEDS, the fit extrapolated to zero amplitude (:func:`zero_amplitude`):
+#: the largest at the default lean rate 0.01 rad/s over runs of 1.5, 2.5 and 6 s at
+#: tc = 2 ms (it does not depend on tc: 1.63e-4 and 1.52e-4 at 2 and 0.5 ms, 4 m/s,
+#: 0.05 rad/s). Before the extrapolation the fit kept the amplitude's a^2 bias:
+#: 3.5e-5 (capsize) at the default rate and 6.2e-4 at 0.043 rad/s, 5.26 m/s, 1.66 s,
+#: growing as a^2 (1.6e-6, 3.5e-5, 1.4e-4, 6.2e-4 at 0.001, 0.01, 0.02, 0.043 rad/s)
 FIT_GAP = {
-    "weave_real": (3.1e-4, 4.8e-5, 1.5e-5, 1.0e-5, 8.5e-6, 8.0e-6, 6.0e-6, 4.5e-6, 4.0e-6, 4.0e-6),
-    "weave_imag": (4.2e-5, 2.6e-5, 1.8e-5, 1.4e-5, 1.2e-5, 1.2e-5, 1.0e-5, 8.0e-6, 6.5e-6, 5.5e-6),
-    "capsize": (1.2e-3, 2.3e-4, 1.7e-5, 5.0e-6, 2.0e-6, 2.0e-6, 2.0e-6, 1e-6, 1e-6, 1e-6),
-    "castering": (2.6e-2, 1.5e-3, 8.0e-4, 9.1e-4, 7.9e-4, 6.7e-4, 5.8e-4, 4.9e-4, 4.3e-4, 4.0e-4),
+    "weave_real": (3.2e-7, 3.3e-7, 2.7e-7, 2.2e-7, 1.8e-7, 1.6e-7, 1.4e-7, 1.2e-7, 1.0e-7, 9.0e-8),
+    "weave_imag": (2.1e-7, 6.5e-8, 1.1e-8, 3.3e-8, 3.9e-8, 4.0e-8, 3.9e-8, 3.7e-8, 3.4e-8, 3.1e-8),
+    "capsize": (1.1e-6, 3.8e-6, 5.4e-7, 4.4e-7, 3.7e-7, 3.3e-7, 2.9e-7, 2.4e-7, 2.1e-7, 1.9e-7),
+    "castering": (1.4e-5, 3.0e-6, 2.0e-7, 5.0e-8, 2.2e-8, 1.4e-8, 7.7e-9, 5.3e-9, 4.3e-9, 4.1e-9),
 }
+#: the same gap at the range's largest lean rate, :data:`QUARTIC_RATE`, over runs of 1.5,
+#: 2.0, 2.5 and 6 s: what the extrapolation leaves, the amplitude's a^4 term (at 4.5 m/s,
+#: 1.5 s the capsize gap is 2.12e-3, 1.25e-4, 8.3e-6 at 0.05, 0.025, 0.0125 rad/s: 17x
+#: and 15x a halving). It peaks at 4.5 m/s (capsize 1.9e-4, 2.1e-3, 9.5e-4, 1.3e-4 at
+#: 4.45, 4.5, 4.55, 4.6 m/s; 4.9e-5 at 4.25 and 1.6e-5 at 4.75), falls off with the
+#: run's length, and is scaled by (a / QUARTIC_RATE)^4 (:func:`_fit_tolerance`)
+FIT_QUARTIC = {
+    "weave_real": (1.2e-5, 2.0e-6, 3.3e-7, 2.3e-7, 2.0e-7, 1.7e-7, 1.5e-7, 1.2e-7, 1.0e-7, 9.0e-8),
+    "weave_imag": (1.0e-5, 2.0e-6, 3.1e-7, 1.1e-7, 2.5e-8, 3.9e-8, 4.2e-8, 4.0e-8, 3.6e-8, 3.3e-8),
+    "capsize": (2.9e-4, 2.1e-3, 2.9e-6, 6.1e-7, 3.9e-7, 3.3e-7, 2.9e-7, 2.4e-7, 2.1e-7, 1.9e-7),
+    "castering": (8.4e-3, 1.9e-3, 1.3e-4, 2.4e-5, 1.2e-5, 8.6e-6, 6.1e-6, 3.5e-6, 2.8e-6, 2.1e-6),
+}
+#: the lean rate (rad/s) :data:`FIT_QUARTIC` was measured at: the range's largest
+QUARTIC_RATE = 0.05
 FIT_MARGIN = 3.0
+#: the second leaning run starts at the lean rate / this: the fit's amplitude bias is
+#: even in the amplitude (:func:`zero_amplitude`), so two runs remove its a^2 part
+AMPLITUDE_RATIO = 2.0
 MODES = ("weave_real", "weave_imag", "capsize", "castering")
 DESCRIPTIONS = {
     "weave_real": "weave: real part of the lean-steer oscillation's eigenvalue",
@@ -83,6 +105,27 @@ class EigenvalueParams:
     )
 
 
+def zero_amplitude(at_rate: float, at_half_rate: float) -> float:
+    """An exponent fitted at the lean rate a and at a / 2 carried to a -> 0:
+    s(a) = s0 + c2 a^2 + c4 a^4 + ... (even in a: the symmetric bicycle's lateral
+    equations are odd in the lateral variables, so a run at -a mirrors the run at a and
+    fits the same exponents), so (4 s(a/2) - s(a)) / 3 = s0 - c4 a^4 / 4 + ...
+
+    At 5.26 m/s, a = 0.05 rad/s, 1.5 s: the fit's gap to the linearization falls from
+    1.2e-3 (capsize) and 6.1e-2 (castering) to 4.7e-7 and 3.2e-5 1/s."""
+    ratio = AMPLITUDE_RATIO**2
+    return (ratio * at_half_rate - at_rate) / (ratio - 1)
+
+
+def _fit(leaning: Trajectory) -> dict[str, float]:
+    """The four exponents (1/s) fitted to one leaning run from :data:`FIT_START` on,
+    every :data:`FIT_SPACING` (common.fit_modes)."""
+    lean, steer = common.lean_and_steer(leaning)
+    stride = max(1, round(FIT_SPACING / leaning.timestep))
+    window = slice(int(np.searchsorted(leaning.time, FIT_START)), None, stride)
+    return common.fit_modes(leaning.time[window], lean[window], steer[window])
+
+
 def _linearization_tolerance(name: str):
     return lambda p, dt: common.contact_tolerance(name, p.speed, p.contact_timeconst)
 
@@ -90,6 +133,8 @@ def _linearization_tolerance(name: str):
 def _fit_tolerance(name: str):
     def tolerance(p: EigenvalueParams, dt: float) -> float:
         gap = float(np.interp(p.speed, common.TABLE_SPEEDS, FIT_GAP[name]))
+        quartic = float(np.interp(p.speed, common.TABLE_SPEEDS, FIT_QUARTIC[name]))
+        gap += quartic * (p.lean_rate / QUARTIC_RATE) ** 4
         return common.contact_tolerance(name, p.speed, p.contact_timeconst) + FIT_MARGIN * gap
 
     return tolerance
@@ -135,8 +180,9 @@ class BicycleEigenvalues(System):
         "halve with tc (order 1 in tc, the convergence study), and the extrapolation "
         "2 x(tc/2) - x(tc) from tc = 0.5 and 0.25 ms lands within 1e-4 1/s of the "
         "benchmark: weave -0.77540 +- 4.46488i, capsize -0.32279, castering -14.0783 "
-        "(models/bicycle/README.md). The free run's fit agrees with the linearization "
-        "to 2e-5 at 5 m/s. Signs: lean and steer are the paper's (positive to the right)."
+        "(models/bicycle/README.md). The free runs' fit, carried to zero lean amplitude "
+        "from runs at the lean rate and half of it, agrees with the linearization to "
+        "5.4e-7 at 5 m/s. Signs: lean and steer are the paper's (positive to the right)."
     )
     quantities = (
         *(
@@ -157,8 +203,10 @@ class BicycleEigenvalues(System):
                 f"{DESCRIPTIONS[name]}, fitted to the free run's lean and steer",
                 "absolute",
                 _fit_tolerance(name),
-                CONTACT_REASON + ", plus 3x the fit's measured gap to the linearization "
-                "(largest at 4 m/s, where the weave grows)",
+                CONTACT_REASON + ", plus 3x the fit's measured gap to the linearization: "
+                "the fit at the lean rate $a$ and at $a/2$ carried to zero amplitude, "
+                "$(4 s(a/2) - s(a))/3$ (the bias is even in $a$), leaves a floor and the "
+                "$a^4$ term, measured at $a$ = 0.05 rad/s and scaled by $(a/0.05)^4$",
             )
             for name in MODES
         ),
@@ -185,24 +233,24 @@ class BicycleEigenvalues(System):
         return p.duration_s
 
     def initial_states(self, data: mujoco.MjData, p: EigenvalueParams) -> Iterator[None]:
-        """Case 0 upright (the linearization's steady state), case 1 leaning (the fit)."""
+        """Case 0 upright (the linearization's steady state), case 1 leaning at the lean
+        rate, case 2 at half of it (the fit, extrapolated to zero amplitude)."""
         common.start_rolling(data, p.speed, 0.0)
         yield
         common.start_rolling(data, p.speed, p.lean_rate)
         yield
+        common.start_rolling(data, p.speed, p.lean_rate / AMPLITUDE_RATIO)
+        yield
 
     def measure(self, trajectories: list[Trajectory], p: EigenvalueParams) -> dict[str, float]:
-        upright, leaning = trajectories
+        upright, leaning, half = trajectories
         steady = common.settled_index(upright, p.contact_timeconst)
         values = common.lateral_eigenvalues(
             upright.model, upright.qpos[steady], upright.qvel[steady]
         )
         result = common.named_modes(values)
-        lean, steer = common.lean_and_steer(leaning)
-        stride = max(1, round(FIT_SPACING / leaning.timestep))
-        window = slice(int(np.searchsorted(leaning.time, FIT_START)), None, stride)
-        fitted = common.fit_modes(leaning.time[window], lean[window], steer[window])
-        result.update({f"fit_{name}": fitted[name] for name in MODES})
+        full, smaller = _fit(leaning), _fit(half)
+        result.update({f"fit_{name}": zero_amplitude(full[name], smaller[name]) for name in MODES})
         return result
 
     def predict(self, p: EigenvalueParams) -> dict[str, float]:
