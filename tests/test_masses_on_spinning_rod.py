@@ -149,6 +149,35 @@ def test_the_momentum_gains_at_every_pass_near_the_axis():
     assert long > 2 * short
 
 
+def _peak_errors(values: dict[str, float], timestep: float) -> np.ndarray:
+    """Each of the run's spin peaks (the lab's 5-point reads) over the prediction, less 1."""
+    from labs.engine.extrema import extrema
+
+    p = SYSTEM.params(values)
+    traj = compare.run(SYSTEM, values, timestep=timestep).trajectories[0]
+    _, peaks = extrema(traj.time, traj.sensor("spin_rate"), kind="max")
+    return peaks / lab._fastest_spin(p) - 1
+
+
+def test_the_mean_of_the_peaks_cancels_near_the_axis():
+    """The fastest spin is the mean of n peaks erring b + d (k + 1/2) (_mean_estimate):
+    near the axis (NEAR_AXIS, 29 peaks) b < 0 (h^4, 15x a halving) and d > 0 (h^5,
+    32x), and at the default step their mean is under a tenth of |b| (they cancel: the
+    tolerance is 437x the mean there), while at h/2 it is within 100x of its tolerance."""
+    step = SYSTEM.timestep(SYSTEM.params(NEAR_AXIS))
+    lines = []
+    for h in (step, step / 2):
+        errors = _peak_errors(NEAR_AXIS, h)
+        d, b = np.polyfit(np.arange(errors.size) + 0.5, errors, 1)
+        lines.append((b, d, float(np.mean(errors))))
+    (b1, d1, mean1), (b2, d2, mean2) = lines
+    assert b1 < 0 < d1 and b2 < 0 < d2, lines
+    assert 12 < b1 / b2 < 20 and 24 < d1 / d2 < 40, lines  # orders 4 and 5
+    assert abs(mean1) < 0.1 * abs(b1), lines
+    tolerance = lab._mean_tolerance(SYSTEM.params(NEAR_AXIS), step / 2)
+    assert tolerance < 100 * abs(mean2), (tolerance, mean2)
+
+
 @pytest.mark.parametrize(
     "values", POINTS, ids=lambda v: ",".join(f"{k}={x:g}" for k, x in v.items()) or "defaults"
 )

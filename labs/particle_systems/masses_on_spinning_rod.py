@@ -166,6 +166,26 @@ def _tolerance(p: RodParams, dt: float) -> float:
     return SAFETY * _estimate(p, dt) + FLOOR
 
 
+def _mean_estimate(p: RodParams, dt: float) -> float:
+    r"""The estimate of the mean of the spin's peaks: the k-th peak (k = 0 .. n-1, the
+    first half a cycle in) errs by b + d (k + 1/2), b the bounded part
+    (:func:`_rk4_error`) and d the drift a pass leaves ((w h)^5/72, :func:`_rk4_pass_drift`
+    over the passes), so their mean by b + d n/2: the drift at the run's middle, half the
+    run's (n/2 of the n passes). Measured (a line fitted through the peaks at h and h/2,
+    ten points: the defaults, the lab's test points, seeds 901 and 902 of the hunt, 30
+    cycles at three of them): b = -0.33 to -1.33 of its estimate, always below the
+    prediction; d = -1.58 to +0.62 of its estimate, of either sign. Where d > 0 (H gains
+    at each pass and outweighs the turning point's move) the two parts cancel in the mean
+    at some step: at seed 901 (29 peaks) b = -2.25e-7, d n/2 = +2.32e-7 at the default
+    step, the mean 7.0e-9 (the tolerance 437x it), at h/2 -1.48e-8 and +0.75e-8 (17x).
+    The tolerance takes both parts' sizes: d's sign is the orbit's, not modelled."""
+    return _rk4_error(p, dt) + 0.5 * _rk4_pass_drift(p, dt)
+
+
+def _mean_tolerance(p: RodParams, dt: float) -> float:
+    return SAFETY * _mean_estimate(p, dt) + FLOOR
+
+
 def _energy_leverage(p: RodParams) -> float:
     """How far an error in the energy moves the innermost radius, relative:
     $E/(r_{min} |F_r|)$, from $E = H^2/(2 I(r)) + k (r - r_s)^2$ solved at $r_{min}$,
@@ -262,19 +282,23 @@ class MassesOnSpinningRod(System):
         Quantity(
             "fastest_spin",
             "rad/s",
-            "the rod's largest spin: $H/(I_{rod} + 2 m r_{min}^2)$",
+            "the rod's largest spin: $H/(I_{rod} + 2 m r_{min}^2)$, the mean of its peaks",
             "relative",
-            _tolerance,
+            _mean_tolerance,
             "RK4's frequency error $h^4 (k/m + \\omega_{max}^2)^2/120$ at the largest spin "
-            "and the springs' rate, plus the passes' drift $n (w h)^5/72$, as the momentum, "
-            "x5 (the 5-point read of the peak adds $0.012 (\\omega h)^5$, far less)",
+            "and the springs' rate, plus the passes' drift at the run's middle, "
+            "$(n/2)(w h)^5/72$ (the mean of n peaks $b + d(k + 1/2)$ is $b + d n/2$), x5 "
+            "(the 5-point read of the peak adds $0.012 (\\omega h)^5$, far less). The two "
+            "parts cancel where the drift's sign is the prediction's side: at seed 901 of "
+            "the hunt (29 peaks) $-2.25 \\times 10^{-7}$ and $+2.32 \\times 10^{-7}$ leave "
+            "$7 \\times 10^{-9}$ at the default step, 437x under it, 17x at h/2",
         ),
         Quantity(
             "spin_up",
             "1",
             "largest spin over the release spin: $I(r_0)/I(r_{min})$",
             "relative",
-            _tolerance,
+            _mean_tolerance,
             "as the fastest spin ($\\omega_0$ is written exactly)",
             presented=lambda p, fastest: fastest / p.spin,
         ),
