@@ -400,6 +400,46 @@ def test_double_pendulum_study_at_the_seeded_point_reads_order_four(registry):
     assert result.passed and abs(result.observed_order - 4) < 0.1, result
 
 
+#: random_points(double_pendulum, 4, seed=0)[2]: the seeded convergence study's second
+#: point, a light upper bob on a 4.2 m rod and a 0.13 m one, where the fast mode is
+#: 1/37 as large on the upper rod as on the lower and its shape's tolerance stood 213x
+#: its error (the fit's floor, 1e-11 x the columns' weight 1.0e4)
+SECOND_STUDY_POINT = {
+    "upper_length": 4.163998348059854,
+    "lower_length": 0.12959819999211183,
+    "upper_mass": 0.05261371552949246,
+    "lower_mass": 0.3626276631091327,
+    "g": 0.3122474132260348,
+    "amplitude": 0.00010952350648036164,
+    "large_amplitude": 0.10422670951500211,
+    "mode_amplitude": 0.09659361118167065,
+    "slow_periods": 30.4800536924974,
+}
+
+
+def test_double_pendulum_shapes_within_10x_where_a_mode_is_weak_in_a_column(registry):
+    """At SECOND_STUDY_POINT the fast shape passes within 10x of its tolerance at the
+    default step and 15x at h/2 (the slow one within 100x): the floor is the run's round-off
+    (eps sqrt(N) x the columns' weight), not a fixed resolution; the error is the
+    amplitude's (it grows 4x as the amplitude doubles: the tones and a part they leave,
+    both amplitude^2)."""
+    system = registry.get("double_pendulum")
+    step = system.timestep(system.params(SECOND_STUDY_POINT))
+    fast = []
+    for h, limit in ((step, 10), (step / 2, 15)):  # 7.5x, 11x: the floor's sqrt(N) grows
+        result = compare.run(system, SECOND_STUDY_POINT, timestep=h)
+        quantities = {q.name: q for q in result.quantities}
+        fast.append(quantities["fast_mode_shape"])
+        assert fast[-1].passed and fast[-1].tolerance < limit * fast[-1].error, (h, fast[-1])
+        # the slow shape's error is the fast mode's RK4 decay leaking in (5.6x at h; at
+        # h/2 1.3e-13, 23x: the leak's projection has a sign and partly cancels)
+        slow = quantities["slow_mode_shape"]
+        assert slow.passed and slow.tolerance < 100 * slow.error, (h, slow)
+    doubled = compare.run(system, {**SECOND_STUDY_POINT, "amplitude": 2.19047e-4})
+    shape = next(q for q in doubled.quantities if q.name == "fast_mode_shape")
+    assert shape.passed and shape.error > 3 * fast[0].error, (shape, fast[0])
+
+
 #: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive
 _TONES = ((3, 0), (0, 3), (2, 1), (2, -1), (1, 2), (-1, 2))
 

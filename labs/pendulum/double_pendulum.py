@@ -21,8 +21,11 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
+    ULPS_PER_STEP,
+    default_steps,
     rk4_phase_error,
     rk4_timestep,
     run_duration,
@@ -327,33 +330,34 @@ def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     1.477e-6, 3.698e-7 at amplitudes 8.8e-3, 4.4e-3, 2.2e-3, the same at h/2)."""
     _, shape_shift = _amplitude_shifts(p)
     nonlinear = abs(float(shape_shift[mode]) + _double_tone_shifts(p)[mode])
-    return SAFETY * (nonlinear + _double_leak(p, dt, mode)) + _fit_floor(p, mode)
+    return SAFETY * (nonlinear + _double_leak(p, dt, mode)) + _fit_floor(p, dt, mode)
 
 
-#: what the two-sinusoid fit resolves of a column's amplitude, relative to the column's
-#: largest, once the Lindstedt shift and the RK4 leak are accounted for. The registry's
-#: FLOOR (1e-10) stood here and dominated wherever one mode is weak in a column: the
-#: fast shape's tolerance was 545x and 4970x its error at two seeded in-range points.
-#: Measured over the defaults and six seeded points (seeds 12, 3, 7), the error left
-#: over shift + leak, divided by the columns' weight (the sum in :func:`_fit_floor`, 12
-#: to 6600), was 2e-14 to 3.5e-12 a column (the largest at the weight of 6600: a fast
-#: shape 2.3e-8 off against a shift + leak of 2.7e-10), so 1e-11. Not a model of the
-#: fit's resolution (its spread is 100x): at the point of 2e-14 the margin is still 500x
-DOUBLE_FIT_RESOLUTION = 1e-11
+def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
+    """The fit's floor on a shape: the run's round-off in each column, a random walk of
+    ULPS_PER_STEP eps of the column's largest amplitude a step, ULPS_PER_STEP eps sqrt(N)
+    over the N steps, read against this mode's part of the column (the other mode's is
+    the larger where this one is weak there): ULPS_PER_STEP eps sqrt(N) x sum over the
+    columns r of max_k |a_k V_rk| / |a_i V_ri|.
 
-
-def _fit_floor(p: DoubleParams, mode: int) -> float:
-    """The fit's floor on a shape: each column's amplitudes resolve to
-    DOUBLE_FIT_RESOLUTION of the column's largest (the other mode's, where this one is
-    small there), so the ratio theta2/theta1 resolves to DOUBLE_FIT_RESOLUTION x sum over
-    the columns r of max_k |a_k V_rk| / |a_i V_ri|."""
+    It stood at 1e-11 x that sum (a resolution measured as the error left over the
+    Lindstedt shift and the RK4 leak, before the combination tones were modelled: the
+    largest, a fast shape 2.3e-8 off at a sum of 6600, is the tones', 2.46e-8 of it
+    predicted now), and held the fast shape's tolerance at 213x its error at the second
+    seeded study point (sum 1.0e4). Measured now over the defaults and eight seeded points
+    (seeds 12, 3, 7, 0, 1 and the study points): what the shift, the tones and the leak
+    leave is 0.005 to 1.4 of the shift and tones (it scales as amplitude^2: 3.8e-11,
+    1.6e-10, 7.2e-10 at 0.5, 1, 2x the amplitude of that study point), never above SAFETY
+    x (them + the leak), so no resolution of the fit shows above round-off; at that point
+    this floor is 2.0e-9 (N = 49 850, the sum 1.0e4), the tolerance 7.5x the error."""
     mass, _ = theory.double_mass_stiffness(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
     _, vectors = _mass_normalized_modes(p)
     a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
     parts = np.abs(vectors * a)  # parts[r, k]: mode k's amplitude in column r
-    return float(DOUBLE_FIT_RESOLUTION * sum(parts[r].max() / parts[r, mode] for r in (0, 1)))
+    weight = sum(parts[r].max() / parts[r, mode] for r in (0, 1))
+    return float(ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) * weight)
 
 
 def _mass_normalized_modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
