@@ -354,13 +354,14 @@ def test_seeded_points_pass(registry, seed):
         assert result.passed, (values, [q for q in result.quantities if not q.passed])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="below v_w the weave grows (+0.41 1/s at 4 m/s): a 6 s "
-    "run leaves the linear range and the fit reads capsize 4.5e-3 off the "
-    "linearization (at 0.05 rad/s it finds no weave); the fit's window does "
-    "not yet end where the run stays linear",
-)
 def test_a_long_run_below_the_weave_speed(registry):
-    result = compare.run(registry.get("bicycle_eigenvalues"), {"speed": 4.0, "duration_s": 6.0})
-    assert result.passed
+    """Below v_w the weave grows (+0.41 1/s at 4 m/s) and the decaying roots fade under
+    it: a 6 s window read the capsize root 4.5e-3 off the linearization and a 20 s one
+    found no weave. The fit's window ends FIT_LENGTH after its start: both pass and read
+    the 2.5 s run's values."""
+    system = registry.get("bicycle_eigenvalues")
+    default = _fit_gaps(compare.run(system, {"speed": 4.0}))
+    for duration in (6.0, 20.0):
+        result = compare.run(system, {"speed": 4.0, "duration_s": duration})
+        assert result.passed, (duration, [q for q in result.quantities if not q.passed])
+        assert _fit_gaps(result) == default

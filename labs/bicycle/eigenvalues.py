@@ -15,8 +15,9 @@ rolling disk (Housner & Hudson 7.15-7.16).
 Both measure the same soft-contact bicycle: at 5 m/s they agree with each other to
 5.4e-7 of the capsize root and 3e-7 of the weave's real part at the default lean rate
 (:data:`FIT_GAP`); at the range's largest lean rate the extrapolation leaves an a^4 term,
-largest near 4.5 m/s (:data:`FIT_QUARTIC`). Below v_w (4.29 m/s) the weave grows and a
-long run leaves the linear range (at 4 m/s, 6 s the capsize fit is 4.5e-3 off). Both differ
+largest near 4.5 m/s (:data:`FIT_QUARTIC`). The fit's window is 2.4 s at most
+(:data:`FIT_LENGTH`): below v_w (4.29 m/s) the growing weave buries the decaying roots in
+a longer one (at 4 m/s, 6 s the capsize fit was 4.5e-3 off). Both differ
 from the rigid-contact benchmark by the tyre-like compliance of the soft contact, an
 error proportional to its time constant tc (the convergence study, order 1).
 """
@@ -44,6 +45,14 @@ if TYPE_CHECKING:
 FIT_START = 0.1
 #: the fit's samples are this far apart (s): 500 per second resolve the 14/s castering
 FIT_SPACING = 0.002
+#: the fit ends this long after its start at the latest (s): the default run's window.
+#: Below v_w (4.29 m/s) the weave grows (+0.41 1/s at 4 m/s) while the capsize and
+#: castering roots decay (-1.43, -12.2 1/s), and a longer window read them off: 4 m/s,
+#: 6 s, 0.01 rad/s gave capsize 4.5e-3 and castering 0.11 1/s off the linearization
+#: (the lean only 0.028 rad, against 0.039 in a 2.5 s run at 0.05 rad/s that reads
+#: 2.9e-4), and 20 s no weave at all. Above 4.5 m/s the gaps are the same over 1.5,
+#: 2.5 and 6 s (5.4e-7, capsize, 5 m/s): a longer run adds nothing the fit needs
+FIT_LENGTH = 2.4
 #: |fit - linearization| (1/s) of each eigenvalue at the speeds of
 #: common.TABLE_SPEEDS, the fit extrapolated to zero amplitude (:func:`zero_amplitude`):
 #: the largest at the default lean rate 0.01 rad/s over runs of 1.5, 2.5 and 6 s at
@@ -118,11 +127,12 @@ def zero_amplitude(at_rate: float, at_half_rate: float) -> float:
 
 
 def _fit(leaning: Trajectory) -> dict[str, float]:
-    """The four exponents (1/s) fitted to one leaning run from :data:`FIT_START` on,
-    every :data:`FIT_SPACING` (common.fit_modes)."""
+    """The four exponents (1/s) fitted to one leaning run from :data:`FIT_START` for
+    :data:`FIT_LENGTH` at most, every :data:`FIT_SPACING` (common.fit_modes)."""
     lean, steer = common.lean_and_steer(leaning)
     stride = max(1, round(FIT_SPACING / leaning.timestep))
-    window = slice(int(np.searchsorted(leaning.time, FIT_START)), None, stride)
+    first, last = np.searchsorted(leaning.time, [FIT_START, FIT_START + FIT_LENGTH], "right")
+    window = slice(int(first), int(last), stride)
     return common.fit_modes(leaning.time[window], lean[window], steer[window])
 
 
