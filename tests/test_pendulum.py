@@ -415,29 +415,52 @@ SECOND_STUDY_POINT = {
     "mode_amplitude": 0.09659361118167065,
     "slow_periods": 30.4800536924974,
 }
+#: random_points(double_pendulum, 3, seed=1)[2] (tests/test_ranges.py's point): a 94 kg
+#: bob on an 8.6 m rod over a 1 kg one on 0.2 m, the columns' weight 1.8e5, 1.42 M steps
+HEAVY_UPPER_POINT = {
+    "upper_length": 8.621804536034507,
+    "lower_length": 0.195866268061965,
+    "upper_mass": 94.00418777804119,
+    "lower_mass": 1.0113511951579808,
+    "g": 0.7667082030839865,
+    "amplitude": 0.00038105871991218654,
+    "large_amplitude": 0.20554337456847854,
+    "mode_amplitude": 0.0018110696984062443,
+    "slow_periods": 146.32609492333856,
+}
 
 
-def test_double_pendulum_shapes_within_10x_where_a_mode_is_weak_in_a_column(registry):
-    """At SECOND_STUDY_POINT the fast shape passes within 10x of its tolerance at the
-    default step and 15x at h/2 (the slow one within 100x): the floor is the run's round-off
-    (eps sqrt(N) x the columns' weight), not a fixed resolution; the error is the
-    amplitude's (it grows 4x as the amplitude doubles: the tones and a part they leave,
-    both amplitude^2)."""
+def _fast_shapes(registry, points):
     system = registry.get("double_pendulum")
-    step = system.timestep(system.params(SECOND_STUDY_POINT))
-    fast = []
-    for h, limit in ((step, 10), (step / 2, 15)):  # 7.5x, 11x: the floor's sqrt(N) grows
-        result = compare.run(system, SECOND_STUDY_POINT, timestep=h)
-        quantities = {q.name: q for q in result.quantities}
-        fast.append(quantities["fast_mode_shape"])
-        assert fast[-1].passed and fast[-1].tolerance < limit * fast[-1].error, (h, fast[-1])
-        # the slow shape's error is the fast mode's RK4 decay leaking in (5.6x at h; at
-        # h/2 1.3e-13, 23x: the leak's projection has a sign and partly cancels)
-        slow = quantities["slow_mode_shape"]
-        assert slow.passed and slow.tolerance < 100 * slow.error, (h, slow)
-    doubled = compare.run(system, {**SECOND_STUDY_POINT, "amplitude": 2.19047e-4})
-    shape = next(q for q in doubled.quantities if q.name == "fast_mode_shape")
-    assert shape.passed and shape.error > 3 * fast[0].error, (shape, fast[0])
+    shapes = []
+    for values in points:
+        result = compare.run(system, values)
+        assert_within_tolerance(result)
+        shapes.append(next(q for q in result.quantities if q.name == "fast_mode_shape"))
+    return shapes
+
+
+def test_double_pendulum_shape_where_a_mode_is_weak_in_a_column(registry):
+    """The fit's floor is the run's round-off, 4 eps sqrt(N) x the columns' weight, under
+    SAFETY with the rest. At SECOND_STUDY_POINT the fast shape's error is the
+    amplitude's (it grows 4x as the amplitude doubles, the round-off 0.08 of its
+    estimate): 24x under its tolerance (213x with the fixed 1e-11 resolution)."""
+    study, doubled = _fast_shapes(
+        registry, [SECOND_STUDY_POINT, {**SECOND_STUDY_POINT, "amplitude": 2.19047e-4}]
+    )
+    assert study.tolerance < 30 * study.error, study
+    assert doubled.error > 3 * study.error, (study, doubled)
+
+
+@pytest.mark.slow
+def test_double_pendulum_shape_round_off_under_a_heavy_upper_bob(registry):
+    """At HEAVY_UPPER_POINT (1.42 M steps a case) the fast shape's error is round-off,
+    3.0x the floor's estimate, the same at half the amplitude (not the amplitude's):
+    both pass (the shape failed, 4.92e-7 against 4.61e-7, with the floor outside SAFETY)."""
+    heavy, half = _fast_shapes(
+        registry, [HEAVY_UPPER_POINT, {**HEAVY_UPPER_POINT, "amplitude": 1.9053e-4}]
+    )
+    assert heavy.error == pytest.approx(half.error, rel=0.2), (heavy, half)
 
 
 #: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive

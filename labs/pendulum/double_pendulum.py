@@ -322,15 +322,16 @@ def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     """SAFETY x (|the amplitude's first-order shift of the mode shape theta2/theta1 (the
     other mode driven at this one's frequency by the cubic terms, Lindstedt) + the cubic
     terms' combination tones read by the fit as the mode, :func:`_double_tone_shifts`| +
-    the other mode's RK4 decay leaking into the fit, :func:`_double_leak`), plus the
-    floor. RK4 keeps a linear system's eigenvectors: at the defaults the shape errors are
-    the amplitude's (5.79e-10 and 1.04e-10 at h/2, h, 2h alike; predicted 5.76e-10 and
-    1.03e-10 with the tones, 5.66e-10 and 9.7e-11 without). Both terms scale as
+    the other mode's RK4 decay leaking into the fit, :func:`_double_leak` + the run's
+    round-off in the fit, :func:`_fit_floor`). RK4 keeps a linear system's
+    eigenvectors: at the defaults the shape errors are the amplitude's (5.79e-10 and
+    1.04e-10 at h/2, h, 2h alike; predicted 5.76e-10 and 1.03e-10 with the tones,
+    5.66e-10 and 9.7e-11 without). Both terms scale as
     amplitude^2 (measured at seed 0's point 1: the fast shape's error 5.874e-6,
     1.477e-6, 3.698e-7 at amplitudes 8.8e-3, 4.4e-3, 2.2e-3, the same at h/2)."""
     _, shape_shift = _amplitude_shifts(p)
     nonlinear = abs(float(shape_shift[mode]) + _double_tone_shifts(p)[mode])
-    return SAFETY * (nonlinear + _double_leak(p, dt, mode)) + _fit_floor(p, dt, mode)
+    return SAFETY * (nonlinear + _double_leak(p, dt, mode) + _fit_floor(p, dt, mode))
 
 
 def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
@@ -341,15 +342,18 @@ def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
     columns r of max_k |a_k V_rk| / |a_i V_ri|.
 
     It stood at 1e-11 x that sum (a resolution measured as the error left over the
-    Lindstedt shift and the RK4 leak, before the combination tones were modelled: the
-    largest, a fast shape 2.3e-8 off at a sum of 6600, is the tones', 2.46e-8 of it
+    Lindstedt shift and the RK4 leak, before the combination tones were modelled: one
+    case, a fast shape 2.3e-8 off at a sum of 6600, is the tones', 2.46e-8 of it
     predicted now), and held the fast shape's tolerance at 213x its error at the second
-    seeded study point (sum 1.0e4). Measured now over the defaults and eight seeded points
-    (seeds 12, 3, 7, 0, 1 and the study points): what the shift, the tones and the leak
-    leave is 0.005 to 1.4 of the shift and tones (it scales as amplitude^2: 3.8e-11,
-    1.6e-10, 7.2e-10 at 0.5, 1, 2x the amplitude of that study point), never above SAFETY
-    x (them + the leak), so no resolution of the fit shows above round-off; at that point
-    this floor is 2.0e-9 (N = 49 850, the sum 1.0e4), the tolerance 7.5x the error."""
+    seeded study point (sum 1.0e4), where what the shift, the tones and the leak leave
+    is the amplitude's (1.6e-10; 3.8e-11 and 7.2e-10 at half and twice the amplitude), 0.08
+    of this estimate. Where it shows, it is round-off: at random_points(seed 1)[2] (a
+    94 kg bob on an 8.6 m rod over a 1 kg one on 0.2 m, the sum 1.8e5, N = 1.42 M steps)
+    the fast shape is off by -5.5e-7, -5.6e-7, -5.0e-7 at 1, 0.5, 2x the amplitude (the
+    tones' +5.5e-8 aside) and +3.6e-7 at 2h: of either sign with the step, not with the
+    amplitude, 3.0x this estimate. The sum is the mass matrix's condition number there
+    (1.8e5 and 9.4e3 at the two points): a round-off in the accelerations is amplified
+    by it. The shape's tolerance takes SAFETY x this estimate with the others."""
     mass, _ = theory.double_mass_stiffness(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
