@@ -400,6 +400,69 @@ def test_double_pendulum_study_at_the_seeded_point_reads_order_four(registry):
     assert result.passed and abs(result.observed_order - 4) < 0.1, result
 
 
+#: random_points(double_pendulum, 4, seed=0)[2]: the seeded convergence study's second
+#: point, a light upper bob on a 4.2 m rod and a 0.13 m one, where the fast mode is
+#: 1/37 as large on the upper rod as on the lower and its shape's tolerance stood 213x
+#: its error (the fit's floor, 1e-11 x the columns' weight 1.0e4)
+SECOND_STUDY_POINT = {
+    "upper_length": 4.163998348059854,
+    "lower_length": 0.12959819999211183,
+    "upper_mass": 0.05261371552949246,
+    "lower_mass": 0.3626276631091327,
+    "g": 0.3122474132260348,
+    "amplitude": 0.00010952350648036164,
+    "large_amplitude": 0.10422670951500211,
+    "mode_amplitude": 0.09659361118167065,
+    "slow_periods": 30.4800536924974,
+}
+#: random_points(double_pendulum, 3, seed=1)[2] (tests/test_ranges.py's point): a 94 kg
+#: bob on an 8.6 m rod over a 1 kg one on 0.2 m, the columns' weight 1.8e5, 1.42 M steps
+HEAVY_UPPER_POINT = {
+    "upper_length": 8.621804536034507,
+    "lower_length": 0.195866268061965,
+    "upper_mass": 94.00418777804119,
+    "lower_mass": 1.0113511951579808,
+    "g": 0.7667082030839865,
+    "amplitude": 0.00038105871991218654,
+    "large_amplitude": 0.20554337456847854,
+    "mode_amplitude": 0.0018110696984062443,
+    "slow_periods": 146.32609492333856,
+}
+
+
+def _fast_shapes(registry, points):
+    system = registry.get("double_pendulum")
+    shapes = []
+    for values in points:
+        result = compare.run(system, values)
+        assert_within_tolerance(result)
+        shapes.append(next(q for q in result.quantities if q.name == "fast_mode_shape"))
+    return shapes
+
+
+def test_double_pendulum_shape_where_a_mode_is_weak_in_a_column(registry):
+    """The fit's floor is the run's round-off, 4 eps sqrt(N) x the columns' weight, under
+    SAFETY with the rest. At SECOND_STUDY_POINT the fast shape's error is the
+    amplitude's (it grows 4x as the amplitude doubles, the round-off 0.08 of its
+    estimate): 24x under its tolerance (213x with the fixed 1e-11 resolution)."""
+    study, doubled = _fast_shapes(
+        registry, [SECOND_STUDY_POINT, {**SECOND_STUDY_POINT, "amplitude": 2.19047e-4}]
+    )
+    assert study.tolerance < 30 * study.error, study
+    assert doubled.error > 3 * study.error, (study, doubled)
+
+
+@pytest.mark.slow
+def test_double_pendulum_shape_round_off_under_a_heavy_upper_bob(registry):
+    """At HEAVY_UPPER_POINT (1.42 M steps a case) the fast shape's error is round-off,
+    3.0x the floor's estimate, the same at half the amplitude (not the amplitude's):
+    both pass (the shape failed, 4.92e-7 against 4.61e-7, with the floor outside SAFETY)."""
+    heavy, half = _fast_shapes(
+        registry, [HEAVY_UPPER_POINT, {**HEAVY_UPPER_POINT, "amplitude": 1.9053e-4}]
+    )
+    assert heavy.error == pytest.approx(half.error, rel=0.2), (heavy, half)
+
+
 #: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive
 _TONES = ((3, 0), (0, 3), (2, 1), (2, -1), (1, 2), (-1, 2))
 

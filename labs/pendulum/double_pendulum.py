@@ -21,8 +21,11 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
+    ULPS_PER_STEP,
+    default_steps,
     rk4_phase_error,
     rk4_timestep,
     run_duration,
@@ -319,41 +322,46 @@ def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     """SAFETY x (|the amplitude's first-order shift of the mode shape theta2/theta1 (the
     other mode driven at this one's frequency by the cubic terms, Lindstedt) + the cubic
     terms' combination tones read by the fit as the mode, :func:`_double_tone_shifts`| +
-    the other mode's RK4 decay leaking into the fit, :func:`_double_leak`), plus the
-    floor. RK4 keeps a linear system's eigenvectors: at the defaults the shape errors are
-    the amplitude's (5.79e-10 and 1.04e-10 at h/2, h, 2h alike; predicted 5.76e-10 and
-    1.03e-10 with the tones, 5.66e-10 and 9.7e-11 without). Both terms scale as
+    the other mode's RK4 decay leaking into the fit, :func:`_double_leak` + the run's
+    round-off in the fit, :func:`_fit_floor`). RK4 keeps a linear system's
+    eigenvectors: at the defaults the shape errors are the amplitude's (5.79e-10 and
+    1.04e-10 at h/2, h, 2h alike; predicted 5.76e-10 and 1.03e-10 with the tones,
+    5.66e-10 and 9.7e-11 without). Both terms scale as
     amplitude^2 (measured at seed 0's point 1: the fast shape's error 5.874e-6,
     1.477e-6, 3.698e-7 at amplitudes 8.8e-3, 4.4e-3, 2.2e-3, the same at h/2)."""
     _, shape_shift = _amplitude_shifts(p)
     nonlinear = abs(float(shape_shift[mode]) + _double_tone_shifts(p)[mode])
-    return SAFETY * (nonlinear + _double_leak(p, dt, mode)) + _fit_floor(p, mode)
+    return SAFETY * (nonlinear + _double_leak(p, dt, mode) + _fit_floor(p, dt, mode))
 
 
-#: what the two-sinusoid fit resolves of a column's amplitude, relative to the column's
-#: largest, once the Lindstedt shift and the RK4 leak are accounted for. The registry's
-#: FLOOR (1e-10) stood here and dominated wherever one mode is weak in a column: the
-#: fast shape's tolerance was 545x and 4970x its error at two seeded in-range points.
-#: Measured over the defaults and six seeded points (seeds 12, 3, 7), the error left
-#: over shift + leak, divided by the columns' weight (the sum in :func:`_fit_floor`, 12
-#: to 6600), was 2e-14 to 3.5e-12 a column (the largest at the weight of 6600: a fast
-#: shape 2.3e-8 off against a shift + leak of 2.7e-10), so 1e-11. Not a model of the
-#: fit's resolution (its spread is 100x): at the point of 2e-14 the margin is still 500x
-DOUBLE_FIT_RESOLUTION = 1e-11
+def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
+    """The fit's floor on a shape: the run's round-off in each column, a random walk of
+    ULPS_PER_STEP eps of the column's largest amplitude a step, ULPS_PER_STEP eps sqrt(N)
+    over the N steps, read against this mode's part of the column (the other mode's is
+    the larger where this one is weak there): ULPS_PER_STEP eps sqrt(N) x sum over the
+    columns r of max_k |a_k V_rk| / |a_i V_ri|.
 
-
-def _fit_floor(p: DoubleParams, mode: int) -> float:
-    """The fit's floor on a shape: each column's amplitudes resolve to
-    DOUBLE_FIT_RESOLUTION of the column's largest (the other mode's, where this one is
-    small there), so the ratio theta2/theta1 resolves to DOUBLE_FIT_RESOLUTION x sum over
-    the columns r of max_k |a_k V_rk| / |a_i V_ri|."""
+    It stood at 1e-11 x that sum (a resolution measured as the error left over the
+    Lindstedt shift and the RK4 leak, before the combination tones were modelled: one
+    case, a fast shape 2.3e-8 off at a sum of 6600, is the tones', 2.46e-8 of it
+    predicted now), and held the fast shape's tolerance at 213x its error at the second
+    seeded study point (sum 1.0e4), where what the shift, the tones and the leak leave
+    is the amplitude's (1.6e-10; 3.8e-11 and 7.2e-10 at half and twice the amplitude), 0.08
+    of this estimate. Where it shows, it is round-off: at random_points(seed 1)[2] (a
+    94 kg bob on an 8.6 m rod over a 1 kg one on 0.2 m, the sum 1.8e5, N = 1.42 M steps)
+    the fast shape is off by -5.5e-7, -5.6e-7, -5.0e-7 at 1, 0.5, 2x the amplitude (the
+    tones' +5.5e-8 aside) and +3.6e-7 at 2h: of either sign with the step, not with the
+    amplitude, 3.0x this estimate. The sum is the mass matrix's condition number there
+    (1.8e5 and 9.4e3 at the two points): a round-off in the accelerations is amplified
+    by it. The shape's tolerance takes SAFETY x this estimate with the others."""
     mass, _ = theory.double_mass_stiffness(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
     _, vectors = _mass_normalized_modes(p)
     a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
     parts = np.abs(vectors * a)  # parts[r, k]: mode k's amplitude in column r
-    return float(DOUBLE_FIT_RESOLUTION * sum(parts[r].max() / parts[r, mode] for r in (0, 1)))
+    weight = sum(parts[r].max() / parts[r, mode] for r in (0, 1))
+    return float(ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) * weight)
 
 
 def _mass_normalized_modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
