@@ -26,6 +26,7 @@ from labs.engine.tolerance import (
     default_steps,
     rk4_phase_error,
     roundoff_over_run,
+    run_duration,
 )
 
 if TYPE_CHECKING:
@@ -591,13 +592,33 @@ def _fit_bias_over(
 def _settled_shift(p: PendulousParams) -> tuple[float, float]:
     """What the fit's centre reads beside the rest (rad): the undamped swing's mean sits
     off the rest by the second-order shift (analytic: PendulousCompass.mean_shift; the
-    tilt's 1.385e-7 rad at the defaults, phi0 = 0.01 rad); a damped swing's shift decays
-    with its amplitude squared, as exp(-2 sigma t), which the fit's d term carries, so its
-    centre is the rest itself."""
+    tilt's 1.385e-7 rad at the defaults, phi0 = 0.01 rad). A damped swing's shift decays
+    with its amplitude squared, Re(h11) phi0^2 exp(-2 sigma t) (h11 of
+    :func:`_slow_cubic`), which the fit's d term carries where it has one, so its centre
+    is the rest itself; where it has none (:func:`_fit_has_mean_term`: sigma T < 0.05,
+    the decay too slow over the run for d to part from c) the centre reads the shift at
+    the start, Re(h11) phi0^2, and the fit's bias (:func:`_fit_bias`) its decay over the
+    run. At random_points(pendulous_gyrocompass, 2, seed=914)[0] (tilt_damping 16 N m s/rad,
+    sigma T = 9.7e-4) the tilt's -1.1221e-11 rad: MuJoCo's centre read -1.1210e-11 off
+    the rest at h, h/2, h/4, an exact solve of the reduced equations (DOP853, rtol 1e-13)
+    fitted as the run is -1.1210e-11, while the rest itself is the exact root of the
+    MJCF's bodies' equations (and MuJoCo's qacc = 0) to 2e-16 rad."""
     if p.tilt_damping > 0:
-        return 0.0, 0.0
-    shift = _compass(p).mean_shift(p.amplitude)
+        slow, _ = _pendulous_modes(p)
+        if _fit_has_mean_term(-slow.real, run_duration(p)):
+            return 0.0, 0.0
+        _, _, _, h11 = _slow_cubic(p)
+        shift = np.real(h11) * p.amplitude**2
+    else:
+        shift = _compass(p).mean_shift(p.amplitude)
     return float(shift[0]), float(shift[1])
+
+
+def _fit_has_mean_term(sigma: float, length: float) -> bool:
+    """Whether the swing's fit carries the d exp(-2 sigma t) term beside its constant c:
+    only where the swing decays by more than 5 % over the fitted length (s), sigma in 1/s;
+    below that the two columns are all but one (:func:`_damped_sinusoid_fit`)."""
+    return abs(sigma) * length > 0.05
 
 
 def _position_roundoff(p: PendulousParams) -> float:
@@ -1547,7 +1568,10 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
         else _tilt_rest_roundoff(p)
     )
     walk = SAFETY * p.amplitude * shape * _pendulous_walk(p, dt)
-    return SAFETY * abs(bias) + p.amplitude * shape * _fit_noise(p) + rest + walk
+    # damped without the fit's d term the prediction carries the second-order mean shift
+    # (:func:`_settled_shift`); its series' next term, the shift x phi0^2, x SAFETY
+    beyond = abs(_settled_shift(p)[component]) * p.amplitude**2 if p.tilt_damping > 0 else 0.0
+    return SAFETY * (abs(bias) + beyond) + p.amplitude * shape * _fit_noise(p) + rest + walk
 
 
 def _settled_tolerance(p: PendulousParams, dt: float) -> float:
