@@ -828,3 +828,95 @@ def test_a_long_run_is_timed_by_its_steps_not_by_the_running_sum():
     raw_error = abs(2 * math.pi / raw["omega"] / period.predicted - 1)
     assert raw_error > 1e-12
     assert period.error < raw_error / 10
+
+
+#: random_points(pendulous_gyrocompass, 2, seed=914)[0], the lead's hunt: tilt_damping 16
+#: N m s/rad yet the swing decays by sigma T = 9.7e-4 over the run (B/C = 107), so the
+#: fit has no d term and its centre read the second-order mean Re(h11) phi0^2 beside the
+#: rest: settled_tilt 1.121e-11 rad off at h, h/2, h/4 against a tolerance of 5.5e-14
+_HUNT_914 = {
+    "spin": 64.94939181316404,
+    "rotor_axial_inertia": 0.04112360245468589,
+    "rotor_transverse_inertia": 4.398776013692615,
+    "case_mass": 59.32863067101757,
+    "pendulous_moment": 5.500166786884202,
+    "case_inertia": 0.030517571416060374,
+    "gimbal_inertia": 0.47313489545764115,
+    "latitude": -0.891305491378359,
+    "earth_rate_scale": 637.3837118490829,
+    "amplitude": 0.001241781660110377,
+    "tilt_damping": 16.054365402813065,
+    "g": 24.492354480352297,
+    "periods": 2.4108605054740564,
+}
+
+
+def _bodies_tilt_couple(p, theta: float) -> tuple[float, float]:
+    """(residual, size) of the couple along the tilt hinge (N m) on the case and rotor of
+    the MJCF at rest relative to the Earth at tilt theta, azimuth 0, from the bodies alone
+    (not the reduced equations): the configuration turns rigidly with the Earth, so the
+    hinge's couple is d L/dt - tau = w x L - r x (-m g up) about the pivot, L the case's
+    I w + m r x (w x r) (its centre r = -l up the case, its moments those the lab gives
+    the body, the rotor's transverse B beyond C/2 carried) plus the rotor's
+    (C/2 or B, C, C/2 or B) at the absolute spin w3; size the largest term (round-off)."""
+    c, s = math.cos(p.latitude), math.sin(p.latitude)
+    omega = lab._earth_rate(p)
+    carried = max(0.0, p.rotor_transverse_inertia - p.rotor_axial_inertia / 2)
+    own = p.rotor_axial_inertia / 2 if carried else p.rotor_transverse_inertia
+    depth = p.pendulous_moment / p.case_mass
+    # the case's axes (x tilt hinge, y spin axis, z up) as columns in east-north-up
+    axes = np.array(
+        [
+            [1.0, 0.0, 0.0],
+            [0.0, math.cos(theta), math.sin(theta)],
+            [0.0, -math.sin(theta), math.cos(theta)],
+        ]
+    ).T
+    w = axes.T @ np.array([0.0, omega * c, omega * s])
+    r = np.array([0.0, 0.0, -depth])
+    case = np.diag([p.case_inertia + carried, p.case_inertia, p.case_inertia + carried]) @ w
+    case = case + p.case_mass * np.cross(r, np.cross(w, r))
+    rotor = np.array([own * w[0], p.rotor_axial_inertia * p.spin, own * w[2]])
+    turning = np.cross(w, case + rotor)
+    weight = np.cross(r, -p.case_mass * p.g * (axes.T @ np.array([0.0, 0.0, 1.0])))
+    size = max(np.max(np.abs(np.cross(w, rotor))), np.max(np.abs(weight)), np.max(np.abs(turning)))
+    return float(turning[0] - weight[0]), float(size)
+
+
+@pytest.mark.parametrize("values", [{}, {"tilt_damping": 0.15}, _HUNT_914])
+def test_the_rest_tilt_is_the_root_of_the_bodies_equations(values):
+    """The reduced equations' rest (with every Omega^2 term: the case's and rotor's
+    transverse moments turning with the Earth) is the root of the MJCF bodies' own balance
+    on the tilt hinge, to the round-off of that balance: SAFETY eps (largest couple) over
+    its stiffness d/d theta (about m g l)."""
+    from scipy import optimize
+
+    p = system("pendulous_gyrocompass").params(values)
+    _, rest = lab._compass(p).equilibrium()
+    root = optimize.brentq(
+        lambda theta: _bodies_tilt_couple(p, theta)[0],
+        rest - 1e-3 * abs(rest) - 1e-12,
+        rest + 1e-3 * abs(rest) + 1e-12,
+        xtol=1e-300,
+        rtol=8.9e-16,
+    )
+    _, size = _bodies_tilt_couple(p, rest)
+    stiffness = p.pendulous_moment * p.g * math.cos(rest)
+    assert abs(root - rest) <= 5 * np.finfo(float).eps * (size / stiffness + abs(rest))
+
+
+def test_a_slowly_damped_swing_is_centred_on_its_second_order_mean():
+    """At the hunt's point (seed 914) the fit has no d term (sigma T < 0.05): its centre
+    reads the rest plus Re(h11) phi0^2 (-1.1221e-11 rad of tilt), which the prediction now
+    carries; the settled tilt passes at 1.10e-14 against 5.5e-14 where it had failed at
+    1.121e-11, and the residual is far below the shift it removes."""
+    sys_ = system("pendulous_gyrocompass")
+    p = sys_.params(_HUNT_914)
+    slow, _ = lab._pendulous_modes(p)
+    assert not lab._fit_has_mean_term(-slow.real, sys_.duration(p))
+    result = compare.run(sys_, _HUNT_914)
+    _assert_passed(result)
+    tilt = next(q for q in result.quantities if q.name == "settled_tilt")
+    shift = np.real(lab._slow_cubic(p)[3][1]) * p.amplitude**2
+    assert abs(shift) > 1e-11
+    assert tilt.error < 1e-2 * abs(shift)
