@@ -42,7 +42,15 @@ KNOWN_FAILING = {}
 #: their linear-vibration estimates) passes now: its tolerances sum RK4's local changes of
 #: E and H along the exact orbit (labs/particle_systems/thrown_pair.py _drift_estimates),
 #: and the point is kept in tests/test_thrown_pair.py.
-FOUND_FAILING: list[tuple[str, int, int, str]] = []
+#: pendulous_gyrocompass at (1110, 2) (tilt_damping 2.1 N m s/rad, sigma T = 5e-9, the
+#: rest tilt 5.59e-5 rad): its settled tilt read the second-order mean Re(h11) phi0^2,
+#: -5.155e-15 rad (an exact solve of the reduced equations fitted as the run is: the same
+#: to 1.2e-20), which the prediction now carries (error 5.16e-15 -> 7.2e-18); what is left,
+#: 7.2e-18 rad against a tolerance of 2.07e-18, is MuJoCo's alone (round-off of the rest,
+#: not derived yet).
+FOUND_FAILING: list[tuple[str, int, int, str]] = [
+    ("pendulous_gyrocompass", 1110, 2, "settled_tilt"),
+]
 
 
 #: in-range points of the undamped pendulous compass found failing on main c654d45, when
