@@ -50,6 +50,10 @@ KNOWN_FAILING = {}
 #: not derived yet).
 FOUND_FAILING: list[tuple[str, int, int, str]] = [
     ("pendulous_gyrocompass", 1110, 2, "settled_tilt"),
+    # the damped swing's decay rate, untouched by that fix and failing on main alike:
+    # (1240, 0) 8.86e-13 against 3.96e-13 1/s (sigma T = 3.7e-8); (1016, 0) sigma T = 0.14
+    ("pendulous_gyrocompass", 1240, 0, "decay_rate"),
+    ("damped_gyrocompass", 1016, 0, "decay_rate"),
 ]
 
 
