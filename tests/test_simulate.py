@@ -71,9 +71,39 @@ def test_the_samples_are_the_initial_state_and_rollouts_own_rows(monkeypatch, ca
     for k, traj in enumerate(trajectories):
         want = np.concatenate([states[k : k + 1], own[k, :-1]])
         assert traj.time.shape == (51,)
-        np.testing.assert_array_equal(traj.time, want[:, 0])
+        # the time is the run's clock t_0 + k h (test_the_time_is_the_runs_own_clock),
+        # rollout's a running sum: the same step to round-off
+        np.testing.assert_allclose(traj.time, want[:, 0], rtol=0, atol=1e-12)
         np.testing.assert_array_equal(traj.qpos[:, 0], want[:, 1])
         np.testing.assert_array_equal(traj.qvel[:, 0], want[:, 2])
+
+
+def _clock_run(monkeypatch, streamed: bool) -> tuple[np.ndarray, list]:
+    """MuJoCo's own recorded times and the engine's trajectories of 3 cases x 3000 steps
+    of h = 0.01 s from t_0 = 0.3 s (neither exact in binary), streamed 7 steps a time."""
+    from mujoco import rollout
+
+    model = mujoco.MjModel.from_xml_string(STIFF.replace('stiffness="1e9"', 'stiffness="10"'))
+    states = np.stack([initial(model, a) for a in (0.1, 0.2, 0.3)])
+    states[:, 0] = 0.3
+    own, _ = rollout.rollout(model, mujoco.MjData(model), states, nstep=3000)
+    if streamed:
+        monkeypatch.setattr(simulate, "STREAM_BYTES", 0)
+        monkeypatch.setattr(simulate, "STREAM_STEPS", 7)
+    return own[:, :, 0], simulate.simulate(model, states, 3000)
+
+
+@pytest.mark.parametrize("streamed", [False, True])
+def test_the_time_is_the_runs_own_clock(monkeypatch, streamed):
+    """Sample k's time is t_0 + k h, not MuJoCo's running sum t += h, whose round-off
+    drifts (here it is off k h by up to a few 1e-14 s over 3000 steps: the test checks it
+    is, so that the exact clock is not a coincidence of the sum)."""
+    recorded, trajectories = _clock_run(monkeypatch, streamed)
+    clock = 0.3 + 0.01 * np.arange(3001)
+    assert np.any(recorded[0] != clock[1:])  # MuJoCo's sum drifted off k h
+    np.testing.assert_allclose(recorded[0], clock[1:], rtol=0, atol=1e-9)
+    for traj in trajectories:
+        np.testing.assert_array_equal(traj.time, clock)
 
 
 def test_bad_control_shapes_are_refused():

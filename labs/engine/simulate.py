@@ -1,6 +1,7 @@
 """Batched simulation through ``mujoco.rollout``, with every MuJoCo warning an error.
 
-A :class:`Trajectory` holds one case's samples at ``t_k = t_0 + k dt``, k = 0..nstep:
+A :class:`Trajectory` holds one case's samples at ``t_k = t_0 + k dt``, k = 0..nstep
+(its ``time`` is that clock, not MuJoCo's running sum of steps: :func:`_clock_rows`):
 the state (``qpos``, ``qvel``, ``act``), the controls in force, and the sensor values,
 all evaluated at the same state (rollout evaluates a step's sensors before integrating,
 so the engine rolls one step more and keeps the states *before* each step).
@@ -314,6 +315,7 @@ def simulate(
             records[case, 0] = initial_states[case]
         rows = records[case, : nstep + 1]
         _check_rows(model, rows, float(rows[0, 0]), 0, nstep, case)
+        _clock_rows(model, rows, float(rows[0, 0]), 0)
         if controls is None:
             ctrl = np.zeros((nstep + 1, nu))
         else:
@@ -503,6 +505,25 @@ STEP_TIMES_ROWS = 4096
 STEP_TIMES = 256
 
 
+def _clock_rows(model: mujoco.MjModel, rows: np.ndarray, start: float, first: int) -> None:
+    """Set the time of rows (samples ``first``, ``first + 1``, ...) to the run's own clock
+    t_k = t_0 + k h (s), in place, :data:`CHECK_ROWS` rows at a time; called after
+    :func:`_check_rows` has found each row one step on (within its slack).
+
+    MuJoCo's ``data.time`` is a running sum, t += h rounded at each step, so its round-off
+    drifts with the run, up to about eps k relative after k steps (1e-12 relative over a
+    gyrocompass run's 192 580 steps: -3.7e-13 s at its end), and a rate fitted on it reads
+    the drift as an error (that run's slow period: -1.49e-12 on MuJoCo's time, 2.1e-14 on
+    k h). The dynamics never reads the time (controls come by step index), so sample k is
+    exactly k steps on: t_0 + k h, h * k and the sum each rounded once, is its time. The
+    states are rollout's otherwise; a run continued from a row carries this time."""
+    timestep = model.opt.timestep
+    for offset in range(0, rows.shape[0], CHECK_ROWS):
+        at = first + offset
+        block = rows[offset : offset + CHECK_ROWS]
+        block[:, 0] = start + _step_times(timestep, at, block.shape[0])
+
+
 def _simulate_streamed(
     model_list: list[mujoco.MjModel],
     initial_states: np.ndarray,
@@ -547,6 +568,7 @@ def _simulate_streamed(
                 kept = min(count, nstep - done)
                 _check_rows(model, stretch[0, :kept], start, done + 1, nstep, case)
                 states[case, done + 1 : done + 1 + kept] = stretch[0, :kept]
+                _clock_rows(model, states[case, done + 1 : done + 1 + kept], start, done + 1)
                 sensors[case, done : done + count] = stretch_sensors[0]
                 state, warmstart = stretch[:, -1], data.qacc_warmstart[None].copy()
                 done += count
