@@ -20,7 +20,8 @@ beside the rollout's (``overhead_s``, the median of engine minus rollout). Speed
 ratios, never asserted in tests.
 
 That the two sides do the same physics is checked for every run (``same_physics``, by
-:func:`same_physics`: every recorded sample equal, number for number), so that a ratio
+:func:`same_physics`: every recorded state and sensor value equal, number for number,
+each time the same step, the engine's t_0 + k h against MuJoCo's running sum), so that a ratio
 below 1 cannot come from a bare call doing more than the engine.
 
 The engine keeps its compiled models and scratch ``MjData`` between runs of a process
@@ -262,16 +263,26 @@ def _bare_as_engine(
 
 def same_physics(system: Any, point: Any) -> bool:
     """Whether the bare rollout (:func:`_bare_as_engine`) and the engine's simulation of
-    ``point`` are the same physics: every recorded sample of every case, its time, qpos,
-    qvel and act and its sensor values, equal number for number. The engine's sample k
-    (k >= 1) is the state after step k, rollout's row k - 1 (labs/engine/simulate.py);
-    a ratio below 1 could otherwise mean the engine had done less."""
+    ``point`` are the same physics: every recorded sample of every case, its qpos, qvel
+    and act and its sensor values, equal number for number, and its time the same step.
+    The engine's sample k (k >= 1) is the state after step k, rollout's row k - 1
+    (labs/engine/simulate.py); a ratio below 1 could otherwise mean the engine had done
+    less. The times differ by round-off alone: the engine's is the run's clock t_0 + k h,
+    rollout's MuJoCo's running sum t += h (off it by about eps k relative after k steps),
+    so each bare time must lie within 1e-9 of the engine's (the engine's own check that a
+    row is one step on), far under a step, and the engine's be t_0 + k h exactly."""
     states, sensors = _bare_as_engine(system, point)
     trajectories = compare.simulate_points(system, [point])[0]
     n = point.nstep
     for case, traj in enumerate(trajectories):
-        engine = np.column_stack([traj.time, traj.qpos, traj.qvel, traj.act])[1 : n + 1]
-        if not np.array_equal(engine, states[case, :n, : engine.shape[1]]):
+        engine = np.column_stack([traj.qpos, traj.qvel, traj.act])[1 : n + 1]
+        if not np.array_equal(engine, states[case, :n, 1 : 1 + engine.shape[1]]):
+            return False
+        clock = traj.time[0] + traj.timestep * np.arange(traj.time.size)
+        if not np.array_equal(traj.time, clock):
+            return False
+        slack = 1e-9 * max(1.0, abs(float(clock[-1])))
+        if not np.all(np.abs(states[case, :n, 0] - traj.time[1 : n + 1]) <= slack):
             return False
         if not np.array_equal(traj.sensordata[: n + 1], sensors[case, : n + 1]):
             return False
