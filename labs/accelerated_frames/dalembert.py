@@ -94,7 +94,11 @@ def _period_tolerance(p: DalembertParams, dt: float) -> float:
 def _car_tolerance(p: DalembertParams, dt: float) -> float:
     # the fitted slope of the speed: each step rounds the speed once, a random walk of
     # sqrt(N) roundings of the accelerations' size g_eff (measured at worst over 64 points:
-    # 0.8 sqrt(N) eps g_eff, at 50 periods; 2.7e-14 m/s^2 at the defaults).
+    # 0.8 sqrt(N) eps g_eff, at 50 periods, on MuJoCo's summed clock). On the run's clock
+    # t0 + k h (labs/engine/simulate.py) the speed's own rounding is left, systematic
+    # within a binade of the speed: 0.19 sqrt(N) eps a at the defaults (4.0e-15 m/s^2, was
+    # 2.7e-14), 1.5 and 2.1 at a = 3 and 30 over 50 periods, 2.1 at a = 3 over 2 (margins
+    # 183, 22, 5.0, 16): the bound covers the worst, so the defaults sit far under it.
     # The bob's reaction, (m/M) L w^2 A <= 1e-11 m/s^2 at its peak, oscillates and averages
     # out of the slope below that
     nstep = run_duration(p) / dt
@@ -169,7 +173,9 @@ class Dalembert(System):
             _car_tolerance,
             "the speed rounded once a step, a random walk: "
             "$2 \\sqrt{N} \\epsilon g_{eff}$, x10; the bob's reaction ($m/M = 10^{-12}$ "
-            "of its acceleration) oscillates and averages out of the slope",
+            "of its acceleration) oscillates and averages out of the slope; bound: "
+            "the speed's rounding is systematic within a binade, not a random walk, and "
+            "reads 0.19 (the defaults) to 2.1 $\\sqrt{N} \\epsilon a$ over the range",
         ),
     )
     convergence = Convergence("period", factors=COARSE_LADDER, expected_order=4.0)
