@@ -470,10 +470,12 @@ def test_the_index_run_time_is_the_printed_time_pages_included(dynlab, tmp_path)
     out = tmp_path / "report"
     result = dynlab("validate", SYSTEMS[0], "--report", str(out))
     assert result.code == 0, result.stderr
+    # the summary is wrapped to 80 columns, its continuation lines indented two spaces
+    summary = result.stdout.replace("\n  ", " ")
     printed = re.search(
         r", ([0-9.]+) s \(validation with the report's figures, sweeps and views ([0-9.]+) s, "
         r"pages ([0-9.]+) s\)",
-        result.stdout,
+        summary,
     )
     assert printed, result.stdout
     total, validation, pages_time = (float(v) for v in printed.groups())
