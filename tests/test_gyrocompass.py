@@ -810,8 +810,8 @@ def test_a_long_run_is_timed_by_its_steps_not_by_the_running_sum():
     """MuJoCo's recorded time is t += h rounded at every step; over 192 580 steps it drifts
     from k h by about 1e-12 relative, which the slow fit read as the period's error
     (1.49e-12 against a tolerance of 8.9e-14 then, at the default step; +8.8e-12 at h/2).
-    On the run's own clock k h (lab._step_times; the engine's Trajectory.time since
-    labs/engine/simulate.py keeps the clock) the point passes and reads 5.4e-14; the same
+    On the run's own clock k h (the engine's Trajectory.time since labs/engine/simulate.py
+    keeps the clock) the point passes and reads 5.4e-14; the same
     fit on MuJoCo's running sum, rebuilt here as it adds (t += h a step), reads the drift
     again."""
     pendulous = system("pendulous_gyrocompass")
@@ -819,7 +819,7 @@ def test_a_long_run_is_timed_by_its_steps_not_by_the_running_sum():
     result = compare.run(pendulous, _LONG_RUN)
     _assert_passed(result)
     slow = result.trajectories[0]
-    steps = lab._step_times(slow)
+    steps = slow.time[0] + slow.timestep * np.arange(slow.time.size)
     assert np.array_equal(slow.time, steps)  # the engine's clock is the step clock
     running = np.cumsum(np.r_[slow.time[0], np.full(slow.time.size - 1, slow.timestep)])
     assert np.abs(running - steps).max() / steps[-1] > 1e-13

@@ -36,7 +36,6 @@ from labs.vibration.common import (
     phasor,
     rk4_forced_error,
     rk4_free_error,
-    step_times,
 )
 from labs.vibration.forced_vibration import forced_error, hold_error_forced, rk4_held_error
 from labs.vibration.free_vibration import fit_weight, rk4_effective, rk4_natural_error
@@ -336,8 +335,8 @@ def test_forced_long_run_phase_uses_step_times():
     result = compare.run(s, values)
     assert_within(result)
     traj = result.trajectories[0]
-    drift = np.max(np.abs(traj.time - step_times(traj)))
-    assert drift < 1e-7  # the engine's own stall check allows 1e-9 of the end time
+    clock = traj.time[0] + traj.timestep * np.arange(traj.time.size)
+    assert np.array_equal(traj.time, clock)  # the engine's clock, not MuJoCo's running sum
 
 
 def test_forced_error_is_the_hold_and_rk4():
@@ -729,7 +728,7 @@ def test_forced_whole_history_light_damping_at_resonance():
     values = {"damping_ratio": 0.01}
     p = s.params(values)
     traj = compare.run(s, values).trajectories[0]
-    exact = s.analytic_qpos(p, step_times(traj))[:, 0]
+    exact = s.analytic_qpos(p, traj.time)[:, 0]
     omega_h = _forcing(p) * traj.timestep
     sinc = math.sin(omega_h / 2) / (omega_h / 2)
     peak = np.max(np.abs(exact))
@@ -756,7 +755,7 @@ def test_forced_phase_at_a_fine_accuracy_is_read_against_the_drive():
     assert phase.simulated - phase.predicted == pytest.approx(model, abs=1e-12)
     # the mechanism: the lag-1 reading's error, and the phase it gives against t = 0
     traj = result.trajectories[0]
-    t = step_times(traj)
+    t = traj.time
     omega = drive_frequency(traj)
     assert abs(omega / _forcing(p) - 1) < 1e-14
     lag_one = _lagged_angle(traj.ctrl[:-1, 0], 1) / traj.timestep
@@ -937,7 +936,7 @@ def test_pulse_peak_read_with_the_acceleration_the_step_ends_with():
     result = compare.run(s, values)
     assert result.passed
     traj, p = result.trajectories[0], s.params(values)
-    t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+    t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
     a, a_end = interval_accelerations(traj)
     peak = {q.name: q for q in result.quantities}["peak_ratio"]
     x_st = p.force_amplitude / p.stiffness

@@ -1214,18 +1214,6 @@ def _write_state(
     data.joint(prefix + "spin").qvel = p.spin - along_axis
 
 
-def _step_times(trajectory: Trajectory) -> np.ndarray:
-    """The samples' times t_0 + k h (s), sample k after k steps of h: the run's own clock.
-    MuJoCo's recorded time is a running sum, t += h rounded at each step, whose round-off
-    drifts with the run (at random_points(pendulous_gyrocompass, 2, seed=910)[1], 192 580
-    steps, 1e-12 relative over the run: -3.7e-13 at its end); the dynamics does not read
-    the time, so each sample lies exactly k steps on. The slow fit read that drift as a
-    period error, -1.42e-12, -1.49e-12, +8.79e-12 at 2h, h, h/2 (against 8.9e-14), and
-    3.8e-14, 2.1e-14, -5.4e-15 on the step times. (The engine checks that each row is one
-    step on, labs/engine/simulate.py.)"""
-    return trajectory.time[0] + trajectory.timestep * np.arange(trajectory.time.size)
-
-
 def _north(prefix: str = "") -> Vector:
     """The view's meridian: an arrow along the station's north axis (a frameyaxis sensor,
     a unit vector, drawn 0.6 m long) on the ground, the line the spin axis settles on."""
@@ -1358,7 +1346,7 @@ class _PendulousBase(System):
         # rate from the tilt's crossings of its mean, a first Prony fit over three of those
         # periods, then the fit over the window
         tilt = fast.sensor("tilt")
-        fast_time = _step_times(fast)
+        fast_time = fast.time
         first = _crossing_rate(fast_time, tilt)
         early = fast_time <= fast_time[0] + 3 * 2 * math.pi / first
         fast_mode = _prony_mode(fast_time[early], tilt[early], first)
@@ -1371,7 +1359,7 @@ class _PendulousBase(System):
         nutation = _prony_mode(fast_time[window], tilt[window], fast_mode.imag)
         # the slow swing, with the nutation it excites at second order (its rate measured
         # in the second case) in the fit's model
-        t = _step_times(slow)
+        t = slow.time
         azimuth = _damped_sinusoid_fit(
             t, slow.sensor("azimuth"), slow.sensor("azimuth_rate"), nutation=nutation
         )

@@ -40,7 +40,9 @@ the steps) and the pulses, whose ends sit on steps, keep T/100 or their pulse's 
   phase error is the next order's.
 * Measurements: crossings and peaks on cubic Hermite interpolants of the samples and
   their derivatives, interpolation error at most h^4 max|x''''|/384; sinusoid fits
-  against the step times k h (:func:`step_times`), not MuJoCo's accumulated clock.
+  against the samples' times, the engine's clock t_0 + k h (labs/engine/simulate.py), not
+  MuJoCo's accumulated ``data.time``: after 1.2e5 steps to t = 584 s that sum was 1.2e-9 s
+  off k h, a fitted phase at 13 rad/s 4e-8 rad off, ten times a phase tolerance.
 * SAFETY (labs/engine/tolerance.py) over these estimates covers the next order in h.
 
 The integrator matters for damping. Measured from the one-step map of the simulated

@@ -156,16 +156,6 @@ def _rk4_step_error(p: Any, dt: float, times: np.ndarray) -> np.ndarray:
     return np.abs(ex)
 
 
-def step_times(traj: Trajectory) -> np.ndarray:
-    """t_k = t_0 + k h, the sample times as the controls were laid out (by step index).
-
-    MuJoCo advances ``data.time`` by adding h each step, and the rounding accumulates:
-    after 1.2e5 steps to t = 584 s it was 1.2e-9 s off k h (2.8e-9 s after 5e5 steps),
-    which shifts a fitted phase at 13 rad/s by 4e-8 rad, ten times a phase tolerance.
-    The dynamics are autonomous (the forces come by step index), so k h is the time."""
-    return traj.time[0] + traj.timestep * np.arange(traj.time.size)
-
-
 def maxima(
     t: np.ndarray,
     x: np.ndarray,
@@ -317,7 +307,7 @@ def drive_phasor(traj: Trajectory, window: np.ndarray, omega: float) -> complex:
     T/1300, 1.9e-11 at T/13000: cos(Omega h) is within (Omega h)^2/2 of 1, where acos
     amplifies rounding by 1/(Omega h)^2) moved the phase at t = 72 s by 3.9e-9 and 8.5e-9
     rad, past the phase tolerance of 2.6e-9 and 2.1e-9 at --accuracy 1e-6 and 1e-8."""
-    t = step_times(traj)[:-1] + 0.5 * traj.timestep
+    t = traj.time[:-1] + 0.5 * traj.timestep
     inside = window[:-1]
     return phasor(t[inside], traj.ctrl[:-1, 0][inside], omega)
 
@@ -585,7 +575,7 @@ class _BaseExcited(AccuracyStep, System):
 
     def phasors(self, traj: Trajectory, p: BaseParams) -> dict[str, complex]:
         """Steady-state phasors of the base y, the mass x (absolute) and z = x - y."""
-        t = step_times(traj)
+        t = traj.time
         omega = drive_frequency(traj)
         window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
         return {

@@ -24,7 +24,6 @@ from labs.vibration.common import (
     _stiffness,
     _wn,
     rk4_response_error,
-    step_times,
 )
 
 if TYPE_CHECKING:
@@ -181,10 +180,7 @@ class DampingRegimes(AccuracyStep, System):
     def measure(self, trajectories: list[Trajectory], p: RegimeParams) -> dict[str, float]:
         traj = trajectories[0]
         # the sampled curves; each quantity presents its largest gap to the closed form
-        return {
-            f"response_error_{case}": (step_times(traj), traj.sensor(f"x_{case}"))
-            for case in REGIMES
-        }
+        return {f"response_error_{case}": (traj.time, traj.sensor(f"x_{case}")) for case in REGIMES}
 
     def predict(self, p: RegimeParams) -> dict[str, float]:
         return {f"response_error_{case}": 0.0 for case in REGIMES}

@@ -30,7 +30,6 @@ from labs.vibration.common import (
     drive_frequency,
     drive_phasor,
     phasor,
-    step_times,
 )
 
 if TYPE_CHECKING:
@@ -277,7 +276,7 @@ class ForcedVibration(System):
 
     def measure(self, trajectories: list[Trajectory], p: ForcedParams) -> dict[str, float]:
         traj = trajectories[0]
-        t = step_times(traj)
+        t = traj.time
         omega = drive_frequency(traj)
         window = t >= t[-1] - p.window_periods * 2 * math.pi / omega - 1e-9
         response = phasor(t[window], traj.sensor("x")[window], omega)

@@ -29,7 +29,6 @@ from labs.vibration.common import (
     maxima,
     peak_reading_error,
     rk4_response_error,
-    step_times,
 )
 
 if TYPE_CHECKING:
@@ -289,7 +288,7 @@ class FreeVibration(AccuracyStep, System):
 
     def measure(self, trajectories: list[Trajectory], p: FreeParams) -> dict[str, float]:
         traj = trajectories[0]
-        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
         a, a_end = interval_accelerations(traj)
         period = measure.period(measure.crossings(t, x, v), per_crossing=0.5)
         wd = 2 * math.pi / period
@@ -319,7 +318,7 @@ class FreeVibration(AccuracyStep, System):
     def time_history(self, trajectories: list[Trajectory], p: FreeParams) -> dict:
         traj = trajectories[0]
         exact, _ = theory.free_response(
-            step_times(traj), p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
+            traj.time, p.initial_displacement, p.initial_velocity, _wn(p), p.damping_ratio
         )
         return {
             "x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact, "unit": "m"}

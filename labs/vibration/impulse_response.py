@@ -25,7 +25,6 @@ from labs.vibration.common import (
     maxima,
     peak_reading_error,
     rk4_response_error,
-    step_times,
 )
 
 if TYPE_CHECKING:
@@ -142,7 +141,7 @@ class ImpulseResponse(System):
 
     def measure(self, trajectories: list[Trajectory], p: ImpulseParams) -> dict[str, float]:
         traj = trajectories[0]
-        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, *interval_accelerations(traj))
         return {"peak_ratio": float(peaks[0])}  # x_max [m], presented as x_max m w_n / I
 

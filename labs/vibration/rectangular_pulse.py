@@ -30,7 +30,6 @@ from labs.vibration.common import (
     peak_reading_error,
     rk4_free_error,
     rk4_response_error,
-    step_times,
 )
 
 if TYPE_CHECKING:
@@ -214,7 +213,7 @@ class RectangularPulse(PeakStudy, System):
 
     def measure(self, trajectories: list[Trajectory], p: PulseParams) -> dict[str, float]:
         traj = trajectories[0]
-        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
         _, peaks = maxima(t, x, v, *interval_accelerations(traj))
         x_st = p.force_amplitude / p.stiffness
         return {

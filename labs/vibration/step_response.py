@@ -29,7 +29,6 @@ from labs.vibration.common import (
     maxima,
     peak_reading_error,
     rk4_free_error,
-    step_times,
 )
 
 if TYPE_CHECKING:
@@ -180,7 +179,7 @@ class StepResponse(PeakStudy, AccuracyStep, System):
 
     def measure(self, trajectories: list[Trajectory], p: StepParams) -> dict[str, float]:
         traj = trajectories[0]
-        t, x, v = step_times(traj), traj.sensor("x"), traj.sensor("x_rate")
+        t, x, v = traj.time, traj.sensor("x"), traj.sensor("x_rate")
         times, peaks = maxima(t, x, v, *interval_accelerations(traj))
         x_st = p.force_amplitude / p.stiffness
         return {
@@ -199,7 +198,7 @@ class StepResponse(PeakStudy, AccuracyStep, System):
     def time_history(self, trajectories: list[Trajectory], p: StepParams) -> dict:
         traj = trajectories[0]
         exact = theory.step_response(
-            step_times(traj), p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio
+            traj.time, p.force_amplitude, p.stiffness, _wn(p), p.damping_ratio
         )
         return {
             "x": {"time": traj.time, "simulated": traj.sensor("x"), "predicted": exact, "unit": "m"}
