@@ -585,6 +585,19 @@ class _BaseExcited(AccuracyStep, System):
         }
 
 
+def rk4_held_step(a: np.ndarray, b: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """RK4's one-step map of s' = A s + B u with u held over the step h (s):
+    s -> T4(hA) s + h R4(hA) B u, T4(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 and
+    R4(z) = 1 + z/2 + z^2/6 + z^3/24; returns (T4(hA), h R4(hA) B)."""
+    ha = h * a
+    one = np.eye(a.shape[0])
+    ha2 = ha @ ha
+    ha3 = ha2 @ ha
+    t4 = one + ha + ha2 / 2 + ha3 / 6 + ha3 @ ha / 24
+    r4 = h * (one + ha / 2 + ha2 / 6 + ha3 / 24) @ b
+    return t4, r4
+
+
 def held_base_ratio(
     natural: float,
     damping_ratio: float,
@@ -618,13 +631,8 @@ def held_base_ratio(
     a[2:, 1] = -inverse_mass[:, 1] * w * w
     a[2:, 3] = -inverse_mass[:, 1] * 2 * z * w
     b = np.concatenate([np.zeros(2), inverse_mass[:, 0]])
-    ha = h * a
-    one = np.eye(4)
-    ha2 = ha @ ha
-    ha3 = ha2 @ ha
-    t4 = one + ha + ha2 / 2 + ha3 / 6 + ha3 @ ha / 24
-    r4 = h * (one + ha / 2 + ha2 / 6 + ha3 / 24) @ b
-    steady = np.linalg.solve(np.exp(1j * omega * h) * one - t4, r4)
+    t4, r4 = rk4_held_step(a, b, h)
+    steady = np.linalg.solve(np.exp(1j * omega * h) * np.eye(4) - t4, r4)
     r = omega / w
     return complex(steady[1] / steady[0]), complex(r * r / complex(1 - r * r, 2 * z * r))
 

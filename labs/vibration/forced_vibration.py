@@ -30,6 +30,7 @@ from labs.vibration.common import (
     drive_frequency,
     drive_phasor,
     phasor,
+    rk4_held_step,
 )
 
 if TYPE_CHECKING:
@@ -95,12 +96,8 @@ def rk4_held_error(natural: float, damping_ratio: float, omega: float, timestep:
     w, z, h = natural, damping_ratio, timestep
     a = np.array([[0.0, 1.0], [-w * w, -2 * z * w]])
     b = np.array([0.0, 1.0])
-    ha = h * a
+    t4, r4 = rk4_held_step(a, b, h)
     one = np.eye(2)
-    ha2 = ha @ ha
-    ha3 = ha2 @ ha
-    t4 = one + ha + ha2 / 2 + ha3 / 6 + ha3 @ ha / 24
-    r4 = h * (one + ha / 2 + ha2 / 6 + ha3 / 24) @ b
     q = np.exp(1j * omega * h)
     held = np.linalg.solve(q * one - t4, r4)[0] * np.exp(0.5j * omega * h)
     continuous = np.linalg.solve(1j * omega * one - a, b)[0]
