@@ -411,6 +411,32 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
     assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
 
 
+#: the lead's hunt point (random_points(torque_free_symmetric, 2, seed=922)[1]): a slender
+#: body (I3/I1 = 0.0089) tumbling at 0.362 rad/s about a spin of 1.38 rad/s; the space-cone
+#: rate was 5.10e-5 off against a tolerance of 4.78e-5 (its h^4 terms alone): the error is
+#: RK4's amplitude loss of w_perp slowing phi' (30-31x per halving of h, h^5)
+SLENDER_SLOW = {
+    "inertia_transverse": 0.370643912018447,
+    "inertia_axial": 0.003296697627331694,
+    "spin": 1.3785327737405006,
+    "transverse_rate": 0.3621149254980957,
+    "periods": 47.28909975126339,
+}
+
+
+def test_slender_body_space_cone_rate_carries_the_amplitude_loss(registry):
+    """The hunt point passes, and the space-cone rate's tolerance stays within 10x of its
+    error (5.7x: the amplitude-loss term sin^2(theta) N (lambda h)^6/288 is 4.89e-5 of the
+    estimate's 5.85e-5), at the default step and at half of it (h^5: 1.67e-6 off)."""
+    system = registry.get("torque_free_symmetric")
+    step = system.timestep(system.params(SLENDER_SLOW))
+    for timestep in (None, step / 2):
+        result = compare.run(system, SLENDER_SLOW, timestep=timestep)
+        _assert_within(result)
+        (rate,) = (q for q in result.quantities if q.name == "space_cone_rate")
+        assert rate.tolerance < 10 * rate.error, (timestep, rate.error, rate.tolerance)
+
+
 #: in-range points of torque_free_asymmetric found failing by sampling (seeds 3001-3400 of
 #: random_points, the three moments sorted, 9 of 400 draws a body): both near-symmetric
 #: about I2 = I3. 3020: the momentum drift is RK4's (16.1x per halving, 2.2e-5) but 7.4x

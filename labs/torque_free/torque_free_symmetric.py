@@ -196,16 +196,29 @@ def _amplitude_loss(p: SymmetricParams, dt: float) -> float:
 
 def _space_rate_error(p: SymmetricParams, dt: float) -> float:
     """The space-cone rate's relative error: cos(theta) (lambda/phi') eps from the body
-    cone's phase error, plus (lambda/phi')^2 of the orientation's own error.
+    cone's phase error, plus (lambda/phi')^2 of the orientation's own error, plus
+    sin^2(theta) N (lambda h)^6/288 from RK4's amplitude loss.
 
     With w3 and theta fixed, phi' = |H|/I1 = sqrt(w_perp^2 + (I3 w3/I1)^2) moves with
     1/I1 as d phi' = cos(theta) d lambda (the modified body of :func:`_momentum_error`),
     relative: cos(theta) lambda/phi' eps. The orientation's own error turns the axis's
     azimuth about H by (lambda/phi')^2 of the tilt it gives H (0.46 to 0.76 of it over the
-    11 of 40 random points where it dominates)."""
-    rate, phi, _, cosine = _space_geometry(p)
+    11 of 40 random points where it dominates).
+
+    RK4 shrinks w_perp by N (lambda h)^6/144 by the run's end (:func:`_amplitude_loss`),
+    linearly in time; phi' = |H|/I1 moves with it by d ln phi' = sin^2(theta) d ln w_perp
+    (I1 w_perp = |H| sin theta), and the least-squares slope of an angle whose rate falls
+    linearly over the run reads the rate at its middle: half the last loss. Where
+    cos(theta) is small (a slender body, I3/I1 << 1, tumbling: cos(theta) = I3 w3/|H|) the
+    phase term vanishes with it and this one is left: at I3/I1 = 0.0089, w3 = 1.38,
+    w_perp = 0.362 rad/s (the lead's hunt, seed 922) the rate was 5.10e-5 off against
+    4.89e-5 from this term (the other two 9.6e-6), falling 30-31x per halving of h
+    (h^5: an h^6 loss a step over N ~ 1/h steps), where the h^4 terms alone had made the
+    tolerance 0.94 of the error."""
+    rate, phi, sine, cosine = _space_geometry(p)
     eps = rk4_phase_error(rate, dt)
-    return cosine * rate / phi * eps + (rate / phi) ** 2 * _orientation_error(p, dt)
+    loss = sine * sine * _amplitude_loss(p, dt) / 2
+    return cosine * rate / phi * eps + (rate / phi) ** 2 * _orientation_error(p, dt) + loss
 
 
 def _space_rate_tolerance(p: SymmetricParams, dt: float) -> float:
@@ -354,7 +367,10 @@ class TorqueFreeSymmetric(System):
             "$\\dot\\phi = |H|/I_1$ moves with the body cone's phase error as "
             "$\\cos\\theta\\, \\delta\\lambda$; plus $(\\lambda/\\dot\\phi)^2$ of "
             "the orientation's own error $\\lambda \\omega_\\perp (|\\omega| + "
-            "\\lambda)^2 h^4/200$)",
+            "\\lambda)^2 h^4/200$; plus $\\sin^2\\theta\\, N (\\lambda h)^6/288$: "
+            "RK4's amplitude loss of $\\omega_\\perp$ slows $\\dot\\phi$, half of it "
+            "on the fitted mean; the term left on a slender body, where "
+            "$\\cos\\theta$ is small)",
         ),
         Quantity(
             "body_cone_angle",
