@@ -121,3 +121,37 @@ def test_quintic_peaks_of_a_damped_sinusoid():
     np.testing.assert_allclose(times, exact_t, atol=1e-9)
     # the value's error is the interpolant's, under h^6 w^6 |x|/46080 = 9e-12 |x|
     assert np.max(np.abs(values - exact) / exact) < QUINTIC * (w * dt) ** 6
+
+
+def test_wide_hermite_is_exact_on_septics_and_eighth_order_within_its_bound():
+    from labs.engine.extrema import WIDE, wide_hermite_at, wide_hermite_crossing
+
+    t = np.linspace(0.0, 1.0, 11)
+    coefficients = [0.3, -1.0, 0.5, 2.0, -0.7, 0.1, 1.5, -2.0]
+    septic, slope = np.polyval(coefficients, t), np.polyval(np.polyder(coefficients), t)
+    at = np.array([0.0, 0.03, 0.47, 0.55, 0.99, 1.0])  # the ends' intervals too
+    np.testing.assert_allclose(
+        wide_hermite_at(t, septic, slope, at), np.polyval(coefficients, at), atol=1e-13
+    )
+    # sin(w t), w h = 0.3: within the middle interval's bound (w h)^8 WIDE, and each halving
+    # of h divides the error by about 2^8
+    errors = []
+    for n in (41, 81):
+        t = np.linspace(0.0, 4.0, n)
+        w, h = 12.0, t[1] - t[0]
+        at = np.linspace(1.0, 3.0, 97)
+        error = np.max(
+            np.abs(wide_hermite_at(t, np.sin(w * t), w * np.cos(w * t), at) - np.sin(w * at))
+        )
+        assert error <= (w * h) ** 8 * WIDE
+        errors.append(error)
+    assert 150 < errors[0] / errors[1] < 400
+    # the crossing of 0.2 by sin(w t), refined from a poor estimate in its interval
+    t = np.linspace(0.0, 1.0, 41)
+    w = 12.0
+    exact = np.arcsin(0.2) / w
+    near = exact + 0.3 * (t[1] - t[0])
+    found = wide_hermite_crossing(t, np.sin(w * t), w * np.cos(w * t), [near], level=0.2)
+    assert found[0] == pytest.approx(exact, abs=(w * (t[1] - t[0])) ** 8 * WIDE / w * 4)
+    with pytest.raises(ValueError, match="outside"):
+        wide_hermite_at(t, np.sin(t), np.cos(t), [2.0])

@@ -13,6 +13,11 @@ Companions of :mod:`labs.engine.measure` (kept in their own module):
   samples and their first and second derivatives (a position, velocity and acceleration
   recorded at each step), its values and its stationary points (a peak's time and value):
   an O(dt^6) interpolation error, below RK4's O(dt^4).
+* :func:`wide_hermite_at` and :func:`wide_hermite_crossing`: the degree-7 Hermite
+  interpolant of the values and first derivatives at the four samples around a time (two
+  a side): an O(dt^8) error from a state's own samples, where a cubic Hermite reading of
+  a signal that swings fast (an axis looping at W, W h = 0.05) errs by (W h)^4/384 of the
+  swing, larger than RK4's error of what is read.
 
 All are tested on signals with known answers in ``tests/test_measure_top.py``.
 """
@@ -238,3 +243,75 @@ def quintic_stationary(
     lost = ~((root >= -0.5) & (root <= 1.5))
     root[lost] = start[lost]
     return t[k] + root * h, _horner(high_first, root)
+
+
+#: samples either side of the interval :func:`wide_hermite_at` reads (four in all)
+WIDE_HALF = 2
+#: its error bound: f - p = f^(8)(xi)/8! prod_i (t - t_i)^2 over the nodes k-1..k+2, and
+#: |prod (s - s_i)| <= 9/16 on the middle interval (at s = 1/2), so |f - p| <=
+#: (9/16)^2 h^8 max|f^(8)|/8! = h^8 max|f^(8)|/127 431 (an end interval, its stencil
+#: moved inside the record: |prod| <= 1, h^8 max|f^(8)|/40 320)
+WIDE = (9 / 16) ** 2 / 40320
+
+
+def _wide_coefficients(
+    t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(coefficients, k, h): for each time, the degree-7 polynomial in s = (t - t_k)/h
+    (highest power first, (m, 8)) with p(s_i) = x_i and p'(s_i) = h x'_i at the four
+    samples i = k - 1 .. k + 2 (moved inside the record at its ends), t_k <= at < t_k+1."""
+    if t.size < 2 * WIDE_HALF:
+        raise ValueError(f"need at least {2 * WIDE_HALF} samples, got {t.size}")
+    k = _interval(t, at)
+    low = np.clip(k - WIDE_HALF + 1, 0, t.size - 2 * WIDE_HALF)
+    nodes = low[:, None] + np.arange(2 * WIDE_HALF)
+    h = t[k + 1] - t[k]
+    s = (t[nodes] - t[k, None]) / h[:, None]
+    powers = np.arange(4 * WIDE_HALF - 1, -1, -1)
+    values = s[..., None] ** powers
+    slopes = powers * s[..., None] ** np.maximum(powers - 1, 0)
+    system = np.concatenate([values, slopes], axis=1)
+    right = np.concatenate([x[nodes], h[:, None] * dxdt[nodes]], axis=1)
+    return np.linalg.solve(system, right[..., None])[..., 0], k, h
+
+
+def wide_hermite_at(t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """x at the times ``at`` (inside [t[0], t[-1]]) from the degree-7 Hermite interpolant
+    of the samples x and their derivatives dxdt at the four samples around each time: an
+    error of at most h^8 max|x^(8)|/127 431 (:data:`WIDE`)."""
+    t = np.asarray(t, dtype=float)
+    at = np.atleast_1d(np.asarray(at, dtype=float))
+    coefficients, k, h = _wide_coefficients(
+        t, np.asarray(x, dtype=float), np.asarray(dxdt, dtype=float), at
+    )
+    return _horner(coefficients, (at - t[k]) / h)
+
+
+def wide_hermite_crossing(
+    t: np.ndarray, x: np.ndarray, dxdt: np.ndarray, near: np.ndarray, level: float = 0.0
+) -> np.ndarray:
+    """The times x crosses ``level`` on :func:`wide_hermite_at`'s interpolant, each by
+    Newton's method from its estimate ``near`` (a cubic Hermite crossing,
+    :func:`labs.engine.measure.crossings`) in that estimate's interval; one whose root
+    leaves the interval by more than half of it falls back on ``near``."""
+    t = np.asarray(t, dtype=float)
+    near = np.atleast_1d(np.asarray(near, dtype=float))
+    coefficients, k, h = _wide_coefficients(
+        t, np.asarray(x, dtype=float), np.asarray(dxdt, dtype=float), near
+    )
+    coefficients = coefficients.copy()
+    coefficients[:, -1] -= level
+    slope = coefficients[:, :-1] * np.arange(4 * WIDE_HALF - 1, 0, -1)
+    start = (near - t[k]) / h
+    root = start.copy()
+    for _ in range(20):
+        derivative = _horner(slope, root)
+        step = np.divide(
+            _horner(coefficients, root), derivative, out=np.zeros_like(root), where=derivative != 0
+        )
+        root = root - step
+        if np.all(np.abs(step) < 1e-15):
+            break
+    lost = ~((root >= -0.5) & (root <= 1.5))
+    root[lost] = start[lost]
+    return t[k] + root * h
