@@ -93,7 +93,9 @@ def _whole_run(name: str, trajectories: list, p) -> dict[str, float]:
         mid = 0.5 * (np.mean(highs) + np.mean(lows))
         ups = measure.crossings(s.time, s.tilt, s.tilt_rate, level=mid, direction=+1)
         phi = hermite_at(s.time, s.azimuth, s.azimuth_rate, ups[[0, -1]])
-        mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
+        # the ends refined on the four rows around each (read from the record, no blocks)
+        ends, phi = common.refined_ends(traj, body, mid, ups, phi)
+        mean_rate = float((phi[1] - phi[0]) / (ends[1] - ends[0]))
         scale = common.initial_momentum(traj, body[0], body[1])
         return {
             "theta_min": float(np.mean(lows)),

@@ -301,7 +301,10 @@ def test_nutation_measured(registry, values):
 #: the lead's hunt, seed 904 index 0 (random_points of 2): a thrown oblate top (I3 6.29 >
 #: I1 3.66 kg m^2, spin 390 rad/s) whose mean precession, 1.2e-4 rad/s, is the remainder
 #: of loops at 34-37 rad/s: the mean rate was 6.29e-3 off against 2.89e-4 at accuracy
-#: 1e-4, 7.73e-5 against 9.45e-7 at the default 1e-6 (the loop gain, 4.8e4, missing)
+#: 1e-4, 7.73e-5 against 9.45e-7 at the default 1e-6 (the loop gain, 4.8e4, missing).
+#: Those errors were mostly the cubic reading of phi at the crossings; read on degree-7
+#: interpolants, 1.32e-3, 4.18e-6 and 1.29e-8 at accuracies 1e-4, 1e-6, 1e-8, falling as
+#: h^5: 5.45x under their tolerances (the loops' amplitude loss)
 THROWN_OBLATE = {
     "mass": 48.46603855541011,
     "arm": 0.016187152532984743,
@@ -321,6 +324,92 @@ def test_nutation_mean_precession_a_remainder_of_loops(registry, accuracy):
     _assert_within(
         compare.run(registry.get("heavy_top_nutation"), THROWN_OBLATE, accuracy=accuracy)
     )
+
+
+#: the lead's hunt, seed 920 index 0 (random_points of 2): a thrown oblate top (I3 5.53 >
+#: I1 3.93 kg m^2, spin 1554 rad/s, kicked at 35 rad/s) whose axis loops 0.0165 rad about
+#: H at 2186 rad/s (W h = 0.048) about a mean of 2.6e-7 rad/s: the mean rate read 0.311
+#: off against 0.0348. The cubic Hermite reading of phi at the crossings erred by
+#: (W h)^4/384 of the loop's swing (2.3e-10 rad); on degree-7 interpolants the error is
+#: RK4's, 1.6e-4, the loops' amplitude loss L (T/h) (nu h)^6/144 (1.47e-4 estimated)
+KICKED_OBLATE = {
+    "mass": 0.964955197355519,
+    "arm": 0.006671976370195812,
+    "inertia_transverse_cm": 3.931273429475159,
+    "inertia_axial": 5.528235725975211,
+    "g": 0.3418958821733759,
+    "spin": 1554.389003648821,
+    "tilt": 1.6530997465642583,
+    "tilt_rate": 35.2916282565683,
+    "precession_rate": 6.02072260760815,
+    "nutations": 2.852702372731418,
+}
+
+
+def _rigid_top_reference(values, periods=8.0):
+    """(nutation, period, mean precession rate) of the top at ``values`` by DOP853 at rtol
+    1e-12 of the body's own vector equations, no Euler angles and no cubic: the axis e3
+    and the momentum H about the tip in space, e3' = H x e3 / I1 (w = H/I1 + c e3 for
+    I1 = I2), H' = m g l (-e3 x z); started as the lab starts it (tilted about x, body-frame
+    w = (theta0', phi0' sin theta0, w3)). The period is the mean spacing of theta's minima
+    (events e3_z' = 0, falling), the mean rate the unwrapped azimuth's advance between the
+    first and the last over the time between them."""
+    m, arm, g = values["mass"], values["arm"], values["g"]
+    i1 = theory.pivot_inertia(values["inertia_transverse_cm"], m, arm)
+    i3, tilt = values["inertia_axial"], values["tilt"]
+    e1 = np.array([1.0, 0.0, 0.0])
+    e2 = np.array([0.0, math.cos(tilt), math.sin(tilt)])
+    e3 = np.array([0.0, -math.sin(tilt), math.cos(tilt)])
+    w_perp = values["tilt_rate"] * e1 + values["precession_rate"] * math.sin(tilt) * e2
+    momentum = i1 * w_perp + i3 * values["spin"] * e3
+    up = np.array([0.0, 0.0, 1.0])
+
+    def rhs(_, y):
+        return np.concatenate([np.cross(y[3:], y[:3]) / i1, -m * g * arm * np.cross(y[:3], up)])
+
+    def least_tilt(_, y):
+        return np.cross(y[3:], y[:3])[2]
+
+    least_tilt.direction = -1
+    n = theory.nutation(
+        i1, i3, m, g, arm, values["spin"], tilt, values["tilt_rate"], values["precession_rate"]
+    )
+    sol = solve_ivp(
+        rhs,
+        (0, periods * n.period),
+        np.concatenate([e3, momentum]),
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-15,
+        events=least_tilt,
+        dense_output=True,
+    )
+    times = sol.t_events[0]
+    t = np.linspace(times[0], times[-1], 200001)
+    axis = sol.sol(t)[:3]
+    phi = np.unwrap(np.arctan2(axis[1], axis[0]))
+    return n, float(np.mean(np.diff(times))), float((phi[-1] - phi[0]) / (t[-1] - t[0]))
+
+
+def test_kicked_oblate_closed_form_against_a_rigid_body_integration():
+    """The closed form at the hunt point of seed 920 agrees with the body's own equations:
+    the period to 3e-13 (measured), the mean rate, 1e-8 of the loops' rate, to 6.4e-8
+    (measured: the integration's rtol 1e-12 on loops 1e8 times the mean)."""
+    n, period, rate = _rigid_top_reference(KICKED_OBLATE)
+    assert period == pytest.approx(n.period, rel=1e-11)
+    assert rate == pytest.approx(n.mean_precession_rate, rel=1e-6)
+
+
+def test_kicked_oblate_mean_precession_read_beyond_the_cubic(registry):
+    """The hunt point passes, the mean rate within 10x of its tolerance (4.8x), and at
+    twice the step too (5.5x); the cubic Hermite reading alone had been 0.31 off."""
+    system = registry.get("heavy_top_nutation")
+    step = system.timestep(system.params(KICKED_OBLATE))
+    for timestep in (None, 2 * step):
+        result = compare.run(system, KICKED_OBLATE, timestep=timestep)
+        _assert_within(result)
+        (rate,) = (q for q in result.quantities if q.name == "mean_precession_rate")
+        assert rate.tolerance < 10 * rate.error, (timestep, rate.error, rate.tolerance)
 
 
 def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):

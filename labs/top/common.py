@@ -14,7 +14,13 @@ from analytic import top as theory
 from labs.engine import measure
 from labs.engine.blocks import Slope, Stitcher, Unwrapping, record_blocks
 from labs.engine.errors import InputError
-from labs.engine.extrema import extrema, hermite_at
+from labs.engine.extrema import (
+    WIDE_HALF,
+    extrema,
+    hermite_at,
+    wide_hermite_at,
+    wide_hermite_crossing,
+)
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Quantity, param
 from labs.engine.tolerance import (
@@ -295,6 +301,53 @@ def tilt_crossings(
             ups.append(found)
         del s, t, theta, theta_rate, phi, phi_rate  # one block's signals held at a time
     return (np.concatenate(ups) if ups else np.array([])), np.array(ends)
+
+
+def refined_ends(
+    traj: Trajectory,
+    body: tuple[float, float, float, float, float],
+    level: float,
+    ups: np.ndarray,
+    phi: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(the first and last upward crossings of theta = ``level``, phi there) refined on
+    the degree-7 Hermite interpolants of theta, theta' and phi, phi' over the four samples
+    around each (:func:`labs.engine.extrema.wide_hermite_crossing`, ``wide_hermite_at``),
+    from :func:`tilt_crossings`' cubic readings ``ups[[0, -1]]`` and ``phi``.
+
+    The cubic reading errs by up to (W h)^4/384 of phi's swing, W the rate it loops at
+    (phi^(4) = W^4 times the swing where phi peaks, which for loops about a tilted H is at
+    theta's mid-level): where the mean precession is a small remainder of the loops this
+    is far above RK4's error. At the lead's hunt point (seed 920: loops of 0.0165 rad at
+    2186 rad/s, W h = 0.048, a mean of 2.6e-7 rad/s) it read phi 2.3e-10 rad off, the mean
+    rate 0.31 off where RK4's error is 1.6e-4; read here, within 8e-6 of a degree-11
+    reading. Each end's window is read from the record alone (its four rows' signals, phi
+    unwrapped across them): phi = the cubic reading + (the window's degree-7 value at the
+    refined time - its cubic value at the old one), so the unwrapping's turns carry over."""
+    ends = np.asarray(ups, dtype=float)[[0, -1]]
+    if traj.time.size < 2 * WIDE_HALF:
+        return ends, np.asarray(phi, dtype=float)
+    times, values = [], []
+    for when, reading in zip(ends, phi, strict=True):
+        k = int(np.clip(np.searchsorted(traj.time, when, side="right") - 1, 0, traj.time.size - 2))
+        low = min(max(k - WIDE_HALF + 1, 0), traj.time.size - 2 * WIDE_HALF)
+        rows = slice(low, low + 2 * WIDE_HALF)
+        window = type(traj)(
+            model=traj.model,
+            time=traj.time[rows],
+            qpos=traj.qpos[rows],
+            qvel=traj.qvel[rows],
+            act=traj.act[rows],
+            ctrl=traj.ctrl[rows],
+            sensordata=traj.sensordata[rows],
+        )
+        s = top_signals(window, *body)
+        refined = wide_hermite_crossing(s.time, s.tilt, s.tilt_rate, [when], level)
+        cubic = hermite_at(s.time, s.azimuth, s.azimuth_rate, [when])
+        wide = wide_hermite_at(s.time, s.azimuth, s.azimuth_rate, refined)
+        times.append(float(refined[0]))
+        values.append(float(reading + (wide[0] - cubic[0])))
+    return np.array(times), np.array(values)
 
 
 def invariant_drifts(

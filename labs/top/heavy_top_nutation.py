@@ -23,6 +23,7 @@ from labs.engine.tolerance import (
     FLOOR,
     SAFETY,
     default_steps,
+    rk4_energy_drift,
     rk4_phase_error,
     roundoff_over_run,
 )
@@ -39,6 +40,7 @@ from labs.top.common import (
     _top_overlays,
     initial_momentum,
     model_top,
+    refined_ends,
     scan_top,
     state_param,
     tilt_crossings,
@@ -203,14 +205,11 @@ def _transverse_gain(p: NutationParams) -> float:
 
 
 def _loop_gain(p: NutationParams) -> float:
-    """|phi'| at the bounds, the larger, over 2 pi |mean phi'| [1]: where the mean
-    precession is a small remainder of the axis's loops, RK4's relative phase error at
-    the transverse rate nu moves each loop's azimuth, of size phi'/(2 pi/T) a nutation,
-    by that fraction, against the mean's advance of mean phi' T. At a thrown oblate top
-    (seed 904 of the hunt: I3 6.29 > I1 3.66, spin 390 rad/s, phi' 34-37 rad/s at the
-    bounds, its mean 1.2e-4) the gain is 4.8e4 and the mean rate's error was 0.68, 0.84
-    and 1.1 of its estimate at accuracies 1e-4, 1e-6, 1e-8 (alternating in sign, falling
-    as h^4); 0.30 at the defaults, below the transverse gain 2.74 it replaces."""
+    """|phi'| at the bounds, the larger, over 2 pi |mean phi'| [1]: how many times the
+    mean precession's advance over a nutation the axis's loop in azimuth is wide (its
+    swing in phi is about max|phi'| T/(2 pi)). 2.2e7 at the lead's hunt point of seed
+    920 (a thrown oblate top, phi' to 36 rad/s about a mean of 2.6e-7), 4.8e4 at seed
+    904's."""
     n = _nutation(p)
     swept = max(
         abs((n.b - n.a * u) / (1 - u * u)) for u in (math.cos(n.theta_min), math.cos(n.theta_max))
@@ -218,16 +217,50 @@ def _loop_gain(p: NutationParams) -> float:
     return swept / (2 * math.pi * abs(n.mean_precession_rate))
 
 
+def _loop_estimate(p: NutationParams, dt: float) -> float:
+    """The mean rate's relative error from the loops' amplitude loss [1]:
+    L (T/h) (nu h)^6/144, L the loop gain (:func:`_loop_gain`).
+
+    phi is read at the first and last upward crossings of the mid-level, the same phase
+    of the loop, so the loop's phase error cancels; its swing, max|phi'| T/(2 pi), does
+    not: RK4 shrinks the transverse w turning in the body at nu by (nu h)^6/144 a step
+    (:func:`labs.engine.tolerance.rk4_energy_drift`), so over the n T/h steps between the
+    two readings the swing at the crossing moves by that fraction of itself, against the
+    mean's advance of mean phi' n T: the n cancels. Measured (the phi reading on degree-7
+    interpolants, :func:`labs.top.common.refined_ends`): 1.08 of it at the lead's hunt
+    point of seed 920 (W h = 0.048), 0.46 and 0.27 at 2 and 4 times the step; falling as
+    h^5 (32x a halving) at seed 904's thrown oblate top, where the L (nu h)^4/120 that
+    stood for it was fitted to the cubic reading's own error (an h^4 that alternates in
+    sign with where the crossings fall between samples) and overstated RK4's by 110x."""
+    steps_a_period = _nutation(p).period / dt
+    return _loop_gain(p) * rk4_energy_drift(_transverse_rate(p), dt, steps_a_period) / 2
+
+
+def _azimuth_roundoff(p: NutationParams, dt: float) -> float:
+    """The mean rate's relative round-off [1]: eps sqrt(N) rad on phi (the orientation's
+    rounding, a few ulps a step, adds up as a random walk over the run's N steps), over the
+    advance mean phi' S between the readings, S = max(1, floor(nutations) - 1) T (the
+    crossings span at least that). Where the mean is a remainder of loops it is what is
+    left at fine steps: 2.9e-6 measured at seed 920's point at a quarter of its step
+    against 5.8e-6 of this (and 3.2e-6 on a degree-11 reading)."""
+    n = _nutation(p)
+    span = max(1.0, math.floor(p.nutations) - 1.0) * n.period
+    walk = EPS * math.sqrt(default_steps(p, dt))
+    return walk / (abs(n.mean_precession_rate) * span)
+
+
 def _phase_estimate(p: NutationParams, dt: float, index: int) -> float:
     """RK4's relative error of the period (``index`` 0) or of the mean precession (1),
     estimated (no safety factor): the transverse motion's phase error, gain (nu h)^4/120
-    (:func:`_transverse_gain`; for the mean the larger of it and :func:`_loop_gain`),
-    plus the gravity-driven exchange's, |d ln Q/d ln g| (|w| h)^4/120
-    (:func:`_gravity_sensitivity`, :func:`_largest_speed`)."""
-    gain = _transverse_gain(p) if index == 0 else max(_transverse_gain(p), _loop_gain(p))
-    transverse = gain * rk4_phase_error(_transverse_rate(p), dt)
+    (:func:`_transverse_gain`), plus the gravity-driven exchange's,
+    |d ln Q/d ln g| (|w| h)^4/120 (:func:`_gravity_sensitivity`, :func:`_largest_speed`);
+    for the mean, plus the loops' amplitude loss and the azimuth's round-off
+    (:func:`_loop_estimate`, :func:`_azimuth_roundoff`)."""
+    transverse = _transverse_gain(p) * rk4_phase_error(_transverse_rate(p), dt)
     gravity = _gravity_sensitivity(p)[index] * rk4_phase_error(_largest_speed(p), dt)
-    return transverse + gravity
+    if index == 0:
+        return transverse + gravity
+    return transverse + gravity + _loop_estimate(p, dt) + _azimuth_roundoff(p, dt)
 
 
 def _rate_estimate(p: NutationParams, dt: float, index: int) -> float:
@@ -603,9 +636,12 @@ class HeavyTopNutation(System):
             "$\\varphi$ advance over whole nutation periods",
             "relative",
             _mean_rate_tolerance,
-            "as the period's: $5\\, \\max(G, L) (\\nu h)^4/120$, $L = \\max|\\varphi'|/"
-            "(2\\pi |\\bar\\varphi'|)$ at the bounds where the mean is a remainder of the "
-            "axis's loops, plus "
+            "as the period's: $5\\, G (\\nu h)^4/120$, plus the loops' amplitude loss "
+            "$5 L (T/h) (\\nu h)^6/144$, $L = \\max|\\varphi'|/(2\\pi |\\bar\\varphi'|)$ "
+            "at the bounds (where the mean is a remainder of the axis's loops, RK4 shrinks "
+            "the loop's swing in $\\varphi$ between the two readings; measured 1.0-1.1 of "
+            "it at two thrown oblate tops), plus the azimuth's round-off walk "
+            "$5 \\epsilon \\sqrt{N}/(|\\bar\\varphi'| S)$ over the readings' span $S$, plus "
             "$5 |d \\ln \\bar\\varphi'/d \\ln g|\\, (|\\omega| h)^4/120$, plus 5x the closed "
             "form's change at the drifted integrals and the azimuth read at lagged crossings, "
             "$\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown top's mean is a "
@@ -701,7 +737,10 @@ class HeavyTopNutation(System):
             lows = np.append(lows, scan.first_tilt)  # released from rest at a turning point
         mid = 0.5 * (np.mean(highs) + np.mean(lows))
         ups, phi = tilt_crossings(trajectories[0], body, mid)
-        mean_rate = float((phi[1] - phi[0]) / (ups[-1] - ups[0]))
+        # the first and last crossings and phi there on degree-7 interpolants (the cubic
+        # reading's (W h)^4/384 of a loop's swing swamps a mean that is a remainder of loops)
+        ends, phi = refined_ends(trajectories[0], body, mid, ups, phi)
+        mean_rate = float((phi[1] - phi[0]) / (ends[1] - ends[0]))
         return {
             "theta_min": float(np.mean(lows)),
             "theta_max": float(np.mean(highs)),
