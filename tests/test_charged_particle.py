@@ -94,3 +94,26 @@ def test_the_period_does_not_depend_on_the_speed_and_the_radius_grows_with_it(re
 def test_a_launch_at_the_drift_speed_is_refused(registry):
     with pytest.raises(InputError, match="drift"):
         registry.get("charged_particle").params({"speed": 0.41, "electric": 0.4})
+
+
+#: the lead's hunt, random_points(system, 2, 926)[0]: a slow gyration (qB/m = 1.6e-5 rad/s)
+#: under a fast drift (E/B = 9557 m/s) carries the particle 4.0e10 m in 10.5 periods, past
+#: MuJoCo's mjMAXVAL 1e10 (mjWARN_BADQPOS stopped the run); now refused before the run
+HUNTED_DRIFT = {
+    "charge": 0.03742793173627633,
+    "mass": 23.968879764247845,
+    "field": 0.010325052903066427,
+    "electric": 98.67745293392429,
+    "speed": 26.783351486228987,
+    "periods": 10.456869291963638,
+}
+
+
+def test_a_drift_past_mujocos_largest_coordinate_is_refused(registry):
+    system = registry.get("charged_particle")
+    assert mujoco.mjMAXVAL == 1e10  # the limit the refusal names
+    with pytest.raises(InputError, match="periods = 10.4569: the particle drifts 4.04e"):
+        compare.run(system, HUNTED_DRIFT)
+    # two periods stay under it (1.6e10 m -> 0.78e10 m) and pass
+    result = compare.run(system, {**HUNTED_DRIFT, "periods": 2.0})
+    assert result.passed, [(q.name, q.error, q.tolerance) for q in result.quantities]

@@ -44,6 +44,9 @@ if TYPE_CHECKING:
 
 #: the launch speed must differ from the drift E/B by this fraction of the larger
 MIN_GYRATION = 0.05
+#: MuJoCo's mjMAXVAL [m]: a coordinate past it stops the run (mjWARN_BADQPOS, "huge value
+#: in QPOS"); the path's extent must stay under it
+MUJOCO_MAXVAL = 1e10
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,13 @@ class ChargedParams:
 
 def _rate(p: ChargedParams) -> float:
     return theory.cyclotron_rate(p.charge, p.mass, p.field)
+
+
+def _extent(p: ChargedParams, duration: float) -> float:
+    """The largest coordinate of the path over ``duration`` [m]: x = u t + A sin(w t) and
+    y = A (cos(w t) - 1) with A = (v0 - u)/w, so at most u T + 2 |A|."""
+    u = theory.drift_speed(p.electric, p.field)
+    return u * duration + 2 * abs(p.speed - u) / _rate(p)
 
 
 def _steps(p: ChargedParams, dt: float) -> int:
@@ -193,6 +203,14 @@ class ChargedParticle(System):
                 f"speed = {p.speed:g} m/s is within {MIN_GYRATION:.0%} of the drift "
                 f"E/B = {u:g} m/s: the particle goes straight and there is no turn to measure; "
                 "change speed, electric or field"
+            )
+        extent = _extent(p, self.duration(p))
+        if extent > MUJOCO_MAXVAL:
+            raise InputError(
+                f"periods = {p.periods:g}: the particle drifts {extent:.3g} m in the run "
+                f"(drift E/B = {u:.4g} m/s over {self.duration(p):.4g} s), past the "
+                f"{MUJOCO_MAXVAL:.0e} m MuJoCo accepts for a coordinate; lower periods or "
+                "electric, or raise field or charge"
             )
 
     def edit(self, spec: mujoco.MjSpec, p: ChargedParams) -> None:
