@@ -63,3 +63,68 @@ def one_at_a_time(system: Any) -> list[dict[str, float]]:
             if value != q.default:
                 points.append({q.name: value})
     return points
+
+
+#: where :func:`accepted_points`' derived seeds start: far past the seeds the tests and
+#: the hunts give :func:`random_points` directly (0 to a few thousand), so that its draws
+#: are not theirs
+DERIVED_SEEDS = 1_000_000_000
+#: draws :func:`accepted_points` makes at most before it gives up: the asymmetric body
+#: accepts about 1 draw in 270 (three moments drawn log-uniformly over six decades must
+#: come out ordered and within the triangle inequality)
+MAX_DRAWS = 40_000
+
+
+def accepted_points(system: Any, count: int, seed: int = 0) -> list[dict[str, float]]:
+    """``count`` points of :func:`random_points` that the lab's own checks accept, the
+    same for the same seed and system: the draws of ``random_points(system, 2, s)`` at
+    the derived seeds s = DERIVED_SEEDS + 100_000 seed + k, k = 0, 1, ..., kept when the
+    point's preparation (labs/engine/compare.py ``_prepare``: the parameter ranges and
+    ``check()``, the default step and length, the initial states, the budget) raises no
+    InputError. Nothing is simulated: a point costs its closed forms and a compile (the
+    compile is kept for its run). Pairs keep random_points' odd-index rule (an effect off
+    by default is off at every second draw).
+
+    Raises LookupError naming the system if fewer than ``count`` of MAX_DRAWS draws are
+    accepted: a lab that refuses nearly all of its declared ranges is a finding."""
+    accepted: list[dict[str, float]] = []
+    draws = 0
+    k = 0
+    while len(accepted) < count:
+        for values in random_points(system, 2, seed=DERIVED_SEEDS + 100_000 * seed + k):
+            draws += 1
+            if not accepts(system, values):
+                continue
+            accepted.append(values)
+            if len(accepted) == count:
+                break
+        if draws >= MAX_DRAWS and len(accepted) < count:
+            raise LookupError(
+                f"{system.name}: {len(accepted)} of {draws} random in-range draws accepted, "
+                f"{count} asked"
+            )
+        k += 1
+    return accepted
+
+
+def accepts(system: Any, values: dict[str, float]) -> bool:
+    """Whether the lab's own checks accept ``values`` at its default step and length: the
+    point prepared for a run (labs/engine/compare.py ``_prepare``) without an InputError,
+    and nothing simulated."""
+    from labs.engine import compare
+    from labs.engine.errors import InputError
+
+    try:
+        compare._prepare(system, system.params(values), None, None, None)
+    except InputError:
+        return False
+    return True
+
+
+def run_cost(system: Any, values: dict[str, float]) -> int:
+    """Steps x cases of the point's run at its default step and length (its preparation
+    only, nothing simulated): what its simulation costs, within the model's cost a step."""
+    from labs.engine import compare
+
+    point = compare._prepare(system, system.params(values), None, None, None)
+    return point.nstep * point.states.shape[0]

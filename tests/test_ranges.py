@@ -15,7 +15,14 @@ machine); the corners, the one-at-a-time extremes and more random points are mar
 from __future__ import annotations
 
 import pytest
-from sampling import corner_points, one_at_a_time, random_points
+from sampling import (
+    accepted_points,
+    accepts,
+    corner_points,
+    one_at_a_time,
+    random_points,
+    run_cost,
+)
 
 from labs.catalog import registry as load_registry
 from labs.engine import compare
@@ -161,10 +168,30 @@ def check(system, points: list[dict[str, float]], known: frozenset = frozenset()
     assert not problems, "\n".join(problems)
 
 
+#: accepted draws the default run's seeded point is chosen among (the cheapest to run):
+#: the first accepted draw costs up to 1.9 M steps (gyroscope), the cheapest of four at
+#: most 0.1 M on every system
+AMONG = 4
+
+
+def seeded_points(system, seed: int = 12) -> list[dict[str, float]]:
+    """random_points(system, 1, seed), and if the lab refuses that draw (the asymmetric
+    body accepts about 1 draw in 270, the pendulous compass 1 in 50) the cheapest to run
+    of accepted_points(system, AMONG, seed) too: the refusal is tested, and so is a run."""
+    points = random_points(system, 1, seed=seed)
+    if not accepts(system, points[0]):
+        points.append(
+            min(accepted_points(system, AMONG, seed=seed), key=lambda v: run_cost(system, v))
+        )
+    return points
+
+
 @pytest.mark.parametrize("name", SYSTEMS)
 def test_a_seeded_random_point(registry, name):
     system = registry.get(name)
-    check(system, random_points(system, 1, seed=12), frozenset(KNOWN_FAILING))
+    points = seeded_points(system)
+    assert any(accepts(system, values) for values in points), points
+    check(system, points, frozenset(KNOWN_FAILING))
 
 
 @pytest.mark.parametrize(("name", "seed", "index", "quantity"), FOUND_FAILING)
@@ -216,6 +243,16 @@ def test_corners_and_extremes(registry, name):
 def test_more_random_points(registry, name):
     system = registry.get(name)
     check(system, random_points(system, 3, seed=1), frozenset(KNOWN_FAILING))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SYSTEMS)
+def test_accepted_random_points(registry, name):
+    """Two points each lab accepts (tests/sampling.py accepted_points), whatever they cost:
+    the raw draws of the other tests are mostly refused on some labs (the asymmetric body,
+    the compasses, the tops), whose accepted ranges they then barely exercise."""
+    system = registry.get(name)
+    check(system, accepted_points(system, 2, seed=1), frozenset(KNOWN_FAILING))
 
 
 #: in-range points found failing by a grid over tilt and speed (branch diskfloor and the
