@@ -239,3 +239,29 @@ def linearized_frequency(inertia: np.ndarray, axis: int, spin: float) -> float:
     b, c = [k for k in range(3) if k != a]
     w2 = spin**2 * (inertia[a] - inertia[b]) * (inertia[a] - inertia[c]) / (inertia[b] * inertia[c])
     return float(np.sqrt(w2)) if w2 >= 0 else -float(np.sqrt(-w2))
+
+
+def precession_per_period(inertia: np.ndarray, omega0: np.ndarray, samples: int = 4096) -> float:
+    """The angle [rad] the body turns about the fixed H in one period T of
+    :func:`flip_period`: after T, w is back in the body and the attitude is the start's
+    turned about H by this angle (Landau & Lifshitz sec. 37; the book's 7.12 gives the
+    symmetric case, phi' = |H|/I1). With the circulation axis c (3 if M^2 > 2T I2, else 1)
+    as the Euler angles' polar axis and i, j the others, the precession rate is
+
+        phi' = M (I_i w_i^2 + I_j w_j^2) / (I_i^2 w_i^2 + I_j^2 w_j^2),
+
+    finite along the motion (w_i = w_j = 0 would need w along axis c, a steady spin), and
+    the spin angle about c returns to its start (or turns by 2 pi) after T, so the angle
+    is the integral of phi' over T: the trapezoid rule on ``samples`` equal steps, exact
+    to round-off for a smooth periodic integrand once the fast passages (of width about
+    1/lambda in a period 4 K(m)/lambda) hold some ten samples each."""
+    inertia = _check_ordered(inertia)
+    omega0 = np.asarray(omega0, dtype=float)
+    period = flip_period(inertia, omega0)
+    t = np.arange(samples) * (period / samples)
+    w = angular_velocity(inertia, omega0, t)
+    about = elliptic_constants(inertia, omega0)["about"]
+    others = [k for k in range(3) if k != about - 1]
+    num = sum(inertia[k] * w[:, k] ** 2 for k in others)
+    den = sum((inertia[k] * w[:, k]) ** 2 for k in others)
+    return float(np.sqrt(momentum_squared(inertia, omega0)) * period * np.mean(num / den))

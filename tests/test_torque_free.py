@@ -412,11 +412,16 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
 
 
 #: in-range points of torque_free_asymmetric found failing by sampling (seeds 3001-3400 of
-#: random_points, the three moments sorted, 9 of 400 draws a body): both near-symmetric
-#: about I2 = I3. 3020: the momentum drift is RK4's (16.1x per halving, 2.2e-5) but 7.4x
-#: its estimate (the tolerance is 5x); 3076: the flip period is off by round-off (8.7e-9,
-#: 3.2e-10, 1.9e-8, 4.9e-9 at h, 0.7 h, 0.5 h, 0.25 h: not h^4), against 5.4e-9
-ASYMMETRIC_FOUND_FAILING = {
+#: random_points, the three moments sorted, 9 of 400 draws a body), both near-symmetric
+#: about I2 = I3; each passes now, at its cause. 3020: the momentum drift, RK4's (16.1x
+#: per halving, 2.2e-5), was 7.4x the estimate (S h)^4/120 at the spin: each fast passage
+#: over the flip turns H by about 10 (lambda h)^4/120, and the passages' errors add up as
+#: they turn about H with the body by psi = 1.42 rad a period (a sum 1.54x one period's);
+#: the estimate counts both (_momentum_estimates: 0.79 of it now). 3076: the flip period
+#: was off by round-off (8.7e-9, 3.2e-10, 1.9e-8, 4.9e-9 at h, 0.7 h, 0.5 h, 0.25 h: not
+#: h^4) against 5.4e-9: the period is set by delta = M^2 - 2 T I2, tiny there (I2/I3 =
+#: 0.9978, eps = 1.9e-4), whose round-off walk the tolerance now carries (_flip_walk)
+ASYMMETRIC_SAMPLED_POINTS = {
     "momentum_drift": {
         "inertia_1": 0.0009595151586060996,
         "inertia_2": 0.008255049647404552,
@@ -436,9 +441,99 @@ ASYMMETRIC_FOUND_FAILING = {
 }
 
 
-@pytest.mark.xfail(strict=True, reason="found by sampling, not yet derived (see the dict)")
-@pytest.mark.parametrize("name", sorted(ASYMMETRIC_FOUND_FAILING))
-def test_asymmetric_found_failing_points(registry, name):
-    result = compare.run(registry.get("torque_free_asymmetric"), ASYMMETRIC_FOUND_FAILING[name])
+@pytest.mark.parametrize("name", sorted(ASYMMETRIC_SAMPLED_POINTS))
+def test_asymmetric_sampled_points_pass(registry, name):
+    result = compare.run(registry.get("torque_free_asymmetric"), ASYMMETRIC_SAMPLED_POINTS[name])
+    _assert_within(result)
     (quantity,) = (q for q in result.quantities if q.name == name)
-    assert quantity.passed, (quantity.error, quantity.tolerance)
+    # not passing by a tolerance blown up for the point: within 30x of its error (the flip
+    # period's is one draw of a round-off walk of rms 2.8e-8, 8x under its tolerance)
+    assert quantity.tolerance < 30 * quantity.error, (quantity.error, quantity.tolerance)
+
+
+def test_momentum_drift_adds_up_over_the_passages(registry):
+    """At the momentum point H's error is made in the fast passages over the flip (each
+    leaves a step in it) and adds up as the passages turn about H: after one period it is
+    about twice the first passage's, and the run's largest is more than one period's, as
+    _passage_sum says (1.54 there); the drift falls as h^4 (16x per halving)."""
+    from labs.torque_free.common import _momentum_world
+    from labs.torque_free.torque_free_asymmetric import _flip_periods, _passage_sum
+
+    system = registry.get("torque_free_asymmetric")
+    values = ASYMMETRIC_SAMPLED_POINTS["momentum_drift"]
+    p = system.params(values)
+    inertia = np.array([p.inertia_1, p.inertia_2, p.inertia_3])
+    drifts = []
+    for factor in (1.0, 0.5):
+        result = compare.run(system, values, timestep=factor * compare.run(system, values).timestep)
+        flip = result.trajectories[0]
+        momentum = _momentum_world(flip, inertia)
+        drift = np.linalg.norm(momentum - momentum[0], axis=1) / np.linalg.norm(momentum[0])
+        drifts.append(drift.max())
+        if factor == 1.0:
+            period = int(round(_flip_periods(p)[0] / result.timestep))
+            before = drift[: period // 8].max()  # the first passage is at a quarter period
+            assert before < 0.1 * drift[period // 2]
+            assert 1.5 < drift[period] / drift[period // 2] < 2.1
+            assert drift.max() > 1.5 * drift[period]
+            assert 1.3 < _passage_sum(p, flip.time[-1]) < 1.8
+    assert 14 < drifts[0] / drifts[1] < 18  # RK4's h^4
+
+
+def test_precession_per_period_against_a_rigid_body_integration():
+    """The body's turn about H over one period (analytic.torque_free.precession_per_period)
+    against R' = R [w]x integrated with DOP853: the attitude after T is the start's turned
+    about H by that angle (mod 2 pi), near the intermediate axis and about a stable one."""
+    for omega0 in ([0.0, 10.0, 0.1], [10.0, 0.5, 1.0], [1.0, 0.3, 10.0]):
+        period = theory.flip_period(INERTIA, omega0)
+        sol = solve_ivp(
+            rigid_body_rhs(INERTIA),
+            (0, period),
+            np.concatenate([omega0, np.eye(3).ravel()]),
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-12,
+        )
+        rot = sol.y[3:, -1].reshape(3, 3)
+        h = INERTIA * np.asarray(omega0)
+        unit = h / np.linalg.norm(h)
+        # the attitude after T is Rot(unit, psi) (R0 = identity): its angle about unit
+        np.testing.assert_allclose(sol.y[:3, -1], omega0, atol=1e-8)
+        axis = np.array([1.0, 0.0, 0.0]) - unit[0] * unit
+        turned = rot @ axis
+        angle = math.atan2(np.cross(axis, turned) @ unit, axis @ turned)
+        psi = theory.precession_per_period(INERTIA, omega0)
+        assert math.remainder(psi - angle, 2 * math.pi) == pytest.approx(0, abs=1e-8)
+
+
+def test_flip_period_tolerance_covers_and_is_near_its_round_off_walk(registry):
+    """At the flip point (I2/I3 = 0.9978, eps = 1.9e-4: 21 k steps) runs started 1 ulp
+    apart in w2 or w3 spread the flip period by round-off, not by the step (RK4's part is
+    1.1e-9): every one passes, the spread is more than 5x RK4's part, and the tolerance is
+    within 20x of the spread's rms."""
+    from labs.torque_free.torque_free_asymmetric import _flip_rate
+
+    system = registry.get("torque_free_asymmetric")
+    p = system.params(ASYMMETRIC_SAMPLED_POINTS["flip_period"])
+    point = compare._prepare(system, p, None, None, None)
+    nq = point.model.nq
+    points = []
+    for k in range(4):
+        states = point.states.copy()
+        for j in range(k):
+            index = 1 + nq + 1 + (j % 2)  # w2, w3 of the flipping case
+            states[0, index] = np.nextafter(states[0, index], 1e9)
+        points.append(dataclasses.replace(point, states=states))
+    errors = []
+    for trajectories in compare.simulate_points(system, points):
+        measured, predicted = system.measure(trajectories, p), system.predict(p)
+        (period,) = (
+            q
+            for q in compare._compare(system, p, point.timestep, measured, predicted)
+            if q.name == "flip_period"
+        )
+        assert period.passed, (period.error, period.tolerance)
+        errors.append(period.error)
+    rms = math.sqrt(sum(e * e for e in errors) / len(errors))
+    assert rms > 5 * (_flip_rate(p) * point.timestep) ** 4 / 120, errors
+    assert period.tolerance < 20 * rms, (period.tolerance, errors)

@@ -6,6 +6,7 @@ declaration of ``torque_free_asymmetric``; the family's shared helpers are in
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -20,11 +21,13 @@ from labs.engine.overlays import Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
     SAFETY,
     default_steps,
     rk4_energy_drift,
     rk4_phase_error,
+    run_duration,
     run_scale,
 )
 from labs.torque_free.common import (
@@ -130,12 +133,53 @@ def _flip_rate(p: AsymmetricParams) -> float:
 
 
 def _flip_tolerance(p: AsymmetricParams, dt: float) -> float:
-    """SAFETY (lambda h)^4/120 + FLOOR: RK4 integrates Euler's equations for w (no
-    orientation enters them), and w's flip runs at lambda, not at the spin: the spin
-    about a fixed axis is no change in the body at all. Measured 0.86 to 1.0 of
-    (lambda h)^4/120 at the defaults and 8 seeded points (I1/I3 from 0.06 to 0.8, eps
-    from 1.6e-4 to 0.09)."""
-    return SAFETY * rk4_phase_error(_flip_rate(p), dt) + FLOOR
+    """SAFETY ((lambda h)^4/120 + the round-off walk :func:`_flip_walk`) + FLOOR: RK4
+    integrates Euler's equations for w (no orientation enters them), and w's flip runs at
+    lambda, not at the spin: the spin about a fixed axis is no change in the body at all.
+    Measured 0.86 to 1.0 of (lambda h)^4/120 at the defaults and 8 seeded points (I1/I3
+    from 0.06 to 0.8, eps from 1.6e-4 to 0.09)."""
+    return SAFETY * (rk4_phase_error(_flip_rate(p), dt) + _flip_walk(p, dt)) + FLOOR
+
+
+#: the flip walk's constant: the rms flip-period error over :func:`_flip_walk`'s estimate,
+#: measured over 8 starts 1 ulp apart (in w2, w3) at 6 near-symmetric points (I2/I3 0.9955
+#: and 0.9978, I1/I3 0.43 and 0.76, s 10 and 125 rad/s, eps 1e-4 to 1e-3, 3 and 10 flips)
+#: at the default step and half of it: 0.046 to 0.155; the largest single error was 1.8x
+#: the rms
+FLIP_WALK = 0.15
+
+
+def _flip_walk(p: AsymmetricParams, dt: float) -> float:
+    """The flip period's round-off walk (relative):
+    FLIP_WALK eps h sqrt(N <f^2>) / (2 K delta),  f = 2 |w| |H| sum_i |(I_i - I2) w_i|.
+
+    The period T = 4 K(m)/lambda depends on the start through delta = M^2 - 2 T I2 =
+    sum_i I_i (I_i - I2) w_i^2 alone (w2's coefficient is 0): K ~ ln(4/k'), k'^2 = 1 - m
+    in proportion to delta, so dT/T = d(delta)/(2 K delta). Near the intermediate axis
+    delta = I3 (I3 - I2) (eps s)^2 is tiny, and tinier as I2 nears I3. MuJoCo forms the
+    ball joint's acceleration from world-frame terms of size |w| |H| (the gyroscopic
+    torque) and divides by I_i, so every step rounds w_i by about eps |w| |H| h / I_i and
+    delta by eps h f; those roundings add up as a random walk over the run's N steps
+    (f's mean square taken over the exact orbit). At the sampled point of
+    tests/test_torque_free.py (I2/I3 = 0.9978, eps = 1.9e-4, s = 125 rad/s, 21 k steps)
+    the starts 1 ulp apart spread the period by 2.8e-8 rms, 25x its (lambda h)^4/120;
+    at the defaults the walk is 1.8e-13 (5.5e-6 of RK4's 1e-6)."""
+    steps = default_steps(p, dt)
+    return FLIP_WALK * EPS * dt * math.sqrt(steps) * _flip_walk_scale(p)
+
+
+@functools.lru_cache(maxsize=256)
+def _flip_walk_scale(p: AsymmetricParams) -> float:
+    """sqrt(<f^2>) / (2 K delta) of :func:`_flip_walk` [1/s], f over one period of the
+    exact flip (:func:`_orbit`)."""
+    inertia = _asymmetric_inertia(p)
+    w0 = _asymmetric_cases(p)[0]
+    w = _orbit(p, 0)
+    gap = np.abs(inertia - inertia[1])
+    f = 2 * np.linalg.norm(w, axis=1) * np.linalg.norm(inertia * w0) * (np.abs(w) @ gap)
+    delta = float(np.sum(inertia * (inertia - inertia[1]) * w0**2))
+    half_turns = _flip_rate(p) * _flip_periods(p)[0] / 4  # K(m)
+    return float(np.sqrt(np.mean(f**2))) / (2 * half_turns * delta)
 
 
 #: the energy error a flip leaves behind, per flip, over (lambda h)^5/120 (measured)
@@ -190,6 +234,120 @@ def _deviation_tolerance(p: AsymmetricParams, dt: float, axis: int) -> float:
     rate = abs(theory.linearized_frequency(_asymmetric_inertia(p), axis, p.spin))
     decay = rk4_energy_drift(rate, dt, default_steps(p, dt)) / 4
     return _asymmetric_tolerance(p, dt) + SAFETY * decay
+
+
+#: the momentum error one fast passage over the flip leaves in H's direction, over
+#: (lambda h)^4/120: measured 5.6 to 10.8 at 28 points (the defaults, 25 accepted random
+#: points, the two near-symmetric points of tests/test_torque_free.py)
+PASSAGE_MOMENTUM = 10.0
+#: the orientation integrator's constant C of labs/torque_free/torque_free_symmetric.py
+#: (_orientation_error: C |w'| (|w| + W)^2 h^4, measured there), applied to each case's
+#: orbit: its largest |w'| and |w|
+ORIENTATION = 1 / 200
+#: samples of one period of the exact motion the orbit's extremes are read on (the fast
+#: passages, about 1/lambda wide in 4 K(m)/lambda <= 4 x 25/lambda, hold 40 or more)
+ORBIT_SAMPLES = 4001
+
+
+@functools.lru_cache(maxsize=768)
+def _orbit(p: AsymmetricParams, case: int) -> np.ndarray:
+    """w (ORBIT_SAMPLES, 3) [rad/s] over one period of ``case``'s exact motion (0 the flip,
+    1 the largest axis, 2 the smallest), from the Jacobi solution (7.12); kept."""
+    inertia = _asymmetric_inertia(p)
+    w0 = _asymmetric_cases(p)[case]
+    t = np.linspace(0.0, theory.flip_period(inertia, w0), ORBIT_SAMPLES)
+    return theory.angular_velocity(inertia, w0, t)
+
+
+@functools.lru_cache(maxsize=256)
+def _orbit_extremes(p: AsymmetricParams) -> tuple[tuple[float, float], ...]:
+    """(largest |w'|, largest |w|) over one period of each case's exact motion (the flip,
+    the largest axis, the smallest) [rad/s^2, rad/s]: w from :func:`_orbit`, w' from
+    Euler's equations I1 w1' = (I2 - I3) w2 w3 etc. (7.12); kept per parameter point."""
+    i1, i2, i3 = _asymmetric_inertia(p)
+    extremes = []
+    for case in range(3):
+        w = _orbit(p, case)
+        rate = np.stack(
+            [
+                (i2 - i3) * w[:, 1] * w[:, 2] / i1,
+                (i3 - i1) * w[:, 2] * w[:, 0] / i2,
+                (i1 - i2) * w[:, 0] * w[:, 1] / i3,
+            ],
+            axis=1,
+        )
+        extremes.append(
+            (float(np.max(np.linalg.norm(rate, axis=1))), float(np.max(np.linalg.norm(w, axis=1))))
+        )
+    return tuple(extremes)
+
+
+@functools.lru_cache(maxsize=256)
+def _passage_sum(p: AsymmetricParams, duration: float) -> float:
+    """How many passages' errors H's direction can hold at once over ``duration`` s:
+    max over m <= M of |sin(m psi/2) / sin(psi/2)|, M the flip periods in the run
+    (rounded up), psi the body's turn about H in a period
+    (analytic.torque_free.precession_per_period). Each period leaves the same error
+    across H in the body's frame, so in space the m-th is the first turned about H by
+    (m - 1) psi: their sum is a geometric series, m long where psi is near 0 mod 2 pi
+    (the error grows with the run), about 1/|sin(psi/2)| otherwise (it turns round)."""
+    flip = _asymmetric_cases(p)[0]
+    psi = theory.precession_per_period(_asymmetric_inertia(p), flip)
+    periods = max(1, math.ceil(duration / _flip_periods(p)[0] - 1e-9))
+    half = math.sin(psi / 2)
+    if abs(half) * periods < 1e-12:
+        return float(periods)
+    m = np.arange(1, periods + 1)
+    return float(np.max(np.abs(np.sin(m * psi / 2) / half)))
+
+
+def _orientation_term(p: AsymmetricParams, dt: float, case: int, rate: float) -> float:
+    """ORIENTATION x |w'| (|w| + W)^2 h^4 over ``case``'s orbit, W its rate: the
+    orientation integrator's own error (the ball joint's quaternion steps along the
+    exponential of the body-frame w, exact for a steady spin)."""
+    wdot, wmax = _orbit_extremes(p)[case]
+    return ORIENTATION * wdot * (wmax + rate) ** 2 * dt**4
+
+
+def _momentum_estimates(p: AsymmetricParams, dt: float) -> tuple[float, float, float]:
+    """max |H - H0| / |H0| of each case, estimated (the flip, the largest axis, the
+    smallest).
+
+    The flip: each fast passage over it turns H's measured direction by PASSAGE_MOMENTUM
+    (lambda h)^4/120 (about 10x the flip period's phase error: what RK4 gets wrong of w in
+    the passage, carried into the attitude), plus the orientation's own error; the
+    passages' errors add up as :func:`_passage_sum`, which near a resonance of the body's
+    turn about H with the flip (psi near 0 mod 2 pi) grows with the run: 1.54 at the
+    sampled point of tests/test_torque_free.py where the drift was 7.4x the old estimate
+    (S h)^4/120 at the spin. A stable spin about ``axis`` at the wobble rate W: the
+    symmetric body's model (labs/torque_free/torque_free_symmetric.py _momentum_error):
+    2 sin(theta) (W/phi') (W h)^4/120 from the wobble's phase error carried into space at
+    phi' = |H|/I_t (I_t the larger transverse moment: the slower turn about H), theta the
+    largest angle of the axis to H; plus the orientation's own error. Measured at 28
+    points (the defaults, 25 accepted random points, the 2 near-symmetric ones): 0.03 to
+    3.0 of the estimate per case (0.03: a flip whose sum, 13.9, assumed the errors in
+    phase)."""
+    inertia = _asymmetric_inertia(p)
+    lam = _flip_rate(p)
+    flip = _passage_sum(p, run_duration(p)) * (
+        PASSAGE_MOMENTUM * rk4_phase_error(lam, dt) + _orientation_term(p, dt, 0, lam)
+    )
+    stable = []
+    for case, axis in ((1, 3), (2, 1)):
+        w0 = _asymmetric_cases(p)[case]
+        rate = abs(theory.linearized_frequency(inertia, axis, p.spin))
+        transverse = max(inertia[k] for k in range(3) if k != axis - 1)
+        space_rate = float(np.linalg.norm(inertia * w0)) / transverse
+        sine = math.sin(theory.max_axis_deviation(inertia, w0))
+        phase = 2 * sine * rate / space_rate * rk4_phase_error(rate, dt)
+        stable.append(phase + _orientation_term(p, dt, case, rate))
+    return flip, stable[0], stable[1]
+
+
+def _momentum_tolerance(p: AsymmetricParams, dt: float) -> float:
+    """SAFETY x the largest of the three cases' estimates (:func:`_momentum_estimates`)
+    + FLOOR."""
+    return SAFETY * max(_momentum_estimates(p, dt)) + FLOOR
 
 
 #: the largest W h the default step may reach on the wobbles about the stable axes
@@ -276,7 +434,12 @@ class TorqueFreeAsymmetric(System):
             _flip_tolerance,
             "RK4 frequency error $5 (\\lambda h)^4/120$ at the flip's rate $\\lambda$ "
             "($\\omega_2 = A_2 \\, \\mathrm{sn}(\\lambda t)$): RK4 integrates $\\omega$ in the "
-            "body, where a steady spin is no change at all",
+            "body, where a steady spin is no change at all; plus 5x the round-off walk of "
+            "$\\delta = M^2 - 2 T I_2$, which sets the period "
+            "($dT/T = d\\delta/(2 K \\delta)$) and is tiny near the intermediate axis: "
+            "$0.15\\, \\epsilon h \\sqrt{N} f/(2K\\delta)$, "
+            "$f$ the rms of $2 |\\omega| |H| \\sum |I_i - I_2| |\\omega_i|$ (measured, see "
+            "_flip_walk)",
         ),
         Quantity(
             "max_deviation_largest",
@@ -333,8 +496,14 @@ class TorqueFreeAsymmetric(System):
             "1",
             "$\\max |H - H_0| / |H_0|$ over the three bodies",
             "absolute",
-            _asymmetric_tolerance,
-            "bounded by the rate tolerance",
+            _momentum_tolerance,
+            "the largest case's: the flip's $10 (\\lambda h)^4/120$ a passage over it, "
+            "summed over the passages as they turn about $H$ with the body "
+            "($\\max_m |\\sin(m\\psi/2)/\\sin(\\psi/2)|$, $\\psi$ the turn a period); "
+            "a stable spin's wobble phase error carried into space, "
+            "$2 \\sin\\theta (W/\\dot\\phi) (W h)^4/120$; each plus the orientation's "
+            "own error $|\\dot\\omega| (|\\omega| + W)^2 h^4/200$ (measured, see "
+            "_momentum_estimates)",
         ),
     )
     convergence = Convergence("flip_period", factors=(4.0, 2.0, 1.0, 0.5), expected_order=4.0)
