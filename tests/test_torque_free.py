@@ -411,6 +411,35 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
     assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
 
 
+#: found by accepted_points(torque_free_symmetric, 40, seed=3)[0] (tests/sampling.py): a
+#: body still more slender (I3/I1 = 7.4e-6) at w3 = 0.115, w_perp = 18.9 rad/s, 49 body-cone
+#: periods (253 k steps): the body-cone angle read 3.05e-10 rad against FLOOR (1e-10), w3's
+#: round-off walk (the body-cone rate's 5.4e-8) times sin(2 beta)/2 = 6.1e-3
+SLENDER_ANGLE = {
+    "inertia_transverse": 6.22575225714589,
+    "inertia_axial": 4.5763448121488615e-05,
+    "spin": 0.11493009124855452,
+    "transverse_rate": 18.945858303365682,
+    "periods": 48.9089718948318,
+}
+
+
+@pytest.mark.parametrize("periods", [pytest.param(48.9089718948318, marks=pytest.mark.slow), 8.0])
+def test_slender_body_cone_angle_follows_the_axial_walk(registry, periods):
+    """The sampled point (slow: 253 k steps) and 8 of its periods (41 k steps): the
+    body-cone angle passes, and its error is sin(2 beta)/2 of the body-cone rate's (both
+    w3's walk, within a factor 3: the angle is a mean over the run, the rate a fit)."""
+    system = registry.get("torque_free_symmetric")
+    values = {**SLENDER_ANGLE, "periods": periods}
+    result = compare.run(system, values)
+    _assert_within(result)
+    quantities = {q.name: q for q in result.quantities}
+    p = system.params(values)
+    half_sine = p.transverse_rate * p.spin / (p.transverse_rate**2 + p.spin**2)
+    ratio = quantities["body_cone_angle"].error / (half_sine * quantities["body_cone_rate"].error)
+    assert 1 / 3 < ratio < 3, ratio
+
+
 #: in-range points of torque_free_asymmetric found failing by sampling (seeds 3001-3400 of
 #: random_points, the three moments sorted, 9 of 400 draws a body), both near-symmetric
 #: about I2 = I3; each passes now, at its cause. 3020: the momentum drift, RK4's (16.1x

@@ -253,11 +253,16 @@ def _symmetric_energy_tolerance(p: SymmetricParams, dt: float) -> float:
 
 def _body_angle_tolerance(p: SymmetricParams, dt: float) -> float:
     """SAFETY x the body-cone angle's change as w_perp shrinks by N (lambda h)^6/144
-    (RK4's amplitude loss): d beta = sin(2 beta)/2 dw_perp/w_perp, halved (the mean angle
-    over the run moves by half the last one's change)."""
+    (RK4's amplitude loss): d beta = sin(2 beta)/2 (dw_perp/w_perp - dw3/w3), the loss
+    halved (the mean angle over the run moves by half the last one's change); plus the
+    same sin(2 beta)/2 of w3's round-off walk (:func:`_axial_walk`, the mean over the run,
+    as the body-cone rate carries it): a slender body tumbling fast about a slow spin
+    (random in-range point, I3/I1 = 7.4e-6, w3 = 0.115, w_perp = 18.9 rad/s, 253 k
+    steps) read 3.05e-10 rad against FLOOR alone, its body-cone rate 5.36e-8 off by the
+    walk: sin(2 beta)/2 = 6.07e-3 of that is 3.25e-10."""
     _, half_sine = _transverse_share(p)
     loss = rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) / 2
-    return SAFETY * half_sine * loss / 2 + FLOOR
+    return SAFETY * half_sine * (loss / 2 + _axial_walk(p, dt)) + FLOOR
 
 
 @register
@@ -364,7 +369,8 @@ class TorqueFreeSymmetric(System):
             _body_angle_tolerance,
             "RK4's amplitude loss $N (\\lambda h)^6/144$ of $\\omega_\\perp$ moves the "
             "angle by $\\sin(2\\beta)/2$ of it, half of that on the mean, x SAFETY "
-            "(a phase error does not change the angle)",
+            "(a phase error does not change the angle); plus $\\sin(2\\beta)/2$ of "
+            "$\\omega_3$'s round-off walk, as on the body-cone rate",
         ),
         Quantity(
             "space_cone_angle",
