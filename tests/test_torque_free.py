@@ -445,8 +445,8 @@ def test_slender_body_cone_angle_follows_the_axial_walk(registry, periods):
 #: about I2 = I3; each passes now, at its cause. 3020: the momentum drift, RK4's (16.1x
 #: per halving, 2.2e-5), was 7.4x the estimate (S h)^4/120 at the spin: each fast passage
 #: over the flip turns H by about 10 (lambda h)^4/120, and the passages' errors add up as
-#: they turn about H with the body by psi = 1.42 rad a period (a sum 1.54x one period's);
-#: the estimate counts both (_momentum_estimates: 0.79 of it now). 3076: the flip period
+#: they turn about H with the body by psi/2 = 0.71 rad a passage (2.88 passages' worth);
+#: the estimate counts both (_momentum_estimates: 0.49 of it now). 3076: the flip period
 #: was off by round-off (8.7e-9, 3.2e-10, 1.9e-8, 4.9e-9 at h, 0.7 h, 0.5 h, 0.25 h: not
 #: h^4) against 5.4e-9: the period is set by delta = M^2 - 2 T I2, tiny there (I2/I3 =
 #: 0.9978, eps = 1.9e-4), whose round-off walk the tolerance now carries (_flip_walk)
@@ -483,8 +483,9 @@ def test_asymmetric_sampled_points_pass(registry, name):
 def test_momentum_drift_adds_up_over_the_passages(registry):
     """At the momentum point H's error is made in the fast passages over the flip (each
     leaves a step in it) and adds up as the passages turn about H: after one period it is
-    about twice the first passage's, and the run's largest is more than one period's, as
-    _passage_sum says (1.54 there); the drift falls as h^4 (16x per halving)."""
+    2 cos(psi/4) = 1.88 times the first passage's (the second is the first turned by
+    psi/2 about H), and the run's largest is more than one period's, as _passage_sum
+    says (2.88 passages' worth there); the drift falls as h^4 (16x per halving)."""
     from labs.torque_free.common import _momentum_world
     from labs.torque_free.torque_free_asymmetric import _flip_periods, _passage_sum
 
@@ -505,7 +506,7 @@ def test_momentum_drift_adds_up_over_the_passages(registry):
             assert before < 0.1 * drift[period // 2]
             assert 1.5 < drift[period] / drift[period // 2] < 2.1
             assert drift.max() > 1.5 * drift[period]
-            assert 1.3 < _passage_sum(p, flip.time[-1]) < 1.8
+            assert 2.6 < _passage_sum(p, flip.time[-1]) < 3.2
     assert 14 < drifts[0] / drifts[1] < 18  # RK4's h^4
 
 

@@ -238,7 +238,8 @@ def _deviation_tolerance(p: AsymmetricParams, dt: float, axis: int) -> float:
 
 #: the momentum error one fast passage over the flip leaves in H's direction, over
 #: (lambda h)^4/120: measured 5.6 to 10.8 at 28 points (the defaults, 25 accepted random
-#: points, the two near-symmetric points of tests/test_torque_free.py)
+#: points, the two near-symmetric points of tests/test_torque_free.py), the first
+#: passage's alone
 PASSAGE_MOMENTUM = 10.0
 #: the orientation integrator's constant C of labs/torque_free/torque_free_symmetric.py
 #: (_orientation_error: C |w'| (|w| + W)^2 h^4, measured there), applied to each case's
@@ -285,20 +286,23 @@ def _orbit_extremes(p: AsymmetricParams) -> tuple[tuple[float, float], ...]:
 @functools.lru_cache(maxsize=256)
 def _passage_sum(p: AsymmetricParams, duration: float) -> float:
     """How many passages' errors H's direction can hold at once over ``duration`` s:
-    max over m <= M of |sin(m psi/2) / sin(psi/2)|, M the flip periods in the run
-    (rounded up), psi the body's turn about H in a period
-    (analytic.torque_free.precession_per_period). Each period leaves the same error
-    across H in the body's frame, so in space the m-th is the first turned about H by
-    (m - 1) psi: their sum is a geometric series, m long where psi is near 0 mod 2 pi
-    (the error grows with the run), about 1/|sin(psi/2)| otherwise (it turns round)."""
+    max over m <= P of |sin(m psi/4) / sin(psi/4)|, P the passages over the flip in the
+    run (two a flip period, rounded up), psi the body's turn about H in a period
+    (analytic.torque_free.precession_per_period). Each passage leaves the same error
+    across H in the body's frame, so in space each is the one before turned about H by
+    psi/2 (measured: the second passage's error is the first's turned by psi/2 to within
+    1e-3 rad at 13 of 14 points, 0.14 rad at a slow flip, lambda/s = 0.2): their sum is a
+    geometric series, m long where psi/2 is near 0 mod 2 pi (the error grows with the
+    run), about 1/|sin(psi/4)| otherwise (it turns round; near psi/2 = pi the passages
+    undo each other in pairs)."""
     flip = _asymmetric_cases(p)[0]
     psi = theory.precession_per_period(_asymmetric_inertia(p), flip)
-    periods = max(1, math.ceil(duration / _flip_periods(p)[0] - 1e-9))
-    half = math.sin(psi / 2)
-    if abs(half) * periods < 1e-12:
-        return float(periods)
-    m = np.arange(1, periods + 1)
-    return float(np.max(np.abs(np.sin(m * psi / 2) / half)))
+    passages = max(1, math.ceil(2 * duration / _flip_periods(p)[0] - 1e-9))
+    quarter = math.sin(psi / 4)
+    if abs(quarter) * passages < 1e-12:
+        return float(passages)
+    m = np.arange(1, passages + 1)
+    return float(np.max(np.abs(np.sin(m * psi / 4) / quarter)))
 
 
 def _orientation_term(p: AsymmetricParams, dt: float, case: int, rate: float) -> float:
@@ -317,16 +321,18 @@ def _momentum_estimates(p: AsymmetricParams, dt: float) -> tuple[float, float, f
     (lambda h)^4/120 (about 10x the flip period's phase error: what RK4 gets wrong of w in
     the passage, carried into the attitude), plus the orientation's own error; the
     passages' errors add up as :func:`_passage_sum`, which near a resonance of the body's
-    turn about H with the flip (psi near 0 mod 2 pi) grows with the run: 1.54 at the
+    turn about H with the flip (psi/2 near 0 mod 2 pi) grows with the run: 2.88 at the
     sampled point of tests/test_torque_free.py where the drift was 7.4x the old estimate
     (S h)^4/120 at the spin. A stable spin about ``axis`` at the wobble rate W: the
     symmetric body's model (labs/torque_free/torque_free_symmetric.py _momentum_error):
     2 sin(theta) (W/phi') (W h)^4/120 from the wobble's phase error carried into space at
     phi' = |H|/I_t (I_t the larger transverse moment: the slower turn about H), theta the
-    largest angle of the axis to H; plus the orientation's own error. Measured at 28
-    points (the defaults, 25 accepted random points, the 2 near-symmetric ones): 0.03 to
-    3.0 of the estimate per case (0.03: a flip whose sum, 13.9, assumed the errors in
-    phase)."""
+    largest angle of the axis to H; plus the orientation's own error. Measured at 108
+    points (the defaults, the 2 sampled ones, 105 accepted random points at seeds 5, 7,
+    11), max |H - H0| over the estimate: the flip 0.06-0.67 (median 0.46), the smallest
+    axis 0.82-4.2 (1.36), the largest 0.33-11.7 (0.70): above 3 only on nearly planar
+    bodies (I1 + I2 within 1 % of I3), where the flip's estimate is 65x-1e4x the largest
+    axis's and sets the tolerance."""
     inertia = _asymmetric_inertia(p)
     lam = _flip_rate(p)
     flip = _passage_sum(p, run_duration(p)) * (
@@ -499,7 +505,7 @@ class TorqueFreeAsymmetric(System):
             _momentum_tolerance,
             "the largest case's: the flip's $10 (\\lambda h)^4/120$ a passage over it, "
             "summed over the passages as they turn about $H$ with the body "
-            "($\\max_m |\\sin(m\\psi/2)/\\sin(\\psi/2)|$, $\\psi$ the turn a period); "
+            "($\\max_m |\\sin(m\\psi/4)/\\sin(\\psi/4)|$, $\\psi$ the turn a period); "
             "a stable spin's wobble phase error carried into space, "
             "$2 \\sin\\theta (W/\\dot\\phi) (W h)^4/120$; each plus the orientation's "
             "own error $|\\dot\\omega| (|\\omega| + W)^2 h^4/200$ (measured, see "
