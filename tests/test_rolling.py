@@ -577,16 +577,85 @@ def test_disk_circle_tilt_drifts_as_the_creep_makes_it() -> None:
             {"tilt": 0.05, "speed": 0.35},
             "unstable: at tilt = 0.05 rad the rolling disk needs speed >= 0.5691",
         ),
-        ({"tilt": 0.1, "speed": 0.565}, "too close to its stability bound"),
         (
-            {"tilt": 0.2, "speed": 0.5545, "turns": 10.0, "contact_timeconst": 0.025},
-            "drifts this circle's tilt",
+            {"tilt": 0.2, "speed": 0.5396, "turns": 10.0, "contact_timeconst": 0.01},
+            "drifts this circle's tilt .* toward its stability bound: 10.5 s into the 26-s "
+            "run.*the disk would fall; lower the turns",
         ),
     ],
 )
 def test_disk_circle_refuses_an_unstable_or_soft_circle(values, match) -> None:
     with pytest.raises(InputError, match=match):
         system("rolling_disk_circle").params(values)
+
+
+#: circles just above the stability bound, soft in tilt (lambda^2 a/g 0.012 to 0.077), that
+#: the measured thresholds refused (lambda^2 a/g under 0.05, a tilt drift over 0.2 of
+#: itself): with the drift's second order in the rate's, depth's and power's tolerances and
+#: the power predicted at the state its slope weighs, each passes (before, 6.6x on the
+#: power at the second). The first at 1 turn is refused: its run, 5.4 s, is shorter than
+#: its tilt's period, 5.8 s (its path radius read 0.89 of its tolerance there)
+SOFT_CIRCLES = [
+    {"tilt": 0.1, "speed": 0.565, "turns": 3.0},
+    {"tilt": 0.05, "speed": 0.5734, "turns": 10.0},
+    {"tilt": 0.2, "speed": 0.5545, "turns": 10.0, "contact_timeconst": 0.025},
+]
+
+
+def test_disk_circle_refuses_a_run_shorter_than_its_tilts_period() -> None:
+    """Near the bound the tilt's period 2 pi/lambda outgrows the run; the run's means then
+    take a part of one oscillation (at tilt 0.086, 0.73 turns, lambda^2 a/g = 0.0034: a
+    10.8-s period, a 4.6-s run, the rate 4.95x its tolerance): refused, naming the turns
+    that fit one period."""
+    with pytest.raises(InputError, match="period of 5.82 s, longer than the 5.43-s run.*>= 1.07"):
+        system("rolling_disk_circle").params({"tilt": 0.1, "speed": 0.565})
+
+
+@pytest.mark.parametrize("values", SOFT_CIRCLES)
+def test_disk_circle_soft_in_tilt_passes(values) -> None:
+    assert_passes(compare.run(system("rolling_disk_circle"), values))
+
+
+def test_disk_circle_rate_carries_the_tilts_drift() -> None:
+    """Near the bound the creep drifts the tilt as 1/lambda^2 (at tilt 0.05, 10 turns,
+    lambda^2 a/g = 0.04: by 0.019 of itself, the speed by 8e-4), and the heading's slope, a
+    weighted mean of Omega(theta, V), leaves Omega's second order along that drift
+    (circle._drift_second_order, 8.3e-7), 24x the speed's drift^2/80 alone: the error
+    reads 1.1 of it (1.76x over the tolerance without it)."""
+    s = system("rolling_disk_circle")
+    values = {"tilt": 0.05, "speed": 0.5833, "turns": 10.0}
+    p = s.params(values)
+    rate = next(q for q in compare.run(s, values).quantities if q.name == "precession_rate")
+    assert rate.passed
+    assert 0.7 < rate.error / circle._drift_second_order(p, "precession_rate", True) < 1.5
+
+
+def test_disk_circle_falls_where_refused() -> None:
+    """The drift refusal's reason is real: built past the check, the circle that the
+    creep's drift carries out of its steady circle 10.5 s into the run falls (its tilt runs
+    through 0 to the other face)."""
+    values = {"tilt": 0.2, "speed": 0.5396, "turns": 10.0, "contact_timeconst": 0.01}
+    assert circle._time_to_fall(system("rolling_disk_circle").Params(**values)) < 11
+    _, tilt = _disk_circle_tilt(values)
+    assert np.min(tilt) < 0
+
+
+@pytest.mark.slow
+def test_disk_circle_point_918_power_is_the_steps() -> None:
+    """random_points(system, 4, 918)[0] (tilt 0.10, 2.7 m/s, a = 63 mm, tc 4.2 ms, 9 turns;
+    2.8 M steps at h = tc/10, about 55 s of CPU: 9 turns of a 132-s precession at the
+    contact's step) once failed its power, 2.55e-7 against 1.82e-7: the error is the
+    step's (-1.05e-8 at h/2, 8.6e-5 at 2h), 0.28 of the contact rows' (h/(dmax tc))^4/120
+    and 320x the spin's term that the tolerance carried; it passes now at about 10x."""
+    from sampling import random_points
+
+    s = system("rolling_disk_circle")
+    values = random_points(s, 4, seed=918)[0]
+    result = compare.run(s, values)
+    assert_passes(result)
+    power = next(q for q in result.quantities if q.name == "power")
+    p = s.params(values)
+    assert 0.2 < power.error / circle._contact_step(p, s.timestep(p)) < 0.35
 
 
 def test_disk_circle_refuses_a_pivot() -> None:

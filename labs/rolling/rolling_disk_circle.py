@@ -81,7 +81,8 @@ NOTES_CIRCLE = (
     "$\\lambda^2$ has the sign of $P(x) = 3 s x^2 + (5 s^2/2 - 3 c^2/2) x + s (3 s^2/4 + "
     "c^2)$, $x = R/a$: slow, nearly upright circles are unstable (at tilt 0.1 below "
     "0.561 m/s; $\\sqrt{g a/3}$ upright) and are refused, as are circles just above the "
-    "bound, soft in tilt ($\\lambda^2 < 0.05\\, g/a$). MuJoCo's soft disk keeps the rigid "
+    "bound, soft in tilt, whose creep drifts the tilt (as $1/\\lambda^2$) to the bound "
+    "within the run. MuJoCo's soft disk keeps the rigid "
     "bound to $10^{-3}$ (it fell at 0.999 and held at 1.001 of it over ten turns at tilt "
     "0.1). The creep drifts the tilt at $m a \\Omega^2 \\cos\\theta\\, v_c/((A + m a^2) "
     "\\lambda^2)$ (0.92 to 1.01 of the run's rate at five points); the run starts with "
@@ -300,7 +301,7 @@ def _rate_tolerance(p: DiskCircleParams, dt: float) -> float:
     return (
         SAFETY
         * (
-            _circle_drift(p) ** 2 / 80
+            max(_circle_drift(p) ** 2 / 80, _drift_second_order(p, "precession_rate", True))
             + CREEP_SHARE * _tangential_creep(p)
             + RATE_STEP_SHARE * _stepped_rotation(p, dt)
         )
@@ -367,7 +368,8 @@ def _depth_tolerance(p: DiskCircleParams, dt: float) -> float:
     error there was 9.2e-9, about 4.7 eps a/x)."""
     depth = _circle_soft(p)["depth"]
     resolution = roundoff(1, p.radius / depth)
-    second_order = (depth / p.radius) ** 2 + _circle_drift(p) ** 2 / 48
+    trend = max(_circle_drift(p) ** 2 / 48, _drift_second_order(p, "depth", False))
+    second_order = (depth / p.radius) ** 2 + trend
     return SAFETY * (second_order + resolution + _depth_step(p, dt)) + FLOOR
 
 
@@ -422,10 +424,29 @@ DRIFT_SHARE = 0.25
 #: amplified; 8 covers the two
 STEP_SHARE = 8.0
 
+#: the power's step-dependent part in units of RK4's (h/(dmax tc))^4/120 on the contact
+#: rows (rate 1/(dmax tc)): measured, not derived. At the default step h = tc/10 that is
+#: 1.0e-6 everywhere; the step part read 0.43 of it at a = 0.33 m, tc 45 ms (4.4e-7; the
+#: spin's (w3 h)^4/120 there 7.5e-8), 0.28 at random_points(4, 918)[0] (tilt 0.10,
+#: 2.7 m/s, a = 63 mm, tc 4.2 ms, 9 turns: 2.55e-7 at h, -1.05e-8 at h/2, 8.6e-5 at 2h,
+#: where the spin's term is 8.9e-10, 320x short of it: the point failed at 1.4x its
+#: tolerance) and 0.033 at a = 31 mm, tc 1.9 ms; 0.5 covers them. Its order is steeper
+#: than h^4 (x21 and x24 from h/2 to h at the first two, x338 from h to 2h at the second),
+#: so it holds at the default step and finer, not at a user's coarser one
+CONTACT_STEP_SHARE = 0.5
+
+
+def _contact_step(p: DiskCircleParams, dt: float) -> float:
+    """RK4's (h/(dmax tc))^4/120 at the contact rows' rate 1/(dmax tc) [1]
+    (labs/engine/tolerance.py rk4_phase_error)."""
+    return rk4_phase_error(1 / (SOLIMP[1] * p.contact_timeconst), dt)
+
 
 def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
     """Relative: the rows' turning, TURNING_SHARE (Omega/B)^2 (:func:`_turning_rows`);
-    RK4's error on the spin, STEP_SHARE (w3 h)^4/120 (:func:`_stepped_rotation`); the
+    the step's part, the larger of STEP_SHARE (w3 h)^4/120 on the spin
+    (:func:`_stepped_rotation`) and CONTACT_STEP_SHARE (h/(dmax tc))^4/120 on the contact
+    rows (:func:`_contact_step`; both measured shares); the
     energy's round-off against the energy the run loses: the state's round-off adds up
     as a random walk, ULPS_PER_STEP eps sqrt(N) of E, over |P| T/E (at the all-minimum
     corner, 1.9e6 steps and 9.5e-8 of E lost, that is 1.3e-5: the error there was 1.1e-6,
@@ -435,8 +456,10 @@ def _power_tolerance(p: DiskCircleParams, dt: float) -> float:
     power's own curvature over the run, DRIFT_SHARE (|P| T/E)^2; x SAFETY."""
     drift = _circle_drift(p)
     walk = ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) / drift
-    terms = TURNING_SHARE * _turning_rows(p) + STEP_SHARE * _stepped_rotation(p, dt) + walk
-    return SAFETY * (terms + DRIFT_SHARE * drift**2) + FLOOR
+    step = max(STEP_SHARE * _stepped_rotation(p, dt), CONTACT_STEP_SHARE * _contact_step(p, dt))
+    terms = TURNING_SHARE * _turning_rows(p) + step + walk
+    trend = max(DRIFT_SHARE * drift**2, _drift_second_order(p, "power", True))
+    return SAFETY * (terms + trend) + FLOOR
 
 
 #: how far the tilt may wander from its start, as a share of it, while the disk keeps its
@@ -490,34 +513,124 @@ def _tilt_drift(p: DiskCircleParams) -> float:
     )
 
 
-#: the least stiffness in tilt, lambda^2 over g/a, at which the lab compares a circle:
-#: measured, not derived. Near the stability bound the steady circle is soft in tilt
-#: (:func:`analytic.rolling.disk_circle_wobble_squared`), and whatever moves the tilt
-#: (the start's small offset from MuJoCo's own circle, the creep's drift,
-#: :func:`analytic.rolling.disk_circle_tilt_drift`) is amplified as g/(a lambda^2). Over
-#: tilts 0.05-0.2 at 1.01-1.4 V_high (1 and 10 turns, tc 10 and 25 ms): of 17 points
-#: under 0.05, 12 failed (path radius and depth 1.9-117x their tolerances) or fell, 5
-#: passed; from 0.076 up every point passed (the worst at 0.79 of its tolerance) but one
-#: whose tilt drifted by 0.42 of itself over the run (MAX_TILT_DRIFT refuses it)
-MIN_TILT_STIFFNESS = 0.05
+@lru_cache(maxsize=64)
+def _drift_span(p: DiskCircleParams) -> tuple[float, float]:
+    """(Delta theta [rad], Delta V [m/s]): the state's predicted drift over the run, the
+    tilt's theta' T (:func:`_tilt_drift`) and the speed's V P T/(2 E) (the energy
+    E = 1.75 m V^2/2 falls at the power P: V'/V = P/(2E))."""
+    energy = 0.5 * p.mass * p.speed**2 * 1.75
+    span = _duration(p)
+    return _tilt_drift(p) * span, p.speed * _circle_soft(p)["power"] * span / (2 * energy)
 
 
-#: the largest drift of the tilt over the run, |theta'| T/theta (the creep's,
-#: :func:`_tilt_drift`), at which the lab compares a circle: measured, not derived. The
-#: tolerances carry the state's drift to second order through the energy's, |P| T/E;
-#: near the stability bound, over long runs on a soft contact, the tilt drifts further
-#: than that (tilt 0.2 over ten turns at tc 25 ms: 0.42 of it at 1.06 V_high, the depth
-#: 1.9x its tolerance; 0.20 at 1.1 V_high, passing at 0.65; a fall at 1.03 V_high)
-MAX_TILT_DRIFT = 0.2
+@lru_cache(maxsize=64)
+def _drift_states(p: DiskCircleParams) -> tuple[dict[str, float], ...]:
+    """The soft steady circle at the run's predicted first, middle and last states (the
+    parameters, drifted by half and by all of :func:`_drift_span`)."""
+    tilt_span, speed_span = _drift_span(p)
+    return tuple(
+        _circle_state(p, p.tilt + u * tilt_span, p.speed + u * speed_span) for u in (0, 0.5, 1)
+    )
 
 
-def _tilt_stiffness(p: DiskCircleParams, speed: float) -> float:
-    """lambda^2 a/g [1] of the rigid thin disk's circle at this tilt and ``speed``."""
+def _drift_second_order(p: DiskCircleParams, key: str, weighted: bool) -> float:
+    """Relative: what the state's drift over the run leaves between a run's mean of the
+    closed form ``key`` and the closed form at the run's mean state, to second order. With
+    the state x(t) = x_m + u Delta x, u in [-1/2, 1/2], f(u) = f(x_m + u Delta x): the mean
+    of f is f(0) + f''(0) <u^2>/2, <u^2> = 1/12 for a uniform mean (the depth) and 1/20 for
+    a least-squares slope's parabolic weights (the heading's rate, the energy's power),
+    and the second difference f(1/2) + f(-1/2) - 2 f(0) is f''/4: the term is 1/6 (uniform)
+    or 1/10 (parabolic) of it. Along the predicted drift of both tilt and speed
+    (:func:`_drift_states`), so the tilt's drift and its cross term with the speed's count:
+    near the stability bound the creep drifts the tilt as 1/lambda^2 (at tilt 0.05, 10
+    turns, lambda^2 a/g = 0.04: the tilt by 0.019 of itself, the speed by 8e-4, the rate's
+    second order 8.3e-7, read 9.2e-7, where the speed's alone, drift^2/80, is 3.4e-8)."""
+    first, middle, last = (state[key] for state in _drift_states(p))
+    return abs(first + last - 2 * middle) / abs(middle) / (10 if weighted else 6)
+
+
+def _tilt_stiffness(p: DiskCircleParams, speed: float, tilt: float | None = None) -> float:
+    """lambda^2 a/g [1] of the rigid thin disk's circle at ``tilt`` (the parameter's by
+    default) and ``speed``."""
     axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
     square = theory.disk_circle_wobble_squared(
-        p.radius, p.mass, axial, diametral, p.g, p.tilt, speed
+        p.radius, p.mass, axial, diametral, p.g, p.tilt if tilt is None else tilt, speed
     )
     return square * p.radius / p.g
+
+
+#: RK4 steps of the quasi-static drift's integration over the run (:func:`_time_to_fall`)
+DRIFT_STEPS = 32
+
+
+def _time_to_fall(p: DiskCircleParams) -> float | None:
+    """The time [s] at which the creep's drift carries the circle out of the quasi-static
+    steady circle within the run, or None if it does not. The tilt follows the creep at
+    theta' = m a Omega^2 cos(theta) v_c/((A + m a^2) lambda^2)
+    (:func:`analytic.rolling.disk_circle_tilt_drift`, with the soft circle's Omega and
+    creep v_c at the drifting state, and lambda^2 of the rigid thin disk,
+    :func:`_tilt_stiffness`), and the speed at V' = V P/(2E) (the power P of the soft
+    circle at that state, E = 1.75 m V^2/2); integrated over the run (RK4, DRIFT_STEPS
+    steps). That holds while the tilt's oscillation follows its moving equilibrium: while
+    lambda^2 changes by less than itself within one period 2 pi/lambda (the adiabatic
+    condition |d lambda^2/dt| 2 pi/lambda < lambda^2). Where it changes faster, or falls to
+    0 (the stability bound), the disk falls: at tilt 0.2, 10 turns, lambda^2 a/g =
+    0.025-0.04 and tc 10-25 ms; at tilt 0.175, 7.4 turns, 0.040, where the drift alone
+    reaches lambda^2 a/g = 0.0045 by the end, the condition fails 19.5 s into the 22-s run
+    and the disk fell at 15.5 s (the quasi-static drift lags the run's near the bound:
+    0.1512 against 0.1484 rad at 10 s), so the time it names is late. Short of it (tilt
+    0.2 at 0.077, the tilt drifting by 0.42 of itself; lambda^2 a/g = 0.012 at tilt 0.05
+    and 0.1) it held and passed."""
+    stiffness = _tilt_stiffness(p, p.speed)
+    span = _duration(p)
+    tilt_span, speed_span = _drift_span(p)
+    held = 0 < p.tilt + tilt_span < math.pi / 2
+    end = _tilt_stiffness(p, p.speed + speed_span, p.tilt + tilt_span) if held else 0.0
+    period = 2 * math.pi / math.sqrt(stiffness * p.g / p.radius)
+    if held and abs(end / stiffness - 1) * max(1.0, period / span) < 0.1:
+        # lambda^2 moves by under 0.1 of itself over the run at the start's drift, and
+        # under 0.1 of itself a period: the drift (~ 1/lambda^2) stays within 0.1 of its
+        # start's, which cannot carry it to either limit
+        return None
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    step = span / DRIFT_STEPS
+
+    def slope(state: np.ndarray) -> np.ndarray | None:
+        tilt, speed = state
+        if not 0 < tilt < math.pi / 2 or _tilt_stiffness(p, speed, tilt) <= 0:
+            return None
+        soft = _circle_state(p, tilt, speed)
+        rate = theory.disk_circle_tilt_drift(
+            p.radius,
+            p.mass,
+            axial,
+            diametral,
+            p.g,
+            tilt,
+            speed,
+            soft["precession_rate"],
+            soft["creep"],
+        )
+        return np.array([rate, soft["power"] / (1.75 * p.mass * speed)])
+
+    state = np.array([p.tilt, p.speed])
+    for n in range(DRIFT_STEPS):
+        k1 = slope(state)
+        k2 = None if k1 is None else slope(state + step / 2 * k1)
+        k3 = None if k2 is None else slope(state + step / 2 * k2)
+        k4 = None if k3 is None else slope(state + step * k3)
+        if k4 is None:
+            return n * step
+        state = state + step * (k1 + 2 * k2 + 2 * k3 + k4) / 6
+        if not 0 < state[0] < math.pi / 2:
+            return (n + 1) * step
+        previous, stiffness = stiffness, _tilt_stiffness(p, state[1], state[0])
+        if stiffness <= 0:
+            return (n + 1) * step
+        period = 2 * math.pi / math.sqrt(stiffness * p.g / p.radius)
+        if abs(stiffness - previous) / step * period >= stiffness:
+            return (n + 1) * step
+    return None
 
 
 def _check_stable(p: DiskCircleParams) -> None:
@@ -530,48 +643,43 @@ def _check_stable(p: DiskCircleParams) -> None:
     sqrt(g a/3) = 0.572 as the tilt -> 0; above tilt 0.21 the whole band is a pivot).
     MuJoCo's soft disk keeps the same bound: at tilt 0.1 over ten turns it fell at
     0.999 V_high and held at 1.001 V_high. Just above the bound the circle is stable
-    but soft in tilt: refused below MIN_TILT_STIFFNESS, with the speed that reaches it."""
+    but soft in tilt: refused where the run is shorter than one period of the tilt's
+    oscillation, 2 pi/lambda (the run's means and slopes then take a part cycle of it,
+    whose size near the bound grows as g/(a lambda^2): at tilt 0.086, 0.73 turns,
+    lambda^2 a/g = 0.0034, a 10.8-s period against a 4.6-s run, the rate read 4.95x its
+    tolerance and the path radius 1.27x), and, as the creep drifts its tilt as
+    1/lambda^2, where that
+    drift carries it to the bound within the run (:func:`_time_to_fall`); short of it the
+    tolerances carry the drift's second order (:func:`_drift_second_order`)."""
     stiffness = _tilt_stiffness(p, p.speed)
-    if stiffness >= MIN_TILT_STIFFNESS:
-        drift = abs(_tilt_drift(p)) * _duration(p) / p.tilt
-        if drift > MAX_TILT_DRIFT:
-            raise InputError(
-                f"the soft contact's creep drifts this circle's tilt by {drift:.3g} of "
-                f"itself over the run (tilt = {p.tilt:g} rad, speed = {p.speed:g} m/s, "
-                f"turns = {p.turns:g}): more than {MAX_TILT_DRIFT:g}, beyond what its steady "
-                "closed forms follow; lower the turns or the contact_timeconst, or raise "
-                "the speed"
-            )
-        return
-    from scipy import optimize
-
-    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
-    band = theory.disk_circle_unstable_speeds(p.radius, p.mass, axial, diametral, p.g, p.tilt)
-    low = max(p.speed, band[1] if band else 0.0)
-    high = 2 * low
-    while _tilt_stiffness(p, high) < MIN_TILT_STIFFNESS:
-        high *= 2
-    needed = optimize.brentq(
-        lambda v: _tilt_stiffness(p, v) - MIN_TILT_STIFFNESS, low, high, rtol=1e-10
-    )
     if stiffness < 0:
-        why = (
+        axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+        band = theory.disk_circle_unstable_speeds(p.radius, p.mass, axial, diametral, p.g, p.tilt)
+        raise InputError(
             f"this steady circle is unstable: at tilt = {p.tilt:g} rad the rolling disk "
             f"needs speed >= {band[1]:.4g} m/s to keep it (at speed = {p.speed:g} m/s its "
             f"tilt's small oscillation grows at {math.sqrt(-stiffness * p.g / p.radius):.3g} "
-            "/s and the disk falls)"
+            "/s and the disk falls): raise the speed or the tilt"
         )
-    else:
-        why = (
-            f"this steady circle is too close to its stability bound (speed >= "
-            f"{band[1]:.4g} m/s at tilt = {p.tilt:g} rad): its tilt wobbles at "
-            f"{math.sqrt(stiffness * p.g / p.radius):.3g} rad/s, stiffness lambda^2 a/g = "
-            f"{stiffness:.3g} under {MIN_TILT_STIFFNESS:g}, and the soft contact's creep "
-            "moves its tilt too far to compare"
+    period = 2 * math.pi / math.sqrt(stiffness * p.g / p.radius)
+    if period > _duration(p):
+        raise InputError(
+            f"this steady circle is soft in tilt (tilt = {p.tilt:g} rad, speed = "
+            f"{p.speed:g} m/s, near its stability bound: lambda^2 a/g = {stiffness:.3g}): "
+            f"its tilt oscillates with a period of {period:.3g} s, longer than the "
+            f"{_duration(p):.3g}-s run, whose means would take a part of one oscillation; "
+            f"raise the turns to >= {p.turns * period / _duration(p):.3g} or the speed"
         )
-    raise InputError(
-        f"{why}; the lab compares it from speed >= {needed:.4g} m/s: raise the speed or the tilt"
-    )
+    reached = _time_to_fall(p)
+    if reached is not None:
+        raise InputError(
+            f"the soft contact's creep drifts this circle's tilt (tilt = {p.tilt:g} rad, "
+            f"speed = {p.speed:g} m/s) toward its stability bound: {reached:.3g} s into "
+            f"the {_duration(p):.3g}-s run its stiffness in tilt lambda^2 reaches 0 or "
+            "changes by more than itself within one period of the tilt's oscillation, "
+            "which then no longer follows the steady circle, and the disk would fall; "
+            "lower the turns or the contact_timeconst, or raise the speed"
+        )
 
 
 @register
@@ -597,9 +705,11 @@ class RollingDiskCircle(System):
             "run's mean tilt and speed (the prediction is evaluated at that measured state)",
             "relative",
             _rate_tolerance,
-            "the fitted slope is a weighted mean of $\\Omega \\propto 1/V$ over the slow "
-            "drift: second order, $(|P| T/E)^2/80$; plus the tangential creep the closed "
-            "form's rolling condition leaves out, $2 v_t/V$, $v_t/V = (V'/V)/B$, "
+            "the fitted slope is a weighted mean of $\\Omega$ over the slow drift of the "
+            "speed and the tilt: second order, 1/10 of $\\Omega$'s second difference along "
+            "the predicted drift (at least $(|P| T/E)^2/80$, the speed's); plus the "
+            "tangential creep the closed form's rolling condition leaves out, $2 v_t/V$, "
+            "$v_t/V = (V'/V)/B$, "
             "$B = 2/(d_{max} t_c)$; plus RK4's $(w_3 h)^4/120$ on the spin, 0.2 of it "
             "(measured 0.13-0.15); x SAFETY. bound: the creep's share is measured (0.1 to "
             "1.2 of $v_t/V$), not derived, and taken at its largest: where it is small the "
@@ -641,28 +751,38 @@ class RollingDiskCircle(System):
             "relative",
             _depth_tolerance,
             "the closed form with the normal row's $a_n$ at the run's mean tilt and speed: "
-            "second order in the drift, $(|P| T/E)^2/48$; RK4 on the normal row, "
+            "second order in the drift of speed and tilt, 1/6 of the depth's second "
+            "difference along it (at least $(|P| T/E)^2/48$); RK4 on the normal row, "
             "$s \\kappa^2 (h/(d_{max} t_c))^4/120$ ($s$ the rolling's share of the depth, "
             "$\\kappa$ the row's stiffening by the impedance's slope; measured 0.99 to 1.05 "
             "of it at 7 points); the heights' round-off $4 \\epsilon a/x$; and a step-free "
             "offset (measured 0.1 to 1.2 of $(x/a)^2$, not derived), carried by $(x/a)^2$; "
             "x SAFETY (the run starts with the creep's tilt drift, so no nutation is left "
-            "for the mean to take a part cycle of)",
+            "for the mean to take a part cycle of). bound: the step-free offset is "
+            "measured, not derived, and carried at its largest share of $(x/a)^2$: where "
+            "its share is small the margin is wide (0.012 of it at a seeded point, tilt "
+            "0.07, a = 0.19 m, tc 26.5 ms: 414x; 0.095 at tc 20 ms, 0.30 at the defaults, "
+            "1.2 at tc 5 ms: it falls as tc grows, a law not found)",
         ),
         Quantity(
             "power",
             "W",
             "rate of change of the energy (the soft contact's creep dissipates it), against "
-            "the radial creep's power at the mean tilt and speed plus the normal row's work "
+            "the radial creep's power at the tilt and speed weighted as the energy's "
+            "slope weighs them, plus the normal row's work "
             "as the disk sinks, $-m g x'$",
             "relative",
             _power_tolerance,
             "the radial creep's closed form has steady rows; their slip velocity turns with "
             "the heading, which lowers the creep by $(\\Omega/B)^2$, $B = 2/(d_{max} t_c)$ "
-            "(measured 0.83 to 1.46 of it): 1.5 of it; RK4's error on the spin, 8 "
-            "$(w_3 h)^4/120$ (measured 5.9 and 6.6 of it); the energy's round-off as a "
+            "(measured 0.83 to 1.46 of it): 1.5 of it; the step's part, the larger of 8 "
+            "$(w_3 h)^4/120$ on the spin (measured 5.9 and 6.6 of it) and 0.5 "
+            "$(h/(d_{max} t_c))^4/120$ on the contact rows (measured 0.03 to 0.43 of it, "
+            "steeper than $h^4$); the energy's round-off as a "
             "random walk, $4 \\epsilon \\sqrt{N}$ over the energy lost, $|P| T/E$; the "
-            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it); x SAFETY. "
+            "power's curvature over the run, $(|P| T/E)^2/4$ (measured 0.16 of it), or 1/10 "
+            "of its second difference along the drift of speed and tilt where larger (the "
+            "prediction is at the state the energy's slope weighs); x SAFETY. "
             "bound: the round-off walk is an estimate of a random sum (read 0.08 and 1.4 of "
             "it at h and h/2 at the all-minimum corner, where it dominates)",
         ),
@@ -803,9 +923,15 @@ class RollingDiskCircle(System):
         the state: x' from the closed-form depth at the run's fitted first and last states
         (mean -+ slope x T/2), and the normal row's damping B x' moves the mean depth
         (:func:`analytic.rolling.disk_soft_steady_circle`, ``sink_rate``). The energy's slope
-        is the contact rows' power: the radial creep's f_x v_c at the mean state, plus the
-        normal row's work as the disk sinks, -m g x' (the normal force m g at the normal
-        velocity -x') [W]."""
+        is the contact rows' power: the radial creep's f_x v_c, plus the normal row's work as
+        the disk sinks, -m g x' (the normal force m g at the normal velocity -x') [W], at the
+        state weighted as a least-squares slope weighs (parabolically, as the heading's): at
+        the uniform mean state a tilt curving in time (near the stability bound, where the
+        creep drifts it as 1/lambda^2) left the weights' difference, theta'' T^2/60 (the
+        uniform mean of u^2 is T^2/12, the weighted T^2/20), times P's sensitivity (P ~
+        theta^2 on a large circle): at tilt 0.05, 10 turns, lambda^2 a/g = 0.04, 5.2e-5
+        estimated from the run's fitted theta'', the error 5.5e-5 at the mean state, 1.8e-5
+        at the weighted one. At the defaults the predicted power moves by 3.1e-7."""
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
         half = 0.5 * measured["run_time"]
         first = _circle_state(
@@ -816,15 +942,16 @@ class RollingDiskCircle(System):
         )
         sink = (last["depth"] - first["depth"]) / measured["run_time"]
         at_state = _circle_state(p, tilt, speed, sink_rate=sink)
-        # the heading's slope weighs the rate parabolically over the run: its state
+        # the heading's slope weighs the rate parabolically over the run, and the energy's
+        # slope weighs the power the same way: their state
         weighted = measured["rate_tilt"], measured["rate_speed"]
-        rate = _circle_state(p, *weighted, sink_rate=sink)["precession_rate"]
+        at_weighted = _circle_state(p, *weighted, sink_rate=sink)
         return self.predict(p) | {
-            "precession_rate": rate,
+            "precession_rate": at_weighted["precession_rate"],
             "path_radius": at_state["path_radius"],
             "spin": at_state["spin"],
             "depth": at_state["depth"],
-            "power": at_state["power"] - p.mass * p.g * sink,
+            "power": at_weighted["power"] - p.mass * p.g * sink,
             "precession_rigid_ratio": _circle_state(p, *weighted, soft=False)["precession_rate"],
             "precession_textbook_ratio": _circle_state(p, *weighted, rim=False)["precession_rate"],
         }
