@@ -59,9 +59,9 @@ FOUND_FAILING: list = [
     # against the round-off bound 4 eps N = 3.82e-14 (6.4 eps a step, not the 4 assumed;
     # RK4's (k h)^4 part is 1e-25, the closed form's root solved to 1e-15): not derived yet
     ("projectile", 919, 0, "time_of_flight"),
-    # rolling_disk_circle at (918, 0), 51 s of CPU (tilt 0.10, 2.7 m/s, 9 turns): power
-    # 2.55e-7 against 1.82e-7, not looked into yet
-    pytest.param("rolling_disk_circle", 918, 0, "power", marks=pytest.mark.slow),
+    # rolling_disk_circle at (918, 0) passes now (the power's error was the step's, 0.28 of
+    # the contact rows' (h/(dmax tc))^4/120, which its tolerance now carries): a slow test
+    # in tests/test_rolling.py (test_disk_circle_point_918_power_is_the_steps)
 ]
 
 
@@ -222,13 +222,21 @@ def test_more_random_points(registry, name):
 #: lead): slow, nearly upright steady circles next to the pivoting limit are unstable, and
 #: the disk fell within the run (exit 4). The rigid thin disk's linear stability of its
 #: steady circle (analytic.rolling.disk_circle_unstable_speeds) now refuses them before the
-#: run, naming the speed they need; the last two sit just above the bound, stable but soft
-#: in tilt (refused) and far enough above it (passing)
+#: run, naming the speed they need; the next two sit just above the bound, stable but soft
+#: in tilt: 0.565 is refused, its one-turn run shorter than its tilt's period (5.4 s against
+#: 5.8 s; it was refused by a measured threshold, lambda^2 a/g < 0.05, before), 0.6 passes;
+#: the last fell within its run, 7.4 turns (a seeded near-bound grid), and is refused before
+#: it: the creep's drift carries it out of its steady circle
+#: (labs/rolling/rolling_disk_circle.py _time_to_fall)
 DISK_CIRCLE_FOUND_FAILING = [
     pytest.param({"tilt": 0.1, "speed": 0.5}, id="tilt-0.1-speed-0.5"),
     pytest.param({"tilt": 0.05, "speed": 0.35}, id="tilt-0.05-speed-0.35"),
     pytest.param({"tilt": 0.1, "speed": 0.565}, id="tilt-0.1-speed-0.565"),
     pytest.param({"tilt": 0.1, "speed": 0.6}, id="tilt-0.1-speed-0.6"),
+    pytest.param(
+        {"tilt": 0.1753, "speed": 0.5514, "turns": 7.37, "contact_timeconst": 0.0237},
+        id="tilt-0.1753-speed-0.5514-turns-7.37",
+    ),
 ]
 
 
