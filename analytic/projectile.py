@@ -12,6 +12,8 @@ nonzero root is ``kT = beta + W_0(-beta e^{-beta})`` (W_0 the principal Lambert 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -38,15 +40,36 @@ def _rate(drag: float, mass: float) -> float:
     return drag / mass
 
 
+#: chi's Taylor coefficients (-1)^n/(n+2)!, n = 0..19, summed below u = 1: the first left
+#: out, 1/22!, is 2.4e-21 of chi(1) = 1/e
+_CHI_SERIES = np.array([(-1) ** n / math.factorial(n + 2) for n in range(20)])
+#: below it chi is its series; above it (e^{-u} - 1 + u)/u^2 directly, where the sum
+#: e^{-u} - 1 + u holds at least e^{-1} of its terms' size (about 2 ulps lost)
+_CHI_SERIES_BELOW = 1.0
+
+
 def _chi(u: np.ndarray | float) -> np.ndarray:
-    """(e^{-u} - 1 + u)/u^2, by its series 1/2 - u/6 + u^2/24 - u^3/120 + u^4/720 below
-    u = 1e-3 (truncation 2e-19; the direct form cancels there)."""
+    """(e^{-u} - 1 + u)/u^2 for u = k t >= 0: its Taylor series sum (-u)^n/(n+2)! below
+    u = 1, the direct form above.
+
+    The direct form cancels as u -> 0: expm1(-u) + u keeps u^2/2 of terms of size u, so it
+    loses eps/u relative (1e-13 at u = 1e-3, where the series used to stop: the time of
+    flight of a 3 ms flight at k T = 1.1e-3 was off by 6.2e-14); from u = 1 on it loses
+    about 2 ulps, and so does the series below it (its terms sum to at most twice it).
+    """
     u = np.asarray(u, dtype=float)
-    small = np.abs(u) < 1e-3
+    small = np.abs(u) < _CHI_SERIES_BELOW
     safe = np.where(small, 1.0, u)
     direct = (np.expm1(-safe) + safe) / safe**2
-    series = 1 / 2 - u / 6 + u**2 / 24 - u**3 / 120 + u**4 / 720
+    series = np.polynomial.polynomial.polyval(u, _CHI_SERIES)
     return np.where(small, series, direct)
+
+
+def _lag(u: np.ndarray) -> np.ndarray:
+    """(1 - e^{-u})/u, 1 at u = 0: -expm1(-u)/u keeps every digit at any u >= 0 (the
+    form 1 - u chi(u) cancels at large u, 20 ulps at u = 21)."""
+    safe = np.where(u == 0, 1.0, u)
+    return np.where(u == 0, 1.0, -np.expm1(-safe) / safe)
 
 
 def _psi(u: float) -> float:
@@ -73,7 +96,8 @@ def flight_time(speed: float, angle: float, g: float, drag: float, mass: float) 
     beta = 1 + eps
 
     def residual(u: float) -> float:
-        return eps * (1 - _psi(u)) - _psi(u)
+        # 1 - psi(u) = (1 - e^{-u})/u
+        return eps * float(_lag(np.asarray(u))) - _psi(u)
 
     if residual(beta) >= 0:
         # residual(beta) = -e^{-beta}/beta lost to roundoff: beta e^{-beta} < 1e-16, and
@@ -108,7 +132,7 @@ def position(
     vx, vz = _components(speed, angle)
     k = _rate(drag, mass)
     u = k * t
-    lag = t * (1 - u * _chi(u))  # (1 - e^{-u})/k = t (1 - u chi(u))
+    lag = t * _lag(u)  # (1 - e^{-u})/k
     return vx * lag, vz * lag - g * t**2 * _chi(u)
 
 
@@ -129,20 +153,38 @@ def apex_time(speed: float, angle: float, g: float, drag: float, mass: float) ->
     return float(np.log1p(k * vz / g) / k)
 
 
+#: the apex's shape (eps - ln(1 + eps))/eps^2 is summed in s = eps/(2 + eps) below this eps
+_APEX_SERIES_BELOW = 4.0
+#: 1/(2n + 3), n = 0..49: the series in s^2 <= 4/9, whose first term left out is 2e-20
+_APEX_SERIES = 1.0 / (2.0 * np.arange(50) + 3.0)
+
+
+def _apex_shape(eps: float) -> float:
+    """(eps - ln(1 + eps))/eps^2, 1/2 at eps = 0, without the cancellation of its direct form.
+
+    With s = eps/(2 + eps), ln(1 + eps) = 2 atanh(s) = 2 (s + s^3/3 + s^5/5 + ...) and
+    eps - 2 s = eps s, so the shape is ((1 - s)/2) (1 - (1 - s) s S), S = sum s^{2n}/(2n + 3):
+    no subtraction there loses a digit ((1 - s) s S <= 0.104 below eps = 4). The direct
+    form loses eps_mach/eps relative (log1p's last bit against eps^2/2): 1.8e-13 at
+    eps = 1.2e-3, where a series in eps used to stop (a flat 2.4-degree throw's apex was
+    off by 8.9e-14); above eps = 4 it loses at most 3 ulps and is used there.
+    """
+    if eps >= _APEX_SERIES_BELOW:
+        return float((eps - np.log1p(eps)) / eps**2)
+    s = eps / (2 + eps)
+    series = float(np.polynomial.polynomial.polyval(s * s, _APEX_SERIES))
+    return float((1 - s) / 2 * (1 - (1 - s) * s * series))
+
+
 def apex(speed: float, angle: float, g: float, drag: float, mass: float) -> float:
     """Greatest height with linear drag, H = v_z0/k - (g/k^2) ln(1 + k v_z0/g)  [m].
 
-    Written (v_z0^2/g)(eps - ln(1 + eps))/eps^2, eps = k v_z0/g, with its series
-    1/2 - eps/3 + eps^2/4 - eps^3/5 + eps^4/6 below eps = 1e-3; v0^2 sin^2(alpha)/(2 g)
-    without drag.
+    Written (v_z0^2/g)(eps - ln(1 + eps))/eps^2, eps = k v_z0/g (:func:`_apex_shape`, within
+    a few ulps at any eps); v0^2 sin^2(alpha)/(2 g) without drag.
     """
     vz = speed * np.sin(angle)
     eps = _rate(drag, mass) * vz / g
-    if eps < 1e-3:
-        shape = 1 / 2 - eps / 3 + eps**2 / 4 - eps**3 / 5 + eps**4 / 6
-    else:
-        shape = (eps - np.log1p(eps)) / eps**2
-    return float(vz**2 / g * shape)
+    return float(vz**2 / g * _apex_shape(eps))
 
 
 def best_angle(speed: float, g: float, drag: float, mass: float) -> float:

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import math
 
+import mpmath
 import mujoco
 import numpy as np
 import pytest
+from sampling import random_points
 from scipy import integrate
 
 from analytic import projectile as theory
@@ -132,6 +134,73 @@ def test_position_lands_at_the_range_and_peaks_at_the_apex():
     assert z[0] == pytest.approx(0.0, abs=1e-13)
     assert x[0] == pytest.approx(theory.range_drag(*args), rel=1e-15)
     assert z[1] == pytest.approx(theory.apex(*args), rel=1e-14)
+
+
+def exact_flight(speed, angle, g, drag, mass):
+    """(time of flight, range, apex height) in 40-digit arithmetic (mpmath), from the
+    same closed forms: the root of beta (1 - e^{-u}) = u, u = k T, found by Newton from the
+    drag-free root; an independent evaluation, not an independent derivation."""
+    with mpmath.workdps(40):
+        v0, a, g, c, m = (mpmath.mpf(x) for x in (speed, angle, g, drag, mass))
+        vx, vz = v0 * mpmath.cos(a), v0 * mpmath.sin(a)
+        k = c / m
+        if k == 0:
+            return 2 * vz / g, 2 * vx * vz / g, vz**2 / (2 * g)
+        e = k * vz / g
+
+        def residual(u):
+            return (1 + e) * -mpmath.expm1(-u) - u
+
+        u = mpmath.findroot(residual, 2 * e if e < 0.1 else 1 + e)
+        assert u > 0
+        return u / k, vx / k * -mpmath.expm1(-u), vz**2 / g * (e - mpmath.log1p(e)) / e**2
+
+
+#: float64's unit round-off, 2^-52
+EPS = 2.0**-52
+
+
+@pytest.mark.parametrize(("count", "seed"), [(4, 919), (2, 922)])
+def test_closed_forms_keep_their_digits_at_the_hunted_points(registry, count, seed):
+    """The lead's hunt: (919, 0), a 3.3 ms flight with k T = 1.1e-3, and (922, 0), a flat
+    2.4-degree throw with k v_z0/g = 1.2e-3, both just above where the old series of
+    (e^{-u} - 1 + u)/u^2 and (eps - ln(1 + eps))/eps^2 stopped (1e-3): their direct forms
+    lost eps/u there, and the closed forms were off by 6.2e-14 (time of flight, range) and
+    8.9e-14 (apex), the simulation not (it is within 3e-16 of the 40-digit values). Now
+    every closed form is within 3 ulps of the 40-digit one."""
+    values = random_points(registry.get("projectile"), count, seed)[0]
+    args = tuple(values[k] for k in ("speed", "angle", "g", "drag", "mass"))
+    closed = (theory.flight_time(*args), theory.range_drag(*args), theory.apex(*args))
+    for value, exact in zip(closed, exact_flight(*args), strict=True):
+        assert abs(value - float(exact)) <= 3 * EPS * abs(float(exact))
+
+
+def test_closed_forms_keep_their_digits_over_the_range(registry):
+    """120 seeded in-range points: every closed form within 3 ulps of its 40-digit value
+    (measured: at most 2.1 ulps on the time of flight, 2.8 on the range, 1.8 on the apex,
+    over 600 points; 338, 339 and 659 ulps before the series were extended)."""
+    system = registry.get("projectile")
+    worst = 0.0
+    for seed in range(60):
+        for values in random_points(system, 2, seed):
+            if values["drag"] / values["mass"] * values["speed"] / values["g"] > 20:
+                continue  # refused by the lab (MAX_DRAG_NUMBER)
+            args = tuple(values[k] for k in ("speed", "angle", "g", "drag", "mass"))
+            closed = (theory.flight_time(*args), theory.range_drag(*args), theory.apex(*args))
+            for value, exact in zip(closed, exact_flight(*args), strict=True):
+                worst = max(worst, abs(value - float(exact)) / abs(float(exact)))
+    assert worst <= 3 * EPS
+
+
+@pytest.mark.parametrize(("count", "seed"), [(4, 919), (2, 922)])
+def test_the_hunted_points_pass_at_round_off(registry, count, seed):
+    """Both points pass, each quantity within 4 ulps of its prediction (they failed at
+    6.2e-14 and 8.9e-14 against tolerances of 3.8e-14 and 3.9e-14: the closed forms')."""
+    system = registry.get("projectile")
+    result = compare.run(system, random_points(system, count, seed)[0])
+    for q in result.quantities:
+        assert q.passed, (q.name, q.error, q.tolerance)
+        assert q.error <= 4 * EPS, (q.name, q.error)
 
 
 # ---- the applied-force engine --------------------------------------------------------------
