@@ -48,17 +48,16 @@ KNOWN_FAILING = {}
 #: to 1.2e-20), which the prediction now carries (error 5.16e-15 -> 7.2e-18); what is left,
 #: 7.2e-18 rad against a tolerance of 2.07e-18, is MuJoCo's alone (round-off of the rest,
 #: not derived yet).
+#: projectile at (919, 0) (the lead's hunt: range and time of flight 6.2e-14 against 3.8e-14)
+#: passes now: the closed forms' (e^{-u} - 1 + u)/u^2 lost eps/u just above its series'
+#: end (u = k T = 1.1e-3), not the simulation, which is within 3e-16 of 40-digit values;
+#: the point is kept in tests/test_projectile.py.
 FOUND_FAILING: list = [
     ("pendulous_gyrocompass", 1110, 2, "settled_tilt"),
     # the damped swing's decay rate, untouched by that fix and failing on main alike:
     # (1240, 0) 8.86e-13 against 3.96e-13 1/s (sigma T = 3.7e-8); (1016, 0) sigma T = 0.14
     ("pendulous_gyrocompass", 1240, 0, "decay_rate"),
     ("damped_gyrocompass", 1016, 0, "decay_rate"),
-    # the lead's hunt on the merged tree (seeds 918-919): projectile at (919, 0), a 3.3 ms
-    # flight under g = 85 m/s^2 in 43 steps: range 6.18e-14 and time of flight 6.15e-14
-    # against the round-off bound 4 eps N = 3.82e-14 (6.4 eps a step, not the 4 assumed;
-    # RK4's (k h)^4 part is 1e-25, the closed form's root solved to 1e-15): not derived yet
-    ("projectile", 919, 0, "time_of_flight"),
     # rolling_disk_circle at (918, 0), 51 s of CPU (tilt 0.10, 2.7 m/s, 9 turns): power
     # 2.55e-7 against 1.82e-7, not looked into yet
     pytest.param("rolling_disk_circle", 918, 0, "power", marks=pytest.mark.slow),
