@@ -137,22 +137,26 @@ def test_position_lands_at_the_range_and_peaks_at_the_apex():
 
 
 def exact_flight(speed, angle, g, drag, mass):
-    """(time of flight, range, apex height) in 40-digit arithmetic (mpmath), from the
-    same closed forms: the root of beta (1 - e^{-u}) = u, u = k T, found by Newton from the
-    drag-free root; an independent evaluation, not an independent derivation."""
-    with mpmath.workdps(40):
+    """(time of flight, range, apex height) in 50-digit arithmetic (mpmath), from the
+    same closed forms: the root of F(u) = beta (1 - e^{-u}) - u, u = k T, by Newton from
+    u = beta (F is concave with F(0) = 0 and F(beta) < 0, so the iterates fall to the root
+    from above); an independent evaluation, not an independent derivation."""
+    with mpmath.workdps(50):
         v0, a, g, c, m = (mpmath.mpf(x) for x in (speed, angle, g, drag, mass))
         vx, vz = v0 * mpmath.cos(a), v0 * mpmath.sin(a)
         k = c / m
         if k == 0:
             return 2 * vz / g, 2 * vx * vz / g, vz**2 / (2 * g)
         e = k * vz / g
-
-        def residual(u):
-            return (1 + e) * -mpmath.expm1(-u) - u
-
-        u = mpmath.findroot(residual, 2 * e if e < 0.1 else 1 + e)
-        assert u > 0
+        beta = 1 + e
+        u = beta
+        for _ in range(500):
+            step = (beta * -mpmath.expm1(-u) - u) / (beta * mpmath.exp(-u) - 1)
+            u -= step
+            if abs(step) < mpmath.mpf(10) ** -45 * u:
+                break
+        else:
+            raise AssertionError("Newton did not converge")
         return u / k, vx / k * -mpmath.expm1(-u), vz**2 / g * (e - mpmath.log1p(e)) / e**2
 
 

@@ -144,8 +144,8 @@ class Dalembert(System):
             "absolute",
             _centre_tolerance,
             "the extrema read on a 5-point polynomial: $0.012 A (\\omega h)^5$, "
-            "$\\omega = \\sqrt{g_{eff}/L}$, x10; RK4's phase and energy errors are the same "
-            "on both sides and leave the centre",
+            f"$\\omega = \\sqrt{{g_{{eff}}/L}}$, x{SAFETY:g}; RK4's phase and energy errors are "
+            "the same on both sides and leave the centre",
         ),
         Quantity(
             "period",
@@ -153,8 +153,9 @@ class Dalembert(System):
             "swing period: $4 \\sqrt{L/g_{eff}}\\, K(\\sin^2(A/2))$, $g_{eff} = \\sqrt{g^2 + a^2}$",
             "relative",
             _period_tolerance,
-            "RK4's frequency error $(\\omega h)^4/120$ at $\\omega = \\sqrt{g_{eff}/L}$, x10 "
-            "(its energy loss moves the period by under $A^2/16$ of $N (\\omega h)^6/72$)",
+            "RK4's frequency error $(\\omega h)^4/120$ at $\\omega = \\sqrt{g_{eff}/L}$, "
+            f"x{SAFETY:g} (its energy loss moves the period by under $A^2/16$ of "
+            "$N (\\omega h)^6/72$)",
         ),
         Quantity(
             "small_oscillation_period",
@@ -172,9 +173,9 @@ class Dalembert(System):
             "absolute",
             _car_tolerance,
             "the speed rounded once a step, a random walk: "
-            "$2 \\sqrt{N} \\epsilon g_{eff}$, x10; the bob's reaction ($m/M = 10^{-12}$ "
-            "of its acceleration) oscillates and averages out of the slope; bound: "
-            "the speed's rounding is systematic within a binade, not a random walk, and "
+            f"$2 \\sqrt{{N}} \\epsilon g_{{eff}}$, x{SAFETY:g}; the bob's reaction "
+            "($m/M = 10^{-12}$ of its acceleration) oscillates and averages out of the slope; "
+            "bound: the speed's rounding is systematic within a binade, not a random walk, and "
             "reads 0.19 (the defaults) to 2.1 $\\sqrt{N} \\epsilon a$ over the range",
         ),
     )
