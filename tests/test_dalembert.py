@@ -115,3 +115,15 @@ def test_period_converges_at_rk4_order():
 def test_refusals(values, match):
     with pytest.raises(InputError, match=match):
         SYSTEM.params(values)
+
+
+def test_the_car_speeds_rounding_grows_with_the_steps_not_their_root(registry):
+    """At a = 30 m/s^2 over 64x the default run (N = 65 641) the fitted acceleration was
+    off by 5.5e-11 m/s^2 against the sqrt(N) walk's 1.8e-11: the speed's rounding is of one
+    sign under a constant increment, eps a N/4 at worst on the slope (0.126 eps a N here)."""
+    system = registry.get("dalembert")
+    p = system.params({"acceleration": 30.0})
+    result = compare.run(system, {"acceleration": 30.0}, duration=64 * system.duration(p))
+    q = next(q for q in result.quantities if q.name == "car_acceleration")
+    assert q.passed, (q.error, q.tolerance)
+    assert q.error > 2e-11  # the sqrt(N) walk's tolerance, 1.8e-11, would fail it

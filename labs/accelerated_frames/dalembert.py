@@ -30,7 +30,7 @@ from labs.engine import measure
 from labs.engine.extrema import extrema
 from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
-from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error, run_duration
+from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, run_duration
 
 if TYPE_CHECKING:
     import mujoco
@@ -91,18 +91,32 @@ def _period_tolerance(p: DalembertParams, dt: float) -> float:
     return SAFETY * rk4_phase_error(_omega(p), dt) + FLOOR
 
 
+#: the bob's mass over the car's, m/M (models/accelerated_frames/dalembert.xml: 1 kg, 1e12 kg)
+MASS_RATIO = 1e-12
+
+
 def _car_tolerance(p: DalembertParams, dt: float) -> float:
-    # the fitted slope of the speed: each step rounds the speed once, a random walk of
-    # sqrt(N) roundings of the accelerations' size g_eff (measured at worst over 64 points:
-    # 0.8 sqrt(N) eps g_eff, at 50 periods, on MuJoCo's summed clock). On the run's clock
-    # t0 + k h (labs/engine/simulate.py) the speed's own rounding is left, systematic
-    # within a binade of the speed: 0.19 sqrt(N) eps a at the defaults (4.0e-15 m/s^2, was
-    # 2.7e-14), 1.5 and 2.1 at a = 3 and 30 over 50 periods, 2.1 at a = 3 over 2 (margins
-    # 183, 22, 5.0, 16): the bound covers the worst, so the defaults sit far under it.
-    # The bob's reaction, (m/M) L w^2 A <= 1e-11 m/s^2 at its peak, oscillates and averages
-    # out of the slope below that
+    """The least-squares slope of the car's speed v = a t against a, a worst-case bound.
+
+    Each step adds the increment h a to the speed and rounds the sum, by at most half an
+    ulp, eps |v|/2 = eps a t/2: with every rounding of one sign (they are: a constant
+    increment added to a speed in one binade drops the same low bits every step) the
+    speed is off by eps a t^2/(4 h), whose fitted slope over [0, T] is eps a T/(4 h) =
+    eps a N/4. Measured on the run's clock t0 + k h: 0.006 eps a N at the defaults
+    (4.0e-15 m/s^2), 0.126 at a = 30 over 64x the default run (5.5e-11 m/s^2, N = 65 641,
+    where the sqrt(N) walk this stood at, 10 sqrt(N) eps g_eff, gave 1.8e-11 and failed),
+    0.016-0.048 at a = 0.7, 11 and 30 over 64x and 256x. The increments' own roundings
+    (h a, the solve) are relative to a and flat in N: 4 eps a. The bob's reaction: the
+    centre of mass accelerates at a exactly (the push is (M + m) a), so the car's speed is
+    a t - dX/dt, X = (m/M) L sin theta, and the fitted slope of dX/dt over
+    [0, T] is 12 ((T/2)(X(T) + X(0)) - int X dt)/T^3, at most 12 R/T^2 with R the range of
+    X: R <= 2 (m/M) L sin A (theta spans 2 A), so 24 (m/M) L sin(A)/T^2 (measured at a = 0,
+    L = 10 m, A = 1 rad: 9.7e-15 m/s^2 against 4.2e-14; 5.1e-18 against 1.0e-17 over 64x
+    the run)."""
     nstep = run_duration(p) / dt
-    return SAFETY * 2 * math.sqrt(nstep) * EPS * theory.effective_gravity(p.g, p.acceleration)
+    duration = run_duration(p)
+    rounding = EPS * p.acceleration * (nstep / 4 + 4)
+    return rounding + 24 * MASS_RATIO * p.length * math.sin(p.amplitude) / duration**2
 
 
 @register
@@ -172,11 +186,12 @@ class Dalembert(System):
             "slope of the car's speed over the run",
             "absolute",
             _car_tolerance,
-            "the speed rounded once a step, a random walk: "
-            f"$2 \\sqrt{{N}} \\epsilon g_{{eff}}$, x{SAFETY:g}; the bob's reaction "
-            "($m/M = 10^{-12}$ of its acceleration) oscillates and averages out of the slope; "
-            "bound: the speed's rounding is systematic within a binade, not a random walk, and "
-            "reads 0.19 (the defaults) to 2.1 $\\sqrt{N} \\epsilon a$ over the range",
+            "the speed's rounding, at most half an ulp a step and of one sign under the "
+            "constant increment $h a$ (a speed in one binade drops the same low bits): "
+            f"{BOUND} $\\epsilon a N/4$ on the fitted slope, plus $4 \\epsilon a$ for "
+            "the increments' own rounding and the bob's reaction ($m/M = 10^{-12}$ of its "
+            "acceleration), at most $24 (m/M) L \\sin A/T^2$ on the slope; measured 0.006 "
+            "(the defaults) to 0.13 $\\epsilon a N$ over the range",
         ),
     )
     convergence = Convergence("period", factors=COARSE_LADDER, expected_order=4.0)
