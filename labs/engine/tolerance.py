@@ -10,10 +10,45 @@ Each lab applies these at the fastest rate in its motion and multiplies by
 
 A quantity conserved exactly by the discrete scheme (a momentum about an axis the model
 has no torque about, a velocity under a constant force) has no integrator error; what is
-left is round-off: :func:`roundoff`, a few ulps per step, at most linear in the number of
-steps. That is a worst-case bound (round-off usually adds up as a random walk, sqrt(N)),
-so its reason carries the marker :data:`BOUND`, which tests/test_tolerance_ratio.py reads
-as "this tolerance is a worst-case bound, far above the typical error on purpose".
+left is round-off. A MuJoCo RK4 step (mj_RungeKutta in engine_forward.c, mj_advance,
+mj_integratePos in engine_support.c) rounds each coordinate x as follows:
+
+* stages 2 to 4 build X_i = X_0 + h sum_j A_ij (v_j, a_j): A's entries 1/2 and 1 are
+  exact and summed into zero, then qpos + h dX (mj_integratePos) and qvel + h dX_v, a
+  product and an add each; mj_forward then gives a_i from the forces and M's LDL solve,
+  whose relative error is at most about cond(M) eps (normwise; the tree factorization
+  can do far better: dalembert's 1e12 : 1 car on a slide, cond(M) about 1e12, reads its
+  acceleration to 0.006 eps a N at the defaults);
+* the update dX = sum_j B_j (v_j, a_j), B = 1/6, 1/3, 1/3, 1/6 as float64 (each low by
+  eps/4 relative, their sum 1 - 2^-54): four products, three adds; then qvel += h dX_v
+  and qpos += h dX_q, a product and an add each.
+
+So a step rounds each coordinate about seven times relative to its increment (h v, h a)
+and once relative to itself, the final add, by at most eps |x|/2. The first kind sums
+over the run to a few eps of the coordinate's whole change (times the solve's
+amplification), flat in N; the second grows with N, and linearly, not as sqrt(N): an
+increment that changes smoothly, added to a coordinate in one binade, drops the same low
+bits step after step, so the roundings share a sign. Measured on the drag-free projectile
+(where RK4 is exact) against 40-digit closed forms, 16 seeded points at N = 400, 4000 and
+40 000: range, time of flight and apex height 0.03-0.08 eps N rms, at most 0.17 eps N, at
+every N, while the same errors over eps sqrt(N) grew from 1.7 to 33. A random walk,
+sqrt(N), describes only increments that change sign and size from step to step (an
+oscillator's), and even there a slowly varying part adds linearly.
+
+:func:`roundoff` is the worst case: a quantity Q read from the state moves by at most
+eps/2 sum_i |dQ/dx_i| |x_i| a step, and ULPS_PER_STEP = 4 ulps of |Q| a step covers eight
+such half-ulp roundings of Q's size, linear in N. Derived for the drag-free projectile
+(x, z, v_x, v_z each rounded once a step by at most half an ulp; the landing's error in
+z over |v_z| T = 4 H): the time of flight at most 5/24 eps N (z's roundings N eps/12,
+v_z's carried into z N eps/8), the range 11/24 eps N (x's N eps/4 and the early landing),
+the apex 1/3 eps N; the Hermite landing is exact on the parabola and adds a few eps, the
+clock t0 + k h one rounding. Measured over 60 runs at N = 43 (20 seeded points, each at
+its own step, with the speed one ulp up (nextafter) and with the step varied by up to
+1e-3): 0.076, 0.038, 0.056 eps N rms, at most 0.21, 0.073, 0.098 eps N, so 4 eps N sits 19x
+to 55x above the worst measured and 2.2x to 3.4x above the derived worst case. A solve
+through an ill-conditioned M multiplies the increments' part by up to cond(M), not the
+state's. Its reason carries the marker :data:`BOUND`, which tests/test_tolerance_ratio.py
+reads as "this tolerance is a worst-case bound, far above the typical error on purpose".
 
 :func:`rk4_timestep` inverts the phase error and :func:`step_meeting` any error model: the
 step at which the estimated error (the model, no SAFETY) equals an accuracy target, which
@@ -45,8 +80,10 @@ SAFETY = 5.0
 FLOOR = 1e-10
 #: float64's unit round-off (2^-52)
 EPS = 2.0**-52
-#: ulps a MuJoCo step adds to a conserved quantity: RK4's four stages each round the
-#: state update once, and the quantity is a sum of a few such terms
+#: ulps of a quantity a MuJoCo step may add to it, at worst: each coordinate's final add
+#: rounds by at most half an ulp of itself and the quantity is a sum of a few such terms
+#: (eight half-ulps of its size); the stages' roundings are relative to the increment,
+#: flat in N (the module's docstring counts them)
 ULPS_PER_STEP = 4
 #: the marker of a reason whose tolerance is a worst-case bound (read by the ratio test)
 BOUND = "bound:"
@@ -63,8 +100,10 @@ def rk4_energy_drift(omega: float, timestep: float, nstep: int) -> float:
 
 
 def roundoff(nstep: int, magnitude: float = 1.0) -> float:
-    """Round-off bound on a quantity the scheme conserves exactly: ULPS_PER_STEP x EPS x N
-    x magnitude (its relative size against the scale it is divided by)."""
+    """Worst-case round-off on a quantity the scheme conserves exactly, linear in the N
+    steps: ULPS_PER_STEP x EPS x N x magnitude (its relative size against the scale it is
+    divided by). Not sqrt(N): under a smooth increment the final adds' roundings share a
+    sign (the module's docstring; the drag-free projectile measured at most 0.21 eps N)."""
     return ULPS_PER_STEP * EPS * max(1, nstep) * magnitude
 
 
