@@ -24,7 +24,6 @@ from labs.engine.tolerance import (
     EPS,
     FLOOR,
     SAFETY,
-    ULPS_PER_STEP,
     default_steps,
     rk4_phase_error,
     rk4_timestep,
@@ -318,6 +317,13 @@ def _double_tone_moves(
     )
 
 
+#: ulps of a column's largest amplitude its round-off walks a step, as the shape fit reads
+#: it (:func:`_fit_floor`): an rms estimate over an oscillating run, measured 0.85 of it rms
+#: and 2.66 at most over 51 runs, not labs/engine/tolerance.py's ULPS_PER_STEP (the
+#: worst case of a round-off that adds linearly, a bound)
+FIT_WALK_ULPS = 4
+
+
 def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     """SAFETY x (|the amplitude's first-order shift of the mode shape theta2/theta1 (the
     other mode driven at this one's frequency by the cubic terms, Lindstedt) + the cubic
@@ -336,24 +342,29 @@ def _double_shape_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
 
 def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
     """The fit's floor on a shape: the run's round-off in each column, a random walk of
-    ULPS_PER_STEP eps of the column's largest amplitude a step, ULPS_PER_STEP eps sqrt(N)
+    FIT_WALK_ULPS eps of the column's largest amplitude a step, FIT_WALK_ULPS eps sqrt(N)
     over the N steps, read against this mode's part of the column (the other mode's is
-    the larger where this one is weak there): ULPS_PER_STEP eps sqrt(N) x sum over the
+    the larger where this one is weak there): FIT_WALK_ULPS eps sqrt(N) x sum over the
     columns r of max_k |a_k V_rk| / |a_i V_ri|.
 
+    An estimate, not a bound (its tolerance is SAFETY x it, no ``bound:``): the columns
+    oscillate, so their roundings change sign and size from step to step. Measured where
+    it holds 0.8 or more of the shape's estimate (17 seeded points at amplitude 1e-5 and 5
+    slow periods, N = 4200 to 6000, each also with the amplitude one ulp up (nextafter) and
+    with the step 3.1e-4 longer; 51 runs): the fast shape's error is 0.85 of it rms, 2.66
+    at most, 0.25 median (tolerance/error 2.3 at least). The largest (0.95-2.7x, at seeds
+    3, 8, 43, 80 and 182) move by under 5 % with the ulp and the step, so they are not
+    round-off, which a one-ulp change redraws; the closed-form shapes are within 3e-15 of
+    40-digit ones there. At random_points(seed 1)[2] (a 94 kg bob on an 8.6 m rod over a
+    1 kg one on 0.2 m, the sum 1.8e5, N = 1.42 M steps) the fast shape is off by 7.0e-8,
+    0.38 of it (5.5e-7, 3.0x, on an earlier tree: which change moved it is not traced).
+
     It stood at 1e-11 x that sum (a resolution measured as the error left over the
-    Lindstedt shift and the RK4 leak, before the combination tones were modelled: one
-    case, a fast shape 2.3e-8 off at a sum of 6600, is the tones', 2.46e-8 of it
-    predicted now), and held the fast shape's tolerance at 213x its error at the second
-    seeded study point (sum 1.0e4), where what the shift, the tones and the leak leave
-    is the amplitude's (1.6e-10; 3.8e-11 and 7.2e-10 at half and twice the amplitude), 0.08
-    of this estimate. Where it shows, it is round-off: at random_points(seed 1)[2] (a
-    94 kg bob on an 8.6 m rod over a 1 kg one on 0.2 m, the sum 1.8e5, N = 1.42 M steps)
-    the fast shape is off by -5.5e-7, -5.6e-7, -5.0e-7 at 1, 0.5, 2x the amplitude (the
-    tones' +5.5e-8 aside) and +3.6e-7 at 2h: of either sign with the step, not with the
-    amplitude, 3.0x this estimate. The sum is the mass matrix's condition number there
-    (1.8e5 and 9.4e3 at the two points): a round-off in the accelerations is amplified
-    by it. The shape's tolerance takes SAFETY x this estimate with the others."""
+    Lindstedt shift and the RK4 leak, before the combination tones were modelled), and
+    held the fast shape's tolerance at 213x its error at the second seeded study point
+    (sum 1.0e4). The sum is the mass matrix's condition number at those two points (1.8e5
+    and 9.4e3): a round-off in the accelerations, from the solve through M, is amplified
+    by up to it."""
     mass, _ = theory.double_mass_stiffness(
         p.upper_mass, p.lower_mass, p.upper_length, p.lower_length, p.g
     )
@@ -361,7 +372,7 @@ def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
     a = vectors.T @ mass @ np.array([p.amplitude, p.amplitude])
     parts = np.abs(vectors * a)  # parts[r, k]: mode k's amplitude in column r
     weight = sum(parts[r].max() / parts[r, mode] for r in (0, 1))
-    return float(ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt)) * weight)
+    return float(FIT_WALK_ULPS * EPS * math.sqrt(default_steps(p, dt)) * weight)
 
 
 def _mass_normalized_modes(p: DoubleParams) -> tuple[np.ndarray, np.ndarray]:
