@@ -207,6 +207,35 @@ def test_the_hunted_points_pass_at_round_off(registry, count, seed):
         assert q.error <= 4 * EPS, (q.name, q.error)
 
 
+#: the drag-free flight's derived worst-case round-off over eps N (labs/engine/tolerance.py:
+#: half an ulp per coordinate a step, linear in N), and a flat allowance for the landing's
+#: Hermite root, the clock and the increments' roundings (a few eps)
+DRAG_FREE_ROUNDOFF = {"range": 11 / 24, "time_of_flight": 5 / 24, "apex_height": 1 / 3}
+FLAT_ULPS = 8
+
+
+@pytest.mark.parametrize("refine", [1, 10, 100])
+def test_drag_free_round_off_is_within_its_derived_worst_case(registry, refine):
+    """Without drag RK4 is exact on the parabola: what is left against the 40-digit closed
+    forms is the state's rounding, at most 11/24, 5/24 and 1/3 eps N (range, time of flight,
+    apex) plus a few eps. Measured over 16 points at N = 400 to 40 000: at most 0.17, 0.058
+    and 0.088 eps N, the same at every N (not sqrt(N)); roundoff's 4 eps N bounds it."""
+    system = registry.get("projectile")
+    for seed in range(4):
+        values = {**random_points(system, 1, seed)[0], "drag": 0.0}
+        p = system.params(values)
+        result = compare.run(system, values, timestep=system.timestep(p) / refine)
+        nstep = math.ceil(system.duration_for(p, result.timestep) / result.timestep)
+        args = tuple(values[k] for k in ("speed", "angle", "g", "drag", "mass"))
+        flight, distance, height = (float(x) for x in exact_flight(*args))
+        exact = {"range": distance, "time_of_flight": flight, "apex_height": height}
+        for q in result.quantities:
+            error = abs(q.simulated - exact[q.name]) / exact[q.name]
+            bound = (DRAG_FREE_ROUNDOFF[q.name] * nstep + FLAT_ULPS) * EPS
+            assert error <= bound, (seed, refine, q.name, error / (EPS * nstep))
+            assert q.tolerance >= bound, (seed, refine, q.name)
+
+
 # ---- the applied-force engine --------------------------------------------------------------
 
 
