@@ -42,7 +42,8 @@ such half-ulp roundings of Q's size, linear in N. Derived for the drag-free proj
 z over |v_z| T = 4 H): the time of flight at most 5/24 eps N (z's roundings N eps/12,
 v_z's carried into z N eps/8), the range 11/24 eps N (x's N eps/4 and the early landing),
 the apex 1/3 eps N; the Hermite landing is exact on the parabola and adds a few eps, the
-clock t0 + k h one rounding. Measured over 60 runs at N = 43 (20 seeded points, each at
+clock t0 + k h one rounding (h's own rounding moves nothing: the run steps by the float h
+and the clock counts the same float). Measured over 60 runs at N = 43 (20 seeded points, each at
 its own step, with the speed one ulp up (nextafter) and with the step varied by up to
 1e-3): 0.076, 0.038, 0.056 eps N rms, at most 0.21, 0.073, 0.098 eps N, so 4 eps N sits 19x
 to 55x above the worst measured and 2.2x to 3.4x above the derived worst case. A solve
