@@ -355,9 +355,12 @@ def _fit_floor(p: DoubleParams, dt: float, mode: int) -> float:
     at most, 0.25 median (tolerance/error 2.3 at least). The largest (0.95-2.7x, at seeds
     3, 8, 43, 80 and 182) move by under 5 % with the ulp and the step, so they are not
     round-off, which a one-ulp change redraws; the closed-form shapes are within 3e-15 of
-    40-digit ones there. At random_points(seed 1)[2] (a 94 kg bob on an 8.6 m rod over a
-    1 kg one on 0.2 m, the sum 1.8e5, N = 1.42 M steps) the fast shape is off by 7.0e-8,
-    0.38 of it (5.5e-7, 3.0x, on an earlier tree: which change moved it is not traced).
+    40-digit ones there; nor the amplitude's (seed 43's point 2: -1.24e-11, -1.19e-11,
+    -1.01e-11 at 1, 2, 4e-5 rad), but the run's length: +1.95e-12 over 20 slow periods
+    (seed 80's point 1: -5.4e-12, +1.3e-12), a bias of the fit not yet found. At
+    random_points(seed 1)[2] (a 94 kg bob on an 8.6 m rod over a 1 kg one on 0.2 m, the
+    sum 1.8e5, N = 1.42 M steps) the fast shape is off by 7.0e-8, 0.38 of it (5.5e-7,
+    3.0x, on an earlier tree: which change moved it is not traced).
 
     It stood at 1e-11 x that sum (a resolution measured as the error left over the
     Lindstedt shift and the RK4 leak, before the combination tones were modelled), and
