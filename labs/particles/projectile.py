@@ -118,8 +118,10 @@ _REASON = (
     "$A \\, t \\, e^{-kt} (k h)^4/120$, A the velocity's transient ($v_{x0}$; "
     "$v_{z0} + g/k$), at the landing or the apex; x5. Plus round-off, $4 \\epsilon N$ over "
     f"the N steps: {BOUND} RK4 is exact on the drag-free parabola (a quadratic in t) and "
-    "the Hermite landing is exact on it, so what is left is each step's rounding, which "
-    "adds as $\\sqrt{N}$ but is bounded by N ulps"
+    "the Hermite landing is exact on it, so what is left is each coordinate's final add, "
+    "at most half an ulp a step and of one sign for many steps (it adds as N, not "
+    "$\\sqrt{N}$): at most $11/24$, $5/24$, $1/3$ $\\epsilon N$ on the range, the time "
+    "of flight and the apex (measured at most 0.21, 0.073, 0.098 $\\epsilon N$)"
 )
 
 
