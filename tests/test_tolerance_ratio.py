@@ -5,10 +5,10 @@ For each graded quantity of every system, tolerance / error is the margin: a tol
 100x above its error would pass a physics bug 100x the integrator's error. At the defaults
 the registry's median margin is at most MEDIAN_LIMIT and no quantity's exceeds
 RATIO_LIMIT unless its reason carries the marker ``bound:`` (labs/engine/tolerance.py:
-BOUND) saying why a worst-case bound sits far above the typical error (round-off, which
-adds up as sqrt(N) but is bounded as N). A quantity reproduced exactly (error 0) has an
-infinite margin and needs the marker too. The same holds at seeded random in-range points
-(`pytest -m slow`).
+BOUND) saying why a worst-case bound sits far above the typical error (round-off,
+bounded as N ulps, which the typical run stays well under). A quantity reproduced exactly
+(error 0) has an infinite margin and needs the marker too. The same holds at seeded random
+in-range points (`pytest -m slow`).
 """
 
 from __future__ import annotations
