@@ -887,8 +887,14 @@ def rung_error(ladder: Ladder, index: int) -> float:
 def rung_tolerances(ladder: Ladder) -> list[float]:
     """The convergence quantity's tolerance at each rung (its parameters and step, over
     the lab's own run, as the rung runs it)."""
+    return [rung_tolerance(ladder, k) for k in range(len(ladder.rungs))]
+
+
+def rung_tolerance(ladder: Ladder, index: int) -> float:
+    """The convergence quantity's tolerance at rung ``index`` (:func:`rung_tolerances`)."""
+    pt = ladder.rungs[index]
     with tolerance.run_length(None), one_blas_thread():
-        return [ladder.quantity.tolerance_at(pt.p, pt.timestep) for pt in ladder.rungs]
+        return ladder.quantity.tolerance_at(pt.p, pt.timestep)
 
 
 def order_verdict(
@@ -918,12 +924,16 @@ def order_verdict(
     return ""
 
 
-def convergence_result(ladder: Ladder, errors: Sequence[float]) -> ConvergenceResult:
+def convergence_result(
+    ladder: Ladder, errors: Sequence[float], tolerances: Sequence[float] | None = None
+) -> ConvergenceResult:
     """The study's observed log-log order from the errors of every rung, and its verdict
-    (:func:`order_verdict`)."""
+    (:func:`order_verdict`); ``tolerances``: each rung's (:func:`rung_tolerance`), if
+    evaluated already (a validation's workers do, where the lab's closed forms are
+    cached from the rung's run)."""
     study = ladder.study or ladder.system.convergence
     order = observed_order(ladder.scales, errors)
-    tolerances = rung_tolerances(ladder)
+    tolerances = rung_tolerances(ladder) if tolerances is None else list(tolerances)
     verdict = order_verdict(order, study.expected_order, errors, tolerances)
     return ConvergenceResult(
         quantity=ladder.quantity.name,
