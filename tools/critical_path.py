@@ -47,8 +47,8 @@ def _timed_execute(task: validation.Task) -> tuple:
     make first included) and whether it had to."""
     replanned = validation._PLANS[task[0]] is None
     cpu = time.process_time()
-    task, value, seconds, extra, extra_seconds = _EXECUTE(task)
-    return task, (value, time.process_time() - cpu, replanned), seconds, extra, extra_seconds
+    task, value, *rest = _EXECUTE(task)
+    return task, (value, time.process_time() - cpu, replanned), *rest
 
 
 def main() -> None:

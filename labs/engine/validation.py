@@ -108,6 +108,8 @@ class _Done:
 
     run: compare.RunResult | None = None
     errors: dict[int, float] = field(default_factory=dict)
+    #: each rung's tolerance, as the workers evaluated it
+    tolerances: dict[int, float] = field(default_factory=dict)
     seconds: float = 0.0
     follow_up: Any = None
     follow_up_seconds: float = 0.0
@@ -267,20 +269,31 @@ def _plan_here(index: int) -> tuple[int, _Summary | DynlabError, float]:
     return index, summary, time.process_time() - began
 
 
-def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
+def _execute(task: Task) -> tuple[Task, object, float, Any, float, float | None]:
     """Run one task; a DynlabError is returned (raised later, in registry order). The
     run's task ends with the follow-up, if any: (task, value, seconds, follow-up's result,
-    its seconds). The seconds are the simulation's and the measurement's (a plan made here
-    for the task is not counted)."""
+    its seconds, the tolerance of the task's rung). The seconds are the simulation's, the
+    measurement's and the tolerance's (a plan made here for the task is not counted).
+
+    The tolerance is the study's quantity's at the task's rung (the run's task: at the
+    rung the run stands for, if any; :func:`labs.engine.compare.rung_tolerance`),
+    evaluated here, where the lab's closed forms are cached from the rung's own run and
+    prediction: in the parent, which holds no plan, the same closed forms were evaluated
+    again (2.8 s of its CPU at load 20, beside the workers: a rolling disk's wobble and a
+    struck ball's soft-contact start integrated by scipy a second time)."""
     index, step = task
     plan = _planned(index)
     began = time.perf_counter()
+    rung = plan.shared if step < 0 else step
+    tolerance: float | None = None
     try:
         if step < 0:
             trajectories = compare.simulate_points(plan.system, [plan.run])[0]
             value: object = compare.run_result(plan.system, plan.run, trajectories, None)
         else:
             value = compare.rung_error(plan.ladder, step)
+        if rung is not None:
+            tolerance = compare.rung_tolerance(plan.ladder, rung)
     except DynlabError as error:
         value = error
     seconds = time.perf_counter() - began
@@ -292,7 +305,7 @@ def _execute(task: Task) -> tuple[Task, object, float, Any, float]:
             extra_seconds = time.perf_counter() - began - seconds
         if not _KEEP_TRAJECTORIES:
             value.trajectories = []
-    return task, value, seconds, extra, extra_seconds
+    return task, value, seconds, extra, extra_seconds, tolerance
 
 
 def _ignore_interrupts() -> None:
@@ -661,7 +674,7 @@ def _validate_all(
     remaining: dict[int, int] = {}
     ladders: dict[int, compare.Ladder] = {}
     timed: list[Timed | None] = [None] * len(systems)
-    for (index, step), value, seconds, extra, extra_seconds in results:
+    for (index, step), value, seconds, extra, extra_seconds, rung_tolerance in results:
         record = done[index]
         if index not in ladders:  # its first task's result: its plan is known by now
             plan = _PLANS[index]
@@ -685,11 +698,15 @@ def _validate_all(
                 record.errors[record.shared] = shared_error
         else:
             record.errors[step] = value  # type: ignore[assignment]
+        if rung_tolerance is not None:
+            record.tolerances[record.shared if step < 0 else step] = rung_tolerance
         remaining[index] -= 1
         if remaining[index] == 0 and record.failure is None:
             ladder = ladders[index]
-            errors = [record.errors[k] for k in range(len(ladder.rungs))]
-            study = compare.convergence_result(ladder, errors)
+            rungs = range(len(ladder.rungs))
+            errors = [record.errors[k] for k in rungs]
+            tolerances = [record.tolerances[k] for k in rungs]
+            study = compare.convergence_result(ladder, errors, tolerances)
             assert record.run is not None
             timed[index] = Timed(
                 compare.ValidationResult(record.run, study),
