@@ -112,6 +112,22 @@ def _table_constants(p: FallingChainParams) -> tuple[float, float]:
     return link_mass * rate * rate, 2 * link_mass * rate
 
 
+#: the point :func:`_constants_now` answered last, and its constants
+_LAST: tuple = (None, (0.0, 0.0))
+
+
+def _constants_now(p: FallingChainParams) -> tuple[float, float]:
+    """:func:`_table_constants` of ``p``, the last answer kept by identity (the callback
+    asks four times a step; the cache's hash of the parameters cost 0.5 us a call)."""
+    global _LAST
+    last = _LAST
+    if last[0] is p:
+        return last[1]
+    constants = _table_constants(p)
+    _LAST = (p, constants)
+    return constants
+
+
 def _steps(p: FallingChainParams, dt: float) -> int:
     return max(1, math.ceil(_duration(p) / dt))
 
@@ -272,17 +288,19 @@ class FallingChain(System):
         # the table: m (w^2 p + 2 w p') on each link at depth p = -z > 0 (module docstring).
         # Python floats, not numpy: four calls a step on 5-40 links, where numpy's per-call
         # overhead made the callback 49 us of a 73 us step (20 links, CPU time); in floats
-        # it is 33 us, with the same arithmetic link by link, so the same numbers
+        # it is 33 us, with the same arithmetic link by link, so the same numbers. Only the
+        # links below the table are written, in place (a memoryview of qfrc_passive), and
+        # the constants are the last point's when asked again: 5.3 us a call against
+        # 6.5 us with every link landed (best of 300 x 300 calls, load 15; the run's
+        # records bit for bit the same)
         heights = data.qpos.tolist()
         if min(heights) >= 0:
             return
-        stiffness, damping = _table_constants(p)
-        speeds, force = data.qvel.tolist(), data.qfrc_passive
-        total = force.tolist()
+        stiffness, damping = _constants_now(p)
+        speeds, force = data.qvel.tolist(), memoryview(data.qfrc_passive)
         for k, z in enumerate(heights):
             if z < 0:
-                total[k] -= stiffness * z + damping * speeds[k]
-        force[:] = total
+                force[k] = force[k] - (stiffness * z + damping * speeds[k])
 
     def _table_force(self, traj: Trajectory, p: FallingChainParams) -> np.ndarray:
         """The table's force law at the samples, summed over the links (N)."""
