@@ -496,13 +496,20 @@ def _applied_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int
     if not has_passive_force(system):
         yield None
         return
-    table = {id(pt.model): functools.partial(_call_passive_force, system, pt.p) for pt in points}
+    table = {id(pt.model): _bound_force(system.passive_force, pt.p) for pt in points}
     with passive_forces(table):
         yield THREADS
 
 
-def _call_passive_force(system: System, p: Any, model: Any, data: Any) -> None:
-    system.passive_force(model, data, p)
+def _bound_force(force: Callable[[Any, Any, Any], None], p: Any) -> Callable[[Any, Any], None]:
+    """``force(model, data, p)`` as a callback of (model, data): one Python call between
+    the dispatcher and the lab's force (a partial of a module function calling the
+    system's method had been two, four times a step)."""
+
+    def call(model: Any, data: Any) -> None:
+        force(model, data, p)
+
+    return call
 
 
 def run(
