@@ -179,10 +179,18 @@ def lateral_eigenvalues(model: mujoco.MjModel, qpos: np.ndarray, qvel: np.ndarra
     eigenvalue but theirs (zero). Of its six eigenvalues, two are the wheels' lateral
     creep relaxations (at about -3/tc); the four slowest are the bicycle's, sorted by
     real part, ascending.
+
+    The state is set on this thread's kept ``MjData`` of the model's sizes, reset first
+    (``mj_resetData``: a fresh ``MjData``'s state, its warm start included, so the same
+    numbers), where a new ``MjData`` a call had cost about 1 ms: the stable range's 132
+    calls a validation.
     """
     import mujoco
 
-    data = mujoco.MjData(model)
+    from labs.engine import kept
+
+    data = kept.scratch(model, "labs.bicycle.common.lateral_eigenvalues")[0]
+    mujoco.mj_resetData(model, data)
     data.qpos[:] = qpos
     data.qvel[:] = qvel
     mujoco.mj_forward(model, data)
