@@ -1,6 +1,7 @@
 """CPU seconds of each system's validation, serial in this process: its run (planning,
-simulation, measurement and comparison) and each rung of its convergence study, the rung
-the run stands for skipped as ``dynlab validate`` skips it.
+simulation, measurement and comparison) and each rung of its convergence study with its
+tolerance, the rung the run stands for not simulated, as ``dynlab validate`` skips it (its
+tolerance alone, which validate's worker evaluates after the run).
 
     PYTHONPATH=. python tools/profile_validate.py [NAME,NAME,...] [--json FILE]
 
@@ -39,6 +40,7 @@ def profile(system: object) -> dict:
         began = time.process_time()
         if k != shared:
             compare.rung_error(ladder, k)
+        compare.rung_tolerance(ladder, k)
         rungs.append(time.process_time() - began)
     return {
         "system": system.name,  # type: ignore[attr-defined]
