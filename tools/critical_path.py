@@ -1,10 +1,11 @@
 """The critical path of ``dynlab validate``, in CPU seconds: the serial head (this
 process's CPU until the workers fork: imports, the planning done here, the probes of its
 plans' cost of a step), the planning in the workers (each system's CPU there, up to the
-barrier after which the tasks start), each task's CPU in the worker that ran it, and the
+barrier after which the tasks start), each task's CPU in the worker that ran it, this
+process's CPU beside the workers (after the fork: putting the results together), and the
 estimate
 
-    head + max(longest plan, plans / 2) + max(longest task, tasks / 2)
+    head + max(longest plan, plans / 2) + max(longest task, (tasks + beside) / 2)
 
 of the wall time on two free cores.
 
@@ -89,6 +90,7 @@ def main() -> None:
             code = cli.main(["validate", *sys.argv[1:]])
     finally:
         validation._Workers = _WORKERS  # type: ignore[misc]
+    beside = time.process_time() - marks.get("head", 0.0)
     if "head" not in marks:
         print(f"exit {code}: no pool (the tasks ran in this process)")
         return
@@ -103,14 +105,15 @@ def main() -> None:
         by_system[names[i]] = by_system.get(names[i], 0.0) + cpu
     slowest = sorted(by_system.items(), key=lambda item: -item[1])[:5]
     replanned = sum(again for *_, again in tasks)
-    path = head + max(longest_plan, planning / 2) + max(longest, total / 2)
+    path = head + max(longest_plan, planning / 2) + max(longest, (total + beside) / 2)
     print(
         f"exit {code}, load average {os.getloadavg()[0]:.1f}: serial head {head:.2f} s CPU "
         f"({marks['head_wall']:.1f} s wall); {len(plans)} plans in the workers {planning:.2f} s "
         f"CPU (the longest {longest_plan:.2f} s; tasks from {marks.get('tasks_start', 0):.1f} s "
         f"wall); {len(tasks)} tasks {total:.2f} s CPU ({replanned} on a worker that planned "
         f"their system again), the longest {names[index]} "
-        f"{'run' if step < 0 else f'rung {step}'} {longest:.2f} s; critical path {path:.2f} s; "
+        f"{'run' if step < 0 else f'rung {step}'} {longest:.2f} s; this process beside the "
+        f"workers {beside:.2f} s CPU; critical path {path:.2f} s; "
         f"wall {time.perf_counter() - began:.1f} s"
     )
     print("slowest (CPU): " + ", ".join(f"{name} {cpu:.2f} s" for name, cpu in slowest))
