@@ -355,6 +355,57 @@ def disk_wobble_friction_needed(
     return a * amplitude * abs(side) / (g * A * (A + mass * a * a))
 
 
+def disk_wobble_soft_roots(
+    radius: float,
+    mass: float,
+    axial_inertia: float,
+    diametral_inertia: float,
+    g: float,
+    spin: float,
+    compliance: float,
+    relax_time: float,
+) -> complex:
+    """The wobble's root s = sigma + i lambda [1/s] of the upright rolling disk (7.16) whose
+    contact point creeps sideways under the side force: a soft frictional contact.
+
+    The rigid disk's linear equations (:func:`disk_wobble_frequency`, the side force
+    F = m (a theta'' + v psi' + u'), v = a w, psi' = (C w/A) theta) with the contact
+    point's sideways slip velocity u obeying a MuJoCo friction row, whose acceleration is
+    its reference -u/T less R F (:func:`creep_speed`):
+
+    u' = -u/T - (kappa/m) F,  T = ``relax_time`` (1/b = dmax tc/2),
+    kappa = m R = ``compliance`` [1] ((1 - d)/(d impratio) for a free body's contact).
+
+    With A s^2 theta = m g a theta - a F - C w psi' the characteristic polynomial is the
+    cubic
+
+    (A s^2 + C^2 w^2/A - m g a)(1 + s T (1 + kappa)) + m a^2 (s^2 + C w^2/A)(1 + s T) = 0,
+
+    solved exactly (numpy.roots); its complex pair is the wobble (kappa = 0: the rigid
+    disk's +-i lambda and the row's own -1/T). To first order in kappa, with
+    S = C w^2/A - lambda^2 (the side force per m a theta) and lambda T small, the wobble
+    grows at sigma = kappa m a^2 T S/(2 (A + m a^2)) and its frequency is lowered by
+    sigma T (relative): slower and growing below S = 0 (a w^2/g = 2 for the thin disk),
+    faster and decaying above. Above the critical spin only (lambda real).
+    """
+    a, c, A = radius, axial_inertia, diametral_inertia
+    arm = mass * a * a
+    stiff = c * c * spin**2 / A - mass * g * a
+    side = c * spin**2 / A
+    lag, soft = relax_time, relax_time * (1 + compliance)
+    cubic = [
+        A * soft + arm * lag,
+        A + arm,
+        stiff * soft + arm * side * lag,
+        stiff + arm * side,
+    ]
+    roots = np.roots(cubic)
+    wobble = roots[np.argmax(roots.imag)]
+    if wobble.imag <= 0:
+        raise ValueError(f"spin {spin:g} rad/s is not above the critical spin: no wobble")
+    return complex(wobble)
+
+
 def thin_disk_inertia(mass: float, radius: float) -> tuple[float, float]:
     """Axial and diametral moments of a thin uniform disk: C = m a^2/2, A = m a^2/4 (7.4)."""
     return mass * radius**2 / 2, mass * radius**2 / 4
