@@ -179,5 +179,104 @@ def test_a_run_shorter_than_two_wobble_periods_is_refused() -> None:
     q = next(q for q in result.quantities if q.name == "wobble_frequency")
     assert q.passed, q
     p = system().params(values)
-    creep = stability.CONTACT_CREEP * (0.95 * p.contact_timeconst) ** 2
-    assert q.error == pytest.approx(creep * stability._side_force_rate(p), rel=0.2)
+    assert q.simulated / q.predicted - 1 == pytest.approx(stability._contact_creep(p), rel=0.2)
+
+
+def _state_space_wobble(radius, mass, axial, diametral, g, spin, compliance, relax_time):
+    """The wobble root as an eigenvalue: the same linear equations as
+    :func:`analytic.rolling.disk_wobble_soft_roots`, written as x' = M^-1 N x over the
+    state (theta, theta', psi', u) with the side force F an unknown of the linear solve
+    (not the cubic's algebra): A theta'' + a F + C w psi' = m g a theta, A psi'' = C w theta',
+    F - m (a theta'' + a w psi' + u') = 0, u' + (kappa/m) F = -u/T."""
+    a, c, A, m = radius, axial, diametral, mass
+    # unknowns (theta'', psi'', u', F) in terms of the state (theta, theta', psi', u)
+    lhs = np.array(
+        [
+            [A, 0.0, 0.0, a],
+            [0.0, A, 0.0, 0.0],
+            [-m * a, 0.0, -m, 1.0],
+            [0.0, 0.0, 1.0, compliance / m],
+        ]
+    )
+    rhs = np.array(
+        [
+            [m * g * a, 0.0, -c * spin, 0.0],
+            [0.0, c * spin, 0.0, 0.0],
+            [0.0, 0.0, m * a * spin, 0.0],
+            [0.0, 0.0, 0.0, -1 / relax_time],
+        ]
+    )
+    rates = np.linalg.solve(lhs, rhs)  # rows: theta'', psi'', u', F
+    system_matrix = np.array([[0.0, 1.0, 0.0, 0.0], rates[0], rates[1], rates[2]])
+    eigenvalues = np.linalg.eigvals(system_matrix)
+    return eigenvalues[np.argmax(eigenvalues.imag)]
+
+
+@pytest.mark.parametrize(
+    ("radius", "g", "spin", "timeconst", "compliance"),
+    [
+        (0.1, 9.81, 10.0, 0.01, 0.011),  # the defaults (d = 0.90)
+        (0.1, 9.81, 60.0, 0.02, 0.0095),  # lambda tau 1.76
+        (0.5, 100.0, 30.0, 0.02, 0.0053),  # d = dmax
+        (0.1, 9.81, 6.5, 0.01, 0.3),  # near critical, a compliance 27x the model's
+    ],
+)
+def test_soft_wobble_root_against_the_state_space_eigenvalue(
+    radius, g, spin, timeconst, compliance
+) -> None:
+    """The cubic's root is the eigenvalue of the same equations solved as a 4x4 system
+    (to round-off: both are double-precision roots of a well-separated spectrum, 1e-12 of
+    lambda); with kappa = 0 it is the textbook's i lambda; at the defaults its first-order
+    forms (growth kappa m a^2 T S/(2 (A + m a^2)), frequency lowered by that x T) hold to
+    the next order, (lambda T)^2 = 3.6e-3 and kappa = 1.1e-2 relative."""
+    mass = 1.3
+    axial, diametral = theory.thin_disk_inertia(mass, radius)
+    relax = 0.95 * timeconst / 2
+    args = (radius, mass, axial, diametral, g, spin)
+    root = theory.disk_wobble_soft_roots(*args, compliance, relax)
+    eigen = _state_space_wobble(*args, compliance, relax)
+    wobble = theory.disk_wobble_frequency(*args)
+    assert abs(root - eigen) < 1e-12 * wobble
+    rigid = theory.disk_wobble_soft_roots(*args, 0.0, relax)
+    assert abs(rigid - 1j * wobble) < 1e-12 * wobble
+    if spin == 10.0:
+        side = axial * spin**2 / diametral - wobble**2
+        arm = mass * radius**2
+        growth = compliance * arm * relax * side / (2 * (diametral + arm))
+        next_order = (wobble * relax) ** 2 + compliance
+        assert root.real == pytest.approx(growth, rel=2 * next_order)
+        assert root.imag / wobble - 1 == pytest.approx(-growth * relax, rel=2 * next_order)
+
+
+@pytest.mark.parametrize(
+    ("values", "shift_error"),
+    [
+        ({}, 3e-4),  # the defaults: a w^2/g = 1.02, lambda tau 0.12, d 0.90
+        ({"spin": 30.0}, 4e-4),  # a w^2/g = 9.2: faster, decaying; lambda tau 0.43
+        ({"radius": 0.5, "g": 100.0, "contact_timeconst": 0.02, "spin": 30.0}, 9.3e-3),  # d = dmax
+    ],
+)
+def test_the_simulated_wobble_on_the_creeping_contact(values, shift_error) -> None:
+    """The wobble case kicked linearly (1e-3 rad/s), its frequency and growth fitted
+    together: the frequency sits off the prediction (a contact that follows at once) by
+    the creeping contact's shift Im s/lambda - 1 and grows at Re s, both from the exact
+    root (:func:`stability._soft_wobble_root`), not a fitted constant. Measured: the shift
+    to 3e-4, 4e-4 and 9.3e-3 of itself (-3.80e-6, +2.67e-5, +3.22e-5), the growth to 1.3e-4,
+    2.1e-4 and 3.6e-3; asserted at 2x those (the runs are deterministic: the margin is for
+    a MuJoCo or BLAS build's round-off, 1e-9 of lambda), the fit's floor 2e-9 added."""
+    from labs.engine import measure
+    from labs.engine.simulate import simulate
+
+    values = {**values, "wobble_kick": 1e-3, "sweep_points": 3.0}
+    s = system()
+    p = s.params(values)
+    point = compare._prepare(s, p, None, None, None)
+    (run,) = simulate(point.model, point.states[-1:], point.nstep)
+    tilt = s._tilts([run])[0]
+    guess = float(measure.frequencies(run.time, tilt, 1)[0][0])
+    rate, growth = stability._fitted_wobble(run.time, tilt, guess)
+    shift = stability._contact_creep(p)
+    measured = rate / stability._wobble_rim(p, True) - 1
+    assert abs(measured - shift) < 2 * shift_error * abs(shift) + stability.WOBBLE_FLOOR
+    sigma = stability._contact_growth(p)
+    assert growth == pytest.approx(sigma, rel=2 * shift_error)

@@ -21,6 +21,7 @@ from labs.engine.threshold import Threshold, refine_threshold
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.rolling.common import (
     DISK_STEPS_PER_TIMECONST,
+    IMPRATIO,
     MAX_PENETRATION_RATIO,
     RIM_HALF_THICKNESS,
     SOLIMP,
@@ -167,10 +168,15 @@ NOTES_STABILITY = (
     "The closed form takes the contact as following the motion at once; MuJoCo's lets the "
     "rim creep sideways under the side force $m a \\theta (C \\omega^2/A - \\lambda^2)$, "
     "and the simulated $\\lambda$ sits off it by $-K \\tau^2 (C \\omega^2/A - \\lambda^2)$, "
-    "$\\tau = d_{max} t_c$, $K = 1.1 \\times 10^{-3}$ (measured 0.98 to 1.13 "
-    "$\\times 10^{-3}$ at 11 points), slower below $a \\omega^2/g = 2$ and faster above, "
+    "$\\tau = d_{max} t_c$, slower below $a \\omega^2/g = 2$ and faster above, "
     "while the wobble grows (below) or decays (above) at "
-    "$2 K \\tau (C \\omega^2/A - \\lambda^2)$: a side force acting $\\tau$ late. The "
+    "$2 K \\tau (C \\omega^2/A - \\lambda^2)$: the rim creeps sideways as MuJoCo's "
+    "friction row lets it, $\\dot u = -2 u/\\tau - R F$ with "
+    "$m R = (1 - d)/(d\\,\\mathrm{impratio})$, so "
+    "$K = m a^2 m R/(8 (A + m a^2)) = 1.10 \\times 10^{-3}$ ($d = 0.90$ at the defaults' "
+    "shallow penetration); the lab takes both from the exact root of those linear "
+    "equations (a cubic), which the simulation meets to $10^{-9}$ at the defaults and to "
+    "1.3 % of the shift at $\\lambda \\tau = 1.76$. The "
     "frequency is fitted with the growth (a sinusoid of constant amplitude read a bias of "
     "up to $10^{-4}$ near the critical spin, changing with the run's length): "
     "$-2.8 \\times 10^{-6}$ at the defaults ($-3.8 \\times 10^{-6}$ kicked at $10^{-3}$ "
@@ -331,34 +337,54 @@ def _threshold_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     return _refined_bracket_width(p) / critical + (rim + soft) * lever
 
 
-#: the soft contact's shift of the wobble, over -tau^2 (C w^2/A - lambda^2), tau = dmax tc:
-#: the simulated lambda (its growth fitted with it, :func:`_fitted_wobble`) sits off the
-#: contact-aware closed form (a contact that follows the motion at once) by
-#: -K tau^2 (C w^2/A - lambda^2), tau^2 times the side force on the rim per m a theta
-#: (:func:`_side_force_rate`). So it changes sign where the side force does (a w^2/g = 2
-#: for the thin disk: slower below, faster above; 1.8e-9 there, the fit's floor) and grows
-#: near the critical spin, where lambda^2 is small against C w^2/A. Measured at a linear
-#: kick (1e-3 rad/s) at 11 points (spin 3.9-100 rad/s, 1.14 critical to a w^2/g = 102,
-#: tc 1-20 ms, a 0.02-0.3 m, g 2-30, m 0.035-20 kg, mu 0.22-1; lambda tau 0.026-0.73): K =
-#: 0.98e-3 to 1.13e-3, the step (h/2) and the run's length (4x) moving it by < 1 %; 0.53e-3
-#: to 0.61e-3 at lambda tau 0.85-1.76, where the contact no longer keeps up. Always half
-#: the growth rate's :data:`CONTACT_GROWTH`: the side force acting a time tau late on a
-#: share 2 G = 4.4e-3 of it (a delay's phase gives the growth, its square the shift); the
-#: share is not derived (the friction rows' compliance (1 - d)/(d impratio) is 5.3e-3 at
-#: d = dmax). The median is taken; SAFETY covers the largest 4.4x over. The former
-#: C (lambda tau)^2, "always faster", was this term at points above a w^2/g = 2, and its
-#: first-order part 7.1e-6 lambda tau the constant-amplitude fit's bias from the growth
-CONTACT_CREEP = 1.1e-3
+def _soft_wobble_root(p: DiskStabilityParams) -> complex:
+    """s = sigma + i lambda [1/s] of the textbook's disk rolling on the model's soft
+    frictional contact (:func:`analytic.rolling.disk_wobble_soft_roots`): the contact
+    point creeps sideways under the side force F as a MuJoCo friction row lets it,
+    u' = -u/T - (kappa/m) F, with T = 1/b = dmax tc/2 (b = 2/(dmax tc)) and
+    kappa = m R = (1 - d)/(d impratio): the row's regularizer R is (1 - d)/d times its
+    approximate inverse inertia 1/m, over impratio for a friction row, and d the
+    impedance at the disk's steady penetration (0.90 at the defaults: the penetration,
+    4.9e-5 m, is 5 % of solimp's width; dmax 0.95 past it, on soft wide disks).
+
+    To first order (lambda T small) the wobble grows at sigma = G tau S and its frequency
+    is lowered by K tau^2 S (relative), S = C w^2/A - lambda^2, tau = dmax tc, with
+    G = m a^2 kappa/(4 (A + m a^2)) = kappa/5 and K = G/2 for the thin disk: 2.19e-3 and
+    1.10e-3 at d = 0.90 (0.5x at d = dmax). The cubic's lag 1/(1 + i lambda T) lowers both
+    at larger lambda tau (K 0.53e-3 at lambda tau 1.76). Against the simulation (linear
+    kick 1e-3 rad/s, the growth fitted, :func:`_fitted_wobble`) at 10 points (spin 6.5 to
+    100 rad/s, tc 1 to 20 ms, a 0.02 to 0.5 m, g 2 to 100, m 0.035 to 20 kg, d 0.90 to
+    0.95, lambda tau 0.012 to 1.76): the shift agrees to 1.1e-9 at the defaults (-3.8042e-6
+    simulated, -3.8053e-6 here), to 0.04 % of itself at spin 30, 0.24 % at a = 0.02 m (the
+    rim's 0.1 b/a), 0.9 % at lambda tau 0.85 (d = dmax) and 1.3 % at 1.76; the growth to
+    0.02 % at the defaults and 0.3 % at 1.76. It replaces the constants K = 1.1e-3 and
+    G = 2.2e-3 measured at 11 points (0.98-1.13e-3 and 1.95-2.26e-3: d and lambda T moved
+    them), whose "delayed share" 2 G = 4.4e-3 is 2 m a^2 kappa/(4 (A + m a^2)) at d = 0.90.
+    """
+    axial, diametral = theory.thin_disk_inertia(p.mass, p.radius)
+    impedance = theory.impedance(_disk_depth(p), *SOLIMP)
+    compliance = (1 - impedance) / (impedance * IMPRATIO)
+    relax_time = SOLIMP[1] * p.contact_timeconst / 2
+    return theory.disk_wobble_soft_roots(
+        p.radius, p.mass, axial, diametral, p.g, p.spin, compliance, relax_time
+    )
 
 
-#: the wobble's growth rate over tau (C w^2/A - lambda^2) [1]: the fitted s of
-#: :func:`_fitted_wobble` at the same 11 points, 1.95e-3 to 2.26e-3 (median 2.2e-3); the
-#: wobble grows below a w^2/g = 2 and decays above. A finite wobble's frequency moves
-#: with its amplitude (the finite-kick prediction's shift from the linear lambda), so the
-#: amplitude's growth drifts it over the run: at spin 6.5 rad/s (1.14 critical) kicked at
-#: 0.3 rad/s (a 1.08 % shift) the error fell from -6.1e-6 (linear) to -3.4e-5 over 4.5 s
-#: and -7.1e-5 over 9 s, 0.45 and 0.52 of shift x s T
-CONTACT_GROWTH = 2.2e-3
+def _contact_creep(p: DiskStabilityParams) -> float:
+    """The soft contact's relative shift of lambda, Im s / lambda - 1 (:func:`_soft_wobble_root`,
+    lambda the textbook's): what the prediction (a contact that follows the motion at once)
+    leaves out; -3.805e-6 at the defaults, +2.67e-5 at spin 30 rad/s."""
+    return _soft_wobble_root(p).imag / _wobble(p, p.spin) - 1
+
+
+def _contact_growth(p: DiskStabilityParams) -> float:
+    """The wobble's growth rate Re s [1/s] on the soft contact (:func:`_soft_wobble_root`):
+    positive below a w^2/g = 2 (the thin disk's S > 0), negative above. A finite wobble's
+    frequency moves with its amplitude (the finite-kick prediction's shift from the linear
+    lambda), so the amplitude's growth drifts it over the run: at spin 6.5 rad/s (1.14
+    critical) kicked at 0.3 rad/s (a 1.08 % shift) the error fell from -6.1e-6 (linear)
+    to -3.4e-5 over 4.5 s and -7.1e-5 over 9 s, 0.45 and 0.52 of shift x s T."""
+    return _soft_wobble_root(p).real
 
 
 #: the fit's and the prediction's floor (relative): 1.8e-9 measured where the contact's
@@ -436,18 +462,16 @@ def _side_force_rate(p: DiskStabilityParams) -> float:
 def _wobble_tolerance(p: DiskStabilityParams, _dt: float) -> float:
     """Relative: the part of the wobble's nonlinearity the finite-kick prediction leaves
     out, K_nl (lambda tau) (theta'0/lambda)^2 (:data:`NONLINEAR_LAG`); the soft contact's
-    shift, K tau^2 |C w^2/A - lambda^2| (:data:`CONTACT_CREEP`; 3.8e-6 at the defaults,
-    2.7e-5 at spin 30); the finite wobble's drift as the contact grows or damps its
-    amplitude, |shift| G tau |C w^2/A - lambda^2| T (:data:`CONTACT_GROWTH`, shift the
-    prediction's finite-kick shift from the linear lambda, T the run); and the fit's floor
+    shift of lambda (:func:`_contact_creep`, the cubic of the creeping contact; 3.8e-6 at
+    the defaults, 2.7e-5 at spin 30); the finite wobble's drift as the contact grows or
+    damps its amplitude, |shift| |s| T (:func:`_contact_growth`, shift the prediction's
+    finite-kick shift from the linear lambda, T the run); and the fit's floor
     (:data:`WOBBLE_FLOOR`); all x SAFETY, plus FLOOR."""
     amplitude = p.wobble_kick / _wobble(p, p.spin)
     lag = _contact_lag(p)
-    tau = SOLIMP[1] * p.contact_timeconst
-    side = abs(_side_force_rate(p))
-    creep = CONTACT_CREEP * tau**2 * side
+    creep = abs(_contact_creep(p))
     shift = abs(_wobble_rim(p, True) / _wobble_rim(p, True, kicked=False) - 1)
-    drift = shift * CONTACT_GROWTH * tau * side * p.duration_s
+    drift = shift * abs(_contact_growth(p)) * p.duration_s
     nonlinear = NONLINEAR_LAG * lag * amplitude**2
     return SAFETY * (nonlinear + creep + drift + WOBBLE_FLOOR) + FLOOR
 
@@ -493,13 +517,14 @@ class RollingDiskStability(System):
             "prediction leaves out, $K_{nl} (\\lambda \\tau) (\\theta'_0/\\lambda)^2$ with "
             "$K_{nl}$ = 0.17 (measured 0.047 to 0.17 at 5 points); the soft contact's shift "
             "of the wobble, $K \\tau^2 |C \\omega^2/A - \\lambda^2|$ (the side force per tilt: "
-            "$(4 g/a - 2 \\omega^2)/5$ for the thin disk), $\\tau = d_{max} t_c$, "
-            "$K = 1.1 \\times 10^{-3}$ (measured 0.98 to 1.13 $\\times 10^{-3}$ at 11 points: "
-            "spin, $t_c$, a, g, m, $\\mu$ varied); the finite wobble's drift as the contact "
-            "grows its amplitude at $G \\tau (C \\omega^2/A - \\lambda^2)$, "
-            "$G = 2.2 \\times 10^{-3}$: the prediction's finite-kick shift x $G \\tau |C "
-            "\\omega^2/A - \\lambda^2|$ x the run; the fit's floor $2 \\times 10^{-9}$; all x "
-            "SAFETY",
+            "$(4 g/a - 2 \\omega^2)/5$ for the thin disk), $\\tau = d_{max} t_c$: the exact "
+            "root of the disk's linear equations with the contact point creeping sideways as "
+            "MuJoCo's friction row lets it ($\\dot u = -u/T - R F$, $T = d_{max} t_c/2$, "
+            "$m R = (1 - d)/(d\\,\\mathrm{impratio})$), $K = m a^2 m R/(8 (A + m a^2))$ "
+            "$= 1.10 \\times 10^{-3}$ at small $\\lambda \\tau$ and $d = 0.90$; the finite "
+            "wobble's drift as the contact grows its amplitude at the same root's "
+            "$s = 2 K \\tau (C \\omega^2/A - \\lambda^2)$: the prediction's finite-kick "
+            "shift x $|s|$ x the run; the fit's floor $2 \\times 10^{-9}$; all x SAFETY",
         ),
         Quantity(
             "wobble_rigid_ratio",
