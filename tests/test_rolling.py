@@ -676,10 +676,9 @@ def test_disk_wobble_carries_the_contact_creep(spin: float) -> None:
     side = stability._side_force_rate(p)
     assert (side < 0) == (spin > math.sqrt(2 * p.g / p.radius))
     assert (q.simulated > q.predicted) == (side < 0)
-    tau = SOLIMP[1] * p.contact_timeconst
-    assert 0.8 < q.error / (stability.CONTACT_CREEP * tau**2 * abs(side)) < 1.25
-    creep = SAFETY * stability.CONTACT_CREEP * tau**2 * abs(side)
-    assert q.tolerance - creep < q.error < q.tolerance
+    shift = abs(stability._contact_creep(p))
+    assert 0.8 < q.error / shift < 1.25
+    assert q.tolerance - SAFETY * shift < q.error < q.tolerance
 
 
 def test_disk_wobble_too_fast_for_the_contact_is_refused() -> None:
