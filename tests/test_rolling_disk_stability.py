@@ -10,6 +10,7 @@ slip itself, simulated, when the refusal is lifted.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -106,14 +107,15 @@ def test_friction_needed_refuses_a_falling_disk() -> None:
 #: the point of the lead's hunt (default accuracy): random_points(system, 2, seed=911)[1]:
 #: spin 75 rad/s (75 sqrt(g/a)), wobble_kick 0.15 rad/s, a = 0.35 m, m = 13 g, g = 0.357,
 #: mu = 0.79, tc = 0.7 ms, 0.71 s. Its wobble_frequency read 1.07e-2 fast (tolerance
-#: 7.0e-6): the wobble needs 2.87 m g of side force, 3.6x the cone
+#: 7.0e-6): the wobble needs 2.87 m g of side force, 3.6x the cone; the largest kick
+#: accepted, 0.0409 rad/s, uses 0.990 of it (the margin 5 (a theta'0^2/g + 3e-4) = 9.7e-3)
 HUNT_SEED, HUNT_INDEX = 911, 1
 
 
 def test_the_hunts_slipping_disk_is_refused_naming_the_kick() -> None:
     values = random_points(system(), 2, seed=HUNT_SEED)[HUNT_INDEX]
     assert values["wobble_kick"] == pytest.approx(0.15010962979293158, rel=1e-15)
-    with pytest.raises(InputError, match=r"wobble_kick = 0.15.* 2\.87 m g .*at most 0\.0371"):
+    with pytest.raises(InputError, match=r"wobble_kick = 0.15.* 2\.87 m g .*at most 0\.0409 rad/s"):
         system().params(values)
 
 
@@ -127,9 +129,16 @@ def _hunt_point(share: float) -> dict[str, float]:
 
 
 def test_the_hunts_disk_passes_at_the_largest_kick_accepted() -> None:
-    """At 0.9 of the cone (the largest kick the lab accepts, 0.0371 rad/s) the same disk
-    rolls and its wobble passes (measured 4.7e-7 against 6.9e-6)."""
-    result = compare.run(system(), _hunt_point(stability.FRICTION_SHARE))
+    """At the largest kick the lab accepts (0.0409 rad/s: a use of 0.990 of the cone) the
+    same disk rolls and its wobble passes (measured 1.163e-6 against 5.84e-6, the same as at
+    0.9 of the cone: no slip until the use reaches mu), and a kick 1e-9 larger is refused."""
+    values = _hunt_point(0.5)
+    wide = dataclasses.replace(system().params(values), wobble_kick=1.0)
+    largest = stability._largest_friction_kick(wide)
+    assert largest == pytest.approx(0.0409, rel=1e-3)
+    with pytest.raises(InputError, match="too hard for its friction"):
+        system().params(values | {"wobble_kick": largest * (1 + 1e-9)})
+    result = compare.run(system(), values | {"wobble_kick": largest})
     q = next(q for q in result.quantities if q.name == "wobble_frequency")
     assert q.passed and q.error < q.tolerance / 3, q
 
@@ -137,7 +146,7 @@ def test_the_hunts_disk_passes_at_the_largest_kick_accepted() -> None:
 def test_past_the_cone_the_disk_slips(monkeypatch) -> None:
     """With the refusal lifted, the hunt's disk at 1.05 of the cone slips: the wobble
     reads 5.3e-5 fast (7x its tolerance), and 1.07e-2 at the hunt's own kick (3.6x)."""
-    monkeypatch.setattr(stability, "FRICTION_SHARE", 10.0)
+    monkeypatch.setattr(stability, "_friction_refused", lambda p: False)
     result = compare.run(system(), _hunt_point(1.05))
     q = next(q for q in result.quantities if q.name == "wobble_frequency")
     assert q.simulated > q.predicted
@@ -280,3 +289,47 @@ def test_the_simulated_wobble_on_the_creeping_contact(values, shift_error) -> No
     assert abs(measured - shift) < 2 * shift_error * abs(shift) + stability.WOBBLE_FLOOR
     sigma = stability._contact_growth(p)
     assert growth == pytest.approx(sigma, rel=2 * shift_error)
+
+
+def _simulated_friction_use(p: stability.DiskStabilityParams) -> float:
+    """max |f_t|/f_n over the wobble case, MuJoCo's contact force read at every step."""
+    import mujoco
+
+    point = compare._prepare(system(), p, None, None, None)
+    model, data = point.model, mujoco.MjData(point.model)
+    mujoco.mj_setState(model, data, point.states[-1], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    force, peak = np.zeros(6), 0.0
+    for _ in range(point.nstep):
+        mujoco.mj_step(model, data)
+        assert data.ncon == 1
+        mujoco.mj_contactForce(model, data, 0, force)
+        peak = max(peak, math.hypot(force[1], force[2]) / force[0])
+    return peak
+
+
+@pytest.mark.parametrize(
+    ("values", "use"),
+    [
+        (random_points(system(), 2, seed=HUNT_SEED)[HUNT_INDEX], 0.99),  # a w^2/g = 5563
+        ({"radius": 0.02, "spin": 30.0, "g": 0.5, "mu": 0.1}, 0.99),  # a w^2/g = 36.7
+    ],
+)
+def test_friction_use_against_the_simulated_contact_force(values, use) -> None:
+    """The closed form's use of the cone, (2/5) theta0 |a w^2/g - 2| over the normal
+    force's rise 1 + a theta'0^2/g, against the peak |f_t|/f_n of the simulated wobble at
+    the kick that uses 0.99 of mu (the rise 1.6e-3 and 4.5e-3 there): measured -0.9e-4 and
+    +2.7e-4 apart, under :data:`stability.FRICTION_FLOOR`, which bounds this residual in
+    the refusal's margin; the linear need alone is off by the rise."""
+    values = values | {"sweep_points": 3.0, "sweep_low": 0.3, "sweep_high": 0.9}
+    linear = system().params(values | {"wobble_kick": 1e-4})
+    per_kick = stability._friction_needed(linear) / 1e-4
+    kick = use * values["mu"] / per_kick
+    for _ in range(20):  # the use is per_kick kick/(1 + a kick^2/g): the kick that meets it
+        kick = use * values["mu"] * (1 + values["radius"] * kick**2 / values["g"]) / per_kick
+    # past the refusal's margin (the refusal is what this measures): the check is bypassed
+    p = dataclasses.replace(linear, wobble_kick=kick)
+    assert stability._friction_use(p) == pytest.approx(use * values["mu"], rel=1e-9)
+    simulated = _simulated_friction_use(p)
+    assert abs(simulated / stability._friction_use(p) - 1) < stability.FRICTION_FLOOR
+    rise = values["radius"] * kick**2 / values["g"]
+    assert simulated / stability._friction_needed(p) < 1 - rise / 2

@@ -185,10 +185,13 @@ NOTES_STABILITY = (
     "contact no longer settles within a third of a wobble period; the gap stops growing as "
     "$(\\lambda \\tau)^2$) the lab refuses the spin, as it refuses a sweep that does not "
     "straddle the threshold by 1 %. The wobble rolls only while friction holds its side "
-    "force, $F = m a \\theta (C \\omega^2/A - \\lambda^2)$: the lab refuses a wobble_kick "
-    "whose linear wobble needs more than 0.9 $\\mu m g$, "
-    "$\\frac{2}{5} \\theta_0 |a \\omega^2/g - 2| > 0.9 \\mu$ (past the cone the disk "
-    "slips and hops: at 3.6x it the wobble read 1 % fast)."
+    "force, $F = m a \\theta (C \\omega^2/A - \\lambda^2)$, against the normal force at "
+    "the peak tilt, $m (g + a \\dot\\theta_0^2)$: the lab refuses a wobble_kick whose use "
+    "$\\frac{2}{5} \\theta_0 |a \\omega^2/g - 2|/(1 + a \\dot\\theta_0^2/g)$ reaches "
+    "$\\mu$ less 5x the terms this leaves out ($a \\dot\\theta_0^2/g + 3 \\times 10^{-4}$; "
+    "the simulated peak $|f_t|/f_n$ met the use to $3 \\times 10^{-4}$, and the wobble's "
+    "error held until the use reached $\\mu$; past the cone the disk slips and hops: at "
+    "3.6x it the wobble read 1 % fast)."
 )
 
 
@@ -400,17 +403,53 @@ WOBBLE_FLOOR = 2e-9
 MAX_WOBBLE_LAG = 2.0
 
 
-#: the largest share of the friction cone the wobble case's linear side force may use
-#: (:func:`_friction_needed`). The disk slips past the cone: at the hunt's point (spin 75
-#: rad/s, a = 0.35 m, g = 0.357, mu = 0.79, wobble_kick 0.15 rad/s: 3.6x the cone) the
-#: friction saturated on 21 % of the steps, the slip reached 3 cm/s, MuJoCo's convex
-#: contact turned it into hops (no contact on 14 % of the steps) and the wobble read
-#: 1.07e-2 fast. Scanning the kick, the error stayed 4.7e-7 up to 1.00 of the cone and
-#: rose to 1.7e-6, 1.0e-5, 5.3e-5 at 1.01, 1.02, 1.05 (7e-6 tolerance); at a = 0.02 m,
-#: spin 30, g 0.5, mu 0.1 it left 7e-6 between 1.00 and 1.02. The onset sits 1-2 % past the
-#: linear closed form, which leaves out the normal force's second-order rise at the peak
-#: tilt (a lambda^2 theta0^2/g, 2.2 % at the hunt's point): 0.9 keeps 5x that
-FRICTION_SHARE = 0.9
+#: the closed form's friction use (:func:`_friction_use`) against the simulation's peak
+#: |f_t|/f_n over the wobble case (mj_contactForce at every step), a residual at linear
+#: order (the same at kicks 0.3 and 0.99 of the cone): -0.9e-4 at the hunt's point (below),
+#: +2.7e-4 at a = 0.02 m (spin 30, g 0.5, mu 0.1), -2.9e-4 at a = 0.1 m (spin 30, g 1),
+#: -1.9e-4 at spin 40, g 2, tc 2 ms (measured, not derived: not the model's shift of
+#: lambda in C w^2/A - lambda^2, which predicts +7e-4, +9e-5, +1.6e-5 there, nor the
+#: sampled peak's (lambda h)^2/8); at a larger wobble (a = 0.5 m, g 0.5, spin 2, theta0
+#: 0.037 rad) the use read 6.2e-3 below the closed form, half its second-order rise
+FRICTION_FLOOR = 3e-4
+
+
+def _friction_use(p: DiskStabilityParams) -> float:
+    """The wobble's peak side force over the normal force at that instant [1] (7.16): the
+    linear need (2/5) theta0 |a w^2/g - 2| (:func:`_friction_needed`, over m g) over the
+    normal force's rise at the peak tilt, 1 + a theta'0^2/g: the centre's height a cos(theta)
+    accelerates upward at a lambda^2 theta0^2 = a theta'0^2 where theta' = 0 and the side
+    force peaks. The disk rolls while this stays inside the cone (MuJoCo's elliptic cone,
+    |f_t| <= mu f_n): at the hunt's point the wobble's error held at 1.163e-6 up to a use
+    of 1.000 mu and rose to 1.214e-6, 3.82e-6 at 1.003, 1.01 (tolerance 5.84e-6); at a = 0.1
+    m, spin 30, g 1: 3.398e-5 to 1.003 and 3.80e-5 at 1.01."""
+    return _friction_needed(p) / (1 + p.radius * p.wobble_kick**2 / p.g)
+
+
+def _friction_margin(p: DiskStabilityParams) -> float:
+    """What the friction use may not reach of mu, relative: SAFETY x (the rise a theta'0^2/g,
+    the scale of the second-order terms the closed form leaves out, measured at up to half
+    of it, plus :data:`FRICTION_FLOOR`, its linear-order residual). Replaces a fixed 0.9 mu
+    on the linear need, which kept 5x the rise at the hunt's kick but not at larger ones."""
+    return SAFETY * (p.radius * p.wobble_kick**2 / p.g + FRICTION_FLOOR)
+
+
+def _friction_refused(p: DiskStabilityParams) -> bool:
+    """Refused: the friction use, with its margin, reaches the cone."""
+    return _friction_use(p) * (1 + _friction_margin(p)) > p.mu
+
+
+def _largest_friction_kick(p: DiskStabilityParams) -> float:
+    """The largest wobble_kick [rad/s] the friction accepts at ``p``'s other parameters
+    (bisection: the use with its margin grows with the kick)."""
+    low, high = 0.0, p.wobble_kick
+    for _ in range(60):
+        middle = (low + high) / 2
+        if _friction_refused(dataclasses.replace(p, wobble_kick=middle)):
+            high = middle
+        else:
+            low = middle
+    return low
 
 
 #: the fewest wobble periods (the textbook's lambda over 2 pi, times the run) the wobble
@@ -577,16 +616,17 @@ class RollingDiskStability(System):
                 f"{MIN_WOBBLE_PERIODS:g} for the fit: raise duration_s to at least "
                 f"{shortest:.3g} s or the spin"
             )
-        needed = _friction_needed(p)
-        if needed > FRICTION_SHARE * p.mu:
-            largest = p.wobble_kick * FRICTION_SHARE * p.mu / needed
+        if _friction_refused(p):
+            use, margin = _friction_use(p), _friction_margin(p)
+            largest = _largest_friction_kick(p)
             raise InputError(
                 f"wobble_kick = {p.wobble_kick:g} rad/s wobbles the disk too hard for its "
-                f"friction: rolling through the wobble needs a side force of {needed:.3g} "
-                f"m g at the peak tilt (the linear theory of 7.16), more than "
-                f"{FRICTION_SHARE:g} mu m g = {FRICTION_SHARE * p.mu:.3g} m g (mu = {p.mu:g}): the "
-                f"disk would slip sideways and no longer roll; lower wobble_kick to at most "
-                f"{largest:.3g} rad/s or raise mu"
+                f"friction: rolling through the wobble needs a side force of "
+                f"{_friction_needed(p):.3g} m g at the peak tilt (the linear theory of 7.16), "
+                f"{use:.3g} of the normal force there, which with the closed form's margin "
+                f"({margin:.2g}) reaches the cone mu = {p.mu:g}: the disk would slip sideways "
+                f"and no longer roll; lower wobble_kick to at most {largest:.3g} rad/s or raise "
+                "mu"
             )
         if p.sweep_high <= p.sweep_low:
             raise InputError(
