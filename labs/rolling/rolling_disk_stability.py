@@ -98,10 +98,22 @@ def _fitted_lambda_squared(time: np.ndarray, tilt: np.ndarray) -> float:
     return float(-np.sum(second * middle) / np.sum(middle * middle))
 
 
+#: harmonics of the wobble fitted with it (:func:`_fitted_wobble`): a finite wobble is not
+#: a sinusoid (the tilt's restoring moment is odd in theta: a third harmonic of relative
+#: size ~theta0^2), and over a few periods a fit of the fundamental alone leaks it into
+#: lambda. At a seeded point (spin 1.80 rad/s, 1.13 critical, a = 0.089 m, g 0.67,
+#: wobble_kick 0.074 rad/s: theta0 = 0.056 rad, 12.2 s, 2.5 periods) the fundamental alone
+#: read 1.485e-5 off the prediction (tolerance 6.9e-6), with the second harmonic 1.32e-5,
+#: with the third -3.2e-7 (the tilt's upward zero crossings, as the prediction reads its
+#: own: -3.6e-7)
+WOBBLE_HARMONICS = 3
+
+
 def _fitted_wobble(time: np.ndarray, tilt: np.ndarray, guess: float) -> tuple[float, float]:
     """lambda [rad/s] and growth rate s [1/s] of the wobble, the least-squares fit of
-    theta = c + e^(s t) (p cos(lambda t) + q sin(lambda t)) to the sampled tilt (started
-    at ``guess``, the frequency of the undamped fit).
+    theta = c + sum_k e^(k s t) (p_k cos(k lambda t) + q_k sin(k lambda t)), k = 1 to
+    :data:`WOBBLE_HARMONICS`, to the sampled tilt (started at ``guess``, the frequency of
+    the undamped fit).
 
     The soft contact pumps the wobble (measured s = 5.3e-4 lambda (lambda tau) at the
     defaults, 3.2e-5 lambda at tc = 5 ms): a sinusoid of constant amplitude fitted to it
@@ -119,8 +131,11 @@ def _fitted_wobble(time: np.ndarray, tilt: np.ndarray, guess: float) -> tuple[fl
 
     def residual(x: np.ndarray) -> np.ndarray:
         rate, growth = x
-        envelope = np.exp(growth * t0)
-        basis = np.stack([ones, envelope * np.cos(rate * t0), envelope * np.sin(rate * t0)], 1)
+        columns = [ones]
+        for k in range(1, WOBBLE_HARMONICS + 1):
+            envelope = np.exp(k * growth * t0)
+            columns += [envelope * np.cos(k * rate * t0), envelope * np.sin(k * rate * t0)]
+        basis = np.stack(columns, 1)
         coeffs, *_ = np.linalg.lstsq(basis, tilt, rcond=None)
         return basis @ coeffs - tilt
 
