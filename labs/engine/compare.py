@@ -443,6 +443,44 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     All cases of all points share one nstep (the largest): a point asked for less simply
     runs longer, which its measurement may use or ignore.
     """
+    nstep, models, states, control, owners = _batch(system, points)
+    spec = None if system.control_spec is None else system.control_components()
+    with _applied_forces(system, points) as nthread:
+        trajectories = simulate(
+            models,
+            states,
+            nstep,
+            controls=control,
+            nthread=nthread,
+            scratch=system.model_file,
+            **({} if spec is None else {"control_spec": spec}),
+        )
+    grouped: list[list[Trajectory]] = [[] for _ in points]
+    for owner, traj in zip(owners, trajectories, strict=True):
+        grouped[owner].append(traj)
+    return grouped
+
+
+def _batch(system: System, points: Sequence[_Prepared]) -> tuple:
+    """(nstep, models, initial states, controls, owners) of one batched rollout of
+    ``points``: every case's model, its initial state and its controls (the lab's
+    ``controls`` hook at the batch's nstep), and the point it belongs to.
+
+    A batch of kept points (frozen, their states read-only: labs/engine/kept.py) is kept
+    too, the last :data:`BATCHES` by the points' identities and the system's own state
+    (as ``_prepare``'s key: a hook replaced on the system makes another batch), its arrays
+    read-only: its states and controls are functions of those points alone (the hook is a
+    closed form of the model, the point and nstep), so a run after the first at the same
+    point concatenates and asks nothing again, and rollout's held controls are kept with
+    it (labs/engine/simulate.py ``_held_controls``)."""
+    key = (id(system), tuple(map(id, points)), tuple(map(id, vars(system).values())))
+    held = _BATCHES.get(key)
+    if (
+        held is not None
+        and held[0] is system
+        and all(a is b for a, b in zip(held[1], points, strict=True))
+    ):
+        return held[2]
     nstep = max(pt.nstep for pt in points)
     models, states, controls, owners = [], [], [], []
     for i, pt in enumerate(points):
@@ -456,21 +494,20 @@ def simulate_points(system: System, points: Sequence[_Prepared]) -> list[list[Tr
     control = np.concatenate(controls) if controls else None
     if controls and len(controls) != len(points):
         raise ValueError(f"{system.name}: controls given for some points only")
-    spec = None if system.control_spec is None else system.control_components()
-    with _applied_forces(system, points) as nthread:
-        trajectories = simulate(
-            models,
-            np.concatenate(states),
-            nstep,
-            controls=control,
-            nthread=nthread,
-            scratch=system.model_file,
-            **({} if spec is None else {"control_spec": spec}),
-        )
-    grouped: list[list[Trajectory]] = [[] for _ in points]
-    for owner, traj in zip(owners, trajectories, strict=True):
-        grouped[owner].append(traj)
-    return grouped
+    batch = (nstep, models, np.concatenate(states), control, owners)
+    if all(isinstance(pt, _Prepared) and not pt.states.flags.writeable for pt in points):
+        batch[2].flags.writeable = False
+        if control is not None:
+            control.flags.writeable = False
+        if len(_BATCHES) >= BATCHES:
+            _BATCHES.clear()
+        _BATCHES[key] = (system, tuple(points), batch)
+    return batch
+
+
+#: batches of kept points kept (:func:`_batch`; each holds its points, models and states)
+BATCHES = 8
+_BATCHES: dict[Any, tuple[System, tuple, tuple]] = {}
 
 
 def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
@@ -706,6 +743,8 @@ def _predict_measured(system: System, pt: _Prepared, measured: dict[str, float])
     reported (exit 4, naming it) rather than a traceback: the run left the regime the lab's
     closed forms describe (a disk that fell handed its steady circle a negative tilt)."""
     try:
+        if type(system).predict_measured is System.predict_measured:
+            return _prediction(system, pt.p)
         return system.predict_measured(pt.p, measured)
     except DynlabError:
         raise
@@ -715,6 +754,37 @@ def _predict_measured(system: System, pt: _Prepared, measured: dict[str, float])
             f"({type(error).__name__}: {error}): the simulated motion left the regime the lab "
             "compares; move the parameters back toward their defaults"
         ) from None
+
+
+def _prediction(system: System, p: Any) -> dict:
+    """``system.predict(p)`` over the run being judged (the run's length,
+    :func:`labs.engine.tolerance.run_length`), for a lab whose comparison does not read the
+    measured state (``predict_measured`` not overridden): the lab's closed forms of the
+    frozen ``Params`` alone (0.02-0.2 ms a run: the inertia lab's 17, the torque-free
+    body's elliptic functions), kept for the last :data:`PREDICTIONS` points, keyed
+    exactly (:func:`labs.engine.kept.exact`), by the system's ``predict`` and its own state
+    (a hook replaced on the class or the instance predicts anew). The dict is the kept
+    one: the comparison only reads it. A refusal is never kept."""
+    key = (
+        id(system),
+        type(system).predict,
+        tuple(map(id, vars(system).values())),
+        kept.exact(p),
+        tolerance.current_run_length(),
+    )
+    held = _PREDICTIONS.get(key)
+    if held is not None and held[0] is system:
+        return held[1]
+    value = system.predict(p)
+    if len(_PREDICTIONS) >= PREDICTIONS:
+        _PREDICTIONS.clear()
+    _PREDICTIONS[key] = (system, value)
+    return value
+
+
+#: points whose predictions are kept (:func:`_prediction`)
+PREDICTIONS = 1024
+_PREDICTIONS: dict[Any, tuple[System, dict]] = {}
 
 
 def _measure(
@@ -879,7 +949,14 @@ def rung_error(ladder: Ladder, index: int) -> float:
     trajectories = simulate_points(system, [pt])[0]
     with one_blas_thread():
         measured = _measure(system, trajectories, pt, study=True)
-        predicted = system.predict_study(pt.p, measured)
+        if (
+            type(system).predict_study is System.predict_study
+            and type(system).predict_measured is System.predict_measured
+        ):
+            # predict(p)[quantity], as System.predict_study gives it, kept per point
+            predicted = _prediction(system, pt.p)[system.convergence.quantity]
+        else:
+            predicted = system.predict_study(pt.p, measured)
     simulated = quantity.present(pt.p, measured[quantity.name])
     return quantity.error(simulated, float(predicted))
 

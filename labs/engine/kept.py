@@ -204,7 +204,61 @@ def sizes(model: Any) -> tuple[int, ...]:
 def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
     """``count`` ``MjData`` of ``model``'s sizes for this thread, kept under ``tag`` (the
     model file) and the sizes; the same objects on the next call with the same key. Each
-    one's ``data.model`` is its own copy of the first model it was made for."""
+    one's ``data.model`` is its own copy of the first model it was made for. Whoever takes
+    them may write anything into them: they lose their mark (:func:`rollout_scratch`)."""
+    datas = _scratch(model, tag, count)
+    marks = _marks()
+    for data in datas:
+        marks.pop(id(data), None)
+    return datas
+
+
+def rollout_scratch(model: Any, tag: Hashable, count: int, given: int) -> list[Any]:
+    """:func:`scratch` for a rollout of ``model`` (the batch's first) that sets the input
+    components ``given`` (an mjtState mask: the controls' spec, 0 without controls), each
+    ``MjData`` reset with ``mj_resetData(model, data)`` unless it provably holds what a
+    reset would give to that rollout, so that the reset is skipped (25-70 us after a
+    rollout, 5 us repeated at once). Rollout sets each case's FULLPHYSICS state (time,
+    qpos, qvel, act, history, plastic, plugin state), zeroes the solver's warm start
+    (none given) and sets the inputs it is given, at every step; nothing else of an
+    ``MjData`` carries from one step to the next but the other inputs (USER: ctrl,
+    qfrc_applied, xfrc_applied, eq_active, mocap, userdata), which neither rollout nor a
+    step writes, and the sleep state (only with mjENBL_SLEEP). So a data whose last use
+    was a rollout that raised no warning (:func:`mark_rolled_out`), after a reset with
+    this very ``model`` and with inputs outside ``given`` left untouched, holds a reset's
+    USER state for it: its reset changes no number (tests/test_kept.py). Any other use
+    (:func:`scratch`), a warning (its counters are cleared by the reset alone), another
+    model or other inputs: reset."""
+    import mujoco
+
+    datas = _scratch(model, tag, count)
+    marks = _marks()
+    sleep = model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
+    for data in datas:
+        held = marks.pop(id(data), None)
+        if held is None or held[0] is not data or held[1] is not model or held[2] & ~given or sleep:
+            mujoco.mj_resetData(model, data)
+    return datas
+
+
+def mark_rolled_out(datas: list[Any], model: Any, written: int) -> None:
+    """``datas`` (from :func:`rollout_scratch` for ``model``) were rolled out without a
+    warning, writing the input components ``written`` and no other."""
+    marks = _marks()
+    for data in datas:
+        marks[id(data)] = (data, model, written)
+
+
+def _marks() -> dict[int, tuple[Any, Any, int]]:
+    """This thread's marks: id(data) -> (data, the model of its last reset, the input
+    components rollouts wrote since)."""
+    marks = getattr(_local, "marks", None)
+    if marks is None:
+        marks = _local.marks = {}
+    return marks
+
+
+def _scratch(model: Any, tag: Hashable, count: int) -> list[Any]:
     import copy
 
     import mujoco
@@ -216,7 +270,9 @@ def scratch(model: Any, tag: Hashable, count: int = 1) -> list[Any]:
     datas = kept.setdefault(key, [])
     kept.move_to_end(key)
     while len(kept) > DATAS:
-        kept.popitem(last=False)
+        marks = _marks()
+        for dropped in kept.popitem(last=False)[1]:
+            marks.pop(id(dropped), None)
     while len(datas) < count:
         # made for a private copy of the model (0.3 ms, once): a user may set its step
         # (labs/engine/compare.py: a lab's initial state reads it from ``data.model``)
@@ -236,5 +292,6 @@ def clear(*, data: bool = True) -> None:
         _prepared.clear()
         _copy_bytes = _prepared_bytes = 0
     _sizes_by_model.clear()
+    _local.marks = {}
     if data:
         _local.datas = OrderedDict()

@@ -281,32 +281,37 @@ def simulate(
             raise ValueError(
                 f"controls must be (nbatch or 1, {nstep} or 1, {nu}), got {controls.shape}"
             )
-        if controls.shape[1] == nstep:
-            # one more step than asked (see the module docstring): hold the last control
-            controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
     width = initial_states.shape[1] + model_list[0].nsensordata + nu
     if stream or recorded_bytes(nstep, nbatch, width) > STREAM_BYTES:
+        if controls is not None and controls.shape[1] == nstep:
+            # one more step than asked (see the module docstring): hold the last control
+            controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
         return _simulate_streamed(model_list, initial_states, nstep, controls, control_spec, nu)
+    # (nbatch, nstep + 1, nu): every case's controls, one more step than asked (the last
+    # held), as rollout reads them; read-only, and the trajectories' ``ctrl`` are its rows
+    held = None if controls is None else _held_controls(controls, nbatch, nstep, nu)
     nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
+    given = 0 if held is None else int(control_spec)
     if scratch is None:
         datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
     else:
         from labs.engine import kept
 
-        datas = kept.scratch(model_list[0], scratch, nthread)
         # rollout sets each case's physics state and the inputs it is given, no others: a
         # kept MjData still held the last run's (step_response's step force in ctrl drove
-        # free_vibration's oscillator off its rest: no crossings, exit 4 in validate)
-        for data in datas:
-            mujoco.mj_resetData(model_list[0], data)
+        # free_vibration's oscillator off its rest: no crossings, exit 4 in validate), so
+        # each is reset unless it provably holds a reset's inputs (kept.rollout_scratch)
+        datas = kept.rollout_scratch(model_list[0], scratch, nthread, given)
     records, written = _state_records(initial_states, nstep)
     sensordata = np.empty((nbatch, nstep + 1, model_list[0].nsensordata))
     with mujoco_warnings_collected() as messages:
-        _rollout(
-            model_list, datas, initial_states, controls, int(control_spec), written, sensordata
-        )
+        _rollout(model_list, datas, initial_states, held, int(control_spec), written, sensordata)
     if messages:
         raise SimulationFailed(f"MuJoCo warning: {_first_warning(messages)}")
+    if scratch is not None and mujoco.get_mjcb_passive() is None:
+        # no callback of a lab's ran inside the steps: the rollout wrote the inputs
+        # ``given`` and nothing else a reset sets
+        kept.mark_rolled_out(datas, model_list[0], given)
     trajectories = []
     for case in range(nbatch):
         model = model_list[case]
@@ -314,15 +319,48 @@ def simulate(
             _shift_down(records[case])
             records[case, 0] = initial_states[case]
         rows = records[case, : nstep + 1]
-        _check_rows(model, rows, float(rows[0, 0]), 0, nstep, case)
-        _clock_rows(model, rows, float(rows[0, 0]), 0)
-        if controls is None:
-            ctrl = np.zeros((nstep + 1, nu))
-        else:
-            own = controls[min(case, controls.shape[0] - 1)]
-            ctrl = np.array(np.broadcast_to(own, (max(own.shape[0], nstep + 1), nu))[: nstep + 1])
+        _check_and_clock_rows(model, rows, case)
+        ctrl = np.zeros((nstep + 1, nu)) if held is None else held[case]
         trajectories.append(_trajectory(model, rows, ctrl, sensordata[case]))
     return trajectories
+
+
+def _held_controls(controls: np.ndarray, nbatch: int, nstep: int, nu: int) -> np.ndarray:
+    """``controls`` ((nbatch or 1, nstep or 1, nu)) as rollout reads them: (nbatch,
+    nstep + 1, nu), C-contiguous float64, the last step's control held for the step more
+    (a single step's for all), read-only, never the caller's memory. The same numbers as
+    concatenating the last row and tiling (copies of the inputs); for a read-only input (a
+    batch's controls kept by labs/engine/compare.py) the result is kept too, by identity
+    (a read-only array's values cannot change; :data:`HELD_CONTROLS` inputs and
+    :data:`HELD_BYTES` at most), so a run at a kept point makes none of those copies."""
+    readonly = not controls.flags.writeable
+    key = (id(controls), nbatch, nstep)
+    if readonly:
+        found = _HELD.get(key)
+        if found is not None and found[0] is controls:
+            return found[1]
+    source = controls
+    if controls.shape[1] == nstep:
+        controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
+    # a broadcast of one step to nstep + 1 >= 2 rows is copied; a concatenation is new
+    full = np.ascontiguousarray(np.broadcast_to(controls, (nbatch, nstep + 1, nu)), dtype=float)
+    full.flags.writeable = False
+    if readonly and full.nbytes <= HELD_BYTES:
+        global _held_bytes
+        if len(_HELD) >= HELD_CONTROLS or _held_bytes + full.nbytes > HELD_BYTES:
+            _HELD.clear()
+            _held_bytes = 0
+        _HELD[key] = (source, full)
+        _held_bytes += full.nbytes
+    return full
+
+
+#: read-only controls whose held form (:func:`_held_controls`) is kept, and the most bytes
+#: of such forms kept
+HELD_CONTROLS = 16
+HELD_BYTES = 16e6
+_HELD: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
+_held_bytes = 0
 
 
 #: the rollout runner of one thread, kept (``mujoco.rollout.rollout`` makes and closes one
@@ -350,7 +388,11 @@ def _rollout(
     nstep = state.shape[1]
     nu = mujoco.mj_stateSize(models[0], control_spec)
     initial_states = np.ascontiguousarray(initial_states, dtype=np.float64)
-    if controls is not None:
+    if controls is not None and not (
+        controls.shape == (nbatch, nstep, nu)
+        and controls.dtype == np.float64
+        and controls.flags.c_contiguous
+    ):
         controls = np.ascontiguousarray(
             np.broadcast_to(controls, (nbatch, nstep, nu)), dtype=np.float64
         )
@@ -503,6 +545,28 @@ def _step_times(timestep: float, first: int, count: int) -> np.ndarray:
 #: most 8 MB)
 STEP_TIMES_ROWS = 4096
 STEP_TIMES = 256
+
+
+def _check_and_clock_rows(model: mujoco.MjModel, rows: np.ndarray, case: int) -> None:
+    """:func:`_check_rows` then :func:`_clock_rows` of a case's samples 0..n - 1 from its
+    own start time: for a record of at most :data:`CHECK_ROWS` rows in one pass over
+    it, the clock t_0 + k h made once for both (the same operations as the two, the
+    same bits); a longer one, or a row refused, by the two."""
+    start = float(rows[0, 0])
+    count = rows.shape[0]
+    if count > CHECK_ROWS:
+        _check_rows(model, rows, start, 0, count - 1, case)
+        _clock_rows(model, rows, start, 0)
+        return
+    timestep = model.opt.timestep
+    slack = 1e-9 * max(1.0, start + timestep * (count - 1))
+    expected = start + _step_times(timestep, 0, count)
+    times = rows[:, 0]
+    if np.abs(times - expected).max() <= slack and math.isfinite(rows.sum()):
+        times[:] = expected
+        return
+    _check_rows(model, rows, start, 0, count - 1, case)  # raises, naming the row
+    _clock_rows(model, rows, start, 0)
 
 
 def _clock_rows(model: mujoco.MjModel, rows: np.ndarray, start: float, first: int) -> None:
