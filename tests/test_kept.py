@@ -164,3 +164,68 @@ def test_kept_preparations_are_bounded_in_bytes(registry, monkeypatch):
     assert compare._prepare(system, other.p, None, None, None) is other
     assert compare.prepare_default(system) is not first
     kept.clear()
+
+
+def _reset_counter(monkeypatch) -> list[int]:
+    """Counts the mj_resetData calls of kept.rollout_scratch (a rollout's data) from here
+    on; the real function is called."""
+    import sys
+
+    calls = [0]
+    reset = mujoco.mj_resetData
+
+    def counted(model, data):
+        calls[0] += sys._getframe(1).f_code.co_name == "rollout_scratch"
+        reset(model, data)
+
+    monkeypatch.setattr(mujoco, "mj_resetData", counted)
+    return calls
+
+
+@pytest.mark.parametrize("name", ["bouncing_ball", "unbalanced_rotor"])
+def test_a_kept_data_is_reset_unless_the_reset_changes_nothing(registry, name, monkeypatch):
+    """A run's kept MjData is reset before its rollout unless its last use was the engine's
+    rollout of the very model, with no other inputs written (kept.rollout_scratch): the
+    run again at the point resets nothing and records a cold run's numbers; after it the
+    data's inputs are a fresh reset's but for the controls the rollout was given, and its
+    warm start is not read (rollout zeroes it). Any other use of the data, or another
+    model of the same file and sizes, resets it again."""
+    system = registry.get(name)
+    with simulate.threads_at_most(1):
+        kept.clear()
+        cold = compare.run(system)
+        calls = _reset_counter(monkeypatch)
+        warm = compare.run(system)
+        assert calls[0] == 0
+        model = warm.trajectories[0].model
+        (data,) = kept.scratch(model, system.model_file)
+        fresh = mujoco.MjData(model)
+        given = (
+            system.control_components()
+            if system.controls(model, system.params(), 1) is not None
+            else 0
+        )
+        others = int(mujoco.mjtState.mjSTATE_USER) & ~int(given)
+        assert np.array_equal(_state(model, data, others), _state(model, fresh, others))
+        # the warm start is not read (rollout zeroes it): junk there, the mark kept
+        kept.mark_rolled_out([data], model, given)
+        data.qacc_warmstart[:] = np.random.default_rng(3).normal(size=model.nv)
+        warmstarted = compare.run(system)
+        assert calls[0] == 0
+        (data,) = kept.scratch(model, system.model_file)
+        _dirty(data)  # kept.scratch handed it out: it is reset before the next rollout
+        again = compare.run(system)
+        assert calls[0] == 1
+        other = compare.run(system, {"mass": 3.0} if name == "unbalanced_rotor" else {"g": 9.0})
+        assert other.trajectories[0].model is not model
+        assert calls[0] == 2  # another model: reset
+    for result in (warm, warmstarted, again):
+        assert result.to_json() == cold.to_json()
+        for a, b in zip(_records(cold), _records(result), strict=True):
+            assert np.array_equal(a, b)
+
+
+def _state(model: mujoco.MjModel, data: mujoco.MjData, spec: int) -> np.ndarray:
+    state = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state, spec)
+    return state
