@@ -42,9 +42,11 @@ def extrema(
     t = np.asarray(t, dtype=float)
     y = np.asarray(x, dtype=float) * (1.0 if kind == "max" else -1.0)
     half = points // 2
-    interior = np.arange(half, y.size - half)
-    is_peak = (y[interior] >= y[interior - 1]) & (y[interior] > y[interior + 1])
-    peaks = interior[is_peak]
+    # the interior samples against their neighbours, by slices (views: no index arrays)
+    stop = max(half, y.size - half)
+    middle = y[half:stop]
+    is_peak = (middle >= y[half - 1 : stop - 1]) & (middle > y[half + 1 : stop + 1])
+    peaks = np.flatnonzero(is_peak) + half
     # every peak at once (a Python loop of np.polyfit and np.polyval had cost about 75 us
     # a peak: 1.1 ms of the spinning rod's 14 peaks a run): the interpolating polynomial
     # of each window solves its (points x points) Vandermonde system, highest power first
