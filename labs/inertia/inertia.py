@@ -249,11 +249,31 @@ def body_tensor(model: mujoco.MjModel, body: str) -> np.ndarray:
     R diag(body_inertia) R^T, R the rotation of ``body_iquat``."""
     import mujoco
 
-    b = model.body(body)
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
+    return _tensor(model.body_inertia[index], model.body_iquat[index])
+
+
+def _tensor(inertia: np.ndarray, iquat: np.ndarray) -> np.ndarray:
+    """R diag(inertia) R^T, R the rotation of the unit quaternion ``iquat``."""
+    import mujoco
+
     rotation = np.empty(9)
-    mujoco.mju_quat2Mat(rotation, b.iquat)
+    mujoco.mju_quat2Mat(rotation, iquat)
     rotation = rotation.reshape(3, 3)
-    return rotation @ np.diag(b.inertia) @ rotation.T
+    return rotation @ np.diag(inertia) @ rotation.T
+
+
+#: the bodies :meth:`Inertia.measure` reads
+_BODIES = (
+    "solid_sphere",
+    "shell_sphere",
+    "box",
+    "cylinder",
+    "rod",
+    "disk",
+    "cone",
+    "composite",
+)
 
 
 @register
@@ -459,28 +479,38 @@ class Inertia(System):
         import mujoco
 
         model = trajectories[0].model
-        box, cylinder = body_tensor(model, "box"), body_tensor(model, "cylinder")
-        composite = body_tensor(model, "composite")
-        moments = np.sort(model.body("composite").inertia)
-        least = int(np.argmin(model.body("composite").inertia))
+        # the compiled mass properties by body index, each array read once (a named view
+        # ``model.body(name)`` is 4-8 us, and the measurement read 16: 0.1 ms of a run)
+        index = {name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) for name in _BODIES}
+        inertia, iquat = model.body_inertia, model.body_iquat
+        ipos, mass = model.body_ipos, model.body_mass
+
+        def tensor(name: str) -> np.ndarray:
+            return _tensor(inertia[index[name]], iquat[index[name]])
+
+        box, cylinder = tensor("box"), tensor("cylinder")
+        composite = tensor("composite")
+        principal = inertia[index["composite"]]
+        moments = np.sort(principal)
+        least = int(np.argmin(principal))
         rotation = np.empty(9)
-        mujoco.mju_quat2Mat(rotation, model.body("composite").iquat)
+        mujoco.mju_quat2Mat(rotation, iquat[index["composite"]])
         axis = rotation.reshape(3, 3)[:, least]
-        cone = body_tensor(model, "cone")
+        cone = tensor("cone")
         return {
-            "solid_sphere_moment": float(model.body("solid_sphere").inertia[0]),
-            "shell_sphere_moment": float(model.body("shell_sphere").inertia[0]),
+            "solid_sphere_moment": float(inertia[index["solid_sphere"]][0]),
+            "shell_sphere_moment": float(inertia[index["shell_sphere"]][0]),
             "box_moment_x": float(box[0, 0]),
             "box_moment_z": float(box[2, 2]),
             "cylinder_moment_axis": float(cylinder[2, 2]),
             "cylinder_moment_diameter": float(cylinder[0, 0]),
-            "rod_thin_moment": float(body_tensor(model, "rod")[0, 0]),
-            "disk_thin_moment": float(body_tensor(model, "disk")[0, 0]),
-            "cone_mass": float(model.body("cone").mass[0]),
-            "cone_centre_height": float(model.body("cone").ipos[2]),
+            "rod_thin_moment": float(tensor("rod")[0, 0]),
+            "disk_thin_moment": float(tensor("disk")[0, 0]),
+            "cone_mass": float(mass[index["cone"]]),
+            "cone_centre_height": float(ipos[index["cone"]][2]),
             "cone_moment_axis": float(cone[2, 2]),
             "cone_moment_transverse": float(cone[0, 0]),
-            "composite_centre_x": float(model.body("composite").ipos[0]),
+            "composite_centre_x": float(ipos[index["composite"]][0]),
             "composite_product_xy": float(-composite[0, 1]),
             "composite_moment_least": float(moments[0]),
             "composite_moment_greatest": float(moments[-1]),
