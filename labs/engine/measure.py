@@ -93,6 +93,7 @@ def crossings(
     *,
     level: float = 0.0,
     direction: int = 0,
+    first: int | None = None,
 ) -> np.ndarray:
     """Times where ``x(t)`` crosses ``level``.
 
@@ -103,6 +104,8 @@ def crossings(
         Hermite interpolant (O(dt^4)), without them of the linear one (O(dt^2)).
       level: the level crossed.
       direction: +1 upward crossings only, -1 downward only, 0 both.
+      first: only the first this many crossings (each is found on its own interval, so
+        they are the same numbers as the first of all of them); None: all.
 
     Returns:
       (m,) crossing times in increasing order.
@@ -120,6 +123,8 @@ def crossings(
         down &= y[:-1] > 0  # a sample exactly on the level starts no downward crossing
         mask = down if direction < 0 else (below & above_next) | down
     k = np.flatnonzero(mask)
+    if first is not None:
+        k = k[: max(first, 0)]
     h = t[k + 1] - t[k]
     if dxdt is None:
         s = y[k] / (y[k] - y[k + 1])
@@ -138,9 +143,37 @@ def period(crossing_times: np.ndarray, *, per_crossing: float = 1.0) -> float:
     times = np.asarray(crossing_times, dtype=float)
     if times.size < 2:
         raise ValueError(f"need at least two crossings to measure a period, got {times.size}")
-    k = np.arange(times.size)
-    slope = np.polyfit(k, times, 1)[0]
-    return float(slope / per_crossing)
+    return float(_index_slope(times) / per_crossing)
+
+
+def _index_slope(times: np.ndarray) -> float:
+    """``np.polyfit(np.arange(n), times, 1)[0]``, its operations without its wrapper: the
+    same scaled Vandermonde matrix (kept per n: :data:`INDEX_FITS`), the same ``lstsq``
+    with the same rcond, the slope divided by the same scale, so the same bits
+    (tests/test_measure.py); a rank-deficient fit (none: n >= 2 distinct indices) goes
+    through ``np.polyfit`` itself, with its warning. polyfit's checks and copies were
+    25-40 us of a period's 50-80 (the similarity lab measures five a run)."""
+    n = times.size
+    held = _INDEX_FITS.get(n)
+    if held is None:
+        lhs = np.vander(np.arange(n) + 0.0, 2)
+        scale = np.sqrt((lhs * lhs).sum(axis=0))
+        lhs /= scale
+        lhs.flags.writeable = False
+        if len(_INDEX_FITS) >= INDEX_FITS:
+            _INDEX_FITS.clear()
+        held = _INDEX_FITS[n] = (lhs, scale)
+    lhs, scale = held
+    c, _, rank, _ = np.linalg.lstsq(lhs, times + 0.0, n * _EPS)
+    if rank != 2:
+        return np.polyfit(np.arange(n), times, 1)[0]
+    return c[0] / scale[0]
+
+
+#: crossing counts whose scaled Vandermonde matrix :func:`_index_slope` keeps
+INDEX_FITS = 256
+_INDEX_FITS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+_EPS = np.finfo(np.float64).eps
 
 
 def rate(t: np.ndarray, angle: np.ndarray) -> float:
