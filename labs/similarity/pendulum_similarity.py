@@ -349,7 +349,9 @@ class PendulumSimilarity(System):
             # over the same number of swings for every copy (the slowest copy's run holds
             # 2 x periods crossings): the faster copies' later swings would add RK4's
             # energy loss, which shortens a period, to the phase error, which lengthens it
-            times = measure.crossings(traj.time, theta, rate)[: 2 * round(p.periods)]
+            # (found for those swings alone: the same numbers as the first of all)
+            count = 2 * round(p.periods)
+            times = measure.crossings(traj.time, theta, rate, first=count)[:count]
             periods.append(measure.period(times, per_crossing=0.5))
         periods = tuple(periods)
         return {
