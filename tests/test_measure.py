@@ -146,3 +146,23 @@ def test_a_few_peaks_refined_in_floats_are_the_vectorized_bits(monkeypatch):
             for a, b in zip(scalar, vectorized, strict=True):
                 assert np.array_equal(a, b, equal_nan=True), (trial, kind)
     assert scalar_trials > 300
+
+
+def test_a_period_is_polyfits_slope_bit_for_bit():
+    """period() fits the crossing times against their index with polyfit's own operations
+    (measure._index_slope): the same bits as np.polyfit, whatever the count and spacing."""
+    rng = np.random.default_rng(11)
+    for n in [2, 3, 5, 8, 13, 40, 257, 3000]:
+        for noise in (0.0, 1e-9, 1e-3, 0.3):
+            times = np.cumsum(rng.uniform(0.5, 2.0) + rng.normal(scale=noise, size=n))
+            for per in (1.0, 0.5):
+                expected = float(np.polyfit(np.arange(n), times, 1)[0] / per)
+                assert measure.period(times, per_crossing=per) == expected
+
+
+def test_the_first_crossings_are_the_first_of_all():
+    t = np.linspace(0.0, 20.0, 2001)
+    x, v = np.sin(3.0 * t), 3.0 * np.cos(3.0 * t)
+    every = measure.crossings(t, x, v)
+    for count in (0, 1, 5, every.size, every.size + 3):
+        assert np.array_equal(measure.crossings(t, x, v, first=count), every[:count])
