@@ -233,12 +233,35 @@ def rollout_scratch(model: Any, tag: Hashable, count: int, given: int) -> list[A
 
     datas = _scratch(model, tag, count)
     marks = _marks()
-    sleep = model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
     for data in datas:
         held = marks.pop(id(data), None)
-        if held is None or held[0] is not data or held[1] is not model or held[2] & ~given or sleep:
+        if (
+            held is None
+            or held[0] is not data
+            or held[1] is not model
+            or held[2] & ~given
+            or _sleeps(model)
+        ):
             mujoco.mj_resetData(model, data)
     return datas
+
+
+def _sleeps(model: Any) -> bool:
+    """Whether ``model`` enables MuJoCo's sleeping (its sleep state is kept in the data),
+    read once a model object (``model.opt`` is a 1-2 us view; each model held)."""
+    held = _sleep_of.get(id(model))
+    if held is not None and held[0] is model:
+        return held[1]
+    import mujoco
+
+    sleeps = bool(model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
+    if len(_sleep_of) >= MODELS:
+        _sleep_of.clear()
+    _sleep_of[id(model)] = (model, sleeps)
+    return sleeps
+
+
+_sleep_of: dict[int, tuple[Any, bool]] = {}
 
 
 def mark_rolled_out(datas: list[Any], model: Any, written: int) -> None:
