@@ -302,10 +302,30 @@ def simulate(
         # free_vibration's oscillator off its rest: no crossings, exit 4 in validate), so
         # each is reset unless it provably holds a reset's inputs (kept.rollout_scratch)
         datas = kept.rollout_scratch(model_list[0], scratch, nthread, given)
-    records, written = _state_records(initial_states, nstep)
+    # one thread: each case rolled out on its own, straight into its records after its
+    # initial state (the thread runs the cases one after another either way, on the same
+    # MjData, each from its own state: the same numbers), so that no case's rows are moved
+    # down afterwards (a copy of the record: 3 MB a case of the bouncing ball's)
+    alone = nbatch > 1 and len(datas) == 1
+    records, written = _state_records(initial_states, nstep, alone)
     sensordata = np.empty((nbatch, nstep + 1, model_list[0].nsensordata))
     with mujoco_warnings_collected() as messages:
-        _rollout(model_list, datas, initial_states, held, int(control_spec), written, sensordata)
+        if alone:
+            for case in range(nbatch):
+                one = slice(case, case + 1)
+                _rollout(
+                    model_list[one],
+                    datas,
+                    initial_states[one],
+                    None if held is None else held[one],
+                    int(control_spec),
+                    written[one],
+                    sensordata[one],
+                )
+        else:
+            _rollout(
+                model_list, datas, initial_states, held, int(control_spec), written, sensordata
+            )
     if messages:
         raise SimulationFailed(f"MuJoCo warning: {_first_warning(messages)}")
     if scratch is not None and mujoco.get_mjcb_passive() is None:
@@ -315,7 +335,7 @@ def simulate(
     trajectories = []
     for case in range(nbatch):
         model = model_list[case]
-        if nbatch > 1:
+        if nbatch > 1 and not alone:
             _shift_down(records[case])
             records[case, 0] = initial_states[case]
         rows = records[case, : nstep + 1]
@@ -439,23 +459,26 @@ def _rollout(
 SHIFT_ROWS = 4096
 
 
-def _state_records(initial_states: np.ndarray, nstep: int) -> tuple[np.ndarray, np.ndarray]:
+def _state_records(
+    initial_states: np.ndarray, nstep: int, alone: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """(records, written): the array each case's samples end up in, and the part of it
     rollout writes its states into (rollout's output array, given to it: no copy).
 
     Rollout's row j is the state after step j + 1; a case's samples are its initial state
-    and rows 0 .. nstep - 1 (the module docstring). One case: the records have a row
-    before rollout's, the initial state, so rollout writes straight into rows 1 ..
-    nstep + 1 and sample k is row k. Several: rollout's (nbatch, nstep + 1, nstate) output
+    and rows 0 .. nstep - 1 (the module docstring). One case, or cases each rolled out on
+    its own (``alone``): the records have a row before rollout's, the initial state, so
+    rollout writes straight into rows 1 .. nstep + 1 (a case's own rows are contiguous)
+    and sample k is row k. Several in one rollout: its (nbatch, nstep + 1, nstate) output
     must be contiguous, so each case's rows are moved down one in place afterwards
     (:func:`_shift_down`) and the initial state put first. The samples are the same
     numbers as rollout's (copies); the memory is one record, where concatenating the
     initial state to rollout's rows had held two at the end of a run (a top's 75 k steps:
     20.3 MB over the imports for its 13.2 MB record)."""
     nbatch, nstate = initial_states.shape
-    if nbatch == 1:
-        records = np.empty((1, nstep + 2, nstate))
-        records[0, 0] = initial_states[0]
+    if nbatch == 1 or alone:
+        records = np.empty((nbatch, nstep + 2, nstate))
+        records[:, 0] = initial_states
         return records, records[:, 1:]
     records = np.empty((nbatch, nstep + 1, nstate))
     return records, records
