@@ -192,3 +192,22 @@ def test_records_without_room_on_disk_are_refused_by_name(monkeypatch, tmp_path)
     model = mujoco.MjModel.from_xml_string(STIFF.replace('stiffness="1e9"', 'stiffness="10"'))
     with pytest.raises(InputError, match="temporary file in .*no such directory.*TMPDIR"):
         simulate.simulate(model, initial(model, 0.2)[None], 100)
+
+
+def test_cases_rolled_out_alone_on_one_thread_are_one_rollouts(registry, monkeypatch):
+    """On one thread each case is rolled out on its own, straight into its records (no
+    case's rows moved down afterwards): the same records as one rollout of every case on
+    two threads (a contact system, two cases)."""
+    from labs.engine import compare
+
+    system = registry.get("bouncing_ball")
+    point = compare.prepare_default(system)
+    together = compare.simulate_points(system, [point])[0]
+    moved = []
+    monkeypatch.setattr(simulate, "_shift_down", lambda rows: moved.append(rows))
+    with simulate.threads_at_most(1):
+        alone = compare.simulate_points(system, [point])[0]
+    assert not moved and len(alone) == len(together) == 2
+    for a, b in zip(together, alone, strict=True):
+        for name in ("time", "qpos", "qvel", "act", "ctrl", "sensordata"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
