@@ -545,20 +545,28 @@ class BouncingBall(System):
         n = int(p.bounces)
         if ups.size < n or downs.size < n:
             raise ValueError(f"saw {ups.size} lift-offs, {downs.size} touch-downs, want {n}")
-        flight = z > 0
+        # the samples in flight, by index; the clock increases, so the last sample in
+        # flight before a time and the first after one are found by bisection (where
+        # a mask of every sample had been made twice a bounce: 27 k samples a case)
+        flight = np.flatnonzero(z > 0)
         impact, exit_ = [], []
         for j in range(n):
             if j == 0:
                 impact.append(-vz[0])
             else:
-                k = np.flatnonzero(flight & (traj.time < downs[j]))[-1]
+                # the last flight sample with t < downs[j]
+                before = np.searchsorted(flight, np.searchsorted(traj.time, downs[j])) - 1
+                if before < 0:
+                    raise IndexError(f"no sample in flight before touch-down {j}")
+                k = flight[before]
                 impact.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
-            k = np.flatnonzero(flight & (traj.time > ups[j]))[0]
+            # the first flight sample with t > ups[j]
+            k = flight[np.searchsorted(flight, np.searchsorted(traj.time, ups[j], side="right"))]
             exit_.append(math.sqrt(vz[k] ** 2 + 2 * p.g * z[k]))
         # the deepest overlap on the quartic through the five samples about the deepest
         # one (the deepest sample alone misses it by up to (w h)^2/8: 2.4e-5 of it at
         # the defaults, 1.6e-5 measured, 7e-9 where the minimum fell on a sample)
-        first = np.flatnonzero(traj.time <= ups[0])
+        first = slice(0, int(np.searchsorted(traj.time, ups[0], side="right")))  # t <= ups[0]
         _, lowest = extrema.extrema(traj.time[first], z[first], kind="min")
         if lowest.size == 0:
             raise ValueError("the first contact has no interior deepest point")
