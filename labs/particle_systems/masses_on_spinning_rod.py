@@ -431,16 +431,17 @@ class MassesOnSpinningRod(System):
         _, innermost = extrema(traj.time, radius, kind="min")
         if fastest.size == 0 or innermost.size == 0:
             raise ValueError("no innermost point inside the run")
-        middle = 0.5 * (float(np.max(radius)) + float(np.mean(innermost)))
+        fastest_mean, innermost_mean = float(np.mean(fastest)), float(np.mean(innermost))
+        middle = 0.5 * (float(np.max(radius)) + innermost_mean)
         inward = measure.crossings(
             traj.time, radius, traj.sensor("radial_speed1"), level=middle, direction=-1
         )
         return {
             "momentum_drift": float(np.max(np.abs(h - h[0])) / abs(h[0])),
             "moment_times_spin": float(np.max(np.abs(book - book[0])) / abs(book[0])),
-            "fastest_spin": float(np.mean(fastest)),
-            "spin_up": float(np.mean(fastest)),
-            "innermost_radius": float(np.mean(innermost)),
+            "fastest_spin": fastest_mean,
+            "spin_up": fastest_mean,
+            "innermost_radius": innermost_mean,
             "radial_period": measure.period(inward),
         }
 
