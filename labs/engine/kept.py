@@ -19,9 +19,10 @@ finds them here:
   file's). Every use starts from a state written into it: ``mj_resetData`` before the
   initial states and before each rollout (labs/engine/simulate.py: rollout sets each
   case's full physics state and the inputs it is given, not the others, so a ``ctrl``
-  another lab's run left had driven the next run), so that the engine's records of a run
-  on a used ``MjData`` equal a fresh one's number for number (tests/test_kept.py,
-  tests/test_validation.py).
+  another lab's run left had driven the next run), unless the data provably holds what
+  the reset would give that rollout (:func:`rollout_scratch`), so that the engine's
+  records of a run on a used ``MjData`` equal a fresh one's number for number
+  (tests/test_kept.py, tests/test_validation.py).
 """
 
 from __future__ import annotations
