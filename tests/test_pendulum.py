@@ -274,6 +274,49 @@ def test_center_of_percussion_across_strike_points(registry, strike):
     assert np.sign(ratio.simulated) == np.sign(ratio.predicted) or abs(ratio.predicted) < 1e-3
 
 
+#: the lead's hunt (seed 927, index 1): a 16 g bar 2.84 m long struck by 0.16 N s over
+#: 13.7 ms at low g turns 0.061 rad during the blow (W tau = 0.123); the pivot ratio read
+#: 2.08e-4 over the textbook's against a tolerance (gravity's impulse alone) of 1.31e-4
+TURNING_BAR = {
+    "bar_length": 2.8378589374724164,
+    "bar_width": 0.0258967914814287,
+    "pivot_offset": 0.06149102765343452,
+    "mass": 0.01642844043508074,
+    "g": 0.3793221348328622,
+    "strike_distance": 0.6255021697268466,
+    "blow_impulse": 0.15870700025116996,
+    "blow_duration": 0.01370339990647472,
+}
+
+
+def test_center_of_percussion_gap_is_the_bar_turning_during_the_blow(registry):
+    """The finite blow's gap is the bar's turn (2.150e-4) and gravity's impulse (9.8e-6):
+    MuJoCo's read converges in h to it (2.08e-4, 2.16e-4, 2.20e-4 at h = tau/40, /80,
+    /160 against 2.247e-4), and the tolerance is 5 times it."""
+    from labs.pendulum.center_of_percussion import _finite_blow_gap
+
+    system = registry.get("center_of_percussion")
+    p = system.params(TURNING_BAR)
+    gap = _finite_blow_gap(p)
+    assert gap == pytest.approx(2.247e-4, rel=1e-3)
+    fine = compare.run(system, TURNING_BAR, timestep=system.timestep(p) / 4)
+    ratio = next(q for q in fine.quantities if q.name == "pivot_impulse_ratio")
+    assert ratio.simulated - ratio.predicted == pytest.approx(gap, rel=0.04)
+    result = compare.run(system, TURNING_BAR)
+    assert_within_tolerance(result)
+    ratio = next(q for q in result.quantities if q.name == "pivot_impulse_ratio")
+    assert 4 < ratio.tolerance / ratio.error < 7
+
+
+def test_center_of_percussion_refuses_a_blow_the_bar_swings_through(registry):
+    """At 1 N s on a 10 g bar the blow's spin, P b / I_O = 150 rad/s, turns it 7.5 rad
+    within 50 ms: not an impulse; 6.7 ms is the longest blow the bar allows."""
+    system = registry.get("center_of_percussion")
+    with pytest.raises(InputError, match=r"not short enough.*blow_duration <= 0\.006667 s"):
+        system.params({"mass": 0.01, "blow_impulse": 1.0, "blow_duration": 0.05})
+    system.params({"mass": 0.01, "blow_impulse": 1.0, "blow_duration": 0.0066})
+
+
 @pytest.mark.parametrize(
     "values",
     [
