@@ -258,6 +258,45 @@ def test_steady_precession_measured(registry, values):
     _assert_within(compare.run(registry.get("heavy_top_steady"), values))
 
 
+#: the lead's hunt (seed 924, index 0): a slow (4.3 rad/s), nearly spherical top
+#: (I1/I3 = 1.16 about the tip) on its fast root, Omega = 3.71 rad/s against
+#: psi' = 0.63 rad/s: the tilt read 1.29e-8 against 8.7e-9 (its estimate at psi' alone)
+NEARLY_SPHERICAL = {
+    "mass": 0.02376297035925133,
+    "arm": 0.034957826066456775,
+    "inertia_transverse_cm": 0.0011349757766442763,
+    "inertia_axial": 0.0010000230769353277,
+    "g": 0.1127699788247417,
+    "spin": 4.326218792203299,
+    "tilt": 0.08840964407405945,
+    "root": 1.0,
+    "periods": 1.6763463746150316,
+}
+
+
+@pytest.mark.parametrize(
+    "change",
+    [
+        {},
+        # I1/I3 = 1.02 at 40 deg: Omega/psi' = 56, where the energy read 60x, the tilt
+        # 3.6e4 / 120 / cos^2 x and the rate 1.7e3 x their psi' estimates
+        {"tilt": 0.7, "inertia_axial": 0.0011411914756322},
+        # an oblate top (I1/I3 = 0.8) near the horizontal: Omega/psi' = 19
+        {"tilt": 1.3, "inertia_axial": 0.0014550191314310},
+    ],
+)
+def test_fast_root_where_the_precession_outruns_the_body_rate(registry, change):
+    """Where |Omega| > psi' RK4's errors carry both rates: the rate's as
+    (psi' h)^2 (Omega h)^2, the tilt's about as (psi' h)^1.5 (Omega h)^2.5, the drifts' as
+    (psi' h)^3 (Omega h)^3; each passes, the tilt within 100 times (64 on the oblate
+    top), the rate within 200 (153 there: its rate error is 0.033 of the estimate)."""
+    result = compare.run(registry.get("heavy_top_steady"), {**NEARLY_SPHERICAL, **change})
+    _assert_within(result)
+    quantities = {q.name: q for q in result.quantities}
+    for name, within in (("precession_rate", 200), ("tilt_deviation", 100)):
+        assert quantities[name].tolerance < within * quantities[name].error, name
+
+
 def test_steady_precession_refuses_low_spin_and_bad_roots(registry):
     system = registry.get("heavy_top_steady")
     with pytest.raises(InputError, match=r"spin = 40 .*too low.*spin >= 43\.29"):

@@ -101,13 +101,42 @@ def _steady_fastest(p: SteadyParams) -> float:
     return _body_rate(p)
 
 
+def _mixed_rate(p: SteadyParams, power: float) -> float:
+    """W = (psi'^(4 - k) max(psi', |Omega|)^k)^(1/4) [rad/s], k = ``power``: psi' alone
+    unless the precession outruns the body rate.
+
+    Where |Omega| > psi' (the fast root of a nearly spherical top, I1 ~ I3: there
+    psi' ~ (I1 - I3) w3/I1 and Omega/psi' ~ I3/((I1 - I3) cos theta)) RK4's errors carry
+    both rates: measured at 36 fast roots (I1/I3 0.52 .. 3, tilts 0.1 .. 1.3, spins 4.3
+    and 30 rad/s, Omega/psi' up to 187), the precession rate's error was
+    0.004 .. 0.73 of (I1/I3)(psi' h)^2 (Omega h)^2/120 (k = 2) and the tilt's
+    0.022 .. 1.6 of (I1/I3)(psi' h)^1.5 (Omega h)^2.5/(120 cos^2 theta) (k = 2.5, the
+    exponent fitted: at k = 3 the spread was 0.015 .. 0.33, at k = 2 0.03 .. 13.6), where over
+    (psi' h)^4 they were up to 2.0e4 and 2.4e5 (Omega/psi' = 187): at I1/I3 = 1.164,
+    Omega/psi' = 5.9 the tilt read 1.29e-8 against a tolerance of 8.7e-9; both fall as
+    h^4 (1.29e-8, 8.0e-10, 5.0e-11 at h, h/2, h/4). Both are at most (Omega h)^4, the
+    estimate the default step is chosen for, so the step is unchanged. The energy's and
+    H_z's drifts (falling as h^5) carry (psi' h)^3 (Omega h)^3 for (psi' h)^6, the same
+    W at k = 2: measured 0.0025 .. 0.93 of their estimates there (up to 5.1e6 over
+    (psi' h)^6), so these drifts' tolerances are bounds on such tops, up to 2000 times
+    the error; where psi' >= |Omega| (the defaults, every slow root sampled) nothing
+    changes."""
+    body = _steady_fastest(p)
+    precession = abs(_steady_rate(p))
+    if precession <= body:
+        return body
+    return (body ** (4 - power) * precession**power) ** 0.25
+
+
 def _steady_tolerance(p: SteadyParams, dt: float) -> float:
-    return rk4_rate_tolerance(_steady_fastest(p), dt, _i1(p) / p.inertia_axial)
+    return rk4_rate_tolerance(_mixed_rate(p, 2), dt, _i1(p) / p.inertia_axial)
 
 
 #: the fast root's tilt deviation over its estimate (I1/I3)(psi' h)^4/(120 cos^2 theta):
 #: measured 0.3 to 1.9 at seven fast roots (tilts 0.1 to 1.45, I1/I3 from 0.5 to 50); over
-#: (I1/I3)(psi' h)^4/120 alone it grew from 1.7 to 22 as the tilt neared the horizontal
+#: (I1/I3)(psi' h)^4/120 alone it grew from 1.7 to 22 as the tilt neared the horizontal;
+#: where |Omega| > psi' the estimate's (psi' h)^4 is (psi' h)^1.5 (Omega h)^2.5
+#: (:func:`_mixed_rate`)
 FAST_ROOT_TILT_FACTOR = 2.0
 
 
@@ -118,9 +147,10 @@ def _tilt_tolerance(p: SteadyParams, dt: float) -> float:
     deviation grows as the axis nears it: measured 0.3 to 1.9 times
     (I1/I3)(psi' h)^4/(120 cos^2 theta) there (FAST_ROOT_TILT_FACTOR), 0.3 of the rate
     estimate on the slow root (a bound the constant is measured for, not derived)."""
-    tolerance = _steady_tolerance(p, dt)
-    if p.root == 1.0:
-        tolerance *= FAST_ROOT_TILT_FACTOR / math.cos(p.tilt) ** 2
+    if p.root != 1.0:
+        return _steady_tolerance(p, dt)
+    tolerance = rk4_rate_tolerance(_mixed_rate(p, 2.5), dt, _i1(p) / p.inertia_axial)
+    tolerance *= FAST_ROOT_TILT_FACTOR / math.cos(p.tilt) ** 2
     return tolerance
 
 
@@ -141,12 +171,13 @@ def _steady_energy_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x :func:`transverse_energy_drift` of the steady precession, plus round-off
     4 eps N on E's largest term:
     w_perp = Omega sin(theta) (constant in the nodal frame) turns in the body at
-    psi' = w3 - Omega cos(theta)."""
+    psi' = w3 - Omega cos(theta); where |Omega| > psi' at sqrt(psi' |Omega|)
+    (:func:`_mixed_rate`)."""
     rate = _steady_rate(p)
     transverse = 0.5 * _i1(p) * (rate * math.sin(p.tilt)) ** 2
     spin_energy = 0.5 * p.inertia_axial * p.spin**2
     estimate = transverse_energy_drift(
-        transverse, spin_energy, _body_rate(p), dt, default_steps(p, dt)
+        transverse, spin_energy, _mixed_rate(p, 2), dt, default_steps(p, dt)
     )
     # round-off on E's largest term: the precession's T_perp can be 1e3 times the spin's
     # energy (the fast root near the horizontal: measured 3.5e-11 of I3 w3^2/2 there)
@@ -157,12 +188,13 @@ def _steady_energy_tolerance(p: SteadyParams, dt: float) -> float:
 def _steady_vertical_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x :func:`transverse_momentum_drift` of the steady precession, plus round-off
     4 eps N: the transverse momentum I1 Omega sin(theta) has the vertical part
-    I1 Omega sin^2(theta), and it shrinks at RK4's amplitude rate at psi'."""
+    I1 Omega sin^2(theta), and it shrinks at RK4's amplitude rate at psi' (at
+    sqrt(psi' |Omega|) where |Omega| > psi', :func:`_mixed_rate`)."""
     rate = _steady_rate(p)
     i1 = _i1(p)
     scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, rate, 0.0)
     estimate = transverse_momentum_drift(
-        i1 * rate * math.sin(p.tilt) ** 2, scale, _body_rate(p), dt, default_steps(p, dt)
+        i1 * rate * math.sin(p.tilt) ** 2, scale, _mixed_rate(p, 2), dt, default_steps(p, dt)
     )
     return SAFETY * estimate + energy_roundoff(p, dt)
 
@@ -201,7 +233,8 @@ class HeavyTopSteady(System):
             "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\psi'|$, "
             "$\\psi' = \\omega_3 - \\Omega \\cos\\theta$ the body rate (the "
             "$I_1/I_3$ "
-            "growth measured, see rk4_rate_tolerance)",
+            "growth measured, see rk4_rate_tolerance); where $|\\Omega| > \\psi'$ "
+            "$W = \\sqrt{\\psi' |\\Omega|}$ (measured 0.004 to 0.73 of it there)",
         ),
         Quantity(
             "tilt_deviation",
@@ -211,7 +244,9 @@ class HeavyTopSteady(System):
             _tilt_tolerance,
             "the rate tolerance: a relative error of the balance of moments turns into "
             "a nutation of about that many radians; on the fast root $2/\\cos^2\\theta$ "
-            "times it (the root's measured constant, 0.3 to 1.9)",
+            "times it (the root's measured constant, 0.3 to 1.9), with "
+            "$W^4 = \\psi'^{1.5} |\\Omega|^{2.5}$ where $|\\Omega| > \\psi'$ (a fitted "
+            "exponent: 0.022 to 1.6 of it there)",
         ),
         *_drift_quantities(
             _steady_energy_tolerance,
@@ -219,7 +254,9 @@ class HeavyTopSteady(System):
             "RK4 shrinks the transverse $\\omega_\\perp = \\Omega \\sin\\theta$, turning in "
             "the body at $\\psi'$, by $(\\psi' h)^6/144$ a step: $H_z$ loses "
             "$5\\, I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ of its $|H|$, plus "
-            "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate)",
+            "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
+            "$|\\Omega| > \\psi'$ at $\\sqrt{\\psi' |\\Omega|}$ for $\\psi'$ (0.0025 to "
+            "0.93 of it)",
         ),
     )
     convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)
