@@ -924,3 +924,65 @@ def test_a_slowly_damped_swing_is_centred_on_its_second_order_mean():
     shift = np.real(lab._slow_cubic(p)[3][1]) * p.amplitude**2
     assert abs(shift) > 1e-11
     assert tilt.error < 1e-2 * abs(shift)
+
+
+# ---- issue 12's three strict xfails of tests/test_ranges.py: MuJoCo's round-off ----------
+
+#: (system, seed, index) of random_points(system, 4, seed)[index] once failing (strict xfails
+#: of tests/test_ranges.py FOUND_FAILING), each at MuJoCo's round-off, which the tolerance
+#: now carries (labs/gyrocompass/common.py): the weight couple's on the rest tilt
+#: (_tilt_weight_roundoff), the positions' walk on the decay rate (_damped_decay_tolerance),
+#: the rotor's couple on the decay rate (the same)
+_ROUNDOFF_POINTS = [
+    ("pendulous_gyrocompass", 1110, 2, "settled_tilt"),
+    ("pendulous_gyrocompass", 1240, 0, "decay_rate"),
+    ("damped_gyrocompass", 1016, 0, "decay_rate"),
+]
+
+
+@pytest.mark.parametrize(("name", "seed", "index", "quantity"), _ROUNDOFF_POINTS)
+def test_a_range_point_at_round_off_passes(name, seed, index, quantity):
+    """Each passes, and its once-failing quantity's error is over the tolerance it had then
+    (7.2e-18 > 2.07e-18 rad; 8.86e-13 > 3.96e-13 and 6.88e-11 > 5.67e-11 1/s): the new
+    term carries it, and the rest of the tolerance is unchanged."""
+    sys_ = system(name)
+    values = random_points(sys_, 4, seed=seed)[index]
+    result = compare.run(sys_, values)
+    _assert_passed(result)
+    q = next(x for x in result.quantities if x.name == quantity)
+    before = {"settled_tilt": 2.07e-18, "decay_rate": 3.96e-13 if seed == 1240 else 5.67e-11}
+    assert q.error > before[quantity]
+    assert q.tolerance < 200 * q.error
+
+
+def _rest_tilt_offset(sys_, values: dict, steps: int) -> float:
+    """MuJoCo's mean tilt less the reduced equations' rest (rad) over ``steps`` steps of the
+    lab's model started at that rest, at the lab's step."""
+    p = sys_.params(values)
+    model = build_model(sys_, p)
+    model.opt.timestep = sys_.timestep(p)
+    data = mujoco.MjData(model)
+    phi_e, theta_e = lab._equilibrium(p)
+    lab._write_state(data, p, np.array([phi_e, theta_e, 0.0, 0.0]))
+    tilt = np.empty(steps)
+    address = model.jnt_qposadr[model.joint("tilt").id]
+    for k in range(steps):
+        mujoco.mj_step(model, data)
+        tilt[k] = data.qpos[address]
+    return float(tilt.mean() - theta_e)
+
+
+def test_the_rest_tilt_keeps_a_share_of_the_weight_couples_round_off():
+    """At random_points(pendulous_gyrocompass, 4, seed=1110)[2] the rotor's couple moves the
+    rest by at most eps C w3^2/(m g l) = 1.2e-18 rad, yet MuJoCo's compass started at its
+    exact rest sits -0.11 eps (-2.4e-17 rad) off it: the round-off of the weight's couple,
+    eps m g l against the tilt's stiffness (lab._tilt_weight_roundoff), whose measured
+    share TILT_RESTING_ULPS holds, and which the lab's swing there reads as -7.2e-18."""
+    sys_ = system("pendulous_gyrocompass")
+    values = random_points(sys_, 4, seed=1110)[2]
+    p = sys_.params(values)
+    offset = _rest_tilt_offset(sys_, values, 4000)
+    share = lab._tilt_weight_roundoff(p)
+    assert abs(offset) <= share
+    assert abs(offset) > 0.1 * share
+    assert share > 20 * lab._tilt_rest_roundoff(p)

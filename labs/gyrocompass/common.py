@@ -1465,7 +1465,30 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (1/s), a damped swing: RK4 moves the eigenvalue s by |s| (|s| h)^4/120 and
     drains (|s| h)^6/144 per step, x SAFETY; what the fit reads of the swing's nonlinear
     decay and of the terms it leaves out (:func:`_fit_bias`), x SAFETY; plus the fit's
-    resolution against the positions' roundoff (:func:`_fit_noise`) and FLOOR, of |s|."""
+    resolution against the positions' roundoff (:func:`_fit_noise`) and FLOOR, of |s|.
+
+    And the period's two round-off terms of MuJoCo's own, of |s|, x SAFETY, as undamped
+    (:func:`_decay_tolerance`): the positions' round-off walk (:func:`_pendulous_walk`)
+    and the rotor's couple (:func:`_rotor_couple_roundoff`). The walk's random couples
+    displace the swing's complex amplitude, its size as much as its phase: over a run of
+    length T a relative displacement of about the walk x w T in each, which the fit reads
+    as d sigma = (d a/a)/T, the walk x w. At random_points(pendulous_gyrocompass, 4,
+    seed=1240)[0] (B/C = 7200, m g l = 155 N m against H w phi0 = 4.8e-7 N m, sigma T =
+    3.7e-8, 120 402 steps) the run's azimuth walked off an exact solve of the reduced
+    equations (DOP853, rtol 1e-13) by 2.5e-9 of the swing in amplitude and 4.5e-9 in
+    phase, the fitted sigma erred by -8.86e-13 and +1.41e-12 1/s at h and h/2 (1.1 and 1.7
+    of |s| x the walk; the exact solve fitted as the run is: 2.2e-16), and without these
+    terms the tolerance was |s| FLOOR, 3.96e-13. The walk is a worst case where the swing
+    hardly feels the couples it assumes: at seed 1110, index 2 (H = 0.019 kg m^2/s, the
+    period 229 times the book's) sigma erred by 1.4e-14 to 6.1e-14 1/s over h to h/4,
+    1/1250 of 5 |s| x the walk (mujoco.mj_forward's azimuth couple there scatters by
+    0.02 eps m g l over the Earth's angle, 2.2 eps m g l at seed 1240).
+    At random_points(damped_gyrocompass, 4, seed=1016)[0] (w3 = 487 rad/s, C = 2.0 kg m^2,
+    sigma T = 0.14) sigma erred by -6.88e-11 and -6.92e-11 1/s at h and h/2 against a
+    tolerance of 5.67e-11 without the rotor's couple; the exact solve fitted as the run is
+    reads 9.44e-12, the fit's modelled bias (:func:`_fit_bias`) 9.436e-12, and MuJoCo's
+    -2.97e-11, -6.88e-11, -1.47e-10 at w3 x 0.5, 1, 2 with H held: in proportion to w3,
+    the rotor's couple, 0.045 of |s| x its estimate (the period there: 0.027 of it)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
     return (
@@ -1473,6 +1496,7 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
         + SAFETY * magnitude * rk4_phase_error(magnitude, dt)
         + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * (_fit_noise(p) + FLOOR)
+        + SAFETY * magnitude * (_pendulous_walk(p, dt) + _rotor_couple_roundoff(p))
     )
 
 
@@ -1531,13 +1555,58 @@ def _tilt_rest_roundoff(p: PendulousParams) -> float:
     return EPS * spin_momentum * p.spin / (p.pendulous_moment * p.g)
 
 
+#: the share of one rounding of the weight's couple, eps m g l, that MuJoCo's rest tilt
+#: keeps steady (:func:`_tilt_weight_roundoff`): the largest measured, 0.21, rounded up
+TILT_RESTING_ULPS = 0.25
+
+
+@functools.lru_cache(maxsize=256)
+def _tilt_stiffness(p: PendulousParams) -> float:
+    """K_tt (N m/rad), the tilt's own stiffness at the rest: -d^2 U0/d theta^2 of the
+    exact linearization (:meth:`analytic.gyrocompass.PendulousCompass.linearized`), about
+    m g l cos(theta_e) plus the Earth rate's terms."""
+    _, _, stiffness = _compass(p).linearized()
+    return float(stiffness[1, 1])
+
+
+def _tilt_weight_roundoff(p: PendulousParams) -> float:
+    """Absolute (rad): how far the round-off of the weight's couple moves MuJoCo's rest
+    tilt, TILT_RESTING_ULPS eps m g l/K_tt (K_tt :func:`_tilt_stiffness`). The case's
+    centre sits l below the pivot, on the Earth's axis at the model's origin, and its
+    weight m g is the sum of the model's gravity along that axis and the local vertical's
+    horizontal part (:func:`_local_vertical_force`), both turned with the Earth: their
+    components of size m g, at lever arms of size l, cancel to the couple m g l
+    sin(theta) that holds the tilt, leaving about eps m g l of round-off along the tilt's
+    axis, different at each angle of the Earth, whose steady part the stiffness K_tt turns
+    into a rest offset: eps rad where K_tt is m g l, whatever the rest tilt, the
+    amplitude or the step.
+    Measured (the compass started at its exact rest, the mean tilt over 20 000 steps, where
+    the rotor couple's :func:`_tilt_rest_roundoff` is far under eps): -0.11, -0.21, -0.14,
+    -0.14, +0.07, -0.20, -0.21 eps at random_points(pendulous_gyrocompass, 4,
+    seed=1110)[2] and with its l x10, m l x4, g x4, latitude 0.5 and -1.0 rad, spin x10
+    (rest tilts 1.4e-5 to 5.4e-4 rad), -0.19, -0.09, -0.06 eps at random_points of 4 at
+    seeds 2074 (damped_gyrocompass, index 0), 2007 (index 2) and 2015 (index 3);
+    mujoco.mj_forward's own offset at that rest over the Earth's angle: mean -0.11 eps,
+    spread 0.42 eps. The lab's run at seed 1110 (the swing's 1.1e-4 rad of
+    azimuth stirring the roundings) read -0.033 eps (-7.22e-18, -7.55e-18, -6.50e-18 rad
+    at h, h/2, h/4; -6.6e-18 to -7.8e-18 with the Earth started turned by 0.1 to 2 rad or
+    the tilt 1 to 3 ulps off), where an exact solve of the reduced equations (DOP853, rtol
+    1e-13, in the state about the rest) fitted as the run is reads 9.6e-21: MuJoCo's
+    round-off, not a term of the prediction or the fit."""
+    return TILT_RESTING_ULPS * EPS * p.pendulous_moment * p.g / _tilt_stiffness(p)
+
+
 def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     """Absolute (rad), the centre of the swing's fit (0 azimuth, 1 tilt): the rest is a
     fixed point of the ODE and of every RK4 step, so what is left is the fit's bias from
     the terms its model leaves out (:func:`_fit_bias`), x SAFETY, its resolution against
     the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the mode's
     shape), and for the azimuth MuJoCo's own rest offset (:func:`_rest_roundoff`),
-    x SAFETY, and the rotor couple's (:func:`_azimuth_rest_roundoff`, a bound). Plus the
+    x SAFETY, and the rotor couple's (:func:`_azimuth_rest_roundoff`, a bound); for the
+    tilt the rotor couple's (:func:`_tilt_rest_roundoff`, a bound) and the weight couple's
+    (:func:`_tilt_weight_roundoff`), x SAFETY: the fit's noise term scales with the
+    tilt's share of the swing, |u| (2.7e-6 at seed 1110, index 2), the rest's round-off
+    does not (7.2e-18 rad against 2.07e-18 there before this term). Plus the
     positions' round-off walk (:func:`_swing_roundoff_walk`, relative w, x SAFETY): it
     turns the axis by A = w phi0 omega T over the run of length T, a drift of the swing's
     complex amplitude, which leaks into the fit's constant as into
@@ -1553,7 +1622,7 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     rest = (
         SAFETY * _rest_roundoff(p) + _azimuth_rest_roundoff(p)
         if component == 0
-        else _tilt_rest_roundoff(p)
+        else _tilt_rest_roundoff(p) + SAFETY * _tilt_weight_roundoff(p)
     )
     walk = SAFETY * p.amplitude * shape * _pendulous_walk(p, dt)
     # damped without the fit's d term the prediction carries the second-order mean shift
@@ -1629,6 +1698,9 @@ PENDULOUS_QUANTITIES = (
         "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
+        f"{BOUND} the round-off terms are the period's worst cases: x 5 the positions' "
+        "walk is 1250 times the error at a seeded point whose swing barely feels the "
+        "weight's couple, the rotor's couple 112 times it at another (22 without the 5): "
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
         "moves as a whole, and MuJoCo's unexplained term near the poles moves $\\sigma$ as "
         "it moves $\\omega$), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
@@ -1636,7 +1708,8 @@ PENDULOUS_QUANTITIES = (
         "its model leaves out (the orbit's 4th to 6th harmonics); damped: 5 x the fit's "
         "response to the swing's nonlinear drift "
         "($\\kappa \\varphi_0^2$), the start's nutation and the harmonics, RK4's "
-        "$(\\omega h)^4/120$ of |s|",
+        "$(\\omega h)^4/120$ of |s|, and 5 x |s| x the period's round-off walk and rotor "
+        "couple (the walk moves the swing's size as much as its phase)",
     ),
     Quantity(
         "settled_azimuth",
