@@ -45,15 +45,16 @@ KNOWN_FAILING = {}
 #: pendulous_gyrocompass at (1110, 2) (tilt_damping 2.1 N m s/rad, sigma T = 5e-9, the
 #: rest tilt 5.59e-5 rad): its settled tilt read the second-order mean Re(h11) phi0^2,
 #: -5.155e-15 rad (an exact solve of the reduced equations fitted as the run is: the same
-#: to 1.2e-20), which the prediction now carries (error 5.16e-15 -> 7.2e-18); what is left,
-#: 7.2e-18 rad against a tolerance of 2.07e-18, is MuJoCo's alone (round-off of the rest,
-#: not derived yet).
+#: to 1.2e-20), which the prediction now carries (error 5.16e-15 -> 7.2e-18); what was left,
+#: 7.2e-18 rad against a tolerance of 2.07e-18, is the weight couple's round-off on the
+#: rest (eps m g l over the tilt's stiffness, a share of 0.03 to 0.21 of it measured), now
+#: in the tolerance (2.8e-16). The damped decay rate at (1240, 0), 8.86e-13 against
+#: 3.96e-13 1/s (+1.41e-12 at h/2), was the positions' round-off walk, and at
+#: damped_gyrocompass (1016, 0), 6.88e-11 against 5.67e-11 (in proportion to w3 at fixed
+#: H), the rotor's couple: the period's round-off terms, now in the damped decay rate's
+#: tolerance as in the undamped one's (labs/gyrocompass/common.py). The three points
+#: are kept in tests/test_gyrocompass.py.
 FOUND_FAILING: list = [
-    ("pendulous_gyrocompass", 1110, 2, "settled_tilt"),
-    # the damped swing's decay rate, untouched by that fix and failing on main alike:
-    # (1240, 0) 8.86e-13 against 3.96e-13 1/s (sigma T = 3.7e-8); (1016, 0) sigma T = 0.14
-    ("pendulous_gyrocompass", 1240, 0, "decay_rate"),
-    ("damped_gyrocompass", 1016, 0, "decay_rate"),
     # the lead's hunt on the merged tree (seeds 918-919): projectile at (919, 0), a 3.3 ms
     # flight under g = 85 m/s^2 in 43 steps: range 6.18e-14 and time of flight 6.15e-14
     # against the round-off bound 4 eps N = 3.82e-14 (6.4 eps a step, not the 4 assumed;
