@@ -1467,9 +1467,9 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     decay and of the terms it leaves out (:func:`_fit_bias`), x SAFETY; plus the fit's
     resolution against the positions' roundoff (:func:`_fit_noise`) and FLOOR, of |s|.
 
-    And the period's two round-off terms of MuJoCo's own, of |s|, x SAFETY, as undamped
-    (:func:`_decay_tolerance`): the positions' round-off walk (:func:`_pendulous_walk`)
-    and the rotor's couple (:func:`_rotor_couple_roundoff`). The walk's random couples
+    And MuJoCo's own round-off, x SAFETY: the period's round-off walk, of |s|, as undamped
+    (:func:`_decay_tolerance`; :func:`_pendulous_walk`), and the rotor's couple
+    (:func:`_rotor_couple_rate`). The walk's random couples
     displace the swing's complex amplitude, its size as much as its phase: over a run of
     length T a relative displacement of about the walk x w T in each, which the fit reads
     as d sigma = (d a/a)/T, the walk x w. At random_points(pendulous_gyrocompass, 4,
@@ -1482,13 +1482,16 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     hardly feels the couples it assumes: at seed 1110, index 2 (H = 0.019 kg m^2/s, the
     period 229 times the book's) sigma erred by 1.4e-14 to 6.1e-14 1/s over h to h/4,
     1/1250 of 5 |s| x the walk (mujoco.mj_forward's azimuth couple there scatters by
-    0.02 eps m g l over the Earth's angle, 2.2 eps m g l at seed 1240).
+    0.02 eps m g l over the Earth's angle, 2.2 eps m g l at seed 1240); the tolerance there
+    is 2250 times the error, 71 times it at seed 1240 (the rotor's term 13 times the error
+    without the 5), 28 times at damped_gyrocompass's seed 1016.
     At random_points(damped_gyrocompass, 4, seed=1016)[0] (w3 = 487 rad/s, C = 2.0 kg m^2,
     sigma T = 0.14) sigma erred by -6.88e-11 and -6.92e-11 1/s at h and h/2 against a
     tolerance of 5.67e-11 without the rotor's couple; the exact solve fitted as the run is
     reads 9.44e-12, the fit's modelled bias (:func:`_fit_bias`) 9.436e-12, and MuJoCo's
     -2.97e-11, -6.88e-11, -1.47e-10 at w3 x 0.5, 1, 2 with H held: in proportion to w3,
-    the rotor's couple, 0.045 of |s| x its estimate (the period there: 0.027 of it)."""
+    the rotor's couple, 0.20 of :func:`_rotor_couple_rate` (the period's own form of the
+    couple, of |s|, over-covers by 1e3 to 1e7 at other seeded points)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
     return (
@@ -1496,8 +1499,44 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
         + SAFETY * magnitude * rk4_phase_error(magnitude, dt)
         + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * (_fit_noise(p) + FLOOR)
-        + SAFETY * magnitude * (_pendulous_walk(p, dt) + _rotor_couple_roundoff(p))
+        + SAFETY * magnitude * _pendulous_walk(p, dt)
+        + SAFETY * _rotor_couple_rate(p)
     )
+
+
+@functools.lru_cache(maxsize=256)
+def _slow_sensitivity(p: PendulousParams) -> float:
+    """S (1/(N m s)): the largest change of the slow swing's complex amplitude, relative to
+    phi0 = 1 rad, per unit couple-impulse on either hinge. The state x = (phi, theta,
+    phi', theta') is sum_k (a_k v_k + c.c.) over the state matrix's eigenvectors v_k
+    (azimuth 1 for the slow mode, amplitude 2 |a|), a = V^-1 x: an impulse J on hinge i
+    kicks x by M^-1 J e_i in the rates, the slow amplitude by 2 |(V^-1)_slow . M^-1 e_i| J.
+    In the book's limit about 1/H on either hinge (1.6 and 5.8 at the defaults, 1/H = 1.7),
+    1/(M_phi w) on the azimuth where the Earth rate's own stiffness holds the swing."""
+    mass, gyro, stiffness = _compass(p).linearized()
+    inverse = np.linalg.inv(mass)
+    state = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
+    values, vectors = np.linalg.eig(state)
+    slow, _ = _pendulous_modes(p)
+    k = int(np.argmin(np.abs(values - slow)))
+    row = np.linalg.inv(vectors)[k] * vectors[0, k]
+    return float(max(2 * abs(row[2:] @ inverse[:, i]) for i in (0, 1)))
+
+
+def _rotor_couple_rate(p: PendulousParams) -> float:
+    """Absolute (1/s): the most the rotor's couple round-off, eps C w3^2
+    (:func:`_rotor_couple_roundoff`), moves the damped swing's complex rate: a couple of
+    that size on a hinge, in phase with the swing, changes its complex amplitude by
+    S eps C w3^2 per second against the amplitude phi0 (S :func:`_slow_sensitivity`), a
+    rate S eps C w3^2/phi0. At random_points(damped_gyrocompass, 4, seed=1016)[0] the
+    decay rate's error, -6.88e-11 1/s (-6.92e-11 at h/2), moved in proportion to w3 at
+    fixed H (-2.97e-11, -1.47e-10 at w3 x 0.5, 2): 0.20 of this (3.5e-10). The period's
+    form, eps C w3^2/(m g l cos(lambda) phi0) of |s|, which assumes the pendulum's couple
+    holds the swing, was 1.5e-9 there and 1e3 to 1e7 times the decay's other terms where
+    the gyro's or the Earth rate's stiffness dwarfs m g l (H = 250 to 870 kg m^2/s, the
+    period 1e-3 to 4e-2 of the book's, at seeds 2082 to 2342)."""
+    couple = EPS * p.rotor_axial_inertia * p.spin**2
+    return _slow_sensitivity(p) * couple / p.amplitude
 
 
 #: MuJoCo's rest sits off the reduced equations' by RESTING_ULPS eps m g l/(H Omega cos
@@ -1698,9 +1737,11 @@ PENDULOUS_QUANTITIES = (
         "$\\sigma$ of the slow mode, amplitude $\\sim e^{-\\sigma t}$",
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
-        f"{BOUND} the round-off terms are the period's worst cases: x 5 the positions' "
-        "walk is 1250 times the error at a seeded point whose swing barely feels the "
-        "weight's couple, the rotor's couple 112 times it at another (22 without the 5): "
+        f"{BOUND} damped, the round-off terms are worst cases, the positions' walk (the "
+        "period's, of |s|) and the rotor's couple in phase with the swing "
+        "($S \\epsilon C \\omega_3^2/\\varphi_0$, S the slow mode's response to a couple): "
+        "x 5 they are 2250 times the error at a seeded point whose swing barely feels them, "
+        "71 and 28 times it at two others: "
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
         "moves as a whole, and MuJoCo's unexplained term near the poles moves $\\sigma$ as "
         "it moves $\\omega$), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
@@ -1708,8 +1749,8 @@ PENDULOUS_QUANTITIES = (
         "its model leaves out (the orbit's 4th to 6th harmonics); damped: 5 x the fit's "
         "response to the swing's nonlinear drift "
         "($\\kappa \\varphi_0^2$), the start's nutation and the harmonics, RK4's "
-        "$(\\omega h)^4/120$ of |s|, and 5 x |s| x the period's round-off walk and rotor "
-        "couple (the walk moves the swing's size as much as its phase)",
+        "$(\\omega h)^4/120$ of |s|, and 5 x those two round-off terms (the walk moves the "
+        "swing's size as much as its phase)",
     ),
     Quantity(
         "settled_azimuth",
