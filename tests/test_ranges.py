@@ -55,6 +55,11 @@ KNOWN_FAILING = {}
 #: tolerance as in the undamped one's (labs/gyrocompass/common.py). The three points
 #: are kept in tests/test_gyrocompass.py.
 FOUND_FAILING: list = [
+    # the undamped pendulous compass at (2052, 1), found sampling fresh seeds for issue 12
+    # (branch compassxf): settled_azimuth 8.13e-13 against 7.26e-15 rad (Omega = 1.38 rad/s,
+    # B/C = 22, m g l = 1.2e-4 N m, 552 000 steps, 22 s of CPU; 1.72e-13 at 2h: grows with
+    # the steps, not RK4's h^4), not derived yet
+    pytest.param("pendulous_gyrocompass", 2052, 1, "settled_azimuth", marks=pytest.mark.slow),
     # the lead's hunt on the merged tree (seeds 918-919): projectile at (919, 0), a 3.3 ms
     # flight under g = 85 m/s^2 in 43 steps: range 6.18e-14 and time of flight 6.15e-14
     # against the round-off bound 4 eps N = 3.82e-14 (6.4 eps a step, not the 4 assumed;
