@@ -51,9 +51,9 @@ KNOWN_FAILING = {}
 #: in the tolerance (2.8e-16). The damped decay rate at (1240, 0), 8.86e-13 against
 #: 3.96e-13 1/s (+1.41e-12 at h/2), was the positions' round-off walk, and at
 #: damped_gyrocompass (1016, 0), 6.88e-11 against 5.67e-11 (in proportion to w3 at fixed
-#: H), the rotor's couple: the period's round-off terms, now in the damped decay rate's
-#: tolerance as in the undamped one's (labs/gyrocompass/common.py). The three points
-#: are kept in tests/test_gyrocompass.py.
+#: H), the rotor's couple: both now in the damped decay rate's tolerance, the walk as the
+#: period's, the couple as the slow mode's response to it (labs/gyrocompass/common.py
+#: _rotor_couple_rate). The three points are kept in tests/test_gyrocompass.py.
 FOUND_FAILING: list = [
     # the undamped pendulous compass at (2052, 1), found sampling fresh seeds for issue 12
     # (branch compassxf): settled_azimuth 8.13e-13 against 7.26e-15 rad (Omega = 1.38 rad/s,
