@@ -52,19 +52,25 @@ KNOWN_FAILING = {}
 #: pendulous_gyrocompass at (1110, 2) (tilt_damping 2.1 N m s/rad, sigma T = 5e-9, the
 #: rest tilt 5.59e-5 rad): its settled tilt read the second-order mean Re(h11) phi0^2,
 #: -5.155e-15 rad (an exact solve of the reduced equations fitted as the run is: the same
-#: to 1.2e-20), which the prediction now carries (error 5.16e-15 -> 7.2e-18); what is left,
-#: 7.2e-18 rad against a tolerance of 2.07e-18, is MuJoCo's alone (round-off of the rest,
-#: not derived yet).
+#: to 1.2e-20), which the prediction now carries (error 5.16e-15 -> 7.2e-18); what was left,
+#: 7.2e-18 rad against a tolerance of 2.07e-18, is the weight couple's round-off on the
+#: rest (eps m g l over the tilt's stiffness, a share of 0.03 to 0.21 of it measured), now
+#: in the tolerance (2.8e-16). The damped decay rate at (1240, 0), 8.86e-13 against
+#: 3.96e-13 1/s (+1.41e-12 at h/2), was the positions' round-off walk, and at
+#: damped_gyrocompass (1016, 0), 6.88e-11 against 5.67e-11 (in proportion to w3 at fixed
+#: H), the rotor's couple: both now in the damped decay rate's tolerance, the walk as the
+#: period's, the couple as the slow mode's response to it (labs/gyrocompass/common.py
+#: _rotor_couple_rate). The three points are kept in tests/test_gyrocompass.py.
 #: projectile at (919, 0) (the lead's hunt: range and time of flight 6.2e-14 against 3.8e-14)
 #: passes now: the closed forms' (e^{-u} - 1 + u)/u^2 lost eps/u just above its series'
 #: end (u = k T = 1.1e-3), not the simulation, which is within 3e-16 of 40-digit values;
 #: the point is kept in tests/test_projectile.py.
 FOUND_FAILING: list = [
-    ("pendulous_gyrocompass", 1110, 2, "settled_tilt"),
-    # the damped swing's decay rate, untouched by that fix and failing on main alike:
-    # (1240, 0) 8.86e-13 against 3.96e-13 1/s (sigma T = 3.7e-8); (1016, 0) sigma T = 0.14
-    ("pendulous_gyrocompass", 1240, 0, "decay_rate"),
-    ("damped_gyrocompass", 1016, 0, "decay_rate"),
+    # the undamped pendulous compass at (2052, 1), found sampling fresh seeds for issue 12
+    # (branch compassxf): settled_azimuth 8.13e-13 against 7.26e-15 rad (Omega = 1.38 rad/s,
+    # B/C = 22, m g l = 1.2e-4 N m, 552 000 steps, 22 s of CPU; 1.72e-13 at 2h: grows with
+    # the steps, not RK4's h^4), not derived yet
+    pytest.param("pendulous_gyrocompass", 2052, 1, "settled_azimuth", marks=pytest.mark.slow),
     # rolling_disk_circle at (918, 0) passes now (the power's error was the step's, 0.28 of
     # the contact rows' (h/(dmax tc))^4/120, which its tolerance now carries): a slow test
     # in tests/test_rolling.py (test_disk_circle_point_918_power_is_the_steps)
