@@ -76,9 +76,23 @@ class StruckParams:
 STRUCK_SETTLE_TIMECONSTS = 3.0
 
 
+#: depths a depth function keeps (slip, slip rate -> x): the soft start's integration
+#: (:func:`_struck_soft`) asks the same point again once its lever arm's fixed point has
+#: converged, and where the step's right-hand side and its roll-start event read the
+#: same state: 2 682 calls for 1 504 points at the defaults, 2 712 for 1 941 and 2 472
+#: for 1 292 at the study's tc x2 and x0.5; 256 keep all but one or two of the repeats
+DEPTH_CACHE = 256
+
+
 def _struck_depth_of_slip(p: StruckParams):
     """Depth x(slip, slip rate) while sliding, with the drift x' = dx/dv_s a_s that the
-    falling slip gives it (first order: the drift's own correction is tc/t* smaller)."""
+    falling slip gives it (first order: the drift's own correction is tc/t* smaller).
+
+    The function keeps its last :data:`DEPTH_CACHE` depths: an exact cache of a pure
+    function of two floats, so every depth is the one computed afresh, bit for bit
+    (the keys compare as floats: a slip of -0.0, ``max(-0.0, 0.0)``, shares 0.0's entry,
+    and gives the same depth, since the slip enters only through ``slip +- step`` and
+    ``|a_s + B v_s|``)."""
 
     def steady(slip: float, slip_rate: float, depth_rate: float = 0.0) -> float:
         return theory.sliding_penetration(
@@ -93,6 +107,7 @@ def _struck_depth_of_slip(p: StruckParams):
             depth_rate=depth_rate,
         )
 
+    @lru_cache(maxsize=DEPTH_CACHE)
     def depth(slip: float, slip_rate: float) -> float:
         step = 1e-4 * max(p.v0, 1e-3)
         slope = (steady(slip + step, slip_rate) - steady(max(slip - step, 0.0), slip_rate)) / (
