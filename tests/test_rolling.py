@@ -419,6 +419,28 @@ def test_struck_ball_refuses_a_short_slide() -> None:
         system("struck_ball").params({"v0": 0.01})
 
 
+def test_struck_ball_depth_cache_is_exact() -> None:
+    """The sliding depth keeps its last depths (DEPTH_CACHE): the soft start (the rolling
+    speed's prediction, the study's tolerances) reads the same roll start and rolling
+    speed bit for bit as with every depth computed afresh, and over a third of the depths
+    it asks are repeats it no longer computes (44 % at the defaults). A slip of -0.0
+    shares 0.0's entry: its depth is 0.0's."""
+    from labs.rolling import struck_ball as ball
+
+    p = system("struck_ball").params({})
+    depth = ball._struck_depth_of_slip(p)
+    args = (p.v0, p.mu, p.g, p.radius, theory.INERTIA_RATIO["sphere"])
+    cached = theory.soft_roll_start(*args, depth)
+    fresh = theory.soft_roll_start(*args, depth.__wrapped__)
+    assert [x.hex() for x in cached] == [x.hex() for x in fresh]
+    info = depth.cache_info()
+    assert info.hits > (info.hits + info.misses) / 3, info
+    rate = ball._struck_slip_rate(p)
+    for slip in (-0.0, 0.0, p.v0):
+        assert depth(slip, rate).hex() == depth.__wrapped__(slip, rate).hex()
+    assert depth.__wrapped__(-0.0, rate).hex() == depth.__wrapped__(0.0, rate).hex()
+
+
 def test_disk_circle_other_point() -> None:
     assert_passes(
         compare.run(system("rolling_disk_circle"), {"tilt": 0.5, "speed": 1.5, "turns": 0.5})
