@@ -26,7 +26,7 @@ import numpy as np
 from analytic import inertia as theory
 from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND
+from labs.engine.tolerance import BOUND, SAFETY
 
 if TYPE_CHECKING:
     import mujoco
@@ -124,7 +124,7 @@ def cone_error_estimates(p: InertiaParams) -> dict[str, float]:
 
 def _cone_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
     def tolerance(p: InertiaParams, dt: float) -> float:
-        return 10 * cone_error_estimates(p)[name]
+        return SAFETY * cone_error_estimates(p)[name]
 
     return tolerance
 
@@ -132,7 +132,7 @@ def _cone_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quant
 _CONE_REASON = (
     "the mesh is a pyramid on a regular n-gon: mass low by $(2\\pi/n)^2/6$, the $r^2$ "
     "terms by $(2/3)\\sin^2(\\pi/n)$ (exact gap from the pyramid's closed form), plus "
-    "float32 vertices ($5 \\epsilon_{32}$); x10"
+    "float32 vertices ($5 \\epsilon_{32}$); " + f"x{SAFETY:g}"
 )
 
 
@@ -157,15 +157,15 @@ def _composite(p: InertiaParams) -> tuple[float, np.ndarray, np.ndarray]:
 #: the composite's tensor: two parts' tensors shifted and summed, diagonalized, then
 #: rebuilt here from MuJoCo's principal form (R diag R^T, three rotated terms of the
 #: norm's size each): a product of inertia, a small difference of such terms, is left
-#: with 16 ulps of the norm at worst over 180 parameter points. With the factor 10.
-TENSOR_ULPS = 10 * 16
+#: with 16 ulps of the norm at worst over 180 parameter points; SAFETY x that
+TENSOR_ULPS = SAFETY * 16
 #: Jacobi rotations (MuJoCo's eigen-decomposition) find the eigenvalues of a positive
 #: definite matrix to a few ulps of each (high relative accuracy, Demmel and Veselic
-#: 1992): 5 ulps measured at worst; 6 with the factor 10
-EIGENVALUE_ULPS = 10 * 6
+#: 1992): 5 ulps measured at worst; SAFETY x 6
+EIGENVALUE_ULPS = SAFETY * 6
 #: an eigenvector turns by the round-off over the gap to the next eigenvalue: eps |I|/gap,
-#: 1.7 of that measured at worst; 2 with the factor 10
-EIGENVECTOR_ULPS = 10 * 2
+#: 1.7 of that measured at worst; SAFETY x 2
+EIGENVECTOR_ULPS = SAFETY * 2
 
 
 def _tensor_tolerance(p: InertiaParams, dt: float) -> float:
@@ -185,15 +185,15 @@ def _angle_tolerance(p: InertiaParams, dt: float) -> float:
 
 _TENSOR_REASON = (
     "two parts' tensors shifted to the centre of mass and summed, rebuilt from the "
-    "principal form: $16 \\epsilon \\lVert I \\rVert$ (measured), x10"
+    "principal form: $16 \\epsilon \\lVert I \\rVert$ (measured), " + f"x{SAFETY:g}"
 )
 _EIGEN_REASON = (
     "Jacobi rotations give a positive definite tensor's eigenvalues to a few ulps of "
-    "each: $6 \\epsilon$, x10"
+    "each: $6 \\epsilon$, " + f"x{SAFETY:g}"
 )
 _ANGLE_REASON = (
     "an eigenvector turns by the tensor's round-off over the gap between its moment and "
-    "the next: $2 \\epsilon \\lVert I \\rVert / (I_2 - I_1)$, x10"
+    "the next: $2 \\epsilon \\lVert I \\rVert / (I_2 - I_1)$, " + f"x{SAFETY:g}"
 )
 
 
