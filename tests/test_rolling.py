@@ -658,6 +658,31 @@ def test_disk_circle_point_918_power_is_the_steps() -> None:
     assert 0.2 < power.error / circle._contact_step(p, s.timestep(p)) < 0.35
 
 
+@pytest.mark.slow
+def test_disk_circle_point_921_wobble_grows_on_the_stiff_contact() -> None:
+    """random_points(system, 2, 921)[0] (tilt 0.54, 4.85 m/s, a = 49 mm, g 0.62,
+    tc 0.6 ms, 0.4 turns of a 48-s precession: 807 k steps, 20-25 s of CPU) failed every
+    quantity by 1e4-1e5x: its tilt's 150 rad/s wobble grows from 6e-12 rad (e-folding
+    about 0.56 /s) until the rim leaves the floor; refused now from the run's depth."""
+    from sampling import random_points
+
+    s = system("rolling_disk_circle")
+    values = random_points(s, 2, seed=921)[0]
+    assert values["contact_timeconst"] == pytest.approx(5.965e-4, rel=1e-3)
+    with pytest.raises(InputError, match=r"wobble grew .* rim left the floor.*contact_timeconst"):
+        compare.run(s, values)
+
+
+def test_disk_circle_point_921_softer_contact_damps_the_wobble() -> None:
+    """The same circle on a softer contact (tc 5 ms, 48 s, 97 k steps): the wobble decays
+    (2e-11 to 1e-14 rad over the run) and every quantity passes."""
+    from sampling import random_points
+
+    s = system("rolling_disk_circle")
+    values = random_points(s, 2, seed=921)[0] | {"contact_timeconst": 0.005, "turns": 0.4}
+    assert_passes(compare.run(s, values))
+
+
 def test_disk_circle_refuses_a_pivot() -> None:
     with pytest.raises(InputError, match="pivot"):
         system("rolling_disk_circle").params({"tilt": 1.0, "speed": 0.2})

@@ -490,6 +490,51 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
     )
 
 
+def _window_spread(time: np.ndarray, values: np.ndarray) -> float:
+    """sqrt(2) x the RMS of ``values`` about their least-squares parabola in time: the
+    amplitude of their fast oscillation (a wobble) over a window, its slow trend removed."""
+    centred = time - np.mean(time)
+    dev = values - np.polyval(np.polyfit(centred, values, 2), centred)
+    return float(math.sqrt(2 * np.mean(dev**2)))
+
+
+def _check_steady_contact(
+    time: np.ndarray, depth: np.ndarray, tilt: np.ndarray, p: DiskCircleParams, dt: float
+) -> None:
+    """Refuse to compare a run whose wobble grew until it shook the contact (read from the
+    run's depth and tilt alone). The steady circle's wobble is neutral on a rigid contact,
+    but MuJoCo's soft rows can feed it: at random_points(2, 921)[0] (tilt 0.54, 4.85 m/s,
+    a = 49 mm, g 0.62, tc 0.6 ms, 48 s) the tilt's 150 rad/s wobble grew from 6e-12 to
+    6e-4 rad (e-folding at about 0.56 /s) until the rim left the floor 11 % of the time;
+    at tc 5 ms the same circle's wobble decays (2e-11 to 1e-14 rad).
+    A depth x oscillating by r of itself (r = the spread over the run's last tenth, about
+    its parabola, over the run's mean depth) has a mean off by a part second order in r,
+    which the impedance's curvature and the contact's one-sidedness rectify: at most r^2
+    (read 0.01 to 0.24 of r^2 over 2.4-s windows of that run at r = 0.02 to 1; at smaller
+    r the windows' part cycle, first order, r/(w T), dominates); the run is refused where
+    r^2 exceeds the depth's tolerance (at r^2 = tolerance the depth alone would read at
+    most 0.24 of it). Passing runs keep r^2 at
+    1e-16 to 1e-13 (the defaults, g 9.81 or tc 5 ms at that point), the refused one 2.2."""
+    count = len(time)
+    tail = slice(count - max(3, count // 10), count)
+    head = slice(0, max(3, count // 10))
+    mean_depth = abs(float(np.mean(depth)))
+    shake = _window_spread(time[tail], depth[tail]) / mean_depth
+    if shake**2 <= _depth_tolerance(p, dt):
+        return
+    before, after = (_window_spread(time[s], tilt[s]) for s in (head, tail))
+    raise InputError(
+        f"the disk's wobble grew during the run (its tilt's fast oscillation "
+        f"from {before:.2g} rad over the first tenth of the run to {after:.2g} rad "
+        f"over the last), until the depth shook by {shake:.2g} of itself"
+        + (" and the rim left the floor" if float(np.min(depth)) < 0 else "")
+        + f": on this stiff contact (contact_timeconst = {p.contact_timeconst:g} s) the "
+        f"steady circle at speed = {p.speed:g} m/s is not steady over a "
+        f"{time[-1] - time[0]:.3g}-s run, and its means are not the circle's; raise the "
+        "contact_timeconst (a softer contact damps the wobble) or lower the turns"
+    )
+
+
 def _duration(p: DiskCircleParams) -> float:
     """The run's length [s]: its turns of the soft circle's precession."""
     return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
@@ -892,6 +937,7 @@ class RollingDiskCircle(System):
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
         _check_held(tilt, p)
+        _check_steady_contact(traj.time, rim - pos[:, 2], tilt, p, traj.timestep)
         # a least-squares slope of the heading is a mean of its rate with parabolic weights
         centred = traj.time - 0.5 * (traj.time[0] + traj.time[-1])
         slope_weights = centred[-1] ** 2 - centred**2 + (traj.time[1] - traj.time[0]) ** 2
