@@ -531,7 +531,7 @@ def _check_steady_contact(
         + f": on this stiff contact (contact_timeconst = {p.contact_timeconst:g} s) the "
         f"steady circle at speed = {p.speed:g} m/s is not steady over a "
         f"{time[-1] - time[0]:.3g}-s run, and its means are not the circle's; raise the "
-        "contact_timeconst (a softer contact damps the wobble) or lower the turns"
+        "contact_timeconst (a softer contact damps the wobble)"
     )
 
 
