@@ -498,12 +498,32 @@ def _window_spread(time: np.ndarray, values: np.ndarray) -> float:
     return float(math.sqrt(2 * np.mean(dev**2)))
 
 
-def _check_steady_contact(
-    time: np.ndarray, depth: np.ndarray, tilt: np.ndarray, p: DiskCircleParams, dt: float
-) -> None:
-    """Refuse to compare a run whose wobble grew until it shook the contact (read from the
-    run's depth and tilt alone). The steady circle's wobble is neutral on a rigid contact,
-    but MuJoCo's soft rows can feed it: at random_points(2, 921)[0] (tilt 0.54, 4.85 m/s,
+def _contact_shake(
+    time: np.ndarray, depth: np.ndarray, tilt: np.ndarray, dt: float
+) -> dict[str, float]:
+    """From the trajectory alone: the depth's spread over the run's last tenth (about its
+    parabola, :func:`_window_spread`) over the run's mean depth [1], the tilt's fast
+    oscillation over the first and the last tenth [rad], the least depth [m] (negative:
+    the rim left the floor) and the run's step [s]; :func:`_check_steady_contact` reads
+    them."""
+    count = len(time)
+    tail = slice(count - max(3, count // 10), count)
+    head = slice(0, max(3, count // 10))
+    return {
+        "depth_shake": _window_spread(time[tail], depth[tail]) / abs(float(np.mean(depth))),
+        "wobble_start": _window_spread(time[head], tilt[head]),
+        "wobble_end": _window_spread(time[tail], tilt[tail]),
+        "least_depth": float(np.min(depth)),
+        "run_step": dt,
+    }
+
+
+def _check_steady_contact(p: DiskCircleParams, measured: Mapping[str, float]) -> None:
+    """Refuse to compare a run whose wobble grew until it shook the contact (the run's
+    depth and tilt spreads, :func:`_contact_shake`, read from the trajectory alone; the
+    refusal is predict_measured's, where the closed-form tolerance may be read). The
+    steady circle's wobble is neutral on a rigid contact, but MuJoCo's soft rows can feed
+    it: at random_points(2, 921)[0] (tilt 0.54, 4.85 m/s,
     a = 49 mm, g 0.62, tc 0.6 ms, 48 s) the tilt's 150 rad/s wobble grew from 6e-12 to
     6e-4 rad (e-folding at about 0.56 /s) until the rim left the floor 11 % of the time;
     at tc 5 ms the same circle's wobble decays (2e-11 to 1e-14 rad).
@@ -513,24 +533,20 @@ def _check_steady_contact(
     (read 0.01 to 0.24 of r^2 over 2.4-s windows of that run at r = 0.02 to 1; at smaller
     r the windows' part cycle, first order, r/(w T), dominates); the run is refused where
     r^2 exceeds the depth's tolerance (at r^2 = tolerance the depth alone would read at
-    most 0.24 of it). Passing runs keep r^2 at
-    1e-16 to 1e-13 (the defaults, g 9.81 or tc 5 ms at that point), the refused one 2.2."""
-    count = len(time)
-    tail = slice(count - max(3, count // 10), count)
-    head = slice(0, max(3, count // 10))
-    mean_depth = abs(float(np.mean(depth)))
-    shake = _window_spread(time[tail], depth[tail]) / mean_depth
-    if shake**2 <= _depth_tolerance(p, dt):
+    most 0.24 of it). Passing runs keep r^2 at 1e-16 to 1e-13 (the defaults, g 9.81 or
+    tc 5 ms at that point), the refused one 2.2."""
+    shake = measured["depth_shake"]
+    if shake**2 <= _depth_tolerance(p, measured["run_step"]):
         return
-    before, after = (_window_spread(time[s], tilt[s]) for s in (head, tail))
     raise InputError(
         f"the disk's wobble grew during the run (its tilt's fast oscillation "
-        f"from {before:.2g} rad over the first tenth of the run to {after:.2g} rad "
-        f"over the last), until the depth shook by {shake:.2g} of itself"
-        + (" and the rim left the floor" if float(np.min(depth)) < 0 else "")
+        f"from {measured['wobble_start']:.2g} rad over the first tenth of the run to "
+        f"{measured['wobble_end']:.2g} rad over the last), until the depth shook by "
+        f"{shake:.2g} of itself"
+        + (" and the rim left the floor" if measured["least_depth"] < 0 else "")
         + f": on this stiff contact (contact_timeconst = {p.contact_timeconst:g} s) the "
         f"steady circle at speed = {p.speed:g} m/s is not steady over a "
-        f"{time[-1] - time[0]:.3g}-s run, and its means are not the circle's; raise the "
+        f"{measured['run_time']:.3g}-s run, and its means are not the circle's; raise the "
         "contact_timeconst (a softer contact damps the wobble)"
     )
 
@@ -937,7 +953,6 @@ class RollingDiskCircle(System):
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
         _check_held(tilt, p)
-        _check_steady_contact(traj.time, rim - pos[:, 2], tilt, p, traj.timestep)
         # a least-squares slope of the heading is a mean of its rate with parabolic weights
         centred = traj.time - 0.5 * (traj.time[0] + traj.time[-1])
         slope_weights = centred[-1] ** 2 - centred**2 + (traj.time[1] - traj.time[0]) ** 2
@@ -959,6 +974,8 @@ class RollingDiskCircle(System):
             # the state weighted as the heading's fitted slope weighs the rate
             "rate_tilt": float(np.average(tilt, weights=slope_weights)),
             "rate_speed": float(np.average(speed, weights=slope_weights)),
+            # the wobble's size at the run's start and end (predict_measured's refusal)
+            **_contact_shake(traj.time, rim - pos[:, 2], tilt, traj.timestep),
         }
 
     def predict_measured(
@@ -979,6 +996,7 @@ class RollingDiskCircle(System):
         theta^2 on a large circle): at tilt 0.05, 10 turns, lambda^2 a/g = 0.04, 5.2e-5
         estimated from the run's fitted theta'', the error 5.5e-5 at the mean state, 1.8e-5
         at the weighted one. At the defaults the predicted power moves by 3.1e-7."""
+        _check_steady_contact(p, measured)
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
         half = 0.5 * measured["run_time"]
         first = _circle_state(
