@@ -499,17 +499,24 @@ def _window_spread(time: np.ndarray, values: np.ndarray) -> float:
 
 
 def _contact_shake(
-    time: np.ndarray, depth: np.ndarray, tilt: np.ndarray, dt: float
+    time: np.ndarray, depth: np.ndarray, tilt: np.ndarray, heading: np.ndarray, dt: float
 ) -> dict[str, float]:
     """From the trajectory alone: the depth's spread over the run's last tenth (about its
     parabola, :func:`_window_spread`) over the run's mean depth [1], the tilt's fast
-    oscillation over the first and the last tenth [rad], the least depth [m] (negative:
-    the rim left the floor) and the run's step [s]; :func:`_check_steady_contact` reads
-    them."""
+    oscillation over the first and the last tenth [rad], the heading's over the last
+    [rad], the wobble's rate w = rms(dev')/rms(dev) of the tilt's there [rad/s], the least
+    depth [m] (negative: the rim left the floor) and the run's step [s];
+    :func:`_check_steady_contact` reads them."""
     count = len(time)
     tail = slice(count - max(3, count // 10), count)
     head = slice(0, max(3, count // 10))
+    centred = time[tail] - np.mean(time[tail])
+    dev = tilt[tail] - np.polyval(np.polyfit(centred, tilt[tail], 2), centred)
+    spread = float(np.mean(dev**2))
+    rate = math.sqrt(float(np.mean(np.gradient(dev, centred) ** 2)) / spread) if spread else 0.0
     return {
+        "heading_wobble": _window_spread(time[tail], heading[tail]),
+        "wobble_rate": rate,
         "depth_shake": _window_spread(time[tail], depth[tail]) / abs(float(np.mean(depth))),
         "wobble_start": _window_spread(time[head], tilt[head]),
         "wobble_end": _window_spread(time[tail], tilt[tail]),
@@ -534,9 +541,21 @@ def _check_steady_contact(p: DiskCircleParams, measured: Mapping[str, float]) ->
     r the windows' part cycle, first order, r/(w T), dominates); the run is refused where
     r^2 exceeds the depth's tolerance (at r^2 = tolerance the depth alone would read at
     most 0.24 of it). Passing runs keep r^2 at 1e-16 to 1e-13 (the defaults, g 9.81 or
-    tc 5 ms at that point), the refused one 2.2."""
-    shake = measured["depth_shake"]
-    if shake**2 <= _depth_tolerance(p, measured["run_step"]):
+    tc 5 ms at that point), the refused one 2.2. The heading's fitted slope takes the
+    growing wobble's last part cycle, first order: 6 A/(w T^2 Omega) of Omega for a heading
+    wobble A at the rate w over a run of T (the least-squares slope's weight at the run's
+    end, T/2 over T^3/12, on the last cycle's A/w); at 0.25 turns of that point (30 s, A =
+    2e-5 rad, r^2 = 1.5e-3) the rate's error read 1.32 of it (2.16e-8, its tolerance
+    4.6e-10). The rate's tolerance does not carry it: refused where it exceeds 1/SAFETY of
+    that tolerance (it would take the margin), so at the edge it takes about 0.26."""
+    shake, step = measured["depth_shake"], measured["run_step"]
+    span, rate = measured["run_time"], measured["wobble_rate"]
+    part_cycle = (
+        6 * measured["heading_wobble"] / (rate * span**2 * abs(measured["precession_rate"]))
+        if rate > 0
+        else 0.0
+    )
+    if shake**2 <= _depth_tolerance(p, step) and part_cycle <= _rate_tolerance(p, step) / SAFETY:
         return
     raise InputError(
         f"the disk's wobble grew during the run (its tilt's fast oscillation "
@@ -544,7 +563,8 @@ def _check_steady_contact(p: DiskCircleParams, measured: Mapping[str, float]) ->
         f"{measured['wobble_end']:.2g} rad over the last), until the depth shook by "
         f"{shake:.2g} of itself"
         + (" and the rim left the floor" if measured["least_depth"] < 0 else "")
-        + f": on this stiff contact (contact_timeconst = {p.contact_timeconst:g} s) the "
+        + f" (it moved the heading's rate by {part_cycle:.2g} of itself): on this stiff "
+        f"contact (contact_timeconst = {p.contact_timeconst:g} s) the "
         f"steady circle at speed = {p.speed:g} m/s is not steady over a "
         f"{measured['run_time']:.3g}-s run, and its means are not the circle's; raise the "
         "contact_timeconst (a softer contact damps the wobble)"
@@ -949,7 +969,8 @@ class RollingDiskCircle(System):
         _check_step(traj.timestep, p.contact_timeconst)
         pos, axis = traj.sensor("disk_pos"), traj.sensor("disk_axis")
         vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
-        omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
+        heading = np.unwrap(np.arctan2(axis[:, 1], axis[:, 0]))
+        omega = measure.rate(traj.time, heading)
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
         _check_held(tilt, p)
@@ -975,7 +996,7 @@ class RollingDiskCircle(System):
             "rate_tilt": float(np.average(tilt, weights=slope_weights)),
             "rate_speed": float(np.average(speed, weights=slope_weights)),
             # the wobble's size at the run's start and end (predict_measured's refusal)
-            **_contact_shake(traj.time, rim - pos[:, 2], tilt, traj.timestep),
+            **_contact_shake(traj.time, rim - pos[:, 2], tilt, heading, traj.timestep),
         }
 
     def predict_measured(
