@@ -490,6 +490,87 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
     )
 
 
+def _window_spread(time: np.ndarray, values: np.ndarray) -> float:
+    """sqrt(2) x the RMS of ``values`` about their least-squares parabola in time: the
+    amplitude of their fast oscillation (a wobble) over a window, its slow trend removed."""
+    centred = time - np.mean(time)
+    dev = values - np.polyval(np.polyfit(centred, values, 2), centred)
+    return float(math.sqrt(2 * np.mean(dev**2)))
+
+
+def _contact_shake(
+    time: np.ndarray, depth: np.ndarray, tilt: np.ndarray, heading: np.ndarray, dt: float
+) -> dict[str, float]:
+    """From the trajectory alone: the depth's spread over the run's last tenth (about its
+    parabola, :func:`_window_spread`) over the run's mean depth [1], the tilt's fast
+    oscillation over the first and the last tenth [rad], the heading's over the last
+    [rad], the wobble's rate w = rms(dev')/rms(dev) of the tilt's there [rad/s], the least
+    depth [m] (negative: the rim left the floor) and the run's step [s];
+    :func:`_check_steady_contact` reads them."""
+    count = len(time)
+    tail = slice(count - max(3, count // 10), count)
+    head = slice(0, max(3, count // 10))
+    centred = time[tail] - np.mean(time[tail])
+    dev = tilt[tail] - np.polyval(np.polyfit(centred, tilt[tail], 2), centred)
+    spread = float(np.mean(dev**2))
+    rate = math.sqrt(float(np.mean(np.gradient(dev, centred) ** 2)) / spread) if spread else 0.0
+    return {
+        "heading_wobble": _window_spread(time[tail], heading[tail]),
+        "wobble_rate": rate,
+        "depth_shake": _window_spread(time[tail], depth[tail]) / abs(float(np.mean(depth))),
+        "wobble_start": _window_spread(time[head], tilt[head]),
+        "wobble_end": _window_spread(time[tail], tilt[tail]),
+        "least_depth": float(np.min(depth)),
+        "run_step": dt,
+    }
+
+
+def _check_steady_contact(p: DiskCircleParams, measured: Mapping[str, float]) -> None:
+    """Refuse to compare a run whose wobble grew until it shook the contact (the run's
+    depth and tilt spreads, :func:`_contact_shake`, read from the trajectory alone; the
+    refusal is predict_measured's, where the closed-form tolerance may be read). The
+    steady circle's wobble is neutral on a rigid contact, but MuJoCo's soft rows can feed
+    it: at random_points(2, 921)[0] (tilt 0.54, 4.85 m/s,
+    a = 49 mm, g 0.62, tc 0.6 ms, 48 s) the tilt's 150 rad/s wobble grew from 6e-12 to
+    6e-4 rad (e-folding at about 0.56 /s) until the rim left the floor 11 % of the time;
+    at tc 5 ms the same circle's wobble decays (2e-11 to 1e-14 rad).
+    A depth x oscillating by r of itself (r = the spread over the run's last tenth, about
+    its parabola, over the run's mean depth) has a mean off by a part second order in r,
+    which the impedance's curvature and the contact's one-sidedness rectify: at most r^2
+    (read 0.01 to 0.24 of r^2 over 2.4-s windows of that run at r = 0.02 to 1; at smaller
+    r the windows' part cycle, first order, r/(w T), dominates); the run is refused where
+    r^2 exceeds the depth's tolerance (at r^2 = tolerance the depth alone would read at
+    most 0.24 of it). Passing runs keep r^2 at 1e-16 to 1e-13 (the defaults, g 9.81 or
+    tc 5 ms at that point), the refused one 2.2. The heading's fitted slope takes the
+    growing wobble's last part cycle, first order: 6 A/(w T^2 Omega) of Omega for a heading
+    wobble A at the rate w over a run of T (the least-squares slope's weight at the run's
+    end, T/2 over T^3/12, on the last cycle's A/w); at 0.25 turns of that point (30 s, A =
+    2e-5 rad, r^2 = 1.5e-3) the rate's error read 1.32 of it (2.16e-8, its tolerance
+    4.6e-10). The rate's tolerance does not carry it: refused where it exceeds 1/SAFETY of
+    that tolerance (it would take the margin), so at the edge it takes about 0.26."""
+    shake, step = measured["depth_shake"], measured["run_step"]
+    span, rate = measured["run_time"], measured["wobble_rate"]
+    part_cycle = (
+        6 * measured["heading_wobble"] / (rate * span**2 * abs(measured["precession_rate"]))
+        if rate > 0
+        else 0.0
+    )
+    if shake**2 <= _depth_tolerance(p, step) and part_cycle <= _rate_tolerance(p, step) / SAFETY:
+        return
+    raise InputError(
+        f"the disk's wobble grew during the run (its tilt's fast oscillation "
+        f"from {measured['wobble_start']:.2g} rad over the first tenth of the run to "
+        f"{measured['wobble_end']:.2g} rad over the last), until the depth shook by "
+        f"{shake:.2g} of itself"
+        + (" and the rim left the floor" if measured["least_depth"] < 0 else "")
+        + f" (it moved the heading's rate by {part_cycle:.2g} of itself): on this stiff "
+        f"contact (contact_timeconst = {p.contact_timeconst:g} s) the "
+        f"steady circle at speed = {p.speed:g} m/s is not steady over a "
+        f"{measured['run_time']:.3g}-s run, and its means are not the circle's; raise the "
+        "contact_timeconst (a softer contact damps the wobble)"
+    )
+
+
 def _duration(p: DiskCircleParams) -> float:
     """The run's length [s]: its turns of the soft circle's precession."""
     return p.turns * 2 * math.pi / _circle_soft(p)["precession_rate"]
@@ -888,7 +969,8 @@ class RollingDiskCircle(System):
         _check_step(traj.timestep, p.contact_timeconst)
         pos, axis = traj.sensor("disk_pos"), traj.sensor("disk_axis")
         vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
-        omega = measure.rate(traj.time, np.arctan2(axis[:, 1], axis[:, 0]))
+        heading = np.unwrap(np.arctan2(axis[:, 1], axis[:, 0]))
+        omega = measure.rate(traj.time, heading)
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
         _check_held(tilt, p)
@@ -913,6 +995,8 @@ class RollingDiskCircle(System):
             # the state weighted as the heading's fitted slope weighs the rate
             "rate_tilt": float(np.average(tilt, weights=slope_weights)),
             "rate_speed": float(np.average(speed, weights=slope_weights)),
+            # the wobble's size at the run's start and end (predict_measured's refusal)
+            **_contact_shake(traj.time, rim - pos[:, 2], tilt, heading, traj.timestep),
         }
 
     def predict_measured(
@@ -933,6 +1017,7 @@ class RollingDiskCircle(System):
         theta^2 on a large circle): at tilt 0.05, 10 turns, lambda^2 a/g = 0.04, 5.2e-5
         estimated from the run's fitted theta'', the error 5.5e-5 at the mean state, 1.8e-5
         at the weighted one. At the defaults the predicted power moves by 3.1e-7."""
+        _check_steady_contact(p, measured)
         tilt, speed = measured["mean_tilt"], measured["mean_speed"]
         half = 0.5 * measured["run_time"]
         first = _circle_state(
