@@ -23,8 +23,10 @@ from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
-from labs.engine.tolerance import SAFETY
+from labs.engine.tolerance import FLOOR, SAFETY, rk4_phase_error
+from labs.lagrange.common import _fit_frequencies
 from labs.lagrange.phase_portrait import _enclosed_area
+from labs.lagrange.vibration_absorber import _absorber_system, _free_modes, _resonance_leak
 
 G = 9.81
 
@@ -480,6 +482,60 @@ def test_absorber_response_curve_changes_sign_through_the_tuning():
     ]
     # X1 = F0 (k2 - m2 W^2)/D: negative below the tuning, zero at it, positive above
     assert amplitudes[0] < amplitudes[1] < 0 < amplitudes[2] < amplitudes[3]
+
+
+#: issue 12's hunted point (random_points(vibration_absorber, 2, 928)[0]): a heavy absorber
+#: tuned far off, modes at 158.6 and 2209 rad/s; the step set by the upper one
+FAR_APART_ABSORBER = {
+    "main_mass": 0.020366374033748615,
+    "main_stiffness": 1462.1361903712288,
+    "mass_ratio": 1.8263670654559736,
+    "tuning": 4.880676446858786,
+    "forcing_ratio": 0.6873900891020418,
+    "shaker_amplitude": 0.013531958347793142,
+    "periods": 17.239720169391333,
+}
+
+
+def test_absorber_far_apart_modes_low_resonance_takes_the_fast_modes_decay():
+    # the low resonance's error, 1.25e-9, is 47x RK4's own phase error on it, (w h)^4/120
+    # (its exact discrete map R(hA) is off by -2.7e-11): the fast mode's RK4 decay leaks
+    # into the constant-amplitude fit. The leak term covers it, within 10x
+    s = system("vibration_absorber")
+    result = compare.run(s, FAR_APART_ABSORBER)
+    assert_all_pass([result])
+    low = next(q for q in result.quantities if q.name == "resonance_low")
+    p = s.params(FAR_APART_ABSORBER)
+    own = (
+        SAFETY
+        * rk4_phase_error(
+            theory.absorber_natural_frequencies(*_absorber_system(p)[:4])[0], result.timestep
+        )
+        + FLOOR
+    )
+    assert low.error > 2 * own
+    assert low.tolerance / 10 < low.error < low.tolerance
+
+
+def test_absorber_resonance_leak_matches_a_decaying_synthetic_fit():
+    # the free case's two modes built in closed form, the upper one shrinking at RK4's
+    # rate (w h)^6/(144 h): the fit's bias on the low frequency lies between 0 and twice
+    # the phase-averaged first-order estimate (its (1 - cos) factor spans 0..2)
+    s = system("vibration_absorber")
+    p = s.params(FAR_APART_ABSORBER)
+    h, duration = s.timestep(p), s.duration(p)
+    low, high = theory.absorber_natural_frequencies(*_absorber_system(p)[:4])
+    (lo_shape, hi_shape) = (np.array(m) for m in _free_modes(p))
+    t = np.arange(0.0, duration + h / 2, h)
+    decay = (high * h) ** 6 / (144 * h)
+    x = np.outer(np.cos(low * t), lo_shape) + np.outer(
+        np.exp(-decay * t) * np.cos(high * t), hi_shape
+    )
+    steady = np.outer(np.cos(low * t), lo_shape) + np.outer(np.cos(high * t), hi_shape)
+    assert _fit_frequencies(t, steady, 2)[0][0] == pytest.approx(low, rel=1e-13)
+    bias = _fit_frequencies(t, x, 2)[0][0] / low - 1
+    estimate = _resonance_leak(p, h, 0)
+    assert 0.2 * estimate < abs(bias) < 2 * estimate
 
 
 def test_portrait_points():

@@ -24,6 +24,7 @@ from labs.engine.tolerance import (
     rk4_energy_drift,
     rk4_phase_error,
     rk4_timestep,
+    run_duration,
 )
 from labs.lagrange.common import _cases, _fit_frequencies, _frequency_from_crossings
 
@@ -184,6 +185,52 @@ def _absorber_peak_tolerance(p: AbsorberParams, dt: float) -> float:
     )
 
 
+def _free_modes(p: AbsorberParams) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The free case's two modal components in the absolute positions (x1, x2), m: from
+    x1 = Y, x2 = 0 at rest, a mode at W has x2/x1 = r = k2/(k2 - m2 W^2), so
+    x = a_lo (1, r_lo) cos(W_lo t) + a_hi (1, r_hi) cos(W_hi t) with a_lo + a_hi = Y,
+    a_lo r_lo + a_hi r_hi = 0 (9.12)."""
+    _, _, m2, k2, _ = _absorber_system(p)
+    ratios = [k2 / (k2 - m2 * w**2) for w in _absorber_resonances(p)]
+    y = p.shaker_amplitude
+    a_lo = y * ratios[1] / (ratios[1] - ratios[0])
+    a_hi = y - a_lo
+    return (a_lo, a_lo * ratios[0]), (a_hi, a_hi * ratios[1])
+
+
+def _resonance_leak(p: AbsorberParams, dt: float, which: int) -> float:
+    """Relative error of resonance ``which`` (0 low, 1 high) that the two-sinusoid fit
+    takes from the other mode's RK4 amplitude loss. RK4 shrinks a mode of rate w_k by
+    (w_k h)^6/144 a step, a decay rate lam_k = (w_k h)^6/(144 h) 1/s; the fit's
+    constant-amplitude sinusoid leaves -lam_k (t - T/2) x_k(t) over, whose overlap with
+    the other mode's frequency column -A_j t sin(w_j t), against that column's own norm
+    T^3/24 sum_c A_j,c^2 (the mean of t taken by the amplitude columns), is, to first
+    order,
+    dw_j / w_j = 3 lam_k |sum_c A_k,c A_j,c| (1/|w_k - w_j| + 1/(w_k + w_j)) (1 - cos)
+    / (T w_j sum_c A_j,c^2), the (1 - cos) the boundary terms' phase at t = T (0 to 2;
+    its average 1 taken here, the worst 2 inside SAFETY). Far-apart modes with a fast,
+    strong mode (mass ratio 1.83, tuning 4.88: w_hi h = 0.105, lam_hi = 1.9e-4 1/s) put
+    1.28e-9 on the low resonance, where its own (w h)^4/120 is 2.7e-11 (RK4's exact
+    discrete map R(hA)); a synthetic fit with that decay gives the same 1.28e-9, and the
+    bias falls 38x and 30x at h/2 and h/4 (N (w h)^6 at fixed T: h^5). Estimated here
+    2.0e-9."""
+    modes = _free_modes(p)
+    rates = _absorber_resonances(p)
+    other = 1 - which
+    decay = (rates[other] * dt) ** 6 / (144 * dt)
+    overlap = abs(sum(a * b for a, b in zip(modes[other], modes[which], strict=True)))
+    norm = sum(a * a for a in modes[which])
+    spacing = 1 / abs(rates[other] - rates[which]) + 1 / (rates[other] + rates[which])
+    return 3 * decay * overlap * spacing / (run_duration(p) * rates[which] * norm)
+
+
+def _resonance_tolerance(p: AbsorberParams, dt: float, which: int) -> float:
+    """Relative: SAFETY x (RK4's phase error (w h)^4/120 on the mode itself plus the
+    other mode's decay leaking into the fit, :func:`_resonance_leak`) + FLOOR."""
+    own = rk4_phase_error(_absorber_resonances(p)[which], dt)
+    return SAFETY * (own + _resonance_leak(p, dt, which)) + FLOOR
+
+
 @register
 class VibrationAbsorber(System):
     name = "vibration_absorber"
@@ -269,16 +316,20 @@ class VibrationAbsorber(System):
             "rad/s",
             "lower natural frequency, free vibration",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[0], dt) + FLOOR,
-            "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
+            lambda p, dt: _resonance_tolerance(p, dt, 0),
+            "RK4 phase error $(\\omega h)^4/120$, plus the upper mode's RK4 decay "
+            "$\\lambda = (\\omega_2 h)^6/(144 h)$ leaking into the constant-amplitude fit, "
+            "$3 \\lambda\\, |A_2 \\cdot A_1| (1/(\\omega_2 - \\omega_1) + 1/(\\omega_2 + "
+            "\\omega_1)) / (T \\omega_1 |A_1|^2)$, x SAFETY",
         ),
         Quantity(
             "resonance_high",
             "rad/s",
             "upper natural frequency, free vibration",
             "relative",
-            lambda p, dt: SAFETY * rk4_phase_error(_absorber_resonances(p)[1], dt) + FLOOR,
-            "RK4 phase error $(\\omega h)^4/120$, x SAFETY",
+            lambda p, dt: _resonance_tolerance(p, dt, 1),
+            "RK4 phase error $(\\omega h)^4/120$, plus the lower mode's RK4 decay leaking "
+            "into the fit (as resonance_low's, the modes swapped), x SAFETY",
         ),
     )
     convergence = Convergence("resonance_high", factors=COARSE_LADDER, expected_order=4.0)
