@@ -438,6 +438,45 @@ def test_cradle_touching_row_misses_the_ideal_gapped_row_meets_it():
     assert q["touching_first_speed"].simulated < -0.3  # the first ball bounces back
 
 
+#: the lead's hunt (random_points(newtons_cradle, 2, 928)[1]): a slow, long, nearly
+#: undamped contact, whose forces at each contact's end fall under what MuJoCo's Newton
+#: solver resolves at its default tolerance (1e-8): momentum moved by 6.5e-8 of m v0
+CRADLE_HUNT_928 = {
+    "restitution": 0.9950683928182649,
+    "contact_time": 0.017830032646279085,
+    "steps_per_contact": 1330.7267307006193,
+    "n_balls": 4.0,
+    "speed": 0.14700893233501186,
+    "gap": 0.0967765909799706,
+}
+
+
+def test_cradle_touching_row_keeps_momentum_where_its_forces_fade():
+    """Through the touching row's contacts (3 t_c: the last ends at 1.5 t_c) the row's
+    momentum moves only by round-off, 4 eps N: the contact forces are internal, and the
+    solver runs until it has them (at MuJoCo's default tolerance it stopped on an
+    iterate whose accelerations did not sum to zero: 6.5e-8 where this allows 2.6e-12)."""
+    system = registry().get("newtons_cradle")
+    p = system.params(CRADLE_HUNT_928)
+    model = build_model(system, p)
+    data = mujoco.MjData(model)
+    mujoco.mj_setState(model, data, initial_states(system, model, p)[0], STATE_SPEC)
+    steps = math.ceil(3 * p.contact_time / model.opt.timestep)
+    ended = 0
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+        ended = ended + 1 if data.ncon == 0 else 0
+    assert ended > 0  # every contact over, the row coasting
+    balls = [data.joint(f"ball{i}").qvel[0] for i in range(1, int(p.n_balls) + 1)]
+    assert abs(sum(balls) / p.speed - 1) <= 4 * np.finfo(float).eps * steps
+
+
+@pytest.mark.slow
+def test_cradle_passes_at_the_hunted_point():
+    result = compare.run(registry().get("newtons_cradle"), CRADLE_HUNT_928)
+    assert [q.name for q in result.graded if not q.passed] == []
+
+
 def test_pivot_impulse_vanishes_only_at_the_center_of_percussion():
     system = registry().get("struck_rod")
     result = compare.run(system, {})

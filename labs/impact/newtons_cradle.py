@@ -81,6 +81,21 @@ CRADLE_MASS = 0.1
 MAX_BALLS = 5
 
 
+#: MuJoCo's Newton solver's tolerance on the cradle's model (its default is 1e-8). The
+#: solver stops on an absolute measure: its scaled cost improvement (or gradient),
+#: scale = 1/(meaninertia nv), under the tolerance, so the acceleration it leaves is of
+#: a fixed size, about sqrt(tol meaninertia nv / m) = 3.5e-4 m/s^2 at 1e-8 (meaninertia
+#: 0.05, nv 24, m 0.1 kg), whatever the contact's force. At a contact's end the force
+#: falls to zero and the stopped iterate is not of the form J^T f: the row's momentum
+#: moves. Measured on the touching row at restitution 0.995, t_c 17.8 ms, v0 0.147 m/s,
+#: 1331 steps a contact: sum m qacc / m = 2.3e-4 m/s^2 over the 6 steps where the last
+#: two contacts end (1 Newton iteration or none), momentum 6.5e-8 of m v0 against
+#: round-off's 1.8e-10. With 0 the solver stops only when its line search makes no
+#: progress (the contact's cost is quadratic on its active set, so Newton lands on it):
+#: momentum 1.6e-15 there, Newton iterations a step 0.88 -> 1.06
+SOLVER_TOLERANCE = 0.0
+
+
 def _cradle_n(p: CradleParams) -> int:
     return int(p.n_balls)
 
@@ -385,6 +400,7 @@ class NewtonsCradle(System):
         for i in range(n + 1, MAX_BALLS + 1):
             spec.delete(spec.body(f"ball{i}"))
         set_contact(spec, p, tuple(f"ball{i}" for i in range(1, n + 1)))
+        spec.option.tolerance = SOLVER_TOLERANCE
 
     def timestep(self, p: CradleParams) -> float:
         return aligned_timestep(p, _cradle_response(p).force_time)
