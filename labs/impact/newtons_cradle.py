@@ -82,18 +82,21 @@ MAX_BALLS = 5
 
 
 #: MuJoCo's Newton solver's tolerance on the cradle's model (its default is 1e-8). The
-#: solver stops on an absolute measure: its scaled cost improvement (or gradient),
-#: scale = 1/(meaninertia nv), under the tolerance, so the acceleration it leaves is of
-#: a fixed size, about sqrt(tol meaninertia nv / m) = 3.5e-4 m/s^2 at 1e-8 (meaninertia
-#: 0.05, nv 24, m 0.1 kg), whatever the contact's force. At a contact's end the force
-#: falls to zero and the stopped iterate is not of the form J^T f: the row's momentum
-#: moves. Measured on the touching row at restitution 0.995, t_c 17.8 ms, v0 0.147 m/s,
-#: 1331 steps a contact: sum m qacc / m = 2.3e-4 m/s^2 over the 6 steps where the last
-#: two contacts end (1 Newton iteration or none), momentum 6.5e-8 of m v0 against
-#: round-off's 1.8e-10. With 0 the solver stops only when its line search makes no
-#: progress (the contact's cost is quadratic on its active set, so Newton lands on it):
-#: momentum 1.6e-15 there, Newton iterations a step 0.88 -> 1.06
-SOLVER_TOLERANCE = 0.0
+#: solver stops on an absolute measure, its scaled cost improvement (or gradient) under
+#: the tolerance, scale = 1/(meaninertia nv), so the acceleration it may leave is of a
+#: fixed size, sqrt(tol meaninertia nv / m) (meaninertia 0.05, nv 24, m 0.1 kg), whatever
+#: the contact's force: 3.5e-4 m/s^2 at 1e-8. At a contact's end the force fades to zero
+#: and a stopped iterate is not of the form J^T f: the row's momentum moves, by about
+#: n h da / v0 over the n steps it stops short. Measured on the touching row at e = 0.995,
+#: t_c 17.8 ms, v0 0.147 m/s, 1331 steps a contact: sum qacc = 2.3e-4 m/s^2 over the 6
+#: steps where the last two contacts end, momentum 6.5e-8 of m v0 against round-off's
+#: 4 eps N = 1.8e-10. At 1e-16 it may leave 3.5e-8 m/s^2 (1e-8 of the slowest in-range
+#: contact's acceleration scale v0 pi / t_c >= 3.1 m/s^2; 1.9e-11 of m v0 over those 6
+#: steps): momentum 1.7e-15 there (from 1e-10 down; the contact's cost is quadratic on
+#: its active set, so one more Newton step lands on it), Newton iterations a step 0.431
+#: -> 0.435 there, 0.107 unchanged at the defaults. Not 0: the solver then never stops
+#: on an improvement that is round-off (100 iterations at 117 of the defaults' 5164 steps)
+SOLVER_TOLERANCE = 1e-16
 
 
 def _cradle_n(p: CradleParams) -> int:
@@ -322,8 +325,10 @@ class NewtonsCradle(System):
             "touching row: $|\\sum m v - m v_0| / (m v_0)$",
             "absolute",
             lambda p, dt: roundoff_over_run(p, dt),
-            f"{BOUND} contact forces are internal: round-off, $4 \\epsilon N$ over the "
-            "$N$ steps (measured exact)",
+            f"{BOUND} contact forces are internal and the contact solver runs to "
+            "convergence (at MuJoCo's default tolerance it stopped where the forces fade, "
+            "6.5e-8 at e = 0.995, v0 = 0.147 m/s): round-off, $4 \\epsilon N$ over the "
+            "$N$ steps (measured 0 to 1.6e-15)",
         ),
         Quantity(
             "gapped_last_speed",
