@@ -54,11 +54,26 @@ def test_ten_times_the_default_duration_passes_with_a_tolerance_for_its_length(
     failing = [f"{q.name} {q.error:.3g} > {q.tolerance:.3g}" for q in long.graded if not q.passed]
     assert not failing, failing
     # the drift's tolerance grew with the run: kepler's linearly in the orbits (N C h^4),
-    # dalembert's random walk of the speed's round-off as sqrt(N)
+    # dalembert's worst-case rounding of the speed, eps a (N/4 + 4), linear in N beside the
+    # increments' flat 4 eps a, and the bob's reaction 24 (m/M) L sin(A)/T^2, falling as 1/T^2
     before = next(q for q in default.quantities if q.name == quantity).tolerance
     after = next(q for q in long.quantities if q.name == quantity).tolerance
-    grown = {"kepler": 10.0, "dalembert": 10**0.5}[name]
+    grown = 10.0 if name == "kepler" else _dalembert_growth(system, default, long)
     assert after / before == pytest.approx(grown, rel=0.01)
+
+
+def _dalembert_growth(system, default: compare.RunResult, long: compare.RunResult) -> float:
+    from labs.accelerated_frames.dalembert import MASS_RATIO
+    from labs.engine.tolerance import EPS
+
+    p = system.params(None)
+    reaction = 24 * MASS_RATIO * p.length * math.sin(p.amplitude)
+
+    def bound(result: compare.RunResult) -> float:
+        duration = result.steps * result.timestep
+        return EPS * p.acceleration * (result.steps / 4 + 4) + reaction / duration**2
+
+    return bound(long) / bound(default)
 
 
 def test_the_default_duration_given_explicitly_changes_nothing(registry):

@@ -327,7 +327,7 @@ class NewtonsCradle(System):
             lambda p, dt: roundoff_over_run(p, dt),
             f"{BOUND} contact forces are internal and the contact solver runs to "
             "convergence (at MuJoCo's default tolerance it stopped where the forces fade, "
-            "6.5e-8 at e = 0.995, v0 = 0.147 m/s): round-off, $4 \\epsilon N$ over the "
+            "6.5e-8 at e = 0.995, $v_0$ = 0.147 m/s): round-off, $4 \\epsilon N$ over the "
             "$N$ steps (measured 0 to 1.6e-15)",
         ),
         Quantity(
