@@ -48,16 +48,7 @@ def record_blocks(traj: Trajectory, samples: int | None = None) -> Iterator[Traj
     of it, where reading a 2.35 M-step record whole had mapped 452 MiB of it back."""
     samples = samples or READ_SAMPLES
     for start in range(0, traj.time.size, samples):
-        rows = slice(start, start + samples)
-        yield type(traj)(
-            model=traj.model,
-            time=traj.time[rows],
-            qpos=traj.qpos[rows],
-            qvel=traj.qvel[rows],
-            act=traj.act[rows],
-            ctrl=traj.ctrl[rows],
-            sensordata=traj.sensordata[rows],
-        )
+        yield traj.rows(slice(start, start + samples))
         if traj.release is not None:
             traj.release()
 

@@ -164,6 +164,19 @@ class Trajectory:
     def named(self) -> NamedView:
         return NamedView(self)
 
+    def rows(self, rows: slice) -> Trajectory:
+        """The samples ``rows`` of this trajectory: views of its arrays, no copy (``extra``
+        and ``release`` stay with the whole)."""
+        return type(self)(
+            model=self.model,
+            time=self.time[rows],
+            qpos=self.qpos[rows],
+            qvel=self.qvel[rows],
+            act=self.act[rows],
+            ctrl=self.ctrl[rows],
+            sensordata=self.sensordata[rows],
+        )
+
     def sensor(self, name: str) -> np.ndarray:
         """Sensor ``name`` over time: (n,) for scalar sensors, else (n, dim)."""
         adr, dim = _sensor_columns(self.model, name)

@@ -331,16 +331,7 @@ def refined_ends(
     for when, reading in zip(ends, phi, strict=True):
         k = int(np.clip(np.searchsorted(traj.time, when, side="right") - 1, 0, traj.time.size - 2))
         low = min(max(k - WIDE_HALF + 1, 0), traj.time.size - 2 * WIDE_HALF)
-        rows = slice(low, low + 2 * WIDE_HALF)
-        window = type(traj)(
-            model=traj.model,
-            time=traj.time[rows],
-            qpos=traj.qpos[rows],
-            qvel=traj.qvel[rows],
-            act=traj.act[rows],
-            ctrl=traj.ctrl[rows],
-            sensordata=traj.sensordata[rows],
-        )
+        window = traj.rows(slice(low, low + 2 * WIDE_HALF))
         s = top_signals(window, *body)
         refined = wide_hermite_crossing(s.time, s.tilt, s.tilt_rate, [when], level)
         cubic = hermite_at(s.time, s.azimuth, s.azimuth_rate, [when])
