@@ -389,26 +389,35 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
     walk: a single run may land near 0, the rms over starts may not)."""
     system = registry.get("torque_free_symmetric")
     p = system.params({**SLENDER_TUMBLE, "periods": 1.0})
+    rate, errors = _one_ulp_starts(system, p, "body_cone_rate", (0, 2))  # w1, w3
+    rms = math.sqrt(sum(e * e for e in errors) / len(errors))
+    assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
+
+
+def _one_ulp_starts(system, p, name: str, columns: tuple[int, int]):
+    """``name``'s last result and its errors over four runs of ``p``: started as prepared,
+    then with 1, 2 and 3 of the angular-velocity components ``columns`` (alternating, of
+    qvel) moved one ulp up; each run must pass."""
     point = compare._prepare(system, p, None, None, None)
     nq = point.model.nq
     points = []
     for k in range(4):
         states = point.states.copy()
         for j in range(k):
-            states[0, 1 + nq + 2 * (j % 2)] = np.nextafter(states[0, 1 + nq + 2 * (j % 2)], 1e9)
+            index = 1 + nq + columns[j % 2]
+            states[0, index] = np.nextafter(states[0, index], 1e9)
         points.append(dataclasses.replace(point, states=states))
     errors = []
     for trajectories in compare.simulate_points(system, points):
         measured, predicted = system.measure(trajectories, p), system.predict(p)
-        (rate,) = (
+        (quantity,) = (
             q
             for q in compare._compare(system, p, point.timestep, measured, predicted)
-            if q.name == "body_cone_rate"
+            if q.name == name
         )
-        assert rate.passed, (rate.error, rate.tolerance)
-        errors.append(rate.error)
-    rms = math.sqrt(sum(e * e for e in errors) / len(errors))
-    assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
+        assert quantity.passed, (quantity.error, quantity.tolerance)
+        errors.append(quantity.error)
+    return quantity, errors
 
 
 #: the lead's hunt point (random_points(torque_free_symmetric, 2, seed=922)[1]): a slender
@@ -571,25 +580,8 @@ def test_flip_period_tolerance_covers_and_is_near_its_round_off_walk(registry):
 
     system = registry.get("torque_free_asymmetric")
     p = system.params(ASYMMETRIC_SAMPLED_POINTS["flip_period"])
+    period, errors = _one_ulp_starts(system, p, "flip_period", (1, 2))  # w2, w3
     point = compare._prepare(system, p, None, None, None)
-    nq = point.model.nq
-    points = []
-    for k in range(4):
-        states = point.states.copy()
-        for j in range(k):
-            index = 1 + nq + 1 + (j % 2)  # w2, w3 of the flipping case
-            states[0, index] = np.nextafter(states[0, index], 1e9)
-        points.append(dataclasses.replace(point, states=states))
-    errors = []
-    for trajectories in compare.simulate_points(system, points):
-        measured, predicted = system.measure(trajectories, p), system.predict(p)
-        (period,) = (
-            q
-            for q in compare._compare(system, p, point.timestep, measured, predicted)
-            if q.name == "flip_period"
-        )
-        assert period.passed, (period.error, period.tolerance)
-        errors.append(period.error)
     rms = math.sqrt(sum(e * e for e in errors) / len(errors))
     assert rms > 5 * (_flip_rate(p) * point.timestep) ** 4 / 120, errors
     assert period.tolerance < 20 * rms, (period.tolerance, errors)
