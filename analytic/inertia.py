@@ -98,6 +98,48 @@ def pyramid_moments(mass: float, radius: float, height: float, facets: int) -> t
     return 0.3 * mass * f * radius**2, 0.15 * mass * f * radius**2 + 0.0375 * mass * height**2
 
 
+def polygon_pyramid(
+    density: float, base: np.ndarray, height: float
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """(mass, centre of mass, tensor about it) of a pyramid whose base is the polygon
+    ``base`` (an (n, 2) array of its vertices (x_k, y_k) in z = 0, counter-clockwise) and
+    whose apex (0, 0, h) stands over the origin: a mesh cone's exact mass properties from
+    its vertices as stored (7.3-7.4).
+
+    The slice at height z is the base scaled by s = 1 - z/h about the origin, so every
+    volume integral is a moment of the base's area times an integral over s:
+    m = rho A h/3, x_c = 3 S_x/(4 A), z_c = h/4, integral x^2 dm = rho J_xx h/5, and about
+    the centre of mass C_zz = rho A h^3/80, C_xz = -rho S_x h^2/80. The base's moments are
+    Green's theorem over its edges, c_k = x_k y_(k+1) - x_(k+1) y_k (twice the area of
+    the triangle the origin makes with edge k): A = sum c_k/2, S_x = sum c_k (x_k + x_(k+1))/6,
+    J_xx = sum c_k (x_k^2 + x_k x_(k+1) + x_(k+1)^2)/12, J_xy = sum c_k (2 x_k y_k
+    + x_k y_(k+1) + x_(k+1) y_k + 2 x_(k+1) y_(k+1))/24. The tensor is tr(C) E - C, C the
+    second moments about the centre of mass. Each c_k > 0 for a convex base around the
+    origin, so the sums add terms of one sign: a few ulps of round-off, flat in n (float32
+    vertices, as MuJoCo stores a mesh's, multiply exactly in double precision).
+    """
+    x, y = np.asarray(base, dtype=float).T
+    x_next, y_next = np.roll(x, -1), np.roll(y, -1)
+    cross = x * y_next - x_next * y
+    area = cross.sum() / 2
+    first_x = (cross * (x + x_next)).sum() / 6
+    first_y = (cross * (y + y_next)).sum() / 6
+    second_xx = (cross * (x * x + x * x_next + x_next * x_next)).sum() / 12
+    second_yy = (cross * (y * y + y * y_next + y_next * y_next)).sum() / 12
+    second_xy = (cross * (2 * x * y + x * y_next + x_next * y + 2 * x_next * y_next)).sum() / 24
+    volume = area * height / 3
+    centre = np.array([0.75 * first_x / area, 0.75 * first_y / area, height / 4])
+    covariance = np.empty((3, 3))
+    covariance[0, 0] = second_xx * height / 5 - volume * centre[0] ** 2
+    covariance[1, 1] = second_yy * height / 5 - volume * centre[1] ** 2
+    covariance[0, 1] = covariance[1, 0] = second_xy * height / 5 - volume * centre[0] * centre[1]
+    covariance[0, 2] = covariance[2, 0] = -first_x * height**2 / 80
+    covariance[1, 2] = covariance[2, 1] = -first_y * height**2 / 80
+    covariance[2, 2] = area * height**3 / 80
+    tensor = np.trace(covariance) * np.eye(3) - covariance
+    return density * volume, centre, density * tensor
+
+
 def rotation_z(angle: float) -> np.ndarray:
     """The rotation matrix by ``angle`` (rad) about z."""
     c, s = math.cos(angle), math.sin(angle)

@@ -2,14 +2,18 @@
 MuJoCo's compiled inertia against them, principal axes of a composite body, refusals.
 
 Tiers: analytic (scipy quadratures of r^2 dm over each solid, the square pyramid's
-textbook m s^2/10, the parallel-axis theorem against point masses, rotation invariants);
-compiled model (several parameter points within their derived tolerances, the mesh cone's
-1/n^2 approach, the principal axis of a box alone is its own turn); refusals.
+textbook m s^2/10, the pyramid on a polygon against its tetrahedra in exact rational
+arithmetic, the parallel-axis theorem against point masses, rotation invariants);
+compiled model (several parameter points within their derived tolerances, the mesh cone
+graded against its float32 vertices' own pyramid and its margins over the facet range,
+its 1/n^2 approach to the smooth cone, the principal axis of a box alone is its own
+turn); refusals.
 """
 
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -20,7 +24,15 @@ from labs.catalog import registry
 from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
-from labs.inertia.inertia import CONE_H, CONE_R, body_tensor
+from labs.engine.tolerance import EPS, SAFETY
+from labs.inertia.inertia import (
+    CONE_FIXED_ULPS,
+    CONE_H,
+    CONE_R,
+    body_tensor,
+    cone_vertices,
+    stored_cone,
+)
 
 SYSTEM = registry().get("inertia")
 
@@ -103,6 +115,78 @@ def test_the_square_pyramid_is_the_textbook_s2_over_10():
     assert gaps[0] / gaps[1] == pytest.approx(4.0, rel=1e-3)
 
 
+def _exact_pyramid(ring: np.ndarray, height: float, density: float):
+    """(mass, centre, tensor about it) of the pyramid with apex (0, 0, h) on the convex
+    polygon ``ring`` in z = 0, in exact rational arithmetic from the floats given: the
+    union of the tetrahedra (apex, v_0, v_k, v_k+1), each of volume |det|/6 with
+    integral r r^T dV = V/20 (sum_i v_i v_i^T + s s^T), s the sum of its four corners."""
+    apex = (Fraction(0), Fraction(0), Fraction(height))
+    corners = [(Fraction(x), Fraction(y), Fraction(0)) for x, y in ring]
+    volume, first = Fraction(0), [Fraction(0)] * 3
+    second = [[Fraction(0)] * 3 for _ in range(3)]
+    for b, c in zip(corners[1:-1], corners[2:], strict=True):
+        tetra = (apex, corners[0], b, c)
+        e = [[p[i] - apex[i] for i in range(3)] for p in tetra[1:]]
+        det = (
+            e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
+            - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+            + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0])
+        )
+        v = abs(det) / 6
+        s = [sum(p[i] for p in tetra) for i in range(3)]
+        volume += v
+        for i in range(3):
+            first[i] += v * s[i] / 4
+            for j in range(3):
+                second[i][j] += v / 20 * (sum(p[i] * p[j] for p in tetra) + s[i] * s[j])
+    centre = [f / volume for f in first]
+    covariance = [
+        [second[i][j] - volume * centre[i] * centre[j] for j in range(3)] for i in range(3)
+    ]
+    trace = sum(covariance[i][i] for i in range(3))
+    tensor = [[(trace if i == j else 0) - covariance[i][j] for j in range(3)] for i in range(3)]
+    rho = Fraction(density)
+    return (
+        float(rho * volume),
+        np.array([float(c) for c in centre]),
+        np.array([[float(rho * t) for t in row] for row in tensor]),
+    )
+
+
+#: the pyramid's closed forms against exact rational arithmetic: a few roundings a term
+#: (the sine and cosine, the products, the float64 ring's own half-ulps) and numpy's
+#: pairwise sums, at most 3 eps measured over n = 3 to 39, 64 ... 1024; 9 eps
+PYRAMID_REL = 2e-15
+
+
+@pytest.mark.parametrize("facets", [3, 8, 37, 256])
+def test_the_regular_pyramid_against_its_tetrahedra(facets):
+    # the regular n-gon's closed forms against the exact integral of the same solid
+    vertices = np.array(cone_vertices(facets)).reshape(-1, 3)
+    mass, centre, tensor = _exact_pyramid(vertices[1:, :2], CONE_H, 7800.0)
+    assert theory.pyramid_mass(7800.0, CONE_R, CONE_H, facets) == pytest.approx(
+        mass, rel=PYRAMID_REL
+    )
+    axial, transverse = theory.pyramid_moments(mass, CONE_R, CONE_H, facets)
+    assert axial == pytest.approx(tensor[2, 2], rel=PYRAMID_REL)
+    assert transverse == pytest.approx(tensor[0, 0], rel=PYRAMID_REL)
+    assert transverse == pytest.approx(tensor[1, 1], rel=PYRAMID_REL)
+    assert centre[2] == pytest.approx(CONE_H / 4, rel=PYRAMID_REL)
+
+
+@pytest.mark.parametrize("facets", [3, 8, 37, 256, 1024])
+def test_the_pyramid_on_the_stored_vertices_against_its_tetrahedra(facets):
+    # the float32 ring is no longer regular: at odd n its centre leaves the axis (4e-10 m
+    # at 37) and its tensor has products; every entry against the exact integral
+    ring, height = stored_cone(facets)
+    mass, centre, tensor = _exact_pyramid(ring, height, 7800.0)
+    got_mass, got_centre, got_tensor = theory.polygon_pyramid(7800.0, ring, height)
+    assert got_mass == pytest.approx(mass, rel=PYRAMID_REL)
+    np.testing.assert_allclose(got_centre, centre, rtol=0, atol=PYRAMID_REL * CONE_H)
+    np.testing.assert_allclose(got_tensor, tensor, rtol=0, atol=PYRAMID_REL * abs(tensor).max())
+    np.testing.assert_allclose(np.diag(got_tensor), np.diag(tensor), rtol=PYRAMID_REL)
+
+
 def test_parallel_axis_and_composite_against_point_masses():
     masses = [1.0, 3.0]
     points = [np.array([0.2, -0.1, 0.05]), np.array([-0.3, 0.4, 0.1])]
@@ -150,20 +234,74 @@ def test_compiled_inertia_within_the_derived_tolerances(values):
     assert not failed
 
 
-def test_the_mesh_cone_is_the_exact_pyramid_up_to_float32():
-    # MuJoCo integrates the mesh exactly (tetrahedra); what is left is float32 vertices
-    for facets in (8, 64):
-        model = build_model(SYSTEM, SYSTEM.params({"cone_facets": facets}))
-        mass = theory.pyramid_mass(7800.0, CONE_R, CONE_H, facets)
-        axial, transverse = theory.pyramid_moments(mass, CONE_R, CONE_H, facets)
-        tensor = body_tensor(model, "cone")
-        assert model.body("cone").mass[0] == pytest.approx(mass, rel=3e-7)
-        assert tensor[2, 2] == pytest.approx(axial, rel=6e-7)
-        assert tensor[0, 0] == pytest.approx(transverse, rel=6e-7)
+CONE_QUANTITIES = ("cone_mass", "cone_centre_height", "cone_moment_axis", "cone_moment_transverse")
+
+
+@pytest.mark.parametrize("facets", [8, 64, 1024])
+def test_the_cone_is_graded_against_its_stored_mesh_not_an_ideal(facets):
+    # MuJoCo integrates the mesh exactly (tetrahedra) from its float32 vertices: the
+    # unrounded pyramid is 4e-8 to 2e-7 off (float32's share), the smooth cone 1/n^2;
+    # both lie far outside the graded tolerance (round-off), which the stored mesh meets
+    result = compare.run(SYSTEM, {"cone_facets": facets})
+    graded = {q.name: q for q in result.quantities if q.name in CONE_QUANTITIES}
+    assert all(q.graded and q.passed for q in graded.values())
+    model = build_model(SYSTEM, SYSTEM.params({"cone_facets": facets}))
+    mass = theory.pyramid_mass(7800.0, CONE_R, CONE_H, facets)
+    axial, transverse = theory.pyramid_moments(mass, CONE_R, CONE_H, facets)
+    ideal = {
+        "cone_mass": mass,
+        "cone_centre_height": CONE_H / 4,
+        "cone_moment_axis": axial,
+        "cone_moment_transverse": transverse,
+    }
+    tensor = body_tensor(model, "cone")
+    assert model.body("cone").mass[0] == pytest.approx(mass, rel=3e-7)
+    assert tensor[2, 2] == pytest.approx(axial, rel=6e-7)
+    assert tensor[0, 0] == pytest.approx(transverse, rel=6e-7)
+    for name, q in graded.items():
+        float32_gap = abs(q.simulated / ideal[name] - 1)
+        assert float32_gap > 1e3 * q.tolerance, name
+    smooth = {q.name: q for q in result.quantities if q.name.startswith("cone_smooth_")}
+    assert sorted(smooth) == [
+        "cone_smooth_mass",
+        "cone_smooth_moment_axis",
+        "cone_smooth_moment_transverse",
+    ]
+    for q in smooth.values():
+        assert not q.graded and q.passed  # the gap within its expected size
+        assert q.simulated == graded[q.name.replace("_smooth", "")].simulated
+        assert q.error > 1e3 * graded[q.name.replace("_smooth", "")].tolerance
+
+
+def test_the_cone_margins_over_the_facet_range():
+    """The round-off walk the cone's tolerance models (labs/inertia/inertia.py
+    cone_roundoff): over 64 facet counts from 8 to 1016 and four densities every cone
+    quantity passes, its median margin (tolerance over error) stays within reach (5.7 for
+    the centre, 8.6, 12.0 and 10.1 for the mass and moments; at least 2.1 everywhere), and
+    the walk's term is needed: over n >= 520 the largest errors (12 to 27 eps) exceed the
+    tolerance of the fixed ulp alone, SAFETY x CONE_FIXED_ULPS eps = 5 eps."""
+    densities = (100.0, 1234.5, 7800.0, 25000.0)
+    errors = {name: [] for name in CONE_QUANTITIES}
+    margins = {name: [] for name in CONE_QUANTITIES}
+    counts = list(range(8, 1017, 16))
+    for k, facets in enumerate(counts):
+        values = {"cone_facets": facets, "density": densities[k % 4]}
+        for q in compare.run(SYSTEM, values).quantities:
+            if q.name in CONE_QUANTITIES:
+                assert q.passed, (q.name, values, q.error, q.tolerance)
+                errors[q.name].append(q.error)
+                margins[q.name].append(q.tolerance / q.error if q.error else math.inf)
+    large = np.array(counts) >= 520
+    for name in CONE_QUANTITIES:
+        finite = [m for m in margins[name] if math.isfinite(m)]
+        assert np.median(finite) < 20, (name, np.median(finite))
+        fixed_only = SAFETY * CONE_FIXED_ULPS * EPS
+        assert np.array(errors[name])[large].max() > fixed_only, name
 
 
 def test_the_cone_approaches_the_smooth_cone_as_one_over_n_squared():
     study = compare.convergence(SYSTEM)
+    assert study.quantity == "cone_smooth_moment_axis"
     assert study.parameter == "cone_facets"
     assert study.parameter_values == [16.0, 32.0, 64.0, 128.0]
     assert study.observed_order == pytest.approx(-2.0, abs=0.05)

@@ -11,7 +11,13 @@ Tolerances. A primitive's moment is a few floating-point operations: its error i
 ulps of its size, and a composite's eigen-decomposition adds a few ulps of the tensor's
 norm (over the gap between moments, for an axis). The cone is a mesh: a pyramid on a
 regular n-gon, whose moments differ from the cone's by O(1/n^2) (``analytic.inertia.
-pyramid_moments``), and whose vertices MuJoCo stores in float32.
+pyramid_moments``), and whose vertices MuJoCo stores in float32 (the spec's ``uservert``).
+The cone's graded quantities (``cone_mass``, ``cone_centre_height``, ``cone_moment_axis``,
+``cone_moment_transverse``; until this lab graded them against the smooth cone at SAFETY x
+that gap, a gap to an idealization, now ``cone_smooth_*``, informational) compare MuJoCo's
+values with the exact mass properties of the mesh as stored: the pyramid on the
+float32-rounded vertices (``analytic.inertia.polygon_pyramid``), so what is left is
+double round-off (:func:`cone_roundoff`).
 """
 
 from __future__ import annotations
@@ -99,13 +105,19 @@ _PRIMITIVE_REASON = (
 
 
 def cone_error_estimates(p: InertiaParams) -> dict[str, float]:
-    """The mesh's relative gap to the smooth cone, per quantity, and float32's share.
+    """The mesh's relative gap to the smooth cone, per quantity, and float32's share: the
+    expected size of the informational ``cone_smooth_*`` gaps (no SAFETY: a gap is shown,
+    not graded), keyed by the mesh quantity's name.
 
     The mesh is a right pyramid on a regular n-gon inscribed in the base circle: its mass
     is low by 1 - sin(2 pi/n)/(2 pi/n) ~ (2 pi/n)^2/6 and its r^2 terms by
     (2/3) sin^2(pi/n) (``analytic.inertia.pyramid_moments``); the centre of mass stays at
-    h/4. The vertices in float32 move each coordinate by up to half an ulp, 6e-8: a
-    moment (five such factors) by about 5 float32 ulps, the centre (a mean) by half of one.
+    h/4. The vertices in float32 move each coordinate by up to half an ulp, 6e-8 of it:
+    h = 0.3 m rounds up by 4.0e-8 of itself (mass and axial moment in proportion, the
+    transverse moment's h^2 term by three times that), the ring's roundings move the area
+    and moments by less (a vertex moves them only across its neighbours' chord): 1.5
+    float32 ulps measured at worst against the exact pyramid over n = 8, 37, 256, 1024;
+    5 float32 ulps cover it.
     """
     n = int(p.cone_facets)
     smooth_mass = theory.cone_mass(p.density, CONE_R, CONE_H)
@@ -117,22 +129,74 @@ def cone_error_estimates(p: InertiaParams) -> dict[str, float]:
         "cone_mass": abs(mesh_mass / smooth_mass - 1) + float32,
         "cone_moment_axis": abs(mesh[0] / smooth[0] - 1) + float32,
         "cone_moment_transverse": abs(mesh[1] / smooth[1] - 1) + float32,
-        # a mean of vertex coordinates: half a float32 ulp (0.33 measured at worst)
-        "cone_centre_height": EPS32 / 2,
     }
+
+
+def _cone_gap(name: str):  # noqa: ANN202 - a tolerance function for Quantity
+    def tolerance(p: InertiaParams, dt: float) -> float:
+        return cone_error_estimates(p)[name]
+
+    return tolerance
+
+
+_CONE_GAP_REASON = (
+    "the mesh is a pyramid on a regular n-gon: mass low by $(2\\pi/n)^2/6$, the $r^2$ "
+    "terms by $(2/3)\\sin^2(\\pi/n)$ (exact gap from the pyramid's closed form), plus "
+    "float32 vertices ($5 \\epsilon_{32}$); falls as $1/n^2$ (the convergence study)"
+)
+
+#: ulps of a cone quantity outside the compiler's running sums: each side's last
+#: products and quotient, MuJoCo's eigen-decomposition and R diag R^T (the closed form
+#: alone is within 2 eps of exact rational arithmetic over n = 3 to 1024; at n <= 16,
+#: where the sums' walk is under an ulp, 3 eps measured at worst between the two sides)
+CONE_FIXED_ULPS = 1
+#: the running sums a cone quantity carries: a mass or a moment one (its own), the
+#: centre of mass two (a first moment over the volume)
+CONE_SUMS = {
+    "cone_mass": 1,
+    "cone_centre_height": 2,
+    "cone_moment_axis": 1,
+    "cone_moment_transverse": 1,
+}
+
+
+def cone_roundoff(p: InertiaParams, sums: int) -> float:
+    """The relative round-off, without SAFETY, between MuJoCo's compiled mass properties of
+    the stored mesh and ``analytic.inertia.polygon_pyramid`` of the same float32 vertices:
+    eps (CONE_FIXED_ULPS + sqrt(2 n s)/6), s the running sums the quantity carries.
+
+    MuJoCo's compiler adds each of the hull's N = 2n - 2 triangles (n sides, n - 2 in the
+    base) into one running double sum a property (the volume, the centre, the second
+    moments). Each addition rounds by up to half an ulp of the partial sum, which grows
+    about linearly to the total S; the roundings, of random size and sign (uniform:
+    variance ulp^2/12), walk: rms eps S sqrt(sum_k (k/N)^2/12) = eps S sqrt(N/36), so
+    eps sqrt(2n)/6 relative, and sqrt(2) more for a ratio of two sums (the centre). The
+    closed form's sums add terms of one sign from float32 factors, whose products are
+    exact in double precision: a few ulps, flat in n. Measured against it over n = 8 to
+    1024 at densities 100, 1234.5, 7800 and 25000 kg/m^3 (4068 points), in units of the
+    walk: rms 0.92 (mass), 0.94 (centre), 0.79 (axial), 0.83 (transverse), at most 3.3,
+    3.2, 3.5, 3.4, the rms growing as sqrt(n) (the mass's rms over sqrt(n) flat at 0.17 to
+    0.19 eps from n = 16 to 1024) and the sign at random with n; error 0 at 6-9 % of the
+    points (both sides round alike). SAFETY x this leaves margins (tolerance over error)
+    of at least 1.8 and a median of 9-11 over those points.
+    """
+    n = int(p.cone_facets)
+    return EPS * (CONE_FIXED_ULPS + math.sqrt(2 * n * sums) / 6)
 
 
 def _cone_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quantity
     def tolerance(p: InertiaParams, dt: float) -> float:
-        return SAFETY * cone_error_estimates(p)[name]
+        return SAFETY * cone_roundoff(p, CONE_SUMS[name])
 
     return tolerance
 
 
 _CONE_REASON = (
-    "the mesh is a pyramid on a regular n-gon: mass low by $(2\\pi/n)^2/6$, the $r^2$ "
-    "terms by $(2/3)\\sin^2(\\pi/n)$ (exact gap from the pyramid's closed form), plus "
-    "float32 vertices ($5 \\epsilon_{32}$); " + f"x{SAFETY:g}"
+    "the exact pyramid on the mesh's float32 vertices, as MuJoCo stores them; "
+    f"{BOUND} MuJoCo's compiler adds the hull's $2n - 2$ triangles into one running sum a "
+    "property, each addition rounding by up to half an ulp of the partial sum: a walk of "
+    "rms $\\epsilon \\sqrt{2n}/6$ ($\\sqrt{2}$ more for the centre, a ratio of two sums), "
+    "plus $1 \\epsilon$ outside the sums; " + f"x{SAFETY:g} (often both round alike: error 0)"
 )
 
 
@@ -244,6 +308,17 @@ def cone_vertices(facets: int) -> list[float]:
     return vertices
 
 
+def stored_cone(facets: int) -> tuple[np.ndarray, float]:
+    """The cone's mesh as MuJoCo stores it, its vertices rounded to float32 (the spec's
+    ``uservert``): the base's (n, 2) ring in z = 0 and the apex's height over the origin
+    (0.3 m rounds to 0.30000001192 m). Each float32 coordinate moves by at most half an
+    ulp, 3.7e-9 m on the ring, far inside the ring's sagitta between neighbours
+    r (1 - cos(2 pi/n)) = 1.9e-6 m at n = 1024: the ring stays convex and the mesh is the
+    pyramid on it (MuJoCo integrates the convex hull)."""
+    vertices = np.asarray(cone_vertices(facets), dtype=np.float32).astype(float).reshape(-1, 3)
+    return vertices[1:, :2], float(vertices[0, 2])
+
+
 def body_tensor(model: mujoco.MjModel, body: str) -> np.ndarray:
     """The compiled inertia tensor about the body's centre of mass, in the body's frame:
     R diag(body_inertia) R^T, R the rotation of ``body_iquat``."""
@@ -296,12 +371,13 @@ class Inertia(System):
         "density. The rod and the disk are MuJoCo cylinders: the thin-rod $m L^2/12$ and "
         "thin-disk $m r^2/4$ are their limits and are shown as gaps, not graded. The shell "
         f"uses MuJoCo's shellinertia, whose density is per unit area: a {SHELL_WALL * 1000:g} "
-        "mm wall of the solid's density. The cone is a mesh, a pyramid on a regular n-gon: "
-        "its moments approach the cone's as $1/n^2$ (the convergence study doubles $n$), "
-        "and MuJoCo keeps its vertices in float32 ($3 \\times 10^{-8}$ gaps remain against "
-        "the pyramid's exact "
-        "moments). The composite (a box turned about z and a sphere along x, one body) "
-        "shows the parallel-axis theorem, rotated axes and its principal axes."
+        "mm wall of the solid's density. The cone is a mesh, a pyramid on a regular n-gon "
+        "whose vertices MuJoCo keeps in float32: its mass, centre and moments are graded "
+        "against that pyramid's exact ones (from the rounded vertices; round-off is left), "
+        "and its gaps to the smooth cone (cone_smooth_*) are shown, not graded: they fall "
+        "as $1/n^2$ (the convergence study doubles $n$). The composite (a box turned about "
+        "z and a sphere along x, one body) shows the parallel-axis theorem, rotated axes "
+        "and its principal axes."
     )
     quantities = (
         _q(
@@ -365,31 +441,58 @@ class Inertia(System):
         _q(
             "cone_mass",
             "kg",
-            "mesh cone's mass, $\\rho \\pi r^2 h/3$",
+            "mesh cone's mass against its pyramid's, $\\rho A h/3$ (A the float32 n-gon's area)",
             _cone_tolerance("cone_mass"),
             _CONE_REASON,
         ),
         _q(
             "cone_centre_height",
             "m",
-            "mesh cone's centre of mass above its base, h/4",
+            "mesh cone's centre of mass above its base against its pyramid's, h/4",
             _cone_tolerance("cone_centre_height"),
             _CONE_REASON,
         ),
         _q(
             "cone_moment_axis",
             "kg m^2",
-            "mesh cone about its axis, $3 m r^2/10$",
+            "mesh cone about its axis against its pyramid's, $\\rho J_{zz} h/5$ "
+            "($J_{zz}$ the n-gon's polar moment of area; $3 m r^2/10$ for the smooth cone)",
             _cone_tolerance("cone_moment_axis"),
             _CONE_REASON,
         ),
         _q(
             "cone_moment_transverse",
             "kg m^2",
-            "mesh cone about a transverse axis through its centre of mass, "
-            "$3 m r^2/20 + 3 m h^2/80$",
+            "mesh cone about a transverse axis through its centre of mass against its "
+            "pyramid's, $\\rho (J_{yy}/5 + A h^2/80) h$ ($3 m r^2/20 + 3 m h^2/80$ for the "
+            "smooth cone)",
             _cone_tolerance("cone_moment_transverse"),
             _CONE_REASON,
+        ),
+        _q(
+            "cone_smooth_mass",
+            "kg",
+            "mesh cone's mass against the smooth cone's $\\rho \\pi r^2 h/3$",
+            _cone_gap("cone_mass"),
+            _CONE_GAP_REASON,
+            graded=False,
+        ),
+        _q(
+            "cone_smooth_moment_axis",
+            "kg m^2",
+            "mesh cone about its axis against the smooth cone's $3 m r^2/10$",
+            _cone_gap("cone_moment_axis"),
+            _CONE_GAP_REASON,
+            graded=False,
+        ),
+        _q(
+            "cone_smooth_moment_transverse",
+            "kg m^2",
+            "mesh cone about a transverse axis through its centre of mass against the smooth "
+            "cone's $3 m r^2/20 + 3 m h^2/80$",
+            _cone_gap("cone_moment_transverse"),
+            _CONE_GAP_REASON,
+            graded=False,
         ),
         _q(
             "composite_centre_x",
@@ -444,7 +547,7 @@ class Inertia(System):
     )
     #: the mesh cone's gap to the smooth cone against the facets: order -2 (1/n^2)
     convergence = Convergence(
-        "cone_moment_axis",
+        "cone_smooth_moment_axis",
         factors=(1 / 16, 1 / 8, 1 / 4, 1 / 2),
         expected_order=-2.0,
         parameter="cone_facets",
@@ -459,6 +562,12 @@ class Inertia(System):
         m = max(16, int(p.cone_facets) // 16)
         factors = tuple(k * m / p.cone_facets for k in (1, 2, 4, 8))
         return dataclasses.replace(self.convergence, factors=factors)
+
+    def default_accuracy(self, p: InertiaParams) -> float:
+        """The study's quantity's estimated error: the mesh's gap to the smooth cone's axial
+        moment (its informational tolerance is that estimate itself, no SAFETY to take
+        off); 2.0e-4 at the default 256 facets."""
+        return cone_error_estimates(p)[self.convergence.quantity.replace("_smooth", "")]
 
     def edit(self, spec: mujoco.MjSpec, p: InertiaParams) -> None:
         for name in SOLIDS:
@@ -510,6 +619,9 @@ class Inertia(System):
             "cone_centre_height": float(ipos[index["cone"]][2]),
             "cone_moment_axis": float(cone[2, 2]),
             "cone_moment_transverse": float(cone[0, 0]),
+            "cone_smooth_mass": float(mass[index["cone"]]),
+            "cone_smooth_moment_axis": float(cone[2, 2]),
+            "cone_smooth_moment_transverse": float(cone[0, 0]),
             "composite_centre_x": float(ipos[index["composite"]][0]),
             "composite_product_xy": float(-composite[0, 1]),
             "composite_moment_least": float(moments[0]),
@@ -525,8 +637,9 @@ class Inertia(System):
         cylinder = theory.cylinder_moments(
             theory.cylinder_mass(rho, CYLINDER_R, CYLINDER_L), CYLINDER_R, CYLINDER_L
         )
-        cone_mass = theory.cone_mass(rho, CONE_R, CONE_H)
-        cone = theory.cone_moments(cone_mass, CONE_R, CONE_H)
+        smooth_mass = theory.cone_mass(rho, CONE_R, CONE_H)
+        smooth = theory.cone_moments(smooth_mass, CONE_R, CONE_H)
+        mesh_mass, mesh_centre, mesh = theory.polygon_pyramid(rho, *stored_cone(int(p.cone_facets)))
         mass, centre, tensor = _composite(p)
         moments, axes = theory.principal_axes(tensor)
         return {
@@ -542,10 +655,13 @@ class Inertia(System):
             "disk_thin_moment": theory.thin_disk_diameter_moment(
                 theory.cylinder_mass(rho, DISK_R, DISK_T), DISK_R
             ),
-            "cone_mass": cone_mass,
-            "cone_centre_height": CONE_H / 4,
-            "cone_moment_axis": cone[0],
-            "cone_moment_transverse": cone[1],
+            "cone_mass": mesh_mass,
+            "cone_centre_height": float(mesh_centre[2]),
+            "cone_moment_axis": float(mesh[2, 2]),
+            "cone_moment_transverse": float(mesh[0, 0]),
+            "cone_smooth_mass": smooth_mass,
+            "cone_smooth_moment_axis": smooth[0],
+            "cone_smooth_moment_transverse": smooth[1],
             "composite_centre_x": float(centre[0]),
             "composite_product_xy": float(-tensor[0, 1]),
             "composite_moment_least": float(moments[0]),
