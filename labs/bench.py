@@ -77,7 +77,7 @@ COLD_TURNS = 3
 #: systems whose measured values come from MuJoCo's compiler, not from the rollout, and
 #: why: their bare side compiles the edited spec before its rollout
 COMPILER_MEASURED = {
-    "inertia": "its 17 quantities are the mass properties MuJoCo's compiler integrates "
+    "inertia": "its 20 quantities are the mass properties MuJoCo's compiler integrates "
     "from the solids (body_inertia, body_iquat, body_ipos); its run is one step",
 }
 
