@@ -277,7 +277,7 @@ def test_the_cone_margins_over_the_facet_range():
     """The round-off walk the cone's tolerance models (labs/inertia/inertia.py
     cone_roundoff): over 64 facet counts from 8 to 1016 and four densities every cone
     quantity passes, its median margin (tolerance over error) stays within reach (5.7 for
-    the centre, 8.6, 12.0 and 10.1 for the mass and moments; at least 2.1 everywhere), and
+    the centre, 8.6, 12.0 and 10.1 for the mass and moments; at least 2.07 everywhere), and
     the walk's term is needed: over n >= 520 the largest errors (12 to 27 eps) exceed the
     tolerance of the fixed ulp alone, SAFETY x CONE_FIXED_ULPS eps = 5 eps."""
     densities = (100.0, 1234.5, 7800.0, 25000.0)

@@ -567,7 +567,7 @@ class Inertia(System):
         """The study's quantity's estimated error: the mesh's gap to the smooth cone's axial
         moment (its informational tolerance is that estimate itself, no SAFETY to take
         off); 2.0e-4 at the default 256 facets."""
-        return cone_error_estimates(p)[self.convergence.quantity.replace("_smooth", "")]
+        return cone_error_estimates(p)["cone_moment_axis"]
 
     def edit(self, spec: mujoco.MjSpec, p: InertiaParams) -> None:
         for name in SOLIDS:
