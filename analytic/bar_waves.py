@@ -18,11 +18,12 @@ compression wave runs to the free end and back, and the bar leaves at v (8.3).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable
 
 import numpy as np
+
+from analytic import ClosedForms, closed_form_cache
 
 
 def wave_speed(youngs_modulus: float, density: float) -> float:
@@ -159,7 +160,7 @@ def lumped_impact(
     return end, exit_speed
 
 
-@functools.lru_cache(maxsize=16)
+@closed_form_cache(maxsize=16)
 def _chain_modes(
     stiffness: float, mass: float, lumps: int, wall_stiffness: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -214,7 +215,7 @@ def _bisect(f: Callable[[float], float], a: float, b: float) -> float:
             b, fb = middle, value
 
 
-class _Contact:
+class _Contact(metaclass=ClosedForms):
     """The lumped bar in contact with the wall, by modes (:func:`lumped_impact_end`)."""
 
     def __init__(
@@ -309,7 +310,7 @@ class _Contact:
         return None
 
 
-class _Free:
+class _Free(metaclass=ClosedForms):
     """The lumped bar off the wall from the exact contact's state at its end: free-free
     modes (k_w = 0, one rigid), u_0(s) = sum_j phi_j0 (q_j cos(w_j s) + q_j' sin(w_j s)/w_j)
     (+ phi_00 (q_0 + q_0' s) for the rigid one), s the time since the end."""

@@ -26,9 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analytic import ClosedForms
+
 
 @dataclass(frozen=True)
-class Benchmark:
+class Benchmark(metaclass=ClosedForms):
     """The benchmark bicycle's parameters (Meijaard et al. 2007, Table 1).
 
     Positions are in the paper's frame (x forward from the rear contact, z down); the

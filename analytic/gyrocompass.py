@@ -41,6 +41,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from analytic import ClosedForms
+
 #: the Earth's sidereal rotation rate (rad/s), 2 pi / 86164.0905 s
 EARTH_RATE = 7.2921159e-5
 
@@ -182,7 +184,7 @@ def pendulous_tilt_gyroscopic(
     return float(spin_momentum * earth_rate * np.sin(latitude) / (pendulous_moment * g))
 
 
-class PendulousCompass:
+class PendulousCompass(metaclass=ClosedForms):
     """Exact reduced dynamics of the pendulous gyrocompass (7.14, Routh's procedure).
 
     Args:

@@ -25,9 +25,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
+
+from analytic import ClosedForms, closed_form_cache
 
 # ---- MuJoCo's force-limited spring-dashpot ------------------------------------------------
 
@@ -154,7 +155,7 @@ def soft_contact_scale(
 
 
 @dataclass(frozen=True)
-class ContactResponse:
+class ContactResponse(metaclass=ClosedForms):
     """One impact of MuJoCo's contact along its normal (see :func:`contact_response`)."""
 
     exit_speed: float  #: separating speed when the overlap ends [m/s]
@@ -205,7 +206,7 @@ def free_oscillator(
     return y, v
 
 
-@lru_cache(maxsize=4096)
+@closed_form_cache(maxsize=4096)
 def contact_response(
     impact_speed: float,
     stiffness: float,
@@ -317,7 +318,7 @@ def contact_response(
 
 
 @dataclass(frozen=True)
-class BounceSequence:
+class BounceSequence(metaclass=ClosedForms):
     """Successive impacts of a ball dropped on a floor (see :func:`bounce_sequence`)."""
 
     impact_speeds: np.ndarray  #: (n,) speed at each touch-down [m/s]

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analytic import ClosedForms
+
 
 def pivot_inertia(inertia_transverse_cm: float, mass: float, arm: float) -> float:
     """Transverse moment about the fixed point, I1 = I1_cm + m l^2 (parallel axes, 7.5)
@@ -112,7 +114,7 @@ def gyroscopic_precession(
 
 
 @dataclass(frozen=True)
-class Nutation:
+class Nutation(metaclass=ClosedForms):
     """The nutation of a heavy top (7.13): bounds, period and mean precession rate."""
 
     #: roots of the cubic f(u), ascending: u1 <= u2 bound the motion, u3 >= 1

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+import analytic
 from labs.engine import budget, kept, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, InputError, MeasurementFailed
@@ -176,6 +177,7 @@ def _tolerances(system: System, p: Any, timestep: float) -> tuple[float, ...]:
 #: points whose tolerances are kept (:func:`_tolerances`)
 TOLERANCE_SETS = 1024
 _TOLERANCE_SETS: dict[Any, tuple[System, tuple[float, ...]]] = {}
+analytic.forget_on_change(_TOLERANCE_SETS.clear)
 
 
 def _params_dict(p: Any) -> dict[str, float]:
@@ -508,6 +510,7 @@ def _batch(system: System, points: Sequence[_Prepared]) -> tuple:
 #: batches of kept points kept (:func:`_batch`; each holds its points, models and states)
 BATCHES = 8
 _BATCHES: dict[Any, tuple[System, tuple, tuple]] = {}
+analytic.forget_on_change(_BATCHES.clear)
 
 
 def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
@@ -770,8 +773,11 @@ def _prediction(system: System, p: Any) -> dict:
     frozen ``Params`` alone (0.02-0.2 ms a run: the inertia lab's 17, the torque-free
     body's elliptic functions), kept for the last :data:`PREDICTIONS` points, keyed
     exactly (:func:`labs.engine.kept.exact`), by the system's ``predict`` and its own state
-    (a hook replaced on the class or the instance predicts anew). The dict is the kept
-    one: the comparison only reads it. A refusal is never kept."""
+    (a hook replaced on the class or the instance predicts anew), and forgotten when a
+    closed form of ``analytic`` is replaced (``mock.patch``, ``monkeypatch``: the
+    replacement clears the kept points, :func:`analytic.forget_on_change`, so the key
+    carries nothing of it and a run pays nothing for it). The dict is the kept one: the
+    comparison only reads it. A refusal is never kept."""
     key = (
         id(system),
         type(system).predict,
@@ -792,6 +798,7 @@ def _prediction(system: System, p: Any) -> dict:
 #: points whose predictions are kept (:func:`_prediction`)
 PREDICTIONS = 1024
 _PREDICTIONS: dict[Any, tuple[System, dict]] = {}
+analytic.forget_on_change(_PREDICTIONS.clear)
 
 
 def _measure(

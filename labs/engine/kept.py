@@ -23,6 +23,9 @@ finds them here:
   the reset would give that rollout (:func:`rollout_scratch`), so that the engine's
   records of a run on a used ``MjData`` equal a fresh one's number for number
   (tests/test_kept.py, tests/test_validation.py).
+
+The models, copies, states and prepared points are forgotten when a closed form of
+``analytic`` is replaced (:func:`forget_models`; tests/test_kept_closed_forms.py).
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
 from typing import Any
+
+import analytic
 
 #: compiled models kept (distinct systems x parameter points x integrators): a registry's
 #: validation plans 64 systems, a sweep of a model parameter compiles one per point
@@ -305,9 +310,13 @@ def _scratch(model: Any, tag: Hashable, count: int) -> list[Any]:
     return datas[:count]
 
 
-def clear(*, data: bool = True) -> None:
-    """Forget every kept model and (unless ``data`` is False) this thread's scratch data:
-    the process's state before its first run."""
+def forget_models() -> None:
+    """Forget every kept model, its copies at other steps, initial states and prepared
+    points, keeping the scratch data (its marks name the models they were reset for, so
+    a forgotten model's data is reset before its next use): called when a closed form of
+    ``analytic`` is replaced (:func:`analytic.forget_on_change`), since a lab's edit of its
+    model (the brachistochrone's curve, the bar's lumps), its initial states and its step
+    may evaluate closed forms."""
     global _copy_bytes, _prepared_bytes
     with _models_lock:
         _models.clear()
@@ -315,6 +324,15 @@ def clear(*, data: bool = True) -> None:
         _states.clear()
         _prepared.clear()
         _copy_bytes = _prepared_bytes = 0
+
+
+analytic.forget_on_change(forget_models)
+
+
+def clear(*, data: bool = True) -> None:
+    """Forget every kept model and (unless ``data`` is False) this thread's scratch data:
+    the process's state before its first run."""
+    forget_models()
     _sizes_by_model.clear()
     _local.marks = {}
     if data:

@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
+import analytic
 from labs.engine import tolerance as _tolerance
 from labs.engine.errors import InputError
 from labs.engine.integrators import INTEGRATORS as INTEGRATORS  # re-exported: its old home
@@ -488,7 +489,8 @@ class System:
         :meth:`check` is a function of the frozen ``Params`` alone: a point it accepted is
         not checked again in this process (:data:`CHECKED` points a system; a validation
         checks its default point for the run and for the ladder, ``dynlab bench`` on every
-        turn; ``bicycle_free_runs``' check evaluates the lean at 4001 times). A refusal is
+        turn; ``bicycle_free_runs``' check evaluates the lean at 4001 times), until a closed
+        form of ``analytic`` is replaced (:func:`analytic.forget_on_change`). A refusal is
         never kept: it is raised again each time."""
         values = dict(values or {})
         declared = {p.name: p for p in self.parameters()} if values else {}
@@ -509,7 +511,10 @@ class System:
             if spec.integer and not float(value).is_integer():
                 raise InputError(f"{name} must be a whole number, got {value:g}")
         p = self.Params(**{k: float(v) for k, v in values.items()})
-        checked = self.__dict__.setdefault("_checked", {})
+        checked = self.__dict__.get("_checked")
+        if checked is None:
+            checked = self.__dict__["_checked"] = {}
+            analytic.forget_on_change(checked.clear)  # a check may evaluate closed forms
         if p not in checked:
             self.check(p)
             checked[p] = None
@@ -533,6 +538,7 @@ CHECKED = 256
 #: tolerances kept, by quantity, point, step and run length (:meth:`Quantity.tolerance_at`)
 TOLERANCES = 4096
 _TOLERANCES: dict[tuple, tuple[Quantity, float]] = {}
+analytic.forget_on_change(_TOLERANCES.clear)
 
 
 @functools.cache

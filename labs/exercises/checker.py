@@ -19,6 +19,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+import analytic
 from labs.exercises.task import (
     Exercise,
     Hypothesis,
@@ -536,7 +537,9 @@ def grade_task(task: Task, outcome: dict[str, Any]) -> TaskReport:
 
 #: (simulated value, the check's tolerance) by (task function, point): a simulation is
 #: deterministic, so a class graded in one process runs each lab once, not once per student
+#: (forgotten when a closed form is replaced: a lab's start and tolerance may use them)
 _SIMULATED: dict[tuple[int, tuple[tuple[str, float], ...]], tuple[float, float]] = {}
+analytic.forget_on_change(_SIMULATED.clear)
 
 
 def _simulated(task: Task, point: Mapping[str, float]) -> tuple[float, float]:

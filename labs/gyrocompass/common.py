@@ -4,7 +4,6 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -12,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import gyrocompass as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
@@ -305,7 +305,7 @@ MAX_NUTATION_DAMPING = 0.4
 MIN_MODE_RATIO = 10.0
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _modes(p: PendulousParams) -> tuple[np.ndarray, np.ndarray]:
     """The compass's linear modes (:meth:`analytic.gyrocompass.PendulousCompass.modes`:
     eigenvalues and state eigenvectors), kept per parameter point: a run asked for them
@@ -315,7 +315,7 @@ def _modes(p: PendulousParams) -> tuple[np.ndarray, np.ndarray]:
     return _compass(p).modes()
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _equilibrium(p: PendulousParams) -> tuple[float, float]:
     """(phi_e, theta_e), the compass at rest on the meridian
     (:meth:`analytic.gyrocompass.PendulousCompass.equilibrium`), kept per parameter point
@@ -323,7 +323,7 @@ def _equilibrium(p: PendulousParams) -> tuple[float, float]:
     return _compass(p).equilibrium()
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _pendulous_modes(p: PendulousParams) -> tuple[complex, complex]:
     """(slow, fast): the slow north-seeking mode's and the nutation's complex rates, or the
     refusal of parameters whose modes the labs cannot measure (not kept: raised again)."""
@@ -371,7 +371,7 @@ def _slow_amplitude_shift(p: PendulousParams) -> float:
     return _undamped_amplitude_shift(p)
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _solved_orbit(p: PendulousParams) -> tuple[theory.PendulousCompass, float, np.ndarray]:
     """(the compass, T(phi0) [s], the orbit's state at t = 0) of ``p``'s undamped periodic
     orbit (:meth:`analytic.gyrocompass.PendulousCompass.slow_orbit`), solved once per point
@@ -389,7 +389,7 @@ def _undamped_solution(p: PendulousParams) -> tuple[theory.PendulousCompass, flo
     return _solved_orbit(dataclasses.replace(p, tilt_damping=0.0))
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _undamped_orbit(p: PendulousParams) -> tuple[float, float]:
     """(T(phi0)/T_lin - 1, alpha/phi0) of the same compass without tilt damping: the
     periodic orbit's amplitude shift and how far the run's start (the linear slow mode,
@@ -444,7 +444,7 @@ def _amplitude_term(p: PendulousParams, dt: float, on_orbit: bool = True) -> flo
     )
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _slow_cubic(p: PendulousParams) -> tuple[complex, complex, np.ndarray, np.ndarray]:
     """(s, kappa, kappa_seen, h11) of the slow mode
     (:meth:`analytic.gyrocompass.PendulousCompass.slow_cubic_coefficient`): its complex
@@ -454,7 +454,7 @@ def _slow_cubic(p: PendulousParams) -> tuple[complex, complex, np.ndarray, np.nd
     return _normal_form(p)[1]
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _normal_form(p: PendulousParams) -> tuple[theory.PendulousCompass, tuple]:
     """(the compass, its :meth:`~analytic.gyrocompass.PendulousCompass.slow_cubic_coefficient`):
     the compass keeps the normal form, which :func:`_start_nutation` extends (each had made
@@ -469,7 +469,7 @@ def _normal_form(p: PendulousParams) -> tuple[theory.PendulousCompass, tuple]:
 FIT_HARMONICS = 3
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _omitted_harmonics(p: PendulousParams) -> np.ndarray:
     """(a_n, b_n) of the azimuth and the tilt for n = 4 .. K (rad, shape (2, K - 3, 2)):
     the harmonics of the same compass's undamped periodic orbit
@@ -488,7 +488,7 @@ def _omitted_harmonics(p: PendulousParams) -> np.ndarray:
     return np.stack([np.stack([series[:, n], series[:, k + n]], axis=1) for n in orders], axis=1)
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _start_nutation(p: PendulousParams) -> tuple[complex, complex, np.ndarray]:
     """(s_n, kappa_n, y): the nutation the slow case's start excites and how the swing moves
     its rate (:meth:`analytic.gyrocompass.PendulousCompass.start_nutation`; y 1.38e-8 rad
@@ -517,7 +517,7 @@ def _fit_bias(
     return _fit_bias_over(p, dt, default_steps(p, dt), on_orbit)
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _fit_bias_over(
     p: PendulousParams, dt: float, nstep: int, on_orbit: bool = True
 ) -> tuple[float, float, float, float]:
@@ -1504,7 +1504,7 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     )
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _slow_sensitivity(p: PendulousParams) -> float:
     """S (1/(N m s)): the largest change of the slow swing's complex amplitude, relative to
     phi0 = 1 rad, per unit couple-impulse on either hinge. The state x = (phi, theta,
@@ -1599,7 +1599,7 @@ def _tilt_rest_roundoff(p: PendulousParams) -> float:
 TILT_RESTING_ULPS = 0.25
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _tilt_stiffness(p: PendulousParams) -> float:
     """K_tt (N m/rad), the tilt's own stiffness at the rest: -d^2 U0/d theta^2 of the
     exact linearization (:meth:`analytic.gyrocompass.PendulousCompass.linearized`), about

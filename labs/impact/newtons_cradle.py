@@ -8,11 +8,11 @@ import dataclasses
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import impact as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
@@ -146,7 +146,7 @@ def _cradle_ideal(p: CradleParams, gap: float) -> np.ndarray:
     )
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _cradle_touching_releases(p: CradleParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The touching row's reference (theory.soft_chain_releases): its final velocities
     (m/s), the force jumps at the overlaps' ends and the slopes at the force's kinks (N,

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import impact as theory
 from analytic import pendulum as pendulum_theory
 from labs.engine.errors import InputError
@@ -176,7 +176,7 @@ def _rod_arm_shift(p: RodParams, strike: float) -> float:
     return (STRIKE_BALL_RADIUS + ROD_WIDTH / 2) * theta + strike * theta**2 / 2
 
 
-@lru_cache(maxsize=64)  # the slope's and the crossing's tolerances ask at every strike
+@closed_form_cache(maxsize=64)  # the slope's and the crossing's tolerances ask at every strike
 def _turn_moments(p: RodParams, strike: float) -> tuple[float, float]:
     """The rod's turn during the blow averaged over the blow's force, (<phi>, <phi^2>) with
     <g> = int F g dt / int F dt [rad, rad^2]: with u(t) = J(t)/P the share of the impulse

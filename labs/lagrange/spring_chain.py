@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import lagrange as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Trail
@@ -158,7 +158,7 @@ FREQUENCY_REASON = (
 )
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _chain_frequency_leaks(p: ChainParams, dt: float) -> np.ndarray:
     """The relative error of each fitted frequency from the modes' RK4 decay, to first
     order: the fit's own response to it, not a bound over the run's end phases.

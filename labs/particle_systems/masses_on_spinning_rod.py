@@ -15,7 +15,6 @@ of the beads' in-and-out motion (the crossings of the middle radius).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -23,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import masses_on_spinning_rod as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
@@ -102,7 +102,7 @@ def _args(p: RodParams) -> tuple[float, ...]:
 #: the two closed forms the step, the duration, the tolerances and the prediction all
 #: read (13 evaluations of the innermost radius a run, each a root search), kept per
 #: parameter point: a run of 838 steps spent 9x its rollout's time in them
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _innermost(p: RodParams) -> float:
     return theory.innermost_radius(*_args(p))
 
@@ -111,7 +111,7 @@ def _fastest_spin(p: RodParams) -> float:
     return theory.spin_rate(p.rod_inertia, p.bead_mass, p.start_radius, p.spin, _innermost(p))
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _radial_period(p: RodParams) -> float:
     return theory.radial_period(*_args(p))
 

@@ -21,7 +21,6 @@ few steps, where an oscillator's error model does not hold).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -29,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import thrown_pair as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Ghost, Plot, Trail
@@ -195,7 +195,7 @@ def _invariants(p: ThrownPairParams, y: np.ndarray) -> tuple[np.ndarray, np.ndar
 CHUNK = 1 << 16
 
 
-@functools.lru_cache(maxsize=16)
+@closed_form_cache(maxsize=16)
 def _drift_estimates(p: ThrownPairParams, dt: float, nstep: int) -> tuple[float, float]:
     r"""RK4's drift of E_rel and of H over the run, relative to their values at the release:
     the largest |sum of the steps' local changes| (no SAFETY).

@@ -50,7 +50,6 @@ mean is +11 % off at N = 5 and -3.2 %, -2.5 % at N = 10, 20, which is why it is 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -58,6 +57,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import falling_chain as theory
 from labs.engine.overlays import Ghost, Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -102,7 +102,7 @@ def _contact_rate(p: FallingChainParams) -> float:
     return 1.0 / (CONTACT_FRACTION * _shortest_period(p))
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _table_constants(p: FallingChainParams) -> tuple[float, float]:
     """(m w^2, 2 m w): the table's stiffness (N/m) and damping (N s/m) on a link, m = M/N;
     cached, since the callback runs four times a step (the landing times' closed form

@@ -76,7 +76,6 @@ box walls had cost 42.3 us against the planes' 27.5 us on a quieter machine).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -84,6 +83,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import gas_pressure as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
@@ -154,7 +154,7 @@ class GasPressureParams:
     )
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _draw(p: GasPressureParams) -> tuple[np.ndarray, np.ndarray]:
     """(positions, velocities), each (N, 3): the seeded initial state (module docstring)."""
     rng = np.random.default_rng(int(p.seed))

@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -12,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.blocks import record_blocks
@@ -259,7 +259,7 @@ def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
     return _double_tone_moves(p, run_duration(p))[0]
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _double_tone_moves(
     p: DoubleParams, duration: float
 ) -> tuple[tuple[float, float], tuple[float, float]]:

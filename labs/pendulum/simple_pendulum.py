@@ -4,13 +4,13 @@
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import pendulum as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost, Trail, Vector
@@ -49,7 +49,7 @@ def _simple_period_tolerance(p: SimpleParams, dt: float) -> float:
     return SAFETY * phase + decay + FLOOR
 
 
-@functools.lru_cache(maxsize=4096)
+@closed_form_cache(maxsize=4096)
 def simple_timestep(p: SimpleParams, accuracy: float) -> float:
     """The step at which the estimated period error, phase + decay
     (:func:`_simple_period_terms`), equals ``accuracy``: bisection in log h (the estimate

@@ -7,11 +7,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
@@ -157,12 +157,12 @@ def _circle_state(
     )
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _circle_soft(p: DiskCircleParams) -> dict[str, float]:
     return _circle_state(p, p.tilt, p.speed)
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _circle_ideal(p: DiskCircleParams) -> dict[str, float]:
     """Omega of the rigid contact on the rounded rim and of the textbook's sharp disk at
     the parameters (predict's two informational references, solved once a point)."""
@@ -595,7 +595,7 @@ def _tilt_drift(p: DiskCircleParams) -> float:
     )
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _drift_span(p: DiskCircleParams) -> tuple[float, float]:
     """(Delta theta [rad], Delta V [m/s]): the state's predicted drift over the run, the
     tilt's theta' T (:func:`_tilt_drift`) and the speed's V P T/(2 E) (the energy
@@ -605,7 +605,7 @@ def _drift_span(p: DiskCircleParams) -> tuple[float, float]:
     return _tilt_drift(p) * span, p.speed * _circle_soft(p)["power"] * span / (2 * energy)
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _drift_states(p: DiskCircleParams) -> tuple[dict[str, float], ...]:
     """The soft steady circle at the run's predicted first, middle and last states (the
     parameters, drifted by half and by all of :func:`_drift_span`)."""

@@ -8,11 +8,11 @@ import dataclasses
 import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import rolling as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
@@ -305,7 +305,7 @@ def _wobble_rim(p: DiskStabilityParams, soft: bool, kicked: bool = True) -> floa
 LINEAR_KICK = 1e-7
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _wobble_ellipsoid(
     mass: float, radius: float, g: float, spin: float, lift: float, kick: float
 ) -> float:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import rolling as theory
 from labs.engine import marks
 from labs.engine.errors import InputError
@@ -118,7 +119,7 @@ def _struck_depth_of_slip(p: StruckParams):
     return depth
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _struck_depth_rate(p: StruckParams) -> float:
     """x' at launch: how fast the ball sinks back as its slip falls [m/s]."""
     depth = _struck_depth_of_slip(p)
@@ -142,7 +143,7 @@ def _struck_rest_depth(p: StruckParams) -> float:
     return _penetration(p.g, p.contact_timeconst)
 
 
-@lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _struck_soft(p: StruckParams) -> tuple[float, float]:
     return theory.soft_roll_start(
         p.v0, p.mu, p.g, p.radius, theory.INERTIA_RATIO["sphere"], _struck_depth_of_slip(p)

@@ -18,7 +18,6 @@ gyrocompass (``gyrocompass_scaled``) scales its models' gravity the same way.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -26,6 +25,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import pendulum_similarity as theory
 from labs.engine import measure
 from labs.engine.overlays import Ghost, Plot, Trail
@@ -91,7 +91,7 @@ class Copy(NamedTuple):
 COPY_NAMES = ("prototype", "length", "gravity", "mass", "model")
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def copies(p: SimilarityParams) -> tuple[Copy, ...]:
     """The prototype and its four scaled copies (each scale alone, then all three); made
     once a point (a run asks for them 8 times: its groups, spread and full scale)."""

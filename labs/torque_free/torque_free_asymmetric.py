@@ -5,7 +5,6 @@ declaration of ``torque_free_asymmetric``; the family's shared helpers are in
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -13,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import torque_free as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
@@ -113,7 +113,7 @@ def _asymmetric_tolerance(p: AsymmetricParams, dt: float) -> float:
     return SAFETY * rk4_phase_error(_asymmetric_fastest(p), dt) + FLOOR
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _flip_periods(p: AsymmetricParams) -> tuple[float, float, float]:
     """The exact periods 4 K(m)/lambda [s] of the three cases (intermediate, largest,
     smallest axis), kept per parameter point: the run's length sets every drift's
@@ -123,7 +123,7 @@ def _flip_periods(p: AsymmetricParams) -> tuple[float, float, float]:
     return first, second, third
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _flip_rate(p: AsymmetricParams) -> float:
     """lambda of the flip's exact solution, w2 = A2 sn(lambda t | m) [rad/s]: the rate
     at which w changes in the body near the intermediate axis (the growth rate there);
@@ -168,7 +168,7 @@ def _flip_walk(p: AsymmetricParams, dt: float) -> float:
     return FLIP_WALK * EPS * dt * math.sqrt(steps) * _flip_walk_scale(p)
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _flip_walk_scale(p: AsymmetricParams) -> float:
     """sqrt(<f^2>) / (2 K delta) of :func:`_flip_walk` [1/s], f over one period of the
     exact flip (:func:`_orbit`)."""
@@ -250,7 +250,7 @@ ORIENTATION = 1 / 200
 ORBIT_SAMPLES = 4001
 
 
-@functools.lru_cache(maxsize=768)
+@closed_form_cache(maxsize=768)
 def _orbit(p: AsymmetricParams, case: int) -> np.ndarray:
     """w (ORBIT_SAMPLES, 3) [rad/s] over one period of ``case``'s exact motion (0 the flip,
     1 the largest axis, 2 the smallest), from the Jacobi solution (7.12); kept."""
@@ -260,7 +260,7 @@ def _orbit(p: AsymmetricParams, case: int) -> np.ndarray:
     return theory.angular_velocity(inertia, w0, t)
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _orbit_extremes(p: AsymmetricParams) -> tuple[tuple[float, float], ...]:
     """(largest |w'|, largest |w|) over one period of each case's exact motion (the flip,
     the largest axis, the smallest) [rad/s^2, rad/s]: w from :func:`_orbit`, w' from
@@ -283,7 +283,7 @@ def _orbit_extremes(p: AsymmetricParams) -> tuple[tuple[float, float], ...]:
     return tuple(extremes)
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _passage_sum(p: AsymmetricParams, duration: float) -> float:
     """How many passages' errors H's direction can hold at once over ``duration`` s:
     max over m <= P of |sin(m psi/4) / sin(psi/4)|, P the passages over the flip in the

@@ -4,7 +4,6 @@ than one of the family's systems (or its tests) use."""
 from __future__ import annotations
 
 import cmath
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -12,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import vibration as theory
 from labs.engine import measure
 from labs.engine.errors import InputError
@@ -42,7 +42,7 @@ COARSEST_REFERENCE = 4.0
 STEP_MISS = 1e-3
 
 
-@functools.lru_cache(maxsize=1024)
+@closed_form_cache(maxsize=1024)
 def accuracy_step(
     system: System, p: Any, reference: float, accuracy: float, coarsest: float
 ) -> float:

@@ -5,13 +5,13 @@
 from __future__ import annotations
 
 import cmath
-import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import vibration as theory
 from labs.engine.overlays import Ghost
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, param, register
@@ -131,7 +131,7 @@ def transient_left(p: ForcedParams, dt: float) -> complex:
     return _transient_left(p, dt, run_duration(p))
 
 
-@functools.lru_cache(maxsize=256)
+@closed_form_cache(maxsize=256)
 def _transient_left(p: ForcedParams, dt: float, duration: float) -> complex:
     omega, wn, zeta = _forcing(p), _wn(p), p.damping_ratio
     r = p.frequency_ratio

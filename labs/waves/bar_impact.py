@@ -62,7 +62,6 @@ theta h in its step (``exit_speed_tolerance``).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -71,6 +70,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analytic import bar_waves as theory
+from analytic import closed_form_cache
 from labs.engine import measure
 from labs.engine.errors import InputError, MeasurementFailed
 from labs.engine.overlays import Plot, Trail
@@ -142,7 +142,7 @@ def fastest_rate(p: BarImpactParams) -> float:
     return math.sqrt((4.0 + 2.0 * p.wall_stiffness) * k / m)
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _exact(p: BarImpactParams) -> tuple[float, float, float, float]:
     """(contact time (s), exit speed (m/s), the leading node's u_0' (m/s) and u_0''
     (m/s^2) at the contact's end) of the lumped bar's exact modal solution
@@ -152,7 +152,7 @@ def _exact(p: BarImpactParams) -> tuple[float, float, float, float]:
     return theory.lumped_impact_end(k, m, n, p.wall_stiffness * k, p.impact_speed)
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _rk4(p: BarImpactParams, dt: float) -> tuple[float, float, float, float]:
     """:func:`_exact` for the modal solution RK4 computes at step ``dt`` on the bar in
     contact, each mode's phase and amplitude advanced by R(i w dt) a step (cached per
@@ -161,7 +161,7 @@ def _rk4(p: BarImpactParams, dt: float) -> tuple[float, float, float, float]:
     return theory.lumped_impact_end(k, m, n, p.wall_stiffness * k, p.impact_speed, rk4_step=dt)
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def _chatter(p: BarImpactParams, length: float) -> float | None:
     """When (s, from the strike) the leading node of the free bar is back at the wall, if
     within a run of ``length`` s (``analytic.bar_waves.lumped_impact_return``: what
