@@ -10,10 +10,13 @@ order on the fastest spin); refusals.
 from __future__ import annotations
 
 import math
+import warnings
 
+import mpmath
 import mujoco
 import numpy as np
 import pytest
+from sampling import corner_points, one_at_a_time, random_points
 from scipy import integrate
 
 from analytic import masses_on_spinning_rod as theory
@@ -56,6 +59,76 @@ def test_innermost_radius_and_period_against_the_radial_equation(args):
     inner, period = _integrated(args)
     assert theory.innermost_radius(*args) == pytest.approx(inner, rel=1e-9)
     assert theory.radial_period(*args) == pytest.approx(period, rel=1e-9)
+
+
+def _accepted(points):
+    """The closed forms' arguments at the points of ``points`` the lab's check accepts."""
+    accepted = []
+    for values in points:
+        try:
+            accepted.append(lab._args(SYSTEM.params(values)))
+        except InputError:
+            continue
+    return accepted
+
+
+def _period_50_digits(args, guess):
+    """T_r from mpmath at 50 digits on the unfactored integrand, d sin(u)/r' with
+    r = c - d cos(u) and r' = sqrt((E - H^2/(2 I) - k (r - r_s)^2)/m), and r_min by
+    mpmath's root of that radial energy from ``guess``: nothing of the float closed
+    form's factorization. Gauss-Legendre nodes come no nearer the turning points than
+    about 1e-6 rad, where the radial energy's cancellation leaves some 38 of the 50
+    digits."""
+    mpmath.mp.dps = 50
+    rod, m, k, rs, r0, w0 = (mpmath.mpf(x) for x in args)
+
+    def inertia(r):
+        return rod + 2 * m * r**2
+
+    h = inertia(r0) * w0
+    e = inertia(r0) * w0**2 / 2 + k * (r0 - rs) ** 2
+
+    def radial(r):
+        return e - h**2 / (2 * inertia(r)) - k * (r - rs) ** 2
+
+    inner = mpmath.findroot(radial, mpmath.mpf(guess))
+    middle, half = (r0 + inner) / 2, (r0 - inner) / 2
+
+    def integrand(u):
+        return half * mpmath.sin(u) / mpmath.sqrt(radial(middle - half * mpmath.cos(u)) / m)
+
+    return 2 * mpmath.quad(integrand, [0, mpmath.pi / 2, mpmath.pi], method="gauss-legendre")
+
+
+#: the defaults and the first 20 points of 120 seeded draws over the declared ranges
+#: that the lab's check accepts
+CHECKED_POINTS = _accepted([{}] + random_points(SYSTEM, 120, seed=1))[:21]
+
+
+@pytest.mark.parametrize("args", CHECKED_POINTS, ids=lambda a: ",".join(f"{x:.4g}" for x in a))
+def test_the_period_against_a_50_digit_quadrature(args):
+    """The factored quadrature (analytic ``_cycle_quadrature``) meets the relative accuracy
+    it asks of quad, 1e-13; its worst error at 41 such points was 7.1e-16 (3 eps). The
+    unfactored integrand's exceeded 1e-13 at 11 of these 21 points, up to 8.4e-11 (and
+    1.6e-8 at another of the 41, a release radius 0.0059 m outside the innermost one)."""
+    period = theory.radial_period(*args)
+    reference = _period_50_digits(args, theory.innermost_radius(*args))
+    assert abs(period / reference - 1) < 1e-13
+
+
+def test_no_integration_warning_over_the_declared_ranges():
+    """The closed forms raise no warning (scipy's IntegrationWarning among them) at 400
+    seeded draws over the declared ranges that the check accepts (74 of them), nor at the
+    corners and the one-at-a-time ends it accepts: the unfactored integrand's quad had
+    reported round-off at 13 of the 74."""
+    points = _accepted(random_points(SYSTEM, 400) + corner_points(SYSTEM) + one_at_a_time(SYSTEM))
+    assert len(points) > 70
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for args in points:
+            theory.innermost_radius(*args)
+            theory.radial_period(*args)
+            theory.cycle_integral(*args, 4.0)
 
 
 def test_energy_and_momentum_at_the_turning_point():
