@@ -108,6 +108,24 @@ def test_frequencies_and_signed_amplitudes_of_two_modes():
     np.testing.assert_allclose(amplitudes[:, 1] / amplitudes[:, 0], [1.4142, -1.4142], rtol=1e-8)
 
 
+@pytest.mark.parametrize("fraction", [0.0, 0.25, 0.5, 0.75])
+def test_fitted_frequencies_do_not_depend_on_a_whole_number_of_periods(fraction):
+    """No spectral leakage in the fitted frequencies: a window of 12 + ``fraction`` slow
+    periods (three modes, two columns, 2001 samples) gives the exact frequencies. The
+    Hann-windowed spectral peak the fit starts from is off by 4.5e-6 to 1.2e-5 relative
+    here, with the fraction; the least-squares fit of the whole model is not (measured
+    0 here, at most 2.2e-16 over 24 random modes, phases and fractions). 1e-14: ten
+    times the fit's stopping step (``xtol`` 1e-15). What leaks into a lab's fit is what
+    its model leaves out (spring_chain: RK4's decay of the modes, carried in its
+    tolerance)."""
+    w = np.array([2.397, 5.787, 13.31])
+    shapes = np.array([[1.0, 0.5, 0.2], [1.4142, -0.7071, 0.3]])
+    t = np.linspace(0, (12 + fraction) * 2 * np.pi / w[0], 2001)
+    signals = np.cos(np.outer(t, w) + [0.3, 1.1, 2.0]) @ shapes.T
+    omegas, _ = measure.frequencies(t, signals, 3)
+    np.testing.assert_allclose(omegas, w, rtol=1e-14, atol=0)
+
+
 def test_relative_drift():
     assert measure.relative_drift(np.array([2.0, 2.1, 1.8])) == pytest.approx(0.1)
 
