@@ -11,7 +11,8 @@ forgotten when a closed form is replaced: a name set or deleted on an ``analytic
 module (``unittest.mock.patch("analytic.pendulum.period", ...)``, pytest's
 ``monkeypatch.setattr``, a plain assignment, and each of their restorations) or on one of
 its classes (:class:`ClosedForms`). Nothing is checked per run: the replacement itself
-calls every registered forget (:func:`forget_on_change`), about 70 of them.
+calls every registered forget (:func:`forget_on_change`): 49 once the registry's labs
+are loaded (the exercise checker's one more), 4.8 us of CPU a replacement (load 12).
 """
 
 from __future__ import annotations

@@ -25,6 +25,7 @@ import analytic.gyrocompass
 import analytic.pendulum
 import analytic.top
 from labs.engine import compare
+from labs.engine.errors import InputError
 
 
 @contextlib.contextmanager
@@ -136,6 +137,18 @@ def test_no_kept_prediction_outlives_a_closed_forms_change(registry):
     assert len(moved) > len(systems) // 2  # the perturbation does reach the predictions
     after = [_predicted(s, p, kept=True) for s, p in zip(systems, points, strict=True)]
     assert all(_same(a, b) for a, b in zip(before, after, strict=True))
+
+
+def test_a_point_checked_before_a_closed_form_is_patched_is_checked_again(registry):
+    """The spinning rod's check refuses a release where the centrifugal pull beats the
+    springs (``radial_force`` >= 0): a point accepted, then the closed form patched to
+    say so, is refused; and accepted again after the patch."""
+    system = registry.get("masses_on_spinning_rod")
+    system.params()
+    with mock.patch("analytic.masses_on_spinning_rod.radial_force", lambda *a: 1.0):
+        with pytest.raises(InputError, match="slide outward"):
+            system.params()
+    system.params()
 
 
 def test_every_cache_of_the_closed_forms_is_forgotten_on_a_change(registry):

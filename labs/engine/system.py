@@ -511,13 +511,11 @@ class System:
             if spec.integer and not float(value).is_integer():
                 raise InputError(f"{name} must be a whole number, got {value:g}")
         p = self.Params(**{k: float(v) for k, v in values.items()})
-        checked = self.__dict__.get("_checked")
-        if checked is None:
-            checked = self.__dict__["_checked"] = {}
-            analytic.forget_on_change(checked.clear)  # a check may evaluate closed forms
-        if p not in checked:
+        checked = self.__dict__.setdefault("_checked", {})
+        changes = _CLOSED_FORM_CHANGES[0]  # a check may evaluate closed forms
+        if checked.get(p) != changes:
             self.check(p)
-            checked[p] = None
+            checked[p] = changes
             if len(checked) > CHECKED:
                 checked.clear()
         return p
@@ -535,6 +533,17 @@ class System:
 
 #: parameter points a system keeps as checked (:meth:`System.params`)
 CHECKED = 256
+#: how many times a closed form of ``analytic`` was replaced: a point checked before the
+#: last replacement is checked again (:meth:`System.params`; a count, not a forget
+#: registered for each system's points, which a system made per call would pile up)
+_CLOSED_FORM_CHANGES = [0]
+
+
+def _count_closed_form_change() -> None:
+    _CLOSED_FORM_CHANGES[0] += 1
+
+
+analytic.forget_on_change(_count_closed_form_change)
 #: tolerances kept, by quantity, point, step and run length (:meth:`Quantity.tolerance_at`)
 TOLERANCES = 4096
 _TOLERANCES: dict[tuple, tuple[Quantity, float]] = {}
