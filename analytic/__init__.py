@@ -54,9 +54,10 @@ def _changed() -> None:
         forget()
 
 
-class ClosedFormModule(types.ModuleType):
-    """An ``analytic`` module: setting or deleting one of its names forgets every kept
-    value (module docstring). Its own code's assignments (``global``) do not pass here."""
+class _ForgetOnReplace:
+    """Setting or deleting a name forgets every kept value (:func:`forget_on_change`)."""
+
+    __slots__ = ()
 
     def __setattr__(self, name: str, value: Any) -> None:
         super().__setattr__(name, value)
@@ -67,19 +68,16 @@ class ClosedFormModule(types.ModuleType):
         _changed()
 
 
-class ClosedForms(type):
+class ClosedFormModule(_ForgetOnReplace, types.ModuleType):
+    """An ``analytic`` module: setting or deleting one of its names forgets every kept
+    value (module docstring). Its own code's assignments (``global``) do not pass here."""
+
+
+class ClosedForms(_ForgetOnReplace, type):
     """The metaclass of the classes of ``analytic``: replacing a method or attribute on
     the class (``mock.patch.object(PendulousCompass, "modes", ...)``) forgets every kept
     value, as for a module's function. (The class's construction, a dataclass setting its
     methods, forgets too, once at the import.)"""
-
-    def __setattr__(cls, name: str, value: Any) -> None:
-        super().__setattr__(name, value)
-        _changed()
-
-    def __delattr__(cls, name: str) -> None:
-        super().__delattr__(name)
-        _changed()
 
 
 class _Package(types.ModuleType):

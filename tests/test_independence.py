@@ -85,21 +85,27 @@ def _lab_caches() -> list[Any]:
     return caches
 
 
+def closed_form_definitions() -> list[tuple[Any, str, Any]]:
+    """(owner, name, function) of every function an ``analytic`` module defines and every
+    method (not a dunder) of the classes it defines."""
+    definitions = []
+    for module in _analytic_modules():
+        for name, value in list(vars(module).items()):
+            if inspect.isfunction(value) and value.__module__ == module.__name__:
+                definitions.append((module, name, value))
+            elif inspect.isclass(value) and value.__module__ == module.__name__:
+                for attr, member in list(vars(value).items()):
+                    if inspect.isfunction(member) and not attr.startswith("__"):
+                        definitions.append((value, attr, member))
+    return definitions
+
+
 @contextlib.contextmanager
 def analytic_perturbed() -> Iterator[int]:
     """Every function and method of ``analytic/`` returns its result x (1 + 1e-3), under
     every name it is reachable by (``theory.f`` and ``from analytic.x import f``)."""
-    originals: dict[int, Any] = {}
-    patches: list[tuple[Any, str, Any]] = []
-    for module in _analytic_modules():
-        for name, value in list(vars(module).items()):
-            if inspect.isfunction(value) and value.__module__ == module.__name__:
-                originals[id(value)] = value
-                patches.append((module, name, value))
-            elif inspect.isclass(value) and value.__module__ == module.__name__:
-                for attr, member in list(vars(value).items()):
-                    if inspect.isfunction(member) and not attr.startswith("__"):
-                        patches.append((value, attr, member))
+    patches = closed_form_definitions()
+    originals = {id(value): value for owner, _, value in patches if inspect.ismodule(owner)}
     for name, module in list(sys.modules.items()):
         if module is None or not (name.startswith("labs") or name.startswith("analytic")):
             continue

@@ -18,7 +18,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
-from test_independence import PERTURBATION, _analytic_modules, _wrapped
+from test_independence import PERTURBATION, _wrapped, closed_form_definitions
 
 import analytic
 import analytic.gyrocompass
@@ -34,15 +34,7 @@ def every_closed_form_perturbed() -> Iterator[tuple[int, int]]:
     its result x (1 + 1e-3), replaced by ``setattr`` as a student's patch is, and nothing
     cleared by hand (unlike tests/test_independence.py's harness): yields how many module
     functions and class methods were replaced."""
-    patches = []
-    for module in _analytic_modules():
-        for name, value in list(vars(module).items()):
-            if inspect.isfunction(value) and value.__module__ == module.__name__:
-                patches.append((module, name, value))
-            elif inspect.isclass(value) and value.__module__ == module.__name__:
-                for attr, member in list(vars(value).items()):
-                    if inspect.isfunction(member) and not attr.startswith("__"):
-                        patches.append((value, attr, member))
+    patches = closed_form_definitions()
     for owner, attr, value in patches:
         setattr(owner, attr, _wrapped(value))
     try:
