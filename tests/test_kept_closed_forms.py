@@ -62,9 +62,10 @@ def _caches() -> list[Any]:
     return found
 
 
-def _clear_by_hand() -> None:
-    """Nothing kept: every cache of :func:`_caches` and the engine's kept predictions."""
-    for _, cache in _caches():
+def _clear_by_hand(caches: list[Any]) -> None:
+    """Nothing kept: every cache of ``caches`` (:func:`_caches`) and the engine's kept
+    predictions."""
+    for _, cache in caches:
         cache.cache_clear()
     compare._PREDICTIONS.clear()
 
@@ -106,20 +107,22 @@ def test_a_patched_closed_form_is_predicted_anew_and_restored_bit_for_bit(regist
     assert again.to_json() == first.to_json()
 
 
+@pytest.mark.slow  # 6 s of CPU: 64 systems predicted three times, once perturbed
 def test_no_kept_prediction_outlives_a_closed_forms_change(registry):
     """Every system's prediction at its defaults is kept (one run's worth), then every
     closed form is perturbed: each system's prediction through the engine equals its
     prediction with nothing kept (every cache cleared by hand), under the perturbation;
-    and after it, the kept prediction is the unperturbed one again."""
+    and after it, the kept prediction is the unperturbed one again. (The default run
+    keeps the pendulum's case above and the registration of every cache below.)"""
     systems = [registry.get(name) for name in registry.names()]
     points = [system.params() for system in systems]
     before = [_predicted(s, p, kept=True) for s, p in zip(systems, points, strict=True)]
     with every_closed_form_perturbed() as (functions, methods):
         assert functions > 100 and methods > 10  # the harness reaches the classes too
         through_engine = [_predicted(s, p, kept=True) for s, p in zip(systems, points, strict=True)]
-        fresh = []
+        fresh, caches = [], _caches()
         for system, p in zip(systems, points, strict=True):
-            _clear_by_hand()
+            _clear_by_hand(caches)
             fresh.append(_predicted(system, p, kept=False))
     stale = [
         s.name for s, a, b in zip(systems, through_engine, fresh, strict=True) if not _same(a, b)
