@@ -109,8 +109,8 @@ CHECKED_POINTS = _accepted([{}] + random_points(SYSTEM, 120, seed=1))[:21]
 def test_the_period_against_a_50_digit_quadrature(args):
     """The factored quadrature (analytic ``_cycle_quadrature``) meets the relative accuracy
     it asks of quad, 1e-13; its worst error at 41 such points was 7.1e-16 (3 eps). The
-    unfactored integrand's exceeded 1e-13 at 11 of these 21 points, up to 8.4e-11 (and
-    1.6e-8 at another of the 41, a release radius 0.0059 m outside the innermost one)."""
+    unfactored integrand's exceeded 1e-13 at 11 of these 21 points, up to 1.6e-8 (a
+    release radius 0.0059 m outside the innermost one) and 8.4e-11."""
     period = theory.radial_period(*args)
     reference = _period_50_digits(args, theory.innermost_radius(*args))
     assert abs(period / reference - 1) < 1e-13
