@@ -25,6 +25,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
+import analytic
 from labs.engine import tolerance as _tolerance
 from labs.engine.errors import InputError
 from labs.engine.integrators import INTEGRATORS as INTEGRATORS  # re-exported: its old home
@@ -488,7 +489,8 @@ class System:
         :meth:`check` is a function of the frozen ``Params`` alone: a point it accepted is
         not checked again in this process (:data:`CHECKED` points a system; a validation
         checks its default point for the run and for the ladder, ``dynlab bench`` on every
-        turn; ``bicycle_free_runs``' check evaluates the lean at 4001 times). A refusal is
+        turn; ``bicycle_free_runs``' check evaluates the lean at 4001 times), until a closed
+        form of ``analytic`` is replaced (:func:`analytic.forget_on_change`). A refusal is
         never kept: it is raised again each time."""
         values = dict(values or {})
         declared = {p.name: p for p in self.parameters()} if values else {}
@@ -510,9 +512,10 @@ class System:
                 raise InputError(f"{name} must be a whole number, got {value:g}")
         p = self.Params(**{k: float(v) for k, v in values.items()})
         checked = self.__dict__.setdefault("_checked", {})
-        if p not in checked:
+        changes = _CLOSED_FORM_CHANGES[0]  # a check may evaluate closed forms
+        if checked.get(p) != changes:
             self.check(p)
-            checked[p] = None
+            checked[p] = changes
             if len(checked) > CHECKED:
                 checked.clear()
         return p
@@ -530,9 +533,21 @@ class System:
 
 #: parameter points a system keeps as checked (:meth:`System.params`)
 CHECKED = 256
+#: how many times a closed form of ``analytic`` was replaced: a point checked before the
+#: last replacement is checked again (:meth:`System.params`; a count, not a forget
+#: registered for each system's points, which a system made per call would pile up)
+_CLOSED_FORM_CHANGES = [0]
+
+
+def _count_closed_form_change() -> None:
+    _CLOSED_FORM_CHANGES[0] += 1
+
+
+analytic.forget_on_change(_count_closed_form_change)
 #: tolerances kept, by quantity, point, step and run length (:meth:`Quantity.tolerance_at`)
 TOLERANCES = 4096
 _TOLERANCES: dict[tuple, tuple[Quantity, float]] = {}
+analytic.forget_on_change(_TOLERANCES.clear)
 
 
 @functools.cache
