@@ -98,6 +98,23 @@ def steady_precession_rates(
     return slow, fast
 
 
+def steady_nutation_frequency(
+    inertia_transverse: float, inertia_axial: float, tilt: float, spin: float, rate: float
+) -> float:
+    """Frequency of small nutations about a steady precession (7.13) [rad/s]:
+
+        w_n^2 = (a - 2 Omega cos(theta))^2 + Omega^2 sin^2(theta),  a = I3 w3 / I1,
+
+    Omega the steady rate at tilt theta (either root). Lagrange's theta equation at fixed
+    p_phi, I1 theta'' = I1 phi'^2 sin cos - I3 w3 phi' sin + m g l sin with
+    phi' = (p_phi - I3 w3 cos)/(I1 sin^2), linearized about theta0 (m g l eliminated by
+    the quadratic). On the slow root of a fast top w_n -> a, the fast nutation; where the
+    roots merge (a = 2 Omega cos(theta), the least spin) w_n = Omega sin(theta), and
+    a - 2 Omega cos(theta) = +- sqrt(D)/I1 on the slow and fast root."""
+    a = inertia_axial * spin / inertia_transverse
+    return math.hypot(a - 2 * rate * math.cos(tilt), rate * math.sin(tilt))
+
+
 def gyroscopic_precession(
     inertia_axial: float, mass: float, g: float, arm: float, spin: float
 ) -> float:

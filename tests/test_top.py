@@ -195,6 +195,30 @@ def test_steady_start_gives_no_nutation_and_the_root():
     assert n.mean_precession_rate == pytest.approx(slow, rel=1e-8)
 
 
+@pytest.mark.parametrize(
+    ("tilt", "spin"),
+    [
+        (0.6, 80.0),  # a fast top: w_n near a = I3 w3/I1 on the slow root
+        (0.6, "least"),  # 1.001 times the least spin: w_n near Omega sin(theta)
+        (0.1, "least"),
+        (2.2, 20.0),  # below the horizontal (the slow root only)
+    ],
+)
+def test_small_nutation_about_steady_precession(tilt, spin):
+    """steady_nutation_frequency against the period of the nutation (7.13, the elliptic
+    form of :func:`analytic.top.nutation`) of a top started on the root with a tilt rate
+    of 1e-6 w_n rad/s: an amplitude of 1e-6 rad, whose nonlinear shift of the frequency is
+    of order 1e-12 relative (measured agreement 6e-15 at an oblate top near the least
+    spin)."""
+    if spin == "least":
+        spin = 1.001 * theory.minimum_spin_for_steady_precession(I1, I3, M, G, L, tilt)
+    roots = theory.steady_precession_rates(I1, I3, M, G, L, tilt, spin)
+    for rate in roots if math.cos(tilt) > 0 else roots[:1]:
+        frequency = theory.steady_nutation_frequency(I1, I3, tilt, spin, rate)
+        n = theory.nutation(I1, I3, M, G, L, spin, tilt, 1e-6 * frequency, rate)
+        assert 2 * math.pi / n.period == pytest.approx(frequency, rel=1e-9)
+
+
 def test_sleeping_closed_forms():
     threshold = theory.sleeping_threshold_spin(I1, I3, M, G, L)
     assert (I3 * threshold) ** 2 == pytest.approx(4 * I1 * M * G * L, rel=1e-14)
@@ -288,13 +312,103 @@ NEARLY_SPHERICAL = {
 def test_fast_root_where_the_precession_outruns_the_body_rate(registry, change):
     """Where |Omega| > psi' RK4's errors carry both rates: the rate's as
     (psi' h)^2 (Omega h)^2, the tilt's about as (psi' h)^1.5 (Omega h)^2.5, the drifts' as
-    (psi' h)^3 (Omega h)^3; each passes, the tilt within 100 times (64 on the oblate
-    top), the rate within 200 (153 there: its rate error is 0.033 of the estimate)."""
+    (psi' h)^3 (Omega h)^3; each passes, the tilt within 100 times (57, 4.1 and 4.9: it
+    was 64 on the oblate top under the old 2/cos^2(theta)), the rate within 200 (155 on
+    the oblate top: its rate error is 0.032 of the estimate)."""
     result = compare.run(registry.get("heavy_top_steady"), {**NEARLY_SPHERICAL, **change})
     _assert_within(result)
     quantities = {q.name: q for q in result.quantities}
     for name, within in (("precession_rate", 200), ("tilt_deviation", 100)):
         assert quantities[name].tolerance < within * quantities[name].error, name
+
+
+def _just_above_least_spin(body: dict, above: float) -> dict:
+    """``body`` with the spin (1 + above) times the least spin for steady precession at its
+    tilt, (I3 w3)^2 = 4 I1 m g l cos(theta), where the two roots merge."""
+    i1 = theory.pivot_inertia(body["inertia_transverse_cm"], body["mass"], body["arm"])
+    least = theory.minimum_spin_for_steady_precession(
+        i1, body["inertia_axial"], body["mass"], body["g"], body["arm"], body["tilt"]
+    )
+    return {**body, "spin": least * (1 + above)}
+
+
+#: steady tops just above their least spin, where the two roots merge (issue 12), found
+#: failing on main 846d503: (body, spin over the least spin - 1, the quantities that
+#: failed or nearly did); after: margins 11.1, 11.1, 8.9 (oblate slow), 6.7, 6.7, 6.0
+#: (oblate fast), 2.3 and 8.3 (prolate)
+NEAR_LEAST_SPIN = [
+    # an oblate top (I3/I1 = 1.73) on its slow root, 1e-4 above: psi'/Omega = 0.072, where
+    # the E and H_z drifts read 1.9 times their tolerances (psi'^2 Omega^2 for the k = 2
+    # rate alone) and the precession rate 0.85 of its own
+    pytest.param(
+        {
+            "mass": 0.0717466,
+            "arm": 0.0233169,
+            "inertia_transverse_cm": 0.000514854,
+            "inertia_axial": 0.000955677,
+            "g": 8.53681,
+            "tilt": 1.14903,
+            "root": 0.0,
+            "periods": 2.07686,
+        },
+        1e-4,
+        ("energy_drift", "vertical_momentum_drift", "precession_rate"),
+        id="oblate-slow",
+    ),
+    # the same on the fast root (I3/I1 = 1.73, tilt 0.98, 1e-3 above): the rate 1.4 and the
+    # drifts 3.7 times their tolerances
+    pytest.param(
+        {
+            "mass": 0.491545,
+            "arm": 0.0400812,
+            "inertia_transverse_cm": 0.0444614,
+            "inertia_axial": 0.0782804,
+            "g": 87.5601,
+            "tilt": 0.980846,
+            "root": 1.0,
+            "periods": 4.16864,
+        },
+        1e-3,
+        ("energy_drift", "vertical_momentum_drift", "precession_rate"),
+        id="oblate-fast",
+    ),
+    # a prolate top (I3/I1 = 0.31) nearly upright (tilt 0.108), 1e-3 above: the nutation
+    # about the steady state, w_n = 1.81 rad/s, is 40 times slower than psi' = 73 rad/s,
+    # which sets the step; the tilt read 2.8 and the rate 2.0 times their tolerances
+    pytest.param(
+        {
+            "mass": 3.31588,
+            "arm": 0.00567598,
+            "inertia_transverse_cm": 2.58675e-05,
+            "inertia_axial": 4.08265e-05,
+            "g": 1.23937,
+            "tilt": 0.107819,
+            "root": 0.0,
+            "periods": 4.95083,
+        },
+        1e-3,
+        ("precession_rate", "tilt_deviation"),
+        id="prolate-upright-slow",
+    ),
+]
+
+
+@pytest.mark.parametrize(("body", "above", "found"), NEAR_LEAST_SPIN)
+def test_steady_precession_just_above_the_least_spin(registry, body, above, found):
+    """Where the roots merge the nutation about the steady state slows to
+    w_n = Omega sin(theta), and gravity's share of the balance is 1/2: the tilt carries the
+    steady state's quasi-static offset e a Omega sin(theta)/w_n^2, the rate its response
+    through the tilt (K) and the gravity moment's psi' Omega^3 term (labs/top/
+    heavy_top_steady.py _tilt_response, _rate_response, _outrun_rate). Each passes, and
+    the quantities found failing pass within 20 times their errors: the errors did not grow
+    as 1/sqrt(D) (the conditioning of the root), and are not held by loose bounds either
+    (the fast root's tilt is held 218 times its error at oblate-fast, by its start term
+    and the offset alike: left)."""
+    result = compare.run(registry.get("heavy_top_steady"), _just_above_least_spin(body, above))
+    _assert_within(result)
+    quantities = {q.name: q for q in result.quantities}
+    for name in found:
+        assert quantities[name].tolerance < 20 * quantities[name].error, name
 
 
 def test_steady_precession_refuses_low_spin_and_bad_roots(registry):

@@ -14,7 +14,14 @@ import numpy as np
 from analytic import top as theory
 from labs.engine.errors import InputError
 from labs.engine.system import COARSE_LADDER, Convergence, Quantity, System, register
-from labs.engine.tolerance import DEFAULT_ACCURACY, SAFETY, default_steps, roundoff_over_run
+from labs.engine.tolerance import (
+    DEFAULT_ACCURACY,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 from labs.top.common import (
     _TOP_ELEMENTS,
     TopBody,
@@ -28,7 +35,6 @@ from labs.top.common import (
     energy_roundoff,
     initial_momentum,
     model_top,
-    rk4_rate_tolerance,
     scan_top,
     state_param,
     transverse_energy_drift,
@@ -116,11 +122,11 @@ def _mixed_rate(p: SteadyParams, power: float) -> float:
     Omega/psi' = 5.9 the tilt read 1.29e-8 against a tolerance of 8.7e-9; both fall as
     h^4 (1.29e-8, 8.0e-10, 5.0e-11 at h, h/2, h/4). Both are at most (Omega h)^4, the
     estimate the default step is chosen for, so the step is unchanged. The energy's and
-    H_z's drifts (falling as h^5) carry (psi' h)^3 (Omega h)^3 for (psi' h)^6, the same
-    W at k = 2: measured 0.0025 .. 0.93 of their estimates there (up to 5.1e6 over
-    (psi' h)^6), so these drifts' tolerances are bounds on such tops, up to 2000 times
-    the error; where psi' >= |Omega| (the defaults, every slow root sampled) nothing
-    changes."""
+    H_z's drifts (falling as h^5) carry (psi' h)^3 (Omega h)^3 for (psi' h)^6 on such
+    tops (0.0025 .. 0.93 of that, up to 5.1e6 over (psi' h)^6). Where psi' >= |Omega|
+    (the defaults, every slow root sampled) nothing changes. The precession rate and the
+    drifts now take k = 2 with gravity's term, :func:`_outrun_rate`; the tilt's fast
+    root k = 2.5 from here (over 120, no longer over 120 cos^2 theta: FAST_ROOT_TILT_FACTOR)."""
     body = _steady_fastest(p)
     precession = abs(_steady_rate(p))
     if precession <= body:
@@ -128,30 +134,134 @@ def _mixed_rate(p: SteadyParams, power: float) -> float:
     return (body ** (4 - power) * precession**power) ** 0.25
 
 
+def _gravity_share(p: SteadyParams) -> float:
+    """g = m g l / |I3 w3 Omega| [1], capped at 1: gravity's share of the gyroscopic moment
+    I3 w3 Omega sin(theta) in the balance I1 cos(theta) Omega^2 + m g l = I3 w3 Omega. It is
+    1/2 where the roots merge (the least spin), tends to 0 on the fast root of a fast top
+    (the torque-free coning, Omega = I3 w3/(I1 cos theta)) and to 1 on its slow root."""
+    return min(1.0, p.mass * p.g * p.arm / abs(p.inertia_axial * p.spin * _steady_rate(p)))
+
+
+def _outrun_rate(p: SteadyParams) -> float:
+    """W = (psi'^2 Omega^2 + g psi' Omega^2 (|Omega| - psi'))^(1/4) [rad/s] where
+    |Omega| > psi' (psi' alone elsewhere), g = :func:`_gravity_share`: the rate of the
+    precession rate's and the drifts' RK4 estimates. Continuous at |Omega| = psi', and at
+    most max(psi', |Omega|), the rate the step is chosen at.
+
+    The first term is :func:`_mixed_rate` at k = 2, fitted on fast roots far from the least
+    spin (g < 0.2); the second carries the gravity moment, which turns in the body at psi'
+    but whose balance is reached through the precession at Omega: where the roots merge
+    (g = 1/2) the errors did not fall as psi'^2 as psi' -> 0 but as psi'. Measured at 400
+    steady tops (tests/sampling.py draws, and oblate and prolate bodies at 1.001, 1.3 and
+    4 times the least spin, either root, I3/I1 0.05 to 1.94): the oblate tops with
+    |Omega| > psi' near the least spin had read 3.6 to 7.1 times the k = 2 estimate
+    (I3/I1 = 1.73, psi'/Omega = 0.05, both roots; their H_z and E drifts 3.7 times their
+    tolerances), and at I3/I1 = 1.94, psi'/Omega = 0.003 to 0.008, the drifts 53 to 240
+    times; with the g term none fails (the least margins 1.19 on the rate, with
+    :func:`_rate_response`, and 2.95 on the drifts)."""
+    body = _steady_fastest(p)
+    precession = abs(_steady_rate(p))
+    if precession <= body:
+        return body
+    gravity = _gravity_share(p) * body * precession**2 * (precession - body)
+    return (body**2 * precession**2 + gravity) ** 0.25
+
+
+def _nutation_frequency(p: SteadyParams) -> float:
+    """w_n [rad/s], the nutation about this steady precession
+    (:func:`analytic.top.steady_nutation_frequency`)."""
+    return theory.steady_nutation_frequency(
+        _i1(p), p.inertia_axial, p.tilt, p.spin, _steady_rate(p)
+    )
+
+
+def _tilt_response(p: SteadyParams) -> float:
+    """a |Omega| sin(theta) / w_n^2 [rad], a = I3 w3/I1: the tilt a relative error of the
+    balance of moments moves the steady state by.
+
+    RK4's modified equations leave a residual of relative size e (the rate estimate) on
+    theta'', whose largest term is the gyroscopic a Omega sin(theta) (rad/s^2); the
+    numerical steady state's tilt sits e a Omega sin(theta)/w_n^2 from the exact one, and a
+    top started on the exact one nutates about it at w_n: |theta - theta0| reaches twice
+    that. Where the roots merge w_n falls to Omega sin(theta) while the step follows
+    max(psi', Omega): at a prolate top near the least spin (I3/I1 = 0.31, tilt 0.108,
+    w_n/psi' = 0.025) the tilt read 13.9 times its old estimate; its theta(t) - theta0 was
+    -6.73e-6 + 7.02e-6 cos(w_n t) rad (fit residual 3.0e-7), both 15.2 times smaller at
+    h/2 (h^4). On a fast top it is small (the defaults: 0.031; the nutation excited at the
+    start, the old estimate, is what the tilt reads there)."""
+    a = p.inertia_axial * p.spin / _i1(p)
+    return abs(a * _steady_rate(p)) * math.sin(p.tilt) / _nutation_frequency(p) ** 2
+
+
+def _rate_response(p: SteadyParams) -> float:
+    """K = a |a - 2 Omega cos(theta)| / w_n^2 [1]: the precession rate's relative error per
+    unit relative error of the balance, through the tilt.
+
+    At fixed p_phi, phi' = (p_phi - I3 w3 cos(theta))/(I1 sin^2(theta)) moves by
+    (a - 2 Omega cos(theta))/sin(theta) per radian of tilt; the tilt's mean offset is
+    e a Omega sin(theta)/w_n^2 (:func:`_tilt_response`), so Omega moves by e K relative.
+    K -> 1 on the slow root of a fast top (w_n -> a), where the measured constant of the
+    rate estimate already holds both routes; it grows where w_n is small against a and
+    a - 2 Omega cos(theta) = sqrt(D)/I1 is not (near the least spin at small tilts: 9.8 at
+    the prolate top of :func:`_tilt_response`, whose rate read 10.2 times its estimate,
+    2.1 times it with K/2); where the roots merge exactly it falls to 0 with sqrt(D): the
+    rate's sensitivity to the tilt, (dOmega/dtheta at fixed w3) ~ 1/sqrt(D), is not what
+    the run sees (at fixed p_phi the top does not follow the steady family), and the
+    measured errors did not grow as D -> 0 (D/(I3 w3)^2 from 2e-4 to 2e-6 at eight oblate
+    tops: within 12 %)."""
+    a = p.inertia_axial * p.spin / _i1(p)
+    offset = a - 2 * _steady_rate(p) * math.cos(p.tilt)
+    return a * abs(offset) / _nutation_frequency(p) ** 2
+
+
+def _rate_estimate(p: SteadyParams, dt: float) -> float:
+    """max(1, I1/I3) (W h)^4/120, W = :func:`_outrun_rate` [1]: the precession rate's RK4
+    error, and the relative residual of the balance of moments, estimated (no SAFETY;
+    :func:`labs.top.common.rk4_rate_tolerance`'s model)."""
+    return max(1.0, _i1(p) / p.inertia_axial) * rk4_phase_error(_outrun_rate(p), dt)
+
+
 def _steady_tolerance(p: SteadyParams, dt: float) -> float:
-    return rk4_rate_tolerance(_mixed_rate(p, 2), dt, _i1(p) / p.inertia_axial)
+    """SAFETY max(1, K/2) x :func:`_rate_estimate` + FLOOR, K = :func:`_rate_response`.
+
+    The estimate's constant was measured on fast tops, where K is near 1 (1.09 at the
+    defaults) and both routes are in it (0.7 to 1.4 of the estimate): it holds a second
+    route of its own size, K up to 2; beyond, the tilt's route is K/2 of it. With it the
+    rate read at most 4.2 times the estimate at 400 steady tops (10.2 without), and the
+    default step still meets the lab's accuracy on the estimate alone."""
+    return SAFETY * max(1.0, _rate_response(p) / 2) * _rate_estimate(p, dt) + FLOOR
 
 
-#: the fast root's tilt deviation over its estimate (I1/I3)(psi' h)^4/(120 cos^2 theta):
-#: measured 0.3 to 1.9 at seven fast roots (tilts 0.1 to 1.45, I1/I3 from 0.5 to 50); over
-#: (I1/I3)(psi' h)^4/120 alone it grew from 1.7 to 22 as the tilt neared the horizontal;
-#: where |Omega| > psi' the estimate's (psi' h)^4 is (psi' h)^1.5 (Omega h)^2.5
-#: (:func:`_mixed_rate`)
+#: the fast root's tilt deviation, beside the steady state's offset, over its estimate
+#: (I1/I3)(W h)^4/120, W^4 = psi'^1.5 |Omega|^2.5 where |Omega| > psi' (:func:`_mixed_rate`,
+#: the exponent fitted), psi' elsewhere: measured at 264 fast roots (tilts 0.07 to 1.51,
+#: I1/I3 0.5 to 1600) up to 7.2 (at psi'/Omega = 0.0056, 1.51 rad), the whole estimate
+#: with the offset at most 3.6 times the error (the least margin 1.4, median 13.8). It was
+#: over (I1/I3)(psi' h)^4/(120 cos^2 theta), measured 0.3 to 1.9 at seven fast roots before
+#: the precession's Omega ~ 1/cos(theta) entered W: with both, the tilt near the horizontal
+#: was held 100 to 14 500 times its error (err cos^2(theta)/that read 7e-4 at 1.50 rad),
+#: and slender fast roots (psi' > Omega) read the offset alone (1.01 to 1.2 of it)
 FAST_ROOT_TILT_FACTOR = 2.0
 
 
 def _tilt_tolerance(p: SteadyParams, dt: float) -> float:
-    """The rate tolerance (slow root), or FAST_ROOT_TILT_FACTOR / cos^2(theta) times it (fast
-    root): a relative error of the balance of moments turns into a nutation of about
-    that many radians. On the fast root, which goes to infinity on the horizontal, the
-    deviation grows as the axis nears it: measured 0.3 to 1.9 times
-    (I1/I3)(psi' h)^4/(120 cos^2 theta) there (FAST_ROOT_TILT_FACTOR), 0.3 of the rate
-    estimate on the slow root (a bound the constant is measured for, not derived)."""
+    """SAFETY x (the nutation excited at the start + the steady state's offset, twice
+    :func:`_tilt_response` x :func:`_rate_estimate`) + FLOOR.
+
+    The first is the rate estimate (slow root), or FAST_ROOT_TILT_FACTOR times
+    (I1/I3)(W h)^4/120 at the fitted W of :func:`_mixed_rate` (fast root): a relative
+    error of the balance of moments turns into a nutation of about that many radians
+    (0.3 of the rate estimate on the slow root: a bound the constant is measured for, not
+    derived). The second is the quasi-static response of the nutation, which dominates
+    where w_n is slow: with it the tilt read at most 4.2 times this estimate at 400
+    steady tops (13.9 without), and on slender fast roots it is the whole deviation."""
     if p.root != 1.0:
-        return _steady_tolerance(p, dt)
-    tolerance = rk4_rate_tolerance(_mixed_rate(p, 2.5), dt, _i1(p) / p.inertia_axial)
-    tolerance *= FAST_ROOT_TILT_FACTOR / math.cos(p.tilt) ** 2
-    return tolerance
+        started = _rate_estimate(p, dt)
+    else:
+        started = max(1.0, _i1(p) / p.inertia_axial) * rk4_phase_error(_mixed_rate(p, 2.5), dt)
+        started *= FAST_ROOT_TILT_FACTOR
+    offset = 2 * _tilt_response(p) * _rate_estimate(p, dt)
+    return SAFETY * (started + offset) + FLOOR
 
 
 def _steady_timestep(p: SteadyParams, accuracy: float) -> float:
@@ -171,13 +281,12 @@ def _steady_energy_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x :func:`transverse_energy_drift` of the steady precession, plus round-off
     4 eps N on E's largest term:
     w_perp = Omega sin(theta) (constant in the nodal frame) turns in the body at
-    psi' = w3 - Omega cos(theta); where |Omega| > psi' at sqrt(psi' |Omega|)
-    (:func:`_mixed_rate`)."""
+    psi' = w3 - Omega cos(theta); where |Omega| > psi' at :func:`_outrun_rate`."""
     rate = _steady_rate(p)
     transverse = 0.5 * _i1(p) * (rate * math.sin(p.tilt)) ** 2
     spin_energy = 0.5 * p.inertia_axial * p.spin**2
     estimate = transverse_energy_drift(
-        transverse, spin_energy, _mixed_rate(p, 2), dt, default_steps(p, dt)
+        transverse, spin_energy, _outrun_rate(p), dt, default_steps(p, dt)
     )
     # round-off on E's largest term: the precession's T_perp can be 1e3 times the spin's
     # energy (the fast root near the horizontal: measured 3.5e-11 of I3 w3^2/2 there)
@@ -189,12 +298,12 @@ def _steady_vertical_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x :func:`transverse_momentum_drift` of the steady precession, plus round-off
     4 eps N: the transverse momentum I1 Omega sin(theta) has the vertical part
     I1 Omega sin^2(theta), and it shrinks at RK4's amplitude rate at psi' (at
-    sqrt(psi' |Omega|) where |Omega| > psi', :func:`_mixed_rate`)."""
+    :func:`_outrun_rate` where |Omega| > psi')."""
     rate = _steady_rate(p)
     i1 = _i1(p)
     scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, rate, 0.0)
     estimate = transverse_momentum_drift(
-        i1 * rate * math.sin(p.tilt) ** 2, scale, _mixed_rate(p, 2), dt, default_steps(p, dt)
+        i1 * rate * math.sin(p.tilt) ** 2, scale, _outrun_rate(p), dt, default_steps(p, dt)
     )
     return SAFETY * estimate + energy_roundoff(p, dt)
 
@@ -230,11 +339,16 @@ class HeavyTopSteady(System):
             "mean $\\varphi'$ of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W = |\\psi'|$, "
-            "$\\psi' = \\omega_3 - \\Omega \\cos\\theta$ the body rate (the "
-            "$I_1/I_3$ "
-            "growth measured, see rk4_rate_tolerance); where $|\\Omega| > \\psi'$ "
-            "$W = \\sqrt{\\psi' |\\Omega|}$ (measured 0.004 to 0.73 of it there)",
+            "RK4 rate error $5 \\max(1, K/2) \\max(1, I_1/I_3) (W h)^4/120$, "
+            "$W = |\\psi'|$, $\\psi' = \\omega_3 - \\Omega \\cos\\theta$ the body "
+            "rate (the $I_1/I_3$ growth measured, see rk4_rate_tolerance); where "
+            "$|\\Omega| > \\psi'$ "
+            "$W^4 = \\psi'^2 \\Omega^2 + g \\psi' \\Omega^2 (|\\Omega| - \\psi')$, "
+            "$g = m g l/|I_3 \\omega_3 \\Omega|$ gravity's share of the balance (1/2 "
+            "where the roots merge); $K = a |a - 2 \\Omega \\cos\\theta| / \\omega_n^2$, "
+            "$a = I_3 \\omega_3/I_1$, the rate's response through the tilt at fixed "
+            "$p_\\varphi$, $\\omega_n$ the nutation about the steady state (at 400 "
+            "steady tops, near the least spin too: at most 4.2 of the estimate)",
         ),
         Quantity(
             "tilt_deviation",
@@ -242,11 +356,14 @@ class HeavyTopSteady(System):
             "$\\max |\\theta - \\theta_0|$ over the run",
             "absolute",
             _tilt_tolerance,
-            "the rate tolerance: a relative error of the balance of moments turns into "
-            "a nutation of about that many radians; on the fast root $2/\\cos^2\\theta$ "
-            "times it (the root's measured constant, 0.3 to 1.9), with "
+            "the rate estimate: a relative error of the balance of moments turns into "
+            "a nutation of about that many radians; on the fast root twice it (the root's "
+            "measured constant, up to 3.6 of the whole estimate at 264 fast roots), with "
             "$W^4 = \\psi'^{1.5} |\\Omega|^{2.5}$ where $|\\Omega| > \\psi'$ (a fitted "
-            "exponent: 0.022 to 1.6 of it there)",
+            "exponent); plus twice the steady state's offset, "
+            "$a |\\Omega| \\sin\\theta / \\omega_n^2$ times the rate estimate, large "
+            "where the nutation $\\omega_n$ is slow (near the least spin: at most 4.2 of "
+            "the whole estimate at 400 steady tops)",
         ),
         *_drift_quantities(
             _steady_energy_tolerance,
@@ -255,8 +372,8 @@ class HeavyTopSteady(System):
             "the body at $\\psi'$, by $(\\psi' h)^6/144$ a step: $H_z$ loses "
             "$5\\, I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ of its $|H|$, plus "
             "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
-            "$|\\Omega| > \\psi'$ at $\\sqrt{\\psi' |\\Omega|}$ for $\\psi'$ (0.0025 to "
-            "0.93 of it)",
+            "$|\\Omega| > \\psi'$ at the rate's $W$ for $\\psi'$ (at most 1.7 of it at "
+            "400 steady tops)",
         ),
     )
     convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)
