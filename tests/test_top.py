@@ -411,6 +411,61 @@ def test_steady_precession_just_above_the_least_spin(registry, body, above, foun
         assert quantities[name].tolerance < 20 * quantities[name].error, name
 
 
+#: steady tops found failing by a last check (150 tops built at 1.001, 1.3 and 4 times the
+#: least spin, I3/I1 0.02 to 2) and not fixed yet, strict xfails (each failed on main too):
+#: (values, the quantity that fails)
+STEADY_FOUND_FAILING = [
+    # a slender top (I1/I3 = 7.6) on its slow root at 1.001 times the least spin,
+    # psi'/Omega = 13.5: the rate 5.29e-6 against 5.00e-6 (26.7 times smaller at h/2). Its
+    # H_z drift, carried into phi' = (p_phi - I3 w3 cos)/(I1 sin^2) at a fixed tilt, reads
+    # 4.4e-6 (1.2 of it short); on a fast top that route is cancelled by the tilt's
+    # response (at the defaults it would read 3.5 times the rate's error), so it is not in
+    # the tolerance: the share of it the run keeps (0 on a fast top, ~1 where the roots
+    # merge) is not derived yet
+    pytest.param(
+        {
+            "mass": 4.4115445622898015,
+            "arm": 0.12318667608521294,
+            "inertia_transverse_cm": 0.022078706555967262,
+            "inertia_axial": 0.01169670287507773,
+            "g": 0.211543641177694,
+            "spin": 16.468722769502385,
+            "tilt": 0.4403463082430846,
+            "root": 0.0,
+            "periods": 16.240246838560797,
+        },
+        "precession_rate",
+        id="slender-slow-near-least-spin",
+    ),
+    # a nearly spherical oblate top (I3/I1 = 1.02) on its fast root at 4 times the least
+    # spin, tilt 0.2, psi'/Omega = 0.0041, g = 0.016: the energy 4.80e-12 against 3.87e-12
+    # (3.94x on main), 30.8 times smaller at h/2 (RK4's h^5, not round-off): the drifts'
+    # gravity term, which no power law of g and psi'/Omega fitted (README)
+    pytest.param(
+        {
+            "mass": 0.032281021440358194,
+            "arm": 0.010317245337923954,
+            "inertia_transverse_cm": 1.1496500992144385e-05,
+            "inertia_axial": 1.523749232778658e-05,
+            "g": 6.089062595649565,
+            "spin": 90.44659731711444,
+            "tilt": 0.20026200564661512,
+            "root": 1.0,
+            "periods": 17.696072258192338,
+        },
+        "energy_drift",
+        id="spherical-fast-weak-gravity",
+    ),
+]
+
+
+@pytest.mark.parametrize(("values", "quantity"), STEADY_FOUND_FAILING)
+@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
+def test_a_steady_top_found_failing(registry, values, quantity):
+    result = compare.run(registry.get("heavy_top_steady"), values)
+    assert next(q for q in result.quantities if q.name == quantity).passed
+
+
 def test_steady_precession_refuses_low_spin_and_bad_roots(registry):
     system = registry.get("heavy_top_steady")
     with pytest.raises(InputError, match=r"spin = 40 .*too low.*spin >= 43\.29"):
