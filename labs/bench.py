@@ -53,7 +53,7 @@ import numpy as np
 from mujoco import rollout
 
 from labs.engine import compare, kept, simulate
-from labs.engine.build import build_model, edited_spec, initial_states
+from labs.engine.build import build_model, compile_spec, edited_spec, initial_states
 
 #: CPU seconds each side of a case is timed for at least (more turns than ``repeat`` for a
 #: short case): a 3 ms run's three turns spread by 0.2-0.7 in their ratio at load 25-35,
@@ -241,7 +241,7 @@ def _bare_as_engine(
     its kept one, labs/engine/kept.py); None: a fresh one. ``spec``: the edited spec to
     compile first (:data:`COMPILER_MEASURED`), rolled out instead of ``point.model``."""
     if spec is not None:
-        point = dataclasses.replace(point, model=spec.compile())
+        point = dataclasses.replace(point, model=compile_spec(system, spec))
     nstep = point.nstep + 1
     u = system.controls(point.model, point.p, point.nstep)
     ncase = point.states.shape[0]
@@ -311,7 +311,9 @@ def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dic
     forget = (lambda: kept.clear(data=False)) if compiled else None
 
     def simulation() -> Any:
-        pt = dataclasses.replace(point, model=spec.compile()) if spec is not None else point
+        if spec is None:
+            return compare.simulate_points(system, [point])
+        pt = dataclasses.replace(point, model=compile_spec(system, spec))
         return compare.simulate_points(system, [pt])
 
     engine, bare, simulated = _turns(
@@ -339,7 +341,7 @@ def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dic
     ratios = [s / b for s, b in zip(simulated, bare, strict=True) if b > 0]
     same = same_physics(system, point)
     if spec is not None:
-        same = same and _saved(spec.compile()) == _saved(point.model)
+        same = same and _saved(compile_spec(system, spec)) == _saved(point.model)
     row["system"] = system.name
     row["family"] = family_of(system)
     row["same_physics"] = same

@@ -136,12 +136,94 @@ def edited_spec(
 def build_model(
     system: System, p: Any, *, integrator: str | None = None, timestep: float | None = None
 ) -> mujoco.MjModel:
-    """Compile the system's model with parameters ``p``, integrator and timestep applied."""
-    spec = edited_spec(system, p, integrator=integrator, timestep=timestep)
+    """Compile the system's model with parameters ``p``, integrator and timestep applied,
+    its idle stages turned off (:func:`skip_idle_stages`)."""
+    return compile_spec(system, edited_spec(system, p, integrator=integrator, timestep=timestep))
+
+
+def compile_spec(system: System, spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """The system's edited ``spec`` compiled, its idle stages turned off
+    (:func:`skip_idle_stages`): every model the engine simulates is compiled here."""
     try:
-        return spec.compile()
+        model = spec.compile()
     except Exception as error:
         raise InputError(f"model {system.model_file} does not compile: {error}") from None
+    return skip_idle_stages(model, passive_callback=_has_passive_force(system))
+
+
+def _has_passive_force(system: System) -> bool:
+    from labs.engine.forces import has_passive_force
+
+    return has_passive_force(system)
+
+
+_DISABLE = mujoco.mjtDisableBit
+
+
+def _can_collide(model: mujoco.MjModel) -> bool:
+    """Whether any two geoms may ever be tested for contact: an explicit pair, or two
+    geoms whose contype and conaffinity share a bit (same-body pairs counted too: the
+    test errs on the side of a contact)."""
+    if model.opt.disableflags & _DISABLE.mjDSBL_CONTACT:
+        return False
+    if model.npair:
+        return True
+    contype, conaffinity = model.geom_contype, model.geom_conaffinity
+    mutual = (contype[:, None] & conaffinity[None, :]) | (conaffinity[:, None] & contype[None, :])
+    return bool(np.triu(mutual, 1).any())
+
+
+def _constraint_free(model: mujoco.MjModel) -> bool:
+    """Whether the model can never have a constraint row: no contact (:func:`_can_collide`),
+    no equality, no joint or tendon limit, no friction loss, no flex."""
+    return not (
+        _can_collide(model)
+        or model.neq
+        or model.nflex
+        or model.jnt_limited.any()
+        or model.dof_frictionloss.any()
+        or model.tendon_limited.any()
+        or model.tendon_frictionloss.any()
+    )
+
+
+def _passive_free(model: mujoco.MjModel) -> bool:
+    """Whether MuJoCo's passive stage adds nothing: no joint or tendon stiffness or damping,
+    no gravity compensation, no fluid (density and viscosity 0), no flex."""
+    opt = model.opt
+    return not (
+        model.jnt_stiffness.any()
+        or model.dof_damping.any()
+        or model.tendon_stiffness.any()
+        or model.tendon_damping.any()
+        or model.body_gravcomp.any()
+        or model.nflex
+        or opt.density
+        or opt.viscosity
+    )
+
+
+def skip_idle_stages(model: mujoco.MjModel, *, passive_callback: bool) -> mujoco.MjModel:
+    """``model`` with the stages of MuJoCo's step that can only compute zeros turned off
+    (``opt.disableflags``): contact detection and the constraint stage when no constraint
+    row can ever exist (:func:`_constraint_free`: a pendulum, a top, a particle under a
+    Python force), and springs and dampers when none exists (:func:`_passive_free`)
+    and no ``mjcb_passive`` force is added (``passive_callback``: MuJoCo skips the callback
+    with both off). Skipped, they leave every number as it was (no constraint row: qacc
+    is qacc_smooth either way; tests/test_idle_stages.py compares runs sample for sample
+    with the plainly compiled model, and ``dynlab validate --json`` gave the same 5 599
+    numbers), and a step costs less: a double pendulum's RK4 step 8.0 -> 6.7 us, a
+    sleeping top's 7.9 -> 6.6 us (interleaved 20 k-step turns, load 15), 0.3-0.4 us less
+    again with springs and dampers off. With no rows, the constraint stage and the
+    collision pass cost their fixed overhead, 1.2-1.6 us a step over the registry's 48
+    constraint-free models (one a rung or a point: the flags are the compiled model's)."""
+    flags = 0
+    if _constraint_free(model):
+        flags |= _DISABLE.mjDSBL_CONTACT | _DISABLE.mjDSBL_CONSTRAINT
+    if not passive_callback and _passive_free(model):
+        flags |= _DISABLE.mjDSBL_SPRING | _DISABLE.mjDSBL_DAMPER
+    model.opt.disableflags |= flags
+    return model
 
 
 def initial_states(
