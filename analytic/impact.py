@@ -534,19 +534,25 @@ def _soft_chain_forces(
 
     _, gap0, n, jac, inverse_mass, a_full, r_full = _soft_chain_rows(masses, gaps, impedance)
     k, b, d = stiffness, damping, impedance
+    regularized = a_full + r_full
+    # the Cholesky factor of each set of overlapping pairs, computed once: the same matrix
+    # gives the same factor (a cradle's solve_ivp asks 1 924 times for at most 4 sets)
+    factors: dict[bytes, np.ndarray] = {}
 
     def forces(y: np.ndarray, touching: np.ndarray | None = None) -> np.ndarray:
         overlap = gap0 + jac @ y[:n]
-        rate = jac @ y[n:]
         active = overlap < 0
         if touching is not None:
             active = active | touching
-        index = np.flatnonzero(active)
         result = np.zeros(n - 1)
-        if index.size:
-            chol = np.linalg.cholesky((a_full + r_full)[np.ix_(index, index)])
-            aref = -(b * rate[index] + k * overlap[index]) / d
-            result[index] = optimize.nnls(chol.T, np.linalg.solve(chol, aref))[0]
+        if not np.count_nonzero(active):  # no contact, no force (4 of 5 calls in a cradle run)
+            return result
+        index = np.nonzero(active)[0]
+        chol = factors.get(active.tobytes())
+        if chol is None:
+            chol = factors[active.tobytes()] = np.linalg.cholesky(regularized[np.ix_(index, index)])
+        aref = -(b * (jac @ y[n:])[index] + k * overlap[index]) / d
+        result[index] = optimize.nnls(chol.T, np.linalg.solve(chol, aref))[0]
         return result
 
     return n, jac, inverse_mass, forces
@@ -626,9 +632,11 @@ def soft_chain_releases(
 
     n, jac, inverse_mass, forces = _soft_chain_forces(masses, gaps, stiffness, damping, impedance)
     gap0 = np.asarray(gaps, float)
+    # M^-1 J^T, the product the right-hand side's left-to-right M^-1 @ J^T @ f begins with
+    pull = inverse_mass @ jac.T
 
     def rhs(_t: float, y: np.ndarray) -> np.ndarray:
-        return np.concatenate([y[n:], inverse_mass @ jac.T @ forces(y)])
+        return np.concatenate([y[n:], pull @ forces(y)])
 
     def opening(i: int) -> Callable[[float, np.ndarray], float]:
         def event(_t: float, y: np.ndarray) -> float:
