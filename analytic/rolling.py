@@ -786,8 +786,8 @@ def rolling_ellipsoid_rhs(
     """
     # written out in scalars: the solver calls this thousands of times, and numpy's
     # per-call cost on 3-vectors (np.cross above all) was 2 ms a call, 20x the arithmetic
-    r = [float(v) for v in state[:9]]
-    wx, wy, wz = (float(v) for v in state[9:])
+    r = state[:9].tolist()
+    wx, wy, wz = state[9:].tolist()
     i1, i2, i3 = (float(v) for v in inertia)
     e1, e2, e3 = (float(a) ** 2 for a in semi_axes)
     zb1, zb2, zb3 = r[6], r[7], r[8]  # z_b = R^T z: the third row of R
@@ -815,10 +815,11 @@ def rolling_ellipsoid_rhs(
     dr1 = wy * rp3 - wz * rp2 + rj1
     dr2 = wz * rp1 - wx * rp3 + rj2
     dr3 = wx * rp2 - wy * rp1 + rj3
-    # I_w = R diag(inertia) R^T
+    # I_w = R diag(inertia) R^T, each entry the sum builtin sum() made of its three terms
+    # (0.0 + t0 + t1 + t2: the same bits, without a generator per entry)
+    rows = (r[0:3], r[3:6], r[6:9])
     iw = [
-        [sum(r[3 * a + k] * (i1, i2, i3)[k] * r[3 * b + k] for k in range(3)) for b in range(3)]
-        for a in range(3)
+        [0.0 + a[0] * i1 * b[0] + a[1] * i2 * b[1] + a[2] * i3 * b[2] for b in rows] for a in rows
     ]
     dd = d1 * d1 + d2 * d2 + d3 * d3
     dv = (d1, d2, d3)
@@ -844,13 +845,9 @@ def rolling_ellipsoid_rhs(
     )
     omega_rate = np.linalg.solve(matrix, rhs)
     # R' = skew(w) R
-    rotation_rate = [
-        wy * r[6 + k] - wz * r[3 + k]
-        if row == 0
-        else (wz * r[k] - wx * r[6 + k] if row == 1 else wx * r[3 + k] - wy * r[k])
-        for row in range(3)
-        for k in range(3)
-    ]
+    rotation_rate = [wy * r[6 + k] - wz * r[3 + k] for k in range(3)]
+    rotation_rate += [wz * r[k] - wx * r[6 + k] for k in range(3)]
+    rotation_rate += [wx * r[3 + k] - wy * r[k] for k in range(3)]
     return np.concatenate([rotation_rate, omega_rate])
 
 
