@@ -188,19 +188,24 @@ def _constraint_free(model: mujoco.MjModel) -> bool:
 
 
 def _passive_free(model: mujoco.MjModel) -> bool:
-    """Whether MuJoCo's passive stage adds nothing: no joint or tendon stiffness or damping,
-    no gravity compensation, no fluid (density and viscosity 0), no flex."""
+    """Whether MuJoCo's passive stage adds nothing: no joint, tendon or actuator stiffness
+    or damping (their polynomial terms included), no gravity compensation, no fluid
+    (density and viscosity 0), no flex."""
     opt = model.opt
-    return not (
-        model.jnt_stiffness.any()
-        or model.dof_damping.any()
-        or model.tendon_stiffness.any()
-        or model.tendon_damping.any()
-        or model.body_gravcomp.any()
-        or model.nflex
-        or opt.density
-        or opt.viscosity
+    terms = (
+        model.jnt_stiffness,
+        model.jnt_stiffnesspoly,
+        model.dof_damping,
+        model.dof_dampingpoly,
+        model.tendon_stiffness,
+        model.tendon_stiffnesspoly,
+        model.tendon_damping,
+        model.tendon_dampingpoly,
+        model.actuator_damping,
+        model.actuator_dampingpoly,
+        model.body_gravcomp,
     )
+    return not (any(term.any() for term in terms) or model.nflex or opt.density or opt.viscosity)
 
 
 def skip_idle_stages(model: mujoco.MjModel, *, passive_callback: bool) -> mujoco.MjModel:
