@@ -394,6 +394,40 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
     assert rate.tolerance < 20 * rms, (rate.tolerance, errors)
 
 
+def test_axial_rounding_a_step_is_the_walks_step(registry):
+    """w3's change a step, which is its rounding alone (exact: 0), at the hunt point's first
+    20 k steps and at the sampled slender point's: the rms is AXIAL_ROUNDING x
+    RK4_STAGE_WEIGHT of eps |w| |H| h/I3 to within 7 % (0.955 and 0.973 of it here; 0.140 to
+    0.147 of eps |w| |H| h/I3 over 10 whole runs, against 0.148), the steps uncorrelated
+    (a walk: the lag-1 correlation under 0.05) and their mean within 4 standard errors of 0
+    (not the shared sign of a linear round-off)."""
+    import mujoco
+
+    from labs.engine.tolerance import EPS
+    from labs.torque_free.torque_free_symmetric import AXIAL_ROUNDING, RK4_STAGE_WEIGHT
+
+    system = registry.get("torque_free_symmetric")
+    for values in (SLENDER_TUMBLE, SLENDER_ANGLE):
+        p = system.params(values)
+        point = compare._prepare(system, p, None, None, None)
+        model, nq = point.model, point.model.nq
+        data = mujoco.MjData(model)
+        data.qpos[:] = point.states[0, 1 : 1 + nq]
+        data.qvel[:] = point.states[0, 1 + nq : 1 + nq + model.nv]
+        w3 = [data.qvel[2]]
+        for _ in range(20_000):
+            mujoco.mj_step(model, data)
+            w3.append(data.qvel[2])
+        i1, i3 = p.inertia_transverse, p.inertia_axial
+        momentum = math.hypot(i1 * p.transverse_rate, i3 * p.spin)
+        unit = EPS * math.hypot(p.spin, p.transverse_rate) * momentum * point.timestep / i3
+        steps = np.diff(w3) / unit
+        rms = math.sqrt(np.mean(steps**2))
+        assert 0.93 < rms / (AXIAL_ROUNDING * RK4_STAGE_WEIGHT) < 1.0, rms
+        assert abs(np.corrcoef(steps[:-1], steps[1:])[0, 1]) < 0.05
+        assert abs(steps.mean()) < 4 * rms / math.sqrt(steps.size)
+
+
 def _one_ulp_starts(system, p, name: str, columns: tuple[int, int]):
     """``name``'s last result and its errors over four runs of ``p``: started as prepared,
     then with 1, 2 and 3 of the angular-velocity components ``columns`` (alternating, of

@@ -104,30 +104,64 @@ def _body_rate(p: SymmetricParams) -> float:
     return abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin))
 
 
-#: the axial walk's constant: the rms body-cone rate error over :func:`_axial_walk`'s
-#: estimate, measured over 1-ulp-perturbed starts (6 each) at I3/I1 = 5.4e-4 and 5.4e-3,
-#: w3/|w| = 4.6e-4 and 4.6e-3, 6.9 k to 470 k steps: 0.13 to 0.48 (0.15 at the 470 k-step
-#: point, 0.10 at half its step: the walk's sqrt(h) over a fixed time); 0.3 x SAFETY
-#: covers 3x the largest rms
-AXIAL_WALK = 0.3
+#: rms of one evaluation's axial bias torque, qfrc_bias[2], in units of eps |w| |H| (its
+#: exact value is 0: (I1 - I2) w1 w2 with I1 = I2). Measured, not derived: it is the
+#: world-frame inertia R diag(I) R^T's rounding (mju_inertCom, 0.06 to 0.14) and the
+#: rounded R's departure from a rotation (0.15 to 0.23), each met by w twice in
+#: e3 . (w x I w) (the RNE's own arithmetic leaves 0.001 to 0.005), and both depend on how
+#: the body's axes sit against the world's, so only their average over the run has a
+#: size; MuJoCo's mj_forward at every step of 20 k-step runs at I3/I1 = 7.4e-6, 5.4e-4,
+#: 5.4e-3 and 0.2 (tumbling, cos(theta) <= 3e-3): 0.264 to 0.275 (0.018 at the defaults,
+#: where w is near the axis, and 0.17 over a 3 k-step window of the run); from the step
+#: (:data:`RK4_STAGE_WEIGHT`) over whole runs at 10 tumbling points (I3/I1 1.6e-6 to 5.4e-3,
+#: cos(theta) 1.3e-8 to 3e-5, 2 k to 470 k steps): 0.266 to 0.278; 0.28 covers the largest
+AXIAL_ROUNDING = 0.28
+#: a step's rounding of w3 over one evaluation's: RK4 adds h (a1 + 2 a2 + 2 a3 + a4)/6 of
+#: the four stages' accelerations, whose roundings are independent (the stages' states
+#: differ by far more than an ulp), so their rms adds as sqrt(1 + 4 + 4 + 1)/6. Measured:
+#: the step's rms over the evaluation's 0.524 to 0.530 at four points (0.527), and the
+#: steps' roundings uncorrelated (lag-1 correlation -0.005 to +0.016, means within 1.8
+#: standard errors of 0 over 10 runs: a walk, sqrt(N), not the shared-sign roundings of
+#: labs/engine/tolerance.py's roundoff)
+RK4_STAGE_WEIGHT = math.sqrt(10) / 6
+#: the variance of the least-squares slope of a phase whose rate follows a random walk of
+#: unit variance a unit time, over a run of unit length: the slope is
+#: 6/T^3 int t (T - t) W(t) dt, whose variance is 36 int int s(1-s) t(1-t) min(s, t) = 13/35
+FITTED_RATE_WEIGHT = 13 / 35
+#: the variance of a random walk's mean over the run, int int min(s, t) = 1/3 (a mean angle)
+RUN_MEAN_WEIGHT = 1 / 3
 
 
-def _axial_walk(p: SymmetricParams, dt: float) -> float:
-    """The round-off walk of w3 (relative), AXIAL_WALK eps (|w| h / cos theta) sqrt(N/3).
+def _axial_step_rounding(p: SymmetricParams, dt: float) -> float:
+    """The rms rounding of w3 a step, relative to w3:
+    AXIAL_ROUNDING RK4_STAGE_WEIGHT eps |w| h / cos(theta).
 
     w3 is constant in exact arithmetic and RK4 keeps it so, but MuJoCo forms the ball
-    joint's acceleration from world-frame terms of size |w| |H| (the gyroscopic torque)
-    and divides the axial part by I3: every step rounds w3 by about eps |w| |H| h / I3,
-    relative to w3 eps |w| h |H|/(I3 w3) = eps |w| h / cos(theta). Those roundings add up
-    as a random walk, and the rate lambda = (I3 - I1) w3/I1 follows w3, so the fitted rate
-    is off by the walk's mean over the run, sqrt(N/3) of a step's. It matters only where
-    cos(theta) = I3 w3/|H| is tiny (a slender body spinning slowly about its axis while
-    tumbling fast: 1.8e-10 a step at I3/I1 = 5.4e-4, w3/|w| = 4.6e-4, where 470 k steps
-    put 1e-8 on the rate); at the defaults it is 1e-15."""
+    joint's bias torque in world-frame terms of size |w| |H| (the gyroscopic w x H) and the
+    axial acceleration divides its axial part by I3: every evaluation rounds w3' by
+    AXIAL_ROUNDING eps |w| |H| / I3 (rms), a step adds RK4_STAGE_WEIGHT of it times h,
+    relative to w3: eps |w| h |H|/(I3 w3) = eps |w| h / cos(theta). Measured directly (w3's
+    change a step, whole runs at 10 tumbling points): 0.140 to 0.147 of eps |w| |H| h/I3,
+    against 0.28 x 0.527 = 0.148."""
     _, _, _, cosine = _space_geometry(p)
     w = math.hypot(p.spin, p.transverse_rate)
-    steps = default_steps(p, dt)
-    return AXIAL_WALK * EPS * w * dt / cosine * math.sqrt(steps / 3)
+    return AXIAL_ROUNDING * RK4_STAGE_WEIGHT * EPS * w * dt / cosine
+
+
+def _axial_walk(p: SymmetricParams, dt: float, weight: float = FITTED_RATE_WEIGHT) -> float:
+    """The rms round-off walk of w3 (relative) as a reading over the run sees it:
+    :func:`_axial_step_rounding` sqrt(weight N), weight :data:`FITTED_RATE_WEIGHT` for the
+    least-squares rate (the rate lambda = (I3 - I1) w3/I1 follows w3) or
+    :data:`RUN_MEAN_WEIGHT` for a mean over the run.
+
+    The steps' roundings add up as a random walk; it matters only where cos(theta) =
+    I3 w3/|H| is tiny (a slender body spinning slowly about its axis while tumbling fast:
+    2.6e-11 a step at I3/I1 = 5.4e-4, w3/|w| = 4.6e-4, whose 470 k steps put 1.1e-8 rms on
+    the rate, as six starts 1 ulp apart read there); at the defaults it is 4e-17.
+    Measured over 8 starts 1 ulp apart (in w1 and w3) at five points (I3/I1 7.4e-6 to
+    5.4e-3, w3/|w| 4.6e-4 to 6.1e-3, 6.9 k to 69 k steps): the rate's rms 0.63 to 1.02 of
+    the fitted estimate (the rms of 8 draws)."""
+    return _axial_step_rounding(p, dt) * math.sqrt(weight * default_steps(p, dt))
 
 
 def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
@@ -268,14 +302,15 @@ def _body_angle_tolerance(p: SymmetricParams, dt: float) -> float:
     """SAFETY x the body-cone angle's change as w_perp shrinks by N (lambda h)^6/144
     (RK4's amplitude loss): d beta = sin(2 beta)/2 (dw_perp/w_perp - dw3/w3), the loss
     halved (the mean angle over the run moves by half the last one's change); plus the
-    same sin(2 beta)/2 of w3's round-off walk (:func:`_axial_walk`, the mean over the run,
-    as the body-cone rate carries it): a slender body tumbling fast about a slow spin
-    (random in-range point, I3/I1 = 7.4e-6, w3 = 0.115, w_perp = 18.9 rad/s, 253 k
-    steps) read 3.05e-10 rad against FLOOR alone, its body-cone rate 5.36e-8 off by the
-    walk: sin(2 beta)/2 = 6.07e-3 of that is 3.25e-10."""
+    same sin(2 beta)/2 of w3's round-off walk (:func:`_axial_walk` with RUN_MEAN_WEIGHT,
+    the mean over the run, where the body-cone rate's fit weighs it by 13/35): a slender
+    body tumbling fast about a slow spin (random in-range point, I3/I1 = 7.4e-6,
+    w3 = 0.115, w_perp = 18.9 rad/s, 253 k steps) read 3.05e-10 rad against FLOOR
+    alone, its body-cone rate 5.36e-8 off by the walk: sin(2 beta)/2 = 6.07e-3 of that
+    is 3.25e-10."""
     _, half_sine = _transverse_share(p)
     loss = rk4_energy_drift(_body_rate(p), dt, default_steps(p, dt)) / 2
-    return SAFETY * half_sine * (loss / 2 + _axial_walk(p, dt)) + FLOOR
+    return SAFETY * half_sine * (loss / 2 + _axial_walk(p, dt, RUN_MEAN_WEIGHT)) + FLOOR
 
 
 @register
@@ -357,10 +392,13 @@ class TorqueFreeSymmetric(System):
             _symmetric_rate_tolerance,
             "RK4 frequency error $5 (\\lambda h)^4/120$ at the body-cone rate "
             "$\\lambda = (I_3 - I_1) \\omega_3/I_1$, the rate at which w changes in the "
-            "body (a spin alone is integrated exactly); plus 5 x the round-off walk of "
-            "$\\omega_3$, $0.3\\, \\epsilon |\\omega| h/\\cos\\theta\\, \\sqrt{N/3}$ "
-            "(each step rounds $\\omega_3$ at $\\epsilon |\\omega| |H| h/I_3$; "
-            "it matters only for a slender body tumbling fast about a slow spin)",
+            "body (a spin alone is integrated exactly); plus 5 x the rms round-off walk "
+            "of $\\omega_3$ on the fitted rate, $0.28\\, (\\sqrt{10}/6)\\, \\epsilon "
+            "|\\omega| h/\\cos\\theta\\, \\sqrt{13 N/35}$ (each RK4 stage rounds "
+            "$\\dot\\omega_3$ at $0.28\\, \\epsilon |\\omega| |H|/I_3$ rms, measured; "
+            "the weights 1/6, 1/3, 1/3, 1/6 add them as $\\sqrt{10}/6$; a least-squares "
+            "slope sees $13/35$ of a walk's variance; it matters only for a slender body "
+            "tumbling fast about a slow spin)",
         ),
         Quantity(
             "space_cone_rate",
@@ -386,7 +424,8 @@ class TorqueFreeSymmetric(System):
             "RK4's amplitude loss $N (\\lambda h)^6/144$ of $\\omega_\\perp$ moves the "
             "angle by $\\sin(2\\beta)/2$ of it, half of that on the mean, x SAFETY "
             "(a phase error does not change the angle); plus $\\sin(2\\beta)/2$ of "
-            "$\\omega_3$'s round-off walk, as on the body-cone rate",
+            "$\\omega_3$'s round-off walk, as on the body-cone rate but over the run's "
+            "mean ($\\sqrt{N/3}$)",
         ),
         Quantity(
             "space_cone_angle",
