@@ -88,6 +88,57 @@ EPS = 2.0**-52
 ULPS_PER_STEP = 4
 #: the marker of a reason whose tolerance is a worst-case bound (read by the ratio test)
 BOUND = "bound:"
+#: rms of one evaluation's axial bias torque of a symmetric body on a ball joint
+#: (qfrc_bias along the axis, exactly 0: (I1 - I2) w1 w2 with I1 = I2), in units of
+#: eps |w| |H|. Measured, not derived: it is the world-frame inertia R diag(I) R^T's
+#: rounding (mju_inertCom, 0.06 to 0.14) and the rounded R's departure from a rotation
+#: (0.15 to 0.23), each met by w twice in e3 . (w x I w) (the RNE's own arithmetic leaves
+#: 0.001 to 0.005), and both depend on how the body's axes sit against the world's, so
+#: only their average over a run has a size. On the torque-free body tumbling
+#: (cos(theta) = I3 w3/|H| <= 3e-3), mj_forward at every step of 20 k-step runs at
+#: I3/I1 = 7.4e-6, 5.4e-4, 5.4e-3 and 0.2: 0.264 to 0.275 (0.018 at its defaults, where w
+#: is near the axis; 0.17 over a 3 k-step window); from w3's change a step
+#: (:data:`RK4_STAGE_WEIGHT`) over whole runs at 10 tumbling points (I3/I1 1.6e-6 to
+#: 5.4e-3, cos(theta) 1.3e-8 to 3e-5, 2 k to 470 k steps): 0.266 to 0.278; on released
+#: tops whose w3 walks (7 seeded heavy_top_nutation points, |H| about the tip):
+#: 0.05 to 0.29. 0.28 covers the largest
+BALL_AXIAL_ROUNDING = 0.28
+#: a step's rounding of a velocity whose exact acceleration is 0, over one evaluation's:
+#: RK4 adds h (a1 + 2 a2 + 2 a3 + a4)/6 of the four stages' accelerations, whose roundings
+#: are independent (the stages' states differ by far more than an ulp), so their rms adds
+#: as sqrt(1 + 4 + 4 + 1)/6. Measured on the torque-free body's w3: the step's rms over the
+#: evaluation's 0.524 to 0.530 at four points (0.527), the steps' roundings uncorrelated
+#: (lag-1 correlation -0.005 to +0.016, means within 1.8 standard errors of 0 over 10
+#: runs): a walk, sqrt(N), not the shared-sign final adds of :func:`roundoff`
+RK4_STAGE_WEIGHT = math.sqrt(10) / 6
+#: MuJoCo's mjMINVAL: mju_normalize4 rescales a quaternion only when its norm is more than
+#: this from 1, and mju_quat2Mat builds the rotation as if it were 1, so every frame read
+#: from a ball joint's quaternion is |q|^2 times a rotation, |q| - 1 anywhere within
+#: +-(1e-15 + the norm's rounding)
+MJ_MINVAL = 1e-15
+
+
+def ball_axial_walk(rate: float, timestep: float, nstep: float) -> float:
+    """The rms round-off walk, after ``nstep`` steps, of a symmetric body's axial momentum
+    I3 w3 on a ball joint, relative to |H|: BALL_AXIAL_ROUNDING RK4_STAGE_WEIGHT eps
+    |w| h sqrt(N), ``rate`` = |w| (rad/s). Each evaluation rounds w3' by
+    BALL_AXIAL_ROUNDING eps |w| |H|/I3 (the world-frame terms of the gyroscopic w x H,
+    divided by I3), a step adds RK4_STAGE_WEIGHT of it times h, and the steps add as a
+    random walk. Where a step's rounding is under half an ulp of w3 (|w| h |H|/(I3 w3)
+    below about 1: a fast top) the final add rounds it away and w3 does not move at all;
+    the walk is then an upper estimate."""
+    return BALL_AXIAL_ROUNDING * RK4_STAGE_WEIGHT * EPS * rate * timestep * math.sqrt(nstep)
+
+
+def quaternion_reading() -> float:
+    """The largest relative error, 4 (MJ_MINVAL + EPS), of a body-frame component read
+    from a ball joint's frame (a gyro's w3, e3 . sum_i e_i w_i): the frame is |q|^2 times a
+    rotation (:data:`MJ_MINVAL`) and the reading meets it twice, |q|^4 - 1 = 4 (|q| - 1).
+    Measured over 60 k steps of the four tops' defaults and a seeded steady top:
+    max ||q| - 1| = 1.11e-15 to 1.22e-15, the start's 2e-17 (the lab's own quaternion); the
+    tops' H3 readings drift by 16.5 to 21.7 eps = 3.7e-15 to 4.8e-15 wherever w3 itself
+    does not move (10 seeded points), against 4.9e-15."""
+    return 4 * (MJ_MINVAL + EPS)
 
 
 def rk4_phase_error(omega: float, timestep: float) -> float:
