@@ -396,15 +396,14 @@ def test_body_cone_rate_tolerance_covers_and_is_near_its_round_off_walk(registry
 
 def test_axial_rounding_a_step_is_the_walks_step(registry):
     """w3's change a step, which is its rounding alone (exact: 0), at the hunt point's first
-    20 k steps and at the sampled slender point's: the rms is AXIAL_ROUNDING x
-    RK4_STAGE_WEIGHT of eps |w| |H| h/I3 to within 7 % (0.955 and 0.973 of it here; 0.140 to
-    0.147 of eps |w| |H| h/I3 over 10 whole runs, against 0.148), the steps uncorrelated
+    20 k steps and at the sampled slender point's: the rms is BALL_AXIAL_ROUNDING x
+    RK4_STAGE_WEIGHT of eps |w| |H| h/I3 to within 7 % (0.955 and 0.973 of it here; 0.140
+    to 0.147 of eps |w| |H| h/I3 over 10 whole runs, against 0.148), the steps uncorrelated
     (a walk: the lag-1 correlation under 0.05) and their mean within 4 standard errors of 0
     (not the shared sign of a linear round-off)."""
     import mujoco
 
-    from labs.engine.tolerance import EPS
-    from labs.torque_free.torque_free_symmetric import AXIAL_ROUNDING, RK4_STAGE_WEIGHT
+    from labs.engine.tolerance import BALL_AXIAL_ROUNDING, EPS, RK4_STAGE_WEIGHT
 
     system = registry.get("torque_free_symmetric")
     for values in (SLENDER_TUMBLE, SLENDER_ANGLE):
@@ -423,7 +422,7 @@ def test_axial_rounding_a_step_is_the_walks_step(registry):
         unit = EPS * math.hypot(p.spin, p.transverse_rate) * momentum * point.timestep / i3
         steps = np.diff(w3) / unit
         rms = math.sqrt(np.mean(steps**2))
-        assert 0.93 < rms / (AXIAL_ROUNDING * RK4_STAGE_WEIGHT) < 1.0, rms
+        assert 0.93 < rms / (BALL_AXIAL_ROUNDING * RK4_STAGE_WEIGHT) < 1.0, rms
         assert abs(np.corrcoef(steps[:-1], steps[1:])[0, 1]) < 0.05
         assert abs(steps.mean()) < 4 * rms / math.sqrt(steps.size)
 

@@ -20,9 +20,9 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
-    EPS,
     FLOOR,
     SAFETY,
+    ball_axial_walk,
     default_steps,
     rk4_energy_drift,
     rk4_phase_error,
@@ -104,26 +104,6 @@ def _body_rate(p: SymmetricParams) -> float:
     return abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin))
 
 
-#: rms of one evaluation's axial bias torque, qfrc_bias[2], in units of eps |w| |H| (its
-#: exact value is 0: (I1 - I2) w1 w2 with I1 = I2). Measured, not derived: it is the
-#: world-frame inertia R diag(I) R^T's rounding (mju_inertCom, 0.06 to 0.14) and the
-#: rounded R's departure from a rotation (0.15 to 0.23), each met by w twice in
-#: e3 . (w x I w) (the RNE's own arithmetic leaves 0.001 to 0.005), and both depend on how
-#: the body's axes sit against the world's, so only their average over the run has a
-#: size; MuJoCo's mj_forward at every step of 20 k-step runs at I3/I1 = 7.4e-6, 5.4e-4,
-#: 5.4e-3 and 0.2 (tumbling, cos(theta) <= 3e-3): 0.264 to 0.275 (0.018 at the defaults,
-#: where w is near the axis, and 0.17 over a 3 k-step window of the run); from the step
-#: (:data:`RK4_STAGE_WEIGHT`) over whole runs at 10 tumbling points (I3/I1 1.6e-6 to 5.4e-3,
-#: cos(theta) 1.3e-8 to 3e-5, 2 k to 470 k steps): 0.266 to 0.278; 0.28 covers the largest
-AXIAL_ROUNDING = 0.28
-#: a step's rounding of w3 over one evaluation's: RK4 adds h (a1 + 2 a2 + 2 a3 + a4)/6 of
-#: the four stages' accelerations, whose roundings are independent (the stages' states
-#: differ by far more than an ulp), so their rms adds as sqrt(1 + 4 + 4 + 1)/6. Measured:
-#: the step's rms over the evaluation's 0.524 to 0.530 at four points (0.527), and the
-#: steps' roundings uncorrelated (lag-1 correlation -0.005 to +0.016, means within 1.8
-#: standard errors of 0 over 10 runs: a walk, sqrt(N), not the shared-sign roundings of
-#: labs/engine/tolerance.py's roundoff)
-RK4_STAGE_WEIGHT = math.sqrt(10) / 6
 #: the variance of the least-squares slope of a phase whose rate follows a random walk of
 #: unit variance a unit time, over a run of unit length: the slope is
 #: 6/T^3 int t (T - t) W(t) dt, whose variance is 36 int int s(1-s) t(1-t) min(s, t) = 13/35
@@ -132,36 +112,29 @@ FITTED_RATE_WEIGHT = 13 / 35
 RUN_MEAN_WEIGHT = 1 / 3
 
 
-def _axial_step_rounding(p: SymmetricParams, dt: float) -> float:
-    """The rms rounding of w3 a step, relative to w3:
-    AXIAL_ROUNDING RK4_STAGE_WEIGHT eps |w| h / cos(theta).
+def _axial_walk(p: SymmetricParams, dt: float, weight: float = FITTED_RATE_WEIGHT) -> float:
+    """The rms round-off walk of w3 (relative) as a reading over the run sees it:
+    ball_axial_walk(|w|, h, weight N) / cos(theta) (labs/engine/tolerance.py), weight
+    :data:`FITTED_RATE_WEIGHT` for the least-squares rate (the rate lambda =
+    (I3 - I1) w3/I1 follows w3) or :data:`RUN_MEAN_WEIGHT` for a mean over the run.
 
     w3 is constant in exact arithmetic and RK4 keeps it so, but MuJoCo forms the ball
     joint's bias torque in world-frame terms of size |w| |H| (the gyroscopic w x H) and the
     axial acceleration divides its axial part by I3: every evaluation rounds w3' by
-    AXIAL_ROUNDING eps |w| |H| / I3 (rms), a step adds RK4_STAGE_WEIGHT of it times h,
-    relative to w3: eps |w| h |H|/(I3 w3) = eps |w| h / cos(theta). Measured directly (w3's
+    BALL_AXIAL_ROUNDING eps |w| |H| / I3 (rms), a step RK4_STAGE_WEIGHT of it times h,
+    relative to w3 eps |w| h |H|/(I3 w3) = eps |w| h / cos(theta). Measured directly (w3's
     change a step, whole runs at 10 tumbling points): 0.140 to 0.147 of eps |w| |H| h/I3,
-    against 0.28 x 0.527 = 0.148."""
-    _, _, _, cosine = _space_geometry(p)
-    w = math.hypot(p.spin, p.transverse_rate)
-    return AXIAL_ROUNDING * RK4_STAGE_WEIGHT * EPS * w * dt / cosine
-
-
-def _axial_walk(p: SymmetricParams, dt: float, weight: float = FITTED_RATE_WEIGHT) -> float:
-    """The rms round-off walk of w3 (relative) as a reading over the run sees it:
-    :func:`_axial_step_rounding` sqrt(weight N), weight :data:`FITTED_RATE_WEIGHT` for the
-    least-squares rate (the rate lambda = (I3 - I1) w3/I1 follows w3) or
-    :data:`RUN_MEAN_WEIGHT` for a mean over the run.
-
-    The steps' roundings add up as a random walk; it matters only where cos(theta) =
-    I3 w3/|H| is tiny (a slender body spinning slowly about its axis while tumbling fast:
-    2.6e-11 a step at I3/I1 = 5.4e-4, w3/|w| = 4.6e-4, whose 470 k steps put 1.1e-8 rms on
-    the rate, as six starts 1 ulp apart read there); at the defaults it is 4e-17.
+    against 0.28 x 0.527 = 0.148. The steps' roundings add up as a random walk; it matters
+    only where cos(theta) = I3 w3/|H| is tiny (a slender body spinning slowly about its
+    axis while tumbling fast: 2.6e-11 a step at I3/I1 = 5.4e-4, w3/|w| = 4.6e-4, whose
+    470 k steps put 1.1e-8 rms on the rate, as six starts 1 ulp apart read there); at the
+    defaults it is 4e-17.
     Measured over 8 starts 1 ulp apart (in w1 and w3) at five points (I3/I1 7.4e-6 to
     5.4e-3, w3/|w| 4.6e-4 to 6.1e-3, 6.9 k to 69 k steps): the rate's rms 0.63 to 1.02 of
     the fitted estimate (the rms of 8 draws)."""
-    return _axial_step_rounding(p, dt) * math.sqrt(weight * default_steps(p, dt))
+    _, _, _, cosine = _space_geometry(p)
+    w = math.hypot(p.spin, p.transverse_rate)
+    return ball_axial_walk(w, dt, weight * default_steps(p, dt)) / cosine
 
 
 def _symmetric_rate_tolerance(p: SymmetricParams, dt: float) -> float:
