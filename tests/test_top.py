@@ -710,3 +710,26 @@ def test_thrown_top_study_ladder_moves_above_round_off(registry):
     result = compare.convergence(system, values)
     assert min(result.errors) > 5e-11 and result.observed_order > 4.0, result
     assert system.convergence_at(system.params()) == system.convergence
+
+
+@pytest.mark.parametrize("name", ["heavy_top_steady", "sleeping_top"])
+def test_axial_momentum_drift_is_the_quaternion_norms_reading(registry, name):
+    """On a fast top w3 itself never moves (each step's rounding of it is under half an
+    ulp: the final add rounds it away), so H3's drift is the gyro's reading alone: the
+    frame is |q|^2 times a rotation, |q| left within mjMINVAL = 1e-15 of 1, and w3 reads
+    as |q|^4 w3. The state's w3 is bit-constant, every quaternion's norm is within
+    MJ_MINVAL + 2 eps of 1, and the drift, 19.8 and 21.0 eps (4.4e-15, 4.7e-15) here, lies
+    between 0.5 and 1.1 of quaternion_reading (4.9e-15: the band is filled over a run; the
+    reading's other roundings are 1 to 3.5 eps rms), its tolerance SAFETY times that (5.4x
+    and 5.8x the error)."""
+    from labs.engine.tolerance import EPS, MJ_MINVAL, quaternion_reading
+
+    result = compare.run(registry.get(name), {})
+    for trajectory in result.trajectories:
+        spin = trajectory.qvel[:, 2]
+        assert np.all(spin == spin[0])
+        norms = np.linalg.norm(trajectory.qpos[:, :4], axis=1)
+        assert np.abs(norms - 1).max() <= MJ_MINVAL + 2 * EPS
+    (drift,) = (q for q in result.quantities if q.name == "axial_momentum_drift")
+    assert 0.5 * quaternion_reading() < drift.error < 1.1 * quaternion_reading(), drift.error
+    assert drift.passed and drift.tolerance < 7 * drift.error

@@ -100,8 +100,9 @@ BOUND = "bound:"
 #: is near the axis; 0.17 over a 3 k-step window); from w3's change a step
 #: (:data:`RK4_STAGE_WEIGHT`) over whole runs at 10 tumbling points (I3/I1 1.6e-6 to
 #: 5.4e-3, cos(theta) 1.3e-8 to 3e-5, 2 k to 470 k steps): 0.266 to 0.278; on released
-#: tops whose w3 walks (7 seeded heavy_top_nutation points, |H| about the tip):
-#: 0.05 to 0.29. 0.28 covers the largest
+#: tops whose w3 walks (7 seeded heavy_top_nutation points, |H| about the tip, |w| its
+#: rms over the run): 0.05 to 0.29. 0.28 covers the torque-free body's largest; the
+#: tops' 0.29 (one released top, 5 k steps) is carried by their |w| bound and SAFETY
 BALL_AXIAL_ROUNDING = 0.28
 #: a step's rounding of a velocity whose exact acceleration is 0, over one evaluation's:
 #: RK4 adds h (a1 + 2 a2 + 2 a3 + a4)/6 of the four stages' accelerations, whose roundings
@@ -135,9 +136,10 @@ def quaternion_reading() -> float:
     from a ball joint's frame (a gyro's w3, e3 . sum_i e_i w_i): the frame is |q|^2 times a
     rotation (:data:`MJ_MINVAL`) and the reading meets it twice, |q|^4 - 1 = 4 (|q| - 1).
     Measured over 60 k steps of the four tops' defaults and a seeded steady top:
-    max ||q| - 1| = 1.11e-15 to 1.22e-15, the start's 2e-17 (the lab's own quaternion); the
-    tops' H3 readings drift by 16.5 to 21.7 eps = 3.7e-15 to 4.8e-15 wherever w3 itself
-    does not move (10 seeded points), against 4.9e-15."""
+    max ||q| - 1| = 1.11e-15 to 1.22e-15, the start's 2e-17 (the lab's own quaternion), the
+    reading's other roundings 1.0 to 3.5 eps |w| rms; the tops' H3 readings drift by 16.5
+    to 22.5 eps = 3.7e-15 to 5.0e-15 wherever w3 itself does not move and holds all of H
+    (30 seeded points of the four tops, 622 to 772 k steps), 0.76 to 1.02 of 4.9e-15."""
     return 4 * (MJ_MINVAL + EPS)
 
 

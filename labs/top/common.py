@@ -27,6 +27,9 @@ from labs.engine.tolerance import (
     BOUND,
     FLOOR,
     SAFETY,
+    ball_axial_walk,
+    default_steps,
+    quaternion_reading,
     rk4_energy_drift,
     rk4_phase_error,
     roundoff_over_run,
@@ -406,7 +409,11 @@ def _drift_quantities(
     vertical_tolerance: Callable[[Any, float], float],
     vertical_reason: str = VERTICAL_REASON,
     energy_reason: str = ENERGY_REASON,
+    *,
+    largest_rate: Callable[[Any], float],
 ) -> tuple[Quantity, ...]:
+    """The three drifts' quantities; ``largest_rate(p)`` bounds |w| over the run (rad/s)
+    for the axial momentum's walk (:func:`axial_tolerance`)."""
     return (
         Quantity(
             "energy_drift",
@@ -429,11 +436,18 @@ def _drift_quantities(
             "1",
             "$\\max |H_3 - H_{30}| / |H|$, momentum about the symmetry axis",
             "absolute",
-            _axial_roundoff,
+            lambda p, dt: axial_tolerance(p, dt, largest_rate(p)),
             f"{BOUND} every RK4 stage's axial acceleration is exactly zero ($I_1 = I_2$, the "
-            "gravity moment is perpendicular to the axis), so only round-off is left: "
-            "$4 \\epsilon N$ over the $N$ steps (linear in $N$, a worst case; measured "
-            "4e-15)",
+            "gravity moment is perpendicular to the axis), so only round-off is left, "
+            "x SAFETY: the gyro reads $\\omega_3$ off a frame $|q|^2$ times a rotation, "
+            "$|q| - 1$ anywhere within MuJoCo's $10^{-15}$ (mju_normalize4 leaves it), "
+            "so $H_3$ reads up to $4 (10^{-15} + \\epsilon)$ of $I_3 \\omega_3 \\le |H|$ "
+            "off (measured 3.7e-15 to 5.0e-15 wherever $\\omega_3$ does not move); plus "
+            "$\\omega_3$'s own walk, $0.28 (\\sqrt{10}/6) \\epsilon |\\omega| h \\sqrt{N}$ "
+            "(each stage rounds the axial torque at $0.28\\, \\epsilon |\\omega| |H|$ "
+            "rms): zero on a fast top, whose steps round it away; a bound where $I_3 "
+            "\\omega_3 \\ll |H|$ (a slender top tumbling: measured 0.02 to 0.55 "
+            "$\\epsilon$)",
         ),
     )
 
@@ -463,9 +477,27 @@ def vertical_from_energy(
     return energy_estimate * spin_energy * abs(axial_momentum) / (mgl * scale)
 
 
-def _axial_roundoff(p: Any, dt: float) -> float:
-    """Round-off over the default run's steps (the axial momentum is conserved exactly)."""
-    return roundoff_over_run(p, dt)
+def axial_tolerance(p: Any, dt: float, rate: float) -> float:
+    """SAFETY x (quaternion_reading() + ball_axial_walk(|w|, h, N)) [1, of |H|]: the axial
+    momentum H3 = I3 w3 is conserved exactly, so its drift is round-off of two kinds.
+
+    The reading: the gyro's w3 is read off the body's frame, which MuJoCo builds from a
+    quaternion whose norm it leaves anywhere within mjMINVAL = 1e-15 of 1, so it reads
+    |q|^4 w3, 4 (1e-15 + eps) of I3 w3 <= |H| at most (labs/engine/tolerance.py
+    quaternion_reading), with the reading's other roundings (1 to 3.5 eps rms). Where w3
+    does not move this is all of it: 16.5 to 22.5 eps (3.7e-15 to 5.0e-15, 0.76 to 1.02 of
+    quaternion_reading) at 30 seeded points of the four tops, flat from 622 to 772 k
+    steps, and I3 w3/|H| times that where the spin holds less of H (10.9 eps at 0.54);
+    margins 5.1 to 6.5 there. The old bound 4 eps N stood 161x to 2.4e4x above it.
+
+    The walk: each RK4 stage rounds the axial torque at BALL_AXIAL_ROUNDING eps |w| |H|
+    (rms), so w3 walks by ball_axial_walk(|w|, h, N) of |H| (``rate`` bounds |w|). On a
+    fast top a step's rounding is under half an ulp of w3 (|w| h |H|/(I3 w3) = 0.03 to
+    0.11 at those points) and w3 never moves; on a slender top tumbling (|w| h |H|/(I3 w3)
+    0.9 to 2000, 7 seeded released tops) it moves 12 to 42 k ulps, 0.07 to 0.28 of
+    eps |w| h sqrt(N) at most, where I3 w3/|H| = 1e-6 to 0.02 keeps the reading's part
+    small: 0.02 to 0.55 eps in all (a bound there: margins 148 to 1.3e4)."""
+    return SAFETY * (quaternion_reading() + ball_axial_walk(rate, dt, default_steps(p, dt)))
 
 
 def _momentum_scale(

@@ -327,6 +327,7 @@ class Gyroscope(System):
             "period, plus round-off on E's largest term, the precession's energy, a random "
             "walk $4 \\epsilon \\sqrt{N}\\, E_{max}/(I_3 \\omega_3^2/2)$ (measured 0.33 "
             "to 0.73 of $\\epsilon \\sqrt{N}$ of it)",
+            largest_rate=lambda p: max(_case_rate(p, case) for case in range(3)),
         ),
     )
     convergence = Convergence("precession_elevated", factors=COARSE_LADDER, expected_order=4.0)

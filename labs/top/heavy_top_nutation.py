@@ -128,6 +128,18 @@ def _nutation_fastest(p: NutationParams) -> float:
     )
 
 
+def _largest_spin_rate(p: NutationParams) -> float:
+    """A bound on |w| over the run [rad/s]: sqrt(2 T_max / min(I1, I3)), the kinetic
+    energy largest where the top is lowest (theta_max), T_max = T0 + m g l (cos theta0 -
+    cos theta_max) (E = T + m g l cos(theta) is conserved; moments about the tip)."""
+    i1, i3 = _i1(p), p.inertia_axial
+    start = 0.5 * (
+        i1 * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2) + i3 * p.spin**2
+    )
+    fall = p.mass * p.g * p.arm * (math.cos(p.tilt) - math.cos(_nutation(p).theta_max))
+    return math.sqrt(2 * (start + max(0.0, fall)) / min(i1, i3))
+
+
 #: the released top's measured constant over the rate estimate: a slender top below its
 #: sleeping spin released near the vertical (I3 = 0.00114, g = 12.3, tilt 0.11: it
 #: lingers near the unstable upright each cycle) erred by 6.3x (theta_min, the mean
@@ -661,6 +673,7 @@ class HeavyTopNutation(System):
             _nutation_energy_tolerance,
             _nutation_vertical_tolerance,
             energy_reason=NUTATION_ENERGY_REASON,
+            largest_rate=_largest_spin_rate,
         ),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic

@@ -101,6 +101,12 @@ def _steady_fastest(p: SteadyParams) -> float:
     return _body_rate(p)
 
 
+def _steady_spin_rate(p: SteadyParams) -> float:
+    """|w| = sqrt(w3^2 + (Omega sin theta)^2) [rad/s], constant in steady precession: the
+    body-frame w is (0, Omega sin(theta), w3)."""
+    return math.hypot(p.spin, _steady_rate(p) * math.sin(p.tilt))
+
+
 def _mixed_rate(p: SteadyParams, power: float) -> float:
     """W = (psi'^(4 - k) max(psi', |Omega|)^k)^(1/4) [rad/s], k = ``power``: psi' alone
     unless the precession outruns the body rate.
@@ -257,6 +263,7 @@ class HeavyTopSteady(System):
             "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
             "$|\\Omega| > \\psi'$ at $\\sqrt{\\psi' |\\Omega|}$ for $\\psi'$ (0.0025 to "
             "0.93 of it)",
+            largest_rate=_steady_spin_rate,
         ),
     )
     convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)

@@ -400,7 +400,11 @@ class SleepingTop(System):
             lambda p, dt: _sleeping_tilt_tolerance(p, dt, p.below_ratio),
             "as above, at the spin just below",
         ),
-        *_drift_quantities(_sleeping_energy_tolerance, _sleeping_vertical_tolerance),
+        *_drift_quantities(
+            _sleeping_energy_tolerance,
+            _sleeping_vertical_tolerance,
+            largest_rate=_sleeping_fastest,
+        ),
     )
     convergence = Convergence("max_tilt_above", factors=COARSE_LADDER, expected_order=4.0)
 
