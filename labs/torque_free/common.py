@@ -17,6 +17,15 @@ if TYPE_CHECKING:
     from labs.engine.simulate import Trajectory
 
 
+#: the variance of the least-squares slope of a phase whose rate follows a random walk of
+#: unit variance a unit time, over a run of unit length (a rate fitted to an angle, a
+#: period fitted to crossing times): the slope is 6/T^3 int t (T - t) W(t) dt, whose
+#: variance is 36 int int s(1-s) t(1-t) min(s, t) ds dt = 13/35
+FITTED_RATE_WEIGHT = 13 / 35
+#: the variance of a random walk's mean over the run, int int min(s, t) = 1/3 (a mean angle)
+RUN_MEAN_WEIGHT = 1 / 3
+
+
 def state_param(default: float, **kwargs: object) -> object:
     """A parameter that never reaches the model (an initial condition, a run length):
     :func:`param` with ``state=True``, so points differing only in it share a model."""

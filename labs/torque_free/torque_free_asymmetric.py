@@ -23,6 +23,7 @@ from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
     EPS,
     FLOOR,
+    RK4_STAGE_WEIGHT,
     SAFETY,
     default_steps,
     rk4_energy_drift,
@@ -31,6 +32,7 @@ from labs.engine.tolerance import (
     run_scale,
 )
 from labs.torque_free.common import (
+    FITTED_RATE_WEIGHT,
     _angle_between,
     _edit_inertia,
     _invariant_drifts,
@@ -141,31 +143,40 @@ def _flip_tolerance(p: AsymmetricParams, dt: float) -> float:
     return SAFETY * (rk4_phase_error(_flip_rate(p), dt) + _flip_walk(p, dt)) + FLOOR
 
 
-#: the flip walk's constant: the rms flip-period error over :func:`_flip_walk`'s estimate,
-#: measured over 8 starts 1 ulp apart (in w2, w3) at 6 near-symmetric points (I2/I3 0.9955
-#: and 0.9978, I1/I3 0.43 and 0.76, s 10 and 125 rad/s, eps 1e-4 to 1e-3, 3 and 10 flips)
-#: at the default step and half of it: 0.046 to 0.155; the largest single error was 1.8x
-#: the rms
-FLIP_WALK = 0.15
+#: rms of one evaluation's rounding of delta' = sum_i 2 I_i (I_i - I2) w_i w_i' (exactly
+#: 0: delta = M^2 - 2 T I2 is conserved) over eps sqrt(<f^2>), f = 2 |w| |H| sum_i
+#: |(I_i - I2) w_i| (:func:`_flip_walk`). Measured, not derived (as the symmetric body's
+#: BALL_AXIAL_ROUNDING, labs/engine/tolerance.py: the world-frame inertia's and the
+#: rounded frame's roundings met by w twice, averaged over the orientations of the run):
+#: MuJoCo's qacc at every step of the flip case against Euler's equations in long double
+#: on the same w, whole runs at 4 near-symmetric points (I2/I3 0.9952 and 0.9978, I1/I3
+#: 0.43 and 0.76, s 10 and 125 rad/s, 6 k to 22 k steps): 0.294 to 0.309; 0.31 covers it
+DELTA_ROUNDING = 0.31
 
 
 def _flip_walk(p: AsymmetricParams, dt: float) -> float:
-    """The flip period's round-off walk (relative):
-    FLIP_WALK eps h sqrt(N <f^2>) / (2 K delta),  f = 2 |w| |H| sum_i |(I_i - I2) w_i|.
+    """The flip period's rms round-off walk (relative): DELTA_ROUNDING RK4_STAGE_WEIGHT
+    eps h sqrt(FITTED_RATE_WEIGHT N <f^2>) / (2 K delta), f = 2 |w| |H| sum_i
+    |(I_i - I2) w_i|.
 
     The period T = 4 K(m)/lambda depends on the start through delta = M^2 - 2 T I2 =
     sum_i I_i (I_i - I2) w_i^2 alone (w2's coefficient is 0): K ~ ln(4/k'), k'^2 = 1 - m
     in proportion to delta, so dT/T = d(delta)/(2 K delta). Near the intermediate axis
     delta = I3 (I3 - I2) (eps s)^2 is tiny, and tinier as I2 nears I3. MuJoCo forms the
     ball joint's acceleration from world-frame terms of size |w| |H| (the gyroscopic
-    torque) and divides by I_i, so every step rounds w_i by about eps |w| |H| h / I_i and
-    delta by eps h f; those roundings add up as a random walk over the run's N steps
-    (f's mean square taken over the exact orbit). At the sampled point of
-    tests/test_torque_free.py (I2/I3 = 0.9978, eps = 1.9e-4, s = 125 rad/s, 21 k steps)
-    the starts 1 ulp apart spread the period by 2.8e-8 rms, 25x its (lambda h)^4/120;
-    at the defaults the walk is 1.8e-13 (5.5e-6 of RK4's 1e-6)."""
+    torque) and divides by I_i: every evaluation rounds delta' by DELTA_ROUNDING eps f
+    (rms), a step adds RK4_STAGE_WEIGHT of it times h (the four stages' roundings
+    independent), and the steps add as a random walk; the period is the least-squares
+    slope of the crossing times, which sees FITTED_RATE_WEIGHT of the walk's variance (as
+    a rate fitted to an angle). Measured over 8 starts 1 ulp apart (in w2, w3) at the 4
+    points and one 3-flip run: the period's standard deviation 0.56 to 1.08 of the
+    estimate (0.097 of eps h sqrt(N <f^2>)/(2 K delta); the old fitted constant was 0.15,
+    its rms over 8 starts 0.046 to 0.155); at the sampled point of tests/test_torque_free.py
+    (I2/I3 = 0.9978, eps = 1.9e-4, s = 125 rad/s, 21 k steps) 1.9e-8, 17x its
+    (lambda h)^4/120; at the defaults the walk is 1.2e-13 (1.2e-7 of RK4's 1e-6)."""
     steps = default_steps(p, dt)
-    return FLIP_WALK * EPS * dt * math.sqrt(steps) * _flip_walk_scale(p)
+    weight = DELTA_ROUNDING * RK4_STAGE_WEIGHT * math.sqrt(FITTED_RATE_WEIGHT)
+    return weight * EPS * dt * math.sqrt(steps) * _flip_walk_scale(p)
 
 
 @functools.lru_cache(maxsize=256)
@@ -443,9 +454,11 @@ class TorqueFreeAsymmetric(System):
             "body, where a steady spin is no change at all; plus 5x the round-off walk of "
             "$\\delta = M^2 - 2 T I_2$, which sets the period "
             "($dT/T = d\\delta/(2 K \\delta)$) and is tiny near the intermediate axis: "
-            "$0.15\\, \\epsilon h \\sqrt{N} f/(2K\\delta)$, "
-            "$f$ the rms of $2 |\\omega| |H| \\sum |I_i - I_2| |\\omega_i|$ (measured, see "
-            "_flip_walk)",
+            "$0.31\\, (\\sqrt{10}/6) \\sqrt{13/35}\\, \\epsilon h \\sqrt{N} "
+            "f/(2K\\delta)$, $f$ the rms of $2 |\\omega| |H| \\sum |I_i - I_2| "
+            "|\\omega_i|$ (each evaluation rounds $\\delta'$ at $0.31\\, \\epsilon f$ rms, "
+            "measured; RK4's stage weights add them as $\\sqrt{10}/6$; a fitted period sees "
+            "13/35 of a walk's variance; see _flip_walk)",
         ),
         Quantity(
             "max_deviation_largest",

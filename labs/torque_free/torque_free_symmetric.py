@@ -28,6 +28,8 @@ from labs.engine.tolerance import (
     rk4_phase_error,
 )
 from labs.torque_free.common import (
+    FITTED_RATE_WEIGHT,
+    RUN_MEAN_WEIGHT,
     _angle_between,
     _edit_inertia,
     _invariant_drifts,
@@ -102,14 +104,6 @@ def _body_rate(p: SymmetricParams) -> float:
     """|lambda| = |I3 - I1|/I1 |w3|: the rate at which w turns in the body, the rate of
     the change RK4 integrates (the spin itself is exact, see the module docstring)."""
     return abs(theory.body_cone_rate(p.inertia_transverse, p.inertia_axial, p.spin))
-
-
-#: the variance of the least-squares slope of a phase whose rate follows a random walk of
-#: unit variance a unit time, over a run of unit length: the slope is
-#: 6/T^3 int t (T - t) W(t) dt, whose variance is 36 int int s(1-s) t(1-t) min(s, t) = 13/35
-FITTED_RATE_WEIGHT = 13 / 35
-#: the variance of a random walk's mean over the run, int int min(s, t) = 1/3 (a mean angle)
-RUN_MEAN_WEIGHT = 1 / 3
 
 
 def _axial_walk(p: SymmetricParams, dt: float, weight: float = FITTED_RATE_WEIGHT) -> float:
