@@ -604,6 +604,45 @@ def test_precession_per_period_against_a_rigid_body_integration():
         assert math.remainder(psi - angle, 2 * math.pi) == pytest.approx(0, abs=1e-8)
 
 
+def test_delta_rounding_an_evaluation_is_the_flip_walks(registry):
+    """At the flip point over 3 flips (6.3 k steps): MuJoCo's qacc against Euler's
+    equations in long double on the same w, the rounding of delta' = sum 2 I_i (I_i - I2)
+    w_i w_i' (exactly 0) has the rms DELTA_ROUNDING eps f_rms to within 10 % (0.309 there,
+    0.294 to 0.309 over 4 whole runs), f = 2 |w| |H| sum |(I_i - I2) w_i|."""
+    import mujoco
+
+    from labs.engine.tolerance import EPS
+    from labs.torque_free.torque_free_asymmetric import DELTA_ROUNDING, _asymmetric_inertia
+
+    system = registry.get("torque_free_asymmetric")
+    p = system.params({**ASYMMETRIC_SAMPLED_POINTS["flip_period"], "flips": 3.0})
+    point = compare._prepare(system, p, None, None, None)
+    model, nq = point.model, point.model.nq
+    data = mujoco.MjData(model)
+    data.qpos[:] = point.states[0, 1 : 1 + nq]
+    data.qvel[:] = point.states[0, 1 + nq : 1 + nq + model.nv]
+    inertia = np.array(_asymmetric_inertia(p), dtype=np.longdouble)
+    gap = inertia - inertia[1]
+    rounding, scale = [], []
+    for _ in range(point.nstep):
+        mujoco.mj_forward(model, data)
+        w = np.array(data.qvel[:3], dtype=np.longdouble)
+        euler = np.array(
+            [
+                (inertia[1] - inertia[2]) * w[1] * w[2] / inertia[0],
+                (inertia[2] - inertia[0]) * w[2] * w[0] / inertia[1],
+                (inertia[0] - inertia[1]) * w[0] * w[1] / inertia[2],
+            ]
+        )
+        error = np.array(data.qacc[:3], dtype=np.longdouble) - euler
+        rounding.append(float(np.sum(2 * inertia * gap * w * error)))
+        speed, momentum = np.linalg.norm(w), np.linalg.norm(inertia * w)
+        scale.append(float(2 * speed * momentum * np.sum(np.abs(gap * w))))
+        mujoco.mj_step(model, data)
+    ratio = math.sqrt(np.mean(np.square(rounding)) / np.mean(np.square(scale))) / EPS
+    assert 0.9 < ratio / DELTA_ROUNDING < 1.0, ratio
+
+
 def test_flip_period_tolerance_covers_and_is_near_its_round_off_walk(registry):
     """At the flip point (I2/I3 = 0.9978, eps = 1.9e-4: 21 k steps) runs started 1 ulp
     apart in w2 or w3 spread the flip period by round-off, not by the step (RK4's part is
