@@ -99,10 +99,9 @@ BOUND = "bound:"
 #: I3/I1 = 7.4e-6, 5.4e-4, 5.4e-3 and 0.2: 0.264 to 0.275 (0.018 at its defaults, where w
 #: is near the axis; 0.17 over a 3 k-step window); from w3's change a step
 #: (:data:`RK4_STAGE_WEIGHT`) over whole runs at 10 tumbling points (I3/I1 1.6e-6 to
-#: 5.4e-3, cos(theta) 1.3e-8 to 3e-5, 2 k to 470 k steps): 0.266 to 0.278; on released
-#: tops whose w3 walks (7 seeded heavy_top_nutation points, |H| about the tip, |w| its
-#: rms over the run): 0.05 to 0.29. 0.28 covers the torque-free body's largest; the
-#: tops' 0.29 (one released top, 5 k steps) is carried by their |w| bound and SAFETY
+#: 5.4e-3, cos(theta) 1.3e-8 to 3e-5, 2 k to 470 k steps): 0.266 to 0.278; 0.28 covers
+#: the largest. A top on its pivot rounds more and less (its spatial inertia carries
+#: m l^2 and its gravity moment): labs/top/common.py TOP_AXIAL_ROUNDING
 BALL_AXIAL_ROUNDING = 0.28
 #: a step's rounding of a velocity whose exact acceleration is 0, over one evaluation's:
 #: RK4 adds h (a1 + 2 a2 + 2 a3 + a4)/6 of the four stages' accelerations, whose roundings
@@ -119,16 +118,18 @@ RK4_STAGE_WEIGHT = math.sqrt(10) / 6
 MJ_MINVAL = 1e-15
 
 
-def ball_axial_walk(rate: float, timestep: float, nstep: float) -> float:
+def ball_axial_walk(
+    rate: float, timestep: float, nstep: float, rounding: float = BALL_AXIAL_ROUNDING
+) -> float:
     """The rms round-off walk, after ``nstep`` steps, of a symmetric body's axial momentum
-    I3 w3 on a ball joint, relative to |H|: BALL_AXIAL_ROUNDING RK4_STAGE_WEIGHT eps
-    |w| h sqrt(N), ``rate`` = |w| (rad/s). Each evaluation rounds w3' by
-    BALL_AXIAL_ROUNDING eps |w| |H|/I3 (the world-frame terms of the gyroscopic w x H,
-    divided by I3), a step adds RK4_STAGE_WEIGHT of it times h, and the steps add as a
-    random walk. Where a step's rounding is under half an ulp of w3 (|w| h |H|/(I3 w3)
-    below about 1: a fast top) the final add rounds it away and w3 does not move at all;
-    the walk is then an upper estimate."""
-    return BALL_AXIAL_ROUNDING * RK4_STAGE_WEIGHT * EPS * rate * timestep * math.sqrt(nstep)
+    I3 w3 on a ball joint, relative to |H|: ``rounding`` RK4_STAGE_WEIGHT eps |w| h
+    sqrt(N), ``rate`` = |w| (rad/s). Each evaluation rounds w3' by ``rounding`` eps
+    |w| |H|/I3 (rms: the world-frame terms of the gyroscopic w x H, divided by I3;
+    BALL_AXIAL_ROUNDING for a free body), a step adds RK4_STAGE_WEIGHT of it times h, and
+    the steps add as a random walk. Where a step's rounding is under half an ulp of w3
+    (|w| h |H|/(I3 w3) below about 1: a fast top) the final add rounds it away and w3 does
+    not move at all; the walk is then an upper estimate."""
+    return rounding * RK4_STAGE_WEIGHT * EPS * rate * timestep * math.sqrt(nstep)
 
 
 def quaternion_reading() -> float:
