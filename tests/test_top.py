@@ -720,8 +720,8 @@ def test_axial_momentum_drift_is_the_quaternion_norms_reading(registry, name):
     as |q|^4 w3. The state's w3 is bit-constant, every quaternion's norm is within
     MJ_MINVAL + 2 eps of 1, and the drift, 19.8 and 21.0 eps (4.4e-15, 4.7e-15) here, lies
     between 0.5 and 1.1 of quaternion_reading (4.9e-15: the band is filled over a run; the
-    reading's other roundings are 1 to 3.5 eps rms), its tolerance SAFETY times that (5.4x
-    and 5.8x the error)."""
+    reading's other roundings are 1 to 3.5 eps rms), its tolerance SAFETY times that (5.9x
+    and 5.5x the error)."""
     from labs.engine.tolerance import EPS, MJ_MINVAL, quaternion_reading
 
     result = compare.run(registry.get(name), {})

@@ -411,9 +411,11 @@ def _drift_quantities(
     energy_reason: str = ENERGY_REASON,
     *,
     largest_rate: Callable[[Any], float],
+    reading_share: Callable[[Any], float] = lambda p: 1.0,
 ) -> tuple[Quantity, ...]:
     """The three drifts' quantities; ``largest_rate(p)`` bounds |w| over the run (rad/s)
-    for the axial momentum's walk (:func:`axial_tolerance`)."""
+    for the axial momentum's walk and ``reading_share(p)`` the share of |H| its reading
+    errs on (:func:`axial_tolerance`; at most 1)."""
     return (
         Quantity(
             "energy_drift",
@@ -436,15 +438,15 @@ def _drift_quantities(
             "1",
             "$\\max |H_3 - H_{30}| / |H|$, momentum about the symmetry axis",
             "absolute",
-            lambda p, dt: axial_tolerance(p, dt, largest_rate(p)),
+            lambda p, dt: axial_tolerance(p, dt, largest_rate(p), reading_share(p)),
             f"{BOUND} every RK4 stage's axial acceleration is exactly zero ($I_1 = I_2$, the "
             "gravity moment is perpendicular to the axis), so only round-off is left, "
             "x SAFETY: the gyro reads $\\omega_3$ off a frame $|q|^2$ times a rotation, "
             "$|q| - 1$ anywhere within MuJoCo's $10^{-15}$ (mju_normalize4 leaves it), "
             "so $H_3$ reads up to $4 (10^{-15} + \\epsilon)$ of $I_3 \\omega_3 \\le |H|$ "
             "off (measured 3.7e-15 to 5.0e-15 wherever $\\omega_3$ does not move); plus "
-            "$\\omega_3$'s own walk, $0.28 (\\sqrt{10}/6) \\epsilon |\\omega| h \\sqrt{N}$ "
-            "(each stage rounds the axial torque at $0.28\\, \\epsilon |\\omega| |H|$ "
+            "$\\omega_3$'s own walk, $0.45 (\\sqrt{10}/6) \\epsilon |\\omega| h \\sqrt{N}$ "
+            "(each stage rounds the axial torque at $0.45\\, \\epsilon |\\omega| |H|$ "
             "rms): zero on a fast top, whose steps round it away; a bound where $I_3 "
             "\\omega_3 \\ll |H|$ (a slender top tumbling: measured 0.02 to 0.55 "
             "$\\epsilon$)",
@@ -477,9 +479,19 @@ def vertical_from_energy(
     return energy_estimate * spin_energy * abs(axial_momentum) / (mgl * scale)
 
 
-def axial_tolerance(p: Any, dt: float, rate: float) -> float:
-    """SAFETY x (quaternion_reading() + ball_axial_walk(|w|, h, N)) [1, of |H|]: the axial
-    momentum H3 = I3 w3 is conserved exactly, so its drift is round-off of two kinds.
+#: rms of one evaluation's axial bias torque of a top on its pivot, over eps |w| |H| (|H|
+#: about the tip), where w3 walks (the torque-free body's BALL_AXIAL_ROUNDING, 0.28, in
+#: labs/engine/tolerance.py): measured, as w3's change a step over RK4_STAGE_WEIGHT eps
+#: |w| |H| h/I3 at the 16 seeded points whose w3 moves (13 released tops, 3 steady ones;
+#: I3 w3/|H| 1e-6 to 0.26): 0.02 to 0.44; 0.45 covers the largest. It varies more than the
+#: free body's: the spatial inertia about the subtree's centre carries m l^2 against I3,
+#: and the gravity moment's own rounding adds along the axis
+TOP_AXIAL_ROUNDING = 0.45
+
+
+def axial_tolerance(p: Any, dt: float, rate: float, share: float = 1.0) -> float:
+    """SAFETY x (share quaternion_reading() + ball_axial_walk(|w|, h, N)) [1, of |H|]: the
+    axial momentum H3 = I3 w3 is conserved exactly, so its drift is round-off of two kinds.
 
     The reading: the gyro's w3 is read off the body's frame, which MuJoCo builds from a
     quaternion whose norm it leaves anywhere within mjMINVAL = 1e-15 of 1, so it reads
@@ -489,15 +501,21 @@ def axial_tolerance(p: Any, dt: float, rate: float) -> float:
     quaternion_reading) at 30 seeded points of the four tops, flat from 622 to 772 k
     steps, and I3 w3/|H| times that where the spin holds less of H (10.9 eps at 0.54);
     margins 5.1 to 6.5 there. The old bound 4 eps N stood 161x to 2.4e4x above it.
+    ``share`` = min(1, I3 |w|/|H|), |w| the rate's bound, where a lab knows |H| (the steady
+    and the released top): the reading errs on I3 w3 (the norm) and on I3 |w| eps (the
+    frame's other roundings), both within it; 1 elsewhere.
 
-    The walk: each RK4 stage rounds the axial torque at BALL_AXIAL_ROUNDING eps |w| |H|
-    (rms), so w3 walks by ball_axial_walk(|w|, h, N) of |H| (``rate`` bounds |w|). On a
-    fast top a step's rounding is under half an ulp of w3 (|w| h |H|/(I3 w3) = 0.03 to
-    0.11 at those points) and w3 never moves; on a slender top tumbling (|w| h |H|/(I3 w3)
-    0.9 to 2000, 7 seeded released tops) it moves 12 to 42 k ulps, 0.07 to 0.28 of
-    eps |w| h sqrt(N) at most, where I3 w3/|H| = 1e-6 to 0.02 keeps the reading's part
-    small: 0.02 to 0.55 eps in all (a bound there: margins 148 to 1.3e4)."""
-    return SAFETY * (quaternion_reading() + ball_axial_walk(rate, dt, default_steps(p, dt)))
+    The walk: each RK4 stage rounds the axial torque at TOP_AXIAL_ROUNDING eps |w| |H|
+    (rms), so w3 walks by ball_axial_walk(|w|, h, N, TOP_AXIAL_ROUNDING) of |H| (``rate``
+    bounds |w|). On a fast top a step's rounding is under half an ulp of w3
+    (|w| h |H|/(I3 w3) = 0.03 to 0.11 at those points) and w3 never moves; on a slender
+    top tumbling (|w| h |H|/(I3 w3) 0.9 to 2000, 13 seeded released tops) it moves 12 to
+    42 k ulps, 0.07 to 0.28 of eps |w| h sqrt(N) at most, where I3 w3/|H| = 1e-6 to 0.26
+    keeps the reading's part small: 0.02 to 0.8 eps in all. With the share and the walk
+    (at the walk's largest, 2.8 of its rms estimate with 0.28, one point of the 16),
+    margins 3.0 to 62 there, where the bound 4 eps N stood 148x to 1.3e4x."""
+    walk = ball_axial_walk(rate, dt, default_steps(p, dt), TOP_AXIAL_ROUNDING)
+    return SAFETY * (share * quaternion_reading() + walk)
 
 
 def _momentum_scale(

@@ -129,15 +129,21 @@ def _nutation_fastest(p: NutationParams) -> float:
 
 
 def _largest_spin_rate(p: NutationParams) -> float:
-    """A bound on |w| over the run [rad/s]: sqrt(2 T_max / min(I1, I3)), the kinetic
-    energy largest where the top is lowest (theta_max), T_max = T0 + m g l (cos theta0 -
-    cos theta_max) (E = T + m g l cos(theta) is conserved; moments about the tip)."""
-    i1, i3 = _i1(p), p.inertia_axial
-    start = 0.5 * (
-        i1 * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2) + i3 * p.spin**2
-    )
+    """A bound on |w| over the run [rad/s]: sqrt(w3^2 + (2 T_max - I3 w3^2)/I1), w3 the
+    conserved spin and T_max = T0 + m g l (cos theta0 - cos theta_max) the kinetic energy
+    where the top is lowest (E = T + m g l cos(theta) is conserved; moments about the
+    tip), all of it but the spin's in the transverse I1 (w1^2 + w2^2)/2."""
+    i1 = _i1(p)
+    transverse = i1 * (p.tilt_rate**2 + (p.precession_rate * math.sin(p.tilt)) ** 2)
     fall = p.mass * p.g * p.arm * (math.cos(p.tilt) - math.cos(_nutation(p).theta_max))
-    return math.sqrt(2 * (start + max(0.0, fall)) / min(i1, i3))
+    return math.sqrt(p.spin**2 + (transverse + 2 * max(0.0, fall)) / i1)
+
+
+def _axial_share(p: NutationParams) -> float:
+    """min(1, I3 |w|max/|H|): the share of |H| the axial momentum's reading errs on
+    (labs/top/common.py axial_tolerance), |w|max :func:`_largest_spin_rate`."""
+    scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
+    return min(1.0, p.inertia_axial * _largest_spin_rate(p) / scale)
 
 
 #: the released top's measured constant over the rate estimate: a slender top below its
@@ -674,6 +680,7 @@ class HeavyTopNutation(System):
             _nutation_vertical_tolerance,
             energy_reason=NUTATION_ENERGY_REASON,
             largest_rate=_largest_spin_rate,
+            reading_share=_axial_share,
         ),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic

@@ -107,6 +107,13 @@ def _steady_spin_rate(p: SteadyParams) -> float:
     return math.hypot(p.spin, _steady_rate(p) * math.sin(p.tilt))
 
 
+def _axial_share(p: SteadyParams) -> float:
+    """min(1, I3 |w|/|H|): the share of |H| the axial momentum's reading errs on
+    (labs/top/common.py axial_tolerance)."""
+    scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, _steady_rate(p), 0.0)
+    return min(1.0, p.inertia_axial * _steady_spin_rate(p) / scale)
+
+
 def _mixed_rate(p: SteadyParams, power: float) -> float:
     """W = (psi'^(4 - k) max(psi', |Omega|)^k)^(1/4) [rad/s], k = ``power``: psi' alone
     unless the precession outruns the body rate.
@@ -264,6 +271,7 @@ class HeavyTopSteady(System):
             "$|\\Omega| > \\psi'$ at $\\sqrt{\\psi' |\\Omega|}$ for $\\psi'$ (0.0025 to "
             "0.93 of it)",
             largest_rate=_steady_spin_rate,
+            reading_share=_axial_share,
         ),
     )
     convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)
