@@ -733,3 +733,33 @@ def test_axial_momentum_drift_is_the_quaternion_norms_reading(registry, name):
     (drift,) = (q for q in result.quantities if q.name == "axial_momentum_drift")
     assert 0.5 * quaternion_reading() < drift.error < 1.1 * quaternion_reading(), drift.error
     assert drift.passed and drift.tolerance < 7 * drift.error
+
+
+#: accepted_points(heavy_top_nutation, 10, seed=1)[3] (tests/sampling.py): a slender top
+#: (I3/I1 = 1.7e-3 about the tip) precessing at 94 rad/s about a spin of 37 rad/s, 5.2 k
+#: steps, whose w3 walks (|w| h |H|/(I3 w3) = 4.9: a step's rounding is more than half an
+#: ulp of w3) while the spin holds 1.2e-3 of |H|
+SLENDER_RELEASED = {
+    "mass": 0.12533872323174067,
+    "arm": 0.5738332319179793,
+    "inertia_transverse_cm": 0.13904883935623055,
+    "inertia_axial": 0.0003093494878296,
+    "g": 0.33736455398730747,
+    "spin": 37.04972700506161,
+    "tilt": 0.617444450876156,
+    "tilt_rate": -2.8399936845940132,
+    "precession_rate": -94.44364630232891,
+    "nutations": 3.9102976241752496,
+}
+
+
+def test_axial_momentum_drift_of_a_slender_top_is_its_spins_walk(registry):
+    """Where w3 walks (here by about 100 ulps) the drift is the walk's, ball_axial_walk
+    at TOP_AXIAL_ROUNDING over the lab's |w| bound (the reading's part is the spin's 1e-3
+    share of H): 0.11 eps of |H|, and its tolerance within 10x of it (6.5x; under the
+    old 4 eps N, 1.1e3x)."""
+    result = compare.run(registry.get("heavy_top_nutation"), SLENDER_RELEASED)
+    spin = result.trajectories[0].qvel[:, 2]
+    assert np.abs(spin - spin[0]).max() > 50 * np.spacing(spin[0])
+    (drift,) = (q for q in result.quantities if q.name == "axial_momentum_drift")
+    assert drift.passed and drift.tolerance < 10 * drift.error, (drift.error, drift.tolerance)
