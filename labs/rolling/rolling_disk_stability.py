@@ -424,8 +424,11 @@ MAX_WOBBLE_LAG = 2.0
 #: +2.7e-4 at a = 0.02 m (spin 30, g 0.5, mu 0.1), -2.9e-4 at a = 0.1 m (spin 30, g 1),
 #: -1.9e-4 at spin 40, g 2, tc 2 ms (measured, not derived: not the model's shift of
 #: lambda in C w^2/A - lambda^2, which predicts +7e-4, +9e-5, +1.6e-5 there, nor the
-#: sampled peak's (lambda h)^2/8); at a larger wobble (a = 0.5 m, g 0.5, spin 2, theta0
-#: 0.037 rad) the use read 6.2e-3 below the closed form, half its second-order rise
+#: sampled peak's (lambda h)^2/8, nor the contact's depth over the radius, which a
+#: rolling radius a - depth would give: 5.8e-8, 2.8e-4, 1.1e-4, 8.9e-6 at those four
+#: points, the second alone the residual's size); at a larger wobble (a = 0.5 m, g 0.5,
+#: spin 2, theta0 0.037 rad) the use read 6.2e-3 below the closed form, half its
+#: second-order rise
 FRICTION_FLOOR = 3e-4
 
 

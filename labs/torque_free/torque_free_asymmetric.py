@@ -250,7 +250,13 @@ def _deviation_tolerance(p: AsymmetricParams, dt: float, axis: int) -> float:
 #: the momentum error one fast passage over the flip leaves in H's direction, over
 #: (lambda h)^4/120: measured 5.6 to 10.8 at 28 points (the defaults, 25 accepted random
 #: points, the two near-symmetric points of tests/test_torque_free.py), the first
-#: passage's alone
+#: passage's alone; SAFETY covers the 8 % above 10. Measured, not derived: of it, the
+#: local errors of RK4 on Euler's equations (w's own subsystem) carried into space,
+#: sum_k R_k I e_k over the passage's steps (e_k one RK4 step less the exact flow, R_k
+#: the run's attitude), are 1.75 to 2.49 at the defaults, the momentum point and 4
+#: accepted points (seed 5), against 6.9 to 10.8 measured there: the rest is the
+#: attitude integrator's own error in the passage (the ball joint's quaternion stepped
+#: along each stage's w), whose size over a passage has no closed form here
 PASSAGE_MOMENTUM = 10.0
 #: the orientation integrator's constant C of labs/torque_free/torque_free_symmetric.py
 #: (_orientation_error: C |w'| (|w| + W)^2 h^4, measured there), applied to each case's
