@@ -107,6 +107,19 @@ def _steady_fastest(p: SteadyParams) -> float:
     return _body_rate(p)
 
 
+def _steady_spin_rate(p: SteadyParams) -> float:
+    """|w| = sqrt(w3^2 + (Omega sin theta)^2) [rad/s], constant in steady precession: the
+    body-frame w is (0, Omega sin(theta), w3)."""
+    return math.hypot(p.spin, _steady_rate(p) * math.sin(p.tilt))
+
+
+def _axial_share(p: SteadyParams) -> float:
+    """min(1, I3 |w|/|H|): the share of |H| the axial momentum's reading errs on
+    (labs/top/common.py axial_tolerance)."""
+    scale = _momentum_scale(_i1(p), p.inertia_axial, p.spin, p.tilt, _steady_rate(p), 0.0)
+    return min(1.0, p.inertia_axial * _steady_spin_rate(p) / scale)
+
+
 def _mixed_rate(p: SteadyParams, power: float) -> float:
     """W = (psi'^(4 - k) max(psi', |Omega|)^k)^(1/4) [rad/s], k = ``power``: psi' alone
     unless the precession outruns the body rate.
@@ -374,6 +387,8 @@ class HeavyTopSteady(System):
             "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
             "$|\\Omega| > \\psi'$ at the rate's $W$ for $\\psi'$ (at most 1.7 of it at "
             "400 steady tops)",
+            largest_rate=_steady_spin_rate,
+            reading_share=_axial_share,
         ),
     )
     convergence = Convergence("precession_rate", factors=COARSE_LADDER, expected_order=4.0)
