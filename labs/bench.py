@@ -233,15 +233,18 @@ def _bare_as_engine(
     point: Any,
     data: mujoco.MjData | None = None,
     spec: mujoco.MjSpec | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The rollout the engine makes for ``point``, bare: the same models, states, steps
-    (one more than asked, as the engine records), controls and passive force; returns
-    rollout's (states, sensordata). ``data``: the ``MjData`` to roll out on, allocated
-    once before the turns (the timed bare call is rollout alone, as the engine's is on
-    its kept one, labs/engine/kept.py); None: a fresh one. ``spec``: the edited spec to
-    compile first (:data:`COMPILER_MEASURED`), rolled out instead of ``point.model``."""
-    if spec is not None:
-        point = dataclasses.replace(point, model=spec.compile())
+) -> Callable[[], tuple[np.ndarray, np.ndarray]]:
+    """The rollout the engine makes for ``point``, bare, as a call to time: the same
+    models, states, steps (one more than asked, as the engine records), controls and
+    passive force; the call returns rollout's (states, sensordata). Its inputs (the lab's
+    controls, held one step more, and the list of models) are made here, before the
+    turns, as ``mujoco.rollout`` is given them: the timed call is the public
+    ``rollout.rollout`` alone (with the passive force installed), where it had also
+    evaluated the lab's ``controls`` hook each turn (forced_vibration's 188 us, the
+    rotor's 6 us), a cost of the engine's side counted on the bare one. ``data``: the
+    ``MjData`` to roll out on, allocated once before the turns (as the engine's is kept,
+    labs/engine/kept.py); None: a fresh one each call. ``spec``: the edited spec the call
+    compiles first (:data:`COMPILER_MEASURED`), rolled out instead of ``point.model``."""
     nstep = point.nstep + 1
     u = system.controls(point.model, point.p, point.nstep)
     ncase = point.states.shape[0]
@@ -250,15 +253,21 @@ def _bare_as_engine(
         controls = np.broadcast_to(u, (ncase, u.shape[1], u.shape[-1]))
         if controls.shape[1] == point.nstep:
             controls = np.concatenate([controls, controls[:, -1:, :]], axis=1)
-    with compare._applied_forces(system, [point]):
-        return rollout.rollout(
-            [point.model] * ncase if ncase > 1 else point.model,
-            mujoco.MjData(point.model) if data is None else data,
-            point.states,
-            controls,
-            control_spec=system.control_components(),
-            nstep=nstep,
-        )
+    control_spec = system.control_components()
+
+    def bare() -> tuple[np.ndarray, np.ndarray]:
+        rolled = point if spec is None else dataclasses.replace(point, model=spec.compile())
+        with compare._applied_forces(system, [rolled]):
+            return rollout.rollout(
+                [rolled.model] * ncase if ncase > 1 else rolled.model,
+                mujoco.MjData(rolled.model) if data is None else data,
+                point.states,
+                controls,
+                control_spec=control_spec,
+                nstep=nstep,
+            )
+
+    return bare
 
 
 def same_physics(system: Any, point: Any) -> bool:
@@ -271,7 +280,7 @@ def same_physics(system: Any, point: Any) -> bool:
     rollout's MuJoCo's running sum t += h (off it by about eps k relative after k steps),
     so each bare time must lie within 1e-9 of the engine's (the engine's own check that a
     row is one step on), far under a step, and the engine's be t_0 + k h exactly."""
-    states, sensors = _bare_as_engine(system, point)
+    states, sensors = _bare_as_engine(system, point)()
     trajectories = compare.simulate_points(system, [point])[0]
     n = point.nstep
     for case, traj in enumerate(trajectories):
@@ -317,7 +326,7 @@ def bench_run(system: Any, repeat: int, min_seconds: float = MIN_SECONDS) -> dic
     engine, bare, simulated = _turns(
         (
             lambda: compare.run(system),
-            lambda: _bare_as_engine(system, point, data, spec),
+            _bare_as_engine(system, point, data, spec),
             simulation,
         ),
         repeat,

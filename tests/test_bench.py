@@ -20,9 +20,17 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
-from labs.bench import MAX_FACTOR, _turns, bench_run, median_interval, same_physics
+from labs.bench import (
+    MAX_FACTOR,
+    _bare_as_engine,
+    _turns,
+    bench_run,
+    median_interval,
+    same_physics,
+)
 from labs.engine import compare, simulate
 
 
@@ -136,3 +144,20 @@ def test_the_blas_limit_reaches_scipys_blas_loaded_after_it():
     found = json.loads(done.stdout)
     assert found["libraries"] >= 1
     assert found["inside"] == [1] * found["libraries"]
+
+
+def test_the_bare_call_evaluates_no_hook_of_the_lab(registry, monkeypatch):
+    """The timed bare side is rollout alone: the lab's controls (the rotor's motor
+    commands) are made before the turns, not by the call, whose records stay the
+    engine's physics."""
+    system = registry.get("unbalanced_rotor")
+    with simulate.threads_at_most(1):
+        point = compare.prepare_default(system)
+        engine = compare.simulate_points(system, [point])[0][0]
+        bare = _bare_as_engine(system, point)
+        asked = []
+        monkeypatch.setattr(system, "controls", lambda *args: asked.append(args))
+        states, _ = bare()
+        assert not asked
+        n = point.nstep
+        assert np.array_equal(states[0, :n, 1 : 1 + point.model.nq], engine.qpos[1 : n + 1])

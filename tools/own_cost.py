@@ -4,8 +4,9 @@ interleaved turns: ``python tools/own_cost.py TREE_A TREE_B SYSTEM... [--turns N
 Each tree runs in a process of its own (``PYTHONPATH=TREE``); the parent asks them in
 turn (A, B, B, A, ...) for ``--batch`` warm runs of a system, each timed with
 ``time.process_time`` beside the bare ``rollout`` of the same point (labs/bench.py's
-``_bare_as_engine``, one thread), and prints, per system, the medians of each tree's
-engine minus rollout (us) and their ratio, with the load average. A benchmark, not a test.
+``_bare_as_engine``, its inputs made once, one thread), and prints, per system, the
+medians of each tree's engine minus rollout (us) and their ratio, with the load average.
+A benchmark, not a test.
 """
 
 from __future__ import annotations
@@ -32,16 +33,16 @@ with simulate.threads_at_most(1):
         system = reg.get(name)
         if name not in points:
             point = compare.prepare_default(system)
-            points[name] = (point, mujoco.MjData(point.model))
+            points[name] = (point, bench._bare_as_engine(system, point, mujoco.MjData(point.model)))
             compare.run(system)
-        point, data = points[name]
+        bare = points[name][1]
         own = []
         for _ in range(int(batch)):
             start = time.process_time()
             compare.run(system)
             engine = time.process_time() - start
             start = time.process_time()
-            bench._bare_as_engine(system, point, data)
+            bare()
             own.append(engine - (time.process_time() - start))
         print(json.dumps(own), flush=True)
 """
