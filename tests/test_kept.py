@@ -9,6 +9,8 @@ data written over with junk in between (state, controls, applied forces, warm st
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 import pytest
@@ -152,6 +154,48 @@ def test_a_kept_preparation_is_keyed_exactly_and_read_only(registry, monkeypatch
     assert compare.prepare_default(system) is first
     kept.clear()
     assert compare.prepare_default(system) is not first
+
+
+def test_a_runs_checked_point_is_kept_by_its_values_exactly(registry, monkeypatch):
+    """A one-point run's checked, prepared point is kept by its values bit for bit
+    (compare._run_key): a re-run checks and prepares nothing, an integer and its float
+    alike; 0.0 and -0.0 are two keys; a check replaced on the system is asked, its refusal
+    raised each time (never kept); kept.clear() forgets the point."""
+    from labs.engine.errors import InputError
+
+    system = registry.get("brachistochrone")
+    made = []
+    checked_points = compare._checked_points
+
+    def counted(*args):
+        made.append(args[1])
+        return checked_points(*args)
+
+    monkeypatch.setattr(compare, "_checked_points", counted)
+    system.params()  # the system's own state as after any run (its checked points)
+    kept.clear()
+    first = compare.run(system, {"late_start": 0.0})
+    assert compare.run(system, {"late_start": 0}).to_json() == first.to_json()
+    assert len(made) == 1
+    negative = compare.run(system, {"late_start": -0.0})
+    assert len(made) == 2 and math.copysign(1.0, negative.parameters["late_start"]) == -1.0
+
+    def refused(p):
+        raise InputError("late_start: refused by the test")
+
+    monkeypatch.setattr(system, "check", refused)
+    for _ in range(2):
+        with pytest.raises(InputError, match="refused by the test"):
+            compare.run(system, {"late_start": 0.125})
+    assert len(made) == 4
+    monkeypatch.undo()
+    monkeypatch.setattr(compare, "_checked_points", counted)
+    compare.run(system, {"late_start": 0.0})
+    assert len(made) == 4
+    kept.clear()
+    compare.run(system, {"late_start": 0.0})
+    assert len(made) == 5
+    kept.clear()
 
 
 def test_kept_preparations_are_bounded_in_bytes(registry, monkeypatch):

@@ -526,13 +526,24 @@ def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[
     return grouped
 
 
-@contextlib.contextmanager
-def _applied_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int | None]:
+def _applied_forces(
+    system: System, points: Sequence[_Prepared]
+) -> contextlib.AbstractContextManager[int | None]:
     """The system's passive force installed for the block, and the rollout threads to use
-    (one with a Python callback: labs/engine/forces.py; None: the engine's default)."""
+    (one with a Python callback: labs/engine/forces.py; None: the engine's default); for
+    a system without one, a block that does nothing (one kept ``nullcontext``: a
+    generator's context had cost 10-15 us of a warm run after a rollout, load 8)."""
     if not has_passive_force(system):
-        yield None
-        return
+        return _NO_FORCE
+    return _installed_forces(system, points)
+
+
+_NO_FORCE = contextlib.nullcontext(None)
+
+
+@contextlib.contextmanager
+def _installed_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int]:
+    """:func:`_applied_forces` of a system with a passive force."""
     table = {id(pt.model): _bound_force(system.passive_force, pt.p) for pt in points}
     with passive_forces(table):
         yield THREADS
@@ -585,16 +596,22 @@ def run_many(
     """Every parameter point in ``points``, simulated in one batched rollout, after the
     whole batch is checked against the budget (labs/engine/budget.py)."""
     start = time.perf_counter()
-    cache = _ModelCache()
-    prepared = []
     # one BLAS limit for the whole batch (the checks, the preparation's closed forms, the
     # measurements and comparisons; MuJoCo uses no BLAS): the blocks inside are no-ops
     with one_blas_thread():
-        for v in points:
-            with lab_hook(system, "check"):
-                p = system.params(v)
-            prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
-        check_points(system, prepared, {"timestep": timestep, "duration": duration})
+        key = _run_key(system, points, integrator, timestep, duration, accuracy)
+        if key is None:
+            prepared = _checked_points(system, points, integrator, timestep, duration, accuracy)
+        else:
+            prepared = [
+                kept.prepared(
+                    system,
+                    key,
+                    lambda: _checked_points(
+                        system, points, integrator, timestep, duration, accuracy
+                    )[0],
+                )
+            ]
         grouped = simulate_by_state_size(system, prepared)
         results = [
             run_result(system, pt, trajectories, integrator)
@@ -604,6 +621,62 @@ def run_many(
     for r in results:
         r.wall_time = elapsed / len(results)
     return results
+
+
+def _checked_points(
+    system: System,
+    points: Sequence[Mapping[str, float]],
+    integrator: str | None,
+    timestep: float | None,
+    duration: float | None,
+    accuracy: float | None,
+) -> list[_Prepared]:
+    """Every point of ``points`` checked (``System.params``), prepared (:func:`_prepare`)
+    and the batch checked against the budget (:func:`check_points`)."""
+    cache = _ModelCache()
+    prepared = []
+    for v in points:
+        with lab_hook(system, "check"):
+            p = system.params(v)
+        prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
+    check_points(system, prepared, {"timestep": timestep, "duration": duration})
+    return prepared
+
+
+def _run_key(
+    system: System,
+    points: Sequence[Mapping[str, float]],
+    integrator: str | None,
+    timestep: float | None,
+    duration: float | None,
+    accuracy: float | None,
+) -> tuple | None:
+    """The key a one-point run's checked, prepared point is kept under
+    (:func:`labs.engine.kept.prepared`, beside :func:`_prepare`'s), or None (not kept:
+    several points, or a value not a plain ``int`` or ``float``).
+
+    The point :func:`_checked_points` makes is a function of these inputs alone, bit for
+    bit, and of the system's own state (as :func:`_prepare`'s key: a hook replaced on the
+    instance makes another key): ``System.params`` turns the values into the frozen
+    ``Params`` and checks them, ``_prepare`` is kept by those, and the budget's check of a
+    batch of that point alone is a function of it; a refusal raises before anything is
+    kept, so it is raised again each time. A re-run at the same point so skips the
+    values' checks, the ``Params`` and its hash, ``_prepare``'s key and the budget, 45-60
+    us of a warm run's CPU after a rollout (the rotor's, load 8), one look-up instead.
+    Each value enters with its type and, where zero, its sign (0.0 == -0.0 == 0: the
+    integer 0 and 0.0 make the same ``Params``, -0.0 another)."""
+    if len(points) != 1:
+        return None
+    values = points[0] or {}
+    numbers = (*values.values(), timestep, duration, accuracy)
+    if not all(number is None or type(number) in _PLAIN_NUMBERS for number in numbers):
+        return None
+    signs = tuple(math.copysign(1.0, number) for number in numbers if number == 0)
+    own_state = tuple(map(id, vars(system).values()))
+    return ("run", tuple(values.items()), integrator, *numbers[-3:], signs, own_state)
+
+
+_PLAIN_NUMBERS = (float, int)
 
 
 @functools.cache

@@ -72,20 +72,39 @@ def threads_at_most(count: int) -> Iterator[None]:
 _warning_lock = threading.Lock()
 
 
-@contextlib.contextmanager
-def mujoco_warnings_collected() -> Iterator[list[str]]:
-    """Collect MuJoCo's warning messages for the duration of the block.
+def mujoco_warnings_collected() -> _WarningsCollected:
+    """Collect MuJoCo's warning messages for the duration of the block (``with
+    mujoco_warnings_collected() as messages:``).
 
     mju_user_warning is process-global: the previous handler is always restored.
     """
-    messages: list[str] = []
-    with _warning_lock:
-        previous = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(messages.append)
+    return _WarningsCollected()
+
+
+class _WarningsCollected:
+    """:func:`mujoco_warnings_collected`'s block: the lock held and MuJoCo's warning
+    handler replaced from entering to leaving (a class, where a generator's context had
+    cost 3-5 us of every rollout)."""
+
+    def __init__(self) -> None:
+        self._messages: list[str] = []
+        self._previous = None
+
+    def __enter__(self) -> list[str]:
+        _warning_lock.acquire()
         try:
-            yield messages
+            self._previous = mujoco.get_mju_user_warning()
+            mujoco.set_mju_user_warning(self._messages.append)
+        except BaseException:
+            _warning_lock.release()
+            raise
+        return self._messages
+
+    def __exit__(self, *_: object) -> None:
+        try:
+            mujoco.set_mju_user_warning(self._previous)
         finally:
-            mujoco.set_mju_user_warning(previous)
+            _warning_lock.release()
 
 
 def dm_control_indexing() -> tuple:
@@ -210,13 +229,6 @@ def state_of(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
     mujoco.mj_getState(model, data, state, STATE_SPEC)
     return state
-
-
-def _split_state(model: mujoco.MjModel, states: np.ndarray) -> dict[str, np.ndarray]:
-    """Slice (n, nstate) FULLPHYSICS rows into time, qpos, qvel and act."""
-    parts = {name: states[:, start:stop] for name, start, stop in _state_slices(model)}
-    parts["time"] = parts["time"][:, 0]
-    return parts
 
 
 _STATE_PARTS = (
@@ -510,13 +522,15 @@ def _shift_down(rows: np.ndarray) -> None:
 def _trajectory(
     model: mujoco.MjModel, rows: np.ndarray, ctrl: np.ndarray, sensordata: np.ndarray
 ) -> Trajectory:
-    parts = _split_state(model, rows)
+    """A case's trajectory: views of its FULLPHYSICS ``rows`` (time, qpos, qvel, act, by
+    the model's kept slices), its controls and sensor values."""
+    (_, t0, _), (_, q0, q1), (_, v0, v1), (_, a0, a1) = _state_slices(model)
     return Trajectory(
         model=model,
-        time=parts["time"],
-        qpos=parts["qpos"],
-        qvel=parts["qvel"],
-        act=parts["act"],
+        time=rows[:, t0],
+        qpos=rows[:, q0:q1],
+        qvel=rows[:, v0:v1],
+        act=rows[:, a0:a1],
         ctrl=ctrl,
         sensordata=sensordata,
     )
@@ -596,9 +610,14 @@ def _check_and_clock_rows(model: mujoco.MjModel, rows: np.ndarray, case: int) ->
         return
     timestep = model.opt.timestep
     slack = 1e-9 * max(1.0, start + timestep * (count - 1))
-    expected = start + _step_times(timestep, 0, count)
+    expected = _step_times(timestep, 0, count)
+    if start != 0:
+        # from t_0 = 0 the clock is h k itself: (+-0) + x is x for every x >= +0, the
+        # same bits without the sum's array
+        expected = start + expected
     times = rows[:, 0]
-    if np.abs(times - expected).max() <= slack and math.isfinite(rows.sum()):
+    gap = np.subtract(times, expected)
+    if np.abs(gap, out=gap).max() <= slack and math.isfinite(rows.sum()):
         times[:] = expected
         return
     _check_rows(model, rows, start, 0, count - 1, case)  # raises, naming the row

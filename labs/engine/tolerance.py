@@ -59,11 +59,10 @@ target. One meaning for every lab: ``--accuracy 1e-6`` asks an estimated error o
 
 from __future__ import annotations
 
-import contextlib
 import contextvars
 import functools
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 #: the one safety factor over the labs' leading-order error estimates. Measured over the
@@ -118,15 +117,25 @@ _RUN_LENGTH: contextvars.ContextVar[float | None] = contextvars.ContextVar(
 )
 
 
-@contextlib.contextmanager
-def run_length(duration: float | None) -> Iterator[None]:
+def run_length(duration: float | None) -> _RunLength:
     """Within the block, :func:`run_duration`, :func:`default_steps` and
     :func:`roundoff_over_run` see a run of ``duration`` seconds (None: the lab's own)."""
-    token = _RUN_LENGTH.set(duration)
-    try:
-        yield
-    finally:
-        _RUN_LENGTH.reset(token)
+    return _RunLength(duration)
+
+
+class _RunLength:
+    """:func:`run_length`'s block: the context variable set on entering, reset on leaving
+    (a class, where a generator's context had cost 3-8 us of every run's comparison)."""
+
+    def __init__(self, duration: float | None) -> None:
+        self._duration = duration
+        self._token: contextvars.Token | None = None
+
+    def __enter__(self) -> None:
+        self._token = _RUN_LENGTH.set(self._duration)
+
+    def __exit__(self, *_: object) -> None:
+        _RUN_LENGTH.reset(self._token)
 
 
 def current_run_length() -> float | None:
