@@ -475,11 +475,10 @@ def _batch(system: System, points: Sequence[_Prepared]) -> tuple:
     it (labs/engine/simulate.py ``_held_controls``)."""
     key = (id(system), tuple(map(id, points)), tuple(map(id, vars(system).values())))
     held = _BATCHES.get(key)
-    if (
-        held is not None
-        and held[0] is system
-        and all(a is b for a, b in zip(held[1], points, strict=True))
-    ):
+    if held is not None:
+        # the entry holds the system, the points and the system's own state it was made
+        # of, so no other object can have their ids meanwhile: a key found is those very
+        # objects (an identity check of each point had cost 2-8 us a run)
         return held[2]
     nstep = max(pt.nstep for pt in points)
     models, states, controls, owners = [], [], [], []
@@ -501,13 +500,13 @@ def _batch(system: System, points: Sequence[_Prepared]) -> tuple:
             control.flags.writeable = False
         if len(_BATCHES) >= BATCHES:
             _BATCHES.clear()
-        _BATCHES[key] = (system, tuple(points), batch)
+        _BATCHES[key] = (system, tuple(points), batch, tuple(vars(system).values()))
     return batch
 
 
 #: batches of kept points kept (:func:`_batch`; each holds its points, models and states)
 BATCHES = 8
-_BATCHES: dict[Any, tuple[System, tuple, tuple]] = {}
+_BATCHES: dict[Any, tuple[System, tuple, tuple, tuple]] = {}
 
 
 def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[list[Trajectory]]:
@@ -669,9 +668,10 @@ def _run_key(
         return None
     values = points[0] or {}
     numbers = (*values.values(), timestep, duration, accuracy)
-    if not all(number is None or type(number) in _PLAIN_NUMBERS for number in numbers):
-        return None
-    signs = tuple(math.copysign(1.0, number) for number in numbers if number == 0)
+    for number in numbers:
+        if number is not None and type(number) not in _PLAIN_NUMBERS:
+            return None
+    signs = tuple(math.copysign(1.0, n) for n in numbers if n == 0) if 0 in numbers else ()
     own_state = tuple(map(id, vars(system).values()))
     return ("run", tuple(values.items()), integrator, *numbers[-3:], signs, own_state)
 

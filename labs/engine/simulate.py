@@ -29,6 +29,7 @@ it after each block), so that its reader holds one block of the record, not all 
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import mmap
 import os
@@ -67,6 +68,13 @@ def threads_at_most(count: int) -> Iterator[None]:
         yield
     finally:
         _THREADS = previous
+
+
+@functools.cache
+def _cpus() -> int:
+    """The machine's CPUs, read once (``os.cpu_count()`` reads /sys each call: 5-45 us,
+    every run without a thread count set)."""
+    return os.cpu_count() or 1
 
 
 _warning_lock = threading.Lock()
@@ -315,7 +323,7 @@ def simulate(
     # (nbatch, nstep + 1, nu): every case's controls, one more step than asked (the last
     # held), as rollout reads them; read-only, and the trajectories' ``ctrl`` are its rows
     held = None if controls is None else _held_controls(controls, nbatch, nstep, nu)
-    nthread = nthread or min(_THREADS or os.cpu_count() or 1, nbatch)
+    nthread = nthread or min(_THREADS or _cpus(), nbatch)
     given = 0 if held is None else int(control_spec)
     if scratch is None:
         datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
