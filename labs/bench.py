@@ -3,9 +3,11 @@
 Each case times the engine end to end (parameters -> models -> initial states -> rollout
 -> measurement -> comparison) and a bare ``rollout.rollout`` call over the very models and
 initial states the engine built, for the same number of steps, with the same controls and
-passive force; and, for a run, the engine's simulation alone (``compare.simulate_points``
-on the prepared point: rollout, the records, their checks and the trajectories), the part
-of the engine that wraps rollout, without the lab's own measurement and closed forms.
+passive force (the controls made before the turns: the timed bare call is rollout's
+alone, :func:`_bare_as_engine`); and, for a run, the engine's simulation alone
+(``compare.simulate_points`` on the prepared point: rollout, the records, their checks and
+the trajectories), the part of the engine that wraps rollout, without the lab's own
+measurement and closed forms.
 
 How it is timed, so that a shared machine's load does not decide the ratio: CPU time of
 this process (``time.process_time``), not wall time, with every rollout on one thread
