@@ -26,6 +26,7 @@ about 10 us a call (3-4x the cost of the bare RK4 step of a particle).
 from __future__ import annotations
 
 import contextlib
+import functools
 import threading
 from collections.abc import Callable, Iterator, Mapping
 
@@ -67,6 +68,13 @@ def passive_forces(forces: Mapping[int, PassiveForce]) -> Iterator[None]:
 
 def has_passive_force(system: object) -> bool:
     """Whether ``system`` overrides :meth:`System.passive_force`."""
+    return type(system).passive_force is not _base_passive_force()
+
+
+@functools.cache
+def _base_passive_force() -> Callable:
+    """:meth:`System.passive_force` itself, looked up once (an import statement in
+    :func:`has_passive_force` had run the import machinery every run)."""
     from labs.engine.system import System
 
-    return type(system).passive_force is not System.passive_force
+    return System.passive_force

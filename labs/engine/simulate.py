@@ -44,6 +44,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from labs.engine import kept
 from labs.engine.budget import recorded_bytes
 from labs.engine.errors import InputError, SimulationFailed
 
@@ -328,8 +329,6 @@ def simulate(
     if scratch is None:
         datas = [mujoco.MjData(model_list[0]) for _ in range(nthread)]
     else:
-        from labs.engine import kept
-
         # rollout sets each case's physics state and the inputs it is given, no others: a
         # kept MjData still held the last run's (step_response's step force in ctrl drove
         # free_vibration's oscillator off its rest: no crossings, exit 4 in validate), so

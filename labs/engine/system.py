@@ -284,10 +284,8 @@ class System:
         step (tests/test_default_accuracy.py)."""
         if self.accuracy is not None:
             return self.accuracy
-        from labs.engine.tolerance import SAFETY
-
         tolerance = self.quantity(self.convergence.quantity).tolerance_at(p, self.timestep(p))
-        return tolerance / SAFETY
+        return tolerance / _tolerance.SAFETY
 
     def timestep_for(self, p: Any, accuracy: float | None) -> float:
         """The step whose estimated error meets ``accuracy`` (None: the default step).
