@@ -93,7 +93,8 @@ def mujoco_warnings_collected() -> _WarningsCollected:
 class _WarningsCollected:
     """:func:`mujoco_warnings_collected`'s block: the lock held and MuJoCo's warning
     handler replaced from entering to leaving (a class, where a generator's context had
-    cost 3-5 us of every rollout)."""
+    been made, entered and left at every rollout: its making alone 3.5-5 us of a warm
+    run after a rollout, load 8-11)."""
 
     def __init__(self) -> None:
         self._messages: list[str] = []

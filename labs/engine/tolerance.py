@@ -125,7 +125,8 @@ def run_length(duration: float | None) -> _RunLength:
 
 class _RunLength:
     """:func:`run_length`'s block: the context variable set on entering, reset on leaving
-    (a class, where a generator's context had cost 3-8 us of every run's comparison)."""
+    (a class: a generator's context had been made, entered and left at every run's
+    comparison)."""
 
     def __init__(self, duration: float | None) -> None:
         self._duration = duration
