@@ -6,6 +6,9 @@ turn (A, B, B, A, ...) for ``--batch`` warm runs of a system, each timed with
 ``time.process_time`` beside the bare ``rollout`` of the same point (labs/bench.py's
 ``_bare_as_engine``, its inputs made once, one thread), and prints, per system, the
 medians of each tree's engine minus rollout (us) and their ratio, with the load average.
+``--outside``: each run's CPU outside the engine's own rollout call (the run minus
+``simulate._rollout``, timed inside it), which no bare side enters: trees whose bare side
+differs (before 018d933 it made a lab's controls in each timed call) compare alike.
 A benchmark, not a test.
 """
 
@@ -27,20 +30,45 @@ from labs.engine import compare, simulate
 from labs import bench
 reg = registry()
 points = {}
+outside = sys.argv[1] == "outside"
+rolled = [0.0]
+inner = simulate._rollout
+
+
+def timed_rollout(*args, **kwargs):
+    start = time.process_time()
+    try:
+        return inner(*args, **kwargs)
+    finally:
+        rolled[0] += time.process_time() - start
+
+
+if outside:
+    simulate._rollout = timed_rollout
 with simulate.threads_at_most(1):
     for line in sys.stdin:
         name, batch = line.split()
         system = reg.get(name)
         if name not in points:
             point = compare.prepare_default(system)
-            points[name] = (point, bench._bare_as_engine(system, point, mujoco.MjData(point.model)))
+            data = mujoco.MjData(point.model)
+            bare = bench._bare_as_engine(system, point, data)
+            if not callable(bare):  # a tree before the bare call was made once (018d933)
+                bare = lambda system=system, point=point, data=data: bench._bare_as_engine(
+                    system, point, data
+                )
+            points[name] = (point, bare)
             compare.run(system)
         bare = points[name][1]
         own = []
         for _ in range(int(batch)):
+            rolled[0] = 0.0
             start = time.process_time()
             compare.run(system)
             engine = time.process_time() - start
+            if outside:
+                own.append(engine - rolled[0])
+                continue
             start = time.process_time()
             bare()
             own.append(engine - (time.process_time() - start))
@@ -54,10 +82,13 @@ def main() -> None:
     parser.add_argument("systems", nargs="+")
     parser.add_argument("--turns", type=int, default=20)
     parser.add_argument("--batch", type=int, default=20)
+    parser.add_argument(
+        "--outside", action="store_true", help="CPU outside the engine's rollout call"
+    )
     args = parser.parse_args()
     children = [
         subprocess.Popen(
-            [sys.executable, "-c", CHILD],
+            [sys.executable, "-c", CHILD, "outside" if args.outside else "bare"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             text=True,
