@@ -477,11 +477,10 @@ def _batch(system: System, points: Sequence[_Prepared]) -> tuple:
     it (labs/engine/simulate.py ``_held_controls``)."""
     key = (id(system), tuple(map(id, points)), tuple(map(id, vars(system).values())))
     held = _BATCHES.get(key)
-    if (
-        held is not None
-        and held[0] is system
-        and all(a is b for a, b in zip(held[1], points, strict=True))
-    ):
+    if held is not None:
+        # the entry holds the system, the points and the system's own state it was made
+        # of, so no other object can have their ids meanwhile: a key found is those very
+        # objects (an identity check of each point had cost 2-8 us a run)
         return held[2]
     nstep = max(pt.nstep for pt in points)
     models, states, controls, owners = [], [], [], []
@@ -503,13 +502,13 @@ def _batch(system: System, points: Sequence[_Prepared]) -> tuple:
             control.flags.writeable = False
         if len(_BATCHES) >= BATCHES:
             _BATCHES.clear()
-        _BATCHES[key] = (system, tuple(points), batch)
+        _BATCHES[key] = (system, tuple(points), batch, tuple(vars(system).values()))
     return batch
 
 
 #: batches of kept points kept (:func:`_batch`; each holds its points, models and states)
 BATCHES = 8
-_BATCHES: dict[Any, tuple[System, tuple, tuple]] = {}
+_BATCHES: dict[Any, tuple[System, tuple, tuple, tuple]] = {}
 analytic.forget_on_change(_BATCHES.clear)
 
 
@@ -529,13 +528,24 @@ def simulate_by_state_size(system: System, points: Sequence[_Prepared]) -> list[
     return grouped
 
 
-@contextlib.contextmanager
-def _applied_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int | None]:
+def _applied_forces(
+    system: System, points: Sequence[_Prepared]
+) -> contextlib.AbstractContextManager[int | None]:
     """The system's passive force installed for the block, and the rollout threads to use
-    (one with a Python callback: labs/engine/forces.py; None: the engine's default)."""
+    (one with a Python callback: labs/engine/forces.py; None: the engine's default); for
+    a system without one, a block that does nothing, one kept ``nullcontext`` (a
+    generator's context had been made, entered and left every run)."""
     if not has_passive_force(system):
-        yield None
-        return
+        return _NO_FORCE
+    return _installed_forces(system, points)
+
+
+_NO_FORCE = contextlib.nullcontext(None)
+
+
+@contextlib.contextmanager
+def _installed_forces(system: System, points: Sequence[_Prepared]) -> Iterator[int]:
+    """:func:`_applied_forces` of a system with a passive force."""
     table = {id(pt.model): _bound_force(system.passive_force, pt.p) for pt in points}
     with passive_forces(table):
         yield THREADS
@@ -588,16 +598,22 @@ def run_many(
     """Every parameter point in ``points``, simulated in one batched rollout, after the
     whole batch is checked against the budget (labs/engine/budget.py)."""
     start = time.perf_counter()
-    cache = _ModelCache()
-    prepared = []
     # one BLAS limit for the whole batch (the checks, the preparation's closed forms, the
     # measurements and comparisons; MuJoCo uses no BLAS): the blocks inside are no-ops
     with one_blas_thread():
-        for v in points:
-            with lab_hook(system, "check"):
-                p = system.params(v)
-            prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
-        check_points(system, prepared, {"timestep": timestep, "duration": duration})
+        key = _run_key(system, points, integrator, timestep, duration, accuracy)
+        if key is None:
+            prepared = _checked_points(system, points, integrator, timestep, duration, accuracy)
+        else:
+            prepared = [
+                kept.prepared(
+                    system,
+                    key,
+                    lambda: _checked_points(
+                        system, points, integrator, timestep, duration, accuracy
+                    )[0],
+                )
+            ]
         grouped = simulate_by_state_size(system, prepared)
         results = [
             run_result(system, pt, trajectories, integrator)
@@ -607,6 +623,64 @@ def run_many(
     for r in results:
         r.wall_time = elapsed / len(results)
     return results
+
+
+def _checked_points(
+    system: System,
+    points: Sequence[Mapping[str, float]],
+    integrator: str | None,
+    timestep: float | None,
+    duration: float | None,
+    accuracy: float | None,
+) -> list[_Prepared]:
+    """Every point of ``points`` checked (``System.params``), prepared (:func:`_prepare`)
+    and the batch checked against the budget (:func:`check_points`)."""
+    cache = _ModelCache()
+    prepared = []
+    for v in points:
+        with lab_hook(system, "check"):
+            p = system.params(v)
+        prepared.append(_prepare(system, p, integrator, timestep, duration, cache, accuracy))
+    check_points(system, prepared, {"timestep": timestep, "duration": duration})
+    return prepared
+
+
+def _run_key(
+    system: System,
+    points: Sequence[Mapping[str, float]],
+    integrator: str | None,
+    timestep: float | None,
+    duration: float | None,
+    accuracy: float | None,
+) -> tuple | None:
+    """The key a one-point run's checked, prepared point is kept under
+    (:func:`labs.engine.kept.prepared`, beside :func:`_prepare`'s), or None (not kept:
+    several points, or a value not a plain ``int`` or ``float``).
+
+    The point :func:`_checked_points` makes is a function of these inputs alone, bit for
+    bit, and of the system's own state (as :func:`_prepare`'s key: a hook replaced on the
+    instance makes another key): ``System.params`` turns the values into the frozen
+    ``Params`` and checks them, ``_prepare`` is kept by those, and the budget's check of a
+    batch of that point alone is a function of it; a refusal raises before anything is
+    kept, so it is raised again each time. A re-run at the same point so skips the
+    values' checks, the ``Params`` and its hash, ``_prepare``'s key and the budget (22, 17
+    and 11 us of a warm rotor run after its rollout, load 8), for this key and one
+    look-up (9 and 6 us there).
+    Each value enters with its type and, where zero, its sign (0.0 == -0.0 == 0: the
+    integer 0 and 0.0 make the same ``Params``, -0.0 another)."""
+    if len(points) != 1:
+        return None
+    values = points[0] or {}
+    numbers = (*values.values(), timestep, duration, accuracy)
+    for number in numbers:
+        if number is not None and type(number) not in _PLAIN_NUMBERS:
+            return None
+    signs = tuple(math.copysign(1.0, n) for n in numbers if n == 0) if 0 in numbers else ()
+    own_state = tuple(map(id, vars(system).values()))
+    return ("run", tuple(values.items()), integrator, *numbers[-3:], signs, own_state)
+
+
+_PLAIN_NUMBERS = (float, int)
 
 
 @functools.cache
