@@ -359,6 +359,18 @@ HARD_POINTS = {
         # a slow approach, a stiff contact, a fine step: the start overlap (1e-12 m) adds
         # about w overlap / v_n = 6e-8 to e, which the prediction now carries
         {"velocity1": 0.05, "velocity2": 0.0, "contact_time": 0.001, "steps_per_contact": 1500},
+        # a light sphere on a heavy one at a fine step: at MuJoCo's default solver tolerance
+        # (1e-8; labs/impact/common.py SOLVER_TOLERANCE) the restitution read 5.9e-10 and
+        # 6.7x its tolerance off (the second); at 1e-16, RK4's 1.3e-12
+        {"mass1": 0.01, "mass2": 100.0, "steps_per_contact": 960},
+        {
+            "mass1": 0.05,
+            "mass2": 100.0,
+            "restitution": 0.95,
+            "velocity1": 0.5,
+            "velocity2": 0.0,
+            "steps_per_contact": 960,
+        },
     ],
     "oblique_impact": [
         {"tangential_speed": 0.0},

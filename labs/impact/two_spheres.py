@@ -25,6 +25,7 @@ from labs.engine.tolerance import (
 )
 from labs.impact.common import (
     IMPEDANCE,
+    SOLVER_TOLERANCE,
     START_OVERLAP,
     ContactParams,
     _release_on_grid,
@@ -263,6 +264,7 @@ class TwoSpheres(System):
         set_contact(spec, p, ("sphere1", "sphere2"))
         spec.geom("sphere1").mass = p.mass1
         spec.geom("sphere2").mass = p.mass2
+        spec.option.tolerance = SOLVER_TOLERANCE
 
     def timestep(self, p: SpheresParams) -> float:
         return aligned_timestep(p, _spheres_response(p).force_time)
