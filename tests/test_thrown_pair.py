@@ -24,6 +24,7 @@ from labs.engine import compare
 from labs.engine.build import build_model
 from labs.engine.errors import InputError
 from labs.engine.tolerance import FLOOR, SAFETY
+from labs.particle_systems.thrown_pair import _drift_estimates
 
 SYSTEM = registry().get("thrown_pair")
 
@@ -193,6 +194,28 @@ def test_the_drift_estimates_read_the_simulated_drifts(values):
         if q.name in DRIFTS:
             estimate = (q.tolerance - FLOOR) / SAFETY
             assert q.error == pytest.approx(estimate, rel=ESTIMATE_MISS), (q.name, q.error)
+
+
+#: a long flight (reach 1130 m) of a slowly spinning pair: read at accuracy 1e-13 (176 k
+#: steps) its E and H carry the round-off of the masses' world coordinates, which the
+#: separation and the relative velocity inherit (thrown_pair._coordinate_walk): E read
+#: 4.3e-10 and H 3.6e-10 against 1.6e-10 before, RK4's part 1.2e-11 and 7.8e-13
+LONG_FLIGHT = {"g": 1.0, "speed": 30.0, "angle": 0.785, "spin": 0.05}
+
+
+def test_a_long_flight_read_finely_carries_its_coordinates_round_off():
+    """About 2 s of CPU."""
+    result = compare.run(SYSTEM, LONG_FLIGHT, accuracy=1e-13)
+    p = SYSTEM.params(LONG_FLIGHT)
+    estimates = dict(zip(DRIFTS, _drift_estimates(p, result.timestep, result.steps), strict=True))
+    for q in result.quantities:
+        if q.name in DRIFTS:
+            assert q.passed, (q.name, q.error, q.tolerance)
+            # round-off, not RK4's drift: that is under a tenth of the error
+            assert estimates[q.name] < 0.1 * q.error, (q.name, estimates[q.name], q.error)
+            # and the walk is tight: its draws spread 4x (0.05 to 0.2 of it), so the
+            # tolerance within 8 SAFETY of the error (E 6.5x, H 21x here)
+            assert q.tolerance < 8 * SAFETY * q.error, (q.name, q.error, q.tolerance)
 
 
 def test_the_pair_really_vibrates_and_spins_while_the_centre_flies_straight():

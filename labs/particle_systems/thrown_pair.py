@@ -250,9 +250,61 @@ def _energy_tolerance(p: ThrownPairParams, dt: float) -> float:
     centrifugal barrier at 0.021 m, turning at 266 rad/s) 2.44e-8 against 2.44e-8 at its
     default step and 1.97e-4 against 1.97e-4 at the step of the radial vibration alone
     (0.00269 s, where the linear vibration's estimate was 7.5x under); 2.71e-5 against
-    2.71e-5 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m.
+    2.71e-5 with m1 = 0.1 kg, m2 = 10 kg, k = 2000 N/m. Plus the round-off the flight's
+    own coordinates carry into it (:func:`_coordinate_walk`, :func:`_energy_leverage`).
     """
-    return SAFETY * _drift_estimates(p, dt, _nstep(p, dt))[0] + FLOOR
+    n = _nstep(p, dt)
+    walk = _coordinate_walk(n) * _energy_leverage(p)
+    return SAFETY * (_drift_estimates(p, dt, n)[0] + walk) + FLOOR
+
+
+#: the share of eps sqrt(N) times the flight coordinates' leverage that E_rel's and H's
+#: round-off reached (:func:`_coordinate_walk`): measured at 12 runs (the defaults and
+#: g = 1 at accuracy 1e-13, h and h/3; seed 777's point 4 of 12 at g = 30, 10, 3, 1e-13;
+#: g = 1, v0 = 30 m/s, alpha 0.785, spin 0.05 rad/s at 1e-13 and at 1e-14, h and h/4,
+#: spin 6 rad/s at 1e-14, h and h/3; N from 6.8e3 to 1.1e6, reach 10 to 1130 m), where
+#: RK4's part is under a third of it: E 0.034 to 0.21, H 0.052 to 0.20; 0.25 covers them
+COORDINATE_WALK_SHARE = 0.25
+
+
+def _coordinate_walk(nstep: int) -> float:
+    """COORDINATE_WALK_SHARE eps sqrt(N) over the flight's N steps: the round-off of E_rel
+    and H per unit of their leverage (:func:`_energy_leverage`, :func:`_momentum_leverage`).
+
+    The relative motion is read from the masses' world coordinates, which the flight
+    carries up to its reach R (range, apex) and speeds up to V = v0 + v_max: each step's
+    final add rounds a position by up to half an ulp of R and a velocity of V, which the
+    separation d = r2 - r1 and the relative velocity inherit in full, however small they
+    are. A random walk, not a bias: the pair's two masses are rounded independently (their
+    increments differ by h times the relative velocity, thousands of ulps a step), and a
+    kick to the oscillator's state changes E by k s delta d, s oscillating in sign. At a
+    fixed flight the measured error grew as N^0.1 to N^0.75 between h and h/4 (0.034 to
+    0.2 of eps sqrt(N) times the leverage) and fell as a share of eps N (5e-5 to 3.4e-3):
+    sqrt(N) bounds it. Before, the energy's tolerance had no round-off and H's counted the
+    relative motion's own size only: at g = 1, v0 = 30 m/s, alpha 0.785, spin 0.05 rad/s
+    (reach 1130 m) H failed at accuracy 1e-12 to 1e-14 (5.1e-10 to 2.0e-9 against 1.5e-10
+    to 2.6e-10) and E at 1e-13 and 1e-14 (2.5e-10 to 7.1e-10 against 1.0e-10 to 1.6e-10)."""
+    return COORDINATE_WALK_SHARE * EPS * math.sqrt(nstep)
+
+
+def _energy_leverage(p: ThrownPairParams) -> float:
+    """How much larger E_rel's round-off can be than E_rel, per unit of eps (6.3-6.4):
+    R/s_max + V/v_max, R the flight's reach (:func:`_reach`), V = v0 + v_max the fastest a
+    mass moves, s_max = sqrt(2 E/k) and v_max = sqrt(2 E/mu) the stretch and relative speed
+    E can hold: a position's error delta d moves E by k s delta d <= 2 E delta d/s_max, a
+    velocity's delta v by mu v delta v <= 2 E delta v/v_max (the factor 2 is in
+    COORDINATE_WALK_SHARE's measure)."""
+    mu = theory.reduced_mass(p.mass1, p.mass2)
+    energy = _relative_energy(p)
+    stretch, speed = math.sqrt(2 * energy / p.stiffness), math.sqrt(2 * energy / mu)
+    return _reach(p) / stretch + (p.speed + speed) / speed
+
+
+def _relative_energy(p: ThrownPairParams) -> float:
+    """E_rel at the release (J), kept by the relative motion (6.4)."""
+    return theory.relative_energy(
+        p.mass1, p.mass2, p.stiffness, p.natural_length, _separation(p), p.spin
+    )
 
 
 def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
@@ -270,9 +322,24 @@ def _momentum_tolerance(p: ThrownPairParams, dt: float) -> float:
     if p.spin == 0:
         return FLOOR
     n = _nstep(p, dt)
-    # H's round-off: ULPS_PER_STEP ulps a step of its largest terms, a random walk
+    # H's round-off: ULPS_PER_STEP ulps a step of its largest terms, a random walk, and
+    # the flight's coordinates' (:func:`_coordinate_walk`)
     walk = ULPS_PER_STEP * EPS * math.sqrt(n) * _momentum_leverage(p)
+    walk += _coordinate_walk(n) * _flight_momentum_leverage(p)
     return SAFETY * (_drift_estimates(p, dt, n)[1] + walk) + FLOOR
+
+
+def _flight_momentum_leverage(p: ThrownPairParams) -> float:
+    """How much larger H's round-off from the flight's coordinates can be than H, per unit
+    of eps: mu (R v_max + d_max V)/|H|, the separation's error (up to an ulp of the reach
+    R) times the relative speed v_max, and the relative velocity's (an ulp of V = v0 +
+    v_max) times the largest separation d_max (:func:`_momentum_leverage`)."""
+    mu = theory.reduced_mass(p.mass1, p.mass2)
+    energy = _relative_energy(p)
+    speed = math.sqrt(2 * energy / mu)
+    reach = p.natural_length + math.sqrt(2 * energy / p.stiffness)
+    momentum = theory.spin_momentum(p.mass1, p.mass2, _separation(p), p.spin)
+    return mu * (_reach(p) * speed + reach * (p.speed + speed)) / abs(momentum)
 
 
 def _momentum_leverage(p: ThrownPairParams) -> float:
@@ -286,10 +353,9 @@ def _momentum_leverage(p: ThrownPairParams) -> float:
     seeded point (seed 777, index 4 of 12) over 99 k steps at accuracy 1e-13, 5.7x the
     walk (0.018 of the worst case, ulps x N), which FLOOR holds."""
     mu = theory.reduced_mass(p.mass1, p.mass2)
-    d0 = _separation(p)
-    energy = theory.relative_energy(p.mass1, p.mass2, p.stiffness, p.natural_length, d0, p.spin)
+    energy = _relative_energy(p)
     reach = p.natural_length + math.sqrt(2 * energy / p.stiffness)
-    momentum = theory.spin_momentum(p.mass1, p.mass2, d0, p.spin)
+    momentum = theory.spin_momentum(p.mass1, p.mass2, _separation(p), p.spin)
     return mu * reach * math.sqrt(2 * energy / mu) / momentum
 
 
