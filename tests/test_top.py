@@ -451,6 +451,25 @@ def test_kicked_oblate_mean_precession_read_beyond_the_cubic(registry):
         assert rate.tolerance < 10 * rate.error, (timestep, rate.error, rate.tolerance)
 
 
+def test_kicked_oblate_azimuth_walk_spans_the_run_read(registry):
+    """At a quarter of the step the mean rate's tolerance is the azimuth's round-off walk,
+    eps sqrt(N) over the advance between the run's first and last crossings: at 10x the
+    run (--duration) that span holds 27 nutations, not the default run's one, and the
+    tolerance falls with the run (7.5e-6 against 7.5e-7; counted over the default run's
+    span it grew to 1.8e-4, 246x the error)."""
+    system = registry.get("heavy_top_nutation")
+    p = system.params(KICKED_OBLATE)
+    step = system.timestep(p) / 4
+    default = compare.run(system, KICKED_OBLATE, timestep=step)
+    long = compare.run(system, KICKED_OBLATE, timestep=step, duration=10 * system.duration(p))
+    _assert_within(long)
+    rates = [
+        next(q for q in r.quantities if q.name == "mean_precession_rate") for r in (default, long)
+    ]
+    assert rates[1].tolerance < rates[0].tolerance / 5, rates
+    assert rates[1].tolerance < 20 * rates[1].error, rates[1]
+
+
 def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):
     system = registry.get("heavy_top_nutation")
     results = compare.run_many(system, [{"spin": 100.0}, {"spin": 200.0}])

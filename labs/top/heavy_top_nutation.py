@@ -26,6 +26,7 @@ from labs.engine.tolerance import (
     rk4_energy_drift,
     rk4_phase_error,
     roundoff_over_run,
+    run_scale,
 )
 from labs.top.common import (
     _TOP_ELEMENTS,
@@ -239,12 +240,18 @@ def _loop_estimate(p: NutationParams, dt: float) -> float:
 def _azimuth_roundoff(p: NutationParams, dt: float) -> float:
     """The mean rate's relative round-off [1]: eps sqrt(N) rad on phi (the orientation's
     rounding, a few ulps a step, adds up as a random walk over the run's N steps), over the
-    advance mean phi' S between the readings, S = max(1, floor(nutations) - 1) T (the
-    crossings span at least that). Where the mean is a remainder of loops it is what is
+    advance mean phi' S between the readings, S = max(1, floor(n) - 1) T over the run's
+    n nutations (the crossings span at least that; ``nutations`` x :func:`run_scale`:
+    the readings are the run's first and last crossings, so a run lengthened with
+    --duration spans more of them). Where the mean is a remainder of loops it is what is
     left at fine steps: 2.9e-6 measured at seed 920's point at a quarter of its step
-    against 5.8e-6 of this (and 3.2e-6 on a degree-11 reading)."""
+    against 5.8e-6 of this (and 3.2e-6 on a degree-11 reading). The span was the default
+    run's at any --duration, so the walk grew as sqrt(N) over a span that did not: at
+    that point at a quarter of today's step the error stayed 6.6e-7 to 8.4e-7 at 3x and
+    10x the run while the tolerance grew from 5.9e-5 to 1.0e-4 and 1.8e-4 (margins 120
+    to 270); over the run's span, 1.5e-5 and 7.6e-6."""
     n = _nutation(p)
-    span = max(1.0, math.floor(p.nutations) - 1.0) * n.period
+    span = max(1.0, math.floor(p.nutations * run_scale(p)) - 1.0) * n.period
     walk = EPS * math.sqrt(default_steps(p, dt))
     return walk / (abs(n.mean_precession_rate) * span)
 
