@@ -398,6 +398,17 @@ def transverse_energy_drift(
     return transverse_energy / spin_energy * rk4_energy_drift(body_rate, dt, nstep)
 
 
+def gravity_exchange_drift(exchanged: float, speed: float, dt: float, spin_energy: float) -> float:
+    """RK4's within-cycle energy error where gravity drives the transverse motion,
+    estimated (no safety factor) [1, of I3 w3^2/2]: the energy ``exchanged`` [J] between
+    m g l cos(theta) and the kinetic energy over the motion, m g l (cos theta_a - cos
+    theta_b), times RK4's phase error (|w| h)^4/120 at the body's largest angular speed
+    ``speed`` = |w| [rad/s] (:func:`labs.engine.tolerance.rk4_phase_error`). Bounded, not
+    secular: the error of E follows the state along the swing and falls as h^4 (the
+    2-D oscillator's of :func:`transverse_energy_drift` falls as h^5)."""
+    return exchanged * rk4_phase_error(speed, dt) / spin_energy
+
+
 def energy_roundoff(p: Any, dt: float) -> float:
     """Round-off on E over the default run: 4 eps N (E is summed from terms of its own
     size, the spin's energy the largest)."""

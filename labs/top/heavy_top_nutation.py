@@ -38,6 +38,7 @@ from labs.top.common import (
     _momentum_scale,
     _start,
     _top_overlays,
+    gravity_exchange_drift,
     initial_momentum,
     model_top,
     refined_ends,
@@ -380,7 +381,7 @@ def _energy_drift_estimate(p: NutationParams, dt: float) -> float:
     speed = max(
         math.hypot((n.b - n.a * u) / (1 - u * u) * math.sqrt(1 - u * u), p.spin) for u in bounds
     )
-    exchange = mgl * (bounds[0] - bounds[1]) * rk4_phase_error(speed, dt) / spin_energy
+    exchange = gravity_exchange_drift(mgl * (bounds[0] - bounds[1]), speed, dt, spin_energy)
     return max(oscillator, exchange)
 
 
