@@ -703,6 +703,111 @@ def test_sleeping_top_refuses_a_fractional_sweep(registry):
         registry.get("sleeping_top").params({"sweep_points": 10.5})
 
 
+#: in-range sleeping tops whose energy drift failed: the sweep's slowest top, far below
+#: the threshold, falls through the bottom and back like an upright pendulum, its energy
+#: error bounded and h^4 (m g l times RK4's phase error), which the oscillator's (psi'
+#: h)^6/72 estimate missed where m g l is far above I3 w^2/2 (labs/top/sleeping_top.py
+#: FALL_SHARE). Before: error against tolerance; after: margins (tolerance/error)
+FALLING_SLEEPING_TOPS = [
+    # accepted_points(sleeping_top, 2, seed=942)[0] (the lead's hunt): nearly spherical
+    # (I3/I1 = 0.97), g = 0.21, its slowest top's m g l 89 times I3 w^2/2: 4.56e-11
+    # against 4.53e-12; margin 7.7
+    pytest.param(
+        {
+            "mass": 4.018951455277842,
+            "arm": 0.006879180990328868,
+            "inertia_transverse_cm": 0.8065754410157265,
+            "inertia_axial": 0.7821953954792229,
+            "g": 0.2073264238069778,
+            "tilt": 0.0006558723425477327,
+            "sweep_low": 0.14961097404926324,
+            "sweep_high": 39.351358113684,
+            "sweep_points": 6.0,
+            "above_ratio": 1.306148779131845,
+            "below_ratio": 0.5875688594330475,
+        },
+        id="942-0-nearly-spherical-weak-gravity",
+    ),
+    # accepted_points(sleeping_top, 2, seed=942)[1]: oblate (I3/I1 = 1.43), a tiny mass,
+    # 162 cases: 6.40e-11 against 4.65e-11; margin 6.7
+    pytest.param(
+        {
+            "mass": 0.012015629662407814,
+            "arm": 0.060665143036360426,
+            "inertia_transverse_cm": 3.8272515015425785,
+            "inertia_axial": 5.481772947461665,
+            "g": 54.87768453832119,
+            "tilt": 0.0006383709787819793,
+            "sweep_low": 0.9897006144169767,
+            "sweep_high": 11.805575951294584,
+            "sweep_points": 160.0,
+            "above_ratio": 1.400550332650275,
+            "below_ratio": 0.659594483102166,
+        },
+        id="942-1-oblate",
+    ),
+    # accepted_points(sleeping_top, 8, seed=3007)[7] (found surveying for this fix):
+    # oblate (I3/I1 = 1.15), 2.14e-6 against 7.81e-8; margin 6.5
+    pytest.param(
+        {
+            "mass": 0.04265258726166849,
+            "arm": 0.1730095293962075,
+            "inertia_transverse_cm": 6.885455457526417,
+            "inertia_axial": 7.940797486654165,
+            "g": 1.678496604382825,
+            "tilt": 0.025939011697920917,
+            "sweep_low": 0.1565552364528787,
+            "sweep_high": 2.552954256738741,
+            "sweep_points": 14.0,
+            "above_ratio": 1.4556325781522186,
+            "below_ratio": 0.5781507532960972,
+        },
+        id="3007-7-oblate",
+    ),
+    # accepted_points(sleeping_top, 8, seed=3003)[6]: oblate (I3/I1 = 1.13), a long arm,
+    # 1.09e-7 against 2.32e-9; margin 7.1
+    pytest.param(
+        {
+            "mass": 0.018185128598994772,
+            "arm": 0.8913620487232446,
+            "inertia_transverse_cm": 0.30666829304935345,
+            "inertia_axial": 0.3621375834370751,
+            "g": 5.22582425849205,
+            "tilt": 0.013880300563732656,
+            "sweep_low": 0.1350949016244535,
+            "sweep_high": 6.0176366309307605,
+            "sweep_points": 24.0,
+            "above_ratio": 1.4279771746820267,
+            "below_ratio": 0.832436828682154,
+        },
+        id="3003-6-oblate-long-arm",
+    ),
+]
+
+
+@pytest.mark.parametrize("values", FALLING_SLEEPING_TOPS)
+def test_sleeping_top_falling_tops_energy_drift(registry, values):
+    """Every quantity passes, and the energy drift's tolerance stays within 10x of its
+    error (margins 6.5 to 7.7: the fall's term, not a loose bound, covers it)."""
+    result = compare.run(registry.get("sleeping_top"), values)
+    _assert_within(result)
+    energy = next(q for q in result.quantities if q.name == "energy_drift")
+    assert energy.tolerance < 10 * abs(energy.simulated), (energy.simulated, energy.tolerance)
+
+
+def test_sleeping_top_falling_energy_error_is_rk4s_h4(registry):
+    """The falling top's energy error is RK4's truncation, not round-off: at twice the
+    step it grows 16.2x (h^4: 16; the oscillator's h^5 would be 32, round-off 0.5x fewer
+    steps), measured at the seed-942 point whose slowest top falls through the bottom."""
+    values = FALLING_SLEEPING_TOPS[0].values[0]
+    system = registry.get("sleeping_top")
+    step = system.timestep(system.params(values))
+    drifts = [
+        _value(compare.run(system, values, timestep=h), "energy_drift") for h in (step, 2 * step)
+    ]
+    assert 12 < drifts[1] / drifts[0] < 22, drifts
+
+
 @pytest.mark.parametrize(
     "values",
     [

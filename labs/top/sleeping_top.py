@@ -27,6 +27,7 @@ from labs.engine.tolerance import (
 from labs.top.common import (
     _TOP_ELEMENTS,
     DEFAULT_WH,
+    ENERGY_REASON,
     TopBody,
     _check_body,
     _drift_quantities,
@@ -35,6 +36,7 @@ from labs.top.common import (
     _start,
     _top_overlays,
     energy_roundoff,
+    gravity_exchange_drift,
     model_top,
     rk4_rate_tolerance,
     scan_top,
@@ -116,6 +118,18 @@ REFINE_POINTS = 3
 #: how far inside the sweep the threshold must lie (a ratio): the fit's bias (6e-5) and
 #: a grid point next to it leave the sign change inside the sweep
 SWEEP_MARGIN = 1.01
+
+
+#: RK4's energy error on a falling top over gravity_exchange_drift's m g l (cos theta0 -
+#: cos theta) (|w| h)^4/120: computed on the reduced equation, the upright planar pendulum
+#: I1 theta'' = m g l sin(theta) falling from theta0 = 1e-3 and 1e-2 rad through the
+#: bottom (its fall m g l (cos theta0 + 1), |w| = 2 sqrt(m g l/I1) there): max |E - E0|
+#: over the swing 0.052, 0.058 and 0.070 of it at sqrt(m g l/I1) h = 0.025, 0.05 and 0.1
+#: (bounded, h^4). Measured on MuJoCo's sleeping tops where the fall dominates (the
+#: sweep's slowest tops, which fall through the bottom in the run, and the case just
+#: below; 11 seeded points, I3/I1 0.5 to 1.4, g 0.11 to 55): 0.038 to 0.061, h^4 (16.2x
+#: at twice the step, 12.2x at half of it at accepted_points(sleeping_top, 2, seed=942)[0])
+FALL_SHARE = 0.07
 
 
 #: the largest W h the default step may reach at the fastest spin of the sweep
@@ -285,9 +299,22 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     :func:`transverse_energy_drift` with the transverse energy a top released from rest at
     theta0 has on the way to the largest tilt it reaches in the run (half of
     m g l (cos theta0 - cos theta_reached), its mean), at the body rate w (psi' at the
-    release, the largest). The energy error moves cos(theta) by dE/(m g l), and H_z ~
-    I3 w cos(theta) with it: the vertical momentum's share is the energy's times
-    (I3 w^2/2)/(m g l)."""
+    release, the largest), plus the fall's: FALL_SHARE x
+    :func:`gravity_exchange_drift` of the whole fall m g l (cos theta0 - cos theta_reached)
+    at the largest speed |w| = sqrt(w^2 + 2 m g l (cos theta0 - cos theta_reached)/I1)
+    (the fall's energy all in the transverse motion, w3 = w conserved).
+
+    A top well below the threshold falls like an upright pendulum, through the bottom and
+    back, its energy error bounded and h^4 (not the oscillator's h^5), m g l times RK4's
+    phase error: where m g l is far above I3 w^2/2 (weak spin, nearly spherical and
+    oblate tops) it was all of the drift, and the tolerance without it stood 0.02 to 0.73
+    of the error at 4 seeded points (accepted_points(sleeping_top, 2, seed=942)[0]:
+    4.56e-11 against 4.53e-12, I3/I1 = 0.97, g = 0.21, its slowest top 89 m g l/(I3 w^2/2));
+    margins 6.5 to 9.7 with it where it dominates.
+
+    The energy error moves cos(theta) by dE/(m g l), and H_z ~ I3 w cos(theta) with it:
+    the vertical momentum's share is the oscillator's energy estimate times
+    (I3 w^2/2)/(m g l) (the fall's term is not carried into it)."""
     n = int(p.sweep_points)
     mgl = p.mass * p.g * p.arm
     length = _run_length(p)
@@ -303,10 +330,13 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
             if length >= nutation.period / 2
             else float(theory.tilt_history(nutation, np.array([length]))[0])
         )
-        transverse = 0.5 * mgl * (math.cos(tilt) - math.cos(reached))
+        fall = mgl * (math.cos(tilt) - math.cos(reached))
+        transverse = 0.5 * fall
         spin_energy = 0.5 * p.inertia_axial * float(spin) ** 2
         energy = transverse_energy_drift(transverse, spin_energy, float(spin), dt, steps)
-        estimates.append((energy, energy * spin_energy / mgl))
+        speed = math.sqrt(float(spin) ** 2 + 2 * fall / _i1(p))
+        swing = FALL_SHARE * gravity_exchange_drift(fall, speed, dt, spin_energy)
+        estimates.append((energy + swing, energy * spin_energy / mgl))
     return estimates
 
 
@@ -327,6 +357,15 @@ def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
     reference = DEFAULT_WH / _sleeping_fastest(p)
     estimate = _sleeping_tilt_estimate(p, reference, p.above_ratio)
     return min(reference * (accuracy / estimate) ** 0.25, LARGEST_WH / _sleeping_fastest(p))
+
+
+#: the energy drift's reason: the tops' own, plus the falling tops' swing
+SLEEPING_ENERGY_REASON = ENERGY_REASON + (
+    "; plus a falling top's (the sweep's slowest fall through the bottom and back, like an "
+    "upright pendulum): $0.07 \\times 5\\, m g l (\\cos\\theta_0 - \\cos\\theta)"
+    " (|\\omega| h)^4/120$ over $I_3 \\omega_3^2/2$, bounded and $h^4$ (0.07 from RK4 "
+    "on the planar pendulum's fall; measured 0.038 to 0.061 on 11 seeded points)"
+)
 
 
 @register
@@ -403,6 +442,7 @@ class SleepingTop(System):
         *_drift_quantities(
             _sleeping_energy_tolerance,
             _sleeping_vertical_tolerance,
+            energy_reason=SLEEPING_ENERGY_REASON,
             largest_rate=_sleeping_fastest,
         ),
     )
