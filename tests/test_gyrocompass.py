@@ -986,3 +986,111 @@ def test_the_rest_tilt_keeps_a_share_of_the_weight_couples_round_off():
     assert abs(offset) <= share
     assert abs(offset) > 0.1 * share
     assert share > 20 * lab._tilt_rest_roundoff(p)
+
+
+# ---- the rotor couple's round-off walk on the settled azimuth (lab._rotor_couple_walk) ----
+
+#: random_points(pendulous_gyrocompass, 4, seed=2052)[1], a strict xfail of
+#: tests/test_ranges.py until the walk was in the tolerance: B/C = 22, m g l = 1.2e-4 N m
+#: against H Omega = 3.7 N m, 552 216 steps (14 to 20 s of CPU)
+_WALK_2052 = random_points(system("pendulous_gyrocompass"), 4, seed=2052)[1]
+
+#: accepted_points(pendulous_gyrocompass, 300, seed=7)[80] and [74], found failing by a
+#: search near _WALK_2052 (large B/C, small m g l, undamped): the settled azimuth 5.07e-14
+#: and 4.73e-13 rad against 3.61e-14 and 4.57e-13 before the walk's term
+_WALK_SEED_7_80 = {
+    "spin": 13.405937362290262,
+    "rotor_axial_inertia": 0.01211021473129403,
+    "rotor_transverse_inertia": 0.9514635277336523,
+    "case_mass": 0.06431687957868813,
+    "pendulous_moment": 0.0021666056240116625,
+    "case_inertia": 0.0007168729614977614,
+    "gimbal_inertia": 0.000765474663484566,
+    "latitude": -1.4314482703437672,
+    "earth_rate_scale": 8523.850644818229,
+    "amplitude": 0.0014974699240355332,
+    "tilt_damping": 0.0,
+    "g": 0.37163992253544004,
+    "periods": 5.32637513818555,
+}
+_WALK_SEED_7_74 = {
+    "spin": 86.80441082327704,
+    "rotor_axial_inertia": 0.004082988565206197,
+    "rotor_transverse_inertia": 6.649857632174922,
+    "case_mass": 4.164784843991785,
+    "pendulous_moment": 0.0006588732411322069,
+    "case_inertia": 1.377582567540575e-05,
+    "gimbal_inertia": 0.003606866174975373,
+    "latitude": -0.8151965243304395,
+    "earth_rate_scale": 845.1028726151877,
+    "amplitude": 0.00010321795980292701,
+    "tilt_damping": 0.0,
+    "g": 0.13948777427616615,
+    "periods": 5.583417580510675,
+}
+
+
+def _hinge_couples_over_earth_angles(values: dict, count: int) -> np.ndarray:
+    """(count, 2): MuJoCo's net couple M qacc on the azimuth and tilt hinges (N m) at the
+    reduced equations' rest, the Earth turned to ``count`` seeded angles: zero but for
+    round-off."""
+    sys_ = system("pendulous_gyrocompass")
+    p = sys_.params(values)
+    model = build_model(sys_, p)
+    data = mujoco.MjData(model)
+    phi_e, theta_e = lab._equilibrium(p)
+    lab._write_state(data, p, np.array([phi_e, theta_e, 0.0, 0.0]))
+    earth = model.jnt_qposadr[model.joint("earth_spin").id]
+    dofs = [model.jnt_dofadr[model.joint(name).id] for name in ("azimuth", "tilt")]
+    couples = np.zeros((count, 2))
+    force = np.zeros(model.nv)
+    for k, angle in enumerate(np.random.default_rng(0).uniform(0, 2 * math.pi, count)):
+        data.qpos[earth] = angle
+        mujoco.mj_forward(model, data)
+        mujoco.mj_mulM(model, data, force, data.qacc)
+        couples[k] = force[dofs]
+    return couples
+
+
+def test_the_rotor_couples_round_off_scatters_with_the_earths_angle():
+    """At _WALK_2052 the hinges' couples at the rest scatter over the Earth's angle by 0.31
+    to 0.46 eps C w3^2 (lab._rotor_couple_walk; 2000 angles), in proportion to w3 at a
+    fixed H, and 1e5 times eps m g l (the weight's round-off, which the positions' walk
+    counts): the rotor's couple, random from one RK4 stage to the next. The swing's
+    response to it, S, is 343 times the book's 1/H there (the Earth rate's stiffness
+    holds the swing), so the walk it drives, not the rest's offset, is the centre's term."""
+    p = system("pendulous_gyrocompass").params(_WALK_2052)
+    couple = lab.EPS * p.rotor_axial_inertia * p.spin**2
+    for factor in (1.0, 4.0):
+        values = {
+            **_WALK_2052,
+            "spin": _WALK_2052["spin"] * factor,
+            "rotor_axial_inertia": _WALK_2052["rotor_axial_inertia"] / factor,
+        }
+        spread = _hinge_couples_over_earth_angles(values, 400).std(axis=0)
+        assert np.all(spread > 0.2 * factor * couple), spread / couple
+        assert np.all(spread < factor * couple), spread / couple
+    assert couple > 1e5 * lab.EPS * p.pendulous_moment * p.g
+    assert lab._slow_sensitivity(p) > 300 / (p.rotor_axial_inertia * p.spin)
+    dt = system("pendulous_gyrocompass").timestep(p)
+    assert lab._rotor_couple_on_centre(p, dt, 0) > 100 * lab._azimuth_rest_roundoff(p)
+
+
+@pytest.mark.parametrize(
+    ("values", "before"),
+    [
+        pytest.param(_WALK_SEED_7_80, 3.61e-14, id="seed-7-80"),
+        pytest.param(_WALK_SEED_7_74, 4.57e-13, id="seed-7-74"),
+        pytest.param(_WALK_2052, 7.26e-15, marks=pytest.mark.slow, id="2052-1"),
+    ],
+)
+def test_a_settled_azimuth_at_the_rotor_couples_walk_passes(values, before):
+    """Each passes, its settled azimuth over the tolerance it had before the walk's term
+    (random in sign with the start and the step: at _WALK_2052 +8.13e-13, +1.10e-12,
+    -2.36e-13 rad at the start's tilt 0, 1, -1 ulps off) and within 10 times of the new
+    one (margins 6.5, 7.3, 8.6)."""
+    result = compare.run(system("pendulous_gyrocompass"), values)
+    _assert_passed(result)
+    q = next(x for x in result.quantities if x.name == "settled_azimuth")
+    assert q.error > before
+    assert q.tolerance < 10 * q.error

@@ -1594,6 +1594,61 @@ def _tilt_rest_roundoff(p: PendulousParams) -> float:
     return EPS * spin_momentum * p.spin / (p.pendulous_moment * p.g)
 
 
+#: RK4's weights on its four stages' accelerations, (1, 2, 2, 1)/6: the root of their
+#: squares' sum, sqrt(10)/6, is how a step adds four independent errors of one size
+RK4_STAGE_SPREAD = math.sqrt(10.0) / 6.0
+
+
+def _rotor_couple_walk(p: PendulousParams, dt: float) -> float:
+    """Absolute (rad of azimuth): what the fit's centre reads of the random walk that the
+    rotor couple's round-off drives in the slow swing, S eps C w3^2 sqrt(10)/(6 w sqrt(N)).
+
+    MuJoCo's w x (I w) on the rotor leaves eps C w3^2 of round-off on the hinges
+    (:func:`_rotor_couple_roundoff`), and the Earth turns by Omega h/2 between RK4's stages
+    (0.06 rad at the point below), which draws its bits anew: mujoco.mj_forward at the
+    rest over 2000 Earth angles scatters by 0.31 to 0.46 eps C w3^2 on each hinge (azimuth
+    and tilt; means within 1.5 eps N m) at random_points(pendulous_gyrocompass, 4,
+    seed=2052)[1] with w3 x 0.5 to x 4 at a fixed H, at the defaults and at seed 1012,
+    index 1 (C w3^2 = 12 to 740 N m). A step adds h times RK4's weighted sum of four such
+    couples, at most eps C w3^2 h RK4_STAGE_SPREAD, which moves the swing's complex
+    amplitude by S times it (S :func:`_slow_sensitivity`, per unit impulse): over the
+    run's N steps a walk of S eps C w3^2 h RK4_STAGE_SPREAD sqrt(N), which the fit's
+    constant reads over the run's length N h as that over w N h, as it reads the
+    positions' walk (:func:`_centre_tolerance`). An estimate, not a bound: a statistic of
+    many steps.
+
+    Where the Earth rate's own stiffness holds the swing, S is about 1/(M_phi w), far over
+    the book's 1/H: at seed 2052, index 1 (B/C = 22, m g l = 1.2e-4 N m against H Omega =
+    3.7 N m, the azimuth's stiffness 6.9e-6 N m/rad, S = 129 against 1/H = 0.375, 552 216
+    steps) this is 1.05e-12 rad, and the settled azimuth read +8.13e-13, +1.10e-12,
+    +1.68e-13, +2.05e-13, +1.60e-13, -2.36e-13, +1.22e-12 rad at h with the start's tilt 0,
+    1, 2, 3, 5, -1, -2 ulps off, +1.72e-13 at 2h, -2.45e-13 at h/2 (0.15 to 1.16 of this;
+    the period's errors, -5.5e-9 to +1.09e-8, flip sign with the start as they do): random
+    with the start and the step, not RK4's h^4, against a tolerance of 7.26e-15 without
+    this term. At accepted_points(pendulous_gyrocompass, 300, seed=7)[80] and [74] (B/C =
+    79 and 1630, m g l = 8e-4 and 9e-5 N m) 0.69 and 0.58 of this (5.07e-14 against
+    3.61e-14, 4.73e-13 against 4.57e-13 without it); 0.28 to 1.4 at nine more accepted
+    points there with large B/C and small m g l where it is not the tolerance."""
+    slow, _ = _pendulous_modes(p)
+    couple = EPS * p.rotor_axial_inertia * p.spin**2
+    walk = _slow_sensitivity(p) * couple * RK4_STAGE_SPREAD
+    return walk / (slow.imag * math.sqrt(default_steps(p, dt)))
+
+
+def _rotor_couple_on_centre(p: PendulousParams, dt: float, component: int) -> float:
+    """Absolute (rad): the rotor couple's round-off on the fit's centre (0 azimuth, 1 tilt).
+    Its steady part moves the rest (:func:`_azimuth_rest_roundoff`,
+    :func:`_tilt_rest_roundoff`: bounds that take all of it steady), its fluctuation walks
+    the swing (:func:`_rotor_couple_walk`, x SAFETY, of the component's share |u| of the
+    swing, u the slow mode's shape): one round-off of at most eps C w3^2 that splits
+    between the two, so the larger of the two (the walk is under the rest's bound at the
+    four labs' defaults: 2.9e-15 against 9.4e-14 rad in azimuth)."""
+    _, vectors = _modes(p)
+    shape = abs(vectors[component, 0] / vectors[0, 0])
+    steady = _azimuth_rest_roundoff(p) if component == 0 else _tilt_rest_roundoff(p)
+    return max(steady, SAFETY * shape * _rotor_couple_walk(p, dt))
+
+
 #: the share of one rounding of the weight's couple, eps m g l, that MuJoCo's rest tilt
 #: keeps steady (:func:`_tilt_weight_roundoff`): the largest measured, 0.21, rounded up
 TILT_RESTING_ULPS = 0.25
@@ -1641,8 +1696,10 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     the terms its model leaves out (:func:`_fit_bias`), x SAFETY, its resolution against
     the positions' roundoff, phi0 |u| eps R/(l phi0) (:func:`_fit_noise`, u the mode's
     shape), and for the azimuth MuJoCo's own rest offset (:func:`_rest_roundoff`),
-    x SAFETY, and the rotor couple's (:func:`_azimuth_rest_roundoff`, a bound); for the
-    tilt the rotor couple's (:func:`_tilt_rest_roundoff`, a bound) and the weight couple's
+    x SAFETY, and the rotor couple's (:func:`_rotor_couple_on_centre`: its rest offset,
+    :func:`_azimuth_rest_roundoff`, a bound, or where larger the walk it drives in the
+    swing, :func:`_rotor_couple_walk`, x SAFETY); for the tilt the rotor couple's (the
+    same, :func:`_tilt_rest_roundoff` its rest's bound) and the weight couple's
     (:func:`_tilt_weight_roundoff`), x SAFETY: the fit's noise term scales with the
     tilt's share of the swing, |u| (2.7e-6 at seed 1110, index 2), the rest's round-off
     does not (7.2e-18 rad against 2.07e-18 there before this term). Plus the
@@ -1659,9 +1716,9 @@ def _centre_tolerance(p: PendulousParams, dt: float, component: int) -> float:
     shape = abs(vectors[component, 0] / vectors[0, 0])
     bias = _fit_bias(p, dt)[2 + component]
     rest = (
-        SAFETY * _rest_roundoff(p) + _azimuth_rest_roundoff(p)
+        SAFETY * _rest_roundoff(p) + _rotor_couple_on_centre(p, dt, 0)
         if component == 0
-        else _tilt_rest_roundoff(p) + SAFETY * _tilt_weight_roundoff(p)
+        else _rotor_couple_on_centre(p, dt, 1) + SAFETY * _tilt_weight_roundoff(p)
     )
     walk = SAFETY * p.amplitude * shape * _pendulous_walk(p, dt)
     # damped without the fit's d term the prediction carries the second-order mean shift
@@ -1677,11 +1734,14 @@ def _settled_tolerance(p: PendulousParams, dt: float) -> float:
 def _settled_tilt_tolerance(p: PendulousParams, dt: float) -> float:
     """Absolute (rad). Undamped: the prediction carries the swing's second-order mean shift;
     what is left is the series' next term, :func:`_fourth_order`, x SAFETY, the fit's
-    roundoff floor over the swing and the rest's offset by the rotor's couple
-    (:func:`_tilt_rest_roundoff`, a bound). Damped: :func:`_centre_tolerance`."""
+    roundoff floor over the swing and the rotor couple's round-off (:func:`_rotor_couple_on_centre`:
+    the rest's offset, :func:`_tilt_rest_roundoff`, a bound, or where larger the walk it
+    drives in the swing). Damped: :func:`_centre_tolerance`."""
     if p.tilt_damping > 0:
         return _centre_tolerance(p, dt, 1)
-    return SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p) + _tilt_rest_roundoff(p)
+    return (
+        SAFETY * _fourth_order(p) + p.amplitude * _fit_noise(p) + _rotor_couple_on_centre(p, dt, 1)
+    )
 
 
 PENDULOUS_QUANTITIES = (
@@ -1771,7 +1831,12 @@ PENDULOUS_QUANTITIES = (
         "$8 \\epsilon\\, m g l/(H \\Omega \\cos\\lambda)$), plus the rotor's couple's "
         "round-off $\\epsilon C \\omega_3^2$ held about the vertical against it, at most "
         "$\\epsilon \\omega_3/(\\Omega \\cos\\lambda)$ (0.087 of it measured at a seeded "
-        "point, in proportion to $\\omega_3$)",
+        "point, in proportion to $\\omega_3$), or where larger 5 x the random walk that "
+        "round-off drives in the swing, as the fit's centre reads it, "
+        "$S \\epsilon C \\omega_3^2 \\sqrt{10}/(6 \\omega \\sqrt{N})$ over the run's "
+        "N steps (S the swing's response to a couple impulse, about $1/H$ in the book's "
+        "limit, $1/(M_\\varphi \\omega)$ where the Earth rate's stiffness holds it; 0.15 to "
+        "1.16 of it measured at a seeded point where it is the error)",
     ),
     Quantity(
         "settled_tilt",
