@@ -66,11 +66,13 @@ KNOWN_FAILING = {}
 #: end (u = k T = 1.1e-3), not the simulation, which is within 3e-16 of 40-digit values;
 #: the point is kept in tests/test_projectile.py.
 FOUND_FAILING: list = [
-    # the undamped pendulous compass at (2052, 1), found sampling fresh seeds for issue 12
-    # (branch compassxf): settled_azimuth 8.13e-13 against 7.26e-15 rad (Omega = 1.38 rad/s,
-    # B/C = 22, m g l = 1.2e-4 N m, 552 000 steps, 22 s of CPU; 1.72e-13 at 2h: grows with
-    # the steps, not RK4's h^4), not derived yet
-    pytest.param("pendulous_gyrocompass", 2052, 1, "settled_azimuth", marks=pytest.mark.slow),
+    # the undamped pendulous compass at (2052, 1) passes now (settled_azimuth 8.13e-13 against
+    # 7.26e-15 rad; -2.45e-13 at h/2, -2.36e-13 to +1.22e-12 with the start 1-5 ulps off:
+    # random, not growing with the steps): the random walk the rotor couple's round-off
+    # (0.31-0.46 eps C w3^2 a stage) drives in a swing that the Earth rate's stiffness holds
+    # (S = 129 against 1/H = 0.375), now in the centre's tolerance (5.26e-12;
+    # labs/gyrocompass/common.py _rotor_couple_walk); kept in tests/test_gyrocompass.py
+    # with two more found near it
     # rolling_disk_circle at (918, 0) passes now (the power's error was the step's, 0.28 of
     # the contact rows' (h/(dmax tc))^4/120, which its tolerance now carries): a slow test
     # in tests/test_rolling.py (test_disk_circle_point_918_power_is_the_steps)
