@@ -1094,3 +1094,35 @@ def test_a_settled_azimuth_at_the_rotor_couples_walk_passes(values, before):
     q = next(x for x in result.quantities if x.name == "settled_azimuth")
     assert q.error > before
     assert q.tolerance < 10 * q.error
+
+
+#: accepted_points(pendulous_gyrocompass, 300, seed=8)[156], found by the same search near
+#: _WALK_2052 (B/C = 28 500, w3 = 567 rad/s, m g l = 0.10 N m, 1070 steps): not fixed
+_ROTOR_STEADY_SEED_8_156 = {
+    "spin": 567.4997419352619,
+    "rotor_axial_inertia": 0.00031951809293373604,
+    "rotor_transverse_inertia": 9.107588080045575,
+    "case_mass": 5.3980256054754285,
+    "pendulous_moment": 0.23090667217801134,
+    "case_inertia": 1.0626350681305659,
+    "gimbal_inertia": 0.0016322172569822424,
+    "latitude": -0.9786838903990975,
+    "earth_rate_scale": 126.04161595030223,
+    "amplitude": 0.00025289740609827906,
+    "tilt_damping": 0.0,
+    "g": 0.4440255705368415,
+    "periods": 1.4414460759275267,
+}
+
+
+@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
+def test_a_period_at_the_rotor_couples_steady_part_found_failing():
+    """The period reads 1.22e-8, 1.33e-8, 1.22e-8 over its prediction at h, h/2, h/4
+    (steady, not the walk), +5.13e-9 at w3 / 2 with H held (in proportion to w3: the rotor
+    couple's steady part), against a tolerance of 8.12e-9 whose rotor-couple term
+    5 eps C w3^2/(m g l cos(lambda) phi0) it is 7.7 times (0.11 to 0.77 measured
+    elsewhere); the undamped decay rate, |s| times the period's tolerance, fails with it
+    (-7.77e-11 against 6.66e-11 1/s). The settled azimuth passes (3.1e-13 against
+    2.55e-11). Not derived yet: the period's form of the couple assumes the pendulum holds
+    the swing, here m g l = 0.10 N m against the azimuth's stiffness 6.9e-4 N m/rad."""
+    _assert_passed(compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_8_156))
