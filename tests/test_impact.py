@@ -17,12 +17,20 @@ from labs.engine import compare
 from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
 from labs.engine.simulate import STATE_SPEC
-from labs.impact.common import IMPEDANCE, START_OVERLAP, stiffness_damping
+from labs.impact.common import (
+    IMPEDANCE,
+    MUJOCO_SOLVER_TOLERANCE,
+    SOLVER_TOLERANCE,
+    START_OVERLAP,
+    stiffness_damping,
+)
 from labs.impact.struck_rod import (
     ROD_CM,
     ROD_MASS,
     _crossing_shift,
+    _mean_inertia,
     _rod_inertia,
+    _rod_percussion,
     _rod_strikes,
     _slope_shift,
     _turn_shift,
@@ -556,6 +564,51 @@ def test_struck_rod_slope_error_is_the_trapezoid_sums_and_the_turn(values):
         ROD_MASS * ROD_CM / _rod_inertia()
     )
     assert 0.9 < error / model < 1.1, error / model
+
+
+#: the lead's hunt (random_points(struck_rod, 4, 937)[1]): a light, slow ball (1.15 g at
+#: 0.077 m/s) and a long contact (t_c 12.2 ms, 1432 steps a t_c): a blow of 1.4e-4 N s
+#: whose force (1e-2 N) the Newton solver's absolute stop at MuJoCo's default tolerance
+#: left unbalanced by up to 1.6e-9 N at every step (it took the warm start, 1 iteration in
+#: 1460 steps): the crossing erred 4.78e-8 against 4.59e-8, now 4.75e-9
+ROD_HUNT_937 = {
+    "restitution": 0.5773157159137392,
+    "contact_time": 0.01221152060976934,
+    "steps_per_contact": 1432.4174834582682,
+    "strike_distance": 0.11004302343497699,
+    "ball_mass": 0.0011463308804265575,
+    "ball_speed": 0.07672414419844836,
+}
+
+
+def test_struck_rod_passes_at_the_hunted_point():
+    result = compare.run(registry().get("struck_rod"), ROD_HUNT_937)
+    assert [q.name for q in result.graded if not q.passed] == []
+
+
+def test_struck_rod_percussion_ratio_is_the_arm_shift_where_the_solver_converges():
+    """At the hunted point R/P at the center of percussion is the arm's shortening as the
+    rod turns, -(m d / I_O)(r + w/2) <phi> = -6.63e-9 (plus the turn's second order,
+    3e-13), read 0.98 of it: the solver runs to convergence there. At MuJoCo's default
+    tolerance its stop's residual had added +5.3e-8 (R/P +4.6e-8: -7 times the model)."""
+    system = registry().get("struck_rod")
+    p = system.params(ROD_HUNT_937)
+    assert system.solver_tolerance(p) == SOLVER_TOLERANCE
+    result = compare.run(system, ROD_HUNT_937)
+    ratio = {q.name: q for q in result.quantities}["percussion_pivot_impulse"].simulated
+    assert 0.9 < ratio / _turn_shift(p, _rod_percussion()) < 1.1
+
+
+def test_struck_rod_keeps_the_default_solver_where_its_stop_cannot_show():
+    """The defaults' run is MuJoCo's default solver's (the stop's bound is 1/316 of the
+    smallest tolerance there, the rebound's): its figures stay bit for bit; the model's
+    meaninertia, which sets the stop's residual, is the closed form's."""
+    system = registry().get("struck_rod")
+    for values, tolerance in (({}, MUJOCO_SOLVER_TOLERANCE), (ROD_HUNT_937, SOLVER_TOLERANCE)):
+        p = system.params(values)
+        model = build_model(system, p)
+        assert model.opt.tolerance == tolerance
+        assert model.stat.meaninertia == pytest.approx(_mean_inertia(p), rel=1e-12)
 
 
 def test_friction_impulse_never_exceeds_coulomb_and_falls_short_of_the_textbook():

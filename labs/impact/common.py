@@ -26,6 +26,32 @@ SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
 START_OVERLAP = 1e-12
 
 
+#: MuJoCo's default Newton solver tolerance (option tolerance), which a model keeps unless
+#: its lab sets SOLVER_TOLERANCE
+MUJOCO_SOLVER_TOLERANCE = 1e-8
+
+
+#: the Newton solver's tolerance of a contact lab whose contacts it must run to
+#: convergence (newtons_cradle; struck_rod where the default's stop would show). The
+#: solver stops on an absolute measure, its scaled cost improvement (or gradient) under
+#: the tolerance, scale = 1/(meaninertia nv), so the generalized force it may leave
+#: unbalanced is of a fixed size, tol meaninertia nv (and the acceleration
+#: sqrt(tol meaninertia nv / m)), whatever the contact's force: 3.5e-4 m/s^2 at 1e-8 on
+#: the cradle (meaninertia 0.05, nv 24, m 0.1 kg). A stopped iterate is not of the form
+#: J^T f: the bodies' accelerations and the contact force disagree by that residual.
+#: Cradle, at a contact's end where the force fades: the row's momentum moves, by about
+#: n h da / v0 over the n steps it stops short. Measured on the touching row at e = 0.995,
+#: t_c 17.8 ms, v0 0.147 m/s, 1331 steps a contact: sum qacc = 2.3e-4 m/s^2 over the 6
+#: steps where the last two contacts end, momentum 6.5e-8 of m v0 against round-off's
+#: 4 eps N = 1.8e-10. At 1e-16 it may leave 3.5e-8 m/s^2 (1e-8 of the slowest in-range
+#: contact's acceleration scale v0 pi / t_c >= 3.1 m/s^2; 1.9e-11 of m v0 over those 6
+#: steps): momentum 1.7e-15 there (from 1e-10 down; the contact's cost is quadratic on
+#: its active set, so one more Newton step lands on it), Newton iterations a step 0.431
+#: -> 0.435 there, 0.107 unchanged at the defaults. Not 0: the solver then never stops
+#: on an improvement that is round-off (100 iterations at 117 of the defaults' 5164 steps)
+SOLVER_TOLERANCE = 1e-16
+
+
 #: the share of a step by which RK4's stages can mis-weigh a jump of the contact force
 #: (module docstring): a force F switched on (or off) at theta h inside a step gets
 #: RK4's impulse F h (1/6 + 4/6 [theta < 1/2]) for the exact F h (1 - theta) (on), the

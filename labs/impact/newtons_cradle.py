@@ -20,6 +20,7 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import BOUND, EPS, roundoff_over_run
 from labs.impact.common import (
     IMPEDANCE,
+    SOLVER_TOLERANCE,
     START_OVERLAP,
     ContactParams,
     aligned_timestep,
@@ -79,24 +80,6 @@ CRADLE_MASS = 0.1
 
 
 MAX_BALLS = 5
-
-
-#: MuJoCo's Newton solver's tolerance on the cradle's model (its default is 1e-8). The
-#: solver stops on an absolute measure, its scaled cost improvement (or gradient) under
-#: the tolerance, scale = 1/(meaninertia nv), so the acceleration it may leave is of a
-#: fixed size, sqrt(tol meaninertia nv / m) (meaninertia 0.05, nv 24, m 0.1 kg), whatever
-#: the contact's force: 3.5e-4 m/s^2 at 1e-8. At a contact's end the force fades to zero
-#: and a stopped iterate is not of the form J^T f: the row's momentum moves, by about
-#: n h da / v0 over the n steps it stops short. Measured on the touching row at e = 0.995,
-#: t_c 17.8 ms, v0 0.147 m/s, 1331 steps a contact: sum qacc = 2.3e-4 m/s^2 over the 6
-#: steps where the last two contacts end, momentum 6.5e-8 of m v0 against round-off's
-#: 4 eps N = 1.8e-10. At 1e-16 it may leave 3.5e-8 m/s^2 (1e-8 of the slowest in-range
-#: contact's acceleration scale v0 pi / t_c >= 3.1 m/s^2; 1.9e-11 of m v0 over those 6
-#: steps): momentum 1.7e-15 there (from 1e-10 down; the contact's cost is quadratic on
-#: its active set, so one more Newton step lands on it), Newton iterations a step 0.431
-#: -> 0.435 there, 0.107 unchanged at the defaults. Not 0: the solver then never stops
-#: on an improvement that is round-off (100 iterations at 117 of the defaults' 5164 steps)
-SOLVER_TOLERANCE = 1e-16
 
 
 def _cradle_n(p: CradleParams) -> int:

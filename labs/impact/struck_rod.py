@@ -19,6 +19,8 @@ from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import FLOOR, SAFETY
 from labs.impact.common import (
     IMPEDANCE,
+    MUJOCO_SOLVER_TOLERANCE,
+    SOLVER_TOLERANCE,
     START_OVERLAP,
     ContactParams,
     aligned_timestep,
@@ -103,13 +105,19 @@ def _rod_scale(p: RodParams, strike: float) -> float:
     return theory.soft_contact_scale(IMPEDANCE, exact, approximate)
 
 
-def _rod_response(p: RodParams) -> theory.ContactResponse:
-    """The contact along its normal at the reported strike point."""
+def _strike_response(p: RodParams, strike: float) -> theory.ContactResponse:
+    """The contact along its normal at strike distance ``strike``: k and b scaled by
+    MuJoCo's regularizer there (:func:`_rod_scale`)."""
     k, b = stiffness_damping(p)
-    s = _rod_scale(p, p.strike_distance)
+    s = _rod_scale(p, strike)
     return theory.contact_response(
         p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
     )
+
+
+def _rod_response(p: RodParams) -> theory.ContactResponse:
+    """The contact along its normal at the reported strike point."""
+    return _strike_response(p, p.strike_distance)
 
 
 def _rod_effective_mass(b: float) -> float:
@@ -187,9 +195,7 @@ def _turn_moments(p: RodParams, strike: float) -> tuple[float, float]:
     (:func:`theory.free_oscillator` with MuJoCo's scaled k and b)."""
     k, b = stiffness_damping(p)
     s = _rod_scale(p, strike)
-    response = theory.contact_response(
-        p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
-    )
+    response = _strike_response(p, strike)
     t = np.linspace(0.0, response.force_time, 2001)
     _, rate = theory.free_oscillator(-START_OVERLAP, -p.ball_speed, s * k, s * b, t)
     change = response.release_speed + p.ball_speed
@@ -221,9 +227,7 @@ def _trapezoid_error(p: RodParams, dt: float, strike: float) -> float:
     error linear in h (phi ~ dt_f / h) which differs between strike points."""
     k, b = stiffness_damping(p)
     s = _rod_scale(p, strike)
-    response = theory.contact_response(
-        p.ball_speed, s * k, s * b, impedance=IMPEDANCE, start_depth=-START_OVERLAP
-    )
+    response = _strike_response(p, strike)
     v = p.ball_speed
     rate_start = v * (s * k - (s * b) ** 2)  # F' at touch-down: x' = -v, x'' = s b v
     rate_end = response.force_rate_at_release
@@ -331,6 +335,71 @@ def _mass_ratio_factor(p: RodParams) -> float:
     return p.ball_mass * m_eff / (p.ball_mass + m_eff) ** 2
 
 
+def _rebound_tolerance(p: RodParams, dt: float) -> float:
+    """Tolerance on the ball's rebound [m/s]: RK4 over the contact, and the rod's effective
+    mass changing as the blow's arm moves (:func:`_mass_ratio_factor`), x v."""
+    return (
+        rk4_contact_error(p, dt)
+        + 2
+        * (1 + p.restitution)
+        * _mass_ratio_factor(p)
+        * _rod_arm_shift(p, p.strike_distance)
+        / p.strike_distance
+    ) * p.ball_speed
+
+
+#: the model's degrees of freedom: the pivot's hinge and the ball's free joint
+MODEL_DOFS = 7
+
+
+def _mean_inertia(p: RodParams) -> float:
+    """MuJoCo's meaninertia of the model, the mean of the mass matrix's diagonal at qpos0
+    over its MODEL_DOFS dofs: I_O, the ball's mass (x3) and its 2/5 m r^2 (x3)."""
+    ball = 3 * p.ball_mass * (1 + 0.4 * STRIKE_BALL_RADIUS**2)
+    return (_rod_inertia() + ball) / MODEL_DOFS
+
+
+def _solver_stop_share(p: RodParams) -> float:
+    """Bound on the share of the blow's impulse P the Newton solver's stop at MuJoCo's
+    default tolerance may leave unbalanced: its absolute stop leaves a generalized force of
+    up to tol meaninertia nv (common.SOLVER_TOLERANCE's comment), over the force's time t_f, over P
+    = m_red (v + v_release), the largest over the strike points. Measured at the lead's
+    hunted point (a 1.15 g ball at 0.077 m/s, t_c 12.2 ms): the solver took the RK4
+    warm start without an iteration at every step of the blow (1 Newton iteration in
+    1460 steps), its gradient up to 1.6e-9 N of the 3.4e-9 it allows; R/P at the center
+    of percussion moved by 5.3e-8 (0.20 of this bound, 2.65e-7; 0.08 of the effect's,
+    :func:`_solver_stop_effects`), the crossing by -3.2e-8 m, the rebound by 5.7e-12 m/s."""
+    force_left = MUJOCO_SOLVER_TOLERANCE * _mean_inertia(p) * MODEL_DOFS
+    shares = []
+    for strike in _rod_strikes(p):
+        response = _strike_response(p, strike)
+        reduced = 1 / (1 / p.ball_mass + strike**2 / _rod_inertia())
+        impulse = reduced * (response.release_speed + p.ball_speed)
+        shares.append(force_left * response.force_time / impulse)
+    return max(shares)
+
+
+def _solver_stop_effects(p: RodParams) -> dict[str, float]:
+    """Bounds on what the default stop's residual (:func:`_solver_stop_share`, S) moves in
+    each quantity, in its units: the pivot's reading carries the rod's residual, (m d / I_O)
+    S per unit blow, and the blow P the ball's, which moves R/P by |R/P| S <= S, so R/P
+    and the crossing (its line's slope x
+    crossing, m d / I_O x I_O/(m d), is 1) move by (1 + m d / I_O) S; the least-squares
+    slope of offsets each within that, by it x sum |b_i - b_mean| / sum (b_i - b_mean)^2
+    over m d / I_O (relative); the rebound by S P / m <= S (1 + e) v."""
+    share = _solver_stop_share(p)
+    slope = ROD_MASS * ROD_CM / _rod_inertia()
+    ratio = (1 + slope) * share
+    offsets = np.array(_rod_strikes(p)) - np.mean(_rod_strikes(p))
+    return {
+        "pivot_impulse_ratio": ratio,
+        "percussion_pivot_impulse": ratio,
+        "center_of_percussion": ratio,
+        "ratio_slope": ratio * float(np.sum(np.abs(offsets)) / np.sum(offsets**2)) / slope,
+        "ball_rebound": share * (1 + p.restitution) * p.ball_speed,
+    }
+
+
 @register
 class StruckRod(System):
     name = "struck_rod"
@@ -434,17 +503,7 @@ class StruckRod(System):
             "m/s",
             "ball's velocity after the blow at the reported point",
             "absolute",
-            lambda p, dt: (
-                (
-                    rk4_contact_error(p, dt)
-                    + 2
-                    * (1 + p.restitution)
-                    * _mass_ratio_factor(p)
-                    * _rod_arm_shift(p, p.strike_distance)
-                    / p.strike_distance
-                )
-                * p.ball_speed
-            ),
+            lambda p, dt: _rebound_tolerance(p, dt),
             "RK4 over the contact, and the rod's effective mass $M = I_O/\\mathrm{arm}^2$ "
             "changing as the arm moves by $(r + w/2)\\,\\theta$: "
             "$dv = 2 (1 + e)\\, m M/(m + M)^2\\, d\\mathrm{arm}/b\\; v$",
@@ -473,6 +532,23 @@ class StruckRod(System):
     def edit(self, spec: mujoco.MjSpec, p: RodParams) -> None:
         set_contact(spec, p, ("rod_face", "ball"))
         spec.geom("ball").mass = p.ball_mass
+        spec.option.tolerance = self.solver_tolerance(p)
+
+    def solver_tolerance(self, p: RodParams) -> float:
+        """MuJoCo's default (1e-8) where what its stop may leave in every quantity
+        (:func:`_solver_stop_effects`) is under 1/SAFETY of the quantity's tolerance at the
+        lab's step, else SOLVER_TOLERANCE (run to convergence). A light, slow ball's blow
+        is a small force, and the stop's residual a fixed one: at the lead's hunted point
+        (1.15 g at 0.077 m/s) it moved the crossing 1.04x its tolerance and the rebound
+        0.70x, and its worst quantity 1.17x to 1.72x its tolerance at neighbours (the
+        ball's mass x0.9, its speed x0.7, contact_time x0.5); at the defaults the stop's
+        bound is 1/316 of the smallest tolerance (the rebound's), and the run is the
+        default's, bit for bit."""
+        dt = self.timestep(p)
+        effects = _solver_stop_effects(p)
+        if all(SAFETY * effects[q.name] <= q.tolerance_at(p, dt) for q in self.quantities):
+            return MUJOCO_SOLVER_TOLERANCE
+        return SOLVER_TOLERANCE
 
     def timestep(self, p: RodParams) -> float:
         return aligned_timestep(p, _rod_response(p).force_time)
