@@ -365,3 +365,32 @@ def test_a_long_run_below_the_weave_speed(registry):
         result = compare.run(system, {"speed": 4.0, "duration_s": duration})
         assert result.passed, (duration, [q for q in result.quantities if not q.passed])
         assert _fit_gaps(result) == default
+
+
+#: the lead's hunt (random_points(bicycle_free_runs, 4, 937)[1]): the fast run just above
+#: v_c (6.97 m/s) with a large lean_rate over a long run, its window's lean 0.0094 to
+#: 0.02 rad, where the capsize rate's shift with the lean, c phi^2 (c 0.206), is 4.1e-5
+FREE_RUNS_HUNT_937 = {
+    "slow_speed": 2.4001025488664114,
+    "stable_speed": 5.491032553151697,
+    "fast_speed": 6.968855852186045,
+    "lean_rate": 0.032401909954894566,
+    "contact_timeconst": 0.0005311867734474553,
+    "duration_s": 29.43493927072619,
+}
+
+
+@pytest.mark.slow
+def test_free_runs_fast_rate_carries_the_leans_shift_at_the_hunted_point(registry):
+    """The fast growth rate errs by 7.59e-5 there, more than the contact's terms alone
+    allow (6.79e-5: e0 3.9e-5 from its table): the lean's c <phi^2> (4.1e-5) is in the
+    tolerance now (1.38e-4), and every quantity passes (4.7 s CPU)."""
+    system = registry.get("bicycle_free_runs")
+    p = system.params(FREE_RUNS_HUNT_937)
+    result = compare.run(system, FREE_RUNS_HUNT_937)
+    fast = {q.name: q for q in result.quantities}["fast_growth_rate"]
+    contact_only = common.CONTACT_MARGIN * free_runs.fast_growth_error(
+        p.fast_speed, p.contact_timeconst
+    )
+    assert fast.error > contact_only
+    assert [q.name for q in result.graded if not q.passed] == []

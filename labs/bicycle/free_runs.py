@@ -111,10 +111,10 @@ def _second_half(duration: float, t: np.ndarray) -> np.ndarray:
 
 
 #: the largest lean (rad) the fast run's growth rate is read at: the capsize's rate
-#: shifts with the lean reached as c phi^2, c measured 0.006 (8 and 10 m/s) to 0.035
-#: (7.23 m/s), which at 0.02 rad is at most 1.4e-5 1/s, a tenth of the smallest tolerance
-#: (1.5e-4 1/s); beyond it, at the all-maximum corner (lean 0.32 rad by the run's end),
-#: the rate over the whole second half erred by 7.0e-4 against 1.9e-4
+#: shifts with the lean reached as c phi^2 (:data:`FAST_LEAN_SHIFT`, carried in the
+#: tolerance: at 6.5 m/s c is 0.395, 1.6e-4 1/s at 0.02 rad); beyond it, at the
+#: all-maximum corner (lean 0.32 rad by the run's end), the rate over the whole second
+#: half erred by 7.0e-4 against 1.9e-4
 LINEAR_LEAN = 0.02
 
 
@@ -169,9 +169,40 @@ def fast_growth_error(speed: float, timeconst: float) -> float:
     return float(sum(terms))
 
 
+#: c (1/s per rad^2) of the capsize rate's shift with the lean, sigma(phi) = sigma +
+#: e0 + c phi^2, at each of FAST_ERROR_SPEEDS: the slopes of log|phi| over 2 s windows
+#: of one run (30 s, t_c 0.53 ms, the lean reaching 0.02 rad at 23 s) from 15 to 29 s,
+#: against phi^2 over each window: the line's residuals 0.4e-8 to 5e-8 1/s, so the
+#: shift is c phi^2 (at 6.97 m/s: 0.206 from a run at lean_rate 0.032 and one at a third
+#: of it, the same map of phi to the rate at different times: not the run's age). It
+#: grows toward v_c (6.06 m/s) and changes sign between 8 and 9 m/s
+FAST_LEAN_SHIFT = (0.395, 0.138, 0.0312, -0.0248, -0.0436)
+
+
+def _fast_window_lean_square(p: FreeRunParams) -> float:
+    """<phi^2> (rad^2) the fast run's window weighs: the least-squares slope of
+    int phi^2 dt over the window, the linear theory's lean read as :func:`_linear_part`
+    reads the run's (a rate shifted by c phi^2 shifts the fitted log-slope by c x this)."""
+    t = np.linspace(0.0, p.duration_s, 4001)
+    lean = theory.lean_response(p.fast_speed, p.lean_rate, t)
+    window = _linear_part(t, lean, p.duration_s)
+    square = lean**2
+    integral = np.concatenate(([0.0], np.cumsum((square[1:] + square[:-1]) / 2 * np.diff(t))))
+    return float(np.polyfit(t[window], integral[window], 1)[0])
+
+
 def _fast_tolerance(p: FreeRunParams, dt: float) -> float:
-    """CONTACT_MARGIN x :func:`fast_growth_error`."""
-    return common.CONTACT_MARGIN * fast_growth_error(p.fast_speed, p.contact_timeconst)
+    """CONTACT_MARGIN x (:func:`fast_growth_error` + |c| <phi^2>), c the lean's shift of
+    the rate (:data:`FAST_LEAN_SHIFT`, interpolated in speed) and <phi^2> the window's
+    (:func:`_fast_window_lean_square`). Without the lean's part the lead's hunted point
+    (random_points(bicycle_free_runs, 4, 937)[1]: 6.97 m/s, lean_rate 0.032, 29.4 s,
+    the window's lean 0.0094 to 0.02 rad, <phi^2> 1.98e-4) erred by 7.59e-5 against
+    6.79e-5: e0 3.1e-5 and c phi^2 4.1e-5 (c 0.206 there)."""
+    lean_part = abs(float(np.interp(p.fast_speed, FAST_ERROR_SPEEDS, FAST_LEAN_SHIFT)))
+    return common.CONTACT_MARGIN * (
+        fast_growth_error(p.fast_speed, p.contact_timeconst)
+        + lean_part * _fast_window_lean_square(p)
+    )
 
 
 def _stable_tolerance(p: FreeRunParams, dt: float) -> float:
