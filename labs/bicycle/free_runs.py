@@ -342,7 +342,9 @@ class BicycleFreeRuns(System):
             "the error measured as $e_0(v) + a(v)\\, t_c + c(v)\\, t_c^2$ at 6.5 to 10 m/s "
             "($e_0$ = 3.1e-5/s, $c$ = -5.3/s$^3$ at 8 m/s: the model's wheels against the "
             "benchmark's, and the contact's second-order part); its terms cancel near "
-            "$t_c$ = 2 ms, so the tolerance is $1.5\\,(|e_0| + |a|\\, t_c + |c|\\, t_c^2)$",
+            "$t_c$ = 2 ms, so the tolerance is $1.5\\,(|e_0| + |a|\\, t_c + |c|\\, t_c^2 "
+            "+ |c_\\varphi| \\langle\\varphi^2\\rangle)$, the last the rate's shift with "
+            "the lean over the window ($c_\\varphi$ = 0.40 at 6.5 m/s, 0.03 at 8 m/s)",
         ),
     )
     #: tc at 2, sqrt 2 and 1 times its default (the last rung is the run): order 1.022,
