@@ -26,13 +26,20 @@ SOLIMP = (IMPEDANCE, IMPEDANCE, 0.001, 0.5, 2.0)
 START_OVERLAP = 1e-12
 
 
-#: MuJoCo's Newton solver's tolerance on the impact labs' models (its default is 1e-8;
-#: newtons_cradle and two_spheres set it in their ``edit``). The solver stops on an
-#: absolute measure, its scaled cost improvement (or gradient) under the tolerance,
-#: scale = 1/(meaninertia nv), so the acceleration it may leave is of a fixed size,
-#: sqrt(tol meaninertia nv / m), whatever the contact's force: on the cradle (meaninertia
-#: 0.05, nv 24, m 0.1 kg) 3.5e-4 m/s^2 at 1e-8. At a contact's end the force fades to zero
-#: and a stopped iterate is not of the form J^T f: the row's momentum moves, by about
+#: MuJoCo's default Newton solver tolerance (option tolerance), which a model keeps unless
+#: its lab sets SOLVER_TOLERANCE
+MUJOCO_SOLVER_TOLERANCE = 1e-8
+
+
+#: the Newton solver's tolerance of a contact lab whose contacts it must run to
+#: convergence (newtons_cradle, two_spheres; struck_rod where the default's stop would
+#: show). The solver stops on an absolute measure, its scaled cost improvement (or
+#: gradient) under the tolerance, scale = 1/(meaninertia nv), so the generalized force it may leave
+#: unbalanced is of a fixed size, tol meaninertia nv (and the acceleration
+#: sqrt(tol meaninertia nv / m)), whatever the contact's force: 3.5e-4 m/s^2 at 1e-8 on
+#: the cradle (meaninertia 0.05, nv 24, m 0.1 kg). A stopped iterate is not of the form
+#: J^T f: the bodies' accelerations and the contact force disagree by that residual.
+#: Cradle, at a contact's end where the force fades: the row's momentum moves, by about
 #: n h da / v0 over the n steps it stops short. Measured on the touching row at e = 0.995,
 #: t_c 17.8 ms, v0 0.147 m/s, 1331 steps a contact: sum qacc = 2.3e-4 m/s^2 over the 6
 #: steps where the last two contacts end, momentum 6.5e-8 of m v0 against round-off's
