@@ -531,25 +531,71 @@ def sliding_penetration(
     proportion to mu times the slip speed over the time constant. When it exceeds the
     first the ball leaves the plane and hops (the function returns a negative number,
     the depth the rest condition would need; there is then no steady sliding).
+
+    One contact's many depths: :func:`sliding_penetration_of`, the same numbers.
     """
+    contact = sliding_penetration_of(
+        mu, g, timeconst, dampratio, dmin, dmax, width, midpoint, power, impratio
+    )
+    return contact(slip_speed, slip_acceleration, depth_rate)
+
+
+def sliding_penetration_of(
+    mu: float,
+    g: float,
+    timeconst: float,
+    dampratio: float,
+    dmin: float,
+    dmax: float,
+    width: float,
+    midpoint: float = 0.5,
+    power: float = 2.0,
+    impratio: float = 1.0,
+) -> Callable[[float, float, float], float]:
+    """:func:`sliding_penetration` of one contact, as a function of (slip speed, its rate,
+    depth rate) [m]: the contact's constants and :func:`impedance`'s computed once, the
+    impedance written into the root-finder's residual, every number the same bits (the
+    same operations in the same order: a constant hoisted is the product the residual
+    formed first; ``0.0 if x < 0.0 else x`` is ``max(x, 0.0)``). For a soft start's
+    integration (:func:`soft_roll_start`), whose thousands of depths were a third
+    impedance calls and scipy imports."""
     from scipy import optimize
 
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
     damping = 2 / (dmax * timeconst)
     mu_r2 = mu * mu / impratio
-    push = mu * abs(slip_acceleration + damping * slip_speed)
+    load = g * (1 + mu_r2)
+    saturated = width <= 0
+    lower_scale = midpoint ** (power - 1)
+    upper_scale = (1 - midpoint) ** (power - 1)
+    span = dmax - dmin
+    rest_d = dmin
 
-    def residual(x: float) -> float:
-        d = impedance(x, dmin, dmax, width, midpoint, power)
-        return stiffness * d * x + damping * depth_rate - (g * (1 + mu_r2) * (1 - d) / d - push)
+    def depth(slip_speed: float, slip_acceleration: float, depth_rate: float = 0.0) -> float:
+        push = mu * abs(slip_acceleration + damping * slip_speed)
+        drift = damping * depth_rate
 
-    if residual(0.0) >= 0:
-        d = dmin
-        return (g * (1 + mu_r2) * (1 - d) / d - push - damping * depth_rate) / (stiffness * d)
-    upper = 1.0
-    while residual(upper) < 0:
-        upper *= 2
-    return float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+        def residual(x: float) -> float:
+            if saturated or x >= width:
+                d = dmax
+            else:
+                r = (0.0 if x < 0.0 else x) / width
+                if r < midpoint:
+                    y = r**power / lower_scale
+                else:
+                    y = 1 - (1 - r) ** power / upper_scale
+                d = dmin + y * span
+            return stiffness * d * x + drift - (load * (1 - d) / d - push)
+
+        if residual(0.0) >= 0:
+            d = rest_d
+            return (load * (1 - d) / d - push - drift) / (stiffness * d)
+        upper = 1.0
+        while residual(upper) < 0:
+            upper *= 2
+        return float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+
+    return depth
 
 
 def soft_roll_start(

@@ -303,6 +303,51 @@ def test_impedance_and_penetration_closed_forms() -> None:
     )  # lifted off: the ball hops
 
 
+def test_sliding_penetration_of_is_the_residual_with_the_impedance_function() -> None:
+    """:func:`theory.sliding_penetration_of` writes :func:`theory.impedance` into its
+    residual with the constants hoisted: the root must be the one the plain residual
+    (the impedance called, every term formed in place) gives, bit for bit, on both
+    sides of the midpoint, past the width, at a zero slip, with a depth drift, and
+    where the ball hops (the rest branch); a changed operation moves the last bits."""
+    from scipy import optimize
+
+    def plain(v, a, mu, g, tc, zeta, dmin, dmax, width, midpoint, power, impratio, rate):
+        stiffness = 1 / (dmax**2 * tc**2 * zeta**2)
+        damping = 2 / (dmax * tc)
+        mu_r2 = mu * mu / impratio
+        push = mu * abs(a + damping * v)
+
+        def residual(x: float) -> float:
+            d = theory.impedance(x, dmin, dmax, width, midpoint, power)
+            return stiffness * d * x + damping * rate - (g * (1 + mu_r2) * (1 - d) / d - push)
+
+        if residual(0.0) >= 0:
+            d = dmin
+            return (g * (1 + mu_r2) * (1 - d) / d - push - damping * rate) / (stiffness * d)
+        upper = 1.0
+        while residual(upper) < 0:
+            upper *= 2
+        return float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+
+    rng = np.random.default_rng(3)
+    branches = set()
+    for _ in range(300):
+        solimp = (0.9, 0.95, float(10 ** rng.uniform(-5, -2)), float(rng.uniform(0.1, 0.9)))
+        power = float(rng.choice([1.5, 2.0, 3.0]))
+        contact = (float(rng.uniform(0, 0.3)), 9.81, float(10 ** rng.uniform(-3, -1.5)), 1.0)
+        impratio = float(rng.choice([1.0, 10.0]))
+        slip = (float(rng.choice([0.0, rng.uniform(0, 2)])), float(rng.uniform(-3, 0)))
+        rate = float(rng.choice([0.0, rng.uniform(-1e-3, 1e-3)]))
+        depth = theory.sliding_penetration_of(*contact, *solimp, power=power, impratio=impratio)(
+            *slip, rate
+        )
+        assert depth == plain(*slip, *contact, *solimp, power, impratio, rate)
+        width, midpoint = solimp[2:]
+        side = "hop" if depth <= 0 else "past" if depth >= width else depth / width < midpoint
+        branches.add(side)
+    assert branches == {"hop", "past", True, False}
+
+
 # ---- simulation against the contact-aware prediction -------------------------------------
 
 

@@ -95,18 +95,9 @@ def _struck_depth_of_slip(p: StruckParams):
     and gives the same depth, since the slip enters only through ``slip +- step`` and
     ``|a_s + B v_s|``)."""
 
-    def steady(slip: float, slip_rate: float, depth_rate: float = 0.0) -> float:
-        return theory.sliding_penetration(
-            slip,
-            slip_rate,
-            p.mu,
-            p.g,
-            p.contact_timeconst,
-            DAMPRATIO,
-            *SOLIMP,
-            impratio=IMPRATIO,
-            depth_rate=depth_rate,
-        )
+    steady = theory.sliding_penetration_of(
+        p.mu, p.g, p.contact_timeconst, DAMPRATIO, *SOLIMP, impratio=IMPRATIO
+    )
 
     @lru_cache(maxsize=DEPTH_CACHE)
     def depth(slip: float, slip_rate: float) -> float:
