@@ -106,7 +106,7 @@ def _advice(system: Any, p: Any, user_set: dict) -> str:
             trial = value + 0.5 * (target - value)
             try:
                 point = dataclasses.replace(p, **{f.name: trial})
-                system.check(point)
+                system.checked(point)
                 fewer = _nstep_of(system, point, length) < 0.9 * base
             except Exception:  # a combination the lab refuses is no advice
                 continue
@@ -208,7 +208,7 @@ def shortest_duration(system: Any, p: Any, dt: float | None = None) -> tuple[flo
             continue
         try:
             point = dataclasses.replace(p, **{f.name: f.metadata["min"]})
-            system.check(point)
+            system.checked(point)
             least = length(point)
         except Exception:  # a combination the lab refuses sets no limit
             continue

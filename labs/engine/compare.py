@@ -925,7 +925,7 @@ def convergence_ladder(
             value = _rung_value(system, study.parameter, getattr(p, study.parameter) * factor)
             point = dataclasses.replace(p, **{study.parameter: value})
             with lab_hook(system, "check"), one_blas_thread():
-                system.check(point)
+                system.checked(point)
             with lab_hook(system, "timestep"):
                 dt, length = system.timestep(point), system.duration(point)
             scales.append(value)

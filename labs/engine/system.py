@@ -510,7 +510,16 @@ class System:
                 )
             if spec.integer and not float(value).is_integer():
                 raise InputError(f"{name} must be a whole number, got {value:g}")
-        p = self.Params(**{k: float(v) for k, v in values.items()})
+        return self.checked(self.Params(**{k: float(v) for k, v in values.items()}))
+
+    def checked(self, p: Any) -> Any:
+        """``p``, after :meth:`check` unless this process accepted it already (and no
+        closed form was replaced since: :meth:`params`); a refusal is raised each time.
+        A convergence ladder checks each rung's point, a lab's ``convergence_at`` and the
+        budget's advice and run length the points they try: the same points again
+        (gyrocompass_scaled's default three times and each rung's twice in a validation's
+        planning, 4 repeats, 0.04-0.05 s of CPU of its 0.45-0.49 s of checks at load 16;
+        the registry's other 63 systems check in 0.03 s)."""
         checked = self.__dict__.setdefault("_checked", {})
         changes = _CLOSED_FORM_CHANGES[0]  # a check may evaluate closed forms
         if checked.get(p) != changes:

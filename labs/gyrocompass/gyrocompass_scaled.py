@@ -526,7 +526,7 @@ class ScaledGyrocompass(System):
         for factor in study.factors:
             rung = dataclasses.replace(p, earth_rate_scale=p.earth_rate_scale * factor)
             try:
-                self.check(rung)
+                self.checked(rung)
             except InputError as error:
                 raise InputError(
                     f"the convergence study's rung at earth_rate_scale = "
