@@ -557,8 +557,10 @@ def sliding_penetration_of(
     impedance written into the root-finder's residual, every number the same bits (the
     same operations in the same order: a constant hoisted is the product the residual
     formed first; ``0.0 if x < 0.0 else x`` is ``max(x, 0.0)``). For a soft start's
-    integration (:func:`soft_roll_start`), whose thousands of depths were a third
-    impedance calls and scipy imports."""
+    integration (:func:`soft_roll_start`: 5 800 depths, 64 000 residuals at struck_ball's
+    tc x2), where the impedance's call, ``max`` and the import in every depth were a
+    quarter of the CPU: a validation's three soft starts (struck_ball's defaults, tc x2,
+    x0.5) 0.42 -> 0.30-0.32 s (3 interleaved pairs, load 16)."""
     from scipy import optimize
 
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
