@@ -484,7 +484,10 @@ class StruckBall(System):
         }
 
     def predict_study(self, p: StruckParams, measured: Mapping[str, float]) -> float:
-        """The study's speed ratio alone: a rung (its own contact time constant) does not
-        integrate the soft contact's sliding phase (_struck_soft, 0.2-0.3 s of CPU a rung),
-        which only the run's other quantities need."""
+        """The study's speed ratio alone: a rung's prediction (its own contact time
+        constant) does not integrate the soft contact's sliding phase (_struck_soft),
+        which only the run's other quantities need. The rung's tolerance does: the speed
+        ratio's scale is 1.2 x the soft contact's gap to 5/7 at the rung's tc
+        (:func:`_struck_ideal_ratio_gap`), about 0.1 s of CPU a rung (the three soft
+        starts of a validation 0.30-0.32 s, load 16)."""
         return RIGID_SPEED_RATIO
