@@ -54,6 +54,33 @@ SET_ELSEWHERE = {
     "overstates the error (labs/top/heavy_top_nutation.py _step_estimate)",
     "torque_free_symmetric": "LARGEST_WH over the fastest rate binds",
 }
+
+
+def _steady_top_response(p) -> float:
+    """max(1, K), K = a |a - 2 Omega cos(theta)|/w_n^2 of the steady top (7.13)."""
+    from analytic import top as theory
+
+    i1 = theory.pivot_inertia(p.inertia_transverse_cm, p.mass, p.arm)
+    slow, _ = theory.steady_precession_rates(
+        i1, p.inertia_axial, p.mass, p.g, p.arm, p.tilt, p.spin
+    )
+    a = p.inertia_axial * p.spin / i1
+    nutation = theory.steady_nutation_frequency(i1, p.inertia_axial, p.tilt, p.spin, slow)
+    return max(1.0, a * abs(a - 2 * slow * math.cos(p.tilt)) / nutation**2)
+
+
+#: the labs whose convergence tolerance multiplies the estimate their step meets by a
+#: derived response: (the response at the defaults, from the closed forms, the share of
+#: the target the tolerance's other step-bought terms add there)
+RESPONSE = {
+    # the balance's residual meets the target; the precession rate answers it through the
+    # tilt at fixed p_phi, K = a |a - 2 Omega cos(theta)|/w_n^2 = 1.097 (a = I3 w3/I1),
+    # and keeps (Omega sin(theta)/w_n)^2 = 7.9e-4 of H_z's drift, N (W h)^6/288 of it:
+    # 6.6e-9, 0.0066 of the target (labs/top/heavy_top_steady.py _steady_tolerance)
+    "heavy_top_steady": (_steady_top_response, 0.0066),
+}
+
+
 #: the least share of the target a lab's own estimate may read at its default step: a
 #: term the lab carries without SAFETY (already an upper estimate: the pendulums' decay
 #: term) counts 1/SAFETY of itself in tolerance/SAFETY, and a step rounded to whole steps
@@ -87,6 +114,11 @@ def test_a_stated_target_is_the_estimate_at_the_default_step(registry):
         if system.name in SET_ELSEWHERE:
             # listed only while its own estimate really reads below the target
             assert share < LOWEST, (system.name, share, SET_ELSEWHERE[system.name])
+        elif system.name in RESPONSE:
+            # the target met on the estimate, times the response, plus the other terms
+            response, others = RESPONSE[system.name]
+            expected = response(p) + others
+            assert abs(share / expected - 1) <= MISS, (system.name, share, expected)
         else:
             # the estimate meets the target: not above it, and not over-resolved
             assert LOWEST <= share <= 1 + MISS, (system.name, share)

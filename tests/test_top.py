@@ -412,16 +412,14 @@ def test_steady_precession_just_above_the_least_spin(registry, body, above, foun
 
 
 #: steady tops found failing by a last check (150 tops built at 1.001, 1.3 and 4 times the
-#: least spin, I3/I1 0.02 to 2) and not fixed yet, strict xfails (each failed on main too):
-#: (values, the quantity that fails)
+#: least spin, I3/I1 0.02 to 2), each failing on main too, fixed: (values, the quantity
+#: that failed, the least margin tolerance/error it is held to now)
 STEADY_FOUND_FAILING = [
     # a slender top (I1/I3 = 7.6) on its slow root at 1.001 times the least spin,
     # psi'/Omega = 13.5: the rate 5.29e-6 against 5.00e-6 (26.7 times smaller at h/2). Its
-    # H_z drift, carried into phi' = (p_phi - I3 w3 cos)/(I1 sin^2) at a fixed tilt, reads
-    # 4.4e-6 (1.2 of it short); on a fast top that route is cancelled by the tilt's
-    # response (at the defaults it would read 3.5 times the rate's error), so it is not in
-    # the tolerance: the share of it the run keeps (0 on a fast top, ~1 where the roots
-    # merge) is not derived yet
+    # H_z drift moves phi' by (Omega sin(theta)/w_n)^2 (0.96 here, 7.9e-4 at the
+    # defaults) of its fixed-tilt route, the tilt following p_phi (_kept_drift_share):
+    # 4.24e-6 of the 5.29e-6; now 5.29e-6 against 2.79e-5 (5.3)
     pytest.param(
         {
             "mass": 4.4115445622898015,
@@ -434,13 +432,14 @@ STEADY_FOUND_FAILING = [
             "root": 0.0,
             "periods": 16.240246838560797,
         },
-        "precession_rate",
+        ("precession_rate",),
         id="slender-slow-near-least-spin",
     ),
     # a nearly spherical oblate top (I3/I1 = 1.02) on its fast root at 4 times the least
     # spin, tilt 0.2, psi'/Omega = 0.0041, g = 0.016: the energy 4.80e-12 against 3.87e-12
-    # (3.94x on main), 30.8 times smaller at h/2 (RK4's h^5, not round-off): the drifts'
-    # gravity term, which no power law of g and psi'/Omega fitted (README)
+    # (3.94x on main), 30.8 times smaller at h/2 (RK4's h^5, not round-off): the drifts
+    # grow as g psi' Omega^5 cos(theta) at weak gravity (WEAK_GRAVITY_DRIFT); now the
+    # energy 4.80e-12 against 2.90e-11 (6.0), H_z 2.30e-12 against 1.44e-11 (6.3)
     pytest.param(
         {
             "mass": 0.032281021440358194,
@@ -453,17 +452,21 @@ STEADY_FOUND_FAILING = [
             "root": 1.0,
             "periods": 17.696072258192338,
         },
-        "energy_drift",
+        ("energy_drift", "vertical_momentum_drift"),
         id="spherical-fast-weak-gravity",
     ),
 ]
 
 
-@pytest.mark.parametrize(("values", "quantity"), STEADY_FOUND_FAILING)
-@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
-def test_a_steady_top_found_failing(registry, values, quantity):
+@pytest.mark.parametrize(("values", "found"), STEADY_FOUND_FAILING)
+def test_a_steady_top_found_failing(registry, values, found):
+    """Each passes, and the quantities found failing are held within 20 times their errors
+    (5.3, 6.0 and 6.3 now): the terms added are not loose bounds either."""
     result = compare.run(registry.get("heavy_top_steady"), values)
-    assert next(q for q in result.quantities if q.name == quantity).passed
+    _assert_within(result)
+    quantities = {q.name: q for q in result.quantities}
+    for name in found:
+        assert quantities[name].tolerance < 20 * quantities[name].error, name
 
 
 def test_steady_precession_refuses_low_spin_and_bad_roots(registry):

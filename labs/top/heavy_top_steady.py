@@ -19,6 +19,7 @@ from labs.engine.tolerance import (
     FLOOR,
     SAFETY,
     default_steps,
+    rk4_energy_drift,
     rk4_phase_error,
     roundoff_over_run,
 )
@@ -180,6 +181,38 @@ def _outrun_rate(p: SteadyParams) -> float:
     return (body**2 * precession**2 + gravity) ** 0.25
 
 
+#: the drifts' weak-gravity term over g psi' Omega^4 (|Omega| - psi') |cos(theta)| h^6
+#: (:func:`_drift_rate`): measured at 18 fast roots of nearly spherical tops (I1/I3 0.96
+#: to 1.24, g = 0.0011 to 0.066, psi'/Omega = 0.0013 to 0.27, tilts 0.08 to 1.5) as
+#: 0.091 to 0.12 for E and for H_z alike (both over the same transverse estimate), flat in
+#: g, psi'/Omega and the tilt, and falling as h^5 (0.093, 0.097 at h, h/2)
+WEAK_GRAVITY_DRIFT = 0.1
+
+
+def _drift_rate(p: SteadyParams) -> float:
+    """W [rad/s] of the energy's and H_z's drifts, N (W h)^6 of the transverse estimates:
+    W^6 = :func:`_outrun_rate`^6 + WEAK_GRAVITY_DRIFT g psi' Omega^4 (|Omega| - psi')
+    |cos(theta)| where |Omega| > psi' (psi' alone elsewhere), g = :func:`_gravity_share`.
+
+    On the fast root of a nearly spherical top with weak gravity (g << psi'/Omega << 1)
+    the drifts fall as h^5 but as g psi' Omega^5 cos(theta), not as the rate's W^6 =
+    (psi'^2 Omega^2 + g psi' Omega^3)^(3/2): there g Omega^5 cos(theta) = (1 - g)
+    Omega^3 m g l/I1 (the balance I1 cos(theta) Omega^2 = I3 w3 Omega - m g l), the
+    gravity moment's rate m g l/I1 against the precession's Omega^3 and the body's psi'.
+    At I3/I1 = 1.02, tilt 0.2, g = 0.016, psi'/Omega = 0.0041 the energy read 8.2 times
+    the rate's W^6 (4.80e-12 against a tolerance of 3.87e-12), 0.93 of this term; at
+    g = 0.0013 0.31 of that W^6 (0.089 of this term). The term vanishes at |Omega| = psi'
+    (continuous) and where Omega/psi' is not large it is below the rate's W^6 (0.07 of it
+    at psi'/Omega = 0.27), which then holds."""
+    outrun = _outrun_rate(p)
+    body = _steady_fastest(p)
+    precession = abs(_steady_rate(p))
+    if precession <= body:
+        return outrun
+    weak = _gravity_share(p) * body * precession**4 * (precession - body) * abs(math.cos(p.tilt))
+    return (outrun**6 + WEAK_GRAVITY_DRIFT * weak) ** (1 / 6)
+
+
 def _nutation_frequency(p: SteadyParams) -> float:
     """w_n [rad/s], the nutation about this steady precession
     (:func:`analytic.top.steady_nutation_frequency`)."""
@@ -234,15 +267,52 @@ def _rate_estimate(p: SteadyParams, dt: float) -> float:
     return max(1.0, _i1(p) / p.inertia_axial) * rk4_phase_error(_outrun_rate(p), dt)
 
 
-def _steady_tolerance(p: SteadyParams, dt: float) -> float:
-    """SAFETY max(1, K/2) x :func:`_rate_estimate` + FLOOR, K = :func:`_rate_response`.
+def _kept_drift_share(p: SteadyParams) -> float:
+    """(Omega sin(theta)/w_n)^2 [1]: the share of H_z's drift the precession rate keeps.
 
-    The estimate's constant was measured on fast tops, where K is near 1 (1.09 at the
-    defaults) and both routes are in it (0.7 to 1.4 of the estimate): it holds a second
-    route of its own size, K up to 2; beyond, the tilt's route is K/2 of it. With it the
-    rate read at most 4.2 times the estimate at 400 steady tops (10.2 without), and the
-    default step still meets the lab's accuracy on the estimate alone."""
-    return SAFETY * max(1.0, _rate_response(p) / 2) * _rate_estimate(p, dt) + FLOOR
+    At fixed tilt phi' = (p_phi - I3 w3 cos(theta))/(I1 sin^2(theta)) moves by
+    dp_phi/(I1 sin^2(theta)); but the tilt follows the balance quasi-statically
+    (w_n above the drift's rate), dtheta = (2 Omega cos(theta) - a) dp_phi/(sin(theta)
+    I1 w_n^2), and through it phi' moves by (a - 2 Omega cos(theta))/sin(theta) dtheta:
+    the sum is dp_phi/(I1 sin^2(theta)) (1 - (a - 2 Omega cos(theta))^2/w_n^2), and
+    w_n^2 = (a - 2 Omega cos(theta))^2 + Omega^2 sin^2(theta)
+    (:func:`analytic.top.steady_nutation_frequency`). It tends to 0 on a fast top (the
+    defaults: 7.9e-4; the fixed-tilt route had read 5.6e-6 there, 7.2 times the rate's
+    error, cancelled by the tilt's 5.4e-6) and to 1 where the roots merge (w_n =
+    Omega sin(theta))."""
+    return (_steady_rate(p) * math.sin(p.tilt) / _nutation_frequency(p)) ** 2
+
+
+def _kept_drift(p: SteadyParams, dt: float) -> float:
+    """:func:`_kept_drift_share` x N (W h)^6/288 [1], W = :func:`_drift_rate`: the
+    precession rate's relative error from H_z's drift. The transverse momentum I1 Omega
+    sin(theta), whose vertical part is p_phi's I1 Omega sin^2(theta), shrinks by
+    N (W h)^6/144 over the run (:func:`labs.top.common.transverse_momentum_drift`); the
+    rate read by the least-squares slope of phi(t) sees its mean, half of it, and
+    dp_phi/(I1 sin^2(theta) Omega) is that fraction itself. Measured at 15 slow roots
+    (3 bodies, 1.001 to 3 times the least spin, share 1e-5 to 0.96) as 0.67 to 0.93 of
+    this (the rate's error less its balance route, each read from the run's mean tilt
+    and H_z); at the slender top 1.001 times its least spin (share 0.96) 4.24e-6 of the
+    rate's 5.29e-6, where the tolerance had been 5.00e-6."""
+    return _kept_drift_share(p) * rk4_energy_drift(_drift_rate(p), dt, default_steps(p, dt)) / 4
+
+
+def _steady_tolerance(p: SteadyParams, dt: float) -> float:
+    """SAFETY (max(1, K) x :func:`_rate_estimate` + :func:`_kept_drift`) + FLOOR,
+    K = :func:`_rate_response`.
+
+    K is the derived response through the tilt: the rate's error less its drift route
+    (:func:`_kept_drift`) read 0.65 to 1.23 of K x the estimate at 15 slow roots with K
+    from 0.85 to 9.6 (3 bodies from 1.001 to 3 times the least spin; 0.99 at K = 9.6,
+    0.71 at the defaults' K = 1.097), each falling as h^4; over K/2 x the estimate it
+    read up to 2.0 (K = 9.6). Where K < 1 (the slender top near its least spin, 0.85)
+    the estimate's own constant holds it (1.05 of the estimate). The default tolerance
+    is 5 x 1.097 x the estimate + the drift's 6.6e-9: 5.52e-6, was 5.00e-6 (on the fast
+    root K = 0.80, the drift 6.6e-8: 5.33e-6); the default step still meets the lab's
+    accuracy on the estimate alone, the balance's relative residual, which K multiplies.
+    """
+    response = max(1.0, _rate_response(p))
+    return SAFETY * (response * _rate_estimate(p, dt) + _kept_drift(p, dt)) + FLOOR
 
 
 #: the fast root's tilt deviation, beside the steady state's offset, over its estimate
@@ -294,12 +364,12 @@ def _steady_energy_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x :func:`transverse_energy_drift` of the steady precession, plus round-off
     4 eps N on E's largest term:
     w_perp = Omega sin(theta) (constant in the nodal frame) turns in the body at
-    psi' = w3 - Omega cos(theta); where |Omega| > psi' at :func:`_outrun_rate`."""
+    psi' = w3 - Omega cos(theta); where |Omega| > psi' at :func:`_drift_rate`."""
     rate = _steady_rate(p)
     transverse = 0.5 * _i1(p) * (rate * math.sin(p.tilt)) ** 2
     spin_energy = 0.5 * p.inertia_axial * p.spin**2
     estimate = transverse_energy_drift(
-        transverse, spin_energy, _outrun_rate(p), dt, default_steps(p, dt)
+        transverse, spin_energy, _drift_rate(p), dt, default_steps(p, dt)
     )
     # round-off on E's largest term: the precession's T_perp can be 1e3 times the spin's
     # energy (the fast root near the horizontal: measured 3.5e-11 of I3 w3^2/2 there)
@@ -311,12 +381,12 @@ def _steady_vertical_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x :func:`transverse_momentum_drift` of the steady precession, plus round-off
     4 eps N: the transverse momentum I1 Omega sin(theta) has the vertical part
     I1 Omega sin^2(theta), and it shrinks at RK4's amplitude rate at psi' (at
-    :func:`_outrun_rate` where |Omega| > psi')."""
+    :func:`_drift_rate` where |Omega| > psi')."""
     rate = _steady_rate(p)
     i1 = _i1(p)
     scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, rate, 0.0)
     estimate = transverse_momentum_drift(
-        i1 * rate * math.sin(p.tilt) ** 2, scale, _outrun_rate(p), dt, default_steps(p, dt)
+        i1 * rate * math.sin(p.tilt) ** 2, scale, _drift_rate(p), dt, default_steps(p, dt)
     )
     return SAFETY * estimate + energy_roundoff(p, dt)
 
@@ -352,7 +422,8 @@ class HeavyTopSteady(System):
             "mean $\\varphi'$ of the axis (framezaxis)",
             "relative",
             lambda p, dt: _steady_tolerance(p, dt),
-            "RK4 rate error $5 \\max(1, K/2) \\max(1, I_1/I_3) (W h)^4/120$, "
+            "RK4 rate error $5 [\\max(1, K) \\max(1, I_1/I_3) (W h)^4/120 + "
+            "(\\Omega \\sin\\theta/\\omega_n)^2 N (W h)^6/288]$, "
             "$W = |\\psi'|$, $\\psi' = \\omega_3 - \\Omega \\cos\\theta$ the body "
             "rate (the $I_1/I_3$ growth measured, see rk4_rate_tolerance); where "
             "$|\\Omega| > \\psi'$ "
@@ -361,7 +432,9 @@ class HeavyTopSteady(System):
             "where the roots merge); $K = a |a - 2 \\Omega \\cos\\theta| / \\omega_n^2$, "
             "$a = I_3 \\omega_3/I_1$, the rate's response through the tilt at fixed "
             "$p_\\varphi$, $\\omega_n$ the nutation about the steady state (at 400 "
-            "steady tops, near the least spin too: at most 4.2 of the estimate)",
+            "steady tops, near the least spin too: at most 4.2 of the estimate); the "
+            "second term is $H_z$'s drift, the share the rate keeps where the tilt "
+            "follows $p_\\varphi$ (0 on a fast top, 1 where the roots merge)",
         ),
         Quantity(
             "tilt_deviation",
@@ -386,7 +459,9 @@ class HeavyTopSteady(System):
             "$5\\, I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ of its $|H|$, plus "
             "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
             "$|\\Omega| > \\psi'$ at the rate's $W$ for $\\psi'$ (at most 1.7 of it at "
-            "400 steady tops)",
+            "400 steady tops), with "
+            "$W^6 \\mathrel{+}= 0.1\\, g \\psi' \\Omega^4 (|\\Omega| - \\psi') |\\cos\\theta|$ "
+            "for weak gravity (measured 0.09 to 0.12 of it at 18 nearly spherical fast roots)",
             largest_rate=_steady_spin_rate,
             reading_share=_axial_share,
         ),
