@@ -250,11 +250,11 @@ def _rate_response(p: SteadyParams) -> float:
     rate estimate already holds both routes; it grows where w_n is small against a and
     a - 2 Omega cos(theta) = sqrt(D)/I1 is not (near the least spin at small tilts: 9.8 at
     the prolate top of :func:`_tilt_response`, whose rate read 10.2 times its estimate,
-    2.1 times it with K/2); where the roots merge exactly it falls to 0 with sqrt(D): the
-    rate's sensitivity to the tilt, (dOmega/dtheta at fixed w3) ~ 1/sqrt(D), is not what
-    the run sees (at fixed p_phi the top does not follow the steady family), and the
-    measured errors did not grow as D -> 0 (D/(I3 w3)^2 from 2e-4 to 2e-6 at eight oblate
-    tops: within 12 %)."""
+    1.07 times K x it, 2.1 times K/2 x it); where the roots merge exactly it falls to 0
+    with sqrt(D): the rate's sensitivity to the tilt, (dOmega/dtheta at fixed w3) ~
+    1/sqrt(D), is not what the run sees (at fixed p_phi the top does not follow the
+    steady family), and the measured errors did not grow as D -> 0 (D/(I3 w3)^2 from
+    2e-4 to 2e-6 at eight oblate tops: within 12 %)."""
     a = p.inertia_axial * p.spin / _i1(p)
     offset = a - 2 * _steady_rate(p) * math.cos(p.tilt)
     return a * abs(offset) / _nutation_frequency(p) ** 2
