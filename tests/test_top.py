@@ -711,10 +711,56 @@ def test_sleeping_top_sweep_that_misses_the_threshold_is_refused(registry):
             "tilt": 0.01,
             "sweep_points": 10.0,
         },
+        # accepted_points(sleeping_top, 4, seed=7)[2]: the case just below (r = 0.63,
+        # I1/I3 = 14.4) falls to 1.77 rad; RK4's reversible error of H_z's transverse
+        # part, 4.5e-9, was 5.3x the energy's share that bounded it alone (tolerance
+        # 4.3e-9); now 5.7x under the tolerance with the phase term
+        # (sleeping_top._vertical_phase_drift)
+        {
+            "mass": 0.8283918292698789,
+            "arm": 0.03379626531257535,
+            "inertia_transverse_cm": 0.7263684369245097,
+            "inertia_axial": 0.05043865763342922,
+            "g": 0.201623661106715,
+            "tilt": 0.003100322916566852,
+            "sweep_low": 1.3247030312619894,
+            "sweep_high": 64.23520925470746,
+            "sweep_points": 16.0,
+            "above_ratio": 1.0134274283332385,
+            "below_ratio": 0.6323761997784996,
+        },
     ],
 )
 def test_sleeping_top_hard_points(registry, values):
     _assert_within(compare.run(registry.get("sleeping_top"), values))
+
+
+@pytest.mark.slow
+def test_sleeping_top_seed_940_falling_top_vertical_momentum(registry):
+    """The lead's hunt, accepted_points(sleeping_top, 2, seed=940)[1] (197 sweep tops to
+    89 times sqrt(m g l/I3), 1.97 M steps x cases, ~16 s CPU): the case just below the
+    threshold (r = 0.68, I1/I3 = 4.92) falls to 1.65 rad, and H_z's error, RK4's
+    reversible (h^4) error of its transverse part, 2.59e-11, was 11x the energy's share
+    that bounded it alone (tolerance 2.04e-11, margin 0.79); with the phase term the
+    tolerance is 1.84e-10, 7.1x the error."""
+    values = {
+        "mass": 9.33098366827513,
+        "arm": 0.00574666411871756,
+        "inertia_transverse_cm": 0.6021428770919222,
+        "inertia_axial": 0.12253871288183345,
+        "g": 7.243235023306054,
+        "tilt": 0.0412974182774476,
+        "sweep_low": 2.76487724859945,
+        "sweep_high": 89.20403676491254,
+        "sweep_points": 197.0,
+        "above_ratio": 1.1302906975393625,
+        "below_ratio": 0.6799289638135644,
+    }
+    result = compare.run(registry.get("sleeping_top"), values)
+    _assert_within(result)
+    vertical = next(q for q in result.quantities if q.name == "vertical_momentum_drift")
+    # the phase term, not a loose bound, holds it: within reach of the error
+    assert vertical.tolerance < 20 * vertical.error
 
 
 def test_sleeping_top_refuses_a_fractional_sweep(registry):

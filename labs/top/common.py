@@ -369,7 +369,8 @@ ENERGY_REASON = (
     "steady tops, 0.15 to 0.9 on released ones)"
 )
 
-#: the vertical momentum drift's reason (the released and the sleeping top)
+#: the vertical momentum drift's reason (the released top; the sleeping top adds the
+#: reversible phase term of a top that tilts, labs/top/sleeping_top.py)
 VERTICAL_REASON = (
     "the energy error moves the tilt: $\\delta(\\cos\\theta) = \\delta E/(m g l)$, so "
     "$H_z \\approx I_3 \\omega_3 \\cos\\theta$ moves by $I_3 \\omega_3 \\delta E/(m g l)$: "

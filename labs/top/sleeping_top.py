@@ -280,19 +280,14 @@ def _run_length(p: SleepingParams) -> float:
     return 1.1 * max(needed)
 
 
-def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, float]]:
-    """(energy estimate, its vertical momentum) of each case [1, of I3 w^2/2 and I3 w]:
-    :func:`transverse_energy_drift` with the transverse energy a top released from rest at
-    theta0 has on the way to the largest tilt it reaches in the run (half of
-    m g l (cos theta0 - cos theta_reached), its mean), at the body rate w (psi' at the
-    release, the largest). The energy error moves cos(theta) by dE/(m g l), and H_z ~
-    I3 w cos(theta) with it: the vertical momentum's share is the energy's times
-    (I3 w^2/2)/(m g l)."""
+def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float]]:
+    """(spin [rad/s], release tilt, largest tilt reached in the run [rad]) of each case:
+    the sweep's tops released at THRESHOLD_TILT, the two single ones at ``tilt``; the
+    tilt reached is the exact turning point theta_max when the run lasts half a
+    nutation, else the exact tilt at the run's end (theory.tilt_history)."""
     n = int(p.sweep_points)
-    mgl = p.mass * p.g * p.arm
     length = _run_length(p)
-    steps = default_steps(p, dt)
-    estimates = []
+    cases = []
     for k, spin in enumerate(_sleeping_spins(p)):
         tilt = THRESHOLD_TILT if k < n else p.tilt
         nutation = theory.nutation(
@@ -303,10 +298,69 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
             if length >= nutation.period / 2
             else float(theory.tilt_history(nutation, np.array([length]))[0])
         )
+        cases.append((float(spin), tilt, reached))
+    return cases
+
+
+def _vertical_phase_drift(p: SleepingParams, spin: float, dt: float, swing: float) -> float:
+    """RK4's reversible error of H_z on a top that tilts, estimated (no safety factor)
+    [1, of |H| = I3 w]: (max(1, (I1 - I3)/I3) (w h)^4/120 + (Omega h)^4/120) x swing.
+
+    ``swing`` = cos(theta0) - cos(theta) at the largest tilt reached: H_z = I1 phi'
+    sin^2(theta) + I3 w cos(theta) is conserved, so the transverse part I1 phi'
+    sin^2(theta) grows to I3 w (cos theta0 - cos theta), ``swing`` times |H|, as the top
+    tilts. RK4 errs on that part by a relative amount of its phase error: at the spin w,
+    where the gravity couple turns in the body (psi' ~ w), with the gain (I1 - I3)/I3 of
+    the gyroscopic coupling (I1 - I3) w of Euler's equations over I3 w, and at the top's
+    own rate Omega = sqrt(m g l/I3) (the sweep's unit), which takes over at slow spins
+    (a top at r = w/w_c = 0.07 falls at sqrt(m g l/I1) = 7 w). The error follows the
+    tilt back down (it is no drift: at the seed-940 point below, 2.59e-11 at the largest
+    tilt, 4.3e-12 at the run's end, tracking 2.3e-11 (1 - cos theta) all the way) and
+    scales as h^4 (14.2 to 16.6 on halving h at the cases below, save the two at
+    I1/I3 <= 1, r = 0.07, whose Omega h is 0.14 and 0.18: 13.2 and 26.3).
+
+    Measured, max |H_z - H_z0|/|H| over this estimate, at 54 single falling cases (w h =
+    0.05, 0.02 at r < 0.3: the error far above round-off) over I1/I3 = 0.6, 1, 1.5, 2,
+    2.5, 3, 5, 20, 100 and r = 0.07, 0.2, 0.35, 0.5, 0.68, 0.9: 0.056 to 1.66 (1.66 at
+    I1/I3 = 1.5 and 2, r = 0.2; the least at I1/I3 = 1, r = 0.9, an error of 1.2e-9
+    where the sweep's slower tops err more), 0.78 to 1.0 at I1/I3 = 20 and 100; 0.46 to
+    0.63 on the defaults' four falling sweep tops. Without it the energy's share alone
+    (:func:`_case_energy_estimates`) fell short at accepted_points(sleeping_top, 2,
+    seed=940)[1] (I1/I3 = 4.92, the case just below at r = 0.68 falling to 1.65 rad:
+    11x its estimate, 2.59e-11 against a tolerance of 2.04e-11) and at three of 20 other
+    sampled points (margins 0.59 to 0.94); with it the 21 points' margins are 5.3 to 23
+    (the largest where round-off, 4 eps N, is 13x the error), and 232 as before at
+    I1/I3 = 0.54, whose error is round-off alone (0.018 eps N)."""
+    gain = max(1.0, (_i1(p) - p.inertia_axial) / p.inertia_axial)
+    own_rate = math.sqrt(p.mass * p.g * p.arm / p.inertia_axial)
+    return (gain * rk4_phase_error(spin, dt) + rk4_phase_error(own_rate, dt)) * swing
+
+
+def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, float]]:
+    """(energy estimate, vertical momentum estimate) of each case [1, of I3 w^2/2 and
+    I3 w]: :func:`transverse_energy_drift` with the transverse energy a top released from
+    rest at theta0 has on the way to the largest tilt it reaches in the run
+    (:func:`_case_tilts`; half of m g l (cos theta0 - cos theta_reached), its mean), at
+    the body rate w (psi' at the release, the largest). The energy error moves cos(theta)
+    by dE/(m g l), and H_z ~ I3 w cos(theta) with it: the vertical momentum's share is the
+    energy's times (I3 w^2/2)/(m g l) (secular, N (w h)^6: the sleeping tops of a fast
+    sweep, measured 0.41 of it at 159 rad/s in the seed-940 sweep, x24.7 on halving h),
+    or RK4's reversible error of H_z's transverse part (:func:`_vertical_phase_drift`,
+    (w h)^4: the tops that fall), the larger. Not their sum: on a falling top the
+    secular share overstates its part (at the defaults it is 1.4 to 1.7 times the phase
+    term, yet the error falls 15.5 to 15.8 times on halving h, as h^4: its h^5 part is
+    under 3 %), so a sum counted the falling tops' error twice (margins 14 to 24 at the
+    defaults and at five sampled points with I1/I3 = 2.3 to 4.1, against 7.7 to 14.7
+    with the larger)."""
+    mgl = p.mass * p.g * p.arm
+    steps = default_steps(p, dt)
+    estimates = []
+    for spin, tilt, reached in _case_tilts(p):
         transverse = 0.5 * mgl * (math.cos(tilt) - math.cos(reached))
-        spin_energy = 0.5 * p.inertia_axial * float(spin) ** 2
-        energy = transverse_energy_drift(transverse, spin_energy, float(spin), dt, steps)
-        estimates.append((energy, energy * spin_energy / mgl))
+        spin_energy = 0.5 * p.inertia_axial * spin**2
+        energy = transverse_energy_drift(transverse, spin_energy, spin, dt, steps)
+        phase = _vertical_phase_drift(p, spin, dt, math.cos(tilt) - math.cos(reached))
+        estimates.append((energy, max(energy * spin_energy / mgl, phase)))
     return estimates
 
 
@@ -327,6 +381,20 @@ def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
     reference = DEFAULT_WH / _sleeping_fastest(p)
     estimate = _sleeping_tilt_estimate(p, reference, p.above_ratio)
     return min(reference * (accuracy / estimate) ** 0.25, LARGEST_WH / _sleeping_fastest(p))
+
+
+#: the vertical momentum drift's reason: the released top's energy share and the phase
+#: term of a top that tilts (:func:`_vertical_phase_drift`)
+SLEEPING_VERTICAL_REASON = (
+    "the larger of two RK4 terms, x SAFETY, plus round-off $4 \\epsilon N$: the energy "
+    "error moves the "
+    "tilt, $\\delta(\\cos\\theta) = \\delta E/(m g l)$, and $H_z \\approx I_3 \\omega_3 "
+    "\\cos\\theta$ with it (secular, $N (\\psi' h)^6$: the sleeping tops of a fast sweep); "
+    "and the reversible error of $H_z$'s transverse part $I_3 \\omega_3 (\\cos\\theta_0 - "
+    "\\cos\\theta)$ on a top that tilts, $(\\max(1, (I_1 - I_3)/I_3) (\\omega_3 h)^4 + "
+    "(\\Omega h)^4)/120$ of it, $\\Omega = \\sqrt{m g l/I_3}$ (measured 0.06 to 1.7 of it "
+    "over $I_1/I_3$ = 0.6 to 100, 0.46 to 0.63 on the defaults' falling tops)"
+)
 
 
 @register
@@ -403,6 +471,7 @@ class SleepingTop(System):
         *_drift_quantities(
             _sleeping_energy_tolerance,
             _sleeping_vertical_tolerance,
+            vertical_reason=SLEEPING_VERTICAL_REASON,
             largest_rate=_sleeping_fastest,
         ),
     )
