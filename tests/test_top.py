@@ -729,6 +729,25 @@ def test_sleeping_top_sweep_that_misses_the_threshold_is_refused(registry):
             "above_ratio": 1.0134274283332385,
             "below_ratio": 0.6323761997784996,
         },
+        # accepted_points(sleeping_top, 4, seed=5)[3]: a sweep top at r = 0.115 falls to
+        # 2.91 rad; RK4's reversible error of the energy it gains, 2.71e-11 (h^4: 16.3x
+        # smaller at h/2), was 2000x the secular term that bounded it alone (tolerance
+        # 2.14e-11); now 6.8x under the tolerance (sleeping_top._energy_phase_drift).
+        # Its H_z, 4.0e-11, was 9.7x the energy's share (tolerance 2.4e-11); now 5.8x
+        # under it
+        {
+            "mass": 0.026066676034483975,
+            "arm": 0.23263577370357438,
+            "inertia_transverse_cm": 0.0010223893770649592,
+            "inertia_axial": 0.0011254014733255205,
+            "g": 5.310054242638264,
+            "tilt": 0.0035505226767058974,
+            "sweep_low": 0.33937965980465346,
+            "sweep_high": 28.121957580259625,
+            "sweep_points": 19.0,
+            "above_ratio": 1.4239961714553906,
+            "below_ratio": 0.50375970357881,
+        },
     ],
 )
 def test_sleeping_top_hard_points(registry, values):

@@ -27,6 +27,7 @@ from labs.engine.tolerance import (
 from labs.top.common import (
     _TOP_ELEMENTS,
     DEFAULT_WH,
+    ENERGY_REASON,
     TopBody,
     _check_body,
     _drift_quantities,
@@ -336,12 +337,38 @@ def _vertical_phase_drift(p: SleepingParams, spin: float, dt: float, swing: floa
     return (gain * rk4_phase_error(spin, dt) + rk4_phase_error(own_rate, dt)) * swing
 
 
+def _energy_phase_drift(p: SleepingParams, spin: float, dt: float, swing: float) -> float:
+    """RK4's reversible error of E on a top that falls, estimated (no safety factor)
+    [1, of I3 w^2/2]: m g l swing / (I3 w^2/2) x ((w h)^4 + (sigma h)^4)/120.
+
+    The top gains the transverse energy m g l (cos theta0 - cos theta) as it falls
+    (``swing`` = cos theta0 - cos theta at the largest tilt reached). RK4 errs on that
+    energy by its phase error at the spin w, where the gravity couple turns in the body,
+    and at the fall's own rate sigma = sqrt(m g l/I1), which takes over at slow spins.
+    Like H_z's error (:func:`_vertical_phase_drift`) it follows the tilt back down and
+    scales as h^4; where a long run of a slender top lets the secular N (w h)^6 term
+    grow past it, :func:`_case_energy_estimates` takes that one. Without it a sweep top
+    at r = 0.115 of accepted_points(sleeping_top, 4, seed=5)[3], falling to 2.91 rad,
+    erred by 2.71e-11 against a tolerance of 2.14e-11 (2000x the secular term; 16.3x
+    smaller at h/2). Measured, the error over this estimate, at the 54 single falling
+    cases of :func:`_vertical_phase_drift`: 0.049 to 1.23 where the error goes as h^4
+    (10 to 19x on halving h: I1/I3 <= 5, and 20 or 100 at r <= 0.2), and 0.62 to 0.75
+    at the worst sweep tops (r = 0.04 to 0.34) of four sampled points; where it goes as
+    h^5 (28 to 40x: I1/I3 = 20 and 100, r >= 0.35) the secular term holds it, 0.34 to
+    0.54 at the worst cases of four sampled points with I1/I3 = 42 to 97."""
+    mgl = p.mass * p.g * p.arm
+    fall_rate = math.sqrt(mgl / _i1(p))
+    spin_energy = 0.5 * p.inertia_axial * spin**2
+    return mgl * swing / spin_energy * (rk4_phase_error(spin, dt) + rk4_phase_error(fall_rate, dt))
+
+
 def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, float]]:
     """(energy estimate, vertical momentum estimate) of each case [1, of I3 w^2/2 and
-    I3 w]: :func:`transverse_energy_drift` with the transverse energy a top released from
-    rest at theta0 has on the way to the largest tilt it reaches in the run
+    I3 w]: the secular :func:`transverse_energy_drift` with the transverse energy a top
+    released from rest at theta0 has on the way to the largest tilt it reaches in the run
     (:func:`_case_tilts`; half of m g l (cos theta0 - cos theta_reached), its mean), at
-    the body rate w (psi' at the release, the largest). The energy error moves cos(theta)
+    the body rate w (psi' at the release, the largest), or the reversible
+    :func:`_energy_phase_drift` of a top that falls, the larger. The energy error moves cos(theta)
     by dE/(m g l), and H_z ~ I3 w cos(theta) with it: the vertical momentum's share is the
     energy's times (I3 w^2/2)/(m g l) (secular, N (w h)^6: the sleeping tops of a fast
     sweep, measured 0.41 of it at 159 rad/s in the seed-940 sweep, x24.7 on halving h),
@@ -358,9 +385,14 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     for spin, tilt, reached in _case_tilts(p):
         transverse = 0.5 * mgl * (math.cos(tilt) - math.cos(reached))
         spin_energy = 0.5 * p.inertia_axial * spin**2
-        energy = transverse_energy_drift(transverse, spin_energy, spin, dt, steps)
-        phase = _vertical_phase_drift(p, spin, dt, math.cos(tilt) - math.cos(reached))
-        estimates.append((energy, max(energy * spin_energy / mgl, phase)))
+        swing = math.cos(tilt) - math.cos(reached)
+        secular = transverse_energy_drift(transverse, spin_energy, spin, dt, steps)
+        estimates.append(
+            (
+                max(secular, _energy_phase_drift(p, spin, dt, swing)),
+                max(secular * spin_energy / mgl, _vertical_phase_drift(p, spin, dt, swing)),
+            )
+        )
     return estimates
 
 
@@ -381,6 +413,15 @@ def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
     reference = DEFAULT_WH / _sleeping_fastest(p)
     estimate = _sleeping_tilt_estimate(p, reference, p.above_ratio)
     return min(reference * (accuracy / estimate) ** 0.25, LARGEST_WH / _sleeping_fastest(p))
+
+
+#: the energy drift's reason: the tops' secular term, or the phase term of a top that falls
+SLEEPING_ENERGY_REASON = (
+    f"{ENERGY_REASON}; or, where larger, the reversible error of the transverse energy "
+    "$m g l (\\cos\\theta_0 - \\cos\\theta)$ a top gains as it falls, "
+    "$((\\omega_3 h)^4 + (\\sigma h)^4)/120$ of it, $\\sigma = \\sqrt{m g l/I_1}$ the fall's rate "
+    "(measured 0.05 to 1.2 of it where it goes as $h^4$)"
+)
 
 
 #: the vertical momentum drift's reason: the released top's energy share and the phase
@@ -472,6 +513,7 @@ class SleepingTop(System):
             _sleeping_energy_tolerance,
             _sleeping_vertical_tolerance,
             vertical_reason=SLEEPING_VERTICAL_REASON,
+            energy_reason=SLEEPING_ENERGY_REASON,
             largest_rate=_sleeping_fastest,
         ),
     )
