@@ -267,6 +267,10 @@ def _value(result, name):
     return next(q.simulated for q in result.quantities if q.name == name)
 
 
+def _predicted(result, name):
+    return next(q.predicted for q in result.quantities if q.name == name)
+
+
 @pytest.mark.parametrize(
     "values",
     [
@@ -760,6 +764,46 @@ def test_gyroscope_approximation_fails_at_low_spin_and_is_refused_below_it(regis
         system.params({"low_spin": 50.0})
     with pytest.raises(InputError, match="wheel_thickness"):
         system.params({"wheel_thickness": 0.2})
+
+
+def _gyroscope_run(system, factor: float) -> compare.RunResult:
+    return compare.run(system, duration=factor * system.duration(system.params(None)))
+
+
+def test_gyroscope_rates_drift_linearly_with_the_run_as_rk4_shrinks_h_z(registry):
+    """The three rates' errors grow with the run's length at 0.75 to 1 of
+    _precession_drift's estimate per default run (measured 0.87 to 0.91 from 1x to 10x,
+    0.89 to 0.92 from 1x to 62x; about 1.5 s of CPU): RK4 shrinking the transverse
+    momentum moves H_z, and the top along its family of steady precessions. A rate
+    tolerance with no such term failed at --duration 100."""
+    from labs.engine.tolerance import run_length
+    from labs.top.gyroscope import _precession_drift
+
+    system = registry.get("gyroscope")
+    p = system.params(None)
+    short, long = _gyroscope_run(system, 1.0), _gyroscope_run(system, 10.0)
+    with run_length(None):
+        estimates = [_precession_drift(p, short.timestep, case) for case in range(3)]
+    ratio = 1 + _value(short, "approximation_error_low_spin")
+    for name, estimate in zip(
+        ("precession_horizontal", "precession_elevated", "approximation_error_low_spin"),
+        (estimates[0], estimates[1], estimates[2] * ratio),
+        strict=True,
+    ):
+        # the rates relative to the prediction, the approximation's error absolute
+        scale = 1.0 if name.startswith("approximation") else _predicted(short, name)
+        grown = abs(_value(long, name) - _value(short, name)) / abs(scale) / 9
+        assert 0.75 * estimate < grown < estimate, (name, grown, estimate)
+
+
+@pytest.mark.slow
+def test_gyroscope_at_a_hundred_seconds_passes(registry):
+    """--duration 100 (62x the default run) read the low spin's approximation error
+    7.32e-7 against 5.94e-7; with the drift's term its tolerance is 4.34e-6 (margin
+    5.9; about 7 s of CPU)."""
+    result = compare.run(registry.get("gyroscope"), duration=100.0)
+    failing = [f"{q.name} {q.error:.3g} > {q.tolerance:.3g}" for q in result.graded if not q.passed]
+    assert not failing, failing
 
 
 def test_top_models_have_every_named_element(registry):

@@ -36,6 +36,7 @@ from labs.top.common import (
     scan_top,
     state_param,
     transverse_energy_drift,
+    transverse_momentum_drift,
 )
 
 if TYPE_CHECKING:
@@ -131,11 +132,55 @@ def _case_rate(p: GyroscopeParams, case: int) -> float:
     return _gyro_cases(p)[case][1] + abs(_gyro_rates(p)[case])
 
 
-def _case_tolerance(p: GyroscopeParams, dt: float, case: int) -> float:
-    """The rate tolerance at the case's own W: the low spin's case turns half as fast as
-    the others, and its error is (1/2)^4 of theirs."""
+def _precession_drift(p: GyroscopeParams, dt: float, case: int) -> float:
+    """RK4's drift of a case's fitted precession rate over the run, estimated (no safety
+    factor) [1, relative]: it grows linearly with the run's length.
+
+    The transverse w turns in the body at psi' = w3 - Omega cos(theta) like a 2-D
+    oscillator whose amplitude RK4 shrinks by (psi' h)^6/144 a step, so H_z loses
+    dH_z = I1 Omega sin^2(theta) N (psi' h)^6/144 over N steps
+    (:func:`labs.top.common.transverse_momentum_drift`), while H3 = I3 w3 is exact. The
+    centre of the motion is the effective potential's minimum, set by H_z and H3 alone
+    (E moves with it: dE = Omega dH_z, the transverse energy's own N (psi' h)^6/72), so
+    the top stays on the family of steady precessions at its H3: from the balance
+    I1 Omega^2 cos(theta) - H3 Omega + m g l = 0 and H_z = I1 Omega sin^2(theta) +
+    H3 cos(theta), dOmega/Omega = I1 Omega dH_z/(D^2 + (I1 Omega sin(theta))^2),
+    D = H3 - 2 I1 Omega cos(theta) (the slow root's discriminant root). The rate, a
+    least-squares slope of the azimuth over the run, reads the mean of a rate moving
+    linearly in time: half the end's change.
+
+    At the defaults (N = 5334): 2.35e-8, 2.85e-8 and 8.75e-9 of the horizontal, raised
+    and low-spin cases' rates, where their errors grew by 2.10e-8, 2.56e-8 and 8.0e-9
+    (1.10e-8 on approximation_error_low_spin, x 1.37) per default run's length from 1x to
+    62x the default duration (--duration 100): 0.89, 0.90 and 0.92 of the estimate
+    (0.87 to 0.91 from 1x to 10x, 0.81 to 0.90 from 1x to 3x). With SAFETY the rates'
+    margins stay 5.6 to 5.97 and the low spin's 5.9 to 11.7 from 1x to 62x, and at
+    periods 0.5 and 20 (its range); the term adds 2.4 % to 10 % to the default
+    tolerances (the low spin's phase error is (1/2)^4 of the others')."""
     i1, i3 = _gyro_inertias(p)
-    return rk4_rate_tolerance(_case_rate(p, case), dt, i1 / i3)
+    tilt, spin = _gyro_cases(p)[case]
+    rate = _gyro_rates(p)[case]
+    transverse = i1 * rate * math.sin(tilt)
+    lost = transverse_momentum_drift(
+        transverse * math.sin(tilt),
+        1.0,
+        abs(spin - rate * math.cos(tilt)),
+        dt,
+        default_steps(p, dt),
+    )
+    discriminant_root = i3 * spin - 2 * i1 * rate * math.cos(tilt)
+    return 0.5 * abs(i1 * rate) * lost / (discriminant_root**2 + transverse**2)
+
+
+def _case_tolerance(p: GyroscopeParams, dt: float, case: int) -> float:
+    """The rate tolerance at the case's own W (the low spin's case turns half as fast as
+    the others, and its error is (1/2)^4 of theirs), plus SAFETY x its drift over the run
+    (:func:`_precession_drift`, linear in the run's length: without it ``--duration 100``
+    read the low spin's approximation error 7.32e-7 against 5.94e-7)."""
+    i1, i3 = _gyro_inertias(p)
+    return rk4_rate_tolerance(_case_rate(p, case), dt, i1 / i3) + SAFETY * _precession_drift(
+        p, dt, case
+    )
 
 
 def _gyro_timestep(p: GyroscopeParams, accuracy: float) -> float:
@@ -279,7 +324,12 @@ class Gyroscope(System):
             "precession of the horizontal axle, against $m g l/(I_3 \\omega_3)$",
             "relative",
             lambda p, dt: _case_tolerance(p, dt, 0),
-            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = the case's spin + precession",
+            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = the case's spin + "
+            "precession, plus 5 x the fitted rate's drift over the run, linear in its length: "
+            "RK4 shrinks the transverse momentum by $N (\\psi' h)^6/144$, moving $H_z$ and "
+            "with it the steady precession at the exact $H_3$, $\\delta\\Omega/\\Omega = "
+            "I_1 \\Omega\\, \\delta H_z/(D^2 + (I_1 \\Omega \\sin\\theta)^2)$, half of it "
+            "in the fit (measured 0.8 to 0.9 of the estimate)",
         ),
         Quantity(
             "precession_elevated",
