@@ -23,11 +23,13 @@ from labs.engine.tolerance import (
     SAFETY,
     ULPS_PER_STEP,
     default_steps,
+    roundoff_over_run,
     run_scale,
 )
 from labs.top.common import (
     ENERGY_REASON,
     _drift_quantities,
+    _momentum_scale,
     _start,
     energy_roundoff,
     initial_momentum,
@@ -217,6 +219,13 @@ def _slow_wheel_walk(p: GyroscopeParams, steps: int) -> float:
     return ULPS_PER_STEP * EPS * math.sqrt(steps) * max(ratios, default=0.0)
 
 
+def _outruns(p: GyroscopeParams) -> bool:
+    """Whether a case's precession outruns its spin (a slow wheel)."""
+    return any(
+        abs(rate) > spin for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+    )
+
+
 def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     """SAFETY x the largest :func:`transverse_energy_drift` of the three steady
     precessions (w_perp = Omega sin(theta) turning in the body at w3 - Omega cos(theta)),
@@ -237,13 +246,40 @@ def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     # erred 4e4x over it: the transverse-motion estimate holds for a gyroscope, not for a
     # slow top whose precession outruns its spin; there the rate tolerance bounds it,
     # with the round-off on the precession's energy (:func:`_slow_wheel_walk`)
-    if any(
-        abs(rate) > spin for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
-    ):
+    if _outruns(p):
         return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p)) + _slow_wheel_walk(
             p, steps
         )
     return SAFETY * max(estimates) + energy_roundoff(p, dt)
+
+
+def _gyro_vertical_tolerance(p: GyroscopeParams, dt: float) -> float:
+    """SAFETY x the largest :func:`transverse_momentum_drift` of the three steady
+    precessions (H_z's part I1 Omega sin^2(theta) shrinking at RK4's amplitude rate at
+    psi' = w3 - Omega cos(theta)), plus round-off 4 eps N [1, of |H|]. Measured 0.897 of
+    the estimate at the defaults, the horizontal axle, elevation -0.5 and 0.8 (2.56e-7 to
+    2.80e-7; margins 5.6, where the rate tolerance per period stood 19.5x above it), and
+    margins 5.02 to 27 at 24 seeded random points whose spins outrun their precessions
+    (sampling.random_points seeds 1 to 7, up to 3e5 steps).
+    Where a precession outruns its spin the estimate is not measured (the steady top's
+    fast roots needed Omega's rate beside psi'): there the rate tolerance at the fastest
+    case per precession period of the run, as before (the slow wheel's H_z moved 1.96e-14
+    against it, 5e-6)."""
+    if _outruns(p):
+        return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p))
+    i1, i3 = _gyro_inertias(p)
+    steps = default_steps(p, dt)
+    estimates = [
+        transverse_momentum_drift(
+            i1 * rate * math.sin(tilt) ** 2,
+            _momentum_scale(i1, i3, spin, tilt, rate, 0.0),
+            abs(spin - rate * math.cos(tilt)),
+            dt,
+            steps,
+        )
+        for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
+    ]
+    return SAFETY * max(estimates) + roundoff_over_run(p, dt)
 
 
 @register
@@ -368,10 +404,12 @@ class Gyroscope(System):
         ),
         *_drift_quantities(
             _gyro_energy_tolerance,
-            lambda p, dt: _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p)),
-            "the rate tolerance at the fastest case per precession period of the run: a "
-            "relative error of the balance of moments moves the tilt and with it $H_z$, "
-            "steadily (measured 19x under it at the defaults, 20x at 20 periods)",
+            _gyro_vertical_tolerance,
+            "SAFETY x RK4's shrinking of the transverse momentum, $H_z$ losing "
+            "$I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ (measured 0.897 of it at "
+            "four points), plus round-off $4 \\epsilon N$; a wheel whose precession outruns "
+            "its spin: the rate tolerance at the fastest case per precession period of the "
+            "run (a relative error of the balance of moments moves the tilt and with it $H_z$)",
             energy_reason=ENERGY_REASON
             + "; a wheel whose precession outruns its spin: the rate tolerance per "
             "period, plus round-off on E's largest term, the precession's energy, a random "
