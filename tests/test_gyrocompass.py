@@ -986,3 +986,47 @@ def test_the_rest_tilt_keeps_a_share_of_the_weight_couples_round_off():
     assert abs(offset) <= share
     assert abs(offset) > 0.1 * share
     assert share > 20 * lab._tilt_rest_roundoff(p)
+
+
+# ---- issue 12: the horizontal compass's needle rotor (accepted_points seed 943) -----------
+
+#: accepted_points(gyrocompass, 2, seed=943)[0]: a rotor with B/C = 5.6e4 (a needle spun
+#: about its length) at w3 = 1578 rad/s, 21 600 rad of spin a step at the default 13.7 s
+_NEEDLE_ROTOR_POINT = {
+    "spin": 1578.319868292322,
+    "rotor_axial_inertia": 0.00014075825726080597,
+    "rotor_transverse_inertia": 7.8287457593724445,
+    "gimbal_inertia": 3.7093043850178535,
+    "latitude": 1.056461712937621,
+    "earth_rate_scale": 694.9406527912232,
+    "amplitude": 0.006300342567491678,
+    "g": 46.302191686755016,
+    "periods": 12.00503276114337,
+}
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12: round-off of the spinning rotor, not modelled")
+def test_a_needle_rotor_point_passes_or_is_refused():
+    """Fails on main a5a47b3: period 1.60e-5 against 5.0e-6, jacobi_drift 2.65e-4 against
+    6.6e-5, spin_momentum_drift 2.80e-11 against 6.6e-13. Not the step: at h/2, h/4, h/8,
+    h/16 the period's error is 2.7e-6, 4.0e-6, 1.4e-5, 2.0e-6 (RK4's estimate falls 16x a
+    halving), the Jacobi drift's 1.2e-4, 2.3e-4, 7.7e-5, 5.6e-5, H's 1.3e-11, 1.1e-11,
+    8.6e-12, 5.1e-12 (not growing with the steps). Round-off: one ulp more gimbal_inertia
+    moves the period's error to 2.05e-5; not the positions' (the same errors with g / 10,
+    / 100, the station R = 887 m, 89 m instead of 8870 m); the rotor's spin: with H held and
+    w3 / 2, / 4, / 8 (C x 2, x 4, x 8) the period's error 5.2e-6, 2.7e-6, 1.2e-6, H's drift
+    2.1e-11, 4.9e-12, 2.0e-12 (1.3 to 3.4 x eps B/C). H's drift follows the spin a step
+    too: accepted_points(gyrocompass, 2, seed=20)[0] with C = B/10 (w3 h = 1620 rad, 93
+    steps) drifts 1.02 x its tolerance; 0.14 to 0.27 eps w3 h at w3 h = 68 to 9170 rad,
+    whatever the steps (the pendulous labs carry eps w3 h, _spin_roundoff_magnitude; this
+    lab's tolerance does not). When the lab models or refuses it, this test passes and its
+    xfail goes."""
+    sys_ = system("gyrocompass")
+    try:
+        result = compare.run(sys_, _NEEDLE_ROTOR_POINT)
+    except InputError as error:
+        message = str(error)
+        assert "\n" not in message
+        assert any(name in message for name in ("spin", "rotor_axial_inertia", "timestep"))
+        return
+    _assert_passed(result)
