@@ -1097,7 +1097,7 @@ def test_a_settled_azimuth_at_the_rotor_couples_walk_passes(values, before):
 
 
 #: accepted_points(pendulous_gyrocompass, 300, seed=8)[156], found by the same search near
-#: _WALK_2052 (B/C = 28 500, w3 = 567 rad/s, m g l = 0.10 N m, 1070 steps): not fixed
+#: _WALK_2052 (B/C = 28 500, w3 = 567 rad/s, m g l = 0.10 N m, 1070 steps)
 _ROTOR_STEADY_SEED_8_156 = {
     "spin": 567.4997419352619,
     "rotor_axial_inertia": 0.00031951809293373604,
@@ -1115,14 +1115,23 @@ _ROTOR_STEADY_SEED_8_156 = {
 }
 
 
-@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
-def test_a_period_at_the_rotor_couples_steady_part_found_failing():
+def test_a_period_at_the_rotor_couples_steady_part_passes():
     """The period reads 1.22e-8, 1.33e-8, 1.22e-8 over its prediction at h, h/2, h/4
     (steady, not the walk), +5.13e-9 at w3 / 2 with H held (in proportion to w3: the rotor
-    couple's steady part), against a tolerance of 8.12e-9 whose rotor-couple term
-    5 eps C w3^2/(m g l cos(lambda) phi0) it is 7.7 times (0.11 to 0.77 measured
-    elsewhere); the undamped decay rate, |s| times the period's tolerance, fails with it
-    (-7.77e-11 against 6.66e-11 1/s). The settled azimuth passes (3.1e-13 against
-    2.55e-11). Not derived yet: the period's form of the couple assumes the pendulum holds
-    the swing, here m g l = 0.10 N m against the azimuth's stiffness 6.9e-4 N m/rad."""
-    _assert_passed(compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_8_156))
+    couple's steady part). Its tolerance was 8.12e-9, whose rotor-couple term
+    5 eps C w3^2/(m g l cos(lambda) phi0) it was 7.7 times: that form assumes the pendulum
+    holds the swing, here m g l = 0.10 N m against the azimuth's stiffness 6.9e-4 N m/rad.
+    With the slow rate's first-order shift under an azimuth couple of eps C w3^2 in phase
+    with the swing (lab._rotor_couple_roundoff: 0.186 of it, x SAFETY) the
+    tolerance is 3.29e-7, margin 27 (a worst case: the whole couple in phase); the
+    undamped decay rate, |s| times the period's tolerance, failed with it (-7.77e-11
+    against 6.66e-11 1/s), now 2.70e-9, margin 35. The settled azimuth passes (3.1e-13
+    against 2.55e-11)."""
+    result = compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_8_156)
+    _assert_passed(result)
+    quantities = {q.name: q for q in result.quantities}
+    period, decay = quantities["period"], quantities["decay_rate"]
+    assert period.error > 8.12e-9
+    assert decay.error > 6.66e-11
+    assert period.tolerance < 30 * period.error
+    assert decay.tolerance < 40 * decay.error

@@ -708,26 +708,41 @@ def _pendulous_walk(p: PendulousParams, dt: float) -> float:
 
 def _rotor_couple_roundoff(p: PendulousParams) -> float:
     """Relative: the slow period's error from MuJoCo's round-off of the rotor's couple
-    w x (I w), eps C w3^2 / (m g l cos(lambda) phi0).
+    w x (I w), (S_phi/2) eps C w3^2/(phi0 |s|).
 
     That cross product is of two vectors nearly along the spin axis, of sizes w3 and
     C w3 (the rotor's own moments C/2, C, C/2: :func:`_edit_compass`), whose terms of size
-    C w3^2 cancel: eps C w3^2 of round-off is left on the case, against the pendulum's
-    couple m g l and the horizontal Earth rate's share cos(lambda), a fixed-size
-    disturbance that the fit reads as a period error over phi0 (the form from the couple's
-    size; the dependence on m g l cos(lambda) measured, not derived). Measured (an exact
-    solve of the reduced equations fitted as the run is reads 2e-14 to 2e-13), not with
-    the step: at latitude 1.48 rad, phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15, 60,
-    240 rad/s (C = 0.04, 0.01, 0.0025 kg m^2): -1.27e-11, -5.30e-11, -2.14e-10 at h
-    (-1.30e-11, -5.46e-11, -2.09e-10 at h/2), in proportion to w3 at a fixed H, 0.57 to
-    0.60 of this; at w3 = 60 rad/s: 0.71 and 0.77 at m l = 0.1 and 0.3 kg m (-6.3e-11,
-    -2.3e-11), 0.22 and 0.28 at +-85 deg, phi0 = 1e-4 (+2.0e-10, +2.6e-10), 0.5 at 45 deg,
-    phi0 = 1e-3, 0.11 at the defaults (1.3e-13). Before the case carried the rotor's
+    C w3^2 cancel: eps C w3^2 of round-off is left on the case. In phase with the swing it
+    is a stiffness error on the azimuth's hinge of at most eps C w3^2/phi0 per radian, which
+    moves the slow eigenvalue s by the first-order perturbation ds = (V^-1)_slow . dA .
+    v_slow (v_slow's azimuth 1), |ds| = (S_phi/2) eps C w3^2/phi0 (S_phi the swing's
+    response to an azimuth couple, :func:`_slow_responses`, whatever stiffness holds the
+    swing), the period by |ds|/|s|; in the book's limit (S_phi = 1/H) eps C w3^2/(2 H w
+    phi0). It was eps C w3^2/(m g l cos(lambda) phi0), which assumes the pendulum's couple
+    holds the swing: at accepted_points(pendulous_gyrocompass, 300, seed=8)[156] (B/C =
+    28 500, w3 = 567 rad/s, m g l = 0.10 N m against the azimuth's stiffness 6.9e-4
+    N m/rad: the Earth rate's stiffness holds the swing) the period read 1.22e-8, 1.33e-8,
+    1.22e-8 at h, h/2, h/4 and 5.13e-9 at w3/2 with H held, 7.7 of that form (a tolerance
+    of 8.12e-9), and 1e5 times the error where m g l is small (7.8e-6 at seed 7, index 5).
+
+    Measured (an exact solve of the reduced equations fitted as the run is reads 2e-14 to
+    2e-13), not with the step, and in proportion to w3 at a fixed H (the couple's), over
+    this: 0.186 at seed 8, index 156; at accepted_points(300, seed=7)[5] and
+    accepted_points(300, seed=8)[2] and [5] (m g l = 3e-4 to 7e-4 N m, the azimuth's
+    stiffness 1.8 to 34 N m/rad) 0.50, 0.35, 0.088 (5.71e-11, 3.43e-11, 2.97e-11; 1.13e-10,
+    1.23e-11, 1.48e-11 at w3 x 2, 1/2, 1/2 with H held); 0.0014 at seed 8, index 4 (m g l
+    = 8.6 N m: 2.65e-12, 1.03e-12 at w3/2; 1.86 of the m g l form); at latitude 1.48 rad,
+    phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15, 60, 240 rad/s (C = 0.04, 0.01, 0.0025
+    kg m^2): -1.27e-11, -5.30e-11, -2.14e-10 at h (-1.30e-11, -5.46e-11, -2.09e-10 at h/2),
+    0.14 (0.57 to 0.60 of the m g l form); at w3 = 60 rad/s 0.17 and 0.06 at m l = 0.1 and
+    0.3 kg m; 0.03 at the defaults (1.3e-13). A worst case (the whole couple in phase):
+    x SAFETY, margins 10 to 36 where it is the error. Before the case carried the rotor's
     transverse moment B the same cancellation left eps B w3^2 (the periods 20x-25x over
     their tolerance at B/C = 330 and 1e4)."""
-    spin_momentum = p.rotor_axial_inertia * p.spin
-    couple = EPS * spin_momentum * p.spin
-    return couple / (p.pendulous_moment * p.g * math.cos(p.latitude) * p.amplitude)
+    slow, _ = _pendulous_modes(p)
+    azimuth_response, _ = _slow_responses(p)
+    couple = EPS * p.rotor_axial_inertia * p.spin**2
+    return azimuth_response / 2 * couple / (p.amplitude * abs(slow))
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
@@ -1437,7 +1452,9 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     the nutation's sidebands at s_n +- 2 s, now in the fit's model). (2) MuJoCo's alone,
     step-independent: at latitude 84.8 deg, phi0 = 1e-3 rad the exact solve reads
     -7e-16, MuJoCo 1.26e-11 (at earth_rate_scale 700, -2.8e-15 against 4.15e-12): the
-    same unexplained term as the period's (see :func:`_pendulous_tolerance_slow`), which
+    same term as the period's, the rotor couple's round-off (:func:`_rotor_couple_roundoff`;
+    at accepted_points(pendulous_gyrocompass, 300, seed=8)[156] -7.77e-11 1/s, 2.70e-9
+    with it, 6.66e-11 with the former m g l form), which
     moves sigma by 1.0 to 1.7 times what it moves omega, so |s| x the period's tolerance
     covers it as the period's covers it (margins 1.5 to 3 near the poles).
 
@@ -1490,8 +1507,9 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     tolerance of 5.67e-11 without the rotor's couple; the exact solve fitted as the run is
     reads 9.44e-12, the fit's modelled bias (:func:`_fit_bias`) 9.436e-12, and MuJoCo's
     -2.97e-11, -6.88e-11, -1.47e-10 at w3 x 0.5, 1, 2 with H held: in proportion to w3,
-    the rotor's couple, 0.20 of :func:`_rotor_couple_rate` (the period's own form of the
-    couple, of |s|, over-covers by 1e3 to 1e7 at other seeded points)."""
+    the rotor's couple, 0.20 of :func:`_rotor_couple_rate` (the period's former form of the
+    couple, eps C w3^2/(m g l cos(lambda) phi0) of |s|, over-covers by 1e3 to 1e7 at other
+    seeded points)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
     return (
@@ -1505,14 +1523,13 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
 
 
 @closed_form_cache(maxsize=256)
-def _slow_sensitivity(p: PendulousParams) -> float:
-    """S (1/(N m s)): the largest change of the slow swing's complex amplitude, relative to
-    phi0 = 1 rad, per unit couple-impulse on either hinge. The state x = (phi, theta,
-    phi', theta') is sum_k (a_k v_k + c.c.) over the state matrix's eigenvectors v_k
-    (azimuth 1 for the slow mode, amplitude 2 |a|), a = V^-1 x: an impulse J on hinge i
-    kicks x by M^-1 J e_i in the rates, the slow amplitude by 2 |(V^-1)_slow . M^-1 e_i| J.
-    In the book's limit about 1/H on either hinge (1.6 and 5.8 at the defaults, 1/H = 1.7),
-    1/(M_phi w) on the azimuth where the Earth rate's own stiffness holds the swing."""
+def _slow_responses(p: PendulousParams) -> tuple[float, float]:
+    """(S_phi, S_theta) (1/(N m s)): the change of the slow swing's complex amplitude,
+    relative to phi0 = 1 rad, per unit couple-impulse on the azimuth's and on the tilt's
+    hinge. The state x = (phi, theta, phi', theta') is sum_k (a_k v_k + c.c.) over the
+    state matrix's eigenvectors v_k (azimuth 1 for the slow mode, amplitude 2 |a|),
+    a = V^-1 x: an impulse J on hinge i kicks x by M^-1 J e_i in the rates, the slow
+    amplitude by 2 |(V^-1)_slow . M^-1 e_i| J."""
     mass, gyro, stiffness = _compass(p).linearized()
     inverse = np.linalg.inv(mass)
     state = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
@@ -1520,7 +1537,16 @@ def _slow_sensitivity(p: PendulousParams) -> float:
     slow, _ = _pendulous_modes(p)
     k = int(np.argmin(np.abs(values - slow)))
     row = np.linalg.inv(vectors)[k] * vectors[0, k]
-    return float(max(2 * abs(row[2:] @ inverse[:, i]) for i in (0, 1)))
+    azimuth, tilt = (float(2 * abs(row[2:] @ inverse[:, i])) for i in (0, 1))
+    return azimuth, tilt
+
+
+def _slow_sensitivity(p: PendulousParams) -> float:
+    """S (1/(N m s)): the largest change of the slow swing's complex amplitude, relative to
+    phi0 = 1 rad, per unit couple-impulse on either hinge (:func:`_slow_responses`). In the
+    book's limit about 1/H on either hinge (1.6 and 5.8 at the defaults, 1/H = 1.7),
+    1/(M_phi w) on the azimuth where the Earth rate's own stiffness holds the swing."""
+    return max(_slow_responses(p))
 
 
 def _rotor_couple_rate(p: PendulousParams) -> float:
@@ -1531,7 +1557,7 @@ def _rotor_couple_rate(p: PendulousParams) -> float:
     rate S eps C w3^2/phi0. At random_points(damped_gyrocompass, 4, seed=1016)[0] the
     decay rate's error, -6.88e-11 1/s (-6.92e-11 at h/2), moved in proportion to w3 at
     fixed H (-2.97e-11, -1.47e-10 at w3 x 0.5, 2): 0.20 of this (3.5e-10). The period's
-    form, eps C w3^2/(m g l cos(lambda) phi0) of |s|, which assumes the pendulum's couple
+    former form, eps C w3^2/(m g l cos(lambda) phi0) of |s|, which assumes the pendulum's couple
     holds the swing, was 1.5e-9 there and 1e3 to 1e7 times the decay's other terms where
     the gyro's or the Earth rate's stiffness dwarfs m g l (H = 250 to 870 kg m^2/s, the
     period 1e-3 to 4e-2 of the book's, at seeds 2082 to 2342)."""
@@ -1755,8 +1781,12 @@ PENDULOUS_QUANTITIES = (
         "positions' $\\epsilon/\\varphi_0$ (the pivot on the Earth's axis; 1.65 of it "
         "measured) and the rotor's couple "
         "$\\omega \\times I \\omega$, whose terms of size $C \\omega_3^2$ cancel, leaving "
-        "$5 \\epsilon C \\omega_3^2/(m g l \\cos\\lambda\\, \\varphi_0)$ (measured 0.1 to "
-        "0.8 of it without the 5, the error near the poles); plus 5 x their random walk "
+        "$\\epsilon C \\omega_3^2$, in phase with the swing a stiffness error on the "
+        "azimuth that shifts the slow rate $s$ by "
+        "$(S_\\varphi/2)\\, \\epsilon C \\omega_3^2/\\varphi_0$ ($S_\\varphi$ the swing's "
+        "response to an azimuth couple, whatever stiffness holds it): 5 x that over $|s|$ "
+        "(measured 0.001 to 0.5 of it, the error near the poles and where the Earth rate "
+        "holds the swing); plus 5 x their random walk "
         "$\\epsilon\\, m g l/(H \\omega \\varphi_0 \\sqrt{N})$ over the run's N steps (the "
         "error where the weight's couple dwarfs the swing's); plus RK4 phase error "
         "$5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
@@ -1803,7 +1833,7 @@ PENDULOUS_QUANTITIES = (
         "x 5 they are 2250 times the error at a seeded point whose swing barely feels them, "
         "71 and 28 times it at two others: "
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
-        "moves as a whole, and MuJoCo's unexplained term near the poles moves $\\sigma$ as "
+        "moves as a whole, and the rotor couple's round-off near the poles moves $\\sigma$ as "
         "it moves $\\omega$), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
         "undamped, $\\sigma = 0$ for the ODE: 5 x the fit's least-squares response to what "
         "its model leaves out (the orbit's 4th to 6th harmonics); damped: 5 x the fit's "
