@@ -1097,7 +1097,7 @@ def test_a_settled_azimuth_at_the_rotor_couples_walk_passes(values, before):
 
 
 #: accepted_points(pendulous_gyrocompass, 300, seed=8)[156], found by the same search near
-#: _WALK_2052 (B/C = 28 500, w3 = 567 rad/s, m g l = 0.10 N m, 1070 steps): not fixed
+#: _WALK_2052 (B/C = 28 500, w3 = 567 rad/s, m g l = 0.10 N m, 1070 steps)
 _ROTOR_STEADY_SEED_8_156 = {
     "spin": 567.4997419352619,
     "rotor_axial_inertia": 0.00031951809293373604,
@@ -1115,17 +1115,59 @@ _ROTOR_STEADY_SEED_8_156 = {
 }
 
 
-@pytest.mark.xfail(strict=True, reason="an in-range failure found and not yet fixed")
-def test_a_period_at_the_rotor_couples_steady_part_found_failing():
+def test_a_period_at_the_rotor_couples_steady_part_passes():
     """The period reads 1.22e-8, 1.33e-8, 1.22e-8 over its prediction at h, h/2, h/4
     (steady, not the walk), +5.13e-9 at w3 / 2 with H held (in proportion to w3: the rotor
-    couple's steady part), against a tolerance of 8.12e-9 whose rotor-couple term
-    5 eps C w3^2/(m g l cos(lambda) phi0) it is 7.7 times (0.11 to 0.77 measured
-    elsewhere); the undamped decay rate, |s| times the period's tolerance, fails with it
-    (-7.77e-11 against 6.66e-11 1/s). The settled azimuth passes (3.1e-13 against
-    2.55e-11). Not derived yet: the period's form of the couple assumes the pendulum holds
-    the swing, here m g l = 0.10 N m against the azimuth's stiffness 6.9e-4 N m/rad."""
-    _assert_passed(compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_8_156))
+    couple's steady part). Its tolerance was 8.12e-9, whose rotor-couple term
+    5 eps C w3^2/(m g l cos(lambda) phi0) it was 7.7 times: that form assumes the pendulum
+    holds the swing, here m g l = 0.10 N m against the azimuth's stiffness 6.9e-4 N m/rad.
+    With the slow rate's first-order shift under an azimuth couple of eps C w3^2 in phase
+    with the swing (lab._rotor_couple_roundoff: 0.186 of it, x SAFETY) the
+    tolerance is 3.29e-7, margin 27 (a worst case: the whole couple in phase); the
+    undamped decay rate, |s| times the period's tolerance, failed with it (-7.77e-11
+    against 6.66e-11 1/s), now 2.70e-9, margin 35. The settled azimuth passes (3.1e-13
+    against 2.55e-11)."""
+    result = compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_8_156)
+    _assert_passed(result)
+    quantities = {q.name: q for q in result.quantities}
+    period, decay = quantities["period"], quantities["decay_rate"]
+    assert period.error > 8.12e-9
+    assert decay.error > 6.66e-11
+    assert period.tolerance < 30 * period.error
+    assert decay.tolerance < 40 * decay.error
+
+
+#: accepted_points(pendulous_gyrocompass, 2, seed=944)[0], found by the lead's hunt
+#: (B/C = 171, w3 = 148 rad/s, at the equator, 1 slow period, 17 864 steps): the period
+#: 7.62e-11 against 4.55e-11 and the undamped decay rate 1.69e-12 against 1e-12 under the
+#: m g l form of the rotor couple's term
+_ROTOR_STEADY_SEED_944 = {
+    "spin": 148.17662237977018,
+    "rotor_axial_inertia": 0.00033258823419327353,
+    "rotor_transverse_inertia": 0.056857420039799544,
+    "case_mass": 1.3411208649771575,
+    "pendulous_moment": 0.6589895143900274,
+    "case_inertia": 0.012703536658150678,
+    "gimbal_inertia": 1.6782681077524297,
+    "latitude": -0.04600908127646042,
+    "earth_rate_scale": 229.72571371152674,
+    "amplitude": 0.0010101217544407374,
+    "tilt_damping": 0.0,
+    "g": 5.84655510281127,
+    "periods": 1.0222117545179583,
+}
+
+
+def test_a_period_at_the_rotor_couples_steady_part_at_the_equator_passes():
+    """The rotor couple's steady part again: the period's error 7.62e-11, 1.8e-10 and
+    3.2e-11 at w3, 2 w3 and w3/2 with H held (in proportion to w3), over its old tolerance
+    (4.55e-11); with the slow rate's first-order shift it passes, at a margin of 66 (the
+    worst case, the whole couple in phase with the swing: 0.015 of it here)."""
+    result = compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_944)
+    _assert_passed(result)
+    period = next(q for q in result.quantities if q.name == "period")
+    assert period.error > 4.55e-11
+    assert period.tolerance < 100 * period.error
 
 
 # ---- issue 12: the horizontal compass's needle rotor (accepted_points seed 943) -----------
