@@ -496,14 +496,28 @@ def test_double_pendulum_shape_where_a_mode_is_weak_in_a_column(registry):
 
 
 @pytest.mark.slow
-def test_double_pendulum_shape_round_off_under_a_heavy_upper_bob(registry):
-    """At HEAVY_UPPER_POINT (1.42 M steps a case) the fast shape's error is round-off,
-    3.0x the floor's estimate, the same at half the amplitude (not the amplitude's):
-    both pass (the shape failed, 4.92e-7 against 4.61e-7, with the floor outside SAFETY)."""
-    heavy, half = _fast_shapes(
-        registry, [HEAVY_UPPER_POINT, {**HEAVY_UPPER_POINT, "amplitude": 1.9053e-4}]
-    )
-    assert heavy.error == pytest.approx(half.error, rel=0.2), (heavy, half)
+def test_double_pendulum_shape_is_the_tones_under_a_heavy_upper_bob(registry):
+    """At HEAVY_UPPER_POINT (1.42 M steps a case) both shapes pass, and the fast shape's
+    error is the amplitude's, not round-off: 7.00e-8 at the point and 1.77e-8 at half its
+    amplitude (3.97x, amplitude^2), 1.27 and 1.28 of the combination tones' estimate
+    (5.51e-8, 1.38e-8), and under the round-off floor's estimate (1.86e-7: tolerance
+    1.21e-6, 17x). On an earlier tree (87bc2de) it was round-off, 5.5e-7 at both
+    amplitudes, its sign changing with the step; which change moved it is not traced.
+    The ratio to the tones' estimate is the same at both amplitudes within 10 %: a
+    round-off as large as the floor, or a tones' term off by its scaling, would fail."""
+    from labs.pendulum import double_pendulum as lab
+
+    points = [HEAVY_UPPER_POINT, {**HEAVY_UPPER_POINT, "amplitude": 1.9053e-4}]
+    system = registry.get("double_pendulum")
+    ratios = []
+    for values, shape in zip(points, _fast_shapes(registry, points), strict=True):
+        p = system.params(values)
+        _, shift = lab._amplitude_shifts(p)
+        tones = abs(float(shift[1]) + lab._double_tone_shifts(p)[1])
+        assert shape.error < lab._fit_floor(p, system.timestep(p), 1), shape
+        ratios.append(shape.error / tones)
+    assert 1.0 < ratios[0] < 1.5, ratios
+    assert ratios[0] == pytest.approx(ratios[1], rel=0.1), ratios
 
 
 #: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive
