@@ -663,21 +663,29 @@ def test_disk_circle_falls_where_refused() -> None:
 
 
 @pytest.mark.slow
-def test_disk_circle_point_918_power_is_the_steps() -> None:
+def test_disk_circle_point_918_wobble_grows_over_its_nine_turns() -> None:
     """random_points(system, 4, 918)[0] (tilt 0.10, 2.7 m/s, a = 63 mm, tc 4.2 ms, 9 turns;
-    2.8 M steps at h = tc/10, about 55 s of CPU: 9 turns of a 132-s precession at the
-    contact's step) once failed its power, 2.55e-7 against 1.82e-7: the error is the
-    step's (-1.05e-8 at h/2, 8.6e-5 at 2h), 0.28 of the contact rows' (h/(dmax tc))^4/120
-    and 320x the spin's term that the tolerance carried; it passes now at about 10x."""
+    2.8 M steps at h = tc/10, 44 s of CPU: 9 turns of a 132-s precession at the contact's
+    step) once failed its power, 2.55e-7 against 1.82e-7, and passed at 10.8x once the
+    power's tolerance took the contact rows' (h/(dmax tc))^4/120. The wobble refusal
+    (:func:`circle._check_steady_contact`, merged later) refuses it: its tilt's 66 rad/s
+    wobble grows from 4.7e-12 rad over the run's first tenth to 8.7e-6 rad over its last
+    (e-folding about 0.014 /s), the depth shakes by r = 9.6e-4 of itself, r^2 = 9.2e-7
+    against the depth's tolerance 3.2e-7. Every quantity read inside its tolerance there
+    (depth 4.46e-8 against 3.2e-7, power 2.50e-7 against 2.70e-6), but not as the step's
+    alone: at 3 turns (0.94 M steps, 15 s of CPU), where the wobble is still small, the
+    point passes and the power reads 2.0e-8, 0.020 of the contact rows' term, against
+    0.24 of it over 9 turns (whether the 12x is the grown wobble's or the run's length's
+    is not separated yet; the power's tolerance is 136x its error at 3 turns)."""
     from sampling import random_points
 
     s = system("rolling_disk_circle")
     values = random_points(s, 4, seed=918)[0]
-    result = compare.run(s, values)
-    assert_passes(result)
-    power = next(q for q in result.quantities if q.name == "power")
-    p = s.params(values)
-    assert 0.2 < power.error / circle._contact_step(p, s.timestep(p)) < 0.35
+    assert values["turns"] == pytest.approx(8.958, rel=1e-3)
+    with pytest.raises(InputError, match=r"wobble grew .*contact_timeconst") as refusal:
+        compare.run(s, values)
+    assert "\n" not in str(refusal.value)
+    assert_passes(compare.run(s, {**values, "turns": 3.0}))
 
 
 @pytest.mark.slow
