@@ -71,9 +71,10 @@ FOUND_FAILING: list = [
     # B/C = 22, m g l = 1.2e-4 N m, 552 000 steps, 22 s of CPU; 1.72e-13 at 2h: grows with
     # the steps, not RK4's h^4), not derived yet
     pytest.param("pendulous_gyrocompass", 2052, 1, "settled_azimuth", marks=pytest.mark.slow),
-    # rolling_disk_circle at (918, 0) passes now (the power's error was the step's, 0.28 of
-    # the contact rows' (h/(dmax tc))^4/120, which its tolerance now carries): a slow test
-    # in tests/test_rolling.py (test_disk_circle_point_918_power_is_the_steps)
+    # rolling_disk_circle at (918, 0) is refused now (its wobble grows over its 9 turns,
+    # 4.7e-12 to 8.7e-6 rad, r^2 = 9.2e-7 against the depth's 3.2e-7) and passes at 3 turns:
+    # a slow test in tests/test_rolling.py,
+    # test_disk_circle_point_918_wobble_grows_over_its_nine_turns
 ]
 
 
