@@ -73,9 +73,10 @@ FOUND_FAILING: list = [
     # (S = 129 against 1/H = 0.375), now in the centre's tolerance (5.26e-12;
     # labs/gyrocompass/common.py _rotor_couple_walk); kept in tests/test_gyrocompass.py
     # with two more found near it
-    # rolling_disk_circle at (918, 0) passes now (the power's error was the step's, 0.28 of
-    # the contact rows' (h/(dmax tc))^4/120, which its tolerance now carries): a slow test
-    # in tests/test_rolling.py (test_disk_circle_point_918_power_is_the_steps)
+    # rolling_disk_circle at (918, 0) is refused now (its wobble grows over its 9 turns,
+    # 4.7e-12 to 8.7e-6 rad, r^2 = 9.2e-7 against the depth's 3.2e-7) and passes at 3 turns:
+    # a slow test in tests/test_rolling.py,
+    # test_disk_circle_point_918_wobble_grows_over_its_nine_turns
 ]
 
 
