@@ -78,6 +78,11 @@ RESPONSE = {
     # and keeps (Omega sin(theta)/w_n)^2 = 7.9e-4 of H_z's drift, N (W h)^6/288 of it:
     # 6.6e-9, 0.0066 of the target (labs/top/heavy_top_steady.py _steady_tolerance)
     "heavy_top_steady": (_steady_top_response, 0.0066),
+    # the rate estimate meets the target; the tolerance adds SAFETY x the steady
+    # precession's drift over the run (RK4 shrinking the transverse momentum by
+    # (psi' h)^6/144 a step, half read by the slope: labs/top/gyroscope.py
+    # _precession_drift), 2.85e-8 at the default run of the raised axle, 0.0285 of the target
+    "gyroscope": (lambda p: 1.0, 0.0285),
 }
 
 

@@ -459,8 +459,8 @@ class HeavyTopSteady(System):
             "$5\\, I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ of its $|H|$, plus "
             "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
             "$|\\Omega| > \\psi'$ at the rate's $W$ for $\\psi'$ (at most 1.7 of it at "
-            "400 steady tops), with "
-            "$W^6 \\mathrel{+}= 0.1\\, g \\psi' \\Omega^4 (|\\Omega| - \\psi') |\\cos\\theta|$ "
+            "400 steady tops), and $W^6$ raised by "
+            "$0.1\\, g \\psi' \\Omega^4 (|\\Omega| - \\psi') |\\cos\\theta|$ "
             "for weak gravity (measured 0.09 to 0.12 of it at 18 nearly spherical fast roots)",
             largest_rate=_steady_spin_rate,
             reading_share=_axial_share,
