@@ -142,6 +142,15 @@ def _table_with_text_below(rows: list[list[str]], header: list[str], wrap: Seque
     return "\n".join(out)
 
 
+def _outward(low: float, high: float) -> str:
+    """``low-high`` at two decimals rounded outward (low down, high up), so that the
+    printed span of the turns holds the median ratio printed at three: 0.9966 at two
+    decimals is 1.00, above a median of 0.997."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return f"{low:.2f}-{high:.2f}"
+    return f"{math.floor(low * 100) / 100:.2f}-{math.ceil(high * 100) / 100:.2f}"
+
+
 def _width() -> int:
     """The terminal's width in columns; 80 when stdout is not a terminal (or ``COLUMNS``)."""
     import shutil  # argparse has imported it already (its formatter checks each option)
@@ -1066,7 +1075,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
                     f"{r['rollout_s'] * 1e3:.1f}",
                     f"{r['overhead_s'] * 1e3:.1f}",
                     f"{r['ratio']:.3f}",
-                    f"{r['ratio_min']:.2f}-{r['ratio_max']:.2f}",
+                    _outward(r["ratio_min"], r["ratio_max"]),
                     f"{r['simulation_ratio']:.3f}" if "simulation_ratio" in r else "",
                     f"{r['cold_ratio']:.3f}" if "cold_ratio" in r else "",
                 ]

@@ -512,3 +512,14 @@ def test_an_error_on_a_terminal_is_wrapped_and_in_a_pipe_one_line():
     assert len(lines) > 1 and max(map(len, lines)) <= 60
     assert all(line.startswith("  ") for line in lines[1:])
     assert " ".join(line.strip() for line in lines) == piped.stderr.strip()
+
+
+def test_the_bench_turns_are_rounded_outward_around_the_ratio():
+    """The turns' span is printed at two decimals, the median ratio at three: rounded to
+    nearest, a smallest turn of 0.9966 printed 1.00 above its median 0.997 (a CI run)."""
+    from labs.cli import _outward
+
+    assert _outward(0.9966, 1.0703) == "0.99-1.08"
+    assert _outward(1.0, 1.0) == "1.00-1.00"
+    low, high = (float(x) for x in _outward(0.99651, 0.99749).split("-"))
+    assert low <= float(f"{0.997:.3f}") <= high
