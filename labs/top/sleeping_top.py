@@ -383,13 +383,13 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     steps = default_steps(p, dt)
     estimates = []
     for spin, tilt, reached in _case_tilts(p):
-        fall = mgl * (math.cos(tilt) - math.cos(reached))
+        tilted = math.cos(tilt) - math.cos(reached)
+        fall = mgl * tilted
         transverse = 0.5 * fall
         spin_energy = 0.5 * p.inertia_axial * spin**2
         energy = transverse_energy_drift(transverse, spin_energy, spin, dt, steps)
         speed = math.sqrt(spin**2 + 2 * fall / _i1(p))
         swing = FALL_SHARE * gravity_exchange_drift(fall, speed, dt, spin_energy)
-        tilted = math.cos(tilt) - math.cos(reached)
         estimates.append(
             (
                 energy + swing,
