@@ -1137,6 +1137,19 @@ def _fit_centre(
     return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
 
 
+def _rotor_transverse_split(p: Any) -> tuple[float, float]:
+    """(own, carried) (kg m^2): the rotor's transverse moment B split between the rotor,
+    which keeps the C/2 a rigid body needs beside its axial C (a lamina, C/2, C, C/2), and
+    the body that holds its axis, which carries the rest, B - C/2 (nothing where B = C/2:
+    the rotor keeps its B). A symmetric rotor turning about its axis keeps its inertia
+    tensor, so its transverse moment adds to the holder's about the same axes whichever
+    body carries it: the same equations of motion, and on the spinning rotor it costs
+    digits (:func:`_edit_compass`)."""
+    carried = max(0.0, p.rotor_transverse_inertia - p.rotor_axial_inertia / 2)
+    own = p.rotor_axial_inertia / 2 if carried else p.rotor_transverse_inertia
+    return own, carried
+
+
 def _edit_compass(
     spec: mujoco.MjSpec,
     p: PendulousParams,
@@ -1160,9 +1173,7 @@ def _edit_compass(
     ``gravity_fraction`` < 1 scales the gravity its moving bodies feel (MuJoCo's gravcomp,
     a passive force at each body's centre of mass, evaluated at every RK4 stage), for
     compasses that share one model's gravity but not its g (the scaled models)."""
-    # the rotor's transverse moment on the case, but for the C/2 a rigid body needs
-    carried = max(0.0, p.rotor_transverse_inertia - p.rotor_axial_inertia / 2)
-    own = p.rotor_axial_inertia / 2 if carried else p.rotor_transverse_inertia
+    own, carried = _rotor_transverse_split(p)
     spec.body(prefix + "rotor").inertia = [own, p.rotor_axial_inertia, own]
     case = spec.body(prefix + "case")
     case.mass = p.case_mass
