@@ -244,10 +244,23 @@ def _accelerations(
 
 
 @pytest.mark.parametrize(
-    "lat, phi", [(LAT45, 0.7), (math.radians(80), -1.9), (math.radians(-20), 2.8)]
+    "lat, phi, transverse",
+    [
+        (LAT45, 0.7, 0.005),
+        (math.radians(80), -1.9, 0.005),
+        (math.radians(-20), 2.8, 0.005),
+        # B = 30 C: the gimbal carries B - C/2 of it (the rotor keeps C/2), so the Earth
+        # rate's term kappa, (Omega cos(lambda))^2 (A_t + B - A_s), reads that split
+        (math.radians(30), 1.1, 0.3),
+    ],
 )
-def test_horizontal_azimuth_acceleration_matches_the_reduced_equation(lat, phi):
-    p, data = _accelerations("gyrocompass", {"latitude": lat}, {"azimuth": phi}, {"spin": 50.0})
+def test_horizontal_azimuth_acceleration_matches_the_reduced_equation(lat, phi, transverse):
+    p, data = _accelerations(
+        "gyrocompass",
+        {"latitude": lat, "rotor_transverse_inertia": transverse},
+        {"azimuth": phi},
+        {"spin": 50.0},
+    )
     # the absolute spin: relative 50 rad/s plus the Earth rate's component on the axis
     spin = 50.0 + lab._earth_rate(p) * math.cos(lat) * math.cos(phi)
     inertia, k0, kappa = theory.horizontal_stiffnesses(

@@ -34,6 +34,7 @@ from labs.gyrocompass.common import (
     _check_common,
     _earth_rate,
     _place_station,
+    _rotor_transverse_split,
 )
 
 if TYPE_CHECKING:
@@ -364,13 +365,15 @@ class HorizontalGyrocompass(System):
 
     def edit(self, spec: mujoco.MjSpec, p: HorizontalParams) -> None:
         _place_station(spec, p.latitude, _earth_rate(p), p.g)
-        rotor = spec.body("rotor")
-        rotor.inertia = [
-            p.rotor_transverse_inertia,
-            p.rotor_axial_inertia,
-            p.rotor_transverse_inertia,
+        # the rotor's transverse moment on the gimbal, but for the C/2 a rigid body needs
+        # (the gimbal holds the spin axis along its y): the same equations of motion
+        own, carried = _rotor_transverse_split(p)
+        spec.body("rotor").inertia = [own, p.rotor_axial_inertia, own]
+        spec.body("gimbal").inertia = [
+            p.gimbal_inertia + carried,
+            p.gimbal_inertia,
+            p.gimbal_inertia + carried,
         ]
-        spec.body("gimbal").inertia = [p.gimbal_inertia] * 3
         spec.body("earth").inertia = [EARTH_INERTIA] * 3
 
     #: the period's estimated error the default step is chosen for (relative)
