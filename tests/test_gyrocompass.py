@@ -1200,28 +1200,27 @@ _NEEDLE_ROTOR_POINT = {
 }
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12: round-off of the spinning rotor, not modelled")
-def test_a_needle_rotor_point_passes_or_is_refused():
-    """Fails on main a5a47b3: period 1.60e-5 against 5.0e-6, jacobi_drift 2.65e-4 against
+def test_a_needle_rotor_point_passes():
+    """Failed on main a5a47b3: period 1.60e-5 against 5.0e-6, jacobi_drift 2.65e-4 against
     6.6e-5, spin_momentum_drift 2.80e-11 against 6.6e-13. Not the step: at h/2, h/4, h/8,
-    h/16 the period's error is 2.7e-6, 4.0e-6, 1.4e-5, 2.0e-6 (RK4's estimate falls 16x a
+    h/16 the period's error was 2.7e-6, 4.0e-6, 1.4e-5, 2.0e-6 (RK4's estimate falls 16x a
     halving), the Jacobi drift's 1.2e-4, 2.3e-4, 7.7e-5, 5.6e-5, H's 1.3e-11, 1.1e-11,
-    8.6e-12, 5.1e-12 (not growing with the steps). Round-off: one ulp more gimbal_inertia
-    moves the period's error to 2.05e-5; not the positions' (the same errors with g / 10,
-    / 100, the station R = 887 m, 89 m instead of 8870 m); the rotor's spin: with H held and
-    w3 / 2, / 4, / 8 (C x 2, x 4, x 8) the period's error 5.2e-6, 2.7e-6, 1.2e-6, H's drift
-    2.1e-11, 4.9e-12, 2.0e-12 (1.3 to 3.4 x eps B/C). H's drift follows the spin a step
-    too: accepted_points(gyrocompass, 2, seed=20)[0] with C = B/10 (w3 h = 1620 rad, 93
-    steps) drifts 1.02 x its tolerance; 0.14 to 0.27 eps w3 h at w3 h = 68 to 9170 rad,
-    whatever the steps (the pendulous labs carry eps w3 h, _spin_roundoff_magnitude; this
-    lab's tolerance does not). When the lab models or refuses it, this test passes and its
-    xfail goes."""
-    sys_ = system("gyrocompass")
-    try:
-        result = compare.run(sys_, _NEEDLE_ROTOR_POINT)
-    except InputError as error:
-        message = str(error)
-        assert "\n" not in message
-        assert any(name in message for name in ("spin", "rotor_axial_inertia", "timestep"))
-        return
+    8.6e-12, 5.1e-12. Not the positions' (the same errors with g / 10, / 100). The rotor's
+    couple w x (I w) with its transverse moment B on the rotor: its terms of size B w3^2
+    cancel, and mujoco.mj_forward over 2000 Earth angles scattered the azimuth's couple by
+    0.57 eps B w3^2 (2.5e-9 N m against the swing's K0 phi0 = 3.5e-5 N m, at w3 h = 21 600
+    rad a step, B/C = 5.6e4).
+    With B - C/2 carried by the gimbal (the pendulous labs' split) the same point reads
+    period 9.96e-7 (margin 5.0, RK4's), jacobi_drift 1.60e-6 (41), spin_momentum_drift
+    5.00e-12 (6.9, 0.74 of its round-off walk, 0.07 eps C w3^2 a stage along the axis).
+    At accuracy 1e-9 and 1e-11 (4053 and 12 816 steps) all pass, margins 10 to 337 (the
+    period's at 1e-11 its steady round-off's worst case, 9.2e-9 against 2.8e-11)."""
+    result = compare.run(system("gyrocompass"), _NEEDLE_ROTOR_POINT)
     _assert_passed(result)
+    quantities = {q.name: q for q in result.quantities}
+    # the errors the B w3^2 round-off made are gone, not covered by a wider tolerance
+    assert quantities["period"].error < 2e-6
+    assert quantities["jacobi_drift"].error < 1e-5
+    drift = quantities["spin_momentum_drift"]
+    assert drift.error < 1.5e-11
+    assert drift.tolerance < 100 * drift.error

@@ -19,18 +19,23 @@ from labs.engine.overlays import Plot, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
 from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
+    EPS,
     FLOOR,
+    RK4_STAGE_WEIGHT,
     SAFETY,
+    ball_axial_walk,
     default_steps,
     rk4_energy_drift,
     rk4_phase_error,
     roundoff,
+    run_duration,
     step_meeting,
 )
 from labs.gyrocompass.common import (
     EARTH_INERTIA,
     LATITUDE_LIMIT,
     NORTH,
+    _azimuth_rest_roundoff,
     _check_common,
     _earth_rate,
     _place_station,
@@ -190,11 +195,176 @@ def _horizontal_period_terms(p: HorizontalParams, dt: float) -> tuple[float, flo
     return phase, abs(slope) * lost
 
 
+#: rms of one evaluation's round-off of the rotor's couple w x (I w) on the azimuth hinge,
+#: over eps C w3^2 (:func:`_rotor_couple_impulse`): measured, mujoco.mj_forward at a
+#: run's start over 2000 Earth angles, at the defaults and ten seeded points (w3 = 1.2 to
+#: 2800 rad/s, B/C = 0.5 to 5.6e4): 0.067 to 0.467; 0.5 covers the largest
+ROTOR_COUPLE_ROUNDING = 0.5
+#: rms of one evaluation's round-off of the rotor's couple along its spin axis, over
+#: eps C w3^2 (:func:`_spin_momentum_walk`): measured as above, 0.002 to 0.069, and from
+#: H's change a step (its second differences) over whole runs where that is white (lag-1
+#: correlation within +-0.4): 0.048 to 0.092 in eight runs at five points, the step h and
+#: h/2; 0.1 covers the largest
+ROTOR_AXIAL_ROUNDING = 0.1
+
+
+def _rotor_couple_impulse(p: HorizontalParams, dt: float) -> float:
+    """The rms azimuth impulse (N m s) a step from the round-off of the rotor's couple:
+    ROTOR_COUPLE_ROUNDING RK4_STAGE_WEIGHT eps C w3^2 h.
+
+    MuJoCo's w x (I w) on the rotor is the cross product of two vectors nearly along the
+    spin axis, of sizes w3 and C w3, whose terms of size C w3^2 cancel (the rotor's own
+    moments are C/2, C, C/2: :func:`_rotor_transverse_split`), leaving eps C w3^2 of
+    round-off on the gimbal. The Earth turns by Omega h/2 and the rotor by w3 h/2 between
+    RK4's stages, which draws its bits anew: a step adds h times RK4's weighted sum of
+    four such couples (RK4_STAGE_WEIGHT).
+
+    With B on the rotor (before the gimbal carried B - C/2) the same cancellation left
+    eps B w3^2: mj_forward scattered the azimuth's couple by 0.13 to 0.79 eps B w3^2 at
+    four points, and at accepted_points(gyrocompass, 2, seed=943)[0] (B/C = 5.6e4, w3 =
+    1578 rad/s, w3 h = 21 600 rad) the period read 1.60e-5 against 5.0e-6 and the Jacobi
+    drift 2.65e-4 against 6.6e-5, not with the step (8.6e-6 and 1.1e-4 at accuracy 1e-8);
+    with the split 9.96e-7 (RK4's) and 1.60e-6."""
+    couple = EPS * p.rotor_axial_inertia * p.spin**2
+    return ROTOR_COUPLE_ROUNDING * RK4_STAGE_WEIGHT * couple * dt
+
+
+def _swing_energy(p: HorizontalParams) -> tuple[float, float]:
+    """(I_z, E): the swing's moment (kg m^2) and its energy K0 (1 - cos phi0) (J), the
+    Jacobi drift's scale (:func:`_jacobi_drift`)."""
+    inertia, k0, _ = _horizontal_terms(p)
+    return inertia, k0 * (1 - math.cos(p.amplitude))
+
+
+def _rotor_couple_energy_walk(p: HorizontalParams, dt: float) -> float:
+    """The rms random walk of the swing's energy (relative to E, :func:`_swing_energy`)
+    that the rotor couple's round-off drives: J sqrt(N/(I_z E)), J the impulse a step
+    (:func:`_rotor_couple_impulse`). An impulse J does work phi' J; over N steps that is
+    a walk of J sqrt(N <phi'^2>), and <phi'^2> = E/I_z (half the energy kinetic). An
+    estimate, not a bound (x SAFETY): with B on the rotor (eps B w3^2 for eps C w3^2) the
+    drift read 0.39 to 0.71 of it at the seed 943 point, phi0 = 6.3e-3 and 1e-3 rad, at
+    accuracy 1e-6, 1e-8, 1e-10 (721 to 7207 steps); with the split the couple's steady
+    part is the larger (:func:`_rotor_couple_steady_work`)."""
+    inertia, energy = _swing_energy(p)
+    steps = _horizontal_nstep(p, dt)
+    return _rotor_couple_impulse(p, dt) * math.sqrt(steps / (inertia * energy))
+
+
+def _rotor_couple_period_walk(p: HorizontalParams, dt: float) -> float:
+    """The rms relative period error from the same walk: sqrt(3/10) J/(w h sqrt(N I_z E)),
+    w the swing's linear rate. Each impulse moves the swing's position by J/(I_z w) sin
+    of the phase after it, so a crossing of phi = 0 shifts in time by that over the
+    crossing rate sqrt(2E/I_z): a walk of variance J^2/(4 I_z w^2 E) a step; the least-
+    squares slope of a walk over a run L = N h long errs by sqrt(6/5) of its rms at the
+    end over L. An estimate (x SAFETY): where the period's error stands above RK4's
+    estimate (accuracy 1e-11, four points, phi0 = 1e-3 rad at two) it read 0.32 to 2.4 of
+    this, and 3.9 at accepted_points(gyrocompass, 4, seed=8)[2] (B/C = 4080,
+    9.75e-11 at 1e-11, where mj_forward's rounding is 0.067, not 0.5: not a walk, the
+    couple's steady part, 0.024 of :func:`_rotor_couple_stiffness`); with B on the rotor
+    0.23 to 5.9 at the seed 943 point."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    linear_rate = math.sqrt((k0 - kappa) / inertia)
+    length = _horizontal_nstep(p, dt) * dt
+    return math.sqrt(0.3) * _rotor_couple_energy_walk(p, dt) / (linear_rate * length)
+
+
+def _rotor_couple_steady_work(p: HorizontalParams) -> float:
+    """A bound on the Jacobi drift (relative to E) from the rotor couple's steady part:
+    2 phi0 delta K0/E, delta = eps w3/(Omega cos(lambda)) (:func:`_azimuth_rest_roundoff`,
+    the pendulous labs' rest offset: the whole round-off eps C w3^2 held steady about
+    the vertical, over the directive stiffness K0 = H Omega cos(lambda)). A steady couple
+    c0 does work c0 (phi - phi0) that E_J omits: at most 2 c0 phi0 over the swing.
+    Measured where it is the drift, at phi0 = 1e-3 rad and accuracy 1e-9, 1e-11: 0.26 to
+    0.30 of it at accepted_points(gyrocompass, 2, seed=20)[0] with C = B/10 (9.8e-8, 8.7e-8
+    at 519 and 1640 steps: flat in the step; the same share at w3/2 and w3/4 with H held,
+    at phi0 x 3 and at g/100, the station 100x nearer the axis: the rotor's, not the
+    positions'), 0.21 to 0.30 at accepted_points(gyrocompass, 4, seed=8)[2], 0.09 to
+    0.20 at the seed 943 point; with B on the rotor 0.11 to 0.53 there. A worst case (all
+    of the round-off steady): no SAFETY."""
+    _, k0, _ = _horizontal_terms(p)
+    _, energy = _swing_energy(p)
+    return 2 * p.amplitude * _azimuth_rest_roundoff(p) * k0 / energy
+
+
+def _jacobi_evaluation(p: HorizontalParams) -> float:
+    """A bound on E_J's own round-off (relative to E): 3 eps K0/E. E_J sums I_z phi'^2/2,
+    -K0 cos(phi) and -kappa sin^2(phi)/2 of size K0: cos, product and sum each round by
+    at most eps/2 of K0, in E_J and in E_J0. At accepted_points(gyrocompass, 4,
+    seed=8)[3] (w3 h = 10.5 rad at accuracy 1e-11, 21 153 steps) the drift read 6.6e-10
+    and 7.4e-11 at phi0 = 1e-3 and 3e-3 rad, 0.50 of this both, the same at w3/2 and w3/4
+    with H held (not the rotor's)."""
+    _, k0, _ = _horizontal_terms(p)
+    _, energy = _swing_energy(p)
+    return 3 * EPS * k0 / energy
+
+
+def _centre_offset(p: HorizontalParams) -> float:
+    """A bound (rad) on how far the rotor couple's steady part moves the swing's centre off
+    phi = 0: c0/(K0 - kappa), c0 at most eps C w3^2 (:func:`_rotor_couple_steady_work`).
+    Read from the alternation of a run's half-periods at phi0 = 1e-3 rad, accuracy 1e-11:
+    0.285 of it at seed 20 (C = B/10; the Jacobi drift's 0.27 to 0.30), 0.014 and 0.017 at
+    accepted_points(gyrocompass, 4, seed=8)[2] and the seed 943 point."""
+    _, k0, kappa = _horizontal_terms(p)
+    return _azimuth_rest_roundoff(p) * k0 / (k0 - kappa)
+
+
+def _rotor_couple_stiffness(p: HorizontalParams) -> float:
+    """A bound on the relative period error from the rotor couple's steady part in phase
+    with the swing: a stiffness error of at most eps C w3^2/phi0 per radian against
+    K0 - kappa shifts the frequency by half its ratio, delta/(2 phi0)
+    (:func:`_centre_offset`), as the pendulous labs' :func:`_rotor_couple_roundoff` has it
+    in the book's limit (measured there 0.0014 to 0.5 of their form). A worst case, no
+    SAFETY: 0.024 of it at accepted_points(gyrocompass, 4, seed=8)[2], phi0 = 1e-3 rad,
+    accuracy 1e-11 (8.7e-11 over RK4's 1e-11); with B on the rotor 5e-4 to 0.031 at the
+    seed 943 point. At the default accuracy RK4's term is the tolerance: where kappa <<
+    K0 this reaches at most 8.7e-7 in the ranges (w3 = 5000 rad/s, earth_rate_scale 100,
+    latitude 85 deg, phi0 = 1e-3 rad), K0/(K0 - kappa) times that near the check's edge."""
+    return _centre_offset(p) / (2 * p.amplitude)
+
+
+def _crossing_bias(p: HorizontalParams) -> float:
+    """A bound on the relative period error from the swing's centre off phi = 0 by delta
+    (:func:`_centre_offset`): the crossings of phi = 0 come early and late by a =
+    delta/phi'_c in turn (phi'_c = 2 w sin(phi0/2), the crossing rate), and the
+    least-squares slope of (-1)^k a over n crossings is 6 a/(n^2 - 1) for n even (0 for n
+    odd, taken as even): a relative period error 12 a/((n^2 - 1) T), T = 2 pi/w, n the
+    crossings at T/4 + k T/2 in the run (2 at least)."""
+    inertia, k0, kappa = _horizontal_terms(p)
+    linear_rate = math.sqrt((k0 - kappa) / inertia)
+    period = 2 * math.pi / linear_rate
+    crossings = max(2, math.floor((run_duration(p) - period / 4) / (period / 2)) + 1)
+    early = _centre_offset(p) / (2 * linear_rate * math.sin(p.amplitude / 2))
+    return 12 * early / ((crossings**2 - 1) * period)
+
+
+def _spin_momentum_walk(p: HorizontalParams, dt: float) -> float:
+    """The rms random walk of H (relative) that the round-off of the rotor's couple along
+    its axis drives: ROTOR_AXIAL_ROUNDING RK4_STAGE_WEIGHT eps w3 h sqrt(N)
+    (:func:`labs.engine.tolerance.ball_axial_walk`, |w| = w3, |H| = C w3): the cancelling
+    terms of size C w3^2 (:func:`_rotor_couple_impulse`) leave a rounding along the axis
+    too, eps w3 h of H a step. An estimate (x SAFETY): at nine points (the seed 943 point,
+    seed 20 with C = B/10, accepted_points(gyrocompass, 4, seed=8), some at phi0 = 1e-3 rad)
+    and accuracies 1e-6, 1e-9, 1e-11 (93 to 34 399 steps) the drift read 0.01 to 3.3 of
+    it (3.3 at seed 8, index 0, at the default step, where RK4's nearby invariant is most
+    of it: margin 14.6), 0.41 to 1.58 where its steps are white (w3 h = 91 to 21 600 rad:
+    the seed 943 and seed 20 points, margins 3.5 to 29), growing as sqrt(N)
+    (the seed 943 point over 12 and 48 periods: 1.04 and 1.66 eps w3 h at h, 2.5 and 5.2
+    at h/4). With B on the rotor the drift was 0.5 to 2.3 eps B/C there, over this lab's
+    4 eps N (6.6e-13) by 42x at the default step."""
+    return ball_axial_walk(p.spin, dt, _horizontal_nstep(p, dt), ROTOR_AXIAL_ROUNDING)
+
+
 def _horizontal_period_tolerance(p: HorizontalParams, dt: float) -> float:
-    """SAFETY times the phase term, plus the decay term (already an upper estimate, so no
-    safety factor), plus the measurement floor: :func:`_horizontal_period_terms`."""
+    """SAFETY times the phase term (:func:`_horizontal_period_terms`) and the rotor
+    couple's round-off walk (:func:`_rotor_couple_period_walk`), plus the decay term
+    (already an upper estimate, so no safety factor), the worst cases of the couple's steady
+    part (:func:`_rotor_couple_stiffness`, :func:`_crossing_bias`) and the measurement
+    floor. The default step stays RK4's (:func:`horizontal_timestep`): the round-off terms
+    fall with the step (the walk as 1/sqrt(N)) and are not what it is chosen for."""
     phase, decay = _horizontal_period_terms(p, dt)
-    return SAFETY * phase + decay + FLOOR
+    walk = _rotor_couple_period_walk(p, dt)
+    steady = _rotor_couple_stiffness(p) + _crossing_bias(p)
+    return SAFETY * (phase + walk) + decay + steady + FLOOR
 
 
 def horizontal_timestep(p: HorizontalParams, accuracy: float) -> float:
@@ -205,6 +375,22 @@ def horizontal_timestep(p: HorizontalParams, accuracy: float) -> float:
     cycle = 2 * math.pi / _horizontal_omega(p)
     return step_meeting(
         lambda h: sum(_horizontal_period_terms(p, h)), accuracy, cycle * 1e-7, cycle / 20
+    )
+
+
+def _jacobi_tolerance(p: HorizontalParams, dt: float) -> float:
+    """The Jacobi drift's tolerance: RK4's energy loss x SAFETY
+    (:func:`_horizontal_energy_tolerance`), the rotor couple's energy walk x SAFETY
+    (:func:`_rotor_couple_energy_walk`), its steady part's work
+    (:func:`_rotor_couple_steady_work`) and E_J's own rounding (:func:`_jacobi_evaluation`),
+    both worst cases, the Earth's rate change (:func:`_earth_rate_change`) and FLOOR."""
+    return (
+        _horizontal_energy_tolerance(p, dt)
+        + SAFETY * _rotor_couple_energy_walk(p, dt)
+        + _rotor_couple_steady_work(p)
+        + _jacobi_evaluation(p)
+        + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
+        + FLOOR
     )
 
 
@@ -231,7 +417,11 @@ def _spin_momentum_tolerance(p: HorizontalParams, dt: float) -> float:
     upper estimate); the first falls as h^4 (dt x 2 to x 1/4: 29, 15.5, 15.8 per halving), the
     drift as h^5 per period; checked at phi0 = 0.05 and 2.0 rad and over 16 periods.
     At large amplitude the swing's linear rate, not its fastest phase rate, is the one
-    that fits (2.1e-9 at phi0 = 2 rad, where the fastest rate would give 8x that)."""
+    that fits (2.1e-9 at phi0 = 2 rad, where the fastest rate would give 8x that).
+
+    Round-off, beside: 4 eps N (:func:`roundoff`) and the walk that the rotor couple's
+    axial round-off drives (:func:`_spin_momentum_walk`, x SAFETY), which a fast rotor
+    makes the drift (w3 h over about 100 rad)."""
     inertia, k0, kappa = _horizontal_terms(p)
     linear_rate = math.sqrt((k0 - kappa) / inertia)
     spin_momentum = p.rotor_axial_inertia * p.spin
@@ -244,7 +434,9 @@ def _spin_momentum_tolerance(p: HorizontalParams, dt: float) -> float:
     )
     invariant = 2 * rk4_phase_error(linear_rate, dt)
     drained = rk4_energy_drift(linear_rate, dt, _horizontal_nstep(p, dt))
-    return SAFETY * swing_part * (invariant + drained) + roundoff(_horizontal_nstep(p, dt))
+    return SAFETY * (swing_part * (invariant + drained) + _spin_momentum_walk(p, dt)) + roundoff(
+        _horizontal_nstep(p, dt)
+    )
 
 
 @register
@@ -310,7 +502,9 @@ class HorizontalGyrocompass(System):
             "relative",
             lambda p, dt: _horizontal_period_tolerance(p, dt),
             "RK4 frequency error $5 (\\omega h)^4/120$ at the swing's fastest phase rate, plus the "
-            "period shift of the amplitude RK4's energy loss removes",
+            "period shift of the amplitude RK4's energy loss removes, plus the rotor couple's "
+            "round-off $\\epsilon C \\omega_3^2$: its random walk x SAFETY and its steady "
+            "part's worst case (a stiffness error, the centre off the meridian)",
         ),
         Quantity(
             "period_over_book",
@@ -328,13 +522,11 @@ class HorizontalGyrocompass(System):
             "$\\max |E_J - E_{J0}| / (H \\Omega \\cos\\lambda (1 - \\cos\\phi_0))$, "
             "$E_J = I_z \\dot{\\phi}^2/2 - K_0 \\cos\\phi - \\kappa \\sin^2\\phi/2$",
             "absolute",
-            lambda p, dt: (
-                _horizontal_energy_tolerance(p, dt)
-                + _earth_rate_change(p, p.rotor_axial_inertia * p.spin)
-                + FLOOR
-            ),
+            lambda p, dt: _jacobi_tolerance(p, dt),
             "RK4 energy loss $N (\\omega h)^6/72$ x SAFETY, plus the Earth's rate change "
-            "$2 H/(I_E \\Omega)$",
+            "$2 H/(I_E \\Omega)$, the rotor couple's round-off $\\epsilon C \\omega_3^2$ (its "
+            "energy walk x SAFETY, its steady part's work $2 \\epsilon C \\omega_3^2 \\varphi_0$) "
+            "and $E_J$'s own rounding $3 \\epsilon K_0$",
             presented=lambda p, swing: _jacobi_drift(p, *swing),
         ),
         Quantity(
@@ -347,7 +539,8 @@ class HorizontalGyrocompass(System):
             "nearby $H$ that swings with the axis, peak to peak $2 (\\omega h)^4/120$ of "
             "$C \\Omega c (1 - \\cos\\varphi_0)/H$, and the swing energy it drains, "
             "$N (\\omega h)^6/72$, moves $H$ by $\\delta E/\\omega_3$; x SAFETY, plus "
-            "round-off $4 \\epsilon N$",
+            "round-off $4 \\epsilon N$, and the walk of the rotor couple's axial round-off, "
+            "$0.1 \\epsilon \\omega_3 h \\sqrt{10 N}/6$ x SAFETY",
         ),
     )
     convergence = Convergence("period", factors=(1.0, 0.5, 0.25, 0.125), expected_order=4.0)
