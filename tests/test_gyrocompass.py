@@ -15,7 +15,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from sampling import random_points
+from sampling import accepted_points, random_points
 from scipy import integrate, linalg, special
 
 from analytic import gyrocompass as theory
@@ -1224,3 +1224,47 @@ def test_a_needle_rotor_point_passes():
     drift = quantities["spin_momentum_drift"]
     assert drift.error < 1.5e-11
     assert drift.tolerance < 100 * drift.error
+
+
+#: accepted_points(gyrocompass, 4, seed=109)[1]: B/C = 27, w3 = 819 rad/s, w3 h = 2890 rad a
+#: step over 273 steps
+_FAST_ROTOR_POINT = {
+    "spin": 819.2649363558855,
+    "rotor_axial_inertia": 0.00020662946591321044,
+    "rotor_transverse_inertia": 0.0056647061558821425,
+    "gimbal_inertia": 2.0936709040213337,
+    "latitude": 1.1218522928459445,
+    "earth_rate_scale": 346.0906538102009,
+    "amplitude": 0.007256620310785181,
+    "g": 5.771650916668952,
+    "periods": 4.545077477055066,
+}
+
+
+def test_a_fast_rotor_points_spin_momentum_walks_within_its_tolerance():
+    """Failed on main (spin_momentum_drift 4.22e-13 against 4 eps N = 2.5e-13, found by a
+    sweep of accepted_points(gyrocompass, 4, seed=100 to 109)): the rotor couple's round-off
+    along the spin axis walks H by about 0.1 x 0.53 eps w3 h a step; it reads 4.15e-13, 0.74
+    of that walk over its 273 steps, against 3.04e-12 (margin 7.3)."""
+    result = compare.run(system("gyrocompass"), _FAST_ROTOR_POINT)
+    _assert_passed(result)
+    drift = next(q for q in result.quantities if q.name == "spin_momentum_drift")
+    assert drift.error > 2.5e-13  # the old tolerance, 4 eps N, did not hold it
+    assert drift.tolerance < 20 * drift.error
+
+
+def test_the_rotor_couples_steady_part_in_the_jacobi_drift():
+    """accepted_points(gyrocompass, 2, seed=20)[0] with C = B/10 (w3 = 2298 rad/s), phi0 =
+    1e-3 rad, at accuracy 1e-9 (519 steps): the Jacobi drift 9.8e-8, flat in the step (8.7e-8
+    at 1e-11), in proportion to w3 at fixed H, not the positions' (the same at g/100), against
+    RK4's 3e-10: the work 2 c0 phi0 of the rotor couple's steady round-off c0, 0.30 of its
+    bound eps C w3^2, which E_J leaves out. Its walk alone (x SAFETY, 6.5e-8) did not hold it;
+    the tolerance with the bound, 3.9e-7 (margin 4.0)."""
+    values = dict(accepted_points(system("gyrocompass"), 2, seed=20)[0])
+    values["rotor_axial_inertia"] = values["rotor_transverse_inertia"] / 10
+    values["amplitude"] = 1e-3
+    result = compare.run(system("gyrocompass"), values, accuracy=1e-9)
+    _assert_passed(result)
+    jacobi = next(q for q in result.quantities if q.name == "jacobi_drift")
+    assert jacobi.error > 5e-8
+    assert jacobi.tolerance < 10 * jacobi.error
