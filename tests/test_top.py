@@ -697,6 +697,56 @@ def test_sleeping_top_threshold_whatever_the_sweep(registry):
         assert _value(result, "threshold_spin") == pytest.approx(threshold, rel=1e-4), values
 
 
+#: accepted_points(sleeping_top, 4, seed=7)[2] (test_sleeping_top_hard_points' third):
+#: a short run for its nutation (the fit's window tau = 10.5, not 20), whose threshold
+#: erred 2.61e-5 against a tolerance of 3.5e-3 (margin 135) that carried the bracket's width
+SHORT_WINDOW_SLEEPING_TOP = {
+    "mass": 0.8283918292698789,
+    "arm": 0.03379626531257535,
+    "inertia_transverse_cm": 0.7263684369245097,
+    "inertia_axial": 0.05043865763342922,
+    "g": 0.201623661106715,
+    "tilt": 0.003100322916566852,
+    "sweep_low": 1.3247030312619894,
+    "sweep_high": 64.23520925470746,
+    "sweep_points": 16.0,
+    "above_ratio": 1.0134274283332385,
+    "below_ratio": 0.6323761997784996,
+}
+
+
+@pytest.mark.parametrize("values", [{}, SHORT_WINDOW_SLEEPING_TOP], ids=["defaults", "seed-7-2"])
+def test_sleeping_top_threshold_error_is_the_fits_bias(registry, values):
+    """The simulated threshold's relative error is the linear fit's two derived biases,
+    -(theta0^2/40) (9 tau^2 + 30) (the nonlinear terms) + (Omega h)^2/12 (the central
+    difference): measured 1.012 and 1.025 of their sum (-6.56e-5 at the defaults,
+    -2.54e-5 at tau = 10.5); within 5 % of it, and the tolerance within 10x of the error.
+    A wrong window, nonlinear coefficient or difference term misses by far more."""
+    from labs.top.sleeping_top import _difference_fit_bias, _nonlinear_fit_bias
+
+    system = registry.get("sleeping_top")
+    p = system.params(values)
+    result = compare.run(system, values)
+    quantity = next(q for q in result.quantities if q.name == "threshold_spin")
+    error = (quantity.simulated - quantity.predicted) / quantity.predicted
+    biases = _nonlinear_fit_bias(p) + _difference_fit_bias(p, result.timestep)
+    assert error == pytest.approx(biases, rel=0.05), (error, biases)
+    assert quantity.passed and quantity.tolerance < 10 * abs(error), quantity
+
+
+def test_sleeping_top_threshold_difference_bias_goes_as_h_squared(registry):
+    """At twice the step the threshold moves up by 3 (Omega h)^2/12, the central
+    difference's bias (1.90e-5 predicted, 1.93e-5 measured at the defaults): the
+    nonlinear bias does not depend on the step."""
+    from labs.top.sleeping_top import _difference_fit_bias
+
+    system = registry.get("sleeping_top")
+    step = system.timestep(system.params())
+    values = [_value(compare.run(system, timestep=h), "threshold_spin") for h in (step, 2 * step)]
+    moved = (values[1] - values[0]) / theory.sleeping_threshold_spin(I1, I3, M, G, L)
+    assert moved == pytest.approx(3 * _difference_fit_bias(system.params(), step), rel=0.1)
+
+
 def test_sleeping_top_sweep_that_misses_the_threshold_is_refused(registry):
     # the threshold is 2 sqrt(I1/I3) = 3.16 in the sweep's units: 4 to 6 misses it (it
     # was a measurement failure, exit 4, after the whole sweep ran; the all-minimum corner
@@ -723,19 +773,7 @@ def test_sleeping_top_sweep_that_misses_the_threshold_is_refused(registry):
         # part, 4.5e-9, was 5.3x the energy's share that bounded it alone (tolerance
         # 4.3e-9); now 5.7x under the tolerance with the phase term
         # (sleeping_top._vertical_phase_drift)
-        {
-            "mass": 0.8283918292698789,
-            "arm": 0.03379626531257535,
-            "inertia_transverse_cm": 0.7263684369245097,
-            "inertia_axial": 0.05043865763342922,
-            "g": 0.201623661106715,
-            "tilt": 0.003100322916566852,
-            "sweep_low": 1.3247030312619894,
-            "sweep_high": 64.23520925470746,
-            "sweep_points": 16.0,
-            "above_ratio": 1.0134274283332385,
-            "below_ratio": 0.6323761997784996,
-        },
+        SHORT_WINDOW_SLEEPING_TOP,
         # accepted_points(sleeping_top, 4, seed=5)[3]: a sweep top at r = 0.115 falls to
         # 2.91 rad; RK4's reversible error of the energy it gains, 2.71e-11 (h^4: 16.3x
         # smaller at h/2), was 2000x the secular term that bounded it alone (tolerance

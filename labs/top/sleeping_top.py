@@ -23,6 +23,7 @@ from labs.engine.tolerance import (
     SAFETY,
     default_steps,
     rk4_phase_error,
+    run_duration,
 )
 from labs.top.common import (
     _TOP_ELEMENTS,
@@ -207,19 +208,85 @@ def _fitted_discriminant(traj: Trajectory) -> float:
     return float((a * a + 4 * b).real)
 
 
+def _marginal_nutation(p: SleepingParams) -> float:
+    """omega = I3 w_c/(2 I1) [rad/s]: at the threshold the linear equation's two roots
+    i I3 w/(2 I1) +- sqrt(m g l/I1 - (I3 w/(2 I1))^2) meet, and the axis turns at omega."""
+    return p.inertia_axial * _sleeping_threshold(p) / (2 * _i1(p))
+
+
+def _fit_window(p: SleepingParams) -> float:
+    """tau = omega t_end [1], the fit's window in units of 1/omega
+    (:func:`_marginal_nutation`) at the threshold: its samples end where the tilt first
+    reaches LINEAR_TILT or at the run's end (labs.engine.tolerance.run_duration),
+    whichever is first. A top at the threshold released from rest at THRESHOLD_TILT
+    tilts as |xi| = theta0 |1 - i tau| = theta0 sqrt(1 + tau^2) (the double root's
+    xi = theta0 (1 - i tau) e^{i tau}), so it reaches LINEAR_TILT at
+    tau = sqrt((LINEAR_TILT/theta0)^2 - 1) = 20.0."""
+    to_linear_tilt = math.sqrt((LINEAR_TILT / THRESHOLD_TILT) ** 2 - 1)
+    return min(to_linear_tilt, _marginal_nutation(p) * run_duration(p))
+
+
+def _nonlinear_fit_bias(p: SleepingParams) -> float:
+    """The threshold's relative shift [1] by the nonlinear terms the linear fit leaves out:
+    -(theta0^2/40) (9 tau^2 + 30), theta0 = THRESHOLD_TILT, tau = :func:`_fit_window`.
+
+    Exactly, I1 e3 x e3'' + I3 w3 e3' = -m g l e3 x z; its horizontal part to third order
+    in the tilt (e3_z = 1 - |xi|^2/2, e3_z' = -Re(xi* xi'), |e3'|^2 = |xi'|^2) is
+    xi'' = a xi' + b xi + N, a = i I3 w3/I1, b = m g l/I1, with
+    N = -(|xi|^2/2) (a xi' + b xi) + a Re(xi* xi') xi - |xi'|^2 xi. On the threshold's
+    solution (in tau = omega t: a = 2i, b = 1, xi = theta0 (1 - i tau) e^{i tau},
+    d xi/d tau = theta0 tau e^{i tau}) N = theta0^3 (-1/2 + 3i tau/2 + tau^2/2 +
+    i tau^3/2) e^{i tau}, which the least squares over the uniform samples projects on
+    xi' and xi (moments int_0^tau s^k ds) as da, db; the discriminant moves by
+    Re(2 a da + 4 db), and since d(a^2 + 4 b)/d ln w = -2 |a|^2 = -8 its zero moves by
+    Re(i da + db)/2 = -(theta0^2/40) (9 tau^2 + 30) (checked against the least squares
+    on 20 k samples of N: 1e-5 relative): -7.19e-5 at the defaults (tau = 17.8, the
+    run's end first), -9.08e-5 where the window reaches LINEAR_TILT."""
+    tau = _fit_window(p)
+    return -(THRESHOLD_TILT**2) / 40 * (9 * tau**2 + 30)
+
+
+def _difference_fit_bias(p: SleepingParams, dt: float) -> float:
+    """The threshold's relative shift [1] by the central difference the fit reads as
+    xi'': (omega h)^2/12, omega = :func:`_marginal_nutation`.
+
+    The difference of xi' over 2 h is xi'' + h^2 xi''''/6 + ...; at the double root
+    xi'''' = -3 omega^4 xi - 4i omega^3 xi' (in tau, (D - i)^2 xi = 0), which the fit
+    takes into its coefficients, da = -4i e and db = -3 e with e = (omega h)^2/6 (in
+    units of omega): the zero moves up by Re(i da + db)/2 = e/2 (6.3e-6 at the
+    defaults; measured from the error at h/2, h and 2 h: 6.4e-6, as h^2)."""
+    return (_marginal_nutation(p) * dt) ** 2 / 12
+
+
+def _secant_error(p: SleepingParams) -> float:
+    """A bound [1, relative] on the secant's error across the refined bracket: the
+    discriminant is D(w) = 4 m g l/I1 - (I3 w/I1)^2, a parabola, whose chord through
+    w1 < w_c < w2 crosses zero at w_c - (w_c - w1)(w2 - w_c)/(w1 + w2), at most
+    (width/w_c)^2/8 below (1.4e-8 at the defaults, whose bracket is 3.4e-4 of w_c)."""
+    return (_refined_bracket_width(p) / _sleeping_threshold(p)) ** 2 / 8
+
+
 def _threshold_tolerance(p: SleepingParams, dt: float) -> float:
-    """Relative: the refined bracket's width (the sign change lies inside it), plus RK4's
-    rate tolerance and the fit's own bias: the central difference of xi' ((w h)^2/6
-    relative on the coefficients, w = I3 w_c/I1 the nutation rate at the threshold) and
-    the nonlinear terms at LINEAR_TILT^2 = 4e-4 (measured: 6.7e-5 in all at the
-    defaults)."""
-    nutation = p.inertia_axial * _sleeping_threshold(p) / _i1(p)
-    difference = (nutation * dt) ** 2 / 6
+    """Relative: SAFETY x the fit's two biases (:func:`_nonlinear_fit_bias`, down, and
+    :func:`_difference_fit_bias`, up: their magnitudes, not their signed sum), plus RK4's
+    rate tolerance at the threshold's tops (W = w_c (1 + I3/I1), gain I1/I3) and the
+    secant's error (:func:`_secant_error`).
+
+    The error against the biases' signed sum: -6.64e-5 against -6.56e-5 at the defaults;
+    1.003 to 1.025 of it at eight of the ten points accepted_points(sleeping_top, 5,
+    seed=7 and 8) (tau 10.5 to 19.2, I1/I3 2.3 to 69); 1.10 and 1.69 at the two whose
+    refined brackets are widest, 4.2e-3 and 2.3e-2 of w_c (seed=8[4]; seed=7[3], a
+    4-spin sweep to 17.7 w_c): the secant's own error, 2.2e-6 and 2.1e-5, and the
+    bracketing tops' distance from r = 1. Margins 5.9 at the defaults, 3.6 to 5.8 at the
+    ten points (before, 7.2 to 243: 72, 131, 135 and 243 where the refined bracket's
+    width, which bounds where the sign change lies and not the secant's zero, was up to
+    2.3e-2 of w_c, or a short run, tau = 10.5 at seed=7[2], halved the nonlinear bias).
+    """
+    threshold_rate = _sleeping_threshold(p) * (1 + p.inertia_axial / _i1(p))
     return (
-        _refined_bracket_width(p) / _sleeping_threshold(p)
-        + _sleeping_tolerance(p, dt)
-        + difference
-        + LINEAR_TILT**2
+        SAFETY * (abs(_nonlinear_fit_bias(p)) + _difference_fit_bias(p, dt))
+        + rk4_rate_tolerance(threshold_rate, dt, _i1(p) / p.inertia_axial)
+        + _secant_error(p)
     )
 
 
@@ -487,9 +554,14 @@ class SleepingTop(System):
             "refined by batched bisection, closed by a secant",
             "relative",
             _threshold_tolerance,
-            "the refined bracket's width (the sweep's step $/4^4$) plus RK4's rate "
-            "tolerance and the fit's bias ($(W h)^2/6$ from the central difference, "
-            "LINEAR_TILT$^2$ from the nonlinear terms)",
+            "the linear fit's two biases, x SAFETY: the nonlinear terms', "
+            "$-(\\theta_0^2/40) (9 \\tau^2 + 30)$ over the window $\\tau = \\Omega t$ "
+            "the tops near the threshold are fitted on ($\\Omega = I_3 \\omega_c/(2 I_1)$, "
+            "up to the tilt 0.02 or the run's end), and the central difference's "
+            "$(\\Omega h)^2/12$; plus RK4's rate tolerance at the threshold and the "
+            "secant's error across the refined bracket, (width$/\\omega_c)^2/8$ "
+            "(measured 1.00 to 1.04 of the biases' signed sum at the defaults and four "
+            "seeded points)",
         ),
         Quantity(
             "max_tilt_above",
