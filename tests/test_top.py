@@ -1206,3 +1206,31 @@ def test_axial_momentum_drift_of_a_slender_top_is_its_spins_walk(registry):
     assert np.abs(spin - spin[0]).max() > 50 * np.spacing(spin[0])
     (drift,) = (q for q in result.quantities if q.name == "axial_momentum_drift")
     assert drift.passed and drift.tolerance < 10 * drift.error, (drift.error, drift.tolerance)
+
+
+def test_sleeping_top_mean_drop_is_the_tilt_historys_mean(registry):
+    """The transverse energy's mean over the run, m g l (cos theta0 - cos theta), from the
+    incomplete elliptic integral (sleeping_top._mean_drop) is the mean of the exact tilt
+    history over 2e5 samples, for the defaults' 14 cases (falling, sleeping, just above and
+    below: m from 1e-7 to 1 - 7e-7), to 1e-4 (measured 1.4e-5, the samples' own)."""
+    from labs.top.sleeping_top import THRESHOLD_TILT, _i1, _mean_drop, _sleeping_spins
+
+    system = registry.get("sleeping_top")
+    p = system.params()
+    length = system.duration(p)
+    time = np.linspace(0.0, length, 200_001)
+    for k, spin in enumerate(_sleeping_spins(p)):
+        tilt = THRESHOLD_TILT if k < int(p.sweep_points) else p.tilt
+        nutation = theory.nutation(
+            _i1(p), p.inertia_axial, p.mass, p.g, p.arm, float(spin), tilt, with_precession=False
+        )
+        sampled = np.mean(math.cos(tilt) - np.cos(theory.tilt_history(nutation, time)))
+        assert _mean_drop(nutation, length) == pytest.approx(sampled, rel=1e-4), k
+
+
+def test_sleeping_top_energy_tolerance_at_the_defaults_is_within_reach(registry):
+    """The energy drift's tolerance with the transverse energy's mean over the run: 15.5x
+    the error at the defaults (38.6x with half the fall over the whole run); under 20x."""
+    result = compare.run(registry.get("sleeping_top"))
+    energy = next(q for q in result.quantities if q.name == "energy_drift")
+    assert energy.passed and energy.tolerance < 20 * energy.error, energy

@@ -361,13 +361,41 @@ def _run_length(p: SleepingParams) -> float:
     return 1.1 * max(needed)
 
 
-def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float]]:
-    """(spin [rad/s], release tilt, largest tilt reached in the run [rad]) of each case:
-    the sweep's tops released at THRESHOLD_TILT, the two single ones at ``tilt``; the
-    tilt reached is the exact turning point theta_max when the run lasts half a
-    nutation, else the exact tilt at the run's end (theory.tilt_history)."""
+def _mean_drop(nutation: theory.Nutation, length: float) -> float:
+    """The mean of cos(theta0) - cos(theta(t)) over a run of ``length`` [s] of a top
+    released from rest at theta0 (its least tilt, u2 = cos theta0) [1], exactly:
+    u = u1 + (u2 - u1) sn^2(lambda t + K | m) (theory.tilt_history), and
+    int sn^2(z) dz = (z - E(am z | m))/m, so the mean is (u2 - u1) (1 - [z - E(am z)]
+    / (m lambda length)) between z = K and K + lambda length (for m < 1e-8, where the
+    difference loses 2 eps/m, the circular limit (z - sin z cos z)/2). Checked against
+    the mean of theory.tilt_history on 2e5 samples of the defaults' 14 runs: 1.4e-5."""
+    from scipy import special
+
+    u1, u2, u3 = nutation.roots
+    rate = math.sqrt(nutation.beta * (u3 - u1)) / 2
+    m = (u2 - u1) / (u3 - u1)
+
+    def swept(z: float) -> float:
+        if m < 1e-8:
+            return (z - math.sin(z) * math.cos(z)) / 2
+        amplitude = special.ellipj(z, m)[3]
+        return float(z - special.ellipeinc(amplitude, m)) / m
+
+    start = float(special.ellipk(m))
+    mean_sn2 = (swept(start + rate * length) - swept(start)) / (rate * length)
+    return (u2 - u1) * (1 - mean_sn2)
+
+
+def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float, float]]:
+    """(spin [rad/s], release tilt, largest tilt reached in the run [rad], mean drop) of
+    each case: the sweep's tops released at THRESHOLD_TILT, the two single ones at
+    ``tilt``; the tilt reached is the exact turning point theta_max when the run lasts
+    half a nutation, else the exact tilt at the run's end (theory.tilt_history); the mean
+    drop is cos(theta0) - cos(theta) averaged over the run being judged
+    (:func:`_mean_drop` over labs.engine.tolerance.run_duration)."""
     n = int(p.sweep_points)
     length = _run_length(p)
+    judged = run_duration(p)
     cases = []
     for k, spin in enumerate(_sleeping_spins(p)):
         tilt = THRESHOLD_TILT if k < n else p.tilt
@@ -379,7 +407,7 @@ def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float]]:
             if length >= nutation.period / 2
             else float(theory.tilt_history(nutation, np.array([length]))[0])
         )
-        cases.append((float(spin), tilt, reached))
+        cases.append((float(spin), tilt, reached, _mean_drop(nutation, judged)))
     return cases
 
 
@@ -421,10 +449,15 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     """(energy estimate, vertical momentum estimate) of each case [1, of I3 w^2/2 and
     I3 w].
 
-    The energy's: :func:`transverse_energy_drift` with the transverse energy a top
-    released from rest at theta0 has on the way to the largest tilt it reaches in the run
-    (:func:`_case_tilts`; half of m g l (cos theta0 - cos theta_reached), its mean), at
-    the body rate w (psi' at the release, the largest), plus the fall's: FALL_SHARE x
+    The energy's: :func:`transverse_energy_drift` with the transverse energy of a top
+    released from rest at theta0 averaged over the run, T_perp = m g l (cos theta0 - cos
+    theta(t)) (the spin's energy is constant) at its exact mean (:func:`_mean_drop`): the
+    oscillator loses (psi' h)^6/72 of the T_perp it has at each step, and a top that
+    sleeps near the vertical before it falls has little of it for most of the run (the
+    mean is 0.29 to 0.39 of the half fall m g l (cos theta0 - cos theta_reached)/2 taken
+    before on the defaults' four falling sweep tops, 0.53 on the case just below; at a
+    nearly sinusoidal nutation, a sleeping top's, it is that half). At the body rate w
+    (psi' at the release, the largest), plus the fall's: FALL_SHARE x
     :func:`gravity_exchange_drift` of the whole fall m g l (cos theta0 - cos theta_reached)
     at the largest speed |w| = sqrt(w^2 + 2 m g l (cos theta0 - cos theta_reached)/I1)
     (the fall's energy all in the transverse motion, w3 = w conserved). A top well below
@@ -434,7 +467,15 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     of the drift, and the tolerance without it stood 0.02 to 0.73 of the error at 4 seeded
     points (accepted_points(sleeping_top, 2, seed=942)[0]: 4.56e-11 against 4.53e-12,
     I3/I1 = 0.97, g = 0.21, its slowest top 89 m g l/(I3 w^2/2)); margins 6.5 to 9.7 with
-    it where it dominates.
+    it where it dominates. With the mean: margins 15.5 at the defaults (38.6 with the
+    half fall), 5.1 to 60 at accepted_points(sleeping_top, 5, seed=7 and 8) (14.5 to 66;
+    60 and 22 where round-off 4 eps N is 0.88 and 0.98 of the tolerance), each case's error under
+    0.53 of its own SAFETY x estimate + round-off. What the defaults keep: at I1/I3 = 2.5
+    the falling sweep tops' error is h^4 (11.6 to 14.6x smaller at h/2, no h^5 part
+    resolved), where at I1/I3 = 14.2 (seed=7[0]) it is h^5 (32.2 to 33.6x) and 0.62 to
+    0.76 of the estimate (r = 0.76 to 0.90): an I1/I3 dependence the oscillator's
+    (psi' h)^6/72 does not carry, and a reversible h^4 part FALL_SHARE holds at 0.4 of
+    it there (err/its term 2.2 to 2.5).
 
     The vertical momentum's: the energy error moves cos(theta) by dE/(m g l), and
     H_z ~ I3 w cos(theta) with it, the oscillator's energy estimate times
@@ -442,17 +483,20 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     0.41 of it at 159 rad/s in the seed-940 sweep, x24.7 on halving h), or RK4's
     reversible error of H_z's transverse part (:func:`_vertical_phase_drift`, (w h)^4:
     the tops that fall), the larger. Not their sum: on a falling top the secular share
-    overstates its part (at the defaults it is 1.4 to 1.7 times the phase term, yet the
-    error falls 15.5 to 15.8 times on halving h, as h^4: its h^5 part is under 3 %), so a
-    sum counted the falling tops' error twice (margins 14 to 24 at the defaults and at
-    five sampled points with I1/I3 = 2.3 to 4.1, against 7.7 to 14.7 with the larger)."""
+    overstates its part (at the defaults it was 1.4 to 1.7 times the phase term with the
+    half fall, 0.52 to 0.66 with the mean, yet the error falls 15.5 to 15.8 times on
+    halving h, as h^4: its h^5 part is under 3 %), so a sum counted the falling tops'
+    error twice (margins 14 to 24 at the defaults and at five sampled points with I1/I3 =
+    2.3 to 4.1, against 7.7 to 14.7 with the larger). With the mean the defaults' margin
+    is 9.9 (14.7 with the half fall: the secular share of the r = 0.80 and 0.89 tops had
+    set it), 5.2 to 11.3 at accepted_points(sleeping_top, 5, seed=7 and 8)."""
     mgl = p.mass * p.g * p.arm
     steps = default_steps(p, dt)
     estimates = []
-    for spin, tilt, reached in _case_tilts(p):
+    for spin, tilt, reached, mean_drop in _case_tilts(p):
         tilted = math.cos(tilt) - math.cos(reached)
         fall = mgl * tilted
-        transverse = 0.5 * fall
+        transverse = mgl * mean_drop
         spin_energy = 0.5 * p.inertia_axial * spin**2
         energy = transverse_energy_drift(transverse, spin_energy, spin, dt, steps)
         speed = math.sqrt(spin**2 + 2 * fall / _i1(p))
@@ -487,6 +531,8 @@ def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
 
 #: the energy drift's reason: the tops' own, plus the falling tops' swing
 SLEEPING_ENERGY_REASON = ENERGY_REASON + (
+    "; $T_\\perp = m g l (\\cos\\theta_0 - \\cos\\theta)$ at its exact mean over the run (a "
+    "top released from rest; the tilt's elliptic history)"
     "; plus a falling top's (the sweep's slowest fall through the bottom and back, like an "
     "upright pendulum): $0.07 \\times 5\\, m g l (\\cos\\theta_0 - \\cos\\theta)"
     " (|\\omega| h)^4/120$ over $I_3 \\omega_3^2/2$, bounded and $h^4$ (0.07 from RK4 "
