@@ -23,6 +23,7 @@ from labs.engine.tolerance import (
     SAFETY,
     default_steps,
     rk4_phase_error,
+    run_duration,
 )
 from labs.top.common import (
     _TOP_ELEMENTS,
@@ -207,19 +208,85 @@ def _fitted_discriminant(traj: Trajectory) -> float:
     return float((a * a + 4 * b).real)
 
 
+def _marginal_nutation(p: SleepingParams) -> float:
+    """omega = I3 w_c/(2 I1) [rad/s]: at the threshold the linear equation's two roots
+    i I3 w/(2 I1) +- sqrt(m g l/I1 - (I3 w/(2 I1))^2) meet, and the axis turns at omega."""
+    return p.inertia_axial * _sleeping_threshold(p) / (2 * _i1(p))
+
+
+def _fit_window(p: SleepingParams) -> float:
+    """tau = omega t_end [1], the fit's window in units of 1/omega
+    (:func:`_marginal_nutation`) at the threshold: its samples end where the tilt first
+    reaches LINEAR_TILT or at the run's end (labs.engine.tolerance.run_duration),
+    whichever is first. A top at the threshold released from rest at THRESHOLD_TILT
+    tilts as |xi| = theta0 |1 - i tau| = theta0 sqrt(1 + tau^2) (the double root's
+    xi = theta0 (1 - i tau) e^{i tau}), so it reaches LINEAR_TILT at
+    tau = sqrt((LINEAR_TILT/theta0)^2 - 1) = 20.0."""
+    to_linear_tilt = math.sqrt((LINEAR_TILT / THRESHOLD_TILT) ** 2 - 1)
+    return min(to_linear_tilt, _marginal_nutation(p) * run_duration(p))
+
+
+def _nonlinear_fit_bias(p: SleepingParams) -> float:
+    """The threshold's relative shift [1] by the nonlinear terms the linear fit leaves out:
+    -(theta0^2/40) (9 tau^2 + 30), theta0 = THRESHOLD_TILT, tau = :func:`_fit_window`.
+
+    Exactly, I1 e3 x e3'' + I3 w3 e3' = -m g l e3 x z; its horizontal part to third order
+    in the tilt (e3_z = 1 - |xi|^2/2, e3_z' = -Re(xi* xi'), |e3'|^2 = |xi'|^2) is
+    xi'' = a xi' + b xi + N, a = i I3 w3/I1, b = m g l/I1, with
+    N = -(|xi|^2/2) (a xi' + b xi) + a Re(xi* xi') xi - |xi'|^2 xi. On the threshold's
+    solution (in tau = omega t: a = 2i, b = 1, xi = theta0 (1 - i tau) e^{i tau},
+    d xi/d tau = theta0 tau e^{i tau}) N = theta0^3 (-1/2 + 3i tau/2 + tau^2/2 +
+    i tau^3/2) e^{i tau}, which the least squares over the uniform samples projects on
+    xi' and xi (moments int_0^tau s^k ds) as da, db; the discriminant moves by
+    Re(2 a da + 4 db), and since d(a^2 + 4 b)/d ln w = -2 |a|^2 = -8 its zero moves by
+    Re(i da + db)/2 = -(theta0^2/40) (9 tau^2 + 30) (checked against the least squares
+    on 20 k samples of N: 1e-5 relative): -7.19e-5 at the defaults (tau = 17.8, the
+    run's end first), -9.08e-5 where the window reaches LINEAR_TILT."""
+    tau = _fit_window(p)
+    return -(THRESHOLD_TILT**2) / 40 * (9 * tau**2 + 30)
+
+
+def _difference_fit_bias(p: SleepingParams, dt: float) -> float:
+    """The threshold's relative shift [1] by the central difference the fit reads as
+    xi'': (omega h)^2/12, omega = :func:`_marginal_nutation`.
+
+    The difference of xi' over 2 h is xi'' + h^2 xi''''/6 + ...; at the double root
+    xi'''' = -3 omega^4 xi - 4i omega^3 xi' (in tau, (D - i)^2 xi = 0), which the fit
+    takes into its coefficients, da = -4i e and db = -3 e with e = (omega h)^2/6 (in
+    units of omega): the zero moves up by Re(i da + db)/2 = e/2 (6.3e-6 at the
+    defaults; measured from the error at h/2, h and 2 h: 6.4e-6, as h^2)."""
+    return (_marginal_nutation(p) * dt) ** 2 / 12
+
+
+def _secant_error(p: SleepingParams) -> float:
+    """A bound [1, relative] on the secant's error across the refined bracket: the
+    discriminant is D(w) = 4 m g l/I1 - (I3 w/I1)^2, a parabola, whose chord through
+    w1 < w_c < w2 crosses zero at w_c - (w_c - w1)(w2 - w_c)/(w1 + w2), at most
+    (width/w_c)^2/8 below (1.4e-8 at the defaults, whose bracket is 3.4e-4 of w_c)."""
+    return (_refined_bracket_width(p) / _sleeping_threshold(p)) ** 2 / 8
+
+
 def _threshold_tolerance(p: SleepingParams, dt: float) -> float:
-    """Relative: the refined bracket's width (the sign change lies inside it), plus RK4's
-    rate tolerance and the fit's own bias: the central difference of xi' ((w h)^2/6
-    relative on the coefficients, w = I3 w_c/I1 the nutation rate at the threshold) and
-    the nonlinear terms at LINEAR_TILT^2 = 4e-4 (measured: 6.7e-5 in all at the
-    defaults)."""
-    nutation = p.inertia_axial * _sleeping_threshold(p) / _i1(p)
-    difference = (nutation * dt) ** 2 / 6
+    """Relative: SAFETY x the fit's two biases (:func:`_nonlinear_fit_bias`, down, and
+    :func:`_difference_fit_bias`, up: their magnitudes, not their signed sum), plus RK4's
+    rate tolerance at the threshold's tops (W = w_c (1 + I3/I1), gain I1/I3) and the
+    secant's error (:func:`_secant_error`).
+
+    The error against the biases' signed sum: -6.64e-5 against -6.56e-5 at the defaults;
+    1.003 to 1.025 of it at eight of the ten points accepted_points(sleeping_top, 5,
+    seed=7 and 8) (tau 10.5 to 19.2, I1/I3 2.3 to 69); 1.10 and 1.69 at the two whose
+    refined brackets are widest, 4.2e-3 and 2.3e-2 of w_c (seed=8[4]; seed=7[3], a
+    4-spin sweep to 17.7 w_c): the secant's own error, 2.2e-6 and 2.1e-5, and the
+    bracketing tops' distance from r = 1. Margins 5.9 at the defaults, 3.6 to 5.8 at the
+    ten points (before, 7.2 to 243: 72, 131, 135 and 243 where the refined bracket's
+    width, which bounds where the sign change lies and not the secant's zero, was up to
+    2.3e-2 of w_c, or a short run, tau = 10.5 at seed=7[2], halved the nonlinear bias).
+    """
+    threshold_rate = _sleeping_threshold(p) * (1 + p.inertia_axial / _i1(p))
     return (
-        _refined_bracket_width(p) / _sleeping_threshold(p)
-        + _sleeping_tolerance(p, dt)
-        + difference
-        + LINEAR_TILT**2
+        SAFETY * (abs(_nonlinear_fit_bias(p)) + _difference_fit_bias(p, dt))
+        + rk4_rate_tolerance(threshold_rate, dt, _i1(p) / p.inertia_axial)
+        + _secant_error(p)
     )
 
 
@@ -294,13 +361,41 @@ def _run_length(p: SleepingParams) -> float:
     return 1.1 * max(needed)
 
 
-def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float]]:
-    """(spin [rad/s], release tilt, largest tilt reached in the run [rad]) of each case:
-    the sweep's tops released at THRESHOLD_TILT, the two single ones at ``tilt``; the
-    tilt reached is the exact turning point theta_max when the run lasts half a
-    nutation, else the exact tilt at the run's end (theory.tilt_history)."""
+def _mean_drop(nutation: theory.Nutation, length: float) -> float:
+    """The mean of cos(theta0) - cos(theta(t)) over a run of ``length`` [s] of a top
+    released from rest at theta0 (its least tilt, u2 = cos theta0) [1], exactly:
+    u = u1 + (u2 - u1) sn^2(lambda t + K | m) (theory.tilt_history), and
+    int sn^2(z) dz = (z - E(am z | m))/m, so the mean is (u2 - u1) (1 - [z - E(am z)]
+    / (m lambda length)) between z = K and K + lambda length (for m < 1e-8, where the
+    difference loses 2 eps/m, the circular limit (z - sin z cos z)/2). Checked against
+    the mean of theory.tilt_history on 2e5 samples of the defaults' 14 runs: 1.4e-5."""
+    from scipy import special
+
+    u1, u2, u3 = nutation.roots
+    rate = math.sqrt(nutation.beta * (u3 - u1)) / 2
+    m = (u2 - u1) / (u3 - u1)
+
+    def swept(z: float) -> float:
+        if m < 1e-8:
+            return (z - math.sin(z) * math.cos(z)) / 2
+        amplitude = special.ellipj(z, m)[3]
+        return float(z - special.ellipeinc(amplitude, m)) / m
+
+    start = float(special.ellipk(m))
+    mean_sn2 = (swept(start + rate * length) - swept(start)) / (rate * length)
+    return (u2 - u1) * (1 - mean_sn2)
+
+
+def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float, float]]:
+    """(spin [rad/s], release tilt, largest tilt reached in the run [rad], mean drop) of
+    each case: the sweep's tops released at THRESHOLD_TILT, the two single ones at
+    ``tilt``; the tilt reached is the exact turning point theta_max when the run lasts
+    half a nutation, else the exact tilt at the run's end (theory.tilt_history); the mean
+    drop is cos(theta0) - cos(theta) averaged over the run being judged
+    (:func:`_mean_drop` over labs.engine.tolerance.run_duration)."""
     n = int(p.sweep_points)
     length = _run_length(p)
+    judged = run_duration(p)
     cases = []
     for k, spin in enumerate(_sleeping_spins(p)):
         tilt = THRESHOLD_TILT if k < n else p.tilt
@@ -312,7 +407,7 @@ def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float]]:
             if length >= nutation.period / 2
             else float(theory.tilt_history(nutation, np.array([length]))[0])
         )
-        cases.append((float(spin), tilt, reached))
+        cases.append((float(spin), tilt, reached, _mean_drop(nutation, judged)))
     return cases
 
 
@@ -354,10 +449,15 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     """(energy estimate, vertical momentum estimate) of each case [1, of I3 w^2/2 and
     I3 w].
 
-    The energy's: :func:`transverse_energy_drift` with the transverse energy a top
-    released from rest at theta0 has on the way to the largest tilt it reaches in the run
-    (:func:`_case_tilts`; half of m g l (cos theta0 - cos theta_reached), its mean), at
-    the body rate w (psi' at the release, the largest), plus the fall's: FALL_SHARE x
+    The energy's: :func:`transverse_energy_drift` with the transverse energy of a top
+    released from rest at theta0 averaged over the run, T_perp = m g l (cos theta0 - cos
+    theta(t)) (the spin's energy is constant) at its exact mean (:func:`_mean_drop`): the
+    oscillator loses (psi' h)^6/72 of the T_perp it has at each step, and a top that
+    sleeps near the vertical before it falls has little of it for most of the run (the
+    mean is 0.29 to 0.39 of the half fall m g l (cos theta0 - cos theta_reached)/2 taken
+    before on the defaults' four falling sweep tops, 0.53 on the case just below; at a
+    nearly sinusoidal nutation, a sleeping top's, it is that half). At the body rate w
+    (psi' at the release, the largest), plus the fall's: FALL_SHARE x
     :func:`gravity_exchange_drift` of the whole fall m g l (cos theta0 - cos theta_reached)
     at the largest speed |w| = sqrt(w^2 + 2 m g l (cos theta0 - cos theta_reached)/I1)
     (the fall's energy all in the transverse motion, w3 = w conserved). A top well below
@@ -367,7 +467,15 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     of the drift, and the tolerance without it stood 0.02 to 0.73 of the error at 4 seeded
     points (accepted_points(sleeping_top, 2, seed=942)[0]: 4.56e-11 against 4.53e-12,
     I3/I1 = 0.97, g = 0.21, its slowest top 89 m g l/(I3 w^2/2)); margins 6.5 to 9.7 with
-    it where it dominates.
+    it where it dominates. With the mean: margins 15.5 at the defaults (38.6 with the
+    half fall), 5.1 to 60 at accepted_points(sleeping_top, 5, seed=7 and 8) (14.5 to 66;
+    60 and 22 where round-off 4 eps N is 0.88 and 0.98 of the tolerance), each case's error under
+    0.53 of its own SAFETY x estimate + round-off. What the defaults keep: at I1/I3 = 2.5
+    the falling sweep tops' error is h^4 (11.6 to 14.6x smaller at h/2, no h^5 part
+    resolved), where at I1/I3 = 14.2 (seed=7[0]) it is h^5 (32.2 to 33.6x) and 0.62 to
+    0.76 of the estimate (r = 0.76 to 0.90): an I1/I3 dependence the oscillator's
+    (psi' h)^6/72 does not carry, and a reversible h^4 part FALL_SHARE holds at 0.4 of
+    it there (err/its term 2.2 to 2.5).
 
     The vertical momentum's: the energy error moves cos(theta) by dE/(m g l), and
     H_z ~ I3 w cos(theta) with it, the oscillator's energy estimate times
@@ -375,17 +483,20 @@ def _case_energy_estimates(p: SleepingParams, dt: float) -> list[tuple[float, fl
     0.41 of it at 159 rad/s in the seed-940 sweep, x24.7 on halving h), or RK4's
     reversible error of H_z's transverse part (:func:`_vertical_phase_drift`, (w h)^4:
     the tops that fall), the larger. Not their sum: on a falling top the secular share
-    overstates its part (at the defaults it is 1.4 to 1.7 times the phase term, yet the
-    error falls 15.5 to 15.8 times on halving h, as h^4: its h^5 part is under 3 %), so a
-    sum counted the falling tops' error twice (margins 14 to 24 at the defaults and at
-    five sampled points with I1/I3 = 2.3 to 4.1, against 7.7 to 14.7 with the larger)."""
+    overstates its part (at the defaults it was 1.4 to 1.7 times the phase term with the
+    half fall, 0.52 to 0.66 with the mean, yet the error falls 15.5 to 15.8 times on
+    halving h, as h^4: its h^5 part is under 3 %), so a sum counted the falling tops'
+    error twice (margins 14 to 24 at the defaults and at five sampled points with I1/I3 =
+    2.3 to 4.1, against 7.7 to 14.7 with the larger). With the mean the defaults' margin
+    is 9.9 (14.7 with the half fall: the secular share of the r = 0.80 and 0.89 tops had
+    set it), 5.2 to 11.3 at accepted_points(sleeping_top, 5, seed=7 and 8)."""
     mgl = p.mass * p.g * p.arm
     steps = default_steps(p, dt)
     estimates = []
-    for spin, tilt, reached in _case_tilts(p):
+    for spin, tilt, reached, mean_drop in _case_tilts(p):
         tilted = math.cos(tilt) - math.cos(reached)
         fall = mgl * tilted
-        transverse = 0.5 * fall
+        transverse = mgl * mean_drop
         spin_energy = 0.5 * p.inertia_axial * spin**2
         energy = transverse_energy_drift(transverse, spin_energy, spin, dt, steps)
         speed = math.sqrt(spin**2 + 2 * fall / _i1(p))
@@ -420,6 +531,8 @@ def _sleeping_timestep(p: SleepingParams, accuracy: float) -> float:
 
 #: the energy drift's reason: the tops' own, plus the falling tops' swing
 SLEEPING_ENERGY_REASON = ENERGY_REASON + (
+    "; $T_\\perp = m g l (\\cos\\theta_0 - \\cos\\theta)$ at its exact mean over the run (a "
+    "top released from rest; the tilt's elliptic history)"
     "; plus a falling top's (the sweep's slowest fall through the bottom and back, like an "
     "upright pendulum): $0.07 \\times 5\\, m g l (\\cos\\theta_0 - \\cos\\theta)"
     " (|\\omega| h)^4/120$ over $I_3 \\omega_3^2/2$, bounded and $h^4$ (0.07 from RK4 "
@@ -487,9 +600,14 @@ class SleepingTop(System):
             "refined by batched bisection, closed by a secant",
             "relative",
             _threshold_tolerance,
-            "the refined bracket's width (the sweep's step $/4^4$) plus RK4's rate "
-            "tolerance and the fit's bias ($(W h)^2/6$ from the central difference, "
-            "LINEAR_TILT$^2$ from the nonlinear terms)",
+            "the linear fit's two biases, x SAFETY: the nonlinear terms', "
+            "$-(\\theta_0^2/40) (9 \\tau^2 + 30)$ over the window $\\tau = \\Omega t$ "
+            "the tops near the threshold are fitted on ($\\Omega = I_3 \\omega_c/(2 I_1)$, "
+            "up to the tilt 0.02 or the run's end), and the central difference's "
+            "$(\\Omega h)^2/12$; plus RK4's rate tolerance at the threshold and the "
+            "secant's error across the refined bracket, (width$/\\omega_c)^2/8$ "
+            "(measured 1.00 to 1.04 of the biases' signed sum at the defaults and four "
+            "seeded points)",
         ),
         Quantity(
             "max_tilt_above",
