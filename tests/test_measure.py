@@ -178,6 +178,41 @@ def test_a_period_is_polyfits_slope_bit_for_bit():
                 assert measure.period(times, per_crossing=per) == expected
 
 
+def test_polyfit_is_numpys_bit_for_bit():
+    """measure.polyfit (np.polyfit's operations without np.vander's per-row loop and the
+    strided column sums, labs/engine/measure.py) gives np.polyfit's bits: run clocks,
+    random abscissae over many decades, 1 to 3 degrees, 2 to 10^6 samples."""
+    rng = np.random.default_rng(23)
+    sizes = [2, 3, 4, 8, 13, 313, 1027, 3138, 20_001, 1_000_003]
+    trials = 0
+    for n in sizes:
+        for deg in (1, 2, 3):
+            if n <= deg:
+                continue
+            clock = rng.uniform(1e-5, 1e-2) * np.arange(n) + rng.choice([0.0, rng.normal()])
+            spread = rng.normal(scale=10 ** rng.uniform(-6, 6), size=n)
+            for x in (clock, np.sort(spread), spread):
+                y = rng.normal(size=n) * 10 ** rng.uniform(-8, 8) + rng.normal() * x
+                assert np.array_equal(measure.polyfit(x, y, deg), np.polyfit(x, y, deg))
+                trials += 1
+    assert trials > 60
+
+
+def test_lstsq_is_numpys_bit_for_bit():
+    """measure.lstsq (numpy's LAPACK gufunc without its wrapper) gives np.linalg.lstsq's
+    solution and rank, for one right-hand side or several, full rank or not."""
+    rng = np.random.default_rng(29)
+    for m, n in [(8, 2), (40, 3), (1200, 18), (5, 5), (3, 4)]:
+        a = rng.normal(size=(m, n))
+        if n > 2:
+            a[:, -1] = a[:, 0]  # rank deficient
+        for b in (rng.normal(size=m), rng.normal(size=(m, 3))):
+            for rcond in (None, m * np.finfo(float).eps):
+                x, rank = measure.lstsq(a, b, rcond)
+                expected, _, expected_rank, _ = np.linalg.lstsq(a, b, rcond)
+                assert np.array_equal(x, expected) and rank == expected_rank
+
+
 def test_the_first_crossings_are_the_first_of_all():
     t = np.linspace(0.0, 20.0, 2001)
     x, v = np.sin(3.0 * t), 3.0 * np.cos(3.0 * t)

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 import analytic
-from labs.engine import budget, kept, tolerance
+from labs.engine import budget, kept, measure, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, InputError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
@@ -1146,7 +1146,7 @@ def observed_order(timesteps: Sequence[float], errors: Sequence[float]) -> float
     err = np.asarray(errors, dtype=float)
     if np.any(err <= 0) or not np.all(np.isfinite(err)):
         return float("nan")
-    return float(np.polyfit(np.log(dt), np.log(err), 1)[0])
+    return float(measure.polyfit(np.log(dt), np.log(err), 1)[0])
 
 
 @dataclass

@@ -164,7 +164,7 @@ def _index_slope(times: np.ndarray) -> float:
             _INDEX_FITS.clear()
         held = _INDEX_FITS[n] = (lhs, scale)
     lhs, scale = held
-    c, _, rank, _ = np.linalg.lstsq(lhs, times + 0.0, n * _EPS)
+    c, rank = lstsq(lhs, times + 0.0, n * _EPS)
     if rank != 2:
         return np.polyfit(np.arange(n), times, 1)[0]
     return c[0] / scale[0]
@@ -176,9 +176,100 @@ _INDEX_FITS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 _EPS = np.finfo(np.float64).eps
 
 
+def lstsq(a: np.ndarray, b: np.ndarray, rcond: float | None) -> tuple[np.ndarray, int]:
+    """``np.linalg.lstsq(a, b, rcond)``'s solution and rank for float64 ``a`` (m, n) and
+    ``b`` (m,) or (m, k), the same bits: numpy's own LAPACK gufunc (``gelsd``) called as
+    ``np.linalg.lstsq`` calls it, with its default rcond (eps max(m, n)) and in its error
+    state (a failed SVD raises ``LinAlgError``), without its wrapper's type checks, result
+    copies and residuals (30-35 us of its 45-50 for a crossing fit's 8 x 2 system, load
+    13). Where that gufunc is not numpy's (numpy 1.x named it otherwise), or for anything
+    but float64 arrays with rows and right-hand sides, ``np.linalg.lstsq`` itself."""
+    if (
+        _LSTSQ is None
+        or a.dtype != np.float64
+        or b.dtype != np.float64
+        or a.ndim != 2
+        or b.ndim not in (1, 2)
+        or 0 in a.shape
+        or 0 in b.shape
+    ):
+        x, _, rank, _ = np.linalg.lstsq(a, b, rcond)
+        return x, int(rank)
+    if rcond is None:
+        rcond = _EPS * max(a.shape)
+    column = b.ndim == 1
+    with np.errstate(**_LSTSQ_ERRSTATE):
+        x, _, rank, _ = _LSTSQ(a, b[:, None] if column else b, rcond, signature="ddd->ddid")
+    return (x[:, 0] if column else x), int(rank)
+
+
+def _lstsq_gufunc() -> tuple[object, dict] | tuple[None, None]:
+    """numpy's lstsq gufunc and the error state ``np.linalg.lstsq`` calls it in, or None."""
+    try:
+        from numpy.linalg import _linalg, _umath_linalg
+
+        return _umath_linalg.lstsq, {
+            "call": _linalg._raise_linalgerror_lstsq,
+            "invalid": "call",
+            "over": "ignore",
+            "divide": "ignore",
+            "under": "ignore",
+        }
+    except (ImportError, AttributeError):
+        return None, None
+
+
+_LSTSQ, _LSTSQ_ERRSTATE = _lstsq_gufunc()
+
+
+def polyfit(x: np.ndarray, y: np.ndarray, deg: int) -> np.ndarray:
+    """``np.polyfit(x, y, deg)`` (coefficients, highest power first) for 1-D float64 ``x``
+    and ``y`` and ``deg`` >= 1, the same bits, by its own operations without its costs
+    beyond them: the Vandermonde columns x^k = x^(k-1) x as ``np.vander``'s
+    ``multiply.accumulate`` makes them (its per-row loop over so few columns was 120 us of
+    a 1027-sample line fit, load 13), each column's scale sqrt(sum of its squares) summed
+    in row order, as ``(lhs * lhs).sum(axis=0)`` sums an (n, >= 2) array (a running sum:
+    the same bits, tests/test_measure.py; that reduction's strided loop cost 100-290 us
+    for 1027-3138 rows), and :func:`lstsq` with polyfit's rcond, n eps. Anything else,
+    and a rank-deficient fit (polyfit's warning), goes through ``np.polyfit`` itself."""
+    x = np.asarray(x)
+    y = np.asarray(y)
+    if (
+        deg < 1
+        or x.ndim != 1
+        or y.ndim != 1
+        or x.size != y.size
+        or x.size == 0
+        or x.dtype != np.float64
+        or y.dtype != np.float64
+    ):
+        return np.polyfit(x, y, deg)
+    order = int(deg) + 1
+    n = x.size
+    # the matrix by columns (Fortran order: each column's operations on contiguous
+    # memory; lstsq copies it into LAPACK's column order either way)
+    lhs = np.empty((order, n)).T
+    lhs[:, -1] = 1.0
+    np.add(x, 0.0, out=lhs[:, -2])  # polyfit's own copy (a -0.0 made +0.0)
+    for k in range(order - 3, -1, -1):
+        np.multiply(lhs[:, k + 1], lhs[:, -2], out=lhs[:, k])
+    squares = np.empty(order)
+    squares[-1] = n  # n ones, summed exactly
+    for k in range(order - 1):
+        column = lhs[:, k]
+        squares[k] = np.cumsum(column * column)[-1]
+    scale = np.sqrt(squares)
+    for k in range(order):
+        lhs[:, k] /= scale[k]
+    c, rank = lstsq(lhs, y + 0.0, n * _EPS)
+    if rank != order:
+        return np.polyfit(x, y, deg)
+    return c / scale
+
+
 def rate(t: np.ndarray, angle: np.ndarray) -> float:
     """Mean angular rate (rad/s): least-squares slope of the unwrapped angle against time."""
-    return float(np.polyfit(np.asarray(t), np.unwrap(np.asarray(angle)), 1)[0])
+    return float(polyfit(np.asarray(t), np.unwrap(np.asarray(angle)), 1)[0])
 
 
 def _strongest_peak(t: np.ndarray, y: np.ndarray) -> float:
