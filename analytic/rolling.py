@@ -14,10 +14,45 @@ solimp, impratio) but are written here from the formulas, never by calling MuJoC
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
 import numpy as np
+
+
+def _brentq(f: Callable[[float], float], a: float, b: float, xtol: float, rtol: float) -> float:
+    """``scipy.optimize.brentq(f, a, b, xtol=xtol, rtol=rtol)``: scipy's own C solver on
+    the same bracket, tolerances and iteration limit (100), so the same root bit for bit,
+    and as there a NaN of ``f`` refused (ValueError) and a solver that does not converge
+    raising; without scipy's wrapper, whose NaN check by ``np.isnan`` on every value
+    (some 90 values a soft steady circle, :func:`disk_soft_steady_circle`) made that
+    circle's solve 229 us against 98 us without it (load 14). Where scipy has no such
+    solver, its ``brentq`` itself."""
+    solver = _scipy_brentq()
+    if solver is None or rtol < 4 * np.finfo(float).eps or xtol <= 0:
+        from scipy import optimize
+
+        return optimize.brentq(f, a, b, xtol=xtol, rtol=rtol)
+
+    def checked(x: float) -> float:
+        value = f(x)
+        if value != value:
+            raise ValueError(f"The function value at x={x} is NaN; solver cannot continue.")
+        return value
+
+    return solver(checked, a, b, xtol, rtol, 100, (), False, True)
+
+
+@functools.cache
+def _scipy_brentq() -> Callable | None:
+    """scipy's C solver behind ``optimize.brentq`` (found once), or None."""
+    try:
+        from scipy.optimize import _zeros
+    except ImportError:
+        return None
+    return getattr(_zeros, "_brentq", None)
+
 
 # ---- rolling on an incline (7.11) --------------------------------------------------------
 
@@ -689,8 +724,6 @@ def disk_steady_circle_offset(
     Solved for R with Omega = V/R. Returns (R [m], Omega [rad/s], w3 [rad/s]). With
     rho = a, sigma = lift = 0 it is :func:`disk_steady_circle`.
     """
-    from scipy import optimize
-
     c, A, m = axial_inertia, diametral_inertia, mass
     sin, cos = math.sin(tilt), math.cos(tilt)
     d_x = along_up * sin - along_axis * cos
@@ -710,7 +743,7 @@ def disk_steady_circle_offset(
         )
 
     guess = disk_steady_circle(along_up, m, c, A, g, tilt, speed)[0]
-    radius = optimize.brentq(residual, 0.5 * guess, 2 * guess, xtol=1e-15, rtol=1e-14)
+    radius = _brentq(residual, 0.5 * guess, 2 * guess, xtol=1e-15, rtol=1e-14)
     return float(radius), speed / radius, spin3(radius)
 
 
@@ -758,8 +791,6 @@ def disk_soft_steady_circle(
     Returns R, Omega, w3 (as :func:`disk_steady_circle_offset`), the depth x [m], the
     radial creep speed [m/s] (outward positive) and the dissipated power [W] (negative).
     """
-    from scipy import optimize
-
     rho, sigma = ellipsoid_rim_contact(radius, half_thickness, tilt)
     sin, cos = math.sin(tilt), math.cos(tilt)
     stiffness = 1 / (dmax**2 * timeconst**2 * dampratio**2)
@@ -784,7 +815,7 @@ def disk_soft_steady_circle(
         upper = 1.0
         while residual(upper) < 0:
             upper *= 2
-        depth = float(optimize.brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
+        depth = float(_brentq(residual, 0.0, upper, xtol=1e-16, rtol=1e-14))
         # the depth moves the circle by x/(2a) only: the fixed point gains three digits or
         # more an iteration, and once it stands still (within brentq's own rtol) the
         # remaining iterations would move nothing beyond 1e-14

@@ -901,3 +901,45 @@ def test_disk_study_of_a_finite_wobble_has_no_floor() -> None:
     result = compare.convergence(s, values)
     assert abs(result.observed_order - 2) < 0.1, result
     assert result.errors[-1] < 1e-5  # was 7.7e-4
+
+
+def test_the_closed_forms_root_finder_is_scipys_brentq_bit_for_bit() -> None:
+    """analytic.rolling._brentq (scipy's C solver without its wrapper's per-value NaN
+    check) finds scipy.optimize.brentq's root, bit for bit, on the soft circle's own
+    residuals and on functions of every shape, and refuses a NaN as brentq does."""
+    from scipy import optimize
+
+    rng = np.random.default_rng(31)
+    for _ in range(300):
+        root, scale, power = rng.normal(), 10 ** rng.uniform(-6, 6), int(rng.choice([1, 3, 5]))
+        f = lambda x, r=root, s=scale, k=power: s * (x - r) ** k + 1e-3 * s * (x - r)  # noqa: E731
+        a, b = root - rng.uniform(0.1, 3), root + rng.uniform(0.1, 3)
+        for xtol, rtol in ((2e-12, 4 * np.finfo(float).eps), (1e-16, 1e-14), (1e-15, 1e-14)):
+            expected = optimize.brentq(f, a, b, xtol=xtol, rtol=rtol)
+            assert theory._brentq(f, a, b, xtol=xtol, rtol=rtol) == expected
+    p = system("rolling_disk_circle").params()
+    for tilt, speed in ((p.tilt, p.speed), (0.31, 0.97), (0.9, 4.0)):
+        fast = circle._circle_state(p, tilt, speed)
+        with pytest.MonkeyPatch.context() as patched:
+            patched.setattr(
+                theory,
+                "_brentq",
+                lambda f, a, b, xtol, rtol: optimize.brentq(f, a, b, xtol=xtol, rtol=rtol),
+            )
+            assert circle._circle_state(p, tilt, speed) == fast
+    with pytest.raises(ValueError, match="NaN"):
+        theory._brentq(lambda x: math.nan if x > 0.5 else x - 0.7, 0.0, 1.0, 1e-12, 1e-14)
+
+
+def test_the_energys_row_sums_are_numpys() -> None:
+    """rolling_disk_circle._row_sum gives np.sum(values, axis=1)'s bits for (n, 3) rows,
+    the signs of zeros included."""
+    rng = np.random.default_rng(37)
+    for n in (1, 2, 7, 3138, 50_001):
+        values = rng.normal(size=(n, 3)) * 10 ** rng.uniform(-8, 8, size=3)
+        values[rng.random((n, 3)) < 0.2] = -0.0
+        expected = np.sum(values, axis=1)
+        got = circle._row_sum(values)
+        assert np.array_equal(got, expected) and np.array_equal(
+            np.signbit(got), np.signbit(expected)
+        )

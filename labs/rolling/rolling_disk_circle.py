@@ -13,6 +13,7 @@ import numpy as np
 
 from analytic import closed_form_cache
 from analytic import rolling as theory
+from labs.engine import measure
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot, Trail
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -182,22 +183,33 @@ def _circle_gap(p: DiskCircleParams, reference: dict[str, float]) -> float:
 def _circle_fit(x: np.ndarray, y: np.ndarray) -> float:
     """Radius of the least-squares circle through the points (x, y) (Kasa's fit) [m]."""
     design = np.stack([x, y, np.ones_like(x)], axis=1)
-    (a, b, c), *_ = np.linalg.lstsq(design, x * x + y * y, rcond=None)
+    (a, b, c), _ = measure.lstsq(design, x * x + y * y, None)
     return float(math.sqrt(c + a * a / 4 + b * b / 4))
 
 
-def _disk_energy(traj: Trajectory, p: Any) -> np.ndarray:
+def _row_sum(values: np.ndarray) -> np.ndarray:
+    """``np.sum(values, axis=1)`` of an (n, 3) array, the same bits: numpy adds a short
+    row's values in order onto 0.0, ((0 + v0) + v1) + v2 (tests/test_rolling.py), here
+    column by column (its reduction's loop over rows of three cost 270-300 us for the
+    default run's 3138 rows, load 13-15; the columns 17-50 us)."""
+    return (0.0 + values[:, 0] + values[:, 1]) + values[:, 2]
+
+
+def _disk_energy(traj: Trajectory, p: Any, on_axis: np.ndarray | None = None) -> np.ndarray:
     """Kinetic plus potential energy of the disk from its sensors [J], with the mass and
-    the principal moments the compiled model carries (diametral, diametral, axial)."""
+    the principal moments the compiled model carries (diametral, diametral, axial);
+    ``on_axis``: the angular velocity's component on the axis, if made already (the
+    measured spin's)."""
     body = traj.model.body("disk")
     diametral, axial = float(body.inertia[0]), float(body.inertia[2])
     mass = float(body.mass[0])
     vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
     axis, height = traj.sensor("disk_axis"), traj.sensor("disk_pos")[:, 2]
-    on_axis = np.sum(angvel * axis, axis=1)
-    rotation = 0.5 * (axial * on_axis**2 + diametral * (np.sum(angvel**2, axis=1) - on_axis**2))
+    if on_axis is None:
+        on_axis = _row_sum(angvel * axis)
+    rotation = 0.5 * (axial * on_axis**2 + diametral * (_row_sum(angvel**2) - on_axis**2))
     gravity = -float(traj.model.opt.gravity[2])
-    return 0.5 * mass * np.sum(vel**2, axis=1) + rotation + mass * gravity * height
+    return 0.5 * mass * _row_sum(vel**2) + rotation + mass * gravity * height
 
 
 def _circle_drift(p: DiskCircleParams) -> float:
@@ -490,12 +502,16 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
     )
 
 
+def _window_deviation(time: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(time about its mean [s], ``values`` less their least-squares parabola in it)."""
+    centred = time - np.mean(time)
+    return centred, values - np.polyval(measure.polyfit(centred, values, 2), centred)
+
+
 def _window_spread(time: np.ndarray, values: np.ndarray) -> float:
     """sqrt(2) x the RMS of ``values`` about their least-squares parabola in time: the
     amplitude of their fast oscillation (a wobble) over a window, its slow trend removed."""
-    centred = time - np.mean(time)
-    dev = values - np.polyval(np.polyfit(centred, values, 2), centred)
-    return float(math.sqrt(2 * np.mean(dev**2)))
+    return float(math.sqrt(2 * np.mean(_window_deviation(time, values)[1] ** 2)))
 
 
 def _contact_shake(
@@ -510,8 +526,7 @@ def _contact_shake(
     count = len(time)
     tail = slice(count - max(3, count // 10), count)
     head = slice(0, max(3, count // 10))
-    centred = time[tail] - np.mean(time[tail])
-    dev = tilt[tail] - np.polyval(np.polyfit(centred, tilt[tail], 2), centred)
+    centred, dev = _window_deviation(time[tail], tilt[tail])
     spread = float(np.mean(dev**2))
     rate = math.sqrt(float(np.mean(np.gradient(dev, centred) ** 2)) / spread) if spread else 0.0
     return {
@@ -519,7 +534,8 @@ def _contact_shake(
         "wobble_rate": rate,
         "depth_shake": _window_spread(time[tail], depth[tail]) / abs(float(np.mean(depth))),
         "wobble_start": _window_spread(time[head], tilt[head]),
-        "wobble_end": _window_spread(time[tail], tilt[tail]),
+        # _window_spread of the same window: its deviation is the one above
+        "wobble_end": float(math.sqrt(2 * spread)),
         "least_depth": float(np.min(depth)),
         "run_step": dt,
     }
@@ -963,17 +979,21 @@ class RollingDiskCircle(System):
         yield
 
     def measure(self, trajectories: list[Trajectory], p: DiskCircleParams) -> dict[str, float]:
-        from labs.engine import measure
-
         traj = trajectories[0]
         _check_step(traj.timestep, p.contact_timeconst)
         pos, axis = traj.sensor("disk_pos"), traj.sensor("disk_axis")
         vel, angvel = traj.sensor("disk_vel"), traj.sensor("disk_angvel")
         heading = np.unwrap(np.arctan2(axis[:, 1], axis[:, 0]))
-        omega = measure.rate(traj.time, heading)
+        # measure.rate(t, heading) unwraps it again, which changes no sample where no step
+        # turns it by pi or more (np.unwrap corrects those alone): its fit, without that pass
+        if np.max(np.abs(np.diff(heading))) < math.pi:
+            omega = float(measure.polyfit(traj.time, heading, 1)[0])
+        else:
+            omega = measure.rate(traj.time, heading)
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
         _check_held(tilt, p)
+        on_axis = _row_sum(angvel * axis)
         # a least-squares slope of the heading is a mean of its rate with parabolic weights
         centred = traj.time - 0.5 * (traj.time[0] + traj.time[-1])
         slope_weights = centred[-1] ** 2 - centred**2 + (traj.time[1] - traj.time[0]) ** 2
@@ -981,16 +1001,16 @@ class RollingDiskCircle(System):
         return {
             "precession_rate": omega,
             "path_radius": _circle_fit(pos[:, 0], pos[:, 1]),
-            "spin": float(np.mean(np.sum(angvel * axis, axis=1))),
+            "spin": float(np.mean(on_axis)),
             "depth": float(np.mean(rim - pos[:, 2])),
-            "power": float(np.polyfit(traj.time, _disk_energy(traj, p), 1)[0]),
+            "power": float(measure.polyfit(traj.time, _disk_energy(traj, p, on_axis), 1)[0]),
             "precession_rigid_ratio": omega,
             "precession_textbook_ratio": omega,
             "mean_tilt": float(np.mean(tilt)),
             "mean_speed": float(np.mean(speed)),
             # their trends over the run (least-squares slopes) and its length
-            "tilt_rate": float(np.polyfit(traj.time, tilt, 1)[0]),
-            "speed_rate": float(np.polyfit(traj.time, speed, 1)[0]),
+            "tilt_rate": float(measure.polyfit(traj.time, tilt, 1)[0]),
+            "speed_rate": float(measure.polyfit(traj.time, speed, 1)[0]),
             "run_time": float(traj.time[-1] - traj.time[0]),
             # the state weighted as the heading's fitted slope weighs the rate
             "rate_tilt": float(np.average(tilt, weights=slope_weights)),
