@@ -273,3 +273,60 @@ def _state(model: mujoco.MjModel, data: mujoco.MjData, spec: int) -> np.ndarray:
     state = np.empty(mujoco.mj_stateSize(model, spec))
     mujoco.mj_getState(model, data, state, spec)
     return state
+
+
+def _fields(data: mujoco.MjData) -> dict[str, np.ndarray]:
+    """Every array and the time of an MjData."""
+    fields = {"time": np.array(data.time)}
+    for name in dir(data):
+        if not name.startswith("_"):
+            value = getattr(data, name, None)
+            if isinstance(value, np.ndarray):
+                fields[name] = value.copy()
+    return fields
+
+
+@pytest.mark.parametrize(
+    "name", ["simple_pendulum", "bouncing_ball", "unbalanced_rotor", "damped_gyrocompass"]
+)
+def test_a_reset_with_a_copy_at_another_step_is_the_same(registry, name):
+    """mj_resetData with a model's copy at another step (kept.at_step) leaves every field of
+    an MjData as the model's own reset does (kept._resets_alike: a convergence ladder's
+    rungs skip their resets on it), and a study run again on the kept data, its rungs'
+    resets skipped, is a cold study's, number for number."""
+    system = registry.get(name)
+    model = compare.prepare_default(system).model
+    copied = kept.at_step(
+        model, model.opt.timestep * 0.5, lambda: compare._copy_at(model, 0.5 * model.opt.timestep)
+    )
+    assert kept._resets_alike(model, copied) and kept._resets_alike(copied, model)
+    dirty, other = mujoco.MjData(model), mujoco.MjData(model)
+    _dirty(dirty)
+    _dirty(other)
+    mujoco.mj_resetData(model, dirty)
+    mujoco.mj_resetData(copied, other)
+    mine, theirs = _fields(dirty), _fields(other)
+    assert mine.keys() == theirs.keys() and len(mine) > 20
+    for field, value in mine.items():
+        assert np.array_equal(value, theirs[field], equal_nan=True), field
+    assert not kept._resets_alike(model, compare.prepare_default(registry.get("dalembert")).model)
+
+
+def test_a_studys_rungs_on_kept_data_reset_once_and_read_a_cold_studys_errors(
+    registry, monkeypatch
+):
+    """The simple pendulum's convergence study with every rung's kept data reset (no two
+    models alike), and again with the rungs' resets skipped (copies of one model at
+    other steps, kept._resets_alike): the same errors and order, bit for bit."""
+    system = registry.get("simple_pendulum")
+    with simulate.threads_at_most(1):
+        kept.clear()
+        with monkeypatch.context() as strict:
+            strict.setattr(kept, "_resets_alike", lambda last, model: last is model)
+            calls = _reset_counter(strict)
+            cold = compare.convergence(system)
+            assert calls[0] == len(cold.errors)
+        calls = _reset_counter(monkeypatch)
+        warm = compare.convergence(system)
+    assert calls[0] == 0
+    assert warm.errors == cold.errors and warm.observed_order == cold.observed_order

@@ -94,9 +94,37 @@ def at_step(model: Any, timestep: float, make: Callable[[], Any]) -> Any:
         if key not in _copies:
             _copies[key] = (model, made, size)
             _copy_bytes += size
+            _step_copies[id(made)] = (made, model)
         while _copy_bytes > COPY_BYTES and _copies:
-            _copy_bytes -= _copies.popitem(last=False)[1][2]
+            _, dropped, dropped_size = _copies.popitem(last=False)[1]
+            _copy_bytes -= dropped_size
+            _step_copies.pop(id(dropped), None)
     return made
+
+
+#: id(copy) -> (copy, the kept model it copies at another step): the copies :func:`at_step`
+#: keeps (each held, so that its id is not reused), for :func:`_resets_alike`
+_step_copies: dict[int, tuple[Any, Any]] = {}
+
+
+def _step_source(model: Any) -> Any:
+    """The kept model ``model`` is a copy of at another step (:func:`at_step`), or itself."""
+    held = _step_copies.get(id(model))
+    return held[1] if held is not None and held[0] is model else model
+
+
+def _resets_alike(last: Any, model: Any) -> bool:
+    """Whether ``mj_resetData(last, data)`` leaves ``data`` as ``mj_resetData(model,
+    data)`` does: the same model, or copies of one kept model at other steps
+    (:func:`at_step`: a copy with its ``opt.timestep`` set, which a reset does not read:
+    time 0, qpos0, the zeroed velocities, inputs and warm start, the mocap poses and
+    eq_active0 are the model's arrays, equal in both; tests/test_kept.py compares every
+    field), without history buffers or plugins, whose reset this does not follow. A
+    convergence ladder's rungs are such copies, each one after the other on the same
+    kept data: their resets (70 us each after a rollout, load 14) are skipped."""
+    if last is model:
+        return True
+    return _step_source(last) is _step_source(model) and model.nhistory == 0 and model.nplugin == 0
 
 
 #: initial states kept (:func:`states`): points x models, as :data:`MODELS`
@@ -231,10 +259,11 @@ def rollout_scratch(model: Any, tag: Hashable, count: int, given: int) -> list[A
     qfrc_applied, xfrc_applied, eq_active, mocap, userdata), which neither rollout nor a
     step writes, and the sleep state (only with mjENBL_SLEEP). So a data whose last use
     was a rollout that raised no warning (:func:`mark_rolled_out`), after a reset with
-    this very ``model`` and with inputs outside ``given`` left untouched, holds a reset's
-    USER state for it: its reset changes no number (tests/test_kept.py). Any other use
-    (:func:`scratch`), a warning (its counters are cleared by the reset alone), another
-    model or other inputs: reset."""
+    this very ``model`` (or one whose reset is the same, :func:`_resets_alike`: a copy
+    of it at another step) and with inputs outside ``given`` left untouched, holds a
+    reset's USER state for it: its reset changes no number (tests/test_kept.py). Any
+    other use (:func:`scratch`), a warning (its counters are cleared by the reset alone),
+    another model or other inputs: reset."""
     import mujoco
 
     datas = _scratch(model, tag, count)
@@ -244,7 +273,7 @@ def rollout_scratch(model: Any, tag: Hashable, count: int, given: int) -> list[A
         if (
             held is None
             or held[0] is not data
-            or held[1] is not model
+            or not _resets_alike(held[1], model)
             or held[2] & ~given
             or _sleeps(model)
         ):
@@ -321,6 +350,7 @@ def forget_models() -> None:
     with _models_lock:
         _models.clear()
         _copies.clear()
+        _step_copies.clear()
         _states.clear()
         _prepared.clear()
         _copy_bytes = _prepared_bytes = 0
