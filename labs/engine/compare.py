@@ -1121,14 +1121,20 @@ def convergence(
     integrator: str | None = None,
     progress: Progress = None,
 ) -> ConvergenceResult:
-    """The convergence quantity at the ladder of timesteps; observed log-log order."""
-    ladder = convergence_ladder(system, values, integrator=integrator)
-    errors = []
-    for k, pt in enumerate(ladder.rungs):
-        if progress:
-            progress(f"{system.name}: dt = {pt.timestep:.3g} s")
-        errors.append(rung_error(ladder, k))
-    return convergence_result(ladder, errors)
+    """The convergence quantity at the ladder of timesteps; observed log-log order.
+
+    One BLAS limit for the whole study (:func:`one_blas_thread`; MuJoCo uses no BLAS),
+    so that the blocks of its ladder, rungs and tolerances inside are no-ops: nine limits
+    set and restored through threadpoolctl had cost the simple pendulum's study 163 us
+    of CPU (load 13), a sixth of what it spends beside its rollouts."""
+    with one_blas_thread():
+        ladder = convergence_ladder(system, values, integrator=integrator)
+        errors = []
+        for k, pt in enumerate(ladder.rungs):
+            if progress:
+                progress(f"{system.name}: dt = {pt.timestep:.3g} s")
+            errors.append(rung_error(ladder, k))
+        return convergence_result(ladder, errors)
 
 
 #: how far the observed order may sit from the expected one. A study's errors follow
