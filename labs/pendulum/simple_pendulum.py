@@ -60,6 +60,13 @@ def simple_timestep(p: SimpleParams, accuracy: float) -> float:
     return step_meeting(lambda h: sum(terms(h)), accuracy, period * 1e-7, period / 20)
 
 
+def _measured_period(traj: Trajectory) -> float:
+    """The swing's period [s]: crossings of theta = 0 in both directions are half a
+    period apart."""
+    theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
+    return measure.period(measure.crossings(traj.time, theta, rate), per_crossing=0.5)
+
+
 @register
 class SimplePendulum(System):
     name = "simple_pendulum"
@@ -161,9 +168,8 @@ class SimplePendulum(System):
 
     def measure(self, trajectories: list[Trajectory], p: SimpleParams) -> dict[str, float]:
         traj = trajectories[0]
-        theta, rate = traj.sensor("theta"), traj.sensor("theta_rate")
-        # crossings of theta = 0 in both directions are half a period apart
-        period = measure.period(measure.crossings(traj.time, theta, rate), per_crossing=0.5)
+        rate = traj.sensor("theta_rate")
+        period = _measured_period(traj)
         height = traj.sensor("bob_pos")[:, 2] + p.length
         energy = p.mass * p.g * height + 0.5 * p.mass * p.length**2 * rate**2
         scale = p.mass * p.g * p.length * (1 - math.cos(p.amplitude))
@@ -172,6 +178,11 @@ class SimplePendulum(System):
             "period_ratio": period,  # presented as T / T0 by the quantity
             "energy_drift": float(np.max(np.abs(energy - energy[0])) / scale),
         }
+
+    def measure_study(self, trajectories: list[Trajectory], p: SimpleParams) -> dict[str, float]:
+        """The convergence study's period alone (:meth:`measure`'s; the energy drift is
+        not read at the rungs: the study's four measurements 1209 -> 955 us, load 14)."""
+        return {"period": _measured_period(trajectories[0])}
 
     def predict(self, p: SimpleParams) -> dict[str, float]:
         return {
