@@ -251,7 +251,7 @@ class Dalembert(System):
         centre = 0.5 * (float(np.mean(highs)) + float(np.mean(lows)))
         upward = measure.crossings(traj.time, theta, rate, level=centre, direction=1)
         period = measure.period(upward)
-        car_acceleration = float(np.polyfit(traj.time, traj.sensor("car_speed"), 1)[0])
+        car_acceleration = float(measure.polyfit(traj.time, traj.sensor("car_speed"), 1)[0])
         return {
             "equilibrium_angle": centre,
             "period": period,

@@ -856,7 +856,7 @@ def _nutation_fit(t: np.ndarray, x: np.ndarray, guess: complex, swing: complex) 
 
     def residual(params: np.ndarray) -> np.ndarray:
         design = basis(params)
-        coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
+        coefficients, _ = measure.lstsq(design, x, None)
         return design @ coefficients - x
 
     fit = optimize.least_squares(
@@ -922,7 +922,7 @@ def _damped_sinusoid_fit(
     omega = math.pi / measure.period(turns, per_crossing=1.0)
     swings = np.abs(np.diff(np.interp(turns, t, x)))
     middles = 0.5 * (turns[1:] + turns[:-1])
-    sigma = -float(np.polyfit(middles, np.log(swings), 1)[0]) if swings.size > 1 else 0.0
+    sigma = -float(measure.polyfit(middles, np.log(swings), 1)[0]) if swings.size > 1 else 0.0
     thin = max(1, t.size // FIT_SAMPLES)
     t0, x = t[::thin] - t[0], x[::thin]
 
@@ -940,12 +940,17 @@ def _damped_sinusoid_fit(
         return np.stack(columns + _nutation_columns(t0, nutation, s, w, not decays), axis=1)
 
     last: dict[str, Any] = {}
+    # each (decays, params) evaluated, to its coefficients: the fit's final linear solve at
+    # its optimum is one of the evaluations it made (the same basis and lstsq, the same
+    # bits), 0.5-0.8 ms of a run's measurement at the defaults (load 14)
+    solved: dict[tuple[bool, bytes], np.ndarray] = {}
 
     def residual(params: np.ndarray) -> np.ndarray:
         design = basis(params)
-        coefficients, *_ = np.linalg.lstsq(design, x, rcond=None)
+        coefficients, _ = measure.lstsq(design, x, None)
         r = design @ coefficients - x
         last.update(params=params.copy(), design=design, coefficients=coefficients, r=r)
+        solved[(decays, params.tobytes())] = coefficients
         return r
 
     def jacobian(params: np.ndarray) -> np.ndarray:
@@ -986,7 +991,9 @@ def _damped_sinusoid_fit(
         fit = optimize.least_squares(
             residual, fit.x, jac=jacobian, x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15
         )
-    coefficients, *_ = np.linalg.lstsq(basis(fit.x), x, rcond=None)
+    coefficients = solved.get((decays, np.asarray(fit.x, dtype=float).tobytes()))
+    if coefficients is None:
+        coefficients, _ = measure.lstsq(basis(fit.x), x, None)
     return {"sigma": float(fit.x[0]), "omega": float(fit.x[1]), "centre": float(coefficients[0])}
 
 
@@ -1089,7 +1096,7 @@ def _prony_mode(t: np.ndarray, x: np.ndarray, omega_guess: float) -> complex:
     stride = max(1, int(round(0.8 / (omega_guess * h))))
     rows = x.size - 2 * stride
     design = np.stack([x[stride : stride + rows], x[:rows], np.ones(rows)], axis=1)
-    (a1, a2, _), *_ = np.linalg.lstsq(design, x[2 * stride :], rcond=None)
+    (a1, a2, _), _ = measure.lstsq(design, x[2 * stride :], None)
     roots = np.roots([1.0, -a1, -a2])
     root = roots[np.argmax(roots.imag)]
     return complex(np.log(root) / (stride * h))
@@ -1134,7 +1141,7 @@ def _fit_centre(
         envelope = np.exp(-n * sigma * t0)
         columns += [envelope * np.cos(n * omega * t0), envelope * np.sin(n * omega * t0)]
     columns += _nutation_columns(t0, nutation, sigma, omega, not decays)
-    return float(np.linalg.lstsq(np.stack(columns, axis=1), x, rcond=None)[0][0])
+    return float(measure.lstsq(np.stack(columns, axis=1), x, None)[0][0])
 
 
 def _edit_compass(
