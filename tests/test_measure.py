@@ -181,7 +181,9 @@ def test_a_period_is_polyfits_slope_bit_for_bit():
 def test_polyfit_is_numpys_bit_for_bit():
     """measure.polyfit (np.polyfit's operations without np.vander's per-row loop and the
     strided column sums, labs/engine/measure.py) gives np.polyfit's bits: run clocks,
-    random abscissae over many decades, 1 to 3 degrees, 2 to 10^6 samples."""
+    random abscissae over many decades, 1 to 3 degrees, 2 to 10^6 samples; and
+    measure.polyfit_each, several fits against one abscissa in one stacked solve, each
+    fit's own."""
     rng = np.random.default_rng(23)
     sizes = [2, 3, 4, 8, 13, 313, 1027, 3138, 20_001, 1_000_003]
     trials = 0
@@ -195,6 +197,13 @@ def test_polyfit_is_numpys_bit_for_bit():
                 y = rng.normal(size=n) * 10 ** rng.uniform(-8, 8) + rng.normal() * x
                 assert np.array_equal(measure.polyfit(x, y, deg), np.polyfit(x, y, deg))
                 trials += 1
+            if n < 100_000:
+                ys = [rng.normal(size=n) * 10 ** rng.uniform(-8, 8) for _ in range(4)]
+                ys[1] = ys[1] + 2.0 * clock  # a trend
+                ys[2] = np.full(n, 3.0)  # a constant
+                each = measure.polyfit_each(clock, ys, deg)
+                for y, fitted in zip(ys, each, strict=True):
+                    assert np.array_equal(fitted, np.polyfit(clock, y, deg))
     assert trials > 60
 
 

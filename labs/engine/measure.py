@@ -14,6 +14,8 @@ Each is tested on signals with known answers in ``tests/test_measure.py``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 
@@ -225,29 +227,54 @@ _LSTSQ, _LSTSQ_ERRSTATE = _lstsq_gufunc()
 def polyfit(x: np.ndarray, y: np.ndarray, deg: int) -> np.ndarray:
     """``np.polyfit(x, y, deg)`` (coefficients, highest power first) for 1-D float64 ``x``
     and ``y`` and ``deg`` >= 1, the same bits, by its own operations without its costs
-    beyond them: the Vandermonde columns x^k = x^(k-1) x as ``np.vander``'s
-    ``multiply.accumulate`` makes them (its per-row loop over so few columns was 120 us of
-    a 1027-sample line fit, load 13), each column's scale sqrt(sum of its squares) summed
-    in row order, as ``(lhs * lhs).sum(axis=0)`` sums an (n, >= 2) array (a running sum:
-    the same bits, tests/test_measure.py; that reduction's strided loop cost 100-290 us
-    for 1027-3138 rows), and :func:`lstsq` with polyfit's rcond, n eps. Anything else,
-    and a rank-deficient fit (polyfit's warning), goes through ``np.polyfit`` itself."""
+    beyond them: its scaled Vandermonde matrix (:func:`_scaled_vander`) and :func:`lstsq`
+    with polyfit's rcond, n eps. Anything else, and a rank-deficient fit (polyfit's
+    warning), goes through ``np.polyfit`` itself."""
+    return polyfit_each(x, [y], deg)[0]
+
+
+def polyfit_each(x: np.ndarray, ys: Sequence[np.ndarray], deg: int) -> list[np.ndarray]:
+    """``[np.polyfit(x, y, deg) for y in ys]``, the same bits (:func:`polyfit`), the
+    scaled Vandermonde matrix of ``x`` made once and the fits solved in one stacked call
+    of numpy's lstsq gufunc (one ``gelsd`` per fit, as separate calls make them): a run's
+    four line fits against its clock share it."""
     x = np.asarray(x)
-    y = np.asarray(y)
+    ys = [np.asarray(y) for y in ys]
     if (
         deg < 1
         or x.ndim != 1
-        or y.ndim != 1
-        or x.size != y.size
         or x.size == 0
         or x.dtype != np.float64
-        or y.dtype != np.float64
+        or _LSTSQ is None
+        or any(y.ndim != 1 or y.size != x.size or y.dtype != np.float64 for y in ys)
     ):
-        return np.polyfit(x, y, deg)
-    order = int(deg) + 1
+        return [np.polyfit(x, y, deg) for y in ys]
+    if not ys:
+        return []
+    lhs, scale = _scaled_vander(x, int(deg) + 1)
+    rhs = np.empty((len(ys), x.size, 1))
+    for k, y in enumerate(ys):
+        np.add(y, 0.0, out=rhs[k, :, 0])  # polyfit's own copy (a -0.0 made +0.0)
+    with np.errstate(**_LSTSQ_ERRSTATE):
+        c, _, ranks, _ = _LSTSQ(
+            np.broadcast_to(lhs, (len(ys), *lhs.shape)), rhs, x.size * _EPS, signature="ddd->ddid"
+        )
+    return [
+        np.polyfit(x, y, deg) if rank != scale.size else c[k, :, 0] / scale
+        for k, (y, rank) in enumerate(zip(ys, ranks.tolist(), strict=True))
+    ]
+
+
+def _scaled_vander(x: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """np.polyfit's scaled Vandermonde matrix of ``x`` (n,) and its column scales: the
+    columns x^k = x^(k-1) x, highest power first, as ``np.vander``'s
+    ``multiply.accumulate`` makes them (its per-row loop over so few columns was 120 us of
+    a 1027-sample line fit, load 13), each divided by sqrt(the sum of its squares), summed
+    in row order, as ``(lhs * lhs).sum(axis=0)`` sums an (n, >= 2) array (a running sum:
+    the same bits, tests/test_measure.py; that reduction's strided loop cost 100-290 us
+    for 1027-3138 rows). Built by columns (Fortran order: each column's operations on
+    contiguous memory; lstsq copies it into LAPACK's column order either way)."""
     n = x.size
-    # the matrix by columns (Fortran order: each column's operations on contiguous
-    # memory; lstsq copies it into LAPACK's column order either way)
     lhs = np.empty((order, n)).T
     lhs[:, -1] = 1.0
     np.add(x, 0.0, out=lhs[:, -2])  # polyfit's own copy (a -0.0 made +0.0)
@@ -261,10 +288,7 @@ def polyfit(x: np.ndarray, y: np.ndarray, deg: int) -> np.ndarray:
     scale = np.sqrt(squares)
     for k in range(order):
         lhs[:, k] /= scale[k]
-    c, rank = lstsq(lhs, y + 0.0, n * _EPS)
-    if rank != order:
-        return np.polyfit(x, y, deg)
-    return c / scale
+    return lhs, scale
 
 
 def rate(t: np.ndarray, angle: np.ndarray) -> float:
