@@ -502,16 +502,27 @@ def _check_held(tilt: np.ndarray, p: DiskCircleParams) -> None:
     )
 
 
-def _window_deviation(time: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(time about its mean [s], ``values`` less their least-squares parabola in it)."""
+def _window_deviations(
+    time: np.ndarray, series: list[np.ndarray]
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """(time about its mean [s], each of ``series`` less its least-squares parabola in
+    it), the parabolas fitted in one solve (measure.polyfit_each)."""
     centred = time - np.mean(time)
-    return centred, values - np.polyval(measure.polyfit(centred, values, 2), centred)
+    fits = measure.polyfit_each(centred, series, 2)
+    return centred, [
+        values - np.polyval(fit, centred) for values, fit in zip(series, fits, strict=True)
+    ]
+
+
+def _spread(deviation: np.ndarray) -> float:
+    """sqrt(2) x the RMS of a deviation from a window's parabola (:func:`_window_spread`)."""
+    return float(math.sqrt(2 * np.mean(deviation**2)))
 
 
 def _window_spread(time: np.ndarray, values: np.ndarray) -> float:
     """sqrt(2) x the RMS of ``values`` about their least-squares parabola in time: the
     amplitude of their fast oscillation (a wobble) over a window, its slow trend removed."""
-    return float(math.sqrt(2 * np.mean(_window_deviation(time, values)[1] ** 2)))
+    return _spread(_window_deviations(time, [values])[1][0])
 
 
 def _contact_shake(
@@ -526,16 +537,18 @@ def _contact_shake(
     count = len(time)
     tail = slice(count - max(3, count // 10), count)
     head = slice(0, max(3, count // 10))
-    centred, dev = _window_deviation(time[tail], tilt[tail])
+    # the last tenth's three parabolas against the same clock in one solve
+    centred, (dev, heading_dev, depth_dev) = _window_deviations(
+        time[tail], [tilt[tail], heading[tail], depth[tail]]
+    )
     spread = float(np.mean(dev**2))
     rate = math.sqrt(float(np.mean(np.gradient(dev, centred) ** 2)) / spread) if spread else 0.0
     return {
-        "heading_wobble": _window_spread(time[tail], heading[tail]),
+        "heading_wobble": _spread(heading_dev),
         "wobble_rate": rate,
-        "depth_shake": _window_spread(time[tail], depth[tail]) / abs(float(np.mean(depth))),
+        "depth_shake": _spread(depth_dev) / abs(float(np.mean(depth))),
         "wobble_start": _window_spread(time[head], tilt[head]),
-        # _window_spread of the same window: its deviation is the one above
-        "wobble_end": float(math.sqrt(2 * spread)),
+        "wobble_end": _spread(dev),
         "least_depth": float(np.min(depth)),
         "run_step": dt,
     }
@@ -986,14 +999,19 @@ class RollingDiskCircle(System):
         heading = np.unwrap(np.arctan2(axis[:, 1], axis[:, 0]))
         # measure.rate(t, heading) unwraps it again, which changes no sample where no step
         # turns it by pi or more (np.unwrap corrects those alone): its fit, without that pass
-        if np.max(np.abs(np.diff(heading))) < math.pi:
-            omega = float(measure.polyfit(traj.time, heading, 1)[0])
-        else:
-            omega = measure.rate(traj.time, heading)
+        unwrapped = np.max(np.abs(np.diff(heading))) < math.pi
+        rated = heading if unwrapped else np.unwrap(heading)
         rim = np.hypot(p.radius * np.sqrt(1 - axis[:, 2] ** 2), RIM_HALF_THICKNESS * axis[:, 2])
         tilt, speed = np.arcsin(axis[:, 2]), np.hypot(vel[:, 0], vel[:, 1])
         _check_held(tilt, p)
         on_axis = _row_sum(angvel * axis)
+        depth = rim - pos[:, 2]
+        # the least-squares slopes against the run's clock, in one solve: the heading's
+        # (the precession rate), the energy's (the power), the tilt's and the speed's
+        slopes = measure.polyfit_each(
+            traj.time, [rated, _disk_energy(traj, p, on_axis), tilt, speed], 1
+        )
+        omega, power, tilt_rate, speed_rate = (float(c[0]) for c in slopes)
         # a least-squares slope of the heading is a mean of its rate with parabolic weights
         centred = traj.time - 0.5 * (traj.time[0] + traj.time[-1])
         slope_weights = centred[-1] ** 2 - centred**2 + (traj.time[1] - traj.time[0]) ** 2
@@ -1002,21 +1020,21 @@ class RollingDiskCircle(System):
             "precession_rate": omega,
             "path_radius": _circle_fit(pos[:, 0], pos[:, 1]),
             "spin": float(np.mean(on_axis)),
-            "depth": float(np.mean(rim - pos[:, 2])),
-            "power": float(measure.polyfit(traj.time, _disk_energy(traj, p, on_axis), 1)[0]),
+            "depth": float(np.mean(depth)),
+            "power": power,
             "precession_rigid_ratio": omega,
             "precession_textbook_ratio": omega,
             "mean_tilt": float(np.mean(tilt)),
             "mean_speed": float(np.mean(speed)),
             # their trends over the run (least-squares slopes) and its length
-            "tilt_rate": float(measure.polyfit(traj.time, tilt, 1)[0]),
-            "speed_rate": float(measure.polyfit(traj.time, speed, 1)[0]),
+            "tilt_rate": tilt_rate,
+            "speed_rate": speed_rate,
             "run_time": float(traj.time[-1] - traj.time[0]),
             # the state weighted as the heading's fitted slope weighs the rate
             "rate_tilt": float(np.average(tilt, weights=slope_weights)),
             "rate_speed": float(np.average(speed, weights=slope_weights)),
             # the wobble's size at the run's start and end (predict_measured's refusal)
-            **_contact_shake(traj.time, rim - pos[:, 2], tilt, heading, traj.timestep),
+            **_contact_shake(traj.time, depth, tilt, heading, traj.timestep),
         }
 
     def predict_measured(
