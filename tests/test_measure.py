@@ -181,11 +181,20 @@ def test_a_period_is_polyfits_slope_bit_for_bit():
 def test_polyfit_is_numpys_bit_for_bit():
     """measure.polyfit (np.polyfit's operations without np.vander's per-row loop and the
     strided column sums, labs/engine/measure.py) gives np.polyfit's bits: run clocks,
-    random abscissae over many decades, 1 to 3 degrees, 2 to 10^6 samples; and
+    random abscissae over many decades, 1 to 3 degrees, 2 to 20 001 samples; and
     measure.polyfit_each, several fits against one abscissa in one stacked solve, each
     fit's own."""
-    rng = np.random.default_rng(23)
-    sizes = [2, 3, 4, 8, 13, 313, 1027, 3138, 20_001, 1_000_003]
+    _check_polyfit([2, 3, 4, 8, 13, 313, 1027, 3138, 20_001], 60)
+
+
+@pytest.mark.slow
+def test_polyfit_is_numpys_bit_for_bit_over_a_million_samples():
+    """measure.polyfit against np.polyfit over 10^6 samples (a long run's record)."""
+    _check_polyfit([1_000_003], 9)
+
+
+def _check_polyfit(sizes: list[int], least: int) -> None:
+    rng = np.random.default_rng(23 + len(sizes))
     trials = 0
     for n in sizes:
         for deg in (1, 2, 3):
@@ -204,7 +213,7 @@ def test_polyfit_is_numpys_bit_for_bit():
                 each = measure.polyfit_each(clock, ys, deg)
                 for y, fitted in zip(ys, each, strict=True):
                     assert np.array_equal(fitted, np.polyfit(clock, y, deg))
-    assert trials > 60
+    assert trials >= least
 
 
 def test_lstsq_is_numpys_bit_for_bit():
