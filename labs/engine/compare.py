@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 import analytic
-from labs.engine import budget, kept, tolerance
+from labs.engine import budget, kept, measure, tolerance
 from labs.engine.build import build_model, check_positive, initial_states
 from labs.engine.errors import DynlabError, InputError, MeasurementFailed
 from labs.engine.forces import THREADS, has_passive_force, passive_forces
@@ -1121,14 +1121,20 @@ def convergence(
     integrator: str | None = None,
     progress: Progress = None,
 ) -> ConvergenceResult:
-    """The convergence quantity at the ladder of timesteps; observed log-log order."""
-    ladder = convergence_ladder(system, values, integrator=integrator)
-    errors = []
-    for k, pt in enumerate(ladder.rungs):
-        if progress:
-            progress(f"{system.name}: dt = {pt.timestep:.3g} s")
-        errors.append(rung_error(ladder, k))
-    return convergence_result(ladder, errors)
+    """The convergence quantity at the ladder of timesteps; observed log-log order.
+
+    One BLAS limit for the whole study (:func:`one_blas_thread`; MuJoCo uses no BLAS),
+    so that the blocks of its ladder, rungs and tolerances inside are no-ops: nine limits
+    set and restored through threadpoolctl had cost the simple pendulum's study 163 us
+    of CPU (load 13), a sixth of what it spends beside its rollouts."""
+    with one_blas_thread():
+        ladder = convergence_ladder(system, values, integrator=integrator)
+        errors = []
+        for k, pt in enumerate(ladder.rungs):
+            if progress:
+                progress(f"{system.name}: dt = {pt.timestep:.3g} s")
+            errors.append(rung_error(ladder, k))
+        return convergence_result(ladder, errors)
 
 
 #: how far the observed order may sit from the expected one. A study's errors follow
@@ -1146,7 +1152,7 @@ def observed_order(timesteps: Sequence[float], errors: Sequence[float]) -> float
     err = np.asarray(errors, dtype=float)
     if np.any(err <= 0) or not np.all(np.isfinite(err)):
         return float("nan")
-    return float(np.polyfit(np.log(dt), np.log(err), 1)[0])
+    return float(measure.polyfit(np.log(dt), np.log(err), 1)[0])
 
 
 @dataclass
