@@ -69,6 +69,17 @@ def _steady_top_response(p) -> float:
     return max(1.0, a * abs(a - 2 * slow * math.cos(p.tilt)) / nutation**2)
 
 
+def _gyroscope_response(p) -> float:
+    """The raised axle's rate estimate at the default step over the older estimate the
+    step is set on (max(1, I1/I3) (W h)^4/120 = the target, kept so that every run keeps
+    its step): 0.94 at the defaults (labs/top/gyroscope.py _rate_estimate)."""
+    from labs.engine.tolerance import DEFAULT_ACCURACY
+    from labs.top.gyroscope import _gyro_timestep, _rate_estimate
+
+    step = _gyro_timestep(p, DEFAULT_ACCURACY)
+    return _rate_estimate(p, step, 1) / DEFAULT_ACCURACY
+
+
 #: the labs whose convergence tolerance multiplies the estimate their step meets by a
 #: derived response: (the response at the defaults, from the closed forms, the share of
 #: the target the tolerance's other step-bought terms add there)
@@ -78,11 +89,12 @@ RESPONSE = {
     # and keeps (Omega sin(theta)/w_n)^2 = 7.9e-4 of H_z's drift, N (W h)^6/288 of it:
     # 6.6e-9, 0.0066 of the target (labs/top/heavy_top_steady.py _steady_tolerance)
     "heavy_top_steady": (_steady_top_response, 0.0066),
-    # the rate estimate meets the target; the tolerance adds SAFETY x the steady
-    # precession's drift over the run (RK4 shrinking the transverse momentum by
-    # (psi' h)^6/144 a step, half read by the slope: labs/top/gyroscope.py
-    # _precession_drift), 2.85e-8 at the default run of the raised axle, 0.0285 of the target
-    "gyroscope": (lambda p: 1.0, 0.0285),
+    # the older rate estimate meets the target; the tolerance reads the newer one, 0.94 of
+    # it, and adds SAFETY x the steady precession's drift over the run (RK4 shrinking the
+    # transverse momentum by (psi' h)^6/144 a step, half read by the slope:
+    # labs/top/gyroscope.py _precession_drift), 2.85e-8 at the default run of the raised
+    # axle, 0.0285 of the target
+    "gyroscope": (_gyroscope_response, 0.0285),
 }
 
 

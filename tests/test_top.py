@@ -979,6 +979,78 @@ def test_gyroscope_at_a_hundred_seconds_passes(registry):
     assert not failing, failing
 
 
+#: slow wheels whose precession outruns the spin's body rate psi' (issue 12):
+#: accepted_points(gyroscope, 5, seed)[index], the horizontal axle at Omega/psi' = 36, 31 and
+#: 20, with (the largest margin tolerance/error on main a0db4ca, the margin now) of its
+#: rate, energy and vertical momentum
+_SLOW_WHEELS = {
+    # seed 0 [1]: Omega = 267 rad/s over psi' = 7.4 rad/s; (2.4e6, 59), (120, 6.8),
+    # (7.4e6, 11.2)
+    (0, 1): {
+        "wheel_mass": 0.49433575581379985,
+        "wheel_radius": 0.04260999539550698,
+        "wheel_thickness": 0.017652572359408095,
+        "arm": 0.1443739368844408,
+        "spin": 7.378729932193542,
+        "elevation": -0.7451055214137008,
+        "low_spin": 11.313100338917982,
+        "g": 12.392833925467796,
+        "periods": 2.3750275256864617,
+    },
+    # seed 21 [4]: (2.4e5, 23), (137, 7.1), (1.5e6, 7.2)
+    (21, 4): {
+        "wheel_mass": 0.21619997503716207,
+        "wheel_radius": 0.10786196206226721,
+        "wheel_thickness": 0.07590692177295646,
+        "arm": 0.1716113991511122,
+        "spin": 4.644704276517651,
+        "elevation": -0.15984840262364353,
+        "low_spin": 1.1381949794647952,
+        "g": 22.642026580791608,
+        "periods": 0.6410268519945717,
+    },
+    # seed 26 [2]: (6.0e4, 20), (97, 8.3), (3.3e5, 8.3)
+    (26, 2): {
+        "wheel_mass": 0.598218958960967,
+        "wheel_radius": 0.025065958089394522,
+        "wheel_thickness": 0.0016361054392864832,
+        "arm": 0.03361820874288885,
+        "spin": 16.978512269702012,
+        "elevation": -0.13302827846374798,
+        "low_spin": 2.6312095772717408,
+        "g": 54.7144488460153,
+        "periods": 1.2619427185292658,
+    },
+}
+
+
+@pytest.mark.parametrize(
+    "values", list(_SLOW_WHEELS.values()), ids=lambda v: f"spin{v['spin']:.3g}"
+)
+def test_gyroscope_slow_wheel_tolerances_are_within_reach(registry, values):
+    """Where the precession outruns psi' the horizontal rate's tolerance counted it at the
+    body's rate, max(1, I1/I3) ((w3 + Omega) h)^4/120, and the drifts were bounded by that
+    rate tolerance per precession period: 6e4x to 7.4e6x over the errors. RK4's errors
+    there fall as h^4 (the rate) and h^5 (the drifts) at rates psi' alone misses
+    (labs/top/gyroscope.py _rate_estimate, _transverse_rate): each passes within 60x of its
+    tolerance (the rate 20 to 59, the drifts 6.8 to 11.2), and the errors are RK4's (at
+    h/2 the rate's falls 16x and the drifts' 32x, +-25 %: 13.2x on seed 0 [1]'s rate, whose
+    round-off reads 6e-14 at h/4; about 0.3 s of CPU)."""
+    system = registry.get("gyroscope")
+    result = compare.run(system, values)
+    _assert_within(result)
+    half = compare.run(system, values, timestep=result.timestep / 2)
+    for name, order in (
+        ("precession_horizontal", 4),
+        ("energy_drift", 5),
+        ("vertical_momentum_drift", 5),
+    ):
+        q = next(q for q in result.quantities if q.name == name)
+        assert q.tolerance < 60 * q.error, (name, q.error, q.tolerance)
+        fall = q.error / next(x.error for x in half.quantities if x.name == name)
+        assert 0.75 * 2**order < fall < 1.25 * 2**order, (name, fall)
+
+
 def test_top_models_have_every_named_element(registry):
     from labs.engine.build import build_model
 

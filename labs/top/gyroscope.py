@@ -20,21 +20,21 @@ from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
     EPS,
+    FLOOR,
     SAFETY,
     ULPS_PER_STEP,
+    ball_axial_walk,
     default_steps,
-    roundoff_over_run,
-    run_scale,
 )
 from labs.top.common import (
     ENERGY_REASON,
+    TOP_AXIAL_ROUNDING,
     _drift_quantities,
     _momentum_scale,
     _start,
     energy_roundoff,
     initial_momentum,
     model_top,
-    rk4_rate_tolerance,
     scan_top,
     state_param,
     transverse_energy_drift,
@@ -120,13 +120,91 @@ def _gyro_ratio(p: GyroscopeParams, case: int) -> float:
     return abs(_gyro_rates(p)[case] / _gyro_approx(p, _gyro_cases(p)[case][1]))
 
 
-def _gyro_tolerance(p: GyroscopeParams, dt: float) -> float:
-    """The rate tolerance at W = the fastest spin plus its precession."""
-    fastest = max(
-        spin + abs(rate) for (_, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
-    )
+#: the slow wheel's term of the rate estimate (:func:`_rate_estimate`), K in
+#: K (I3/I1) (Omega/psi')^2: measured where the precession outruns the spin's body rate
+#: (the horizontal axle at Omega/psi' = 7 to 36, I1/I3 = 0.6 to 24): 0.6 to 2.5 of
+#: (I3/I1) (Omega/psi')^2 (psi' h)^4/120 (2.5 on the flat wheel, I1/I3 = 0.6)
+SLOW_WHEEL_RATE = 2.5
+#: the slow wheel's terms of RK4's transverse loss (:func:`_transverse_rate`), (a3, a4) in
+#: x^6 = psi'^6 [1 + (I3/I1) (a3 r^3 + a4 r^4)], r = Omega/psi': measured on the energy's
+#: and H_z's drifts (h^5 over the run) where a precession outruns its spin's body rate
+#: (r = 7 to 61, I1/I3 = 0.6 to 63): the r^4 term's constant 0.079 to 0.093 of what they
+#: read; at r = 1.3 (a raised axle, I1/I3 = 2.8) the energy read 1.5 (I3/I1) r^3 beyond
+#: psi'^6, which the r^3 term covers with the r^4 term's share
+SLOW_WHEEL_LOSS = (1.2, 0.09)
+
+
+def _case_motion(p: GyroscopeParams, case: int) -> tuple[float, float, float]:
+    """(tilt, psi' = w3 - Omega cos(theta), Omega) of a case's steady precession: the
+    transverse w's turning rate in the body and the precession [rad, rad/s, rad/s]."""
+    tilt, spin = _gyro_cases(p)[case]
+    rate = _gyro_rates(p)[case]
+    return tilt, spin - rate * math.cos(tilt), rate
+
+
+def _rate_estimate(p: GyroscopeParams, dt: float, case: int) -> float:
+    """RK4's relative error of a case's precession rate, estimated (no safety factor) [1]:
+    (h^4/120) [A psi'^4 + SLOW_WHEEL_RATE (I3/I1) psi'^2 Omega^2], A = I1 |psi' Omega|/(m g l).
+
+    The body-frame w is what RK4 integrates with error (a rotation at a constant body w is
+    the exponential map MuJoCo's ball joint steps by, exact), and it turns there at psi':
+    A = psi'/(psi' - (1 - I3/I1) w3) = I1 psi'/(I3 w3 - I1 Omega cos(theta)) (the balance
+    of moments makes I3 w3 - I1 Omega cos(theta) = m g l/Omega) is that forcing rate over
+    its detuning from the torque-free body's own rate, which amplifies a phase error of
+    (psi' h)^4/120 (for a fast top A = I1/I3, the measured growth of
+    :func:`labs.top.common.rk4_rate_tolerance`; the fast horizontal axle read
+    -(I1/I3 - 2/3) (w3 h)^4/120, its sign flipping near I1/I3 = 2/3). The second term is a
+    slow wheel's, whose precession outruns psi' (:data:`SLOW_WHEEL_RATE`). Measured at the
+    195 cases erring above 1e-12 of 70 seeded points (accepted_points seeds 0 to 59 whose
+    runs take under 6e4 steps x cases, at h and h/2, orders 3.5 to 4.8: h^4 plus the run's
+    drift): 0.0034 to 0.94 of this plus :func:`_precession_drift` and :func:`_spin_walk`
+    (median 0.45; 17 under 0.05, near that sign flip, I1/I3 0.55 to 0.72, and on slender
+    wheels, I1/I3 above 130, where A saturates). The old estimate, max(1, I1/I3)
+    ((w3 + |Omega|) h)^4/120, read 2e-6 to 0.91 (median 0.13): a slow
+    wheel's fast precession counted at the body's rate, 1/2.4e6 of it at seed 0 [1], where
+    the axle turns at 267 rad/s and psi' = 7.4 rad/s."""
     i1, i3 = _gyro_inertias(p)
-    return rk4_rate_tolerance(fastest, dt, i1 / i3)
+    _, psi, rate = _case_motion(p, case)
+    torque = p.wheel_mass * p.g * p.arm
+    response = i1 * abs(psi * rate) / torque
+    return dt**4 / 120 * (response * psi**4 + SLOW_WHEEL_RATE * (i3 / i1) * psi**2 * rate**2)
+
+
+def _spin_walk(p: GyroscopeParams, dt: float, case: int) -> float:
+    """The round-off walk of a case's precession rate [1, relative, rms]: H3 = I3 w3 is
+    conserved exactly but walks by ball_axial_walk(|w|, h, N, TOP_AXIAL_ROUNDING) of |H|
+    (:func:`labs.top.common.axial_tolerance`), and the balance of moments
+    I1 Omega^2 cos(theta) - H3 Omega + m g l = 0 answers a change of H3 at the tilt with
+    dOmega/Omega = dH3/|D|, D = H3 - 2 I1 Omega cos(theta): |H|/|D| times the walk. It
+    matters on a slow wheel, whose |H| = I1 Omega is far above H3 (1.4e6x at seed 7 [3],
+    w3 = 1.6 rad/s under Omega = 9692 rad/s: 3.3e-9 rms after 2.8e6 steps, where the rate
+    read 8.5e-11 against the RK4 estimate's 1.3e-18, 0.026 of the walk, a margin of 196;
+    H3 had moved 5.6e-16 of |H|, 0.24 of its walk's rms, and the fitted slope reads a mean
+    of the walk); a gyroscope's spin holds H (1.0 of it at the defaults' horizontal axle)
+    and its w3 does not move."""
+    i1, i3 = _gyro_inertias(p)
+    tilt, spin = _gyro_cases(p)[case]
+    rate = _gyro_rates(p)[case]
+    speed = math.hypot(spin, rate * math.sin(tilt))
+    momentum = _momentum_scale(i1, i3, spin, tilt, rate, 0.0)
+    discriminant_root = i3 * spin - 2 * i1 * rate * math.cos(tilt)
+    walk = ball_axial_walk(speed, dt, default_steps(p, dt), TOP_AXIAL_ROUNDING)
+    return walk * momentum / abs(discriminant_root)
+
+
+def _transverse_rate(p: GyroscopeParams, case: int) -> float:
+    """The rate x [rad/s] at which RK4 shrinks a case's transverse motion, N (x h)^6/144 of
+    its amplitude over N steps: x^6 = psi'^6 + (I3/I1) (a3 |psi'|^3 |Omega|^3 +
+    a4 psi'^2 Omega^4) (:data:`SLOW_WHEEL_LOSS`). On a gyroscope whose spin outruns its
+    precession x = psi' (the body rate of the transverse w, :func:`labs.top.common.
+    transverse_momentum_drift`; 1 + 1.1e-6 of it at the defaults); where the precession
+    outruns psi' the energy and H_z fall as h^5 too, but at a rate psi' misses (100x to
+    1e4x at seeds 0 [1], 21 [4], 23 [1], 26 [2]), which the measured terms carry."""
+    i1, i3 = _gyro_inertias(p)
+    _, psi, rate = _case_motion(p, case)
+    cubic, quartic = SLOW_WHEEL_LOSS
+    slow = (i3 / i1) * (cubic * abs(psi * rate) ** 3 + quartic * psi**2 * rate**4)
+    return (psi**6 + slow) ** (1 / 6)
 
 
 def _case_rate(p: GyroscopeParams, case: int) -> float:
@@ -139,8 +217,9 @@ def _precession_drift(p: GyroscopeParams, dt: float, case: int) -> float:
     factor) [1, relative]: it grows linearly with the run's length.
 
     The transverse w turns in the body at psi' = w3 - Omega cos(theta) like a 2-D
-    oscillator whose amplitude RK4 shrinks by (psi' h)^6/144 a step, so H_z loses
-    dH_z = I1 Omega sin^2(theta) N (psi' h)^6/144 over N steps
+    oscillator whose amplitude RK4 shrinks by (x h)^6/144 a step (x = psi' unless the
+    precession outruns psi': :func:`_transverse_rate`), so H_z loses
+    dH_z = I1 Omega sin^2(theta) N (x h)^6/144 over N steps
     (:func:`labs.top.common.transverse_momentum_drift`), while H3 = I3 w3 is exact. The
     centre of the motion is the effective potential's minimum, set by H_z and H3 alone
     (E moves with it: dE = Omega dH_z, the transverse energy's own N (psi' h)^6/72), so
@@ -164,24 +243,21 @@ def _precession_drift(p: GyroscopeParams, dt: float, case: int) -> float:
     rate = _gyro_rates(p)[case]
     transverse = i1 * rate * math.sin(tilt)
     lost = transverse_momentum_drift(
-        transverse * math.sin(tilt),
-        1.0,
-        abs(spin - rate * math.cos(tilt)),
-        dt,
-        default_steps(p, dt),
+        transverse * math.sin(tilt), 1.0, _transverse_rate(p, case), dt, default_steps(p, dt)
     )
     discriminant_root = i3 * spin - 2 * i1 * rate * math.cos(tilt)
     return 0.5 * abs(i1 * rate) * lost / (discriminant_root**2 + transverse**2)
 
 
 def _case_tolerance(p: GyroscopeParams, dt: float, case: int) -> float:
-    """The rate tolerance at the case's own W (the low spin's case turns half as fast as
-    the others, and its error is (1/2)^4 of theirs), plus SAFETY x its drift over the run
-    (:func:`_precession_drift`, linear in the run's length: without it ``--duration 100``
-    read the low spin's approximation error 7.32e-7 against 5.94e-7)."""
-    i1, i3 = _gyro_inertias(p)
-    return rk4_rate_tolerance(_case_rate(p, case), dt, i1 / i3) + SAFETY * _precession_drift(
-        p, dt, case
+    """SAFETY x (the case's own rate estimate, :func:`_rate_estimate`, + its drift over the
+    run, :func:`_precession_drift`, linear in the run's length: without it ``--duration
+    100`` read the low spin's approximation error 7.32e-7 against 5.94e-7, and a slow
+    wheel's round-off walk of H3, :func:`_spin_walk`) + FLOOR."""
+    return (
+        SAFETY
+        * (_rate_estimate(p, dt, case) + _precession_drift(p, dt, case) + _spin_walk(p, dt, case))
+        + FLOOR
     )
 
 
@@ -189,7 +265,10 @@ def _gyro_timestep(p: GyroscopeParams, accuracy: float) -> float:
     """The step whose estimated rate error, max(1, I1/I3) (W h)^4/120, equals ``accuracy``
     in the fastest case (at the defaults the raised axle's, the convergence quantity; a
     low spin's slow root can be the fastest: its precession m g l/(I3 w3) grows as the
-    spin falls)."""
+    spin falls). The older estimate, kept so that every run keeps its step: it bounds
+    :func:`_rate_estimate` (0.94 of it at the defaults' raised axle; a slow wheel's
+    precession counted at the body's rate makes it 1e6x over that where Omega >> psi',
+    so such a wheel runs at a finer step than its rate error needs)."""
     i1, i3 = _gyro_inertias(p)
     fastest = max(_case_rate(p, case) for case in range(3))
     return (120 * accuracy / max(1.0, i1 / i3)) ** 0.25 / fastest
@@ -226,60 +305,64 @@ def _outruns(p: GyroscopeParams) -> bool:
     )
 
 
-def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
-    """SAFETY x the largest :func:`transverse_energy_drift` of the three steady
-    precessions (w_perp = Omega sin(theta) turning in the body at w3 - Omega cos(theta)),
-    plus round-off."""
+def _transverse_drifts(p: GyroscopeParams, dt: float) -> tuple[list[float], list[float]]:
+    """The three cases' :func:`transverse_energy_drift` and
+    :func:`transverse_momentum_drift` (w_perp = Omega sin(theta) shrinking at the rate
+    :func:`_transverse_rate`), estimated (no safety factor) [1]."""
     i1, i3 = _gyro_inertias(p)
     steps = default_steps(p, dt)
-    estimates = [
-        transverse_energy_drift(
-            0.5 * i1 * (rate * math.sin(tilt)) ** 2,
-            0.5 * i3 * spin**2,
-            abs(spin - rate * math.cos(tilt)),
-            dt,
-            steps,
+    energies, momenta = [], []
+    for case, ((tilt, spin), rate) in enumerate(zip(_gyro_cases(p), _gyro_rates(p), strict=True)):
+        loss_rate = _transverse_rate(p, case)
+        energies.append(
+            transverse_energy_drift(
+                0.5 * i1 * (rate * math.sin(tilt)) ** 2, 0.5 * i3 * spin**2, loss_rate, dt, steps
+            )
         )
-        for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
-    ]
-    # a slow wheel (spin 1 rad/s, g = 0.1, the smallest wheel: the all-minimum corner)
-    # erred 4e4x over it: the transverse-motion estimate holds for a gyroscope, not for a
-    # slow top whose precession outruns its spin; there the rate tolerance bounds it,
-    # with the round-off on the precession's energy (:func:`_slow_wheel_walk`)
-    if _outruns(p):
-        return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p)) + _slow_wheel_walk(
-            p, steps
+        momenta.append(
+            transverse_momentum_drift(
+                i1 * rate * math.sin(tilt) ** 2,
+                _momentum_scale(i1, i3, spin, tilt, rate, 0.0),
+                loss_rate,
+                dt,
+                steps,
+            )
         )
-    return SAFETY * max(estimates) + energy_roundoff(p, dt)
+    return energies, momenta
+
+
+def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
+    """SAFETY x the largest :func:`transverse_energy_drift` of the three steady
+    precessions (:func:`_transverse_drifts`), plus round-off, and where a precession
+    outruns its spin the random walk of the round-off on the precession's energy
+    (:func:`_slow_wheel_walk`). Measured at 140 runs of 70 seeded points (accepted_points
+    seeds 0 to 59 under 6e4 steps x cases, at h and h/2) and 36 of the defaults and seeds 7
+    and 8's first five (to h/4): margins 4.6 to 28 (median 7.2) but for two, 61 (seed 51
+    [2]) and one whose E's round-off (4 eps N over 2.6e6 steps, seed 8 [4]) stands 1.4e3
+    above its error; where a precession outruns its spin
+    the rate tolerance per precession period had stood 55x to 6e3x above the error (the
+    slow wheel of seed 8 [3], 358)."""
+    energies, _ = _transverse_drifts(p, dt)
+    walk = _slow_wheel_walk(p, default_steps(p, dt)) if _outruns(p) else 0.0
+    return SAFETY * max(energies) + energy_roundoff(p, dt) + walk
 
 
 def _gyro_vertical_tolerance(p: GyroscopeParams, dt: float) -> float:
     """SAFETY x the largest :func:`transverse_momentum_drift` of the three steady
-    precessions (H_z's part I1 Omega sin^2(theta) shrinking at RK4's amplitude rate at
-    psi' = w3 - Omega cos(theta)), plus round-off 4 eps N [1, of |H|]. Measured 0.897 of
-    the estimate at the defaults, the horizontal axle, elevation -0.5 and 0.8 (2.56e-7 to
-    2.80e-7; margins 5.6, where the rate tolerance per period stood 19.5x above it), and
-    margins 5.02 to 27 at 24 seeded random points whose spins outrun their precessions
-    (sampling.random_points seeds 1 to 7, up to 3e5 steps).
-    Where a precession outruns its spin the estimate is not measured (the steady top's
-    fast roots needed Omega's rate beside psi'): there the rate tolerance at the fastest
-    case per precession period of the run, as before (the slow wheel's H_z moved 1.96e-14
-    against it, 5e-6)."""
-    if _outruns(p):
-        return _gyro_tolerance(p, dt) * max(1.0, p.periods * run_scale(p))
-    i1, i3 = _gyro_inertias(p)
-    steps = default_steps(p, dt)
-    estimates = [
-        transverse_momentum_drift(
-            i1 * rate * math.sin(tilt) ** 2,
-            _momentum_scale(i1, i3, spin, tilt, rate, 0.0),
-            abs(spin - rate * math.cos(tilt)),
-            dt,
-            steps,
-        )
-        for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
-    ]
-    return SAFETY * max(estimates) + roundoff_over_run(p, dt)
+    precessions (H_z's part I1 Omega sin^2(theta) shrinking at RK4's amplitude rate,
+    :func:`_transverse_drifts`), plus round-off, a walk of ULPS_PER_STEP eps a step,
+    4 eps sqrt(N) [1, of |H|]: H_z is summed from components turning with the body, whose
+    roundings change sign from step to step. Measured 0.897 of the estimate at the
+    defaults, the horizontal axle, elevation -0.5 and 0.8 (2.56e-7 to 2.80e-7; margins
+    5.6), and margins 5.04 to 29 (median 7.1) at 140 runs of 70 seeded points
+    (accepted_points seeds 0 to 59 under 6e4 steps x cases, at h and h/2) and 36 of the
+    defaults and seeds 7 and 8's first five (to h/4); where H_z moves by round-off alone it
+    moved 0.36 to 2.0 eps sqrt(N) over N = 1.4e3 to 2.8e6 steps, with no trend in N (the
+    old 4 eps N stood 258x to 4.1e3x above it there). Where a precession outruns its spin
+    the rate tolerance per precession period had stood here (5e-6 against 2e-14 at seed 0
+    [1] of accepted_points seed 0, a margin of 7.4e6)."""
+    _, momenta = _transverse_drifts(p, dt)
+    return SAFETY * max(momenta) + ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt))
 
 
 @register
@@ -360,8 +443,12 @@ class Gyroscope(System):
             "precession of the horizontal axle, against $m g l/(I_3 \\omega_3)$",
             "relative",
             lambda p, dt: _case_tolerance(p, dt, 0),
-            "RK4 rate error $5 \\max(1, I_1/I_3) (W h)^4/120$, $W$ = the case's spin + "
-            "precession, plus 5 x the fitted rate's drift over the run, linear in its length: "
+            "RK4 rate error $5 (h^4/120) [A \\psi'^4 + 2.5 (I_3/I_1) \\psi'^2 \\Omega^2]$: "
+            "the transverse $\\omega$ turns in the body at $\\psi' = \\omega_3 - \\Omega "
+            "\\cos\\theta$, its phase error amplified by $A = I_1 |\\psi' \\Omega|/(m g l)$ "
+            "($I_1/I_3$ on a fast top), the second term a slow wheel's whose precession "
+            "outruns $\\psi'$ (measured 0.0034 to 1.0 of the whole at 195 seeded cases, "
+            "median 0.48), plus 5 x the fitted rate's drift over the run, linear in its length: "
             "RK4 shrinks the transverse momentum by $N (\\psi' h)^6/144$, moving $H_z$ and "
             "with it the steady precession at the exact $H_3$, $\\delta\\Omega/\\Omega = "
             "I_1 \\Omega\\, \\delta H_z/(D^2 + (I_1 \\Omega \\sin\\theta)^2)$, half of it "
@@ -390,8 +477,7 @@ class Gyroscope(System):
             "the same at the low spin",
             "absolute",
             lambda p, dt: _case_tolerance(p, dt, 2) * _gyro_ratio(p, 2),
-            "as above, at the low spin's own W (its rate's error is $(W_{low}/W)^4$ of "
-            "the others')",
+            "as above, at the low spin's own $\\psi'$ and $\\Omega$",
         ),
         Quantity(
             "axial_inertia",
@@ -407,12 +493,15 @@ class Gyroscope(System):
             _gyro_vertical_tolerance,
             "SAFETY x RK4's shrinking of the transverse momentum, $H_z$ losing "
             "$I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ (measured 0.897 of it at "
-            "four points), plus round-off $4 \\epsilon N$; a wheel whose precession outruns "
-            "its spin: the rate tolerance at the fastest case per precession period of the "
-            "run (a relative error of the balance of moments moves the tilt and with it $H_z$)",
+            "four points), plus round-off, a walk $4 \\epsilon \\sqrt{N}$ (measured 0.36 to "
+            "2.0 $\\epsilon \\sqrt{N}$ over 1.4e3 to 2.8e6 steps); where the precession outruns "
+            "$\\psi'$ RK4 shrinks it faster, at $x^6 = \\psi'^6 + (I_3/I_1) (1.2 "
+            "|\\psi' \\Omega|^3 + 0.09 \\psi'^2 \\Omega^4)$ for $\\psi'^6$ (measured: "
+            "margins 5.04 to 29 at 176 seeded runs, where RK4 moves $H_z$)",
             energy_reason=ENERGY_REASON
-            + "; a wheel whose precession outruns its spin: the rate tolerance per "
-            "period, plus round-off on E's largest term, the precession's energy, a random "
+            + "; where the precession outruns $\\psi'$ at the rate $x$ of the vertical "
+            "momentum's drift, plus round-off on E's largest term, the precession's energy, a "
+            "random "
             "walk $4 \\epsilon \\sqrt{N}\\, E_{max}/(I_3 \\omega_3^2/2)$ (measured 0.33 "
             "to 0.73 of $\\epsilon \\sqrt{N}$ of it)",
             largest_rate=lambda p: max(_case_rate(p, case) for case in range(3)),
