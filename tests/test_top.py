@@ -984,8 +984,8 @@ def test_gyroscope_at_a_hundred_seconds_passes(registry):
 #: 20, with (the largest margin tolerance/error on main a0db4ca, the margin now) of its
 #: rate, energy and vertical momentum
 _SLOW_WHEELS = {
-    # seed 0 [1]: Omega = 267 rad/s over psi' = 7.4 rad/s; (2.4e6, 59), (120, 6.8),
-    # (7.4e6, 11.2)
+    # seed 0 [1]: Omega = 267 rad/s over psi' = 7.4 rad/s; (2.4e6, 11.7), (120, 6.8),
+    # (7.4e6, 6.8)
     (0, 1): {
         "wheel_mass": 0.49433575581379985,
         "wheel_radius": 0.04260999539550698,
@@ -997,7 +997,7 @@ _SLOW_WHEELS = {
         "g": 12.392833925467796,
         "periods": 2.3750275256864617,
     },
-    # seed 21 [4]: (2.4e5, 23), (137, 7.1), (1.5e6, 7.2)
+    # seed 21 [4]: (2.4e5, 18.1), (137, 7.1), (1.5e6, 7.1)
     (21, 4): {
         "wheel_mass": 0.21619997503716207,
         "wheel_radius": 0.10786196206226721,
@@ -1009,7 +1009,7 @@ _SLOW_WHEELS = {
         "g": 22.642026580791608,
         "periods": 0.6410268519945717,
     },
-    # seed 26 [2]: (6.0e4, 20), (97, 8.3), (3.3e5, 8.3)
+    # seed 26 [2]: (6.0e4, 19.0), (97, 8.3), (3.3e5, 8.3)
     (26, 2): {
         "wheel_mass": 0.598218958960967,
         "wheel_radius": 0.025065958089394522,
@@ -1032,10 +1032,9 @@ def test_gyroscope_slow_wheel_tolerances_are_within_reach(registry, values):
     body's rate, max(1, I1/I3) ((w3 + Omega) h)^4/120, and the drifts were bounded by that
     rate tolerance per precession period: 6e4x to 7.4e6x over the errors. RK4's errors
     there fall as h^4 (the rate) and h^5 (the drifts) at rates psi' alone misses
-    (labs/top/gyroscope.py _rate_estimate, _transverse_rate): each passes within 60x of its
-    tolerance (the rate 20 to 59, the drifts 6.8 to 11.2), and the errors are RK4's (at
-    h/2 the rate's falls 16x and the drifts' 32x, +-25 %: 13.2x on seed 0 [1]'s rate, whose
-    round-off reads 6e-14 at h/4; about 0.3 s of CPU)."""
+    (labs/top/gyroscope.py _rate_estimate, _transverse_rate): each passes within 30x of its
+    tolerance (the rate 11.7 to 19, the drifts 6.8 to 8.3), and the errors are RK4's (at
+    h/2 the rate's falls 16.7x to 19.1x, the drifts' 28.7x to 32.1x; about 0.3 s of CPU)."""
     system = registry.get("gyroscope")
     result = compare.run(system, values)
     _assert_within(result)
@@ -1046,9 +1045,29 @@ def test_gyroscope_slow_wheel_tolerances_are_within_reach(registry, values):
         ("vertical_momentum_drift", 5),
     ):
         q = next(q for q in result.quantities if q.name == name)
-        assert q.tolerance < 60 * q.error, (name, q.error, q.tolerance)
+        assert q.tolerance < 30 * q.error, (name, q.error, q.tolerance)
         fall = q.error / next(x.error for x in half.quantities if x.name == name)
         assert 0.75 * 2**order < fall < 1.25 * 2**order, (name, fall)
+
+
+def test_gyroscope_at_the_least_spin_reads_the_frame_and_the_exact_root(registry):
+    """Spin 1 rad/s, the range's least, with the axle level: every case precesses at
+    785 rad/s, T = 5.2e6 spin energies. The energy and H_z drifts, 4.22e-8 and 6.17e-15,
+    do not fall with h or the run (103 to 411 steps, and 2054 at 20 periods): the gyro's w
+    read off a frame |q|^2 times a rotation, 2 and 1.5 quaternion_reading() of T and |H|
+    (margins 8.0, 7.9), where the tolerances had been the rate's per precession period
+    (5.05e-6: 120x and 8.2e8x over). The horizontal rate read 4.2e-13 at every step against
+    m g l/(I3 w3): the exact root at the float tilt pi/2 (cos 6.1e-17) is 4.09e-13 above
+    it; against that root, 1.5e-14 (margin 22)."""
+    result = compare.run(
+        registry.get("gyroscope"), {"spin": 1.0, "elevation": 0.0, "low_spin": 1.0}
+    )
+    _assert_within(result)
+    quantities = {q.name: q for q in result.quantities}
+    assert quantities["precession_horizontal"].error < 5e-14
+    for name in ("energy_drift", "vertical_momentum_drift", "precession_horizontal"):
+        q = quantities[name]
+        assert q.tolerance < 30 * q.error, (name, q.error, q.tolerance)
 
 
 def test_top_models_have_every_named_element(registry):

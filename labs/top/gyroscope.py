@@ -20,11 +20,11 @@ from labs.engine.tolerance import (
     BOUND,
     DEFAULT_ACCURACY,
     EPS,
-    FLOOR,
     SAFETY,
     ULPS_PER_STEP,
     ball_axial_walk,
     default_steps,
+    quaternion_reading,
 )
 from labs.top.common import (
     ENERGY_REASON,
@@ -132,6 +132,26 @@ SLOW_WHEEL_RATE = 2.5
 #: read; at r = 1.3 (a raised axle, I1/I3 = 2.8) the energy read 1.5 (I3/I1) r^3 beyond
 #: psi'^6, which the r^3 term covers with the r^4 term's share
 SLOW_WHEEL_LOSS = (1.2, 0.09)
+#: what the fitted rate resolves, relative, in place of FLOOR: the least-squares slope's
+#: centred sums round at a few eps (labs/engine/blocks.py Slope; 0 to 4.4e-16 from
+#: np.polyfit's), each azimuth sample at eps of its own size: 16 eps. At 185 measured runs
+#: (:func:`_rate_estimate`'s, the defaults, seeds 7 and 8's first five, the least spin)
+#: SAFETY x the round-off walks (:func:`_rate_walk`) stood at 0.98x it or above, and the
+#: 19 rates erring above RK4's estimate (step-free, 2.2e-16 to 9.6e-14) read 0.0072 to
+#: 0.23 of the walks; the errors above them follow RK4's h^4 down to 1.5e-15 (seed 0 [1]'s
+#: raised axle: 4.6e-13, 3.0e-14, 1.5e-15 at h, h/2, h/4). FLOOR's 1e-10 had stood up to
+#: 1.4e5x above them
+RATE_READING = 16 * EPS
+#: the drifts' reading off the frame, in quaternion_reading() = 4 (|q| - 1) at most
+#: (labs/engine/tolerance.py): the gyro's body-frame w meets the frame |q|^2 times a
+#: rotation twice, so T and I3 w3^2 (squares of w) read 8 (|q| - 1) off, and H_z, w times
+#: a frame axis, 6 (|q| - 1). A slow wheel's E is T's (5.2e6 spin energies at spin
+#: 1 rad/s, elevation 0, Omega 785 rad/s): its drift read 4.22e-8, 4.22e-8 and 4.44e-8 at
+#: h, h/2 and h/4 (103 to 411 steps: flat in h and N), 0.82 to 0.87 of
+#: 2 quaternion_reading() T/(I3 w3^2/2), and H_z 6.2e-15 to 6.4e-15, 0.84 to 0.87 of
+#: 1.5 quaternion_reading() |H|
+ENERGY_READING = 2.0
+VERTICAL_READING = 1.5
 
 
 def _case_motion(p: GyroscopeParams, case: int) -> tuple[float, float, float]:
@@ -157,7 +177,7 @@ def _rate_estimate(p: GyroscopeParams, dt: float, case: int) -> float:
     slow wheel's, whose precession outruns psi' (:data:`SLOW_WHEEL_RATE`). Measured at the
     195 cases erring above 1e-12 of 70 seeded points (accepted_points seeds 0 to 59 whose
     runs take under 6e4 steps x cases, at h and h/2, orders 3.5 to 4.8: h^4 plus the run's
-    drift): 0.0034 to 0.94 of this plus :func:`_precession_drift` and :func:`_spin_walk`
+    drift): 0.0034 to 0.94 of this plus :func:`_precession_drift` and :func:`_rate_walk`
     (median 0.45; 17 under 0.05, near that sign flip, I1/I3 0.55 to 0.72, and on slender
     wheels, I1/I3 above 130, where A saturates). The old estimate, max(1, I1/I3)
     ((w3 + |Omega|) h)^4/120, read 2e-6 to 0.91 (median 0.13): a slow
@@ -170,26 +190,52 @@ def _rate_estimate(p: GyroscopeParams, dt: float, case: int) -> float:
     return dt**4 / 120 * (response * psi**4 + SLOW_WHEEL_RATE * (i3 / i1) * psi**2 * rate**2)
 
 
-def _spin_walk(p: GyroscopeParams, dt: float, case: int) -> float:
-    """The round-off walk of a case's precession rate [1, relative, rms]: H3 = I3 w3 is
-    conserved exactly but walks by ball_axial_walk(|w|, h, N, TOP_AXIAL_ROUNDING) of |H|
-    (:func:`labs.top.common.axial_tolerance`), and the balance of moments
-    I1 Omega^2 cos(theta) - H3 Omega + m g l = 0 answers a change of H3 at the tilt with
-    dOmega/Omega = dH3/|D|, D = H3 - 2 I1 Omega cos(theta): |H|/|D| times the walk. It
-    matters on a slow wheel, whose |H| = I1 Omega is far above H3 (1.4e6x at seed 7 [3],
-    w3 = 1.6 rad/s under Omega = 9692 rad/s: 3.3e-9 rms after 2.8e6 steps, where the rate
-    read 8.5e-11 against the RK4 estimate's 1.3e-18, 0.026 of the walk, a margin of 196;
-    H3 had moved 5.6e-16 of |H|, 0.24 of its walk's rms, and the fitted slope reads a mean
-    of the walk); a gyroscope's spin holds H (1.0 of it at the defaults' horizontal axle)
-    and its w3 does not move."""
+def _discriminant_root(p: GyroscopeParams, case: int) -> float:
+    """D = H3 - 2 I1 Omega cos(theta) of a case [kg m^2/s]: the slow root's discriminant
+    root, the balance of moments' derivative in Omega."""
+    i1, i3 = _gyro_inertias(p)
+    tilt, spin = _gyro_cases(p)[case]
+    return i3 * spin - 2 * i1 * _gyro_rates(p)[case] * math.cos(tilt)
+
+
+def _family_response(p: GyroscopeParams, case: int) -> float:
+    """dOmega/Omega per dH_z at the exact H3 [s/(kg m^2)]: the top stays on the family of
+    steady precessions (:func:`_precession_drift`), I1 |Omega|/(D^2 + (I1 Omega
+    sin(theta))^2)."""
+    i1, _ = _gyro_inertias(p)
+    tilt, _ = _gyro_cases(p)[case]
+    rate = _gyro_rates(p)[case]
+    return abs(i1 * rate) / (_discriminant_root(p, case) ** 2 + (i1 * rate * math.sin(tilt)) ** 2)
+
+
+def _vertical_walk(p: GyroscopeParams, dt: float) -> float:
+    """H_z's round-off over the run, a walk of ULPS_PER_STEP eps a step [1, of |H|]: H_z is
+    summed from components turning with the body, whose roundings change sign from step
+    to step (measured 0.36 to 2.0 eps sqrt(N) over N = 1.4e3 to 2.8e6 steps, with no trend
+    in N, where RK4 leaves H_z alone: :func:`_gyro_vertical_tolerance`)."""
+    return ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt))
+
+
+def _rate_walk(p: GyroscopeParams, dt: float, case: int) -> float:
+    """The round-off walk of a case's precession rate [1, relative, rms]: H_z walks by
+    :func:`_vertical_walk` of |H| and H3 = I3 w3, conserved exactly, by
+    ball_axial_walk(|w|, h, N, TOP_AXIAL_ROUNDING) of |H|
+    (:func:`labs.top.common.axial_tolerance`), and the top follows its family of steady
+    precessions: from H_z = I1 Omega sin^2(theta) + H3 cos(theta) and the balance
+    I1 Omega^2 cos(theta) - H3 Omega + m g l = 0, dOmega/Omega = [I1 Omega dH_z -
+    (H3 - I1 Omega cos(theta)) dH3]/(D^2 + (I1 Omega sin(theta))^2)
+    (:func:`_family_response`). On a slow wheel H_z pins Omega (|H| = I1 Omega far above
+    H3: a change of H3 moves the tilt, (H3/(I1 Omega))^2 of it reaching Omega) and its walk
+    is 4 eps sqrt(N) of the rate; a gyroscope's spin holds H and its w3 does not move."""
     i1, i3 = _gyro_inertias(p)
     tilt, spin = _gyro_cases(p)[case]
     rate = _gyro_rates(p)[case]
     speed = math.hypot(spin, rate * math.sin(tilt))
     momentum = _momentum_scale(i1, i3, spin, tilt, rate, 0.0)
-    discriminant_root = i3 * spin - 2 * i1 * rate * math.cos(tilt)
-    walk = ball_axial_walk(speed, dt, default_steps(p, dt), TOP_AXIAL_ROUNDING)
-    return walk * momentum / abs(discriminant_root)
+    axial = ball_axial_walk(speed, dt, default_steps(p, dt), TOP_AXIAL_ROUNDING)
+    axial_share = abs(i3 * spin - i1 * rate * math.cos(tilt)) / abs(i1 * rate)
+    walks = _vertical_walk(p, dt) + axial * axial_share
+    return walks * momentum * _family_response(p, case)
 
 
 def _transverse_rate(p: GyroscopeParams, case: int) -> float:
@@ -241,23 +287,21 @@ def _precession_drift(p: GyroscopeParams, dt: float, case: int) -> float:
     i1, i3 = _gyro_inertias(p)
     tilt, spin = _gyro_cases(p)[case]
     rate = _gyro_rates(p)[case]
-    transverse = i1 * rate * math.sin(tilt)
     lost = transverse_momentum_drift(
-        transverse * math.sin(tilt), 1.0, _transverse_rate(p, case), dt, default_steps(p, dt)
+        i1 * rate * math.sin(tilt) ** 2, 1.0, _transverse_rate(p, case), dt, default_steps(p, dt)
     )
-    discriminant_root = i3 * spin - 2 * i1 * rate * math.cos(tilt)
-    return 0.5 * abs(i1 * rate) * lost / (discriminant_root**2 + transverse**2)
+    return 0.5 * _family_response(p, case) * lost
 
 
 def _case_tolerance(p: GyroscopeParams, dt: float, case: int) -> float:
     """SAFETY x (the case's own rate estimate, :func:`_rate_estimate`, + its drift over the
     run, :func:`_precession_drift`, linear in the run's length: without it ``--duration
-    100`` read the low spin's approximation error 7.32e-7 against 5.94e-7, and a slow
-    wheel's round-off walk of H3, :func:`_spin_walk`) + FLOOR."""
+    100`` read the low spin's approximation error 7.32e-7 against 5.94e-7, and the
+    round-off walks of H3 and H_z, :func:`_rate_walk`) + :data:`RATE_READING`."""
     return (
         SAFETY
-        * (_rate_estimate(p, dt, case) + _precession_drift(p, dt, case) + _spin_walk(p, dt, case))
-        + FLOOR
+        * (_rate_estimate(p, dt, case) + _precession_drift(p, dt, case) + _rate_walk(p, dt, case))
+        + RATE_READING
     )
 
 
@@ -284,6 +328,12 @@ def _slow_wheel_walk(p: GyroscopeParams, steps: int) -> float:
     did not fall with the step (4.3e-6 at h/2, 1.35e-5 at h/4) and grew as sqrt(N)
     (1.13e-5 over 3.7x the steps): 0.33 to 0.73 of eps sqrt(N) times that ratio at five
     runs of 5e4 to 4e5 steps."""
+    return ULPS_PER_STEP * EPS * math.sqrt(steps) * _energy_ratio(p)
+
+
+def _energy_ratio(p: GyroscopeParams) -> float:
+    """E's largest sum of magnitudes over the spin's energy the drift is divided by,
+    (T + I3 w3^2/2 + |m g l cos(theta)|)/(I3 w3^2/2), the largest of the three cases [1]."""
     i1, i3 = _gyro_inertias(p)
     ratios = [
         (
@@ -295,7 +345,7 @@ def _slow_wheel_walk(p: GyroscopeParams, steps: int) -> float:
         for (tilt, spin), rate in zip(_gyro_cases(p), _gyro_rates(p), strict=True)
         if spin != 0.0
     ]
-    return ULPS_PER_STEP * EPS * math.sqrt(steps) * max(ratios, default=0.0)
+    return max(ratios, default=0.0)
 
 
 def _outruns(p: GyroscopeParams) -> bool:
@@ -344,7 +394,8 @@ def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     slow wheel of seed 8 [3], 358)."""
     energies, _ = _transverse_drifts(p, dt)
     walk = _slow_wheel_walk(p, default_steps(p, dt)) if _outruns(p) else 0.0
-    return SAFETY * max(energies) + energy_roundoff(p, dt) + walk
+    reading = ENERGY_READING * quaternion_reading() * _energy_ratio(p)
+    return SAFETY * (max(energies) + reading) + energy_roundoff(p, dt) + walk
 
 
 def _gyro_vertical_tolerance(p: GyroscopeParams, dt: float) -> float:
@@ -362,7 +413,8 @@ def _gyro_vertical_tolerance(p: GyroscopeParams, dt: float) -> float:
     the rate tolerance per precession period had stood here (5e-6 against 2e-14 at seed 0
     [1] of accepted_points seed 0, a margin of 7.4e6)."""
     _, momenta = _transverse_drifts(p, dt)
-    return SAFETY * max(momenta) + ULPS_PER_STEP * EPS * math.sqrt(default_steps(p, dt))
+    reading = VERTICAL_READING * quaternion_reading()
+    return SAFETY * (max(momenta) + reading) + _vertical_walk(p, dt)
 
 
 @register
@@ -440,19 +492,22 @@ class Gyroscope(System):
         Quantity(
             "precession_horizontal",
             "rad/s",
-            "precession of the horizontal axle, against $m g l/(I_3 \\omega_3)$",
+            "precession of the horizontal axle, against $m g l/(I_3 \\omega_3)$ (the exact "
+            "slow root there)",
             "relative",
             lambda p, dt: _case_tolerance(p, dt, 0),
             "RK4 rate error $5 (h^4/120) [A \\psi'^4 + 2.5 (I_3/I_1) \\psi'^2 \\Omega^2]$: "
             "the transverse $\\omega$ turns in the body at $\\psi' = \\omega_3 - \\Omega "
             "\\cos\\theta$, its phase error amplified by $A = I_1 |\\psi' \\Omega|/(m g l)$ "
             "($I_1/I_3$ on a fast top), the second term a slow wheel's whose precession "
-            "outruns $\\psi'$ (measured 0.0034 to 1.0 of the whole at 195 seeded cases, "
-            "median 0.48), plus 5 x the fitted rate's drift over the run, linear in its length: "
+            "outruns $\\psi'$ (measured 0.0034 to 0.94 of the whole at 195 seeded cases, "
+            "median 0.45), plus 5 x the fitted rate's drift over the run, linear in its length: "
             "RK4 shrinks the transverse momentum by $N (\\psi' h)^6/144$, moving $H_z$ and "
             "with it the steady precession at the exact $H_3$, $\\delta\\Omega/\\Omega = "
             "I_1 \\Omega\\, \\delta H_z/(D^2 + (I_1 \\Omega \\sin\\theta)^2)$, half of it "
-            "in the fit (measured 0.8 to 0.9 of the estimate)",
+            "in the fit (measured 0.8 to 0.9 of the estimate), plus 5 x the round-off walks "
+            "of $H_z$ and $H_3$ moving the rate along the same family, plus the fit's "
+            "reading, $16 \\epsilon$",
         ),
         Quantity(
             "precession_elevated",
@@ -591,7 +646,11 @@ class Gyroscope(System):
     def predict(self, p: GyroscopeParams) -> dict[str, float]:
         rates = _gyro_rates(p)
         return {
-            "precession_horizontal": _gyro_approx(p, p.spin),
+            # the exact slow root at the simulated tilt, the float pi/2, whose cosine
+            # 6.1e-17 moves it off m g l/(I3 w3) by I1 Omega cos(theta)/(I3 w3): 1e-17 at
+            # the defaults (the same float), 4.1e-13 at spin 1 rad/s (elevation 0, every
+            # step and length: it had read as the rate's error), 8.5e-11 at seed 7 [3]
+            "precession_horizontal": rates[0],
             "precession_elevated": rates[1],
             "approximation_error": rates[1] / _gyro_approx(p, p.spin) - 1,
             "approximation_error_low_spin": rates[2] / _gyro_approx(p, p.low_spin) - 1,
