@@ -242,10 +242,11 @@ def _transverse_rate(p: GyroscopeParams, case: int) -> float:
     """The rate x [rad/s] at which RK4 shrinks a case's transverse motion, N (x h)^6/144 of
     its amplitude over N steps: x^6 = psi'^6 + (I3/I1) (a3 |psi'|^3 |Omega|^3 +
     a4 psi'^2 Omega^4) (:data:`SLOW_WHEEL_LOSS`). On a gyroscope whose spin outruns its
-    precession x = psi' (the body rate of the transverse w, :func:`labs.top.common.
-    transverse_momentum_drift`; 1 + 1.1e-6 of it at the defaults); where the precession
-    outruns psi' the energy and H_z fall as h^5 too, but at a rate psi' misses (100x to
-    1e4x at seeds 0 [1], 21 [4], 23 [1], 26 [2]), which the measured terms carry."""
+    precession x = psi' (the body rate of the transverse w,
+    :func:`labs.top.common.transverse_momentum_drift`; 1 + 1.8e-7 to 1 + 3.3e-5 of it at
+    the defaults' three cases); where the precession outruns psi' the energy and H_z fall
+    as h^5 too, but at a rate psi' misses (100x to 1e4x at seeds 0 [1], 21 [4], 23 [1],
+    26 [2]), which the measured terms carry."""
     i1, i3 = _gyro_inertias(p)
     _, psi, rate = _case_motion(p, case)
     cubic, quartic = SLOW_WHEEL_LOSS
