@@ -387,10 +387,10 @@ def _gyro_energy_tolerance(p: GyroscopeParams, dt: float) -> float:
     precessions (:func:`_transverse_drifts`), plus round-off, and where a precession
     outruns its spin the random walk of the round-off on the precession's energy
     (:func:`_slow_wheel_walk`). Measured at 140 runs of 70 seeded points (accepted_points
-    seeds 0 to 59 under 6e4 steps x cases, at h and h/2) and 36 of the defaults and seeds 7
-    and 8's first five (to h/4): margins 4.6 to 28 (median 7.2) but for two, 61 (seed 51
-    [2]) and one whose E's round-off (4 eps N over 2.6e6 steps, seed 8 [4]) stands 1.4e3
-    above its error; where a precession outruns its spin
+    seeds 0 to 59 under 6e4 steps x cases, at h and h/2) and 45 of the defaults, seeds 7
+    and 8's first five and the least spin (to h/4): margins 4.6 to 28 (median 7.5) but for
+    two, 63 (seed 51 [2]) and one whose E's round-off (4 eps N over 2.6e6 steps, seed 8
+    [4]) stands 1.4e3 above its error; where a precession outruns its spin
     the rate tolerance per precession period had stood 55x to 6e3x above the error (the
     slow wheel of seed 8 [3], 358)."""
     energies, _ = _transverse_drifts(p, dt)
@@ -406,13 +406,15 @@ def _gyro_vertical_tolerance(p: GyroscopeParams, dt: float) -> float:
     4 eps sqrt(N) [1, of |H|]: H_z is summed from components turning with the body, whose
     roundings change sign from step to step. Measured 0.897 of the estimate at the
     defaults, the horizontal axle, elevation -0.5 and 0.8 (2.56e-7 to 2.80e-7; margins
-    5.6), and margins 5.04 to 29 (median 7.1) at 140 runs of 70 seeded points
-    (accepted_points seeds 0 to 59 under 6e4 steps x cases, at h and h/2) and 36 of the
-    defaults and seeds 7 and 8's first five (to h/4); where H_z moves by round-off alone it
-    moved 0.36 to 2.0 eps sqrt(N) over N = 1.4e3 to 2.8e6 steps, with no trend in N (the
-    old 4 eps N stood 258x to 4.1e3x above it there). Where a precession outruns its spin
-    the rate tolerance per precession period had stood here (5e-6 against 2e-14 at seed 0
-    [1] of accepted_points seed 0, a margin of 7.4e6)."""
+    5.6), and margins 2.5 to 27 (median 6.9) at 140 runs of 70 seeded points
+    (accepted_points seeds 0 to 59 under 6e4 steps x cases, at h and h/2) and 45 of the
+    defaults, seeds 7 and 8's first five and the least spin (to h/4), 5.04 or more where
+    RK4 moves H_z; where H_z moves by round-off alone it moved 0.36 to 2.0 eps sqrt(N) over
+    N = 1.4e3 to 2.8e6 steps, with no trend in N (the least margin, 2.5, at seed 7 [3]'s
+    2.8e6 steps, 1.6 eps sqrt(N); the old 4 eps N stood 258x to 4.1e3x above it there),
+    and at the least spin its reading (:data:`VERTICAL_READING`). Where a precession
+    outruns its spin the rate tolerance per precession period had stood here (5e-6 against
+    2e-14 at seed 0 [1] of accepted_points seed 0, a margin of 7.4e6)."""
     _, momenta = _transverse_drifts(p, dt)
     reading = VERTICAL_READING * quaternion_reading()
     return SAFETY * (max(momenta) + reading) + _vertical_walk(p, dt)
