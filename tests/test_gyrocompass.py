@@ -1030,9 +1030,9 @@ _WALK_SEED_7_74 = {
 }
 
 
-def _hinge_couples_over_earth_angles(values: dict, count: int) -> np.ndarray:
-    """(count, 2): MuJoCo's net couple M qacc on the azimuth and tilt hinges (N m) at the
-    reduced equations' rest, the Earth turned to ``count`` seeded angles: zero but for
+def _hinge_couples_at(values: dict, angles: np.ndarray) -> np.ndarray:
+    """(len(angles), 2): MuJoCo's net couple M qacc on the azimuth and tilt hinges (N m) at
+    the reduced equations' rest, the Earth turned to each of ``angles``: zero but for
     round-off."""
     sys_ = system("pendulous_gyrocompass")
     p = sys_.params(values)
@@ -1042,14 +1042,27 @@ def _hinge_couples_over_earth_angles(values: dict, count: int) -> np.ndarray:
     lab._write_state(data, p, np.array([phi_e, theta_e, 0.0, 0.0]))
     earth = model.jnt_qposadr[model.joint("earth_spin").id]
     dofs = [model.jnt_dofadr[model.joint(name).id] for name in ("azimuth", "tilt")]
-    couples = np.zeros((count, 2))
+    couples = np.zeros((len(angles), 2))
     force = np.zeros(model.nv)
-    for k, angle in enumerate(np.random.default_rng(0).uniform(0, 2 * math.pi, count)):
+    for k, angle in enumerate(angles):
         data.qpos[earth] = angle
         mujoco.mj_forward(model, data)
         mujoco.mj_mulM(model, data, force, data.qacc)
         couples[k] = force[dofs]
     return couples
+
+
+def _hinge_couples_over_earth_angles(values: dict, count: int) -> np.ndarray:
+    """:func:`_hinge_couples_at` ``count`` seeded Earth angles."""
+    return _hinge_couples_at(values, np.random.default_rng(0).uniform(0, 2 * math.pi, count))
+
+
+def _earth_rate_harmonic(values: dict, count: int = 1024) -> np.ndarray:
+    """F (N m, complex, per hinge): the first harmonic of the hinges' couples at the rest
+    over the Earth's angle theta_E, couple = mean + Re(F e^{i theta_E}), from ``count``
+    angles evenly spaced."""
+    angles = np.arange(count) * 2 * math.pi / count
+    return 2 * np.fft.rfft(_hinge_couples_at(values, angles), axis=0)[1] / count
 
 
 def test_the_rotor_couples_round_off_scatters_with_the_earths_angle():
@@ -1121,20 +1134,21 @@ def test_a_period_at_the_rotor_couples_steady_part_passes():
     couple's steady part). Its tolerance was 8.12e-9, whose rotor-couple term
     5 eps C w3^2/(m g l cos(lambda) phi0) it was 7.7 times: that form assumes the pendulum
     holds the swing, here m g l = 0.10 N m against the azimuth's stiffness 6.9e-4 N m/rad.
-    With the slow rate's first-order shift under an azimuth couple of eps C w3^2 in phase
-    with the swing (lab._rotor_couple_roundoff: 0.186 of it, x SAFETY) the
-    tolerance is 3.29e-7, margin 27 (a worst case: the whole couple in phase); the
-    undamped decay rate, |s| times the period's tolerance, failed with it (-7.77e-11
-    against 6.66e-11 1/s), now 2.70e-9, margin 35. The settled azimuth passes (3.1e-13
-    against 2.55e-11)."""
+    The slow rate's first-order shift under an azimuth couple of eps C w3^2, the whole
+    couple in phase with the swing, made it 3.29e-7 (margin 27); its share in phase is the
+    round-off's harmonic at the Earth rate, within 1/T of the swing's here
+    (lab._rotor_couple_shift: at most 0.6 eps C w3^2 a hinge, 0.45 measured): 2.11e-7,
+    margin 17. The undamped decay rate, |s| times the period's tolerance, failed with
+    the m g l form (-7.77e-11 against 6.66e-11 1/s): 2.70e-9, now 1.73e-9, margin 22.
+    The settled azimuth passes (3.1e-13 against 2.55e-11)."""
     result = compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_8_156)
     _assert_passed(result)
     quantities = {q.name: q for q in result.quantities}
     period, decay = quantities["period"], quantities["decay_rate"]
     assert period.error > 8.12e-9
     assert decay.error > 6.66e-11
-    assert period.tolerance < 30 * period.error
-    assert decay.tolerance < 40 * decay.error
+    assert period.tolerance < 20 * period.error
+    assert decay.tolerance < 25 * decay.error
 
 
 #: accepted_points(pendulous_gyrocompass, 2, seed=944)[0], found by the lead's hunt
@@ -1168,6 +1182,145 @@ def test_a_period_at_the_rotor_couples_steady_part_at_the_equator_passes():
     period = next(q for q in result.quantities if q.name == "period")
     assert period.error > 4.55e-11
     assert period.tolerance < 100 * period.error
+
+
+# ---- the rotor couple's round-off at the Earth's rate (lab._rotor_couple_shift) ----------
+
+#: accepted_points(pendulous_gyrocompass, 4, seed=7)[3]: the swing 10.5 rad of phase off
+#: the Earth rate over the run, where a drive at the Earth rate moves the fitted rate by
+#: |R| = 0.07 of a steady one
+_DETUNED_SEED_7_3 = {
+    "spin": 117.0785610948068,
+    "rotor_axial_inertia": 0.006834735973506177,
+    "rotor_transverse_inertia": 0.0209906778426527,
+    "case_mass": 1.438093957598242,
+    "pendulous_moment": 0.06513779102530859,
+    "case_inertia": 1.9578154204191213e-05,
+    "gimbal_inertia": 0.350673434071412,
+    "latitude": -0.3063932755638157,
+    "earth_rate_scale": 17246.142610634815,
+    "amplitude": 0.00010583740917847014,
+    "tilt_damping": 0.0,
+    "g": 1.9990192415034795,
+    "periods": 7.312995782707042,
+}
+
+
+def test_the_rotor_couples_round_off_has_a_harmonic_at_the_earths_rate():
+    """At _ROTOR_STEADY_SEED_8_156 the hinges' couples at the rest, over the Earth's angle,
+    carry a first harmonic of 0.45 eps C w3^2 on the azimuth and 0.25 on the tilt (a fixed
+    vector in space seen from the turning Earth), under lab.ROTOR_COUPLE_HARMONIC, and in
+    proportion to w3 at a fixed H (0.49 of the halved couple at w3/2): the rotor's."""
+    values = _ROTOR_STEADY_SEED_8_156
+    p = system("pendulous_gyrocompass").params(values)
+    couple = lab.EPS * p.rotor_axial_inertia * p.spin**2
+    harmonic = np.abs(_earth_rate_harmonic(values)) / couple
+    assert np.all(harmonic <= lab.ROTOR_COUPLE_HARMONIC), harmonic
+    assert harmonic[0] > 0.5 * lab.ROTOR_COUPLE_HARMONIC, harmonic
+    halved = {
+        **values,
+        "spin": values["spin"] / 2,
+        "rotor_axial_inertia": values["rotor_axial_inertia"] * 2,
+    }
+    ratio = abs(_earth_rate_harmonic(halved)[0]) / (harmonic[0] * couple)
+    assert 0.4 < ratio < 0.6, ratio
+
+
+def _with_earth_rate_couple(harmonic: np.ndarray) -> PendulousGyrocompass:
+    """The pendulous compass with Re(F e^{i theta_E}) added on its azimuth and tilt hinges
+    (F = ``harmonic``, N m; theta_E the Earth's angle): a drive at the Earth rate."""
+
+    class Driven(PendulousGyrocompass):
+        def passive_force(self, model, data, p):
+            angle = data.qpos[model.jnt_qposadr[model.joint("earth_spin").id]]
+            couple = np.real(harmonic * np.exp(1j * angle))
+            for name, value in zip(("azimuth", "tilt"), couple, strict=True):
+                data.qfrc_passive[model.jnt_dofadr[model.joint(name).id]] += value
+
+    return Driven()
+
+
+def _earth_rate_period_shift(values: dict, harmonic: np.ndarray) -> float:
+    """The period's relative shift under Re(F e^{i theta_E}) on the hinges, the run started
+    at the Earth's angle 0 and the swing's turning point: ds = sum over e^{+-i Omega t} of
+    (l . F)/phi0 R(kappa) (lab._slow_drive, lab._fitted_rate_of_forcing), -Im(ds)/w."""
+    sys_ = system("pendulous_gyrocompass")
+    p = sys_.params(values)
+    dt = sys_.timestep(p)
+    slow, _ = lab._pendulous_modes(p)
+    length = lab.default_steps(p, dt) * dt
+    drive = lab._slow_drive(p)
+    shift = 0j
+    for sign, couple in ((1, harmonic), (-1, np.conj(harmonic))):
+        kappa = (sign * 1j * lab._earth_rate(p) - slow) * length
+        rate = lab._fitted_rate_of_forcing(kappa, -slow.real * length)
+        shift += (drive @ couple) / p.amplitude * rate
+    return -shift.imag / slow.imag
+
+
+@pytest.mark.parametrize(
+    "values",
+    [
+        pytest.param(_ROTOR_STEADY_SEED_8_156, id="seed-8-156"),
+        pytest.param(_DETUNED_SEED_7_3, id="seed-7-3"),
+    ],
+)
+def test_a_couple_at_the_earths_rate_moves_the_period_as_derived(values):
+    """1e4 times the measured harmonic of the rotor couple's round-off, injected as a
+    couple at the Earth rate, moves the period by 0.91 and 0.93 of the derived shift
+    (lab._fitted_rate_of_forcing: near resonance at seed 8, index 156, (w - Omega) T =
+    -1.1; 10.5 rad of phase off it at seed 7, index 3, where a steady drive's shift would
+    be 14 times too large)."""
+    sys_ = system("pendulous_gyrocompass")
+    p = sys_.params(values)
+    harmonic = 1e4 * _earth_rate_harmonic(values)
+    plain = compare.run(sys_, values)
+    driven = compare.run(_with_earth_rate_couple(harmonic), values)
+    period = [next(q for q in r.quantities if q.name == "period") for r in (plain, driven)]
+    measured = (period[1].simulated - period[0].simulated) / period[0].predicted
+    derived = _earth_rate_period_shift(values, harmonic)
+    # the drive, not the round-off that changes with it, moves the period
+    assert abs(measured) > 100 * lab._rotor_couple_roundoff(p, sys_.timestep(p))
+    assert 0.8 < measured / derived < 1.25, (measured, derived)
+
+
+#: accepted_points(damped_gyrocompass, 4, seed=7)[0]: a swing that decays by e^-6.4 over
+#: the run (tilt damping 96 N m s/rad), w3 = 733 rad/s, 80 349 steps
+_DECAYING_SEED_7_0 = {
+    "spin": 733.2853631118157,
+    "rotor_axial_inertia": 0.2121198948772027,
+    "rotor_transverse_inertia": 2.157712858758091,
+    "case_mass": 30.0605899374028,
+    "pendulous_moment": 0.11991017787099985,
+    "case_inertia": 6.93781226327378e-05,
+    "gimbal_inertia": 0.01700281742488311,
+    "latitude": 0.4779181263974388,
+    "earth_rate_scale": 2435.3323353377896,
+    "amplitude": 0.0002446086419705238,
+    "tilt_damping": 95.65510971643464,
+    "g": 1.7511808652008876,
+    "periods": 3.1733850087408046,
+}
+
+
+def test_a_decaying_swing_at_the_rotor_couples_harmonic_passes():
+    """The damped period's error, -7.68e-9 (-3.81e-9 at w3/2 with H held, -7.73e-9 at h/2:
+    the rotor couple's, steady), is 3.1 times the former rotor term (S_phi/2) eps C w3^2/
+    (phi0 |s|), the whole couple in phase with a swing of constant size, which the
+    tolerance covered by 1.66: the drive at the Earth rate outlasts a swing that decays by
+    e^-6.4 over the run, and moves its fitted rate by R = 3.9 of a steady drive on a
+    steady swing (lab._earth_rate_detuning)."""
+    sys_ = system("damped_gyrocompass")
+    p = sys_.params(_DECAYING_SEED_7_0)
+    result = compare.run(sys_, _DECAYING_SEED_7_0)
+    _assert_passed(result)
+    period = next(q for q in result.quantities if q.name == "period")
+    slow, _ = lab._pendulous_modes(p)
+    couple = lab.EPS * p.rotor_axial_inertia * p.spin**2
+    former = lab._slow_responses(p)[0] / 2 * couple / (p.amplitude * abs(slow))
+    assert period.error > 2 * former
+    assert period.tolerance < 10 * period.error
+    assert lab._earth_rate_detuning(p, sys_.timestep(p)) > 3
 
 
 # ---- issue 12: the horizontal compass's needle rotor (accepted_points seed 943) -----------

@@ -706,43 +706,160 @@ def _pendulous_walk(p: PendulousParams, dt: float) -> float:
     )
 
 
-def _rotor_couple_roundoff(p: PendulousParams) -> float:
-    """Relative: the slow period's error from MuJoCo's round-off of the rotor's couple
-    w x (I w), (S_phi/2) eps C w3^2/(phi0 |s|).
+#: the first harmonic, over the Earth's angle, of the round-off MuJoCo's rotor couple
+#: w x (I w) leaves on each hinge, in units of eps C w3^2 (:func:`_rotor_couple_shift`):
+#: measured (mujoco.mj_forward over 512 to 1024 Earth angles) at the rest and at phi_e +
+#: 0.3 and 1 phi0, 0.007 to 0.56 on either hinge at 22 of accepted_points(
+#: pendulous_gyrocompass, 24, seed=9) (at the other two m g l is 1400 and 7400 C w3^2 and
+#: the harmonic the weight couple's, 0.005 to 0.05 eps m g l), 0.03 to 0.49 at the
+#: defaults, accepted_points(pendulous, 6, seed=7 and 8), (300, seed=8)[156] and damped
+#: points (accepted_points(damped_gyrocompass, 4, seed=7 and 8), random_points(damped, 4,
+#: seed=1016)[0]), 0.53 at the rest at latitude 1.48 rad, phi0 = 1e-3 (0.29 to 0.32 off
+#: it). Smooth in phi (at [156] 0.45 at the rest, 0.26 at the swing's ends; at damped seed
+#: 7, index 0, 0.05 at the rest, 0.24 to 0.27 off it), in proportion to w3 at a fixed H
+#: (0.46, 0.49 at w3 and w3/2 at [156]), the same with the rotor's spin angle drawn at
+#: random (0.463 against 0.463). The largest, 0.56, rounded up; its origin in MuJoCo's
+#: arithmetic not derived (a fixed vector in space: at [156] on the azimuth in phase with
+#: cos(theta_E), on the tilt with sin(theta_E))
+ROTOR_COUPLE_HARMONIC = 0.6
 
-    That cross product is of two vectors nearly along the spin axis, of sizes w3 and
-    C w3 (the rotor's own moments C/2, C, C/2: :func:`_edit_compass`), whose terms of size
-    C w3^2 cancel: eps C w3^2 of round-off is left on the case. In phase with the swing it
-    is a stiffness error on the azimuth's hinge of at most eps C w3^2/phi0 per radian, which
-    moves the slow eigenvalue s by the first-order perturbation ds = (V^-1)_slow . dA .
-    v_slow (v_slow's azimuth 1), |ds| = (S_phi/2) eps C w3^2/phi0 (S_phi the swing's
-    response to an azimuth couple, :func:`_slow_responses`, whatever stiffness holds the
-    swing), the period by |ds|/|s|; in the book's limit (S_phi = 1/H) eps C w3^2/(2 H w
-    phi0). It was eps C w3^2/(m g l cos(lambda) phi0), which assumes the pendulum's couple
-    holds the swing: at accepted_points(pendulous_gyrocompass, 300, seed=8)[156] (B/C =
-    28 500, w3 = 567 rad/s, m g l = 0.10 N m against the azimuth's stiffness 6.9e-4
-    N m/rad: the Earth rate's stiffness holds the swing) the period read 1.22e-8, 1.33e-8,
-    1.22e-8 at h, h/2, h/4 and 5.13e-9 at w3/2 with H held, 7.7 of that form (a tolerance
-    of 8.12e-9), and 1e5 times the error where m g l is small (7.8e-6 at seed 7, index 5).
+
+def _exponential_moment(order: int, rate: complex) -> complex:
+    """int_0^1 tau^order e^(rate tau) d tau: its Taylor series where |rate| <= 4, else
+    integration by parts upward from order 0 (each step multiplies an error by
+    order/|rate| < 1 at the orders used, up to 3)."""
+    if abs(rate) <= 4:
+        term, total = 1.0 + 0j, 0j
+        for k in range(60):
+            total += term / (order + k + 1)
+            term *= rate / (k + 1)
+        return total
+    grown = np.exp(rate)
+    moment = (grown - 1) / rate
+    for n in range(1, order + 1):
+        moment = (grown - n * moment) / rate
+    return complex(moment)
+
+
+def _fitted_rate_of_forcing(kappa: complex, decay: float) -> complex:
+    """R, the fitted complex rate of a swing driven at its relative rate kappa/T over a
+    run of length T, per unit of the rate a steady drive gives (1 at kappa = 0), the swing
+    decaying by e^-decay over the run (decay = sigma T).
+
+    A drive g e^{i Omega t} on the slow mode's amplitude z (z' = s z + g e^{i Omega t})
+    changes log z by (g/z0) T v(t/T), v(tau) = (e^{kappa tau} - 1)/kappa, kappa =
+    (i Omega - s) T. The fit of the swing reads a line c0 + c1 t in log z, weighted by the
+    swing's square, e^{-2 decay tau} (its columns t e^{s t}, the oscillation's cross terms
+    averaged out): c1 = (g/z0) R, R the weighted least-squares slope of v over [0, 1]
+    (:func:`_exponential_moment`). Undamped, R = (12/kappa^2) ((e^kappa + 1)/2 -
+    (e^kappa - 1)/kappa) = 1 + kappa/2 + O(kappa^2): near resonance the whole drive moves
+    the fitted rate, off it by |R| ~ 12/|kappa|^2."""
+    weight = -2.0 * decay
+    mass, first, second = (_exponential_moment(n, weight).real for n in range(3))
+    mean = first / mass
+    spread = second / mass - mean * mean
+    if abs(kappa) < 1e-6:  # v = tau + kappa tau^2/2
+        moments = [_exponential_moment(n + 1, weight) for n in range(3)]
+        drift = [moments[n] + kappa / 2 * moments[n + 1] for n in range(2)]
+    else:
+        drift = [
+            (_exponential_moment(n, kappa + weight) - _exponential_moment(n, weight)) / kappa
+            for n in range(2)
+        ]
+    return complex((drift[1] / mass - mean * drift[0] / mass) / spread)
+
+
+def _earth_rate_detuning(p: PendulousParams, dt: float) -> float:
+    """|R((i Omega - s) T)| + |R((-i Omega - s) T)| (:func:`_fitted_rate_of_forcing`): the
+    share of a couple at the Earth's rate Omega (a fixed vector in space, seen from the
+    turning Earth) that moves the slow swing's fitted rate s over the run's length T."""
+    slow, _ = _pendulous_modes(p)
+    length = default_steps(p, dt) * dt
+    omega = _earth_rate(p)
+    decay = -slow.real * length
+    return sum(
+        abs(_fitted_rate_of_forcing((sign * 1j * omega - slow) * length, decay)) for sign in (1, -1)
+    )
+
+
+def _rotor_couple_shift(p: PendulousParams, dt: float) -> float:
+    """Absolute (1/s): the most the rotor couple's round-off moves the slow swing's fitted
+    complex rate s, |ds| = E (S_phi + S_theta)/2 eps C w3^2 D/phi0 + sqrt(6/5) W/phi0 w
+    (E = ROTOR_COUPLE_HARMONIC, D :func:`_earth_rate_detuning`, W :func:`_rotor_couple_walk`).
+
+    That couple is the cross product of two vectors nearly along the spin axis, of sizes w3
+    and C w3 (the rotor's own moments C/2, C, C/2: :func:`_edit_compass`), whose terms of
+    size C w3^2 cancel: eps C w3^2 of round-off is left on the hinges. A couple f on the
+    hinges moves the slow mode's amplitude z (the swing's azimuth 2 Re z, |z0| = phi0/2) at
+    the rate l . M^-1 f, |l_i| = S_i/2 (S_i the swing's response to a couple impulse on
+    hinge i, :func:`_slow_responses`). Two parts of the round-off move it:
+
+    (1) A first harmonic over the Earth's angle, a fixed vector in space seen from the
+    turning Earth, of at most E eps C w3^2 on each hinge: with its phase worst, a drive at
+    the Earth rate, whose share that moves the fitted rate over the run is D (1.0 where
+    the swing's rate is within 1/T of Omega, where the Earth rate's stiffness holds it;
+    0.47 at the defaults' detuning (w - Omega) T = 5.6; 8e-5 at (w - Omega) T = -330; up
+    to 4 for a swing that decays over the run: the drive outlasts it). Not the whole
+    couple steady and in phase, as the former form took: it is the only part of the
+    round-off that stays in phase with the swing over the run (the error did not move
+    with the step or the rotor's angle, and moved with the Earth's start: the harmonic's
+    phase). An estimate of the fit's reading (its columns against the swing's square, the
+    oscillation's cross terms averaged out): a couple Re(F e^{i theta_E}) 1000 times the
+    measured harmonic F, injected on the hinges, moved the period by 0.91, 0.93, 1.86,
+    1.74 times what this formula gives with F at accepted_points(pendulous_gyrocompass,
+    300, seed=8)[156] (2.25e-8 per unit against 2.46e-8), seed 7, index 3, the defaults
+    (1.5 slow periods) and seed 8, index 3, and 2.2 times at
+    accepted_points(damped_gyrocompass, 4, seed=7)[0] (sigma T = 6.4): SAFETY covers
+    that. At [156] the run's own period error, +1.22e-8 (+8.0e-9, -1.07e-8 with the
+    Earth started 0.3, 1.7 rad on; the same within 10 % with the rotor started 1.0,
+    2.5 rad on or at h/2), is 0.5 of the formula with F at the rest (the harmonic falls
+    to 0.26 eps C w3^2 at the swing's ends); at the damped point, -7.68e-9
+    (-3.81e-9 at w3/2 with H held, -7.73e-9 at h/2), 3.1 times the former form, which
+    the tolerance had covered by 1.66 (0.69 of this; the harmonic there 0.05 at the rest,
+    0.25 over the swing).
+
+    (2) The rest scatters from one RK4 stage to the next (0.2 to 0.8 eps C w3^2, no
+    correlation between neighbouring Earth angles): a random walk of the swing's complex
+    amplitude (:func:`_rotor_couple_walk`, the fit's centre's reading of it, S eps C w3^2
+    sqrt(10)/6/(w sqrt N)), whose phase the fit's least-squares rate reads as a rate error
+    of sqrt(6/5) of that, over phi0, times w (kicks of rms k at N uniform times move a
+    fitted line's slope by k sqrt(6 N/5)/T). An estimate, not a bound: at
+    accepted_points(300, seed=8)[4] (D = 8e-5, N = 100 921) the rotor's share of the
+    period, 2.65e-12 (1.03e-12 at w3/2 with H held), is 0.39 of it.
+
+    It was (S_phi/2) eps C w3^2/phi0 for the period (the rotor's share of the error 0.0014
+    to 0.50 of it undamped, 3.1 at the damped point above) and S eps C w3^2/phi0 for the
+    damped decay rate (S the larger response; 0.20 of it at random_points(damped, 4,
+    seed=1016)[0], -6.88e-11 1/s), the whole couple steady and in phase with the swing
+    (and before that eps C w3^2/(m g l cos(lambda) phi0) of |s|, which assumes the
+    pendulum holds the swing). Before the case carried the rotor's transverse moment B
+    the same cancellation left eps B w3^2 (the periods 20x-25x over their tolerance at
+    B/C = 330 and 1e4)."""
+    slow, _ = _pendulous_modes(p)
+    responses = sum(_slow_responses(p))
+    couple = EPS * p.rotor_axial_inertia * p.spin**2
+    harmonic = ROTOR_COUPLE_HARMONIC * responses / 2 * couple * _earth_rate_detuning(p, dt)
+    walk = math.sqrt(6 / 5) * _rotor_couple_walk(p, dt) * slow.imag
+    return (harmonic + walk) / p.amplitude
+
+
+def _rotor_couple_roundoff(p: PendulousParams, dt: float) -> float:
+    """Relative: the slow period's error from MuJoCo's round-off of the rotor's couple
+    w x (I w), |ds|/|s| (:func:`_rotor_couple_shift`).
 
     Measured (an exact solve of the reduced equations fitted as the run is reads 2e-14 to
-    2e-13), not with the step, and in proportion to w3 at a fixed H (the couple's), over
-    this: 0.186 at seed 8, index 156; at accepted_points(300, seed=7)[5] and
-    accepted_points(300, seed=8)[2] and [5] (m g l = 3e-4 to 7e-4 N m, the azimuth's
-    stiffness 1.8 to 34 N m/rad) 0.50, 0.35, 0.088 (5.71e-11, 3.43e-11, 2.97e-11; 1.13e-10,
-    1.23e-11, 1.48e-11 at w3 x 2, 1/2, 1/2 with H held); 0.0014 at seed 8, index 4 (m g l
-    = 8.6 N m: 2.65e-12, 1.03e-12 at w3/2; 1.86 of the m g l form); at latitude 1.48 rad,
-    phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15, 60, 240 rad/s (C = 0.04, 0.01, 0.0025
-    kg m^2): -1.27e-11, -5.30e-11, -2.14e-10 at h (-1.30e-11, -5.46e-11, -2.09e-10 at h/2),
-    0.14 (0.57 to 0.60 of the m g l form); at w3 = 60 rad/s 0.17 and 0.06 at m l = 0.1 and
-    0.3 kg m; 0.03 at the defaults (1.3e-13). A worst case (the whole couple in phase):
-    x SAFETY, margins 10 to 36 where it is the error. Before the case carried the rotor's
-    transverse moment B the same cancellation left eps B w3^2 (the periods 20x-25x over
-    their tolerance at B/C = 330 and 1e4)."""
+    2e-13), in proportion to w3 at a fixed H: at accepted_points(pendulous_gyrocompass,
+    300, seed=8)[156] (B/C = 28 500, w3 = 567 rad/s, m g l = 0.10 N m against the azimuth's
+    stiffness 6.9e-4 N m/rad: the Earth rate's stiffness holds the swing) the period read
+    1.22e-8, 1.33e-8, 1.22e-8 at h, h/2, h/4 and 5.13e-9 at w3/2 with H held; at
+    accepted_points(300, seed=7)[5] and accepted_points(300, seed=8)[2] and [5] (m g l =
+    3e-4 to 7e-4 N m) 5.71e-11, 3.43e-11, 2.97e-11 (1.13e-10, 1.23e-11, 1.48e-11 at
+    w3 x 2, 1/2, 1/2 with H held); at seed 8, index 4 (m g l = 8.6 N m) 2.65e-12
+    (1.03e-12 at w3/2); at latitude 1.48 rad, phi0 = 1e-3, H = 0.6 kg m^2/s held, w3 = 15,
+    60, 240 rad/s: -1.27e-11, -5.30e-11, -2.14e-10 at h (-1.30e-11, -5.46e-11, -2.09e-10
+    at h/2); 1.3e-13 at the defaults. x SAFETY in the tolerance."""
     slow, _ = _pendulous_modes(p)
-    azimuth_response, _ = _slow_responses(p)
-    couple = EPS * p.rotor_axial_inertia * p.spin**2
-    return azimuth_response / 2 * couple / (p.amplitude * abs(slow))
+    return _rotor_couple_shift(p, dt) / abs(slow)
 
 
 def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
@@ -758,9 +875,11 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
     Undamped, without FLOOR, the station R out: the error was round-off at the defaults
     (1.3e-13, changing with the step: 4.2e-13 at h/2), where the positions' bound (3.8e-11)
     and the fit's modelled leakage x SAFETY (1e-11) made the tolerance (about 5.8e-11).
-    Near the poles the rotor's couple is the error (latitude 1.48 rad, phi0 = 1e-3: -5.3e-11
-    against 5 x 7.5e-11); with FLOOR and the positions' bound alone it failed at w3 = 240 rad/s
-    there (-2.14e-10 against 1.49e-10). Replacing the positions' bound by their round-off
+    Near the poles the rotor's couple is the error (latitude 1.48 rad, phi0 = 1e-3: -6.2e-11
+    against 5 x 2.4e-10, margin 19; 21 and 20 at w3 = 15 and 240 rad/s with H held, where
+    the swing's rate is within 1/T of the Earth's: :func:`_rotor_couple_shift`); with
+    FLOOR and the positions' bound alone it failed at w3 = 240 rad/s there (-2.14e-10
+    against 1.49e-10). Replacing the positions' bound by their round-off
     walk (:func:`_swing_roundoff_walk`, x SAFETY) was tried (it reads 0.00 to 0.41, median
     0.07, of the error where it dominates), but its 1/sqrt(N) is a statistic of many
     steps (4.0 at a 235-step run). It is added to them (:func:`_pendulous_walk`, the case's
@@ -776,7 +895,7 @@ def _pendulous_tolerance_slow(p: PendulousParams, dt: float) -> float:
         SAFETY * rk4_phase_error(abs(slow), dt)
         + _amplitude_term(p, dt)
         + SAFETY * _position_roundoff(p)
-        + SAFETY * _rotor_couple_roundoff(p)
+        + SAFETY * _rotor_couple_roundoff(p, dt)
         + SAFETY * _pendulous_walk(p, dt)
         + (FLOOR if p.tilt_damping > 0 else 0.0)
     )
@@ -1453,10 +1572,11 @@ def _decay_tolerance(p: PendulousParams, dt: float) -> float:
     step-independent: at latitude 84.8 deg, phi0 = 1e-3 rad the exact solve reads
     -7e-16, MuJoCo 1.26e-11 (at earth_rate_scale 700, -2.8e-15 against 4.15e-12): the
     same term as the period's, the rotor couple's round-off (:func:`_rotor_couple_roundoff`;
-    at accepted_points(pendulous_gyrocompass, 300, seed=8)[156] -7.77e-11 1/s, 2.70e-9
+    at accepted_points(pendulous_gyrocompass, 300, seed=8)[156] -7.77e-11 1/s, 1.73e-9
     with it, 6.66e-11 with the former m g l form), which
-    moves sigma by 1.0 to 1.7 times what it moves omega, so |s| x the period's tolerance
-    covers it as the period's covers it (margins 1.5 to 3 near the poles).
+    moves sigma by 1.0 to 1.7 times what it moves omega: the term bounds the complex
+    shift |ds| (:func:`_rotor_couple_shift`), so |s| x the period's tolerance covers it as
+    the period's covers it (margins 16 near the poles, 22 at [156]).
 
     The positions' round-off walk (:func:`_swing_roundoff_walk`) of |s|, x SAFETY, comes
     with the period's tolerance (:func:`_pendulous_tolerance_slow`):
@@ -1485,8 +1605,8 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     resolution against the positions' roundoff (:func:`_fit_noise`) and FLOOR, of |s|.
 
     And MuJoCo's own round-off, x SAFETY: the period's round-off walk, of |s|, as undamped
-    (:func:`_decay_tolerance`; :func:`_pendulous_walk`), and the rotor's couple
-    (:func:`_rotor_couple_rate`). The walk's random couples
+    (:func:`_decay_tolerance`; :func:`_pendulous_walk`), and the rotor's couple's shift of
+    the complex rate (:func:`_rotor_couple_shift`). The walk's random couples
     displace the swing's complex amplitude, its size as much as its phase: over a run of
     length T a relative displacement of about the walk x w T in each, which the fit reads
     as d sigma = (d a/a)/T, the walk x w. At random_points(pendulous_gyrocompass, 4,
@@ -1501,14 +1621,16 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
     1/1250 of 5 |s| x the walk (mujoco.mj_forward's azimuth couple there scatters by
     0.02 eps m g l over the Earth's angle, 2.2 eps m g l at seed 1240); the tolerance there
     is 2250 times the error, 71 times it at seed 1240 (the rotor's term 13 times the error
-    without the 5), 28 times at damped_gyrocompass's seed 1016.
+    without the 5, with its former form), 16 times at damped_gyrocompass's seed 1016 (28
+    with the former form).
     At random_points(damped_gyrocompass, 4, seed=1016)[0] (w3 = 487 rad/s, C = 2.0 kg m^2,
     sigma T = 0.14) sigma erred by -6.88e-11 and -6.92e-11 1/s at h and h/2 against a
     tolerance of 5.67e-11 without the rotor's couple; the exact solve fitted as the run is
     reads 9.44e-12, the fit's modelled bias (:func:`_fit_bias`) 9.436e-12, and MuJoCo's
     -2.97e-11, -6.88e-11, -1.47e-10 at w3 x 0.5, 1, 2 with H held: in proportion to w3,
-    the rotor's couple, 0.20 of :func:`_rotor_couple_rate` (the period's former form of the
-    couple, eps C w3^2/(m g l cos(lambda) phi0) of |s|, over-covers by 1e3 to 1e7 at other
+    the rotor's couple, 0.34 of :func:`_rotor_couple_shift` (2.03e-10; 0.20 of the
+    former S eps C w3^2/phi0, 3.5e-10; the period's form before that,
+    eps C w3^2/(m g l cos(lambda) phi0) of |s|, over-covers by 1e3 to 1e7 at other
     seeded points)."""
     slow, _ = _pendulous_modes(p)
     magnitude = abs(slow)
@@ -1518,18 +1640,17 @@ def _damped_decay_tolerance(p: PendulousParams, dt: float) -> float:
         + SAFETY * abs(_fit_bias(p, dt)[0])
         + magnitude * (_fit_noise(p) + FLOOR)
         + SAFETY * magnitude * _pendulous_walk(p, dt)
-        + SAFETY * _rotor_couple_rate(p)
+        + SAFETY * _rotor_couple_shift(p, dt)
     )
 
 
 @closed_form_cache(maxsize=256)
-def _slow_responses(p: PendulousParams) -> tuple[float, float]:
-    """(S_phi, S_theta) (1/(N m s)): the change of the slow swing's complex amplitude,
-    relative to phi0 = 1 rad, per unit couple-impulse on the azimuth's and on the tilt's
-    hinge. The state x = (phi, theta, phi', theta') is sum_k (a_k v_k + c.c.) over the
-    state matrix's eigenvectors v_k (azimuth 1 for the slow mode, amplitude 2 |a|),
-    a = V^-1 x: an impulse J on hinge i kicks x by M^-1 J e_i in the rates, the slow
-    amplitude by 2 |(V^-1)_slow . M^-1 e_i| J."""
+def _slow_drive(p: PendulousParams) -> np.ndarray:
+    """l (1/(kg m^2)), complex, per hinge (azimuth, tilt): the rate of change of the slow
+    mode's complex amplitude a per unit couple on each hinge, a' = s a + l . f. The state
+    x = (phi, theta, phi', theta') is sum_k (a_k v_k + c.c.) over the state matrix's
+    eigenvectors v_k (azimuth 1 for the slow mode: the azimuth swings as 2 Re a), a = V^-1 x:
+    a couple f drives the rates by M^-1 f, the slow amplitude by (V^-1)_slow . M^-1 f."""
     mass, gyro, stiffness = _compass(p).linearized()
     inverse = np.linalg.inv(mass)
     state = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ gyro]])
@@ -1537,7 +1658,14 @@ def _slow_responses(p: PendulousParams) -> tuple[float, float]:
     slow, _ = _pendulous_modes(p)
     k = int(np.argmin(np.abs(values - slow)))
     row = np.linalg.inv(vectors)[k] * vectors[0, k]
-    azimuth, tilt = (float(2 * abs(row[2:] @ inverse[:, i])) for i in (0, 1))
+    return np.array([row[2:] @ inverse[:, i] for i in (0, 1)])
+
+
+def _slow_responses(p: PendulousParams) -> tuple[float, float]:
+    """(S_phi, S_theta) (1/(N m s)): the change of the slow swing's complex amplitude,
+    relative to phi0 = 1 rad, per unit couple-impulse on the azimuth's and on the tilt's
+    hinge, 2 |l_i| (:func:`_slow_drive`; the amplitude is 2 |a|)."""
+    azimuth, tilt = (float(2 * abs(drive)) for drive in _slow_drive(p))
     return azimuth, tilt
 
 
@@ -1547,22 +1675,6 @@ def _slow_sensitivity(p: PendulousParams) -> float:
     book's limit about 1/H on either hinge (1.6 and 5.8 at the defaults, 1/H = 1.7),
     1/(M_phi w) on the azimuth where the Earth rate's own stiffness holds the swing."""
     return max(_slow_responses(p))
-
-
-def _rotor_couple_rate(p: PendulousParams) -> float:
-    """Absolute (1/s): the most the rotor's couple round-off, eps C w3^2
-    (:func:`_rotor_couple_roundoff`), moves the damped swing's complex rate: a couple of
-    that size on a hinge, in phase with the swing, changes its complex amplitude by
-    S eps C w3^2 per second against the amplitude phi0 (S :func:`_slow_sensitivity`), a
-    rate S eps C w3^2/phi0. At random_points(damped_gyrocompass, 4, seed=1016)[0] the
-    decay rate's error, -6.88e-11 1/s (-6.92e-11 at h/2), moved in proportion to w3 at
-    fixed H (-2.97e-11, -1.47e-10 at w3 x 0.5, 2): 0.20 of this (3.5e-10). The period's
-    former form, eps C w3^2/(m g l cos(lambda) phi0) of |s|, which assumes the pendulum's couple
-    holds the swing, was 1.5e-9 there and 1e3 to 1e7 times the decay's other terms where
-    the gyro's or the Earth rate's stiffness dwarfs m g l (H = 250 to 870 kg m^2/s, the
-    period 1e-3 to 4e-2 of the book's, at seeds 2082 to 2342)."""
-    couple = EPS * p.rotor_axial_inertia * p.spin**2
-    return _slow_sensitivity(p) * couple / p.amplitude
 
 
 #: MuJoCo's rest sits off the reduced equations' by RESTING_ULPS eps m g l/(H Omega cos
@@ -1781,12 +1893,17 @@ PENDULOUS_QUANTITIES = (
         "positions' $\\epsilon/\\varphi_0$ (the pivot on the Earth's axis; 1.65 of it "
         "measured) and the rotor's couple "
         "$\\omega \\times I \\omega$, whose terms of size $C \\omega_3^2$ cancel, leaving "
-        "$\\epsilon C \\omega_3^2$, in phase with the swing a stiffness error on the "
-        "azimuth that shifts the slow rate $s$ by "
-        "$(S_\\varphi/2)\\, \\epsilon C \\omega_3^2/\\varphi_0$ ($S_\\varphi$ the swing's "
-        "response to an azimuth couple, whatever stiffness holds it): 5 x that over $|s|$ "
-        "(measured 0.001 to 0.5 of it, the error near the poles and where the Earth rate "
-        "holds the swing); plus 5 x their random walk "
+        "$\\epsilon C \\omega_3^2$, whose share in phase with the swing over the run is "
+        "its first harmonic over the Earth's angle (a fixed vector in space, at most "
+        "$0.6\\, \\epsilon C \\omega_3^2$ a hinge measured), a drive at the Earth rate "
+        "$\\Omega$ that shifts the slow rate $s$ by "
+        "$0.6 (S_\\varphi + S_\\theta)/2\\, \\epsilon C \\omega_3^2 D/\\varphi_0$ "
+        "($S_i$ the swing's response to a couple on hinge $i$; D the share of a drive at "
+        "$\\Omega$ that the fit reads over the run's length T, 1 within 1/T of the swing's "
+        "rate, about $12/((\\omega - \\Omega) T)^2$ off it), and whose scatter from "
+        "stage to stage walks it: 5 x the two over $|s|$ (the error near the poles and "
+        "where the Earth rate holds the swing, 0.06 to 0.3 of it there); plus 5 x "
+        "the positions' random walk "
         "$\\epsilon\\, m g l/(H \\omega \\varphi_0 \\sqrt{N})$ over the run's N steps (the "
         "error where the weight's couple dwarfs the swing's); plus RK4 phase error "
         "$5 (\\omega h)^4/120$ at the slow frequency; the prediction is the "
@@ -1828,10 +1945,12 @@ PENDULOUS_QUANTITIES = (
         "absolute",
         lambda p, dt: _decay_tolerance(p, dt),
         f"{BOUND} damped, the round-off terms are worst cases, the positions' walk (the "
-        "period's, of |s|) and the rotor's couple in phase with the swing "
-        "($S \\epsilon C \\omega_3^2/\\varphi_0$, S the slow mode's response to a couple): "
-        "x 5 they are 2250 times the error at a seeded point whose swing barely feels them, "
-        "71 and 28 times it at two others: "
+        "period's, of |s|) and the rotor couple's shift of the complex rate (the period's "
+        "term, of |s|, its drive at the Earth rate read over a decaying swing: up to 4 "
+        "times a steady one's; 0.69 of it at a seeded point where the former "
+        "$(S_\\varphi/2)\\, \\epsilon C \\omega_3^2/\\varphi_0$ was 3.1 times under the "
+        "error): x 5 they are 2250 times the error at a seeded point whose swing barely "
+        "feels them, 71 and 16 times it at two others: "
         "|s| times the period's relative tolerance (the eigenvalue $s = -\\sigma + i \\omega$ "
         "moves as a whole, and the rotor couple's round-off near the poles moves $\\sigma$ as "
         "it moves $\\omega$), plus RK4's amplitude loss $(\\omega h)^6/144$ per step x SAFETY; "
