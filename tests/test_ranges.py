@@ -60,7 +60,7 @@ KNOWN_FAILING = {}
 #: damped_gyrocompass (1016, 0), 6.88e-11 against 5.67e-11 (in proportion to w3 at fixed
 #: H), the rotor's couple: both now in the damped decay rate's tolerance, the walk as the
 #: period's, the couple as the slow mode's response to it (labs/gyrocompass/common.py
-#: _rotor_couple_rate). The three points are kept in tests/test_gyrocompass.py.
+#: _rotor_couple_shift). The three points are kept in tests/test_gyrocompass.py.
 #: projectile at (919, 0) (the lead's hunt: range and time of flight 6.2e-14 against 3.8e-14)
 #: passes now: the closed forms' (e^{-u} - 1 + u)/u^2 lost eps/u just above its series'
 #: end (u = k T = 1.1e-3), not the simulation, which is within 3e-16 of 40-digit values;
