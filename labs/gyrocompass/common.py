@@ -825,7 +825,7 @@ def _rotor_couple_shift(p: PendulousParams, dt: float) -> float:
     of sqrt(6/5) of that, over phi0, times w (kicks of rms k at N uniform times move a
     fitted line's slope by k sqrt(6 N/5)/T). An estimate, not a bound: at
     accepted_points(300, seed=8)[4] (D = 8e-5, N = 100 921) the rotor's share of the
-    period, 2.65e-12 (1.03e-12 at w3/2 with H held), is 0.39 of it.
+    period, 2.65e-12 (1.03e-12 at w3/2 with H held), is 0.38 of it.
 
     It was (S_phi/2) eps C w3^2/phi0 for the period (the rotor's share of the error 0.0014
     to 0.50 of it undamped, 3.1 at the damped point above) and S eps C w3^2/phi0 for the
