@@ -1175,8 +1175,9 @@ _ROTOR_STEADY_SEED_944 = {
 def test_a_period_at_the_rotor_couples_steady_part_at_the_equator_passes():
     """The rotor couple's steady part again: the period's error 7.62e-11, 1.8e-10 and
     3.2e-11 at w3, 2 w3 and w3/2 with H held (in proportion to w3), over its old tolerance
-    (4.55e-11); with the slow rate's first-order shift it passes, at a margin of 66 (the
-    worst case, the whole couple in phase with the swing: 0.015 of it here)."""
+    (4.55e-11); with the slow rate's first-order shift it passed at a margin of 66 (the
+    whole couple in phase with the swing: 0.015 of it here), with that round-off's
+    harmonic at the Earth rate as the fit reads it (lab._rotor_couple_shift) at 42."""
     result = compare.run(system("pendulous_gyrocompass"), _ROTOR_STEADY_SEED_944)
     _assert_passed(result)
     period = next(q for q in result.quantities if q.name == "period")
