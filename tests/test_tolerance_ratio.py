@@ -6,14 +6,19 @@ For each graded quantity of every system, tolerance / error is the margin: a tol
 the registry's median margin is at most MEDIAN_LIMIT and no quantity's exceeds
 RATIO_LIMIT unless its reason carries the marker ``bound:`` (labs/engine/tolerance.py:
 BOUND) saying why a worst-case bound sits far above the typical error (round-off,
-bounded as N ulps, which the typical run stays well under). A quantity reproduced exactly
-(error 0) has an infinite margin and needs the marker too. The same holds at seeded random
+bounded as N ulps, which the typical run stays well under). The same holds at seeded random
 in-range points (`pytest -m slow`).
+
+An error of exactly 0 has no margin (tolerance/0 is not a size): MuJoCo's value and the
+closed form rounded alike (a compiled mass property, a sum of exact float64 terms), or a
+yes-or-no outcome the run and the theory agree on. Such readings are left out of the
+margins, and counted, not hidden: at the defaults they are the quantities listed in
+EXACT_AT_THE_DEFAULTS, each with why it can be exact and what would make it fail; at the
+defaults and at the seeded points they are at most EXACT_SHARE_LIMIT of the graded readings.
 """
 
 from __future__ import annotations
 
-import math
 import statistics
 
 import pytest
@@ -39,15 +44,52 @@ STILL_LOOSE: set[str] = set()
 #: labs/gyrocompass/common.py _rotor_couple_roundoff)
 
 
+#: the share of graded readings whose error may be exactly 0: measured 10 of 288 (3.5 %) at
+#: the defaults, 15 of 349 (4.3 %) at the slow test's seeded points (5 of them the inertia
+#: lab's, whose mass properties round alike at 6 % to 43 % of its points, the box's moments
+#: the most: 1290 of 3000 random points; 6 the bicycle's outcomes); a registry where a
+#: tenth of the readings cannot show an error would be grading too little
+EXACT_SHARE_LIMIT = 0.1
+
+#: graded quantities whose error at the defaults is exactly 0, and why it can be: each still
+#: fails if its physics or its model were wrong (what would, in brackets). The test fails
+#: when one leaves the list or another joins.
+EXACT_AT_THE_DEFAULTS = {
+    # an outcome, 0 or 1 (the bicycle falling where the linear theory says it stays up)
+    "bicycle_free_runs.slow_fell": "outcome",
+    "bicycle_free_runs.stable_fell": "outcome",
+    "bicycle_free_runs.fast_fell": "outcome",
+    # a frictionless contact's tangential impulse is 0 to the bit (any friction on the
+    # smooth pair); the Coulomb cone's excess is 0 while |f_t| <= mu f_n holds at every step
+    # (the solver leaving the cone)
+    "oblique_impact.smooth_tangential_change": "no tangential force",
+    "oblique_impact.coulomb_excess": "inside the cone",
+    # compiled mass properties: a few float64 products, rounded alike on both sides
+    # (a wrong size, density or parallel-axis shift in the model)
+    "inertia.composite_centre_x": "rounded alike",
+    "spring_chain.mass_matrix_error": "rounded alike",
+    "physical_pendulum.inertia_about_pivot": "rounded alike",
+    "gyroscope.axial_inertia": "rounded alike",
+    # the drift is RK4's fixed point and the turns are counted where the gyration adds
+    # nothing to x (a wrong E/B or a field left out)
+    "charged_particle.drift_speed": "fixed point",
+}
+
+
 def graded(system, result):
     quantities = {q.name: q for q in system.quantities}
     return [q for q in result.quantities if getattr(quantities[q.name], "graded", True)]
 
 
 def margins(system, result) -> dict[str, float]:
-    return {
-        q.name: (q.tolerance / q.error if q.error > 0 else math.inf) for q in graded(system, result)
-    }
+    """tolerance / error of each graded quantity, the exact readings (:func:`exact`) left
+    out."""
+    return {q.name: q.tolerance / q.error for q in graded(system, result) if q.error > 0}
+
+
+def exact(system, result) -> list[str]:
+    """The graded quantities whose error is exactly 0, as ``system.quantity``."""
+    return [f"{system.name}.{q.name}" for q in graded(system, result) if q.error == 0]
 
 
 def loose(system, result) -> list[str]:
@@ -75,10 +117,24 @@ def default_runs(registry, default_validations):
 def test_median_margin_at_the_defaults(default_runs):
     """Was a strict xfail (median 19, then 10.04) until this round's error models (the tops,
     the torque-free body, the pendulums, Lagrange, vibration, compasses, impacts, rolling,
-    particles) brought it under MEDIAN_LIMIT."""
+    particles) brought it under MEDIAN_LIMIT. Over the readings that are not exact: 5.83 over
+    278 on a0db4ca (5.95 while the 10 exact ones counted, as 1e12 each)."""
     ratios = [r for s, result in default_runs.values() for r in margins(s, result).values()]
-    finite = [min(r, 1e12) for r in ratios]
-    assert statistics.median(finite) <= MEDIAN_LIMIT, statistics.median(finite)
+    assert statistics.median(ratios) <= MEDIAN_LIMIT, statistics.median(ratios)
+
+
+def test_exact_readings_at_the_defaults_are_the_listed_few(default_runs):
+    """Errors of exactly 0 are left out of the margins: they are the listed ones, each with
+    why it can be exact, and a minority of the readings."""
+    found = {name for s, result in default_runs.values() for name in exact(s, result)}
+    assert not found - set(EXACT_AT_THE_DEFAULTS), (
+        f"newly exact: {sorted(found - set(EXACT_AT_THE_DEFAULTS))}"
+    )
+    assert not set(EXACT_AT_THE_DEFAULTS) - found, (
+        f"no longer exact: {sorted(set(EXACT_AT_THE_DEFAULTS) - found)}"
+    )
+    readings = sum(len(graded(s, result)) for s, result in default_runs.values())
+    assert len(found) <= EXACT_SHARE_LIMIT * readings, (len(found), readings)
 
 
 def test_no_margin_above_the_limit_without_its_reason(default_runs):
@@ -111,7 +167,8 @@ def loose_at_both_steps(system, values: dict, result) -> list[str]:
     default step and at half of it. An error that vanishes at one step alone is a
     cancellation of a step-dependent part against a step-free one (Foucault's plane at a
     seeded point: RK4's (w0 h)^4/24 = -6.6e-7 against the physics gap's +6.2e-7 left 3.3e-8
-    at h and 5.8e-7 at h/2), not a loose tolerance; a tolerance far above both is."""
+    at h and 5.8e-7 at h/2; an error of exactly 0 at h/2 alone is one too), not a loose
+    tolerance; a tolerance far above both is."""
     found = loose(system, result)
     if not found:
         return []
@@ -121,7 +178,8 @@ def loose_at_both_steps(system, values: dict, result) -> list[str]:
     return [
         name
         for name in found
-        if tolerances[name.split(".", 1)[1]] > RATIO_LIMIT * errors[name.split(".", 1)[1]]
+        if 0 < errors[name.split(".", 1)[1]]
+        and tolerances[name.split(".", 1)[1]] > RATIO_LIMIT * errors[name.split(".", 1)[1]]
     ]
 
 
@@ -129,14 +187,17 @@ def loose_at_both_steps(system, values: dict, result) -> list[str]:
 def test_margins_at_seeded_points(registry):
     """Two seeded random in-range points per system: no loose margin (at the default step
     and at half of it, :func:`loose_at_both_steps`), none failing (a point the lab refuses,
-    InputError, is tests/test_ranges.py's concern)."""
-    found, failed = [], []
+    InputError, is tests/test_ranges.py's concern); the readings of exactly 0 left out of the
+    margins at most EXACT_SHARE_LIMIT of them (printed: ``-rA`` shows them)."""
+    found, failed, exact_readings, readings = [], [], [], 0
     for system in registry:
         for values in random_points(system, 2, seed=12):
             try:
                 result = compare.run(system, values)
             except InputError:
                 continue
+            readings += len(graded(system, result))
+            exact_readings += exact(system, result)
             found += [
                 f"{n} at {values}"
                 for n in loose_at_both_steps(system, values, result)
@@ -147,5 +208,9 @@ def test_margins_at_seeded_points(registry):
                 for q in graded(system, result)
                 if not q.passed
             ]
+    print(f"exact (error 0): {len(exact_readings)} of {readings} graded readings")
+    for name in sorted(set(exact_readings)):
+        print(f"  {name}: {exact_readings.count(name)}")
     assert not failed, failed
     assert not found, found
+    assert len(exact_readings) <= EXACT_SHARE_LIMIT * readings, (len(exact_readings), readings)
