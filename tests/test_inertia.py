@@ -279,7 +279,13 @@ def test_the_cone_margins_over_the_facet_range():
     quantity passes, its median margin (tolerance over error) stays within reach (5.7 for
     the centre, 8.6, 12.0 and 10.1 for the mass and moments; at least 2.07 everywhere), and
     the walk's term is needed: over n >= 520 the largest errors (12 to 27 eps) exceed the
-    tolerance of the fixed ulp alone, SAFETY x CONE_FIXED_ULPS eps = 5 eps."""
+    tolerance of the fixed ulp alone, SAFETY x CONE_FIXED_ULPS eps = 5 eps. No margin
+    exceeds 100 (tests/test_tolerance_ratio.py's limit for a reason without a ``bound:``
+    marker; an error of exactly 0, both sides rounding alike, is no margin and is left
+    out there as here): the least error a reading can show is one ulp, eps/2 to eps of
+    it, so a margin is at most 2/eps times the relative tolerance: 85 at n = 1024 for the
+    mass and moments (81.6 at worst over 3000 random points, 71.0 here), 70 for the centre,
+    whose h/4 = 0.075 m sits 1.2 x 2^-4 up its binade (70.0 over those points, 46.4 here)."""
     densities = (100.0, 1234.5, 7800.0, 25000.0)
     errors = {name: [] for name in CONE_QUANTITIES}
     margins = {name: [] for name in CONE_QUANTITIES}
@@ -295,6 +301,7 @@ def test_the_cone_margins_over_the_facet_range():
     for name in CONE_QUANTITIES:
         finite = [m for m in margins[name] if math.isfinite(m)]
         assert np.median(finite) < 20, (name, np.median(finite))
+        assert max(finite) < 100, (name, max(finite))
         fixed_only = SAFETY * CONE_FIXED_ULPS * EPS
         assert np.array(errors[name])[large].max() > fixed_only, name
 

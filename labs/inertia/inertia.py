@@ -32,7 +32,7 @@ import numpy as np
 from analytic import inertia as theory
 from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, SAFETY
+from labs.engine.tolerance import SAFETY
 
 if TYPE_CHECKING:
     import mujoco
@@ -47,7 +47,9 @@ EPS32 = float(np.finfo(np.float32).eps)
 #: is a product and quotient of at most six rounded factors (density, pi, powers of the
 #: sizes, the fraction), each rounding within half an ulp, 3 eps relative a side, 6
 #: between the two (2.3 measured at worst over 180 parameter points; 0 at many, where
-#: both round alike)
+#: both round alike: 13 % to 43 % of 3000 random points, the box's moments the most). A
+#: nonzero error is at least one ulp, eps/2 of the value, so the margin (tolerance over
+#: error) is at most 12 (12.0 measured over those points)
 PRIMITIVE_ULPS = 6
 #: the shell's wall thickness (m): its surface density is the density times this
 SHELL_WALL = 0.001
@@ -97,7 +99,7 @@ def _primitive_tolerance(p: InertiaParams, dt: float) -> float:
 
 
 _PRIMITIVE_REASON = (
-    f"a closed form per primitive in double precision; {BOUND} each side is a product "
+    "a closed form per primitive in double precision; each side is a product "
     "and quotient of at most six rounded factors, each within half an ulp: "
     "$3 \\epsilon$ a side, $6 \\epsilon$ between MuJoCo's compiler and the closed form, "
     "$\\epsilon = 2.2 \\times 10^{-16}$ (often both round alike: error 0)"
@@ -178,7 +180,11 @@ def cone_roundoff(p: InertiaParams, sums: int) -> float:
     3.2, 3.5, 3.4, the rms growing as sqrt(n) (the mass's rms over sqrt(n) flat at 0.17 to
     0.19 eps from n = 16 to 1024) and the sign at random with n; error 0 at 6-9 % of the
     points (both sides round alike). SAFETY x this leaves margins (tolerance over error)
-    of at least 1.8 and a median of 9-11 over those points.
+    of at least 1.8 and a median of 9-11 over those points. At most 2/eps times the
+    relative tolerance (the least error a reading shows is one ulp, eps/2 to eps of it):
+    85 at n = 1024, 81.6 at worst over 3000 random points (70.0 for the centre, h/4 sitting
+    1.2 x 2^-4 up its binade), so the tolerance is no worst-case bound far above its error
+    (tests/test_tolerance_ratio.py leaves a reading of exactly 0 out of the margins).
     """
     n = int(p.cone_facets)
     return EPS * (CONE_FIXED_ULPS + math.sqrt(2 * n * sums) / 6)
@@ -193,7 +199,7 @@ def _cone_tolerance(name: str):  # noqa: ANN202 - a tolerance function for Quant
 
 _CONE_REASON = (
     "the exact pyramid on the mesh's float32 vertices, as MuJoCo stores them; "
-    f"{BOUND} MuJoCo's compiler adds the hull's $2n - 2$ triangles into one running sum a "
+    "MuJoCo's compiler adds the hull's $2n - 2$ triangles into one running sum a "
     "property, each addition rounding by up to half an ulp of the partial sum: a walk of "
     "rms $\\epsilon \\sqrt{2n}/6$ ($\\sqrt{2}$ more for the centre, a ratio of two sums), "
     "plus $1 \\epsilon$ outside the sums; " + f"x{SAFETY:g} (often both round alike: error 0)"
@@ -265,7 +271,7 @@ _ANGLE_REASON = (
 #: worst: each side rounds the sphere's mass rho (4/3) pi r^3 (five roundings, 2.5 eps),
 #: the box's rho (2a)(2b)(2c) (2 eps), their sum (3 eps with its parts') and the product
 #: and quotient (1 eps): 6.5 eps of x_c a side, 13 between the two (2.2 measured at worst
-#: over 300 random points)
+#: over 300 random points; 0 at 33 % of 3000, the margin at most 26, one ulp's: 26.0)
 CENTRE_ULPS = 13
 
 
@@ -274,7 +280,7 @@ def _centre_tolerance(p: InertiaParams, dt: float) -> float:
 
 
 _CENTRE_REASON = (
-    f"a mass-weighted mean of the two parts' centres, $m_s d/(m_b + m_s)$; {BOUND} each "
+    "a mass-weighted mean of the two parts' centres, $m_s d/(m_b + m_s)$; each "
     "side rounds the sphere's mass (five roundings, $2.5 \\epsilon$), the box's "
     "($2 \\epsilon$), their sum and the quotient: $6.5 \\epsilon$ of $x_c$ a side at "
     "worst, $13 \\epsilon |x_c|$ between MuJoCo's compiler and the closed form"
