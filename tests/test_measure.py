@@ -140,8 +140,9 @@ def test_a_weak_mode_beside_a_strong_one_is_found():
 
 
 def test_a_few_peaks_refined_in_floats_are_the_vectorized_bits(monkeypatch):
-    """extrema's Newton loop on Python floats (up to SCALAR_PEAKS peaks) gives the
-    vectorized loop's numbers bit for bit: noisy, flat-topped, steep and sparse signals."""
+    """extrema's refinement on Python floats (up to SCALAR_PEAKS peaks: Newton's loop,
+    the flat-top fallback, the time and the value) gives the vectorized loop's numbers
+    bit for bit: noisy, flat-topped, steep and sparse signals, 1 to 40 cycles."""
     from labs.engine import extrema as module
 
     rng = np.random.default_rng(3)
@@ -149,7 +150,7 @@ def test_a_few_peaks_refined_in_floats_are_the_vectorized_bits(monkeypatch):
     for trial in range(300):
         n = int(rng.integers(40, 400))
         t = np.cumsum(rng.uniform(0.5, 1.5, n)) * 10 ** rng.uniform(-4, 0)
-        cycles = rng.uniform(1.0, 15.0)
+        cycles = rng.uniform(1.0, 40.0)
         x = np.sin(2 * np.pi * cycles * t / t[-1] + rng.uniform(0, 6)) * 10 ** rng.uniform(-9, 3)
         if trial % 3 == 0:
             x = x + rng.normal(size=n) * 1e-3 * np.abs(x).max()

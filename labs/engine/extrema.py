@@ -63,23 +63,52 @@ def extrema(
     coefficients = np.linalg.solve(vandermonde, y[window][..., None])[..., 0]
     d1 = coefficients[:, :-1] * powers[:-1]
     d2 = d1[:, :-1] * powers[1:-1]
+    sign = 1.0 if kind == "max" else -1.0
     # Newton's method from each sample peak, each peak stopping on its own
     if peaks.size <= SCALAR_PEAKS:
-        root = np.array(
-            [_newton_scalar(a, b) for a, b in zip(d1.tolist(), d2.tolist(), strict=True)],
-            dtype=float,
-        ).reshape(peaks.size)
-    else:
-        root = _newton(d1, d2, peaks.size)
+        return _refined_scalar(t[peaks], h, coefficients, d1, d2, sign)
+    root = _newton(d1, d2, peaks.size)
     root[~((root >= -1.0) & (root <= 1.0))] = 0.0  # a flat top: fall back on the sample
-    sign = 1.0 if kind == "max" else -1.0
     return t[peaks] + root * h, sign * _horner(coefficients, root)
 
 
-#: peaks :func:`extrema` refines one at a time in Python floats (:func:`_newton_scalar`):
+#: peaks :func:`extrema` refines one at a time in Python floats (:func:`_refined_scalar`):
 #: each array operation of the vectorized loop costs about 1 us however few the peaks,
-#: some 12 an iteration, where a peak's scalar iteration costs 1-2 us
-SCALAR_PEAKS = 16
+#: some 12 an iteration, where a peak's scalar iteration costs 1-2 us. Measured (a sine
+#: of 2000 samples with 4 to 96 peaks, CPU time, load 13): vectorized 144, 159, 188, 204,
+#: 219 us at 4, 16, 32, 48, 64 peaks, scalar 67, 107, 161, 224, 278 us: even near 42
+#: (it was 16, the Newton loop alone in floats: the torque-free body's 23 peaks went
+#: through the vectorized loop at 174 us where the scalar one takes 133)
+SCALAR_PEAKS = 40
+
+
+def _refined_scalar(
+    times: np.ndarray,
+    h: np.ndarray,
+    coefficients: np.ndarray,
+    d1: np.ndarray,
+    d2: np.ndarray,
+    sign: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`extrema`'s refinement of a few peaks (sample times ``times``, steps ``h``,
+    window polynomials ``coefficients`` and their derivatives ``d1``, ``d2``, highest
+    power first) on Python floats: :func:`_newton_scalar`, the flat-top fallback, the
+    time t_k + s h and :func:`_horner`'s value, each the vectorized operations in their
+    order on IEEE doubles, so the same bits (tests/test_measure.py), without the dozen
+    array operations of the vectorized tail (about 1 us each however few the peaks)."""
+    peak_times, values = [], []
+    for t0, step, row, slope, curvature in zip(
+        times.tolist(), h.tolist(), coefficients.tolist(), d1.tolist(), d2.tolist(), strict=True
+    ):
+        root = _newton_scalar(slope, curvature)
+        if not (root >= -1.0 and root <= 1.0):
+            root = 0.0  # a flat top: fall back on the sample
+        value = 0.0
+        for column in row:
+            value = value * root + column
+        peak_times.append(t0 + root * step)
+        values.append(sign * value)
+    return np.array(peak_times, dtype=float), np.array(values, dtype=float)
 
 
 def _newton(d1: np.ndarray, d2: np.ndarray, count: int) -> np.ndarray:
