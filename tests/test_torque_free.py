@@ -11,6 +11,7 @@ from scipy.integrate import solve_ivp
 from analytic import torque_free as theory
 from labs.engine import compare
 from labs.engine.errors import InputError
+from labs.engine.extrema import extrema
 
 INERTIA = np.array([1.0, 2.0, 3.0])
 
@@ -657,3 +658,41 @@ def test_flip_period_tolerance_covers_and_is_near_its_round_off_walk(registry):
     rms = math.sqrt(sum(e * e for e in errors) / len(errors))
     assert rms > 5 * (_flip_rate(p) * point.timestep) ** 4 / 120, errors
     assert period.tolerance < 20 * rms, (period.tolerance, errors)
+
+
+@pytest.mark.parametrize(
+    "values",
+    [{}, {"spin": 60.0, "perturbation": 0.05}, {"inertia_2": 1.78e-3, "inertia_3": 1.8e-3}],
+)
+def test_asymmetric_measurement_of_the_stacked_cases_is_each_cases_own(registry, values):
+    """The three cases measured at once (their sensors stacked, labs.torque_free.common
+    ``_case_sensors``) give, bit for bit, the numbers of each case's own helpers
+    (``_momentum_world``, ``_invariant_drifts``, the angle with ``np.cross``)."""
+    from labs.torque_free import common
+
+    system = registry.get("torque_free_asymmetric")
+    trajectories = compare.run(system, values).trajectories
+    p = system.params(values)
+    inertia = np.array([p.inertia_1, p.inertia_2, p.inertia_3])
+    measured = system.measure(trajectories, p)
+    momenta = [common._momentum_world(tr, inertia) for tr in trajectories]
+    deviations = []
+    for traj, momentum, axis in (
+        (trajectories[1], momenta[1], 3),
+        (trajectories[2], momenta[2], 1),
+    ):
+        vectors = traj.sensor(f"axis{axis}")
+        unit = momentum[0] / np.linalg.norm(momentum[0])
+        angle = np.arctan2(np.linalg.norm(np.cross(vectors, unit), axis=1), vectors @ unit)
+        assert np.array_equal(common._angle_between(vectors, momentum[0]), angle)
+        deviations.append(float(np.mean(extrema(traj.time, angle)[1])))
+    drifts = np.array(
+        [
+            common._invariant_drifts(tr, inertia, h)
+            for tr, h in zip(trajectories, momenta, strict=True)
+        ]
+    )
+    assert measured["max_deviation_largest"] == deviations[0]
+    assert measured["max_deviation_smallest"] == deviations[1]
+    assert measured["energy_drift"] == float(drifts[:, 0].max())
+    assert measured["momentum_drift"] == float(drifts[:, 1].max())

@@ -3,6 +3,7 @@ than one of the family's systems (or its tests) use."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import TYPE_CHECKING
 
@@ -53,7 +54,25 @@ def _momentum_world(traj: Trajectory, inertia: np.ndarray, rows: int | None = No
     ``rows``: of the first samples only (each row the same numbers as in the whole)."""
     w = traj.sensor("omega_body")[:rows]
     axes = [traj.sensor(f"axis{i}")[:rows] for i in (1, 2, 3)]
-    return sum(inertia[i] * w[:, i : i + 1] * axes[i] for i in range(3))
+    return _momentum_from(w, axes, inertia)
+
+
+def _momentum_from(w: np.ndarray, axes: list[np.ndarray], inertia: np.ndarray) -> np.ndarray:
+    """H in space (..., 3) [kg m^2/s]: sum_i I_i w_i e_i (7.12) from the body-frame w
+    (..., 3) [rad/s] and the body axes e_1, e_2, e_3 in space (``axes``, (..., 3) each),
+    elementwise: a stack of cases gives each case's own numbers."""
+    return sum(inertia[i] * w[..., i : i + 1] * axes[i] for i in range(3))
+
+
+def _case_sensors(trajectories: list[Trajectory], names: tuple[str, ...]) -> list[np.ndarray]:
+    """Each sensor of ``names`` over the cases of one batch (one model), (cases, n, dim):
+    the cases' sensor records stacked once (a copy), each sensor a view whose case slices
+    have a case's own layout (rows a record apart, as :meth:`Trajectory.sensor`'s), so
+    that an elementwise operation on every case is one call of the same numbers."""
+    records = np.stack([tr.sensordata for tr in trajectories])
+    cases, samples, width = records.shape
+    whole = dataclasses.replace(trajectories[0], sensordata=records.reshape(-1, width))
+    return [whole.sensor(name).reshape(cases, samples, -1) for name in names]
 
 
 def _invariant_drifts(
@@ -76,5 +95,22 @@ def _angle_between(vectors: np.ndarray, direction: np.ndarray) -> np.ndarray:
     at small angles, where acos loses half the digits)."""
     unit = direction / np.linalg.norm(direction)
     along = vectors @ unit
-    across = np.linalg.norm(np.cross(vectors, unit), axis=1)
+    across = np.linalg.norm(_cross(vectors, unit), axis=1)
     return np.arctan2(across, along)
+
+
+def _cross(vectors: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Each row of ``vectors`` (n, 3) crossed with ``direction`` (3,): ``np.cross``'s
+    operations (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0, each product rounded, then the
+    difference), so the same bits, without its axis moves, casts and broadcasts (29 against
+    13 us for 422 rows, load 16)."""
+    product = np.empty(vectors.shape)
+    a0, a1, a2 = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    b0, b1, b2 = direction
+    np.multiply(a1, b2, out=product[:, 0])
+    product[:, 0] -= a2 * b1
+    np.multiply(a2, b0, out=product[:, 1])
+    product[:, 1] -= a0 * b2
+    np.multiply(a0, b1, out=product[:, 2])
+    product[:, 2] -= a1 * b0
+    return product

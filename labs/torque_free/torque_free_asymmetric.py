@@ -34,9 +34,9 @@ from labs.engine.tolerance import (
 from labs.torque_free.common import (
     FITTED_RATE_WEIGHT,
     _angle_between,
+    _case_sensors,
     _edit_inertia,
-    _invariant_drifts,
-    _momentum_world,
+    _momentum_from,
     state_param,
 )
 
@@ -584,19 +584,25 @@ class TorqueFreeAsymmetric(System):
         w = flip.sensor("omega_body")
         w2_rate = (inertia[2] - inertia[0]) * w[:, 2] * w[:, 0] / inertia[1]  # Euler
         period = measure.period(measure.crossings(flip.time, w[:, 1], w2_rate), per_crossing=0.5)
-        # each case's momentum in space, made once: its first row (the same numbers as
-        # _momentum_world's of the first row alone) is the direction the deviation is from
-        momenta = [_momentum_world(tr, inertia) for tr in trajectories]
+        # the three cases at once (one stack of their sensors: each operation one call
+        # where it had been three, the numbers each case's own, as _momentum_world's and
+        # _invariant_drifts'): each case's momentum in space, its first row (the same
+        # numbers as of the first row alone) the direction the deviation is from
+        w, *axes = _case_sensors(trajectories, ("omega_body", "axis1", "axis2", "axis3"))
+        momenta = _momentum_from(w, axes, inertia)
         deviations = []
-        for traj, momentum, axis in (
-            (largest, momenta[1], "axis3"),
-            (smallest, momenta[2], "axis1"),
-        ):
-            _, peaks = extrema(traj.time, _angle_between(traj.sensor(axis), momentum[0]))
+        for traj, case, axis in ((largest, 1, 2), (smallest, 2, 0)):
+            _, peaks = extrema(traj.time, _angle_between(axes[axis][case], momenta[case, 0]))
             deviations.append(float(np.mean(peaks)))
-        drifts = np.array(
-            [_invariant_drifts(tr, inertia, h) for tr, h in zip(trajectories, momenta, strict=True)]
-        )
+        # T = (I1 w1^2 + I2 w2^2 + I3 w3^2)/2 and max |T - T0| / T0, max |H - H0| / |H0|
+        # of each case (measure.relative_drift's and _invariant_drifts' operations)
+        energy = 0.5 * np.sum(inertia * w**2, axis=-1)
+        energy_drifts = np.max(np.abs(energy - energy[:, :1]), axis=1) / np.abs(energy[:, 0])
+        momentum_gaps = np.max(np.linalg.norm(momenta - momenta[:, :1], axis=-1), axis=1)
+        momentum_drifts = [
+            float(gap / np.linalg.norm(h0))
+            for gap, h0 in zip(momentum_gaps, momenta[:, 0], strict=True)
+        ]
         return {
             "flip_period": period,
             "max_deviation_largest": deviations[0],
@@ -604,8 +610,8 @@ class TorqueFreeAsymmetric(System):
             # presented over the linearized bounds by the quantities
             "deviation_over_linear_largest": deviations[0],
             "deviation_over_linear_smallest": deviations[1],
-            "energy_drift": float(drifts[:, 0].max()),
-            "momentum_drift": float(drifts[:, 1].max()),
+            "energy_drift": float(energy_drifts.max()),
+            "momentum_drift": max(momentum_drifts),
         }
 
     def predict(self, p: AsymmetricParams) -> dict[str, float]:
