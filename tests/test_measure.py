@@ -185,3 +185,23 @@ def test_the_first_crossings_are_the_first_of_all():
     every = measure.crossings(t, x, v)
     for count in (0, 1, 5, every.size, every.size + 3):
         assert np.array_equal(measure.crossings(t, x, v, first=count), every[:count])
+
+
+def test_first_crossings_of_columns_are_each_columns_own_bit_for_bit():
+    """first_crossings searches every column at once: each column's first crossing is
+    crossings(..., first=1)'s, bit for bit, in each direction, and None where a column
+    never crosses its level."""
+    rng = np.random.default_rng(5)
+    t = np.cumsum(rng.uniform(0.5, 1.5, 300)) * 5e-2
+    columns = 6
+    phases = rng.uniform(0, 6, columns)
+    x = np.sin(np.outer(t, rng.uniform(0.5, 4.0, columns)) + phases)
+    v = np.cos(np.outer(t, rng.uniform(0.5, 4.0, columns)) + phases)
+    levels = (*rng.uniform(-0.9, 0.9, columns - 1).tolist(), 2.0)  # the last never crossed
+    for direction in (-1, 0, 1):
+        found = measure.first_crossings(t, x, v, levels, direction=direction)
+        for j, level in enumerate(levels):
+            own = measure.crossings(t, x[:, j], v[:, j], level=level, direction=direction, first=1)
+            assert found[j] == (float(own[0]) if own.size else None), (direction, j)
+        if direction == 0:
+            assert found[-1] is None and all(time is not None for time in found[:-1])

@@ -112,17 +112,7 @@ def crossings(
     """
     t = np.asarray(t, dtype=float)
     y = np.asarray(x, dtype=float) - level
-    below = y[:-1] < 0
-    above_next = y[1:] >= 0
-    # only the masks the direction asks are made (a short run's fixed cost: 4 array
-    # operations of the 15 a crossing search makes)
-    if direction > 0:
-        mask = below & above_next
-    else:
-        down = (~below) & (~above_next)
-        down &= y[:-1] > 0  # a sample exactly on the level starts no downward crossing
-        mask = down if direction < 0 else (below & above_next) | down
-    k = np.flatnonzero(mask)
+    k = np.flatnonzero(_crossing_mask(y, direction))
     if first is not None:
         k = k[: max(first, 0)]
     h = t[k + 1] - t[k]
@@ -132,6 +122,59 @@ def crossings(
         rate = np.asarray(dxdt, dtype=float)
         s = _hermite_root(y[k], y[k + 1], rate[k], rate[k + 1], h)
     return t[k] + s * h
+
+
+def _crossing_mask(y: np.ndarray, direction: int) -> np.ndarray:
+    """Whether each interval of the samples ``y`` (a signal less its level, along axis 0:
+    (n,) or (n, columns)) holds a crossing of 0 in ``direction`` (+1 up, -1 down, 0 both):
+    (n - 1,) or (n - 1, columns)."""
+    below = y[:-1] < 0
+    above_next = y[1:] >= 0
+    # only the masks the direction asks are made (a short run's fixed cost: 4 array
+    # operations of the 15 a crossing search makes)
+    if direction > 0:
+        return below & above_next
+    down = (~below) & (~above_next)
+    down &= y[:-1] > 0  # a sample exactly on the level starts no downward crossing
+    return down if direction < 0 else (below & above_next) | down
+
+
+def first_crossings(
+    t: np.ndarray,
+    x: np.ndarray,
+    dxdt: np.ndarray,
+    levels: tuple[float, ...],
+    *,
+    direction: int = 0,
+) -> list[float | None]:
+    """The first time each column of ``x`` ((n, columns), derivatives ``dxdt``) crosses
+    its own level of ``levels`` in ``direction``, or None where it never does: for each
+    column ``crossings(t, x[:, j], dxdt[:, j], level=levels[j], direction=direction,
+    first=1)``, the same operations on the same numbers (the cubic Hermite root on Python
+    floats, :func:`_hermite_root_scalar`), so the same bits (tests/test_measure.py), with
+    the search of every column in one pass: a crossing search's fixed cost is some 15
+    array operations (25 us a column at load 13: the brachistochrone's four beads'
+    arrivals)."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(x, dtype=float) - np.asarray(levels, dtype=float)
+    rate = np.asarray(dxdt, dtype=float)
+    mask = _crossing_mask(y, direction)
+    found = mask.any(axis=0).tolist()
+    times: list[float | None] = []
+    for column, (k, crossed) in enumerate(zip(mask.argmax(axis=0).tolist(), found, strict=True)):
+        if not crossed:
+            times.append(None)
+            continue
+        start, step = float(t[k]), float(t[k + 1] - t[k])
+        s = _hermite_root_scalar(
+            float(y[k, column]),
+            float(y[k + 1, column]),
+            float(rate[k, column]),
+            float(rate[k + 1, column]),
+            step,
+        )
+        times.append(start + s * step)
+    return times
 
 
 def period(crossing_times: np.ndarray, *, per_crossing: float = 1.0) -> float:
