@@ -226,14 +226,20 @@ class Brachistochrone(System):
 
     def measure(self, trajectories: list[Trajectory], p: BrachistochroneParams) -> dict[str, float]:
         traj = trajectories[0]
+        beads = len(BEADS)
+        # each bead's first arrival at its curve's end, the four searched at once
+        arrivals = measure.first_crossings(
+            traj.time,
+            traj.qpos[:, :beads],
+            traj.qvel[:, :beads],
+            _curve_ends(traj.model),
+            direction=1,
+        )
         times = {}
-        for i, (bead, end) in enumerate(zip(BEADS, _curve_ends(traj.model), strict=True)):
-            arrivals = measure.crossings(
-                traj.time, traj.qpos[:, i], traj.qvel[:, i], level=end, direction=1
-            )
-            if arrivals.size == 0:
+        for bead, arrival in zip(BEADS, arrivals, strict=True):
+            if arrival is None:
                 raise ValueError(f"the {bead} bead did not reach the end of its curve")
-            times[bead] = float(arrivals[0])
+            times[bead] = arrival
         return {
             "cycloid_time": times["cycloid"],
             "tautochrone_time": times["cycloid_late"],
