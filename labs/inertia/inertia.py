@@ -23,6 +23,7 @@ double round-off (:func:`cone_roundoff`).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -299,13 +300,17 @@ SOLIDS = (
 )
 
 
-def cone_vertices(facets: int) -> list[float]:
-    """The cone's mesh: its apex and ``facets`` points on the base circle, flattened."""
+@functools.lru_cache(maxsize=64)
+def cone_vertices(facets: int) -> tuple[float, ...]:
+    """The cone's mesh: its apex and ``facets`` points on the base circle, flattened (m);
+    a function of the facets alone, kept for the last 64 counts asked (each model's edit
+    and the prediction ask for it: 2 x 257 sines and cosines, 65 us at 256 facets, load
+    13, where the spec's copy of it is 13 us), immutable."""
     vertices = [0.0, 0.0, CONE_H]
     for k in range(facets):
         angle = 2.0 * math.pi * k / facets
         vertices += [CONE_R * math.cos(angle), CONE_R * math.sin(angle), 0.0]
-    return vertices
+    return tuple(vertices)
 
 
 def stored_cone(facets: int) -> tuple[np.ndarray, float]:
