@@ -147,14 +147,23 @@ def _force_gap(p: RotorParams, curve: tuple) -> float:
     t, force = curve
     exact = _closed_form_curves(p, t)[0]
     scale = theory.steady_force(p.mass, p.offset, p.spin)
-    return float(np.max(np.linalg.norm(force - exact, axis=1)) / scale)
+    return float(_largest_gap(force, exact) / scale)
 
 
 def _moment_gap(p: RotorParams, curve: tuple) -> float:
     t, moment = curve
     exact = _closed_form_curves(p, t)[1]
     scale = theory.steady_couple(-p.product_of_inertia, 0.0, p.spin)
-    return float(np.max(np.linalg.norm(moment - exact, axis=1)) / scale)
+    return float(_largest_gap(moment, exact) / scale)
+
+
+def _largest_gap(measured: np.ndarray, exact: np.ndarray) -> float:
+    """max over the samples of |measured - exact| (rows (n, 2)): ``np.linalg.norm(...,
+    axis=1)``'s operations (the squares' row sums, ``add.reduce``) and its largest's
+    square root, the same bits as the largest of the rows' roots (the rounded square root
+    is monotone), without norm's argument handling and the n roots."""
+    gap = measured - exact
+    return math.sqrt(float(np.max(np.add.reduce(gap * gap, axis=1))))
 
 
 def _end_state(p: RotorParams, end_time: float) -> tuple[float, float]:
