@@ -211,3 +211,25 @@ def test_cases_rolled_out_alone_on_one_thread_are_one_rollouts(registry, monkeyp
     for a, b in zip(together, alone, strict=True):
         for name in ("time", "qpos", "qvel", "act", "ctrl", "sensordata"):
             assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+def test_short_cases_on_one_thread_are_one_call_with_the_per_case_records(registry, monkeypatch):
+    """On one thread, a batch whose records are small (under simulate.ALONE_BYTES) is
+    rolled out in one call of rollout's runner, its rows moved down afterwards: the
+    same records as each case rolled out in a call of its own (the torque-free body's
+    three cases)."""
+    from labs.engine import compare
+
+    system = registry.get("torque_free_asymmetric")
+    point = compare.prepare_default(system)
+    calls = []
+    inner = simulate._rollout
+    monkeypatch.setattr(simulate, "_rollout", lambda *a: calls.append(a[2].shape[0]) or inner(*a))
+    with simulate.threads_at_most(1):
+        together = compare.simulate_points(system, [point])[0]
+        monkeypatch.setattr(simulate, "ALONE_BYTES", 0)
+        alone = compare.simulate_points(system, [point])[0]
+    assert calls == [3, 1, 1, 1]
+    for a, b in zip(together, alone, strict=True):
+        for name in ("time", "qpos", "qvel", "act", "ctrl", "sensordata"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name

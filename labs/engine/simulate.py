@@ -335,11 +335,16 @@ def simulate(
         # free_vibration's oscillator off its rest: no crossings, exit 4 in validate), so
         # each is reset unless it provably holds a reset's inputs (kept.rollout_scratch)
         datas = kept.rollout_scratch(model_list[0], scratch, nthread, given)
-    # one thread: each case rolled out on its own, straight into its records after its
-    # initial state (the thread runs the cases one after another either way, on the same
-    # MjData, each from its own state: the same numbers), so that no case's rows are moved
-    # down afterwards (a copy of the record: 3 MB a case of the bouncing ball's)
-    alone = nbatch > 1 and len(datas) == 1
+    # one thread: each case of a large batch rolled out on its own, straight into its
+    # records after its initial state (the thread runs the cases one after another either
+    # way, on the same MjData, each from its own state: the same numbers), so that no
+    # case's rows are moved down afterwards (a copy of the record: 3 MB a case of the
+    # bouncing ball's); a small batch in one call, its rows moved down (ALONE_BYTES)
+    alone = (
+        nbatch > 1
+        and len(datas) == 1
+        and recorded_bytes(nstep, nbatch, initial_states.shape[1]) > ALONE_BYTES
+    )
     records, written = _state_records(initial_states, nstep, alone)
     sensordata = np.empty((nbatch, nstep + 1, model_list[0].nsensordata))
     with mujoco_warnings_collected() as messages:
@@ -487,6 +492,17 @@ def _rollout(
             state=state, sensordata=sensordata,
         )  # fmt: skip
 
+
+#: a batch's state record (bytes, every case's) past which, on one thread, each case is
+#: rolled out in a call of its own rather than all in one call with their rows moved down
+#: afterwards (:func:`_shift_down`): a call of rollout's runner costs some 66 us more than
+#: a case in a call (the torque-free body's 3 cases of 422 steps: 132 us more in 3 calls
+#: than in one, median of 600 interleaved pairs, load 17), about the time moving 0.8 MB
+#: takes (2 MB: 155 us; 32 KB: 15 us). A sweep's batch (the 64-point amplitude sweep's
+#: 6 MB) stays a call a case, as it was measured: its bench ratio read 1.08 and 1.10 in
+#: one call against 1.03 and 1.07 (3 turns each, load 10-17; in-process, interleaved, 8
+#: turns: 1.457 against 1.495 s, no clear difference)
+ALONE_BYTES = 512 * 1024
 
 #: rows moved at a time by :func:`_shift_down` (its one temporary: 4096 rows)
 SHIFT_ROWS = 4096
