@@ -827,6 +827,38 @@ def test_sleeping_top_seed_940_falling_top_vertical_momentum(registry):
     assert vertical.tolerance < 20 * vertical.error
 
 
+def test_sleeping_top_cases_tilt_over_the_run_judged(registry):
+    """Each case's tilt reached and mean drop cos(theta0) - cos(theta(t)) come from the
+    same run, the one judged (--duration 3x here): the exact tilt history sampled over
+    that run (theory.tilt_history, 40001 samples) gives both. The tilt reached had been
+    the default run's while the mean followed --duration (issue 12): the defaults' fifth
+    sweep top (r = 0.977) tilts to 0.0999 rad in the default 2.0 s and on to its turning
+    point 0.426 rad in 6.0 s, where the tolerance still read 0.0999."""
+    from labs.engine.tolerance import run_length
+    from labs.top.sleeping_top import THRESHOLD_TILT, _case_tilts, _i1, _sleeping_spins
+
+    system = registry.get("sleeping_top")
+    p = system.params(None)
+    judged = 3 * system.duration(p)
+    with run_length(judged):
+        cases = _case_tilts(p)
+    times = np.linspace(0.0, judged, 40001)
+    for k, (spin, tilt, reached, mean_drop) in enumerate(cases):
+        assert spin == _sleeping_spins(p)[k]
+        assert tilt == (THRESHOLD_TILT if k < int(p.sweep_points) else p.tilt)
+        nutation = theory.nutation(
+            _i1(p), p.inertia_axial, p.mass, p.g, p.arm, spin, tilt, with_precession=False
+        )
+        history = theory.tilt_history(nutation, times)
+        assert reached == pytest.approx(np.max(history), rel=1e-6), k
+        drop = math.cos(tilt) - np.cos(history)
+        # the trapezoid's error on 40001 samples: under 1e-6 of the mean
+        mean = np.sum((drop[1:] + drop[:-1]) / 2) / (times.size - 1)
+        assert mean_drop == pytest.approx(mean, rel=1e-5, abs=1e-12), k
+    # the case that sets the bug apart: still falling at the default run's end
+    assert cases[4][2] > 4 * 0.0999
+
+
 def test_sleeping_top_refuses_a_fractional_sweep(registry):
     with pytest.raises(InputError, match="sweep_points"):
         registry.get("sleeping_top").params({"sweep_points": 10.5})

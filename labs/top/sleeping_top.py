@@ -389,12 +389,13 @@ def _mean_drop(nutation: theory.Nutation, length: float) -> float:
 def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float, float]]:
     """(spin [rad/s], release tilt, largest tilt reached in the run [rad], mean drop) of
     each case: the sweep's tops released at THRESHOLD_TILT, the two single ones at
-    ``tilt``; the tilt reached is the exact turning point theta_max when the run lasts
-    half a nutation, else the exact tilt at the run's end (theory.tilt_history); the mean
-    drop is cos(theta0) - cos(theta) averaged over the run being judged
-    (:func:`_mean_drop` over labs.engine.tolerance.run_duration)."""
+    ``tilt``; both over the run being judged (labs.engine.tolerance.run_duration, which
+    follows --duration): the tilt reached is the exact turning point theta_max when the
+    run lasts half a nutation, else the exact tilt at the run's end (theory.tilt_history);
+    the mean drop is cos(theta0) - cos(theta) averaged over it (:func:`_mean_drop`). (The
+    tilt reached had been the default run's: at --duration 3x the defaults' fifth sweep
+    top, r = 0.977, read 0.0999 rad where it falls on to 0.426.)"""
     n = int(p.sweep_points)
-    length = _run_length(p)
     judged = run_duration(p)
     cases = []
     for k, spin in enumerate(_sleeping_spins(p)):
@@ -404,8 +405,8 @@ def _case_tilts(p: SleepingParams) -> list[tuple[float, float, float, float]]:
         )
         reached = (
             nutation.theta_max
-            if length >= nutation.period / 2
-            else float(theory.tilt_history(nutation, np.array([length]))[0])
+            if judged >= nutation.period / 2
+            else float(theory.tilt_history(nutation, np.array([judged]))[0])
         )
         cases.append((float(spin), tilt, reached, _mean_drop(nutation, judged)))
     return cases
