@@ -189,34 +189,18 @@ def nutation(
     When theta0' = 0, u0 = cos(theta0) is a root: the cubic is deflated by it exactly.
     ``with_precession=False`` leaves mean_precession_rate nan (not needed by the caller).
     """
-    from scipy import special
-
-    i1, i3 = inertia_transverse, inertia_axial
+    start = _released(
+        inertia_transverse, inertia_axial, mass, g, arm, spin, tilt, tilt_rate, precession_rate
+    )
+    a, d0, _, _, _, _, beta, period = start.arguments
     u0 = math.cos(tilt)
-    s2 = math.sin(tilt) ** 2
-    # 1 - u0 = 2 sin^2(theta0/2), without cancellation near the vertical
-    one_minus_u0 = 2 * math.sin(tilt / 2) ** 2
-    a = i3 * spin / i1
-    b = precession_rate * s2 + a * u0
-    beta = 2 * mass * g * arm / i1
-    alpha = tilt_rate**2 + precession_rate**2 * s2 + beta * u0
-    depths = _nutation_depths(a, beta, u0, s2, tilt_rate, precession_rate)
-    # u = u0 - x: the deepest point is u1, the shallowest u2, the root above 1 is u3
-    x1, x2, x3 = depths
-    u1, u2, u3 = u0 - x1, u0 - x2, u0 - x3
-    if u1 < -1.0:
-        u1, x1 = -1.0, u0 + 1.0
-    if u2 > 1.0:
-        u2, x2 = 1.0, -one_minus_u0
-    width = x1 - x2  # u2 - u1
-    m = width / (x1 - x3)
-    period = 4 * special.ellipk(m) / math.sqrt(beta * (x1 - x3))
+    u1, u2, u3 = start.roots
+    b = d0 + a * u0
+    alpha = tilt_rate**2 + precession_rate**2 * math.sin(tilt) ** 2 + beta * u0
 
     mean_rate = math.nan
     if with_precession:
-        mean_rate = _mean_precession(
-            a, precession_rate * s2, one_minus_u0, x1, x2, x3, beta, float(period)
-        )
+        mean_rate = _mean_precession(*start.arguments)
     return Nutation(
         roots=(u1, u2, u3),
         theta_min=math.acos(u2),
@@ -228,6 +212,92 @@ def nutation(
         alpha=alpha,
         beta=beta,
     )
+
+
+@dataclass(frozen=True)
+class _Released:
+    """The released top's depths and the mean precession's arguments (:func:`_released`)."""
+
+    #: (a, d0, 1 - u0, x1, x2, x3, beta, T): :func:`_mean_precession`'s arguments
+    arguments: tuple[float, float, float, float, float, float, float, float]
+    #: the cubic's roots u1 <= u2 <= u3, the bounds clamped to [-1, 1]
+    roots: tuple[float, float, float]
+
+
+def _released(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    spin: float,
+    tilt: float,
+    tilt_rate: float,
+    precession_rate: float,
+) -> _Released:
+    """The cubic's depths x = u0 - u below the start (x1 >= x2 >= x3, the bounds clamped to
+    u in [-1, 1]) and the period T = 4 K(m)/sqrt(beta (x1 - x3)), m = (x1 - x2)/(x1 - x3),
+    with a = I3 w3/I1, d0 = phi0' sin^2(theta0), 1 - u0 = 2 sin^2(theta0/2) (without
+    cancellation near the vertical), beta = 2 m g l/I1 (7.13)."""
+    from scipy import special
+
+    i1, i3 = inertia_transverse, inertia_axial
+    u0 = math.cos(tilt)
+    s2 = math.sin(tilt) ** 2
+    one_minus_u0 = 2 * math.sin(tilt / 2) ** 2
+    a = i3 * spin / i1
+    beta = 2 * mass * g * arm / i1
+    # u = u0 - x: the deepest point is u1, the shallowest u2, the root above 1 is u3
+    x1, x2, x3 = _nutation_depths(a, beta, u0, s2, tilt_rate, precession_rate)
+    u1, u2, u3 = u0 - x1, u0 - x2, u0 - x3
+    if u1 < -1.0:
+        u1, x1 = -1.0, u0 + 1.0
+    if u2 > 1.0:
+        u2, x2 = 1.0, -one_minus_u0
+    m = (x1 - x2) / (x1 - x3)
+    period = float(4 * special.ellipk(m) / math.sqrt(beta * (x1 - x3)))
+    return _Released(
+        (a, precession_rate * s2, one_minus_u0, x1, x2, x3, beta, period), (u1, u2, u3)
+    )
+
+
+def mean_precession_condition(
+    inertia_transverse: float,
+    inertia_axial: float,
+    mass: float,
+    g: float,
+    arm: float,
+    spin: float,
+    tilt: float,
+    tilt_rate: float = 0.0,
+    precession_rate: float = 0.0,
+) -> float:
+    """The condition number of :func:`nutation`'s mean precession rate in its own
+    arguments, kappa = sum_i |z_i d ln(mean phi')/d z_i| over z = (a, d0, 1 - u0, x1, x2,
+    x3, beta, T) (:func:`_released`), by central differences over 1e-6 of each [1].
+
+    Each argument is rounded (to an ulp or a few, the depths polished to that), so the
+    float mean rate errs by about eps kappa: its sum cancels where the mean is a small
+    remainder of the axis's loops (d0 (I- + I+) against a (below + above), kappa about
+    the loop gain max|phi'|/(2 pi |mean phi'|)), and 1 -+ u at a bound near the vertical
+    is (1 -+ u0) -+ x, a difference (eps x/(1 + u1) relative: 4e-13 at theta_max =
+    pi - 0.022). Against 40-digit mpmath at 13 points (the defaults, 10 seeded released
+    tops, two thrown oblate ones; kappa 2.6 to 1.9e8): 0.007 to 0.94 of eps kappa."""
+    start = _released(
+        inertia_transverse, inertia_axial, mass, g, arm, spin, tilt, tilt_rate, precession_rate
+    )
+    arguments = list(start.arguments)
+    base = _mean_precession(*arguments)
+    condition = 0.0
+    for index, value in enumerate(arguments):
+        if value == 0.0:  # an exact zero carries no rounding
+            continue
+        up, down = list(arguments), list(arguments)
+        up[index] = value * (1 + 1e-6)
+        down[index] = value * (1 - 1e-6)
+        slope = (_mean_precession(*up) - _mean_precession(*down)) / (2e-6 * base)
+        condition += abs(slope)
+    return condition
 
 
 def _nutation_depths(

@@ -138,15 +138,16 @@ def test_nutation_fast_top_limit():
     np.testing.assert_allclose(errors[0] / errors[1], 100, rtol=0.2)
 
 
-def _mean_precession_reference(spin, tilt, tilt_rate=0.0, precession_rate=0.0):
+def _mean_precession_reference(spin, tilt, tilt_rate=0.0, precession_rate=0.0, body=None):
     """phi' averaged over a nutation period at 40 digits (mpmath): the roots of the cubic
     in u by mpmath's polyroots, then (2/T) int phi'(u) du/sqrt(f) by mpmath's quadrature
     after u = u1 + (u2 - u1) sin^2(chi): independent of the elliptic forms and of the
-    depth expansion."""
+    depth expansion. ``body`` = (I1 about the tip, I3, m, g, l), the canonical top's by
+    default."""
     mp = pytest.importorskip("mpmath")
     mp.mp.dps = 40
     i1, i3, m, g, l, w, th, th_rate, ph_rate = map(
-        mp.mpf, (I1, I3, M, G, L, spin, tilt, tilt_rate, precession_rate)
+        mp.mpf, (*(body or (I1, I3, M, G, L)), spin, tilt, tilt_rate, precession_rate)
     )
     u0, s2 = mp.cos(th), mp.sin(th) ** 2
     a, beta = i3 * w / i1, 2 * m * g * l / i1
@@ -185,6 +186,44 @@ def test_mean_precession_to_full_precision_at_large_spin(spin, tilt, tilt_rate, 
     n = theory.nutation(I1, I3, M, G, L, spin, tilt, tilt_rate, precession_rate)
     reference = _mean_precession_reference(spin, tilt, tilt_rate, precession_rate)
     assert n.mean_precession_rate == pytest.approx(reference, rel=1e-13, abs=0)
+
+
+#: accepted_points(heavy_top_nutation, 5, seed=7)[0]: a thrown top (E 2.9e7 times the
+#: spin's energy) whose axis comes within 0.022 rad of the downward vertical, where
+#: 1 + u1 = (1 + u0) - x1 is a difference
+THROWN_NEAR_VERTICAL = {
+    "mass": 33.36468732105677,
+    "arm": 1.0555497504103435,
+    "inertia_transverse_cm": 0.010912294554996383,
+    "inertia_axial": 6.7824560711117375e-06,
+    "g": 0.12175585701130694,
+    "spin": 18.496099719183693,
+    "tilt": 0.16620676793549918,
+    "tilt_rate": -42.24974197878032,
+    "precession_rate": 34.76548290532028,
+    "nutations": 43.06669507056559,
+}
+
+
+@pytest.mark.parametrize("name", ["near-vertical", "thrown-oblate", "kicked-oblate"])
+def test_mean_precession_rounding_within_its_condition(name):
+    """The float mean precession errs by at most about eps kappa, kappa
+    :func:`analytic.top.mean_precession_condition` (the prediction's rounding that the
+    lab's mean-rate tolerance carries): measured 0.46, 0.23 and 0.94 of it here
+    (2.1e-13, 2.5e-11, 4.0e-8 relative; kappa 2.0e3, 5.1e5, 1.9e8), within 2; and not
+    far below it (at least 0.05) where the closed form cancels this much."""
+    values = {
+        "near-vertical": THROWN_NEAR_VERTICAL,
+        "thrown-oblate": THROWN_OBLATE,
+        "kicked-oblate": KICKED_OBLATE,
+    }[name]
+    i1 = theory.pivot_inertia(values["inertia_transverse_cm"], values["mass"], values["arm"])
+    body = (i1, values["inertia_axial"], values["mass"], values["g"], values["arm"])
+    state = (values["spin"], values["tilt"], values["tilt_rate"], values["precession_rate"])
+    rate = theory.nutation(*body, *state).mean_precession_rate
+    error = abs(rate / _mean_precession_reference(*state, body=body) - 1)
+    bound = 2.0**-52 * theory.mean_precession_condition(*body, *state)
+    assert 0.05 * bound < error < 2 * bound, (error, bound)
 
 
 def test_steady_start_gives_no_nutation_and_the_root():
