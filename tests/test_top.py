@@ -685,6 +685,57 @@ def test_kicked_oblate_azimuth_walk_spans_the_run_read(registry):
     assert rates[1].tolerance < 20 * rates[1].error, rates[1]
 
 
+#: accepted_points(heavy_top_nutation, 5, seed=7)[1]: a thrown top (E 5.6e3 times the
+#: spin's energy, 5.7e4 steps) whose period and mean rate RK4 leaves at round-off: 1e-14
+#: to 1e-13, flat in h; the closed form's mean rate itself is 3.0e-14 off (kappa 707)
+THROWN_AT_ROUNDOFF = {
+    "mass": 0.05820747079489061,
+    "arm": 0.5269981979584761,
+    "inertia_transverse_cm": 0.005093593206065163,
+    "inertia_axial": 3.8074878948550954e-05,
+    "g": 0.7231348536163025,
+    "spin": 3.3949112013239717,
+    "tilt": 0.09944731189121031,
+    "tilt_rate": 9.685319166235217,
+    "precession_rate": -42.27104545836924,
+    "nutations": 21.218716251833218,
+}
+
+
+def test_nutation_roundoff_from_the_integrals_walks_and_the_prediction(registry):
+    """Where round-off rules, the period's and mean rate's tolerances are the closed
+    form's change at E's and H_z's walks (eps sqrt(N), averaged over the run) plus, for
+    the mean, the prediction's own rounding eps kappa: 1.3e-13 and 9.2e-13 here, where
+    the worst case 4 eps N was 5.1e-11 (margins 3.5e3 and 1.2e3 over errors of 1.4e-14
+    and 4.3e-14; now 9.3 and 21). Both pass, the mean rate's tolerance within 100x of its
+    error (3.0e-14 of its 4.3e-14 is the prediction's rounding, 0.19 of eps kappa), and
+    both below 1e-12."""
+    result = compare.run(registry.get("heavy_top_nutation"), THROWN_AT_ROUNDOFF)
+    _assert_within(result)
+    q = {x.name: x for x in result.quantities}
+    assert q["nutation_period"].tolerance < 1e-12, q["nutation_period"]
+    assert q["mean_precession_rate"].tolerance < 1e-12, q["mean_precession_rate"]
+    rate = q["mean_precession_rate"]
+    assert rate.tolerance < 100 * rate.error, rate
+
+
+def test_nutation_crossing_lag_over_the_run_read(registry):
+    """The crossings' lag that the nutation centre's drift makes is divided by the run's
+    length: at 10x the run (--duration) the defaults' period tolerance is 1.08e-6 against
+    0.93e-6 at 1x (the error 2.4e-8 and 2.2e-8); over the default run's length it was
+    2.35e-6 (98x the error), growing as N."""
+    system = registry.get("heavy_top_nutation")
+    p = system.params({})
+    default = compare.run(system)
+    long = compare.run(system, duration=10 * system.duration(p))
+    _assert_within(long)
+    periods = [
+        next(q for q in r.quantities if q.name == "nutation_period") for r in (default, long)
+    ]
+    assert periods[1].tolerance < 1.3 * periods[0].tolerance, periods
+    assert periods[1].tolerance < 60 * periods[1].error, periods[1]
+
+
 def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):
     system = registry.get("heavy_top_nutation")
     results = compare.run_many(system, [{"spin": 100.0}, {"spin": 200.0}])

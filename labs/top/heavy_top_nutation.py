@@ -301,17 +301,63 @@ def _rate_estimate(p: NutationParams, dt: float, index: int) -> float:
     return _phase_estimate(p, dt, index) + moves
 
 
+def _integral_rounding(p: NutationParams, dt: float) -> np.ndarray:
+    """How far the integrals' round-off walks move (theta_min, theta_max, ln T,
+    ln mean phi') on the run's average [rad, 1], estimated (no safety factor): the
+    sensitivities (:func:`_integral_sensitivities`) times E's walk eps sqrt(N) M
+    (:func:`_energy_rounding`) and H_z's eps sqrt(N) (of |H|), over sqrt(3).
+
+    The period (the crossings' least-squares slope) and the mean rate (phi's advance over
+    the time between the first and last crossings) are the run's averages, so they carry
+    the walks' mean over the run, whose rms is 1/sqrt(3) of the end's. Where round-off
+    rules (thrown tops, E 5.6e3 to 2.9e7 times the spin's energy, d ln T/d ln E = -0.5):
+    the period's error grew from 1.4e-14 to 3.6e-14 and 4.0e-14 at 1x, 10x and 100x the
+    run (5.7e4 to 5.7e6 steps) at a seeded point, which the measured mean drifts of E and
+    H_z times the sensitivities gave as 8.7e-15, 2.9e-14 and 4.1e-14; E's mean drift
+    there was 0.15 to 0.34 of eps sqrt(N) M. H_z's sensitivity was 1e-5 to 1e-7 at
+    those points (its walk measured 0.1 to 1.3 of eps sqrt(N)): no part of the error."""
+    by_energy, by_momentum = _integral_sensitivities(p, _energy_magnitude(p))
+    momentum_walk = EPS * math.sqrt(default_steps(p, dt))
+    walks = by_energy * _energy_rounding(p, dt) + by_momentum * momentum_walk
+    return walks / math.sqrt(3)
+
+
+def _prediction_rounding(p: NutationParams) -> float:
+    """The closed form's own relative rounding of the mean precession, eps kappa [1],
+    kappa its condition number in its arguments
+    (:func:`analytic.top.mean_precession_condition`): measured 0.007 to 0.94 of it
+    against 40-digit mpmath at 13 points. The mean is a remainder of the axis's loops
+    (kappa 1.5e7 at a seeded point, 1.9e8 at seed 920's kicked oblate top: 5.4e-10 and
+    4.0e-8 off), or 1 -+ u at a bound near the vertical is a difference (kappa 2e3,
+    2.1e-13 off, at theta_max = pi - 0.022): there the prediction's rounding is the
+    largest error left at fine steps (1.9e-13 measured, 2.1e-13 of it). The period's is
+    under an ulp (1e-17 to 1.7e-16 at those points) and is left out."""
+    return EPS * theory.mean_precession_condition(
+        _i1(p), p.inertia_axial, p.mass, p.g, p.arm, p.spin, p.tilt, p.tilt_rate, p.precession_rate
+    )
+
+
+def _roundoff_estimate(p: NutationParams, dt: float, index: int) -> float:
+    """The period's (0) or mean rate's (1) relative round-off [1], estimated (no safety
+    factor): the integrals' walks (:func:`_integral_rounding`), and for the mean the
+    prediction's own rounding (:func:`_prediction_rounding`); the azimuth's own walk is
+    in :func:`_phase_estimate`. In place of the worst case 4 eps N, which stood 1e3 to
+    1.6e5 times above the errors at five seeded points where round-off rules (1e4 to 6e6
+    steps: 1x to 100x the run): the errors there are flat in h and grow as sqrt(N), not N
+    (the walks), or not at all (the prediction's rounding)."""
+    walks = _integral_rounding(p, dt)[2 + index]
+    return walks + (_prediction_rounding(p) if index == 1 else 0.0)
+
+
 def _period_tolerance(p: NutationParams, dt: float) -> float:
-    """SAFETY x the period's estimate (:func:`_rate_estimate`), plus round-off 4 eps N
-    (the period is read from the crossings of a run of N steps, each step's rounding
-    shifting the phase by a few ulps: a worst case, as N; measured 4e-12 to 6e-12 at
-    seeded points of 3e5 and 5e5 steps where the estimate is 1e-14)."""
-    return SAFETY * _rate_estimate(p, dt, 0) + roundoff_over_run(p, dt)
+    """SAFETY x (the period's estimate, :func:`_rate_estimate`, + its round-off,
+    :func:`_roundoff_estimate`)."""
+    return SAFETY * (_rate_estimate(p, dt, 0) + _roundoff_estimate(p, dt, 0))
 
 
 def _mean_rate_tolerance(p: NutationParams, dt: float) -> float:
-    """As the period's (:func:`_period_tolerance`), with the mean rate's estimate."""
-    return SAFETY * _rate_estimate(p, dt, 1) + roundoff_over_run(p, dt)
+    """As the period's (:func:`_period_tolerance`), with the mean rate's estimates."""
+    return SAFETY * (_rate_estimate(p, dt, 1) + _roundoff_estimate(p, dt, 1))
 
 
 def _step_estimate(p: NutationParams, dt: float) -> float:
@@ -465,7 +511,9 @@ def _turning_point_tolerance(p: NutationParams, dt: float, tilt: float) -> float
     return SAFETY * (energy / (mgl * math.sin(tilt)) + reading) + FLOOR
 
 
-def _integral_sensitivities(p: NutationParams) -> tuple[np.ndarray, np.ndarray]:
+def _integral_sensitivities(
+    p: NutationParams, energy_unit: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     """d(theta_min, theta_max, ln T, ln mean phi')/d(dE/(I3 w3^2/2)) at fixed H_z and
     d(...)/d(dH_z/|H|) at fixed E [rad or 1 per unit], by one-sided differences of the
     closed form over a change of 1e-7 in each.
@@ -474,7 +522,12 @@ def _integral_sensitivities(p: NutationParams) -> tuple[np.ndarray, np.ndarray]:
     period and the mean rate of the simulated top are the closed form's at the drifted
     integrals. E is changed at fixed H_z through theta0' (H_z holds no theta'), H_z at
     fixed E through phi0' with theta0' taking up the energy (or giving it, whichever keeps
-    theta0'^2 >= 0)."""
+    theta0'^2 >= 0). E's change is 1e-7 ``energy_unit`` x I3 w3^2/2: the round-off's
+    chain (:func:`_integral_rounding`) passes E's largest term over the spin's energy
+    (:func:`_energy_magnitude`), since a thrown top's E can be 3e7 times the spin's,
+    where a change of 1e-7 of that moves E by 3e-15 of itself and the difference reads
+    the closed form's rounding (d ln T/dE 0.77 of its value at such a seeded point); the
+    drifts' moves and the step keep 1 (the step, set by them, bit for bit as before)."""
     i1 = _i1(p)
     spin_energy = 0.5 * p.inertia_axial * p.spin**2
     scale = _momentum_scale(i1, p.inertia_axial, p.spin, p.tilt, p.precession_rate, p.tilt_rate)
@@ -492,9 +545,10 @@ def _integral_sensitivities(p: NutationParams) -> tuple[np.ndarray, np.ndarray]:
 
     sign = math.copysign(1.0, p.tilt_rate) if p.tilt_rate else 1.0
     step = 1e-7
-    energy = step * spin_energy
+    energy_step = step * energy_unit
+    energy = energy_step * spin_energy
     more = released(sign * math.sqrt(p.tilt_rate**2 + 2 * energy / i1), p.precession_rate)
-    by_energy = (values(more) - values(base)) / step
+    by_energy = (values(more) - values(base)) / energy_step
     s2 = math.sin(p.tilt) ** 2
     for direction in (1.0, -1.0):
         change = direction * step * scale / (i1 * s2)
@@ -538,7 +592,11 @@ def _crossing_shift(p: NutationParams, dt: float) -> tuple[float, float]:
     length D, and phi, read at them, by phi' dc/theta' (theta', phi' at the mid-level),
     over the advance mean phi' D. Where the mean precession is a small remainder of the
     axis's loops (a thrown top coning about a tilted H) this is the largest term: 2.3e-4
-    at a seeded point where the rest of the estimate was 1e-6."""
+    at a seeded point where the rest of the estimate was 1e-6. D is the run's length,
+    ``nutations`` x :func:`run_scale` periods: dc grows with the run (the drifts go as N),
+    so the shift is flat in it; over the default run's length at any --duration it grew
+    as N (the defaults at 10x the run: 1.6e-6 of the period's tolerance of 2.4e-6, 98
+    times the error, which stayed 2.4e-8)."""
     n = _nutation(p)
     moves = _drift_moves(p, dt)
     centre = 0.5 * (moves[0] + moves[1])
@@ -548,7 +606,7 @@ def _crossing_shift(p: NutationParams, dt: float) -> tuple[float, float]:
     if tilt_rate == 0.0:
         return 0.0, 0.0
     precession = abs((n.b - n.a * u) / (1 - u * u))
-    length = p.nutations * n.period
+    length = p.nutations * run_scale(p) * n.period
     lag = centre / tilt_rate
     return lag / length, precession * lag / (abs(n.mean_precession_rate) * length)
 
@@ -654,7 +712,10 @@ class HeavyTopNutation(System):
             "the gravity-driven exchange's $5 |d \\ln T/d \\ln g|\\, (|\\omega| h)^4/120$ "
             "($|\\omega|$ the largest at the bounds), plus 5x the closed form's change at the "
             "drifted integrals $E$, $H_z$ and the crossings' lag $\\delta c/(\\theta' D)$ that "
-            "the nutation centre's drift $\\delta c$ makes, plus round-off $4 \\epsilon N$",
+            "the nutation centre's drift $\\delta c$ makes, plus round-off: 5x the closed "
+            "form's change at the walks of $E$ and $H_z$, $\\epsilon \\sqrt{N}$ of $E$'s largest "
+            "term and of $|H|$, averaged over the run ($1/\\sqrt{3}$ of the walk's end; "
+            "$d \\ln T/d \\ln E = -0.5$ on a thrown top)",
         ),
         Quantity(
             "mean_precession_rate",
@@ -671,8 +732,11 @@ class HeavyTopNutation(System):
             "$5 |d \\ln \\bar\\varphi'/d \\ln g|\\, (|\\omega| h)^4/120$, plus 5x the closed "
             "form's change at the drifted integrals and the azimuth read at lagged crossings, "
             "$\\varphi' \\delta c/(\\theta' \\bar\\varphi' D)$ (a thrown top's mean is a "
-            "small remainder of its loops: 2.3e-4 at a seeded point), plus round-off "
-            "$4 \\epsilon N$",
+            "small remainder of its loops: 2.3e-4 at a seeded point), plus round-off: the "
+            "integrals' walks as the period's, and the closed form's own rounding "
+            "$5 \\epsilon \\kappa$, $\\kappa$ its condition number in its arguments (to "
+            "1.9e8 where the mean is a remainder of loops; measured 0.007 to 0.94 of "
+            "$\\epsilon \\kappa$)",
         ),
         Quantity(
             "gyroscopic_error",
