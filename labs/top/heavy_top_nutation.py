@@ -268,7 +268,12 @@ def _azimuth_roundoff(p: NutationParams, dt: float) -> float:
     run's at any --duration, so the walk grew as sqrt(N) over a span that did not: at
     that point at a quarter of today's step the error stayed 6.6e-7 to 8.4e-7 at 3x and
     10x the run while the tolerance grew from 5.9e-5 to 1.0e-4 and 1.8e-4 (margins 120
-    to 270); over the run's span, 1.5e-5 and 7.6e-6."""
+    to 270); over the run's span, 1.5e-5 and 7.6e-6. What stayed at 7e-7 there, flat in
+    h and N at one step, is this walk, not a bias: from h/8 to h/32 (h the default step;
+    1x, 3x and 10x the run) the error changes sign with the step (+7.5e-7, -3.0e-7,
+    -5.2e-7, -1.7e-6 at h/4 to h/32 at 10x) and grows as the step shrinks, 0.04 to 0.55 of
+    this estimate (at h/4 the loops' RK4 term, 1.4e-7, is still 0.7 of the error at 1x);
+    the closed form's own rounding is 4.0e-8 of it (:func:`_prediction_rounding`)."""
     n = _nutation(p)
     span = max(1.0, math.floor(p.nutations * run_scale(p)) - 1.0) * n.period
     walk = EPS * math.sqrt(default_steps(p, dt))
