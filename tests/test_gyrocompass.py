@@ -24,6 +24,7 @@ from labs.engine import compare
 from labs.engine.build import build_model, initial_states
 from labs.engine.errors import InputError
 from labs.gyrocompass import common as lab
+from labs.gyrocompass import gyrocompass_scaled as scaled
 from labs.gyrocompass.pendulous_gyrocompass import PendulousGyrocompass
 
 LAT45 = math.radians(45.0)
@@ -432,6 +433,95 @@ def test_scaled_models_blurred_by_round_off_are_refused():
     with pytest.raises(InputError, match="round-off blurs the models' periods"):
         system("gyrocompass_scaled").params(values)
     system("gyrocompass_scaled").params({**values, "g": 9.81})  # R ten times nearer
+
+
+# ---- issue 12: the scaled models' rotor about its tree's centre of mass (seed 946) --------
+
+#: accepted_points(gyrocompass_scaled, 2, seed=946)[0], found by the lead's hunt: C = 8.2e-4
+#: kg m^2 at w3 = 3874 rad/s, m l = 8.7 kg m on m = 4.3 kg, so the rotor sits d = 1.06 m
+#: from its tree's centre of mass (m_r d^2 = 1360 C); 3064 steps. The mean period 1.05e-7
+#: against 6.65e-8 and the corrected spread 4.34e-7 against 1.87e-7 with the positions'
+#: walk alone
+_SCALED_SEED_946 = {
+    "spin": 3873.9205214848957,
+    "rotor_axial_inertia": 0.000819943997932288,
+    "rotor_transverse_inertia": 0.8658421772740383,
+    "case_mass": 4.255185210130763,
+    "pendulous_moment": 8.718395833964133,
+    "case_inertia": 8.485944171396103e-05,
+    "gimbal_inertia": 0.011055044293535498,
+    "latitude": 1.4126408779417816,
+    "g": 0.17089188055308452,
+    "earth_rate_scale": 237.38865332828567,
+    "amplitude": 0.0071148469442188925,
+    "periods": 7.741860853000606,
+}
+
+
+def _scaled_hinge_bias_over_earth_angles(values: dict, count: int, prefix: str) -> np.ndarray:
+    """(count, 2): MuJoCo's bias force on the azimuth and tilt hinges of the scaled model
+    ``prefix`` (N m) at the run's start, its Earth turned to ``count`` seeded angles: the
+    same but for round-off (gravity is along the Earth's axis)."""
+    sys_ = system("gyrocompass_scaled")
+    p = sys_.params(values)
+    model = build_model(sys_, p)
+    data = mujoco.MjData(model)
+    start = initial_states(sys_, model, p)[0]
+    earth = model.jnt_qposadr[model.joint(prefix + "earth_spin").id]
+    dofs = [model.jnt_dofadr[model.joint(prefix + hinge).id] for hinge in ("azimuth", "tilt")]
+    bias = np.zeros((count, 2))
+    for k, angle in enumerate(np.random.default_rng(0).uniform(0, 2 * math.pi, count)):
+        mujoco.mj_setState(model, data, start, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        data.qpos[earth] = angle
+        mujoco.mj_forward(model, data)
+        bias[k] = data.qfrc_bias[dofs]
+    return bias
+
+
+def test_the_rotor_couples_round_off_is_of_its_moment_about_the_trees_centre():
+    """MuJoCo takes the rotor's inertia about its tree's centre of mass, d = m l/(m + 4 kg)
+    from the rotor's (lab._tree_centre_offset: the compiled model's subtree centre of mass
+    against the rotor's), so its couple's terms of size m_r d^2 w3^2 cancel beside C w3^2:
+    at _SCALED_SEED_946 the hinges' bias scatters over the Earth's angle by 0.3 eps J w3^2
+    on the azimuth, J = C + m_r d^2 = 1360 C (lab._rotor_couple_moment), in proportion to
+    w3^2 at a fixed H (J is m_r d^2 there), under ROTOR_COUPLE_RMS."""
+    sys_ = system("gyrocompass_scaled")
+    p = sys_.params(_SCALED_SEED_946)
+    model = build_model(sys_, p)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    for prefix, compass in scaled._copies(p):
+        rotor = model.body(prefix + "rotor")
+        centre = data.subtree_com[rotor.rootid[0]]
+        offset = np.linalg.norm(data.xipos[rotor.id] - centre)
+        assert offset == pytest.approx(lab._tree_centre_offset(compass), rel=1e-9)
+    moment = lab._rotor_couple_moment(compass)
+    assert moment > 1000 * compass.rotor_axial_inertia
+    for factor in (1.0, 0.5):
+        values = {
+            **_SCALED_SEED_946,
+            "spin": _SCALED_SEED_946["spin"] * factor,
+            "rotor_axial_inertia": _SCALED_SEED_946["rotor_axial_inertia"] / factor,
+        }
+        couple = lab.EPS * moment * (compass.spin * factor) ** 2
+        azimuth = _scaled_hinge_bias_over_earth_angles(values, 200, "n2_").std(axis=0)[0]
+        assert 0.2 * couple < azimuth < scaled.ROTOR_COUPLE_RMS * couple, azimuth / couple
+
+
+def test_a_scaled_point_at_the_rotor_couples_walk_passes():
+    """At _SCALED_SEED_946 the models' periods erred by -3.7e-8, -3.6e-7, +7.8e-8 (+9.8e-9,
+    +3.8e-7, -2.2e-7 at h/2: at random with the step; 1.0e-7 at most at w3/2 with H held,
+    as w3^2): the rotor couple's walk (scaled._couple_walk, 0.09 to 0.80 of it here, 43x
+    the positions' walk), which the tolerance missed. It passes at margins 16 (mean) and
+    12 (spread)."""
+    result = compare.run(system("gyrocompass_scaled"), _SCALED_SEED_946)
+    _assert_passed(result)
+    quantities = {q.name: q for q in result.quantities}
+    mean, spread = quantities["full_scale_period"], quantities["corrected_spread"]
+    assert mean.error > 6.65e-8
+    assert spread.error > 1.87e-7
+    assert mean.tolerance < 30 * mean.error
+    assert spread.tolerance < 30 * spread.error
 
 
 def test_mocap_like_earth_without_rate_does_not_seek_north():

@@ -658,6 +658,45 @@ def _spin_roundoff_magnitude(p: PendulousParams, dt: float) -> float:
 #: (the rotor's sits on the pivot): they weigh on the pivot beside the case's m
 PIVOT_MASSES = 2.0
 
+#: the Earth's and the station's masses (kg), 1 each in models/gyrocompass/pendulous.xml:
+#: both centres of mass sit at the pivot (the Earth's is placed at the station,
+#: :func:`_place_station_only`; on the Earth's axis all three are at the origin,
+#: :func:`_place_on_axis`)
+STATION_MASSES = 2.0
+
+#: the rotor's mass (kg), 1 in models/gyrocompass/pendulous.xml (one of PIVOT_MASSES)
+ROTOR_MASS = 1.0
+
+
+def _tree_centre_offset(p: Any) -> float:
+    """d (m): how far the rotor's centre of mass, on the pivot, lies from the centre of
+    mass of its kinematic tree (Earth, station, gimbal, case, rotor), d = m l/(m +
+    PIVOT_MASSES + STATION_MASSES): the case's centre of mass hangs l below the pivot, the
+    other four bodies' sit on it. d is perpendicular to the spin axis (the case's centre of
+    mass is on its own vertical axis)."""
+    return p.pendulous_moment / (p.case_mass + PIVOT_MASSES + STATION_MASSES)
+
+
+def _rotor_couple_moment(p: Any) -> float:
+    """J = C + ROTOR_MASS d^2 (kg m^2): the moment whose eps J w3^2 the round-off of
+    MuJoCo's rotor couple is (d :func:`_tree_centre_offset`).
+
+    MuJoCo's recursive Newton-Euler takes every body's spatial inertia and velocity about
+    its tree's centre of mass (cinert, cvel), not about the body's own: the rotor's inertia
+    there holds the parallel-axis part m_r (d^2 1 - d d^T) beside its C, its velocity the
+    linear part w3 x d, and the gyroscopic product cvel x* (cinert cvel) has terms of size
+    m_r d^2 w3^2 beside C w3^2. They cancel exactly (the rotor's centre of mass is on its
+    axis), leaving eps (C + m_r d^2) w3^2 of round-off on the hinges. Measured (the
+    hinges' bias, mujoco.mj_forward at the start over 200 Earth angles, its part in w3^2
+    from w3 x 1/4, 1/2, 1 at the start): at accepted_points(gyrocompass_scaled, 2,
+    seed=946)[0] (C = 8.2e-4 kg m^2, m l = 8.7 kg m, m = 4.3 kg: d = 1.06 m, m_r d^2 =
+    1360 C) a scatter on the azimuth's hinge of 0.33 to 0.37 eps J w3^2 (the three
+    models), 0.29 at m/4 (d = 1.72 m), 0.36 at m x 4 and at m l/4 (d = 0.42, 0.26 m); with
+    the Earth's mass 1e6 kg at the pivot (d = 9e-6 m) it fell 50x, and the models' period
+    errors 20x to 50x (3.6e-7 to 1.6e-8 at most, the positions' walk's size). At the
+    labs' defaults m_r d^2 is 1.4 % (scaled) and 4 % (pendulous) of C."""
+    return p.rotor_axial_inertia + ROTOR_MASS * _tree_centre_offset(p) ** 2
+
 
 def _swing_roundoff_walk(
     p: PendulousParams, steps: int, radius: float | None = None, weight: float | None = None

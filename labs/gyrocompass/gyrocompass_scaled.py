@@ -21,6 +21,7 @@ from labs.engine.tolerance import EPS, FLOOR, SAFETY, default_steps, rk4_phase_e
 from labs.gyrocompass.common import (
     LATITUDE_LIMIT,
     MAX_REST_TILT,
+    RK4_STAGE_SPREAD,
     PendulousParams,
     _amplitude_term,
     _book_period,
@@ -32,7 +33,9 @@ from labs.gyrocompass.common import (
     _north,
     _pendulous_modes,
     _place_station_only,
+    _rotor_couple_moment,
     _slow_amplitude_shift,
+    _slow_responses,
     _swing_roundoff_walk,
     _write_mode,
 )
@@ -160,14 +163,60 @@ def _exact_period(q: PendulousParams) -> float:
     return _compass(q).slow_period() * _slow_amplitude_shift(q)
 
 
-def _roundoff_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
-    """The scale of a copy's period error from round-off (relative): a random walk over the
-    run's steps (labs.gyrocompass.common._swing_roundoff_walk, where it is derived and its
-    measurements given). The three copies' R_k W_k, R_k = g_k cos(lambda)/Omega_k^2 from
-    their Earth's axis (2e5 m for the fastest model at the defaults, 8e5 m for the
-    slowest) and W_k = (m + PIVOT_MASSES) g_k, are the same: R_k g_k does not depend on
-    n_k."""
+def _positions_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
+    """The scale of a copy's period error from its positions' round-off (relative): a
+    random walk over the run's steps (labs.gyrocompass.common._swing_roundoff_walk, where
+    it is derived and its measurements given). The three copies' R_k W_k, R_k = g_k
+    cos(lambda)/Omega_k^2 from their Earth's axis (2e5 m for the fastest model at the
+    defaults, 8e5 m for the slowest) and W_k = (m + PIVOT_MASSES) g_k, are the same: R_k
+    g_k does not depend on n_k."""
     return _swing_roundoff_walk(q, default_steps(p, dt))
+
+
+#: the root mean square, in units of eps J w3^2, of the round-off one evaluation of
+#: MuJoCo's rotor couple leaves on a hinge (J :func:`labs.gyrocompass.common.
+#: _rotor_couple_moment`), drawn anew as the Earth turns between RK4's stages: measured
+#: 0.29 to 0.37 on the azimuth's hinge where m_r d^2 is J (at accepted_points(
+#: gyrocompass_scaled, 2, seed=946)[0] and with its m x 1/4, x 4 or m l/4), 0.31 to 0.46
+#: where C is (labs.gyrocompass.common._rotor_couple_walk); the largest, rounded up
+ROTOR_COUPLE_RMS = 0.5
+
+
+def _couple_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
+    """The scale of a copy's period error from the round-off of its rotor's couple
+    (relative), a random walk: sqrt(3/5) ROTOR_COUPLE_RMS S eps J w3^2 RK4_STAGE_SPREAD/
+    (phi0 w sqrt(N)), S = hypot(S_phi, S_theta) (:func:`labs.gyrocompass.common.
+    _slow_responses`), J = C + m_r d^2 (:func:`labs.gyrocompass.common.
+    _rotor_couple_moment`: the rotor's 1 kg sits d = m l/(m + 4 kg) from its tree's centre
+    of mass, about which MuJoCo takes its inertia).
+
+    Each RK4 stage leaves ROTOR_COUPLE_RMS eps J w3^2 (rms) on each hinge; a step adds h
+    times RK4's weighted sum of four, which kicks the swing's complex amplitude by S times
+    it, its phase by 1/sqrt(2) of that over phi0 (the kicks' directions random against the
+    swing's phase). A least-squares line through the phase's walk of N such kicks over the
+    run's length N h has a slope off by sqrt(6 N/5) times a kick over N h: the period by
+    that over w. An estimate, not a bound (a statistic of many steps). Measured |error|/
+    this at accepted_points(2, seed=946)[0] (the models' periods 3.6e-7 at most, 8x the
+    whole couple C w3^2 in phase; 3064 steps): 0.06 to 1.19 over its three models at h,
+    h/2 and h/4, at random with the step, and the errors in proportion to w3^2 at a fixed
+    H (3.75e-7, 1.0e-7, 2.2e-8 at most at w3 x 1, 1/2, 1/4: m_r d^2 w3^2, not C w3^2);
+    with the Earth's mass 1e6 kg at the pivot (d = 9e-6 m) 20x to 50x smaller. Over 57
+    copies (that point at 2.5 and 10 periods, N = 990 to 15 831, w3 x 1/2 and 1/4 with H
+    held, m/4, m l/4; h to h/4) 0.05 to 1.47, median 0.46, 89 % below 1. At the defaults
+    (m_r d^2 1.4 % of C) it is far under the positions' walk (:func:`_positions_walk`:
+    4.3e-13 against 8.7e-8 at the fastest model)."""
+    slow, _ = _pendulous_modes(q)
+    response = math.hypot(*_slow_responses(q))
+    couple = EPS * _rotor_couple_moment(q) * q.spin**2
+    kick = ROTOR_COUPLE_RMS * response * couple * RK4_STAGE_SPREAD / q.amplitude
+    return math.sqrt(3 / 5) * kick / (slow.imag * math.sqrt(default_steps(p, dt)))
+
+
+def _roundoff_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
+    """The scale of a copy's period error from round-off (relative): its positions' walk
+    (:func:`_positions_walk`) and its rotor couple's (:func:`_couple_walk`), independent,
+    in quadrature."""
+    return math.hypot(_positions_walk(p, q, dt), _couple_walk(p, q, dt))
 
 
 def _systematic(q: PendulousParams, dt: float) -> float:
@@ -278,7 +327,10 @@ _MEAN_REASON = (
     "sit $R$ from their Earth's axis, so each step's torque errs by $\\epsilon R W$ ($W$ "
     "the weight on the pivot), the period by $\\epsilon R W/(H \\omega \\varphi_0 "
     "\\sqrt{N})$ over $N$ steps (measured 0 to 1.2 of it, median 0.3, 159 copies at 18 "
-    "points and 3 steps; 4.0 once, a run of 235 steps), x5; the three "
+    "points and 3 steps; 4.0 once, a run of 235 steps), and the rotor couple's, "
+    "$\\epsilon (C + m_r d^2) \\omega_3^2$ at each RK4 stage ($d$ the rotor's distance "
+    "from its tree's centre of mass, about which MuJoCo takes its inertia; measured 0.05 "
+    "to 1.5 of its walk, median 0.46, 57 copies at 7 points), in quadrature, x5; the three "
     "models' walks in quadrature over 3"
 )
 
@@ -384,7 +436,8 @@ class ScaledGyrocompass(System):
             lambda p, dt: _spread_tolerance(p, dt),
             "the largest and the smallest period may err oppositely: the two largest "
             "systematic parts added, and $5 \\times$ the two largest round-off walks "
-            "$\\epsilon R W/(H \\omega \\varphi_0 \\sqrt{N})$ in quadrature (independent)",
+            "(the positions' $\\epsilon R W/(H \\omega \\varphi_0 \\sqrt{N})$ and the "
+            "rotor couple's) in quadrature (independent)",
             presented=_scaled_reading("corrected_spread"),
         ),
         Quantity(
