@@ -646,6 +646,42 @@ def test_kicked_oblate_azimuth_walk_spans_the_run_read(registry):
     assert rates[1].tolerance < 20 * rates[1].error, rates[1]
 
 
+#: the lead's hunt, seed 951 index 2 (random_points of 4): a needle (I3/I1 = 3.2e-6, I3 w3/|H|
+#: = 2.2e-6) hanging at tilt 2.5 rad, 2.2e5 steps: H3 drifted 3.22e-16 of |H| against a
+#: round-off walk's tolerance of 1.97e-16, at a steady rate (flat in h: 3.17, 3.22, 3.26,
+#: 3.21e-16 at 2h to h/4; x 4.02 over 4x the run): the axial torque rounding's mean over
+#: the orbit, 3.9e-3 eps |w| |H| (labs/top/common.py TOP_AXIAL_BIAS)
+HANGING_NEEDLE = {
+    "mass": 0.16250459060486178,
+    "arm": 1.4780081061681367,
+    "inertia_transverse_cm": 0.013148984603833602,
+    "inertia_axial": 1.1756162307137384e-06,
+    "g": 1.6807981351038512,
+    "spin": 15.324774506939658,
+    "tilt": 2.5033341302137724,
+    "tilt_rate": -14.721628646061347,
+    "precession_rate": 28.719129898544765,
+    "nutations": 46.03190222462925,
+}
+
+
+def test_hanging_needle_axial_drift_is_a_steady_rate_within_its_bias(registry):
+    """The hunt point passes, its axial drift within 10x of its tolerance (5.4x), and the
+    drift is a rate, not a walk over the steps: at twice the step (half the steps) it is
+    the same within 5% (a walk would fall by sqrt 2), so the tolerance's bias term, not
+    the walk's, is what covers it."""
+    system = registry.get("heavy_top_nutation")
+    step = system.timestep(system.params(HANGING_NEEDLE))
+    drifts = []
+    for timestep in (None, 2 * step):
+        result = compare.run(system, HANGING_NEEDLE, timestep=timestep)
+        _assert_within(result)
+        (axial,) = (q for q in result.quantities if q.name == "axial_momentum_drift")
+        drifts.append(axial.error)
+        assert axial.tolerance < 10 * axial.error, (timestep, axial.error, axial.tolerance)
+    assert abs(drifts[1] / drifts[0] - 1) < 0.05, drifts
+
+
 def test_gyroscopic_error_falls_as_one_over_spin_squared(registry):
     system = registry.get("heavy_top_nutation")
     results = compare.run_many(system, [{"spin": 100.0}, {"spin": 200.0}])
@@ -1290,13 +1326,15 @@ SLENDER_RELEASED = {
 def test_axial_momentum_drift_of_a_slender_top_is_its_spins_walk(registry):
     """Where w3 walks (here by about 100 ulps) the drift is the walk's, ball_axial_walk
     at TOP_AXIAL_ROUNDING over the lab's |w| bound (the reading's part is the spin's 1e-3
-    share of H): 0.11 eps of |H|, and its tolerance within 10x of it (6.5x; under the
-    old 4 eps N, 1.1e3x)."""
+    share of H): 0.11 eps of |H|, and its tolerance within 15x of it (12.0x: 6.5x under
+    the walk alone, the torque rounding's mean over the orbit, TOP_AXIAL_BIAS, a constant
+    covering the largest of a 2000x spread, adds 1.6x here; under the old 4 eps N,
+    1.1e3x)."""
     result = compare.run(registry.get("heavy_top_nutation"), SLENDER_RELEASED)
     spin = result.trajectories[0].qvel[:, 2]
     assert np.abs(spin - spin[0]).max() > 50 * np.spacing(spin[0])
     (drift,) = (q for q in result.quantities if q.name == "axial_momentum_drift")
-    assert drift.passed and drift.tolerance < 10 * drift.error, (drift.error, drift.tolerance)
+    assert drift.passed and drift.tolerance < 15 * drift.error, (drift.error, drift.tolerance)
 
 
 def test_sleeping_top_mean_drop_is_the_tilt_historys_mean(registry):

@@ -25,6 +25,7 @@ from labs.engine.overlays import Ghost, Trail, Vector
 from labs.engine.system import Quantity, param
 from labs.engine.tolerance import (
     BOUND,
+    EPS,
     FLOOR,
     SAFETY,
     ball_axial_walk,
@@ -33,6 +34,7 @@ from labs.engine.tolerance import (
     rk4_energy_drift,
     rk4_phase_error,
     roundoff_over_run,
+    run_duration,
     step_meeting,
 )
 
@@ -424,10 +426,20 @@ def _drift_quantities(
     *,
     largest_rate: Callable[[Any], float],
     reading_share: Callable[[Any], float] = lambda p: 1.0,
+    axial_bias: bool = False,
 ) -> tuple[Quantity, ...]:
     """The three drifts' quantities; ``largest_rate(p)`` bounds |w| over the run (rad/s)
     for the axial momentum's walk and ``reading_share(p)`` the share of |H| its reading
-    errs on (:func:`axial_tolerance`; at most 1)."""
+    errs on (:func:`axial_tolerance`; at most 1); ``axial_bias`` adds the axial torque's
+    rounding bias over the run's simulated time (:func:`axial_rounding_bias`; measured on
+    the released top)."""
+
+    def axial(p: Any, dt: float) -> float:
+        rate = largest_rate(p)
+        bias = axial_rounding_bias(rate, run_duration(p)) if axial_bias else 0.0
+        return axial_tolerance(p, dt, rate, reading_share(p)) + bias
+
+    axial_reason = AXIAL_REASON + (AXIAL_BIAS_REASON if axial_bias else "")
     return (
         Quantity(
             "energy_drift",
@@ -450,20 +462,26 @@ def _drift_quantities(
             "1",
             "$\\max |H_3 - H_{30}| / |H|$, momentum about the symmetry axis",
             "absolute",
-            lambda p, dt: axial_tolerance(p, dt, largest_rate(p), reading_share(p)),
-            f"{BOUND} every RK4 stage's axial acceleration is exactly zero ($I_1 = I_2$, the "
-            "gravity moment is perpendicular to the axis), so only round-off is left, "
-            "x SAFETY: the gyro reads $\\omega_3$ off a frame $|q|^2$ times a rotation, "
-            "$|q| - 1$ anywhere within MuJoCo's $10^{-15}$ (mju_normalize4 leaves it), "
-            "so $H_3$ reads up to $4 (10^{-15} + \\epsilon)$ of $I_3 \\omega_3 \\le |H|$ "
-            "off (measured 3.7e-15 to 5.0e-15 wherever $\\omega_3$ does not move); plus "
-            "$\\omega_3$'s own walk, $0.45 (\\sqrt{10}/6) \\epsilon |\\omega| h \\sqrt{N}$ "
-            "(each stage rounds the axial torque at $0.45\\, \\epsilon |\\omega| |H|$ "
-            "rms): zero on a fast top, whose steps round it away; a bound where $I_3 "
-            "\\omega_3 \\ll |H|$ (a slender top tumbling: measured 0.02 to 0.55 "
-            "$\\epsilon$)",
+            axial,
+            axial_reason,
         ),
     )
+
+
+#: the axial momentum drift's reason (the four tops)
+AXIAL_REASON = (
+    f"{BOUND} every RK4 stage's axial acceleration is exactly zero ($I_1 = I_2$, the "
+    "gravity moment is perpendicular to the axis), so only round-off is left, "
+    "x SAFETY: the gyro reads $\\omega_3$ off a frame $|q|^2$ times a rotation, "
+    "$|q| - 1$ anywhere within MuJoCo's $10^{-15}$ (mju_normalize4 leaves it), "
+    "so $H_3$ reads up to $4 (10^{-15} + \\epsilon)$ of $I_3 \\omega_3 \\le |H|$ "
+    "off (measured 3.7e-15 to 5.0e-15 wherever $\\omega_3$ does not move); plus "
+    "$\\omega_3$'s own walk, $0.45 (\\sqrt{10}/6) \\epsilon |\\omega| h \\sqrt{N}$ "
+    "(each stage rounds the axial torque at $0.45\\, \\epsilon |\\omega| |H|$ "
+    "rms): zero on a fast top, whose steps round it away; a bound where $I_3 "
+    "\\omega_3 \\ll |H|$ (a slender top tumbling: measured 0.02 to 0.55 "
+    "$\\epsilon$)"
+)
 
 
 def transverse_momentum_drift(
@@ -528,6 +546,37 @@ def axial_tolerance(p: Any, dt: float, rate: float, share: float = 1.0) -> float
     margins 3.0 to 62 there, where the bound 4 eps N stood 148x to 1.3e4x."""
     walk = ball_axial_walk(rate, dt, default_steps(p, dt), TOP_AXIAL_ROUNDING)
     return SAFETY * (share * quaternion_reading() + walk)
+
+
+#: the mean, over a run, of a top's axial torque rounding (TOP_AXIAL_ROUNDING's), over
+#: eps |w| |H|: the rounding is a function of the state, and its average over the orbit the
+#: top traces is not zero, so w3 drifts at a steady rate besides its walk. Measured, as the
+#: least-squares slope of H3 over the whole run (the walk left about it: 0.1 to 0.9 of
+#: ball_axial_walk), at 17 seeded released tops (random_points seed 951's 0 and 2,
+#: accepted_points seeds 3, 4, 7, 8): 1.8e-6 to 3.9e-3 (1e-3 and more at 7 of them, all
+#: slender, I3 w3/|H| 6e-7 to 2e-3); 0.004 covers the largest, seed 951's point 2 (a
+#: needle hanging at tilt 2.5, I3 w3/|H| = 2.2e-6, 2.2e5 steps), where the drift, 3.2e-16
+#: of |H|, is flat in the step (3.17, 3.22, 3.26, 3.21e-16 at 2h, h, h/2, h/4), the same
+#: at I3 x 10 and x 100 (3.28e-16, 3.50e-16: |w| |H| sets it, not I3 w3), and grows as the
+#: run's time (x 4.02 over 4x the run): a rate, not the walk's sqrt(N), which it exceeded
+#: 8.2x. Spread 2000x: where the slope is small this bound stands far above it
+TOP_AXIAL_BIAS = 0.004
+
+
+def axial_rounding_bias(rate: float, duration: float) -> float:
+    """SAFETY x TOP_AXIAL_BIAS eps |w| T [1, of |H|]: the axial momentum's steady drift
+    over a run of ``duration`` T (s), the axial torque's rounding averaging to
+    TOP_AXIAL_BIAS eps |w| |H| over the top's orbit (``rate`` bounds |w|, rad/s). Flat in
+    the step, linear in T."""
+    return SAFETY * TOP_AXIAL_BIAS * EPS * rate * duration
+
+
+#: the axial drift's reason's addition where the bias is carried (the released top)
+AXIAL_BIAS_REASON = (
+    "; plus the torque rounding's mean over the orbit, a steady drift $0.004\\, \\epsilon "
+    "|\\omega| T$ over the run's time $T$, x SAFETY (its rate measured at 1.8e-6 to "
+    "3.9e-3 $\\epsilon |\\omega| |H|$, flat in $h$, linear in $T$)"
+)
 
 
 def _momentum_scale(

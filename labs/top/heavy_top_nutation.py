@@ -689,6 +689,7 @@ class HeavyTopNutation(System):
             energy_reason=NUTATION_ENERGY_REASON,
             largest_rate=_largest_spin_rate,
             reading_share=_axial_share,
+            axial_bias=True,
         ),
     )
     # the mean precession rate, not the period: the period's error is still pre-asymptotic
