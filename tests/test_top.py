@@ -415,6 +415,54 @@ def test_steady_precession_just_above_the_least_spin(registry, body, above, foun
         assert quantities[name].tolerance < 20 * quantities[name].error, name
 
 
+#: fast roots with almost no gravity (g = m g l/|I3 w3 Omega| ~ 1e-7), accepted_points(
+#: heavy_top_steady, 40, seed)[index]: the free body's coning, whose transverse w turns in
+#: the body at psi' alone; E and H_z read 1.00 of N (psi' h)^6 (the SAFETY x estimate held
+#: them 625 and 71 times under (psi'^2 Omega^2)^(3/2), Omega^3/psi'^3 too much)
+GRAVITY_FREE_FAST_ROOTS = [
+    pytest.param(
+        {
+            "mass": 0.0785702077280242,
+            "arm": 0.007216544251172913,
+            "inertia_transverse_cm": 1.4182564304855603,
+            "inertia_axial": 1.8160180785516242,
+            "g": 0.18863484820606738,
+            "spin": 19.69698157136799,
+            "tilt": 0.420157474619224,
+            "root": 1.0,
+            "periods": 14.619957213564891,
+        },
+        id="8-24-oblate-psi-over-omega-0.20",
+    ),
+    pytest.param(
+        {
+            "mass": 0.04161270833490691,
+            "arm": 0.028100611839901115,
+            "inertia_transverse_cm": 0.3934634129201681,
+            "inertia_axial": 0.6909233163392958,
+            "g": 5.859440454075322,
+            "spin": 118.51025167929677,
+            "tilt": 0.28787121750549943,
+            "root": 1.0,
+            "periods": 5.265567596444358,
+        },
+        id="7-37-oblate-psi-over-omega-0.41",
+    ),
+]
+
+
+@pytest.mark.parametrize("values", GRAVITY_FREE_FAST_ROOTS)
+def test_gravity_free_fast_root_drifts_at_the_body_rate(registry, values):
+    """Where |Omega| > psi' but gravity's share is ~1e-7 the drifts' W is psi' alone
+    (labs/top/heavy_top_steady.py _drift_rate): each passes, and E and H_z are held within
+    10 times their errors (5.0 at both; were 625 and 71)."""
+    result = compare.run(registry.get("heavy_top_steady"), values)
+    _assert_within(result)
+    quantities = {q.name: q for q in result.quantities}
+    for name in ("energy_drift", "vertical_momentum_drift"):
+        assert quantities[name].tolerance < 10 * quantities[name].error, name
+
+
 #: steady tops found failing by a last check (150 tops built at 1.001, 1.3 and 4 times the
 #: least spin, I3/I1 0.02 to 2), each failing on main too, fixed: (values, the quantity
 #: that failed, the least margin tolerance/error it is held to now)

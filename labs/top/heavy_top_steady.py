@@ -138,8 +138,9 @@ def _mixed_rate(p: SteadyParams, power: float) -> float:
     estimate the default step is chosen for, so the step is unchanged. The energy's and
     H_z's drifts (falling as h^5) carry (psi' h)^3 (Omega h)^3 for (psi' h)^6 on such
     tops (0.0025 .. 0.93 of that, up to 5.1e6 over (psi' h)^6). Where psi' >= |Omega|
-    (the defaults, every slow root sampled) nothing changes. The precession rate and the
-    drifts now take k = 2 with gravity's term, :func:`_outrun_rate`; the tilt's fast
+    (the defaults, every slow root sampled) nothing changes. The precession rate now takes
+    k = 2 with gravity's term, :func:`_outrun_rate`, the drifts psi' with gravity's terms
+    (:func:`_drift_rate`: free of gravity they read N (psi' h)^6); the tilt's fast
     root k = 2.5 from here (over 120, no longer over 120 cos^2 theta: FAST_ROOT_TILT_FACTOR)."""
     body = _steady_fastest(p)
     precession = abs(_steady_rate(p))
@@ -159,7 +160,8 @@ def _gravity_share(p: SteadyParams) -> float:
 def _outrun_rate(p: SteadyParams) -> float:
     """W = (psi'^2 Omega^2 + g psi' Omega^2 (|Omega| - psi'))^(1/4) [rad/s] where
     |Omega| > psi' (psi' alone elsewhere), g = :func:`_gravity_share`: the rate of the
-    precession rate's and the drifts' RK4 estimates. Continuous at |Omega| = psi', and at
+    precession rate's RK4 estimate (the drifts take its gravity term, :func:`_drift_rate`).
+    Continuous at |Omega| = psi', and at
     most max(psi', |Omega|), the rate the step is chosen at.
 
     The first term is :func:`_mixed_rate` at k = 2, fitted on fast roots far from the least
@@ -191,26 +193,37 @@ WEAK_GRAVITY_DRIFT = 0.1
 
 def _drift_rate(p: SteadyParams) -> float:
     """W [rad/s] of the energy's and H_z's drifts, N (W h)^6 of the transverse estimates:
-    W^6 = :func:`_outrun_rate`^6 + WEAK_GRAVITY_DRIFT g psi' Omega^4 (|Omega| - psi')
-    |cos(theta)| where |Omega| > psi' (psi' alone elsewhere), g = :func:`_gravity_share`.
+    W^6 = (psi'^4 + g psi' Omega^2 (|Omega| - psi'))^(3/2) + WEAK_GRAVITY_DRIFT g psi'
+    Omega^4 (|Omega| - psi') |cos(theta)| where |Omega| > psi' (psi' alone elsewhere),
+    g = :func:`_gravity_share`.
 
-    On the fast root of a nearly spherical top with weak gravity (g << psi'/Omega << 1)
-    the drifts fall as h^5 but as g psi' Omega^5 cos(theta), not as the rate's W^6 =
-    (psi'^2 Omega^2 + g psi' Omega^3)^(3/2): there g Omega^5 cos(theta) = (1 - g)
+    Without gravity the steady state is the free body's coning: Euler's equations are
+    linear in the transverse w, which turns in the body at psi' alone, and RK4 shrinks it
+    by (psi' h)^6/144 a step whatever Omega is; the drifts' only other rates come with the
+    gravity moment. The first term is :func:`_outrun_rate`'s W^4 with psi'^4 for its
+    psi'^2 Omega^2 (which the rate keeps): at two fast roots with g ~ 1e-7 (I3/I1 = 1.28
+    and 1.76, psi'/Omega = 0.20 and 0.41) E and H_z read 1.00 of N (psi' h)^6 alike, where
+    (psi'^2 Omega^2)^(3/2) had held them 625 and 71 times (Omega^3/psi'^3 x SAFETY);
+    both fall as h^5. The gravity moment's psi' Omega^3 term near the least spin
+    (g = 1/2, :func:`_outrun_rate`) is kept. On the fast root of a nearly spherical top
+    with weak gravity (g << psi'/Omega << 1) the drifts fall as h^5 but as
+    g psi' Omega^5 cos(theta), the second term: there g Omega^5 cos(theta) = (1 - g)
     Omega^3 m g l/I1 (the balance I1 cos(theta) Omega^2 = I3 w3 Omega - m g l), the
     gravity moment's rate m g l/I1 against the precession's Omega^3 and the body's psi'.
-    At I3/I1 = 1.02, tilt 0.2, g = 0.016, psi'/Omega = 0.0041 the energy read 8.2 times
-    the rate's W^6 (4.80e-12 against a tolerance of 3.87e-12), 0.93 of this term; at
-    g = 0.0013 0.31 of that W^6 (0.089 of this term). The term vanishes at |Omega| = psi'
-    (continuous) and where Omega/psi' is not large it is below the rate's W^6 (0.07 of it
-    at psi'/Omega = 0.27), which then holds."""
-    outrun = _outrun_rate(p)
+    At I3/I1 = 1.02, tilt 0.2, g = 0.016, psi'/Omega = 0.0041 the energy read 0.93 of
+    this term (4.80e-12; 8.2 times the old rate's W^6). Measured at 12 fast roots with
+    |Omega| > psi' (g 1e-7 to 0.5, psi'/Omega 0.004 to 0.7, I3/I1 0.59 to 1.76: the
+    accepted_points seeds 7 and 8, nearly spherical and near-least-spin tops) the energy's
+    margins are 5.0 to 16 (median 6.5; were 6.1 to 810, median 27), H_z's alike: the
+    largest, 16, at g = 0.073, psi'/Omega = 0.25, where the two terms over-cover together."""
     body = _steady_fastest(p)
     precession = abs(_steady_rate(p))
     if precession <= body:
-        return outrun
-    weak = _gravity_share(p) * body * precession**4 * (precession - body) * abs(math.cos(p.tilt))
-    return (outrun**6 + WEAK_GRAVITY_DRIFT * weak) ** (1 / 6)
+        return body
+    share = _gravity_share(p)
+    gravity = share * body * precession**2 * (precession - body)
+    weak = share * body * precession**4 * (precession - body) * abs(math.cos(p.tilt))
+    return ((body**4 + gravity) ** 1.5 + WEAK_GRAVITY_DRIFT * weak) ** (1 / 6)
 
 
 def _nutation_frequency(p: SteadyParams) -> float:
@@ -458,8 +471,9 @@ class HeavyTopSteady(System):
             "the body at $\\psi'$, by $(\\psi' h)^6/144$ a step: $H_z$ loses "
             "$5\\, I_1 \\Omega \\sin^2\\theta\\, N (\\psi' h)^6/144$ of its $|H|$, plus "
             "round-off $4 \\epsilon N$ (measured 0.7 to 1.03 of the estimate); where "
-            "$|\\Omega| > \\psi'$ at the rate's $W$ for $\\psi'$ (at most 1.7 of it at "
-            "400 steady tops), and $W^6$ raised by "
+            "$|\\Omega| > \\psi'$ $W^6 = (\\psi'^4 + g \\psi' \\Omega^2 "
+            "(|\\Omega| - \\psi'))^{3/2}$, the free coning's $\\psi'$ and gravity's "
+            "term of the rate's $W$ (margins 5.0 to 16 at 12 such tops), plus "
             "$0.1\\, g \\psi' \\Omega^4 (|\\Omega| - \\psi') |\\cos\\theta|$ "
             "for weak gravity (measured 0.09 to 0.12 of it at 18 nearly spherical fast roots)",
             largest_rate=_steady_spin_rate,
