@@ -520,6 +520,81 @@ def test_double_pendulum_shape_is_the_tones_under_a_heavy_upper_bob(registry):
     assert ratios[0] == pytest.approx(ratios[1], rel=0.1), ratios
 
 
+#: random_points(double_pendulum, 4, seed=949)[2] (tests/sampling.py), found failing by the
+#: lead's hunt: a 0.093 m upper rod under a 7.77 m one (w2/w1 = 16.7), released at 4.3e-3
+#: rad for 5.2 slow periods, 124 k steps a case
+SHORT_UPPER_POINT = {
+    "upper_length": 0.09288514572162444,
+    "lower_length": 7.7739446210359455,
+    "upper_mass": 25.930789654893186,
+    "lower_mass": 59.095697957329286,
+    "g": 0.4879478104463707,
+    "amplitude": 0.004294044285403624,
+    "large_amplitude": 2.2734217553010745,
+    "mode_amplitude": 0.13544909716310932,
+    "slow_periods": 5.226064407657152,
+}
+
+
+def test_double_pendulum_reads_the_far_tones_on_the_fits_own_grid(registry):
+    """Failed on main: slow_mode_frequency 1.72e-10 against 1.07e-10. The tones at 3 w1 and
+    w2 -+ 2 w1 move the slow frequency by -1.8e-9 through the window's ends, and by how
+    much depends on the grid: predicted on the whole run's (4190 samples over T) where the
+    fit read 2029 samples ending 0.035 s early, the error was that difference, -2.0e-11 to
+    +3.0e-10 at steps 0.9 to 1.1 h, no h^4. On the fit's own grid (predict_measured) it is
+    2.9e-13 (2.2e-13 to 3.2e-13 from h/2 to 2h). The closed form predicted on the run's
+    grid (predict) still fails the run, and the grid's prediction leaves under a tenth of
+    that gap: a model of the grid that missed the window's end or its spacing would not."""
+    system = registry.get("double_pendulum")
+    result = compare.run(system, SHORT_UPPER_POINT)
+    assert_within_tolerance(result)
+    slow = next(q for q in result.quantities if q.name == "slow_mode_frequency")
+    on_the_run = system.predict(system.params(SHORT_UPPER_POINT))["slow_mode_frequency"]
+    gap = abs(slow.simulated / on_the_run - 1)
+    assert gap > slow.tolerance, (gap, slow)
+    assert slow.error < gap / 10, (gap, slow)
+
+
+#: points near SHORT_UPPER_POINT (l2/l1 = 83.7, 5 to 8 slow periods, the release at 3e-3
+#: to 1e-2 rad) that failed on main as it did, the slow frequency 6.31e-10 against 2.33e-10
+#: and 5.59e-10 against 1.30e-10; 5.6e-12 and 5.1e-12 on the fit's grid (3 of 10 such
+#: points failed on main, none now)
+NEAR_SHORT_UPPER_POINTS = [
+    {
+        **SHORT_UPPER_POINT,
+        "upper_length": 0.07276245188831741,
+        "lower_length": 6.08979258282935,
+        "upper_mass": 22.372551211959415,
+        "lower_mass": 68.51022720545117,
+        "g": 0.9689122245193421,
+        "amplitude": 0.008900112024670725,
+        "slow_periods": 6.632531142287963,
+    },
+    {
+        **SHORT_UPPER_POINT,
+        "upper_length": 0.10890284630219656,
+        "lower_length": 9.114532680647649,
+        "upper_mass": 39.127582696424284,
+        "lower_mass": 69.42387796629205,
+        "g": 0.8573677488914108,
+        "amplitude": 0.005792759309448297,
+        "slow_periods": 7.36924291238529,
+    },
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("values", NEAR_SHORT_UPPER_POINTS)
+def test_double_pendulum_near_the_short_upper_rod(registry, values):
+    """As at SHORT_UPPER_POINT: passes, and the closed form on the run's grid would not."""
+    system = registry.get("double_pendulum")
+    result = compare.run(system, values)
+    assert_within_tolerance(result)
+    slow = next(q for q in result.quantities if q.name == "slow_mode_frequency")
+    on_the_run = system.predict(system.params(values))["slow_mode_frequency"]
+    assert abs(slow.simulated / on_the_run - 1) > slow.tolerance, slow
+
+
 #: the combination tones (n1, n2), at n1 w1 + n2 w2, that the cubic terms drive
 _TONES = ((3, 0), (0, 3), (2, 1), (2, -1), (1, 2), (-1, 2))
 

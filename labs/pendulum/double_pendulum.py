@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -204,27 +204,40 @@ def _double_frequency_truncation(p: DoubleParams, mode: int) -> float:
     return sigma * (sigma + rho)
 
 
-def _predicted_frequencies(p: DoubleParams) -> np.ndarray:
+def _predicted_frequencies(
+    p: DoubleParams, span: float | None = None, samples: int | None = None
+) -> np.ndarray:
     """The two mode frequencies the run's fit reads, rad/s: the linear ones (9.4) times
     1 + the amplitude's first-order shift (:func:`analytic.pendulum.double_amplitude_shifts`:
     Lindstedt on the cubic terms, each mode's self- and cross-terms at the release
     theta1 = theta2 = amplitude) + the fit's reading of the cubic terms' combination tones
     over the run (:func:`_double_tone_moves`: the least-squares move of the two fitted
-    frequencies, to first order). At seed 0's point 1 with slow_periods doubled the
-    second is -1.82e-6 of the fast mode against its shift 9.0e-6 (a DOP853 solve fitted
-    so: -1.83e-6); at the defaults 2.4e-13."""
+    frequencies, to first order), on the fit's own grid when ``span`` (s) and ``samples``
+    give it (:meth:`DoublePendulum.predict_measured`), else over the run being judged
+    (:func:`run_duration`) at :func:`_tone_grid_samples`. At seed 0's point 1 with
+    slow_periods doubled the second is -1.82e-6 of the fast mode against its shift 9.0e-6
+    (a DOP853 solve fitted so: -1.83e-6); at the defaults 2.4e-13."""
     omegas, _ = _modes(p)
     shift, _ = _amplitude_shifts(p)
-    moves = _double_tone_moves(p, run_duration(p))[1]
+    if span is None:  # called as the shapes' tolerance calls it: one kept solve serves both
+        moves = _double_tone_moves(p, run_duration(p))[1]
+    else:
+        moves = _double_tone_moves(p, span, samples)[1]
     return omegas * (1 + shift + np.array(moves))
 
 
 def _linear_gap_tolerance(p: DoubleParams, dt: float, mode: int) -> float:
     """The informational linear frequency's expected gap: |the shifted prediction / the
-    linear one - 1| + the graded frequency's tolerance."""
+    linear one - 1| + the six tones' moves of it in full + the graded frequency's
+    tolerance. The graded prediction reads the tones on the fit's own grid
+    (:meth:`DoublePendulum.predict_measured`), which a tolerance does not see; the grid
+    moves each far tone's reading by a part of itself (its window's end and spacing: at
+    random_points(seed 949)[2] by up to 3.8e-10 of the slow frequency, against the tones'
+    6.4e-9; two near points' gaps, 4.94e-6 and 2.10e-6, fell just outside it without them)."""
     omegas, _ = _modes(p)
     gap = abs(float(_predicted_frequencies(p)[mode] / omegas[mode]) - 1)
-    return gap + _double_frequency_tolerance(p, dt, mode)
+    tones = _double_tone_moves(p, run_duration(p))[2][mode]
+    return gap + tones + _double_frequency_tolerance(p, dt, mode)
 
 
 def _double_leak(p: DoubleParams, dt: float, mode: int) -> float:
@@ -259,14 +272,25 @@ def _double_tone_shifts(p: DoubleParams) -> tuple[float, float]:
     return _double_tone_moves(p, run_duration(p))[0]
 
 
+def _tone_grid_samples(p: DoubleParams, duration: float) -> int:
+    """The samples of :func:`_double_tone_moves`' grid over ``duration`` s when no fit's
+    grid is given: TONE_SAMPLES_PER_PERIOD in the fastest tone's period, at least
+    TONE_GRID_SAMPLES."""
+    frequencies, _ = theory.double_combination_tones(*_release(p))
+    periods = float(frequencies.max()) * duration / (2 * math.pi)
+    return max(TONE_GRID_SAMPLES, math.ceil(TONE_SAMPLES_PER_PERIOD * periods))
+
+
 @closed_form_cache(maxsize=64)
 def _double_tone_moves(
-    p: DoubleParams, duration: float
-) -> tuple[tuple[float, float], tuple[float, float]]:
+    p: DoubleParams, duration: float, samples: int | None = None
+) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
     """The relative shifts (signed) of the two modes' fitted shapes theta2/theta1 and of
-    their fitted frequencies dw_i/w_i, over a run of ``duration`` s, that the cubic
-    terms' combination tones (:func:`analytic.pendulum.double_combination_tones`,
-    c_r cos(W t) in column r) make in the two-sinusoid fit, summed over the six tones.
+    their fitted frequencies dw_i/w_i, over a run of ``duration`` s sampled at ``samples``
+    evenly spaced times from 0 to ``duration`` (None: :func:`_tone_grid_samples`), that
+    the cubic terms' combination tones (:func:`analytic.pendulum.double_combination_tones`,
+    c_r cos(W t) in column r) make in the two-sinusoid fit, summed over the six tones; and
+    the sums of the six tones' |dw_i/w_i|.
 
     A tone within a beat of a mode over the run T (|W - w_i| T of a few rad) is not told
     apart from it: the fit (two shared frequencies, each column's cos, sin and constant)
@@ -277,7 +301,20 @@ def _double_tone_moves(
     random_points(seed 0)[1] (3 w1 = 1.016 w2, |3 w1 - w2| T = 3.7 rad) the slow mode's
     third harmonic is 8e-4 of the fast mode in each column and moves its shape by -7.3e-6
     (the (2, -1) tone +1.1e-6), 18x the Lindstedt shift: with it, -5.80e-6 predicted
-    against -5.87e-6 measured (the slow shape -9.3e-8 against -1.11e-7)."""
+    against -5.87e-6 measured (the slow shape -9.3e-8 against -1.11e-7).
+
+    A tone far from both modes still moves them through the window's ends, by about
+    1/(D T) of itself (D its distance from the mode), and a sum over samples weighs each
+    end half a spacing more than an integral does, so the reading depends on the grid. At
+    random_points(seed 949)[2] (l1 = 0.093 m under l2 = 7.77 m, w2/w1 = 16.7, 5.2 slow
+    periods) the tones at 3 w1 and w2 -+ 2 w1 move the slow frequency by -2.0e-9, -2.0e-9,
+    +2.3e-9: -1.92e-9 on 2029 samples, -1.82e-9 on 4190, -1.73e-9 on 32768 (as 4e-7/n), and
+    6.4e-9 a second of the window's length. Predicted on 4190 samples over exactly T where
+    the fit read every 61st step, 2029 samples ending 0.035 s before T, the slow frequency
+    was 1.72e-10 off against its tolerance 1.07e-10, and -2.0e-11 to +3.0e-10 at steps
+    0.9 to 1.1 h with no trend (RK4's (w1 h)^4/120 is 4e-17); on the fit's own grid
+    (:meth:`DoublePendulum.predict_measured`) 2.2e-13 to 3.2e-13 at six steps from h/2 to
+    2h, the fast frequency's -1.2e-11 to -6.4e-11 (the 2h one RK4's 5e-11)."""
     from scipy import linalg
 
     frequencies, tones = theory.double_combination_tones(*_release(p))
@@ -286,10 +323,7 @@ def _double_tone_moves(
     )
     omegas, vectors = _mass_normalized_modes(p)
     parts = vectors * (vectors.T @ mass @ np.array([p.amplitude, p.amplitude]))  # A_rk
-    n = max(
-        TONE_GRID_SAMPLES,
-        math.ceil(TONE_SAMPLES_PER_PERIOD * float(frequencies.max()) * duration / (2 * math.pi)),
-    )
+    n = _tone_grid_samples(p, duration) if samples is None else samples
     t = np.linspace(0.0, duration, n)
     # unknowns: per column r (0, 1) the constant and cos, sin of each mode; then w_1, w_2
     jacobian = np.zeros((2 * n, 12))
@@ -303,6 +337,7 @@ def _double_tone_moves(
             jacobian[rows, 10 + k] = -parts[r, k] * t * np.sin(omegas[k] * t)
     totals = [0.0, 0.0]
     frequency_moves = [0.0, 0.0]
+    frequency_sizes = [0.0, 0.0]
     waves = np.cos(np.outer(t, frequencies))  # (n, 6): each tone's cos(W t)
     signals = np.concatenate([waves * tones[:, 0], waves * tones[:, 1]])  # (2n, 6)
     moves, *_ = linalg.lstsq(jacobian, signals)  # one solve serves every tone and both modes
@@ -311,9 +346,11 @@ def _double_tone_moves(
             cosines = [move[5 * r + 1 + 2 * mode] for r in (0, 1)]
             totals[mode] += cosines[1] / parts[1, mode] - cosines[0] / parts[0, mode]
             frequency_moves[mode] += move[10 + mode] / omegas[mode]
-    return (float(totals[0]), float(totals[1])), (
-        float(frequency_moves[0]),
-        float(frequency_moves[1]),
+            frequency_sizes[mode] += abs(move[10 + mode] / omegas[mode])
+    return (
+        (float(totals[0]), float(totals[1])),
+        (float(frequency_moves[0]), float(frequency_moves[1])),
+        (float(frequency_sizes[0]), float(frequency_sizes[1])),
     )
 
 
@@ -744,11 +781,26 @@ class DoublePendulum(System):
             "energy_drift": drift / abs(start - rest),
             "slow_linear_frequency": float(omegas[0]),
             "fast_linear_frequency": float(omegas[1]),
+            # the fit's grid, for the prediction of its reading of the combination tones
+            "fit_span": float(time[-1] - time[0]),
+            "fit_samples": float(time.size),
         }
 
     def predict(self, p: DoubleParams) -> dict[str, float]:
+        """The closed forms over the run being judged, the combination tones read on
+        :func:`_tone_grid_samples` evenly spaced samples over the whole run."""
+        return self._predictions(p, _predicted_frequencies(p))
+
+    def predict_measured(self, p: DoubleParams, measured: Mapping[str, float]) -> dict[str, float]:
+        """The closed forms, the combination tones read on the fit's own grid (``fit_span``
+        s, ``fit_samples`` samples, which :meth:`measure` reads from the trajectory): every
+        stride-th step from the release, ending up to a stride before the run's end
+        (:func:`_double_tone_moves` has the figures)."""
+        span, samples = measured["fit_span"], int(measured["fit_samples"])
+        return self._predictions(p, _predicted_frequencies(p, span, samples))
+
+    def _predictions(self, p: DoubleParams, shifted: np.ndarray) -> dict[str, float]:
         omegas, shapes = _modes(p)
-        shifted = _predicted_frequencies(p)
         return {
             "slow_mode_frequency": float(shifted[0]),
             "fast_mode_frequency": float(shifted[1]),
