@@ -860,10 +860,44 @@ def test_the_first_nutation_rate_reads_the_first_crossings_only():
     from labs.gyrocompass.common import _crossing_rate
 
     t = np.arange(0.0, 550.0, 0.002)
-    nutation = 2e-5 * np.exp(-3.0 * t) * np.cos(105.6 * t)
-    swing = 1e-6 * np.sin(2 * np.pi * t / 45.8)
-    rate = _crossing_rate(t, nutation + swing)
+    decay, omega, slow = 3.0, 105.6, 2 * np.pi / 45.8
+    nutation_rate = (
+        -2e-5 * np.exp(-decay * t) * (decay * np.cos(omega * t) + omega * np.sin(omega * t))
+    )
+    swing_rate = 1e-6 * slow * np.cos(slow * t)
+    rate = _crossing_rate(t, nutation_rate + swing_rate)
     assert rate == pytest.approx(105.6, rel=0.01)
+
+
+def test_a_nutation_dying_within_two_periods_is_timed_by_its_turning_points():
+    """At zeta 0.32 (accepted_points(damped_gyrocompass, 2, seed=952)[1]: sigma 4.82 1/s,
+    w 14.07 rad/s, a 6.29 s run) the decaying nutation's net area, A sigma/(sigma^2 + w^2),
+    sets the first quarter's mean 2.8e-7 rad off its centre, more than the 2e-5 rad
+    nutation keeps after 1.7 periods: the tilt crosses that mean upward once (the run was
+    not measured). Its rate crosses zero at the turning points, a period apart whatever
+    the centre."""
+    from labs.gyrocompass.common import _crossing_rate
+
+    t = np.arange(0.0, 6.29, 0.00704)
+    decay, omega = 4.82, 14.07
+    tilt = -0.401 + 2e-5 * np.exp(-decay * t) * np.cos(omega * t)
+    quarter = t <= t[-1] / 4
+    centred = tilt[quarter] - np.mean(tilt[quarter])
+    assert np.count_nonzero((centred[:-1] < 0) & (centred[1:] >= 0)) < 2
+    tilt_rate = -2e-5 * np.exp(-decay * t) * (decay * np.cos(omega * t) + omega * np.sin(omega * t))
+    assert _crossing_rate(t, tilt_rate) == pytest.approx(omega, rel=0.02)
+
+
+#: accepted_points(damped_gyrocompass, 4, seed=952)[1] and [2] (the former is
+#: accepted_points(..., 2, seed=952)[1]): tilt_damping 96.9 and 0.52 N m s/rad, nutation
+#: damping ratios 0.32 and 0.39; the tilt crossed the first quarter's mean upward once and
+#: the runs ended in "the nutation shows fewer than two oscillations in the run"
+_NUTATION_GONE_IN_TWO_PERIODS = accepted_points(system("damped_gyrocompass"), 4, seed=952)[1:3]
+
+
+@pytest.mark.parametrize("values", _NUTATION_GONE_IN_TWO_PERIODS)
+def test_a_nutation_damped_to_a_ratio_near_the_limit_is_measured(values):
+    _assert_passed(compare.run(system("damped_gyrocompass"), values))
 
 
 # ---- the undamped compass's finite swing: the start on its orbit, the run's own clock ------

@@ -1226,18 +1226,29 @@ def _averaged(
 EARLY_CROSSINGS = 6
 
 
-def _crossing_rate(t: np.ndarray, x: np.ndarray) -> float:
+def _crossing_rate(t: np.ndarray, rate: np.ndarray) -> float:
     """A first estimate of an oscillation's rate [rad/s] from the run alone: 2 pi over the
-    median spacing of the first EARLY_CROSSINGS upward crossings of its mean over the first
-    quarter of the run. Only the first ones: a heavily damped nutation is gone long before
-    the quarter ends, and the later crossings are the slow swing's and round-off's (at
-    tilt_damping 52.9 N m s/rad, a seeded point of tests/test_convergence_points.py, 87
-    crossings spaced 0.0595 s at first and seconds apart later: the mean read 5.9 rad/s
-    for a 105.6 rad/s nutation, and Prony's stride, set from it, aliased the rate at one
-    step of the study's ladder, whose nutation period then read 3x its own)."""
+    median spacing of the first EARLY_CROSSINGS upward zero crossings, over the first
+    quarter of the run, of the oscillating coordinate's ``rate`` x' (x's minima, a period
+    apart whatever x's centre; the rate weighs the nutation w_n/w_s >= MIN_MODE_RATIO
+    times more than the slow swing riding under it).
+
+    Not the crossings of x's mean: a nutation dying within the quarter has a net area
+    A sigma/(sigma^2 + w^2), which sets the mean off its centre by that over the quarter's
+    length, as much as what is left of the nutation after two periods at a damping ratio
+    of 0.3 (accepted_points(damped_gyrocompass, 2, seed=952)[1], tilt_damping 96.9
+    N m s/rad, zeta 0.32: the mean 2.8e-7 rad off, the tilt crossed it upward once and
+    the run was not measured; at accepted_points(damped_gyrocompass, 4, seed=952)[0] twice,
+    67 steps apart for the nutation's 65). Only the first crossings: a heavily damped
+    nutation is gone long before the quarter ends, and the later crossings are the slow
+    swing's and round-off's (at tilt_damping 52.9 N m s/rad, a seeded point of
+    tests/test_convergence_points.py, 87 crossings spaced 0.0595 s at first and seconds
+    apart later: the mean read 5.9 rad/s for a 105.6 rad/s nutation, and Prony's stride,
+    set from it, aliased the rate at one step of the study's ladder, whose nutation period
+    then read 3x its own)."""
     quarter = t <= t[0] + (t[-1] - t[0]) / 4
-    centred = x[quarter] - np.mean(x[quarter])
-    ups = np.flatnonzero((centred[:-1] < 0) & (centred[1:] >= 0))[:EARLY_CROSSINGS]
+    early = rate[quarter]
+    ups = np.flatnonzero((early[:-1] < 0) & (early[1:] >= 0))[:EARLY_CROSSINGS]
     if ups.size < 2:
         raise ValueError("the nutation shows fewer than two oscillations in the run")
     return 2 * math.pi / float(np.median(np.diff(t[quarter][ups])))
@@ -1534,11 +1545,11 @@ class _PendulousBase(System):
         # the nutation (tilt, second case) over its first NUTATION_WINDOW periods, or until
         # it has decayed by exp(-NUTATION_DECAYS) (the tilt damping kills it fast); the
         # window and Prony's stride are sized from the run itself: a first estimate of the
-        # rate from the tilt's crossings of its mean, a first Prony fit over three of those
-        # periods, then the fit over the window
+        # rate from the crossings of the tilt's rate (its turning points), a first Prony fit
+        # over three of those periods, then the fit over the window
         tilt = fast.sensor("tilt")
         fast_time = fast.time
-        first = _crossing_rate(fast_time, tilt)
+        first = _crossing_rate(fast_time, fast.sensor("tilt_rate"))
         early = fast_time <= fast_time[0] + 3 * 2 * math.pi / first
         fast_mode = _prony_mode(fast_time[early], tilt[early], first)
         nutation_period = 2 * math.pi / fast_mode.imag
