@@ -1192,6 +1192,46 @@ def test_the_rotor_couples_round_off_scatters_with_the_earths_angle():
     assert lab._rotor_couple_on_centre(p, dt, 0) > 100 * lab._azimuth_rest_roundoff(p)
 
 
+#: accepted_points(damped_gyrocompass, 4, seed=7)[2] without its tilt damping (the couples
+#: at the rest do not see it): m l = 9.9 kg m on m = 19.9 kg, so the rotor sits d = 0.41 m
+#: from its tree's centre of mass, J = C + m_r d^2 = 159 C (lab._rotor_couple_moment)
+_FAR_ROTOR_SEED_7_2 = {
+    "spin": 76.85603375461663,
+    "rotor_axial_inertia": 0.0010794129464175985,
+    "rotor_transverse_inertia": 0.050695872271057804,
+    "case_mass": 19.947557686976925,
+    "pendulous_moment": 9.885156818906296,
+    "case_inertia": 2.1872598344438736,
+    "gimbal_inertia": 0.19298105491474465,
+    "latitude": 1.0268377985859556,
+    "earth_rate_scale": 194.0893614139062,
+    "amplitude": 0.00015269869465386058,
+    "g": 34.28386521168295,
+    "periods": 3.5531978338758163,
+}
+
+
+def test_the_pendulous_rotor_couples_scatter_is_of_its_moment_about_the_trees_centre():
+    """At _FAR_ROTOR_SEED_7_2 (J = 159 C) the azimuth's couple at the rest scatters over
+    the Earth's angle by 0.26 and 0.23 eps J w3^2 at w3 and 2 w3 with H held (41 eps C w3^2
+    at w3): x4 a doubling of w3, as J w3^2 (J is m_r d^2 there), not x2 as C w3^2 would:
+    lab._rotor_couple_walk's couple is eps J w3^2."""
+    p = system("pendulous_gyrocompass").params(_FAR_ROTOR_SEED_7_2)
+    assert lab._rotor_couple_moment(p) > 100 * p.rotor_axial_inertia
+    spreads = []
+    for factor in (1.0, 2.0):
+        values = {
+            **_FAR_ROTOR_SEED_7_2,
+            "spin": _FAR_ROTOR_SEED_7_2["spin"] * factor,
+            "rotor_axial_inertia": _FAR_ROTOR_SEED_7_2["rotor_axial_inertia"] / factor,
+        }
+        q = system("pendulous_gyrocompass").params(values)
+        couple = lab.EPS * lab._rotor_couple_moment(q) * q.spin**2
+        spreads.append(_hinge_couples_over_earth_angles(values, 400).std(axis=0)[0])
+        assert 0.15 * couple < spreads[-1] < couple, spreads[-1] / couple
+    assert 3.0 < spreads[1] / spreads[0] < 5.0, spreads
+
+
 @pytest.mark.parametrize(
     ("values", "before"),
     [

@@ -1796,7 +1796,8 @@ RK4_STAGE_SPREAD = math.sqrt(10.0) / 6.0
 
 def _rotor_couple_walk(p: PendulousParams, dt: float) -> float:
     """Absolute (rad of azimuth): what the fit's centre reads of the random walk that the
-    rotor couple's round-off drives in the slow swing, S eps C w3^2 sqrt(10)/(6 w sqrt(N)).
+    rotor couple's round-off drives in the slow swing, S eps J w3^2 sqrt(10)/(6 w sqrt(N))
+    (J :func:`_rotor_couple_moment`, C + m_r d^2, C where the rotor is at the tree's centre).
 
     MuJoCo's w x (I w) on the rotor leaves eps C w3^2 of round-off on the hinges
     (:func:`_rotor_couple_roundoff`), and the Earth turns by Omega h/2 between RK4's stages
@@ -1823,9 +1824,22 @@ def _rotor_couple_walk(p: PendulousParams, dt: float) -> float:
     this term. At accepted_points(pendulous_gyrocompass, 300, seed=7)[80] and [74] (B/C =
     79 and 1630, m g l = 8e-4 and 9e-5 N m) 0.69 and 0.58 of this (5.07e-14 against
     3.61e-14, 4.73e-13 against 4.57e-13 without it); 0.28 to 1.4 at nine more accepted
-    points there with large B/C and small m g l where it is not the tolerance."""
+    points there with large B/C and small m g l where it is not the tolerance.
+
+    C is J there (:func:`_rotor_couple_moment`, the rotor's moment about its tree's centre
+    of mass): the scatter is eps J w3^2's. At accepted_points(damped_gyrocompass, 4,
+    seed=7)[2] (m l = 9.9 kg m on m = 19.9 kg, C = 1.08e-3 kg m^2: J = 159 C) the azimuth's
+    couple over 512 Earth angles scatters by 1.46e-14, 5.84e-14, 2.02e-13 N m at w3/2, w3,
+    2 w3 with H held (x4 a doubling: J w3^2, J there m_r d^2; C w3^2 doubles), 0.26, 0.26,
+    0.23 eps J w3^2 (41 eps C w3^2 at w3); at seed 9, index 0 (J = 156 C) 0.054, 0.060
+    eps J w3^2 at w3, 2 w3 (x4.4); at 19 more of the pendulous and damped labs'
+    accepted_points(4, seed=7, 8, 9) (J/C 1 to 1.34) 0.22 to 0.62 eps J w3^2 (at three
+    where m g l is 7 to 600 C w3^2, up to 18 on the tilt: the weight's round-off, the
+    positions' walk's). With J the damped tolerances at the two points rise 1.4x to 2.4x
+    (the period's margin 13 -> 23 at seed 7, index 2); at the defaults (J = 1.04 C) the
+    walk is a small term: the pendulous lab's period and decay tolerances +0.09 %."""
     slow, _ = _pendulous_modes(p)
-    couple = EPS * p.rotor_axial_inertia * p.spin**2
+    couple = EPS * _rotor_couple_moment(p) * p.spin**2
     walk = _slow_sensitivity(p) * couple * RK4_STAGE_SPREAD
     return walk / (slow.imag * math.sqrt(default_steps(p, dt)))
 
