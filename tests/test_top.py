@@ -355,13 +355,14 @@ NEARLY_SPHERICAL = {
 def test_fast_root_where_the_precession_outruns_the_body_rate(registry, change):
     """Where |Omega| > psi' RK4's errors carry both rates: the rate's as
     (psi' h)^2 (Omega h)^2, the tilt's about as (psi' h)^1.5 (Omega h)^2.5, the drifts' as
-    (psi' h)^3 (Omega h)^3; each passes, the tilt within 100 times (57, 4.1 and 4.9: it
-    was 64 on the oblate top under the old 2/cos^2(theta)), the rate within 200 (155 on
-    the oblate top: its rate error is 0.032 of the estimate)."""
+    (psi' h)^3 (Omega h)^3; each passes, the tilt within 10 times (7.2, 5.4 and 5.3 under
+    RK4's own free coning, labs/top/heavy_top_steady.py _coning_tilt, which reads 1.03,
+    1.01 and 1.001 of it; were 57, 4.1 and 4.9 under the fitted (psi' h)^1.5 (Omega h)^2.5),
+    the rate within 200 (155 on the oblate top: its rate error is 0.032 of the estimate)."""
     result = compare.run(registry.get("heavy_top_steady"), {**NEARLY_SPHERICAL, **change})
     _assert_within(result)
     quantities = {q.name: q for q in result.quantities}
-    for name, within in (("precession_rate", 200), ("tilt_deviation", 100)):
+    for name, within in (("precession_rate", 200), ("tilt_deviation", 10)):
         assert quantities[name].tolerance < within * quantities[name].error, name
 
 

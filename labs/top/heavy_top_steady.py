@@ -141,7 +141,9 @@ def _mixed_rate(p: SteadyParams, power: float) -> float:
     (the defaults, every slow root sampled) nothing changes. The precession rate now takes
     k = 2 with gravity's term, :func:`_outrun_rate`, the drifts psi' with gravity's terms
     (:func:`_drift_rate`: free of gravity they read N (psi' h)^6); the tilt's fast
-    root k = 2.5 from here (over 120, no longer over 120 cos^2 theta: FAST_ROOT_TILT_FACTOR)."""
+    root took k = 2.5 from here (FAST_ROOT_TILT_FACTOR), and takes RK4's free coning now
+    (:func:`_coning_tilt`, derived): nothing asks k = 2.5 any more; the fit is kept as the
+    record of the rate's k = 2."""
     body = _steady_fastest(p)
     precession = abs(_steady_rate(p))
     if precession <= body:
@@ -329,32 +331,109 @@ def _steady_tolerance(p: SteadyParams, dt: float) -> float:
 
 
 #: the fast root's tilt deviation, beside the steady state's offset, over its estimate
-#: (I1/I3)(W h)^4/120, W^4 = psi'^1.5 |Omega|^2.5 where |Omega| > psi' (:func:`_mixed_rate`,
-#: the exponent fitted), psi' elsewhere: measured at 264 fast roots (tilts 0.07 to 1.51,
-#: I1/I3 0.5 to 1600) up to 7.2 (at psi'/Omega = 0.0056, 1.51 rad), the whole estimate
-#: with the offset at most 3.6 times the error (the least margin 1.4, median 13.8). It was
-#: over (I1/I3)(psi' h)^4/(120 cos^2 theta), measured 0.3 to 1.9 at seven fast roots before
-#: the precession's Omega ~ 1/cos(theta) entered W: with both, the tilt near the horizontal
-#: was held 100 to 14 500 times its error (err cos^2(theta)/that read 7e-4 at 1.50 rad),
-#: and slender fast roots (psi' > Omega) read the offset alone (1.01 to 1.2 of it)
+#: (I1/I3)(psi' h)^4/120 where psi' >= |Omega| (where |Omega| > psi' the start term is
+#: :func:`_coning_tilt`, derived): measured with the slender fast roots among 264 fast roots
+#: (tilts 0.07 to 1.51, I1/I3 0.5 to 1600), at most 3.6 times the error with the offset;
+#: slender fast roots (psi' > Omega) read the offset alone (1.01 to 1.2 of it)
 FAST_ROOT_TILT_FACTOR = 2.0
+
+#: RK4's Butcher tableau (a_ij, b_j), as MuJoCo steps a ball joint with it (:func:`_coning_tilt`)
+_RK4_STAGES = ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0))
+_RK4_WEIGHTS = (1 / 6, 1 / 3, 1 / 3, 1 / 6)
+
+
+def _rotation(vector: np.ndarray) -> np.ndarray:
+    """exp([v]x), the rotation by |v| rad about v (Rodrigues), 3x3."""
+    angle = float(np.linalg.norm(vector))
+    cross = np.array(
+        [[0.0, -vector[2], vector[1]], [vector[2], 0.0, -vector[0]], [-vector[1], vector[0], 0.0]]
+    )
+    if angle == 0.0:
+        return np.eye(3)
+    return (
+        np.eye(3)
+        + math.sin(angle) / angle * cross
+        + (1 - math.cos(angle)) / angle**2 * cross @ cross
+    )
+
+
+def _coning_step(p: SteadyParams, dt: float) -> tuple[np.ndarray, float]:
+    """One RK4 step of the torque-free coning from the steady state, in the body frame at
+    t = 0 (the nodal frame): (the step's rotation exp(u) Rz(-alpha), alpha) where u is the
+    orientation's Lie-algebra increment and alpha the angle RK4 turns the transverse w by.
+
+    Body-frame w0 = (0, Omega sin(theta), w3), and free of gravity Euler's equations turn
+    the transverse w at -psi' about the axis: w' = -psi' e3 x w, stepped by RK4. MuJoCo
+    (4.1) steps a ball joint's orientation as a Runge-Kutta-Munthe-Kaas method: the stages
+    at q0 exp(u_i), u_i = h sum_j a_ij k_j, k_j = dexp^-1(u_j) w_j = w_j + u_j x w_j/2 +
+    u_j x (u_j x w_j)/12; one step of the top of 7-37 (accepted_points seed 7) read this to
+    1.4e-12 of the quaternion, whose step error is 9.4e-10 (exp(h mean w) alone misses
+    it by 3.3e-6: a global h^2)."""
+    rate = _steady_rate(p)
+    body = p.spin - rate * math.cos(p.tilt)
+    w0 = np.array([0.0, rate * math.sin(p.tilt), p.spin])
+
+    def turn(w: np.ndarray) -> np.ndarray:
+        return -body * np.array([-w[1], w[0], 0.0])
+
+    velocities, increments = [w0], [w0]
+    for row in _RK4_STAGES[1:]:
+        velocities.append(w0 + dt * sum(a * turn(velocities[j]) for j, a in enumerate(row)))
+        u = dt * sum(a * increments[j] for j, a in enumerate(row))
+        w = velocities[-1]
+        increments.append(w + np.cross(u, w) / 2 + np.cross(u, np.cross(u, w)) / 12)
+    u = dt * sum(b * k for b, k in zip(_RK4_WEIGHTS, increments, strict=True))
+    w1 = w0 + dt * sum(b * turn(v) for b, v in zip(_RK4_WEIGHTS, velocities, strict=True))
+    alpha = math.atan2(w1[0], w1[1])
+    return _rotation(u) @ _rotation(np.array([0.0, 0.0, -alpha])), alpha
+
+
+def _coning_tilt(p: SteadyParams, dt: float) -> float:
+    """max |theta - theta0| [rad] of RK4's torque-free coning started on the exact one: the
+    nutation the start state excites.
+
+    The stepping is equivariant (rotations about the vertical, and about the body axis, in
+    which w_n = Rz(-n alpha) w0), so n steps are R0 M^n Rz(n alpha), M the step's rotation
+    of :func:`_coning_step`: the axis R0 M^n e3 cones about M's axis m, which stands beta from
+    the vertical h = (0, sin(theta), cos(theta)) (the numerical H) at a cone angle c from
+    e3, and the tilt ranges over [|c - beta|, c + beta] (the exact m is h, c = theta0).
+    Gravity free (g = m g l/|I3 w3 Omega| < 0.006: the free coning) it reads 0.97 to 1.001
+    of the tilt at 7 fast roots with |Omega| > psi' (accepted_points seeds 7 and 8 and
+    the nearly spherical tops of tests/test_top.py, psi'/Omega 0.004 to 0.7); with gravity
+    its share falls (0.91 at g = 0.016, 0.82 at 0.13, 0.57 at 0.073, 0.08 at 0.48 near the
+    least spin, where the offset of :func:`_tilt_response` holds the tilt); each falls as
+    h^4 (16.0 at h/2)."""
+    step, _ = _coning_step(p, dt)
+    skew = np.array([step[2, 1] - step[1, 2], step[0, 2] - step[2, 0], step[1, 0] - step[0, 1]])
+    axis = skew / np.linalg.norm(skew)
+    vertical = np.array([0.0, math.sin(p.tilt), math.cos(p.tilt)])
+    cone = math.atan2(math.hypot(axis[0], axis[1]), axis[2])
+    beta = math.atan2(float(np.linalg.norm(np.cross(axis, vertical))), float(axis @ vertical))
+    return max(abs(cone + beta - p.tilt), abs(abs(cone - beta) - p.tilt))
 
 
 def _tilt_tolerance(p: SteadyParams, dt: float) -> float:
     """SAFETY x (the nutation excited at the start + the steady state's offset, twice
     :func:`_tilt_response` x :func:`_rate_estimate`) + FLOOR.
 
-    The first is the rate estimate (slow root), or FAST_ROOT_TILT_FACTOR times
-    (I1/I3)(W h)^4/120 at the fitted W of :func:`_mixed_rate` (fast root): a relative
-    error of the balance of moments turns into a nutation of about that many radians
-    (0.3 of the rate estimate on the slow root: a bound the constant is measured for, not
-    derived). The second is the quasi-static response of the nutation, which dominates
-    where w_n is slow: with it the tilt read at most 4.2 times this estimate at 400
-    steady tops (13.9 without), and on slender fast roots it is the whole deviation."""
+    The first is the rate estimate (slow root), FAST_ROOT_TILT_FACTOR times
+    (I1/I3)(psi' h)^4/120 (a fast root with psi' >= |Omega|): a relative error of the
+    balance of moments turns into a nutation of about that many radians (0.3 of the rate
+    estimate on the slow root: a bound the constant is measured for, not derived); and
+    where |Omega| > psi' :func:`_coning_tilt`, derived: RK4's own free coning, against
+    the fitted FAST_ROOT_TILT_FACTOR (I1/I3)(psi' h)^1.5 (Omega h)^2.5/120 it replaces,
+    with which the whole tolerance held the tilt 129, 384 and 57 times its error
+    (accepted_points seed 7 [37], seed 8 [33], tests/test_top.py's nearly spherical top;
+    now 24, 36 and 7.2, the rest the offset's). The second is the quasi-static response
+    of the nutation, which dominates where w_n is slow: with it the tilt read at most 4.2
+    times this estimate at 400 steady tops (13.9 without), and on slender fast roots it is
+    the whole deviation."""
     if p.root != 1.0:
         started = _rate_estimate(p, dt)
+    elif abs(_steady_rate(p)) > _steady_fastest(p):
+        started = _coning_tilt(p, dt)
     else:
-        started = max(1.0, _i1(p) / p.inertia_axial) * rk4_phase_error(_mixed_rate(p, 2.5), dt)
+        started = max(1.0, _i1(p) / p.inertia_axial) * rk4_phase_error(_steady_fastest(p), dt)
         started *= FAST_ROOT_TILT_FACTOR
     offset = 2 * _tilt_response(p) * _rate_estimate(p, dt)
     return SAFETY * (started + offset) + FLOOR
@@ -457,9 +536,10 @@ class HeavyTopSteady(System):
             _tilt_tolerance,
             "the rate estimate: a relative error of the balance of moments turns into "
             "a nutation of about that many radians; on the fast root twice it (the root's "
-            "measured constant, up to 3.6 of the whole estimate at 264 fast roots), with "
-            "$W^4 = \\psi'^{1.5} |\\Omega|^{2.5}$ where $|\\Omega| > \\psi'$ (a fitted "
-            "exponent); plus twice the steady state's offset, "
+            "measured constant, up to 3.6 of the whole estimate at 264 fast roots); where "
+            "$|\\Omega| > \\psi'$ the tilt RK4's own torque-free coning reaches, derived "
+            "from its step (0.97 to 1.001 of the tilt where gravity's share is < 0.006); "
+            "plus twice the steady state's offset, "
             "$a |\\Omega| \\sin\\theta / \\omega_n^2$ times the rate estimate, large "
             "where the nutation $\\omega_n$ is slow (near the least spin: at most 4.2 of "
             "the whole estimate at 400 steady tops)",
