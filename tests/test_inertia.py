@@ -17,6 +17,7 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from sampling import random_points
 from scipy import integrate
 
 from analytic import inertia as theory
@@ -29,6 +30,10 @@ from labs.inertia.inertia import (
     CONE_FIXED_ULPS,
     CONE_H,
     CONE_R,
+    MJ_NORM_SLACK,
+    PRODUCT_REST_ULPS,
+    _composite_parts,
+    _tensor,
     body_tensor,
     cone_vertices,
     stored_cone,
@@ -462,3 +467,75 @@ def test_the_page_poses_the_ellipsoid_on_the_principal_axes(tmp_path):
     np.testing.assert_allclose(lengths, semi_axes, rtol=1e-5)
     directions = matrix[:3, :3] / lengths
     np.testing.assert_allclose(np.abs(np.sum(directions * axes, axis=0)), 1.0, atol=1e-5)
+
+
+# ---- the composite's product and principal angle: the quaternion's length ---------------
+#: random points for the composite's margins (200 of them, 2.3 s CPU)
+COMPOSITE_POINTS = random_points(SYSTEM, 200, seed=12)
+
+
+def _composite_reading(values):
+    p = SYSTEM.params(values)
+    body = build_model(SYSTEM, p).body("composite")
+    _, _, tensor = theory.composite(_composite_parts(p))
+    return p, body, tensor
+
+
+def test_the_compiled_quaternion_is_long_by_three_sorting_swaps():
+    """MuJoCo's compiler sorts the composite's moments by three products with
+    (c, 0, 0, c), c = 0.707106781186548 (2 c^2 = 1 + 6.27 eps), and leaves a length within
+    mjEPS = 1e-14 of 1 as it is: |q|^2 - 1 is 18.8 eps give or take the Jacobi's own walk
+    (15.2 to 22.4 eps over 6000 random points), and the product rebuilt from it reads
+    2 (|q|^2 - 1) of itself long; once that is taken out, the rest is within
+    PRODUCT_REST_ULPS eps ||I|| x SAFETY (2.33 eps ||I|| at worst over 6000 points). Fails
+    if the compiler normalized its quaternion (|q|^2 - 1 a few eps) or the reading's
+    error had another cause (the rest would be the whole error, up to 18 eps ||I||)."""
+    swap = float(2 * Fraction(0.707106781186548) ** 2 - 1)
+    assert swap == pytest.approx(6.27 * EPS, rel=1e-3)
+    for values in COMPOSITE_POINTS[:50]:
+        p, body, tensor = _composite_reading(values)
+        excess = float(sum(Fraction(float(v)) ** 2 for v in body.iquat) - 1)
+        assert 3 * swap - 4 * EPS < excess < 3 * swap + 4 * EPS, excess / EPS
+        assert excess < 2 * MJ_NORM_SLACK
+        rebuilt = -_tensor(body.inertia, body.iquat)[0, 1]
+        product = -float(tensor[0, 1])
+        rest = abs(rebuilt - product - 2 * excess * product)
+        assert rest < SAFETY * PRODUCT_REST_ULPS * EPS * np.linalg.norm(tensor, 2), values
+
+
+def test_the_composite_margins_over_random_points():
+    """labs/inertia/inertia.py product_roundoff and _angle_tolerance over 200 random points:
+    every product and angle passes; the median margin (tolerance over error) is at most 10
+    (5.9 and 7.6 over 6000 points); margins above 100 (tests/test_tolerance_ratio.py's
+    limit; both reasons say ``bound:``) are rare (0.8 % and 0.7 % of 6000 points) and only
+    at small values, whose ulp lets an error fall far below the round-off's bound:
+    |P_xy| < 0.05 ||I|| (0.033 measured) and |phi| < 2^-3 rad (0.062 measured; an ulp of
+    phi there is at most eps/16, and SAFETY eps ||I||/gap is 5.2 to 6.6 eps); and the
+    length's term is needed: the largest product errors exceed the rest's tolerance
+    alone, SAFETY eps ||I|| (errors up to 18 eps ||I|| where |sin 2 phi| is near 1)."""
+    margins = {"composite_product_xy": [], "composite_principal_angle": []}
+    beyond_the_rest = 0
+    for values in COMPOSITE_POINTS:
+        result = compare.run(SYSTEM, values)
+        p = SYSTEM.params(values)
+        _, _, tensor = theory.composite(_composite_parts(p))
+        norm = float(np.linalg.norm(tensor, 2))
+        for q in result.quantities:
+            if q.name not in margins:
+                continue
+            assert q.passed, (q.name, values, q.error, q.tolerance)
+            if q.error == 0:
+                continue
+            margin = q.tolerance / q.error
+            margins[q.name].append(margin)
+            if margin > 100 and q.name == "composite_product_xy":
+                assert abs(q.predicted) < 0.05 * norm, values
+            if margin > 100 and q.name == "composite_principal_angle":
+                assert abs(q.predicted) < 2**-3, values
+            if q.name == "composite_product_xy" and q.error > SAFETY * EPS * norm:
+                beyond_the_rest += 1
+    for name, found in margins.items():
+        assert np.median(found) <= 10, (name, np.median(found))
+        assert min(found) > 1, name
+        assert sum(m > 100 for m in found) <= 0.05 * len(found), name
+    assert beyond_the_rest > 0

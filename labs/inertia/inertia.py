@@ -9,7 +9,9 @@ arrays only and compares them with the textbook's formulas.
 
 Tolerances. A primitive's moment is a few floating-point operations: its error is a few
 ulps of its size, and a composite's eigen-decomposition adds a few ulps of the tensor's
-norm (over the gap between moments, for an axis). The cone is a mesh: a pyramid on a
+norm (over the gap between moments, for an axis); the product of inertia, rebuilt from
+the principal form, carries the compiled quaternion's length, which MuJoCo leaves up to
+1e-14 from 1 (:func:`product_roundoff`). The cone is a mesh: a pyramid on a
 regular n-gon, whose moments differ from the cone's by O(1/n^2) (``analytic.inertia.
 pyramid_moments``), and whose vertices MuJoCo stores in float32 (the spec's ``uservert``).
 The cone's graded quantities (``cone_mass``, ``cone_centre_height``, ``cone_moment_axis``,
@@ -32,7 +34,7 @@ import numpy as np
 from analytic import inertia as theory
 from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import SAFETY
+from labs.engine.tolerance import BOUND, SAFETY
 
 if TYPE_CHECKING:
     import mujoco
@@ -224,23 +226,57 @@ def _composite(p: InertiaParams) -> tuple[float, np.ndarray, np.ndarray]:
     return theory.composite(_composite_parts(p))
 
 
-#: the composite's tensor: two parts' tensors shifted and summed, diagonalized, then
-#: rebuilt here from MuJoCo's principal form (R diag R^T, three rotated terms of the
-#: norm's size each): a product of inertia, a small difference of such terms, is left
-#: with 16 ulps of the norm at worst over 180 parameter points; SAFETY x that
-TENSOR_ULPS = SAFETY * 16
+#: MuJoCo's compiler's mjuu_normvec leaves a vector whose length is within mjEPS = 1e-14 of 1
+#: as it is (user_util.cc): the length of a quaternion it has "normalized" is 1 to within this
+MJ_NORM_SLACK = 1e-14
+#: ulps of the tensor's norm a rebuilt product of inertia carries besides the quaternion's
+#: length (:func:`product_roundoff`): 0.60 rms, 2.33 at worst over 6000 random points
+PRODUCT_REST_ULPS = 1
 #: Jacobi rotations (MuJoCo's eigen-decomposition) find the eigenvalues of a positive
 #: definite matrix to a few ulps of each (high relative accuracy, Demmel and Veselic
 #: 1992): 5 ulps measured at worst; SAFETY x 6
 EIGENVALUE_ULPS = SAFETY * 6
-#: an eigenvector turns by the round-off over the gap to the next eigenvalue: eps |I|/gap,
-#: 1.7 of that measured at worst; SAFETY x 2
-EIGENVECTOR_ULPS = SAFETY * 2
+#: an eigenvector turns by the round-off over the gap to the next eigenvalue, eps |I|/gap:
+#: the principal angle's error in those units 0.92 rms, 3.28 at worst over 6000 random
+#: points (:func:`_angle_tolerance`); SAFETY x 1
+EIGENVECTOR_ULPS = SAFETY * 1
+
+
+def product_roundoff(p: InertiaParams) -> float:
+    """The composite's product of inertia's round-off (kg m^2) between the lab's reading
+    of MuJoCo's principal form and the closed form: 4 mjEPS |P_xy| + SAFETY eps ||I||.
+
+    The reading rebuilds the tensor R diag(I_k) R^T from ``body_inertia`` and
+    ``body_iquat``; ``mju_quat2Mat``'s entries are quadratic in q and assume |q| = 1, so R is
+    |q|^2 times a rotation and the rebuilt tensor |q|^4 times the tensor: every entry, P_xy
+    included, is off by (|q|^4 - 1) ~ 2 (|q|^2 - 1) of itself. MuJoCo's compiler (mjuu_eig3)
+    sorts the moments into decreasing order by quaternion products with (c, 0, 0, c),
+    c = 0.707106781186548, 4.4e-16 above 1/sqrt(2): each swap multiplies |q|^2 by
+    2 c^2 = 1 + 6.27 eps, and mjuu_normvec leaves a length within mjEPS = 1e-14 of 1 as it
+    is. The composite's Jacobi leaves its moments ascending (least about x, greatest
+    about z): three swaps, |q|^2 - 1 = 18.8 eps, measured 15.2 to 22.4 eps (median 18.9)
+    over 6000 random points, so the product reads 38 eps of itself long, the error's
+    eps ||I|| (2 + 20 |sin 2 phi|) envelope (|P_xy| = (I_2 - I_1) |sin 2 phi|/2, phi the
+    principal angle, I_2 - I_1 = 0.76 to 0.97 ||I|| here). MuJoCo's principal form
+    itself is within 1.8 eps ||I|| of the exact closed form (600 points, exact rational
+    arithmetic). The length's term is bounded by the code, |q| - 1 <= mjEPS:
+    4 mjEPS |P_xy| = 180 eps of it, 4.8x the three swaps'. The rest, R's entries
+    rounding (sums of four products of the quaternion's ~0.7 components: about an ulp
+    each, met by moments up to ||I||), the rebuild's and the closed form's products:
+    0.60 rms, 2.33 at worst eps ||I|| once 2 (|q|^2 - 1) P_xy is taken out; SAFETY x 1 ulp
+    of it. Margins (tolerance over error) over 6000 random points: median 5.9, at least
+    3.7; 49 above 100 (at most 1.07e3), all at |P_xy| < 0.033 ||I|| with errors under
+    0.1 eps ||I||: the rest's round-off is random below its bound, and where P_xy is
+    small its ulp, the least error a reading shows, is far below eps ||I||.
+    """
+    _, _, tensor = _composite(p)
+    product = abs(float(tensor[0, 1]))
+    norm = float(np.linalg.norm(tensor, 2))
+    return 4 * MJ_NORM_SLACK * product + SAFETY * PRODUCT_REST_ULPS * EPS * norm
 
 
 def _tensor_tolerance(p: InertiaParams, dt: float) -> float:
-    _, _, tensor = _composite(p)
-    return TENSOR_ULPS * EPS * float(np.linalg.norm(tensor, 2))
+    return product_roundoff(p)
 
 
 def _moment_tolerance(p: InertiaParams, dt: float) -> float:
@@ -248,22 +284,38 @@ def _moment_tolerance(p: InertiaParams, dt: float) -> float:
 
 
 def _angle_tolerance(p: InertiaParams, dt: float) -> float:
+    """SAFETY eps ||I||/(I_2 - I_1) (rad): the tensor's round-off, about an ulp of its norm on
+    either side (MuJoCo's rounded R, the closed form's eigh), turns the axis by that over
+    the gap to the next moment. The quaternion's length (:func:`product_roundoff`) scales
+    both entries of an axis alike and leaves its angle. Over 6000 random points the error
+    is 0.92 rms, 3.28 at worst of eps ||I||/gap (flat in phi: 0.75 eps median, 4 eps at
+    worst, ||I||/gap = 1.03 to 1.31 here); margins median 7.6, at least 1.5; 44 above 100
+    (at most 368), all at |phi| < 0.062 rad with errors under 0.05 eps: the round-off is
+    random below its bound, and one ulp of a small phi is far below eps."""
     moments = np.linalg.eigvalsh(_composite(p)[2])
     gap = float(moments[1] - moments[0])
     return EIGENVECTOR_ULPS * EPS * float(moments[-1]) / gap
 
 
 _TENSOR_REASON = (
-    "two parts' tensors shifted to the centre of mass and summed, rebuilt from the "
-    "principal form: $16 \\epsilon \\lVert I \\rVert$ (measured), " + f"x{SAFETY:g}"
+    f"{BOUND} rebuilt from MuJoCo's principal form, whose quaternion the compiler leaves "
+    "within $10^{-14}$ of unit length (its three sorting swaps lengthen $|q|^2$ by "
+    "$18.8 \\epsilon$): $4 \\times 10^{-14} |P_{xy}|$ bounds that, plus "
+    f"x{SAFETY:g} an ulp of $\\lVert I \\rVert$ for the rest (measured at most "
+    "$2.3 \\epsilon \\lVert I \\rVert$); the rest's round-off is random below it, and a "
+    "small $P_{xy}$'s ulp is far below $\\epsilon \\lVert I \\rVert$: margins above 100 "
+    "where $|P_{xy}| < 0.033 \\lVert I \\rVert$ (49 of 6000 random points)"
 )
 _EIGEN_REASON = (
     "Jacobi rotations give a positive definite tensor's eigenvalues to a few ulps of "
     "each: $6 \\epsilon$, " + f"x{SAFETY:g}"
 )
 _ANGLE_REASON = (
-    "an eigenvector turns by the tensor's round-off over the gap between its moment and "
-    "the next: $2 \\epsilon \\lVert I \\rVert / (I_2 - I_1)$, " + f"x{SAFETY:g}"
+    f"{BOUND} an eigenvector turns by the tensor's round-off (an ulp of its norm) over the "
+    "gap between its moment and the next: $\\epsilon \\lVert I \\rVert / (I_2 - I_1)$, "
+    f"x{SAFETY:g} (measured at most 3.3 of that); the round-off is random below it, and one "
+    "ulp of a small angle is far below $\\epsilon$: margins above 100 where "
+    "$|\\phi| < 0.062$ rad (44 of 6000 random points)"
 )
 
 
