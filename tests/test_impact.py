@@ -756,3 +756,31 @@ def test_a_touch_down_inside_a_step_stays_within_the_derived_jump_bound(values):
     assert max(ratios) > 0.5  # the bound is within 2x of the worst bounce here
     if values["restitution"] == 0.95:
         assert max(weights) > 1 / 3  # the weights alone would not bound it
+
+
+#: a random point (random_points(oblique_impact, 1500, 0)) where the cone binds on both
+#: runs: a fast slide (16.8 m/s) with little friction (mu = 0.0103), the slower run's
+#: excess the largest of 1500 points, 2.07e4 eps
+OBLIQUE_BINDING = {
+    "restitution": 0.4297742509825294,
+    "contact_time": 0.02556469217179911,
+    "steps_per_contact": 1270.4904770950861,
+    "normal_speed": 0.07171512659776694,
+    "tangential_speed": 16.750466249317626,
+    "friction": 0.01032829703829689,
+}
+
+
+def test_coulomb_excess_where_the_cone_binds_is_the_velocities_walk():
+    """Where the cone binds, J_t/(mu J_n) - 1 reads the velocities' round-off, not 0 (the
+    clamp's 0 is where the cone does not bind): positive here, 4.6e-12, within its
+    tolerance (labs/impact/oblique_impact.py _coulomb_tolerance, the walk
+    eps sqrt(N/12) v_t/(mu J_n) of the faster run: 1.13e-10, margin 25 against the slower
+    run's reading), and that tolerance, the largest over the parameter ranges (the fastest
+    slide, nearly the least friction, a long run), is 8.9x below the fixed 1e-9 it replaced:
+    a tangential impulse 2e-10 beyond the cone, which 1e-9 let pass, fails."""
+    result = compare.run(registry().get("oblique_impact"), OBLIQUE_BINDING)
+    q = {x.name: x for x in result.quantities}["coulomb_excess"]
+    assert q.simulated > 0
+    assert q.passed, (q.error, q.tolerance)
+    assert q.tolerance < 2e-10

@@ -13,7 +13,15 @@ from typing import TYPE_CHECKING
 from analytic import impact as theory
 from labs.engine.overlays import Plot, Trail, Vector
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import BOUND, FLOOR, SAFETY, rk4_phase_error, roundoff_over_run
+from labs.engine.tolerance import (
+    BOUND,
+    EPS,
+    FLOOR,
+    SAFETY,
+    default_steps,
+    rk4_phase_error,
+    roundoff_over_run,
+)
 from labs.impact.common import (
     IMPEDANCE,
     START_OVERLAP,
@@ -81,6 +89,38 @@ def _oblique_tolerance(p: ObliqueParams, dt: float) -> float:
     if not _release_on_grid(_oblique_response(p), dt):
         tolerance += kink_error(p, dt, p.normal_speed)
     return tolerance
+
+
+#: the rough ball's velocity round-off, in units of eps |v| sqrt(N/12): its rms over runs
+#: where the cone binds (:func:`_coulomb_tolerance`), measured 0.39 (1226 runs), rounded up
+COULOMB_WALK = 0.5
+
+
+def _coulomb_tolerance(p: ObliqueParams, dt: float) -> float:
+    """Absolute, on J_t/(mu J_n) - 1, where the cone binds (elsewhere the reading is 0, the
+    ratio below 1 by at least 1.3e-3 over 1500 random points): SAFETY x COULOMB_WALK
+    eps sqrt(N/12) (v_t/(mu J_n) + v_n/J_n), J_n = (1 + e) v_n.
+
+    MuJoCo's elliptic cone puts a sliding contact's force on the cone |f_t| = mu f_n to
+    round-off (RK4's stages are a positive combination of such forces), so a binding
+    impulse ratio is mu, and what the reading shows is the velocities' round-off: J_t and
+    J_n are velocity changes, each step's update of v rounding by up to half an ulp of it
+    (random in sign, variance ulp^2/12), a walk of rms ~eps |v| sqrt(N/12), relative
+    eps sqrt(N/12) v/J: largest for a fast slide (v_t up to 20 m/s) with small friction
+    (J_t of a few mm/s), where a change of 1e-3 of v_t is read. Over 1500 random points
+    (1226 binding runs): the reading in units of eps sqrt(N/12) (v_t/J_t + v_n/J_n) has
+    rms 0.39 (0.46 to 0.34 from N < 200 to N > 1000, flat: a walk), mean -0.003 (sign at
+    random), at most 1.97; the excess reached 2.07e4 eps = 4.6e-12 (the fixed 1e-9 was a
+    bound 217x to 1e6x above it). The tolerance takes v_t, the faster of the two runs, and
+    mu J_n for J_t (J_t <= mu J_n), so it bounds the slower run's walk from above: in its
+    own units the readings have rms 0.29, median 0.10, at most 1.23 (1584 runs at 3000
+    random points, 946 readings above 0), margins (tolerance over a nonzero reading)
+    median 23 and 25 at two seeds, at least 1.42, 163 above 100 (at most 1.0e4): a
+    bound, not an estimate of each reading."""
+    normal_impulse = (1 + p.restitution) * p.normal_speed
+    scale = (p.tangential_speed / p.friction + p.normal_speed) / normal_impulse
+    walk = math.sqrt(default_steps(p, dt) / 12)
+    return SAFETY * COULOMB_WALK * EPS * walk * scale
 
 
 def _reflection_tolerance(p: ObliqueParams, dt: float) -> float:
@@ -184,9 +224,14 @@ class ObliqueImpact(System):
             "rough ball, both cases: $\\max(0, J_t/(\\mu J_n) - 1)$, "
             "the tangential impulse beyond Coulomb's limit",
             "absolute",
-            1e-9,
-            f"{BOUND} the cone $|f_t| \\le \\mu f_n$ holds at every step, so the impulses obey "
-            "it to the solver's tolerance, 1e-9 (measured exact)",
+            lambda p, dt: _coulomb_tolerance(p, dt),
+            f"{BOUND} the elliptic cone puts a sliding contact's force on $|f_t| = \\mu f_n$ to "
+            "round-off, so a binding impulse ratio reads the velocities' round-off: a walk of "
+            "rms $\\epsilon |v| \\sqrt{N/12}$ over the $N$ steps, relative to the impulses "
+            f"($v_t/(\\mu J_n) + v_n/J_n$), 0.39 of that measured, x{SAFETY:g} x 0.5; "
+            "for the faster of the two runs; most readings are the slower run's or a walk far "
+            "below its rms, so the margins spread (median 24, 163 of 946 above 100 over 3000 "
+            "random points); 0 where the cone does not bind",
         ),
         Quantity(
             "friction_lever_arm",
