@@ -221,9 +221,32 @@ def lean_response(
     """Lean phi(t) (rad) of the linearized bicycle started upright, unsteered, with lean
     rate ``lean_rate`` (rad/s) and no steer rate: x(t) = expm(A t) x(0),
     x(0) = (0, 0, phi'(0), 0), A = :func:`state_matrix` at speed v (m/s)."""
-    A = state_matrix(speed, b)
-    start = np.array([0.0, 0.0, lean_rate, 0.0])
-    values, vectors = np.linalg.eig(A)
-    weights = np.linalg.solve(vectors, start)
+    values, vectors, weights = _leaning_start_modes(speed, lean_rate, b)
     modal = np.exp(np.outer(np.asarray(t, dtype=float), values)) * weights
     return np.real(modal @ vectors[0])
+
+
+def _leaning_start_modes(
+    speed: float, lean_rate: float, b: Benchmark = BENCHMARK
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues s_k, eigenvectors v_k (columns) and weights c_k of the start
+    x(0) = (0, 0, lean_rate, 0) = sum_k c_k v_k: x(t) = sum_k c_k v_k e^(s_k t)."""
+    start = np.array([0.0, 0.0, lean_rate, 0.0])
+    values, vectors = np.linalg.eig(state_matrix(speed, b))
+    return values, vectors, np.linalg.solve(vectors, start)
+
+
+def capsize_share(speed: float, b: Benchmark = BENCHMARK) -> float:
+    """How much of the capsize mode a leaning start excites: the capsize term's lean
+    amplitude |c_c v_c,phi| over the weave oscillation's lean amplitude 2 |c_w v_w,phi|
+    (the pair's two conjugate terms), for the start of :func:`lean_response`
+    (dimensionless; the same at every lean rate, the response being linear in it).
+
+    It falls through zero near 4.52 m/s, where the start lies in the span of the weave
+    and castering modes (0.38 at 4.0, 0.020 at 4.4859, 0.011 at 4.5, 0.0014 at 4.52,
+    0.020 at 4.5511, 0.22 at 5 m/s)."""
+    values, vectors, weights = _leaning_start_modes(speed, 1.0, b)
+    lean = np.abs(weights * vectors[0])
+    real = np.abs(values.imag) <= 1e-9
+    capsize = np.flatnonzero(real)[np.argmax(values.real[real])]
+    return float(lean[capsize] / (2.0 * lean[~real].max()))

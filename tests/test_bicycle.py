@@ -332,16 +332,43 @@ def test_the_hunts_point_passes_with_the_fit_at_zero_amplitude(registry):
 
 
 def test_the_fits_amplitude_bias_is_even_and_quadratic():
-    """The extrapolation's premise, on the lab's own fits of runs at a, a/2, a/4 (4.5 m/s,
-    a = 0.05 rad/s, 1.5 s, where the a^4 term peaks): each halving of the rate divides
-    the extrapolated gap by 16 +- 40 % (a^4 left, the a^2 part removed)."""
+    """The extrapolation's premise, on the lab's own fits of runs at a, a/2, a/4 (4.48 m/s,
+    a = 0.05 rad/s, 1.5 s, beside the refused speeds where the a^4 term peaks): each
+    halving of the rate divides the extrapolated gap by 16 +- 40 % (a^4 left, the a^2
+    part removed; measured 16.2 and 12.4: 5.4e-4, 3.4e-5, 2.7e-6)."""
     system = eigenvalues.BicycleEigenvalues()
     gaps = [
-        _fit_gaps(compare.run(system, {"speed": 4.5, "lean_rate": rate, "duration_s": 1.5}))
+        _fit_gaps(compare.run(system, {"speed": 4.48, "lean_rate": rate, "duration_s": 1.5}))
         for rate in (0.05, 0.025, 0.0125)
     ]
     for coarse, fine in zip(gaps, gaps[1:], strict=False):
         assert 16 / 1.4 < coarse["capsize"] / fine["capsize"] < 16 * 1.4, gaps
+
+
+#: the lead's hunt, accepted_points(bicycle_eigenvalues, 2, seed=956)[0]: fit_capsize
+#: 1.92e-3 against 8.93e-4. At 4.5213 m/s the leaning start holds almost no capsize mode
+#: (its lean 0.0021 of the weave's): the fit's gap 1.44e-3 there, 0.074 at tc = 2 ms
+HUNT_956 = {
+    "speed": 4.521284506831286,
+    "contact_timeconst": 0.0004153395086428279,
+    "lean_rate": 0.01955090348180985,
+    "duration_s": 1.6918665300893503,
+}
+
+
+def test_a_speed_whose_start_hardly_excites_the_capsize_mode_is_refused(registry):
+    """The hunt's point is refused, naming the speed and the accepted speeds; just
+    outside them the worst corner (0.05 rad/s, 1.5 s, tc = 4 ms) passes, its capsize
+    margin 2.8 and 2.6 (errors 4.4e-3 and 4.3e-3 where the ratio 0.010 left 1.13)."""
+    system = registry.get("bicycle_eigenvalues")
+    with pytest.raises(InputError, match=r"speed = 4.52128 m/s: .* 0.0021 of the weave"):
+        compare.run(system, HUNT_956)
+    low, high = eigenvalues.unexcited_speeds()
+    assert 4.48 < low < HUNT_956["speed"] < high < 4.56, (low, high)
+    worst_corner = {"lean_rate": 0.05, "duration_s": 1.5, "contact_timeconst": 0.004}
+    for speed in (low - 1e-4, high + 1e-4):
+        result = compare.run(system, {"speed": speed, **worst_corner})
+        assert result.passed, (speed, [q for q in result.quantities if not q.passed])
 
 
 @pytest.mark.slow

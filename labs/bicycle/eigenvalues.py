@@ -17,7 +17,9 @@ Both measure the same soft-contact bicycle: at 5 m/s they agree with each other 
 (:data:`FIT_GAP`); at the range's largest lean rate the extrapolation leaves an a^4 term,
 largest near 4.5 m/s (:data:`FIT_QUARTIC`). The fit's window is 2.4 s at most
 (:data:`FIT_LENGTH`): below v_w (4.29 m/s) the growing weave buries the decaying roots in
-a longer one (at 4 m/s, 6 s the capsize fit was 4.5e-3 off). Both differ
+a longer one (at 4 m/s, 6 s the capsize fit was 4.5e-3 off). Between 4.4859 and
+4.5511 m/s the leaning start holds almost no capsize mode (zero at 4.521 m/s) and the
+fit cannot read it: those speeds are refused (:data:`CAPSIZE_SHARE_MIN`). Both differ
 from the rigid-contact benchmark by the tyre-like compliance of the soft contact, an
 error proportional to its time constant tc (the convergence study, order 1).
 """
@@ -32,6 +34,7 @@ import numpy as np
 
 from analytic import bicycle as theory
 from labs.bicycle import common
+from labs.engine.errors import InputError
 from labs.engine.system import Convergence, Quantity, System, param, register
 
 if TYPE_CHECKING:
@@ -78,6 +81,22 @@ FIT_QUARTIC = {
     "capsize": (2.9e-4, 2.1e-3, 2.9e-6, 6.1e-7, 3.9e-7, 3.3e-7, 2.9e-7, 2.4e-7, 2.1e-7, 1.9e-7),
     "castering": (8.4e-3, 1.9e-3, 1.3e-4, 2.4e-5, 1.2e-5, 8.6e-6, 6.1e-6, 3.5e-6, 2.8e-6, 2.1e-6),
 }
+#: the capsize mode's share of the leaning start (analytic.bicycle.capsize_share: its
+#: lean over the weave's) below which the speed is refused (:func:`unexcited_speeds`).
+#: It falls through zero at 4.521 m/s, and the fit's capsize root with it: the run
+#: holds no capsize mode for the fit to read, and the fit's unmodelled terms (the
+#: nonlinear a^4 left after :func:`zero_amplitude`) land in it, growing as the share
+#: falls (the peak of :data:`FIT_QUARTIC` at 4.5 m/s). At the largest lean rate, the
+#: shortest run (0.05 rad/s, 1.5 s), tc = 2 ms: gap 7.1e-4, 1.37e-3, 2.6e-3 at 4.485,
+#: 4.495, 4.5017 m/s (share 0.020, 0.014, 0.010); at 4.5213 m/s, 0.0196 rad/s, 1.69 s
+#: (share 0.0021) 1.44e-3 at tc = 0.415 ms and 0.074 at 2 ms, against tolerances 8.9e-4
+#: and 3.2e-3. The soft contact moves the zero up with tc: at share 0.010 the margin
+#: (tolerance / error) fell to 1.13 at 4.5344 m/s, tc = 4 ms; at 0.020 (refused
+#: between 4.4859 and 4.5511 m/s) it is 2.6 or more at both edges, tc = 0.2 to 4 ms
+#: (5.5, 4.1, 2.8 at 4.4858 m/s and 6.0, 4.2, 2.6 at 4.5511 m/s, tc = 0.2, 1, 4 ms)
+CAPSIZE_SHARE_MIN = 0.02
+#: the speeds (m/s) the zero of the capsize share is sought between
+UNEXCITED_BRACKET = (4.3, 4.8)
 #: the lean rate (rad/s) :data:`FIT_QUARTIC` was measured at: the range's largest
 QUARTIC_RATE = 0.05
 FIT_MARGIN = 3.0
@@ -124,6 +143,19 @@ def zero_amplitude(at_rate: float, at_half_rate: float) -> float:
     1.2e-3 (capsize) and 6.1e-2 (castering) to 4.7e-7 and 3.2e-5 1/s."""
     ratio = AMPLITUDE_RATIO**2
     return (ratio * at_half_rate - at_rate) / (ratio - 1)
+
+
+def unexcited_speeds() -> tuple[float, float]:
+    """The speeds (m/s) between which :func:`analytic.bicycle.capsize_share` is under
+    :data:`CAPSIZE_SHARE_MIN`, either side of its zero near 4.52 m/s (4.4859, 4.5511)."""
+    from scipy import optimize
+
+    def short(speed: float) -> float:
+        return theory.capsize_share(speed) - CAPSIZE_SHARE_MIN
+
+    zero = optimize.minimize_scalar(theory.capsize_share, bounds=UNEXCITED_BRACKET).x
+    low, high = UNEXCITED_BRACKET
+    return optimize.brentq(short, low, zero), optimize.brentq(short, zero, high)
 
 
 def _fit(leaning: Trajectory) -> dict[str, float]:
@@ -232,6 +264,19 @@ class BicycleEigenvalues(System):
         expected_order=1.0,
         parameter="contact_timeconst",
     )
+
+    def check(self, p: EigenvalueParams) -> None:
+        """Refuse the speeds where the leaning start hardly excites the capsize mode
+        (:data:`CAPSIZE_SHARE_MIN`): the fit cannot read a root that is not in the run."""
+        share = theory.capsize_share(p.speed)
+        if share < CAPSIZE_SHARE_MIN:
+            low, high = unexcited_speeds()
+            raise InputError(
+                f"speed = {p.speed:g} m/s: the leaning start hardly excites the capsize "
+                f"mode there (its lean {share:.2g} of the weave's, under "
+                f"{CAPSIZE_SHARE_MIN:g}), so the free run's fit cannot read the capsize "
+                f"root; a speed below {low:.4f} or above {high:.4f} m/s is accepted"
+            )
 
     def edit(self, spec: mujoco.MjSpec, p: EigenvalueParams) -> None:
         common.set_contact(spec, p.contact_timeconst)
