@@ -416,7 +416,7 @@ def test_scaled_models_give_one_dimensionless_period_and_the_full_scale_period()
 def test_scaled_models_blurred_by_round_off_are_refused():
     """A seeded point (g = 94 m/s^2, earth_rate_scale 320, a 0.09 mm deep pendulum) put the
     slowest model's station 2.1e8 m from its Earth's axis: round-off read its period 1 %
-    off. Refused, naming round-off; the defaults' blur is 4.7e-5 of the distortion."""
+    off. Refused, naming round-off; the defaults' blur is 6.9e-5 of the distortion."""
     values = {
         "spin": 2923.4521,
         "rotor_axial_inertia": 0.0018,
@@ -511,7 +511,7 @@ def test_the_rotor_couples_round_off_is_of_its_moment_about_the_trees_centre():
 def test_a_scaled_point_at_the_rotor_couples_walk_passes():
     """At _SCALED_SEED_946 the models' periods erred by -3.7e-8, -3.6e-7, +7.8e-8 (+9.8e-9,
     +3.8e-7, -2.2e-7 at h/2: at random with the step; 1.0e-7 at most at w3/2 with H held,
-    as w3^2): the rotor couple's walk (scaled._couple_walk, 0.09 to 0.80 of it here, 43x
+    as w3^2): the rotor couple's walk (scaled._couple_walk, 0.09 to 0.80 of it here, 10x
     the positions' walk), which the tolerance missed. It passes at margins 16 (mean) and
     12 (spread)."""
     result = compare.run(system("gyrocompass_scaled"), _SCALED_SEED_946)
@@ -522,6 +522,29 @@ def test_a_scaled_point_at_the_rotor_couples_walk_passes():
     assert spread.error > 1.87e-7
     assert mean.tolerance < 30 * mean.error
     assert spread.tolerance < 30 * spread.error
+
+
+def test_scaled_positions_walk_follows_the_azimuths_response():
+    """The positions' round-off walk (scaled._positions_walk) is read through the slow
+    swing's response to a couple on the azimuth, S_phi, not the book's 1/H. At
+    accepted_points(gyrocompass_scaled, 4, seed=8)[0] (m = 80 kg, S_phi H = 0.58 to 1.16)
+    the 1/H walk put the tolerances 1096 (mean) and 1810 (spread) times their errors; now 68
+    and 119. At seed 9 [0] at h/2 (S_phi H = 32 to 52) a period erred by 2.4 of the 1/H walk
+    and the mean passed at a margin of 1.9 (the spread 2.5); now 5.8 and 7.7."""
+    sys_ = system("gyrocompass_scaled")
+    over_covered = accepted_points(sys_, 4, seed=8)[0]
+    result = compare.run(sys_, over_covered)
+    _assert_passed(result)
+    for quantity in result.quantities:
+        if quantity.name in ("full_scale_period", "corrected_spread"):
+            assert quantity.tolerance < 150 * quantity.error, quantity.name
+    under_covered = accepted_points(sys_, 4, seed=9)[0]
+    step = sys_.timestep(sys_.params(under_covered)) / 2
+    result = compare.run(sys_, under_covered, timestep=step)
+    _assert_passed(result)
+    for quantity in result.quantities:
+        if quantity.name in ("full_scale_period", "corrected_spread"):
+            assert quantity.tolerance > 4 * quantity.error, quantity.name
 
 
 def test_mocap_like_earth_without_rate_does_not_seek_north():

@@ -163,14 +163,46 @@ def _exact_period(q: PendulousParams) -> float:
     return _compass(q).slow_period() * _slow_amplitude_shift(q)
 
 
+#: the scale, in units of eps R W, of the couple a copy's positions' round-off leaves on
+#: its azimuth's hinge at each step (:func:`_positions_walk`), read from the period
+#: errors: |error|/(sqrt(3/5) S_phi H eps R W/(w phi0 sqrt(N))) measured 0.0001 to 0.094
+#: (median 0.010, rms 0.022) over 90 copies at 15 points (the defaults, pendulous_moment =
+#: 1 kg m, accepted_points(gyrocompass_scaled, 4, seed=7)[0, 1], (4, 8)[0], (4, 9)[0-3],
+#: (4, 942)[0], (4, 944)[1], (4, 945)[1, 3], (4, 947)[0, 2]) at h and h/2. The walk is a
+#: scale, not a bound, as the rotor couple's (its errors up to 1.47 of it): 0.08 puts the
+#: largest at 1.5 of the walk (0.001 to 1.5, median 0.17), SAFETY x the walk above each.
+#: Why a few hundredths of eps R W, and not eps R W (the weight's lever off by eps R), is
+#: not derived
+POSITIONS_COUPLE_RMS = 0.08
+
+
 def _positions_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
-    """The scale of a copy's period error from its positions' round-off (relative): a
-    random walk over the run's steps (labs.gyrocompass.common._swing_roundoff_walk, where
-    it is derived and its measurements given). The three copies' R_k W_k, R_k = g_k
-    cos(lambda)/Omega_k^2 from their Earth's axis (2e5 m for the fastest model at the
-    defaults, 8e5 m for the slowest) and W_k = (m + PIVOT_MASSES) g_k, are the same: R_k
-    g_k does not depend on n_k."""
-    return _swing_roundoff_walk(q, default_steps(p, dt))
+    """The scale of a copy's period error from its positions' round-off (relative), a random
+    walk: sqrt(3/5) POSITIONS_COUPLE_RMS S_phi eps R W/(w phi0 sqrt(N)), S_phi the slow
+    swing's response to a couple-impulse on the azimuth's hinge (:func:`labs.gyrocompass.
+    common._slow_responses`), R_k = g_k cos(lambda)/Omega_k^2 the copy's distance from its
+    Earth's axis (2e5 m for the fastest model at the defaults, 8e5 m for the slowest), W_k =
+    (m + PIVOT_MASSES) g_k (R_k W_k is the same for the three copies: R_k g_k does not
+    depend on n_k). The walk of :func:`labs.gyrocompass.common._swing_roundoff_walk`, eps R
+    W/(H w phi0 sqrt(N)), with the couple's kicks read through the azimuth's response and the
+    line fit's statistics as in :func:`_couple_walk`.
+
+    That walk took the book's gyroscopic response 1/H to a couple, and a couple eps R W;
+    the slow swing answers a couple on the azimuth by S_phi, 1/(M_phi w) where the Earth
+    rate's own stiffness holds the swing: S_phi H is 23 at the defaults (57 to 80 at
+    pendulous_moment = 1 kg m), about which that walk had been measured (0 to 1.2 of it,
+    median 0.3), but 0.6 to 10 at the points
+    where the tolerances were 500 to 2500 times their errors (accepted_points(4, seed=8)[0]:
+    m = 80 kg, S_phi H = 0.58 to 1.16; 0.001 to 0.033 of that walk). Over the 90 copies
+    measured for POSITIONS_COUPLE_RMS |error|/that walk ranged 0.001 to 4.0 (2.4 at seed 9
+    [0] at h/2, its mean's margin 1.9) and fell with S_phi H; over S_phi H it spreads 9x
+    from its median to its largest, and |error|/this walk is 0.001 to 1.5, median 0.17.
+    At the tilt's response S_theta (1e-6/H to 1/H at those points) it does not collapse. The
+    errors change sign and size at random when the step is halved (seed 8 [0]: -4.3e-7,
+    -1.8e-7, -1.2e-6 at h; -6.9e-7, -1.2e-6, +6.8e-6 at h/2): round-off, not RK4's h^4."""
+    response_over_gyroscopic = _slow_responses(q)[0] * q.rotor_axial_inertia * q.spin
+    gyroscopic_walk = _swing_roundoff_walk(q, default_steps(p, dt))
+    return math.sqrt(3 / 5) * POSITIONS_COUPLE_RMS * response_over_gyroscopic * gyroscopic_walk
 
 
 #: the root mean square, in units of eps J w3^2, of the round-off one evaluation of
@@ -204,7 +236,7 @@ def _couple_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
     copies (that point at 2.5 and 10 periods, N = 990 to 15 831, w3 x 1/2 and 1/4 with H
     held, m/4, m l/4; h to h/4) 0.05 to 1.47, median 0.46, 89 % below 1. At the defaults
     (m_r d^2 1.4 % of C) it is far under the positions' walk (:func:`_positions_walk`:
-    4.3e-13 against 8.7e-8 at the fastest model)."""
+    4.3e-13 against 1.2e-7 at the fastest model)."""
     slow, _ = _pendulous_modes(q)
     response = math.hypot(*_slow_responses(q))
     couple = EPS * _rotor_couple_moment(q) * q.spin**2
@@ -249,7 +281,7 @@ def _spread_tolerance(p: ScaledParams, dt: float) -> float:
 
 #: the largest spread of the corrected periods (its tolerance, from round-off) the lab
 #: accepts, against the raw spread the correction removes: beyond it the corrected
-#: readings cannot show that the correction works (at the defaults 4.7e-5 of it; one
+#: readings cannot show that the correction works (at the defaults 6.9e-5 of it; one
 #: seeded point, g = 94 m/s^2 at earth_rate_scale 320 with a 0.09 mm deep pendulum, read
 #: its period 1 % off from round-off over 4.5 periods, a spread tolerance 0.68 of the
 #: distortion)
@@ -324,10 +356,13 @@ def _scaled_readings(p: ScaledParams, periods: list[float]) -> dict[str, float]:
 _MEAN_REASON = (
     "each model's period error: RK4's phase error $5 (\\omega h)^4/120$ at the slow rate, "
     "the start's offset from the periodic orbit, and round-off, a random walk: the bodies "
-    "sit $R$ from their Earth's axis, so each step's torque errs by $\\epsilon R W$ ($W$ "
-    "the weight on the pivot), the period by $\\epsilon R W/(H \\omega \\varphi_0 "
-    "\\sqrt{N})$ over $N$ steps (measured 0 to 1.2 of it, median 0.3, 159 copies at 18 "
-    "points and 3 steps; 4.0 once, a run of 235 steps), and the rotor couple's, "
+    "sit $R$ from their Earth's axis, so each step's couple on the azimuth errs by a few "
+    "hundredths of $\\epsilon R W$ ($W$ the weight on the pivot; 0.08 as measured), "
+    "the period by $\\sqrt{3/5}\\, 0.08\\, \\epsilon R W "
+    "S_\\varphi/(\\omega \\varphi_0 \\sqrt{N})$ over $N$ steps ($S_\\varphi$ the slow "
+    "swing's response to a couple on the azimuth, $1/H$ in the book's limit; measured "
+    "0.001 to 1.5 of it, median 0.17, 90 copies at 15 points and 2 steps), and the "
+    "rotor couple's, "
     "$\\epsilon (C + m_r d^2) \\omega_3^2$ at each RK4 stage ($d$ the rotor's distance "
     "from its tree's centre of mass, about which MuJoCo takes its inertia; measured 0.05 "
     "to 1.5 of its walk, median 0.46, 57 copies at 7 points), in quadrature, x5; the three "
@@ -436,8 +471,8 @@ class ScaledGyrocompass(System):
             lambda p, dt: _spread_tolerance(p, dt),
             "the largest and the smallest period may err oppositely: the two largest "
             "systematic parts added, and $5 \\times$ the two largest round-off walks "
-            "(the positions' $\\epsilon R W/(H \\omega \\varphi_0 \\sqrt{N})$ and the "
-            "rotor couple's) in quadrature (independent)",
+            "(the positions' $\\sqrt{3/5}\\, 0.08\\, \\epsilon R W S_\\varphi/(\\omega "
+            "\\varphi_0 \\sqrt{N})$ and the rotor couple's) in quadrature (independent)",
             presented=_scaled_reading("corrected_spread"),
         ),
         Quantity(
