@@ -443,6 +443,54 @@ def test_struck_ball_sliding_depth_at_twice_the_default_friction() -> None:
     assert 0.5 * model < q.error < 2 * model
 
 
+#: seed 957's second accepted point (tests/sampling.py accepted_points(struck_ball, 2,
+#: seed=957)[1]): a long slide (5.2 s, 2 000 tc) whose depth at 3 tc was 9.7e-9
+#: off its closed form against a tolerance of 5.65e-9 without the launch's transient
+SEED_957_POINT = {
+    "v0": 0.16995305574971142,
+    "radius": 0.02922395422187294,
+    "mass": 8.084996140866421,
+    "mu": 0.002851058708337594,
+    "g": 11.5280012144796,
+    "contact_timeconst": 0.002634066316323978,
+}
+
+
+def test_struck_ball_sliding_depth_carries_the_launch_transient() -> None:
+    """The lab launches the ball at the steady state of the rest depth's lever arm, the
+    prediction follows the launch depth's: the offset relaxes through the critically
+    damped normal row (_launch_transient). Launched instead at the launch arm's own
+    steady state, the run's depth differs from the lab's by that transient, within 15 %
+    (0.94-1.07 measured at 3 tc), and seed 957's point, which failed without it, passes:
+    the error, 9.7e-9, is that transient (7.5e-10 is left once launched consistently)."""
+    import mujoco
+
+    from labs.rolling import struck_ball as ball
+
+    s = system("struck_ball")
+    result = compare.run(s, SEED_957_POINT)
+    assert_passes(result)
+    p = s.params(SEED_957_POINT)
+    read = ball.StruckBall._depth_time(p)
+    steps = round(read / s.timestep(p))
+    model = build.build_model(s, p)
+    depths = []
+    for consistent in (False, True):
+        data = mujoco.MjData(model)
+        next(iter(s.initial_states(data, p)))
+        if consistent:
+            rate = ball._launch_slip_rate(p)
+            joint = data.joint("ball")
+            joint.qpos[2] = p.radius - ball._struck_depth_of_slip(p)(p.v0, rate)
+            joint.qvel[2] = -ball._depth_rate_at_launch(p, rate)
+        mujoco.mj_forward(model, data)
+        traj = simulate.simulate(model, build.state_of(model, data)[None], steps)[0]
+        assert traj.time[-1] == pytest.approx(read, rel=1e-9)
+        depths.append(p.radius - traj.sensor("ball_pos")[-1, 2])
+    measured = abs(depths[0] - depths[1]) / depths[1]
+    assert measured == pytest.approx(ball._launch_transient(p, read), rel=0.15)
+
+
 def test_struck_ball_hops_where_refused() -> None:
     """The refusal's reason is real: built without the check, the ball leaves the floor."""
     s = system("struck_ball")

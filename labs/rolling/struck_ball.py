@@ -113,10 +113,14 @@ def _struck_depth_of_slip(p: StruckParams):
 @closed_form_cache(maxsize=64)
 def _struck_depth_rate(p: StruckParams) -> float:
     """x' at launch: how fast the ball sinks back as its slip falls [m/s]."""
+    return _depth_rate_at_launch(p, _struck_slip_rate(p))
+
+
+def _depth_rate_at_launch(p: StruckParams, slip_rate: float) -> float:
+    """x' = (dx/dv_s) a_s [m/s] at the launch slip v0, for the slip rate a_s [m/s^2]."""
     depth = _struck_depth_of_slip(p)
     step = 1e-4 * p.v0
-    rate = _struck_slip_rate(p)
-    return (depth(p.v0 + step, rate) - depth(p.v0 - step, rate)) / (2 * step) * rate
+    return (depth(p.v0 + step, slip_rate) - depth(p.v0 - step, slip_rate)) / (2 * step) * slip_rate
 
 
 def _struck_slip_rate(p: StruckParams) -> float:
@@ -200,11 +204,49 @@ def _early_depth(p: StruckParams, time: float) -> float:
     slip's rate on the lever arm r - x/2 of the launch depth (the rest depth's arm, right
     for the slide as a whole, made the slip off by mu g t (r_c0^2 - r_c^2)/k^2: a depth
     error growing as t, 1.8e-7 at 3 tc for v0 = 1 m/s, mu = 2e-3)."""
-    depth = _struck_depth_of_slip(p)
-    launch = depth(p.v0, _struck_slip_rate(p))
+    rate = _launch_slip_rate(p)
+    return _struck_depth_of_slip(p)(p.v0 + rate * time, rate)
+
+
+def _launch_slip_rate(p: StruckParams) -> float:
+    """The slip's rate -mu g (1 + r_c^2/k^2) [m/s^2] (7.11) on the lever arm r_c = r - x/2
+    of the launch depth x (the one :meth:`StruckBall.initial_states` sets)."""
+    launch = _struck_depth_of_slip(p)(p.v0, _struck_slip_rate(p))
     arm = theory.effective_radius(p.radius, launch) / p.radius
-    rate = -p.mu * p.g * (1 + arm**2 / theory.INERTIA_RATIO["sphere"])
-    return depth(p.v0 + rate * time, rate)
+    return -p.mu * p.g * (1 + arm**2 / theory.INERTIA_RATIO["sphere"])
+
+
+def _launch_transient(p: StruckParams, time: float) -> float:
+    """Relative: what is left at ``time`` [s] of the launch state's offset from the slide's
+    steady depth, |delta(t)|/x.
+
+    The ball is launched at the steady depth and sinking rate of the slip rate on the
+    rest depth's lever arm (:func:`_struck_slip_rate`, :meth:`StruckBall.initial_states`);
+    the depth the prediction follows (:func:`_early_depth`) is that of the launch depth's
+    arm (the cone's push lifts it, so its arm is longer), a slip rate faster by
+    mu g (r_c^2 - r_c0^2)/k^2, whose steady depth and rate differ from the launch state's
+    by delta_0 = x_launch - x_steady and delta'_0. The offsets relax through the normal
+    row, x'' + d B x' + d^2 K x = 0
+    (B = 2/(dmax tc), K = 1/(dmax tc zeta)^2): critically damped at zeta = 1, with
+    omega = d/(dmax tc zeta),
+
+        delta(t) = (delta_0 + (delta'_0 + omega delta_0) t) exp(-omega t).
+
+    Measured against a run launched at the launch arm's own state (the difference of the
+    two depths): 0.94-1.07 of it at 3 tc at the defaults, at seed 957's failing point (1.07)
+    with tc x2 and mu x2 (delta_0/x 2.0e-6, 1.4e-7, 1.2e-6; delta'_0 tc/delta_0 -0.61 to
+    -0.63; omega tc 0.947). At that point (v0 0.170 m/s, r 29 mm, mu 2.85e-3, tc 2.63 ms)
+    it is 9.7e-9 of the depth at the read time, which the quasi-static terms (1.1e-9)
+    left out: the run was 7.5e-10 below the closed form once launched consistently."""
+    depth = _struck_depth_of_slip(p)
+    steady_rate = _launch_slip_rate(p)
+    steady = depth(p.v0, steady_rate)
+    offset = depth(p.v0, _struck_slip_rate(p)) - steady
+    offset_rate = _struck_depth_rate(p) - _depth_rate_at_launch(p, steady_rate)
+    tau = SOLIMP[1] * p.contact_timeconst * DAMPRATIO
+    omega = theory.impedance(steady, *SOLIMP) / tau
+    left = (offset + (offset_rate + omega * offset) * time) * np.exp(-omega * time)
+    return abs(left) / steady
 
 
 def _sliding_depth_tolerance(p: StruckParams, _dt: float) -> float:
@@ -221,7 +263,10 @@ def _sliding_depth_tolerance(p: StruckParams, _dt: float) -> float:
     Where the slide is long against tc that term is small and two more count: the slip's
     bend as the arm follows the depth, (dx/ds) s'' t^2/2 at the read time, and the
     resolution of r - z, a difference of heights near r (4 eps r/x: the all-minimum
-    corner's depth is 2.8 nm). Margins 2.3-32 over 8 points."""
+    corner's depth is 2.8 nm). Margins 2.3-32 over 8 points. A long slide at low
+    friction adds the launch state's transient (:func:`_launch_transient`): at seed 957's
+    point (mu 2.85e-3, 2 000 tc of slide) it is the whole error, 9.7e-9 against the other
+    terms' 1.1e-9 (tolerance 5.65e-9 without it, 5.46e-8 with it: margin 5.6)."""
     depth = _struck_depth_of_slip(p)
     rate = _struck_slip_rate(p)
     t_star = theory.roll_start_time(p.v0, p.mu, p.g)
@@ -243,8 +288,10 @@ def _sliding_depth_tolerance(p: StruckParams, _dt: float) -> float:
     arm = theory.effective_radius(p.radius, x)
     k2 = theory.INERTIA_RATIO["sphere"] * p.radius**2
     bend = abs(slope * 1.5 * p.mu * p.g * arm * slope * rate / k2) * read**2 / 2 / x
+    # the launch state's offset from the steady depth, relaxing through the normal row
+    transient = _launch_transient(p, read)
     # the depth r - z is a difference of heights near r: resolved to a few eps r
-    return SAFETY * (inertia + bend + roundoff(1, p.radius / x)) + FLOOR
+    return SAFETY * (inertia + bend + transient + roundoff(1, p.radius / x)) + FLOOR
 
 
 def _slip_end(t: np.ndarray, v: np.ndarray, settle: float) -> float:
