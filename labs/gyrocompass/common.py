@@ -22,6 +22,7 @@ from labs.engine.tolerance import (
     DEFAULT_ACCURACY,
     EPS,
     FLOOR,
+    RK4_STAGE_WEIGHT,
     SAFETY,
     default_steps,
     rk4_phase_error,
@@ -1800,11 +1801,6 @@ def _tilt_rest_roundoff(p: PendulousParams) -> float:
     return EPS * spin_momentum * p.spin / (p.pendulous_moment * p.g)
 
 
-#: RK4's weights on its four stages' accelerations, (1, 2, 2, 1)/6: the root of their
-#: squares' sum, sqrt(10)/6, is how a step adds four independent errors of one size
-RK4_STAGE_SPREAD = math.sqrt(10.0) / 6.0
-
-
 def _rotor_couple_walk(p: PendulousParams, dt: float) -> float:
     """Absolute (rad of azimuth): what the fit's centre reads of the random walk that the
     rotor couple's round-off drives in the slow swing, S eps J w3^2 sqrt(10)/(6 w sqrt(N))
@@ -1817,9 +1813,9 @@ def _rotor_couple_walk(p: PendulousParams, dt: float) -> float:
     and tilt; means within 1.5 eps N m) at random_points(pendulous_gyrocompass, 4,
     seed=2052)[1] with w3 x 0.5 to x 4 at a fixed H, at the defaults and at seed 1012,
     index 1 (C w3^2 = 12 to 740 N m). A step adds h times RK4's weighted sum of four such
-    couples, at most eps C w3^2 h RK4_STAGE_SPREAD, which moves the swing's complex
+    couples, at most eps C w3^2 h RK4_STAGE_WEIGHT, which moves the swing's complex
     amplitude by S times it (S :func:`_slow_sensitivity`, per unit impulse): over the
-    run's N steps a walk of S eps C w3^2 h RK4_STAGE_SPREAD sqrt(N), which the fit's
+    run's N steps a walk of S eps C w3^2 h RK4_STAGE_WEIGHT sqrt(N), which the fit's
     constant reads over the run's length N h as that over w N h, as it reads the
     positions' walk (:func:`_centre_tolerance`). An estimate, not a bound: a statistic of
     many steps.
@@ -1851,7 +1847,7 @@ def _rotor_couple_walk(p: PendulousParams, dt: float) -> float:
     walk is a small term: the pendulous lab's period and decay tolerances +0.09 %."""
     slow, _ = _pendulous_modes(p)
     couple = EPS * _rotor_couple_moment(p) * p.spin**2
-    walk = _slow_sensitivity(p) * couple * RK4_STAGE_SPREAD
+    walk = _slow_sensitivity(p) * couple * RK4_STAGE_WEIGHT
     return walk / (slow.imag * math.sqrt(default_steps(p, dt)))
 
 

@@ -17,11 +17,17 @@ from analytic import gyrocompass as theory
 from labs.engine.errors import InputError
 from labs.engine.overlays import Plot
 from labs.engine.system import Convergence, Quantity, System, param, register
-from labs.engine.tolerance import EPS, FLOOR, SAFETY, default_steps, rk4_phase_error
+from labs.engine.tolerance import (
+    EPS,
+    FLOOR,
+    RK4_STAGE_WEIGHT,
+    SAFETY,
+    default_steps,
+    rk4_phase_error,
+)
 from labs.gyrocompass.common import (
     LATITUDE_LIMIT,
     MAX_REST_TILT,
-    RK4_STAGE_SPREAD,
     PendulousParams,
     _amplitude_term,
     _book_period,
@@ -216,7 +222,7 @@ ROTOR_COUPLE_RMS = 0.5
 
 def _couple_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
     """The scale of a copy's period error from the round-off of its rotor's couple
-    (relative), a random walk: sqrt(3/5) ROTOR_COUPLE_RMS S eps J w3^2 RK4_STAGE_SPREAD/
+    (relative), a random walk: sqrt(3/5) ROTOR_COUPLE_RMS S eps J w3^2 RK4_STAGE_WEIGHT/
     (phi0 w sqrt(N)), S = hypot(S_phi, S_theta) (:func:`labs.gyrocompass.common.
     _slow_responses`), J = C + m_r d^2 (:func:`labs.gyrocompass.common.
     _rotor_couple_moment`: the rotor's 1 kg sits d = m l/(m + 4 kg) from its tree's centre
@@ -240,7 +246,7 @@ def _couple_walk(p: ScaledParams, q: PendulousParams, dt: float) -> float:
     slow, _ = _pendulous_modes(q)
     response = math.hypot(*_slow_responses(q))
     couple = EPS * _rotor_couple_moment(q) * q.spin**2
-    kick = ROTOR_COUPLE_RMS * response * couple * RK4_STAGE_SPREAD / q.amplitude
+    kick = ROTOR_COUPLE_RMS * response * couple * RK4_STAGE_WEIGHT / q.amplitude
     return math.sqrt(3 / 5) * kick / (slow.imag * math.sqrt(default_steps(p, dt)))
 
 
