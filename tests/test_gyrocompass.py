@@ -524,6 +524,76 @@ def test_a_scaled_point_at_the_rotor_couples_walk_passes():
     assert spread.tolerance < 30 * spread.error
 
 
+# ---- issue 12: the slowest scaled model's turning points under the start's ripple (958) ----
+
+#: accepted_points(gyrocompass_scaled, 2, seed=958)[1]: the slowest model's nutation is
+#: w_n/w_s = 1.9e4 times its swing, which starts at a turning point: the nutation the
+#: linear start excites at second order (3e-8 rad/s on the azimuth's rate, RK4-damped in
+#: ~10 steps) outgrows the swing's rate w_s^2 phi0 t = 5.0e-7 t rad/s for t < 0.06 s
+_SCALED_SEED_958 = {
+    "spin": 3411.2303909243037,
+    "rotor_axial_inertia": 0.09548278161780456,
+    "rotor_transverse_inertia": 0.9806085349162914,
+    "case_mass": 5.674652611542,
+    "pendulous_moment": 0.08313875222110328,
+    "case_inertia": 0.4640786157990534,
+    "gimbal_inertia": 0.012877508361110623,
+    "latitude": -0.7802192729378892,
+    "g": 0.24537700187258835,
+    "earth_rate_scale": 543.1637686857538,
+    "amplitude": 0.003826715267647412,
+    "periods": 1.4231839962987114,
+}
+
+
+def test_a_ripple_beside_a_turning_point_is_one_turning_point():
+    """The azimuth's rate at _SCALED_SEED_958's slowest model crossed zero at 0, 0.026,
+    0.035, 0.051, 274 and 548 s, x moving 4e-11 to 4.7e-10 rad between the first four
+    against swings of 7.65e-3 rad: those are one turning point, and the half period is
+    274 s, not the crossings' index slope (102 s: the fit then locked on a 223 s period
+    growing at 0.032 1/s, for 548 s). Crossings a swing apart are kept bit for bit."""
+    a = 3.83e-3
+    turns = np.array([0.0, 0.0255, 0.0352, 0.0506, 273.97, 548.27])
+    levels = np.array([a, a + 4.7e-10, a + 4.3e-10, a + 5.7e-10, -a, a])
+    merged = lab._ripple_merged(turns, levels)
+    assert merged.size == 3
+    assert merged[1:].tolist() == [273.97, 548.27]
+    assert merged[0] == pytest.approx(np.mean(turns[:4]))
+    swings = np.array([0.0, 68.5, 137.1, 205.6])
+    alternating = np.array([a, -0.9 * a, 0.8 * a, -0.7 * a])
+    assert lab._ripple_merged(swings, alternating) is swings
+
+
+def test_the_slowest_scaled_model_is_measured_on_its_slow_swing():
+    """At _SCALED_SEED_958 the slowest model's period read 223 s for 548 s (the ripple's
+    extra turning points, above): the full-scale period and the dimensionless period erred
+    by 0.198 against 7.5e-10, the corrected spread read 0.739. With one turning point per
+    ripple the three models' periods err by -3.2e-10, +5.1e-10, +1.9e-9, and the mean
+    passes at margin 1.10 (6.9e-10 against 7.5e-10)."""
+    result = compare.run(system("gyrocompass_scaled"), _SCALED_SEED_958)
+    quantities = {q.name: q for q in result.quantities}
+    for name in ("full_scale_period", "dimensionless_period"):
+        assert quantities[name].passed, (name, quantities[name].error)
+    assert quantities["corrected_spread"].error < 1e-8
+
+
+@pytest.mark.xfail(strict=True, reason="the slowest model's round-off, 5.9x its positions' walk")
+def test_the_scaled_seed_958_spread_is_within_its_round_off():
+    """Unfinished: at _SCALED_SEED_958, measured on the slow swing, the corrected spread
+    reads 2.20e-9 against its tolerance 2.07e-9 (margin 0.94): the slowest model's period
+    errs by +1.88e-9, 5.9x its round-off walk (scaled._roundoff_walk, 3.2e-10; SAFETY x the
+    walk plus its systematic part 1.5e-10 is 1.73e-9). Round-off, not physics: the
+    latitude x (1 + 1e-7) flips every model's error (-1.29e-9 for the slowest), the ripple
+    in the fit's model (its nutation columns) or 200 samples cut from the start moves it by
+    under 5e-13. At h/2 it read +2.5e-9 (the walk predicts 1/sqrt(2) of it), at twice the
+    amplitude 1.16e-9, at twice the periods 9.6e-10: a walk whose size in the positions'
+    model (0.08 eps R W, measured up to 1.5x the walk at 15 points) is under-estimated
+    here, the slowest model sitting R = 2.4e5 m from its Earth's axis with the pendulum
+    l = 1.5 cm deep (eps R/l = 3.6e-9 rad). Not yet derived."""
+    result = compare.run(system("gyrocompass_scaled"), _SCALED_SEED_958)
+    _assert_passed(result)
+
+
 def test_scaled_positions_walk_follows_the_azimuths_response():
     """The positions' round-off walk (scaled._positions_walk) is read through the slow
     swing's response to a couple on the azimuth, S_phi, not the book's 1/H. At

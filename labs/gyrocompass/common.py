@@ -1078,6 +1078,7 @@ def _damped_sinusoid_fit(
     smooth = measure.crossings(*_averaged(t, rate, nutation))
     if smooth.size >= 2 and turns.size > smooth.size + 2:
         turns = smooth
+    turns = _ripple_merged(turns, np.interp(turns, t, x))
     omega = math.pi / measure.period(turns, per_crossing=1.0)
     swings = np.abs(np.diff(np.interp(turns, t, x)))
     middles = 0.5 * (turns[1:] + turns[:-1])
@@ -1205,6 +1206,37 @@ def _projected_jacobian(
         projected = dc - u @ (u.T @ dc)
         columns.append(projected - u @ ((vt @ dtr) / s))
     return np.stack(columns, axis=1)
+
+
+def _ripple_merged(turns: np.ndarray, levels: np.ndarray) -> np.ndarray:
+    """The swing's turning points from the rate's zero crossings ``turns`` (x = ``levels``
+    there): each run of successive crossings between which x moves by less than the largest
+    swing over MIN_MODE_RATIO is one turning point (the run's mean time), its other
+    crossings the nutation's ripple on the rate where the swing's rate passes through zero.
+
+    A ripple of amplitude A_n in x crosses the rate's zero beside a turning point where its
+    rate A_n w_n outgrows the swing's there; it cannot outgrow the swing's peak rate a w_s
+    (or no turning point could be read at all), so its excursion 2 A_n < 2 a w_s/w_n <=
+    2 a/MIN_MODE_RATIO, the largest swing 2 a: a real swing that small would have decayed
+    by MIN_MODE_RATIO within the run. Without the nutation's rate (the scaled models run no
+    nutation case) the averaging of :func:`_averaged` cannot remove the ripple:
+    accepted_points(gyrocompass_scaled, 2, seed=958)[1] (the slowest model's w_n/w_s =
+    1.9e4, the swing's rate omega_s^2 phi0 t = 5.0e-7 t rad/s under a 3e-8 rad/s ripple
+    of the start's second-order nutation, which RK4 damps within ~10 steps) read crossings
+    at 0, 0.026, 0.035, 0.051, 274 and 548 s, the guess a 204 s period for 548 s, and the
+    fit locked on 223 s (sigma -0.032 1/s): the corrected spread read 0.74; merged, the
+    guess is 548 s and the period errs by 1.9e-9. Crossings a swing apart are returned
+    unchanged (the same array: the other labs' runs bit-identical)."""
+    if turns.size < 3:
+        return turns
+    threshold = float(np.max(np.abs(np.diff(levels)))) / MIN_MODE_RATIO
+    starts = np.flatnonzero(np.abs(np.diff(levels)) >= threshold) + 1
+    if starts.size == turns.size - 1:
+        return turns
+    groups = np.split(turns, starts)
+    return np.array(
+        [float(group[0]) if group.size == 1 else float(np.mean(group)) for group in groups]
+    )
 
 
 def _averaged(
