@@ -14,11 +14,12 @@ solimp, impratio) but are written here from the formulas, never by calling MuJoC
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable
 
 import numpy as np
+
+from analytic import closed_form_cache
 
 
 def _brentq(f: Callable[[float], float], a: float, b: float, xtol: float, rtol: float) -> float:
@@ -44,7 +45,7 @@ def _brentq(f: Callable[[float], float], a: float, b: float, xtol: float, rtol: 
     return solver(checked, a, b, xtol, rtol, 100, (), False, True)
 
 
-@functools.cache
+@closed_form_cache(maxsize=1)
 def _scipy_brentq() -> Callable | None:
     """scipy's C solver behind ``optimize.brentq`` (found once), or None."""
     try:

@@ -70,6 +70,11 @@ def test_the_first_failure_in_registry_order_is_raised(registry):
                 raise ValueError("no crossing on the finest rung")
             return super().measure(trajectories, p)
 
+        def measure_study(self, trajectories, p):  # what a rung reads (the period alone)
+            if trajectories[0].timestep == shortest.timestep:
+                raise ValueError("no crossing on the finest rung")
+            return super().measure_study(trajectories, p)
+
     failing = FailsOnTheFinestRung()
     systems = [registry.get("physical_pendulum"), failing, registry.get("struck_rod")]
     with pytest.raises(MeasurementFailed) as serial:
@@ -132,8 +137,15 @@ def test_the_tasks_are_ordered_by_each_models_measured_cost_of_a_step(registry):
 STUDY_HOOKS = ("study_cases", "measure_study", "predict_study")
 
 #: labs whose other quantities cost far more than the study's one (a threshold refined by
-#: more runs, a soft contact's closed form integrated per rung): they narrow their rungs
-NARROWED = {"rolling_disk_stability", "struck_ball", "newtons_cradle", "sleeping_top"}
+#: more runs, a soft contact's closed form integrated per rung; the simple pendulum's energy
+#: drift beside its period, 1209 -> 955 us over its four rungs): they narrow their rungs
+NARROWED = {
+    "rolling_disk_stability",
+    "struck_ball",
+    "newtons_cradle",
+    "sleeping_top",
+    "simple_pendulum",
+}
 
 
 def _narrows(system) -> bool:

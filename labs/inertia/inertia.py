@@ -25,13 +25,13 @@ double round-off (:func:`cone_roundoff`).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analytic import closed_form_cache
 from analytic import inertia as theory
 from labs.engine.overlays import InertiaEllipsoid
 from labs.engine.system import Convergence, Quantity, System, param, register
@@ -358,7 +358,7 @@ SOLIDS = (
 )
 
 
-@functools.lru_cache(maxsize=64)
+@closed_form_cache(maxsize=64)
 def cone_vertices(facets: int) -> tuple[float, ...]:
     """The cone's mesh: its apex and ``facets`` points on the base circle, flattened (m);
     a function of the facets alone, kept for the last 64 counts asked (each model's edit
